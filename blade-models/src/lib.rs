@@ -19,6 +19,7 @@
 
 use std::fmt;
 
+pub mod compound;
 pub mod generated;
 mod registry;
 mod solve;

@@ -17,6 +17,8 @@ use toml::Spanned;
 
 use crate::expr::{self, Ast, Func};
 
+pub mod chain;
+
 /// A validated model description.
 #[derive(Debug, Clone)]
 pub struct Description {
@@ -42,6 +44,24 @@ pub struct Description {
     pub springs: Vec<SpringDesc>,
     /// Rayleigh dampers on coordinates.
     pub dampers: Vec<DamperDesc>,
+    /// For chains: the compound hinge angles the positions are written in.
+    pub compound: Option<CompoundAngles>,
+}
+
+/// Compound hinge angles of a chain (see [`chain`]): the positions of a chain
+/// description are written in angles `phi_k = offset_k + q_k + phi_previous(k)`,
+/// the accumulated angle of a run of hinges about the same axis, so that the
+/// kinetic energy stays compact. `phi = S (q + offset)` with `S` unit lower
+/// triangular; the derivation works in `phi` and the emitted code maps back with
+/// `M_q = S^T M_phi S`, `F_q = S^T F_phi`.
+#[derive(Debug, Clone)]
+pub struct CompoundAngles {
+    /// Names of the compound angles in positions, one per coordinate (`phi__beta_1`).
+    pub names: Vec<String>,
+    /// The previous coordinate of the same run, if any.
+    pub previous: Vec<Option<usize>>,
+    /// Equilibrium offsets (rad, parameters only), if any.
+    pub offsets: Vec<Option<Ast>>,
 }
 
 /// A generalised coordinate.
@@ -173,6 +193,7 @@ struct RawDescription {
     springs: Vec<RawSpring>,
     #[serde(default)]
     dampers: Vec<RawDamper>,
+    chain: Option<chain::RawChain>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -405,10 +426,15 @@ fn validate(ctx: &Ctx, raw: RawDescription) -> Result<Description, DescriptionEr
     // Names of coordinates and parameters share one namespace.
     let mut names = Names { kinds: BTreeMap::new() };
     let mut seen: HashSet<String> = HashSet::new();
-    if raw.coordinates.is_empty() {
-        return Err(ctx.err(None, "coordinates", "a model needs at least one [[coordinates]] entry"));
+    if let Some(chain) = &raw.chain {
+        chain::refuse_explicit_sections(ctx, &raw, chain)?;
+    } else if raw.coordinates.is_empty() {
+        return Err(ctx.err(None, "coordinates", "a model needs at least one [[coordinates]] entry (or a [chain])"));
     }
     let mut coordinates = Vec::new();
+    if let Some(chain) = &raw.chain {
+        coordinates = chain::coordinates(ctx, chain, &mut names, &mut seen)?;
+    }
     for (i, c) in raw.coordinates.iter().enumerate() {
         let field = format!("coordinates[{i}].name");
         check_identifier(ctx, &c.name, &field)?;
@@ -437,9 +463,12 @@ fn validate(ctx: &Ctx, raw: RawDescription) -> Result<Description, DescriptionEr
         if !value.is_finite() {
             return Err(ctx.err(Some(p.default.span()), dfield, format!("default of `{pname}` must be a finite number")));
         }
-        if (p.unit == "m" || p.unit == "kg") && value <= 0.0 {
-            let what = if p.unit == "m" { "a length" } else { "a mass" };
-            return Err(ctx.err(Some(p.default.span()), dfield, format!("`{pname}` is {what} ({}); its default must be positive, got {value}", p.unit)));
+        // A length may be zero (a hub radius, an offset); a mass may not.
+        if p.unit == "m" && value < 0.0 {
+            return Err(ctx.err(Some(p.default.span()), dfield, format!("`{pname}` is a length (m); its default must not be negative, got {value}")));
+        }
+        if p.unit == "kg" && value <= 0.0 {
+            return Err(ctx.err(Some(p.default.span()), dfield, format!("`{pname}` is a mass (kg); its default must be positive, got {value}")));
         }
         names.kinds.insert(pname.clone(), Kind::Parameter);
         parameters.push(ParameterDesc {
@@ -448,6 +477,25 @@ fn validate(ctx: &Ctx, raw: RawDescription) -> Result<Description, DescriptionEr
             unit: p.unit.clone(),
             meaning: p.meaning.clone(),
             note: p.note.clone(),
+        });
+    }
+
+    let gravity = gravity(ctx, &raw, &names)?;
+    if let Some(chain) = &raw.chain {
+        let expanded = chain::expand(ctx, chain, &names, &coordinates, &parameters)?;
+        return Ok(Description {
+            path: ctx.file.to_owned(),
+            name,
+            summary: raw.model.summary,
+            reference: raw.model.reference,
+            coordinates,
+            parameters,
+            points: expanded.points,
+            masses: expanded.masses,
+            gravity,
+            springs: expanded.springs,
+            dampers: expanded.dampers,
+            compound: Some(expanded.compound),
         });
     }
 
@@ -534,21 +582,6 @@ fn validate(ctx: &Ctx, raw: RawDescription) -> Result<Description, DescriptionEr
         masses.push(MassDesc { point, mass });
     }
 
-    let gravity = match &raw.gravity {
-        None => None,
-        Some(g) => {
-            let f = "gravity.acceleration";
-            let acceleration = ctx.expr(&g.acceleration, f)?;
-            names.check(ctx, &g.acceleration, &acceleration, f, Allowed::Constants)?;
-            let d = *g.direction.get_ref();
-            let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            if !(norm.is_finite() && norm > 0.0) {
-                return Err(ctx.err(Some(g.direction.span()), "gravity.direction", "the direction must be a non-zero finite vector [x, y, z]"));
-            }
-            Some(GravityDesc { acceleration, direction: d.map(|c| c / norm) })
-        }
-    };
-
     let coordinate_index = |name: &Spanned<String>, field: &str| -> Result<usize, DescriptionError> {
         coordinates.iter().position(|c| &c.name == name.get_ref()).ok_or_else(|| {
             let hint = closest(name.get_ref(), coordinates.iter().map(|c| c.name.as_str()))
@@ -607,7 +640,21 @@ fn validate(ctx: &Ctx, raw: RawDescription) -> Result<Description, DescriptionEr
         gravity,
         springs,
         dampers,
+        compound: None,
     })
+}
+
+fn gravity(ctx: &Ctx, raw: &RawDescription, names: &Names) -> Result<Option<GravityDesc>, DescriptionError> {
+    let Some(g) = &raw.gravity else { return Ok(None) };
+    let f = "gravity.acceleration";
+    let acceleration = ctx.expr(&g.acceleration, f)?;
+    names.check(ctx, &g.acceleration, &acceleration, f, Allowed::Constants)?;
+    let d = *g.direction.get_ref();
+    let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    if !(norm.is_finite() && norm > 0.0) {
+        return Err(ctx.err(Some(g.direction.span()), "gravity.direction", "the direction must be a non-zero finite vector [x, y, z]"));
+    }
+    Ok(Some(GravityDesc { acceleration, direction: d.map(|c| c / norm) }))
 }
 
 fn add(a: Ast, b: Ast) -> Ast {

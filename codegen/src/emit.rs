@@ -86,9 +86,20 @@ impl Names {
         }
         let mut names = Names { leaf, taken };
         for (i, c) in m.coordinates.iter().enumerate() {
-            names.leaf.insert(Leaf::Q(i), c.name.clone());
-            let rate = names.fresh(&format!("{}_dot", c.name));
+            // A chain's expressions are in compound angles `phi_<coordinate>`.
+            let angle = if m.compound.is_some() { names.fresh(&format!("phi_{}", c.name)) } else { c.name.clone() };
+            let rate = names.fresh(&format!("{angle}_dot"));
+            names.leaf.insert(Leaf::Q(i), angle);
             names.leaf.insert(Leaf::Qd(i), rate);
+        }
+        names
+    }
+
+    /// Names with `Leaf::Q(i)` the model's own coordinate `q_i` (for the compound-angle map).
+    fn coordinates(m: &DerivedModel) -> Names {
+        let mut names = Names::new(m);
+        for (i, c) in m.coordinates.iter().enumerate() {
+            names.leaf.insert(Leaf::Q(i), c.name.clone());
         }
         names
     }
@@ -363,24 +374,38 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
         let outs = &b.outputs;
         let fname = format_ident!("{fname}");
         let t = if b.leaves.contains(&Leaf::Time) { quote!(t) } else { quote!(_t) };
-        let p = if b.leaves.iter().any(|l| matches!(l, Leaf::Param(_))) { quote!(p) } else { quote!(_p) };
-        let q = if b.leaves.iter().any(|l| matches!(l, Leaf::Q(_))) { quote!(q) } else { quote!(_q) };
+        let uses_q = b.leaves.iter().any(|l| matches!(l, Leaf::Q(_)));
+        let uses_qd = b.leaves.iter().any(|l| matches!(l, Leaf::Qd(_)));
+        let compound = m.compound.is_some();
+        let p = if b.leaves.iter().any(|l| matches!(l, Leaf::Param(_))) || (compound && uses_q) { quote!(p) } else { quote!(_p) };
+        let q = if uses_q { quote!(q) } else { quote!(_q) };
         let qd_arg = if with_qd {
-            let qd = if b.leaves.iter().any(|l| matches!(l, Leaf::Qd(_))) { quote!(qd) } else { quote!(_qd) };
+            let qd = if uses_qd { quote!(qd) } else { quote!(_qd) };
             quote!(, #qd: &SVector<f64, N>)
         } else {
             quote!()
         };
+        // Chains: evaluate in the compound angles, then map back to the coordinates.
+        let mut to_angles = TokenStream::new();
+        if compound && uses_q {
+            to_angles.extend(quote! { let q = &compound_angles(p, q); });
+        }
+        if compound && uses_qd {
+            to_angles.extend(quote! { let qd = &compound_rates(qd); });
+        }
+        let map_matrix = |v: TokenStream| if compound { quote!(crate::compound::congruence(&PREVIOUS, #v)) } else { v };
+        let map_vector = |v: TokenStream| if compound { quote!(crate::compound::pull_back(&PREVIOUS, #v)) } else { v };
         let (ret, value) = match shape {
             Shape::Matrix => {
                 let cols = outs.chunks(n).map(|col| quote!([#(#col),*]));
-                (quote!(SMatrix<f64, N, N>), quote!(SMatrix::from([#(#cols),*])))
+                (quote!(SMatrix<f64, N, N>), map_matrix(quote!(SMatrix::from([#(#cols),*]))))
             }
-            Shape::Vector => (quote!(SVector<f64, N>), quote!(SVector::from([#(#outs),*]))),
+            Shape::Vector => (quote!(SVector<f64, N>), map_vector(quote!(SVector::from([#(#outs),*])))),
             Shape::MatrixAndVector => {
                 let cols = outs[..n * n].chunks(n).map(|col| quote!([#(#col),*]));
                 let f = &outs[n * n..];
-                (quote!((SMatrix<f64, N, N>, SVector<f64, N>)), quote!((SMatrix::from([#(#cols),*]), SVector::from([#(#f),*]))))
+                let (mm, ff) = (map_matrix(quote!(SMatrix::from([#(#cols),*]))), map_vector(quote!(SVector::from([#(#f),*]))));
+                (quote!((SMatrix<f64, N, N>, SVector<f64, N>)), quote!((#mm, #ff)))
             }
             Shape::Energies => {
                 let [k, v, h] = [&outs[0], &outs[1], &outs[2]];
@@ -392,6 +417,7 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
             #(#docs)*
             #[allow(non_snake_case, clippy::all)]
             pub fn #fname(#p: &Params, #t: f64, #q: &SVector<f64, N> #qd_arg) -> #ret {
+                #to_angles
                 #binds
                 #(#stmts)*
                 #value
@@ -423,6 +449,11 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
         true,
         Shape::Energies,
     );
+
+    let compound_items = match &m.compound {
+        None => TokenStream::new(),
+        Some(c) => compound_items(m, c),
+    };
 
     let fields = m.parameters.iter().map(|p| {
         let id = format_ident!("{}", p.name);
@@ -510,6 +541,8 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
             }
         }
 
+        #compound_items
+
         #f_mass
         #f_forces
         #f_step
@@ -528,6 +561,55 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
     };
     let source = format!("{}{}", header(&m.source_file), format_file(&m.name, tokens)?);
     Ok(Emitted { source, counts, step_counts })
+}
+
+/// `PREVIOUS`, `compound_angles` and `compound_rates` of a chain (see [`crate::ir::Compound`]).
+fn compound_items(m: &DerivedModel, c: &crate::ir::Compound) -> TokenStream {
+    let previous = c.previous.iter().map(|p| match p {
+        Some(j) => {
+            let j = Literal::usize_unsuffixed(*j);
+            quote!(Some(#j))
+        }
+        None => quote!(None),
+    });
+    let exprs: Vec<Expr> = c
+        .offsets
+        .iter()
+        .enumerate()
+        .map(|(i, o)| match o {
+            Some(o) => Expr::Add(vec![Expr::Leaf(Leaf::Q(i)), o.clone()]),
+            None => Expr::Leaf(Leaf::Q(i)),
+        })
+        .collect();
+    let program = Program::build(&exprs);
+    let mut names = Names::coordinates(m);
+    let b = body(&program, &mut names);
+    let binds = bind_leaves(m, &names, &b.leaves);
+    let stmts = &b.stmts;
+    let outs = &b.outputs;
+    let p = if b.leaves.iter().any(|l| matches!(l, Leaf::Param(_))) { quote!(p) } else { quote!(_p) };
+    quote! {
+        /// For each coordinate, the previous hinge of its run of hinges about the same
+        /// axis: the compound angle is `phi_k = offset_k + q_k + phi_previous(k)`.
+        pub const PREVIOUS: [Option<usize>; N] = [#(#previous),*];
+
+        /// The compound angles `phi = S (q + offset)` (rad) the equations are derived in.
+        #[allow(non_snake_case, clippy::all)]
+        pub fn compound_angles(#p: &Params, q: &SVector<f64, N>) -> SVector<f64, N> {
+            #binds
+            #(#stmts)*
+            let mut phi = SVector::from([#(#outs),*]);
+            crate::compound::accumulate(&PREVIOUS, &mut phi);
+            phi
+        }
+
+        /// The rates of the compound angles, `S q'` (rad/s).
+        pub fn compound_rates(qd: &SVector<f64, N>) -> SVector<f64, N> {
+            let mut phi_dot = *qd;
+            crate::compound::accumulate(&PREVIOUS, &mut phi_dot);
+            phi_dot
+        }
+    }
 }
 
 #[derive(Clone, Copy)]

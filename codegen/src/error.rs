@@ -8,7 +8,7 @@ use crate::description::DescriptionError;
 #[derive(Debug, thiserror::Error)]
 pub enum CodegenError {
     /// The description is malformed or inconsistent.
-    #[error("{0}")]
+    #[error(transparent)]
     Description(#[from] DescriptionError),
     /// An expression the derivation cannot handle.
     #[error("model `{model}`: unsupported expression {expr}: {reason}")]

@@ -177,6 +177,8 @@ pub struct DerivedModel {
     pub jacobian_qd: Vec<Expr>,
     /// Kinetic energy, potential energy, Jacobi integral.
     pub energies: [Expr; 3],
+    /// For chains: the expressions above are in compound angles (see [`Compound`]).
+    pub compound: Option<Compound>,
     /// Whether any equation depends explicitly on time.
     pub time_dependent: bool,
     /// Wall-clock time spent in symbolic derivation, s.
@@ -199,4 +201,19 @@ impl DerivedModel {
             Function::Energies => &self.energies,
         }
     }
+}
+
+/// Compound angles of a chain: `phi_k = offset_k + q_k + phi_previous(k)`, i.e.
+/// `phi = S (q + offset)` with `S` unit lower triangular. When present, every
+/// expression of the [`DerivedModel`] uses [`Leaf::Q`]`(k)` for `phi_k` and
+/// [`Leaf::Qd`]`(k)` for its rate; in the coordinates `q` the model is
+/// `M_q = S^T M_phi S`, `F_q = S^T F_phi`, and the Jacobians transform like `M`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compound {
+    /// Internal names of the angles (`phi__beta_1`).
+    pub names: Vec<String>,
+    /// The previous coordinate of the same run of hinges, if any.
+    pub previous: Vec<Option<usize>>,
+    /// Equilibrium offsets (rad), parameters only.
+    pub offsets: Vec<Option<Expr>>,
 }

@@ -106,10 +106,15 @@ impl Deriver {
         by_name.insert("t".to_owned(), t);
         let mut q = Vec::new();
         let mut qd = Vec::new();
-        for (i, c) in desc.coordinates.iter().enumerate() {
-            let s = symbol!(format!("{}", c.name));
-            let sd = symbol!(format!("{}__d", c.name));
-            by_name.insert(c.name.clone(), s);
+        // Chains are derived in their compound angles (see `CompoundAngles`).
+        let coordinate_names: Vec<&String> = match &desc.compound {
+            Some(c) => c.names.iter().collect(),
+            None => desc.coordinates.iter().map(|c| &c.name).collect(),
+        };
+        for (i, name) in coordinate_names.into_iter().enumerate() {
+            let s = symbol!(format!("{name}"));
+            let sd = symbol!(format!("{name}__d"));
+            by_name.insert(name.clone(), s);
             leaves.insert(s, Leaf::Q(i));
             leaves.insert(sd, Leaf::Qd(i));
             q.push(s);
@@ -121,6 +126,30 @@ impl Deriver {
             leaves.insert(s, Leaf::Param(i));
         }
         Ok(Deriver { model: desc.name.clone(), syms: Syms { t, q, qd, by_name, leaves } })
+    }
+
+    /// Coordinate `q_i` in the derivation's variables: `phi_i - phi_previous - offset_i`
+    /// for chains, `q_i` otherwise.
+    fn coordinate(&self, desc: &Description, i: usize) -> Result<Atom, CodegenError> {
+        let mut q = Atom::var(self.syms.q[i]);
+        if let Some(c) = &desc.compound {
+            if let Some(j) = c.previous[i] {
+                q = q - Atom::var(self.syms.q[j]);
+            }
+            if let Some(o) = &c.offsets[i] {
+                q = q - self.atom(o)?;
+            }
+        }
+        Ok(q)
+    }
+
+    /// Rate `q'_i` in the derivation's variables.
+    fn coordinate_rate(&self, desc: &Description, i: usize) -> Atom {
+        let mut qd = Atom::var(self.syms.qd[i]);
+        if let Some(j) = desc.compound.as_ref().and_then(|c| c.previous[i]) {
+            qd = qd - Atom::var(self.syms.qd[j]);
+        }
+        qd
     }
 
     fn unsupported(&self, expr: impl std::fmt::Display, reason: impl Into<String>) -> CodegenError {
@@ -202,7 +231,7 @@ impl Deriver {
         }
         for s in &desc.springs {
             let k = self.atom(&s.stiffness)?;
-            let mut stretch = Atom::var(self.syms.q[s.coordinate]);
+            let mut stretch = self.coordinate(desc, s.coordinate)?;
             if let Some(rest) = &s.rest {
                 stretch = stretch - self.atom(rest)?;
             }
@@ -211,7 +240,7 @@ impl Deriver {
         let mut d_terms = Vec::new();
         for d in &desc.dampers {
             let c = self.atom(&d.coefficient)?;
-            let qd = Atom::var(self.syms.qd[d.coordinate]);
+            let qd = self.coordinate_rate(desc, d.coordinate);
             d_terms.push(&half * &c * &qd * &qd);
         }
         let kinetic = basis.normal_form(self, &Atom::add_many(t_terms.iter()))?;
@@ -268,6 +297,14 @@ impl Deriver {
             jacobian_q,
             jacobian_qd,
             energies,
+            compound: match &desc.compound {
+                None => None,
+                Some(c) => Some(crate::ir::Compound {
+                    names: c.names.clone(),
+                    previous: c.previous.clone(),
+                    offsets: c.offsets.iter().map(|o| o.as_ref().map(|o| self.atom(o).and_then(|a| self.ir(a.as_view()))).transpose()).collect::<Result<_, _>>()?,
+                }),
+            },
             time_dependent,
             derivation_seconds: start.elapsed().as_secs_f64(),
         })

@@ -152,7 +152,7 @@ fn description_errors_name_the_place() {
         ("x = \"l*sin(Omega*t + zeta)\"", "x = \"l*sin(Omega*t + zeta))\"", "points[1].x", "unmatched `)`"),
         ("name = \"l\"", "name = \"a\"", "parameters[1].name", "duplicate name `a`"),
         ("name = \"k\"", "name = \"zeta\"", "parameters[4].name", "already used by a coordinate"),
-        ("default = 2.0", "default = -2.0", "parameters[1].default", "must be positive"),
+        ("default = 2.0", "default = -2.0", "parameters[1].default", "must not be negative"),
         ("default = 3.0", "default = 0.0", "parameters[2].default", "must be positive"),
         ("point = \"mass\"", "point = \"mas\"", "masses[0].point", "unknown point `mas` (did you mean `mass`?)"),
         ("sum = [\"hinge\", \"arm\"]", "sum = [\"hinge\", \"arms\"]", "points[2].sum[1]", "not an earlier point"),

@@ -2,34 +2,54 @@
 //! The model list and the registry tables.
 use crate::{Model, ModelInfo};
 #[rustfmt::skip]
+pub mod flap_chain_3;
+#[rustfmt::skip]
 pub mod flap_flap;
+#[rustfmt::skip]
+pub mod flap_flap_chain;
 #[rustfmt::skip]
 pub mod hinged_flap_arm;
 #[rustfmt::skip]
 pub mod hinged_lag_arm;
 #[rustfmt::skip]
 pub mod lag_flap;
+#[rustfmt::skip]
+pub mod lag_flap_chain;
+#[rustfmt::skip]
+pub mod lag_flap_flap;
 /// Registry names, in order.
 pub static MODEL_NAMES: &[&str] = &[
+    "flap_chain_3",
     "flap_flap",
+    "flap_flap_chain",
     "hinged_flap_arm",
     "hinged_lag_arm",
     "lag_flap",
+    "lag_flap_chain",
+    "lag_flap_flap",
 ];
 /// Static descriptions, in registry order.
 pub static MODEL_INFOS: &[&ModelInfo] = &[
+    &flap_chain_3::INFO,
     &flap_flap::INFO,
+    &flap_flap_chain::INFO,
     &hinged_flap_arm::INFO,
     &hinged_lag_arm::INFO,
     &lag_flap::INFO,
+    &lag_flap_chain::INFO,
+    &lag_flap_flap::INFO,
 ];
 /// A model with its default parameters, by registry name.
 pub fn new_model(name: &str) -> Option<Box<dyn Model>> {
     match name {
+        "flap_chain_3" => Some(Box::new(flap_chain_3::FlapChain3::default())),
         "flap_flap" => Some(Box::new(flap_flap::FlapFlap::default())),
+        "flap_flap_chain" => Some(Box::new(flap_flap_chain::FlapFlapChain::default())),
         "hinged_flap_arm" => Some(Box::new(hinged_flap_arm::HingedFlapArm::default())),
         "hinged_lag_arm" => Some(Box::new(hinged_lag_arm::HingedLagArm::default())),
         "lag_flap" => Some(Box::new(lag_flap::LagFlap::default())),
+        "lag_flap_chain" => Some(Box::new(lag_flap_chain::LagFlapChain::default())),
+        "lag_flap_flap" => Some(Box::new(lag_flap_flap::LagFlapFlap::default())),
         _ => None,
     }
 }
