@@ -15,9 +15,9 @@ fn main() {
         Ok(g) => {
             for r in &g.reports {
                 eprintln!(
-                    "{} dof={} ops {} -> {} calls {} -> {} F ops {} calls {} derive {:.3}s bytes {}",
+                    "{} dof={} ops {} -> {} calls {} -> {} M+F ops {} calls {} derive {:.3}s emit {:.3}s bytes {}",
                     r.name, r.dof, r.counts.before.arithmetic(), r.counts.after.arithmetic(), r.counts.before.calls, r.counts.after.calls,
-                    r.step_counts.after.arithmetic(), r.step_counts.after.calls, r.derivation_seconds, r.bytes
+                    r.step_counts.after.arithmetic(), r.step_counts.after.calls, r.derivation_seconds, r.emission_seconds, r.bytes
                 );
             }
             if let Err(e) = codegen::write_files(&g) {

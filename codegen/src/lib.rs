@@ -38,6 +38,8 @@ pub struct ModelReport {
     pub step_counts: emit::Counts,
     /// Symbolic derivation time, s.
     pub derivation_seconds: f64,
+    /// Factoring, elimination and printing time, s.
+    pub emission_seconds: f64,
     /// Whether the equations depend explicitly on time.
     pub time_dependent: bool,
     /// Size of the generated file, bytes.
@@ -128,13 +130,16 @@ pub fn generate(models_dir: &Path, out_dir: &Path, only: Option<&str>) -> Result
     let mut reports = Vec::new();
     for d in descriptions.iter().filter(|d| only.is_none_or(|n| n == d.name)) {
         let derived = symbolic::derive(d.clone())?;
+        let emit_start = std::time::Instant::now();
         let emitted = emit::emit_model(&derived)?;
+        let emission_seconds = emit_start.elapsed().as_secs_f64();
         reports.push(ModelReport {
             name: derived.name.clone(),
             dof: derived.dof(),
             counts: emitted.counts,
             step_counts: emitted.step_counts,
             derivation_seconds: derived.derivation_seconds,
+            emission_seconds,
             time_dependent: derived.time_dependent,
             bytes: emitted.source.len(),
         });

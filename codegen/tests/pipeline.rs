@@ -183,6 +183,47 @@ fn description_errors_name_the_place() {
     assert!(err.message.contains("forcable"), "{err}");
 }
 
+/// Chain descriptions: each mistake is refused with its own message and place.
+#[test]
+fn chain_errors_name_the_place() {
+    let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../blade-models/models/lag_flap_flap.toml")).unwrap();
+    assert!(description::parse_str(Path::new("chain.toml"), &base).is_ok());
+    let cases: &[(&str, &str, &str, &str)] = &[
+        // (text to replace, replacement, expected field, expected message fragment)
+        ("hinge = \"lag\"", "hinge = \"pitch\"", "chain.links[0].hinge", "unknown hinge type `pitch`; use \"lag\" or \"flap\""),
+        ("hinge_to_mass = \"c1\"", "hinge_to_mass = \"-c1\"", "chain.links[1].hinge_to_mass", "must not be negative"),
+        ("hinge_to_mass = \"c2\"", "hinge_to_mass = \"0\"", "chain.links[2].hinge_to_mass", "moves no mass"),
+        ("mass = \"M_seg3\"", "mass = \"M_seg3 - 10\"", "chain.links[2].mass", "must not be negative"),
+        ("hinge_to_next = \"C1\"\n", "", "chain.links[1].hinge_to_next", "missing `hinge_to_next`"),
+        ("spring = \"kb2\"", "spring = \"kb3\"", "chain.links[2].spring", "unknown symbol `kb3` (did you mean"),
+        ("spring = \"kb2\"", "spring = \"kb2*beta_1\"", "chain.links[2].spring", "is a coordinate"),
+        ("coordinate = \"beta_2\"", "coordinate = \"beta_1\"", "chain.links[2].coordinate", "duplicate name `beta_1`"),
+        ("coordinate = \"beta_2\"", "coordinate = \"gamma\"", "parameters[17].name", "already used by a coordinate"),
+        ("hub_radius = \"a\"", "hub_radius = \"a*(1\"", "chain.hub_radius", "syntax error"),
+        ("rotor_speed = \"Omega\"", "rotor_speed = \"Omega\"\nflap_angles = \"elevation\"", "chain.flap_angles", "unknown convention `elevation`"),
+    ];
+    for (from, to, field, fragment) in cases {
+        assert!(base.contains(from), "chain fixture lacks `{from}`");
+        let text = base.replacen(from, to, 1);
+        let err = description::parse_str(Path::new("chain.toml"), &text).unwrap_err();
+        assert_eq!(err.field, *field, "{err}");
+        assert!(err.message.contains(fragment), "`{fragment}` not in: {err}");
+        assert!(err.line.is_some(), "no line in: {err}");
+    }
+    // A missing field: serde names it, with the line of the link.
+    let err = description::parse_str(Path::new("chain.toml"), &base.replacen("mass = \"M_seg1\"\n", "", 1)).unwrap_err();
+    assert!(err.message.contains("missing field `mass`") && err.line.is_some(), "{err}");
+    // An empty link list.
+    let cut = base.find("[[chain.links]]").unwrap();
+    let err = description::parse_str(Path::new("chain.toml"), &base[..cut]).unwrap_err();
+    assert_eq!(err.field, "chain.links", "{err}");
+    assert!(err.message.contains("no links"), "{err}");
+    // Explicit sections beside a chain.
+    let text = format!("{base}\n[[springs]]\ncoordinate = \"zeta\"\nstiffness = \"kz\"\n");
+    let err = description::parse_str(Path::new("chain.toml"), &text).unwrap_err();
+    assert!(err.message.contains("remove the [[springs]] entries"), "{err}");
+}
+
 #[test]
 fn generate_refuses_a_broken_model_and_writes_nothing() {
     let dir = std::env::temp_dir().join(format!("blade-codegen-broken-{}", std::process::id()));

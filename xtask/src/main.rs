@@ -58,13 +58,14 @@ fn derive(model: Option<&str>, check: bool) -> anyhow::Result<ExitCode> {
     let out_dir = root.join("blade-models/src/generated");
     let generation = codegen::generate(&models_dir, &out_dir, model)?;
 
+    let width = generation.reports.iter().map(|r| r.name.len()).max().unwrap_or(5).max(5);
     eprintln!(
-        "{:<12} {:>3}  {:>17}  {:>17}  {:>15}  {:>9}  {:>8}",
-        "model", "dof", "arith ops (all)", "calls (all)", "M+F: ops/calls", "derive s", "bytes"
+        "{:<width$} {:>3}  {:>17}  {:>17}  {:>15}  {:>8}  {:>8}  {:>9}",
+        "model", "dof", "arith ops (all)", "calls (all)", "M+F: ops/calls", "derive s", "emit s", "bytes"
     );
     for r in &generation.reports {
         eprintln!(
-            "{:<12} {:>3}  {:>7} -> {:>6}  {:>7} -> {:>6}  {:>6} /{:>4}    {:>9.3}  {:>8}{}",
+            "{:<width$} {:>3}  {:>7} -> {:>6}  {:>7} -> {:>6}  {:>6} /{:>4}    {:>8.3}  {:>8.3}  {:>9}{}",
             r.name,
             r.dof,
             r.counts.before.arithmetic(),
@@ -74,6 +75,7 @@ fn derive(model: Option<&str>, check: bool) -> anyhow::Result<ExitCode> {
             r.step_counts.after.arithmetic(),
             r.step_counts.after.calls,
             r.derivation_seconds,
+            r.emission_seconds,
             r.bytes,
             if r.time_dependent { "  (time-dependent)" } else { "" }
         );

@@ -17,6 +17,12 @@ pub mod lag_flap;
 pub mod lag_flap_chain;
 #[rustfmt::skip]
 pub mod lag_flap_flap;
+#[rustfmt::skip]
+pub mod uniform_flap_16;
+#[rustfmt::skip]
+pub mod uniform_flap_4;
+#[rustfmt::skip]
+pub mod uniform_flap_8;
 /// Registry names, in order.
 pub static MODEL_NAMES: &[&str] = &[
     "flap_chain_3",
@@ -27,6 +33,9 @@ pub static MODEL_NAMES: &[&str] = &[
     "lag_flap",
     "lag_flap_chain",
     "lag_flap_flap",
+    "uniform_flap_16",
+    "uniform_flap_4",
+    "uniform_flap_8",
 ];
 /// Static descriptions, in registry order.
 pub static MODEL_INFOS: &[&ModelInfo] = &[
@@ -38,6 +47,9 @@ pub static MODEL_INFOS: &[&ModelInfo] = &[
     &lag_flap::INFO,
     &lag_flap_chain::INFO,
     &lag_flap_flap::INFO,
+    &uniform_flap_16::INFO,
+    &uniform_flap_4::INFO,
+    &uniform_flap_8::INFO,
 ];
 /// A model with its default parameters, by registry name.
 pub fn new_model(name: &str) -> Option<Box<dyn Model>> {
@@ -50,6 +62,9 @@ pub fn new_model(name: &str) -> Option<Box<dyn Model>> {
         "lag_flap" => Some(Box::new(lag_flap::LagFlap::default())),
         "lag_flap_chain" => Some(Box::new(lag_flap_chain::LagFlapChain::default())),
         "lag_flap_flap" => Some(Box::new(lag_flap_flap::LagFlapFlap::default())),
+        "uniform_flap_16" => Some(Box::new(uniform_flap_16::UniformFlap16::default())),
+        "uniform_flap_4" => Some(Box::new(uniform_flap_4::UniformFlap4::default())),
+        "uniform_flap_8" => Some(Box::new(uniform_flap_8::UniformFlap8::default())),
         _ => None,
     }
 }
