@@ -289,11 +289,13 @@ macro_rules! impl_model {
             }
 
             fn params(&self) -> Vec<f64> {
-                self.params.to_vec()
+                self.constants.params.to_vec()
             }
 
             fn set_param_by_index(&mut self, index: usize, value: f64) {
-                self.params.set_by_index(index, value);
+                let mut params = self.constants.params;
+                params.set_by_index(index, value);
+                self.constants = Constants::new(&params);
             }
 
             fn boxed_clone(&self) -> Box<dyn $crate::Model> {
@@ -302,32 +304,32 @@ macro_rules! impl_model {
 
             fn mass_matrix(&self, t: f64, q: &[f64], m: &mut [f64]) {
                 let q = nalgebra::SVector::<f64, N>::from_column_slice(q);
-                m.copy_from_slice(mass_matrix(&self.params, t, &q).as_slice());
+                m.copy_from_slice(mass_matrix(&self.constants.params, t, &q).as_slice());
             }
 
             fn forces(&self, t: f64, q: &[f64], qd: &[f64], f: &mut [f64]) {
                 let (q, qd) = (nalgebra::SVector::<f64, N>::from_column_slice(q), nalgebra::SVector::<f64, N>::from_column_slice(qd));
-                f.copy_from_slice(forces(&self.params, t, &q, &qd).as_slice());
+                f.copy_from_slice(forces(&self.constants.params, t, &q, &qd).as_slice());
             }
 
             fn forces_jacobian_q(&self, t: f64, q: &[f64], qd: &[f64], j: &mut [f64]) {
                 let (q, qd) = (nalgebra::SVector::<f64, N>::from_column_slice(q), nalgebra::SVector::<f64, N>::from_column_slice(qd));
-                j.copy_from_slice(forces_jacobian_q(&self.params, t, &q, &qd).as_slice());
+                j.copy_from_slice(forces_jacobian_q(&self.constants.params, t, &q, &qd).as_slice());
             }
 
             fn forces_jacobian_qdot(&self, t: f64, q: &[f64], qd: &[f64], j: &mut [f64]) {
                 let (q, qd) = (nalgebra::SVector::<f64, N>::from_column_slice(q), nalgebra::SVector::<f64, N>::from_column_slice(qd));
-                j.copy_from_slice(forces_jacobian_qdot(&self.params, t, &q, &qd).as_slice());
+                j.copy_from_slice(forces_jacobian_qdot(&self.constants.params, t, &q, &qd).as_slice());
             }
 
             fn energies(&self, t: f64, q: &[f64], qd: &[f64]) -> $crate::Energies {
                 let (q, qd) = (nalgebra::SVector::<f64, N>::from_column_slice(q), nalgebra::SVector::<f64, N>::from_column_slice(qd));
-                energies(&self.params, t, &q, &qd)
+                energies(&self.constants.params, t, &q, &qd)
             }
 
             fn acceleration(&self, t: f64, q: &[f64], qd: &[f64], qext: &[f64], qdd: &mut [f64]) -> Result<(), $crate::ModelError> {
                 let (q, qd) = (nalgebra::SVector::<f64, N>::from_column_slice(q), nalgebra::SVector::<f64, N>::from_column_slice(qd));
-                let (m, f) = mass_matrix_and_forces(&self.params, t, &q, &qd);
+                let (m, f) = mass_matrix_and_forces_with(&self.constants, t, &q, &qd);
                 if !(f.iter().all(|x| x.is_finite()) && m.iter().all(|x| x.is_finite())) {
                     return Err($crate::ModelError::NonFinite { t, q: q.as_slice().to_vec(), qd: qd.as_slice().to_vec() });
                 }

@@ -1,6 +1,8 @@
 //! Property tests of every registered model in its physical range.
 //!
-//! For random parameters (by unit: lengths and masses the default × [0.5, 2],
+//! For random parameters (by unit: lengths, masses, masses per length and bending
+//! stiffnesses the default × [0.5, 2]; zero defaults of lengths [0, 0.5] m, of rotor
+//! speeds and dampers [0, 20];
 //! rotor speeds [0, 2 × default], stiffnesses and damper coefficients
 //! default × [0, 2], angles [-π/4, π/4], accelerations [0, 20] m/s²) and random
 //! states (q ∈ [-0.6, 0.6] rad, q' ∈ [-10, 10] rad/s, t ∈ [0, 100] s,
@@ -38,7 +40,11 @@ fn range(info: &ModelInfo, index: usize) -> (f64, f64) {
     let p = &info.parameters[index];
     let d = p.default;
     match p.unit {
-        "m" | "kg" => (0.5 * d, 2.0 * d),
+        // Zero defaults (a hub radius, a rotor speed or damping switched off in the
+        // non-dimensional unit blade) get a small physical range of their own.
+        "m" if d == 0.0 => (0.0, 0.5),
+        "rad/s" | "N m s/rad" if d == 0.0 => (0.0, 20.0),
+        "m" | "kg" | "kg/m" | "N m^2" => (0.5 * d, 2.0 * d),
         "rad/s" => (0.0, 2.0 * d),
         "N m/rad" | "N m s/rad" => (0.0, 2.0 * d),
         "rad" => (-std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_4),

@@ -323,6 +323,7 @@ fn bind_leaves(m: &DerivedModel, names: &Names, leaves: &BTreeSet<Leaf>) -> Toke
         let (src, i) = match l {
             Leaf::Q(i) => (quote!(q), *i),
             Leaf::Qd(i) => (quote!(qd), *i),
+            Leaf::Const(k) => (quote!(constants_.values), *k),
             _ => continue,
         };
         let name = format_ident!("{}", names.leaf[l]);
@@ -450,6 +451,10 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
         Shape::Energies,
     );
 
+    // The per-step work is that of the variant with hoisted constants.
+    let (constants_items, f_step_with, with_counts) = step_with_constants(m);
+    step_counts = with_counts;
+
     let compound_items = match &m.compound {
         None => TokenStream::new(),
         Some(c) => compound_items(m, c),
@@ -543,24 +548,134 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
 
         #compound_items
 
+        #constants_items
+
         #f_mass
         #f_forces
         #f_step
+        #f_step_with
         #f_jq
         #f_jqd
         #f_energy
 
-        #[doc = concat!("The `", #name, "` model with its parameters.")]
-        #[derive(Debug, Clone, Default)]
+        #[doc = concat!("The `", #name, "` model with its parameters (and their precomputed [`Constants`]).")]
+        #[derive(Debug, Clone)]
         pub struct #ty {
-            /// Parameter values.
-            pub params: Params,
+            constants: Constants,
+        }
+
+        impl #ty {
+            /// The model with these parameters.
+            pub fn new(params: Params) -> Self {
+                Self { constants: Constants::new(&params) }
+            }
+
+            /// The parameter values.
+            pub fn parameters(&self) -> &Params {
+                &self.constants.params
+            }
+        }
+
+        impl Default for #ty {
+            fn default() -> Self {
+                Self::new(Params::default())
+            }
         }
 
         crate::impl_model!(#ty);
     };
     let source = format!("{}{}", header(&m.source_file), format_file(&m.name, tokens)?);
     Ok(Emitted { source, counts, step_counts })
+}
+
+/// `Constants` (the parameter-only subexpressions of one right-side evaluation, see
+/// [`crate::hoist`]) and `mass_matrix_and_forces_with`, which reads them; with the
+/// operation counts of the latter (the per-step work).
+fn step_with_constants(m: &DerivedModel) -> (TokenStream, TokenStream, Counts) {
+    let n = m.dof();
+    let fused: Vec<Expr> = m.mass_matrix.iter().chain(&m.forces).cloned().collect();
+    let (exprs, hoisted) = crate::hoist::hoist(&fused);
+
+    // Constants::new
+    let cprog = Program::build(&hoisted.constants);
+    let mut cnames = Names::new(m);
+    let cb = body(&cprog, &mut cnames);
+    let cbinds = bind_leaves(m, &cnames, &cb.leaves);
+    let (cstmts, couts) = (&cb.stmts, &cb.outputs);
+    let p = if cb.leaves.iter().any(|l| matches!(l, Leaf::Param(_))) { quote!(p) } else { quote!(_p) };
+    let k = Literal::usize_unsuffixed(hoisted.constants.len());
+    let constants_items = quote! {
+        /// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+        /// computed once per parameter set (`Model::acceleration` reads them every step).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Constants {
+            /// The parameter values.
+            pub params: Params,
+            /// The precomputed subexpressions.
+            pub values: [f64; #k],
+        }
+
+        impl Constants {
+            /// Evaluates the constants of a parameter set.
+            #[allow(non_snake_case, clippy::all)]
+            pub fn new(#p: &Params) -> Self {
+                #cbinds
+                #(#cstmts)*
+                Self { params: *#p, values: [#(#couts),*] }
+            }
+        }
+    };
+
+    // mass_matrix_and_forces_with
+    let program = Program::build(&exprs);
+    let mut before = OpCount::default();
+    for e in &fused {
+        before += tree_count(e);
+    }
+    let counts = Counts { before, after: program.count() };
+    let mut names = Names::new(m);
+    for k in 0..hoisted.constants.len() {
+        let name = names.fresh(&format!("k{k}"));
+        names.leaf.insert(Leaf::Const(k), name);
+    }
+    let b = body(&program, &mut names);
+    let binds = bind_leaves(m, &names, &b.leaves);
+    let (stmts, outs) = (&b.stmts, &b.outputs);
+    let uses = |f: fn(&Leaf) -> bool| b.leaves.iter().any(f);
+    let (uses_q, uses_qd, uses_p) = (uses(|l| matches!(l, Leaf::Q(_))), uses(|l| matches!(l, Leaf::Qd(_))), uses(|l| matches!(l, Leaf::Param(_))));
+    let compound = m.compound.is_some();
+    let t = if b.leaves.contains(&Leaf::Time) { quote!(t) } else { quote!(_t) };
+    let q = if uses_q { quote!(q) } else { quote!(_q) };
+    let qd = if uses_qd { quote!(qd) } else { quote!(_qd) };
+    let mut prelude = TokenStream::new();
+    if uses_p || (compound && uses_q) {
+        prelude.extend(quote! { let p = &constants_.params; });
+    }
+    if compound && uses_q {
+        prelude.extend(quote! { let q = &compound_angles(p, q); });
+    }
+    if compound && uses_qd {
+        prelude.extend(quote! { let qd = &compound_rates(qd); });
+    }
+    let cols = outs[..n * n].chunks(n).map(|col| quote!([#(#col),*]));
+    let f = &outs[n * n..];
+    let (mut mm, mut ff) = (quote!(SMatrix::from([#(#cols),*])), quote!(SVector::from([#(#f),*])));
+    if compound {
+        mm = quote!(crate::compound::congruence(&PREVIOUS, #mm));
+        ff = quote!(crate::compound::pull_back(&PREVIOUS, #ff));
+    }
+    let docs = doc_lines("As `mass_matrix_and_forces`, with the parameter-only subexpressions read from\n`constants_` instead of recomputed: what `Model::acceleration` evaluates every step.");
+    let f_with = quote! {
+        #(#docs)*
+        #[allow(non_snake_case, clippy::all)]
+        pub fn mass_matrix_and_forces_with(constants_: &Constants, #t: f64, #q: &SVector<f64, N>, #qd: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+            #prelude
+            #binds
+            #(#stmts)*
+            (#mm, #ff)
+        }
+    };
+    (constants_items, f_with, counts)
 }
 
 /// `PREVIOUS`, `compound_angles` and `compound_rates` of a chain (see [`crate::ir::Compound`]).

@@ -19,6 +19,9 @@ pub enum Leaf {
     Q(usize),
     /// Coordinate rate `q'_i` (rad/s).
     Qd(usize),
+    /// A parameter-only subexpression precomputed once per parameter set
+    /// (index into the model's `Constants`; see [`crate::hoist`]).
+    Const(usize),
 }
 
 /// Elementary functions the emitter knows.

@@ -16,6 +16,7 @@ pub mod description;
 pub mod emit;
 pub mod error;
 pub mod expr;
+pub mod hoist;
 pub mod ir;
 pub mod optimize;
 pub mod rational;

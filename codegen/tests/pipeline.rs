@@ -28,6 +28,7 @@ fn eval(e: &Expr, params: &[f64], q: &[f64], qd: &[f64], t: f64) -> f64 {
         Leaf::Param(i) => params[i],
         Leaf::Q(i) => q[i],
         Leaf::Qd(i) => qd[i],
+        Leaf::Const(_) => unreachable!("derived expressions have no hoisted constants"),
     })
 }
 

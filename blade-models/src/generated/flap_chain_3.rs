@@ -232,6 +232,79 @@ pub fn compound_rates(qd: &SVector<f64, N>) -> SVector<f64, N> {
     crate::compound::accumulate(&PREVIOUS, &mut phi_dot);
     phi_dot
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 44],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params { a, g, Omega, l1, l2, l3, m1, m2, m3, gamma, .. } = *p;
+        let x1 = 4.0 * m3;
+        let (sin_gamma, cos_gamma) = gamma.sin_cos();
+        let x2 = l3 * l3;
+        let x3 = cos_gamma * cos_gamma;
+        let x4 = 0.25 * m3 * x2;
+        let x5 = Omega * Omega;
+        let x6 = l1 * l1;
+        let x7 = l2 * l2;
+        Self {
+            params: *p,
+            values: [
+                0.25 * l1 * l1 * (m1 + 4.0 * m2 + x1),
+                l1 * m3 * l3,
+                l1 * m2 * l2,
+                l1 * m3 * l3 * cos_gamma,
+                l1 * m3 * l2,
+                m3 * x2,
+                m3 * x2 * x3,
+                m3 * l3 * l2 * cos_gamma,
+                0.25 * l2 * l2 * (m2 + x1) + x4,
+                m3 * l3 * l2,
+                0.25 * m3 * cos_gamma * x2,
+                x4,
+                l1 * m2 * a * x5,
+                l1 * m3 * a * x5,
+                l1 * m2 * g,
+                l1 * m3 * g,
+                l1 * m3 * l3 * Omega * sin_gamma,
+                l1 * m3 * l2 * x5,
+                m2 * x5 * x6,
+                m3 * x5 * x6,
+                l1 * m1 * a * x5,
+                l1 * m1 * g,
+                l1 * m2 * l2 * x5,
+                l1 * m3 * l3 * cos_gamma * x5,
+                m1 * x5 * x6,
+                l1 * m3 * l3 * x5,
+                m3 * l2 * a * x5,
+                m3 * l2 * g,
+                m3 * l3 * l2 * Omega * sin_gamma,
+                m3 * l3 * l2 * x5,
+                m3 * l3 * l2 * cos_gamma * x5,
+                m3 * x5 * x7,
+                m2 * l2 * a * x5,
+                m3 * l3 * cos_gamma * a * x5,
+                m3 * l3 * a * x5,
+                m2 * l2 * g,
+                m3 * l3 * cos_gamma * g,
+                m3 * cos_gamma * x2 * Omega * sin_gamma,
+                m3 * x2 * Omega * sin_gamma,
+                m3 * cos_gamma * x2 * x5,
+                m2 * x5 * x7,
+                m3 * x2 * x3 * x5,
+                m3 * x2 * x5,
+                m3 * l3 * g,
+            ],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -588,6 +661,175 @@ pub fn mass_matrix_and_forces(
                             * (cos_gamma
                                 * (x26 - x25 - 0.25 * phi_beta_2_dot * phi_beta_2_dot * x30)
                                 + 0.25 * l3 * cos_phi_beta_3 * x16))
+                    - (phi_beta_3 * k3 + phi_beta_3_dot * c_joint),
+            ]),
+        ),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let q = &compound_angles(p, q);
+    let qd = &compound_rates(qd);
+    let Params { k1, k2, k3, c_joint, .. } = *p;
+    let phi_beta_1 = q[0];
+    let phi_beta_2 = q[1];
+    let phi_beta_3 = q[2];
+    let phi_beta_1_dot = qd[0];
+    let phi_beta_2_dot = qd[1];
+    let phi_beta_3_dot = qd[2];
+    let k0 = constants_.values[0];
+    let k1_ = constants_.values[1];
+    let k2_ = constants_.values[2];
+    let k3_ = constants_.values[3];
+    let k4 = constants_.values[4];
+    let k5 = constants_.values[5];
+    let k6 = constants_.values[6];
+    let k7 = constants_.values[7];
+    let k8 = constants_.values[8];
+    let k9 = constants_.values[9];
+    let k10 = constants_.values[10];
+    let k11 = constants_.values[11];
+    let k12 = constants_.values[12];
+    let k13 = constants_.values[13];
+    let k14 = constants_.values[14];
+    let k15 = constants_.values[15];
+    let k16 = constants_.values[16];
+    let k17 = constants_.values[17];
+    let k18 = constants_.values[18];
+    let k19 = constants_.values[19];
+    let k20 = constants_.values[20];
+    let k21 = constants_.values[21];
+    let k22 = constants_.values[22];
+    let k23 = constants_.values[23];
+    let k24 = constants_.values[24];
+    let k25 = constants_.values[25];
+    let k26 = constants_.values[26];
+    let k27 = constants_.values[27];
+    let k28 = constants_.values[28];
+    let k29 = constants_.values[29];
+    let k30 = constants_.values[30];
+    let k31 = constants_.values[31];
+    let k32 = constants_.values[32];
+    let k33 = constants_.values[33];
+    let k34 = constants_.values[34];
+    let k35 = constants_.values[35];
+    let k36 = constants_.values[36];
+    let k37 = constants_.values[37];
+    let k38 = constants_.values[38];
+    let k39 = constants_.values[39];
+    let k40 = constants_.values[40];
+    let k41 = constants_.values[41];
+    let k42 = constants_.values[42];
+    let k43 = constants_.values[43];
+    let (sin_phi_beta_1, cos_phi_beta_1) = phi_beta_1.sin_cos();
+    let (sin_phi_beta_2, cos_phi_beta_2) = phi_beta_2.sin_cos();
+    let (sin_phi_beta_3, cos_phi_beta_3) = phi_beta_3.sin_cos();
+    let x1 = 2.0 * k4;
+    let x2 = k2_ + k3_ * cos_phi_beta_3 + x1;
+    let x3 = 0.5 * sin_phi_beta_2 * x2 + 0.5 * k1_ * sin_phi_beta_3 * cos_phi_beta_2;
+    let x4 = sin_phi_beta_1 * x3
+        + cos_phi_beta_1
+            * (0.5 * x2 * cos_phi_beta_2 - 0.5 * sin_phi_beta_2 * k1_ * sin_phi_beta_3);
+    let x5 = 0.5 * cos_phi_beta_3 * k1_
+        * (sin_phi_beta_1 * sin_phi_beta_2 + cos_phi_beta_2 * cos_phi_beta_1)
+        + 0.5 * k3_ * sin_phi_beta_3
+            * (sin_phi_beta_1 * cos_phi_beta_2 - sin_phi_beta_2 * cos_phi_beta_1);
+    let x6 = k6 - k5;
+    let x7 = 0.5 * (cos_phi_beta_3 * k9 + 2.0 * k10);
+    let x8 = phi_beta_3_dot * phi_beta_3_dot;
+    let x9 = 0.5 * (2.0 * k17 + k22);
+    let x10 = 0.25 * cos_phi_beta_3 * (k41 + k42);
+    let x11 = phi_beta_1_dot * phi_beta_1_dot;
+    let x12 = 0.5 * cos_phi_beta_1 * (k23 + k3_ * x11);
+    let x13 = sin_phi_beta_1 * k1_ * x11;
+    let x14 = 0.5 * cos_phi_beta_1 * (k25 + k1_ * x11);
+    let x15 = cos_phi_beta_3 * k39;
+    let x16 = 2.0 * k29 + x15;
+    let x17 = 0.5 * k34;
+    (
+        crate::compound::congruence(
+            &PREVIOUS,
+            SMatrix::from([
+                [k0, x4, x5],
+                [x4, cos_phi_beta_3 * (0.25 * cos_phi_beta_3 * x6 + k7) + k8, x7],
+                [x5, x7, k11],
+            ]),
+        ),
+        crate::compound::pull_back(
+            &PREVIOUS,
+            SVector::from([
+                sin_phi_beta_1
+                    * (cos_phi_beta_2
+                        * (phi_beta_2_dot
+                            * (-0.5 * x2 * phi_beta_2_dot
+                                - cos_phi_beta_3 * k1_ * phi_beta_3_dot)
+                            - 0.5 * cos_phi_beta_3 * (k23 + k3_ * x8) - x9)
+                        + sin_phi_beta_3
+                            * (sin_phi_beta_2
+                                * (0.5 * phi_beta_2_dot
+                                    * (k1_ * phi_beta_2_dot + 2.0 * k3_ * phi_beta_3_dot)
+                                    + 0.5 * (k25 + k1_ * x8)) - phi_beta_3_dot * k16)
+                        - 0.25 * cos_phi_beta_1 * (4.0 * k18 + 4.0 * k19 + k24)
+                        - 0.5 * (2.0 * k12 + 2.0 * k13 + k20))
+                    + cos_phi_beta_1
+                        * (phi_beta_2_dot
+                            * (x3 * phi_beta_2_dot
+                                + phi_beta_3_dot
+                                    * (sin_phi_beta_2 * cos_phi_beta_3 * k1_
+                                        + k3_ * sin_phi_beta_3 * cos_phi_beta_2))
+                            + 0.5 * phi_beta_3_dot * phi_beta_3_dot
+                                * (sin_phi_beta_2 * k3_ * cos_phi_beta_3
+                                    + k1_ * sin_phi_beta_3 * cos_phi_beta_2)
+                            - 0.5 * (2.0 * k14 + 2.0 * k15 + k21))
+                    + k2 * (phi_beta_2 - phi_beta_1)
+                    + c_joint * (phi_beta_2_dot - 2.0 * phi_beta_1_dot)
+                    - phi_beta_1 * k1,
+                sin_phi_beta_2
+                    * (cos_phi_beta_3
+                        * (cos_phi_beta_2 * (-x10 - k30) - x12
+                            - 0.5 * (k33 + sin_phi_beta_3 * phi_beta_3_dot * k37))
+                        + cos_phi_beta_1
+                            * (-x9 - 0.5 * phi_beta_1_dot * phi_beta_1_dot * (k2_ + x1))
+                        + 0.5 * sin_phi_beta_3 * (k43 - 2.0 * phi_beta_3_dot * k28 - x13)
+                        + 0.25 * cos_phi_beta_2 * (k42 - 4.0 * k31 - k40)
+                        - 0.5 * (2.0 * k26 + k32))
+                    + cos_phi_beta_2
+                        * (sin_phi_beta_3 * (-x14 - 0.5 * cos_phi_beta_2 * x16 - x17)
+                            + 0.5 * sin_phi_beta_1 * x2 * phi_beta_1_dot * phi_beta_1_dot
+                            + 0.5 * phi_beta_3_dot * k38
+                                * (cos_phi_beta_3 * cos_phi_beta_3 - 1.0)
+                            - 0.5 * (2.0 * k27 + k35 + cos_phi_beta_3 * k36))
+                    + sin_phi_beta_3
+                        * (phi_beta_3_dot
+                            * (phi_beta_2_dot * (k7 + 0.5 * cos_phi_beta_3 * x6)
+                                + 0.5 * k9 * phi_beta_3_dot) + 0.25 * x16)
+                    + k2 * (phi_beta_1 - phi_beta_2)
+                    + c_joint * (phi_beta_1_dot - phi_beta_2_dot),
+                sin_phi_beta_3
+                    * (cos_phi_beta_2
+                        * (cos_phi_beta_2 * (-x10 - 0.5 * k30) - x12 - 0.5 * k33)
+                        + phi_beta_2_dot
+                            * (phi_beta_2_dot
+                                * (0.25 * cos_phi_beta_3 * (k5 - k6) - 0.5 * k7)
+                                + 0.5 * sin_phi_beta_2 * (cos_phi_beta_3 * k37 + 2.0 * k28))
+                        + 0.5 * sin_phi_beta_1 * phi_beta_1_dot
+                            * (2.0 * k16 - sin_phi_beta_2 * k3_ * phi_beta_1_dot)
+                        + 0.25 * (cos_phi_beta_3 * k41 + 2.0 * sin_phi_beta_2 * k36))
+                    + cos_phi_beta_3
+                        * (sin_phi_beta_2
+                            * (-x14 - x17 - 0.5 * cos_phi_beta_2 * (k29 + x15))
+                            + 0.5 * cos_phi_beta_2
+                                * (x13 - k43 - cos_phi_beta_3 * phi_beta_2_dot * k38))
+                    + 0.25 * cos_phi_beta_2
+                        * (sin_phi_beta_2 * k39 + 2.0 * phi_beta_2_dot * k38)
                     - (phi_beta_3 * k3 + phi_beta_3_dot * c_joint),
             ]),
         ),
@@ -1077,10 +1319,29 @@ pub fn energies(
             + 0.5 * (x21 + x22 - M_hub * x23 * x28),
     }
 }
-#[doc = concat!("The `", "flap_chain_3", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "flap_chain_3",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct FlapChain3 {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl FlapChain3 {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for FlapChain3 {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(FlapChain3);

@@ -220,6 +220,47 @@ impl Params {
         }
     }
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 15],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params { a, b, B, c, g, M_seg1, M_seg2, Omega, gamma, .. } = *p;
+        let x1 = b * b;
+        let x2 = B * B;
+        let (sin_gamma, cos_gamma) = gamma.sin_cos();
+        let x3 = c * c;
+        let x4 = Omega * Omega;
+        Self {
+            params: *p,
+            values: [
+                x1 * M_seg1 + x2 * M_seg2,
+                B * M_seg2 * c * cos_gamma,
+                B * M_seg2 * c,
+                M_seg2 * x3,
+                B * M_seg2 * c * Omega * sin_gamma,
+                b * M_seg1 * a * x4,
+                B * M_seg2 * a * x4,
+                b * M_seg1 * g,
+                B * M_seg2 * c * cos_gamma * x4,
+                B * M_seg2 * g,
+                x1 * M_seg1 * x4,
+                x2 * M_seg2 * x4,
+                M_seg2 * c * cos_gamma * a * x4,
+                M_seg2 * c * g,
+                M_seg2 * x3 * x4,
+            ],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -358,6 +399,61 @@ pub fn mass_matrix_and_forces(
                             + 2.0 * B * sin_zeta_0_zeta * sin_gamma * zeta_dot)
                         - B * cos_gamma * cos_zeta_0_zeta * x6)
                     + cos_beta_0_beta * (B * sin_zeta_0_zeta * x6 - g))
+                - (beta * kb + beta_dot * cb),
+        ]),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let Params { kz, kb, cz, cb, zeta_0, beta_0, .. } = *p;
+    let zeta = q[0];
+    let beta = q[1];
+    let zeta_dot = qd[0];
+    let beta_dot = qd[1];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let k2 = constants_.values[2];
+    let k3 = constants_.values[3];
+    let k4 = constants_.values[4];
+    let k5 = constants_.values[5];
+    let k6 = constants_.values[6];
+    let k7 = constants_.values[7];
+    let k8 = constants_.values[8];
+    let k9 = constants_.values[9];
+    let k10 = constants_.values[10];
+    let k11 = constants_.values[11];
+    let k12 = constants_.values[12];
+    let k13 = constants_.values[13];
+    let k14 = constants_.values[14];
+    let x1 = zeta + zeta_0;
+    let (sin_zeta_zeta_0, cos_zeta_zeta_0) = x1.sin_cos();
+    let x2 = beta + beta_0;
+    let (sin_beta_beta_0, cos_beta_beta_0) = x2.sin_cos();
+    let x3 = k1 * sin_zeta_zeta_0 * sin_beta_beta_0
+        + k2 * cos_zeta_zeta_0 * cos_beta_beta_0;
+    (
+        SMatrix::from([[k0, x3], [x3, k3]]),
+        SVector::from([
+            sin_zeta_zeta_0
+                * (-beta_dot
+                    * (2.0 * sin_beta_beta_0 * k4 + k1 * cos_beta_beta_0 * beta_dot)
+                    - cos_zeta_zeta_0 * (k10 + k11) - (k5 + k6 + cos_beta_beta_0 * k8))
+                + cos_zeta_zeta_0
+                    * (sin_beta_beta_0 * k2 * beta_dot * beta_dot - k7 - k9)
+                - (zeta * kz + cz * zeta_dot),
+            sin_beta_beta_0
+                * (zeta_dot
+                    * (2.0 * sin_zeta_zeta_0 * k4 - k1 * cos_zeta_zeta_0 * zeta_dot)
+                    - (k12 + cos_zeta_zeta_0 * k8 + cos_beta_beta_0 * k14))
+                + cos_beta_beta_0 * (sin_zeta_zeta_0 * k2 * zeta_dot * zeta_dot - k13)
                 - (beta * kb + beta_dot * cb),
         ]),
     )
@@ -560,10 +656,29 @@ pub fn energies(
             + 0.5 * (x12 + x13 - x5 * x10 * M_hub),
     }
 }
-#[doc = concat!("The `", "flap_flap", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "flap_flap",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct FlapFlap {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl FlapFlap {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for FlapFlap {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(FlapFlap);

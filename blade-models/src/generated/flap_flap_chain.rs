@@ -239,6 +239,64 @@ pub fn compound_rates(qd: &SVector<f64, N>) -> SVector<f64, N> {
     crate::compound::accumulate(&PREVIOUS, &mut phi_dot);
     phi_dot
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 17],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params {
+            a,
+            b,
+            B,
+            c,
+            g,
+            M_seg1,
+            M_seg2,
+            Omega,
+            kz,
+            kb,
+            gamma,
+            zeta_0,
+            beta_0,
+            ..
+        } = *p;
+        let x1 = b * b;
+        let x2 = B * B;
+        let (sin_gamma, cos_gamma) = gamma.sin_cos();
+        let x3 = c * c;
+        let x4 = Omega * Omega;
+        Self {
+            params: *p,
+            values: [
+                x1 * M_seg1 + x2 * M_seg2,
+                B * M_seg2 * c * cos_gamma,
+                B * M_seg2 * c,
+                M_seg2 * x3,
+                B * M_seg2 * c * Omega * sin_gamma,
+                b * M_seg1 * a * x4,
+                B * M_seg2 * a * x4,
+                b * M_seg1 * g,
+                B * M_seg2 * c * cos_gamma * x4,
+                B * M_seg2 * g,
+                x1 * M_seg1 * x4,
+                x2 * M_seg2 * x4,
+                kz * zeta_0,
+                M_seg2 * c * cos_gamma * a * x4,
+                M_seg2 * c * g,
+                M_seg2 * x3 * x4,
+                kb * beta_0,
+            ],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -388,6 +446,66 @@ pub fn mass_matrix_and_forces(
                             - B * cos_gamma * cos_phi_zeta * x4)
                         + cos_phi_beta * (B * sin_phi_zeta * x4 - g))
                     + kb * (beta_0 - phi_beta) - phi_beta_dot * cb,
+            ]),
+        ),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let q = &compound_angles(p, q);
+    let qd = &compound_rates(qd);
+    let Params { kz, kb, cz, cb, .. } = *p;
+    let phi_zeta = q[0];
+    let phi_beta = q[1];
+    let phi_zeta_dot = qd[0];
+    let phi_beta_dot = qd[1];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let k2 = constants_.values[2];
+    let k3 = constants_.values[3];
+    let k4 = constants_.values[4];
+    let k5 = constants_.values[5];
+    let k6 = constants_.values[6];
+    let k7 = constants_.values[7];
+    let k8 = constants_.values[8];
+    let k9 = constants_.values[9];
+    let k10 = constants_.values[10];
+    let k11 = constants_.values[11];
+    let k12 = constants_.values[12];
+    let k13 = constants_.values[13];
+    let k14 = constants_.values[14];
+    let k15 = constants_.values[15];
+    let k16 = constants_.values[16];
+    let (sin_phi_zeta, cos_phi_zeta) = phi_zeta.sin_cos();
+    let (sin_phi_beta, cos_phi_beta) = phi_beta.sin_cos();
+    let x1 = k1 * sin_phi_zeta * sin_phi_beta + k2 * cos_phi_zeta * cos_phi_beta;
+    (
+        crate::compound::congruence(&PREVIOUS, SMatrix::from([[k0, x1], [x1, k3]])),
+        crate::compound::pull_back(
+            &PREVIOUS,
+            SVector::from([
+                sin_phi_zeta
+                    * (-phi_beta_dot
+                        * (2.0 * sin_phi_beta * k4 + k1 * cos_phi_beta * phi_beta_dot)
+                        - cos_phi_zeta * (k10 + k11) - (k5 + k6 + cos_phi_beta * k8))
+                    + cos_phi_zeta
+                        * (sin_phi_beta * k2 * phi_beta_dot * phi_beta_dot - k7 - k9)
+                    + k12 - phi_zeta * kz - cz * phi_zeta_dot,
+                sin_phi_beta
+                    * (phi_zeta_dot
+                        * (2.0 * sin_phi_zeta * k4 - k1 * cos_phi_zeta * phi_zeta_dot)
+                        - (k13 + cos_phi_zeta * k8 + cos_phi_beta * k15))
+                    + cos_phi_beta
+                        * (sin_phi_zeta * k2 * phi_zeta_dot * phi_zeta_dot - k14) + k16
+                    - phi_beta * kb - phi_beta_dot * cb,
             ]),
         ),
     )
@@ -582,10 +700,29 @@ pub fn energies(
             + M_seg1 * (b * (x13 + 0.5 * b * (x5 - x4) - x7) - x9) - x10,
     }
 }
-#[doc = concat!("The `", "flap_flap_chain", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "flap_flap_chain",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct FlapFlapChain {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl FlapFlapChain {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for FlapFlapChain {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(FlapFlapChain);

@@ -107,6 +107,28 @@ impl Params {
         }
     }
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 4],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params { a, l, m, Omega, g, .. } = *p;
+        let x1 = l * l;
+        let x2 = Omega * Omega;
+        Self {
+            params: *p,
+            values: [x1 * m, l * m * a * x2, l * m * g, x1 * m * x2],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, _q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -148,6 +170,28 @@ pub fn mass_matrix_and_forces(
             l * m * (-Omega * Omega * sin_beta * (a + l * cos_beta) - cos_beta * g)
                 - beta * k,
         ]),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    _qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let Params { k, .. } = *p;
+    let beta = q[0];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let k2 = constants_.values[2];
+    let k3 = constants_.values[3];
+    let (sin_beta, cos_beta) = beta.sin_cos();
+    (
+        SMatrix::from([[k0]]),
+        SVector::from([-sin_beta * (k1 + k3 * cos_beta) - (cos_beta * k2 + beta * k)]),
     )
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
@@ -203,10 +247,29 @@ pub fn energies(
         jacobi: m * (l * (0.5 * l * (x3 - x2) + g * sin_beta - x4) - x5) + 0.5 * k * x6,
     }
 }
-#[doc = concat!("The `", "hinged_flap_arm", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "hinged_flap_arm",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct HingedFlapArm {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl HingedFlapArm {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for HingedFlapArm {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(HingedFlapArm);

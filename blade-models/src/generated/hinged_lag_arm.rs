@@ -107,6 +107,26 @@ impl Params {
         }
     }
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 2],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params { a, l, m, Omega, .. } = *p;
+        Self {
+            params: *p,
+            values: [l * l * m, l * m * a * Omega * Omega],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, _q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -146,6 +166,27 @@ pub fn mass_matrix_and_forces(
         SVector::from([
             -((l * m * a * Omega * Omega * sin_zeta + zeta * k + cd * zeta_dot)),
         ]),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let Params { k, cd, .. } = *p;
+    let zeta = q[0];
+    let zeta_dot = qd[0];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let sin_zeta = zeta.sin();
+    (
+        SMatrix::from([[k0]]),
+        SVector::from([-((k1 * sin_zeta + zeta * k + cd * zeta_dot))]),
     )
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
@@ -198,10 +239,29 @@ pub fn energies(
         jacobi: x4 + m * (l * (0.5 * l * (x1 - x2) - a * cos_zeta * x2) - x3),
     }
 }
-#[doc = concat!("The `", "hinged_lag_arm", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "hinged_lag_arm",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct HingedLagArm {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl HingedLagArm {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for HingedLagArm {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(HingedLagArm);

@@ -220,6 +220,43 @@ impl Params {
         }
     }
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 13],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params { a, b, B, c, g, M_seg1, M_seg2, Omega, gamma, .. } = *p;
+        let (sin_gamma, cos_gamma) = gamma.sin_cos();
+        let x1 = c * c;
+        let x2 = Omega * Omega;
+        Self {
+            params: *p,
+            values: [
+                B * c * M_seg2 * cos_gamma,
+                M_seg2 * x1,
+                b * b * M_seg1 + M_seg2 * B * B,
+                B * c * M_seg2 * sin_gamma,
+                b * M_seg1 * a * x2,
+                B * M_seg2 * a * x2,
+                c * M_seg2 * cos_gamma * a * x2,
+                B * c * M_seg2 * cos_gamma * Omega,
+                M_seg2 * x1 * Omega,
+                c * M_seg2 * sin_gamma * a * x2,
+                B * c * M_seg2 * cos_gamma * x2,
+                c * M_seg2 * g,
+                M_seg2 * x1 * x2,
+            ],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -372,6 +409,59 @@ pub fn mass_matrix_and_forces(
                                     + cos_gamma * cos_zeta_0_zeta) - x7) - 2.0 * zeta_dot * x7)
                         - zeta_dot * zeta_dot * x7) - cos_beta_0_beta * g)
                 - (beta * kb + beta_dot * cb),
+        ]),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let Params { kz, kb, cz, cb, zeta_0, beta_0, .. } = *p;
+    let zeta = q[0];
+    let beta = q[1];
+    let zeta_dot = qd[0];
+    let beta_dot = qd[1];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let k2 = constants_.values[2];
+    let k3 = constants_.values[3];
+    let k4 = constants_.values[4];
+    let k5 = constants_.values[5];
+    let k6 = constants_.values[6];
+    let k7 = constants_.values[7];
+    let k8 = constants_.values[8];
+    let k9 = constants_.values[9];
+    let k10 = constants_.values[10];
+    let k11 = constants_.values[11];
+    let k12 = constants_.values[12];
+    let x1 = beta + beta_0;
+    let (sin_beta_beta_0, cos_beta_beta_0) = x1.sin_cos();
+    let x2 = cos_beta_beta_0 * k1;
+    let x3 = k3 * sin_beta_beta_0;
+    let x4 = k0 + x2;
+    let x5 = 2.0 * (k7 + cos_beta_beta_0 * k8);
+    let x6 = zeta + zeta_0;
+    let (sin_zeta_zeta_0, cos_zeta_zeta_0) = x6.sin_cos();
+    (
+        SMatrix::from([[cos_beta_beta_0 * (2.0 * k0 + x2) + k2, x3], [x3, k1]]),
+        SVector::from([
+            beta_dot
+                * (sin_beta_beta_0 * (2.0 * zeta_dot * x4 + x5)
+                    - cos_beta_beta_0 * k3 * beta_dot)
+                + cos_beta_beta_0 * k9 * cos_zeta_zeta_0
+                - sin_zeta_zeta_0 * (k4 + k5 + cos_beta_beta_0 * k6) - zeta * kz
+                - zeta_dot * cz,
+            sin_beta_beta_0
+                * (zeta_dot * (-x5 - zeta_dot * x4)
+                    - (sin_zeta_zeta_0 * k9 + k6 * cos_zeta_zeta_0 + k10
+                        + cos_beta_beta_0 * k12))
+                - (cos_beta_beta_0 * k11 + beta * kb + beta_dot * cb),
         ]),
     )
 }
@@ -553,10 +643,29 @@ pub fn energies(
             + 0.5 * (x9 + x10 - x6 * M_hub * x12),
     }
 }
-#[doc = concat!("The `", "lag_flap", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "lag_flap",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct LagFlap {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl LagFlap {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for LagFlap {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(LagFlap);

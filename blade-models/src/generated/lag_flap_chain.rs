@@ -239,6 +239,60 @@ pub fn compound_rates(qd: &SVector<f64, N>) -> SVector<f64, N> {
     crate::compound::accumulate(&PREVIOUS, &mut phi_dot);
     phi_dot
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 15],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params {
+            a,
+            b,
+            B,
+            c,
+            g,
+            M_seg1,
+            M_seg2,
+            Omega,
+            kz,
+            kb,
+            gamma,
+            zeta_0,
+            beta_0,
+            ..
+        } = *p;
+        let (sin_gamma, cos_gamma) = gamma.sin_cos();
+        let x1 = c * c;
+        let x2 = Omega * Omega;
+        Self {
+            params: *p,
+            values: [
+                B * c * M_seg2 * cos_gamma,
+                M_seg2 * x1,
+                b * b * M_seg1 + M_seg2 * B * B,
+                B * c * M_seg2 * sin_gamma,
+                b * M_seg1 * a * x2,
+                B * M_seg2 * a * x2,
+                c * M_seg2 * cos_gamma * a * x2,
+                B * c * M_seg2 * cos_gamma * Omega,
+                M_seg2 * x1 * Omega,
+                c * M_seg2 * sin_gamma * a * x2,
+                kz * zeta_0,
+                B * c * M_seg2 * cos_gamma * x2,
+                c * M_seg2 * g,
+                M_seg2 * x1 * x2,
+                kb * beta_0,
+            ],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -401,6 +455,67 @@ pub fn mass_matrix_and_forces(
                                     - x5) - 2.0 * phi_zeta_dot * x5)
                             - phi_zeta_dot * phi_zeta_dot * x5) - cos_phi_beta * g)
                     + kb * (beta_0 - phi_beta) - phi_beta_dot * cb,
+            ]),
+        ),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let q = &compound_angles(p, q);
+    let qd = &compound_rates(qd);
+    let Params { kz, kb, cz, cb, .. } = *p;
+    let phi_zeta = q[0];
+    let phi_beta = q[1];
+    let phi_zeta_dot = qd[0];
+    let phi_beta_dot = qd[1];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let k2 = constants_.values[2];
+    let k3 = constants_.values[3];
+    let k4 = constants_.values[4];
+    let k5 = constants_.values[5];
+    let k6 = constants_.values[6];
+    let k7 = constants_.values[7];
+    let k8 = constants_.values[8];
+    let k9 = constants_.values[9];
+    let k10 = constants_.values[10];
+    let k11 = constants_.values[11];
+    let k12 = constants_.values[12];
+    let k13 = constants_.values[13];
+    let k14 = constants_.values[14];
+    let (sin_phi_beta, cos_phi_beta) = phi_beta.sin_cos();
+    let x1 = cos_phi_beta * k1;
+    let x2 = k3 * sin_phi_beta;
+    let x3 = k0 + x1;
+    let x4 = 2.0 * (k7 + cos_phi_beta * k8);
+    let (sin_phi_zeta, cos_phi_zeta) = phi_zeta.sin_cos();
+    (
+        crate::compound::congruence(
+            &PREVIOUS,
+            SMatrix::from([[cos_phi_beta * (2.0 * k0 + x1) + k2, x2], [x2, k1]]),
+        ),
+        crate::compound::pull_back(
+            &PREVIOUS,
+            SVector::from([
+                phi_beta_dot
+                    * (sin_phi_beta * (2.0 * phi_zeta_dot * x3 + x4)
+                        - cos_phi_beta * k3 * phi_beta_dot)
+                    + cos_phi_beta * k9 * cos_phi_zeta + k10
+                    - sin_phi_zeta * (k4 + k5 + cos_phi_beta * k6) - phi_zeta * kz
+                    - phi_zeta_dot * cz,
+                sin_phi_beta
+                    * (phi_zeta_dot * (-x4 - phi_zeta_dot * x3)
+                        - (sin_phi_zeta * k9 + k6 * cos_phi_zeta + k11
+                            + cos_phi_beta * k13)) + k14 - cos_phi_beta * k12
+                    - phi_beta * kb - phi_beta_dot * cb,
             ]),
         ),
     )
@@ -574,10 +689,29 @@ pub fn energies(
             + M_seg1 * (b * (0.5 * b * x11 - x12) - x13) - 0.5 * x4 * M_hub * x10,
     }
 }
-#[doc = concat!("The `", "lag_flap_chain", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "lag_flap_chain",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct LagFlapChain {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl LagFlapChain {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for LagFlapChain {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(LagFlapChain);

@@ -264,6 +264,103 @@ pub fn compound_rates(qd: &SVector<f64, N>) -> SVector<f64, N> {
     crate::compound::accumulate(&PREVIOUS, &mut phi_dot);
     phi_dot
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 54],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params {
+            a,
+            g,
+            Omega,
+            b,
+            B,
+            c1,
+            C1,
+            c2,
+            M_seg1,
+            M_seg2,
+            M_seg3,
+            gamma,
+            ..
+        } = *p;
+        let x1 = c2 * c2;
+        let (sin_gamma, cos_gamma) = gamma.sin_cos();
+        let x2 = cos_gamma * cos_gamma;
+        let x3 = M_seg3 * x1;
+        let x4 = c1 * c1;
+        let x5 = M_seg2 * x4;
+        let x6 = C1 * C1;
+        let x7 = Omega * Omega;
+        Self {
+            params: *p,
+            values: [
+                B * c2 * M_seg3,
+                c2 * M_seg3 * C1,
+                M_seg3 * x1 * cos_gamma,
+                M_seg3 * x1 * x2,
+                x3,
+                B * c1 * M_seg2,
+                B * M_seg3 * C1,
+                B * c2 * M_seg3 * cos_gamma,
+                c2 * M_seg3 * C1 * cos_gamma,
+                x5,
+                M_seg3 * x6,
+                x3 + B * B * (M_seg3 + M_seg2) + b * b * M_seg1,
+                c2 * M_seg3 * C1 * sin_gamma,
+                M_seg3 * x1 * cos_gamma * sin_gamma,
+                M_seg3 * x1 * sin_gamma,
+                B * c2 * M_seg3 * sin_gamma,
+                x5 + M_seg3 * (x1 + x6),
+                c2 * M_seg3 * C1 * Omega,
+                M_seg3 * x1 * Omega,
+                M_seg3 * x1 * cos_gamma * Omega,
+                M_seg3 * x1 * x2 * Omega,
+                b * M_seg1 * a * x7,
+                B * M_seg2 * a * x7,
+                B * M_seg3 * a * x7,
+                c1 * M_seg2 * a * x7,
+                M_seg3 * C1 * a * x7,
+                c2 * M_seg3 * cos_gamma * a * x7,
+                B * c1 * M_seg2 * Omega,
+                B * M_seg3 * C1 * Omega,
+                B * c2 * M_seg3 * cos_gamma * Omega,
+                B * c2 * M_seg3 * Omega,
+                c2 * M_seg3 * C1 * cos_gamma * Omega,
+                M_seg2 * x4 * Omega,
+                M_seg3 * x6 * Omega,
+                c2 * M_seg3 * sin_gamma * a * x7,
+                c2 * M_seg3 * a * x7,
+                c2 * M_seg3 * C1 * sin_gamma * Omega,
+                M_seg3 * x1 * cos_gamma * sin_gamma * Omega,
+                M_seg3 * x1 * sin_gamma * Omega,
+                c2 * M_seg3 * C1 * x7,
+                c2 * M_seg3 * C1 * cos_gamma * x7,
+                M_seg3 * x1 * cos_gamma * x7,
+                c1 * M_seg2 * g,
+                M_seg3 * C1 * g,
+                c2 * M_seg3 * cos_gamma * g,
+                B * c1 * M_seg2 * x7,
+                B * M_seg3 * C1 * x7,
+                B * c2 * M_seg3 * cos_gamma * x7,
+                B * c2 * M_seg3 * x7,
+                M_seg2 * x4 * x7,
+                M_seg3 * x6 * x7,
+                M_seg3 * x1 * x2 * x7,
+                M_seg3 * x1 * x7,
+                c2 * M_seg3 * g,
+            ],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -792,6 +889,231 @@ pub fn mass_matrix_and_forces(
                                         + c2 * cos_phi_beta_2 * phi_beta_1_dot)
                                 - sin_gamma * a * x23 * sin_phi_zeta)
                         + cos_phi_beta_2 * sin_phi_beta_1 * x42)
+                    - (phi_beta_2 * kb2 + phi_beta_2_dot * cb),
+            ]),
+        ),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let q = &compound_angles(p, q);
+    let qd = &compound_rates(qd);
+    let Params { kz, kb, kb2, cz, cb, .. } = *p;
+    let phi_zeta = q[0];
+    let phi_beta_1 = q[1];
+    let phi_beta_2 = q[2];
+    let phi_zeta_dot = qd[0];
+    let phi_beta_1_dot = qd[1];
+    let phi_beta_2_dot = qd[2];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let k2 = constants_.values[2];
+    let k3 = constants_.values[3];
+    let k4 = constants_.values[4];
+    let k5 = constants_.values[5];
+    let k6 = constants_.values[6];
+    let k7 = constants_.values[7];
+    let k8 = constants_.values[8];
+    let k9 = constants_.values[9];
+    let k10 = constants_.values[10];
+    let k11 = constants_.values[11];
+    let k12 = constants_.values[12];
+    let k13 = constants_.values[13];
+    let k14 = constants_.values[14];
+    let k15 = constants_.values[15];
+    let k16 = constants_.values[16];
+    let k17 = constants_.values[17];
+    let k18 = constants_.values[18];
+    let k19 = constants_.values[19];
+    let k20 = constants_.values[20];
+    let k21 = constants_.values[21];
+    let k22 = constants_.values[22];
+    let k23 = constants_.values[23];
+    let k24 = constants_.values[24];
+    let k25 = constants_.values[25];
+    let k26 = constants_.values[26];
+    let k27 = constants_.values[27];
+    let k28 = constants_.values[28];
+    let k29 = constants_.values[29];
+    let k30 = constants_.values[30];
+    let k31 = constants_.values[31];
+    let k32 = constants_.values[32];
+    let k33 = constants_.values[33];
+    let k34 = constants_.values[34];
+    let k35 = constants_.values[35];
+    let k36 = constants_.values[36];
+    let k37 = constants_.values[37];
+    let k38 = constants_.values[38];
+    let k39 = constants_.values[39];
+    let k40 = constants_.values[40];
+    let k41 = constants_.values[41];
+    let k42 = constants_.values[42];
+    let k43 = constants_.values[43];
+    let k44 = constants_.values[44];
+    let k45 = constants_.values[45];
+    let k46 = constants_.values[46];
+    let k47 = constants_.values[47];
+    let k48 = constants_.values[48];
+    let k49 = constants_.values[49];
+    let k50 = constants_.values[50];
+    let k51 = constants_.values[51];
+    let k52 = constants_.values[52];
+    let k53 = constants_.values[53];
+    let (sin_phi_beta_1, cos_phi_beta_1) = phi_beta_1.sin_cos();
+    let (sin_phi_beta_2, cos_phi_beta_2) = phi_beta_2.sin_cos();
+    let x1 = k3 + k4;
+    let x2 = cos_phi_beta_2 * x1;
+    let x3 = 2.0 * k8;
+    let x4 = k1 + cos_phi_beta_2 * k2;
+    let x5 = k5 + k6 + cos_phi_beta_2 * k7;
+    let x6 = cos_phi_beta_2 * cos_phi_beta_2;
+    let x7 = k12 + cos_phi_beta_2 * k13;
+    let x8 = cos_phi_beta_2
+        * (-sin_phi_beta_1 * x7 - cos_phi_beta_1 * sin_phi_beta_2 * k14);
+    let x9 = sin_phi_beta_2 * (k15 + cos_phi_beta_1 * k12) - sin_phi_beta_1 * k14;
+    let x10 = k3 - k4;
+    let x11 = k2 + cos_phi_beta_2 * k1;
+    let x12 = k20 + k18;
+    let x13 = 2.0 * cos_phi_beta_2 * x12;
+    let x14 = 4.0 * k31;
+    let x15 = k17 + cos_phi_beta_2 * k19;
+    let x16 = 4.0 * x15;
+    let x17 = k0 * phi_zeta_dot;
+    let x18 = k1 + 2.0 * cos_phi_beta_2 * k2;
+    let x19 = 2.0 * sin_phi_beta_1 * (k17 + 2.0 * cos_phi_beta_2 * k19);
+    let x20 = 2.0 * cos_phi_beta_1 * sin_phi_beta_2 * x12;
+    let x21 = k7 + cos_phi_beta_1 * k8;
+    let x22 = 2.0 * (k29 + cos_phi_beta_1 * k31);
+    let x23 = k2 * phi_zeta_dot;
+    let (sin_phi_zeta, cos_phi_zeta) = phi_zeta.sin_cos();
+    let x24 = k24 + k25 + cos_phi_beta_2 * k26;
+    let x25 = 2.0 * x4 * phi_zeta_dot;
+    let x26 = 2.0 * x15;
+    let x27 = k51 + k52;
+    let x28 = k36 + cos_phi_beta_2 * k37;
+    let x29 = x17 + 2.0 * k30;
+    let x30 = cos_phi_beta_2 * k41;
+    let x31 = cos_phi_zeta * k35 + k48;
+    let x32 = x6 - 1.0;
+    (
+        crate::compound::congruence(
+            &PREVIOUS,
+            SMatrix::from([
+                [
+                    cos_phi_beta_1
+                        * (cos_phi_beta_1 * (cos_phi_beta_2 * (x2 + x3) + k9 + k10 - k4)
+                            + 2.0 * x5 - 2.0 * sin_phi_beta_1 * sin_phi_beta_2 * x4)
+                        + k11 - 2.0 * sin_phi_beta_1 * sin_phi_beta_2 * k0 - k3 * x6,
+                    x8,
+                    x9,
+                ],
+                [x8, cos_phi_beta_2 * (x3 + cos_phi_beta_2 * x10) + k16, x11],
+                [x9, x11, k4],
+            ]),
+        ),
+        crate::compound::pull_back(
+            &PREVIOUS,
+            SVector::from([
+                cos_phi_beta_1
+                    * (phi_beta_1_dot
+                        * (sin_phi_beta_1
+                            * (phi_zeta_dot
+                                * (cos_phi_beta_2 * (2.0 * cos_phi_beta_2 * x1 + 4.0 * k8)
+                                    + 2.0 * (k9 + k10 - k4)) + cos_phi_beta_2 * (x13 + x14)
+                                + 2.0 * (k32 + k33 - k18))
+                            + sin_phi_beta_2
+                                * (cos_phi_beta_1 * (4.0 * x4 * phi_zeta_dot + x16)
+                                    + 2.0 * (k30 + x17))
+                            + cos_phi_beta_2
+                                * (x7 * phi_beta_1_dot
+                                    + 2.0 * cos_phi_beta_2 * k14 * phi_beta_2_dot))
+                        + phi_beta_2_dot
+                            * (cos_phi_beta_2
+                                * (phi_zeta_dot
+                                    * (2.0 * sin_phi_beta_1 * x18
+                                        + 2.0 * cos_phi_beta_1 * x1 * sin_phi_beta_2) + x19 + x20
+                                    - k12 * phi_beta_2_dot)
+                                + sin_phi_beta_2 * (2.0 * phi_zeta_dot * x21 + x22)
+                                - 2.0 * sin_phi_beta_1 * (k19 + x23)) - sin_phi_zeta * x24)
+                    + phi_beta_1_dot
+                        * (sin_phi_beta_1
+                            * (cos_phi_beta_2
+                                * (2.0 * (k29 + k7 * phi_zeta_dot)
+                                    - sin_phi_beta_2
+                                        * (2.0 * k13 * phi_beta_2_dot + k14 * phi_beta_1_dot))
+                                + 2.0 * phi_zeta_dot * (k5 + k6) + 2.0 * (k27 + k28))
+                            + sin_phi_beta_2 * (-x25 - x26))
+                    + cos_phi_beta_2
+                        * (phi_beta_2_dot
+                            * (2.0 * phi_zeta_dot
+                                * (sin_phi_beta_1 * k0 - k3 * sin_phi_beta_2)
+                                + 2.0 * sin_phi_beta_1 * k30 - 2.0 * sin_phi_beta_2 * k20
+                                - k15 * phi_beta_2_dot) + k34 * cos_phi_zeta)
+                    + sin_phi_zeta
+                        * (sin_phi_beta_1 * sin_phi_beta_2 * k35 - k21 - k22 - k23)
+                    - (phi_zeta * kz + phi_zeta_dot * cz),
+                sin_phi_beta_1
+                    * (phi_zeta_dot
+                        * (cos_phi_beta_1
+                            * (phi_zeta_dot
+                                * (k4 + cos_phi_beta_2 * (-x2 - x3) - k9 - k10)
+                                + cos_phi_beta_2 * (-x13 - x14) + 2.0 * (k18 - k32 - k33))
+                            - x5 * phi_zeta_dot
+                            - 2.0 * sin_phi_beta_2 * x7 * phi_beta_2_dot
+                            - 2.0 * (k27 + k28 + cos_phi_beta_2 * k29))
+                        + cos_phi_beta_1
+                            * (k52 + cos_phi_beta_2 * (-cos_phi_beta_2 * x27 - 2.0 * k40)
+                                - k49 - k50)
+                        + sin_phi_beta_2 * (k53 - 2.0 * phi_beta_2_dot * x28)
+                        - x24 * cos_phi_zeta - (k45 + k46 + cos_phi_beta_2 * k47))
+                    + sin_phi_beta_2
+                        * (phi_zeta_dot
+                            * (x26
+                                + cos_phi_beta_1 * (cos_phi_beta_1 * (-x16 - x25) - x29)
+                                + x4 * phi_zeta_dot)
+                            + phi_beta_2_dot
+                                * (phi_beta_1_dot * (x3 + 2.0 * cos_phi_beta_2 * x10)
+                                    + k1 * phi_beta_2_dot) + k39 + x30
+                            + cos_phi_beta_1
+                                * (-2.0 * cos_phi_beta_1 * (k39 + x30) - x31))
+                    + cos_phi_beta_1
+                        * (phi_beta_2_dot
+                            * (2.0 * k14 * phi_zeta_dot * x32 + 2.0 * x32 * k38)
+                            - (k42 + k43 + cos_phi_beta_2 * k44))
+                    - (phi_beta_1 * kb + phi_beta_1_dot * cb),
+                cos_phi_beta_1
+                    * (phi_zeta_dot
+                        * (cos_phi_beta_2
+                            * (phi_zeta_dot
+                                * (-sin_phi_beta_1 * x18
+                                    - cos_phi_beta_1 * x1 * sin_phi_beta_2) - x19 - x20
+                                - 2.0 * cos_phi_beta_2 * k14 * phi_beta_1_dot)
+                            + sin_phi_beta_2 * (-x22 - phi_zeta_dot * x21)
+                            + sin_phi_beta_1 * (x23 + 2.0 * k19)
+                            + 2.0 * k14 * phi_beta_1_dot)
+                        + cos_phi_beta_2
+                            * (-sin_phi_beta_1 * (k39 + 2.0 * cos_phi_beta_2 * k41)
+                                - cos_phi_beta_1 * sin_phi_beta_2 * x27
+                                - (k53 + 2.0 * cos_phi_beta_2 * phi_beta_1_dot * k38))
+                        + 2.0 * phi_beta_1_dot * k38 + sin_phi_beta_1 * k41
+                        - sin_phi_beta_2
+                            * (k47 + k26 * cos_phi_zeta + cos_phi_beta_1 * k40))
+                    + sin_phi_beta_2
+                        * (phi_beta_1_dot
+                            * (sin_phi_beta_1 * (2.0 * x7 * phi_zeta_dot + 2.0 * x28)
+                                + phi_beta_1_dot * (cos_phi_beta_2 * (k4 - k3) - k8))
+                            + cos_phi_beta_2
+                                * (k51 + phi_zeta_dot * (2.0 * k20 + k3 * phi_zeta_dot))
+                            + sin_phi_beta_1 * k44 - sin_phi_zeta * k34)
+                    + cos_phi_beta_2 * sin_phi_beta_1 * (-x31 - phi_zeta_dot * x29)
                     - (phi_beta_2 * kb2 + phi_beta_2_dot * cb),
             ]),
         ),
@@ -1534,10 +1856,29 @@ pub fn energies(
                     - 0.5 * M_seg1 * x36) + 0.5 * (x37 + x38 + x39 + x28 * M_seg1 * x36),
     }
 }
-#[doc = concat!("The `", "lag_flap_flap", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "lag_flap_flap",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct LagFlapFlap {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl LagFlapFlap {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for LagFlapFlap {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(LagFlapFlap);

@@ -274,6 +274,51 @@ pub fn compound_rates(qd: &SVector<f64, N>) -> SVector<f64, N> {
     crate::compound::accumulate(&PREVIOUS, &mut phi_dot);
     phi_dot
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 21],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params { L, a, m, EI_flap, Omega, g, .. } = *p;
+        let x1 = L * L * L;
+        let x2 = L * L;
+        let x3 = Omega * Omega;
+        Self {
+            params: *p,
+            values: [
+                0.00372314453125 * x1 * m,
+                x1 * m,
+                0.00347900390625 * x1 * m,
+                0.00323486328125 * x1 * m,
+                0.00299072265625 * x1 * m,
+                0.00274658203125 * x1 * m,
+                0.00250244140625 * x1 * m,
+                0.00225830078125 * x1 * m,
+                0.00201416015625 * x1 * m,
+                0.00177001953125 * x1 * m,
+                0.00152587890625 * x1 * m,
+                0.00128173828125 * x1 * m,
+                0.00103759765625 * x1 * m,
+                0.00079345703125 * x1 * m,
+                0.00054931640625 * x1 * m,
+                0.00030517578125 * x1 * m,
+                0.00006103515625 * x1 * m,
+                EI_flap * (1.0 / L),
+                m * x2 * a * x3,
+                m * x2 * g,
+                x1 * m * x3,
+            ],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -2530,6 +2575,1098 @@ pub fn mass_matrix_and_forces(
                             * (sin_phi_beta_16 * a * x179 + cos_phi_beta_16 * g))
                     + 16.0 * EI_flap * (x195 - x196)
                     + c_joint * (phi_beta_15_dot - phi_beta_16_dot),
+            ]),
+        ),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let q = &compound_angles(p, q);
+    let qd = &compound_rates(qd);
+    let Params { c_joint, .. } = *p;
+    let phi_beta_1 = q[0];
+    let phi_beta_2 = q[1];
+    let phi_beta_3 = q[2];
+    let phi_beta_4 = q[3];
+    let phi_beta_5 = q[4];
+    let phi_beta_6 = q[5];
+    let phi_beta_7 = q[6];
+    let phi_beta_8 = q[7];
+    let phi_beta_9 = q[8];
+    let phi_beta_10 = q[9];
+    let phi_beta_11 = q[10];
+    let phi_beta_12 = q[11];
+    let phi_beta_13 = q[12];
+    let phi_beta_14 = q[13];
+    let phi_beta_15 = q[14];
+    let phi_beta_16 = q[15];
+    let phi_beta_1_dot = qd[0];
+    let phi_beta_2_dot = qd[1];
+    let phi_beta_3_dot = qd[2];
+    let phi_beta_4_dot = qd[3];
+    let phi_beta_5_dot = qd[4];
+    let phi_beta_6_dot = qd[5];
+    let phi_beta_7_dot = qd[6];
+    let phi_beta_8_dot = qd[7];
+    let phi_beta_9_dot = qd[8];
+    let phi_beta_10_dot = qd[9];
+    let phi_beta_11_dot = qd[10];
+    let phi_beta_12_dot = qd[11];
+    let phi_beta_13_dot = qd[12];
+    let phi_beta_14_dot = qd[13];
+    let phi_beta_15_dot = qd[14];
+    let phi_beta_16_dot = qd[15];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let k2 = constants_.values[2];
+    let k3 = constants_.values[3];
+    let k4 = constants_.values[4];
+    let k5 = constants_.values[5];
+    let k6 = constants_.values[6];
+    let k7 = constants_.values[7];
+    let k8 = constants_.values[8];
+    let k9 = constants_.values[9];
+    let k10 = constants_.values[10];
+    let k11 = constants_.values[11];
+    let k12 = constants_.values[12];
+    let k13 = constants_.values[13];
+    let k14 = constants_.values[14];
+    let k15 = constants_.values[15];
+    let k16 = constants_.values[16];
+    let k17 = constants_.values[17];
+    let k18 = constants_.values[18];
+    let k19 = constants_.values[19];
+    let k20 = constants_.values[20];
+    let (sin_phi_beta_1, cos_phi_beta_1) = phi_beta_1.sin_cos();
+    let (sin_phi_beta_2, cos_phi_beta_2) = phi_beta_2.sin_cos();
+    let x1 = 0.0035400390625 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_2 + cos_phi_beta_1 * cos_phi_beta_2);
+    let (sin_phi_beta_3, cos_phi_beta_3) = phi_beta_3.sin_cos();
+    let x2 = 0.0032958984375 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_3 + cos_phi_beta_1 * cos_phi_beta_3);
+    let (sin_phi_beta_4, cos_phi_beta_4) = phi_beta_4.sin_cos();
+    let x3 = 0.0030517578125 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_4 + cos_phi_beta_1 * cos_phi_beta_4);
+    let (sin_phi_beta_5, cos_phi_beta_5) = phi_beta_5.sin_cos();
+    let x4 = 0.0028076171875 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_5 + cos_phi_beta_1 * cos_phi_beta_5);
+    let (sin_phi_beta_6, cos_phi_beta_6) = phi_beta_6.sin_cos();
+    let x5 = 0.0025634765625 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_6 + cos_phi_beta_1 * cos_phi_beta_6);
+    let (sin_phi_beta_7, cos_phi_beta_7) = phi_beta_7.sin_cos();
+    let x6 = 0.0023193359375 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_7 + cos_phi_beta_1 * cos_phi_beta_7);
+    let (sin_phi_beta_8, cos_phi_beta_8) = phi_beta_8.sin_cos();
+    let x7 = 0.0020751953125 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_8 + cos_phi_beta_1 * cos_phi_beta_8);
+    let (sin_phi_beta_9, cos_phi_beta_9) = phi_beta_9.sin_cos();
+    let x8 = 0.0018310546875 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_9 + cos_phi_beta_1 * cos_phi_beta_9);
+    let (sin_phi_beta_10, cos_phi_beta_10) = phi_beta_10.sin_cos();
+    let x9 = 0.0015869140625 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_10 + cos_phi_beta_1 * cos_phi_beta_10);
+    let (sin_phi_beta_11, cos_phi_beta_11) = phi_beta_11.sin_cos();
+    let x10 = 0.0013427734375 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_11 + cos_phi_beta_1 * cos_phi_beta_11);
+    let (sin_phi_beta_12, cos_phi_beta_12) = phi_beta_12.sin_cos();
+    let x11 = 0.0010986328125 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_12 + cos_phi_beta_1 * cos_phi_beta_12);
+    let (sin_phi_beta_13, cos_phi_beta_13) = phi_beta_13.sin_cos();
+    let x12 = 0.0008544921875 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_13 + cos_phi_beta_1 * cos_phi_beta_13);
+    let (sin_phi_beta_14, cos_phi_beta_14) = phi_beta_14.sin_cos();
+    let x13 = 0.0006103515625 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_14 + cos_phi_beta_1 * cos_phi_beta_14);
+    let (sin_phi_beta_15, cos_phi_beta_15) = phi_beta_15.sin_cos();
+    let x14 = 0.0003662109375 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_15 + cos_phi_beta_1 * cos_phi_beta_15);
+    let (sin_phi_beta_16, cos_phi_beta_16) = phi_beta_16.sin_cos();
+    let x15 = 0.0001220703125 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_16 + cos_phi_beta_1 * cos_phi_beta_16);
+    let x16 = 0.0032958984375 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_3 + cos_phi_beta_2 * cos_phi_beta_3);
+    let x17 = 0.0030517578125 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_4 + cos_phi_beta_2 * cos_phi_beta_4);
+    let x18 = 0.0028076171875 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_5 + cos_phi_beta_2 * cos_phi_beta_5);
+    let x19 = 0.0025634765625 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_6 + cos_phi_beta_2 * cos_phi_beta_6);
+    let x20 = 0.0023193359375 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_7 + cos_phi_beta_2 * cos_phi_beta_7);
+    let x21 = 0.0020751953125 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_8 + cos_phi_beta_2 * cos_phi_beta_8);
+    let x22 = 0.0018310546875 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_9 + cos_phi_beta_2 * cos_phi_beta_9);
+    let x23 = 0.0015869140625 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_10 + cos_phi_beta_2 * cos_phi_beta_10);
+    let x24 = 0.0013427734375 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_11 + cos_phi_beta_2 * cos_phi_beta_11);
+    let x25 = 0.0010986328125 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_12 + cos_phi_beta_2 * cos_phi_beta_12);
+    let x26 = 0.0008544921875 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_13 + cos_phi_beta_2 * cos_phi_beta_13);
+    let x27 = 0.0006103515625 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_14 + cos_phi_beta_2 * cos_phi_beta_14);
+    let x28 = 0.0003662109375 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_15 + cos_phi_beta_2 * cos_phi_beta_15);
+    let x29 = 0.0001220703125 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_16 + cos_phi_beta_2 * cos_phi_beta_16);
+    let x30 = 0.0030517578125 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_4 + cos_phi_beta_3 * cos_phi_beta_4);
+    let x31 = 0.0028076171875 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_5 + cos_phi_beta_3 * cos_phi_beta_5);
+    let x32 = 0.0025634765625 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_6 + cos_phi_beta_3 * cos_phi_beta_6);
+    let x33 = 0.0023193359375 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_7 + cos_phi_beta_3 * cos_phi_beta_7);
+    let x34 = 0.0020751953125 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_8 + cos_phi_beta_3 * cos_phi_beta_8);
+    let x35 = 0.0018310546875 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_9 + cos_phi_beta_3 * cos_phi_beta_9);
+    let x36 = 0.0015869140625 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_10 + cos_phi_beta_3 * cos_phi_beta_10);
+    let x37 = 0.0013427734375 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_11 + cos_phi_beta_3 * cos_phi_beta_11);
+    let x38 = 0.0010986328125 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_12 + cos_phi_beta_3 * cos_phi_beta_12);
+    let x39 = 0.0008544921875 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_13 + cos_phi_beta_3 * cos_phi_beta_13);
+    let x40 = 0.0006103515625 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_14 + cos_phi_beta_3 * cos_phi_beta_14);
+    let x41 = 0.0003662109375 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_15 + cos_phi_beta_3 * cos_phi_beta_15);
+    let x42 = 0.0001220703125 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_16 + cos_phi_beta_3 * cos_phi_beta_16);
+    let x43 = 0.0028076171875 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_5 + cos_phi_beta_4 * cos_phi_beta_5);
+    let x44 = 0.0025634765625 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_6 + cos_phi_beta_4 * cos_phi_beta_6);
+    let x45 = 0.0023193359375 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_7 + cos_phi_beta_4 * cos_phi_beta_7);
+    let x46 = 0.0020751953125 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_8 + cos_phi_beta_4 * cos_phi_beta_8);
+    let x47 = 0.0018310546875 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_9 + cos_phi_beta_4 * cos_phi_beta_9);
+    let x48 = 0.0015869140625 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_10 + cos_phi_beta_4 * cos_phi_beta_10);
+    let x49 = 0.0013427734375 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_11 + cos_phi_beta_4 * cos_phi_beta_11);
+    let x50 = 0.0010986328125 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_12 + cos_phi_beta_4 * cos_phi_beta_12);
+    let x51 = 0.0008544921875 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_13 + cos_phi_beta_4 * cos_phi_beta_13);
+    let x52 = 0.0006103515625 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_14 + cos_phi_beta_4 * cos_phi_beta_14);
+    let x53 = 0.0003662109375 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_15 + cos_phi_beta_4 * cos_phi_beta_15);
+    let x54 = 0.0001220703125 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_16 + cos_phi_beta_4 * cos_phi_beta_16);
+    let x55 = 0.0025634765625 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_6 + cos_phi_beta_5 * cos_phi_beta_6);
+    let x56 = 0.0023193359375 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_7 + cos_phi_beta_5 * cos_phi_beta_7);
+    let x57 = 0.0020751953125 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_8 + cos_phi_beta_5 * cos_phi_beta_8);
+    let x58 = 0.0018310546875 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_9 + cos_phi_beta_5 * cos_phi_beta_9);
+    let x59 = 0.0015869140625 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_10 + cos_phi_beta_5 * cos_phi_beta_10);
+    let x60 = 0.0013427734375 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_11 + cos_phi_beta_5 * cos_phi_beta_11);
+    let x61 = 0.0010986328125 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_12 + cos_phi_beta_5 * cos_phi_beta_12);
+    let x62 = 0.0008544921875 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_13 + cos_phi_beta_5 * cos_phi_beta_13);
+    let x63 = 0.0006103515625 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_14 + cos_phi_beta_5 * cos_phi_beta_14);
+    let x64 = 0.0003662109375 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_15 + cos_phi_beta_5 * cos_phi_beta_15);
+    let x65 = 0.0001220703125 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_16 + cos_phi_beta_5 * cos_phi_beta_16);
+    let x66 = 0.0023193359375 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_7 + cos_phi_beta_6 * cos_phi_beta_7);
+    let x67 = 0.0020751953125 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_8 + cos_phi_beta_6 * cos_phi_beta_8);
+    let x68 = 0.0018310546875 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_9 + cos_phi_beta_6 * cos_phi_beta_9);
+    let x69 = 0.0015869140625 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_10 + cos_phi_beta_6 * cos_phi_beta_10);
+    let x70 = 0.0013427734375 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_11 + cos_phi_beta_6 * cos_phi_beta_11);
+    let x71 = 0.0010986328125 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_12 + cos_phi_beta_6 * cos_phi_beta_12);
+    let x72 = 0.0008544921875 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_13 + cos_phi_beta_6 * cos_phi_beta_13);
+    let x73 = 0.0006103515625 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_14 + cos_phi_beta_6 * cos_phi_beta_14);
+    let x74 = 0.0003662109375 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_15 + cos_phi_beta_6 * cos_phi_beta_15);
+    let x75 = 0.0001220703125 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_16 + cos_phi_beta_6 * cos_phi_beta_16);
+    let x76 = 0.0020751953125 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_8 + cos_phi_beta_7 * cos_phi_beta_8);
+    let x77 = 0.0018310546875 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_9 + cos_phi_beta_7 * cos_phi_beta_9);
+    let x78 = 0.0015869140625 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_10 + cos_phi_beta_7 * cos_phi_beta_10);
+    let x79 = 0.0013427734375 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_11 + cos_phi_beta_7 * cos_phi_beta_11);
+    let x80 = 0.0010986328125 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_12 + cos_phi_beta_7 * cos_phi_beta_12);
+    let x81 = 0.0008544921875 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_13 + cos_phi_beta_7 * cos_phi_beta_13);
+    let x82 = 0.0006103515625 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_14 + cos_phi_beta_7 * cos_phi_beta_14);
+    let x83 = 0.0003662109375 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_15 + cos_phi_beta_7 * cos_phi_beta_15);
+    let x84 = 0.0001220703125 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_16 + cos_phi_beta_7 * cos_phi_beta_16);
+    let x85 = 0.0018310546875 * k1
+        * (sin_phi_beta_8 * sin_phi_beta_9 + cos_phi_beta_8 * cos_phi_beta_9);
+    let x86 = 0.0015869140625 * k1
+        * (sin_phi_beta_8 * sin_phi_beta_10 + cos_phi_beta_8 * cos_phi_beta_10);
+    let x87 = 0.0013427734375 * k1
+        * (sin_phi_beta_8 * sin_phi_beta_11 + cos_phi_beta_8 * cos_phi_beta_11);
+    let x88 = 0.0010986328125 * k1
+        * (sin_phi_beta_8 * sin_phi_beta_12 + cos_phi_beta_8 * cos_phi_beta_12);
+    let x89 = 0.0008544921875 * k1
+        * (sin_phi_beta_8 * sin_phi_beta_13 + cos_phi_beta_8 * cos_phi_beta_13);
+    let x90 = 0.0006103515625 * k1
+        * (sin_phi_beta_8 * sin_phi_beta_14 + cos_phi_beta_8 * cos_phi_beta_14);
+    let x91 = 0.0003662109375 * k1
+        * (sin_phi_beta_8 * sin_phi_beta_15 + cos_phi_beta_8 * cos_phi_beta_15);
+    let x92 = 0.0001220703125 * k1
+        * (sin_phi_beta_8 * sin_phi_beta_16 + cos_phi_beta_8 * cos_phi_beta_16);
+    let x93 = 0.0015869140625 * k1
+        * (sin_phi_beta_9 * sin_phi_beta_10 + cos_phi_beta_9 * cos_phi_beta_10);
+    let x94 = 0.0013427734375 * k1
+        * (sin_phi_beta_9 * sin_phi_beta_11 + cos_phi_beta_9 * cos_phi_beta_11);
+    let x95 = 0.0010986328125 * k1
+        * (sin_phi_beta_9 * sin_phi_beta_12 + cos_phi_beta_9 * cos_phi_beta_12);
+    let x96 = 0.0008544921875 * k1
+        * (sin_phi_beta_9 * sin_phi_beta_13 + cos_phi_beta_9 * cos_phi_beta_13);
+    let x97 = 0.0006103515625 * k1
+        * (sin_phi_beta_9 * sin_phi_beta_14 + cos_phi_beta_9 * cos_phi_beta_14);
+    let x98 = 0.0003662109375 * k1
+        * (sin_phi_beta_9 * sin_phi_beta_15 + cos_phi_beta_9 * cos_phi_beta_15);
+    let x99 = 0.0001220703125 * k1
+        * (sin_phi_beta_9 * sin_phi_beta_16 + cos_phi_beta_9 * cos_phi_beta_16);
+    let x100 = 0.0013427734375 * k1
+        * (sin_phi_beta_10 * sin_phi_beta_11 + cos_phi_beta_10 * cos_phi_beta_11);
+    let x101 = 0.0010986328125 * k1
+        * (sin_phi_beta_10 * sin_phi_beta_12 + cos_phi_beta_10 * cos_phi_beta_12);
+    let x102 = 0.0008544921875 * k1
+        * (sin_phi_beta_10 * sin_phi_beta_13 + cos_phi_beta_10 * cos_phi_beta_13);
+    let x103 = 0.0006103515625 * k1
+        * (sin_phi_beta_10 * sin_phi_beta_14 + cos_phi_beta_10 * cos_phi_beta_14);
+    let x104 = 0.0003662109375 * k1
+        * (sin_phi_beta_10 * sin_phi_beta_15 + cos_phi_beta_10 * cos_phi_beta_15);
+    let x105 = 0.0001220703125 * k1
+        * (sin_phi_beta_10 * sin_phi_beta_16 + cos_phi_beta_10 * cos_phi_beta_16);
+    let x106 = 0.0010986328125 * k1
+        * (sin_phi_beta_11 * sin_phi_beta_12 + cos_phi_beta_11 * cos_phi_beta_12);
+    let x107 = 0.0008544921875 * k1
+        * (sin_phi_beta_11 * sin_phi_beta_13 + cos_phi_beta_11 * cos_phi_beta_13);
+    let x108 = 0.0006103515625 * k1
+        * (sin_phi_beta_11 * sin_phi_beta_14 + cos_phi_beta_11 * cos_phi_beta_14);
+    let x109 = 0.0003662109375 * k1
+        * (sin_phi_beta_11 * sin_phi_beta_15 + cos_phi_beta_11 * cos_phi_beta_15);
+    let x110 = 0.0001220703125 * k1
+        * (sin_phi_beta_11 * sin_phi_beta_16 + cos_phi_beta_11 * cos_phi_beta_16);
+    let x111 = 0.0008544921875 * k1
+        * (sin_phi_beta_12 * sin_phi_beta_13 + cos_phi_beta_12 * cos_phi_beta_13);
+    let x112 = 0.0006103515625 * k1
+        * (sin_phi_beta_12 * sin_phi_beta_14 + cos_phi_beta_12 * cos_phi_beta_14);
+    let x113 = 0.0003662109375 * k1
+        * (sin_phi_beta_12 * sin_phi_beta_15 + cos_phi_beta_12 * cos_phi_beta_15);
+    let x114 = 0.0001220703125 * k1
+        * (sin_phi_beta_12 * sin_phi_beta_16 + cos_phi_beta_12 * cos_phi_beta_16);
+    let x115 = 0.0006103515625 * k1
+        * (sin_phi_beta_13 * sin_phi_beta_14 + cos_phi_beta_13 * cos_phi_beta_14);
+    let x116 = 0.0003662109375 * k1
+        * (sin_phi_beta_13 * sin_phi_beta_15 + cos_phi_beta_13 * cos_phi_beta_15);
+    let x117 = 0.0001220703125 * k1
+        * (sin_phi_beta_13 * sin_phi_beta_16 + cos_phi_beta_13 * cos_phi_beta_16);
+    let x118 = 0.0003662109375 * k1
+        * (sin_phi_beta_14 * sin_phi_beta_15 + cos_phi_beta_14 * cos_phi_beta_15);
+    let x119 = 0.0001220703125 * k1
+        * (sin_phi_beta_14 * sin_phi_beta_16 + cos_phi_beta_14 * cos_phi_beta_16);
+    let x120 = 0.0001220703125 * k1
+        * (sin_phi_beta_15 * sin_phi_beta_16 + cos_phi_beta_15 * cos_phi_beta_16);
+    let x121 = 54.0 * cos_phi_beta_3;
+    let x122 = 50.0 * cos_phi_beta_4;
+    let x123 = 46.0 * cos_phi_beta_5;
+    let x124 = 42.0 * cos_phi_beta_6;
+    let x125 = 38.0 * cos_phi_beta_7;
+    let x126 = 34.0 * cos_phi_beta_8;
+    let x127 = 30.0 * cos_phi_beta_9;
+    let x128 = 26.0 * cos_phi_beta_10;
+    let x129 = 22.0 * cos_phi_beta_11;
+    let x130 = 18.0 * cos_phi_beta_12;
+    let x131 = 14.0 * cos_phi_beta_13;
+    let x132 = 10.0 * cos_phi_beta_14;
+    let x133 = 6.0 * cos_phi_beta_15;
+    let x134 = 2.0 * cos_phi_beta_16;
+    let x135 = phi_beta_2_dot * phi_beta_2_dot;
+    let x136 = phi_beta_3_dot * phi_beta_3_dot;
+    let x137 = 27.0 * cos_phi_beta_3 * x136;
+    let x138 = phi_beta_4_dot * phi_beta_4_dot;
+    let x139 = 25.0 * cos_phi_beta_4 * x138;
+    let x140 = phi_beta_5_dot * phi_beta_5_dot;
+    let x141 = 23.0 * cos_phi_beta_5 * x140;
+    let x142 = phi_beta_6_dot * phi_beta_6_dot;
+    let x143 = 21.0 * cos_phi_beta_6 * x142;
+    let x144 = phi_beta_7_dot * phi_beta_7_dot;
+    let x145 = 19.0 * cos_phi_beta_7 * x144;
+    let x146 = phi_beta_8_dot * phi_beta_8_dot;
+    let x147 = 17.0 * cos_phi_beta_8 * x146;
+    let x148 = phi_beta_9_dot * phi_beta_9_dot;
+    let x149 = 15.0 * cos_phi_beta_9 * x148;
+    let x150 = phi_beta_10_dot * phi_beta_10_dot;
+    let x151 = 13.0 * cos_phi_beta_10 * x150;
+    let x152 = phi_beta_11_dot * phi_beta_11_dot;
+    let x153 = 11.0 * cos_phi_beta_11 * x152;
+    let x154 = phi_beta_12_dot * phi_beta_12_dot;
+    let x155 = 9.0 * cos_phi_beta_12 * x154;
+    let x156 = phi_beta_13_dot * phi_beta_13_dot;
+    let x157 = 7.0 * cos_phi_beta_13 * x156;
+    let x158 = phi_beta_14_dot * phi_beta_14_dot;
+    let x159 = 5.0 * cos_phi_beta_14 * x158;
+    let x160 = phi_beta_15_dot * phi_beta_15_dot;
+    let x161 = 3.0 * cos_phi_beta_15 * x160;
+    let x162 = phi_beta_16_dot * phi_beta_16_dot;
+    let x163 = cos_phi_beta_16 * x162;
+    let x164 = sin_phi_beta_16 * x162;
+    let x165 = 3.0 * sin_phi_beta_15 * x160;
+    let x166 = 5.0 * sin_phi_beta_14 * x158;
+    let x167 = 7.0 * sin_phi_beta_13 * x156;
+    let x168 = 9.0 * sin_phi_beta_12 * x154;
+    let x169 = 11.0 * sin_phi_beta_11 * x152;
+    let x170 = 13.0 * sin_phi_beta_10 * x150;
+    let x171 = 15.0 * sin_phi_beta_9 * x148;
+    let x172 = 17.0 * sin_phi_beta_8 * x146;
+    let x173 = 19.0 * sin_phi_beta_7 * x144;
+    let x174 = 21.0 * sin_phi_beta_6 * x142;
+    let x175 = 23.0 * sin_phi_beta_5 * x140;
+    let x176 = 25.0 * sin_phi_beta_4 * x138;
+    let x177 = 27.0 * sin_phi_beta_3 * x136;
+    let x178 = phi_beta_1_dot * phi_beta_1_dot;
+    (
+        crate::compound::congruence(
+            &PREVIOUS,
+            SMatrix::from([
+                [k0, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12, x13, x14, x15],
+                [
+                    x1,
+                    k2,
+                    x16,
+                    x17,
+                    x18,
+                    x19,
+                    x20,
+                    x21,
+                    x22,
+                    x23,
+                    x24,
+                    x25,
+                    x26,
+                    x27,
+                    x28,
+                    x29,
+                ],
+                [
+                    x2,
+                    x16,
+                    k3,
+                    x30,
+                    x31,
+                    x32,
+                    x33,
+                    x34,
+                    x35,
+                    x36,
+                    x37,
+                    x38,
+                    x39,
+                    x40,
+                    x41,
+                    x42,
+                ],
+                [
+                    x3,
+                    x17,
+                    x30,
+                    k4,
+                    x43,
+                    x44,
+                    x45,
+                    x46,
+                    x47,
+                    x48,
+                    x49,
+                    x50,
+                    x51,
+                    x52,
+                    x53,
+                    x54,
+                ],
+                [
+                    x4,
+                    x18,
+                    x31,
+                    x43,
+                    k5,
+                    x55,
+                    x56,
+                    x57,
+                    x58,
+                    x59,
+                    x60,
+                    x61,
+                    x62,
+                    x63,
+                    x64,
+                    x65,
+                ],
+                [
+                    x5,
+                    x19,
+                    x32,
+                    x44,
+                    x55,
+                    k6,
+                    x66,
+                    x67,
+                    x68,
+                    x69,
+                    x70,
+                    x71,
+                    x72,
+                    x73,
+                    x74,
+                    x75,
+                ],
+                [
+                    x6,
+                    x20,
+                    x33,
+                    x45,
+                    x56,
+                    x66,
+                    k7,
+                    x76,
+                    x77,
+                    x78,
+                    x79,
+                    x80,
+                    x81,
+                    x82,
+                    x83,
+                    x84,
+                ],
+                [
+                    x7,
+                    x21,
+                    x34,
+                    x46,
+                    x57,
+                    x67,
+                    x76,
+                    k8,
+                    x85,
+                    x86,
+                    x87,
+                    x88,
+                    x89,
+                    x90,
+                    x91,
+                    x92,
+                ],
+                [
+                    x8,
+                    x22,
+                    x35,
+                    x47,
+                    x58,
+                    x68,
+                    x77,
+                    x85,
+                    k9,
+                    x93,
+                    x94,
+                    x95,
+                    x96,
+                    x97,
+                    x98,
+                    x99,
+                ],
+                [
+                    x9,
+                    x23,
+                    x36,
+                    x48,
+                    x59,
+                    x69,
+                    x78,
+                    x86,
+                    x93,
+                    k10,
+                    x100,
+                    x101,
+                    x102,
+                    x103,
+                    x104,
+                    x105,
+                ],
+                [
+                    x10,
+                    x24,
+                    x37,
+                    x49,
+                    x60,
+                    x70,
+                    x79,
+                    x87,
+                    x94,
+                    x100,
+                    k11,
+                    x106,
+                    x107,
+                    x108,
+                    x109,
+                    x110,
+                ],
+                [
+                    x11,
+                    x25,
+                    x38,
+                    x50,
+                    x61,
+                    x71,
+                    x80,
+                    x88,
+                    x95,
+                    x101,
+                    x106,
+                    k12,
+                    x111,
+                    x112,
+                    x113,
+                    x114,
+                ],
+                [
+                    x12,
+                    x26,
+                    x39,
+                    x51,
+                    x62,
+                    x72,
+                    x81,
+                    x89,
+                    x96,
+                    x102,
+                    x107,
+                    x111,
+                    k13,
+                    x115,
+                    x116,
+                    x117,
+                ],
+                [
+                    x13,
+                    x27,
+                    x40,
+                    x52,
+                    x63,
+                    x73,
+                    x82,
+                    x90,
+                    x97,
+                    x103,
+                    x108,
+                    x112,
+                    x115,
+                    k14,
+                    x118,
+                    x119,
+                ],
+                [
+                    x14,
+                    x28,
+                    x41,
+                    x53,
+                    x64,
+                    x74,
+                    x83,
+                    x91,
+                    x98,
+                    x104,
+                    x109,
+                    x113,
+                    x116,
+                    x118,
+                    k15,
+                    x120,
+                ],
+                [
+                    x15,
+                    x29,
+                    x42,
+                    x54,
+                    x65,
+                    x75,
+                    x84,
+                    x92,
+                    x99,
+                    x105,
+                    x110,
+                    x114,
+                    x117,
+                    x119,
+                    x120,
+                    k16,
+                ],
+            ]),
+        ),
+        crate::compound::pull_back(
+            &PREVIOUS,
+            SVector::from([
+                sin_phi_beta_1
+                    * (-0.00006103515625 * k20
+                        * (61.0 * cos_phi_beta_1 + 58.0 * cos_phi_beta_2 + x121 + x122
+                            + x123 + x124 + x125 + x126 + x127 + x128 + x129 + x130
+                            + x131 + x132 + x133 + x134)
+                        - 0.0001220703125 * k1
+                            * (29.0 * cos_phi_beta_2 * x135 + x137 + x139 + x141 + x143
+                                + x145 + x147 + x149 + x151 + x153 + x155 + x157 + x159
+                                + x161 + x163) - 0.060546875 * k18)
+                    + cos_phi_beta_1
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169 + x170 + x171
+                                + x172 + x173 + x174 + x175 + x176 + x177
+                                + 29.0 * sin_phi_beta_2 * x135) - 0.060546875 * k19)
+                    + c_joint * (phi_beta_2_dot - 2.0 * phi_beta_1_dot)
+                    + 16.0 * k17 * (phi_beta_2 - 3.0 * phi_beta_1),
+                sin_phi_beta_2
+                    * (-0.00006103515625 * k20
+                        * (x121 + x122 + x123 + x124 + x125 + x126 + x127 + x128 + x129
+                            + x130 + x131 + x132 + x133 + x134 + 58.0 * cos_phi_beta_1
+                            + 57.0 * cos_phi_beta_2)
+                        - 0.0001220703125 * k1
+                            * (x137 + x139 + x141 + x143 + x145 + x147 + x149 + x151
+                                + x153 + x155 + x157 + x159 + x161 + x163
+                                + 29.0 * cos_phi_beta_1 * x178) - 0.056640625 * k18)
+                    + cos_phi_beta_2
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169 + x170 + x171
+                                + x172 + x173 + x174 + x175 + x176 + x177
+                                + 29.0 * sin_phi_beta_1 * x178) - 0.056640625 * k19)
+                    + c_joint * (phi_beta_3_dot + phi_beta_1_dot - 2.0 * phi_beta_2_dot)
+                    + 16.0 * k17 * (phi_beta_1 + phi_beta_3 - 2.0 * phi_beta_2),
+                sin_phi_beta_3
+                    * (-0.00006103515625 * k20
+                        * (x122 + x123 + x124 + x125 + x126 + x127 + x128 + x129 + x130
+                            + x131 + x132 + x133 + x134 + 54.0 * cos_phi_beta_1
+                            + 54.0 * cos_phi_beta_2 + 53.0 * cos_phi_beta_3)
+                        - 0.0001220703125 * k1
+                            * (x139 + x141 + x143 + x145 + x147 + x149 + x151 + x153
+                                + x155 + x157 + x159 + x161 + x163
+                                + 27.0 * cos_phi_beta_1 * x178
+                                + 27.0 * cos_phi_beta_2 * x135) - 0.052734375 * k18)
+                    + cos_phi_beta_3
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169 + x170 + x171
+                                + x172 + x173 + x174 + x175 + x176
+                                + 27.0 * sin_phi_beta_1 * x178
+                                + 27.0 * sin_phi_beta_2 * x135) - 0.052734375 * k19)
+                    + c_joint * (phi_beta_2_dot + phi_beta_4_dot - 2.0 * phi_beta_3_dot)
+                    + 16.0 * k17 * (phi_beta_2 + phi_beta_4 - 2.0 * phi_beta_3),
+                sin_phi_beta_4
+                    * (-0.00006103515625 * k20
+                        * (x123 + x124 + x125 + x126 + x127 + x128 + x129 + x130 + x131
+                            + x132 + x133 + x134 + 50.0 * cos_phi_beta_1
+                            + 50.0 * cos_phi_beta_2 + 50.0 * cos_phi_beta_3
+                            + 49.0 * cos_phi_beta_4)
+                        - 0.0001220703125 * k1
+                            * (x141 + x143 + x145 + x147 + x149 + x151 + x153 + x155
+                                + x157 + x159 + x161 + x163 + 25.0 * cos_phi_beta_1 * x178
+                                + 25.0 * cos_phi_beta_2 * x135
+                                + 25.0 * cos_phi_beta_3 * x136) - 0.048828125 * k18)
+                    + cos_phi_beta_4
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169 + x170 + x171
+                                + x172 + x173 + x174 + x175 + 25.0 * sin_phi_beta_1 * x178
+                                + 25.0 * sin_phi_beta_2 * x135
+                                + 25.0 * sin_phi_beta_3 * x136) - 0.048828125 * k19)
+                    + c_joint * (phi_beta_3_dot + phi_beta_5_dot - 2.0 * phi_beta_4_dot)
+                    + 16.0 * k17 * (phi_beta_3 + phi_beta_5 - 2.0 * phi_beta_4),
+                sin_phi_beta_5
+                    * (-0.00006103515625 * k20
+                        * (x124 + x125 + x126 + x127 + x128 + x129 + x130 + x131 + x132
+                            + x133 + x134 + 46.0 * cos_phi_beta_1 + 46.0 * cos_phi_beta_2
+                            + 46.0 * cos_phi_beta_3 + 46.0 * cos_phi_beta_4
+                            + 45.0 * cos_phi_beta_5)
+                        - 0.0001220703125 * k1
+                            * (x143 + x145 + x147 + x149 + x151 + x153 + x155 + x157
+                                + x159 + x161 + x163 + 23.0 * cos_phi_beta_1 * x178
+                                + 23.0 * cos_phi_beta_2 * x135
+                                + 23.0 * cos_phi_beta_3 * x136
+                                + 23.0 * cos_phi_beta_4 * x138) - 0.044921875 * k18)
+                    + cos_phi_beta_5
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169 + x170 + x171
+                                + x172 + x173 + x174 + 23.0 * sin_phi_beta_1 * x178
+                                + 23.0 * sin_phi_beta_2 * x135
+                                + 23.0 * sin_phi_beta_3 * x136
+                                + 23.0 * sin_phi_beta_4 * x138) - 0.044921875 * k19)
+                    + c_joint * (phi_beta_4_dot + phi_beta_6_dot - 2.0 * phi_beta_5_dot)
+                    + 16.0 * k17 * (phi_beta_4 + phi_beta_6 - 2.0 * phi_beta_5),
+                sin_phi_beta_6
+                    * (-0.00006103515625 * k20
+                        * (x125 + x126 + x127 + x128 + x129 + x130 + x131 + x132 + x133
+                            + x134 + 42.0 * cos_phi_beta_1 + 42.0 * cos_phi_beta_2
+                            + 42.0 * cos_phi_beta_3 + 42.0 * cos_phi_beta_4
+                            + 42.0 * cos_phi_beta_5 + 41.0 * cos_phi_beta_6)
+                        - 0.0001220703125 * k1
+                            * (x145 + x147 + x149 + x151 + x153 + x155 + x157 + x159
+                                + x161 + x163 + 21.0 * cos_phi_beta_1 * x178
+                                + 21.0 * cos_phi_beta_2 * x135
+                                + 21.0 * cos_phi_beta_3 * x136
+                                + 21.0 * cos_phi_beta_4 * x138
+                                + 21.0 * cos_phi_beta_5 * x140) - 0.041015625 * k18)
+                    + cos_phi_beta_6
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169 + x170 + x171
+                                + x172 + x173 + 21.0 * sin_phi_beta_1 * x178
+                                + 21.0 * sin_phi_beta_2 * x135
+                                + 21.0 * sin_phi_beta_3 * x136
+                                + 21.0 * sin_phi_beta_4 * x138
+                                + 21.0 * sin_phi_beta_5 * x140) - 0.041015625 * k19)
+                    + c_joint * (phi_beta_5_dot + phi_beta_7_dot - 2.0 * phi_beta_6_dot)
+                    + 16.0 * k17 * (phi_beta_5 + phi_beta_7 - 2.0 * phi_beta_6),
+                sin_phi_beta_7
+                    * (-0.00006103515625 * k20
+                        * (x126 + x127 + x128 + x129 + x130 + x131 + x132 + x133 + x134
+                            + 38.0 * cos_phi_beta_1 + 38.0 * cos_phi_beta_2
+                            + 38.0 * cos_phi_beta_3 + 38.0 * cos_phi_beta_4
+                            + 38.0 * cos_phi_beta_5 + 38.0 * cos_phi_beta_6
+                            + 37.0 * cos_phi_beta_7)
+                        - 0.0001220703125 * k1
+                            * (x147 + x149 + x151 + x153 + x155 + x157 + x159 + x161
+                                + x163 + 19.0 * cos_phi_beta_1 * x178
+                                + 19.0 * cos_phi_beta_2 * x135
+                                + 19.0 * cos_phi_beta_3 * x136
+                                + 19.0 * cos_phi_beta_4 * x138
+                                + 19.0 * cos_phi_beta_5 * x140
+                                + 19.0 * cos_phi_beta_6 * x142) - 0.037109375 * k18)
+                    + cos_phi_beta_7
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169 + x170 + x171
+                                + x172 + 19.0 * sin_phi_beta_1 * x178
+                                + 19.0 * sin_phi_beta_2 * x135
+                                + 19.0 * sin_phi_beta_3 * x136
+                                + 19.0 * sin_phi_beta_4 * x138
+                                + 19.0 * sin_phi_beta_5 * x140
+                                + 19.0 * sin_phi_beta_6 * x142) - 0.037109375 * k19)
+                    + c_joint * (phi_beta_6_dot + phi_beta_8_dot - 2.0 * phi_beta_7_dot)
+                    + 16.0 * k17 * (phi_beta_6 + phi_beta_8 - 2.0 * phi_beta_7),
+                sin_phi_beta_8
+                    * (-0.00006103515625 * k20
+                        * (x127 + x128 + x129 + x130 + x131 + x132 + x133 + x134
+                            + 34.0 * cos_phi_beta_1 + 34.0 * cos_phi_beta_2
+                            + 34.0 * cos_phi_beta_3 + 34.0 * cos_phi_beta_4
+                            + 34.0 * cos_phi_beta_5 + 34.0 * cos_phi_beta_6
+                            + 34.0 * cos_phi_beta_7 + 33.0 * cos_phi_beta_8)
+                        - 0.0001220703125 * k1
+                            * (x149 + x151 + x153 + x155 + x157 + x159 + x161 + x163
+                                + 17.0 * cos_phi_beta_1 * x178
+                                + 17.0 * cos_phi_beta_2 * x135
+                                + 17.0 * cos_phi_beta_3 * x136
+                                + 17.0 * cos_phi_beta_4 * x138
+                                + 17.0 * cos_phi_beta_5 * x140
+                                + 17.0 * cos_phi_beta_6 * x142
+                                + 17.0 * cos_phi_beta_7 * x144) - 0.033203125 * k18)
+                    + cos_phi_beta_8
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169 + x170 + x171
+                                + 17.0 * sin_phi_beta_1 * x178
+                                + 17.0 * sin_phi_beta_2 * x135
+                                + 17.0 * sin_phi_beta_3 * x136
+                                + 17.0 * sin_phi_beta_4 * x138
+                                + 17.0 * sin_phi_beta_5 * x140
+                                + 17.0 * sin_phi_beta_6 * x142
+                                + 17.0 * sin_phi_beta_7 * x144) - 0.033203125 * k19)
+                    + c_joint * (phi_beta_7_dot + phi_beta_9_dot - 2.0 * phi_beta_8_dot)
+                    + 16.0 * k17 * (phi_beta_7 + phi_beta_9 - 2.0 * phi_beta_8),
+                sin_phi_beta_9
+                    * (-0.00006103515625 * k20
+                        * (x128 + x129 + x130 + x131 + x132 + x133 + x134
+                            + 30.0 * cos_phi_beta_1 + 30.0 * cos_phi_beta_2
+                            + 30.0 * cos_phi_beta_3 + 30.0 * cos_phi_beta_4
+                            + 30.0 * cos_phi_beta_5 + 30.0 * cos_phi_beta_6
+                            + 30.0 * cos_phi_beta_7 + 30.0 * cos_phi_beta_8
+                            + 29.0 * cos_phi_beta_9)
+                        - 0.0001220703125 * k1
+                            * (x151 + x153 + x155 + x157 + x159 + x161 + x163
+                                + 15.0 * cos_phi_beta_1 * x178
+                                + 15.0 * cos_phi_beta_2 * x135
+                                + 15.0 * cos_phi_beta_3 * x136
+                                + 15.0 * cos_phi_beta_4 * x138
+                                + 15.0 * cos_phi_beta_5 * x140
+                                + 15.0 * cos_phi_beta_6 * x142
+                                + 15.0 * cos_phi_beta_7 * x144
+                                + 15.0 * cos_phi_beta_8 * x146) - 0.029296875 * k18)
+                    + cos_phi_beta_9
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169 + x170
+                                + 15.0 * sin_phi_beta_1 * x178
+                                + 15.0 * sin_phi_beta_2 * x135
+                                + 15.0 * sin_phi_beta_3 * x136
+                                + 15.0 * sin_phi_beta_4 * x138
+                                + 15.0 * sin_phi_beta_5 * x140
+                                + 15.0 * sin_phi_beta_6 * x142
+                                + 15.0 * sin_phi_beta_7 * x144
+                                + 15.0 * sin_phi_beta_8 * x146) - 0.029296875 * k19)
+                    + c_joint * (phi_beta_8_dot + phi_beta_10_dot - 2.0 * phi_beta_9_dot)
+                    + 16.0 * k17 * (phi_beta_8 + phi_beta_10 - 2.0 * phi_beta_9),
+                sin_phi_beta_10
+                    * (-0.00006103515625 * k20
+                        * (x129 + x130 + x131 + x132 + x133 + x134
+                            + 26.0 * cos_phi_beta_1 + 26.0 * cos_phi_beta_2
+                            + 26.0 * cos_phi_beta_3 + 26.0 * cos_phi_beta_4
+                            + 26.0 * cos_phi_beta_5 + 26.0 * cos_phi_beta_6
+                            + 26.0 * cos_phi_beta_7 + 26.0 * cos_phi_beta_8
+                            + 26.0 * cos_phi_beta_9 + 25.0 * cos_phi_beta_10)
+                        - 0.0001220703125 * k1
+                            * (x153 + x155 + x157 + x159 + x161 + x163
+                                + 13.0 * cos_phi_beta_1 * x178
+                                + 13.0 * cos_phi_beta_2 * x135
+                                + 13.0 * cos_phi_beta_3 * x136
+                                + 13.0 * cos_phi_beta_4 * x138
+                                + 13.0 * cos_phi_beta_5 * x140
+                                + 13.0 * cos_phi_beta_6 * x142
+                                + 13.0 * cos_phi_beta_7 * x144
+                                + 13.0 * cos_phi_beta_8 * x146
+                                + 13.0 * cos_phi_beta_9 * x148) - 0.025390625 * k18)
+                    + cos_phi_beta_10
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168 + x169
+                                + 13.0 * sin_phi_beta_1 * x178
+                                + 13.0 * sin_phi_beta_2 * x135
+                                + 13.0 * sin_phi_beta_3 * x136
+                                + 13.0 * sin_phi_beta_4 * x138
+                                + 13.0 * sin_phi_beta_5 * x140
+                                + 13.0 * sin_phi_beta_6 * x142
+                                + 13.0 * sin_phi_beta_7 * x144
+                                + 13.0 * sin_phi_beta_8 * x146
+                                + 13.0 * sin_phi_beta_9 * x148) - 0.025390625 * k19)
+                    + c_joint
+                        * (phi_beta_9_dot + phi_beta_11_dot - 2.0 * phi_beta_10_dot)
+                    + 16.0 * k17 * (phi_beta_9 + phi_beta_11 - 2.0 * phi_beta_10),
+                sin_phi_beta_11
+                    * (-0.00006103515625 * k20
+                        * (x130 + x131 + x132 + x133 + x134 + 22.0 * cos_phi_beta_1
+                            + 22.0 * cos_phi_beta_2 + 22.0 * cos_phi_beta_3
+                            + 22.0 * cos_phi_beta_4 + 22.0 * cos_phi_beta_5
+                            + 22.0 * cos_phi_beta_6 + 22.0 * cos_phi_beta_7
+                            + 22.0 * cos_phi_beta_8 + 22.0 * cos_phi_beta_9
+                            + 22.0 * cos_phi_beta_10 + 21.0 * cos_phi_beta_11)
+                        - 0.0001220703125 * k1
+                            * (x155 + x157 + x159 + x161 + x163
+                                + 11.0 * cos_phi_beta_1 * x178
+                                + 11.0 * cos_phi_beta_2 * x135
+                                + 11.0 * cos_phi_beta_3 * x136
+                                + 11.0 * cos_phi_beta_4 * x138
+                                + 11.0 * cos_phi_beta_5 * x140
+                                + 11.0 * cos_phi_beta_6 * x142
+                                + 11.0 * cos_phi_beta_7 * x144
+                                + 11.0 * cos_phi_beta_8 * x146
+                                + 11.0 * cos_phi_beta_9 * x148
+                                + 11.0 * cos_phi_beta_10 * x150) - 0.021484375 * k18)
+                    + cos_phi_beta_11
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + x168
+                                + 11.0 * sin_phi_beta_1 * x178
+                                + 11.0 * sin_phi_beta_2 * x135
+                                + 11.0 * sin_phi_beta_3 * x136
+                                + 11.0 * sin_phi_beta_4 * x138
+                                + 11.0 * sin_phi_beta_5 * x140
+                                + 11.0 * sin_phi_beta_6 * x142
+                                + 11.0 * sin_phi_beta_7 * x144
+                                + 11.0 * sin_phi_beta_8 * x146
+                                + 11.0 * sin_phi_beta_9 * x148
+                                + 11.0 * sin_phi_beta_10 * x150) - 0.021484375 * k19)
+                    + c_joint
+                        * (phi_beta_10_dot + phi_beta_12_dot - 2.0 * phi_beta_11_dot)
+                    + 16.0 * k17 * (phi_beta_10 + phi_beta_12 - 2.0 * phi_beta_11),
+                sin_phi_beta_12
+                    * (-0.00006103515625 * k20
+                        * (x131 + x132 + x133 + x134 + 18.0 * cos_phi_beta_1
+                            + 18.0 * cos_phi_beta_2 + 18.0 * cos_phi_beta_3
+                            + 18.0 * cos_phi_beta_4 + 18.0 * cos_phi_beta_5
+                            + 18.0 * cos_phi_beta_6 + 18.0 * cos_phi_beta_7
+                            + 18.0 * cos_phi_beta_8 + 18.0 * cos_phi_beta_9
+                            + 18.0 * cos_phi_beta_10 + 18.0 * cos_phi_beta_11
+                            + 17.0 * cos_phi_beta_12)
+                        - 0.0001220703125 * k1
+                            * (x157 + x159 + x161 + x163 + 9.0 * cos_phi_beta_1 * x178
+                                + 9.0 * cos_phi_beta_2 * x135 + 9.0 * cos_phi_beta_3 * x136
+                                + 9.0 * cos_phi_beta_4 * x138 + 9.0 * cos_phi_beta_5 * x140
+                                + 9.0 * cos_phi_beta_6 * x142 + 9.0 * cos_phi_beta_7 * x144
+                                + 9.0 * cos_phi_beta_8 * x146 + 9.0 * cos_phi_beta_9 * x148
+                                + 9.0 * cos_phi_beta_10 * x150
+                                + 9.0 * cos_phi_beta_11 * x152) - 0.017578125 * k18)
+                    + cos_phi_beta_12
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + x167 + 9.0 * sin_phi_beta_1 * x178
+                                + 9.0 * sin_phi_beta_2 * x135 + 9.0 * sin_phi_beta_3 * x136
+                                + 9.0 * sin_phi_beta_4 * x138 + 9.0 * sin_phi_beta_5 * x140
+                                + 9.0 * sin_phi_beta_6 * x142 + 9.0 * sin_phi_beta_7 * x144
+                                + 9.0 * sin_phi_beta_8 * x146 + 9.0 * sin_phi_beta_9 * x148
+                                + 9.0 * sin_phi_beta_10 * x150
+                                + 9.0 * sin_phi_beta_11 * x152) - 0.017578125 * k19)
+                    + c_joint
+                        * (phi_beta_11_dot + phi_beta_13_dot - 2.0 * phi_beta_12_dot)
+                    + 16.0 * k17 * (phi_beta_11 + phi_beta_13 - 2.0 * phi_beta_12),
+                sin_phi_beta_13
+                    * (-0.00006103515625 * k20
+                        * (x132 + x133 + x134 + 14.0 * cos_phi_beta_1
+                            + 14.0 * cos_phi_beta_2 + 14.0 * cos_phi_beta_3
+                            + 14.0 * cos_phi_beta_4 + 14.0 * cos_phi_beta_5
+                            + 14.0 * cos_phi_beta_6 + 14.0 * cos_phi_beta_7
+                            + 14.0 * cos_phi_beta_8 + 14.0 * cos_phi_beta_9
+                            + 14.0 * cos_phi_beta_10 + 14.0 * cos_phi_beta_11
+                            + 14.0 * cos_phi_beta_12 + 13.0 * cos_phi_beta_13)
+                        - 0.0001220703125 * k1
+                            * (x159 + x161 + x163 + 7.0 * cos_phi_beta_1 * x178
+                                + 7.0 * cos_phi_beta_2 * x135 + 7.0 * cos_phi_beta_3 * x136
+                                + 7.0 * cos_phi_beta_4 * x138 + 7.0 * cos_phi_beta_5 * x140
+                                + 7.0 * cos_phi_beta_6 * x142 + 7.0 * cos_phi_beta_7 * x144
+                                + 7.0 * cos_phi_beta_8 * x146 + 7.0 * cos_phi_beta_9 * x148
+                                + 7.0 * cos_phi_beta_10 * x150
+                                + 7.0 * cos_phi_beta_11 * x152
+                                + 7.0 * cos_phi_beta_12 * x154) - 0.013671875 * k18)
+                    + cos_phi_beta_13
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + x166 + 7.0 * sin_phi_beta_1 * x178
+                                + 7.0 * sin_phi_beta_2 * x135 + 7.0 * sin_phi_beta_3 * x136
+                                + 7.0 * sin_phi_beta_4 * x138 + 7.0 * sin_phi_beta_5 * x140
+                                + 7.0 * sin_phi_beta_6 * x142 + 7.0 * sin_phi_beta_7 * x144
+                                + 7.0 * sin_phi_beta_8 * x146 + 7.0 * sin_phi_beta_9 * x148
+                                + 7.0 * sin_phi_beta_10 * x150
+                                + 7.0 * sin_phi_beta_11 * x152
+                                + 7.0 * sin_phi_beta_12 * x154) - 0.013671875 * k19)
+                    + c_joint
+                        * (phi_beta_12_dot + phi_beta_14_dot - 2.0 * phi_beta_13_dot)
+                    + 16.0 * k17 * (phi_beta_12 + phi_beta_14 - 2.0 * phi_beta_13),
+                sin_phi_beta_14
+                    * (-0.00006103515625 * k20
+                        * (x133 + x134 + 10.0 * cos_phi_beta_1 + 10.0 * cos_phi_beta_2
+                            + 10.0 * cos_phi_beta_3 + 10.0 * cos_phi_beta_4
+                            + 10.0 * cos_phi_beta_5 + 10.0 * cos_phi_beta_6
+                            + 10.0 * cos_phi_beta_7 + 10.0 * cos_phi_beta_8
+                            + 10.0 * cos_phi_beta_9 + 10.0 * cos_phi_beta_10
+                            + 10.0 * cos_phi_beta_11 + 10.0 * cos_phi_beta_12
+                            + 10.0 * cos_phi_beta_13 + 9.0 * cos_phi_beta_14)
+                        - 0.0001220703125 * k1
+                            * (x161 + x163 + 5.0 * cos_phi_beta_1 * x178
+                                + 5.0 * cos_phi_beta_2 * x135 + 5.0 * cos_phi_beta_3 * x136
+                                + 5.0 * cos_phi_beta_4 * x138 + 5.0 * cos_phi_beta_5 * x140
+                                + 5.0 * cos_phi_beta_6 * x142 + 5.0 * cos_phi_beta_7 * x144
+                                + 5.0 * cos_phi_beta_8 * x146 + 5.0 * cos_phi_beta_9 * x148
+                                + 5.0 * cos_phi_beta_10 * x150
+                                + 5.0 * cos_phi_beta_11 * x152
+                                + 5.0 * cos_phi_beta_12 * x154
+                                + 5.0 * cos_phi_beta_13 * x156) - 0.009765625 * k18)
+                    + cos_phi_beta_14
+                        * (0.0001220703125 * k1
+                            * (x164 + x165 + 5.0 * sin_phi_beta_1 * x178
+                                + 5.0 * sin_phi_beta_2 * x135 + 5.0 * sin_phi_beta_3 * x136
+                                + 5.0 * sin_phi_beta_4 * x138 + 5.0 * sin_phi_beta_5 * x140
+                                + 5.0 * sin_phi_beta_6 * x142 + 5.0 * sin_phi_beta_7 * x144
+                                + 5.0 * sin_phi_beta_8 * x146 + 5.0 * sin_phi_beta_9 * x148
+                                + 5.0 * sin_phi_beta_10 * x150
+                                + 5.0 * sin_phi_beta_11 * x152
+                                + 5.0 * sin_phi_beta_12 * x154
+                                + 5.0 * sin_phi_beta_13 * x156) - 0.009765625 * k19)
+                    + c_joint
+                        * (phi_beta_13_dot + phi_beta_15_dot - 2.0 * phi_beta_14_dot)
+                    + 16.0 * k17 * (phi_beta_13 + phi_beta_15 - 2.0 * phi_beta_14),
+                sin_phi_beta_15
+                    * (-0.00006103515625 * k20
+                        * (x134 + 6.0 * cos_phi_beta_1 + 6.0 * cos_phi_beta_2
+                            + 6.0 * cos_phi_beta_3 + 6.0 * cos_phi_beta_4
+                            + 6.0 * cos_phi_beta_5 + 6.0 * cos_phi_beta_6
+                            + 6.0 * cos_phi_beta_7 + 6.0 * cos_phi_beta_8
+                            + 6.0 * cos_phi_beta_9 + 6.0 * cos_phi_beta_10
+                            + 6.0 * cos_phi_beta_11 + 6.0 * cos_phi_beta_12
+                            + 6.0 * cos_phi_beta_13 + 6.0 * cos_phi_beta_14
+                            + 5.0 * cos_phi_beta_15)
+                        - 0.0001220703125 * k1
+                            * (x163 + 3.0 * cos_phi_beta_1 * x178
+                                + 3.0 * cos_phi_beta_2 * x135 + 3.0 * cos_phi_beta_3 * x136
+                                + 3.0 * cos_phi_beta_4 * x138 + 3.0 * cos_phi_beta_5 * x140
+                                + 3.0 * cos_phi_beta_6 * x142 + 3.0 * cos_phi_beta_7 * x144
+                                + 3.0 * cos_phi_beta_8 * x146 + 3.0 * cos_phi_beta_9 * x148
+                                + 3.0 * cos_phi_beta_10 * x150
+                                + 3.0 * cos_phi_beta_11 * x152
+                                + 3.0 * cos_phi_beta_12 * x154
+                                + 3.0 * cos_phi_beta_13 * x156
+                                + 3.0 * cos_phi_beta_14 * x158) - 0.005859375 * k18)
+                    + cos_phi_beta_15
+                        * (0.0001220703125 * k1
+                            * (x164 + 3.0 * sin_phi_beta_1 * x178
+                                + 3.0 * sin_phi_beta_2 * x135 + 3.0 * sin_phi_beta_3 * x136
+                                + 3.0 * sin_phi_beta_4 * x138 + 3.0 * sin_phi_beta_5 * x140
+                                + 3.0 * sin_phi_beta_6 * x142 + 3.0 * sin_phi_beta_7 * x144
+                                + 3.0 * sin_phi_beta_8 * x146 + 3.0 * sin_phi_beta_9 * x148
+                                + 3.0 * sin_phi_beta_10 * x150
+                                + 3.0 * sin_phi_beta_11 * x152
+                                + 3.0 * sin_phi_beta_12 * x154
+                                + 3.0 * sin_phi_beta_13 * x156
+                                + 3.0 * sin_phi_beta_14 * x158) - 0.005859375 * k19)
+                    + c_joint
+                        * (phi_beta_14_dot + phi_beta_16_dot - 2.0 * phi_beta_15_dot)
+                    + 16.0 * k17 * (phi_beta_14 + phi_beta_16 - 2.0 * phi_beta_15),
+                sin_phi_beta_16
+                    * (-0.00006103515625 * k20
+                        * (cos_phi_beta_16 + 2.0 * cos_phi_beta_1 + 2.0 * cos_phi_beta_2
+                            + 2.0 * cos_phi_beta_3 + 2.0 * cos_phi_beta_4
+                            + 2.0 * cos_phi_beta_5 + 2.0 * cos_phi_beta_6
+                            + 2.0 * cos_phi_beta_7 + 2.0 * cos_phi_beta_8
+                            + 2.0 * cos_phi_beta_9 + 2.0 * cos_phi_beta_10
+                            + 2.0 * cos_phi_beta_11 + 2.0 * cos_phi_beta_12
+                            + 2.0 * cos_phi_beta_13 + 2.0 * cos_phi_beta_14
+                            + 2.0 * cos_phi_beta_15)
+                        - 0.0001220703125 * k1
+                            * (cos_phi_beta_1 * x178 + cos_phi_beta_2 * x135
+                                + cos_phi_beta_3 * x136 + cos_phi_beta_4 * x138
+                                + cos_phi_beta_5 * x140 + cos_phi_beta_6 * x142
+                                + cos_phi_beta_7 * x144 + cos_phi_beta_8 * x146
+                                + cos_phi_beta_9 * x148 + cos_phi_beta_10 * x150
+                                + cos_phi_beta_11 * x152 + cos_phi_beta_12 * x154
+                                + cos_phi_beta_13 * x156 + cos_phi_beta_14 * x158
+                                + cos_phi_beta_15 * x160) - 0.001953125 * k18)
+                    + cos_phi_beta_16
+                        * (0.0001220703125 * k1
+                            * (sin_phi_beta_1 * x178 + sin_phi_beta_2 * x135
+                                + sin_phi_beta_3 * x136 + sin_phi_beta_4 * x138
+                                + sin_phi_beta_5 * x140 + sin_phi_beta_6 * x142
+                                + sin_phi_beta_7 * x144 + sin_phi_beta_8 * x146
+                                + sin_phi_beta_9 * x148 + sin_phi_beta_10 * x150
+                                + sin_phi_beta_11 * x152 + sin_phi_beta_12 * x154
+                                + sin_phi_beta_13 * x156 + sin_phi_beta_14 * x158
+                                + sin_phi_beta_15 * x160) - 0.001953125 * k19)
+                    + c_joint * (phi_beta_15_dot - phi_beta_16_dot)
+                    + 16.0 * k17 * (phi_beta_15 - phi_beta_16),
             ]),
         ),
     )
@@ -4841,10 +5978,29 @@ pub fn energies(
                                         - x24 - x25 - x26 - x27 - x28 - x29 - x30)) - x75) - x76),
     }
 }
-#[doc = concat!("The `", "uniform_flap_16", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "uniform_flap_16",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct UniformFlap16 {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl UniformFlap16 {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for UniformFlap16 {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(UniformFlap16);

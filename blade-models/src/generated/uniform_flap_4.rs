@@ -156,6 +156,39 @@ pub fn compound_rates(qd: &SVector<f64, N>) -> SVector<f64, N> {
     crate::compound::accumulate(&PREVIOUS, &mut phi_dot);
     phi_dot
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 9],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params { L, a, m, EI_flap, Omega, g, .. } = *p;
+        let x1 = L * L * L;
+        let x2 = L * L;
+        let x3 = Omega * Omega;
+        Self {
+            params: *p,
+            values: [
+                0.05078125 * x1 * m,
+                x1 * m,
+                0.03515625 * x1 * m,
+                0.01953125 * x1 * m,
+                0.00390625 * x1 * m,
+                EI_flap * (1.0 / L),
+                m * x2 * a * x3,
+                m * x2 * g,
+                x1 * m * x3,
+            ],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -406,6 +439,125 @@ pub fn mass_matrix_and_forces(
                         - 0.03125 * (sin_phi_beta_4 * a * x17 + cos_phi_beta_4 * g))
                     + 4.0 * EI_flap * (x21 - x22)
                     + c_joint * (phi_beta_3_dot - phi_beta_4_dot),
+            ]),
+        ),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let q = &compound_angles(p, q);
+    let qd = &compound_rates(qd);
+    let Params { c_joint, .. } = *p;
+    let phi_beta_1 = q[0];
+    let phi_beta_2 = q[1];
+    let phi_beta_3 = q[2];
+    let phi_beta_4 = q[3];
+    let phi_beta_1_dot = qd[0];
+    let phi_beta_2_dot = qd[1];
+    let phi_beta_3_dot = qd[2];
+    let phi_beta_4_dot = qd[3];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let k2 = constants_.values[2];
+    let k3 = constants_.values[3];
+    let k4 = constants_.values[4];
+    let k5 = constants_.values[5];
+    let k6 = constants_.values[6];
+    let k7 = constants_.values[7];
+    let k8 = constants_.values[8];
+    let (sin_phi_beta_1, cos_phi_beta_1) = phi_beta_1.sin_cos();
+    let (sin_phi_beta_2, cos_phi_beta_2) = phi_beta_2.sin_cos();
+    let x1 = 0.0390625 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_2 + cos_phi_beta_1 * cos_phi_beta_2);
+    let (sin_phi_beta_3, cos_phi_beta_3) = phi_beta_3.sin_cos();
+    let x2 = 0.0234375 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_3 + cos_phi_beta_1 * cos_phi_beta_3);
+    let (sin_phi_beta_4, cos_phi_beta_4) = phi_beta_4.sin_cos();
+    let x3 = 0.0078125 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_4 + cos_phi_beta_1 * cos_phi_beta_4);
+    let x4 = 0.0234375 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_3 + cos_phi_beta_2 * cos_phi_beta_3);
+    let x5 = 0.0078125 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_4 + cos_phi_beta_2 * cos_phi_beta_4);
+    let x6 = 0.0078125 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_4 + cos_phi_beta_3 * cos_phi_beta_4);
+    let x7 = 6.0 * cos_phi_beta_3;
+    let x8 = 2.0 * cos_phi_beta_4;
+    let x9 = phi_beta_2_dot * phi_beta_2_dot;
+    let x10 = phi_beta_3_dot * phi_beta_3_dot;
+    let x11 = 3.0 * cos_phi_beta_3 * x10;
+    let x12 = phi_beta_4_dot * phi_beta_4_dot;
+    let x13 = cos_phi_beta_4 * x12;
+    let x14 = sin_phi_beta_4 * x12;
+    let x15 = 3.0 * sin_phi_beta_3 * x10;
+    let x16 = phi_beta_1_dot * phi_beta_1_dot;
+    (
+        crate::compound::congruence(
+            &PREVIOUS,
+            SMatrix::from([
+                [k0, x1, x2, x3],
+                [x1, k2, x4, x5],
+                [x2, x4, k3, x6],
+                [x3, x5, x6, k4],
+            ]),
+        ),
+        crate::compound::pull_back(
+            &PREVIOUS,
+            SVector::from([
+                sin_phi_beta_1
+                    * (-0.00390625 * k8
+                        * (13.0 * cos_phi_beta_1 + 10.0 * cos_phi_beta_2 + x7 + x8)
+                        - 0.0078125 * k1 * (5.0 * cos_phi_beta_2 * x9 + x11 + x13)
+                        - 0.21875 * k6)
+                    + cos_phi_beta_1
+                        * (0.0078125 * k1 * (x14 + x15 + 5.0 * sin_phi_beta_2 * x9)
+                            - 0.21875 * k7)
+                    + c_joint * (phi_beta_2_dot - 2.0 * phi_beta_1_dot)
+                    + 4.0 * k5 * (phi_beta_2 - 3.0 * phi_beta_1),
+                sin_phi_beta_2
+                    * (-0.00390625 * k8
+                        * (x7 + x8 + 10.0 * cos_phi_beta_1 + 9.0 * cos_phi_beta_2)
+                        - 0.0078125 * k1 * (x11 + x13 + 5.0 * cos_phi_beta_1 * x16)
+                        - 0.15625 * k6)
+                    + cos_phi_beta_2
+                        * (0.0078125 * k1 * (x14 + x15 + 5.0 * sin_phi_beta_1 * x16)
+                            - 0.15625 * k7)
+                    + c_joint * (phi_beta_3_dot + phi_beta_1_dot - 2.0 * phi_beta_2_dot)
+                    + 4.0 * k5 * (phi_beta_1 + phi_beta_3 - 2.0 * phi_beta_2),
+                sin_phi_beta_3
+                    * (-0.00390625 * k8
+                        * (x8 + 6.0 * cos_phi_beta_1 + 6.0 * cos_phi_beta_2
+                            + 5.0 * cos_phi_beta_3)
+                        - 0.0078125 * k1
+                            * (x13 + 3.0 * cos_phi_beta_1 * x16
+                                + 3.0 * cos_phi_beta_2 * x9) - 0.09375 * k6)
+                    + cos_phi_beta_3
+                        * (0.0078125 * k1
+                            * (x14 + 3.0 * sin_phi_beta_1 * x16
+                                + 3.0 * sin_phi_beta_2 * x9) - 0.09375 * k7)
+                    + c_joint * (phi_beta_2_dot + phi_beta_4_dot - 2.0 * phi_beta_3_dot)
+                    + 4.0 * k5 * (phi_beta_2 + phi_beta_4 - 2.0 * phi_beta_3),
+                sin_phi_beta_4
+                    * (-0.00390625 * k8
+                        * (cos_phi_beta_4 + 2.0 * cos_phi_beta_1 + 2.0 * cos_phi_beta_2
+                            + 2.0 * cos_phi_beta_3)
+                        - 0.0078125 * k1
+                            * (cos_phi_beta_1 * x16 + cos_phi_beta_2 * x9
+                                + cos_phi_beta_3 * x10) - 0.03125 * k6)
+                    + cos_phi_beta_4
+                        * (0.0078125 * k1
+                            * (sin_phi_beta_1 * x16 + sin_phi_beta_2 * x9
+                                + sin_phi_beta_3 * x10) - 0.03125 * k7)
+                    + c_joint * (phi_beta_3_dot - phi_beta_4_dot)
+                    + 4.0 * k5 * (phi_beta_3 - phi_beta_4),
             ]),
         ),
     )
@@ -692,10 +844,29 @@ pub fn energies(
                         - x11) - x12),
     }
 }
-#[doc = concat!("The `", "uniform_flap_4", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "uniform_flap_4",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct UniformFlap4 {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl UniformFlap4 {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for UniformFlap4 {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(UniformFlap4);

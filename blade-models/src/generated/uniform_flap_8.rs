@@ -202,6 +202,43 @@ pub fn compound_rates(qd: &SVector<f64, N>) -> SVector<f64, N> {
     crate::compound::accumulate(&PREVIOUS, &mut phi_dot);
     phi_dot
 }
+/// The parameters with the parameter-only subexpressions of `mass_matrix_and_forces`,
+/// computed once per parameter set (`Model::acceleration` reads them every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// The parameter values.
+    pub params: Params,
+    /// The precomputed subexpressions.
+    pub values: [f64; 13],
+}
+impl Constants {
+    /// Evaluates the constants of a parameter set.
+    #[allow(non_snake_case, clippy::all)]
+    pub fn new(p: &Params) -> Self {
+        let Params { L, a, m, EI_flap, Omega, g, .. } = *p;
+        let x1 = L * L * L;
+        let x2 = L * L;
+        let x3 = Omega * Omega;
+        Self {
+            params: *p,
+            values: [
+                0.01416015625 * x1 * m,
+                x1 * m,
+                0.01220703125 * x1 * m,
+                0.01025390625 * x1 * m,
+                0.00830078125 * x1 * m,
+                0.00634765625 * x1 * m,
+                0.00439453125 * x1 * m,
+                0.00244140625 * x1 * m,
+                0.00048828125 * x1 * m,
+                EI_flap * (1.0 / L),
+                m * x2 * a * x3,
+                m * x2 * g,
+                x1 * m * x3,
+            ],
+        }
+    }
+}
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 #[allow(non_snake_case, clippy::all)]
 pub fn mass_matrix(p: &Params, _t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
@@ -794,6 +831,286 @@ pub fn mass_matrix_and_forces(
                         - 0.0078125 * (sin_phi_beta_8 * a * x55 + cos_phi_beta_8 * g))
                     + 8.0 * EI_flap * (x63 - x64)
                     + c_joint * (phi_beta_7_dot - phi_beta_8_dot),
+            ]),
+        ),
+    )
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+#[allow(non_snake_case, clippy::all)]
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let p = &constants_.params;
+    let q = &compound_angles(p, q);
+    let qd = &compound_rates(qd);
+    let Params { c_joint, .. } = *p;
+    let phi_beta_1 = q[0];
+    let phi_beta_2 = q[1];
+    let phi_beta_3 = q[2];
+    let phi_beta_4 = q[3];
+    let phi_beta_5 = q[4];
+    let phi_beta_6 = q[5];
+    let phi_beta_7 = q[6];
+    let phi_beta_8 = q[7];
+    let phi_beta_1_dot = qd[0];
+    let phi_beta_2_dot = qd[1];
+    let phi_beta_3_dot = qd[2];
+    let phi_beta_4_dot = qd[3];
+    let phi_beta_5_dot = qd[4];
+    let phi_beta_6_dot = qd[5];
+    let phi_beta_7_dot = qd[6];
+    let phi_beta_8_dot = qd[7];
+    let k0 = constants_.values[0];
+    let k1 = constants_.values[1];
+    let k2 = constants_.values[2];
+    let k3 = constants_.values[3];
+    let k4 = constants_.values[4];
+    let k5 = constants_.values[5];
+    let k6 = constants_.values[6];
+    let k7 = constants_.values[7];
+    let k8 = constants_.values[8];
+    let k9 = constants_.values[9];
+    let k10 = constants_.values[10];
+    let k11 = constants_.values[11];
+    let k12 = constants_.values[12];
+    let (sin_phi_beta_1, cos_phi_beta_1) = phi_beta_1.sin_cos();
+    let (sin_phi_beta_2, cos_phi_beta_2) = phi_beta_2.sin_cos();
+    let x1 = 0.0126953125 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_2 + cos_phi_beta_1 * cos_phi_beta_2);
+    let (sin_phi_beta_3, cos_phi_beta_3) = phi_beta_3.sin_cos();
+    let x2 = 0.0107421875 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_3 + cos_phi_beta_1 * cos_phi_beta_3);
+    let (sin_phi_beta_4, cos_phi_beta_4) = phi_beta_4.sin_cos();
+    let x3 = 0.0087890625 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_4 + cos_phi_beta_1 * cos_phi_beta_4);
+    let (sin_phi_beta_5, cos_phi_beta_5) = phi_beta_5.sin_cos();
+    let x4 = 0.0068359375 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_5 + cos_phi_beta_1 * cos_phi_beta_5);
+    let (sin_phi_beta_6, cos_phi_beta_6) = phi_beta_6.sin_cos();
+    let x5 = 0.0048828125 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_6 + cos_phi_beta_1 * cos_phi_beta_6);
+    let (sin_phi_beta_7, cos_phi_beta_7) = phi_beta_7.sin_cos();
+    let x6 = 0.0029296875 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_7 + cos_phi_beta_1 * cos_phi_beta_7);
+    let (sin_phi_beta_8, cos_phi_beta_8) = phi_beta_8.sin_cos();
+    let x7 = 0.0009765625 * k1
+        * (sin_phi_beta_1 * sin_phi_beta_8 + cos_phi_beta_1 * cos_phi_beta_8);
+    let x8 = 0.0107421875 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_3 + cos_phi_beta_2 * cos_phi_beta_3);
+    let x9 = 0.0087890625 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_4 + cos_phi_beta_2 * cos_phi_beta_4);
+    let x10 = 0.0068359375 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_5 + cos_phi_beta_2 * cos_phi_beta_5);
+    let x11 = 0.0048828125 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_6 + cos_phi_beta_2 * cos_phi_beta_6);
+    let x12 = 0.0029296875 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_7 + cos_phi_beta_2 * cos_phi_beta_7);
+    let x13 = 0.0009765625 * k1
+        * (sin_phi_beta_2 * sin_phi_beta_8 + cos_phi_beta_2 * cos_phi_beta_8);
+    let x14 = 0.0087890625 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_4 + cos_phi_beta_3 * cos_phi_beta_4);
+    let x15 = 0.0068359375 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_5 + cos_phi_beta_3 * cos_phi_beta_5);
+    let x16 = 0.0048828125 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_6 + cos_phi_beta_3 * cos_phi_beta_6);
+    let x17 = 0.0029296875 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_7 + cos_phi_beta_3 * cos_phi_beta_7);
+    let x18 = 0.0009765625 * k1
+        * (sin_phi_beta_3 * sin_phi_beta_8 + cos_phi_beta_3 * cos_phi_beta_8);
+    let x19 = 0.0068359375 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_5 + cos_phi_beta_4 * cos_phi_beta_5);
+    let x20 = 0.0048828125 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_6 + cos_phi_beta_4 * cos_phi_beta_6);
+    let x21 = 0.0029296875 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_7 + cos_phi_beta_4 * cos_phi_beta_7);
+    let x22 = 0.0009765625 * k1
+        * (sin_phi_beta_4 * sin_phi_beta_8 + cos_phi_beta_4 * cos_phi_beta_8);
+    let x23 = 0.0048828125 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_6 + cos_phi_beta_5 * cos_phi_beta_6);
+    let x24 = 0.0029296875 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_7 + cos_phi_beta_5 * cos_phi_beta_7);
+    let x25 = 0.0009765625 * k1
+        * (sin_phi_beta_5 * sin_phi_beta_8 + cos_phi_beta_5 * cos_phi_beta_8);
+    let x26 = 0.0029296875 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_7 + cos_phi_beta_6 * cos_phi_beta_7);
+    let x27 = 0.0009765625 * k1
+        * (sin_phi_beta_6 * sin_phi_beta_8 + cos_phi_beta_6 * cos_phi_beta_8);
+    let x28 = 0.0009765625 * k1
+        * (sin_phi_beta_7 * sin_phi_beta_8 + cos_phi_beta_7 * cos_phi_beta_8);
+    let x29 = 22.0 * cos_phi_beta_3;
+    let x30 = 18.0 * cos_phi_beta_4;
+    let x31 = 14.0 * cos_phi_beta_5;
+    let x32 = 10.0 * cos_phi_beta_6;
+    let x33 = 6.0 * cos_phi_beta_7;
+    let x34 = 2.0 * cos_phi_beta_8;
+    let x35 = phi_beta_2_dot * phi_beta_2_dot;
+    let x36 = phi_beta_3_dot * phi_beta_3_dot;
+    let x37 = 11.0 * cos_phi_beta_3 * x36;
+    let x38 = phi_beta_4_dot * phi_beta_4_dot;
+    let x39 = 9.0 * cos_phi_beta_4 * x38;
+    let x40 = phi_beta_5_dot * phi_beta_5_dot;
+    let x41 = 7.0 * cos_phi_beta_5 * x40;
+    let x42 = phi_beta_6_dot * phi_beta_6_dot;
+    let x43 = 5.0 * cos_phi_beta_6 * x42;
+    let x44 = phi_beta_7_dot * phi_beta_7_dot;
+    let x45 = 3.0 * cos_phi_beta_7 * x44;
+    let x46 = phi_beta_8_dot * phi_beta_8_dot;
+    let x47 = cos_phi_beta_8 * x46;
+    let x48 = sin_phi_beta_8 * x46;
+    let x49 = 3.0 * sin_phi_beta_7 * x44;
+    let x50 = 5.0 * sin_phi_beta_6 * x42;
+    let x51 = 7.0 * sin_phi_beta_5 * x40;
+    let x52 = 9.0 * sin_phi_beta_4 * x38;
+    let x53 = 11.0 * sin_phi_beta_3 * x36;
+    let x54 = phi_beta_1_dot * phi_beta_1_dot;
+    (
+        crate::compound::congruence(
+            &PREVIOUS,
+            SMatrix::from([
+                [k0, x1, x2, x3, x4, x5, x6, x7],
+                [x1, k2, x8, x9, x10, x11, x12, x13],
+                [x2, x8, k3, x14, x15, x16, x17, x18],
+                [x3, x9, x14, k4, x19, x20, x21, x22],
+                [x4, x10, x15, x19, k5, x23, x24, x25],
+                [x5, x11, x16, x20, x23, k6, x26, x27],
+                [x6, x12, x17, x21, x24, x26, k7, x28],
+                [x7, x13, x18, x22, x25, x27, x28, k8],
+            ]),
+        ),
+        crate::compound::pull_back(
+            &PREVIOUS,
+            SVector::from([
+                sin_phi_beta_1
+                    * (-0.00048828125 * k12
+                        * (29.0 * cos_phi_beta_1 + 26.0 * cos_phi_beta_2 + x29 + x30
+                            + x31 + x32 + x33 + x34)
+                        - 0.0009765625 * k1
+                            * (13.0 * cos_phi_beta_2 * x35 + x37 + x39 + x41 + x43 + x45
+                                + x47) - 0.1171875 * k10)
+                    + cos_phi_beta_1
+                        * (0.0009765625 * k1
+                            * (x48 + x49 + x50 + x51 + x52 + x53
+                                + 13.0 * sin_phi_beta_2 * x35) - 0.1171875 * k11)
+                    + c_joint * (phi_beta_2_dot - 2.0 * phi_beta_1_dot)
+                    + 8.0 * k9 * (phi_beta_2 - 3.0 * phi_beta_1),
+                sin_phi_beta_2
+                    * (-0.00048828125 * k12
+                        * (x29 + x30 + x31 + x32 + x33 + x34 + 26.0 * cos_phi_beta_1
+                            + 25.0 * cos_phi_beta_2)
+                        - 0.0009765625 * k1
+                            * (x37 + x39 + x41 + x43 + x45 + x47
+                                + 13.0 * cos_phi_beta_1 * x54) - 0.1015625 * k10)
+                    + cos_phi_beta_2
+                        * (0.0009765625 * k1
+                            * (x48 + x49 + x50 + x51 + x52 + x53
+                                + 13.0 * sin_phi_beta_1 * x54) - 0.1015625 * k11)
+                    + c_joint * (phi_beta_3_dot + phi_beta_1_dot - 2.0 * phi_beta_2_dot)
+                    + 8.0 * k9 * (phi_beta_1 + phi_beta_3 - 2.0 * phi_beta_2),
+                sin_phi_beta_3
+                    * (-0.00048828125 * k12
+                        * (x30 + x31 + x32 + x33 + x34 + 22.0 * cos_phi_beta_1
+                            + 22.0 * cos_phi_beta_2 + 21.0 * cos_phi_beta_3)
+                        - 0.0009765625 * k1
+                            * (x39 + x41 + x43 + x45 + x47 + 11.0 * cos_phi_beta_1 * x54
+                                + 11.0 * cos_phi_beta_2 * x35) - 0.0859375 * k10)
+                    + cos_phi_beta_3
+                        * (0.0009765625 * k1
+                            * (x48 + x49 + x50 + x51 + x52 + 11.0 * sin_phi_beta_1 * x54
+                                + 11.0 * sin_phi_beta_2 * x35) - 0.0859375 * k11)
+                    + c_joint * (phi_beta_2_dot + phi_beta_4_dot - 2.0 * phi_beta_3_dot)
+                    + 8.0 * k9 * (phi_beta_2 + phi_beta_4 - 2.0 * phi_beta_3),
+                sin_phi_beta_4
+                    * (-0.00048828125 * k12
+                        * (x31 + x32 + x33 + x34 + 18.0 * cos_phi_beta_1
+                            + 18.0 * cos_phi_beta_2 + 18.0 * cos_phi_beta_3
+                            + 17.0 * cos_phi_beta_4)
+                        - 0.0009765625 * k1
+                            * (x41 + x43 + x45 + x47 + 9.0 * cos_phi_beta_1 * x54
+                                + 9.0 * cos_phi_beta_2 * x35 + 9.0 * cos_phi_beta_3 * x36)
+                        - 0.0703125 * k10)
+                    + cos_phi_beta_4
+                        * (0.0009765625 * k1
+                            * (x48 + x49 + x50 + x51 + 9.0 * sin_phi_beta_1 * x54
+                                + 9.0 * sin_phi_beta_2 * x35 + 9.0 * sin_phi_beta_3 * x36)
+                            - 0.0703125 * k11)
+                    + c_joint * (phi_beta_3_dot + phi_beta_5_dot - 2.0 * phi_beta_4_dot)
+                    + 8.0 * k9 * (phi_beta_3 + phi_beta_5 - 2.0 * phi_beta_4),
+                sin_phi_beta_5
+                    * (-0.00048828125 * k12
+                        * (x32 + x33 + x34 + 14.0 * cos_phi_beta_1
+                            + 14.0 * cos_phi_beta_2 + 14.0 * cos_phi_beta_3
+                            + 14.0 * cos_phi_beta_4 + 13.0 * cos_phi_beta_5)
+                        - 0.0009765625 * k1
+                            * (x43 + x45 + x47 + 7.0 * cos_phi_beta_1 * x54
+                                + 7.0 * cos_phi_beta_2 * x35 + 7.0 * cos_phi_beta_3 * x36
+                                + 7.0 * cos_phi_beta_4 * x38) - 0.0546875 * k10)
+                    + cos_phi_beta_5
+                        * (0.0009765625 * k1
+                            * (x48 + x49 + x50 + 7.0 * sin_phi_beta_1 * x54
+                                + 7.0 * sin_phi_beta_2 * x35 + 7.0 * sin_phi_beta_3 * x36
+                                + 7.0 * sin_phi_beta_4 * x38) - 0.0546875 * k11)
+                    + c_joint * (phi_beta_4_dot + phi_beta_6_dot - 2.0 * phi_beta_5_dot)
+                    + 8.0 * k9 * (phi_beta_4 + phi_beta_6 - 2.0 * phi_beta_5),
+                sin_phi_beta_6
+                    * (-0.00048828125 * k12
+                        * (x33 + x34 + 10.0 * cos_phi_beta_1 + 10.0 * cos_phi_beta_2
+                            + 10.0 * cos_phi_beta_3 + 10.0 * cos_phi_beta_4
+                            + 10.0 * cos_phi_beta_5 + 9.0 * cos_phi_beta_6)
+                        - 0.0009765625 * k1
+                            * (x45 + x47 + 5.0 * cos_phi_beta_1 * x54
+                                + 5.0 * cos_phi_beta_2 * x35 + 5.0 * cos_phi_beta_3 * x36
+                                + 5.0 * cos_phi_beta_4 * x38 + 5.0 * cos_phi_beta_5 * x40)
+                        - 0.0390625 * k10)
+                    + cos_phi_beta_6
+                        * (0.0009765625 * k1
+                            * (x48 + x49 + 5.0 * sin_phi_beta_1 * x54
+                                + 5.0 * sin_phi_beta_2 * x35 + 5.0 * sin_phi_beta_3 * x36
+                                + 5.0 * sin_phi_beta_4 * x38 + 5.0 * sin_phi_beta_5 * x40)
+                            - 0.0390625 * k11)
+                    + c_joint * (phi_beta_5_dot + phi_beta_7_dot - 2.0 * phi_beta_6_dot)
+                    + 8.0 * k9 * (phi_beta_5 + phi_beta_7 - 2.0 * phi_beta_6),
+                sin_phi_beta_7
+                    * (-0.00048828125 * k12
+                        * (x34 + 6.0 * cos_phi_beta_1 + 6.0 * cos_phi_beta_2
+                            + 6.0 * cos_phi_beta_3 + 6.0 * cos_phi_beta_4
+                            + 6.0 * cos_phi_beta_5 + 6.0 * cos_phi_beta_6
+                            + 5.0 * cos_phi_beta_7)
+                        - 0.0009765625 * k1
+                            * (x47 + 3.0 * cos_phi_beta_1 * x54
+                                + 3.0 * cos_phi_beta_2 * x35 + 3.0 * cos_phi_beta_3 * x36
+                                + 3.0 * cos_phi_beta_4 * x38 + 3.0 * cos_phi_beta_5 * x40
+                                + 3.0 * cos_phi_beta_6 * x42) - 0.0234375 * k10)
+                    + cos_phi_beta_7
+                        * (0.0009765625 * k1
+                            * (x48 + 3.0 * sin_phi_beta_1 * x54
+                                + 3.0 * sin_phi_beta_2 * x35 + 3.0 * sin_phi_beta_3 * x36
+                                + 3.0 * sin_phi_beta_4 * x38 + 3.0 * sin_phi_beta_5 * x40
+                                + 3.0 * sin_phi_beta_6 * x42) - 0.0234375 * k11)
+                    + c_joint * (phi_beta_6_dot + phi_beta_8_dot - 2.0 * phi_beta_7_dot)
+                    + 8.0 * k9 * (phi_beta_6 + phi_beta_8 - 2.0 * phi_beta_7),
+                sin_phi_beta_8
+                    * (-0.00048828125 * k12
+                        * (cos_phi_beta_8 + 2.0 * cos_phi_beta_1 + 2.0 * cos_phi_beta_2
+                            + 2.0 * cos_phi_beta_3 + 2.0 * cos_phi_beta_4
+                            + 2.0 * cos_phi_beta_5 + 2.0 * cos_phi_beta_6
+                            + 2.0 * cos_phi_beta_7)
+                        - 0.0009765625 * k1
+                            * (cos_phi_beta_1 * x54 + cos_phi_beta_2 * x35
+                                + cos_phi_beta_3 * x36 + cos_phi_beta_4 * x38
+                                + cos_phi_beta_5 * x40 + cos_phi_beta_6 * x42
+                                + cos_phi_beta_7 * x44) - 0.0078125 * k10)
+                    + cos_phi_beta_8
+                        * (0.0009765625 * k1
+                            * (sin_phi_beta_1 * x54 + sin_phi_beta_2 * x35
+                                + sin_phi_beta_3 * x36 + sin_phi_beta_4 * x38
+                                + sin_phi_beta_5 * x40 + sin_phi_beta_6 * x42
+                                + sin_phi_beta_7 * x44) - 0.0078125 * k11)
+                    + c_joint * (phi_beta_7_dot - phi_beta_8_dot)
+                    + 8.0 * k9 * (phi_beta_7 - phi_beta_8),
             ]),
         ),
     )
@@ -1516,10 +1833,29 @@ pub fn energies(
                     - x36),
     }
 }
-#[doc = concat!("The `", "uniform_flap_8", "` model with its parameters.")]
-#[derive(Debug, Clone, Default)]
+#[doc = concat!(
+    "The `", "uniform_flap_8",
+    "` model with its parameters (and their precomputed [`Constants`])."
+)]
+#[derive(Debug, Clone)]
 pub struct UniformFlap8 {
-    /// Parameter values.
-    pub params: Params,
+    constants: Constants,
+}
+impl UniformFlap8 {
+    /// The model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self {
+            constants: Constants::new(&params),
+        }
+    }
+    /// The parameter values.
+    pub fn parameters(&self) -> &Params {
+        &self.constants.params
+    }
+}
+impl Default for UniformFlap8 {
+    fn default() -> Self {
+        Self::new(Params::default())
+    }
 }
 crate::impl_model!(UniformFlap8);

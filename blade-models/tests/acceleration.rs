@@ -1,0 +1,52 @@
+//! `Model::acceleration` evaluates `mass_matrix_and_forces_with` (parameter-only
+//! subexpressions precomputed in `Constants` when a parameter is set); it must
+//! solve exactly the `M q'' = F + Q` of the plain `mass_matrix` and `forces`,
+//! for every model, after any parameter change.
+
+use blade_models::{find, MODEL_NAMES};
+use nalgebra::{DMatrix, DVector};
+
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let u = (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * u
+    }
+}
+
+#[test]
+fn acceleration_solves_the_plain_mass_matrix_and_forces() {
+    let mut rng = Rng(0x00ac_ce1e);
+    for name in MODEL_NAMES {
+        let mut m = find(name).unwrap();
+        let n = m.info().dof();
+        let mut worst = 0.0f64;
+        for case in 0..50 {
+            // Change one parameter (by name, through the trait) every case.
+            let info = m.info();
+            let p = &info.parameters[case % info.parameters.len()];
+            let v = if p.unit == "rad" { rng.uniform(-0.3, 0.3) } else if p.default == 0.0 { rng.uniform(0.0, 1.0) } else { p.default * rng.uniform(0.5, 2.0) };
+            m.set_param(p.name, v).unwrap();
+            let t = rng.uniform(0.0, 10.0);
+            let q: Vec<f64> = (0..n).map(|_| rng.uniform(-0.3, 0.3)).collect();
+            let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let qext: Vec<f64> = (0..n).map(|_| rng.uniform(-10.0, 10.0)).collect();
+            let (mut mm, mut f, mut qdd) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n]);
+            m.mass_matrix(t, &q, &mut mm);
+            m.forces(t, &q, &qd, &mut f);
+            m.acceleration(t, &q, &qd, &qext, &mut qdd).unwrap();
+            let mm = DMatrix::from_column_slice(n, n, &mm);
+            let rhs = DVector::from_column_slice(&f) + DVector::from_column_slice(&qext);
+            let residual = &mm * DVector::from_column_slice(&qdd) - &rhs;
+            let scale = rhs.amax().max((&mm * DVector::from_column_slice(&qdd)).amax()).max(1e-300);
+            let e = residual.amax() / scale;
+            worst = worst.max(e);
+            assert!(e < 1e-10, "{name}: residual {e:e} after setting {} = {v}", p.name);
+        }
+        println!("{name}: worst relative residual {worst:e}");
+    }
+}
