@@ -67,6 +67,25 @@ impl Method {
             Method::Dop853 => (1e-10, 1e-12),
         }
     }
+    /// Smallest relative tolerance the method accepts (`100 eps` for ode45, as
+    /// MATLAB; `10 eps` for dop853).
+    pub fn min_rtol(self) -> f64 {
+        match self {
+            Method::Ode45 => 100.0 * f64::EPSILON,
+            Method::Dop853 => 10.0 * f64::EPSILON,
+        }
+    }
+    /// Checks a relative or absolute tolerance for this method: `Err` says why
+    /// it is refused.
+    pub fn check_tolerance(self, key: &str, x: f64) -> Result<(), String> {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(format!("must be a positive finite number, got {x}"));
+        }
+        if key == "rtol" && x < self.min_rtol() {
+            return Err(format!("must be at least {:e} for {}, got {x:e}", self.min_rtol(), self.name()));
+        }
+        Ok(())
+    }
     /// Name as written in files.
     pub fn name(self) -> &'static str {
         match self {
@@ -98,7 +117,33 @@ pub struct TimeGrid {
     pub samples: usize,
 }
 
+/// Largest number of output samples of a run.
+pub const MAX_SAMPLES: usize = 10_000_000;
+
 impl TimeGrid {
+    /// Checks the grid: finite times, `end > start`, `2 <= samples <=`
+    /// [`MAX_SAMPLES`], and output times that are strictly increasing in
+    /// floating point. `Err` names the field (`start`, `end`, `samples`) and says why.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        for (key, v) in [("start", self.start), ("end", self.end)] {
+            if !v.is_finite() {
+                return Err((key, format!("must be finite, got {v}")));
+            }
+        }
+        if self.end <= self.start {
+            return Err(("end", format!("must be greater than the start time ({} s), got {} s", self.start, self.end)));
+        }
+        if !(2..=MAX_SAMPLES).contains(&self.samples) {
+            return Err(("samples", format!("must be between 2 and {MAX_SAMPLES}, got {}", self.samples)));
+        }
+        let dt = self.dt();
+        let step_lost = |i: usize| self.start + (i + 1) as f64 * dt <= self.start + i as f64 * dt;
+        if dt.is_nan() || dt <= 0.0 || (0..self.samples - 1).any(step_lost) {
+            return Err(("samples", format!("{} samples between {} s and {} s are closer than the resolution of the time values", self.samples, self.start, self.end)));
+        }
+        Ok(())
+    }
+
     /// The output times, s.
     pub fn times(&self) -> Vec<f64> {
         let n = self.samples;
@@ -288,7 +333,11 @@ impl Ctx<'_> {
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
+    let mut end = offset.min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    let before = &text[..end];
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, col)
@@ -364,9 +413,7 @@ pub fn parse(text: &str, file: &str) -> Result<Case, CaseError> {
         for (key, v, slot) in [("rtol", &s.rtol, &mut case.solver.rtol), ("atol", &s.atol, &mut case.solver.atol)] {
             if let Some(v) = v {
                 let x = *v.get_ref();
-                if !(x.is_finite() && x > 0.0) {
-                    return Err(ctx.err(Some(v.span()), &format!("solver.{key}"), format!("must be a positive finite number, got {x}")));
-                }
+                case.solver.method.check_tolerance(key, x).map_err(|m| ctx.err(Some(v.span()), &format!("solver.{key}"), m))?;
                 *slot = x;
             }
         }
@@ -396,6 +443,14 @@ pub fn parse(text: &str, file: &str) -> Result<Case, CaseError> {
                 return Err(ctx.err(Some(v.span()), "time.samples", format!("must be at least 2, got {s}")));
             }
             case.time.samples = usize::try_from(s).map_err(|_| ctx.err(Some(v.span()), "time.samples", "too large"))?;
+        }
+        if let Err((key, message)) = case.time.check() {
+            let span = match key {
+                "start" => t.start.as_ref().map(|v| v.span()),
+                "samples" => t.samples.as_ref().map(|v| v.span()),
+                _ => t.end.as_ref().map(|v| v.span()),
+            };
+            return Err(ctx.err(span.or(t.end.as_ref().map(|v| v.span())), &format!("time.{key}"), message));
         }
     }
 

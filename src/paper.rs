@@ -8,6 +8,7 @@
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
@@ -15,7 +16,7 @@ use crate::case::{Case, Method};
 use crate::excitation::Excitation;
 use crate::modal::{campbell, NewtonOptions};
 use crate::output::{ensure_dir, render, write_atomic, write_json_atomic, Column, OutputError, Plot, Series, SeriesStyle, Table};
-use crate::run::{run_with, CoordinateAnalysis, RunResult, RunStatus};
+use crate::run::{reuse, run_cancellable, CoordinateAnalysis, RunError, RunResult, RunStatus};
 use crate::spectrum::{alias_frequency, find_peaks, samples_to_resolve, PeakOptions};
 
 /// The sweep angles of Appendix F, degrees.
@@ -145,9 +146,37 @@ fn case_for(model: &str, forcing: usize, gamma_deg: f64, study: &Study, method: 
     case
 }
 
-/// Runs every point of the study in parallel; results in a fixed order
-/// (model, forcing, gamma).
-pub fn run_study(study: &Study) -> Vec<StudyRun> {
+/// Why the study did not produce every run.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A run could not start.
+    #[error(transparent)]
+    Run(RunError),
+    /// A file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The cancel flag was set: the runs named in `complete` are on disk (when
+    /// per-run files are written), those in `missing` were not run or not finished.
+    #[error("interrupted: {} of {} runs complete", complete.len(), complete.len() + missing.len())]
+    Interrupted {
+        /// Names (`runs/` directory names) of the finished runs.
+        complete: Vec<String>,
+        /// Names of the runs not run.
+        missing: Vec<String>,
+    },
+}
+
+/// Where [`run_study_with`] keeps each run as it finishes.
+#[derive(Debug, Clone, Copy)]
+pub struct RunFiles<'a> {
+    /// The study's output directory; runs go to `dir/runs/<name>/`.
+    pub dir: &'a Path,
+    /// Reuse runs already complete there ([`crate::run::reuse`]) instead of running them again.
+    pub resume: bool,
+}
+
+/// The points of the study in their fixed order (model, forcing, gamma).
+fn study_points(study: &Study) -> Vec<(&'static str, usize, &'static str, f64)> {
     let mut points = Vec::new();
     for model in ["lag_flap", "flap_flap"] {
         for (forcing, name) in [(0usize, "Q1"), (1usize, "Q2")] {
@@ -156,17 +185,79 @@ pub fn run_study(study: &Study) -> Vec<StudyRun> {
             }
         }
     }
-    let fine = study.fine_samples();
     points
+}
+
+/// Runs every point of the study in parallel; results in a fixed order
+/// (model, forcing, gamma).
+pub fn run_study(study: &Study) -> Result<Vec<StudyRun>, StudyError> {
+    run_study_with(study, None, None).map(|(runs, _)| runs)
+}
+
+/// As [`run_study`], writing each run into `files.dir/runs/` as soon as it
+/// finishes (and with `files.resume`, reading back those already there).
+/// Once `cancel` is set no new run starts and the runs in progress stop; the
+/// result is then [`StudyError::Interrupted`]. Also returns how many runs were
+/// read back rather than run.
+pub fn run_study_with(study: &Study, files: Option<&RunFiles>, cancel: Option<&AtomicBool>) -> Result<(Vec<StudyRun>, usize), StudyError> {
+    let fine = study.fine_samples();
+    let points = study_points(study);
+    let jobs: Vec<(usize, Method)> = (0..points.len()).flat_map(|k| [(k, Method::Ode45), (k, Method::Dop853)]).collect();
+    let outcomes: Vec<Result<Option<(RunResult, bool)>, StudyError>> = jobs
         .par_iter()
-        .map(|&(model, forcing, name, g)| {
+        .map(|&(k, method)| {
+            let (model, forcing, name, g) = points[k];
+            let samples = if method == Method::Ode45 { study.paper_samples } else { fine };
+            let case = case_for(model, forcing, g, study, method, samples);
+            let dir = files.map(|f| (run_dir(f.dir, model, name, g, method.name()), f.resume));
+            if let Some((dir, true)) = &dir
+                && let Some(r) = reuse(&case, dir, &[], false, false)
+            {
+                return Ok(Some((r, true)));
+            }
+            if cancel.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                return Ok(None);
+            }
+            let result = match run_cancellable(&case, false, cancel) {
+                Ok(r) => r,
+                Err(RunError::Interrupted) => return Ok(None),
+                Err(e) => return Err(StudyError::Run(e)),
+            };
+            if let Some((dir, _)) = &dir {
+                ensure_dir(dir)?;
+                crate::run::write_with(&result, &case, dir, &[], false)?;
+            }
+            Ok(Some((result, false)))
+        })
+        .collect();
+    let mut results = Vec::with_capacity(jobs.len());
+    let (mut complete, mut missing, mut reused) = (Vec::new(), Vec::new(), 0);
+    for (&(k, method), o) in jobs.iter().zip(outcomes) {
+        let (model, _, name, g) = points[k];
+        let label = run_name(model, name, g, method.name());
+        match o? {
+            Some((r, was_reused)) => {
+                complete.push(label);
+                results.push(r);
+                reused += usize::from(was_reused);
+            }
+            None => missing.push(label),
+        }
+    }
+    if !missing.is_empty() {
+        return Err(StudyError::Interrupted { complete, missing });
+    }
+    let mut results = results.into_iter();
+    let runs = points
+        .iter()
+        .filter_map(|&(model, forcing, name, g)| {
+            let (paper_run, reference_run) = (results.next()?, results.next()?);
             let pc = case_for(model, forcing, g, study, Method::Ode45, study.paper_samples);
             let rc = case_for(model, forcing, g, study, Method::Dop853, fine);
-            let paper_run = run_with(&pc, false).expect("paper excitation fits the shipped models");
-            let reference_run = run_with(&rc, false).expect("paper excitation fits the shipped models");
-            StudyRun { model, forcing: name, gamma_deg: g, paper_case: pc, paper_run, reference_case: rc, reference_run }
+            Some(StudyRun { model, forcing: name, gamma_deg: g, paper_case: pc, paper_run, reference_case: rc, reference_run })
         })
-        .collect()
+        .collect();
+    Ok((runs, reused))
 }
 
 /// A row of an Appendix F table.
@@ -288,17 +379,13 @@ fn markdown_table(rows: &[TableRow]) -> String {
     s
 }
 
-fn run_dir(out: &Path, r: &StudyRun, kind: &str) -> PathBuf {
-    out.join("runs").join(format!("{}_{}_gamma{:+03.0}_{kind}", r.model, r.forcing, r.gamma_deg))
+/// The name of a run: its directory under `runs/`.
+fn run_name(model: &str, forcing: &str, gamma_deg: f64, kind: &str) -> String {
+    format!("{model}_{forcing}_gamma{gamma_deg:+03.0}_{kind}")
 }
 
-fn write_run_files(out: &Path, r: &StudyRun) -> Result<(), OutputError> {
-    for (kind, case, res) in [("ode45", &r.paper_case, &r.paper_run), ("dop853", &r.reference_case, &r.reference_run)] {
-        let dir = run_dir(out, r, kind);
-        ensure_dir(&dir)?;
-        crate::run::write_with(res, case, &dir, &[], false)?;
-    }
-    Ok(())
+fn run_dir(out: &Path, model: &str, forcing: &str, gamma_deg: f64, kind: &str) -> PathBuf {
+    out.join("runs").join(run_name(model, forcing, gamma_deg, kind))
 }
 
 fn spectra_plot(runs: &[StudyRun], model: &str, forcing: &str, coordinate: usize, negative: bool, reference: bool) -> Plot {
@@ -338,15 +425,28 @@ fn peak_plot(rows: &[TableRow], title: &str) -> Plot {
         .with_series(Series::markers("paper, ODE45", pts(&|r| r.published_hz)))
 }
 
-/// Runs the study and writes everything into `out`. Returns the report path.
-pub fn write_study(study: &Study, out: &Path) -> Result<PathBuf, OutputError> {
+/// What [`write_study`] wrote.
+#[derive(Debug, Clone)]
+pub struct StudyReport {
+    /// `report.md`.
+    pub report: PathBuf,
+    /// The runs that stopped early (named as in `summary.json`'s `incomplete_runs`).
+    pub incomplete_runs: Vec<String>,
+    /// How many runs were read back from disk rather than run (`resume`).
+    pub reused: usize,
+}
+
+/// Runs the study and writes everything into `out`. With `study.write_runs`
+/// each run is written into `out/runs/` as soon as it finishes, and with
+/// `resume` runs already complete there are read back instead of run. The
+/// tables, plots, summary and report are written only once every run is
+/// done; if `cancel` is set first, the result is [`StudyError::Interrupted`].
+pub fn write_study(study: &Study, out: &Path, resume: bool, cancel: Option<&AtomicBool>) -> Result<StudyReport, StudyError> {
     ensure_dir(out)?;
-    let runs = run_study(study);
+    let files = RunFiles { dir: out, resume };
+    let (runs, reused) = run_study_with(study, study.write_runs.then_some(&files), cancel)?;
     ensure_dir(&out.join("tables"))?;
     ensure_dir(&out.join("plots"))?;
-    if study.write_runs {
-        runs.par_iter().map(|r| write_run_files(out, r)).collect::<Result<Vec<()>, OutputError>>()?;
-    }
     let mut report = String::new();
     let fs = (study.paper_samples - 1) as f64 / study.t_end;
     let fine = study.fine_samples();
@@ -464,7 +564,7 @@ pub fn write_study(study: &Study, out: &Path) -> Result<PathBuf, OutputError> {
     write_json_atomic(&out.join("summary.json"), &summary)?;
     let path = out.join("report.md");
     write_atomic(&path, report.as_bytes())?;
-    Ok(path)
+    Ok(StudyReport { report: path, incomplete_runs: partial, reused })
 }
 
 const AGREEMENT: &str = "\

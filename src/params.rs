@@ -31,12 +31,12 @@ pub enum ParamError {
         known: Vec<&'static str>,
     },
     /// The value could not be read.
-    #[error("parameter `{name}`: {source}")]
+    #[error("parameter `{name}`: {reason}")]
     BadValue {
         /// Parameter.
         name: String,
-        /// Why.
-        source: crate::units::UnitError,
+        /// Why (part of the message, so not also reported as the error's source).
+        reason: crate::units::UnitError,
     },
 }
 
@@ -65,7 +65,7 @@ pub fn set_from_text(model: &mut dyn Model, name: &str, value: &str) -> Result<(
         });
     };
     let unit = info.parameters[index].unit;
-    let v = crate::units::parse_value(value, unit).map_err(|source| ParamError::BadValue { name: name.to_owned(), source })?;
+    let v = crate::units::parse_value(value, unit).map_err(|reason| ParamError::BadValue { name: name.to_owned(), reason })?;
     model.set_param_by_index(index, v);
     Ok(())
 }

@@ -3,24 +3,29 @@
 //!
 //! A failed integration is not lost: the part computed so far is kept, marked
 //! [`RunStatus::Partial`] with the error, and written like a complete run.
+//!
+//! A run's `summary.json` is written last and carries a [`fingerprint`] of
+//! everything its files depend on, so a directory holding a `summary.json`
+//! with the right fingerprint holds a complete run ([`reuse`], for `--resume`).
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 use crate::case::{Case, Method};
 use crate::modal::{modal_analysis, NewtonOptions};
-use crate::ode::{Dop853, Ode45, Solution};
+use crate::ode::{Dop853, IntegrationError, Ode45, Solution, Stats};
 use crate::output::{render, write_json_atomic, Column, OutputError, Plot, Series, SeriesStyle, Table};
 use crate::spectrum::{
     alias_frequency, assess_with, find_peaks, strongest_peaks, windowed_spectrum, AssessOptions, Peak, PeakOptions, SamplingWarning, Spectrum,
     SpectrumAnalyzer, SpectrumOptions, Window, Detrend,
 };
-use crate::system::ModelSystem;
+use crate::system::{ModelSystem, CANCELLED};
 
 /// Peaks reported per coordinate (the strongest, within 40 dB of the maximum).
 pub const MAX_PEAKS: usize = 6;
 
 /// Whether the integration reached the end time.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "status", content = "error", rename_all = "snake_case")]
 pub enum RunStatus {
     /// Reached `time.end`.
@@ -75,6 +80,8 @@ pub struct RunResult {
     pub modes: Vec<ModeSummary>,
     /// Output sample interval, s.
     pub dt: f64,
+    /// Whether the general peak search and sampling assessment ran (see [`run_with`]).
+    pub peak_search: bool,
 }
 
 /// Why a run could not start.
@@ -83,6 +90,12 @@ pub enum RunError {
     /// The excitation does not fit the model.
     #[error(transparent)]
     System(#[from] crate::system::SystemError),
+    /// The solver refused the case (tolerances, time grid); nothing was computed.
+    #[error("the solver refused the case: {0}")]
+    Solver(String),
+    /// The cancel flag was set (Ctrl-C) before the run finished; nothing of it is kept.
+    #[error("interrupted")]
+    Interrupted,
 }
 
 /// Integrates and analyses a case.
@@ -94,8 +107,14 @@ pub fn run(case: &Case) -> Result<RunResult, RunError> {
 /// general peak search and sampling assessment are skipped (callers that only
 /// look near known modes, such as the paper study, search bands themselves).
 pub fn run_with(case: &Case, find_all_peaks: bool) -> Result<RunResult, RunError> {
+    run_cancellable(case, find_all_peaks, None)
+}
+
+/// As [`run_with`]; once `cancel` is set the integration stops within one
+/// step and the run ends with [`RunError::Interrupted`].
+pub fn run_cancellable(case: &Case, find_all_peaks: bool, cancel: Option<&AtomicBool>) -> Result<RunResult, RunError> {
     let model = case.model.as_ref();
-    let sys = ModelSystem::new(model, &case.excitation)?;
+    let sys = ModelSystem::new(model, &case.excitation)?.with_cancel(cancel);
     let times = case.time.times();
     let (rtol, atol) = (case.solver.rtol, case.solver.atol);
     let result = match case.solver.method {
@@ -104,13 +123,21 @@ pub fn run_with(case: &Case, find_all_peaks: bool) -> Result<RunResult, RunError
     };
     let (solution, status) = match result {
         Ok(s) => (s, RunStatus::Complete),
+        Err(f) if matches!(&f.error, IntegrationError::Rhs { source, .. } if source.0 == CANCELLED) => return Err(RunError::Interrupted),
+        Err(f) if matches!(&f.error, IntegrationError::InvalidInput(_)) => return Err(RunError::Solver(f.error.to_string())),
         Err(f) => (f.partial, RunStatus::Partial(f.error.to_string())),
     };
+    Ok(analysed(case, solution, status, find_all_peaks))
+}
+
+/// The result of a run from its solution: modes, spectra, peaks. Deterministic,
+/// so a solution read back exactly gives the same result.
+fn analysed(case: &Case, solution: Solution, status: RunStatus, find_all_peaks: bool) -> RunResult {
     let dt = case.time.dt();
     let modes = modal_summary(case, 1.0 / dt);
     let expected: Vec<f64> = modes.iter().map(|m| m.damped_hz).collect();
-    let analyses = if solution.len() >= 16 { analyse(&solution, model.info(), dt, &expected, find_all_peaks) } else { Vec::new() };
-    Ok(RunResult { solution, status, analyses, modes, dt })
+    let analyses = if solution.len() >= 16 { analyse(&solution, case.model.info(), dt, &expected, find_all_peaks) } else { Vec::new() };
+    RunResult { solution, status, analyses, modes, dt, peak_search: find_all_peaks }
 }
 
 fn modal_summary(case: &Case, fs: f64) -> Vec<ModeSummary> {
@@ -178,6 +205,9 @@ pub fn write_with(result: &RunResult, case: &Case, dir: &Path, plots: &[String],
     let info = case.model.info();
     let n = info.dof();
     let sol = &result.solution;
+    // First: without a summary the directory no longer counts as a complete run
+    // (see [`reuse`]) until every file below is replaced.
+    remove_if_present(&dir.join("summary.json"))?;
     let mut files = Vec::new();
     let mut cols = vec![Column::num("t", "s", sol.times.clone())];
     for (j, c) in info.coordinates.iter().enumerate() {
@@ -194,9 +224,6 @@ pub fn write_with(result: &RunResult, case: &Case, dir: &Path, plots: &[String],
         spectrum_table(a, windowed).write_csv(&path)?;
         files.push(path);
     }
-    let path = dir.join("summary.json");
-    write_json_atomic(&path, &summary_json(result, case))?;
-    files.push(path);
     for ext in plots {
         for (j, c) in info.coordinates.iter().enumerate() {
             let t = Plot::new(format!("{}: {} time response", info.name, c.label), "time [s]", format!("{} [{}]", c.name, c.unit))
@@ -212,7 +239,100 @@ pub fn write_with(result: &RunResult, case: &Case, dir: &Path, plots: &[String],
             files.push(path);
         }
     }
+    // Last: its presence, with the fingerprint, marks the directory as complete.
+    let mut summary = summary_json(result, case);
+    summary["fingerprint"] = serde_json::Value::String(fingerprint(case, plots, windowed, result.peak_search));
+    let path = dir.join("summary.json");
+    write_json_atomic(&path, &summary)?;
+    files.push(path);
     Ok(files)
+}
+
+fn remove_if_present(path: &Path) -> Result<(), OutputError> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(OutputError::io(crate::output::Operation::Remove, path, e)),
+        _ => Ok(()),
+    }
+}
+
+/// The files [`write_with`] writes for `result`, summary last.
+fn file_names(result: &RunResult, case: &Case, plots: &[String]) -> Vec<String> {
+    let info = case.model.info();
+    let mut names = vec!["timeseries.csv".to_owned()];
+    names.extend(result.analyses.iter().map(|a| format!("spectrum_{}.csv", a.coordinate)));
+    for ext in plots {
+        names.extend(info.coordinates.iter().map(|c| format!("timeseries_{}.{ext}", c.name)));
+        names.extend(result.analyses.iter().map(|a| format!("spectrum_{}.{ext}", a.coordinate)));
+    }
+    names.push("summary.json".to_owned());
+    names
+}
+
+/// A fingerprint of everything a run's files depend on: the program version,
+/// the model and its parameters, the initial state, the excitation, the
+/// solver, the time grid, the plot formats and the kind of analysis.
+/// 64-bit FNV-1a of a canonical JSON text, as `fnv1a64:<16 hex digits>`.
+pub fn fingerprint(case: &Case, plots: &[String], windowed: bool, peak_search: bool) -> String {
+    let info = case.model.info();
+    let params: Vec<serde_json::Value> = info.parameters.iter().zip(case.model.params()).map(|(p, v)| serde_json::json!([p.name, v])).collect();
+    let inputs = serde_json::json!({
+        "blade": env!("CARGO_PKG_VERSION"),
+        "model": info.name,
+        "parameters": params,
+        "initial": case.initial,
+        "excitation": case.excitation,
+        "solver": case.solver,
+        "time": case.time,
+        "plots": plots,
+        "windowed_spectra": windowed,
+        "peak_search": peak_search,
+    });
+    let text = inputs.to_string();
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
+    format!("fnv1a64:{hash:016x}")
+}
+
+/// What [`reuse`] reads from a run's `summary.json`.
+#[derive(serde::Deserialize)]
+struct StoredSummary {
+    fingerprint: String,
+    result: RunStatus,
+    samples_computed: usize,
+    stats: Stats,
+}
+
+/// The result of a run already written to `dir` by [`write_with`] for this
+/// case and these options, read back exactly (the solution from
+/// `timeseries.csv`, whose numbers round-trip) and analysed again, without
+/// integrating. `None` when `dir` does not hold a complete run of the same
+/// inputs (no `summary.json`, another fingerprint, a missing or unreadable file).
+pub fn reuse(case: &Case, dir: &Path, plots: &[String], windowed: bool, find_all_peaks: bool) -> Option<RunResult> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+    let stored: StoredSummary = serde_json::from_str(&text).ok()?;
+    if stored.fingerprint != fingerprint(case, plots, windowed, find_all_peaks) {
+        return None;
+    }
+    let dim = 2 * case.model.info().dof();
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).ok()?;
+    let mut times = Vec::with_capacity(stored.samples_computed);
+    let mut states = Vec::with_capacity(stored.samples_computed * dim);
+    for line in csv.lines().skip(1) {
+        let mut fields = line.split(',');
+        times.push(fields.next()?.parse::<f64>().ok()?);
+        let before = states.len();
+        for f in fields {
+            states.push(f.parse::<f64>().ok()?);
+        }
+        if states.len() - before != dim {
+            return None;
+        }
+    }
+    if times.len() != stored.samples_computed {
+        return None;
+    }
+    let solution = Solution { dim, times, states, stats: stored.stats };
+    let result = analysed(case, solution, stored.result, find_all_peaks);
+    file_names(&result, case, plots).iter().all(|f| dir.join(f).is_file()).then_some(result)
 }
 
 fn spectrum_table(a: &CoordinateAnalysis, windowed: bool) -> Table {
@@ -306,4 +426,54 @@ pub fn sampling_advice(result: &RunResult, duration_s: f64) -> Option<String> {
         msg.push_str(&format!("; --samples {n} puts the Nyquist frequency at twice the highest mode ({fmax:.2} Hz)"));
     }
     Some(msg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn short_case() -> Case {
+        let mut case = Case::paper(blade_models::find("lag_flap").unwrap());
+        case.time.end = 0.5;
+        case.time.samples = 100;
+        case
+    }
+
+    #[test]
+    fn fingerprint_follows_every_input() {
+        let case = short_case();
+        let f = fingerprint(&case, &[], true, true);
+        assert!(f.starts_with("fnv1a64:") && f.len() == 24, "{f}");
+        assert_eq!(f, fingerprint(&case.clone(), &[], true, true));
+        let mut other = case.clone();
+        other.model.set_param("kb", 2900.0).unwrap();
+        assert_ne!(f, fingerprint(&other, &[], true, true));
+        let mut other = case.clone();
+        other.time.samples = 101;
+        assert_ne!(f, fingerprint(&other, &[], true, true));
+        assert_ne!(f, fingerprint(&case, &["svg".to_owned()], true, true));
+        assert_ne!(f, fingerprint(&case, &[], false, true));
+    }
+
+    #[test]
+    fn a_written_run_is_read_back_exactly() {
+        let dir = std::env::temp_dir().join(format!("blade-run-reuse-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let case = short_case();
+        let result = run(&case).unwrap();
+        assert!(reuse(&case, &dir, &[], true, true).is_none(), "nothing written yet");
+        write(&result, &case, &dir, &[]).unwrap();
+        let back = reuse(&case, &dir, &[], true, true).expect("complete run");
+        assert_eq!(back.solution, result.solution);
+        assert_eq!(back.status, result.status);
+        assert_eq!(summary_json(&back, &case), summary_json(&result, &case));
+        let mut other = case.clone();
+        other.model.set_param("gamma", 0.1).unwrap();
+        assert!(reuse(&other, &dir, &[], true, true).is_none(), "other inputs");
+        assert!(reuse(&case, &dir, &["png".to_owned()], true, true).is_none(), "other files");
+        std::fs::remove_file(dir.join("spectrum_beta.csv")).unwrap();
+        assert!(reuse(&case, &dir, &[], true, true).is_none(), "a file is missing");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -5,7 +5,10 @@
 //! over rayon's pool; results are collected in input order, so every file
 //! written is the same whatever the number of threads.
 //!
-//! Files written by [`write`] into the sweep directory `DIR`:
+//! [`run_points`] writes each run's files as soon as it finishes, can reuse
+//! runs already complete on disk (`--resume`) and stops early when its cancel
+//! flag is set (Ctrl-C), keeping the finished runs; [`write_summary`] then
+//! writes the tables across the values. Files in the sweep directory `DIR`:
 //!
 //! * `DIR/<param>=<value>/`: each run's files ([`crate::run::write`]);
 //! * `DIR/sweep.csv`, `DIR/sweep.json`: per value, the run status, the work
@@ -15,12 +18,13 @@
 //! * `DIR/sweep_peaks.<png|svg>`: those frequencies against the swept value.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
 use crate::case::Case;
 use crate::output::{ensure_dir, render, write_json_atomic, Column, OutputError, Plot, Series, SeriesStyle, Table};
-use crate::run::{run, strongest_peak_in, RunError, RunResult, RunStatus};
+use crate::run::{reuse, run, run_cancellable, strongest_peak_in, RunError, RunResult, RunStatus};
 
 /// Half-width of the window around a modal frequency in which its peak is
 /// searched, relative to the frequency.
@@ -35,6 +39,8 @@ pub struct SweepPoint {
     pub case: Case,
     /// What the run produced (possibly [`RunStatus::Partial`]).
     pub result: RunResult,
+    /// Whether the result was read back from an earlier, complete run on disk.
+    pub reused: bool,
 }
 
 /// How swept values are shown: in `unit`, where one `unit` is `factor` SI units.
@@ -80,21 +86,101 @@ fn round_sig(x: f64, digits: i32) -> f64 {
 /// that prevents a run from starting (the excitation does not fit the model)
 /// is returned for the first value it occurs at.
 pub fn sweep(case: &Case, param_index: usize, values: &[f64]) -> Result<Vec<SweepPoint>, RunError> {
-    sweep_with_progress(case, param_index, values, &|| {})
-}
-
-/// [`sweep`], calling `done` after each run finishes (from the worker thread).
-pub fn sweep_with_progress(case: &Case, param_index: usize, values: &[f64], done: &(dyn Fn() + Sync)) -> Result<Vec<SweepPoint>, RunError> {
     values
         .par_iter()
         .map(|&value| {
-            let mut c = case.clone();
-            c.model.set_param_by_index(param_index, value);
-            let result = run(&c);
-            done();
-            result.map(|result| SweepPoint { value, case: c, result })
+            let c = point_case(case, param_index, value);
+            run(&c).map(|result| SweepPoint { value, case: c, result, reused: false })
         })
         .collect()
+}
+
+fn point_case(case: &Case, param_index: usize, value: f64) -> Case {
+    let mut c = case.clone();
+    c.model.set_param_by_index(param_index, value);
+    c
+}
+
+/// Where [`run_points`] writes each point's files.
+#[derive(Debug, Clone, Copy)]
+pub struct PointFiles<'a> {
+    /// The sweep directory; point `v` goes to `dir/<param>=<v>/`.
+    pub dir: &'a Path,
+    /// How values are shown in directory names.
+    pub display: &'a ValueDisplay,
+    /// Plot formats of each run.
+    pub plots: &'a [String],
+    /// Reuse points whose directory already holds a complete run of the same
+    /// inputs ([`crate::run::reuse`]) instead of running them again.
+    pub resume: bool,
+}
+
+/// Why [`run_points`] did not produce every point.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A run could not start (the excitation does not fit the model).
+    #[error(transparent)]
+    Run(RunError),
+    /// A point's files could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The cancel flag was set: the points at `complete` (indices into the
+    /// values) are on disk, those at `missing` were not run or not finished.
+    #[error("interrupted: {} of {} runs complete", complete.len(), complete.len() + missing.len())]
+    Interrupted {
+        /// Indices of the finished points.
+        complete: Vec<usize>,
+        /// Indices of the points not run.
+        missing: Vec<usize>,
+    },
+}
+
+/// Runs `case` once per value of parameter `param_index` (SI values) in
+/// parallel, writing each run into its directory as soon as it finishes;
+/// returns the points in the order of `values`. With `files.resume`, points
+/// already complete on disk are read back instead of run. Once `cancel` is
+/// set no new run starts and the runs in progress stop; the result is then
+/// [`SweepError::Interrupted`] and only finished runs are on disk. `done` is
+/// called after each point (from the worker thread).
+pub fn run_points(case: &Case, param_index: usize, values: &[f64], files: &PointFiles, cancel: Option<&AtomicBool>, done: &(dyn Fn() + Sync)) -> Result<Vec<SweepPoint>, SweepError> {
+    let param = case.model.info().parameters[param_index].name;
+    let outcomes: Vec<Result<Option<SweepPoint>, SweepError>> = values
+        .par_iter()
+        .map(|&value| {
+            let c = point_case(case, param_index, value);
+            let sub = files.dir.join(point_dir_name(param, files.display, value));
+            if files.resume
+                && let Some(result) = reuse(&c, &sub, files.plots, true, true)
+            {
+                done();
+                return Ok(Some(SweepPoint { value, case: c, result, reused: true }));
+            }
+            if cancel.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                return Ok(None);
+            }
+            let result = match run_cancellable(&c, true, cancel) {
+                Ok(r) => r,
+                Err(RunError::Interrupted) => return Ok(None),
+                Err(e) => return Err(SweepError::Run(e)),
+            };
+            ensure_dir(&sub)?;
+            crate::run::write(&result, &c, &sub, files.plots)?;
+            done();
+            Ok(Some(SweepPoint { value, case: c, result, reused: false }))
+        })
+        .collect();
+    let mut points = Vec::with_capacity(values.len());
+    let (mut complete, mut missing) = (Vec::new(), Vec::new());
+    for (k, o) in outcomes.into_iter().enumerate() {
+        match o? {
+            Some(p) => {
+                complete.push(k);
+                points.push(p);
+            }
+            None => missing.push(k),
+        }
+    }
+    if missing.is_empty() { Ok(points) } else { Err(SweepError::Interrupted { complete, missing }) }
 }
 
 /// The directory name of a point: `<param>=<value>` with the value in `display`'s unit.
@@ -144,15 +230,11 @@ fn opt(x: f64) -> Option<f64> {
 }
 
 /// Writes every point's run into `dir/<param>=<value>/` and the sweep summary
-/// (`sweep.csv`, `sweep.json`, `sweep_peaks.<ext>` for each of `plots`) into
-/// `dir`, creating the directories. Returns the files written.
+/// ([`write_summary`]) into `dir`, creating the directories. Returns the files written.
 pub fn write(points: &[SweepPoint], param_index: usize, display: &ValueDisplay, dir: &Path, plots: &[String]) -> Result<Vec<PathBuf>, OutputError> {
     ensure_dir(dir)?;
     let Some(first) = points.first() else { return Ok(Vec::new()) };
-    let info = first.case.model.info();
-    let param = info.parameters[param_index].name;
-    let si_unit = info.parameters[param_index].unit;
-
+    let param = first.case.model.info().parameters[param_index].name;
     // The runs' own files, in parallel (each point writes its own directory).
     let per_point: Vec<Result<Vec<PathBuf>, OutputError>> = points
         .par_iter()
@@ -166,6 +248,19 @@ pub fn write(points: &[SweepPoint], param_index: usize, display: &ValueDisplay, 
     for f in per_point {
         files.extend(f?);
     }
+    files.extend(write_summary(points, param_index, display, dir, plots)?);
+    Ok(files)
+}
+
+/// Writes the sweep summary (`sweep.csv`, `sweep.json`, `sweep_peaks.<ext>`
+/// for each of `plots`) into `dir`. Returns the files written.
+pub fn write_summary(points: &[SweepPoint], param_index: usize, display: &ValueDisplay, dir: &Path, plots: &[String]) -> Result<Vec<PathBuf>, OutputError> {
+    ensure_dir(dir)?;
+    let Some(first) = points.first() else { return Ok(Vec::new()) };
+    let info = first.case.model.info();
+    let param = info.parameters[param_index].name;
+    let si_unit = info.parameters[param_index].unit;
+    let mut files = Vec::new();
 
     let n_modes = points.iter().map(|p| p.result.modes.len()).max().unwrap_or(0);
     let sums: Vec<PointSummary> = points.iter().map(|p| summarise(p, n_modes)).collect();

@@ -4,6 +4,8 @@
 //! `x' = [q', q'']` with `q''` from `M(t, q) q'' = F(t, q, q') + Q(t)`
 //! ([`blade_models::Model::acceleration`]) — the paper's equations 69-78.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use blade_models::Model;
 
 use crate::excitation::Excitation;
@@ -36,7 +38,11 @@ pub struct ModelSystem<'a> {
     model: &'a dyn Model,
     excitation: &'a Excitation,
     dof: usize,
+    cancel: Option<&'a AtomicBool>,
 }
+
+/// The message of the [`RhsError`] returned once the cancel flag is set.
+pub const CANCELLED: &str = "cancelled";
 
 impl<'a> ModelSystem<'a> {
     /// Wraps `model` forced by `excitation` (validated against the model).
@@ -47,7 +53,15 @@ impl<'a> ModelSystem<'a> {
             return Err(SystemError::TooManyCoordinates { model: info.name, dof });
         }
         excitation.validate(info)?;
-        Ok(ModelSystem { model, excitation, dof })
+        Ok(ModelSystem { model, excitation, dof, cancel: None })
+    }
+
+    /// Makes every right-hand-side evaluation fail with [`CANCELLED`] once
+    /// `flag` is set (e.g. by Ctrl-C, [`crate::interrupt::flag`]), so that an
+    /// integration stops within one step. The check is one relaxed atomic load.
+    pub fn with_cancel(mut self, flag: Option<&'a AtomicBool>) -> Self {
+        self.cancel = flag;
+        self
     }
 
     /// The model.
@@ -72,6 +86,9 @@ impl OdeSystem for ModelSystem<'_> {
     }
 
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RhsError> {
+        if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(RhsError::new(CANCELLED));
+        }
         let n = self.dof;
         let (q, qd) = x.split_at(n);
         let mut qext = [0.0; MAX_DOF];

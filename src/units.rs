@@ -60,7 +60,11 @@ pub fn parse_value(text: &str, si_unit: &str) -> Result<f64, UnitError> {
         ("Hz", "rad/s") => 2.0 * PI,
         _ => return Err(UnitError::WrongUnit { unit: unit.to_owned(), expected: si_unit.to_owned() }),
     };
-    Ok(value * factor)
+    let si = value * factor;
+    if !si.is_finite() {
+        return Err(UnitError::NotFinite(text.to_owned()));
+    }
+    Ok(si)
 }
 
 fn normalise(u: &str) -> String {

@@ -1,11 +1,14 @@
 //! The `blade` command line: argument parsing and dispatch.
 //!
 //! Exit codes: 0 success; 1 a run failed (divergence, a singular mass matrix,
-//! an I/O failure while writing results); 2 a usage or input error (unknown
-//! model or parameter, malformed file, bad value). Errors are printed on
+//! a step-size underflow, an output directory or file that cannot be
+//! written); 2 a usage or input error (unknown model or parameter, malformed
+//! file, bad value); 130 interrupted by Ctrl-C (`simulate`, `sweep`, `paper`:
+//! finished runs are kept, nothing half-written). Errors are printed on
 //! stderr as `error: ...` with the file, field or argument at fault.
 
 mod campbell;
+mod chain;
 mod models;
 mod modes;
 mod paper;
@@ -24,6 +27,8 @@ pub enum CliError {
     Input(anyhow::Error),
     /// A run that failed: exit code 1.
     Runtime(anyhow::Error),
+    /// Interrupted by Ctrl-C: exit code 130.
+    Interrupted(anyhow::Error),
 }
 
 impl CliError {
@@ -32,6 +37,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Runtime(_) => 1,
+            CliError::Interrupted(_) => crate::interrupt::EXIT_CODE,
         }
     }
 }
@@ -69,6 +75,8 @@ enum Command {
     Modes(modes::Args),
     /// Campbell diagram: frequencies against rotor speed with the per-rev lines and crossings.
     Campbell(campbell::Args),
+    /// Write a chain description (model description) from blade properties: the discretiser.
+    Chain(chain::Args),
 }
 
 /// Parses the command line, runs the command and returns the exit code.
@@ -89,11 +97,12 @@ pub fn main() -> ExitCode {
         Command::Sweep(a) => sweep::run(a),
         Command::Modes(a) => modes::run(a),
         Command::Campbell(a) => campbell::run(a),
+        Command::Chain(a) => chain::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let (CliError::Input(err) | CliError::Runtime(err)) = &e;
+            let (CliError::Input(err) | CliError::Runtime(err) | CliError::Interrupted(err)) = &e;
             eprintln!("error: {err:#}");
             ExitCode::from(e.exit_code())
         }

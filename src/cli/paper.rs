@@ -2,8 +2,11 @@
 
 use std::path::PathBuf;
 
-use super::{runtime, CliError};
-use crate::paper::{write_study, Study};
+use anyhow::anyhow;
+
+use super::{input, runtime, CliError};
+use crate::output::ensure_writable_dir;
+use crate::paper::{write_study, Study, StudyError};
 
 /// Arguments of `blade paper`.
 #[derive(clap::Args)]
@@ -17,14 +20,50 @@ pub struct Args {
     /// Do not write per-run time series and spectra (tables, plots and report only).
     #[arg(long)]
     pub no_runs: bool,
+    /// Reuse the runs already complete in `OUT/runs/` (from an interrupted or earlier
+    /// study) and compute only the missing ones.
+    #[arg(long, conflicts_with = "no_runs")]
+    pub resume: bool,
 }
 
 /// Runs `blade paper`.
 pub fn run(args: Args) -> Result<(), CliError> {
     let mut study = if args.quick { Study::quick() } else { Study::paper() };
     study.write_runs = !args.no_runs;
+    ensure_writable_dir(&args.out).map_err(runtime)?;
+    crate::interrupt::install();
     let start = std::time::Instant::now();
-    let report = write_study(&study, &args.out).map_err(runtime)?;
-    println!("wrote {} ({:.2} s)", report.display(), start.elapsed().as_secs_f64());
-    Ok(())
+    let report = match write_study(&study, &args.out, args.resume, Some(crate::interrupt::flag())) {
+        Ok(r) => r,
+        Err(StudyError::Interrupted { complete, missing }) => {
+            let kept = if study.write_runs {
+                format!("kept in {}: {}", args.out.join("runs").display(), if complete.is_empty() { "none".to_owned() } else { complete.join(", ") })
+            } else {
+                "not kept (--no-runs)".to_owned()
+            };
+            return Err(CliError::Interrupted(anyhow!(
+                "interrupted: {} of {} runs complete, {kept}; missing: {}; the tables, plots and report were not written.{}",
+                complete.len(),
+                complete.len() + missing.len(),
+                missing.join(", "),
+                if study.write_runs { " Run the same command with --resume to compute only the missing runs" } else { "" }
+            )));
+        }
+        Err(e @ StudyError::Run(_)) => return Err(input(e)),
+        Err(e @ StudyError::Output(_)) => return Err(runtime(e)),
+    };
+    if args.resume {
+        println!("{} runs reused from {}", report.reused, args.out.join("runs").display());
+    }
+    println!("wrote {} ({:.2} s)", report.report.display(), start.elapsed().as_secs_f64());
+    if report.incomplete_runs.is_empty() {
+        Ok(())
+    } else {
+        Err(runtime(anyhow!(
+            "{} runs stopped early (listed in {}; their partial results are in the tables): {}",
+            report.incomplete_runs.len(),
+            report.report.display(),
+            report.incomplete_runs.join(", ")
+        )))
+    }
 }

@@ -7,8 +7,8 @@ use anyhow::anyhow;
 
 use super::{input, runtime, CliError};
 use crate::case::{Case, Method};
-use crate::output::ensure_dir;
-use crate::run::{run, write, RunStatus};
+use crate::output::ensure_writable_dir;
+use crate::run::{run_cancellable, write, RunError, RunStatus};
 
 /// The run options shared by `blade simulate` and `blade sweep`.
 #[derive(clap::Args)]
@@ -25,6 +25,12 @@ pub struct RunArgs {
     /// Integrator: `ode45` or `dop853` (with that method's default tolerances).
     #[arg(long)]
     pub method: Option<String>,
+    /// Relative tolerance (after `--method`, which resets both tolerances to its defaults).
+    #[arg(long, allow_hyphen_values = true)]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance, rad and rad/s.
+    #[arg(long, allow_hyphen_values = true)]
+    pub atol: Option<f64>,
     /// Number of output samples over the time span.
     #[arg(long)]
     pub samples: Option<usize>,
@@ -40,7 +46,24 @@ pub struct RunArgs {
 impl RunArgs {
     /// The case these options describe, validated.
     pub fn case(&self) -> Result<Case, CliError> {
-        case_from(&self.case, &self.model, &self.set, &self.method, self.samples, self.t_end)
+        let mut c = case_from(&self.case, &self.model, &self.set, &self.method, self.samples, self.t_end)?;
+        for (key, v, slot) in [("rtol", self.rtol, &mut c.solver.rtol), ("atol", self.atol, &mut c.solver.atol)] {
+            if let Some(x) = v {
+                c.solver.method.check_tolerance(key, x).map_err(|m| input(anyhow!("--{key}: {m}")))?;
+                *slot = x;
+            }
+        }
+        if let Err((key, m)) = c.time.check() {
+            let arg = match key {
+                "samples" => "--samples",
+                _ if self.t_end.is_some() => "--t-end",
+                _ => "the time grid",
+            };
+            return Err(input(anyhow!("{arg}: {m}")));
+        }
+        // The excitation must fit the model (e.g. the default Q1 needs a forcible first coordinate).
+        crate::system::ModelSystem::new(c.model.as_ref(), &c.excitation).map_err(|e| input(anyhow!("{}excitation: {e}", self.case.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())))?;
+        Ok(c)
     }
 
     /// The plot formats: `--plots`, else the case's.
@@ -102,8 +125,13 @@ fn plot_formats(text: &str) -> Result<Vec<String>, CliError> {
 pub fn run_cmd(args: Args) -> Result<(), CliError> {
     let case = args.run.case()?;
     let plots = args.run.plots(&case)?;
-    let result = run(&case).map_err(input)?;
-    ensure_dir(&args.out).map_err(runtime)?;
+    ensure_writable_dir(&args.out).map_err(runtime)?;
+    crate::interrupt::install();
+    let result = match run_cancellable(&case, true, Some(crate::interrupt::flag())) {
+        Ok(r) => r,
+        Err(RunError::Interrupted) => return Err(CliError::Interrupted(anyhow!("interrupted before the run finished; nothing was written to {}", args.out.display()))),
+        Err(e) => return Err(input(e)),
+    };
     let files = write(&result, &case, &args.out, &plots).map_err(runtime)?;
     let info = case.model.info();
     println!("{}: {} samples, {} rhs evaluations ({} steps, {} rejected)", info.name, result.solution.len(), result.solution.stats.rhs_evals, result.solution.stats.steps, result.solution.stats.rejected);

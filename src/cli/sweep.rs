@@ -8,8 +8,9 @@ use anyhow::anyhow;
 
 use super::simulate::RunArgs;
 use super::{input, runtime, CliError};
+use crate::output::ensure_writable_dir;
 use crate::run::RunStatus;
-use crate::sweep::{point_dir_name, sweep_with_progress, write, ValueDisplay};
+use crate::sweep::{point_dir_name, run_points, write_summary, PointFiles, SweepError, ValueDisplay};
 
 /// Arguments of `blade sweep`.
 #[derive(clap::Args)]
@@ -29,6 +30,10 @@ pub struct Args {
     /// Output directory.
     #[arg(long, default_value = "out/sweep")]
     pub out: PathBuf,
+    /// Reuse the runs already complete in the output directory (from an interrupted or
+    /// earlier sweep of the same inputs) and compute only the missing ones.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// Runs `blade sweep`.
@@ -60,6 +65,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
 
+    ensure_writable_dir(&args.out).map_err(runtime)?;
+    crate::interrupt::install();
+
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(values.len() as u64);
         if let Ok(style) = indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs, {elapsed}") {
@@ -70,12 +78,34 @@ pub fn run(args: Args) -> Result<(), CliError> {
     } else {
         indicatif::ProgressBar::hidden()
     };
-    // A run that cannot start (the excitation does not fit the model) is an input error.
-    let points = sweep_with_progress(&case, index, &values, &|| bar.inc(1)).map_err(input)?;
+    let files = PointFiles { dir: &args.out, display: &display, plots: &plots, resume: args.resume };
+    let outcome = run_points(&case, index, &values, &files, Some(crate::interrupt::flag()), &|| bar.inc(1));
     bar.finish_and_clear();
+    let points = match outcome {
+        Ok(p) => p,
+        Err(SweepError::Interrupted { complete, missing }) => {
+            let list = |ks: &[usize]| if ks.is_empty() { "none".to_owned() } else { ks.iter().map(|&k| names[k].as_str()).collect::<Vec<_>>().join(", ") };
+            return Err(CliError::Interrupted(anyhow!(
+                "interrupted: {} of {} runs complete and kept in {} ({}); missing: {}; the sweep tables were not written. \
+                 Run the same command with --resume to compute only the missing runs",
+                complete.len(),
+                values.len(),
+                args.out.display(),
+                list(&complete),
+                list(&missing)
+            )));
+        }
+        // A run that cannot start (the excitation does not fit the model) is an input error.
+        Err(SweepError::Run(e)) => return Err(input(e)),
+        Err(e @ SweepError::Output(_)) => return Err(runtime(e)),
+    };
 
-    let files = write(&points, index, &display, &args.out, &plots).map_err(runtime)?;
+    let reused = points.iter().filter(|p| p.reused).count();
+    let files = write_summary(&points, index, &display, &args.out, &plots).map_err(runtime)?;
     println!("{}: sweep of {} over {} values", info.name, args.param, points.len());
+    if args.resume {
+        println!("  {reused} runs reused from {}, {} computed", args.out.display(), points.len() - reused);
+    }
     let mut partial = Vec::new();
     for (p, name) in points.iter().zip(&names) {
         let peaks: Vec<String> = p
@@ -101,7 +131,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     for a in &advice {
         eprintln!("warning: {a}");
     }
-    eprintln!("wrote {} files to {}", files.len(), args.out.display());
+    eprintln!("wrote the sweep tables ({} files) to {}", files.len(), args.out.display());
     if partial.is_empty() {
         Ok(())
     } else {

@@ -82,6 +82,21 @@ pub fn ensure_dir(path: &Path) -> Result<(), OutputError> {
     }
 }
 
+/// Create the directory `path` (like [`ensure_dir`]) and check that files can
+/// be created in it, by creating and removing a temporary file, so that a
+/// command can refuse an unwritable output directory before it computes
+/// anything. Leaves no file behind.
+///
+/// # Errors
+/// As [`ensure_dir`], or [`OutputError::Io`] with [`Operation::CreateTemp`].
+pub fn ensure_writable_dir(path: &Path) -> Result<(), OutputError> {
+    ensure_dir(path)?;
+    let (temp, file) = TempFile::create(&path.join(".blade-write-check"), false)?;
+    drop(file);
+    drop(temp);
+    Ok(())
+}
+
 /// Process-wide counter making temporary names unique within the process.
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 

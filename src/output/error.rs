@@ -23,6 +23,8 @@ pub enum Operation {
     Sync,
     /// Renaming the finished temporary file over the target.
     Rename,
+    /// Removing a stale file before it is rewritten.
+    Remove,
 }
 
 impl fmt::Display for Operation {
@@ -33,6 +35,7 @@ impl fmt::Display for Operation {
             Operation::Write => "write",
             Operation::Sync => "flush to disk",
             Operation::Rename => "move the finished temporary file onto",
+            Operation::Remove => "remove the stale file",
         })
     }
 }

@@ -1,0 +1,255 @@
+//! `blade chain`: writes a chain description (a model description with a
+//! `[chain]` table) from blade properties; see [`crate::discretise`].
+//!
+//! The properties come from a blade file (`--blade`) and/or the flags, which
+//! override the file. Numbers may carry units (`--rotor-speed "300 rpm"`).
+//! The output is written atomically and never over an existing file unless
+//! `--force` is given.
+
+use std::path::PathBuf;
+
+use anyhow::anyhow;
+
+use super::{input, runtime, CliError};
+use crate::discretise::{self, BladeFile, BladeInputs, HingePattern, Origin, PropertyError, Root};
+
+/// Arguments of `blade chain`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Blade file (TOML) with the blade's properties; the flags below override it.
+    #[arg(long, value_name = "FILE")]
+    pub blade: Option<PathBuf>,
+    /// Model name (default: the blade file's `name`, else the output file's name).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Number of equal segments (rigid links), >= 1.
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub segments: Option<String>,
+    /// Hinges at each joint: `flap` (default), `lag` or `lag-flap`.
+    #[arg(long, value_name = "PATTERN")]
+    pub hinges: Option<String>,
+    /// Root: `clamped` (default) or `hinged`.
+    #[arg(long, value_name = "ROOT")]
+    pub root: Option<String>,
+    /// Blade length from the first hinge to the tip (m).
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub length: Option<String>,
+    /// Rotor axis to the first hinge (m; default 0).
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
+    pub hub_radius: Option<String>,
+    /// Mass per unit length (kg/m), uniform.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub mass_per_length: Option<String>,
+    /// Flapwise bending stiffness EI (N m^2), uniform.
+    #[arg(long, value_name = "EI", allow_negative_numbers = true)]
+    pub flap_stiffness: Option<String>,
+    /// Lagwise bending stiffness EI (N m^2), uniform.
+    #[arg(long, value_name = "EI", allow_negative_numbers = true)]
+    pub lag_stiffness: Option<String>,
+    /// Rotor speed (rad/s; or `rpm`, `Hz`).
+    #[arg(long, value_name = "OMEGA", allow_negative_numbers = true)]
+    pub rotor_speed: Option<String>,
+    /// Gravitational acceleration along -z (m/s^2; default 0).
+    #[arg(long, value_name = "G", allow_negative_numbers = true)]
+    pub gravity: Option<String>,
+    /// Torsional damper at every joint (N m s/rad; default 0).
+    #[arg(long, value_name = "C", allow_negative_numbers = true)]
+    pub joint_damping: Option<String>,
+    /// Spring of the root hinge of a hinged root (N m/rad; default 0).
+    #[arg(long, value_name = "K", allow_negative_numbers = true)]
+    pub root_spring: Option<String>,
+    /// The description to write (normally `blade-models/models/NAME.toml`).
+    #[arg(long, value_name = "PATH")]
+    pub out: PathBuf,
+    /// Replace PATH if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The flags, in the order they are echoed in the header: (field, flag, value).
+fn given(args: &Args) -> Vec<(&'static str, &'static str, &str)> {
+    let all = [
+        ("name", "--name", &args.name),
+        ("segments", "--segments", &args.segments),
+        ("hinges", "--hinges", &args.hinges),
+        ("root", "--root", &args.root),
+        ("length", "--length", &args.length),
+        ("hub_radius", "--hub-radius", &args.hub_radius),
+        ("mass_per_length", "--mass-per-length", &args.mass_per_length),
+        ("flap_stiffness", "--flap-stiffness", &args.flap_stiffness),
+        ("lag_stiffness", "--lag-stiffness", &args.lag_stiffness),
+        ("rotor_speed", "--rotor-speed", &args.rotor_speed),
+        ("gravity", "--gravity", &args.gravity),
+        ("joint_damping", "--joint-damping", &args.joint_damping),
+        ("root_spring", "--root-spring", &args.root_spring),
+    ];
+    all.into_iter().filter_map(|(field, flag, v)| v.as_deref().map(|v| (field, flag, v))).collect()
+}
+
+/// The flag that sets a blade-file field.
+fn flag_of(field: &str) -> Option<&'static str> {
+    Some(match field {
+        "name" => "--name",
+        "segments" => "--segments",
+        "hinges" => "--hinges",
+        "root" => "--root",
+        "length" => "--length",
+        "hub_radius" => "--hub-radius",
+        "mass_per_length" => "--mass-per-length",
+        "flap_stiffness" => "--flap-stiffness",
+        "lag_stiffness" => "--lag-stiffness",
+        "rotor_speed" => "--rotor-speed",
+        "gravity" => "--gravity",
+        "joint_damping" => "--joint-damping",
+        "root_spring" => "--root-spring",
+        _ => return None,
+    })
+}
+
+/// The command-line overrides as blade inputs.
+fn flag_inputs(args: &Args) -> Result<BladeInputs, CliError> {
+    let mut inputs = BladeInputs::default();
+    for (field, flag, text) in given(args) {
+        let bad = |m: String| input(anyhow!("argument `{flag}`: {m}"));
+        match field {
+            "name" => {
+                discretise::check_model_name(text).map_err(bad)?;
+                inputs.name = Some(text.to_owned());
+            }
+            "segments" => {
+                let n: i64 = text.trim().parse().map_err(|_| bad(format!("`{text}` is not a whole number of segments")))?;
+                inputs.segments = Some(n);
+            }
+            "hinges" => inputs.hinges = Some(HingePattern::parse(text.trim()).map_err(bad)?),
+            "root" => inputs.root = Some(Root::parse(text.trim()).map_err(bad)?),
+            _ => {
+                let v = crate::units::parse_value(text, discretise::unit_of(field)).map_err(|e| bad(e.to_string()))?;
+                let slot = match field {
+                    "length" => &mut inputs.length,
+                    "hub_radius" => &mut inputs.hub_radius,
+                    "mass_per_length" => &mut inputs.mass_per_length,
+                    "flap_stiffness" => &mut inputs.flap_stiffness,
+                    "lag_stiffness" => &mut inputs.lag_stiffness,
+                    "rotor_speed" => &mut inputs.rotor_speed,
+                    "gravity" => &mut inputs.gravity,
+                    "joint_damping" => &mut inputs.joint_damping,
+                    _ => &mut inputs.root_spring,
+                };
+                *slot = Some(v);
+            }
+        }
+    }
+    Ok(inputs)
+}
+
+/// Quotes a command-line word for the header if it needs it.
+fn shell_word(w: &str) -> String {
+    if !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=:+,".contains(c)) {
+        w.to_owned()
+    } else {
+        format!("'{}'", w.replace('\'', r"'\''"))
+    }
+}
+
+/// Runs `blade chain`.
+pub fn run(args: Args) -> Result<(), CliError> {
+    let flags = flag_inputs(&args)?;
+    let file = match &args.blade {
+        Some(path) => {
+            let shown = path.display().to_string();
+            let text = std::fs::read_to_string(path).map_err(|e| input(anyhow!("cannot read blade file `{shown}`: {e}")))?;
+            Some(discretise::parse_blade_file(&text, &shown).map_err(input)?)
+        }
+        None => None,
+    };
+    let mut inputs = file.as_ref().map(|f| f.inputs.clone()).unwrap_or_default();
+    inputs.overlay(&flags);
+
+    let stem = args.out.file_stem().and_then(|s| s.to_str()).map(str::to_owned);
+    let from_out = inputs.name.is_none();
+    if from_out {
+        let stem = stem.clone().ok_or_else(|| input(anyhow!("argument `--out`: `{}` has no file name to take the model name from; give --name", args.out.display())))?;
+        discretise::check_model_name(&stem).map_err(|m| input(anyhow!("argument `--out`: the model name is taken from the file name: {m}; give --name or rename the file")))?;
+    }
+    let props = inputs.resolve(stem.as_deref()).map_err(|e| locate(&e, &args, file.as_ref()))?;
+    let chain = discretise::discretise(&props).map_err(|e| locate(&e, &args, file.as_ref()))?;
+
+    if !args.force && (args.out.exists() || args.out.is_symlink()) {
+        return Err(input(anyhow!("`{}` exists; pass --force to replace it", args.out.display())));
+    }
+
+    let flags_text: Vec<String> = given(&args).iter().map(|(_, flag, v)| format!("{flag} {}", shell_word(v))).collect();
+    let inputs_text = match (&args.blade, flags_text.is_empty()) {
+        (Some(p), true) => format!("the blade file `{}`", p.display()),
+        (Some(p), false) => format!("the blade file `{}` with {}", p.display(), flags_text.join(" ")),
+        (None, _) => format!("the command line: {}", flags_text.join(" ")),
+    };
+    let mut regenerate = vec!["blade chain".to_owned()];
+    if let Some(p) = &args.blade {
+        regenerate.push(format!("--blade {}", shell_word(&p.display().to_string())));
+    }
+    regenerate.extend(flags_text.iter().cloned());
+    regenerate.push(format!("--out blade-models/models/{}.toml --force", props.name));
+    let origin = Origin { inputs: inputs_text, regenerate: regenerate.join(" ") };
+    let text = discretise::render(&props, &chain, &origin);
+
+    crate::output::write_atomic(&args.out, text.as_bytes()).map_err(runtime)?;
+
+    if stem.as_deref() != Some(props.name.as_str()) {
+        eprintln!(
+            "warning: the model is named `{}` but the file is `{}`; `cargo xtask derive` needs blade-models/models/{}.toml",
+            props.name,
+            args.out.display(),
+            props.name
+        );
+    }
+    let coords: Vec<&str> = chain.links.iter().map(|l| l.coordinate.as_str()).collect();
+    println!(
+        "wrote {}: model `{}`, {} segments, {} hinges, {} root, {} coordinates ({}), total mass {} kg, link values {}",
+        args.out.display(),
+        props.name,
+        props.segments,
+        props.hinges.name(),
+        props.root.name(),
+        coords.len(),
+        abbreviate(&coords),
+        chain.total_mass(),
+        if chain.symbolic { "as expressions of the blade parameters" } else { "as numbers from the table" }
+    );
+    println!("next: cargo xtask derive --model {}", props.name);
+    Ok(())
+}
+
+fn abbreviate(coords: &[&str]) -> String {
+    if coords.len() <= 4 {
+        coords.join(", ")
+    } else {
+        format!("{}, {}, ..., {}", coords[0], coords[1], coords[coords.len() - 1])
+    }
+}
+
+/// Names where a property error comes from: the flag, the blade file's field
+/// (file:line:column), or the missing value with both ways to give it.
+fn locate(e: &PropertyError, args: &Args, file: Option<&BladeFile>) -> CliError {
+    let key = e.key();
+    let flag = flag_of(key);
+    let from_flag = flag.is_some_and(|f| given(args).iter().any(|(_, g, _)| *g == f));
+    if from_flag && !e.field.contains('[') {
+        return input(anyhow!("argument `{}`: {}", flag.unwrap_or_default(), e.message));
+    }
+    if let Some(f) = file.filter(|f| f.has(&e.field) && !e.missing) {
+        return input(f.locate(e));
+    }
+    if e.missing {
+        let how = match (flag, &args.blade) {
+            (Some(flag), Some(p)) => format!("give {flag} or `{key}` in `{}`", p.display()),
+            (Some(flag), None) => format!("give {flag} (or a blade file with `{key}`, --blade FILE)"),
+            (None, _) => format!("give `{key}` in the blade file"),
+        };
+        return input(anyhow!("{}; {how}", e.message));
+    }
+    match file {
+        Some(f) => input(f.locate(e)),
+        None => input(anyhow!("{e}")),
+    }
+}
