@@ -16,7 +16,7 @@ use crate::modal::{modal_analysis, NewtonOptions};
 use crate::ode::{Dop853, IntegrationError, Ode45, Solution, Stats};
 use crate::output::{render, write_json_atomic, Column, OutputError, Plot, Series, SeriesStyle, Table};
 use crate::spectrum::{
-    alias_frequency, assess_with, find_peaks, strongest_peaks, windowed_spectrum, AssessOptions, Peak, PeakOptions, SamplingWarning, Spectrum,
+    alias_frequency, assess_with, find_peaks, strongest_peaks, AssessOptions, Peak, PeakOptions, SamplingWarning, Spectrum,
     SpectrumAnalyzer, SpectrumOptions, Window, Detrend,
 };
 use crate::system::{ModelSystem, CANCELLED};
@@ -156,11 +156,15 @@ fn modal_summary(case: &Case, fs: f64) -> Vec<ModeSummary> {
 /// sampled at `dt`; `expected_hz` are frequencies the analysis should be able
 /// to resolve (e.g. the modal frequencies), checked against the sampling.
 pub fn analyse(solution: &Solution, info: &'static blade_models::ModelInfo, dt: f64, expected_hz: &[f64], find_all_peaks: bool) -> Vec<CoordinateAnalysis> {
-    let mut analyzer = SpectrumAnalyzer::new();
+    // One analyser per thread: its FFT plans are reused by every run of a sweep.
+    thread_local! {
+        static ANALYZER: std::cell::RefCell<SpectrumAnalyzer> = std::cell::RefCell::new(SpectrumAnalyzer::new());
+    }
     let mut out = Vec::new();
     for (j, c) in info.coordinates.iter().enumerate() {
         let signal: Vec<f64> = solution.component(j).collect();
-        let (Ok(paper), Ok(windowed)) = (analyzer.paper_spectrum(&signal, dt), windowed_spectrum(&signal, dt, &estimator_options())) else {
+        let spectra = ANALYZER.with_borrow_mut(|a| (a.paper_spectrum(&signal, dt), a.windowed_spectrum(&signal, dt, &estimator_options())));
+        let (Ok(paper), Ok(windowed)) = spectra else {
             continue;
         };
         // The strongest peaks within 60 dB of the maximum: the chirp excitation and

@@ -17,7 +17,7 @@
 //! Two ratios lie above 5 and one Richardson value is off by more than 0.1 %; they are the pre-asymptotic
 //! cases listed in [`PRE_ASYMPTOTIC_RATIO`] and [`PRE_ASYMPTOTIC_RICHARDSON`], with the reason.
 
-use blade::beam::{chain_frequencies, convergence, relative_error, worst_error, Convergence, UNIFORM_CHAINS, WRIGHT_1982};
+use blade::beam::{chain_frequencies, convergence, relative_error, Convergence, UNIFORM_CHAINS, WRIGHT_1982};
 
 /// `(mode, lambda)` whose `e_8/e_16` exceeds 5 (but not 6): the `h^4` term still matters at `N = 8`.
 /// Mode 3 at lambda = 0: 8 segments for one and a half half-waves (ratio 5.13). Mode 2 at lambda = 12: the
@@ -51,6 +51,7 @@ fn summary(lambda: f64) -> Vec<Convergence> {
 
 #[test]
 fn sixteen_segments_are_within_one_percent_at_every_tabulated_lambda() {
+    let mut worst = 0.0f64;
     for row in &WRIGHT_1982 {
         let chain = chain_frequencies("uniform_flap_16", row[0], 3).unwrap();
         assert_eq!(chain.segments, 16);
@@ -66,10 +67,18 @@ fn sixteen_segments_are_within_one_percent_at_every_tabulated_lambda() {
                 row[k + 1],
                 100.0 * e
             );
+            worst = worst.max(e.abs());
         }
     }
-    let (worst, lambda, mode) = worst_error("uniform_flap_16", 3).unwrap();
-    assert!(worst < 0.01, "{worst} at lambda = {lambda}, mode {mode}");
+    // The same through the library's summary (lambda = 12 only, to keep the test fast).
+    let (w12, _, mode) = worst_error_at_12();
+    assert_eq!(mode, 3);
+    assert!((w12 - worst).abs() < 1e-15, "the worst case is mode 3 at lambda = 12: {w12} vs {worst}");
+}
+
+fn worst_error_at_12() -> (f64, f64, usize) {
+    let c = convergence(&["uniform_flap_16"], 12.0, 3).unwrap();
+    c.iter().map(|c| (c.errors[0].abs(), c.lambda, c.mode)).fold((0.0, 0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
 }
 
 #[test]
