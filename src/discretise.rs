@@ -107,6 +107,12 @@ use toml::Spanned;
 /// Most segments accepted (a derivation of a longer chain would not finish).
 pub const MAX_SEGMENTS: usize = 1000;
 
+/// Most segments of a `lag-flap` chain: each joint alternates the hinge axis
+/// twice, and the derivation accepts at most six alternating runs of hinges
+/// (`codegen`'s chain expansion; 3 joints derive in 2.5 s, 4 would take 45 s
+/// and 9.9 MB of generated code).
+pub const MAX_LAG_FLAP_SEGMENTS: usize = 3;
+
 /// The hinges at each joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HingePattern {
@@ -409,6 +415,18 @@ pub fn validate(p: &BladeProperties) -> Result<(), PropertyError> {
     check_model_name(&p.name).map_err(|m| PropertyError::new("name", m))?;
     if p.segments < 1 || p.segments > MAX_SEGMENTS {
         return Err(PropertyError::new("segments", format!("the number of segments must be between 1 and {MAX_SEGMENTS}, got {}", p.segments)));
+    }
+    if p.hinges == HingePattern::LagFlap && p.segments > MAX_LAG_FLAP_SEGMENTS {
+        return Err(PropertyError::new(
+            "segments",
+            format!(
+                "a lag-flap chain of {} segments alternates its hinge axes {} times; the derivation expands such chains \
+                 exponentially and accepts at most {MAX_LAG_FLAP_SEGMENTS} segments (docs/model-description.md, \"Chains\"). \
+                 Use --hinges flap or --hinges lag, or at most {MAX_LAG_FLAP_SEGMENTS} segments",
+                p.segments,
+                2 * p.segments
+            ),
+        ));
     }
     let finite = |field: &str, v: f64| if v.is_finite() { Ok(()) } else { Err(PropertyError::new(field, format!("must be a finite number, got {v}"))) };
     finite("length", p.length)?;
@@ -1249,7 +1267,10 @@ mod tests {
         assert_eq!(field(BladeProperties { mass_per_length: Distribution::Uniform(0.0), ..uniform(4) }), "mass_per_length");
         assert_eq!(field(BladeProperties { flap_stiffness: Some(Distribution::Uniform(-2.0)), ..uniform(4) }), "flap_stiffness");
         assert_eq!(field(BladeProperties { flap_stiffness: None, ..uniform(4) }), "flap_stiffness");
-        assert_eq!(field(BladeProperties { hinges: HingePattern::LagFlap, ..uniform(4) }), "lag_stiffness");
+        assert_eq!(field(BladeProperties { hinges: HingePattern::LagFlap, ..uniform(3) }), "lag_stiffness");
+        // Longer lag-flap chains alternate their axes too often to derive.
+        let p = BladeProperties { hinges: HingePattern::LagFlap, lag_stiffness: Some(Distribution::Uniform(1.0)), ..uniform(4) };
+        assert_eq!(field(p), "segments");
         assert_eq!(field(BladeProperties { joint_damping: -1.0, ..uniform(4) }), "joint_damping");
         assert_eq!(field(BladeProperties { name: "Bad-Name".into(), ..uniform(4) }), "name");
         let table = |rows: Vec<(f64, f64)>| BladeProperties { mass_per_length: Distribution::Table(rows), ..uniform(4) };

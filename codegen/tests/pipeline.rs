@@ -219,6 +219,18 @@ fn chain_errors_name_the_place() {
     let err = description::parse_str(Path::new("chain.toml"), &base[..cut]).unwrap_err();
     assert_eq!(err.field, "chain.links", "{err}");
     assert!(err.message.contains("no links"), "{err}");
+    // Too many alternating runs of hinges (four lag-flap joints).
+    let head = &base[..cut];
+    let mut text = head.to_owned();
+    for j in 0..8 {
+        let hinge = if j % 2 == 0 { "lag" } else { "flap" };
+        text.push_str(&format!(
+            "[[chain.links]]\nhinge = \"{hinge}\"\ncoordinate = \"q_{j}\"\nhinge_to_mass = \"c1\"\nhinge_to_next = \"C1\"\nmass = \"M_seg2\"\nspring = \"kb\"\ndamper = \"cb\"\n\n"
+        ));
+    }
+    let err = description::parse_str(Path::new("chain.toml"), &text).unwrap_err();
+    assert_eq!(err.field, "chain.links", "{err}");
+    assert!(err.message.contains("8 runs of hinges about alternating axes") && err.message.contains("at most 6"), "{err}");
     // Explicit sections beside a chain.
     let text = format!("{base}\n[[springs]]\ncoordinate = \"zeta\"\nstiffness = \"kz\"\n");
     let err = description::parse_str(Path::new("chain.toml"), &text).unwrap_err();

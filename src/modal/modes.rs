@@ -188,13 +188,17 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
     // more unstable (larger real part) of each pair.
     picked.extend(reals.iter().step_by(2).copied());
     picked.truncate(n);
+    // The eigensolver's round-off on a real part is about eps * |A|: for a stiff
+    // chain |A| ~ omega_max^2 dwarfs the low modes' |lambda|, so a mode only counts
+    // as growing when its real part clears that noise floor.
+    let noise = 1e3 * f64::EPSILON * a.norm();
     let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
     let mut modes: Vec<Mode> = picked
         .iter()
         .map(|&lambda| {
             let shape = null_vector(&ac, lambda, n);
             let oscillatory = lambda.im > 1e-9 * lambda.norm().max(1.0);
-            let stability = match (oscillatory, lambda.re > 1e-12 * lambda.norm().max(1.0)) {
+            let stability = match (oscillatory, lambda.re > noise.max(1e-12 * lambda.norm().max(1.0))) {
                 (true, false) => Stability::Stable,
                 (true, true) => Stability::Flutter,
                 (false, true) => Stability::Divergent,

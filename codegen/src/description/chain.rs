@@ -68,6 +68,10 @@ fn yes() -> bool {
     true
 }
 
+/// Most runs of same-axis rotations a relative-angle chain may have (the hub's
+/// rotation counts as the first run): three lag-flap alternations.
+pub const MAX_ROTATION_RUNS: usize = 6;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Hinge {
     Lag,
@@ -309,6 +313,23 @@ pub(super) fn expand(ctx: &Ctx, chain: &RawChain, names: &Names, coordinates: &[
             _ => runs.push(Run { axis, fixed: Vec::new(), last: Some(i) }),
         }
         directions.push(rotate(runs.iter().map(|r| (r.axis, run_angle(r)))));
+    }
+
+    // Runs about alternating axes cannot be accumulated into compound angles; the
+    // expanded equations grow exponentially with their number.
+    if !absolute && runs.len() > MAX_ROTATION_RUNS {
+        let i = chain.links.len() - 1;
+        return Err(ctx.err(
+            Some(chain.links[i].hinge.span()),
+            "chain.links",
+            format!(
+                "the chain has {} runs of hinges about alternating axes (a lag hinge or a sweep after a flap hinge starts a new run); \
+                 the expanded equations grow exponentially with the number of runs (measured: 6 runs derive in 2.5 s into 1.2 MB of Rust, \
+                 8 runs in 45 s into 9.9 MB), so at most {MAX_ROTATION_RUNS} are accepted. Put the lag hinges and sweeps before the \
+                 first flap hinge, use flap_angles = \"absolute\", or shorten the chain",
+                runs.len()
+            ),
+        ));
     }
 
     // Positions: h_1 = a Rz(Omega t) u0; mass_i = h_i + r_i d_i; h_{i+1} = h_i + l_i d_i.
