@@ -45,15 +45,15 @@ fn run() -> anyhow::Result<()> {
 
     let lambdas: Vec<f64> = (0..=24).map(|i| f64::from(i) * 0.5).collect();
     // freq[chain][mode][lambda index]
-    let mut freq = vec![vec![Vec::with_capacity(lambdas.len()); MODES]; UNIFORM_CHAINS.len()];
+    let mut freq: Vec<Vec<Vec<f64>>> = (0..UNIFORM_CHAINS.len()).map(|_| (0..MODES).map(|_| Vec::with_capacity(lambdas.len())).collect()).collect();
     let mut segments = Vec::new();
     let mut largest_damping_ratio = 0.0f64;
     for (c, model) in UNIFORM_CHAINS.iter().enumerate() {
         for &lambda in &lambdas {
             let chain = chain_frequencies(model, lambda, MODES)?;
             largest_damping_ratio = largest_damping_ratio.max(chain.largest_damping_ratio);
-            for k in 0..MODES {
-                freq[c][k].push(chain.frequencies[k]);
+            for (series, f) in freq[c].iter_mut().zip(&chain.frequencies) {
+                series.push(*f);
             }
             if lambda == 0.0 {
                 segments.push(chain.segments);
@@ -68,8 +68,8 @@ fn run() -> anyhow::Result<()> {
         cols.push(Column::num_unitless(format!("reference_{}", k + 1), refs.iter().map(|r| r.map_or(f64::NAN, |r| r[k])).collect()));
     }
     for (c, n) in segments.iter().enumerate() {
-        for k in 0..MODES {
-            cols.push(Column::num_unitless(format!("N{n}_mode{}", k + 1), freq[c][k].clone()));
+        for (k, series) in freq[c].iter().enumerate() {
+            cols.push(Column::num_unitless(format!("N{n}_mode{}", k + 1), series.clone()));
         }
     }
     for (c, n) in segments.iter().enumerate() {
@@ -92,11 +92,11 @@ fn run() -> anyhow::Result<()> {
     let ref_points = WRIGHT_1982.iter().flat_map(|row| (1..=MODES).map(move |k| (row[0], row[k]))).collect();
     for (c, n) in segments.iter().enumerate() {
         let mut points = Vec::new();
-        for k in 0..MODES {
+        for (k, series) in freq[c].iter().enumerate() {
             if k > 0 {
                 points.push((f64::NAN, f64::NAN));
             }
-            points.extend(lambdas.iter().copied().zip(freq[c][k].iter().copied()));
+            points.extend(lambdas.iter().copied().zip(series.iter().copied()));
         }
         plot.series.push(Series::line(format!("chain, N = {n}"), points));
     }

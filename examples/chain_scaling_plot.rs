@@ -18,6 +18,9 @@ use std::process::ExitCode;
 use anyhow::Context;
 use blade::output::{render, Plot, Series};
 
+/// family, segments, derive + emit (s), M+F operations, acceleration (ns).
+type Row = (String, f64, f64, f64, f64);
+
 fn main() -> ExitCode {
     match run() {
         Ok(()) => ExitCode::SUCCESS,
@@ -36,7 +39,7 @@ fn run() -> anyhow::Result<()> {
     let headers = reader.headers()?.clone();
     let col = |name: &str| headers.iter().position(|h| h == name).with_context(|| format!("`{}` has no column `{name}`", csv.display()));
     let (family, segments, derive, emit, ops, rhs) = (col("family")?, col("segments")?, col("derive_s")?, col("emit_s")?, col("mf_ops")?, col("rhs_ns")?);
-    let mut rows: Vec<(String, f64, f64, f64, f64)> = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
     for (line, record) in reader.records().enumerate() {
         let record = record?;
         let num = |i: usize| -> anyhow::Result<f64> {
@@ -50,7 +53,7 @@ fn run() -> anyhow::Result<()> {
         "log10 of: derive + emit [s]; M+F operations; acceleration [ns]",
     );
     for fam in ["uniform", "general"] {
-        let pick = |f: &dyn Fn(&(String, f64, f64, f64, f64)) -> f64| -> Vec<(f64, f64)> {
+        let pick = |f: &dyn Fn(&Row) -> f64| -> Vec<(f64, f64)> {
             rows.iter().filter(|r| r.0 == fam).map(|r| (r.1.log10(), f(r).log10())).collect()
         };
         plot = plot

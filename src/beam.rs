@@ -282,9 +282,7 @@ mod tests {
     fn reference_table_is_sorted_and_increasing() {
         for w in WRIGHT_1982.windows(2) {
             assert!(w[1][0] > w[0][0]);
-            for k in 1..=REFERENCE_MODES {
-                assert!(w[1][k] > w[0][k], "frequencies rise with lambda");
-            }
+            assert!(w[1][1..=REFERENCE_MODES].iter().zip(&w[0][1..=REFERENCE_MODES]).all(|(a, b)| a > b), "frequencies rise with lambda");
         }
         assert_eq!(reference(12.0), Some([13.1702, 37.6031, 79.6145]));
         assert_eq!(reference(0.5), None);

@@ -427,10 +427,10 @@ pub fn parse(text: &str, file: &str) -> Result<Case, CaseError> {
             case.time.end = *v.get_ref();
         }
         for (key, v) in [("start", &t.start), ("end", &t.end)] {
-            if let Some(v) = v {
-                if !v.get_ref().is_finite() {
-                    return Err(ctx.err(Some(v.span()), &format!("time.{key}"), "must be finite"));
-                }
+            if let Some(v) = v
+                && !v.get_ref().is_finite()
+            {
+                return Err(ctx.err(Some(v.span()), &format!("time.{key}"), "must be finite"));
             }
         }
         if case.time.end <= case.time.start {

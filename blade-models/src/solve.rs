@@ -13,6 +13,7 @@ use nalgebra::{SMatrix, SVector};
 /// `Cholesky`: profiling the 55 s paper run put 18% of the time in the
 /// factorisation; this loop is the textbook `L L^T` with forward and back
 /// substitution, checked against nalgebra in the tests.
+#[allow(clippy::needless_range_loop)] // the textbook index form of L L^T
 pub fn solve_spd<const N: usize>(m: SMatrix<f64, N, N>, rhs: SVector<f64, N>) -> Option<SVector<f64, N>> {
     let mut l = [[0.0f64; N]; N];
     for j in 0..N {

@@ -30,7 +30,7 @@ fn config(cases: u32) -> Config {
         cases,
         failure_persistence: None,
         rng_algorithm: RngAlgorithm::ChaCha,
-        rng_seed: RngSeed::Fixed(0xb1ade_5eed),
+        rng_seed: RngSeed::Fixed(0x000b_1ade_5eed),
         ..Config::default()
     }
 }

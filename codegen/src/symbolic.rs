@@ -134,10 +134,10 @@ impl Deriver {
         let mut q = Atom::var(self.syms.q[i]);
         if let Some(c) = &desc.compound {
             if let Some(j) = c.previous[i] {
-                q = q - Atom::var(self.syms.q[j]);
+                q -= Atom::var(self.syms.q[j]);
             }
             if let Some(o) = &c.offsets[i] {
-                q = q - self.atom(o)?;
+                q -= self.atom(o)?;
             }
         }
         Ok(q)
@@ -147,7 +147,7 @@ impl Deriver {
     fn coordinate_rate(&self, desc: &Description, i: usize) -> Atom {
         let mut qd = Atom::var(self.syms.qd[i]);
         if let Some(j) = desc.compound.as_ref().and_then(|c| c.previous[i]) {
-            qd = qd - Atom::var(self.syms.qd[j]);
+            qd -= Atom::var(self.syms.qd[j]);
         }
         qd
     }
@@ -233,7 +233,7 @@ impl Deriver {
             let k = self.atom(&s.stiffness)?;
             let mut stretch = self.coordinate(desc, s.coordinate)?;
             if let Some(rest) = &s.rest {
-                stretch = stretch - self.atom(rest)?;
+                stretch -= self.atom(rest)?;
             }
             v_terms.push(&half * &k * &stretch * &stretch);
         }

@@ -88,7 +88,7 @@ fn write_campbell(dir: &std::path::Path, name: &str, n: usize, c: &crate::modal:
         let f = |w: f64| f64::from(k) * w / (2.0 * std::f64::consts::PI);
         plot = plot.with_series(Series::line(format!("{k}/rev"), vec![(omegas[0], f(omegas[0])), (top, f(top))]));
     }
-    let fmax = (0..n).flat_map(|k| freq(k)).filter(|v| v.is_finite()).fold(0.0, f64::max);
+    let fmax = (0..n).flat_map(freq).filter(|v| v.is_finite()).fold(0.0, f64::max);
     plot = plot.with_y_range(0.0, (fmax * 1.15).max(1.0));
     render(&plot, &dir.join("campbell.png"))?;
     render(&plot, &dir.join("campbell.svg"))

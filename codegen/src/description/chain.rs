@@ -221,7 +221,7 @@ pub(super) fn expand(ctx: &Ctx, chain: &RawChain, names: &Names, coordinates: &[
     }
     // Every coordinate must move a mass: some mass at or beyond its hinge at a
     // non-zero distance (lengths are non-negative, so distances add).
-    for i in 0..n {
+    for (i, coordinate) in coordinates.iter().enumerate() {
         let mut distance = 0.0;
         let mut moves = false;
         for link in links.iter().skip(i) {
@@ -243,7 +243,7 @@ pub(super) fn expand(ctx: &Ctx, chain: &RawChain, names: &Names, coordinates: &[
                 field,
                 format!(
                     "coordinate `{}` moves no mass with the default parameters (every mass from this link outwards is zero or sits on the hinge); give a positive mass and a positive `hinge_to_mass`",
-                    coordinates[i].name
+                    coordinate.name
                 ),
             ));
         }
