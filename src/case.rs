@@ -31,7 +31,6 @@
 
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
-use std::fmt;
 use std::ops::Range;
 use std::path::Path;
 
@@ -221,33 +220,7 @@ fn paper_initial(x: &mut [f64], n: usize) {
 }
 
 /// An error in a case file, with its place.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CaseError {
-    /// File name as given.
-    pub file: String,
-    /// 1-based line and column, when known.
-    pub position: Option<(usize, usize)>,
-    /// Dotted field name (`time.end`), when known.
-    pub field: Option<String>,
-    /// What is wrong.
-    pub message: String,
-}
-
-impl fmt::Display for CaseError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
-        if let Some((l, c)) = self.position {
-            write!(f, ":{l}:{c}")?;
-        }
-        write!(f, ": ")?;
-        if let Some(field) = &self.field {
-            write!(f, "field `{field}`: ")?;
-        }
-        write!(f, "{}", self.message)
-    }
-}
-
-impl std::error::Error for CaseError {}
+pub type CaseError = crate::input_error::FileError;
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -332,16 +305,7 @@ impl Ctx<'_> {
     }
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let mut end = offset.min(text.len());
-    while !text.is_char_boundary(end) {
-        end -= 1;
-    }
-    let before = &text[..end];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
-}
+use crate::input_error::line_col;
 
 /// Reads a case file.
 pub fn load(path: &Path) -> Result<Case, CaseError> {

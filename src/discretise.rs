@@ -919,33 +919,7 @@ fn toml_string(text: &str) -> String {
 // Blade files.
 
 /// An error in a blade file, with its place.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct BladeFileError {
-    /// File name as given.
-    pub file: String,
-    /// 1-based line and column, when known.
-    pub position: Option<(usize, usize)>,
-    /// Field (`span[2].r`), when known.
-    pub field: Option<String>,
-    /// What is wrong.
-    pub message: String,
-}
-
-impl fmt::Display for BladeFileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
-        if let Some((l, c)) = self.position {
-            write!(f, ":{l}:{c}")?;
-        }
-        write!(f, ": ")?;
-        if let Some(field) = &self.field {
-            write!(f, "field `{field}`: ")?;
-        }
-        write!(f, "{}", self.message)
-    }
-}
-
-impl std::error::Error for BladeFileError {}
+pub type BladeFileError = crate::input_error::FileError;
 
 /// A parsed blade file: its inputs and where each field is.
 #[derive(Debug, Clone)]
@@ -1006,12 +980,7 @@ struct RawStation {
     lag_stiffness: Option<Spanned<toml::Value>>,
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
-}
+use crate::input_error::line_col;
 
 /// The SI unit of each numeric field of a blade file.
 pub fn unit_of(field: &str) -> &'static str {

@@ -9,6 +9,7 @@ pub mod case;
 pub mod cli;
 pub mod discretise;
 pub mod excitation;
+pub mod input_error;
 pub mod interrupt;
 pub mod modal;
 pub mod ode;
