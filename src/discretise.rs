@@ -69,9 +69,12 @@
 //! parameters (`L`, `a`, `m`, `EI_flap`, `EI_lag`, `Omega`, `g`, `c_joint`,
 //! and `k_root` for a hinged root), so `--set` changes them; link values are
 //! exact expressions such as `m*L/16` and `32*EI_flap/L`. For a tabulated
-//! blade (`[[span]]` rows) the link values are numbers printed with the
-//! shortest round-trip representation, and `a`, `Omega`, `g`, `c_joint`
-//! (`k_root`) stay parameters.
+//! blade (`[[span]]` rows) every link value is a parameter of its own
+//! (`m_<coordinate>`, `r_<coordinate>`, `k_<coordinate>`) whose default is
+//! the computed value in the shortest round-trip representation (literals
+//! would be multiplied out by the exact derivation into rationals beyond 128
+//! bits), with `hinge_to_next = "L/N"`; `L`, `a`, `Omega`, `g`, `c_joint`
+//! (`k_root`) are parameters too.
 //!
 //! # Blade files
 //!
@@ -631,13 +634,13 @@ pub struct Link {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameter {
     /// Name.
-    pub name: &'static str,
+    pub name: String,
     /// Default (the blade's value).
     pub default: f64,
     /// SI unit.
     pub unit: &'static str,
     /// One line.
-    pub meaning: &'static str,
+    pub meaning: String,
     /// Optional note.
     pub note: Option<String>,
 }
@@ -646,7 +649,7 @@ pub struct Parameter {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
     /// Whether link values are expressions of the blade parameters (uniform
-    /// blade) rather than numbers (tabulated blade).
+    /// blade) rather than one parameter per link value (tabulated blade).
     pub symbolic: bool,
     /// Parameters, in the order written.
     pub parameters: Vec<Parameter>,
@@ -743,7 +746,9 @@ pub fn discretise(p: &BladeProperties) -> Result<Chain, PropertyError> {
     }
 
     let mut parameters = Vec::new();
-    let mut param = |name, default, unit, meaning, note: Option<String>| parameters.push(Parameter { name, default, unit, meaning, note });
+    let mut param = |name: &str, default, unit: &'static str, meaning: &str, note: Option<String>| {
+        parameters.push(Parameter { name: name.to_owned(), default, unit, meaning: meaning.to_owned(), note })
+    };
     if symbolic {
         let uniform = |d: Option<&Distribution>| match d {
             Some(Distribution::Uniform(v)) => Some(*v),
@@ -761,8 +766,32 @@ pub fn discretise(p: &BladeProperties) -> Result<Chain, PropertyError> {
         let ei = if p.flap_stiffness.is_some() { "EI_flap" } else { "EI_lag" };
         param("Omega", p.rotor_speed, "rad/s", "rotor speed", Some(format!("rotating-beam parameter lambda = Omega*sqrt(m*L^4/{ei})")));
     } else {
+        param("L", l, "m", "blade length, first hinge to tip", None);
         param("a", p.hub_radius, "m", "hub radius, rotor axis to the first hinge", None);
         param("Omega", p.rotor_speed, "rad/s", "rotor speed", None);
+        // One parameter per tabulated link value: long decimal literals multiplied out
+        // by the derivation would exceed exact 128-bit rationals, and per-link
+        // parameters can be changed with `--set`.
+        for link in &mut links {
+            let c = link.coordinate.clone();
+            let mut per_link = |v: &mut Value, prefix: &str, unit: &'static str, meaning: &str| {
+                if v.value != 0.0 {
+                    let name = format!("{prefix}_{c}");
+                    param(&name, v.value, unit, &format!("{meaning} of link `{c}` (from the table)"), None);
+                    v.text = name;
+                }
+            };
+            per_link(&mut link.mass, "m", "kg", "point mass");
+            per_link(&mut link.hinge_to_mass, "r", "m", "hinge to point mass");
+            if link.joint > 1 || p.root == Root::Clamped {
+                per_link(&mut link.spring, "k", "N m/rad", "joint spring");
+            }
+            if let Some(next) = &mut link.hinge_to_next
+                && next.value != 0.0
+            {
+                next.text = d_text.clone();
+            }
+        }
     }
     param("g", p.gravity, "m/s^2", "gravitational acceleration, along -z", None);
     param("c_joint", p.joint_damping, "N m s/rad", "torsional damper at every joint", None);
@@ -816,14 +845,14 @@ pub fn render(p: &BladeProperties, chain: &Chain, origin: &Origin) -> String {
     if chain.symbolic {
         line(&mut s, "Blade properties (SI units): change them with `--set`.");
     } else {
-        line(&mut s, "The link values below are numbers from the blade's table; these parameters can be changed with `--set`.");
+        line(&mut s, "Blade parameters, then one parameter per link value computed from the blade's table (change them with `--set`).");
     }
     for prm in &chain.parameters {
         s.push_str("[[parameters]]\n");
-        let _ = writeln!(s, "name = {}", toml_string(prm.name));
+        let _ = writeln!(s, "name = {}", toml_string(&prm.name));
         let _ = writeln!(s, "default = {:?}", prm.default);
         let _ = writeln!(s, "unit = {}", toml_string(prm.unit));
-        let _ = writeln!(s, "meaning = {}", toml_string(prm.meaning));
+        let _ = writeln!(s, "meaning = {}", toml_string(&prm.meaning));
         if let Some(note) = &prm.note {
             let _ = writeln!(s, "note = {}", toml_string(note));
         }
@@ -1145,7 +1174,7 @@ mod tests {
         assert_eq!(first.spring.text, "32*EI_flap/L");
         assert_eq!(c.links[1].spring.text, "16*EI_flap/L");
         assert!(last.hinge_to_next.is_none());
-        let names: Vec<_> = c.parameters.iter().map(|p| p.name).collect();
+        let names: Vec<_> = c.parameters.iter().map(|p| p.name.as_str()).collect();
         assert_eq!(names, ["L", "a", "m", "EI_flap", "Omega", "g", "c_joint"]);
     }
 
@@ -1177,15 +1206,20 @@ mod tests {
                 assert!(close(l.mass.value, m), "{n}/{j}");
                 assert!(close(l.hinge_to_mass.value, h), "{n}/{j}: {} vs {h}", l.hinge_to_mass.value);
                 assert!(l.hinge_to_mass.value > d / 2.0, "the centre of mass lies outboard of the mid-point");
-                assert_eq!(l.mass.text, format!("{:?}", l.mass.value));
+                // Each tabulated value is a parameter of its own, defaulting to the value.
+                assert_eq!(l.mass.text, format!("m_{}", l.coordinate));
+                let mass_param = c.parameters.iter().find(|q| q.name == l.mass.text).expect("mass parameter");
+                assert_eq!(mass_param.default, l.mass.value);
                 // 1/∫ dr/(4 - r) = 1/ln((4 - a)/(4 - b)).
                 let (a, b) = if j == 0 { (0.0, d / 2.0) } else { (x0 - d / 2.0, x0 + d / 2.0) };
                 let k = 1.0 / ((4.0 - a) / (4.0 - b)).ln();
                 assert!((l.spring.value - k).abs() < 1e-12 * k, "{n}/{j}: {} vs {k}", l.spring.value);
             }
         }
-        let names: Vec<_> = discretise(&linear(2)).unwrap().parameters.iter().map(|p| p.name).collect();
-        assert_eq!(names, ["a", "Omega", "g", "c_joint"]);
+        let chain = discretise(&linear(2)).unwrap();
+        let names: Vec<_> = chain.parameters.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["L", "a", "Omega", "m_beta_1", "r_beta_1", "k_beta_1", "m_beta_2", "r_beta_2", "k_beta_2", "g", "c_joint"]);
+        assert_eq!(chain.links[0].hinge_to_next.as_ref().unwrap().text, "L/2");
     }
 
     #[test]
@@ -1215,7 +1249,7 @@ mod tests {
         }
         assert_eq!(c.links[0].spring.text, "6*EI_lag/L");
         assert!(c.links[5].hinge_to_next.is_none() && c.links[5].mass.value > 0.0);
-        let names: Vec<_> = c.parameters.iter().map(|p| p.name).collect();
+        let names: Vec<_> = c.parameters.iter().map(|p| p.name.as_str()).collect();
         assert_eq!(names, ["L", "a", "m", "EI_flap", "EI_lag", "Omega", "g", "c_joint"]);
         // Lag only: no flap stiffness needed, lag coordinates.
         let lag = BladeProperties { hinges: HingePattern::Lag, flap_stiffness: None, lag_stiffness: Some(Distribution::Uniform(50.0)), ..uniform(2) };
@@ -1342,8 +1376,10 @@ mod tests {
                 assert_eq!(raw["coordinate"].as_str(), Some(link.coordinate.as_str()));
                 assert_eq!(raw["mass"].as_str(), Some(link.mass.text.as_str()));
                 assert_eq!(raw["spring"].as_str(), Some(link.spring.text.as_str()));
-                if !c.symbolic {
-                    assert_eq!(raw["mass"].as_str().unwrap().parse::<f64>().unwrap(), link.mass.value, "round trip");
+                if !c.symbolic && link.mass.value != 0.0 {
+                    // The link names its parameter, whose default round-trips the value.
+                    let prm = v["parameters"].as_array().unwrap().iter().find(|q| q["name"].as_str() == raw["mass"].as_str()).unwrap();
+                    assert_eq!(prm["default"].as_float(), Some(link.mass.value), "round trip");
                 }
             }
             let params = v["parameters"].as_array().unwrap();

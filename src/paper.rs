@@ -451,6 +451,11 @@ pub struct StudyReport {
 /// done; if `cancel` is set first, the result is [`StudyError::Interrupted`].
 pub fn write_study(study: &Study, out: &Path, resume: bool, cancel: Option<&AtomicBool>) -> Result<StudyReport, StudyError> {
     ensure_dir(out)?;
+    // The summary and report of an earlier study would describe runs this one may
+    // not finish: remove them first (they are rewritten at the end).
+    for stale in ["summary.json", "report.md"] {
+        crate::output::remove_if_exists(&out.join(stale))?;
+    }
     let files = RunFiles { dir: out, resume };
     let (runs, reused) = run_study_with(study, study.write_runs.then_some(&files), cancel)?;
     ensure_dir(&out.join("tables"))?;

@@ -211,7 +211,7 @@ pub fn write_with(result: &RunResult, case: &Case, dir: &Path, plots: &[String],
     let sol = &result.solution;
     // First: without a summary the directory no longer counts as a complete run
     // (see [`reuse`]) until every file below is replaced.
-    remove_if_present(&dir.join("summary.json"))?;
+    crate::output::remove_if_exists(&dir.join("summary.json"))?;
     let mut files = Vec::new();
     let mut cols = vec![Column::num("t", "s", sol.times.clone())];
     for (j, c) in info.coordinates.iter().enumerate() {
@@ -250,13 +250,6 @@ pub fn write_with(result: &RunResult, case: &Case, dir: &Path, plots: &[String],
     write_json_atomic(&path, &summary)?;
     files.push(path);
     Ok(files)
-}
-
-fn remove_if_present(path: &Path) -> Result<(), OutputError> {
-    match std::fs::remove_file(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(OutputError::io(crate::output::Operation::Remove, path, e)),
-        _ => Ok(()),
-    }
 }
 
 /// The files [`write_with`] writes for `result`, summary last.
@@ -317,6 +310,9 @@ pub fn reuse(case: &Case, dir: &Path, plots: &[String], windowed: bool, find_all
         return None;
     }
     let dim = 2 * case.model.info().dof();
+    if stored.samples_computed > case.time.samples {
+        return None;
+    }
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).ok()?;
     let mut times = Vec::with_capacity(stored.samples_computed);
     let mut states = Vec::with_capacity(stored.samples_computed * dim);

@@ -118,7 +118,7 @@ pub struct PointFiles<'a> {
 /// Why [`run_points`] did not produce every point.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
-    /// A run could not start (the excitation does not fit the model).
+    /// A run could not start (the excitation or the solver settings do not fit the case).
     #[error(transparent)]
     Run(RunError),
     /// A point's files could not be written.
@@ -144,6 +144,11 @@ pub enum SweepError {
 /// called after each point (from the worker thread).
 pub fn run_points(case: &Case, param_index: usize, values: &[f64], files: &PointFiles, cancel: Option<&AtomicBool>, done: &(dyn Fn() + Sync)) -> Result<Vec<SweepPoint>, SweepError> {
     let param = case.model.info().parameters[param_index].name;
+    // Tables of an earlier sweep in this directory would sit beside runs of this one
+    // if this one is interrupted: remove them first (they are rewritten at the end).
+    for stale in ["sweep.csv", "sweep.json", "sweep_peaks.png", "sweep_peaks.svg"] {
+        crate::output::remove_if_exists(&files.dir.join(stale))?;
+    }
     let outcomes: Vec<Result<Option<SweepPoint>, SweepError>> = values
         .par_iter()
         .map(|&value| {

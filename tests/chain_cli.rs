@@ -83,11 +83,19 @@ fn tabulated_lag_flap_blade_file_with_hinged_root() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v = parse(&out);
     let names: Vec<&str> = v["parameters"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
-    assert_eq!(names, ["a", "Omega", "g", "c_joint", "k_root"]);
+    // Tabulated link values are parameters of their own (the root springs are `k_root`).
+    assert_eq!(names, ["L", "a", "Omega", "m_beta_1", "r_beta_1", "k_zeta_2", "m_beta_2", "r_beta_2", "k_beta_2", "g", "c_joint", "k_root"]);
     let links = v["chain"]["links"].as_array().unwrap();
     let coords: Vec<&str> = links.iter().map(|l| l["coordinate"].as_str().unwrap()).collect();
     assert_eq!(coords, ["zeta_1", "beta_1", "zeta_2", "beta_2"]);
-    let num = |l: &toml::Value, k: &str| l[k].as_str().unwrap().parse::<f64>().unwrap();
+    let params = v["parameters"].as_array().unwrap().clone();
+    // A link value: a number, or the default of the parameter it names.
+    let num = |l: &toml::Value, k: &str| {
+        let text = l[k].as_str().unwrap();
+        text.parse::<f64>().unwrap_or_else(|_| {
+            params.iter().find(|p| p["name"].as_str() == Some(text)).and_then(|p| p["default"].as_float()).unwrap_or_else(|| panic!("`{text}` is neither a number nor a parameter"))
+        })
+    };
     // Massless, zero-length lag links; the root hinges have the root spring.
     for lag in [&links[0], &links[2]] {
         assert_eq!((num(lag, "mass"), num(lag, "hinge_to_mass"), num(lag, "hinge_to_next")), (0.0, 0.0, 0.0));
@@ -98,7 +106,7 @@ fn tabulated_lag_flap_blade_file_with_hinged_root() {
     assert!((num(&links[1], "mass") - 1.75).abs() < 1e-15 && (num(&links[3], "mass") - 1.25).abs() < 1e-15);
     // Centre of mass of [0, 1]: (1 - 1/6) / 1.75.
     assert!((num(&links[1], "hinge_to_mass") - (1.0 - 1.0 / 6.0) / 1.75).abs() < 1e-15);
-    assert_eq!(num(&links[1], "hinge_to_next"), 1.0);
+    assert_eq!(links[1]["hinge_to_next"].as_str(), Some("L/2"));
     // Interior flap spring: 1/∫_{0.5}^{1.5} dr/(4 - r), lag spring 40/1.
     assert!((num(&links[3], "spring") - 1.0 / (3.5f64 / 2.5).ln()).abs() < 1e-13);
     assert!((num(&links[2], "spring") - 40.0).abs() < 1e-13);
@@ -107,7 +115,9 @@ fn tabulated_lag_flap_blade_file_with_hinged_root() {
     let o = blade().args(["chain", "--blade"]).arg(&file).args(["--mass-per-length", "3", "--name", "override"]).arg("--out").arg(&out2).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let v = parse(&out2);
-    let masses: Vec<f64> = v["chain"]["links"].as_array().unwrap().iter().map(|l| num(l, "mass")).collect();
+    let params2 = v["parameters"].as_array().unwrap().clone();
+    let value = |text: &str| text.parse::<f64>().unwrap_or_else(|_| params2.iter().find(|p| p["name"].as_str() == Some(text)).and_then(|p| p["default"].as_float()).unwrap());
+    let masses: Vec<f64> = v["chain"]["links"].as_array().unwrap().iter().map(|l| value(l["mass"].as_str().unwrap())).collect();
     assert_eq!(masses, [0.0, 3.0, 0.0, 3.0]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -199,5 +209,14 @@ fn shipped_uniform_chains_are_reproduced_byte_for_byte() {
             shipped.display()
         );
     }
+    // The tabulated blade.
+    let out = dir.join("tapered_flap_8.toml");
+    let o = run(&["--blade", "blade-models/blades/tapered_blade.toml"], &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let expected = std::fs::read_to_string(root.join("blade-models/models/tapered_flap_8.toml")).unwrap();
+    assert!(
+        std::fs::read_to_string(&out).unwrap() == expected,
+        "blade-models/models/tapered_flap_8.toml is out of date with `blade chain`; regenerate it with\n  blade chain --blade blade-models/blades/tapered_blade.toml --out blade-models/models/tapered_flap_8.toml --force"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

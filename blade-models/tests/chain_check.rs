@@ -182,6 +182,18 @@ fn chain_of(name: &str, m: &dyn Model) -> Chain {
             ];
             Chain { a: p("a"), hub_mass: p("M_hub"), omega: p("Omega"), g: p("g"), absolute: false, links }
         }
+        "tapered_flap_8" => {
+            // Tabulated blade from `blade chain`: one parameter per link value; links L/8 apart.
+            let n = 8;
+            let links = (1..=n)
+                .map(|i| {
+                    let c = format!("beta_{i}");
+                    let l = if i < n { p("L") / n as f64 } else { 0.0 };
+                    link(false, p(&format!("r_{c}")), l, p(&format!("m_{c}")), p(&format!("k_{c}")), p("c_joint"))
+                })
+                .collect();
+            Chain { a: p("a"), hub_mass: 0.0, omega: p("Omega"), g: p("g"), absolute: false, links }
+        }
         _ => {
             // Uniform flap chains from `blade chain`: N equal segments, masses at the
             // mid-points, joint springs EI/D, the clamped root 2 EI/D.
@@ -370,6 +382,11 @@ fn uniform_flap_4_matches_an_independent_derivation() {
 #[test]
 fn uniform_flap_8_matches_an_independent_derivation() {
     with_big_stack(|| ad_check::<17, 16>("uniform_flap_8", 5, true));
+}
+
+#[test]
+fn tapered_flap_8_matches_an_independent_derivation() {
+    with_big_stack(|| ad_check::<17, 16>("tapered_flap_8", 5, true));
 }
 
 #[test]

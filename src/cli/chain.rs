@@ -214,7 +214,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         coords.len(),
         abbreviate(&coords),
         chain.total_mass(),
-        if chain.symbolic { "as expressions of the blade parameters" } else { "as numbers from the table" }
+        if chain.symbolic { "as expressions of the blade parameters" } else { "as parameters of their own, from the table" }
     );
     println!("next: cargo xtask derive --model {}", props.name);
     Ok(())

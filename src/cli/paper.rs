@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::anyhow;
 
-use super::{input, runtime, CliError};
+use super::{runtime, CliError};
 use crate::output::ensure_writable_dir;
 use crate::paper::{write_study, Study, StudyError};
 
@@ -49,7 +49,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 if study.write_runs { " Run the same command with --resume to compute only the missing runs" } else { "" }
             )));
         }
-        Err(e @ StudyError::Run(_)) => return Err(input(e)),
+        // The study's cases are built in; a run that cannot start is not the user's input.
+        Err(e @ StudyError::Run(_)) => return Err(runtime(e)),
         Err(e @ StudyError::Output(_)) => return Err(runtime(e)),
     };
     if args.resume {

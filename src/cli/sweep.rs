@@ -95,7 +95,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 list(&missing)
             )));
         }
-        // A run that cannot start (the excitation does not fit the model) is an input error.
+        // A run that cannot start (the excitation or the solver settings do not fit the case) is an input error.
         Err(SweepError::Run(e)) => return Err(input(e)),
         Err(e @ SweepError::Output(_)) => return Err(runtime(e)),
     };

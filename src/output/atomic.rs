@@ -270,3 +270,16 @@ mod tests {
         assert_eq!(name, OsString::from("a.csv"));
     }
 }
+
+/// Remove the file `path` if it exists (a missing file is not an error): for
+/// results of an earlier run that the current one replaces at its end.
+///
+/// # Errors
+/// [`OutputError::Io`] ([`Operation::Remove`]) if the file exists but cannot be removed.
+pub fn remove_if_exists(path: &Path) -> Result<(), OutputError> {
+    match fs::remove_file(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(OutputError::io(Operation::Remove, path, e)),
+    }
+}

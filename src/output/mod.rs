@@ -19,7 +19,7 @@ pub mod error;
 pub mod plot;
 pub mod table;
 
-pub use atomic::{ensure_dir, ensure_writable_dir, write_atomic, write_atomic_with};
+pub use atomic::{ensure_dir, ensure_writable_dir, remove_if_exists, write_atomic, write_atomic_with};
 pub use error::{Operation, OutputError};
 pub use plot::{Plot, PlotFormat, Series, SeriesStyle, render};
 pub use table::{Cell, Column, RowError, Table, Values, format_float, write_json_atomic};

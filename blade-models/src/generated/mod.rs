@@ -18,6 +18,8 @@ pub mod lag_flap_chain;
 #[rustfmt::skip]
 pub mod lag_flap_flap;
 #[rustfmt::skip]
+pub mod tapered_flap_8;
+#[rustfmt::skip]
 pub mod uniform_flap_16;
 #[rustfmt::skip]
 pub mod uniform_flap_4;
@@ -33,6 +35,7 @@ pub static MODEL_NAMES: &[&str] = &[
     "lag_flap",
     "lag_flap_chain",
     "lag_flap_flap",
+    "tapered_flap_8",
     "uniform_flap_16",
     "uniform_flap_4",
     "uniform_flap_8",
@@ -47,6 +50,7 @@ pub static MODEL_INFOS: &[&ModelInfo] = &[
     &lag_flap::INFO,
     &lag_flap_chain::INFO,
     &lag_flap_flap::INFO,
+    &tapered_flap_8::INFO,
     &uniform_flap_16::INFO,
     &uniform_flap_4::INFO,
     &uniform_flap_8::INFO,
@@ -62,6 +66,7 @@ pub fn new_model(name: &str) -> Option<Box<dyn Model>> {
         "lag_flap" => Some(Box::new(lag_flap::LagFlap::default())),
         "lag_flap_chain" => Some(Box::new(lag_flap_chain::LagFlapChain::default())),
         "lag_flap_flap" => Some(Box::new(lag_flap_flap::LagFlapFlap::default())),
+        "tapered_flap_8" => Some(Box::new(tapered_flap_8::TaperedFlap8::default())),
         "uniform_flap_16" => Some(Box::new(uniform_flap_16::UniformFlap16::default())),
         "uniform_flap_4" => Some(Box::new(uniform_flap_4::UniformFlap4::default())),
         "uniform_flap_8" => Some(Box::new(uniform_flap_8::UniformFlap8::default())),
