@@ -274,6 +274,8 @@ pub fn fingerprint(case: &Case, plots: &[String], windowed: bool, peak_search: b
     let params: Vec<serde_json::Value> = info.parameters.iter().zip(case.model.params()).map(|(p, v)| serde_json::json!([p.name, v])).collect();
     let inputs = serde_json::json!({
         "blade": env!("CARGO_PKG_VERSION"),
+        // The model equations and the integrators (see build.rs).
+        "solver_code": env!("BLADE_SOLVER_ID"),
         "model": info.name,
         "parameters": params,
         "initial": case.initial,

@@ -241,6 +241,19 @@ fn sync_parent_dir(target: &Path) {
     let _ = target;
 }
 
+/// Remove the file `path` if it exists (a missing file is not an error): for
+/// results of an earlier run that the current one replaces at its end.
+///
+/// # Errors
+/// [`OutputError::Io`] ([`Operation::Remove`]) if the file exists but cannot be removed.
+pub fn remove_if_exists(path: &Path) -> Result<(), OutputError> {
+    match fs::remove_file(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(OutputError::io(Operation::Remove, path, e)),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -268,18 +281,5 @@ mod tests {
         let (dir, name) = split_target(Path::new("a.csv")).unwrap();
         assert_eq!(dir, PathBuf::from("."));
         assert_eq!(name, OsString::from("a.csv"));
-    }
-}
-
-/// Remove the file `path` if it exists (a missing file is not an error): for
-/// results of an earlier run that the current one replaces at its end.
-///
-/// # Errors
-/// [`OutputError::Io`] ([`Operation::Remove`]) if the file exists but cannot be removed.
-pub fn remove_if_exists(path: &Path) -> Result<(), OutputError> {
-    match fs::remove_file(path) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(OutputError::io(Operation::Remove, path, e)),
     }
 }
