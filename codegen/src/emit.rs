@@ -30,7 +30,7 @@ pub struct Emitted {
     pub source: String,
     /// Operation counts over all generated functions.
     pub counts: Counts,
-    /// Counts of `mass_matrix_and_forces`: the work of one right-side evaluation.
+    /// Counts of `mass_matrix_and_forces_with`: the work of one right-side evaluation.
     pub step_counts: Counts,
 }
 
@@ -348,26 +348,13 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
     let ty = format_ident!("{}", to_pascal_case(&m.name));
     let name = &m.name;
     let mut counts = Counts::default();
-    let mut step_counts = Counts::default();
 
-    let mut function = |f: Option<Function>, doc: &str, fname: &str, with_qd: bool, shape: Shape| -> TokenStream {
-        let fused: Vec<Expr>;
-        let exprs = match f {
-            Some(f) => m.outputs(f),
-            None => {
-                fused = m.mass_matrix.iter().chain(&m.forces).cloned().collect();
-                &fused
-            }
-        };
+    let mut function = |f: Function, doc: &str, fname: &str, with_qd: bool, shape: Shape| -> TokenStream {
+        let exprs = m.outputs(f);
         let program = Program::build(exprs);
         let c = counts_of(exprs, &program);
-        match f {
-            Some(_) => {
-                counts.before += c.before;
-                counts.after += c.after;
-            }
-            None => step_counts = c,
-        }
+        counts.before += c.before;
+        counts.after += c.after;
         let mut names = Names::new(m);
         let b = body(&program, &mut names);
         let binds = bind_leaves(m, &names, &b.leaves);
@@ -402,12 +389,6 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
                 (quote!(SMatrix<f64, N, N>), map_matrix(quote!(SMatrix::from([#(#cols),*]))))
             }
             Shape::Vector => (quote!(SVector<f64, N>), map_vector(quote!(SVector::from([#(#outs),*])))),
-            Shape::MatrixAndVector => {
-                let cols = outs[..n * n].chunks(n).map(|col| quote!([#(#col),*]));
-                let f = &outs[n * n..];
-                let (mm, ff) = (map_matrix(quote!(SMatrix::from([#(#cols),*]))), map_vector(quote!(SVector::from([#(#f),*]))));
-                (quote!((SMatrix<f64, N, N>, SVector<f64, N>)), quote!((#mm, #ff)))
-            }
             Shape::Energies => {
                 let [k, v, h] = [&outs[0], &outs[1], &outs[2]];
                 (quote!(Energies), quote!(Energies { kinetic: #k, potential: #v, jacobi: #h }))
@@ -426,34 +407,35 @@ pub fn emit_model(m: &DerivedModel) -> Result<Emitted, CodegenError> {
         }
     };
 
-    let f_mass = function(Some(Function::MassMatrix), "Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.", "mass_matrix", false, Shape::Matrix);
+    let f_mass = function(Function::MassMatrix, "Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.", "mass_matrix", false, Shape::Matrix);
     let f_forces = function(
-        Some(Function::Forces),
+        Function::Forces,
         "Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,\ncentrifugal and Coriolis terms; the external force `Q` is not included.",
         "forces",
         true,
         Shape::Vector,
     );
-    let f_jq = function(Some(Function::JacobianQ), "Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.", "forces_jacobian_q", true, Shape::Matrix);
-    let f_jqd = function(Some(Function::JacobianQd), "Jacobian `dF/dq'` (N m s/rad); entry `(i, j)` is `dF_i/dq'_j`.", "forces_jacobian_qdot", true, Shape::Matrix);
-    let f_step = function(
-        None,
-        "`M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one\nright-side evaluation of an integrator.",
-        "mass_matrix_and_forces",
-        true,
-        Shape::MatrixAndVector,
-    );
+    let f_jq = function(Function::JacobianQ, "Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.", "forces_jacobian_q", true, Shape::Matrix);
+    let f_jqd = function(Function::JacobianQd, "Jacobian `dF/dq'` (N m s/rad); entry `(i, j)` is `dF_i/dq'_j`.", "forces_jacobian_qdot", true, Shape::Matrix);
     let f_energy = function(
-        Some(Function::Energies),
+        Function::Energies,
         "Kinetic energy, potential energy and Jacobi integral `h = sum q'_i dL/dq'_i - L` (J).",
         "energies",
         true,
         Shape::Energies,
     );
 
-    // The per-step work is that of the variant with hoisted constants.
-    let (constants_items, f_step_with, with_counts) = step_with_constants(m);
-    step_counts = with_counts;
+    // The per-step work is that of the variant with hoisted constants; the
+    // parameter-taking `mass_matrix_and_forces` evaluates the constants and calls it.
+    let (constants_items, f_step_with, step_counts) = step_with_constants(m);
+    let f_step = quote! {
+        /// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
+        /// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
+        /// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
+        pub fn mass_matrix_and_forces(p: &Params, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+            mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+        }
+    };
 
     let compound_items = match &m.compound {
         None => TokenStream::new(),
@@ -730,7 +712,6 @@ fn compound_items(m: &DerivedModel, c: &crate::ir::Compound) -> TokenStream {
 #[derive(Clone, Copy)]
 enum Shape {
     Matrix,
-    MatrixAndVector,
     Vector,
     Energies,
 }

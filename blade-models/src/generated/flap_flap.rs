@@ -338,70 +338,15 @@ pub fn forces(
     ])
 }
 /// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator.
-#[allow(non_snake_case, clippy::all)]
+/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
+/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
 pub fn mass_matrix_and_forces(
     p: &Params,
-    _t: f64,
+    t: f64,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let Params {
-        a,
-        b,
-        B,
-        c,
-        g,
-        M_seg1,
-        M_seg2,
-        Omega,
-        kz,
-        kb,
-        cz,
-        cb,
-        gamma,
-        zeta_0,
-        beta_0,
-        ..
-    } = *p;
-    let zeta = q[0];
-    let beta = q[1];
-    let zeta_dot = qd[0];
-    let beta_dot = qd[1];
-    let x1 = zeta_0 + zeta;
-    let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x1.sin_cos();
-    let x2 = beta_0 + beta;
-    let (sin_beta_0_beta, cos_beta_0_beta) = x2.sin_cos();
-    let (sin_gamma, cos_gamma) = gamma.sin_cos();
-    let x3 = B * M_seg2 * c
-        * (sin_zeta_0_zeta * sin_beta_0_beta * cos_gamma
-            + cos_zeta_0_zeta * cos_beta_0_beta);
-    let x4 = B * cos_zeta_0_zeta;
-    let x5 = beta_dot * beta_dot;
-    let x6 = zeta_dot * zeta_dot;
-    (
-        SMatrix::from([[b * b * M_seg1 + B * B * M_seg2, x3], [x3, M_seg2 * c * c]]),
-        SVector::from([
-            B * M_seg2
-                * (sin_zeta_0_zeta
-                    * (Omega
-                        * (-Omega * (a + c * cos_gamma * cos_beta_0_beta + x4)
-                            - 2.0 * c * sin_beta_0_beta * beta_dot * sin_gamma)
-                        - c * cos_gamma * cos_beta_0_beta * x5)
-                    + cos_zeta_0_zeta * (c * sin_beta_0_beta * x5 - g))
-                + b * M_seg1
-                    * (-sin_zeta_0_zeta * Omega * Omega * (a + b * cos_zeta_0_zeta)
-                        - cos_zeta_0_zeta * g) - (zeta * kz + cz * zeta_dot),
-            M_seg2 * c
-                * (sin_beta_0_beta
-                    * (Omega
-                        * (Omega * (-cos_gamma * (a + x4) - c * cos_beta_0_beta)
-                            + 2.0 * B * sin_zeta_0_zeta * sin_gamma * zeta_dot)
-                        - B * cos_gamma * cos_zeta_0_zeta * x6)
-                    + cos_beta_0_beta * (B * sin_zeta_0_zeta * x6 - g))
-                - (beta * kb + beta_dot * cb),
-        ]),
-    )
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
 }
 /// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
 /// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.

@@ -379,76 +379,15 @@ pub fn forces(
     )
 }
 /// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator.
-#[allow(non_snake_case, clippy::all)]
+/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
+/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
 pub fn mass_matrix_and_forces(
     p: &Params,
-    _t: f64,
+    t: f64,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let q = &compound_angles(p, q);
-    let qd = &compound_rates(qd);
-    let Params {
-        a,
-        b,
-        B,
-        c,
-        g,
-        M_seg1,
-        M_seg2,
-        Omega,
-        kz,
-        kb,
-        cz,
-        cb,
-        gamma,
-        zeta_0,
-        beta_0,
-        ..
-    } = *p;
-    let phi_zeta = q[0];
-    let phi_beta = q[1];
-    let phi_zeta_dot = qd[0];
-    let phi_beta_dot = qd[1];
-    let (sin_phi_zeta, cos_phi_zeta) = phi_zeta.sin_cos();
-    let (sin_phi_beta, cos_phi_beta) = phi_beta.sin_cos();
-    let (sin_gamma, cos_gamma) = gamma.sin_cos();
-    let x1 = B * M_seg2 * c
-        * (sin_phi_zeta * sin_phi_beta * cos_gamma + cos_phi_zeta * cos_phi_beta);
-    let x2 = B * cos_phi_zeta;
-    let x3 = phi_beta_dot * phi_beta_dot;
-    let x4 = phi_zeta_dot * phi_zeta_dot;
-    (
-        crate::compound::congruence(
-            &PREVIOUS,
-            SMatrix::from([[b * b * M_seg1 + B * B * M_seg2, x1], [x1, M_seg2 * c * c]]),
-        ),
-        crate::compound::pull_back(
-            &PREVIOUS,
-            SVector::from([
-                B * M_seg2
-                    * (sin_phi_zeta
-                        * (Omega
-                            * (-Omega * (a + c * cos_gamma * cos_phi_beta + x2)
-                                - 2.0 * c * sin_phi_beta * phi_beta_dot * sin_gamma)
-                            - c * cos_gamma * cos_phi_beta * x3)
-                        + cos_phi_zeta * (c * sin_phi_beta * x3 - g))
-                    + b * M_seg1
-                        * (-sin_phi_zeta * Omega * Omega * (a + b * cos_phi_zeta)
-                            - cos_phi_zeta * g) + kz * (zeta_0 - phi_zeta)
-                    - cz * phi_zeta_dot,
-                M_seg2 * c
-                    * (sin_phi_beta
-                        * (Omega
-                            * (Omega * (-cos_gamma * (a + x2) - c * cos_phi_beta)
-                                + 2.0 * B * sin_phi_zeta * sin_gamma * phi_zeta_dot)
-                            - B * cos_gamma * cos_phi_zeta * x4)
-                        + cos_phi_beta * (B * sin_phi_zeta * x4 - g))
-                    + kb * (beta_0 - phi_beta) - phi_beta_dot * cb,
-            ]),
-        ),
-    )
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
 }
 /// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
 /// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.

@@ -153,24 +153,15 @@ pub fn forces(
     ])
 }
 /// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator.
-#[allow(non_snake_case, clippy::all)]
+/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
+/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
 pub fn mass_matrix_and_forces(
     p: &Params,
-    _t: f64,
+    t: f64,
     q: &SVector<f64, N>,
-    _qd: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
 ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let Params { a, l, m, Omega, k, g, .. } = *p;
-    let beta = q[0];
-    let (sin_beta, cos_beta) = beta.sin_cos();
-    (
-        SMatrix::from([[l * l * m]]),
-        SVector::from([
-            l * m * (-Omega * Omega * sin_beta * (a + l * cos_beta) - cos_beta * g)
-                - beta * k,
-        ]),
-    )
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
 }
 /// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
 /// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.

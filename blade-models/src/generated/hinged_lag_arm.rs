@@ -149,24 +149,15 @@ pub fn forces(
     SVector::from([-((a * l * m * Omega * Omega * sin_zeta + zeta * k + cd * zeta_dot))])
 }
 /// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator.
-#[allow(non_snake_case, clippy::all)]
+/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
+/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
 pub fn mass_matrix_and_forces(
     p: &Params,
-    _t: f64,
+    t: f64,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let Params { a, l, m, Omega, k, cd, .. } = *p;
-    let zeta = q[0];
-    let zeta_dot = qd[0];
-    let sin_zeta = zeta.sin();
-    (
-        SMatrix::from([[l * l * m]]),
-        SVector::from([
-            -((l * m * a * Omega * Omega * sin_zeta + zeta * k + cd * zeta_dot)),
-        ]),
-    )
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
 }
 /// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
 /// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.

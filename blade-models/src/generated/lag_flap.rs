@@ -338,79 +338,15 @@ pub fn forces(
     ])
 }
 /// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator.
-#[allow(non_snake_case, clippy::all)]
+/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
+/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
 pub fn mass_matrix_and_forces(
     p: &Params,
-    _t: f64,
+    t: f64,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let Params {
-        a,
-        b,
-        B,
-        c,
-        g,
-        M_seg1,
-        M_seg2,
-        Omega,
-        kz,
-        kb,
-        cz,
-        cb,
-        gamma,
-        zeta_0,
-        beta_0,
-        ..
-    } = *p;
-    let zeta = q[0];
-    let beta = q[1];
-    let zeta_dot = qd[0];
-    let beta_dot = qd[1];
-    let (sin_gamma, cos_gamma) = gamma.sin_cos();
-    let x1 = beta_0 + beta;
-    let (sin_beta_0_beta, cos_beta_0_beta) = x1.sin_cos();
-    let x2 = c * c;
-    let x3 = M_seg2 * B * c * sin_gamma * sin_beta_0_beta;
-    let x4 = Omega + zeta_dot;
-    let x5 = zeta_0 + zeta;
-    let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x5.sin_cos();
-    let x6 = Omega * Omega;
-    let x7 = B * cos_gamma + c * cos_beta_0_beta;
-    (
-        SMatrix::from([
-            [
-                M_seg2
-                    * (B * (B + 2.0 * c * cos_gamma * cos_beta_0_beta)
-                        + x2 * cos_beta_0_beta * cos_beta_0_beta) + b * b * M_seg1,
-                x3,
-            ],
-            [x3, M_seg2 * x2],
-        ]),
-        SVector::from([
-            M_seg2
-                * (c
-                    * (beta_dot
-                        * (sin_beta_0_beta
-                            * (2.0 * B * cos_gamma * x4 + 2.0 * c * cos_beta_0_beta * x4)
-                            - B * cos_beta_0_beta * sin_gamma * beta_dot)
-                        + cos_beta_0_beta * Omega * Omega * a
-                            * (sin_gamma * cos_zeta_0_zeta
-                                - cos_gamma * sin_zeta_0_zeta))
-                    - B * a * sin_zeta_0_zeta * x6)
-                - (b * M_seg1 * a * sin_zeta_0_zeta * x6 + zeta * kz + zeta_dot * cz),
-            M_seg2 * c
-                * (sin_beta_0_beta
-                    * (Omega
-                        * (Omega
-                            * (-a
-                                * (sin_gamma * sin_zeta_0_zeta
-                                    + cos_gamma * cos_zeta_0_zeta) - x7) - 2.0 * zeta_dot * x7)
-                        - zeta_dot * zeta_dot * x7) - cos_beta_0_beta * g)
-                - (beta * kb + beta_dot * cb),
-        ]),
-    )
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
 }
 /// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
 /// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.

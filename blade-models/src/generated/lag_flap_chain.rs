@@ -380,84 +380,15 @@ pub fn forces(
     )
 }
 /// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator.
-#[allow(non_snake_case, clippy::all)]
+/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
+/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
 pub fn mass_matrix_and_forces(
     p: &Params,
-    _t: f64,
+    t: f64,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let q = &compound_angles(p, q);
-    let qd = &compound_rates(qd);
-    let Params {
-        a,
-        b,
-        B,
-        c,
-        g,
-        M_seg1,
-        M_seg2,
-        Omega,
-        kz,
-        kb,
-        cz,
-        cb,
-        gamma,
-        zeta_0,
-        beta_0,
-        ..
-    } = *p;
-    let phi_zeta = q[0];
-    let phi_beta = q[1];
-    let phi_zeta_dot = qd[0];
-    let phi_beta_dot = qd[1];
-    let (sin_gamma, cos_gamma) = gamma.sin_cos();
-    let (sin_phi_beta, cos_phi_beta) = phi_beta.sin_cos();
-    let x1 = c * c;
-    let x2 = M_seg2 * B * c * sin_gamma * sin_phi_beta;
-    let x3 = Omega + phi_zeta_dot;
-    let (sin_phi_zeta, cos_phi_zeta) = phi_zeta.sin_cos();
-    let x4 = Omega * Omega;
-    let x5 = B * cos_gamma + c * cos_phi_beta;
-    (
-        crate::compound::congruence(
-            &PREVIOUS,
-            SMatrix::from([
-                [
-                    M_seg2
-                        * (B * (B + 2.0 * c * cos_gamma * cos_phi_beta)
-                            + x1 * cos_phi_beta * cos_phi_beta) + b * b * M_seg1,
-                    x2,
-                ],
-                [x2, M_seg2 * x1],
-            ]),
-        ),
-        crate::compound::pull_back(
-            &PREVIOUS,
-            SVector::from([
-                M_seg2
-                    * (c
-                        * (phi_beta_dot
-                            * (sin_phi_beta
-                                * (2.0 * B * cos_gamma * x3 + 2.0 * c * cos_phi_beta * x3)
-                                - B * cos_phi_beta * sin_gamma * phi_beta_dot)
-                            + cos_phi_beta * Omega * Omega * a
-                                * (sin_gamma * cos_phi_zeta - cos_gamma * sin_phi_zeta))
-                        - B * a * sin_phi_zeta * x4) + kz * (zeta_0 - phi_zeta)
-                    - (b * M_seg1 * a * sin_phi_zeta * x4 + phi_zeta_dot * cz),
-                M_seg2 * c
-                    * (sin_phi_beta
-                        * (Omega
-                            * (Omega
-                                * (-a
-                                    * (sin_gamma * sin_phi_zeta + cos_gamma * cos_phi_zeta)
-                                    - x5) - 2.0 * phi_zeta_dot * x5)
-                            - phi_zeta_dot * phi_zeta_dot * x5) - cos_phi_beta * g)
-                    + kb * (beta_0 - phi_beta) - phi_beta_dot * cb,
-            ]),
-        ),
-    )
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
 }
 /// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
 /// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.

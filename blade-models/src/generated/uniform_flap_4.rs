@@ -323,125 +323,15 @@ pub fn forces(
     )
 }
 /// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator.
-#[allow(non_snake_case, clippy::all)]
+/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
+/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
 pub fn mass_matrix_and_forces(
     p: &Params,
-    _t: f64,
+    t: f64,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let q = &compound_angles(p, q);
-    let qd = &compound_rates(qd);
-    let Params { L, a, m, EI_flap, Omega, g, c_joint, .. } = *p;
-    let phi_beta_1 = q[0];
-    let phi_beta_2 = q[1];
-    let phi_beta_3 = q[2];
-    let phi_beta_4 = q[3];
-    let phi_beta_1_dot = qd[0];
-    let phi_beta_2_dot = qd[1];
-    let phi_beta_3_dot = qd[2];
-    let phi_beta_4_dot = qd[3];
-    let x1 = L * L * L;
-    let (sin_phi_beta_1, cos_phi_beta_1) = phi_beta_1.sin_cos();
-    let (sin_phi_beta_2, cos_phi_beta_2) = phi_beta_2.sin_cos();
-    let x2 = 0.0390625 * L * L * L * m
-        * (sin_phi_beta_1 * sin_phi_beta_2 + cos_phi_beta_1 * cos_phi_beta_2);
-    let (sin_phi_beta_3, cos_phi_beta_3) = phi_beta_3.sin_cos();
-    let x3 = 0.0234375 * L * L * L * m
-        * (sin_phi_beta_1 * sin_phi_beta_3 + cos_phi_beta_1 * cos_phi_beta_3);
-    let (sin_phi_beta_4, cos_phi_beta_4) = phi_beta_4.sin_cos();
-    let x4 = 0.0078125 * L * L * L * m
-        * (sin_phi_beta_1 * sin_phi_beta_4 + cos_phi_beta_1 * cos_phi_beta_4);
-    let x5 = 0.0234375 * L * L * L * m
-        * (sin_phi_beta_2 * sin_phi_beta_3 + cos_phi_beta_2 * cos_phi_beta_3);
-    let x6 = 0.0078125 * L * L * L * m
-        * (sin_phi_beta_2 * sin_phi_beta_4 + cos_phi_beta_2 * cos_phi_beta_4);
-    let x7 = 0.0078125 * L * L * L * m
-        * (sin_phi_beta_3 * sin_phi_beta_4 + cos_phi_beta_3 * cos_phi_beta_4);
-    let x8 = 6.0 * cos_phi_beta_3;
-    let x9 = 2.0 * cos_phi_beta_4;
-    let x10 = phi_beta_2_dot * phi_beta_2_dot;
-    let x11 = phi_beta_3_dot * phi_beta_3_dot;
-    let x12 = 3.0 * cos_phi_beta_3 * x11;
-    let x13 = phi_beta_4_dot * phi_beta_4_dot;
-    let x14 = cos_phi_beta_4 * x13;
-    let x15 = sin_phi_beta_4 * x13;
-    let x16 = 3.0 * sin_phi_beta_3 * x11;
-    let x17 = Omega * Omega;
-    let x18 = 1.0 / L;
-    let x19 = phi_beta_2 * x18;
-    let x20 = phi_beta_1_dot * phi_beta_1_dot;
-    let x21 = phi_beta_3 * x18;
-    let x22 = phi_beta_4 * x18;
-    (
-        crate::compound::congruence(
-            &PREVIOUS,
-            SMatrix::from([
-                [0.05078125 * x1 * m, x2, x3, x4],
-                [x2, 0.03515625 * x1 * m, x5, x6],
-                [x3, x5, 0.01953125 * x1 * m, x7],
-                [x4, x6, x7, 0.00390625 * x1 * m],
-            ]),
-        ),
-        crate::compound::pull_back(
-            &PREVIOUS,
-            SVector::from([
-                L * L * m
-                    * (L
-                        * (sin_phi_beta_1
-                            * (-0.00390625 * Omega * Omega
-                                * (13.0 * cos_phi_beta_1 + 10.0 * cos_phi_beta_2 + x8 + x9)
-                                - 0.0078125 * (5.0 * cos_phi_beta_2 * x10 + x12 + x14))
-                            + 0.0078125 * cos_phi_beta_1
-                                * (x15 + x16 + 5.0 * sin_phi_beta_2 * x10))
-                        - 0.21875 * (sin_phi_beta_1 * a * x17 + cos_phi_beta_1 * g))
-                    + 4.0 * EI_flap * (x19 - 3.0 * phi_beta_1 * x18)
-                    + c_joint * (phi_beta_2_dot - 2.0 * phi_beta_1_dot),
-                L * L * m
-                    * (L
-                        * (sin_phi_beta_2
-                            * (-0.00390625 * Omega * Omega
-                                * (x8 + x9 + 10.0 * cos_phi_beta_1 + 9.0 * cos_phi_beta_2)
-                                - 0.0078125 * (x12 + x14 + 5.0 * cos_phi_beta_1 * x20))
-                            + 0.0078125 * cos_phi_beta_2
-                                * (x15 + x16 + 5.0 * sin_phi_beta_1 * x20))
-                        - 0.15625 * (sin_phi_beta_2 * a * x17 + cos_phi_beta_2 * g))
-                    + 4.0 * EI_flap * (phi_beta_1 * x18 + x21 - 2.0 * phi_beta_2 * x18)
-                    + c_joint * (phi_beta_3_dot + phi_beta_1_dot - 2.0 * phi_beta_2_dot),
-                L * L * m
-                    * (L
-                        * (sin_phi_beta_3
-                            * (-0.00390625 * Omega * Omega
-                                * (x9 + 6.0 * cos_phi_beta_1 + 6.0 * cos_phi_beta_2
-                                    + 5.0 * cos_phi_beta_3)
-                                - 0.0078125
-                                    * (x14 + 3.0 * cos_phi_beta_1 * x20
-                                        + 3.0 * cos_phi_beta_2 * x10))
-                            + 0.0078125 * cos_phi_beta_3
-                                * (x15 + 3.0 * sin_phi_beta_1 * x20
-                                    + 3.0 * sin_phi_beta_2 * x10))
-                        - 0.09375 * (sin_phi_beta_3 * a * x17 + cos_phi_beta_3 * g))
-                    + 4.0 * EI_flap * (x19 + x22 - 2.0 * phi_beta_3 * x18)
-                    + c_joint * (phi_beta_2_dot + phi_beta_4_dot - 2.0 * phi_beta_3_dot),
-                L * L * m
-                    * (L
-                        * (sin_phi_beta_4
-                            * (-0.00390625 * Omega * Omega
-                                * (cos_phi_beta_4 + 2.0 * cos_phi_beta_1
-                                    + 2.0 * cos_phi_beta_2 + 2.0 * cos_phi_beta_3)
-                                - 0.0078125
-                                    * (cos_phi_beta_1 * x20 + cos_phi_beta_2 * x10
-                                        + cos_phi_beta_3 * x11))
-                            + 0.0078125 * cos_phi_beta_4
-                                * (sin_phi_beta_1 * x20 + sin_phi_beta_2 * x10
-                                    + sin_phi_beta_3 * x11))
-                        - 0.03125 * (sin_phi_beta_4 * a * x17 + cos_phi_beta_4 * g))
-                    + 4.0 * EI_flap * (x21 - x22)
-                    + c_joint * (phi_beta_3_dot - phi_beta_4_dot),
-            ]),
-        ),
-    )
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
 }
 /// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
 /// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
