@@ -284,6 +284,9 @@ pub struct FamilyFrequencies {
     pub flap: Vec<f64>,
     /// The first `k` lag frequencies (coordinates `zeta_*`), ascending.
     pub lag: Vec<f64>,
+    /// The first `k` torsion frequencies (coordinates `theta_*`, pitch hinges), ascending; empty for
+    /// a chain without pitch hinges.
+    pub torsion: Vec<f64>,
     /// The largest coupling entry of `M` and `K` between the families, relative to the largest entry:
     /// zero (to rounding) for the straight blade, where the families decouple.
     pub coupling: f64,
@@ -296,12 +299,22 @@ pub fn lag_reference(flap: f64, lambda: f64) -> f64 {
     (flap * flap - lambda * lambda).sqrt()
 }
 
-/// The first `k` flap and lag frequencies of a coupled chain (`uniform_lag_flap_16`: coordinates
-/// `beta_*` and `zeta_*`) at `lambda`, each family from its own block of the linearisation at the
-/// straight blade (the blocks between the families vanish there: [`FamilyFrequencies::coupling`]).
+/// The torsion reference: the `k`-th (from 1) frequency of the uniform clamped-free rotating shaft
+/// `(GJ theta')' = i_p (theta'' + Omega^2 theta)`, `omega^2 = (GJ/i_p) ((2k - 1) pi/(2 L))^2 + Omega^2`
+/// (the propeller moment of a flat section adds `Omega^2`), in rad/s.
+pub fn torsion_reference(k: usize, torsional_stiffness: f64, pitch_inertia: f64, length: f64, omega: f64) -> f64 {
+    let wave = (2.0 * k as f64 - 1.0) * std::f64::consts::PI / (2.0 * length);
+    (torsional_stiffness / pitch_inertia * wave * wave + omega * omega).sqrt()
+}
+
+/// The first `k` flap, lag and (with pitch hinges) torsion frequencies of a coupled chain
+/// (`uniform_lag_flap_16`, `uniform_lfp_20`: coordinates `beta_*`, `zeta_*`, `theta_*`) at `lambda`,
+/// each family from its own block of the linearisation at the straight blade (the blocks between the
+/// families vanish there: [`FamilyFrequencies::coupling`]).
 ///
 /// # Errors
-/// As [`chain_frequencies`]; [`BeamError::TooFewModes`] when a family has fewer than `k` coordinates.
+/// As [`chain_frequencies`]; [`BeamError::TooFewModes`] when the flap or lag family, or a torsion
+/// family that exists, has fewer than `k` coordinates.
 pub fn family_frequencies(registry: &Registry, model: &str, lambda: f64, k: usize) -> Result<FamilyFrequencies, BeamError> {
     let mut md: Box<dyn Model> = registry.find(model).ok_or_else(|| BeamError::UnknownModel(model.to_string()))?;
     let (length, mass_per_length, stiffness) = (md.param("L")?, md.param("m")?, md.param("EI_flap")?);
@@ -314,14 +327,19 @@ pub fn family_frequencies(registry: &Registry, model: &str, lambda: f64, k: usiz
     let lin = crate::modal::linearise(md.as_ref(), &NewtonOptions::default()).map_err(|error| BeamError::Modal { model: model.to_string(), lambda, error })?;
     let names = md.info().coordinates;
     let pick = |prefix: &str| -> Vec<usize> { (0..names.len()).filter(|&i| names[i].name.starts_with(prefix)).collect() };
-    let (flap, lag) = (pick("beta_"), pick("zeta_"));
-    for family in [&flap, &lag] {
+    let (flap, lag, torsion) = (pick("beta_"), pick("zeta_"), pick("theta_"));
+    // A chain without pitch hinges has no torsion family; one that has it must have `k` modes.
+    let families: &[&Vec<usize>] = if torsion.is_empty() { &[&flap, &lag] } else { &[&flap, &lag, &torsion] };
+    for family in families {
         if family.len() < k {
             return Err(BeamError::TooFewModes { model: model.to_string(), available: family.len(), wanted: k });
         }
     }
     let block = |a: &nalgebra::DMatrix<f64>, r: &[usize], c: &[usize]| nalgebra::DMatrix::from_fn(r.len(), c.len(), |i, j| a[(r[i], c[j])]);
-    let coupling = block(&lin.mass, &flap, &lag).amax() / lin.mass.amax() + block(&lin.stiffness, &flap, &lag).amax() / lin.stiffness.amax();
+    let mut coupling = 0.0f64;
+    for (a, b) in [(&flap, &lag), (&flap, &torsion), (&lag, &torsion)] {
+        coupling = coupling.max(block(&lin.mass, a, b).amax() / lin.mass.amax() + block(&lin.stiffness, a, b).amax() / lin.stiffness.amax());
+    }
     let frequencies = |idx: &[usize]| -> Result<Vec<f64>, BeamError> {
         let (m, kk) = (block(&lin.mass, idx, idx), block(&lin.stiffness, idx, idx));
         let l = m.cholesky().ok_or_else(|| BeamError::Modal { model: model.to_string(), lambda, error: ModalError::MassNotPositiveDefinite { q: lin.equilibrium.q.clone() } })?.l();
@@ -334,7 +352,8 @@ pub fn family_frequencies(registry: &Registry, model: &str, lambda: f64, k: usiz
             if *w2 > 0.0 { Ok(w2.sqrt() * scale) } else { Err(BeamError::NotStable { model: model.to_string(), lambda, mode: i + 1, stability: Stability::Divergent }) }
         }).collect()
     };
-    Ok(FamilyFrequencies { lambda, flap: frequencies(&flap)?, lag: frequencies(&lag)?, coupling })
+    let torsion = if torsion.is_empty() { Vec::new() } else { frequencies(&torsion)? };
+    Ok(FamilyFrequencies { lambda, flap: frequencies(&flap)?, lag: frequencies(&lag)?, torsion, coupling })
 }
 
 #[cfg(test)]

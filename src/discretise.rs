@@ -912,7 +912,7 @@ pub fn description(p: &BladeProperties, chain: &Chain) -> RawDescription {
                 "spring over the spacing D between the neighbouring mid-points".to_owned()
             };
             let seg_end = if chain.symbolic { position_text(j, n) } else { format!("{:?} m", link.end) };
-            let carries = link.mass.value != 0.0 || chain.links.iter().filter(|l| l.joint == j).last().is_some_and(|l| l.coordinate == link.coordinate);
+            let carries = link.mass.value != 0.0 || chain.links.iter().rev().find(|l| l.joint == j).is_some_and(|l| l.coordinate == link.coordinate);
             let note = if !carries {
                 format!("Joint {j} of {n}, {} hinge at r = {at} (massless, zero-length link; the next hinge of the joint follows); {joint}.", link.hinge.name())
             } else {

@@ -315,7 +315,7 @@ fn check_mass_matrix(m: &DerivedModel, desc: &Description) -> Result<(), Codegen
     let scale = (0..n).map(|i| values[i + n * i].abs()).fold(0.0, f64::max);
     for i in 0..n {
         let mii = values[i + n * i];
-        if !(mii.abs() > 1e-12 * scale) || !mii.is_finite() {
+        if mii.abs() <= 1e-12 * scale || !mii.is_finite() {
             return Err(CodegenError::SingularMassMatrix { model: desc.name.clone(), coordinate: desc.coordinates[i].name.clone() });
         }
     }

@@ -199,10 +199,13 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
     // as growing when its real part clears that noise floor.
     let noise = 1e3 * f64::EPSILON * a.norm();
     let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
+    let mut vectors: Vec<Vec<Complex<f64>>> = Vec::with_capacity(picked.len());
     let mut modes: Vec<Mode> = picked
         .iter()
         .map(|&lambda| {
-            let shape = null_vector(&ac, lambda, n);
+            let vector = eigenvector(&ac, lambda, n);
+            let shape = magnitudes(&vector);
+            vectors.push(vector);
             let oscillatory = lambda.im > 1e-9 * lambda.norm().max(1.0);
             let stability = match (oscillatory, lambda.re > noise.max(1e-12 * lambda.norm().max(1.0))) {
                 (true, false) => Stability::Stable,
@@ -225,21 +228,26 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
             }
         })
         .collect();
-    modes.sort_by(|x, y| x.natural_hz.total_cmp(&y.natural_hz));
-    // Pair each damped mode with the undamped mode whose shape matches best.
+    // Pair each damped mode with the undamped mode of the largest modal assurance criterion between the
+    // complex eigenvector and the real undamped shape (phases included, so shapes of equal magnitudes but
+    // different signs, such as the first and a high torsion mode, are told apart), best pairs first.
+    let mut scores: Vec<(f64, usize, usize)> = Vec::with_capacity(vectors.len() * n);
+    for (i, v) in vectors.iter().enumerate() {
+        for (k, u) in undamped.iter().enumerate() {
+            scores.push((mac(&u.1, v), i, k));
+        }
+    }
+    scores.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut pair: Vec<Option<usize>> = vec![None; modes.len()];
     let mut used = vec![false; n];
-    for m in &mut modes {
-        let best = (0..n).filter(|k| !used[*k]).max_by(|&i, &j| {
-            let score = |k: usize| {
-                let (s, _) = normalise_real(&undamped[k].1);
-                let dot: f64 = s.iter().zip(&m.shape).map(|(a, b)| a.abs() * b).sum();
-                let norms = s.iter().map(|x| x * x).sum::<f64>().sqrt() * m.shape.iter().map(|x| x * x).sum::<f64>().sqrt();
-                if norms > 0.0 { dot / norms } else { 0.0 }
-            };
-            score(i).total_cmp(&score(j))
-        });
-        if let Some(k) = best {
+    for (_, i, k) in scores {
+        if pair[i].is_none() && !used[k] {
+            pair[i] = Some(k);
             used[k] = true;
+        }
+    }
+    for (m, k) in modes.iter_mut().zip(pair) {
+        if let Some(k) = k {
             let w2 = undamped[k].0;
             m.undamped_hz = if w2 > 0.0 { w2.sqrt() / (2.0 * std::f64::consts::PI) } else { 0.0 };
             m.undamped_shape = normalise_real(&undamped[k].1).0;
@@ -249,18 +257,31 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
             }
         }
     }
+    modes.sort_by(|x, y| x.natural_hz.total_cmp(&y.natural_hz));
     Ok(modes)
 }
 
-/// Magnitudes of the coordinate part of the eigenvector of `a` for `lambda`
-/// (largest component = 1), from the right singular vector of the smallest
-/// singular value of `a - lambda I`.
-fn null_vector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>, n: usize) -> Vec<f64> {
+/// The coordinate part of the eigenvector of `a` for `lambda`: the right singular vector of the
+/// smallest singular value of `a - lambda I` (unit norm, arbitrary complex phase).
+pub(crate) fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>, n: usize) -> Vec<Complex<f64>> {
     let shifted = a - DMatrix::<Complex<f64>>::identity(a.nrows(), a.ncols()) * lambda;
     let svd = shifted.svd(false, true);
-    let Some(v_t) = svd.v_t else { return vec![0.0; n] };
+    let Some(v_t) = svd.v_t else { return vec![Complex::new(0.0, 0.0); n] };
     let k = svd.singular_values.iter().enumerate().fold(0, |b, (i, s)| if *s < svd.singular_values[b] { i } else { b });
-    let v: Vec<f64> = (0..n).map(|i| v_t[(k, i)].norm()).collect();
-    let big = v.iter().copied().fold(0.0, f64::max);
-    if big > 0.0 { v.iter().map(|x| x / big).collect() } else { v }
+    (0..n).map(|i| v_t[(k, i)].conj()).collect()
+}
+
+/// Magnitudes of a complex shape, largest component = 1.
+pub(crate) fn magnitudes(v: &[Complex<f64>]) -> Vec<f64> {
+    let m: Vec<f64> = v.iter().map(|x| x.norm()).collect();
+    let big = m.iter().copied().fold(0.0, f64::max);
+    if big > 0.0 { m.iter().map(|x| x / big).collect() } else { m }
+}
+
+/// The modal assurance criterion `|u^H v|^2 / (|u|^2 |v|^2)` of a real and a complex shape: 1 for
+/// shapes equal up to a complex factor, 0 for orthogonal ones.
+pub(crate) fn mac(u: &[f64], v: &[Complex<f64>]) -> f64 {
+    let dot: Complex<f64> = u.iter().zip(v).map(|(a, b)| b * *a).sum();
+    let (nu, nv) = (u.iter().map(|x| x * x).sum::<f64>(), v.iter().map(|x| x.norm_sqr()).sum::<f64>());
+    if nu > 0.0 && nv > 0.0 { dot.norm_sqr() / (nu * nv) } else { 0.0 }
 }

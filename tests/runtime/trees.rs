@@ -15,11 +15,16 @@
 //!    frequencies agree with Wright et al. (1982) within 1 %, and the lag
 //!    frequencies obey `omega_lag^2 = omega_flap^2 - Omega^2`, the exact relation
 //!    of the uniform Euler-Bernoulli beam (and of the point-mass chain).
-//! 3. `uniform_lfp_20`, undamped and unforced, keeps its Jacobi integral to 1e-8
+//! 3. `uniform_lfp_20` (lag, flap and pitch hinges at every joint): its torsion
+//!    family against the uniform rotating shaft, `omega_k^2 = (GJ/i_p)((2k - 1)
+//!    pi/(2L))^2 + Omega^2` (the propeller moment of the flat section's
+//!    inertia), within the Hencky chain's second-order error, and its flap
+//!    family against Wright et al. (1982) as above.
+//! 4. `uniform_lfp_20`, undamped and unforced, keeps its Jacobi integral to 1e-8
 //!    over 1 s with dop853 (at `rtol = 1e-8`, `atol = 1e-10`: the chain's highest
 //!    mode, 6.3 kHz, bounds the explicit step, not the tolerance).
 
-use blade::beam::{family_frequencies, lag_reference, WRIGHT_1982};
+use blade::beam::{family_frequencies, lag_reference, torsion_reference, WRIGHT_1982};
 use blade::excitation::Excitation;
 use blade::modal::{linearise, modal_analysis, NewtonOptions};
 use blade::ode::Dop853;
@@ -152,9 +157,41 @@ fn coupled_lag_flap_chain_against_rotating_beam_theory() {
 }
 
 #[test]
+fn pitch_hinges_give_the_torsion_of_the_rotating_shaft() {
+    let m = model("uniform_lfp_20", &[]);
+    let (gj, ip, l) = (m.param("GJ").unwrap(), m.param("i_p").unwrap(), m.param("L").unwrap());
+    for lambda in [0.0, 6.0, 12.0] {
+        let f = family_frequencies(&blade_models::REGISTRY, "uniform_lfp_20", lambda, 3).unwrap();
+        assert!(f.coupling < 1e-13, "flap, lag and torsion decouple at the straight blade: {:e}", f.coupling);
+        for k in 0..3 {
+            // Unit blade: omega sqrt(m L^4/EI) is omega in rad/s and lambda is Omega.
+            let shaft = torsion_reference(k + 1, gj, ip, l, lambda);
+            let e = f.torsion[k] / shaft - 1.0;
+            // The cell-centred chain of 20 links: -(x^2)/24-like, x = (2k - 1) pi/40 (mode 3: about 0.6 %).
+            let x = (2.0 * (k + 1) as f64 - 1.0) * std::f64::consts::PI / 40.0;
+            eprintln!("lambda {lambda:>4}: torsion mode {} {:.4} vs shaft {shaft:.4} ({:+.4} %, x^2/24 = {:.4} %)", k + 1, f.torsion[k], 100.0 * e, 100.0 * x * x / 24.0);
+            assert!(e.abs() < x * x / 12.0, "torsion mode {} at lambda = {lambda}: {} vs {shaft} ({:+.3} %)", k + 1, f.torsion[k], 100.0 * e);
+            // Flap as the point-mass chain's (the flat section has no inertia about the flap axis). Lag is not
+            // compared: the section's chordwise inertia `I_z = I_p` adds rotary inertia to in-plane bending.
+            let wright = WRIGHT_1982.iter().find(|row| row[0] == lambda).unwrap()[k + 1];
+            assert!((f.flap[k] / wright - 1.0).abs() < 0.01, "flap mode {} at lambda = {lambda}: {} vs {wright}", k + 1, f.flap[k]);
+        }
+        // Rotation stiffens torsion by exactly Omega^2 (the propeller moment): the chain's own relation.
+        if lambda > 0.0 {
+            let still = family_frequencies(&blade_models::REGISTRY, "uniform_lfp_20", 0.0, 3).unwrap();
+            for k in 0..3 {
+                let relation = f.torsion[k] / (still.torsion[k] * still.torsion[k] + lambda * lambda).sqrt() - 1.0;
+                assert!(relation.abs() < 1e-9, "torsion mode {} at lambda = {lambda}: propeller moment relation {relation:e}", k + 1);
+            }
+        }
+    }
+}
+
+#[test]
 fn sixty_coordinate_blade_keeps_its_jacobi_integral() {
     // lambda = 6: the rotating frame's Jacobi integral, centrifugal and Coriolis terms included.
-    for omega in [6.0] {
+    {
+        let omega = 6.0;
         let m = model("uniform_lfp_20", &[("Omega", omega), ("c_joint", 0.0), ("g", 0.0)]);
         let n = m.info().dof();
         // A smooth initial bend and twist (the first bending and torsion shapes, spread over the joints):
@@ -190,5 +227,18 @@ fn sixty_coordinate_blade_keeps_its_jacobi_integral() {
         );
         assert!(worst <= 1e-8 * h0.jacobi.abs(), "Omega = {omega}: drift {worst:e} of h0 = {}", h0.jacobi);
         assert!(worst <= 1e-7 * oscillation, "Omega = {omega}: drift {worst:e} of the oscillation energy {oscillation:e}");
+    }
+}
+
+#[test]
+fn undamped_modes_pair_with_their_own_undamped_frequencies() {
+    // Regression: at Omega = 6 the first torsion mode (4.066 Hz) lies between lag and flap modes of nearly
+    // the same frequency; pairing the damped modes with the undamped ones by shape magnitudes alone gave it
+    // the 100.6 Hz torsion mode (same magnitudes, other signs). Undamped, every pair must agree.
+    let m = model("uniform_lfp_20", &[("Omega", 6.0), ("c_joint", 0.0)]);
+    let analysis = blade::modal::modal_analysis(m.as_ref(), &NewtonOptions::default()).unwrap();
+    assert_eq!(analysis.modes.len(), 60);
+    for (k, md) in analysis.modes.iter().enumerate() {
+        assert!((md.undamped_hz / md.natural_hz - 1.0).abs() < 1e-6, "mode {}: undamped {} Hz paired with {} Hz ({})", k + 1, md.undamped_hz, md.natural_hz, md.dominant_name);
     }
 }
