@@ -321,14 +321,17 @@ pub fn parse(text: &str, file: &str, registry: &Registry) -> Result<Case, CaseEr
     let n = info.dof();
 
     if let Some(init) = &raw.initial {
-        for (key, list, offset, unit) in [("q", &init.q, 0, "rad"), ("qdot", &init.qdot, n, "rad/s")] {
+        for (key, list, offset, rate) in [("q", &init.q, 0, false), ("qdot", &init.qdot, n, true)] {
             let Some(list) = list else { continue };
             let field = format!("initial.{key}");
             if list.get_ref().len() != n {
                 return Err(ctx.err(Some(list.span()), &field, format!("model `{}` has {n} coordinates ({}), got {} values", info.name, coord_names(info), list.get_ref().len())));
             }
             for (i, v) in list.get_ref().iter().enumerate() {
-                case.initial[offset + i] = ctx.value(v, unit, &format!("{field}[{i}]"))?;
+                // Each coordinate in its own unit (`rad`, or `m` for a prismatic joint), rates per second.
+                let unit = info.coordinates[i].unit;
+                let unit = if rate { format!("{unit}/s") } else { unit.to_owned() };
+                case.initial[offset + i] = ctx.value(v, &unit, &format!("{field}[{i}]"))?;
             }
         }
     }

@@ -959,6 +959,7 @@ pub fn description(p: &BladeProperties, chain: &Chain) -> RawDescription {
         }),
         bodies: Vec::new(),
         joints: Vec::new(),
+        rotor: None,
     }
 }
 

@@ -20,6 +20,7 @@ pub mod output;
 pub mod params;
 pub mod run;
 pub mod spectrum;
+pub mod stability;
 pub mod sweep;
 pub mod system;
 pub mod units;

@@ -86,6 +86,30 @@ pub struct ModelInfo {
     pub bodies: &'static [BodyInfo],
     /// `joints[k]` attaches `bodies[k]` to its parent.
     pub joints: &'static [JointInfo],
+    /// The rotor's layout, for a model described as a rotor (`[rotor]`): what multiblade
+    /// coordinates and the Floquet analysis need.
+    pub rotor: Option<RotorInfo>,
+}
+
+/// The layout of a rotor of identical blades (`docs/model-description.md`, "Rotors").
+///
+/// Blade `k` (from 0) is at azimuth `psi_k = Omega t + phases[k]` (`Omega` the rotor-speed
+/// parameter), and its copy of the template coordinate `j` is coordinate
+/// `blade_coordinates[k][j]`; the hub's (fixed-frame) coordinates are `fixed`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotorInfo {
+    /// Number of blades.
+    pub blades: usize,
+    /// Azimuth of each blade at `t = 0` (rad).
+    pub phases: &'static [f64],
+    /// Indices of the fixed-frame coordinates.
+    pub fixed: &'static [usize],
+    /// `[blade][template coordinate]` -> coordinate index.
+    pub blade_coordinates: &'static [&'static [usize]],
+    /// Names of the template coordinates (without the blade suffix).
+    pub blade_coordinate_names: &'static [&'static str],
+    /// Parameters with one factor per blade (`<p>_factor_<k>`, k from 1).
+    pub per_blade: &'static [&'static str],
 }
 
 /// How a model's equations were formed (`docs/ARCHITECTURE.md`, "Two derivations").

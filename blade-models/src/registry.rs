@@ -5,6 +5,9 @@ pub use blade_model_articulated_blade as articulated_blade;
 pub use blade_model_flap_chain_3 as flap_chain_3;
 pub use blade_model_flap_flap as flap_flap;
 pub use blade_model_flap_flap_chain as flap_flap_chain;
+pub use blade_model_ground_resonance_hammond as ground_resonance_hammond;
+pub use blade_model_ground_resonance_three_blades as ground_resonance_three_blades;
+pub use blade_model_ground_resonance_two_blades as ground_resonance_two_blades;
 pub use blade_model_hinged_flap_arm as hinged_flap_arm;
 pub use blade_model_hinged_lag_arm as hinged_lag_arm;
 pub use blade_model_lag_flap as lag_flap;
@@ -34,6 +37,18 @@ pub static REGISTRY: Registry = Registry::new(
         ModelEntry {
             info: &flap_flap_chain::INFO,
             new: flap_flap_chain::boxed,
+        },
+        ModelEntry {
+            info: &ground_resonance_hammond::INFO,
+            new: ground_resonance_hammond::boxed,
+        },
+        ModelEntry {
+            info: &ground_resonance_three_blades::INFO,
+            new: ground_resonance_three_blades::boxed,
+        },
+        ModelEntry {
+            info: &ground_resonance_two_blades::INFO,
+            new: ground_resonance_two_blades::boxed,
         },
         ModelEntry {
             info: &hinged_flap_arm::INFO,
@@ -87,6 +102,9 @@ pub static MODEL_NAMES: &[&str] = &[
     "flap_chain_3",
     "flap_flap",
     "flap_flap_chain",
+    "ground_resonance_hammond",
+    "ground_resonance_three_blades",
+    "ground_resonance_two_blades",
     "hinged_flap_arm",
     "hinged_lag_arm",
     "lag_flap",

@@ -43,6 +43,8 @@ pub struct Description {
     pub rotor_speed: Option<usize>,
     /// What moves: explicit points or a chain of links.
     pub body: Body,
+    /// The rotor's layout, for a `[rotor]` description (expanded into [`Body::Tree`]).
+    pub rotor: Option<crate::rotor::Rotor>,
 }
 
 /// The mechanical content of a description.
@@ -175,6 +177,7 @@ pub fn parse_str(path: &Path, text: &str) -> Result<Description, FileError> {
 }
 
 /// Context of a validation: the source and the names declared so far.
+#[derive(Clone, Copy)]
 pub(crate) struct Ctx<'a> {
     pub(crate) src: &'a Source<'a>,
 }
@@ -276,6 +279,12 @@ pub(crate) fn check_identifier(ctx: &Ctx, name: &Spanned<String>, field: &str) -
 /// Validates a raw description read from `path` (whose text `src` holds).
 pub fn validate(path: &Path, src: &Source, raw: RawDescription) -> Result<Description, FileError> {
     let ctx = Ctx { src };
+    let (raw, rotor, fields) = crate::rotor::expand(&ctx, raw)?;
+    validate_expanded(path, &ctx, raw, rotor).map_err(|e| fields.rename(e))
+}
+
+fn validate_expanded(path: &Path, ctx: &Ctx, raw: RawDescription, rotor: Option<crate::rotor::Rotor>) -> Result<Description, FileError> {
+    let ctx = *ctx;
     let name = raw.model.name.get_ref().clone();
     check_identifier(&ctx, &raw.model.name, "model.name")?;
     if name.chars().any(|c| c.is_ascii_uppercase()) {
@@ -357,6 +366,7 @@ pub fn validate(path: &Path, src: &Source, raw: RawDescription) -> Result<Descri
         gravity,
         rotor_speed,
         body,
+        rotor,
     })
 }
 

@@ -41,6 +41,7 @@ pub mod expr;
 pub mod limits;
 pub mod number;
 pub mod raw;
+pub mod rotor;
 pub mod suggest;
 pub mod tree;
 
@@ -50,4 +51,5 @@ pub use error::{line_col, FileError, Source};
 pub use expr::{Ast, Func};
 pub use number::{Fixed, Num};
 pub use suggest::{closest, did_you_mean};
+pub use rotor::Rotor;
 pub use tree::{Inertia, Joint, JointKind, JointSpring, Motion, Tree, TreeBody, GROUND};

@@ -58,6 +58,9 @@ pub struct RawDescription {
     /// `[[joints]]` (tree descriptions).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub joints: Vec<RawJoint>,
+    /// `[rotor]`: `Nb` copies of a blade template on the hub (rotor descriptions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotor: Option<crate::rotor::RawRotor>,
 }
 
 /// `[model]`.

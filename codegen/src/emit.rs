@@ -767,6 +767,35 @@ fn emit_info(l: &Lowered) -> TokenStream {
             }).collect(),
         ),
     };
+    let rotor = match &m.rotor {
+        None => quote!(None),
+        Some(r) => {
+            let blades = Literal::usize_unsuffixed(r.blades);
+            // `phase + 2 pi k/Nb` written with `TAU`, as the schema computes it (and not as a literal
+            // that reads like an approximation of pi).
+            let phase = lit(r.phases.first().copied().unwrap_or(0.0));
+            let nb = lit(r.blades as f64);
+            let phases = (0..r.blades).map(|k| {
+                let k = lit(k as f64);
+                quote!(#phase + #k * core::f64::consts::TAU / #nb)
+            });
+            let fixed = r.fixed.iter().map(|i| Literal::usize_unsuffixed(*i));
+            let groups = r.blade_coordinates.iter().map(|g| {
+                let g = g.iter().map(|i| Literal::usize_unsuffixed(*i));
+                quote!(&[#(#g),*])
+            });
+            let names = &r.blade_coordinate_names;
+            let per_blade = &r.per_blade;
+            quote!(Some(blade_core::RotorInfo {
+                blades: #blades,
+                phases: &[#(#phases),*],
+                fixed: &[#(#fixed),*],
+                blade_coordinates: &[#(#groups),*],
+                blade_coordinate_names: &[#(#names),*],
+                per_blade: &[#(#per_blade),*],
+            }))
+        }
+    };
     quote! {
         /// Names, units, defaults and roles of this model.
         pub static INFO: ModelInfo = ModelInfo {
@@ -779,6 +808,7 @@ fn emit_info(l: &Lowered) -> TokenStream {
             derivation: #derivation,
             bodies: &[#(#bodies)*],
             joints: &[#(#joints)*],
+            rotor: #rotor,
         };
     }
 }

@@ -208,6 +208,8 @@ pub struct DerivedModel {
     pub structure: Option<Structure>,
     /// Index into `parameters` of the rotor speed (rad/s), if the description names one.
     pub rotor_speed: Option<usize>,
+    /// The rotor's layout (blades, azimuths, coordinate groups), for a `[rotor]` description.
+    pub rotor: Option<blade_schema::Rotor>,
     /// For chains: the expressions above are in compound angles (see [`Compound`]).
     pub compound: Option<Compound>,
     /// Whether any equation depends explicitly on time.

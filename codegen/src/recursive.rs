@@ -121,7 +121,7 @@ pub(crate) fn structure(desc: &Description, tree: &Tree) -> Structure {
                     Some(p) => format!("{} + {}", p.to_string().trim_start_matches('(').trim_end_matches(')'), desc.coordinates[*c].name),
                     None => desc.coordinates[*c].name.clone(),
                 },
-                Motion::Prescribed(a) => format!("prescribed {}", a.to_string().trim_start_matches('(').trim_end_matches(')')),
+                Motion::Prescribed(a) => format!("prescribed {}", without_outer_parentheses(&a.to_string())),
                 Motion::None => String::new(),
             },
         })
@@ -270,6 +270,7 @@ pub(crate) fn derive(d: &Deriver, desc: &Description, tree: &Tree) -> Result<Der
         form: Form::Recursive { intermediates: out.intermediates, energy_parts: [out.kinetic, out.potential, out.kinetic_prescribed], accelerations: out.accelerations },
         structure: Some(structure(desc, tree)),
         rotor_speed: desc.rotor_speed,
+        rotor: desc.rotor.clone(),
         compound: None,
         derivation_seconds: 0.0,
     };
@@ -320,4 +321,23 @@ fn check_mass_matrix(m: &DerivedModel, desc: &Description) -> Result<(), Codegen
         }
     }
     Ok(())
+}
+
+/// `(a+b)` -> `a+b`, but `(a)+(b)` unchanged: one outer pair, only when it encloses the whole text.
+fn without_outer_parentheses(text: &str) -> &str {
+    let Some(inner) = text.strip_prefix('(').and_then(|t| t.strip_suffix(')')) else { return text };
+    let mut depth = 0i32;
+    for c in inner.chars() {
+        match c {
+            '(' => depth += 1,
+            ')' => {
+                depth -= 1;
+                if depth < 0 {
+                    return text;
+                }
+            }
+            _ => {}
+        }
+    }
+    if depth == 0 { inner } else { text }
 }

@@ -114,8 +114,10 @@ fn checked_in_generated_code_is_fresh() {
     let generation = codegen::generate(&Layout::of_workspace(&root()), None).unwrap();
     let problems = codegen::check_files(&generation);
     assert!(problems.is_empty(), "stale generated code, run `cargo xtask derive`: {problems:?}");
+    // Rotors (blades turning on a hub that moves) are periodic in t; every other shipped model is not.
+    let is_rotor = |name: &str| blade_schema::load(&root().join(format!("blade-models/models/{name}.toml"))).unwrap().rotor.is_some();
     for r in &generation.reports {
-        assert!(!r.time_dependent, "{}: the paper's models must not depend on t", r.name);
+        assert_eq!(r.time_dependent, is_rotor(&r.name), "{}: only rotors depend on t", r.name);
         assert!(r.counts.after.arithmetic() < r.counts.before.arithmetic());
     }
     for f in &generation.files {
@@ -124,7 +126,10 @@ fn checked_in_generated_code_is_fresh() {
             // functions name the time argument `_t` when no equation uses it.
             let model = f.path.parent().and_then(|p| p.parent()).and_then(|p| p.file_name()).unwrap().to_string_lossy().into_owned();
             let report = generation.reports.iter().find(|r| r.name == model).unwrap();
-            if report.path == Derivation::Closed {
+            if is_rotor(&model) {
+                let flat: String = f.contents.split_whitespace().collect::<Vec<_>>().join(" ");
+                assert!(flat.contains("constants_: &Constants, t: f64"), "{}: a rotor's equations read t", f.path.display());
+            } else if report.path == Derivation::Closed {
                 assert!(!f.contents.contains("p: &Params, t: f64"), "{} uses t", f.path.display());
                 assert!(f.contents.contains("p: &Params, _t: f64"), "{}", f.path.display());
             } else {

@@ -41,6 +41,7 @@ pub struct Args {
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let mut model = crate::params::model_by_name(registry, &args.model).map_err(input)?;
     crate::params::apply_overrides(model.as_mut(), &args.set).map_err(input)?;
+    super::modes::refuse_rotor(model.as_ref())?;
     let omegas = crate::units::parse_range(&args.omega, args.unit.as_deref(), "rad/s").map_err(|e| input(anyhow!("--omega: {e}")))?;
     if !(1..=i64::from(MAX_PER_REV)).contains(&args.per_rev) {
         return Err(input(anyhow!("--per-rev must be between 1 and {MAX_PER_REV}, got {}", args.per_rev)));

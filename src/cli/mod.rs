@@ -18,6 +18,7 @@ mod models;
 mod modes;
 mod rhs;
 mod simulate;
+mod stability;
 pub mod stdio;
 mod sweep;
 
@@ -76,6 +77,8 @@ pub enum Command {
     Modes(modes::Args),
     /// Campbell diagram: frequencies against rotor speed with the per-rev lines and crossings.
     Campbell(campbell::Args),
+    /// Rotor stability against rotor speed: fixed-frame frequencies and damping by multiblade coordinates or Floquet analysis, unstable ranges.
+    Stability(stability::Args),
     /// Write a chain description (model description) from blade properties: the discretiser.
     Chain(chain::Args),
 }
@@ -90,6 +93,7 @@ pub fn run(command: Command, registry: &Registry) -> Result<String, CliError> {
         Command::Sweep(a) => sweep::run(a, registry),
         Command::Modes(a) => modes::run(a, registry),
         Command::Campbell(a) => campbell::run(a, registry),
+        Command::Stability(a) => stability::run(a, registry),
         Command::Chain(a) => chain::run(a),
     }
 }

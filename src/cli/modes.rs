@@ -38,6 +38,7 @@ pub struct Args {
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let mut model = crate::params::model_by_name(registry, &args.model).map_err(input)?;
     crate::params::apply_overrides(model.as_mut(), &args.set).map_err(input)?;
+    refuse_rotor(model.as_ref())?;
     let values = match (&args.param, &args.values) {
         (Some(p), Some(v)) => Some(SweepValues::parse(model.as_ref(), p, v, args.unit.as_deref()).map_err(input)?),
         _ => None,
@@ -52,4 +53,12 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
         super::warn(&format!("wrote {}/modes.csv and modes.json", dir.path().display()));
     }
     Ok(modes_text(&table))
+}
+
+/// `blade modes` and `blade campbell` analyse one frozen instant: a rotor's equations are periodic.
+pub(super) fn refuse_rotor(model: &dyn blade_core::Model) -> Result<(), CliError> {
+    if model.info().rotor.is_some() {
+        return Err(input(crate::modal::ModalError::Periodic { model: model.info().name.to_owned() }));
+    }
+    Ok(())
 }

@@ -111,6 +111,12 @@ pub enum ModalError {
     /// The eigenvalue computation failed (non-finite matrices).
     #[error("the eigenvalue problem could not be solved (non-finite entries?)")]
     Eigen,
+    /// The model is a rotor in the inertial frame: its linearisation has periodic coefficients.
+    #[error("model `{model}` is a rotor whose equations are periodic in time (blades turning on a hub); modes at a frozen instant mean nothing: use `blade stability --model {model} --omega FROM:TO:STEP`")]
+    Periodic {
+        /// The model.
+        model: String,
+    },
 }
 
 impl From<EquilibriumError> for ModalError {
@@ -127,6 +133,9 @@ fn matrix(n: usize, fill: impl FnOnce(&mut [f64])) -> DMatrix<f64> {
 
 /// Finds the equilibrium and linearises there.
 pub fn linearise(model: &dyn Model, options: &NewtonOptions) -> Result<Linearisation, ModalError> {
+    if model.info().rotor.is_some() {
+        return Err(ModalError::Periodic { model: model.info().name.to_owned() });
+    }
     let eq = equilibrium(model, options)?;
     let n = model.info().dof();
     let t = options.t;

@@ -115,6 +115,9 @@ pub struct Plot {
     /// Dashed vertical lines with a label, at x positions in x-axis units
     /// (e.g. the Nyquist frequency). Markers outside the x range are skipped.
     pub vertical_markers: Vec<(f64, String)>,
+    /// Shaded vertical bands `(from, to)` in x-axis units, drawn under the series
+    /// (e.g. unstable ranges); clipped to the x range.
+    pub bands: Vec<(f64, f64)>,
     /// Image size in pixels `(width, height)`, used for both formats;
     /// clamped to `320..=8192` × `240..=8192`. Default 1200 × 800.
     pub size: (u32, u32),
@@ -130,6 +133,7 @@ impl Default for Plot {
             x_range: None,
             y_range: None,
             vertical_markers: Vec::new(),
+            bands: Vec::new(),
             size: DEFAULT_SIZE,
         }
     }
@@ -154,6 +158,13 @@ impl Plot {
     #[must_use]
     pub fn with_series(mut self, series: Series) -> Self {
         self.series.push(series);
+        self
+    }
+
+    /// Add a shaded vertical band from `from` to `to` (builder style).
+    #[must_use]
+    pub fn with_band(mut self, from: f64, to: f64) -> Self {
+        self.bands.push((from, to));
         self
     }
 
@@ -293,6 +304,8 @@ const LEGEND_FONT_SIZE: u32 = 18;
 const LEGEND_MARGIN: u32 = 12;
 const LEGEND_GLYPH_AREA: u32 = 34;
 const MARKER_COLOR: RGBColor = RGBColor(0x44, 0x44, 0x44);
+/// Fill of shaded bands (unstable ranges): a light red.
+const BAND_COLOR: RGBColor = RGBColor(0xF6, 0xD5, 0xD5);
 const LIGHT_GRID: RGBColor = RGBColor(0xee, 0xee, 0xee);
 const BOLD_GRID: RGBColor = RGBColor(0xcc, 0xcc, 0xcc);
 
@@ -356,6 +369,14 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot) -> DrawR
         .draw()?;
 
     let bounds = Bounds { x0, x1, y0, y1 };
+    for &(a, b) in &plot.bands {
+        if a.is_finite() && b.is_finite() {
+            let (a, b) = (a.min(b).max(x0), a.max(b).min(x1));
+            if a < b {
+                chart.draw_series(std::iter::once(Rectangle::new([(a, y0), (b, y1)], BAND_COLOR.filled())))?;
+            }
+        }
+    }
     let mut any_label = false;
     for (i, series) in plot.series.iter().enumerate() {
         let color = PALETTE[i % PALETTE.len()];

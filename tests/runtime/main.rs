@@ -9,4 +9,5 @@ mod ode_closed_forms;
 mod output_files;
 mod proptest_cases;
 mod spectrum_synthetic;
+mod stability;
 mod trees;

@@ -56,13 +56,15 @@ impl Rng {
 enum Motion {
     /// Driven by coordinate `i`.
     Free(usize),
-    /// Turning at a constant rate (rad/s) from zero at `t = 0`.
-    Spin(f64),
+    /// Turning at a constant rate (rad/s) from the angle `phase` (rad) at `t = 0`.
+    Spin(f64, f64),
 }
 
 #[derive(Debug, Clone, Copy)]
 struct Joint {
     parent: Option<usize>,
+    /// Slides along `axis` (by the motion, m) instead of turning about it.
+    prismatic: bool,
     axis: [f64; 3],
     offset: [f64; 3],
     preset: f64,
@@ -92,7 +94,7 @@ const FLAP: [f64; 3] = [-1.0, 0.0, 0.0];
 const PITCH: [f64; 3] = [0.0, -1.0, 0.0];
 
 fn spin(omega: f64) -> (Joint, Body) {
-    let j = Joint { parent: None, axis: Z, offset: [0.0; 3], preset: 0.0, motion: Motion::Spin(omega), k: 0.0, c: 0.0 };
+    let j = Joint { parent: None, prismatic: false, axis: Z, offset: [0.0; 3], preset: 0.0, motion: Motion::Spin(omega, 0.0), k: 0.0, c: 0.0 };
     (j, Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] })
 }
 
@@ -106,9 +108,9 @@ fn articulated(m: &dyn Model) -> Tree {
     let blade = Body { m: mb, com: [0.0, -l / 2.0, 0.0], inertia: [mb * l * l / 12.0, mb * c * c / 12.0, mb * (l * l + c * c) / 12.0] };
     let joints = vec![
         j0,
-        Joint { parent: Some(0), axis: FLAP, offset: [0.0, -e, 0.0], preset: 0.0, motion: Motion::Free(0), k: p("k_beta"), c: 0.0 },
-        Joint { parent: Some(1), axis: LAG, offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_zeta"), c: p("c_zeta") },
-        Joint { parent: Some(2), axis: PITCH, offset: [0.0; 3], preset: p("theta_0"), motion: Motion::Free(2), k: p("k_theta"), c: 0.0 },
+        Joint { parent: Some(0), prismatic: false, axis: FLAP, offset: [0.0, -e, 0.0], preset: 0.0, motion: Motion::Free(0), k: p("k_beta"), c: 0.0 },
+        Joint { parent: Some(1), prismatic: false, axis: LAG, offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_zeta"), c: p("c_zeta") },
+        Joint { parent: Some(2), prismatic: false, axis: PITCH, offset: [0.0; 3], preset: p("theta_0"), motion: Motion::Free(2), k: p("k_theta"), c: 0.0 },
     ];
     Tree { joints, bodies: vec![hub, frame, frame, blade], g: p("g") }
 }
@@ -135,7 +137,7 @@ fn uniform_chain(m: &dyn Model, n: usize, hinges: &[[f64; 3]]) -> Tree {
             let k = if j == 0 { 2.0 * stiffness / d } else { stiffness / d };
             let offset = if h > 0 { [0.0; 3] } else if j == 0 { [0.0, -p("a"), 0.0] } else { [0.0, -d, 0.0] };
             let parent = if h > 0 { bodies.len() - 1 } else { carrier };
-            joints.push(Joint { parent: Some(parent), axis: *axis, offset, preset: 0.0, motion: Motion::Free(joints.len() - 1), k, c: p("c_joint") });
+            joints.push(Joint { parent: Some(parent), prismatic: false, axis: *axis, offset, preset: 0.0, motion: Motion::Free(joints.len() - 1), k, c: p("c_joint") });
             let carries = h + 1 == hinges.len();
             bodies.push(if carries { Body { m: p("m") * d, com: [0.0, -d / 2.0, 0.0], inertia: [0.0, ip, ip] } } else { Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] } });
         }
@@ -144,9 +146,36 @@ fn uniform_chain(m: &dyn Model, n: usize, hinges: &[[f64; 3]]) -> Tree {
     Tree { joints, bodies, g: p("g") }
 }
 
+/// A ground-resonance rotor: the hub on two carriages (prismatic x, then y, with springs and
+/// dampers; carriage masses `m_x - m_y` and `m_y`), `nb` blades at `Omega t + 2 pi k/nb`, each a
+/// rigid body on a lag hinge at `e_h` (centre of mass at `S_b/m_b`, `I_zz = I_b - S_b^2/m_b`), its
+/// damper scaled by `c_zeta_factor_k`.
+fn rotor(m: &dyn Model, nb: usize) -> Tree {
+    let p = |s: &str| m.param(s).unwrap();
+    let (mb, sb, ib) = (p("m_b"), p("S_b"), p("I_b"));
+    let icg = ib - sb * sb / mb;
+    let mut joints = vec![
+        Joint { parent: None, prismatic: true, axis: [1.0, 0.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(0), k: p("k_x"), c: p("c_x") },
+        Joint { parent: Some(0), prismatic: true, axis: [0.0, 1.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_y"), c: p("c_y") },
+    ];
+    let mut bodies = vec![Body { m: p("m_x") - p("m_y"), com: [0.0; 3], inertia: [0.0; 3] }, Body { m: p("m_y"), com: [0.0; 3], inertia: [0.0; 3] }];
+    for k in 0..nb {
+        let phase = 2.0 * std::f64::consts::PI * k as f64 / nb as f64;
+        joints.push(Joint { parent: Some(1), prismatic: false, axis: Z, offset: [0.0; 3], preset: 0.0, motion: Motion::Spin(p("Omega"), phase), k: 0.0, c: 0.0 });
+        bodies.push(Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] });
+        let damper = p("c_zeta") * p(&format!("c_zeta_factor_{}", k + 1));
+        joints.push(Joint { parent: Some(joints.len() - 1), prismatic: false, axis: LAG, offset: [p("e_h"), 0.0, 0.0], preset: 0.0, motion: Motion::Free(2 + k), k: p("k_zeta"), c: damper });
+        bodies.push(Body { m: mb, com: [sb / mb, 0.0, 0.0], inertia: [0.0, icg, icg] });
+    }
+    Tree { joints, bodies, g: 0.0 }
+}
+
 fn tree_of(name: &str, m: &dyn Model) -> Tree {
     match name {
         "articulated_blade" => articulated(m),
+        "ground_resonance_hammond" => rotor(m, 4),
+        "ground_resonance_three_blades" => rotor(m, 3),
+        "ground_resonance_two_blades" => rotor(m, 2),
         "uniform_lag_flap_16" => uniform_chain(m, 16, &[LAG, FLAP]),
         "uniform_lfp_20" => uniform_chain(m, 20, &[LAG, FLAP, PITCH]),
         other => panic!("no tree typed in for `{other}`"),
@@ -180,7 +209,7 @@ fn energies<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> (S, S
     let angle = |j: &Joint| -> Dual<S, f64> {
         match j.motion {
             Motion::Free(i) => Dual::new(q[i] + j.preset, qd[i]),
-            Motion::Spin(w) => time * w,
+            Motion::Spin(w, phase) => time * w + phase,
         }
     };
     let one = Dual::<S, f64>::from(1.0);
@@ -197,9 +226,17 @@ fn energies<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> (S, S
             let d = apply(&rp, j.offset);
             [op[0] + d[0], op[1] + d[1], op[2] + d[2]]
         };
-        let r = mat_mul(&rp, &rotation(j.axis, angle(j)));
+        let (o, r) = if j.prismatic {
+            let a = apply(&rp, j.axis);
+            let s = angle(j);
+            ([o[0] + a[0] * s, o[1] + a[1] * s, o[2] + a[2] * s], rp)
+        } else {
+            (o, mat_mul(&rp, &rotation(j.axis, angle(j))))
+        };
         let b = &tr.bodies[k];
-        if b.m > 0.0 {
+        // Every body with mass or inertia (random parameters may make a carriage mass `m_x - m_y` or a
+        // centroidal inertia `I_b - S_b^2/m_b` negative: the comparison is algebraic).
+        if b.m != 0.0 || b.inertia.iter().any(|x| *x != 0.0) {
             let rc = apply(&r, b.com);
             let c = [o[0] + rc[0], o[1] + rc[1], o[2] + rc[2]];
             kinetic += (c[0].eps * c[0].eps + c[1].eps * c[1].eps + c[2].eps * c[2].eps) * (0.5 * b.m);
@@ -348,6 +385,15 @@ fn articulated_blade_matches_an_independent_derivation() {
 }
 
 #[test]
+fn rotors_match_an_independent_derivation() {
+    with_big_stack(|| {
+        tree_check::<6>("ground_resonance_hammond", 100);
+        tree_check::<5>("ground_resonance_three_blades", 50);
+        tree_check::<4>("ground_resonance_two_blades", 50);
+    });
+}
+
+#[test]
 fn uniform_lag_flap_16_matches_an_independent_derivation() {
     with_big_stack(|| tree_check::<32>("uniform_lag_flap_16", 3));
 }
@@ -356,3 +402,4 @@ fn uniform_lag_flap_16_matches_an_independent_derivation() {
 fn uniform_lfp_20_matches_an_independent_derivation() {
     with_big_stack(|| tree_check::<60>("uniform_lfp_20", 2));
 }
+

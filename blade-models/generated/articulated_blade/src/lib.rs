@@ -156,6 +156,7 @@ pub static INFO: ModelInfo = ModelInfo {
             motion: "theta_0 + theta",
         },
     ],
+    rotor: None,
 };
 /// Parameters (SI units, angles in rad). `Default` gives the description's defaults.
 #[allow(non_snake_case)]

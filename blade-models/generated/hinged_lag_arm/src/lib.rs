@@ -62,6 +62,7 @@ pub static INFO: ModelInfo = ModelInfo {
     derivation: blade_core::Derivation::Closed,
     bodies: &[],
     joints: &[],
+    rotor: None,
 };
 /// Parameters (SI units, angles in rad). `Default` gives the description's defaults.
 #[allow(non_snake_case)]

@@ -168,6 +168,7 @@ pub static INFO: ModelInfo = ModelInfo {
             motion: "beta_0 + beta",
         },
     ],
+    rotor: None,
 };
 /// Parameters (SI units, angles in rad). `Default` gives the description's defaults.
 #[allow(non_snake_case)]

@@ -366,6 +366,7 @@ pub static INFO: ModelInfo = ModelInfo {
             motion: "beta_16",
         },
     ],
+    rotor: None,
 };
 /// Parameters (SI units, angles in rad). `Default` gives the description's defaults.
 #[allow(non_snake_case)]

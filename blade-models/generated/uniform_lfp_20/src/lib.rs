@@ -1176,6 +1176,7 @@ pub static INFO: ModelInfo = ModelInfo {
             motion: "theta_20",
         },
     ],
+    rotor: None,
 };
 /// Parameters (SI units, angles in rad). `Default` gives the description's defaults.
 #[allow(non_snake_case)]

@@ -1,0 +1,188 @@
+//! Floquet analysis of the periodic linearisation: the monodromy matrix, the
+//! characteristic multipliers and exponents, and the frequencies resolved by the
+//! eigenvectors' harmonic content.
+//!
+//! # Method
+//!
+//! The state `x = [dq, dq']` obeys `x' = A(t) x` with `A` of period
+//! `T = 2 pi/Omega` ([`super::periodic::Periodic::state_matrix`], from the
+//! generated mass matrix and exact Jacobians). Each column of the fundamental
+//! matrix `Phi(t)`, `Phi(0) = I`, is integrated over one period by dop853 at
+//! `rtol = 1e-12`, `atol = 1e-14` ([`FloquetOptions`]), the columns in parallel
+//! (rayon); the monodromy matrix is `Phi(T)`. Its eigenvalues `rho` are the
+//! characteristic multipliers; the exponents `eta = ln(rho)/T` have the real part
+//! `ln|rho|/T` without ambiguity (what decides stability) and the imaginary part
+//! `arg(rho)/T + m Omega` for an unknown integer `m`.
+//!
+//! **Resolving `m`.** With the principal exponent `eta_0` and eigenvector `v`,
+//! `x(t) = Phi(t) v = e^{eta_0 t} p(t)` with `p` periodic; `p`'s Fourier
+//! coefficients `c_m` (from `Phi` at [`FloquetOptions::samples`] instants) say
+//! at which of the frequencies `Im eta_0 + m Omega` the response lives. For a
+//! rotor the response is first taken to multiblade coordinates
+//! (`z(t) = T1(t)^-1 q(t)`), so the chosen harmonic is the fixed-frame one, the
+//! frequency multiblade coordinates would give; `m` is the harmonic of the
+//! largest kinetic-energy share (the transformed mass matrix's diagonal, as in
+//! [`super::modes`]). For an isotropic rotor `z(t)` is a single exponential and
+//! the choice is exact; with dissimilar blades it is the dominant component,
+//! and the others (sidebands at `m Omega` apart) are what dissimilarity adds.
+
+use nalgebra::{Complex, DMatrix};
+use rayon::prelude::*;
+
+use super::mbc::{MbcCoordinate, Transform};
+use super::modes::{name_modes, plain_coordinates, RotorMode};
+use super::periodic::{Periodic, PeriodicError};
+use crate::ode::{Dop853, FnSystem, RhsError};
+
+/// Settings of the monodromy integration. Defaults: `rtol = 1e-12`, `atol = 1e-14`,
+/// 64 samples per period for the harmonic content, at most 10^6 steps per column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FloquetOptions {
+    /// Relative tolerance of dop853.
+    pub rtol: f64,
+    /// Absolute tolerance (the columns start as unit vectors).
+    pub atol: f64,
+    /// Instants per period at which `Phi(t)` is kept for the harmonic content.
+    pub samples: usize,
+    /// Most steps per column.
+    pub max_steps: usize,
+}
+
+impl Default for FloquetOptions {
+    fn default() -> Self {
+        FloquetOptions { rtol: 1e-12, atol: 1e-14, samples: 64, max_steps: 1_000_000 }
+    }
+}
+
+/// Why the Floquet analysis failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FloquetError {
+    /// The linearisation failed.
+    #[error(transparent)]
+    Periodic(#[from] PeriodicError),
+    /// A column's integration failed.
+    #[error("the monodromy integration of column {column} failed: {message}")]
+    Integration {
+        /// The column.
+        column: usize,
+        /// What the integrator reported.
+        message: String,
+    },
+    /// The eigenproblem of the monodromy matrix could not be solved.
+    #[error("the eigenvalues of the monodromy matrix could not be computed (non-finite entries?)")]
+    Eigen,
+}
+
+/// The result of a Floquet analysis.
+#[derive(Debug, Clone)]
+pub struct Floquet {
+    /// The monodromy matrix `Phi(T)`.
+    pub monodromy: DMatrix<f64>,
+    /// All `2n` characteristic multipliers (the eigenvalues of the monodromy matrix).
+    pub multipliers: Vec<Complex<f64>>,
+    /// The modes with the resolved exponents: `real_part = ln|rho|/T`, `imag_part` the
+    /// fixed-frame frequency (rad/s).
+    pub modes: Vec<RotorMode>,
+    /// The period (s).
+    pub period: f64,
+}
+
+/// Runs the Floquet analysis of `p`.
+///
+/// # Errors
+/// [`FloquetError`].
+pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, FloquetError> {
+    let n = p.dof();
+    let dim = 2 * n;
+    let period = p.period();
+    let samples = options.samples.max(8);
+    let tspan: Vec<f64> = (0..=samples).map(|s| period * s as f64 / samples as f64).collect();
+    let system = FnSystem::new(dim, |t: f64, x: &[f64], dx: &mut [f64]| -> Result<(), RhsError> {
+        let a = p.state_matrix(t).map_err(|e| RhsError::new(e.to_string()))?;
+        for (i, d) in dx.iter_mut().enumerate() {
+            *d = (0..dim).map(|j| a[(i, j)] * x[j]).sum();
+        }
+        Ok(())
+    });
+    // Phi(t_s) for every sample: columns integrated in parallel.
+    let columns: Vec<Vec<Vec<f64>>> = (0..dim)
+        .into_par_iter()
+        .map(|c| {
+            let mut x0 = vec![0.0; dim];
+            x0[c] = 1.0;
+            let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, &tspan, &x0).map_err(|f| FloquetError::Integration { column: c, message: f.to_string() })?;
+            Ok(sol.iter().map(|(_, x)| x.to_vec()).collect::<Vec<Vec<f64>>>())
+        })
+        .collect::<Result<_, FloquetError>>()?;
+    let phi_at = |s: usize| DMatrix::from_fn(dim, dim, |i, j| columns[j][s][i]);
+    let monodromy = phi_at(samples);
+    let lambdas = monodromy.complex_eigenvalues();
+    if lambdas.iter().any(|l| !l.re.is_finite() || !l.im.is_finite()) {
+        return Err(FloquetError::Eigen);
+    }
+    // Multiblade coordinates for the harmonic content, when the model is a rotor.
+    let info = p.model.info();
+    let names: Vec<&str> = info.coordinates.iter().map(|c| c.name).collect();
+    let transform = info.rotor.map(|r| Transform::new(r, &names));
+    let coordinates: Vec<MbcCoordinate> = transform.as_ref().map_or_else(|| plain_coordinates(&names), |t| t.coordinates.clone());
+    let inverse_t1: Vec<DMatrix<f64>> = (0..samples)
+        .map(|s| match &transform {
+            Some(t) => t.matrices(p.omega * tspan[s])[0].clone().try_inverse().unwrap_or_else(|| DMatrix::identity(n, n)),
+            None => DMatrix::identity(n, n),
+        })
+        .collect();
+    let weights: Vec<f64> = {
+        let m = p.at(0.0).mass;
+        match &transform {
+            Some(t) => {
+                let t1 = t.matrices(0.0)[0].clone();
+                let mz = t1.transpose() * m * t1;
+                (0..n).map(|i| mz[(i, i)]).collect()
+            }
+            None => (0..n).map(|i| m[(i, i)]).collect(),
+        }
+    };
+    let phis: Vec<DMatrix<f64>> = (0..samples).map(phi_at).collect();
+    let mc: DMatrix<Complex<f64>> = monodromy.map(|x| Complex::new(x, 0.0));
+    let scale = monodromy.amax().max(1.0);
+    let mut pairs = Vec::new();
+    let multipliers: Vec<Complex<f64>> = lambdas.iter().copied().collect();
+    let vectors = super::modes::eigenvectors(&mc, &multipliers, dim, 1e-8 * scale);
+    for (rho, v) in multipliers.iter().zip(vectors) {
+        let eta0 = Complex::new(rho.norm().ln(), rho.arg()) / period;
+        // z(t_s) e^{-eta0 t_s}: periodic; its harmonics c_m, m = -samples/2 .. samples/2.
+        let periodic: Vec<Vec<Complex<f64>>> = (0..samples)
+            .map(|s| {
+                let x: Vec<Complex<f64>> = (0..dim).map(|i| (0..dim).map(|j| v[j] * phis[s][(i, j)]).sum()).collect();
+                let e = (-eta0 * tspan[s]).exp();
+                (0..n).map(|i| (0..n).map(|j| x[j] * inverse_t1[s][(i, j)]).sum::<Complex<f64>>() * e).collect()
+            })
+            .collect();
+        let half = (samples / 2) as i64;
+        let mut best = (f64::NEG_INFINITY, 0i64, vec![Complex::new(0.0, 0.0); n]);
+        for m in -half + 1..half {
+            let c: Vec<Complex<f64>> = (0..n)
+                .map(|i| {
+                    periodic.iter().enumerate().map(|(s, z)| z[i] * Complex::new(0.0, -(m as f64) * 2.0 * std::f64::consts::PI * s as f64 / samples as f64).exp()).sum::<Complex<f64>>() / samples as f64
+                })
+                .collect();
+            let energy: f64 = c.iter().zip(&weights).map(|(x, w)| w.abs() * x.norm_sqr()).sum();
+            // Ties (a real multiplier's two equal harmonics) go to the smaller |frequency|.
+            let freq = (eta0.im + m as f64 * p.omega).abs();
+            let better = energy > best.0 * (1.0 + 1e-9) || (energy >= best.0 * (1.0 - 1e-9) && freq < (eta0.im + best.1 as f64 * p.omega).abs());
+            if better {
+                best = (energy, m, c);
+            }
+        }
+        let eta = eta0 + Complex::new(0.0, best.1 as f64 * p.omega);
+        // One of each conjugate pair: the one whose resolved frequency is not negative.
+        if eta.im < -1e-9 * scale.max(p.omega) {
+            continue;
+        }
+        let norm = best.2.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        let shape = if norm > 0.0 { best.2.iter().map(|x| x / norm).collect() } else { best.2 };
+        pairs.push((Complex::new(eta.re, eta.im.max(0.0)), shape));
+    }
+    let modes = name_modes(pairs, &weights, &coordinates, p.omega);
+    Ok(Floquet { monodromy, multipliers, modes, period })
+}

@@ -1,0 +1,302 @@
+//! Stability of systems with periodic coefficients: a rotor in the inertial frame
+//! on a moving hub (ground resonance), by multiblade coordinates or by Floquet
+//! analysis, swept over the rotor speed.
+//!
+//! * [`periodic`]: the steady equilibrium and the coefficients `M(t)`, `C(t)`, `K(t)`.
+//! * [`mbc`]: Coleman's multiblade coordinates, numerically, with the residual of
+//!   time invariance.
+//! * [`floquet`]: the monodromy matrix, multipliers, exponents and the frequency
+//!   ambiguity resolved by harmonic content.
+//! * [`modes`]: fixed-frame modes and their names (`zeta regressing`, `x_h`).
+//! * [`report`]: the tables, plots and JSON of `blade stability`.
+//!
+//! [`analyse`] runs one rotor speed; [`sweep`] runs a list of speeds, follows
+//! each mode from speed to speed by its shape (MAC tracking, so crossings and
+//! veering keep names) and refines the boundaries of unstable ranges by
+//! bisection.
+
+pub mod floquet;
+pub mod mbc;
+pub mod modes;
+pub mod periodic;
+pub mod report;
+
+use blade_core::Model;
+
+pub use floquet::{floquet, Floquet, FloquetError, FloquetOptions};
+pub use mbc::{Mbc, MbcError};
+pub use modes::{mac, RotorMode};
+pub use periodic::{Periodic, PeriodicError};
+
+use crate::modal::NewtonOptions;
+
+/// How the fixed-frame modes are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Multiblade coordinates: the eigenvalues of the averaged transformed system
+    /// (exact when it is time-invariant: an isotropic rotor with at least 3 blades).
+    Mbc,
+    /// Floquet analysis of the periodic system (any rotor).
+    Floquet,
+    /// Multiblade coordinates where the transformed system is time-invariant
+    /// (residual at most [`StabilityOptions::mbc_tolerance`]), Floquet elsewhere.
+    Auto,
+}
+
+/// Settings of a stability analysis. Defaults: [`Method::Auto`], MBC accepted as
+/// time-invariant up to a residual of `1e-9`, Floquet as [`FloquetOptions::default`],
+/// equilibrium as [`NewtonOptions::default`], unstable-range boundaries refined to
+/// `1e-6` of the rotor speed (at most 60 bisections each).
+#[derive(Debug, Clone)]
+pub struct StabilityOptions {
+    /// The method.
+    pub method: Method,
+    /// Largest MBC residual for which [`Method::Auto`] uses multiblade coordinates.
+    pub mbc_tolerance: f64,
+    /// Floquet settings.
+    pub floquet: FloquetOptions,
+    /// Equilibrium settings.
+    pub newton: NewtonOptions,
+    /// Relative tolerance of the refined boundaries.
+    pub boundary_tolerance: f64,
+}
+
+impl Default for StabilityOptions {
+    fn default() -> Self {
+        StabilityOptions { method: Method::Auto, mbc_tolerance: 1e-9, floquet: FloquetOptions::default(), newton: NewtonOptions::default(), boundary_tolerance: 1e-6 }
+    }
+}
+
+/// Why a stability analysis failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StabilityError {
+    /// The model names no rotor speed.
+    #[error("model `{0}` names no rotor-speed parameter")]
+    NoRotorSpeed(String),
+    /// The linearisation failed.
+    #[error(transparent)]
+    Periodic(#[from] PeriodicError),
+    /// Multiblade coordinates failed.
+    #[error(transparent)]
+    Mbc(#[from] MbcError),
+    /// Floquet failed.
+    #[error(transparent)]
+    Floquet(#[from] FloquetError),
+    /// The eigenproblem failed.
+    #[error("the eigenvalues of the transformed system could not be computed (non-finite entries?)")]
+    Eigen,
+    /// MBC was asked for a system it cannot make time-invariant.
+    #[error("multiblade coordinates leave this system periodic (residual {residual:.2e} at Omega = {omega} rad/s: dissimilar blades, or fewer than 3 blades); use --method floquet or auto")]
+    NotTimeInvariant {
+        /// The residual.
+        residual: f64,
+        /// The rotor speed (rad/s).
+        omega: f64,
+    },
+}
+
+/// The analysis at one rotor speed.
+#[derive(Debug, Clone)]
+pub struct Point {
+    /// Rotor speed (rad/s).
+    pub omega: f64,
+    /// The method used.
+    pub method: Method,
+    /// The MBC residual of time invariance (`None` for a Floquet-only analysis).
+    pub mbc_residual: Option<f64>,
+    /// The modes, by frequency.
+    pub modes: Vec<RotorMode>,
+}
+
+/// A mode counts as growing when its real part exceeds this fraction of the largest `|lambda|` of
+/// its point: the eigensolver's and the monodromy integration's rounding leave undamped modes with
+/// real parts of about `1e-14 |lambda|`, which must not read as instability.
+pub const GROWTH_FLOOR: f64 = 1e-8;
+
+impl Point {
+    /// The largest real part (1/s): positive means unstable.
+    pub fn largest_real_part(&self) -> f64 {
+        self.modes.iter().map(|m| m.real_part).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The largest real part less the rounding floor [`GROWTH_FLOOR`] `max |lambda|`: positive
+    /// means some mode grows.
+    pub fn growth_margin(&self) -> f64 {
+        let scale = self.modes.iter().map(|m| m.lambda().norm()).fold(0.0, f64::max);
+        self.largest_real_part() - GROWTH_FLOOR * scale
+    }
+}
+
+/// Analyses `model` at rotor speed `omega` (set into its rotor-speed parameter).
+///
+/// # Errors
+/// [`StabilityError`].
+pub fn analyse(model: &dyn Model, omega: f64, options: &StabilityOptions) -> Result<Point, StabilityError> {
+    let info = model.info();
+    let speed = info.roles.rotor_speed.ok_or_else(|| StabilityError::NoRotorSpeed(info.name.to_owned()))?;
+    let mut m = model.boxed_clone();
+    m.set_param_by_index(speed, omega);
+    let p = Periodic::new(m.as_ref(), omega, &options.newton)?;
+    let n = p.dof();
+    let mbc = if info.rotor.is_some() && options.method != Method::Floquet { Some(Mbc::new(&p)?) } else { None };
+    let use_mbc = match (options.method, &mbc) {
+        (Method::Mbc, Some(b)) if b.residual > options.mbc_tolerance => return Err(StabilityError::NotTimeInvariant { residual: b.residual, omega }),
+        (Method::Mbc, None) => return Err(MbcError::NotARotor(info.name.to_owned()).into()),
+        (Method::Mbc, Some(_)) => true,
+        (Method::Auto, Some(b)) => b.residual <= options.mbc_tolerance,
+        _ => false,
+    };
+    if use_mbc {
+        let b = mbc.as_ref().expect("checked above");
+        let pairs = modes::eigenpairs(&b.state, n).ok_or(StabilityError::Eigen)?;
+        let weights: Vec<f64> = (0..n).map(|i| b.mass[(i, i)]).collect();
+        let modes = modes::name_modes(pairs, &weights, &b.transform.coordinates, omega);
+        return Ok(Point { omega, method: Method::Mbc, mbc_residual: Some(b.residual), modes });
+    }
+    let f = floquet(&p, &options.floquet)?;
+    Ok(Point { omega, method: Method::Floquet, mbc_residual: mbc.map(|b| b.residual), modes: f.modes })
+}
+
+/// A mode followed across rotor speeds.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Track {
+    /// Name at the first speed where the track exists.
+    pub name: String,
+    /// `modes[s]`: index into `points[s].modes`, `None` where the track has no partner.
+    pub modes: Vec<Option<usize>>,
+}
+
+/// A range of rotor speeds where some mode grows.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct UnstableRange {
+    /// Lower boundary (rad/s), refined; `None` if the range starts at the first speed.
+    pub from: Option<f64>,
+    /// Upper boundary (rad/s), refined; `None` if the range reaches the last speed.
+    pub to: Option<f64>,
+    /// Name of the mode with the largest real part inside the range.
+    pub mode: String,
+    /// Largest real part in the range on the grid (1/s).
+    pub largest_real_part: f64,
+    /// Rotor speed of that (rad/s).
+    pub at: f64,
+}
+
+/// The result of a sweep over rotor speeds.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// One point per speed (the analysis or why it failed).
+    pub points: Vec<Result<Point, StabilityError>>,
+    /// The speeds (rad/s).
+    pub omegas: Vec<f64>,
+    /// Modes followed by MAC.
+    pub tracks: Vec<Track>,
+    /// Unstable ranges, boundaries refined.
+    pub ranges: Vec<UnstableRange>,
+}
+
+/// Least MAC for two modes at neighbouring speeds to be the same mode.
+pub const TRACK_MAC: f64 = 0.5;
+
+/// Follows modes from speed to speed: at each step the pairs of the largest MAC between
+/// the previous shapes of the open tracks and the new modes are joined first (a greedy
+/// assignment), pairs below [`TRACK_MAC`] are not joined; unpaired modes open new tracks.
+pub fn track(points: &[Result<Point, StabilityError>]) -> Vec<Track> {
+    let s_len = points.len();
+    let mut tracks: Vec<Track> = Vec::new();
+    let mut last: Vec<Option<(usize, usize)>> = Vec::new(); // per track: (point, mode) last seen
+    for (s, p) in points.iter().enumerate() {
+        let Ok(p) = p else { continue };
+        let mut scores = Vec::new();
+        for (ti, l) in last.iter().enumerate() {
+            if let Some((ps, pm)) = l {
+                let Ok(prev) = &points[*ps] else { continue };
+                for (mi, m) in p.modes.iter().enumerate() {
+                    scores.push((mac(&prev.modes[*pm].shape, &m.shape), ti, mi));
+                }
+            }
+        }
+        scores.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut used_t = vec![false; tracks.len()];
+        let mut used_m = vec![false; p.modes.len()];
+        for (score, ti, mi) in scores {
+            if score < TRACK_MAC || used_t[ti] || used_m[mi] {
+                continue;
+            }
+            used_t[ti] = true;
+            used_m[mi] = true;
+            tracks[ti].modes[s] = Some(mi);
+            last[ti] = Some((s, mi));
+        }
+        for (mi, used) in used_m.iter().enumerate() {
+            if !used {
+                let mut modes = vec![None; s_len];
+                modes[s] = Some(mi);
+                tracks.push(Track { name: p.modes[mi].name.clone(), modes });
+                last.push(Some((s, mi)));
+            }
+        }
+    }
+    tracks
+}
+
+/// Analyses every speed (in parallel), tracks the modes and refines the unstable ranges.
+pub fn sweep(model: &dyn Model, omegas: &[f64], options: &StabilityOptions) -> Sweep {
+    use rayon::prelude::*;
+    let points: Vec<Result<Point, StabilityError>> = omegas.par_iter().map(|&w| analyse(model, w, options)).collect();
+    let tracks = track(&points);
+    let ranges = unstable_ranges(model, omegas, &points, options);
+    Sweep { points, omegas: omegas.to_vec(), tracks, ranges }
+}
+
+/// The unstable ranges of a sweep: consecutive speeds with a growing mode
+/// ([`Point::growth_margin`] positive), each boundary refined by bisection between the grid
+/// neighbours.
+pub fn unstable_ranges(model: &dyn Model, omegas: &[f64], points: &[Result<Point, StabilityError>], options: &StabilityOptions) -> Vec<UnstableRange> {
+    let g: Vec<Option<f64>> = points.iter().map(|p| p.as_ref().ok().map(Point::growth_margin)).collect();
+    let mut ranges = Vec::new();
+    let mut s = 0;
+    while s < omegas.len() {
+        if !g[s].is_some_and(|v| v > 0.0) {
+            s += 1;
+            continue;
+        }
+        let start = s;
+        while s + 1 < omegas.len() && g[s + 1].is_some_and(|v| v > 0.0) {
+            s += 1;
+        }
+        let end = s;
+        let from = (start > 0 && g[start - 1].is_some()).then(|| boundary(model, omegas[start - 1], omegas[start], options));
+        let to = (end + 1 < omegas.len() && g[end + 1].is_some()).then(|| boundary(model, omegas[end], omegas[end + 1], options));
+        let real = |i: usize| points[i].as_ref().ok().map(Point::largest_real_part);
+        let (best, at) = (start..=end).filter_map(|i| real(i).map(|v| (v, i))).fold((f64::NEG_INFINITY, start), |b, (v, i)| if v > b.0 { (v, i) } else { b });
+        let mode = points[at].as_ref().ok().and_then(|p| p.modes.iter().max_by(|a, b| a.real_part.total_cmp(&b.real_part))).map_or_else(String::new, |m| m.name.clone());
+        ranges.push(UnstableRange { from: from.flatten(), to: to.flatten(), mode, largest_real_part: best, at: omegas[at] });
+        s += 1;
+    }
+    ranges
+}
+
+/// The speed between `a` and `b` where [`Point::growth_margin`] changes sign, by bisection.
+fn boundary(model: &dyn Model, a: f64, b: f64, options: &StabilityOptions) -> Option<f64> {
+    let g = |w: f64| analyse(model, w, options).ok().map(|p| p.growth_margin());
+    let (mut lo, mut hi) = (a, b);
+    let (mut g_lo, g_hi) = (g(lo)?, g(hi)?);
+    if (g_lo > 0.0) == (g_hi > 0.0) {
+        return None;
+    }
+    for _ in 0..60 {
+        if (hi - lo) <= options.boundary_tolerance * hi.abs().max(lo.abs()) {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        let g_mid = g(mid)?;
+        if (g_mid > 0.0) == (g_lo > 0.0) {
+            lo = mid;
+            g_lo = g_mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}

@@ -1,0 +1,229 @@
+//! Fixed-frame modes of a rotor: eigenvalues, damping, and names from the
+//! dominant multiblade or hub coordinate.
+//!
+//! # Conventions
+//!
+//! * A mode is one eigenvalue `lambda = sigma + i omega` with `omega >= 0`
+//!   (its conjugate is the same mode); a real eigenvalue is a mode of its own.
+//!   `frequency_hz = omega/(2 pi)` (the fixed-frame frequency), `damping_ratio =
+//!   -sigma/|lambda|`, `real_part = sigma` (1/s; positive: the mode grows as
+//!   `e^{sigma t}`).
+//! * The shape is the coordinate part of the eigenvector in the coordinates the
+//!   analysis used (multiblade coordinates for a rotor), unit norm.
+//! * The dominant coordinate has the largest kinetic-energy share
+//!   `M_ii |z_i|^2` (the diagonal of the transformed mass matrix makes metres of
+//!   hub motion and radians of lag comparable); a cyclic pair `(q_lc, q_ls)`
+//!   counts as one. Names: a hub coordinate by its name (`x_h`); `zeta
+//!   collective`, `zeta differential`; a cyclic pair by its whirl: the rotor's
+//!   centre-of-mass vector `q_lc + i q_ls` of the mode turns forward (with the
+//!   rotor) or backward, at the signed frequency `omega_w`; in the rotating frame
+//!   it is at `omega_w - l Omega`: **advancing** when that is positive,
+//!   **regressing** when negative (`zeta regressing`, `zeta advancing`; `zeta
+//!   cyclic 2 regressing` for `l = 2`).
+
+use nalgebra::DMatrix;
+use nalgebra::Complex;
+
+use super::mbc::{MbcCoordinate, MbcKind};
+
+/// An eigenvalue with the coordinate part of its eigenvector.
+pub type Eigenpair = (Complex<f64>, Vec<Complex<f64>>);
+
+/// One fixed-frame mode.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RotorMode {
+    /// Eigenvalue real part `sigma` (1/s).
+    pub real_part: f64,
+    /// Imaginary part `omega >= 0` (rad/s).
+    pub imag_part: f64,
+    /// `omega/(2 pi)` (Hz).
+    pub frequency_hz: f64,
+    /// `-sigma/|lambda|`.
+    pub damping_ratio: f64,
+    /// Name from the dominant coordinate (`zeta regressing`, `x_h`).
+    pub name: String,
+    /// Index of the dominant coordinate.
+    pub dominant: usize,
+    /// Eigenvector, coordinate part, unit norm (not serialised).
+    #[serde(skip)]
+    pub shape: Vec<Complex<f64>>,
+}
+
+impl RotorMode {
+    /// `lambda` as a complex number.
+    pub fn lambda(&self) -> Complex<f64> {
+        Complex::new(self.real_part, self.imag_part)
+    }
+}
+
+/// Names of the coordinates of a non-rotor analysis.
+pub fn plain_coordinates(names: &[&str]) -> Vec<MbcCoordinate> {
+    names.iter().map(|n| MbcCoordinate { name: (*n).to_owned(), base: (*n).to_owned(), kind: MbcKind::Fixed }).collect()
+}
+
+/// The modes of an eigenpair list: `lambdas` with their eigenvectors' coordinate parts.
+pub fn name_modes(pairs: Vec<Eigenpair>, mass_diagonal: &[f64], coordinates: &[MbcCoordinate], omega: f64) -> Vec<RotorMode> {
+    let mut modes: Vec<RotorMode> = pairs
+        .into_iter()
+        .map(|(lambda, shape)| {
+            let (name, dominant) = name_of(&shape, mass_diagonal, coordinates, lambda.im, omega);
+            RotorMode {
+                real_part: lambda.re,
+                imag_part: lambda.im,
+                frequency_hz: lambda.im / (2.0 * std::f64::consts::PI),
+                damping_ratio: if lambda.norm() > 0.0 { -lambda.re / lambda.norm() } else { 0.0 },
+                name,
+                dominant,
+                shape,
+            }
+        })
+        .collect();
+    modes.sort_by(|a, b| a.imag_part.total_cmp(&b.imag_part).then(a.real_part.total_cmp(&b.real_part)));
+    modes
+}
+
+/// One eigenvalue per mode (`Im >= 0`; real ones once per pair as they come) with the
+/// coordinate part of its eigenvector, from a first-order matrix of `2n` states.
+pub fn eigenpairs(a: &DMatrix<f64>, n: usize) -> Option<Vec<Eigenpair>> {
+    let lambdas = a.complex_eigenvalues();
+    if lambdas.iter().any(|l| !l.re.is_finite() || !l.im.is_finite()) {
+        return None;
+    }
+    let scale = a.amax().max(1.0);
+    // The conjugate of each complex pair is the same mode; real eigenvalues all count.
+    let kept: Vec<Complex<f64>> = lambdas
+        .iter()
+        .filter(|l| l.im >= -1e-12 * scale)
+        .map(|l| if l.im.abs() <= 1e-12 * scale { Complex::new(l.re, 0.0) } else { *l })
+        .collect();
+    let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
+    let vectors = eigenvectors(&ac, &kept, 2 * n, 1e-8 * scale);
+    Some(
+        kept.into_iter()
+            .zip(vectors)
+            .map(|(l, v)| {
+                let mut shape: Vec<Complex<f64>> = v[..n].to_vec();
+                let norm = shape.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+                if norm > 0.0 {
+                    for x in &mut shape {
+                        *x /= norm;
+                    }
+                }
+                (l, shape)
+            })
+            .collect(),
+    )
+}
+
+/// Eigenvectors of `a` (`dim x dim`) for the eigenvalues `lambdas`: the right singular vectors
+/// of the smallest singular values of `a - lambda I`. An eigenvalue that appears `r` times
+/// (within `tolerance`; the collective and differential lag modes of an isotropic rotor are
+/// one such pair) gets the `r` smallest, combined into the basis of that null space that is
+/// the unit vector at each of `r` pivot coordinates (chosen greedily among the first `dim/2`,
+/// the coordinate part, by the largest remaining norm): decoupled degenerate modes come out
+/// pure rather than as arbitrary mixtures.
+pub fn eigenvectors(a: &DMatrix<Complex<f64>>, lambdas: &[Complex<f64>], dim: usize, tolerance: f64) -> Vec<Vec<Complex<f64>>> {
+    let mut out: Vec<Option<Vec<Complex<f64>>>> = vec![None; lambdas.len()];
+    for i in 0..lambdas.len() {
+        if out[i].is_some() {
+            continue;
+        }
+        let same: Vec<usize> = (i..lambdas.len()).filter(|&j| out[j].is_none() && (lambdas[j] - lambdas[i]).norm() <= tolerance).collect();
+        let shifted = a - DMatrix::<Complex<f64>>::identity(dim, dim) * lambdas[i];
+        let svd = shifted.svd(false, true);
+        let Some(v_t) = svd.v_t else {
+            for j in same {
+                out[j] = Some(vec![Complex::new(0.0, 0.0); dim]);
+            }
+            continue;
+        };
+        let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+        order.sort_by(|x, y| svd.singular_values[*x].total_cmp(&svd.singular_values[*y]));
+        let r = same.len();
+        let basis: Vec<Vec<Complex<f64>>> = order[..r.min(order.len())].iter().map(|&k| (0..dim).map(|c| v_t[(k, c)].conj()).collect()).collect();
+        let basis = if r > 1 { pure_basis(basis, dim / 2) } else { basis };
+        for (j, v) in same.into_iter().zip(basis) {
+            out[j] = Some(v);
+        }
+    }
+    out.into_iter().map(|v| v.unwrap_or_default()).collect()
+}
+
+/// Recombines a basis of `r` vectors so that vector `p` is 1 at pivot coordinate `c_p` and 0 at
+/// the other pivots (Gauss-Jordan with greedy pivots among the first `coords` entries).
+fn pure_basis(mut b: Vec<Vec<Complex<f64>>>, coords: usize) -> Vec<Vec<Complex<f64>>> {
+    let r = b.len();
+    let mut pivots: Vec<usize> = Vec::with_capacity(r);
+    for p in 0..r {
+        // The pivot: the largest entry of rows p.. among the coordinates not yet used.
+        let mut best = (0.0f64, p, 0usize);
+        for (row, v) in b.iter().enumerate().skip(p) {
+            for (c, x) in v.iter().enumerate().take(coords) {
+                if !pivots.contains(&c) && x.norm() > best.0 {
+                    best = (x.norm(), row, c);
+                }
+            }
+        }
+        if best.0 == 0.0 {
+            return b;
+        }
+        b.swap(p, best.1);
+        let c = best.2;
+        pivots.push(c);
+        let scale = b[p][c];
+        for x in &mut b[p] {
+            *x /= scale;
+        }
+        let pivot_row = b[p].clone();
+        for (row, v) in b.iter_mut().enumerate() {
+            if row != p {
+                let f = v[c];
+                for (x, y) in v.iter_mut().zip(&pivot_row) {
+                    *x -= f * y;
+                }
+            }
+        }
+    }
+    b
+}
+
+fn name_of(shape: &[Complex<f64>], mass_diagonal: &[f64], coordinates: &[MbcCoordinate], omega_mode: f64, omega: f64) -> (String, usize) {
+    let energy = |i: usize| mass_diagonal.get(i).copied().unwrap_or(1.0).abs() * shape[i].norm_sqr();
+    // Group the cyclic pairs: the sine partner of a cosine coordinate follows it.
+    let mut best = (f64::NEG_INFINITY, 0usize);
+    let mut i = 0;
+    while i < coordinates.len() {
+        let e = match coordinates[i].kind {
+            MbcKind::Cosine(_) if i + 1 < coordinates.len() => energy(i) + energy(i + 1),
+            _ => energy(i),
+        };
+        if e > best.0 {
+            best = (e, i);
+        }
+        i += if matches!(coordinates[i].kind, MbcKind::Cosine(_)) { 2 } else { 1 };
+    }
+    let d = best.1;
+    let c = &coordinates[d];
+    let name = match c.kind {
+        MbcKind::Fixed => c.base.clone(),
+        MbcKind::Collective => format!("{} collective", c.base),
+        MbcKind::Differential => format!("{} differential", c.base),
+        MbcKind::Cosine(l) | MbcKind::Sine(l) => {
+            let (a, b) = (shape[d], shape.get(d + 1).copied().unwrap_or_default());
+            let i = Complex::new(0.0, 1.0);
+            let (forward, backward) = ((a + i * b).norm(), (a - i * b).norm());
+            let whirl = if forward >= backward { omega_mode } else { -omega_mode };
+            let rotating = whirl - l as f64 * omega;
+            let sense = if rotating > 0.0 { "advancing" } else { "regressing" };
+            if l == 1 { format!("{} {sense}", c.base) } else { format!("{} cyclic {l} {sense}", c.base) }
+        }
+    };
+    (name, d)
+}
+
+/// The modal assurance criterion of two complex shapes, `|u^H v|^2/(|u|^2 |v|^2)`.
+pub fn mac(u: &[Complex<f64>], v: &[Complex<f64>]) -> f64 {
+    let dot: Complex<f64> = u.iter().zip(v).map(|(a, b)| a.conj() * b).sum();
+    let (nu, nv) = (u.iter().map(|x| x.norm_sqr()).sum::<f64>(), v.iter().map(|x| x.norm_sqr()).sum::<f64>());
+    if nu > 0.0 && nv > 0.0 { dot.norm_sqr() / (nu * nv) } else { 0.0 }
+}
