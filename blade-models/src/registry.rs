@@ -13,6 +13,7 @@ pub use blade_model_hinged_lag_arm as hinged_lag_arm;
 pub use blade_model_lag_flap as lag_flap;
 pub use blade_model_lag_flap_chain as lag_flap_chain;
 pub use blade_model_lag_flap_flap as lag_flap_flap;
+pub use blade_model_paper_rotor_lag_flap as paper_rotor_lag_flap;
 pub use blade_model_tapered_flap_8 as tapered_flap_8;
 pub use blade_model_uniform_flap_16 as uniform_flap_16;
 pub use blade_model_uniform_flap_4 as uniform_flap_4;
@@ -71,6 +72,10 @@ pub static REGISTRY: Registry = Registry::new(
             new: lag_flap_flap::boxed,
         },
         ModelEntry {
+            info: &paper_rotor_lag_flap::INFO,
+            new: paper_rotor_lag_flap::boxed,
+        },
+        ModelEntry {
             info: &tapered_flap_8::INFO,
             new: tapered_flap_8::boxed,
         },
@@ -110,6 +115,7 @@ pub static MODEL_NAMES: &[&str] = &[
     "lag_flap",
     "lag_flap_chain",
     "lag_flap_flap",
+    "paper_rotor_lag_flap",
     "tapered_flap_8",
     "uniform_flap_16",
     "uniform_flap_4",

@@ -1,5 +1,11 @@
 //! Campbell (fan) diagrams: natural frequencies against rotor speed, with the
 //! per-revolution excitation lines `f = k Omega / 2 pi` and their crossings.
+//!
+//! Modes keep their identity across speeds: mode `k` is the `k`-th lowest at the
+//! first speed, and at each further speed the mode whose undamped shape matches
+//! it best (the modal assurance criterion, best pairs first; [`track_modes`]), so
+//! a curve that crosses another keeps its name and its crossings with the
+//! per-rev lines are its own.
 
 use blade_core::Model;
 
@@ -11,14 +17,15 @@ use super::modes::{modal_analysis, ModalError, Mode};
 pub struct CampbellPoint {
     /// Rotor speed (rad/s).
     pub omega: f64,
-    /// Modes at this speed, sorted by natural frequency; `Err` where the modal analysis failed.
+    /// Modes at this speed, `modes[k]` mode `k` of the diagram (followed by shape from the first
+    /// speed, see [`track_modes`]); `Err` where the modal analysis failed.
     pub modes: Result<Vec<Mode>, ModalError>,
 }
 
 /// A crossing of a mode with a per-rev line: a resonance speed.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Crossing {
-    /// Mode index (in frequency order).
+    /// Mode index (frequency order at the first speed, followed by shape).
     pub mode: usize,
     /// Dominant coordinate of the mode near the crossing.
     pub dominant: &'static str,
@@ -77,8 +84,51 @@ pub fn campbell(model: &dyn Model, omegas: &[f64], max_per_rev: u32, options: &N
         }
         points.push(CampbellPoint { omega, modes: result.map(|a| a.modes) });
     }
+    track_modes(&mut points);
     let crossings = find_crossings(&points, max_per_rev);
     Ok(Campbell { points, crossings, max_per_rev })
+}
+
+/// The modal assurance criterion of two real shapes, `(u . v)^2 / (|u|^2 |v|^2)`.
+fn mac(u: &[f64], v: &[f64]) -> f64 {
+    let dot: f64 = u.iter().zip(v).map(|(a, b)| a * b).sum();
+    let (nu, nv) = (u.iter().map(|x| x * x).sum::<f64>(), v.iter().map(|x| x * x).sum::<f64>());
+    if nu > 0.0 && nv > 0.0 { dot * dot / (nu * nv) } else { 0.0 }
+}
+
+/// Reorders the modes of every speed so that `modes[k]` continues `modes[k]` of the last speed
+/// that had modes: the pairs of the largest MAC between the undamped shapes are joined first.
+/// At the first speed the order is by frequency. Speeds with another number of modes (a real
+/// eigenvalue pair that appeared) are left in frequency order and restart the tracking.
+pub fn track_modes(points: &mut [CampbellPoint]) {
+    let mut previous: Option<Vec<Vec<f64>>> = None;
+    for p in points.iter_mut() {
+        let Ok(modes) = &mut p.modes else { continue };
+        let shapes = |m: &Mode| if m.undamped_shape.is_empty() { m.shape.clone() } else { m.undamped_shape.clone() };
+        if let Some(prev) = &previous
+            && prev.len() == modes.len()
+        {
+            let mut scores: Vec<(f64, usize, usize)> = Vec::with_capacity(prev.len() * modes.len());
+            for (a, u) in prev.iter().enumerate() {
+                for (b, m) in modes.iter().enumerate() {
+                    scores.push((mac(u, &shapes(m)), a, b));
+                }
+            }
+            scores.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
+            let mut slot: Vec<Option<usize>> = vec![None; prev.len()];
+            let mut taken = vec![false; modes.len()];
+            for (_, a, b) in scores {
+                if slot[a].is_none() && !taken[b] {
+                    slot[a] = Some(b);
+                    taken[b] = true;
+                }
+            }
+            let old = std::mem::take(modes);
+            let mut old: Vec<Option<Mode>> = old.into_iter().map(Some).collect();
+            *modes = slot.iter().map(|b| old[b.expect("every slot is filled: equal counts")].take().expect("each mode once")).collect();
+        }
+        previous = Some(modes.iter().map(shapes).collect());
+    }
 }
 
 fn find_crossings(points: &[CampbellPoint], max_per_rev: u32) -> Vec<Crossing> {

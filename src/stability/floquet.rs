@@ -6,10 +6,13 @@
 //!
 //! The state `x = [dq, dq']` obeys `x' = A(t) x` with `A` of period
 //! `T = 2 pi/Omega` ([`super::periodic::Periodic::state_matrix`], from the
-//! generated mass matrix and exact Jacobians). Each column of the fundamental
-//! matrix `Phi(t)`, `Phi(0) = I`, is integrated over one period by dop853 at
-//! `rtol = 1e-12`, `atol = 1e-14` ([`FloquetOptions`]), the columns in parallel
-//! (rayon); the monodromy matrix is `Phi(T)`. Its eigenvalues `rho` are the
+//! generated mass matrix and exact Jacobians). The fundamental matrix `Phi(t)`,
+//! `Phi(0) = I`, is integrated over one period by dop853 at `rtol = 1e-12`,
+//! `atol = 1e-14` ([`FloquetOptions`]): its columns in one group per worker
+//! thread, the groups in parallel (rayon), each group one system whose right
+//! side evaluates `A(t)` once for all its columns; the monodromy matrix is
+//! `Phi(T)`. (The error control then acts on a group's columns together; each
+//! column is still held to the tolerances.) Its eigenvalues `rho` are the
 //! characteristic multipliers; the exponents `eta = ln(rho)/T` have the real part
 //! `ln|rho|/T` without ambiguity (what decides stability) and the imaginary part
 //! `arg(rho)/T + m Omega` for an unknown integer `m`.
@@ -97,23 +100,33 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
     let period = p.period();
     let samples = options.samples.max(8);
     let tspan: Vec<f64> = (0..=samples).map(|s| period * s as f64 / samples as f64).collect();
-    let system = FnSystem::new(dim, |t: f64, x: &[f64], dx: &mut [f64]| -> Result<(), RhsError> {
-        let a = p.state_matrix(t).map_err(|e| RhsError::new(e.to_string()))?;
-        for (i, d) in dx.iter_mut().enumerate() {
-            *d = (0..dim).map(|j| a[(i, j)] * x[j]).sum();
+    // The columns of Phi are split into one group per worker thread; each group is one system of
+    // `dim * width` states sharing one evaluation of A(t) per right side (the generated mass matrix and
+    // Jacobians cost far more than the product A X), and the groups run in parallel.
+    let groups = rayon::current_num_threads().clamp(1, dim);
+    let width = dim.div_ceil(groups);
+    let column_groups: Vec<std::ops::Range<usize>> = (0..dim).step_by(width).map(|c| c..(c + width).min(dim)).collect();
+    let integrate = |cols: &std::ops::Range<usize>| -> Result<Vec<Vec<Vec<f64>>>, FloquetError> {
+        let w = cols.len();
+        let system = FnSystem::new(dim * w, |t: f64, x: &[f64], dx: &mut [f64]| -> Result<(), RhsError> {
+            let a = p.state_matrix(t).map_err(|e| RhsError::new(e.to_string()))?;
+            for c in 0..w {
+                let (xc, dc) = (&x[c * dim..(c + 1) * dim], &mut dx[c * dim..(c + 1) * dim]);
+                for (i, d) in dc.iter_mut().enumerate() {
+                    *d = (0..dim).map(|j| a[(i, j)] * xc[j]).sum();
+                }
+            }
+            Ok(())
+        });
+        let mut x0 = vec![0.0; dim * w];
+        for (c, col) in cols.clone().enumerate() {
+            x0[c * dim + col] = 1.0;
         }
-        Ok(())
-    });
-    // Phi(t_s) for every sample: columns integrated in parallel.
-    let columns: Vec<Vec<Vec<f64>>> = (0..dim)
-        .into_par_iter()
-        .map(|c| {
-            let mut x0 = vec![0.0; dim];
-            x0[c] = 1.0;
-            let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, &tspan, &x0).map_err(|f| FloquetError::Integration { column: c, message: f.to_string() })?;
-            Ok(sol.iter().map(|(_, x)| x.to_vec()).collect::<Vec<Vec<f64>>>())
-        })
-        .collect::<Result<_, FloquetError>>()?;
+        let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, &tspan, &x0).map_err(|f| FloquetError::Integration { column: cols.start, message: f.to_string() })?;
+        Ok((0..w).map(|c| sol.iter().map(|(_, x)| x[c * dim..(c + 1) * dim].to_vec()).collect()).collect())
+    };
+    // Phi(t_s) for every sample, column by column.
+    let columns: Vec<Vec<Vec<f64>>> = column_groups.par_iter().map(integrate).collect::<Result<Vec<_>, FloquetError>>()?.into_iter().flatten().collect();
     let phi_at = |s: usize| DMatrix::from_fn(dim, dim, |i, j| columns[j][s][i]);
     let monodromy = phi_at(samples);
     let lambdas = monodromy.complex_eigenvalues();

@@ -326,3 +326,18 @@ fn two_bladed_rotor_needs_floquet_and_grows_at_its_rate() {
     eprintln!("two blades, undamped, Omega = 18: Floquet {rate:.5} 1/s, nonlinear run {simulated:.5} 1/s ({:+.2} %)", 100.0 * (simulated / rate - 1.0));
     assert!((simulated / rate - 1.0).abs() < 0.02, "simulated {simulated} vs Floquet {rate}");
 }
+
+#[test]
+fn the_papers_lag_dampers_are_not_enough_on_a_tuned_landing_gear() {
+    // Three of the paper's L-F blades on a hub tuned to the regressing lag mode at the paper's speed.
+    let options = StabilityOptions::default();
+    let omegas: Vec<f64> = (60..=160).step_by(4).map(f64::from).collect();
+    let paper = sweep(rotor("paper_rotor_lag_flap", &[]).as_ref(), &omegas, &options);
+    assert!(paper.points.iter().all(|p| p.as_ref().is_ok_and(|p| p.method == Method::Mbc && p.mbc_residual.unwrap() < 1e-12)));
+    let at_paper_speed = analyse(rotor("paper_rotor_lag_flap", &[]).as_ref(), 109.22, &options).unwrap();
+    assert!(at_paper_speed.growth_margin() > 1.0, "unstable at the paper's rotor speed with its 500 N m s/rad: {}", at_paper_speed.largest_real_part());
+    assert_eq!(at_paper_speed.modes.iter().max_by(|a, b| a.real_part.total_cmp(&b.real_part)).unwrap().name, "zeta regressing");
+    // Fifty-five times the paper's damper removes the instability over the whole range.
+    let damped = sweep(rotor("paper_rotor_lag_flap", &[("cz", 30000.0)]).as_ref(), &omegas, &options);
+    assert!(damped.ranges.is_empty(), "{:?}", damped.ranges);
+}

@@ -242,3 +242,30 @@ fn undamped_modes_pair_with_their_own_undamped_frequencies() {
         assert!((md.undamped_hz / md.natural_hz - 1.0).abs() < 1e-6, "mode {}: undamped {} Hz paired with {} Hz ({})", k + 1, md.undamped_hz, md.natural_hz, md.dominant_name);
     }
 }
+
+#[test]
+fn campbell_follows_modes_through_a_crossing() {
+    // articulated_blade: the flap mode (about 1.03/rev) crosses the pitch mode
+    // (sqrt(k_theta/I_f + Omega^2)) near 427 rad/s; flap, lag and pitch decouple at the straight blade,
+    // so the curves cross and each keeps its coordinate, which frequency order would swap.
+    let m = model("articulated_blade", &[]);
+    // From 20 rad/s: without hinge springs the flap and lag frequencies both vanish at rest.
+    let omegas: Vec<f64> = (1..=30).map(|i| f64::from(i) * 20.0).collect();
+    let c = blade::modal::campbell(m.as_ref(), &omegas, 1, &NewtonOptions::default()).unwrap();
+    let first = c.points[0].modes.as_ref().unwrap();
+    let names: Vec<&str> = first.iter().map(|md| md.dominant_name).collect();
+    let mut swapped = false;
+    for p in &c.points {
+        let modes = p.modes.as_ref().unwrap();
+        for (k, md) in modes.iter().enumerate() {
+            assert_eq!(md.dominant_name, names[k], "mode {k} changed coordinate at Omega = {}", p.omega);
+        }
+        let by_frequency: Vec<&str> = {
+            let mut v: Vec<&blade::modal::Mode> = modes.iter().collect();
+            v.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+            v.iter().map(|md| md.dominant_name).collect()
+        };
+        swapped |= by_frequency != names;
+    }
+    assert!(swapped, "the case must contain a crossing (frequency order changes)");
+}

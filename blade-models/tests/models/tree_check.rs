@@ -62,6 +62,8 @@ enum Motion {
 
 #[derive(Debug, Clone, Copy)]
 struct Joint {
+    /// Sweep: the joint frame turned by `-sweep` about the lag axis before the joint's own motion.
+    sweep: f64,
     parent: Option<usize>,
     /// Slides along `axis` (by the motion, m) instead of turning about it.
     prismatic: bool,
@@ -94,7 +96,7 @@ const FLAP: [f64; 3] = [-1.0, 0.0, 0.0];
 const PITCH: [f64; 3] = [0.0, -1.0, 0.0];
 
 fn spin(omega: f64) -> (Joint, Body) {
-    let j = Joint { parent: None, prismatic: false, axis: Z, offset: [0.0; 3], preset: 0.0, motion: Motion::Spin(omega, 0.0), k: 0.0, c: 0.0 };
+    let j = Joint { sweep: 0.0, parent: None, prismatic: false, axis: Z, offset: [0.0; 3], preset: 0.0, motion: Motion::Spin(omega, 0.0), k: 0.0, c: 0.0 };
     (j, Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] })
 }
 
@@ -108,9 +110,9 @@ fn articulated(m: &dyn Model) -> Tree {
     let blade = Body { m: mb, com: [0.0, -l / 2.0, 0.0], inertia: [mb * l * l / 12.0, mb * c * c / 12.0, mb * (l * l + c * c) / 12.0] };
     let joints = vec![
         j0,
-        Joint { parent: Some(0), prismatic: false, axis: FLAP, offset: [0.0, -e, 0.0], preset: 0.0, motion: Motion::Free(0), k: p("k_beta"), c: 0.0 },
-        Joint { parent: Some(1), prismatic: false, axis: LAG, offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_zeta"), c: p("c_zeta") },
-        Joint { parent: Some(2), prismatic: false, axis: PITCH, offset: [0.0; 3], preset: p("theta_0"), motion: Motion::Free(2), k: p("k_theta"), c: 0.0 },
+        Joint { sweep: 0.0, parent: Some(0), prismatic: false, axis: FLAP, offset: [0.0, -e, 0.0], preset: 0.0, motion: Motion::Free(0), k: p("k_beta"), c: 0.0 },
+        Joint { sweep: 0.0, parent: Some(1), prismatic: false, axis: LAG, offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_zeta"), c: p("c_zeta") },
+        Joint { sweep: 0.0, parent: Some(2), prismatic: false, axis: PITCH, offset: [0.0; 3], preset: p("theta_0"), motion: Motion::Free(2), k: p("k_theta"), c: 0.0 },
     ];
     Tree { joints, bodies: vec![hub, frame, frame, blade], g: p("g") }
 }
@@ -137,7 +139,7 @@ fn uniform_chain(m: &dyn Model, n: usize, hinges: &[[f64; 3]]) -> Tree {
             let k = if j == 0 { 2.0 * stiffness / d } else { stiffness / d };
             let offset = if h > 0 { [0.0; 3] } else if j == 0 { [0.0, -p("a"), 0.0] } else { [0.0, -d, 0.0] };
             let parent = if h > 0 { bodies.len() - 1 } else { carrier };
-            joints.push(Joint { parent: Some(parent), prismatic: false, axis: *axis, offset, preset: 0.0, motion: Motion::Free(joints.len() - 1), k, c: p("c_joint") });
+            joints.push(Joint { sweep: 0.0, parent: Some(parent), prismatic: false, axis: *axis, offset, preset: 0.0, motion: Motion::Free(joints.len() - 1), k, c: p("c_joint") });
             let carries = h + 1 == hinges.len();
             bodies.push(if carries { Body { m: p("m") * d, com: [0.0, -d / 2.0, 0.0], inertia: [0.0, ip, ip] } } else { Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] } });
         }
@@ -155,19 +157,48 @@ fn rotor(m: &dyn Model, nb: usize) -> Tree {
     let (mb, sb, ib) = (p("m_b"), p("S_b"), p("I_b"));
     let icg = ib - sb * sb / mb;
     let mut joints = vec![
-        Joint { parent: None, prismatic: true, axis: [1.0, 0.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(0), k: p("k_x"), c: p("c_x") },
-        Joint { parent: Some(0), prismatic: true, axis: [0.0, 1.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_y"), c: p("c_y") },
+        Joint { sweep: 0.0, parent: None, prismatic: true, axis: [1.0, 0.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(0), k: p("k_x"), c: p("c_x") },
+        Joint { sweep: 0.0, parent: Some(0), prismatic: true, axis: [0.0, 1.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_y"), c: p("c_y") },
     ];
     let mut bodies = vec![Body { m: p("m_x") - p("m_y"), com: [0.0; 3], inertia: [0.0; 3] }, Body { m: p("m_y"), com: [0.0; 3], inertia: [0.0; 3] }];
     for k in 0..nb {
         let phase = 2.0 * std::f64::consts::PI * k as f64 / nb as f64;
-        joints.push(Joint { parent: Some(1), prismatic: false, axis: Z, offset: [0.0; 3], preset: 0.0, motion: Motion::Spin(p("Omega"), phase), k: 0.0, c: 0.0 });
+        joints.push(Joint { sweep: 0.0, parent: Some(1), prismatic: false, axis: Z, offset: [0.0; 3], preset: 0.0, motion: Motion::Spin(p("Omega"), phase), k: 0.0, c: 0.0 });
         bodies.push(Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] });
         let damper = p("c_zeta") * p(&format!("c_zeta_factor_{}", k + 1));
-        joints.push(Joint { parent: Some(joints.len() - 1), prismatic: false, axis: LAG, offset: [p("e_h"), 0.0, 0.0], preset: 0.0, motion: Motion::Free(2 + k), k: p("k_zeta"), c: damper });
+        joints.push(Joint { sweep: 0.0, parent: Some(joints.len() - 1), prismatic: false, axis: LAG, offset: [p("e_h"), 0.0, 0.0], preset: 0.0, motion: Motion::Free(2 + k), k: p("k_zeta"), c: damper });
         bodies.push(Body { m: mb, com: [sb / mb, 0.0, 0.0], inertia: [0.0, icg, icg] });
     }
     Tree { joints, bodies, g: 0.0 }
+}
+
+/// `paper_rotor_lag_flap`: the hub as in [`rotor`] (isotropic, massless x carriage), three of the
+/// paper's L-F blades: the hub point mass at `(0, -a, 0)` of the azimuth frame (a fixed joint), the lag
+/// hinge there, the first segment's mass at `(0, -b, 0)`, the flap hinge at `(0, -B, 0)` swept by
+/// `gamma`, the second segment's mass at `(0, -c, 0)`; gravity along `-z`.
+fn paper_rotor(m: &dyn Model) -> Tree {
+    let p = |s: &str| m.param(s).unwrap();
+    let point = |mass: f64, com: [f64; 3]| Body { m: mass, com, inertia: [0.0; 3] };
+    let mut joints = vec![
+        Joint { sweep: 0.0, parent: None, prismatic: true, axis: [1.0, 0.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(0), k: p("k_h"), c: p("c_h") },
+        Joint { sweep: 0.0, parent: Some(0), prismatic: true, axis: [0.0, 1.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_h"), c: p("c_h") },
+    ];
+    let mut bodies = vec![point(0.0, [0.0; 3]), point(p("m_h"), [0.0; 3])];
+    for k in 0..3 {
+        let phase = 2.0 * std::f64::consts::PI * k as f64 / 3.0;
+        let spin = joints.len();
+        joints.push(Joint { sweep: 0.0, parent: Some(1), prismatic: false, axis: Z, offset: [0.0; 3], preset: 0.0, motion: Motion::Spin(p("Omega"), phase), k: 0.0, c: 0.0 });
+        bodies.push(point(0.0, [0.0; 3]));
+        // The fixed joint: no axis, no motion.
+        joints.push(Joint { sweep: 0.0, parent: Some(spin), prismatic: false, axis: [0.0; 3], offset: [0.0, -p("a"), 0.0], preset: 0.0, motion: Motion::Spin(0.0, 0.0), k: 0.0, c: 0.0 });
+        bodies.push(point(p("M_hub"), [0.0; 3]));
+        let cz = p("cz") * p(&format!("cz_factor_{}", k + 1));
+        joints.push(Joint { sweep: 0.0, parent: Some(spin + 1), prismatic: false, axis: LAG, offset: [0.0; 3], preset: 0.0, motion: Motion::Free(2 + 2 * k), k: p("kz"), c: cz });
+        bodies.push(point(p("M_seg1"), [0.0, -p("b"), 0.0]));
+        joints.push(Joint { sweep: p("gamma"), parent: Some(spin + 2), prismatic: false, axis: FLAP, offset: [0.0, -p("B"), 0.0], preset: 0.0, motion: Motion::Free(3 + 2 * k), k: p("kb"), c: p("cb") });
+        bodies.push(point(p("M_seg2"), [0.0, -p("c"), 0.0]));
+    }
+    Tree { joints, bodies, g: p("g") }
 }
 
 fn tree_of(name: &str, m: &dyn Model) -> Tree {
@@ -176,6 +207,7 @@ fn tree_of(name: &str, m: &dyn Model) -> Tree {
         "ground_resonance_hammond" => rotor(m, 4),
         "ground_resonance_three_blades" => rotor(m, 3),
         "ground_resonance_two_blades" => rotor(m, 2),
+        "paper_rotor_lag_flap" => paper_rotor(m),
         "uniform_lag_flap_16" => uniform_chain(m, 16, &[LAG, FLAP]),
         "uniform_lfp_20" => uniform_chain(m, 20, &[LAG, FLAP, PITCH]),
         other => panic!("no tree typed in for `{other}`"),
@@ -230,6 +262,8 @@ fn energies<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> (S, S
             let a = apply(&rp, j.axis);
             let s = angle(j);
             ([o[0] + a[0] * s, o[1] + a[1] * s, o[2] + a[2] * s], rp)
+        } else if j.sweep != 0.0 {
+            (o, mat_mul(&mat_mul(&rp, &rotation(LAG, Dual::<S, f64>::from(-j.sweep))), &rotation(j.axis, angle(j))))
         } else {
             (o, mat_mul(&rp, &rotation(j.axis, angle(j))))
         };
@@ -390,6 +424,7 @@ fn rotors_match_an_independent_derivation() {
         tree_check::<6>("ground_resonance_hammond", 100);
         tree_check::<5>("ground_resonance_three_blades", 50);
         tree_check::<4>("ground_resonance_two_blades", 50);
+        tree_check::<8>("paper_rotor_lag_flap", 50);
     });
 }
 
