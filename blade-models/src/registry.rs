@@ -6,6 +6,7 @@ pub use blade_model_flap_chain_3 as flap_chain_3;
 pub use blade_model_flap_flap as flap_flap;
 pub use blade_model_flap_flap_chain as flap_flap_chain;
 pub use blade_model_ground_resonance_hammond as ground_resonance_hammond;
+pub use blade_model_ground_resonance_roll_pitch as ground_resonance_roll_pitch;
 pub use blade_model_ground_resonance_three_blades as ground_resonance_three_blades;
 pub use blade_model_ground_resonance_two_blades as ground_resonance_two_blades;
 pub use blade_model_hinged_flap_arm as hinged_flap_arm;
@@ -42,6 +43,10 @@ pub static REGISTRY: Registry = Registry::new(
         ModelEntry {
             info: &ground_resonance_hammond::INFO,
             new: ground_resonance_hammond::boxed,
+        },
+        ModelEntry {
+            info: &ground_resonance_roll_pitch::INFO,
+            new: ground_resonance_roll_pitch::boxed,
         },
         ModelEntry {
             info: &ground_resonance_three_blades::INFO,
@@ -108,6 +113,7 @@ pub static MODEL_NAMES: &[&str] = &[
     "flap_flap",
     "flap_flap_chain",
     "ground_resonance_hammond",
+    "ground_resonance_roll_pitch",
     "ground_resonance_three_blades",
     "ground_resonance_two_blades",
     "hinged_flap_arm",

@@ -18,6 +18,12 @@
 //!   expressions: dissimilar blades without touching the common value
 //!   (`--set c_zeta_factor_1=0` is a failed damper on blade 1).
 //!
+//! The template may instead be a chain (`[rotor.blade.chain]` with `hub_radius`, an optional
+//! `hub_mass` and `[[rotor.blade.chain.links]]` as in `[[chain.links]]`): it is written out as
+//! the tree of [`crate::chain::Chain::tree`] (body `link_i` on joint `hinge_i`, the hub mass on a
+//! fixed joint at the first hinge) before the copies are made, and errors in it name the chain's
+//! fields.
+//!
 //! Coordinates are ordered: the fixed ones (`[[coordinates]]`), then blade 1's,
 //! blade 2's, ... ([`Rotor::blade_coordinates`]).
 
@@ -87,6 +93,114 @@ pub struct RawRotorBlade {
     /// The blade's joints; the root joint's parent is `azimuth`.
     #[serde(default)]
     pub joints: Vec<RawJoint>,
+    /// The blade as a chain of hinged links instead (`[rotor.blade.chain]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chain: Option<RawBladeChain>,
+}
+
+/// `[rotor.blade.chain]`: a blade template written as a chain of hinged links (the links of
+/// `[[chain.links]]`, in relative angles), hinged at `hub_radius` from the rotor axis.
+#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBladeChain {
+    /// Rotor axis to the first hinge (m), parameters only.
+    pub hub_radius: Spanned<String>,
+    /// A point mass at the first hinge (kg), turning with the blade, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hub_mass: Option<Spanned<String>>,
+    /// `[[rotor.blade.chain.links]]`, root to tip.
+    #[serde(default)]
+    pub links: Vec<crate::raw::RawLink>,
+}
+
+/// Whether an expression is the number zero (no spring, no damper).
+fn is_zero(s: &Spanned<String>) -> bool {
+    s.get_ref().trim().parse::<f64>().is_ok_and(|v| v == 0.0)
+}
+
+/// Writes a chain template out as template coordinates, bodies and joints: body `link_i` on the
+/// revolute joint `hinge_i` (from 1), as [`crate::chain::Chain::tree`] does for a `[chain]`;
+/// the hub mass is the body `hub_mass` on a fixed joint at the first hinge.
+fn chain_template(ctx: &Ctx, chain: RawBladeChain) -> Result<RawRotorBlade, FileError> {
+    let field = |i: usize, name: &str| format!("rotor.blade.chain.links[{i}].{name}");
+    let text = |s: &Spanned<String>| Spanned::new(s.span(), Scalar::Text(s.get_ref().clone()));
+    let along = |s: &Spanned<String>| Spanned::new(s.span(), vec![Spanned::new(s.span(), Scalar::Number(0.0)), Spanned::new(s.span(), Scalar::Text(format!("-({})", s.get_ref()))), Spanned::new(s.span(), Scalar::Number(0.0))]);
+    let at = chain.hub_radius.span();
+    if chain.links.is_empty() {
+        return Err(ctx.err(Some(at), "rotor.blade.chain.links", "the chain has no links; add [[rotor.blade.chain.links]], root to tip"));
+    }
+    let n = chain.links.len();
+    if n > crate::limits::MAX_SEGMENTS {
+        return Err(ctx.err(Some(at), "rotor.blade.chain.links", format!("a chain has at most {} links, got {n}", crate::limits::MAX_SEGMENTS)));
+    }
+    let mut blade = RawRotorBlade { coordinates: Vec::new(), bodies: Vec::new(), joints: Vec::new(), chain: None };
+    if let Some(m) = &chain.hub_mass {
+        blade.bodies.push(RawBody { name: Spanned::new(m.span(), "hub_mass".to_owned()), mass: Some(text(m)), com: None, inertia: None, products: None, note: "the hub mass at the first hinge".to_owned() });
+        blade.joints.push(RawJoint {
+            name: Spanned::new(m.span(), "hub_radius".to_owned()),
+            parent: Spanned::new(at.clone(), ROTATING_FRAME.to_owned()),
+            child: Spanned::new(m.span(), "hub_mass".to_owned()),
+            kind: Spanned::new(m.span(), "fixed".to_owned()),
+            axis: None,
+            coordinate: None,
+            angle: None,
+            displacement: None,
+            preset: None,
+            offset: Some(along(&chain.hub_radius)),
+            sweep: None,
+            prelag: None,
+            precone: None,
+            droop: None,
+            spring: None,
+            damper: None,
+            note: String::new(),
+        });
+    }
+    let mut previous: Option<&crate::raw::RawLink> = None;
+    for (i, link) in chain.links.iter().enumerate() {
+        let hinge = link.hinge.get_ref().as_str();
+        if !matches!(hinge, "lag" | "flap" | "pitch") {
+            return Err(ctx.err(Some(link.hinge.span()), field(i, "hinge"), format!("unknown hinge type `{hinge}`; use \"lag\", \"flap\" or \"pitch\"")));
+        }
+        if link.hinge_to_next.is_none() && i + 1 < n {
+            return Err(ctx.err(Some(link.coordinate.span()), field(i, "hinge_to_next"), "missing `hinge_to_next`: the distance from this hinge to the next one (m)"));
+        }
+        blade.coordinates.push(RawCoordinate { name: link.coordinate.clone(), label: link.label.clone(), unit: "rad".to_owned(), forcible: link.forcible });
+        let body = format!("link_{}", i + 1);
+        blade.bodies.push(RawBody {
+            name: Spanned::new(link.coordinate.span(), body.clone()),
+            mass: Some(text(&link.mass)),
+            com: Some(along(&link.hinge_to_mass)),
+            inertia: link.inertia.clone(),
+            products: None,
+            note: link.note.clone(),
+        });
+        let (parent, offset) = match previous {
+            None => (ROTATING_FRAME.to_owned(), along(&chain.hub_radius)),
+            Some(p) => (format!("link_{i}"), along(p.hinge_to_next.as_ref().expect("checked above"))),
+        };
+        blade.joints.push(RawJoint {
+            name: Spanned::new(link.hinge.span(), format!("hinge_{}", i + 1)),
+            parent: Spanned::new(link.hinge.span(), parent),
+            child: Spanned::new(link.hinge.span(), body),
+            kind: Spanned::new(link.hinge.span(), "revolute".to_owned()),
+            axis: Some(Spanned::new(link.hinge.span(), crate::raw::RawAxis::Named(hinge.to_owned()))),
+            coordinate: Some(link.coordinate.clone()),
+            angle: None,
+            displacement: None,
+            preset: link.offset.as_ref().map(text),
+            offset: Some(offset),
+            sweep: link.sweep.as_ref().map(text),
+            prelag: None,
+            precone: None,
+            droop: None,
+            spring: (!is_zero(&link.spring)).then(|| Spanned::new(link.spring.span(), crate::raw::RawJointSpring { stiffness: Some(text(&link.spring)), rest: None, potential: None })),
+            damper: (!is_zero(&link.damper)).then(|| text(&link.damper)),
+            note: String::new(),
+        });
+        previous = Some(link);
+    }
+    Ok(blade)
 }
 
 /// Replaces each identifier of an expression that `with` maps, in one pass at identifier
@@ -237,8 +351,17 @@ impl Copier<'_> {
 /// A bad `[rotor]` field (number of blades, speed, hub, per-blade parameter, a template without
 /// joints), with its place.
 pub(crate) fn expand(ctx: &Ctx, mut raw: RawDescription) -> Result<(RawDescription, Option<Rotor>, Fields), FileError> {
-    let Some(rotor) = raw.rotor.take() else { return Ok((raw, None, Fields::default())) };
+    let Some(mut rotor) = raw.rotor.take() else { return Ok((raw, None, Fields::default())) };
+    let mut chain = None;
+    if let Some(c) = rotor.blade.chain.take() {
+        if !rotor.blade.coordinates.is_empty() || !rotor.blade.bodies.is_empty() || !rotor.blade.joints.is_empty() {
+            return Err(ctx.err(Some(c.hub_radius.span()), "rotor.blade.chain", "a blade template is either a chain or [[rotor.blade.coordinates]], [[rotor.blade.bodies]] and [[rotor.blade.joints]], not both"));
+        }
+        chain = Some(ChainFields { hub_mass: c.hub_mass.is_some() });
+        rotor.blade = chain_template(ctx, c)?;
+    }
     let fields = Fields {
+        chain,
         blades: usize::try_from(*rotor.blades.get_ref()).unwrap_or(0),
         coordinates: (raw.coordinates.len(), rotor.blade.coordinates.len()),
         bodies: (raw.bodies.len(), rotor.blade.bodies.len()),
@@ -371,6 +494,8 @@ pub(crate) fn expand(ctx: &Ctx, mut raw: RawDescription) -> Result<(RawDescripti
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Fields {
     blades: usize,
+    /// The template was a chain.
+    chain: Option<ChainFields>,
     /// `(fixed, per blade in the template)`.
     coordinates: (usize, usize),
     bodies: (usize, usize),
@@ -395,12 +520,47 @@ impl Fields {
             let (k, within) = ((i - fixed) / per.max(1), (i - fixed) % per.max(1));
             e.field = Some(if generated && within == 0 {
                 format!("rotor (the {} of blade {})", if section == "joints" { "spin joint" } else { "azimuth frame" }, k + 1)
+            } else if let Some(chain) = self.chain {
+                format!("{} (blade {})", chain.field(section, within - usize::from(generated), tail), k + 1)
             } else {
                 format!("rotor.blade.{section}[{}]{tail} (blade {})", within - usize::from(generated), k + 1)
             });
             return e;
         }
         e
+    }
+}
+
+/// How a chain template's generated entries map back to `[rotor.blade.chain]`.
+#[derive(Debug, Clone, Copy)]
+struct ChainFields {
+    /// The first body and joint are the hub mass's.
+    hub_mass: bool,
+}
+
+impl ChainFields {
+    /// The chain field of the template's entry `i` of `section` (`coordinates`, `bodies`,
+    /// `joints`), with the tree field's `tail` (`.mass`, `.offset[1]`, ...) translated.
+    fn field(self, section: &str, i: usize, tail: &str) -> String {
+        let link = match section {
+            "coordinates" => return format!("rotor.blade.chain.links[{i}].coordinate"),
+            "joints" if self.hub_mass && i == 0 && tail.starts_with(".offset") => return "rotor.blade.chain.hub_radius".to_owned(),
+            _ if self.hub_mass && i == 0 => return "rotor.blade.chain.hub_mass".to_owned(),
+            _ => i - usize::from(self.hub_mass),
+        };
+        let name = tail.trim_start_matches('.');
+        let name = name.split(['.', '[']).next().unwrap_or("");
+        let translated = match (section, name) {
+            ("bodies", "com") => "hinge_to_mass",
+            ("joints", "offset") if link == 0 => return "rotor.blade.chain.hub_radius".to_owned(),
+            ("joints", "offset") => return format!("rotor.blade.chain.links[{}].hinge_to_next", link - 1),
+            ("joints", "preset") => "offset",
+            ("joints", "axis") => "hinge",
+            ("joints", "spring") => "spring",
+            (_, "") => return format!("rotor.blade.chain.links[{link}]"),
+            (_, other) => other,
+        };
+        format!("rotor.blade.chain.links[{link}].{translated}")
     }
 }
 

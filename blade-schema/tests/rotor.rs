@@ -67,3 +67,53 @@ fn rotor_errors_name_the_place() {
     let err = blade_schema::parse_str(Path::new("rotor.toml"), &base.replacen("coordinate = \"zeta\"", "coordinat = \"zeta\"", 1)).unwrap_err();
     assert!(err.message.contains("coordinat"), "{err}");
 }
+
+fn chain_rotor() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../codegen/tests/fixtures/paper_rotor_lag_flap_chain.toml")).unwrap()
+}
+
+#[test]
+fn a_chain_template_expands_into_links_on_each_azimuth() {
+    let d = blade_schema::parse_str(Path::new("rotor.toml"), &chain_rotor()).unwrap();
+    let rotor = d.rotor.as_ref().unwrap();
+    assert_eq!(rotor.blade_coordinate_names, ["zeta", "beta"]);
+    assert_eq!(rotor.blade_coordinates, [[2, 3], [4, 5], [6, 7]]);
+    let Body::Tree(t) = &d.body else { panic!("a rotor is a tree") };
+    let hinge = t.joints.iter().find(|j| j.name == "hinge_2_3").unwrap();
+    assert_eq!(hinge.axis_text, "flap");
+    assert_eq!(t.bodies[hinge.parent.unwrap()].name, "link_1_3");
+    let first = t.joints.iter().find(|j| j.name == "hinge_1_2").unwrap();
+    assert_eq!(t.bodies[first.parent.unwrap()].name, "azimuth_2");
+    assert!(t.bodies.iter().any(|b| b.name == "hub_mass_1"));
+}
+
+#[test]
+fn chain_template_errors_name_the_chains_fields() {
+    let base = chain_rotor();
+    let cases: &[(&str, &str, &str, &str)] = &[
+        ("hinge = \"flap\"", "hinge = \"flop\"", "rotor.blade.chain.links[1].hinge", "unknown hinge type `flop`"),
+        ("hinge_to_next = \"B\"\n", "", "rotor.blade.chain.links[0].hinge_to_next", "missing `hinge_to_next`"),
+        ("mass = \"M_seg2\"", "mass = \"M_sg2\"", "rotor.blade.chain.links[1].mass (blade 1)", "M_sg2"),
+        ("hinge_to_mass = \"c\"", "hinge_to_mass = \"cc\"", "rotor.blade.chain.links[1].hinge_to_mass (blade 1)", "cc"),
+        ("hinge_to_next = \"B\"", "hinge_to_next = \"BB\"", "rotor.blade.chain.links[0].hinge_to_next (blade 1)", "BB"),
+        ("hub_radius = \"a\"", "hub_radius = \"aa\"", "rotor.blade.chain.hub_radius (blade 1)", "aa"),
+        ("sweep = \"gamma\"", "sweep = \"gama\"", "rotor.blade.chain.links[1].sweep (blade 1)", "gama"),
+        ("damper = \"cz\"", "damper = \"t\"", "rotor.blade.chain.links[0].damper (blade 1)", "t"),
+    ];
+    for (from, to, field, fragment) in cases {
+        assert!(base.contains(from), "the fixture lacks `{from}`");
+        let text = base.replacen(from, to, 1);
+        let err = blade_schema::parse_str(Path::new("rotor.toml"), &text).unwrap_err();
+        assert_eq!(err.field.as_deref(), Some(*field), "{err}");
+        assert!(err.message.contains(fragment), "`{fragment}` not in: {err}");
+        assert!(err.line().is_some(), "no line in: {err}");
+    }
+    // A chain and explicit template entries together.
+    let both = base.replacen("[rotor.blade.chain]", "[[rotor.blade.coordinates]]\nname = \"extra\"\n\n[rotor.blade.chain]", 1);
+    let err = blade_schema::parse_str(Path::new("rotor.toml"), &both).unwrap_err();
+    assert_eq!(err.field.as_deref(), Some("rotor.blade.chain"), "{err}");
+    // No links.
+    let cut = base.find("[[rotor.blade.chain.links]]").unwrap();
+    let err = blade_schema::parse_str(Path::new("rotor.toml"), &base[..cut]).unwrap_err();
+    assert_eq!(err.field.as_deref(), Some("rotor.blade.chain.links"), "{err}");
+}

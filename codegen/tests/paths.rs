@@ -154,6 +154,20 @@ fn point_descriptions_written_as_trees_agree_with_their_closed_forms() {
     agree("lag_flap_tree", &closed, &recursive, 0x1a9f);
 }
 
+/// A rotor's blade template written as a chain (`[rotor.blade.chain]`) is the chain's own tree:
+/// one blade on the ground gives the equations of the `[chain]` (closed form), and the paper's
+/// three-blade rotor those of its hand-written template.
+#[test]
+fn chain_blade_templates_give_the_chains_equations() {
+    let models = root().join("blade-models/models");
+    let chain = codegen::derive_by(blade_schema::load(&models.join("lag_flap_chain.toml")).unwrap(), Derivation::Closed).unwrap();
+    let one_blade = codegen::derive_by(fixture("one_blade_rotor_lag_flap_chain.toml"), Derivation::Recursive).unwrap();
+    agree("one_blade_rotor_lag_flap_chain", &chain, &one_blade, 0xc4a1);
+    let written = codegen::derive_by(blade_schema::load(&models.join("paper_rotor_lag_flap.toml")).unwrap(), Derivation::Recursive).unwrap();
+    let from_chain = codegen::derive_by(fixture("paper_rotor_lag_flap_chain.toml"), Derivation::Recursive).unwrap();
+    agree("paper_rotor_lag_flap_chain", &written, &from_chain, 0xc4a2);
+}
+
 #[test]
 fn the_rule_keeps_the_cheaper_derivation() {
     let dir = root().join("blade-models/models");

@@ -59,6 +59,49 @@ fn hand_eigenvalues(m: &dyn blade_core::Model, omega: f64) -> Vec<Complex<f64>> 
     l
 }
 
+/// The hand-derived fixed-frame system `[zeta_1c, zeta_1s, theta, phi]` of `ground_resonance_roll_pitch`
+/// (`docs/validation.md`, "Rotors: a tilting hub"): Hammond's system with the hub at `x = h theta`,
+/// `y = -h phi` (hub rows times `h` and `-h`), plus the airframe's and the rotor's diametral inertia
+/// `Nb J / 2`, the gyroscopic coupling `G = Nb J Omega` (the Lagrangian's `G phi' theta`, roll before
+/// pitch) and gravity: the masses at the hub above the pivot, and the in-plane component of `g` on the
+/// tilted rotor plane (`g S` on the cyclic lag rows, `Nb g S / 2` on the tilt rows).
+fn tilting_frame(m: &dyn blade_core::Model, omega: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let p = |n: &str| m.param(n).unwrap();
+    let nb = m.info().rotor.unwrap().blades as f64;
+    let (i, s, e, mb, h, g) = (p("I_b"), p("S_b"), p("e_h"), p("m_b"), p("h"), p("g"));
+    let (c, kz) = (p("c_zeta"), p("k_zeta") + e * s * omega * omega);
+    let j = i + 2.0 * e * s + mb * e * e;
+    let top = p("m_h") + nb * mb;
+    let (it, ip) = (top * h * h + p("I_yy") + nb * j / 2.0, top * h * h + p("I_xx") + nb * j / 2.0);
+    let gyro = nb * j * omega;
+    let mass = DMatrix::from_row_slice(4, 4, &[i, 0.0, 0.0, -h * s, 0.0, i, -h * s, 0.0, 0.0, -h * nb * s / 2.0, it, 0.0, -h * nb * s / 2.0, 0.0, 0.0, ip]);
+    let damping = DMatrix::from_row_slice(4, 4, &[c, 2.0 * i * omega, 0.0, 0.0, -2.0 * i * omega, c, 0.0, 0.0, 0.0, 0.0, p("c_theta"), -gyro, 0.0, 0.0, gyro, p("c_phi")]);
+    let stiffness = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            kz - i * omega * omega, c * omega, 0.0, g * s,
+            -c * omega, kz - i * omega * omega, g * s, 0.0,
+            0.0, nb * g * s / 2.0, p("k_theta") - top * g * h, 0.0,
+            nb * g * s / 2.0, 0.0, 0.0, p("k_phi") - top * g * h,
+        ],
+    );
+    (mass, damping, stiffness)
+}
+
+/// Eigenvalues with non-negative imaginary part of a second-order system, sorted by imaginary part.
+fn eigenvalues_of((mm, c, k): (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)) -> Vec<Complex<f64>> {
+    let n = mm.nrows();
+    let mi = mm.try_inverse().unwrap();
+    let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n)).copy_from(&DMatrix::identity(n, n));
+    a.view_mut((n, 0), (n, n)).copy_from(&(-&mi * k));
+    a.view_mut((n, n), (n, n)).copy_from(&(-&mi * c));
+    let mut l: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().filter(|l| l.im >= 0.0).collect();
+    l.sort_by(|x, y| x.im.total_cmp(&y.im));
+    l
+}
+
 fn largest_hand_real_part(m: &dyn blade_core::Model, omega: f64) -> f64 {
     hand_eigenvalues(m, omega).iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max)
 }
@@ -127,6 +170,44 @@ fn hammond_rotor_matches_the_hand_derived_fixed_frame_system() {
     for n in ["zeta regressing", "zeta advancing", "zeta collective", "zeta differential"] {
         assert!(names.contains(&n), "{n} missing from {names:?}");
     }
+}
+
+/// A rotor on an airframe that rolls and pitches: the generated model's multiblade eigenvalues against
+/// the hand-derived tilting-hub system, with gravity and without; and with `g = 0` the gyroscopic
+/// coupling is what separates it from Hammond's translating hub with the same effective masses.
+#[test]
+fn tilting_hub_matches_the_hand_derived_system_with_gyroscopic_coupling() {
+    let options = StabilityOptions { method: Method::Mbc, ..StabilityOptions::default() };
+    for g in [9.81, 0.0] {
+        let m = rotor("ground_resonance_roll_pitch", &[("g", g)]);
+        for omega in [8.0, 12.0, 17.0, 25.0, 40.0] {
+            let p = analyse(m.as_ref(), omega, &options).unwrap();
+            assert!(p.mbc_residual.unwrap() < 1e-12, "MBC residual {:e} at {omega}", p.mbc_residual.unwrap());
+            let hand = eigenvalues_of(tilting_frame(m.as_ref(), omega));
+            let got = coupled_modes(&p);
+            assert_eq!(got.len(), 4, "{:?}", p.modes.iter().map(|m| &m.name).collect::<Vec<_>>());
+            for (g, h) in got.iter().zip(&hand) {
+                let err = (g.lambda() - h).norm() / h.norm();
+                assert!(err < 1e-10, "Omega = {omega}: {} vs hand {h} ({err:e})", g.lambda());
+            }
+            eprintln!("roll-pitch g = {g}, Omega {omega:>5}: {}", p.modes.iter().map(|m| format!("{} {:.4}{:+.4}i", m.name, m.real_part, m.imag_part)).collect::<Vec<_>>().join(", "));
+        }
+    }
+    // With g = 0 and the gyroscopic term removed, the hand system is Hammond's (the defaults make the hub's
+    // effective masses Hammond's): the generated model differs from Hammond by the gyroscopic coupling alone.
+    let m = rotor("ground_resonance_roll_pitch", &[("g", 0.0)]);
+    let hammond = model(&[]);
+    let omega = 17.0;
+    let (mm, mut c, k) = tilting_frame(m.as_ref(), omega);
+    c[(2, 3)] = 0.0;
+    c[(3, 2)] = 0.0;
+    for (a, b) in eigenvalues_of((mm, c, k)).iter().zip(&hand_eigenvalues(hammond.as_ref(), omega)) {
+        // The defaults are rounded to 1e-3 kg m^2 (relative 1e-7).
+        assert!((a - b).norm() < 1e-7 * b.norm(), "{a} vs Hammond {b}");
+    }
+    let tilting = coupled_modes(&analyse(m.as_ref(), omega, &options).unwrap()).iter().map(|md| md.lambda()).collect::<Vec<_>>();
+    let shift = tilting.iter().zip(&hand_eigenvalues(hammond.as_ref(), omega)).map(|(a, b)| (a - b).norm() / b.norm()).fold(0.0, f64::max);
+    assert!(shift > 1e-3, "the gyroscopic coupling should move the modes: {shift:e}");
 }
 
 #[test]

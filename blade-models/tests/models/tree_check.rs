@@ -201,6 +201,34 @@ fn paper_rotor(m: &dyn Model) -> Tree {
     Tree { joints, bodies, g: p("g") }
 }
 
+/// `ground_resonance_roll_pitch`: the airframe rolls about the ground's x, then pitches about its own y
+/// (principal inertias `I_xx`, `I_yy`, `I_zz` about the pivot, mass `m_f` there), the hub mass `m_h` at
+/// `(0, 0, h)` of the airframe (a fixed joint), Hammond's four blades on it as in [`rotor`]; gravity.
+fn roll_pitch(m: &dyn Model) -> Tree {
+    let p = |s: &str| m.param(s).unwrap();
+    let (mb, sb, ib) = (p("m_b"), p("S_b"), p("I_b"));
+    let icg = ib - sb * sb / mb;
+    let mut joints = vec![
+        Joint { sweep: 0.0, parent: None, prismatic: false, axis: [1.0, 0.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(0), k: p("k_phi"), c: p("c_phi") },
+        Joint { sweep: 0.0, parent: Some(0), prismatic: false, axis: [0.0, 1.0, 0.0], offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_theta"), c: p("c_theta") },
+        Joint { sweep: 0.0, parent: Some(1), prismatic: false, axis: [0.0; 3], offset: [0.0, 0.0, p("h")], preset: 0.0, motion: Motion::Spin(0.0, 0.0), k: 0.0, c: 0.0 },
+    ];
+    let mut bodies = vec![
+        Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] },
+        Body { m: p("m_f"), com: [0.0; 3], inertia: [p("I_xx"), p("I_yy"), p("I_zz")] },
+        Body { m: p("m_h"), com: [0.0; 3], inertia: [0.0; 3] },
+    ];
+    for k in 0..4 {
+        let phase = 2.0 * std::f64::consts::PI * k as f64 / 4.0;
+        joints.push(Joint { sweep: 0.0, parent: Some(2), prismatic: false, axis: Z, offset: [0.0; 3], preset: 0.0, motion: Motion::Spin(p("Omega"), phase), k: 0.0, c: 0.0 });
+        bodies.push(Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] });
+        let damper = p("c_zeta") * p(&format!("c_zeta_factor_{}", k + 1));
+        joints.push(Joint { sweep: 0.0, parent: Some(joints.len() - 1), prismatic: false, axis: LAG, offset: [p("e_h"), 0.0, 0.0], preset: 0.0, motion: Motion::Free(2 + k), k: p("k_zeta"), c: damper });
+        bodies.push(Body { m: mb, com: [sb / mb, 0.0, 0.0], inertia: [0.0, icg, icg] });
+    }
+    Tree { joints, bodies, g: p("g") }
+}
+
 fn tree_of(name: &str, m: &dyn Model) -> Tree {
     match name {
         "articulated_blade" => articulated(m),
@@ -208,6 +236,7 @@ fn tree_of(name: &str, m: &dyn Model) -> Tree {
         "ground_resonance_three_blades" => rotor(m, 3),
         "ground_resonance_two_blades" => rotor(m, 2),
         "paper_rotor_lag_flap" => paper_rotor(m),
+        "ground_resonance_roll_pitch" => roll_pitch(m),
         "uniform_lag_flap_16" => uniform_chain(m, 16, &[LAG, FLAP]),
         "uniform_lfp_20" => uniform_chain(m, 20, &[LAG, FLAP, PITCH]),
         other => panic!("no tree typed in for `{other}`"),
@@ -425,6 +454,7 @@ fn rotors_match_an_independent_derivation() {
         tree_check::<5>("ground_resonance_three_blades", 50);
         tree_check::<4>("ground_resonance_two_blades", 50);
         tree_check::<8>("paper_rotor_lag_flap", 50);
+        tree_check::<6>("ground_resonance_roll_pitch", 50);
     });
 }
 
