@@ -212,6 +212,89 @@ fn paper_initial(x: &mut [f64], n: usize) {
     }
 }
 
+/// The model a run uses without a model name or a case file.
+pub const DEFAULT_MODEL: &str = "lag_flap";
+
+/// A run as `blade simulate` and `blade sweep` (and the Python package) describe it: a case file
+/// or the paper's run of a model, then overrides. [`CaseSpec::resolve`] validates it into a
+/// [`Case`]; its messages name the command-line flags (`--samples: ...`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CaseSpec {
+    /// Case file (TOML); without it, the paper's run of `model`.
+    pub case: Option<std::path::PathBuf>,
+    /// Model name (default [`DEFAULT_MODEL`]); with a case file, it must be the file's model.
+    pub model: Option<String>,
+    /// Parameter overrides `name=value[unit]`, applied after the case file.
+    pub set: Vec<String>,
+    /// Integrator: `ode45` or `dop853` (with that method's default tolerances).
+    pub method: Option<String>,
+    /// Relative tolerance (after `method`).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance.
+    pub atol: Option<f64>,
+    /// Number of output samples (text, as typed).
+    pub samples: Option<String>,
+    /// End time, s.
+    pub t_end: Option<f64>,
+}
+
+impl CaseSpec {
+    /// The case, validated: model, overrides, method, samples, end time, tolerances, time grid,
+    /// memory, and that the excitation fits the model.
+    ///
+    /// # Errors
+    /// A message naming the flag or the case file (every error is the user's input).
+    pub fn resolve(&self, registry: &blade_core::Registry) -> Result<Case, anyhow::Error> {
+        use anyhow::anyhow;
+        let mut c = match &self.case {
+            Some(path) => load(path, registry).map_err(|e| anyhow!("{e}"))?,
+            None => Case::paper(crate::params::model_by_name(registry, self.model.as_deref().unwrap_or(DEFAULT_MODEL))?),
+        };
+        if let (Some(path), Some(model)) = (&self.case, &self.model)
+            && model != c.model.info().name
+        {
+            return Err(anyhow!("--model `{model}` disagrees with the case file `{}`, whose model is `{}`; leave --model out or change the case file", path.display(), c.model.info().name));
+        }
+        crate::params::apply_overrides(c.model.as_mut(), &self.set)?;
+        if let Some(m) = &self.method {
+            let m = Method::parse(m).ok_or_else(|| anyhow!("--method: `{m}` is not a method; use `ode45` or `dop853`"))?;
+            c.solver = Solver::defaults(m);
+        }
+        if let Some(text) = &self.samples {
+            let limit = MAX_SAMPLES;
+            let n: i64 = text.trim().parse().map_err(|_| anyhow!("--samples: `{text}` is not a whole number"))?;
+            if n < 2 || n as u64 > limit as u64 {
+                return Err(anyhow!("--samples: must be between 2 and {limit}, got {n}"));
+            }
+            c.time.samples = n as usize;
+        }
+        if let Some(t) = self.t_end {
+            if !(t.is_finite() && t > c.time.start) {
+                return Err(anyhow!("--t-end: must be a finite time after the start ({} s), got {}", blade_core::Num(c.time.start), blade_core::Num(t)));
+            }
+            c.time.end = t;
+        }
+        for (key, v, slot) in [("rtol", self.rtol, &mut c.solver.rtol), ("atol", self.atol, &mut c.solver.atol)] {
+            if let Some(x) = v {
+                c.solver.method.check_tolerance(key, x).map_err(|m| anyhow!("--{key}: {m}"))?;
+                *slot = x;
+            }
+        }
+        if let Err((key, m)) = c.time.check() {
+            let arg = match key {
+                "samples" => "--samples",
+                _ if self.t_end.is_some() => "--t-end",
+                _ => "the time grid",
+            };
+            return Err(anyhow!("{arg}: {m}"));
+        }
+        check_memory(&c).map_err(|m| anyhow!("--samples: {m}"))?;
+        // The excitation must fit the model (e.g. the default Q1 needs a forcible first coordinate).
+        crate::system::ModelSystem::new(c.model.as_ref(), &c.excitation).map_err(|e| anyhow!("{}excitation: {e}", self.case.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default()))?;
+        Ok(c)
+    }
+}
+
 /// An error in a case file, with its place.
 pub type CaseError = blade_schema::FileError;
 

@@ -19,6 +19,7 @@ pub mod ode;
 pub mod output;
 pub mod params;
 pub mod run;
+pub mod shard;
 pub mod spectrum;
 pub mod stability;
 pub mod sweep;

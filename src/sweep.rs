@@ -18,7 +18,8 @@ use std::sync::atomic::AtomicBool;
 use crate::batch::{run_batch, BatchDir, BatchError, Job, Origin};
 use crate::case::Case;
 use crate::output::{ensure_dir, remove_if_exists, stage_json, stage_plot, Column, FileRecord, OutputError, Plot, PlotFormat, Series, SeriesStyle, StagedSet, Table};
-use crate::run::{strongest_peak_in, RunOptions, RunResult, RunStatus};
+use crate::run::{strongest_peak_in, Reuse, RunOptions, RunResult, RunStatus};
+use crate::shard::{MergeError, Shard};
 
 /// Half-width of the window around a modal frequency in which its peak is
 /// searched, relative to the frequency.
@@ -129,7 +130,8 @@ pub struct Sweep<'a> {
 }
 
 impl Sweep<'_> {
-    fn param(&self) -> &'static str {
+    /// The swept parameter's name.
+    pub fn param(&self) -> &'static str {
         self.case.model.info().parameters[self.param_index].name
     }
 
@@ -168,25 +170,140 @@ pub struct SweepOutcome {
     pub recomputed: Vec<(String, String)>,
 }
 
-/// Runs the sweep through the batch engine, writing each run into
-/// `files.dir/<param>=<value>/` as it finishes (see [`crate::batch`]). Removes
-/// the tables of an earlier sweep of other inputs first.
-pub fn run_sweep(sweep: &Sweep<'_>, files: BatchDir<'_>, cancel: Option<&AtomicBool>, done: &(dyn Fn() + Sync)) -> Result<SweepOutcome, BatchError> {
+/// Runs the sweep's points of `shard` ([`Shard::WHOLE`] for all) through the
+/// batch engine, writing each run into `files.dir/<param>=<value>/` as it
+/// finishes (see [`crate::batch`]). Removes the tables of an earlier sweep of
+/// other inputs first, and a shard manifest that is not this shard's.
+pub fn run_sweep(sweep: &Sweep<'_>, shard: Shard, files: BatchDir<'_>, cancel: Option<&AtomicBool>, done: &(dyn Fn() + Sync)) -> Result<SweepOutcome, BatchError> {
     if read_sweep_json(files.dir).is_some_and(|old| old.fingerprint != sweep.fingerprint()) {
         for stale in table_names(&PlotFormat::ALL) {
             remove_if_exists(&files.dir.join(stale))?;
         }
     }
-    let jobs = sweep.jobs();
+    if crate::shard::read_manifest(files.dir).is_ok_and(|m| shard == Shard::WHOLE || m.fingerprint != sweep.fingerprint() || m.shard != shard) {
+        remove_if_exists(&files.dir.join(crate::shard::MANIFEST))?;
+    }
+    let selected = shard.select(sweep.values.len());
+    let all = sweep.jobs();
+    let jobs: Vec<Job> = selected.iter().map(|&i| all[i].clone()).collect();
     let report = run_batch(&jobs, Some(files), cancel, done)?;
-    let points = sweep
-        .values
+    let points = selected
         .iter()
+        .map(|&i| sweep.values[i])
         .zip(jobs)
         .zip(report.done)
-        .map(|((&value, job), d)| SweepPoint { value, case: job.case, result: d.result, reused: d.origin == Origin::Reused })
+        .map(|((value, job), d)| SweepPoint { value, case: job.case, result: d.result, reused: d.origin == Origin::Reused })
         .collect();
     Ok(SweepOutcome { points, recomputed: report.recomputed })
+}
+
+/// Writes a finished shard's manifest (`shard.json`, atomically) into `dir`, beside its runs.
+/// `arguments` rebuild the sweep when merging (see [`crate::shard::Manifest::arguments`]).
+pub fn write_shard_manifest(sweep: &Sweep<'_>, shard: Shard, arguments: Vec<String>, dir: &Path) -> Result<FileRecord, OutputError> {
+    let names = sweep.dir_names();
+    let manifest = crate::shard::Manifest {
+        kind: crate::shard::SWEEP_KIND.to_owned(),
+        shard,
+        model: sweep.case.model.info().name.to_owned(),
+        parameter: sweep.param().to_owned(),
+        fingerprint: sweep.fingerprint(),
+        build: crate::shard::Build::of(sweep.case.model.as_ref()),
+        arguments,
+        total_points: names.len(),
+        points: shard.select(names.len()).into_iter().map(|i| names[i].clone()).collect(),
+    };
+    crate::output::write_json_atomic(&dir.join(crate::shard::MANIFEST), &manifest)
+}
+
+/// The verified runs of a complete set of shards, ready to be written by [`write_merged`].
+#[derive(Debug, Clone)]
+pub struct Merged {
+    /// One point per value, in value order, read back from its shard.
+    pub points: Vec<SweepPoint>,
+    /// The run directory each point was read from.
+    pub sources: Vec<PathBuf>,
+}
+
+/// Verifies the shards of `sweep` (a set checked by [`crate::shard::check_set`]): computed by this
+/// build with the inputs `sweep` has now, and every run intact; each run is read back from its
+/// shard ([`crate::run::reuse`]). Nothing is computed or written.
+///
+/// # Errors
+/// [`MergeError::Incompatible`] when the shards are not of this sweep and build,
+/// [`MergeError::Run`] for a run that cannot be reused.
+pub fn merge_shards(sweep: &Sweep<'_>, shards: &[(PathBuf, crate::shard::Manifest)], cancel: Option<&AtomicBool>) -> Result<Merged, MergeError> {
+    let fingerprint = sweep.fingerprint();
+    let build = crate::shard::Build::of(sweep.case.model.as_ref());
+    for (dir, m) in shards {
+        if m.build != build {
+            return Err(MergeError::Incompatible(format!(
+                "{} was computed by another build (blade {}, equations {}, solver {}) than this one (blade {}, equations {}, solver {}); rerun the shards with this build or merge with theirs",
+                dir.display(),
+                m.build.blade,
+                m.build.equations,
+                m.build.solver_code,
+                build.blade,
+                build.equations,
+                build.solver_code
+            )));
+        }
+        if m.fingerprint != fingerprint {
+            return Err(MergeError::Incompatible(format!("{}: its runs' inputs are not those its arguments give now (was a case file edited?): `{}`", dir.display(), m.arguments.join(" "))));
+        }
+    }
+    let names = sweep.dir_names();
+    let mut merged = Merged { points: Vec::with_capacity(names.len()), sources: Vec::with_capacity(names.len()) };
+    for ((name, job), &value) in names.iter().zip(sweep.jobs()).zip(sweep.values) {
+        let Some((shard_dir, _)) = shards.iter().find(|(_, m)| m.points.contains(name)) else {
+            return Err(MergeError::Incompatible(format!("no shard holds the point {name}")));
+        };
+        let from = shard_dir.join(name);
+        let result = match crate::run::reuse(&job.case, &job.options, &from, cancel) {
+            Ok(Reuse::Reused(r)) => *r,
+            Ok(Reuse::Refused(why)) => return Err(MergeError::Run { dir: from, why }),
+            Ok(Reuse::Absent) => return Err(MergeError::Run { dir: from, why: "the run is missing (no summary.json)".into() }),
+            Err(error) => return Err(MergeError::Read { dir: from, error }),
+        };
+        merged.points.push(SweepPoint { value, case: job.case, result, reused: true });
+        merged.sources.push(from);
+    }
+    Ok(merged)
+}
+
+/// Writes verified shards into `out`: each run's files copied (each atomically, the run's
+/// `summary.json` last), then the sweep tables as [`write_summary`] writes them for an
+/// unsharded run: the same files, byte for byte. Returns the tables' records.
+pub fn write_merged(sweep: &Sweep<'_>, merged: &Merged, out: &Path) -> Result<Vec<FileRecord>, OutputError> {
+    if read_sweep_json(out).is_some_and(|old| old.fingerprint != sweep.fingerprint()) {
+        for stale in table_names(&PlotFormat::ALL) {
+            remove_if_exists(&out.join(stale))?;
+        }
+    }
+    for (from, name) in merged.sources.iter().zip(sweep.dir_names()) {
+        copy_run(from, &out.join(name))?;
+    }
+    write_summary(sweep, &merged.points, out)
+}
+
+/// Copies a verified run directory: the files its `summary.json` lists, then `summary.json`.
+fn copy_run(from: &Path, to: &Path) -> Result<(), OutputError> {
+    #[derive(serde::Deserialize)]
+    struct Listed {
+        files: Vec<FileRecord>,
+    }
+    ensure_dir(to)?;
+    crate::output::remove_stale_temps(to)?;
+    let read = |p: &Path| std::fs::read(p).map_err(|e| OutputError::io(crate::output::Operation::Read, p, e));
+    let summary = read(&from.join("summary.json"))?;
+    let listed: Listed = serde_json::from_slice(&summary).map_err(|e| OutputError::io(crate::output::Operation::Read, &from.join("summary.json"), std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
+    for f in &listed.files {
+        // Only plain names (verified by `reuse`); never a path out of the directory.
+        if Path::new(&f.name).file_name().is_some_and(|n| n == f.name.as_str()) {
+            crate::output::write_atomic(&to.join(&f.name), &read(&from.join(&f.name))?)?;
+        }
+    }
+    crate::output::write_atomic(&to.join("summary.json"), &summary)?;
+    Ok(())
 }
 
 /// The table files of a sweep with plots in `plots`.

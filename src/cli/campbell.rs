@@ -11,9 +11,6 @@ use crate::modal::report::{campbell_text, write_campbell};
 use crate::modal::{campbell, NewtonOptions};
 use crate::output::OutputDir;
 
-/// Most per-rev lines drawn.
-pub const MAX_PER_REV: u32 = 100;
-
 /// Arguments of `blade campbell`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -43,13 +40,7 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     crate::params::apply_overrides(model.as_mut(), &args.set).map_err(input)?;
     super::modes::refuse_rotor(model.as_ref())?;
     let omegas = crate::units::parse_range(&args.omega, args.unit.as_deref(), "rad/s").map_err(|e| input(anyhow!("--omega: {e}")))?;
-    if !(1..=i64::from(MAX_PER_REV)).contains(&args.per_rev) {
-        return Err(input(anyhow!("--per-rev must be between 1 and {MAX_PER_REV}, got {}", args.per_rev)));
-    }
-    let per_rev = args.per_rev as u32;
-    if model.info().roles.rotor_speed.is_none() {
-        return Err(input(anyhow!("model `{}` names no rotor-speed parameter, so it has no Campbell diagram", model.info().name)));
-    }
+    let per_rev = crate::modal::campbell::check(model.as_ref(), args.per_rev).map_err(input)?;
     let out = OutputDir::open(&args.out, &super::command_line()).map_err(runtime)?;
     let c = campbell(model.as_ref(), &omegas, per_rev, &NewtonOptions::default()).map_err(input)?;
     let info = model.info();

@@ -14,6 +14,8 @@
 
 mod campbell;
 mod chain;
+mod linearise;
+mod merge;
 mod models;
 mod modes;
 mod rhs;
@@ -81,6 +83,10 @@ pub enum Command {
     Stability(stability::Args),
     /// Write a chain description (model description) from blade properties: the discretiser.
     Chain(chain::Args),
+    /// The state-space model (A, B, C, D) at the equilibrium, as JSON or NumPy .npz.
+    Linearise(linearise::Args),
+    /// Join the shards of a sweep (`blade sweep --shard K/N`) into the files of one unsharded run.
+    Merge(merge::Args),
 }
 
 /// Runs a command; returns what it prints on standard output (printed by
@@ -95,6 +101,8 @@ pub fn run(command: Command, registry: &Registry) -> Result<String, CliError> {
         Command::Campbell(a) => campbell::run(a, registry),
         Command::Stability(a) => stability::run(a, registry),
         Command::Chain(a) => chain::run(a),
+        Command::Linearise(a) => linearise::run(a, registry),
+        Command::Merge(a) => merge::run(a, registry),
     }
 }
 

@@ -9,12 +9,9 @@ use anyhow::anyhow;
 use blade_core::Registry;
 
 use super::{input, runtime, warn, CliError};
-use crate::case::{Case, Method, Solver};
+use crate::case::{Case, CaseSpec};
 use crate::output::{OutputDir, PlotFormat};
 use crate::run::{run, write, RunError, RunOptions, RunStatus};
-
-/// The model a run uses without `--model` or a case file.
-pub const DEFAULT_MODEL: &str = "lag_flap";
 
 /// The run options shared by `blade simulate` and `blade sweep`.
 #[derive(clap::Args)]
@@ -50,54 +47,23 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
+    /// The library's description of the case these options give.
+    pub fn spec(&self) -> CaseSpec {
+        CaseSpec {
+            case: self.case.clone(),
+            model: self.model.clone(),
+            set: self.set.clone(),
+            method: self.method.clone(),
+            rtol: self.rtol,
+            atol: self.atol,
+            samples: self.samples.clone(),
+            t_end: self.t_end,
+        }
+    }
+
     /// The case these options describe, validated.
     pub fn case(&self, registry: &Registry) -> Result<Case, CliError> {
-        let mut c = match &self.case {
-            Some(path) => crate::case::load(path, registry).map_err(|e| input(anyhow!("{e}")))?,
-            None => Case::paper(crate::params::model_by_name(registry, self.model.as_deref().unwrap_or(DEFAULT_MODEL)).map_err(input)?),
-        };
-        if let (Some(path), Some(model)) = (&self.case, &self.model)
-            && model != c.model.info().name
-        {
-            return Err(input(anyhow!("--model `{model}` disagrees with the case file `{}`, whose model is `{}`; leave --model out or change the case file", path.display(), c.model.info().name)));
-        }
-        crate::params::apply_overrides(c.model.as_mut(), &self.set).map_err(input)?;
-        if let Some(m) = &self.method {
-            let m = Method::parse(m).ok_or_else(|| input(anyhow!("--method: `{m}` is not a method; use `ode45` or `dop853`")))?;
-            c.solver = Solver::defaults(m);
-        }
-        if let Some(text) = &self.samples {
-            let limit = crate::case::MAX_SAMPLES;
-            let n: i64 = text.trim().parse().map_err(|_| input(anyhow!("--samples: `{text}` is not a whole number")))?;
-            if n < 2 || n as u64 > limit as u64 {
-                return Err(input(anyhow!("--samples: must be between 2 and {limit}, got {n}")));
-            }
-            c.time.samples = n as usize;
-        }
-        if let Some(t) = self.t_end {
-            if !(t.is_finite() && t > c.time.start) {
-                return Err(input(anyhow!("--t-end: must be a finite time after the start ({} s), got {}", blade_core::Num(c.time.start), blade_core::Num(t))));
-            }
-            c.time.end = t;
-        }
-        for (key, v, slot) in [("rtol", self.rtol, &mut c.solver.rtol), ("atol", self.atol, &mut c.solver.atol)] {
-            if let Some(x) = v {
-                c.solver.method.check_tolerance(key, x).map_err(|m| input(anyhow!("--{key}: {m}")))?;
-                *slot = x;
-            }
-        }
-        if let Err((key, m)) = c.time.check() {
-            let arg = match key {
-                "samples" => "--samples",
-                _ if self.t_end.is_some() => "--t-end",
-                _ => "the time grid",
-            };
-            return Err(input(anyhow!("{arg}: {m}")));
-        }
-        crate::case::check_memory(&c).map_err(|m| input(anyhow!("--samples: {m}")))?;
-        // The excitation must fit the model (e.g. the default Q1 needs a forcible first coordinate).
-        crate::system::ModelSystem::new(c.model.as_ref(), &c.excitation).map_err(|e| input(anyhow!("{}excitation: {e}", self.case.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())))?;
-        Ok(c)
+        self.spec().resolve(registry).map_err(input)
     }
 
     /// The plot formats: `--plots`, else the case's.

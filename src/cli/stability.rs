@@ -42,16 +42,8 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let mut model = crate::params::model_by_name(registry, &args.model).map_err(input)?;
     crate::params::apply_overrides(model.as_mut(), &args.set).map_err(input)?;
     let omegas = crate::units::parse_range(&args.omega, args.unit.as_deref(), "rad/s").map_err(|e| input(anyhow!("--omega: {e}")))?;
-    if let Some(w) = omegas.iter().find(|w| w.is_nan() || **w <= 0.0) {
-        return Err(input(anyhow!("--omega: every rotor speed must be positive (a periodic system needs a period), got {w} rad/s")));
-    }
+    crate::stability::check(model.as_ref(), &omegas, args.method).map_err(input)?;
     let info = model.info();
-    if info.roles.rotor_speed.is_none() {
-        return Err(input(anyhow!("model `{}` names no rotor-speed parameter, so it has no stability against rotor speed", info.name)));
-    }
-    if args.method == Method::Mbc && info.rotor.is_none() {
-        return Err(input(anyhow!("--method mbc: model `{}` is not described as a rotor ([rotor]); use --method floquet", info.name)));
-    }
     let out = OutputDir::open(&args.out, &super::command_line()).map_err(runtime)?;
     let options = StabilityOptions { method: args.method, ..StabilityOptions::default() };
     let s = sweep(model.as_ref(), &omegas, &options);

@@ -14,7 +14,9 @@ use super::{input, runtime, warn, CliError};
 use crate::batch::{BatchDir, BatchError};
 use crate::output::OutputDir;
 use crate::run::{RunOptions, RunStatus};
-use crate::sweep::{run_sweep, write_summary, Sweep, SweepValues};
+use crate::case::Case;
+use crate::shard::Shard;
+use crate::sweep::{run_sweep, write_shard_manifest, write_summary, Sweep, SweepValues};
 
 /// Arguments of `blade sweep`.
 #[derive(clap::Args)]
@@ -38,17 +40,63 @@ pub struct Args {
     /// sweep of the same inputs; their files are verified) and compute only the missing ones.
     #[arg(long)]
     pub resume: bool,
+    /// Compute only shard K of N (the values `i` with `i mod N = K`, from 0) and write its runs
+    /// and `shard.json` instead of the sweep tables; `blade merge` joins the shards.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+}
+
+/// The case, run options and values of a sweep's arguments, validated (before anything is run
+/// or written); shared by `blade sweep` and `blade merge`.
+pub(super) fn prepare(args: &Args, registry: &Registry) -> Result<(Case, RunOptions, SweepValues), CliError> {
+    let case = args.run.case(registry)?;
+    let options = RunOptions::full(args.run.plots(&case)?);
+    let values = SweepValues::parse(case.model.as_ref(), &args.param, &args.values, args.unit.as_deref()).map_err(input)?;
+    crate::case::check_memory(&case).map_err(|m| input(anyhow!("--samples: {m}")))?;
+    Ok((case, options, values))
+}
+
+/// This process's sweep arguments for a shard manifest: everything after `sweep` except
+/// `--out`, `--shard` and `--resume`, with a `--case` path made absolute (so that the merge may
+/// run elsewhere).
+fn stored_arguments() -> Vec<String> {
+    let argv: Vec<String> = std::env::args().collect();
+    let start = argv.iter().position(|a| a == "sweep").map_or(argv.len(), |i| i + 1);
+    let absolute = |p: &str| std::path::absolute(p).map_or_else(|_| p.to_owned(), |a| a.display().to_string());
+    let mut out = Vec::new();
+    let mut it = argv[start..].iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" | "--shard" => {
+                it.next();
+            }
+            "--resume" => {}
+            "--case" => {
+                out.push(a.clone());
+                if let Some(p) = it.next() {
+                    out.push(absolute(p));
+                }
+            }
+            _ if a.starts_with("--out=") || a.starts_with("--shard=") => {}
+            _ => match a.strip_prefix("--case=") {
+                Some(p) => out.push(format!("--case={}", absolute(p))),
+                None => out.push(a.clone()),
+            },
+        }
+    }
+    out
 }
 
 /// Runs `blade sweep`.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     // Everything is validated before anything is run or written.
-    let case = args.run.case(registry)?;
-    let options = RunOptions::full(args.run.plots(&case)?);
-    let values = SweepValues::parse(case.model.as_ref(), &args.param, &args.values, args.unit.as_deref()).map_err(input)?;
+    let (case, options, values) = prepare(&args, registry)?;
     let sweep = Sweep { case: &case, param_index: values.index, values: &values.si, display: &values.display, options: &options };
-    let names = sweep.dir_names();
-    crate::case::check_memory(&case).map_err(|m| input(anyhow!("--samples: {m}")))?;
+    let shard = args.shard.unwrap_or(Shard::WHOLE);
+    let names: Vec<String> = {
+        let all = sweep.dir_names();
+        shard.select(all.len()).into_iter().map(|i| all[i].clone()).collect()
+    };
 
     let out = OutputDir::open(&args.out, &super::command_line()).map_err(runtime)?;
     crate::interrupt::install();
@@ -64,14 +112,14 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
         indicatif::ProgressBar::hidden()
     };
     let files = BatchDir { dir: out.path(), resume: args.resume };
-    let outcome = run_sweep(&sweep, files, Some(crate::interrupt::flag()), &|| bar.inc(1));
+    let outcome = run_sweep(&sweep, shard, files, Some(crate::interrupt::flag()), &|| bar.inc(1));
     bar.finish_and_clear();
     let outcome = match outcome {
         Ok(o) => o,
         Err(BatchError::Interrupted { complete, missing }) => {
             let list = |ks: &[String]| if ks.is_empty() { "none".to_owned() } else { ks.join(", ") };
             return Err(CliError::Interrupted(anyhow!(
-                "interrupted: {} of {} runs complete and kept in {} ({}); missing: {}; the sweep tables were not written. \
+                "interrupted: {} of {} runs complete and kept in {} ({}); missing: {}; the sweep tables (or the shard manifest) were not written. \
                  Run the same command with --resume to compute only the missing runs",
                 complete.len(),
                 names.len(),
@@ -89,10 +137,20 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     }
     let points = outcome.points;
     let reused = points.iter().filter(|p| p.reused).count();
-    let tables = write_summary(&sweep, &points, out.path()).map_err(runtime)?;
+    let tables = match args.shard {
+        None => write_summary(&sweep, &points, out.path()).map_err(runtime)?,
+        Some(shard) => vec![write_shard_manifest(&sweep, shard, stored_arguments(), out.path()).map_err(runtime)?],
+    };
     let info = case.model.info();
     let mut s = String::new();
-    let _ = writeln!(s, "{}: sweep of {} over {} values", info.name, args.param, points.len());
+    match args.shard {
+        None => {
+            let _ = writeln!(s, "{}: sweep of {} over {} values", info.name, args.param, points.len());
+        }
+        Some(shard) => {
+            let _ = writeln!(s, "{}: shard {shard} of the sweep of {} over {} values: {} values", info.name, args.param, values.si.len(), points.len());
+        }
+    }
     if args.resume {
         let _ = writeln!(s, "  {reused} runs reused from {}, {} computed", args.out.display(), points.len() - reused);
     }
@@ -118,7 +176,10 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
             warn(&format!("warning: {name}: {a}"));
         }
     }
-    warn(&format!("wrote the sweep tables ({} files) to {}", tables.len(), args.out.display()));
+    match args.shard {
+        None => warn(&format!("wrote the sweep tables ({} files) to {}", tables.len(), args.out.display())),
+        Some(shard) => warn(&format!("wrote shard {shard} ({} runs and {}) to {}; join the shards with `blade merge OUT SHARD_DIR...`", points.len(), crate::shard::MANIFEST, args.out.display())),
+    }
     if partial.is_empty() {
         Ok(s)
     } else {

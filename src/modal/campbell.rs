@@ -9,6 +9,9 @@
 
 use blade_core::Model;
 
+/// Most per-rev lines drawn.
+pub const MAX_PER_REV: u32 = 100;
+
 use super::equilibrium::NewtonOptions;
 use super::modes::{modal_analysis, ModalError, Mode};
 
@@ -157,4 +160,19 @@ fn find_crossings(points: &[CampbellPoint], max_per_rev: u32) -> Vec<Crossing> {
     }
     out.sort_by(|x, y| x.omega.total_cmp(&y.omega).then(x.per_rev.cmp(&y.per_rev)));
     out
+}
+
+/// Checks a Campbell request before anything is computed: `per_rev` lines from 1 to
+/// [`MAX_PER_REV`] and a model with a rotor-speed parameter. Returns `per_rev`.
+///
+/// # Errors
+/// The first thing wrong, as a message naming the argument (`--per-rev`).
+pub fn check(model: &dyn Model, per_rev: i64) -> Result<u32, anyhow::Error> {
+    if !(1..=i64::from(MAX_PER_REV)).contains(&per_rev) {
+        return Err(anyhow::anyhow!("--per-rev must be between 1 and {MAX_PER_REV}, got {per_rev}"));
+    }
+    if model.info().roles.rotor_speed.is_none() {
+        return Err(anyhow::anyhow!("model `{}` names no rotor-speed parameter, so it has no Campbell diagram", model.info().name));
+    }
+    Ok(per_rev as u32)
 }

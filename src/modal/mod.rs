@@ -18,14 +18,17 @@
 //!   nalgebra's decompositions.
 //! * [`campbell`]: frequencies against rotor speed, with the per-rev excitation lines
 //!   and their crossings.
-//! * [`report`]: the tables, plots and text of `blade modes` and `blade campbell`.
+//! * [`state_space`]: `A`, `B`, `C`, `D` at the equilibrium (`blade linearise`).
+//! * [`report`]: the tables, plots and text of `blade modes` and `blade campbell`, and the files of `blade linearise`.
 
 pub mod campbell;
 pub mod equilibrium;
 pub mod modes;
 pub mod report;
+pub mod state_space;
 
 pub use campbell::{campbell, Campbell, CampbellError, Crossing};
 pub use equilibrium::{equilibrium, Equilibrium, EquilibriumError, NewtonOptions};
 pub use modes::{linearise, modal_analysis, Linearisation, Mode, ModalAnalysis, ModalError, Stability};
 pub use report::{modes_table, ModesRow, ModesTable};
+pub use state_space::{state_space, Signal, StateSpace};

@@ -119,8 +119,13 @@ pub fn write_modes(t: &ModesTable, dir: &Path) -> Result<Vec<FileRecord>, Output
     }
     let mut set = StagedSet::new();
     set.push(Table::new(cols).stage_csv(&dir.join("modes.csv"))?);
-    set.push(stage_json(&dir.join("modes.json"), &serde_json::json!({ "model": info.name, "parameter": t.parameter, "rows": rows }))?);
+    set.push(stage_json(&dir.join("modes.json"), &modes_json(t))?);
     set.commit()
+}
+
+/// The content of `modes.json` (also what the Python package's `blade.modes` returns).
+pub fn modes_json(t: &ModesTable) -> serde_json::Value {
+    serde_json::json!({ "model": t.info.name, "parameter": t.parameter, "rows": t.rows })
 }
 
 /// What `blade campbell` prints.
@@ -133,6 +138,12 @@ pub fn campbell_text(c: &Campbell, info: &ModelInfo) -> String {
         let _ = writeln!(s, "  mode {} ({}) x {}/rev at Omega = {} rad/s ({} rpm), f = {} Hz", x.mode + 1, x.dominant, x.per_rev, Fixed(x.omega, 3), Fixed(x.omega * 60.0 / (2.0 * std::f64::consts::PI), 1), Fixed(x.frequency_hz, 3));
     }
     s
+}
+
+/// The content of `campbell.json`: the speeds and the per-rev crossings.
+pub fn campbell_json(c: &Campbell, info: &ModelInfo) -> serde_json::Value {
+    let omegas: Vec<f64> = c.points.iter().map(|p| p.omega).collect();
+    serde_json::json!({ "model": info.name, "omega_rad_s": omegas, "crossings": c.crossings })
 }
 
 /// Writes `campbell.csv`, `crossings.csv`, `campbell.json`, `campbell.png` and
@@ -162,7 +173,7 @@ pub fn write_campbell(c: &Campbell, info: &ModelInfo, dir: &Path) -> Result<Vec<
         ])
         .stage_csv(&dir.join("crossings.csv"))?,
     );
-    set.push(stage_json(&dir.join("campbell.json"), &serde_json::json!({ "model": name, "omega_rad_s": omegas, "crossings": x }))?);
+    set.push(stage_json(&dir.join("campbell.json"), &campbell_json(c, info))?);
     let mut plot = Plot::new(format!("Campbell diagram: {name}"), "rotor speed Omega [rad/s]", "frequency [Hz]");
     for k in 0..n {
         plot = plot.with_series(Series::from_xy(format!("mode {}", k + 1), &omegas, &freq(k), SeriesStyle::LineMarkers));
@@ -178,4 +189,52 @@ pub fn write_campbell(c: &Campbell, info: &ModelInfo, dir: &Path) -> Result<Vec<
     set.push(stage_plot(&plot, &dir.join("campbell.png"))?);
     set.push(stage_plot(&plot, &dir.join("campbell.svg"))?);
     set.commit()
+}
+
+/// The JSON of `blade linearise` (see [`super::state_space`] for the conventions): the model, its
+/// parameters, the equilibrium, the named signals with units, and `A`, `B`, `C`, `D` row-major.
+pub fn state_space_json(ss: &super::StateSpace, model: &dyn Model) -> serde_json::Value {
+    use super::state_space::rows;
+    let info = model.info();
+    let parameters: serde_json::Map<String, serde_json::Value> = info.parameters.iter().zip(model.params()).map(|(p, v)| (p.name.to_owned(), serde_json::json!(v))).collect();
+    serde_json::json!({
+        "model": info.name,
+        "parameters": parameters,
+        "conventions": "x' = A x + B u, y = C x + D u; x = [q - q_equilibrium, q'], u = generalised forces on the forcible coordinates, y = x; matrices row-major",
+        "equilibrium": info.coordinates.iter().zip(&ss.equilibrium).map(|(c, q)| serde_json::json!({ "coordinate": c.name, "unit": c.unit, "value": q })).collect::<Vec<_>>(),
+        "states": ss.states,
+        "inputs": ss.inputs,
+        "outputs": ss.outputs,
+        "A": rows(&ss.a),
+        "B": rows(&ss.b),
+        "C": rows(&ss.c),
+        "D": rows(&ss.d),
+    })
+}
+
+/// The `.npz` of `blade linearise`: `A`, `B`, `C`, `D` (float64, C order), `q_equilibrium`,
+/// `states`, `state_units`, `inputs`, `input_units`, `outputs`, `output_units`,
+/// `parameter_names`, `parameter_values`.
+pub fn state_space_npz(ss: &super::StateSpace, model: &dyn Model) -> Result<Vec<u8>, String> {
+    use crate::output::npz::{npz, Array};
+    let info = model.info();
+    let matrix = |m: &nalgebra::DMatrix<f64>| Array::matrix(m.nrows(), m.ncols(), (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| m[(i, j)])));
+    let names = |s: &[super::Signal]| Array::Text(s.iter().map(|x| x.name.clone()).collect());
+    let units = |s: &[super::Signal]| Array::Text(s.iter().map(|x| x.unit.clone()).collect());
+    let arrays = [
+        ("A", matrix(&ss.a)),
+        ("B", matrix(&ss.b)),
+        ("C", matrix(&ss.c)),
+        ("D", matrix(&ss.d)),
+        ("q_equilibrium", Array::vector(&ss.equilibrium)),
+        ("states", names(&ss.states)),
+        ("state_units", units(&ss.states)),
+        ("inputs", names(&ss.inputs)),
+        ("input_units", units(&ss.inputs)),
+        ("outputs", names(&ss.outputs)),
+        ("output_units", units(&ss.outputs)),
+        ("parameter_names", Array::Text(info.parameters.iter().map(|p| p.name.to_owned()).collect())),
+        ("parameter_values", Array::vector(&model.params())),
+    ];
+    npz(&arrays).map_err(|e| e.to_string())
 }

@@ -21,6 +21,7 @@
 //! * [`record`]: [`FileRecord`], [`verify`].
 //! * [`lock`][]: [`OutputDir`].
 //! * [`target`]: what is at a path before it is written.
+//! * [`npz`]: NumPy `.npy` arrays in an `.npz` archive (`blade linearise`).
 //!
 //! All fallible functions return [`OutputError`], which names the path and
 //! the failed operation.
@@ -28,6 +29,7 @@
 pub mod atomic;
 pub mod error;
 pub mod lock;
+pub mod npz;
 pub mod plot;
 pub mod record;
 pub mod table;

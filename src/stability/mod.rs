@@ -300,3 +300,23 @@ fn boundary(model: &dyn Model, a: f64, b: f64, options: &StabilityOptions) -> Op
     }
     Some(0.5 * (lo + hi))
 }
+
+/// Checks a stability request before anything is computed: every speed positive, a model with a
+/// rotor-speed parameter, and multiblade coordinates only for a `[rotor]`. The messages name the
+/// command-line arguments (`--omega`, `--method`), as `blade stability` and the Python package show them.
+///
+/// # Errors
+/// The first thing wrong, as a message.
+pub fn check(model: &dyn blade_core::Model, omegas: &[f64], method: Method) -> Result<(), anyhow::Error> {
+    if let Some(w) = omegas.iter().find(|w| w.is_nan() || **w <= 0.0) {
+        return Err(anyhow::anyhow!("--omega: every rotor speed must be positive (a periodic system needs a period), got {w} rad/s"));
+    }
+    let info = model.info();
+    if info.roles.rotor_speed.is_none() {
+        return Err(anyhow::anyhow!("model `{}` names no rotor-speed parameter, so it has no stability against rotor speed", info.name));
+    }
+    if method == Method::Mbc && info.rotor.is_none() {
+        return Err(anyhow::anyhow!("--method mbc: model `{}` is not described as a rotor ([rotor]); use --method floquet", info.name));
+    }
+    Ok(())
+}

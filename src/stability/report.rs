@@ -75,6 +75,23 @@ pub fn stability_text(s: &Sweep, info: &ModelInfo) -> String {
     out
 }
 
+/// The content of `stability.json` (also what the Python package's `blade.stability` returns):
+/// every speed's modes, the tracks and the unstable ranges.
+pub fn stability_json(s: &Sweep, info: &ModelInfo) -> serde_json::Value {
+    let names = track_names(s);
+    let points: Vec<serde_json::Value> = s
+        .omegas
+        .iter()
+        .zip(&s.points)
+        .map(|(w, p)| match p {
+            Ok(p) => serde_json::json!({ "omega": w, "method": p.method, "mbc_residual": p.mbc_residual, "modes": p.modes }),
+            Err(e) => serde_json::json!({ "omega": w, "error": e.to_string() }),
+        })
+        .collect();
+    let tracks: Vec<serde_json::Value> = names.iter().zip(&s.tracks).map(|(n, t)| serde_json::json!({ "name": n, "modes": t.modes })).collect();
+    serde_json::json!({ "model": info.name, "points": points, "tracks": tracks, "unstable_ranges": s.ranges })
+}
+
 /// Writes the files of `blade stability` into `dir` (which must exist).
 ///
 /// # Errors
@@ -92,17 +109,7 @@ pub fn write_stability(s: &Sweep, info: &ModelInfo, dir: &Path) -> Result<Vec<Fi
     }
     let mut set = StagedSet::new();
     set.push(Table::new(cols).stage_csv(&dir.join("stability.csv"))?);
-    let points: Vec<serde_json::Value> = s
-        .omegas
-        .iter()
-        .zip(&s.points)
-        .map(|(w, p)| match p {
-            Ok(p) => serde_json::json!({ "omega": w, "method": p.method, "mbc_residual": p.mbc_residual, "modes": p.modes }),
-            Err(e) => serde_json::json!({ "omega": w, "error": e.to_string() }),
-        })
-        .collect();
-    let tracks: Vec<serde_json::Value> = names.iter().zip(&s.tracks).map(|(n, t)| serde_json::json!({ "name": n, "modes": t.modes })).collect();
-    set.push(stage_json(&dir.join("stability.json"), &serde_json::json!({ "model": info.name, "points": points, "tracks": tracks, "unstable_ranges": s.ranges }))?);
+    set.push(stage_json(&dir.join("stability.json"), &stability_json(s, info))?);
 
     // Frequencies, with the regressing-lag line Omega - omega_lag (omega_lag: the collective mode of the
     // first blade coordinate, the rotating lag frequency).

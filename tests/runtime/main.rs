@@ -10,4 +10,5 @@ mod output_files;
 mod proptest_cases;
 mod spectrum_synthetic;
 mod stability;
+mod state_space;
 mod trees;

@@ -189,3 +189,48 @@ fn every_run_error_exits_with_its_code_names_the_place_and_changes_no_file() {
     assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), cases.len(), failures.join("\n"));
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+#[test]
+fn linearise_writes_json_and_npz_and_refuses_bad_outputs() {
+    let dir = std::env::temp_dir().join(format!("blade-linearise-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (json, npz) = (dir.join("lf.json"), dir.join("lf.npz"));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_blade")).args(["linearise", "--model", "lag_flap", "--set", "gamma=20deg", "--out"]).arg(&json).arg("--out").arg(&npz).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("4 states, 2 inputs, 4 outputs"), "{}", String::from_utf8_lossy(&o.stdout));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["A"].as_array().unwrap().len(), 4);
+    assert_eq!(v["B"][2].as_array().unwrap().len(), 2);
+    assert_eq!(v["states"][3]["name"], "beta_dot");
+    assert_eq!(v["inputs"][0]["unit"], "N m");
+    let bytes = std::fs::read(&npz).unwrap();
+    assert_eq!(&bytes[..2], b"PK");
+    for name in ["A.npy", "B.npy", "C.npy", "D.npy", "q_equilibrium.npy", "states.npy"] {
+        assert!(bytes.windows(name.len()).any(|w| w == name.as_bytes()), "{name} not in the archive");
+    }
+    // The same model twice gives the same bytes.
+    let again = dir.join("again.npz");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_blade")).args(["linearise", "--model", "lag_flap", "--set", "gamma=20deg", "--out"]).arg(&again).output().unwrap();
+    assert!(o.status.success());
+    assert_eq!(std::fs::read(&again).unwrap(), bytes);
+    // To standard output.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_blade")).args(["linearise", "--model", "flap_flap", "--out", "-"]).output().unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["model"], "flap_flap");
+    // Bad input: exit 2, a message naming the argument, nothing written.
+    for (args, fragment) in [
+        (vec!["--model", "lag_flap", "--out", "x.mat"], "unknown format `.mat`"),
+        (vec!["--model", "lag_flp", "--out", "x.json"], "lag_flap"),
+        (vec!["--model", "ground_resonance_hammond", "--out", "x.json"], "blade stability"),
+        (vec!["--model", "lag_flap", "--set", "gama=1", "--out", "x.json"], "gamma"),
+    ] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_blade")).arg("linearise").args(&args).current_dir(&dir).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(fragment), "{args:?}: `{fragment}` not in {err}");
+        assert!(!dir.join("x.json").exists() && !dir.join("x.mat").exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

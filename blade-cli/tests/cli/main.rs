@@ -9,5 +9,6 @@ mod modes_cli;
 mod paper_study;
 mod rhs_cli;
 mod run_failures;
+mod shard_cli;
 mod simulate_cli;
 mod sweep_cli;

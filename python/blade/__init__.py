@@ -1,0 +1,161 @@
+"""blade: rotor-blade multibody models and their analyses, from Python.
+
+The models are the ones shipped with the blade tool (generated from their descriptions by
+symbolic derivation; ``blade.models()`` lists them). Everything here calls the same Rust library
+as the ``blade`` command line, so values and error messages are the CLI's:
+
+* ``Model(name, **params)``: the equations ``M(t, q) q'' = F(t, q, q') + Q`` of a model, with
+  ``mass_matrix``, ``forces``, ``acceleration``, the Jacobians and the energies on NumPy arrays,
+  and ``rhs(t, y)`` with SciPy's ``solve_ivp`` signature (``y = [q, q']``, unforced).
+* ``simulate``: one run of ``blade simulate`` (the paper's excited run by default), as arrays.
+* ``modes``, ``campbell``, ``stability``, ``linearise``: ``blade modes``, ``blade campbell``,
+  ``blade stability`` and ``blade linearise``, as the dicts of their JSON files (matrices and
+  tables as NumPy arrays).
+
+Parameters are SI numbers, or strings with a unit as on the command line (``gamma="20deg"``).
+Bad input raises ``ValueError`` (the CLI's exit code 2) with the CLI's message; a computation
+that fails raises ``RuntimeError``.
+"""
+
+from __future__ import annotations
+
+import json as _json
+from typing import Any, Dict, List, Optional, Sequence, Union
+
+import numpy as _np
+
+from . import _blade
+
+__version__ = _blade.__version__
+__all__ = ["Model", "models", "simulate", "modes", "campbell", "stability", "linearise", "__version__"]
+
+
+def models() -> List[Dict[str, Any]]:
+    """Every shipped model: name, summary, dof, coordinates and parameters (with defaults and units)."""
+    return _json.loads(_blade._models_json())
+
+
+class Model(_blade.Model):
+    """A model with its parameters: ``Model("lag_flap", gamma=np.radians(20))``.
+
+    Arrays are 1-D ``float64`` of the model's ``dof`` (``q``, ``qd``) or ``2 dof`` (``y``);
+    matrices come back ``dof x dof``. ``t`` defaults to 0 (it matters only for models with a
+    prescribed motion of time, such as rotors).
+    """
+
+    @property
+    def coordinates(self) -> List[Dict[str, Any]]:
+        """The coordinates: name, label, unit, whether a force may act on them."""
+        return _json.loads(self._info_json())["coordinates"]
+
+    @property
+    def parameters(self) -> Dict[str, float]:
+        """The current parameter values (SI), by name."""
+        return {p["name"]: p["value"] for p in _json.loads(self._info_json())["parameters"]}
+
+    @property
+    def info(self) -> Dict[str, Any]:
+        """The full description: summary, coordinates, parameters with units and meanings."""
+        return _json.loads(self._info_json())
+
+
+_ModelArg = Union[str, Model]
+
+
+def _model(model: _ModelArg, params: Dict[str, Any]) -> Model:
+    if isinstance(model, Model):
+        if params:
+            m = Model(model.name, **model.parameters)
+            m.set(**params)
+            return m
+        return model
+    if isinstance(model, str):
+        return Model(model, **params)
+    raise TypeError(f"model: expected a model name or a blade.Model, got {type(model).__name__}")
+
+
+def _speeds(omega: Union[str, Sequence[float], _np.ndarray], unit: Optional[str]) -> List[float]:
+    if isinstance(omega, str):
+        return _blade._parse_range(omega, unit)
+    values = [float(w) for w in _np.asarray(omega, dtype=float).ravel()]
+    if unit is not None:
+        raise ValueError("--unit: give the speeds in rad/s as numbers, or as text FROM:TO:STEP with a unit")
+    return values
+
+
+def _setting(name: str, value: Any) -> str:
+    if isinstance(value, str):
+        return f"{name}={value}"
+    return f"{name}={float(value)!r}"
+
+
+def simulate(
+    model: Optional[_ModelArg] = None,
+    *,
+    case: Optional[str] = None,
+    method: Optional[str] = None,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    samples: Optional[int] = None,
+    t_end: Optional[float] = None,
+    **params: Any,
+) -> Dict[str, Any]:
+    """One run of ``blade simulate``, without files.
+
+    Without ``case`` the run is the paper's (chirp ``Q1`` on the first coordinate, ode45 at
+    MATLAB's tolerances, 2000 samples over 55 s) of ``model`` (default ``lag_flap``) with its
+    parameters; ``case`` is a case file (TOML), whose model ``model`` must then be if given.
+    ``method``, ``rtol``, ``atol``, ``samples``, ``t_end`` and the parameters override as the
+    CLI's flags do. Returns ``t`` (samples), ``q`` and ``qd`` (samples x dof), ``status``,
+    ``stats``, the linearised ``modes`` and the spectral ``peaks_hz`` per coordinate.
+    """
+    if isinstance(model, Model):
+        name: Optional[str] = model.name
+        settings = model._settings() + [_setting(k, v) for k, v in params.items()]
+    else:
+        name = model
+        settings = [_setting(k, v) for k, v in params.items()]
+    t, states, summary = _blade._simulate(model=name, case=case, method=method, rtol=rtol, atol=atol, samples=samples, t_end=t_end, settings=settings)
+    out = _json.loads(summary)
+    n = states.shape[1] // 2
+    out.update({"t": t, "q": states[:, :n], "qd": states[:, n:]})
+    return out
+
+
+def modes(model: _ModelArg = "lag_flap", **params: Any) -> Dict[str, Any]:
+    """``blade modes``: the equilibrium and the natural modes (the content of ``modes.json``)."""
+    return _json.loads(_blade._modes(_model(model, params)))
+
+
+def campbell(model: _ModelArg, omega: Union[str, Sequence[float], _np.ndarray], *, unit: Optional[str] = None, per_rev: int = 6, **params: Any) -> Dict[str, Any]:
+    """``blade campbell``: modes against rotor speed.
+
+    ``omega`` is ``"FROM:TO:STEP"`` (in ``unit``, default rad/s) or the speeds in rad/s. Returns
+    the content of ``campbell.json`` (speeds, per-rev crossings) with ``frequency_hz`` and
+    ``damping_ratio`` (speeds x modes, NaN where a speed failed), the table of ``campbell.csv``.
+    """
+    m = _model(model, params)
+    text, hz, zeta = _blade._campbell(m, _speeds(omega, unit), per_rev)
+    out = _json.loads(text)
+    out.update({"frequency_hz": hz, "damping_ratio": zeta})
+    return out
+
+
+def stability(model: _ModelArg, omega: Union[str, Sequence[float], _np.ndarray], *, unit: Optional[str] = None, method: str = "auto", **params: Any) -> Dict[str, Any]:
+    """``blade stability``: fixed-frame modes of a rotor against rotor speed (multiblade
+    coordinates, Floquet, or ``auto``), the MAC-tracked modes and the unstable ranges (the
+    content of ``stability.json``)."""
+    m = _model(model, params)
+    return _json.loads(_blade._stability(m, _speeds(omega, unit), method))
+
+
+def linearise(model: _ModelArg = "lag_flap", **params: Any) -> Dict[str, Any]:
+    """``blade linearise``: ``x' = A x + B u``, ``y = C x + D u`` at the equilibrium, with
+    ``x = [q - q*, q']`` and ``u`` the generalised forces on the forcible coordinates. ``A``,
+    ``B``, ``C``, ``D`` as NumPy arrays; the rest as in the JSON file."""
+    out = _json.loads(_blade._linearise(_model(model, params)))
+    for k in ("A", "B", "C", "D"):
+        rows = out[k]
+        cols = len(rows[0]) if rows else 0
+        out[k] = _np.array(rows, dtype=float).reshape(len(rows), cols)
+    return out

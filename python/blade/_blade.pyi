@@ -1,0 +1,59 @@
+"""Type stubs of the compiled extension ``blade._blade`` (use the ``blade`` package's names)."""
+
+from os import PathLike
+from typing import List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Vec = npt.NDArray[np.float64]
+_Mat = npt.NDArray[np.float64]
+_In = Union[npt.ArrayLike, Sequence[float]]
+
+class Model:
+    """A model with its parameters: ``Model("lag_flap", gamma=0.349)``; see ``blade.Model``."""
+
+    def __new__(cls, name: str, **params: Union[float, str]) -> "Model": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    def set(self, **params: Union[float, str]) -> None:
+        """Sets parameters (SI numbers or strings with a unit); a bad one changes nothing."""
+    def param(self, name: str) -> float:
+        """The value of one parameter (SI)."""
+    def mass_matrix(self, q: _Vec, t: float = 0.0) -> _Mat:
+        """``M(t, q)``, ``dof x dof``."""
+    def forces(self, q: _Vec, qd: _Vec, t: float = 0.0) -> _Vec:
+        """``F(t, q, q')`` without external forces."""
+    def acceleration(self, q: _Vec, qd: _Vec, t: float = 0.0, qext: Optional[_Vec] = None) -> _Vec:
+        """``q''`` solving ``M q'' = F + qext``."""
+    def jacobian_q(self, q: _Vec, qd: _Vec, t: float = 0.0) -> _Mat:
+        """``dF/dq``, ``dof x dof``."""
+    def jacobian_qd(self, q: _Vec, qd: _Vec, t: float = 0.0) -> _Mat:
+        """``dF/dq'``, ``dof x dof``."""
+    def energies(self, q: _Vec, qd: _Vec, t: float = 0.0) -> Tuple[float, float, float]:
+        """``(kinetic, potential, jacobi)`` in J."""
+    def rhs(self, t: float, y: _Vec) -> _Vec:
+        """``[q', q'']`` at ``y = [q, q']``, unforced: ``scipy.integrate.solve_ivp(m.rhs, ...)``."""
+    def _info_json(self) -> str: ...
+    def _settings(self) -> List[str]: ...
+
+def _models_json() -> str: ...
+def _simulate(
+    model: Optional[str] = None,
+    case: Optional[Union[str, PathLike[str]]] = None,
+    method: Optional[str] = None,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    samples: Optional[int] = None,
+    t_end: Optional[float] = None,
+    settings: List[str] = ...,
+) -> Tuple[_Vec, _Mat, str]: ...
+def _modes(model: Model) -> str: ...
+def _campbell(model: Model, omegas: List[float], per_rev: int = 6) -> Tuple[str, _Mat, _Mat]: ...
+def _stability(model: Model, omegas: List[float], method: str = "auto") -> str: ...
+def _linearise(model: Model) -> str: ...
+def _parse_range(text: str, unit: Optional[str] = None) -> List[float]: ...

@@ -1,0 +1,90 @@
+//! `blade linearise`: the state-space model `A`, `B`, `C`, `D` at the equilibrium, as JSON or NumPy
+//! `.npz` (conventions in `blade::modal::state_space`).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::anyhow;
+use blade_core::Registry;
+
+use super::{input, runtime, CliError};
+use crate::modal::report::{state_space_json, state_space_npz};
+use crate::modal::{linearise, state_space, NewtonOptions};
+
+/// Arguments of `blade linearise`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Model name (see `blade models`).
+    #[arg(long, default_value = "lag_flap")]
+    pub model: String,
+    /// Parameter override `name=value[unit]`, repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Write the model here; the format follows the extension: `.json` or `.npz` (NumPy). Repeat it for
+    /// both. `-` writes the JSON to standard output.
+    #[arg(long, required = true)]
+    pub out: Vec<PathBuf>,
+}
+
+/// The format of an `--out` path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    Json,
+    Npz,
+}
+
+fn format_of(path: &Path) -> Result<Format, CliError> {
+    if path.as_os_str() == "-" {
+        return Ok(Format::Json);
+    }
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("json") => Ok(Format::Json),
+        Some("npz") => Ok(Format::Npz),
+        other => Err(input(anyhow!(
+            "--out `{}`: {}; write `.json` or `.npz` (for MATLAB, `scipy.io.savemat` converts the .npz arrays)",
+            path.display(),
+            other.map_or_else(|| "no extension".to_owned(), |e| format!("unknown format `.{e}`"))
+        ))),
+    }
+}
+
+/// Runs `blade linearise`.
+pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
+    let mut model = crate::params::model_by_name(registry, &args.model).map_err(input)?;
+    crate::params::apply_overrides(model.as_mut(), &args.set).map_err(input)?;
+    super::modes::refuse_rotor(model.as_ref())?;
+    let formats = args.out.iter().map(|p| format_of(p)).collect::<Result<Vec<_>, _>>()?;
+    let lin = linearise(model.as_ref(), &NewtonOptions::default()).map_err(runtime)?;
+    let ss = state_space(&lin, model.info()).map_err(runtime)?;
+    let mut stdout = String::new();
+    for (path, format) in args.out.iter().zip(formats) {
+        let bytes = match format {
+            Format::Json => (serde_json::to_string_pretty(&state_space_json(&ss, model.as_ref())).map_err(runtime)? + "\n").into_bytes(),
+            Format::Npz => state_space_npz(&ss, model.as_ref()).map_err(|e| runtime(anyhow!("--out `{}`: {e}", path.display())))?,
+        };
+        stdout.push_str(&write_bytes(path, &bytes)?);
+    }
+    let info = model.info();
+    let q: Vec<String> = info.coordinates.iter().zip(&ss.equilibrium).map(|(c, q)| format!("{} = {q:.6e} {}", c.name, c.unit)).collect();
+    let summary = format!("{}: state-space model at the equilibrium ({}): {} states, {} inputs, {} outputs", info.name, q.join(", "), ss.states.len(), ss.inputs.len(), ss.outputs.len());
+    if !stdout.is_empty() {
+        // The JSON goes to standard output, the summary to standard error.
+        super::warn(&summary);
+        return Ok(stdout);
+    }
+    let mut s = summary + "\n";
+    for p in &args.out {
+        let _ = writeln!(s, "  wrote {}", p.display());
+    }
+    Ok(s)
+}
+
+fn write_bytes(path: &Path, bytes: &[u8]) -> Result<String, CliError> {
+    use crate::output::FileOutput;
+    let at = |e: crate::output::OutputError| runtime(anyhow!("--out: {e}"));
+    match crate::output::file_output(path).map_err(at)? {
+        FileOutput::Stdout => Ok(String::from_utf8_lossy(bytes).into_owned()),
+        FileOutput::WriteThrough(p) => crate::output::write_through(&p, bytes).map(|()| String::new()).map_err(at),
+        FileOutput::Replace(p) => crate::output::write_atomic(&p, bytes).map(|_| String::new()).map_err(at),
+    }
+}
