@@ -1,14 +1,13 @@
-//! Shards of a sweep: `--shard K/N` computes only the points `i` with `i mod N = K`
-//! (round robin, so that points of similar cost spread over the shards), and
-//! `blade merge` joins the shards' directories into exactly the files one
-//! unsharded run writes.
+//! Shards of a sweep or an analysis: `--shard K/N` computes only the points `i` with
+//! `i mod N = K` (round robin, so that points of similar cost spread over the shards), and
+//! `blade merge` joins the shards into exactly the files one unsharded run writes.
 //!
-//! A shard directory holds the shard's run directories and `shard.json`, the
-//! manifest: which shard of which sweep it is (the sweep's fingerprint, which
-//! covers every run's inputs and the build that computed it), the sweep's
-//! arguments (to rebuild the sweep when merging) and the points it holds. The
-//! manifest is written last, atomically, when every run of the shard is on
-//! disk: a shard directory without one is not finished.
+//! Every shard writes `shard.json`, the manifest: which shard of which command's run it is,
+//! a fingerprint of the inputs and of the build that computed it, the command's arguments (to
+//! rebuild the run when merging) and the points it holds. A sweep's shard directory also holds
+//! the shard's run directories; an analysis' (`blade stability`, `campbell`, `modes --param`)
+//! keeps its results in the manifest (every number, so that they read back exactly). The
+//! manifest is written last, atomically: a shard directory without one is not finished.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -21,6 +20,14 @@ pub const MANIFEST: &str = "shard.json";
 
 /// What a manifest says it is (`kind`); other JSON files are not manifests.
 pub const SWEEP_KIND: &str = "blade sweep shard";
+/// A shard of `blade stability --shard`.
+pub const STABILITY_KIND: &str = "blade stability shard";
+/// A shard of `blade campbell --shard`.
+pub const CAMPBELL_KIND: &str = "blade campbell shard";
+/// A shard of `blade modes --param ... --shard`.
+pub const MODES_KIND: &str = "blade modes shard";
+/// Every kind of shard.
+pub const KINDS: [&str; 4] = [SWEEP_KIND, STABILITY_KIND, CAMPBELL_KIND, MODES_KIND];
 
 /// Shard `index` of `count` (from 0: Slurm's `SLURM_ARRAY_TASK_ID` of `--array=0-(count-1)`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -116,8 +123,88 @@ pub struct Manifest {
     pub arguments: Vec<String>,
     /// Number of points of the whole sweep.
     pub total_points: usize,
-    /// The run directories this shard holds, in value order.
+    /// The points this shard holds, in order: run directories of a sweep, speeds or values of an
+    /// analysis.
     pub points: Vec<String>,
+    /// An analysis shard's results (`{"index": i, "point": ...}` per point it holds); a sweep
+    /// shard's results are its run directories.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub results: Option<serde_json::Value>,
+}
+
+/// A fingerprint (FNV-1a, 64 bits) of a JSON description of inputs.
+pub fn fingerprint_of(inputs: &serde_json::Value) -> String {
+    let text = inputs.to_string();
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
+    format!("fnv1a64:{hash:016x}")
+}
+
+/// The inputs of an analysis that a shard's fingerprint covers: this build, the model's
+/// equations and parameters, the points and the analysis' own settings.
+pub fn analysis_inputs(kind: &str, model: &dyn blade_core::Model, points: &[f64], settings: serde_json::Value) -> serde_json::Value {
+    let info = model.info();
+    let params: Vec<serde_json::Value> = info.parameters.iter().zip(model.params()).map(|(p, v)| serde_json::json!([p.name, v])).collect();
+    serde_json::json!({ "kind": kind, "build": Build::of(model), "model": info.name, "parameters": params, "points": points, "settings": settings })
+}
+
+/// What an analysis shard's manifest says of its run (besides the shard and its results).
+#[derive(Debug, Clone)]
+pub struct AnalysisRun<'a> {
+    /// [`STABILITY_KIND`], [`CAMPBELL_KIND`] or [`MODES_KIND`].
+    pub kind: &'static str,
+    /// The swept quantity (`Omega`, or the parameter of `blade modes --param`).
+    pub parameter: &'a str,
+    /// One label per point of the whole run (`Omega=12.5`).
+    pub labels: &'a [String],
+    /// The fingerprint of the run's inputs ([`fingerprint_of`] of [`analysis_inputs`]).
+    pub fingerprint: String,
+    /// The command's arguments (see [`Manifest::arguments`]).
+    pub arguments: Vec<String>,
+}
+
+/// The manifest of an analysis shard holding `results[k]` for point `shard.select(n)[k]`.
+pub fn analysis_manifest(run: AnalysisRun<'_>, shard: Shard, model: &dyn blade_core::Model, results: Vec<serde_json::Value>) -> Manifest {
+    let AnalysisRun { kind, parameter, labels, fingerprint, arguments } = run;
+    let selected = shard.select(labels.len());
+    let stored: Vec<serde_json::Value> = selected.iter().zip(results).map(|(&i, r)| serde_json::json!({ "index": i, "point": r })).collect();
+    Manifest {
+        kind: kind.to_owned(),
+        shard,
+        model: model.info().name.to_owned(),
+        parameter: parameter.to_owned(),
+        fingerprint,
+        build: Build::of(model),
+        arguments,
+        total_points: labels.len(),
+        points: selected.iter().map(|&i| labels[i].clone()).collect(),
+        results: Some(serde_json::Value::Array(stored)),
+    }
+}
+
+/// Every point of a complete set of analysis shards, in order (`point` of each stored result).
+///
+/// # Errors
+/// [`MergeError::Incompatible`] when a result is missing, repeated or malformed.
+pub fn gather(shards: &[(PathBuf, Manifest)]) -> Result<Vec<serde_json::Value>, MergeError> {
+    let total = shards.first().map_or(0, |(_, m)| m.total_points);
+    let mut out: Vec<Option<serde_json::Value>> = vec![None; total];
+    for (dir, m) in shards {
+        let bad = |why: &str| MergeError::Incompatible(format!("{}: {MANIFEST}: {why}", dir.display()));
+        let results = m.results.as_ref().and_then(|r| r.as_array()).ok_or_else(|| bad("no results"))?;
+        for r in results {
+            let i = r.get("index").and_then(serde_json::Value::as_u64).and_then(|i| usize::try_from(i).ok()).filter(|&i| i < total).ok_or_else(|| bad("a result without a valid index"))?;
+            if !m.shard.holds(i) || out[i].is_some() {
+                return Err(bad(&format!("point {i} does not belong to shard {} or is given twice", m.shard)));
+            }
+            out[i] = Some(r.get("point").cloned().ok_or_else(|| bad("a result without its point"))?);
+        }
+    }
+    out.into_iter().enumerate().map(|(i, p)| p.ok_or_else(|| MergeError::Incompatible(format!("no shard holds point {i}")))).collect()
+}
+
+/// Writes a manifest into `dir` (atomically).
+pub fn write_manifest(manifest: &Manifest, dir: &Path) -> Result<crate::output::FileRecord, crate::output::OutputError> {
+    crate::output::write_json_atomic(&dir.join(MANIFEST), manifest)
 }
 
 /// Why shards cannot be merged.
@@ -170,8 +257,8 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, MergeError> {
         Err(e) => return Err(not(format!("cannot read {MANIFEST}: {e}"))),
     };
     let m: Manifest = serde_json::from_str(&text).map_err(|e| not(format!("{MANIFEST} is not a shard manifest: {e}")))?;
-    if m.kind != SWEEP_KIND {
-        return Err(not(format!("{MANIFEST} is of kind `{}`, not `{SWEEP_KIND}`", m.kind)));
+    if !KINDS.contains(&m.kind.as_str()) {
+        return Err(not(format!("{MANIFEST} is of kind `{}`, not a shard of `blade sweep`, `stability`, `campbell` or `modes`", m.kind)));
     }
     Ok(m)
 }
@@ -192,7 +279,13 @@ pub fn check_set(shards: Vec<(PathBuf, Manifest)>) -> Result<Vec<(PathBuf, Manif
         return Err(MergeError::Incompatible("no shard directories given".into()));
     };
     for (dir, m) in &shards[1..] {
-        let differ = |what: &str| MergeError::Incompatible(format!("{} and {} are shards of different sweeps: {what} differ", first_dir.display(), dir.display()));
+        let differ = |what: &str| MergeError::Incompatible(format!("{} and {} are shards of different runs: {what} differ", first_dir.display(), dir.display()));
+        if m.kind != first.kind {
+            return Err(differ(&format!("the commands (`{}` and `{}`)", first.kind, m.kind)));
+        }
+        if m.model != first.model || m.parameter != first.parameter {
+            return Err(differ(&format!("the models or the swept parameters (`{}` over `{}`, `{}` over `{}`)", first.model, first.parameter, m.model, m.parameter)));
+        }
         if m.build != first.build {
             let which = if m.build.blade != first.build.blade {
                 format!("blade {} and {}", first.build.blade, m.build.blade)
@@ -202,9 +295,6 @@ pub fn check_set(shards: Vec<(PathBuf, Manifest)>) -> Result<Vec<(PathBuf, Manif
                 format!("the solver code ({} and {})", first.build.solver_code, m.build.solver_code)
             };
             return Err(MergeError::Incompatible(format!("{} and {} were computed by different builds: {which}; rerun the shards with one build", first_dir.display(), dir.display())));
-        }
-        if m.model != first.model || m.parameter != first.parameter {
-            return Err(differ("the model or the swept parameter"));
         }
         if m.arguments != first.arguments || m.fingerprint != first.fingerprint {
             return Err(differ(&format!("the arguments (`{}` and `{}`)", first.arguments.join(" "), m.arguments.join(" "))));

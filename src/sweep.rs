@@ -211,6 +211,7 @@ pub fn write_shard_manifest(sweep: &Sweep<'_>, shard: Shard, arguments: Vec<Stri
         arguments,
         total_points: names.len(),
         points: shard.select(names.len()).into_iter().map(|i| names[i].clone()).collect(),
+        results: None,
     };
     crate::output::write_json_atomic(&dir.join(crate::shard::MANIFEST), &manifest)
 }

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Joins the N shards of a sharded `blade sweep` into OUT: exactly the files one unsharded run writes.
+# Joins the N shards of a sharded blade command into OUT: exactly the files one unsharded run writes.
 #
 #   sbatch --dependency=afterok:ARRAY_JOB_ID examples/slurm/merge.sbatch OUT SHARD_ROOT N
 #SBATCH --job-name=blade-merge

@@ -1,5 +1,6 @@
-//! `blade merge OUT SHARD_DIR...`: joins the shards of a sweep (`blade sweep --shard K/N`)
-//! into exactly the files one unsharded run writes.
+//! `blade merge OUT SHARD_DIR...`: joins the shards of a sweep (`blade sweep --shard K/N`) or of
+//! an analysis (`blade stability`, `campbell`, `modes --param ... --shard K/N`) into exactly the
+//! files one unsharded run writes.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -10,7 +11,7 @@ use clap::Parser;
 
 use super::{input, runtime, warn, CliError};
 use crate::output::OutputDir;
-use crate::shard::{check_set, read_manifest, MergeError};
+use crate::shard::{check_set, read_manifest, Manifest, MergeError};
 use crate::sweep::{merge_shards, write_merged, Sweep};
 
 /// Arguments of `blade merge`.
@@ -50,6 +51,40 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
         shards.push((dir.clone(), read_manifest(dir).map_err(merge_error)?));
     }
     let shards = check_set(shards).map_err(merge_error)?;
+    crate::interrupt::install();
+    match shards[0].1.kind.as_str() {
+        crate::shard::STABILITY_KIND => super::stability::merge(&shards, &args.out, registry),
+        crate::shard::CAMPBELL_KIND => super::campbell::merge(&shards, &args.out, registry),
+        crate::shard::MODES_KIND => super::modes::merge(&shards, &args.out, registry),
+        _ => merge_sweep(&shards, &args, registry),
+    }
+}
+
+/// Refuses shards computed by another build than this one, or whose inputs are not those their
+/// stored arguments give now (`fingerprint`, computed from them).
+pub(super) fn check_build(shards: &[(PathBuf, Manifest)], model: &dyn blade_core::Model, fingerprint: &str) -> Result<(), CliError> {
+    let build = crate::shard::Build::of(model);
+    for (dir, m) in shards {
+        if m.build != build {
+            return Err(input(anyhow!(
+                "{} was computed by another build (blade {}, equations {}, solver {}) than this one (blade {}, equations {}, solver {}); rerun the shards with this build or merge with theirs",
+                dir.display(),
+                m.build.blade,
+                m.build.equations,
+                m.build.solver_code,
+                build.blade,
+                build.equations,
+                build.solver_code
+            )));
+        }
+        if m.fingerprint != fingerprint {
+            return Err(input(anyhow!("{}: its inputs are not those its arguments give now (was a case file edited?): `{}`", dir.display(), m.arguments.join(" "))));
+        }
+    }
+    Ok(())
+}
+
+fn merge_sweep(shards: &[(PathBuf, Manifest)], args: &Args, registry: &Registry) -> Result<String, CliError> {
     let manifest = &shards[0].1;
     let stored = Stored::try_parse_from(&manifest.arguments).map_err(|e| input(anyhow!("{}: the stored sweep arguments `{}` do not parse: {}", shards[0].0.display(), manifest.arguments.join(" "), e.render().to_string().trim())))?;
     let (case, options, values) = super::sweep::prepare(&stored.sweep, registry).map_err(|e| match e {
@@ -57,16 +92,14 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
         other => other,
     })?;
     let sweep = Sweep { case: &case, param_index: values.index, values: &values.si, display: &values.display, options: &options };
-
-    crate::interrupt::install();
     // Everything is verified before the output directory is touched.
-    let merged = merge_shards(&sweep, &shards, Some(crate::interrupt::flag())).map_err(merge_error)?;
+    let merged = merge_shards(&sweep, shards, Some(crate::interrupt::flag())).map_err(merge_error)?;
     let points = &merged.points;
     let out = OutputDir::open(&args.out, &super::command_line()).map_err(runtime)?;
     write_merged(&sweep, &merged, out.path()).map_err(runtime)?;
     let mut s = String::new();
     let _ = writeln!(s, "{}: merged {} shards of the sweep of {} over {} values into {}", case.model.info().name, shards.len(), sweep.param(), points.len(), args.out.display());
-    for (dir, m) in &shards {
+    for (dir, m) in shards {
         let _ = writeln!(s, "  shard {}: {} ({} runs)", m.shard, dir.display(), m.points.len());
     }
     warn(&format!("wrote the runs and the sweep tables to {}", args.out.display()));

@@ -150,6 +150,37 @@ pub fn shell_word(w: &str) -> String {
     }
 }
 
+/// This process's arguments of `command` for a shard manifest: everything after it except
+/// `--out`, `--shard` and `--resume`, with a `--case` path made absolute (so that the merge may
+/// run elsewhere).
+pub(super) fn stored_arguments(command: &str) -> Vec<String> {
+    let argv: Vec<String> = std::env::args().collect();
+    let start = argv.iter().position(|a| a == command).map_or(argv.len(), |i| i + 1);
+    let absolute = |p: &str| std::path::absolute(p).map_or_else(|_| p.to_owned(), |a| a.display().to_string());
+    let mut out = Vec::new();
+    let mut it = argv[start..].iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" | "--shard" => {
+                it.next();
+            }
+            "--resume" => {}
+            "--case" => {
+                out.push(a.clone());
+                if let Some(p) = it.next() {
+                    out.push(absolute(p));
+                }
+            }
+            _ if a.starts_with("--out=") || a.starts_with("--shard=") => {}
+            _ => match a.strip_prefix("--case=") {
+                Some(p) => out.push(format!("--case={}", absolute(p))),
+                None => out.push(a.clone()),
+            },
+        }
+    }
+    out
+}
+
 /// A short description of this process's command line for lock files
 /// (`blade sweep --param gamma ...`), at most 200 characters.
 pub fn command_line() -> String {

@@ -1,12 +1,16 @@
 //! `blade modes`: natural modes at the steady equilibrium, for one configuration
 //! or a sweep of any parameter.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use anyhow::anyhow;
 
 use blade_core::Registry;
 
 use super::{input, runtime, CliError};
-use crate::modal::report::{modes_table, modes_text, write_modes};
+use crate::modal::report::{modes_rows, modes_table, modes_text, restore_row, store_row, write_modes};
+use crate::modal::ModesTable;
+use crate::shard::{analysis_inputs, analysis_manifest, AnalysisRun, fingerprint_of, gather, write_manifest, Manifest, Shard, MODES_KIND};
 use crate::modal::NewtonOptions;
 use crate::output::OutputDir;
 use crate::sweep::SweepValues;
@@ -32,10 +36,39 @@ pub struct Args {
     /// Also write `modes.csv` and `modes.json` into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// With `--param` and `--out`: analyse only shard K of N of the values (`i mod N = K`, from 0)
+    /// and write `shard.json` instead of the tables; `blade merge` joins the shards.
+    #[arg(long, value_name = "K/N", requires_all = ["param", "out"])]
+    pub shard: Option<Shard>,
 }
 
 /// Runs `blade modes`.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
+    let (model, values) = prepare(&args, registry)?;
+    let dir = match &args.out {
+        Some(d) => Some(OutputDir::open(d, &super::command_line()).map_err(runtime)?),
+        None => None,
+    };
+    if let (Some(shard), Some(values), Some(dir)) = (args.shard, &values, &dir) {
+        let selected: Vec<f64> = shard.select(values.si.len()).into_iter().map(|i| values.si[i]).collect();
+        let rows = modes_rows(model.as_ref(), values.index, &selected, &NewtonOptions::default()).map_err(runtime)?;
+        let param = model.info().parameters[values.index].name;
+        let labels: Vec<String> = values.si.iter().map(|&v| format!("{param}={}", values.display.text(v))).collect();
+        let manifest = analysis_manifest(AnalysisRun { kind: MODES_KIND, parameter: param, labels: &labels, fingerprint: fingerprint(model.as_ref(), values), arguments: super::stored_arguments("modes") }, shard, model.as_ref(), rows.iter().map(store_row).collect());
+        write_manifest(&manifest, dir.path()).map_err(runtime)?;
+        super::warn(&format!("wrote shard {shard} ({} of {} values, {}) to {}; join the shards with `blade merge OUT SHARD_DIR...`", selected.len(), values.si.len(), crate::shard::MANIFEST, dir.path().display()));
+        return Ok(format!("{}: shard {shard} of the modes over {} values of {param}: {} values\n", model.info().name, values.si.len(), selected.len()));
+    }
+    let table = modes_table(model.as_ref(), values.as_ref().map(|v| (v.index, v.si.as_slice())), &NewtonOptions::default()).map_err(runtime)?;
+    if let Some(dir) = &dir {
+        write_modes(&table, dir.path()).map_err(runtime)?;
+        super::warn(&format!("wrote {}/modes.csv and modes.json", dir.path().display()));
+    }
+    Ok(modes_text(&table))
+}
+
+/// The model and the swept values, checked.
+fn prepare(args: &Args, registry: &Registry) -> Result<(Box<dyn blade_core::Model>, Option<SweepValues>), CliError> {
     let mut model = crate::params::model_by_name(registry, &args.model).map_err(input)?;
     crate::params::apply_overrides(model.as_mut(), &args.set).map_err(input)?;
     refuse_rotor(model.as_ref())?;
@@ -43,15 +76,32 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
         (Some(p), Some(v)) => Some(SweepValues::parse(model.as_ref(), p, v, args.unit.as_deref()).map_err(input)?),
         _ => None,
     };
-    let dir = match &args.out {
-        Some(d) => Some(OutputDir::open(d, &super::command_line()).map_err(runtime)?),
-        None => None,
-    };
-    let table = modes_table(model.as_ref(), values.as_ref().map(|v| (v.index, v.si.as_slice())), &NewtonOptions::default()).map_err(runtime)?;
-    if let Some(dir) = &dir {
-        write_modes(&table, dir.path()).map_err(runtime)?;
-        super::warn(&format!("wrote {}/modes.csv and modes.json", dir.path().display()));
+    Ok((model, values))
+}
+
+fn fingerprint(model: &dyn blade_core::Model, values: &SweepValues) -> String {
+    fingerprint_of(&analysis_inputs(MODES_KIND, model, &values.si, serde_json::json!({ "parameter": values.index, "unit": values.display.unit })))
+}
+
+/// `blade merge` of modes shards: the rows read back, the tables of one unsharded run.
+pub(super) fn merge(shards: &[(PathBuf, Manifest)], out: &Path, registry: &Registry) -> Result<String, CliError> {
+    #[derive(clap::Parser)]
+    #[command(name = "blade modes", no_binary_name = true)]
+    struct Stored {
+        #[command(flatten)]
+        args: Args,
     }
+    let (dir, manifest) = &shards[0];
+    let stored = <Stored as clap::Parser>::try_parse_from(&manifest.arguments).map_err(|e| input(anyhow!("{}: the stored arguments `{}` do not parse: {}", dir.display(), manifest.arguments.join(" "), e.render().to_string().trim())))?;
+    let (model, values) = prepare(&stored.args, registry)?;
+    let values = values.ok_or_else(|| input(anyhow!("{}: the stored arguments `{}` sweep no parameter", dir.display(), manifest.arguments.join(" "))))?;
+    super::merge::check_build(shards, model.as_ref(), &fingerprint(model.as_ref(), &values))?;
+    let info = model.info();
+    let rows = gather(shards).map_err(input)?.iter().map(|v| restore_row(v, info)).collect::<Result<Vec<_>, String>>().map_err(|e| input(anyhow!("{}: {e}", dir.display())))?;
+    let table = ModesTable { info, parameter: Some(info.parameters[values.index].name), rows };
+    let od = OutputDir::open(out, &super::command_line()).map_err(runtime)?;
+    write_modes(&table, od.path()).map_err(runtime)?;
+    super::warn(&format!("wrote {}/modes.csv and modes.json", out.display()));
     Ok(modes_text(&table))
 }
 

@@ -56,37 +56,6 @@ pub(super) fn prepare(args: &Args, registry: &Registry) -> Result<(Case, RunOpti
     Ok((case, options, values))
 }
 
-/// This process's sweep arguments for a shard manifest: everything after `sweep` except
-/// `--out`, `--shard` and `--resume`, with a `--case` path made absolute (so that the merge may
-/// run elsewhere).
-fn stored_arguments() -> Vec<String> {
-    let argv: Vec<String> = std::env::args().collect();
-    let start = argv.iter().position(|a| a == "sweep").map_or(argv.len(), |i| i + 1);
-    let absolute = |p: &str| std::path::absolute(p).map_or_else(|_| p.to_owned(), |a| a.display().to_string());
-    let mut out = Vec::new();
-    let mut it = argv[start..].iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--out" | "--shard" => {
-                it.next();
-            }
-            "--resume" => {}
-            "--case" => {
-                out.push(a.clone());
-                if let Some(p) = it.next() {
-                    out.push(absolute(p));
-                }
-            }
-            _ if a.starts_with("--out=") || a.starts_with("--shard=") => {}
-            _ => match a.strip_prefix("--case=") {
-                Some(p) => out.push(format!("--case={}", absolute(p))),
-                None => out.push(a.clone()),
-            },
-        }
-    }
-    out
-}
-
 /// Runs `blade sweep`.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     // Everything is validated before anything is run or written.
@@ -139,7 +108,7 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let reused = points.iter().filter(|p| p.reused).count();
     let tables = match args.shard {
         None => write_summary(&sweep, &points, out.path()).map_err(runtime)?,
-        Some(shard) => vec![write_shard_manifest(&sweep, shard, stored_arguments(), out.path()).map_err(runtime)?],
+        Some(shard) => vec![write_shard_manifest(&sweep, shard, super::stored_arguments("sweep"), out.path()).map_err(runtime)?],
     };
     let info = case.model.info();
     let mut s = String::new();

@@ -65,31 +65,84 @@ pub enum CampbellError {
     TooFewSpeeds,
 }
 
-/// Modal analysis at each rotor speed in `omegas` (rad/s).
+/// Modal analysis at each rotor speed in `omegas` (rad/s): [`campbell_points`], then [`finish`].
+///
+/// # Errors
+/// [`CampbellError::NoRotorSpeed`]; [`CampbellError::TooFewSpeeds`] for fewer than two speeds or
+/// non-finite ones.
 pub fn campbell(model: &dyn Model, omegas: &[f64], max_per_rev: u32, options: &NewtonOptions) -> Result<Campbell, CampbellError> {
+    if omegas.len() < 2 || omegas.iter().any(|w| !w.is_finite()) {
+        return Err(CampbellError::TooFewSpeeds);
+    }
+    Ok(finish(campbell_points(model, omegas, options)?, max_per_rev))
+}
+
+/// The modal analysis at every speed of `omegas`, each speed on its own (in parallel), so that a
+/// shard of the speeds gives the same points as the whole diagram. Where Newton's method from the
+/// start of `options` fails, the speed is approached from rest in [`CONTINUATION_STEPS`] equal
+/// steps, each starting from the last equilibrium (coning grows smoothly with speed).
+///
+/// # Errors
+/// [`CampbellError::NoRotorSpeed`].
+pub fn campbell_points(model: &dyn Model, omegas: &[f64], options: &NewtonOptions) -> Result<Vec<CampbellPoint>, CampbellError> {
+    use rayon::prelude::*;
     let info = model.info();
     let Some(index) = info.roles.rotor_speed else {
         return Err(CampbellError::NoRotorSpeed { model: info.name });
     };
-    if omegas.len() < 2 || omegas.iter().any(|w| !w.is_finite()) {
-        return Err(CampbellError::TooFewSpeeds);
-    }
+    Ok(omegas.par_iter().map(|&omega| CampbellPoint { omega, modes: modes_at(model, index, omega, options) }).collect())
+}
+
+/// Steps of the continuation in speed of [`campbell_points`].
+pub const CONTINUATION_STEPS: u32 = 8;
+
+fn modes_at(model: &dyn Model, index: usize, omega: f64, options: &NewtonOptions) -> Result<Vec<Mode>, ModalError> {
     let mut m = model.boxed_clone();
-    let mut points = Vec::with_capacity(omegas.len());
-    let mut start = options.start.clone();
-    for &omega in omegas {
-        m.set_param_by_index(index, omega);
-        // Continue from the previous equilibrium: coning changes smoothly with speed.
-        let opts = NewtonOptions { start: start.clone(), ..options.clone() };
-        let result = modal_analysis(m.as_ref(), &opts).or_else(|_| modal_analysis(m.as_ref(), options));
-        if let Ok(a) = &result {
-            start = Some(a.linear.equilibrium.q.clone());
-        }
-        points.push(CampbellPoint { omega, modes: result.map(|a| a.modes) });
+    m.set_param_by_index(index, omega);
+    let direct = modal_analysis(m.as_ref(), options);
+    if direct.is_ok() {
+        return direct.map(|a| a.modes);
     }
+    let mut start = options.start.clone();
+    let mut last = direct;
+    for k in 1..=CONTINUATION_STEPS {
+        m.set_param_by_index(index, omega * f64::from(k) / f64::from(CONTINUATION_STEPS));
+        last = modal_analysis(m.as_ref(), &NewtonOptions { start: start.clone(), ..options.clone() });
+        match &last {
+            Ok(a) => start = Some(a.linear.equilibrium.q.clone()),
+            Err(_) => break,
+        }
+    }
+    last.map(|a| a.modes)
+}
+
+/// A Campbell diagram from its points: the modes followed by shape ([`track_modes`]) and the
+/// crossings with the per-rev lines.
+pub fn finish(mut points: Vec<CampbellPoint>, max_per_rev: u32) -> Campbell {
     track_modes(&mut points);
     let crossings = find_crossings(&points, max_per_rev);
-    Ok(Campbell { points, crossings, max_per_rev })
+    Campbell { points, crossings, max_per_rev }
+}
+
+/// A point as a shard stores it (every field of every mode, or the error's message).
+pub fn store(point: &CampbellPoint) -> serde_json::Value {
+    match &point.modes {
+        Ok(modes) => serde_json::json!({ "omega": point.omega, "modes": modes }),
+        Err(e) => serde_json::json!({ "omega": point.omega, "error": e.to_string() }),
+    }
+}
+
+/// Reads back a point written by [`store`] for a model of `info`.
+///
+/// # Errors
+/// A message when `v` is not such a point.
+pub fn restore(v: &serde_json::Value, info: &'static blade_core::ModelInfo) -> Result<CampbellPoint, String> {
+    let omega = v.get("omega").and_then(serde_json::Value::as_f64).ok_or("a stored Campbell point without its speed")?;
+    if let Some(e) = v.get("error").and_then(|e| e.as_str()) {
+        return Ok(CampbellPoint { omega, modes: Err(ModalError::Stored(e.to_owned())) });
+    }
+    let modes = v.get("modes").and_then(|m| m.as_array()).ok_or("a stored Campbell point without its modes")?;
+    Ok(CampbellPoint { omega, modes: Ok(modes.iter().map(|m| super::modes::restore_mode(m, info)).collect::<Result<_, _>>()?) })
 }
 
 /// The modal assurance criterion of two real shapes, `(u . v)^2 / (|u|^2 |v|^2)`.

@@ -42,7 +42,7 @@ pub struct Linearisation {
 }
 
 /// Stability of one mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stability {
     /// Oscillates and decays (or is undamped).
@@ -80,6 +80,57 @@ pub struct Mode {
     pub dominant_name: &'static str,
 }
 
+/// A number of JSON, where `null` stands for NaN (JSON has no NaN; serde_json writes it as `null`).
+pub(crate) fn nan_or_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(<Option<f64> as serde::Deserialize>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// Numbers of JSON, `null` for NaN.
+pub(crate) fn nan_or_numbers<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    Ok(<Vec<Option<f64>> as serde::Deserialize>::deserialize(d)?.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+}
+
+/// Reads back a mode serialised as JSON (what `modes.json` and a shard hold) for a model of
+/// `info` (which names the dominant coordinate).
+///
+/// # Errors
+/// A message when `v` is not such a mode.
+pub fn restore_mode(v: &serde_json::Value, info: &'static blade_core::ModelInfo) -> Result<Mode, String> {
+    #[derive(serde::Deserialize)]
+    struct Stored {
+        #[serde(deserialize_with = "nan_or_number")]
+        undamped_hz: f64,
+        #[serde(deserialize_with = "nan_or_number")]
+        natural_hz: f64,
+        #[serde(deserialize_with = "nan_or_number")]
+        damped_hz: f64,
+        #[serde(deserialize_with = "nan_or_number")]
+        damping_ratio: f64,
+        #[serde(deserialize_with = "nan_or_number")]
+        growth_rate: f64,
+        stability: Stability,
+        #[serde(deserialize_with = "nan_or_numbers")]
+        shape: Vec<f64>,
+        #[serde(deserialize_with = "nan_or_numbers")]
+        undamped_shape: Vec<f64>,
+        dominant: usize,
+    }
+    let m: Stored = serde_json::from_value(v.clone()).map_err(|e| format!("not a stored mode: {e}"))?;
+    let dominant_name = info.coordinates.get(m.dominant).ok_or_else(|| format!("a stored mode's dominant coordinate {} is not one of `{}`'s", m.dominant, info.name))?.name;
+    Ok(Mode {
+        undamped_hz: m.undamped_hz,
+        natural_hz: m.natural_hz,
+        damped_hz: m.damped_hz,
+        damping_ratio: m.damping_ratio,
+        growth_rate: m.growth_rate,
+        stability: m.stability,
+        shape: m.shape,
+        undamped_shape: m.undamped_shape,
+        dominant: m.dominant,
+        dominant_name,
+    })
+}
+
 impl Mode {
     /// Frequency per rotor revolution (`natural_hz / (Omega / 2 pi)`), if `omega` > 0.
     pub fn per_rev(&self, omega: f64) -> Option<f64> {
@@ -111,6 +162,10 @@ pub enum ModalError {
     /// The eigenvalue computation failed (non-finite matrices).
     #[error("the eigenvalue problem could not be solved (non-finite entries?)")]
     Eigen,
+    /// An analysis that failed in a shard (`blade campbell --shard`), read back by `blade merge`:
+    /// its message.
+    #[error("{0}")]
+    Stored(String),
     /// The model is a rotor in the inertial frame: its linearisation has periodic coefficients.
     #[error("model `{model}` is a rotor whose equations are periodic in time (blades turning on a hub); modes at a frozen instant mean nothing: use `blade stability --model {model} --omega FROM:TO:STEP`")]
     Periodic {

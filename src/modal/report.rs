@@ -55,22 +55,52 @@ pub struct ModesError {
 /// parameter with this index.
 pub fn modes_table(model: &dyn Model, sweep: Option<(usize, &[f64])>, options: &NewtonOptions) -> Result<ModesTable, ModesError> {
     let info = model.info();
-    let mut m = model.boxed_clone();
-    let values: Vec<Option<f64>> = match sweep {
-        Some((_, v)) => v.iter().copied().map(Some).collect(),
-        None => vec![None],
-    };
     let parameter = sweep.map(|(i, _)| info.parameters[i].name);
-    let mut rows = Vec::with_capacity(values.len());
-    for value in values {
-        if let (Some((i, _)), Some(v)) = (sweep, value) {
-            m.set_param_by_index(i, v);
-        }
-        let analysis = modal_analysis(m.as_ref(), options).map_err(|error| ModesError { at: parameter.zip(value), error })?;
-        let rotor_speed = info.roles.rotor_speed.map(|i| m.params()[i]);
-        rows.push(ModesRow { value, equilibrium: analysis.linear.equilibrium.q.clone(), residual: analysis.linear.equilibrium.residual, rotor_speed, modes: analysis.modes });
-    }
+    let rows = match sweep {
+        Some((i, values)) => modes_rows(model, i, values, options)?,
+        None => vec![modes_row(model, None, options)?],
+    };
     Ok(ModesTable { info, parameter, rows })
+}
+
+/// The rows of a sweep of parameter `index` over `values`, in order (each value on its own, so
+/// that a shard of the values gives the same rows as the whole sweep).
+///
+/// # Errors
+/// The first value whose modal analysis fails.
+pub fn modes_rows(model: &dyn Model, index: usize, values: &[f64], options: &NewtonOptions) -> Result<Vec<ModesRow>, ModesError> {
+    let mut m = model.boxed_clone();
+    values
+        .iter()
+        .map(|&v| {
+            m.set_param_by_index(index, v);
+            modes_row(m.as_ref(), Some((index, v)), options)
+        })
+        .collect()
+}
+
+fn modes_row(m: &dyn Model, at: Option<(usize, f64)>, options: &NewtonOptions) -> Result<ModesRow, ModesError> {
+    let info = m.info();
+    let analysis = modal_analysis(m, options).map_err(|error| ModesError { at: at.map(|(i, v)| (info.parameters[i].name, v)), error })?;
+    let rotor_speed = info.roles.rotor_speed.map(|i| m.params()[i]);
+    Ok(ModesRow { value: at.map(|(_, v)| v), equilibrium: analysis.linear.equilibrium.q.clone(), residual: analysis.linear.equilibrium.residual, rotor_speed, modes: analysis.modes })
+}
+
+/// A row as a shard stores it (with the residual and rotor speed that `modes.json` leaves out).
+pub fn store_row(row: &ModesRow) -> serde_json::Value {
+    serde_json::json!({ "row": row, "residual": row.residual, "rotor_speed": row.rotor_speed })
+}
+
+/// Reads back a row written by [`store_row`] for a model of `info`.
+///
+/// # Errors
+/// A message when `v` is not such a row.
+pub fn restore_row(v: &serde_json::Value, info: &'static ModelInfo) -> Result<ModesRow, String> {
+    let row = v.get("row").ok_or("a stored row without its modes")?;
+    let number = |x: Option<&serde_json::Value>| x.and_then(serde_json::Value::as_f64);
+    let equilibrium = row.get("equilibrium").and_then(|e| e.as_array()).ok_or("a stored row without its equilibrium")?.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect();
+    let modes = row.get("modes").and_then(|m| m.as_array()).ok_or("a stored row without its modes")?.iter().map(|m| super::modes::restore_mode(m, info)).collect::<Result<_, _>>()?;
+    Ok(ModesRow { value: number(row.get("value")), equilibrium, residual: number(v.get("residual")).unwrap_or(f64::NAN), rotor_speed: number(v.get("rotor_speed")), modes })
 }
 
 /// What `blade modes` prints.

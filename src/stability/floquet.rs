@@ -8,11 +8,13 @@
 //! `T = 2 pi/Omega` ([`super::periodic::Periodic::state_matrix`], from the
 //! generated mass matrix and exact Jacobians). The fundamental matrix `Phi(t)`,
 //! `Phi(0) = I`, is integrated over one period by dop853 at `rtol = 1e-12`,
-//! `atol = 1e-14` ([`FloquetOptions`]): its columns in one group per worker
-//! thread, the groups in parallel (rayon), each group one system whose right
-//! side evaluates `A(t)` once for all its columns; the monodromy matrix is
+//! `atol = 1e-14` ([`FloquetOptions`]): its columns in
+//! [`FloquetOptions::column_groups`] groups (default 2, the cores of the machine
+//! it was tuned on), the groups in parallel (rayon), each group one system whose
+//! right side evaluates `A(t)` once for all its columns; the monodromy matrix is
 //! `Phi(T)`. (The error control then acts on a group's columns together; each
-//! column is still held to the tolerances.) Its eigenvalues `rho` are the
+//! column is still held to the tolerances.) The grouping is a fixed setting, not the
+//! number of threads, so that the result is the same bits whatever the thread count. Its eigenvalues `rho` are the
 //! characteristic multipliers; the exponents `eta = ln(rho)/T` have the real part
 //! `ln|rho|/T` without ambiguity (what decides stability) and the imaginary part
 //! `arg(rho)/T + m Omega` for an unknown integer `m`.
@@ -38,7 +40,8 @@ use super::periodic::{Periodic, PeriodicError};
 use crate::ode::{Dop853, FnSystem, RhsError};
 
 /// Settings of the monodromy integration. Defaults: `rtol = 1e-12`, `atol = 1e-14`,
-/// 64 samples per period for the harmonic content, at most 10^6 steps per column.
+/// 64 samples per period for the harmonic content, at most 10^6 steps per column, the
+/// columns in 2 groups.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FloquetOptions {
     /// Relative tolerance of dop853.
@@ -49,11 +52,14 @@ pub struct FloquetOptions {
     pub samples: usize,
     /// Most steps per column.
     pub max_steps: usize,
+    /// Groups of columns integrated as one system each (in parallel); at least 1. The result
+    /// depends on it at rounding level (the error control of a group), never on the thread count.
+    pub column_groups: usize,
 }
 
 impl Default for FloquetOptions {
     fn default() -> Self {
-        FloquetOptions { rtol: 1e-12, atol: 1e-14, samples: 64, max_steps: 1_000_000 }
+        FloquetOptions { rtol: 1e-12, atol: 1e-14, samples: 64, max_steps: 1_000_000, column_groups: 2 }
     }
 }
 
@@ -100,10 +106,10 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
     let period = p.period();
     let samples = options.samples.max(8);
     let tspan: Vec<f64> = (0..=samples).map(|s| period * s as f64 / samples as f64).collect();
-    // The columns of Phi are split into one group per worker thread; each group is one system of
+    // The columns of Phi are split into `column_groups` groups; each group is one system of
     // `dim * width` states sharing one evaluation of A(t) per right side (the generated mass matrix and
     // Jacobians cost far more than the product A X), and the groups run in parallel.
-    let groups = rayon::current_num_threads().clamp(1, dim);
+    let groups = options.column_groups.clamp(1, dim);
     let width = dim.div_ceil(groups);
     let column_groups: Vec<std::ops::Range<usize>> = (0..dim).step_by(width).map(|c| c..(c + width).min(dim)).collect();
     let integrate = |cols: &std::ops::Range<usize>| -> Result<Vec<Vec<Vec<f64>>>, FloquetError> {

@@ -22,6 +22,7 @@ pub mod periodic;
 pub mod report;
 
 use blade_core::Model;
+use nalgebra::Complex;
 
 pub use floquet::{floquet, Floquet, FloquetError, FloquetOptions};
 pub use mbc::{Mbc, MbcError};
@@ -31,7 +32,7 @@ pub use periodic::{Periodic, PeriodicError};
 use crate::modal::NewtonOptions;
 
 /// How the fixed-frame modes are computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// Multiblade coordinates: the eigenvalues of the averaged transformed system
@@ -86,6 +87,10 @@ pub enum StabilityError {
     /// The eigenproblem failed.
     #[error("the eigenvalues of the transformed system could not be computed (non-finite entries?)")]
     Eigen,
+    /// An analysis that failed in a shard (`blade stability --shard`), read back by `blade merge`:
+    /// its message.
+    #[error("{0}")]
+    Stored(String),
     /// MBC was asked for a system it cannot make time-invariant.
     #[error("multiblade coordinates leave this system periodic (residual {residual:.2e} at Omega = {omega} rad/s: dissimilar blades, or fewer than 3 blades); use --method floquet or auto")]
     NotTimeInvariant {
@@ -242,11 +247,84 @@ pub fn track(points: &[Result<Point, StabilityError>]) -> Vec<Track> {
 
 /// Analyses every speed (in parallel), tracks the modes and refines the unstable ranges.
 pub fn sweep(model: &dyn Model, omegas: &[f64], options: &StabilityOptions) -> Sweep {
+    finish(model, omegas, analyse_each(model, omegas, options), options)
+}
+
+/// The analysis at every speed of `omegas` (in parallel; each speed on its own, so that a shard of
+/// the speeds gives the same points as the whole sweep).
+pub fn analyse_each(model: &dyn Model, omegas: &[f64], options: &StabilityOptions) -> Vec<Result<Point, StabilityError>> {
     use rayon::prelude::*;
-    let points: Vec<Result<Point, StabilityError>> = omegas.par_iter().map(|&w| analyse(model, w, options)).collect();
+    omegas.par_iter().map(|&w| analyse(model, w, options)).collect()
+}
+
+/// A sweep from its points (one per speed of `omegas`): the MAC tracks and the unstable ranges,
+/// boundaries refined by bisection (which analyses `model` at speeds between the grid's).
+pub fn finish(model: &dyn Model, omegas: &[f64], points: Vec<Result<Point, StabilityError>>, options: &StabilityOptions) -> Sweep {
     let tracks = track(&points);
     let ranges = unstable_ranges(model, omegas, &points, options);
     Sweep { points, omegas: omegas.to_vec(), tracks, ranges }
+}
+
+/// A point as a shard stores it: every field, the eigenvectors as `[re, im]` pairs, or the error's
+/// message; [`restore`] reads it back exactly (JSON numbers round-trip).
+pub fn store(point: &Result<Point, StabilityError>) -> serde_json::Value {
+    match point {
+        Ok(p) => serde_json::json!({
+            "omega": p.omega,
+            "method": p.method,
+            "mbc_residual": p.mbc_residual,
+            "modes": p.modes.iter().map(|m| serde_json::json!({
+                "real_part": m.real_part,
+                "imag_part": m.imag_part,
+                "frequency_hz": m.frequency_hz,
+                "damping_ratio": m.damping_ratio,
+                "name": m.name,
+                "dominant": m.dominant,
+                "shape": m.shape.iter().map(|c| [c.re, c.im]).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+        }),
+        Err(e) => serde_json::json!({ "error": e.to_string() }),
+    }
+}
+
+/// Reads back a point written by [`store`].
+///
+/// # Errors
+/// A message when `v` is not such a point.
+pub fn restore(v: &serde_json::Value) -> Result<Result<Point, StabilityError>, String> {
+    use crate::modal::modes::nan_or_number;
+    #[derive(serde::Deserialize)]
+    struct StoredMode {
+        #[serde(deserialize_with = "nan_or_number")]
+        real_part: f64,
+        #[serde(deserialize_with = "nan_or_number")]
+        imag_part: f64,
+        #[serde(deserialize_with = "nan_or_number")]
+        frequency_hz: f64,
+        #[serde(deserialize_with = "nan_or_number")]
+        damping_ratio: f64,
+        name: String,
+        dominant: usize,
+        shape: Vec<[f64; 2]>,
+    }
+    #[derive(serde::Deserialize)]
+    struct StoredPoint {
+        #[serde(deserialize_with = "nan_or_number")]
+        omega: f64,
+        method: Method,
+        mbc_residual: Option<f64>,
+        modes: Vec<StoredMode>,
+    }
+    if let Some(e) = v.get("error").and_then(|e| e.as_str()) {
+        return Ok(Err(StabilityError::Stored(e.to_owned())));
+    }
+    let p: StoredPoint = serde_json::from_value(v.clone()).map_err(|e| format!("not a stored stability point: {e}"))?;
+    let modes = p
+        .modes
+        .into_iter()
+        .map(|m| RotorMode { real_part: m.real_part, imag_part: m.imag_part, frequency_hz: m.frequency_hz, damping_ratio: m.damping_ratio, name: m.name, dominant: m.dominant, shape: m.shape.iter().map(|[re, im]| Complex::new(*re, *im)).collect() })
+        .collect();
+    Ok(Ok(Point { omega: p.omega, method: p.method, mbc_residual: p.mbc_residual, modes }))
 }
 
 /// The unstable ranges of a sweep: consecutive speeds with a growing mode

@@ -88,7 +88,7 @@ fn merging_shards_that_do_not_belong_together_fails_and_writes_nothing() {
     let merge = |out: &Path, dirs: &[&PathBuf]| blade().arg("merge").arg(out).args(dirs).output().unwrap();
     let out = root.join("out");
     let cases: Vec<(Vec<&PathBuf>, &str)> = vec![
-        (vec![&a[0], &b[1]], "are shards of different sweeps: the arguments"),
+        (vec![&a[0], &b[1]], "are shards of different runs: the arguments"),
         (vec![&a[0]], "shard 1/2 is missing"),
         (vec![&a[0], &a[0]], "are both shard 0/2"),
     ];
@@ -116,5 +116,57 @@ fn merging_shards_that_do_not_belong_together_fails_and_writes_nothing() {
     let o = blade().args(SWEEP).args(["--shard", "3/3", "--out"]).arg(root.join("bad")).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("K must be less than N"), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+/// `blade stability`, `blade campbell` and `blade modes --param` as 1, 2 and 3 shards, merged:
+/// the files of the unsharded run (on one thread or two), byte for byte (tracks, crossings and unstable ranges are
+/// computed by the merge from the shards' points exactly as the unsharded run computes them).
+#[test]
+fn analysis_shards_merge_into_the_unsharded_files() {
+    let root = temp_dir("analyses");
+    let commands: [(&str, Vec<&str>); 3] = [
+        ("stability", vec!["stability", "--model", "ground_resonance_hammond", "--omega", "16:34:2", "--set", "c_zeta_factor_1=0"]),
+        ("campbell", vec!["campbell", "--model", "flap_flap", "--omega", "0:120:15"]),
+        ("modes", vec!["modes", "--model", "lag_flap", "--param", "gamma", "--values=-45,-30,0,30,45", "--unit", "deg"]),
+    ];
+    for (name, args) in &commands {
+        let whole = root.join(format!("{name}-whole"));
+        let o = ok(blade().args(args).arg("--out").arg(&whole).output().unwrap());
+        let expected = tree(&whole);
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(!expected.is_empty());
+        // Deterministic whatever the thread count (the Floquet columns' grouping is a setting).
+        let one = root.join(format!("{name}-one-thread"));
+        ok(blade().args(args).arg("--out").arg(&one).env("RAYON_NUM_THREADS", "1").output().unwrap());
+        assert!(tree(&one) == expected, "{name}: one thread and two give other files");
+        for n in [1, 2, 3] {
+            let dirs: Vec<PathBuf> = (0..n)
+                .map(|k| {
+                    let d = root.join(format!("{name}-n{n}-{k}"));
+                    ok(blade().args(args).arg("--shard").arg(format!("{k}/{n}")).arg("--out").arg(&d).output().unwrap());
+                    assert_eq!(tree(&d).keys().collect::<Vec<_>>(), ["shard.json"], "{name}: a shard writes only its manifest");
+                    d
+                })
+                .collect();
+            let merged = root.join(format!("{name}-merged{n}"));
+            let o = ok(blade().arg("merge").arg(&merged).args(dirs.iter().rev()).output().unwrap());
+            assert_eq!(String::from_utf8_lossy(&o.stdout), text, "{name}, {n} shards: the merge prints what the unsharded run prints");
+            let got = tree(&merged);
+            assert_eq!(got.keys().collect::<Vec<_>>(), expected.keys().collect::<Vec<_>>(), "{name}, {n} shards");
+            for (file, bytes) in &expected {
+                assert!(got[file] == *bytes, "{name}, {n} shards: {file} differs");
+            }
+        }
+    }
+    // Shards of different commands do not merge.
+    let a = root.join("stability-n2-0");
+    let b = root.join("campbell-n2-1");
+    let o = blade().arg("merge").arg(root.join("mixed")).arg(&a).arg(&b).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("the commands"), "{}", String::from_utf8_lossy(&o.stderr));
+    // `blade modes --shard` needs a sweep and an output directory.
+    let o = blade().args(["modes", "--model", "lag_flap", "--shard", "0/2"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&root);
 }
