@@ -960,6 +960,7 @@ pub fn description(p: &BladeProperties, chain: &Chain) -> RawDescription {
         bodies: Vec::new(),
         joints: Vec::new(),
         rotor: None,
+        aerodynamics: None,
     }
 }
 

@@ -2,6 +2,7 @@
 //! The model crates and the registry tables.
 use blade_core::{ModelEntry, Registry};
 pub use blade_model_articulated_blade as articulated_blade;
+pub use blade_model_articulated_blade_aero as articulated_blade_aero;
 pub use blade_model_flap_chain_3 as flap_chain_3;
 pub use blade_model_flap_flap as flap_flap;
 pub use blade_model_flap_flap_chain as flap_flap_chain;
@@ -27,6 +28,10 @@ pub static REGISTRY: Registry = Registry::new(
         ModelEntry {
             info: &articulated_blade::INFO,
             new: articulated_blade::boxed,
+        },
+        ModelEntry {
+            info: &articulated_blade_aero::INFO,
+            new: articulated_blade_aero::boxed,
         },
         ModelEntry {
             info: &flap_chain_3::INFO,
@@ -109,6 +114,7 @@ pub static REGISTRY: Registry = Registry::new(
 /// Registry names, in order.
 pub static MODEL_NAMES: &[&str] = &[
     "articulated_blade",
+    "articulated_blade_aero",
     "flap_chain_3",
     "flap_flap",
     "flap_flap_chain",

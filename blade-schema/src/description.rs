@@ -45,6 +45,8 @@ pub struct Description {
     pub body: Body,
     /// The rotor's layout, for a `[rotor]` description (expanded into [`Body::Tree`]).
     pub rotor: Option<crate::rotor::Rotor>,
+    /// Aerodynamic sections on the tree's bodies (`[aerodynamics]`).
+    pub aerodynamics: Option<crate::aero::Aerodynamics>,
 }
 
 /// The mechanical content of a description.
@@ -356,6 +358,14 @@ fn validate_expanded(path: &Path, ctx: &Ctx, raw: RawDescription, rotor: Option<
         None if tree::is_tree(&raw) => Body::Tree(tree::validate(&ctx, &raw, &names, &coordinates, &parameters)?),
         None => Body::Points(points(&ctx, &raw, &mut names, &seen, &coordinates, &parameters)?),
     };
+    let aerodynamics = match (&raw.aerodynamics, &body) {
+        (None, _) => None,
+        (Some(a), Body::Tree(t)) if rotor.is_none() => Some(crate::aero::validate(&ctx, a, t, &names, &parameters)?),
+        (Some(a), _) => {
+            let what = if rotor.is_some() { "rotor descriptions (sections on a blade template)" } else { "chains and point descriptions" };
+            return Err(ctx.err(Some(a.density.span()), "aerodynamics", format!("aerodynamic sections are derived for tree descriptions ([[bodies]] and [[joints]]); {what} do not take them yet")));
+        }
+    };
     Ok(Description {
         path: path.to_owned(),
         name,
@@ -367,6 +377,7 @@ fn validate_expanded(path: &Path, ctx: &Ctx, raw: RawDescription, rotor: Option<
         rotor_speed,
         body,
         rotor,
+        aerodynamics,
     })
 }
 

@@ -34,6 +34,7 @@
 //! assert!(matches!(d.body, Body::Points(_)));
 //! ```
 
+pub mod aero;
 pub mod chain;
 pub mod description;
 pub mod error;

@@ -61,6 +61,9 @@ pub struct RawDescription {
     /// `[rotor]`: `Nb` copies of a blade template on the hub (rotor descriptions).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotor: Option<crate::rotor::RawRotor>,
+    /// `[aerodynamics]`: sections on the bodies of a tree.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aerodynamics: Option<crate::aero::RawAerodynamics>,
 }
 
 /// `[model]`.

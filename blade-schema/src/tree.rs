@@ -217,23 +217,23 @@ fn num3(v: [f64; 3]) -> [Ast; 3] {
 // Validation
 
 /// A parameter-only expression with its value at the defaults.
-struct Value {
-    ast: Ast,
-    at_defaults: f64,
+pub(crate) struct Value {
+    pub(crate) ast: Ast,
+    pub(crate) at_defaults: f64,
 }
 
 fn defaults(parameters: &[Parameter]) -> impl Fn(&str) -> Option<f64> + '_ {
     move |n| parameters.iter().find(|p| p.name == n).map(|p| p.default)
 }
 
-struct Checker<'a, 'b> {
-    ctx: &'a Ctx<'b>,
-    names: &'a Names,
-    parameters: &'a [Parameter],
+pub(crate) struct Checker<'a, 'b> {
+    pub(crate) ctx: &'a Ctx<'b>,
+    pub(crate) names: &'a Names,
+    pub(crate) parameters: &'a [Parameter],
 }
 
 impl Checker<'_, '_> {
-    fn scalar(&self, value: &Spanned<Scalar>, field: &str) -> Result<Value, FileError> {
+    pub(crate) fn scalar(&self, value: &Spanned<Scalar>, field: &str) -> Result<Value, FileError> {
         let ast = self.ctx.scalar(value, field)?;
         if let Scalar::Text(_) = value.get_ref() {
             let spanned = Spanned::new(value.span(), value.get_ref().text());
@@ -268,7 +268,7 @@ impl Checker<'_, '_> {
         }
     }
 
-    fn optional_scalar(&self, value: &Option<Spanned<Scalar>>, field: &str) -> Result<Option<Value>, FileError> {
+    pub(crate) fn optional_scalar(&self, value: &Option<Spanned<Scalar>>, field: &str) -> Result<Option<Value>, FileError> {
         value.as_ref().map(|v| self.scalar(v, field)).transpose()
     }
 

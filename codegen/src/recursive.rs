@@ -197,9 +197,20 @@ pub(crate) fn derive(d: &Deriver, desc: &Description, tree: &Tree) -> Result<Der
         }
         None => None,
     };
+    // The air's velocity (the inflow, down along -z of the ground) in the reference frame.
+    let air = match &desc.aerodynamics {
+        Some(a) => {
+            let down: A3 = [num(0), num(0), -d.atom(&a.inflow)?];
+            Some(mat_vec(&to_reference, &down))
+        }
+        None => None,
+    };
     let mut frame_exprs: Vec<Atom> = origin.to_vec();
     if let Some(g) = &gravity {
         frame_exprs.extend(g.iter().cloned());
+    }
+    if let Some(a) = &air {
+        frame_exprs.extend(a.iter().cloned());
     }
     let basis = TrigBasis::from_expressions(d, frame_exprs.iter())?;
     let normal3 = |v: &A3| -> Result<V3, CodegenError> {
@@ -207,6 +218,10 @@ pub(crate) fn derive(d: &Deriver, desc: &Description, tree: &Tree) -> Result<Der
     };
     let root_origin = normal3(&origin)?;
     let gravity = gravity.as_ref().map(normal3).transpose()?;
+    let aero = match (&desc.aerodynamics, &air) {
+        (Some(a), Some(air)) => Some(local_aero(d, a, normal3(air)?)?),
+        _ => None,
+    };
 
     let bodies = tree
         .bodies
@@ -255,7 +270,7 @@ pub(crate) fn derive(d: &Deriver, desc: &Description, tree: &Tree) -> Result<Der
         }
     }
 
-    let local = Local { dof: desc.coordinates.len(), joints, bodies, gravity, root_origin, springs, dampers };
+    let local = Local { dof: desc.coordinates.len(), joints, bodies, gravity, root_origin, springs, dampers, aero };
     let out = spatial::recursive(&local);
     let model = DerivedModel {
         name: desc.name.clone(),
@@ -279,6 +294,44 @@ pub(crate) fn derive(d: &Deriver, desc: &Description, tree: &Tree) -> Result<Der
     check_mass_matrix(&model, desc)?;
     model.derivation_seconds = start.elapsed().as_secs_f64();
     Ok(model)
+}
+
+/// The sections' quadrature points and coefficients: `r_g = from + (to - from)(x_g + 1)/2` with
+/// weight `(to - from) w_g/2` for the Gauss-Legendre nodes `x_g` and weights `w_g` on `[-1, 1]`.
+fn local_aero(d: &Deriver, a: &blade_schema::aero::Aerodynamics, air: V3) -> Result<spatial::LocalAero, CodegenError> {
+    let nodes = blade_schema::aero::gauss_legendre(a.points);
+    let rho = d.atom(&a.density)?;
+    let half = rational_atom(Q::new(1, 2));
+    let mut sections = Vec::with_capacity(a.sections.len());
+    for s in &a.sections {
+        let exact = |v: f64| rational_atom(Q::from_f64(v).unwrap_or(Q::ZERO));
+        let vec3 = |v: [f64; 3]| -> Result<V3, CodegenError> { d.ir3(&v.map(exact)) };
+        let normal = [s.span[1] * s.leading[2] - s.span[2] * s.leading[1], s.span[2] * s.leading[0] - s.span[0] * s.leading[2], s.span[0] * s.leading[1] - s.span[1] * s.leading[0]];
+        let (from, to) = (d.atom(&s.from)?, d.atom(&s.to)?);
+        let length = &to - &from;
+        let points = nodes
+            .iter()
+            .map(|&(x, w)| {
+                let r = &from + &length * &half * (exact(x) + num(1));
+                let weight = &length * &half * exact(w);
+                Ok((d.ir_expanded(&r)?, d.ir_expanded(&weight)?))
+            })
+            .collect::<Result<Vec<_>, CodegenError>>()?;
+        let chord = d.atom(&s.chord)?;
+        let lift = &half * &rho * &chord * d.atom(&s.lift_slope)?;
+        let drag = &half * &rho * &chord * d.atom(&s.drag)?;
+        sections.push(spatial::LocalSection {
+            body: s.body,
+            span: vec3(s.span)?,
+            leading: vec3(s.leading)?,
+            normal: vec3(normal)?,
+            points,
+            lift: d.ir_expanded(&lift)?,
+            drag: d.ir_expanded(&drag)?,
+            pitch: d.ir_expanded(&d.atom(&s.pitch)?)?,
+        });
+    }
+    Ok(spatial::LocalAero { air, sections })
 }
 
 /// Whether `M` or `F` read `t`, directly or through an intermediate.

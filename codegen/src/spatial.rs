@@ -26,6 +26,11 @@
 //!    ancestors (zero otherwise): `O(N d)` entries for depth `d`.
 //! 4. Energies: `T = sum V^T I V / 2`, `T0` the same with the prescribed rates
 //!    only, `V = springs - sum h . g`.
+//! 5. Aerodynamic sections (if any) apply a spatial force to their body, computed
+//!    from its velocity at each quadrature point ([`aerodynamic_forces`]): it enters
+//!    step 2 and the articulated-body algorithm as a negative bias force, so `F`
+//!    (and, through the dual-number Jacobians of the emitted code, `dF/dq` and
+//!    `dF/dq'`) include the aerodynamic damping and stiffness.
 //!
 //! These are Lagrange's equations with Rayleigh dissipation; the equivalence is
 //! shown in `docs/ARCHITECTURE.md` ("Two derivations").
@@ -99,6 +104,38 @@ pub struct Local {
     pub springs: Vec<LocalSpring>,
     /// Dampers: coordinate and the generalised force `-c q'`.
     pub dampers: Vec<(usize, Expr)>,
+    /// Aerodynamic sections, if any.
+    pub aero: Option<LocalAero>,
+}
+
+/// Aerodynamic sections (see `blade_schema::aero` for the convention).
+#[derive(Debug, Clone)]
+pub struct LocalAero {
+    /// The air's velocity in the reference frame (the inflow, down).
+    pub air: V3,
+    /// The sections.
+    pub sections: Vec<LocalSection>,
+}
+
+/// One section: its quadrature points and coefficients, in its body's frame.
+#[derive(Debug, Clone)]
+pub struct LocalSection {
+    /// The body.
+    pub body: usize,
+    /// Unit span axis.
+    pub span: V3,
+    /// Unit leading-edge direction.
+    pub leading: V3,
+    /// Unit normal `span x leading`.
+    pub normal: V3,
+    /// Quadrature points: span position `r` (m) and weight (m).
+    pub points: Vec<(Expr, Expr)>,
+    /// `rho c a / 2`.
+    pub lift: Expr,
+    /// `rho c cd / 2`.
+    pub drag: Expr,
+    /// Section pitch (rad).
+    pub pitch: Expr,
 }
 
 /// The recursion's results: expressions reading the intermediates.
@@ -304,6 +341,9 @@ pub fn recursive(local: &Local) -> Outputs {
         acc.push(a);
     }
 
+    // Aerodynamic forces on the bodies (moment about the origin, force), from the body velocities.
+    let aero = aerodynamic_forces(&mut g, local, &rot, &origin, &vel);
+
     // 2. Bodies: inertias, forces, energies.
     let mut inertia: Vec<Inertia> = Vec::with_capacity(n);
     let mut force: Vec<Sv> = Vec::with_capacity(n);
@@ -322,7 +362,12 @@ pub fn recursive(local: &Local) -> Outputs {
         }
         let momentum = apply(&mut g, &i, &vel[k]);
         let ia = apply(&mut g, &i, &acc[k]);
-        let vxh = cross_force(&mut g, &vel[k], &momentum);
+        let mut vxh = cross_force(&mut g, &vel[k], &momentum);
+        if let Some(f) = &aero[k] {
+            // An applied force is a negative velocity-product (bias) force: f_k = I a + v x* I v - f_aero.
+            let minus = Sv { ang: std::array::from_fn(|c| g.neg(f.ang[c].clone())), lin: std::array::from_fn(|c| g.neg(f.lin[c].clone())) };
+            vxh = sv_add(&mut g, &vxh, &minus);
+        }
         force.push(sv_add(&mut g, &ia, &vxh));
         velocity_force.push(vxh);
         kinetic.push(sv_dot(&mut g, &vel[k], &momentum));
@@ -391,6 +436,62 @@ pub fn recursive(local: &Local) -> Outputs {
     let kinetic_prescribed = half(&mut g, kinetic0);
     let potential = g.add(potential);
     Outputs { intermediates: g.defs, mass_matrix, forces, kinetic, potential, kinetic_prescribed, accelerations }
+}
+
+/// The aerodynamic spatial force `(moment about the origin, force)` on each body with sections
+/// (`None` for the others). At each quadrature point `p = o + R (span r)` of a section the air's
+/// velocity relative to it is `w = v_air - (v + w_b x p)`; with `u_c = -w . l`, `u_n = w . n`
+/// (`l`, `n` the section's leading edge and normal in the reference frame), the small-angle
+/// quasi-steady force per unit span is `f_n = A (pitch u_c^2 + u_n u_c)` along `n` and
+/// `f_l = A (pitch u_c u_n + u_n^2) - B u_c^2` along `l` (`A = rho c a/2`, `B = rho c cd/2`).
+fn aerodynamic_forces(g: &mut Graph, local: &Local, rot: &[M3], origin: &[V3], vel: &[Sv]) -> Vec<Option<Sv>> {
+    let mut out: Vec<Option<Sv>> = vec![None; local.joints.len()];
+    let Some(aero) = &local.aero else { return out };
+    for s in &aero.sections {
+        let k = s.body;
+        let l = g.mat_vec(&rot[k], &s.leading);
+        let n = g.mat_vec(&rot[k], &s.normal);
+        let dir = g.mat_vec(&rot[k], &s.span);
+        let mut total = out[k].take().unwrap_or_else(Sv::zero);
+        for (r, weight) in &s.points {
+            let along = g.scale3(r, &dir);
+            let p = g.add3(&origin[k], &along);
+            let spin = g.cross(&vel[k].ang, &p);
+            let vp = g.add3(&vel[k].lin, &spin);
+            let w: V3 = std::array::from_fn(|c| {
+                let m = g.neg(vp[c].clone());
+                let e = g.add([aero.air[c].clone(), m]);
+                g.bind(e)
+            });
+            let wl = g.dot(&w, &l);
+            let uc = g.neg(wl);
+            let uc = g.bind(uc);
+            let un = g.dot(&w, &n);
+            let un = g.bind(un);
+            let uc2 = g.mul2(&uc, &uc);
+            let ucun = g.mul2(&uc, &un);
+            let un2 = g.mul2(&un, &un);
+            let pitch_uc2 = g.mul2(&s.pitch, &uc2);
+            let normal_part = g.add([pitch_uc2, ucun.clone()]);
+            let fnorm = g.mul([weight.clone(), s.lift.clone(), normal_part]);
+            let fnorm = g.bind(fnorm);
+            let pitch_ucun = g.mul2(&s.pitch, &ucun);
+            let lift_part = g.add([pitch_ucun, un2]);
+            let lift_l = g.mul([s.lift.clone(), lift_part]);
+            let drag_l = g.mul([s.drag.clone(), uc2]);
+            let drag_l = g.neg(drag_l);
+            let fl = g.add([lift_l, drag_l]);
+            let fl = g.mul([weight.clone(), fl]);
+            let fl = g.bind(fl);
+            let fn_vec = g.scale3(&fnorm, &n);
+            let fl_vec = g.scale3(&fl, &l);
+            let f = g.add3(&fn_vec, &fl_vec);
+            let m = g.cross(&p, &f);
+            total = sv_add(g, &total, &Sv { ang: m, lin: f });
+        }
+        out[k] = Some(total);
+    }
+    out
 }
 
 /// A symmetric 6x6 spatial matrix (an articulated-body inertia), `[ang; lin]` order.

@@ -6,7 +6,9 @@
 //! * `M0` is symmetric positive definite (it is for every generated model; a
 //!   failed Cholesky factorisation is reported as [`ModalError::MassNotPositiveDefinite`]).
 //! * `K` is used as derived. Its symmetric part drives the *undamped* problem
-//!   `K phi = w^2 M0 phi`; the *damped* problem uses the full `M0`, `C`, `K` through
+//!   `K phi = w^2 M0 phi` (for a `K` with a circulatory, antisymmetric part, such as
+//!   aerodynamic stiffness, the undamped frequencies are those of the symmetric part and
+//!   say nothing of stability, which the damped eigenvalues alone decide); the *damped* problem uses the full `M0`, `C`, `K` through
 //!   the first-order matrix `A = [[0, I], [-M0^-1 K, -M0^-1 C]]` and its complex
 //!   eigenvalues `lambda = sigma +- i w_d`.
 //!
@@ -310,12 +312,17 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
             used[k] = true;
         }
     }
+    // With a symmetric K (springs, gravity, centrifugal stiffness) a negative undamped eigenvalue is a
+    // static divergence whatever the damping does to the eigenvalue; a K with a circulatory part
+    // (aerodynamic stiffness) has no such reading, and the damped eigenvalues decide alone.
+    let k_scale = lin.stiffness.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let circulatory = (&lin.stiffness - lin.stiffness.transpose()).iter().fold(0.0f64, |m, x| m.max(x.abs())) > 1e-9 * k_scale;
     for (m, k) in modes.iter_mut().zip(pair) {
         if let Some(k) = k {
             let w2 = undamped[k].0;
             m.undamped_hz = if w2 > 0.0 { w2.sqrt() / (2.0 * std::f64::consts::PI) } else { 0.0 };
             m.undamped_shape = normalise_real(&undamped[k].1).0;
-            if w2 < 0.0 && m.stability != Stability::Divergent {
+            if w2 < 0.0 && !circulatory && m.stability != Stability::Divergent {
                 m.stability = Stability::Divergent;
                 m.growth_rate = m.growth_rate.max((-w2).sqrt());
             }

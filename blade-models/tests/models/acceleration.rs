@@ -20,10 +20,16 @@ impl Rng {
     }
 }
 
+/// The backward error a stable solve reaches: a few hundred units of rounding. The rotors' hub
+/// carriages (thousands of kg under blades of tens) make the articulated-body inertias the
+/// difference of large numbers, which costs up to about 1e-13 there.
+const BOUND: f64 = 1e-12;
+
 #[test]
 fn acceleration_solves_the_plain_mass_matrix_and_forces() {
-    let mut rng = Rng(0x00ac_ce1e);
     for name in MODEL_NAMES {
+        // One stream per model, so that adding a model leaves the others' cases as they were.
+        let mut rng = Rng(name.bytes().fold(0x00ac_ce1e_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)));
         let mut m = find(name).unwrap();
         let n = m.info().dof();
         let mut worst = 0.0f64;
@@ -51,7 +57,7 @@ fn acceleration_solves_the_plain_mass_matrix_and_forces() {
             let norm_m = (0..n).map(|i| (0..n).map(|j| mm[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
             let e = residual.amax() / (norm_m * x.amax() + rhs.amax()).max(1e-300);
             worst = worst.max(e);
-            assert!(e < 1e-13, "{name}: backward error {e:e} after setting {} = {v}", p.name);
+            assert!(e < BOUND, "{name}: backward error {e:e} after setting {} = {v}", p.name);
         }
         println!("{name}: worst backward error {worst:e}");
     }

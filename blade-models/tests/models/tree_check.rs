@@ -20,9 +20,14 @@
 //!    each `q'_j`; `F = dL/dq - (d/dt p at q'' = 0) - c q'`, the time
 //!    derivative as the derivative of `p` along `(1, q')` in `(t, q)`; the
 //!    Jacobi integral `h = q' . p - L`.
-//! 4. The Jacobians are checked along random directions `v`: the generated
+//! 4. Aerodynamic sections (`articulated_blade_aero`): the generalised forces by
+//!    virtual work, `Q_i = sum_g w_g f_g . dp_g/dq_i`, with each quadrature point's
+//!    position from the same kinematics (a gradient over `q` for `dp/dq`, the dual part
+//!    along the trajectory for its velocity) and the small-angle strip-theory force of
+//!    the documented convention, added to `F` ([`aero_forces`]).
+//! 5. The Jacobians are checked along random directions `v`: the generated
 //!    `dF/dq v_q + dF/dq' v_q'` against one more forward-mode level through
-//!    step 3 (`F(q + v_q e, q' + v_q' e)`), exact to rounding.
+//!    steps 3 and 4 (`F(q + v_q e, q' + v_q' e)`), exact to rounding.
 //!
 //! Error measure and randomness as in `chain_check.rs` (max-norm relative error,
 //! fixed seeds).
@@ -88,6 +93,31 @@ struct Tree {
     joints: Vec<Joint>,
     bodies: Vec<Body>,
     g: f64,
+    /// Blade-element sections, if any.
+    aero: Option<Aero>,
+}
+
+/// Sections as `docs/model-description.md` ("Aerodynamics") defines them.
+#[derive(Debug, Clone)]
+struct Aero {
+    rho: f64,
+    /// Downward inflow (m/s) in the ground frame.
+    inflow: f64,
+    sections: Vec<Section>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Section {
+    body: usize,
+    span: [f64; 3],
+    leading: [f64; 3],
+    from: f64,
+    to: f64,
+    chord: f64,
+    a: f64,
+    cd: f64,
+    pitch: f64,
+    points: usize,
 }
 
 const Z: [f64; 3] = [0.0, 0.0, 1.0];
@@ -114,7 +144,7 @@ fn articulated(m: &dyn Model) -> Tree {
         Joint { sweep: 0.0, parent: Some(1), prismatic: false, axis: LAG, offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_zeta"), c: p("c_zeta") },
         Joint { sweep: 0.0, parent: Some(2), prismatic: false, axis: PITCH, offset: [0.0; 3], preset: p("theta_0"), motion: Motion::Free(2), k: p("k_theta"), c: 0.0 },
     ];
-    Tree { joints, bodies: vec![hub, frame, frame, blade], g: p("g") }
+    Tree { joints, bodies: vec![hub, frame, frame, blade], g: p("g"), aero: None }
 }
 
 /// A uniform Hencky chain from `blade chain` with `hinges` at every one of `n`
@@ -145,7 +175,7 @@ fn uniform_chain(m: &dyn Model, n: usize, hinges: &[[f64; 3]]) -> Tree {
         }
         carrier = bodies.len() - 1;
     }
-    Tree { joints, bodies, g: p("g") }
+    Tree { joints, bodies, g: p("g"), aero: None }
 }
 
 /// A ground-resonance rotor: the hub on two carriages (prismatic x, then y, with springs and
@@ -169,7 +199,7 @@ fn rotor(m: &dyn Model, nb: usize) -> Tree {
         joints.push(Joint { sweep: 0.0, parent: Some(joints.len() - 1), prismatic: false, axis: LAG, offset: [p("e_h"), 0.0, 0.0], preset: 0.0, motion: Motion::Free(2 + k), k: p("k_zeta"), c: damper });
         bodies.push(Body { m: mb, com: [sb / mb, 0.0, 0.0], inertia: [0.0, icg, icg] });
     }
-    Tree { joints, bodies, g: 0.0 }
+    Tree { joints, bodies, g: 0.0, aero: None }
 }
 
 /// `paper_rotor_lag_flap`: the hub as in [`rotor`] (isotropic, massless x carriage), three of the
@@ -198,7 +228,7 @@ fn paper_rotor(m: &dyn Model) -> Tree {
         joints.push(Joint { sweep: p("gamma"), parent: Some(spin + 2), prismatic: false, axis: FLAP, offset: [0.0, -p("B"), 0.0], preset: 0.0, motion: Motion::Free(3 + 2 * k), k: p("kb"), c: p("cb") });
         bodies.push(point(p("M_seg2"), [0.0, -p("c"), 0.0]));
     }
-    Tree { joints, bodies, g: p("g") }
+    Tree { joints, bodies, g: p("g"), aero: None }
 }
 
 /// `ground_resonance_roll_pitch`: the airframe rolls about the ground's x, then pitches about its own y
@@ -226,12 +256,25 @@ fn roll_pitch(m: &dyn Model) -> Tree {
         joints.push(Joint { sweep: 0.0, parent: Some(joints.len() - 1), prismatic: false, axis: LAG, offset: [p("e_h"), 0.0, 0.0], preset: 0.0, motion: Motion::Free(2 + k), k: p("k_zeta"), c: damper });
         bodies.push(Body { m: mb, com: [sb / mb, 0.0, 0.0], inertia: [0.0, icg, icg] });
     }
-    Tree { joints, bodies, g: p("g") }
+    Tree { joints, bodies, g: p("g"), aero: None }
+}
+
+/// `articulated_blade_aero`: [`articulated`] with one section on the blade from the hinges to the tip
+/// (span `-y`, leading edge `+x`, 8 points), the density from the Lock number, uniform inflow.
+fn articulated_aero(m: &dyn Model) -> Tree {
+    let p = |s: &str| m.param(s).unwrap();
+    let mut tr = articulated(m);
+    let (r, e) = (p("R"), p("e_h"));
+    let rho = p("gamma_lock") * p("m_b") * (r - e).powi(2) / (3.0 * p("a") * p("chord") * r.powi(4));
+    let section = Section { body: 3, span: [0.0, -1.0, 0.0], leading: [1.0, 0.0, 0.0], from: 0.0, to: r - e, chord: p("chord"), a: p("a"), cd: p("cd0"), pitch: 0.0, points: 8 };
+    tr.aero = Some(Aero { rho, inflow: p("lambda_i") * p("Omega") * r, sections: vec![section] });
+    tr
 }
 
 fn tree_of(name: &str, m: &dyn Model) -> Tree {
     match name {
         "articulated_blade" => articulated(m),
+        "articulated_blade_aero" => articulated_aero(m),
         "ground_resonance_hammond" => rotor(m, 4),
         "ground_resonance_three_blades" => rotor(m, 3),
         "ground_resonance_two_blades" => rotor(m, 2),
@@ -322,6 +365,82 @@ fn energies<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> (S, S
     (kinetic, potential)
 }
 
+/// Every body's rotation and origin, along the trajectory.
+type Frames<S> = (Vec<M3<Dual<S, f64>>>, Vec<[Dual<S, f64>; 3]>);
+
+/// Rotations and origins of every body (the recursion of [`energies`], without the energies).
+fn kinematics<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> Frames<S> {
+    let time = Dual::new(t, S::one());
+    let angle = |j: &Joint| -> Dual<S, f64> {
+        match j.motion {
+            Motion::Free(i) => Dual::new(q[i] + j.preset, qd[i]),
+            Motion::Spin(w, phase) => time * w + phase,
+        }
+    };
+    let one = Dual::<S, f64>::from(1.0);
+    let zero = Dual::<S, f64>::from(0.0);
+    let mut rot: Vec<M3<Dual<S, f64>>> = Vec::new();
+    let mut origin: Vec<[Dual<S, f64>; 3]> = Vec::new();
+    for j in &tr.joints {
+        let (rp, op) = match j.parent {
+            None => ([[one, zero, zero], [zero, one, zero], [zero, zero, one]], [zero; 3]),
+            Some(p) => (rot[p], origin[p]),
+        };
+        let d = apply(&rp, j.offset);
+        let o = [op[0] + d[0], op[1] + d[1], op[2] + d[2]];
+        let (o, r) = if j.prismatic {
+            let a = apply(&rp, j.axis);
+            let s = angle(j);
+            ([o[0] + a[0] * s, o[1] + a[1] * s, o[2] + a[2] * s], rp)
+        } else if j.sweep != 0.0 {
+            (o, mat_mul(&mat_mul(&rp, &rotation(LAG, Dual::<S, f64>::from(-j.sweep))), &rotation(j.axis, angle(j))))
+        } else {
+            (o, mat_mul(&rp, &rotation(j.axis, angle(j))))
+        };
+        rot.push(r);
+        origin.push(o);
+    }
+    (rot, origin)
+}
+
+/// The aerodynamic generalised forces by virtual work, `Q_i = sum_g w_g f_g . dp_g/dq_i`: each
+/// quadrature point's position `p_g` from [`kinematics`] with a gradient over `q` (so `dp/dq` is
+/// exact) and a dual part along the trajectory (its velocity); the small-angle strip-theory force
+/// of the documented convention.
+fn aero_forces<D: DualNum<f64> + Copy, const N: usize>(tr: &Tree, t: D, q: &[D; N], qd: &[D; N]) -> [D; N] {
+    let mut out = [D::zero(); N];
+    let Some(aero) = &tr.aero else { return out };
+    let qg: [G<D, N>; N] = std::array::from_fn(|i| seeded(q[i], i));
+    let (rot, origin) = kinematics(tr, lift::<D, N>(t), &qg, &qd.map(lift::<D, N>));
+    let air = [D::zero(), D::zero(), D::from(-aero.inflow)];
+    for s in &aero.sections {
+        let k = s.body;
+        let normal = [s.span[1] * s.leading[2] - s.span[2] * s.leading[1], s.span[2] * s.leading[0] - s.span[0] * s.leading[2], s.span[0] * s.leading[1] - s.span[1] * s.leading[0]];
+        let l = apply(&rot[k], s.leading);
+        let n = apply(&rot[k], normal);
+        let (half_lift, half_drag) = (0.5 * aero.rho * s.chord * s.a, 0.5 * aero.rho * s.chord * s.cd);
+        for (x, w) in blade_schema::aero::gauss_legendre(s.points) {
+            let r = s.from + (s.to - s.from) * (x + 1.0) / 2.0;
+            let weight = (s.to - s.from) * w / 2.0;
+            let along = apply(&rot[k], s.span.map(|c| c * r));
+            let pos: [Dual<G<D, N>, f64>; 3] = std::array::from_fn(|c| origin[k][c] + along[c]);
+            // Velocity (value part) and the wind relative to the section.
+            let wind: [D; 3] = std::array::from_fn(|c| air[c] - pos[c].eps.re);
+            let lv: [D; 3] = std::array::from_fn(|c| l[c].re.re);
+            let nv: [D; 3] = std::array::from_fn(|c| n[c].re.re);
+            let uc = -(wind[0] * lv[0] + wind[1] * lv[1] + wind[2] * lv[2]);
+            let un = wind[0] * nv[0] + wind[1] * nv[1] + wind[2] * nv[2];
+            let f_n = (uc * uc * s.pitch + un * uc) * half_lift;
+            let f_l = (uc * un * s.pitch + un * un) * half_lift - uc * uc * half_drag;
+            let force: [D; 3] = std::array::from_fn(|c| (nv[c] * f_n + lv[c] * f_l) * weight);
+            for (i, slot) in out.iter_mut().enumerate() {
+                *slot += (0..3).fold(D::zero(), |acc, c| acc + force[c] * gradient_part(&pos[c].re, i));
+            }
+        }
+    }
+    out
+}
+
 type G<D, const N: usize> = DualVec<D, f64, Const<N>>;
 
 fn seeded<D: DualNum<f64> + Copy, const N: usize>(x: D, i: usize) -> G<D, N> {
@@ -355,7 +474,8 @@ fn forces<D: DualNum<f64> + Copy, const N: usize>(tr: &Tree, t: D, q: &[D; N], q
             damping[i] = qd[i] * j.c;
         }
     }
-    let f = std::array::from_fn(|i| gradient_part(&dl_dq, i) - gradient_part(&l.eps, i) - damping[i]);
+    let aero = aero_forces(tr, t, q, qd);
+    let f = std::array::from_fn(|i| gradient_part(&dl_dq, i) - gradient_part(&l.eps, i) - damping[i] + aero[i]);
     let p = std::array::from_fn(|i| gradient_part(&l.re, i));
     (f, p)
 }
@@ -445,6 +565,13 @@ fn with_big_stack(f: impl FnOnce() + Send + 'static) {
 #[test]
 fn articulated_blade_matches_an_independent_derivation() {
     with_big_stack(|| tree_check::<3>("articulated_blade", 200));
+}
+
+/// The aerodynamic forces too: section positions and velocities from the kinematics written here,
+/// generalised forces by virtual work with exact `dp/dq`.
+#[test]
+fn articulated_blade_with_aerodynamics_matches_an_independent_derivation() {
+    with_big_stack(|| tree_check::<3>("articulated_blade_aero", 200));
 }
 
 #[test]

@@ -1,0 +1,265 @@
+//! Aerodynamic sections on the bodies of a tree (`[aerodynamics]`).
+//!
+//! # Convention (see `docs/model-description.md`, "Aerodynamics")
+//!
+//! A section lies on a body along its span axis `s` (a unit vector of the body frame, default
+//! `-y`, the way chains and the shipped blades point) from `from` to `to` (m from the body
+//! origin); its chord points to the leading edge `l` (default `+x`, the direction a blade along
+//! `-y` moves when the rotor turns about `+z`), and `n = s x l` is its normal (default `+z`, up).
+//! At a span point `r`, the air's velocity relative to the section is `w = v_air - v(r)`
+//! (`v_air = (0, 0, -inflow)` in the ground frame: the inflow goes down through the rotor) and
+//!
+//! ```text
+//! u_c = -w . l  (flow along the chord, from the leading edge: U_T)
+//! u_n =  w . n  (flow through the chord plane, from below: -U_P)
+//! alpha = pitch + u_n / u_c                               (small angles)
+//! lift  L' = 1/2 rho c a (pitch u_c^2 + u_n u_c)          along n
+//! force along l: L' u_n / u_c - D',  D' = 1/2 rho c cd u_c^2
+//! ```
+//!
+//! per unit span (the quasi-steady small-angle form: `|u_n| << u_c`, no reverse flow, no stall),
+//! integrated over the span by Gauss-Legendre quadrature with `points` points (default 8) and
+//! applied to the body as a force and a moment, so that their generalised forces are the virtual
+//! work `Q_i = sum_g w_g f_g . dr_g/dq_i` (Newton-Euler carries them to the joints).
+
+use toml::Spanned;
+
+use crate::description::{Ctx, Names, Parameter};
+use crate::error::FileError;
+use crate::expr::Ast;
+use crate::raw::{RawAxis, Scalar};
+use crate::tree::{named_axis, Checker, Tree, AXIS_NAMES};
+
+/// Most quadrature points per section.
+pub const MAX_POINTS: i64 = 64;
+
+/// `[aerodynamics]`.
+#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAerodynamics {
+    /// Air density (kg/m^3), parameters only.
+    pub density: Spanned<Scalar>,
+    /// Uniform inflow velocity (m/s, down through the rotor along `-z` of the ground), parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inflow: Option<Spanned<Scalar>>,
+    /// Gauss-Legendre points per section (1 to [`MAX_POINTS`]); default 8.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Spanned<i64>>,
+    /// `[[aerodynamics.sections]]`.
+    #[serde(default)]
+    pub sections: Vec<RawSection>,
+}
+
+/// `[[aerodynamics.sections]]`.
+#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSection {
+    /// The body the section is on.
+    pub body: Spanned<String>,
+    /// Span axis in the body frame (default `-y`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub span_axis: Option<Spanned<RawAxis>>,
+    /// Leading-edge direction in the body frame (default `x`), perpendicular to the span axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub leading_edge: Option<Spanned<RawAxis>>,
+    /// Start of the span (m from the body origin along the span axis), parameters only.
+    pub from: Spanned<Scalar>,
+    /// End of the span (m), parameters only; more than `from`.
+    pub to: Spanned<Scalar>,
+    /// Chord (m), parameters only.
+    pub chord: Spanned<Scalar>,
+    /// Lift-curve slope (1/rad), parameters only.
+    pub lift_slope: Spanned<Scalar>,
+    /// Profile-drag coefficient, parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drag: Option<Spanned<Scalar>>,
+    /// Pitch of the section relative to the body's chord line (rad), parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch: Option<Spanned<Scalar>>,
+}
+
+/// Validated aerodynamics of a tree.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Aerodynamics {
+    /// Air density (kg/m^3).
+    pub density: Ast,
+    /// Uniform inflow (m/s, down).
+    pub inflow: Ast,
+    /// Gauss-Legendre points per section.
+    pub points: usize,
+    /// The sections.
+    pub sections: Vec<Section>,
+}
+
+/// A validated section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Section {
+    /// Index of the body in the tree.
+    pub body: usize,
+    /// Unit span axis, body frame.
+    pub span: [f64; 3],
+    /// Unit leading-edge direction, body frame.
+    pub leading: [f64; 3],
+    /// Span start (m).
+    pub from: Ast,
+    /// Span end (m).
+    pub to: Ast,
+    /// Chord (m).
+    pub chord: Ast,
+    /// Lift-curve slope (1/rad).
+    pub lift_slope: Ast,
+    /// Profile-drag coefficient.
+    pub drag: Ast,
+    /// Section pitch (rad).
+    pub pitch: Ast,
+}
+
+fn axis(ctx: &Ctx, a: &Option<Spanned<RawAxis>>, default: [f64; 3], field: &str) -> Result<[f64; 3], FileError> {
+    let Some(a) = a else { return Ok(default) };
+    let v = match a.get_ref() {
+        RawAxis::Named(n) => named_axis(n).ok_or_else(|| ctx.err(Some(a.span()), field, format!("unknown axis `{n}`; use one of {} or a unit vector [x, y, z]", AXIS_NAMES.join(", "))))?,
+        RawAxis::Vector(v) => {
+            let nums: Option<Vec<f64>> = v.iter().map(|s| if let Scalar::Number(x) = s { Some(*x) } else { None }).collect();
+            match nums.as_deref() {
+                Some([x, y, z]) => [*x, *y, *z],
+                _ => return Err(ctx.err(Some(a.span()), field, "a section axis is a name or three numbers [x, y, z]")),
+            }
+        }
+    };
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if !(norm > 1e-12 && norm.is_finite()) {
+        return Err(ctx.err(Some(a.span()), field, "the axis has zero length"));
+    }
+    Ok(v.map(|x| x / norm))
+}
+
+/// Validates `[aerodynamics]` against the tree.
+///
+/// # Errors
+/// An unknown body (with a suggestion), a negative chord or density, a span that is empty or
+/// starts before the body origin, axes that are not perpendicular, quadrature points out of
+/// range, an expression that is not parameters only; each with its place.
+pub(crate) fn validate(ctx: &Ctx, raw: &RawAerodynamics, tree: &Tree, names: &Names, parameters: &[Parameter]) -> Result<Aerodynamics, FileError> {
+    let ch = Checker { ctx, names, parameters };
+    let density = ch.scalar(&raw.density, "aerodynamics.density")?;
+    if density.at_defaults < 0.0 {
+        return Err(ctx.err(Some(raw.density.span()), "aerodynamics.density", format!("the air density must not be negative; it is {} kg/m^3 with the default parameters", crate::Num(density.at_defaults))));
+    }
+    let inflow = ch.optional_scalar(&raw.inflow, "aerodynamics.inflow")?.map_or(Ast::Num(0.0), |v| v.ast);
+    let points = match &raw.points {
+        None => 8,
+        Some(p) => {
+            let n = *p.get_ref();
+            if !(1..=MAX_POINTS).contains(&n) {
+                return Err(ctx.err(Some(p.span()), "aerodynamics.points", format!("the quadrature needs 1 to {MAX_POINTS} points per section, got {n}")));
+            }
+            n as usize
+        }
+    };
+    if raw.sections.is_empty() {
+        return Err(ctx.err(Some(raw.density.span()), "aerodynamics.sections", "no [[aerodynamics.sections]]: give at least one section on a body"));
+    }
+    let mut sections = Vec::with_capacity(raw.sections.len());
+    for (i, s) in raw.sections.iter().enumerate() {
+        let f = |name: &str| format!("aerodynamics.sections[{i}].{name}");
+        let name = s.body.get_ref();
+        let Some(body) = tree.bodies.iter().position(|b| &b.name == name) else {
+            let hint = crate::suggest::did_you_mean(crate::suggest::closest(name, tree.bodies.iter().map(|b| b.name.as_str())));
+            return Err(ctx.err(Some(s.body.span()), f("body"), format!("`{name}` is not a body of the tree{hint}")));
+        };
+        if tree.bodies[body].is_massless() {
+            return Err(ctx.err(Some(s.body.span()), f("body"), format!("`{name}` is a massless frame; put the section on the body that carries it")));
+        }
+        let span = axis(ctx, &s.span_axis, [0.0, -1.0, 0.0], &f("span_axis"))?;
+        let leading = axis(ctx, &s.leading_edge, [1.0, 0.0, 0.0], &f("leading_edge"))?;
+        let dot: f64 = span.iter().zip(&leading).map(|(a, b)| a * b).sum();
+        if dot.abs() > 1e-9 {
+            let at = s.leading_edge.as_ref().map_or(s.body.span(), |a| a.span());
+            return Err(ctx.err(Some(at), f("leading_edge"), format!("the leading edge must be perpendicular to the span axis (their dot product is {})", crate::Num(dot))));
+        }
+        let from = ch.scalar(&s.from, &f("from"))?;
+        let to = ch.scalar(&s.to, &f("to"))?;
+        if from.at_defaults < 0.0 {
+            return Err(ctx.err(Some(s.from.span()), f("from"), format!("the section starts at {} m, before the body origin; spans are measured from the body origin along the span axis", crate::Num(from.at_defaults))));
+        }
+        if to.at_defaults <= from.at_defaults {
+            return Err(ctx.err(Some(s.to.span()), f("to"), format!("the section must end beyond its start ({} m), got {} m with the default parameters", crate::Num(from.at_defaults), crate::Num(to.at_defaults))));
+        }
+        let chord = ch.scalar(&s.chord, &f("chord"))?;
+        if chord.at_defaults < 0.0 {
+            return Err(ctx.err(Some(s.chord.span()), f("chord"), format!("the chord must not be negative; it is {} m with the default parameters", crate::Num(chord.at_defaults))));
+        }
+        let lift_slope = ch.scalar(&s.lift_slope, &f("lift_slope"))?;
+        let drag = ch.optional_scalar(&s.drag, &f("drag"))?;
+        if let (Some(d), Some(raw_d)) = (&drag, &s.drag)
+            && d.at_defaults < 0.0
+        {
+            return Err(ctx.err(Some(raw_d.span()), f("drag"), format!("the profile-drag coefficient must not be negative; it is {}", crate::Num(d.at_defaults))));
+        }
+        let pitch = ch.optional_scalar(&s.pitch, &f("pitch"))?;
+        sections.push(Section {
+            body,
+            span,
+            leading,
+            from: from.ast,
+            to: to.ast,
+            chord: chord.ast,
+            lift_slope: lift_slope.ast,
+            drag: drag.map_or(Ast::Num(0.0), |d| d.ast),
+            pitch: pitch.map_or(Ast::Num(0.0), |p| p.ast),
+        });
+    }
+    Ok(Aerodynamics { density: density.ast, inflow, points, sections })
+}
+
+/// Gauss-Legendre nodes and weights on `[-1, 1]` with `n` points (Newton's method on the Legendre
+/// polynomial from Chebyshev guesses; exact to rounding).
+pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    if n <= 1 {
+        return vec![(0.0, 2.0)];
+    }
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            // P_n(x) and P_{n-1}(x) by the three-term recurrence.
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+            let dx = p1 / dp;
+            x -= dx;
+            if dx.abs() < 1e-16 {
+                break;
+            }
+        }
+        out.push((x, 2.0 / ((1.0 - x * x) * dp * dp)));
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::gauss_legendre;
+
+    #[test]
+    fn gauss_legendre_integrates_polynomials_of_degree_2n_minus_1_exactly() {
+        for n in 1..=12 {
+            let g = gauss_legendre(n);
+            assert_eq!(g.len(), n);
+            assert!((g.iter().map(|(_, w)| w).sum::<f64>() - 2.0).abs() < 1e-14, "n = {n}");
+            for k in 0..2 * n {
+                let exact = if k % 2 == 1 { 0.0 } else { 2.0 / (k as f64 + 1.0) };
+                let got: f64 = g.iter().map(|(x, w)| w * x.powi(k as i32)).sum();
+                assert!((got - exact).abs() < 1e-13, "n = {n}, x^{k}: {got} vs {exact}");
+            }
+        }
+        let two = gauss_legendre(2);
+        assert!((two[1].0 - 1.0 / 3f64.sqrt()).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,49 @@
+//! `[aerodynamics]`: the sections of a tree, and each mistake refused with its place.
+
+use std::path::Path;
+
+fn blade() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../codegen/tests/fixtures/aero_flap_blade.toml")).unwrap()
+}
+
+#[test]
+fn sections_are_validated_against_the_tree() {
+    let d = blade_schema::parse_str(Path::new("aero.toml"), &blade()).unwrap();
+    let a = d.aerodynamics.as_ref().unwrap();
+    assert_eq!(a.points, 8);
+    assert_eq!(a.sections.len(), 1);
+    let s = &a.sections[0];
+    assert_eq!(s.body, 2, "mast, hub, blade");
+    assert_eq!(s.span, [0.0, -1.0, 0.0]);
+    assert_eq!(s.leading, [1.0, 0.0, 0.0]);
+}
+
+#[test]
+fn aerodynamics_errors_name_the_place() {
+    let base = blade();
+    let cases: &[(&str, &str, &str, &str)] = &[
+        ("chord = \"chord\"", "chord = \"-chord\"", "aerodynamics.sections[0].chord", "must not be negative"),
+        ("density = \"gamma_lock", "density = \"-gamma_lock", "aerodynamics.density", "must not be negative"),
+        ("from = \"0\"", "from = \"-1\"", "aerodynamics.sections[0].from", "before the body origin"),
+        ("to = \"R\"", "to = \"0\"", "aerodynamics.sections[0].to", "must end beyond its start"),
+        ("points = 8", "points = 0", "aerodynamics.points", "1 to 64 points"),
+        ("body = \"blade\"", "body = \"blad\"", "aerodynamics.sections[0].body", "(did you mean `blade`?)"),
+        ("body = \"blade\"", "body = \"hub\"", "aerodynamics.sections[0].body", "massless frame"),
+        ("lift_slope = \"a\"", "lift_slope = \"a\"\nleading_edge = \"y\"", "aerodynamics.sections[0].leading_edge", "perpendicular"),
+        ("lift_slope = \"a\"", "lift_slope = \"a*beta\"", "aerodynamics.sections[0].lift_slope", "beta"),
+        ("inflow = \"lambda_i*Omega*R\"", "inflow = \"lambda_i*Omega*R*t\"", "aerodynamics.inflow", "t"),
+    ];
+    for (from, to, field, fragment) in cases {
+        assert!(base.contains(from), "the fixture lacks `{from}`");
+        let text = base.replacen(from, to, 1);
+        let err = blade_schema::parse_str(Path::new("aero.toml"), &text).unwrap_err();
+        assert_eq!(err.field.as_deref(), Some(*field), "{err}");
+        assert!(err.message.contains(fragment), "`{fragment}` not in: {err}");
+        assert!(err.line().is_some(), "no line in: {err}");
+    }
+    // Sections need a tree.
+    let chain = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../blade-models/models/lag_flap_chain.toml")).unwrap();
+    let with = format!("{chain}\n[aerodynamics]\ndensity = \"1.2\"\n[[aerodynamics.sections]]\nbody = \"link_2\"\nfrom = \"0\"\nto = \"c\"\nchord = \"0.5\"\nlift_slope = \"5.7\"\n");
+    let err = blade_schema::parse_str(Path::new("chain.toml"), &with).unwrap_err();
+    assert_eq!(err.field.as_deref(), Some("aerodynamics"), "{err}");
+}
