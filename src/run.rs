@@ -388,9 +388,7 @@ pub fn fingerprint(case: &Case, options: &RunOptions) -> String {
         "time": case.time,
         "options": options,
     });
-    let text = inputs.to_string();
-    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
-    format!("fnv1a64:{hash:016x}")
+    crate::shard::fingerprint_of(&inputs)
 }
 
 /// What [`reuse`] reads from a run's `summary.json`.

@@ -202,6 +202,32 @@ pub fn gather(shards: &[(PathBuf, Manifest)]) -> Result<Vec<serde_json::Value>, 
     out.into_iter().enumerate().map(|(i, p)| p.ok_or_else(|| MergeError::Incompatible(format!("no shard holds point {i}")))).collect()
 }
 
+/// Refuses shards computed by another build than `build`, or whose inputs are not those their
+/// stored arguments give now (`fingerprint`, computed from them by this build).
+///
+/// # Errors
+/// [`MergeError::Incompatible`] naming the shard.
+pub fn check_build(shards: &[(PathBuf, Manifest)], build: &Build, fingerprint: &str) -> Result<(), MergeError> {
+    for (dir, m) in shards {
+        if &m.build != build {
+            return Err(MergeError::Incompatible(format!(
+                "{} was computed by another build (blade {}, equations {}, solver {}) than this one (blade {}, equations {}, solver {}); rerun the shards with this build or merge with theirs",
+                dir.display(),
+                m.build.blade,
+                m.build.equations,
+                m.build.solver_code,
+                build.blade,
+                build.equations,
+                build.solver_code
+            )));
+        }
+        if m.fingerprint != fingerprint {
+            return Err(MergeError::Incompatible(format!("{}: its inputs are not those its arguments give now (was a case file edited?): `{}`", dir.display(), m.arguments.join(" "))));
+        }
+    }
+    Ok(())
+}
+
 /// Writes a manifest into `dir` (atomically).
 pub fn write_manifest(manifest: &Manifest, dir: &Path) -> Result<crate::output::FileRecord, crate::output::OutputError> {
     crate::output::write_json_atomic(&dir.join(MANIFEST), manifest)

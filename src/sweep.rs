@@ -155,9 +155,7 @@ impl Sweep<'_> {
     /// A fingerprint of the whole sweep: every run's fingerprint and the display unit.
     pub fn fingerprint(&self) -> String {
         let runs: Vec<String> = self.jobs().iter().map(|j| format!("{}={}", j.name, crate::run::fingerprint(&j.case, &j.options))).collect();
-        let text = serde_json::json!({ "runs": runs, "unit": self.display.unit, "plots": self.options.plots }).to_string();
-        let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
-        format!("fnv1a64:{hash:016x}")
+        crate::shard::fingerprint_of(&serde_json::json!({ "runs": runs, "unit": self.display.unit, "plots": self.options.plots }))
     }
 }
 
@@ -233,25 +231,7 @@ pub struct Merged {
 /// [`MergeError::Incompatible`] when the shards are not of this sweep and build,
 /// [`MergeError::Run`] for a run that cannot be reused.
 pub fn merge_shards(sweep: &Sweep<'_>, shards: &[(PathBuf, crate::shard::Manifest)], cancel: Option<&AtomicBool>) -> Result<Merged, MergeError> {
-    let fingerprint = sweep.fingerprint();
-    let build = crate::shard::Build::of(sweep.case.model.as_ref());
-    for (dir, m) in shards {
-        if m.build != build {
-            return Err(MergeError::Incompatible(format!(
-                "{} was computed by another build (blade {}, equations {}, solver {}) than this one (blade {}, equations {}, solver {}); rerun the shards with this build or merge with theirs",
-                dir.display(),
-                m.build.blade,
-                m.build.equations,
-                m.build.solver_code,
-                build.blade,
-                build.equations,
-                build.solver_code
-            )));
-        }
-        if m.fingerprint != fingerprint {
-            return Err(MergeError::Incompatible(format!("{}: its runs' inputs are not those its arguments give now (was a case file edited?): `{}`", dir.display(), m.arguments.join(" "))));
-        }
-    }
+    crate::shard::check_build(shards, &crate::shard::Build::of(sweep.case.model.as_ref()), &sweep.fingerprint())?;
     let names = sweep.dir_names();
     let mut merged = Merged { points: Vec::with_capacity(names.len()), sources: Vec::with_capacity(names.len()) };
     for ((name, job), &value) in names.iter().zip(sweep.jobs()).zip(sweep.values) {

@@ -160,13 +160,13 @@ use super::shell_word;
 /// [`crate::output::FileOutput`]): standard output for `-` and `/dev/stdout`
 /// (the text is returned, to be printed), written through for a device or a
 /// FIFO, replaced atomically otherwise. Returns what is left to print.
-pub(super) fn write_file_output(path: &std::path::Path, text: &str, flag: &str) -> Result<String, CliError> {
+pub(super) fn write_file_output(path: &std::path::Path, bytes: &[u8], flag: &str) -> Result<String, CliError> {
     use crate::output::FileOutput;
     let at = |e: crate::output::OutputError| runtime(anyhow!("argument `{flag}`: {e}"));
     match crate::output::file_output(path).map_err(at)? {
-        FileOutput::Stdout => Ok(text.to_owned()),
-        FileOutput::WriteThrough(p) => crate::output::write_through(&p, text.as_bytes()).map(|()| String::new()).map_err(at),
-        FileOutput::Replace(p) => crate::output::write_atomic(&p, text.as_bytes()).map(|_| String::new()).map_err(at),
+        FileOutput::Stdout => Ok(String::from_utf8_lossy(bytes).into_owned()),
+        FileOutput::WriteThrough(p) => crate::output::write_through(&p, bytes).map(|()| String::new()).map_err(at),
+        FileOutput::Replace(p) => crate::output::write_atomic(&p, bytes).map(|_| String::new()).map_err(at),
     }
 }
 
@@ -214,7 +214,7 @@ pub fn run(args: Args) -> Result<String, CliError> {
     let origin = Origin { inputs: inputs_text, regenerate: regenerate.join(" ") };
     let text = discretise::render(&props, &chain, &origin);
 
-    let mut out = write_file_output(&args.out, &text, "--out")?;
+    let mut out = write_file_output(&args.out, text.as_bytes(), "--out")?;
     if !out.is_empty() {
         // The description itself goes to standard output; the report to standard error.
         super::warn(&report(&args, &props, &chain, stem.as_deref()));

@@ -62,7 +62,7 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
             Format::Json => (serde_json::to_string_pretty(&state_space_json(&ss, model.as_ref())).map_err(runtime)? + "\n").into_bytes(),
             Format::Npz => state_space_npz(&ss, model.as_ref()).map_err(|e| runtime(anyhow!("--out `{}`: {e}", path.display())))?,
         };
-        stdout.push_str(&write_bytes(path, &bytes)?);
+        stdout.push_str(&super::chain::write_file_output(path, &bytes, "--out")?);
     }
     let info = model.info();
     let q: Vec<String> = info.coordinates.iter().zip(&ss.equilibrium).map(|(c, q)| format!("{} = {q:.6e} {}", c.name, c.unit)).collect();
@@ -77,14 +77,4 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
         let _ = writeln!(s, "  wrote {}", p.display());
     }
     Ok(s)
-}
-
-fn write_bytes(path: &Path, bytes: &[u8]) -> Result<String, CliError> {
-    use crate::output::FileOutput;
-    let at = |e: crate::output::OutputError| runtime(anyhow!("--out: {e}"));
-    match crate::output::file_output(path).map_err(at)? {
-        FileOutput::Stdout => Ok(String::from_utf8_lossy(bytes).into_owned()),
-        FileOutput::WriteThrough(p) => crate::output::write_through(&p, bytes).map(|()| String::new()).map_err(at),
-        FileOutput::Replace(p) => crate::output::write_atomic(&p, bytes).map(|_| String::new()).map_err(at),
-    }
 }

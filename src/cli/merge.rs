@@ -63,25 +63,7 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
 /// Refuses shards computed by another build than this one, or whose inputs are not those their
 /// stored arguments give now (`fingerprint`, computed from them).
 pub(super) fn check_build(shards: &[(PathBuf, Manifest)], model: &dyn blade_core::Model, fingerprint: &str) -> Result<(), CliError> {
-    let build = crate::shard::Build::of(model);
-    for (dir, m) in shards {
-        if m.build != build {
-            return Err(input(anyhow!(
-                "{} was computed by another build (blade {}, equations {}, solver {}) than this one (blade {}, equations {}, solver {}); rerun the shards with this build or merge with theirs",
-                dir.display(),
-                m.build.blade,
-                m.build.equations,
-                m.build.solver_code,
-                build.blade,
-                build.equations,
-                build.solver_code
-            )));
-        }
-        if m.fingerprint != fingerprint {
-            return Err(input(anyhow!("{}: its inputs are not those its arguments give now (was a case file edited?): `{}`", dir.display(), m.arguments.join(" "))));
-        }
-    }
-    Ok(())
+    crate::shard::check_build(shards, &crate::shard::Build::of(model), fingerprint).map_err(merge_error)
 }
 
 fn merge_sweep(shards: &[(PathBuf, Manifest)], args: &Args, registry: &Registry) -> Result<String, CliError> {

@@ -118,7 +118,7 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let output = Output { model: info.name, parameters, results };
     let text = serde_json::to_string_pretty(&output).map_err(runtime)? + "\n";
     match &args.out {
-        Some(out) => super::chain::write_file_output(out, &text, "--out"),
+        Some(out) => super::chain::write_file_output(out, text.as_bytes(), "--out"),
         None => Ok(text),
     }
 }

@@ -309,41 +309,14 @@ fn apply<S: DualNum<f64> + Copy>(r: &M3<S>, x: [f64; 3]) -> [S; 3] {
 
 /// `(T, V)` at `(t, q, q')`: the velocities from a dual number along the trajectory.
 fn energies<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> (S, S) {
-    let time = Dual::new(t, S::one());
-    let angle = |j: &Joint| -> Dual<S, f64> {
-        match j.motion {
-            Motion::Free(i) => Dual::new(q[i] + j.preset, qd[i]),
-            Motion::Spin(w, phase) => time * w + phase,
-        }
-    };
-    let one = Dual::<S, f64>::from(1.0);
-    let zero = Dual::<S, f64>::from(0.0);
-    let mut rot: Vec<M3<Dual<S, f64>>> = Vec::new();
-    let mut origin: Vec<[Dual<S, f64>; 3]> = Vec::new();
+    let (rot, origin) = kinematics(tr, t, q, qd);
     let (mut kinetic, mut potential) = (S::zero(), S::zero());
-    for (k, j) in tr.joints.iter().enumerate() {
-        let (rp, op) = match j.parent {
-            None => ([[one, zero, zero], [zero, one, zero], [zero, zero, one]], [zero; 3]),
-            Some(p) => (rot[p], origin[p]),
-        };
-        let o = {
-            let d = apply(&rp, j.offset);
-            [op[0] + d[0], op[1] + d[1], op[2] + d[2]]
-        };
-        let (o, r) = if j.prismatic {
-            let a = apply(&rp, j.axis);
-            let s = angle(j);
-            ([o[0] + a[0] * s, o[1] + a[1] * s, o[2] + a[2] * s], rp)
-        } else if j.sweep != 0.0 {
-            (o, mat_mul(&mat_mul(&rp, &rotation(LAG, Dual::<S, f64>::from(-j.sweep))), &rotation(j.axis, angle(j))))
-        } else {
-            (o, mat_mul(&rp, &rotation(j.axis, angle(j))))
-        };
-        let b = &tr.bodies[k];
+    for (k, b) in tr.bodies.iter().enumerate() {
         // Every body with mass or inertia (random parameters may make a carriage mass `m_x - m_y` or a
         // centroidal inertia `I_b - S_b^2/m_b` negative: the comparison is algebraic).
         if b.m != 0.0 || b.inertia.iter().any(|x| *x != 0.0) {
-            let rc = apply(&r, b.com);
+            let (r, o) = (&rot[k], &origin[k]);
+            let rc = apply(r, b.com);
             let c = [o[0] + rc[0], o[1] + rc[1], o[2] + rc[2]];
             kinetic += (c[0].eps * c[0].eps + c[1].eps * c[1].eps + c[2].eps * c[2].eps) * (0.5 * b.m);
             potential += c[2].re * (b.m * tr.g);
@@ -354,8 +327,6 @@ fn energies<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> (S, S
                 kinetic += omega[i] * omega[i] * (0.5 * *inertia);
             }
         }
-        rot.push(r);
-        origin.push(o);
     }
     for j in &tr.joints {
         if let Motion::Free(i) = j.motion {
@@ -368,7 +339,7 @@ fn energies<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> (S, S
 /// Every body's rotation and origin, along the trajectory.
 type Frames<S> = (Vec<M3<Dual<S, f64>>>, Vec<[Dual<S, f64>; 3]>);
 
-/// Rotations and origins of every body (the recursion of [`energies`], without the energies).
+/// Rotations and origins of every body: products of the joints' rotations and sums of their rotated offsets.
 fn kinematics<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> Frames<S> {
     let time = Dual::new(t, S::one());
     let angle = |j: &Joint| -> Dual<S, f64> {
