@@ -36,7 +36,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::excitation::{Chirp, Excitation, PAPER_AMPLITUDE, PAPER_RATE};
-pub use crate::ode::Method;
+pub use crate::ode::Integrator;
 use crate::output::PlotFormat;
 
 /// Solver settings of a run: the method and its tolerances (the other
@@ -44,7 +44,7 @@ use crate::output::PlotFormat;
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Solver {
     /// Method.
-    pub method: Method,
+    pub method: Integrator,
     /// Relative tolerance (dimensionless).
     pub rtol: f64,
     /// Absolute tolerance (rad, rad/s).
@@ -52,8 +52,8 @@ pub struct Solver {
 }
 
 impl Solver {
-    /// `method` with its default tolerances ([`Method::default_options`]).
-    pub fn defaults(method: Method) -> Self {
+    /// `method` with its default tolerances ([`Integrator::default_options`]).
+    pub fn defaults(method: Integrator) -> Self {
         let o = method.default_options();
         Solver { method, rtol: o.rtol, atol: o.atol_scalar().unwrap_or(1e-6) }
     }
@@ -195,7 +195,7 @@ impl Case {
             model,
             initial,
             excitation: Excitation::paper(0),
-            solver: Solver::defaults(Method::Ode45),
+            solver: Solver::defaults(Integrator::Ode45),
             time: TimeGrid { start: 0.0, end: 55.0, samples: 2000 },
             outputs: Outputs::default(),
         }
@@ -209,89 +209,6 @@ fn paper_initial(x: &mut [f64], n: usize) {
         let s = if i % 2 == 0 { 1.0 } else { -1.0 };
         x[i] = s * PI / 20.0;
         x[n + i] = s;
-    }
-}
-
-/// The model a run uses without a model name or a case file.
-pub const DEFAULT_MODEL: &str = "lag_flap";
-
-/// A run as `blade simulate` and `blade sweep` (and the Python package) describe it: a case file
-/// or the paper's run of a model, then overrides. [`CaseSpec::resolve`] validates it into a
-/// [`Case`]; its messages name the command-line flags (`--samples: ...`).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct CaseSpec {
-    /// Case file (TOML); without it, the paper's run of `model`.
-    pub case: Option<std::path::PathBuf>,
-    /// Model name (default [`DEFAULT_MODEL`]); with a case file, it must be the file's model.
-    pub model: Option<String>,
-    /// Parameter overrides `name=value[unit]`, applied after the case file.
-    pub set: Vec<String>,
-    /// Integrator: `ode45` or `dop853` (with that method's default tolerances).
-    pub method: Option<String>,
-    /// Relative tolerance (after `method`).
-    pub rtol: Option<f64>,
-    /// Absolute tolerance.
-    pub atol: Option<f64>,
-    /// Number of output samples (text, as typed).
-    pub samples: Option<String>,
-    /// End time, s.
-    pub t_end: Option<f64>,
-}
-
-impl CaseSpec {
-    /// The case, validated: model, overrides, method, samples, end time, tolerances, time grid,
-    /// memory, and that the excitation fits the model.
-    ///
-    /// # Errors
-    /// A message naming the flag or the case file (every error is the user's input).
-    pub fn resolve(&self, registry: &blade_core::Registry) -> Result<Case, anyhow::Error> {
-        use anyhow::anyhow;
-        let mut c = match &self.case {
-            Some(path) => load(path, registry).map_err(|e| anyhow!("{e}"))?,
-            None => Case::paper(crate::params::model_by_name(registry, self.model.as_deref().unwrap_or(DEFAULT_MODEL))?),
-        };
-        if let (Some(path), Some(model)) = (&self.case, &self.model)
-            && model != c.model.info().name
-        {
-            return Err(anyhow!("--model `{model}` disagrees with the case file `{}`, whose model is `{}`; leave --model out or change the case file", path.display(), c.model.info().name));
-        }
-        crate::params::apply_overrides(c.model.as_mut(), &self.set)?;
-        if let Some(m) = &self.method {
-            let m = Method::parse(m).ok_or_else(|| anyhow!("--method: `{m}` is not a method; use `ode45` or `dop853`"))?;
-            c.solver = Solver::defaults(m);
-        }
-        if let Some(text) = &self.samples {
-            let limit = MAX_SAMPLES;
-            let n: i64 = text.trim().parse().map_err(|_| anyhow!("--samples: `{text}` is not a whole number"))?;
-            if n < 2 || n as u64 > limit as u64 {
-                return Err(anyhow!("--samples: must be between 2 and {limit}, got {n}"));
-            }
-            c.time.samples = n as usize;
-        }
-        if let Some(t) = self.t_end {
-            if !(t.is_finite() && t > c.time.start) {
-                return Err(anyhow!("--t-end: must be a finite time after the start ({} s), got {}", blade_core::Num(c.time.start), blade_core::Num(t)));
-            }
-            c.time.end = t;
-        }
-        for (key, v, slot) in [("rtol", self.rtol, &mut c.solver.rtol), ("atol", self.atol, &mut c.solver.atol)] {
-            if let Some(x) = v {
-                c.solver.method.check_tolerance(key, x).map_err(|m| anyhow!("--{key}: {m}"))?;
-                *slot = x;
-            }
-        }
-        if let Err((key, m)) = c.time.check() {
-            let arg = match key {
-                "samples" => "--samples",
-                _ if self.t_end.is_some() => "--t-end",
-                _ => "the time grid",
-            };
-            return Err(anyhow!("{arg}: {m}"));
-        }
-        check_memory(&c).map_err(|m| anyhow!("--samples: {m}"))?;
-        // The excitation must fit the model (e.g. the default Q1 needs a forcible first coordinate).
-        crate::system::ModelSystem::new(c.model.as_ref(), &c.excitation).map_err(|e| anyhow!("{}excitation: {e}", self.case.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default()))?;
-        Ok(c)
     }
 }
 
@@ -368,7 +285,7 @@ impl Ctx<'_> {
         let x = match v.get_ref() {
             toml::Value::Float(x) => *x,
             toml::Value::Integer(i) => *i as f64,
-            toml::Value::String(s) => crate::units::parse_value(s, unit).map_err(|e| self.err(Some(v.span()), field, e.to_string()))?,
+            toml::Value::String(s) => blade_schema::units::parse_value(s, unit).map_err(|e| self.err(Some(v.span()), field, e.to_string()))?,
             other => return Err(self.err(Some(v.span()), field, format!("expected a number or a string with a unit, got {}", other.type_str()))),
         };
         if !x.is_finite() {
@@ -378,20 +295,32 @@ impl Ctx<'_> {
     }
 }
 
-/// Reads a case file; its `model` is looked up in `registry`.
-pub fn load(path: &Path, registry: &Registry) -> Result<Case, CaseError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| CaseError { file: file.clone(), position: None, field: None, message: format!("cannot read: {e}") })?;
-    parse(&text, &file, registry)
+/// A case read from a file.
+#[derive(Debug, Clone)]
+pub struct LoadedCase {
+    /// The case.
+    pub case: Case,
+    /// The model the file names, if it names one (else the case is of the default model).
+    pub model_named: Option<String>,
 }
 
-/// Parses case-file text; `file` names it in errors.
-pub fn parse(text: &str, file: &str, registry: &Registry) -> Result<Case, CaseError> {
+/// Reads a case file; its `model` (or, when it names none, `default_model`) is looked up in
+/// `registry`.
+pub fn load(path: &Path, registry: &Registry, default_model: &str) -> Result<LoadedCase, CaseError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| CaseError { file: file.clone(), position: None, field: None, message: format!("cannot read: {e}") })?;
+    parse(&text, &file, registry, default_model)
+}
+
+/// Parses case-file text; `file` names it in errors; `default_model` is the model of a file that
+/// names none.
+pub fn parse(text: &str, file: &str, registry: &Registry, default_model: &str) -> Result<LoadedCase, CaseError> {
     let ctx = Ctx { src: blade_schema::Source::new(file, text), registry };
     let raw: RawCase = toml::from_str(text).map_err(|e| ctx.err(e.span(), "", e.message().to_owned()))?;
 
-    let model_name = raw.model.as_ref().map_or("lag_flap", |m| m.get_ref().as_str());
-    let mut model = crate::params::model_by_name(ctx.registry, model_name).map_err(|e| ctx.err(raw.model.as_ref().map(|m| m.span()), "model", e.to_string()))?;
+    let model_named = raw.model.as_ref().map(|m| m.get_ref().clone());
+    let model_name = model_named.as_deref().unwrap_or(default_model);
+    let mut model = ctx.registry.model(model_name).map_err(|e| ctx.err(raw.model.as_ref().map(|m| m.span()), "model", e.to_string()))?;
     for (name, v) in &raw.parameters {
         let field = format!("parameters.{name}");
         let info = model.info();
@@ -440,7 +369,7 @@ pub fn parse(text: &str, file: &str, registry: &Registry) -> Result<Case, CaseEr
 
     if let Some(s) = &raw.solver {
         if let Some(m) = &s.method {
-            case.solver.method = Method::parse(m.get_ref()).ok_or_else(|| ctx.err(Some(m.span()), "solver.method", format!("unknown method `{}`; use `ode45` or `dop853`", m.get_ref())))?;
+            case.solver.method = Integrator::parse(m.get_ref()).ok_or_else(|| ctx.err(Some(m.span()), "solver.method", format!("unknown method `{}`; use `ode45` or `dop853`", m.get_ref())))?;
         }
         case.solver = Solver::defaults(case.solver.method);
         for (key, v, slot) in [("rtol", &s.rtol, &mut case.solver.rtol), ("atol", &s.atol, &mut case.solver.atol)] {
@@ -501,7 +430,7 @@ pub fn parse(text: &str, file: &str, registry: &Registry) -> Result<Case, CaseEr
         }
         case.outputs.plots = plots;
     }
-    Ok(case)
+    Ok(LoadedCase { case, model_named })
 }
 
 fn coord_names(info: &blade_core::ModelInfo) -> String {
@@ -513,7 +442,7 @@ mod tests {
     use super::*;
 
     fn parse(text: &str, file: &str) -> Result<Case, CaseError> {
-        super::parse(text, file, &crate::test_models::REGISTRY)
+        super::parse(text, file, &crate::test_models::REGISTRY, "lag_flap").map(|l| l.case)
     }
 
     #[test]
@@ -521,7 +450,7 @@ mod tests {
         let c = parse("", "case.toml").unwrap();
         assert_eq!(c.model.info().name, "lag_flap");
         assert_eq!(c.time, TimeGrid { start: 0.0, end: 55.0, samples: 2000 });
-        assert_eq!(c.solver.method, Method::Ode45);
+        assert_eq!(c.solver.method, Integrator::Ode45);
         assert_eq!(c.excitation, Excitation::paper(0));
         assert!((c.initial[0] - PI / 20.0).abs() < 1e-15 && c.initial[3] == -1.0);
     }

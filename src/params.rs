@@ -1,14 +1,12 @@
-//! Choosing a model and overriding its parameters (`--set name=value`).
+//! Parameters by name: finding a model's parameter (with the nearest name when there is none),
+//! and a model's description as data.
 
-use blade_core::{closest, Model, Registry, UnknownModel};
+use blade_core::{closest, Model, ModelInfo};
 
-/// A problem with a model name or a parameter override.
+/// A problem with a parameter name or an override.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
-    /// No model of that name.
-    #[error(transparent)]
-    UnknownModel(#[from] UnknownModel),
-    /// `--set` without `=`.
+    /// An override without `=`.
     #[error("`{0}` is not an override; write `name=value`, e.g. `kb=2900` or `gamma=-45deg`")]
     NotAnOverride(String),
     /// Unknown parameter name.
@@ -23,19 +21,6 @@ pub enum ParamError {
         /// Every parameter name.
         known: Vec<&'static str>,
     },
-    /// The value could not be read.
-    #[error("parameter `{name}`: {reason}")]
-    BadValue {
-        /// Parameter.
-        name: String,
-        /// Why (part of the message, so not also reported as the error's source).
-        reason: crate::units::UnitError,
-    },
-}
-
-/// The model of that registry name with default parameters.
-pub fn model_by_name(registry: &Registry, name: &str) -> Result<Box<dyn Model>, ParamError> {
-    Ok(registry.model(name)?)
 }
 
 /// The index of a parameter by name, or the error naming the closest one.
@@ -49,22 +34,29 @@ pub fn parameter_index(model: &dyn Model, name: &str) -> Result<usize, ParamErro
     })
 }
 
-/// Sets one parameter from text with an optional unit (`-45 deg`).
-pub fn set_from_text(model: &mut dyn Model, name: &str, value: &str) -> Result<(), ParamError> {
-    let index = parameter_index(model, name)?;
-    let unit = model.info().parameters[index].unit;
-    let v = crate::units::parse_value(value, unit).map_err(|reason| ParamError::BadValue { name: name.to_owned(), reason })?;
-    model.set_param_by_index(index, v);
-    Ok(())
-}
-
-/// Applies `name=value` overrides in order.
-pub fn apply_overrides(model: &mut dyn Model, overrides: &[String]) -> Result<(), ParamError> {
-    for o in overrides {
-        let Some((name, value)) = o.split_once('=') else {
-            return Err(ParamError::NotAnOverride(o.clone()));
-        };
-        set_from_text(model, name.trim(), value)?;
-    }
-    Ok(())
+/// A model's description as data (what the Python package's `blade.models()` and
+/// `Model.info` return): name, summary, coordinates, parameters with their defaults (and
+/// `values`, the current values, when given), the rotor-speed role and whether it is a rotor.
+pub fn describe(info: &ModelInfo, values: Option<&[f64]>) -> serde_json::Value {
+    let parameters: Vec<serde_json::Value> = info
+        .parameters
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut v = serde_json::json!({ "name": p.name, "default": p.default, "unit": p.unit, "meaning": p.meaning });
+            if let Some(values) = values {
+                v["value"] = serde_json::json!(values[i]);
+            }
+            v
+        })
+        .collect();
+    serde_json::json!({
+        "name": info.name,
+        "summary": info.summary,
+        "dof": info.dof(),
+        "coordinates": info.coordinates.iter().map(|c| serde_json::json!({ "name": c.name, "label": c.label, "unit": c.unit, "forcible": c.forcible })).collect::<Vec<_>>(),
+        "parameters": parameters,
+        "rotor_speed": info.rotor_speed().map(|p| p.name),
+        "rotor": info.rotor.is_some(),
+    })
 }

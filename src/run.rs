@@ -388,7 +388,7 @@ pub fn fingerprint(case: &Case, options: &RunOptions) -> String {
         "time": case.time,
         "options": options,
     });
-    crate::shard::fingerprint_of(&inputs)
+    crate::output::fingerprint_of(&inputs)
 }
 
 /// What [`reuse`] reads from a run's `summary.json`.

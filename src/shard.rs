@@ -3,17 +3,34 @@
 //! `blade merge` joins the shards into exactly the files one unsharded run writes.
 //!
 //! Every shard writes `shard.json`, the manifest: which shard of which command's run it is,
-//! a fingerprint of the inputs and of the build that computed it, the command's arguments (to
-//! rebuild the run when merging) and the points it holds. A sweep's shard directory also holds
-//! the shard's run directories; an analysis' (`blade stability`, `campbell`, `modes --param`)
-//! keeps its results in the manifest (every number, so that they read back exactly). The
-//! manifest is written last, atomically: a shard directory without one is not finished.
+//! a fingerprint of the inputs and of the build that computed it, the typed request the run was
+//! validated from (`blade merge` validates it again to rebuild the run) and the points it holds.
+//! A sweep's shard directory also holds the shard's run directories (each with its records of
+//! sizes and hashes); an analysis' (`blade stability`, `campbell`, `modes --param`) keeps its
+//! results in the manifest (every number, so that they read back exactly) with their SHA-256, so
+//! that an edited result is refused. The manifest is written last, atomically: a shard directory
+//! without one is not finished. Nothing a manifest says of itself is trusted before it is
+//! checked: indices, counts and sizes are bounded before anything is allocated.
+//!
+//! An analysis is sharded by implementing [`ShardedAnalysis`] (its points, one point's result
+//! as data, how the points finish into the result); [`shard_manifest`] computes one shard and
+//! [`merge`] joins a complete set into the result the unsharded run computes.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
+use std::sync::atomic::AtomicBool;
 
+use blade_core::{Model, Registry};
 use serde::{Deserialize, Serialize};
+
+use crate::request::{AnalysisError, Request, RequestError};
+
+/// Most shards of one run (and most points: [`blade_schema::units::MAX_POINTS`]).
+pub const MAX_SHARDS: usize = blade_schema::units::MAX_POINTS;
+
+/// Most missing shards a message lists by name.
+const LISTED: usize = 10;
 
 /// The manifest's file name.
 pub const MANIFEST: &str = "shard.json";
@@ -49,7 +66,17 @@ impl Shard {
 
     /// The indices of this shard's points among `n`, in order.
     pub fn select(self, n: usize) -> Vec<usize> {
-        (0..n).filter(|&i| self.holds(i)).collect()
+        (self.index..n).step_by(self.count).collect()
+    }
+
+    /// How many of `n` points this shard holds.
+    pub fn len(self, n: usize) -> usize {
+        if self.index >= n { 0 } else { (n - self.index).div_ceil(self.count) }
+    }
+
+    /// Whether this shard holds no point of `n`.
+    pub fn is_empty(self, n: usize) -> bool {
+        self.len(n) == 0
     }
 }
 
@@ -77,6 +104,9 @@ impl FromStr for Shard {
         let count: usize = n.trim().parse().map_err(|_| err("N is not a whole number"))?;
         if count == 0 {
             return Err(err("N must be at least 1"));
+        }
+        if count > MAX_SHARDS {
+            return Err(err("N is more than the most points of a run (100000)"));
         }
         if index >= count {
             return Err(err("K must be less than N"));
@@ -118,9 +148,9 @@ pub struct Manifest {
     pub fingerprint: String,
     /// What computed the runs.
     pub build: Build,
-    /// The sweep's arguments without `--out`, `--shard` and `--resume` (a `--case` path made
-    /// absolute): what `blade merge` rebuilds the sweep from.
-    pub arguments: Vec<String>,
+    /// The request the run was validated from (paths absolute): what `blade merge` rebuilds
+    /// the run from.
+    pub request: serde_json::Value,
     /// Number of points of the whole sweep.
     pub total_points: usize,
     /// The points this shard holds, in order: run directories of a sweep, speeds or values of an
@@ -130,13 +160,9 @@ pub struct Manifest {
     /// shard's results are its run directories.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub results: Option<serde_json::Value>,
-}
-
-/// A fingerprint (FNV-1a, 64 bits) of a JSON description of inputs.
-pub fn fingerprint_of(inputs: &serde_json::Value) -> String {
-    let text = inputs.to_string();
-    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
-    format!("fnv1a64:{hash:016x}")
+    /// The SHA-256 of `results` ([`crate::output::digest_of`]): an edited result is refused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub results_digest: Option<String>,
 }
 
 /// The inputs of an analysis that a shard's fingerprint covers: this build, the model's
@@ -147,38 +173,123 @@ pub fn analysis_inputs(kind: &str, model: &dyn blade_core::Model, points: &[f64]
     serde_json::json!({ "kind": kind, "build": Build::of(model), "model": info.name, "parameters": params, "points": points, "settings": settings })
 }
 
-/// What an analysis shard's manifest says of its run (besides the shard and its results).
-#[derive(Debug, Clone)]
-pub struct AnalysisRun<'a> {
-    /// [`STABILITY_KIND`], [`CAMPBELL_KIND`] or [`MODES_KIND`].
-    pub kind: &'static str,
-    /// The swept quantity (`Omega`, or the parameter of `blade modes --param`).
-    pub parameter: &'a str,
+/// An analysis that can be computed in shards: its points (rotor speeds, parameter values), one
+/// point's result as data that reads back exactly, and how the points finish into the result.
+/// The unsharded run is `finish(compute(every point))`; a shard computes some points
+/// ([`shard_manifest`]); [`merge`] restores every point and finishes, so the result is the same.
+pub trait ShardedAnalysis: Sized + Sync {
+    /// The request the analysis is validated from (stored in the manifest).
+    type Request: Request<Analysis = Self>;
+    /// One point's result.
+    type Point: Send;
+    /// The finished result.
+    type Output;
+    /// The manifest's `kind`.
+    const KIND: &'static str;
+    /// What the points are, for messages (`speeds`, `values`).
+    const POINTS: &'static str;
+
+    /// The request.
+    fn request(&self) -> &Self::Request;
+    /// The model.
+    fn model(&self) -> &dyn Model;
+    /// Refuses a request that cannot be sharded (before anything is computed).
+    ///
+    /// # Errors
+    /// The [`RequestError`] naming the field.
+    fn check_sharded(&self) -> Result<(), RequestError> {
+        Ok(())
+    }
+    /// The swept quantity (`Omega`, or the swept parameter).
+    fn parameter(&self) -> &str;
+    /// The number of points of the whole run.
+    fn len(&self) -> usize;
     /// One label per point of the whole run (`Omega=12.5`).
-    pub labels: &'a [String],
-    /// The fingerprint of the run's inputs ([`fingerprint_of`] of [`analysis_inputs`]).
-    pub fingerprint: String,
-    /// The command's arguments (see [`Manifest::arguments`]).
-    pub arguments: Vec<String>,
+    fn labels(&self) -> Vec<String>;
+    /// What the fingerprint covers ([`analysis_inputs`]).
+    fn fingerprint_inputs(&self) -> serde_json::Value;
+    /// The results of the points with these indices, in order.
+    ///
+    /// # Errors
+    /// [`AnalysisError`].
+    fn compute(&self, indices: &[usize], cancel: Option<&AtomicBool>) -> Result<Vec<Self::Point>, AnalysisError>;
+    /// A point as the manifest stores it (every number, exactly).
+    fn store(&self, point: &Self::Point) -> serde_json::Value;
+    /// Reads back a point written by [`ShardedAnalysis::store`].
+    ///
+    /// # Errors
+    /// A message when `stored` is not such a point.
+    fn restore(&self, stored: &serde_json::Value) -> Result<Self::Point, String>;
+    /// The result from every point, in order.
+    ///
+    /// # Errors
+    /// [`AnalysisError`] (no point analysed, interrupted).
+    fn finish(&self, points: Vec<Self::Point>, cancel: Option<&AtomicBool>) -> Result<Self::Output, AnalysisError>;
+
+    /// The fingerprint of the run's inputs.
+    fn fingerprint(&self) -> String {
+        crate::output::fingerprint_of(&self.fingerprint_inputs())
+    }
+
+    /// The unsharded run: every point, finished.
+    ///
+    /// # Errors
+    /// [`AnalysisError`].
+    fn run_all(&self, cancel: Option<&AtomicBool>) -> Result<Self::Output, AnalysisError> {
+        let all: Vec<usize> = (0..self.len()).collect();
+        self.finish(self.compute(&all, cancel)?, cancel)
+    }
 }
 
-/// The manifest of an analysis shard holding `results[k]` for point `shard.select(n)[k]`.
-pub fn analysis_manifest(run: AnalysisRun<'_>, shard: Shard, model: &dyn blade_core::Model, results: Vec<serde_json::Value>) -> Manifest {
-    let AnalysisRun { kind, parameter, labels, fingerprint, arguments } = run;
+/// Computes shard `shard` of `analysis` and returns its manifest (which the caller writes).
+///
+/// # Errors
+/// [`AnalysisError`] of the points.
+pub fn shard_manifest<A: ShardedAnalysis>(analysis: &A, shard: Shard, cancel: Option<&AtomicBool>) -> Result<Manifest, AnalysisError> {
+    let labels = analysis.labels();
     let selected = shard.select(labels.len());
-    let stored: Vec<serde_json::Value> = selected.iter().zip(results).map(|(&i, r)| serde_json::json!({ "index": i, "point": r })).collect();
-    Manifest {
-        kind: kind.to_owned(),
+    let points = analysis.compute(&selected, cancel)?;
+    let stored: Vec<serde_json::Value> = selected.iter().zip(&points).map(|(&i, p)| serde_json::json!({ "index": i, "point": analysis.store(p) })).collect();
+    let results = serde_json::Value::Array(stored);
+    let model = analysis.model();
+    Ok(Manifest {
+        kind: A::KIND.to_owned(),
         shard,
         model: model.info().name.to_owned(),
-        parameter: parameter.to_owned(),
-        fingerprint,
+        parameter: analysis.parameter().to_owned(),
+        fingerprint: analysis.fingerprint(),
         build: Build::of(model),
-        arguments,
+        request: serde_json::to_value(analysis.request()).map_err(|e| AnalysisError::Failed(format!("the request cannot be stored: {e}")))?,
         total_points: labels.len(),
         points: selected.iter().map(|&i| labels[i].clone()).collect(),
-        results: Some(serde_json::Value::Array(stored)),
-    }
+        results_digest: Some(crate::output::digest_of(&results)),
+        results: Some(results),
+    })
+}
+
+/// The request a set of shards was computed from, validated again by this build.
+///
+/// # Errors
+/// [`MergeError::Request`] when it does not read or no longer validates.
+pub fn stored_request<R: Request>(shards: &[(PathBuf, Manifest)], registry: &Registry) -> Result<R::Analysis, MergeError> {
+    let (dir, manifest) = shards.first().ok_or_else(|| MergeError::Incompatible("no shard directories given".into()))?;
+    let request: R = serde_json::from_value(manifest.request.clone()).map_err(|e| MergeError::Request { dir: dir.clone(), why: format!("its stored request does not read: {e}") })?;
+    request.validate(registry).map_err(|e| MergeError::Request { dir: dir.clone(), why: format!("its stored request is refused: {e}") })
+}
+
+/// Joins a complete set of shards (checked by [`check_set`]) of one analysis into its result:
+/// the request validated again, every shard checked against this build and the inputs, every
+/// point restored, then finished as the unsharded run finishes.
+///
+/// # Errors
+/// [`MergeError`]; [`MergeError::Analysis`] when finishing fails or is interrupted.
+pub fn merge<A: ShardedAnalysis>(shards: &[(PathBuf, Manifest)], registry: &Registry, cancel: Option<&AtomicBool>) -> Result<(A, A::Output), MergeError> {
+    let analysis: A = stored_request::<A::Request>(shards, registry)?;
+    check_build(shards, &Build::of(analysis.model()), &analysis.fingerprint())?;
+    let dir = &shards[0].0;
+    let points = gather(shards)?.iter().map(|v| analysis.restore(v)).collect::<Result<Vec<_>, String>>().map_err(|e| MergeError::Incompatible(format!("{}: {e}", dir.display())))?;
+    let output = analysis.finish(points, cancel).map_err(MergeError::Analysis)?;
+    Ok((analysis, output))
 }
 
 /// Every point of a complete set of analysis shards, in order (`point` of each stored result).
@@ -190,7 +301,11 @@ pub fn gather(shards: &[(PathBuf, Manifest)]) -> Result<Vec<serde_json::Value>, 
     let mut out: Vec<Option<serde_json::Value>> = vec![None; total];
     for (dir, m) in shards {
         let bad = |why: &str| MergeError::Incompatible(format!("{}: {MANIFEST}: {why}", dir.display()));
-        let results = m.results.as_ref().and_then(|r| r.as_array()).ok_or_else(|| bad("no results"))?;
+        let value = m.results.as_ref().ok_or_else(|| bad("no results"))?;
+        if m.results_digest.as_deref() != Some(crate::output::digest_of(value).as_str()) {
+            return Err(bad("its results are not those the shard computed (their SHA-256 differs from the one recorded: edited?); rerun that shard"));
+        }
+        let results = value.as_array().ok_or_else(|| bad("no results"))?;
         for r in results {
             let i = r.get("index").and_then(serde_json::Value::as_u64).and_then(|i| usize::try_from(i).ok()).filter(|&i| i < total).ok_or_else(|| bad("a result without a valid index"))?;
             if !m.shard.holds(i) || out[i].is_some() {
@@ -203,7 +318,7 @@ pub fn gather(shards: &[(PathBuf, Manifest)]) -> Result<Vec<serde_json::Value>, 
 }
 
 /// Refuses shards computed by another build than `build`, or whose inputs are not those their
-/// stored arguments give now (`fingerprint`, computed from them by this build).
+/// stored request gives now (`fingerprint`, computed from it by this build).
 ///
 /// # Errors
 /// [`MergeError::Incompatible`] naming the shard.
@@ -222,7 +337,7 @@ pub fn check_build(shards: &[(PathBuf, Manifest)], build: &Build, fingerprint: &
             )));
         }
         if m.fingerprint != fingerprint {
-            return Err(MergeError::Incompatible(format!("{}: its inputs are not those its arguments give now (was a case file edited?): `{}`", dir.display(), m.arguments.join(" "))));
+            return Err(MergeError::Incompatible(format!("{}: its inputs are not those its request gives now (was a case file edited?)", dir.display())));
         }
     }
     Ok(())
@@ -266,6 +381,17 @@ pub enum MergeError {
     /// Writing the merged output failed.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
+    /// The stored request does not read, or is refused by this build.
+    #[error("{}: {why}", dir.display())]
+    Request {
+        /// The shard directory.
+        dir: PathBuf,
+        /// Why.
+        why: String,
+    },
+    /// Finishing the merged analysis failed or was interrupted.
+    #[error(transparent)]
+    Analysis(AnalysisError),
 }
 
 /// Reads `dir/shard.json`.
@@ -286,6 +412,17 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, MergeError> {
     if !KINDS.contains(&m.kind.as_str()) {
         return Err(not(format!("{MANIFEST} is of kind `{}`, not a shard of `blade sweep`, `stability`, `campbell` or `modes`", m.kind)));
     }
+    // Nothing the manifest says of itself is used before it is checked.
+    let Shard { index, count } = m.shard;
+    if count == 0 || count > MAX_SHARDS || index >= count {
+        return Err(not(format!("{MANIFEST} says it is shard {index} of {count}; a shard is K of N with 0 <= K < N <= {MAX_SHARDS} (edited?)")));
+    }
+    if m.total_points > blade_schema::units::MAX_POINTS {
+        return Err(not(format!("{MANIFEST} says the run has {} points; at most {} (edited?)", m.total_points, blade_schema::units::MAX_POINTS)));
+    }
+    if m.points.len() != m.shard.len(m.total_points) {
+        return Err(not(format!("{MANIFEST} lists {} points; shard {} of {} points holds {} (edited?)", m.points.len(), m.shard, m.total_points, m.shard.len(m.total_points))));
+    }
     Ok(m)
 }
 
@@ -295,7 +432,7 @@ pub fn is_manifest(dir: &Path) -> bool {
 }
 
 /// Checks that the shards are one complete set of one sweep by one build: the same
-/// fingerprint and arguments, the same count, every index once, and every point of the
+/// fingerprint and request, the same count, every index once, and every point of the
 /// sweep in exactly one shard. Returns the shards ordered by index.
 ///
 /// # Errors
@@ -322,28 +459,34 @@ pub fn check_set(shards: Vec<(PathBuf, Manifest)>) -> Result<Vec<(PathBuf, Manif
             };
             return Err(MergeError::Incompatible(format!("{} and {} were computed by different builds: {which}; rerun the shards with one build", first_dir.display(), dir.display())));
         }
-        if m.arguments != first.arguments || m.fingerprint != first.fingerprint {
-            return Err(differ(&format!("the arguments (`{}` and `{}`)", first.arguments.join(" "), m.arguments.join(" "))));
+        if m.request != first.request || m.fingerprint != first.fingerprint {
+            return Err(differ("the requests"));
         }
         if m.shard.count != first.shard.count {
             return Err(differ(&format!("the shard counts ({} and {})", first.shard, m.shard)));
         }
+        if m.total_points != first.total_points {
+            return Err(differ(&format!("the number of points ({} and {})", first.total_points, m.total_points)));
+        }
     }
     let count = first.shard.count;
-    let mut by_index: Vec<Option<(PathBuf, Manifest)>> = vec![None; count];
+    // Every index once; the slots are the directories given, never one per shard of `count`.
+    let mut by_index: std::collections::BTreeMap<usize, (PathBuf, Manifest)> = std::collections::BTreeMap::new();
     for (dir, m) in shards {
         let i = m.shard.index;
-        if let Some((other, _)) = &by_index[i] {
+        if let Some((other, _)) = by_index.get(&i) {
             return Err(MergeError::Incompatible(format!("{} and {} are both shard {}", other.display(), dir.display(), m.shard)));
         }
-        by_index[i] = Some((dir, m));
+        by_index.insert(i, (dir, m));
     }
-    let missing: Vec<String> = (0..count).filter(|&i| by_index[i].is_none()).map(|i| Shard { index: i, count }.to_string()).collect();
-    if !missing.is_empty() {
-        let (noun, verb) = if missing.len() == 1 { ("shard", "is") } else { ("shards", "are") };
-        return Err(MergeError::Incompatible(format!("{noun} {} {verb} missing: merge needs all {count} shards of the sweep", missing.join(", "))));
+    let missing = count - by_index.len();
+    if missing > 0 {
+        let names: Vec<String> = (0..count).filter(|i| !by_index.contains_key(i)).take(LISTED).map(|i| Shard { index: i, count }.to_string()).collect();
+        let more = if missing > names.len() { format!(" and {} more", missing - names.len()) } else { String::new() };
+        let (noun, verb) = if missing == 1 { ("shard", "is") } else { ("shards", "are") };
+        return Err(MergeError::Incompatible(format!("{noun} {}{more} {verb} missing: merge needs all {count} shards", names.join(", "))));
     }
-    let set: Vec<(PathBuf, Manifest)> = by_index.into_iter().flatten().collect();
+    let set: Vec<(PathBuf, Manifest)> = by_index.into_values().collect();
     let held: usize = set.iter().map(|(_, m)| m.points.len()).sum();
     if held != first.total_points {
         return Err(MergeError::Incompatible(format!("the shards hold {held} points, the sweep has {}", first.total_points)));

@@ -74,10 +74,7 @@ fn round_sig(x: f64, digits: i32) -> f64 {
     s.parse().unwrap_or(x)
 }
 
-/// The swept parameter and its values, as given on the command line
-/// (`--param`, `--values`, `--unit`), checked: a known parameter, a unit that
-/// fits it, at least one value, at most [`crate::units::MAX_POINTS`], no value twice
-/// (as shown in the display unit, so that every point has its own directory).
+/// The swept parameter and its values, checked ([`crate::request::ParamSweep::validate`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepValues {
     /// Index of the parameter.
@@ -88,48 +85,23 @@ pub struct SweepValues {
     pub display: ValueDisplay,
 }
 
-impl SweepValues {
-    /// Parses and checks `--param`, `--values` and `--unit` for `model`.
-    pub fn parse(model: &dyn blade_core::Model, param: &str, values: &str, unit: Option<&str>) -> Result<SweepValues, anyhow::Error> {
-        let index = crate::params::parameter_index(model, param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
-        let si_unit = model.info().parameters[index].unit;
-        let display = match unit {
-            None => ValueDisplay::si(si_unit),
-            Some(u) => {
-                let factor = crate::units::parse_value(&format!("1 {u}"), si_unit).map_err(|e| anyhow::anyhow!("--unit: parameter `{param}`: {e}"))?;
-                ValueDisplay { unit: u.trim().to_owned(), factor }
-            }
-        };
-        if values.split(',').all(|s| s.trim().is_empty()) {
-            return Err(anyhow::anyhow!("--values: no values given; write e.g. `--values=-45,0,45 --unit deg`"));
-        }
-        let si = crate::units::parse_list(values, unit, si_unit).map_err(|e| anyhow::anyhow!("--values: parameter `{param}`: {e}"))?;
-        let mut seen = std::collections::HashSet::new();
-        for &v in &si {
-            if !seen.insert(display.text(v)) {
-                return Err(anyhow::anyhow!("--values: `{}` appears more than once", display.text(v)));
-            }
-        }
-        Ok(SweepValues { index, si, display })
-    }
-}
-
-/// A sweep: a base case, the swept parameter and its values (SI).
+/// A sweep of runs: a base case, the swept parameter and its values (SI), validated
+/// ([`crate::request::SweepRequest`]).
 #[derive(Debug, Clone)]
-pub struct Sweep<'a> {
+pub struct RunSweep {
     /// The case every run starts from.
-    pub case: &'a Case,
+    pub case: Case,
     /// Index of the swept parameter.
     pub param_index: usize,
     /// Its values, SI.
-    pub values: &'a [f64],
+    pub values: Vec<f64>,
     /// How values are shown in directory names and tables.
-    pub display: &'a ValueDisplay,
+    pub display: ValueDisplay,
     /// What each run computes and writes.
-    pub options: &'a RunOptions,
+    pub options: RunOptions,
 }
 
-impl Sweep<'_> {
+impl RunSweep {
     /// The swept parameter's name.
     pub fn param(&self) -> &'static str {
         self.case.model.info().parameters[self.param_index].name
@@ -144,7 +116,7 @@ impl Sweep<'_> {
 
     /// Directory names of the points, in value order.
     pub fn dir_names(&self) -> Vec<String> {
-        self.values.iter().map(|&v| point_dir_name(self.param(), self.display, v)).collect()
+        self.values.iter().map(|&v| point_dir_name(self.param(), &self.display, v)).collect()
     }
 
     /// The batch jobs of the sweep, in value order.
@@ -155,7 +127,7 @@ impl Sweep<'_> {
     /// A fingerprint of the whole sweep: every run's fingerprint and the display unit.
     pub fn fingerprint(&self) -> String {
         let runs: Vec<String> = self.jobs().iter().map(|j| format!("{}={}", j.name, crate::run::fingerprint(&j.case, &j.options))).collect();
-        crate::shard::fingerprint_of(&serde_json::json!({ "runs": runs, "unit": self.display.unit, "plots": self.options.plots }))
+        crate::output::fingerprint_of(&serde_json::json!({ "runs": runs, "unit": self.display.unit, "plots": self.options.plots }))
     }
 }
 
@@ -172,7 +144,7 @@ pub struct SweepOutcome {
 /// batch engine, writing each run into `files.dir/<param>=<value>/` as it
 /// finishes (see [`crate::batch`]). Removes the tables of an earlier sweep of
 /// other inputs first, and a shard manifest that is not this shard's.
-pub fn run_sweep(sweep: &Sweep<'_>, shard: Shard, files: BatchDir<'_>, cancel: Option<&AtomicBool>, done: &(dyn Fn() + Sync)) -> Result<SweepOutcome, BatchError> {
+pub fn run_sweep(sweep: &RunSweep, shard: Shard, files: BatchDir<'_>, cancel: Option<&AtomicBool>, done: &(dyn Fn() + Sync)) -> Result<SweepOutcome, BatchError> {
     if read_sweep_json(files.dir).is_some_and(|old| old.fingerprint != sweep.fingerprint()) {
         for stale in table_names(&PlotFormat::ALL) {
             remove_if_exists(&files.dir.join(stale))?;
@@ -196,8 +168,8 @@ pub fn run_sweep(sweep: &Sweep<'_>, shard: Shard, files: BatchDir<'_>, cancel: O
 }
 
 /// Writes a finished shard's manifest (`shard.json`, atomically) into `dir`, beside its runs.
-/// `arguments` rebuild the sweep when merging (see [`crate::shard::Manifest::arguments`]).
-pub fn write_shard_manifest(sweep: &Sweep<'_>, shard: Shard, arguments: Vec<String>, dir: &Path) -> Result<FileRecord, OutputError> {
+/// `request` rebuilds the sweep when merging (see [`crate::shard::Manifest::request`]).
+pub fn write_shard_manifest(sweep: &RunSweep, shard: Shard, request: &crate::request::SweepRequest, dir: &Path) -> Result<FileRecord, OutputError> {
     let names = sweep.dir_names();
     let manifest = crate::shard::Manifest {
         kind: crate::shard::SWEEP_KIND.to_owned(),
@@ -206,10 +178,11 @@ pub fn write_shard_manifest(sweep: &Sweep<'_>, shard: Shard, arguments: Vec<Stri
         parameter: sweep.param().to_owned(),
         fingerprint: sweep.fingerprint(),
         build: crate::shard::Build::of(sweep.case.model.as_ref()),
-        arguments,
+        request: serde_json::to_value(request.for_manifest()).map_err(|cause| OutputError::Json { path: dir.join(crate::shard::MANIFEST), cause })?,
         total_points: names.len(),
         points: shard.select(names.len()).into_iter().map(|i| names[i].clone()).collect(),
         results: None,
+        results_digest: None,
     };
     crate::output::write_json_atomic(&dir.join(crate::shard::MANIFEST), &manifest)
 }
@@ -230,11 +203,11 @@ pub struct Merged {
 /// # Errors
 /// [`MergeError::Incompatible`] when the shards are not of this sweep and build,
 /// [`MergeError::Run`] for a run that cannot be reused.
-pub fn merge_shards(sweep: &Sweep<'_>, shards: &[(PathBuf, crate::shard::Manifest)], cancel: Option<&AtomicBool>) -> Result<Merged, MergeError> {
+pub fn merge_shards(sweep: &RunSweep, shards: &[(PathBuf, crate::shard::Manifest)], cancel: Option<&AtomicBool>) -> Result<Merged, MergeError> {
     crate::shard::check_build(shards, &crate::shard::Build::of(sweep.case.model.as_ref()), &sweep.fingerprint())?;
     let names = sweep.dir_names();
     let mut merged = Merged { points: Vec::with_capacity(names.len()), sources: Vec::with_capacity(names.len()) };
-    for ((name, job), &value) in names.iter().zip(sweep.jobs()).zip(sweep.values) {
+    for ((name, job), &value) in names.iter().zip(sweep.jobs()).zip(&sweep.values) {
         let Some((shard_dir, _)) = shards.iter().find(|(_, m)| m.points.contains(name)) else {
             return Err(MergeError::Incompatible(format!("no shard holds the point {name}")));
         };
@@ -254,7 +227,7 @@ pub fn merge_shards(sweep: &Sweep<'_>, shards: &[(PathBuf, crate::shard::Manifes
 /// Writes verified shards into `out`: each run's files copied (each atomically, the run's
 /// `summary.json` last), then the sweep tables as [`write_summary`] writes them for an
 /// unsharded run: the same files, byte for byte. Returns the tables' records.
-pub fn write_merged(sweep: &Sweep<'_>, merged: &Merged, out: &Path) -> Result<Vec<FileRecord>, OutputError> {
+pub fn write_merged(sweep: &RunSweep, merged: &Merged, out: &Path) -> Result<Vec<FileRecord>, OutputError> {
     if read_sweep_json(out).is_some_and(|old| old.fingerprint != sweep.fingerprint()) {
         for stale in table_names(&PlotFormat::ALL) {
             remove_if_exists(&out.join(stale))?;
@@ -381,12 +354,12 @@ fn opt(x: f64) -> Option<f64> {
 /// format, `sweep.json` last, with the sweep's fingerprint) into `dir`: staged,
 /// then renamed. Then removes what an earlier sweep left that this one did not
 /// write again (its run directories and plots). Returns the tables' records.
-pub fn write_summary(sweep: &Sweep<'_>, points: &[SweepPoint], dir: &Path) -> Result<Vec<FileRecord>, OutputError> {
+pub fn write_summary(sweep: &RunSweep, points: &[SweepPoint], dir: &Path) -> Result<Vec<FileRecord>, OutputError> {
     ensure_dir(dir)?;
     let earlier = read_sweep_json(dir);
     let Some(first) = points.first() else { return Ok(Vec::new()) };
     let info = first.case.model.info();
-    let (param_index, display, plots) = (sweep.param_index, sweep.display, &sweep.options.plots);
+    let (param_index, display, plots) = (sweep.param_index, &sweep.display, &sweep.options.plots);
     let param = info.parameters[param_index].name;
     let si_unit = info.parameters[param_index].unit;
     let mut set = StagedSet::new();
@@ -484,8 +457,8 @@ pub fn write_summary(sweep: &Sweep<'_>, points: &[SweepPoint], dir: &Path) -> Re
 }
 
 /// The directory of a point's run.
-pub fn point_dir(dir: &Path, sweep: &Sweep<'_>, value: f64) -> PathBuf {
-    dir.join(point_dir_name(sweep.param(), sweep.display, value))
+pub fn point_dir(dir: &Path, sweep: &RunSweep, value: f64) -> PathBuf {
+    dir.join(point_dir_name(sweep.param(), &sweep.display, value))
 }
 
 fn peaks_plot(info: &blade_core::ModelInfo, param: &str, display: &ValueDisplay, x: &[f64], sums: &[PointSummary], n_modes: usize) -> Plot {
@@ -515,10 +488,10 @@ mod tests {
     #[test]
     fn values_show_in_the_given_unit() {
         let deg = ValueDisplay { unit: "deg".into(), factor: std::f64::consts::PI / 180.0 };
-        let v = crate::units::parse_value("-45 deg", "rad").unwrap();
+        let v = blade_schema::units::parse_value("-45 deg", "rad").unwrap();
         assert_eq!(deg.text(v), "-45");
         assert_eq!(deg.text(-0.0), "0");
-        assert_eq!(point_dir_name("gamma", &deg, crate::units::parse_value("10 deg", "rad").unwrap()), "gamma=10");
+        assert_eq!(point_dir_name("gamma", &deg, blade_schema::units::parse_value("10 deg", "rad").unwrap()), "gamma=10");
         assert_eq!(ValueDisplay::si("N m/rad").text(2900.0), "2900");
         assert_eq!(ValueDisplay::si("rad").text(0.1), "0.1");
     }

@@ -9,8 +9,6 @@
 //! models are the generated `lag_flap` and `flap_flap` crates with their typed
 //! `Params`.
 
-pub mod cli;
-
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -19,7 +17,7 @@ use std::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 
 use blade::batch::{run_batch, BatchDir, BatchError, Job, Origin};
-use blade::case::{Case, Method, Solver};
+use blade::case::{Case, Integrator, Solver};
 use blade::excitation::Excitation;
 use blade::modal::{campbell, NewtonOptions};
 use blade::output::{ensure_dir, remove_if_exists, stage, stage_json, stage_plot, Column, OutputError, Plot, Series, SeriesStyle, StagedSet, Table};
@@ -216,12 +214,12 @@ pub struct StudyRun {
     pub reference_run: RunResult,
 }
 
-fn case_for(model: PaperModel, forcing: usize, gamma_deg: f64, study: &Study, method: Method, samples: usize) -> Case {
+fn case_for(model: PaperModel, forcing: usize, gamma_deg: f64, study: &Study, method: Integrator, samples: usize) -> Case {
     let mut case = Case::paper(model.build(gamma_deg.to_radians()).0);
     case.excitation = Excitation::paper(forcing);
     case.solver = match method {
-        Method::Ode45 => Solver::defaults(Method::Ode45),
-        Method::Dop853 => Solver { method, rtol: REFERENCE_RTOL, atol: REFERENCE_ATOL },
+        Integrator::Ode45 => Solver::defaults(Integrator::Ode45),
+        Integrator::Dop853 => Solver { method, rtol: REFERENCE_RTOL, atol: REFERENCE_ATOL },
     };
     case.time.end = study.t_end;
     case.time.samples = samples;
@@ -274,7 +272,7 @@ fn study_points(study: &Study) -> Vec<(PaperModel, usize, &'static str, f64)> {
 /// Runs every point of the study in parallel; results in a fixed order
 /// (model, forcing, gamma).
 pub fn run_study(study: &Study) -> Result<Vec<StudyRun>, StudyError> {
-    run_study_with(study, None, None).map(|(runs, _)| runs)
+    run_study_with(study, None, None).map(|r| r.runs)
 }
 
 /// The batch jobs of the study: each point with ode45 (paper sampling) then
@@ -284,7 +282,7 @@ fn jobs(study: &Study) -> Vec<Job> {
     study_points(study)
         .into_iter()
         .flat_map(|(model, forcing, name, g)| {
-            [(Method::Ode45, study.paper_samples), (Method::Dop853, fine)].map(|(method, samples)| Job {
+            [(Integrator::Ode45, study.paper_samples), (Integrator::Dop853, fine)].map(|(method, samples)| Job {
                 name: run_name(model.name(), name, g, method.name()),
                 case: case_for(model, forcing, g, study, method, samples),
                 options: RunOptions::study(),
@@ -297,14 +295,12 @@ fn jobs(study: &Study) -> Vec<Job> {
 /// into `files.dir` (the study's `runs/` directory) as soon as it finishes, and
 /// with `files.resume` those already complete there are read back. Once
 /// `cancel` is set no new run starts and the runs in progress stop; the result
-/// is then [`StudyError::Interrupted`]. Also returns how many runs were read
-/// back rather than run.
-pub fn run_study_with(study: &Study, files: Option<BatchDir<'_>>, cancel: Option<&AtomicBool>) -> Result<(Vec<StudyRun>, usize), StudyError> {
+/// is then [`StudyError::Interrupted`]. Also says how many runs were read
+/// back rather than run, and why others could not be.
+pub fn run_study_with(study: &Study, files: Option<BatchDir<'_>>, cancel: Option<&AtomicBool>) -> Result<StudyRuns, StudyError> {
     let jobs = jobs(study);
     let report = run_batch(&jobs, files, cancel, &|| {})?;
-    for (name, why) in &report.recomputed {
-        blade::cli::warn(&format!("warning: {name}: recomputed, not reused: {why}"));
-    }
+    let recomputed = report.recomputed.clone();
     let reused = report.done.iter().filter(|d| d.origin == Origin::Reused).count();
     let mut results = report.done.into_iter().map(|d| d.result);
     let mut cases = jobs.into_iter().map(|j| j.case);
@@ -316,7 +312,18 @@ pub fn run_study_with(study: &Study, files: Option<BatchDir<'_>>, cancel: Option
             Some(StudyRun { model, forcing: name, gamma_deg: g, paper_case, paper_run, reference_case, reference_run })
         })
         .collect();
-    Ok((runs, reused))
+    Ok(StudyRuns { runs, reused, recomputed })
+}
+
+/// The runs of a study and where they came from.
+#[derive(Debug, Clone)]
+pub struct StudyRuns {
+    /// Every point, in study order.
+    pub runs: Vec<StudyRun>,
+    /// How many runs were read back from disk rather than run.
+    pub reused: usize,
+    /// Runs found on disk that could not be reused, with the reason.
+    pub recomputed: Vec<(String, String)>,
 }
 
 /// A row of an Appendix F table.
@@ -490,6 +497,8 @@ pub struct StudyReport {
     pub incomplete_runs: Vec<String>,
     /// How many runs were read back from disk rather than run (`resume`).
     pub reused: usize,
+    /// Runs found on disk that could not be reused, with the reason.
+    pub recomputed: Vec<(String, String)>,
 }
 
 /// Runs the study and writes everything into `out`. With `study.write_runs`
@@ -514,7 +523,7 @@ pub fn write_study(study: &Study, out: &Path, resume: bool, cancel: Option<&Atom
         ensure_dir(&runs_dir)?;
     }
     let files = BatchDir { dir: &runs_dir, resume };
-    let (runs, reused) = run_study_with(study, study.write_runs.then_some(files), cancel)?;
+    let StudyRuns { runs, reused, recomputed } = run_study_with(study, study.write_runs.then_some(files), cancel)?;
     ensure_dir(&out.join("tables"))?;
     ensure_dir(&out.join("plots"))?;
     let mut set = StagedSet::new();
@@ -657,7 +666,7 @@ pub fn write_study(study: &Study, out: &Path, resume: bool, cancel: Option<&Atom
             }
         }
     }
-    Ok(StudyReport { report: path, incomplete_runs: partial, reused })
+    Ok(StudyReport { report: path, incomplete_runs: partial, reused, recomputed })
 }
 
 #[derive(serde::Deserialize)]

@@ -45,6 +45,7 @@ pub mod raw;
 pub mod rotor;
 pub mod suggest;
 pub mod tree;
+pub mod units;
 
 pub use chain::{Chain, FlapAngles, Hinge, Link};
 pub use description::{load, parse_str, validate, Body, Coordinate, Damper, Description, Gravity, Mass, Parameter, Point, Points, Spring, RESERVED_NAMES};

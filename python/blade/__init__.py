@@ -13,8 +13,11 @@ as the ``blade`` command line, so values and error messages are the CLI's:
   tables as NumPy arrays).
 
 Parameters are SI numbers, or strings with a unit as on the command line (``gamma="20deg"``).
-Bad input raises ``ValueError`` (the CLI's exit code 2) with the CLI's message; a computation
-that fails raises ``RuntimeError``.
+Every call builds the same typed request the CLI builds, so refusals are the CLI's: bad input
+raises ``ValueError`` naming the argument (``omega: every rotor speed must be positive ...``),
+a computation that fails raises ``RuntimeError``, and Ctrl-C raises ``KeyboardInterrupt``
+within a tenth of a second. Arguments left out take the library's defaults
+(``blade.DEFAULTS``).
 """
 
 from __future__ import annotations
@@ -27,7 +30,9 @@ import numpy as _np
 from . import _blade
 
 __version__ = _blade.__version__
-__all__ = ["Model", "models", "simulate", "modes", "campbell", "stability", "periodic", "linearise", "__version__"]
+#: The library's defaults: each analysis' model, ``per_rev`` and ``harmonics``.
+DEFAULTS: Dict[str, Any] = dict(_blade._defaults())
+__all__ = ["Model", "models", "simulate", "modes", "campbell", "stability", "periodic", "linearise", "DEFAULTS", "__version__"]
 
 
 def models() -> List[Dict[str, Any]]:
@@ -60,9 +65,12 @@ class Model(_blade.Model):
 
 
 _ModelArg = Union[str, Model]
+_Speeds = Union[str, Sequence[float], _np.ndarray]
 
 
-def _model(model: _ModelArg, params: Dict[str, Any]) -> Model:
+def _model(model: Optional[_ModelArg], params: Dict[str, Any], analysis: str) -> Model:
+    if model is None:
+        model = DEFAULTS[f"{analysis}_model"]
     if isinstance(model, Model):
         if params:
             m = Model(model.name, **model.parameters)
@@ -72,21 +80,6 @@ def _model(model: _ModelArg, params: Dict[str, Any]) -> Model:
     if isinstance(model, str):
         return Model(model, **params)
     raise TypeError(f"model: expected a model name or a blade.Model, got {type(model).__name__}")
-
-
-def _speeds(omega: Union[str, Sequence[float], _np.ndarray], unit: Optional[str]) -> List[float]:
-    if isinstance(omega, str):
-        return _blade._parse_range(omega, unit)
-    values = [float(w) for w in _np.asarray(omega, dtype=float).ravel()]
-    if unit is not None:
-        raise ValueError("--unit: give the speeds in rad/s as numbers, or as text FROM:TO:STEP with a unit")
-    return values
-
-
-def _setting(name: str, value: Any) -> str:
-    if isinstance(value, str):
-        return f"{name}={value}"
-    return f"{name}={float(value)!r}"
 
 
 def simulate(
@@ -103,70 +96,66 @@ def simulate(
     """One run of ``blade simulate``, without files.
 
     Without ``case`` the run is the paper's (chirp ``Q1`` on the first coordinate, ode45 at
-    MATLAB's tolerances, 2000 samples over 55 s) of ``model`` (default ``lag_flap``) with its
-    parameters; ``case`` is a case file (TOML), whose model ``model`` must then be if given.
-    ``method``, ``rtol``, ``atol``, ``samples``, ``t_end`` and the parameters override as the
+    MATLAB's tolerances, 2000 samples over 55 s) of ``model`` (default
+    ``DEFAULTS["simulate_model"]``) with its parameters; ``case`` is a case file (TOML), whose
+    model ``model`` must then be if the file names one. ``method`` (``"ode45"`` or
+    ``"dop853"``), ``rtol``, ``atol``, ``samples``, ``t_end`` and the parameters override as the
     CLI's flags do. Returns ``t`` (samples), ``q`` and ``qd`` (samples x dof), ``status``,
     ``stats``, the linearised ``modes`` and the spectral ``peaks_hz`` per coordinate.
     """
     if isinstance(model, Model):
         name: Optional[str] = model.name
-        settings = model._settings() + [_setting(k, v) for k, v in params.items()]
+        params = {**model.parameters, **params}
     else:
         name = model
-        settings = [_setting(k, v) for k, v in params.items()]
-    t, states, summary = _blade._simulate(model=name, case=case, method=method, rtol=rtol, atol=atol, samples=samples, t_end=t_end, settings=settings)
+    t, states, summary = _blade._simulate(name, case, method, rtol, atol, samples, t_end, **params)
     out = _json.loads(summary)
     n = states.shape[1] // 2
     out.update({"t": t, "q": states[:, :n], "qd": states[:, n:]})
     return out
 
 
-def modes(model: _ModelArg = "lag_flap", **params: Any) -> Dict[str, Any]:
-    """``blade modes``: the equilibrium and the natural modes (the content of ``modes.json``)."""
-    return _json.loads(_blade._modes(_model(model, params)))
+def modes(model: Optional[_ModelArg] = None, *, param: Optional[str] = None, values: Optional[Sequence[float]] = None, inflow: Optional[str] = None, **params: Any) -> Dict[str, Any]:
+    """``blade modes``: the equilibrium and the natural modes (the content of ``modes.json``),
+    for the model as set or against ``param`` over ``values`` (SI); ``inflow="momentum"``
+    finds the inflow by momentum theory at each configuration."""
+    return _json.loads(_blade._modes(_model(model, params, "modes"), param, values, inflow))
 
 
-def campbell(model: _ModelArg, omega: Union[str, Sequence[float], _np.ndarray], *, unit: Optional[str] = None, per_rev: int = 6, **params: Any) -> Dict[str, Any]:
+def campbell(model: Optional[_ModelArg], omega: _Speeds, *, unit: Optional[str] = None, per_rev: Optional[int] = None, **params: Any) -> Dict[str, Any]:
     """``blade campbell``: modes against rotor speed.
 
     ``omega`` is ``"FROM:TO:STEP"`` (in ``unit``, default rad/s) or the speeds in rad/s. Returns
     the content of ``campbell.json`` (speeds, per-rev crossings) with ``frequency_hz`` and
     ``damping_ratio`` (speeds x modes, NaN where a speed failed), the table of ``campbell.csv``.
     """
-    m = _model(model, params)
-    text, hz, zeta = _blade._campbell(m, _speeds(omega, unit), per_rev)
+    text, hz, zeta = _blade._campbell(_model(model, params, "campbell"), omega, unit, per_rev)
     out = _json.loads(text)
     out.update({"frequency_hz": hz, "damping_ratio": zeta})
     return out
 
 
-def stability(model: _ModelArg, omega: Union[str, Sequence[float], _np.ndarray], *, unit: Optional[str] = None, method: str = "auto", inflow: str = "as-set", **params: Any) -> Dict[str, Any]:
-    """``blade stability``: fixed-frame modes of a rotor against rotor speed (multiblade
-    coordinates, Floquet, or ``auto``), the MAC-tracked modes and the unstable ranges (the
+def stability(model: Optional[_ModelArg], omega: _Speeds, *, unit: Optional[str] = None, method: Optional[str] = None, inflow: Optional[str] = None, **params: Any) -> Dict[str, Any]:
+    """``blade stability``: fixed-frame modes of a rotor against rotor speed (``method``
+    ``"mbc"``, ``"floquet"`` or ``"auto"``), the MAC-tracked modes and the unstable ranges (the
     content of ``stability.json``). ``inflow="momentum"`` finds the inflow by momentum theory
     at each speed."""
-    m = _model(model, params)
-    return _json.loads(_blade._stability(m, _speeds(omega, unit), method, inflow))
+    return _json.loads(_blade._stability(_model(model, params, "stability"), omega, unit, method, inflow))
 
 
-def periodic(model: _ModelArg = "flap_blade_aero", *, param: Optional[str] = None, values: Optional[Sequence[float]] = None, inflow: str = "as-set", harmonics: int = 2, **params: Any) -> Dict[str, Any]:
+def periodic(model: Optional[_ModelArg] = None, *, param: Optional[str] = None, values: Optional[Sequence[float]] = None, inflow: Optional[str] = None, harmonics: Optional[int] = None, **params: Any) -> Dict[str, Any]:
     """``blade periodic``: the periodic response (forward flight, cyclic pitch) found by
     shooting, its harmonics in the azimuth ``psi = Omega t`` and its Floquet modes, for the
     model as set or against ``param`` over ``values`` (SI); the content of ``periodic.json``.
     ``inflow="momentum"`` finds the inflow by momentum theory at each configuration."""
-    m = _model(model, params)
-    if (param is None) != (values is None):
-        raise ValueError("--param and --values go together")
-    vals = [float(v) for v in values] if values is not None else []
-    return _json.loads(_blade._periodic(m, param, vals, inflow, harmonics))
+    return _json.loads(_blade._periodic(_model(model, params, "periodic"), param, values, inflow, harmonics))
 
 
-def linearise(model: _ModelArg = "lag_flap", **params: Any) -> Dict[str, Any]:
+def linearise(model: Optional[_ModelArg] = None, **params: Any) -> Dict[str, Any]:
     """``blade linearise``: ``x' = A x + B u``, ``y = C x + D u`` at the equilibrium, with
     ``x = [q - q*, q']`` and ``u`` the generalised forces on the forcible coordinates. ``A``,
     ``B``, ``C``, ``D`` as NumPy arrays; the rest as in the JSON file."""
-    out = _json.loads(_blade._linearise(_model(model, params)))
+    out = _json.loads(_blade._linearise(_model(model, params, "linearise")))
     for k in ("A", "B", "C", "D"):
         rows = out[k]
         cols = len(rows[0]) if rows else 0

@@ -1,7 +1,7 @@
 """Type stubs of the compiled extension ``blade._blade`` (use the ``blade`` package's names)."""
 
 from os import PathLike
-from typing import List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -24,24 +24,26 @@ class Model:
         """Sets parameters (SI numbers or strings with a unit); a bad one changes nothing."""
     def param(self, name: str) -> float:
         """The value of one parameter (SI)."""
-    def mass_matrix(self, q: _Vec, t: float = 0.0) -> _Mat:
+    def mass_matrix(self, q: _In, t: float = 0.0) -> _Mat:
         """``M(t, q)``, ``dof x dof``."""
-    def forces(self, q: _Vec, qd: _Vec, t: float = 0.0) -> _Vec:
+    def forces(self, q: _In, qd: _In, t: float = 0.0) -> _Vec:
         """``F(t, q, q')`` without external forces."""
-    def acceleration(self, q: _Vec, qd: _Vec, t: float = 0.0, qext: Optional[_Vec] = None) -> _Vec:
+    def acceleration(self, q: _In, qd: _In, t: float = 0.0, qext: Optional[_In] = None) -> _Vec:
         """``q''`` solving ``M q'' = F + qext``."""
-    def jacobian_q(self, q: _Vec, qd: _Vec, t: float = 0.0) -> _Mat:
+    def jacobian_q(self, q: _In, qd: _In, t: float = 0.0) -> _Mat:
         """``dF/dq``, ``dof x dof``."""
-    def jacobian_qd(self, q: _Vec, qd: _Vec, t: float = 0.0) -> _Mat:
+    def jacobian_qd(self, q: _In, qd: _In, t: float = 0.0) -> _Mat:
         """``dF/dq'``, ``dof x dof``."""
-    def energies(self, q: _Vec, qd: _Vec, t: float = 0.0) -> Tuple[float, float, float]:
+    def energies(self, q: _In, qd: _In, t: float = 0.0) -> Tuple[float, float, float]:
         """``(kinetic, potential, jacobi)`` in J."""
-    def rhs(self, t: float, y: _Vec) -> _Vec:
+    def rhs(self, t: float, y: _In) -> _Vec:
         """``[q', q'']`` at ``y = [q, q']``, unforced: ``scipy.integrate.solve_ivp(m.rhs, ...)``."""
     def _info_json(self) -> str: ...
-    def _settings(self) -> List[str]: ...
+
+_Speeds = Union[str, _In]
 
 def _models_json() -> str: ...
+def _defaults() -> Dict[str, Any]: ...
 def _simulate(
     model: Optional[str] = None,
     case: Optional[Union[str, PathLike[str]]] = None,
@@ -50,11 +52,10 @@ def _simulate(
     atol: Optional[float] = None,
     samples: Optional[int] = None,
     t_end: Optional[float] = None,
-    settings: List[str] = ...,
+    **params: Union[float, str],
 ) -> Tuple[_Vec, _Mat, str]: ...
-def _modes(model: Model) -> str: ...
-def _campbell(model: Model, omegas: List[float], per_rev: int = 6) -> Tuple[str, _Mat, _Mat]: ...
-def _stability(model: Model, omegas: List[float], method: str = "auto", inflow: str = "as-set") -> str: ...
-def _periodic(model: Model, parameter: Optional[str] = None, values: List[float] = ..., inflow: str = "as-set", harmonics: int = 2) -> str: ...
+def _modes(model: Model, param: Optional[str] = None, values: Optional[_In] = None, inflow: Optional[str] = None) -> str: ...
+def _campbell(model: Model, omega: _Speeds, unit: Optional[str] = None, per_rev: Optional[int] = None) -> Tuple[str, _Mat, _Mat]: ...
+def _stability(model: Model, omega: _Speeds, unit: Optional[str] = None, method: Optional[str] = None, inflow: Optional[str] = None) -> str: ...
+def _periodic(model: Model, param: Optional[str] = None, values: Optional[_In] = None, inflow: Optional[str] = None, harmonics: Optional[int] = None) -> str: ...
 def _linearise(model: Model) -> str: ...
-def _parse_range(text: str, unit: Optional[str] = None) -> List[float]: ...

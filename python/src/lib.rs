@@ -1,67 +1,154 @@
 //! `blade._blade`: the Python extension of the blade runtime (PyO3).
 //!
-//! Thin: every function parses its Python arguments into the runtime's own types, calls the same
-//! library function the CLI calls, and returns NumPy arrays or the same JSON the CLI writes
-//! (decoded into dicts and lists by `blade/__init__.py`). Errors carry the CLI's messages:
-//! `ValueError` for bad input (the CLI's exit code 2), `RuntimeError` for a computation that
-//! failed (exit code 1). The Python-facing documentation is in `blade/__init__.py` and the stubs.
+//! Thin: every function turns its Python arguments into the runtime's typed request
+//! (`blade::request`), validates it, runs the analysis with Ctrl-C watched, and returns NumPy
+//! arrays or the same JSON the command line writes (decoded into dicts and lists by
+//! `blade/__init__.py`). A request's refusal is a `ValueError` naming the Python argument
+//! (`omega: every rotor speed must be positive ...`), an analysis that fails a `RuntimeError`,
+//! Ctrl-C a `KeyboardInterrupt` within a tenth of a second. The Python-facing documentation is in
+//! `blade/__init__.py` and the stubs.
 #![allow(missing_docs)]
 
-use blade::modal::report::{campbell_json, modes_table, state_space_json};
-use blade::modal::{linearise as linearise_model, state_space, NewtonOptions};
-use blade::run::{run, RunOptions, RunStatus};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{channel, RecvTimeoutError};
+use std::time::Duration;
+
+use blade::modal::report::{campbell_json, modes_json, state_space_json};
+use blade::request::{
+    AnalysisError, CampbellRequest, Field, LineariseRequest, ModelSpec, ModesRequest, ParamSweep, ParamValue, PeriodicRequest, Request, RequestError, Setting, SimulateRequest, Speeds, StabilityRequest, Values,
+};
+use blade::run::RunStatus;
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-fn input(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(e.to_string())
+fn registry() -> &'static blade_core::Registry {
+    &blade_models::REGISTRY
 }
 
-fn input_chain(e: anyhow::Error) -> PyErr {
-    PyValueError::new_err(format!("{e:#}"))
+/// The Python argument that sets a field of a request.
+fn argument(field: Field) -> Option<&'static str> {
+    Some(match field {
+        Field::Model | Field::Set => return None,
+        Field::Case => "case",
+        Field::Param => "param",
+        Field::Values => "values",
+        Field::Unit => "unit",
+        Field::Omega => "omega",
+        Field::Method | Field::Integrator => "method",
+        Field::Inflow => "inflow",
+        Field::Harmonics => "harmonics",
+        Field::PerRev => "per_rev",
+        Field::Rtol => "rtol",
+        Field::Atol => "atol",
+        Field::Samples => "samples",
+        Field::TEnd => "t_end",
+        Field::Plots => "plots",
+        Field::Shard => "shard",
+    })
+}
+
+/// A refused request as a `ValueError` naming the argument.
+fn refused(e: RequestError) -> PyErr {
+    match e.field.and_then(argument) {
+        Some(a) => PyValueError::new_err(format!("{a}: {}", e.message)),
+        None => PyValueError::new_err(e.message),
+    }
+}
+
+fn input(message: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(message.to_string())
 }
 
 fn failed(e: impl std::fmt::Display) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
 }
 
-/// Modes, Campbell diagrams and state-space models analyse one frozen instant: a rotor's equations are periodic.
-fn refuse_rotor(model: &dyn blade_core::Model) -> PyResult<()> {
-    match model.info().rotor {
-        Some(_) => Err(input(blade::modal::ModalError::Periodic { model: model.info().name.to_owned() })),
-        None => Ok(()),
-    }
+/// Runs `work` on a thread of its own while this (the main) thread watches for signals: on
+/// Ctrl-C the work's cancel flag is set, the work stops at its next check, and the
+/// `KeyboardInterrupt` is raised.
+fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Send) -> PyResult<T> {
+    let cancel = AtomicBool::new(false);
+    let (tx, rx) = channel();
+    // Waited on without the GIL: shared with the closure that releases it.
+    let rx = std::sync::Mutex::new(rx);
+    let wait = |timeout: Option<Duration>| -> Result<T, RecvTimeoutError> {
+        let rx = rx.lock().map_err(|_| RecvTimeoutError::Disconnected)?;
+        match timeout {
+            Some(t) => rx.recv_timeout(t),
+            None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
+        }
+    };
+    std::thread::scope(|scope| {
+        let flag = &cancel;
+        scope.spawn(move || {
+            let _ = tx.send(work(flag));
+        });
+        loop {
+            match py.allow_threads(|| wait(Some(Duration::from_millis(100)))) {
+                Ok(v) => return Ok(v),
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(e) = py.check_signals() {
+                        cancel.store(true, Ordering::SeqCst);
+                        let _ = py.allow_threads(|| wait(None));
+                        return Err(e);
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => return Err(PyRuntimeError::new_err("the computation stopped without a result (a bug: please report it)")),
+            }
+        }
+    })
 }
 
-fn registry() -> &'static blade_core::Registry {
-    &blade_models::REGISTRY
+/// An analysis' result, or its failure as a Python exception (`KeyboardInterrupt` was raised by
+/// [`interruptible`] already when it was interrupted).
+fn analysed<T>(r: Result<T, AnalysisError>) -> PyResult<T> {
+    r.map_err(|e| match e {
+        AnalysisError::Interrupted => pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"),
+        e => failed(e),
+    })
 }
 
-/// JSON text (decoded in Python with `json.loads`, so that dicts and lists are plain).
-fn json(v: &serde_json::Value) -> PyResult<String> {
-    serde_json::to_string(v).map_err(failed)
-}
-
-/// `name=value` overrides from keyword arguments: a number is written exactly (shortest round
-/// trip), a string as given (`"20deg"`), so that the CLI's `--set` parser and messages apply.
-fn overrides(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+/// Parameter overrides from keyword arguments: a number as it is (SI), a string with its unit
+/// (`"20deg"`).
+fn settings(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Setting>> {
     let mut out = Vec::new();
     if let Some(kw) = kwargs {
         for (k, v) in kw.iter() {
             let name: String = k.extract()?;
-            let text = if v.is_instance_of::<PyString>() {
-                v.extract::<String>()?
+            let value = if v.is_instance_of::<PyString>() {
+                ParamValue::Text(v.extract()?)
             } else if let Ok(x) = v.extract::<f64>() {
-                format!("{x:?}")
+                ParamValue::Number(x)
             } else {
                 return Err(input(format!("parameter `{name}`: expected a number or a string such as \"20deg\", got {}", v.get_type().name()?)));
             };
-            out.push(format!("{name}={text}"));
+            out.push(Setting { name, value });
         }
     }
     Ok(out)
+}
+
+/// A 1-D vector of `n` numbers from any array-like (float64 arrays without a copy; lists,
+/// integer and float32 arrays converted).
+fn vector(v: &Bound<'_, PyAny>, what: &str, n: usize, model: &str, unit: &str) -> PyResult<Vec<f64>> {
+    match v.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
+        Ok(a) => {
+            let data: Vec<f64> = match a.as_slice() {
+                Ok(s) => s.to_vec(),
+                Err(_) => a.as_array().iter().copied().collect(),
+            };
+            if data.len() != n {
+                return Err(input(format!("{what}: model `{model}` has {n} {unit}, got an array of {}", data.len())));
+            }
+            Ok(data)
+        }
+        Err(_) => {
+            let shape = v.py().import("numpy").and_then(|np| np.call_method1("shape", (v,))).and_then(|s| s.str().map(|s| s.to_string())).unwrap_or_else(|_| "?".to_owned());
+            Err(input(format!("{what}: expected a 1-D array of {n} numbers (model `{model}` has {n} {unit}), got a {} of shape {shape}", v.get_type().name()?)))
+        }
+    }
 }
 
 /// A model with its parameters: the generated equations of one shipped model.
@@ -72,16 +159,14 @@ struct Model {
 }
 
 impl Model {
-    fn check(&self, what: &str, v: &[f64]) -> PyResult<()> {
-        if v.len() != self.n {
-            return Err(input(format!("{what}: model `{}` has {} coordinates, got an array of {}", self.inner.info().name, self.n, v.len())));
-        }
-        Ok(())
+    fn vector(&self, v: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+        vector(v, what, self.n, self.inner.info().name, "coordinates")
     }
 
-    /// The `--set` list that gives this model's current parameters (exact).
-    fn settings(&self) -> Vec<String> {
-        self.inner.info().parameters.iter().zip(self.inner.params()).map(|(p, v)| format!("{}={v:?}", p.name)).collect()
+    /// The request form of this model: its name and every parameter's current value (exact).
+    fn spec(&self) -> ModelSpec {
+        let info = self.inner.info();
+        ModelSpec { name: info.name.to_owned(), set: info.parameters.iter().zip(self.inner.params()).map(|(p, v)| Setting::number(p.name, v)).collect() }
     }
 
     fn matrix<'py>(&self, py: Python<'py>, column_major: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -102,8 +187,7 @@ impl Model {
     #[new]
     #[pyo3(signature = (name, **params))]
     fn new(name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut inner = blade::params::model_by_name(registry(), name).map_err(input)?;
-        blade::params::apply_overrides(inner.as_mut(), &overrides(params)?).map_err(input)?;
+        let inner = ModelSpec { name: name.to_owned(), set: settings(params)? }.build(registry()).map_err(refused)?;
         let n = inner.info().dof();
         Ok(Model { inner, n })
     }
@@ -122,16 +206,7 @@ impl Model {
 
     /// JSON of the model's description (coordinates, parameters with current values).
     fn _info_json(&self) -> PyResult<String> {
-        let info = self.inner.info();
-        let params = self.inner.params();
-        json(&serde_json::json!({
-            "name": info.name,
-            "summary": info.summary,
-            "coordinates": info.coordinates.iter().map(|c| serde_json::json!({ "name": c.name, "label": c.label, "unit": c.unit, "forcible": c.forcible })).collect::<Vec<_>>(),
-            "parameters": info.parameters.iter().zip(&params).map(|(p, v)| serde_json::json!({ "name": p.name, "value": v, "default": p.default, "unit": p.unit, "meaning": p.meaning })).collect::<Vec<_>>(),
-            "rotor_speed": info.rotor_speed().map(|p| p.name),
-            "rotor": info.rotor.is_some(),
-        }))
+        Ok(blade::params::describe(self.inner.info(), Some(&self.inner.params())).to_string())
     }
 
     /// Sets parameters: `m.set(gamma=0.3, kz="2900 N m/rad")`.
@@ -139,7 +214,8 @@ impl Model {
     fn set(&mut self, params: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
         // Applied to a copy first, so that a bad override leaves the model as it was.
         let mut copy = self.inner.boxed_clone();
-        blade::params::apply_overrides(copy.as_mut(), &overrides(params)?).map_err(input)?;
+        blade::request::apply(copy.as_mut(), &settings(params)?).map_err(refused)?;
+        blade::request::check_physics(copy.as_ref()).map_err(refused)?;
         self.inner = copy;
         Ok(())
     }
@@ -151,95 +227,71 @@ impl Model {
 
     /// `M(t, q)`, `n x n`.
     #[pyo3(signature = (q, t = 0.0))]
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>, t: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = q.as_slice()?;
-        self.check("q", q)?;
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, t: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.vector(q, "q")?;
         let mut m = vec![0.0; self.n * self.n];
-        self.inner.mass_matrix(t, q, &mut m);
+        self.inner.mass_matrix(t, &q, &mut m);
         self.matrix(py, m)
     }
 
     /// `F(t, q, q')` without external forces.
     #[pyo3(signature = (q, qd, t = 0.0))]
-    fn forces<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>, qd: PyReadonlyArray1<'py, f64>, t: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd) = (q.as_slice()?, qd.as_slice()?);
-        self.check("q", q)?;
-        self.check("qd", qd)?;
+    fn forces<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, t: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd) = (self.vector(q, "q")?, self.vector(qd, "qd")?);
         let mut f = vec![0.0; self.n];
-        self.inner.forces(t, q, qd, &mut f);
+        self.inner.forces(t, &q, &qd, &mut f);
         Ok(PyArray1::from_vec(py, f))
     }
 
     /// `q''` solving `M q'' = F + qext`.
     #[pyo3(signature = (q, qd, t = 0.0, qext = None))]
-    fn acceleration<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>, qd: PyReadonlyArray1<'py, f64>, t: f64, qext: Option<PyReadonlyArray1<'py, f64>>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd) = (q.as_slice()?, qd.as_slice()?);
-        self.check("q", q)?;
-        self.check("qd", qd)?;
-        let zero = vec![0.0; self.n];
-        let ext = match &qext {
-            Some(e) => {
-                let e = e.as_slice()?;
-                self.check("qext", e)?;
-                e
-            }
-            None => &zero,
+    fn acceleration<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, t: f64, qext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd) = (self.vector(q, "q")?, self.vector(qd, "qd")?);
+        let ext = match qext {
+            Some(e) => self.vector(e, "qext")?,
+            None => vec![0.0; self.n],
         };
         let mut a = vec![0.0; self.n];
-        self.inner.acceleration(t, q, qd, ext, &mut a).map_err(failed)?;
+        self.inner.acceleration(t, &q, &qd, &ext, &mut a).map_err(failed)?;
         Ok(PyArray1::from_vec(py, a))
     }
 
     /// `dF/dq`, `n x n`.
     #[pyo3(signature = (q, qd, t = 0.0))]
-    fn jacobian_q<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>, qd: PyReadonlyArray1<'py, f64>, t: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (q, qd) = (q.as_slice()?, qd.as_slice()?);
-        self.check("q", q)?;
-        self.check("qd", qd)?;
+    fn jacobian_q<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, t: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (q, qd) = (self.vector(q, "q")?, self.vector(qd, "qd")?);
         let mut j = vec![0.0; self.n * self.n];
-        self.inner.forces_jacobian_q(t, q, qd, &mut j);
+        self.inner.forces_jacobian_q(t, &q, &qd, &mut j);
         self.matrix(py, j)
     }
 
     /// `dF/dq'`, `n x n`.
     #[pyo3(signature = (q, qd, t = 0.0))]
-    fn jacobian_qd<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>, qd: PyReadonlyArray1<'py, f64>, t: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (q, qd) = (q.as_slice()?, qd.as_slice()?);
-        self.check("q", q)?;
-        self.check("qd", qd)?;
+    fn jacobian_qd<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, t: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (q, qd) = (self.vector(q, "q")?, self.vector(qd, "qd")?);
         let mut j = vec![0.0; self.n * self.n];
-        self.inner.forces_jacobian_qdot(t, q, qd, &mut j);
+        self.inner.forces_jacobian_qdot(t, &q, &qd, &mut j);
         self.matrix(py, j)
     }
 
     /// `(kinetic, potential, jacobi)` energies (J).
     #[pyo3(signature = (q, qd, t = 0.0))]
-    fn energies(&self, q: PyReadonlyArray1<'_, f64>, qd: PyReadonlyArray1<'_, f64>, t: f64) -> PyResult<(f64, f64, f64)> {
-        let (q, qd) = (q.as_slice()?, qd.as_slice()?);
-        self.check("q", q)?;
-        self.check("qd", qd)?;
-        let e = self.inner.energies(t, q, qd);
+    fn energies(&self, q: &Bound<'_, PyAny>, qd: &Bound<'_, PyAny>, t: f64) -> PyResult<(f64, f64, f64)> {
+        let (q, qd) = (self.vector(q, "q")?, self.vector(qd, "qd")?);
+        let e = self.inner.energies(t, &q, &qd);
         Ok((e.kinetic, e.potential, e.jacobi))
     }
 
     /// The unforced first-order system `y' = [q', q'']` at `y = [q, q']`, with SciPy's
     /// `solve_ivp(fun(t, y))` signature.
-    fn rhs<'py>(&self, py: Python<'py>, t: f64, y: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let y = y.as_slice()?;
+    fn rhs<'py>(&self, py: Python<'py>, t: f64, y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let n = self.n;
-        if y.len() != 2 * n {
-            return Err(input(format!("y: model `{}` has {} states ([q, q']), got an array of {}", self.inner.info().name, 2 * n, y.len())));
-        }
+        let y = vector(y, "y", 2 * n, self.inner.info().name, "states ([q, q'])")?;
         let mut out = vec![0.0; 2 * n];
         out[..n].copy_from_slice(&y[n..]);
         let zero = vec![0.0; n];
         self.inner.acceleration(t, &y[..n], &y[n..], &zero, &mut out[n..]).map_err(failed)?;
         Ok(PyArray1::from_vec(py, out))
-    }
-
-    /// The overrides that reproduce this model's parameters (for the CLI: `--set ...`).
-    fn _settings(&self) -> Vec<String> {
-        self.settings()
     }
 
     fn __repr__(&self) -> String {
@@ -249,22 +301,8 @@ impl Model {
 
 /// JSON list of every model's description.
 #[pyfunction]
-fn _models_json() -> PyResult<String> {
-    let list: Vec<serde_json::Value> = registry()
-        .infos()
-        .map(|info| {
-            serde_json::json!({
-                "name": info.name,
-                "summary": info.summary,
-                "dof": info.dof(),
-                "coordinates": info.coordinates.iter().map(|c| serde_json::json!({ "name": c.name, "label": c.label, "unit": c.unit, "forcible": c.forcible })).collect::<Vec<_>>(),
-                "parameters": info.parameters.iter().map(|p| serde_json::json!({ "name": p.name, "default": p.default, "unit": p.unit, "meaning": p.meaning })).collect::<Vec<_>>(),
-                "rotor_speed": info.rotor_speed().map(|p| p.name),
-                "rotor": info.rotor.is_some(),
-            })
-        })
-        .collect();
-    json(&serde_json::Value::Array(list))
+fn _models_json() -> String {
+    serde_json::Value::Array(registry().infos().map(|info| blade::params::describe(info, None)).collect()).to_string()
 }
 
 /// Times, states (samples x 2 dof) and the summary JSON of a run.
@@ -275,23 +313,26 @@ type Tables<'py> = (String, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>
 
 /// One run of `blade simulate` (no files): returns `(times, states, summary JSON)`.
 #[pyfunction]
-#[pyo3(signature = (model = None, case = None, method = None, rtol = None, atol = None, samples = None, t_end = None, settings = Vec::new()))]
+#[pyo3(signature = (model = None, case = None, method = None, rtol = None, atol = None, samples = None, t_end = None, **params))]
 #[allow(clippy::too_many_arguments)]
 fn _simulate<'py>(
     py: Python<'py>,
     model: Option<String>,
     case: Option<std::path::PathBuf>,
-    method: Option<String>,
+    method: Option<&str>,
     rtol: Option<f64>,
     atol: Option<f64>,
     samples: Option<i64>,
     t_end: Option<f64>,
-    settings: Vec<String>,
+    params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Run<'py>> {
-    let spec = blade::case::CaseSpec { case, model, set: settings, method, rtol, atol, samples: samples.map(|n| n.to_string()), t_end };
-    let case = spec.resolve(registry()).map_err(input_chain)?;
-    let options = RunOptions::full(Vec::new());
-    let result = py.allow_threads(|| run(&case, &options, None)).map_err(input)?;
+    let integrator = method.map(str::parse).transpose().map_err(|e: String| refused(RequestError::new(Field::Integrator, e)))?;
+    let request = SimulateRequest { case, model, set: settings(params)?, integrator, rtol, atol, samples, t_end, plots: Some(Vec::new()) };
+    let (case, options) = request.validate(registry()).map_err(refused)?;
+    let result = interruptible(py, |cancel| blade::run::run(&case, &options, Some(cancel)))?.map_err(|e| match e {
+        blade::run::RunError::Interrupted => pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"),
+        e => failed(e),
+    })?;
     let sol = &result.solution;
     let summary = serde_json::json!({
         "model": case.model.info().name,
@@ -304,105 +345,118 @@ fn _simulate<'py>(
     });
     let times = PyArray1::from_vec(py, sol.times.clone());
     let states = PyArray1::from_vec(py, sol.states.clone()).reshape([sol.len(), sol.dim])?;
-    Ok((times, states, json(&summary)?))
+    Ok((times, states, summary.to_string()))
 }
 
-/// `blade modes` at the model's parameters: the JSON of `modes.json`.
+/// Rotor speeds from `omega`: `"FROM:TO:STEP"` text (in `unit`), or numbers in rad/s.
+fn speeds(omega: &Bound<'_, PyAny>, unit: Option<String>) -> PyResult<Speeds> {
+    if omega.is_instance_of::<PyString>() {
+        return Ok(Speeds::Range { text: omega.extract()?, unit });
+    }
+    if unit.is_some() {
+        return Err(input("unit: give the speeds in rad/s as numbers, or as text FROM:TO:STEP with a unit"));
+    }
+    match omega.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
+        Ok(a) => Ok(Speeds::List(a.as_array().iter().copied().collect())),
+        Err(_) => Err(input(format!("omega: expected \"FROM:TO:STEP\" or a 1-D sequence of speeds in rad/s, got a {}", omega.get_type().name()?))),
+    }
+}
+
+/// A parameter sweep from `param` and `values` (SI numbers), if both are given.
+fn sweep(param: Option<String>, values: Option<&Bound<'_, PyAny>>) -> PyResult<Option<ParamSweep>> {
+    match (param, values) {
+        (None, None) => Ok(None),
+        (Some(param), Some(v)) => match v.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
+            Ok(a) => Ok(Some(ParamSweep { param, values: Values::Numbers(a.as_array().iter().copied().collect()) })),
+            Err(_) => Err(input(format!("values: expected a 1-D sequence of numbers (SI), got a {}", v.get_type().name()?))),
+        },
+        _ => Err(input("param and values go together")),
+    }
+}
+
+fn parsed<T: std::str::FromStr<Err = String>>(text: Option<&str>, field: Field) -> PyResult<Option<T>> {
+    text.map(str::parse).transpose().map_err(|e| refused(RequestError::new(field, e)))
+}
+
+/// `blade modes` at the model's parameters (or against `param` over `values`): the JSON of
+/// `modes.json`.
 #[pyfunction]
-fn _modes(model: &Model) -> PyResult<String> {
-    refuse_rotor(model.inner.as_ref())?;
-    let t = modes_table(model.inner.as_ref(), None, &NewtonOptions::default()).map_err(failed)?;
-    json(&blade::modal::report::modes_json(&t))
+#[pyo3(signature = (model, param = None, values = None, inflow = None))]
+fn _modes(py: Python<'_>, model: &Model, param: Option<String>, values: Option<&Bound<'_, PyAny>>, inflow: Option<&str>) -> PyResult<String> {
+    let request = ModesRequest { model: model.spec(), sweep: sweep(param, values)?, inflow: parsed(inflow, Field::Inflow)?.unwrap_or_default() };
+    let modes = request.validate(registry()).map_err(refused)?;
+    let output = analysed(interruptible(py, |cancel| modes.run(Some(cancel)))?)?;
+    Ok(modes_json(&output.table).to_string())
 }
 
 /// `blade campbell`: the JSON of `campbell.json` and the frequency table (speeds x modes, Hz and
 /// damping ratios, NaN where a speed failed).
 #[pyfunction]
-#[pyo3(signature = (model, omegas, per_rev = 6))]
-fn _campbell<'py>(py: Python<'py>, model: &Model, omegas: Vec<f64>, per_rev: i64) -> PyResult<Tables<'py>> {
-    refuse_rotor(model.inner.as_ref())?;
-    let per_rev = blade::modal::campbell::check(model.inner.as_ref(), per_rev).map_err(input_chain)?;
-    let c = py.allow_threads(|| blade::modal::campbell(model.inner.as_ref(), &omegas, per_rev, &NewtonOptions::default())).map_err(input)?;
+#[pyo3(signature = (model, omega, unit = None, per_rev = None))]
+fn _campbell<'py>(py: Python<'py>, model: &Model, omega: &Bound<'py, PyAny>, unit: Option<String>, per_rev: Option<i64>) -> PyResult<Tables<'py>> {
+    let request = CampbellRequest { model: model.spec(), speeds: speeds(omega, unit)?, per_rev: per_rev.unwrap_or(CampbellRequest::DEFAULT_PER_REV) };
+    let campbell = request.validate(registry()).map_err(refused)?;
+    let c = analysed(interruptible(py, |cancel| campbell.run(Some(cancel)))?)?;
     let n = model.n;
     let pick = |f: &dyn Fn(&blade::modal::Mode) -> f64| -> Vec<f64> { c.points.iter().flat_map(|p| (0..n).map(move |k| p.modes.as_ref().ok().and_then(|m| m.get(k)).map_or(f64::NAN, f))).collect() };
     let hz = PyArray1::from_vec(py, pick(&|m| m.natural_hz)).reshape([c.points.len(), n])?;
     let zeta = PyArray1::from_vec(py, pick(&|m| m.damping_ratio)).reshape([c.points.len(), n])?;
-    Ok((json(&campbell_json(&c, model.inner.info()))?, hz, zeta))
+    Ok((campbell_json(&c, model.inner.info()).to_string(), hz, zeta))
 }
 
 /// `blade stability`: the JSON of `stability.json`.
 #[pyfunction]
-#[pyo3(signature = (model, omegas, method = "auto", inflow = "as-set"))]
-fn _stability(py: Python<'_>, model: &Model, omegas: Vec<f64>, method: &str, inflow: &str) -> PyResult<String> {
-    let inflow = inflow_of(inflow)?;
-    let method = match method {
-        "auto" => blade::stability::Method::Auto,
-        "mbc" => blade::stability::Method::Mbc,
-        "floquet" => blade::stability::Method::Floquet,
-        other => return Err(input(format!("--method: `{other}` is not a method; use `auto`, `mbc` or `floquet`"))),
-    };
-    blade::stability::check(model.inner.as_ref(), &omegas, method).map_err(input_chain)?;
-    blade::stability::inflow::check(model.inner.info(), inflow).map_err(|e| input(format!("--inflow momentum: {e}")))?;
-    let options = blade::stability::StabilityOptions { method, inflow, ..blade::stability::StabilityOptions::default() };
-    let s = py.allow_threads(|| blade::stability::sweep(model.inner.as_ref(), &omegas, &options));
-    json(&blade::stability::report::stability_json(&s, model.inner.info()))
-}
-
-fn inflow_of(text: &str) -> PyResult<blade::stability::inflow::Inflow> {
-    match text {
-        "as-set" | "as_set" => Ok(blade::stability::inflow::Inflow::AsSet),
-        "momentum" => Ok(blade::stability::inflow::Inflow::Momentum),
-        other => Err(input(format!("--inflow: `{other}` is not an inflow; use `as-set` or `momentum`"))),
-    }
+#[pyo3(signature = (model, omega, unit = None, method = None, inflow = None))]
+fn _stability(py: Python<'_>, model: &Model, omega: &Bound<'_, PyAny>, unit: Option<String>, method: Option<&str>, inflow: Option<&str>) -> PyResult<String> {
+    let request = StabilityRequest { model: model.spec(), speeds: speeds(omega, unit)?, method: parsed(method, Field::Method)?.unwrap_or_default(), inflow: parsed(inflow, Field::Inflow)?.unwrap_or_default() };
+    let stability = request.validate(registry()).map_err(refused)?;
+    let s = analysed(interruptible(py, |cancel| stability.run(Some(cancel)))?)?;
+    Ok(blade::stability::report::stability_json(&s, model.inner.info()).to_string())
 }
 
 /// `blade periodic`: the JSON of `periodic.json`, for the model as set or against one parameter.
 #[pyfunction]
-#[pyo3(signature = (model, parameter = None, values = Vec::new(), inflow = "as-set", harmonics = 2))]
-fn _periodic(py: Python<'_>, model: &Model, parameter: Option<&str>, values: Vec<f64>, inflow: &str, harmonics: usize) -> PyResult<String> {
-    use blade::stability::response::{response, response_json, response_sweep, ResponseOptions};
-    let inflow = inflow_of(inflow)?;
-    let m = model.inner.as_ref();
-    let info = m.info();
-    if !(1..=16).contains(&harmonics) {
-        return Err(input(format!("--harmonics: 1 to 16, got {harmonics}")));
-    }
-    blade::stability::inflow::check(info, inflow).map_err(|e| input(format!("--inflow momentum: {e}")))?;
-    let options = ResponseOptions { harmonics, inflow, ..ResponseOptions::default() };
-    let (points, name) = match parameter {
-        Some(p) => {
-            let index = blade::params::parameter_index(m, p).map_err(|e| input(format!("--param: {e}")))?;
-            if values.is_empty() {
-                return Err(input("--values: no values given; pass e.g. values=[0, 0.1, 0.2]"));
-            }
-            (py.allow_threads(|| response_sweep(m, index, &values, &options)), Some(info.parameters[index].name))
-        }
-        None => (vec![py.allow_threads(|| response(m, &options))], None),
+#[pyo3(signature = (model, param = None, values = None, inflow = None, harmonics = None))]
+fn _periodic(py: Python<'_>, model: &Model, param: Option<String>, values: Option<&Bound<'_, PyAny>>, inflow: Option<&str>, harmonics: Option<i64>) -> PyResult<String> {
+    let request = PeriodicRequest {
+        model: model.spec(),
+        sweep: sweep(param, values)?,
+        harmonics: harmonics.unwrap_or(PeriodicRequest::DEFAULT_HARMONICS),
+        inflow: parsed(inflow, Field::Inflow)?.unwrap_or_default(),
     };
-    if let Some(e) = blade::stability::response::none_analysed(&points) {
-        return Err(failed(e));
-    }
-    json(&response_json(&points, info, name, harmonics))
+    let periodic = request.validate(registry()).map_err(refused)?;
+    let r = analysed(interruptible(py, |cancel| periodic.run(Some(cancel)))?)?;
+    Ok(blade::stability::response::response_json(&r.points, periodic.model().info(), r.parameter, r.harmonics).to_string())
 }
 
 /// `blade linearise`: the JSON of the state-space model.
 #[pyfunction]
 fn _linearise(model: &Model) -> PyResult<String> {
-    refuse_rotor(model.inner.as_ref())?;
-    let lin = linearise_model(model.inner.as_ref(), &NewtonOptions::default()).map_err(failed)?;
-    let ss = state_space(&lin, model.inner.info()).map_err(failed)?;
-    json(&state_space_json(&ss, model.inner.as_ref()))
+    let linearise = LineariseRequest { model: model.spec() }.validate(registry()).map_err(refused)?;
+    let ss = linearise.run().map_err(failed)?;
+    Ok(state_space_json(&ss, linearise.model()).to_string())
 }
 
-/// Speeds from `FROM:TO:STEP` text (as `--omega`), in rad/s.
+/// The library's defaults, for the docstrings and stubs (one place defines each).
 #[pyfunction]
-#[pyo3(signature = (text, unit = None))]
-fn _parse_range(text: &str, unit: Option<&str>) -> PyResult<Vec<f64>> {
-    blade::units::parse_range(text, unit, "rad/s").map_err(|e| input(format!("--omega: {e}")))
+fn _defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("simulate_model", SimulateRequest::DEFAULT_MODEL)?;
+    d.set_item("modes_model", ModesRequest::DEFAULT_MODEL)?;
+    d.set_item("campbell_model", CampbellRequest::DEFAULT_MODEL)?;
+    d.set_item("stability_model", StabilityRequest::DEFAULT_MODEL)?;
+    d.set_item("periodic_model", PeriodicRequest::DEFAULT_MODEL)?;
+    d.set_item("linearise_model", LineariseRequest::DEFAULT_MODEL)?;
+    d.set_item("per_rev", CampbellRequest::DEFAULT_PER_REV)?;
+    d.set_item("harmonics", PeriodicRequest::DEFAULT_HARMONICS)?;
+    Ok(d)
 }
 
 #[pymodule]
 fn _blade(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Load NumPy's C API now, while no signal can be pending: loaded lazily, a Ctrl-C during its
+    // import would surface later as a panic instead of a KeyboardInterrupt.
+    let _ = PyArray1::<f64>::zeros(m.py(), 0, false).len();
     m.add_class::<Model>()?;
     m.add_function(wrap_pyfunction!(_models_json, m)?)?;
     m.add_function(wrap_pyfunction!(_simulate, m)?)?;
@@ -411,7 +465,7 @@ fn _blade(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_stability, m)?)?;
     m.add_function(wrap_pyfunction!(_linearise, m)?)?;
     m.add_function(wrap_pyfunction!(_periodic, m)?)?;
-    m.add_function(wrap_pyfunction!(_parse_range, m)?)?;
+    m.add_function(wrap_pyfunction!(_defaults, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -67,6 +67,12 @@ def test_model_arrays_and_parameters():
     assert [c["name"] for c in m.coordinates] == ["zeta", "beta"]
 
 
+def cli_message_in_python(message, flag, argument):
+    """The CLI's message for a refused request, with the flag replaced by the Python argument."""
+    assert message.startswith(flag + ": "), message
+    return argument + message[len(flag):]
+
+
 def test_errors_are_python_exceptions_with_the_cli_messages():
     with pytest.raises(ValueError) as e:
         blade.Model("lag_flp")
@@ -87,13 +93,35 @@ def test_errors_are_python_exceptions_with_the_cli_messages():
     assert m.parameters["gamma"] == 0.0, "a refused set changes nothing"
     with pytest.raises(ValueError) as e:
         blade.simulate("lag_flap", samples=1)
-    assert str(e.value) == cli_error("simulate", "--samples", "1", "--out", "/nonexistent/never")
+    assert str(e.value) == cli_message_in_python(cli_error("simulate", "--samples", "1", "--out", "/nonexistent/never"), "--samples", "samples")
     with pytest.raises(ValueError) as e:
         blade.modes("ground_resonance_hammond")
     assert str(e.value) == cli_error("modes", "--model", "ground_resonance_hammond")
     with pytest.raises(ValueError) as e:
         blade.stability("lag_flap", "10:20:5", method="mbc")
-    assert str(e.value) == cli_error("stability", "--model", "lag_flap", "--omega", "10:20:5", "--method", "mbc", "--out", "/nonexistent/never")
+    want = cli_error("stability", "--model", "lag_flap", "--omega", "10:20:5", "--method", "mbc", "--out", "/nonexistent/never")
+    assert str(e.value) == cli_message_in_python(want, "--method", "method")
+    with pytest.raises(ValueError, match="^method: `euler` is not a method"):
+        blade.stability("ground_resonance_hammond", "10:20:5", method="euler")
+    with pytest.raises(ValueError, match="^harmonics: must be between 1 and 16, got -1"):
+        blade.periodic("flap_blade_aero", harmonics=-1)
+    with pytest.raises(ValueError, match="^omega: every rotor speed must be finite"):
+        blade.stability("ground_resonance_hammond", [10.0, float("inf")])
+    with pytest.raises(ValueError, match="^omega: 100001 speeds; at most 100000"):
+        blade.stability("ground_resonance_hammond", np.linspace(1, 2, 100_001))
+    with pytest.raises(ValueError, match="the mass matrix at rest is not positive definite"):
+        blade.stability("ground_resonance_hammond", "10:20:5", m_x=-1.0e4)
+
+
+def test_arrays_of_other_dtypes_are_converted_and_bad_shapes_named():
+    m = blade.Model("lag_flap", gamma=0.2)
+    q, qd = np.array([0.05, -0.02]), np.array([0.3, -0.1])
+    want = m.acceleration(q, qd)
+    assert np.array_equal(m.acceleration([0.05, -0.02], [0.3, -0.1]), want)
+    assert np.array_equal(m.acceleration(np.array([0, 0]), np.array([0, 0], dtype=np.int32)), m.acceleration(np.zeros(2), np.zeros(2)))
+    assert np.allclose(m.acceleration(q.astype(np.float32), qd.astype(np.float32)), m.acceleration(q.astype(np.float32).astype(float), qd.astype(np.float32).astype(float)), rtol=0, atol=0)
+    with pytest.raises(ValueError, match=r"^q: expected a 1-D array of 2 numbers .* shape \(2, 2\)"):
+        m.mass_matrix(np.zeros((2, 2)))
 
 
 def test_modes_linearise_campbell_stability_equal_the_cli_json(tmp_path):
@@ -179,3 +207,38 @@ def test_no_memory_growth_over_many_calls():
     after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     # ru_maxrss is in KiB on Linux: 1e5 leaked 16-byte arrays alone would be well above 1.5 MiB.
     assert after - before < 1536, (before, after)
+
+
+CHILD = r"""
+import sys, time, blade
+print("started", flush=True)
+try:
+    if sys.argv[1] == "stability":
+        blade.stability("ground_resonance_hammond", "1:40:0.005", method="floquet", c_zeta_factor_1=0)
+    else:
+        blade.simulate("lag_flap", t_end=20000.0, samples=400000)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(0)
+print("finished", flush=True)
+"""
+
+
+@pytest.mark.parametrize("call", ["stability", "simulate"])
+def test_ctrl_c_raises_keyboard_interrupt_promptly_in_a_fresh_process(call):
+    import signal
+    import time
+
+    p = subprocess.Popen([os.sys.executable, "-c", CHILD, call], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    latency = time.monotonic() - sent
+    assert p.returncode == 0, err
+    assert out.strip() == "interrupted", (out, err)
+    assert "PanicException" not in err, err
+    # The requirement is one second; the generous bound only catches a call that ignores Ctrl-C.
+    assert latency < 5.0, latency
+    print(f"{call}: stopped {latency:.3f} s after SIGINT")

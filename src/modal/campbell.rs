@@ -96,7 +96,12 @@ pub fn campbell_points(model: &dyn Model, omegas: &[f64], options: &NewtonOption
 /// Steps of the continuation in speed of [`campbell_points`].
 pub const CONTINUATION_STEPS: u32 = 8;
 
-fn modes_at(model: &dyn Model, index: usize, omega: f64, options: &NewtonOptions) -> Result<Vec<Mode>, ModalError> {
+/// The modes of `model` at rotor speed `omega` (parameter `index`), approached from rest in
+/// [`CONTINUATION_STEPS`] steps where Newton's method from the start of `options` fails.
+///
+/// # Errors
+/// The last [`ModalError`] of the continuation.
+pub fn modes_at(model: &dyn Model, index: usize, omega: f64, options: &NewtonOptions) -> Result<Vec<Mode>, ModalError> {
     let mut m = model.boxed_clone();
     m.set_param_by_index(index, omega);
     let direct = modal_analysis(m.as_ref(), options);
@@ -213,19 +218,4 @@ fn find_crossings(points: &[CampbellPoint], max_per_rev: u32) -> Vec<Crossing> {
     }
     out.sort_by(|x, y| x.omega.total_cmp(&y.omega).then(x.per_rev.cmp(&y.per_rev)));
     out
-}
-
-/// Checks a Campbell request before anything is computed: `per_rev` lines from 1 to
-/// [`MAX_PER_REV`] and a model with a rotor-speed parameter. Returns `per_rev`.
-///
-/// # Errors
-/// The first thing wrong, as a message naming the argument (`--per-rev`).
-pub fn check(model: &dyn Model, per_rev: i64) -> Result<u32, anyhow::Error> {
-    if !(1..=i64::from(MAX_PER_REV)).contains(&per_rev) {
-        return Err(anyhow::anyhow!("--per-rev must be between 1 and {MAX_PER_REV}, got {per_rev}"));
-    }
-    if model.info().roles.rotor_speed.is_none() {
-        return Err(anyhow::anyhow!("model `{}` names no rotor-speed parameter, so it has no Campbell diagram", model.info().name));
-    }
-    Ok(per_rev as u32)
 }

@@ -9,16 +9,17 @@ fn invalid(msg: impl Into<String>) -> IntegrationError {
     IntegrationError::InvalidInput(msg.into())
 }
 
-/// Problem data checked by [`validate`].
-pub(crate) struct Problem {
+/// Problem data checked by the driver (opaque outside the integrators).
+#[derive(Debug)]
+pub struct Problem {
     /// `tspan[0]`.
-    pub t0: f64,
+    pub(crate) t0: f64,
     /// `tspan[last]`.
-    pub tf: f64,
+    pub(crate) tf: f64,
     /// `+1.0` forwards, `-1.0` backwards.
-    pub dir: f64,
+    pub(crate) dir: f64,
     /// Absolute tolerance per component.
-    pub atol: Vec<f64>,
+    pub(crate) atol: Vec<f64>,
 }
 
 /// Checks the output times, `x0`, `rtol` and `atol`; `rtol_min` is the
@@ -163,28 +164,29 @@ pub(crate) fn all_finite(x: &[f64]) -> bool {
 }
 
 /// A system wrapper that counts evaluations, attaches context to errors and
-/// carries the cancel flag the solvers check before every step attempt.
-pub(crate) struct Rhs<'a, S: ?Sized> {
+/// carries the cancel flag the solvers check before every step attempt
+/// (opaque outside the integrators).
+pub struct Rhs<'a, S: ?Sized> {
     sys: &'a S,
     cancel: Option<&'a AtomicBool>,
     /// Evaluations so far.
-    pub evals: usize,
+    pub(crate) evals: usize,
 }
 
 impl<'a, S: OdeSystem + ?Sized> Rhs<'a, S> {
-    pub fn new(sys: &'a S, cancel: Option<&'a AtomicBool>) -> Self {
+    pub(crate) fn new(sys: &'a S, cancel: Option<&'a AtomicBool>) -> Self {
         Self { sys, cancel, evals: 0 }
     }
 
     /// `Err(Cancelled { t })` once the cancel flag is set (one relaxed load).
     #[inline]
-    pub fn check_cancel(&self, t: f64) -> Result<(), IntegrationError> {
+    pub(crate) fn check_cancel(&self, t: f64) -> Result<(), IntegrationError> {
         if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) { Err(IntegrationError::Cancelled { t }) } else { Ok(()) }
     }
 
     /// Evaluates `dx = f(t, x)`.
     #[inline]
-    pub fn eval(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), IntegrationError> {
+    pub(crate) fn eval(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), IntegrationError> {
         self.evals += 1;
         self.sys
             .rhs(t, x, dx)
@@ -205,20 +207,42 @@ enum Grid<'a> {
 }
 
 /// Collects output rows without allocating in the integration loop (beyond
-/// amortised growth in step mode).
-pub(crate) struct Sink<'a> {
+/// amortised growth in step mode), and watches for a diverging solution
+/// (opaque outside the integrators).
+pub struct Sink<'a> {
     grid: Grid<'a>,
     dir: f64,
     dim: usize,
     times: Vec<f64>,
     states: Vec<f64>,
     scratch: Vec<f64>,
+    watch: Option<Divergence>,
+    accepted: usize,
+}
+
+/// Accepted steps before the first look for divergence; the windows then double.
+const FIRST_WINDOW: usize = 1 << 14;
+
+/// How much the state must grow over a window to count as diverging.
+const GROWTH: f64 = 2.0;
+
+/// The watch for a diverging solution (an unstable system): over windows of accepted steps
+/// that double in length, the state's largest component and the mean step size. A window in
+/// which the state grew by more than [`GROWTH`] while the mean step became so small that the
+/// rest of the span would need more step attempts than are left ([`super::Options::max_steps`])
+/// ends the integration at once with [`IntegrationError::Diverging`], instead of grinding
+/// through the step limit: the growing solution only makes the steps smaller still.
+struct Divergence {
+    tf: f64,
+    max_steps: usize,
+    /// The window's start: accepted steps, time, largest component.
+    start: (usize, f64, f64),
 }
 
 impl<'a> Sink<'a> {
     /// Output as `output` says (validated), starting with `(t0, x0)`;
     /// `step_hint` estimates the number of steps for step-mode reservation.
-    pub fn new(output: &Output<'a>, x0: &[f64], refine: usize, dir: f64, step_hint: usize) -> Self {
+    pub(crate) fn new(output: &Output<'a>, x0: &[f64], refine: usize, dir: f64, step_hint: usize) -> Self {
         let dim = x0.len();
         let (grid, rows, t0) = match *output {
             Output::Times(times) => (Grid::Times { times, next: 1 }, times.len(), times[0]),
@@ -235,11 +259,42 @@ impl<'a> Sink<'a> {
             times,
             states,
             scratch: vec![0.0; dim],
+            watch: None,
+            accepted: 0,
         }
     }
 
+    /// Stops the integration towards `tf` once the solution diverges (see [`Divergence`]);
+    /// adaptive methods only.
+    pub(crate) fn watch_divergence(&mut self, tf: f64, max_steps: usize) {
+        let t0 = self.times[0];
+        let norm = self.states.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        self.watch = Some(Divergence { tf, max_steps, start: (0, t0, norm) });
+    }
+
+    /// Checks the watch after an accepted step ending at `t_new` with `y_new` (step size `h`,
+    /// `attempts` step attempts so far).
+    fn watch(&mut self, t_new: f64, h: f64, y_new: &[f64], attempts: usize) -> Result<(), IntegrationError> {
+        self.accepted += 1;
+        let Some(w) = &mut self.watch else { return Ok(()) };
+        let (steps0, t0, norm0) = w.start;
+        if self.accepted < steps0.max(FIRST_WINDOW / 2) * 2 {
+            return Ok(());
+        }
+        let norm = y_new.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let window = self.accepted - steps0;
+        let mean = (t_new - t0).abs() / window as f64;
+        let needed = (w.tf - t_new).abs() / mean;
+        let left = w.max_steps.saturating_sub(attempts);
+        if norm.is_finite() && norm > GROWTH * norm0 && needed > left as f64 {
+            return Err(IntegrationError::Diverging { t: t_new, h, norm, from: norm0, steps: window, needed });
+        }
+        w.start = (self.accepted, t_new, norm);
+        Ok(())
+    }
+
     /// Whether the step ending at `t_new` needs interpolated output.
-    pub fn wants_interior(&self, t_new: f64) -> bool {
+    pub(crate) fn wants_interior(&self, t_new: f64) -> bool {
         match &self.grid {
             Grid::Steps { refine } => *refine > 1,
             Grid::Times { times, next } => times
@@ -249,8 +304,13 @@ impl<'a> Sink<'a> {
     }
 
     /// Records the accepted step from `t` to `t_new = t + h` ending in
-    /// `y_new`; `interp(s, out)` writes the interpolated state at `t + s h`.
-    pub fn record_step<F>(&mut self, t: f64, h: f64, t_new: f64, y_new: &[f64], mut interp: F)
+    /// `y_new`, after `attempts` step attempts; `interp(s, out)` writes the
+    /// interpolated state at `t + s h`.
+    ///
+    /// # Errors
+    /// [`IntegrationError::Diverging`] when the watch sees the solution diverge
+    /// (the step is recorded first).
+    pub(crate) fn record_step<F>(&mut self, t: f64, h: f64, t_new: f64, y_new: &[f64], attempts: usize, mut interp: F) -> Result<(), IntegrationError>
     where
         F: FnMut(f64, &mut [f64]),
     {
@@ -282,10 +342,11 @@ impl<'a> Sink<'a> {
                 }
             }
         }
+        self.watch(t_new, h, y_new, attempts)
     }
 
     /// The collected solution.
-    pub fn finish(self, stats: Stats) -> Solution {
+    pub(crate) fn finish(self, stats: Stats) -> Solution {
         Solution {
             dim: self.dim,
             times: self.times,

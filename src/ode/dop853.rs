@@ -5,37 +5,33 @@
 //! Differential Equations I*, 2nd ed. (Springer 1993), §II.4 and §II.10,
 //! and the public Fortran code DOP853 by E. Hairer and G. Wanner.
 
-use std::sync::atomic::AtomicBool;
-
-use super::common::{
-    Problem, Rhs, Sink, all_finite, check_count, check_positive, empty_failure,
-    fixed_step_count, scaled, validate,
-};
+use super::common::{Problem, Rhs, Sink, all_finite, fixed_step_count, scaled};
+use super::solver::{Solver, Stepper};
 use super::tableau::{
     DOP853_A, DOP853_C, DOP853_D, DOP853_E3, DOP853_E5, DOP853_STAGES, DOP853_STAGES_DENSE,
     dop853_dense_eval,
 };
-use super::{Failure, IntegrationError, Method, OdeSystem, Options, Output, Solution, Stats, Tolerance};
+use super::{IntegrationError, Integrator, OdeSystem, Options, Stats};
 
 /// Index of the FSAL stage (derivative at the accepted step end).
 const FSAL: usize = DOP853_STAGES;
 
-/// Builder and solver for DOP853.
+/// Hairer's DOP853 (Dormand–Prince 8(5,3)) with its controller.
 ///
-/// Defaults ([`Method::default_options`] and Hairer's controller constants):
+/// Defaults ([`Integrator::default_options`] and Hairer's controller constants):
 ///
 /// | setting | default | meaning |
 /// | --- | --- | --- |
-/// | [`rtol`](Dop853::rtol) | `1e-10` | relative tolerance, at least `10 ε ≈ 2.2e-15` ([`Method::min_rtol`]) |
-/// | [`atol`](Dop853::atol) | `1e-12` | absolute tolerance (state units); or [`atol_vec`](Dop853::atol_vec) per component |
-/// | [`max_step`](Dop853::max_step) | `\|tf - t0\|` | largest step (time units) |
-/// | [`initial_step`](Dop853::initial_step) | Hairer's `hinit` guess | first step tried (time units) |
-/// | [`refine`](Dop853::refine) | `1` | output points per step when `tspan = [t0, tf]` |
-/// | [`max_steps`](Dop853::max_steps) | `10_000_000` | limit on step attempts (accepted + rejected) |
-/// | [`safety`](Dop853::safety) | `0.9` | safety factor of the step-size controller |
-/// | [`fac1`](Dop853::fac1), [`fac2`](Dop853::fac2) | `0.333`, `6.0` | bounds `fac1 <= h_new / h <= fac2` |
-/// | [`beta`](Dop853::beta) | `0.0` | Lund stabilisation exponent (0 = plain controller) |
-/// | [`fixed_step`](Dop853::fixed_step) | off | constant steps without error control (for order studies) |
+/// | [`rtol`](Solver::rtol) | `1e-10` | relative tolerance, at least `10 ε ≈ 2.2e-15` ([`Integrator::min_rtol`]) |
+/// | [`atol`](Solver::atol) | `1e-12` | absolute tolerance (state units); or [`atol_vec`](Solver::atol_vec) per component |
+/// | [`max_step`](Solver::max_step) | `\|tf - t0\|` | largest step (time units) |
+/// | [`initial_step`](Solver::initial_step) | Hairer's `hinit` guess | first step tried (time units) |
+/// | [`refine`](Solver::refine) | `1` | output points per step when `tspan = [t0, tf]` |
+/// | [`max_steps`](Solver::max_steps) | `10_000_000` | limit on step attempts (accepted + rejected) |
+/// | [`safety`](Solver::safety) | `0.9` | safety factor of the step-size controller |
+/// | [`fac1`](Solver::fac1), [`fac2`](Solver::fac2) | `0.333`, `6.0` | bounds `fac1 <= h_new / h <= fac2` |
+/// | [`beta`](Solver::beta) | `0.0` | Lund stabilisation exponent (0 = plain controller) |
+/// | [`fixed_step`](Solver::fixed_step) | off | constant steps without error control (for order studies) |
 ///
 /// Reference solutions usually want tight tolerances, e.g.
 /// `Dop853::new().rtol(1e-12).atol(1e-14)`.
@@ -57,178 +53,55 @@ const FSAL: usize = DOP853_STAGES;
 /// every accepted step (with `refine - 1` interpolated points inside each);
 /// with more entries, exactly the times of `tspan`, from the dense output.
 /// Hairer's stiffness detection is not implemented.
+pub type Dop853 = Solver<Dop853Method>;
+
+/// Hairer's controller constants of [`Dop853`] (its configuration beyond the [`Options`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Dop853 {
-    opts: Options,
+pub struct Dop853Method {
     safety: f64,
     fac1: f64,
     fac2: f64,
     beta: f64,
 }
 
-impl Default for Dop853 {
+impl Default for Dop853Method {
+    /// Hairer's constants: safety 0.9, `fac1` 0.333, `fac2` 6, `beta` 0.
     fn default() -> Self {
-        Self::new()
+        Dop853Method { safety: 0.9, fac1: 0.333, fac2: 6.0, beta: 0.0 }
     }
 }
 
-impl Dop853 {
-    /// The solver with [`Method::default_options`] for DOP853 and Hairer's
-    /// controller constants (see the type documentation).
-    pub fn new() -> Self {
-        Self::with_options(Method::Dop853.default_options())
-    }
-
-    /// The solver with these options and Hairer's controller constants.
-    pub fn with_options(opts: Options) -> Self {
-        Self { opts, safety: 0.9, fac1: 0.333, fac2: 6.0, beta: 0.0 }
-    }
-
-    /// The options.
-    pub fn options(&self) -> &Options {
-        &self.opts
-    }
-
-    /// Relative tolerance (dimensionless), `>= 10 ε`. Default `1e-10`.
-    pub fn rtol(mut self, rtol: f64) -> Self {
-        self.opts.rtol = rtol;
-        self
-    }
-
-    /// Absolute tolerance for every component (state units), `>= 0`.
-    /// Default `1e-12`.
-    pub fn atol(mut self, atol: f64) -> Self {
-        self.opts.atol = Tolerance::Scalar(atol);
-        self
-    }
-
-    /// Absolute tolerance per component (state units), each `>= 0`; the
-    /// length must equal the system dimension.
-    pub fn atol_vec(mut self, atol: Vec<f64>) -> Self {
-        self.opts.atol = Tolerance::PerComponent(atol);
-        self
-    }
-
-    /// Largest step size (time units, `> 0`, may be `+∞`), capped at
-    /// `|tf - t0|`. Default `|tf - t0|`.
-    pub fn max_step(mut self, h: f64) -> Self {
-        self.opts.max_step = Some(h);
-        self
-    }
-
-    /// Size of the first step tried (time units, finite and `> 0`), capped
-    /// at the maximal step. Default: Hairer's `hinit` estimate.
-    pub fn initial_step(mut self, h: f64) -> Self {
-        self.opts.initial_step = Some(h);
-        self
-    }
-
-    /// Number of output points per step when `tspan` has two entries
-    /// (`>= 1`; 1 = step ends only). Default 1.
-    pub fn refine(mut self, refine: usize) -> Self {
-        self.opts.refine = refine;
-        self
-    }
-
-    /// Limit on step attempts, accepted plus rejected (`>= 1`).
-    /// Default `10_000_000`.
-    pub fn max_steps(mut self, n: usize) -> Self {
-        self.opts.max_steps = n;
-        self
-    }
-
+impl Solver<Dop853Method> {
     /// Safety factor of the step-size controller, in `(1e-4, 1)`. Default 0.9.
     pub fn safety(mut self, safety: f64) -> Self {
-        self.safety = safety;
+        self.method.safety = safety;
         self
     }
 
     /// Lower bound of `h_new / h`, in `(0, 1]`. Default 0.333.
     pub fn fac1(mut self, fac1: f64) -> Self {
-        self.fac1 = fac1;
+        self.method.fac1 = fac1;
         self
     }
 
     /// Upper bound of `h_new / h`, `>= 1`. Default 6.0.
     pub fn fac2(mut self, fac2: f64) -> Self {
-        self.fac2 = fac2;
+        self.method.fac2 = fac2;
         self
     }
 
     /// Lund stabilisation exponent `β` in `[0, 0.2]` (Hairer suggests 0.04
     /// for a smoother step sequence). Default 0.
     pub fn beta(mut self, beta: f64) -> Self {
-        self.beta = beta;
+        self.method.beta = beta;
         self
     }
+}
 
-    /// Integrates with `n = ceil(|tf - t0| / h)` equal steps of size
-    /// `(tf - t0) / n` and no error control (tolerances are ignored, except
-    /// that they must be valid). Meant for convergence-order studies; output
-    /// follows the same rules as adaptive mode.
-    pub fn fixed_step(mut self, h: f64) -> Self {
-        self.opts.fixed_step = Some(h);
-        self
-    }
+impl Stepper for Dop853Method {
+    const INTEGRATOR: Integrator = Integrator::Dop853;
 
-    /// Integrates `system` from `tspan[0]` to `tspan[last]` starting at `x0`.
-    ///
-    /// See the type documentation for the output layout. On failure the
-    /// [`Failure`] holds the error and the output up to the last accepted
-    /// step.
-    // `Failure` carries the partial solution by value, as the API specifies.
-    #[allow(clippy::result_large_err)]
-    pub fn solve<S: OdeSystem + ?Sized>(
-        &self,
-        system: &S,
-        tspan: &[f64],
-        x0: &[f64],
-    ) -> Result<Solution, Failure> {
-        self.solve_output(system, Output::from_tspan(tspan), x0, None)
-    }
-
-    /// Integrates `system` from `x0`, reporting the solution as `output` says.
-    /// Once `cancel` is set (checked before every step attempt) the integration
-    /// ends with [`IntegrationError::Cancelled`] and the output so far.
-    #[allow(clippy::result_large_err)]
-    pub fn solve_output<S: OdeSystem + ?Sized>(
-        &self,
-        system: &S,
-        output: Output<'_>,
-        x0: &[f64],
-        cancel: Option<&AtomicBool>,
-    ) -> Result<Solution, Failure> {
-        let dim = system.dim();
-        let problem = self
-            .check(dim, &output, x0)
-            .map_err(|e| empty_failure(e, dim))?;
-        let span = (problem.tf - problem.t0).abs();
-        let hint = match self.opts.fixed_step {
-            Some(h) => fixed_step_count(span, h).min(1 << 20),
-            None => 16,
-        };
-        let mut sink = Sink::new(&output, x0, self.opts.refine, problem.dir, hint);
-        let mut rhs = Rhs::new(system, cancel);
-        let mut stats = Stats::default();
-        let result = self.run(&problem, &mut rhs, x0, &mut sink, &mut stats);
-        stats.rhs_evals = rhs.evals;
-        let solution = sink.finish(stats);
-        match result {
-            Ok(()) => Ok(solution),
-            Err(error) => Err(Failure {
-                error,
-                partial: solution,
-            }),
-        }
-    }
-
-    fn check(&self, dim: usize, output: &Output<'_>, x0: &[f64]) -> Result<Problem, IntegrationError> {
-        let p = validate(dim, output, x0, self.opts.rtol, Method::Dop853.min_rtol(), &self.opts.atol)?;
-        check_positive("max_step", self.opts.max_step, true)?;
-        check_positive("initial_step", self.opts.initial_step, false)?;
-        check_positive("fixed_step", self.opts.fixed_step, false)?;
-        check_count("refine", self.opts.refine)?;
-        check_count("max_steps", self.opts.max_steps)?;
+    fn check(&self) -> Result<(), IntegrationError> {
         let bad = |name: &str, v: f64, range: &str| {
             Err(IntegrationError::InvalidInput(format!(
                 "{name} = {v} must be in {range}"
@@ -246,12 +119,13 @@ impl Dop853 {
         if !(0.0..=0.2).contains(&self.beta) {
             return bad("beta", self.beta, "[0, 0.2]");
         }
-        Ok(p)
+        Ok(())
     }
 
     /// The integration loop (adaptive, or fixed steps); output goes to `sink`.
-    fn run<S: OdeSystem + ?Sized>(
+    fn integrate<S: OdeSystem + ?Sized>(
         &self,
+        opts: &Options,
         p: &Problem,
         rhs: &mut Rhs<'_, S>,
         x0: &[f64],
@@ -261,7 +135,7 @@ impl Dop853 {
         let n = x0.len();
         let (tf, posneg) = (p.tf, p.dir);
         let span = (p.tf - p.t0).abs();
-        let hmax = self.opts.max_step.map_or(span, |m| m.min(span));
+        let hmax = opts.max_step.map_or(span, |m| m.min(span));
         let mut w = Work::new(n);
         w.y.copy_from_slice(x0);
 
@@ -274,14 +148,14 @@ impl Dop853 {
             });
         }
 
-        let fixed = self.opts.fixed_step.map(|h| {
+        let fixed = opts.fixed_step.map(|h| {
             let steps = fixed_step_count(span, h);
             (steps, (p.tf - p.t0) / steps as f64)
         });
-        let mut h = match (fixed, self.opts.initial_step) {
+        let mut h = match (fixed, opts.initial_step) {
             (Some((_, h)), _) => h,
             (None, Some(h0)) => posneg * h0.min(hmax),
-            (None, None) => posneg * w.hinit(rhs, t, posneg, hmax, self.opts.rtol, &p.atol)?,
+            (None, None) => posneg * w.hinit(rhs, t, posneg, hmax, opts.rtol, &p.atol)?,
         };
 
         let expo1 = 1.0 / 8.0 - self.beta * 0.2;
@@ -292,7 +166,7 @@ impl Dop853 {
         let mut attempts = 0usize;
         loop {
             rhs.check_cancel(t)?;
-            if attempts >= self.opts.max_steps {
+            if attempts >= opts.max_steps {
                 return Err(IntegrationError::MaxStepsReached { t, steps: attempts });
             }
             if fixed.is_none() && (0.1 * h.abs() <= t.abs() * f64::EPSILON || h == 0.0) {
@@ -331,7 +205,7 @@ impl Dop853 {
             let mut err = if fixed.is_some() {
                 0.0
             } else {
-                w.error(h, self.opts.rtol, &p.atol)
+                w.error(h, opts.rtol, &p.atol)
             };
             let finite = err.is_finite() && all_finite(&w.y_new);
             nonfinite_at = (!finite).then_some(t_new);
@@ -365,9 +239,9 @@ impl Dop853 {
                     w.prepare_dense(rhs, t, h)?;
                 }
                 let cont = &w.cont;
-                sink.record_step(t, h, t_new, &w.y_new, |s, out| {
+                sink.record_step(t, h, t_new, &w.y_new, attempts, |s, out| {
                     dop853_interpolate(s, cont, out)
-                });
+                })?;
                 if last {
                     return Ok(());
                 }
@@ -389,6 +263,7 @@ impl Dop853 {
         }
     }
 }
+
 
 /// Stage buffers of one integration, allocated once.
 struct Work {

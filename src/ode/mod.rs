@@ -23,7 +23,7 @@
 //!   follows MATLAB: two entries mean steps, more mean those times
 //!   ([`Output::from_tspan`]).
 //! * [`Options`] holds every setting with its default (MATLAB's), and
-//!   [`Method`] the method with its minimum relative tolerance; [`integrate`]
+//!   [`Integrator`] the method with its minimum relative tolerance; [`integrate`]
 //!   runs either.
 //! * Tolerances: `rtol` is relative (dimensionless), `atol` absolute (units
 //!   of the state components), scalar or per component.
@@ -47,6 +47,7 @@ mod common;
 mod dop853;
 mod ode45;
 mod options;
+mod solver;
 pub mod tableau;
 
 use std::fmt;
@@ -54,9 +55,11 @@ use std::sync::atomic::AtomicBool;
 
 use blade_core::Num;
 
-pub use dop853::Dop853;
-pub use ode45::Ode45;
-pub use options::{Method, Options, Output, Tolerance};
+pub use dop853::{Dop853, Dop853Method};
+pub use ode45::{Ode45, Ode45Method};
+pub use common::{Problem, Rhs, Sink};
+pub use solver::{Solver, Stepper};
+pub use options::{Integrator, Options, Output, Tolerance};
 
 /// Integrates `system` from `x0` with `method` and `options`, reporting the
 /// solution as `output` says; once `cancel` is set (checked before every step
@@ -65,10 +68,10 @@ pub use options::{Method, Options, Output, Tolerance};
 /// On failure the [`Failure`] holds the typed reason and everything computed
 /// up to the last accepted step.
 #[allow(clippy::result_large_err)]
-pub fn integrate<S: OdeSystem + ?Sized>(method: Method, options: &Options, system: &S, output: Output<'_>, x0: &[f64], cancel: Option<&AtomicBool>) -> Result<Solution, Failure> {
+pub fn integrate<S: OdeSystem + ?Sized>(method: Integrator, options: &Options, system: &S, output: Output<'_>, x0: &[f64], cancel: Option<&AtomicBool>) -> Result<Solution, Failure> {
     match method {
-        Method::Ode45 => Ode45::with_options(options.clone()).solve_output(system, output, x0, cancel),
-        Method::Dop853 => Dop853::with_options(options.clone()).solve_output(system, output, x0, cancel),
+        Integrator::Ode45 => Ode45::with_options(options.clone()).solve_output(system, output, x0, cancel),
+        Integrator::Dop853 => Dop853::with_options(options.clone()).solve_output(system, output, x0, cancel),
     }
 }
 
@@ -271,6 +274,28 @@ pub enum IntegrationError {
         /// The offending state (some entries may be NaN or infinite; if all
         /// are finite, its derivative was not).
         state: Vec<f64>,
+    },
+    /// The solution grows without bound: over the last `steps` accepted steps its largest
+    /// component grew from `from` to `norm` while the steps shrank so much that the rest of the
+    /// span would need more step attempts than the limit leaves (about `needed`).
+    #[error(
+        "the solution diverges at t = {}: its largest component grew from {from:.3e} to {norm:.3e} over the last {steps} steps while the step size fell to {:.3e}; the rest of the span would need about {needed:.1e} more steps. The model is probably unstable at these parameters (a negative damper or spring, a mass or inertia of the wrong sign?)",
+        Num(*t),
+        h.abs()
+    )]
+    Diverging {
+        /// Time of the last accepted point.
+        t: f64,
+        /// The last step size (signed).
+        h: f64,
+        /// The state's largest component at `t`.
+        norm: f64,
+        /// Its value at the start of the window.
+        from: f64,
+        /// Accepted steps in the window.
+        steps: usize,
+        /// Steps the rest of the span would need at the window's mean step.
+        needed: f64,
     },
     /// The limit on step attempts (accepted + rejected) was reached.
     #[error("maximum number of steps ({steps}) reached at t = {}", Num(*.t))]

@@ -4,29 +4,24 @@
 //! Shampine 1986 for the interpolant; Shampine & Reichelt 1997 for the
 //! step-size control of `ode45`), not from MathWorks code.
 
-use std::sync::atomic::AtomicBool;
-
-use super::common::{
-    Problem, Rhs, Sink, all_finite, check_count, check_positive, empty_failure, eps_at,
-    fixed_step_count, scaled, validate,
-};
+use super::common::{Problem, Rhs, Sink, all_finite, eps_at, fixed_step_count, scaled};
+use super::solver::{Solver, Stepper};
 use super::tableau::{DP5_A, DP5_C, DP5_E, DP5_STAGES, dp5_dense_weights};
-use super::{Failure, IntegrationError, Method, OdeSystem, Options, Output, Solution, Stats, Tolerance};
+use super::{IntegrationError, Integrator, OdeSystem, Options, Stats};
 
-/// Builder and solver for Dormand–Prince 5(4), behaving like MATLAB's
-/// `ode45` with the same options.
+/// Dormand–Prince 5(4), behaving like MATLAB's `ode45` with the same options.
 ///
 /// Defaults (MATLAB's, [`Options::default`]):
 ///
 /// | setting | default | meaning |
 /// | --- | --- | --- |
-/// | [`rtol`](Ode45::rtol) | `1e-3` | relative tolerance, at least `100 ε ≈ 2.2e-14` |
-/// | [`atol`](Ode45::atol) | `1e-6` | absolute tolerance (state units); or [`atol_vec`](Ode45::atol_vec) per component |
-/// | [`max_step`](Ode45::max_step) | `0.1 \|tf - t0\|` | largest step (time units), capped at `\|tf - t0\|` |
-/// | [`initial_step`](Ode45::initial_step) | automatic | first step size tried (time units) |
-/// | [`refine`](Ode45::refine) | `4` | output points per step when `tspan = [t0, tf]` |
-/// | [`max_steps`](Ode45::max_steps) | `10_000_000` | limit on step attempts (accepted + rejected) |
-/// | [`fixed_step`](Ode45::fixed_step) | off | constant steps without error control (for order studies) |
+/// | [`rtol`](Solver::rtol) | `1e-3` | relative tolerance, at least `100 ε ≈ 2.2e-14` |
+/// | [`atol`](Solver::atol) | `1e-6` | absolute tolerance (state units); or [`atol_vec`](Solver::atol_vec) per component |
+/// | [`max_step`](Solver::max_step) | `0.1 \|tf - t0\|` | largest step (time units), capped at `\|tf - t0\|` |
+/// | [`initial_step`](Solver::initial_step) | automatic | first step size tried (time units) |
+/// | [`refine`](Solver::refine) | `4` | output points per step when `tspan = [t0, tf]` |
+/// | [`max_steps`](Solver::max_steps) | `10_000_000` | limit on step attempts (accepted + rejected) |
+/// | [`fixed_step`](Solver::fixed_step) | off | constant steps without error control (for order studies) |
 ///
 /// Algorithm, with `threshold = atol / rtol` (per component) and
 /// `hmin = 16 eps(t)`:
@@ -51,312 +46,180 @@ use super::{Failure, IntegrationError, Method, OdeSystem, Options, Output, Solut
 /// `refine - 1` points at equal fractions of the step from Shampine's
 /// fourth-order interpolant, then the step end; so `len = 1 + refine * steps`.
 /// With more entries, exactly the times of `tspan` (interpolated).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Ode45 {
-    opts: Options,
+pub type Ode45 = Solver<Ode45Method>;
+
+/// The step loop and controller of [`Ode45`]: MATLAB's, with no settings of its own.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Ode45Method;
+
+impl Stepper for Ode45Method {
+    const INTEGRATOR: Integrator = Integrator::Ode45;
+
+    fn integrate<S: OdeSystem + ?Sized>(&self, opts: &Options, p: &Problem, rhs: &mut Rhs<'_, S>, x0: &[f64], sink: &mut Sink<'_>, stats: &mut Stats) -> Result<(), IntegrationError> {
+        match opts.fixed_step {
+            Some(h) => run_fixed(opts, p, h, rhs, x0, sink, stats),
+            None => run(opts, p, rhs, x0, sink, stats),
+        }
+    }
 }
 
-impl Default for Ode45 {
-    fn default() -> Self {
-        Self::new()
-    }
-}
+/// The adaptive integration loop; output goes to `sink`.
+fn run<S: OdeSystem + ?Sized>(
+    opts: &Options,
+    p: &Problem,
+    rhs: &mut Rhs<'_, S>,
+    x0: &[f64],
+    sink: &mut Sink<'_>,
+    stats: &mut Stats,
+) -> Result<(), IntegrationError> {
+    let n = x0.len();
+    let rtol = opts.rtol;
+    let (tf, dir) = (p.tf, p.dir);
+    let span = (p.tf - p.t0).abs();
+    let hmax = opts.max_step.map_or(0.1 * span, |m| m.min(span));
+    let threshold: Vec<f64> = p.atol.iter().map(|a| a / rtol).collect();
+    let mut w = Work::new(n);
+    w.y.copy_from_slice(x0);
 
-impl Ode45 {
-    /// The solver with MATLAB's defaults ([`Options::default`]).
-    pub fn new() -> Self {
-        Self::with_options(Options::default())
-    }
-
-    /// The solver with these options.
-    pub fn with_options(opts: Options) -> Self {
-        Self { opts }
-    }
-
-    /// The options.
-    pub fn options(&self) -> &Options {
-        &self.opts
-    }
-
-    /// Relative tolerance (dimensionless), `>= 100 ε`. Default `1e-3`.
-    pub fn rtol(mut self, rtol: f64) -> Self {
-        self.opts.rtol = rtol;
-        self
-    }
-
-    /// Absolute tolerance for every component (state units), `>= 0`.
-    /// Default `1e-6`.
-    pub fn atol(mut self, atol: f64) -> Self {
-        self.opts.atol = Tolerance::Scalar(atol);
-        self
+    let mut t = p.t0;
+    rhs.eval(t, &w.y, &mut w.k[..n])?;
+    if !all_finite(&w.k[..n]) {
+        return Err(IntegrationError::NonFiniteState {
+            t,
+            state: w.y.clone(),
+        });
     }
 
-    /// Absolute tolerance per component (state units), each `>= 0`; the
-    /// length must equal the system dimension.
-    pub fn atol_vec(mut self, atol: Vec<f64>) -> Self {
-        self.opts.atol = Tolerance::PerComponent(atol);
-        self
-    }
-
-    /// Largest step size (time units, `> 0`, may be `+∞`); it is capped at
-    /// `|tf - t0|`. Default `0.1 |tf - t0|`.
-    pub fn max_step(mut self, h: f64) -> Self {
-        self.opts.max_step = Some(h);
-        self
-    }
-
-    /// Size of the first step tried (time units, finite and `> 0`), capped
-    /// at the maximal step. Default: chosen automatically.
-    pub fn initial_step(mut self, h: f64) -> Self {
-        self.opts.initial_step = Some(h);
-        self
-    }
-
-    /// Number of output points per step when `tspan` has two entries
-    /// (`>= 1`; 1 = step ends only). Default 4.
-    pub fn refine(mut self, refine: usize) -> Self {
-        self.opts.refine = refine;
-        self
-    }
-
-    /// Limit on step attempts, accepted plus rejected (`>= 1`).
-    /// Default `10_000_000`.
-    pub fn max_steps(mut self, n: usize) -> Self {
-        self.opts.max_steps = n;
-        self
-    }
-
-    /// Integrates with `n = ceil(|tf - t0| / h)` equal steps of size
-    /// `(tf - t0) / n` and no error control (tolerances are then ignored,
-    /// except that they must be valid). Meant for convergence-order studies;
-    /// output follows the same rules as adaptive mode.
-    pub fn fixed_step(mut self, h: f64) -> Self {
-        self.opts.fixed_step = Some(h);
-        self
-    }
-
-    /// Integrates `system` from `tspan[0]` to `tspan[last]` starting at `x0`.
-    ///
-    /// See the type documentation for the output layout. On failure the
-    /// [`Failure`] holds the error and the output up to the last accepted
-    /// step.
-    // `Failure` carries the partial solution by value, as the API specifies.
-    #[allow(clippy::result_large_err)]
-    pub fn solve<S: OdeSystem + ?Sized>(
-        &self,
-        system: &S,
-        tspan: &[f64],
-        x0: &[f64],
-    ) -> Result<Solution, Failure> {
-        self.solve_output(system, Output::from_tspan(tspan), x0, None)
-    }
-
-    /// Integrates `system` from `x0`, reporting the solution as `output` says.
-    /// Once `cancel` is set (checked before every step attempt) the integration
-    /// ends with [`IntegrationError::Cancelled`] and the output so far.
-    #[allow(clippy::result_large_err)]
-    pub fn solve_output<S: OdeSystem + ?Sized>(
-        &self,
-        system: &S,
-        output: Output<'_>,
-        x0: &[f64],
-        cancel: Option<&AtomicBool>,
-    ) -> Result<Solution, Failure> {
-        let dim = system.dim();
-        let problem = self
-            .check(dim, &output, x0)
-            .map_err(|e| empty_failure(e, dim))?;
-        let span = (problem.tf - problem.t0).abs();
-        let hint = match self.opts.fixed_step {
-            Some(h) => fixed_step_count(span, h).min(1 << 20),
-            None => 16,
-        };
-        let mut sink = Sink::new(&output, x0, self.opts.refine, problem.dir, hint);
-        let mut rhs = Rhs::new(system, cancel);
-        let mut stats = Stats::default();
-        let result = match self.opts.fixed_step {
-            Some(h) => self.run_fixed(&problem, h, &mut rhs, x0, &mut sink, &mut stats),
-            None => self.run(&problem, &mut rhs, x0, &mut sink, &mut stats),
-        };
-        stats.rhs_evals = rhs.evals;
-        let solution = sink.finish(stats);
-        match result {
-            Ok(()) => Ok(solution),
-            Err(error) => Err(Failure {
-                error,
-                partial: solution,
-            }),
+    let mut hmin = 16.0 * eps_at(t);
+    let mut absh = match opts.initial_step {
+        Some(h0) => h0.min(hmax),
+        None => {
+            let mut absh = hmax.min(span);
+            let rh = (0..n)
+                .map(|i| scaled(w.k[i].abs(), w.y[i].abs().max(threshold[i])))
+                .fold(0.0, f64::max)
+                / (0.8 * rtol.powf(0.2));
+            if absh * rh > 1.0 {
+                absh = 1.0 / rh;
+            }
+            absh
         }
     }
+    .max(hmin);
 
-    fn check(&self, dim: usize, output: &Output<'_>, x0: &[f64]) -> Result<Problem, IntegrationError> {
-        let p = validate(dim, output, x0, self.opts.rtol, Method::Ode45.min_rtol(), &self.opts.atol)?;
-        check_positive("max_step", self.opts.max_step, true)?;
-        check_positive("initial_step", self.opts.initial_step, false)?;
-        check_positive("fixed_step", self.opts.fixed_step, false)?;
-        check_count("refine", self.opts.refine)?;
-        check_count("max_steps", self.opts.max_steps)?;
-        Ok(p)
-    }
-
-    /// The adaptive integration loop; output goes to `sink`.
-    fn run<S: OdeSystem + ?Sized>(
-        &self,
-        p: &Problem,
-        rhs: &mut Rhs<'_, S>,
-        x0: &[f64],
-        sink: &mut Sink<'_>,
-        stats: &mut Stats,
-    ) -> Result<(), IntegrationError> {
-        let n = x0.len();
-        let rtol = self.opts.rtol;
-        let (tf, dir) = (p.tf, p.dir);
-        let span = (p.tf - p.t0).abs();
-        let hmax = self.opts.max_step.map_or(0.1 * span, |m| m.min(span));
-        let threshold: Vec<f64> = p.atol.iter().map(|a| a / rtol).collect();
-        let mut w = Work::new(n);
-        w.y.copy_from_slice(x0);
-
-        let mut t = p.t0;
-        rhs.eval(t, &w.y, &mut w.k[..n])?;
-        if !all_finite(&w.k[..n]) {
-            return Err(IntegrationError::NonFiniteState {
-                t,
-                state: w.y.clone(),
-            });
+    let mut attempts = 0usize;
+    loop {
+        hmin = 16.0 * eps_at(t);
+        absh = absh.max(hmin).min(hmax);
+        let mut h = dir * absh;
+        let mut done = false;
+        if 1.1 * absh >= (tf - t).abs() {
+            h = tf - t;
+            absh = h.abs();
+            done = true;
         }
 
-        let mut hmin = 16.0 * eps_at(t);
-        let mut absh = match self.opts.initial_step {
-            Some(h0) => h0.min(hmax),
-            None => {
-                let mut absh = hmax.min(span);
-                let rh = (0..n)
-                    .map(|i| scaled(w.k[i].abs(), w.y[i].abs().max(threshold[i])))
-                    .fold(0.0, f64::max)
-                    / (0.8 * rtol.powf(0.2));
-                if absh * rh > 1.0 {
-                    absh = 1.0 / rh;
-                }
-                absh
-            }
-        }
-        .max(hmin);
-
-        let mut attempts = 0usize;
-        loop {
-            hmin = 16.0 * eps_at(t);
-            absh = absh.max(hmin).min(hmax);
-            let mut h = dir * absh;
-            let mut done = false;
-            if 1.1 * absh >= (tf - t).abs() {
-                h = tf - t;
-                absh = h.abs();
-                done = true;
-            }
-
-            let mut nofailed = true;
-            let (t_new, err) = loop {
-                rhs.check_cancel(t)?;
-                if attempts >= self.opts.max_steps {
-                    return Err(IntegrationError::MaxStepsReached { t, steps: attempts });
-                }
-                attempts += 1;
-                let t_new = if done { tf } else { t + h };
-                h = t_new - t;
-                w.step(rhs, t, h)?;
-
-                let mut err = absh * w.error_norm(&threshold);
-                let finite = err.is_finite() && all_finite(&w.y_new);
-                if !finite {
-                    err = f64::INFINITY;
-                }
-                if err <= rtol {
-                    break (t_new, err);
-                }
-                stats.rejected += 1;
-                if absh <= hmin {
-                    return Err(if finite {
-                        IntegrationError::StepSizeUnderflow { t, h }
-                    } else {
-                        IntegrationError::NonFiniteState {
-                            t: t_new,
-                            state: w.y_new.clone(),
-                        }
-                    });
-                }
-                absh = if nofailed {
-                    nofailed = false;
-                    hmin.max(absh * 0.1f64.max(0.8 * (rtol / err).powf(0.2)))
-                } else {
-                    hmin.max(0.5 * absh)
-                };
-                h = dir * absh;
-                done = false;
-            };
-            stats.steps += 1;
-
-            let (y, k) = (&w.y, &w.k);
-            sink.record_step(t, h, t_new, &w.y_new, |s, out| {
-                dp5_interpolate(s, h, y, k, out)
-            });
-            if done {
-                return Ok(());
-            }
-            if nofailed {
-                let temp = 1.25 * (err / rtol).powf(0.2);
-                absh = if temp > 0.2 { absh / temp } else { 5.0 * absh };
-            }
-            t = t_new;
-            w.advance();
-        }
-    }
-
-    /// Constant steps without error control (see [`Ode45::fixed_step`]).
-    fn run_fixed<S: OdeSystem + ?Sized>(
-        &self,
-        p: &Problem,
-        h_req: f64,
-        rhs: &mut Rhs<'_, S>,
-        x0: &[f64],
-        sink: &mut Sink<'_>,
-        stats: &mut Stats,
-    ) -> Result<(), IntegrationError> {
-        let n = x0.len();
-        let steps = fixed_step_count((p.tf - p.t0).abs(), h_req);
-        let h_nominal = (p.tf - p.t0) / steps as f64;
-        let mut w = Work::new(n);
-        w.y.copy_from_slice(x0);
-        let mut t = p.t0;
-        rhs.eval(t, &w.y, &mut w.k[..n])?;
-        for i in 1..=steps {
+        let mut nofailed = true;
+        let (t_new, err) = loop {
             rhs.check_cancel(t)?;
-            if i > self.opts.max_steps {
-                return Err(IntegrationError::MaxStepsReached { t, steps: i - 1 });
+            if attempts >= opts.max_steps {
+                return Err(IntegrationError::MaxStepsReached { t, steps: attempts });
             }
-            let t_new = if i == steps {
-                p.tf
-            } else {
-                p.t0 + i as f64 * h_nominal
-            };
-            let h = t_new - t;
+            attempts += 1;
+            let t_new = if done { tf } else { t + h };
+            h = t_new - t;
             w.step(rhs, t, h)?;
-            if !all_finite(&w.y_new) || !all_finite(&w.k[(DP5_STAGES - 1) * n..]) {
-                return Err(IntegrationError::NonFiniteState {
-                    t: t_new,
-                    state: w.y_new.clone(),
+
+            let mut err = absh * w.error_norm(&threshold);
+            let finite = err.is_finite() && all_finite(&w.y_new);
+            if !finite {
+                err = f64::INFINITY;
+            }
+            if err <= rtol {
+                break (t_new, err);
+            }
+            stats.rejected += 1;
+            if absh <= hmin {
+                return Err(if finite {
+                    IntegrationError::StepSizeUnderflow { t, h }
+                } else {
+                    IntegrationError::NonFiniteState {
+                        t: t_new,
+                        state: w.y_new.clone(),
+                    }
                 });
             }
-            stats.steps += 1;
-            let (y, k) = (&w.y, &w.k);
-            sink.record_step(t, h, t_new, &w.y_new, |s, out| {
-                dp5_interpolate(s, h, y, k, out)
-            });
-            t = t_new;
-            w.advance();
+            absh = if nofailed {
+                nofailed = false;
+                hmin.max(absh * 0.1f64.max(0.8 * (rtol / err).powf(0.2)))
+            } else {
+                hmin.max(0.5 * absh)
+            };
+            h = dir * absh;
+            done = false;
+        };
+        stats.steps += 1;
+
+        let (y, k) = (&w.y, &w.k);
+        sink.record_step(t, h, t_new, &w.y_new, attempts, |s, out| {
+            dp5_interpolate(s, h, y, k, out)
+        })?;
+        if done {
+            return Ok(());
         }
-        Ok(())
+        if nofailed {
+            let temp = 1.25 * (err / rtol).powf(0.2);
+            absh = if temp > 0.2 { absh / temp } else { 5.0 * absh };
+        }
+        t = t_new;
+        w.advance();
     }
+}
+
+/// Constant steps without error control (see [`Solver::fixed_step`]).
+fn run_fixed<S: OdeSystem + ?Sized>(
+    opts: &Options,
+    p: &Problem,
+    h_req: f64,
+    rhs: &mut Rhs<'_, S>,
+    x0: &[f64],
+    sink: &mut Sink<'_>,
+    stats: &mut Stats,
+) -> Result<(), IntegrationError> {
+    let n = x0.len();
+    let steps = fixed_step_count((p.tf - p.t0).abs(), h_req);
+    let h_nominal = (p.tf - p.t0) / steps as f64;
+    let mut w = Work::new(n);
+    w.y.copy_from_slice(x0);
+    let mut t = p.t0;
+    rhs.eval(t, &w.y, &mut w.k[..n])?;
+    for i in 1..=steps {
+        rhs.check_cancel(t)?;
+        if i > opts.max_steps {
+            return Err(IntegrationError::MaxStepsReached { t, steps: i - 1 });
+        }
+        let t_new = if i == steps {
+            p.tf
+        } else {
+            p.t0 + i as f64 * h_nominal
+        };
+        let h = t_new - t;
+        w.step(rhs, t, h)?;
+        if !all_finite(&w.y_new) || !all_finite(&w.k[(DP5_STAGES - 1) * n..]) {
+            return Err(IntegrationError::NonFiniteState {
+                t: t_new,
+                state: w.y_new.clone(),
+            });
+        }
+        stats.steps += 1;
+        let (y, k) = (&w.y, &w.k);
+        sink.record_step(t, h, t_new, &w.y_new, i, |s, out| {
+            dp5_interpolate(s, h, y, k, out)
+        })?;
+        t = t_new;
+        w.advance();
+    }
+    Ok(())
 }
 
 /// Stage buffers of one integration, allocated once.

@@ -1,4 +1,4 @@
-//! What every integration is given: the [`Method`], its [`Options`] and where
+//! What every integration is given: the [`Integrator`], its [`Options`] and where
 //! the solution is reported ([`Output`]). Each default is defined here, once.
 
 use serde::{Deserialize, Serialize};
@@ -6,37 +6,38 @@ use serde::{Deserialize, Serialize};
 /// An integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Method {
+pub enum Integrator {
     /// MATLAB-compatible Dormand–Prince 5(4) ([`super::Ode45`]).
     Ode45,
     /// Hairer's DOP853, Dormand–Prince 8(5,3) ([`super::Dop853`]).
     Dop853,
 }
 
-impl Method {
+impl Integrator {
     /// Every method, in the order the documentation lists them.
-    pub const ALL: [Method; 2] = [Method::Ode45, Method::Dop853];
+    pub const ALL: [Integrator; 2] = [Integrator::Ode45, Integrator::Dop853];
 
     /// Name as written in case files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
-            Method::Ode45 => "ode45",
-            Method::Dop853 => "dop853",
+            Integrator::Ode45 => "ode45",
+            Integrator::Dop853 => "dop853",
         }
     }
 
     /// Parses `ode45` / `dop853`.
     pub fn parse(s: &str) -> Option<Self> {
-        Method::ALL.into_iter().find(|m| m.name() == s)
+        Integrator::ALL.into_iter().find(|m| m.name() == s)
     }
+
 
     /// Smallest relative tolerance the method accepts: `100 eps` for ode45
     /// (MATLAB raises smaller ones to it), `10 eps` for DOP853 (Hairer requires
     /// `rtol > 10 uround`).
     pub fn min_rtol(self) -> f64 {
         match self {
-            Method::Ode45 => 100.0 * f64::EPSILON,
-            Method::Dop853 => 10.0 * f64::EPSILON,
+            Integrator::Ode45 => 100.0 * f64::EPSILON,
+            Integrator::Dop853 => 10.0 * f64::EPSILON,
         }
     }
 
@@ -46,8 +47,8 @@ impl Method {
     /// per step.
     pub fn default_options(self) -> Options {
         match self {
-            Method::Ode45 => Options::default(),
-            Method::Dop853 => Options { rtol: 1e-10, atol: Tolerance::Scalar(1e-12), refine: 1, ..Options::default() },
+            Integrator::Ode45 => Options::default(),
+            Integrator::Dop853 => Options { rtol: 1e-10, atol: Tolerance::Scalar(1e-12), refine: 1, ..Options::default() },
         }
     }
 
@@ -55,12 +56,26 @@ impl Method {
     /// method; `Err` says why it is refused.
     pub fn check_tolerance(self, key: &str, x: f64) -> Result<(), String> {
         if !(x.is_finite() && x > 0.0) {
-            return Err(format!("must be a positive finite number, got {x}"));
+            return Err(format!("must be a positive finite number, got {}", blade_core::Num(x)));
         }
         if key == "rtol" && x < self.min_rtol() {
             return Err(format!("must be at least {:e} for {}, got {x:e}", self.min_rtol(), self.name()));
         }
         Ok(())
+    }
+}
+
+impl std::fmt::Display for Integrator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Integrator {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        Integrator::parse(s.trim()).ok_or_else(|| format!("`{s}` is not a method; use `ode45` or `dop853`"))
     }
 }
 
@@ -78,7 +93,7 @@ pub enum Tolerance {
 ///
 /// | field | default | meaning |
 /// | --- | --- | --- |
-/// | `rtol` | `1e-3` | relative tolerance, at least [`Method::min_rtol`] |
+/// | `rtol` | `1e-3` | relative tolerance, at least [`Integrator::min_rtol`] |
 /// | `atol` | `1e-6` | absolute tolerance (state units), scalar or per component |
 /// | `max_step` | `None`: `0.1 \|tf - t0\|` for ode45, `\|tf - t0\|` for DOP853 | largest step (time units), capped at `\|tf - t0\|` |
 /// | `initial_step` | `None`: automatic | first step tried (time units) |

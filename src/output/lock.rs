@@ -23,17 +23,53 @@ pub const LOCK_FILE: &str = ".blade-lock";
 
 /// An output directory this process holds the lock of (released on drop,
 /// when the holder text is cleared from the lock file, so that a finished
-/// command leaves the same empty `.blade-lock` whoever ran it).
+/// command leaves the same empty `.blade-lock` whoever ran it). A directory
+/// that [`OutputDir::open`] created and that holds nothing but the lock file
+/// when it is dropped (a command that committed nothing: refused, failed or
+/// interrupted) is removed again, with the parents it created.
 #[derive(Debug)]
 pub struct OutputDir {
     path: PathBuf,
     lock: File,
+    /// The directories `open` created, the output directory first.
+    created: Vec<PathBuf>,
 }
+
+/// The lock files this process holds, for [`release_all`].
+static HELD: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
 
 impl Drop for OutputDir {
     fn drop(&mut self) {
         // Best effort; the lock itself is released when the file is closed.
         let _ = self.lock.set_len(0);
+        let lock_path = self.path.join(LOCK_FILE);
+        if let Ok(mut held) = HELD.lock() {
+            held.retain(|p| p != &lock_path);
+        }
+        if self.created.is_empty() {
+            return;
+        }
+        let only_the_lock = std::fs::read_dir(&self.path).is_ok_and(|entries| entries.flatten().all(|e| e.file_name() == LOCK_FILE));
+        if only_the_lock && std::fs::remove_file(&lock_path).is_ok() {
+            for dir in &self.created {
+                if std::fs::remove_dir(dir).is_err() {
+                    break;
+                }
+            }
+        }
+    }
+}
+
+/// Clears the holder text of every lock this process holds: for an exit that runs no
+/// destructors (a second Ctrl-C), so that the lock files are left as a finished command leaves
+/// them.
+pub fn release_all() {
+    if let Ok(held) = HELD.lock() {
+        for path in held.iter() {
+            if let Ok(f) = OpenOptions::new().write(true).open(path) {
+                let _ = f.set_len(0);
+            }
+        }
     }
 }
 
@@ -48,6 +84,7 @@ impl OutputDir {
     /// [`ensure_dir`]; [`OutputError::Io`] when the lock file cannot be
     /// created or locked.
     pub fn open(path: &Path, command: &str) -> Result<OutputDir, OutputError> {
+        let created: Vec<PathBuf> = path.ancestors().take_while(|a| !a.as_os_str().is_empty() && std::fs::symlink_metadata(a).is_err()).map(Path::to_path_buf).collect();
         ensure_dir(path)?;
         let lock_path = path.join(LOCK_FILE);
         super::target::replaceable_file(&lock_path)?;
@@ -66,8 +103,12 @@ impl OutputDir {
         let holder = format!("{command} (pid {}, since {})", std::process::id(), utc_now());
         let written = file.set_len(0).and_then(|()| file.seek(SeekFrom::Start(0))).and_then(|_| file.write_all(holder.as_bytes())).and_then(|()| file.flush());
         written.map_err(|e| OutputError::io(Operation::Lock, path, e))?;
+        let dir = OutputDir { path: path.to_owned(), lock: file, created };
+        if let Ok(mut held) = HELD.lock() {
+            held.push(path.join(LOCK_FILE));
+        }
         remove_stale_temps(path)?;
-        Ok(OutputDir { path: path.to_owned(), lock: file })
+        Ok(dir)
     }
 
     /// The directory.
@@ -110,8 +151,12 @@ mod tests {
         assert_eq!(civil_from_days(11_016), (2000, 2, 29));
     }
 
+    /// `release_all` acts on every lock of the process: the tests that hold locks take turns.
+    static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
     #[test]
     fn a_second_lock_names_the_holder() {
+        let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
         let dir = std::env::temp_dir().join(format!("blade-lock-test-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let first = OutputDir::open(&dir, "blade test").unwrap();
@@ -119,8 +164,29 @@ mod tests {
         let msg = second.to_string();
         assert!(msg.contains("in use by blade test (pid"), "{msg}");
         drop(first);
+        assert!(!dir.exists(), "a directory it created and left holding only the lock is removed");
+        std::fs::create_dir_all(&dir).unwrap();
         let again = OutputDir::open(&dir, "blade other").unwrap();
+        std::fs::write(dir.join("result.txt"), "kept").unwrap();
         drop(again);
+        assert_eq!(std::fs::read_to_string(dir.join(LOCK_FILE)).unwrap(), "", "released: the holder text is cleared");
+        let again = OutputDir::open(&dir, "blade third").unwrap();
+        drop(again);
+        assert!(dir.join("result.txt").exists() && dir.join(LOCK_FILE).exists(), "a directory it did not create stays, with its lock file");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn release_all_clears_the_holders() {
+        let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+        let dir = std::env::temp_dir().join(format!("blade-lock-release-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let held = OutputDir::open(&dir, "blade held").unwrap();
+        assert!(std::fs::read_to_string(dir.join(LOCK_FILE)).unwrap().starts_with("blade held (pid"));
+        release_all();
+        assert_eq!(std::fs::read_to_string(dir.join(LOCK_FILE)).unwrap(), "");
+        drop(held);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

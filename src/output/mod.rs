@@ -39,6 +39,6 @@ pub use atomic::{ensure_dir, ensure_writable_dir, is_temp_name, remove_if_exists
 pub use error::{Operation, OutputError};
 pub use lock::{OutputDir, LOCK_FILE};
 pub use plot::{render, stage_plot, Plot, PlotFormat, Series, SeriesStyle};
-pub use record::{hash_file, verify, FileRecord, Mismatch};
+pub use record::{digest_of, fingerprint_of, hash_file, verify, FileRecord, Mismatch};
 pub use target::{file_output, write_through, FileOutput};
 pub use table::{format_float, stage_json, write_json_atomic, Cell, Column, RowError, Table, Values};

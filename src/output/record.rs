@@ -121,6 +121,20 @@ pub fn verify(dir: &Path, records: &[FileRecord]) -> Result<(), Mismatch> {
     Ok(())
 }
 
+/// A fingerprint (FNV-1a, 64 bits) of a JSON description of inputs: what decides whether an
+/// earlier result may be reused (runs, sweeps, shards).
+pub fn fingerprint_of(inputs: &serde_json::Value) -> String {
+    let text = inputs.to_string();
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
+    format!("fnv1a64:{hash:016x}")
+}
+
+/// The SHA-256 of a JSON value's compact text, lower-case hexadecimal: the content check of
+/// results kept inside a file (a shard manifest's).
+pub fn digest_of(value: &serde_json::Value) -> String {
+    hash_bytes(value.to_string().as_bytes()).1
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -33,6 +33,7 @@
 //! the choice is exact; with dissimilar blades it is the dominant component,
 //! and the others (sidebands at `m Omega` apart) are what dissimilarity adds.
 
+use blade_core::{Fixed, Num};
 use nalgebra::{Complex, DMatrix};
 use rayon::prelude::*;
 
@@ -44,7 +45,7 @@ use crate::ode::{Dop853, FnSystem, RhsError};
 
 /// Settings of the monodromy integration. Defaults: `rtol = 1e-12`, `atol = 1e-14`,
 /// 64 samples per period for the harmonic content, at most 10^6 steps per column, the
-/// columns in 2 groups.
+/// columns in 2 groups, at most 1000 cycles of the fastest mode per period.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FloquetOptions {
     /// Relative tolerance of dop853.
@@ -58,11 +59,15 @@ pub struct FloquetOptions {
     /// Groups of columns integrated as one system each (in parallel); at least 1. The result
     /// depends on it at rounding level (the error control of a group), never on the thread count.
     pub column_groups: usize,
+    /// Most cycles of the fastest mode one period may span: the monodromy integration's cost
+    /// grows with them (at a near-zero rotor speed without bound), so a period longer than this
+    /// is refused before anything is integrated ([`FloquetError::PeriodTooLong`]).
+    pub max_cycles: f64,
 }
 
 impl Default for FloquetOptions {
     fn default() -> Self {
-        FloquetOptions { rtol: 1e-12, atol: 1e-14, samples: 64, max_steps: 1_000_000, column_groups: 2 }
+        FloquetOptions { rtol: 1e-12, atol: 1e-14, samples: 64, max_steps: 1_000_000, column_groups: 2, max_cycles: 1000.0 }
     }
 }
 
@@ -83,6 +88,42 @@ pub enum FloquetError {
     /// The eigenproblem of the monodromy matrix could not be solved.
     #[error("the eigenvalues of the monodromy matrix could not be computed (non-finite entries?)")]
     Eigen,
+    /// One period spans too many cycles of the fastest mode to be integrated.
+    #[error("at Omega = {} rad/s one period ({period:.4e} s) spans about {cycles:.3e} cycles of the fastest mode ({} Hz); the Floquet analysis integrates at most {limit:.0}: analyse rotor speeds above {slowest:.4e} rad/s", Num(*omega), Fixed(*hz, 3))]
+    PeriodTooLong {
+        /// The rotor speed (rad/s).
+        omega: f64,
+        /// The period (s).
+        period: f64,
+        /// Cycles of the fastest mode in one period.
+        cycles: f64,
+        /// The fastest mode's frequency estimate (Hz).
+        hz: f64,
+        /// The limit ([`FloquetOptions::max_cycles`]).
+        limit: f64,
+        /// The slowest rotor speed within the limit (rad/s).
+        slowest: f64,
+    },
+}
+
+/// An estimate of the largest `|lambda|` of `a` (the fastest mode, rad/s) by 40 steps of the
+/// power iteration from a fixed start: within a small factor, which is all the bound on the
+/// period needs, and `O(n^2)` where the eigenvalues would be `O(n^3)`.
+fn spectral_radius(a: &DMatrix<f64>) -> f64 {
+    let n = a.nrows();
+    let mut v = nalgebra::DVector::from_fn(n, |i, _| 1.0 + (i % 7) as f64 / 7.0);
+    let mut log_growth = 0.0;
+    let steps = 40;
+    for _ in 0..steps {
+        let norm = v.norm();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return if norm == 0.0 { 0.0 } else { f64::INFINITY };
+        }
+        v /= norm;
+        v = a * &v;
+        log_growth += v.norm().ln();
+    }
+    (log_growth / steps as f64).exp()
 }
 
 /// The result of a Floquet analysis.
@@ -107,6 +148,14 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
     let n = p.dof();
     let dim = 2 * n;
     let period = p.period();
+    let fastest = match &p.steady {
+        Steady::Orbit(o) => state_jacobian(p.model, 0.0, &o.x0).map(|a| spectral_radius(&a)).unwrap_or(0.0),
+        Steady::Equilibrium(_) => p.state_matrix(0.0).map(|a| spectral_radius(&a)).unwrap_or(0.0),
+    };
+    let cycles = period * fastest / (2.0 * std::f64::consts::PI);
+    if cycles > options.max_cycles {
+        return Err(FloquetError::PeriodTooLong { omega: p.omega, period, cycles, hz: fastest / (2.0 * std::f64::consts::PI), limit: options.max_cycles, slowest: fastest / options.max_cycles });
+    }
     let samples = options.samples.max(8);
     let tspan: Vec<f64> = (0..=samples).map(|s| period * s as f64 / samples as f64).collect();
     // The columns of Phi are split into `column_groups` groups; each group is one system of

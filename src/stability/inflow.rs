@@ -26,7 +26,7 @@ use super::periodic::{Periodic, Steady};
 use crate::modal::{equilibrium, NewtonOptions};
 
 /// Where the uniform inflow comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Inflow {
     /// The inflow parameter as set (`--set lambda_i=0.05`).
@@ -34,6 +34,33 @@ pub enum Inflow {
     AsSet,
     /// Found by momentum theory at the operating point (the model needs `[aerodynamics.momentum]`).
     Momentum,
+}
+
+impl Inflow {
+    /// Every inflow, as listed in messages.
+    pub const ALL: [Inflow; 2] = [Inflow::AsSet, Inflow::Momentum];
+
+    /// The name as written on the command line and in Python (`as-set`, `momentum`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Inflow::AsSet => "as-set",
+            Inflow::Momentum => "momentum",
+        }
+    }
+}
+
+impl std::fmt::Display for Inflow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Inflow {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        Inflow::ALL.into_iter().find(|m| m.name() == s.trim()).ok_or_else(|| format!("`{s}` is not an inflow; use `as-set` or `momentum`"))
+    }
 }
 
 /// Settings of the momentum iteration. Defaults: relative residual `1e-10`, at most 40 secant

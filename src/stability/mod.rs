@@ -36,9 +36,9 @@ pub use periodic::{Periodic, PeriodicError, Steady};
 use crate::modal::NewtonOptions;
 
 /// How the fixed-frame modes are computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Method {
+pub enum StabilityMethod {
     /// Multiblade coordinates: the eigenvalues of the averaged transformed system
     /// (exact when it is time-invariant: an isotropic rotor with at least 3 blades).
     Mbc,
@@ -46,18 +46,47 @@ pub enum Method {
     Floquet,
     /// Multiblade coordinates where the transformed system is time-invariant
     /// (residual at most [`StabilityOptions::mbc_tolerance`]), Floquet elsewhere.
+    #[default]
     Auto,
 }
 
-/// Settings of a stability analysis. Defaults: [`Method::Auto`], MBC accepted as
+impl StabilityMethod {
+    /// Every method, as listed in messages.
+    pub const ALL: [StabilityMethod; 3] = [StabilityMethod::Mbc, StabilityMethod::Floquet, StabilityMethod::Auto];
+
+    /// The name as written on the command line, in Python and in the files (`mbc`, `floquet`, `auto`).
+    pub fn name(self) -> &'static str {
+        match self {
+            StabilityMethod::Mbc => "mbc",
+            StabilityMethod::Floquet => "floquet",
+            StabilityMethod::Auto => "auto",
+        }
+    }
+}
+
+impl std::fmt::Display for StabilityMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for StabilityMethod {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        StabilityMethod::ALL.into_iter().find(|m| m.name() == s.trim()).ok_or_else(|| format!("`{s}` is not a method; use `auto`, `mbc` or `floquet`"))
+    }
+}
+
+/// Settings of a stability analysis. Defaults: [`StabilityMethod::Auto`], MBC accepted as
 /// time-invariant up to a residual of `1e-9`, Floquet as [`FloquetOptions::default`],
 /// equilibrium as [`NewtonOptions::default`], unstable-range boundaries refined to
 /// `1e-6` of the rotor speed (at most 60 bisections each).
 #[derive(Debug, Clone)]
 pub struct StabilityOptions {
     /// The method.
-    pub method: Method,
-    /// Largest MBC residual for which [`Method::Auto`] uses multiblade coordinates.
+    pub method: StabilityMethod,
+    /// Largest MBC residual for which [`StabilityMethod::Auto`] uses multiblade coordinates.
     pub mbc_tolerance: f64,
     /// Floquet settings.
     pub floquet: FloquetOptions,
@@ -71,7 +100,7 @@ pub struct StabilityOptions {
 
 impl Default for StabilityOptions {
     fn default() -> Self {
-        StabilityOptions { method: Method::Auto, mbc_tolerance: 1e-9, floquet: FloquetOptions::default(), newton: NewtonOptions::default(), boundary_tolerance: 1e-6, inflow: inflow::Inflow::AsSet }
+        StabilityOptions { method: StabilityMethod::Auto, mbc_tolerance: 1e-9, floquet: FloquetOptions::default(), newton: NewtonOptions::default(), boundary_tolerance: 1e-6, inflow: inflow::Inflow::AsSet }
     }
 }
 
@@ -116,7 +145,7 @@ pub struct Point {
     /// Rotor speed (rad/s).
     pub omega: f64,
     /// The method used.
-    pub method: Method,
+    pub method: StabilityMethod,
     /// The MBC residual of time invariance (`None` for a Floquet-only analysis).
     pub mbc_residual: Option<f64>,
     /// The modes, by frequency.
@@ -157,15 +186,15 @@ pub fn analyse(model: &dyn Model, omega: f64, options: &StabilityOptions) -> Res
     let p = Periodic::new(m.as_ref(), omega, &options.newton)?;
     let n = p.dof();
     let orbit = matches!(p.steady, Steady::Orbit(_));
-    if orbit && options.method == Method::Mbc {
+    if orbit && options.method == StabilityMethod::Mbc {
         return Err(MbcError::NotSteady(info.name.to_owned()).into());
     }
-    let mbc = if info.rotor.is_some() && !orbit && options.method != Method::Floquet { Some(Mbc::new(&p)?) } else { None };
+    let mbc = if info.rotor.is_some() && !orbit && options.method != StabilityMethod::Floquet { Some(Mbc::new(&p)?) } else { None };
     let use_mbc = match (options.method, &mbc) {
-        (Method::Mbc, Some(b)) if b.residual > options.mbc_tolerance => return Err(StabilityError::NotTimeInvariant { residual: b.residual, omega }),
-        (Method::Mbc, None) => return Err(MbcError::NotARotor(info.name.to_owned()).into()),
-        (Method::Mbc, Some(_)) => true,
-        (Method::Auto, Some(b)) => b.residual <= options.mbc_tolerance,
+        (StabilityMethod::Mbc, Some(b)) if b.residual > options.mbc_tolerance => return Err(StabilityError::NotTimeInvariant { residual: b.residual, omega }),
+        (StabilityMethod::Mbc, None) => return Err(MbcError::NotARotor(info.name.to_owned()).into()),
+        (StabilityMethod::Mbc, Some(_)) => true,
+        (StabilityMethod::Auto, Some(b)) => b.residual <= options.mbc_tolerance,
         _ => false,
     };
     if use_mbc {
@@ -173,10 +202,10 @@ pub fn analyse(model: &dyn Model, omega: f64, options: &StabilityOptions) -> Res
         let pairs = modes::eigenpairs(&b.state, n).ok_or(StabilityError::Eigen)?;
         let weights: Vec<f64> = (0..n).map(|i| b.mass[(i, i)]).collect();
         let modes = modes::name_modes(pairs, &weights, &b.transform.coordinates, omega);
-        return Ok(Point { omega, method: Method::Mbc, mbc_residual: Some(b.residual), modes });
+        return Ok(Point { omega, method: StabilityMethod::Mbc, mbc_residual: Some(b.residual), modes });
     }
     let f = floquet(&p, &options.floquet)?;
-    Ok(Point { omega, method: Method::Floquet, mbc_residual: mbc.map(|b| b.residual), modes: f.modes })
+    Ok(Point { omega, method: StabilityMethod::Floquet, mbc_residual: mbc.map(|b| b.residual), modes: f.modes })
 }
 
 /// A mode followed across rotor speeds.
@@ -205,7 +234,7 @@ pub struct UnstableRange {
 
 /// The result of a sweep over rotor speeds.
 #[derive(Debug, Clone)]
-pub struct Sweep {
+pub struct StabilitySweep {
     /// One point per speed (the analysis or why it failed).
     pub points: Vec<Result<Point, StabilityError>>,
     /// The speeds (rad/s).
@@ -262,8 +291,8 @@ pub fn track(points: &[Result<Point, StabilityError>]) -> Vec<Track> {
 }
 
 /// Analyses every speed (in parallel), tracks the modes and refines the unstable ranges.
-pub fn sweep(model: &dyn Model, omegas: &[f64], options: &StabilityOptions) -> Sweep {
-    finish(model, omegas, analyse_each(model, omegas, options), options)
+pub fn sweep(model: &dyn Model, omegas: &[f64], options: &StabilityOptions) -> StabilitySweep {
+    finish(model, omegas, analyse_each(model, omegas, options), options, None)
 }
 
 /// The analysis at every speed of `omegas` (in parallel; each speed on its own, so that a shard of
@@ -274,11 +303,12 @@ pub fn analyse_each(model: &dyn Model, omegas: &[f64], options: &StabilityOption
 }
 
 /// A sweep from its points (one per speed of `omegas`): the MAC tracks and the unstable ranges,
-/// boundaries refined by bisection (which analyses `model` at speeds between the grid's).
-pub fn finish(model: &dyn Model, omegas: &[f64], points: Vec<Result<Point, StabilityError>>, options: &StabilityOptions) -> Sweep {
+/// boundaries refined by bisection (which analyses `model` at speeds between the grid's; once
+/// `cancel` is set the bisections stop and leave their boundaries open).
+pub fn finish(model: &dyn Model, omegas: &[f64], points: Vec<Result<Point, StabilityError>>, options: &StabilityOptions, cancel: Option<&std::sync::atomic::AtomicBool>) -> StabilitySweep {
     let tracks = track(&points);
-    let ranges = unstable_ranges(model, omegas, &points, options);
-    Sweep { points, omegas: omegas.to_vec(), tracks, ranges }
+    let ranges = unstable_ranges(model, omegas, &points, options, cancel);
+    StabilitySweep { points, omegas: omegas.to_vec(), tracks, ranges }
 }
 
 /// A point as a shard stores it: every field, the eigenvectors as `[re, im]` pairs, or the error's
@@ -327,7 +357,7 @@ pub fn restore(v: &serde_json::Value) -> Result<Result<Point, StabilityError>, S
     struct StoredPoint {
         #[serde(deserialize_with = "nan_or_number")]
         omega: f64,
-        method: Method,
+        method: StabilityMethod,
         mbc_residual: Option<f64>,
         modes: Vec<StoredMode>,
     }
@@ -346,7 +376,7 @@ pub fn restore(v: &serde_json::Value) -> Result<Result<Point, StabilityError>, S
 /// The unstable ranges of a sweep: consecutive speeds with a growing mode
 /// ([`Point::growth_margin`] positive), each boundary refined by bisection between the grid
 /// neighbours.
-pub fn unstable_ranges(model: &dyn Model, omegas: &[f64], points: &[Result<Point, StabilityError>], options: &StabilityOptions) -> Vec<UnstableRange> {
+pub fn unstable_ranges(model: &dyn Model, omegas: &[f64], points: &[Result<Point, StabilityError>], options: &StabilityOptions, cancel: Option<&std::sync::atomic::AtomicBool>) -> Vec<UnstableRange> {
     let g: Vec<Option<f64>> = points.iter().map(|p| p.as_ref().ok().map(Point::growth_margin)).collect();
     let mut ranges = Vec::new();
     let mut s = 0;
@@ -360,8 +390,8 @@ pub fn unstable_ranges(model: &dyn Model, omegas: &[f64], points: &[Result<Point
             s += 1;
         }
         let end = s;
-        let from = (start > 0 && g[start - 1].is_some()).then(|| boundary(model, omegas[start - 1], omegas[start], options));
-        let to = (end + 1 < omegas.len() && g[end + 1].is_some()).then(|| boundary(model, omegas[end], omegas[end + 1], options));
+        let from = (start > 0 && g[start - 1].is_some()).then(|| boundary(model, omegas[start - 1], omegas[start], options, cancel));
+        let to = (end + 1 < omegas.len() && g[end + 1].is_some()).then(|| boundary(model, omegas[end], omegas[end + 1], options, cancel));
         let real = |i: usize| points[i].as_ref().ok().map(Point::largest_real_part);
         let (best, at) = (start..=end).filter_map(|i| real(i).map(|v| (v, i))).fold((f64::NEG_INFINITY, start), |b, (v, i)| if v > b.0 { (v, i) } else { b });
         let mode = points[at].as_ref().ok().and_then(|p| p.modes.iter().max_by(|a, b| a.real_part.total_cmp(&b.real_part))).map_or_else(String::new, |m| m.name.clone());
@@ -372,8 +402,9 @@ pub fn unstable_ranges(model: &dyn Model, omegas: &[f64], points: &[Result<Point
 }
 
 /// The speed between `a` and `b` where [`Point::growth_margin`] changes sign, by bisection.
-fn boundary(model: &dyn Model, a: f64, b: f64, options: &StabilityOptions) -> Option<f64> {
-    let g = |w: f64| analyse(model, w, options).ok().map(|p| p.growth_margin());
+fn boundary(model: &dyn Model, a: f64, b: f64, options: &StabilityOptions, cancel: Option<&std::sync::atomic::AtomicBool>) -> Option<f64> {
+    let cancelled = || cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
+    let g = |w: f64| if cancelled() { None } else { analyse(model, w, options).ok().map(|p| p.growth_margin()) };
     let (mut lo, mut hi) = (a, b);
     let (mut g_lo, g_hi) = (g(lo)?, g(hi)?);
     if (g_lo > 0.0) == (g_hi > 0.0) {
@@ -395,22 +426,3 @@ fn boundary(model: &dyn Model, a: f64, b: f64, options: &StabilityOptions) -> Op
     Some(0.5 * (lo + hi))
 }
 
-/// Checks a stability request before anything is computed: every speed positive, a model with a
-/// rotor-speed parameter, and multiblade coordinates only for a `[rotor]`. The messages name the
-/// command-line arguments (`--omega`, `--method`), as `blade stability` and the Python package show them.
-///
-/// # Errors
-/// The first thing wrong, as a message.
-pub fn check(model: &dyn blade_core::Model, omegas: &[f64], method: Method) -> Result<(), anyhow::Error> {
-    if let Some(w) = omegas.iter().find(|w| w.is_nan() || **w <= 0.0) {
-        return Err(anyhow::anyhow!("--omega: every rotor speed must be positive (a periodic system needs a period), got {w} rad/s"));
-    }
-    let info = model.info();
-    if info.roles.rotor_speed.is_none() {
-        return Err(anyhow::anyhow!("model `{}` names no rotor-speed parameter, so it has no stability against rotor speed", info.name));
-    }
-    if method == Method::Mbc && info.rotor.is_none() {
-        return Err(anyhow::anyhow!("--method mbc: model `{}` is not described as a rotor ([rotor]); use --method floquet", info.name));
-    }
-    Ok(())
-}

@@ -10,11 +10,11 @@ use std::path::Path;
 
 use blade_core::{Fixed, ModelInfo};
 
-use super::{Method, Sweep};
+use super::StabilitySweep;
 use crate::output::{stage_json, stage_plot, Column, FileRecord, OutputError, Plot, Series, SeriesStyle, StagedSet, Table};
 
 /// Track names made unique (`x_h`, `x_h (2)`).
-fn track_names(s: &Sweep) -> Vec<String> {
+fn track_names(s: &StabilitySweep) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for t in &s.tracks {
         let mut name = t.name.clone();
@@ -28,7 +28,7 @@ fn track_names(s: &Sweep) -> Vec<String> {
     out
 }
 
-fn column(s: &Sweep, track: usize, f: &dyn Fn(&super::RotorMode) -> f64) -> Vec<f64> {
+fn column(s: &StabilitySweep, track: usize, f: &dyn Fn(&super::RotorMode) -> f64) -> Vec<f64> {
     s.points
         .iter()
         .zip(&s.tracks[track].modes)
@@ -40,7 +40,7 @@ fn column(s: &Sweep, track: usize, f: &dyn Fn(&super::RotorMode) -> f64) -> Vec<
 }
 
 /// What `blade stability` prints: the unstable ranges and the least stable mode per speed.
-pub fn stability_text(s: &Sweep, info: &ModelInfo) -> String {
+pub fn stability_text(s: &StabilitySweep, info: &ModelInfo) -> String {
     let mut out = String::new();
     let speed = info.rotor_speed().map_or("rotor speed", |p| p.name);
     let _ = writeln!(out, "{}: {} rotor speeds, {} tracked modes", info.name, s.omegas.len(), s.tracks.len());
@@ -57,11 +57,7 @@ pub fn stability_text(s: &Sweep, info: &ModelInfo) -> String {
         match p {
             Ok(p) => {
                 let m = p.modes.iter().max_by(|a, b| a.real_part.total_cmp(&b.real_part));
-                let method = match p.method {
-                    Method::Mbc => "mbc",
-                    Method::Floquet => "floquet",
-                    Method::Auto => "auto",
-                };
+                let method = p.method.name();
                 let residual = p.mbc_residual.map_or_else(|| "-".to_owned(), |r| format!("{r:.1e}"));
                 if let Some(m) = m {
                     let _ = writeln!(out, "  {:>10} {method:>8} {residual:>10} {:>12} {:>12}  {}", Fixed(*w, 3), Fixed(m.real_part, 5), Fixed(m.frequency_hz, 4), m.name);
@@ -77,7 +73,7 @@ pub fn stability_text(s: &Sweep, info: &ModelInfo) -> String {
 
 /// The content of `stability.json` (also what the Python package's `blade.stability` returns):
 /// every speed's modes, the tracks and the unstable ranges.
-pub fn stability_json(s: &Sweep, info: &ModelInfo) -> serde_json::Value {
+pub fn stability_json(s: &StabilitySweep, info: &ModelInfo) -> serde_json::Value {
     let names = track_names(s);
     let points: Vec<serde_json::Value> = s
         .omegas
@@ -96,7 +92,7 @@ pub fn stability_json(s: &Sweep, info: &ModelInfo) -> serde_json::Value {
 ///
 /// # Errors
 /// [`OutputError`] when a file cannot be written (nothing is left half-written).
-pub fn write_stability(s: &Sweep, info: &ModelInfo, dir: &Path) -> Result<Vec<FileRecord>, OutputError> {
+pub fn write_stability(s: &StabilitySweep, info: &ModelInfo, dir: &Path) -> Result<Vec<FileRecord>, OutputError> {
     let names = track_names(s);
     let mut cols = vec![Column::num("Omega", "rad/s", s.omegas.clone())];
     cols.push(Column::text("method", s.points.iter().map(|p| p.as_ref().map_or("failed".to_owned(), |p| format!("{:?}", p.method).to_lowercase())).collect()));

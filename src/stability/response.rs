@@ -13,7 +13,6 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use blade_core::{Fixed, Model, ModelInfo};
-use rayon::prelude::*;
 
 use super::inflow::{momentum_inflow, Inflow, InflowTrim, MomentumOptions};
 use super::orbit::{harmonics, ShootingOptions};
@@ -22,7 +21,7 @@ use crate::modal::NewtonOptions;
 use crate::output::{stage_json, stage_plot, Column, FileRecord, OutputError, Plot, Series, SeriesStyle, StagedSet, Table};
 
 /// Harmonics reported per coordinate by default.
-pub const DEFAULT_HARMONICS: u8 = 2;
+pub const DEFAULT_HARMONICS: usize = 2;
 
 /// Settings of a periodic response. Defaults: 2 harmonics from 128 samples per revolution,
 /// shooting and Floquet as their defaults.
@@ -46,7 +45,7 @@ pub struct ResponseOptions {
 
 impl Default for ResponseOptions {
     fn default() -> Self {
-        ResponseOptions { harmonics: DEFAULT_HARMONICS as usize, samples: 128, shooting: ShootingOptions::default(), floquet: FloquetOptions::default(), newton: NewtonOptions::default(), inflow: Inflow::AsSet, momentum: MomentumOptions::default() }
+        ResponseOptions { harmonics: DEFAULT_HARMONICS, samples: 128, shooting: ShootingOptions::default(), floquet: FloquetOptions::default(), newton: NewtonOptions::default(), inflow: Inflow::AsSet, momentum: MomentumOptions::default() }
     }
 }
 
@@ -97,27 +96,6 @@ pub fn response(model: &dyn Model, options: &ResponseOptions) -> Result<Response
     };
     let f = floquet(&p, &options.floquet)?;
     Ok(Response { value: None, omega, periodic, iterations, harmonics, modes: f.modes, inflow })
-}
-
-/// [`response`] at each value of parameter `index` (in parallel).
-pub fn response_sweep(model: &dyn Model, index: usize, values: &[f64], options: &ResponseOptions) -> Vec<Result<Response, StabilityError>> {
-    values
-        .par_iter()
-        .map(|&v| {
-            let mut m = model.boxed_clone();
-            m.set_param_by_index(index, v);
-            response(m.as_ref(), options).map(|r| Response { value: Some(v), ..r })
-        })
-        .collect()
-}
-
-/// The error when no configuration could be analysed (naming the first failure), `None` when some were.
-pub fn none_analysed(points: &[Result<Response, StabilityError>]) -> Option<String> {
-    if points.iter().any(Result::is_ok) {
-        return None;
-    }
-    let first = points.iter().find_map(|p| p.as_ref().err()).map(ToString::to_string).unwrap_or_default();
-    Some(format!("no configuration could be analysed; first: {first}"))
 }
 
 /// The harmonic labels `0`, `1c`, `1s`, `2c`, ...

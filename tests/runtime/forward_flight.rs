@@ -19,7 +19,7 @@
 //! Runge-Kutta (4096 steps per revolution): nothing is shared with the runtime but the model.
 
 use blade::stability::orbit::{harmonics, periodic_orbit, ShootingOptions};
-use blade::stability::{analyse, Method, Periodic, StabilityOptions, Steady};
+use blade::stability::{analyse, StabilityMethod, Periodic, StabilityOptions, Steady};
 use nalgebra::{DMatrix, Matrix2, Vector2};
 
 /// 8-point Gauss-Legendre nodes and weights on [-1, 1] (Abramowitz and Stegun, table 25.4, as printed).
@@ -218,7 +218,7 @@ fn floquet_flap_stability_against_mu_equals_the_linear_flap_equation() {
         let want = b.exponents();
         let model = b.model();
         let omega = model.param("Omega").unwrap();
-        let point = analyse(model.as_ref(), omega, &StabilityOptions { method: Method::Floquet, ..StabilityOptions::default() }).unwrap();
+        let point = analyse(model.as_ref(), omega, &StabilityOptions { method: StabilityMethod::Floquet, ..StabilityOptions::default() }).unwrap();
         let mut got: Vec<f64> = point.modes.iter().map(|m| m.real_part / omega).collect();
         // A complex pair is one mode; two real multipliers are two.
         if got.len() == 1 {

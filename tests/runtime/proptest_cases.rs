@@ -40,7 +40,7 @@ plots = ["png", "svg"]
 /// Parses `text`; panics (failing the property) only if the parser does, or
 /// if its answer breaks the invariants of a valid case or of an error.
 fn check(text: &str) -> Result<(), TestCaseError> {
-    match blade::case::parse(text, FILE, &blade_models::REGISTRY) {
+    match blade::case::parse(text, FILE, &blade_models::REGISTRY, "lag_flap").map(|l| l.case) {
         Ok(case) => {
             let info = case.model.info();
             prop_assert_eq!(case.initial.len(), 2 * info.dof());
@@ -212,7 +212,7 @@ proptest! {
 
 #[test]
 fn the_mutated_file_is_valid_unmutated() {
-    let case = blade::case::parse(VALID, FILE, &blade_models::REGISTRY).unwrap();
+    let case = blade::case::parse(VALID, FILE, &blade_models::REGISTRY, "lag_flap").unwrap().case;
     assert_eq!(case.model.info().name, "flap_flap");
     assert_eq!(case.time.samples, 200);
 }

@@ -16,7 +16,7 @@
 //! 4. MAC tracking keeps mode identity through a crossing and follows the
 //!    branches through a veering (synthetic two-degree-of-freedom systems).
 
-use blade::stability::{analyse, mac, modes::RotorMode, sweep, track, Method, Point, StabilityOptions};
+use blade::stability::{analyse, mac, modes::RotorMode, sweep, track, StabilityMethod, Point, StabilityOptions};
 use nalgebra::{Complex, DMatrix};
 
 const HAMMOND: &str = "ground_resonance_hammond";
@@ -131,7 +131,7 @@ fn coupled_modes(p: &Point) -> Vec<&RotorMode> {
 
 #[test]
 fn hammond_rotor_matches_the_hand_derived_fixed_frame_system() {
-    let options = StabilityOptions { method: Method::Mbc, ..StabilityOptions::default() };
+    let options = StabilityOptions { method: StabilityMethod::Mbc, ..StabilityOptions::default() };
     for (name, reactionless) in [(HAMMOND, &["zeta collective", "zeta differential"][..]), ("ground_resonance_three_blades", &["zeta collective"][..])] {
     let m = rotor(name, &[]);
     let nb = m.info().rotor.unwrap().blades;
@@ -177,7 +177,7 @@ fn hammond_rotor_matches_the_hand_derived_fixed_frame_system() {
 /// coupling is what separates it from Hammond's translating hub with the same effective masses.
 #[test]
 fn tilting_hub_matches_the_hand_derived_system_with_gyroscopic_coupling() {
-    let options = StabilityOptions { method: Method::Mbc, ..StabilityOptions::default() };
+    let options = StabilityOptions { method: StabilityMethod::Mbc, ..StabilityOptions::default() };
     for g in [9.81, 0.0] {
         let m = rotor("ground_resonance_roll_pitch", &[("g", g)]);
         for omega in [8.0, 12.0, 17.0, 25.0, 40.0] {
@@ -214,7 +214,7 @@ fn tilting_hub_matches_the_hand_derived_system_with_gyroscopic_coupling() {
 fn undamped_coleman_instability_boundaries() {
     let m = model(&[("c_zeta", 0.0), ("c_x", 0.0), ("c_y", 0.0)]);
     let omegas: Vec<f64> = (2..=80).map(|i| f64::from(i) * 0.5).collect();
-    let options = StabilityOptions { method: Method::Mbc, ..StabilityOptions::default() };
+    let options = StabilityOptions { method: StabilityMethod::Mbc, ..StabilityOptions::default() };
     let s = sweep(m.as_ref(), &omegas, &options);
     assert!(s.points.iter().all(Result::is_ok));
     let hand = [hand_boundary(m.as_ref(), 13.0, 15.0), hand_boundary(m.as_ref(), 18.5, 20.0), hand_boundary(m.as_ref(), 20.5, 21.5), hand_boundary(m.as_ref(), 31.5, 33.0)];
@@ -237,8 +237,8 @@ fn undamped_coleman_instability_boundaries() {
 fn floquet_equals_multiblade_coordinates_on_the_isotropic_rotor() {
     for name in [HAMMOND, "ground_resonance_three_blades"] {
     let m = rotor(name, &[]);
-    let mbc = StabilityOptions { method: Method::Mbc, ..StabilityOptions::default() };
-    let flo = StabilityOptions { method: Method::Floquet, ..StabilityOptions::default() };
+    let mbc = StabilityOptions { method: StabilityMethod::Mbc, ..StabilityOptions::default() };
+    let flo = StabilityOptions { method: StabilityMethod::Floquet, ..StabilityOptions::default() };
     for omega in [10.0, 20.0, 30.0] {
         let a = analyse(m.as_ref(), omega, &mbc).unwrap();
         let b = analyse(m.as_ref(), omega, &flo).unwrap();
@@ -266,7 +266,7 @@ fn one_damper_removed_is_unstable_where_the_independent_floquet_says() {
     let m = model(&[("c_zeta_factor_1", 0.0)]);
     let options = StabilityOptions::default();
     let p = analyse(m.as_ref(), 26.5, &options).unwrap();
-    assert_eq!(p.method, Method::Floquet, "a dissimilar rotor is periodic in multiblade coordinates");
+    assert_eq!(p.method, StabilityMethod::Floquet, "a dissimilar rotor is periodic in multiblade coordinates");
     assert!(p.mbc_residual.unwrap() > 1e-3);
     // Independent Floquet (research note): max Re eta = +0.3254 1/s at 26.5 rad/s.
     assert!((p.largest_real_part() - 0.3254).abs() < 2e-4, "{}", p.largest_real_part());
@@ -286,7 +286,7 @@ fn one_damper_removed_is_unstable_where_the_independent_floquet_says() {
 fn synthetic(modes: &[(f64, [f64; 2])]) -> Point {
     Point {
         omega: 1.0,
-        method: Method::Mbc,
+        method: StabilityMethod::Mbc,
         mbc_residual: None,
         modes: modes
             .iter()
@@ -393,11 +393,11 @@ fn two_bladed_rotor_needs_floquet_and_grows_at_its_rate() {
     let name = "ground_resonance_two_blades";
     let undamped = [("c_zeta", 0.0), ("c_x", 0.0), ("c_y", 0.0)];
     let m = rotor(name, &undamped);
-    let mbc = StabilityOptions { method: Method::Mbc, ..StabilityOptions::default() };
+    let mbc = StabilityOptions { method: StabilityMethod::Mbc, ..StabilityOptions::default() };
     let err = analyse(m.as_ref(), 18.0, &mbc).unwrap_err();
     assert!(err.to_string().contains("multiblade coordinates leave this system periodic"), "{err}");
     let p = analyse(m.as_ref(), 18.0, &StabilityOptions::default()).unwrap();
-    assert_eq!(p.method, Method::Floquet);
+    assert_eq!(p.method, StabilityMethod::Floquet);
     let rate = p.largest_real_part();
     assert!(rate > 0.1, "the undamped two-bladed rotor is unstable at 18 rad/s: {rate}");
     // The nonlinear run from a small hub displacement grows at the Floquet rate.
@@ -414,7 +414,7 @@ fn the_papers_lag_dampers_are_not_enough_on_a_tuned_landing_gear() {
     let options = StabilityOptions::default();
     let omegas: Vec<f64> = (60..=160).step_by(4).map(f64::from).collect();
     let paper = sweep(rotor("paper_rotor_lag_flap", &[]).as_ref(), &omegas, &options);
-    assert!(paper.points.iter().all(|p| p.as_ref().is_ok_and(|p| p.method == Method::Mbc && p.mbc_residual.unwrap() < 1e-12)));
+    assert!(paper.points.iter().all(|p| p.as_ref().is_ok_and(|p| p.method == StabilityMethod::Mbc && p.mbc_residual.unwrap() < 1e-12)));
     let at_paper_speed = analyse(rotor("paper_rotor_lag_flap", &[]).as_ref(), 109.22, &options).unwrap();
     assert!(at_paper_speed.growth_margin() > 1.0, "unstable at the paper's rotor speed with its 500 N m s/rad: {}", at_paper_speed.largest_real_part());
     assert_eq!(at_paper_speed.modes.iter().max_by(|a, b| a.real_part.total_cmp(&b.real_part)).unwrap().name, "zeta regressing");

@@ -222,7 +222,8 @@ fn a_second_run_into_a_locked_directory_fails_at_once() {
     let _ = Command::new("kill").args(["-TERM", &pid]).status();
     let o = first.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
-    let names: Vec<String> = std::fs::read_dir(&out).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+    // An interrupted first run that finished no run leaves no directory it created.
+    let names: Vec<String> = std::fs::read_dir(&out).map(|d| d.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect()).unwrap_or_default();
     assert!(names.iter().all(|n| n == ".blade-lock" || n.starts_with("gamma=")), "files of another run: {names:?}");
     assert!(!names.iter().any(|n| n == "gamma=5"), "{names:?}");
     std::fs::remove_dir_all(&dir).unwrap();
@@ -334,7 +335,8 @@ fn sigterm_stops_every_phase_within_a_second() {
         latencies.push(latency);
         no_panic(&o);
         assert_eq!(o.status.code(), Some(130), "at {fraction}: {}", stderr(&o));
-        let left: Vec<String> = std::fs::read_dir(&out).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+        // Nothing committed: the directory the run created is gone (or holds only its lock file).
+        let left: Vec<String> = std::fs::read_dir(&out).map(|d| d.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect()).unwrap_or_default();
         assert!(left.iter().all(|n| n == ".blade-lock"), "files left after an interrupted run: {left:?}");
         // Generous: the requirement is one second; the bound only catches a command that ignores the signal.
         assert!(latency < Duration::from_secs(5), "at {fraction} of the run the command took {latency:?} to stop");
@@ -350,12 +352,12 @@ fn counts_beyond_their_bounds_are_refused() {
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["simulate", "--samples", "0"], "--samples: must be between 2 and 10000000, got 0"),
         (vec!["simulate", "--samples", "-5"], "--samples: must be between 2 and 10000000, got -5"),
-        (vec!["simulate", "--samples", "99999999999999999999"], "--samples: `99999999999999999999` is not a whole number"),
+        (vec!["simulate", "--samples", "99999999999999999999"], "'99999999999999999999' for '--samples"),
         (vec!["simulate", "--model", "uniform_flap_16", "--samples", "9000000"], "GiB"),
         // (A list of more than 100,000 values does not fit a command line: see units::parse_list's test.)
         (vec!["campbell", "--omega", "0:1e300:1e-300"], "at most 100000"),
-        (vec!["campbell", "--omega", "0:100:1", "--per-rev", "0"], "--per-rev must be between 1 and 100"),
-        (vec!["campbell", "--omega", "0:100:1", "--per-rev", "100000"], "--per-rev must be between 1 and 100"),
+        (vec!["campbell", "--omega", "0:100:1", "--per-rev", "0"], "--per-rev: must be between 1 and 100"),
+        (vec!["campbell", "--omega", "0:100:1", "--per-rev", "100000"], "--per-rev: must be between 1 and 100"),
         (vec!["chain", "--length", "1", "--mass-per-length", "1", "--flap-stiffness", "1", "--rotor-speed", "0", "--segments", "1001", "--out", "x.toml"], "between 1 and 1000"),
         (vec!["chain", "--length", "1", "--mass-per-length", "1", "--flap-stiffness", "1", "--rotor-speed", "0", "--segments", "-1", "--out", "x.toml"], "between 1 and 1000"),
     ];
@@ -414,7 +416,7 @@ fn small_things() {
     std::fs::write(&case, "model = \"flap_flap\"\n[time]\nend = 1\nsamples = 50\n").unwrap();
     let o = blade().args(["simulate", "--model", "lag_flap", "--case"]).arg(&case).arg("--out").arg(dir.join("o2")).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("--model `lag_flap` disagrees with the case file"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the model `lag_flap` disagrees with the case file"), "{}", stderr(&o));
     let o = blade().args(["simulate", "--model", "flap_flap", "--plots", "", "--case"]).arg(&case).arg("--out").arg(dir.join("o3")).output().unwrap();
     assert!(o.status.success(), "agreeing --model is fine: {}", stderr(&o));
     std::fs::remove_dir_all(&dir).unwrap();

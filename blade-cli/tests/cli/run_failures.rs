@@ -60,17 +60,55 @@ fn negative_spring_diverges_with_time_state_and_a_partial_result() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A negative segment mass: the mass matrix is not positive definite at t = 0.
+/// A negative or zero segment mass: the mass matrix is not positive definite, so the model has
+/// no motion. Refused before anything is computed or written (exit 2), naming the coordinate,
+/// as every analysis refuses it (one check of physical sense).
 #[test]
-fn mass_matrix_not_positive_definite_keeps_the_initial_state() {
+fn mass_matrix_not_positive_definite_is_refused_by_every_analysis() {
     let dir = temp_dir("mass");
-    let o = simulate(&["--set", "M_seg2=-1", "--t-end", "1"], &dir);
+    for set in ["M_seg2=-1", "M_seg2=0"] {
+        let o = simulate(&["--set", set, "--t-end", "1"], &dir);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("the mass matrix at rest is not positive definite") && err.contains("coordinate `beta`"), "{err}");
+        assert!(!dir.exists(), "nothing is written");
+    }
+    let hub = ["--model", "ground_resonance_hammond", "--set", "m_x=-1e4"];
+    for args in [
+        vec!["stability", "--omega", "10:20:5"],
+        vec!["rhs", "--states", "/nonexistent.json"],
+        vec!["linearise", "--out", "x.json"],
+        vec!["periodic"],
+    ] {
+        let o = blade().args(&args).args(hub).arg("--out").arg(&dir).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("the mass matrix at rest is not positive definite") && err.contains("coordinate `x_h`"), "{args:?}: {err}");
+    }
+    for args in [vec!["modes"], vec!["campbell", "--omega", "0:10:5"]] {
+        let o = blade().args(&args).args(["--set", "M_seg2=-1"]).arg("--out").arg(&dir).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("the mass matrix at rest is not positive definite"), "{args:?}: {err}");
+    }
+    assert!(!dir.exists(), "nothing is written");
+}
+
+/// A negative damper makes the flap grow without bound and turn ever faster, so that the steps
+/// shrink with it: the integration stops at once with the likely cause instead of grinding
+/// through its ten million steps.
+#[test]
+fn a_diverging_run_stops_at_once_naming_the_cause() {
+    let dir = temp_dir("negative-damper");
+    let start = std::time::Instant::now();
+    let o = simulate(&["--set", "cb=-5000"], &dir);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("mass matrix is not positive definite at t = 0"), "{err}");
-    assert!(err.contains("state = ["), "{err}");
-    assert_eq!(summary(&dir)["result"]["status"], "partial");
-    assert_eq!(rows(&dir).len(), 1, "the initial state");
+    assert!(err.contains("the solution diverges at t = ") && err.contains("probably unstable"), "{err}");
+    let s = summary(&dir);
+    assert_eq!(s["result"]["status"], "partial");
+    assert!(s["stats"]["steps"].as_u64().unwrap() < 200_000, "{}", s["stats"]);
+    eprintln!("stopped after {:?}", start.elapsed());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

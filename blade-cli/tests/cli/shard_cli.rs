@@ -88,7 +88,7 @@ fn merging_shards_that_do_not_belong_together_fails_and_writes_nothing() {
     let merge = |out: &Path, dirs: &[&PathBuf]| blade().arg("merge").arg(out).args(dirs).output().unwrap();
     let out = root.join("out");
     let cases: Vec<(Vec<&PathBuf>, &str)> = vec![
-        (vec![&a[0], &b[1]], "are shards of different runs: the arguments"),
+        (vec![&a[0], &b[1]], "are shards of different runs: the requests"),
         (vec![&a[0]], "shard 1/2 is missing"),
         (vec![&a[0], &a[0]], "are both shard 0/2"),
     ];

@@ -82,24 +82,24 @@ fn sweep_table_in_input_order_identical_for_one_and_two_threads() {
     std::fs::remove_dir_all(&b).unwrap();
 }
 
-/// A value whose run stops at once (no flap mass: singular mass matrix) is
-/// written and marked partial; the other value still runs; exit code 1.
+/// A value whose run stops early (a negative lag spring: the solution diverges) is written and
+/// marked partial; the other value still runs; exit code 1.
 #[test]
 fn partial_run_is_written_marked_and_exits_1() {
     let dir = temp_dir("partial");
-    let o = blade().args(["sweep", "--param", "M_seg2", "--values=0,6.08", "--t-end", "2", "--samples", "500", "--plots", "", "--out"]).arg(&dir).output().unwrap();
+    let o = blade().args(["sweep", "--model", "hinged_lag_arm", "--param", "k", "--values=-1e6,1000", "--t-end", "4", "--samples", "500", "--plots", "", "--out"]).arg(&dir).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("1 of 2 runs stopped early") && err.contains("M_seg2=0") && err.contains("at t = 0"), "{err}");
+    assert!(err.contains("1 of 2 runs stopped early") && err.contains("k=-1000000") && err.contains("at t = "), "{err}");
     let (header, data) = rows(&std::fs::read_to_string(dir.join("sweep.csv")).unwrap());
     assert_eq!(data.len(), 2);
     assert_eq!(field(&header, &data[0], "status"), "partial");
     assert_eq!(field(&header, &data[1], "status"), "complete");
     assert_eq!(field(&header, &data[1], "samples_computed"), "500");
-    let summary = std::fs::read_to_string(dir.join("M_seg2=0/summary.json")).unwrap();
+    let summary = std::fs::read_to_string(dir.join("k=-1000000/summary.json")).unwrap();
     assert!(summary.contains("\"status\": \"partial\""), "{summary}");
-    assert!(dir.join("M_seg2=0/timeseries.csv").is_file());
-    assert!(dir.join("M_seg2=6.08/spectrum_zeta.csv").is_file());
+    assert!(dir.join("k=-1000000/timeseries.csv").is_file());
+    assert!(dir.join("k=1000/spectrum_zeta.csv").is_file());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -5,8 +5,9 @@ use std::fmt::Write as _;
 
 use blade_core::{ModelInfo, Registry};
 
-use super::CliError;
-use crate::output::format_float;
+use blade::output::format_float;
+
+use crate::error::CliError;
 
 /// Arguments of `blade models`.
 #[derive(clap::Args)]
@@ -18,7 +19,7 @@ pub struct Args {
 /// The table of models.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let infos: Vec<&'static ModelInfo> = match &args.model {
-        Some(name) => vec![crate::params::model_by_name(registry, name).map_err(super::input)?.info()],
+        Some(name) => vec![registry.model(name).map_err(crate::error::input)?.info()],
         None => registry.infos().collect(),
     };
     Ok(describe(&infos))

@@ -1,5 +1,6 @@
 //! `blade chain`: writes a chain description (a model description with a
-//! `[chain]` table) from blade properties; see [`crate::discretise`].
+//! `[chain]` table) from blade properties; the discretiser is the crate
+//! `blade-discretise`.
 //!
 //! The properties come from a blade file (`--blade`) and/or the flags, which
 //! override the file. Numbers may carry units (`--rotor-speed "300 rpm"`).
@@ -10,8 +11,8 @@ use std::path::PathBuf;
 
 use anyhow::anyhow;
 
-use super::{input, runtime, CliError};
-use crate::discretise::{self, BladeFile, BladeInputs, HingePattern, Origin, PropertyError, Root};
+use crate::error::{input, CliError};
+use blade_discretise::{self as discretise, BladeFile, BladeInputs, HingePattern, Origin, PropertyError, Root};
 
 /// Arguments of `blade chain`.
 #[derive(clap::Args)]
@@ -133,7 +134,7 @@ fn flag_inputs(args: &Args) -> Result<BladeInputs, CliError> {
             "hinges" => inputs.hinges = Some(HingePattern::parse(text.trim()).map_err(bad)?),
             "root" => inputs.root = Some(Root::parse(text.trim()).map_err(bad)?),
             _ => {
-                let v = crate::units::parse_value(text, discretise::unit_of(field)).map_err(|e| bad(e.to_string()))?;
+                let v = blade_schema::units::parse_value(text, discretise::unit_of(field)).map_err(|e| bad(e.to_string()))?;
                 let slot = match field {
                     "length" => &mut inputs.length,
                     "hub_radius" => &mut inputs.hub_radius,
@@ -154,21 +155,7 @@ fn flag_inputs(args: &Args) -> Result<BladeInputs, CliError> {
     Ok(inputs)
 }
 
-use super::shell_word;
-
-/// Writes `text` to a single output file given as `flag` (see
-/// [`crate::output::FileOutput`]): standard output for `-` and `/dev/stdout`
-/// (the text is returned, to be printed), written through for a device or a
-/// FIFO, replaced atomically otherwise. Returns what is left to print.
-pub(super) fn write_file_output(path: &std::path::Path, bytes: &[u8], flag: &str) -> Result<String, CliError> {
-    use crate::output::FileOutput;
-    let at = |e: crate::output::OutputError| runtime(anyhow!("argument `{flag}`: {e}"));
-    match crate::output::file_output(path).map_err(at)? {
-        FileOutput::Stdout => Ok(String::from_utf8_lossy(bytes).into_owned()),
-        FileOutput::WriteThrough(p) => crate::output::write_through(&p, bytes).map(|()| String::new()).map_err(at),
-        FileOutput::Replace(p) => crate::output::write_atomic(&p, bytes).map(|_| String::new()).map_err(at),
-    }
-}
+use super::{shell_word, write_file_output};
 
 /// Runs `blade chain`.
 pub fn run(args: Args) -> Result<String, CliError> {
@@ -193,8 +180,8 @@ pub fn run(args: Args) -> Result<String, CliError> {
     let props = inputs.resolve(stem.as_deref()).map_err(|e| locate(&e, &args, file.as_ref()))?;
     let chain = discretise::discretise(&props).map_err(|e| locate(&e, &args, file.as_ref()))?;
 
-    let target = crate::output::file_output(&args.out).map_err(|e| input(anyhow!("argument `--out`: {e}")))?;
-    let replaces = matches!(target, crate::output::FileOutput::Replace(_)) && (args.out.exists() || args.out.is_symlink());
+    let target = blade::output::file_output(&args.out).map_err(|e| input(anyhow!("argument `--out`: {e}")))?;
+    let replaces = matches!(target, blade::output::FileOutput::Replace(_)) && (args.out.exists() || args.out.is_symlink());
     if !args.force && replaces {
         return Err(input(anyhow!("`{}` exists; pass --force to replace it", args.out.display())));
     }
@@ -217,16 +204,16 @@ pub fn run(args: Args) -> Result<String, CliError> {
     let mut out = write_file_output(&args.out, text.as_bytes(), "--out")?;
     if !out.is_empty() {
         // The description itself goes to standard output; the report to standard error.
-        super::warn(&report(&args, &props, &chain, stem.as_deref()));
+        crate::stdio::warn(&report(&args, &props, &chain, stem.as_deref()));
         return Ok(std::mem::take(&mut out));
     }
     Ok(report(&args, &props, &chain, stem.as_deref()))
 }
 
-fn report(args: &Args, props: &discretise::BladeProperties, chain: &discretise::Chain, stem: Option<&str>) -> String {
+fn report(args: &Args, props: &discretise::BladeProperties, chain: &discretise::Discretisation, stem: Option<&str>) -> String {
     use std::fmt::Write as _;
     if stem != Some(props.name.as_str()) {
-        super::warn(&format!(
+        crate::stdio::warn(&format!(
             "warning: the model is named `{}` but the file is `{}`; `cargo xtask derive` needs blade-models/models/{}.toml",
             props.name,
             args.out.display(),

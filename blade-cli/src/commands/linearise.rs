@@ -5,21 +5,20 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::anyhow;
+use blade::modal::report::{state_space_json, state_space_npz};
+use blade::request::{LineariseRequest, Request};
 use blade_core::Registry;
 
-use super::{input, runtime, CliError};
-use crate::modal::report::{state_space_json, state_space_npz};
-use crate::modal::{linearise, state_space, NewtonOptions};
+use super::ModelArgs;
+use crate::error::{input, runtime, CliError};
+use crate::stdio::warn;
 
 /// Arguments of `blade linearise`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model name (see `blade models`).
-    #[arg(long, default_value = "lag_flap")]
-    pub model: String,
-    /// Parameter override `name=value[unit]`, repeatable.
-    #[arg(long = "set", value_name = "NAME=VALUE")]
-    pub set: Vec<String>,
+    /// The model.
+    #[command(flatten)]
+    pub model: ModelArgs,
     /// Write the model here; the format follows the extension: `.json` or `.npz` (NumPy). Repeat it for
     /// both. `-` writes the JSON to standard output.
     #[arg(long, required = true)]
@@ -50,26 +49,32 @@ fn format_of(path: &Path) -> Result<Format, CliError> {
 
 /// Runs `blade linearise`.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
-    let mut model = crate::params::model_by_name(registry, &args.model).map_err(input)?;
-    crate::params::apply_overrides(model.as_mut(), &args.set).map_err(input)?;
-    super::modes::refuse_rotor(model.as_ref())?;
+    let linearise = LineariseRequest { model: args.model.spec(LineariseRequest::DEFAULT_MODEL) }.validate(registry)?;
     let formats = args.out.iter().map(|p| format_of(p)).collect::<Result<Vec<_>, _>>()?;
-    let lin = linearise(model.as_ref(), &NewtonOptions::default()).map_err(runtime)?;
-    let ss = state_space(&lin, model.info()).map_err(runtime)?;
+    // Each output once: two documents on one standard output (`-`, `/dev/stdout`) would not read.
+    let stdout = |p: &Path| p.as_os_str() == "-" || p == Path::new("/dev/stdout") || p == Path::new("/dev/fd/1");
+    for (i, p) in args.out.iter().enumerate() {
+        if args.out[..i].iter().any(|q| q == p || (stdout(q) && stdout(p))) {
+            let what = if stdout(p) { "standard output".to_owned() } else { format!("`{}`", p.display()) };
+            return Err(input(anyhow!("--out: {what} is given twice; give each output once")));
+        }
+    }
+    let ss = linearise.run().map_err(runtime)?;
+    let model = linearise.model();
     let mut stdout = String::new();
     for (path, format) in args.out.iter().zip(formats) {
         let bytes = match format {
-            Format::Json => (serde_json::to_string_pretty(&state_space_json(&ss, model.as_ref())).map_err(runtime)? + "\n").into_bytes(),
-            Format::Npz => state_space_npz(&ss, model.as_ref()).map_err(|e| runtime(anyhow!("--out `{}`: {e}", path.display())))?,
+            Format::Json => (serde_json::to_string_pretty(&state_space_json(&ss, model)).map_err(runtime)? + "\n").into_bytes(),
+            Format::Npz => state_space_npz(&ss, model).map_err(|e| runtime(anyhow!("--out `{}`: {e}", path.display())))?,
         };
-        stdout.push_str(&super::chain::write_file_output(path, &bytes, "--out")?);
+        stdout.push_str(&super::write_file_output(path, &bytes, "--out")?);
     }
     let info = model.info();
     let q: Vec<String> = info.coordinates.iter().zip(&ss.equilibrium).map(|(c, q)| format!("{} = {q:.6e} {}", c.name, c.unit)).collect();
     let summary = format!("{}: state-space model at the equilibrium ({}): {} states, {} inputs, {} outputs", info.name, q.join(", "), ss.states.len(), ss.inputs.len(), ss.outputs.len());
     if !stdout.is_empty() {
         // The JSON goes to standard output, the summary to standard error.
-        super::warn(&summary);
+        warn(&summary);
         return Ok(stdout);
     }
     let mut s = summary + "\n";

@@ -10,7 +10,7 @@
 
 use std::io::{self, Write};
 
-use super::CliError;
+use crate::error::CliError;
 
 /// Exit status of a process killed by SIGPIPE, as shells report it (128 + 13).
 pub const SIGPIPE_STATUS: i32 = 141;

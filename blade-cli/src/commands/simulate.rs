@@ -1,17 +1,19 @@
 //! `blade simulate`: one run (the paper's by default): time series, spectra,
 //! peaks, sampling warnings and plots.
 
-use blade_core::Fixed;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::anyhow;
-use blade_core::Registry;
+use blade::case::Integrator;
+use blade::output::{OutputDir, PlotFormat};
+use blade::request::{Request, Setting, SimulateRequest};
+use blade::run::{write, RunError, RunStatus};
+use blade_core::{Fixed, Registry};
 
-use super::{input, runtime, warn, CliError};
-use crate::case::{Case, CaseSpec};
-use crate::output::{OutputDir, PlotFormat};
-use crate::run::{run, write, RunError, RunOptions, RunStatus};
+use super::command_line;
+use crate::error::{input, runtime, CliError};
+use crate::stdio::{print, warn};
 
 /// The run options shared by `blade simulate` and `blade sweep`.
 #[derive(clap::Args)]
@@ -19,15 +21,15 @@ pub struct RunArgs {
     /// Case file (TOML); without it, the paper's run of `--model`.
     #[arg(long)]
     pub case: Option<PathBuf>,
-    /// Model name (default `lag_flap`); with `--case`, it must be the case file's model.
+    /// Model name (default `lag_flap`); with a `--case` that names a model, it must be that model.
     #[arg(long)]
     pub model: Option<String>,
     /// Parameter override `name=value[unit]`, repeatable (applied after the case file).
     #[arg(long = "set", value_name = "NAME=VALUE")]
-    pub set: Vec<String>,
+    pub set: Vec<Setting>,
     /// Integrator: `ode45` or `dop853` (with that method's default tolerances).
     #[arg(long)]
-    pub method: Option<String>,
+    pub method: Option<Integrator>,
     /// Relative tolerance (after `--method`, which resets both tolerances to its defaults).
     #[arg(long, allow_hyphen_values = true)]
     pub rtol: Option<f64>,
@@ -36,41 +38,33 @@ pub struct RunArgs {
     pub atol: Option<f64>,
     /// Number of output samples over the time span (2 to 10,000,000).
     #[arg(long, allow_hyphen_values = true)]
-    pub samples: Option<String>,
+    pub samples: Option<i64>,
     /// End time, s.
     #[arg(long, allow_hyphen_values = true)]
     pub t_end: Option<f64>,
     /// Plot formats, comma-separated (`png,svg`; empty for none). Default: the case
     /// file's `[outputs] plots`, or `png,svg`.
-    #[arg(long)]
-    pub plots: Option<String>,
+    #[arg(long, value_parser = plot_formats)]
+    pub plots: Option<PlotFormats>,
 }
 
+/// The plot formats of `--plots`.
+#[derive(Debug, Clone)]
+pub struct PlotFormats(pub Vec<PlotFormat>);
+
 impl RunArgs {
-    /// The library's description of the case these options give.
-    pub fn spec(&self) -> CaseSpec {
-        CaseSpec {
+    /// The request these options make.
+    pub fn request(&self) -> SimulateRequest {
+        SimulateRequest {
             case: self.case.clone(),
             model: self.model.clone(),
             set: self.set.clone(),
-            method: self.method.clone(),
+            integrator: self.method,
             rtol: self.rtol,
             atol: self.atol,
-            samples: self.samples.clone(),
+            samples: self.samples,
             t_end: self.t_end,
-        }
-    }
-
-    /// The case these options describe, validated.
-    pub fn case(&self, registry: &Registry) -> Result<Case, CliError> {
-        self.spec().resolve(registry).map_err(input)
-    }
-
-    /// The plot formats: `--plots`, else the case's.
-    pub fn plots(&self, case: &Case) -> Result<Vec<PlotFormat>, CliError> {
-        match &self.plots {
-            Some(p) => plot_formats(p),
-            None => Ok(case.outputs.plots.clone()),
+            plots: self.plots.clone().map(|p| p.0),
         }
     }
 }
@@ -86,33 +80,31 @@ pub struct Args {
 }
 
 /// Parses `png,svg` (each format once, in the order given).
-pub fn plot_formats(text: &str) -> Result<Vec<PlotFormat>, CliError> {
+fn plot_formats(text: &str) -> Result<PlotFormats, String> {
     let mut out = Vec::new();
     for s in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let f = PlotFormat::parse(s).ok_or_else(|| input(anyhow!("--plots: unknown format `{}`; use png and/or svg", s.to_lowercase())))?;
+        let f = PlotFormat::parse(s).ok_or_else(|| format!("unknown format `{}`; use png and/or svg", s.to_lowercase()))?;
         if !out.contains(&f) {
             out.push(f);
         }
     }
-    Ok(out)
+    Ok(PlotFormats(out))
 }
 
 /// Runs `blade simulate`.
-pub fn run_cmd(args: Args, registry: &Registry) -> Result<String, CliError> {
-    let case = args.run.case(registry)?;
-    let options = RunOptions::full(args.run.plots(&case)?);
-    let out = OutputDir::open(&args.out, &super::command_line()).map_err(runtime)?;
-    crate::interrupt::install();
-    let cancel = Some(crate::interrupt::flag());
+pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
+    let (case, options) = args.run.request().validate(registry)?;
+    let out = OutputDir::open(&args.out, &command_line()).map_err(runtime)?;
+    let cancel = Some(crate::interrupt::install());
     let interrupted = || CliError::Interrupted(anyhow!("interrupted before the run finished; nothing was written to {}", args.out.display()));
-    let result = match run(&case, &options, cancel) {
+    let result = match blade::run::run(&case, &options, cancel) {
         Ok(r) => r,
         Err(RunError::Interrupted) => return Err(interrupted()),
         Err(e) => return Err(input(e)),
     };
     let files = match write(&result, &case, &options, out.path(), cancel) {
         Ok(f) => f,
-        Err(crate::output::OutputError::Interrupted { .. }) => return Err(interrupted()),
+        Err(blade::output::OutputError::Interrupted { .. }) => return Err(interrupted()),
         Err(e) => return Err(runtime(e)),
     };
     let info = case.model.info();
@@ -128,14 +120,14 @@ pub fn run_cmd(args: Args, registry: &Registry) -> Result<String, CliError> {
             warn(&format!("warning: {}: {w}", a.coordinate));
         }
     }
-    if let Some(advice) = crate::run::sampling_advice(&result, case.time.end - case.time.start) {
+    if let Some(advice) = blade::run::sampling_advice(&result, case.time.end - case.time.start) {
         warn(&format!("warning: {advice}"));
     }
     warn(&format!("wrote {} files to {}", files.len(), args.out.display()));
     match result.status {
         RunStatus::Complete => Ok(s),
         RunStatus::Partial(e) => {
-            super::print(&s)?;
+            print(&s)?;
             Err(runtime(anyhow!("the integration stopped early ({e}); the partial result was written to {}", args.out.display())))
         }
     }

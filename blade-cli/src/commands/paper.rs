@@ -4,10 +4,11 @@ use std::path::PathBuf;
 
 use anyhow::anyhow;
 
-use blade::cli::{runtime, CliError};
 use blade::output::OutputDir;
+use blade_paper::{write_study, Study, StudyError};
 
-use crate::{write_study, Study, StudyError};
+use crate::error::{runtime, CliError};
+use crate::stdio::{print, warn};
 
 /// Arguments of `blade paper`.
 #[derive(clap::Args)]
@@ -31,10 +32,10 @@ pub struct Args {
 pub fn run(args: Args) -> Result<String, CliError> {
     let mut study = if args.quick { Study::quick() } else { Study::paper() };
     study.write_runs = !args.no_runs;
-    let out = OutputDir::open(&args.out, &blade::cli::command_line()).map_err(runtime)?;
-    blade::interrupt::install();
+    let out = OutputDir::open(&args.out, &super::command_line()).map_err(runtime)?;
+    let cancel = crate::interrupt::install();
     let start = std::time::Instant::now();
-    let report = match write_study(&study, out.path(), args.resume, Some(blade::interrupt::flag())) {
+    let report = match write_study(&study, out.path(), args.resume, Some(cancel)) {
         Ok(r) => r,
         Err(StudyError::Interrupted { complete, missing }) => {
             let kept = if study.write_runs {
@@ -60,6 +61,9 @@ pub fn run(args: Args) -> Result<String, CliError> {
         Err(e @ StudyError::Run(_)) => return Err(runtime(e)),
         Err(e @ StudyError::Output(_)) => return Err(runtime(e)),
     };
+    for (name, why) in &report.recomputed {
+        warn(&format!("warning: {name}: recomputed, not reused: {why}"));
+    }
     let mut text = String::new();
     if args.resume {
         text.push_str(&format!("{} runs reused from {}\n", report.reused, args.out.join("runs").display()));
@@ -68,7 +72,7 @@ pub fn run(args: Args) -> Result<String, CliError> {
     if report.incomplete_runs.is_empty() {
         Ok(text)
     } else {
-        blade::cli::print(&text)?;
+        print(&text)?;
         Err(runtime(anyhow!(
             "{} runs stopped early (listed in {}; their partial results are in the tables): {}",
             report.incomplete_runs.len(),

@@ -13,7 +13,9 @@ use serde::{Deserialize, Serialize};
 
 use blade_core::Registry;
 
-use super::{input, runtime, CliError};
+use blade::request::{ModelSpec, Setting};
+
+use crate::error::{input, runtime, CliError};
 
 /// Arguments of `blade rhs`.
 #[derive(clap::Args)]
@@ -23,7 +25,7 @@ pub struct Args {
     pub model: String,
     /// Parameter override `name=value[unit]`, repeatable (`--set kb=2900 --set gamma=-45deg`).
     #[arg(long = "set", value_name = "NAME=VALUE")]
-    pub set: Vec<String>,
+    pub set: Vec<Setting>,
     /// JSON file with a list of states.
     #[arg(long)]
     pub states: PathBuf,
@@ -75,8 +77,7 @@ struct Output {
 
 /// Runs `blade rhs`.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
-    let mut model = crate::params::model_by_name(registry, &args.model).map_err(input)?;
-    crate::params::apply_overrides(model.as_mut(), &args.set).map_err(input)?;
+    let model = ModelSpec { name: args.model.clone(), set: args.set.clone() }.build(registry)?;
     let path = args.states.display().to_string();
     let text = std::fs::read_to_string(&args.states).with_context(|| format!("cannot read states file `{path}`")).map_err(input)?;
     let states: Vec<State> = serde_json::from_str(&text)
@@ -118,7 +119,7 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let output = Output { model: info.name, parameters, results };
     let text = serde_json::to_string_pretty(&output).map_err(runtime)? + "\n";
     match &args.out {
-        Some(out) => super::chain::write_file_output(out, text.as_bytes(), "--out"),
+        Some(out) => super::write_file_output(out, text.as_bytes(), "--out"),
         None => Ok(text),
     }
 }

@@ -1,22 +1,23 @@
 //! `blade sweep`: one run per value of a parameter, in parallel, with the
 //! spectral peaks and modal frequencies across the values.
 
-use blade_core::Fixed;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use anyhow::anyhow;
-use blade_core::Registry;
+use blade::batch::{BatchDir, BatchError};
+use blade::output::OutputDir;
+use blade::request::{ParamSweep, Request, SweepRequest, Values};
+use blade::run::RunStatus;
+use blade::shard::Shard;
+use blade::sweep::{run_sweep, write_shard_manifest, write_summary};
+use blade_core::{Fixed, Registry};
 
+use super::command_line;
 use super::simulate::RunArgs;
-use super::{input, runtime, warn, CliError};
-use crate::batch::{BatchDir, BatchError};
-use crate::output::OutputDir;
-use crate::run::{RunOptions, RunStatus};
-use crate::case::Case;
-use crate::shard::Shard;
-use crate::sweep::{run_sweep, write_shard_manifest, write_summary, Sweep, SweepValues};
+use crate::error::{input, runtime, CliError};
+use crate::stdio::{print, warn};
 
 /// Arguments of `blade sweep`.
 #[derive(clap::Args)]
@@ -46,42 +47,42 @@ pub struct Args {
     pub shard: Option<Shard>,
 }
 
-/// The case, run options and values of a sweep's arguments, validated (before anything is run
-/// or written); shared by `blade sweep` and `blade merge`.
-pub(super) fn prepare(args: &Args, registry: &Registry) -> Result<(Case, RunOptions, SweepValues), CliError> {
-    let case = args.run.case(registry)?;
-    let options = RunOptions::full(args.run.plots(&case)?);
-    let values = SweepValues::parse(case.model.as_ref(), &args.param, &args.values, args.unit.as_deref()).map_err(input)?;
-    crate::case::check_memory(&case).map_err(|m| input(anyhow!("--samples: {m}")))?;
-    Ok((case, options, values))
+impl Args {
+    /// The request these arguments make.
+    pub fn request(&self) -> SweepRequest {
+        SweepRequest { run: self.run.request(), sweep: ParamSweep { param: self.param.clone(), values: Values::Text { text: self.values.clone(), unit: self.unit.clone() } } }
+    }
+}
+
+/// A progress bar on a terminal (hidden otherwise), one step per run.
+fn progress(len: usize, what: &str) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs, {elapsed}") {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_prefix(what.to_owned());
+    bar
 }
 
 /// Runs `blade sweep`.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     // Everything is validated before anything is run or written.
-    let (case, options, values) = prepare(&args, registry)?;
-    let sweep = Sweep { case: &case, param_index: values.index, values: &values.si, display: &values.display, options: &options };
+    let request = args.request();
+    let sweep = request.validate(registry)?;
     let shard = args.shard.unwrap_or(Shard::WHOLE);
     let names: Vec<String> = {
         let all = sweep.dir_names();
         shard.select(all.len()).into_iter().map(|i| all[i].clone()).collect()
     };
 
-    let out = OutputDir::open(&args.out, &super::command_line()).map_err(runtime)?;
-    crate::interrupt::install();
-
-    let bar = if std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(names.len() as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs, {elapsed}") {
-            b.set_style(style.progress_chars("=> "));
-        }
-        b.set_prefix(format!("sweep {}", args.param));
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let out = OutputDir::open(&args.out, &command_line()).map_err(runtime)?;
+    let cancel = crate::interrupt::install();
+    let bar = progress(names.len(), &format!("sweep {}", args.param));
     let files = BatchDir { dir: out.path(), resume: args.resume };
-    let outcome = run_sweep(&sweep, shard, files, Some(crate::interrupt::flag()), &|| bar.inc(1));
+    let outcome = run_sweep(&sweep, shard, files, Some(cancel), &|| bar.inc(1));
     bar.finish_and_clear();
     let outcome = match outcome {
         Ok(o) => o,
@@ -108,16 +109,16 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let reused = points.iter().filter(|p| p.reused).count();
     let tables = match args.shard {
         None => write_summary(&sweep, &points, out.path()).map_err(runtime)?,
-        Some(shard) => vec![write_shard_manifest(&sweep, shard, super::stored_arguments("sweep"), out.path()).map_err(runtime)?],
+        Some(shard) => vec![write_shard_manifest(&sweep, shard, &request, out.path()).map_err(runtime)?],
     };
-    let info = case.model.info();
+    let info = sweep.case.model.info();
     let mut s = String::new();
     match args.shard {
         None => {
             let _ = writeln!(s, "{}: sweep of {} over {} values", info.name, args.param, points.len());
         }
         Some(shard) => {
-            let _ = writeln!(s, "{}: shard {shard} of the sweep of {} over {} values: {} values", info.name, args.param, values.si.len(), points.len());
+            let _ = writeln!(s, "{}: shard {shard} of the sweep of {} over {} values: {} values", info.name, args.param, sweep.values.len(), points.len());
         }
     }
     if args.resume {
@@ -141,18 +142,18 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
         let _ = writeln!(s, "  {name}: {status}, {} rhs evaluations; strongest peaks: {}", p.result.solution.stats.rhs_evals, peaks.join(", "));
     }
     for (p, name) in points.iter().zip(&names) {
-        if let Some(a) = crate::run::sampling_advice(&p.result, p.case.time.end - p.case.time.start) {
+        if let Some(a) = blade::run::sampling_advice(&p.result, p.case.time.end - p.case.time.start) {
             warn(&format!("warning: {name}: {a}"));
         }
     }
     match args.shard {
         None => warn(&format!("wrote the sweep tables ({} files) to {}", tables.len(), args.out.display())),
-        Some(shard) => warn(&format!("wrote shard {shard} ({} runs and {}) to {}; join the shards with `blade merge OUT SHARD_DIR...`", points.len(), crate::shard::MANIFEST, args.out.display())),
+        Some(shard) => warn(&format!("wrote shard {shard} ({} runs and {}) to {}; join the shards with `blade merge OUT SHARD_DIR...`", points.len(), blade::shard::MANIFEST, args.out.display())),
     }
     if partial.is_empty() {
         Ok(s)
     } else {
-        super::print(&s)?;
+        print(&s)?;
         Err(runtime(anyhow!(
             "{} of {} runs stopped early (their partial results were written to {}): {}",
             partial.len(),

@@ -1,0 +1,200 @@
+//! Natural modes at the steady equilibrium (`blade modes`, `blade.modes`): one configuration or
+//! a sweep of any parameter, with the inflow as set or found by momentum theory.
+
+use std::sync::atomic::AtomicBool;
+
+use blade_core::{Model, Registry};
+use serde::{Deserialize, Serialize};
+
+use super::{check_cancel, check_inflow, refuse_rotor, AnalysisError, Field, ModelSpec, ParamSweep, Request, RequestError};
+use crate::modal::report::{modes_row, restore_row, store_row};
+use crate::modal::{ModesRow, ModesTable, NewtonOptions};
+use crate::shard::{analysis_inputs, ShardedAnalysis, MODES_KIND};
+use crate::stability::inflow::{momentum_inflow, Inflow, InflowTrim, MomentumOptions};
+use crate::sweep::SweepValues;
+
+/// `blade modes`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModesRequest {
+    /// The model.
+    pub model: ModelSpec,
+    /// A parameter swept over values, if any.
+    pub sweep: Option<ParamSweep>,
+    /// Where the inflow comes from.
+    #[serde(default)]
+    pub inflow: Inflow,
+}
+
+impl ModesRequest {
+    /// The model of `blade modes` without `--model`.
+    pub const DEFAULT_MODEL: &'static str = "lag_flap";
+
+    /// The modes of `model` as set, inflow as set.
+    pub fn of(model: ModelSpec) -> Self {
+        ModesRequest { model, sweep: None, inflow: Inflow::AsSet }
+    }
+}
+
+/// A validated [`ModesRequest`].
+#[derive(Debug)]
+pub struct ModesAnalysis {
+    request: ModesRequest,
+    model: Box<dyn Model>,
+    values: Option<SweepValues>,
+    newton: NewtonOptions,
+}
+
+/// The modes and, with momentum inflow, the inflow found at each configuration.
+#[derive(Debug, Clone)]
+pub struct ModesOutput {
+    /// One row per configuration.
+    pub table: ModesTable,
+    /// The momentum inflow of each row (empty with the inflow as set).
+    pub trims: Vec<InflowTrim>,
+}
+
+impl Request for ModesRequest {
+    type Analysis = ModesAnalysis;
+
+    /// Refuses rotors (their equations are periodic: `blade stability`), momentum inflow for a
+    /// model without `[aerodynamics.momentum]`, and the sweep's values that are not the parameter's.
+    fn validate(&self, registry: &Registry) -> Result<ModesAnalysis, RequestError> {
+        let model = self.model.build(registry)?;
+        refuse_rotor(model.as_ref())?;
+        check_inflow(model.as_ref(), self.inflow)?;
+        let values = self.sweep.as_ref().map(|s| s.validate(model.as_ref())).transpose()?;
+        Ok(ModesAnalysis { request: self.clone(), model, values, newton: NewtonOptions::default() })
+    }
+}
+
+impl ModesAnalysis {
+    /// The model.
+    pub fn model(&self) -> &dyn Model {
+        self.model.as_ref()
+    }
+
+    /// The swept values, if any.
+    pub fn values(&self) -> Option<&SweepValues> {
+        self.values.as_ref()
+    }
+
+    /// The configurations: `(parameter, value)` of each swept value, or the model as set.
+    fn configurations(&self) -> Vec<Option<(usize, f64)>> {
+        match &self.values {
+            Some(v) => v.si.iter().map(|&x| Some((v.index, x))).collect(),
+            None => vec![None],
+        }
+    }
+
+    /// One configuration's row, with the momentum inflow when asked for.
+    fn row(&self, at: Option<(usize, f64)>) -> Result<(ModesRow, Option<InflowTrim>), AnalysisError> {
+        let info = self.model.info();
+        let mut m = self.model.boxed_clone();
+        if let Some((i, x)) = at {
+            m.set_param_by_index(i, x);
+        }
+        let trim = match self.request.inflow {
+            Inflow::AsSet => None,
+            Inflow::Momentum => Some(momentum_inflow(m.as_mut(), &MomentumOptions::default(), &self.newton, &Default::default()).map_err(|e| match at {
+                Some((i, x)) => AnalysisError::Failed(format!("{} = {x}: {e}", info.parameters[i].name)),
+                None => AnalysisError::Failed(e.to_string()),
+            })?),
+        };
+        let row = modes_row(m.as_ref(), at, &self.newton).map_err(|e| AnalysisError::Failed(e.to_string()))?;
+        Ok((row, trim))
+    }
+
+    /// The modes of every configuration (the first failure fails the analysis: its message
+    /// names the configuration).
+    ///
+    /// # Errors
+    /// [`AnalysisError::Failed`], [`AnalysisError::Interrupted`].
+    pub fn run(&self, cancel: Option<&AtomicBool>) -> Result<ModesOutput, AnalysisError> {
+        let mut rows = Vec::new();
+        let mut trims = Vec::new();
+        for at in self.configurations() {
+            check_cancel(cancel)?;
+            let (row, trim) = self.row(at)?;
+            rows.push(row);
+            trims.extend(trim);
+        }
+        Ok(ModesOutput { table: self.table(rows), trims })
+    }
+
+    fn table(&self, rows: Vec<ModesRow>) -> ModesTable {
+        let info = self.model.info();
+        ModesTable { info, parameter: self.values.as_ref().map(|v| info.parameters[v.index].name), rows }
+    }
+}
+
+impl ShardedAnalysis for ModesAnalysis {
+    type Request = ModesRequest;
+    type Point = ModesRow;
+    type Output = ModesTable;
+    const KIND: &'static str = MODES_KIND;
+    const POINTS: &'static str = "values";
+
+    fn request(&self) -> &ModesRequest {
+        &self.request
+    }
+
+    fn model(&self) -> &dyn Model {
+        self.model.as_ref()
+    }
+
+    fn check_sharded(&self) -> Result<(), RequestError> {
+        if self.values.is_none() {
+            return Err(RequestError::new(Field::Shard, "shards split a sweep's values: give the parameter and its values"));
+        }
+        if self.request.inflow == Inflow::Momentum {
+            return Err(RequestError::new(Field::Inflow, "momentum inflow is not found in shards (each configuration's inflow is found in one process); run the sweep unsharded"));
+        }
+        Ok(())
+    }
+
+    fn parameter(&self) -> &str {
+        self.values.as_ref().map_or("", |v| self.model.info().parameters[v.index].name)
+    }
+
+    fn len(&self) -> usize {
+        self.configurations().len()
+    }
+
+    fn labels(&self) -> Vec<String> {
+        match &self.values {
+            Some(v) => v.si.iter().map(|&x| format!("{}={}", self.parameter(), v.display.text(x))).collect(),
+            None => Vec::new(),
+        }
+    }
+
+    fn fingerprint_inputs(&self) -> serde_json::Value {
+        let (si, settings) = match &self.values {
+            Some(v) => (v.si.as_slice(), serde_json::json!({ "parameter": v.index, "unit": v.display.unit })),
+            None => (&[][..], serde_json::Value::Null),
+        };
+        analysis_inputs(MODES_KIND, self.model.as_ref(), si, settings)
+    }
+
+    fn compute(&self, indices: &[usize], cancel: Option<&AtomicBool>) -> Result<Vec<ModesRow>, AnalysisError> {
+        let configurations = self.configurations();
+        indices
+            .iter()
+            .map(|&i| {
+                check_cancel(cancel)?;
+                self.row(configurations[i]).map(|(row, _)| row)
+            })
+            .collect()
+    }
+
+    fn store(&self, point: &ModesRow) -> serde_json::Value {
+        store_row(point)
+    }
+
+    fn restore(&self, stored: &serde_json::Value) -> Result<ModesRow, String> {
+        restore_row(stored, self.model.info())
+    }
+
+    fn finish(&self, points: Vec<ModesRow>, _cancel: Option<&AtomicBool>) -> Result<ModesTable, AnalysisError> {
+        Ok(self.table(points))
+    }
+}
