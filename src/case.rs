@@ -137,7 +137,7 @@ impl TimeGrid {
         let dt = self.dt();
         let step_lost = |i: usize| self.start + (i + 1) as f64 * dt <= self.start + i as f64 * dt;
         if dt.is_nan() || dt <= 0.0 || (0..self.samples - 1).any(step_lost) {
-            return Err(("samples", format!("{} samples between {} s and {} s are closer than the resolution of the time values", self.samples, self.start, self.end)));
+            return Err(("samples", format!("{} samples between {} s and {} s are closer than the resolution of the time values", self.samples, blade_core::Num(self.start), blade_core::Num(self.end))));
         }
         Ok(())
     }

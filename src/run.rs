@@ -557,7 +557,7 @@ pub fn sampling_advice(result: &RunResult, duration_s: f64) -> Option<String> {
         msg.push_str(&format!("two modes are closer than twice the resolution {} Hz: simulate longer", Fixed(resolution, 4)));
     }
     if let Ok(n) = crate::spectrum::samples_to_resolve(duration_s, fmax, 2.0) {
-        msg.push_str(&format!("; --samples {n} puts the Nyquist frequency at twice the highest mode ({} Hz)", Fixed(fmax, 2)));
+        msg.push_str(&format!("; {n} samples put the Nyquist frequency at twice the highest mode ({} Hz)", Fixed(fmax, 2)));
     }
     Some(msg)
 }

@@ -88,7 +88,7 @@ impl fmt::Display for Shard {
 
 /// Why `--shard` was refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("`{text}`: {why}; write K/N with 0 <= K < N, e.g. `--shard 0/4` (Slurm: `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`)")]
+#[error("`{text}`: {why}; write K/N with 0 <= K < N, e.g. `0/4` (on Slurm: `$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`)")]
 pub struct ShardError {
     text: String,
     why: &'static str,
@@ -404,7 +404,7 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, MergeError> {
     let text = match std::fs::read_to_string(&path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(not(format!("no {MANIFEST}: not the output of `blade sweep --shard K/N`, or the shard did not finish")));
+            return Err(not(format!("no {MANIFEST}: not the output directory of a shard (`--shard K/N`), or the shard did not finish")));
         }
         Err(e) => return Err(not(format!("cannot read {MANIFEST}: {e}"))),
     };

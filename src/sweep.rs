@@ -20,6 +20,7 @@ use crate::case::Case;
 use crate::output::{ensure_dir, remove_if_exists, stage_json, stage_plot, Column, FileRecord, OutputError, Plot, PlotFormat, Series, SeriesStyle, StagedSet, Table};
 use crate::run::{strongest_peak_in, Reuse, RunOptions, RunResult, RunStatus};
 use crate::shard::{MergeError, Shard};
+use crate::request::ValueDisplay;
 
 /// Half-width of the window around a modal frequency in which its peak is
 /// searched, relative to the frequency.
@@ -36,53 +37,6 @@ pub struct SweepPoint {
     pub result: RunResult,
     /// Whether the result was read back from an earlier, complete run on disk.
     pub reused: bool,
-}
-
-/// How swept values are shown: in `unit`, where one `unit` is `factor` SI units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ValueDisplay {
-    /// Unit text (`deg`, `rad`, `N m/rad`).
-    pub unit: String,
-    /// SI value of one `unit`.
-    pub factor: f64,
-}
-
-impl ValueDisplay {
-    /// The value in the SI unit itself.
-    pub fn si(unit: &str) -> Self {
-        ValueDisplay { unit: unit.to_owned(), factor: 1.0 }
-    }
-
-    /// `si` expressed in this unit, rounded to 12 significant digits so that
-    /// e.g. `-45 deg` read and converted to radians shows as `-45`, not
-    /// `-45.00000000000001`.
-    pub fn show(&self, si: f64) -> f64 {
-        round_sig(si / self.factor, 12)
-    }
-
-    /// Deterministic text of `si` in this unit (no unit suffix): `-45`, `0.5`, `2900`.
-    pub fn text(&self, si: f64) -> String {
-        crate::output::format_float(self.show(si))
-    }
-}
-
-fn round_sig(x: f64, digits: i32) -> f64 {
-    if x == 0.0 || !x.is_finite() {
-        return if x == 0.0 { 0.0 } else { x };
-    }
-    let s = format!("{:.*e}", (digits - 1) as usize, x);
-    s.parse().unwrap_or(x)
-}
-
-/// The swept parameter and its values, checked ([`crate::request::ParamSweep::validate`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct SweepValues {
-    /// Index of the parameter.
-    pub index: usize,
-    /// The values, SI.
-    pub si: Vec<f64>,
-    /// How they are shown.
-    pub display: ValueDisplay,
 }
 
 /// A sweep of runs: a base case, the swept parameter and its values (SI), validated
@@ -168,8 +122,9 @@ pub fn run_sweep(sweep: &RunSweep, shard: Shard, files: BatchDir<'_>, cancel: Op
 }
 
 /// Writes a finished shard's manifest (`shard.json`, atomically) into `dir`, beside its runs.
-/// `request` rebuilds the sweep when merging (see [`crate::shard::Manifest::request`]).
-pub fn write_shard_manifest(sweep: &RunSweep, shard: Shard, request: &crate::request::SweepRequest, dir: &Path) -> Result<FileRecord, OutputError> {
+/// `request` (the sweep's request, serialised with absolute paths) rebuilds the sweep when
+/// merging (see [`crate::shard::Manifest::request`]).
+pub fn write_shard_manifest(sweep: &RunSweep, shard: Shard, request: serde_json::Value, dir: &Path) -> Result<FileRecord, OutputError> {
     let names = sweep.dir_names();
     let manifest = crate::shard::Manifest {
         kind: crate::shard::SWEEP_KIND.to_owned(),
@@ -178,7 +133,7 @@ pub fn write_shard_manifest(sweep: &RunSweep, shard: Shard, request: &crate::req
         parameter: sweep.param().to_owned(),
         fingerprint: sweep.fingerprint(),
         build: crate::shard::Build::of(sweep.case.model.as_ref()),
-        request: serde_json::to_value(request.for_manifest()).map_err(|cause| OutputError::Json { path: dir.join(crate::shard::MANIFEST), cause })?,
+        request,
         total_points: names.len(),
         points: shard.select(names.len()).into_iter().map(|i| names[i].clone()).collect(),
         results: None,

@@ -5,6 +5,9 @@ use std::path::Path;
 
 use blade::request::{AnalysisError, Field, RequestError};
 
+/// Exit code of an interrupted command (128 + SIGINT, as shells report it).
+pub const INTERRUPTED: u8 = 130;
+
 /// A failure with its exit code.
 #[derive(Debug)]
 pub enum CliError {
@@ -22,7 +25,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Runtime(_) => 1,
-            CliError::Interrupted(_) => crate::interrupt::EXIT_CODE,
+            CliError::Interrupted(_) => INTERRUPTED,
         }
     }
 }

@@ -4,16 +4,14 @@
 //!
 //! The first signal sets the flag: the command stops starting new work, abandons what is in
 //! progress (its files are not written), reports what is complete and what is missing, and exits
-//! with [`EXIT_CODE`]. A second signal exits at once with the same code; files are still never
+//! with [`crate::error::INTERRUPTED`]. A second signal exits at once with the same code; files are still never
 //! half-written (every output file is replaced atomically), but temporary files may be left
 //! behind (the next run in that directory removes them).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crate::error::INTERRUPTED as EXIT_CODE;
 use crate::stdio::warn;
-
-/// Exit code of an interrupted command (128 + SIGINT, as shells report it).
-pub const EXIT_CODE: u8 = 130;
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 

@@ -402,17 +402,17 @@ fn check_distribution(d: &Distribution, field: &str, unit: &str, length: f64) ->
                     return Err(PropertyError::new(format!("span[{i}].r"), format!("must be a finite number, got {r}")));
                 }
                 if i > 0 && r <= rows[i - 1].0 {
-                    return Err(PropertyError::new(format!("span[{i}].r"), format!("the table must be sorted by increasing `r`: r = {r} m follows r = {} m", rows[i - 1].0)));
+                    return Err(PropertyError::new(format!("span[{i}].r"), format!("the table must be sorted by increasing `r`: r = {} m follows r = {} m", Num(r), Num(rows[i - 1].0))));
                 }
                 positive(format!("span[{i}].{field}"), v)?;
             }
             if rows[0].0 != 0.0 {
-                return Err(PropertyError::new("span[0].r", format!("the table must start at the root, r = 0, got r = {} m", rows[0].0)));
+                return Err(PropertyError::new("span[0].r", format!("the table must start at the root, r = 0, got r = {} m", Num(rows[0].0))));
             }
             let last = rows.len() - 1;
             let end = rows[last].0;
             if (end - length).abs() > 1e-9 * length {
-                return Err(PropertyError::new(format!("span[{last}].r"), format!("the table must end at the tip, r = L = {length} m, got r = {end} m")));
+                return Err(PropertyError::new(format!("span[{last}].r"), format!("the table must end at the tip, r = L = {} m, got r = {} m", Num(length), Num(end))));
             }
             Ok(())
         }

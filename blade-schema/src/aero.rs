@@ -40,66 +40,17 @@
 
 use toml::Spanned;
 
-use crate::description::{Ctx, Names, Parameter};
 use crate::error::FileError;
 use crate::expr::Ast;
+use crate::names::{Ctx, Names, Parameter};
+pub use crate::raw::{RawAerodynamics, RawMomentum, RawSection};
 use crate::raw::{RawAxis, Scalar};
 use crate::tree::{named_axis, Checker, Tree, AXIS_NAMES};
 
 /// Most quadrature points per section.
 pub const MAX_POINTS: i64 = 64;
 
-/// `[aerodynamics]`.
-#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawAerodynamics {
-    /// Air density (kg/m^3), parameters only.
-    pub density: Spanned<Scalar>,
-    /// Uniform inflow velocity (m/s, down through the rotor along `-z` of the ground), parameters only; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub inflow: Option<Spanned<Scalar>>,
-    /// Gauss-Legendre points per section (1 to [`MAX_POINTS`]); default 8.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub points: Option<Spanned<i64>>,
-    /// `small-angle` (default) or `full-angle`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub form: Option<Spanned<String>>,
-    /// Flight speed of the hub in its plane (m/s), parameters only; default 0 (hover).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub forward: Option<Spanned<Scalar>>,
-    /// Direction of flight in the ground frame, perpendicular to `z`; default `y`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub heading: Option<Spanned<RawAxis>>,
-    /// Blade azimuth `psi(t)` (rad) for cyclic pitch, an expression of `t` and the parameters;
-    /// default `rotor_speed * t`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub azimuth: Option<Spanned<String>>,
-    /// `[aerodynamics.momentum]`: the inflow found by momentum theory at the operating point.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub momentum: Option<RawMomentum>,
-    /// `[[aerodynamics.sections]]`.
-    #[serde(default)]
-    pub sections: Vec<RawSection>,
-}
 
-/// `[aerodynamics.momentum]`.
-#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawMomentum {
-    /// The parameter the runtime sets so that the inflow satisfies momentum theory
-    /// (`aerodynamics.inflow` must read it).
-    pub parameter: Spanned<String>,
-    /// Disc radius (m), parameters only.
-    pub radius: Spanned<Scalar>,
-    /// How many times the modelled sections' mean thrust the disc carries, parameters only; default 1
-    /// (a rotor description's sections are every blade's; a single-blade tree gives the rotor's
-    /// blade count).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub blades: Option<Spanned<Scalar>>,
-    /// Axial climb velocity (m/s, up), parameters only; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub climb: Option<Spanned<Scalar>>,
-}
 
 /// Validated momentum theory of the inflow.
 #[derive(Debug, Clone, PartialEq)]
@@ -114,58 +65,6 @@ pub struct Momentum {
     pub climb: Ast,
 }
 
-/// `[[aerodynamics.sections]]`.
-#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawSection {
-    /// The body the section is on.
-    pub body: Spanned<String>,
-    /// Span axis in the body frame (default `-y`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub span_axis: Option<Spanned<RawAxis>>,
-    /// Leading-edge direction in the body frame (default `x`), perpendicular to the span axis.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub leading_edge: Option<Spanned<RawAxis>>,
-    /// Start of the span (m from the body origin along the span axis), parameters only.
-    pub from: Spanned<Scalar>,
-    /// End of the span (m), parameters only; more than `from`.
-    pub to: Spanned<Scalar>,
-    /// Chord (m), parameters only.
-    pub chord: Spanned<Scalar>,
-    /// Lift-curve slope (1/rad), parameters only.
-    pub lift_slope: Spanned<Scalar>,
-    /// Profile-drag coefficient, parameters only; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub drag: Option<Spanned<Scalar>>,
-    /// Pitch of the section relative to the body's chord line (rad), parameters only; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pitch: Option<Spanned<Scalar>>,
-    /// Linear twist (rad per m of span position `s`), parameters only; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub twist: Option<Spanned<Scalar>>,
-    /// Cosine cyclic pitch `theta_1c` (rad, times `cos psi`), parameters only; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cyclic_cos: Option<Spanned<Scalar>>,
-    /// Sine cyclic pitch `theta_1s` (rad, times `sin psi`), parameters only; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cyclic_sin: Option<Spanned<Scalar>>,
-    /// Chordwise position of the aerodynamic centre ahead of the span axis (m, along the leading
-    /// edge), parameters only; default 0. The loads act there: their moment about the span axis
-    /// is the aerodynamic pitching moment.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ac_offset: Option<Spanned<Scalar>>,
-    /// Section pitching-moment coefficient about the aerodynamic centre (nose up), parameters
-    /// only; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub moment: Option<Spanned<Scalar>>,
-    /// The azimuth `psi(t)` of this section's blade for its cyclic pitch (an expression of `t`);
-    /// default `[aerodynamics] azimuth`. A rotor's blade template sets it for each copy.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub azimuth: Option<Spanned<String>>,
-    /// For a copy on a rotor blade: the template section's index and the blade (for messages).
-    #[serde(skip)]
-    pub copy_of: Option<(usize, usize)>,
-}
 
 /// The section-load formula (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

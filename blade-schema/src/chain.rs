@@ -23,12 +23,13 @@ use std::collections::HashSet;
 
 use toml::Spanned;
 
-use crate::description::{check_identifier, Allowed, Coordinate, Ctx, Kind, Names, Parameter};
 use crate::error::FileError;
 use crate::expr::Ast;
 use crate::limits::MAX_SEGMENTS;
-use crate::tree::Inertia;
-use crate::raw::{RawChain, RawDescription, RawLink};
+use crate::names::{check_identifier, Allowed, Coordinate, Ctx, Names, Parameter, SymbolKind};
+use crate::raw::{RawAxis, RawBody, RawChain, RawCoordinate, RawDescription, RawJoint, RawJointSpring, RawLink, RawVector, Scalar};
+pub use crate::tree::Hinge;
+use crate::tree::{Inertia, Tree, GROUND};
 
 /// A validated chain.
 #[derive(Debug, Clone)]
@@ -43,6 +44,8 @@ pub struct Chain {
     pub flap_angles: FlapAngles,
     /// The links, root to tip (one coordinate each, in order).
     pub links: Vec<Link>,
+    /// The tree the chain stands for in relative angles ([`Chain::tree`]).
+    tree: Option<Tree>,
 }
 
 /// How flap coordinates are measured.
@@ -53,29 +56,6 @@ pub enum FlapAngles {
     /// A flap coordinate is the elevation of its link above the rotor plane
     /// (the paper's Flap-Flap convention).
     Absolute,
-}
-
-/// Kind of hinge of a link.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Hinge {
-    /// Rotation about the hub axis direction (`+z` of the link frame): lead-lag.
-    Lag,
-    /// Rotation about the link frame's `-x` axis (out of the rotor plane): flap.
-    Flap,
-    /// Rotation about the link's own axis (`-y` of the link frame, nose up
-    /// positive): pitch or feathering. Derived by the recursive path only.
-    Pitch,
-}
-
-impl Hinge {
-    /// Name as written in descriptions.
-    pub fn name(self) -> &'static str {
-        match self {
-            Hinge::Lag => "lag",
-            Hinge::Flap => "flap",
-            Hinge::Pitch => "pitch",
-        }
-    }
 }
 
 /// A validated link; its coordinate is the link's index in [`Chain::links`].
@@ -137,8 +117,8 @@ pub(crate) fn coordinates(ctx: &Ctx, chain: &RawChain, names: &mut Names, seen: 
         if !seen.insert(name.clone()) {
             return Err(ctx.err(Some(link.coordinate.span()), field, format!("duplicate name `{name}`")));
         }
-        names.kinds.insert(name.clone(), Kind::Coordinate);
-        let kind = hinge(ctx, link, i)?.name();
+        names.kinds.insert(name.clone(), SymbolKind::Coordinate);
+        let kind = hinge(ctx, link, "chain.links", i)?.name();
         out.push(Coordinate {
             name: name.clone(),
             label: if link.label.is_empty() { format!("{kind} angle of link {}", i + 1) } else { link.label.clone() },
@@ -149,13 +129,108 @@ pub(crate) fn coordinates(ctx: &Ctx, chain: &RawChain, names: &mut Names, seen: 
     Ok(out)
 }
 
-fn hinge(ctx: &Ctx, link: &RawLink, i: usize) -> Result<Hinge, FileError> {
-    match link.hinge.get_ref().as_str() {
-        "lag" => Ok(Hinge::Lag),
-        "flap" => Ok(Hinge::Flap),
-        "pitch" => Ok(Hinge::Pitch),
-        other => Err(ctx.err(Some(link.hinge.span()), format!("chain.links[{i}].hinge"), format!("unknown hinge type `{other}`; use \"lag\", \"flap\" or \"pitch\""))),
+/// The hinge of link `i` of the links at `field` (`chain.links`, `rotor.blade.chain.links`).
+fn hinge(ctx: &Ctx, link: &RawLink, field: &str, i: usize) -> Result<Hinge, FileError> {
+    let name = link.hinge.get_ref();
+    Hinge::named(name).ok_or_else(|| ctx.err(Some(link.hinge.span()), format!("{field}[{i}].hinge"), format!("unknown hinge type `{name}`; use \"lag\", \"flap\" or \"pitch\"")))
+}
+
+/// The bodies and joints of a chain's links: its one layout, written as a tree, for a `[chain]`
+/// ([`Chain::tree`]) and for a rotor's `[rotor.blade.chain]` template alike.
+pub(crate) struct LinkTree {
+    /// One coordinate per link, in order.
+    pub(crate) coordinates: Vec<RawCoordinate>,
+    /// `link_1` .. `link_N`.
+    pub(crate) bodies: Vec<RawBody>,
+    /// `hinge_1` .. `hinge_N`.
+    pub(crate) joints: Vec<RawJoint>,
+}
+
+/// `-(text)` as a scalar: a number negated, an expression wrapped.
+fn negated(s: &Spanned<String>) -> Spanned<Scalar> {
+    let text = s.get_ref().trim();
+    let value = match text.parse::<f64>() {
+        Ok(v) => Scalar::Number(-v),
+        Err(_) => Scalar::Text(format!("-({text})")),
+    };
+    Spanned::new(s.span(), value)
+}
+
+/// `(0, -length, 0)`: a distance along the link (every link points along `-y` of its frame).
+fn along(s: &Spanned<String>) -> RawVector {
+    Spanned::new(s.span(), vec![Spanned::new(s.span(), Scalar::Number(0.0)), negated(s), Spanned::new(s.span(), Scalar::Number(0.0))])
+}
+
+fn text(s: &Spanned<String>) -> Spanned<Scalar> {
+    Spanned::new(s.span(), Scalar::Text(s.get_ref().clone()))
+}
+
+/// Whether an expression is the number zero (no spring, no damper).
+fn is_zero_text(s: &Spanned<String>) -> bool {
+    s.get_ref().trim().parse::<f64>().is_ok_and(|v| v == 0.0)
+}
+
+/// The layout of `links` hinged at `hub_radius` from the origin of body `parent`, the one
+/// convention of chains (`docs/model-description.md`, "Chains"): link `i` (from 1) is body
+/// `link_i` on the revolute joint `hinge_i` about its hinge's axis ([`Hinge::axis`]), at
+/// `(0, -hinge_to_next)` of the previous link (`(0, -hub_radius, 0)` in `parent` for the
+/// first), swept by `sweep` (a fixed turn about the lag axis before the hinge), turning by
+/// `offset + q_i`, with its mass at `(0, -hinge_to_mass, 0)` and its principal inertia in the
+/// link frame, its spring and damper on `q_i`. Refuses an unknown hinge and a missing
+/// `hinge_to_next`, named at `field` (`chain.links`, `rotor.blade.chain.links`).
+pub(crate) fn link_tree(ctx: &Ctx, links: &[RawLink], hub_radius: &Spanned<String>, parent: &str, field: &str) -> Result<LinkTree, FileError> {
+    let n = links.len();
+    let mut out = LinkTree { coordinates: Vec::with_capacity(n), bodies: Vec::with_capacity(n), joints: Vec::with_capacity(n) };
+    let mut previous: Option<&RawLink> = None;
+    for (i, link) in links.iter().enumerate() {
+        let hinge = hinge(ctx, link, field, i)?;
+        if link.hinge_to_next.is_none() && i + 1 < n {
+            return Err(ctx.err(Some(link.coordinate.span()), format!("{field}[{i}].hinge_to_next"), "missing `hinge_to_next`: the distance from this hinge to the next one (m)"));
+        }
+        out.coordinates.push(RawCoordinate { name: link.coordinate.clone(), label: link.label.clone(), unit: "rad".to_owned(), forcible: link.forcible });
+        let body = format!("link_{}", i + 1);
+        out.bodies.push(RawBody { name: Spanned::new(link.coordinate.span(), body.clone()), mass: Some(text(&link.mass)), com: Some(along(&link.hinge_to_mass)), inertia: link.inertia.clone(), products: None, note: link.note.clone() });
+        let (joint_parent, offset) = match previous {
+            None => (parent.to_owned(), along(hub_radius)),
+            Some(p) => (format!("link_{i}"), along(p.hinge_to_next.as_ref().expect("checked above"))),
+        };
+        let at = link.hinge.span();
+        out.joints.push(RawJoint {
+            axis: Some(Spanned::new(at.clone(), RawAxis::Named(hinge.name().to_owned()))),
+            coordinate: Some(link.coordinate.clone()),
+            preset: link.offset.as_ref().map(text),
+            offset: Some(offset),
+            sweep: link.sweep.as_ref().map(text),
+            spring: (!is_zero_text(&link.spring)).then(|| Spanned::new(link.spring.span(), RawJointSpring { stiffness: Some(text(&link.spring)), rest: None, potential: None })),
+            damper: (!is_zero_text(&link.damper)).then(|| text(&link.damper)),
+            ..RawJoint::bare(format!("hinge_{}", i + 1), joint_parent, body, "revolute", at.clone())
+        });
+        previous = Some(link);
     }
+    Ok(out)
+}
+
+/// The tree a `[chain]` stands for in relative angles: the ground turns the hub about `+z` by
+/// `rotor_speed * t` (joint `spin`, body `hub`, with the hub mass at the first hinge), and the
+/// links hang from the hub ([`link_tree`]); validated as any tree.
+fn chain_tree(ctx: &Ctx, raw: &RawDescription, chain: &RawChain, names: &Names, coordinates: &[Coordinate], parameters: &[Parameter]) -> Result<Tree, FileError> {
+    let links = link_tree(ctx, &chain.links, &chain.hub_radius, "hub", "chain.links")?;
+    let at = chain.rotor_speed.span();
+    let hub = RawBody {
+        name: Spanned::new(at.clone(), "hub".to_owned()),
+        mass: chain.hub_mass.as_ref().map(text),
+        com: Some(along(&chain.hub_radius)),
+        inertia: None,
+        products: None,
+        note: "the hub; its mass sits at the first hinge".to_owned(),
+    };
+    let spin = RawJoint {
+        axis: Some(Spanned::new(at.clone(), RawAxis::Named("z".to_owned()))),
+        angle: Some(Spanned::new(at.clone(), format!("({})*t", chain.rotor_speed.get_ref().trim()))),
+        ..RawJoint::bare("spin".to_owned(), GROUND.to_owned(), "hub".to_owned(), "revolute", at.clone())
+    };
+    let tree = RawDescription { bodies: std::iter::once(hub).chain(links.bodies).collect(), joints: std::iter::once(spin).chain(links.joints).collect(), chain: None, ..raw.clone() };
+    crate::tree::validate(ctx, &tree, names, coordinates, parameters)
 }
 
 /// A parameter-only expression of the chain, checked and evaluated at the defaults.
@@ -187,7 +262,7 @@ fn is_zero(a: &Ast) -> bool {
 
 /// Validates the links: expressions, lengths, masses, inertias, and that every
 /// coordinate moves a mass (or, for a pitch hinge, an inertia).
-pub(crate) fn validate(ctx: &Ctx, chain: &RawChain, names: &Names, coordinates: &[Coordinate], parameters: &[Parameter]) -> Result<Chain, FileError> {
+pub(crate) fn validate(ctx: &Ctx, raw_description: &RawDescription, chain: &RawChain, names: &Names, coordinates: &[Coordinate], parameters: &[Parameter]) -> Result<Chain, FileError> {
     let flap_angles = match chain.flap_angles.as_ref().map(|s| (s.get_ref().as_str(), s.span())) {
         None | Some(("relative", _)) => FlapAngles::Relative,
         Some(("absolute", _)) => FlapAngles::Absolute,
@@ -258,7 +333,7 @@ pub(crate) fn validate(ctx: &Ctx, chain: &RawChain, names: &Names, coordinates: 
                 (Some(Inertia { xx, yy, zz, xy: z(), xz: z(), yz: z() }).filter(|i| !i.is_zero()), vals[1])
             }
         };
-        let hinge_kind = hinge(ctx, raw, i)?;
+        let hinge_kind = hinge(ctx, raw, "chain.links", i)?;
         if hinge_kind == Hinge::Pitch && flap_angles == FlapAngles::Absolute {
             return Err(ctx.err(Some(raw.hinge.span()), f("hinge"), "pitch hinges need relative angles; remove `flap_angles = \"absolute\"`"));
         }
@@ -320,11 +395,20 @@ pub(crate) fn validate(ctx: &Ctx, chain: &RawChain, names: &Names, coordinates: 
         }
         None => None,
     };
-    let chain_out = Chain { hub_radius: hub_radius.ast, hub_mass, rotor_speed: rotor_speed.ast, flap_angles, links };
-    Ok(chain_out)
+    let tree = match flap_angles {
+        FlapAngles::Relative => Some(chain_tree(ctx, raw_description, chain, names, coordinates, parameters)?),
+        FlapAngles::Absolute => None,
+    };
+    Ok(Chain { hub_radius: hub_radius.ast, hub_mass, rotor_speed: rotor_speed.ast, flap_angles, links, tree })
 }
 
 impl Chain {
+    /// The tree this chain stands for, in the relative-angle convention (`None` for
+    /// `flap_angles = "absolute"`, whose coordinates are not joint angles): see [`link_tree`].
+    pub fn tree(&self) -> Option<Tree> {
+        self.tree.clone()
+    }
+
     /// The number of runs of consecutive rotations about the same axis in the
     /// relative-angle convention, the hub's rotation about `z` being the first:
     /// a sweep (about `z`) or a hinge about the other axis starts a new run.
@@ -333,17 +417,60 @@ impl Chain {
     /// size grows exponentially with the number of runs, so chains with more
     /// than [`crate::limits::MAX_ROTATION_RUNS`] runs are derived recursively.
     pub fn rotation_runs(&self) -> usize {
-        let mut axes = vec![Hinge::Lag];
-        for link in &self.links {
-            if link.sweep.is_some() && axes.last() != Some(&Hinge::Lag) {
-                axes.push(Hinge::Lag);
-            }
-            if axes.last() != Some(&link.hinge) {
-                axes.push(link.hinge);
-            }
-        }
-        axes.len()
+        self.rotations().filter(|r| r.new_run).count()
     }
+
+    /// The chain's rotations in the relative-angle convention, root to tip: the hub's spin
+    /// (about the lag axis), then for each link its sweep (a fixed turn about the lag axis), if
+    /// any, and its hinge; each marked when it starts a new run (its axis is not the previous
+    /// rotation's). Consecutive rotations about one axis add their angles: the closed form's
+    /// compound angles are the runs (`codegen`'s mechanics), and their number decides whether
+    /// the closed form applies ([`Chain::rotation_runs`]).
+    pub fn rotations(&self) -> impl Iterator<Item = Rotation<'_>> {
+        let spin = Rotation { turn: Turn::Spin, axis: Hinge::Lag, new_run: true };
+        let mut axis = Hinge::Lag;
+        let steps = self.links.iter().enumerate().flat_map(move |(i, link)| {
+            let mut out = Vec::with_capacity(2);
+            if let Some(angle) = &link.sweep {
+                out.push(Rotation { turn: Turn::Sweep { link: i, angle }, axis: Hinge::Lag, new_run: axis != Hinge::Lag });
+                axis = Hinge::Lag;
+            }
+            out.push(Rotation { turn: Turn::Hinge { link: i }, axis: link.hinge, new_run: axis != link.hinge });
+            axis = link.hinge;
+            out
+        });
+        std::iter::once(spin).chain(steps)
+    }
+}
+
+/// One rotation of a chain ([`Chain::rotations`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Rotation<'a> {
+    /// What turns.
+    pub turn: Turn<'a>,
+    /// About which axis ([`Hinge::axis`]).
+    pub axis: Hinge,
+    /// Whether it starts a run (its axis is not the previous rotation's).
+    pub new_run: bool,
+}
+
+/// What a [`Rotation`] is.
+#[derive(Debug, Clone, Copy)]
+pub enum Turn<'a> {
+    /// The hub's spin, `rotor_speed * t`.
+    Spin,
+    /// Link `link`'s sweep, a fixed turn by `-angle` about the lag axis.
+    Sweep {
+        /// The link.
+        link: usize,
+        /// The sweep angle (rad).
+        angle: &'a Ast,
+    },
+    /// Link `link`'s hinge, turning by `offset + q`.
+    Hinge {
+        /// The link (and its coordinate).
+        link: usize,
+    },
 }
 
 impl Chain {

@@ -13,12 +13,14 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use crate::chain::{self, Chain};
-use crate::tree::{self, Tree};
 use crate::error::{FileError, Source};
 use crate::expr::{self, Ast};
-use crate::raw::RawDescription;
 use crate::limits::MAX_SEGMENTS;
+pub use crate::names::{Coordinate, Parameter, RESERVED_NAMES};
+use crate::names::{check_identifier, Allowed, Ctx, Names, SymbolKind};
+use crate::raw::RawDescription;
 use crate::suggest::closest;
+use crate::tree::{self, Tree};
 
 /// A validated model description.
 #[derive(Debug, Clone)]
@@ -85,34 +87,6 @@ pub struct Points {
     pub dampers: Vec<Damper>,
 }
 
-/// A generalised coordinate.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Coordinate {
-    /// Identifier.
-    pub name: String,
-    /// Human-readable label.
-    pub label: String,
-    /// Unit (normally `rad`).
-    pub unit: String,
-    /// Whether an external generalised force may act on it.
-    pub forcible: bool,
-}
-
-/// A parameter with its default value.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Parameter {
-    /// Identifier.
-    pub name: String,
-    /// Default value in `unit`.
-    pub default: f64,
-    /// SI unit.
-    pub unit: String,
-    /// One-line meaning.
-    pub meaning: String,
-    /// Optional note (sources, alternative values).
-    pub note: String,
-}
-
 /// A named point with its inertial position.
 #[derive(Debug, Clone)]
 pub struct Point {
@@ -160,9 +134,6 @@ pub struct Damper {
     pub coefficient: Ast,
 }
 
-/// Names a user may not take: the time symbol, constants, functions, and
-/// single letters the computer-algebra system reserves.
-pub const RESERVED_NAMES: [&str; 10] = ["t", "pi", "e", "i", "sin", "cos", "tan", "exp", "log", "sqrt"];
 
 /// Reads and validates a description file.
 pub fn load(path: &Path) -> Result<Description, FileError> {
@@ -176,106 +147,6 @@ pub fn parse_str(path: &Path, text: &str) -> Result<Description, FileError> {
     let src = Source::new(&file, text);
     let raw: RawDescription = toml::from_str(text).map_err(|e| src.toml_error(&e, "invalid TOML: "))?;
     validate(path, &src, raw)
-}
-
-/// Context of a validation: the source and the names declared so far.
-#[derive(Clone, Copy)]
-pub(crate) struct Ctx<'a> {
-    pub(crate) src: &'a Source<'a>,
-}
-
-impl Ctx<'_> {
-    pub(crate) fn err(&self, span: Option<std::ops::Range<usize>>, field: impl Into<String>, message: impl Into<String>) -> FileError {
-        self.src.err(span, field, message)
-    }
-
-    /// Parses a number-or-expression field ([`crate::raw::Scalar`]); errors
-    /// point inside the string literal.
-    pub(crate) fn scalar(&self, value: &Spanned<crate::raw::Scalar>, field: &str) -> Result<Ast, FileError> {
-        match value.get_ref() {
-            crate::raw::Scalar::Number(v) if v.is_finite() => Ok(Ast::Num(*v)),
-            crate::raw::Scalar::Number(_) => Err(self.err(Some(value.span()), field, "must be a finite number")),
-            crate::raw::Scalar::Text(t) => self.expr(&Spanned::new(value.span(), t.clone()), field),
-        }
-    }
-
-    /// Parses an expression field; errors point inside the string literal.
-    pub(crate) fn expr(&self, value: &Spanned<String>, field: &str) -> Result<Ast, FileError> {
-        let span = value.span();
-        expr::parse(value.get_ref()).map_err(|e| {
-            // The span covers the quoted literal; the text starts one byte later.
-            let at = span.start + 1 + e.offset;
-            self.err(Some(at..at + 1), field, format!("syntax error: {}", e.message))
-        })
-    }
-}
-
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Kind {
-    Coordinate,
-    Parameter,
-}
-
-/// Which symbols an expression may mention.
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Allowed {
-    /// Parameters only (masses, stiffnesses).
-    Constants,
-    /// Parameters, coordinates and `t` (positions).
-    Kinematic,
-    /// Parameters and `t` (prescribed motions).
-    Time,
-}
-
-/// The shared namespace of coordinates and parameters.
-pub(crate) struct Names {
-    pub(crate) kinds: BTreeMap<String, Kind>,
-}
-
-impl Names {
-    pub(crate) fn check(&self, ctx: &Ctx, value: &Spanned<String>, ast: &Ast, field: &str, allowed: Allowed) -> Result<(), FileError> {
-        for (name, offset) in ast.symbols() {
-            let at = value.span().start + 1 + offset;
-            let span = Some(at..at + 1);
-            match (self.kinds.get(name), allowed) {
-                (Some(Kind::Parameter), _) => {}
-                (Some(Kind::Coordinate), Allowed::Kinematic) => {}
-                (Some(Kind::Coordinate), Allowed::Constants) => {
-                    return Err(ctx.err(span, field, format!("`{name}` is a coordinate; this field may only use parameters")));
-                }
-                (Some(Kind::Coordinate), Allowed::Time) => {
-                    return Err(ctx.err(span, field, format!("`{name}` is a coordinate; a prescribed motion may only use parameters and `t`")));
-                }
-                (None, Allowed::Kinematic | Allowed::Time) if name == "t" => {}
-                (None, Allowed::Constants) if name == "t" => {
-                    return Err(ctx.err(span, field, "this field may not depend on time `t`"));
-                }
-                (None, _) => {
-                    let hint = closest(name, self.kinds.keys().map(String::as_str))
-                        .map(|c| format!(" (did you mean `{c}`?)"))
-                        .unwrap_or_else(|| " (declare it under [[parameters]] or [[coordinates]])".to_owned());
-                    return Err(ctx.err(span, field, format!("unknown symbol `{name}`{hint}")));
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
-pub(crate) fn check_identifier(ctx: &Ctx, name: &Spanned<String>, field: &str) -> Result<(), FileError> {
-    let s = name.get_ref();
-    let span = Some(name.span());
-    let valid = s.chars().next().is_some_and(|c| c.is_ascii_alphabetic()) && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if !valid {
-        return Err(ctx.err(span, field, format!("`{s}` is not a valid name (a letter, then letters, digits or `_`)")));
-    }
-    if s.ends_with('_') || s.contains("__") {
-        return Err(ctx.err(span, field, format!("`{s}` may not end with `_` or contain `__` (reserved for generated names)")));
-    }
-    if RESERVED_NAMES.contains(&s.as_str()) {
-        return Err(ctx.err(span, field, format!("`{s}` is reserved (time, a constant or a function); choose another name")));
-    }
-    Ok(())
 }
 
 /// Validates a raw description read from `path` (whose text `src` holds).
@@ -318,7 +189,7 @@ fn validate_expanded(path: &Path, ctx: &Ctx, raw: RawDescription, rotor: Option<
         if !seen.insert(c.name.get_ref().clone()) {
             return Err(ctx.err(Some(c.name.span()), field, format!("duplicate name `{}`", c.name.get_ref())));
         }
-        names.kinds.insert(c.name.get_ref().clone(), Kind::Coordinate);
+        names.kinds.insert(c.name.get_ref().clone(), SymbolKind::Coordinate);
         coordinates.push(Coordinate {
             name: c.name.get_ref().clone(),
             label: if c.label.is_empty() { c.name.get_ref().clone() } else { c.label.clone() },
@@ -332,7 +203,7 @@ fn validate_expanded(path: &Path, ctx: &Ctx, raw: RawDescription, rotor: Option<
         check_identifier(&ctx, &p.name, &field)?;
         let pname = p.name.get_ref();
         if !seen.insert(pname.clone()) {
-            let what = if names.kinds.get(pname) == Some(&Kind::Coordinate) { "a coordinate" } else { "another parameter" };
+            let what = if names.kinds.get(pname) == Some(&SymbolKind::Coordinate) { "a coordinate" } else { "another parameter" };
             return Err(ctx.err(Some(p.name.span()), field, format!("duplicate name `{pname}`: already used by {what}")));
         }
         let value = *p.default.get_ref();
@@ -347,14 +218,14 @@ fn validate_expanded(path: &Path, ctx: &Ctx, raw: RawDescription, rotor: Option<
         if p.unit == "kg" && value <= 0.0 {
             return Err(ctx.err(Some(p.default.span()), dfield, format!("`{pname}` is a mass (kg); its default must be positive, got {}", crate::Num(value))));
         }
-        names.kinds.insert(pname.clone(), Kind::Parameter);
+        names.kinds.insert(pname.clone(), SymbolKind::Parameter);
         parameters.push(Parameter { name: pname.clone(), default: value, unit: p.unit.clone(), meaning: p.meaning.clone(), note: p.note.clone() });
     }
 
     let gravity = gravity(&ctx, &raw, &names)?;
     let rotor_speed = rotor_speed(&ctx, &raw, &parameters)?;
     let body = match &raw.chain {
-        Some(chain) => Body::Chain(chain::validate(&ctx, chain, &names, &coordinates, &parameters)?),
+        Some(chain) => Body::Chain(chain::validate(&ctx, &raw, chain, &names, &coordinates, &parameters)?),
         None if tree::is_tree(&raw) => Body::Tree(tree::validate(&ctx, &raw, &names, &coordinates, &parameters)?),
         None => Body::Points(points(&ctx, &raw, &mut names, &seen, &coordinates, &parameters)?),
     };

@@ -60,10 +60,10 @@ pub struct RawDescription {
     pub joints: Vec<RawJoint>,
     /// `[rotor]`: `Nb` copies of a blade template on the hub (rotor descriptions).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rotor: Option<crate::rotor::RawRotor>,
+    pub rotor: Option<RawRotor>,
     /// `[aerodynamics]`: sections on the bodies of a tree.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aerodynamics: Option<crate::aero::RawAerodynamics>,
+    pub aerodynamics: Option<RawAerodynamics>,
 }
 
 /// `[model]`.
@@ -385,4 +385,197 @@ pub struct RawJoint {
     /// Free text.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub note: String,
+}
+
+impl RawJoint {
+    /// A joint `name` of `kind` from `parent` to `child` with nothing else given (no axis,
+    /// motion, offset, orientation, spring or damper), every value placed at `at`: what a
+    /// generated tree (a chain's layout, a rotor's spin joints) starts from.
+    pub fn bare(name: String, parent: String, child: String, kind: &str, at: std::ops::Range<usize>) -> RawJoint {
+        let here = |v: String| Spanned::new(at.clone(), v);
+        RawJoint {
+            name: here(name),
+            parent: here(parent),
+            child: here(child),
+            kind: here(kind.to_owned()),
+            axis: None,
+            coordinate: None,
+            angle: None,
+            displacement: None,
+            preset: None,
+            offset: None,
+            sweep: None,
+            prelag: None,
+            precone: None,
+            droop: None,
+            spring: None,
+            damper: None,
+            note: String::new(),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// `[rotor]`.
+
+/// `[rotor]`.
+#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRotor {
+    /// Number of blades, 1 to [`MAX_BLADES`].
+    pub blades: Spanned<i64>,
+    /// The rotor-speed parameter (rad/s); the rotor turns about `+z` of the hub body.
+    pub speed: Spanned<String>,
+    /// Azimuth of blade 1 at `t = 0` (rad, a number); default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<Spanned<f64>>,
+    /// The body the rotor turns on (a body of `[[bodies]]`, or `ground`); default `ground`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hub: Option<Spanned<String>>,
+    /// Parameters that get one factor per blade (`p_factor_k`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub per_blade: Vec<Spanned<String>>,
+    /// The blade template.
+    pub blade: RawRotorBlade,
+}
+
+/// `[rotor.blade]`: the template of one blade, attached to the rotating frame `azimuth`.
+#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRotorBlade {
+    /// The blade's coordinates (one copy per blade, `<name>_k`).
+    #[serde(default)]
+    pub coordinates: Vec<RawCoordinate>,
+    /// The blade's bodies.
+    #[serde(default)]
+    pub bodies: Vec<RawBody>,
+    /// The blade's joints; the root joint's parent is `azimuth`.
+    #[serde(default)]
+    pub joints: Vec<RawJoint>,
+    /// The blade as a chain of hinged links instead (`[rotor.blade.chain]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chain: Option<RawBladeChain>,
+}
+
+/// `[rotor.blade.chain]`: a blade template written as a chain of hinged links (the links of
+/// `[[chain.links]]`, in relative angles), hinged at `hub_radius` from the rotor axis.
+#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBladeChain {
+    /// Rotor axis to the first hinge (m), parameters only.
+    pub hub_radius: Spanned<String>,
+    /// A point mass at the first hinge (kg), turning with the blade, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hub_mass: Option<Spanned<String>>,
+    /// `[[rotor.blade.chain.links]]`, root to tip.
+    #[serde(default)]
+    pub links: Vec<RawLink>,
+}
+
+// ---------------------------------------------------------------------------
+// `[aerodynamics]`.
+
+/// `[aerodynamics]`.
+#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAerodynamics {
+    /// Air density (kg/m^3), parameters only.
+    pub density: Spanned<Scalar>,
+    /// Uniform inflow velocity (m/s, down through the rotor along `-z` of the ground), parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inflow: Option<Spanned<Scalar>>,
+    /// Gauss-Legendre points per section (1 to [`crate::aero::MAX_POINTS`]); default 8.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Spanned<i64>>,
+    /// `small-angle` (default) or `full-angle`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub form: Option<Spanned<String>>,
+    /// Flight speed of the hub in its plane (m/s), parameters only; default 0 (hover).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forward: Option<Spanned<Scalar>>,
+    /// Direction of flight in the ground frame, perpendicular to `z`; default `y`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<Spanned<RawAxis>>,
+    /// Blade azimuth `psi(t)` (rad) for cyclic pitch, an expression of `t` and the parameters;
+    /// default `rotor_speed * t`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub azimuth: Option<Spanned<String>>,
+    /// `[aerodynamics.momentum]`: the inflow found by momentum theory at the operating point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub momentum: Option<RawMomentum>,
+    /// `[[aerodynamics.sections]]`.
+    #[serde(default)]
+    pub sections: Vec<RawSection>,
+}
+
+/// `[aerodynamics.momentum]`.
+#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMomentum {
+    /// The parameter the runtime sets so that the inflow satisfies momentum theory
+    /// (`aerodynamics.inflow` must read it).
+    pub parameter: Spanned<String>,
+    /// Disc radius (m), parameters only.
+    pub radius: Spanned<Scalar>,
+    /// How many times the modelled sections' mean thrust the disc carries, parameters only; default 1
+    /// (a rotor description's sections are every blade's; a single-blade tree gives the rotor's
+    /// blade count).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blades: Option<Spanned<Scalar>>,
+    /// Axial climb velocity (m/s, up), parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub climb: Option<Spanned<Scalar>>,
+}
+
+/// `[[aerodynamics.sections]]`.
+#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSection {
+    /// The body the section is on.
+    pub body: Spanned<String>,
+    /// Span axis in the body frame (default `-y`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub span_axis: Option<Spanned<RawAxis>>,
+    /// Leading-edge direction in the body frame (default `x`), perpendicular to the span axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub leading_edge: Option<Spanned<RawAxis>>,
+    /// Start of the span (m from the body origin along the span axis), parameters only.
+    pub from: Spanned<Scalar>,
+    /// End of the span (m), parameters only; more than `from`.
+    pub to: Spanned<Scalar>,
+    /// Chord (m), parameters only.
+    pub chord: Spanned<Scalar>,
+    /// Lift-curve slope (1/rad), parameters only.
+    pub lift_slope: Spanned<Scalar>,
+    /// Profile-drag coefficient, parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drag: Option<Spanned<Scalar>>,
+    /// Pitch of the section relative to the body's chord line (rad), parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch: Option<Spanned<Scalar>>,
+    /// Linear twist (rad per m of span position `s`), parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub twist: Option<Spanned<Scalar>>,
+    /// Cosine cyclic pitch `theta_1c` (rad, times `cos psi`), parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cyclic_cos: Option<Spanned<Scalar>>,
+    /// Sine cyclic pitch `theta_1s` (rad, times `sin psi`), parameters only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cyclic_sin: Option<Spanned<Scalar>>,
+    /// Chordwise position of the aerodynamic centre ahead of the span axis (m, along the leading
+    /// edge), parameters only; default 0. The loads act there: their moment about the span axis
+    /// is the aerodynamic pitching moment.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ac_offset: Option<Spanned<Scalar>>,
+    /// Section pitching-moment coefficient about the aerodynamic centre (nose up), parameters
+    /// only; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moment: Option<Spanned<Scalar>>,
+    /// The azimuth `psi(t)` of this section's blade for its cyclic pitch (an expression of `t`);
+    /// default `[aerodynamics] azimuth`. A rotor's blade template sets it for each copy.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub azimuth: Option<Spanned<String>>,
+    /// For a copy on a rotor blade: the template section's index and the blade (for messages).
+    #[serde(skip)]
+    pub copy_of: Option<(usize, usize)>,
 }

@@ -31,8 +31,9 @@ use std::collections::HashSet;
 
 use toml::Spanned;
 
-use crate::description::Ctx;
 use crate::error::FileError;
+use crate::names::Ctx;
+pub use crate::raw::{RawBladeChain, RawRotor, RawRotorBlade};
 use crate::raw::{RawBody, RawCoordinate, RawDescription, RawJoint, RawParameter, Scalar};
 use crate::suggest::{closest, did_you_mean};
 
@@ -59,72 +60,13 @@ pub struct Rotor {
     pub per_blade: Vec<String>,
 }
 
-/// `[rotor]`.
-#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawRotor {
-    /// Number of blades, 1 to [`MAX_BLADES`].
-    pub blades: Spanned<i64>,
-    /// The rotor-speed parameter (rad/s); the rotor turns about `+z` of the hub body.
-    pub speed: Spanned<String>,
-    /// Azimuth of blade 1 at `t = 0` (rad, a number); default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub phase: Option<Spanned<f64>>,
-    /// The body the rotor turns on (a body of `[[bodies]]`, or `ground`); default `ground`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hub: Option<Spanned<String>>,
-    /// Parameters that get one factor per blade (`p_factor_k`).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub per_blade: Vec<Spanned<String>>,
-    /// The blade template.
-    pub blade: RawRotorBlade,
-}
 
-/// `[rotor.blade]`: the template of one blade, attached to the rotating frame `azimuth`.
-#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawRotorBlade {
-    /// The blade's coordinates (one copy per blade, `<name>_k`).
-    #[serde(default)]
-    pub coordinates: Vec<RawCoordinate>,
-    /// The blade's bodies.
-    #[serde(default)]
-    pub bodies: Vec<RawBody>,
-    /// The blade's joints; the root joint's parent is `azimuth`.
-    #[serde(default)]
-    pub joints: Vec<RawJoint>,
-    /// The blade as a chain of hinged links instead (`[rotor.blade.chain]`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub chain: Option<RawBladeChain>,
-}
 
-/// `[rotor.blade.chain]`: a blade template written as a chain of hinged links (the links of
-/// `[[chain.links]]`, in relative angles), hinged at `hub_radius` from the rotor axis.
-#[derive(Debug, Clone, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawBladeChain {
-    /// Rotor axis to the first hinge (m), parameters only.
-    pub hub_radius: Spanned<String>,
-    /// A point mass at the first hinge (kg), turning with the blade, if any.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hub_mass: Option<Spanned<String>>,
-    /// `[[rotor.blade.chain.links]]`, root to tip.
-    #[serde(default)]
-    pub links: Vec<crate::raw::RawLink>,
-}
 
-/// Whether an expression is the number zero (no spring, no damper).
-fn is_zero(s: &Spanned<String>) -> bool {
-    s.get_ref().trim().parse::<f64>().is_ok_and(|v| v == 0.0)
-}
-
-/// Writes a chain template out as template coordinates, bodies and joints: body `link_i` on the
-/// revolute joint `hinge_i` (from 1), as [`crate::chain::Chain::tree`] does for a `[chain]`;
-/// the hub mass is the body `hub_mass` on a fixed joint at the first hinge.
+/// Writes a chain template out as template coordinates, bodies and joints by the chain's one
+/// layout ([`crate::chain::link_tree`], as a `[chain]`'s tree is written); the hub mass is the
+/// body `hub_mass` on a fixed joint at the first hinge.
 fn chain_template(ctx: &Ctx, chain: RawBladeChain) -> Result<RawRotorBlade, FileError> {
-    let field = |i: usize, name: &str| format!("rotor.blade.chain.links[{i}].{name}");
-    let text = |s: &Spanned<String>| Spanned::new(s.span(), Scalar::Text(s.get_ref().clone()));
-    let along = |s: &Spanned<String>| Spanned::new(s.span(), vec![Spanned::new(s.span(), Scalar::Number(0.0)), Spanned::new(s.span(), Scalar::Text(format!("-({})", s.get_ref()))), Spanned::new(s.span(), Scalar::Number(0.0))]);
     let at = chain.hub_radius.span();
     if chain.links.is_empty() {
         return Err(ctx.err(Some(at), "rotor.blade.chain.links", "the chain has no links; add [[rotor.blade.chain.links]], root to tip"));
@@ -133,73 +75,15 @@ fn chain_template(ctx: &Ctx, chain: RawBladeChain) -> Result<RawRotorBlade, File
     if n > crate::limits::MAX_SEGMENTS {
         return Err(ctx.err(Some(at), "rotor.blade.chain.links", format!("a chain has at most {} links, got {n}", crate::limits::MAX_SEGMENTS)));
     }
-    let mut blade = RawRotorBlade { coordinates: Vec::new(), bodies: Vec::new(), joints: Vec::new(), chain: None };
+    let links = crate::chain::link_tree(ctx, &chain.links, &chain.hub_radius, ROTATING_FRAME, "rotor.blade.chain.links")?;
+    let mut blade = RawRotorBlade { coordinates: links.coordinates, bodies: Vec::new(), joints: Vec::new(), chain: None };
     if let Some(m) = &chain.hub_mass {
-        blade.bodies.push(RawBody { name: Spanned::new(m.span(), "hub_mass".to_owned()), mass: Some(text(m)), com: None, inertia: None, products: None, note: "the hub mass at the first hinge".to_owned() });
-        blade.joints.push(RawJoint {
-            name: Spanned::new(m.span(), "hub_radius".to_owned()),
-            parent: Spanned::new(at.clone(), ROTATING_FRAME.to_owned()),
-            child: Spanned::new(m.span(), "hub_mass".to_owned()),
-            kind: Spanned::new(m.span(), "fixed".to_owned()),
-            axis: None,
-            coordinate: None,
-            angle: None,
-            displacement: None,
-            preset: None,
-            offset: Some(along(&chain.hub_radius)),
-            sweep: None,
-            prelag: None,
-            precone: None,
-            droop: None,
-            spring: None,
-            damper: None,
-            note: String::new(),
-        });
+        let offset = links.joints[0].offset.clone();
+        blade.bodies.push(RawBody { name: Spanned::new(m.span(), "hub_mass".to_owned()), mass: Some(Spanned::new(m.span(), Scalar::Text(m.get_ref().clone()))), com: None, inertia: None, products: None, note: "the hub mass at the first hinge".to_owned() });
+        blade.joints.push(RawJoint { offset, ..RawJoint::bare("hub_radius".to_owned(), ROTATING_FRAME.to_owned(), "hub_mass".to_owned(), "fixed", m.span()) });
     }
-    let mut previous: Option<&crate::raw::RawLink> = None;
-    for (i, link) in chain.links.iter().enumerate() {
-        let hinge = link.hinge.get_ref().as_str();
-        if !matches!(hinge, "lag" | "flap" | "pitch") {
-            return Err(ctx.err(Some(link.hinge.span()), field(i, "hinge"), format!("unknown hinge type `{hinge}`; use \"lag\", \"flap\" or \"pitch\"")));
-        }
-        if link.hinge_to_next.is_none() && i + 1 < n {
-            return Err(ctx.err(Some(link.coordinate.span()), field(i, "hinge_to_next"), "missing `hinge_to_next`: the distance from this hinge to the next one (m)"));
-        }
-        blade.coordinates.push(RawCoordinate { name: link.coordinate.clone(), label: link.label.clone(), unit: "rad".to_owned(), forcible: link.forcible });
-        let body = format!("link_{}", i + 1);
-        blade.bodies.push(RawBody {
-            name: Spanned::new(link.coordinate.span(), body.clone()),
-            mass: Some(text(&link.mass)),
-            com: Some(along(&link.hinge_to_mass)),
-            inertia: link.inertia.clone(),
-            products: None,
-            note: link.note.clone(),
-        });
-        let (parent, offset) = match previous {
-            None => (ROTATING_FRAME.to_owned(), along(&chain.hub_radius)),
-            Some(p) => (format!("link_{i}"), along(p.hinge_to_next.as_ref().expect("checked above"))),
-        };
-        blade.joints.push(RawJoint {
-            name: Spanned::new(link.hinge.span(), format!("hinge_{}", i + 1)),
-            parent: Spanned::new(link.hinge.span(), parent),
-            child: Spanned::new(link.hinge.span(), body),
-            kind: Spanned::new(link.hinge.span(), "revolute".to_owned()),
-            axis: Some(Spanned::new(link.hinge.span(), crate::raw::RawAxis::Named(hinge.to_owned()))),
-            coordinate: Some(link.coordinate.clone()),
-            angle: None,
-            displacement: None,
-            preset: link.offset.as_ref().map(text),
-            offset: Some(offset),
-            sweep: link.sweep.as_ref().map(text),
-            prelag: None,
-            precone: None,
-            droop: None,
-            spring: (!is_zero(&link.spring)).then(|| Spanned::new(link.spring.span(), crate::raw::RawJointSpring { stiffness: Some(text(&link.spring)), rest: None, potential: None })),
-            damper: (!is_zero(&link.damper)).then(|| text(&link.damper)),
-            note: String::new(),
-        });
-        previous = Some(link);
-    }
+    blade.bodies.extend(links.bodies);
+    blade.joints.extend(links.joints);
     Ok(blade)
 }
 
@@ -450,23 +334,11 @@ pub(crate) fn expand(ctx: &Ctx, mut raw: RawDescription) -> Result<(RawDescripti
         let at = rotor.speed.span();
         raw.bodies.push(RawBody { name: Spanned::new(at.clone(), format!("azimuth_{k}")), mass: None, com: None, inertia: None, products: None, note: format!("massless: the frame turning with blade {k}") });
         raw.joints.push(RawJoint {
-            name: Spanned::new(at.clone(), format!("spin_{k}")),
             parent: Spanned::new(rotor.hub.as_ref().map_or(at.clone(), |h| h.span()), hub.clone()),
-            child: Spanned::new(at.clone(), format!("azimuth_{k}")),
-            kind: Spanned::new(at.clone(), "revolute".to_owned()),
             axis: Some(Spanned::new(at.clone(), crate::raw::RawAxis::Named("z".to_owned()))),
-            coordinate: None,
             angle: Some(Spanned::new(at.clone(), azimuth_text(&speed, psi))),
-            displacement: None,
-            preset: None,
-            offset: None,
-            sweep: None,
-            prelag: None,
-            precone: None,
-            droop: None,
-            spring: None,
-            damper: None,
             note: format!("blade {k} at azimuth {speed}*t + {psi:.6} rad"),
+            ..RawJoint::bare(format!("spin_{k}"), hub.clone(), format!("azimuth_{k}"), "revolute", at.clone())
         });
         for b in &rotor.blade.bodies {
             raw.bodies.push(copier.body(b));

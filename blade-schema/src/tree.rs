@@ -22,8 +22,7 @@ use std::collections::HashSet;
 
 use toml::Spanned;
 
-use crate::chain::{Chain, FlapAngles, Hinge};
-use crate::description::{check_identifier, Allowed, Coordinate, Ctx, Names, Parameter};
+use crate::names::{check_identifier, Allowed, Coordinate, Ctx, Names, Parameter};
 use crate::error::FileError;
 use crate::expr::Ast;
 use crate::raw::{RawAxis, RawBody, RawDescription, RawJoint, RawVector, Scalar};
@@ -193,14 +192,59 @@ fn zero3() -> [Ast; 3] {
     [Ast::Num(0.0), Ast::Num(0.0), Ast::Num(0.0)]
 }
 
-/// The unit vector of a named axis, if the name is one.
+/// Kind of hinge of a link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hinge {
+    /// Rotation about the hub axis direction (`+z` of the link frame): lead-lag.
+    Lag,
+    /// Rotation about the link frame's `-x` axis (out of the rotor plane): flap.
+    Flap,
+    /// Rotation about the link's own axis (`-y` of the link frame, nose up
+    /// positive): pitch or feathering. Derived by the recursive path only.
+    Pitch,
+}
+
+impl Hinge {
+    /// Every hinge, in the order messages list them.
+    pub const ALL: [Hinge; 3] = [Hinge::Lag, Hinge::Flap, Hinge::Pitch];
+
+    /// Name as written in descriptions (the named axis, `lag`, `flap`, `pitch`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Hinge::Lag => "lag",
+            Hinge::Flap => "flap",
+            Hinge::Pitch => "pitch",
+        }
+    }
+
+    /// The hinge axis in its joint frame: `lag = +z`, `flap = -x`, `pitch = -y` (the one
+    /// definition of the named blade axes).
+    pub fn axis(self) -> [f64; 3] {
+        match self {
+            Hinge::Lag => [0.0, 0.0, 1.0],
+            Hinge::Flap => [-1.0, 0.0, 0.0],
+            Hinge::Pitch => [0.0, -1.0, 0.0],
+        }
+    }
+
+    /// The hinge of a name, if it is one.
+    pub fn named(name: &str) -> Option<Hinge> {
+        Hinge::ALL.into_iter().find(|h| h.name() == name)
+    }
+}
+
+/// The unit vector of a named axis, if the name is one: a blade hinge's ([`Hinge::axis`]) or a
+/// coordinate axis.
 pub fn named_axis(name: &str) -> Option<[f64; 3]> {
+    if let Some(h) = Hinge::named(name) {
+        return Some(h.axis());
+    }
     Some(match name {
         "x" | "+x" => [1.0, 0.0, 0.0],
         "y" | "+y" => [0.0, 1.0, 0.0],
-        "z" | "+z" | "lag" => [0.0, 0.0, 1.0],
-        "-x" | "flap" => [-1.0, 0.0, 0.0],
-        "-y" | "pitch" => [0.0, -1.0, 0.0],
+        "z" | "+z" => [0.0, 0.0, 1.0],
+        "-x" => [-1.0, 0.0, 0.0],
+        "-y" => [0.0, -1.0, 0.0],
         "-z" => [0.0, 0.0, -1.0],
         _ => return None,
     })
@@ -743,88 +787,4 @@ impl Tree {
     }
 }
 
-// ---------------------------------------------------------------------------
-// Chains as trees
 
-fn mul(a: Ast, b: Ast) -> Ast {
-    Ast::Mul(Box::new(a), Box::new(b))
-}
-
-fn neg(a: Ast) -> Ast {
-    match a {
-        Ast::Num(v) => Ast::Num(-v),
-        other => Ast::Neg(Box::new(other)),
-    }
-}
-
-impl Chain {
-    /// The tree this chain stands for, in the relative-angle convention (`None`
-    /// for `flap_angles = "absolute"`, whose coordinates are not joint angles).
-    ///
-    /// The ground turns the hub about `+z` by `rotor_speed * t` (joint `spin`,
-    /// body `hub`, with the hub mass at the first hinge); link `i` is body
-    /// `link_<i+1>` on joint `hinge_<i+1>`, at `(0, -l, 0)` in the previous
-    /// link's frame (`(0, -hub_radius, 0)` in the hub's), swept by `sweep_i`,
-    /// turning about its hinge axis by `offset_i + q_i`, with its mass at
-    /// `(0, -hinge_to_mass, 0)` and its inertia in the link frame.
-    pub fn tree(&self) -> Option<Tree> {
-        if self.flap_angles == FlapAngles::Absolute {
-            return None;
-        }
-        let mut bodies = Vec::with_capacity(self.links.len() + 1);
-        let mut joints = Vec::with_capacity(self.links.len() + 1);
-        let along = |l: &Ast| [Ast::Num(0.0), neg(l.clone()), Ast::Num(0.0)];
-        bodies.push(TreeBody {
-            name: "hub".into(),
-            mass: self.hub_mass.clone().unwrap_or(Ast::Num(0.0)),
-            com: along(&self.hub_radius),
-            inertia: Inertia::zero(),
-            note: "the hub; its mass sits at the first hinge".into(),
-        });
-        joints.push(Joint {
-            name: "spin".into(),
-            parent: None,
-            kind: JointKind::Revolute,
-            axis: num3([0.0, 0.0, 1.0]),
-            axis_text: "z".into(),
-            motion: Motion::Prescribed(mul(self.rotor_speed.clone(), Ast::Sym { name: "t".into(), offset: 0 })),
-            preset: None,
-            offset: zero3(),
-            lag_turn: None,
-            flap_turn: None,
-            spring: None,
-            damper: None,
-        });
-        let mut offset = along(&self.hub_radius);
-        for (i, link) in self.links.iter().enumerate() {
-            bodies.push(TreeBody {
-                name: format!("link_{}", i + 1),
-                mass: link.mass.clone(),
-                com: along(&link.hinge_to_mass),
-                inertia: link.inertia.clone().unwrap_or_else(Inertia::zero),
-                note: String::new(),
-            });
-            let (axis, text) = match link.hinge {
-                Hinge::Lag => ([0.0, 0.0, 1.0], "lag"),
-                Hinge::Flap => ([-1.0, 0.0, 0.0], "flap"),
-                Hinge::Pitch => ([0.0, -1.0, 0.0], "pitch"),
-            };
-            joints.push(Joint {
-                name: format!("hinge_{}", i + 1),
-                parent: Some(i),
-                kind: JointKind::Revolute,
-                axis: num3(axis),
-                axis_text: text.into(),
-                motion: Motion::Coordinate(i),
-                preset: link.offset.clone(),
-                offset,
-                lag_turn: link.sweep.clone().map(neg),
-                flap_turn: None,
-                spring: (!is_zero(&link.spring)).then(|| JointSpring::Linear { stiffness: link.spring.clone(), rest: None }),
-                damper: (!is_zero(&link.damper)).then(|| link.damper.clone()),
-            });
-            offset = link.hinge_to_next.as_ref().map_or_else(zero3, along);
-        }
-        Some(Tree { bodies, joints })
-    }
-}

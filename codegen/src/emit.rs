@@ -14,19 +14,10 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::error::CodegenError;
-use crate::ir::{Call, DerivedModel, Leaf, OpCount};
-use crate::lower::{Kind, Lowered, Lowered1};
+use crate::ir::{Call, DerivedModel, Function, Leaf};
+use crate::lower::{Lowered, LoweredFunction};
 use crate::optimize::{Id, Node, Program};
-use crate::rational::Q;
-
-/// Operation counts of one model, before and after factoring and elimination.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Counts {
-    /// As derived (expanded normal form, no sharing).
-    pub before: OpCount,
-    /// As emitted.
-    pub after: OpCount,
-}
+use crate::rational::Rational;
 
 /// The header every generated file starts with (Rust inner doc comments).
 pub fn header(source_file: &str) -> String {
@@ -62,9 +53,27 @@ pub fn crate_ident(model: &str) -> String {
     format!("blade_model_{model}")
 }
 
+/// Marks a block comment: the emitter writes it as a doc attribute on the block's first
+/// statement, and [`format_file`] turns the printed `///<mark>title` line into `// title`
+/// (prettyplease prints no plain comments).
+const BLOCK_MARK: &str = "@block ";
+
 fn format_file(model: &str, tokens: TokenStream) -> Result<String, CodegenError> {
     let file = syn::parse2::<syn::File>(tokens).map_err(|e| CodegenError::InvalidEmission { model: model.to_owned(), message: e.to_string() })?;
-    Ok(prettyplease::unparse(&file))
+    let text = prettyplease::unparse(&file);
+    let marker = format!("///{BLOCK_MARK}");
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        match line.find(&marker) {
+            Some(at) if line[..at].trim().is_empty() => {
+                out.push_str(&line[..at]);
+                out.push_str("// ");
+                out.push_str(&line[at + marker.len()..]);
+            }
+            _ => out.push_str(line),
+        }
+    }
+    Ok(out)
 }
 
 fn lit(v: f64) -> TokenStream {
@@ -72,7 +81,7 @@ fn lit(v: f64) -> TokenStream {
     if v < 0.0 { quote!(-#l) } else { quote!(#l) }
 }
 
-fn q_lit(q: Q) -> TokenStream {
+fn q_lit(q: Rational) -> TokenStream {
     lit(q.to_f64())
 }
 
@@ -108,19 +117,25 @@ fn capitalise(s: &str) -> String {
 struct Names {
     leaf: HashMap<Leaf, String>,
     taken: BTreeSet<String>,
+    /// A recursive model's names and blocks of intermediates.
+    labels: Option<crate::ir::Labels>,
 }
 
 impl Names {
     fn new(m: &DerivedModel) -> Names {
-        let mut taken: BTreeSet<String> = m.parameters.iter().map(|p| p.name.clone()).chain(m.coordinates.iter().map(|c| c.name.clone())).collect();
+        let mut taken: BTreeSet<String> = m.header.parameters.iter().map(|p| p.name.clone()).chain(m.header.coordinates.iter().map(|c| c.name.clone())).collect();
         taken.extend(["p", "q", "qd", "t"].map(String::from));
         let mut leaf = HashMap::new();
         leaf.insert(Leaf::Time, "t".to_owned());
-        for (i, p) in m.parameters.iter().enumerate() {
+        for (i, p) in m.header.parameters.iter().enumerate() {
             leaf.insert(Leaf::Param(i), p.name.clone());
         }
-        let mut names = Names { leaf, taken };
-        for (i, c) in m.coordinates.iter().enumerate() {
+        let labels = match &m.form {
+            crate::ir::Form::Recursive { labels, .. } => Some(labels.clone()),
+            crate::ir::Form::Closed { .. } => None,
+        };
+        let mut names = Names { leaf, taken, labels };
+        for (i, c) in m.header.coordinates.iter().enumerate() {
             // A chain's expressions are in compound angles `phi_<coordinate>`.
             let angle = if m.compound.is_some() { names.fresh(&format!("phi_{}", c.name)) } else { c.name.clone() };
             let rate = names.fresh(&format!("{angle}_dot"));
@@ -135,7 +150,7 @@ impl Names {
     /// Names with `Leaf::Q(i)` the model's own coordinate `q_i` (for the compound-angle map).
     fn coordinates(m: &DerivedModel) -> Names {
         let mut names = Names::new(m);
-        for (i, c) in m.coordinates.iter().enumerate() {
+        for (i, c) in m.header.coordinates.iter().enumerate() {
             names.leaf.insert(Leaf::Q(i), c.name.clone());
         }
         names
@@ -251,6 +266,10 @@ fn body_as(p: &Program, names: &mut Names, scalar: Scalar) -> Body {
     let mut reads = Vec::new();
     let mut temp = 0usize;
     let paired: HashMap<Id, Id> = pairs.iter().flat_map(|(&a, &(s, c))| [(s, a), (c, a)]).collect();
+    // Intermediates named after their bodies and joints, a comment before each run of a block.
+    let def_of: HashMap<Id, usize> = p.intermediates().iter().map(|(&d, &id)| (id, d)).collect();
+    let labels = names.labels.clone();
+    let mut block: Option<usize> = None;
 
     for (id, &used) in uses.iter().enumerate() {
         if used == 0 {
@@ -290,14 +309,25 @@ fn body_as(p: &Program, names: &mut Names, scalar: Scalar) -> Body {
                 };
                 names.fresh(&format!("{prefix}_{base}"))
             }
-            _ => {
-                temp += 1;
-                names.fresh(&format!("x{temp}"))
-            }
+            _ => match def_of.get(&id).and_then(|&d| labels.as_ref()?.names[d].clone()) {
+                Some(label) => names.fresh(&label),
+                None => {
+                    temp += 1;
+                    names.fresh(&format!("x{temp}"))
+                }
+            },
         };
         let ident = format_ident!("{}", name);
         let value = node_tokens(p, id, &bound, names, scalar);
-        stmts.push(quote! { let #ident = #value; });
+        let here = def_of.get(&id).and_then(|&d| labels.as_ref()?.blocks[d]);
+        match (here, &labels) {
+            (Some(b), Some(l)) if here != block => {
+                block = here;
+                let title = format!("{BLOCK_MARK}{}", l.titles[b]);
+                stmts.push(quote! { #[doc = #title] let #ident = #value; });
+            }
+            _ => stmts.push(quote! { let #ident = #value; }),
+        }
         reads.push(reads_of(p, &p.operands(id), &bound));
         defines.push(vec![id]);
         bound.insert(id, quote!(#ident));
@@ -458,9 +488,9 @@ fn expr_tokens(p: &Program, id: Id, bound: &HashMap<Id, TokenStream>, names: &Na
     }
     let needs_parens = match &p.nodes[id] {
         Node::Leaf(_) | Node::Pi | Node::Call(..) | Node::PowF(..) => false,
-        Node::Num(q) => scalar == Scalar::F64 && *q < Q::ZERO && ctx != Ctx::Top,
+        Node::Num(q) => scalar == Scalar::F64 && *q < Rational::ZERO && ctx != Ctx::Top,
         Node::Sum(_) => matches!(ctx, Ctx::Factor | Ctx::Receiver),
-        Node::Product(q, _) => ctx == Ctx::Receiver || (*q < Q::ZERO && ctx != Ctx::Top),
+        Node::Product(q, _) => ctx == Ctx::Receiver || (*q < Rational::ZERO && ctx != Ctx::Top),
         Node::Pow(_, k) => ctx == Ctx::Receiver || (*k < 0 && ctx == Ctx::Factor),
     };
     let inner = node_tokens(p, id, bound, names, scalar);
@@ -522,23 +552,23 @@ fn node_tokens(p: &Program, id: Id, bound: &HashMap<Id, TokenStream>, names: &Na
             out
         }
         Node::Product(q, fs) if generic => {
-            let abs = if *q < Q::ZERO { -*q } else { *q };
+            let abs = if *q < Rational::ZERO { -*q } else { *q };
             let mut out = TokenStream::new();
             for (k, f) in fs.iter().enumerate() {
                 let o = operand(*f, Ctx::Factor);
                 out = if k == 0 { o } else { quote!(#out * #o) };
             }
-            if abs != Q::ONE {
+            if abs != Rational::ONE {
                 let l = q_lit(abs);
                 out = quote!(#out * #l);
             }
-            if *q < Q::ZERO { quote!(-(#out)) } else { out }
+            if *q < Rational::ZERO { quote!(-(#out)) } else { out }
         }
         Node::Product(q, fs) => {
             let mut out = TokenStream::new();
-            let abs = if *q < Q::ZERO { -*q } else { *q };
+            let abs = if *q < Rational::ZERO { -*q } else { *q };
             let mut first = true;
-            if abs != Q::ONE {
+            if abs != Rational::ONE {
                 out = q_lit(abs);
                 first = false;
             }
@@ -547,7 +577,7 @@ fn node_tokens(p: &Program, id: Id, bound: &HashMap<Id, TokenStream>, names: &Na
                 out = if first { o } else { quote!(#out * #o) };
                 first = false;
             }
-            if *q < Q::ZERO { quote!(-(#out)) } else { out }
+            if *q < Rational::ZERO { quote!(-(#out)) } else { out }
         }
         Node::Pow(b, k) if generic && *k < 0 => {
             let o = operand(*b, Ctx::Receiver);
@@ -611,7 +641,7 @@ fn bind_leaves(m: &DerivedModel, names: &Names, leaves: &BTreeSet<Leaf>) -> Toke
 /// As [`bind_leaves`]; for a generic body the `f64` values (time, parameters,
 /// constants) become `S::from(..)`, and the parameters are read from `constants_.params`.
 fn bind_leaves_as(m: &DerivedModel, names: &Names, leaves: &BTreeSet<Leaf>, scalar: Scalar) -> TokenStream {
-    let params: Vec<_> = leaves.iter().filter_map(|l| if let Leaf::Param(i) = l { Some(format_ident!("{}", m.parameters[*i].name)) } else { None }).collect();
+    let params: Vec<_> = leaves.iter().filter_map(|l| if let Leaf::Param(i) = l { Some(format_ident!("{}", m.header.parameters[*i].name)) } else { None }).collect();
     let mut out = TokenStream::new();
     if scalar == Scalar::Generic {
         for l in leaves {
@@ -619,7 +649,7 @@ fn bind_leaves_as(m: &DerivedModel, names: &Names, leaves: &BTreeSet<Leaf>, scal
             match l {
                 Leaf::Time => out.extend(quote! { let #name = S::from(t); }),
                 Leaf::Param(i) => {
-                    let field = format_ident!("{}", m.parameters[*i].name);
+                    let field = format_ident!("{}", m.header.parameters[*i].name);
                     out.extend(quote! { let #name = S::from(constants_.params.#field); });
                 }
                 Leaf::Q(i) | Leaf::Qd(i) => {
@@ -695,7 +725,7 @@ pub fn emit_model(l: &Lowered) -> Result<String, CodegenError> {
             emit_model_type(m, l.recursive.as_ref().is_some_and(|r| r.articulated), l.recursive.as_ref().is_some_and(|r| r.aerodynamics.is_some())),
         ];
         let tokens: TokenStream = items.into_iter().collect();
-        return Ok(format!("{}{}", header(&m.source_file), format_file(&m.name, tokens)?));
+        return Ok(format!("{}{}", header(&m.header.source_file), format_file(&m.header.name, tokens)?));
     }
     let items = [
         emit_module_doc(m),
@@ -704,28 +734,28 @@ pub fn emit_model(l: &Lowered) -> Result<String, CodegenError> {
         emit_params(m),
         emit_compound(l),
         emit_constants(l),
-        emit_function(l, Kind::MassMatrix),
-        emit_function(l, Kind::Forces),
+        emit_function(l, Function::MassMatrix),
+        emit_function(l, Function::Forces),
         emit_mass_matrix_and_forces(),
         emit_step(l),
-        emit_function(l, Kind::JacobianQ),
-        emit_function(l, Kind::JacobianQd),
-        emit_function(l, Kind::Energies),
+        emit_function(l, Function::JacobianQ),
+        emit_function(l, Function::JacobianQd),
+        emit_function(l, Function::Energies),
         emit_model_type(m, false, false),
     ];
     let tokens: TokenStream = items.into_iter().collect();
-    Ok(format!("{}{}", header(&m.source_file), format_file(&m.name, tokens)?))
+    Ok(format!("{}{}", header(&m.header.source_file), format_file(&m.header.name, tokens)?))
 }
 
 fn emit_module_doc(m: &DerivedModel) -> TokenStream {
-    let mut text = m.summary.clone();
-    if !m.reference.is_empty() {
+    let mut text = m.header.summary.clone();
+    if !m.header.reference.is_empty() {
         text.push_str("\n\n");
-        text.push_str(&m.reference);
+        text.push_str(&m.header.reference);
     }
     text.push_str(&format!(
         "\n\nCoordinates: {}. Equations `M(t, q) q'' = F(t, q, q') + Q`, derived symbolically (see `docs/ARCHITECTURE.md`).{}",
-        m.coordinates.iter().map(|c| format!("`{}` ({}, {})", c.name, c.label, c.unit)).collect::<Vec<_>>().join(", "),
+        m.header.coordinates.iter().map(|c| format!("`{}` ({}, {})", c.name, c.label, c.unit)).collect::<Vec<_>>().join(", "),
         if m.time_dependent { " The equations depend explicitly on time." } else { " The equations do not depend explicitly on time." }
     ));
     let docs = inner_doc_lines(&text);
@@ -745,22 +775,22 @@ fn emit_prelude(m: &DerivedModel) -> TokenStream {
 
 fn emit_info(l: &Lowered) -> TokenStream {
     let m = &l.model;
-    let name = &m.name;
-    let summary = &m.summary;
+    let name = &m.header.name;
+    let summary = &m.header.summary;
     let fingerprint = &l.fingerprint;
-    let coords = m.coordinates.iter().map(|c| {
+    let coords = m.header.coordinates.iter().map(|c| {
         let (cn, cl, cu, cf) = (&c.name, &c.label, &c.unit, c.forcible);
         quote!(Coordinate { name: #cn, label: #cl, unit: #cu, forcible: #cf },)
     });
-    let params = m.parameters.iter().map(|p| {
+    let params = m.header.parameters.iter().map(|p| {
         let (pn, pu, pm) = (&p.name, &p.unit, &p.meaning);
         let d = lit(p.default);
         quote!(Parameter { name: #pn, unit: #pu, meaning: #pm, default: #d },)
     });
-    let rotor_speed = optional_index(m.rotor_speed);
-    let inflow = optional_index(m.inflow_parameter);
+    let rotor_speed = optional_index(m.header.rotor_speed);
+    let inflow = optional_index(m.header.inflow_parameter);
     let derivation = if m.is_recursive() { quote!(blade_core::Derivation::Recursive) } else { quote!(blade_core::Derivation::Closed) };
-    let (bodies, joints) = match &m.structure {
+    let (bodies, joints) = match &m.header.structure {
         None => (Vec::new(), Vec::new()),
         Some(s) => (
             s.bodies.iter().map(|b| {
@@ -773,7 +803,7 @@ fn emit_info(l: &Lowered) -> TokenStream {
             }).collect(),
         ),
     };
-    let rotor = match &m.rotor {
+    let rotor = match &m.header.rotor {
         None => quote!(None),
         Some(r) => {
             let blades = Literal::usize_unsuffixed(r.blades);
@@ -831,7 +861,7 @@ fn optional_index(i: Option<usize>) -> TokenStream {
 }
 
 fn emit_params(m: &DerivedModel) -> TokenStream {
-    let fields = m.parameters.iter().map(|p| {
+    let fields = m.header.parameters.iter().map(|p| {
         let id = format_ident!("{}", p.name);
         let mut doc = format!("{} ({}).", capitalise(&p.meaning), if p.unit.is_empty() { "-" } else { &p.unit });
         if !p.note.is_empty() {
@@ -841,13 +871,13 @@ fn emit_params(m: &DerivedModel) -> TokenStream {
         let docs = doc_lines(&doc);
         quote! { #(#docs)* pub #id: f64, }
     });
-    let defaults = m.parameters.iter().map(|p| {
+    let defaults = m.header.parameters.iter().map(|p| {
         let id = format_ident!("{}", p.name);
         let v = lit(p.default);
         quote!(#id: #v,)
     });
-    let to_vec = m.parameters.iter().map(|p| format_ident!("{}", p.name));
-    let set_arms = m.parameters.iter().enumerate().map(|(i, p)| {
+    let to_vec = m.header.parameters.iter().map(|p| format_ident!("{}", p.name));
+    let set_arms = m.header.parameters.iter().enumerate().map(|(i, p)| {
         let id = format_ident!("{}", p.name);
         let i = Literal::usize_unsuffixed(i);
         quote!(#i => self.#id = value,)
@@ -928,7 +958,7 @@ fn emit_compound(l: &Lowered) -> TokenStream {
 fn emit_constants(l: &Lowered) -> TokenStream {
     let m = &l.model;
     let param_name = |leaf: Leaf| match leaf {
-        Leaf::Param(i) => m.parameters[i].name.clone(),
+        Leaf::Param(i) => m.header.parameters[i].name.clone(),
         Leaf::Const(k) => format!("k{k}"),
         other => format!("{other:?}"),
     };
@@ -984,23 +1014,23 @@ enum Shape {
     Energies,
 }
 
-fn signature(kind: Kind) -> Signature {
+fn signature(kind: Function) -> Signature {
     match kind {
-        Kind::MassMatrix => Signature { name: "mass_matrix", doc: "Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.", with_qd: false, shape: Shape::Matrix },
-        Kind::Forces => Signature {
+        Function::MassMatrix => Signature { name: "mass_matrix", doc: "Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.", with_qd: false, shape: Shape::Matrix },
+        Function::Forces => Signature {
             name: "forces",
             doc: "Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,\ncentrifugal and Coriolis terms; the external force `Q` is not included.",
             with_qd: true,
             shape: Shape::Vector,
         },
-        Kind::JacobianQ => Signature { name: "forces_jacobian_q", doc: "Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.", with_qd: true, shape: Shape::Matrix },
-        Kind::JacobianQd => Signature { name: "forces_jacobian_qdot", doc: "Jacobian `dF/dq'` (N m s/rad); entry `(i, j)` is `dF_i/dq'_j`.", with_qd: true, shape: Shape::Matrix },
-        Kind::Energies => Signature { name: "energies", doc: "Kinetic energy, potential energy and Jacobi integral `h = sum q'_i dL/dq'_i - L` (J).", with_qd: true, shape: Shape::Energies },
+        Function::JacobianQ => Signature { name: "forces_jacobian_q", doc: "Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.", with_qd: true, shape: Shape::Matrix },
+        Function::JacobianQd => Signature { name: "forces_jacobian_qdot", doc: "Jacobian `dF/dq'` (N m s/rad); entry `(i, j)` is `dF_i/dq'_j`.", with_qd: true, shape: Shape::Matrix },
+        Function::Energies => Signature { name: "energies", doc: "Kinetic energy, potential energy and Jacobi integral `h = sum q'_i dL/dq'_i - L` (J).", with_qd: true, shape: Shape::Energies },
     }
 }
 
 /// Statements mapping `q`, `q'` to a chain's compound angles, if the function reads them.
-fn to_compound_angles(m: &DerivedModel, f: &Lowered1) -> TokenStream {
+fn to_compound_angles(m: &DerivedModel, f: &LoweredFunction) -> TokenStream {
     let mut out = TokenStream::new();
     if m.compound.is_none() {
         return out;
@@ -1014,7 +1044,7 @@ fn to_compound_angles(m: &DerivedModel, f: &Lowered1) -> TokenStream {
     out
 }
 
-fn emit_function(l: &Lowered, kind: Kind) -> TokenStream {
+fn emit_function(l: &Lowered, kind: Function) -> TokenStream {
     let m = &l.model;
     let n = m.dof();
     let f = l.function(kind);
@@ -1254,7 +1284,7 @@ fn emit_energy_parts(l: &Lowered) -> TokenStream {
 }
 
 /// A function of `(constants, t, q, q')` returning the outputs of `f` as an `f64` array.
-fn emit_f64_parts(l: &Lowered, f: &Lowered1, name: &'static str, ret: TokenStream, head: TokenStream) -> TokenStream {
+fn emit_f64_parts(l: &Lowered, f: &LoweredFunction, name: &'static str, ret: TokenStream, head: TokenStream) -> TokenStream {
     let m = &l.model;
     let mut names = Names::with_constants(m, l.constants.len());
     let b = body(&f.program, &mut names);
@@ -1282,7 +1312,7 @@ fn emit_f64_parts(l: &Lowered, f: &Lowered1, name: &'static str, ret: TokenStrea
 }
 
 fn emit_model_type(m: &DerivedModel, articulated: bool, aerodynamic: bool) -> TokenStream {
-    let ty = format_ident!("{}", to_pascal_case(&m.name));
+    let ty = format_ident!("{}", to_pascal_case(&m.header.name));
     // Accelerations from the articulated-body algorithm where it is the cheaper way; the
     // aerodynamic state of a model with sections.
     let recursive = match (articulated, aerodynamic) {
@@ -1290,7 +1320,7 @@ fn emit_model_type(m: &DerivedModel, articulated: bool, aerodynamic: bool) -> To
         (true, false) => quote!(, articulated),
         _ => TokenStream::new(),
     };
-    let doc = format!(" The `{}` model with its parameters (and their precomputed [`Constants`]).", m.name);
+    let doc = format!(" The `{}` model with its parameters (and their precomputed [`Constants`]).", m.header.name);
     quote! {
         #[doc = #doc]
         #[derive(Debug, Clone)]
@@ -1336,9 +1366,9 @@ fn toml_string(s: &str) -> String {
 pub fn emit_model_manifest(m: &DerivedModel) -> String {
     format!(
         "{}[package]\nname = {}\ndescription = {}\nversion.workspace = true\nedition.workspace = true\nrust-version.workspace = true\nlicense.workspace = true\npublish = false\n\n# Generated code has no tests of its own (they live in `blade-models/tests/models`).\n[lib]\ntest = false\ndoctest = false\n\n[dependencies]\nblade-core.workspace = true\n\n[lints]\nworkspace = true\n",
-        manifest_header(&m.source_file),
-        toml_string(&crate_name(&m.name)),
-        toml_string(&format!("Generated blade model `{}`: {}", m.name, m.summary)),
+        manifest_header(&m.header.source_file),
+        toml_string(&crate_name(&m.header.name)),
+        toml_string(&format!("Generated blade model `{}`: {}", m.header.name, m.header.summary)),
     )
 }
 

@@ -1,6 +1,7 @@
-//! A numerical interpreter of derived equations ([`DerivedModel`]), in the
-//! model's own coordinates: the check that the two derivations agree, run on
-//! the IR without compiling anything.
+//! The interpreter of the IR ([`eval`], [`eval_all`], in any scalar: `f64` or dual numbers)
+//! and of derived equations ([`evaluate`], in the model's own coordinates): the checks that
+//! the two derivations agree and that a model's mass matrix is regular, run on the IR without
+//! compiling anything.
 //!
 //! A closed-form chain is derived in compound angles; [`evaluate`] maps it
 //! back (`M_q = S^T M_phi S`, `F_q = S^T F_phi`, the Jacobians like `M`). A
@@ -10,7 +11,7 @@
 
 use num_dual::{Dual64, DualNum};
 
-use crate::ir::{Call, DerivedModel, Expr, Form, Leaf};
+use crate::ir::{DerivedModel, Expr, Form, Leaf};
 
 /// `M`, `F`, the Jacobians (column-major) and `[T, V, h]` at one state.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,18 +43,7 @@ pub fn eval<S: DualNum<f64> + Copy>(e: &Expr, leaf: &dyn Fn(Leaf) -> S) -> S {
         Expr::Mul(v) => v.iter().fold(S::from(1.0), |acc, x| acc * eval(x, leaf)),
         Expr::Pow(b, n) => eval(b, leaf).powi(*n),
         Expr::PowF(b, x) => (eval(x, leaf) * eval(b, leaf).ln()).exp(),
-        Expr::Call(c, a) => {
-            let x = eval(a, leaf);
-            match c {
-                Call::Sin => x.sin(),
-                Call::Cos => x.cos(),
-                Call::Exp => x.exp(),
-                Call::Ln => x.ln(),
-                Call::Sqrt => x.sqrt(),
-                Call::Abs => if x.re() < 0.0 { -x } else { x },
-                Call::Sign => S::from(crate::ir::sign(x.re())),
-            }
-        }
+        Expr::Call(c, a) => c.apply(eval(a, leaf)),
     }
 }
 
@@ -124,7 +114,7 @@ pub fn evaluate(m: &DerivedModel, params: &[f64], t: f64, q: &[f64], qd: &[f64])
                 aerodynamics: None,
             }
         }
-        Form::Recursive { intermediates, energy_parts, accelerations, aerodynamics } => {
+        Form::Recursive { intermediates, energy_parts, accelerations, aerodynamics, .. } => {
             let leaf = |l: Leaf| match l {
                 Leaf::Time => t,
                 Leaf::Param(i) => params[i],

@@ -10,25 +10,28 @@
 
 use std::collections::HashMap;
 
-use crate::ir::{Expr, Leaf};
-use crate::rational::Q;
+use crate::ir::{Expr, Labels, Leaf};
+use crate::rational::Rational;
 
 /// A 3-vector of expressions.
 pub type V3 = [Expr; 3];
 /// A 3x3 matrix of expressions, row by row.
 pub type M3 = [[Expr; 3]; 3];
 
-/// Intermediates under construction.
+/// Intermediates under construction, with what the emitted code calls them.
 #[derive(Debug, Default)]
 pub struct Graph {
     /// `Leaf::Tmp(i)` is `defs[i]`.
     pub defs: Vec<Expr>,
+    /// Names and blocks of the intermediates ([`Graph::block`], [`Graph::name`]).
+    pub labels: Labels,
     index: HashMap<Expr, usize>,
+    current: Option<usize>,
 }
 
 /// The number `v`.
 pub fn num(v: i64) -> Expr {
-    Expr::Num(Q::int(v))
+    Expr::Num(Rational::int(v))
 }
 
 /// Zero.
@@ -46,7 +49,7 @@ pub fn identity() -> M3 {
     [[num(1), zero(), zero()], [zero(), num(1), zero()], [zero(), zero(), num(1)]]
 }
 
-fn as_num(e: &Expr) -> Option<Q> {
+fn as_num(e: &Expr) -> Option<Rational> {
     match e {
         Expr::Num(q) => Some(*q),
         _ => None,
@@ -69,14 +72,48 @@ impl Graph {
         let k = *self.index.entry(e.clone()).or_insert(next);
         if k == next {
             self.defs.push(e);
+            self.labels.names.push(None);
+            self.labels.blocks.push(self.current);
         }
         Expr::Leaf(Leaf::Tmp(k))
+    }
+
+    /// Starts a block: the intermediates bound from now on belong to it (the emitted code puts
+    /// one comment, `title`, before each run of its statements).
+    pub fn block(&mut self, title: String) {
+        self.labels.titles.push(title);
+        self.current = Some(self.labels.titles.len() - 1);
+    }
+
+    /// Names the intermediate `e` reads (`omega_link_3_x`), if it is one without a name.
+    pub fn name(&mut self, e: &Expr, name: &str) {
+        if let Expr::Leaf(Leaf::Tmp(k)) = e
+            && self.labels.names[*k].is_none()
+        {
+            self.labels.names[*k] = Some(name.to_owned());
+        }
+    }
+
+    /// Names the components of a vector `name_x`, `name_y`, `name_z`.
+    pub fn name3(&mut self, v: &V3, name: &str) {
+        for (e, axis) in v.iter().zip(["x", "y", "z"]) {
+            self.name(e, &format!("{name}_{axis}"));
+        }
+    }
+
+    /// Names the entries of a matrix `name_xx` ... `name_zz` (row, column).
+    pub fn name33(&mut self, m: &M3, name: &str) {
+        for (row, r) in m.iter().zip(["x", "y", "z"]) {
+            for (e, c) in row.iter().zip(["x", "y", "z"]) {
+                self.name(e, &format!("{name}_{r}{c}"));
+            }
+        }
     }
 
     /// `sum(terms)`, numbers folded, zeros dropped (not bound).
     pub fn add(&mut self, terms: impl IntoIterator<Item = Expr>) -> Expr {
         let mut out = Vec::new();
-        let mut c = Q::ZERO;
+        let mut c = Rational::ZERO;
         for t in terms {
             match t {
                 Expr::Num(q) => c = c + q,
@@ -104,7 +141,7 @@ impl Graph {
     /// `product(factors)`, numbers folded (not bound).
     pub fn mul(&mut self, factors: impl IntoIterator<Item = Expr>) -> Expr {
         let mut out = Vec::new();
-        let mut c = Q::ONE;
+        let mut c = Rational::ONE;
         for f in factors {
             match f {
                 Expr::Num(q) => c = c * q,
@@ -125,7 +162,7 @@ impl Graph {
         if out.is_empty() {
             return Expr::Num(c);
         }
-        if c != Q::ONE {
+        if c != Rational::ONE {
             out.insert(0, Expr::Num(c));
         }
         if out.len() == 1 { out.pop().expect("one factor") } else { Expr::Mul(out) }

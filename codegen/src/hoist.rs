@@ -138,7 +138,7 @@ fn rewrite(e: &Expr, h: &mut Hoisted, s: &Status) -> Expr {
 mod tests {
     use super::*;
     use crate::ir::Call;
-    use crate::rational::Q;
+    use crate::rational::Rational;
 
     #[test]
     fn hoisted_expressions_keep_their_value() {
@@ -146,7 +146,7 @@ mod tests {
         let sin_g = Expr::Call(Call::Sin, Box::new(p(0)));
         // 3 * a * b * sin(g) * sin(q0) + a + b + q1 * cos(q0 + g)
         let e = Expr::Add(vec![
-            Expr::Mul(vec![Expr::Num(Q::int(3)), p(1), p(2), sin_g.clone(), Expr::Call(Call::Sin, Box::new(q(0)))]),
+            Expr::Mul(vec![Expr::Num(Rational::int(3)), p(1), p(2), sin_g.clone(), Expr::Call(Call::Sin, Box::new(q(0)))]),
             p(1),
             p(2),
             Expr::Mul(vec![q(1), Expr::Call(Call::Cos, Box::new(Expr::Add(vec![q(0), p(0)])))]),
@@ -155,13 +155,13 @@ mod tests {
         assert_eq!(h.constants.len(), 2, "{:?}", h.constants);
         let params = [0.3, 1.7, -0.4];
         let qs = [0.9, -2.0];
-        let direct = e.eval(&|l| match l {
+        let direct = crate::eval::eval::<f64>(&e, &|l| match l {
             Leaf::Param(i) => params[i],
             Leaf::Q(i) => qs[i],
             _ => unreachable!(),
         });
-        let consts: Vec<f64> = h.constants.iter().map(|c| c.eval(&|l| if let Leaf::Param(i) = l { params[i] } else { unreachable!() })).collect();
-        let via = out[0].eval(&|l| match l {
+        let consts: Vec<f64> = h.constants.iter().map(|c| crate::eval::eval::<f64>(c, &|l| if let Leaf::Param(i) = l { params[i] } else { unreachable!() })).collect();
+        let via = crate::eval::eval::<f64>(&out[0], &|l| match l {
             Leaf::Param(i) => params[i],
             Leaf::Q(i) => qs[i],
             Leaf::Const(k) => consts[k],

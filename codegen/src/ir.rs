@@ -6,7 +6,7 @@
 //! appears here.
 
 use blade_schema::{Coordinate as CoordinateDesc, Parameter as ParameterDesc};
-use crate::rational::Q;
+use crate::rational::Rational;
 
 /// A leaf of an expression.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -62,16 +62,23 @@ pub fn sign(x: f64) -> f64 {
 }
 
 impl Call {
-    /// The function's value at `x`.
-    pub fn apply(self, x: f64) -> f64 {
+    /// The function's value at `x`, in any scalar (`f64`, or a dual number for derivatives):
+    /// `|x|` and `sgn(x)` by the sign of the real part, as the generated code computes them.
+    pub fn apply<S: num_dual::DualNum<f64> + Copy>(self, x: S) -> S {
         match self {
             Call::Sin => x.sin(),
             Call::Cos => x.cos(),
             Call::Exp => x.exp(),
             Call::Ln => x.ln(),
             Call::Sqrt => x.sqrt(),
-            Call::Abs => x.abs(),
-            Call::Sign => sign(x),
+            Call::Abs => {
+                if x.re() < 0.0 {
+                    -x
+                } else {
+                    x
+                }
+            }
+            Call::Sign => S::from(sign(x.re())),
         }
     }
 }
@@ -81,7 +88,7 @@ impl Call {
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Expr {
     /// An exact rational constant.
-    Num(Q),
+    Num(Rational),
     /// The constant pi.
     Pi,
     /// A leaf.
@@ -101,7 +108,7 @@ pub enum Expr {
 impl Expr {
     /// Zero.
     pub fn zero() -> Expr {
-        Expr::Num(Q::ZERO)
+        Expr::Num(Rational::ZERO)
     }
 
     /// Whether the expression is the constant zero.
@@ -119,42 +126,6 @@ impl Expr {
             Expr::PowF(b, e) => b.mentions(leaf) || e.mentions(leaf),
         }
     }
-
-    /// Numerical value given leaf values (used by tests and for checks).
-    pub fn eval(&self, leaf: &impl Fn(Leaf) -> f64) -> f64 {
-        match self {
-            Expr::Num(q) => q.to_f64(),
-            Expr::Pi => std::f64::consts::PI,
-            Expr::Leaf(l) => leaf(*l),
-            Expr::Add(v) => v.iter().map(|e| e.eval(leaf)).sum(),
-            Expr::Mul(v) => v.iter().map(|e| e.eval(leaf)).product(),
-            Expr::Pow(b, n) => b.eval(leaf).powi(*n),
-            Expr::PowF(b, e) => b.eval(leaf).powf(e.eval(leaf)),
-            Expr::Call(c, a) => c.apply(a.eval(leaf)),
-        }
-    }
-}
-
-/// Values of `exprs` given the leaves, with `Leaf::Tmp(i)` the value of
-/// `defs[i]` (evaluated in order): the numerical check of a derivation.
-pub fn evaluate(defs: &[Expr], exprs: &[Expr], leaf: &dyn Fn(Leaf) -> f64) -> Vec<f64> {
-    let mut values: Vec<f64> = Vec::with_capacity(defs.len());
-    for d in defs {
-        let v = d.eval(&|l| match l {
-            Leaf::Tmp(j) => values[j],
-            other => leaf(other),
-        });
-        values.push(v);
-    }
-    exprs
-        .iter()
-        .map(|e| {
-            e.eval(&|l| match l {
-                Leaf::Tmp(j) => values[j],
-                other => leaf(other),
-            })
-        })
-        .collect()
 }
 
 /// Operation counts of straight-line code.
@@ -186,8 +157,9 @@ impl std::ops::AddAssign for OpCount {
     }
 }
 
-/// Which generated function a group of expressions belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which generated function a group of expressions belongs to (and which lowered program
+/// prints it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Function {
     /// `M(t, q)`, N x N, column-major.
     MassMatrix,
@@ -201,27 +173,27 @@ pub enum Function {
     Energies,
 }
 
-/// The derived equations of a model, ready for emission.
+impl Function {
+    /// The functions in the order they are emitted.
+    pub const ALL: [Function; 5] = [Function::MassMatrix, Function::Forces, Function::JacobianQ, Function::JacobianQd, Function::Energies];
+}
+
+/// What a derived model is, whichever derivation formed its equations: names, roles and the
+/// tree, taken from the description once ([`Header::of`]).
 #[derive(Debug, Clone)]
-pub struct DerivedModel {
+pub struct Header {
     /// Registry name.
     pub name: String,
     /// One-line summary.
     pub summary: String,
     /// Reference text.
     pub reference: String,
-    /// Description file name relative to the models directory (for the header).
+    /// Description file name relative to the models directory (for the file header).
     pub source_file: String,
     /// Coordinates in equation order.
     pub coordinates: Vec<CoordinateDesc>,
     /// Parameters.
     pub parameters: Vec<ParameterDesc>,
-    /// Mass matrix entries, column-major `N * N`.
-    pub mass_matrix: Vec<Expr>,
-    /// Generalised forces `F` (without the external `Q`).
-    pub forces: Vec<Expr>,
-    /// How the equations were formed, with what each form adds.
-    pub form: Form,
     /// The tree of bodies and joints the model was derived from, for display.
     pub structure: Option<Structure>,
     /// Index into `parameters` of the rotor speed (rad/s), if the description names one.
@@ -230,6 +202,37 @@ pub struct DerivedModel {
     pub inflow_parameter: Option<usize>,
     /// The rotor's layout (blades, azimuths, coordinate groups), for a `[rotor]` description.
     pub rotor: Option<blade_schema::Rotor>,
+}
+
+impl Header {
+    /// The header of a validated description.
+    pub fn of(desc: &blade_schema::Description) -> Header {
+        Header {
+            name: desc.name.clone(),
+            summary: desc.summary.clone(),
+            reference: desc.reference.clone(),
+            source_file: desc.path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+            coordinates: desc.coordinates.clone(),
+            parameters: desc.parameters.clone(),
+            structure: desc.body.tree().map(|t| Structure::of(desc, &t)),
+            rotor_speed: desc.rotor_speed,
+            inflow_parameter: desc.aerodynamics.as_ref().and_then(|a| a.momentum.as_ref()).map(|m| m.parameter),
+            rotor: desc.rotor.clone(),
+        }
+    }
+}
+
+/// The derived equations of a model, ready for emission.
+#[derive(Debug, Clone)]
+pub struct DerivedModel {
+    /// Names, roles and the tree.
+    pub header: Header,
+    /// Mass matrix entries, column-major `N * N`.
+    pub mass_matrix: Vec<Expr>,
+    /// Generalised forces `F` (without the external `Q`).
+    pub forces: Vec<Expr>,
+    /// How the equations were formed, with what each form adds.
+    pub form: Form,
     /// For chains: the expressions above are in compound angles (see [`Compound`]).
     pub compound: Option<Compound>,
     /// Whether any equation depends explicitly on time.
@@ -241,7 +244,7 @@ pub struct DerivedModel {
 impl DerivedModel {
     /// Number of coordinates.
     pub fn dof(&self) -> usize {
-        self.coordinates.len()
+        self.header.coordinates.len()
     }
 
     /// The expressions of one generated function of the closed form (`None`
@@ -301,7 +304,23 @@ pub enum Form {
         /// With aerodynamic sections: the thrust and the operating values of momentum theory
         /// (`crate::spatial::AERO_OUTPUTS`).
         aerodynamics: Option<Vec<Expr>>,
+        /// What the emitted code calls the intermediates, and the blocks they belong to.
+        labels: Labels,
     },
+}
+
+/// Names and blocks of a recursive model's intermediates, for the reader of the emitted code:
+/// `names[i]` of `Leaf::Tmp(i)` after its body or joint (`omega_link_3_x`, `tau_hinge_2`), and
+/// `blocks[i]` an index into `titles` (`link_3: kinematics`), the comment the emitter writes
+/// before each run of a block's statements. They change no computation.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Labels {
+    /// One name per intermediate, where the recursion gave one.
+    pub names: Vec<Option<String>>,
+    /// One block per intermediate, where it was bound inside one.
+    pub blocks: Vec<Option<usize>>,
+    /// The blocks' titles.
+    pub titles: Vec<String>,
 }
 
 /// The bodies and joints of a tree model, as `blade models` shows them.
@@ -311,6 +330,75 @@ pub struct Structure {
     pub bodies: Vec<StructureBody>,
     /// `joints[k]` attaches `bodies[k]` to its parent.
     pub joints: Vec<StructureJoint>,
+}
+
+impl Structure {
+    /// The bodies and joints of a description's tree, for display.
+    pub fn of(desc: &blade_schema::Description, tree: &blade_schema::Tree) -> Structure {
+        let bodies = tree
+            .bodies
+            .iter()
+            .map(|b| StructureBody {
+                name: b.name.clone(),
+                kind: if b.is_massless() {
+                    "massless frame".into()
+                } else if b.inertia.is_zero() {
+                    "point mass".into()
+                } else {
+                    "rigid body".into()
+                },
+            })
+            .collect();
+        let joints = tree
+            .joints
+            .iter()
+            .map(|j| StructureJoint {
+                name: j.name.clone(),
+                parent: j.parent.map_or_else(|| blade_schema::GROUND.to_owned(), |p| tree.bodies[p].name.clone()),
+                kind: j.kind.name().to_owned(),
+                axis: {
+                    let bare = |a: &blade_schema::Ast| a.to_string().trim_start_matches('(').trim_end_matches(')').to_owned();
+                    let mut text = j.axis_text.clone();
+                    let turns: Vec<String> = [(&j.lag_turn, "lag"), (&j.flap_turn, "flap")]
+                        .iter()
+                        .filter_map(|(t, axis)| t.as_ref().map(|t| format!("{} about {axis}", bare(t))))
+                        .collect();
+                    if !turns.is_empty() {
+                        text.push_str(&format!(" (joint frame turned by {})", turns.join(", then ")));
+                    }
+                    text
+                },
+                motion: match &j.motion {
+                    blade_schema::Motion::Coordinate(c) => match &j.preset {
+                        Some(p) => format!("{} + {}", p.to_string().trim_start_matches('(').trim_end_matches(')'), desc.coordinates[*c].name),
+                        None => desc.coordinates[*c].name.clone(),
+                    },
+                    blade_schema::Motion::Prescribed(a) => format!("prescribed {}", without_outer_parentheses(&a.to_string())),
+                    blade_schema::Motion::None => String::new(),
+                },
+            })
+            .collect();
+        Structure { bodies, joints }
+    }
+}
+
+/// `(a+b)` -> `a+b`, but `(a)+(b)` unchanged: one outer pair, only when it encloses the whole text.
+fn without_outer_parentheses(text: &str) -> &str {
+    let Some(inner) = text.strip_prefix('(').and_then(|t| t.strip_suffix(')')) else { return text };
+    let mut depth = 0i32;
+    for c in inner.chars() {
+        match c {
+            '(' => depth += 1,
+            ')' => {
+                depth -= 1;
+                if depth < 0 {
+                    return text;
+                }
+            }
+            _ => {}
+        }
+    }
+    if depth == 0 { inner } else { text }
 }
 
 /// A body of a [`Structure`].
@@ -397,7 +485,7 @@ impl Expr {
                     let mut fs: Vec<&Expr> = fs.iter().collect();
                     let mut sign = "";
                     if let Some(Expr::Num(q)) = fs.first()
-                        && *q == -Q::ONE
+                        && *q == -Rational::ONE
                         && fs.len() > 1
                     {
                         sign = "-";

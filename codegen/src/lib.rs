@@ -38,9 +38,9 @@ mod symbolic;
 
 use std::path::{Path, PathBuf};
 
+pub use blade_core::Derivation;
 pub use blade_schema::{Description, FileError};
 pub use error::CodegenError;
-pub use symbolic::Derivation;
 
 /// The derivations that can derive a description: explicit points by the
 /// closed form only, trees by the recursive one only, chains by the closed
@@ -64,10 +64,16 @@ pub fn admissible_paths(d: &Description) -> Vec<Derivation> {
     }
 }
 
-/// Derives the equations of motion by one path (on the single computer-algebra
-/// worker thread).
+/// Derives the equations of motion by one path, on the single computer-algebra worker thread
+/// ([`symbolic::run_on_worker`]): the closed form ([`symbolic`]) or the recursion
+/// ([`recursive`], [`spatial`]).
 pub fn derive_by(description: Description, path: Derivation) -> Result<ir::DerivedModel, CodegenError> {
-    symbolic::derive_by(description, path)
+    let name = description.name.clone();
+    symbolic::run_on_worker(move || match path {
+        Derivation::Closed => symbolic::derive_closed(&description),
+        Derivation::Recursive => recursive::derive(&description),
+    })
+    .unwrap_or_else(|| Err(CodegenError::Internal { model: name, message: "the computer-algebra system panicked".into() }))
 }
 
 /// The cost of one right-side evaluation by which the paths are compared:
@@ -142,11 +148,11 @@ pub struct ModelReport {
     /// Number of coordinates.
     pub dof: usize,
     /// Operation counts of all generated evaluation functions.
-    pub counts: emit::Counts,
+    pub counts: lower::Counts,
     /// Operation counts of one right-side evaluation (`M` and `F` together, with hoisted constants).
-    pub step_counts: emit::Counts,
+    pub step_counts: lower::Counts,
     /// Operation counts of the articulated-body accelerations of a recursive model.
-    pub acceleration_counts: Option<emit::Counts>,
+    pub acceleration_counts: Option<lower::Counts>,
     /// Derivation and lowering time over every admissible path, s.
     pub derivation_seconds: f64,
     /// Printing time, s.
@@ -179,6 +185,10 @@ pub struct Generation {
     pub reports: Vec<ModelReport>,
     /// Generated model crates (directories) that no description produces any more.
     pub orphans: Vec<PathBuf>,
+    /// Descriptions without a generated crate that a `--model` run left out of the registry
+    /// (registering them would name crates that do not exist, and no cargo command would load
+    /// the workspace): derive them, or remove their files.
+    pub underived: Vec<String>,
 }
 
 /// Description files in `models_dir`, sorted by name.
@@ -221,7 +231,7 @@ pub fn generate_model(layout: &Layout, d: Description) -> Result<(Vec<GeneratedF
     let emission_seconds = emit_start.elapsed().as_secs_f64();
     let total = emit_start.duration_since(start).as_secs_f64();
     let report = ModelReport {
-        name: derived.name.clone(),
+        name: derived.header.name.clone(),
         dof: derived.dof(),
         counts: lowered.counts,
         step_counts: lowered.step.counts,
@@ -255,6 +265,12 @@ pub fn generate(layout: &Layout, only: Option<&str>) -> Result<Generation, Codeg
         return Err(FileError::file(layout.models_dir.display().to_string(), format!("no model named `{name}`{hint}; known: {}", known.join(", "))).into());
     }
     let names: Vec<String> = descriptions.iter().map(|d| d.name.clone()).collect();
+    // With `only`, the registry names the models whose crates exist (and `only`): a description
+    // dropped in beside it but not derived yet must not make the workspace name a missing crate.
+    let (registered, underived): (Vec<String>, Vec<String>) = match only {
+        None => (names.clone(), Vec::new()),
+        Some(one) => names.iter().cloned().partition(|n| n == one || is_generated_crate(&layout.crate_dir(n))),
+    };
     let mut files = Vec::new();
     let mut reports = Vec::new();
     for d in descriptions.into_iter().filter(|d| only.is_none_or(|n| n == d.name)) {
@@ -262,8 +278,8 @@ pub fn generate(layout: &Layout, only: Option<&str>) -> Result<Generation, Codeg
         files.extend(f);
         reports.push(r);
     }
-    files.push(GeneratedFile { path: layout.registry_dir.join("Cargo.toml"), contents: emit::emit_registry_manifest(&names) });
-    files.push(GeneratedFile { path: layout.registry_dir.join("src/registry.rs"), contents: emit::emit_registry(&names)? });
+    files.push(GeneratedFile { path: layout.registry_dir.join("Cargo.toml"), contents: emit::emit_registry_manifest(&registered) });
+    files.push(GeneratedFile { path: layout.registry_dir.join("src/registry.rs"), contents: emit::emit_registry(&registered)? });
 
     let mut orphans = Vec::new();
     if let Ok(entries) = std::fs::read_dir(layout.crates_dir()) {
@@ -276,7 +292,7 @@ pub fn generate(layout: &Layout, only: Option<&str>) -> Result<Generation, Codeg
         }
     }
     orphans.sort();
-    Ok(Generation { files, reports, orphans })
+    Ok(Generation { files, reports, orphans, underived })
 }
 
 /// Why a checked-in file differs from what the generator produces.

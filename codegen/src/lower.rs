@@ -7,43 +7,21 @@
 
 use std::collections::BTreeSet;
 
-use crate::emit::Counts;
 use crate::ir::{DerivedModel, Expr, Function, Leaf, OpCount};
 use crate::optimize::{tree_count, Node, Program};
 
-/// Which generated function a [`Lowered::functions`] entry is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Kind {
-    /// `mass_matrix(p, t, q)`.
-    MassMatrix,
-    /// `forces(p, t, q, qd)`.
-    Forces,
-    /// `forces_jacobian_q(p, t, q, qd)`.
-    JacobianQ,
-    /// `forces_jacobian_qdot(p, t, q, qd)`.
-    JacobianQd,
-    /// `energies(p, t, q, qd)`.
-    Energies,
-}
-
-impl Kind {
-    /// The functions in the order they are emitted.
-    pub const ALL: [Kind; 5] = [Kind::MassMatrix, Kind::Forces, Kind::JacobianQ, Kind::JacobianQd, Kind::Energies];
-
-    fn derived(self) -> Function {
-        match self {
-            Kind::MassMatrix => Function::MassMatrix,
-            Kind::Forces => Function::Forces,
-            Kind::JacobianQ => Function::JacobianQ,
-            Kind::JacobianQd => Function::JacobianQd,
-            Kind::Energies => Function::Energies,
-        }
-    }
+/// Operation counts of one model, before and after factoring and elimination.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Counts {
+    /// As derived (expanded normal form, no sharing).
+    pub before: OpCount,
+    /// As emitted.
+    pub after: OpCount,
 }
 
 /// One function as straight-line code.
 #[derive(Debug, Clone)]
-pub struct Lowered1 {
+pub struct LoweredFunction {
     /// The factored, shared program; one output per emitted value (matrices column-major).
     pub program: Program,
     /// The leaves the program reads (reachable from its outputs).
@@ -52,20 +30,20 @@ pub struct Lowered1 {
     pub counts: Counts,
 }
 
-impl Lowered1 {
-    fn build(exprs: &[Expr]) -> Lowered1 {
-        Lowered1::from_program(Program::build(exprs), exprs.iter().map(tree_count))
+impl LoweredFunction {
+    fn build(exprs: &[Expr]) -> LoweredFunction {
+        LoweredFunction::from_program(Program::build(exprs), exprs.iter().map(tree_count))
     }
 
     /// The program of `exprs` reading intermediates; counted as derived over
     /// the intermediates it reaches (each once) and the expressions.
-    fn build_with(defs: &[Expr], exprs: &[Expr]) -> Lowered1 {
+    fn build_with(defs: &[Expr], exprs: &[Expr]) -> LoweredFunction {
         let used = crate::optimize::reachable(defs, exprs);
         let derived = defs.iter().zip(&used).filter(|(_, u)| **u).map(|(d, _)| tree_count(d)).chain(exprs.iter().map(tree_count)).collect::<Vec<_>>();
-        Lowered1::from_program(Program::build_with(defs, exprs), derived.into_iter())
+        LoweredFunction::from_program(Program::build_with(defs, exprs), derived.into_iter())
     }
 
-    fn from_program(program: Program, derived: impl Iterator<Item = OpCount>) -> Lowered1 {
+    fn from_program(program: Program, derived: impl Iterator<Item = OpCount>) -> LoweredFunction {
         let mut before = OpCount::default();
         for c in derived {
             before += c;
@@ -73,7 +51,7 @@ impl Lowered1 {
         let counts = Counts { before, after: program.count() };
         let uses = program.uses();
         let leaves = program.nodes.iter().enumerate().filter(|(id, _)| uses[*id] > 0).filter_map(|(_, n)| if let Node::Leaf(l) = n { Some(*l) } else { None }).collect();
-        Lowered1 { program, leaves, counts }
+        LoweredFunction { program, leaves, counts }
     }
 
     /// Whether the program reads a leaf of this kind.
@@ -93,13 +71,13 @@ pub struct Constant {
 #[derive(Debug, Clone)]
 pub struct RecursivePrograms {
     /// `forces_generic`: `F` for any scalar (dual numbers give the Jacobians), reading the constants.
-    pub forces: Lowered1,
+    pub forces: LoweredFunction,
     /// `energy_parts`: `[T, V, T0]`, reading the constants.
-    pub energy_parts: Lowered1,
+    pub energy_parts: LoweredFunction,
     /// `acceleration_with`: `q''` by the articulated-body algorithm, reading the constants.
-    pub accelerations: Lowered1,
+    pub accelerations: LoweredFunction,
     /// `aerodynamics_with`: the thrust and momentum theory's operating values, with sections.
-    pub aerodynamics: Option<Lowered1>,
+    pub aerodynamics: Option<LoweredFunction>,
     /// Whether `Model::acceleration` uses the articulated-body algorithm rather
     /// than `M`, `F` and a Cholesky solve: always, for a recursive model (measured
     /// faster from three coordinates on, `docs/performance.md`, "Trees").
@@ -112,20 +90,20 @@ pub struct Lowered {
     /// The derived model (names, parameters, roles, compound angles).
     pub model: DerivedModel,
     /// Closed form: `mass_matrix`, `forces`, the Jacobians and the energies, by
-    /// [`Kind`] (in [`Kind::ALL`] order). Empty for a recursive model, whose
+    /// [`Function`] (in [`Function::ALL`] order). Empty for a recursive model, whose
     /// functions are built on `step` and [`Lowered::recursive`].
-    pub functions: Vec<(Kind, Lowered1)>,
+    pub functions: Vec<(Function, LoweredFunction)>,
     /// The programs of a recursive model.
     pub recursive: Option<RecursivePrograms>,
     /// The parameter-only subexpressions of the per-step code, in `Constants` order.
     pub constants: Vec<Constant>,
     /// `Constants::new`: one output per constant.
-    pub constants_new: Lowered1,
+    pub constants_new: LoweredFunction,
     /// `mass_matrix_and_forces_with`: `N*N` mass-matrix outputs then `N` forces,
     /// reading the constants as [`Leaf::Const`].
-    pub step: Lowered1,
+    pub step: LoweredFunction,
     /// For chains: `compound_angles`, the `N` values `q_i + offset_i` before accumulation.
-    pub compound_offsets: Option<Lowered1>,
+    pub compound_offsets: Option<LoweredFunction>,
     /// Counts over every evaluation function (not `Constants::new`).
     pub counts: Counts,
     /// A hash of the lowered equations: `fnv1a64:<16 hex digits>`.
@@ -134,21 +112,21 @@ pub struct Lowered {
 
 impl Lowered {
     /// The lowered function of a kind.
-    pub fn function(&self, kind: Kind) -> &Lowered1 {
+    pub fn function(&self, kind: Function) -> &LoweredFunction {
         &self.functions.iter().find(|(k, _)| *k == kind).expect("every kind is lowered").1
     }
 }
 
 /// Lowers a derived model.
 pub fn lower(m: &DerivedModel) -> Lowered {
-    if let crate::ir::Form::Recursive { intermediates, energy_parts, accelerations, aerodynamics } = &m.form {
+    if let crate::ir::Form::Recursive { intermediates, energy_parts, accelerations, aerodynamics, .. } = &m.form {
         return lower_recursive(m, intermediates, energy_parts, accelerations, aerodynamics.as_deref());
     }
     let mut counts = Counts::default();
-    let functions: Vec<(Kind, Lowered1)> = Kind::ALL
+    let functions: Vec<(Function, LoweredFunction)> = Function::ALL
         .iter()
         .map(|&k| {
-            let f = Lowered1::build(m.outputs(k.derived()).expect("a closed form has every function"));
+            let f = LoweredFunction::build(m.outputs(k).expect("a closed form has every function"));
             counts.before += f.counts.before;
             counts.after += f.counts.after;
             (k, f)
@@ -156,8 +134,8 @@ pub fn lower(m: &DerivedModel) -> Lowered {
         .collect();
     let fused: Vec<Expr> = m.mass_matrix.iter().chain(&m.forces).cloned().collect();
     let (step_exprs, hoisted) = crate::hoist::hoist(&fused);
-    let constants_new = Lowered1::build(&hoisted.constants);
-    let mut step = Lowered1::build(&step_exprs);
+    let constants_new = LoweredFunction::build(&hoisted.constants);
+    let mut step = LoweredFunction::build(&step_exprs);
     // The per-step work is counted against the fused expressions as derived.
     step.counts.before = fused.iter().map(tree_count).fold(OpCount::default(), |mut a, c| {
         a += c;
@@ -173,7 +151,7 @@ pub fn lower(m: &DerivedModel) -> Lowered {
                 None => Expr::Leaf(Leaf::Q(i)),
             })
             .collect();
-        Lowered1::build(&exprs)
+        LoweredFunction::build(&exprs)
     });
     let constants = hoisted.constants.into_iter().map(|expr| Constant { expr }).collect();
     let mut lowered = Lowered { model: m.clone(), functions, recursive: None, constants, constants_new, step, compound_offsets, counts, fingerprint: String::new() };
@@ -190,16 +168,16 @@ fn lower_recursive(m: &DerivedModel, defs: &[Expr], energy_parts: &[Expr; 3], ac
     let (mf, rest) = all_h.split_at(n * n + n);
     let (parts, rest) = rest.split_at(3);
     let (acc, aero) = rest.split_at(accelerations.len());
-    let aerodynamics = aerodynamics.map(|_| Lowered1::build_with(&defs_h, aero));
-    let mut step = Lowered1::build_with(&defs_h, mf);
-    let forces = Lowered1::build_with(&defs_h, &mf[n * n..]);
-    let energy = Lowered1::build_with(&defs_h, parts);
-    let accelerations = Lowered1::build_with(&defs_h, acc);
+    let aerodynamics = aerodynamics.map(|_| LoweredFunction::build_with(&defs_h, aero));
+    let mut step = LoweredFunction::build_with(&defs_h, mf);
+    let forces = LoweredFunction::build_with(&defs_h, &mf[n * n..]);
+    let energy = LoweredFunction::build_with(&defs_h, parts);
+    let accelerations = LoweredFunction::build_with(&defs_h, acc);
     let articulated = true;
     // As derived: the expressions before hoisting, each intermediate once.
     let fused: Vec<Expr> = m.mass_matrix.iter().chain(&m.forces).cloned().collect();
-    step.counts.before = Lowered1::build_with(defs, &fused).counts.before;
-    let constants_new = Lowered1::from_program(Program::build_chained(&hoisted.constants), hoisted.constants.iter().map(tree_count));
+    step.counts.before = LoweredFunction::build_with(defs, &fused).counts.before;
+    let constants_new = LoweredFunction::from_program(Program::build_chained(&hoisted.constants), hoisted.constants.iter().map(tree_count));
     let mut counts = Counts::default();
     for f in [&step, &forces, &energy].into_iter().chain(articulated.then_some(&accelerations)) {
         counts.before += f.counts.before;
@@ -228,20 +206,20 @@ fn lower_recursive(m: &DerivedModel, defs: &[Expr], energy_parts: &[Expr; 3], ac
 fn fingerprint(l: &Lowered) -> String {
     let m = &l.model;
     let mut text = String::new();
-    for c in &m.coordinates {
+    for c in &m.header.coordinates {
         text.push_str(&format!("q {} {} {}\n", c.name, c.unit, c.forcible));
     }
-    for p in &m.parameters {
+    for p in &m.header.parameters {
         text.push_str(&format!("p {} {}\n", p.name, p.unit));
     }
-    text.push_str(&format!("rotor_speed {:?}\n", m.rotor_speed));
-    if m.inflow_parameter.is_some() {
-        text.push_str(&format!("inflow {:?}\n", m.inflow_parameter));
+    text.push_str(&format!("rotor_speed {:?}\n", m.header.rotor_speed));
+    if m.header.inflow_parameter.is_some() {
+        text.push_str(&format!("inflow {:?}\n", m.header.inflow_parameter));
     }
     if let Some(c) = &m.compound {
         text.push_str(&format!("previous {:?}\n", c.previous));
     }
-    let mut program = |name: &str, f: &Lowered1| {
+    let mut program = |name: &str, f: &LoweredFunction| {
         text.push_str(name);
         text.push('\n');
         for n in &f.program.nodes {

@@ -13,7 +13,7 @@
 //! `O(N^2)` terms per mass instead of the nested angle-sum expansions of
 //! relative angles. See [`CompoundAngles`].
 
-use blade_schema::{Ast, Body, Chain, Damper, Description, FlapAngles, Func, Gravity, Hinge, Mass, Point, Spring};
+use blade_schema::{Ast, Body, Chain, Damper, Description, FlapAngles, Func, Gravity, Hinge, Mass, Point, Spring, Turn};
 
 /// Compound hinge angles of a chain: the positions are written in angles
 /// `phi_k = offset_k + q_k + phi_previous(k)`, the accumulated angle of a run of
@@ -66,10 +66,21 @@ impl Mechanics {
     }
 }
 
+/// The axes the closed form rotates about, and the sign of a hinge's angle about its named axis
+/// ([`Hinge::axis`]: lag `+z`, flap `-x`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Axis {
     Z,
     X,
+}
+
+/// The closed form's axis of a hinge and the sign of its angle (`Rot(-x, q) = Rx(-q)`).
+fn axis_of(hinge: Hinge) -> (Axis, f64) {
+    match hinge.axis() {
+        [0.0, 0.0, s] => (Axis::Z, s),
+        [s, 0.0, 0.0] => (Axis::X, s),
+        _ => unreachable!("pitch hinges are derived recursively (`closed_form_admissible`)"),
+    }
 }
 
 /// Expands the links into positions in compound angles (see the module docs).
@@ -90,28 +101,24 @@ fn expand(d: &Description, chain: &Chain) -> Mechanics {
     let run_angle = |run: &Run| -> Ast {
         let mut a = run.fixed.iter().cloned().fold(num(0.0), add);
         if let Some(k) = run.last {
-            a = match run.axis {
-                Axis::Z => add(a, phi(k)),
-                Axis::X => sub(a, phi(k)),
-            };
+            let sign = axis_of(chain.links[k].hinge).1;
+            a = if sign > 0.0 { add(a, phi(k)) } else { sub(a, phi(k)) };
         }
         a
     };
-    let mut runs = vec![Run { axis: Axis::Z, fixed: vec![omega_t.clone()], last: None }];
-    let (mut last_lag, mut last_flap) = (None, None);
-    let mut sweeps: Vec<Ast> = Vec::new();
-    for (i, link) in chain.links.iter().enumerate() {
-        if absolute {
+    if absolute {
+        let (mut last_lag, mut last_flap) = (None, None);
+        let mut sweeps: Vec<Ast> = Vec::new();
+        for (i, link) in chain.links.iter().enumerate() {
             if let Some(g) = &link.sweep {
                 sweeps.push(neg(g.clone()));
             }
-            match link.hinge {
-                Hinge::Lag => {
+            match axis_of(link.hinge).0 {
+                Axis::Z => {
                     previous[i] = last_lag;
                     last_lag = Some(i);
                 }
-                Hinge::Flap => last_flap = Some(i),
-                Hinge::Pitch => unreachable!("pitch hinges are derived recursively (`closed_form_admissible`)"),
+                Axis::X => last_flap = Some(i),
             }
             let mut fixed = vec![omega_t.clone()];
             fixed.extend(sweeps.iter().cloned());
@@ -120,27 +127,30 @@ fn expand(d: &Description, chain: &Chain) -> Mechanics {
                 rs.push(Run { axis: Axis::X, fixed: Vec::new(), last: last_flap });
             }
             directions.push(rotate(rs.iter().map(|r| (r.axis, run_angle(r)))));
-            continue;
         }
-        if let Some(g) = &link.sweep {
-            match runs.last_mut() {
-                Some(r) if r.axis == Axis::Z => r.fixed.push(neg(g.clone())),
-                _ => runs.push(Run { axis: Axis::Z, fixed: vec![neg(g.clone())], last: None }),
+    } else {
+        // Relative angles: the chain's rotations, consecutive ones about one axis in one run.
+        let mut runs: Vec<Run> = Vec::new();
+        for r in chain.rotations() {
+            let axis = axis_of(r.axis).0;
+            match r.turn {
+                Turn::Spin => runs.push(Run { axis, fixed: vec![omega_t.clone()], last: None }),
+                Turn::Sweep { angle, .. } => match runs.last_mut() {
+                    Some(run) if !r.new_run => run.fixed.push(neg(angle.clone())),
+                    _ => runs.push(Run { axis, fixed: vec![neg(angle.clone())], last: None }),
+                },
+                Turn::Hinge { link } => {
+                    match runs.last_mut() {
+                        Some(run) if !r.new_run => {
+                            previous[link] = run.last;
+                            run.last = Some(link);
+                        }
+                        _ => runs.push(Run { axis, fixed: Vec::new(), last: Some(link) }),
+                    }
+                    directions.push(rotate(runs.iter().map(|r| (r.axis, run_angle(r)))));
+                }
             }
         }
-        let axis = match link.hinge {
-            Hinge::Lag => Axis::Z,
-            Hinge::Flap => Axis::X,
-            Hinge::Pitch => unreachable!("pitch hinges are derived recursively (`closed_form_admissible`)"),
-        };
-        match runs.last_mut() {
-            Some(r) if r.axis == axis => {
-                previous[i] = r.last;
-                r.last = Some(i);
-            }
-            _ => runs.push(Run { axis, fixed: Vec::new(), last: Some(i) }),
-        }
-        directions.push(rotate(runs.iter().map(|r| (r.axis, run_angle(r)))));
     }
 
     // Positions: h_1 = a Rz(Omega t) u0; mass_i = h_i + r_i d_i; h_{i+1} = h_i + l_i d_i.

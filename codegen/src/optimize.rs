@@ -16,7 +16,7 @@
 use std::collections::{BTreeMap, HashMap};
 
 use crate::ir::{Call, Expr, Leaf, OpCount};
-use crate::rational::Q;
+use crate::rational::Rational;
 
 /// Index of a node in a [`Program`].
 pub type Id = usize;
@@ -25,7 +25,7 @@ pub type Id = usize;
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub enum Node {
     /// Exact constant.
-    Num(Q),
+    Num(Rational),
     /// pi.
     Pi,
     /// Input.
@@ -33,7 +33,7 @@ pub enum Node {
     /// Sum; `true` marks a subtracted term.
     Sum(Vec<(bool, Id)>),
     /// `coef * product(factors)`, `coef` positive or negative.
-    Product(Q, Vec<Id>),
+    Product(Rational, Vec<Id>),
     /// Integer power.
     Pow(Id, i32),
     /// Real power.
@@ -126,6 +126,12 @@ impl Program {
         p
     }
 
+    /// The node of each intermediate the program lowered (`Leaf::Tmp(i)` -> node), for naming
+    /// the emitted statements after them.
+    pub fn intermediates(&self) -> &HashMap<usize, Id> {
+        &self.tmp
+    }
+
     fn intern(&mut self, node: Node) -> Id {
         if let Some(&id) = self.index.get(&node) {
             return id;
@@ -146,7 +152,7 @@ impl Program {
             Expr::Pow(b, n) => {
                 let b = self.lower(b);
                 match n {
-                    0 => self.intern(Node::Num(Q::ONE)),
+                    0 => self.intern(Node::Num(Rational::ONE)),
                     1 => b,
                     _ => self.intern(Node::Pow(b, *n)),
                 }
@@ -160,7 +166,7 @@ impl Program {
                 self.intern(Node::Call(*c, a))
             }
             Expr::Mul(fs) => {
-                let mut coef = Q::ONE;
+                let mut coef = Rational::ONE;
                 let mut ids = Vec::new();
                 for f in fs {
                     match f {
@@ -179,10 +185,10 @@ impl Program {
                     }
                 }
                 if coef.is_zero() {
-                    return self.intern(Node::Num(Q::ZERO));
+                    return self.intern(Node::Num(Rational::ZERO));
                 }
                 ids.sort_unstable();
-                match (ids.len(), coef == Q::ONE) {
+                match (ids.len(), coef == Rational::ONE) {
                     (0, _) => self.intern(Node::Num(coef)),
                     (1, true) => ids[0],
                     _ => self.intern(Node::Product(coef, ids)),
@@ -190,14 +196,14 @@ impl Program {
             }
             Expr::Add(ts) => {
                 let mut terms = Vec::new();
-                let mut constant = Q::ZERO;
+                let mut constant = Rational::ZERO;
                 for t in ts {
                     let id = self.lower(t);
                     let pinned = self.pinned.contains(&id);
                     match self.nodes[id].clone() {
                         Node::Num(q) => constant = constant + q,
-                        Node::Product(c, fs) if c < Q::ZERO && !pinned => {
-                            let pos = if c == -Q::ONE && fs.len() == 1 { fs[0] } else { self.intern(Node::Product(-c, fs)) };
+                        Node::Product(c, fs) if c < Rational::ZERO && !pinned => {
+                            let pos = if c == -Rational::ONE && fs.len() == 1 { fs[0] } else { self.intern(Node::Product(-c, fs)) };
                             terms.push((true, pos));
                         }
                         Node::Sum(inner) if !pinned => terms.extend(inner),
@@ -205,13 +211,13 @@ impl Program {
                     }
                 }
                 if !constant.is_zero() {
-                    let neg = constant < Q::ZERO;
+                    let neg = constant < Rational::ZERO;
                     let c = self.intern(Node::Num(if neg { -constant } else { constant }));
                     terms.push((neg, c));
                 }
                 terms.sort_unstable_by_key(|(neg, id)| (*id, *neg));
                 match terms.len() {
-                    0 => self.intern(Node::Num(Q::ZERO)),
+                    0 => self.intern(Node::Num(Rational::ZERO)),
                     1 if !terms[0].0 => terms[0].1,
                     _ => self.intern(Node::Sum(terms)),
                 }
@@ -289,7 +295,7 @@ impl Program {
                     }
                 }
                 Node::Product(q, fs) => {
-                    c.mul += fs.len().saturating_sub(1) + usize::from(*q != Q::ONE && *q != -Q::ONE) + usize::from(*q == -Q::ONE);
+                    c.mul += fs.len().saturating_sub(1) + usize::from(*q != Rational::ONE && *q != -Rational::ONE) + usize::from(*q == -Rational::ONE);
                 }
                 Node::Pow(_, k) => count_pow(*k, &mut c),
                 Node::PowF(..) => c.calls += 1,
@@ -356,14 +362,14 @@ fn tree_count_into(e: &Expr, c: &mut OpCount) {
 /// A term of a sum: coefficient times factors with positive integer exponents.
 #[derive(Debug, Clone)]
 struct Term {
-    coef: Q,
+    coef: Rational,
     factors: BTreeMap<Expr, i32>,
     /// Factors that cannot be split (negative powers etc.).
     other: Vec<Expr>,
 }
 
 fn to_term(e: &Expr) -> Term {
-    let mut t = Term { coef: Q::ONE, factors: BTreeMap::new(), other: Vec::new() };
+    let mut t = Term { coef: Rational::ONE, factors: BTreeMap::new(), other: Vec::new() };
     let push = |f: &Expr, t: &mut Term| match f {
         Expr::Num(q) => t.coef = t.coef * *q,
         Expr::Pow(b, k) if *k > 0 => *t.factors.entry(factor(b)).or_insert(0) += *k,
@@ -380,7 +386,7 @@ fn to_term(e: &Expr) -> Term {
 
 fn from_term(t: Term) -> Expr {
     let mut fs = Vec::new();
-    if t.coef != Q::ONE || (t.factors.is_empty() && t.other.is_empty()) {
+    if t.coef != Rational::ONE || (t.factors.is_empty() && t.other.is_empty()) {
         fs.push(Expr::Num(t.coef));
     }
     for (b, k) in t.factors {
@@ -430,10 +436,10 @@ fn factor_terms(terms: Vec<Term>) -> Expr {
         }
         _ => {
             // No shared factor: pull out a common numerical factor.
-            let g = terms.iter().map(|t| t.coef).reduce(rational_gcd).unwrap_or(Q::ONE);
-            let neg = terms.iter().all(|t| t.coef < Q::ZERO);
+            let g = terms.iter().map(|t| t.coef).reduce(rational_gcd).unwrap_or(Rational::ONE);
+            let neg = terms.iter().all(|t| t.coef < Rational::ZERO);
             let g = if neg { -g } else { g };
-            if g == Q::ONE || g.is_zero() {
+            if g == Rational::ONE || g.is_zero() {
                 return Expr::Add(terms.into_iter().map(from_term).collect());
             }
             let inner = terms.into_iter().map(|mut t| {
@@ -445,7 +451,7 @@ fn factor_terms(terms: Vec<Term>) -> Expr {
     }
 }
 
-fn rational_gcd(a: Q, b: Q) -> Q {
+fn rational_gcd(a: Rational, b: Rational) -> Rational {
     fn igcd(mut a: i128, mut b: i128) -> i128 {
         a = a.abs();
         b = b.abs();
@@ -456,7 +462,7 @@ fn rational_gcd(a: Q, b: Q) -> Q {
     }
     let num = igcd(a.num(), b.num());
     let den = a.den() / igcd(a.den(), b.den()) * b.den();
-    if num == 0 { Q::ONE } else { Q::new(num, den) }
+    if num == 0 { Rational::ONE } else { Rational::new(num, den) }
 }
 
 #[cfg(test)]
@@ -475,11 +481,11 @@ mod tests {
             Expr::Mul(vec![a.clone(), b.clone(), c.clone()]),
             Expr::Mul(vec![a.clone(), b.clone(), d.clone()]),
             Expr::Mul(vec![a.clone(), e.clone()]),
-            Expr::Mul(vec![Expr::Num(Q::int(2)), a.clone(), b.clone(), c.clone(), d.clone()]),
+            Expr::Mul(vec![Expr::Num(Rational::int(2)), a.clone(), b.clone(), c.clone(), d.clone()]),
         ]);
         let sin = Expr::Call(Call::Sin, Box::new(Expr::Add(vec![a.clone(), b.clone()])));
         let second = Expr::Mul(vec![sin.clone(), Expr::Call(Call::Cos, Box::new(Expr::Add(vec![b.clone(), a.clone()])))]);
-        let exprs = vec![expr.clone(), second.clone(), Expr::Mul(vec![Expr::Num(Q::int(-1)), sin])];
+        let exprs = vec![expr.clone(), second.clone(), Expr::Mul(vec![Expr::Num(Rational::int(-1)), sin])];
         let p = Program::build(&exprs);
         let before: OpCount = exprs.iter().map(tree_count).fold(OpCount::default(), |mut acc, c| {
             acc += c;
@@ -494,7 +500,7 @@ mod tests {
             _ => 0.0,
         };
         for (e, &o) in exprs.iter().zip(&p.outputs) {
-            let direct = e.eval(&leafv);
+            let direct = crate::eval::eval::<f64>(e, &leafv);
             let via = eval_node(&p, o, &leafv);
             assert!((direct - via).abs() < 1e-12, "{direct} vs {via}");
         }

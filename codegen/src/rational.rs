@@ -4,11 +4,18 @@ use std::cmp::Ordering;
 use std::fmt;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
-/// A rational number `num/den` in lowest terms with `den > 0`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Q {
+/// A rational number `num/den` in lowest terms with `den > 0`. Its `Debug` form is `num/den`
+/// (the equations' fingerprint is taken over it, so it does not follow the type's name).
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Rational {
     num: i128,
     den: i128,
+}
+
+impl fmt::Debug for Rational {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.num, self.den)
+    }
 }
 
 fn gcd(mut a: i128, mut b: i128) -> i128 {
@@ -20,23 +27,23 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
     a
 }
 
-impl Q {
+impl Rational {
     /// Zero.
-    pub const ZERO: Q = Q { num: 0, den: 1 };
+    pub const ZERO: Rational = Rational { num: 0, den: 1 };
     /// One.
-    pub const ONE: Q = Q { num: 1, den: 1 };
+    pub const ONE: Rational = Rational { num: 1, den: 1 };
 
     /// `num/den`, normalised. Panics if `den == 0` (an internal invariant).
-    pub fn new(num: i128, den: i128) -> Q {
+    pub fn new(num: i128, den: i128) -> Rational {
         assert!(den != 0, "zero denominator");
         let g = gcd(num, den).max(1);
         let s = if den < 0 { -1 } else { 1 };
-        Q { num: s * num / g, den: s * den / g }
+        Rational { num: s * num / g, den: s * den / g }
     }
 
     /// An integer.
-    pub fn int(n: i64) -> Q {
-        Q { num: n.into(), den: 1 }
+    pub fn int(n: i64) -> Rational {
+        Rational { num: n.into(), den: 1 }
     }
 
     /// Numerator.
@@ -66,12 +73,12 @@ impl Q {
 
     /// The exact rational value of a finite `f64` (every finite float is a dyadic
     /// rational), if it fits in `i128`.
-    pub fn from_f64(v: f64) -> Option<Q> {
+    pub fn from_f64(v: f64) -> Option<Rational> {
         if !v.is_finite() {
             return None;
         }
         if v == v.trunc() && v.abs() < 1e30 {
-            return Some(Q::new(v as i128, 1));
+            return Some(Rational::new(v as i128, 1));
         }
         // Decimal literals such as 0.381 are meant as decimals: use the shortest
         // round-trip decimal representation rather than the binary expansion.
@@ -82,70 +89,70 @@ impl Q {
         let sign = if int_part.starts_with('-') { -1 } else { 1 };
         let whole: i128 = int_part.trim_start_matches('-').parse().ok()?;
         let f: i128 = frac.parse().ok()?;
-        Some(Q::new(sign * (whole.checked_mul(den)? + f), den))
+        Some(Rational::new(sign * (whole.checked_mul(den)? + f), den))
     }
 
     /// A finite `f64` as a decimal fraction whose denominator fits Symbolica's machine-size
-    /// rationals: [`Q::from_f64`] when its denominator is at most `1e18`, else `v` rounded to
+    /// rationals: [`Rational::from_f64`] when its denominator is at most `1e18`, else `v` rounded to
     /// `1e-18` (rounding-level; the 64-point Gauss rule's small weights have 19 decimals). A
     /// non-finite `v` gives 0.
-    pub fn nearest(v: f64) -> Q {
+    pub fn nearest(v: f64) -> Rational {
         const DEN: i128 = 1_000_000_000_000_000_000;
         if !v.is_finite() {
-            return Q::ZERO;
+            return Rational::ZERO;
         }
-        Q::from_f64(v).filter(|q| q.den <= DEN).unwrap_or_else(|| Q::new((v * DEN as f64).round() as i128, DEN))
+        Rational::from_f64(v).filter(|q| q.den <= DEN).unwrap_or_else(|| Rational::new((v * DEN as f64).round() as i128, DEN))
     }
 }
 
-impl Add for Q {
-    type Output = Q;
-    fn add(self, o: Q) -> Q {
-        Q::new(self.num * o.den + o.num * self.den, self.den * o.den)
+impl Add for Rational {
+    type Output = Rational;
+    fn add(self, o: Rational) -> Rational {
+        Rational::new(self.num * o.den + o.num * self.den, self.den * o.den)
     }
 }
 
-impl Sub for Q {
-    type Output = Q;
-    fn sub(self, o: Q) -> Q {
+impl Sub for Rational {
+    type Output = Rational;
+    fn sub(self, o: Rational) -> Rational {
         self + (-o)
     }
 }
 
-impl Neg for Q {
-    type Output = Q;
-    fn neg(self) -> Q {
-        Q { num: -self.num, den: self.den }
+impl Neg for Rational {
+    type Output = Rational;
+    fn neg(self) -> Rational {
+        Rational { num: -self.num, den: self.den }
     }
 }
 
-impl Mul for Q {
-    type Output = Q;
-    fn mul(self, o: Q) -> Q {
-        Q::new(self.num * o.num, self.den * o.den)
+impl Mul for Rational {
+    type Output = Rational;
+    fn mul(self, o: Rational) -> Rational {
+        Rational::new(self.num * o.num, self.den * o.den)
     }
 }
 
-impl Div for Q {
-    type Output = Q;
-    fn div(self, o: Q) -> Q {
-        Q::new(self.num * o.den, self.den * o.num)
+impl Div for Rational {
+    type Output = Rational;
+    fn div(self, o: Rational) -> Rational {
+        Rational::new(self.num * o.den, self.den * o.num)
     }
 }
 
-impl PartialOrd for Q {
-    fn partial_cmp(&self, o: &Q) -> Option<Ordering> {
+impl PartialOrd for Rational {
+    fn partial_cmp(&self, o: &Rational) -> Option<Ordering> {
         Some(self.cmp(o))
     }
 }
 
-impl Ord for Q {
-    fn cmp(&self, o: &Q) -> Ordering {
+impl Ord for Rational {
+    fn cmp(&self, o: &Rational) -> Ordering {
         (self.num * o.den).cmp(&(o.num * self.den))
     }
 }
 
-impl fmt::Display for Q {
+impl fmt::Display for Rational {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.den == 1 { write!(f, "{}", self.num) } else { write!(f, "{}/{}", self.num, self.den) }
     }
@@ -157,11 +164,11 @@ mod tests {
 
     #[test]
     fn arithmetic_and_decimals() {
-        assert_eq!(Q::new(2, -4), Q::new(-1, 2));
-        assert_eq!(Q::new(1, 3) + Q::new(1, 6), Q::new(1, 2));
-        assert_eq!(Q::from_f64(0.381), Some(Q::new(381, 1000)));
-        assert_eq!(Q::from_f64(-7.362), Some(Q::new(-7362, 1000)));
-        assert_eq!(Q::from_f64(2.0), Some(Q::int(2)));
-        assert!(Q::new(1, 3) < Q::new(1, 2));
+        assert_eq!(Rational::new(2, -4), Rational::new(-1, 2));
+        assert_eq!(Rational::new(1, 3) + Rational::new(1, 6), Rational::new(1, 2));
+        assert_eq!(Rational::from_f64(0.381), Some(Rational::new(381, 1000)));
+        assert_eq!(Rational::from_f64(-7.362), Some(Rational::new(-7362, 1000)));
+        assert_eq!(Rational::from_f64(2.0), Some(Rational::int(2)));
+        assert!(Rational::new(1, 3) < Rational::new(1, 2));
     }
 }

@@ -8,12 +8,12 @@ use std::time::Instant;
 
 use symbolica::atom::{Atom, AtomCore};
 
-use blade_schema::{Ast, Description, JointKind, JointSpring, Motion, Tree};
+use blade_schema::{Ast, Description, JointKind, JointSpring, Motion};
 
 use crate::error::CodegenError;
 use crate::graph::{M3, V3};
-use crate::ir::{DerivedModel, Expr, Form, Leaf, Structure, StructureBody, StructureJoint};
-use crate::rational::Q;
+use crate::ir::{DerivedModel, Expr, Form, Leaf};
+use crate::rational::Rational;
 use crate::spatial::{self, Local, LocalBody, LocalJoint, LocalSpring};
 use crate::symbolic::{rational_atom, Deriver, TrigBasis};
 
@@ -81,56 +81,15 @@ impl Deriver {
     }
 }
 
-/// The bodies and joints of a tree, for display.
-pub(crate) fn structure(desc: &Description, tree: &Tree) -> Structure {
-    let bodies = tree
-        .bodies
-        .iter()
-        .map(|b| StructureBody {
-            name: b.name.clone(),
-            kind: if b.is_massless() {
-                "massless frame".into()
-            } else if b.inertia.is_zero() {
-                "point mass".into()
-            } else {
-                "rigid body".into()
-            },
-        })
-        .collect();
-    let joints = tree
-        .joints
-        .iter()
-        .map(|j| StructureJoint {
-            name: j.name.clone(),
-            parent: j.parent.map_or_else(|| blade_schema::GROUND.to_owned(), |p| tree.bodies[p].name.clone()),
-            kind: j.kind.name().to_owned(),
-            axis: {
-                let bare = |a: &Ast| a.to_string().trim_start_matches('(').trim_end_matches(')').to_owned();
-                let mut text = j.axis_text.clone();
-                let turns: Vec<String> = [(&j.lag_turn, "lag"), (&j.flap_turn, "flap")]
-                    .iter()
-                    .filter_map(|(t, axis)| t.as_ref().map(|t| format!("{} about {axis}", bare(t))))
-                    .collect();
-                if !turns.is_empty() {
-                    text.push_str(&format!(" (joint frame turned by {})", turns.join(", then ")));
-                }
-                text
-            },
-            motion: match &j.motion {
-                Motion::Coordinate(c) => match &j.preset {
-                    Some(p) => format!("{} + {}", p.to_string().trim_start_matches('(').trim_end_matches(')'), desc.coordinates[*c].name),
-                    None => desc.coordinates[*c].name.clone(),
-                },
-                Motion::Prescribed(a) => format!("prescribed {}", without_outer_parentheses(&a.to_string())),
-                Motion::None => String::new(),
-            },
-        })
-        .collect();
-    Structure { bodies, joints }
-}
-
 /// Derives a tree's equations recursively.
-pub(crate) fn derive(d: &Deriver, desc: &Description, tree: &Tree) -> Result<DerivedModel, CodegenError> {
+/// Runs on the caller's thread: call it through [`crate::symbolic::run_on_worker`].
+pub(crate) fn derive(desc: &Description) -> Result<DerivedModel, CodegenError> {
+    let Some(tree) = desc.body.tree() else {
+        return Err(CodegenError::Internal { model: desc.name.clone(), message: "the recursive derivation needs a tree or a chain in relative angles".into() });
+    };
+    let names: Vec<String> = desc.coordinates.iter().map(|c| c.name.clone()).collect();
+    let d = Deriver::new(desc, &names)?;
+    let (d, tree) = (&d, &tree);
     let start = Instant::now();
     let mut joints = Vec::with_capacity(tree.joints.len());
     let mut root_frame: Option<(A33, A3)> = None;
@@ -249,7 +208,7 @@ pub(crate) fn derive(d: &Deriver, desc: &Description, tree: &Tree) -> Result<Der
         })
         .collect::<Result<Vec<_>, CodegenError>>()?;
 
-    let half = rational_atom(Q::new(1, 2));
+    let half = rational_atom(Rational::new(1, 2));
     let mut springs = Vec::new();
     let mut dampers = Vec::new();
     for j in &tree.joints {
@@ -276,23 +235,15 @@ pub(crate) fn derive(d: &Deriver, desc: &Description, tree: &Tree) -> Result<Der
         }
     }
 
-    let local = Local { dof: desc.coordinates.len(), joints, bodies, gravity, root_origin, springs, dampers, aero };
+    let names = tree.joints.iter().zip(&tree.bodies).map(|(j, b)| (j.name.clone(), b.name.clone())).collect();
+    let local = Local { dof: desc.coordinates.len(), joints, bodies, names, gravity, root_origin, springs, dampers, aero };
     let out = spatial::recursive(&local);
     let model = DerivedModel {
-        name: desc.name.clone(),
-        summary: desc.summary.clone(),
-        reference: desc.reference.clone(),
-        source_file: desc.path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
-        coordinates: desc.coordinates.clone(),
-        parameters: desc.parameters.clone(),
+        header: crate::ir::Header::of(desc),
         time_dependent: false,
         mass_matrix: out.mass_matrix,
         forces: out.forces,
-        form: Form::Recursive { intermediates: out.intermediates, energy_parts: [out.kinetic, out.potential, out.kinetic_prescribed], accelerations: out.accelerations, aerodynamics: out.aerodynamics },
-        structure: Some(structure(desc, tree)),
-        rotor_speed: desc.rotor_speed,
-        inflow_parameter: desc.aerodynamics.as_ref().and_then(|a| a.momentum.as_ref()).map(|m| m.parameter),
-        rotor: desc.rotor.clone(),
+        form: Form::Recursive { intermediates: out.intermediates, energy_parts: [out.kinetic, out.potential, out.kinetic_prescribed], accelerations: out.accelerations, aerodynamics: out.aerodynamics, labels: out.labels },
         compound: None,
         derivation_seconds: 0.0,
     };
@@ -308,7 +259,7 @@ pub(crate) fn derive(d: &Deriver, desc: &Description, tree: &Tree) -> Result<Der
 fn local_aero(d: &Deriver, a: &blade_schema::aero::Aerodynamics, air: V3, up: V3) -> Result<spatial::LocalAero, CodegenError> {
     let nodes = blade_schema::aero::gauss_legendre(a.points);
     let rho = d.atom(&a.density)?;
-    let half = rational_atom(Q::new(1, 2));
+    let half = rational_atom(Rational::new(1, 2));
     let mut sections = Vec::with_capacity(a.sections.len());
     let vec3 = |v: [f64; 3]| -> Result<V3, CodegenError> { d.ir3(&v.map(decimal_atom)) };
     for s in &a.sections {
@@ -356,9 +307,9 @@ fn local_aero(d: &Deriver, a: &blade_schema::aero::Aerodynamics, air: V3, up: V3
     Ok(spatial::LocalAero { air, up, state, form: a.form, sections })
 }
 
-/// A number of the description (a node, a weight, an axis component) as an exact atom ([`Q::nearest`]).
+/// A number of the description (a node, a weight, an axis component) as an exact atom ([`Rational::nearest`]).
 fn decimal_atom(v: f64) -> Atom {
-    rational_atom(Q::nearest(v))
+    rational_atom(Rational::nearest(v))
 }
 
 /// Whether `M` or `F` read `t`, directly or through an intermediate.
@@ -386,8 +337,8 @@ fn reads(e: &Expr, f: &impl Fn(Leaf) -> bool) -> bool {
 /// pitch axis, a massless subtree, a prismatic joint carrying nothing.
 fn check_mass_matrix(m: &DerivedModel, desc: &Description) -> Result<(), CodegenError> {
     let n = m.dof();
-    let params: Vec<f64> = m.parameters.iter().map(|p| p.default).collect();
-    let values = crate::ir::evaluate(m.intermediates(), &m.mass_matrix, &|l| match l {
+    let params: Vec<f64> = m.header.parameters.iter().map(|p| p.default).collect();
+    let values = crate::eval::eval_all::<f64>(m.intermediates(), &m.mass_matrix, &|l| match l {
         Leaf::Param(i) => params[i],
         Leaf::Time | Leaf::Q(_) | Leaf::Qd(_) => 0.0,
         Leaf::Ext(_) => 0.0,
@@ -403,21 +354,3 @@ fn check_mass_matrix(m: &DerivedModel, desc: &Description) -> Result<(), Codegen
     Ok(())
 }
 
-/// `(a+b)` -> `a+b`, but `(a)+(b)` unchanged: one outer pair, only when it encloses the whole text.
-fn without_outer_parentheses(text: &str) -> &str {
-    let Some(inner) = text.strip_prefix('(').and_then(|t| t.strip_suffix(')')) else { return text };
-    let mut depth = 0i32;
-    for c in inner.chars() {
-        match c {
-            '(' => depth += 1,
-            ')' => {
-                depth -= 1;
-                if depth < 0 {
-                    return text;
-                }
-            }
-            _ => {}
-        }
-    }
-    if depth == 0 { inner } else { text }
-}

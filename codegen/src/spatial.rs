@@ -97,6 +97,8 @@ pub struct Local {
     pub joints: Vec<LocalJoint>,
     /// Bodies.
     pub bodies: Vec<LocalBody>,
+    /// The names of joint `k` and its body `k`, for the names of the intermediates.
+    pub names: Vec<(String, String)>,
     /// The gravitational acceleration in the reference frame, if any.
     pub gravity: Option<V3>,
     /// The reference frame's origin from the inertial origin, in the reference frame.
@@ -176,6 +178,8 @@ pub struct Outputs {
     pub accelerations: Vec<Expr>,
     /// With sections: [`AERO_OUTPUTS`] values, the aerodynamic thrust first.
     pub aerodynamics: Option<Vec<Expr>>,
+    /// What the emitted code calls the intermediates.
+    pub labels: crate::ir::Labels,
 }
 
 /// What a model with sections reports of its aerodynamics (`aerodynamics_with`): the thrust (N,
@@ -317,7 +321,9 @@ pub fn recursive(local: &Local) -> Outputs {
     } };
 
     // 1. Down the tree.
-    for j in &local.joints {
+    for (k, j) in local.joints.iter().enumerate() {
+        let (joint, body) = &local.names[k];
+        g.block(format!("{joint} -> {body}: kinematics (rotation, origin, axis, velocity, acceleration)"));
         let (r, o, s) = match j.parent {
             None => (identity(), local.root_origin.clone(), j.axis_child.clone()),
             Some(p) => {
@@ -358,6 +364,16 @@ pub fn recursive(local: &Local) -> Outputs {
                 a = sv_add(&mut g, &a, &c);
             }
         }
+        g.name33(&r, &format!("r_{body}"));
+        g.name3(&o, &format!("o_{body}"));
+        if let Some(sk) = &sk {
+            g.name3(&sk.ang, &format!("s_{joint}"));
+            g.name3(&sk.lin, &format!("sl_{joint}"));
+        }
+        g.name3(&v.ang, &format!("omega_{body}"));
+        g.name3(&v.lin, &format!("v_{body}"));
+        g.name3(&a.ang, &format!("alpha_{body}"));
+        g.name3(&a.lin, &format!("a_{body}"));
         bias.push(c);
         rot.push(r);
         origin.push(o);
@@ -379,7 +395,13 @@ pub fn recursive(local: &Local) -> Outputs {
     let mut kinetic0 = Vec::new();
     let mut potential = Vec::new();
     for k in 0..n {
+        let body = &local.names[k].1;
+        g.block(format!("{body}: inertia, forces, energy"));
         let i = body_inertia(&mut g, &local.bodies[k], &rot[k], &origin[k]);
+        g.name3(&i.h, &format!("h_{body}"));
+        for (e, c) in i.j.iter().zip(["xx", "yy", "zz", "xy", "xz", "yz"]) {
+            g.name(e, &format!("j_{body}_{c}"));
+        }
         if i.is_zero() {
             force.push(Sv::zero());
             velocity_force.push(Sv::zero());
@@ -394,7 +416,10 @@ pub fn recursive(local: &Local) -> Outputs {
             let minus = Sv { ang: std::array::from_fn(|c| g.neg(f.ang[c].clone())), lin: std::array::from_fn(|c| g.neg(f.lin[c].clone())) };
             vxh = sv_add(&mut g, &vxh, &minus);
         }
-        force.push(sv_add(&mut g, &ia, &vxh));
+        let f = sv_add(&mut g, &ia, &vxh);
+        g.name3(&f.ang, &format!("n_{body}"));
+        g.name3(&f.lin, &format!("f_{body}"));
+        force.push(f);
         velocity_force.push(vxh);
         kinetic.push(sv_dot(&mut g, &vel[k], &momentum));
         if !vel0[k].is_zero() {
@@ -414,11 +439,16 @@ pub fn recursive(local: &Local) -> Outputs {
     let mut total = force;
     for k in (1..n).rev() {
         if let Some(p) = local.joints[k].parent {
+            let parent = &local.names[p].1;
+            g.block(format!("{parent}: composite inertia and force (adding {})", local.names[k].1));
             if !composite[k].is_zero() {
                 composite[p] = inertia_add(&mut g, &composite[p].clone(), &composite[k].clone());
+                g.name3(&composite[p].h, &format!("hc_{parent}"));
             }
             if !total[k].is_zero() {
                 total[p] = sv_add(&mut g, &total[p].clone(), &total[k].clone());
+                g.name3(&total[p].ang, &format!("nc_{parent}"));
+                g.name3(&total[p].lin, &format!("fc_{parent}"));
             }
         }
     }
@@ -426,7 +456,10 @@ pub fn recursive(local: &Local) -> Outputs {
     let mut mass_matrix = vec![zero(); dof * dof];
     for k in 0..n {
         let (Some(i), Some(sk)) = (local.joints[k].coordinate, &subspace[k]) else { continue };
+        let joint = &local.names[k].0;
+        g.block(format!("{joint}: joint force and mass-matrix column"));
         let tau = sv_dot(&mut g, sk, &total[k]);
+        g.name(&tau, &format!("tau_{joint}"));
         forces[i] = g.neg(tau);
         // M: the composite inertia of k times S_k, against S_j of k and its ancestors.
         let fk = apply(&mut g, &composite[k], sk);
@@ -452,17 +485,19 @@ pub fn recursive(local: &Local) -> Outputs {
     for i in 0..dof {
         forces[i] = g.add([forces[i].clone(), joint_force[i].clone()]);
     }
+    g.block("springs and dampers".to_owned());
     let accelerations = articulated(&mut g, local, &rigid, &subspace, &bias, &velocity_force, &ground_acc, &joint_force);
+    g.block("energies".to_owned());
     let half = |g: &mut Graph, terms: Vec<Expr>| {
         let s = g.add(terms);
         let s = g.bind(s);
-        g.mul([Expr::Num(crate::rational::Q::new(1, 2)), s])
+        g.mul([Expr::Num(crate::rational::Rational::new(1, 2)), s])
     };
     let kinetic = half(&mut g, kinetic);
     let kinetic_prescribed = half(&mut g, kinetic0);
     let potential = g.add(potential);
     let aerodynamics = local.aero.as_ref().map(|a| std::iter::once(thrust).chain(a.state.iter().cloned()).collect());
-    Outputs { intermediates: g.defs, mass_matrix, forces, kinetic, potential, kinetic_prescribed, accelerations, aerodynamics }
+    Outputs { intermediates: g.defs, mass_matrix, forces, kinetic, potential, kinetic_prescribed, accelerations, aerodynamics, labels: g.labels }
 }
 
 /// The aerodynamic spatial force `(moment about the origin, force)` on each body with sections
@@ -486,6 +521,7 @@ fn aerodynamic_forces(g: &mut Graph, local: &Local, rot: &[M3], origin: &[V3], v
     let call = |g: &mut Graph, c: Call, x: &Expr| g.bind(Expr::Call(c, Box::new(x.clone())));
     for s in &aero.sections {
         let k = s.body;
+        g.block(format!("{}: aerodynamic section", local.names[k].1));
         let l = g.mat_vec(&rot[k], &s.leading);
         let n = g.mat_vec(&rot[k], &s.normal);
         let dir = g.mat_vec(&rot[k], &s.span);
@@ -543,14 +579,14 @@ fn aerodynamic_forces(g: &mut Graph, local: &Local, rot: &[M3], origin: &[V3], v
                 AeroForm::FullAngle => {
                     let uc2 = g.mul2(&uc, &uc);
                     let un2 = g.mul2(&un, &un);
-                    let still = Expr::Num(crate::rational::Q::new(STILL_AIR_SQUARED.0, STILL_AIR_SQUARED.1));
+                    let still = Expr::Num(crate::rational::Rational::new(STILL_AIR_SQUARED.0, STILL_AIR_SQUARED.1));
                     let speed2 = g.add([uc2.clone(), un2.clone(), still]);
                     let speed = call(g, Call::Sqrt, &speed2);
                     let double = g.mul2(&num(2), &theta);
                     let (s2, c2) = (call(g, Call::Sin, &double), call(g, Call::Cos, &double));
                     let neg_un2 = g.neg(un2);
                     let diff = g.add([uc2, neg_un2]);
-                    let half_s2 = g.mul([Expr::Num(crate::rational::Q::new(1, 2)), s2, diff]);
+                    let half_s2 = g.mul([Expr::Num(crate::rational::Rational::new(1, 2)), s2, diff]);
                     let ucun = g.mul2(&uc, &un);
                     let cross_term = g.mul2(&c2, &ucun);
                     let top = g.add([half_s2, cross_term]);
@@ -631,7 +667,7 @@ fn sym6_of(i: &Inertia) -> Sym6 {
     let [hx, hy, hz] = i.h.clone();
     let neg = |e: &Expr| match e {
         Expr::Num(q) => Expr::Num(-*q),
-        other => Expr::Mul(vec![Expr::Num(crate::rational::Q::int(-1)), other.clone()]),
+        other => Expr::Mul(vec![Expr::Num(crate::rational::Rational::int(-1)), other.clone()]),
     };
     let z = zero();
     let m = i.m.clone();
@@ -689,6 +725,8 @@ fn articulated(g: &mut Graph, local: &Local, rigid: &[Inertia], subspace: &[Opti
     let mut solved: Vec<Option<(Sv, Expr, Expr)>> = vec![None; n];
     for k in (0..n).rev() {
         let j = &local.joints[k];
+        let (joint, body) = &local.names[k];
+        g.block(format!("{joint} -> {body}: articulated inertia and bias force"));
         let (ia_k, pa_k) = (ia[k].clone(), pa[k].clone());
         let (ia_up, pa_up) = match (j.coordinate, &subspace[k]) {
             (Some(i), Some(s)) => {
@@ -700,6 +738,8 @@ fn articulated(g: &mut Graph, local: &Local, rigid: &[Inertia], subspace: &[Opti
                 let m_sp = g.neg(sp);
                 let u = g.add([tau, m_sp]);
                 let u = g.bind(u);
+                g.name(&inv_d, &format!("inv_d_{joint}"));
+                g.name(&u, &format!("u_{joint}"));
                 // I^a = I^A - U U^T / D; p^a = p^A + I^a c + U u / D.
                 let u6 = sv_to6(&u_vec);
                 let mut ia_art = ia_k.clone();
@@ -742,6 +782,8 @@ fn articulated(g: &mut Graph, local: &Local, rigid: &[Inertia], subspace: &[Opti
     let mut acc: Vec<Sv> = Vec::with_capacity(n);
     for k in 0..n {
         let j = &local.joints[k];
+        let (joint, body) = &local.names[k];
+        g.block(format!("{joint} -> {body}: acceleration"));
         let ap = match j.parent {
             None => ground.clone(),
             Some(p) => acc[p].clone(),
@@ -754,6 +796,7 @@ fn articulated(g: &mut Graph, local: &Local, rigid: &[Inertia], subspace: &[Opti
                 let num = g.add([u.clone(), m]);
                 let x = g.mul([inv_d.clone(), num]);
                 let x = g.bind(x);
+                g.name(&x, &format!("qdd_{joint}"));
                 qdd[i] = x.clone();
                 let sx = sv_scale(g, &x, s);
                 sv_add(g, &a, &sx)

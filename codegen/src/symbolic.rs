@@ -46,7 +46,7 @@ use blade_schema::{Ast, Description, Func};
 use crate::error::CodegenError;
 use crate::ir::{Call, DerivedModel, Expr, Leaf};
 use crate::mechanics::Mechanics;
-use crate::rational::Q;
+use crate::rational::Rational;
 
 type Job = Box<dyn FnOnce() + Send>;
 
@@ -76,36 +76,12 @@ pub fn run_on_worker<R: Send + 'static>(f: impl FnOnce() -> R + Send + 'static) 
     rx.recv().ok()
 }
 
-/// Which derivation to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Derivation {
-    /// Lagrange's equations expanded in closed form (explicit points and chains of point masses).
-    Closed,
-    /// Recursive kinematics over the tree (trees and chains in relative angles).
-    Recursive,
-}
-
-/// Derives the equations of motion of a validated description by one path, on
-/// the computer-algebra worker thread.
-pub fn derive_by(desc: Description, path: Derivation) -> Result<DerivedModel, CodegenError> {
-    let name = desc.name.clone();
-    run_on_worker(move || match path {
-        Derivation::Closed => {
-            let mech = Mechanics::of(&desc);
-            let names = closed_form_names(&desc, &mech);
-            Deriver::new(&desc, &names).and_then(|d| d.run(&desc, &mech))
-        }
-        Derivation::Recursive => {
-            let Some(tree) = desc.body.tree() else {
-                return Err(CodegenError::Internal { model: desc.name.clone(), message: "the recursive derivation needs a tree or a chain in relative angles".into() });
-            };
-            let names: Vec<String> = desc.coordinates.iter().map(|c| c.name.clone()).collect();
-            Deriver::new(&desc, &names).and_then(|d| crate::recursive::derive(&d, &desc, &tree))
-        }
-    })
-    .unwrap_or_else(|| {
-        Err(CodegenError::Internal { model: name, message: "the computer-algebra system panicked".into() })
-    })
+/// Derives the closed form of a description (Lagrange's equations of its points or of its chain
+/// in compound angles). Runs on the caller's thread: call it through [`run_on_worker`].
+pub(crate) fn derive_closed(desc: &Description) -> Result<DerivedModel, CodegenError> {
+    let mech = Mechanics::of(desc);
+    let names = closed_form_names(desc, &mech);
+    Deriver::new(desc, &names).and_then(|d| d.run(desc, &mech))
 }
 
 /// The closed form's variables: a chain's compound angles, else the coordinates.
@@ -189,7 +165,7 @@ impl Deriver {
     pub(crate) fn atom(&self, ast: &Ast) -> Result<Atom, CodegenError> {
         Ok(match ast {
             Ast::Num(v) => {
-                let q = Q::from_f64(*v).ok_or_else(|| self.unsupported(v, "the number has too many digits to be exact"))?;
+                let q = Rational::from_f64(*v).ok_or_else(|| self.unsupported(v, "the number has too many digits to be exact"))?;
                 rational_atom(q)
             }
             Ast::Pi => Atom::var(Symbol::PI),
@@ -238,7 +214,7 @@ impl Deriver {
         let basis = TrigBasis::from_expressions(self, positions.iter().flatten())?;
 
         // Kinetic and potential energy.
-        let half = rational_atom(Q::new(1, 2));
+        let half = rational_atom(Rational::new(1, 2));
         let mut t_terms = Vec::new();
         let mut v_terms = Vec::new();
         for m in &mech.masses {
@@ -252,7 +228,7 @@ impl Deriver {
                 let mut height = Vec::new();
                 for (k, d) in g.direction.iter().enumerate() {
                     if *d != 0.0 {
-                        let d = Q::from_f64(-*d).ok_or_else(|| self.unsupported(d, "gravity direction component"))?;
+                        let d = Rational::from_f64(-*d).ok_or_else(|| self.unsupported(d, "gravity direction component"))?;
                         height.push(rational_atom(d) * &r[k]);
                     }
                 }
@@ -316,19 +292,10 @@ impl Deriver {
             .iter()
             .any(|v| v.iter().any(|e| e.mentions(Leaf::Time)));
         Ok(DerivedModel {
-            name: desc.name.clone(),
-            summary: desc.summary.clone(),
-            reference: desc.reference.clone(),
-            source_file: desc.path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
-            coordinates: desc.coordinates.clone(),
-            parameters: desc.parameters.clone(),
+            header: crate::ir::Header::of(desc),
             mass_matrix,
             forces,
             form: crate::ir::Form::Closed { jacobian_q, jacobian_qd, energies },
-            structure: desc.body.tree().map(|t| crate::recursive::structure(desc, &t)),
-            rotor_speed: desc.rotor_speed,
-            inflow_parameter: None,
-            rotor: desc.rotor.clone(),
             compound: match &mech.compound {
                 None => None,
                 Some(c) => Some(crate::ir::Compound {
@@ -392,15 +359,15 @@ impl Deriver {
         })
     }
 
-    fn rational(&self, c: CoefficientView<'_>, v: AtomView<'_>) -> Result<Q, CodegenError> {
+    fn rational(&self, c: CoefficientView<'_>, v: AtomView<'_>) -> Result<Rational, CodegenError> {
         match c {
-            CoefficientView::Natural(n, d, 0, _) => Ok(Q::new(n.into(), d.into())),
+            CoefficientView::Natural(n, d, 0, _) => Ok(Rational::new(n.into(), d.into())),
             _ => Err(self.unsupported(v, "only exact real rational numbers are supported")),
         }
     }
 }
 
-pub(crate) fn rational_atom(q: Q) -> Atom {
+pub(crate) fn rational_atom(q: Rational) -> Atom {
     let (n, d) = (q.num(), q.den());
     match (i64::try_from(n), i64::try_from(d)) {
         (Ok(n), Ok(1)) => Atom::num(n),
@@ -411,7 +378,7 @@ pub(crate) fn rational_atom(q: Q) -> Atom {
 
 /// A linear combination of monomials with rational coefficients, keyed by the
 /// monomial's canonical string (deterministic order).
-type Linear = BTreeMap<String, Q>;
+type Linear = BTreeMap<String, Rational>;
 
 /// The angle basis of a model's trigonometric normal form (see the module docs).
 pub(crate) struct TrigBasis {
@@ -446,10 +413,10 @@ impl TrigBasis {
         for a in &args {
             let (time, rest): (Linear, Linear) = a.iter().map(|(k, q)| (k.clone(), *q)).partition(|(k, _)| has(k, &[d.syms.t]));
             for (k, _) in time {
-                candidates.push((0, 1, Linear::from([(k, Q::ONE)])));
+                candidates.push((0, 1, Linear::from([(k, Rational::ONE)])));
             }
             for (k, _) in rest.iter().filter(|(k, _)| !has(k, &d.syms.q)) {
-                candidates.push((1, 1, Linear::from([(k.clone(), Q::ONE)])));
+                candidates.push((1, 1, Linear::from([(k.clone(), Rational::ONE)])));
             }
             if !rest.is_empty() {
                 candidates.push((2, rest.len(), normalise_sign(d, &monomials, rest)));
@@ -564,12 +531,12 @@ impl TrigBasis {
 
 /// Makes the majority of coefficients positive (ties: the first coordinate term).
 fn normalise_sign(d: &Deriver, monomials: &BTreeMap<String, Atom>, lin: Linear) -> Linear {
-    let pos = lin.values().filter(|q| **q > Q::ZERO).count();
+    let pos = lin.values().filter(|q| **q > Rational::ZERO).count();
     let neg = lin.len() - pos;
     let first_coordinate_negative = lin
         .iter()
         .find(|(k, _)| d.syms.q.iter().any(|s| monomials[*k].contains_symbol(*s)))
-        .is_some_and(|(_, q)| *q < Q::ZERO);
+        .is_some_and(|(_, q)| *q < Rational::ZERO);
     if neg > pos || (neg == pos && first_coordinate_negative) {
         lin.into_iter().map(|(k, q)| (k, -q)).collect()
     } else {
@@ -604,10 +571,10 @@ fn collect_trig_args(v: AtomView<'_>, out: &mut Vec<Atom>) {
 fn linear_form(d: &Deriver, arg: &Atom, monomials: &mut BTreeMap<String, Atom>) -> Result<Linear, CodegenError> {
     let expanded = arg.expand();
     let mut lin = Linear::new();
-    let mut push = |coef: Q, mono: Atom, lin: &mut Linear| {
+    let mut push = |coef: Rational, mono: Atom, lin: &mut Linear| {
         let key = mono.to_canonical_string();
         monomials.entry(key.clone()).or_insert(mono);
-        let entry = lin.entry(key.clone()).or_insert(Q::ZERO);
+        let entry = lin.entry(key.clone()).or_insert(Rational::ZERO);
         *entry = *entry + coef;
         if entry.is_zero() {
             lin.remove(&key);
@@ -621,7 +588,7 @@ fn linear_form(d: &Deriver, arg: &Atom, monomials: &mut BTreeMap<String, Atom>) 
         match term {
             AtomView::Num(n) => push(d.rational(n.get_coeff_view(), term)?, Atom::num(1), &mut lin),
             AtomView::Mul(m) => {
-                let mut coef = Q::ONE;
+                let mut coef = Rational::ONE;
                 let mut factors = Vec::new();
                 for f in m.iter() {
                     match f {
@@ -631,7 +598,7 @@ fn linear_form(d: &Deriver, arg: &Atom, monomials: &mut BTreeMap<String, Atom>) 
                 }
                 push(coef, Atom::mul_many(factors.iter()), &mut lin);
             }
-            other => push(Q::ONE, other.to_owned(), &mut lin),
+            other => push(Rational::ONE, other.to_owned(), &mut lin),
         }
     }
     for key in lin.keys() {
@@ -703,20 +670,20 @@ fn rebuild_pow(v: AtomView<'_>) -> Atom {
 #[derive(Default)]
 struct Lattice {
     /// Echelon rows: (pivot key, row, combination of inserted vectors giving the row).
-    rows: Vec<(String, Linear, Vec<Q>)>,
+    rows: Vec<(String, Linear, Vec<Rational>)>,
     inserted: usize,
 }
 
 impl Lattice {
-    fn reduce(&self, v: &Linear) -> (Linear, Vec<Q>) {
+    fn reduce(&self, v: &Linear) -> (Linear, Vec<Rational>) {
         let mut r = v.clone();
-        let mut combo = vec![Q::ZERO; self.inserted];
+        let mut combo = vec![Rational::ZERO; self.inserted];
         for (pivot, row, rc) in &self.rows {
             let Some(&f) = r.get(pivot) else { continue };
             let p = row[pivot];
             let factor = f / p;
             for (k, q) in row {
-                let e = r.entry(k.clone()).or_insert(Q::ZERO);
+                let e = r.entry(k.clone()).or_insert(Rational::ZERO);
                 *e = *e - factor * *q;
                 if e.is_zero() {
                     r.remove(k);
@@ -734,10 +701,10 @@ impl Lattice {
         let (residual, combo) = self.reduce(v);
         let Some(pivot) = residual.keys().next().cloned() else { return false };
         // residual = v - sum combo_k b_k.
-        let mut rc: Vec<Q> = combo.iter().map(|q| -*q).collect();
-        rc.push(Q::ONE);
+        let mut rc: Vec<Rational> = combo.iter().map(|q| -*q).collect();
+        rc.push(Rational::ONE);
         for (_, _, old) in &mut self.rows {
-            old.push(Q::ZERO);
+            old.push(Rational::ZERO);
         }
         self.inserted += 1;
         self.rows.push((pivot, residual, rc));
@@ -745,7 +712,7 @@ impl Lattice {
     }
 
     /// Coefficients of `v` in the inserted vectors, if `v` is in their span.
-    fn express(&self, v: &Linear) -> Option<Vec<Q>> {
+    fn express(&self, v: &Linear) -> Option<Vec<Rational>> {
         let (residual, combo) = self.reduce(v);
         residual.is_empty().then_some(combo)
     }

@@ -20,11 +20,11 @@ fn fixture(name: &str) -> blade_schema::Description {
 #[test]
 fn rigid_blade_in_hover_has_the_lock_number_damping_coning_and_thrust() {
     let m = codegen::derive_by(fixture("aero_flap_blade.toml"), Derivation::Recursive).unwrap();
-    let index = |n: &str| m.parameters.iter().position(|p| p.name == n).unwrap();
+    let index = |n: &str| m.header.parameters.iter().position(|p| p.name == n).unwrap();
     // Coordinates: z_h (0), beta (1); matrices column-major.
     let (z, b) = (0usize, 1usize);
     for (gamma, theta, lambda) in [(8.0, 0.0, 0.0), (8.0, 0.1, 0.05), (4.0, 0.15, 0.07), (12.0, 0.05, 0.0), (8.0, 0.0, 0.04)] {
-        let mut p: Vec<f64> = m.parameters.iter().map(|p| p.default).collect();
+        let mut p: Vec<f64> = m.header.parameters.iter().map(|p| p.default).collect();
         p[index("gamma_lock")] = gamma;
         p[index("theta")] = theta;
         p[index("lambda_i")] = lambda;
@@ -67,8 +67,8 @@ fn rigid_blade_in_hover_has_the_lock_number_damping_coning_and_thrust() {
 #[test]
 fn momentum_inflow_from_the_blades_thrust() {
     let m = codegen::derive_by(fixture("aero_flap_blade.toml"), Derivation::Recursive).unwrap();
-    let index = |n: &str| m.parameters.iter().position(|p| p.name == n).unwrap();
-    let mut p: Vec<f64> = m.parameters.iter().map(|p| p.default).collect();
+    let index = |n: &str| m.header.parameters.iter().position(|p| p.name == n).unwrap();
+    let mut p: Vec<f64> = m.header.parameters.iter().map(|p| p.default).collect();
     // A light blade (small coning), so that cos(beta_0)^3 is 1 to 1e-6, and a solidity of 4 blades
     // carried by one: the thrust of one blade times 4.
     p[index("gamma_lock")] = 0.01;
@@ -111,9 +111,9 @@ fn full_angle_loads_follow_the_exact_flow_angle() {
     let full = blade_schema::parse_str(Path::new("aero_flap_blade.toml"), &text).unwrap();
     let small = codegen::derive_by(small, Derivation::Recursive).unwrap();
     let m = codegen::derive_by(full, Derivation::Recursive).unwrap();
-    let index = |n: &str| m.parameters.iter().position(|p| p.name == n).unwrap();
+    let index = |n: &str| m.header.parameters.iter().position(|p| p.name == n).unwrap();
     for (theta, lambda) in [(0.05, 0.02), (0.4, 0.3), (0.8, 0.6)] {
-        let mut p: Vec<f64> = m.parameters.iter().map(|p| p.default).collect();
+        let mut p: Vec<f64> = m.header.parameters.iter().map(|p| p.default).collect();
         p[index("theta")] = theta;
         p[index("lambda_i")] = lambda;
         let (omega, radius, chord, a) = (p[index("Omega")], p[index("R")], p[index("chord")], p[index("a")]);

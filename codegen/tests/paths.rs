@@ -48,7 +48,7 @@ fn fixture(name: &str) -> Description {
 
 /// Random physical parameters by unit (as the models' own tests draw them).
 fn parameters(m: &DerivedModel, rng: &mut Rng) -> Vec<(String, f64)> {
-    m.parameters
+    m.header.parameters
         .iter()
         .map(|p| {
             let v = match p.unit.as_str() {
@@ -67,7 +67,7 @@ fn parameters(m: &DerivedModel, rng: &mut Rng) -> Vec<(String, f64)> {
 }
 
 fn values_of(m: &DerivedModel, named: &[(String, f64)], t: f64, q: &[f64], qd: &[f64]) -> Values {
-    let params: Vec<f64> = m.parameters.iter().map(|p| named.iter().find(|(n, _)| *n == p.name).expect("shared parameter").1).collect();
+    let params: Vec<f64> = m.header.parameters.iter().map(|p| named.iter().find(|(n, _)| *n == p.name).expect("shared parameter").1).collect();
     evaluate(m, &params, t, q, qd)
 }
 
@@ -207,9 +207,9 @@ fn articulated_body_accelerations_solve_the_mass_matrix_equations() {
             let residual = (0..n).map(|i| ((0..n).map(|j| v.mass_matrix[i + n * j] * x[j]).sum::<f64>() - v.forces[i]).abs()).fold(0.0, f64::max);
             let e = residual / (norm_m * max_abs(&x) + max_abs(&v.forces));
             worst = worst.max(e);
-            assert!(e < 1e-13, "{}: backward error {e:e}", m.name);
+            assert!(e < 1e-13, "{}: backward error {e:e}", m.header.name);
         }
-        println!("{}: articulated-body accelerations, worst backward error {worst:.1e}", m.name);
+        println!("{}: articulated-body accelerations, worst backward error {worst:.1e}", m.header.name);
         checked += 1;
     }
     assert!(checked >= 10, "only {checked} recursive models checked");

@@ -35,7 +35,7 @@ fn source(d: &DerivedModel) -> String {
 }
 
 fn eval(e: &Expr, params: &[f64], q: &[f64], qd: &[f64], t: f64) -> f64 {
-    e.eval(&|l| match l {
+    codegen::eval::eval::<f64>(e, &|l| match l {
         Leaf::Time => t,
         Leaf::Param(i) => params[i],
         Leaf::Q(i) => q[i],
@@ -201,5 +201,34 @@ fn generate_refuses_a_broken_model_and_writes_nothing() {
     assert!(!layout.registry_dir.exists(), "nothing may be written when a model fails");
     let err = codegen::generate(&layout, Some("hinged_lag_armm")).unwrap_err();
     assert!(err.to_string().contains("did you mean"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Two new descriptions, one derived with `--model`: the registry names the derived one and
+/// every crate that exists, never the other new one (whose crate does not exist, so that no
+/// cargo command could load the workspace); the run says which description is left out.
+#[test]
+fn deriving_one_new_model_registers_only_crates_that_exist() {
+    let dir = std::env::temp_dir().join(format!("blade-codegen-one-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let layout = Layout { models_dir: dir.join("models"), registry_dir: dir.join("registry") };
+    std::fs::create_dir_all(&layout.models_dir).unwrap();
+    std::fs::copy(fixture("hinged_lag_arm.toml"), layout.models_dir.join("hinged_lag_arm.toml")).unwrap();
+    codegen::write_files(&codegen::generate(&layout, None).unwrap()).unwrap();
+    std::fs::copy(fixture("hinged_flap_arm.toml"), layout.models_dir.join("hinged_flap_arm.toml")).unwrap();
+    let third = std::fs::read_to_string(fixture("hinged_lag_arm.toml")).unwrap().replace("name = \"hinged_lag_arm\"", "name = \"lag_arm_copy\"");
+    std::fs::write(layout.models_dir.join("lag_arm_copy.toml"), third).unwrap();
+    let generation = codegen::generate(&layout, Some("hinged_flap_arm")).unwrap();
+    assert_eq!(generation.underived, ["lag_arm_copy"]);
+    codegen::write_files(&generation).unwrap();
+    let manifest = std::fs::read_to_string(layout.registry_dir.join("Cargo.toml")).unwrap();
+    assert!(manifest.contains("hinged_flap_arm") && manifest.contains("hinged_lag_arm"), "{manifest}");
+    assert!(!manifest.contains("lag_arm_copy"), "an underived model is registered: {manifest}");
+    for dep in manifest.lines().filter(|l| l.starts_with("blade-model-")).filter_map(|l| l.split("path = \"").nth(1)).map(|p| p.trim_end_matches(['"', ' ', '}'])) {
+        assert!(layout.registry_dir.join(dep).join("Cargo.toml").is_file(), "the registry names a missing crate {dep}");
+    }
+    // The whole check still says what is missing.
+    let problems = codegen::check_files(&codegen::generate(&layout, None).unwrap());
+    assert!(problems.iter().any(|p| matches!(p, Staleness::Missing(f) if f.to_string_lossy().contains("lag_arm_copy"))), "{problems:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

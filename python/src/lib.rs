@@ -426,7 +426,7 @@ fn _periodic(py: Python<'_>, model: &Model, param: Option<String>, values: Optio
     };
     let periodic = request.validate(registry()).map_err(refused)?;
     let r = analysed(interruptible(py, |cancel| periodic.run(Some(cancel)))?)?;
-    Ok(blade::stability::response::response_json(&r.points, periodic.model().info(), r.parameter, r.harmonics).to_string())
+    Ok(blade::stability::periodic::response_json(&r.points, periodic.model().info(), r.parameter, r.harmonics).to_string())
 }
 
 /// `blade linearise`: the JSON of the state-space model.

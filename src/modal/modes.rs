@@ -169,14 +169,14 @@ pub enum ModalError {
     #[error("{0}")]
     Stored(String),
     /// The model is a rotor in the inertial frame: its linearisation has periodic coefficients.
-    #[error("model `{model}` is a rotor whose equations are periodic in time (blades turning on a hub); modes at a frozen instant mean nothing: use `blade stability --model {model} --omega FROM:TO:STEP`")]
+    #[error("model `{model}` is a rotor whose equations are periodic in time (blades turning on a hub); modes at a frozen instant mean nothing: analyse its stability against rotor speed instead (`blade stability --model {model}`, or `blade.stability` in Python)")]
     Periodic {
         /// The model.
         model: String,
     },
     /// The equilibrium found at `t = 0` does not hold over a revolution (forward flight, cyclic
     /// pitch): the steady state is a periodic orbit.
-    #[error("model `{model}` has no steady equilibrium at these parameters: the one found at t = 0 leaves |F| = {residual:.3e} at t = {t:.6} s (forward flight or cyclic pitch make the loads vary with azimuth); modes at a frozen instant mean nothing: use `blade periodic --model {model}` for the periodic response and its Floquet stability")]
+    #[error("model `{model}` has no steady equilibrium at these parameters: the one found at t = 0 leaves |F| = {residual:.3e} at t = {t:.6} s (forward flight or cyclic pitch make the loads vary with azimuth); modes at a frozen instant mean nothing: find the periodic response and its Floquet stability instead (`blade periodic --model {model}`, or `blade.periodic` in Python)")]
     NotSteady {
         /// The model.
         model: String,

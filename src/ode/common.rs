@@ -3,6 +3,8 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use blade_core::Num;
+
 use super::{IntegrationError, OdeSystem, Output, Solution, Stats, Tolerance};
 
 fn invalid(msg: impl Into<String>) -> IntegrationError {
@@ -79,7 +81,7 @@ pub(crate) fn validate(
     let atol = match atol {
         Tolerance::Scalar(a) => {
             if !(a.is_finite() && *a >= 0.0) {
-                return Err(invalid(format!("atol = {a} must be finite and >= 0")));
+                return Err(invalid(format!("atol = {} must be finite and >= 0", Num(*a))));
             }
             vec![*a; dim]
         }
@@ -113,7 +115,8 @@ pub(crate) fn check_positive(
 ) -> Result<(), IntegrationError> {
     match v {
         Some(x) if !(x > 0.0 && (allow_inf || x.is_finite())) => Err(invalid(format!(
-            "{name} = {x} must be {}",
+            "{name} = {} must be {}",
+            Num(x),
             if allow_inf { "> 0" } else { "finite and > 0" }
         ))),
         _ => Ok(()),

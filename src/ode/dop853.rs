@@ -104,7 +104,8 @@ impl Stepper for Dop853Method {
     fn check(&self) -> Result<(), IntegrationError> {
         let bad = |name: &str, v: f64, range: &str| {
             Err(IntegrationError::InvalidInput(format!(
-                "{name} = {v} must be in {range}"
+                "{name} = {} must be in {range}",
+                blade_core::Num(v)
             )))
         };
         if !(self.safety > 1e-4 && self.safety < 1.0) {

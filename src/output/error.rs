@@ -135,7 +135,7 @@ pub enum OutputError {
         path: PathBuf,
     },
     /// Another process holds the output directory's lock.
-    #[error("output directory `{path}` is in use by {holder}; wait for it to finish or choose another --out")]
+    #[error("output directory `{path}` is in use by {holder}; wait for it to finish or choose another output directory")]
     Locked {
         /// The directory.
         path: PathBuf,

@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use blade_core::{Model, Registry};
 use serde::{Deserialize, Serialize};
 
-use super::{check_cancel, none_analysed, refuse_rotor, rotor_speed, AnalysisError, Field, ModelSpec, Request, RequestError, Speeds};
+use super::{each, none_analysed, refuse_rotor, rotor_speed, AnalysisError, Field, ModelSpec, Request, RequestError, Speeds};
 use crate::modal::campbell::{finish, modes_at, restore, store, CampbellPoint, MAX_PER_REV};
 use crate::modal::{Campbell, NewtonOptions};
 use crate::shard::{analysis_inputs, ShardedAnalysis, CAMPBELL_KIND};
@@ -106,17 +106,10 @@ impl ShardedAnalysis for CampbellAnalysis {
 
     /// Each speed on its own, in parallel (so that a shard gives the points of the whole diagram).
     fn compute(&self, indices: &[usize], cancel: Option<&AtomicBool>) -> Result<Vec<CampbellPoint>, AnalysisError> {
-        use rayon::prelude::*;
-        let points = indices
-            .par_iter()
-            .map(|&i| {
-                check_cancel(cancel)?;
-                let omega = self.omegas[i];
-                Ok(CampbellPoint { omega, modes: modes_at(self.model.as_ref(), self.speed, omega, &self.newton) })
-            })
-            .collect::<Result<Vec<_>, AnalysisError>>()?;
-        check_cancel(cancel)?;
-        Ok(points)
+        each(indices, cancel, |i| {
+            let omega = self.omegas[i];
+            CampbellPoint { omega, modes: modes_at(self.model.as_ref(), self.speed, omega, &self.newton) }
+        })
     }
 
     fn store(&self, point: &CampbellPoint) -> serde_json::Value {

@@ -301,8 +301,7 @@ impl ParamSweep {
     ///
     /// # Errors
     /// [`Field::Param`], [`Field::Unit`] or [`Field::Values`].
-    pub fn validate(&self, model: &dyn Model) -> Result<crate::sweep::SweepValues, RequestError> {
-        use crate::sweep::{SweepValues, ValueDisplay};
+    pub fn validate(&self, model: &dyn Model) -> Result<SweepValues, RequestError> {
         let param = &self.param;
         let index = crate::params::parameter_index(model, param).map_err(|e| RequestError::new(Field::Param, e))?;
         let si_unit = model.info().parameters[index].unit;
@@ -342,6 +341,53 @@ impl ParamSweep {
         }
         Ok(SweepValues { index, si, display })
     }
+}
+
+/// How swept values are shown: in `unit`, where one `unit` is `factor` SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValueDisplay {
+    /// Unit text (`deg`, `rad`, `N m/rad`).
+    pub unit: String,
+    /// SI value of one `unit`.
+    pub factor: f64,
+}
+
+impl ValueDisplay {
+    /// The value in the SI unit itself.
+    pub fn si(unit: &str) -> Self {
+        ValueDisplay { unit: unit.to_owned(), factor: 1.0 }
+    }
+
+    /// `si` expressed in this unit, rounded to 12 significant digits so that
+    /// e.g. `-45 deg` read and converted to radians shows as `-45`, not
+    /// `-45.00000000000001`.
+    pub fn show(&self, si: f64) -> f64 {
+        round_sig(si / self.factor, 12)
+    }
+
+    /// Deterministic text of `si` in this unit (no unit suffix): `-45`, `0.5`, `2900`.
+    pub fn text(&self, si: f64) -> String {
+        crate::output::format_float(self.show(si))
+    }
+}
+
+fn round_sig(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return if x == 0.0 { 0.0 } else { x };
+    }
+    let s = format!("{:.*e}", (digits - 1) as usize, x);
+    s.parse().unwrap_or(x)
+}
+
+/// The swept parameter and its values, checked ([`crate::request::ParamSweep::validate`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepValues {
+    /// Index of the parameter.
+    pub index: usize,
+    /// The values, SI.
+    pub si: Vec<f64>,
+    /// How they are shown.
+    pub display: ValueDisplay,
 }
 
 /// Rotor speeds: a range `FROM:TO:STEP` (in `unit`, default rad/s), or rad/s numbers.
@@ -408,6 +454,24 @@ pub fn check_cancel(cancel: Option<&std::sync::atomic::AtomicBool>) -> Result<()
         Some(c) if c.load(std::sync::atomic::Ordering::Relaxed) => Err(AnalysisError::Interrupted),
         _ => Ok(()),
     }
+}
+
+/// `f` at every index, in parallel, in order; each point first checks `cancel` (so that an
+/// interruption stops at the next point), and the whole once more at the end.
+///
+/// # Errors
+/// [`AnalysisError::Interrupted`].
+pub fn each<T: Send>(indices: &[usize], cancel: Option<&std::sync::atomic::AtomicBool>, f: impl Fn(usize) -> T + Sync) -> Result<Vec<T>, AnalysisError> {
+    use rayon::prelude::*;
+    let points = indices
+        .par_iter()
+        .map(|&i| {
+            check_cancel(cancel)?;
+            Ok(f(i))
+        })
+        .collect::<Result<Vec<T>, AnalysisError>>()?;
+    check_cancel(cancel)?;
+    Ok(points)
 }
 
 /// The error when no point was analysed (naming the first failure), `None` when some were.

@@ -11,7 +11,7 @@ use crate::modal::report::{modes_row, restore_row, store_row};
 use crate::modal::{ModesRow, ModesTable, NewtonOptions};
 use crate::shard::{analysis_inputs, ShardedAnalysis, MODES_KIND};
 use crate::stability::inflow::{momentum_inflow, Inflow, InflowTrim, MomentumOptions};
-use crate::sweep::SweepValues;
+use super::SweepValues;
 
 /// `blade modes`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -6,11 +6,11 @@ use std::sync::atomic::AtomicBool;
 use blade_core::{Model, Registry};
 use serde::{Deserialize, Serialize};
 
-use super::{check_cancel, check_inflow, none_analysed, positive_speeds, rotor_speed, AnalysisError, Field, ModelSpec, ParamSweep, Request, RequestError};
+use super::{check_inflow, each, none_analysed, positive_speeds, rotor_speed, AnalysisError, Field, ModelSpec, ParamSweep, Request, RequestError};
 use crate::stability::inflow::Inflow;
-use crate::stability::response::{response, Response, ResponseOptions};
+use crate::stability::periodic::{response, Response, ResponseOptions};
 use crate::stability::StabilityError;
-use crate::sweep::SweepValues;
+use super::SweepValues;
 
 /// Most harmonics reported per coordinate.
 pub const MAX_HARMONICS: i64 = 16;
@@ -33,7 +33,7 @@ impl PeriodicRequest {
     /// The model of `blade periodic` without `--model`.
     pub const DEFAULT_MODEL: &'static str = "flap_blade_aero";
     /// Harmonics reported per coordinate without `--harmonics`.
-    pub const DEFAULT_HARMONICS: i64 = crate::stability::response::DEFAULT_HARMONICS as i64;
+    pub const DEFAULT_HARMONICS: i64 = crate::stability::periodic::DEFAULT_HARMONICS as i64;
 }
 
 /// A validated [`PeriodicRequest`].
@@ -92,23 +92,19 @@ impl PeriodicAnalysis {
     /// [`AnalysisError::NothingAnalysed`] when no configuration could be analysed,
     /// [`AnalysisError::Interrupted`].
     pub fn run(&self, cancel: Option<&AtomicBool>) -> Result<PeriodicOutput, AnalysisError> {
-        use rayon::prelude::*;
         let configurations: Vec<Option<f64>> = match &self.values {
             Some(v) => v.si.iter().copied().map(Some).collect(),
             None => vec![None],
         };
-        let points = configurations
-            .par_iter()
-            .map(|at| {
-                check_cancel(cancel)?;
-                let mut m = self.model.boxed_clone();
-                if let (Some(v), Some(x)) = (&self.values, at) {
-                    m.set_param_by_index(v.index, *x);
-                }
-                Ok(response(m.as_ref(), &self.options).map(|r| Response { value: *at, ..r }))
-            })
-            .collect::<Result<Vec<_>, AnalysisError>>()?;
-        check_cancel(cancel)?;
+        let all: Vec<usize> = (0..configurations.len()).collect();
+        let points = each(&all, cancel, |i| {
+            let at = configurations[i];
+            let mut m = self.model.boxed_clone();
+            if let (Some(v), Some(x)) = (&self.values, at) {
+                m.set_param_by_index(v.index, x);
+            }
+            response(m.as_ref(), &self.options).map(|r| Response { value: at, ..r })
+        })?;
         if let Some(e) = none_analysed(&points, "configuration") {
             return Err(e);
         }

@@ -103,6 +103,7 @@ impl Request for SimulateRequest {
             });
         }
         check_memory(&c).map_err(|m| RequestError::new(Field::Samples, m))?;
+        check_span(&c)?;
         // The excitation must fit the model (e.g. the default Q1 needs a forcible first coordinate).
         crate::system::ModelSystem::new(c.model.as_ref(), &c.excitation).map_err(|e| {
             RequestError::general(format!("{}excitation: {e}", self.case.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default()))
@@ -110,4 +111,25 @@ impl Request for SimulateRequest {
         let plots = self.plots.clone().unwrap_or_else(|| c.outputs.plots.clone());
         Ok((c, RunOptions::full(plots)))
     }
+}
+
+/// Refuses a run that could not finish: its span holding more cycles of the model's fastest
+/// mode (estimated at the initial state, [`crate::stability::orbit::spectral_radius`]) than the
+/// integrator may take steps ([`crate::ode::Options::max_steps`]; every cycle takes several).
+fn check_span(c: &Case) -> Result<(), RequestError> {
+    let Ok(a) = crate::stability::orbit::state_jacobian(c.model.as_ref(), c.time.start, &c.initial) else { return Ok(()) };
+    let rate = crate::stability::orbit::spectral_radius(&a);
+    let cycles = (c.time.end - c.time.start) * rate / (2.0 * std::f64::consts::PI);
+    let steps = c.solver.options().max_steps as f64;
+    if cycles > steps {
+        return Err(RequestError::new(
+            Field::TEnd,
+            format!(
+                "the run over {} s spans about {cycles:.1e} cycles of the model's fastest mode ({} Hz), more than the {steps:.0e} steps a run may take (each cycle takes several); shorten the span",
+                Num(c.time.end - c.time.start),
+                blade_core::Fixed(rate / (2.0 * std::f64::consts::PI), 3)
+            ),
+        ));
+    }
+    Ok(())
 }

@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use blade_core::{Model, Registry};
 use serde::{Deserialize, Serialize};
 
-use super::{check_cancel, check_inflow, none_analysed, positive_speeds, rotor_speed, AnalysisError, Field, ModelSpec, Request, RequestError, Speeds};
+use super::{check_cancel, check_inflow, each, none_analysed, positive_speeds, rotor_speed, AnalysisError, Field, ModelSpec, Request, RequestError, Speeds};
 use crate::shard::{analysis_inputs, ShardedAnalysis, STABILITY_KIND};
 use crate::stability::inflow::Inflow;
 use crate::stability::{analyse, finish, restore, store, Point, StabilityError, StabilityMethod, StabilityOptions, StabilitySweep};
@@ -122,16 +122,7 @@ impl ShardedAnalysis for StabilityAnalysis {
 
     /// Each speed on its own, in parallel (so that a shard gives the points of the whole sweep).
     fn compute(&self, indices: &[usize], cancel: Option<&AtomicBool>) -> Result<Vec<Self::Point>, AnalysisError> {
-        use rayon::prelude::*;
-        let points = indices
-            .par_iter()
-            .map(|&i| {
-                check_cancel(cancel)?;
-                Ok(analyse(self.model.as_ref(), self.omegas[i], &self.options))
-            })
-            .collect::<Result<Vec<_>, AnalysisError>>()?;
-        check_cancel(cancel)?;
-        Ok(points)
+        each(indices, cancel, |i| analyse(self.model.as_ref(), self.omegas[i], &self.options))
     }
 
     fn store(&self, point: &Self::Point) -> serde_json::Value {

@@ -5,7 +5,7 @@
 //! # Method
 //!
 //! The state `x = [dq, dq']` obeys `x' = A(t) x` with `A` of period
-//! `T = 2 pi/Omega` ([`super::periodic::Periodic::state_matrix`], from the
+//! `T = 2 pi/Omega` ([`super::steady::Periodic::state_matrix`], from the
 //! generated mass matrix and exact Jacobians; about a periodic orbit `x*(t)`,
 //! [`super::orbit::state_jacobian`] at the orbit's state, the orbit integrated
 //! with the columns). The fundamental matrix `Phi(t)`,
@@ -29,7 +29,7 @@
 //! (`z(t) = T1(t)^-1 q(t)`), so the chosen harmonic is the fixed-frame one, the
 //! frequency multiblade coordinates would give; `m` is the harmonic of the
 //! largest kinetic-energy share (the transformed mass matrix's diagonal, as in
-//! [`super::modes`]). For an isotropic rotor `z(t)` is a single exponential and
+//! [`super::rotor_modes`]). For an isotropic rotor `z(t)` is a single exponential and
 //! the choice is exact; with dissimilar blades it is the dominant component,
 //! and the others (sidebands at `m Omega` apart) are what dissimilarity adds.
 
@@ -38,9 +38,9 @@ use nalgebra::{Complex, DMatrix};
 use rayon::prelude::*;
 
 use super::mbc::{MbcCoordinate, Transform};
-use super::modes::{name_modes, plain_coordinates, RotorMode};
-use super::orbit::{state_jacobian, state_rate};
-use super::periodic::{Periodic, PeriodicError, Steady};
+use super::rotor_modes::{name_modes, plain_coordinates, RotorMode};
+use super::orbit::{spectral_radius, state_jacobian, state_rate};
+use super::steady::{Periodic, PeriodicError, Steady};
 use crate::ode::{Dop853, FnSystem, RhsError};
 
 /// Settings of the monodromy integration. Defaults: `rtol = 1e-12`, `atol = 1e-14`,
@@ -106,25 +106,6 @@ pub enum FloquetError {
     },
 }
 
-/// An estimate of the largest `|lambda|` of `a` (the fastest mode, rad/s) by 40 steps of the
-/// power iteration from a fixed start: within a small factor, which is all the bound on the
-/// period needs, and `O(n^2)` where the eigenvalues would be `O(n^3)`.
-fn spectral_radius(a: &DMatrix<f64>) -> f64 {
-    let n = a.nrows();
-    let mut v = nalgebra::DVector::from_fn(n, |i, _| 1.0 + (i % 7) as f64 / 7.0);
-    let mut log_growth = 0.0;
-    let steps = 40;
-    for _ in 0..steps {
-        let norm = v.norm();
-        if !(norm > 0.0 && norm.is_finite()) {
-            return if norm == 0.0 { 0.0 } else { f64::INFINITY };
-        }
-        v /= norm;
-        v = a * &v;
-        log_growth += v.norm().ln();
-    }
-    (log_growth / steps as f64).exp()
-}
 
 /// The result of a Floquet analysis.
 #[derive(Debug, Clone)]
@@ -233,7 +214,7 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
     let scale = monodromy.amax().max(1.0);
     let mut pairs = Vec::new();
     let multipliers: Vec<Complex<f64>> = lambdas.iter().copied().collect();
-    let vectors = super::modes::eigenvectors(&mc, &multipliers, dim, 1e-8 * scale);
+    let vectors = super::rotor_modes::eigenvectors(&mc, &multipliers, dim, 1e-8 * scale);
     for (rho, v) in multipliers.iter().zip(vectors) {
         let eta0 = Complex::new(rho.norm().ln(), rho.arg()) / period;
         // z(t_s) e^{-eta0 t_s}: periodic; its harmonics c_m, m = -samples/2 .. samples/2.

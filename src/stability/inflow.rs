@@ -11,7 +11,7 @@
 //! ```
 //!
 //! where the mean is over one revolution of the steady state (the equilibrium at `t = 0` where it
-//! holds, else the periodic orbit by shooting, [`super::periodic::Periodic`]), or the thrust at the
+//! holds, else the periodic orbit by shooting, [`super::steady::Periodic`]), or the thrust at the
 //! equilibrium when the rotor does not turn. The residual `g(p) = T_momentum - blades T` is solved
 //! by the secant method from the value as set and a second value from the hover estimate
 //! `v_i = sqrt(T/(2 rho A))` (the inflow taken proportional to `p`); convergence is
@@ -22,7 +22,7 @@
 use blade_core::Model;
 
 use super::orbit::{sample, ShootingOptions};
-use super::periodic::{Periodic, Steady};
+use super::steady::{Periodic, Steady};
 use crate::modal::{equilibrium, NewtonOptions};
 
 /// Where the uniform inflow comes from.

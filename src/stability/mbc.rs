@@ -33,7 +33,7 @@
 use blade_core::RotorInfo;
 use nalgebra::DMatrix;
 
-use super::periodic::{state_matrix, Periodic, PeriodicError};
+use super::steady::{state_matrix, Periodic, PeriodicError};
 
 /// Instants of one period at which the transformed system is formed.
 pub const MBC_SAMPLES: usize = 16;
@@ -172,7 +172,7 @@ pub enum MbcError {
     #[error(transparent)]
     Periodic(#[from] PeriodicError),
     /// The steady state is a periodic orbit, not a constant equilibrium.
-    #[error("the steady state of `{0}` varies with azimuth (a periodic orbit: forward flight or cyclic pitch); multiblade coordinates need a constant equilibrium: use --method floquet or auto")]
+    #[error("the steady state of `{0}` varies with azimuth (a periodic orbit: forward flight or cyclic pitch); multiblade coordinates need a constant equilibrium: use the method `floquet` or `auto`")]
     NotSteady(String),
 }
 
@@ -184,7 +184,7 @@ impl Mbc {
     pub fn new(p: &Periodic<'_>) -> Result<Self, MbcError> {
         let info = p.model.info();
         let rotor = info.rotor.ok_or_else(|| MbcError::NotARotor(info.name.to_owned()))?;
-        if let super::periodic::Steady::Orbit(_) = p.steady {
+        if let super::steady::Steady::Orbit(_) = p.steady {
             return Err(MbcError::NotSteady(info.name.to_owned()));
         }
         let names: Vec<&str> = info.coordinates.iter().map(|c| c.name).collect();

@@ -2,12 +2,14 @@
 //! on a moving hub (ground resonance), by multiblade coordinates or by Floquet
 //! analysis, swept over the rotor speed.
 //!
-//! * [`periodic`]: the steady equilibrium and the coefficients `M(t)`, `C(t)`, `K(t)`.
+//! * [`steady`]: the steady state (the equilibrium, or the periodic orbit) and the coefficients
+//!   `M(t)`, `C(t)`, `K(t)` about it.
+//! * [`periodic`]: the periodic response of `blade periodic` (harmonics and Floquet modes).
 //! * [`mbc`]: Coleman's multiblade coordinates, numerically, with the residual of
 //!   time invariance.
 //! * [`floquet`]: the monodromy matrix, multipliers, exponents and the frequency
 //!   ambiguity resolved by harmonic content.
-//! * [`modes`]: fixed-frame modes and their names (`zeta regressing`, `x_h`).
+//! * [`rotor_modes`]: fixed-frame modes of a rotor and their names (`zeta regressing`, `x_h`).
 //! * [`report`]: the tables, plots and JSON of `blade stability`.
 //!
 //! [`analyse`] runs one rotor speed; [`sweep`] runs a list of speeds, follows
@@ -18,20 +20,20 @@
 pub mod floquet;
 pub mod inflow;
 pub mod mbc;
-pub mod modes;
 pub mod orbit;
 pub mod periodic;
 pub mod report;
-pub mod response;
+pub mod rotor_modes;
+pub mod steady;
 
 use blade_core::Model;
 use nalgebra::Complex;
 
 pub use floquet::{floquet, Floquet, FloquetError, FloquetOptions};
 pub use mbc::{Mbc, MbcError};
-pub use modes::{mac, RotorMode};
+pub use rotor_modes::{mac, RotorMode};
 pub use orbit::{periodic_orbit, Orbit, OrbitError, ShootingOptions};
-pub use periodic::{Periodic, PeriodicError, Steady};
+pub use steady::{Periodic, PeriodicError, Steady};
 
 use crate::modal::NewtonOptions;
 
@@ -130,7 +132,7 @@ pub enum StabilityError {
     #[error("{0}")]
     Stored(String),
     /// MBC was asked for a system it cannot make time-invariant.
-    #[error("multiblade coordinates leave this system periodic (residual {residual:.2e} at Omega = {omega} rad/s: dissimilar blades, or fewer than 3 blades); use --method floquet or auto")]
+    #[error("multiblade coordinates leave this system periodic (residual {residual:.2e} at Omega = {} rad/s: dissimilar blades, or fewer than 3 blades); use the method `floquet` or `auto`", blade_core::Num(*omega))]
     NotTimeInvariant {
         /// The residual.
         residual: f64,
@@ -199,9 +201,9 @@ pub fn analyse(model: &dyn Model, omega: f64, options: &StabilityOptions) -> Res
     };
     if use_mbc {
         let b = mbc.as_ref().expect("checked above");
-        let pairs = modes::eigenpairs(&b.state, n).ok_or(StabilityError::Eigen)?;
+        let pairs = rotor_modes::eigenpairs(&b.state, n).ok_or(StabilityError::Eigen)?;
         let weights: Vec<f64> = (0..n).map(|i| b.mass[(i, i)]).collect();
-        let modes = modes::name_modes(pairs, &weights, &b.transform.coordinates, omega);
+        let modes = rotor_modes::name_modes(pairs, &weights, &b.transform.coordinates, omega);
         return Ok(Point { omega, method: StabilityMethod::Mbc, mbc_residual: Some(b.residual), modes });
     }
     let f = floquet(&p, &options.floquet)?;

@@ -78,7 +78,7 @@ pub enum OrbitError {
     #[error("the integration over one period failed: {0}")]
     Integration(String),
     /// The rotor speed gives no period.
-    #[error("the rotor speed must be positive for a periodic response, got {omega} rad/s")]
+    #[error("the rotor speed must be positive for a periodic response, got {} rad/s", blade_core::Num(*omega))]
     NoPeriod {
         /// The rotor speed (rad/s).
         omega: f64,
@@ -164,6 +164,26 @@ pub fn state_jacobian(model: &dyn Model, t: f64, x: &[f64]) -> Result<DMatrix<f6
     out.view_mut((n, 0), (n, n)).copy_from(&mk);
     out.view_mut((n, n), (n, n)).copy_from(&mc);
     Ok(out)
+}
+
+/// An estimate of the largest `|lambda|` of `a` (the fastest mode, rad/s) by 40 steps of the
+/// power iteration from a fixed start: within a small factor, which is all the bound on the
+/// period needs, and `O(n^2)` where the eigenvalues would be `O(n^3)`.
+pub fn spectral_radius(a: &DMatrix<f64>) -> f64 {
+    let n = a.nrows();
+    let mut v = nalgebra::DVector::from_fn(n, |i, _| 1.0 + (i % 7) as f64 / 7.0);
+    let mut log_growth = 0.0;
+    let steps = 40;
+    for _ in 0..steps {
+        let norm = v.norm();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return if norm == 0.0 { 0.0 } else { f64::INFINITY };
+        }
+        v /= norm;
+        v = a * &v;
+        log_growth += v.norm().ln();
+    }
+    (log_growth / steps as f64).exp()
 }
 
 /// `x(t)` and `Phi(t)` over one period from `x0` at the instants `tspan`: each entry is the state

@@ -1,189 +1,216 @@
-//! The linearised equations of a model whose coefficients depend on time (a rotor
-//! in the inertial frame, a blade in forward flight) about its steady state.
+//! The periodic response of a model and its Floquet stability, for one configuration or against a
+//! parameter (`blade periodic`): the steady state ([`super::steady::Periodic`]: the constant
+//! equilibrium where it holds, else the orbit by shooting), its harmonics in the azimuth
+//! `psi = Omega t` (`beta_0`, `beta_1c`, `beta_1s`, ...), and the characteristic exponents of the
+//! Floquet analysis about it.
 //!
-//! A rotor of identical blades on a hub has, in hover and without a periodic
-//! forcing, a *constant* equilibrium: every blade at the same coning and lag
-//! offset, the hub at rest. `q*` is found at `t = 0` by Newton's method and
-//! checked at [`EQUILIBRIUM_SAMPLES`] instants of one period. A steady state
-//! that changes with time (forward flight, cyclic pitch) is then found as a
-//! periodic orbit by shooting ([`super::orbit`]), and the Floquet analysis
-//! linearises about it; multiblade coordinates need the constant equilibrium.
+//! What `blade periodic` writes: `periodic.csv` (one row per value: every coordinate's harmonics,
+//! the least stable exponent and its mode), `periodic.json` (the same with every mode), and the
+//! plots `harmonics.png`/`.svg` (the first harmonics against the parameter) and
+//! `real_part.png`/`.svg` (the exponents' real parts); staged and committed together.
 
-use blade_core::Model;
-use nalgebra::DMatrix;
+use std::fmt::Write as _;
+use std::path::Path;
 
-use super::orbit::{periodic_orbit_from, Orbit, OrbitError, ShootingOptions};
-use crate::modal::{equilibrium, steady_residual, Equilibrium, EquilibriumError, NewtonOptions};
+use blade_core::{Fixed, Model, ModelInfo};
 
-pub use crate::modal::equilibrium::EQUILIBRIUM_SAMPLES;
+use super::inflow::{momentum_inflow, Inflow, InflowTrim, MomentumOptions};
+use super::orbit::{harmonics, ShootingOptions};
+use super::{floquet, FloquetOptions, Periodic, RotorMode, StabilityError, Steady};
+use crate::modal::NewtonOptions;
+use crate::output::{stage_json, stage_plot, Column, FileRecord, OutputError, Plot, Series, SeriesStyle, StagedSet, Table};
 
-/// Why the periodic linearisation failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum PeriodicError {
-    /// No equilibrium at `t = 0`.
-    #[error(transparent)]
-    Equilibrium(#[from] EquilibriumError),
-    /// No periodic orbit (the equilibrium at `t = 0` is not one at later times).
-    #[error("the steady state varies with azimuth (the equilibrium found at t = 0 leaves |F(t, q*, 0)| = {residual:.3e} at t = {t:.6} s) and {orbit}")]
-    NoOrbit {
-        /// Largest residual of the `t = 0` equilibrium over a period (N m or N).
-        residual: f64,
-        /// Where.
-        t: f64,
-        /// Why shooting failed.
-        orbit: OrbitError,
-    },
-    /// The periodic orbit's integration failed.
-    #[error(transparent)]
-    Orbit(#[from] OrbitError),
-    /// The mass matrix is singular at some instant.
-    #[error("the mass matrix is not positive definite at t = {t:.6} s")]
-    SingularMass {
-        /// Where.
-        t: f64,
-    },
-    /// The rotor speed is not positive, so there is no period.
-    #[error("the rotor speed must be positive for a periodic analysis, got {omega} rad/s")]
-    NoPeriod {
-        /// The rotor speed (rad/s).
-        omega: f64,
-    },
-}
+/// Harmonics reported per coordinate by default.
+pub const DEFAULT_HARMONICS: usize = 2;
 
-/// `M(t)`, `C(t) = -dF/dq'`, `K(t) = -dF/dq` at `(t, q*, 0)`.
+/// Settings of a periodic response. Defaults: 2 harmonics from 128 samples per revolution,
+/// shooting and Floquet as their defaults.
 #[derive(Debug, Clone)]
-pub struct Coefficients {
-    /// Mass matrix.
-    pub mass: DMatrix<f64>,
-    /// Damping and gyroscopic matrix.
-    pub damping: DMatrix<f64>,
-    /// Stiffness matrix.
-    pub stiffness: DMatrix<f64>,
+pub struct ResponseOptions {
+    /// Harmonics reported per coordinate (`1c`, `1s`, ... up to this order).
+    pub harmonics: usize,
+    /// Samples per revolution of the discrete Fourier sums.
+    pub samples: usize,
+    /// Shooting settings.
+    pub shooting: ShootingOptions,
+    /// Floquet settings.
+    pub floquet: FloquetOptions,
+    /// Equilibrium settings (the steady state's test and the shooting's start).
+    pub newton: NewtonOptions,
+    /// Where the inflow comes from.
+    pub inflow: Inflow,
+    /// Settings of the momentum inflow.
+    pub momentum: MomentumOptions,
 }
 
-/// The steady state a [`Periodic`] linearises about.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Steady {
-    /// A constant equilibrium `q*` (hover, an isotropic rotor).
-    Equilibrium(Equilibrium),
-    /// A periodic orbit (forward flight, cyclic pitch).
-    Orbit(Orbit),
+impl Default for ResponseOptions {
+    fn default() -> Self {
+        ResponseOptions { harmonics: DEFAULT_HARMONICS, samples: 128, shooting: ShootingOptions::default(), floquet: FloquetOptions::default(), newton: NewtonOptions::default(), inflow: Inflow::AsSet, momentum: MomentumOptions::default() }
+    }
 }
 
-/// A model linearised about its steady state, with time-dependent coefficients.
-pub struct Periodic<'a> {
-    /// The model (parameters as set).
-    pub model: &'a dyn Model,
-    /// The steady state.
-    pub steady: Steady,
-    /// The rotor speed (rad/s); the period is `2 pi/omega`.
+/// The response at one configuration.
+#[derive(Debug, Clone)]
+pub struct Response {
+    /// The swept parameter's value (SI), `None` for one configuration.
+    pub value: Option<f64>,
+    /// The rotor speed (rad/s).
     pub omega: f64,
+    /// Whether the steady state is a periodic orbit (else the constant equilibrium).
+    pub periodic: bool,
+    /// Shooting iterations (0 for an equilibrium).
+    pub iterations: usize,
+    /// `harmonics[i] = [c0, c1, s1, c2, s2, ...]` of coordinate `i`.
+    pub harmonics: Vec<Vec<f64>>,
+    /// The Floquet modes about the steady state.
+    pub modes: Vec<RotorMode>,
+    /// The momentum inflow, when it was found (`Inflow::Momentum`).
+    pub inflow: Option<InflowTrim>,
 }
 
-fn matrix(n: usize, fill: impl FnOnce(&mut [f64])) -> DMatrix<f64> {
-    let mut v = vec![0.0; n * n];
-    fill(&mut v);
-    DMatrix::from_column_slice(n, n, &v)
-}
-
-impl<'a> Periodic<'a> {
-    /// Finds the steady state of `model` turning at `omega` (its rotor-speed parameter must
-    /// already hold `omega`): the equilibrium at `t = 0` if it holds over the period, else the
-    /// periodic orbit by shooting (started from that equilibrium).
-    ///
-    /// # Errors
-    /// [`PeriodicError`]: no equilibrium and no orbit, or `omega <= 0`.
-    pub fn new(model: &'a dyn Model, omega: f64, options: &NewtonOptions) -> Result<Self, PeriodicError> {
-        Self::with_shooting(model, omega, options, &ShootingOptions::default())
-    }
-
-    /// [`Periodic::new`] with the shooting settings.
-    ///
-    /// # Errors
-    /// [`PeriodicError`].
-    pub fn with_shooting(model: &'a dyn Model, omega: f64, options: &NewtonOptions, shooting: &ShootingOptions) -> Result<Self, PeriodicError> {
-        if !(omega > 0.0 && omega.is_finite()) {
-            return Err(PeriodicError::NoPeriod { omega });
-        }
-        let eq = equilibrium(model, &NewtonOptions { t: 0.0, ..options.clone() });
-        let period = 2.0 * std::f64::consts::PI / omega;
-        let (residual, at) = match &eq {
-            Ok(e) => match steady_residual(model, &e.q, period, EQUILIBRIUM_SAMPLES) {
-                None => return Ok(Periodic { model, steady: Steady::Equilibrium(eq.expect("matched Ok")), omega }),
-                Some(worst) => worst,
-            },
-            Err(_) => (f64::NAN, 0.0),
-        };
-        // Shooting starts from the equilibrium at t = 0 (the hover coning), or from rest.
-        let n = model.info().dof();
-        let start = match &eq {
-            Ok(e) => e.q.iter().copied().chain(std::iter::repeat_n(0.0, n)).collect(),
-            Err(_) => vec![0.0; 2 * n],
-        };
-        match periodic_orbit_from(model, omega, start, shooting) {
-            Ok(orbit) => Ok(Periodic { model, steady: Steady::Orbit(orbit), omega }),
-            Err(orbit) => match eq {
-                Err(e) => Err(e.into()),
-                Ok(_) => Err(PeriodicError::NoOrbit { residual, t: at, orbit }),
-            },
-        }
-    }
-
-    /// The state `[q, q']` of the steady state at `t = 0`.
-    pub fn initial_state(&self) -> Vec<f64> {
-        match &self.steady {
-            Steady::Equilibrium(e) => e.q.iter().copied().chain(std::iter::repeat_n(0.0, e.q.len())).collect(),
-            Steady::Orbit(o) => o.x0.clone(),
-        }
-    }
-
-    /// The period `2 pi/Omega` (s).
-    pub fn period(&self) -> f64 {
-        2.0 * std::f64::consts::PI / self.omega
-    }
-
-    /// Number of coordinates.
-    pub fn dof(&self) -> usize {
-        self.model.info().dof()
-    }
-
-    /// The coefficient matrices at `t` about the equilibrium (about a periodic orbit: its state at
-    /// `t = 0`, so only `t = 0` is meaningful).
-    pub fn at(&self, t: f64) -> Coefficients {
-        let n = self.dof();
-        let x = self.initial_state();
-        let (q, qd) = x.split_at(n);
-        Coefficients {
-            mass: matrix(n, |m| self.model.mass_matrix(t, q, m)),
-            damping: -matrix(n, |j| self.model.forces_jacobian_qdot(t, q, qd, j)),
-            stiffness: -matrix(n, |j| self.model.forces_jacobian_q(t, q, qd, j)),
-        }
-    }
-
-    /// The first-order matrix `A(t) = [[0, I], [-M^-1 K, -M^-1 C]]` of `x = [dq, dq']` about the
-    /// equilibrium (about an orbit the Floquet analysis integrates the orbit with its
-    /// variations instead: [`super::orbit::state_jacobian`]).
-    ///
-    /// # Errors
-    /// [`PeriodicError::SingularMass`].
-    pub fn state_matrix(&self, t: f64) -> Result<DMatrix<f64>, PeriodicError> {
-        let c = self.at(t);
-        state_matrix(&c.mass, &c.damping, &c.stiffness).ok_or(PeriodicError::SingularMass { t })
+impl Response {
+    /// The least stable mode.
+    pub fn least_stable(&self) -> Option<&RotorMode> {
+        self.modes.iter().max_by(|a, b| a.real_part.total_cmp(&b.real_part))
     }
 }
 
-/// `[[0, I], [-M^-1 K, -M^-1 C]]`, `None` when `M` is not positive definite.
-pub fn state_matrix(mass: &DMatrix<f64>, damping: &DMatrix<f64>, stiffness: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let n = mass.nrows();
-    let lu = mass.clone().lu();
-    let mk = lu.solve(stiffness)?;
-    let mc = lu.solve(damping)?;
-    if !mk.iter().chain(mc.iter()).all(|x| x.is_finite()) {
-        return None;
+/// The periodic response of `model` (its parameters as set) and its Floquet stability.
+///
+/// # Errors
+/// [`StabilityError`]: no rotor speed, no steady state, a failed integration.
+pub fn response(model: &dyn Model, options: &ResponseOptions) -> Result<Response, StabilityError> {
+    let mut trimmed = model.boxed_clone();
+    let inflow = match options.inflow {
+        Inflow::AsSet => None,
+        Inflow::Momentum => Some(momentum_inflow(trimmed.as_mut(), &options.momentum, &options.newton, &options.shooting)?),
+    };
+    let model = trimmed.as_ref();
+    let info = model.info();
+    let speed = info.roles.rotor_speed.ok_or_else(|| StabilityError::NoRotorSpeed(info.name.to_owned()))?;
+    let omega = model.params()[speed];
+    let p = Periodic::with_shooting(model, omega, &options.newton, &options.shooting)?;
+    let (periodic, iterations, harmonics) = match &p.steady {
+        Steady::Orbit(o) => (true, o.iterations, harmonics(model, o, options.harmonics, options.samples, &options.shooting).map_err(super::PeriodicError::from)?),
+        Steady::Equilibrium(e) => (false, 0, e.q.iter().map(|q| std::iter::once(*q).chain(std::iter::repeat_n(0.0, 2 * options.harmonics)).collect()).collect()),
+    };
+    let f = floquet(&p, &options.floquet)?;
+    Ok(Response { value: None, omega, periodic, iterations, harmonics, modes: f.modes, inflow })
+}
+
+/// The harmonic labels `0`, `1c`, `1s`, `2c`, ...
+fn labels(harmonics: usize) -> Vec<String> {
+    std::iter::once("0".to_owned()).chain((1..=harmonics).flat_map(|k| [format!("{k}c"), format!("{k}s")])).collect()
+}
+
+/// What `blade periodic` prints.
+pub fn response_text(points: &[Result<Response, StabilityError>], info: &ModelInfo, parameter: Option<&str>, harmonics: usize) -> String {
+    let mut out = String::new();
+    let names = labels(harmonics);
+    let _ = writeln!(out, "{}: periodic response and Floquet stability ({} configuration{})", info.name, points.len(), if points.len() == 1 { "" } else { "s" });
+    let mut head = format!("  {:>10} {:>8}", parameter.unwrap_or(""), "steady");
+    for c in info.coordinates {
+        for n in names.iter().take(3) {
+            let _ = write!(head, " {:>12}", format!("{}_{n}", c.name));
+        }
     }
-    let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
-    a.view_mut((0, n), (n, n)).copy_from(&DMatrix::identity(n, n));
-    a.view_mut((n, 0), (n, n)).copy_from(&(-mk));
-    a.view_mut((n, n), (n, n)).copy_from(&(-mc));
-    Some(a)
+    let _ = write!(head, " {:>12} {:>10}  least stable mode", "real [1/s]", "freq [Hz]");
+    let _ = writeln!(out, "{head}");
+    for p in points {
+        match p {
+            Ok(r) => {
+                let v = r.value.map_or_else(String::new, |v| format!("{}", Fixed(v, 4)));
+                let mut line = format!("  {v:>10} {:>8}", if r.periodic { "orbit" } else { "equil." });
+                for h in &r.harmonics {
+                    for x in h.iter().take(3) {
+                        let _ = write!(line, " {:>12}", format!("{x:.5e}"));
+                    }
+                }
+                if let Some(t) = &r.inflow {
+                    let _ = write!(line, " {}={:.5e}", t.parameter, t.value);
+                }
+                if let Some(m) = r.least_stable() {
+                    let _ = write!(line, " {:>12} {:>10}  {}{}", Fixed(m.real_part, 5), Fixed(m.frequency_hz, 4), m.name, if m.real_part > 0.0 { " (unstable)" } else { "" });
+                }
+                let _ = writeln!(out, "{line}");
+            }
+            Err(e) => {
+                let _ = writeln!(out, "  failed: {e}");
+            }
+        }
+    }
+    out
+}
+
+/// The content of `periodic.json`.
+pub fn response_json(points: &[Result<Response, StabilityError>], info: &ModelInfo, parameter: Option<&str>, harmonics: usize) -> serde_json::Value {
+    let names = labels(harmonics);
+    let rows: Vec<serde_json::Value> = points
+        .iter()
+        .map(|p| match p {
+            Ok(r) => {
+                let h: serde_json::Map<String, serde_json::Value> = info.coordinates.iter().zip(&r.harmonics).map(|(c, h)| (c.name.to_owned(), serde_json::json!(names.iter().zip(h).map(|(n, x)| (n.clone(), serde_json::json!(x))).collect::<serde_json::Map<String, serde_json::Value>>()))).collect();
+                serde_json::json!({ "value": r.value, "omega": r.omega, "steady_state": if r.periodic { "orbit" } else { "equilibrium" }, "shooting_iterations": r.iterations, "momentum_inflow": r.inflow, "harmonics": h, "modes": r.modes })
+            }
+            Err(e) => serde_json::json!({ "error": e.to_string() }),
+        })
+        .collect();
+    serde_json::json!({ "model": info.name, "parameter": parameter, "azimuth": "psi = Omega t; q(psi) = q_0 + sum_k (q_kc cos k psi + q_ks sin k psi)", "points": rows })
+}
+
+/// Writes the files of `blade periodic` into `dir` (which must exist).
+///
+/// # Errors
+/// [`OutputError`] when a file cannot be written (nothing is left half-written).
+pub fn write_response(points: &[Result<Response, StabilityError>], values: Option<(&str, &str, &[f64])>, info: &ModelInfo, harmonics: usize, dir: &Path) -> Result<Vec<FileRecord>, OutputError> {
+    let names = labels(harmonics);
+    let ok = |f: &dyn Fn(&Response) -> f64| -> Vec<f64> { points.iter().map(|p| p.as_ref().map_or(f64::NAN, f)).collect() };
+    let mut cols = Vec::new();
+    if let Some((name, unit, v)) = values {
+        cols.push(Column::num(name, unit, v.to_vec()));
+    }
+    cols.push(Column::text("steady_state", points.iter().map(|p| match p {
+        Ok(r) if r.periodic => "orbit".to_owned(),
+        Ok(_) => "equilibrium".to_owned(),
+        Err(_) => "failed".to_owned(),
+    }).collect()));
+    for (i, c) in info.coordinates.iter().enumerate() {
+        for (k, n) in names.iter().enumerate() {
+            cols.push(Column::num(format!("{}_{n}", c.name), c.unit, ok(&|r| r.harmonics[i][k])));
+        }
+    }
+    if let Some(t) = points.iter().find_map(|p| p.as_ref().ok().and_then(|r| r.inflow.as_ref())) {
+        let unit = info.parameters.iter().find(|p| p.name == t.parameter).map_or("", |p| p.unit);
+        cols.push(Column::num(t.parameter, unit, ok(&|r| r.inflow.as_ref().map_or(f64::NAN, |t| t.value))));
+        cols.push(Column::num("inflow", "m/s", ok(&|r| r.inflow.as_ref().map_or(f64::NAN, |t| t.inflow))));
+        cols.push(Column::num("thrust", "N", ok(&|r| r.inflow.as_ref().map_or(f64::NAN, |t| t.thrust))));
+    }
+    cols.push(Column::num("least_stable_real_part", "1/s", ok(&|r| r.least_stable().map_or(f64::NAN, |m| m.real_part))));
+    cols.push(Column::num("least_stable_frequency", "Hz", ok(&|r| r.least_stable().map_or(f64::NAN, |m| m.frequency_hz))));
+    cols.push(Column::text("least_stable_mode", points.iter().map(|p| p.as_ref().ok().and_then(|r| r.least_stable()).map_or_else(String::new, |m| m.name.clone())).collect()));
+    let mut set = StagedSet::new();
+    set.push(Table::new(cols).stage_csv(&dir.join("periodic.csv"))?);
+    set.push(stage_json(&dir.join("periodic.json"), &response_json(points, info, values.map(|v| v.0), harmonics))?);
+    if let Some((name, unit, v)) = values {
+        let x = format!("{name} [{unit}]");
+        let mut h = Plot::new(format!("{}: harmonics of the periodic response", info.name), x.clone(), "amplitude [coordinate unit]");
+        for (i, c) in info.coordinates.iter().enumerate() {
+            for (k, n) in names.iter().enumerate().take(3) {
+                h = h.with_series(Series::from_xy(format!("{}_{n}", c.name), v, &ok(&|r| r.harmonics[i][k]), SeriesStyle::LineMarkers));
+            }
+        }
+        let mut real = Plot::new(format!("{}: Floquet exponents' real parts", info.name), x, "real part sigma [1/s]");
+        let most = points.iter().filter_map(|p| p.as_ref().ok()).map(|r| r.modes.len()).max().unwrap_or(0);
+        for k in 0..most {
+            let ys: Vec<f64> = points.iter().map(|p| p.as_ref().ok().and_then(|r| r.modes.get(k)).map_or(f64::NAN, |m| m.real_part)).collect();
+            real = real.with_series(Series::from_xy(format!("mode {}", k + 1), v, &ys, SeriesStyle::LineMarkers));
+        }
+        let (first, last) = (v.first().copied().unwrap_or(0.0), v.last().copied().unwrap_or(0.0));
+        real = real.with_series(Series::line("", vec![(first, 0.0), (last, 0.0)]));
+        for (plot, stem) in [(&h, "harmonics"), (&real, "real_part")] {
+            set.push(stage_plot(plot, &dir.join(format!("{stem}.png")))?);
+            set.push(stage_plot(plot, &dir.join(format!("{stem}.svg")))?);
+        }
+    }
+    set.commit()
 }

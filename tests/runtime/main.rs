@@ -4,6 +4,7 @@
 //! the beam convergence of the uniform chains, and the rigid-body tree models.
 
 mod beam_convergence;
+mod code_map;
 mod forward_flight;
 mod modal;
 mod ode_closed_forms;

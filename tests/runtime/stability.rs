@@ -16,7 +16,7 @@
 //! 4. MAC tracking keeps mode identity through a crossing and follows the
 //!    branches through a veering (synthetic two-degree-of-freedom systems).
 
-use blade::stability::{analyse, mac, modes::RotorMode, sweep, track, StabilityMethod, Point, StabilityOptions};
+use blade::stability::{analyse, mac, rotor_modes::RotorMode, sweep, track, StabilityMethod, Point, StabilityOptions};
 use nalgebra::{Complex, DMatrix};
 
 const HAMMOND: &str = "ground_resonance_hammond";

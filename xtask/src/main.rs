@@ -59,21 +59,14 @@ fn derive(model: Option<&str>, check: bool) -> anyhow::Result<ExitCode> {
 
     let width = generation.reports.iter().map(|r| r.name.len()).max().unwrap_or(5).max(5);
     eprintln!(
-        "{:<width$} {:>3}  {:<9}  {:>17}  {:>17}  {:>15}  {:>8}  {:>8}  {:>9}",
+        "{:<width$} {:>3}  {:<11}  {:>17}  {:>17}  {:>15}  {:>8}  {:>8}  {:>9}",
         "model", "dof", "form", "arith ops (all)", "calls (all)", "M+F: ops/calls", "derive s", "emit s", "bytes"
     );
     for r in &generation.reports {
-        let form = match r.path {
-            codegen::Derivation::Closed => "closed",
-            codegen::Derivation::Recursive => "recursive",
-        };
-        let alternatives: Vec<String> = r
-            .costs
-            .iter()
-            .map(|(p, c)| format!("{} {c}", if *p == codegen::Derivation::Closed { "closed" } else { "recursive" }))
-            .collect();
+        let form = r.path.name();
+        let alternatives: Vec<String> = r.costs.iter().map(|(p, c)| format!("{} {c}", p.name())).collect();
         eprintln!(
-            "{:<width$} {:>3}  {:<9}  {:>7} -> {:>6}  {:>7} -> {:>6}  {:>6} /{:>4}    {:>8.3}  {:>8.3}  {:>9}{}{}",
+            "{:<width$} {:>3}  {:<11}  {:>7} -> {:>6}  {:>7} -> {:>6}  {:>6} /{:>4}    {:>8.3}  {:>8.3}  {:>9}{}{}",
             r.name,
             r.dof,
             form,
@@ -92,6 +85,9 @@ fn derive(model: Option<&str>, check: bool) -> anyhow::Result<ExitCode> {
     }
 
     let rel = |p: &Path| p.strip_prefix(&root).unwrap_or(p).display().to_string();
+    for name in &generation.underived {
+        eprintln!("warning: blade-models/models/{name}.toml has no generated crate yet and is left out of the registry; derive it with `cargo xtask derive --model {name}` (or `cargo xtask derive`)");
+    }
     if check {
         let problems = codegen::check_files(&generation);
         if problems.is_empty() {

@@ -5,12 +5,12 @@ use std::path::{Path, PathBuf};
 
 use blade::modal::report::{campbell_text, write_campbell};
 use blade::modal::Campbell;
-use blade::request::{CampbellAnalysis, CampbellRequest, Request, Speeds};
+use blade::request::{CampbellAnalysis, CampbellRequest, Request};
 use blade::shard::Shard;
 use blade_core::Registry;
 
 use super::shard::Report;
-use super::ModelArgs;
+use super::{ModelArgs, SpeedArgs};
 use crate::error::{runtime, CliError};
 use crate::stdio::warn;
 
@@ -20,12 +20,9 @@ pub struct Args {
     /// The model (any model with a rotor-speed parameter that is not a rotor).
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Rotor speeds FROM:TO:STEP (rad/s unless `--unit`), e.g. `0:120:2`.
-    #[arg(long)]
-    pub omega: String,
-    /// Unit of `--omega`: `rad/s`, `rpm` or `Hz`.
-    #[arg(long)]
-    pub unit: Option<String>,
+    /// The rotor speeds (at least two).
+    #[command(flatten)]
+    pub speeds: SpeedArgs,
     /// Highest per-rev line (1 to 100).
     #[arg(long, default_value_t = CampbellRequest::DEFAULT_PER_REV, allow_negative_numbers = true)]
     pub per_rev: i64,
@@ -40,7 +37,7 @@ pub struct Args {
 
 /// Runs `blade campbell`.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
-    let request = CampbellRequest { model: args.model.spec(CampbellRequest::DEFAULT_MODEL), speeds: Speeds::Range { text: args.omega.clone(), unit: args.unit.clone() }, per_rev: args.per_rev };
+    let request = CampbellRequest { model: args.model.spec(CampbellRequest::DEFAULT_MODEL), speeds: args.speeds.speeds(), per_rev: args.per_rev };
     let analysis = request.validate(registry)?;
     super::shard::run(&analysis, args.shard, &args.out)
 }

@@ -25,7 +25,7 @@ mod simulate;
 mod stability;
 mod sweep;
 
-use blade::request::{ModelSpec, Setting};
+use blade::request::{ModelSpec, Setting, Speeds};
 use blade_core::Registry;
 use clap::Subcommand;
 
@@ -94,6 +94,24 @@ impl ModelArgs {
     /// The model, or `default` without `--model`.
     pub fn spec(&self, default: &str) -> ModelSpec {
         ModelSpec { name: self.model.clone().unwrap_or_else(|| default.to_owned()), set: self.set.clone() }
+    }
+}
+
+/// Rotor speeds: `--omega FROM:TO:STEP` and its `--unit`.
+#[derive(clap::Args)]
+pub struct SpeedArgs {
+    /// Rotor speeds FROM:TO:STEP (rad/s unless `--unit`), e.g. `1:40:0.5`.
+    #[arg(long)]
+    pub omega: String,
+    /// Unit of `--omega`: `rad/s`, `rpm` or `Hz`.
+    #[arg(long)]
+    pub unit: Option<String>,
+}
+
+impl SpeedArgs {
+    /// The speeds these arguments give.
+    pub fn speeds(&self) -> Speeds {
+        Speeds::Range { text: self.omega.clone(), unit: self.unit.clone() }
     }
 }
 

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use blade::output::OutputDir;
 use blade::request::{PeriodicRequest, Request};
 use blade::stability::inflow::Inflow;
-use blade::stability::response::{response_text, write_response};
+use blade::stability::periodic::{response_text, write_response};
 use blade_core::Registry;
 
 use super::modes::SweepArgs;

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use blade::request::{Request, Speeds, StabilityAnalysis, StabilityRequest};
+use blade::request::{Request, StabilityAnalysis, StabilityRequest};
 use blade::shard::Shard;
 use blade::stability::inflow::Inflow;
 use blade::stability::report::{stability_text, write_stability};
@@ -12,7 +12,7 @@ use blade::stability::{StabilityMethod, StabilitySweep};
 use blade_core::Registry;
 
 use super::shard::Report;
-use super::ModelArgs;
+use super::{ModelArgs, SpeedArgs};
 use crate::error::{runtime, CliError};
 use crate::stdio::warn;
 
@@ -23,12 +23,9 @@ pub struct Args {
     /// parameter for Floquet analysis (`--set c_zeta_factor_1=0`: blade 1's damper removed).
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Rotor speeds FROM:TO:STEP (rad/s unless `--unit`), e.g. `1:40:0.5`; every speed must be positive.
-    #[arg(long)]
-    pub omega: String,
-    /// Unit of `--omega`: `rad/s`, `rpm` or `Hz`.
-    #[arg(long)]
-    pub unit: Option<String>,
+    /// The rotor speeds (every one positive).
+    #[command(flatten)]
+    pub speeds: SpeedArgs,
     /// `mbc` (multiblade coordinates; time-invariant rotors only), `floquet`, or `auto` (MBC where its
     /// residual is at most 1e-9, Floquet elsewhere).
     #[arg(long, default_value_t)]
@@ -51,7 +48,7 @@ impl Args {
     pub fn request(&self) -> StabilityRequest {
         StabilityRequest {
             model: self.model.spec(StabilityRequest::DEFAULT_MODEL),
-            speeds: Speeds::Range { text: self.omega.clone(), unit: self.unit.clone() },
+            speeds: self.speeds.speeds(),
             method: self.method,
             inflow: self.inflow,
         }
@@ -72,7 +69,7 @@ impl Report for StabilityAnalysis {
         write_stability(s, info, dir).map_err(runtime)?;
         for (w, p) in s.omegas.iter().zip(&s.points) {
             if let Err(e) = p {
-                warn(&format!("warning: {w} rad/s: {e} (left blank)"));
+                warn(&format!("warning: {} rad/s: {e} (left blank)", blade_core::Num(*w)));
             }
         }
         warn(&format!("wrote {}/stability.csv, stability.json, frequency.png, frequency.svg, real_part.png, real_part.svg", shown.display()));

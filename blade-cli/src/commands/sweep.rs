@@ -109,7 +109,10 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let reused = points.iter().filter(|p| p.reused).count();
     let tables = match args.shard {
         None => write_summary(&sweep, &points, out.path()).map_err(runtime)?,
-        Some(shard) => vec![write_shard_manifest(&sweep, shard, &request, out.path()).map_err(runtime)?],
+        Some(shard) => {
+            let stored = serde_json::to_value(request.for_manifest()).map_err(runtime)?;
+            vec![write_shard_manifest(&sweep, shard, stored, out.path()).map_err(runtime)?]
+        }
     };
     let info = sweep.case.model.info();
     let mut s = String::new();

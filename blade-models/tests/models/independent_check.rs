@@ -77,18 +77,18 @@ const TOL: f64 = 1e-10;
 // ---------------------------------------------------------------------------
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
+enum PaperModel {
     LagFlap,
     FlapFlap,
 }
 
-impl Kind {
-    const ALL: [Kind; 2] = [Kind::LagFlap, Kind::FlapFlap];
+impl PaperModel {
+    const ALL: [PaperModel; 2] = [PaperModel::LagFlap, PaperModel::FlapFlap];
 
     fn name(self) -> &'static str {
         match self {
-            Kind::LagFlap => "lag_flap",
-            Kind::FlapFlap => "flap_flap",
+            PaperModel::LagFlap => "lag_flap",
+            PaperModel::FlapFlap => "flap_flap",
         }
     }
 }
@@ -257,14 +257,14 @@ fn add3<S: DualNum<f64> + Copy>(u: [S; 3], v: [S; 3]) -> [S; 3] {
 }
 
 /// Absolute positions `[hub, seg1, seg2]` of the three point masses.
-fn positions<S: DualNum<f64> + Copy>(kind: Kind, p: &P, t: S, q: [S; 2]) -> [[S; 3]; 3] {
+fn positions<S: DualNum<f64> + Copy>(kind: PaperModel, p: &P, t: S, q: [S; 2]) -> [[S; 3]; 3] {
     let zero = S::zero();
     let (zeta, beta) = (q[0], q[1]);
     let wt = t * p.Omega;
     // eqs 1-3 / 55-57
     let r1 = [wt.sin() * p.a, -(wt.cos() * p.a), zero];
     let (r2, r2h, r3) = match kind {
-        Kind::LagFlap => {
+        PaperModel::LagFlap => {
             // eqs 4-12: angle Omega*t + zeta_0 + zeta, swept segment at ... - gamma
             let phi = wt + p.zeta_0 + zeta;
             let psi = wt + p.zeta_0 + zeta - p.gamma;
@@ -278,7 +278,7 @@ fn positions<S: DualNum<f64> + Copy>(kind: Kind, p: &P, t: S, q: [S; 2]) -> [[S;
             ];
             (r2, r2h, r3)
         }
-        Kind::FlapFlap => {
+        PaperModel::FlapFlap => {
             // eqs 58-66: first flap angle zeta_0 + zeta, second beta_0 + beta
             let ze = zeta + p.zeta_0;
             let th = beta + p.beta_0;
@@ -308,7 +308,7 @@ fn positions<S: DualNum<f64> + Copy>(kind: Kind, p: &P, t: S, q: [S; 2]) -> [[S;
 /// Inertial velocities of `[hub, seg1, seg2]`: the dual part of the positions
 /// along `(t + τ, q + q' τ)`.
 fn velocities<S: DualNum<f64> + Copy>(
-    kind: Kind,
+    kind: PaperModel,
     p: &P,
     t: S,
     q: [S; 2],
@@ -321,7 +321,7 @@ fn velocities<S: DualNum<f64> + Copy>(
 
 /// Kinetic and potential energy.
 fn kinetic_potential<S: DualNum<f64> + Copy>(
-    kind: Kind,
+    kind: PaperModel,
     p: &P,
     t: S,
     q: [S; 2],
@@ -355,7 +355,7 @@ struct Lagrange<S> {
 }
 
 /// Lagrange's equations from the gradient and Hessian of `L(t, q, q')`.
-fn lagrange<S: DualNum<f64> + Copy>(kind: Kind, p: &P, t: S, q: [S; 2], qd: [S; 2]) -> Lagrange<S> {
+fn lagrange<S: DualNum<f64> + Copy>(kind: PaperModel, p: &P, t: S, q: [S; 2], qd: [S; 2]) -> Lagrange<S> {
     let x = SVector::<S, 5>::from([t, q[0], q[1], qd[0], qd[1]]);
     // index map into x: 0 = t, 1 + j = q_j, 3 + j = q'_j
     let (l, g, h) = hessian(
@@ -385,13 +385,13 @@ fn lagrange<S: DualNum<f64> + Copy>(kind: Kind, p: &P, t: S, q: [S; 2], qd: [S; 
     }
 }
 
-fn ad_eval(kind: Kind, p: &P, t: f64, q: &Vector2<f64>, qd: &Vector2<f64>) -> Lagrange<f64> {
+fn ad_eval(kind: PaperModel, p: &P, t: f64, q: &Vector2<f64>, qd: &Vector2<f64>) -> Lagrange<f64> {
     lagrange(kind, p, t, [q[0], q[1]], [qd[0], qd[1]])
 }
 
 /// `(∂F/∂q, ∂F/∂q')` by forward-mode AD through [`lagrange`].
 fn ad_jacobians(
-    kind: Kind,
+    kind: PaperModel,
     p: &P,
     t: f64,
     q: &Vector2<f64>,
@@ -415,48 +415,48 @@ fn ad_jacobians(
 // The generated code, by model kind
 // ---------------------------------------------------------------------------
 
-fn gen_mass(kind: Kind, p: &P, t: f64, q: &Vector2<f64>) -> Matrix2<f64> {
+fn gen_mass(kind: PaperModel, p: &P, t: f64, q: &Vector2<f64>) -> Matrix2<f64> {
     match kind {
-        Kind::LagFlap => lag_flap::mass_matrix(&p.lf(), t, q),
-        Kind::FlapFlap => flap_flap::mass_matrix(&p.ff(), t, q),
+        PaperModel::LagFlap => lag_flap::mass_matrix(&p.lf(), t, q),
+        PaperModel::FlapFlap => flap_flap::mass_matrix(&p.ff(), t, q),
     }
 }
 
-fn gen_forces(kind: Kind, p: &P, t: f64, q: &Vector2<f64>, qd: &Vector2<f64>) -> Vector2<f64> {
+fn gen_forces(kind: PaperModel, p: &P, t: f64, q: &Vector2<f64>, qd: &Vector2<f64>) -> Vector2<f64> {
     match kind {
-        Kind::LagFlap => lag_flap::forces(&p.lf(), t, q, qd),
-        Kind::FlapFlap => flap_flap::forces(&p.ff(), t, q, qd),
+        PaperModel::LagFlap => lag_flap::forces(&p.lf(), t, q, qd),
+        PaperModel::FlapFlap => flap_flap::forces(&p.ff(), t, q, qd),
     }
 }
 
 fn gen_jacobians(
-    kind: Kind,
+    kind: PaperModel,
     p: &P,
     t: f64,
     q: &Vector2<f64>,
     qd: &Vector2<f64>,
 ) -> (Matrix2<f64>, Matrix2<f64>) {
     match kind {
-        Kind::LagFlap => (
+        PaperModel::LagFlap => (
             lag_flap::forces_jacobian_q(&p.lf(), t, q, qd),
             lag_flap::forces_jacobian_qdot(&p.lf(), t, q, qd),
         ),
-        Kind::FlapFlap => (
+        PaperModel::FlapFlap => (
             flap_flap::forces_jacobian_q(&p.ff(), t, q, qd),
             flap_flap::forces_jacobian_qdot(&p.ff(), t, q, qd),
         ),
     }
 }
 
-fn gen_energies(kind: Kind, p: &P, t: f64, q: &Vector2<f64>, qd: &Vector2<f64>) -> Energies {
+fn gen_energies(kind: PaperModel, p: &P, t: f64, q: &Vector2<f64>, qd: &Vector2<f64>) -> Energies {
     match kind {
-        Kind::LagFlap => lag_flap::energies(&p.lf(), t, q, qd),
-        Kind::FlapFlap => flap_flap::energies(&p.ff(), t, q, qd),
+        PaperModel::LagFlap => lag_flap::energies(&p.lf(), t, q, qd),
+        PaperModel::FlapFlap => flap_flap::energies(&p.ff(), t, q, qd),
     }
 }
 
 /// A model through the registry, with parameters `p` set through `set_param`.
-fn model_with(kind: Kind, p: &P) -> Box<dyn Model> {
+fn model_with(kind: PaperModel, p: &P) -> Box<dyn Model> {
     let mut m = find(kind.name()).expect("model is registered");
     for (name, value) in p.named() {
         m.set_param(name, value)
@@ -554,7 +554,7 @@ fn finish_all(results: Vec<Worst>) {
 }
 
 fn describe_case(
-    kind: Kind,
+    kind: PaperModel,
     p: &P,
     t: f64,
     q: &Vector2<f64>,
@@ -579,8 +579,8 @@ fn describe_case(
 }
 
 /// Runs `check` over `CASES` random parameter sets and states, per model.
-fn for_random_cases(seed: u64, mut check: impl FnMut(Kind, &P, f64, &Vector2<f64>, &Vector2<f64>)) {
-    for kind in Kind::ALL {
+fn for_random_cases(seed: u64, mut check: impl FnMut(PaperModel, &P, f64, &Vector2<f64>, &Vector2<f64>)) {
+    for kind in PaperModel::ALL {
         let mut rng = Rng::new(seed ^ (kind as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         for _ in 0..CASES {
             let p = rng.params();
@@ -717,7 +717,7 @@ fn force_jacobians_match_ad() {
 fn ad_jacobians_agree_with_central_differences() {
     let mut worst = Worst::new("AD Jacobian vs central differences", 1e-6);
     let mut rng = Rng::new(0x5EED_0006);
-    for kind in Kind::ALL {
+    for kind in PaperModel::ALL {
         for _ in 0..50 {
             let p = rng.params();
             let (t, q, qd) = rng.state();
@@ -827,7 +827,7 @@ fn steady_rotation_equations_do_not_depend_on_time() {
     // M and F are compared separately, each relative to its own largest entry.
     let err = |x: &[f64; 6], y: &[f64; 6]| rel_err(&x[..4], &y[..4]).max(rel_err(&x[4..], &y[4..]));
     let mut rng = Rng::new(0x5EED_0009);
-    for kind in Kind::ALL {
+    for kind in PaperModel::ALL {
         for _ in 0..CASES {
             let p = rng.params();
             let (t1, q, qd) = rng.state();
@@ -866,7 +866,7 @@ fn steady_rotation_equations_do_not_depend_on_time() {
 fn model_trait_acceleration_solves_the_equations() {
     let mut worst = Worst::new("Model::acceleration residual |M q'' - (F + Q)|", 1e-12);
     let mut rng = Rng::new(0x5EED_000A);
-    for kind in Kind::ALL {
+    for kind in PaperModel::ALL {
         for _ in 0..CASES {
             let p = rng.params();
             let (t, q, qd) = rng.state();
@@ -905,7 +905,7 @@ fn model_trait_acceleration_solves_the_equations() {
 fn model_trait_jacobians_and_energies_are_column_major_and_match_ad() {
     let mut worst = Worst::new("Model trait dF/dq, dF/dq' (column-major) vs AD", TOL);
     let mut rng = Rng::new(0x5EED_000B);
-    for kind in Kind::ALL {
+    for kind in PaperModel::ALL {
         for _ in 0..50 {
             let p = rng.params();
             let (t, q, qd) = rng.state();
@@ -940,7 +940,7 @@ fn model_trait_jacobians_and_energies_are_column_major_and_match_ad() {
 
 #[test]
 fn set_param_refuses_unknown_names_and_non_finite_values() {
-    for kind in Kind::ALL {
+    for kind in PaperModel::ALL {
         let mut model = find(kind.name()).expect("registered");
         let before = model.params();
         match model.set_param("gama", 0.1) {
@@ -998,7 +998,7 @@ fn set_param_refuses_unknown_names_and_non_finite_values() {
 fn defaults_are_the_papers_appendix_a_values() {
     assert_eq!(lag_flap::Params::default(), PAPER_DEFAULTS.lf());
     assert_eq!(flap_flap::Params::default(), PAPER_DEFAULTS.ff());
-    for kind in Kind::ALL {
+    for kind in PaperModel::ALL {
         let model = find(kind.name()).unwrap();
         let expected: Vec<f64> = PAPER_DEFAULTS.named().iter().map(|(_, v)| *v).collect();
         assert_eq!(model.params(), expected);
@@ -1043,8 +1043,8 @@ fn lag_flap_mass_matrix_closed_form() {
         let p = rng.params();
         let (t, q, qd) = rng.state();
         let cf = closed(&p, &q);
-        let ad = ad_eval(Kind::LagFlap, &p, t, &q, &qd).m;
-        let generated = gen_mass(Kind::LagFlap, &p, t, &q);
+        let ad = ad_eval(PaperModel::LagFlap, &p, t, &q, &qd).m;
+        let generated = gen_mass(PaperModel::LagFlap, &p, t, &q);
         worst[0].record(rel_err(cf.as_slice(), ad.as_slice()), || {
             format!("{p:?} q={q:?}\n{cf}{ad}")
         });
@@ -1059,7 +1059,7 @@ fn lag_flap_mass_matrix_closed_form() {
         ..PAPER_DEFAULTS
     };
     let q = Vector2::new(0.0, 0.4);
-    let ad = ad_eval(Kind::LagFlap, &p, 1.0, &q, &Vector2::zeros()).m;
+    let ad = ad_eval(PaperModel::LagFlap, &p, 1.0, &q, &Vector2::zeros()).m;
     assert!(ad[(0, 1)] > 0.0 && ad[(1, 0)] > 0.0, "M12 sign: {ad}");
     let expected = p.M_seg2 * p.B * p.c * 0.4_f64.sin() * 0.5_f64.sin();
     assert!((ad[(0, 1)] - expected).abs() <= 1e-12 * expected);
@@ -1090,15 +1090,15 @@ fn lag_flap_forces_at_rest_straight_blade() {
         let scale = ((p.M_seg1 + p.M_seg2) * (p.a + p.b + p.B + p.c).powi(2) * p.Omega.powi(2))
             .max(expected.amax());
         for (label, f) in [
-            ("generated", gen_forces(Kind::LagFlap, &p, t, &q, &qd)),
-            ("AD", ad_eval(Kind::LagFlap, &p, t, &q, &qd).f),
+            ("generated", gen_forces(PaperModel::LagFlap, &p, t, &q, &qd)),
+            ("AD", ad_eval(PaperModel::LagFlap, &p, t, &q, &qd).f),
         ] {
             let e = (f - expected).amax() / scale;
             worst.record(e, || {
                 format!("{label}: p={p:?} t={t} F={f:?} expected {expected:?}")
             });
         }
-        let generated = gen_forces(Kind::LagFlap, &p, t, &q, &qd);
+        let generated = gen_forces(PaperModel::LagFlap, &p, t, &q, &qd);
         assert_eq!(generated[0], 0.0, "generated F_zeta at rest: {generated:?}");
         assert!((generated[1] - expected[1]).abs() <= 1e-14 * expected[1].abs());
     }

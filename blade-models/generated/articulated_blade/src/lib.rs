@@ -105,7 +105,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(4),
         inflow: None,
     },
-    fingerprint: "fnv1a64:f80e02bc4f9feb38",
+    fingerprint: "fnv1a64:88bd6c10a54d1f18",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -373,104 +373,155 @@ pub fn mass_matrix_and_forces_with(
     let k4 = constants_.k4;
     let k5 = constants_.k5;
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
+    let v_flap_frame_z = -(e_h * beta_dot);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
-    let x3 = -(sin_zeta);
-    let x4 = cos_beta * sin_zeta;
-    let x5 = cos_beta * cos_zeta;
-    let x6 = x1 * sin_zeta;
-    let x7 = x1 * cos_zeta;
-    let x8 = -(cos_beta * e_h);
-    let x9 = sin_beta * zeta_dot;
-    let x10 = x8 * zeta_dot;
-    let x11 = Omega + cos_beta * zeta_dot;
-    let x12 = theta + theta_0;
-    let (sin_theta_0_theta, cos_theta_0_theta) = x12.sin_cos();
-    let x13 = cos_zeta * cos_theta_0_theta;
-    let x14 = -(cos_zeta * sin_theta_0_theta);
-    let x15 = x4 * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
-    let x16 = sin_beta * cos_theta_0_theta - x4 * sin_theta_0_theta;
-    let x17 = x6 * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
-    let x18 = cos_beta * cos_theta_0_theta - x6 * sin_theta_0_theta;
-    let x19 = e_h * x7;
-    let x20 = -(e_h * x3);
-    let x21 = (-(x3 * theta_dot)) - beta_dot;
-    let x22 = x9 + (-(x5 * theta_dot));
-    let x23 = x11 + (-(x7 * theta_dot));
-    let x24 = x10 + x19 * theta_dot;
-    let x25 = x2 + x20 * theta_dot;
-    let x26 = zeta_dot * (-(sin_beta * Omega)) + theta_dot * (x5 * x11 - x7 * x9);
-    let x27 = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
-        + theta_dot * (-((x3 * x11 + beta_dot * x7)));
-    let x28 = zeta_dot * (-(sin_beta * beta_dot))
-        + theta_dot * (beta_dot * x5 + x3 * x9);
-    let x29 = zeta_dot * (-(sin_beta * x2)) + theta_dot * (x9 * x20 + x2 * x5);
-    let x30 = zeta_dot * Omega * x8
-        + theta_dot * (x11 * x19 + beta_dot * x20 + x7 * x10 - x2 * x3);
-    let x31 = theta_dot * ((-(x9 * x19)) + (-(x5 * x10))) + g;
-    let x32 = x3 * k0;
-    let x33 = x7 * k0;
-    let x34 = x5 * k0 + k1;
-    let x35 = x32 * m_b;
-    let x36 = x34 * m_b;
-    let x37 = x33 * m_b;
-    let x38 = x13 * k2;
-    let x39 = 0.08333333333333333 * x3 * k3;
-    let x40 = x14 * k4;
-    let x41 = x15 * k2;
-    let x42 = 0.08333333333333333 * x5 * k3;
-    let x43 = x16 * k4;
-    let x44 = x34 * x36;
-    let x45 = x33 * x37;
-    let x46 = x13 * x38 + x3 * x39 + x14 * x40 + x44 + x45;
-    let x47 = x32 * x35;
-    let x48 = x15 * x41 + x5 * x42 + x16 * x43 + x45 + x47;
-    let x49 = x17 * x17 * k2 + x7 * 0.08333333333333333 * x7 * k3 + x18 * x18 * k4 + x44
-        + x47;
-    let x50 = x15 * x38 + x5 * x39 + x16 * x40 - x34 * x35;
-    let x51 = x17 * x38 + x7 * x39 + x18 * x40 - x33 * x35;
-    let x52 = x17 * x41 + x7 * x42 + x18 * x43 - x33 * x36;
-    let x53 = x23 * x35 - x21 * x37;
-    let x54 = x21 * x46 + x22 * x50 + x23 * x51 + x25 * x36;
-    let x55 = x21 * x50 + x22 * x48 + x23 * x52 + x24 * x37 - x25 * x35;
-    let x56 = x21 * x51 + x22 * x52 + x23 * x49 + (-(x24 * x36));
-    let x57 = x24 * m_b + x22 * x37 - x23 * x36;
-    let x58 = x25 * m_b + x21 * x36 - x22 * x35;
-    let x59 = x26 * x46 + x27 * x50 + x28 * x51 + x31 * x36 - x30 * x37 + x22 * x56
-        - x23 * x55 + (-(x25 * x53));
-    let x60 = x26 * x50 + x27 * x48 + x28 * x52 + x29 * x37 - x31 * x35 + x23 * x54
-        - x21 * x56 + x25 * x57 - x24 * x58;
-    let x61 = x26 * x51 + x27 * x52 + x28 * x49 + x30 * x35 - x29 * x36 + x21 * x55
-        - x22 * x54 + x24 * x53;
-    let x62 = x29 * m_b + x27 * x37 - x28 * x36 + x22 * x58 - x23 * x53;
-    let x63 = x31 * m_b + x26 * x36 - x27 * x35 + x21 * x53 - x22 * x57;
-    let x64 = (-(e_h * (-(sin_beta * x35)))) - (sin_beta * x50 + cos_beta * x51);
-    let x65 = (-((x3 * x46 + x5 * x50 + x7 * x51))) + x20 * x36;
-    let x66 = (-((x3 * x50 + x5 * x48 + x7 * x52))) + x19 * x37 - x20 * x35;
-    let x67 = (-((x3 * x51 + x5 * x52 + x7 * x49))) + (-(x19 * x36));
-    let x68 = x19 * m_b + x7 * x36 - x5 * x37;
-    let x69 = x20 * m_b + x5 * x35 - x3 * x36;
-    let x70 = sin_beta * x66 + cos_beta * x67 + x8 * x68;
-    let x71 = (-(e_h * x69)) - x65;
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yx = cos_beta * sin_zeta;
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let sl_lag_hinge_x = -(cos_beta * e_h);
+    let omega_lag_frame_y = sin_beta * zeta_dot;
+    let v_lag_frame_x = sl_lag_hinge_x * zeta_dot;
+    let omega_lag_frame_z = Omega + cos_beta * zeta_dot;
+    let x1 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_xz = -(cos_zeta * sin_theta_0_theta);
+    let r_blade_yx = r_lag_frame_yx * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
+    let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
+    let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
+    let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
+    let sl_pitch_bearing_x = e_h * r_lag_frame_zy;
+    let sl_pitch_bearing_z = -(e_h * r_lag_frame_xy);
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = omega_lag_frame_y + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = omega_lag_frame_z + (-(r_lag_frame_zy * theta_dot));
+    let v_blade_x = v_lag_frame_x + sl_pitch_bearing_x * theta_dot;
+    let v_blade_z = v_flap_frame_z + sl_pitch_bearing_z * theta_dot;
+    let alpha_blade_x = zeta_dot * (-(sin_beta * Omega))
+        + theta_dot
+            * (r_lag_frame_yy * omega_lag_frame_z - r_lag_frame_zy * omega_lag_frame_y);
+    let alpha_blade_y = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
+        + theta_dot
+            * (-((r_lag_frame_xy * omega_lag_frame_z + beta_dot * r_lag_frame_zy)));
+    let alpha_blade_z = zeta_dot * (-(sin_beta * beta_dot))
+        + theta_dot * (beta_dot * r_lag_frame_yy + r_lag_frame_xy * omega_lag_frame_y);
+    let a_blade_x = zeta_dot * (-(sin_beta * v_flap_frame_z))
+        + theta_dot
+            * (omega_lag_frame_y * sl_pitch_bearing_z + v_flap_frame_z * r_lag_frame_yy);
+    let a_blade_y = zeta_dot * Omega * sl_lag_hinge_x
+        + theta_dot
+            * (omega_lag_frame_z * sl_pitch_bearing_x + beta_dot * sl_pitch_bearing_z
+                + r_lag_frame_zy * v_lag_frame_x - v_flap_frame_z * r_lag_frame_xy);
+    let a_blade_z = theta_dot
+        * ((-(omega_lag_frame_y * sl_pitch_bearing_x))
+            + (-(r_lag_frame_yy * v_lag_frame_x))) + g;
+    // blade: inertia, forces, energy
+    let x2 = r_lag_frame_xy * k0;
+    let x3 = r_lag_frame_zy * k0;
+    let x4 = r_lag_frame_yy * k0 + k1;
+    let h_blade_x = x2 * m_b;
+    let h_blade_y = x4 * m_b;
+    let h_blade_z = x3 * m_b;
+    let x5 = r_blade_xx * k2;
+    let x6 = 0.08333333333333333 * r_lag_frame_xy * k3;
+    let x7 = r_blade_xz * k4;
+    let x8 = r_blade_yx * k2;
+    let x9 = 0.08333333333333333 * r_lag_frame_yy * k3;
+    let x10 = r_blade_yz * k4;
+    let x11 = x4 * h_blade_y;
+    let x12 = x3 * h_blade_z;
+    let j_blade_xx = r_blade_xx * x5 + r_lag_frame_xy * x6 + r_blade_xz * x7 + x11 + x12;
+    let x13 = x2 * h_blade_x;
+    let j_blade_yy = r_blade_yx * x8 + r_lag_frame_yy * x9 + r_blade_yz * x10 + x12
+        + x13;
+    let j_blade_zz = r_blade_zx * r_blade_zx * k2
+        + r_lag_frame_zy * 0.08333333333333333 * r_lag_frame_zy * k3
+        + r_blade_zz * r_blade_zz * k4 + x11 + x13;
+    let j_blade_xy = r_blade_yx * x5 + r_lag_frame_yy * x6 + r_blade_yz * x7
+        - x4 * h_blade_x;
+    let j_blade_xz = r_blade_zx * x5 + r_lag_frame_zy * x6 + r_blade_zz * x7
+        - x3 * h_blade_x;
+    let j_blade_yz = r_blade_zx * x8 + r_lag_frame_zy * x9 + r_blade_zz * x10
+        - x3 * h_blade_y;
+    let x14 = omega_blade_z * h_blade_x - omega_blade_x * h_blade_z;
+    let x15 = omega_blade_x * j_blade_xx + omega_blade_y * j_blade_xy
+        + omega_blade_z * j_blade_xz + v_blade_z * h_blade_y;
+    let x16 = omega_blade_x * j_blade_xy + omega_blade_y * j_blade_yy
+        + omega_blade_z * j_blade_yz + v_blade_x * h_blade_z - v_blade_z * h_blade_x;
+    let x17 = omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
+        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y));
+    let x18 = v_blade_x * m_b + omega_blade_y * h_blade_z - omega_blade_z * h_blade_y;
+    let x19 = v_blade_z * m_b + omega_blade_x * h_blade_y - omega_blade_y * h_blade_x;
+    let n_blade_x = alpha_blade_x * j_blade_xx + alpha_blade_y * j_blade_xy
+        + alpha_blade_z * j_blade_xz + a_blade_z * h_blade_y - a_blade_y * h_blade_z
+        + omega_blade_y * x17 - omega_blade_z * x16 + (-(v_blade_z * x14));
+    let n_blade_y = alpha_blade_x * j_blade_xy + alpha_blade_y * j_blade_yy
+        + alpha_blade_z * j_blade_yz + a_blade_x * h_blade_z - a_blade_z * h_blade_x
+        + omega_blade_z * x15 - omega_blade_x * x17 + v_blade_z * x18 - v_blade_x * x19;
+    let n_blade_z = alpha_blade_x * j_blade_xz + alpha_blade_y * j_blade_yz
+        + alpha_blade_z * j_blade_zz + a_blade_y * h_blade_x - a_blade_x * h_blade_y
+        + omega_blade_x * x16 - omega_blade_y * x15 + v_blade_x * x14;
+    let f_blade_x = a_blade_x * m_b + alpha_blade_y * h_blade_z
+        - alpha_blade_z * h_blade_y + omega_blade_y * x19 - omega_blade_z * x14;
+    let f_blade_z = a_blade_z * m_b + alpha_blade_x * h_blade_y
+        - alpha_blade_y * h_blade_x + omega_blade_x * x14 - omega_blade_y * x18;
+    // lag_hinge: joint force and mass-matrix column
+    let x20 = (-(e_h * (-(sin_beta * h_blade_x))))
+        - (sin_beta * j_blade_xy + cos_beta * j_blade_xz);
+    // pitch_bearing: joint force and mass-matrix column
+    let x21 = (-((r_lag_frame_xy * j_blade_xx + r_lag_frame_yy * j_blade_xy
+        + r_lag_frame_zy * j_blade_xz))) + sl_pitch_bearing_z * h_blade_y;
+    let x22 = (-((r_lag_frame_xy * j_blade_xy + r_lag_frame_yy * j_blade_yy
+        + r_lag_frame_zy * j_blade_yz))) + sl_pitch_bearing_x * h_blade_z
+        - sl_pitch_bearing_z * h_blade_x;
+    let x23 = (-((r_lag_frame_xy * j_blade_xz + r_lag_frame_yy * j_blade_yz
+        + r_lag_frame_zy * j_blade_zz))) + (-(sl_pitch_bearing_x * h_blade_y));
+    let x24 = sl_pitch_bearing_x * m_b + r_lag_frame_zy * h_blade_y
+        - r_lag_frame_yy * h_blade_z;
+    let x25 = sl_pitch_bearing_z * m_b + r_lag_frame_yy * h_blade_x
+        - r_lag_frame_xy * h_blade_y;
+    let x26 = sin_beta * x22 + cos_beta * x23 + sl_lag_hinge_x * x24;
+    let x27 = (-(e_h * x25)) - x21;
     (
         SMatrix::from([
-            [(-(e_h * (k5 - x36))) - ((-(e_h * x36)) - x46), x64, x71],
             [
-                x64,
-                sin_beta * (sin_beta * x48 + cos_beta * x52 + x8 * x37)
-                    + cos_beta * (sin_beta * x52 + cos_beta * x49 + (-(x8 * x36)))
-                    + x8 * (x8 * m_b + sin_beta * x37 - cos_beta * x36),
-                x70,
+                (-(e_h * (k5 - h_blade_y))) - ((-(e_h * h_blade_y)) - j_blade_xx),
+                x20,
+                x27,
             ],
-            [x71, x70, (-((x3 * x65 + x5 * x66 + x7 * x67))) + x19 * x68 + x20 * x69],
+            [
+                x20,
+                sin_beta
+                    * (sin_beta * j_blade_yy + cos_beta * j_blade_yz
+                        + sl_lag_hinge_x * h_blade_z)
+                    + cos_beta
+                        * (sin_beta * j_blade_yz + cos_beta * j_blade_zz
+                            + (-(sl_lag_hinge_x * h_blade_y)))
+                    + sl_lag_hinge_x
+                        * (sl_lag_hinge_x * m_b + sin_beta * h_blade_z
+                            - cos_beta * h_blade_y),
+                x26,
+            ],
+            [
+                x27,
+                x26,
+                (-((r_lag_frame_xy * x21 + r_lag_frame_yy * x22 + r_lag_frame_zy * x23)))
+                    + sl_pitch_bearing_x * x24 + sl_pitch_bearing_z * x25,
+            ],
         ]),
         SVector::from([
-            -(((-(e_h * x63)) - x59 + beta * k_beta)),
-            -((sin_beta * x60 + cos_beta * x61 + x8 * x62 + zeta * k_zeta
-                + zeta_dot * c_zeta)),
-            -(((-((x3 * x59 + x5 * x60 + x7 * x61))) + x19 * x62 + x20 * x63
-                + theta * k_theta)),
+            -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta)),
+            -((sin_beta * n_blade_y + cos_beta * n_blade_z + sl_lag_hinge_x * f_blade_x
+                + zeta * k_zeta + zeta_dot * c_zeta)),
+            -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
+                + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
+                + sl_pitch_bearing_z * f_blade_z + theta * k_theta)),
         ]),
     )
 }
@@ -504,84 +555,111 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k3 = S::from(constants_.k3);
     let k4 = S::from(constants_.k4);
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
+    let v_flap_frame_z = -(e_h * beta_dot);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
-    let x3 = -(sin_zeta);
-    let x4 = cos_beta * sin_zeta;
-    let x5 = cos_beta * cos_zeta;
-    let x6 = x1 * sin_zeta;
-    let x7 = x1 * cos_zeta;
-    let x8 = -(cos_beta * e_h);
-    let x9 = sin_beta * zeta_dot;
-    let x10 = x8 * zeta_dot;
-    let x11 = Omega + cos_beta * zeta_dot;
-    let x12 = theta + theta_0;
-    let (sin_theta_0_theta, cos_theta_0_theta) = x12.sin_cos();
-    let x13 = cos_zeta * cos_theta_0_theta;
-    let x14 = -(cos_zeta * sin_theta_0_theta);
-    let x15 = x4 * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
-    let x16 = sin_beta * cos_theta_0_theta - x4 * sin_theta_0_theta;
-    let x17 = x6 * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
-    let x18 = cos_beta * cos_theta_0_theta - x6 * sin_theta_0_theta;
-    let x19 = e_h * x7;
-    let x20 = -(e_h * x3);
-    let x21 = (-(x3 * theta_dot)) - beta_dot;
-    let x22 = x9 + (-(x5 * theta_dot));
-    let x23 = x11 + (-(x7 * theta_dot));
-    let x24 = x10 + x19 * theta_dot;
-    let x25 = x2 + x20 * theta_dot;
-    let x26 = zeta_dot * (-(sin_beta * Omega)) + theta_dot * (x5 * x11 - x7 * x9);
-    let x27 = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
-        + theta_dot * (-((x3 * x11 + beta_dot * x7)));
-    let x28 = zeta_dot * (-(sin_beta * beta_dot))
-        + theta_dot * (beta_dot * x5 + x3 * x9);
-    let x29 = zeta_dot * (-(sin_beta * x2)) + theta_dot * (x9 * x20 + x2 * x5);
-    let x30 = zeta_dot * Omega * x8
-        + theta_dot * (x11 * x19 + beta_dot * x20 + x7 * x10 - x2 * x3);
-    let x31 = theta_dot * ((-(x9 * x19)) + (-(x5 * x10))) + g;
-    let x32 = x3 * k0;
-    let x33 = x7 * k0;
-    let x34 = x5 * k0 + k1;
-    let x35 = x32 * m_b;
-    let x36 = x34 * m_b;
-    let x37 = x33 * m_b;
-    let x38 = x13 * k2;
-    let x39 = x3 * k3 * 0.08333333333333333;
-    let x40 = x14 * k4;
-    let x41 = x15 * k2;
-    let x42 = x5 * k3 * 0.08333333333333333;
-    let x43 = x16 * k4;
-    let x44 = x34 * x36;
-    let x45 = x33 * x37;
-    let x46 = x13 * x38 + x3 * x39 + x14 * x40 + x44 + x45;
-    let x47 = x32 * x35;
-    let x48 = x15 * x41 + x5 * x42 + x16 * x43 + x45 + x47;
-    let x49 = x17 * x17 * k2 + x7 * x7 * k3 * 0.08333333333333333 + x18 * x18 * k4 + x44
-        + x47;
-    let x50 = x15 * x38 + x5 * x39 + x16 * x40 - x34 * x35;
-    let x51 = x17 * x38 + x7 * x39 + x18 * x40 - x33 * x35;
-    let x52 = x17 * x41 + x7 * x42 + x18 * x43 - x33 * x36;
-    let x53 = x23 * x35 - x21 * x37;
-    let x54 = x21 * x46 + x22 * x50 + x23 * x51 + x25 * x36;
-    let x55 = x21 * x50 + x22 * x48 + x23 * x52 + x24 * x37 - x25 * x35;
-    let x56 = x21 * x51 + x22 * x52 + x23 * x49 + (-(x24 * x36));
-    let x57 = x24 * m_b + x22 * x37 - x23 * x36;
-    let x58 = x25 * m_b + x21 * x36 - x22 * x35;
-    let x59 = x26 * x46 + x27 * x50 + x28 * x51 + x31 * x36 - x30 * x37 + x22 * x56
-        - x23 * x55 + (-(x25 * x53));
-    let x60 = x26 * x50 + x27 * x48 + x28 * x52 + x29 * x37 - x31 * x35 + x23 * x54
-        - x21 * x56 + x25 * x57 - x24 * x58;
-    let x61 = x26 * x51 + x27 * x52 + x28 * x49 + x30 * x35 - x29 * x36 + x21 * x55
-        - x22 * x54 + x24 * x53;
-    let x62 = x29 * m_b + x27 * x37 - x28 * x36 + x22 * x58 - x23 * x53;
-    let x63 = x31 * m_b + x26 * x36 - x27 * x35 + x21 * x53 - x22 * x57;
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yx = cos_beta * sin_zeta;
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let sl_lag_hinge_x = -(cos_beta * e_h);
+    let omega_lag_frame_y = sin_beta * zeta_dot;
+    let v_lag_frame_x = sl_lag_hinge_x * zeta_dot;
+    let omega_lag_frame_z = Omega + cos_beta * zeta_dot;
+    let x1 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_xz = -(cos_zeta * sin_theta_0_theta);
+    let r_blade_yx = r_lag_frame_yx * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
+    let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
+    let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
+    let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
+    let sl_pitch_bearing_x = e_h * r_lag_frame_zy;
+    let sl_pitch_bearing_z = -(e_h * r_lag_frame_xy);
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = omega_lag_frame_y + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = omega_lag_frame_z + (-(r_lag_frame_zy * theta_dot));
+    let v_blade_x = v_lag_frame_x + sl_pitch_bearing_x * theta_dot;
+    let v_blade_z = v_flap_frame_z + sl_pitch_bearing_z * theta_dot;
+    let alpha_blade_x = zeta_dot * (-(sin_beta * Omega))
+        + theta_dot
+            * (r_lag_frame_yy * omega_lag_frame_z - r_lag_frame_zy * omega_lag_frame_y);
+    let alpha_blade_y = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
+        + theta_dot
+            * (-((r_lag_frame_xy * omega_lag_frame_z + beta_dot * r_lag_frame_zy)));
+    let alpha_blade_z = zeta_dot * (-(sin_beta * beta_dot))
+        + theta_dot * (beta_dot * r_lag_frame_yy + r_lag_frame_xy * omega_lag_frame_y);
+    let a_blade_x = zeta_dot * (-(sin_beta * v_flap_frame_z))
+        + theta_dot
+            * (omega_lag_frame_y * sl_pitch_bearing_z + v_flap_frame_z * r_lag_frame_yy);
+    let a_blade_y = zeta_dot * Omega * sl_lag_hinge_x
+        + theta_dot
+            * (omega_lag_frame_z * sl_pitch_bearing_x + beta_dot * sl_pitch_bearing_z
+                + r_lag_frame_zy * v_lag_frame_x - v_flap_frame_z * r_lag_frame_xy);
+    let a_blade_z = theta_dot
+        * ((-(omega_lag_frame_y * sl_pitch_bearing_x))
+            + (-(r_lag_frame_yy * v_lag_frame_x))) + g;
+    // blade: inertia, forces, energy
+    let x2 = r_lag_frame_xy * k0;
+    let x3 = r_lag_frame_zy * k0;
+    let x4 = r_lag_frame_yy * k0 + k1;
+    let h_blade_x = x2 * m_b;
+    let h_blade_y = x4 * m_b;
+    let h_blade_z = x3 * m_b;
+    let x5 = r_blade_xx * k2;
+    let x6 = r_lag_frame_xy * k3 * 0.08333333333333333;
+    let x7 = r_blade_xz * k4;
+    let x8 = r_blade_yx * k2;
+    let x9 = r_lag_frame_yy * k3 * 0.08333333333333333;
+    let x10 = r_blade_yz * k4;
+    let x11 = x4 * h_blade_y;
+    let x12 = x3 * h_blade_z;
+    let j_blade_xx = r_blade_xx * x5 + r_lag_frame_xy * x6 + r_blade_xz * x7 + x11 + x12;
+    let x13 = x2 * h_blade_x;
+    let j_blade_yy = r_blade_yx * x8 + r_lag_frame_yy * x9 + r_blade_yz * x10 + x12
+        + x13;
+    let j_blade_zz = r_blade_zx * r_blade_zx * k2
+        + r_lag_frame_zy * r_lag_frame_zy * k3 * 0.08333333333333333
+        + r_blade_zz * r_blade_zz * k4 + x11 + x13;
+    let j_blade_xy = r_blade_yx * x5 + r_lag_frame_yy * x6 + r_blade_yz * x7
+        - x4 * h_blade_x;
+    let j_blade_xz = r_blade_zx * x5 + r_lag_frame_zy * x6 + r_blade_zz * x7
+        - x3 * h_blade_x;
+    let j_blade_yz = r_blade_zx * x8 + r_lag_frame_zy * x9 + r_blade_zz * x10
+        - x3 * h_blade_y;
+    let x14 = omega_blade_z * h_blade_x - omega_blade_x * h_blade_z;
+    let x15 = omega_blade_x * j_blade_xx + omega_blade_y * j_blade_xy
+        + omega_blade_z * j_blade_xz + v_blade_z * h_blade_y;
+    let x16 = omega_blade_x * j_blade_xy + omega_blade_y * j_blade_yy
+        + omega_blade_z * j_blade_yz + v_blade_x * h_blade_z - v_blade_z * h_blade_x;
+    let x17 = omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
+        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y));
+    let x18 = v_blade_x * m_b + omega_blade_y * h_blade_z - omega_blade_z * h_blade_y;
+    let x19 = v_blade_z * m_b + omega_blade_x * h_blade_y - omega_blade_y * h_blade_x;
+    let n_blade_x = alpha_blade_x * j_blade_xx + alpha_blade_y * j_blade_xy
+        + alpha_blade_z * j_blade_xz + a_blade_z * h_blade_y - a_blade_y * h_blade_z
+        + omega_blade_y * x17 - omega_blade_z * x16 + (-(v_blade_z * x14));
+    let n_blade_y = alpha_blade_x * j_blade_xy + alpha_blade_y * j_blade_yy
+        + alpha_blade_z * j_blade_yz + a_blade_x * h_blade_z - a_blade_z * h_blade_x
+        + omega_blade_z * x15 - omega_blade_x * x17 + v_blade_z * x18 - v_blade_x * x19;
+    let n_blade_z = alpha_blade_x * j_blade_xz + alpha_blade_y * j_blade_yz
+        + alpha_blade_z * j_blade_zz + a_blade_y * h_blade_x - a_blade_x * h_blade_y
+        + omega_blade_x * x16 - omega_blade_y * x15 + v_blade_x * x14;
+    let f_blade_x = a_blade_x * m_b + alpha_blade_y * h_blade_z
+        - alpha_blade_z * h_blade_y + omega_blade_y * x19 - omega_blade_z * x14;
+    let f_blade_z = a_blade_z * m_b + alpha_blade_x * h_blade_y
+        - alpha_blade_y * h_blade_x + omega_blade_x * x14 - omega_blade_y * x18;
     [
-        -(((-(e_h * x63)) - x59 + beta * k_beta)),
-        -((sin_beta * x60 + cos_beta * x61 + x8 * x62 + zeta * k_zeta
-            + zeta_dot * c_zeta)),
-        -(((-((x3 * x59 + x5 * x60 + x7 * x61))) + x19 * x62 + x20 * x63
-            + theta * k_theta)),
+        -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta)),
+        -((sin_beta * n_blade_y + cos_beta * n_blade_z + sl_lag_hinge_x * f_blade_x
+            + zeta * k_zeta + zeta_dot * c_zeta)),
+        -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
+            + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
+            + sl_pitch_bearing_z * f_blade_z + theta * k_theta)),
     ]
 }
 /// Kinetic energy `T`, potential energy `V` and the kinetic energy `T0` of the prescribed
@@ -607,61 +685,80 @@ pub fn energy_parts(
     let k3 = constants_.k3;
     let k4 = constants_.k4;
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
-    let x2 = -(sin_zeta);
-    let x3 = cos_beta * sin_zeta;
-    let x4 = cos_beta * cos_zeta;
-    let x5 = x1 * sin_zeta;
-    let x6 = x1 * cos_zeta;
-    let x7 = theta + theta_0;
-    let (sin_theta_0_theta, cos_theta_0_theta) = x7.sin_cos();
-    let x8 = cos_zeta * cos_theta_0_theta;
-    let x9 = -(cos_zeta * sin_theta_0_theta);
-    let x10 = x3 * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
-    let x11 = sin_beta * cos_theta_0_theta - x3 * sin_theta_0_theta;
-    let x12 = x5 * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
-    let x13 = cos_beta * cos_theta_0_theta - x5 * sin_theta_0_theta;
-    let x14 = (-(x2 * theta_dot)) - beta_dot;
-    let x15 = sin_beta * zeta_dot + (-(x4 * theta_dot));
-    let x16 = cos_beta * zeta_dot + Omega + (-(x6 * theta_dot));
-    let x17 = (-(cos_beta * e_h)) * zeta_dot + e_h * x6 * theta_dot;
-    let x18 = (-(e_h * beta_dot)) + (-(e_h * x2)) * theta_dot;
-    let x19 = x2 * k0;
-    let x20 = x6 * k0;
-    let x21 = x4 * k0 + k1;
-    let x22 = x19 * m_b;
-    let x23 = x21 * m_b;
-    let x24 = x20 * m_b;
-    let x25 = x8 * k2;
-    let x26 = 0.08333333333333333 * x2 * k3;
-    let x27 = x9 * k4;
-    let x28 = x10 * k2;
-    let x29 = 0.08333333333333333 * x4 * k3;
-    let x30 = x11 * k4;
-    let x31 = x21 * x23;
-    let x32 = x20 * x24;
-    let x33 = x19 * x22;
-    let x34 = x12 * x12 * k2 + x6 * 0.08333333333333333 * x6 * k3 + x13 * x13 * k4 + x31
-        + x33;
-    let x35 = x10 * x25 + x4 * x26 + x11 * x27 - x21 * x22;
-    let x36 = x12 * x25 + x6 * x26 + x13 * x27 - x20 * x22;
-    let x37 = x12 * x28 + x6 * x29 + x13 * x30 - x20 * x23;
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yx = cos_beta * sin_zeta;
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let x1 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_xz = -(cos_zeta * sin_theta_0_theta);
+    let r_blade_yx = r_lag_frame_yx * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
+    let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
+    let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
+    let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = sin_beta * zeta_dot + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = cos_beta * zeta_dot + Omega + (-(r_lag_frame_zy * theta_dot));
+    let v_blade_x = (-(cos_beta * e_h)) * zeta_dot + e_h * r_lag_frame_zy * theta_dot;
+    let v_blade_z = (-(e_h * beta_dot)) + (-(e_h * r_lag_frame_xy)) * theta_dot;
+    // blade: inertia, forces, energy
+    let x2 = r_lag_frame_xy * k0;
+    let x3 = r_lag_frame_zy * k0;
+    let x4 = r_lag_frame_yy * k0 + k1;
+    let h_blade_x = x2 * m_b;
+    let h_blade_y = x4 * m_b;
+    let h_blade_z = x3 * m_b;
+    let x5 = r_blade_xx * k2;
+    let x6 = 0.08333333333333333 * r_lag_frame_xy * k3;
+    let x7 = r_blade_xz * k4;
+    let x8 = r_blade_yx * k2;
+    let x9 = 0.08333333333333333 * r_lag_frame_yy * k3;
+    let x10 = r_blade_yz * k4;
+    let x11 = x4 * h_blade_y;
+    let x12 = x3 * h_blade_z;
+    let x13 = x2 * h_blade_x;
+    let j_blade_zz = r_blade_zx * r_blade_zx * k2
+        + r_lag_frame_zy * 0.08333333333333333 * r_lag_frame_zy * k3
+        + r_blade_zz * r_blade_zz * k4 + x11 + x13;
+    let j_blade_xy = r_blade_yx * x5 + r_lag_frame_yy * x6 + r_blade_yz * x7
+        - x4 * h_blade_x;
+    let j_blade_xz = r_blade_zx * x5 + r_lag_frame_zy * x6 + r_blade_zz * x7
+        - x3 * h_blade_x;
+    let j_blade_yz = r_blade_zx * x8 + r_lag_frame_zy * x9 + r_blade_zz * x10
+        - x3 * h_blade_y;
     [
         0.5
-            * (x14
-                * (x14 * (x8 * x25 + x2 * x26 + x9 * x27 + x31 + x32) + x15 * x35
-                    + x16 * x36 + x18 * x23)
-                + x15
-                    * (x14 * x35 + x15 * (x10 * x28 + x4 * x29 + x11 * x30 + x32 + x33)
-                        + x16 * x37 + x17 * x24 - x18 * x22)
-                + x16 * (x14 * x36 + x15 * x37 + x16 * x34 + (-(x17 * x23)))
-                + x17 * (x17 * m_b + x15 * x24 - x16 * x23)
-                + x18 * (x18 * m_b + x14 * x23 - x15 * x22)),
+            * (omega_blade_x
+                * (omega_blade_x
+                    * (r_blade_xx * x5 + r_lag_frame_xy * x6 + r_blade_xz * x7 + x11
+                        + x12) + omega_blade_y * j_blade_xy + omega_blade_z * j_blade_xz
+                    + v_blade_z * h_blade_y)
+                + omega_blade_y
+                    * (omega_blade_x * j_blade_xy
+                        + omega_blade_y
+                            * (r_blade_yx * x8 + r_lag_frame_yy * x9 + r_blade_yz * x10
+                                + x12 + x13) + omega_blade_z * j_blade_yz
+                        + v_blade_x * h_blade_z - v_blade_z * h_blade_x)
+                + omega_blade_z
+                    * (omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
+                        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y)))
+                + v_blade_x
+                    * (v_blade_x * m_b + omega_blade_y * h_blade_z
+                        - omega_blade_z * h_blade_y)
+                + v_blade_z
+                    * (v_blade_z * m_b + omega_blade_x * h_blade_y
+                        - omega_blade_y * h_blade_x)),
         0.5
             * (k_beta * beta * beta + k_zeta * zeta * zeta + k_theta * theta * theta
-                - 2.0 * (-(x24 * g))),
-        0.5 * Omega * Omega * x34,
+                - 2.0 * (-(h_blade_z * g))),
+        0.5 * Omega * Omega * j_blade_zz,
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -692,158 +789,198 @@ pub fn acceleration_with(
     let Q_zeta = qext[1];
     let Q_theta = qext[2];
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
-    let x3 = -(beta_dot * Omega);
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
+    let v_flap_frame_z = -(e_h * beta_dot);
+    let alpha_flap_frame_y = -(beta_dot * Omega);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
-    let x4 = -(sin_zeta);
-    let x5 = cos_beta * sin_zeta;
-    let x6 = cos_beta * cos_zeta;
-    let x7 = x1 * sin_zeta;
-    let x8 = x1 * cos_zeta;
-    let x9 = -(cos_beta * e_h);
-    let x10 = sin_beta * zeta_dot;
-    let x11 = x9 * zeta_dot;
-    let x12 = Omega + cos_beta * zeta_dot;
-    let x13 = zeta_dot * (-(sin_beta * Omega));
-    let x14 = zeta_dot * cos_beta * beta_dot;
-    let x15 = zeta_dot * (-(sin_beta * beta_dot));
-    let x16 = zeta_dot * (-(sin_beta * x2));
-    let x17 = zeta_dot * Omega * x9;
-    let x18 = x3 + x14;
-    let x19 = theta + theta_0;
-    let (sin_theta_0_theta, cos_theta_0_theta) = x19.sin_cos();
-    let x20 = cos_zeta * cos_theta_0_theta;
-    let x21 = -(cos_zeta * sin_theta_0_theta);
-    let x22 = x5 * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
-    let x23 = sin_beta * cos_theta_0_theta - x5 * sin_theta_0_theta;
-    let x24 = x7 * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
-    let x25 = cos_beta * cos_theta_0_theta - x7 * sin_theta_0_theta;
-    let x26 = e_h * x8;
-    let x27 = -(e_h * x4);
-    let x28 = (-(x4 * theta_dot)) - beta_dot;
-    let x29 = x10 + (-(x6 * theta_dot));
-    let x30 = x12 + (-(x8 * theta_dot));
-    let x31 = x11 + x26 * theta_dot;
-    let x32 = x2 + x27 * theta_dot;
-    let x33 = theta_dot * (x6 * x12 - x8 * x10);
-    let x34 = theta_dot * (-((x4 * x12 + beta_dot * x8)));
-    let x35 = theta_dot * (beta_dot * x6 + x4 * x10);
-    let x36 = theta_dot * (x10 * x27 + x2 * x6);
-    let x37 = theta_dot * (x12 * x26 + beta_dot * x27 + x8 * x11 - x2 * x4);
-    let x38 = theta_dot * ((-(x10 * x26)) + (-(x6 * x11)));
-    let x39 = x4 * k0;
-    let x40 = x8 * k0;
-    let x41 = x6 * k0 + k1;
-    let x42 = x39 * m_b;
-    let x43 = x41 * m_b;
-    let x44 = x40 * m_b;
-    let x45 = x20 * k2;
-    let x46 = 0.08333333333333333 * x4 * k3;
-    let x47 = x21 * k4;
-    let x48 = x22 * k2;
-    let x49 = 0.08333333333333333 * x6 * k3;
-    let x50 = x23 * k4;
-    let x51 = x41 * x43;
-    let x52 = x40 * x44;
-    let x53 = x20 * x45 + x4 * x46 + x21 * x47 + x51 + x52;
-    let x54 = x39 * x42;
-    let x55 = x22 * x48 + x6 * x49 + x23 * x50 + x52 + x54;
-    let x56 = x24 * x24 * k2 + x8 * 0.08333333333333333 * x8 * k3 + x25 * x25 * k4 + x51
-        + x54;
-    let x57 = x22 * x45 + x6 * x46 + x23 * x47 - x41 * x42;
-    let x58 = x24 * x45 + x8 * x46 + x25 * x47 - x40 * x42;
-    let x59 = x24 * x48 + x8 * x49 + x25 * x50 - x40 * x43;
-    let x60 = x30 * x42 - x28 * x44;
-    let x61 = x28 * x53 + x29 * x57 + x30 * x58 + x32 * x43;
-    let x62 = x28 * x57 + x29 * x55 + x30 * x59 + x31 * x44 - x32 * x42;
-    let x63 = x28 * x58 + x29 * x59 + x30 * x56 + (-(x31 * x43));
-    let x64 = x31 * m_b + x29 * x44 - x30 * x43;
-    let x65 = x32 * m_b + x28 * x43 - x29 * x42;
-    let x66 = x29 * x63 - x30 * x62 + (-(x32 * x60));
-    let x67 = x30 * x61 - x28 * x63 + x32 * x64 - x31 * x65;
-    let x68 = x28 * x62 - x29 * x61 + x31 * x60;
-    let x69 = x29 * x65 - x30 * x60;
-    let x70 = x28 * x60 - x29 * x64;
-    let x71 = x27 * x43 - x4 * x53 - x6 * x57 - x8 * x58;
-    let x72 = x26 * x44 - x4 * x57 - x6 * x55 - x8 * x59 - x27 * x42;
-    let x73 = -((x4 * x58 + x6 * x59 + x8 * x56 + x26 * x43));
-    let x74 = x8 * x43 + x26 * m_b - x6 * x44;
-    let x75 = x4 * x44 - x8 * x42;
-    let x76 = x6 * x42 + x27 * m_b - x4 * x43;
-    let x77 = 1.0 / ((-((x4 * x71 + x6 * x72 + x8 * x73))) + x26 * x74 + x27 * x76);
-    let x78 = Q_theta - ((-((x4 * x66 + x6 * x67 + x8 * x68))) + x26 * x69 + x27 * x70)
-        - theta * k_theta;
-    let x79 = x53 - x77 * x71 * x71;
-    let x80 = x57 - x71 * x72 * x77;
-    let x81 = x58 - x71 * x73 * x77;
-    let x82 = -(x71 * x74 * x77);
-    let x83 = -((x44 + x71 * x75 * x77));
-    let x84 = x43 - x71 * x76 * x77;
-    let x85 = x55 - x77 * x72 * x72;
-    let x86 = x59 - x72 * x73 * x77;
-    let x87 = x44 - x72 * x74 * x77;
-    let x88 = -(x72 * x75 * x77);
-    let x89 = -((x42 + x72 * x76 * x77));
-    let x90 = x56 - x77 * x73 * x73;
-    let x91 = -((x43 + x73 * x74 * x77));
-    let x92 = x42 - x73 * x75 * x77;
-    let x93 = -(x73 * x76 * x77);
-    let x94 = m_b - x77 * x74 * x74;
-    let x95 = -(x74 * x75 * x77);
-    let x96 = -(x74 * x76 * x77);
-    let x97 = -(x75 * x76 * x77);
-    let x98 = m_b - x77 * x76 * x76;
-    let x99 = x77 * x78;
-    let x100 = sin_beta * x80 + cos_beta * x81 + x9 * x82;
-    let x101 = sin_beta * x85 + cos_beta * x86 + x9 * x87;
-    let x102 = sin_beta * x86 + cos_beta * x90 + x9 * x91;
-    let x103 = sin_beta * x87 + cos_beta * x91 + x9 * x94;
-    let x104 = sin_beta * x88 + cos_beta * x92 + x9 * x95;
-    let x105 = sin_beta * x89 + cos_beta * x93 + x9 * x96;
-    let x106 = 1.0 / (sin_beta * x101 + cos_beta * x102 + x9 * x103);
-    let x107 = Q_zeta
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yx = cos_beta * sin_zeta;
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let sl_lag_hinge_x = -(cos_beta * e_h);
+    let omega_lag_frame_y = sin_beta * zeta_dot;
+    let v_lag_frame_x = sl_lag_hinge_x * zeta_dot;
+    let omega_lag_frame_z = Omega + cos_beta * zeta_dot;
+    let alpha_lag_frame_x = zeta_dot * (-(sin_beta * Omega));
+    let x1 = zeta_dot * cos_beta * beta_dot;
+    let alpha_lag_frame_z = zeta_dot * (-(sin_beta * beta_dot));
+    let a_lag_frame_x = zeta_dot * (-(sin_beta * v_flap_frame_z));
+    let a_lag_frame_y = zeta_dot * Omega * sl_lag_hinge_x;
+    let alpha_lag_frame_y = alpha_flap_frame_y + x1;
+    let x2 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x2.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_xz = -(cos_zeta * sin_theta_0_theta);
+    let r_blade_yx = r_lag_frame_yx * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
+    let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
+    let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
+    let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
+    let sl_pitch_bearing_x = e_h * r_lag_frame_zy;
+    let sl_pitch_bearing_z = -(e_h * r_lag_frame_xy);
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = omega_lag_frame_y + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = omega_lag_frame_z + (-(r_lag_frame_zy * theta_dot));
+    let v_blade_x = v_lag_frame_x + sl_pitch_bearing_x * theta_dot;
+    let v_blade_z = v_flap_frame_z + sl_pitch_bearing_z * theta_dot;
+    let x3 = theta_dot
+        * (r_lag_frame_yy * omega_lag_frame_z - r_lag_frame_zy * omega_lag_frame_y);
+    let x4 = theta_dot
+        * (-((r_lag_frame_xy * omega_lag_frame_z + beta_dot * r_lag_frame_zy)));
+    let x5 = theta_dot
+        * (beta_dot * r_lag_frame_yy + r_lag_frame_xy * omega_lag_frame_y);
+    let x6 = theta_dot
+        * (omega_lag_frame_y * sl_pitch_bearing_z + v_flap_frame_z * r_lag_frame_yy);
+    let x7 = theta_dot
+        * (omega_lag_frame_z * sl_pitch_bearing_x + beta_dot * sl_pitch_bearing_z
+            + r_lag_frame_zy * v_lag_frame_x - v_flap_frame_z * r_lag_frame_xy);
+    let x8 = theta_dot
+        * ((-(omega_lag_frame_y * sl_pitch_bearing_x))
+            + (-(r_lag_frame_yy * v_lag_frame_x)));
+    // blade: inertia, forces, energy
+    let x9 = r_lag_frame_xy * k0;
+    let x10 = r_lag_frame_zy * k0;
+    let x11 = r_lag_frame_yy * k0 + k1;
+    let h_blade_x = x9 * m_b;
+    let h_blade_y = x11 * m_b;
+    let h_blade_z = x10 * m_b;
+    let x12 = r_blade_xx * k2;
+    let x13 = 0.08333333333333333 * r_lag_frame_xy * k3;
+    let x14 = r_blade_xz * k4;
+    let x15 = r_blade_yx * k2;
+    let x16 = 0.08333333333333333 * r_lag_frame_yy * k3;
+    let x17 = r_blade_yz * k4;
+    let x18 = x11 * h_blade_y;
+    let x19 = x10 * h_blade_z;
+    let j_blade_xx = r_blade_xx * x12 + r_lag_frame_xy * x13 + r_blade_xz * x14 + x18
+        + x19;
+    let x20 = x9 * h_blade_x;
+    let j_blade_yy = r_blade_yx * x15 + r_lag_frame_yy * x16 + r_blade_yz * x17 + x19
+        + x20;
+    let j_blade_zz = r_blade_zx * r_blade_zx * k2
+        + r_lag_frame_zy * 0.08333333333333333 * r_lag_frame_zy * k3
+        + r_blade_zz * r_blade_zz * k4 + x18 + x20;
+    let j_blade_xy = r_blade_yx * x12 + r_lag_frame_yy * x13 + r_blade_yz * x14
+        - x11 * h_blade_x;
+    let j_blade_xz = r_blade_zx * x12 + r_lag_frame_zy * x13 + r_blade_zz * x14
+        - x10 * h_blade_x;
+    let j_blade_yz = r_blade_zx * x15 + r_lag_frame_zy * x16 + r_blade_zz * x17
+        - x10 * h_blade_y;
+    let x21 = omega_blade_z * h_blade_x - omega_blade_x * h_blade_z;
+    let x22 = omega_blade_x * j_blade_xx + omega_blade_y * j_blade_xy
+        + omega_blade_z * j_blade_xz + v_blade_z * h_blade_y;
+    let x23 = omega_blade_x * j_blade_xy + omega_blade_y * j_blade_yy
+        + omega_blade_z * j_blade_yz + v_blade_x * h_blade_z - v_blade_z * h_blade_x;
+    let x24 = omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
+        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y));
+    let x25 = v_blade_x * m_b + omega_blade_y * h_blade_z - omega_blade_z * h_blade_y;
+    let x26 = v_blade_z * m_b + omega_blade_x * h_blade_y - omega_blade_y * h_blade_x;
+    let x27 = omega_blade_y * x24 - omega_blade_z * x23 + (-(v_blade_z * x21));
+    let x28 = omega_blade_z * x22 - omega_blade_x * x24 + v_blade_z * x25
+        - v_blade_x * x26;
+    let x29 = omega_blade_x * x23 - omega_blade_y * x22 + v_blade_x * x21;
+    let x30 = omega_blade_y * x26 - omega_blade_z * x21;
+    let x31 = omega_blade_x * x21 - omega_blade_y * x25;
+    // pitch_bearing -> blade: articulated inertia and bias force
+    let x32 = sl_pitch_bearing_z * h_blade_y - r_lag_frame_xy * j_blade_xx
+        - r_lag_frame_yy * j_blade_xy - r_lag_frame_zy * j_blade_xz;
+    let x33 = sl_pitch_bearing_x * h_blade_z - r_lag_frame_xy * j_blade_xy
+        - r_lag_frame_yy * j_blade_yy - r_lag_frame_zy * j_blade_yz
+        - sl_pitch_bearing_z * h_blade_x;
+    let x34 = -((r_lag_frame_xy * j_blade_xz + r_lag_frame_yy * j_blade_yz
+        + r_lag_frame_zy * j_blade_zz + sl_pitch_bearing_x * h_blade_y));
+    let x35 = r_lag_frame_zy * h_blade_y + sl_pitch_bearing_x * m_b
+        - r_lag_frame_yy * h_blade_z;
+    let x36 = r_lag_frame_xy * h_blade_z - r_lag_frame_zy * h_blade_x;
+    let x37 = r_lag_frame_yy * h_blade_x + sl_pitch_bearing_z * m_b
+        - r_lag_frame_xy * h_blade_y;
+    let inv_d_pitch_bearing = 1.0
+        / ((-((r_lag_frame_xy * x32 + r_lag_frame_yy * x33 + r_lag_frame_zy * x34)))
+            + sl_pitch_bearing_x * x35 + sl_pitch_bearing_z * x37);
+    let u_pitch_bearing = Q_theta
+        - ((-((r_lag_frame_xy * x27 + r_lag_frame_yy * x28 + r_lag_frame_zy * x29)))
+            + sl_pitch_bearing_x * x30 + sl_pitch_bearing_z * x31) - theta * k_theta;
+    let x38 = j_blade_xx - inv_d_pitch_bearing * x32 * x32;
+    let x39 = j_blade_xy - x32 * x33 * inv_d_pitch_bearing;
+    let x40 = j_blade_xz - x32 * x34 * inv_d_pitch_bearing;
+    let x41 = -(x32 * x35 * inv_d_pitch_bearing);
+    let x42 = -((h_blade_z + x32 * x36 * inv_d_pitch_bearing));
+    let x43 = h_blade_y - x32 * x37 * inv_d_pitch_bearing;
+    let x44 = j_blade_yy - inv_d_pitch_bearing * x33 * x33;
+    let x45 = j_blade_yz - x33 * x34 * inv_d_pitch_bearing;
+    let x46 = h_blade_z - x33 * x35 * inv_d_pitch_bearing;
+    let x47 = -(x33 * x36 * inv_d_pitch_bearing);
+    let x48 = -((h_blade_x + x33 * x37 * inv_d_pitch_bearing));
+    let x49 = j_blade_zz - inv_d_pitch_bearing * x34 * x34;
+    let x50 = -((h_blade_y + x34 * x35 * inv_d_pitch_bearing));
+    let x51 = h_blade_x - x34 * x36 * inv_d_pitch_bearing;
+    let x52 = -(x34 * x37 * inv_d_pitch_bearing);
+    let x53 = m_b - inv_d_pitch_bearing * x35 * x35;
+    let x54 = -(x35 * x36 * inv_d_pitch_bearing);
+    let x55 = -(x35 * x37 * inv_d_pitch_bearing);
+    let x56 = -(x36 * x37 * inv_d_pitch_bearing);
+    let x57 = m_b - inv_d_pitch_bearing * x37 * x37;
+    let x58 = inv_d_pitch_bearing * u_pitch_bearing;
+    // lag_hinge -> lag_frame: articulated inertia and bias force
+    let x59 = sin_beta * x39 + cos_beta * x40 + sl_lag_hinge_x * x41;
+    let x60 = sin_beta * x44 + cos_beta * x45 + sl_lag_hinge_x * x46;
+    let x61 = sin_beta * x45 + cos_beta * x49 + sl_lag_hinge_x * x50;
+    let x62 = sin_beta * x46 + cos_beta * x50 + sl_lag_hinge_x * x53;
+    let x63 = sin_beta * x47 + cos_beta * x51 + sl_lag_hinge_x * x54;
+    let x64 = sin_beta * x48 + cos_beta * x52 + sl_lag_hinge_x * x55;
+    let inv_d_lag_hinge = 1.0 / (sin_beta * x60 + cos_beta * x61 + sl_lag_hinge_x * x62);
+    let u_lag_hinge = Q_zeta
         - (sin_beta
-            * (x72 * x99 + x67 + x33 * x80 + x34 * x85 + x35 * x86 + x36 * x87
-                + x37 * x88 + x38 * x89)
+            * (x33 * x58 + x28 + x3 * x39 + x4 * x44 + x5 * x45 + x6 * x46 + x7 * x47
+                + x8 * x48)
             + cos_beta
-                * (x73 * x99 + x68 + x33 * x81 + x34 * x86 + x35 * x90 + x36 * x91
-                    + x37 * x92 + x38 * x93)
-            + x9
-                * (x74 * x99 + x69 + x33 * x82 + x34 * x87 + x35 * x91 + x36 * x94
-                    + x37 * x95 + x38 * x96)) - zeta * k_zeta - zeta_dot * c_zeta;
-    let x108 = x79 - x106 * x100 * x100;
-    let x109 = x80 - x100 * x101 * x106;
-    let x110 = x84 - x100 * x105 * x106;
-    let x111 = x89 - x101 * x105 * x106;
-    let x112 = x106 * x107;
-    let x113 = -((x110 + e_h * (x98 - x106 * x105 * x105)));
-    let x114 = (1.0 / ((-(e_h * x113)) - (-((x108 + e_h * x110)))))
+                * (x34 * x58 + x29 + x3 * x40 + x4 * x45 + x5 * x49 + x6 * x50 + x7 * x51
+                    + x8 * x52)
+            + sl_lag_hinge_x
+                * (x35 * x58 + x30 + x3 * x41 + x4 * x46 + x5 * x50 + x6 * x53 + x7 * x54
+                    + x8 * x55)) - zeta * k_zeta - zeta_dot * c_zeta;
+    let x65 = x38 - inv_d_lag_hinge * x59 * x59;
+    let x66 = x39 - x59 * x60 * inv_d_lag_hinge;
+    let x67 = x43 - x59 * x64 * inv_d_lag_hinge;
+    let x68 = x48 - x60 * x64 * inv_d_lag_hinge;
+    let x69 = inv_d_lag_hinge * u_lag_hinge;
+    // flap_hinge -> flap_frame: articulated inertia and bias force
+    let x70 = -((x67 + e_h * (x57 - inv_d_lag_hinge * x64 * x64)));
+    // flap_hinge -> flap_frame: acceleration
+    let qdd_flap_hinge = (1.0 / ((-(e_h * x70)) - (-((x65 + e_h * x67)))))
         * (Q_beta
             - ((-(e_h
-                * (x105 * x112 + x76 * x99 + x70 + x33 * x84 + x34 * x89 + x35 * x93
-                    + x36 * x96 + x37 * x97 + x38 * x98 + x13 * x110 + x14 * x111
-                    + x15 * (x93 - x102 * x105 * x106) + x16 * (x96 - x103 * x105 * x106)
-                    + x17 * (x97 - x104 * x105 * x106))))
-                - (x100 * x112 + x71 * x99 + x66 + x33 * x79 + x34 * x80 + x35 * x81
-                    + x36 * x82 + x37 * x83 + x38 * x84 + x13 * x108 + x14 * x109
-                    + x15 * (x81 - x100 * x102 * x106) + x16 * (x82 - x100 * x103 * x106)
-                    + x17 * (x83 - x100 * x104 * x106))) - beta * k_beta
-            - (x3 * (-((x109 + e_h * x111))) + x113 * g));
-    let x115 = g + (-(e_h * x114));
-    let x116 = x13 - x114;
-    let x117 = x106
-        * (x107
-            - (x100 * x116 + x18 * x101 + x15 * x102 + x16 * x103 + x17 * x104
-                + x105 * x115));
+                * (x64 * x69 + x37 * x58 + x31 + x3 * x43 + x4 * x48 + x5 * x52
+                    + x6 * x55 + x7 * x56 + x8 * x57 + alpha_lag_frame_x * x67 + x1 * x68
+                    + alpha_lag_frame_z * (x52 - x61 * x64 * inv_d_lag_hinge)
+                    + a_lag_frame_x * (x55 - x62 * x64 * inv_d_lag_hinge)
+                    + a_lag_frame_y * (x56 - x63 * x64 * inv_d_lag_hinge))))
+                - (x59 * x69 + x32 * x58 + x27 + x3 * x38 + x4 * x39 + x5 * x40
+                    + x6 * x41 + x7 * x42 + x8 * x43 + alpha_lag_frame_x * x65 + x1 * x66
+                    + alpha_lag_frame_z * (x40 - x59 * x61 * inv_d_lag_hinge)
+                    + a_lag_frame_x * (x41 - x59 * x62 * inv_d_lag_hinge)
+                    + a_lag_frame_y * (x42 - x59 * x63 * inv_d_lag_hinge)))
+            - beta * k_beta - (alpha_flap_frame_y * (-((x66 + e_h * x68))) + x70 * g));
+    let x71 = g + (-(e_h * qdd_flap_hinge));
+    // lag_hinge -> lag_frame: acceleration
+    let x72 = alpha_lag_frame_x - qdd_flap_hinge;
+    let qdd_lag_hinge = inv_d_lag_hinge
+        * (u_lag_hinge
+            - (x59 * x72 + alpha_lag_frame_y * x60 + alpha_lag_frame_z * x61
+                + a_lag_frame_x * x62 + a_lag_frame_y * x63 + x64 * x71));
     SVector::from([
-        x114,
-        x117,
-        x77
-            * (x78
-                - (x71 * (x33 + x116) + x72 * (x34 + x18 + sin_beta * x117)
-                    + x73 * (x35 + x15 + cos_beta * x117) + x74 * (x36 + x16 + x9 * x117)
-                    + (x17 + x37) * x75 + x76 * (x38 + x115))),
+        qdd_flap_hinge,
+        qdd_lag_hinge,
+        inv_d_pitch_bearing
+            * (u_pitch_bearing
+                - (x32 * (x3 + x72)
+                    + x33 * (x4 + alpha_lag_frame_y + sin_beta * qdd_lag_hinge)
+                    + x34 * (x5 + alpha_lag_frame_z + cos_beta * qdd_lag_hinge)
+                    + x35 * (x6 + a_lag_frame_x + sl_lag_hinge_x * qdd_lag_hinge)
+                    + (a_lag_frame_y + x7) * x36 + x37 * (x8 + x71))),
     ])
 }
 /// The `articulated_blade` model with its parameters (and their precomputed [`Constants`]).

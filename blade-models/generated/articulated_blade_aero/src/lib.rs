@@ -165,7 +165,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(4),
         inflow: Some(14),
     },
-    fingerprint: "fnv1a64:8f0218445f22bab7",
+    fingerprint: "fnv1a64:e111b2faccf53c71",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -627,199 +627,254 @@ pub fn mass_matrix_and_forces_with(
     let k28 = constants_.k28;
     let k29 = constants_.k29;
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
+    let v_flap_frame_z = -(e_h * beta_dot);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
-    let x3 = -(sin_zeta);
-    let x4 = cos_beta * sin_zeta;
-    let x5 = cos_beta * cos_zeta;
-    let x6 = x1 * sin_zeta;
-    let x7 = x1 * cos_zeta;
-    let x8 = -(cos_beta * e_h);
-    let x9 = sin_beta * zeta_dot;
-    let x10 = x8 * zeta_dot;
-    let x11 = Omega + cos_beta * zeta_dot;
-    let x12 = theta + theta_0;
-    let (sin_theta_0_theta, cos_theta_0_theta) = x12.sin_cos();
-    let x13 = cos_zeta * cos_theta_0_theta;
-    let x14 = -(cos_zeta * sin_theta_0_theta);
-    let x15 = x4 * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
-    let x16 = sin_beta * cos_theta_0_theta - x4 * sin_theta_0_theta;
-    let x17 = x6 * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
-    let x18 = cos_beta * cos_theta_0_theta - x6 * sin_theta_0_theta;
-    let x19 = e_h * x7;
-    let x20 = -(e_h * x3);
-    let x21 = (-(x3 * theta_dot)) - beta_dot;
-    let x22 = x9 + (-(x5 * theta_dot));
-    let x23 = x11 + (-(x7 * theta_dot));
-    let x24 = x10 + x19 * theta_dot;
-    let x25 = x2 + x20 * theta_dot;
-    let x26 = zeta_dot * (-(sin_beta * Omega)) + theta_dot * (x5 * x11 - x7 * x9);
-    let x27 = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
-        + theta_dot * (-((x3 * x11 + beta_dot * x7)));
-    let x28 = zeta_dot * (-(sin_beta * beta_dot))
-        + theta_dot * (beta_dot * x5 + x3 * x9);
-    let x29 = zeta_dot * (-(sin_beta * x2)) + theta_dot * (x9 * x20 + x2 * x5);
-    let x30 = zeta_dot * Omega * x8
-        + theta_dot * (x11 * x19 + beta_dot * x20 + x7 * x10 - x2 * x3);
-    let x31 = theta_dot * ((-(x9 * x19)) + (-(x5 * x10))) + g;
-    let x32 = x13 * x_ac;
-    let x33 = x17 * x_ac;
-    let x34 = x15 * x_ac + k0;
-    let x35 = Omega * t;
-    let (sin_x129, cos_x129) = x35.sin_cos();
-    let x36 = -((x24 + x22 * x33 - x23 * x34 + k1 * sin_x129));
-    let x37 = -((x23 * x32 - x21 * x33 + k1 * cos_x129));
-    let x38 = k2 - (x25 + x21 * x34 - x22 * x32);
-    let x39 = x5 * x23 - x7 * x22;
-    let x40 = x7 * x21 - x3 * x23;
-    let x41 = x3 * x22 - x5 * x21;
-    let x42 = x13 * x36 + x15 * x37 + x17 * x38;
-    let x43 = x13 * x39 + x15 * x40 + x17 * x41;
-    let x44 = x14 * x36 + x16 * x37 + x18 * x38;
-    let x45 = x14 * x39 + x16 * x40 + x18 * x41;
-    let x46 = x43 * k3 - x42;
-    let x47 = x44 - x45 * k3;
-    let x48 = cos_x129 * theta_1c + sin_x129 * theta_1s;
-    let abs_x172 = blade_core::dual::abs(x46);
-    let sign_x172 = blade_core::dual::sign(x46);
-    let x49 = x47 + x46 * x48;
-    let x50 = abs_x172 * x49 * k4;
-    let x51 = k7 * (x47 * sign_x172 * x49 * k5 - x46 * abs_x172 * k6);
-    let x52 = x43 * k8 - x42;
-    let x53 = x44 - x45 * k8;
-    let abs_x197 = blade_core::dual::abs(x52);
-    let sign_x197 = blade_core::dual::sign(x52);
-    let x54 = x53 + x48 * x52;
-    let x55 = abs_x197 * x54 * k9;
-    let x56 = k10 * (k5 * x53 * sign_x197 * x54 - k6 * x52 * abs_x197);
-    let x57 = x43 * k11 - x42;
-    let x58 = x44 - x45 * k11;
-    let abs_x215 = blade_core::dual::abs(x57);
-    let sign_x215 = blade_core::dual::sign(x57);
-    let x59 = x58 + x48 * x57;
-    let x60 = abs_x215 * x59 * k12;
-    let x61 = k13 * (k5 * x58 * sign_x215 * x59 - k6 * x57 * abs_x215);
-    let x62 = x43 * k14 - x42;
-    let x63 = x44 - x45 * k14;
-    let abs_x233 = blade_core::dual::abs(x62);
-    let sign_x233 = blade_core::dual::sign(x62);
-    let x64 = x63 + x48 * x62;
-    let x65 = abs_x233 * x64 * k15;
-    let x66 = k16 * (k5 * x63 * sign_x233 * x64 - k6 * x62 * abs_x233);
-    let x67 = x43 * k17 - x42;
-    let x68 = x44 - x45 * k17;
-    let abs_x251 = blade_core::dual::abs(x67);
-    let sign_x251 = blade_core::dual::sign(x67);
-    let x69 = x68 + x48 * x67;
-    let x70 = k15 * abs_x251 * x69;
-    let x71 = k16 * (k5 * x68 * sign_x251 * x69 - k6 * x67 * abs_x251);
-    let x72 = x43 * k18 - x42;
-    let x73 = x44 - x45 * k18;
-    let abs_x267 = blade_core::dual::abs(x72);
-    let sign_x267 = blade_core::dual::sign(x72);
-    let x74 = x73 + x48 * x72;
-    let x75 = k12 * abs_x267 * x74;
-    let x76 = k13 * (k5 * x73 * sign_x267 * x74 - k6 * x72 * abs_x267);
-    let x77 = x43 * k19 - x42;
-    let x78 = x44 - x45 * k19;
-    let abs_x283 = blade_core::dual::abs(x77);
-    let sign_x283 = blade_core::dual::sign(x77);
-    let x79 = x78 + x48 * x77;
-    let x80 = k9 * abs_x283 * x79;
-    let x81 = k10 * (k5 * x78 * sign_x283 * x79 - k6 * x77 * abs_x283);
-    let x82 = x43 * k20 - x42;
-    let x83 = x44 - x45 * k20;
-    let abs_x299 = blade_core::dual::abs(x82);
-    let sign_x299 = blade_core::dual::sign(x82);
-    let x84 = x83 + x48 * x82;
-    let x85 = k4 * abs_x299 * x84;
-    let x86 = k7 * (k5 * x83 * sign_x299 * x84 - k6 * x82 * abs_x299);
-    let x87 = x50 + x55 + x60 + x65 + x70 + x75 + x80 + x85;
-    let x88 = x51 + x56 + x61 + x66 + x71 + x76 + x81 + x86;
-    let x89 = k3 * x50 + k8 * x55 + k11 * x60 + k14 * x65 + k17 * x70 + k18 * x75
-        + k19 * x80 + k20 * x85;
-    let x90 = k3 * x51 + k8 * x56 + k11 * x61 + k14 * x66 + k17 * x71 + k18 * x76
-        + k19 * x81 + k20 * x86;
-    let x91 = x14 * x87 + x13 * x88;
-    let x92 = x16 * x87 + x15 * x88;
-    let x93 = x18 * x87 + x17 * x88;
-    let x94 = k21 * (x46 * abs_x172 + x82 * abs_x299)
-        + k22 * (x52 * abs_x197 + x77 * abs_x283)
-        + k23 * (x57 * abs_x215 + x72 * abs_x267)
-        + k24 * (x62 * abs_x233 + x67 * abs_x251);
-    let x95 = x3 * k25;
-    let x96 = x7 * k25;
-    let x97 = k0 + x5 * k25;
-    let x98 = x95 * m_b;
-    let x99 = x97 * m_b;
-    let x100 = x96 * m_b;
-    let x101 = x13 * k26;
-    let x102 = 0.08333333333333333 * x3 * k27;
-    let x103 = x14 * k28;
-    let x104 = x15 * k26;
-    let x105 = 0.08333333333333333 * x5 * k27;
-    let x106 = x16 * k28;
-    let x107 = x97 * x99;
-    let x108 = x96 * x100;
-    let x109 = x13 * x101 + x3 * x102 + x14 * x103 + x107 + x108;
-    let x110 = x95 * x98;
-    let x111 = x15 * x104 + x5 * x105 + x16 * x106 + x108 + x110;
-    let x112 = x17 * x17 * k26 + x7 * 0.08333333333333333 * x7 * k27 + x18 * x18 * k28
-        + x107 + x110;
-    let x113 = x15 * x101 + x5 * x102 + x16 * x103 - x97 * x98;
-    let x114 = x17 * x101 + x7 * x102 + x18 * x103 - x96 * x98;
-    let x115 = x17 * x104 + x7 * x105 + x18 * x106 - x96 * x99;
-    let x116 = x23 * x98 - x21 * x100;
-    let x117 = x21 * x109 + x22 * x113 + x23 * x114 + x25 * x99;
-    let x118 = x21 * x113 + x22 * x111 + x23 * x115 + x24 * x100 - x25 * x98;
-    let x119 = x21 * x114 + x22 * x115 + x23 * x112 + (-(x24 * x99));
-    let x120 = x24 * m_b + x22 * x100 - x23 * x99;
-    let x121 = x25 * m_b + x21 * x99 - x22 * x98;
-    let x122 = x26 * x109 + x27 * x113 + x28 * x114 + x31 * x99 - x30 * x100 + x22 * x119
-        - x23 * x118 + (-(x25 * x116))
-        - (x34 * x93 - x33 * x92 + x89 * (x7 * x16 - x5 * x18)
-            + x90 * (x7 * x15 - x5 * x17) + (-(x3 * x94)));
-    let x123 = x26 * x113 + x27 * x111 + x28 * x115 + x29 * x100 - x31 * x98 + x23 * x117
-        - x21 * x119 + x25 * x120 - x24 * x121
-        - (x33 * x91 - x32 * x93 + x89 * (x3 * x18 - x7 * x14)
-            + x90 * (x3 * x17 - x7 * x13) + (-(x5 * x94)));
-    let x124 = x26 * x114 + x27 * x115 + x28 * x112 + x30 * x98 - x29 * x99 + x21 * x118
-        - x22 * x117 + x24 * x116
-        - (x32 * x92 - x34 * x91 + x89 * (x5 * x14 - x3 * x16)
-            + x90 * (x5 * x13 - x3 * x15) + (-(x7 * x94)));
-    let x125 = x29 * m_b + x27 * x100 - x28 * x99 + x22 * x121 - x23 * x116 - x91;
-    let x126 = x31 * m_b + x26 * x99 - x27 * x98 + x21 * x116 - x22 * x120 - x93;
-    let x127 = (-(e_h * (-(sin_beta * x98)))) - (sin_beta * x113 + cos_beta * x114);
-    let x128 = (-((x3 * x109 + x5 * x113 + x7 * x114))) + x20 * x99;
-    let x129 = (-((x3 * x113 + x5 * x111 + x7 * x115))) + x19 * x100 - x20 * x98;
-    let x130 = (-((x3 * x114 + x5 * x115 + x7 * x112))) + (-(x19 * x99));
-    let x131 = x19 * m_b + x7 * x99 - x5 * x100;
-    let x132 = x20 * m_b + x5 * x98 - x3 * x99;
-    let x133 = sin_beta * x129 + cos_beta * x130 + x8 * x131;
-    let x134 = (-(e_h * x132)) - x128;
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yx = cos_beta * sin_zeta;
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let sl_lag_hinge_x = -(cos_beta * e_h);
+    let omega_lag_frame_y = sin_beta * zeta_dot;
+    let v_lag_frame_x = sl_lag_hinge_x * zeta_dot;
+    let omega_lag_frame_z = Omega + cos_beta * zeta_dot;
+    let x1 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_xz = -(cos_zeta * sin_theta_0_theta);
+    let r_blade_yx = r_lag_frame_yx * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
+    let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
+    let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
+    let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
+    let sl_pitch_bearing_x = e_h * r_lag_frame_zy;
+    let sl_pitch_bearing_z = -(e_h * r_lag_frame_xy);
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = omega_lag_frame_y + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = omega_lag_frame_z + (-(r_lag_frame_zy * theta_dot));
+    let v_blade_x = v_lag_frame_x + sl_pitch_bearing_x * theta_dot;
+    let v_blade_z = v_flap_frame_z + sl_pitch_bearing_z * theta_dot;
+    let alpha_blade_x = zeta_dot * (-(sin_beta * Omega))
+        + theta_dot
+            * (r_lag_frame_yy * omega_lag_frame_z - r_lag_frame_zy * omega_lag_frame_y);
+    let alpha_blade_y = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
+        + theta_dot
+            * (-((r_lag_frame_xy * omega_lag_frame_z + beta_dot * r_lag_frame_zy)));
+    let alpha_blade_z = zeta_dot * (-(sin_beta * beta_dot))
+        + theta_dot * (beta_dot * r_lag_frame_yy + r_lag_frame_xy * omega_lag_frame_y);
+    let a_blade_x = zeta_dot * (-(sin_beta * v_flap_frame_z))
+        + theta_dot
+            * (omega_lag_frame_y * sl_pitch_bearing_z + v_flap_frame_z * r_lag_frame_yy);
+    let a_blade_y = zeta_dot * Omega * sl_lag_hinge_x
+        + theta_dot
+            * (omega_lag_frame_z * sl_pitch_bearing_x + beta_dot * sl_pitch_bearing_z
+                + r_lag_frame_zy * v_lag_frame_x - v_flap_frame_z * r_lag_frame_xy);
+    let a_blade_z = theta_dot
+        * ((-(omega_lag_frame_y * sl_pitch_bearing_x))
+            + (-(r_lag_frame_yy * v_lag_frame_x))) + g;
+    // blade: aerodynamic section
+    let x2 = r_blade_xx * x_ac;
+    let x3 = r_blade_zx * x_ac;
+    let x4 = r_blade_yx * x_ac + k0;
+    let x5 = Omega * t;
+    let (sin_x129, cos_x129) = x5.sin_cos();
+    let x6 = -((v_blade_x + omega_blade_y * x3 - omega_blade_z * x4 + k1 * sin_x129));
+    let x7 = -((omega_blade_z * x2 - omega_blade_x * x3 + k1 * cos_x129));
+    let x8 = k2 - (v_blade_z + omega_blade_x * x4 - omega_blade_y * x2);
+    let x9 = r_lag_frame_yy * omega_blade_z - r_lag_frame_zy * omega_blade_y;
+    let x10 = r_lag_frame_zy * omega_blade_x - r_lag_frame_xy * omega_blade_z;
+    let x11 = r_lag_frame_xy * omega_blade_y - r_lag_frame_yy * omega_blade_x;
+    let x12 = r_blade_xx * x6 + r_blade_yx * x7 + r_blade_zx * x8;
+    let x13 = r_blade_xx * x9 + r_blade_yx * x10 + r_blade_zx * x11;
+    let x14 = r_blade_xz * x6 + r_blade_yz * x7 + r_blade_zz * x8;
+    let x15 = r_blade_xz * x9 + r_blade_yz * x10 + r_blade_zz * x11;
+    let x16 = x13 * k3 - x12;
+    let x17 = x14 - x15 * k3;
+    let x18 = cos_x129 * theta_1c + sin_x129 * theta_1s;
+    let abs_x172 = blade_core::dual::abs(x16);
+    let sign_x172 = blade_core::dual::sign(x16);
+    let x19 = x17 + x16 * x18;
+    let x20 = abs_x172 * x19 * k4;
+    let x21 = k7 * (x17 * sign_x172 * x19 * k5 - x16 * abs_x172 * k6);
+    let x22 = x13 * k8 - x12;
+    let x23 = x14 - x15 * k8;
+    let abs_x197 = blade_core::dual::abs(x22);
+    let sign_x197 = blade_core::dual::sign(x22);
+    let x24 = x23 + x18 * x22;
+    let x25 = abs_x197 * x24 * k9;
+    let x26 = k10 * (k5 * x23 * sign_x197 * x24 - k6 * x22 * abs_x197);
+    let x27 = x13 * k11 - x12;
+    let x28 = x14 - x15 * k11;
+    let abs_x215 = blade_core::dual::abs(x27);
+    let sign_x215 = blade_core::dual::sign(x27);
+    let x29 = x28 + x18 * x27;
+    let x30 = abs_x215 * x29 * k12;
+    let x31 = k13 * (k5 * x28 * sign_x215 * x29 - k6 * x27 * abs_x215);
+    let x32 = x13 * k14 - x12;
+    let x33 = x14 - x15 * k14;
+    let abs_x233 = blade_core::dual::abs(x32);
+    let sign_x233 = blade_core::dual::sign(x32);
+    let x34 = x33 + x18 * x32;
+    let x35 = abs_x233 * x34 * k15;
+    let x36 = k16 * (k5 * x33 * sign_x233 * x34 - k6 * x32 * abs_x233);
+    let x37 = x13 * k17 - x12;
+    let x38 = x14 - x15 * k17;
+    let abs_x251 = blade_core::dual::abs(x37);
+    let sign_x251 = blade_core::dual::sign(x37);
+    let x39 = x38 + x18 * x37;
+    let x40 = k15 * abs_x251 * x39;
+    let x41 = k16 * (k5 * x38 * sign_x251 * x39 - k6 * x37 * abs_x251);
+    let x42 = x13 * k18 - x12;
+    let x43 = x14 - x15 * k18;
+    let abs_x267 = blade_core::dual::abs(x42);
+    let sign_x267 = blade_core::dual::sign(x42);
+    let x44 = x43 + x18 * x42;
+    let x45 = k12 * abs_x267 * x44;
+    let x46 = k13 * (k5 * x43 * sign_x267 * x44 - k6 * x42 * abs_x267);
+    let x47 = x13 * k19 - x12;
+    let x48 = x14 - x15 * k19;
+    let abs_x283 = blade_core::dual::abs(x47);
+    let sign_x283 = blade_core::dual::sign(x47);
+    let x49 = x48 + x18 * x47;
+    let x50 = k9 * abs_x283 * x49;
+    let x51 = k10 * (k5 * x48 * sign_x283 * x49 - k6 * x47 * abs_x283);
+    let x52 = x13 * k20 - x12;
+    let x53 = x14 - x15 * k20;
+    let abs_x299 = blade_core::dual::abs(x52);
+    let sign_x299 = blade_core::dual::sign(x52);
+    let x54 = x53 + x18 * x52;
+    let x55 = k4 * abs_x299 * x54;
+    let x56 = k7 * (k5 * x53 * sign_x299 * x54 - k6 * x52 * abs_x299);
+    let x57 = x20 + x25 + x30 + x35 + x40 + x45 + x50 + x55;
+    let x58 = x21 + x26 + x31 + x36 + x41 + x46 + x51 + x56;
+    let x59 = k3 * x20 + k8 * x25 + k11 * x30 + k14 * x35 + k17 * x40 + k18 * x45
+        + k19 * x50 + k20 * x55;
+    let x60 = k3 * x21 + k8 * x26 + k11 * x31 + k14 * x36 + k17 * x41 + k18 * x46
+        + k19 * x51 + k20 * x56;
+    let x61 = r_blade_xz * x57 + r_blade_xx * x58;
+    let x62 = r_blade_yz * x57 + r_blade_yx * x58;
+    let x63 = r_blade_zz * x57 + r_blade_zx * x58;
+    let x64 = k21 * (x16 * abs_x172 + x52 * abs_x299)
+        + k22 * (x22 * abs_x197 + x47 * abs_x283)
+        + k23 * (x27 * abs_x215 + x42 * abs_x267)
+        + k24 * (x32 * abs_x233 + x37 * abs_x251);
+    // blade: inertia, forces, energy
+    let x65 = r_lag_frame_xy * k25;
+    let x66 = r_lag_frame_zy * k25;
+    let x67 = k0 + r_lag_frame_yy * k25;
+    let h_blade_x = x65 * m_b;
+    let h_blade_y = x67 * m_b;
+    let h_blade_z = x66 * m_b;
+    let x68 = r_blade_xx * k26;
+    let x69 = 0.08333333333333333 * r_lag_frame_xy * k27;
+    let x70 = r_blade_xz * k28;
+    let x71 = r_blade_yx * k26;
+    let x72 = 0.08333333333333333 * r_lag_frame_yy * k27;
+    let x73 = r_blade_yz * k28;
+    let x74 = x67 * h_blade_y;
+    let x75 = x66 * h_blade_z;
+    let j_blade_xx = r_blade_xx * x68 + r_lag_frame_xy * x69 + r_blade_xz * x70 + x74
+        + x75;
+    let x76 = x65 * h_blade_x;
+    let j_blade_yy = r_blade_yx * x71 + r_lag_frame_yy * x72 + r_blade_yz * x73 + x75
+        + x76;
+    let j_blade_zz = r_blade_zx * r_blade_zx * k26
+        + r_lag_frame_zy * 0.08333333333333333 * r_lag_frame_zy * k27
+        + r_blade_zz * r_blade_zz * k28 + x74 + x76;
+    let j_blade_xy = r_blade_yx * x68 + r_lag_frame_yy * x69 + r_blade_yz * x70
+        - x67 * h_blade_x;
+    let j_blade_xz = r_blade_zx * x68 + r_lag_frame_zy * x69 + r_blade_zz * x70
+        - x66 * h_blade_x;
+    let j_blade_yz = r_blade_zx * x71 + r_lag_frame_zy * x72 + r_blade_zz * x73
+        - x66 * h_blade_y;
+    let x77 = omega_blade_z * h_blade_x - omega_blade_x * h_blade_z;
+    let x78 = omega_blade_x * j_blade_xx + omega_blade_y * j_blade_xy
+        + omega_blade_z * j_blade_xz + v_blade_z * h_blade_y;
+    let x79 = omega_blade_x * j_blade_xy + omega_blade_y * j_blade_yy
+        + omega_blade_z * j_blade_yz + v_blade_x * h_blade_z - v_blade_z * h_blade_x;
+    let x80 = omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
+        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y));
+    let x81 = v_blade_x * m_b + omega_blade_y * h_blade_z - omega_blade_z * h_blade_y;
+    let x82 = v_blade_z * m_b + omega_blade_x * h_blade_y - omega_blade_y * h_blade_x;
+    let n_blade_x = alpha_blade_x * j_blade_xx + alpha_blade_y * j_blade_xy
+        + alpha_blade_z * j_blade_xz + a_blade_z * h_blade_y - a_blade_y * h_blade_z
+        + omega_blade_y * x80 - omega_blade_z * x79 + (-(v_blade_z * x77))
+        - (x4 * x63 - x3 * x62
+            + x59 * (r_lag_frame_zy * r_blade_yz - r_lag_frame_yy * r_blade_zz)
+            + x60 * (r_lag_frame_zy * r_blade_yx - r_lag_frame_yy * r_blade_zx)
+            + (-(r_lag_frame_xy * x64)));
+    let n_blade_y = alpha_blade_x * j_blade_xy + alpha_blade_y * j_blade_yy
+        + alpha_blade_z * j_blade_yz + a_blade_x * h_blade_z - a_blade_z * h_blade_x
+        + omega_blade_z * x78 - omega_blade_x * x80 + v_blade_z * x81 - v_blade_x * x82
+        - (x3 * x61 - x2 * x63
+            + x59 * (r_lag_frame_xy * r_blade_zz - r_lag_frame_zy * r_blade_xz)
+            + x60 * (r_lag_frame_xy * r_blade_zx - r_lag_frame_zy * r_blade_xx)
+            + (-(r_lag_frame_yy * x64)));
+    let n_blade_z = alpha_blade_x * j_blade_xz + alpha_blade_y * j_blade_yz
+        + alpha_blade_z * j_blade_zz + a_blade_y * h_blade_x - a_blade_x * h_blade_y
+        + omega_blade_x * x79 - omega_blade_y * x78 + v_blade_x * x77
+        - (x2 * x62 - x4 * x61
+            + x59 * (r_lag_frame_yy * r_blade_xz - r_lag_frame_xy * r_blade_yz)
+            + x60 * (r_lag_frame_yy * r_blade_xx - r_lag_frame_xy * r_blade_yx)
+            + (-(r_lag_frame_zy * x64)));
+    let f_blade_x = a_blade_x * m_b + alpha_blade_y * h_blade_z
+        - alpha_blade_z * h_blade_y + omega_blade_y * x82 - omega_blade_z * x77 - x61;
+    let f_blade_z = a_blade_z * m_b + alpha_blade_x * h_blade_y
+        - alpha_blade_y * h_blade_x + omega_blade_x * x77 - omega_blade_y * x81 - x63;
+    // lag_hinge: joint force and mass-matrix column
+    let x83 = (-(e_h * (-(sin_beta * h_blade_x))))
+        - (sin_beta * j_blade_xy + cos_beta * j_blade_xz);
+    // pitch_bearing: joint force and mass-matrix column
+    let x84 = (-((r_lag_frame_xy * j_blade_xx + r_lag_frame_yy * j_blade_xy
+        + r_lag_frame_zy * j_blade_xz))) + sl_pitch_bearing_z * h_blade_y;
+    let x85 = (-((r_lag_frame_xy * j_blade_xy + r_lag_frame_yy * j_blade_yy
+        + r_lag_frame_zy * j_blade_yz))) + sl_pitch_bearing_x * h_blade_z
+        - sl_pitch_bearing_z * h_blade_x;
+    let x86 = (-((r_lag_frame_xy * j_blade_xz + r_lag_frame_yy * j_blade_yz
+        + r_lag_frame_zy * j_blade_zz))) + (-(sl_pitch_bearing_x * h_blade_y));
+    let x87 = sl_pitch_bearing_x * m_b + r_lag_frame_zy * h_blade_y
+        - r_lag_frame_yy * h_blade_z;
+    let x88 = sl_pitch_bearing_z * m_b + r_lag_frame_yy * h_blade_x
+        - r_lag_frame_xy * h_blade_y;
+    let x89 = sin_beta * x85 + cos_beta * x86 + sl_lag_hinge_x * x87;
+    let x90 = (-(e_h * x88)) - x84;
     (
         SMatrix::from([
-            [(-(e_h * (k29 - x99))) - ((-(e_h * x99)) - x109), x127, x134],
             [
-                x127,
-                sin_beta * (sin_beta * x111 + cos_beta * x115 + x8 * x100)
-                    + cos_beta * (sin_beta * x115 + cos_beta * x112 + (-(x8 * x99)))
-                    + x8 * (x8 * m_b + sin_beta * x100 - cos_beta * x99),
-                x133,
+                (-(e_h * (k29 - h_blade_y))) - ((-(e_h * h_blade_y)) - j_blade_xx),
+                x83,
+                x90,
             ],
             [
-                x134,
-                x133,
-                (-((x3 * x128 + x5 * x129 + x7 * x130))) + x19 * x131 + x20 * x132,
+                x83,
+                sin_beta
+                    * (sin_beta * j_blade_yy + cos_beta * j_blade_yz
+                        + sl_lag_hinge_x * h_blade_z)
+                    + cos_beta
+                        * (sin_beta * j_blade_yz + cos_beta * j_blade_zz
+                            + (-(sl_lag_hinge_x * h_blade_y)))
+                    + sl_lag_hinge_x
+                        * (sl_lag_hinge_x * m_b + sin_beta * h_blade_z
+                            - cos_beta * h_blade_y),
+                x89,
+            ],
+            [
+                x90,
+                x89,
+                (-((r_lag_frame_xy * x84 + r_lag_frame_yy * x85 + r_lag_frame_zy * x86)))
+                    + sl_pitch_bearing_x * x87 + sl_pitch_bearing_z * x88,
             ],
         ]),
         SVector::from([
-            -(((-(e_h * x126)) - x122 + beta * k_beta)),
-            -((sin_beta * x123 + cos_beta * x124 + x8 * x125 + zeta * k_zeta
-                + zeta_dot * c_zeta)),
-            -(((-((x3 * x122 + x5 * x123 + x7 * x124))) + x19 * x125 + x20 * x126
-                + theta * k_theta)),
+            -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta)),
+            -((sin_beta * n_blade_y + cos_beta * n_blade_z + sl_lag_hinge_x * f_blade_x
+                + zeta * k_zeta + zeta_dot * c_zeta)),
+            -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
+                + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
+                + sl_pitch_bearing_z * f_blade_z + theta * k_theta)),
         ]),
     )
 }
@@ -881,175 +936,210 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k27 = S::from(constants_.k27);
     let k28 = S::from(constants_.k28);
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
+    let v_flap_frame_z = -(e_h * beta_dot);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
-    let x3 = -(sin_zeta);
-    let x4 = cos_beta * sin_zeta;
-    let x5 = cos_beta * cos_zeta;
-    let x6 = x1 * sin_zeta;
-    let x7 = x1 * cos_zeta;
-    let x8 = -(cos_beta * e_h);
-    let x9 = sin_beta * zeta_dot;
-    let x10 = x8 * zeta_dot;
-    let x11 = Omega + cos_beta * zeta_dot;
-    let x12 = theta + theta_0;
-    let (sin_theta_0_theta, cos_theta_0_theta) = x12.sin_cos();
-    let x13 = cos_zeta * cos_theta_0_theta;
-    let x14 = -(cos_zeta * sin_theta_0_theta);
-    let x15 = x4 * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
-    let x16 = sin_beta * cos_theta_0_theta - x4 * sin_theta_0_theta;
-    let x17 = x6 * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
-    let x18 = cos_beta * cos_theta_0_theta - x6 * sin_theta_0_theta;
-    let x19 = e_h * x7;
-    let x20 = -(e_h * x3);
-    let x21 = (-(x3 * theta_dot)) - beta_dot;
-    let x22 = x9 + (-(x5 * theta_dot));
-    let x23 = x11 + (-(x7 * theta_dot));
-    let x24 = x10 + x19 * theta_dot;
-    let x25 = x2 + x20 * theta_dot;
-    let x26 = zeta_dot * (-(sin_beta * Omega)) + theta_dot * (x5 * x11 - x7 * x9);
-    let x27 = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
-        + theta_dot * (-((x3 * x11 + beta_dot * x7)));
-    let x28 = zeta_dot * (-(sin_beta * beta_dot))
-        + theta_dot * (beta_dot * x5 + x3 * x9);
-    let x29 = zeta_dot * (-(sin_beta * x2)) + theta_dot * (x9 * x20 + x2 * x5);
-    let x30 = zeta_dot * Omega * x8
-        + theta_dot * (x11 * x19 + beta_dot * x20 + x7 * x10 - x2 * x3);
-    let x31 = theta_dot * ((-(x9 * x19)) + (-(x5 * x10))) + g;
-    let x32 = x13 * x_ac;
-    let x33 = x17 * x_ac;
-    let x34 = x15 * x_ac + k0;
-    let x35 = Omega * t;
-    let (sin_x129, cos_x129) = x35.sin_cos();
-    let x36 = -((x24 + x22 * x33 - x23 * x34 + k1 * sin_x129));
-    let x37 = -((x23 * x32 - x21 * x33 + k1 * cos_x129));
-    let x38 = k2 - (x25 + x21 * x34 - x22 * x32);
-    let x39 = x5 * x23 - x7 * x22;
-    let x40 = x7 * x21 - x3 * x23;
-    let x41 = x3 * x22 - x5 * x21;
-    let x42 = x13 * x36 + x15 * x37 + x17 * x38;
-    let x43 = x13 * x39 + x15 * x40 + x17 * x41;
-    let x44 = x14 * x36 + x16 * x37 + x18 * x38;
-    let x45 = x14 * x39 + x16 * x40 + x18 * x41;
-    let x46 = x43 * k3 - x42;
-    let x47 = x44 - x45 * k3;
-    let x48 = cos_x129 * theta_1c + sin_x129 * theta_1s;
-    let abs_x172 = blade_core::dual::abs(x46);
-    let sign_x172 = blade_core::dual::sign(x46);
-    let x49 = x47 + x46 * x48;
-    let x50 = abs_x172 * x49 * k4;
-    let x51 = k7 * (x47 * sign_x172 * x49 * k5 - x46 * abs_x172 * k6);
-    let x52 = x43 * k8 - x42;
-    let x53 = x44 - x45 * k8;
-    let abs_x197 = blade_core::dual::abs(x52);
-    let sign_x197 = blade_core::dual::sign(x52);
-    let x54 = x53 + x48 * x52;
-    let x55 = abs_x197 * x54 * k9;
-    let x56 = k10 * (k5 * x53 * sign_x197 * x54 - k6 * x52 * abs_x197);
-    let x57 = x43 * k11 - x42;
-    let x58 = x44 - x45 * k11;
-    let abs_x215 = blade_core::dual::abs(x57);
-    let sign_x215 = blade_core::dual::sign(x57);
-    let x59 = x58 + x48 * x57;
-    let x60 = abs_x215 * x59 * k12;
-    let x61 = k13 * (k5 * x58 * sign_x215 * x59 - k6 * x57 * abs_x215);
-    let x62 = x43 * k14 - x42;
-    let x63 = x44 - x45 * k14;
-    let abs_x233 = blade_core::dual::abs(x62);
-    let sign_x233 = blade_core::dual::sign(x62);
-    let x64 = x63 + x48 * x62;
-    let x65 = abs_x233 * x64 * k15;
-    let x66 = k16 * (k5 * x63 * sign_x233 * x64 - k6 * x62 * abs_x233);
-    let x67 = x43 * k17 - x42;
-    let x68 = x44 - x45 * k17;
-    let abs_x251 = blade_core::dual::abs(x67);
-    let sign_x251 = blade_core::dual::sign(x67);
-    let x69 = x68 + x48 * x67;
-    let x70 = k15 * abs_x251 * x69;
-    let x71 = k16 * (k5 * x68 * sign_x251 * x69 - k6 * x67 * abs_x251);
-    let x72 = x43 * k18 - x42;
-    let x73 = x44 - x45 * k18;
-    let abs_x267 = blade_core::dual::abs(x72);
-    let sign_x267 = blade_core::dual::sign(x72);
-    let x74 = x73 + x48 * x72;
-    let x75 = k12 * abs_x267 * x74;
-    let x76 = k13 * (k5 * x73 * sign_x267 * x74 - k6 * x72 * abs_x267);
-    let x77 = x43 * k19 - x42;
-    let x78 = x44 - x45 * k19;
-    let abs_x283 = blade_core::dual::abs(x77);
-    let sign_x283 = blade_core::dual::sign(x77);
-    let x79 = x78 + x48 * x77;
-    let x80 = k9 * abs_x283 * x79;
-    let x81 = k10 * (k5 * x78 * sign_x283 * x79 - k6 * x77 * abs_x283);
-    let x82 = x43 * k20 - x42;
-    let x83 = x44 - x45 * k20;
-    let abs_x299 = blade_core::dual::abs(x82);
-    let sign_x299 = blade_core::dual::sign(x82);
-    let x84 = x83 + x48 * x82;
-    let x85 = k4 * abs_x299 * x84;
-    let x86 = k7 * (k5 * x83 * sign_x299 * x84 - k6 * x82 * abs_x299);
-    let x87 = x50 + x55 + x60 + x65 + x70 + x75 + x80 + x85;
-    let x88 = x51 + x56 + x61 + x66 + x71 + x76 + x81 + x86;
-    let x89 = k3 * x50 + k8 * x55 + k11 * x60 + k14 * x65 + k17 * x70 + k18 * x75
-        + k19 * x80 + k20 * x85;
-    let x90 = k3 * x51 + k8 * x56 + k11 * x61 + k14 * x66 + k17 * x71 + k18 * x76
-        + k19 * x81 + k20 * x86;
-    let x91 = x14 * x87 + x13 * x88;
-    let x92 = x16 * x87 + x15 * x88;
-    let x93 = x18 * x87 + x17 * x88;
-    let x94 = k21 * (x46 * abs_x172 + x82 * abs_x299)
-        + k22 * (x52 * abs_x197 + x77 * abs_x283)
-        + k23 * (x57 * abs_x215 + x72 * abs_x267)
-        + k24 * (x62 * abs_x233 + x67 * abs_x251);
-    let x95 = x3 * k25;
-    let x96 = x7 * k25;
-    let x97 = k0 + x5 * k25;
-    let x98 = x95 * m_b;
-    let x99 = x97 * m_b;
-    let x100 = x96 * m_b;
-    let x101 = x13 * k26;
-    let x102 = x3 * k27 * 0.08333333333333333;
-    let x103 = x14 * k28;
-    let x104 = x15 * k26;
-    let x105 = x5 * k27 * 0.08333333333333333;
-    let x106 = x16 * k28;
-    let x107 = x97 * x99;
-    let x108 = x96 * x100;
-    let x109 = x13 * x101 + x3 * x102 + x14 * x103 + x107 + x108;
-    let x110 = x95 * x98;
-    let x111 = x15 * x104 + x5 * x105 + x16 * x106 + x108 + x110;
-    let x112 = x17 * x17 * k26 + x7 * x7 * k27 * 0.08333333333333333 + x18 * x18 * k28
-        + x107 + x110;
-    let x113 = x15 * x101 + x5 * x102 + x16 * x103 - x97 * x98;
-    let x114 = x17 * x101 + x7 * x102 + x18 * x103 - x96 * x98;
-    let x115 = x17 * x104 + x7 * x105 + x18 * x106 - x96 * x99;
-    let x116 = x23 * x98 - x21 * x100;
-    let x117 = x21 * x109 + x22 * x113 + x23 * x114 + x25 * x99;
-    let x118 = x21 * x113 + x22 * x111 + x23 * x115 + x24 * x100 - x25 * x98;
-    let x119 = x21 * x114 + x22 * x115 + x23 * x112 + (-(x24 * x99));
-    let x120 = x24 * m_b + x22 * x100 - x23 * x99;
-    let x121 = x25 * m_b + x21 * x99 - x22 * x98;
-    let x122 = x26 * x109 + x27 * x113 + x28 * x114 + x31 * x99 - x30 * x100 + x22 * x119
-        - x23 * x118 + (-(x25 * x116))
-        - (x34 * x93 - x33 * x92 + x89 * (x7 * x16 - x5 * x18)
-            + x90 * (x7 * x15 - x5 * x17) + (-(x3 * x94)));
-    let x123 = x26 * x113 + x27 * x111 + x28 * x115 + x29 * x100 - x31 * x98 + x23 * x117
-        - x21 * x119 + x25 * x120 - x24 * x121
-        - (x33 * x91 - x32 * x93 + x89 * (x3 * x18 - x7 * x14)
-            + x90 * (x3 * x17 - x7 * x13) + (-(x5 * x94)));
-    let x124 = x26 * x114 + x27 * x115 + x28 * x112 + x30 * x98 - x29 * x99 + x21 * x118
-        - x22 * x117 + x24 * x116
-        - (x32 * x92 - x34 * x91 + x89 * (x5 * x14 - x3 * x16)
-            + x90 * (x5 * x13 - x3 * x15) + (-(x7 * x94)));
-    let x125 = x29 * m_b + x27 * x100 - x28 * x99 + x22 * x121 - x23 * x116 - x91;
-    let x126 = x31 * m_b + x26 * x99 - x27 * x98 + x21 * x116 - x22 * x120 - x93;
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yx = cos_beta * sin_zeta;
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let sl_lag_hinge_x = -(cos_beta * e_h);
+    let omega_lag_frame_y = sin_beta * zeta_dot;
+    let v_lag_frame_x = sl_lag_hinge_x * zeta_dot;
+    let omega_lag_frame_z = Omega + cos_beta * zeta_dot;
+    let x1 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_xz = -(cos_zeta * sin_theta_0_theta);
+    let r_blade_yx = r_lag_frame_yx * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
+    let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
+    let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
+    let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
+    let sl_pitch_bearing_x = e_h * r_lag_frame_zy;
+    let sl_pitch_bearing_z = -(e_h * r_lag_frame_xy);
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = omega_lag_frame_y + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = omega_lag_frame_z + (-(r_lag_frame_zy * theta_dot));
+    let v_blade_x = v_lag_frame_x + sl_pitch_bearing_x * theta_dot;
+    let v_blade_z = v_flap_frame_z + sl_pitch_bearing_z * theta_dot;
+    let alpha_blade_x = zeta_dot * (-(sin_beta * Omega))
+        + theta_dot
+            * (r_lag_frame_yy * omega_lag_frame_z - r_lag_frame_zy * omega_lag_frame_y);
+    let alpha_blade_y = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
+        + theta_dot
+            * (-((r_lag_frame_xy * omega_lag_frame_z + beta_dot * r_lag_frame_zy)));
+    let alpha_blade_z = zeta_dot * (-(sin_beta * beta_dot))
+        + theta_dot * (beta_dot * r_lag_frame_yy + r_lag_frame_xy * omega_lag_frame_y);
+    let a_blade_x = zeta_dot * (-(sin_beta * v_flap_frame_z))
+        + theta_dot
+            * (omega_lag_frame_y * sl_pitch_bearing_z + v_flap_frame_z * r_lag_frame_yy);
+    let a_blade_y = zeta_dot * Omega * sl_lag_hinge_x
+        + theta_dot
+            * (omega_lag_frame_z * sl_pitch_bearing_x + beta_dot * sl_pitch_bearing_z
+                + r_lag_frame_zy * v_lag_frame_x - v_flap_frame_z * r_lag_frame_xy);
+    let a_blade_z = theta_dot
+        * ((-(omega_lag_frame_y * sl_pitch_bearing_x))
+            + (-(r_lag_frame_yy * v_lag_frame_x))) + g;
+    // blade: aerodynamic section
+    let x2 = r_blade_xx * x_ac;
+    let x3 = r_blade_zx * x_ac;
+    let x4 = r_blade_yx * x_ac + k0;
+    let x5 = Omega * t;
+    let (sin_x129, cos_x129) = x5.sin_cos();
+    let x6 = -((v_blade_x + omega_blade_y * x3 - omega_blade_z * x4 + k1 * sin_x129));
+    let x7 = -((omega_blade_z * x2 - omega_blade_x * x3 + k1 * cos_x129));
+    let x8 = k2 - (v_blade_z + omega_blade_x * x4 - omega_blade_y * x2);
+    let x9 = r_lag_frame_yy * omega_blade_z - r_lag_frame_zy * omega_blade_y;
+    let x10 = r_lag_frame_zy * omega_blade_x - r_lag_frame_xy * omega_blade_z;
+    let x11 = r_lag_frame_xy * omega_blade_y - r_lag_frame_yy * omega_blade_x;
+    let x12 = r_blade_xx * x6 + r_blade_yx * x7 + r_blade_zx * x8;
+    let x13 = r_blade_xx * x9 + r_blade_yx * x10 + r_blade_zx * x11;
+    let x14 = r_blade_xz * x6 + r_blade_yz * x7 + r_blade_zz * x8;
+    let x15 = r_blade_xz * x9 + r_blade_yz * x10 + r_blade_zz * x11;
+    let x16 = x13 * k3 - x12;
+    let x17 = x14 - x15 * k3;
+    let x18 = cos_x129 * theta_1c + sin_x129 * theta_1s;
+    let abs_x172 = blade_core::dual::abs(x16);
+    let sign_x172 = blade_core::dual::sign(x16);
+    let x19 = x17 + x16 * x18;
+    let x20 = abs_x172 * x19 * k4;
+    let x21 = k7 * (x17 * sign_x172 * x19 * k5 - x16 * abs_x172 * k6);
+    let x22 = x13 * k8 - x12;
+    let x23 = x14 - x15 * k8;
+    let abs_x197 = blade_core::dual::abs(x22);
+    let sign_x197 = blade_core::dual::sign(x22);
+    let x24 = x23 + x18 * x22;
+    let x25 = abs_x197 * x24 * k9;
+    let x26 = k10 * (k5 * x23 * sign_x197 * x24 - k6 * x22 * abs_x197);
+    let x27 = x13 * k11 - x12;
+    let x28 = x14 - x15 * k11;
+    let abs_x215 = blade_core::dual::abs(x27);
+    let sign_x215 = blade_core::dual::sign(x27);
+    let x29 = x28 + x18 * x27;
+    let x30 = abs_x215 * x29 * k12;
+    let x31 = k13 * (k5 * x28 * sign_x215 * x29 - k6 * x27 * abs_x215);
+    let x32 = x13 * k14 - x12;
+    let x33 = x14 - x15 * k14;
+    let abs_x233 = blade_core::dual::abs(x32);
+    let sign_x233 = blade_core::dual::sign(x32);
+    let x34 = x33 + x18 * x32;
+    let x35 = abs_x233 * x34 * k15;
+    let x36 = k16 * (k5 * x33 * sign_x233 * x34 - k6 * x32 * abs_x233);
+    let x37 = x13 * k17 - x12;
+    let x38 = x14 - x15 * k17;
+    let abs_x251 = blade_core::dual::abs(x37);
+    let sign_x251 = blade_core::dual::sign(x37);
+    let x39 = x38 + x18 * x37;
+    let x40 = k15 * abs_x251 * x39;
+    let x41 = k16 * (k5 * x38 * sign_x251 * x39 - k6 * x37 * abs_x251);
+    let x42 = x13 * k18 - x12;
+    let x43 = x14 - x15 * k18;
+    let abs_x267 = blade_core::dual::abs(x42);
+    let sign_x267 = blade_core::dual::sign(x42);
+    let x44 = x43 + x18 * x42;
+    let x45 = k12 * abs_x267 * x44;
+    let x46 = k13 * (k5 * x43 * sign_x267 * x44 - k6 * x42 * abs_x267);
+    let x47 = x13 * k19 - x12;
+    let x48 = x14 - x15 * k19;
+    let abs_x283 = blade_core::dual::abs(x47);
+    let sign_x283 = blade_core::dual::sign(x47);
+    let x49 = x48 + x18 * x47;
+    let x50 = k9 * abs_x283 * x49;
+    let x51 = k10 * (k5 * x48 * sign_x283 * x49 - k6 * x47 * abs_x283);
+    let x52 = x13 * k20 - x12;
+    let x53 = x14 - x15 * k20;
+    let abs_x299 = blade_core::dual::abs(x52);
+    let sign_x299 = blade_core::dual::sign(x52);
+    let x54 = x53 + x18 * x52;
+    let x55 = k4 * abs_x299 * x54;
+    let x56 = k7 * (k5 * x53 * sign_x299 * x54 - k6 * x52 * abs_x299);
+    let x57 = x20 + x25 + x30 + x35 + x40 + x45 + x50 + x55;
+    let x58 = x21 + x26 + x31 + x36 + x41 + x46 + x51 + x56;
+    let x59 = k3 * x20 + k8 * x25 + k11 * x30 + k14 * x35 + k17 * x40 + k18 * x45
+        + k19 * x50 + k20 * x55;
+    let x60 = k3 * x21 + k8 * x26 + k11 * x31 + k14 * x36 + k17 * x41 + k18 * x46
+        + k19 * x51 + k20 * x56;
+    let x61 = r_blade_xz * x57 + r_blade_xx * x58;
+    let x62 = r_blade_yz * x57 + r_blade_yx * x58;
+    let x63 = r_blade_zz * x57 + r_blade_zx * x58;
+    let x64 = k21 * (x16 * abs_x172 + x52 * abs_x299)
+        + k22 * (x22 * abs_x197 + x47 * abs_x283)
+        + k23 * (x27 * abs_x215 + x42 * abs_x267)
+        + k24 * (x32 * abs_x233 + x37 * abs_x251);
+    // blade: inertia, forces, energy
+    let x65 = r_lag_frame_xy * k25;
+    let x66 = r_lag_frame_zy * k25;
+    let x67 = k0 + r_lag_frame_yy * k25;
+    let h_blade_x = x65 * m_b;
+    let h_blade_y = x67 * m_b;
+    let h_blade_z = x66 * m_b;
+    let x68 = r_blade_xx * k26;
+    let x69 = r_lag_frame_xy * k27 * 0.08333333333333333;
+    let x70 = r_blade_xz * k28;
+    let x71 = r_blade_yx * k26;
+    let x72 = r_lag_frame_yy * k27 * 0.08333333333333333;
+    let x73 = r_blade_yz * k28;
+    let x74 = x67 * h_blade_y;
+    let x75 = x66 * h_blade_z;
+    let j_blade_xx = r_blade_xx * x68 + r_lag_frame_xy * x69 + r_blade_xz * x70 + x74
+        + x75;
+    let x76 = x65 * h_blade_x;
+    let j_blade_yy = r_blade_yx * x71 + r_lag_frame_yy * x72 + r_blade_yz * x73 + x75
+        + x76;
+    let j_blade_zz = r_blade_zx * r_blade_zx * k26
+        + r_lag_frame_zy * r_lag_frame_zy * k27 * 0.08333333333333333
+        + r_blade_zz * r_blade_zz * k28 + x74 + x76;
+    let j_blade_xy = r_blade_yx * x68 + r_lag_frame_yy * x69 + r_blade_yz * x70
+        - x67 * h_blade_x;
+    let j_blade_xz = r_blade_zx * x68 + r_lag_frame_zy * x69 + r_blade_zz * x70
+        - x66 * h_blade_x;
+    let j_blade_yz = r_blade_zx * x71 + r_lag_frame_zy * x72 + r_blade_zz * x73
+        - x66 * h_blade_y;
+    let x77 = omega_blade_z * h_blade_x - omega_blade_x * h_blade_z;
+    let x78 = omega_blade_x * j_blade_xx + omega_blade_y * j_blade_xy
+        + omega_blade_z * j_blade_xz + v_blade_z * h_blade_y;
+    let x79 = omega_blade_x * j_blade_xy + omega_blade_y * j_blade_yy
+        + omega_blade_z * j_blade_yz + v_blade_x * h_blade_z - v_blade_z * h_blade_x;
+    let x80 = omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
+        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y));
+    let x81 = v_blade_x * m_b + omega_blade_y * h_blade_z - omega_blade_z * h_blade_y;
+    let x82 = v_blade_z * m_b + omega_blade_x * h_blade_y - omega_blade_y * h_blade_x;
+    let n_blade_x = alpha_blade_x * j_blade_xx + alpha_blade_y * j_blade_xy
+        + alpha_blade_z * j_blade_xz + a_blade_z * h_blade_y - a_blade_y * h_blade_z
+        + omega_blade_y * x80 - omega_blade_z * x79 + (-(v_blade_z * x77))
+        - (x4 * x63 - x3 * x62
+            + x59 * (r_lag_frame_zy * r_blade_yz - r_lag_frame_yy * r_blade_zz)
+            + x60 * (r_lag_frame_zy * r_blade_yx - r_lag_frame_yy * r_blade_zx)
+            + (-(r_lag_frame_xy * x64)));
+    let n_blade_y = alpha_blade_x * j_blade_xy + alpha_blade_y * j_blade_yy
+        + alpha_blade_z * j_blade_yz + a_blade_x * h_blade_z - a_blade_z * h_blade_x
+        + omega_blade_z * x78 - omega_blade_x * x80 + v_blade_z * x81 - v_blade_x * x82
+        - (x3 * x61 - x2 * x63
+            + x59 * (r_lag_frame_xy * r_blade_zz - r_lag_frame_zy * r_blade_xz)
+            + x60 * (r_lag_frame_xy * r_blade_zx - r_lag_frame_zy * r_blade_xx)
+            + (-(r_lag_frame_yy * x64)));
+    let n_blade_z = alpha_blade_x * j_blade_xz + alpha_blade_y * j_blade_yz
+        + alpha_blade_z * j_blade_zz + a_blade_y * h_blade_x - a_blade_x * h_blade_y
+        + omega_blade_x * x79 - omega_blade_y * x78 + v_blade_x * x77
+        - (x2 * x62 - x4 * x61
+            + x59 * (r_lag_frame_yy * r_blade_xz - r_lag_frame_xy * r_blade_yz)
+            + x60 * (r_lag_frame_yy * r_blade_xx - r_lag_frame_xy * r_blade_yx)
+            + (-(r_lag_frame_zy * x64)));
+    let f_blade_x = a_blade_x * m_b + alpha_blade_y * h_blade_z
+        - alpha_blade_z * h_blade_y + omega_blade_y * x82 - omega_blade_z * x77 - x61;
+    let f_blade_z = a_blade_z * m_b + alpha_blade_x * h_blade_y
+        - alpha_blade_y * h_blade_x + omega_blade_x * x77 - omega_blade_y * x81 - x63;
     [
-        -(((-(e_h * x126)) - x122 + beta * k_beta)),
-        -((sin_beta * x123 + cos_beta * x124 + x8 * x125 + zeta * k_zeta
-            + zeta_dot * c_zeta)),
-        -(((-((x3 * x122 + x5 * x123 + x7 * x124))) + x19 * x125 + x20 * x126
-            + theta * k_theta)),
+        -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta)),
+        -((sin_beta * n_blade_y + cos_beta * n_blade_z + sl_lag_hinge_x * f_blade_x
+            + zeta * k_zeta + zeta_dot * c_zeta)),
+        -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
+            + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
+            + sl_pitch_bearing_z * f_blade_z + theta * k_theta)),
     ]
 }
 /// Kinetic energy `T`, potential energy `V` and the kinetic energy `T0` of the prescribed
@@ -1075,61 +1165,80 @@ pub fn energy_parts(
     let k27 = constants_.k27;
     let k28 = constants_.k28;
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
-    let x2 = -(sin_zeta);
-    let x3 = cos_beta * sin_zeta;
-    let x4 = cos_beta * cos_zeta;
-    let x5 = x1 * sin_zeta;
-    let x6 = x1 * cos_zeta;
-    let x7 = theta + theta_0;
-    let (sin_theta_0_theta, cos_theta_0_theta) = x7.sin_cos();
-    let x8 = cos_zeta * cos_theta_0_theta;
-    let x9 = -(cos_zeta * sin_theta_0_theta);
-    let x10 = x3 * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
-    let x11 = sin_beta * cos_theta_0_theta - x3 * sin_theta_0_theta;
-    let x12 = x5 * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
-    let x13 = cos_beta * cos_theta_0_theta - x5 * sin_theta_0_theta;
-    let x14 = (-(x2 * theta_dot)) - beta_dot;
-    let x15 = sin_beta * zeta_dot + (-(x4 * theta_dot));
-    let x16 = cos_beta * zeta_dot + Omega + (-(x6 * theta_dot));
-    let x17 = (-(cos_beta * e_h)) * zeta_dot + e_h * x6 * theta_dot;
-    let x18 = (-(e_h * beta_dot)) + (-(e_h * x2)) * theta_dot;
-    let x19 = x2 * k25;
-    let x20 = x6 * k25;
-    let x21 = x4 * k25 + k0;
-    let x22 = x19 * m_b;
-    let x23 = x21 * m_b;
-    let x24 = x20 * m_b;
-    let x25 = x8 * k26;
-    let x26 = 0.08333333333333333 * x2 * k27;
-    let x27 = x9 * k28;
-    let x28 = x10 * k26;
-    let x29 = 0.08333333333333333 * x4 * k27;
-    let x30 = x11 * k28;
-    let x31 = x21 * x23;
-    let x32 = x20 * x24;
-    let x33 = x19 * x22;
-    let x34 = x12 * x12 * k26 + x6 * 0.08333333333333333 * x6 * k27 + x13 * x13 * k28
-        + x31 + x33;
-    let x35 = x10 * x25 + x4 * x26 + x11 * x27 - x21 * x22;
-    let x36 = x12 * x25 + x6 * x26 + x13 * x27 - x20 * x22;
-    let x37 = x12 * x28 + x6 * x29 + x13 * x30 - x20 * x23;
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yx = cos_beta * sin_zeta;
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let x1 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_xz = -(cos_zeta * sin_theta_0_theta);
+    let r_blade_yx = r_lag_frame_yx * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
+    let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
+    let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
+    let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = sin_beta * zeta_dot + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = cos_beta * zeta_dot + Omega + (-(r_lag_frame_zy * theta_dot));
+    let v_blade_x = (-(cos_beta * e_h)) * zeta_dot + e_h * r_lag_frame_zy * theta_dot;
+    let v_blade_z = (-(e_h * beta_dot)) + (-(e_h * r_lag_frame_xy)) * theta_dot;
+    // blade: inertia, forces, energy
+    let x2 = r_lag_frame_xy * k25;
+    let x3 = r_lag_frame_zy * k25;
+    let x4 = r_lag_frame_yy * k25 + k0;
+    let h_blade_x = x2 * m_b;
+    let h_blade_y = x4 * m_b;
+    let h_blade_z = x3 * m_b;
+    let x5 = r_blade_xx * k26;
+    let x6 = 0.08333333333333333 * r_lag_frame_xy * k27;
+    let x7 = r_blade_xz * k28;
+    let x8 = r_blade_yx * k26;
+    let x9 = 0.08333333333333333 * r_lag_frame_yy * k27;
+    let x10 = r_blade_yz * k28;
+    let x11 = x4 * h_blade_y;
+    let x12 = x3 * h_blade_z;
+    let x13 = x2 * h_blade_x;
+    let j_blade_zz = r_blade_zx * r_blade_zx * k26
+        + r_lag_frame_zy * 0.08333333333333333 * r_lag_frame_zy * k27
+        + r_blade_zz * r_blade_zz * k28 + x11 + x13;
+    let j_blade_xy = r_blade_yx * x5 + r_lag_frame_yy * x6 + r_blade_yz * x7
+        - x4 * h_blade_x;
+    let j_blade_xz = r_blade_zx * x5 + r_lag_frame_zy * x6 + r_blade_zz * x7
+        - x3 * h_blade_x;
+    let j_blade_yz = r_blade_zx * x8 + r_lag_frame_zy * x9 + r_blade_zz * x10
+        - x3 * h_blade_y;
     [
         0.5
-            * (x14
-                * (x14 * (x8 * x25 + x2 * x26 + x9 * x27 + x31 + x32) + x15 * x35
-                    + x16 * x36 + x18 * x23)
-                + x15
-                    * (x14 * x35 + x15 * (x10 * x28 + x4 * x29 + x11 * x30 + x32 + x33)
-                        + x16 * x37 + x17 * x24 - x18 * x22)
-                + x16 * (x14 * x36 + x15 * x37 + x16 * x34 + (-(x17 * x23)))
-                + x17 * (x17 * m_b + x15 * x24 - x16 * x23)
-                + x18 * (x18 * m_b + x14 * x23 - x15 * x22)),
+            * (omega_blade_x
+                * (omega_blade_x
+                    * (r_blade_xx * x5 + r_lag_frame_xy * x6 + r_blade_xz * x7 + x11
+                        + x12) + omega_blade_y * j_blade_xy + omega_blade_z * j_blade_xz
+                    + v_blade_z * h_blade_y)
+                + omega_blade_y
+                    * (omega_blade_x * j_blade_xy
+                        + omega_blade_y
+                            * (r_blade_yx * x8 + r_lag_frame_yy * x9 + r_blade_yz * x10
+                                + x12 + x13) + omega_blade_z * j_blade_yz
+                        + v_blade_x * h_blade_z - v_blade_z * h_blade_x)
+                + omega_blade_z
+                    * (omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
+                        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y)))
+                + v_blade_x
+                    * (v_blade_x * m_b + omega_blade_y * h_blade_z
+                        - omega_blade_z * h_blade_y)
+                + v_blade_z
+                    * (v_blade_z * m_b + omega_blade_x * h_blade_y
+                        - omega_blade_y * h_blade_x)),
         0.5
             * (k_beta * beta * beta + k_zeta * zeta * zeta + k_theta * theta * theta
-                - 2.0 * (-(x24 * g))),
-        0.5 * Omega * Omega * x34,
+                - 2.0 * (-(h_blade_z * g))),
+        0.5 * Omega * Omega * j_blade_zz,
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -1198,254 +1307,300 @@ pub fn acceleration_with(
     let Q_zeta = qext[1];
     let Q_theta = qext[2];
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
-    let x3 = -(beta_dot * Omega);
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
+    let v_flap_frame_z = -(e_h * beta_dot);
+    let alpha_flap_frame_y = -(beta_dot * Omega);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
-    let x4 = -(sin_zeta);
-    let x5 = cos_beta * sin_zeta;
-    let x6 = cos_beta * cos_zeta;
-    let x7 = x1 * sin_zeta;
-    let x8 = x1 * cos_zeta;
-    let x9 = -(cos_beta * e_h);
-    let x10 = sin_beta * zeta_dot;
-    let x11 = x9 * zeta_dot;
-    let x12 = Omega + cos_beta * zeta_dot;
-    let x13 = zeta_dot * (-(sin_beta * Omega));
-    let x14 = zeta_dot * cos_beta * beta_dot;
-    let x15 = zeta_dot * (-(sin_beta * beta_dot));
-    let x16 = zeta_dot * (-(sin_beta * x2));
-    let x17 = zeta_dot * Omega * x9;
-    let x18 = x3 + x14;
-    let x19 = theta + theta_0;
-    let (sin_theta_0_theta, cos_theta_0_theta) = x19.sin_cos();
-    let x20 = cos_zeta * cos_theta_0_theta;
-    let x21 = -(cos_zeta * sin_theta_0_theta);
-    let x22 = x5 * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
-    let x23 = sin_beta * cos_theta_0_theta - x5 * sin_theta_0_theta;
-    let x24 = x7 * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
-    let x25 = cos_beta * cos_theta_0_theta - x7 * sin_theta_0_theta;
-    let x26 = e_h * x8;
-    let x27 = -(e_h * x4);
-    let x28 = (-(x4 * theta_dot)) - beta_dot;
-    let x29 = x10 + (-(x6 * theta_dot));
-    let x30 = x12 + (-(x8 * theta_dot));
-    let x31 = x11 + x26 * theta_dot;
-    let x32 = x2 + x27 * theta_dot;
-    let x33 = theta_dot * (x6 * x12 - x8 * x10);
-    let x34 = theta_dot * (-((x4 * x12 + beta_dot * x8)));
-    let x35 = theta_dot * (beta_dot * x6 + x4 * x10);
-    let x36 = theta_dot * (x10 * x27 + x2 * x6);
-    let x37 = theta_dot * (x12 * x26 + beta_dot * x27 + x8 * x11 - x2 * x4);
-    let x38 = theta_dot * ((-(x10 * x26)) + (-(x6 * x11)));
-    let x39 = x20 * x_ac;
-    let x40 = x24 * x_ac;
-    let x41 = x22 * x_ac + k0;
-    let x42 = Omega * t;
-    let (sin_x123, cos_x123) = x42.sin_cos();
-    let x43 = -((x31 + x29 * x40 - x30 * x41 + k1 * sin_x123));
-    let x44 = -((x30 * x39 - x28 * x40 + k1 * cos_x123));
-    let x45 = k2 - (x32 + x28 * x41 - x29 * x39);
-    let x46 = x6 * x30 - x8 * x29;
-    let x47 = x8 * x28 - x4 * x30;
-    let x48 = x4 * x29 - x6 * x28;
-    let x49 = x20 * x43 + x22 * x44 + x24 * x45;
-    let x50 = x20 * x46 + x22 * x47 + x24 * x48;
-    let x51 = x21 * x43 + x23 * x44 + x25 * x45;
-    let x52 = x21 * x46 + x23 * x47 + x25 * x48;
-    let x53 = x50 * k3 - x49;
-    let x54 = x51 - x52 * k3;
-    let x55 = cos_x123 * theta_1c + sin_x123 * theta_1s;
-    let abs_x166 = blade_core::dual::abs(x53);
-    let sign_x166 = blade_core::dual::sign(x53);
-    let x56 = x54 + x53 * x55;
-    let x57 = abs_x166 * x56 * k4;
-    let x58 = k7 * (x54 * sign_x166 * x56 * k5 - x53 * abs_x166 * k6);
-    let x59 = x50 * k8 - x49;
-    let x60 = x51 - x52 * k8;
-    let abs_x191 = blade_core::dual::abs(x59);
-    let sign_x191 = blade_core::dual::sign(x59);
-    let x61 = x60 + x55 * x59;
-    let x62 = abs_x191 * x61 * k9;
-    let x63 = k10 * (k5 * x60 * sign_x191 * x61 - k6 * x59 * abs_x191);
-    let x64 = x50 * k11 - x49;
-    let x65 = x51 - x52 * k11;
-    let abs_x209 = blade_core::dual::abs(x64);
-    let sign_x209 = blade_core::dual::sign(x64);
-    let x66 = x65 + x55 * x64;
-    let x67 = abs_x209 * x66 * k12;
-    let x68 = k13 * (k5 * x65 * sign_x209 * x66 - k6 * x64 * abs_x209);
-    let x69 = x50 * k14 - x49;
-    let x70 = x51 - x52 * k14;
-    let abs_x227 = blade_core::dual::abs(x69);
-    let sign_x227 = blade_core::dual::sign(x69);
-    let x71 = x70 + x55 * x69;
-    let x72 = abs_x227 * x71 * k15;
-    let x73 = k16 * (k5 * x70 * sign_x227 * x71 - k6 * x69 * abs_x227);
-    let x74 = x50 * k17 - x49;
-    let x75 = x51 - x52 * k17;
-    let abs_x245 = blade_core::dual::abs(x74);
-    let sign_x245 = blade_core::dual::sign(x74);
-    let x76 = x75 + x55 * x74;
-    let x77 = k15 * abs_x245 * x76;
-    let x78 = k16 * (k5 * x75 * sign_x245 * x76 - k6 * x74 * abs_x245);
-    let x79 = x50 * k18 - x49;
-    let x80 = x51 - x52 * k18;
-    let abs_x261 = blade_core::dual::abs(x79);
-    let sign_x261 = blade_core::dual::sign(x79);
-    let x81 = x80 + x55 * x79;
-    let x82 = k12 * abs_x261 * x81;
-    let x83 = k13 * (k5 * x80 * sign_x261 * x81 - k6 * x79 * abs_x261);
-    let x84 = x50 * k19 - x49;
-    let x85 = x51 - x52 * k19;
-    let abs_x277 = blade_core::dual::abs(x84);
-    let sign_x277 = blade_core::dual::sign(x84);
-    let x86 = x85 + x55 * x84;
-    let x87 = k9 * abs_x277 * x86;
-    let x88 = k10 * (k5 * x85 * sign_x277 * x86 - k6 * x84 * abs_x277);
-    let x89 = x50 * k20 - x49;
-    let x90 = x51 - x52 * k20;
-    let abs_x293 = blade_core::dual::abs(x89);
-    let sign_x293 = blade_core::dual::sign(x89);
-    let x91 = x90 + x55 * x89;
-    let x92 = k4 * abs_x293 * x91;
-    let x93 = k7 * (k5 * x90 * sign_x293 * x91 - k6 * x89 * abs_x293);
-    let x94 = x57 + x62 + x67 + x72 + x77 + x82 + x87 + x92;
-    let x95 = x58 + x63 + x68 + x73 + x78 + x83 + x88 + x93;
-    let x96 = k3 * x57 + k8 * x62 + k11 * x67 + k14 * x72 + k17 * x77 + k18 * x82
-        + k19 * x87 + k20 * x92;
-    let x97 = k3 * x58 + k8 * x63 + k11 * x68 + k14 * x73 + k17 * x78 + k18 * x83
-        + k19 * x88 + k20 * x93;
-    let x98 = x21 * x94 + x20 * x95;
-    let x99 = x23 * x94 + x22 * x95;
-    let x100 = x25 * x94 + x24 * x95;
-    let x101 = k21 * (x53 * abs_x166 + x89 * abs_x293)
-        + k22 * (x59 * abs_x191 + x84 * abs_x277)
-        + k23 * (x64 * abs_x209 + x79 * abs_x261)
-        + k24 * (x69 * abs_x227 + x74 * abs_x245);
-    let x102 = x4 * k25;
-    let x103 = x8 * k25;
-    let x104 = k0 + x6 * k25;
-    let x105 = x102 * m_b;
-    let x106 = x104 * m_b;
-    let x107 = x103 * m_b;
-    let x108 = x20 * k26;
-    let x109 = 0.08333333333333333 * x4 * k27;
-    let x110 = x21 * k28;
-    let x111 = x22 * k26;
-    let x112 = 0.08333333333333333 * x6 * k27;
-    let x113 = x23 * k28;
-    let x114 = x104 * x106;
-    let x115 = x103 * x107;
-    let x116 = x20 * x108 + x4 * x109 + x21 * x110 + x114 + x115;
-    let x117 = x102 * x105;
-    let x118 = x22 * x111 + x6 * x112 + x23 * x113 + x115 + x117;
-    let x119 = x24 * x24 * k26 + x8 * 0.08333333333333333 * x8 * k27 + x25 * x25 * k28
-        + x114 + x117;
-    let x120 = x22 * x108 + x6 * x109 + x23 * x110 - x104 * x105;
-    let x121 = x24 * x108 + x8 * x109 + x25 * x110 - x103 * x105;
-    let x122 = x24 * x111 + x8 * x112 + x25 * x113 - x103 * x106;
-    let x123 = x30 * x105 - x28 * x107;
-    let x124 = x28 * x116 + x29 * x120 + x30 * x121 + x32 * x106;
-    let x125 = x28 * x120 + x29 * x118 + x30 * x122 + x31 * x107 - x32 * x105;
-    let x126 = x28 * x121 + x29 * x122 + x30 * x119 + (-(x31 * x106));
-    let x127 = x31 * m_b + x29 * x107 - x30 * x106;
-    let x128 = x32 * m_b + x28 * x106 - x29 * x105;
-    let x129 = x29 * x126 - x30 * x125 + (-(x32 * x123))
-        - (x41 * x100 - x40 * x99 + x96 * (x8 * x23 - x6 * x25)
-            + x97 * (x8 * x22 - x6 * x24) + (-(x4 * x101)));
-    let x130 = x30 * x124 - x28 * x126 + x32 * x127 - x31 * x128
-        - (x40 * x98 - x39 * x100 + x96 * (x4 * x25 - x8 * x21)
-            + x97 * (x4 * x24 - x8 * x20) + (-(x6 * x101)));
-    let x131 = x28 * x125 - x29 * x124 + x31 * x123
-        - (x39 * x99 - x41 * x98 + x96 * (x6 * x21 - x4 * x23)
-            + x97 * (x6 * x20 - x4 * x22) + (-(x8 * x101)));
-    let x132 = x29 * x128 - x30 * x123 - x98;
-    let x133 = x28 * x123 - x29 * x127 - x100;
-    let x134 = x27 * x106 - x4 * x116 - x6 * x120 - x8 * x121;
-    let x135 = x26 * x107 - x4 * x120 - x6 * x118 - x8 * x122 - x27 * x105;
-    let x136 = -((x4 * x121 + x6 * x122 + x8 * x119 + x26 * x106));
-    let x137 = x8 * x106 + x26 * m_b - x6 * x107;
-    let x138 = x4 * x107 - x8 * x105;
-    let x139 = x6 * x105 + x27 * m_b - x4 * x106;
-    let x140 = 1.0
-        / ((-((x4 * x134 + x6 * x135 + x8 * x136))) + x26 * x137 + x27 * x139);
-    let x141 = Q_theta
-        - ((-((x4 * x129 + x6 * x130 + x8 * x131))) + x26 * x132 + x27 * x133)
-        - theta * k_theta;
-    let x142 = x116 - x140 * x134 * x134;
-    let x143 = x120 - x134 * x135 * x140;
-    let x144 = x121 - x134 * x136 * x140;
-    let x145 = -(x134 * x137 * x140);
-    let x146 = -((x107 + x134 * x138 * x140));
-    let x147 = x106 - x134 * x139 * x140;
-    let x148 = x118 - x140 * x135 * x135;
-    let x149 = x122 - x135 * x136 * x140;
-    let x150 = x107 - x135 * x137 * x140;
-    let x151 = -(x135 * x138 * x140);
-    let x152 = -((x105 + x135 * x139 * x140));
-    let x153 = x119 - x140 * x136 * x136;
-    let x154 = -((x106 + x136 * x137 * x140));
-    let x155 = x105 - x136 * x138 * x140;
-    let x156 = -(x136 * x139 * x140);
-    let x157 = m_b - x140 * x137 * x137;
-    let x158 = -(x137 * x138 * x140);
-    let x159 = -(x137 * x139 * x140);
-    let x160 = -(x138 * x139 * x140);
-    let x161 = m_b - x140 * x139 * x139;
-    let x162 = x140 * x141;
-    let x163 = sin_beta * x143 + cos_beta * x144 + x9 * x145;
-    let x164 = sin_beta * x148 + cos_beta * x149 + x9 * x150;
-    let x165 = sin_beta * x149 + cos_beta * x153 + x9 * x154;
-    let x166 = sin_beta * x150 + cos_beta * x154 + x9 * x157;
-    let x167 = sin_beta * x151 + cos_beta * x155 + x9 * x158;
-    let x168 = sin_beta * x152 + cos_beta * x156 + x9 * x159;
-    let x169 = 1.0 / (sin_beta * x164 + cos_beta * x165 + x9 * x166);
-    let x170 = Q_zeta
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yx = cos_beta * sin_zeta;
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let sl_lag_hinge_x = -(cos_beta * e_h);
+    let omega_lag_frame_y = sin_beta * zeta_dot;
+    let v_lag_frame_x = sl_lag_hinge_x * zeta_dot;
+    let omega_lag_frame_z = Omega + cos_beta * zeta_dot;
+    let alpha_lag_frame_x = zeta_dot * (-(sin_beta * Omega));
+    let x1 = zeta_dot * cos_beta * beta_dot;
+    let alpha_lag_frame_z = zeta_dot * (-(sin_beta * beta_dot));
+    let a_lag_frame_x = zeta_dot * (-(sin_beta * v_flap_frame_z));
+    let a_lag_frame_y = zeta_dot * Omega * sl_lag_hinge_x;
+    let alpha_lag_frame_y = alpha_flap_frame_y + x1;
+    let x2 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x2.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_xz = -(cos_zeta * sin_theta_0_theta);
+    let r_blade_yx = r_lag_frame_yx * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
+    let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
+    let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
+    let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
+    let sl_pitch_bearing_x = e_h * r_lag_frame_zy;
+    let sl_pitch_bearing_z = -(e_h * r_lag_frame_xy);
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = omega_lag_frame_y + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = omega_lag_frame_z + (-(r_lag_frame_zy * theta_dot));
+    let v_blade_x = v_lag_frame_x + sl_pitch_bearing_x * theta_dot;
+    let v_blade_z = v_flap_frame_z + sl_pitch_bearing_z * theta_dot;
+    let x3 = theta_dot
+        * (r_lag_frame_yy * omega_lag_frame_z - r_lag_frame_zy * omega_lag_frame_y);
+    let x4 = theta_dot
+        * (-((r_lag_frame_xy * omega_lag_frame_z + beta_dot * r_lag_frame_zy)));
+    let x5 = theta_dot
+        * (beta_dot * r_lag_frame_yy + r_lag_frame_xy * omega_lag_frame_y);
+    let x6 = theta_dot
+        * (omega_lag_frame_y * sl_pitch_bearing_z + v_flap_frame_z * r_lag_frame_yy);
+    let x7 = theta_dot
+        * (omega_lag_frame_z * sl_pitch_bearing_x + beta_dot * sl_pitch_bearing_z
+            + r_lag_frame_zy * v_lag_frame_x - v_flap_frame_z * r_lag_frame_xy);
+    let x8 = theta_dot
+        * ((-(omega_lag_frame_y * sl_pitch_bearing_x))
+            + (-(r_lag_frame_yy * v_lag_frame_x)));
+    // blade: aerodynamic section
+    let x9 = r_blade_xx * x_ac;
+    let x10 = r_blade_zx * x_ac;
+    let x11 = r_blade_yx * x_ac + k0;
+    let x12 = Omega * t;
+    let (sin_x123, cos_x123) = x12.sin_cos();
+    let x13 = -((v_blade_x + omega_blade_y * x10 - omega_blade_z * x11 + k1 * sin_x123));
+    let x14 = -((omega_blade_z * x9 - omega_blade_x * x10 + k1 * cos_x123));
+    let x15 = k2 - (v_blade_z + omega_blade_x * x11 - omega_blade_y * x9);
+    let x16 = r_lag_frame_yy * omega_blade_z - r_lag_frame_zy * omega_blade_y;
+    let x17 = r_lag_frame_zy * omega_blade_x - r_lag_frame_xy * omega_blade_z;
+    let x18 = r_lag_frame_xy * omega_blade_y - r_lag_frame_yy * omega_blade_x;
+    let x19 = r_blade_xx * x13 + r_blade_yx * x14 + r_blade_zx * x15;
+    let x20 = r_blade_xx * x16 + r_blade_yx * x17 + r_blade_zx * x18;
+    let x21 = r_blade_xz * x13 + r_blade_yz * x14 + r_blade_zz * x15;
+    let x22 = r_blade_xz * x16 + r_blade_yz * x17 + r_blade_zz * x18;
+    let x23 = x20 * k3 - x19;
+    let x24 = x21 - x22 * k3;
+    let x25 = cos_x123 * theta_1c + sin_x123 * theta_1s;
+    let abs_x166 = blade_core::dual::abs(x23);
+    let sign_x166 = blade_core::dual::sign(x23);
+    let x26 = x24 + x23 * x25;
+    let x27 = abs_x166 * x26 * k4;
+    let x28 = k7 * (x24 * sign_x166 * x26 * k5 - x23 * abs_x166 * k6);
+    let x29 = x20 * k8 - x19;
+    let x30 = x21 - x22 * k8;
+    let abs_x191 = blade_core::dual::abs(x29);
+    let sign_x191 = blade_core::dual::sign(x29);
+    let x31 = x30 + x25 * x29;
+    let x32 = abs_x191 * x31 * k9;
+    let x33 = k10 * (k5 * x30 * sign_x191 * x31 - k6 * x29 * abs_x191);
+    let x34 = x20 * k11 - x19;
+    let x35 = x21 - x22 * k11;
+    let abs_x209 = blade_core::dual::abs(x34);
+    let sign_x209 = blade_core::dual::sign(x34);
+    let x36 = x35 + x25 * x34;
+    let x37 = abs_x209 * x36 * k12;
+    let x38 = k13 * (k5 * x35 * sign_x209 * x36 - k6 * x34 * abs_x209);
+    let x39 = x20 * k14 - x19;
+    let x40 = x21 - x22 * k14;
+    let abs_x227 = blade_core::dual::abs(x39);
+    let sign_x227 = blade_core::dual::sign(x39);
+    let x41 = x40 + x25 * x39;
+    let x42 = abs_x227 * x41 * k15;
+    let x43 = k16 * (k5 * x40 * sign_x227 * x41 - k6 * x39 * abs_x227);
+    let x44 = x20 * k17 - x19;
+    let x45 = x21 - x22 * k17;
+    let abs_x245 = blade_core::dual::abs(x44);
+    let sign_x245 = blade_core::dual::sign(x44);
+    let x46 = x45 + x25 * x44;
+    let x47 = k15 * abs_x245 * x46;
+    let x48 = k16 * (k5 * x45 * sign_x245 * x46 - k6 * x44 * abs_x245);
+    let x49 = x20 * k18 - x19;
+    let x50 = x21 - x22 * k18;
+    let abs_x261 = blade_core::dual::abs(x49);
+    let sign_x261 = blade_core::dual::sign(x49);
+    let x51 = x50 + x25 * x49;
+    let x52 = k12 * abs_x261 * x51;
+    let x53 = k13 * (k5 * x50 * sign_x261 * x51 - k6 * x49 * abs_x261);
+    let x54 = x20 * k19 - x19;
+    let x55 = x21 - x22 * k19;
+    let abs_x277 = blade_core::dual::abs(x54);
+    let sign_x277 = blade_core::dual::sign(x54);
+    let x56 = x55 + x25 * x54;
+    let x57 = k9 * abs_x277 * x56;
+    let x58 = k10 * (k5 * x55 * sign_x277 * x56 - k6 * x54 * abs_x277);
+    let x59 = x20 * k20 - x19;
+    let x60 = x21 - x22 * k20;
+    let abs_x293 = blade_core::dual::abs(x59);
+    let sign_x293 = blade_core::dual::sign(x59);
+    let x61 = x60 + x25 * x59;
+    let x62 = k4 * abs_x293 * x61;
+    let x63 = k7 * (k5 * x60 * sign_x293 * x61 - k6 * x59 * abs_x293);
+    let x64 = x27 + x32 + x37 + x42 + x47 + x52 + x57 + x62;
+    let x65 = x28 + x33 + x38 + x43 + x48 + x53 + x58 + x63;
+    let x66 = k3 * x27 + k8 * x32 + k11 * x37 + k14 * x42 + k17 * x47 + k18 * x52
+        + k19 * x57 + k20 * x62;
+    let x67 = k3 * x28 + k8 * x33 + k11 * x38 + k14 * x43 + k17 * x48 + k18 * x53
+        + k19 * x58 + k20 * x63;
+    let x68 = r_blade_xz * x64 + r_blade_xx * x65;
+    let x69 = r_blade_yz * x64 + r_blade_yx * x65;
+    let x70 = r_blade_zz * x64 + r_blade_zx * x65;
+    let x71 = k21 * (x23 * abs_x166 + x59 * abs_x293)
+        + k22 * (x29 * abs_x191 + x54 * abs_x277)
+        + k23 * (x34 * abs_x209 + x49 * abs_x261)
+        + k24 * (x39 * abs_x227 + x44 * abs_x245);
+    // blade: inertia, forces, energy
+    let x72 = r_lag_frame_xy * k25;
+    let x73 = r_lag_frame_zy * k25;
+    let x74 = k0 + r_lag_frame_yy * k25;
+    let h_blade_x = x72 * m_b;
+    let h_blade_y = x74 * m_b;
+    let h_blade_z = x73 * m_b;
+    let x75 = r_blade_xx * k26;
+    let x76 = 0.08333333333333333 * r_lag_frame_xy * k27;
+    let x77 = r_blade_xz * k28;
+    let x78 = r_blade_yx * k26;
+    let x79 = 0.08333333333333333 * r_lag_frame_yy * k27;
+    let x80 = r_blade_yz * k28;
+    let x81 = x74 * h_blade_y;
+    let x82 = x73 * h_blade_z;
+    let j_blade_xx = r_blade_xx * x75 + r_lag_frame_xy * x76 + r_blade_xz * x77 + x81
+        + x82;
+    let x83 = x72 * h_blade_x;
+    let j_blade_yy = r_blade_yx * x78 + r_lag_frame_yy * x79 + r_blade_yz * x80 + x82
+        + x83;
+    let j_blade_zz = r_blade_zx * r_blade_zx * k26
+        + r_lag_frame_zy * 0.08333333333333333 * r_lag_frame_zy * k27
+        + r_blade_zz * r_blade_zz * k28 + x81 + x83;
+    let j_blade_xy = r_blade_yx * x75 + r_lag_frame_yy * x76 + r_blade_yz * x77
+        - x74 * h_blade_x;
+    let j_blade_xz = r_blade_zx * x75 + r_lag_frame_zy * x76 + r_blade_zz * x77
+        - x73 * h_blade_x;
+    let j_blade_yz = r_blade_zx * x78 + r_lag_frame_zy * x79 + r_blade_zz * x80
+        - x73 * h_blade_y;
+    let x84 = omega_blade_z * h_blade_x - omega_blade_x * h_blade_z;
+    let x85 = omega_blade_x * j_blade_xx + omega_blade_y * j_blade_xy
+        + omega_blade_z * j_blade_xz + v_blade_z * h_blade_y;
+    let x86 = omega_blade_x * j_blade_xy + omega_blade_y * j_blade_yy
+        + omega_blade_z * j_blade_yz + v_blade_x * h_blade_z - v_blade_z * h_blade_x;
+    let x87 = omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
+        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y));
+    let x88 = v_blade_x * m_b + omega_blade_y * h_blade_z - omega_blade_z * h_blade_y;
+    let x89 = v_blade_z * m_b + omega_blade_x * h_blade_y - omega_blade_y * h_blade_x;
+    let x90 = omega_blade_y * x87 - omega_blade_z * x86 + (-(v_blade_z * x84))
+        - (x11 * x70 - x10 * x69
+            + x66 * (r_lag_frame_zy * r_blade_yz - r_lag_frame_yy * r_blade_zz)
+            + x67 * (r_lag_frame_zy * r_blade_yx - r_lag_frame_yy * r_blade_zx)
+            + (-(r_lag_frame_xy * x71)));
+    let x91 = omega_blade_z * x85 - omega_blade_x * x87 + v_blade_z * x88
+        - v_blade_x * x89
+        - (x10 * x68 - x9 * x70
+            + x66 * (r_lag_frame_xy * r_blade_zz - r_lag_frame_zy * r_blade_xz)
+            + x67 * (r_lag_frame_xy * r_blade_zx - r_lag_frame_zy * r_blade_xx)
+            + (-(r_lag_frame_yy * x71)));
+    let x92 = omega_blade_x * x86 - omega_blade_y * x85 + v_blade_x * x84
+        - (x9 * x69 - x11 * x68
+            + x66 * (r_lag_frame_yy * r_blade_xz - r_lag_frame_xy * r_blade_yz)
+            + x67 * (r_lag_frame_yy * r_blade_xx - r_lag_frame_xy * r_blade_yx)
+            + (-(r_lag_frame_zy * x71)));
+    let x93 = omega_blade_y * x89 - omega_blade_z * x84 - x68;
+    let x94 = omega_blade_x * x84 - omega_blade_y * x88 - x70;
+    // pitch_bearing -> blade: articulated inertia and bias force
+    let x95 = sl_pitch_bearing_z * h_blade_y - r_lag_frame_xy * j_blade_xx
+        - r_lag_frame_yy * j_blade_xy - r_lag_frame_zy * j_blade_xz;
+    let x96 = sl_pitch_bearing_x * h_blade_z - r_lag_frame_xy * j_blade_xy
+        - r_lag_frame_yy * j_blade_yy - r_lag_frame_zy * j_blade_yz
+        - sl_pitch_bearing_z * h_blade_x;
+    let x97 = -((r_lag_frame_xy * j_blade_xz + r_lag_frame_yy * j_blade_yz
+        + r_lag_frame_zy * j_blade_zz + sl_pitch_bearing_x * h_blade_y));
+    let x98 = r_lag_frame_zy * h_blade_y + sl_pitch_bearing_x * m_b
+        - r_lag_frame_yy * h_blade_z;
+    let x99 = r_lag_frame_xy * h_blade_z - r_lag_frame_zy * h_blade_x;
+    let x100 = r_lag_frame_yy * h_blade_x + sl_pitch_bearing_z * m_b
+        - r_lag_frame_xy * h_blade_y;
+    let inv_d_pitch_bearing = 1.0
+        / ((-((r_lag_frame_xy * x95 + r_lag_frame_yy * x96 + r_lag_frame_zy * x97)))
+            + sl_pitch_bearing_x * x98 + sl_pitch_bearing_z * x100);
+    let u_pitch_bearing = Q_theta
+        - ((-((r_lag_frame_xy * x90 + r_lag_frame_yy * x91 + r_lag_frame_zy * x92)))
+            + sl_pitch_bearing_x * x93 + sl_pitch_bearing_z * x94) - theta * k_theta;
+    let x101 = j_blade_xx - inv_d_pitch_bearing * x95 * x95;
+    let x102 = j_blade_xy - x95 * x96 * inv_d_pitch_bearing;
+    let x103 = j_blade_xz - x95 * x97 * inv_d_pitch_bearing;
+    let x104 = -(x95 * x98 * inv_d_pitch_bearing);
+    let x105 = -((h_blade_z + x95 * x99 * inv_d_pitch_bearing));
+    let x106 = h_blade_y - x95 * x100 * inv_d_pitch_bearing;
+    let x107 = j_blade_yy - inv_d_pitch_bearing * x96 * x96;
+    let x108 = j_blade_yz - x96 * x97 * inv_d_pitch_bearing;
+    let x109 = h_blade_z - x96 * x98 * inv_d_pitch_bearing;
+    let x110 = -(x96 * x99 * inv_d_pitch_bearing);
+    let x111 = -((h_blade_x + x96 * x100 * inv_d_pitch_bearing));
+    let x112 = j_blade_zz - inv_d_pitch_bearing * x97 * x97;
+    let x113 = -((h_blade_y + x97 * x98 * inv_d_pitch_bearing));
+    let x114 = h_blade_x - x97 * x99 * inv_d_pitch_bearing;
+    let x115 = -(x97 * x100 * inv_d_pitch_bearing);
+    let x116 = m_b - inv_d_pitch_bearing * x98 * x98;
+    let x117 = -(x98 * x99 * inv_d_pitch_bearing);
+    let x118 = -(x98 * x100 * inv_d_pitch_bearing);
+    let x119 = -(x99 * x100 * inv_d_pitch_bearing);
+    let x120 = m_b - inv_d_pitch_bearing * x100 * x100;
+    let x121 = inv_d_pitch_bearing * u_pitch_bearing;
+    // lag_hinge -> lag_frame: articulated inertia and bias force
+    let x122 = sin_beta * x102 + cos_beta * x103 + sl_lag_hinge_x * x104;
+    let x123 = sin_beta * x107 + cos_beta * x108 + sl_lag_hinge_x * x109;
+    let x124 = sin_beta * x108 + cos_beta * x112 + sl_lag_hinge_x * x113;
+    let x125 = sin_beta * x109 + cos_beta * x113 + sl_lag_hinge_x * x116;
+    let x126 = sin_beta * x110 + cos_beta * x114 + sl_lag_hinge_x * x117;
+    let x127 = sin_beta * x111 + cos_beta * x115 + sl_lag_hinge_x * x118;
+    let inv_d_lag_hinge = 1.0
+        / (sin_beta * x123 + cos_beta * x124 + sl_lag_hinge_x * x125);
+    let u_lag_hinge = Q_zeta
         - (sin_beta
-            * (x135 * x162 + x130 + x33 * x143 + x34 * x148 + x35 * x149 + x36 * x150
-                + x37 * x151 + x38 * x152)
+            * (x96 * x121 + x91 + x3 * x102 + x4 * x107 + x5 * x108 + x6 * x109
+                + x7 * x110 + x8 * x111)
             + cos_beta
-                * (x136 * x162 + x131 + x33 * x144 + x34 * x149 + x35 * x153 + x36 * x154
-                    + x37 * x155 + x38 * x156)
-            + x9
-                * (x137 * x162 + x132 + x33 * x145 + x34 * x150 + x35 * x154 + x36 * x157
-                    + x37 * x158 + x38 * x159)) - zeta * k_zeta - zeta_dot * c_zeta;
-    let x171 = x142 - x169 * x163 * x163;
-    let x172 = x143 - x163 * x164 * x169;
-    let x173 = x147 - x163 * x168 * x169;
-    let x174 = x152 - x164 * x168 * x169;
-    let x175 = x169 * x170;
-    let x176 = -((x173 + e_h * (x161 - x169 * x168 * x168)));
-    let x177 = (1.0 / ((-(e_h * x176)) - (-((x171 + e_h * x173)))))
+                * (x97 * x121 + x92 + x3 * x103 + x4 * x108 + x5 * x112 + x6 * x113
+                    + x7 * x114 + x8 * x115)
+            + sl_lag_hinge_x
+                * (x98 * x121 + x93 + x3 * x104 + x4 * x109 + x5 * x113 + x6 * x116
+                    + x7 * x117 + x8 * x118)) - zeta * k_zeta - zeta_dot * c_zeta;
+    let x128 = x101 - inv_d_lag_hinge * x122 * x122;
+    let x129 = x102 - x122 * x123 * inv_d_lag_hinge;
+    let x130 = x106 - x122 * x127 * inv_d_lag_hinge;
+    let x131 = x111 - x123 * x127 * inv_d_lag_hinge;
+    let x132 = inv_d_lag_hinge * u_lag_hinge;
+    // flap_hinge -> flap_frame: articulated inertia and bias force
+    let x133 = -((x130 + e_h * (x120 - inv_d_lag_hinge * x127 * x127)));
+    // flap_hinge -> flap_frame: acceleration
+    let qdd_flap_hinge = (1.0 / ((-(e_h * x133)) - (-((x128 + e_h * x130)))))
         * (Q_beta
             - ((-(e_h
-                * (x168 * x175 + x139 * x162 + x133 + x33 * x147 + x34 * x152
-                    + x35 * x156 + x36 * x159 + x37 * x160 + x38 * x161 + x13 * x173
-                    + x14 * x174 + x15 * (x156 - x165 * x168 * x169)
-                    + x16 * (x159 - x166 * x168 * x169)
-                    + x17 * (x160 - x167 * x168 * x169))))
-                - (x163 * x175 + x134 * x162 + x129 + x33 * x142 + x34 * x143
-                    + x35 * x144 + x36 * x145 + x37 * x146 + x38 * x147 + x13 * x171
-                    + x14 * x172 + x15 * (x144 - x163 * x165 * x169)
-                    + x16 * (x145 - x163 * x166 * x169)
-                    + x17 * (x146 - x163 * x167 * x169))) - beta * k_beta
-            - (x3 * (-((x172 + e_h * x174))) + x176 * g));
-    let x178 = g + (-(e_h * x177));
-    let x179 = x13 - x177;
-    let x180 = x169
-        * (x170
-            - (x163 * x179 + x18 * x164 + x15 * x165 + x16 * x166 + x17 * x167
-                + x168 * x178));
+                * (x127 * x132 + x100 * x121 + x94 + x3 * x106 + x4 * x111 + x5 * x115
+                    + x6 * x118 + x7 * x119 + x8 * x120 + alpha_lag_frame_x * x130
+                    + x1 * x131
+                    + alpha_lag_frame_z * (x115 - x124 * x127 * inv_d_lag_hinge)
+                    + a_lag_frame_x * (x118 - x125 * x127 * inv_d_lag_hinge)
+                    + a_lag_frame_y * (x119 - x126 * x127 * inv_d_lag_hinge))))
+                - (x122 * x132 + x95 * x121 + x90 + x3 * x101 + x4 * x102 + x5 * x103
+                    + x6 * x104 + x7 * x105 + x8 * x106 + alpha_lag_frame_x * x128
+                    + x1 * x129
+                    + alpha_lag_frame_z * (x103 - x122 * x124 * inv_d_lag_hinge)
+                    + a_lag_frame_x * (x104 - x122 * x125 * inv_d_lag_hinge)
+                    + a_lag_frame_y * (x105 - x122 * x126 * inv_d_lag_hinge)))
+            - beta * k_beta
+            - (alpha_flap_frame_y * (-((x129 + e_h * x131))) + x133 * g));
+    let x134 = g + (-(e_h * qdd_flap_hinge));
+    // lag_hinge -> lag_frame: acceleration
+    let x135 = alpha_lag_frame_x - qdd_flap_hinge;
+    let qdd_lag_hinge = inv_d_lag_hinge
+        * (u_lag_hinge
+            - (x122 * x135 + alpha_lag_frame_y * x123 + alpha_lag_frame_z * x124
+                + a_lag_frame_x * x125 + a_lag_frame_y * x126 + x127 * x134));
     SVector::from([
-        x177,
-        x180,
-        x140
-            * (x141
-                - (x134 * (x33 + x179) + x135 * (x34 + x18 + sin_beta * x180)
-                    + x136 * (x35 + x15 + cos_beta * x180)
-                    + x137 * (x36 + x16 + x9 * x180) + (x17 + x37) * x138
-                    + x139 * (x38 + x178))),
+        qdd_flap_hinge,
+        qdd_lag_hinge,
+        inv_d_pitch_bearing
+            * (u_pitch_bearing
+                - (x95 * (x3 + x135)
+                    + x96 * (x4 + alpha_lag_frame_y + sin_beta * qdd_lag_hinge)
+                    + x97 * (x5 + alpha_lag_frame_z + cos_beta * qdd_lag_hinge)
+                    + x98 * (x6 + a_lag_frame_x + sl_lag_hinge_x * qdd_lag_hinge)
+                    + (a_lag_frame_y + x7) * x99 + x100 * (x8 + x134))),
     ])
 }
 /// The sections' thrust (N, along the ground's `+z`) and the operating values of momentum
@@ -1491,96 +1646,101 @@ pub fn aerodynamics_with(
     let k31 = constants_.k31;
     let k32 = constants_.k32;
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
-    let x2 = -(sin_zeta);
-    let x3 = cos_beta * sin_zeta;
-    let x4 = cos_beta * cos_zeta;
-    let x5 = x1 * sin_zeta;
-    let x6 = x1 * cos_zeta;
-    let x7 = theta + theta_0;
-    let (sin_theta_0_theta, cos_theta_0_theta) = x7.sin_cos();
-    let x8 = cos_zeta * cos_theta_0_theta;
-    let x9 = -(cos_zeta * sin_theta_0_theta);
-    let x10 = x3 * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
-    let x11 = sin_beta * cos_theta_0_theta - x3 * sin_theta_0_theta;
-    let x12 = x5 * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
-    let x13 = cos_beta * cos_theta_0_theta - x5 * sin_theta_0_theta;
-    let x14 = (-(x2 * theta_dot)) - beta_dot;
-    let x15 = sin_beta * zeta_dot + (-(x4 * theta_dot));
-    let x16 = cos_beta * zeta_dot + Omega + (-(x6 * theta_dot));
-    let x17 = x8 * x_ac;
-    let x18 = x12 * x_ac;
-    let x19 = x10 * x_ac + k0;
-    let x20 = Omega * t;
-    let (sin_x79, cos_x79) = x20.sin_cos();
-    let x21 = -(((-(cos_beta * e_h)) * zeta_dot + e_h * x6 * theta_dot + x15 * x18
-        - x16 * x19 + k1 * sin_x79));
-    let x22 = -((x16 * x17 - x14 * x18 + k1 * cos_x79));
-    let x23 = k2
-        - ((-(e_h * beta_dot)) + (-(e_h * x2)) * theta_dot + x14 * x19 - x15 * x17);
-    let x24 = x4 * x16 - x6 * x15;
-    let x25 = x6 * x14 - x2 * x16;
-    let x26 = x2 * x15 - x4 * x14;
-    let x27 = x8 * x21 + x10 * x22 + x12 * x23;
-    let x28 = x8 * x24 + x10 * x25 + x12 * x26;
-    let x29 = x9 * x21 + x11 * x22 + x13 * x23;
-    let x30 = x9 * x24 + x11 * x25 + x13 * x26;
-    let x31 = x28 * k3 - x27;
-    let x32 = x29 - x30 * k3;
-    let x33 = cos_x79 * theta_1c + sin_x79 * theta_1s;
-    let abs_x122 = blade_core::dual::abs(x31);
-    let sign_x122 = blade_core::dual::sign(x31);
-    let x34 = x32 + x31 * x33;
-    let x35 = x28 * k8 - x27;
-    let x36 = x29 - x30 * k8;
-    let abs_x147 = blade_core::dual::abs(x35);
-    let sign_x147 = blade_core::dual::sign(x35);
-    let x37 = x36 + x33 * x35;
-    let x38 = x28 * k11 - x27;
-    let x39 = x29 - x30 * k11;
-    let abs_x165 = blade_core::dual::abs(x38);
-    let sign_x165 = blade_core::dual::sign(x38);
-    let x40 = x39 + x33 * x38;
-    let x41 = x28 * k14 - x27;
-    let x42 = x29 - x30 * k14;
-    let abs_x183 = blade_core::dual::abs(x41);
-    let sign_x183 = blade_core::dual::sign(x41);
-    let x43 = x42 + x33 * x41;
-    let x44 = x28 * k17 - x27;
-    let x45 = x29 - x30 * k17;
-    let abs_x201 = blade_core::dual::abs(x44);
-    let sign_x201 = blade_core::dual::sign(x44);
-    let x46 = x45 + x33 * x44;
-    let x47 = x28 * k18 - x27;
-    let x48 = x29 - x30 * k18;
-    let abs_x217 = blade_core::dual::abs(x47);
-    let sign_x217 = blade_core::dual::sign(x47);
-    let x49 = x48 + x33 * x47;
-    let x50 = x28 * k19 - x27;
-    let x51 = x29 - x30 * k19;
-    let abs_x233 = blade_core::dual::abs(x50);
-    let sign_x233 = blade_core::dual::sign(x50);
-    let x52 = x51 + x33 * x50;
-    let x53 = x28 * k20 - x27;
-    let x54 = x29 - x30 * k20;
-    let abs_x249 = blade_core::dual::abs(x53);
-    let sign_x249 = blade_core::dual::sign(x53);
-    let x55 = x54 + x33 * x53;
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yx = cos_beta * sin_zeta;
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let x1 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_xz = -(cos_zeta * sin_theta_0_theta);
+    let r_blade_yx = r_lag_frame_yx * cos_theta_0_theta + sin_beta * sin_theta_0_theta;
+    let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
+    let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
+    let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = sin_beta * zeta_dot + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = cos_beta * zeta_dot + Omega + (-(r_lag_frame_zy * theta_dot));
+    // blade: aerodynamic section
+    let x2 = r_blade_xx * x_ac;
+    let x3 = r_blade_zx * x_ac;
+    let x4 = r_blade_yx * x_ac + k0;
+    let x5 = Omega * t;
+    let (sin_x79, cos_x79) = x5.sin_cos();
+    let x6 = -(((-(cos_beta * e_h)) * zeta_dot + e_h * r_lag_frame_zy * theta_dot
+        + omega_blade_y * x3 - omega_blade_z * x4 + k1 * sin_x79));
+    let x7 = -((omega_blade_z * x2 - omega_blade_x * x3 + k1 * cos_x79));
+    let x8 = k2
+        - ((-(e_h * beta_dot)) + (-(e_h * r_lag_frame_xy)) * theta_dot
+            + omega_blade_x * x4 - omega_blade_y * x2);
+    let x9 = r_lag_frame_yy * omega_blade_z - r_lag_frame_zy * omega_blade_y;
+    let x10 = r_lag_frame_zy * omega_blade_x - r_lag_frame_xy * omega_blade_z;
+    let x11 = r_lag_frame_xy * omega_blade_y - r_lag_frame_yy * omega_blade_x;
+    let x12 = r_blade_xx * x6 + r_blade_yx * x7 + r_blade_zx * x8;
+    let x13 = r_blade_xx * x9 + r_blade_yx * x10 + r_blade_zx * x11;
+    let x14 = r_blade_xz * x6 + r_blade_yz * x7 + r_blade_zz * x8;
+    let x15 = r_blade_xz * x9 + r_blade_yz * x10 + r_blade_zz * x11;
+    let x16 = x13 * k3 - x12;
+    let x17 = x14 - x15 * k3;
+    let x18 = cos_x79 * theta_1c + sin_x79 * theta_1s;
+    let abs_x122 = blade_core::dual::abs(x16);
+    let sign_x122 = blade_core::dual::sign(x16);
+    let x19 = x17 + x16 * x18;
+    let x20 = x13 * k8 - x12;
+    let x21 = x14 - x15 * k8;
+    let abs_x147 = blade_core::dual::abs(x20);
+    let sign_x147 = blade_core::dual::sign(x20);
+    let x22 = x21 + x18 * x20;
+    let x23 = x13 * k11 - x12;
+    let x24 = x14 - x15 * k11;
+    let abs_x165 = blade_core::dual::abs(x23);
+    let sign_x165 = blade_core::dual::sign(x23);
+    let x25 = x24 + x18 * x23;
+    let x26 = x13 * k14 - x12;
+    let x27 = x14 - x15 * k14;
+    let abs_x183 = blade_core::dual::abs(x26);
+    let sign_x183 = blade_core::dual::sign(x26);
+    let x28 = x27 + x18 * x26;
+    let x29 = x13 * k17 - x12;
+    let x30 = x14 - x15 * k17;
+    let abs_x201 = blade_core::dual::abs(x29);
+    let sign_x201 = blade_core::dual::sign(x29);
+    let x31 = x30 + x18 * x29;
+    let x32 = x13 * k18 - x12;
+    let x33 = x14 - x15 * k18;
+    let abs_x217 = blade_core::dual::abs(x32);
+    let sign_x217 = blade_core::dual::sign(x32);
+    let x34 = x33 + x18 * x32;
+    let x35 = x13 * k19 - x12;
+    let x36 = x14 - x15 * k19;
+    let abs_x233 = blade_core::dual::abs(x35);
+    let sign_x233 = blade_core::dual::sign(x35);
+    let x37 = x36 + x18 * x35;
+    let x38 = x13 * k20 - x12;
+    let x39 = x14 - x15 * k20;
+    let abs_x249 = blade_core::dual::abs(x38);
+    let sign_x249 = blade_core::dual::sign(x38);
+    let x40 = x39 + x18 * x38;
     [
-        x13
-            * (abs_x122 * x34 * k4 + abs_x147 * x37 * k9 + abs_x165 * x40 * k12
-                + abs_x183 * x43 * k15 + k15 * abs_x201 * x46 + k12 * abs_x217 * x49
-                + k9 * abs_x233 * x52 + k4 * abs_x249 * x55)
-            + x12
-                * (k7 * (x32 * sign_x122 * x34 * k5 - x31 * abs_x122 * k6)
-                    + k10 * (k5 * x36 * sign_x147 * x37 - k6 * x35 * abs_x147)
-                    + k13 * (k5 * x39 * sign_x165 * x40 - k6 * x38 * abs_x165)
-                    + k16 * (k5 * x42 * sign_x183 * x43 - k6 * x41 * abs_x183)
-                    + k16 * (k5 * x45 * sign_x201 * x46 - k6 * x44 * abs_x201)
-                    + k13 * (k5 * x48 * sign_x217 * x49 - k6 * x47 * abs_x217)
-                    + k10 * (k5 * x51 * sign_x233 * x52 - k6 * x50 * abs_x233)
-                    + k7 * (k5 * x54 * sign_x249 * x55 - k6 * x53 * abs_x249)),
+        r_blade_zz
+            * (abs_x122 * x19 * k4 + abs_x147 * x22 * k9 + abs_x165 * x25 * k12
+                + abs_x183 * x28 * k15 + k15 * abs_x201 * x31 + k12 * abs_x217 * x34
+                + k9 * abs_x233 * x37 + k4 * abs_x249 * x40)
+            + r_blade_zx
+                * (k7 * (x17 * sign_x122 * x19 * k5 - x16 * abs_x122 * k6)
+                    + k10 * (k5 * x21 * sign_x147 * x22 - k6 * x20 * abs_x147)
+                    + k13 * (k5 * x24 * sign_x165 * x25 - k6 * x23 * abs_x165)
+                    + k16 * (k5 * x27 * sign_x183 * x28 - k6 * x26 * abs_x183)
+                    + k16 * (k5 * x30 * sign_x201 * x31 - k6 * x29 * abs_x201)
+                    + k13 * (k5 * x33 * sign_x217 * x34 - k6 * x32 * abs_x217)
+                    + k10 * (k5 * x36 * sign_x233 * x37 - k6 * x35 * abs_x233)
+                    + k7 * (k5 * x39 * sign_x249 * x40 - k6 * x38 * abs_x249)),
         k30,
         k31,
         N_b,

@@ -129,7 +129,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(5),
         inflow: Some(14),
     },
-    fingerprint: "fnv1a64:6a9e2cfb8e76ea8c",
+    fingerprint: "fnv1a64:0760acdcbbac2d95",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -562,59 +562,68 @@ pub fn mass_matrix_and_forces_with(
     let k34 = constants_.k34;
     let k35 = constants_.k35;
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
-    let x3 = t * Omega;
-    let (sin_x12, cos_x12) = x3.sin_cos();
-    let x4 = k2 - k1 * sin_x12;
-    let x5 = cos_beta * Omega;
-    let x6 = sin_beta * (-(k1 * cos_x12)) + cos_beta * (k3 - (x2 + e_h * beta_dot));
-    let x7 = sin_beta * (-(x1 * beta_dot)) + cos_beta * cos_beta * beta_dot;
-    let x8 = x5 * k4 - x4;
-    let x9 = cos_x12 * theta_1c;
-    let x10 = sin_x12 * theta_1s;
-    let abs_x35 = blade_core::dual::abs(x8);
-    let x11 = abs_x35 * (x6 - x7 * k4 + x8 * (x9 + x10 + k5)) * k6;
-    let x12 = x5 * k10 - x4;
-    let abs_x52 = blade_core::dual::abs(x12);
-    let x13 = abs_x52 * (x6 - x7 * k10 + x12 * (x9 + x10 + k11)) * k12;
-    let x14 = x5 * k14 - x4;
-    let abs_x65 = blade_core::dual::abs(x14);
-    let x15 = abs_x65 * (x6 - x7 * k14 + x14 * (x9 + x10 + k15)) * k16;
-    let x16 = x5 * k18 - x4;
-    let abs_x78 = blade_core::dual::abs(x16);
-    let x17 = abs_x78 * (x6 - x7 * k18 + x16 * (x9 + x10 + k19)) * k20;
-    let x18 = x5 * k22 - x4;
-    let abs_x91 = blade_core::dual::abs(x18);
-    let x19 = k20 * abs_x91 * (x6 - x7 * k22 + x18 * (x9 + x10 + k23));
-    let x20 = x5 * k24 - x4;
-    let abs_x103 = blade_core::dual::abs(x20);
-    let x21 = k16 * abs_x103 * (x6 - x7 * k24 + x20 * (x9 + x10 + k25));
-    let x22 = x5 * k26 - x4;
-    let abs_x115 = blade_core::dual::abs(x22);
-    let x23 = k12 * abs_x115 * (x6 - x7 * k26 + x22 * (x9 + x10 + k27));
-    let x24 = x5 * k28 - x4;
-    let abs_x127 = blade_core::dual::abs(x24);
-    let x25 = k6 * abs_x127 * (x6 - x7 * k28 + x24 * (x9 + x10 + k29));
-    let x26 = cos_beta * (x11 + x13 + x15 + x17 + x19 + x21 + x23 + x25);
-    let x27 = x1 * k30;
-    let x28 = cos_beta * k30 + k31;
-    let x29 = x28 * m_b;
-    let x30 = x27 * m_b;
-    let x31 = beta_dot * x30;
+    // flap_hinge -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_zy = -(sin_beta);
+    let v_blade_z = -(e_h * beta_dot);
+    let x1 = t * Omega;
+    let (sin_x12, cos_x12) = x1.sin_cos();
+    // blade: aerodynamic section
+    let x2 = k2 - k1 * sin_x12;
+    let x3 = cos_beta * Omega;
+    let x4 = sin_beta * (-(k1 * cos_x12))
+        + cos_beta * (k3 - (v_blade_z + e_h * beta_dot));
+    let x5 = sin_beta * (-(r_blade_zy * beta_dot)) + cos_beta * cos_beta * beta_dot;
+    let x6 = x3 * k4 - x2;
+    let x7 = cos_x12 * theta_1c;
+    let x8 = sin_x12 * theta_1s;
+    let abs_x35 = blade_core::dual::abs(x6);
+    let x9 = abs_x35 * (x4 - x5 * k4 + x6 * (x7 + x8 + k5)) * k6;
+    let x10 = x3 * k10 - x2;
+    let abs_x52 = blade_core::dual::abs(x10);
+    let x11 = abs_x52 * (x4 - x5 * k10 + x10 * (x7 + x8 + k11)) * k12;
+    let x12 = x3 * k14 - x2;
+    let abs_x65 = blade_core::dual::abs(x12);
+    let x13 = abs_x65 * (x4 - x5 * k14 + x12 * (x7 + x8 + k15)) * k16;
+    let x14 = x3 * k18 - x2;
+    let abs_x78 = blade_core::dual::abs(x14);
+    let x15 = abs_x78 * (x4 - x5 * k18 + x14 * (x7 + x8 + k19)) * k20;
+    let x16 = x3 * k22 - x2;
+    let abs_x91 = blade_core::dual::abs(x16);
+    let x17 = k20 * abs_x91 * (x4 - x5 * k22 + x16 * (x7 + x8 + k23));
+    let x18 = x3 * k24 - x2;
+    let abs_x103 = blade_core::dual::abs(x18);
+    let x19 = k16 * abs_x103 * (x4 - x5 * k24 + x18 * (x7 + x8 + k25));
+    let x20 = x3 * k26 - x2;
+    let abs_x115 = blade_core::dual::abs(x20);
+    let x21 = k12 * abs_x115 * (x4 - x5 * k26 + x20 * (x7 + x8 + k27));
+    let x22 = x3 * k28 - x2;
+    let abs_x127 = blade_core::dual::abs(x22);
+    let x23 = k6 * abs_x127 * (x4 - x5 * k28 + x22 * (x7 + x8 + k29));
+    let x24 = cos_beta * (x9 + x11 + x13 + x15 + x17 + x19 + x21 + x23);
+    // blade: inertia, forces, energy
+    let x25 = r_blade_zy * k30;
+    let x26 = cos_beta * k30 + k31;
+    let h_blade_y = x26 * m_b;
+    let h_blade_z = x25 * m_b;
+    let x27 = beta_dot * h_blade_z;
     (
         SMatrix::from([
-            [(-(e_h * (k35 - x29))) - ((-(e_h * x29)) - (x28 * x29 + x27 * x30 + k32))],
+            [
+                (-(e_h * (k35 - h_blade_y)))
+                    - ((-(e_h * h_blade_y)) - (x26 * h_blade_y + x25 * h_blade_z + k32)),
+            ],
         ]),
         SVector::from([
-            -(((-(e_h * ((-(beta_dot * x31)) - x26)))
+            -(((-(e_h * ((-(beta_dot * x27)) - x24)))
                 - ((-(Omega * Omega
-                    * (x1 * 0.08333333333333333 * cos_beta * k33
-                        + cos_beta * sin_beta * k34 - x27 * x29))) + (-(x2 * x31))
-                    - ((-(e_h * x26))
-                        + (k4 * x11 + k10 * x13 + k14 * x15 + k18 * x17 + k22 * x19
-                            + k24 * x21 + k26 * x23 + k28 * x25)
-                            * (sin_beta * x1 - cos_beta * cos_beta))) + beta * k_beta)),
+                    * (r_blade_zy * 0.08333333333333333 * cos_beta * k33
+                        + cos_beta * sin_beta * k34 - x25 * h_blade_y)))
+                    + (-(v_blade_z * x27))
+                    - ((-(e_h * x24))
+                        + (k4 * x9 + k10 * x11 + k14 * x13 + k18 * x15 + k22 * x17
+                            + k24 * x19 + k26 * x21 + k28 * x23)
+                            * (sin_beta * r_blade_zy - cos_beta * cos_beta)))
+                + beta * k_beta)),
         ]),
     )
 }
@@ -664,52 +673,58 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k33 = S::from(constants_.k33);
     let k34 = S::from(constants_.k34);
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
-    let x3 = t * Omega;
-    let (sin_x12, cos_x12) = x3.sin_cos();
-    let x4 = k2 - k1 * sin_x12;
-    let x5 = cos_beta * Omega;
-    let x6 = sin_beta * (-(k1 * cos_x12)) + cos_beta * (k3 - (x2 + e_h * beta_dot));
-    let x7 = sin_beta * (-(x1 * beta_dot)) + cos_beta * cos_beta * beta_dot;
-    let x8 = x5 * k4 - x4;
-    let x9 = cos_x12 * theta_1c;
-    let x10 = sin_x12 * theta_1s;
-    let abs_x35 = blade_core::dual::abs(x8);
-    let x11 = abs_x35 * (x6 - x7 * k4 + x8 * (x9 + x10 + k5)) * k6;
-    let x12 = x5 * k10 - x4;
-    let abs_x52 = blade_core::dual::abs(x12);
-    let x13 = abs_x52 * (x6 - x7 * k10 + x12 * (x9 + x10 + k11)) * k12;
-    let x14 = x5 * k14 - x4;
-    let abs_x65 = blade_core::dual::abs(x14);
-    let x15 = abs_x65 * (x6 - x7 * k14 + x14 * (x9 + x10 + k15)) * k16;
-    let x16 = x5 * k18 - x4;
-    let abs_x78 = blade_core::dual::abs(x16);
-    let x17 = abs_x78 * (x6 - x7 * k18 + x16 * (x9 + x10 + k19)) * k20;
-    let x18 = x5 * k22 - x4;
-    let abs_x91 = blade_core::dual::abs(x18);
-    let x19 = k20 * abs_x91 * (x6 - x7 * k22 + x18 * (x9 + x10 + k23));
-    let x20 = x5 * k24 - x4;
-    let abs_x103 = blade_core::dual::abs(x20);
-    let x21 = k16 * abs_x103 * (x6 - x7 * k24 + x20 * (x9 + x10 + k25));
-    let x22 = x5 * k26 - x4;
-    let abs_x115 = blade_core::dual::abs(x22);
-    let x23 = k12 * abs_x115 * (x6 - x7 * k26 + x22 * (x9 + x10 + k27));
-    let x24 = x5 * k28 - x4;
-    let abs_x127 = blade_core::dual::abs(x24);
-    let x25 = k6 * abs_x127 * (x6 - x7 * k28 + x24 * (x9 + x10 + k29));
-    let x26 = cos_beta * (x11 + x13 + x15 + x17 + x19 + x21 + x23 + x25);
-    let x27 = x1 * k30;
-    let x28 = beta_dot * x27 * m_b;
+    // flap_hinge -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_zy = -(sin_beta);
+    let v_blade_z = -(e_h * beta_dot);
+    let x1 = t * Omega;
+    let (sin_x12, cos_x12) = x1.sin_cos();
+    // blade: aerodynamic section
+    let x2 = k2 - k1 * sin_x12;
+    let x3 = cos_beta * Omega;
+    let x4 = sin_beta * (-(k1 * cos_x12))
+        + cos_beta * (k3 - (v_blade_z + e_h * beta_dot));
+    let x5 = sin_beta * (-(r_blade_zy * beta_dot)) + cos_beta * cos_beta * beta_dot;
+    let x6 = x3 * k4 - x2;
+    let x7 = cos_x12 * theta_1c;
+    let x8 = sin_x12 * theta_1s;
+    let abs_x35 = blade_core::dual::abs(x6);
+    let x9 = abs_x35 * (x4 - x5 * k4 + x6 * (x7 + x8 + k5)) * k6;
+    let x10 = x3 * k10 - x2;
+    let abs_x52 = blade_core::dual::abs(x10);
+    let x11 = abs_x52 * (x4 - x5 * k10 + x10 * (x7 + x8 + k11)) * k12;
+    let x12 = x3 * k14 - x2;
+    let abs_x65 = blade_core::dual::abs(x12);
+    let x13 = abs_x65 * (x4 - x5 * k14 + x12 * (x7 + x8 + k15)) * k16;
+    let x14 = x3 * k18 - x2;
+    let abs_x78 = blade_core::dual::abs(x14);
+    let x15 = abs_x78 * (x4 - x5 * k18 + x14 * (x7 + x8 + k19)) * k20;
+    let x16 = x3 * k22 - x2;
+    let abs_x91 = blade_core::dual::abs(x16);
+    let x17 = k20 * abs_x91 * (x4 - x5 * k22 + x16 * (x7 + x8 + k23));
+    let x18 = x3 * k24 - x2;
+    let abs_x103 = blade_core::dual::abs(x18);
+    let x19 = k16 * abs_x103 * (x4 - x5 * k24 + x18 * (x7 + x8 + k25));
+    let x20 = x3 * k26 - x2;
+    let abs_x115 = blade_core::dual::abs(x20);
+    let x21 = k12 * abs_x115 * (x4 - x5 * k26 + x20 * (x7 + x8 + k27));
+    let x22 = x3 * k28 - x2;
+    let abs_x127 = blade_core::dual::abs(x22);
+    let x23 = k6 * abs_x127 * (x4 - x5 * k28 + x22 * (x7 + x8 + k29));
+    let x24 = cos_beta * (x9 + x11 + x13 + x15 + x17 + x19 + x21 + x23);
+    // blade: inertia, forces, energy
+    let x25 = r_blade_zy * k30;
+    let x26 = beta_dot * x25 * m_b;
     [
-        -(((-(e_h * ((-(beta_dot * x28)) - x26)))
+        -(((-(e_h * ((-(beta_dot * x26)) - x24)))
             - ((-(Omega * Omega
-                * (x1 * cos_beta * k33 * 0.08333333333333333 + cos_beta * sin_beta * k34
-                    - x27 * (cos_beta * k30 + k31) * m_b))) + (-(x2 * x28))
-                - ((-(e_h * x26))
-                    + (k4 * x11 + k10 * x13 + k14 * x15 + k18 * x17 + k22 * x19
-                        + k24 * x21 + k26 * x23 + k28 * x25)
-                        * (sin_beta * x1 - cos_beta * cos_beta))) + beta * k_beta)),
+                * (r_blade_zy * cos_beta * k33 * 0.08333333333333333
+                    + cos_beta * sin_beta * k34 - x25 * (cos_beta * k30 + k31) * m_b)))
+                + (-(v_blade_z * x26))
+                - ((-(e_h * x24))
+                    + (k4 * x9 + k10 * x11 + k14 * x13 + k18 * x15 + k22 * x17
+                        + k24 * x19 + k26 * x21 + k28 * x23)
+                        * (sin_beta * r_blade_zy - cos_beta * cos_beta)))
+            + beta * k_beta)),
     ]
 }
 /// Kinetic energy `T`, potential energy `V` and the kinetic energy `T0` of the prescribed
@@ -731,20 +746,26 @@ pub fn energy_parts(
     let k33 = constants_.k33;
     let k34 = constants_.k34;
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
-    let x3 = x1 * k30;
-    let x4 = cos_beta * k30 + k31;
-    let x5 = x4 * m_b;
-    let x6 = x4 * x5;
-    let x7 = Omega
-        * (x1 * 0.08333333333333333 * x1 * k33 + cos_beta * cos_beta * k34 + x6) * Omega;
+    // flap_hinge -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_zy = -(sin_beta);
+    let v_blade_z = -(e_h * beta_dot);
+    // blade: inertia, forces, energy
+    let x1 = r_blade_zy * k30;
+    let x2 = cos_beta * k30 + k31;
+    let h_blade_y = x2 * m_b;
+    let x3 = x2 * h_blade_y;
+    let x4 = Omega
+        * (r_blade_zy * 0.08333333333333333 * r_blade_zy * k33
+            + cos_beta * cos_beta * k34 + x3) * Omega;
     [
         0.5
-            * (x7 - beta_dot * ((-(beta_dot * (x6 + x3 * x3 * m_b + k32))) + x2 * x5)
-                + x2 * (x2 * m_b + (-(beta_dot * x5)))),
+            * (x4
+                - beta_dot
+                    * ((-(beta_dot * (x3 + x1 * x1 * m_b + k32)))
+                        + v_blade_z * h_blade_y)
+                + v_blade_z * (v_blade_z * m_b + (-(beta_dot * h_blade_y)))),
         0.5 * k_beta * beta * beta,
-        0.5 * x7,
+        0.5 * x4,
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -793,57 +814,65 @@ pub fn acceleration_with(
     let k35 = constants_.k35;
     let Q_beta = qext[0];
     let (sin_beta, cos_beta) = beta.sin_cos();
-    let x1 = -(sin_beta);
-    let x2 = -(e_h * beta_dot);
-    let x3 = t * Omega;
-    let (sin_x12, cos_x12) = x3.sin_cos();
-    let x4 = k2 - k1 * sin_x12;
-    let x5 = cos_beta * Omega;
-    let x6 = sin_beta * (-(k1 * cos_x12)) + cos_beta * (k3 - (x2 + e_h * beta_dot));
-    let x7 = sin_beta * (-(x1 * beta_dot)) + cos_beta * cos_beta * beta_dot;
-    let x8 = x5 * k4 - x4;
-    let x9 = cos_x12 * theta_1c;
-    let x10 = sin_x12 * theta_1s;
-    let abs_x35 = blade_core::dual::abs(x8);
-    let x11 = abs_x35 * (x6 - x7 * k4 + x8 * (x9 + x10 + k5)) * k6;
-    let x12 = x5 * k10 - x4;
-    let abs_x52 = blade_core::dual::abs(x12);
-    let x13 = abs_x52 * (x6 - x7 * k10 + x12 * (x9 + x10 + k11)) * k12;
-    let x14 = x5 * k14 - x4;
-    let abs_x65 = blade_core::dual::abs(x14);
-    let x15 = abs_x65 * (x6 - x7 * k14 + x14 * (x9 + x10 + k15)) * k16;
-    let x16 = x5 * k18 - x4;
-    let abs_x78 = blade_core::dual::abs(x16);
-    let x17 = abs_x78 * (x6 - x7 * k18 + x16 * (x9 + x10 + k19)) * k20;
-    let x18 = x5 * k22 - x4;
-    let abs_x91 = blade_core::dual::abs(x18);
-    let x19 = k20 * abs_x91 * (x6 - x7 * k22 + x18 * (x9 + x10 + k23));
-    let x20 = x5 * k24 - x4;
-    let abs_x103 = blade_core::dual::abs(x20);
-    let x21 = k16 * abs_x103 * (x6 - x7 * k24 + x20 * (x9 + x10 + k25));
-    let x22 = x5 * k26 - x4;
-    let abs_x115 = blade_core::dual::abs(x22);
-    let x23 = k12 * abs_x115 * (x6 - x7 * k26 + x22 * (x9 + x10 + k27));
-    let x24 = x5 * k28 - x4;
-    let abs_x127 = blade_core::dual::abs(x24);
-    let x25 = k6 * abs_x127 * (x6 - x7 * k28 + x24 * (x9 + x10 + k29));
-    let x26 = cos_beta * (x11 + x13 + x15 + x17 + x19 + x21 + x23 + x25);
-    let x27 = x1 * k30;
-    let x28 = cos_beta * k30 + k31;
-    let x29 = x28 * m_b;
-    let x30 = x27 * m_b;
-    let x31 = beta_dot * x30;
+    // flap_hinge -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_zy = -(sin_beta);
+    let v_blade_z = -(e_h * beta_dot);
+    let x1 = t * Omega;
+    let (sin_x12, cos_x12) = x1.sin_cos();
+    // blade: aerodynamic section
+    let x2 = k2 - k1 * sin_x12;
+    let x3 = cos_beta * Omega;
+    let x4 = sin_beta * (-(k1 * cos_x12))
+        + cos_beta * (k3 - (v_blade_z + e_h * beta_dot));
+    let x5 = sin_beta * (-(r_blade_zy * beta_dot)) + cos_beta * cos_beta * beta_dot;
+    let x6 = x3 * k4 - x2;
+    let x7 = cos_x12 * theta_1c;
+    let x8 = sin_x12 * theta_1s;
+    let abs_x35 = blade_core::dual::abs(x6);
+    let x9 = abs_x35 * (x4 - x5 * k4 + x6 * (x7 + x8 + k5)) * k6;
+    let x10 = x3 * k10 - x2;
+    let abs_x52 = blade_core::dual::abs(x10);
+    let x11 = abs_x52 * (x4 - x5 * k10 + x10 * (x7 + x8 + k11)) * k12;
+    let x12 = x3 * k14 - x2;
+    let abs_x65 = blade_core::dual::abs(x12);
+    let x13 = abs_x65 * (x4 - x5 * k14 + x12 * (x7 + x8 + k15)) * k16;
+    let x14 = x3 * k18 - x2;
+    let abs_x78 = blade_core::dual::abs(x14);
+    let x15 = abs_x78 * (x4 - x5 * k18 + x14 * (x7 + x8 + k19)) * k20;
+    let x16 = x3 * k22 - x2;
+    let abs_x91 = blade_core::dual::abs(x16);
+    let x17 = k20 * abs_x91 * (x4 - x5 * k22 + x16 * (x7 + x8 + k23));
+    let x18 = x3 * k24 - x2;
+    let abs_x103 = blade_core::dual::abs(x18);
+    let x19 = k16 * abs_x103 * (x4 - x5 * k24 + x18 * (x7 + x8 + k25));
+    let x20 = x3 * k26 - x2;
+    let abs_x115 = blade_core::dual::abs(x20);
+    let x21 = k12 * abs_x115 * (x4 - x5 * k26 + x20 * (x7 + x8 + k27));
+    let x22 = x3 * k28 - x2;
+    let abs_x127 = blade_core::dual::abs(x22);
+    let x23 = k6 * abs_x127 * (x4 - x5 * k28 + x22 * (x7 + x8 + k29));
+    let x24 = cos_beta * (x9 + x11 + x13 + x15 + x17 + x19 + x21 + x23);
+    // blade: inertia, forces, energy
+    let x25 = r_blade_zy * k30;
+    let x26 = cos_beta * k30 + k31;
+    let h_blade_y = x26 * m_b;
+    let h_blade_z = x25 * m_b;
+    let x27 = beta_dot * h_blade_z;
     SVector::from([
-        (1.0 / ((-(e_h * (k35 - x29))) - (-((x28 * x29 + x27 * x30 + k32 + e_h * x29)))))
+        (1.0
+            / ((-(e_h * (k35 - h_blade_y)))
+                - (-((x26 * h_blade_y + x25 * h_blade_z + k32 + e_h * h_blade_y)))))
             * (Q_beta
-                - ((-(e_h * ((-(beta_dot * x31)) - x26)))
+                - ((-(e_h * ((-(beta_dot * x27)) - x24)))
                     - ((-(Omega * Omega
-                        * (x1 * 0.08333333333333333 * cos_beta * k33
-                            + cos_beta * sin_beta * k34 - x27 * x29))) + (-(x2 * x31))
-                        - ((-(e_h * x26))
-                            + (k4 * x11 + k10 * x13 + k14 * x15 + k18 * x17 + k22 * x19
-                                + k24 * x21 + k26 * x23 + k28 * x25)
-                                * (sin_beta * x1 - cos_beta * cos_beta)))) - beta * k_beta),
+                        * (r_blade_zy * 0.08333333333333333 * cos_beta * k33
+                            + cos_beta * sin_beta * k34 - x25 * h_blade_y)))
+                        + (-(v_blade_z * x27))
+                        - ((-(e_h * x24))
+                            + (k4 * x9 + k10 * x11 + k14 * x13 + k18 * x15 + k22 * x17
+                                + k24 * x19 + k26 * x21 + k28 * x23)
+                                * (sin_beta * r_blade_zy - cos_beta * cos_beta))))
+                - beta * k_beta),
     ])
 }
 /// The sections' thrust (N, along the ground's `+z`) and the operating values of momentum
@@ -889,6 +918,7 @@ pub fn aerodynamics_with(
     let (sin_beta, cos_beta) = beta.sin_cos();
     let x1 = t * Omega;
     let (sin_x12, cos_x12) = x1.sin_cos();
+    // blade: aerodynamic section
     let x2 = k2 - k1 * sin_x12;
     let x3 = cos_beta * Omega;
     let x4 = sin_beta * (-(k1 * cos_x12))

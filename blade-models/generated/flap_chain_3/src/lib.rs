@@ -129,7 +129,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(2),
         inflow: None,
     },
-    fingerprint: "fnv1a64:ccbf63ab67501e5f",
+    fingerprint: "fnv1a64:350aa82f19baf422",
     derivation: blade_core::Derivation::Closed,
     bodies: &[
         blade_core::BodyInfo {

@@ -129,7 +129,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(8),
         inflow: None,
     },
-    fingerprint: "fnv1a64:ba79fe34072c3b74",
+    fingerprint: "fnv1a64:fb4f1ccd345d3411",
     derivation: blade_core::Derivation::Closed,
     bodies: &[],
     joints: &[],

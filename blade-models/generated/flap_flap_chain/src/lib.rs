@@ -129,7 +129,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(8),
         inflow: None,
     },
-    fingerprint: "fnv1a64:70de00109837f33d",
+    fingerprint: "fnv1a64:09b3fd29d47cef55",
     derivation: blade_core::Derivation::Closed,
     bodies: &[],
     joints: &[],

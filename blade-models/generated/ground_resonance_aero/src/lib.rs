@@ -207,7 +207,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: Some(19),
     },
-    fingerprint: "fnv1a64:0e11ddae3ba461ab",
+    fingerprint: "fnv1a64:9be8eb0b96c40cc3",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -697,392 +697,434 @@ pub fn mass_matrix_and_forces_with(
     let k16 = constants_.k16;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = -(sin_x2);
-    let x3 = Omega * y_h + x_h_dot;
-    let x4 = (-(Omega * x_h)) + y_h_dot;
-    let x5 = Omega * y_h_dot;
-    let x6 = -(Omega * x_h_dot);
-    let x7 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x7.sin_cos();
-    let x8 = -(sin_x19);
-    let x9 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x9.sin_cos();
-    let x10 = -(sin_x26);
-    let x11 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x33, cos_x33) = x11.sin_cos();
-    let x12 = -(sin_x33);
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xy = -(sin_x2);
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xy = -(sin_x19);
+    let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x26, cos_x26) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xy = -(sin_x26);
+    let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x33, cos_x33) = x4.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xy = -(sin_x33);
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x13 = cos_x2 * cos_zeta_1;
-    let x14 = x13 + x2 * sin_zeta_1;
-    let x15 = cos_x2 * sin_zeta_1;
-    let x16 = x2 * cos_zeta_1 - x15;
-    let x17 = x15 + sin_x2 * cos_zeta_1;
-    let x18 = x13 - sin_x2 * sin_zeta_1;
-    let x19 = x_h + cos_x2 * e_h;
-    let x20 = y_h + sin_x2 * e_h;
-    let x21 = Omega + zeta_1_dot;
-    let x22 = x3 + x20 * zeta_1_dot;
-    let x23 = x4 + (-(x19 * zeta_1_dot));
-    let x24 = x5 + zeta_1_dot * (x4 + Omega * x19);
-    let x25 = x6 + zeta_1_dot * (Omega * x20 - x3);
+    let x5 = cos_x2 * cos_zeta_1;
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xx = x5 + r_azimuth_1_xy * sin_zeta_1;
+    let x6 = cos_x2 * sin_zeta_1;
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - x6;
+    let r_blade_1_yx = x6 + sin_x2 * cos_zeta_1;
+    let r_blade_1_yy = x5 - sin_x2 * sin_zeta_1;
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x26 = cos_x19 * cos_zeta_2;
-    let x27 = x26 + x8 * sin_zeta_2;
-    let x28 = cos_x19 * sin_zeta_2;
-    let x29 = x8 * cos_zeta_2 - x28;
-    let x30 = x28 + sin_x19 * cos_zeta_2;
-    let x31 = x26 - sin_x19 * sin_zeta_2;
-    let x32 = x_h + cos_x19 * e_h;
-    let x33 = y_h + sin_x19 * e_h;
-    let x34 = Omega + zeta_2_dot;
-    let x35 = x3 + x33 * zeta_2_dot;
-    let x36 = x4 + (-(x32 * zeta_2_dot));
-    let x37 = x5 + zeta_2_dot * (x4 + Omega * x32);
-    let x38 = x6 + zeta_2_dot * (Omega * x33 - x3);
+    let x7 = cos_x19 * cos_zeta_2;
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xx = x7 + r_azimuth_2_xy * sin_zeta_2;
+    let x8 = cos_x19 * sin_zeta_2;
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - x8;
+    let r_blade_2_yx = x8 + sin_x19 * cos_zeta_2;
+    let r_blade_2_yy = x7 - sin_x19 * sin_zeta_2;
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x39 = cos_x26 * cos_zeta_3;
-    let x40 = x39 + x10 * sin_zeta_3;
-    let x41 = cos_x26 * sin_zeta_3;
-    let x42 = x10 * cos_zeta_3 - x41;
-    let x43 = x41 + sin_x26 * cos_zeta_3;
-    let x44 = x39 - sin_x26 * sin_zeta_3;
-    let x45 = x_h + cos_x26 * e_h;
-    let x46 = y_h + sin_x26 * e_h;
-    let x47 = Omega + zeta_3_dot;
-    let x48 = x3 + x46 * zeta_3_dot;
-    let x49 = x4 + (-(x45 * zeta_3_dot));
-    let x50 = x5 + zeta_3_dot * (x4 + Omega * x45);
-    let x51 = x6 + zeta_3_dot * (Omega * x46 - x3);
+    let x9 = cos_x26 * cos_zeta_3;
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xx = x9 + r_azimuth_3_xy * sin_zeta_3;
+    let x10 = cos_x26 * sin_zeta_3;
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - x10;
+    let r_blade_3_yx = x10 + sin_x26 * cos_zeta_3;
+    let r_blade_3_yy = x9 - sin_x26 * sin_zeta_3;
+    let o_blade_3_x = x_h + cos_x26 * e_h;
+    let o_blade_3_y = y_h + sin_x26 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    let a_blade_3_x = a_azimuth_1_x + zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
+    let a_blade_3_y = a_azimuth_1_y + zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x52 = cos_x33 * cos_zeta_4;
-    let x53 = x52 + x12 * sin_zeta_4;
-    let x54 = cos_x33 * sin_zeta_4;
-    let x55 = x12 * cos_zeta_4 - x54;
-    let x56 = x54 + sin_x33 * cos_zeta_4;
-    let x57 = x52 - sin_x33 * sin_zeta_4;
-    let x58 = x_h + cos_x33 * e_h;
-    let x59 = y_h + sin_x33 * e_h;
-    let x60 = Omega + zeta_4_dot;
-    let x61 = x3 + x59 * zeta_4_dot;
-    let x62 = x4 + (-(x58 * zeta_4_dot));
-    let x63 = x5 + zeta_4_dot * (x4 + Omega * x58);
-    let x64 = x6 + zeta_4_dot * (Omega * x59 - x3);
-    let x65 = x18 * (k0 - (x23 + x19 * x21)) - x16 * (x22 + (-(x20 * x21)));
-    let x66 = x16 * (-(x17 * x21)) + x18 * x14 * x21;
-    let x67 = 20000000000000000.0 * x65;
-    let x68 = 0.00000000000000005 * (397101435024637.0 * x66 * L_b - x67);
-    let abs_x192 = blade_core::dual::abs(x68);
-    let sign_x192 = blade_core::dual::sign(x68);
-    let x69 = 0.0253071340725942 * L_b
-        * (sign_x192 * (x68 * theta_0 + k1) * k3 - x68 * abs_x192 * k4);
-    let x70 = 5000000000000000.0 * x65;
-    let x71 = 0.0000000000000002 * (508333806465933.0 * x66 * L_b - x70);
-    let abs_x211 = blade_core::dual::abs(x71);
-    let sign_x211 = blade_core::dual::sign(x71);
-    let x72 = 0.055595258613343614 * L_b
-        * (k3 * sign_x211 * (k1 + theta_0 * x71) - k4 * x71 * abs_x211);
-    let x73 = 2000000000000000.0 * x65;
-    let x74 = 0.0000000000000005 * (474467590083671.0 * x66 * L_b - x73);
-    let abs_x226 = blade_core::dual::abs(x74);
-    let sign_x226 = blade_core::dual::sign(x74);
-    let x75 = 0.07842666146947185 * L_b
-        * (k3 * sign_x226 * (k1 + theta_0 * x74) - k4 * x74 * abs_x226);
-    let x76 = 100000000000000000.0 * x65;
-    let x77 = 0.00000000000000001 * (40828267875217510.0 * x66 * L_b - x76);
-    let abs_x241 = blade_core::dual::abs(x77);
-    let sign_x241 = blade_core::dual::sign(x77);
+    let x11 = cos_x33 * cos_zeta_4;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xx = x11 + r_azimuth_4_xy * sin_zeta_4;
+    let x12 = cos_x33 * sin_zeta_4;
+    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - x12;
+    let r_blade_4_yx = x12 + sin_x33 * cos_zeta_4;
+    let r_blade_4_yy = x11 - sin_x33 * sin_zeta_4;
+    let o_blade_4_x = x_h + cos_x33 * e_h;
+    let o_blade_4_y = y_h + sin_x33 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
+    let a_blade_4_x = a_azimuth_1_x + zeta_4_dot * (v_azimuth_1_y + Omega * o_blade_4_x);
+    let a_blade_4_y = a_azimuth_1_y + zeta_4_dot * (Omega * o_blade_4_y - v_azimuth_1_x);
+    // blade_1: aerodynamic section
+    let x13 = r_blade_1_yy * (k0 - (v_blade_1_y + o_blade_1_x * omega_blade_1_z))
+        - r_blade_1_xy * (v_blade_1_x + (-(o_blade_1_y * omega_blade_1_z)));
+    let x14 = r_blade_1_xy * (-(r_blade_1_yx * omega_blade_1_z))
+        + r_blade_1_yy * r_blade_1_xx * omega_blade_1_z;
+    let x15 = 20000000000000000.0 * x13;
+    let x16 = 0.00000000000000005 * (397101435024637.0 * x14 * L_b - x15);
+    let abs_x192 = blade_core::dual::abs(x16);
+    let sign_x192 = blade_core::dual::sign(x16);
+    let x17 = 0.0253071340725942 * L_b
+        * (sign_x192 * (x16 * theta_0 + k1) * k3 - x16 * abs_x192 * k4);
+    let x18 = 5000000000000000.0 * x13;
+    let x19 = 0.0000000000000002 * (508333806465933.0 * x14 * L_b - x18);
+    let abs_x211 = blade_core::dual::abs(x19);
+    let sign_x211 = blade_core::dual::sign(x19);
+    let x20 = 0.055595258613343614 * L_b
+        * (k3 * sign_x211 * (k1 + theta_0 * x19) - k4 * x19 * abs_x211);
+    let x21 = 2000000000000000.0 * x13;
+    let x22 = 0.0000000000000005 * (474467590083671.0 * x14 * L_b - x21);
+    let abs_x226 = blade_core::dual::abs(x22);
+    let sign_x226 = blade_core::dual::sign(x22);
+    let x23 = 0.07842666146947185 * L_b
+        * (k3 * sign_x226 * (k1 + theta_0 * x22) - k4 * x22 * abs_x226);
+    let x24 = 100000000000000000.0 * x13;
+    let x25 = 0.00000000000000001 * (40828267875217510.0 * x14 * L_b - x24);
+    let abs_x241 = blade_core::dual::abs(x25);
+    let sign_x241 = blade_core::dual::sign(x25);
+    let x26 = 0.0906709458445905 * L_b
+        * (k3 * sign_x241 * (k1 + theta_0 * x25) - k4 * x25 * abs_x241);
+    let x27 = 0.00000000000000001 * (59171732124782490.0 * x14 * L_b - x24);
+    let abs_x254 = blade_core::dual::abs(x27);
+    let sign_x254 = blade_core::dual::sign(x27);
+    let x28 = 0.0906709458445905 * L_b
+        * (k3 * sign_x254 * (k1 + theta_0 * x27) - k4 * x27 * abs_x254);
+    let x29 = 0.0000000000000005 * (1525532409916329.0 * x14 * L_b - x21);
+    let abs_x267 = blade_core::dual::abs(x29);
+    let sign_x267 = blade_core::dual::sign(x29);
+    let x30 = 0.07842666146947185 * L_b
+        * (k3 * sign_x267 * (k1 + theta_0 * x29) - k4 * x29 * abs_x267);
+    let x31 = 0.0000000000000002 * (4491666193534067.0 * x14 * L_b - x18);
+    let abs_x280 = blade_core::dual::abs(x31);
+    let sign_x280 = blade_core::dual::sign(x31);
+    let x32 = 0.055595258613343614 * L_b
+        * (k3 * sign_x280 * (k1 + theta_0 * x31) - k4 * x31 * abs_x280);
+    let x33 = 0.00000000000000005 * (19602898564975364.0 * x14 * L_b - x15);
+    let abs_x293 = blade_core::dual::abs(x33);
+    let sign_x293 = blade_core::dual::sign(x33);
+    let x34 = 0.0253071340725942 * L_b
+        * (k3 * sign_x293 * (k1 + theta_0 * x33) - k4 * x33 * abs_x293);
+    let x35 = x17 + x20 + x23 + x26 + x28 + x30 + x32 + x34;
+    let x36 = r_blade_1_xy * x35;
+    let x37 = r_blade_1_yy * x35;
+    // blade_2: aerodynamic section
+    let x38 = r_blade_2_yy * (k0 - (v_blade_2_y + o_blade_2_x * omega_blade_2_z))
+        - r_blade_2_xy * (v_blade_2_x + (-(o_blade_2_y * omega_blade_2_z)));
+    let x39 = r_blade_2_xy * (-(r_blade_2_yx * omega_blade_2_z))
+        + r_blade_2_yy * r_blade_2_xx * omega_blade_2_z;
+    let x40 = 20000000000000000.0 * x38;
+    let x41 = 0.00000000000000005 * (397101435024637.0 * L_b * x39 - x40);
+    let abs_x347 = blade_core::dual::abs(x41);
+    let sign_x347 = blade_core::dual::sign(x41);
+    let x42 = 0.0253071340725942 * L_b
+        * (k3 * sign_x347 * (k1 + theta_0 * x41) - k4 * x41 * abs_x347);
+    let x43 = 5000000000000000.0 * x38;
+    let x44 = 0.0000000000000002 * (508333806465933.0 * L_b * x39 - x43);
+    let abs_x362 = blade_core::dual::abs(x44);
+    let sign_x362 = blade_core::dual::sign(x44);
+    let x45 = 0.055595258613343614 * L_b
+        * (k3 * sign_x362 * (k1 + theta_0 * x44) - k4 * x44 * abs_x362);
+    let x46 = 2000000000000000.0 * x38;
+    let x47 = 0.0000000000000005 * (474467590083671.0 * L_b * x39 - x46);
+    let abs_x377 = blade_core::dual::abs(x47);
+    let sign_x377 = blade_core::dual::sign(x47);
+    let x48 = 0.07842666146947185 * L_b
+        * (k3 * sign_x377 * (k1 + theta_0 * x47) - k4 * x47 * abs_x377);
+    let x49 = 100000000000000000.0 * x38;
+    let x50 = 0.00000000000000001 * (40828267875217510.0 * L_b * x39 - x49);
+    let abs_x392 = blade_core::dual::abs(x50);
+    let sign_x392 = blade_core::dual::sign(x50);
+    let x51 = 0.0906709458445905 * L_b
+        * (k3 * sign_x392 * (k1 + theta_0 * x50) - k4 * x50 * abs_x392);
+    let x52 = 0.00000000000000001 * (59171732124782490.0 * L_b * x39 - x49);
+    let abs_x405 = blade_core::dual::abs(x52);
+    let sign_x405 = blade_core::dual::sign(x52);
+    let x53 = 0.0906709458445905 * L_b
+        * (k3 * sign_x405 * (k1 + theta_0 * x52) - k4 * x52 * abs_x405);
+    let x54 = 0.0000000000000005 * (1525532409916329.0 * L_b * x39 - x46);
+    let abs_x418 = blade_core::dual::abs(x54);
+    let sign_x418 = blade_core::dual::sign(x54);
+    let x55 = 0.07842666146947185 * L_b
+        * (k3 * sign_x418 * (k1 + theta_0 * x54) - k4 * x54 * abs_x418);
+    let x56 = 0.0000000000000002 * (4491666193534067.0 * L_b * x39 - x43);
+    let abs_x431 = blade_core::dual::abs(x56);
+    let sign_x431 = blade_core::dual::sign(x56);
+    let x57 = 0.055595258613343614 * L_b
+        * (k3 * sign_x431 * (k1 + theta_0 * x56) - k4 * x56 * abs_x431);
+    let x58 = 0.00000000000000005 * (19602898564975364.0 * L_b * x39 - x40);
+    let abs_x444 = blade_core::dual::abs(x58);
+    let sign_x444 = blade_core::dual::sign(x58);
+    let x59 = 0.0253071340725942 * L_b
+        * (k3 * sign_x444 * (k1 + theta_0 * x58) - k4 * x58 * abs_x444);
+    let x60 = x42 + x45 + x48 + x51 + x53 + x55 + x57 + x59;
+    let x61 = r_blade_2_xy * x60;
+    let x62 = r_blade_2_yy * x60;
+    // blade_3: aerodynamic section
+    let x63 = r_blade_3_yy * (k0 - (v_blade_3_y + o_blade_3_x * omega_blade_3_z))
+        - r_blade_3_xy * (v_blade_3_x + (-(o_blade_3_y * omega_blade_3_z)));
+    let x64 = r_blade_3_xy * (-(r_blade_3_yx * omega_blade_3_z))
+        + r_blade_3_yy * r_blade_3_xx * omega_blade_3_z;
+    let x65 = 20000000000000000.0 * x63;
+    let x66 = 0.00000000000000005 * (397101435024637.0 * L_b * x64 - x65);
+    let abs_x498 = blade_core::dual::abs(x66);
+    let sign_x498 = blade_core::dual::sign(x66);
+    let x67 = 0.0253071340725942 * L_b
+        * (k3 * sign_x498 * (k1 + theta_0 * x66) - k4 * x66 * abs_x498);
+    let x68 = 5000000000000000.0 * x63;
+    let x69 = 0.0000000000000002 * (508333806465933.0 * L_b * x64 - x68);
+    let abs_x513 = blade_core::dual::abs(x69);
+    let sign_x513 = blade_core::dual::sign(x69);
+    let x70 = 0.055595258613343614 * L_b
+        * (k3 * sign_x513 * (k1 + theta_0 * x69) - k4 * x69 * abs_x513);
+    let x71 = 2000000000000000.0 * x63;
+    let x72 = 0.0000000000000005 * (474467590083671.0 * L_b * x64 - x71);
+    let abs_x528 = blade_core::dual::abs(x72);
+    let sign_x528 = blade_core::dual::sign(x72);
+    let x73 = 0.07842666146947185 * L_b
+        * (k3 * sign_x528 * (k1 + theta_0 * x72) - k4 * x72 * abs_x528);
+    let x74 = 100000000000000000.0 * x63;
+    let x75 = 0.00000000000000001 * (40828267875217510.0 * L_b * x64 - x74);
+    let abs_x543 = blade_core::dual::abs(x75);
+    let sign_x543 = blade_core::dual::sign(x75);
+    let x76 = 0.0906709458445905 * L_b
+        * (k3 * sign_x543 * (k1 + theta_0 * x75) - k4 * x75 * abs_x543);
+    let x77 = 0.00000000000000001 * (59171732124782490.0 * L_b * x64 - x74);
+    let abs_x556 = blade_core::dual::abs(x77);
+    let sign_x556 = blade_core::dual::sign(x77);
     let x78 = 0.0906709458445905 * L_b
-        * (k3 * sign_x241 * (k1 + theta_0 * x77) - k4 * x77 * abs_x241);
-    let x79 = 0.00000000000000001 * (59171732124782490.0 * x66 * L_b - x76);
-    let abs_x254 = blade_core::dual::abs(x79);
-    let sign_x254 = blade_core::dual::sign(x79);
-    let x80 = 0.0906709458445905 * L_b
-        * (k3 * sign_x254 * (k1 + theta_0 * x79) - k4 * x79 * abs_x254);
-    let x81 = 0.0000000000000005 * (1525532409916329.0 * x66 * L_b - x73);
-    let abs_x267 = blade_core::dual::abs(x81);
-    let sign_x267 = blade_core::dual::sign(x81);
-    let x82 = 0.07842666146947185 * L_b
-        * (k3 * sign_x267 * (k1 + theta_0 * x81) - k4 * x81 * abs_x267);
-    let x83 = 0.0000000000000002 * (4491666193534067.0 * x66 * L_b - x70);
-    let abs_x280 = blade_core::dual::abs(x83);
-    let sign_x280 = blade_core::dual::sign(x83);
-    let x84 = 0.055595258613343614 * L_b
-        * (k3 * sign_x280 * (k1 + theta_0 * x83) - k4 * x83 * abs_x280);
-    let x85 = 0.00000000000000005 * (19602898564975364.0 * x66 * L_b - x67);
-    let abs_x293 = blade_core::dual::abs(x85);
-    let sign_x293 = blade_core::dual::sign(x85);
-    let x86 = 0.0253071340725942 * L_b
-        * (k3 * sign_x293 * (k1 + theta_0 * x85) - k4 * x85 * abs_x293);
-    let x87 = x69 + x72 + x75 + x78 + x80 + x82 + x84 + x86;
-    let x88 = x16 * x87;
-    let x89 = x18 * x87;
-    let x90 = x31 * (k0 - (x36 + x32 * x34)) - x29 * (x35 + (-(x33 * x34)));
-    let x91 = x29 * (-(x30 * x34)) + x31 * x27 * x34;
-    let x92 = 20000000000000000.0 * x90;
-    let x93 = 0.00000000000000005 * (397101435024637.0 * L_b * x91 - x92);
-    let abs_x347 = blade_core::dual::abs(x93);
-    let sign_x347 = blade_core::dual::sign(x93);
-    let x94 = 0.0253071340725942 * L_b
-        * (k3 * sign_x347 * (k1 + theta_0 * x93) - k4 * x93 * abs_x347);
-    let x95 = 5000000000000000.0 * x90;
-    let x96 = 0.0000000000000002 * (508333806465933.0 * L_b * x91 - x95);
-    let abs_x362 = blade_core::dual::abs(x96);
-    let sign_x362 = blade_core::dual::sign(x96);
-    let x97 = 0.055595258613343614 * L_b
-        * (k3 * sign_x362 * (k1 + theta_0 * x96) - k4 * x96 * abs_x362);
-    let x98 = 2000000000000000.0 * x90;
-    let x99 = 0.0000000000000005 * (474467590083671.0 * L_b * x91 - x98);
-    let abs_x377 = blade_core::dual::abs(x99);
-    let sign_x377 = blade_core::dual::sign(x99);
-    let x100 = 0.07842666146947185 * L_b
-        * (k3 * sign_x377 * (k1 + theta_0 * x99) - k4 * x99 * abs_x377);
-    let x101 = 100000000000000000.0 * x90;
-    let x102 = 0.00000000000000001 * (40828267875217510.0 * L_b * x91 - x101);
-    let abs_x392 = blade_core::dual::abs(x102);
-    let sign_x392 = blade_core::dual::sign(x102);
+        * (k3 * sign_x556 * (k1 + theta_0 * x77) - k4 * x77 * abs_x556);
+    let x79 = 0.0000000000000005 * (1525532409916329.0 * L_b * x64 - x71);
+    let abs_x569 = blade_core::dual::abs(x79);
+    let sign_x569 = blade_core::dual::sign(x79);
+    let x80 = 0.07842666146947185 * L_b
+        * (k3 * sign_x569 * (k1 + theta_0 * x79) - k4 * x79 * abs_x569);
+    let x81 = 0.0000000000000002 * (4491666193534067.0 * L_b * x64 - x68);
+    let abs_x582 = blade_core::dual::abs(x81);
+    let sign_x582 = blade_core::dual::sign(x81);
+    let x82 = 0.055595258613343614 * L_b
+        * (k3 * sign_x582 * (k1 + theta_0 * x81) - k4 * x81 * abs_x582);
+    let x83 = 0.00000000000000005 * (19602898564975364.0 * L_b * x64 - x65);
+    let abs_x595 = blade_core::dual::abs(x83);
+    let sign_x595 = blade_core::dual::sign(x83);
+    let x84 = 0.0253071340725942 * L_b
+        * (k3 * sign_x595 * (k1 + theta_0 * x83) - k4 * x83 * abs_x595);
+    let x85 = x67 + x70 + x73 + x76 + x78 + x80 + x82 + x84;
+    let x86 = r_blade_3_xy * x85;
+    let x87 = r_blade_3_yy * x85;
+    // blade_4: aerodynamic section
+    let x88 = r_blade_4_yy * (k0 - (v_blade_4_y + o_blade_4_x * omega_blade_4_z))
+        - r_blade_4_xy * (v_blade_4_x + (-(o_blade_4_y * omega_blade_4_z)));
+    let x89 = r_blade_4_xy * (-(r_blade_4_yx * omega_blade_4_z))
+        + r_blade_4_yy * r_blade_4_xx * omega_blade_4_z;
+    let x90 = 20000000000000000.0 * x88;
+    let x91 = 0.00000000000000005 * (397101435024637.0 * L_b * x89 - x90);
+    let abs_x649 = blade_core::dual::abs(x91);
+    let sign_x649 = blade_core::dual::sign(x91);
+    let x92 = 0.0253071340725942 * L_b
+        * (k3 * sign_x649 * (k1 + theta_0 * x91) - k4 * x91 * abs_x649);
+    let x93 = 5000000000000000.0 * x88;
+    let x94 = 0.0000000000000002 * (508333806465933.0 * L_b * x89 - x93);
+    let abs_x664 = blade_core::dual::abs(x94);
+    let sign_x664 = blade_core::dual::sign(x94);
+    let x95 = 0.055595258613343614 * L_b
+        * (k3 * sign_x664 * (k1 + theta_0 * x94) - k4 * x94 * abs_x664);
+    let x96 = 2000000000000000.0 * x88;
+    let x97 = 0.0000000000000005 * (474467590083671.0 * L_b * x89 - x96);
+    let abs_x679 = blade_core::dual::abs(x97);
+    let sign_x679 = blade_core::dual::sign(x97);
+    let x98 = 0.07842666146947185 * L_b
+        * (k3 * sign_x679 * (k1 + theta_0 * x97) - k4 * x97 * abs_x679);
+    let x99 = 100000000000000000.0 * x88;
+    let x100 = 0.00000000000000001 * (40828267875217510.0 * L_b * x89 - x99);
+    let abs_x694 = blade_core::dual::abs(x100);
+    let sign_x694 = blade_core::dual::sign(x100);
+    let x101 = 0.0906709458445905 * L_b
+        * (k3 * sign_x694 * (k1 + theta_0 * x100) - k4 * x100 * abs_x694);
+    let x102 = 0.00000000000000001 * (59171732124782490.0 * L_b * x89 - x99);
+    let abs_x707 = blade_core::dual::abs(x102);
+    let sign_x707 = blade_core::dual::sign(x102);
     let x103 = 0.0906709458445905 * L_b
-        * (k3 * sign_x392 * (k1 + theta_0 * x102) - k4 * x102 * abs_x392);
-    let x104 = 0.00000000000000001 * (59171732124782490.0 * L_b * x91 - x101);
-    let abs_x405 = blade_core::dual::abs(x104);
-    let sign_x405 = blade_core::dual::sign(x104);
-    let x105 = 0.0906709458445905 * L_b
-        * (k3 * sign_x405 * (k1 + theta_0 * x104) - k4 * x104 * abs_x405);
-    let x106 = 0.0000000000000005 * (1525532409916329.0 * L_b * x91 - x98);
-    let abs_x418 = blade_core::dual::abs(x106);
-    let sign_x418 = blade_core::dual::sign(x106);
-    let x107 = 0.07842666146947185 * L_b
-        * (k3 * sign_x418 * (k1 + theta_0 * x106) - k4 * x106 * abs_x418);
-    let x108 = 0.0000000000000002 * (4491666193534067.0 * L_b * x91 - x95);
-    let abs_x431 = blade_core::dual::abs(x108);
-    let sign_x431 = blade_core::dual::sign(x108);
-    let x109 = 0.055595258613343614 * L_b
-        * (k3 * sign_x431 * (k1 + theta_0 * x108) - k4 * x108 * abs_x431);
-    let x110 = 0.00000000000000005 * (19602898564975364.0 * L_b * x91 - x92);
-    let abs_x444 = blade_core::dual::abs(x110);
-    let sign_x444 = blade_core::dual::sign(x110);
-    let x111 = 0.0253071340725942 * L_b
-        * (k3 * sign_x444 * (k1 + theta_0 * x110) - k4 * x110 * abs_x444);
-    let x112 = x94 + x97 + x100 + x103 + x105 + x107 + x109 + x111;
-    let x113 = x29 * x112;
-    let x114 = x31 * x112;
-    let x115 = x44 * (k0 - (x49 + x45 * x47)) - x42 * (x48 + (-(x46 * x47)));
-    let x116 = x42 * (-(x43 * x47)) + x44 * x40 * x47;
-    let x117 = 20000000000000000.0 * x115;
-    let x118 = 0.00000000000000005 * (397101435024637.0 * L_b * x116 - x117);
-    let abs_x498 = blade_core::dual::abs(x118);
-    let sign_x498 = blade_core::dual::sign(x118);
-    let x119 = 0.0253071340725942 * L_b
-        * (k3 * sign_x498 * (k1 + theta_0 * x118) - k4 * x118 * abs_x498);
-    let x120 = 5000000000000000.0 * x115;
-    let x121 = 0.0000000000000002 * (508333806465933.0 * L_b * x116 - x120);
-    let abs_x513 = blade_core::dual::abs(x121);
-    let sign_x513 = blade_core::dual::sign(x121);
-    let x122 = 0.055595258613343614 * L_b
-        * (k3 * sign_x513 * (k1 + theta_0 * x121) - k4 * x121 * abs_x513);
-    let x123 = 2000000000000000.0 * x115;
-    let x124 = 0.0000000000000005 * (474467590083671.0 * L_b * x116 - x123);
-    let abs_x528 = blade_core::dual::abs(x124);
-    let sign_x528 = blade_core::dual::sign(x124);
-    let x125 = 0.07842666146947185 * L_b
-        * (k3 * sign_x528 * (k1 + theta_0 * x124) - k4 * x124 * abs_x528);
-    let x126 = 100000000000000000.0 * x115;
-    let x127 = 0.00000000000000001 * (40828267875217510.0 * L_b * x116 - x126);
-    let abs_x543 = blade_core::dual::abs(x127);
-    let sign_x543 = blade_core::dual::sign(x127);
-    let x128 = 0.0906709458445905 * L_b
-        * (k3 * sign_x543 * (k1 + theta_0 * x127) - k4 * x127 * abs_x543);
-    let x129 = 0.00000000000000001 * (59171732124782490.0 * L_b * x116 - x126);
-    let abs_x556 = blade_core::dual::abs(x129);
-    let sign_x556 = blade_core::dual::sign(x129);
-    let x130 = 0.0906709458445905 * L_b
-        * (k3 * sign_x556 * (k1 + theta_0 * x129) - k4 * x129 * abs_x556);
-    let x131 = 0.0000000000000005 * (1525532409916329.0 * L_b * x116 - x123);
-    let abs_x569 = blade_core::dual::abs(x131);
-    let sign_x569 = blade_core::dual::sign(x131);
-    let x132 = 0.07842666146947185 * L_b
-        * (k3 * sign_x569 * (k1 + theta_0 * x131) - k4 * x131 * abs_x569);
-    let x133 = 0.0000000000000002 * (4491666193534067.0 * L_b * x116 - x120);
-    let abs_x582 = blade_core::dual::abs(x133);
-    let sign_x582 = blade_core::dual::sign(x133);
-    let x134 = 0.055595258613343614 * L_b
-        * (k3 * sign_x582 * (k1 + theta_0 * x133) - k4 * x133 * abs_x582);
-    let x135 = 0.00000000000000005 * (19602898564975364.0 * L_b * x116 - x117);
-    let abs_x595 = blade_core::dual::abs(x135);
-    let sign_x595 = blade_core::dual::sign(x135);
-    let x136 = 0.0253071340725942 * L_b
-        * (k3 * sign_x595 * (k1 + theta_0 * x135) - k4 * x135 * abs_x595);
-    let x137 = x119 + x122 + x125 + x128 + x130 + x132 + x134 + x136;
-    let x138 = x42 * x137;
-    let x139 = x44 * x137;
-    let x140 = x57 * (k0 - (x62 + x58 * x60)) - x55 * (x61 + (-(x59 * x60)));
-    let x141 = x55 * (-(x56 * x60)) + x57 * x53 * x60;
-    let x142 = 20000000000000000.0 * x140;
-    let x143 = 0.00000000000000005 * (397101435024637.0 * L_b * x141 - x142);
-    let abs_x649 = blade_core::dual::abs(x143);
-    let sign_x649 = blade_core::dual::sign(x143);
-    let x144 = 0.0253071340725942 * L_b
-        * (k3 * sign_x649 * (k1 + theta_0 * x143) - k4 * x143 * abs_x649);
-    let x145 = 5000000000000000.0 * x140;
-    let x146 = 0.0000000000000002 * (508333806465933.0 * L_b * x141 - x145);
-    let abs_x664 = blade_core::dual::abs(x146);
-    let sign_x664 = blade_core::dual::sign(x146);
-    let x147 = 0.055595258613343614 * L_b
-        * (k3 * sign_x664 * (k1 + theta_0 * x146) - k4 * x146 * abs_x664);
-    let x148 = 2000000000000000.0 * x140;
-    let x149 = 0.0000000000000005 * (474467590083671.0 * L_b * x141 - x148);
-    let abs_x679 = blade_core::dual::abs(x149);
-    let sign_x679 = blade_core::dual::sign(x149);
-    let x150 = 0.07842666146947185 * L_b
-        * (k3 * sign_x679 * (k1 + theta_0 * x149) - k4 * x149 * abs_x679);
-    let x151 = 100000000000000000.0 * x140;
-    let x152 = 0.00000000000000001 * (40828267875217510.0 * L_b * x141 - x151);
-    let abs_x694 = blade_core::dual::abs(x152);
-    let sign_x694 = blade_core::dual::sign(x152);
-    let x153 = 0.0906709458445905 * L_b
-        * (k3 * sign_x694 * (k1 + theta_0 * x152) - k4 * x152 * abs_x694);
-    let x154 = 0.00000000000000001 * (59171732124782490.0 * L_b * x141 - x151);
-    let abs_x707 = blade_core::dual::abs(x154);
-    let sign_x707 = blade_core::dual::sign(x154);
-    let x155 = 0.0906709458445905 * L_b
-        * (k3 * sign_x707 * (k1 + theta_0 * x154) - k4 * x154 * abs_x707);
-    let x156 = 0.0000000000000005 * (1525532409916329.0 * L_b * x141 - x148);
-    let abs_x720 = blade_core::dual::abs(x156);
-    let sign_x720 = blade_core::dual::sign(x156);
-    let x157 = 0.07842666146947185 * L_b
-        * (k3 * sign_x720 * (k1 + theta_0 * x156) - k4 * x156 * abs_x720);
-    let x158 = 0.0000000000000002 * (4491666193534067.0 * L_b * x141 - x145);
-    let abs_x733 = blade_core::dual::abs(x158);
-    let sign_x733 = blade_core::dual::sign(x158);
-    let x159 = 0.055595258613343614 * L_b
-        * (k3 * sign_x733 * (k1 + theta_0 * x158) - k4 * x158 * abs_x733);
-    let x160 = 0.00000000000000005 * (19602898564975364.0 * L_b * x141 - x142);
-    let abs_x746 = blade_core::dual::abs(x160);
-    let sign_x746 = blade_core::dual::sign(x160);
-    let x161 = 0.0253071340725942 * L_b
-        * (k3 * sign_x746 * (k1 + theta_0 * x160) - k4 * x160 * abs_x746);
-    let x162 = x144 + x147 + x150 + x153 + x155 + x157 + x159 + x161;
-    let x163 = x55 * x162;
-    let x164 = x57 * x162;
-    let x165 = x19 + x14 * k6;
-    let x166 = x20 + x17 * k6;
-    let x167 = x165 * m_b;
-    let x168 = x166 * m_b;
-    let x169 = x22 * m_b + (-(x21 * x168));
-    let x170 = x23 * m_b + x21 * x167;
-    let x171 = x24 * m_b + (-(x21 * x170)) - x88;
-    let x172 = x25 * m_b + x21 * x169 - x89;
-    let x173 = x32 + x27 * k6;
-    let x174 = x33 + x30 * k6;
-    let x175 = m_b * x173;
-    let x176 = m_b * x174;
-    let x177 = x35 * m_b + (-(x34 * x176));
-    let x178 = x36 * m_b + x34 * x175;
-    let x179 = x37 * m_b + (-(x34 * x178)) - x113;
-    let x180 = x38 * m_b + x34 * x177 - x114;
-    let x181 = x45 + x40 * k6;
-    let x182 = x46 + x43 * k6;
-    let x183 = m_b * x181;
-    let x184 = m_b * x182;
-    let x185 = x48 * m_b + (-(x47 * x184));
-    let x186 = x49 * m_b + x47 * x183;
-    let x187 = x50 * m_b + (-(x47 * x186)) - x138;
-    let x188 = x51 * m_b + x47 * x185 - x139;
-    let x189 = x58 + x53 * k6;
-    let x190 = x59 + x56 * k6;
-    let x191 = m_b * x189;
-    let x192 = m_b * x190;
-    let x193 = x61 * m_b + (-(x60 * x192));
-    let x194 = x62 * m_b + x60 * x191;
-    let x195 = x63 * m_b + (-(x60 * x194)) - x163;
-    let x196 = x64 * m_b + x60 * x193 - x164;
-    let x197 = x20 * m_b - x168;
-    let x198 = x167 + (-(x19 * m_b));
-    let x199 = x33 * m_b - x176;
-    let x200 = x175 + (-(x32 * m_b));
-    let x201 = x46 * m_b - x184;
-    let x202 = x183 + (-(x45 * m_b));
-    let x203 = x59 * m_b - x192;
-    let x204 = x191 + (-(x58 * m_b));
+        * (k3 * sign_x707 * (k1 + theta_0 * x102) - k4 * x102 * abs_x707);
+    let x104 = 0.0000000000000005 * (1525532409916329.0 * L_b * x89 - x96);
+    let abs_x720 = blade_core::dual::abs(x104);
+    let sign_x720 = blade_core::dual::sign(x104);
+    let x105 = 0.07842666146947185 * L_b
+        * (k3 * sign_x720 * (k1 + theta_0 * x104) - k4 * x104 * abs_x720);
+    let x106 = 0.0000000000000002 * (4491666193534067.0 * L_b * x89 - x93);
+    let abs_x733 = blade_core::dual::abs(x106);
+    let sign_x733 = blade_core::dual::sign(x106);
+    let x107 = 0.055595258613343614 * L_b
+        * (k3 * sign_x733 * (k1 + theta_0 * x106) - k4 * x106 * abs_x733);
+    let x108 = 0.00000000000000005 * (19602898564975364.0 * L_b * x89 - x90);
+    let abs_x746 = blade_core::dual::abs(x108);
+    let sign_x746 = blade_core::dual::sign(x108);
+    let x109 = 0.0253071340725942 * L_b
+        * (k3 * sign_x746 * (k1 + theta_0 * x108) - k4 * x108 * abs_x746);
+    let x110 = x92 + x95 + x98 + x101 + x103 + x105 + x107 + x109;
+    let x111 = r_blade_4_xy * x110;
+    let x112 = r_blade_4_yy * x110;
+    // blade_1: inertia, forces, energy
+    let x113 = o_blade_1_x + r_blade_1_xx * k6;
+    let x114 = o_blade_1_y + r_blade_1_yx * k6;
+    let h_blade_1_x = x113 * m_b;
+    let h_blade_1_y = x114 * m_b;
+    let x115 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x116 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x116)) - x36;
+    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x115 - x37;
+    // blade_2: inertia, forces, energy
+    let x117 = o_blade_2_x + r_blade_2_xx * k6;
+    let x118 = o_blade_2_y + r_blade_2_yx * k6;
+    let h_blade_2_x = m_b * x117;
+    let h_blade_2_y = m_b * x118;
+    let x119 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x120 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x120)) - x61;
+    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x119 - x62;
+    // blade_3: inertia, forces, energy
+    let x121 = o_blade_3_x + r_blade_3_xx * k6;
+    let x122 = o_blade_3_y + r_blade_3_yx * k6;
+    let h_blade_3_x = m_b * x121;
+    let h_blade_3_y = m_b * x122;
+    let x123 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
+    let x124 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
+    let f_blade_3_x = a_blade_3_x * m_b + (-(omega_blade_3_z * x124)) - x86;
+    let f_blade_3_y = a_blade_3_y * m_b + omega_blade_3_z * x123 - x87;
+    // blade_4: inertia, forces, energy
+    let x125 = o_blade_4_x + r_blade_4_xx * k6;
+    let x126 = o_blade_4_y + r_blade_4_yx * k6;
+    let h_blade_4_x = m_b * x125;
+    let h_blade_4_y = m_b * x126;
+    let x127 = v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y));
+    let x128 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x;
+    let f_blade_4_x = a_blade_4_x * m_b + (-(omega_blade_4_z * x128)) - x111;
+    let f_blade_4_y = a_blade_4_y * m_b + omega_blade_4_z * x127 - x112;
+    // lag_hinge_1: joint force and mass-matrix column
+    let x129 = o_blade_1_y * m_b - h_blade_1_y;
+    let x130 = h_blade_1_x + (-(o_blade_1_x * m_b));
+    // lag_hinge_2: joint force and mass-matrix column
+    let x131 = o_blade_2_y * m_b - h_blade_2_y;
+    let x132 = h_blade_2_x + (-(o_blade_2_x * m_b));
+    // lag_hinge_3: joint force and mass-matrix column
+    let x133 = o_blade_3_y * m_b - h_blade_3_y;
+    let x134 = h_blade_3_x + (-(o_blade_3_x * m_b));
+    // lag_hinge_4: joint force and mass-matrix column
+    let x135 = o_blade_4_y * m_b - h_blade_4_y;
+    let x136 = h_blade_4_x + (-(o_blade_4_x * m_b));
     (
         SMatrix::from([
-            [k12, 0.0, x197, x199, x201, x203],
-            [0.0, k11, x198, x200, x202, x204],
+            [k12, 0.0, x129, x131, x133, x135],
+            [0.0, k11, x130, x132, x134, x136],
             [
-                x197,
-                x198,
-                x165 * x167 + x166 * x168 + k7 + (-((x19 * x167 + x20 * x168)))
-                    + x20 * x197 - x19 * x198,
+                x129,
+                x130,
+                x113 * h_blade_1_x + x114 * h_blade_1_y + k7
+                    + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
+                    + o_blade_1_y * x129 - o_blade_1_x * x130,
                 0.0,
                 0.0,
                 0.0,
             ],
             [
-                x199,
-                x200,
+                x131,
+                x132,
                 0.0,
-                k7 + x173 * x175 + x174 * x176 + (-((x32 * x175 + x33 * x176)))
-                    + x33 * x199 - x32 * x200,
+                k7 + x117 * h_blade_2_x + x118 * h_blade_2_y
+                    + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
+                    + o_blade_2_y * x131 - o_blade_2_x * x132,
                 0.0,
                 0.0,
             ],
             [
-                x201,
-                x202,
+                x133,
+                x134,
                 0.0,
                 0.0,
-                k7 + x181 * x183 + x182 * x184 + (-((x45 * x183 + x46 * x184)))
-                    + x46 * x201 - x45 * x202,
+                k7 + x121 * h_blade_3_x + x122 * h_blade_3_y
+                    + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
+                    + o_blade_3_y * x133 - o_blade_3_x * x134,
                 0.0,
             ],
             [
-                x203,
-                x204,
+                x135,
+                x136,
                 0.0,
                 0.0,
                 0.0,
-                k7 + x189 * x191 + x190 * x192 + (-((x58 * x191 + x59 * x192)))
-                    + x59 * x203 - x58 * x204,
+                k7 + x125 * h_blade_4_x + x126 * h_blade_4_y
+                    + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)))
+                    + o_blade_4_y * x135 - o_blade_4_x * x136,
             ],
         ]),
         SVector::from([
-            -((x171 + x179 + x187 + x195 + x_h * k_x + x_h_dot * c_x)),
-            -((x172 + x180 + x188 + x196 + y_h * k_y + y_h_dot * c_y)),
-            -((x25 * x167 - x24 * x168 + x22 * x170 - x23 * x169
-                - (x19 * x89 - x20 * x88
+            -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
+                + x_h_dot * c_x)),
+            -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
+                + y_h_dot * c_y)),
+            -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x116
+                - v_blade_1_y * x115
+                - (o_blade_1_x * x37 - o_blade_1_y * x36
                     + 0.00000000000000001 * L_b
-                        * (1985507175123185.0 * x69 + 10166676129318660.0 * x72
-                            + 23723379504183550.0 * x75 + 40828267875217510.0 * x78
-                            + 59171732124782490.0 * x80 + 76276620495816450.0 * x82
-                            + 89833323870681340.0 * x84 + 98014492824876820.0 * x86)
-                        * (x14 * x18 - x16 * x17)) + x20 * x171 - x19 * x172
-                + zeta_1 * k_zeta + zeta_1_dot * k16)),
-            -((x38 * x175 - x37 * x176 + x35 * x178 - x36 * x177
-                - (x32 * x114 - x33 * x113
+                        * (1985507175123185.0 * x17 + 10166676129318660.0 * x20
+                            + 23723379504183550.0 * x23 + 40828267875217510.0 * x26
+                            + 59171732124782490.0 * x28 + 76276620495816450.0 * x30
+                            + 89833323870681340.0 * x32 + 98014492824876820.0 * x34)
+                        * (r_blade_1_xx * r_blade_1_yy - r_blade_1_xy * r_blade_1_yx))
+                + o_blade_1_y * f_blade_1_x - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta
+                + zeta_1_dot * k16)),
+            -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x120
+                - v_blade_2_y * x119
+                - (o_blade_2_x * x62 - o_blade_2_y * x61
                     + 0.00000000000000001 * L_b
-                        * (1985507175123185.0 * x94 + 10166676129318660.0 * x97
-                            + 23723379504183550.0 * x100 + 40828267875217510.0 * x103
-                            + 59171732124782490.0 * x105 + 76276620495816450.0 * x107
-                            + 89833323870681340.0 * x109 + 98014492824876820.0 * x111)
-                        * (x27 * x31 - x29 * x30)) + x33 * x179 - x32 * x180
-                + zeta_2 * k_zeta + zeta_2_dot * k15)),
-            -((x51 * x183 - x50 * x184 + x48 * x186 - x49 * x185
-                - (x45 * x139 - x46 * x138
+                        * (1985507175123185.0 * x42 + 10166676129318660.0 * x45
+                            + 23723379504183550.0 * x48 + 40828267875217510.0 * x51
+                            + 59171732124782490.0 * x53 + 76276620495816450.0 * x55
+                            + 89833323870681340.0 * x57 + 98014492824876820.0 * x59)
+                        * (r_blade_2_xx * r_blade_2_yy - r_blade_2_xy * r_blade_2_yx))
+                + o_blade_2_y * f_blade_2_x - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta
+                + zeta_2_dot * k15)),
+            -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y + v_blade_3_x * x124
+                - v_blade_3_y * x123
+                - (o_blade_3_x * x87 - o_blade_3_y * x86
                     + 0.00000000000000001 * L_b
-                        * (1985507175123185.0 * x119 + 10166676129318660.0 * x122
-                            + 23723379504183550.0 * x125 + 40828267875217510.0 * x128
-                            + 59171732124782490.0 * x130 + 76276620495816450.0 * x132
-                            + 89833323870681340.0 * x134 + 98014492824876820.0 * x136)
-                        * (x40 * x44 - x42 * x43)) + x46 * x187 - x45 * x188
-                + zeta_3 * k_zeta + zeta_3_dot * k14)),
-            -((x64 * x191 - x63 * x192 + x61 * x194 - x62 * x193
-                - (x58 * x164 - x59 * x163
+                        * (1985507175123185.0 * x67 + 10166676129318660.0 * x70
+                            + 23723379504183550.0 * x73 + 40828267875217510.0 * x76
+                            + 59171732124782490.0 * x78 + 76276620495816450.0 * x80
+                            + 89833323870681340.0 * x82 + 98014492824876820.0 * x84)
+                        * (r_blade_3_xx * r_blade_3_yy - r_blade_3_xy * r_blade_3_yx))
+                + o_blade_3_y * f_blade_3_x - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta
+                + zeta_3_dot * k14)),
+            -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y + v_blade_4_x * x128
+                - v_blade_4_y * x127
+                - (o_blade_4_x * x112 - o_blade_4_y * x111
                     + 0.00000000000000001 * L_b
-                        * (1985507175123185.0 * x144 + 10166676129318660.0 * x147
-                            + 23723379504183550.0 * x150 + 40828267875217510.0 * x153
-                            + 59171732124782490.0 * x155 + 76276620495816450.0 * x157
-                            + 89833323870681340.0 * x159 + 98014492824876820.0 * x161)
-                        * (x53 * x57 - x55 * x56)) + x59 * x195 - x58 * x196
-                + zeta_4 * k_zeta + zeta_4_dot * k13)),
+                        * (1985507175123185.0 * x92 + 10166676129318660.0 * x95
+                            + 23723379504183550.0 * x98 + 40828267875217510.0 * x101
+                            + 59171732124782490.0 * x103 + 76276620495816450.0 * x105
+                            + 89833323870681340.0 * x107 + 98014492824876820.0 * x109)
+                        * (r_blade_4_xx * r_blade_4_yy - r_blade_4_xy * r_blade_4_yx))
+                + o_blade_4_y * f_blade_4_x - o_blade_4_x * f_blade_4_y + zeta_4 * k_zeta
+                + zeta_4_dot * k13)),
         ]),
     )
 }
@@ -1129,335 +1171,373 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k16 = S::from(constants_.k16);
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = -(sin_x2);
-    let x3 = Omega * y_h + x_h_dot;
-    let x4 = (-(Omega * x_h)) + y_h_dot;
-    let x5 = Omega * y_h_dot;
-    let x6 = -(Omega * x_h_dot);
-    let x7 = (t * Omega * 5000000000000000.0 + 7853981633974483.0) * 0.0000000000000002;
-    let (sin_x19, cos_x19) = x7.sin_cos();
-    let x8 = -(sin_x19);
-    let x9 = (t * Omega * 1000000000000000.0 + 3141592653589793.0) * 0.000000000000001;
-    let (sin_x26, cos_x26) = x9.sin_cos();
-    let x10 = -(sin_x26);
-    let x11 = (t * Omega * 100000000000000.0 + 471238898038469.0) * 0.00000000000001;
-    let (sin_x33, cos_x33) = x11.sin_cos();
-    let x12 = -(sin_x33);
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xy = -(sin_x2);
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = (t * Omega * 5000000000000000.0 + 7853981633974483.0) * 0.0000000000000002;
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xy = -(sin_x19);
+    let x3 = (t * Omega * 1000000000000000.0 + 3141592653589793.0) * 0.000000000000001;
+    let (sin_x26, cos_x26) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xy = -(sin_x26);
+    let x4 = (t * Omega * 100000000000000.0 + 471238898038469.0) * 0.00000000000001;
+    let (sin_x33, cos_x33) = x4.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xy = -(sin_x33);
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x13 = cos_x2 * cos_zeta_1;
-    let x14 = x13 + x2 * sin_zeta_1;
-    let x15 = cos_x2 * sin_zeta_1;
-    let x16 = x2 * cos_zeta_1 - x15;
-    let x17 = x15 + sin_x2 * cos_zeta_1;
-    let x18 = x13 - sin_x2 * sin_zeta_1;
-    let x19 = x_h + cos_x2 * e_h;
-    let x20 = y_h + sin_x2 * e_h;
-    let x21 = Omega + zeta_1_dot;
-    let x22 = x3 + x20 * zeta_1_dot;
-    let x23 = x4 + (-(x19 * zeta_1_dot));
-    let x24 = x5 + zeta_1_dot * (x4 + Omega * x19);
-    let x25 = x6 + zeta_1_dot * (Omega * x20 - x3);
+    let x5 = cos_x2 * cos_zeta_1;
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xx = x5 + r_azimuth_1_xy * sin_zeta_1;
+    let x6 = cos_x2 * sin_zeta_1;
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - x6;
+    let r_blade_1_yx = x6 + sin_x2 * cos_zeta_1;
+    let r_blade_1_yy = x5 - sin_x2 * sin_zeta_1;
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x26 = cos_x19 * cos_zeta_2;
-    let x27 = x26 + x8 * sin_zeta_2;
-    let x28 = cos_x19 * sin_zeta_2;
-    let x29 = x8 * cos_zeta_2 - x28;
-    let x30 = x28 + sin_x19 * cos_zeta_2;
-    let x31 = x26 - sin_x19 * sin_zeta_2;
-    let x32 = x_h + cos_x19 * e_h;
-    let x33 = y_h + sin_x19 * e_h;
-    let x34 = Omega + zeta_2_dot;
-    let x35 = x3 + x33 * zeta_2_dot;
-    let x36 = x4 + (-(x32 * zeta_2_dot));
-    let x37 = x5 + zeta_2_dot * (x4 + Omega * x32);
-    let x38 = x6 + zeta_2_dot * (Omega * x33 - x3);
+    let x7 = cos_x19 * cos_zeta_2;
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xx = x7 + r_azimuth_2_xy * sin_zeta_2;
+    let x8 = cos_x19 * sin_zeta_2;
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - x8;
+    let r_blade_2_yx = x8 + sin_x19 * cos_zeta_2;
+    let r_blade_2_yy = x7 - sin_x19 * sin_zeta_2;
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x39 = cos_x26 * cos_zeta_3;
-    let x40 = x39 + x10 * sin_zeta_3;
-    let x41 = cos_x26 * sin_zeta_3;
-    let x42 = x10 * cos_zeta_3 - x41;
-    let x43 = x41 + sin_x26 * cos_zeta_3;
-    let x44 = x39 - sin_x26 * sin_zeta_3;
-    let x45 = x_h + cos_x26 * e_h;
-    let x46 = y_h + sin_x26 * e_h;
-    let x47 = Omega + zeta_3_dot;
-    let x48 = x3 + x46 * zeta_3_dot;
-    let x49 = x4 + (-(x45 * zeta_3_dot));
-    let x50 = x5 + zeta_3_dot * (x4 + Omega * x45);
-    let x51 = x6 + zeta_3_dot * (Omega * x46 - x3);
+    let x9 = cos_x26 * cos_zeta_3;
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xx = x9 + r_azimuth_3_xy * sin_zeta_3;
+    let x10 = cos_x26 * sin_zeta_3;
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - x10;
+    let r_blade_3_yx = x10 + sin_x26 * cos_zeta_3;
+    let r_blade_3_yy = x9 - sin_x26 * sin_zeta_3;
+    let o_blade_3_x = x_h + cos_x26 * e_h;
+    let o_blade_3_y = y_h + sin_x26 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    let a_blade_3_x = a_azimuth_1_x + zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
+    let a_blade_3_y = a_azimuth_1_y + zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x52 = cos_x33 * cos_zeta_4;
-    let x53 = x52 + x12 * sin_zeta_4;
-    let x54 = cos_x33 * sin_zeta_4;
-    let x55 = x12 * cos_zeta_4 - x54;
-    let x56 = x54 + sin_x33 * cos_zeta_4;
-    let x57 = x52 - sin_x33 * sin_zeta_4;
-    let x58 = x_h + cos_x33 * e_h;
-    let x59 = y_h + sin_x33 * e_h;
-    let x60 = Omega + zeta_4_dot;
-    let x61 = x3 + x59 * zeta_4_dot;
-    let x62 = x4 + (-(x58 * zeta_4_dot));
-    let x63 = x5 + zeta_4_dot * (x4 + Omega * x58);
-    let x64 = x6 + zeta_4_dot * (Omega * x59 - x3);
-    let x65 = x18 * (k0 - (x23 + x19 * x21)) - x16 * (x22 + (-(x20 * x21)));
-    let x66 = x16 * (-(x17 * x21)) + x18 * x14 * x21;
-    let x67 = x65 * 20000000000000000.0;
-    let x68 = (x66 * L_b * 397101435024637.0 - x67) * 0.00000000000000005;
-    let abs_x192 = blade_core::dual::abs(x68);
-    let sign_x192 = blade_core::dual::sign(x68);
-    let x69 = L_b * (sign_x192 * (x68 * theta_0 + k1) * k3 - x68 * abs_x192 * k4)
+    let x11 = cos_x33 * cos_zeta_4;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xx = x11 + r_azimuth_4_xy * sin_zeta_4;
+    let x12 = cos_x33 * sin_zeta_4;
+    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - x12;
+    let r_blade_4_yx = x12 + sin_x33 * cos_zeta_4;
+    let r_blade_4_yy = x11 - sin_x33 * sin_zeta_4;
+    let o_blade_4_x = x_h + cos_x33 * e_h;
+    let o_blade_4_y = y_h + sin_x33 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
+    let a_blade_4_x = a_azimuth_1_x + zeta_4_dot * (v_azimuth_1_y + Omega * o_blade_4_x);
+    let a_blade_4_y = a_azimuth_1_y + zeta_4_dot * (Omega * o_blade_4_y - v_azimuth_1_x);
+    // blade_1: aerodynamic section
+    let x13 = r_blade_1_yy * (k0 - (v_blade_1_y + o_blade_1_x * omega_blade_1_z))
+        - r_blade_1_xy * (v_blade_1_x + (-(o_blade_1_y * omega_blade_1_z)));
+    let x14 = r_blade_1_xy * (-(r_blade_1_yx * omega_blade_1_z))
+        + r_blade_1_yy * r_blade_1_xx * omega_blade_1_z;
+    let x15 = x13 * 20000000000000000.0;
+    let x16 = (x14 * L_b * 397101435024637.0 - x15) * 0.00000000000000005;
+    let abs_x192 = blade_core::dual::abs(x16);
+    let sign_x192 = blade_core::dual::sign(x16);
+    let x17 = L_b * (sign_x192 * (x16 * theta_0 + k1) * k3 - x16 * abs_x192 * k4)
         * 0.0253071340725942;
-    let x70 = x65 * 5000000000000000.0;
-    let x71 = (x66 * L_b * 508333806465933.0 - x70) * 0.0000000000000002;
-    let abs_x211 = blade_core::dual::abs(x71);
-    let sign_x211 = blade_core::dual::sign(x71);
-    let x72 = L_b * (k3 * sign_x211 * (k1 + theta_0 * x71) - k4 * x71 * abs_x211)
+    let x18 = x13 * 5000000000000000.0;
+    let x19 = (x14 * L_b * 508333806465933.0 - x18) * 0.0000000000000002;
+    let abs_x211 = blade_core::dual::abs(x19);
+    let sign_x211 = blade_core::dual::sign(x19);
+    let x20 = L_b * (k3 * sign_x211 * (k1 + theta_0 * x19) - k4 * x19 * abs_x211)
         * 0.055595258613343614;
-    let x73 = x65 * 2000000000000000.0;
-    let x74 = (x66 * L_b * 474467590083671.0 - x73) * 0.0000000000000005;
-    let abs_x226 = blade_core::dual::abs(x74);
-    let sign_x226 = blade_core::dual::sign(x74);
-    let x75 = L_b * (k3 * sign_x226 * (k1 + theta_0 * x74) - k4 * x74 * abs_x226)
+    let x21 = x13 * 2000000000000000.0;
+    let x22 = (x14 * L_b * 474467590083671.0 - x21) * 0.0000000000000005;
+    let abs_x226 = blade_core::dual::abs(x22);
+    let sign_x226 = blade_core::dual::sign(x22);
+    let x23 = L_b * (k3 * sign_x226 * (k1 + theta_0 * x22) - k4 * x22 * abs_x226)
         * 0.07842666146947185;
-    let x76 = x65 * 100000000000000000.0;
-    let x77 = (x66 * L_b * 40828267875217510.0 - x76) * 0.00000000000000001;
-    let abs_x241 = blade_core::dual::abs(x77);
-    let sign_x241 = blade_core::dual::sign(x77);
-    let x78 = L_b * (k3 * sign_x241 * (k1 + theta_0 * x77) - k4 * x77 * abs_x241)
+    let x24 = x13 * 100000000000000000.0;
+    let x25 = (x14 * L_b * 40828267875217510.0 - x24) * 0.00000000000000001;
+    let abs_x241 = blade_core::dual::abs(x25);
+    let sign_x241 = blade_core::dual::sign(x25);
+    let x26 = L_b * (k3 * sign_x241 * (k1 + theta_0 * x25) - k4 * x25 * abs_x241)
         * 0.0906709458445905;
-    let x79 = (x66 * L_b * 59171732124782490.0 - x76) * 0.00000000000000001;
-    let abs_x254 = blade_core::dual::abs(x79);
-    let sign_x254 = blade_core::dual::sign(x79);
-    let x80 = L_b * (k3 * sign_x254 * (k1 + theta_0 * x79) - k4 * x79 * abs_x254)
+    let x27 = (x14 * L_b * 59171732124782490.0 - x24) * 0.00000000000000001;
+    let abs_x254 = blade_core::dual::abs(x27);
+    let sign_x254 = blade_core::dual::sign(x27);
+    let x28 = L_b * (k3 * sign_x254 * (k1 + theta_0 * x27) - k4 * x27 * abs_x254)
         * 0.0906709458445905;
-    let x81 = (x66 * L_b * 1525532409916329.0 - x73) * 0.0000000000000005;
-    let abs_x267 = blade_core::dual::abs(x81);
-    let sign_x267 = blade_core::dual::sign(x81);
-    let x82 = L_b * (k3 * sign_x267 * (k1 + theta_0 * x81) - k4 * x81 * abs_x267)
+    let x29 = (x14 * L_b * 1525532409916329.0 - x21) * 0.0000000000000005;
+    let abs_x267 = blade_core::dual::abs(x29);
+    let sign_x267 = blade_core::dual::sign(x29);
+    let x30 = L_b * (k3 * sign_x267 * (k1 + theta_0 * x29) - k4 * x29 * abs_x267)
         * 0.07842666146947185;
-    let x83 = (x66 * L_b * 4491666193534067.0 - x70) * 0.0000000000000002;
-    let abs_x280 = blade_core::dual::abs(x83);
-    let sign_x280 = blade_core::dual::sign(x83);
-    let x84 = L_b * (k3 * sign_x280 * (k1 + theta_0 * x83) - k4 * x83 * abs_x280)
+    let x31 = (x14 * L_b * 4491666193534067.0 - x18) * 0.0000000000000002;
+    let abs_x280 = blade_core::dual::abs(x31);
+    let sign_x280 = blade_core::dual::sign(x31);
+    let x32 = L_b * (k3 * sign_x280 * (k1 + theta_0 * x31) - k4 * x31 * abs_x280)
         * 0.055595258613343614;
-    let x85 = (x66 * L_b * 19602898564975364.0 - x67) * 0.00000000000000005;
-    let abs_x293 = blade_core::dual::abs(x85);
-    let sign_x293 = blade_core::dual::sign(x85);
-    let x86 = L_b * (k3 * sign_x293 * (k1 + theta_0 * x85) - k4 * x85 * abs_x293)
+    let x33 = (x14 * L_b * 19602898564975364.0 - x15) * 0.00000000000000005;
+    let abs_x293 = blade_core::dual::abs(x33);
+    let sign_x293 = blade_core::dual::sign(x33);
+    let x34 = L_b * (k3 * sign_x293 * (k1 + theta_0 * x33) - k4 * x33 * abs_x293)
         * 0.0253071340725942;
-    let x87 = x69 + x72 + x75 + x78 + x80 + x82 + x84 + x86;
-    let x88 = x16 * x87;
-    let x89 = x18 * x87;
-    let x90 = x31 * (k0 - (x36 + x32 * x34)) - x29 * (x35 + (-(x33 * x34)));
-    let x91 = x29 * (-(x30 * x34)) + x31 * x27 * x34;
-    let x92 = x90 * 20000000000000000.0;
-    let x93 = (L_b * x91 * 397101435024637.0 - x92) * 0.00000000000000005;
-    let abs_x347 = blade_core::dual::abs(x93);
-    let sign_x347 = blade_core::dual::sign(x93);
-    let x94 = L_b * (k3 * sign_x347 * (k1 + theta_0 * x93) - k4 * x93 * abs_x347)
+    let x35 = x17 + x20 + x23 + x26 + x28 + x30 + x32 + x34;
+    let x36 = r_blade_1_xy * x35;
+    let x37 = r_blade_1_yy * x35;
+    // blade_2: aerodynamic section
+    let x38 = r_blade_2_yy * (k0 - (v_blade_2_y + o_blade_2_x * omega_blade_2_z))
+        - r_blade_2_xy * (v_blade_2_x + (-(o_blade_2_y * omega_blade_2_z)));
+    let x39 = r_blade_2_xy * (-(r_blade_2_yx * omega_blade_2_z))
+        + r_blade_2_yy * r_blade_2_xx * omega_blade_2_z;
+    let x40 = x38 * 20000000000000000.0;
+    let x41 = (L_b * x39 * 397101435024637.0 - x40) * 0.00000000000000005;
+    let abs_x347 = blade_core::dual::abs(x41);
+    let sign_x347 = blade_core::dual::sign(x41);
+    let x42 = L_b * (k3 * sign_x347 * (k1 + theta_0 * x41) - k4 * x41 * abs_x347)
         * 0.0253071340725942;
-    let x95 = x90 * 5000000000000000.0;
-    let x96 = (L_b * x91 * 508333806465933.0 - x95) * 0.0000000000000002;
-    let abs_x362 = blade_core::dual::abs(x96);
-    let sign_x362 = blade_core::dual::sign(x96);
-    let x97 = L_b * (k3 * sign_x362 * (k1 + theta_0 * x96) - k4 * x96 * abs_x362)
+    let x43 = x38 * 5000000000000000.0;
+    let x44 = (L_b * x39 * 508333806465933.0 - x43) * 0.0000000000000002;
+    let abs_x362 = blade_core::dual::abs(x44);
+    let sign_x362 = blade_core::dual::sign(x44);
+    let x45 = L_b * (k3 * sign_x362 * (k1 + theta_0 * x44) - k4 * x44 * abs_x362)
         * 0.055595258613343614;
-    let x98 = x90 * 2000000000000000.0;
-    let x99 = (L_b * x91 * 474467590083671.0 - x98) * 0.0000000000000005;
-    let abs_x377 = blade_core::dual::abs(x99);
-    let sign_x377 = blade_core::dual::sign(x99);
-    let x100 = L_b * (k3 * sign_x377 * (k1 + theta_0 * x99) - k4 * x99 * abs_x377)
+    let x46 = x38 * 2000000000000000.0;
+    let x47 = (L_b * x39 * 474467590083671.0 - x46) * 0.0000000000000005;
+    let abs_x377 = blade_core::dual::abs(x47);
+    let sign_x377 = blade_core::dual::sign(x47);
+    let x48 = L_b * (k3 * sign_x377 * (k1 + theta_0 * x47) - k4 * x47 * abs_x377)
         * 0.07842666146947185;
-    let x101 = x90 * 100000000000000000.0;
-    let x102 = (L_b * x91 * 40828267875217510.0 - x101) * 0.00000000000000001;
-    let abs_x392 = blade_core::dual::abs(x102);
-    let sign_x392 = blade_core::dual::sign(x102);
-    let x103 = L_b * (k3 * sign_x392 * (k1 + theta_0 * x102) - k4 * x102 * abs_x392)
+    let x49 = x38 * 100000000000000000.0;
+    let x50 = (L_b * x39 * 40828267875217510.0 - x49) * 0.00000000000000001;
+    let abs_x392 = blade_core::dual::abs(x50);
+    let sign_x392 = blade_core::dual::sign(x50);
+    let x51 = L_b * (k3 * sign_x392 * (k1 + theta_0 * x50) - k4 * x50 * abs_x392)
         * 0.0906709458445905;
-    let x104 = (L_b * x91 * 59171732124782490.0 - x101) * 0.00000000000000001;
-    let abs_x405 = blade_core::dual::abs(x104);
-    let sign_x405 = blade_core::dual::sign(x104);
-    let x105 = L_b * (k3 * sign_x405 * (k1 + theta_0 * x104) - k4 * x104 * abs_x405)
+    let x52 = (L_b * x39 * 59171732124782490.0 - x49) * 0.00000000000000001;
+    let abs_x405 = blade_core::dual::abs(x52);
+    let sign_x405 = blade_core::dual::sign(x52);
+    let x53 = L_b * (k3 * sign_x405 * (k1 + theta_0 * x52) - k4 * x52 * abs_x405)
         * 0.0906709458445905;
-    let x106 = (L_b * x91 * 1525532409916329.0 - x98) * 0.0000000000000005;
-    let abs_x418 = blade_core::dual::abs(x106);
-    let sign_x418 = blade_core::dual::sign(x106);
-    let x107 = L_b * (k3 * sign_x418 * (k1 + theta_0 * x106) - k4 * x106 * abs_x418)
+    let x54 = (L_b * x39 * 1525532409916329.0 - x46) * 0.0000000000000005;
+    let abs_x418 = blade_core::dual::abs(x54);
+    let sign_x418 = blade_core::dual::sign(x54);
+    let x55 = L_b * (k3 * sign_x418 * (k1 + theta_0 * x54) - k4 * x54 * abs_x418)
         * 0.07842666146947185;
-    let x108 = (L_b * x91 * 4491666193534067.0 - x95) * 0.0000000000000002;
-    let abs_x431 = blade_core::dual::abs(x108);
-    let sign_x431 = blade_core::dual::sign(x108);
-    let x109 = L_b * (k3 * sign_x431 * (k1 + theta_0 * x108) - k4 * x108 * abs_x431)
+    let x56 = (L_b * x39 * 4491666193534067.0 - x43) * 0.0000000000000002;
+    let abs_x431 = blade_core::dual::abs(x56);
+    let sign_x431 = blade_core::dual::sign(x56);
+    let x57 = L_b * (k3 * sign_x431 * (k1 + theta_0 * x56) - k4 * x56 * abs_x431)
         * 0.055595258613343614;
-    let x110 = (L_b * x91 * 19602898564975364.0 - x92) * 0.00000000000000005;
-    let abs_x444 = blade_core::dual::abs(x110);
-    let sign_x444 = blade_core::dual::sign(x110);
-    let x111 = L_b * (k3 * sign_x444 * (k1 + theta_0 * x110) - k4 * x110 * abs_x444)
+    let x58 = (L_b * x39 * 19602898564975364.0 - x40) * 0.00000000000000005;
+    let abs_x444 = blade_core::dual::abs(x58);
+    let sign_x444 = blade_core::dual::sign(x58);
+    let x59 = L_b * (k3 * sign_x444 * (k1 + theta_0 * x58) - k4 * x58 * abs_x444)
         * 0.0253071340725942;
-    let x112 = x94 + x97 + x100 + x103 + x105 + x107 + x109 + x111;
-    let x113 = x29 * x112;
-    let x114 = x31 * x112;
-    let x115 = x44 * (k0 - (x49 + x45 * x47)) - x42 * (x48 + (-(x46 * x47)));
-    let x116 = x42 * (-(x43 * x47)) + x44 * x40 * x47;
-    let x117 = x115 * 20000000000000000.0;
-    let x118 = (L_b * x116 * 397101435024637.0 - x117) * 0.00000000000000005;
-    let abs_x498 = blade_core::dual::abs(x118);
-    let sign_x498 = blade_core::dual::sign(x118);
-    let x119 = L_b * (k3 * sign_x498 * (k1 + theta_0 * x118) - k4 * x118 * abs_x498)
+    let x60 = x42 + x45 + x48 + x51 + x53 + x55 + x57 + x59;
+    let x61 = r_blade_2_xy * x60;
+    let x62 = r_blade_2_yy * x60;
+    // blade_3: aerodynamic section
+    let x63 = r_blade_3_yy * (k0 - (v_blade_3_y + o_blade_3_x * omega_blade_3_z))
+        - r_blade_3_xy * (v_blade_3_x + (-(o_blade_3_y * omega_blade_3_z)));
+    let x64 = r_blade_3_xy * (-(r_blade_3_yx * omega_blade_3_z))
+        + r_blade_3_yy * r_blade_3_xx * omega_blade_3_z;
+    let x65 = x63 * 20000000000000000.0;
+    let x66 = (L_b * x64 * 397101435024637.0 - x65) * 0.00000000000000005;
+    let abs_x498 = blade_core::dual::abs(x66);
+    let sign_x498 = blade_core::dual::sign(x66);
+    let x67 = L_b * (k3 * sign_x498 * (k1 + theta_0 * x66) - k4 * x66 * abs_x498)
         * 0.0253071340725942;
-    let x120 = x115 * 5000000000000000.0;
-    let x121 = (L_b * x116 * 508333806465933.0 - x120) * 0.0000000000000002;
-    let abs_x513 = blade_core::dual::abs(x121);
-    let sign_x513 = blade_core::dual::sign(x121);
-    let x122 = L_b * (k3 * sign_x513 * (k1 + theta_0 * x121) - k4 * x121 * abs_x513)
+    let x68 = x63 * 5000000000000000.0;
+    let x69 = (L_b * x64 * 508333806465933.0 - x68) * 0.0000000000000002;
+    let abs_x513 = blade_core::dual::abs(x69);
+    let sign_x513 = blade_core::dual::sign(x69);
+    let x70 = L_b * (k3 * sign_x513 * (k1 + theta_0 * x69) - k4 * x69 * abs_x513)
         * 0.055595258613343614;
-    let x123 = x115 * 2000000000000000.0;
-    let x124 = (L_b * x116 * 474467590083671.0 - x123) * 0.0000000000000005;
-    let abs_x528 = blade_core::dual::abs(x124);
-    let sign_x528 = blade_core::dual::sign(x124);
-    let x125 = L_b * (k3 * sign_x528 * (k1 + theta_0 * x124) - k4 * x124 * abs_x528)
+    let x71 = x63 * 2000000000000000.0;
+    let x72 = (L_b * x64 * 474467590083671.0 - x71) * 0.0000000000000005;
+    let abs_x528 = blade_core::dual::abs(x72);
+    let sign_x528 = blade_core::dual::sign(x72);
+    let x73 = L_b * (k3 * sign_x528 * (k1 + theta_0 * x72) - k4 * x72 * abs_x528)
         * 0.07842666146947185;
-    let x126 = x115 * 100000000000000000.0;
-    let x127 = (L_b * x116 * 40828267875217510.0 - x126) * 0.00000000000000001;
-    let abs_x543 = blade_core::dual::abs(x127);
-    let sign_x543 = blade_core::dual::sign(x127);
-    let x128 = L_b * (k3 * sign_x543 * (k1 + theta_0 * x127) - k4 * x127 * abs_x543)
+    let x74 = x63 * 100000000000000000.0;
+    let x75 = (L_b * x64 * 40828267875217510.0 - x74) * 0.00000000000000001;
+    let abs_x543 = blade_core::dual::abs(x75);
+    let sign_x543 = blade_core::dual::sign(x75);
+    let x76 = L_b * (k3 * sign_x543 * (k1 + theta_0 * x75) - k4 * x75 * abs_x543)
         * 0.0906709458445905;
-    let x129 = (L_b * x116 * 59171732124782490.0 - x126) * 0.00000000000000001;
-    let abs_x556 = blade_core::dual::abs(x129);
-    let sign_x556 = blade_core::dual::sign(x129);
-    let x130 = L_b * (k3 * sign_x556 * (k1 + theta_0 * x129) - k4 * x129 * abs_x556)
+    let x77 = (L_b * x64 * 59171732124782490.0 - x74) * 0.00000000000000001;
+    let abs_x556 = blade_core::dual::abs(x77);
+    let sign_x556 = blade_core::dual::sign(x77);
+    let x78 = L_b * (k3 * sign_x556 * (k1 + theta_0 * x77) - k4 * x77 * abs_x556)
         * 0.0906709458445905;
-    let x131 = (L_b * x116 * 1525532409916329.0 - x123) * 0.0000000000000005;
-    let abs_x569 = blade_core::dual::abs(x131);
-    let sign_x569 = blade_core::dual::sign(x131);
-    let x132 = L_b * (k3 * sign_x569 * (k1 + theta_0 * x131) - k4 * x131 * abs_x569)
+    let x79 = (L_b * x64 * 1525532409916329.0 - x71) * 0.0000000000000005;
+    let abs_x569 = blade_core::dual::abs(x79);
+    let sign_x569 = blade_core::dual::sign(x79);
+    let x80 = L_b * (k3 * sign_x569 * (k1 + theta_0 * x79) - k4 * x79 * abs_x569)
         * 0.07842666146947185;
-    let x133 = (L_b * x116 * 4491666193534067.0 - x120) * 0.0000000000000002;
-    let abs_x582 = blade_core::dual::abs(x133);
-    let sign_x582 = blade_core::dual::sign(x133);
-    let x134 = L_b * (k3 * sign_x582 * (k1 + theta_0 * x133) - k4 * x133 * abs_x582)
+    let x81 = (L_b * x64 * 4491666193534067.0 - x68) * 0.0000000000000002;
+    let abs_x582 = blade_core::dual::abs(x81);
+    let sign_x582 = blade_core::dual::sign(x81);
+    let x82 = L_b * (k3 * sign_x582 * (k1 + theta_0 * x81) - k4 * x81 * abs_x582)
         * 0.055595258613343614;
-    let x135 = (L_b * x116 * 19602898564975364.0 - x117) * 0.00000000000000005;
-    let abs_x595 = blade_core::dual::abs(x135);
-    let sign_x595 = blade_core::dual::sign(x135);
-    let x136 = L_b * (k3 * sign_x595 * (k1 + theta_0 * x135) - k4 * x135 * abs_x595)
+    let x83 = (L_b * x64 * 19602898564975364.0 - x65) * 0.00000000000000005;
+    let abs_x595 = blade_core::dual::abs(x83);
+    let sign_x595 = blade_core::dual::sign(x83);
+    let x84 = L_b * (k3 * sign_x595 * (k1 + theta_0 * x83) - k4 * x83 * abs_x595)
         * 0.0253071340725942;
-    let x137 = x119 + x122 + x125 + x128 + x130 + x132 + x134 + x136;
-    let x138 = x42 * x137;
-    let x139 = x44 * x137;
-    let x140 = x57 * (k0 - (x62 + x58 * x60)) - x55 * (x61 + (-(x59 * x60)));
-    let x141 = x55 * (-(x56 * x60)) + x57 * x53 * x60;
-    let x142 = x140 * 20000000000000000.0;
-    let x143 = (L_b * x141 * 397101435024637.0 - x142) * 0.00000000000000005;
-    let abs_x649 = blade_core::dual::abs(x143);
-    let sign_x649 = blade_core::dual::sign(x143);
-    let x144 = L_b * (k3 * sign_x649 * (k1 + theta_0 * x143) - k4 * x143 * abs_x649)
+    let x85 = x67 + x70 + x73 + x76 + x78 + x80 + x82 + x84;
+    let x86 = r_blade_3_xy * x85;
+    let x87 = r_blade_3_yy * x85;
+    // blade_4: aerodynamic section
+    let x88 = r_blade_4_yy * (k0 - (v_blade_4_y + o_blade_4_x * omega_blade_4_z))
+        - r_blade_4_xy * (v_blade_4_x + (-(o_blade_4_y * omega_blade_4_z)));
+    let x89 = r_blade_4_xy * (-(r_blade_4_yx * omega_blade_4_z))
+        + r_blade_4_yy * r_blade_4_xx * omega_blade_4_z;
+    let x90 = x88 * 20000000000000000.0;
+    let x91 = (L_b * x89 * 397101435024637.0 - x90) * 0.00000000000000005;
+    let abs_x649 = blade_core::dual::abs(x91);
+    let sign_x649 = blade_core::dual::sign(x91);
+    let x92 = L_b * (k3 * sign_x649 * (k1 + theta_0 * x91) - k4 * x91 * abs_x649)
         * 0.0253071340725942;
-    let x145 = x140 * 5000000000000000.0;
-    let x146 = (L_b * x141 * 508333806465933.0 - x145) * 0.0000000000000002;
-    let abs_x664 = blade_core::dual::abs(x146);
-    let sign_x664 = blade_core::dual::sign(x146);
-    let x147 = L_b * (k3 * sign_x664 * (k1 + theta_0 * x146) - k4 * x146 * abs_x664)
+    let x93 = x88 * 5000000000000000.0;
+    let x94 = (L_b * x89 * 508333806465933.0 - x93) * 0.0000000000000002;
+    let abs_x664 = blade_core::dual::abs(x94);
+    let sign_x664 = blade_core::dual::sign(x94);
+    let x95 = L_b * (k3 * sign_x664 * (k1 + theta_0 * x94) - k4 * x94 * abs_x664)
         * 0.055595258613343614;
-    let x148 = x140 * 2000000000000000.0;
-    let x149 = (L_b * x141 * 474467590083671.0 - x148) * 0.0000000000000005;
-    let abs_x679 = blade_core::dual::abs(x149);
-    let sign_x679 = blade_core::dual::sign(x149);
-    let x150 = L_b * (k3 * sign_x679 * (k1 + theta_0 * x149) - k4 * x149 * abs_x679)
+    let x96 = x88 * 2000000000000000.0;
+    let x97 = (L_b * x89 * 474467590083671.0 - x96) * 0.0000000000000005;
+    let abs_x679 = blade_core::dual::abs(x97);
+    let sign_x679 = blade_core::dual::sign(x97);
+    let x98 = L_b * (k3 * sign_x679 * (k1 + theta_0 * x97) - k4 * x97 * abs_x679)
         * 0.07842666146947185;
-    let x151 = x140 * 100000000000000000.0;
-    let x152 = (L_b * x141 * 40828267875217510.0 - x151) * 0.00000000000000001;
-    let abs_x694 = blade_core::dual::abs(x152);
-    let sign_x694 = blade_core::dual::sign(x152);
-    let x153 = L_b * (k3 * sign_x694 * (k1 + theta_0 * x152) - k4 * x152 * abs_x694)
+    let x99 = x88 * 100000000000000000.0;
+    let x100 = (L_b * x89 * 40828267875217510.0 - x99) * 0.00000000000000001;
+    let abs_x694 = blade_core::dual::abs(x100);
+    let sign_x694 = blade_core::dual::sign(x100);
+    let x101 = L_b * (k3 * sign_x694 * (k1 + theta_0 * x100) - k4 * x100 * abs_x694)
         * 0.0906709458445905;
-    let x154 = (L_b * x141 * 59171732124782490.0 - x151) * 0.00000000000000001;
-    let abs_x707 = blade_core::dual::abs(x154);
-    let sign_x707 = blade_core::dual::sign(x154);
-    let x155 = L_b * (k3 * sign_x707 * (k1 + theta_0 * x154) - k4 * x154 * abs_x707)
+    let x102 = (L_b * x89 * 59171732124782490.0 - x99) * 0.00000000000000001;
+    let abs_x707 = blade_core::dual::abs(x102);
+    let sign_x707 = blade_core::dual::sign(x102);
+    let x103 = L_b * (k3 * sign_x707 * (k1 + theta_0 * x102) - k4 * x102 * abs_x707)
         * 0.0906709458445905;
-    let x156 = (L_b * x141 * 1525532409916329.0 - x148) * 0.0000000000000005;
-    let abs_x720 = blade_core::dual::abs(x156);
-    let sign_x720 = blade_core::dual::sign(x156);
-    let x157 = L_b * (k3 * sign_x720 * (k1 + theta_0 * x156) - k4 * x156 * abs_x720)
+    let x104 = (L_b * x89 * 1525532409916329.0 - x96) * 0.0000000000000005;
+    let abs_x720 = blade_core::dual::abs(x104);
+    let sign_x720 = blade_core::dual::sign(x104);
+    let x105 = L_b * (k3 * sign_x720 * (k1 + theta_0 * x104) - k4 * x104 * abs_x720)
         * 0.07842666146947185;
-    let x158 = (L_b * x141 * 4491666193534067.0 - x145) * 0.0000000000000002;
-    let abs_x733 = blade_core::dual::abs(x158);
-    let sign_x733 = blade_core::dual::sign(x158);
-    let x159 = L_b * (k3 * sign_x733 * (k1 + theta_0 * x158) - k4 * x158 * abs_x733)
+    let x106 = (L_b * x89 * 4491666193534067.0 - x93) * 0.0000000000000002;
+    let abs_x733 = blade_core::dual::abs(x106);
+    let sign_x733 = blade_core::dual::sign(x106);
+    let x107 = L_b * (k3 * sign_x733 * (k1 + theta_0 * x106) - k4 * x106 * abs_x733)
         * 0.055595258613343614;
-    let x160 = (L_b * x141 * 19602898564975364.0 - x142) * 0.00000000000000005;
-    let abs_x746 = blade_core::dual::abs(x160);
-    let sign_x746 = blade_core::dual::sign(x160);
-    let x161 = L_b * (k3 * sign_x746 * (k1 + theta_0 * x160) - k4 * x160 * abs_x746)
+    let x108 = (L_b * x89 * 19602898564975364.0 - x90) * 0.00000000000000005;
+    let abs_x746 = blade_core::dual::abs(x108);
+    let sign_x746 = blade_core::dual::sign(x108);
+    let x109 = L_b * (k3 * sign_x746 * (k1 + theta_0 * x108) - k4 * x108 * abs_x746)
         * 0.0253071340725942;
-    let x162 = x144 + x147 + x150 + x153 + x155 + x157 + x159 + x161;
-    let x163 = x55 * x162;
-    let x164 = x57 * x162;
-    let x165 = (x19 + x14 * k6) * m_b;
-    let x166 = (x20 + x17 * k6) * m_b;
-    let x167 = x22 * m_b + (-(x21 * x166));
-    let x168 = x23 * m_b + x21 * x165;
-    let x169 = x24 * m_b + (-(x21 * x168)) - x88;
-    let x170 = x25 * m_b + x21 * x167 - x89;
-    let x171 = m_b * (x32 + x27 * k6);
-    let x172 = m_b * (x33 + x30 * k6);
-    let x173 = x35 * m_b + (-(x34 * x172));
-    let x174 = x36 * m_b + x34 * x171;
-    let x175 = x37 * m_b + (-(x34 * x174)) - x113;
-    let x176 = x38 * m_b + x34 * x173 - x114;
-    let x177 = m_b * (x45 + x40 * k6);
-    let x178 = m_b * (x46 + x43 * k6);
-    let x179 = x48 * m_b + (-(x47 * x178));
-    let x180 = x49 * m_b + x47 * x177;
-    let x181 = x50 * m_b + (-(x47 * x180)) - x138;
-    let x182 = x51 * m_b + x47 * x179 - x139;
-    let x183 = m_b * (x58 + x53 * k6);
-    let x184 = m_b * (x59 + x56 * k6);
-    let x185 = x61 * m_b + (-(x60 * x184));
-    let x186 = x62 * m_b + x60 * x183;
-    let x187 = x63 * m_b + (-(x60 * x186)) - x163;
-    let x188 = x64 * m_b + x60 * x185 - x164;
+    let x110 = x92 + x95 + x98 + x101 + x103 + x105 + x107 + x109;
+    let x111 = r_blade_4_xy * x110;
+    let x112 = r_blade_4_yy * x110;
+    // blade_1: inertia, forces, energy
+    let h_blade_1_x = (o_blade_1_x + r_blade_1_xx * k6) * m_b;
+    let h_blade_1_y = (o_blade_1_y + r_blade_1_yx * k6) * m_b;
+    let x113 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x114 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x114)) - x36;
+    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x113 - x37;
+    // blade_2: inertia, forces, energy
+    let h_blade_2_x = m_b * (o_blade_2_x + r_blade_2_xx * k6);
+    let h_blade_2_y = m_b * (o_blade_2_y + r_blade_2_yx * k6);
+    let x115 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x116 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x116)) - x61;
+    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x115 - x62;
+    // blade_3: inertia, forces, energy
+    let h_blade_3_x = m_b * (o_blade_3_x + r_blade_3_xx * k6);
+    let h_blade_3_y = m_b * (o_blade_3_y + r_blade_3_yx * k6);
+    let x117 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
+    let x118 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
+    let f_blade_3_x = a_blade_3_x * m_b + (-(omega_blade_3_z * x118)) - x86;
+    let f_blade_3_y = a_blade_3_y * m_b + omega_blade_3_z * x117 - x87;
+    // blade_4: inertia, forces, energy
+    let h_blade_4_x = m_b * (o_blade_4_x + r_blade_4_xx * k6);
+    let h_blade_4_y = m_b * (o_blade_4_y + r_blade_4_yx * k6);
+    let x119 = v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y));
+    let x120 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x;
+    let f_blade_4_x = a_blade_4_x * m_b + (-(omega_blade_4_z * x120)) - x111;
+    let f_blade_4_y = a_blade_4_y * m_b + omega_blade_4_z * x119 - x112;
     [
-        -((x169 + x175 + x181 + x187 + x_h * k_x + x_h_dot * c_x)),
-        -((x170 + x176 + x182 + x188 + y_h * k_y + y_h_dot * c_y)),
-        -((x25 * x165 - x24 * x166 + x22 * x168 - x23 * x167
-            - (x19 * x89 - x20 * x88
+        -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
+            + x_h_dot * c_x)),
+        -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
+            + y_h_dot * c_y)),
+        -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x114
+            - v_blade_1_y * x113
+            - (o_blade_1_x * x37 - o_blade_1_y * x36
                 + L_b
-                    * (x69 * 1985507175123185.0 + x72 * 10166676129318660.0
-                        + x75 * 23723379504183550.0 + x78 * 40828267875217510.0
-                        + x80 * 59171732124782490.0 + x82 * 76276620495816450.0
-                        + x84 * 89833323870681340.0 + x86 * 98014492824876820.0)
-                    * 0.00000000000000001 * (x14 * x18 - x16 * x17)) + x20 * x169
-            - x19 * x170 + zeta_1 * k_zeta + zeta_1_dot * k16)),
-        -((x38 * x171 - x37 * x172 + x35 * x174 - x36 * x173
-            - (x32 * x114 - x33 * x113
+                    * (x17 * 1985507175123185.0 + x20 * 10166676129318660.0
+                        + x23 * 23723379504183550.0 + x26 * 40828267875217510.0
+                        + x28 * 59171732124782490.0 + x30 * 76276620495816450.0
+                        + x32 * 89833323870681340.0 + x34 * 98014492824876820.0)
+                    * 0.00000000000000001
+                    * (r_blade_1_xx * r_blade_1_yy - r_blade_1_xy * r_blade_1_yx))
+            + o_blade_1_y * f_blade_1_x - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta
+            + zeta_1_dot * k16)),
+        -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x116
+            - v_blade_2_y * x115
+            - (o_blade_2_x * x62 - o_blade_2_y * x61
                 + L_b
-                    * (x94 * 1985507175123185.0 + x97 * 10166676129318660.0
-                        + x100 * 23723379504183550.0 + x103 * 40828267875217510.0
-                        + x105 * 59171732124782490.0 + x107 * 76276620495816450.0
-                        + x109 * 89833323870681340.0 + x111 * 98014492824876820.0)
-                    * 0.00000000000000001 * (x27 * x31 - x29 * x30)) + x33 * x175
-            - x32 * x176 + zeta_2 * k_zeta + zeta_2_dot * k15)),
-        -((x51 * x177 - x50 * x178 + x48 * x180 - x49 * x179
-            - (x45 * x139 - x46 * x138
+                    * (x42 * 1985507175123185.0 + x45 * 10166676129318660.0
+                        + x48 * 23723379504183550.0 + x51 * 40828267875217510.0
+                        + x53 * 59171732124782490.0 + x55 * 76276620495816450.0
+                        + x57 * 89833323870681340.0 + x59 * 98014492824876820.0)
+                    * 0.00000000000000001
+                    * (r_blade_2_xx * r_blade_2_yy - r_blade_2_xy * r_blade_2_yx))
+            + o_blade_2_y * f_blade_2_x - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta
+            + zeta_2_dot * k15)),
+        -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y + v_blade_3_x * x118
+            - v_blade_3_y * x117
+            - (o_blade_3_x * x87 - o_blade_3_y * x86
                 + L_b
-                    * (x119 * 1985507175123185.0 + x122 * 10166676129318660.0
-                        + x125 * 23723379504183550.0 + x128 * 40828267875217510.0
-                        + x130 * 59171732124782490.0 + x132 * 76276620495816450.0
-                        + x134 * 89833323870681340.0 + x136 * 98014492824876820.0)
-                    * 0.00000000000000001 * (x40 * x44 - x42 * x43)) + x46 * x181
-            - x45 * x182 + zeta_3 * k_zeta + zeta_3_dot * k14)),
-        -((x64 * x183 - x63 * x184 + x61 * x186 - x62 * x185
-            - (x58 * x164 - x59 * x163
+                    * (x67 * 1985507175123185.0 + x70 * 10166676129318660.0
+                        + x73 * 23723379504183550.0 + x76 * 40828267875217510.0
+                        + x78 * 59171732124782490.0 + x80 * 76276620495816450.0
+                        + x82 * 89833323870681340.0 + x84 * 98014492824876820.0)
+                    * 0.00000000000000001
+                    * (r_blade_3_xx * r_blade_3_yy - r_blade_3_xy * r_blade_3_yx))
+            + o_blade_3_y * f_blade_3_x - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta
+            + zeta_3_dot * k14)),
+        -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y + v_blade_4_x * x120
+            - v_blade_4_y * x119
+            - (o_blade_4_x * x112 - o_blade_4_y * x111
                 + L_b
-                    * (x144 * 1985507175123185.0 + x147 * 10166676129318660.0
-                        + x150 * 23723379504183550.0 + x153 * 40828267875217510.0
-                        + x155 * 59171732124782490.0 + x157 * 76276620495816450.0
-                        + x159 * 89833323870681340.0 + x161 * 98014492824876820.0)
-                    * 0.00000000000000001 * (x53 * x57 - x55 * x56)) + x59 * x187
-            - x58 * x188 + zeta_4 * k_zeta + zeta_4_dot * k13)),
+                    * (x92 * 1985507175123185.0 + x95 * 10166676129318660.0
+                        + x98 * 23723379504183550.0 + x101 * 40828267875217510.0
+                        + x103 * 59171732124782490.0 + x105 * 76276620495816450.0
+                        + x107 * 89833323870681340.0 + x109 * 98014492824876820.0)
+                    * 0.00000000000000001
+                    * (r_blade_4_xx * r_blade_4_yy - r_blade_4_xy * r_blade_4_yx))
+            + o_blade_4_y * f_blade_4_x - o_blade_4_x * f_blade_4_y + zeta_4 * k_zeta
+            + zeta_4_dot * k13)),
     ]
 }
 /// Kinetic energy `T`, potential energy `V` and the kinetic energy `T0` of the prescribed
@@ -1488,85 +1568,107 @@ pub fn energy_parts(
     let k7 = constants_.k7;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let x2 = Omega * y_h;
     let x3 = -(Omega * x_h);
-    let x4 = x2 + x_h_dot;
-    let x5 = x3 + y_h_dot;
-    let x6 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x17, cos_x17) = x6.sin_cos();
-    let x7 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x24, cos_x24) = x7.sin_cos();
-    let x8 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x31, cos_x31) = x8.sin_cos();
+    let v_azimuth_1_x = x2 + x_h_dot;
+    let v_azimuth_1_y = x3 + y_h_dot;
+    let x4 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x17, cos_x17) = x4.sin_cos();
+    let x5 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x24, cos_x24) = x5.sin_cos();
+    let x6 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x31, cos_x31) = x6.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x9 = x_h + cos_x2 * e_h;
-    let x10 = y_h + sin_x2 * e_h;
-    let x11 = Omega + zeta_1_dot;
-    let x12 = x4 + x10 * zeta_1_dot;
-    let x13 = x5 + (-(x9 * zeta_1_dot));
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x14 = x_h + cos_x17 * e_h;
-    let x15 = y_h + sin_x17 * e_h;
-    let x16 = Omega + zeta_2_dot;
-    let x17 = x4 + x15 * zeta_2_dot;
-    let x18 = x5 + (-(x14 * zeta_2_dot));
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x17 * e_h;
+    let o_blade_2_y = y_h + sin_x17 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x19 = x_h + cos_x24 * e_h;
-    let x20 = y_h + sin_x24 * e_h;
-    let x21 = Omega + zeta_3_dot;
-    let x22 = x4 + x20 * zeta_3_dot;
-    let x23 = x5 + (-(x19 * zeta_3_dot));
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_3_x = x_h + cos_x24 * e_h;
+    let o_blade_3_y = y_h + sin_x24 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x24 = x_h + cos_x31 * e_h;
-    let x25 = y_h + sin_x31 * e_h;
-    let x26 = Omega + zeta_4_dot;
-    let x27 = x4 + x25 * zeta_4_dot;
-    let x28 = x5 + (-(x24 * zeta_4_dot));
-    let x29 = x9 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k6;
-    let x30 = x10 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k6;
-    let x31 = x29 * m_b;
-    let x32 = x30 * m_b;
-    let x33 = x29 * x31 + x30 * x32 + k7;
-    let x34 = x2 * m_b;
-    let x35 = x3 * m_b;
-    let x36 = x14 + (cos_x17 * cos_zeta_2 + (-(sin_x17)) * sin_zeta_2) * k6;
-    let x37 = x15 + (sin_x17 * cos_zeta_2 + cos_x17 * sin_zeta_2) * k6;
-    let x38 = m_b * x36;
-    let x39 = m_b * x37;
-    let x40 = k7 + x36 * x38 + x37 * x39;
-    let x41 = x19 + (cos_x24 * cos_zeta_3 + (-(sin_x24)) * sin_zeta_3) * k6;
-    let x42 = x20 + (sin_x24 * cos_zeta_3 + cos_x24 * sin_zeta_3) * k6;
-    let x43 = m_b * x41;
-    let x44 = m_b * x42;
-    let x45 = k7 + x41 * x43 + x42 * x44;
-    let x46 = x24 + (cos_x31 * cos_zeta_4 + (-(sin_x31)) * sin_zeta_4) * k6;
-    let x47 = x25 + (sin_x31 * cos_zeta_4 + cos_x31 * sin_zeta_4) * k6;
-    let x48 = m_b * x46;
-    let x49 = m_b * x47;
-    let x50 = k7 + x46 * x48 + x47 * x49;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_4_x = x_h + cos_x31 * e_h;
+    let o_blade_4_y = y_h + sin_x31 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
+    // blade_1: inertia, forces, energy
+    let x7 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k6;
+    let x8 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k6;
+    let h_blade_1_x = x7 * m_b;
+    let h_blade_1_y = x8 * m_b;
+    let j_blade_1_zz = x7 * h_blade_1_x + x8 * h_blade_1_y + k7;
+    let x9 = x2 * m_b;
+    let x10 = x3 * m_b;
+    // blade_2: inertia, forces, energy
+    let x11 = o_blade_2_x + (cos_x17 * cos_zeta_2 + (-(sin_x17)) * sin_zeta_2) * k6;
+    let x12 = o_blade_2_y + (sin_x17 * cos_zeta_2 + cos_x17 * sin_zeta_2) * k6;
+    let h_blade_2_x = m_b * x11;
+    let h_blade_2_y = m_b * x12;
+    let j_blade_2_zz = k7 + x11 * h_blade_2_x + x12 * h_blade_2_y;
+    // blade_3: inertia, forces, energy
+    let x13 = o_blade_3_x + (cos_x24 * cos_zeta_3 + (-(sin_x24)) * sin_zeta_3) * k6;
+    let x14 = o_blade_3_y + (sin_x24 * cos_zeta_3 + cos_x24 * sin_zeta_3) * k6;
+    let h_blade_3_x = m_b * x13;
+    let h_blade_3_y = m_b * x14;
+    let j_blade_3_zz = k7 + x13 * h_blade_3_x + x14 * h_blade_3_y;
+    // blade_4: inertia, forces, energy
+    let x15 = o_blade_4_x + (cos_x31 * cos_zeta_4 + (-(sin_x31)) * sin_zeta_4) * k6;
+    let x16 = o_blade_4_y + (sin_x31 * cos_zeta_4 + cos_x31 * sin_zeta_4) * k6;
+    let h_blade_4_x = m_b * x15;
+    let h_blade_4_y = m_b * x16;
+    let j_blade_4_zz = k7 + x15 * h_blade_4_x + x16 * h_blade_4_y;
     [
         0.5
             * (x_h_dot * x_h_dot * k5 + x_h_dot * x_h_dot * m_y + y_h_dot * y_h_dot * m_y
-                + x11 * (x11 * x33 + x13 * x31 - x12 * x32)
-                + x12 * (x12 * m_b + (-(x11 * x32))) + x13 * (x13 * m_b + x11 * x31)
-                + x16 * (x16 * x40 + x18 * x38 - x17 * x39)
-                + x17 * (x17 * m_b + (-(x16 * x39))) + x18 * (x18 * m_b + x16 * x38)
-                + x21 * (x21 * x45 + x23 * x43 - x22 * x44)
-                + x22 * (x22 * m_b + (-(x21 * x44))) + x23 * (x23 * m_b + x21 * x43)
-                + x26 * (x26 * x50 + x28 * x48 - x27 * x49)
-                + x27 * (x27 * m_b + (-(x26 * x49))) + x28 * (x28 * m_b + x26 * x48)),
+                + omega_blade_1_z
+                    * (omega_blade_1_z * j_blade_1_zz + v_blade_1_y * h_blade_1_x
+                        - v_blade_1_x * h_blade_1_y)
+                + v_blade_1_x * (v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y)))
+                + v_blade_1_y * (v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x)
+                + omega_blade_2_z
+                    * (omega_blade_2_z * j_blade_2_zz + v_blade_2_y * h_blade_2_x
+                        - v_blade_2_x * h_blade_2_y)
+                + v_blade_2_x * (v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y)))
+                + v_blade_2_y * (v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x)
+                + omega_blade_3_z
+                    * (omega_blade_3_z * j_blade_3_zz + v_blade_3_y * h_blade_3_x
+                        - v_blade_3_x * h_blade_3_y)
+                + v_blade_3_x * (v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y)))
+                + v_blade_3_y * (v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x)
+                + omega_blade_4_z
+                    * (omega_blade_4_z * j_blade_4_zz + v_blade_4_y * h_blade_4_x
+                        - v_blade_4_x * h_blade_4_y)
+                + v_blade_4_x * (v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y)))
+                + v_blade_4_y * (v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x)),
         0.5 * k_zeta
             * (zeta_1 * zeta_1 + zeta_2 * zeta_2 + zeta_3 * zeta_3 + zeta_4 * zeta_4)
             + 0.5 * (k_x * x_h * x_h + k_y * y_h * y_h),
         0.5
-            * (Omega * (Omega * x33 + x3 * x31 - x2 * x32)
-                + x2 * (x34 + (-(Omega * x32))) + x3 * (x35 + Omega * x31)
-                + Omega * (Omega * x40 + x3 * x38 - x2 * x39)
-                + x2 * (x34 + (-(Omega * x39))) + x3 * (x35 + Omega * x38)
-                + Omega * (Omega * x45 + x3 * x43 - x2 * x44)
-                + x2 * (x34 + (-(Omega * x44))) + x3 * (x35 + Omega * x43)
-                + Omega * (Omega * x50 + x3 * x48 - x2 * x49)
-                + x2 * (x34 + (-(Omega * x49))) + x3 * (x35 + Omega * x48)),
+            * (Omega * (Omega * j_blade_1_zz + x3 * h_blade_1_x - x2 * h_blade_1_y)
+                + x2 * (x9 + (-(Omega * h_blade_1_y))) + x3 * (x10 + Omega * h_blade_1_x)
+                + Omega * (Omega * j_blade_2_zz + x3 * h_blade_2_x - x2 * h_blade_2_y)
+                + x2 * (x9 + (-(Omega * h_blade_2_y))) + x3 * (x10 + Omega * h_blade_2_x)
+                + Omega * (Omega * j_blade_3_zz + x3 * h_blade_3_x - x2 * h_blade_3_y)
+                + x2 * (x9 + (-(Omega * h_blade_3_y))) + x3 * (x10 + Omega * h_blade_3_x)
+                + Omega * (Omega * j_blade_4_zz + x3 * h_blade_4_x - x2 * h_blade_4_y)
+                + x2 * (x9 + (-(Omega * h_blade_4_y)))
+                + x3 * (x10 + Omega * h_blade_4_x)),
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -1613,405 +1715,448 @@ pub fn acceleration_with(
     let Q_zeta_4 = qext[5];
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = -(sin_x2);
-    let x3 = Omega * y_h + x_h_dot;
-    let x4 = (-(Omega * x_h)) + y_h_dot;
-    let x5 = Omega * y_h_dot;
-    let x6 = -(Omega * x_h_dot);
-    let x7 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x7.sin_cos();
-    let x8 = -(sin_x19);
-    let x9 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x9.sin_cos();
-    let x10 = -(sin_x26);
-    let x11 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x33, cos_x33) = x11.sin_cos();
-    let x12 = -(sin_x33);
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xy = -(sin_x2);
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xy = -(sin_x19);
+    let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x26, cos_x26) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xy = -(sin_x26);
+    let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x33, cos_x33) = x4.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xy = -(sin_x33);
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x13 = cos_x2 * cos_zeta_1;
-    let x14 = x13 + x2 * sin_zeta_1;
-    let x15 = cos_x2 * sin_zeta_1;
-    let x16 = x2 * cos_zeta_1 - x15;
-    let x17 = x15 + sin_x2 * cos_zeta_1;
-    let x18 = x13 - sin_x2 * sin_zeta_1;
-    let x19 = x_h + cos_x2 * e_h;
-    let x20 = y_h + sin_x2 * e_h;
-    let x21 = Omega + zeta_1_dot;
-    let x22 = x3 + x20 * zeta_1_dot;
-    let x23 = x4 + (-(x19 * zeta_1_dot));
-    let x24 = zeta_1_dot * (x4 + Omega * x19);
-    let x25 = zeta_1_dot * (Omega * x20 - x3);
+    let x5 = cos_x2 * cos_zeta_1;
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xx = x5 + r_azimuth_1_xy * sin_zeta_1;
+    let x6 = cos_x2 * sin_zeta_1;
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - x6;
+    let r_blade_1_yx = x6 + sin_x2 * cos_zeta_1;
+    let r_blade_1_yy = x5 - sin_x2 * sin_zeta_1;
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let x7 = zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let x8 = zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x26 = cos_x19 * cos_zeta_2;
-    let x27 = x26 + x8 * sin_zeta_2;
-    let x28 = cos_x19 * sin_zeta_2;
-    let x29 = x8 * cos_zeta_2 - x28;
-    let x30 = x28 + sin_x19 * cos_zeta_2;
-    let x31 = x26 - sin_x19 * sin_zeta_2;
-    let x32 = x_h + cos_x19 * e_h;
-    let x33 = y_h + sin_x19 * e_h;
-    let x34 = Omega + zeta_2_dot;
-    let x35 = x3 + x33 * zeta_2_dot;
-    let x36 = x4 + (-(x32 * zeta_2_dot));
-    let x37 = zeta_2_dot * (x4 + Omega * x32);
-    let x38 = zeta_2_dot * (Omega * x33 - x3);
+    let x9 = cos_x19 * cos_zeta_2;
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xx = x9 + r_azimuth_2_xy * sin_zeta_2;
+    let x10 = cos_x19 * sin_zeta_2;
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - x10;
+    let r_blade_2_yx = x10 + sin_x19 * cos_zeta_2;
+    let r_blade_2_yy = x9 - sin_x19 * sin_zeta_2;
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let x11 = zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let x12 = zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x39 = cos_x26 * cos_zeta_3;
-    let x40 = x39 + x10 * sin_zeta_3;
-    let x41 = cos_x26 * sin_zeta_3;
-    let x42 = x10 * cos_zeta_3 - x41;
-    let x43 = x41 + sin_x26 * cos_zeta_3;
-    let x44 = x39 - sin_x26 * sin_zeta_3;
-    let x45 = x_h + cos_x26 * e_h;
-    let x46 = y_h + sin_x26 * e_h;
-    let x47 = Omega + zeta_3_dot;
-    let x48 = x3 + x46 * zeta_3_dot;
-    let x49 = x4 + (-(x45 * zeta_3_dot));
-    let x50 = zeta_3_dot * (x4 + Omega * x45);
-    let x51 = zeta_3_dot * (Omega * x46 - x3);
+    let x13 = cos_x26 * cos_zeta_3;
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xx = x13 + r_azimuth_3_xy * sin_zeta_3;
+    let x14 = cos_x26 * sin_zeta_3;
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - x14;
+    let r_blade_3_yx = x14 + sin_x26 * cos_zeta_3;
+    let r_blade_3_yy = x13 - sin_x26 * sin_zeta_3;
+    let o_blade_3_x = x_h + cos_x26 * e_h;
+    let o_blade_3_y = y_h + sin_x26 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    let x15 = zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
+    let x16 = zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x52 = cos_x33 * cos_zeta_4;
-    let x53 = x52 + x12 * sin_zeta_4;
-    let x54 = cos_x33 * sin_zeta_4;
-    let x55 = x12 * cos_zeta_4 - x54;
-    let x56 = x54 + sin_x33 * cos_zeta_4;
-    let x57 = x52 - sin_x33 * sin_zeta_4;
-    let x58 = x_h + cos_x33 * e_h;
-    let x59 = y_h + sin_x33 * e_h;
-    let x60 = Omega + zeta_4_dot;
-    let x61 = x3 + x59 * zeta_4_dot;
-    let x62 = x4 + (-(x58 * zeta_4_dot));
-    let x63 = zeta_4_dot * (x4 + Omega * x58);
-    let x64 = zeta_4_dot * (Omega * x59 - x3);
-    let x65 = x18 * (k0 - (x23 + x19 * x21)) - x16 * (x22 + (-(x20 * x21)));
-    let x66 = x16 * (-(x17 * x21)) + x18 * x14 * x21;
-    let x67 = 20000000000000000.0 * x65;
-    let x68 = 0.00000000000000005 * (397101435024637.0 * x66 * L_b - x67);
-    let abs_x184 = blade_core::dual::abs(x68);
-    let sign_x184 = blade_core::dual::sign(x68);
-    let x69 = 0.0253071340725942 * L_b
-        * (sign_x184 * (x68 * theta_0 + k1) * k3 - x68 * abs_x184 * k4);
-    let x70 = 5000000000000000.0 * x65;
-    let x71 = 0.0000000000000002 * (508333806465933.0 * x66 * L_b - x70);
-    let abs_x203 = blade_core::dual::abs(x71);
-    let sign_x203 = blade_core::dual::sign(x71);
-    let x72 = 0.055595258613343614 * L_b
-        * (k3 * sign_x203 * (k1 + theta_0 * x71) - k4 * x71 * abs_x203);
-    let x73 = 2000000000000000.0 * x65;
-    let x74 = 0.0000000000000005 * (474467590083671.0 * x66 * L_b - x73);
-    let abs_x218 = blade_core::dual::abs(x74);
-    let sign_x218 = blade_core::dual::sign(x74);
-    let x75 = 0.07842666146947185 * L_b
-        * (k3 * sign_x218 * (k1 + theta_0 * x74) - k4 * x74 * abs_x218);
-    let x76 = 100000000000000000.0 * x65;
-    let x77 = 0.00000000000000001 * (40828267875217510.0 * x66 * L_b - x76);
-    let abs_x233 = blade_core::dual::abs(x77);
-    let sign_x233 = blade_core::dual::sign(x77);
-    let x78 = 0.0906709458445905 * L_b
-        * (k3 * sign_x233 * (k1 + theta_0 * x77) - k4 * x77 * abs_x233);
-    let x79 = 0.00000000000000001 * (59171732124782490.0 * x66 * L_b - x76);
-    let abs_x246 = blade_core::dual::abs(x79);
-    let sign_x246 = blade_core::dual::sign(x79);
-    let x80 = 0.0906709458445905 * L_b
-        * (k3 * sign_x246 * (k1 + theta_0 * x79) - k4 * x79 * abs_x246);
-    let x81 = 0.0000000000000005 * (1525532409916329.0 * x66 * L_b - x73);
-    let abs_x259 = blade_core::dual::abs(x81);
-    let sign_x259 = blade_core::dual::sign(x81);
-    let x82 = 0.07842666146947185 * L_b
-        * (k3 * sign_x259 * (k1 + theta_0 * x81) - k4 * x81 * abs_x259);
-    let x83 = 0.0000000000000002 * (4491666193534067.0 * x66 * L_b - x70);
-    let abs_x272 = blade_core::dual::abs(x83);
-    let sign_x272 = blade_core::dual::sign(x83);
-    let x84 = 0.055595258613343614 * L_b
-        * (k3 * sign_x272 * (k1 + theta_0 * x83) - k4 * x83 * abs_x272);
-    let x85 = 0.00000000000000005 * (19602898564975364.0 * x66 * L_b - x67);
-    let abs_x285 = blade_core::dual::abs(x85);
-    let sign_x285 = blade_core::dual::sign(x85);
-    let x86 = 0.0253071340725942 * L_b
-        * (k3 * sign_x285 * (k1 + theta_0 * x85) - k4 * x85 * abs_x285);
-    let x87 = x69 + x72 + x75 + x78 + x80 + x82 + x84 + x86;
-    let x88 = x16 * x87;
-    let x89 = x18 * x87;
-    let x90 = x31 * (k0 - (x36 + x32 * x34)) - x29 * (x35 + (-(x33 * x34)));
-    let x91 = x29 * (-(x30 * x34)) + x31 * x27 * x34;
-    let x92 = 20000000000000000.0 * x90;
-    let x93 = 0.00000000000000005 * (397101435024637.0 * L_b * x91 - x92);
-    let abs_x339 = blade_core::dual::abs(x93);
-    let sign_x339 = blade_core::dual::sign(x93);
-    let x94 = 0.0253071340725942 * L_b
-        * (k3 * sign_x339 * (k1 + theta_0 * x93) - k4 * x93 * abs_x339);
-    let x95 = 5000000000000000.0 * x90;
-    let x96 = 0.0000000000000002 * (508333806465933.0 * L_b * x91 - x95);
-    let abs_x354 = blade_core::dual::abs(x96);
-    let sign_x354 = blade_core::dual::sign(x96);
-    let x97 = 0.055595258613343614 * L_b
-        * (k3 * sign_x354 * (k1 + theta_0 * x96) - k4 * x96 * abs_x354);
-    let x98 = 2000000000000000.0 * x90;
-    let x99 = 0.0000000000000005 * (474467590083671.0 * L_b * x91 - x98);
-    let abs_x369 = blade_core::dual::abs(x99);
-    let sign_x369 = blade_core::dual::sign(x99);
-    let x100 = 0.07842666146947185 * L_b
-        * (k3 * sign_x369 * (k1 + theta_0 * x99) - k4 * x99 * abs_x369);
-    let x101 = 100000000000000000.0 * x90;
-    let x102 = 0.00000000000000001 * (40828267875217510.0 * L_b * x91 - x101);
-    let abs_x384 = blade_core::dual::abs(x102);
-    let sign_x384 = blade_core::dual::sign(x102);
-    let x103 = 0.0906709458445905 * L_b
-        * (k3 * sign_x384 * (k1 + theta_0 * x102) - k4 * x102 * abs_x384);
-    let x104 = 0.00000000000000001 * (59171732124782490.0 * L_b * x91 - x101);
-    let abs_x397 = blade_core::dual::abs(x104);
-    let sign_x397 = blade_core::dual::sign(x104);
-    let x105 = 0.0906709458445905 * L_b
-        * (k3 * sign_x397 * (k1 + theta_0 * x104) - k4 * x104 * abs_x397);
-    let x106 = 0.0000000000000005 * (1525532409916329.0 * L_b * x91 - x98);
-    let abs_x410 = blade_core::dual::abs(x106);
-    let sign_x410 = blade_core::dual::sign(x106);
-    let x107 = 0.07842666146947185 * L_b
-        * (k3 * sign_x410 * (k1 + theta_0 * x106) - k4 * x106 * abs_x410);
-    let x108 = 0.0000000000000002 * (4491666193534067.0 * L_b * x91 - x95);
-    let abs_x423 = blade_core::dual::abs(x108);
-    let sign_x423 = blade_core::dual::sign(x108);
-    let x109 = 0.055595258613343614 * L_b
-        * (k3 * sign_x423 * (k1 + theta_0 * x108) - k4 * x108 * abs_x423);
-    let x110 = 0.00000000000000005 * (19602898564975364.0 * L_b * x91 - x92);
-    let abs_x436 = blade_core::dual::abs(x110);
-    let sign_x436 = blade_core::dual::sign(x110);
-    let x111 = 0.0253071340725942 * L_b
-        * (k3 * sign_x436 * (k1 + theta_0 * x110) - k4 * x110 * abs_x436);
-    let x112 = x94 + x97 + x100 + x103 + x105 + x107 + x109 + x111;
-    let x113 = x29 * x112;
-    let x114 = x31 * x112;
-    let x115 = x44 * (k0 - (x49 + x45 * x47)) - x42 * (x48 + (-(x46 * x47)));
-    let x116 = x42 * (-(x43 * x47)) + x44 * x40 * x47;
-    let x117 = 20000000000000000.0 * x115;
-    let x118 = 0.00000000000000005 * (397101435024637.0 * L_b * x116 - x117);
-    let abs_x490 = blade_core::dual::abs(x118);
-    let sign_x490 = blade_core::dual::sign(x118);
-    let x119 = 0.0253071340725942 * L_b
-        * (k3 * sign_x490 * (k1 + theta_0 * x118) - k4 * x118 * abs_x490);
-    let x120 = 5000000000000000.0 * x115;
-    let x121 = 0.0000000000000002 * (508333806465933.0 * L_b * x116 - x120);
-    let abs_x505 = blade_core::dual::abs(x121);
-    let sign_x505 = blade_core::dual::sign(x121);
-    let x122 = 0.055595258613343614 * L_b
-        * (k3 * sign_x505 * (k1 + theta_0 * x121) - k4 * x121 * abs_x505);
-    let x123 = 2000000000000000.0 * x115;
-    let x124 = 0.0000000000000005 * (474467590083671.0 * L_b * x116 - x123);
-    let abs_x520 = blade_core::dual::abs(x124);
-    let sign_x520 = blade_core::dual::sign(x124);
-    let x125 = 0.07842666146947185 * L_b
-        * (k3 * sign_x520 * (k1 + theta_0 * x124) - k4 * x124 * abs_x520);
-    let x126 = 100000000000000000.0 * x115;
-    let x127 = 0.00000000000000001 * (40828267875217510.0 * L_b * x116 - x126);
-    let abs_x535 = blade_core::dual::abs(x127);
-    let sign_x535 = blade_core::dual::sign(x127);
-    let x128 = 0.0906709458445905 * L_b
-        * (k3 * sign_x535 * (k1 + theta_0 * x127) - k4 * x127 * abs_x535);
-    let x129 = 0.00000000000000001 * (59171732124782490.0 * L_b * x116 - x126);
-    let abs_x548 = blade_core::dual::abs(x129);
-    let sign_x548 = blade_core::dual::sign(x129);
-    let x130 = 0.0906709458445905 * L_b
-        * (k3 * sign_x548 * (k1 + theta_0 * x129) - k4 * x129 * abs_x548);
-    let x131 = 0.0000000000000005 * (1525532409916329.0 * L_b * x116 - x123);
-    let abs_x561 = blade_core::dual::abs(x131);
-    let sign_x561 = blade_core::dual::sign(x131);
-    let x132 = 0.07842666146947185 * L_b
-        * (k3 * sign_x561 * (k1 + theta_0 * x131) - k4 * x131 * abs_x561);
-    let x133 = 0.0000000000000002 * (4491666193534067.0 * L_b * x116 - x120);
-    let abs_x574 = blade_core::dual::abs(x133);
-    let sign_x574 = blade_core::dual::sign(x133);
-    let x134 = 0.055595258613343614 * L_b
-        * (k3 * sign_x574 * (k1 + theta_0 * x133) - k4 * x133 * abs_x574);
-    let x135 = 0.00000000000000005 * (19602898564975364.0 * L_b * x116 - x117);
-    let abs_x587 = blade_core::dual::abs(x135);
-    let sign_x587 = blade_core::dual::sign(x135);
-    let x136 = 0.0253071340725942 * L_b
-        * (k3 * sign_x587 * (k1 + theta_0 * x135) - k4 * x135 * abs_x587);
-    let x137 = x119 + x122 + x125 + x128 + x130 + x132 + x134 + x136;
-    let x138 = x42 * x137;
-    let x139 = x44 * x137;
-    let x140 = x57 * (k0 - (x62 + x58 * x60)) - x55 * (x61 + (-(x59 * x60)));
-    let x141 = x55 * (-(x56 * x60)) + x57 * x53 * x60;
-    let x142 = 20000000000000000.0 * x140;
-    let x143 = 0.00000000000000005 * (397101435024637.0 * L_b * x141 - x142);
-    let abs_x641 = blade_core::dual::abs(x143);
-    let sign_x641 = blade_core::dual::sign(x143);
-    let x144 = 0.0253071340725942 * L_b
-        * (k3 * sign_x641 * (k1 + theta_0 * x143) - k4 * x143 * abs_x641);
-    let x145 = 5000000000000000.0 * x140;
-    let x146 = 0.0000000000000002 * (508333806465933.0 * L_b * x141 - x145);
-    let abs_x656 = blade_core::dual::abs(x146);
-    let sign_x656 = blade_core::dual::sign(x146);
-    let x147 = 0.055595258613343614 * L_b
-        * (k3 * sign_x656 * (k1 + theta_0 * x146) - k4 * x146 * abs_x656);
-    let x148 = 2000000000000000.0 * x140;
-    let x149 = 0.0000000000000005 * (474467590083671.0 * L_b * x141 - x148);
-    let abs_x671 = blade_core::dual::abs(x149);
-    let sign_x671 = blade_core::dual::sign(x149);
-    let x150 = 0.07842666146947185 * L_b
-        * (k3 * sign_x671 * (k1 + theta_0 * x149) - k4 * x149 * abs_x671);
-    let x151 = 100000000000000000.0 * x140;
-    let x152 = 0.00000000000000001 * (40828267875217510.0 * L_b * x141 - x151);
-    let abs_x686 = blade_core::dual::abs(x152);
-    let sign_x686 = blade_core::dual::sign(x152);
-    let x153 = 0.0906709458445905 * L_b
-        * (k3 * sign_x686 * (k1 + theta_0 * x152) - k4 * x152 * abs_x686);
-    let x154 = 0.00000000000000001 * (59171732124782490.0 * L_b * x141 - x151);
-    let abs_x699 = blade_core::dual::abs(x154);
-    let sign_x699 = blade_core::dual::sign(x154);
-    let x155 = 0.0906709458445905 * L_b
-        * (k3 * sign_x699 * (k1 + theta_0 * x154) - k4 * x154 * abs_x699);
-    let x156 = 0.0000000000000005 * (1525532409916329.0 * L_b * x141 - x148);
-    let abs_x712 = blade_core::dual::abs(x156);
-    let sign_x712 = blade_core::dual::sign(x156);
-    let x157 = 0.07842666146947185 * L_b
-        * (k3 * sign_x712 * (k1 + theta_0 * x156) - k4 * x156 * abs_x712);
-    let x158 = 0.0000000000000002 * (4491666193534067.0 * L_b * x141 - x145);
-    let abs_x725 = blade_core::dual::abs(x158);
-    let sign_x725 = blade_core::dual::sign(x158);
-    let x159 = 0.055595258613343614 * L_b
-        * (k3 * sign_x725 * (k1 + theta_0 * x158) - k4 * x158 * abs_x725);
-    let x160 = 0.00000000000000005 * (19602898564975364.0 * L_b * x141 - x142);
-    let abs_x738 = blade_core::dual::abs(x160);
-    let sign_x738 = blade_core::dual::sign(x160);
-    let x161 = 0.0253071340725942 * L_b
-        * (k3 * sign_x738 * (k1 + theta_0 * x160) - k4 * x160 * abs_x738);
-    let x162 = x144 + x147 + x150 + x153 + x155 + x157 + x159 + x161;
-    let x163 = x55 * x162;
-    let x164 = x57 * x162;
-    let x165 = x19 + x14 * k6;
-    let x166 = x20 + x17 * k6;
-    let x167 = x165 * m_b;
-    let x168 = x166 * m_b;
-    let x169 = x22 * m_b + (-(x21 * x168));
-    let x170 = x23 * m_b + x21 * x167;
-    let x171 = (-(x21 * x170)) - x88;
-    let x172 = x21 * x169 - x89;
-    let x173 = x32 + x27 * k6;
-    let x174 = x33 + x30 * k6;
-    let x175 = m_b * x173;
-    let x176 = m_b * x174;
-    let x177 = x35 * m_b + (-(x34 * x176));
-    let x178 = x36 * m_b + x34 * x175;
-    let x179 = (-(x34 * x178)) - x113;
-    let x180 = x34 * x177 - x114;
-    let x181 = x45 + x40 * k6;
-    let x182 = x46 + x43 * k6;
-    let x183 = m_b * x181;
-    let x184 = m_b * x182;
-    let x185 = x48 * m_b + (-(x47 * x184));
-    let x186 = x49 * m_b + x47 * x183;
-    let x187 = (-(x47 * x186)) - x138;
-    let x188 = x47 * x185 - x139;
-    let x189 = x58 + x53 * k6;
-    let x190 = x59 + x56 * k6;
-    let x191 = m_b * x189;
-    let x192 = m_b * x190;
-    let x193 = x61 * m_b + (-(x60 * x192));
-    let x194 = x62 * m_b + x60 * x191;
-    let x195 = (-(x60 * x194)) - x163;
-    let x196 = x60 * x193 - x164;
-    let x197 = x59 * m_b - x192;
-    let x198 = x191 - x58 * m_b;
-    let x199 = 1.0
-        / (k7 + x189 * x191 + x190 * x192 - x59 * x192 - x58 * x191 + x59 * x197
-            - x58 * x198);
-    let x200 = Q_zeta_4
-        - (x61 * x194 - x62 * x193
-            - (x58 * x164 - x59 * x163
+    let x17 = cos_x33 * cos_zeta_4;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xx = x17 + r_azimuth_4_xy * sin_zeta_4;
+    let x18 = cos_x33 * sin_zeta_4;
+    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - x18;
+    let r_blade_4_yx = x18 + sin_x33 * cos_zeta_4;
+    let r_blade_4_yy = x17 - sin_x33 * sin_zeta_4;
+    let o_blade_4_x = x_h + cos_x33 * e_h;
+    let o_blade_4_y = y_h + sin_x33 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
+    let x19 = zeta_4_dot * (v_azimuth_1_y + Omega * o_blade_4_x);
+    let x20 = zeta_4_dot * (Omega * o_blade_4_y - v_azimuth_1_x);
+    // blade_1: aerodynamic section
+    let x21 = r_blade_1_yy * (k0 - (v_blade_1_y + o_blade_1_x * omega_blade_1_z))
+        - r_blade_1_xy * (v_blade_1_x + (-(o_blade_1_y * omega_blade_1_z)));
+    let x22 = r_blade_1_xy * (-(r_blade_1_yx * omega_blade_1_z))
+        + r_blade_1_yy * r_blade_1_xx * omega_blade_1_z;
+    let x23 = 20000000000000000.0 * x21;
+    let x24 = 0.00000000000000005 * (397101435024637.0 * x22 * L_b - x23);
+    let abs_x184 = blade_core::dual::abs(x24);
+    let sign_x184 = blade_core::dual::sign(x24);
+    let x25 = 0.0253071340725942 * L_b
+        * (sign_x184 * (x24 * theta_0 + k1) * k3 - x24 * abs_x184 * k4);
+    let x26 = 5000000000000000.0 * x21;
+    let x27 = 0.0000000000000002 * (508333806465933.0 * x22 * L_b - x26);
+    let abs_x203 = blade_core::dual::abs(x27);
+    let sign_x203 = blade_core::dual::sign(x27);
+    let x28 = 0.055595258613343614 * L_b
+        * (k3 * sign_x203 * (k1 + theta_0 * x27) - k4 * x27 * abs_x203);
+    let x29 = 2000000000000000.0 * x21;
+    let x30 = 0.0000000000000005 * (474467590083671.0 * x22 * L_b - x29);
+    let abs_x218 = blade_core::dual::abs(x30);
+    let sign_x218 = blade_core::dual::sign(x30);
+    let x31 = 0.07842666146947185 * L_b
+        * (k3 * sign_x218 * (k1 + theta_0 * x30) - k4 * x30 * abs_x218);
+    let x32 = 100000000000000000.0 * x21;
+    let x33 = 0.00000000000000001 * (40828267875217510.0 * x22 * L_b - x32);
+    let abs_x233 = blade_core::dual::abs(x33);
+    let sign_x233 = blade_core::dual::sign(x33);
+    let x34 = 0.0906709458445905 * L_b
+        * (k3 * sign_x233 * (k1 + theta_0 * x33) - k4 * x33 * abs_x233);
+    let x35 = 0.00000000000000001 * (59171732124782490.0 * x22 * L_b - x32);
+    let abs_x246 = blade_core::dual::abs(x35);
+    let sign_x246 = blade_core::dual::sign(x35);
+    let x36 = 0.0906709458445905 * L_b
+        * (k3 * sign_x246 * (k1 + theta_0 * x35) - k4 * x35 * abs_x246);
+    let x37 = 0.0000000000000005 * (1525532409916329.0 * x22 * L_b - x29);
+    let abs_x259 = blade_core::dual::abs(x37);
+    let sign_x259 = blade_core::dual::sign(x37);
+    let x38 = 0.07842666146947185 * L_b
+        * (k3 * sign_x259 * (k1 + theta_0 * x37) - k4 * x37 * abs_x259);
+    let x39 = 0.0000000000000002 * (4491666193534067.0 * x22 * L_b - x26);
+    let abs_x272 = blade_core::dual::abs(x39);
+    let sign_x272 = blade_core::dual::sign(x39);
+    let x40 = 0.055595258613343614 * L_b
+        * (k3 * sign_x272 * (k1 + theta_0 * x39) - k4 * x39 * abs_x272);
+    let x41 = 0.00000000000000005 * (19602898564975364.0 * x22 * L_b - x23);
+    let abs_x285 = blade_core::dual::abs(x41);
+    let sign_x285 = blade_core::dual::sign(x41);
+    let x42 = 0.0253071340725942 * L_b
+        * (k3 * sign_x285 * (k1 + theta_0 * x41) - k4 * x41 * abs_x285);
+    let x43 = x25 + x28 + x31 + x34 + x36 + x38 + x40 + x42;
+    let x44 = r_blade_1_xy * x43;
+    let x45 = r_blade_1_yy * x43;
+    // blade_2: aerodynamic section
+    let x46 = r_blade_2_yy * (k0 - (v_blade_2_y + o_blade_2_x * omega_blade_2_z))
+        - r_blade_2_xy * (v_blade_2_x + (-(o_blade_2_y * omega_blade_2_z)));
+    let x47 = r_blade_2_xy * (-(r_blade_2_yx * omega_blade_2_z))
+        + r_blade_2_yy * r_blade_2_xx * omega_blade_2_z;
+    let x48 = 20000000000000000.0 * x46;
+    let x49 = 0.00000000000000005 * (397101435024637.0 * L_b * x47 - x48);
+    let abs_x339 = blade_core::dual::abs(x49);
+    let sign_x339 = blade_core::dual::sign(x49);
+    let x50 = 0.0253071340725942 * L_b
+        * (k3 * sign_x339 * (k1 + theta_0 * x49) - k4 * x49 * abs_x339);
+    let x51 = 5000000000000000.0 * x46;
+    let x52 = 0.0000000000000002 * (508333806465933.0 * L_b * x47 - x51);
+    let abs_x354 = blade_core::dual::abs(x52);
+    let sign_x354 = blade_core::dual::sign(x52);
+    let x53 = 0.055595258613343614 * L_b
+        * (k3 * sign_x354 * (k1 + theta_0 * x52) - k4 * x52 * abs_x354);
+    let x54 = 2000000000000000.0 * x46;
+    let x55 = 0.0000000000000005 * (474467590083671.0 * L_b * x47 - x54);
+    let abs_x369 = blade_core::dual::abs(x55);
+    let sign_x369 = blade_core::dual::sign(x55);
+    let x56 = 0.07842666146947185 * L_b
+        * (k3 * sign_x369 * (k1 + theta_0 * x55) - k4 * x55 * abs_x369);
+    let x57 = 100000000000000000.0 * x46;
+    let x58 = 0.00000000000000001 * (40828267875217510.0 * L_b * x47 - x57);
+    let abs_x384 = blade_core::dual::abs(x58);
+    let sign_x384 = blade_core::dual::sign(x58);
+    let x59 = 0.0906709458445905 * L_b
+        * (k3 * sign_x384 * (k1 + theta_0 * x58) - k4 * x58 * abs_x384);
+    let x60 = 0.00000000000000001 * (59171732124782490.0 * L_b * x47 - x57);
+    let abs_x397 = blade_core::dual::abs(x60);
+    let sign_x397 = blade_core::dual::sign(x60);
+    let x61 = 0.0906709458445905 * L_b
+        * (k3 * sign_x397 * (k1 + theta_0 * x60) - k4 * x60 * abs_x397);
+    let x62 = 0.0000000000000005 * (1525532409916329.0 * L_b * x47 - x54);
+    let abs_x410 = blade_core::dual::abs(x62);
+    let sign_x410 = blade_core::dual::sign(x62);
+    let x63 = 0.07842666146947185 * L_b
+        * (k3 * sign_x410 * (k1 + theta_0 * x62) - k4 * x62 * abs_x410);
+    let x64 = 0.0000000000000002 * (4491666193534067.0 * L_b * x47 - x51);
+    let abs_x423 = blade_core::dual::abs(x64);
+    let sign_x423 = blade_core::dual::sign(x64);
+    let x65 = 0.055595258613343614 * L_b
+        * (k3 * sign_x423 * (k1 + theta_0 * x64) - k4 * x64 * abs_x423);
+    let x66 = 0.00000000000000005 * (19602898564975364.0 * L_b * x47 - x48);
+    let abs_x436 = blade_core::dual::abs(x66);
+    let sign_x436 = blade_core::dual::sign(x66);
+    let x67 = 0.0253071340725942 * L_b
+        * (k3 * sign_x436 * (k1 + theta_0 * x66) - k4 * x66 * abs_x436);
+    let x68 = x50 + x53 + x56 + x59 + x61 + x63 + x65 + x67;
+    let x69 = r_blade_2_xy * x68;
+    let x70 = r_blade_2_yy * x68;
+    // blade_3: aerodynamic section
+    let x71 = r_blade_3_yy * (k0 - (v_blade_3_y + o_blade_3_x * omega_blade_3_z))
+        - r_blade_3_xy * (v_blade_3_x + (-(o_blade_3_y * omega_blade_3_z)));
+    let x72 = r_blade_3_xy * (-(r_blade_3_yx * omega_blade_3_z))
+        + r_blade_3_yy * r_blade_3_xx * omega_blade_3_z;
+    let x73 = 20000000000000000.0 * x71;
+    let x74 = 0.00000000000000005 * (397101435024637.0 * L_b * x72 - x73);
+    let abs_x490 = blade_core::dual::abs(x74);
+    let sign_x490 = blade_core::dual::sign(x74);
+    let x75 = 0.0253071340725942 * L_b
+        * (k3 * sign_x490 * (k1 + theta_0 * x74) - k4 * x74 * abs_x490);
+    let x76 = 5000000000000000.0 * x71;
+    let x77 = 0.0000000000000002 * (508333806465933.0 * L_b * x72 - x76);
+    let abs_x505 = blade_core::dual::abs(x77);
+    let sign_x505 = blade_core::dual::sign(x77);
+    let x78 = 0.055595258613343614 * L_b
+        * (k3 * sign_x505 * (k1 + theta_0 * x77) - k4 * x77 * abs_x505);
+    let x79 = 2000000000000000.0 * x71;
+    let x80 = 0.0000000000000005 * (474467590083671.0 * L_b * x72 - x79);
+    let abs_x520 = blade_core::dual::abs(x80);
+    let sign_x520 = blade_core::dual::sign(x80);
+    let x81 = 0.07842666146947185 * L_b
+        * (k3 * sign_x520 * (k1 + theta_0 * x80) - k4 * x80 * abs_x520);
+    let x82 = 100000000000000000.0 * x71;
+    let x83 = 0.00000000000000001 * (40828267875217510.0 * L_b * x72 - x82);
+    let abs_x535 = blade_core::dual::abs(x83);
+    let sign_x535 = blade_core::dual::sign(x83);
+    let x84 = 0.0906709458445905 * L_b
+        * (k3 * sign_x535 * (k1 + theta_0 * x83) - k4 * x83 * abs_x535);
+    let x85 = 0.00000000000000001 * (59171732124782490.0 * L_b * x72 - x82);
+    let abs_x548 = blade_core::dual::abs(x85);
+    let sign_x548 = blade_core::dual::sign(x85);
+    let x86 = 0.0906709458445905 * L_b
+        * (k3 * sign_x548 * (k1 + theta_0 * x85) - k4 * x85 * abs_x548);
+    let x87 = 0.0000000000000005 * (1525532409916329.0 * L_b * x72 - x79);
+    let abs_x561 = blade_core::dual::abs(x87);
+    let sign_x561 = blade_core::dual::sign(x87);
+    let x88 = 0.07842666146947185 * L_b
+        * (k3 * sign_x561 * (k1 + theta_0 * x87) - k4 * x87 * abs_x561);
+    let x89 = 0.0000000000000002 * (4491666193534067.0 * L_b * x72 - x76);
+    let abs_x574 = blade_core::dual::abs(x89);
+    let sign_x574 = blade_core::dual::sign(x89);
+    let x90 = 0.055595258613343614 * L_b
+        * (k3 * sign_x574 * (k1 + theta_0 * x89) - k4 * x89 * abs_x574);
+    let x91 = 0.00000000000000005 * (19602898564975364.0 * L_b * x72 - x73);
+    let abs_x587 = blade_core::dual::abs(x91);
+    let sign_x587 = blade_core::dual::sign(x91);
+    let x92 = 0.0253071340725942 * L_b
+        * (k3 * sign_x587 * (k1 + theta_0 * x91) - k4 * x91 * abs_x587);
+    let x93 = x75 + x78 + x81 + x84 + x86 + x88 + x90 + x92;
+    let x94 = r_blade_3_xy * x93;
+    let x95 = r_blade_3_yy * x93;
+    // blade_4: aerodynamic section
+    let x96 = r_blade_4_yy * (k0 - (v_blade_4_y + o_blade_4_x * omega_blade_4_z))
+        - r_blade_4_xy * (v_blade_4_x + (-(o_blade_4_y * omega_blade_4_z)));
+    let x97 = r_blade_4_xy * (-(r_blade_4_yx * omega_blade_4_z))
+        + r_blade_4_yy * r_blade_4_xx * omega_blade_4_z;
+    let x98 = 20000000000000000.0 * x96;
+    let x99 = 0.00000000000000005 * (397101435024637.0 * L_b * x97 - x98);
+    let abs_x641 = blade_core::dual::abs(x99);
+    let sign_x641 = blade_core::dual::sign(x99);
+    let x100 = 0.0253071340725942 * L_b
+        * (k3 * sign_x641 * (k1 + theta_0 * x99) - k4 * x99 * abs_x641);
+    let x101 = 5000000000000000.0 * x96;
+    let x102 = 0.0000000000000002 * (508333806465933.0 * L_b * x97 - x101);
+    let abs_x656 = blade_core::dual::abs(x102);
+    let sign_x656 = blade_core::dual::sign(x102);
+    let x103 = 0.055595258613343614 * L_b
+        * (k3 * sign_x656 * (k1 + theta_0 * x102) - k4 * x102 * abs_x656);
+    let x104 = 2000000000000000.0 * x96;
+    let x105 = 0.0000000000000005 * (474467590083671.0 * L_b * x97 - x104);
+    let abs_x671 = blade_core::dual::abs(x105);
+    let sign_x671 = blade_core::dual::sign(x105);
+    let x106 = 0.07842666146947185 * L_b
+        * (k3 * sign_x671 * (k1 + theta_0 * x105) - k4 * x105 * abs_x671);
+    let x107 = 100000000000000000.0 * x96;
+    let x108 = 0.00000000000000001 * (40828267875217510.0 * L_b * x97 - x107);
+    let abs_x686 = blade_core::dual::abs(x108);
+    let sign_x686 = blade_core::dual::sign(x108);
+    let x109 = 0.0906709458445905 * L_b
+        * (k3 * sign_x686 * (k1 + theta_0 * x108) - k4 * x108 * abs_x686);
+    let x110 = 0.00000000000000001 * (59171732124782490.0 * L_b * x97 - x107);
+    let abs_x699 = blade_core::dual::abs(x110);
+    let sign_x699 = blade_core::dual::sign(x110);
+    let x111 = 0.0906709458445905 * L_b
+        * (k3 * sign_x699 * (k1 + theta_0 * x110) - k4 * x110 * abs_x699);
+    let x112 = 0.0000000000000005 * (1525532409916329.0 * L_b * x97 - x104);
+    let abs_x712 = blade_core::dual::abs(x112);
+    let sign_x712 = blade_core::dual::sign(x112);
+    let x113 = 0.07842666146947185 * L_b
+        * (k3 * sign_x712 * (k1 + theta_0 * x112) - k4 * x112 * abs_x712);
+    let x114 = 0.0000000000000002 * (4491666193534067.0 * L_b * x97 - x101);
+    let abs_x725 = blade_core::dual::abs(x114);
+    let sign_x725 = blade_core::dual::sign(x114);
+    let x115 = 0.055595258613343614 * L_b
+        * (k3 * sign_x725 * (k1 + theta_0 * x114) - k4 * x114 * abs_x725);
+    let x116 = 0.00000000000000005 * (19602898564975364.0 * L_b * x97 - x98);
+    let abs_x738 = blade_core::dual::abs(x116);
+    let sign_x738 = blade_core::dual::sign(x116);
+    let x117 = 0.0253071340725942 * L_b
+        * (k3 * sign_x738 * (k1 + theta_0 * x116) - k4 * x116 * abs_x738);
+    let x118 = x100 + x103 + x106 + x109 + x111 + x113 + x115 + x117;
+    let x119 = r_blade_4_xy * x118;
+    let x120 = r_blade_4_yy * x118;
+    // blade_1: inertia, forces, energy
+    let x121 = o_blade_1_x + r_blade_1_xx * k6;
+    let x122 = o_blade_1_y + r_blade_1_yx * k6;
+    let h_blade_1_x = x121 * m_b;
+    let h_blade_1_y = x122 * m_b;
+    let x123 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x124 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let x125 = (-(omega_blade_1_z * x124)) - x44;
+    let x126 = omega_blade_1_z * x123 - x45;
+    // blade_2: inertia, forces, energy
+    let x127 = o_blade_2_x + r_blade_2_xx * k6;
+    let x128 = o_blade_2_y + r_blade_2_yx * k6;
+    let h_blade_2_x = m_b * x127;
+    let h_blade_2_y = m_b * x128;
+    let x129 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x130 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let x131 = (-(omega_blade_2_z * x130)) - x69;
+    let x132 = omega_blade_2_z * x129 - x70;
+    // blade_3: inertia, forces, energy
+    let x133 = o_blade_3_x + r_blade_3_xx * k6;
+    let x134 = o_blade_3_y + r_blade_3_yx * k6;
+    let h_blade_3_x = m_b * x133;
+    let h_blade_3_y = m_b * x134;
+    let x135 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
+    let x136 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
+    let x137 = (-(omega_blade_3_z * x136)) - x94;
+    let x138 = omega_blade_3_z * x135 - x95;
+    // blade_4: inertia, forces, energy
+    let x139 = o_blade_4_x + r_blade_4_xx * k6;
+    let x140 = o_blade_4_y + r_blade_4_yx * k6;
+    let h_blade_4_x = m_b * x139;
+    let h_blade_4_y = m_b * x140;
+    let x141 = v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y));
+    let x142 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x;
+    let x143 = (-(omega_blade_4_z * x142)) - x119;
+    let x144 = omega_blade_4_z * x141 - x120;
+    // lag_hinge_4 -> blade_4: articulated inertia and bias force
+    let x145 = o_blade_4_y * m_b - h_blade_4_y;
+    let x146 = h_blade_4_x - o_blade_4_x * m_b;
+    let inv_d_lag_hinge_4 = 1.0
+        / (k7 + x139 * h_blade_4_x + x140 * h_blade_4_y - o_blade_4_y * h_blade_4_y
+            - o_blade_4_x * h_blade_4_x + o_blade_4_y * x145 - o_blade_4_x * x146);
+    let u_lag_hinge_4 = Q_zeta_4
+        - (v_blade_4_x * x142 - v_blade_4_y * x141
+            - (o_blade_4_x * x120 - o_blade_4_y * x119
                 + 0.00000000000000001 * L_b
-                    * (1985507175123185.0 * x144 + 10166676129318660.0 * x147
-                        + 23723379504183550.0 * x150 + 40828267875217510.0 * x153
-                        + 59171732124782490.0 * x155 + 76276620495816450.0 * x157
-                        + 89833323870681340.0 * x159 + 98014492824876820.0 * x161)
-                    * (x53 * x57 - x55 * x56)) + x59 * x195 - x58 * x196)
-        - zeta_4 * k_zeta - zeta_4_dot * k13;
-    let x201 = m_b - x199 * x197 * x197;
-    let x202 = -(x197 * x198 * x199);
-    let x203 = m_b - x199 * x198 * x198;
-    let x204 = x199 * x200;
-    let x205 = x46 * m_b - x184;
-    let x206 = x183 - x45 * m_b;
-    let x207 = 1.0
-        / (k7 + x181 * x183 + x182 * x184 - x46 * x184 - x45 * x183 + x46 * x205
-            - x45 * x206);
-    let x208 = Q_zeta_3
-        - (x48 * x186 - x49 * x185
-            - (x45 * x139 - x46 * x138
+                    * (1985507175123185.0 * x100 + 10166676129318660.0 * x103
+                        + 23723379504183550.0 * x106 + 40828267875217510.0 * x109
+                        + 59171732124782490.0 * x111 + 76276620495816450.0 * x113
+                        + 89833323870681340.0 * x115 + 98014492824876820.0 * x117)
+                    * (r_blade_4_xx * r_blade_4_yy - r_blade_4_xy * r_blade_4_yx))
+            + o_blade_4_y * x143 - o_blade_4_x * x144) - zeta_4 * k_zeta
+        - zeta_4_dot * k13;
+    let x147 = m_b - inv_d_lag_hinge_4 * x145 * x145;
+    let x148 = -(x145 * x146 * inv_d_lag_hinge_4);
+    let x149 = m_b - inv_d_lag_hinge_4 * x146 * x146;
+    let x150 = inv_d_lag_hinge_4 * u_lag_hinge_4;
+    // lag_hinge_3 -> blade_3: articulated inertia and bias force
+    let x151 = o_blade_3_y * m_b - h_blade_3_y;
+    let x152 = h_blade_3_x - o_blade_3_x * m_b;
+    let inv_d_lag_hinge_3 = 1.0
+        / (k7 + x133 * h_blade_3_x + x134 * h_blade_3_y - o_blade_3_y * h_blade_3_y
+            - o_blade_3_x * h_blade_3_x + o_blade_3_y * x151 - o_blade_3_x * x152);
+    let u_lag_hinge_3 = Q_zeta_3
+        - (v_blade_3_x * x136 - v_blade_3_y * x135
+            - (o_blade_3_x * x95 - o_blade_3_y * x94
                 + 0.00000000000000001 * L_b
-                    * (1985507175123185.0 * x119 + 10166676129318660.0 * x122
-                        + 23723379504183550.0 * x125 + 40828267875217510.0 * x128
-                        + 59171732124782490.0 * x130 + 76276620495816450.0 * x132
-                        + 89833323870681340.0 * x134 + 98014492824876820.0 * x136)
-                    * (x40 * x44 - x42 * x43)) + x46 * x187 - x45 * x188)
-        - zeta_3 * k_zeta - zeta_3_dot * k14;
-    let x209 = m_b - x207 * x205 * x205;
-    let x210 = -(x205 * x206 * x207);
-    let x211 = m_b - x207 * x206 * x206;
-    let x212 = x207 * x208;
-    let x213 = x33 * m_b - x176;
-    let x214 = x175 - x32 * m_b;
-    let x215 = 1.0
-        / (k7 + x173 * x175 + x174 * x176 - x33 * x176 - x32 * x175 + x33 * x213
-            - x32 * x214);
-    let x216 = Q_zeta_2
-        - (x35 * x178 - x36 * x177
-            - (x32 * x114 - x33 * x113
+                    * (1985507175123185.0 * x75 + 10166676129318660.0 * x78
+                        + 23723379504183550.0 * x81 + 40828267875217510.0 * x84
+                        + 59171732124782490.0 * x86 + 76276620495816450.0 * x88
+                        + 89833323870681340.0 * x90 + 98014492824876820.0 * x92)
+                    * (r_blade_3_xx * r_blade_3_yy - r_blade_3_xy * r_blade_3_yx))
+            + o_blade_3_y * x137 - o_blade_3_x * x138) - zeta_3 * k_zeta
+        - zeta_3_dot * k14;
+    let x153 = m_b - inv_d_lag_hinge_3 * x151 * x151;
+    let x154 = -(x151 * x152 * inv_d_lag_hinge_3);
+    let x155 = m_b - inv_d_lag_hinge_3 * x152 * x152;
+    let x156 = inv_d_lag_hinge_3 * u_lag_hinge_3;
+    // lag_hinge_2 -> blade_2: articulated inertia and bias force
+    let x157 = o_blade_2_y * m_b - h_blade_2_y;
+    let x158 = h_blade_2_x - o_blade_2_x * m_b;
+    let inv_d_lag_hinge_2 = 1.0
+        / (k7 + x127 * h_blade_2_x + x128 * h_blade_2_y - o_blade_2_y * h_blade_2_y
+            - o_blade_2_x * h_blade_2_x + o_blade_2_y * x157 - o_blade_2_x * x158);
+    let u_lag_hinge_2 = Q_zeta_2
+        - (v_blade_2_x * x130 - v_blade_2_y * x129
+            - (o_blade_2_x * x70 - o_blade_2_y * x69
                 + 0.00000000000000001 * L_b
-                    * (1985507175123185.0 * x94 + 10166676129318660.0 * x97
-                        + 23723379504183550.0 * x100 + 40828267875217510.0 * x103
-                        + 59171732124782490.0 * x105 + 76276620495816450.0 * x107
-                        + 89833323870681340.0 * x109 + 98014492824876820.0 * x111)
-                    * (x27 * x31 - x29 * x30)) + x33 * x179 - x32 * x180)
-        - zeta_2 * k_zeta - zeta_2_dot * k15;
-    let x217 = m_b - x215 * x213 * x213;
-    let x218 = -(x213 * x214 * x215);
-    let x219 = m_b - x215 * x214 * x214;
-    let x220 = x215 * x216;
-    let x221 = x20 * m_b - x168;
-    let x222 = x167 - x19 * m_b;
-    let x223 = 1.0
-        / (x165 * x167 + x166 * x168 + k7 - x20 * x168 - x19 * x167 + x20 * x221
-            - x19 * x222);
-    let x224 = Q_zeta_1
-        - (x22 * x170 - x23 * x169
-            - (x19 * x89 - x20 * x88
+                    * (1985507175123185.0 * x50 + 10166676129318660.0 * x53
+                        + 23723379504183550.0 * x56 + 40828267875217510.0 * x59
+                        + 59171732124782490.0 * x61 + 76276620495816450.0 * x63
+                        + 89833323870681340.0 * x65 + 98014492824876820.0 * x67)
+                    * (r_blade_2_xx * r_blade_2_yy - r_blade_2_xy * r_blade_2_yx))
+            + o_blade_2_y * x131 - o_blade_2_x * x132) - zeta_2 * k_zeta
+        - zeta_2_dot * k15;
+    let x159 = m_b - inv_d_lag_hinge_2 * x157 * x157;
+    let x160 = -(x157 * x158 * inv_d_lag_hinge_2);
+    let x161 = m_b - inv_d_lag_hinge_2 * x158 * x158;
+    let x162 = inv_d_lag_hinge_2 * u_lag_hinge_2;
+    // lag_hinge_1 -> blade_1: articulated inertia and bias force
+    let x163 = o_blade_1_y * m_b - h_blade_1_y;
+    let x164 = h_blade_1_x - o_blade_1_x * m_b;
+    let inv_d_lag_hinge_1 = 1.0
+        / (x121 * h_blade_1_x + x122 * h_blade_1_y + k7 - o_blade_1_y * h_blade_1_y
+            - o_blade_1_x * h_blade_1_x + o_blade_1_y * x163 - o_blade_1_x * x164);
+    let u_lag_hinge_1 = Q_zeta_1
+        - (v_blade_1_x * x124 - v_blade_1_y * x123
+            - (o_blade_1_x * x45 - o_blade_1_y * x44
                 + 0.00000000000000001 * L_b
-                    * (1985507175123185.0 * x69 + 10166676129318660.0 * x72
-                        + 23723379504183550.0 * x75 + 40828267875217510.0 * x78
-                        + 59171732124782490.0 * x80 + 76276620495816450.0 * x82
-                        + 89833323870681340.0 * x84 + 98014492824876820.0 * x86)
-                    * (x14 * x18 - x16 * x17)) + x20 * x171 - x19 * x172)
-        - zeta_1 * k_zeta - zeta_1_dot * k16;
-    let x225 = m_b - x223 * x221 * x221;
-    let x226 = -(x221 * x222 * x223);
-    let x227 = m_b - x223 * x222 * x222;
-    let x228 = x223 * x224;
-    let x229 = x226 + x218 + x202 + x210;
-    let x230 = 1.0 / (x227 + x219 + x211 + x203 + m_y);
-    let x231 = Q_y_h
-        - (x198 * x204 + x196 + x63 * x202 + x64 * x203 + x5 * x202 + x6 * x203
-            + x206 * x212 + x188 + x50 * x210 + x51 * x211 + x5 * x210 + x6 * x211
-            + x214 * x220 + x180 + x37 * x218 + x38 * x219 + x5 * x218 + x6 * x219
-            + x222 * x228 + x172 + x24 * x226 + x25 * x227 + x5 * x226 + x6 * x227)
-        - y_h * k_y - y_h_dot * c_y;
-    let x232 = (1.0 / (x225 + x217 + x209 + x201 + m_y - x230 * x229 * x229 + k5))
+                    * (1985507175123185.0 * x25 + 10166676129318660.0 * x28
+                        + 23723379504183550.0 * x31 + 40828267875217510.0 * x34
+                        + 59171732124782490.0 * x36 + 76276620495816450.0 * x38
+                        + 89833323870681340.0 * x40 + 98014492824876820.0 * x42)
+                    * (r_blade_1_xx * r_blade_1_yy - r_blade_1_xy * r_blade_1_yx))
+            + o_blade_1_y * x125 - o_blade_1_x * x126) - zeta_1 * k_zeta
+        - zeta_1_dot * k16;
+    let x165 = m_b - inv_d_lag_hinge_1 * x163 * x163;
+    let x166 = -(x163 * x164 * inv_d_lag_hinge_1);
+    let x167 = m_b - inv_d_lag_hinge_1 * x164 * x164;
+    let x168 = inv_d_lag_hinge_1 * u_lag_hinge_1;
+    // spin_1 -> azimuth_1: articulated inertia and bias force
+    let x169 = x166 + x160 + x148 + x154;
+    // gear_y -> hub: articulated inertia and bias force
+    let inv_d_gear_y = 1.0 / (x167 + x161 + x155 + x149 + m_y);
+    let u_gear_y = Q_y_h
+        - (x146 * x150 + x144 + x19 * x148 + x20 * x149 + a_azimuth_1_x * x148
+            + a_azimuth_1_y * x149 + x152 * x156 + x138 + x15 * x154 + x16 * x155
+            + a_azimuth_1_x * x154 + a_azimuth_1_y * x155 + x158 * x162 + x132
+            + x11 * x160 + x12 * x161 + a_azimuth_1_x * x160 + a_azimuth_1_y * x161
+            + x164 * x168 + x126 + x7 * x166 + x8 * x167 + a_azimuth_1_x * x166
+            + a_azimuth_1_y * x167) - y_h * k_y - y_h_dot * c_y;
+    // gear_x -> carriage: acceleration
+    let qdd_gear_x = (1.0
+        / (x165 + x159 + x153 + x147 + m_y - inv_d_gear_y * x169 * x169 + k5))
         * (Q_x_h
-            - (x197 * x204 + x195 + x63 * x201 + x64 * x202 + x5 * x201 + x6 * x202
-                + x205 * x212 + x187 + x50 * x209 + x51 * x210 + x5 * x209 + x6 * x210
-                + x213 * x220 + x179 + x37 * x217 + x38 * x218 + x5 * x217 + x6 * x218
-                + x221 * x228 + x171 + x24 * x225 + x25 * x226 + x5 * x225 + x6 * x226
-                + x229 * x230 * x231) - x_h * k_x - x_h_dot * c_x);
-    let x233 = x230 * (x231 - x229 * x232);
-    let x234 = x5 + x232;
-    let x235 = x6 + x233;
+            - (x145 * x150 + x143 + x19 * x147 + x20 * x148 + a_azimuth_1_x * x147
+                + a_azimuth_1_y * x148 + x151 * x156 + x137 + x15 * x153 + x16 * x154
+                + a_azimuth_1_x * x153 + a_azimuth_1_y * x154 + x157 * x162 + x131
+                + x11 * x159 + x12 * x160 + a_azimuth_1_x * x159 + a_azimuth_1_y * x160
+                + x163 * x168 + x125 + x7 * x165 + x8 * x166 + a_azimuth_1_x * x165
+                + a_azimuth_1_y * x166 + x169 * inv_d_gear_y * u_gear_y) - x_h * k_x
+            - x_h_dot * c_x);
+    // gear_y -> hub: acceleration
+    let qdd_gear_y = inv_d_gear_y * (u_gear_y - x169 * qdd_gear_x);
+    // spin_1 -> azimuth_1: acceleration
+    let x170 = a_azimuth_1_x + qdd_gear_x;
+    let x171 = a_azimuth_1_y + qdd_gear_y;
     SVector::from([
-        x232,
-        x233,
-        x223 * (x224 - (x221 * (x24 + x234) + x222 * (x25 + x235))),
-        x215 * (x216 - (x213 * (x37 + x234) + x214 * (x38 + x235))),
-        x207 * (x208 - (x205 * (x50 + x234) + x206 * (x51 + x235))),
-        x199 * (x200 - (x197 * (x63 + x234) + x198 * (x64 + x235))),
+        qdd_gear_x,
+        qdd_gear_y,
+        inv_d_lag_hinge_1 * (u_lag_hinge_1 - (x163 * (x7 + x170) + x164 * (x8 + x171))),
+        inv_d_lag_hinge_2
+            * (u_lag_hinge_2 - (x157 * (x11 + x170) + x158 * (x12 + x171))),
+        inv_d_lag_hinge_3
+            * (u_lag_hinge_3 - (x151 * (x15 + x170) + x152 * (x16 + x171))),
+        inv_d_lag_hinge_4 * (u_lag_hinge_4 - (x145 * (x19 + x170) + x146 * (x20 + x171))),
     ])
 }
 /// The sections' thrust (N, along the ground's `+z`) and the operating values of momentum
@@ -2046,179 +2191,211 @@ pub fn aerodynamics_with(
     let k19 = constants_.k19;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = -(sin_x2);
-    let x3 = Omega * y_h + x_h_dot;
-    let x4 = (-(Omega * x_h)) + y_h_dot;
-    let x5 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x17, cos_x17) = x5.sin_cos();
-    let x6 = -(sin_x17);
-    let x7 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x24, cos_x24) = x7.sin_cos();
-    let x8 = -(sin_x24);
-    let x9 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x31, cos_x31) = x9.sin_cos();
-    let x10 = -(sin_x31);
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xy = -(sin_x2);
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x17, cos_x17) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xy = -(sin_x17);
+    let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x24, cos_x24) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xy = -(sin_x24);
+    let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x31, cos_x31) = x4.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xy = -(sin_x31);
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x11 = cos_x2 * cos_zeta_1;
-    let x12 = cos_x2 * sin_zeta_1;
-    let x13 = x2 * cos_zeta_1 - x12;
-    let x14 = x11 - sin_x2 * sin_zeta_1;
-    let x15 = x_h + cos_x2 * e_h;
-    let x16 = y_h + sin_x2 * e_h;
-    let x17 = Omega + zeta_1_dot;
+    let x5 = cos_x2 * cos_zeta_1;
+    let x6 = cos_x2 * sin_zeta_1;
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - x6;
+    let r_blade_1_yy = x5 - sin_x2 * sin_zeta_1;
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x18 = cos_x17 * cos_zeta_2;
-    let x19 = cos_x17 * sin_zeta_2;
-    let x20 = x6 * cos_zeta_2 - x19;
-    let x21 = x18 - sin_x17 * sin_zeta_2;
-    let x22 = x_h + cos_x17 * e_h;
-    let x23 = y_h + sin_x17 * e_h;
-    let x24 = Omega + zeta_2_dot;
+    let x7 = cos_x17 * cos_zeta_2;
+    let x8 = cos_x17 * sin_zeta_2;
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - x8;
+    let r_blade_2_yy = x7 - sin_x17 * sin_zeta_2;
+    let o_blade_2_x = x_h + cos_x17 * e_h;
+    let o_blade_2_y = y_h + sin_x17 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x25 = cos_x24 * cos_zeta_3;
-    let x26 = cos_x24 * sin_zeta_3;
-    let x27 = x8 * cos_zeta_3 - x26;
-    let x28 = x25 - sin_x24 * sin_zeta_3;
-    let x29 = x_h + cos_x24 * e_h;
-    let x30 = y_h + sin_x24 * e_h;
-    let x31 = Omega + zeta_3_dot;
+    let x9 = cos_x24 * cos_zeta_3;
+    let x10 = cos_x24 * sin_zeta_3;
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - x10;
+    let r_blade_3_yy = x9 - sin_x24 * sin_zeta_3;
+    let o_blade_3_x = x_h + cos_x24 * e_h;
+    let o_blade_3_y = y_h + sin_x24 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x32 = cos_x31 * cos_zeta_4;
-    let x33 = cos_x31 * sin_zeta_4;
-    let x34 = x10 * cos_zeta_4 - x33;
-    let x35 = x32 - sin_x31 * sin_zeta_4;
-    let x36 = x_h + cos_x31 * e_h;
-    let x37 = y_h + sin_x31 * e_h;
-    let x38 = Omega + zeta_4_dot;
-    let x39 = x14 * (k0 - (x4 + (-(x15 * zeta_1_dot)) + x15 * x17))
-        - x13 * (x3 + x16 * zeta_1_dot + (-(x16 * x17)));
-    let x40 = x13 * (-((x12 + sin_x2 * cos_zeta_1) * x17))
-        + x14 * (x11 + x2 * sin_zeta_1) * x17;
-    let x41 = 20000000000000000.0 * x39;
-    let x42 = 0.00000000000000005 * (397101435024637.0 * x40 * L_b - x41);
-    let abs_x157 = blade_core::dual::abs(x42);
-    let x43 = 5000000000000000.0 * x39;
-    let x44 = 0.0000000000000002 * (508333806465933.0 * x40 * L_b - x43);
-    let abs_x169 = blade_core::dual::abs(x44);
-    let x45 = 2000000000000000.0 * x39;
-    let x46 = 0.0000000000000005 * (474467590083671.0 * x40 * L_b - x45);
-    let abs_x178 = blade_core::dual::abs(x46);
-    let x47 = 100000000000000000.0 * x39;
-    let x48 = 0.00000000000000001 * (40828267875217510.0 * x40 * L_b - x47);
-    let abs_x187 = blade_core::dual::abs(x48);
-    let x49 = 0.00000000000000001 * (59171732124782490.0 * x40 * L_b - x47);
-    let abs_x194 = blade_core::dual::abs(x49);
-    let x50 = 0.0000000000000005 * (1525532409916329.0 * x40 * L_b - x45);
-    let abs_x201 = blade_core::dual::abs(x50);
-    let x51 = 0.0000000000000002 * (4491666193534067.0 * x40 * L_b - x43);
-    let abs_x208 = blade_core::dual::abs(x51);
-    let x52 = 0.00000000000000005 * (19602898564975364.0 * x40 * L_b - x41);
-    let abs_x215 = blade_core::dual::abs(x52);
-    let x53 = x21 * (k0 - (x4 + (-(x22 * zeta_2_dot)) + x22 * x24))
-        - x20 * (x3 + x23 * zeta_2_dot + (-(x23 * x24)));
-    let x54 = x20 * (-((x19 + sin_x17 * cos_zeta_2) * x24))
-        + x21 * (x18 + x6 * sin_zeta_2) * x24;
-    let x55 = 20000000000000000.0 * x53;
-    let x56 = 0.00000000000000005 * (397101435024637.0 * L_b * x54 - x55);
-    let abs_x240 = blade_core::dual::abs(x56);
-    let x57 = 5000000000000000.0 * x53;
-    let x58 = 0.0000000000000002 * (508333806465933.0 * L_b * x54 - x57);
-    let abs_x249 = blade_core::dual::abs(x58);
-    let x59 = 2000000000000000.0 * x53;
-    let x60 = 0.0000000000000005 * (474467590083671.0 * L_b * x54 - x59);
-    let abs_x258 = blade_core::dual::abs(x60);
-    let x61 = 100000000000000000.0 * x53;
-    let x62 = 0.00000000000000001 * (40828267875217510.0 * L_b * x54 - x61);
-    let abs_x267 = blade_core::dual::abs(x62);
-    let x63 = 0.00000000000000001 * (59171732124782490.0 * L_b * x54 - x61);
-    let abs_x274 = blade_core::dual::abs(x63);
-    let x64 = 0.0000000000000005 * (1525532409916329.0 * L_b * x54 - x59);
-    let abs_x281 = blade_core::dual::abs(x64);
-    let x65 = 0.0000000000000002 * (4491666193534067.0 * L_b * x54 - x57);
-    let abs_x288 = blade_core::dual::abs(x65);
-    let x66 = 0.00000000000000005 * (19602898564975364.0 * L_b * x54 - x55);
-    let abs_x295 = blade_core::dual::abs(x66);
-    let x67 = x28 * (k0 - (x4 + (-(x29 * zeta_3_dot)) + x29 * x31))
-        - x27 * (x3 + x30 * zeta_3_dot + (-(x30 * x31)));
-    let x68 = x27 * (-((x26 + sin_x24 * cos_zeta_3) * x31))
-        + x28 * (x25 + x8 * sin_zeta_3) * x31;
-    let x69 = 20000000000000000.0 * x67;
-    let x70 = 0.00000000000000005 * (397101435024637.0 * L_b * x68 - x69);
-    let abs_x320 = blade_core::dual::abs(x70);
-    let x71 = 5000000000000000.0 * x67;
-    let x72 = 0.0000000000000002 * (508333806465933.0 * L_b * x68 - x71);
-    let abs_x329 = blade_core::dual::abs(x72);
-    let x73 = 2000000000000000.0 * x67;
-    let x74 = 0.0000000000000005 * (474467590083671.0 * L_b * x68 - x73);
-    let abs_x338 = blade_core::dual::abs(x74);
-    let x75 = 100000000000000000.0 * x67;
-    let x76 = 0.00000000000000001 * (40828267875217510.0 * L_b * x68 - x75);
-    let abs_x347 = blade_core::dual::abs(x76);
-    let x77 = 0.00000000000000001 * (59171732124782490.0 * L_b * x68 - x75);
-    let abs_x354 = blade_core::dual::abs(x77);
-    let x78 = 0.0000000000000005 * (1525532409916329.0 * L_b * x68 - x73);
-    let abs_x361 = blade_core::dual::abs(x78);
-    let x79 = 0.0000000000000002 * (4491666193534067.0 * L_b * x68 - x71);
-    let abs_x368 = blade_core::dual::abs(x79);
-    let x80 = 0.00000000000000005 * (19602898564975364.0 * L_b * x68 - x69);
-    let abs_x375 = blade_core::dual::abs(x80);
-    let x81 = x35 * (k0 - (x4 + (-(x36 * zeta_4_dot)) + x36 * x38))
-        - x34 * (x3 + x37 * zeta_4_dot + (-(x37 * x38)));
-    let x82 = x34 * (-((x33 + sin_x31 * cos_zeta_4) * x38))
-        + x35 * (x32 + x10 * sin_zeta_4) * x38;
-    let x83 = 20000000000000000.0 * x81;
-    let x84 = 0.00000000000000005 * (397101435024637.0 * L_b * x82 - x83);
-    let abs_x400 = blade_core::dual::abs(x84);
-    let x85 = 5000000000000000.0 * x81;
-    let x86 = 0.0000000000000002 * (508333806465933.0 * L_b * x82 - x85);
-    let abs_x409 = blade_core::dual::abs(x86);
-    let x87 = 2000000000000000.0 * x81;
-    let x88 = 0.0000000000000005 * (474467590083671.0 * L_b * x82 - x87);
-    let abs_x418 = blade_core::dual::abs(x88);
-    let x89 = 100000000000000000.0 * x81;
-    let x90 = 0.00000000000000001 * (40828267875217510.0 * L_b * x82 - x89);
-    let abs_x427 = blade_core::dual::abs(x90);
-    let x91 = 0.00000000000000001 * (59171732124782490.0 * L_b * x82 - x89);
-    let abs_x434 = blade_core::dual::abs(x91);
-    let x92 = 0.0000000000000005 * (1525532409916329.0 * L_b * x82 - x87);
-    let abs_x441 = blade_core::dual::abs(x92);
-    let x93 = 0.0000000000000002 * (4491666193534067.0 * L_b * x82 - x85);
-    let abs_x448 = blade_core::dual::abs(x93);
-    let x94 = 0.00000000000000005 * (19602898564975364.0 * L_b * x82 - x83);
-    let abs_x455 = blade_core::dual::abs(x94);
+    let x11 = cos_x31 * cos_zeta_4;
+    let x12 = cos_x31 * sin_zeta_4;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - x12;
+    let r_blade_4_yy = x11 - sin_x31 * sin_zeta_4;
+    let o_blade_4_x = x_h + cos_x31 * e_h;
+    let o_blade_4_y = y_h + sin_x31 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    // blade_1: aerodynamic section
+    let x13 = r_blade_1_yy
+        * (k0
+            - (v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot))
+                + o_blade_1_x * omega_blade_1_z))
+        - r_blade_1_xy
+            * (v_azimuth_1_x + o_blade_1_y * zeta_1_dot
+                + (-(o_blade_1_y * omega_blade_1_z)));
+    let x14 = r_blade_1_xy * (-((x6 + sin_x2 * cos_zeta_1) * omega_blade_1_z))
+        + r_blade_1_yy * (x5 + r_azimuth_1_xy * sin_zeta_1) * omega_blade_1_z;
+    let x15 = 20000000000000000.0 * x13;
+    let x16 = 0.00000000000000005 * (397101435024637.0 * x14 * L_b - x15);
+    let abs_x157 = blade_core::dual::abs(x16);
+    let x17 = 5000000000000000.0 * x13;
+    let x18 = 0.0000000000000002 * (508333806465933.0 * x14 * L_b - x17);
+    let abs_x169 = blade_core::dual::abs(x18);
+    let x19 = 2000000000000000.0 * x13;
+    let x20 = 0.0000000000000005 * (474467590083671.0 * x14 * L_b - x19);
+    let abs_x178 = blade_core::dual::abs(x20);
+    let x21 = 100000000000000000.0 * x13;
+    let x22 = 0.00000000000000001 * (40828267875217510.0 * x14 * L_b - x21);
+    let abs_x187 = blade_core::dual::abs(x22);
+    let x23 = 0.00000000000000001 * (59171732124782490.0 * x14 * L_b - x21);
+    let abs_x194 = blade_core::dual::abs(x23);
+    let x24 = 0.0000000000000005 * (1525532409916329.0 * x14 * L_b - x19);
+    let abs_x201 = blade_core::dual::abs(x24);
+    let x25 = 0.0000000000000002 * (4491666193534067.0 * x14 * L_b - x17);
+    let abs_x208 = blade_core::dual::abs(x25);
+    let x26 = 0.00000000000000005 * (19602898564975364.0 * x14 * L_b - x15);
+    let abs_x215 = blade_core::dual::abs(x26);
+    // blade_2: aerodynamic section
+    let x27 = r_blade_2_yy
+        * (k0
+            - (v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot))
+                + o_blade_2_x * omega_blade_2_z))
+        - r_blade_2_xy
+            * (v_azimuth_1_x + o_blade_2_y * zeta_2_dot
+                + (-(o_blade_2_y * omega_blade_2_z)));
+    let x28 = r_blade_2_xy * (-((x8 + sin_x17 * cos_zeta_2) * omega_blade_2_z))
+        + r_blade_2_yy * (x7 + r_azimuth_2_xy * sin_zeta_2) * omega_blade_2_z;
+    let x29 = 20000000000000000.0 * x27;
+    let x30 = 0.00000000000000005 * (397101435024637.0 * L_b * x28 - x29);
+    let abs_x240 = blade_core::dual::abs(x30);
+    let x31 = 5000000000000000.0 * x27;
+    let x32 = 0.0000000000000002 * (508333806465933.0 * L_b * x28 - x31);
+    let abs_x249 = blade_core::dual::abs(x32);
+    let x33 = 2000000000000000.0 * x27;
+    let x34 = 0.0000000000000005 * (474467590083671.0 * L_b * x28 - x33);
+    let abs_x258 = blade_core::dual::abs(x34);
+    let x35 = 100000000000000000.0 * x27;
+    let x36 = 0.00000000000000001 * (40828267875217510.0 * L_b * x28 - x35);
+    let abs_x267 = blade_core::dual::abs(x36);
+    let x37 = 0.00000000000000001 * (59171732124782490.0 * L_b * x28 - x35);
+    let abs_x274 = blade_core::dual::abs(x37);
+    let x38 = 0.0000000000000005 * (1525532409916329.0 * L_b * x28 - x33);
+    let abs_x281 = blade_core::dual::abs(x38);
+    let x39 = 0.0000000000000002 * (4491666193534067.0 * L_b * x28 - x31);
+    let abs_x288 = blade_core::dual::abs(x39);
+    let x40 = 0.00000000000000005 * (19602898564975364.0 * L_b * x28 - x29);
+    let abs_x295 = blade_core::dual::abs(x40);
+    // blade_3: aerodynamic section
+    let x41 = r_blade_3_yy
+        * (k0
+            - (v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot))
+                + o_blade_3_x * omega_blade_3_z))
+        - r_blade_3_xy
+            * (v_azimuth_1_x + o_blade_3_y * zeta_3_dot
+                + (-(o_blade_3_y * omega_blade_3_z)));
+    let x42 = r_blade_3_xy * (-((x10 + sin_x24 * cos_zeta_3) * omega_blade_3_z))
+        + r_blade_3_yy * (x9 + r_azimuth_3_xy * sin_zeta_3) * omega_blade_3_z;
+    let x43 = 20000000000000000.0 * x41;
+    let x44 = 0.00000000000000005 * (397101435024637.0 * L_b * x42 - x43);
+    let abs_x320 = blade_core::dual::abs(x44);
+    let x45 = 5000000000000000.0 * x41;
+    let x46 = 0.0000000000000002 * (508333806465933.0 * L_b * x42 - x45);
+    let abs_x329 = blade_core::dual::abs(x46);
+    let x47 = 2000000000000000.0 * x41;
+    let x48 = 0.0000000000000005 * (474467590083671.0 * L_b * x42 - x47);
+    let abs_x338 = blade_core::dual::abs(x48);
+    let x49 = 100000000000000000.0 * x41;
+    let x50 = 0.00000000000000001 * (40828267875217510.0 * L_b * x42 - x49);
+    let abs_x347 = blade_core::dual::abs(x50);
+    let x51 = 0.00000000000000001 * (59171732124782490.0 * L_b * x42 - x49);
+    let abs_x354 = blade_core::dual::abs(x51);
+    let x52 = 0.0000000000000005 * (1525532409916329.0 * L_b * x42 - x47);
+    let abs_x361 = blade_core::dual::abs(x52);
+    let x53 = 0.0000000000000002 * (4491666193534067.0 * L_b * x42 - x45);
+    let abs_x368 = blade_core::dual::abs(x53);
+    let x54 = 0.00000000000000005 * (19602898564975364.0 * L_b * x42 - x43);
+    let abs_x375 = blade_core::dual::abs(x54);
+    // blade_4: aerodynamic section
+    let x55 = r_blade_4_yy
+        * (k0
+            - (v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot))
+                + o_blade_4_x * omega_blade_4_z))
+        - r_blade_4_xy
+            * (v_azimuth_1_x + o_blade_4_y * zeta_4_dot
+                + (-(o_blade_4_y * omega_blade_4_z)));
+    let x56 = r_blade_4_xy * (-((x12 + sin_x31 * cos_zeta_4) * omega_blade_4_z))
+        + r_blade_4_yy * (x11 + r_azimuth_4_xy * sin_zeta_4) * omega_blade_4_z;
+    let x57 = 20000000000000000.0 * x55;
+    let x58 = 0.00000000000000005 * (397101435024637.0 * L_b * x56 - x57);
+    let abs_x400 = blade_core::dual::abs(x58);
+    let x59 = 5000000000000000.0 * x55;
+    let x60 = 0.0000000000000002 * (508333806465933.0 * L_b * x56 - x59);
+    let abs_x409 = blade_core::dual::abs(x60);
+    let x61 = 2000000000000000.0 * x55;
+    let x62 = 0.0000000000000005 * (474467590083671.0 * L_b * x56 - x61);
+    let abs_x418 = blade_core::dual::abs(x62);
+    let x63 = 100000000000000000.0 * x55;
+    let x64 = 0.00000000000000001 * (40828267875217510.0 * L_b * x56 - x63);
+    let abs_x427 = blade_core::dual::abs(x64);
+    let x65 = 0.00000000000000001 * (59171732124782490.0 * L_b * x56 - x63);
+    let abs_x434 = blade_core::dual::abs(x65);
+    let x66 = 0.0000000000000005 * (1525532409916329.0 * L_b * x56 - x61);
+    let abs_x441 = blade_core::dual::abs(x66);
+    let x67 = 0.0000000000000002 * (4491666193534067.0 * L_b * x56 - x59);
+    let abs_x448 = blade_core::dual::abs(x67);
+    let x68 = 0.00000000000000005 * (19602898564975364.0 * L_b * x56 - x57);
+    let abs_x455 = blade_core::dual::abs(x68);
     [
-        0.0253071340725942 * abs_x157 * (x42 * theta_0 + k1) * k2
-            + 0.055595258613343614 * k2 * abs_x169 * (k1 + theta_0 * x44)
-            + 0.07842666146947185 * k2 * abs_x178 * (k1 + theta_0 * x46)
-            + 0.0906709458445905 * k2 * abs_x187 * (k1 + theta_0 * x48)
-            + 0.0906709458445905 * k2 * abs_x194 * (k1 + theta_0 * x49)
-            + 0.07842666146947185 * k2 * abs_x201 * (k1 + theta_0 * x50)
-            + 0.055595258613343614 * k2 * abs_x208 * (k1 + theta_0 * x51)
-            + 0.0253071340725942 * k2 * abs_x215 * (k1 + theta_0 * x52)
-            + 0.0253071340725942 * k2 * abs_x240 * (k1 + theta_0 * x56)
-            + 0.055595258613343614 * k2 * abs_x249 * (k1 + theta_0 * x58)
-            + 0.07842666146947185 * k2 * abs_x258 * (k1 + theta_0 * x60)
-            + 0.0906709458445905 * k2 * abs_x267 * (k1 + theta_0 * x62)
-            + 0.0906709458445905 * k2 * abs_x274 * (k1 + theta_0 * x63)
-            + 0.07842666146947185 * k2 * abs_x281 * (k1 + theta_0 * x64)
-            + 0.055595258613343614 * k2 * abs_x288 * (k1 + theta_0 * x65)
-            + 0.0253071340725942 * k2 * abs_x295 * (k1 + theta_0 * x66)
-            + 0.0253071340725942 * k2 * abs_x320 * (k1 + theta_0 * x70)
-            + 0.055595258613343614 * k2 * abs_x329 * (k1 + theta_0 * x72)
-            + 0.07842666146947185 * k2 * abs_x338 * (k1 + theta_0 * x74)
-            + 0.0906709458445905 * k2 * abs_x347 * (k1 + theta_0 * x76)
-            + 0.0906709458445905 * k2 * abs_x354 * (k1 + theta_0 * x77)
-            + 0.07842666146947185 * k2 * abs_x361 * (k1 + theta_0 * x78)
-            + 0.055595258613343614 * k2 * abs_x368 * (k1 + theta_0 * x79)
-            + 0.0253071340725942 * k2 * abs_x375 * (k1 + theta_0 * x80)
-            + 0.0253071340725942 * k2 * abs_x400 * (k1 + theta_0 * x84)
-            + 0.055595258613343614 * k2 * abs_x409 * (k1 + theta_0 * x86)
-            + 0.07842666146947185 * k2 * abs_x418 * (k1 + theta_0 * x88)
-            + 0.0906709458445905 * k2 * abs_x427 * (k1 + theta_0 * x90)
-            + 0.0906709458445905 * k2 * abs_x434 * (k1 + theta_0 * x91)
-            + 0.07842666146947185 * k2 * abs_x441 * (k1 + theta_0 * x92)
-            + 0.055595258613343614 * k2 * abs_x448 * (k1 + theta_0 * x93)
-            + 0.0253071340725942 * k2 * abs_x455 * (k1 + theta_0 * x94),
+        0.0253071340725942 * abs_x157 * (x16 * theta_0 + k1) * k2
+            + 0.055595258613343614 * k2 * abs_x169 * (k1 + theta_0 * x18)
+            + 0.07842666146947185 * k2 * abs_x178 * (k1 + theta_0 * x20)
+            + 0.0906709458445905 * k2 * abs_x187 * (k1 + theta_0 * x22)
+            + 0.0906709458445905 * k2 * abs_x194 * (k1 + theta_0 * x23)
+            + 0.07842666146947185 * k2 * abs_x201 * (k1 + theta_0 * x24)
+            + 0.055595258613343614 * k2 * abs_x208 * (k1 + theta_0 * x25)
+            + 0.0253071340725942 * k2 * abs_x215 * (k1 + theta_0 * x26)
+            + 0.0253071340725942 * k2 * abs_x240 * (k1 + theta_0 * x30)
+            + 0.055595258613343614 * k2 * abs_x249 * (k1 + theta_0 * x32)
+            + 0.07842666146947185 * k2 * abs_x258 * (k1 + theta_0 * x34)
+            + 0.0906709458445905 * k2 * abs_x267 * (k1 + theta_0 * x36)
+            + 0.0906709458445905 * k2 * abs_x274 * (k1 + theta_0 * x37)
+            + 0.07842666146947185 * k2 * abs_x281 * (k1 + theta_0 * x38)
+            + 0.055595258613343614 * k2 * abs_x288 * (k1 + theta_0 * x39)
+            + 0.0253071340725942 * k2 * abs_x295 * (k1 + theta_0 * x40)
+            + 0.0253071340725942 * k2 * abs_x320 * (k1 + theta_0 * x44)
+            + 0.055595258613343614 * k2 * abs_x329 * (k1 + theta_0 * x46)
+            + 0.07842666146947185 * k2 * abs_x338 * (k1 + theta_0 * x48)
+            + 0.0906709458445905 * k2 * abs_x347 * (k1 + theta_0 * x50)
+            + 0.0906709458445905 * k2 * abs_x354 * (k1 + theta_0 * x51)
+            + 0.07842666146947185 * k2 * abs_x361 * (k1 + theta_0 * x52)
+            + 0.055595258613343614 * k2 * abs_x368 * (k1 + theta_0 * x53)
+            + 0.0253071340725942 * k2 * abs_x375 * (k1 + theta_0 * x54)
+            + 0.0253071340725942 * k2 * abs_x400 * (k1 + theta_0 * x58)
+            + 0.055595258613343614 * k2 * abs_x409 * (k1 + theta_0 * x60)
+            + 0.07842666146947185 * k2 * abs_x418 * (k1 + theta_0 * x62)
+            + 0.0906709458445905 * k2 * abs_x427 * (k1 + theta_0 * x64)
+            + 0.0906709458445905 * k2 * abs_x434 * (k1 + theta_0 * x65)
+            + 0.07842666146947185 * k2 * abs_x441 * (k1 + theta_0 * x66)
+            + 0.055595258613343614 * k2 * abs_x448 * (k1 + theta_0 * x67)
+            + 0.0253071340725942 * k2 * abs_x455 * (k1 + theta_0 * x68),
         rho,
         k17,
         1.0,

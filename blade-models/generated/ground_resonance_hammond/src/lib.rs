@@ -159,7 +159,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:919e7b7cce8c9d7e",
+    fingerprint: "fnv1a64:d833479a2d10ad83",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -577,140 +577,163 @@ pub fn mass_matrix_and_forces_with(
     let k11 = constants_.k11;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = Omega * y_h + x_h_dot;
-    let x3 = (-(Omega * x_h)) + y_h_dot;
-    let x4 = Omega * y_h_dot;
-    let x5 = -(Omega * x_h_dot);
-    let x6 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x6.sin_cos();
-    let x7 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x7.sin_cos();
-    let x8 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x33, cos_x33) = x8.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x26, cos_x26) = x3.sin_cos();
+    let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x33, cos_x33) = x4.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x9 = x_h + cos_x2 * e_h;
-    let x10 = y_h + sin_x2 * e_h;
-    let x11 = Omega + zeta_1_dot;
-    let x12 = x2 + x10 * zeta_1_dot;
-    let x13 = x3 + (-(x9 * zeta_1_dot));
-    let x14 = x4 + zeta_1_dot * (x3 + Omega * x9);
-    let x15 = x5 + zeta_1_dot * (Omega * x10 - x2);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x16 = x_h + cos_x19 * e_h;
-    let x17 = y_h + sin_x19 * e_h;
-    let x18 = Omega + zeta_2_dot;
-    let x19 = x2 + x17 * zeta_2_dot;
-    let x20 = x3 + (-(x16 * zeta_2_dot));
-    let x21 = x4 + zeta_2_dot * (x3 + Omega * x16);
-    let x22 = x5 + zeta_2_dot * (Omega * x17 - x2);
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x23 = x_h + cos_x26 * e_h;
-    let x24 = y_h + sin_x26 * e_h;
-    let x25 = Omega + zeta_3_dot;
-    let x26 = x2 + x24 * zeta_3_dot;
-    let x27 = x3 + (-(x23 * zeta_3_dot));
-    let x28 = x4 + zeta_3_dot * (x3 + Omega * x23);
-    let x29 = x5 + zeta_3_dot * (Omega * x24 - x2);
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_3_x = x_h + cos_x26 * e_h;
+    let o_blade_3_y = y_h + sin_x26 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    let a_blade_3_x = a_azimuth_1_x + zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
+    let a_blade_3_y = a_azimuth_1_y + zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x30 = x_h + cos_x33 * e_h;
-    let x31 = y_h + sin_x33 * e_h;
-    let x32 = Omega + zeta_4_dot;
-    let x33 = x2 + x31 * zeta_4_dot;
-    let x34 = x3 + (-(x30 * zeta_4_dot));
-    let x35 = x4 + zeta_4_dot * (x3 + Omega * x30);
-    let x36 = x5 + zeta_4_dot * (Omega * x31 - x2);
-    let x37 = x9 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
-    let x38 = x10 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
-    let x39 = x37 * m_b;
-    let x40 = x38 * m_b;
-    let x41 = x12 * m_b + (-(x11 * x40));
-    let x42 = x13 * m_b + x11 * x39;
-    let x43 = x14 * m_b + (-(x11 * x42));
-    let x44 = x15 * m_b + x11 * x41;
-    let x45 = x16 + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
-    let x46 = x17 + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
-    let x47 = m_b * x45;
-    let x48 = m_b * x46;
-    let x49 = x19 * m_b + (-(x18 * x48));
-    let x50 = x20 * m_b + x18 * x47;
-    let x51 = x21 * m_b + (-(x18 * x50));
-    let x52 = x22 * m_b + x18 * x49;
-    let x53 = x23 + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
-    let x54 = x24 + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
-    let x55 = m_b * x53;
-    let x56 = m_b * x54;
-    let x57 = x26 * m_b + (-(x25 * x56));
-    let x58 = x27 * m_b + x25 * x55;
-    let x59 = x28 * m_b + (-(x25 * x58));
-    let x60 = x29 * m_b + x25 * x57;
-    let x61 = x30 + (cos_x33 * cos_zeta_4 + (-(sin_x33)) * sin_zeta_4) * k1;
-    let x62 = x31 + (sin_x33 * cos_zeta_4 + cos_x33 * sin_zeta_4) * k1;
-    let x63 = m_b * x61;
-    let x64 = m_b * x62;
-    let x65 = x33 * m_b + (-(x32 * x64));
-    let x66 = x34 * m_b + x32 * x63;
-    let x67 = x35 * m_b + (-(x32 * x66));
-    let x68 = x36 * m_b + x32 * x65;
-    let x69 = x10 * m_b - x40;
-    let x70 = x39 + (-(x9 * m_b));
-    let x71 = x17 * m_b - x48;
-    let x72 = x47 + (-(x16 * m_b));
-    let x73 = x24 * m_b - x56;
-    let x74 = x55 + (-(x23 * m_b));
-    let x75 = x31 * m_b - x64;
-    let x76 = x63 + (-(x30 * m_b));
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_4_x = x_h + cos_x33 * e_h;
+    let o_blade_4_y = y_h + sin_x33 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
+    let a_blade_4_x = a_azimuth_1_x + zeta_4_dot * (v_azimuth_1_y + Omega * o_blade_4_x);
+    let a_blade_4_y = a_azimuth_1_y + zeta_4_dot * (Omega * o_blade_4_y - v_azimuth_1_x);
+    // blade_1: inertia, forces, energy
+    let x5 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
+    let x6 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
+    let h_blade_1_x = x5 * m_b;
+    let h_blade_1_y = x6 * m_b;
+    let x7 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x8 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x8));
+    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x7;
+    // blade_2: inertia, forces, energy
+    let x9 = o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
+    let x10 = o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x9;
+    let h_blade_2_y = m_b * x10;
+    let x11 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x12 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x12));
+    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x11;
+    // blade_3: inertia, forces, energy
+    let x13 = o_blade_3_x + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
+    let x14 = o_blade_3_y + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
+    let h_blade_3_x = m_b * x13;
+    let h_blade_3_y = m_b * x14;
+    let x15 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
+    let x16 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
+    let f_blade_3_x = a_blade_3_x * m_b + (-(omega_blade_3_z * x16));
+    let f_blade_3_y = a_blade_3_y * m_b + omega_blade_3_z * x15;
+    // blade_4: inertia, forces, energy
+    let x17 = o_blade_4_x + (cos_x33 * cos_zeta_4 + (-(sin_x33)) * sin_zeta_4) * k1;
+    let x18 = o_blade_4_y + (sin_x33 * cos_zeta_4 + cos_x33 * sin_zeta_4) * k1;
+    let h_blade_4_x = m_b * x17;
+    let h_blade_4_y = m_b * x18;
+    let x19 = v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y));
+    let x20 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x;
+    let f_blade_4_x = a_blade_4_x * m_b + (-(omega_blade_4_z * x20));
+    let f_blade_4_y = a_blade_4_y * m_b + omega_blade_4_z * x19;
+    // lag_hinge_1: joint force and mass-matrix column
+    let x21 = o_blade_1_y * m_b - h_blade_1_y;
+    let x22 = h_blade_1_x + (-(o_blade_1_x * m_b));
+    // lag_hinge_2: joint force and mass-matrix column
+    let x23 = o_blade_2_y * m_b - h_blade_2_y;
+    let x24 = h_blade_2_x + (-(o_blade_2_x * m_b));
+    // lag_hinge_3: joint force and mass-matrix column
+    let x25 = o_blade_3_y * m_b - h_blade_3_y;
+    let x26 = h_blade_3_x + (-(o_blade_3_x * m_b));
+    // lag_hinge_4: joint force and mass-matrix column
+    let x27 = o_blade_4_y * m_b - h_blade_4_y;
+    let x28 = h_blade_4_x + (-(o_blade_4_x * m_b));
     (
         SMatrix::from([
-            [k7, 0.0, x69, x71, x73, x75],
-            [0.0, k6, x70, x72, x74, x76],
+            [k7, 0.0, x21, x23, x25, x27],
+            [0.0, k6, x22, x24, x26, x28],
             [
-                x69,
-                x70,
-                x37 * x39 + x38 * x40 + k2 + (-((x9 * x39 + x10 * x40))) + x10 * x69
-                    - x9 * x70,
+                x21,
+                x22,
+                x5 * h_blade_1_x + x6 * h_blade_1_y + k2
+                    + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
+                    + o_blade_1_y * x21 - o_blade_1_x * x22,
                 0.0,
                 0.0,
                 0.0,
             ],
             [
-                x71,
-                x72,
+                x23,
+                x24,
                 0.0,
-                k2 + x45 * x47 + x46 * x48 + (-((x16 * x47 + x17 * x48))) + x17 * x71
-                    - x16 * x72,
+                k2 + x9 * h_blade_2_x + x10 * h_blade_2_y
+                    + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
+                    + o_blade_2_y * x23 - o_blade_2_x * x24,
                 0.0,
                 0.0,
             ],
             [
-                x73,
-                x74,
+                x25,
+                x26,
                 0.0,
                 0.0,
-                k2 + x53 * x55 + x54 * x56 + (-((x23 * x55 + x24 * x56))) + x24 * x73
-                    - x23 * x74,
+                k2 + x13 * h_blade_3_x + x14 * h_blade_3_y
+                    + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
+                    + o_blade_3_y * x25 - o_blade_3_x * x26,
                 0.0,
             ],
             [
-                x75,
-                x76,
+                x27,
+                x28,
                 0.0,
                 0.0,
                 0.0,
-                k2 + x61 * x63 + x62 * x64 + (-((x30 * x63 + x31 * x64))) + x31 * x75
-                    - x30 * x76,
+                k2 + x17 * h_blade_4_x + x18 * h_blade_4_y
+                    + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)))
+                    + o_blade_4_y * x27 - o_blade_4_x * x28,
             ],
         ]),
         SVector::from([
-            -((x43 + x51 + x59 + x67 + x_h * k_x + x_h_dot * c_x)),
-            -((x44 + x52 + x60 + x68 + y_h * k_y + y_h_dot * c_y)),
-            -((x15 * x39 - x14 * x40 + x12 * x42 - x13 * x41 + x10 * x43 - x9 * x44
-                + zeta_1 * k_zeta + zeta_1_dot * k11)),
-            -((x22 * x47 - x21 * x48 + x19 * x50 - x20 * x49 + x17 * x51 - x16 * x52
-                + zeta_2 * k_zeta + zeta_2_dot * k10)),
-            -((x29 * x55 - x28 * x56 + x26 * x58 - x27 * x57 + x24 * x59 - x23 * x60
-                + zeta_3 * k_zeta + zeta_3_dot * k9)),
-            -((x36 * x63 - x35 * x64 + x33 * x66 - x34 * x65 + x31 * x67 - x30 * x68
-                + zeta_4 * k_zeta + zeta_4_dot * k8)),
+            -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
+                + x_h_dot * c_x)),
+            -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
+                + y_h_dot * c_y)),
+            -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x8
+                - v_blade_1_y * x7 + o_blade_1_y * f_blade_1_x
+                - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k11)),
+            -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x12
+                - v_blade_2_y * x11 + o_blade_2_y * f_blade_2_x
+                - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k10)),
+            -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y + v_blade_3_x * x16
+                - v_blade_3_y * x15 + o_blade_3_y * f_blade_3_x
+                - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta + zeta_3_dot * k9)),
+            -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y + v_blade_4_x * x20
+                - v_blade_4_y * x19 + o_blade_4_y * f_blade_4_x
+                - o_blade_4_x * f_blade_4_y + zeta_4 * k_zeta + zeta_4_dot * k8)),
         ]),
     )
 }
@@ -751,82 +774,105 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k11 = S::from(constants_.k11);
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = Omega * y_h + x_h_dot;
-    let x3 = (-(Omega * x_h)) + y_h_dot;
-    let x4 = Omega * y_h_dot;
-    let x5 = -(Omega * x_h_dot);
-    let x6 = (t * Omega * 5000000000000000.0 + 7853981633974483.0) * 0.0000000000000002;
-    let (sin_x19, cos_x19) = x6.sin_cos();
-    let x7 = (t * Omega * 1000000000000000.0 + 3141592653589793.0) * 0.000000000000001;
-    let (sin_x26, cos_x26) = x7.sin_cos();
-    let x8 = (t * Omega * 100000000000000.0 + 471238898038469.0) * 0.00000000000001;
-    let (sin_x33, cos_x33) = x8.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = (t * Omega * 5000000000000000.0 + 7853981633974483.0) * 0.0000000000000002;
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    let x3 = (t * Omega * 1000000000000000.0 + 3141592653589793.0) * 0.000000000000001;
+    let (sin_x26, cos_x26) = x3.sin_cos();
+    let x4 = (t * Omega * 100000000000000.0 + 471238898038469.0) * 0.00000000000001;
+    let (sin_x33, cos_x33) = x4.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x9 = x_h + cos_x2 * e_h;
-    let x10 = y_h + sin_x2 * e_h;
-    let x11 = Omega + zeta_1_dot;
-    let x12 = x2 + x10 * zeta_1_dot;
-    let x13 = x3 + (-(x9 * zeta_1_dot));
-    let x14 = x4 + zeta_1_dot * (x3 + Omega * x9);
-    let x15 = x5 + zeta_1_dot * (Omega * x10 - x2);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x16 = x_h + cos_x19 * e_h;
-    let x17 = y_h + sin_x19 * e_h;
-    let x18 = Omega + zeta_2_dot;
-    let x19 = x2 + x17 * zeta_2_dot;
-    let x20 = x3 + (-(x16 * zeta_2_dot));
-    let x21 = x4 + zeta_2_dot * (x3 + Omega * x16);
-    let x22 = x5 + zeta_2_dot * (Omega * x17 - x2);
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x23 = x_h + cos_x26 * e_h;
-    let x24 = y_h + sin_x26 * e_h;
-    let x25 = Omega + zeta_3_dot;
-    let x26 = x2 + x24 * zeta_3_dot;
-    let x27 = x3 + (-(x23 * zeta_3_dot));
-    let x28 = x4 + zeta_3_dot * (x3 + Omega * x23);
-    let x29 = x5 + zeta_3_dot * (Omega * x24 - x2);
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_3_x = x_h + cos_x26 * e_h;
+    let o_blade_3_y = y_h + sin_x26 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    let a_blade_3_x = a_azimuth_1_x + zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
+    let a_blade_3_y = a_azimuth_1_y + zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x30 = x_h + cos_x33 * e_h;
-    let x31 = y_h + sin_x33 * e_h;
-    let x32 = Omega + zeta_4_dot;
-    let x33 = x2 + x31 * zeta_4_dot;
-    let x34 = x3 + (-(x30 * zeta_4_dot));
-    let x35 = x4 + zeta_4_dot * (x3 + Omega * x30);
-    let x36 = x5 + zeta_4_dot * (Omega * x31 - x2);
-    let x37 = (x9 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1) * m_b;
-    let x38 = (x10 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1) * m_b;
-    let x39 = x12 * m_b + (-(x11 * x38));
-    let x40 = x13 * m_b + x11 * x37;
-    let x41 = x14 * m_b + (-(x11 * x40));
-    let x42 = x15 * m_b + x11 * x39;
-    let x43 = m_b * (x16 + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1);
-    let x44 = m_b * (x17 + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1);
-    let x45 = x19 * m_b + (-(x18 * x44));
-    let x46 = x20 * m_b + x18 * x43;
-    let x47 = x21 * m_b + (-(x18 * x46));
-    let x48 = x22 * m_b + x18 * x45;
-    let x49 = m_b * (x23 + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1);
-    let x50 = m_b * (x24 + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1);
-    let x51 = x26 * m_b + (-(x25 * x50));
-    let x52 = x27 * m_b + x25 * x49;
-    let x53 = x28 * m_b + (-(x25 * x52));
-    let x54 = x29 * m_b + x25 * x51;
-    let x55 = m_b * (x30 + (cos_x33 * cos_zeta_4 + (-(sin_x33)) * sin_zeta_4) * k1);
-    let x56 = m_b * (x31 + (sin_x33 * cos_zeta_4 + cos_x33 * sin_zeta_4) * k1);
-    let x57 = x33 * m_b + (-(x32 * x56));
-    let x58 = x34 * m_b + x32 * x55;
-    let x59 = x35 * m_b + (-(x32 * x58));
-    let x60 = x36 * m_b + x32 * x57;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_4_x = x_h + cos_x33 * e_h;
+    let o_blade_4_y = y_h + sin_x33 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
+    let a_blade_4_x = a_azimuth_1_x + zeta_4_dot * (v_azimuth_1_y + Omega * o_blade_4_x);
+    let a_blade_4_y = a_azimuth_1_y + zeta_4_dot * (Omega * o_blade_4_y - v_azimuth_1_x);
+    // blade_1: inertia, forces, energy
+    let h_blade_1_x = (o_blade_1_x
+        + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1) * m_b;
+    let h_blade_1_y = (o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1)
+        * m_b;
+    let x5 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x6 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x6));
+    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x5;
+    // blade_2: inertia, forces, energy
+    let h_blade_2_x = m_b
+        * (o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1);
+    let h_blade_2_y = m_b
+        * (o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1);
+    let x7 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x8 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x8));
+    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x7;
+    // blade_3: inertia, forces, energy
+    let h_blade_3_x = m_b
+        * (o_blade_3_x + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1);
+    let h_blade_3_y = m_b
+        * (o_blade_3_y + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1);
+    let x9 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
+    let x10 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
+    let f_blade_3_x = a_blade_3_x * m_b + (-(omega_blade_3_z * x10));
+    let f_blade_3_y = a_blade_3_y * m_b + omega_blade_3_z * x9;
+    // blade_4: inertia, forces, energy
+    let h_blade_4_x = m_b
+        * (o_blade_4_x + (cos_x33 * cos_zeta_4 + (-(sin_x33)) * sin_zeta_4) * k1);
+    let h_blade_4_y = m_b
+        * (o_blade_4_y + (sin_x33 * cos_zeta_4 + cos_x33 * sin_zeta_4) * k1);
+    let x11 = v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y));
+    let x12 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x;
+    let f_blade_4_x = a_blade_4_x * m_b + (-(omega_blade_4_z * x12));
+    let f_blade_4_y = a_blade_4_y * m_b + omega_blade_4_z * x11;
     [
-        -((x41 + x47 + x53 + x59 + x_h * k_x + x_h_dot * c_x)),
-        -((x42 + x48 + x54 + x60 + y_h * k_y + y_h_dot * c_y)),
-        -((x15 * x37 - x14 * x38 + x12 * x40 - x13 * x39 + x10 * x41 - x9 * x42
+        -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
+            + x_h_dot * c_x)),
+        -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
+            + y_h_dot * c_y)),
+        -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x6
+            - v_blade_1_y * x5 + o_blade_1_y * f_blade_1_x - o_blade_1_x * f_blade_1_y
             + zeta_1 * k_zeta + zeta_1_dot * k11)),
-        -((x22 * x43 - x21 * x44 + x19 * x46 - x20 * x45 + x17 * x47 - x16 * x48
+        -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x8
+            - v_blade_2_y * x7 + o_blade_2_y * f_blade_2_x - o_blade_2_x * f_blade_2_y
             + zeta_2 * k_zeta + zeta_2_dot * k10)),
-        -((x29 * x49 - x28 * x50 + x26 * x52 - x27 * x51 + x24 * x53 - x23 * x54
+        -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y + v_blade_3_x * x10
+            - v_blade_3_y * x9 + o_blade_3_y * f_blade_3_x - o_blade_3_x * f_blade_3_y
             + zeta_3 * k_zeta + zeta_3_dot * k9)),
-        -((x36 * x55 - x35 * x56 + x33 * x58 - x34 * x57 + x31 * x59 - x30 * x60
+        -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y + v_blade_4_x * x12
+            - v_blade_4_y * x11 + o_blade_4_y * f_blade_4_x - o_blade_4_x * f_blade_4_y
             + zeta_4 * k_zeta + zeta_4_dot * k8)),
     ]
 }
@@ -858,85 +904,107 @@ pub fn energy_parts(
     let k2 = constants_.k2;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let x2 = Omega * y_h;
     let x3 = -(Omega * x_h);
-    let x4 = x2 + x_h_dot;
-    let x5 = x3 + y_h_dot;
-    let x6 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x17, cos_x17) = x6.sin_cos();
-    let x7 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x24, cos_x24) = x7.sin_cos();
-    let x8 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x31, cos_x31) = x8.sin_cos();
+    let v_azimuth_1_x = x2 + x_h_dot;
+    let v_azimuth_1_y = x3 + y_h_dot;
+    let x4 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x17, cos_x17) = x4.sin_cos();
+    let x5 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x24, cos_x24) = x5.sin_cos();
+    let x6 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x31, cos_x31) = x6.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x9 = x_h + cos_x2 * e_h;
-    let x10 = y_h + sin_x2 * e_h;
-    let x11 = Omega + zeta_1_dot;
-    let x12 = x4 + x10 * zeta_1_dot;
-    let x13 = x5 + (-(x9 * zeta_1_dot));
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x14 = x_h + cos_x17 * e_h;
-    let x15 = y_h + sin_x17 * e_h;
-    let x16 = Omega + zeta_2_dot;
-    let x17 = x4 + x15 * zeta_2_dot;
-    let x18 = x5 + (-(x14 * zeta_2_dot));
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x17 * e_h;
+    let o_blade_2_y = y_h + sin_x17 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x19 = x_h + cos_x24 * e_h;
-    let x20 = y_h + sin_x24 * e_h;
-    let x21 = Omega + zeta_3_dot;
-    let x22 = x4 + x20 * zeta_3_dot;
-    let x23 = x5 + (-(x19 * zeta_3_dot));
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_3_x = x_h + cos_x24 * e_h;
+    let o_blade_3_y = y_h + sin_x24 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x24 = x_h + cos_x31 * e_h;
-    let x25 = y_h + sin_x31 * e_h;
-    let x26 = Omega + zeta_4_dot;
-    let x27 = x4 + x25 * zeta_4_dot;
-    let x28 = x5 + (-(x24 * zeta_4_dot));
-    let x29 = x9 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
-    let x30 = x10 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
-    let x31 = x29 * m_b;
-    let x32 = x30 * m_b;
-    let x33 = x29 * x31 + x30 * x32 + k2;
-    let x34 = x2 * m_b;
-    let x35 = x3 * m_b;
-    let x36 = x14 + (cos_x17 * cos_zeta_2 + (-(sin_x17)) * sin_zeta_2) * k1;
-    let x37 = x15 + (sin_x17 * cos_zeta_2 + cos_x17 * sin_zeta_2) * k1;
-    let x38 = m_b * x36;
-    let x39 = m_b * x37;
-    let x40 = k2 + x36 * x38 + x37 * x39;
-    let x41 = x19 + (cos_x24 * cos_zeta_3 + (-(sin_x24)) * sin_zeta_3) * k1;
-    let x42 = x20 + (sin_x24 * cos_zeta_3 + cos_x24 * sin_zeta_3) * k1;
-    let x43 = m_b * x41;
-    let x44 = m_b * x42;
-    let x45 = k2 + x41 * x43 + x42 * x44;
-    let x46 = x24 + (cos_x31 * cos_zeta_4 + (-(sin_x31)) * sin_zeta_4) * k1;
-    let x47 = x25 + (sin_x31 * cos_zeta_4 + cos_x31 * sin_zeta_4) * k1;
-    let x48 = m_b * x46;
-    let x49 = m_b * x47;
-    let x50 = k2 + x46 * x48 + x47 * x49;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_4_x = x_h + cos_x31 * e_h;
+    let o_blade_4_y = y_h + sin_x31 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
+    // blade_1: inertia, forces, energy
+    let x7 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
+    let x8 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
+    let h_blade_1_x = x7 * m_b;
+    let h_blade_1_y = x8 * m_b;
+    let j_blade_1_zz = x7 * h_blade_1_x + x8 * h_blade_1_y + k2;
+    let x9 = x2 * m_b;
+    let x10 = x3 * m_b;
+    // blade_2: inertia, forces, energy
+    let x11 = o_blade_2_x + (cos_x17 * cos_zeta_2 + (-(sin_x17)) * sin_zeta_2) * k1;
+    let x12 = o_blade_2_y + (sin_x17 * cos_zeta_2 + cos_x17 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x11;
+    let h_blade_2_y = m_b * x12;
+    let j_blade_2_zz = k2 + x11 * h_blade_2_x + x12 * h_blade_2_y;
+    // blade_3: inertia, forces, energy
+    let x13 = o_blade_3_x + (cos_x24 * cos_zeta_3 + (-(sin_x24)) * sin_zeta_3) * k1;
+    let x14 = o_blade_3_y + (sin_x24 * cos_zeta_3 + cos_x24 * sin_zeta_3) * k1;
+    let h_blade_3_x = m_b * x13;
+    let h_blade_3_y = m_b * x14;
+    let j_blade_3_zz = k2 + x13 * h_blade_3_x + x14 * h_blade_3_y;
+    // blade_4: inertia, forces, energy
+    let x15 = o_blade_4_x + (cos_x31 * cos_zeta_4 + (-(sin_x31)) * sin_zeta_4) * k1;
+    let x16 = o_blade_4_y + (sin_x31 * cos_zeta_4 + cos_x31 * sin_zeta_4) * k1;
+    let h_blade_4_x = m_b * x15;
+    let h_blade_4_y = m_b * x16;
+    let j_blade_4_zz = k2 + x15 * h_blade_4_x + x16 * h_blade_4_y;
     [
         0.5
             * (x_h_dot * x_h_dot * k0 + x_h_dot * x_h_dot * m_y + y_h_dot * y_h_dot * m_y
-                + x11 * (x11 * x33 + x13 * x31 - x12 * x32)
-                + x12 * (x12 * m_b + (-(x11 * x32))) + x13 * (x13 * m_b + x11 * x31)
-                + x16 * (x16 * x40 + x18 * x38 - x17 * x39)
-                + x17 * (x17 * m_b + (-(x16 * x39))) + x18 * (x18 * m_b + x16 * x38)
-                + x21 * (x21 * x45 + x23 * x43 - x22 * x44)
-                + x22 * (x22 * m_b + (-(x21 * x44))) + x23 * (x23 * m_b + x21 * x43)
-                + x26 * (x26 * x50 + x28 * x48 - x27 * x49)
-                + x27 * (x27 * m_b + (-(x26 * x49))) + x28 * (x28 * m_b + x26 * x48)),
+                + omega_blade_1_z
+                    * (omega_blade_1_z * j_blade_1_zz + v_blade_1_y * h_blade_1_x
+                        - v_blade_1_x * h_blade_1_y)
+                + v_blade_1_x * (v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y)))
+                + v_blade_1_y * (v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x)
+                + omega_blade_2_z
+                    * (omega_blade_2_z * j_blade_2_zz + v_blade_2_y * h_blade_2_x
+                        - v_blade_2_x * h_blade_2_y)
+                + v_blade_2_x * (v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y)))
+                + v_blade_2_y * (v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x)
+                + omega_blade_3_z
+                    * (omega_blade_3_z * j_blade_3_zz + v_blade_3_y * h_blade_3_x
+                        - v_blade_3_x * h_blade_3_y)
+                + v_blade_3_x * (v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y)))
+                + v_blade_3_y * (v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x)
+                + omega_blade_4_z
+                    * (omega_blade_4_z * j_blade_4_zz + v_blade_4_y * h_blade_4_x
+                        - v_blade_4_x * h_blade_4_y)
+                + v_blade_4_x * (v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y)))
+                + v_blade_4_y * (v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x)),
         0.5 * k_zeta
             * (zeta_1 * zeta_1 + zeta_2 * zeta_2 + zeta_3 * zeta_3 + zeta_4 * zeta_4)
             + 0.5 * (k_x * x_h * x_h + k_y * y_h * y_h),
         0.5
-            * (Omega * (Omega * x33 + x3 * x31 - x2 * x32)
-                + x2 * (x34 + (-(Omega * x32))) + x3 * (x35 + Omega * x31)
-                + Omega * (Omega * x40 + x3 * x38 - x2 * x39)
-                + x2 * (x34 + (-(Omega * x39))) + x3 * (x35 + Omega * x38)
-                + Omega * (Omega * x45 + x3 * x43 - x2 * x44)
-                + x2 * (x34 + (-(Omega * x44))) + x3 * (x35 + Omega * x43)
-                + Omega * (Omega * x50 + x3 * x48 - x2 * x49)
-                + x2 * (x34 + (-(Omega * x49))) + x3 * (x35 + Omega * x48)),
+            * (Omega * (Omega * j_blade_1_zz + x3 * h_blade_1_x - x2 * h_blade_1_y)
+                + x2 * (x9 + (-(Omega * h_blade_1_y))) + x3 * (x10 + Omega * h_blade_1_x)
+                + Omega * (Omega * j_blade_2_zz + x3 * h_blade_2_x - x2 * h_blade_2_y)
+                + x2 * (x9 + (-(Omega * h_blade_2_y))) + x3 * (x10 + Omega * h_blade_2_x)
+                + Omega * (Omega * j_blade_3_zz + x3 * h_blade_3_x - x2 * h_blade_3_y)
+                + x2 * (x9 + (-(Omega * h_blade_3_y))) + x3 * (x10 + Omega * h_blade_3_x)
+                + Omega * (Omega * j_blade_4_zz + x3 * h_blade_4_x - x2 * h_blade_4_y)
+                + x2 * (x9 + (-(Omega * h_blade_4_y)))
+                + x3 * (x10 + Omega * h_blade_4_x)),
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -979,144 +1047,174 @@ pub fn acceleration_with(
     let Q_zeta_4 = qext[5];
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = Omega * y_h + x_h_dot;
-    let x3 = (-(Omega * x_h)) + y_h_dot;
-    let x4 = Omega * y_h_dot;
-    let x5 = -(Omega * x_h_dot);
-    let x6 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x6.sin_cos();
-    let x7 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x7.sin_cos();
-    let x8 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x33, cos_x33) = x8.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x26, cos_x26) = x3.sin_cos();
+    let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x33, cos_x33) = x4.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x9 = x_h + cos_x2 * e_h;
-    let x10 = y_h + sin_x2 * e_h;
-    let x11 = Omega + zeta_1_dot;
-    let x12 = x2 + x10 * zeta_1_dot;
-    let x13 = x3 + (-(x9 * zeta_1_dot));
-    let x14 = zeta_1_dot * (x3 + Omega * x9);
-    let x15 = zeta_1_dot * (Omega * x10 - x2);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let x5 = zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let x6 = zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x16 = x_h + cos_x19 * e_h;
-    let x17 = y_h + sin_x19 * e_h;
-    let x18 = Omega + zeta_2_dot;
-    let x19 = x2 + x17 * zeta_2_dot;
-    let x20 = x3 + (-(x16 * zeta_2_dot));
-    let x21 = zeta_2_dot * (x3 + Omega * x16);
-    let x22 = zeta_2_dot * (Omega * x17 - x2);
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let x7 = zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let x8 = zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x23 = x_h + cos_x26 * e_h;
-    let x24 = y_h + sin_x26 * e_h;
-    let x25 = Omega + zeta_3_dot;
-    let x26 = x2 + x24 * zeta_3_dot;
-    let x27 = x3 + (-(x23 * zeta_3_dot));
-    let x28 = zeta_3_dot * (x3 + Omega * x23);
-    let x29 = zeta_3_dot * (Omega * x24 - x2);
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_3_x = x_h + cos_x26 * e_h;
+    let o_blade_3_y = y_h + sin_x26 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    let x9 = zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
+    let x10 = zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x30 = x_h + cos_x33 * e_h;
-    let x31 = y_h + sin_x33 * e_h;
-    let x32 = Omega + zeta_4_dot;
-    let x33 = x2 + x31 * zeta_4_dot;
-    let x34 = x3 + (-(x30 * zeta_4_dot));
-    let x35 = zeta_4_dot * (x3 + Omega * x30);
-    let x36 = zeta_4_dot * (Omega * x31 - x2);
-    let x37 = x9 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
-    let x38 = x10 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
-    let x39 = x37 * m_b;
-    let x40 = x38 * m_b;
-    let x41 = x12 * m_b + (-(x11 * x40));
-    let x42 = x13 * m_b + x11 * x39;
-    let x43 = -(x11 * x42);
-    let x44 = x11 * x41;
-    let x45 = x16 + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
-    let x46 = x17 + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
-    let x47 = m_b * x45;
-    let x48 = m_b * x46;
-    let x49 = x19 * m_b + (-(x18 * x48));
-    let x50 = x20 * m_b + x18 * x47;
-    let x51 = -(x18 * x50);
-    let x52 = x18 * x49;
-    let x53 = x23 + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
-    let x54 = x24 + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
-    let x55 = m_b * x53;
-    let x56 = m_b * x54;
-    let x57 = x26 * m_b + (-(x25 * x56));
-    let x58 = x27 * m_b + x25 * x55;
-    let x59 = -(x25 * x58);
-    let x60 = x25 * x57;
-    let x61 = x30 + (cos_x33 * cos_zeta_4 + (-(sin_x33)) * sin_zeta_4) * k1;
-    let x62 = x31 + (sin_x33 * cos_zeta_4 + cos_x33 * sin_zeta_4) * k1;
-    let x63 = m_b * x61;
-    let x64 = m_b * x62;
-    let x65 = x33 * m_b + (-(x32 * x64));
-    let x66 = x34 * m_b + x32 * x63;
-    let x67 = -(x32 * x66);
-    let x68 = x32 * x65;
-    let x69 = x31 * m_b - x64;
-    let x70 = x63 - x30 * m_b;
-    let x71 = 1.0
-        / (k2 + x61 * x63 + x62 * x64 - x31 * x64 - x30 * x63 + x31 * x69 - x30 * x70);
-    let x72 = Q_zeta_4 - (x33 * x66 - x34 * x65 + x31 * x67 - x30 * x68)
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_4_x = x_h + cos_x33 * e_h;
+    let o_blade_4_y = y_h + sin_x33 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
+    let x11 = zeta_4_dot * (v_azimuth_1_y + Omega * o_blade_4_x);
+    let x12 = zeta_4_dot * (Omega * o_blade_4_y - v_azimuth_1_x);
+    // blade_1: inertia, forces, energy
+    let x13 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
+    let x14 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
+    let h_blade_1_x = x13 * m_b;
+    let h_blade_1_y = x14 * m_b;
+    let x15 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x16 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let x17 = -(omega_blade_1_z * x16);
+    let x18 = omega_blade_1_z * x15;
+    // blade_2: inertia, forces, energy
+    let x19 = o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
+    let x20 = o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x19;
+    let h_blade_2_y = m_b * x20;
+    let x21 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x22 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let x23 = -(omega_blade_2_z * x22);
+    let x24 = omega_blade_2_z * x21;
+    // blade_3: inertia, forces, energy
+    let x25 = o_blade_3_x + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
+    let x26 = o_blade_3_y + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
+    let h_blade_3_x = m_b * x25;
+    let h_blade_3_y = m_b * x26;
+    let x27 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
+    let x28 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
+    let x29 = -(omega_blade_3_z * x28);
+    let x30 = omega_blade_3_z * x27;
+    // blade_4: inertia, forces, energy
+    let x31 = o_blade_4_x + (cos_x33 * cos_zeta_4 + (-(sin_x33)) * sin_zeta_4) * k1;
+    let x32 = o_blade_4_y + (sin_x33 * cos_zeta_4 + cos_x33 * sin_zeta_4) * k1;
+    let h_blade_4_x = m_b * x31;
+    let h_blade_4_y = m_b * x32;
+    let x33 = v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y));
+    let x34 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x;
+    let x35 = -(omega_blade_4_z * x34);
+    let x36 = omega_blade_4_z * x33;
+    // lag_hinge_4 -> blade_4: articulated inertia and bias force
+    let x37 = o_blade_4_y * m_b - h_blade_4_y;
+    let x38 = h_blade_4_x - o_blade_4_x * m_b;
+    let inv_d_lag_hinge_4 = 1.0
+        / (k2 + x31 * h_blade_4_x + x32 * h_blade_4_y - o_blade_4_y * h_blade_4_y
+            - o_blade_4_x * h_blade_4_x + o_blade_4_y * x37 - o_blade_4_x * x38);
+    let u_lag_hinge_4 = Q_zeta_4
+        - (v_blade_4_x * x34 - v_blade_4_y * x33 + o_blade_4_y * x35 - o_blade_4_x * x36)
         - zeta_4 * k_zeta - zeta_4_dot * k8;
-    let x73 = m_b - x71 * x69 * x69;
-    let x74 = -(x69 * x70 * x71);
-    let x75 = m_b - x71 * x70 * x70;
-    let x76 = x71 * x72;
-    let x77 = x24 * m_b - x56;
-    let x78 = x55 - x23 * m_b;
-    let x79 = 1.0
-        / (k2 + x53 * x55 + x54 * x56 - x24 * x56 - x23 * x55 + x24 * x77 - x23 * x78);
-    let x80 = Q_zeta_3 - (x26 * x58 - x27 * x57 + x24 * x59 - x23 * x60)
+    let x39 = m_b - inv_d_lag_hinge_4 * x37 * x37;
+    let x40 = -(x37 * x38 * inv_d_lag_hinge_4);
+    let x41 = m_b - inv_d_lag_hinge_4 * x38 * x38;
+    let x42 = inv_d_lag_hinge_4 * u_lag_hinge_4;
+    // lag_hinge_3 -> blade_3: articulated inertia and bias force
+    let x43 = o_blade_3_y * m_b - h_blade_3_y;
+    let x44 = h_blade_3_x - o_blade_3_x * m_b;
+    let inv_d_lag_hinge_3 = 1.0
+        / (k2 + x25 * h_blade_3_x + x26 * h_blade_3_y - o_blade_3_y * h_blade_3_y
+            - o_blade_3_x * h_blade_3_x + o_blade_3_y * x43 - o_blade_3_x * x44);
+    let u_lag_hinge_3 = Q_zeta_3
+        - (v_blade_3_x * x28 - v_blade_3_y * x27 + o_blade_3_y * x29 - o_blade_3_x * x30)
         - zeta_3 * k_zeta - zeta_3_dot * k9;
-    let x81 = m_b - x79 * x77 * x77;
-    let x82 = -(x77 * x78 * x79);
-    let x83 = m_b - x79 * x78 * x78;
-    let x84 = x79 * x80;
-    let x85 = x17 * m_b - x48;
-    let x86 = x47 - x16 * m_b;
-    let x87 = 1.0
-        / (k2 + x45 * x47 + x46 * x48 - x17 * x48 - x16 * x47 + x17 * x85 - x16 * x86);
-    let x88 = Q_zeta_2 - (x19 * x50 - x20 * x49 + x17 * x51 - x16 * x52)
+    let x45 = m_b - inv_d_lag_hinge_3 * x43 * x43;
+    let x46 = -(x43 * x44 * inv_d_lag_hinge_3);
+    let x47 = m_b - inv_d_lag_hinge_3 * x44 * x44;
+    let x48 = inv_d_lag_hinge_3 * u_lag_hinge_3;
+    // lag_hinge_2 -> blade_2: articulated inertia and bias force
+    let x49 = o_blade_2_y * m_b - h_blade_2_y;
+    let x50 = h_blade_2_x - o_blade_2_x * m_b;
+    let inv_d_lag_hinge_2 = 1.0
+        / (k2 + x19 * h_blade_2_x + x20 * h_blade_2_y - o_blade_2_y * h_blade_2_y
+            - o_blade_2_x * h_blade_2_x + o_blade_2_y * x49 - o_blade_2_x * x50);
+    let u_lag_hinge_2 = Q_zeta_2
+        - (v_blade_2_x * x22 - v_blade_2_y * x21 + o_blade_2_y * x23 - o_blade_2_x * x24)
         - zeta_2 * k_zeta - zeta_2_dot * k10;
-    let x89 = m_b - x87 * x85 * x85;
-    let x90 = -(x85 * x86 * x87);
-    let x91 = m_b - x87 * x86 * x86;
-    let x92 = x87 * x88;
-    let x93 = x10 * m_b - x40;
-    let x94 = x39 - x9 * m_b;
-    let x95 = 1.0
-        / (x37 * x39 + x38 * x40 + k2 - x10 * x40 - x9 * x39 + x10 * x93 - x9 * x94);
-    let x96 = Q_zeta_1 - (x12 * x42 - x13 * x41 + x10 * x43 - x9 * x44) - zeta_1 * k_zeta
-        - zeta_1_dot * k11;
-    let x97 = m_b - x95 * x93 * x93;
-    let x98 = -(x93 * x94 * x95);
-    let x99 = m_b - x95 * x94 * x94;
-    let x100 = x95 * x96;
-    let x101 = x98 + x90 + x74 + x82;
-    let x102 = 1.0 / (x99 + x91 + x83 + x75 + m_y);
-    let x103 = Q_y_h
-        - (x70 * x76 + x68 + x35 * x74 + x36 * x75 + x4 * x74 + x5 * x75 + x78 * x84
-            + x60 + x28 * x82 + x29 * x83 + x4 * x82 + x5 * x83 + x86 * x92 + x52
-            + x21 * x90 + x22 * x91 + x4 * x90 + x5 * x91 + x94 * x100 + x44 + x14 * x98
-            + x15 * x99 + x4 * x98 + x5 * x99) - y_h * k_y - y_h_dot * c_y;
-    let x104 = (1.0 / (x97 + x89 + x81 + x73 + m_y - x102 * x101 * x101 + k0))
+    let x51 = m_b - inv_d_lag_hinge_2 * x49 * x49;
+    let x52 = -(x49 * x50 * inv_d_lag_hinge_2);
+    let x53 = m_b - inv_d_lag_hinge_2 * x50 * x50;
+    let x54 = inv_d_lag_hinge_2 * u_lag_hinge_2;
+    // lag_hinge_1 -> blade_1: articulated inertia and bias force
+    let x55 = o_blade_1_y * m_b - h_blade_1_y;
+    let x56 = h_blade_1_x - o_blade_1_x * m_b;
+    let inv_d_lag_hinge_1 = 1.0
+        / (x13 * h_blade_1_x + x14 * h_blade_1_y + k2 - o_blade_1_y * h_blade_1_y
+            - o_blade_1_x * h_blade_1_x + o_blade_1_y * x55 - o_blade_1_x * x56);
+    let u_lag_hinge_1 = Q_zeta_1
+        - (v_blade_1_x * x16 - v_blade_1_y * x15 + o_blade_1_y * x17 - o_blade_1_x * x18)
+        - zeta_1 * k_zeta - zeta_1_dot * k11;
+    let x57 = m_b - inv_d_lag_hinge_1 * x55 * x55;
+    let x58 = -(x55 * x56 * inv_d_lag_hinge_1);
+    let x59 = m_b - inv_d_lag_hinge_1 * x56 * x56;
+    let x60 = inv_d_lag_hinge_1 * u_lag_hinge_1;
+    // spin_1 -> azimuth_1: articulated inertia and bias force
+    let x61 = x58 + x52 + x40 + x46;
+    // gear_y -> hub: articulated inertia and bias force
+    let inv_d_gear_y = 1.0 / (x59 + x53 + x47 + x41 + m_y);
+    let u_gear_y = Q_y_h
+        - (x38 * x42 + x36 + x11 * x40 + x12 * x41 + a_azimuth_1_x * x40
+            + a_azimuth_1_y * x41 + x44 * x48 + x30 + x9 * x46 + x10 * x47
+            + a_azimuth_1_x * x46 + a_azimuth_1_y * x47 + x50 * x54 + x24 + x7 * x52
+            + x8 * x53 + a_azimuth_1_x * x52 + a_azimuth_1_y * x53 + x56 * x60 + x18
+            + x5 * x58 + x6 * x59 + a_azimuth_1_x * x58 + a_azimuth_1_y * x59)
+        - y_h * k_y - y_h_dot * c_y;
+    // gear_x -> carriage: acceleration
+    let qdd_gear_x = (1.0
+        / (x57 + x51 + x45 + x39 + m_y - inv_d_gear_y * x61 * x61 + k0))
         * (Q_x_h
-            - (x69 * x76 + x67 + x35 * x73 + x36 * x74 + x4 * x73 + x5 * x74 + x77 * x84
-                + x59 + x28 * x81 + x29 * x82 + x4 * x81 + x5 * x82 + x85 * x92 + x51
-                + x21 * x89 + x22 * x90 + x4 * x89 + x5 * x90 + x93 * x100 + x43
-                + x14 * x97 + x15 * x98 + x4 * x97 + x5 * x98 + x101 * x102 * x103)
-            - x_h * k_x - x_h_dot * c_x);
-    let x105 = x102 * (x103 - x101 * x104);
-    let x106 = x4 + x104;
-    let x107 = x5 + x105;
+            - (x37 * x42 + x35 + x11 * x39 + x12 * x40 + a_azimuth_1_x * x39
+                + a_azimuth_1_y * x40 + x43 * x48 + x29 + x9 * x45 + x10 * x46
+                + a_azimuth_1_x * x45 + a_azimuth_1_y * x46 + x49 * x54 + x23 + x7 * x51
+                + x8 * x52 + a_azimuth_1_x * x51 + a_azimuth_1_y * x52 + x55 * x60 + x17
+                + x5 * x57 + x6 * x58 + a_azimuth_1_x * x57 + a_azimuth_1_y * x58
+                + x61 * inv_d_gear_y * u_gear_y) - x_h * k_x - x_h_dot * c_x);
+    // gear_y -> hub: acceleration
+    let qdd_gear_y = inv_d_gear_y * (u_gear_y - x61 * qdd_gear_x);
+    // spin_1 -> azimuth_1: acceleration
+    let x62 = a_azimuth_1_x + qdd_gear_x;
+    let x63 = a_azimuth_1_y + qdd_gear_y;
     SVector::from([
-        x104,
-        x105,
-        x95 * (x96 - (x93 * (x14 + x106) + x94 * (x15 + x107))),
-        x87 * (x88 - (x85 * (x21 + x106) + x86 * (x22 + x107))),
-        x79 * (x80 - (x77 * (x28 + x106) + x78 * (x29 + x107))),
-        x71 * (x72 - (x69 * (x35 + x106) + x70 * (x36 + x107))),
+        qdd_gear_x,
+        qdd_gear_y,
+        inv_d_lag_hinge_1 * (u_lag_hinge_1 - (x55 * (x5 + x62) + x56 * (x6 + x63))),
+        inv_d_lag_hinge_2 * (u_lag_hinge_2 - (x49 * (x7 + x62) + x50 * (x8 + x63))),
+        inv_d_lag_hinge_3 * (u_lag_hinge_3 - (x43 * (x9 + x62) + x44 * (x10 + x63))),
+        inv_d_lag_hinge_4 * (u_lag_hinge_4 - (x37 * (x11 + x62) + x38 * (x12 + x63))),
     ])
 }
 /// The `ground_resonance_hammond` model with its parameters (and their precomputed [`Constants`]).

@@ -189,7 +189,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:7ed1eade1058c0bd",
+    fingerprint: "fnv1a64:398864c437ea9e12",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -654,387 +654,553 @@ pub fn mass_matrix_and_forces_with(
     let k9 = constants_.k9;
     let k10 = constants_.k10;
     let (sin_phi, cos_phi) = phi.sin_cos();
-    let x1 = g * sin_phi;
-    let x2 = g * cos_phi;
+    let a_roll_frame_y = g * sin_phi;
+    let a_roll_frame_z = g * cos_phi;
     let (sin_theta, cos_theta) = theta.sin_cos();
-    let x3 = -(sin_theta);
-    let x4 = phi_dot * theta_dot;
-    let x5 = sin_theta * h;
-    let x6 = cos_theta * h;
-    let x7 = t * Omega;
-    let (sin_x18, cos_x18) = x7.sin_cos();
-    let x8 = cos_theta * cos_x18;
-    let x9 = -(cos_theta * sin_x18);
-    let x10 = x3 * cos_x18;
-    let x11 = -(x3 * sin_x18);
-    let x12 = sin_theta * x6 - cos_theta * x5;
-    let x13 = cos_theta * Omega;
-    let x14 = Omega * x12;
-    let x15 = phi_dot + sin_theta * Omega;
-    let x16 = cos_theta * theta_dot;
-    let x17 = -(sin_theta * theta_dot);
-    let x18 = Omega * x16;
-    let x19 = Omega * (-(cos_theta * phi_dot));
-    let x20 = x4 + Omega * x17;
-    let x21 = x2 + Omega * phi_dot * x12;
-    let x22 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x46, cos_x46) = x22.sin_cos();
-    let x23 = cos_theta * cos_x46;
-    let x24 = -(cos_theta * sin_x46);
-    let x25 = x3 * cos_x46;
-    let x26 = -(x3 * sin_x46);
-    let x27 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x56, cos_x56) = x27.sin_cos();
-    let x28 = cos_theta * cos_x56;
-    let x29 = -(cos_theta * sin_x56);
-    let x30 = x3 * cos_x56;
-    let x31 = -(x3 * sin_x56);
-    let x32 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x66, cos_x66) = x32.sin_cos();
-    let x33 = cos_theta * cos_x66;
-    let x34 = -(cos_theta * sin_x66);
-    let x35 = x3 * cos_x66;
-    let x36 = -(x3 * sin_x66);
+    // gear_pitch -> airframe: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_airframe_zx = -(sin_theta);
+    let alpha_airframe_z = phi_dot * theta_dot;
+    // mast -> hub: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_x = sin_theta * h;
+    let o_hub_z = cos_theta * h;
+    let x1 = t * Omega;
+    let (sin_x18, cos_x18) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xx = cos_theta * cos_x18;
+    let r_azimuth_1_xy = -(cos_theta * sin_x18);
+    let r_azimuth_1_zx = r_airframe_zx * cos_x18;
+    let r_azimuth_1_zy = -(r_airframe_zx * sin_x18);
+    let sl_spin_1_y = sin_theta * o_hub_z - cos_theta * o_hub_x;
+    let omega_azimuth_1_z = cos_theta * Omega;
+    let v_azimuth_1_y = Omega * sl_spin_1_y;
+    let omega_azimuth_1_x = phi_dot + sin_theta * Omega;
+    let x2 = cos_theta * theta_dot;
+    let x3 = -(sin_theta * theta_dot);
+    let alpha_azimuth_1_x = Omega * x2;
+    let alpha_azimuth_1_y = Omega * (-(cos_theta * phi_dot));
+    let alpha_azimuth_1_z = alpha_airframe_z + Omega * x3;
+    let a_azimuth_1_z = a_roll_frame_z + Omega * phi_dot * sl_spin_1_y;
+    let x4 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x46, cos_x46) = x4.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xx = cos_theta * cos_x46;
+    let r_azimuth_2_xy = -(cos_theta * sin_x46);
+    let r_azimuth_2_zx = r_airframe_zx * cos_x46;
+    let r_azimuth_2_zy = -(r_airframe_zx * sin_x46);
+    let x5 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x56, cos_x56) = x5.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xx = cos_theta * cos_x56;
+    let r_azimuth_3_xy = -(cos_theta * sin_x56);
+    let r_azimuth_3_zx = r_airframe_zx * cos_x56;
+    let r_azimuth_3_zy = -(r_airframe_zx * sin_x56);
+    let x6 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x66, cos_x66) = x6.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xx = cos_theta * cos_x66;
+    let r_azimuth_4_xy = -(cos_theta * sin_x66);
+    let r_azimuth_4_zx = r_airframe_zx * cos_x66;
+    let r_azimuth_4_zy = -(r_airframe_zx * sin_x66);
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x37 = x9 * cos_zeta_1 - x8 * sin_zeta_1;
-    let x38 = cos_x18 * cos_zeta_1 - sin_x18 * sin_zeta_1;
-    let x39 = x11 * cos_zeta_1 - x10 * sin_zeta_1;
-    let x40 = sin_x18 * e_h;
-    let x41 = x5 + x8 * e_h;
-    let x42 = x6 + x10 * e_h;
-    let x43 = cos_theta * x40;
-    let x44 = sin_theta * x42 - cos_theta * x41;
-    let x45 = -(sin_theta * x40);
-    let x46 = x43 * zeta_1_dot;
-    let x47 = x45 * zeta_1_dot;
-    let x48 = x15 + sin_theta * zeta_1_dot;
-    let x49 = x13 + cos_theta * zeta_1_dot;
-    let x50 = x14 + x44 * zeta_1_dot;
-    let x51 = sin_theta * x13 - cos_theta * x15;
-    let x52 = cos_theta * x14;
-    let x53 = -(sin_theta * x14);
-    let x54 = zeta_1_dot * (theta_dot * x45 - x13 * x44 + x52);
-    let x55 = x18 + x16 * zeta_1_dot;
-    let x56 = x19 + zeta_1_dot * x51;
-    let x57 = x20 + x17 * zeta_1_dot;
-    let x58 = x1 + zeta_1_dot * (x13 * x43 - x15 * x45);
-    let x59 = x21 + zeta_1_dot * (x15 * x44 - theta_dot * x43 + x53);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - r_azimuth_1_xx * sin_zeta_1;
+    let r_blade_1_yy = cos_x18 * cos_zeta_1 - sin_x18 * sin_zeta_1;
+    let r_blade_1_zy = r_azimuth_1_zy * cos_zeta_1 - r_azimuth_1_zx * sin_zeta_1;
+    let o_blade_1_y = sin_x18 * e_h;
+    let o_blade_1_x = o_hub_x + r_azimuth_1_xx * e_h;
+    let o_blade_1_z = o_hub_z + r_azimuth_1_zx * e_h;
+    let sl_lag_hinge_1_x = cos_theta * o_blade_1_y;
+    let sl_lag_hinge_1_y = sin_theta * o_blade_1_z - cos_theta * o_blade_1_x;
+    let sl_lag_hinge_1_z = -(sin_theta * o_blade_1_y);
+    let v_blade_1_x = sl_lag_hinge_1_x * zeta_1_dot;
+    let v_blade_1_z = sl_lag_hinge_1_z * zeta_1_dot;
+    let omega_blade_1_x = omega_azimuth_1_x + sin_theta * zeta_1_dot;
+    let omega_blade_1_z = omega_azimuth_1_z + cos_theta * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + sl_lag_hinge_1_y * zeta_1_dot;
+    let x7 = sin_theta * omega_azimuth_1_z - cos_theta * omega_azimuth_1_x;
+    let x8 = cos_theta * v_azimuth_1_y;
+    let x9 = -(sin_theta * v_azimuth_1_y);
+    let a_blade_1_x = zeta_1_dot
+        * (theta_dot * sl_lag_hinge_1_z - omega_azimuth_1_z * sl_lag_hinge_1_y + x8);
+    let alpha_blade_1_x = alpha_azimuth_1_x + x2 * zeta_1_dot;
+    let alpha_blade_1_y = alpha_azimuth_1_y + zeta_1_dot * x7;
+    let alpha_blade_1_z = alpha_azimuth_1_z + x3 * zeta_1_dot;
+    let a_blade_1_y = a_roll_frame_y
+        + zeta_1_dot
+            * (omega_azimuth_1_z * sl_lag_hinge_1_x
+                - omega_azimuth_1_x * sl_lag_hinge_1_z);
+    let a_blade_1_z = a_azimuth_1_z
+        + zeta_1_dot
+            * (omega_azimuth_1_x * sl_lag_hinge_1_y - theta_dot * sl_lag_hinge_1_x + x9);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x60 = x24 * cos_zeta_2 - x23 * sin_zeta_2;
-    let x61 = cos_x46 * cos_zeta_2 - sin_x46 * sin_zeta_2;
-    let x62 = x26 * cos_zeta_2 - x25 * sin_zeta_2;
-    let x63 = sin_x46 * e_h;
-    let x64 = x5 + x23 * e_h;
-    let x65 = x6 + x25 * e_h;
-    let x66 = cos_theta * x63;
-    let x67 = sin_theta * x65 - cos_theta * x64;
-    let x68 = -(sin_theta * x63);
-    let x69 = x66 * zeta_2_dot;
-    let x70 = x68 * zeta_2_dot;
-    let x71 = x15 + sin_theta * zeta_2_dot;
-    let x72 = x13 + cos_theta * zeta_2_dot;
-    let x73 = x14 + x67 * zeta_2_dot;
-    let x74 = zeta_2_dot * (x52 + theta_dot * x68 - x13 * x67);
-    let x75 = x18 + x16 * zeta_2_dot;
-    let x76 = x19 + x51 * zeta_2_dot;
-    let x77 = x20 + x17 * zeta_2_dot;
-    let x78 = x1 + zeta_2_dot * (x13 * x66 - x15 * x68);
-    let x79 = x21 + zeta_2_dot * (x53 + x15 * x67 - theta_dot * x66);
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - r_azimuth_2_xx * sin_zeta_2;
+    let r_blade_2_yy = cos_x46 * cos_zeta_2 - sin_x46 * sin_zeta_2;
+    let r_blade_2_zy = r_azimuth_2_zy * cos_zeta_2 - r_azimuth_2_zx * sin_zeta_2;
+    let o_blade_2_y = sin_x46 * e_h;
+    let o_blade_2_x = o_hub_x + r_azimuth_2_xx * e_h;
+    let o_blade_2_z = o_hub_z + r_azimuth_2_zx * e_h;
+    let sl_lag_hinge_2_x = cos_theta * o_blade_2_y;
+    let sl_lag_hinge_2_y = sin_theta * o_blade_2_z - cos_theta * o_blade_2_x;
+    let sl_lag_hinge_2_z = -(sin_theta * o_blade_2_y);
+    let v_blade_2_x = sl_lag_hinge_2_x * zeta_2_dot;
+    let v_blade_2_z = sl_lag_hinge_2_z * zeta_2_dot;
+    let omega_blade_2_x = omega_azimuth_1_x + sin_theta * zeta_2_dot;
+    let omega_blade_2_z = omega_azimuth_1_z + cos_theta * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + sl_lag_hinge_2_y * zeta_2_dot;
+    let a_blade_2_x = zeta_2_dot
+        * (x8 + theta_dot * sl_lag_hinge_2_z - omega_azimuth_1_z * sl_lag_hinge_2_y);
+    let alpha_blade_2_x = alpha_azimuth_1_x + x2 * zeta_2_dot;
+    let alpha_blade_2_y = alpha_azimuth_1_y + x7 * zeta_2_dot;
+    let alpha_blade_2_z = alpha_azimuth_1_z + x3 * zeta_2_dot;
+    let a_blade_2_y = a_roll_frame_y
+        + zeta_2_dot
+            * (omega_azimuth_1_z * sl_lag_hinge_2_x
+                - omega_azimuth_1_x * sl_lag_hinge_2_z);
+    let a_blade_2_z = a_azimuth_1_z
+        + zeta_2_dot
+            * (x9 + omega_azimuth_1_x * sl_lag_hinge_2_y - theta_dot * sl_lag_hinge_2_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x80 = x29 * cos_zeta_3 - x28 * sin_zeta_3;
-    let x81 = cos_x56 * cos_zeta_3 - sin_x56 * sin_zeta_3;
-    let x82 = x31 * cos_zeta_3 - x30 * sin_zeta_3;
-    let x83 = sin_x56 * e_h;
-    let x84 = x5 + x28 * e_h;
-    let x85 = x6 + x30 * e_h;
-    let x86 = cos_theta * x83;
-    let x87 = sin_theta * x85 - cos_theta * x84;
-    let x88 = -(sin_theta * x83);
-    let x89 = x86 * zeta_3_dot;
-    let x90 = x88 * zeta_3_dot;
-    let x91 = x15 + sin_theta * zeta_3_dot;
-    let x92 = x13 + cos_theta * zeta_3_dot;
-    let x93 = x14 + x87 * zeta_3_dot;
-    let x94 = zeta_3_dot * (x52 + theta_dot * x88 - x13 * x87);
-    let x95 = x18 + x16 * zeta_3_dot;
-    let x96 = x19 + x51 * zeta_3_dot;
-    let x97 = x20 + x17 * zeta_3_dot;
-    let x98 = x1 + zeta_3_dot * (x13 * x86 - x15 * x88);
-    let x99 = x21 + zeta_3_dot * (x53 + x15 * x87 - theta_dot * x86);
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - r_azimuth_3_xx * sin_zeta_3;
+    let r_blade_3_yy = cos_x56 * cos_zeta_3 - sin_x56 * sin_zeta_3;
+    let r_blade_3_zy = r_azimuth_3_zy * cos_zeta_3 - r_azimuth_3_zx * sin_zeta_3;
+    let o_blade_3_y = sin_x56 * e_h;
+    let o_blade_3_x = o_hub_x + r_azimuth_3_xx * e_h;
+    let o_blade_3_z = o_hub_z + r_azimuth_3_zx * e_h;
+    let sl_lag_hinge_3_x = cos_theta * o_blade_3_y;
+    let sl_lag_hinge_3_y = sin_theta * o_blade_3_z - cos_theta * o_blade_3_x;
+    let sl_lag_hinge_3_z = -(sin_theta * o_blade_3_y);
+    let v_blade_3_x = sl_lag_hinge_3_x * zeta_3_dot;
+    let v_blade_3_z = sl_lag_hinge_3_z * zeta_3_dot;
+    let omega_blade_3_x = omega_azimuth_1_x + sin_theta * zeta_3_dot;
+    let omega_blade_3_z = omega_azimuth_1_z + cos_theta * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + sl_lag_hinge_3_y * zeta_3_dot;
+    let a_blade_3_x = zeta_3_dot
+        * (x8 + theta_dot * sl_lag_hinge_3_z - omega_azimuth_1_z * sl_lag_hinge_3_y);
+    let alpha_blade_3_x = alpha_azimuth_1_x + x2 * zeta_3_dot;
+    let alpha_blade_3_y = alpha_azimuth_1_y + x7 * zeta_3_dot;
+    let alpha_blade_3_z = alpha_azimuth_1_z + x3 * zeta_3_dot;
+    let a_blade_3_y = a_roll_frame_y
+        + zeta_3_dot
+            * (omega_azimuth_1_z * sl_lag_hinge_3_x
+                - omega_azimuth_1_x * sl_lag_hinge_3_z);
+    let a_blade_3_z = a_azimuth_1_z
+        + zeta_3_dot
+            * (x9 + omega_azimuth_1_x * sl_lag_hinge_3_y - theta_dot * sl_lag_hinge_3_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x100 = x34 * cos_zeta_4 - x33 * sin_zeta_4;
-    let x101 = cos_x66 * cos_zeta_4 - sin_x66 * sin_zeta_4;
-    let x102 = x36 * cos_zeta_4 - x35 * sin_zeta_4;
-    let x103 = sin_x66 * e_h;
-    let x104 = x5 + x33 * e_h;
-    let x105 = x6 + x35 * e_h;
-    let x106 = cos_theta * x103;
-    let x107 = sin_theta * x105 - cos_theta * x104;
-    let x108 = -(sin_theta * x103);
-    let x109 = x106 * zeta_4_dot;
-    let x110 = x108 * zeta_4_dot;
-    let x111 = x15 + sin_theta * zeta_4_dot;
-    let x112 = x13 + cos_theta * zeta_4_dot;
-    let x113 = x14 + x107 * zeta_4_dot;
-    let x114 = zeta_4_dot * (x52 + theta_dot * x108 - x13 * x107);
-    let x115 = x18 + x16 * zeta_4_dot;
-    let x116 = x19 + x51 * zeta_4_dot;
-    let x117 = x20 + x17 * zeta_4_dot;
-    let x118 = x1 + zeta_4_dot * (x13 * x106 - x15 * x108);
-    let x119 = x21 + zeta_4_dot * (x53 + x15 * x107 - theta_dot * x106);
-    let x120 = cos_theta * I_xx;
-    let x121 = sin_theta * I_zz;
-    let x122 = x3 * x120 + cos_theta * x121;
-    let x123 = phi_dot * x122;
-    let x124 = x5 * m_h;
-    let x125 = x6 * m_h;
-    let x126 = x6 * x125;
-    let x127 = -(x6 * x124);
-    let x128 = phi_dot * x127;
-    let x129 = x41 + (x8 * cos_zeta_1 + x9 * sin_zeta_1) * k0;
-    let x130 = x40 + (sin_x18 * cos_zeta_1 + cos_x18 * sin_zeta_1) * k0;
-    let x131 = x42 + (x10 * cos_zeta_1 + x11 * sin_zeta_1) * k0;
-    let x132 = x129 * m_b;
-    let x133 = x130 * m_b;
-    let x134 = x131 * m_b;
-    let x135 = x37 * k1;
-    let x136 = sin_theta * k1;
-    let x137 = x38 * k1;
-    let x138 = sin_theta * x136;
-    let x139 = cos_theta * cos_theta * k1;
-    let x140 = cos_theta * x136;
-    let x141 = x130 * x133;
-    let x142 = x131 * x134;
-    let x143 = x37 * x135 + x138 + x141 + x142;
-    let x144 = x129 * x132;
-    let x145 = x38 * x137 + x142 + x144;
-    let x146 = x39 * x39 * k1 + x139 + x141 + x144;
-    let x147 = x38 * x135 - x130 * x132;
-    let x148 = x39 * x135 + x140 - x131 * x132;
-    let x149 = x39 * x137 - x131 * x133;
-    let x150 = x48 * x143 + theta_dot * x147 + x49 * x148 + x47 * x133 - x50 * x134;
-    let x151 = x48 * x147 + theta_dot * x145 + x49 * x149 + x46 * x134 - x47 * x132;
-    let x152 = x48 * x148 + theta_dot * x149 + x49 * x146 + x50 * x132 - x46 * x133;
-    let x153 = x46 * m_b + theta_dot * x134 - x49 * x133;
-    let x154 = x50 * m_b + x49 * x132 - x48 * x134;
-    let x155 = x47 * m_b + x48 * x133 - theta_dot * x132;
-    let x156 = x55 * x143 + x56 * x147 + x57 * x148 + x59 * x133 - x58 * x134
-        + theta_dot * x152 - x49 * x151 + x50 * x155 - x47 * x154;
-    let x157 = x64 + (x23 * cos_zeta_2 + x24 * sin_zeta_2) * k0;
-    let x158 = x63 + (sin_x46 * cos_zeta_2 + cos_x46 * sin_zeta_2) * k0;
-    let x159 = x65 + (x25 * cos_zeta_2 + x26 * sin_zeta_2) * k0;
-    let x160 = m_b * x157;
-    let x161 = m_b * x158;
-    let x162 = m_b * x159;
-    let x163 = x60 * k1;
-    let x164 = x61 * k1;
-    let x165 = x158 * x161;
-    let x166 = x159 * x162;
-    let x167 = x138 + x60 * x163 + x165 + x166;
-    let x168 = x157 * x160;
-    let x169 = x61 * x164 + x166 + x168;
-    let x170 = x139 + x62 * x62 * k1 + x165 + x168;
-    let x171 = x61 * x163 - x158 * x160;
-    let x172 = x140 + x62 * x163 - x159 * x160;
-    let x173 = x62 * x164 - x159 * x161;
-    let x174 = x71 * x167 + theta_dot * x171 + x72 * x172 + x70 * x161 - x73 * x162;
-    let x175 = x71 * x171 + theta_dot * x169 + x72 * x173 + x69 * x162 - x70 * x160;
-    let x176 = x71 * x172 + theta_dot * x173 + x72 * x170 + x73 * x160 - x69 * x161;
-    let x177 = x69 * m_b + theta_dot * x162 - x72 * x161;
-    let x178 = x73 * m_b + x72 * x160 - x71 * x162;
-    let x179 = x70 * m_b + x71 * x161 - theta_dot * x160;
-    let x180 = x75 * x167 + x76 * x171 + x77 * x172 + x79 * x161 - x78 * x162
-        + theta_dot * x176 - x72 * x175 + x73 * x179 - x70 * x178;
-    let x181 = x84 + (x28 * cos_zeta_3 + x29 * sin_zeta_3) * k0;
-    let x182 = x83 + (sin_x56 * cos_zeta_3 + cos_x56 * sin_zeta_3) * k0;
-    let x183 = x85 + (x30 * cos_zeta_3 + x31 * sin_zeta_3) * k0;
-    let x184 = m_b * x181;
-    let x185 = m_b * x182;
-    let x186 = m_b * x183;
-    let x187 = x80 * k1;
-    let x188 = x81 * k1;
-    let x189 = x182 * x185;
-    let x190 = x183 * x186;
-    let x191 = x138 + x80 * x187 + x189 + x190;
-    let x192 = x181 * x184;
-    let x193 = x81 * x188 + x190 + x192;
-    let x194 = x139 + x82 * x82 * k1 + x189 + x192;
-    let x195 = x81 * x187 - x182 * x184;
-    let x196 = x140 + x82 * x187 - x183 * x184;
-    let x197 = x82 * x188 - x183 * x185;
-    let x198 = x91 * x191 + theta_dot * x195 + x92 * x196 + x90 * x185 - x93 * x186;
-    let x199 = x91 * x195 + theta_dot * x193 + x92 * x197 + x89 * x186 - x90 * x184;
-    let x200 = x91 * x196 + theta_dot * x197 + x92 * x194 + x93 * x184 - x89 * x185;
-    let x201 = x89 * m_b + theta_dot * x186 - x92 * x185;
-    let x202 = x93 * m_b + x92 * x184 - x91 * x186;
-    let x203 = x90 * m_b + x91 * x185 - theta_dot * x184;
-    let x204 = x95 * x191 + x96 * x195 + x97 * x196 + x99 * x185 - x98 * x186
-        + theta_dot * x200 - x92 * x199 + x93 * x203 - x90 * x202;
-    let x205 = x104 + (x33 * cos_zeta_4 + x34 * sin_zeta_4) * k0;
-    let x206 = x103 + (sin_x66 * cos_zeta_4 + cos_x66 * sin_zeta_4) * k0;
-    let x207 = x105 + (x35 * cos_zeta_4 + x36 * sin_zeta_4) * k0;
-    let x208 = m_b * x205;
-    let x209 = m_b * x206;
-    let x210 = m_b * x207;
-    let x211 = x100 * k1;
-    let x212 = x101 * k1;
-    let x213 = x206 * x209;
-    let x214 = x207 * x210;
-    let x215 = x138 + x100 * x211 + x213 + x214;
-    let x216 = x205 * x208;
-    let x217 = x101 * x212 + x214 + x216;
-    let x218 = x139 + x102 * x102 * k1 + x213 + x216;
-    let x219 = x101 * x211 - x206 * x208;
-    let x220 = x140 + x102 * x211 - x207 * x208;
-    let x221 = x102 * x212 - x207 * x209;
-    let x222 = x111 * x215 + theta_dot * x219 + x112 * x220 + x110 * x209 - x113 * x210;
-    let x223 = x111 * x219 + theta_dot * x217 + x112 * x221 + x109 * x210 - x110 * x208;
-    let x224 = x111 * x220 + theta_dot * x221 + x112 * x218 + x113 * x208 - x109 * x209;
-    let x225 = x109 * m_b + theta_dot * x210 - x112 * x209;
-    let x226 = x113 * m_b + x112 * x208 - x111 * x210;
-    let x227 = x110 * m_b + x111 * x209 - theta_dot * x208;
-    let x228 = x115 * x215 + x116 * x219 + x117 * x220 + x119 * x209 - x118 * x210
-        + theta_dot * x224 - x112 * x223 + x113 * x227 - x110 * x226;
-    let x229 = x147 + x171 + x195 + x219;
-    let x230 = sin_theta * x143 + cos_theta * x148 + x45 * x133 - x44 * x134;
-    let x231 = sin_theta * x147 + cos_theta * x149 + x43 * x134 - x45 * x132;
-    let x232 = sin_theta * x167 + cos_theta * x172 + x68 * x161 - x67 * x162;
-    let x233 = sin_theta * x171 + cos_theta * x173 + x66 * x162 - x68 * x160;
-    let x234 = sin_theta * x191 + cos_theta * x196 + x88 * x185 - x87 * x186;
-    let x235 = sin_theta * x195 + cos_theta * x197 + x86 * x186 - x88 * x184;
-    let x236 = sin_theta * x215 + cos_theta * x220 + x108 * x209 - x107 * x210;
-    let x237 = sin_theta * x219 + cos_theta * x221 + x106 * x210 - x108 * x208;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - r_azimuth_4_xx * sin_zeta_4;
+    let r_blade_4_yy = cos_x66 * cos_zeta_4 - sin_x66 * sin_zeta_4;
+    let r_blade_4_zy = r_azimuth_4_zy * cos_zeta_4 - r_azimuth_4_zx * sin_zeta_4;
+    let o_blade_4_y = sin_x66 * e_h;
+    let o_blade_4_x = o_hub_x + r_azimuth_4_xx * e_h;
+    let o_blade_4_z = o_hub_z + r_azimuth_4_zx * e_h;
+    let sl_lag_hinge_4_x = cos_theta * o_blade_4_y;
+    let sl_lag_hinge_4_y = sin_theta * o_blade_4_z - cos_theta * o_blade_4_x;
+    let sl_lag_hinge_4_z = -(sin_theta * o_blade_4_y);
+    let v_blade_4_x = sl_lag_hinge_4_x * zeta_4_dot;
+    let v_blade_4_z = sl_lag_hinge_4_z * zeta_4_dot;
+    let omega_blade_4_x = omega_azimuth_1_x + sin_theta * zeta_4_dot;
+    let omega_blade_4_z = omega_azimuth_1_z + cos_theta * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + sl_lag_hinge_4_y * zeta_4_dot;
+    let a_blade_4_x = zeta_4_dot
+        * (x8 + theta_dot * sl_lag_hinge_4_z - omega_azimuth_1_z * sl_lag_hinge_4_y);
+    let alpha_blade_4_x = alpha_azimuth_1_x + x2 * zeta_4_dot;
+    let alpha_blade_4_y = alpha_azimuth_1_y + x7 * zeta_4_dot;
+    let alpha_blade_4_z = alpha_azimuth_1_z + x3 * zeta_4_dot;
+    let a_blade_4_y = a_roll_frame_y
+        + zeta_4_dot
+            * (omega_azimuth_1_z * sl_lag_hinge_4_x
+                - omega_azimuth_1_x * sl_lag_hinge_4_z);
+    let a_blade_4_z = a_azimuth_1_z
+        + zeta_4_dot
+            * (x9 + omega_azimuth_1_x * sl_lag_hinge_4_y - theta_dot * sl_lag_hinge_4_x);
+    // airframe: inertia, forces, energy
+    let x10 = cos_theta * I_xx;
+    let x11 = sin_theta * I_zz;
+    let j_airframe_xz = r_airframe_zx * x10 + cos_theta * x11;
+    let x12 = phi_dot * j_airframe_xz;
+    // hub: inertia, forces, energy
+    let h_hub_x = o_hub_x * m_h;
+    let h_hub_z = o_hub_z * m_h;
+    let j_hub_xx = o_hub_z * h_hub_z;
+    let j_hub_xz = -(o_hub_z * h_hub_x);
+    let x13 = phi_dot * j_hub_xz;
+    // blade_1: inertia, forces, energy
+    let x14 = o_blade_1_x
+        + (r_azimuth_1_xx * cos_zeta_1 + r_azimuth_1_xy * sin_zeta_1) * k0;
+    let x15 = o_blade_1_y + (sin_x18 * cos_zeta_1 + cos_x18 * sin_zeta_1) * k0;
+    let x16 = o_blade_1_z
+        + (r_azimuth_1_zx * cos_zeta_1 + r_azimuth_1_zy * sin_zeta_1) * k0;
+    let h_blade_1_x = x14 * m_b;
+    let h_blade_1_y = x15 * m_b;
+    let h_blade_1_z = x16 * m_b;
+    let x17 = r_blade_1_xy * k1;
+    let x18 = sin_theta * k1;
+    let x19 = r_blade_1_yy * k1;
+    let x20 = sin_theta * x18;
+    let x21 = cos_theta * cos_theta * k1;
+    let x22 = cos_theta * x18;
+    let x23 = x15 * h_blade_1_y;
+    let x24 = x16 * h_blade_1_z;
+    let j_blade_1_xx = r_blade_1_xy * x17 + x20 + x23 + x24;
+    let x25 = x14 * h_blade_1_x;
+    let j_blade_1_yy = r_blade_1_yy * x19 + x24 + x25;
+    let j_blade_1_zz = r_blade_1_zy * r_blade_1_zy * k1 + x21 + x23 + x25;
+    let j_blade_1_xy = r_blade_1_yy * x17 - x15 * h_blade_1_x;
+    let j_blade_1_xz = r_blade_1_zy * x17 + x22 - x16 * h_blade_1_x;
+    let j_blade_1_yz = r_blade_1_zy * x19 - x16 * h_blade_1_y;
+    let x26 = omega_blade_1_x * j_blade_1_xx + theta_dot * j_blade_1_xy
+        + omega_blade_1_z * j_blade_1_xz + v_blade_1_z * h_blade_1_y
+        - v_blade_1_y * h_blade_1_z;
+    let x27 = omega_blade_1_x * j_blade_1_xy + theta_dot * j_blade_1_yy
+        + omega_blade_1_z * j_blade_1_yz + v_blade_1_x * h_blade_1_z
+        - v_blade_1_z * h_blade_1_x;
+    let x28 = omega_blade_1_x * j_blade_1_xz + theta_dot * j_blade_1_yz
+        + omega_blade_1_z * j_blade_1_zz + v_blade_1_y * h_blade_1_x
+        - v_blade_1_x * h_blade_1_y;
+    let x29 = v_blade_1_x * m_b + theta_dot * h_blade_1_z
+        - omega_blade_1_z * h_blade_1_y;
+    let x30 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x
+        - omega_blade_1_x * h_blade_1_z;
+    let x31 = v_blade_1_z * m_b + omega_blade_1_x * h_blade_1_y
+        - theta_dot * h_blade_1_x;
+    let n_blade_1_x = alpha_blade_1_x * j_blade_1_xx + alpha_blade_1_y * j_blade_1_xy
+        + alpha_blade_1_z * j_blade_1_xz + a_blade_1_z * h_blade_1_y
+        - a_blade_1_y * h_blade_1_z + theta_dot * x28 - omega_blade_1_z * x27
+        + v_blade_1_y * x31 - v_blade_1_z * x30;
+    // blade_2: inertia, forces, energy
+    let x32 = o_blade_2_x
+        + (r_azimuth_2_xx * cos_zeta_2 + r_azimuth_2_xy * sin_zeta_2) * k0;
+    let x33 = o_blade_2_y + (sin_x46 * cos_zeta_2 + cos_x46 * sin_zeta_2) * k0;
+    let x34 = o_blade_2_z
+        + (r_azimuth_2_zx * cos_zeta_2 + r_azimuth_2_zy * sin_zeta_2) * k0;
+    let h_blade_2_x = m_b * x32;
+    let h_blade_2_y = m_b * x33;
+    let h_blade_2_z = m_b * x34;
+    let x35 = r_blade_2_xy * k1;
+    let x36 = r_blade_2_yy * k1;
+    let x37 = x33 * h_blade_2_y;
+    let x38 = x34 * h_blade_2_z;
+    let j_blade_2_xx = x20 + r_blade_2_xy * x35 + x37 + x38;
+    let x39 = x32 * h_blade_2_x;
+    let j_blade_2_yy = r_blade_2_yy * x36 + x38 + x39;
+    let j_blade_2_zz = x21 + r_blade_2_zy * r_blade_2_zy * k1 + x37 + x39;
+    let j_blade_2_xy = r_blade_2_yy * x35 - x33 * h_blade_2_x;
+    let j_blade_2_xz = x22 + r_blade_2_zy * x35 - x34 * h_blade_2_x;
+    let j_blade_2_yz = r_blade_2_zy * x36 - x34 * h_blade_2_y;
+    let x40 = omega_blade_2_x * j_blade_2_xx + theta_dot * j_blade_2_xy
+        + omega_blade_2_z * j_blade_2_xz + v_blade_2_z * h_blade_2_y
+        - v_blade_2_y * h_blade_2_z;
+    let x41 = omega_blade_2_x * j_blade_2_xy + theta_dot * j_blade_2_yy
+        + omega_blade_2_z * j_blade_2_yz + v_blade_2_x * h_blade_2_z
+        - v_blade_2_z * h_blade_2_x;
+    let x42 = omega_blade_2_x * j_blade_2_xz + theta_dot * j_blade_2_yz
+        + omega_blade_2_z * j_blade_2_zz + v_blade_2_y * h_blade_2_x
+        - v_blade_2_x * h_blade_2_y;
+    let x43 = v_blade_2_x * m_b + theta_dot * h_blade_2_z
+        - omega_blade_2_z * h_blade_2_y;
+    let x44 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x
+        - omega_blade_2_x * h_blade_2_z;
+    let x45 = v_blade_2_z * m_b + omega_blade_2_x * h_blade_2_y
+        - theta_dot * h_blade_2_x;
+    let n_blade_2_x = alpha_blade_2_x * j_blade_2_xx + alpha_blade_2_y * j_blade_2_xy
+        + alpha_blade_2_z * j_blade_2_xz + a_blade_2_z * h_blade_2_y
+        - a_blade_2_y * h_blade_2_z + theta_dot * x42 - omega_blade_2_z * x41
+        + v_blade_2_y * x45 - v_blade_2_z * x44;
+    // blade_3: inertia, forces, energy
+    let x46 = o_blade_3_x
+        + (r_azimuth_3_xx * cos_zeta_3 + r_azimuth_3_xy * sin_zeta_3) * k0;
+    let x47 = o_blade_3_y + (sin_x56 * cos_zeta_3 + cos_x56 * sin_zeta_3) * k0;
+    let x48 = o_blade_3_z
+        + (r_azimuth_3_zx * cos_zeta_3 + r_azimuth_3_zy * sin_zeta_3) * k0;
+    let h_blade_3_x = m_b * x46;
+    let h_blade_3_y = m_b * x47;
+    let h_blade_3_z = m_b * x48;
+    let x49 = r_blade_3_xy * k1;
+    let x50 = r_blade_3_yy * k1;
+    let x51 = x47 * h_blade_3_y;
+    let x52 = x48 * h_blade_3_z;
+    let j_blade_3_xx = x20 + r_blade_3_xy * x49 + x51 + x52;
+    let x53 = x46 * h_blade_3_x;
+    let j_blade_3_yy = r_blade_3_yy * x50 + x52 + x53;
+    let j_blade_3_zz = x21 + r_blade_3_zy * r_blade_3_zy * k1 + x51 + x53;
+    let j_blade_3_xy = r_blade_3_yy * x49 - x47 * h_blade_3_x;
+    let j_blade_3_xz = x22 + r_blade_3_zy * x49 - x48 * h_blade_3_x;
+    let j_blade_3_yz = r_blade_3_zy * x50 - x48 * h_blade_3_y;
+    let x54 = omega_blade_3_x * j_blade_3_xx + theta_dot * j_blade_3_xy
+        + omega_blade_3_z * j_blade_3_xz + v_blade_3_z * h_blade_3_y
+        - v_blade_3_y * h_blade_3_z;
+    let x55 = omega_blade_3_x * j_blade_3_xy + theta_dot * j_blade_3_yy
+        + omega_blade_3_z * j_blade_3_yz + v_blade_3_x * h_blade_3_z
+        - v_blade_3_z * h_blade_3_x;
+    let x56 = omega_blade_3_x * j_blade_3_xz + theta_dot * j_blade_3_yz
+        + omega_blade_3_z * j_blade_3_zz + v_blade_3_y * h_blade_3_x
+        - v_blade_3_x * h_blade_3_y;
+    let x57 = v_blade_3_x * m_b + theta_dot * h_blade_3_z
+        - omega_blade_3_z * h_blade_3_y;
+    let x58 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x
+        - omega_blade_3_x * h_blade_3_z;
+    let x59 = v_blade_3_z * m_b + omega_blade_3_x * h_blade_3_y
+        - theta_dot * h_blade_3_x;
+    let n_blade_3_x = alpha_blade_3_x * j_blade_3_xx + alpha_blade_3_y * j_blade_3_xy
+        + alpha_blade_3_z * j_blade_3_xz + a_blade_3_z * h_blade_3_y
+        - a_blade_3_y * h_blade_3_z + theta_dot * x56 - omega_blade_3_z * x55
+        + v_blade_3_y * x59 - v_blade_3_z * x58;
+    // blade_4: inertia, forces, energy
+    let x60 = o_blade_4_x
+        + (r_azimuth_4_xx * cos_zeta_4 + r_azimuth_4_xy * sin_zeta_4) * k0;
+    let x61 = o_blade_4_y + (sin_x66 * cos_zeta_4 + cos_x66 * sin_zeta_4) * k0;
+    let x62 = o_blade_4_z
+        + (r_azimuth_4_zx * cos_zeta_4 + r_azimuth_4_zy * sin_zeta_4) * k0;
+    let h_blade_4_x = m_b * x60;
+    let h_blade_4_y = m_b * x61;
+    let h_blade_4_z = m_b * x62;
+    let x63 = r_blade_4_xy * k1;
+    let x64 = r_blade_4_yy * k1;
+    let x65 = x61 * h_blade_4_y;
+    let x66 = x62 * h_blade_4_z;
+    let j_blade_4_xx = x20 + r_blade_4_xy * x63 + x65 + x66;
+    let x67 = x60 * h_blade_4_x;
+    let j_blade_4_yy = r_blade_4_yy * x64 + x66 + x67;
+    let j_blade_4_zz = x21 + r_blade_4_zy * r_blade_4_zy * k1 + x65 + x67;
+    let j_blade_4_xy = r_blade_4_yy * x63 - x61 * h_blade_4_x;
+    let j_blade_4_xz = x22 + r_blade_4_zy * x63 - x62 * h_blade_4_x;
+    let j_blade_4_yz = r_blade_4_zy * x64 - x62 * h_blade_4_y;
+    let x68 = omega_blade_4_x * j_blade_4_xx + theta_dot * j_blade_4_xy
+        + omega_blade_4_z * j_blade_4_xz + v_blade_4_z * h_blade_4_y
+        - v_blade_4_y * h_blade_4_z;
+    let x69 = omega_blade_4_x * j_blade_4_xy + theta_dot * j_blade_4_yy
+        + omega_blade_4_z * j_blade_4_yz + v_blade_4_x * h_blade_4_z
+        - v_blade_4_z * h_blade_4_x;
+    let x70 = omega_blade_4_x * j_blade_4_xz + theta_dot * j_blade_4_yz
+        + omega_blade_4_z * j_blade_4_zz + v_blade_4_y * h_blade_4_x
+        - v_blade_4_x * h_blade_4_y;
+    let x71 = v_blade_4_x * m_b + theta_dot * h_blade_4_z
+        - omega_blade_4_z * h_blade_4_y;
+    let x72 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x
+        - omega_blade_4_x * h_blade_4_z;
+    let x73 = v_blade_4_z * m_b + omega_blade_4_x * h_blade_4_y
+        - theta_dot * h_blade_4_x;
+    let n_blade_4_x = alpha_blade_4_x * j_blade_4_xx + alpha_blade_4_y * j_blade_4_xy
+        + alpha_blade_4_z * j_blade_4_xz + a_blade_4_z * h_blade_4_y
+        - a_blade_4_y * h_blade_4_z + theta_dot * x70 - omega_blade_4_z * x69
+        + v_blade_4_y * x73 - v_blade_4_z * x72;
+    // hub: composite inertia and force (adding azimuth_1)
+    let x74 = j_blade_1_xy + j_blade_2_xy + j_blade_3_xy + j_blade_4_xy;
+    // lag_hinge_1: joint force and mass-matrix column
+    let x75 = sin_theta * j_blade_1_xx + cos_theta * j_blade_1_xz
+        + sl_lag_hinge_1_z * h_blade_1_y - sl_lag_hinge_1_y * h_blade_1_z;
+    let x76 = sin_theta * j_blade_1_xy + cos_theta * j_blade_1_yz
+        + sl_lag_hinge_1_x * h_blade_1_z - sl_lag_hinge_1_z * h_blade_1_x;
+    // lag_hinge_2: joint force and mass-matrix column
+    let x77 = sin_theta * j_blade_2_xx + cos_theta * j_blade_2_xz
+        + sl_lag_hinge_2_z * h_blade_2_y - sl_lag_hinge_2_y * h_blade_2_z;
+    let x78 = sin_theta * j_blade_2_xy + cos_theta * j_blade_2_yz
+        + sl_lag_hinge_2_x * h_blade_2_z - sl_lag_hinge_2_z * h_blade_2_x;
+    // lag_hinge_3: joint force and mass-matrix column
+    let x79 = sin_theta * j_blade_3_xx + cos_theta * j_blade_3_xz
+        + sl_lag_hinge_3_z * h_blade_3_y - sl_lag_hinge_3_y * h_blade_3_z;
+    let x80 = sin_theta * j_blade_3_xy + cos_theta * j_blade_3_yz
+        + sl_lag_hinge_3_x * h_blade_3_z - sl_lag_hinge_3_z * h_blade_3_x;
+    // lag_hinge_4: joint force and mass-matrix column
+    let x81 = sin_theta * j_blade_4_xx + cos_theta * j_blade_4_xz
+        + sl_lag_hinge_4_z * h_blade_4_y - sl_lag_hinge_4_y * h_blade_4_z;
+    let x82 = sin_theta * j_blade_4_xy + cos_theta * j_blade_4_yz
+        + sl_lag_hinge_4_x * h_blade_4_z - sl_lag_hinge_4_z * h_blade_4_x;
     (
         SMatrix::from([
             [
-                cos_theta * x120 + sin_theta * x121 + x143 + x167 + x191 + x126 + x215,
-                x229,
-                x230,
-                x232,
-                x234,
-                x236,
+                cos_theta * x10 + sin_theta * x11 + j_blade_1_xx + j_blade_2_xx
+                    + j_blade_3_xx + j_hub_xx + j_blade_4_xx,
+                x74,
+                x75,
+                x77,
+                x79,
+                x81,
             ],
             [
-                x229,
-                x145 + x169 + x193 + x126 + x5 * x124 + x217 + I_yy,
-                x231,
-                x233,
-                x235,
-                x237,
+                x74,
+                j_blade_1_yy + j_blade_2_yy + j_blade_3_yy + j_hub_xx + o_hub_x * h_hub_x
+                    + j_blade_4_yy + I_yy,
+                x76,
+                x78,
+                x80,
+                x82,
             ],
             [
-                x230,
-                x231,
-                sin_theta * x230
+                x75,
+                x76,
+                sin_theta * x75
                     + cos_theta
-                        * (sin_theta * x148 + cos_theta * x146 + x44 * x132 - x43 * x133)
-                    + x43 * (x43 * m_b + (-(cos_theta * x133)))
-                    + x44 * (x44 * m_b + cos_theta * x132 - sin_theta * x134)
-                    + x45 * (x45 * m_b + sin_theta * x133),
+                        * (sin_theta * j_blade_1_xz + cos_theta * j_blade_1_zz
+                            + sl_lag_hinge_1_y * h_blade_1_x
+                            - sl_lag_hinge_1_x * h_blade_1_y)
+                    + sl_lag_hinge_1_x
+                        * (sl_lag_hinge_1_x * m_b + (-(cos_theta * h_blade_1_y)))
+                    + sl_lag_hinge_1_y
+                        * (sl_lag_hinge_1_y * m_b + cos_theta * h_blade_1_x
+                            - sin_theta * h_blade_1_z)
+                    + sl_lag_hinge_1_z
+                        * (sl_lag_hinge_1_z * m_b + sin_theta * h_blade_1_y),
                 0.0,
                 0.0,
                 0.0,
             ],
             [
-                x232,
-                x233,
+                x77,
+                x78,
                 0.0,
-                sin_theta * x232
+                sin_theta * x77
                     + cos_theta
-                        * (sin_theta * x172 + cos_theta * x170 + x67 * x160 - x66 * x161)
-                    + x66 * (x66 * m_b + (-(cos_theta * x161)))
-                    + x67 * (x67 * m_b + cos_theta * x160 - sin_theta * x162)
-                    + x68 * (x68 * m_b + sin_theta * x161),
+                        * (sin_theta * j_blade_2_xz + cos_theta * j_blade_2_zz
+                            + sl_lag_hinge_2_y * h_blade_2_x
+                            - sl_lag_hinge_2_x * h_blade_2_y)
+                    + sl_lag_hinge_2_x
+                        * (sl_lag_hinge_2_x * m_b + (-(cos_theta * h_blade_2_y)))
+                    + sl_lag_hinge_2_y
+                        * (sl_lag_hinge_2_y * m_b + cos_theta * h_blade_2_x
+                            - sin_theta * h_blade_2_z)
+                    + sl_lag_hinge_2_z
+                        * (sl_lag_hinge_2_z * m_b + sin_theta * h_blade_2_y),
                 0.0,
                 0.0,
             ],
             [
-                x234,
-                x235,
+                x79,
+                x80,
                 0.0,
                 0.0,
-                sin_theta * x234
+                sin_theta * x79
                     + cos_theta
-                        * (sin_theta * x196 + cos_theta * x194 + x87 * x184 - x86 * x185)
-                    + x86 * (x86 * m_b + (-(cos_theta * x185)))
-                    + x87 * (x87 * m_b + cos_theta * x184 - sin_theta * x186)
-                    + x88 * (x88 * m_b + sin_theta * x185),
+                        * (sin_theta * j_blade_3_xz + cos_theta * j_blade_3_zz
+                            + sl_lag_hinge_3_y * h_blade_3_x
+                            - sl_lag_hinge_3_x * h_blade_3_y)
+                    + sl_lag_hinge_3_x
+                        * (sl_lag_hinge_3_x * m_b + (-(cos_theta * h_blade_3_y)))
+                    + sl_lag_hinge_3_y
+                        * (sl_lag_hinge_3_y * m_b + cos_theta * h_blade_3_x
+                            - sin_theta * h_blade_3_z)
+                    + sl_lag_hinge_3_z
+                        * (sl_lag_hinge_3_z * m_b + sin_theta * h_blade_3_y),
                 0.0,
             ],
             [
-                x236,
-                x237,
+                x81,
+                x82,
                 0.0,
                 0.0,
                 0.0,
-                sin_theta * x236
+                sin_theta * x81
                     + cos_theta
-                        * (sin_theta * x220 + cos_theta * x218 + x107 * x208
-                            - x106 * x209) + x106 * (x106 * m_b + (-(cos_theta * x209)))
-                    + x107 * (x107 * m_b + cos_theta * x208 - sin_theta * x210)
-                    + x108 * (x108 * m_b + sin_theta * x209),
+                        * (sin_theta * j_blade_4_xz + cos_theta * j_blade_4_zz
+                            + sl_lag_hinge_4_y * h_blade_4_x
+                            - sl_lag_hinge_4_x * h_blade_4_y)
+                    + sl_lag_hinge_4_x
+                        * (sl_lag_hinge_4_x * m_b + (-(cos_theta * h_blade_4_y)))
+                    + sl_lag_hinge_4_y
+                        * (sl_lag_hinge_4_y * m_b + cos_theta * h_blade_4_x
+                            - sin_theta * h_blade_4_z)
+                    + sl_lag_hinge_4_z
+                        * (sl_lag_hinge_4_z * m_b + sin_theta * h_blade_4_y),
             ],
         ]),
         SVector::from([
-            -((x4 * x122 + theta_dot * x123 + x156 + x180 + x204 + x4 * x127
-                + (-(x1 * x125)) + theta_dot * x128 + x228 + phi * k_phi
-                + phi_dot * c_phi)),
-            -(((-(phi_dot * x123)) + x55 * x147 + x56 * x145 + x57 * x149 + x54 * x134
-                - x59 * x132 + x49 * x150 - x48 * x152 + x47 * x153 - x46 * x155
-                + x75 * x171 + x76 * x169 + x77 * x173 + x74 * x162 - x79 * x160
-                + x72 * x174 - x71 * x176 + x70 * x177 - x69 * x179 + x95 * x195
-                + x96 * x193 + x97 * x197 + x94 * x186 - x99 * x184 + x92 * x198
-                - x91 * x200 + x90 * x201 - x89 * x203 + (-(x2 * x124))
-                + (-(phi_dot * x128)) + x115 * x219 + x116 * x217 + x117 * x221
-                + x114 * x210 - x119 * x208 + x112 * x222 - x111 * x224 + x110 * x225
-                - x109 * x227 + theta * k_theta + theta_dot * c_theta)),
-            -((sin_theta * x156
+            -((alpha_airframe_z * j_airframe_xz + theta_dot * x12 + n_blade_1_x
+                + n_blade_2_x + n_blade_3_x + alpha_airframe_z * j_hub_xz
+                + (-(a_roll_frame_y * h_hub_z)) + theta_dot * x13 + n_blade_4_x
+                + phi * k_phi + phi_dot * c_phi)),
+            -(((-(phi_dot * x12)) + alpha_blade_1_x * j_blade_1_xy
+                + alpha_blade_1_y * j_blade_1_yy + alpha_blade_1_z * j_blade_1_yz
+                + a_blade_1_x * h_blade_1_z - a_blade_1_z * h_blade_1_x
+                + omega_blade_1_z * x26 - omega_blade_1_x * x28 + v_blade_1_z * x29
+                - v_blade_1_x * x31 + alpha_blade_2_x * j_blade_2_xy
+                + alpha_blade_2_y * j_blade_2_yy + alpha_blade_2_z * j_blade_2_yz
+                + a_blade_2_x * h_blade_2_z - a_blade_2_z * h_blade_2_x
+                + omega_blade_2_z * x40 - omega_blade_2_x * x42 + v_blade_2_z * x43
+                - v_blade_2_x * x45 + alpha_blade_3_x * j_blade_3_xy
+                + alpha_blade_3_y * j_blade_3_yy + alpha_blade_3_z * j_blade_3_yz
+                + a_blade_3_x * h_blade_3_z - a_blade_3_z * h_blade_3_x
+                + omega_blade_3_z * x54 - omega_blade_3_x * x56 + v_blade_3_z * x57
+                - v_blade_3_x * x59 + (-(a_roll_frame_z * h_hub_x)) + (-(phi_dot * x13))
+                + alpha_blade_4_x * j_blade_4_xy + alpha_blade_4_y * j_blade_4_yy
+                + alpha_blade_4_z * j_blade_4_yz + a_blade_4_x * h_blade_4_z
+                - a_blade_4_z * h_blade_4_x + omega_blade_4_z * x68
+                - omega_blade_4_x * x70 + v_blade_4_z * x71 - v_blade_4_x * x73
+                + theta * k_theta + theta_dot * c_theta)),
+            -((sin_theta * n_blade_1_x
                 + cos_theta
-                    * (x55 * x148 + x56 * x149 + x57 * x146 + x58 * x132 - x54 * x133
-                        + x48 * x151 - theta_dot * x150 + x46 * x154 - x50 * x153)
-                + x43
-                    * (x54 * m_b + x56 * x134 - x57 * x133 + theta_dot * x155
-                        - x49 * x154)
-                + x44 * (x58 * m_b + x57 * x132 - x55 * x134 + x49 * x153 - x48 * x155)
-                + x45
-                    * (x59 * m_b + x55 * x133 - x56 * x132 + x48 * x154
-                        - theta_dot * x153) + zeta_1 * k_zeta + zeta_1_dot * k10)),
-            -((sin_theta * x180
+                    * (alpha_blade_1_x * j_blade_1_xz + alpha_blade_1_y * j_blade_1_yz
+                        + alpha_blade_1_z * j_blade_1_zz + a_blade_1_y * h_blade_1_x
+                        - a_blade_1_x * h_blade_1_y + omega_blade_1_x * x27
+                        - theta_dot * x26 + v_blade_1_x * x30 - v_blade_1_y * x29)
+                + sl_lag_hinge_1_x
+                    * (a_blade_1_x * m_b + alpha_blade_1_y * h_blade_1_z
+                        - alpha_blade_1_z * h_blade_1_y + theta_dot * x31
+                        - omega_blade_1_z * x30)
+                + sl_lag_hinge_1_y
+                    * (a_blade_1_y * m_b + alpha_blade_1_z * h_blade_1_x
+                        - alpha_blade_1_x * h_blade_1_z + omega_blade_1_z * x29
+                        - omega_blade_1_x * x31)
+                + sl_lag_hinge_1_z
+                    * (a_blade_1_z * m_b + alpha_blade_1_x * h_blade_1_y
+                        - alpha_blade_1_y * h_blade_1_x + omega_blade_1_x * x30
+                        - theta_dot * x29) + zeta_1 * k_zeta + zeta_1_dot * k10)),
+            -((sin_theta * n_blade_2_x
                 + cos_theta
-                    * (x75 * x172 + x76 * x173 + x77 * x170 + x78 * x160 - x74 * x161
-                        + x71 * x175 - theta_dot * x174 + x69 * x178 - x73 * x177)
-                + x66
-                    * (x74 * m_b + x76 * x162 - x77 * x161 + theta_dot * x179
-                        - x72 * x178)
-                + x67 * (x78 * m_b + x77 * x160 - x75 * x162 + x72 * x177 - x71 * x179)
-                + x68
-                    * (x79 * m_b + x75 * x161 - x76 * x160 + x71 * x178
-                        - theta_dot * x177) + zeta_2 * k_zeta + zeta_2_dot * k9)),
-            -((sin_theta * x204
+                    * (alpha_blade_2_x * j_blade_2_xz + alpha_blade_2_y * j_blade_2_yz
+                        + alpha_blade_2_z * j_blade_2_zz + a_blade_2_y * h_blade_2_x
+                        - a_blade_2_x * h_blade_2_y + omega_blade_2_x * x41
+                        - theta_dot * x40 + v_blade_2_x * x44 - v_blade_2_y * x43)
+                + sl_lag_hinge_2_x
+                    * (a_blade_2_x * m_b + alpha_blade_2_y * h_blade_2_z
+                        - alpha_blade_2_z * h_blade_2_y + theta_dot * x45
+                        - omega_blade_2_z * x44)
+                + sl_lag_hinge_2_y
+                    * (a_blade_2_y * m_b + alpha_blade_2_z * h_blade_2_x
+                        - alpha_blade_2_x * h_blade_2_z + omega_blade_2_z * x43
+                        - omega_blade_2_x * x45)
+                + sl_lag_hinge_2_z
+                    * (a_blade_2_z * m_b + alpha_blade_2_x * h_blade_2_y
+                        - alpha_blade_2_y * h_blade_2_x + omega_blade_2_x * x44
+                        - theta_dot * x43) + zeta_2 * k_zeta + zeta_2_dot * k9)),
+            -((sin_theta * n_blade_3_x
                 + cos_theta
-                    * (x95 * x196 + x96 * x197 + x97 * x194 + x98 * x184 - x94 * x185
-                        + x91 * x199 - theta_dot * x198 + x89 * x202 - x93 * x201)
-                + x86
-                    * (x94 * m_b + x96 * x186 - x97 * x185 + theta_dot * x203
-                        - x92 * x202)
-                + x87 * (x98 * m_b + x97 * x184 - x95 * x186 + x92 * x201 - x91 * x203)
-                + x88
-                    * (x99 * m_b + x95 * x185 - x96 * x184 + x91 * x202
-                        - theta_dot * x201) + zeta_3 * k_zeta + zeta_3_dot * k8)),
-            -((sin_theta * x228
+                    * (alpha_blade_3_x * j_blade_3_xz + alpha_blade_3_y * j_blade_3_yz
+                        + alpha_blade_3_z * j_blade_3_zz + a_blade_3_y * h_blade_3_x
+                        - a_blade_3_x * h_blade_3_y + omega_blade_3_x * x55
+                        - theta_dot * x54 + v_blade_3_x * x58 - v_blade_3_y * x57)
+                + sl_lag_hinge_3_x
+                    * (a_blade_3_x * m_b + alpha_blade_3_y * h_blade_3_z
+                        - alpha_blade_3_z * h_blade_3_y + theta_dot * x59
+                        - omega_blade_3_z * x58)
+                + sl_lag_hinge_3_y
+                    * (a_blade_3_y * m_b + alpha_blade_3_z * h_blade_3_x
+                        - alpha_blade_3_x * h_blade_3_z + omega_blade_3_z * x57
+                        - omega_blade_3_x * x59)
+                + sl_lag_hinge_3_z
+                    * (a_blade_3_z * m_b + alpha_blade_3_x * h_blade_3_y
+                        - alpha_blade_3_y * h_blade_3_x + omega_blade_3_x * x58
+                        - theta_dot * x57) + zeta_3 * k_zeta + zeta_3_dot * k8)),
+            -((sin_theta * n_blade_4_x
                 + cos_theta
-                    * (x115 * x220 + x116 * x221 + x117 * x218 + x118 * x208
-                        - x114 * x209 + x111 * x223 - theta_dot * x222 + x109 * x226
-                        - x113 * x225)
-                + x106
-                    * (x114 * m_b + x116 * x210 - x117 * x209 + theta_dot * x227
-                        - x112 * x226)
-                + x107
-                    * (x118 * m_b + x117 * x208 - x115 * x210 + x112 * x225
-                        - x111 * x227)
-                + x108
-                    * (x119 * m_b + x115 * x209 - x116 * x208 + x111 * x226
-                        - theta_dot * x225) + zeta_4 * k_zeta + zeta_4_dot * k7)),
+                    * (alpha_blade_4_x * j_blade_4_xz + alpha_blade_4_y * j_blade_4_yz
+                        + alpha_blade_4_z * j_blade_4_zz + a_blade_4_y * h_blade_4_x
+                        - a_blade_4_x * h_blade_4_y + omega_blade_4_x * x69
+                        - theta_dot * x68 + v_blade_4_x * x72 - v_blade_4_y * x71)
+                + sl_lag_hinge_4_x
+                    * (a_blade_4_x * m_b + alpha_blade_4_y * h_blade_4_z
+                        - alpha_blade_4_z * h_blade_4_y + theta_dot * x73
+                        - omega_blade_4_z * x72)
+                + sl_lag_hinge_4_y
+                    * (a_blade_4_y * m_b + alpha_blade_4_z * h_blade_4_x
+                        - alpha_blade_4_x * h_blade_4_z + omega_blade_4_z * x71
+                        - omega_blade_4_x * x73)
+                + sl_lag_hinge_4_z
+                    * (a_blade_4_z * m_b + alpha_blade_4_x * h_blade_4_y
+                        - alpha_blade_4_y * h_blade_4_x + omega_blade_4_x * x72
+                        - theta_dot * x71) + zeta_4 * k_zeta + zeta_4_dot * k7)),
         ]),
     )
 }
@@ -1080,290 +1246,430 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k9 = S::from(constants_.k9);
     let k10 = S::from(constants_.k10);
     let (sin_phi, cos_phi) = phi.sin_cos();
-    let x1 = g * sin_phi;
-    let x2 = g * cos_phi;
+    let a_roll_frame_y = g * sin_phi;
+    let a_roll_frame_z = g * cos_phi;
     let (sin_theta, cos_theta) = theta.sin_cos();
-    let x3 = -(sin_theta);
-    let x4 = phi_dot * theta_dot;
-    let x5 = sin_theta * h;
-    let x6 = cos_theta * h;
-    let x7 = t * Omega;
-    let (sin_x18, cos_x18) = x7.sin_cos();
-    let x8 = cos_theta * cos_x18;
-    let x9 = -(cos_theta * sin_x18);
-    let x10 = x3 * cos_x18;
-    let x11 = -(x3 * sin_x18);
-    let x12 = sin_theta * x6 - cos_theta * x5;
-    let x13 = cos_theta * Omega;
-    let x14 = Omega * x12;
-    let x15 = phi_dot + sin_theta * Omega;
-    let x16 = cos_theta * theta_dot;
-    let x17 = -(sin_theta * theta_dot);
-    let x18 = Omega * x16;
-    let x19 = Omega * (-(cos_theta * phi_dot));
-    let x20 = x4 + Omega * x17;
-    let x21 = x2 + Omega * phi_dot * x12;
-    let x22 = (t * Omega * 5000000000000000.0 + 7853981633974483.0) * 0.0000000000000002;
-    let (sin_x46, cos_x46) = x22.sin_cos();
-    let x23 = cos_theta * cos_x46;
-    let x24 = -(cos_theta * sin_x46);
-    let x25 = x3 * cos_x46;
-    let x26 = -(x3 * sin_x46);
-    let x27 = (t * Omega * 1000000000000000.0 + 3141592653589793.0) * 0.000000000000001;
-    let (sin_x56, cos_x56) = x27.sin_cos();
-    let x28 = cos_theta * cos_x56;
-    let x29 = -(cos_theta * sin_x56);
-    let x30 = x3 * cos_x56;
-    let x31 = -(x3 * sin_x56);
-    let x32 = (t * Omega * 100000000000000.0 + 471238898038469.0) * 0.00000000000001;
-    let (sin_x66, cos_x66) = x32.sin_cos();
-    let x33 = cos_theta * cos_x66;
-    let x34 = -(cos_theta * sin_x66);
-    let x35 = x3 * cos_x66;
-    let x36 = -(x3 * sin_x66);
+    // gear_pitch -> airframe: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_airframe_zx = -(sin_theta);
+    let alpha_airframe_z = phi_dot * theta_dot;
+    // mast -> hub: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_x = sin_theta * h;
+    let o_hub_z = cos_theta * h;
+    let x1 = t * Omega;
+    let (sin_x18, cos_x18) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xx = cos_theta * cos_x18;
+    let r_azimuth_1_xy = -(cos_theta * sin_x18);
+    let r_azimuth_1_zx = r_airframe_zx * cos_x18;
+    let r_azimuth_1_zy = -(r_airframe_zx * sin_x18);
+    let sl_spin_1_y = sin_theta * o_hub_z - cos_theta * o_hub_x;
+    let omega_azimuth_1_z = cos_theta * Omega;
+    let v_azimuth_1_y = Omega * sl_spin_1_y;
+    let omega_azimuth_1_x = phi_dot + sin_theta * Omega;
+    let x2 = cos_theta * theta_dot;
+    let x3 = -(sin_theta * theta_dot);
+    let alpha_azimuth_1_x = Omega * x2;
+    let alpha_azimuth_1_y = Omega * (-(cos_theta * phi_dot));
+    let alpha_azimuth_1_z = alpha_airframe_z + Omega * x3;
+    let a_azimuth_1_z = a_roll_frame_z + Omega * phi_dot * sl_spin_1_y;
+    let x4 = (t * Omega * 5000000000000000.0 + 7853981633974483.0) * 0.0000000000000002;
+    let (sin_x46, cos_x46) = x4.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xx = cos_theta * cos_x46;
+    let r_azimuth_2_xy = -(cos_theta * sin_x46);
+    let r_azimuth_2_zx = r_airframe_zx * cos_x46;
+    let r_azimuth_2_zy = -(r_airframe_zx * sin_x46);
+    let x5 = (t * Omega * 1000000000000000.0 + 3141592653589793.0) * 0.000000000000001;
+    let (sin_x56, cos_x56) = x5.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xx = cos_theta * cos_x56;
+    let r_azimuth_3_xy = -(cos_theta * sin_x56);
+    let r_azimuth_3_zx = r_airframe_zx * cos_x56;
+    let r_azimuth_3_zy = -(r_airframe_zx * sin_x56);
+    let x6 = (t * Omega * 100000000000000.0 + 471238898038469.0) * 0.00000000000001;
+    let (sin_x66, cos_x66) = x6.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xx = cos_theta * cos_x66;
+    let r_azimuth_4_xy = -(cos_theta * sin_x66);
+    let r_azimuth_4_zx = r_airframe_zx * cos_x66;
+    let r_azimuth_4_zy = -(r_airframe_zx * sin_x66);
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x37 = x9 * cos_zeta_1 - x8 * sin_zeta_1;
-    let x38 = cos_x18 * cos_zeta_1 - sin_x18 * sin_zeta_1;
-    let x39 = x11 * cos_zeta_1 - x10 * sin_zeta_1;
-    let x40 = sin_x18 * e_h;
-    let x41 = x5 + x8 * e_h;
-    let x42 = x6 + x10 * e_h;
-    let x43 = cos_theta * x40;
-    let x44 = sin_theta * x42 - cos_theta * x41;
-    let x45 = -(sin_theta * x40);
-    let x46 = x43 * zeta_1_dot;
-    let x47 = x45 * zeta_1_dot;
-    let x48 = x15 + sin_theta * zeta_1_dot;
-    let x49 = x13 + cos_theta * zeta_1_dot;
-    let x50 = x14 + x44 * zeta_1_dot;
-    let x51 = sin_theta * x13 - cos_theta * x15;
-    let x52 = cos_theta * x14;
-    let x53 = -(sin_theta * x14);
-    let x54 = zeta_1_dot * (theta_dot * x45 - x13 * x44 + x52);
-    let x55 = x18 + x16 * zeta_1_dot;
-    let x56 = x19 + zeta_1_dot * x51;
-    let x57 = x20 + x17 * zeta_1_dot;
-    let x58 = x1 + zeta_1_dot * (x13 * x43 - x15 * x45);
-    let x59 = x21 + zeta_1_dot * (x15 * x44 - theta_dot * x43 + x53);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - r_azimuth_1_xx * sin_zeta_1;
+    let r_blade_1_yy = cos_x18 * cos_zeta_1 - sin_x18 * sin_zeta_1;
+    let r_blade_1_zy = r_azimuth_1_zy * cos_zeta_1 - r_azimuth_1_zx * sin_zeta_1;
+    let o_blade_1_y = sin_x18 * e_h;
+    let o_blade_1_x = o_hub_x + r_azimuth_1_xx * e_h;
+    let o_blade_1_z = o_hub_z + r_azimuth_1_zx * e_h;
+    let sl_lag_hinge_1_x = cos_theta * o_blade_1_y;
+    let sl_lag_hinge_1_y = sin_theta * o_blade_1_z - cos_theta * o_blade_1_x;
+    let sl_lag_hinge_1_z = -(sin_theta * o_blade_1_y);
+    let v_blade_1_x = sl_lag_hinge_1_x * zeta_1_dot;
+    let v_blade_1_z = sl_lag_hinge_1_z * zeta_1_dot;
+    let omega_blade_1_x = omega_azimuth_1_x + sin_theta * zeta_1_dot;
+    let omega_blade_1_z = omega_azimuth_1_z + cos_theta * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + sl_lag_hinge_1_y * zeta_1_dot;
+    let x7 = sin_theta * omega_azimuth_1_z - cos_theta * omega_azimuth_1_x;
+    let x8 = cos_theta * v_azimuth_1_y;
+    let x9 = -(sin_theta * v_azimuth_1_y);
+    let a_blade_1_x = zeta_1_dot
+        * (theta_dot * sl_lag_hinge_1_z - omega_azimuth_1_z * sl_lag_hinge_1_y + x8);
+    let alpha_blade_1_x = alpha_azimuth_1_x + x2 * zeta_1_dot;
+    let alpha_blade_1_y = alpha_azimuth_1_y + zeta_1_dot * x7;
+    let alpha_blade_1_z = alpha_azimuth_1_z + x3 * zeta_1_dot;
+    let a_blade_1_y = a_roll_frame_y
+        + zeta_1_dot
+            * (omega_azimuth_1_z * sl_lag_hinge_1_x
+                - omega_azimuth_1_x * sl_lag_hinge_1_z);
+    let a_blade_1_z = a_azimuth_1_z
+        + zeta_1_dot
+            * (omega_azimuth_1_x * sl_lag_hinge_1_y - theta_dot * sl_lag_hinge_1_x + x9);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x60 = x24 * cos_zeta_2 - x23 * sin_zeta_2;
-    let x61 = cos_x46 * cos_zeta_2 - sin_x46 * sin_zeta_2;
-    let x62 = x26 * cos_zeta_2 - x25 * sin_zeta_2;
-    let x63 = sin_x46 * e_h;
-    let x64 = x5 + x23 * e_h;
-    let x65 = x6 + x25 * e_h;
-    let x66 = cos_theta * x63;
-    let x67 = sin_theta * x65 - cos_theta * x64;
-    let x68 = -(sin_theta * x63);
-    let x69 = x66 * zeta_2_dot;
-    let x70 = x68 * zeta_2_dot;
-    let x71 = x15 + sin_theta * zeta_2_dot;
-    let x72 = x13 + cos_theta * zeta_2_dot;
-    let x73 = x14 + x67 * zeta_2_dot;
-    let x74 = zeta_2_dot * (x52 + theta_dot * x68 - x13 * x67);
-    let x75 = x18 + x16 * zeta_2_dot;
-    let x76 = x19 + x51 * zeta_2_dot;
-    let x77 = x20 + x17 * zeta_2_dot;
-    let x78 = x1 + zeta_2_dot * (x13 * x66 - x15 * x68);
-    let x79 = x21 + zeta_2_dot * (x53 + x15 * x67 - theta_dot * x66);
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - r_azimuth_2_xx * sin_zeta_2;
+    let r_blade_2_yy = cos_x46 * cos_zeta_2 - sin_x46 * sin_zeta_2;
+    let r_blade_2_zy = r_azimuth_2_zy * cos_zeta_2 - r_azimuth_2_zx * sin_zeta_2;
+    let o_blade_2_y = sin_x46 * e_h;
+    let o_blade_2_x = o_hub_x + r_azimuth_2_xx * e_h;
+    let o_blade_2_z = o_hub_z + r_azimuth_2_zx * e_h;
+    let sl_lag_hinge_2_x = cos_theta * o_blade_2_y;
+    let sl_lag_hinge_2_y = sin_theta * o_blade_2_z - cos_theta * o_blade_2_x;
+    let sl_lag_hinge_2_z = -(sin_theta * o_blade_2_y);
+    let v_blade_2_x = sl_lag_hinge_2_x * zeta_2_dot;
+    let v_blade_2_z = sl_lag_hinge_2_z * zeta_2_dot;
+    let omega_blade_2_x = omega_azimuth_1_x + sin_theta * zeta_2_dot;
+    let omega_blade_2_z = omega_azimuth_1_z + cos_theta * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + sl_lag_hinge_2_y * zeta_2_dot;
+    let a_blade_2_x = zeta_2_dot
+        * (x8 + theta_dot * sl_lag_hinge_2_z - omega_azimuth_1_z * sl_lag_hinge_2_y);
+    let alpha_blade_2_x = alpha_azimuth_1_x + x2 * zeta_2_dot;
+    let alpha_blade_2_y = alpha_azimuth_1_y + x7 * zeta_2_dot;
+    let alpha_blade_2_z = alpha_azimuth_1_z + x3 * zeta_2_dot;
+    let a_blade_2_y = a_roll_frame_y
+        + zeta_2_dot
+            * (omega_azimuth_1_z * sl_lag_hinge_2_x
+                - omega_azimuth_1_x * sl_lag_hinge_2_z);
+    let a_blade_2_z = a_azimuth_1_z
+        + zeta_2_dot
+            * (x9 + omega_azimuth_1_x * sl_lag_hinge_2_y - theta_dot * sl_lag_hinge_2_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x80 = x29 * cos_zeta_3 - x28 * sin_zeta_3;
-    let x81 = cos_x56 * cos_zeta_3 - sin_x56 * sin_zeta_3;
-    let x82 = x31 * cos_zeta_3 - x30 * sin_zeta_3;
-    let x83 = sin_x56 * e_h;
-    let x84 = x5 + x28 * e_h;
-    let x85 = x6 + x30 * e_h;
-    let x86 = cos_theta * x83;
-    let x87 = sin_theta * x85 - cos_theta * x84;
-    let x88 = -(sin_theta * x83);
-    let x89 = x86 * zeta_3_dot;
-    let x90 = x88 * zeta_3_dot;
-    let x91 = x15 + sin_theta * zeta_3_dot;
-    let x92 = x13 + cos_theta * zeta_3_dot;
-    let x93 = x14 + x87 * zeta_3_dot;
-    let x94 = zeta_3_dot * (x52 + theta_dot * x88 - x13 * x87);
-    let x95 = x18 + x16 * zeta_3_dot;
-    let x96 = x19 + x51 * zeta_3_dot;
-    let x97 = x20 + x17 * zeta_3_dot;
-    let x98 = x1 + zeta_3_dot * (x13 * x86 - x15 * x88);
-    let x99 = x21 + zeta_3_dot * (x53 + x15 * x87 - theta_dot * x86);
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - r_azimuth_3_xx * sin_zeta_3;
+    let r_blade_3_yy = cos_x56 * cos_zeta_3 - sin_x56 * sin_zeta_3;
+    let r_blade_3_zy = r_azimuth_3_zy * cos_zeta_3 - r_azimuth_3_zx * sin_zeta_3;
+    let o_blade_3_y = sin_x56 * e_h;
+    let o_blade_3_x = o_hub_x + r_azimuth_3_xx * e_h;
+    let o_blade_3_z = o_hub_z + r_azimuth_3_zx * e_h;
+    let sl_lag_hinge_3_x = cos_theta * o_blade_3_y;
+    let sl_lag_hinge_3_y = sin_theta * o_blade_3_z - cos_theta * o_blade_3_x;
+    let sl_lag_hinge_3_z = -(sin_theta * o_blade_3_y);
+    let v_blade_3_x = sl_lag_hinge_3_x * zeta_3_dot;
+    let v_blade_3_z = sl_lag_hinge_3_z * zeta_3_dot;
+    let omega_blade_3_x = omega_azimuth_1_x + sin_theta * zeta_3_dot;
+    let omega_blade_3_z = omega_azimuth_1_z + cos_theta * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + sl_lag_hinge_3_y * zeta_3_dot;
+    let a_blade_3_x = zeta_3_dot
+        * (x8 + theta_dot * sl_lag_hinge_3_z - omega_azimuth_1_z * sl_lag_hinge_3_y);
+    let alpha_blade_3_x = alpha_azimuth_1_x + x2 * zeta_3_dot;
+    let alpha_blade_3_y = alpha_azimuth_1_y + x7 * zeta_3_dot;
+    let alpha_blade_3_z = alpha_azimuth_1_z + x3 * zeta_3_dot;
+    let a_blade_3_y = a_roll_frame_y
+        + zeta_3_dot
+            * (omega_azimuth_1_z * sl_lag_hinge_3_x
+                - omega_azimuth_1_x * sl_lag_hinge_3_z);
+    let a_blade_3_z = a_azimuth_1_z
+        + zeta_3_dot
+            * (x9 + omega_azimuth_1_x * sl_lag_hinge_3_y - theta_dot * sl_lag_hinge_3_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x100 = x34 * cos_zeta_4 - x33 * sin_zeta_4;
-    let x101 = cos_x66 * cos_zeta_4 - sin_x66 * sin_zeta_4;
-    let x102 = x36 * cos_zeta_4 - x35 * sin_zeta_4;
-    let x103 = sin_x66 * e_h;
-    let x104 = x5 + x33 * e_h;
-    let x105 = x6 + x35 * e_h;
-    let x106 = cos_theta * x103;
-    let x107 = sin_theta * x105 - cos_theta * x104;
-    let x108 = -(sin_theta * x103);
-    let x109 = x106 * zeta_4_dot;
-    let x110 = x108 * zeta_4_dot;
-    let x111 = x15 + sin_theta * zeta_4_dot;
-    let x112 = x13 + cos_theta * zeta_4_dot;
-    let x113 = x14 + x107 * zeta_4_dot;
-    let x114 = zeta_4_dot * (x52 + theta_dot * x108 - x13 * x107);
-    let x115 = x18 + x16 * zeta_4_dot;
-    let x116 = x19 + x51 * zeta_4_dot;
-    let x117 = x20 + x17 * zeta_4_dot;
-    let x118 = x1 + zeta_4_dot * (x13 * x106 - x15 * x108);
-    let x119 = x21 + zeta_4_dot * (x53 + x15 * x107 - theta_dot * x106);
-    let x120 = x3 * cos_theta * I_xx + cos_theta * sin_theta * I_zz;
-    let x121 = phi_dot * x120;
-    let x122 = x5 * m_h;
-    let x123 = -(x6 * x122);
-    let x124 = phi_dot * x123;
-    let x125 = x41 + (x8 * cos_zeta_1 + x9 * sin_zeta_1) * k0;
-    let x126 = x40 + (sin_x18 * cos_zeta_1 + cos_x18 * sin_zeta_1) * k0;
-    let x127 = x42 + (x10 * cos_zeta_1 + x11 * sin_zeta_1) * k0;
-    let x128 = x125 * m_b;
-    let x129 = x126 * m_b;
-    let x130 = x127 * m_b;
-    let x131 = x37 * k1;
-    let x132 = sin_theta * k1;
-    let x133 = x38 * k1;
-    let x134 = sin_theta * x132;
-    let x135 = cos_theta * cos_theta * k1;
-    let x136 = cos_theta * x132;
-    let x137 = x126 * x129;
-    let x138 = x127 * x130;
-    let x139 = x37 * x131 + x134 + x137 + x138;
-    let x140 = x125 * x128;
-    let x141 = x38 * x133 + x138 + x140;
-    let x142 = x39 * x39 * k1 + x135 + x137 + x140;
-    let x143 = x38 * x131 - x126 * x128;
-    let x144 = x39 * x131 + x136 - x127 * x128;
-    let x145 = x39 * x133 - x127 * x129;
-    let x146 = x48 * x139 + theta_dot * x143 + x49 * x144 + x47 * x129 - x50 * x130;
-    let x147 = x48 * x143 + theta_dot * x141 + x49 * x145 + x46 * x130 - x47 * x128;
-    let x148 = x48 * x144 + theta_dot * x145 + x49 * x142 + x50 * x128 - x46 * x129;
-    let x149 = x46 * m_b + theta_dot * x130 - x49 * x129;
-    let x150 = x50 * m_b + x49 * x128 - x48 * x130;
-    let x151 = x47 * m_b + x48 * x129 - theta_dot * x128;
-    let x152 = x55 * x139 + x56 * x143 + x57 * x144 + x59 * x129 - x58 * x130
-        + theta_dot * x148 - x49 * x147 + x50 * x151 - x47 * x150;
-    let x153 = x64 + (x23 * cos_zeta_2 + x24 * sin_zeta_2) * k0;
-    let x154 = x63 + (sin_x46 * cos_zeta_2 + cos_x46 * sin_zeta_2) * k0;
-    let x155 = x65 + (x25 * cos_zeta_2 + x26 * sin_zeta_2) * k0;
-    let x156 = m_b * x153;
-    let x157 = m_b * x154;
-    let x158 = m_b * x155;
-    let x159 = x60 * k1;
-    let x160 = x61 * k1;
-    let x161 = x154 * x157;
-    let x162 = x155 * x158;
-    let x163 = x134 + x60 * x159 + x161 + x162;
-    let x164 = x153 * x156;
-    let x165 = x61 * x160 + x162 + x164;
-    let x166 = x135 + x62 * x62 * k1 + x161 + x164;
-    let x167 = x61 * x159 - x154 * x156;
-    let x168 = x136 + x62 * x159 - x155 * x156;
-    let x169 = x62 * x160 - x155 * x157;
-    let x170 = x71 * x163 + theta_dot * x167 + x72 * x168 + x70 * x157 - x73 * x158;
-    let x171 = x71 * x167 + theta_dot * x165 + x72 * x169 + x69 * x158 - x70 * x156;
-    let x172 = x71 * x168 + theta_dot * x169 + x72 * x166 + x73 * x156 - x69 * x157;
-    let x173 = x69 * m_b + theta_dot * x158 - x72 * x157;
-    let x174 = x73 * m_b + x72 * x156 - x71 * x158;
-    let x175 = x70 * m_b + x71 * x157 - theta_dot * x156;
-    let x176 = x75 * x163 + x76 * x167 + x77 * x168 + x79 * x157 - x78 * x158
-        + theta_dot * x172 - x72 * x171 + x73 * x175 - x70 * x174;
-    let x177 = x84 + (x28 * cos_zeta_3 + x29 * sin_zeta_3) * k0;
-    let x178 = x83 + (sin_x56 * cos_zeta_3 + cos_x56 * sin_zeta_3) * k0;
-    let x179 = x85 + (x30 * cos_zeta_3 + x31 * sin_zeta_3) * k0;
-    let x180 = m_b * x177;
-    let x181 = m_b * x178;
-    let x182 = m_b * x179;
-    let x183 = x80 * k1;
-    let x184 = x81 * k1;
-    let x185 = x178 * x181;
-    let x186 = x179 * x182;
-    let x187 = x134 + x80 * x183 + x185 + x186;
-    let x188 = x177 * x180;
-    let x189 = x81 * x184 + x186 + x188;
-    let x190 = x135 + x82 * x82 * k1 + x185 + x188;
-    let x191 = x81 * x183 - x178 * x180;
-    let x192 = x136 + x82 * x183 - x179 * x180;
-    let x193 = x82 * x184 - x179 * x181;
-    let x194 = x91 * x187 + theta_dot * x191 + x92 * x192 + x90 * x181 - x93 * x182;
-    let x195 = x91 * x191 + theta_dot * x189 + x92 * x193 + x89 * x182 - x90 * x180;
-    let x196 = x91 * x192 + theta_dot * x193 + x92 * x190 + x93 * x180 - x89 * x181;
-    let x197 = x89 * m_b + theta_dot * x182 - x92 * x181;
-    let x198 = x93 * m_b + x92 * x180 - x91 * x182;
-    let x199 = x90 * m_b + x91 * x181 - theta_dot * x180;
-    let x200 = x95 * x187 + x96 * x191 + x97 * x192 + x99 * x181 - x98 * x182
-        + theta_dot * x196 - x92 * x195 + x93 * x199 - x90 * x198;
-    let x201 = x104 + (x33 * cos_zeta_4 + x34 * sin_zeta_4) * k0;
-    let x202 = x103 + (sin_x66 * cos_zeta_4 + cos_x66 * sin_zeta_4) * k0;
-    let x203 = x105 + (x35 * cos_zeta_4 + x36 * sin_zeta_4) * k0;
-    let x204 = m_b * x201;
-    let x205 = m_b * x202;
-    let x206 = m_b * x203;
-    let x207 = x100 * k1;
-    let x208 = x101 * k1;
-    let x209 = x202 * x205;
-    let x210 = x203 * x206;
-    let x211 = x134 + x100 * x207 + x209 + x210;
-    let x212 = x201 * x204;
-    let x213 = x101 * x208 + x210 + x212;
-    let x214 = x135 + x102 * x102 * k1 + x209 + x212;
-    let x215 = x101 * x207 - x202 * x204;
-    let x216 = x136 + x102 * x207 - x203 * x204;
-    let x217 = x102 * x208 - x203 * x205;
-    let x218 = x111 * x211 + theta_dot * x215 + x112 * x216 + x110 * x205 - x113 * x206;
-    let x219 = x111 * x215 + theta_dot * x213 + x112 * x217 + x109 * x206 - x110 * x204;
-    let x220 = x111 * x216 + theta_dot * x217 + x112 * x214 + x113 * x204 - x109 * x205;
-    let x221 = x109 * m_b + theta_dot * x206 - x112 * x205;
-    let x222 = x113 * m_b + x112 * x204 - x111 * x206;
-    let x223 = x110 * m_b + x111 * x205 - theta_dot * x204;
-    let x224 = x115 * x211 + x116 * x215 + x117 * x216 + x119 * x205 - x118 * x206
-        + theta_dot * x220 - x112 * x219 + x113 * x223 - x110 * x222;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - r_azimuth_4_xx * sin_zeta_4;
+    let r_blade_4_yy = cos_x66 * cos_zeta_4 - sin_x66 * sin_zeta_4;
+    let r_blade_4_zy = r_azimuth_4_zy * cos_zeta_4 - r_azimuth_4_zx * sin_zeta_4;
+    let o_blade_4_y = sin_x66 * e_h;
+    let o_blade_4_x = o_hub_x + r_azimuth_4_xx * e_h;
+    let o_blade_4_z = o_hub_z + r_azimuth_4_zx * e_h;
+    let sl_lag_hinge_4_x = cos_theta * o_blade_4_y;
+    let sl_lag_hinge_4_y = sin_theta * o_blade_4_z - cos_theta * o_blade_4_x;
+    let sl_lag_hinge_4_z = -(sin_theta * o_blade_4_y);
+    let v_blade_4_x = sl_lag_hinge_4_x * zeta_4_dot;
+    let v_blade_4_z = sl_lag_hinge_4_z * zeta_4_dot;
+    let omega_blade_4_x = omega_azimuth_1_x + sin_theta * zeta_4_dot;
+    let omega_blade_4_z = omega_azimuth_1_z + cos_theta * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + sl_lag_hinge_4_y * zeta_4_dot;
+    let a_blade_4_x = zeta_4_dot
+        * (x8 + theta_dot * sl_lag_hinge_4_z - omega_azimuth_1_z * sl_lag_hinge_4_y);
+    let alpha_blade_4_x = alpha_azimuth_1_x + x2 * zeta_4_dot;
+    let alpha_blade_4_y = alpha_azimuth_1_y + x7 * zeta_4_dot;
+    let alpha_blade_4_z = alpha_azimuth_1_z + x3 * zeta_4_dot;
+    let a_blade_4_y = a_roll_frame_y
+        + zeta_4_dot
+            * (omega_azimuth_1_z * sl_lag_hinge_4_x
+                - omega_azimuth_1_x * sl_lag_hinge_4_z);
+    let a_blade_4_z = a_azimuth_1_z
+        + zeta_4_dot
+            * (x9 + omega_azimuth_1_x * sl_lag_hinge_4_y - theta_dot * sl_lag_hinge_4_x);
+    // airframe: inertia, forces, energy
+    let j_airframe_xz = r_airframe_zx * cos_theta * I_xx + cos_theta * sin_theta * I_zz;
+    let x10 = phi_dot * j_airframe_xz;
+    // hub: inertia, forces, energy
+    let h_hub_x = o_hub_x * m_h;
+    let j_hub_xz = -(o_hub_z * h_hub_x);
+    let x11 = phi_dot * j_hub_xz;
+    // blade_1: inertia, forces, energy
+    let x12 = o_blade_1_x
+        + (r_azimuth_1_xx * cos_zeta_1 + r_azimuth_1_xy * sin_zeta_1) * k0;
+    let x13 = o_blade_1_y + (sin_x18 * cos_zeta_1 + cos_x18 * sin_zeta_1) * k0;
+    let x14 = o_blade_1_z
+        + (r_azimuth_1_zx * cos_zeta_1 + r_azimuth_1_zy * sin_zeta_1) * k0;
+    let h_blade_1_x = x12 * m_b;
+    let h_blade_1_y = x13 * m_b;
+    let h_blade_1_z = x14 * m_b;
+    let x15 = r_blade_1_xy * k1;
+    let x16 = sin_theta * k1;
+    let x17 = r_blade_1_yy * k1;
+    let x18 = sin_theta * x16;
+    let x19 = cos_theta * cos_theta * k1;
+    let x20 = cos_theta * x16;
+    let x21 = x13 * h_blade_1_y;
+    let x22 = x14 * h_blade_1_z;
+    let j_blade_1_xx = r_blade_1_xy * x15 + x18 + x21 + x22;
+    let x23 = x12 * h_blade_1_x;
+    let j_blade_1_yy = r_blade_1_yy * x17 + x22 + x23;
+    let j_blade_1_zz = r_blade_1_zy * r_blade_1_zy * k1 + x19 + x21 + x23;
+    let j_blade_1_xy = r_blade_1_yy * x15 - x13 * h_blade_1_x;
+    let j_blade_1_xz = r_blade_1_zy * x15 + x20 - x14 * h_blade_1_x;
+    let j_blade_1_yz = r_blade_1_zy * x17 - x14 * h_blade_1_y;
+    let x24 = omega_blade_1_x * j_blade_1_xx + theta_dot * j_blade_1_xy
+        + omega_blade_1_z * j_blade_1_xz + v_blade_1_z * h_blade_1_y
+        - v_blade_1_y * h_blade_1_z;
+    let x25 = omega_blade_1_x * j_blade_1_xy + theta_dot * j_blade_1_yy
+        + omega_blade_1_z * j_blade_1_yz + v_blade_1_x * h_blade_1_z
+        - v_blade_1_z * h_blade_1_x;
+    let x26 = omega_blade_1_x * j_blade_1_xz + theta_dot * j_blade_1_yz
+        + omega_blade_1_z * j_blade_1_zz + v_blade_1_y * h_blade_1_x
+        - v_blade_1_x * h_blade_1_y;
+    let x27 = v_blade_1_x * m_b + theta_dot * h_blade_1_z
+        - omega_blade_1_z * h_blade_1_y;
+    let x28 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x
+        - omega_blade_1_x * h_blade_1_z;
+    let x29 = v_blade_1_z * m_b + omega_blade_1_x * h_blade_1_y
+        - theta_dot * h_blade_1_x;
+    let n_blade_1_x = alpha_blade_1_x * j_blade_1_xx + alpha_blade_1_y * j_blade_1_xy
+        + alpha_blade_1_z * j_blade_1_xz + a_blade_1_z * h_blade_1_y
+        - a_blade_1_y * h_blade_1_z + theta_dot * x26 - omega_blade_1_z * x25
+        + v_blade_1_y * x29 - v_blade_1_z * x28;
+    // blade_2: inertia, forces, energy
+    let x30 = o_blade_2_x
+        + (r_azimuth_2_xx * cos_zeta_2 + r_azimuth_2_xy * sin_zeta_2) * k0;
+    let x31 = o_blade_2_y + (sin_x46 * cos_zeta_2 + cos_x46 * sin_zeta_2) * k0;
+    let x32 = o_blade_2_z
+        + (r_azimuth_2_zx * cos_zeta_2 + r_azimuth_2_zy * sin_zeta_2) * k0;
+    let h_blade_2_x = m_b * x30;
+    let h_blade_2_y = m_b * x31;
+    let h_blade_2_z = m_b * x32;
+    let x33 = r_blade_2_xy * k1;
+    let x34 = r_blade_2_yy * k1;
+    let x35 = x31 * h_blade_2_y;
+    let x36 = x32 * h_blade_2_z;
+    let j_blade_2_xx = x18 + r_blade_2_xy * x33 + x35 + x36;
+    let x37 = x30 * h_blade_2_x;
+    let j_blade_2_yy = r_blade_2_yy * x34 + x36 + x37;
+    let j_blade_2_zz = x19 + r_blade_2_zy * r_blade_2_zy * k1 + x35 + x37;
+    let j_blade_2_xy = r_blade_2_yy * x33 - x31 * h_blade_2_x;
+    let j_blade_2_xz = x20 + r_blade_2_zy * x33 - x32 * h_blade_2_x;
+    let j_blade_2_yz = r_blade_2_zy * x34 - x32 * h_blade_2_y;
+    let x38 = omega_blade_2_x * j_blade_2_xx + theta_dot * j_blade_2_xy
+        + omega_blade_2_z * j_blade_2_xz + v_blade_2_z * h_blade_2_y
+        - v_blade_2_y * h_blade_2_z;
+    let x39 = omega_blade_2_x * j_blade_2_xy + theta_dot * j_blade_2_yy
+        + omega_blade_2_z * j_blade_2_yz + v_blade_2_x * h_blade_2_z
+        - v_blade_2_z * h_blade_2_x;
+    let x40 = omega_blade_2_x * j_blade_2_xz + theta_dot * j_blade_2_yz
+        + omega_blade_2_z * j_blade_2_zz + v_blade_2_y * h_blade_2_x
+        - v_blade_2_x * h_blade_2_y;
+    let x41 = v_blade_2_x * m_b + theta_dot * h_blade_2_z
+        - omega_blade_2_z * h_blade_2_y;
+    let x42 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x
+        - omega_blade_2_x * h_blade_2_z;
+    let x43 = v_blade_2_z * m_b + omega_blade_2_x * h_blade_2_y
+        - theta_dot * h_blade_2_x;
+    let n_blade_2_x = alpha_blade_2_x * j_blade_2_xx + alpha_blade_2_y * j_blade_2_xy
+        + alpha_blade_2_z * j_blade_2_xz + a_blade_2_z * h_blade_2_y
+        - a_blade_2_y * h_blade_2_z + theta_dot * x40 - omega_blade_2_z * x39
+        + v_blade_2_y * x43 - v_blade_2_z * x42;
+    // blade_3: inertia, forces, energy
+    let x44 = o_blade_3_x
+        + (r_azimuth_3_xx * cos_zeta_3 + r_azimuth_3_xy * sin_zeta_3) * k0;
+    let x45 = o_blade_3_y + (sin_x56 * cos_zeta_3 + cos_x56 * sin_zeta_3) * k0;
+    let x46 = o_blade_3_z
+        + (r_azimuth_3_zx * cos_zeta_3 + r_azimuth_3_zy * sin_zeta_3) * k0;
+    let h_blade_3_x = m_b * x44;
+    let h_blade_3_y = m_b * x45;
+    let h_blade_3_z = m_b * x46;
+    let x47 = r_blade_3_xy * k1;
+    let x48 = r_blade_3_yy * k1;
+    let x49 = x45 * h_blade_3_y;
+    let x50 = x46 * h_blade_3_z;
+    let j_blade_3_xx = x18 + r_blade_3_xy * x47 + x49 + x50;
+    let x51 = x44 * h_blade_3_x;
+    let j_blade_3_yy = r_blade_3_yy * x48 + x50 + x51;
+    let j_blade_3_zz = x19 + r_blade_3_zy * r_blade_3_zy * k1 + x49 + x51;
+    let j_blade_3_xy = r_blade_3_yy * x47 - x45 * h_blade_3_x;
+    let j_blade_3_xz = x20 + r_blade_3_zy * x47 - x46 * h_blade_3_x;
+    let j_blade_3_yz = r_blade_3_zy * x48 - x46 * h_blade_3_y;
+    let x52 = omega_blade_3_x * j_blade_3_xx + theta_dot * j_blade_3_xy
+        + omega_blade_3_z * j_blade_3_xz + v_blade_3_z * h_blade_3_y
+        - v_blade_3_y * h_blade_3_z;
+    let x53 = omega_blade_3_x * j_blade_3_xy + theta_dot * j_blade_3_yy
+        + omega_blade_3_z * j_blade_3_yz + v_blade_3_x * h_blade_3_z
+        - v_blade_3_z * h_blade_3_x;
+    let x54 = omega_blade_3_x * j_blade_3_xz + theta_dot * j_blade_3_yz
+        + omega_blade_3_z * j_blade_3_zz + v_blade_3_y * h_blade_3_x
+        - v_blade_3_x * h_blade_3_y;
+    let x55 = v_blade_3_x * m_b + theta_dot * h_blade_3_z
+        - omega_blade_3_z * h_blade_3_y;
+    let x56 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x
+        - omega_blade_3_x * h_blade_3_z;
+    let x57 = v_blade_3_z * m_b + omega_blade_3_x * h_blade_3_y
+        - theta_dot * h_blade_3_x;
+    let n_blade_3_x = alpha_blade_3_x * j_blade_3_xx + alpha_blade_3_y * j_blade_3_xy
+        + alpha_blade_3_z * j_blade_3_xz + a_blade_3_z * h_blade_3_y
+        - a_blade_3_y * h_blade_3_z + theta_dot * x54 - omega_blade_3_z * x53
+        + v_blade_3_y * x57 - v_blade_3_z * x56;
+    // blade_4: inertia, forces, energy
+    let x58 = o_blade_4_x
+        + (r_azimuth_4_xx * cos_zeta_4 + r_azimuth_4_xy * sin_zeta_4) * k0;
+    let x59 = o_blade_4_y + (sin_x66 * cos_zeta_4 + cos_x66 * sin_zeta_4) * k0;
+    let x60 = o_blade_4_z
+        + (r_azimuth_4_zx * cos_zeta_4 + r_azimuth_4_zy * sin_zeta_4) * k0;
+    let h_blade_4_x = m_b * x58;
+    let h_blade_4_y = m_b * x59;
+    let h_blade_4_z = m_b * x60;
+    let x61 = r_blade_4_xy * k1;
+    let x62 = r_blade_4_yy * k1;
+    let x63 = x59 * h_blade_4_y;
+    let x64 = x60 * h_blade_4_z;
+    let j_blade_4_xx = x18 + r_blade_4_xy * x61 + x63 + x64;
+    let x65 = x58 * h_blade_4_x;
+    let j_blade_4_yy = r_blade_4_yy * x62 + x64 + x65;
+    let j_blade_4_zz = x19 + r_blade_4_zy * r_blade_4_zy * k1 + x63 + x65;
+    let j_blade_4_xy = r_blade_4_yy * x61 - x59 * h_blade_4_x;
+    let j_blade_4_xz = x20 + r_blade_4_zy * x61 - x60 * h_blade_4_x;
+    let j_blade_4_yz = r_blade_4_zy * x62 - x60 * h_blade_4_y;
+    let x66 = omega_blade_4_x * j_blade_4_xx + theta_dot * j_blade_4_xy
+        + omega_blade_4_z * j_blade_4_xz + v_blade_4_z * h_blade_4_y
+        - v_blade_4_y * h_blade_4_z;
+    let x67 = omega_blade_4_x * j_blade_4_xy + theta_dot * j_blade_4_yy
+        + omega_blade_4_z * j_blade_4_yz + v_blade_4_x * h_blade_4_z
+        - v_blade_4_z * h_blade_4_x;
+    let x68 = omega_blade_4_x * j_blade_4_xz + theta_dot * j_blade_4_yz
+        + omega_blade_4_z * j_blade_4_zz + v_blade_4_y * h_blade_4_x
+        - v_blade_4_x * h_blade_4_y;
+    let x69 = v_blade_4_x * m_b + theta_dot * h_blade_4_z
+        - omega_blade_4_z * h_blade_4_y;
+    let x70 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x
+        - omega_blade_4_x * h_blade_4_z;
+    let x71 = v_blade_4_z * m_b + omega_blade_4_x * h_blade_4_y
+        - theta_dot * h_blade_4_x;
+    let n_blade_4_x = alpha_blade_4_x * j_blade_4_xx + alpha_blade_4_y * j_blade_4_xy
+        + alpha_blade_4_z * j_blade_4_xz + a_blade_4_z * h_blade_4_y
+        - a_blade_4_y * h_blade_4_z + theta_dot * x68 - omega_blade_4_z * x67
+        + v_blade_4_y * x71 - v_blade_4_z * x70;
     [
-        -((x4 * x120 + theta_dot * x121 + x152 + x176 + x200 + x4 * x123
-            + (-(x1 * x6 * m_h)) + theta_dot * x124 + x224 + phi * k_phi
-            + phi_dot * c_phi)),
-        -(((-(phi_dot * x121)) + x55 * x143 + x56 * x141 + x57 * x145 + x54 * x130
-            - x59 * x128 + x49 * x146 - x48 * x148 + x47 * x149 - x46 * x151 + x75 * x167
-            + x76 * x165 + x77 * x169 + x74 * x158 - x79 * x156 + x72 * x170 - x71 * x172
-            + x70 * x173 - x69 * x175 + x95 * x191 + x96 * x189 + x97 * x193 + x94 * x182
-            - x99 * x180 + x92 * x194 - x91 * x196 + x90 * x197 - x89 * x199
-            + (-(x2 * x122)) + (-(phi_dot * x124)) + x115 * x215 + x116 * x213
-            + x117 * x217 + x114 * x206 - x119 * x204 + x112 * x218 - x111 * x220
-            + x110 * x221 - x109 * x223 + theta * k_theta + theta_dot * c_theta)),
-        -((sin_theta * x152
+        -((alpha_airframe_z * j_airframe_xz + theta_dot * x10 + n_blade_1_x + n_blade_2_x
+            + n_blade_3_x + alpha_airframe_z * j_hub_xz
+            + (-(a_roll_frame_y * o_hub_z * m_h)) + theta_dot * x11 + n_blade_4_x
+            + phi * k_phi + phi_dot * c_phi)),
+        -(((-(phi_dot * x10)) + alpha_blade_1_x * j_blade_1_xy
+            + alpha_blade_1_y * j_blade_1_yy + alpha_blade_1_z * j_blade_1_yz
+            + a_blade_1_x * h_blade_1_z - a_blade_1_z * h_blade_1_x
+            + omega_blade_1_z * x24 - omega_blade_1_x * x26 + v_blade_1_z * x27
+            - v_blade_1_x * x29 + alpha_blade_2_x * j_blade_2_xy
+            + alpha_blade_2_y * j_blade_2_yy + alpha_blade_2_z * j_blade_2_yz
+            + a_blade_2_x * h_blade_2_z - a_blade_2_z * h_blade_2_x
+            + omega_blade_2_z * x38 - omega_blade_2_x * x40 + v_blade_2_z * x41
+            - v_blade_2_x * x43 + alpha_blade_3_x * j_blade_3_xy
+            + alpha_blade_3_y * j_blade_3_yy + alpha_blade_3_z * j_blade_3_yz
+            + a_blade_3_x * h_blade_3_z - a_blade_3_z * h_blade_3_x
+            + omega_blade_3_z * x52 - omega_blade_3_x * x54 + v_blade_3_z * x55
+            - v_blade_3_x * x57 + (-(a_roll_frame_z * h_hub_x)) + (-(phi_dot * x11))
+            + alpha_blade_4_x * j_blade_4_xy + alpha_blade_4_y * j_blade_4_yy
+            + alpha_blade_4_z * j_blade_4_yz + a_blade_4_x * h_blade_4_z
+            - a_blade_4_z * h_blade_4_x + omega_blade_4_z * x66 - omega_blade_4_x * x68
+            + v_blade_4_z * x69 - v_blade_4_x * x71 + theta * k_theta
+            + theta_dot * c_theta)),
+        -((sin_theta * n_blade_1_x
             + cos_theta
-                * (x55 * x144 + x56 * x145 + x57 * x142 + x58 * x128 - x54 * x129
-                    + x48 * x147 - theta_dot * x146 + x46 * x150 - x50 * x149)
-            + x43 * (x54 * m_b + x56 * x130 - x57 * x129 + theta_dot * x151 - x49 * x150)
-            + x44 * (x58 * m_b + x57 * x128 - x55 * x130 + x49 * x149 - x48 * x151)
-            + x45 * (x59 * m_b + x55 * x129 - x56 * x128 + x48 * x150 - theta_dot * x149)
-            + zeta_1 * k_zeta + zeta_1_dot * k10)),
-        -((sin_theta * x176
+                * (alpha_blade_1_x * j_blade_1_xz + alpha_blade_1_y * j_blade_1_yz
+                    + alpha_blade_1_z * j_blade_1_zz + a_blade_1_y * h_blade_1_x
+                    - a_blade_1_x * h_blade_1_y + omega_blade_1_x * x25 - theta_dot * x24
+                    + v_blade_1_x * x28 - v_blade_1_y * x27)
+            + sl_lag_hinge_1_x
+                * (a_blade_1_x * m_b + alpha_blade_1_y * h_blade_1_z
+                    - alpha_blade_1_z * h_blade_1_y + theta_dot * x29
+                    - omega_blade_1_z * x28)
+            + sl_lag_hinge_1_y
+                * (a_blade_1_y * m_b + alpha_blade_1_z * h_blade_1_x
+                    - alpha_blade_1_x * h_blade_1_z + omega_blade_1_z * x27
+                    - omega_blade_1_x * x29)
+            + sl_lag_hinge_1_z
+                * (a_blade_1_z * m_b + alpha_blade_1_x * h_blade_1_y
+                    - alpha_blade_1_y * h_blade_1_x + omega_blade_1_x * x28
+                    - theta_dot * x27) + zeta_1 * k_zeta + zeta_1_dot * k10)),
+        -((sin_theta * n_blade_2_x
             + cos_theta
-                * (x75 * x168 + x76 * x169 + x77 * x166 + x78 * x156 - x74 * x157
-                    + x71 * x171 - theta_dot * x170 + x69 * x174 - x73 * x173)
-            + x66 * (x74 * m_b + x76 * x158 - x77 * x157 + theta_dot * x175 - x72 * x174)
-            + x67 * (x78 * m_b + x77 * x156 - x75 * x158 + x72 * x173 - x71 * x175)
-            + x68 * (x79 * m_b + x75 * x157 - x76 * x156 + x71 * x174 - theta_dot * x173)
-            + zeta_2 * k_zeta + zeta_2_dot * k9)),
-        -((sin_theta * x200
+                * (alpha_blade_2_x * j_blade_2_xz + alpha_blade_2_y * j_blade_2_yz
+                    + alpha_blade_2_z * j_blade_2_zz + a_blade_2_y * h_blade_2_x
+                    - a_blade_2_x * h_blade_2_y + omega_blade_2_x * x39 - theta_dot * x38
+                    + v_blade_2_x * x42 - v_blade_2_y * x41)
+            + sl_lag_hinge_2_x
+                * (a_blade_2_x * m_b + alpha_blade_2_y * h_blade_2_z
+                    - alpha_blade_2_z * h_blade_2_y + theta_dot * x43
+                    - omega_blade_2_z * x42)
+            + sl_lag_hinge_2_y
+                * (a_blade_2_y * m_b + alpha_blade_2_z * h_blade_2_x
+                    - alpha_blade_2_x * h_blade_2_z + omega_blade_2_z * x41
+                    - omega_blade_2_x * x43)
+            + sl_lag_hinge_2_z
+                * (a_blade_2_z * m_b + alpha_blade_2_x * h_blade_2_y
+                    - alpha_blade_2_y * h_blade_2_x + omega_blade_2_x * x42
+                    - theta_dot * x41) + zeta_2 * k_zeta + zeta_2_dot * k9)),
+        -((sin_theta * n_blade_3_x
             + cos_theta
-                * (x95 * x192 + x96 * x193 + x97 * x190 + x98 * x180 - x94 * x181
-                    + x91 * x195 - theta_dot * x194 + x89 * x198 - x93 * x197)
-            + x86 * (x94 * m_b + x96 * x182 - x97 * x181 + theta_dot * x199 - x92 * x198)
-            + x87 * (x98 * m_b + x97 * x180 - x95 * x182 + x92 * x197 - x91 * x199)
-            + x88 * (x99 * m_b + x95 * x181 - x96 * x180 + x91 * x198 - theta_dot * x197)
-            + zeta_3 * k_zeta + zeta_3_dot * k8)),
-        -((sin_theta * x224
+                * (alpha_blade_3_x * j_blade_3_xz + alpha_blade_3_y * j_blade_3_yz
+                    + alpha_blade_3_z * j_blade_3_zz + a_blade_3_y * h_blade_3_x
+                    - a_blade_3_x * h_blade_3_y + omega_blade_3_x * x53 - theta_dot * x52
+                    + v_blade_3_x * x56 - v_blade_3_y * x55)
+            + sl_lag_hinge_3_x
+                * (a_blade_3_x * m_b + alpha_blade_3_y * h_blade_3_z
+                    - alpha_blade_3_z * h_blade_3_y + theta_dot * x57
+                    - omega_blade_3_z * x56)
+            + sl_lag_hinge_3_y
+                * (a_blade_3_y * m_b + alpha_blade_3_z * h_blade_3_x
+                    - alpha_blade_3_x * h_blade_3_z + omega_blade_3_z * x55
+                    - omega_blade_3_x * x57)
+            + sl_lag_hinge_3_z
+                * (a_blade_3_z * m_b + alpha_blade_3_x * h_blade_3_y
+                    - alpha_blade_3_y * h_blade_3_x + omega_blade_3_x * x56
+                    - theta_dot * x55) + zeta_3 * k_zeta + zeta_3_dot * k8)),
+        -((sin_theta * n_blade_4_x
             + cos_theta
-                * (x115 * x216 + x116 * x217 + x117 * x214 + x118 * x204 - x114 * x205
-                    + x111 * x219 - theta_dot * x218 + x109 * x222 - x113 * x221)
-            + x106
-                * (x114 * m_b + x116 * x206 - x117 * x205 + theta_dot * x223
-                    - x112 * x222)
-            + x107 * (x118 * m_b + x117 * x204 - x115 * x206 + x112 * x221 - x111 * x223)
-            + x108
-                * (x119 * m_b + x115 * x205 - x116 * x204 + x111 * x222
-                    - theta_dot * x221) + zeta_4 * k_zeta + zeta_4_dot * k7)),
+                * (alpha_blade_4_x * j_blade_4_xz + alpha_blade_4_y * j_blade_4_yz
+                    + alpha_blade_4_z * j_blade_4_zz + a_blade_4_y * h_blade_4_x
+                    - a_blade_4_x * h_blade_4_y + omega_blade_4_x * x67 - theta_dot * x66
+                    + v_blade_4_x * x70 - v_blade_4_y * x69)
+            + sl_lag_hinge_4_x
+                * (a_blade_4_x * m_b + alpha_blade_4_y * h_blade_4_z
+                    - alpha_blade_4_z * h_blade_4_y + theta_dot * x71
+                    - omega_blade_4_z * x70)
+            + sl_lag_hinge_4_y
+                * (a_blade_4_y * m_b + alpha_blade_4_z * h_blade_4_x
+                    - alpha_blade_4_x * h_blade_4_z + omega_blade_4_z * x69
+                    - omega_blade_4_x * x71)
+            + sl_lag_hinge_4_z
+                * (a_blade_4_z * m_b + alpha_blade_4_x * h_blade_4_y
+                    - alpha_blade_4_y * h_blade_4_x + omega_blade_4_x * x70
+                    - theta_dot * x69) + zeta_4 * k_zeta + zeta_4_dot * k7)),
     ]
 }
 /// Kinetic energy `T`, potential energy `V` and the kinetic energy `T0` of the prescribed
@@ -1406,226 +1712,320 @@ pub fn energy_parts(
     let k0 = constants_.k0;
     let k1 = constants_.k1;
     let (sin_theta, cos_theta) = theta.sin_cos();
-    let x1 = -(sin_theta);
-    let x2 = sin_theta * h;
-    let x3 = cos_theta * h;
-    let x4 = t * Omega;
-    let (sin_x9, cos_x9) = x4.sin_cos();
-    let x5 = cos_theta * cos_x9;
-    let x6 = -(cos_theta * sin_x9);
-    let x7 = x1 * cos_x9;
-    let x8 = -(x1 * sin_x9);
-    let x9 = sin_theta * Omega;
-    let x10 = cos_theta * Omega;
-    let x11 = Omega * (sin_theta * x3 - cos_theta * x2);
-    let x12 = x9 + phi_dot;
-    let x13 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x28, cos_x28) = x13.sin_cos();
-    let x14 = cos_theta * cos_x28;
-    let x15 = -(cos_theta * sin_x28);
-    let x16 = x1 * cos_x28;
-    let x17 = -(x1 * sin_x28);
-    let x18 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x38, cos_x38) = x18.sin_cos();
-    let x19 = cos_theta * cos_x38;
-    let x20 = -(cos_theta * sin_x38);
-    let x21 = x1 * cos_x38;
-    let x22 = -(x1 * sin_x38);
-    let x23 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x48, cos_x48) = x23.sin_cos();
-    let x24 = cos_theta * cos_x48;
-    let x25 = -(cos_theta * sin_x48);
-    let x26 = x1 * cos_x48;
-    let x27 = -(x1 * sin_x48);
+    // gear_pitch -> airframe: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_airframe_zx = -(sin_theta);
+    // mast -> hub: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_x = sin_theta * h;
+    let o_hub_z = cos_theta * h;
+    let x1 = t * Omega;
+    let (sin_x9, cos_x9) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xx = cos_theta * cos_x9;
+    let r_azimuth_1_xy = -(cos_theta * sin_x9);
+    let r_azimuth_1_zx = r_airframe_zx * cos_x9;
+    let r_azimuth_1_zy = -(r_airframe_zx * sin_x9);
+    let x2 = sin_theta * Omega;
+    let omega_azimuth_1_z = cos_theta * Omega;
+    let v_azimuth_1_y = Omega * (sin_theta * o_hub_z - cos_theta * o_hub_x);
+    let omega_azimuth_1_x = x2 + phi_dot;
+    let x3 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x28, cos_x28) = x3.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xx = cos_theta * cos_x28;
+    let r_azimuth_2_xy = -(cos_theta * sin_x28);
+    let r_azimuth_2_zx = r_airframe_zx * cos_x28;
+    let r_azimuth_2_zy = -(r_airframe_zx * sin_x28);
+    let x4 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x38, cos_x38) = x4.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xx = cos_theta * cos_x38;
+    let r_azimuth_3_xy = -(cos_theta * sin_x38);
+    let r_azimuth_3_zx = r_airframe_zx * cos_x38;
+    let r_azimuth_3_zy = -(r_airframe_zx * sin_x38);
+    let x5 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x48, cos_x48) = x5.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xx = cos_theta * cos_x48;
+    let r_azimuth_4_xy = -(cos_theta * sin_x48);
+    let r_azimuth_4_zx = r_airframe_zx * cos_x48;
+    let r_azimuth_4_zy = -(r_airframe_zx * sin_x48);
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x28 = x6 * cos_zeta_1 - x5 * sin_zeta_1;
-    let x29 = cos_x9 * cos_zeta_1 - sin_x9 * sin_zeta_1;
-    let x30 = x8 * cos_zeta_1 - x7 * sin_zeta_1;
-    let x31 = sin_x9 * e_h;
-    let x32 = x2 + x5 * e_h;
-    let x33 = x3 + x7 * e_h;
-    let x34 = cos_theta * x31 * zeta_1_dot;
-    let x35 = (-(sin_theta * x31)) * zeta_1_dot;
-    let x36 = x12 + sin_theta * zeta_1_dot;
-    let x37 = x10 + cos_theta * zeta_1_dot;
-    let x38 = x11 + (sin_theta * x33 - cos_theta * x32) * zeta_1_dot;
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - r_azimuth_1_xx * sin_zeta_1;
+    let r_blade_1_yy = cos_x9 * cos_zeta_1 - sin_x9 * sin_zeta_1;
+    let r_blade_1_zy = r_azimuth_1_zy * cos_zeta_1 - r_azimuth_1_zx * sin_zeta_1;
+    let o_blade_1_y = sin_x9 * e_h;
+    let o_blade_1_x = o_hub_x + r_azimuth_1_xx * e_h;
+    let o_blade_1_z = o_hub_z + r_azimuth_1_zx * e_h;
+    let v_blade_1_x = cos_theta * o_blade_1_y * zeta_1_dot;
+    let v_blade_1_z = (-(sin_theta * o_blade_1_y)) * zeta_1_dot;
+    let omega_blade_1_x = omega_azimuth_1_x + sin_theta * zeta_1_dot;
+    let omega_blade_1_z = omega_azimuth_1_z + cos_theta * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y
+        + (sin_theta * o_blade_1_z - cos_theta * o_blade_1_x) * zeta_1_dot;
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x39 = x15 * cos_zeta_2 - x14 * sin_zeta_2;
-    let x40 = cos_x28 * cos_zeta_2 - sin_x28 * sin_zeta_2;
-    let x41 = x17 * cos_zeta_2 - x16 * sin_zeta_2;
-    let x42 = sin_x28 * e_h;
-    let x43 = x2 + x14 * e_h;
-    let x44 = x3 + x16 * e_h;
-    let x45 = cos_theta * x42 * zeta_2_dot;
-    let x46 = (-(sin_theta * x42)) * zeta_2_dot;
-    let x47 = x12 + sin_theta * zeta_2_dot;
-    let x48 = x10 + cos_theta * zeta_2_dot;
-    let x49 = x11 + (sin_theta * x44 - cos_theta * x43) * zeta_2_dot;
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - r_azimuth_2_xx * sin_zeta_2;
+    let r_blade_2_yy = cos_x28 * cos_zeta_2 - sin_x28 * sin_zeta_2;
+    let r_blade_2_zy = r_azimuth_2_zy * cos_zeta_2 - r_azimuth_2_zx * sin_zeta_2;
+    let o_blade_2_y = sin_x28 * e_h;
+    let o_blade_2_x = o_hub_x + r_azimuth_2_xx * e_h;
+    let o_blade_2_z = o_hub_z + r_azimuth_2_zx * e_h;
+    let v_blade_2_x = cos_theta * o_blade_2_y * zeta_2_dot;
+    let v_blade_2_z = (-(sin_theta * o_blade_2_y)) * zeta_2_dot;
+    let omega_blade_2_x = omega_azimuth_1_x + sin_theta * zeta_2_dot;
+    let omega_blade_2_z = omega_azimuth_1_z + cos_theta * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y
+        + (sin_theta * o_blade_2_z - cos_theta * o_blade_2_x) * zeta_2_dot;
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x50 = x20 * cos_zeta_3 - x19 * sin_zeta_3;
-    let x51 = cos_x38 * cos_zeta_3 - sin_x38 * sin_zeta_3;
-    let x52 = x22 * cos_zeta_3 - x21 * sin_zeta_3;
-    let x53 = sin_x38 * e_h;
-    let x54 = x2 + x19 * e_h;
-    let x55 = x3 + x21 * e_h;
-    let x56 = cos_theta * x53 * zeta_3_dot;
-    let x57 = (-(sin_theta * x53)) * zeta_3_dot;
-    let x58 = x12 + sin_theta * zeta_3_dot;
-    let x59 = x10 + cos_theta * zeta_3_dot;
-    let x60 = x11 + (sin_theta * x55 - cos_theta * x54) * zeta_3_dot;
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - r_azimuth_3_xx * sin_zeta_3;
+    let r_blade_3_yy = cos_x38 * cos_zeta_3 - sin_x38 * sin_zeta_3;
+    let r_blade_3_zy = r_azimuth_3_zy * cos_zeta_3 - r_azimuth_3_zx * sin_zeta_3;
+    let o_blade_3_y = sin_x38 * e_h;
+    let o_blade_3_x = o_hub_x + r_azimuth_3_xx * e_h;
+    let o_blade_3_z = o_hub_z + r_azimuth_3_zx * e_h;
+    let v_blade_3_x = cos_theta * o_blade_3_y * zeta_3_dot;
+    let v_blade_3_z = (-(sin_theta * o_blade_3_y)) * zeta_3_dot;
+    let omega_blade_3_x = omega_azimuth_1_x + sin_theta * zeta_3_dot;
+    let omega_blade_3_z = omega_azimuth_1_z + cos_theta * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y
+        + (sin_theta * o_blade_3_z - cos_theta * o_blade_3_x) * zeta_3_dot;
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x61 = x25 * cos_zeta_4 - x24 * sin_zeta_4;
-    let x62 = cos_x48 * cos_zeta_4 - sin_x48 * sin_zeta_4;
-    let x63 = x27 * cos_zeta_4 - x26 * sin_zeta_4;
-    let x64 = sin_x48 * e_h;
-    let x65 = x2 + x24 * e_h;
-    let x66 = x3 + x26 * e_h;
-    let x67 = cos_theta * x64 * zeta_4_dot;
-    let x68 = (-(sin_theta * x64)) * zeta_4_dot;
-    let x69 = x12 + sin_theta * zeta_4_dot;
-    let x70 = x10 + cos_theta * zeta_4_dot;
-    let x71 = x11 + (sin_theta * x66 - cos_theta * x65) * zeta_4_dot;
-    let x72 = x3 * m_h;
-    let x73 = x3 * x72;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - r_azimuth_4_xx * sin_zeta_4;
+    let r_blade_4_yy = cos_x48 * cos_zeta_4 - sin_x48 * sin_zeta_4;
+    let r_blade_4_zy = r_azimuth_4_zy * cos_zeta_4 - r_azimuth_4_zx * sin_zeta_4;
+    let o_blade_4_y = sin_x48 * e_h;
+    let o_blade_4_x = o_hub_x + r_azimuth_4_xx * e_h;
+    let o_blade_4_z = o_hub_z + r_azimuth_4_zx * e_h;
+    let v_blade_4_x = cos_theta * o_blade_4_y * zeta_4_dot;
+    let v_blade_4_z = (-(sin_theta * o_blade_4_y)) * zeta_4_dot;
+    let omega_blade_4_x = omega_azimuth_1_x + sin_theta * zeta_4_dot;
+    let omega_blade_4_z = omega_azimuth_1_z + cos_theta * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y
+        + (sin_theta * o_blade_4_z - cos_theta * o_blade_4_x) * zeta_4_dot;
+    // hub: inertia, forces, energy
+    let h_hub_z = o_hub_z * m_h;
+    let j_hub_xx = o_hub_z * h_hub_z;
     let (sin_phi, cos_phi) = phi.sin_cos();
-    let x74 = x32 + (x5 * cos_zeta_1 + x6 * sin_zeta_1) * k0;
-    let x75 = x31 + (sin_x9 * cos_zeta_1 + cos_x9 * sin_zeta_1) * k0;
-    let x76 = x33 + (x7 * cos_zeta_1 + x8 * sin_zeta_1) * k0;
-    let x77 = x74 * m_b;
-    let x78 = x75 * m_b;
-    let x79 = x76 * m_b;
-    let x80 = x28 * k1;
-    let x81 = sin_theta * k1;
-    let x82 = x29 * k1;
-    let x83 = sin_theta * x81;
-    let x84 = cos_theta * cos_theta * k1;
-    let x85 = cos_theta * x81;
-    let x86 = x75 * x78;
-    let x87 = x76 * x79;
-    let x88 = x28 * x80 + x83 + x86 + x87;
-    let x89 = x74 * x77;
-    let x90 = x30 * x30 * k1 + x84 + x86 + x89;
-    let x91 = x29 * x80 - x75 * x77;
-    let x92 = x30 * x80 + x85 - x76 * x77;
-    let x93 = x30 * x82 - x76 * x78;
-    let x94 = x11 * m_b;
-    let x95 = x43 + (x14 * cos_zeta_2 + x15 * sin_zeta_2) * k0;
-    let x96 = x42 + (sin_x28 * cos_zeta_2 + cos_x28 * sin_zeta_2) * k0;
-    let x97 = x44 + (x16 * cos_zeta_2 + x17 * sin_zeta_2) * k0;
-    let x98 = m_b * x95;
-    let x99 = m_b * x96;
-    let x100 = m_b * x97;
-    let x101 = x39 * k1;
-    let x102 = x40 * k1;
-    let x103 = x96 * x99;
-    let x104 = x97 * x100;
-    let x105 = x83 + x39 * x101 + x103 + x104;
-    let x106 = x95 * x98;
-    let x107 = x84 + x41 * x41 * k1 + x103 + x106;
-    let x108 = x40 * x101 - x96 * x98;
-    let x109 = x85 + x41 * x101 - x97 * x98;
-    let x110 = x41 * x102 - x97 * x99;
-    let x111 = x54 + (x19 * cos_zeta_3 + x20 * sin_zeta_3) * k0;
-    let x112 = x53 + (sin_x38 * cos_zeta_3 + cos_x38 * sin_zeta_3) * k0;
-    let x113 = x55 + (x21 * cos_zeta_3 + x22 * sin_zeta_3) * k0;
-    let x114 = m_b * x111;
-    let x115 = m_b * x112;
-    let x116 = m_b * x113;
-    let x117 = x50 * k1;
-    let x118 = x51 * k1;
-    let x119 = x112 * x115;
-    let x120 = x113 * x116;
-    let x121 = x83 + x50 * x117 + x119 + x120;
-    let x122 = x111 * x114;
-    let x123 = x84 + x52 * x52 * k1 + x119 + x122;
-    let x124 = x51 * x117 - x112 * x114;
-    let x125 = x85 + x52 * x117 - x113 * x114;
-    let x126 = x52 * x118 - x113 * x115;
-    let x127 = x65 + (x24 * cos_zeta_4 + x25 * sin_zeta_4) * k0;
-    let x128 = x64 + (sin_x48 * cos_zeta_4 + cos_x48 * sin_zeta_4) * k0;
-    let x129 = x66 + (x26 * cos_zeta_4 + x27 * sin_zeta_4) * k0;
-    let x130 = m_b * x127;
-    let x131 = m_b * x128;
-    let x132 = m_b * x129;
-    let x133 = x61 * k1;
-    let x134 = x62 * k1;
-    let x135 = x128 * x131;
-    let x136 = x129 * x132;
-    let x137 = x83 + x61 * x133 + x135 + x136;
-    let x138 = x127 * x130;
-    let x139 = x84 + x63 * x63 * k1 + x135 + x138;
-    let x140 = x62 * x133 - x128 * x130;
-    let x141 = x85 + x63 * x133 - x129 * x130;
-    let x142 = x63 * x134 - x129 * x131;
+    // blade_1: inertia, forces, energy
+    let x6 = o_blade_1_x
+        + (r_azimuth_1_xx * cos_zeta_1 + r_azimuth_1_xy * sin_zeta_1) * k0;
+    let x7 = o_blade_1_y + (sin_x9 * cos_zeta_1 + cos_x9 * sin_zeta_1) * k0;
+    let x8 = o_blade_1_z
+        + (r_azimuth_1_zx * cos_zeta_1 + r_azimuth_1_zy * sin_zeta_1) * k0;
+    let h_blade_1_x = x6 * m_b;
+    let h_blade_1_y = x7 * m_b;
+    let h_blade_1_z = x8 * m_b;
+    let x9 = r_blade_1_xy * k1;
+    let x10 = sin_theta * k1;
+    let x11 = r_blade_1_yy * k1;
+    let x12 = sin_theta * x10;
+    let x13 = cos_theta * cos_theta * k1;
+    let x14 = cos_theta * x10;
+    let x15 = x7 * h_blade_1_y;
+    let x16 = x8 * h_blade_1_z;
+    let j_blade_1_xx = r_blade_1_xy * x9 + x12 + x15 + x16;
+    let x17 = x6 * h_blade_1_x;
+    let j_blade_1_zz = r_blade_1_zy * r_blade_1_zy * k1 + x13 + x15 + x17;
+    let j_blade_1_xy = r_blade_1_yy * x9 - x7 * h_blade_1_x;
+    let j_blade_1_xz = r_blade_1_zy * x9 + x14 - x8 * h_blade_1_x;
+    let j_blade_1_yz = r_blade_1_zy * x11 - x8 * h_blade_1_y;
+    let x18 = v_azimuth_1_y * m_b;
+    // blade_2: inertia, forces, energy
+    let x19 = o_blade_2_x
+        + (r_azimuth_2_xx * cos_zeta_2 + r_azimuth_2_xy * sin_zeta_2) * k0;
+    let x20 = o_blade_2_y + (sin_x28 * cos_zeta_2 + cos_x28 * sin_zeta_2) * k0;
+    let x21 = o_blade_2_z
+        + (r_azimuth_2_zx * cos_zeta_2 + r_azimuth_2_zy * sin_zeta_2) * k0;
+    let h_blade_2_x = m_b * x19;
+    let h_blade_2_y = m_b * x20;
+    let h_blade_2_z = m_b * x21;
+    let x22 = r_blade_2_xy * k1;
+    let x23 = r_blade_2_yy * k1;
+    let x24 = x20 * h_blade_2_y;
+    let x25 = x21 * h_blade_2_z;
+    let j_blade_2_xx = x12 + r_blade_2_xy * x22 + x24 + x25;
+    let x26 = x19 * h_blade_2_x;
+    let j_blade_2_zz = x13 + r_blade_2_zy * r_blade_2_zy * k1 + x24 + x26;
+    let j_blade_2_xy = r_blade_2_yy * x22 - x20 * h_blade_2_x;
+    let j_blade_2_xz = x14 + r_blade_2_zy * x22 - x21 * h_blade_2_x;
+    let j_blade_2_yz = r_blade_2_zy * x23 - x21 * h_blade_2_y;
+    // blade_3: inertia, forces, energy
+    let x27 = o_blade_3_x
+        + (r_azimuth_3_xx * cos_zeta_3 + r_azimuth_3_xy * sin_zeta_3) * k0;
+    let x28 = o_blade_3_y + (sin_x38 * cos_zeta_3 + cos_x38 * sin_zeta_3) * k0;
+    let x29 = o_blade_3_z
+        + (r_azimuth_3_zx * cos_zeta_3 + r_azimuth_3_zy * sin_zeta_3) * k0;
+    let h_blade_3_x = m_b * x27;
+    let h_blade_3_y = m_b * x28;
+    let h_blade_3_z = m_b * x29;
+    let x30 = r_blade_3_xy * k1;
+    let x31 = r_blade_3_yy * k1;
+    let x32 = x28 * h_blade_3_y;
+    let x33 = x29 * h_blade_3_z;
+    let j_blade_3_xx = x12 + r_blade_3_xy * x30 + x32 + x33;
+    let x34 = x27 * h_blade_3_x;
+    let j_blade_3_zz = x13 + r_blade_3_zy * r_blade_3_zy * k1 + x32 + x34;
+    let j_blade_3_xy = r_blade_3_yy * x30 - x28 * h_blade_3_x;
+    let j_blade_3_xz = x14 + r_blade_3_zy * x30 - x29 * h_blade_3_x;
+    let j_blade_3_yz = r_blade_3_zy * x31 - x29 * h_blade_3_y;
+    // blade_4: inertia, forces, energy
+    let x35 = o_blade_4_x
+        + (r_azimuth_4_xx * cos_zeta_4 + r_azimuth_4_xy * sin_zeta_4) * k0;
+    let x36 = o_blade_4_y + (sin_x48 * cos_zeta_4 + cos_x48 * sin_zeta_4) * k0;
+    let x37 = o_blade_4_z
+        + (r_azimuth_4_zx * cos_zeta_4 + r_azimuth_4_zy * sin_zeta_4) * k0;
+    let h_blade_4_x = m_b * x35;
+    let h_blade_4_y = m_b * x36;
+    let h_blade_4_z = m_b * x37;
+    let x38 = r_blade_4_xy * k1;
+    let x39 = r_blade_4_yy * k1;
+    let x40 = x36 * h_blade_4_y;
+    let x41 = x37 * h_blade_4_z;
+    let j_blade_4_xx = x12 + r_blade_4_xy * x38 + x40 + x41;
+    let x42 = x35 * h_blade_4_x;
+    let j_blade_4_zz = x13 + r_blade_4_zy * r_blade_4_zy * k1 + x40 + x42;
+    let j_blade_4_xy = r_blade_4_yy * x38 - x36 * h_blade_4_x;
+    let j_blade_4_xz = x14 + r_blade_4_zy * x38 - x37 * h_blade_4_x;
+    let j_blade_4_yz = r_blade_4_zy * x39 - x37 * h_blade_4_y;
     [
         0.5
             * (phi_dot * phi_dot
                 * (cos_theta * cos_theta * I_xx + sin_theta * sin_theta * I_zz)
-                + theta_dot * I_yy * theta_dot + phi_dot * phi_dot * x73
-                + theta_dot * theta_dot * (x73 + x2 * x2 * m_h)
-                + x36 * (x36 * x88 + theta_dot * x91 + x37 * x92 + x35 * x78 - x38 * x79)
+                + theta_dot * I_yy * theta_dot + phi_dot * phi_dot * j_hub_xx
+                + theta_dot * theta_dot * (j_hub_xx + o_hub_x * o_hub_x * m_h)
+                + omega_blade_1_x
+                    * (omega_blade_1_x * j_blade_1_xx + theta_dot * j_blade_1_xy
+                        + omega_blade_1_z * j_blade_1_xz + v_blade_1_z * h_blade_1_y
+                        - v_blade_1_y * h_blade_1_z)
                 + theta_dot
-                    * (x36 * x91 + theta_dot * (x29 * x82 + x87 + x89) + x37 * x93
-                        + x34 * x79 - x35 * x77)
-                + x37 * (x36 * x92 + theta_dot * x93 + x37 * x90 + x38 * x77 - x34 * x78)
-                + x34 * (x34 * m_b + theta_dot * x79 - x37 * x78)
-                + x38 * (x38 * m_b + x37 * x77 - x36 * x79)
-                + x35 * (x35 * m_b + x36 * x78 - theta_dot * x77)
-                + x47
-                    * (x47 * x105 + theta_dot * x108 + x48 * x109 + x46 * x99
-                        - x49 * x100)
+                    * (omega_blade_1_x * j_blade_1_xy
+                        + theta_dot * (r_blade_1_yy * x11 + x16 + x17)
+                        + omega_blade_1_z * j_blade_1_yz + v_blade_1_x * h_blade_1_z
+                        - v_blade_1_z * h_blade_1_x)
+                + omega_blade_1_z
+                    * (omega_blade_1_x * j_blade_1_xz + theta_dot * j_blade_1_yz
+                        + omega_blade_1_z * j_blade_1_zz + v_blade_1_y * h_blade_1_x
+                        - v_blade_1_x * h_blade_1_y)
+                + v_blade_1_x
+                    * (v_blade_1_x * m_b + theta_dot * h_blade_1_z
+                        - omega_blade_1_z * h_blade_1_y)
+                + v_blade_1_y
+                    * (v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x
+                        - omega_blade_1_x * h_blade_1_z)
+                + v_blade_1_z
+                    * (v_blade_1_z * m_b + omega_blade_1_x * h_blade_1_y
+                        - theta_dot * h_blade_1_x)
+                + omega_blade_2_x
+                    * (omega_blade_2_x * j_blade_2_xx + theta_dot * j_blade_2_xy
+                        + omega_blade_2_z * j_blade_2_xz + v_blade_2_z * h_blade_2_y
+                        - v_blade_2_y * h_blade_2_z)
                 + theta_dot
-                    * (x47 * x108 + theta_dot * (x40 * x102 + x104 + x106) + x48 * x110
-                        + x45 * x100 - x46 * x98)
-                + x48
-                    * (x47 * x109 + theta_dot * x110 + x48 * x107 + x49 * x98
-                        - x45 * x99) + x45 * (x45 * m_b + theta_dot * x100 - x48 * x99)
-                + x49 * (x49 * m_b + x48 * x98 - x47 * x100)
-                + x46 * (x46 * m_b + x47 * x99 - theta_dot * x98)
-                + x58
-                    * (x58 * x121 + theta_dot * x124 + x59 * x125 + x57 * x115
-                        - x60 * x116)
+                    * (omega_blade_2_x * j_blade_2_xy
+                        + theta_dot * (r_blade_2_yy * x23 + x25 + x26)
+                        + omega_blade_2_z * j_blade_2_yz + v_blade_2_x * h_blade_2_z
+                        - v_blade_2_z * h_blade_2_x)
+                + omega_blade_2_z
+                    * (omega_blade_2_x * j_blade_2_xz + theta_dot * j_blade_2_yz
+                        + omega_blade_2_z * j_blade_2_zz + v_blade_2_y * h_blade_2_x
+                        - v_blade_2_x * h_blade_2_y)
+                + v_blade_2_x
+                    * (v_blade_2_x * m_b + theta_dot * h_blade_2_z
+                        - omega_blade_2_z * h_blade_2_y)
+                + v_blade_2_y
+                    * (v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x
+                        - omega_blade_2_x * h_blade_2_z)
+                + v_blade_2_z
+                    * (v_blade_2_z * m_b + omega_blade_2_x * h_blade_2_y
+                        - theta_dot * h_blade_2_x)
+                + omega_blade_3_x
+                    * (omega_blade_3_x * j_blade_3_xx + theta_dot * j_blade_3_xy
+                        + omega_blade_3_z * j_blade_3_xz + v_blade_3_z * h_blade_3_y
+                        - v_blade_3_y * h_blade_3_z)
                 + theta_dot
-                    * (x58 * x124 + theta_dot * (x51 * x118 + x120 + x122) + x59 * x126
-                        + x56 * x116 - x57 * x114)
-                + x59
-                    * (x58 * x125 + theta_dot * x126 + x59 * x123 + x60 * x114
-                        - x56 * x115) + x56 * (x56 * m_b + theta_dot * x116 - x59 * x115)
-                + x60 * (x60 * m_b + x59 * x114 - x58 * x116)
-                + x57 * (x57 * m_b + x58 * x115 - theta_dot * x114)
-                + x69
-                    * (x69 * x137 + theta_dot * x140 + x70 * x141 + x68 * x131
-                        - x71 * x132)
+                    * (omega_blade_3_x * j_blade_3_xy
+                        + theta_dot * (r_blade_3_yy * x31 + x33 + x34)
+                        + omega_blade_3_z * j_blade_3_yz + v_blade_3_x * h_blade_3_z
+                        - v_blade_3_z * h_blade_3_x)
+                + omega_blade_3_z
+                    * (omega_blade_3_x * j_blade_3_xz + theta_dot * j_blade_3_yz
+                        + omega_blade_3_z * j_blade_3_zz + v_blade_3_y * h_blade_3_x
+                        - v_blade_3_x * h_blade_3_y)
+                + v_blade_3_x
+                    * (v_blade_3_x * m_b + theta_dot * h_blade_3_z
+                        - omega_blade_3_z * h_blade_3_y)
+                + v_blade_3_y
+                    * (v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x
+                        - omega_blade_3_x * h_blade_3_z)
+                + v_blade_3_z
+                    * (v_blade_3_z * m_b + omega_blade_3_x * h_blade_3_y
+                        - theta_dot * h_blade_3_x)
+                + omega_blade_4_x
+                    * (omega_blade_4_x * j_blade_4_xx + theta_dot * j_blade_4_xy
+                        + omega_blade_4_z * j_blade_4_xz + v_blade_4_z * h_blade_4_y
+                        - v_blade_4_y * h_blade_4_z)
                 + theta_dot
-                    * (x69 * x140 + theta_dot * (x62 * x134 + x136 + x138) + x70 * x142
-                        + x67 * x132 - x68 * x130)
-                + x70
-                    * (x69 * x141 + theta_dot * x142 + x70 * x139 + x71 * x130
-                        - x67 * x131) + x67 * (x67 * m_b + theta_dot * x132 - x70 * x131)
-                + x71 * (x71 * m_b + x70 * x130 - x69 * x132)
-                + x68 * (x68 * m_b + x69 * x131 - theta_dot * x130)),
+                    * (omega_blade_4_x * j_blade_4_xy
+                        + theta_dot * (r_blade_4_yy * x39 + x41 + x42)
+                        + omega_blade_4_z * j_blade_4_yz + v_blade_4_x * h_blade_4_z
+                        - v_blade_4_z * h_blade_4_x)
+                + omega_blade_4_z
+                    * (omega_blade_4_x * j_blade_4_xz + theta_dot * j_blade_4_yz
+                        + omega_blade_4_z * j_blade_4_zz + v_blade_4_y * h_blade_4_x
+                        - v_blade_4_x * h_blade_4_y)
+                + v_blade_4_x
+                    * (v_blade_4_x * m_b + theta_dot * h_blade_4_z
+                        - omega_blade_4_z * h_blade_4_y)
+                + v_blade_4_y
+                    * (v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x
+                        - omega_blade_4_x * h_blade_4_z)
+                + v_blade_4_z
+                    * (v_blade_4_z * m_b + omega_blade_4_x * h_blade_4_y
+                        - theta_dot * h_blade_4_x)),
         0.5 * k_zeta
             * (zeta_1 * zeta_1 + zeta_2 * zeta_2 + zeta_3 * zeta_3 + zeta_4 * zeta_4)
             + 0.5
                 * (k_phi * phi * phi + k_theta * theta * theta
-                    - 2.0 * (-(x72 * g * cos_phi))
-                    - 2.0 * (-(g * (x78 * sin_phi + cos_phi * x79)))
-                    - 2.0 * (-(g * (sin_phi * x99 + cos_phi * x100)))
-                    - 2.0 * (-(g * (sin_phi * x115 + cos_phi * x116)))
-                    - 2.0 * (-(g * (sin_phi * x131 + cos_phi * x132)))),
+                    - 2.0 * (-(h_hub_z * g * cos_phi))
+                    - 2.0 * (-(g * (h_blade_1_y * sin_phi + cos_phi * h_blade_1_z)))
+                    - 2.0 * (-(g * (sin_phi * h_blade_2_y + cos_phi * h_blade_2_z)))
+                    - 2.0 * (-(g * (sin_phi * h_blade_3_y + cos_phi * h_blade_3_z)))
+                    - 2.0 * (-(g * (sin_phi * h_blade_4_y + cos_phi * h_blade_4_z)))),
         0.5
-            * (x9 * (x9 * x88 + x10 * x92 + (-(x11 * x79)))
-                + x10 * (x9 * x92 + x10 * x90 + x11 * x77)
-                + x11 * (x94 + x10 * x77 - x9 * x79)
-                + x9 * (x9 * x105 + x10 * x109 + (-(x11 * x100)))
-                + x10 * (x9 * x109 + x10 * x107 + x11 * x98)
-                + x11 * (x94 + x10 * x98 - x9 * x100)
-                + x9 * (x9 * x121 + x10 * x125 + (-(x11 * x116)))
-                + x10 * (x9 * x125 + x10 * x123 + x11 * x114)
-                + x11 * (x94 + x10 * x114 - x9 * x116)
-                + x9 * (x9 * x137 + x10 * x141 + (-(x11 * x132)))
-                + x10 * (x9 * x141 + x10 * x139 + x11 * x130)
-                + x11 * (x94 + x10 * x130 - x9 * x132)),
+            * (x2
+                * (x2 * j_blade_1_xx + omega_azimuth_1_z * j_blade_1_xz
+                    + (-(v_azimuth_1_y * h_blade_1_z)))
+                + omega_azimuth_1_z
+                    * (x2 * j_blade_1_xz + omega_azimuth_1_z * j_blade_1_zz
+                        + v_azimuth_1_y * h_blade_1_x)
+                + v_azimuth_1_y
+                    * (x18 + omega_azimuth_1_z * h_blade_1_x - x2 * h_blade_1_z)
+                + x2
+                    * (x2 * j_blade_2_xx + omega_azimuth_1_z * j_blade_2_xz
+                        + (-(v_azimuth_1_y * h_blade_2_z)))
+                + omega_azimuth_1_z
+                    * (x2 * j_blade_2_xz + omega_azimuth_1_z * j_blade_2_zz
+                        + v_azimuth_1_y * h_blade_2_x)
+                + v_azimuth_1_y
+                    * (x18 + omega_azimuth_1_z * h_blade_2_x - x2 * h_blade_2_z)
+                + x2
+                    * (x2 * j_blade_3_xx + omega_azimuth_1_z * j_blade_3_xz
+                        + (-(v_azimuth_1_y * h_blade_3_z)))
+                + omega_azimuth_1_z
+                    * (x2 * j_blade_3_xz + omega_azimuth_1_z * j_blade_3_zz
+                        + v_azimuth_1_y * h_blade_3_x)
+                + v_azimuth_1_y
+                    * (x18 + omega_azimuth_1_z * h_blade_3_x - x2 * h_blade_3_z)
+                + x2
+                    * (x2 * j_blade_4_xx + omega_azimuth_1_z * j_blade_4_xz
+                        + (-(v_azimuth_1_y * h_blade_4_z)))
+                + omega_azimuth_1_z
+                    * (x2 * j_blade_4_xz + omega_azimuth_1_z * j_blade_4_zz
+                        + v_azimuth_1_y * h_blade_4_x)
+                + v_azimuth_1_y
+                    * (x18 + omega_azimuth_1_z * h_blade_4_x - x2 * h_blade_4_z)),
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -1682,403 +2082,542 @@ pub fn acceleration_with(
     let Q_zeta_3 = qext[4];
     let Q_zeta_4 = qext[5];
     let (sin_phi, cos_phi) = phi.sin_cos();
-    let x1 = g * sin_phi;
-    let x2 = g * cos_phi;
+    let a_roll_frame_y = g * sin_phi;
+    let a_roll_frame_z = g * cos_phi;
     let (sin_theta, cos_theta) = theta.sin_cos();
-    let x3 = -(sin_theta);
-    let x4 = phi_dot * theta_dot;
-    let x5 = sin_theta * h;
-    let x6 = cos_theta * h;
-    let x7 = t * Omega;
-    let (sin_x18, cos_x18) = x7.sin_cos();
-    let x8 = cos_theta * cos_x18;
-    let x9 = -(cos_theta * sin_x18);
-    let x10 = x3 * cos_x18;
-    let x11 = -(x3 * sin_x18);
-    let x12 = sin_theta * x6 - cos_theta * x5;
-    let x13 = cos_theta * Omega;
-    let x14 = Omega * x12;
-    let x15 = phi_dot + sin_theta * Omega;
-    let x16 = cos_theta * theta_dot;
-    let x17 = -(sin_theta * theta_dot);
-    let x18 = Omega * x16;
-    let x19 = Omega * (-(cos_theta * phi_dot));
-    let x20 = Omega * x17;
-    let x21 = Omega * phi_dot * x12;
-    let x22 = x4 + x20;
-    let x23 = x2 + x21;
-    let x24 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x46, cos_x46) = x24.sin_cos();
-    let x25 = cos_theta * cos_x46;
-    let x26 = -(cos_theta * sin_x46);
-    let x27 = x3 * cos_x46;
-    let x28 = -(x3 * sin_x46);
-    let x29 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x56, cos_x56) = x29.sin_cos();
-    let x30 = cos_theta * cos_x56;
-    let x31 = -(cos_theta * sin_x56);
-    let x32 = x3 * cos_x56;
-    let x33 = -(x3 * sin_x56);
-    let x34 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x66, cos_x66) = x34.sin_cos();
-    let x35 = cos_theta * cos_x66;
-    let x36 = -(cos_theta * sin_x66);
-    let x37 = x3 * cos_x66;
-    let x38 = -(x3 * sin_x66);
+    // gear_pitch -> airframe: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_airframe_zx = -(sin_theta);
+    let alpha_airframe_z = phi_dot * theta_dot;
+    // mast -> hub: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_x = sin_theta * h;
+    let o_hub_z = cos_theta * h;
+    let x1 = t * Omega;
+    let (sin_x18, cos_x18) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xx = cos_theta * cos_x18;
+    let r_azimuth_1_xy = -(cos_theta * sin_x18);
+    let r_azimuth_1_zx = r_airframe_zx * cos_x18;
+    let r_azimuth_1_zy = -(r_airframe_zx * sin_x18);
+    let sl_spin_1_y = sin_theta * o_hub_z - cos_theta * o_hub_x;
+    let omega_azimuth_1_z = cos_theta * Omega;
+    let v_azimuth_1_y = Omega * sl_spin_1_y;
+    let omega_azimuth_1_x = phi_dot + sin_theta * Omega;
+    let x2 = cos_theta * theta_dot;
+    let x3 = -(sin_theta * theta_dot);
+    let alpha_azimuth_1_x = Omega * x2;
+    let alpha_azimuth_1_y = Omega * (-(cos_theta * phi_dot));
+    let x4 = Omega * x3;
+    let x5 = Omega * phi_dot * sl_spin_1_y;
+    let alpha_azimuth_1_z = alpha_airframe_z + x4;
+    let a_azimuth_1_z = a_roll_frame_z + x5;
+    let x6 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x46, cos_x46) = x6.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xx = cos_theta * cos_x46;
+    let r_azimuth_2_xy = -(cos_theta * sin_x46);
+    let r_azimuth_2_zx = r_airframe_zx * cos_x46;
+    let r_azimuth_2_zy = -(r_airframe_zx * sin_x46);
+    let x7 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x56, cos_x56) = x7.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xx = cos_theta * cos_x56;
+    let r_azimuth_3_xy = -(cos_theta * sin_x56);
+    let r_azimuth_3_zx = r_airframe_zx * cos_x56;
+    let r_azimuth_3_zy = -(r_airframe_zx * sin_x56);
+    let x8 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x66, cos_x66) = x8.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xx = cos_theta * cos_x66;
+    let r_azimuth_4_xy = -(cos_theta * sin_x66);
+    let r_azimuth_4_zx = r_airframe_zx * cos_x66;
+    let r_azimuth_4_zy = -(r_airframe_zx * sin_x66);
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x39 = x9 * cos_zeta_1 - x8 * sin_zeta_1;
-    let x40 = cos_x18 * cos_zeta_1 - sin_x18 * sin_zeta_1;
-    let x41 = x11 * cos_zeta_1 - x10 * sin_zeta_1;
-    let x42 = sin_x18 * e_h;
-    let x43 = x5 + x8 * e_h;
-    let x44 = x6 + x10 * e_h;
-    let x45 = cos_theta * x42;
-    let x46 = sin_theta * x44 - cos_theta * x43;
-    let x47 = -(sin_theta * x42);
-    let x48 = x45 * zeta_1_dot;
-    let x49 = x47 * zeta_1_dot;
-    let x50 = x15 + sin_theta * zeta_1_dot;
-    let x51 = x13 + cos_theta * zeta_1_dot;
-    let x52 = x14 + x46 * zeta_1_dot;
-    let x53 = sin_theta * x13 - cos_theta * x15;
-    let x54 = cos_theta * x14;
-    let x55 = -(sin_theta * x14);
-    let x56 = x16 * zeta_1_dot;
-    let x57 = zeta_1_dot * x53;
-    let x58 = x17 * zeta_1_dot;
-    let x59 = zeta_1_dot * (theta_dot * x47 - x13 * x46 + x54);
-    let x60 = zeta_1_dot * (x13 * x45 - x15 * x47);
-    let x61 = zeta_1_dot * (x15 * x46 - theta_dot * x45 + x55);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - r_azimuth_1_xx * sin_zeta_1;
+    let r_blade_1_yy = cos_x18 * cos_zeta_1 - sin_x18 * sin_zeta_1;
+    let r_blade_1_zy = r_azimuth_1_zy * cos_zeta_1 - r_azimuth_1_zx * sin_zeta_1;
+    let o_blade_1_y = sin_x18 * e_h;
+    let o_blade_1_x = o_hub_x + r_azimuth_1_xx * e_h;
+    let o_blade_1_z = o_hub_z + r_azimuth_1_zx * e_h;
+    let sl_lag_hinge_1_x = cos_theta * o_blade_1_y;
+    let sl_lag_hinge_1_y = sin_theta * o_blade_1_z - cos_theta * o_blade_1_x;
+    let sl_lag_hinge_1_z = -(sin_theta * o_blade_1_y);
+    let v_blade_1_x = sl_lag_hinge_1_x * zeta_1_dot;
+    let v_blade_1_z = sl_lag_hinge_1_z * zeta_1_dot;
+    let omega_blade_1_x = omega_azimuth_1_x + sin_theta * zeta_1_dot;
+    let omega_blade_1_z = omega_azimuth_1_z + cos_theta * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + sl_lag_hinge_1_y * zeta_1_dot;
+    let x9 = sin_theta * omega_azimuth_1_z - cos_theta * omega_azimuth_1_x;
+    let x10 = cos_theta * v_azimuth_1_y;
+    let x11 = -(sin_theta * v_azimuth_1_y);
+    let x12 = x2 * zeta_1_dot;
+    let x13 = zeta_1_dot * x9;
+    let x14 = x3 * zeta_1_dot;
+    let a_blade_1_x = zeta_1_dot
+        * (theta_dot * sl_lag_hinge_1_z - omega_azimuth_1_z * sl_lag_hinge_1_y + x10);
+    let x15 = zeta_1_dot
+        * (omega_azimuth_1_z * sl_lag_hinge_1_x - omega_azimuth_1_x * sl_lag_hinge_1_z);
+    let x16 = zeta_1_dot
+        * (omega_azimuth_1_x * sl_lag_hinge_1_y - theta_dot * sl_lag_hinge_1_x + x11);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x62 = x26 * cos_zeta_2 - x25 * sin_zeta_2;
-    let x63 = cos_x46 * cos_zeta_2 - sin_x46 * sin_zeta_2;
-    let x64 = x28 * cos_zeta_2 - x27 * sin_zeta_2;
-    let x65 = sin_x46 * e_h;
-    let x66 = x5 + x25 * e_h;
-    let x67 = x6 + x27 * e_h;
-    let x68 = cos_theta * x65;
-    let x69 = sin_theta * x67 - cos_theta * x66;
-    let x70 = -(sin_theta * x65);
-    let x71 = x68 * zeta_2_dot;
-    let x72 = x70 * zeta_2_dot;
-    let x73 = x15 + sin_theta * zeta_2_dot;
-    let x74 = x13 + cos_theta * zeta_2_dot;
-    let x75 = x14 + x69 * zeta_2_dot;
-    let x76 = x16 * zeta_2_dot;
-    let x77 = x53 * zeta_2_dot;
-    let x78 = x17 * zeta_2_dot;
-    let x79 = zeta_2_dot * (x54 + theta_dot * x70 - x13 * x69);
-    let x80 = zeta_2_dot * (x13 * x68 - x15 * x70);
-    let x81 = zeta_2_dot * (x55 + x15 * x69 - theta_dot * x68);
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - r_azimuth_2_xx * sin_zeta_2;
+    let r_blade_2_yy = cos_x46 * cos_zeta_2 - sin_x46 * sin_zeta_2;
+    let r_blade_2_zy = r_azimuth_2_zy * cos_zeta_2 - r_azimuth_2_zx * sin_zeta_2;
+    let o_blade_2_y = sin_x46 * e_h;
+    let o_blade_2_x = o_hub_x + r_azimuth_2_xx * e_h;
+    let o_blade_2_z = o_hub_z + r_azimuth_2_zx * e_h;
+    let sl_lag_hinge_2_x = cos_theta * o_blade_2_y;
+    let sl_lag_hinge_2_y = sin_theta * o_blade_2_z - cos_theta * o_blade_2_x;
+    let sl_lag_hinge_2_z = -(sin_theta * o_blade_2_y);
+    let v_blade_2_x = sl_lag_hinge_2_x * zeta_2_dot;
+    let v_blade_2_z = sl_lag_hinge_2_z * zeta_2_dot;
+    let omega_blade_2_x = omega_azimuth_1_x + sin_theta * zeta_2_dot;
+    let omega_blade_2_z = omega_azimuth_1_z + cos_theta * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + sl_lag_hinge_2_y * zeta_2_dot;
+    let x17 = x2 * zeta_2_dot;
+    let x18 = x9 * zeta_2_dot;
+    let x19 = x3 * zeta_2_dot;
+    let a_blade_2_x = zeta_2_dot
+        * (x10 + theta_dot * sl_lag_hinge_2_z - omega_azimuth_1_z * sl_lag_hinge_2_y);
+    let x20 = zeta_2_dot
+        * (omega_azimuth_1_z * sl_lag_hinge_2_x - omega_azimuth_1_x * sl_lag_hinge_2_z);
+    let x21 = zeta_2_dot
+        * (x11 + omega_azimuth_1_x * sl_lag_hinge_2_y - theta_dot * sl_lag_hinge_2_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x82 = x31 * cos_zeta_3 - x30 * sin_zeta_3;
-    let x83 = cos_x56 * cos_zeta_3 - sin_x56 * sin_zeta_3;
-    let x84 = x33 * cos_zeta_3 - x32 * sin_zeta_3;
-    let x85 = sin_x56 * e_h;
-    let x86 = x5 + x30 * e_h;
-    let x87 = x6 + x32 * e_h;
-    let x88 = cos_theta * x85;
-    let x89 = sin_theta * x87 - cos_theta * x86;
-    let x90 = -(sin_theta * x85);
-    let x91 = x88 * zeta_3_dot;
-    let x92 = x90 * zeta_3_dot;
-    let x93 = x15 + sin_theta * zeta_3_dot;
-    let x94 = x13 + cos_theta * zeta_3_dot;
-    let x95 = x14 + x89 * zeta_3_dot;
-    let x96 = x16 * zeta_3_dot;
-    let x97 = x53 * zeta_3_dot;
-    let x98 = x17 * zeta_3_dot;
-    let x99 = zeta_3_dot * (x54 + theta_dot * x90 - x13 * x89);
-    let x100 = zeta_3_dot * (x13 * x88 - x15 * x90);
-    let x101 = zeta_3_dot * (x55 + x15 * x89 - theta_dot * x88);
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - r_azimuth_3_xx * sin_zeta_3;
+    let r_blade_3_yy = cos_x56 * cos_zeta_3 - sin_x56 * sin_zeta_3;
+    let r_blade_3_zy = r_azimuth_3_zy * cos_zeta_3 - r_azimuth_3_zx * sin_zeta_3;
+    let o_blade_3_y = sin_x56 * e_h;
+    let o_blade_3_x = o_hub_x + r_azimuth_3_xx * e_h;
+    let o_blade_3_z = o_hub_z + r_azimuth_3_zx * e_h;
+    let sl_lag_hinge_3_x = cos_theta * o_blade_3_y;
+    let sl_lag_hinge_3_y = sin_theta * o_blade_3_z - cos_theta * o_blade_3_x;
+    let sl_lag_hinge_3_z = -(sin_theta * o_blade_3_y);
+    let v_blade_3_x = sl_lag_hinge_3_x * zeta_3_dot;
+    let v_blade_3_z = sl_lag_hinge_3_z * zeta_3_dot;
+    let omega_blade_3_x = omega_azimuth_1_x + sin_theta * zeta_3_dot;
+    let omega_blade_3_z = omega_azimuth_1_z + cos_theta * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + sl_lag_hinge_3_y * zeta_3_dot;
+    let x22 = x2 * zeta_3_dot;
+    let x23 = x9 * zeta_3_dot;
+    let x24 = x3 * zeta_3_dot;
+    let a_blade_3_x = zeta_3_dot
+        * (x10 + theta_dot * sl_lag_hinge_3_z - omega_azimuth_1_z * sl_lag_hinge_3_y);
+    let x25 = zeta_3_dot
+        * (omega_azimuth_1_z * sl_lag_hinge_3_x - omega_azimuth_1_x * sl_lag_hinge_3_z);
+    let x26 = zeta_3_dot
+        * (x11 + omega_azimuth_1_x * sl_lag_hinge_3_y - theta_dot * sl_lag_hinge_3_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x102 = x36 * cos_zeta_4 - x35 * sin_zeta_4;
-    let x103 = cos_x66 * cos_zeta_4 - sin_x66 * sin_zeta_4;
-    let x104 = x38 * cos_zeta_4 - x37 * sin_zeta_4;
-    let x105 = sin_x66 * e_h;
-    let x106 = x5 + x35 * e_h;
-    let x107 = x6 + x37 * e_h;
-    let x108 = cos_theta * x105;
-    let x109 = sin_theta * x107 - cos_theta * x106;
-    let x110 = -(sin_theta * x105);
-    let x111 = x108 * zeta_4_dot;
-    let x112 = x110 * zeta_4_dot;
-    let x113 = x15 + sin_theta * zeta_4_dot;
-    let x114 = x13 + cos_theta * zeta_4_dot;
-    let x115 = x14 + x109 * zeta_4_dot;
-    let x116 = x16 * zeta_4_dot;
-    let x117 = x53 * zeta_4_dot;
-    let x118 = x17 * zeta_4_dot;
-    let x119 = zeta_4_dot * (x54 + theta_dot * x110 - x13 * x109);
-    let x120 = zeta_4_dot * (x13 * x108 - x15 * x110);
-    let x121 = zeta_4_dot * (x55 + x15 * x109 - theta_dot * x108);
-    let x122 = cos_theta * I_xx;
-    let x123 = sin_theta * I_zz;
-    let x124 = x3 * x122 + cos_theta * x123;
-    let x125 = phi_dot * x124;
-    let x126 = x5 * m_h;
-    let x127 = x6 * m_h;
-    let x128 = x6 * x127;
-    let x129 = -(x6 * x126);
-    let x130 = phi_dot * x129;
-    let x131 = x43 + (x8 * cos_zeta_1 + x9 * sin_zeta_1) * k0;
-    let x132 = x42 + (sin_x18 * cos_zeta_1 + cos_x18 * sin_zeta_1) * k0;
-    let x133 = x44 + (x10 * cos_zeta_1 + x11 * sin_zeta_1) * k0;
-    let x134 = x131 * m_b;
-    let x135 = x132 * m_b;
-    let x136 = x133 * m_b;
-    let x137 = x39 * k1;
-    let x138 = sin_theta * k1;
-    let x139 = x40 * k1;
-    let x140 = sin_theta * x138;
-    let x141 = cos_theta * cos_theta * k1;
-    let x142 = cos_theta * x138;
-    let x143 = x132 * x135;
-    let x144 = x133 * x136;
-    let x145 = x39 * x137 + x140 + x143 + x144;
-    let x146 = x131 * x134;
-    let x147 = x40 * x139 + x144 + x146;
-    let x148 = x41 * x41 * k1 + x141 + x143 + x146;
-    let x149 = x40 * x137 - x132 * x134;
-    let x150 = x41 * x137 + x142 - x133 * x134;
-    let x151 = x41 * x139 - x133 * x135;
-    let x152 = x50 * x145 + theta_dot * x149 + x51 * x150 + x49 * x135 - x52 * x136;
-    let x153 = x50 * x149 + theta_dot * x147 + x51 * x151 + x48 * x136 - x49 * x134;
-    let x154 = x50 * x150 + theta_dot * x151 + x51 * x148 + x52 * x134 - x48 * x135;
-    let x155 = x48 * m_b + theta_dot * x136 - x51 * x135;
-    let x156 = x52 * m_b + x51 * x134 - x50 * x136;
-    let x157 = x49 * m_b + x50 * x135 - theta_dot * x134;
-    let x158 = theta_dot * x154 - x51 * x153 + x52 * x157 - x49 * x156;
-    let x159 = x66 + (x25 * cos_zeta_2 + x26 * sin_zeta_2) * k0;
-    let x160 = x65 + (sin_x46 * cos_zeta_2 + cos_x46 * sin_zeta_2) * k0;
-    let x161 = x67 + (x27 * cos_zeta_2 + x28 * sin_zeta_2) * k0;
-    let x162 = m_b * x159;
-    let x163 = m_b * x160;
-    let x164 = m_b * x161;
-    let x165 = x62 * k1;
-    let x166 = x63 * k1;
-    let x167 = x160 * x163;
-    let x168 = x161 * x164;
-    let x169 = x140 + x62 * x165 + x167 + x168;
-    let x170 = x159 * x162;
-    let x171 = x63 * x166 + x168 + x170;
-    let x172 = x141 + x64 * x64 * k1 + x167 + x170;
-    let x173 = x63 * x165 - x160 * x162;
-    let x174 = x142 + x64 * x165 - x161 * x162;
-    let x175 = x64 * x166 - x161 * x163;
-    let x176 = x73 * x169 + theta_dot * x173 + x74 * x174 + x72 * x163 - x75 * x164;
-    let x177 = x73 * x173 + theta_dot * x171 + x74 * x175 + x71 * x164 - x72 * x162;
-    let x178 = x73 * x174 + theta_dot * x175 + x74 * x172 + x75 * x162 - x71 * x163;
-    let x179 = x71 * m_b + theta_dot * x164 - x74 * x163;
-    let x180 = x75 * m_b + x74 * x162 - x73 * x164;
-    let x181 = x72 * m_b + x73 * x163 - theta_dot * x162;
-    let x182 = theta_dot * x178 - x74 * x177 + x75 * x181 - x72 * x180;
-    let x183 = x86 + (x30 * cos_zeta_3 + x31 * sin_zeta_3) * k0;
-    let x184 = x85 + (sin_x56 * cos_zeta_3 + cos_x56 * sin_zeta_3) * k0;
-    let x185 = x87 + (x32 * cos_zeta_3 + x33 * sin_zeta_3) * k0;
-    let x186 = m_b * x183;
-    let x187 = m_b * x184;
-    let x188 = m_b * x185;
-    let x189 = x82 * k1;
-    let x190 = x83 * k1;
-    let x191 = x184 * x187;
-    let x192 = x185 * x188;
-    let x193 = x140 + x82 * x189 + x191 + x192;
-    let x194 = x183 * x186;
-    let x195 = x83 * x190 + x192 + x194;
-    let x196 = x141 + x84 * x84 * k1 + x191 + x194;
-    let x197 = x83 * x189 - x184 * x186;
-    let x198 = x142 + x84 * x189 - x185 * x186;
-    let x199 = x84 * x190 - x185 * x187;
-    let x200 = x93 * x193 + theta_dot * x197 + x94 * x198 + x92 * x187 - x95 * x188;
-    let x201 = x93 * x197 + theta_dot * x195 + x94 * x199 + x91 * x188 - x92 * x186;
-    let x202 = x93 * x198 + theta_dot * x199 + x94 * x196 + x95 * x186 - x91 * x187;
-    let x203 = x91 * m_b + theta_dot * x188 - x94 * x187;
-    let x204 = x95 * m_b + x94 * x186 - x93 * x188;
-    let x205 = x92 * m_b + x93 * x187 - theta_dot * x186;
-    let x206 = theta_dot * x202 - x94 * x201 + x95 * x205 - x92 * x204;
-    let x207 = x106 + (x35 * cos_zeta_4 + x36 * sin_zeta_4) * k0;
-    let x208 = x105 + (sin_x66 * cos_zeta_4 + cos_x66 * sin_zeta_4) * k0;
-    let x209 = x107 + (x37 * cos_zeta_4 + x38 * sin_zeta_4) * k0;
-    let x210 = m_b * x207;
-    let x211 = m_b * x208;
-    let x212 = m_b * x209;
-    let x213 = x102 * k1;
-    let x214 = x103 * k1;
-    let x215 = x208 * x211;
-    let x216 = x209 * x212;
-    let x217 = x140 + x102 * x213 + x215 + x216;
-    let x218 = x207 * x210;
-    let x219 = x103 * x214 + x216 + x218;
-    let x220 = x141 + x104 * x104 * k1 + x215 + x218;
-    let x221 = x103 * x213 - x208 * x210;
-    let x222 = x142 + x104 * x213 - x209 * x210;
-    let x223 = x104 * x214 - x209 * x211;
-    let x224 = x113 * x217 + theta_dot * x221 + x114 * x222 + x112 * x211 - x115 * x212;
-    let x225 = x113 * x221 + theta_dot * x219 + x114 * x223 + x111 * x212 - x112 * x210;
-    let x226 = x113 * x222 + theta_dot * x223 + x114 * x220 + x115 * x210 - x111 * x211;
-    let x227 = x111 * m_b + theta_dot * x212 - x114 * x211;
-    let x228 = x115 * m_b + x114 * x210 - x113 * x212;
-    let x229 = x112 * m_b + x113 * x211 - theta_dot * x210;
-    let x230 = theta_dot * x226 - x114 * x225 + x115 * x229 - x112 * x228;
-    let x231 = sin_theta * x217 + cos_theta * x222 + x110 * x211 - x109 * x212;
-    let x232 = sin_theta * x221 + cos_theta * x223 + x108 * x212 - x110 * x210;
-    let x233 = sin_theta * x222 + cos_theta * x220 + x109 * x210 - x108 * x211;
-    let x234 = x108 * m_b - cos_theta * x211;
-    let x235 = cos_theta * x210 + x109 * m_b - sin_theta * x212;
-    let x236 = sin_theta * x211 + x110 * m_b;
-    let x237 = 1.0
-        / (sin_theta * x231 + cos_theta * x233 + x108 * x234 + x109 * x235
-            + x110 * x236);
-    let x238 = Q_zeta_4
-        - (sin_theta * x230
-            + cos_theta * (x113 * x225 - theta_dot * x224 + x111 * x228 - x115 * x227)
-            + x108 * (theta_dot * x229 - x114 * x228)
-            + x109 * (x114 * x227 - x113 * x229)
-            + x110 * (x113 * x228 - theta_dot * x227)) - zeta_4 * k_zeta
-        - zeta_4_dot * k7;
-    let x239 = x217 - x237 * x231 * x231;
-    let x240 = x221 - x231 * x232 * x237;
-    let x241 = x222 - x231 * x233 * x237;
-    let x242 = -((x212 + x231 * x235 * x237));
-    let x243 = x211 - x231 * x236 * x237;
-    let x244 = x219 - x237 * x232 * x232;
-    let x245 = x223 - x232 * x233 * x237;
-    let x246 = -(x232 * x235 * x237);
-    let x247 = -((x210 + x232 * x236 * x237));
-    let x248 = x237 * x238;
-    let x249 = sin_theta * x193 + cos_theta * x198 + x90 * x187 - x89 * x188;
-    let x250 = sin_theta * x197 + cos_theta * x199 + x88 * x188 - x90 * x186;
-    let x251 = sin_theta * x198 + cos_theta * x196 + x89 * x186 - x88 * x187;
-    let x252 = x88 * m_b - cos_theta * x187;
-    let x253 = cos_theta * x186 + x89 * m_b - sin_theta * x188;
-    let x254 = sin_theta * x187 + x90 * m_b;
-    let x255 = 1.0
-        / (sin_theta * x249 + cos_theta * x251 + x88 * x252 + x89 * x253 + x90 * x254);
-    let x256 = Q_zeta_3
-        - (sin_theta * x206
-            + cos_theta * (x93 * x201 - theta_dot * x200 + x91 * x204 - x95 * x203)
-            + x88 * (theta_dot * x205 - x94 * x204) + x89 * (x94 * x203 - x93 * x205)
-            + x90 * (x93 * x204 - theta_dot * x203)) - zeta_3 * k_zeta - zeta_3_dot * k8;
-    let x257 = x193 - x255 * x249 * x249;
-    let x258 = x197 - x249 * x250 * x255;
-    let x259 = x198 - x249 * x251 * x255;
-    let x260 = -((x188 + x249 * x253 * x255));
-    let x261 = x187 - x249 * x254 * x255;
-    let x262 = x195 - x255 * x250 * x250;
-    let x263 = x199 - x250 * x251 * x255;
-    let x264 = -(x250 * x253 * x255);
-    let x265 = -((x186 + x250 * x254 * x255));
-    let x266 = x255 * x256;
-    let x267 = sin_theta * x169 + cos_theta * x174 + x70 * x163 - x69 * x164;
-    let x268 = sin_theta * x173 + cos_theta * x175 + x68 * x164 - x70 * x162;
-    let x269 = sin_theta * x174 + cos_theta * x172 + x69 * x162 - x68 * x163;
-    let x270 = x68 * m_b - cos_theta * x163;
-    let x271 = cos_theta * x162 + x69 * m_b - sin_theta * x164;
-    let x272 = sin_theta * x163 + x70 * m_b;
-    let x273 = 1.0
-        / (sin_theta * x267 + cos_theta * x269 + x68 * x270 + x69 * x271 + x70 * x272);
-    let x274 = Q_zeta_2
-        - (sin_theta * x182
-            + cos_theta * (x73 * x177 - theta_dot * x176 + x71 * x180 - x75 * x179)
-            + x68 * (theta_dot * x181 - x74 * x180) + x69 * (x74 * x179 - x73 * x181)
-            + x70 * (x73 * x180 - theta_dot * x179)) - zeta_2 * k_zeta - zeta_2_dot * k9;
-    let x275 = x169 - x273 * x267 * x267;
-    let x276 = x173 - x267 * x268 * x273;
-    let x277 = x174 - x267 * x269 * x273;
-    let x278 = -((x164 + x267 * x271 * x273));
-    let x279 = x163 - x267 * x272 * x273;
-    let x280 = x171 - x273 * x268 * x268;
-    let x281 = x175 - x268 * x269 * x273;
-    let x282 = -(x268 * x271 * x273);
-    let x283 = -((x162 + x268 * x272 * x273));
-    let x284 = x273 * x274;
-    let x285 = sin_theta * x145 + cos_theta * x150 + x47 * x135 - x46 * x136;
-    let x286 = sin_theta * x149 + cos_theta * x151 + x45 * x136 - x47 * x134;
-    let x287 = sin_theta * x150 + cos_theta * x148 + x46 * x134 - x45 * x135;
-    let x288 = x45 * m_b - cos_theta * x135;
-    let x289 = cos_theta * x134 + x46 * m_b - sin_theta * x136;
-    let x290 = sin_theta * x135 + x47 * m_b;
-    let x291 = 1.0
-        / (sin_theta * x285 + cos_theta * x287 + x45 * x288 + x46 * x289 + x47 * x290);
-    let x292 = Q_zeta_1
-        - (sin_theta * x158
-            + cos_theta * (x50 * x153 - theta_dot * x152 + x48 * x156 - x52 * x155)
-            + x45 * (theta_dot * x157 - x51 * x156) + x46 * (x51 * x155 - x50 * x157)
-            + x47 * (x50 * x156 - theta_dot * x155)) - zeta_1 * k_zeta
-        - zeta_1_dot * k10;
-    let x293 = x145 - x291 * x285 * x285;
-    let x294 = x149 - x285 * x286 * x291;
-    let x295 = x150 - x285 * x287 * x291;
-    let x296 = -((x136 + x285 * x289 * x291));
-    let x297 = x135 - x285 * x290 * x291;
-    let x298 = x147 - x291 * x286 * x286;
-    let x299 = x151 - x286 * x287 * x291;
-    let x300 = -(x286 * x289 * x291);
-    let x301 = -((x134 + x286 * x290 * x291));
-    let x302 = x291 * x292;
-    let x303 = x294 + x276 + x240 + x258;
-    let x304 = x299 + x281 + x245 + x263;
-    let x305 = x300 + x282 + x246 + x264;
-    let x306 = x301 + x283 + x265 + x247 - x126;
-    let x307 = 1.0 / (x298 + x280 + x262 + x128 + x5 * x126 + x244 + I_yy);
-    let x308 = Q_theta
-        - ((-(phi_dot * x125)) + (-(phi_dot * x130)) + x232 * x248 + x114 * x224
-            - x113 * x226 + x112 * x227 - x111 * x229 + x116 * x240 + x117 * x244
-            + x118 * x245 + x119 * (x212 - x232 * x234 * x237) + x120 * x246
-            + x121 * x247 + x18 * x240 + x19 * x244 + x20 * x245 + x21 * x247
-            + x250 * x266 + x94 * x200 - x93 * x202 + x92 * x203 - x91 * x205
-            + x96 * x258 + x97 * x262 + x98 * x263 + x99 * (x188 - x250 * x252 * x255)
-            + x100 * x264 + x101 * x265 + x18 * x258 + x19 * x262 + x20 * x263
-            + x21 * x265 + x268 * x284 + x74 * x176 - x73 * x178 + x72 * x179
-            - x71 * x181 + x76 * x276 + x77 * x280 + x78 * x281
-            + x79 * (x164 - x268 * x270 * x273) + x80 * x282 + x81 * x283 + x18 * x276
-            + x19 * x280 + x20 * x281 + x21 * x283 + x286 * x302 + x51 * x152
-            - x50 * x154 + x49 * x155 - x48 * x157 + x56 * x294 + x57 * x298 + x58 * x299
-            + x59 * (x136 - x286 * x288 * x291) + x60 * x300 + x61 * x301 + x18 * x294
-            + x19 * x298 + x20 * x299 + x21 * x301) - theta * k_theta
-        - theta_dot * c_theta;
-    let x309 = (1.0
-        / (cos_theta * x122 + sin_theta * x123 + x293 + x275 + x257 + x128 + x239
-            - x307 * x303 * x303))
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - r_azimuth_4_xx * sin_zeta_4;
+    let r_blade_4_yy = cos_x66 * cos_zeta_4 - sin_x66 * sin_zeta_4;
+    let r_blade_4_zy = r_azimuth_4_zy * cos_zeta_4 - r_azimuth_4_zx * sin_zeta_4;
+    let o_blade_4_y = sin_x66 * e_h;
+    let o_blade_4_x = o_hub_x + r_azimuth_4_xx * e_h;
+    let o_blade_4_z = o_hub_z + r_azimuth_4_zx * e_h;
+    let sl_lag_hinge_4_x = cos_theta * o_blade_4_y;
+    let sl_lag_hinge_4_y = sin_theta * o_blade_4_z - cos_theta * o_blade_4_x;
+    let sl_lag_hinge_4_z = -(sin_theta * o_blade_4_y);
+    let v_blade_4_x = sl_lag_hinge_4_x * zeta_4_dot;
+    let v_blade_4_z = sl_lag_hinge_4_z * zeta_4_dot;
+    let omega_blade_4_x = omega_azimuth_1_x + sin_theta * zeta_4_dot;
+    let omega_blade_4_z = omega_azimuth_1_z + cos_theta * zeta_4_dot;
+    let v_blade_4_y = v_azimuth_1_y + sl_lag_hinge_4_y * zeta_4_dot;
+    let x27 = x2 * zeta_4_dot;
+    let x28 = x9 * zeta_4_dot;
+    let x29 = x3 * zeta_4_dot;
+    let a_blade_4_x = zeta_4_dot
+        * (x10 + theta_dot * sl_lag_hinge_4_z - omega_azimuth_1_z * sl_lag_hinge_4_y);
+    let x30 = zeta_4_dot
+        * (omega_azimuth_1_z * sl_lag_hinge_4_x - omega_azimuth_1_x * sl_lag_hinge_4_z);
+    let x31 = zeta_4_dot
+        * (x11 + omega_azimuth_1_x * sl_lag_hinge_4_y - theta_dot * sl_lag_hinge_4_x);
+    // airframe: inertia, forces, energy
+    let x32 = cos_theta * I_xx;
+    let x33 = sin_theta * I_zz;
+    let j_airframe_xz = r_airframe_zx * x32 + cos_theta * x33;
+    let x34 = phi_dot * j_airframe_xz;
+    // hub: inertia, forces, energy
+    let h_hub_x = o_hub_x * m_h;
+    let h_hub_z = o_hub_z * m_h;
+    let j_hub_xx = o_hub_z * h_hub_z;
+    let j_hub_xz = -(o_hub_z * h_hub_x);
+    let x35 = phi_dot * j_hub_xz;
+    // blade_1: inertia, forces, energy
+    let x36 = o_blade_1_x
+        + (r_azimuth_1_xx * cos_zeta_1 + r_azimuth_1_xy * sin_zeta_1) * k0;
+    let x37 = o_blade_1_y + (sin_x18 * cos_zeta_1 + cos_x18 * sin_zeta_1) * k0;
+    let x38 = o_blade_1_z
+        + (r_azimuth_1_zx * cos_zeta_1 + r_azimuth_1_zy * sin_zeta_1) * k0;
+    let h_blade_1_x = x36 * m_b;
+    let h_blade_1_y = x37 * m_b;
+    let h_blade_1_z = x38 * m_b;
+    let x39 = r_blade_1_xy * k1;
+    let x40 = sin_theta * k1;
+    let x41 = r_blade_1_yy * k1;
+    let x42 = sin_theta * x40;
+    let x43 = cos_theta * cos_theta * k1;
+    let x44 = cos_theta * x40;
+    let x45 = x37 * h_blade_1_y;
+    let x46 = x38 * h_blade_1_z;
+    let j_blade_1_xx = r_blade_1_xy * x39 + x42 + x45 + x46;
+    let x47 = x36 * h_blade_1_x;
+    let j_blade_1_yy = r_blade_1_yy * x41 + x46 + x47;
+    let j_blade_1_zz = r_blade_1_zy * r_blade_1_zy * k1 + x43 + x45 + x47;
+    let j_blade_1_xy = r_blade_1_yy * x39 - x37 * h_blade_1_x;
+    let j_blade_1_xz = r_blade_1_zy * x39 + x44 - x38 * h_blade_1_x;
+    let j_blade_1_yz = r_blade_1_zy * x41 - x38 * h_blade_1_y;
+    let x48 = omega_blade_1_x * j_blade_1_xx + theta_dot * j_blade_1_xy
+        + omega_blade_1_z * j_blade_1_xz + v_blade_1_z * h_blade_1_y
+        - v_blade_1_y * h_blade_1_z;
+    let x49 = omega_blade_1_x * j_blade_1_xy + theta_dot * j_blade_1_yy
+        + omega_blade_1_z * j_blade_1_yz + v_blade_1_x * h_blade_1_z
+        - v_blade_1_z * h_blade_1_x;
+    let x50 = omega_blade_1_x * j_blade_1_xz + theta_dot * j_blade_1_yz
+        + omega_blade_1_z * j_blade_1_zz + v_blade_1_y * h_blade_1_x
+        - v_blade_1_x * h_blade_1_y;
+    let x51 = v_blade_1_x * m_b + theta_dot * h_blade_1_z
+        - omega_blade_1_z * h_blade_1_y;
+    let x52 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x
+        - omega_blade_1_x * h_blade_1_z;
+    let x53 = v_blade_1_z * m_b + omega_blade_1_x * h_blade_1_y
+        - theta_dot * h_blade_1_x;
+    let x54 = theta_dot * x50 - omega_blade_1_z * x49 + v_blade_1_y * x53
+        - v_blade_1_z * x52;
+    // blade_2: inertia, forces, energy
+    let x55 = o_blade_2_x
+        + (r_azimuth_2_xx * cos_zeta_2 + r_azimuth_2_xy * sin_zeta_2) * k0;
+    let x56 = o_blade_2_y + (sin_x46 * cos_zeta_2 + cos_x46 * sin_zeta_2) * k0;
+    let x57 = o_blade_2_z
+        + (r_azimuth_2_zx * cos_zeta_2 + r_azimuth_2_zy * sin_zeta_2) * k0;
+    let h_blade_2_x = m_b * x55;
+    let h_blade_2_y = m_b * x56;
+    let h_blade_2_z = m_b * x57;
+    let x58 = r_blade_2_xy * k1;
+    let x59 = r_blade_2_yy * k1;
+    let x60 = x56 * h_blade_2_y;
+    let x61 = x57 * h_blade_2_z;
+    let j_blade_2_xx = x42 + r_blade_2_xy * x58 + x60 + x61;
+    let x62 = x55 * h_blade_2_x;
+    let j_blade_2_yy = r_blade_2_yy * x59 + x61 + x62;
+    let j_blade_2_zz = x43 + r_blade_2_zy * r_blade_2_zy * k1 + x60 + x62;
+    let j_blade_2_xy = r_blade_2_yy * x58 - x56 * h_blade_2_x;
+    let j_blade_2_xz = x44 + r_blade_2_zy * x58 - x57 * h_blade_2_x;
+    let j_blade_2_yz = r_blade_2_zy * x59 - x57 * h_blade_2_y;
+    let x63 = omega_blade_2_x * j_blade_2_xx + theta_dot * j_blade_2_xy
+        + omega_blade_2_z * j_blade_2_xz + v_blade_2_z * h_blade_2_y
+        - v_blade_2_y * h_blade_2_z;
+    let x64 = omega_blade_2_x * j_blade_2_xy + theta_dot * j_blade_2_yy
+        + omega_blade_2_z * j_blade_2_yz + v_blade_2_x * h_blade_2_z
+        - v_blade_2_z * h_blade_2_x;
+    let x65 = omega_blade_2_x * j_blade_2_xz + theta_dot * j_blade_2_yz
+        + omega_blade_2_z * j_blade_2_zz + v_blade_2_y * h_blade_2_x
+        - v_blade_2_x * h_blade_2_y;
+    let x66 = v_blade_2_x * m_b + theta_dot * h_blade_2_z
+        - omega_blade_2_z * h_blade_2_y;
+    let x67 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x
+        - omega_blade_2_x * h_blade_2_z;
+    let x68 = v_blade_2_z * m_b + omega_blade_2_x * h_blade_2_y
+        - theta_dot * h_blade_2_x;
+    let x69 = theta_dot * x65 - omega_blade_2_z * x64 + v_blade_2_y * x68
+        - v_blade_2_z * x67;
+    // blade_3: inertia, forces, energy
+    let x70 = o_blade_3_x
+        + (r_azimuth_3_xx * cos_zeta_3 + r_azimuth_3_xy * sin_zeta_3) * k0;
+    let x71 = o_blade_3_y + (sin_x56 * cos_zeta_3 + cos_x56 * sin_zeta_3) * k0;
+    let x72 = o_blade_3_z
+        + (r_azimuth_3_zx * cos_zeta_3 + r_azimuth_3_zy * sin_zeta_3) * k0;
+    let h_blade_3_x = m_b * x70;
+    let h_blade_3_y = m_b * x71;
+    let h_blade_3_z = m_b * x72;
+    let x73 = r_blade_3_xy * k1;
+    let x74 = r_blade_3_yy * k1;
+    let x75 = x71 * h_blade_3_y;
+    let x76 = x72 * h_blade_3_z;
+    let j_blade_3_xx = x42 + r_blade_3_xy * x73 + x75 + x76;
+    let x77 = x70 * h_blade_3_x;
+    let j_blade_3_yy = r_blade_3_yy * x74 + x76 + x77;
+    let j_blade_3_zz = x43 + r_blade_3_zy * r_blade_3_zy * k1 + x75 + x77;
+    let j_blade_3_xy = r_blade_3_yy * x73 - x71 * h_blade_3_x;
+    let j_blade_3_xz = x44 + r_blade_3_zy * x73 - x72 * h_blade_3_x;
+    let j_blade_3_yz = r_blade_3_zy * x74 - x72 * h_blade_3_y;
+    let x78 = omega_blade_3_x * j_blade_3_xx + theta_dot * j_blade_3_xy
+        + omega_blade_3_z * j_blade_3_xz + v_blade_3_z * h_blade_3_y
+        - v_blade_3_y * h_blade_3_z;
+    let x79 = omega_blade_3_x * j_blade_3_xy + theta_dot * j_blade_3_yy
+        + omega_blade_3_z * j_blade_3_yz + v_blade_3_x * h_blade_3_z
+        - v_blade_3_z * h_blade_3_x;
+    let x80 = omega_blade_3_x * j_blade_3_xz + theta_dot * j_blade_3_yz
+        + omega_blade_3_z * j_blade_3_zz + v_blade_3_y * h_blade_3_x
+        - v_blade_3_x * h_blade_3_y;
+    let x81 = v_blade_3_x * m_b + theta_dot * h_blade_3_z
+        - omega_blade_3_z * h_blade_3_y;
+    let x82 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x
+        - omega_blade_3_x * h_blade_3_z;
+    let x83 = v_blade_3_z * m_b + omega_blade_3_x * h_blade_3_y
+        - theta_dot * h_blade_3_x;
+    let x84 = theta_dot * x80 - omega_blade_3_z * x79 + v_blade_3_y * x83
+        - v_blade_3_z * x82;
+    // blade_4: inertia, forces, energy
+    let x85 = o_blade_4_x
+        + (r_azimuth_4_xx * cos_zeta_4 + r_azimuth_4_xy * sin_zeta_4) * k0;
+    let x86 = o_blade_4_y + (sin_x66 * cos_zeta_4 + cos_x66 * sin_zeta_4) * k0;
+    let x87 = o_blade_4_z
+        + (r_azimuth_4_zx * cos_zeta_4 + r_azimuth_4_zy * sin_zeta_4) * k0;
+    let h_blade_4_x = m_b * x85;
+    let h_blade_4_y = m_b * x86;
+    let h_blade_4_z = m_b * x87;
+    let x88 = r_blade_4_xy * k1;
+    let x89 = r_blade_4_yy * k1;
+    let x90 = x86 * h_blade_4_y;
+    let x91 = x87 * h_blade_4_z;
+    let j_blade_4_xx = x42 + r_blade_4_xy * x88 + x90 + x91;
+    let x92 = x85 * h_blade_4_x;
+    let j_blade_4_yy = r_blade_4_yy * x89 + x91 + x92;
+    let j_blade_4_zz = x43 + r_blade_4_zy * r_blade_4_zy * k1 + x90 + x92;
+    let j_blade_4_xy = r_blade_4_yy * x88 - x86 * h_blade_4_x;
+    let j_blade_4_xz = x44 + r_blade_4_zy * x88 - x87 * h_blade_4_x;
+    let j_blade_4_yz = r_blade_4_zy * x89 - x87 * h_blade_4_y;
+    let x93 = omega_blade_4_x * j_blade_4_xx + theta_dot * j_blade_4_xy
+        + omega_blade_4_z * j_blade_4_xz + v_blade_4_z * h_blade_4_y
+        - v_blade_4_y * h_blade_4_z;
+    let x94 = omega_blade_4_x * j_blade_4_xy + theta_dot * j_blade_4_yy
+        + omega_blade_4_z * j_blade_4_yz + v_blade_4_x * h_blade_4_z
+        - v_blade_4_z * h_blade_4_x;
+    let x95 = omega_blade_4_x * j_blade_4_xz + theta_dot * j_blade_4_yz
+        + omega_blade_4_z * j_blade_4_zz + v_blade_4_y * h_blade_4_x
+        - v_blade_4_x * h_blade_4_y;
+    let x96 = v_blade_4_x * m_b + theta_dot * h_blade_4_z
+        - omega_blade_4_z * h_blade_4_y;
+    let x97 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x
+        - omega_blade_4_x * h_blade_4_z;
+    let x98 = v_blade_4_z * m_b + omega_blade_4_x * h_blade_4_y
+        - theta_dot * h_blade_4_x;
+    let x99 = theta_dot * x95 - omega_blade_4_z * x94 + v_blade_4_y * x98
+        - v_blade_4_z * x97;
+    // lag_hinge_4 -> blade_4: articulated inertia and bias force
+    let x100 = sin_theta * j_blade_4_xx + cos_theta * j_blade_4_xz
+        + sl_lag_hinge_4_z * h_blade_4_y - sl_lag_hinge_4_y * h_blade_4_z;
+    let x101 = sin_theta * j_blade_4_xy + cos_theta * j_blade_4_yz
+        + sl_lag_hinge_4_x * h_blade_4_z - sl_lag_hinge_4_z * h_blade_4_x;
+    let x102 = sin_theta * j_blade_4_xz + cos_theta * j_blade_4_zz
+        + sl_lag_hinge_4_y * h_blade_4_x - sl_lag_hinge_4_x * h_blade_4_y;
+    let x103 = sl_lag_hinge_4_x * m_b - cos_theta * h_blade_4_y;
+    let x104 = cos_theta * h_blade_4_x + sl_lag_hinge_4_y * m_b
+        - sin_theta * h_blade_4_z;
+    let x105 = sin_theta * h_blade_4_y + sl_lag_hinge_4_z * m_b;
+    let inv_d_lag_hinge_4 = 1.0
+        / (sin_theta * x100 + cos_theta * x102 + sl_lag_hinge_4_x * x103
+            + sl_lag_hinge_4_y * x104 + sl_lag_hinge_4_z * x105);
+    let u_lag_hinge_4 = Q_zeta_4
+        - (sin_theta * x99
+            + cos_theta
+                * (omega_blade_4_x * x94 - theta_dot * x93 + v_blade_4_x * x97
+                    - v_blade_4_y * x96)
+            + sl_lag_hinge_4_x * (theta_dot * x98 - omega_blade_4_z * x97)
+            + sl_lag_hinge_4_y * (omega_blade_4_z * x96 - omega_blade_4_x * x98)
+            + sl_lag_hinge_4_z * (omega_blade_4_x * x97 - theta_dot * x96))
+        - zeta_4 * k_zeta - zeta_4_dot * k7;
+    let x106 = j_blade_4_xx - inv_d_lag_hinge_4 * x100 * x100;
+    let x107 = j_blade_4_xy - x100 * x101 * inv_d_lag_hinge_4;
+    let x108 = j_blade_4_xz - x100 * x102 * inv_d_lag_hinge_4;
+    let x109 = -((h_blade_4_z + x100 * x104 * inv_d_lag_hinge_4));
+    let x110 = h_blade_4_y - x100 * x105 * inv_d_lag_hinge_4;
+    let x111 = j_blade_4_yy - inv_d_lag_hinge_4 * x101 * x101;
+    let x112 = j_blade_4_yz - x101 * x102 * inv_d_lag_hinge_4;
+    let x113 = -(x101 * x104 * inv_d_lag_hinge_4);
+    let x114 = -((h_blade_4_x + x101 * x105 * inv_d_lag_hinge_4));
+    let x115 = inv_d_lag_hinge_4 * u_lag_hinge_4;
+    // lag_hinge_3 -> blade_3: articulated inertia and bias force
+    let x116 = sin_theta * j_blade_3_xx + cos_theta * j_blade_3_xz
+        + sl_lag_hinge_3_z * h_blade_3_y - sl_lag_hinge_3_y * h_blade_3_z;
+    let x117 = sin_theta * j_blade_3_xy + cos_theta * j_blade_3_yz
+        + sl_lag_hinge_3_x * h_blade_3_z - sl_lag_hinge_3_z * h_blade_3_x;
+    let x118 = sin_theta * j_blade_3_xz + cos_theta * j_blade_3_zz
+        + sl_lag_hinge_3_y * h_blade_3_x - sl_lag_hinge_3_x * h_blade_3_y;
+    let x119 = sl_lag_hinge_3_x * m_b - cos_theta * h_blade_3_y;
+    let x120 = cos_theta * h_blade_3_x + sl_lag_hinge_3_y * m_b
+        - sin_theta * h_blade_3_z;
+    let x121 = sin_theta * h_blade_3_y + sl_lag_hinge_3_z * m_b;
+    let inv_d_lag_hinge_3 = 1.0
+        / (sin_theta * x116 + cos_theta * x118 + sl_lag_hinge_3_x * x119
+            + sl_lag_hinge_3_y * x120 + sl_lag_hinge_3_z * x121);
+    let u_lag_hinge_3 = Q_zeta_3
+        - (sin_theta * x84
+            + cos_theta
+                * (omega_blade_3_x * x79 - theta_dot * x78 + v_blade_3_x * x82
+                    - v_blade_3_y * x81)
+            + sl_lag_hinge_3_x * (theta_dot * x83 - omega_blade_3_z * x82)
+            + sl_lag_hinge_3_y * (omega_blade_3_z * x81 - omega_blade_3_x * x83)
+            + sl_lag_hinge_3_z * (omega_blade_3_x * x82 - theta_dot * x81))
+        - zeta_3 * k_zeta - zeta_3_dot * k8;
+    let x122 = j_blade_3_xx - inv_d_lag_hinge_3 * x116 * x116;
+    let x123 = j_blade_3_xy - x116 * x117 * inv_d_lag_hinge_3;
+    let x124 = j_blade_3_xz - x116 * x118 * inv_d_lag_hinge_3;
+    let x125 = -((h_blade_3_z + x116 * x120 * inv_d_lag_hinge_3));
+    let x126 = h_blade_3_y - x116 * x121 * inv_d_lag_hinge_3;
+    let x127 = j_blade_3_yy - inv_d_lag_hinge_3 * x117 * x117;
+    let x128 = j_blade_3_yz - x117 * x118 * inv_d_lag_hinge_3;
+    let x129 = -(x117 * x120 * inv_d_lag_hinge_3);
+    let x130 = -((h_blade_3_x + x117 * x121 * inv_d_lag_hinge_3));
+    let x131 = inv_d_lag_hinge_3 * u_lag_hinge_3;
+    // lag_hinge_2 -> blade_2: articulated inertia and bias force
+    let x132 = sin_theta * j_blade_2_xx + cos_theta * j_blade_2_xz
+        + sl_lag_hinge_2_z * h_blade_2_y - sl_lag_hinge_2_y * h_blade_2_z;
+    let x133 = sin_theta * j_blade_2_xy + cos_theta * j_blade_2_yz
+        + sl_lag_hinge_2_x * h_blade_2_z - sl_lag_hinge_2_z * h_blade_2_x;
+    let x134 = sin_theta * j_blade_2_xz + cos_theta * j_blade_2_zz
+        + sl_lag_hinge_2_y * h_blade_2_x - sl_lag_hinge_2_x * h_blade_2_y;
+    let x135 = sl_lag_hinge_2_x * m_b - cos_theta * h_blade_2_y;
+    let x136 = cos_theta * h_blade_2_x + sl_lag_hinge_2_y * m_b
+        - sin_theta * h_blade_2_z;
+    let x137 = sin_theta * h_blade_2_y + sl_lag_hinge_2_z * m_b;
+    let inv_d_lag_hinge_2 = 1.0
+        / (sin_theta * x132 + cos_theta * x134 + sl_lag_hinge_2_x * x135
+            + sl_lag_hinge_2_y * x136 + sl_lag_hinge_2_z * x137);
+    let u_lag_hinge_2 = Q_zeta_2
+        - (sin_theta * x69
+            + cos_theta
+                * (omega_blade_2_x * x64 - theta_dot * x63 + v_blade_2_x * x67
+                    - v_blade_2_y * x66)
+            + sl_lag_hinge_2_x * (theta_dot * x68 - omega_blade_2_z * x67)
+            + sl_lag_hinge_2_y * (omega_blade_2_z * x66 - omega_blade_2_x * x68)
+            + sl_lag_hinge_2_z * (omega_blade_2_x * x67 - theta_dot * x66))
+        - zeta_2 * k_zeta - zeta_2_dot * k9;
+    let x138 = j_blade_2_xx - inv_d_lag_hinge_2 * x132 * x132;
+    let x139 = j_blade_2_xy - x132 * x133 * inv_d_lag_hinge_2;
+    let x140 = j_blade_2_xz - x132 * x134 * inv_d_lag_hinge_2;
+    let x141 = -((h_blade_2_z + x132 * x136 * inv_d_lag_hinge_2));
+    let x142 = h_blade_2_y - x132 * x137 * inv_d_lag_hinge_2;
+    let x143 = j_blade_2_yy - inv_d_lag_hinge_2 * x133 * x133;
+    let x144 = j_blade_2_yz - x133 * x134 * inv_d_lag_hinge_2;
+    let x145 = -(x133 * x136 * inv_d_lag_hinge_2);
+    let x146 = -((h_blade_2_x + x133 * x137 * inv_d_lag_hinge_2));
+    let x147 = inv_d_lag_hinge_2 * u_lag_hinge_2;
+    // lag_hinge_1 -> blade_1: articulated inertia and bias force
+    let x148 = sin_theta * j_blade_1_xx + cos_theta * j_blade_1_xz
+        + sl_lag_hinge_1_z * h_blade_1_y - sl_lag_hinge_1_y * h_blade_1_z;
+    let x149 = sin_theta * j_blade_1_xy + cos_theta * j_blade_1_yz
+        + sl_lag_hinge_1_x * h_blade_1_z - sl_lag_hinge_1_z * h_blade_1_x;
+    let x150 = sin_theta * j_blade_1_xz + cos_theta * j_blade_1_zz
+        + sl_lag_hinge_1_y * h_blade_1_x - sl_lag_hinge_1_x * h_blade_1_y;
+    let x151 = sl_lag_hinge_1_x * m_b - cos_theta * h_blade_1_y;
+    let x152 = cos_theta * h_blade_1_x + sl_lag_hinge_1_y * m_b
+        - sin_theta * h_blade_1_z;
+    let x153 = sin_theta * h_blade_1_y + sl_lag_hinge_1_z * m_b;
+    let inv_d_lag_hinge_1 = 1.0
+        / (sin_theta * x148 + cos_theta * x150 + sl_lag_hinge_1_x * x151
+            + sl_lag_hinge_1_y * x152 + sl_lag_hinge_1_z * x153);
+    let u_lag_hinge_1 = Q_zeta_1
+        - (sin_theta * x54
+            + cos_theta
+                * (omega_blade_1_x * x49 - theta_dot * x48 + v_blade_1_x * x52
+                    - v_blade_1_y * x51)
+            + sl_lag_hinge_1_x * (theta_dot * x53 - omega_blade_1_z * x52)
+            + sl_lag_hinge_1_y * (omega_blade_1_z * x51 - omega_blade_1_x * x53)
+            + sl_lag_hinge_1_z * (omega_blade_1_x * x52 - theta_dot * x51))
+        - zeta_1 * k_zeta - zeta_1_dot * k10;
+    let x154 = j_blade_1_xx - inv_d_lag_hinge_1 * x148 * x148;
+    let x155 = j_blade_1_xy - x148 * x149 * inv_d_lag_hinge_1;
+    let x156 = j_blade_1_xz - x148 * x150 * inv_d_lag_hinge_1;
+    let x157 = -((h_blade_1_z + x148 * x152 * inv_d_lag_hinge_1));
+    let x158 = h_blade_1_y - x148 * x153 * inv_d_lag_hinge_1;
+    let x159 = j_blade_1_yy - inv_d_lag_hinge_1 * x149 * x149;
+    let x160 = j_blade_1_yz - x149 * x150 * inv_d_lag_hinge_1;
+    let x161 = -(x149 * x152 * inv_d_lag_hinge_1);
+    let x162 = -((h_blade_1_x + x149 * x153 * inv_d_lag_hinge_1));
+    let x163 = inv_d_lag_hinge_1 * u_lag_hinge_1;
+    // spin_1 -> azimuth_1: articulated inertia and bias force
+    let x164 = x155 + x139 + x107 + x123;
+    let x165 = x160 + x144 + x112 + x128;
+    let x166 = x161 + x145 + x113 + x129;
+    let x167 = x162 + x146 + x130 + x114 - h_hub_x;
+    // gear_pitch -> airframe: articulated inertia and bias force
+    let inv_d_gear_pitch = 1.0
+        / (x159 + x143 + x127 + j_hub_xx + o_hub_x * h_hub_x + x111 + I_yy);
+    let u_gear_pitch = Q_theta
+        - ((-(phi_dot * x34)) + (-(phi_dot * x35)) + x101 * x115 + omega_blade_4_z * x93
+            - omega_blade_4_x * x95 + v_blade_4_z * x96 - v_blade_4_x * x98 + x27 * x107
+            + x28 * x111 + x29 * x112
+            + a_blade_4_x * (h_blade_4_z - x101 * x103 * inv_d_lag_hinge_4) + x30 * x113
+            + x31 * x114 + alpha_azimuth_1_x * x107 + alpha_azimuth_1_y * x111
+            + x4 * x112 + x5 * x114 + x117 * x131 + omega_blade_3_z * x78
+            - omega_blade_3_x * x80 + v_blade_3_z * x81 - v_blade_3_x * x83 + x22 * x123
+            + x23 * x127 + x24 * x128
+            + a_blade_3_x * (h_blade_3_z - x117 * x119 * inv_d_lag_hinge_3) + x25 * x129
+            + x26 * x130 + alpha_azimuth_1_x * x123 + alpha_azimuth_1_y * x127
+            + x4 * x128 + x5 * x130 + x133 * x147 + omega_blade_2_z * x63
+            - omega_blade_2_x * x65 + v_blade_2_z * x66 - v_blade_2_x * x68 + x17 * x139
+            + x18 * x143 + x19 * x144
+            + a_blade_2_x * (h_blade_2_z - x133 * x135 * inv_d_lag_hinge_2) + x20 * x145
+            + x21 * x146 + alpha_azimuth_1_x * x139 + alpha_azimuth_1_y * x143
+            + x4 * x144 + x5 * x146 + x149 * x163 + omega_blade_1_z * x48
+            - omega_blade_1_x * x50 + v_blade_1_z * x51 - v_blade_1_x * x53 + x12 * x155
+            + x13 * x159 + x14 * x160
+            + a_blade_1_x * (h_blade_1_z - x149 * x151 * inv_d_lag_hinge_1) + x15 * x161
+            + x16 * x162 + alpha_azimuth_1_x * x155 + alpha_azimuth_1_y * x159
+            + x4 * x160 + x5 * x162) - theta * k_theta - theta_dot * c_theta;
+    // gear_roll -> roll_frame: acceleration
+    let qdd_gear_roll = (1.0
+        / (cos_theta * x32 + sin_theta * x33 + x154 + x138 + x122 + j_hub_xx + x106
+            - inv_d_gear_pitch * x164 * x164))
         * (Q_phi
-            - (x303 * x307 * x308 + theta_dot * x125 + theta_dot * x130 + x231 * x248
-                + x230 + x116 * x239 + x117 * x240 + x118 * x241
-                + x119 * (-(x231 * x234 * x237)) + x120 * x242 + x121 * x243 + x18 * x239
-                + x19 * x240 + x20 * x241 + x21 * x243 + x249 * x266 + x206 + x96 * x257
-                + x97 * x258 + x98 * x259 + x99 * (-(x249 * x252 * x255)) + x100 * x260
-                + x101 * x261 + x18 * x257 + x19 * x258 + x20 * x259 + x21 * x261
-                + x267 * x284 + x182 + x76 * x275 + x77 * x276 + x78 * x277
-                + x79 * (-(x267 * x270 * x273)) + x80 * x278 + x81 * x279 + x18 * x275
-                + x19 * x276 + x20 * x277 + x21 * x279 + x285 * x302 + x158 + x56 * x293
-                + x57 * x294 + x58 * x295 + x59 * (-(x285 * x288 * x291)) + x60 * x296
-                + x61 * x297 + x18 * x293 + x19 * x294 + x20 * x295 + x21 * x297
-                + x4 * (x124 + x295 + x277 + x259 + x129 + x241 - x303 * x304 * x307))
-            - phi * k_phi - phi_dot * c_phi
-            - (x1 * (x296 + x278 + x260 + x242 - x127 - x303 * x305 * x307)
-                + x2 * (x297 + x279 + x243 + x261 - x303 * x306 * x307)));
-    let x310 = x307 * (x308 - (x303 * x309 + x4 * x304 + x1 * x305 + x2 * x306));
-    let x311 = x18 + x309;
-    let x312 = x19 + x310;
+            - (x164 * inv_d_gear_pitch * u_gear_pitch + theta_dot * x34 + theta_dot * x35
+                + x100 * x115 + x99 + x27 * x106 + x28 * x107 + x29 * x108
+                + a_blade_4_x * (-(x100 * x103 * inv_d_lag_hinge_4)) + x30 * x109
+                + x31 * x110 + alpha_azimuth_1_x * x106 + alpha_azimuth_1_y * x107
+                + x4 * x108 + x5 * x110 + x116 * x131 + x84 + x22 * x122 + x23 * x123
+                + x24 * x124 + a_blade_3_x * (-(x116 * x119 * inv_d_lag_hinge_3))
+                + x25 * x125 + x26 * x126 + alpha_azimuth_1_x * x122
+                + alpha_azimuth_1_y * x123 + x4 * x124 + x5 * x126 + x132 * x147 + x69
+                + x17 * x138 + x18 * x139 + x19 * x140
+                + a_blade_2_x * (-(x132 * x135 * inv_d_lag_hinge_2)) + x20 * x141
+                + x21 * x142 + alpha_azimuth_1_x * x138 + alpha_azimuth_1_y * x139
+                + x4 * x140 + x5 * x142 + x148 * x163 + x54 + x12 * x154 + x13 * x155
+                + x14 * x156 + a_blade_1_x * (-(x148 * x151 * inv_d_lag_hinge_1))
+                + x15 * x157 + x16 * x158 + alpha_azimuth_1_x * x154
+                + alpha_azimuth_1_y * x155 + x4 * x156 + x5 * x158
+                + alpha_airframe_z
+                    * (j_airframe_xz + x156 + x140 + x124 + j_hub_xz + x108
+                        - x164 * x165 * inv_d_gear_pitch)) - phi * k_phi
+            - phi_dot * c_phi
+            - (a_roll_frame_y
+                * (x157 + x141 + x125 + x109 - h_hub_z - x164 * x166 * inv_d_gear_pitch)
+                + a_roll_frame_z
+                    * (x158 + x142 + x110 + x126 - x164 * x167 * inv_d_gear_pitch)));
+    // gear_pitch -> airframe: acceleration
+    let qdd_gear_pitch = inv_d_gear_pitch
+        * (u_gear_pitch
+            - (x164 * qdd_gear_roll + alpha_airframe_z * x165 + a_roll_frame_y * x166
+                + a_roll_frame_z * x167));
+    // spin_1 -> azimuth_1: acceleration
+    let x168 = alpha_azimuth_1_x + qdd_gear_roll;
+    let x169 = alpha_azimuth_1_y + qdd_gear_pitch;
     SVector::from([
-        x309,
-        x310,
-        x291
-            * (x292
-                - (x285 * (x56 + x311) + x286 * (x57 + x312) + (x22 + x58) * x287
-                    + x59 * x288 + (x1 + x60) * x289 + (x23 + x61) * x290)),
-        x273
-            * (x274
-                - (x267 * (x76 + x311) + x268 * (x77 + x312) + (x22 + x78) * x269
-                    + x79 * x270 + (x1 + x80) * x271 + (x23 + x81) * x272)),
-        x255
-            * (x256
-                - (x249 * (x96 + x311) + x250 * (x97 + x312) + (x22 + x98) * x251
-                    + x99 * x252 + (x1 + x100) * x253 + (x23 + x101) * x254)),
-        x237
-            * (x238
-                - (x231 * (x116 + x311) + x232 * (x117 + x312) + (x22 + x118) * x233
-                    + x119 * x234 + (x1 + x120) * x235 + (x23 + x121) * x236)),
+        qdd_gear_roll,
+        qdd_gear_pitch,
+        inv_d_lag_hinge_1
+            * (u_lag_hinge_1
+                - (x148 * (x12 + x168) + x149 * (x13 + x169)
+                    + (alpha_azimuth_1_z + x14) * x150 + a_blade_1_x * x151
+                    + (a_roll_frame_y + x15) * x152 + (a_azimuth_1_z + x16) * x153)),
+        inv_d_lag_hinge_2
+            * (u_lag_hinge_2
+                - (x132 * (x17 + x168) + x133 * (x18 + x169)
+                    + (alpha_azimuth_1_z + x19) * x134 + a_blade_2_x * x135
+                    + (a_roll_frame_y + x20) * x136 + (a_azimuth_1_z + x21) * x137)),
+        inv_d_lag_hinge_3
+            * (u_lag_hinge_3
+                - (x116 * (x22 + x168) + x117 * (x23 + x169)
+                    + (alpha_azimuth_1_z + x24) * x118 + a_blade_3_x * x119
+                    + (a_roll_frame_y + x25) * x120 + (a_azimuth_1_z + x26) * x121)),
+        inv_d_lag_hinge_4
+            * (u_lag_hinge_4
+                - (x100 * (x27 + x168) + x101 * (x28 + x169)
+                    + (alpha_azimuth_1_z + x29) * x102 + a_blade_4_x * x103
+                    + (a_roll_frame_y + x30) * x104 + (a_azimuth_1_z + x31) * x105)),
     ])
 }
 /// The `ground_resonance_roll_pitch` model with its parameters (and their precomputed [`Constants`]).

@@ -147,7 +147,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:b49424a2ebe1165f",
+    fingerprint: "fnv1a64:ea00d88b4fcaa324",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -524,107 +524,123 @@ pub fn mass_matrix_and_forces_with(
     let k9 = constants_.k9;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = Omega * y_h + x_h_dot;
-    let x3 = (-(Omega * x_h)) + y_h_dot;
-    let x4 = Omega * y_h_dot;
-    let x5 = -(Omega * x_h_dot);
-    let x6 = 0.0000000000000001
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.0000000000000001
         * (20943951023931950.0 + 10000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x6.sin_cos();
-    let x7 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x7.sin_cos();
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    let x3 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
+    let (sin_x26, cos_x26) = x3.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x8 = x_h + cos_x2 * e_h;
-    let x9 = y_h + sin_x2 * e_h;
-    let x10 = Omega + zeta_1_dot;
-    let x11 = x2 + x9 * zeta_1_dot;
-    let x12 = x3 + (-(x8 * zeta_1_dot));
-    let x13 = x4 + zeta_1_dot * (x3 + Omega * x8);
-    let x14 = x5 + zeta_1_dot * (Omega * x9 - x2);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x15 = x_h + cos_x19 * e_h;
-    let x16 = y_h + sin_x19 * e_h;
-    let x17 = Omega + zeta_2_dot;
-    let x18 = x2 + x16 * zeta_2_dot;
-    let x19 = x3 + (-(x15 * zeta_2_dot));
-    let x20 = x4 + zeta_2_dot * (x3 + Omega * x15);
-    let x21 = x5 + zeta_2_dot * (Omega * x16 - x2);
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x22 = x_h + cos_x26 * e_h;
-    let x23 = y_h + sin_x26 * e_h;
-    let x24 = Omega + zeta_3_dot;
-    let x25 = x2 + x23 * zeta_3_dot;
-    let x26 = x3 + (-(x22 * zeta_3_dot));
-    let x27 = x4 + zeta_3_dot * (x3 + Omega * x22);
-    let x28 = x5 + zeta_3_dot * (Omega * x23 - x2);
-    let x29 = x8 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
-    let x30 = x9 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
-    let x31 = x29 * m_b;
-    let x32 = x30 * m_b;
-    let x33 = x11 * m_b + (-(x10 * x32));
-    let x34 = x12 * m_b + x10 * x31;
-    let x35 = x13 * m_b + (-(x10 * x34));
-    let x36 = x14 * m_b + x10 * x33;
-    let x37 = x15 + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
-    let x38 = x16 + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
-    let x39 = m_b * x37;
-    let x40 = m_b * x38;
-    let x41 = x18 * m_b + (-(x17 * x40));
-    let x42 = x19 * m_b + x17 * x39;
-    let x43 = x20 * m_b + (-(x17 * x42));
-    let x44 = x21 * m_b + x17 * x41;
-    let x45 = x22 + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
-    let x46 = x23 + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
-    let x47 = m_b * x45;
-    let x48 = m_b * x46;
-    let x49 = x25 * m_b + (-(x24 * x48));
-    let x50 = x26 * m_b + x24 * x47;
-    let x51 = x27 * m_b + (-(x24 * x50));
-    let x52 = x28 * m_b + x24 * x49;
-    let x53 = x9 * m_b - x32;
-    let x54 = x31 + (-(x8 * m_b));
-    let x55 = x16 * m_b - x40;
-    let x56 = x39 + (-(x15 * m_b));
-    let x57 = x23 * m_b - x48;
-    let x58 = x47 + (-(x22 * m_b));
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_3_x = x_h + cos_x26 * e_h;
+    let o_blade_3_y = y_h + sin_x26 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    let a_blade_3_x = a_azimuth_1_x + zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
+    let a_blade_3_y = a_azimuth_1_y + zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
+    // blade_1: inertia, forces, energy
+    let x4 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
+    let x5 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
+    let h_blade_1_x = x4 * m_b;
+    let h_blade_1_y = x5 * m_b;
+    let x6 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x7 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x7));
+    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x6;
+    // blade_2: inertia, forces, energy
+    let x8 = o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
+    let x9 = o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x8;
+    let h_blade_2_y = m_b * x9;
+    let x10 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x11 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x11));
+    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x10;
+    // blade_3: inertia, forces, energy
+    let x12 = o_blade_3_x + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
+    let x13 = o_blade_3_y + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
+    let h_blade_3_x = m_b * x12;
+    let h_blade_3_y = m_b * x13;
+    let x14 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
+    let x15 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
+    let f_blade_3_x = a_blade_3_x * m_b + (-(omega_blade_3_z * x15));
+    let f_blade_3_y = a_blade_3_y * m_b + omega_blade_3_z * x14;
+    // lag_hinge_1: joint force and mass-matrix column
+    let x16 = o_blade_1_y * m_b - h_blade_1_y;
+    let x17 = h_blade_1_x + (-(o_blade_1_x * m_b));
+    // lag_hinge_2: joint force and mass-matrix column
+    let x18 = o_blade_2_y * m_b - h_blade_2_y;
+    let x19 = h_blade_2_x + (-(o_blade_2_x * m_b));
+    // lag_hinge_3: joint force and mass-matrix column
+    let x20 = o_blade_3_y * m_b - h_blade_3_y;
+    let x21 = h_blade_3_x + (-(o_blade_3_x * m_b));
     (
         SMatrix::from([
-            [k6, 0.0, x53, x55, x57],
-            [0.0, k5, x54, x56, x58],
+            [k6, 0.0, x16, x18, x20],
+            [0.0, k5, x17, x19, x21],
             [
-                x53,
-                x54,
-                x29 * x31 + x30 * x32 + k2 + (-((x8 * x31 + x9 * x32))) + x9 * x53
-                    - x8 * x54,
+                x16,
+                x17,
+                x4 * h_blade_1_x + x5 * h_blade_1_y + k2
+                    + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
+                    + o_blade_1_y * x16 - o_blade_1_x * x17,
                 0.0,
                 0.0,
             ],
             [
-                x55,
-                x56,
+                x18,
+                x19,
                 0.0,
-                k2 + x37 * x39 + x38 * x40 + (-((x15 * x39 + x16 * x40))) + x16 * x55
-                    - x15 * x56,
+                k2 + x8 * h_blade_2_x + x9 * h_blade_2_y
+                    + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
+                    + o_blade_2_y * x18 - o_blade_2_x * x19,
                 0.0,
             ],
             [
-                x57,
-                x58,
+                x20,
+                x21,
                 0.0,
                 0.0,
-                k2 + x45 * x47 + x46 * x48 + (-((x22 * x47 + x23 * x48))) + x23 * x57
-                    - x22 * x58,
+                k2 + x12 * h_blade_3_x + x13 * h_blade_3_y
+                    + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
+                    + o_blade_3_y * x20 - o_blade_3_x * x21,
             ],
         ]),
         SVector::from([
-            -((x35 + x43 + x51 + x_h * k_x + x_h_dot * c_x)),
-            -((x36 + x44 + x52 + y_h * k_y + y_h_dot * c_y)),
-            -((x14 * x31 - x13 * x32 + x11 * x34 - x12 * x33 + x9 * x35 - x8 * x36
-                + zeta_1 * k_zeta + zeta_1_dot * k9)),
-            -((x21 * x39 - x20 * x40 + x18 * x42 - x19 * x41 + x16 * x43 - x15 * x44
-                + zeta_2 * k_zeta + zeta_2_dot * k8)),
-            -((x28 * x47 - x27 * x48 + x25 * x50 - x26 * x49 + x23 * x51 - x22 * x52
-                + zeta_3 * k_zeta + zeta_3_dot * k7)),
+            -((f_blade_1_x + f_blade_2_x + f_blade_3_x + x_h * k_x + x_h_dot * c_x)),
+            -((f_blade_1_y + f_blade_2_y + f_blade_3_y + y_h * k_y + y_h_dot * c_y)),
+            -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x7
+                - v_blade_1_y * x6 + o_blade_1_y * f_blade_1_x
+                - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k9)),
+            -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x11
+                - v_blade_2_y * x10 + o_blade_2_y * f_blade_2_x
+                - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k8)),
+            -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y + v_blade_3_x * x15
+                - v_blade_3_y * x14 + o_blade_3_y * f_blade_3_x
+                - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta + zeta_3_dot * k7)),
         ]),
     )
 }
@@ -662,65 +678,81 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k9 = S::from(constants_.k9);
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = Omega * y_h + x_h_dot;
-    let x3 = (-(Omega * x_h)) + y_h_dot;
-    let x4 = Omega * y_h_dot;
-    let x5 = -(Omega * x_h_dot);
-    let x6 = (t * Omega * 10000000000000000.0 + 20943951023931950.0)
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = (t * Omega * 10000000000000000.0 + 20943951023931950.0)
         * 0.0000000000000001;
-    let (sin_x19, cos_x19) = x6.sin_cos();
-    let x7 = (t * Omega * 2000000000000000.0 + 8377580409572781.0) * 0.0000000000000005;
-    let (sin_x26, cos_x26) = x7.sin_cos();
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    let x3 = (t * Omega * 2000000000000000.0 + 8377580409572781.0) * 0.0000000000000005;
+    let (sin_x26, cos_x26) = x3.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x8 = x_h + cos_x2 * e_h;
-    let x9 = y_h + sin_x2 * e_h;
-    let x10 = Omega + zeta_1_dot;
-    let x11 = x2 + x9 * zeta_1_dot;
-    let x12 = x3 + (-(x8 * zeta_1_dot));
-    let x13 = x4 + zeta_1_dot * (x3 + Omega * x8);
-    let x14 = x5 + zeta_1_dot * (Omega * x9 - x2);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x15 = x_h + cos_x19 * e_h;
-    let x16 = y_h + sin_x19 * e_h;
-    let x17 = Omega + zeta_2_dot;
-    let x18 = x2 + x16 * zeta_2_dot;
-    let x19 = x3 + (-(x15 * zeta_2_dot));
-    let x20 = x4 + zeta_2_dot * (x3 + Omega * x15);
-    let x21 = x5 + zeta_2_dot * (Omega * x16 - x2);
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x22 = x_h + cos_x26 * e_h;
-    let x23 = y_h + sin_x26 * e_h;
-    let x24 = Omega + zeta_3_dot;
-    let x25 = x2 + x23 * zeta_3_dot;
-    let x26 = x3 + (-(x22 * zeta_3_dot));
-    let x27 = x4 + zeta_3_dot * (x3 + Omega * x22);
-    let x28 = x5 + zeta_3_dot * (Omega * x23 - x2);
-    let x29 = (x8 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1) * m_b;
-    let x30 = (x9 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1) * m_b;
-    let x31 = x11 * m_b + (-(x10 * x30));
-    let x32 = x12 * m_b + x10 * x29;
-    let x33 = x13 * m_b + (-(x10 * x32));
-    let x34 = x14 * m_b + x10 * x31;
-    let x35 = m_b * (x15 + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1);
-    let x36 = m_b * (x16 + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1);
-    let x37 = x18 * m_b + (-(x17 * x36));
-    let x38 = x19 * m_b + x17 * x35;
-    let x39 = x20 * m_b + (-(x17 * x38));
-    let x40 = x21 * m_b + x17 * x37;
-    let x41 = m_b * (x22 + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1);
-    let x42 = m_b * (x23 + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1);
-    let x43 = x25 * m_b + (-(x24 * x42));
-    let x44 = x26 * m_b + x24 * x41;
-    let x45 = x27 * m_b + (-(x24 * x44));
-    let x46 = x28 * m_b + x24 * x43;
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_3_x = x_h + cos_x26 * e_h;
+    let o_blade_3_y = y_h + sin_x26 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    let a_blade_3_x = a_azimuth_1_x + zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
+    let a_blade_3_y = a_azimuth_1_y + zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
+    // blade_1: inertia, forces, energy
+    let h_blade_1_x = (o_blade_1_x
+        + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1) * m_b;
+    let h_blade_1_y = (o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1)
+        * m_b;
+    let x4 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x5 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x5));
+    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x4;
+    // blade_2: inertia, forces, energy
+    let h_blade_2_x = m_b
+        * (o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1);
+    let h_blade_2_y = m_b
+        * (o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1);
+    let x6 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x7 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x7));
+    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x6;
+    // blade_3: inertia, forces, energy
+    let h_blade_3_x = m_b
+        * (o_blade_3_x + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1);
+    let h_blade_3_y = m_b
+        * (o_blade_3_y + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1);
+    let x8 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
+    let x9 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
+    let f_blade_3_x = a_blade_3_x * m_b + (-(omega_blade_3_z * x9));
+    let f_blade_3_y = a_blade_3_y * m_b + omega_blade_3_z * x8;
     [
-        -((x33 + x39 + x45 + x_h * k_x + x_h_dot * c_x)),
-        -((x34 + x40 + x46 + y_h * k_y + y_h_dot * c_y)),
-        -((x14 * x29 - x13 * x30 + x11 * x32 - x12 * x31 + x9 * x33 - x8 * x34
+        -((f_blade_1_x + f_blade_2_x + f_blade_3_x + x_h * k_x + x_h_dot * c_x)),
+        -((f_blade_1_y + f_blade_2_y + f_blade_3_y + y_h * k_y + y_h_dot * c_y)),
+        -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x5
+            - v_blade_1_y * x4 + o_blade_1_y * f_blade_1_x - o_blade_1_x * f_blade_1_y
             + zeta_1 * k_zeta + zeta_1_dot * k9)),
-        -((x21 * x35 - x20 * x36 + x18 * x38 - x19 * x37 + x16 * x39 - x15 * x40
+        -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x7
+            - v_blade_2_y * x6 + o_blade_2_y * f_blade_2_x - o_blade_2_x * f_blade_2_y
             + zeta_2 * k_zeta + zeta_2_dot * k8)),
-        -((x28 * x41 - x27 * x42 + x25 * x44 - x26 * x43 + x23 * x45 - x22 * x46
+        -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y + v_blade_3_x * x9
+            - v_blade_3_y * x8 + o_blade_3_y * f_blade_3_x - o_blade_3_x * f_blade_3_y
             + zeta_3 * k_zeta + zeta_3_dot * k7)),
     ]
 }
@@ -750,68 +782,84 @@ pub fn energy_parts(
     let k2 = constants_.k2;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let x2 = Omega * y_h;
     let x3 = -(Omega * x_h);
-    let x4 = x2 + x_h_dot;
-    let x5 = x3 + y_h_dot;
-    let x6 = 0.0000000000000001
+    let v_azimuth_1_x = x2 + x_h_dot;
+    let v_azimuth_1_y = x3 + y_h_dot;
+    let x4 = 0.0000000000000001
         * (20943951023931950.0 + 10000000000000000.0 * t * Omega);
-    let (sin_x17, cos_x17) = x6.sin_cos();
-    let x7 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
-    let (sin_x24, cos_x24) = x7.sin_cos();
+    let (sin_x17, cos_x17) = x4.sin_cos();
+    let x5 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
+    let (sin_x24, cos_x24) = x5.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x8 = x_h + cos_x2 * e_h;
-    let x9 = y_h + sin_x2 * e_h;
-    let x10 = Omega + zeta_1_dot;
-    let x11 = x4 + x9 * zeta_1_dot;
-    let x12 = x5 + (-(x8 * zeta_1_dot));
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x13 = x_h + cos_x17 * e_h;
-    let x14 = y_h + sin_x17 * e_h;
-    let x15 = Omega + zeta_2_dot;
-    let x16 = x4 + x14 * zeta_2_dot;
-    let x17 = x5 + (-(x13 * zeta_2_dot));
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x17 * e_h;
+    let o_blade_2_y = y_h + sin_x17 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x18 = x_h + cos_x24 * e_h;
-    let x19 = y_h + sin_x24 * e_h;
-    let x20 = Omega + zeta_3_dot;
-    let x21 = x4 + x19 * zeta_3_dot;
-    let x22 = x5 + (-(x18 * zeta_3_dot));
-    let x23 = x8 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
-    let x24 = x9 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
-    let x25 = x23 * m_b;
-    let x26 = x24 * m_b;
-    let x27 = x23 * x25 + x24 * x26 + k2;
-    let x28 = x2 * m_b;
-    let x29 = x3 * m_b;
-    let x30 = x13 + (cos_x17 * cos_zeta_2 + (-(sin_x17)) * sin_zeta_2) * k1;
-    let x31 = x14 + (sin_x17 * cos_zeta_2 + cos_x17 * sin_zeta_2) * k1;
-    let x32 = m_b * x30;
-    let x33 = m_b * x31;
-    let x34 = k2 + x30 * x32 + x31 * x33;
-    let x35 = x18 + (cos_x24 * cos_zeta_3 + (-(sin_x24)) * sin_zeta_3) * k1;
-    let x36 = x19 + (sin_x24 * cos_zeta_3 + cos_x24 * sin_zeta_3) * k1;
-    let x37 = m_b * x35;
-    let x38 = m_b * x36;
-    let x39 = k2 + x35 * x37 + x36 * x38;
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_3_x = x_h + cos_x24 * e_h;
+    let o_blade_3_y = y_h + sin_x24 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    // blade_1: inertia, forces, energy
+    let x6 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
+    let x7 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
+    let h_blade_1_x = x6 * m_b;
+    let h_blade_1_y = x7 * m_b;
+    let j_blade_1_zz = x6 * h_blade_1_x + x7 * h_blade_1_y + k2;
+    let x8 = x2 * m_b;
+    let x9 = x3 * m_b;
+    // blade_2: inertia, forces, energy
+    let x10 = o_blade_2_x + (cos_x17 * cos_zeta_2 + (-(sin_x17)) * sin_zeta_2) * k1;
+    let x11 = o_blade_2_y + (sin_x17 * cos_zeta_2 + cos_x17 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x10;
+    let h_blade_2_y = m_b * x11;
+    let j_blade_2_zz = k2 + x10 * h_blade_2_x + x11 * h_blade_2_y;
+    // blade_3: inertia, forces, energy
+    let x12 = o_blade_3_x + (cos_x24 * cos_zeta_3 + (-(sin_x24)) * sin_zeta_3) * k1;
+    let x13 = o_blade_3_y + (sin_x24 * cos_zeta_3 + cos_x24 * sin_zeta_3) * k1;
+    let h_blade_3_x = m_b * x12;
+    let h_blade_3_y = m_b * x13;
+    let j_blade_3_zz = k2 + x12 * h_blade_3_x + x13 * h_blade_3_y;
     [
         0.5
             * (x_h_dot * x_h_dot * k0 + x_h_dot * x_h_dot * m_y + y_h_dot * y_h_dot * m_y
-                + x10 * (x10 * x27 + x12 * x25 - x11 * x26)
-                + x11 * (x11 * m_b + (-(x10 * x26))) + x12 * (x12 * m_b + x10 * x25)
-                + x15 * (x15 * x34 + x17 * x32 - x16 * x33)
-                + x16 * (x16 * m_b + (-(x15 * x33))) + x17 * (x17 * m_b + x15 * x32)
-                + x20 * (x20 * x39 + x22 * x37 - x21 * x38)
-                + x21 * (x21 * m_b + (-(x20 * x38))) + x22 * (x22 * m_b + x20 * x37)),
+                + omega_blade_1_z
+                    * (omega_blade_1_z * j_blade_1_zz + v_blade_1_y * h_blade_1_x
+                        - v_blade_1_x * h_blade_1_y)
+                + v_blade_1_x * (v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y)))
+                + v_blade_1_y * (v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x)
+                + omega_blade_2_z
+                    * (omega_blade_2_z * j_blade_2_zz + v_blade_2_y * h_blade_2_x
+                        - v_blade_2_x * h_blade_2_y)
+                + v_blade_2_x * (v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y)))
+                + v_blade_2_y * (v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x)
+                + omega_blade_3_z
+                    * (omega_blade_3_z * j_blade_3_zz + v_blade_3_y * h_blade_3_x
+                        - v_blade_3_x * h_blade_3_y)
+                + v_blade_3_x * (v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y)))
+                + v_blade_3_y * (v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x)),
         0.5 * k_zeta * (zeta_1 * zeta_1 + zeta_2 * zeta_2 + zeta_3 * zeta_3)
             + 0.5 * (k_x * x_h * x_h + k_y * y_h * y_h),
         0.5
-            * (Omega * (Omega * x27 + x3 * x25 - x2 * x26)
-                + x2 * (x28 + (-(Omega * x26))) + x3 * (x29 + Omega * x25)
-                + Omega * (Omega * x34 + x3 * x32 - x2 * x33)
-                + x2 * (x28 + (-(Omega * x33))) + x3 * (x29 + Omega * x32)
-                + Omega * (Omega * x39 + x3 * x37 - x2 * x38)
-                + x2 * (x28 + (-(Omega * x38))) + x3 * (x29 + Omega * x37)),
+            * (Omega * (Omega * j_blade_1_zz + x3 * h_blade_1_x - x2 * h_blade_1_y)
+                + x2 * (x8 + (-(Omega * h_blade_1_y))) + x3 * (x9 + Omega * h_blade_1_x)
+                + Omega * (Omega * j_blade_2_zz + x3 * h_blade_2_x - x2 * h_blade_2_y)
+                + x2 * (x8 + (-(Omega * h_blade_2_y))) + x3 * (x9 + Omega * h_blade_2_x)
+                + Omega * (Omega * j_blade_3_zz + x3 * h_blade_3_x - x2 * h_blade_3_y)
+                + x2 * (x8 + (-(Omega * h_blade_3_y))) + x3 * (x9 + Omega * h_blade_3_x)),
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -850,114 +898,138 @@ pub fn acceleration_with(
     let Q_zeta_3 = qext[4];
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = Omega * y_h + x_h_dot;
-    let x3 = (-(Omega * x_h)) + y_h_dot;
-    let x4 = Omega * y_h_dot;
-    let x5 = -(Omega * x_h_dot);
-    let x6 = 0.0000000000000001
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.0000000000000001
         * (20943951023931950.0 + 10000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x6.sin_cos();
-    let x7 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x7.sin_cos();
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    let x3 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
+    let (sin_x26, cos_x26) = x3.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x8 = x_h + cos_x2 * e_h;
-    let x9 = y_h + sin_x2 * e_h;
-    let x10 = Omega + zeta_1_dot;
-    let x11 = x2 + x9 * zeta_1_dot;
-    let x12 = x3 + (-(x8 * zeta_1_dot));
-    let x13 = zeta_1_dot * (x3 + Omega * x8);
-    let x14 = zeta_1_dot * (Omega * x9 - x2);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let x4 = zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let x5 = zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x15 = x_h + cos_x19 * e_h;
-    let x16 = y_h + sin_x19 * e_h;
-    let x17 = Omega + zeta_2_dot;
-    let x18 = x2 + x16 * zeta_2_dot;
-    let x19 = x3 + (-(x15 * zeta_2_dot));
-    let x20 = zeta_2_dot * (x3 + Omega * x15);
-    let x21 = zeta_2_dot * (Omega * x16 - x2);
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let x6 = zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let x7 = zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x22 = x_h + cos_x26 * e_h;
-    let x23 = y_h + sin_x26 * e_h;
-    let x24 = Omega + zeta_3_dot;
-    let x25 = x2 + x23 * zeta_3_dot;
-    let x26 = x3 + (-(x22 * zeta_3_dot));
-    let x27 = zeta_3_dot * (x3 + Omega * x22);
-    let x28 = zeta_3_dot * (Omega * x23 - x2);
-    let x29 = x8 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
-    let x30 = x9 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
-    let x31 = x29 * m_b;
-    let x32 = x30 * m_b;
-    let x33 = x11 * m_b + (-(x10 * x32));
-    let x34 = x12 * m_b + x10 * x31;
-    let x35 = -(x10 * x34);
-    let x36 = x10 * x33;
-    let x37 = x15 + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
-    let x38 = x16 + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
-    let x39 = m_b * x37;
-    let x40 = m_b * x38;
-    let x41 = x18 * m_b + (-(x17 * x40));
-    let x42 = x19 * m_b + x17 * x39;
-    let x43 = -(x17 * x42);
-    let x44 = x17 * x41;
-    let x45 = x22 + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
-    let x46 = x23 + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
-    let x47 = m_b * x45;
-    let x48 = m_b * x46;
-    let x49 = x25 * m_b + (-(x24 * x48));
-    let x50 = x26 * m_b + x24 * x47;
-    let x51 = -(x24 * x50);
-    let x52 = x24 * x49;
-    let x53 = x23 * m_b - x48;
-    let x54 = x47 - x22 * m_b;
-    let x55 = 1.0
-        / (k2 + x45 * x47 + x46 * x48 - x23 * x48 - x22 * x47 + x23 * x53 - x22 * x54);
-    let x56 = Q_zeta_3 - (x25 * x50 - x26 * x49 + x23 * x51 - x22 * x52)
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_3_x = x_h + cos_x26 * e_h;
+    let o_blade_3_y = y_h + sin_x26 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
+    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
+    let x8 = zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
+    let x9 = zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
+    // blade_1: inertia, forces, energy
+    let x10 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
+    let x11 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
+    let h_blade_1_x = x10 * m_b;
+    let h_blade_1_y = x11 * m_b;
+    let x12 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x13 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let x14 = -(omega_blade_1_z * x13);
+    let x15 = omega_blade_1_z * x12;
+    // blade_2: inertia, forces, energy
+    let x16 = o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
+    let x17 = o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x16;
+    let h_blade_2_y = m_b * x17;
+    let x18 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x19 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let x20 = -(omega_blade_2_z * x19);
+    let x21 = omega_blade_2_z * x18;
+    // blade_3: inertia, forces, energy
+    let x22 = o_blade_3_x + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
+    let x23 = o_blade_3_y + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
+    let h_blade_3_x = m_b * x22;
+    let h_blade_3_y = m_b * x23;
+    let x24 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
+    let x25 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
+    let x26 = -(omega_blade_3_z * x25);
+    let x27 = omega_blade_3_z * x24;
+    // lag_hinge_3 -> blade_3: articulated inertia and bias force
+    let x28 = o_blade_3_y * m_b - h_blade_3_y;
+    let x29 = h_blade_3_x - o_blade_3_x * m_b;
+    let inv_d_lag_hinge_3 = 1.0
+        / (k2 + x22 * h_blade_3_x + x23 * h_blade_3_y - o_blade_3_y * h_blade_3_y
+            - o_blade_3_x * h_blade_3_x + o_blade_3_y * x28 - o_blade_3_x * x29);
+    let u_lag_hinge_3 = Q_zeta_3
+        - (v_blade_3_x * x25 - v_blade_3_y * x24 + o_blade_3_y * x26 - o_blade_3_x * x27)
         - zeta_3 * k_zeta - zeta_3_dot * k7;
-    let x57 = m_b - x55 * x53 * x53;
-    let x58 = -(x53 * x54 * x55);
-    let x59 = m_b - x55 * x54 * x54;
-    let x60 = x55 * x56;
-    let x61 = x16 * m_b - x40;
-    let x62 = x39 - x15 * m_b;
-    let x63 = 1.0
-        / (k2 + x37 * x39 + x38 * x40 - x16 * x40 - x15 * x39 + x16 * x61 - x15 * x62);
-    let x64 = Q_zeta_2 - (x18 * x42 - x19 * x41 + x16 * x43 - x15 * x44)
+    let x30 = m_b - inv_d_lag_hinge_3 * x28 * x28;
+    let x31 = -(x28 * x29 * inv_d_lag_hinge_3);
+    let x32 = m_b - inv_d_lag_hinge_3 * x29 * x29;
+    let x33 = inv_d_lag_hinge_3 * u_lag_hinge_3;
+    // lag_hinge_2 -> blade_2: articulated inertia and bias force
+    let x34 = o_blade_2_y * m_b - h_blade_2_y;
+    let x35 = h_blade_2_x - o_blade_2_x * m_b;
+    let inv_d_lag_hinge_2 = 1.0
+        / (k2 + x16 * h_blade_2_x + x17 * h_blade_2_y - o_blade_2_y * h_blade_2_y
+            - o_blade_2_x * h_blade_2_x + o_blade_2_y * x34 - o_blade_2_x * x35);
+    let u_lag_hinge_2 = Q_zeta_2
+        - (v_blade_2_x * x19 - v_blade_2_y * x18 + o_blade_2_y * x20 - o_blade_2_x * x21)
         - zeta_2 * k_zeta - zeta_2_dot * k8;
-    let x65 = m_b - x63 * x61 * x61;
-    let x66 = -(x61 * x62 * x63);
-    let x67 = m_b - x63 * x62 * x62;
-    let x68 = x63 * x64;
-    let x69 = x9 * m_b - x32;
-    let x70 = x31 - x8 * m_b;
-    let x71 = 1.0
-        / (x29 * x31 + x30 * x32 + k2 - x9 * x32 - x8 * x31 + x9 * x69 - x8 * x70);
-    let x72 = Q_zeta_1 - (x11 * x34 - x12 * x33 + x9 * x35 - x8 * x36) - zeta_1 * k_zeta
-        - zeta_1_dot * k9;
-    let x73 = m_b - x71 * x69 * x69;
-    let x74 = -(x69 * x70 * x71);
-    let x75 = m_b - x71 * x70 * x70;
-    let x76 = x71 * x72;
-    let x77 = x74 + x58 + x66;
-    let x78 = 1.0 / (x75 + x67 + x59 + m_y);
-    let x79 = Q_y_h
-        - (x54 * x60 + x52 + x27 * x58 + x28 * x59 + x4 * x58 + x5 * x59 + x62 * x68
-            + x44 + x20 * x66 + x21 * x67 + x4 * x66 + x5 * x67 + x70 * x76 + x36
-            + x13 * x74 + x14 * x75 + x4 * x74 + x5 * x75) - y_h * k_y - y_h_dot * c_y;
-    let x80 = (1.0 / (x73 + x65 + x57 + m_y - x78 * x77 * x77 + k0))
+    let x36 = m_b - inv_d_lag_hinge_2 * x34 * x34;
+    let x37 = -(x34 * x35 * inv_d_lag_hinge_2);
+    let x38 = m_b - inv_d_lag_hinge_2 * x35 * x35;
+    let x39 = inv_d_lag_hinge_2 * u_lag_hinge_2;
+    // lag_hinge_1 -> blade_1: articulated inertia and bias force
+    let x40 = o_blade_1_y * m_b - h_blade_1_y;
+    let x41 = h_blade_1_x - o_blade_1_x * m_b;
+    let inv_d_lag_hinge_1 = 1.0
+        / (x10 * h_blade_1_x + x11 * h_blade_1_y + k2 - o_blade_1_y * h_blade_1_y
+            - o_blade_1_x * h_blade_1_x + o_blade_1_y * x40 - o_blade_1_x * x41);
+    let u_lag_hinge_1 = Q_zeta_1
+        - (v_blade_1_x * x13 - v_blade_1_y * x12 + o_blade_1_y * x14 - o_blade_1_x * x15)
+        - zeta_1 * k_zeta - zeta_1_dot * k9;
+    let x42 = m_b - inv_d_lag_hinge_1 * x40 * x40;
+    let x43 = -(x40 * x41 * inv_d_lag_hinge_1);
+    let x44 = m_b - inv_d_lag_hinge_1 * x41 * x41;
+    let x45 = inv_d_lag_hinge_1 * u_lag_hinge_1;
+    // spin_1 -> azimuth_1: articulated inertia and bias force
+    let x46 = x43 + x31 + x37;
+    // gear_y -> hub: articulated inertia and bias force
+    let inv_d_gear_y = 1.0 / (x44 + x38 + x32 + m_y);
+    let u_gear_y = Q_y_h
+        - (x29 * x33 + x27 + x8 * x31 + x9 * x32 + a_azimuth_1_x * x31
+            + a_azimuth_1_y * x32 + x35 * x39 + x21 + x6 * x37 + x7 * x38
+            + a_azimuth_1_x * x37 + a_azimuth_1_y * x38 + x41 * x45 + x15 + x4 * x43
+            + x5 * x44 + a_azimuth_1_x * x43 + a_azimuth_1_y * x44) - y_h * k_y
+        - y_h_dot * c_y;
+    // gear_x -> carriage: acceleration
+    let qdd_gear_x = (1.0 / (x42 + x36 + x30 + m_y - inv_d_gear_y * x46 * x46 + k0))
         * (Q_x_h
-            - (x53 * x60 + x51 + x27 * x57 + x28 * x58 + x4 * x57 + x5 * x58 + x61 * x68
-                + x43 + x20 * x65 + x21 * x66 + x4 * x65 + x5 * x66 + x69 * x76 + x35
-                + x13 * x73 + x14 * x74 + x4 * x73 + x5 * x74 + x77 * x78 * x79)
-            - x_h * k_x - x_h_dot * c_x);
-    let x81 = x78 * (x79 - x77 * x80);
-    let x82 = x4 + x80;
-    let x83 = x5 + x81;
+            - (x28 * x33 + x26 + x8 * x30 + x9 * x31 + a_azimuth_1_x * x30
+                + a_azimuth_1_y * x31 + x34 * x39 + x20 + x6 * x36 + x7 * x37
+                + a_azimuth_1_x * x36 + a_azimuth_1_y * x37 + x40 * x45 + x14 + x4 * x42
+                + x5 * x43 + a_azimuth_1_x * x42 + a_azimuth_1_y * x43
+                + x46 * inv_d_gear_y * u_gear_y) - x_h * k_x - x_h_dot * c_x);
+    // gear_y -> hub: acceleration
+    let qdd_gear_y = inv_d_gear_y * (u_gear_y - x46 * qdd_gear_x);
+    // spin_1 -> azimuth_1: acceleration
+    let x47 = a_azimuth_1_x + qdd_gear_x;
+    let x48 = a_azimuth_1_y + qdd_gear_y;
     SVector::from([
-        x80,
-        x81,
-        x71 * (x72 - (x69 * (x13 + x82) + x70 * (x14 + x83))),
-        x63 * (x64 - (x61 * (x20 + x82) + x62 * (x21 + x83))),
-        x55 * (x56 - (x53 * (x27 + x82) + x54 * (x28 + x83))),
+        qdd_gear_x,
+        qdd_gear_y,
+        inv_d_lag_hinge_1 * (u_lag_hinge_1 - (x40 * (x4 + x47) + x41 * (x5 + x48))),
+        inv_d_lag_hinge_2 * (u_lag_hinge_2 - (x34 * (x6 + x47) + x35 * (x7 + x48))),
+        inv_d_lag_hinge_3 * (u_lag_hinge_3 - (x28 * (x8 + x47) + x29 * (x9 + x48))),
     ])
 }
 /// The `ground_resonance_three_blades` model with its parameters (and their precomputed [`Constants`]).

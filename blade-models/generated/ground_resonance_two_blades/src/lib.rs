@@ -135,7 +135,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:ccca1a2c6d1b0399",
+    fingerprint: "fnv1a64:2a08eb3cc90df76c",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -472,74 +472,85 @@ pub fn mass_matrix_and_forces_with(
     let k7 = constants_.k7;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = Omega * y_h + x_h_dot;
-    let x3 = (-(Omega * x_h)) + y_h_dot;
-    let x4 = Omega * y_h_dot;
-    let x5 = -(Omega * x_h_dot);
-    let x6 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x6.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x19, cos_x19) = x2.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x7 = x_h + cos_x2 * e_h;
-    let x8 = y_h + sin_x2 * e_h;
-    let x9 = Omega + zeta_1_dot;
-    let x10 = x2 + x8 * zeta_1_dot;
-    let x11 = x3 + (-(x7 * zeta_1_dot));
-    let x12 = x4 + zeta_1_dot * (x3 + Omega * x7);
-    let x13 = x5 + zeta_1_dot * (Omega * x8 - x2);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x14 = x_h + cos_x19 * e_h;
-    let x15 = y_h + sin_x19 * e_h;
-    let x16 = Omega + zeta_2_dot;
-    let x17 = x2 + x15 * zeta_2_dot;
-    let x18 = x3 + (-(x14 * zeta_2_dot));
-    let x19 = x4 + zeta_2_dot * (x3 + Omega * x14);
-    let x20 = x5 + zeta_2_dot * (Omega * x15 - x2);
-    let x21 = x7 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
-    let x22 = x8 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
-    let x23 = x21 * m_b;
-    let x24 = x22 * m_b;
-    let x25 = x10 * m_b + (-(x9 * x24));
-    let x26 = x11 * m_b + x9 * x23;
-    let x27 = x12 * m_b + (-(x9 * x26));
-    let x28 = x13 * m_b + x9 * x25;
-    let x29 = x14 + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
-    let x30 = x15 + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
-    let x31 = m_b * x29;
-    let x32 = m_b * x30;
-    let x33 = x17 * m_b + (-(x16 * x32));
-    let x34 = x18 * m_b + x16 * x31;
-    let x35 = x19 * m_b + (-(x16 * x34));
-    let x36 = x20 * m_b + x16 * x33;
-    let x37 = x8 * m_b - x24;
-    let x38 = x23 + (-(x7 * m_b));
-    let x39 = x15 * m_b - x32;
-    let x40 = x31 + (-(x14 * m_b));
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
+    // blade_1: inertia, forces, energy
+    let x3 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
+    let x4 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
+    let h_blade_1_x = x3 * m_b;
+    let h_blade_1_y = x4 * m_b;
+    let x5 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x6 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x6));
+    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x5;
+    // blade_2: inertia, forces, energy
+    let x7 = o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
+    let x8 = o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x7;
+    let h_blade_2_y = m_b * x8;
+    let x9 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x10 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x10));
+    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x9;
+    // lag_hinge_1: joint force and mass-matrix column
+    let x11 = o_blade_1_y * m_b - h_blade_1_y;
+    let x12 = h_blade_1_x + (-(o_blade_1_x * m_b));
+    // lag_hinge_2: joint force and mass-matrix column
+    let x13 = o_blade_2_y * m_b - h_blade_2_y;
+    let x14 = h_blade_2_x + (-(o_blade_2_x * m_b));
     (
         SMatrix::from([
-            [k5, 0.0, x37, x39],
-            [0.0, k4, x38, x40],
+            [k5, 0.0, x11, x13],
+            [0.0, k4, x12, x14],
             [
-                x37,
-                x38,
-                x21 * x23 + x22 * x24 + k2 + (-((x7 * x23 + x8 * x24))) + x8 * x37
-                    - x7 * x38,
+                x11,
+                x12,
+                x3 * h_blade_1_x + x4 * h_blade_1_y + k2
+                    + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
+                    + o_blade_1_y * x11 - o_blade_1_x * x12,
                 0.0,
             ],
             [
-                x39,
-                x40,
+                x13,
+                x14,
                 0.0,
-                k2 + x29 * x31 + x30 * x32 + (-((x14 * x31 + x15 * x32))) + x15 * x39
-                    - x14 * x40,
+                k2 + x7 * h_blade_2_x + x8 * h_blade_2_y
+                    + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
+                    + o_blade_2_y * x13 - o_blade_2_x * x14,
             ],
         ]),
         SVector::from([
-            -((x27 + x35 + x_h * k_x + x_h_dot * c_x)),
-            -((x28 + x36 + y_h * k_y + y_h_dot * c_y)),
-            -((x13 * x23 - x12 * x24 + x10 * x26 - x11 * x25 + x8 * x27 - x7 * x28
-                + zeta_1 * k_zeta + zeta_1_dot * k7)),
-            -((x20 * x31 - x19 * x32 + x17 * x34 - x18 * x33 + x15 * x35 - x14 * x36
-                + zeta_2 * k_zeta + zeta_2_dot * k6)),
+            -((f_blade_1_x + f_blade_2_x + x_h * k_x + x_h_dot * c_x)),
+            -((f_blade_1_y + f_blade_2_y + y_h * k_y + y_h_dot * c_y)),
+            -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x6
+                - v_blade_1_y * x5 + o_blade_1_y * f_blade_1_x
+                - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k7)),
+            -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x10
+                - v_blade_2_y * x9 + o_blade_2_y * f_blade_2_x
+                - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k6)),
         ]),
     )
 }
@@ -574,46 +585,57 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k7 = S::from(constants_.k7);
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = Omega * y_h + x_h_dot;
-    let x3 = (-(Omega * x_h)) + y_h_dot;
-    let x4 = Omega * y_h_dot;
-    let x5 = -(Omega * x_h_dot);
-    let x6 = (t * Omega * 1000000000000000.0 + 3141592653589793.0) * 0.000000000000001;
-    let (sin_x19, cos_x19) = x6.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = (t * Omega * 1000000000000000.0 + 3141592653589793.0) * 0.000000000000001;
+    let (sin_x19, cos_x19) = x2.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x7 = x_h + cos_x2 * e_h;
-    let x8 = y_h + sin_x2 * e_h;
-    let x9 = Omega + zeta_1_dot;
-    let x10 = x2 + x8 * zeta_1_dot;
-    let x11 = x3 + (-(x7 * zeta_1_dot));
-    let x12 = x4 + zeta_1_dot * (x3 + Omega * x7);
-    let x13 = x5 + zeta_1_dot * (Omega * x8 - x2);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x14 = x_h + cos_x19 * e_h;
-    let x15 = y_h + sin_x19 * e_h;
-    let x16 = Omega + zeta_2_dot;
-    let x17 = x2 + x15 * zeta_2_dot;
-    let x18 = x3 + (-(x14 * zeta_2_dot));
-    let x19 = x4 + zeta_2_dot * (x3 + Omega * x14);
-    let x20 = x5 + zeta_2_dot * (Omega * x15 - x2);
-    let x21 = (x7 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1) * m_b;
-    let x22 = (x8 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1) * m_b;
-    let x23 = x10 * m_b + (-(x9 * x22));
-    let x24 = x11 * m_b + x9 * x21;
-    let x25 = x12 * m_b + (-(x9 * x24));
-    let x26 = x13 * m_b + x9 * x23;
-    let x27 = m_b * (x14 + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1);
-    let x28 = m_b * (x15 + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1);
-    let x29 = x17 * m_b + (-(x16 * x28));
-    let x30 = x18 * m_b + x16 * x27;
-    let x31 = x19 * m_b + (-(x16 * x30));
-    let x32 = x20 * m_b + x16 * x29;
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
+    // blade_1: inertia, forces, energy
+    let h_blade_1_x = (o_blade_1_x
+        + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1) * m_b;
+    let h_blade_1_y = (o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1)
+        * m_b;
+    let x3 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x4 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x4));
+    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x3;
+    // blade_2: inertia, forces, energy
+    let h_blade_2_x = m_b
+        * (o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1);
+    let h_blade_2_y = m_b
+        * (o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1);
+    let x5 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x6 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x6));
+    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x5;
     [
-        -((x25 + x31 + x_h * k_x + x_h_dot * c_x)),
-        -((x26 + x32 + y_h * k_y + y_h_dot * c_y)),
-        -((x13 * x21 - x12 * x22 + x10 * x24 - x11 * x23 + x8 * x25 - x7 * x26
+        -((f_blade_1_x + f_blade_2_x + x_h * k_x + x_h_dot * c_x)),
+        -((f_blade_1_y + f_blade_2_y + y_h * k_y + y_h_dot * c_y)),
+        -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x4
+            - v_blade_1_y * x3 + o_blade_1_y * f_blade_1_x - o_blade_1_x * f_blade_1_y
             + zeta_1 * k_zeta + zeta_1_dot * k7)),
-        -((x20 * x27 - x19 * x28 + x17 * x30 - x18 * x29 + x15 * x31 - x14 * x32
+        -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x6
+            - v_blade_2_y * x5 + o_blade_2_y * f_blade_2_x - o_blade_2_x * f_blade_2_y
             + zeta_2 * k_zeta + zeta_2_dot * k6)),
     ]
 }
@@ -641,50 +663,61 @@ pub fn energy_parts(
     let k2 = constants_.k2;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let x2 = Omega * y_h;
     let x3 = -(Omega * x_h);
-    let x4 = x2 + x_h_dot;
-    let x5 = x3 + y_h_dot;
-    let x6 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x17, cos_x17) = x6.sin_cos();
+    let v_azimuth_1_x = x2 + x_h_dot;
+    let v_azimuth_1_y = x3 + y_h_dot;
+    let x4 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x17, cos_x17) = x4.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x7 = x_h + cos_x2 * e_h;
-    let x8 = y_h + sin_x2 * e_h;
-    let x9 = Omega + zeta_1_dot;
-    let x10 = x4 + x8 * zeta_1_dot;
-    let x11 = x5 + (-(x7 * zeta_1_dot));
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x12 = x_h + cos_x17 * e_h;
-    let x13 = y_h + sin_x17 * e_h;
-    let x14 = Omega + zeta_2_dot;
-    let x15 = x4 + x13 * zeta_2_dot;
-    let x16 = x5 + (-(x12 * zeta_2_dot));
-    let x17 = x7 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
-    let x18 = x8 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
-    let x19 = x17 * m_b;
-    let x20 = x18 * m_b;
-    let x21 = x17 * x19 + x18 * x20 + k2;
-    let x22 = x2 * m_b;
-    let x23 = x3 * m_b;
-    let x24 = x12 + (cos_x17 * cos_zeta_2 + (-(sin_x17)) * sin_zeta_2) * k1;
-    let x25 = x13 + (sin_x17 * cos_zeta_2 + cos_x17 * sin_zeta_2) * k1;
-    let x26 = m_b * x24;
-    let x27 = m_b * x25;
-    let x28 = k2 + x24 * x26 + x25 * x27;
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x17 * e_h;
+    let o_blade_2_y = y_h + sin_x17 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    // blade_1: inertia, forces, energy
+    let x5 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
+    let x6 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
+    let h_blade_1_x = x5 * m_b;
+    let h_blade_1_y = x6 * m_b;
+    let j_blade_1_zz = x5 * h_blade_1_x + x6 * h_blade_1_y + k2;
+    let x7 = x2 * m_b;
+    let x8 = x3 * m_b;
+    // blade_2: inertia, forces, energy
+    let x9 = o_blade_2_x + (cos_x17 * cos_zeta_2 + (-(sin_x17)) * sin_zeta_2) * k1;
+    let x10 = o_blade_2_y + (sin_x17 * cos_zeta_2 + cos_x17 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x9;
+    let h_blade_2_y = m_b * x10;
+    let j_blade_2_zz = k2 + x9 * h_blade_2_x + x10 * h_blade_2_y;
     [
         0.5
             * (x_h_dot * x_h_dot * k0 + x_h_dot * x_h_dot * m_y + y_h_dot * y_h_dot * m_y
-                + x9 * (x9 * x21 + x11 * x19 - x10 * x20)
-                + x10 * (x10 * m_b + (-(x9 * x20))) + x11 * (x11 * m_b + x9 * x19)
-                + x14 * (x14 * x28 + x16 * x26 - x15 * x27)
-                + x15 * (x15 * m_b + (-(x14 * x27))) + x16 * (x16 * m_b + x14 * x26)),
+                + omega_blade_1_z
+                    * (omega_blade_1_z * j_blade_1_zz + v_blade_1_y * h_blade_1_x
+                        - v_blade_1_x * h_blade_1_y)
+                + v_blade_1_x * (v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y)))
+                + v_blade_1_y * (v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x)
+                + omega_blade_2_z
+                    * (omega_blade_2_z * j_blade_2_zz + v_blade_2_y * h_blade_2_x
+                        - v_blade_2_x * h_blade_2_y)
+                + v_blade_2_x * (v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y)))
+                + v_blade_2_y * (v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x)),
         0.5 * k_zeta * (zeta_1 * zeta_1 + zeta_2 * zeta_2)
             + 0.5 * (k_x * x_h * x_h + k_y * y_h * y_h),
         0.5
-            * (Omega * (Omega * x21 + x3 * x19 - x2 * x20)
-                + x2 * (x22 + (-(Omega * x20))) + x3 * (x23 + Omega * x19)
-                + Omega * (Omega * x28 + x3 * x26 - x2 * x27)
-                + x2 * (x22 + (-(Omega * x27))) + x3 * (x23 + Omega * x26)),
+            * (Omega * (Omega * j_blade_1_zz + x3 * h_blade_1_x - x2 * h_blade_1_y)
+                + x2 * (x7 + (-(Omega * h_blade_1_y))) + x3 * (x8 + Omega * h_blade_1_x)
+                + Omega * (Omega * j_blade_2_zz + x3 * h_blade_2_x - x2 * h_blade_2_y)
+                + x2 * (x7 + (-(Omega * h_blade_2_y))) + x3 * (x8 + Omega * h_blade_2_x)),
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -719,83 +752,100 @@ pub fn acceleration_with(
     let Q_zeta_2 = qext[3];
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = Omega * y_h + x_h_dot;
-    let x3 = (-(Omega * x_h)) + y_h_dot;
-    let x4 = Omega * y_h_dot;
-    let x5 = -(Omega * x_h_dot);
-    let x6 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x6.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x19, cos_x19) = x2.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x7 = x_h + cos_x2 * e_h;
-    let x8 = y_h + sin_x2 * e_h;
-    let x9 = Omega + zeta_1_dot;
-    let x10 = x2 + x8 * zeta_1_dot;
-    let x11 = x3 + (-(x7 * zeta_1_dot));
-    let x12 = zeta_1_dot * (x3 + Omega * x7);
-    let x13 = zeta_1_dot * (Omega * x8 - x2);
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
+    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
+    let x3 = zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
+    let x4 = zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x14 = x_h + cos_x19 * e_h;
-    let x15 = y_h + sin_x19 * e_h;
-    let x16 = Omega + zeta_2_dot;
-    let x17 = x2 + x15 * zeta_2_dot;
-    let x18 = x3 + (-(x14 * zeta_2_dot));
-    let x19 = zeta_2_dot * (x3 + Omega * x14);
-    let x20 = zeta_2_dot * (Omega * x15 - x2);
-    let x21 = x7 + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
-    let x22 = x8 + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
-    let x23 = x21 * m_b;
-    let x24 = x22 * m_b;
-    let x25 = x10 * m_b + (-(x9 * x24));
-    let x26 = x11 * m_b + x9 * x23;
-    let x27 = -(x9 * x26);
-    let x28 = x9 * x25;
-    let x29 = x14 + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
-    let x30 = x15 + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
-    let x31 = m_b * x29;
-    let x32 = m_b * x30;
-    let x33 = x17 * m_b + (-(x16 * x32));
-    let x34 = x18 * m_b + x16 * x31;
-    let x35 = -(x16 * x34);
-    let x36 = x16 * x33;
-    let x37 = x15 * m_b - x32;
-    let x38 = x31 - x14 * m_b;
-    let x39 = 1.0
-        / (k2 + x29 * x31 + x30 * x32 - x15 * x32 - x14 * x31 + x15 * x37 - x14 * x38);
-    let x40 = Q_zeta_2 - (x17 * x34 - x18 * x33 + x15 * x35 - x14 * x36)
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_blade_2_x = x_h + cos_x19 * e_h;
+    let o_blade_2_y = y_h + sin_x19 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
+    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
+    let x5 = zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
+    let x6 = zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
+    // blade_1: inertia, forces, energy
+    let x7 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
+    let x8 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
+    let h_blade_1_x = x7 * m_b;
+    let h_blade_1_y = x8 * m_b;
+    let x9 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
+    let x10 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
+    let x11 = -(omega_blade_1_z * x10);
+    let x12 = omega_blade_1_z * x9;
+    // blade_2: inertia, forces, energy
+    let x13 = o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
+    let x14 = o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x13;
+    let h_blade_2_y = m_b * x14;
+    let x15 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
+    let x16 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
+    let x17 = -(omega_blade_2_z * x16);
+    let x18 = omega_blade_2_z * x15;
+    // lag_hinge_2 -> blade_2: articulated inertia and bias force
+    let x19 = o_blade_2_y * m_b - h_blade_2_y;
+    let x20 = h_blade_2_x - o_blade_2_x * m_b;
+    let inv_d_lag_hinge_2 = 1.0
+        / (k2 + x13 * h_blade_2_x + x14 * h_blade_2_y - o_blade_2_y * h_blade_2_y
+            - o_blade_2_x * h_blade_2_x + o_blade_2_y * x19 - o_blade_2_x * x20);
+    let u_lag_hinge_2 = Q_zeta_2
+        - (v_blade_2_x * x16 - v_blade_2_y * x15 + o_blade_2_y * x17 - o_blade_2_x * x18)
         - zeta_2 * k_zeta - zeta_2_dot * k6;
-    let x41 = m_b - x39 * x37 * x37;
-    let x42 = -(x37 * x38 * x39);
-    let x43 = m_b - x39 * x38 * x38;
-    let x44 = x39 * x40;
-    let x45 = x8 * m_b - x24;
-    let x46 = x23 - x7 * m_b;
-    let x47 = 1.0
-        / (x21 * x23 + x22 * x24 + k2 - x8 * x24 - x7 * x23 + x8 * x45 - x7 * x46);
-    let x48 = Q_zeta_1 - (x10 * x26 - x11 * x25 + x8 * x27 - x7 * x28) - zeta_1 * k_zeta
-        - zeta_1_dot * k7;
-    let x49 = m_b - x47 * x45 * x45;
-    let x50 = -(x45 * x46 * x47);
-    let x51 = m_b - x47 * x46 * x46;
-    let x52 = x47 * x48;
-    let x53 = x42 + x50;
-    let x54 = 1.0 / (x51 + x43 + m_y);
-    let x55 = Q_y_h
-        - (x38 * x44 + x36 + x19 * x42 + x20 * x43 + x4 * x42 + x5 * x43 + x46 * x52
-            + x28 + x12 * x50 + x13 * x51 + x4 * x50 + x5 * x51) - y_h * k_y
-        - y_h_dot * c_y;
-    let x56 = (1.0 / (x49 + x41 + m_y - x54 * x53 * x53 + k0))
+    let x21 = m_b - inv_d_lag_hinge_2 * x19 * x19;
+    let x22 = -(x19 * x20 * inv_d_lag_hinge_2);
+    let x23 = m_b - inv_d_lag_hinge_2 * x20 * x20;
+    let x24 = inv_d_lag_hinge_2 * u_lag_hinge_2;
+    // lag_hinge_1 -> blade_1: articulated inertia and bias force
+    let x25 = o_blade_1_y * m_b - h_blade_1_y;
+    let x26 = h_blade_1_x - o_blade_1_x * m_b;
+    let inv_d_lag_hinge_1 = 1.0
+        / (x7 * h_blade_1_x + x8 * h_blade_1_y + k2 - o_blade_1_y * h_blade_1_y
+            - o_blade_1_x * h_blade_1_x + o_blade_1_y * x25 - o_blade_1_x * x26);
+    let u_lag_hinge_1 = Q_zeta_1
+        - (v_blade_1_x * x10 - v_blade_1_y * x9 + o_blade_1_y * x11 - o_blade_1_x * x12)
+        - zeta_1 * k_zeta - zeta_1_dot * k7;
+    let x27 = m_b - inv_d_lag_hinge_1 * x25 * x25;
+    let x28 = -(x25 * x26 * inv_d_lag_hinge_1);
+    let x29 = m_b - inv_d_lag_hinge_1 * x26 * x26;
+    let x30 = inv_d_lag_hinge_1 * u_lag_hinge_1;
+    // spin_1 -> azimuth_1: articulated inertia and bias force
+    let x31 = x22 + x28;
+    // gear_y -> hub: articulated inertia and bias force
+    let inv_d_gear_y = 1.0 / (x29 + x23 + m_y);
+    let u_gear_y = Q_y_h
+        - (x20 * x24 + x18 + x5 * x22 + x6 * x23 + a_azimuth_1_x * x22
+            + a_azimuth_1_y * x23 + x26 * x30 + x12 + x3 * x28 + x4 * x29
+            + a_azimuth_1_x * x28 + a_azimuth_1_y * x29) - y_h * k_y - y_h_dot * c_y;
+    // gear_x -> carriage: acceleration
+    let qdd_gear_x = (1.0 / (x27 + x21 + m_y - inv_d_gear_y * x31 * x31 + k0))
         * (Q_x_h
-            - (x37 * x44 + x35 + x19 * x41 + x20 * x42 + x4 * x41 + x5 * x42 + x45 * x52
-                + x27 + x12 * x49 + x13 * x50 + x4 * x49 + x5 * x50 + x53 * x54 * x55)
-            - x_h * k_x - x_h_dot * c_x);
-    let x57 = x54 * (x55 - x53 * x56);
-    let x58 = x4 + x56;
-    let x59 = x5 + x57;
+            - (x19 * x24 + x17 + x5 * x21 + x6 * x22 + a_azimuth_1_x * x21
+                + a_azimuth_1_y * x22 + x25 * x30 + x11 + x3 * x27 + x4 * x28
+                + a_azimuth_1_x * x27 + a_azimuth_1_y * x28
+                + x31 * inv_d_gear_y * u_gear_y) - x_h * k_x - x_h_dot * c_x);
+    // gear_y -> hub: acceleration
+    let qdd_gear_y = inv_d_gear_y * (u_gear_y - x31 * qdd_gear_x);
+    // spin_1 -> azimuth_1: acceleration
+    let x32 = a_azimuth_1_x + qdd_gear_x;
+    let x33 = a_azimuth_1_y + qdd_gear_y;
     SVector::from([
-        x56,
-        x57,
-        x47 * (x48 - (x45 * (x12 + x58) + x46 * (x13 + x59))),
-        x39 * (x40 - (x37 * (x19 + x58) + x38 * (x20 + x59))),
+        qdd_gear_x,
+        qdd_gear_y,
+        inv_d_lag_hinge_1 * (u_lag_hinge_1 - (x25 * (x3 + x32) + x26 * (x4 + x33))),
+        inv_d_lag_hinge_2 * (u_lag_hinge_2 - (x19 * (x5 + x32) + x20 * (x6 + x33))),
     ])
 }
 /// The `ground_resonance_two_blades` model with its parameters (and their precomputed [`Constants`]).

@@ -61,7 +61,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(3),
         inflow: None,
     },
-    fingerprint: "fnv1a64:f20df12767fbd0d3",
+    fingerprint: "fnv1a64:1f1fcbf5bbbd1235",
     derivation: blade_core::Derivation::Closed,
     bodies: &[],
     joints: &[],

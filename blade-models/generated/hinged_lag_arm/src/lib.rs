@@ -61,7 +61,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(3),
         inflow: None,
     },
-    fingerprint: "fnv1a64:f856c120bc45a8c2",
+    fingerprint: "fnv1a64:9dc42ad41f4294d7",
     derivation: blade_core::Derivation::Closed,
     bodies: &[],
     joints: &[],

@@ -129,7 +129,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(8),
         inflow: None,
     },
-    fingerprint: "fnv1a64:7b5f70896e67c6b8",
+    fingerprint: "fnv1a64:ea608efc966ba0c4",
     derivation: blade_core::Derivation::Closed,
     bodies: &[],
     joints: &[],

@@ -165,7 +165,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(8),
         inflow: Some(21),
     },
-    fingerprint: "fnv1a64:b6bdf39d2824f838",
+    fingerprint: "fnv1a64:1fc6d9895c15867f",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -569,243 +569,276 @@ pub fn mass_matrix_and_forces_with(
     let k21 = constants_.k21;
     let x1 = zeta + zeta_0;
     let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x1.sin_cos();
-    let x2 = -(sin_zeta_0_zeta);
-    let x3 = -(a * zeta_dot);
-    let x4 = zeta_dot + Omega;
-    let x5 = zeta_dot * k0;
-    let x6 = cos_zeta_0_zeta * k1;
-    let x7 = x6 + x2 * k2;
-    let x8 = beta + beta_0;
-    let (sin_beta_0_beta, cos_beta_0_beta) = x8.sin_cos();
-    let x9 = cos_zeta_0_zeta * k2;
-    let x10 = x2 * k1 - x9;
-    let x11 = cos_beta_0_beta * x10;
-    let x12 = x10 * sin_beta_0_beta;
-    let x13 = x9 + sin_zeta_0_zeta * k1;
-    let x14 = x6 - sin_zeta_0_zeta * k2;
-    let x15 = cos_beta_0_beta * x14;
-    let x16 = sin_beta_0_beta * x14;
-    let x17 = -(sin_beta_0_beta);
-    let x18 = -(x2 * B);
-    let x19 = (-(cos_zeta_0_zeta * B)) + k3;
-    let x20 = -(x7);
-    let x21 = -(x13);
-    let x22 = x18 * x21 - x19 * x20;
-    let x23 = x20 * beta_dot;
-    let x24 = x21 * beta_dot;
-    let x25 = x22 * beta_dot;
-    let x26 = beta_dot * (-(x4 * x21));
-    let x27 = beta_dot * x4 * x20;
-    let x28 = beta_dot * x3 * x21 + g;
-    let x29 = -(cos_zeta_0_zeta * (x3 + a * x4));
-    let x30 = cos_zeta_0_zeta * cos_zeta_0_zeta * x4 + sin_zeta_0_zeta * (-(x2 * x4));
-    let x31 = 20000000000000000.0 * x29;
-    let x32 = 0.00000000000000005 * (397101435024637.0 * B * x30 - x31);
-    let abs_x72 = blade_core::dual::abs(x32);
-    let sign_x72 = blade_core::dual::sign(x32);
-    let x33 = 0.0253071340725942 * B
-        * (sign_x72 * (x32 * theta_0 + k4) * k6 - x32 * abs_x72 * k7);
-    let x34 = 5000000000000000.0 * x29;
-    let x35 = 0.0000000000000002 * (508333806465933.0 * B * x30 - x34);
-    let abs_x91 = blade_core::dual::abs(x35);
-    let sign_x91 = blade_core::dual::sign(x35);
-    let x36 = 0.055595258613343614 * B
-        * (k6 * sign_x91 * (k4 + theta_0 * x35) - k7 * x35 * abs_x91);
-    let x37 = 2000000000000000.0 * x29;
-    let x38 = 0.0000000000000005 * (474467590083671.0 * B * x30 - x37);
-    let abs_x106 = blade_core::dual::abs(x38);
-    let sign_x106 = blade_core::dual::sign(x38);
-    let x39 = 0.07842666146947185 * B
-        * (k6 * sign_x106 * (k4 + theta_0 * x38) - k7 * x38 * abs_x106);
-    let x40 = 100000000000000000.0 * x29;
-    let x41 = 0.00000000000000001 * (40828267875217510.0 * B * x30 - x40);
-    let abs_x121 = blade_core::dual::abs(x41);
-    let sign_x121 = blade_core::dual::sign(x41);
-    let x42 = 0.0906709458445905 * B
-        * (k6 * sign_x121 * (k4 + theta_0 * x41) - k7 * x41 * abs_x121);
-    let x43 = 0.00000000000000001 * (59171732124782490.0 * B * x30 - x40);
-    let abs_x134 = blade_core::dual::abs(x43);
-    let sign_x134 = blade_core::dual::sign(x43);
-    let x44 = 0.0906709458445905 * B
-        * (k6 * sign_x134 * (k4 + theta_0 * x43) - k7 * x43 * abs_x134);
-    let x45 = 0.0000000000000005 * (1525532409916329.0 * B * x30 - x37);
-    let abs_x147 = blade_core::dual::abs(x45);
-    let sign_x147 = blade_core::dual::sign(x45);
-    let x46 = 0.07842666146947185 * B
-        * (k6 * sign_x147 * (k4 + theta_0 * x45) - k7 * x45 * abs_x147);
-    let x47 = 0.0000000000000002 * (4491666193534067.0 * B * x30 - x34);
-    let abs_x160 = blade_core::dual::abs(x47);
-    let sign_x160 = blade_core::dual::sign(x47);
-    let x48 = 0.055595258613343614 * B
-        * (k6 * sign_x160 * (k4 + theta_0 * x47) - k7 * x47 * abs_x160);
-    let x49 = 0.00000000000000005 * (19602898564975364.0 * B * x30 - x31);
-    let abs_x173 = blade_core::dual::abs(x49);
-    let sign_x173 = blade_core::dual::sign(x49);
-    let x50 = 0.0253071340725942 * B
-        * (k6 * sign_x173 * (k4 + theta_0 * x49) - k7 * x49 * abs_x173);
-    let x51 = cos_zeta_0_zeta * (x33 + x36 + x39 + x42 + x44 + x46 + x48 + x50);
-    let x52 = x4 * x18;
-    let x53 = x3 + (-(x4 * x19));
-    let x54 = x4 * x15 - x17 * x24;
-    let x55 = x17 * x23 - x4 * x11;
-    let x56 = -((x7 * x53 + x13 * x52));
-    let x57 = x7 * x54 + x13 * x55;
-    let x58 = cos_beta_0_beta * (k4 - (x25 + x19 * x23 - x18 * x24)) - x12 * x53
-        - x16 * x52;
-    let x59 = x12 * x54 + x16 * x55 + cos_beta_0_beta * (x11 * x24 - x15 * x23);
-    let x60 = 20000000000000000.0 * x56;
-    let x61 = 0.00000000000000005 * (397101435024637.0 * x57 * c - x60);
-    let x62 = 20000000000000000.0 * x58;
-    let x63 = 0.00000000000000005 * (x62 - 397101435024637.0 * x59 * c);
-    let abs_x248 = blade_core::dual::abs(x61);
-    let sign_x248 = blade_core::dual::sign(x61);
-    let x64 = x63 + theta_0 * x61;
-    let x65 = 0.0253071340725942 * abs_x248 * x64 * k8;
-    let x66 = 0.0253071340725942 * c
-        * (x63 * sign_x248 * x64 * k9 - k7 * x61 * abs_x248);
-    let x67 = 5000000000000000.0 * x56;
-    let x68 = 0.0000000000000002 * (508333806465933.0 * x57 * c - x67);
-    let x69 = 5000000000000000.0 * x58;
-    let x70 = 0.0000000000000002 * (x69 - 508333806465933.0 * x59 * c);
-    let abs_x271 = blade_core::dual::abs(x68);
-    let sign_x271 = blade_core::dual::sign(x68);
-    let x71 = x70 + theta_0 * x68;
-    let x72 = 0.055595258613343614 * k8 * abs_x271 * x71;
-    let x73 = 0.055595258613343614 * c
-        * (k9 * x70 * sign_x271 * x71 - k7 * x68 * abs_x271);
-    let x74 = 2000000000000000.0 * x56;
-    let x75 = 0.0000000000000005 * (474467590083671.0 * x57 * c - x74);
-    let x76 = 2000000000000000.0 * x58;
-    let x77 = 0.0000000000000005 * (x76 - 474467590083671.0 * x59 * c);
-    let abs_x292 = blade_core::dual::abs(x75);
-    let sign_x292 = blade_core::dual::sign(x75);
-    let x78 = x77 + theta_0 * x75;
-    let x79 = 0.07842666146947185 * k8 * abs_x292 * x78;
-    let x80 = 0.07842666146947185 * c
-        * (k9 * x77 * sign_x292 * x78 - k7 * x75 * abs_x292);
-    let x81 = 100000000000000000.0 * x56;
-    let x82 = 0.00000000000000001 * (40828267875217510.0 * x57 * c - x81);
-    let x83 = 100000000000000000.0 * x58;
-    let x84 = 0.00000000000000001 * (x83 - 40828267875217510.0 * x59 * c);
-    let abs_x313 = blade_core::dual::abs(x82);
-    let sign_x313 = blade_core::dual::sign(x82);
-    let x85 = x84 + theta_0 * x82;
-    let x86 = 0.0906709458445905 * k8 * abs_x313 * x85;
-    let x87 = 0.0906709458445905 * c
-        * (k9 * x84 * sign_x313 * x85 - k7 * x82 * abs_x313);
-    let x88 = 0.00000000000000001 * (59171732124782490.0 * x57 * c - x81);
-    let x89 = 0.00000000000000001 * (x83 - 59171732124782490.0 * x59 * c);
-    let abs_x332 = blade_core::dual::abs(x88);
-    let sign_x332 = blade_core::dual::sign(x88);
-    let x90 = x89 + theta_0 * x88;
-    let x91 = 0.0906709458445905 * k8 * abs_x332 * x90;
-    let x92 = 0.0906709458445905 * c
-        * (k9 * x89 * sign_x332 * x90 - k7 * x88 * abs_x332);
-    let x93 = 0.0000000000000005 * (1525532409916329.0 * x57 * c - x74);
-    let x94 = 0.0000000000000005 * (x76 - 1525532409916329.0 * x59 * c);
-    let abs_x350 = blade_core::dual::abs(x93);
-    let sign_x350 = blade_core::dual::sign(x93);
-    let x95 = x94 + theta_0 * x93;
-    let x96 = 0.07842666146947185 * k8 * abs_x350 * x95;
-    let x97 = 0.07842666146947185 * c
-        * (k9 * x94 * sign_x350 * x95 - k7 * x93 * abs_x350);
-    let x98 = 0.0000000000000002 * (4491666193534067.0 * x57 * c - x67);
-    let x99 = 0.0000000000000002 * (x69 - 4491666193534067.0 * x59 * c);
-    let abs_x368 = blade_core::dual::abs(x98);
-    let sign_x368 = blade_core::dual::sign(x98);
-    let x100 = x99 + theta_0 * x98;
-    let x101 = 0.055595258613343614 * k8 * abs_x368 * x100;
-    let x102 = 0.055595258613343614 * c
-        * (k9 * x99 * sign_x368 * x100 - k7 * x98 * abs_x368);
-    let x103 = 0.00000000000000005 * (19602898564975364.0 * x57 * c - x60);
-    let x104 = 0.00000000000000005 * (x62 - 19602898564975364.0 * x59 * c);
-    let abs_x386 = blade_core::dual::abs(x103);
-    let sign_x386 = blade_core::dual::sign(x103);
-    let x105 = x104 + theta_0 * x103;
-    let x106 = 0.0253071340725942 * k8 * abs_x386 * x105;
-    let x107 = 0.0253071340725942 * c
-        * (k9 * x104 * sign_x386 * x105 - k7 * x103 * abs_x386);
-    let x108 = x65 + x72 + x79 + x86 + x91 + x96 + x101 + x106;
-    let x109 = x66 + x73 + x80 + x87 + x92 + x97 + x102 + x107;
-    let x110 = 0.00000000000000001 * c
-        * (1985507175123185.0 * x65 + 10166676129318660.0 * x72
-            + 23723379504183550.0 * x79 + 40828267875217510.0 * x86
-            + 59171732124782490.0 * x91 + 76276620495816450.0 * x96
-            + 89833323870681340.0 * x101 + 98014492824876820.0 * x106);
-    let x111 = 0.00000000000000001 * c
-        * (1985507175123185.0 * x66 + 10166676129318660.0 * x73
-            + 23723379504183550.0 * x80 + 40828267875217510.0 * x87
-            + 59171732124782490.0 * x92 + 76276620495816450.0 * x97
-            + 89833323870681340.0 * x102 + 98014492824876820.0 * x107);
-    let x112 = cos_beta_0_beta * x108;
-    let x113 = x12 * x108 + x7 * x109;
-    let x114 = -(x2 * b);
-    let x115 = k3 + (-(cos_zeta_0_zeta * b));
-    let x116 = x114 * M_seg1;
-    let x117 = x115 * M_seg1;
-    let x118 = x4 * x116;
-    let x119 = -(x17 * c);
-    let x120 = x18 + (-(x11 * c));
-    let x121 = x19 + (-(x15 * c));
-    let x122 = x120 * M_seg2;
-    let x123 = x121 * M_seg2;
-    let x124 = x119 * M_seg2;
-    let x125 = x121 * x123;
-    let x126 = x119 * x124;
-    let x127 = x125 + x126;
-    let x128 = x120 * x122;
-    let x129 = x126 + x128;
-    let x130 = x125 + x128;
-    let x131 = -(x121 * x122);
-    let x132 = -(x119 * x122);
-    let x133 = -(x119 * x123);
-    let x134 = x4 * x122 - x23 * x124;
-    let x135 = x23 * x127 + x24 * x131 + x4 * x132 + x25 * x123;
-    let x136 = x23 * x131 + x24 * x129 + x4 * x133 + x3 * x124 - x25 * x122;
-    let x137 = x23 * x132 + x24 * x133 + x4 * x130 + (-(x3 * x123));
-    let x138 = x3 * M_seg2 + x24 * x124 - x4 * x123;
-    let x139 = x25 * M_seg2 + x23 * x123 - x24 * x122;
-    let x140 = x117 + x123;
-    let x141 = x20 * x132 + x21 * x133 + (-(a * x21 * x124));
+    // lag_hinge -> seg1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg1_xy = -(sin_zeta_0_zeta);
+    let v_seg1_x = -(a * zeta_dot);
+    let omega_seg1_z = zeta_dot + Omega;
+    let a_seg1_y = zeta_dot * k0;
+    let x2 = cos_zeta_0_zeta * k1;
+    // flap_hinge -> seg2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg2_xx = x2 + r_seg1_xy * k2;
+    let x3 = beta + beta_0;
+    let (sin_beta_0_beta, cos_beta_0_beta) = x3.sin_cos();
+    let x4 = cos_zeta_0_zeta * k2;
+    let x5 = r_seg1_xy * k1 - x4;
+    let r_seg2_xy = cos_beta_0_beta * x5;
+    let r_seg2_xz = x5 * sin_beta_0_beta;
+    let r_seg2_yx = x4 + sin_zeta_0_zeta * k1;
+    let x6 = x2 - sin_zeta_0_zeta * k2;
+    let r_seg2_yy = cos_beta_0_beta * x6;
+    let r_seg2_yz = sin_beta_0_beta * x6;
+    let r_seg2_zy = -(sin_beta_0_beta);
+    let o_seg2_x = -(r_seg1_xy * B);
+    let o_seg2_y = (-(cos_zeta_0_zeta * B)) + k3;
+    let s_flap_hinge_x = -(r_seg2_xx);
+    let s_flap_hinge_y = -(r_seg2_yx);
+    let sl_flap_hinge_z = o_seg2_x * s_flap_hinge_y - o_seg2_y * s_flap_hinge_x;
+    let omega_seg2_x = s_flap_hinge_x * beta_dot;
+    let omega_seg2_y = s_flap_hinge_y * beta_dot;
+    let v_seg2_z = sl_flap_hinge_z * beta_dot;
+    let alpha_seg2_x = beta_dot * (-(omega_seg1_z * s_flap_hinge_y));
+    let alpha_seg2_y = beta_dot * omega_seg1_z * s_flap_hinge_x;
+    let a_seg2_z = beta_dot * v_seg1_x * s_flap_hinge_y + g;
+    // seg1: aerodynamic section
+    let x7 = -(cos_zeta_0_zeta * (v_seg1_x + a * omega_seg1_z));
+    let x8 = cos_zeta_0_zeta * cos_zeta_0_zeta * omega_seg1_z
+        + sin_zeta_0_zeta * (-(r_seg1_xy * omega_seg1_z));
+    let x9 = 20000000000000000.0 * x7;
+    let x10 = 0.00000000000000005 * (397101435024637.0 * B * x8 - x9);
+    let abs_x72 = blade_core::dual::abs(x10);
+    let sign_x72 = blade_core::dual::sign(x10);
+    let x11 = 0.0253071340725942 * B
+        * (sign_x72 * (x10 * theta_0 + k4) * k6 - x10 * abs_x72 * k7);
+    let x12 = 5000000000000000.0 * x7;
+    let x13 = 0.0000000000000002 * (508333806465933.0 * B * x8 - x12);
+    let abs_x91 = blade_core::dual::abs(x13);
+    let sign_x91 = blade_core::dual::sign(x13);
+    let x14 = 0.055595258613343614 * B
+        * (k6 * sign_x91 * (k4 + theta_0 * x13) - k7 * x13 * abs_x91);
+    let x15 = 2000000000000000.0 * x7;
+    let x16 = 0.0000000000000005 * (474467590083671.0 * B * x8 - x15);
+    let abs_x106 = blade_core::dual::abs(x16);
+    let sign_x106 = blade_core::dual::sign(x16);
+    let x17 = 0.07842666146947185 * B
+        * (k6 * sign_x106 * (k4 + theta_0 * x16) - k7 * x16 * abs_x106);
+    let x18 = 100000000000000000.0 * x7;
+    let x19 = 0.00000000000000001 * (40828267875217510.0 * B * x8 - x18);
+    let abs_x121 = blade_core::dual::abs(x19);
+    let sign_x121 = blade_core::dual::sign(x19);
+    let x20 = 0.0906709458445905 * B
+        * (k6 * sign_x121 * (k4 + theta_0 * x19) - k7 * x19 * abs_x121);
+    let x21 = 0.00000000000000001 * (59171732124782490.0 * B * x8 - x18);
+    let abs_x134 = blade_core::dual::abs(x21);
+    let sign_x134 = blade_core::dual::sign(x21);
+    let x22 = 0.0906709458445905 * B
+        * (k6 * sign_x134 * (k4 + theta_0 * x21) - k7 * x21 * abs_x134);
+    let x23 = 0.0000000000000005 * (1525532409916329.0 * B * x8 - x15);
+    let abs_x147 = blade_core::dual::abs(x23);
+    let sign_x147 = blade_core::dual::sign(x23);
+    let x24 = 0.07842666146947185 * B
+        * (k6 * sign_x147 * (k4 + theta_0 * x23) - k7 * x23 * abs_x147);
+    let x25 = 0.0000000000000002 * (4491666193534067.0 * B * x8 - x12);
+    let abs_x160 = blade_core::dual::abs(x25);
+    let sign_x160 = blade_core::dual::sign(x25);
+    let x26 = 0.055595258613343614 * B
+        * (k6 * sign_x160 * (k4 + theta_0 * x25) - k7 * x25 * abs_x160);
+    let x27 = 0.00000000000000005 * (19602898564975364.0 * B * x8 - x9);
+    let abs_x173 = blade_core::dual::abs(x27);
+    let sign_x173 = blade_core::dual::sign(x27);
+    let x28 = 0.0253071340725942 * B
+        * (k6 * sign_x173 * (k4 + theta_0 * x27) - k7 * x27 * abs_x173);
+    let x29 = cos_zeta_0_zeta * (x11 + x14 + x17 + x20 + x22 + x24 + x26 + x28);
+    // seg2: aerodynamic section
+    let x30 = omega_seg1_z * o_seg2_x;
+    let x31 = v_seg1_x + (-(omega_seg1_z * o_seg2_y));
+    let x32 = omega_seg1_z * r_seg2_yy - r_seg2_zy * omega_seg2_y;
+    let x33 = r_seg2_zy * omega_seg2_x - omega_seg1_z * r_seg2_xy;
+    let x34 = -((r_seg2_xx * x31 + r_seg2_yx * x30));
+    let x35 = r_seg2_xx * x32 + r_seg2_yx * x33;
+    let x36 = cos_beta_0_beta
+        * (k4 - (v_seg2_z + o_seg2_y * omega_seg2_x - o_seg2_x * omega_seg2_y))
+        - r_seg2_xz * x31 - r_seg2_yz * x30;
+    let x37 = r_seg2_xz * x32 + r_seg2_yz * x33
+        + cos_beta_0_beta * (r_seg2_xy * omega_seg2_y - r_seg2_yy * omega_seg2_x);
+    let x38 = 20000000000000000.0 * x34;
+    let x39 = 0.00000000000000005 * (397101435024637.0 * x35 * c - x38);
+    let x40 = 20000000000000000.0 * x36;
+    let x41 = 0.00000000000000005 * (x40 - 397101435024637.0 * x37 * c);
+    let abs_x248 = blade_core::dual::abs(x39);
+    let sign_x248 = blade_core::dual::sign(x39);
+    let x42 = x41 + theta_0 * x39;
+    let x43 = 0.0253071340725942 * abs_x248 * x42 * k8;
+    let x44 = 0.0253071340725942 * c
+        * (x41 * sign_x248 * x42 * k9 - k7 * x39 * abs_x248);
+    let x45 = 5000000000000000.0 * x34;
+    let x46 = 0.0000000000000002 * (508333806465933.0 * x35 * c - x45);
+    let x47 = 5000000000000000.0 * x36;
+    let x48 = 0.0000000000000002 * (x47 - 508333806465933.0 * x37 * c);
+    let abs_x271 = blade_core::dual::abs(x46);
+    let sign_x271 = blade_core::dual::sign(x46);
+    let x49 = x48 + theta_0 * x46;
+    let x50 = 0.055595258613343614 * k8 * abs_x271 * x49;
+    let x51 = 0.055595258613343614 * c
+        * (k9 * x48 * sign_x271 * x49 - k7 * x46 * abs_x271);
+    let x52 = 2000000000000000.0 * x34;
+    let x53 = 0.0000000000000005 * (474467590083671.0 * x35 * c - x52);
+    let x54 = 2000000000000000.0 * x36;
+    let x55 = 0.0000000000000005 * (x54 - 474467590083671.0 * x37 * c);
+    let abs_x292 = blade_core::dual::abs(x53);
+    let sign_x292 = blade_core::dual::sign(x53);
+    let x56 = x55 + theta_0 * x53;
+    let x57 = 0.07842666146947185 * k8 * abs_x292 * x56;
+    let x58 = 0.07842666146947185 * c
+        * (k9 * x55 * sign_x292 * x56 - k7 * x53 * abs_x292);
+    let x59 = 100000000000000000.0 * x34;
+    let x60 = 0.00000000000000001 * (40828267875217510.0 * x35 * c - x59);
+    let x61 = 100000000000000000.0 * x36;
+    let x62 = 0.00000000000000001 * (x61 - 40828267875217510.0 * x37 * c);
+    let abs_x313 = blade_core::dual::abs(x60);
+    let sign_x313 = blade_core::dual::sign(x60);
+    let x63 = x62 + theta_0 * x60;
+    let x64 = 0.0906709458445905 * k8 * abs_x313 * x63;
+    let x65 = 0.0906709458445905 * c
+        * (k9 * x62 * sign_x313 * x63 - k7 * x60 * abs_x313);
+    let x66 = 0.00000000000000001 * (59171732124782490.0 * x35 * c - x59);
+    let x67 = 0.00000000000000001 * (x61 - 59171732124782490.0 * x37 * c);
+    let abs_x332 = blade_core::dual::abs(x66);
+    let sign_x332 = blade_core::dual::sign(x66);
+    let x68 = x67 + theta_0 * x66;
+    let x69 = 0.0906709458445905 * k8 * abs_x332 * x68;
+    let x70 = 0.0906709458445905 * c
+        * (k9 * x67 * sign_x332 * x68 - k7 * x66 * abs_x332);
+    let x71 = 0.0000000000000005 * (1525532409916329.0 * x35 * c - x52);
+    let x72 = 0.0000000000000005 * (x54 - 1525532409916329.0 * x37 * c);
+    let abs_x350 = blade_core::dual::abs(x71);
+    let sign_x350 = blade_core::dual::sign(x71);
+    let x73 = x72 + theta_0 * x71;
+    let x74 = 0.07842666146947185 * k8 * abs_x350 * x73;
+    let x75 = 0.07842666146947185 * c
+        * (k9 * x72 * sign_x350 * x73 - k7 * x71 * abs_x350);
+    let x76 = 0.0000000000000002 * (4491666193534067.0 * x35 * c - x45);
+    let x77 = 0.0000000000000002 * (x47 - 4491666193534067.0 * x37 * c);
+    let abs_x368 = blade_core::dual::abs(x76);
+    let sign_x368 = blade_core::dual::sign(x76);
+    let x78 = x77 + theta_0 * x76;
+    let x79 = 0.055595258613343614 * k8 * abs_x368 * x78;
+    let x80 = 0.055595258613343614 * c
+        * (k9 * x77 * sign_x368 * x78 - k7 * x76 * abs_x368);
+    let x81 = 0.00000000000000005 * (19602898564975364.0 * x35 * c - x38);
+    let x82 = 0.00000000000000005 * (x40 - 19602898564975364.0 * x37 * c);
+    let abs_x386 = blade_core::dual::abs(x81);
+    let sign_x386 = blade_core::dual::sign(x81);
+    let x83 = x82 + theta_0 * x81;
+    let x84 = 0.0253071340725942 * k8 * abs_x386 * x83;
+    let x85 = 0.0253071340725942 * c
+        * (k9 * x82 * sign_x386 * x83 - k7 * x81 * abs_x386);
+    let x86 = x43 + x50 + x57 + x64 + x69 + x74 + x79 + x84;
+    let x87 = x44 + x51 + x58 + x65 + x70 + x75 + x80 + x85;
+    let x88 = 0.00000000000000001 * c
+        * (1985507175123185.0 * x43 + 10166676129318660.0 * x50
+            + 23723379504183550.0 * x57 + 40828267875217510.0 * x64
+            + 59171732124782490.0 * x69 + 76276620495816450.0 * x74
+            + 89833323870681340.0 * x79 + 98014492824876820.0 * x84);
+    let x89 = 0.00000000000000001 * c
+        * (1985507175123185.0 * x44 + 10166676129318660.0 * x51
+            + 23723379504183550.0 * x58 + 40828267875217510.0 * x65
+            + 59171732124782490.0 * x70 + 76276620495816450.0 * x75
+            + 89833323870681340.0 * x80 + 98014492824876820.0 * x85);
+    let x90 = cos_beta_0_beta * x86;
+    let x91 = r_seg2_xz * x86 + r_seg2_xx * x87;
+    // seg1: inertia, forces, energy
+    let x92 = -(r_seg1_xy * b);
+    let x93 = k3 + (-(cos_zeta_0_zeta * b));
+    let h_seg1_x = x92 * M_seg1;
+    let h_seg1_y = x93 * M_seg1;
+    let x94 = omega_seg1_z * h_seg1_x;
+    // seg2: inertia, forces, energy
+    let x95 = -(r_seg2_zy * c);
+    let x96 = o_seg2_x + (-(r_seg2_xy * c));
+    let x97 = o_seg2_y + (-(r_seg2_yy * c));
+    let h_seg2_x = x96 * M_seg2;
+    let h_seg2_y = x97 * M_seg2;
+    let h_seg2_z = x95 * M_seg2;
+    let x98 = x97 * h_seg2_y;
+    let x99 = x95 * h_seg2_z;
+    let j_seg2_xx = x98 + x99;
+    let x100 = x96 * h_seg2_x;
+    let j_seg2_yy = x99 + x100;
+    let j_seg2_zz = x98 + x100;
+    let j_seg2_xy = -(x97 * h_seg2_x);
+    let j_seg2_xz = -(x95 * h_seg2_x);
+    let j_seg2_yz = -(x95 * h_seg2_y);
+    let x101 = omega_seg1_z * h_seg2_x - omega_seg2_x * h_seg2_z;
+    let x102 = omega_seg2_x * j_seg2_xx + omega_seg2_y * j_seg2_xy
+        + omega_seg1_z * j_seg2_xz + v_seg2_z * h_seg2_y;
+    let x103 = omega_seg2_x * j_seg2_xy + omega_seg2_y * j_seg2_yy
+        + omega_seg1_z * j_seg2_yz + v_seg1_x * h_seg2_z - v_seg2_z * h_seg2_x;
+    let x104 = omega_seg2_x * j_seg2_xz + omega_seg2_y * j_seg2_yz
+        + omega_seg1_z * j_seg2_zz + (-(v_seg1_x * h_seg2_y));
+    let x105 = v_seg1_x * M_seg2 + omega_seg2_y * h_seg2_z - omega_seg1_z * h_seg2_y;
+    let x106 = v_seg2_z * M_seg2 + omega_seg2_x * h_seg2_y - omega_seg2_y * h_seg2_x;
+    // seg1: composite inertia and force (adding seg2)
+    let hc_seg1_y = h_seg1_y + h_seg2_y;
+    // flap_hinge: joint force and mass-matrix column
+    let x107 = s_flap_hinge_x * j_seg2_xz + s_flap_hinge_y * j_seg2_yz
+        + (-(a * s_flap_hinge_y * h_seg2_z));
     (
         SMatrix::from([
-            [x114 * x116 + x115 * x117 + x130 + a * x140 + (-(a * (k21 - x140))), x141],
             [
-                x141,
-                x20 * (x20 * x127 + x21 * x131 + x22 * x123)
-                    + x21 * (x20 * x131 + x21 * x129 + (-(x22 * x122)))
-                    + x22 * (x22 * M_seg2 + x20 * x123 - x21 * x122),
+                x92 * h_seg1_x + x93 * h_seg1_y + j_seg2_zz + a * hc_seg1_y
+                    + (-(a * (k21 - hc_seg1_y))),
+                x107,
+            ],
+            [
+                x107,
+                s_flap_hinge_x
+                    * (s_flap_hinge_x * j_seg2_xx + s_flap_hinge_y * j_seg2_xy
+                        + sl_flap_hinge_z * h_seg2_y)
+                    + s_flap_hinge_y
+                        * (s_flap_hinge_x * j_seg2_xy + s_flap_hinge_y * j_seg2_yy
+                            + (-(sl_flap_hinge_z * h_seg2_x)))
+                    + sl_flap_hinge_z
+                        * (sl_flap_hinge_z * M_seg2 + s_flap_hinge_x * h_seg2_y
+                            - s_flap_hinge_y * h_seg2_x),
             ],
         ]),
         SVector::from([
-            -((x5 * x116 + x3 * x118
-                - (a * x51
+            -((a_seg1_y * h_seg1_x + v_seg1_x * x94
+                - (a * x29
                     + 0.00000000000000001 * B
-                        * (1985507175123185.0 * x33 + 10166676129318660.0 * x36
-                            + 23723379504183550.0 * x39 + 40828267875217510.0 * x42
-                            + 59171732124782490.0 * x44 + 76276620495816450.0 * x46
-                            + 89833323870681340.0 * x48 + 98014492824876820.0 * x50)
-                        * (cos_zeta_0_zeta * cos_zeta_0_zeta - sin_zeta_0_zeta * x2))
-                + x26 * x132 + x27 * x133 + x5 * x122 + x23 * x136 - x24 * x135
-                + x3 * x134
-                - (x18 * (x16 * x108 + x13 * x109) - x19 * x113
-                    + x110 * (x12 * x15 - x11 * x16) + x111 * (x7 * x15 - x11 * x13))
+                        * (1985507175123185.0 * x11 + 10166676129318660.0 * x14
+                            + 23723379504183550.0 * x17 + 40828267875217510.0 * x20
+                            + 59171732124782490.0 * x22 + 76276620495816450.0 * x24
+                            + 89833323870681340.0 * x26 + 98014492824876820.0 * x28)
+                        * (cos_zeta_0_zeta * cos_zeta_0_zeta
+                            - sin_zeta_0_zeta * r_seg1_xy)) + alpha_seg2_x * j_seg2_xz
+                + alpha_seg2_y * j_seg2_yz + a_seg1_y * h_seg2_x + omega_seg2_x * x103
+                - omega_seg2_y * x102 + v_seg1_x * x101
+                - (o_seg2_x * (r_seg2_yz * x86 + r_seg2_yx * x87) - o_seg2_y * x91
+                    + x88 * (r_seg2_xz * r_seg2_yy - r_seg2_xy * r_seg2_yz)
+                    + x89 * (r_seg2_xx * r_seg2_yy - r_seg2_xy * r_seg2_yx))
                 + (-(a
-                    * ((-(x4 * x118)) - x51 + x27 * x124 + x24 * x139 - x4 * x134
-                        - x113))) + zeta * kz + zeta_dot * cz)),
-            -((x20
-                * (x26 * x127 + x27 * x131 + x28 * x123 - x5 * x124 + x24 * x137
-                    - x4 * x136 + (-(x25 * x134))
-                    - (x19 * x112 + x110 * (x16 * x17 - cos_beta_0_beta * x15)
-                        + x111 * x13 * x17))
-                + x21
-                    * (x26 * x131 + x27 * x129 + (-(x28 * x122)) + x4 * x135 - x23 * x137
-                        + x25 * x138 - x3 * x139
-                        - ((-(x18 * x112)) + x110 * (cos_beta_0_beta * x11 - x12 * x17)
-                            + x111 * (-(x7 * x17))))
-                + x22
-                    * (x28 * M_seg2 + x26 * x123 - x27 * x122 + x23 * x134 - x24 * x138
-                        - x112) + beta * kb + beta_dot * cb)),
+                    * ((-(omega_seg1_z * x94)) - x29 + alpha_seg2_y * h_seg2_z
+                        + omega_seg2_y * x106 - omega_seg1_z * x101 - x91))) + zeta * kz
+                + zeta_dot * cz)),
+            -((s_flap_hinge_x
+                * (alpha_seg2_x * j_seg2_xx + alpha_seg2_y * j_seg2_xy
+                    + a_seg2_z * h_seg2_y - a_seg1_y * h_seg2_z + omega_seg2_y * x104
+                    - omega_seg1_z * x103 + (-(v_seg2_z * x101))
+                    - (o_seg2_y * x90
+                        + x88 * (r_seg2_yz * r_seg2_zy - cos_beta_0_beta * r_seg2_yy)
+                        + x89 * r_seg2_yx * r_seg2_zy))
+                + s_flap_hinge_y
+                    * (alpha_seg2_x * j_seg2_xy + alpha_seg2_y * j_seg2_yy
+                        + (-(a_seg2_z * h_seg2_x)) + omega_seg1_z * x102
+                        - omega_seg2_x * x104 + v_seg2_z * x105 - v_seg1_x * x106
+                        - ((-(o_seg2_x * x90))
+                            + x88 * (cos_beta_0_beta * r_seg2_xy - r_seg2_xz * r_seg2_zy)
+                            + x89 * (-(r_seg2_xx * r_seg2_zy))))
+                + sl_flap_hinge_z
+                    * (a_seg2_z * M_seg2 + alpha_seg2_x * h_seg2_y
+                        - alpha_seg2_y * h_seg2_x + omega_seg2_x * x101
+                        - omega_seg2_y * x105 - x90) + beta * kb + beta_dot * cb)),
         ]),
     )
 }
@@ -848,229 +881,249 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k9 = S::from(constants_.k9);
     let x1 = zeta + zeta_0;
     let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x1.sin_cos();
-    let x2 = -(sin_zeta_0_zeta);
-    let x3 = -(a * zeta_dot);
-    let x4 = zeta_dot + Omega;
-    let x5 = zeta_dot * k0;
-    let x6 = cos_zeta_0_zeta * k1;
-    let x7 = x6 + x2 * k2;
-    let x8 = beta + beta_0;
-    let (sin_beta_0_beta, cos_beta_0_beta) = x8.sin_cos();
-    let x9 = cos_zeta_0_zeta * k2;
-    let x10 = x2 * k1 - x9;
-    let x11 = cos_beta_0_beta * x10;
-    let x12 = x10 * sin_beta_0_beta;
-    let x13 = x9 + sin_zeta_0_zeta * k1;
-    let x14 = x6 - sin_zeta_0_zeta * k2;
-    let x15 = cos_beta_0_beta * x14;
-    let x16 = sin_beta_0_beta * x14;
-    let x17 = -(sin_beta_0_beta);
-    let x18 = -(x2 * B);
-    let x19 = (-(cos_zeta_0_zeta * B)) + k3;
-    let x20 = -(x7);
-    let x21 = -(x13);
-    let x22 = x18 * x21 - x19 * x20;
-    let x23 = x20 * beta_dot;
-    let x24 = x21 * beta_dot;
-    let x25 = x22 * beta_dot;
-    let x26 = beta_dot * (-(x4 * x21));
-    let x27 = beta_dot * x4 * x20;
-    let x28 = beta_dot * x3 * x21 + g;
-    let x29 = -(cos_zeta_0_zeta * (x3 + a * x4));
-    let x30 = cos_zeta_0_zeta * cos_zeta_0_zeta * x4 + sin_zeta_0_zeta * (-(x2 * x4));
-    let x31 = x29 * 20000000000000000.0;
-    let x32 = (B * x30 * 397101435024637.0 - x31) * 0.00000000000000005;
-    let abs_x72 = blade_core::dual::abs(x32);
-    let sign_x72 = blade_core::dual::sign(x32);
-    let x33 = B * (sign_x72 * (x32 * theta_0 + k4) * k6 - x32 * abs_x72 * k7)
+    // lag_hinge -> seg1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg1_xy = -(sin_zeta_0_zeta);
+    let v_seg1_x = -(a * zeta_dot);
+    let omega_seg1_z = zeta_dot + Omega;
+    let a_seg1_y = zeta_dot * k0;
+    let x2 = cos_zeta_0_zeta * k1;
+    // flap_hinge -> seg2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg2_xx = x2 + r_seg1_xy * k2;
+    let x3 = beta + beta_0;
+    let (sin_beta_0_beta, cos_beta_0_beta) = x3.sin_cos();
+    let x4 = cos_zeta_0_zeta * k2;
+    let x5 = r_seg1_xy * k1 - x4;
+    let r_seg2_xy = cos_beta_0_beta * x5;
+    let r_seg2_xz = x5 * sin_beta_0_beta;
+    let r_seg2_yx = x4 + sin_zeta_0_zeta * k1;
+    let x6 = x2 - sin_zeta_0_zeta * k2;
+    let r_seg2_yy = cos_beta_0_beta * x6;
+    let r_seg2_yz = sin_beta_0_beta * x6;
+    let r_seg2_zy = -(sin_beta_0_beta);
+    let o_seg2_x = -(r_seg1_xy * B);
+    let o_seg2_y = (-(cos_zeta_0_zeta * B)) + k3;
+    let s_flap_hinge_x = -(r_seg2_xx);
+    let s_flap_hinge_y = -(r_seg2_yx);
+    let sl_flap_hinge_z = o_seg2_x * s_flap_hinge_y - o_seg2_y * s_flap_hinge_x;
+    let omega_seg2_x = s_flap_hinge_x * beta_dot;
+    let omega_seg2_y = s_flap_hinge_y * beta_dot;
+    let v_seg2_z = sl_flap_hinge_z * beta_dot;
+    let alpha_seg2_x = beta_dot * (-(omega_seg1_z * s_flap_hinge_y));
+    let alpha_seg2_y = beta_dot * omega_seg1_z * s_flap_hinge_x;
+    let a_seg2_z = beta_dot * v_seg1_x * s_flap_hinge_y + g;
+    // seg1: aerodynamic section
+    let x7 = -(cos_zeta_0_zeta * (v_seg1_x + a * omega_seg1_z));
+    let x8 = cos_zeta_0_zeta * cos_zeta_0_zeta * omega_seg1_z
+        + sin_zeta_0_zeta * (-(r_seg1_xy * omega_seg1_z));
+    let x9 = x7 * 20000000000000000.0;
+    let x10 = (B * x8 * 397101435024637.0 - x9) * 0.00000000000000005;
+    let abs_x72 = blade_core::dual::abs(x10);
+    let sign_x72 = blade_core::dual::sign(x10);
+    let x11 = B * (sign_x72 * (x10 * theta_0 + k4) * k6 - x10 * abs_x72 * k7)
         * 0.0253071340725942;
-    let x34 = x29 * 5000000000000000.0;
-    let x35 = (B * x30 * 508333806465933.0 - x34) * 0.0000000000000002;
-    let abs_x91 = blade_core::dual::abs(x35);
-    let sign_x91 = blade_core::dual::sign(x35);
-    let x36 = B * (k6 * sign_x91 * (k4 + theta_0 * x35) - k7 * x35 * abs_x91)
+    let x12 = x7 * 5000000000000000.0;
+    let x13 = (B * x8 * 508333806465933.0 - x12) * 0.0000000000000002;
+    let abs_x91 = blade_core::dual::abs(x13);
+    let sign_x91 = blade_core::dual::sign(x13);
+    let x14 = B * (k6 * sign_x91 * (k4 + theta_0 * x13) - k7 * x13 * abs_x91)
         * 0.055595258613343614;
-    let x37 = x29 * 2000000000000000.0;
-    let x38 = (B * x30 * 474467590083671.0 - x37) * 0.0000000000000005;
-    let abs_x106 = blade_core::dual::abs(x38);
-    let sign_x106 = blade_core::dual::sign(x38);
-    let x39 = B * (k6 * sign_x106 * (k4 + theta_0 * x38) - k7 * x38 * abs_x106)
+    let x15 = x7 * 2000000000000000.0;
+    let x16 = (B * x8 * 474467590083671.0 - x15) * 0.0000000000000005;
+    let abs_x106 = blade_core::dual::abs(x16);
+    let sign_x106 = blade_core::dual::sign(x16);
+    let x17 = B * (k6 * sign_x106 * (k4 + theta_0 * x16) - k7 * x16 * abs_x106)
         * 0.07842666146947185;
-    let x40 = x29 * 100000000000000000.0;
-    let x41 = (B * x30 * 40828267875217510.0 - x40) * 0.00000000000000001;
-    let abs_x121 = blade_core::dual::abs(x41);
-    let sign_x121 = blade_core::dual::sign(x41);
-    let x42 = B * (k6 * sign_x121 * (k4 + theta_0 * x41) - k7 * x41 * abs_x121)
+    let x18 = x7 * 100000000000000000.0;
+    let x19 = (B * x8 * 40828267875217510.0 - x18) * 0.00000000000000001;
+    let abs_x121 = blade_core::dual::abs(x19);
+    let sign_x121 = blade_core::dual::sign(x19);
+    let x20 = B * (k6 * sign_x121 * (k4 + theta_0 * x19) - k7 * x19 * abs_x121)
         * 0.0906709458445905;
-    let x43 = (B * x30 * 59171732124782490.0 - x40) * 0.00000000000000001;
-    let abs_x134 = blade_core::dual::abs(x43);
-    let sign_x134 = blade_core::dual::sign(x43);
-    let x44 = B * (k6 * sign_x134 * (k4 + theta_0 * x43) - k7 * x43 * abs_x134)
+    let x21 = (B * x8 * 59171732124782490.0 - x18) * 0.00000000000000001;
+    let abs_x134 = blade_core::dual::abs(x21);
+    let sign_x134 = blade_core::dual::sign(x21);
+    let x22 = B * (k6 * sign_x134 * (k4 + theta_0 * x21) - k7 * x21 * abs_x134)
         * 0.0906709458445905;
-    let x45 = (B * x30 * 1525532409916329.0 - x37) * 0.0000000000000005;
-    let abs_x147 = blade_core::dual::abs(x45);
-    let sign_x147 = blade_core::dual::sign(x45);
-    let x46 = B * (k6 * sign_x147 * (k4 + theta_0 * x45) - k7 * x45 * abs_x147)
+    let x23 = (B * x8 * 1525532409916329.0 - x15) * 0.0000000000000005;
+    let abs_x147 = blade_core::dual::abs(x23);
+    let sign_x147 = blade_core::dual::sign(x23);
+    let x24 = B * (k6 * sign_x147 * (k4 + theta_0 * x23) - k7 * x23 * abs_x147)
         * 0.07842666146947185;
-    let x47 = (B * x30 * 4491666193534067.0 - x34) * 0.0000000000000002;
-    let abs_x160 = blade_core::dual::abs(x47);
-    let sign_x160 = blade_core::dual::sign(x47);
-    let x48 = B * (k6 * sign_x160 * (k4 + theta_0 * x47) - k7 * x47 * abs_x160)
+    let x25 = (B * x8 * 4491666193534067.0 - x12) * 0.0000000000000002;
+    let abs_x160 = blade_core::dual::abs(x25);
+    let sign_x160 = blade_core::dual::sign(x25);
+    let x26 = B * (k6 * sign_x160 * (k4 + theta_0 * x25) - k7 * x25 * abs_x160)
         * 0.055595258613343614;
-    let x49 = (B * x30 * 19602898564975364.0 - x31) * 0.00000000000000005;
-    let abs_x173 = blade_core::dual::abs(x49);
-    let sign_x173 = blade_core::dual::sign(x49);
-    let x50 = B * (k6 * sign_x173 * (k4 + theta_0 * x49) - k7 * x49 * abs_x173)
+    let x27 = (B * x8 * 19602898564975364.0 - x9) * 0.00000000000000005;
+    let abs_x173 = blade_core::dual::abs(x27);
+    let sign_x173 = blade_core::dual::sign(x27);
+    let x28 = B * (k6 * sign_x173 * (k4 + theta_0 * x27) - k7 * x27 * abs_x173)
         * 0.0253071340725942;
-    let x51 = cos_zeta_0_zeta * (x33 + x36 + x39 + x42 + x44 + x46 + x48 + x50);
-    let x52 = x4 * x18;
-    let x53 = x3 + (-(x4 * x19));
-    let x54 = x4 * x15 - x17 * x24;
-    let x55 = x17 * x23 - x4 * x11;
-    let x56 = -((x7 * x53 + x13 * x52));
-    let x57 = x7 * x54 + x13 * x55;
-    let x58 = cos_beta_0_beta * (k4 - (x25 + x19 * x23 - x18 * x24)) - x12 * x53
-        - x16 * x52;
-    let x59 = x12 * x54 + x16 * x55 + cos_beta_0_beta * (x11 * x24 - x15 * x23);
-    let x60 = x56 * 20000000000000000.0;
-    let x61 = (x57 * c * 397101435024637.0 - x60) * 0.00000000000000005;
-    let x62 = x58 * 20000000000000000.0;
-    let x63 = (x62 - x59 * c * 397101435024637.0) * 0.00000000000000005;
-    let abs_x248 = blade_core::dual::abs(x61);
-    let sign_x248 = blade_core::dual::sign(x61);
-    let x64 = x63 + theta_0 * x61;
-    let x65 = abs_x248 * x64 * k8 * 0.0253071340725942;
-    let x66 = c * (x63 * sign_x248 * x64 * k9 - k7 * x61 * abs_x248)
+    let x29 = cos_zeta_0_zeta * (x11 + x14 + x17 + x20 + x22 + x24 + x26 + x28);
+    // seg2: aerodynamic section
+    let x30 = omega_seg1_z * o_seg2_x;
+    let x31 = v_seg1_x + (-(omega_seg1_z * o_seg2_y));
+    let x32 = omega_seg1_z * r_seg2_yy - r_seg2_zy * omega_seg2_y;
+    let x33 = r_seg2_zy * omega_seg2_x - omega_seg1_z * r_seg2_xy;
+    let x34 = -((r_seg2_xx * x31 + r_seg2_yx * x30));
+    let x35 = r_seg2_xx * x32 + r_seg2_yx * x33;
+    let x36 = cos_beta_0_beta
+        * (k4 - (v_seg2_z + o_seg2_y * omega_seg2_x - o_seg2_x * omega_seg2_y))
+        - r_seg2_xz * x31 - r_seg2_yz * x30;
+    let x37 = r_seg2_xz * x32 + r_seg2_yz * x33
+        + cos_beta_0_beta * (r_seg2_xy * omega_seg2_y - r_seg2_yy * omega_seg2_x);
+    let x38 = x34 * 20000000000000000.0;
+    let x39 = (x35 * c * 397101435024637.0 - x38) * 0.00000000000000005;
+    let x40 = x36 * 20000000000000000.0;
+    let x41 = (x40 - x37 * c * 397101435024637.0) * 0.00000000000000005;
+    let abs_x248 = blade_core::dual::abs(x39);
+    let sign_x248 = blade_core::dual::sign(x39);
+    let x42 = x41 + theta_0 * x39;
+    let x43 = abs_x248 * x42 * k8 * 0.0253071340725942;
+    let x44 = c * (x41 * sign_x248 * x42 * k9 - k7 * x39 * abs_x248)
         * 0.0253071340725942;
-    let x67 = x56 * 5000000000000000.0;
-    let x68 = (x57 * c * 508333806465933.0 - x67) * 0.0000000000000002;
-    let x69 = x58 * 5000000000000000.0;
-    let x70 = (x69 - x59 * c * 508333806465933.0) * 0.0000000000000002;
-    let abs_x271 = blade_core::dual::abs(x68);
-    let sign_x271 = blade_core::dual::sign(x68);
-    let x71 = x70 + theta_0 * x68;
-    let x72 = k8 * abs_x271 * x71 * 0.055595258613343614;
-    let x73 = c * (k9 * x70 * sign_x271 * x71 - k7 * x68 * abs_x271)
+    let x45 = x34 * 5000000000000000.0;
+    let x46 = (x35 * c * 508333806465933.0 - x45) * 0.0000000000000002;
+    let x47 = x36 * 5000000000000000.0;
+    let x48 = (x47 - x37 * c * 508333806465933.0) * 0.0000000000000002;
+    let abs_x271 = blade_core::dual::abs(x46);
+    let sign_x271 = blade_core::dual::sign(x46);
+    let x49 = x48 + theta_0 * x46;
+    let x50 = k8 * abs_x271 * x49 * 0.055595258613343614;
+    let x51 = c * (k9 * x48 * sign_x271 * x49 - k7 * x46 * abs_x271)
         * 0.055595258613343614;
-    let x74 = x56 * 2000000000000000.0;
-    let x75 = (x57 * c * 474467590083671.0 - x74) * 0.0000000000000005;
-    let x76 = x58 * 2000000000000000.0;
-    let x77 = (x76 - x59 * c * 474467590083671.0) * 0.0000000000000005;
-    let abs_x292 = blade_core::dual::abs(x75);
-    let sign_x292 = blade_core::dual::sign(x75);
-    let x78 = x77 + theta_0 * x75;
-    let x79 = k8 * abs_x292 * x78 * 0.07842666146947185;
-    let x80 = c * (k9 * x77 * sign_x292 * x78 - k7 * x75 * abs_x292)
+    let x52 = x34 * 2000000000000000.0;
+    let x53 = (x35 * c * 474467590083671.0 - x52) * 0.0000000000000005;
+    let x54 = x36 * 2000000000000000.0;
+    let x55 = (x54 - x37 * c * 474467590083671.0) * 0.0000000000000005;
+    let abs_x292 = blade_core::dual::abs(x53);
+    let sign_x292 = blade_core::dual::sign(x53);
+    let x56 = x55 + theta_0 * x53;
+    let x57 = k8 * abs_x292 * x56 * 0.07842666146947185;
+    let x58 = c * (k9 * x55 * sign_x292 * x56 - k7 * x53 * abs_x292)
         * 0.07842666146947185;
-    let x81 = x56 * 100000000000000000.0;
-    let x82 = (x57 * c * 40828267875217510.0 - x81) * 0.00000000000000001;
-    let x83 = x58 * 100000000000000000.0;
-    let x84 = (x83 - x59 * c * 40828267875217510.0) * 0.00000000000000001;
-    let abs_x313 = blade_core::dual::abs(x82);
-    let sign_x313 = blade_core::dual::sign(x82);
-    let x85 = x84 + theta_0 * x82;
-    let x86 = k8 * abs_x313 * x85 * 0.0906709458445905;
-    let x87 = c * (k9 * x84 * sign_x313 * x85 - k7 * x82 * abs_x313)
+    let x59 = x34 * 100000000000000000.0;
+    let x60 = (x35 * c * 40828267875217510.0 - x59) * 0.00000000000000001;
+    let x61 = x36 * 100000000000000000.0;
+    let x62 = (x61 - x37 * c * 40828267875217510.0) * 0.00000000000000001;
+    let abs_x313 = blade_core::dual::abs(x60);
+    let sign_x313 = blade_core::dual::sign(x60);
+    let x63 = x62 + theta_0 * x60;
+    let x64 = k8 * abs_x313 * x63 * 0.0906709458445905;
+    let x65 = c * (k9 * x62 * sign_x313 * x63 - k7 * x60 * abs_x313)
         * 0.0906709458445905;
-    let x88 = (x57 * c * 59171732124782490.0 - x81) * 0.00000000000000001;
-    let x89 = (x83 - x59 * c * 59171732124782490.0) * 0.00000000000000001;
-    let abs_x332 = blade_core::dual::abs(x88);
-    let sign_x332 = blade_core::dual::sign(x88);
-    let x90 = x89 + theta_0 * x88;
-    let x91 = k8 * abs_x332 * x90 * 0.0906709458445905;
-    let x92 = c * (k9 * x89 * sign_x332 * x90 - k7 * x88 * abs_x332)
+    let x66 = (x35 * c * 59171732124782490.0 - x59) * 0.00000000000000001;
+    let x67 = (x61 - x37 * c * 59171732124782490.0) * 0.00000000000000001;
+    let abs_x332 = blade_core::dual::abs(x66);
+    let sign_x332 = blade_core::dual::sign(x66);
+    let x68 = x67 + theta_0 * x66;
+    let x69 = k8 * abs_x332 * x68 * 0.0906709458445905;
+    let x70 = c * (k9 * x67 * sign_x332 * x68 - k7 * x66 * abs_x332)
         * 0.0906709458445905;
-    let x93 = (x57 * c * 1525532409916329.0 - x74) * 0.0000000000000005;
-    let x94 = (x76 - x59 * c * 1525532409916329.0) * 0.0000000000000005;
-    let abs_x350 = blade_core::dual::abs(x93);
-    let sign_x350 = blade_core::dual::sign(x93);
-    let x95 = x94 + theta_0 * x93;
-    let x96 = k8 * abs_x350 * x95 * 0.07842666146947185;
-    let x97 = c * (k9 * x94 * sign_x350 * x95 - k7 * x93 * abs_x350)
+    let x71 = (x35 * c * 1525532409916329.0 - x52) * 0.0000000000000005;
+    let x72 = (x54 - x37 * c * 1525532409916329.0) * 0.0000000000000005;
+    let abs_x350 = blade_core::dual::abs(x71);
+    let sign_x350 = blade_core::dual::sign(x71);
+    let x73 = x72 + theta_0 * x71;
+    let x74 = k8 * abs_x350 * x73 * 0.07842666146947185;
+    let x75 = c * (k9 * x72 * sign_x350 * x73 - k7 * x71 * abs_x350)
         * 0.07842666146947185;
-    let x98 = (x57 * c * 4491666193534067.0 - x67) * 0.0000000000000002;
-    let x99 = (x69 - x59 * c * 4491666193534067.0) * 0.0000000000000002;
-    let abs_x368 = blade_core::dual::abs(x98);
-    let sign_x368 = blade_core::dual::sign(x98);
-    let x100 = x99 + theta_0 * x98;
-    let x101 = k8 * abs_x368 * x100 * 0.055595258613343614;
-    let x102 = c * (k9 * x99 * sign_x368 * x100 - k7 * x98 * abs_x368)
+    let x76 = (x35 * c * 4491666193534067.0 - x45) * 0.0000000000000002;
+    let x77 = (x47 - x37 * c * 4491666193534067.0) * 0.0000000000000002;
+    let abs_x368 = blade_core::dual::abs(x76);
+    let sign_x368 = blade_core::dual::sign(x76);
+    let x78 = x77 + theta_0 * x76;
+    let x79 = k8 * abs_x368 * x78 * 0.055595258613343614;
+    let x80 = c * (k9 * x77 * sign_x368 * x78 - k7 * x76 * abs_x368)
         * 0.055595258613343614;
-    let x103 = (x57 * c * 19602898564975364.0 - x60) * 0.00000000000000005;
-    let x104 = (x62 - x59 * c * 19602898564975364.0) * 0.00000000000000005;
-    let abs_x386 = blade_core::dual::abs(x103);
-    let sign_x386 = blade_core::dual::sign(x103);
-    let x105 = x104 + theta_0 * x103;
-    let x106 = k8 * abs_x386 * x105 * 0.0253071340725942;
-    let x107 = c * (k9 * x104 * sign_x386 * x105 - k7 * x103 * abs_x386)
+    let x81 = (x35 * c * 19602898564975364.0 - x38) * 0.00000000000000005;
+    let x82 = (x40 - x37 * c * 19602898564975364.0) * 0.00000000000000005;
+    let abs_x386 = blade_core::dual::abs(x81);
+    let sign_x386 = blade_core::dual::sign(x81);
+    let x83 = x82 + theta_0 * x81;
+    let x84 = k8 * abs_x386 * x83 * 0.0253071340725942;
+    let x85 = c * (k9 * x82 * sign_x386 * x83 - k7 * x81 * abs_x386)
         * 0.0253071340725942;
-    let x108 = x65 + x72 + x79 + x86 + x91 + x96 + x101 + x106;
-    let x109 = x66 + x73 + x80 + x87 + x92 + x97 + x102 + x107;
-    let x110 = c
-        * (x65 * 1985507175123185.0 + x72 * 10166676129318660.0
-            + x79 * 23723379504183550.0 + x86 * 40828267875217510.0
-            + x91 * 59171732124782490.0 + x96 * 76276620495816450.0
-            + x101 * 89833323870681340.0 + x106 * 98014492824876820.0)
+    let x86 = x43 + x50 + x57 + x64 + x69 + x74 + x79 + x84;
+    let x87 = x44 + x51 + x58 + x65 + x70 + x75 + x80 + x85;
+    let x88 = c
+        * (x43 * 1985507175123185.0 + x50 * 10166676129318660.0
+            + x57 * 23723379504183550.0 + x64 * 40828267875217510.0
+            + x69 * 59171732124782490.0 + x74 * 76276620495816450.0
+            + x79 * 89833323870681340.0 + x84 * 98014492824876820.0)
         * 0.00000000000000001;
-    let x111 = c
-        * (x66 * 1985507175123185.0 + x73 * 10166676129318660.0
-            + x80 * 23723379504183550.0 + x87 * 40828267875217510.0
-            + x92 * 59171732124782490.0 + x97 * 76276620495816450.0
-            + x102 * 89833323870681340.0 + x107 * 98014492824876820.0)
+    let x89 = c
+        * (x44 * 1985507175123185.0 + x51 * 10166676129318660.0
+            + x58 * 23723379504183550.0 + x65 * 40828267875217510.0
+            + x70 * 59171732124782490.0 + x75 * 76276620495816450.0
+            + x80 * 89833323870681340.0 + x85 * 98014492824876820.0)
         * 0.00000000000000001;
-    let x112 = cos_beta_0_beta * x108;
-    let x113 = x12 * x108 + x7 * x109;
-    let x114 = (-(x2 * b)) * M_seg1;
-    let x115 = x4 * x114;
-    let x116 = -(x17 * c);
-    let x117 = x18 + (-(x11 * c));
-    let x118 = x19 + (-(x15 * c));
-    let x119 = x117 * M_seg2;
-    let x120 = x118 * M_seg2;
-    let x121 = x116 * M_seg2;
-    let x122 = x118 * x120;
-    let x123 = x116 * x121;
-    let x124 = x122 + x123;
-    let x125 = x117 * x119;
-    let x126 = x123 + x125;
-    let x127 = -(x118 * x119);
-    let x128 = -(x116 * x119);
-    let x129 = -(x116 * x120);
-    let x130 = x4 * x119 - x23 * x121;
-    let x131 = x23 * x124 + x24 * x127 + x4 * x128 + x25 * x120;
-    let x132 = x23 * x127 + x24 * x126 + x4 * x129 + x3 * x121 - x25 * x119;
-    let x133 = x23 * x128 + x24 * x129 + x4 * (x122 + x125) + (-(x3 * x120));
-    let x134 = x3 * M_seg2 + x24 * x121 - x4 * x120;
-    let x135 = x25 * M_seg2 + x23 * x120 - x24 * x119;
+    let x90 = cos_beta_0_beta * x86;
+    let x91 = r_seg2_xz * x86 + r_seg2_xx * x87;
+    // seg1: inertia, forces, energy
+    let h_seg1_x = (-(r_seg1_xy * b)) * M_seg1;
+    let x92 = omega_seg1_z * h_seg1_x;
+    // seg2: inertia, forces, energy
+    let x93 = -(r_seg2_zy * c);
+    let x94 = o_seg2_x + (-(r_seg2_xy * c));
+    let x95 = o_seg2_y + (-(r_seg2_yy * c));
+    let h_seg2_x = x94 * M_seg2;
+    let h_seg2_y = x95 * M_seg2;
+    let h_seg2_z = x93 * M_seg2;
+    let x96 = x95 * h_seg2_y;
+    let x97 = x93 * h_seg2_z;
+    let j_seg2_xx = x96 + x97;
+    let x98 = x94 * h_seg2_x;
+    let j_seg2_yy = x97 + x98;
+    let j_seg2_xy = -(x95 * h_seg2_x);
+    let j_seg2_xz = -(x93 * h_seg2_x);
+    let j_seg2_yz = -(x93 * h_seg2_y);
+    let x99 = omega_seg1_z * h_seg2_x - omega_seg2_x * h_seg2_z;
+    let x100 = omega_seg2_x * j_seg2_xx + omega_seg2_y * j_seg2_xy
+        + omega_seg1_z * j_seg2_xz + v_seg2_z * h_seg2_y;
+    let x101 = omega_seg2_x * j_seg2_xy + omega_seg2_y * j_seg2_yy
+        + omega_seg1_z * j_seg2_yz + v_seg1_x * h_seg2_z - v_seg2_z * h_seg2_x;
+    let x102 = omega_seg2_x * j_seg2_xz + omega_seg2_y * j_seg2_yz
+        + omega_seg1_z * (x96 + x98) + (-(v_seg1_x * h_seg2_y));
+    let x103 = v_seg1_x * M_seg2 + omega_seg2_y * h_seg2_z - omega_seg1_z * h_seg2_y;
+    let x104 = v_seg2_z * M_seg2 + omega_seg2_x * h_seg2_y - omega_seg2_y * h_seg2_x;
     [
-        -((x5 * x114 + x3 * x115
-            - (a * x51
+        -((a_seg1_y * h_seg1_x + v_seg1_x * x92
+            - (a * x29
                 + B
-                    * (x33 * 1985507175123185.0 + x36 * 10166676129318660.0
-                        + x39 * 23723379504183550.0 + x42 * 40828267875217510.0
-                        + x44 * 59171732124782490.0 + x46 * 76276620495816450.0
-                        + x48 * 89833323870681340.0 + x50 * 98014492824876820.0)
+                    * (x11 * 1985507175123185.0 + x14 * 10166676129318660.0
+                        + x17 * 23723379504183550.0 + x20 * 40828267875217510.0
+                        + x22 * 59171732124782490.0 + x24 * 76276620495816450.0
+                        + x26 * 89833323870681340.0 + x28 * 98014492824876820.0)
                     * 0.00000000000000001
-                    * (cos_zeta_0_zeta * cos_zeta_0_zeta - sin_zeta_0_zeta * x2))
-            + x26 * x128 + x27 * x129 + x5 * x119 + x23 * x132 - x24 * x131 + x3 * x130
-            - (x18 * (x16 * x108 + x13 * x109) - x19 * x113
-                + x110 * (x12 * x15 - x11 * x16) + x111 * (x7 * x15 - x11 * x13))
+                    * (cos_zeta_0_zeta * cos_zeta_0_zeta - sin_zeta_0_zeta * r_seg1_xy))
+            + alpha_seg2_x * j_seg2_xz + alpha_seg2_y * j_seg2_yz + a_seg1_y * h_seg2_x
+            + omega_seg2_x * x101 - omega_seg2_y * x100 + v_seg1_x * x99
+            - (o_seg2_x * (r_seg2_yz * x86 + r_seg2_yx * x87) - o_seg2_y * x91
+                + x88 * (r_seg2_xz * r_seg2_yy - r_seg2_xy * r_seg2_yz)
+                + x89 * (r_seg2_xx * r_seg2_yy - r_seg2_xy * r_seg2_yx))
             + (-(a
-                * ((-(x4 * x115)) - x51 + x27 * x121 + x24 * x135 - x4 * x130 - x113)))
-            + zeta * kz + zeta_dot * cz)),
-        -((x20
-            * (x26 * x124 + x27 * x127 + x28 * x120 - x5 * x121 + x24 * x133 - x4 * x132
-                + (-(x25 * x130))
-                - (x19 * x112 + x110 * (x16 * x17 - cos_beta_0_beta * x15)
-                    + x111 * x13 * x17))
-            + x21
-                * (x26 * x127 + x27 * x126 + (-(x28 * x119)) + x4 * x131 - x23 * x133
-                    + x25 * x134 - x3 * x135
-                    - ((-(x18 * x112)) + x110 * (cos_beta_0_beta * x11 - x12 * x17)
-                        + x111 * (-(x7 * x17))))
-            + x22
-                * (x28 * M_seg2 + x26 * x120 - x27 * x119 + x23 * x130 - x24 * x134
-                    - x112) + beta * kb + beta_dot * cb)),
+                * ((-(omega_seg1_z * x92)) - x29 + alpha_seg2_y * h_seg2_z
+                    + omega_seg2_y * x104 - omega_seg1_z * x99 - x91))) + zeta * kz
+            + zeta_dot * cz)),
+        -((s_flap_hinge_x
+            * (alpha_seg2_x * j_seg2_xx + alpha_seg2_y * j_seg2_xy + a_seg2_z * h_seg2_y
+                - a_seg1_y * h_seg2_z + omega_seg2_y * x102 - omega_seg1_z * x101
+                + (-(v_seg2_z * x99))
+                - (o_seg2_y * x90
+                    + x88 * (r_seg2_yz * r_seg2_zy - cos_beta_0_beta * r_seg2_yy)
+                    + x89 * r_seg2_yx * r_seg2_zy))
+            + s_flap_hinge_y
+                * (alpha_seg2_x * j_seg2_xy + alpha_seg2_y * j_seg2_yy
+                    + (-(a_seg2_z * h_seg2_x)) + omega_seg1_z * x100
+                    - omega_seg2_x * x102 + v_seg2_z * x103 - v_seg1_x * x104
+                    - ((-(o_seg2_x * x90))
+                        + x88 * (cos_beta_0_beta * r_seg2_xy - r_seg2_xz * r_seg2_zy)
+                        + x89 * (-(r_seg2_xx * r_seg2_zy))))
+            + sl_flap_hinge_z
+                * (a_seg2_z * M_seg2 + alpha_seg2_x * h_seg2_y - alpha_seg2_y * h_seg2_x
+                    + omega_seg2_x * x99 - omega_seg2_y * x103 - x90) + beta * kb
+            + beta_dot * cb)),
     ]
 }
 /// Kinetic energy `T`, potential energy `V` and the kinetic energy `T0` of the prescribed
@@ -1094,47 +1147,63 @@ pub fn energy_parts(
     let k17 = constants_.k17;
     let x1 = zeta + zeta_0;
     let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x1.sin_cos();
-    let x2 = -(sin_zeta_0_zeta);
-    let x3 = -(a * zeta_dot);
-    let x4 = zeta_dot + Omega;
-    let x5 = beta + beta_0;
-    let (sin_beta_0_beta, cos_beta_0_beta) = x5.sin_cos();
-    let x6 = cos_zeta_0_zeta * k2;
-    let x7 = cos_zeta_0_zeta * k1;
-    let x8 = -(x2 * B);
-    let x9 = (-(cos_zeta_0_zeta * B)) + k3;
-    let x10 = -((x7 + x2 * k2));
-    let x11 = -((x6 + sin_zeta_0_zeta * k1));
-    let x12 = x10 * beta_dot;
-    let x13 = x11 * beta_dot;
-    let x14 = (x8 * x11 - x9 * x10) * beta_dot;
-    let x15 = -(x2 * b);
-    let x16 = k3 + (-(cos_zeta_0_zeta * b));
-    let x17 = x16 * M_seg1;
-    let x18 = x15 * x15 * M_seg1 + x16 * x17;
-    let x19 = -((-(sin_beta_0_beta)) * c);
-    let x20 = x8 + (-(cos_beta_0_beta * (x2 * k1 - x6) * c));
-    let x21 = x9 + (-(cos_beta_0_beta * (x7 - sin_zeta_0_zeta * k2) * c));
-    let x22 = x20 * M_seg2;
-    let x23 = x21 * M_seg2;
-    let x24 = x19 * M_seg2;
-    let x25 = x21 * x23;
-    let x26 = x19 * x24;
-    let x27 = x20 * x22;
-    let x28 = x25 + x27;
-    let x29 = -(x21 * x22);
-    let x30 = -(x19 * x22);
-    let x31 = -(x19 * x23);
+    // lag_hinge -> seg1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg1_xy = -(sin_zeta_0_zeta);
+    let v_seg1_x = -(a * zeta_dot);
+    let omega_seg1_z = zeta_dot + Omega;
+    let x2 = beta + beta_0;
+    let (sin_beta_0_beta, cos_beta_0_beta) = x2.sin_cos();
+    let x3 = cos_zeta_0_zeta * k2;
+    let x4 = cos_zeta_0_zeta * k1;
+    // flap_hinge -> seg2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_seg2_x = -(r_seg1_xy * B);
+    let o_seg2_y = (-(cos_zeta_0_zeta * B)) + k3;
+    let s_flap_hinge_x = -((x4 + r_seg1_xy * k2));
+    let s_flap_hinge_y = -((x3 + sin_zeta_0_zeta * k1));
+    let omega_seg2_x = s_flap_hinge_x * beta_dot;
+    let omega_seg2_y = s_flap_hinge_y * beta_dot;
+    let v_seg2_z = (o_seg2_x * s_flap_hinge_y - o_seg2_y * s_flap_hinge_x) * beta_dot;
+    // seg1: inertia, forces, energy
+    let x5 = -(r_seg1_xy * b);
+    let x6 = k3 + (-(cos_zeta_0_zeta * b));
+    let h_seg1_y = x6 * M_seg1;
+    let j_seg1_zz = x5 * x5 * M_seg1 + x6 * h_seg1_y;
+    // seg2: inertia, forces, energy
+    let x7 = -((-(sin_beta_0_beta)) * c);
+    let x8 = o_seg2_x + (-(cos_beta_0_beta * (r_seg1_xy * k1 - x3) * c));
+    let x9 = o_seg2_y + (-(cos_beta_0_beta * (x4 - sin_zeta_0_zeta * k2) * c));
+    let h_seg2_x = x8 * M_seg2;
+    let h_seg2_y = x9 * M_seg2;
+    let h_seg2_z = x7 * M_seg2;
+    let x10 = x9 * h_seg2_y;
+    let x11 = x7 * h_seg2_z;
+    let x12 = x8 * h_seg2_x;
+    let j_seg2_zz = x10 + x12;
+    let j_seg2_xy = -(x9 * h_seg2_x);
+    let j_seg2_xz = -(x7 * h_seg2_x);
+    let j_seg2_yz = -(x7 * h_seg2_y);
     [
         0.5
-            * (x4 * (x4 * x18 + (-(x3 * x17))) + x3 * (x3 * M_seg1 + (-(x4 * x17)))
-                + x12 * (x12 * (x25 + x26) + x13 * x29 + x4 * x30 + x14 * x23)
-                + x13 * (x12 * x29 + x13 * (x26 + x27) + x4 * x31 + x3 * x24 - x14 * x22)
-                + x4 * (x12 * x30 + x13 * x31 + x4 * x28 + (-(x3 * x23)))
-                + x3 * (x3 * M_seg2 + x13 * x24 - x4 * x23)
-                + x14 * (x14 * M_seg2 + x12 * x23 - x13 * x22) + k17),
-        0.5 * (kz * zeta * zeta + kb * beta * beta - 2.0 * (-(x24 * g))),
-        0.5 * (Omega * Omega * x18 + Omega * Omega * x28 + k17),
+            * (omega_seg1_z * (omega_seg1_z * j_seg1_zz + (-(v_seg1_x * h_seg1_y)))
+                + v_seg1_x * (v_seg1_x * M_seg1 + (-(omega_seg1_z * h_seg1_y)))
+                + omega_seg2_x
+                    * (omega_seg2_x * (x10 + x11) + omega_seg2_y * j_seg2_xy
+                        + omega_seg1_z * j_seg2_xz + v_seg2_z * h_seg2_y)
+                + omega_seg2_y
+                    * (omega_seg2_x * j_seg2_xy + omega_seg2_y * (x11 + x12)
+                        + omega_seg1_z * j_seg2_yz + v_seg1_x * h_seg2_z
+                        - v_seg2_z * h_seg2_x)
+                + omega_seg1_z
+                    * (omega_seg2_x * j_seg2_xz + omega_seg2_y * j_seg2_yz
+                        + omega_seg1_z * j_seg2_zz + (-(v_seg1_x * h_seg2_y)))
+                + v_seg1_x
+                    * (v_seg1_x * M_seg2 + omega_seg2_y * h_seg2_z
+                        - omega_seg1_z * h_seg2_y)
+                + v_seg2_z
+                    * (v_seg2_z * M_seg2 + omega_seg2_x * h_seg2_y
+                        - omega_seg2_y * h_seg2_x) + k17),
+        0.5 * (kz * zeta * zeta + kb * beta * beta - 2.0 * (-(h_seg2_z * g))),
+        0.5 * (Omega * Omega * j_seg1_zz + Omega * Omega * j_seg2_zz + k17),
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -1184,253 +1253,281 @@ pub fn acceleration_with(
     let Q_beta = qext[1];
     let x1 = zeta + zeta_0;
     let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x1.sin_cos();
-    let x2 = -(sin_zeta_0_zeta);
-    let x3 = -(a * zeta_dot);
-    let x4 = zeta_dot + Omega;
-    let x5 = zeta_dot * k0;
-    let x6 = cos_zeta_0_zeta * k1;
-    let x7 = x6 + x2 * k2;
-    let x8 = beta + beta_0;
-    let (sin_beta_0_beta, cos_beta_0_beta) = x8.sin_cos();
-    let x9 = cos_zeta_0_zeta * k2;
-    let x10 = x2 * k1 - x9;
-    let x11 = cos_beta_0_beta * x10;
-    let x12 = x10 * sin_beta_0_beta;
-    let x13 = x9 + sin_zeta_0_zeta * k1;
-    let x14 = x6 - sin_zeta_0_zeta * k2;
-    let x15 = cos_beta_0_beta * x14;
-    let x16 = sin_beta_0_beta * x14;
-    let x17 = -(sin_beta_0_beta);
-    let x18 = -(x2 * B);
-    let x19 = (-(cos_zeta_0_zeta * B)) + k3;
-    let x20 = -(x7);
-    let x21 = -(x13);
-    let x22 = x18 * x21 - x19 * x20;
-    let x23 = x20 * beta_dot;
-    let x24 = x21 * beta_dot;
-    let x25 = x22 * beta_dot;
-    let x26 = beta_dot * (-(x4 * x21));
-    let x27 = beta_dot * x4 * x20;
-    let x28 = beta_dot * x3 * x21;
-    let x29 = -(cos_zeta_0_zeta * (x3 + a * x4));
-    let x30 = cos_zeta_0_zeta * cos_zeta_0_zeta * x4 + sin_zeta_0_zeta * (-(x2 * x4));
-    let x31 = 20000000000000000.0 * x29;
-    let x32 = 0.00000000000000005 * (397101435024637.0 * B * x30 - x31);
-    let abs_x72 = blade_core::dual::abs(x32);
-    let sign_x72 = blade_core::dual::sign(x32);
-    let x33 = 0.0253071340725942 * B
-        * (sign_x72 * (x32 * theta_0 + k4) * k6 - x32 * abs_x72 * k7);
-    let x34 = 5000000000000000.0 * x29;
-    let x35 = 0.0000000000000002 * (508333806465933.0 * B * x30 - x34);
-    let abs_x91 = blade_core::dual::abs(x35);
-    let sign_x91 = blade_core::dual::sign(x35);
-    let x36 = 0.055595258613343614 * B
-        * (k6 * sign_x91 * (k4 + theta_0 * x35) - k7 * x35 * abs_x91);
-    let x37 = 2000000000000000.0 * x29;
-    let x38 = 0.0000000000000005 * (474467590083671.0 * B * x30 - x37);
-    let abs_x106 = blade_core::dual::abs(x38);
-    let sign_x106 = blade_core::dual::sign(x38);
-    let x39 = 0.07842666146947185 * B
-        * (k6 * sign_x106 * (k4 + theta_0 * x38) - k7 * x38 * abs_x106);
-    let x40 = 100000000000000000.0 * x29;
-    let x41 = 0.00000000000000001 * (40828267875217510.0 * B * x30 - x40);
-    let abs_x121 = blade_core::dual::abs(x41);
-    let sign_x121 = blade_core::dual::sign(x41);
-    let x42 = 0.0906709458445905 * B
-        * (k6 * sign_x121 * (k4 + theta_0 * x41) - k7 * x41 * abs_x121);
-    let x43 = 0.00000000000000001 * (59171732124782490.0 * B * x30 - x40);
-    let abs_x134 = blade_core::dual::abs(x43);
-    let sign_x134 = blade_core::dual::sign(x43);
-    let x44 = 0.0906709458445905 * B
-        * (k6 * sign_x134 * (k4 + theta_0 * x43) - k7 * x43 * abs_x134);
-    let x45 = 0.0000000000000005 * (1525532409916329.0 * B * x30 - x37);
-    let abs_x147 = blade_core::dual::abs(x45);
-    let sign_x147 = blade_core::dual::sign(x45);
-    let x46 = 0.07842666146947185 * B
-        * (k6 * sign_x147 * (k4 + theta_0 * x45) - k7 * x45 * abs_x147);
-    let x47 = 0.0000000000000002 * (4491666193534067.0 * B * x30 - x34);
-    let abs_x160 = blade_core::dual::abs(x47);
-    let sign_x160 = blade_core::dual::sign(x47);
-    let x48 = 0.055595258613343614 * B
-        * (k6 * sign_x160 * (k4 + theta_0 * x47) - k7 * x47 * abs_x160);
-    let x49 = 0.00000000000000005 * (19602898564975364.0 * B * x30 - x31);
-    let abs_x173 = blade_core::dual::abs(x49);
-    let sign_x173 = blade_core::dual::sign(x49);
-    let x50 = 0.0253071340725942 * B
-        * (k6 * sign_x173 * (k4 + theta_0 * x49) - k7 * x49 * abs_x173);
-    let x51 = cos_zeta_0_zeta * (x33 + x36 + x39 + x42 + x44 + x46 + x48 + x50);
-    let x52 = x4 * x18;
-    let x53 = x3 + (-(x4 * x19));
-    let x54 = x4 * x15 - x17 * x24;
-    let x55 = x17 * x23 - x4 * x11;
-    let x56 = -((x7 * x53 + x13 * x52));
-    let x57 = x7 * x54 + x13 * x55;
-    let x58 = cos_beta_0_beta * (k4 - (x25 + x19 * x23 - x18 * x24)) - x12 * x53
-        - x16 * x52;
-    let x59 = x12 * x54 + x16 * x55 + cos_beta_0_beta * (x11 * x24 - x15 * x23);
-    let x60 = 20000000000000000.0 * x56;
-    let x61 = 0.00000000000000005 * (397101435024637.0 * x57 * c - x60);
-    let x62 = 20000000000000000.0 * x58;
-    let x63 = 0.00000000000000005 * (x62 - 397101435024637.0 * x59 * c);
-    let abs_x248 = blade_core::dual::abs(x61);
-    let sign_x248 = blade_core::dual::sign(x61);
+    // lag_hinge -> seg1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg1_xy = -(sin_zeta_0_zeta);
+    let v_seg1_x = -(a * zeta_dot);
+    let omega_seg1_z = zeta_dot + Omega;
+    let a_seg1_y = zeta_dot * k0;
+    let x2 = cos_zeta_0_zeta * k1;
+    // flap_hinge -> seg2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg2_xx = x2 + r_seg1_xy * k2;
+    let x3 = beta + beta_0;
+    let (sin_beta_0_beta, cos_beta_0_beta) = x3.sin_cos();
+    let x4 = cos_zeta_0_zeta * k2;
+    let x5 = r_seg1_xy * k1 - x4;
+    let r_seg2_xy = cos_beta_0_beta * x5;
+    let r_seg2_xz = x5 * sin_beta_0_beta;
+    let r_seg2_yx = x4 + sin_zeta_0_zeta * k1;
+    let x6 = x2 - sin_zeta_0_zeta * k2;
+    let r_seg2_yy = cos_beta_0_beta * x6;
+    let r_seg2_yz = sin_beta_0_beta * x6;
+    let r_seg2_zy = -(sin_beta_0_beta);
+    let o_seg2_x = -(r_seg1_xy * B);
+    let o_seg2_y = (-(cos_zeta_0_zeta * B)) + k3;
+    let s_flap_hinge_x = -(r_seg2_xx);
+    let s_flap_hinge_y = -(r_seg2_yx);
+    let sl_flap_hinge_z = o_seg2_x * s_flap_hinge_y - o_seg2_y * s_flap_hinge_x;
+    let omega_seg2_x = s_flap_hinge_x * beta_dot;
+    let omega_seg2_y = s_flap_hinge_y * beta_dot;
+    let v_seg2_z = sl_flap_hinge_z * beta_dot;
+    let alpha_seg2_x = beta_dot * (-(omega_seg1_z * s_flap_hinge_y));
+    let alpha_seg2_y = beta_dot * omega_seg1_z * s_flap_hinge_x;
+    let x7 = beta_dot * v_seg1_x * s_flap_hinge_y;
+    // seg1: aerodynamic section
+    let x8 = -(cos_zeta_0_zeta * (v_seg1_x + a * omega_seg1_z));
+    let x9 = cos_zeta_0_zeta * cos_zeta_0_zeta * omega_seg1_z
+        + sin_zeta_0_zeta * (-(r_seg1_xy * omega_seg1_z));
+    let x10 = 20000000000000000.0 * x8;
+    let x11 = 0.00000000000000005 * (397101435024637.0 * B * x9 - x10);
+    let abs_x72 = blade_core::dual::abs(x11);
+    let sign_x72 = blade_core::dual::sign(x11);
+    let x12 = 0.0253071340725942 * B
+        * (sign_x72 * (x11 * theta_0 + k4) * k6 - x11 * abs_x72 * k7);
+    let x13 = 5000000000000000.0 * x8;
+    let x14 = 0.0000000000000002 * (508333806465933.0 * B * x9 - x13);
+    let abs_x91 = blade_core::dual::abs(x14);
+    let sign_x91 = blade_core::dual::sign(x14);
+    let x15 = 0.055595258613343614 * B
+        * (k6 * sign_x91 * (k4 + theta_0 * x14) - k7 * x14 * abs_x91);
+    let x16 = 2000000000000000.0 * x8;
+    let x17 = 0.0000000000000005 * (474467590083671.0 * B * x9 - x16);
+    let abs_x106 = blade_core::dual::abs(x17);
+    let sign_x106 = blade_core::dual::sign(x17);
+    let x18 = 0.07842666146947185 * B
+        * (k6 * sign_x106 * (k4 + theta_0 * x17) - k7 * x17 * abs_x106);
+    let x19 = 100000000000000000.0 * x8;
+    let x20 = 0.00000000000000001 * (40828267875217510.0 * B * x9 - x19);
+    let abs_x121 = blade_core::dual::abs(x20);
+    let sign_x121 = blade_core::dual::sign(x20);
+    let x21 = 0.0906709458445905 * B
+        * (k6 * sign_x121 * (k4 + theta_0 * x20) - k7 * x20 * abs_x121);
+    let x22 = 0.00000000000000001 * (59171732124782490.0 * B * x9 - x19);
+    let abs_x134 = blade_core::dual::abs(x22);
+    let sign_x134 = blade_core::dual::sign(x22);
+    let x23 = 0.0906709458445905 * B
+        * (k6 * sign_x134 * (k4 + theta_0 * x22) - k7 * x22 * abs_x134);
+    let x24 = 0.0000000000000005 * (1525532409916329.0 * B * x9 - x16);
+    let abs_x147 = blade_core::dual::abs(x24);
+    let sign_x147 = blade_core::dual::sign(x24);
+    let x25 = 0.07842666146947185 * B
+        * (k6 * sign_x147 * (k4 + theta_0 * x24) - k7 * x24 * abs_x147);
+    let x26 = 0.0000000000000002 * (4491666193534067.0 * B * x9 - x13);
+    let abs_x160 = blade_core::dual::abs(x26);
+    let sign_x160 = blade_core::dual::sign(x26);
+    let x27 = 0.055595258613343614 * B
+        * (k6 * sign_x160 * (k4 + theta_0 * x26) - k7 * x26 * abs_x160);
+    let x28 = 0.00000000000000005 * (19602898564975364.0 * B * x9 - x10);
+    let abs_x173 = blade_core::dual::abs(x28);
+    let sign_x173 = blade_core::dual::sign(x28);
+    let x29 = 0.0253071340725942 * B
+        * (k6 * sign_x173 * (k4 + theta_0 * x28) - k7 * x28 * abs_x173);
+    let x30 = cos_zeta_0_zeta * (x12 + x15 + x18 + x21 + x23 + x25 + x27 + x29);
+    // seg2: aerodynamic section
+    let x31 = omega_seg1_z * o_seg2_x;
+    let x32 = v_seg1_x + (-(omega_seg1_z * o_seg2_y));
+    let x33 = omega_seg1_z * r_seg2_yy - r_seg2_zy * omega_seg2_y;
+    let x34 = r_seg2_zy * omega_seg2_x - omega_seg1_z * r_seg2_xy;
+    let x35 = -((r_seg2_xx * x32 + r_seg2_yx * x31));
+    let x36 = r_seg2_xx * x33 + r_seg2_yx * x34;
+    let x37 = cos_beta_0_beta
+        * (k4 - (v_seg2_z + o_seg2_y * omega_seg2_x - o_seg2_x * omega_seg2_y))
+        - r_seg2_xz * x32 - r_seg2_yz * x31;
+    let x38 = r_seg2_xz * x33 + r_seg2_yz * x34
+        + cos_beta_0_beta * (r_seg2_xy * omega_seg2_y - r_seg2_yy * omega_seg2_x);
+    let x39 = 20000000000000000.0 * x35;
+    let x40 = 0.00000000000000005 * (397101435024637.0 * x36 * c - x39);
+    let x41 = 20000000000000000.0 * x37;
+    let x42 = 0.00000000000000005 * (x41 - 397101435024637.0 * x38 * c);
+    let abs_x248 = blade_core::dual::abs(x40);
+    let sign_x248 = blade_core::dual::sign(x40);
+    let x43 = x42 + theta_0 * x40;
+    let x44 = 0.0253071340725942 * abs_x248 * x43 * k8;
+    let x45 = 0.0253071340725942 * c
+        * (x42 * sign_x248 * x43 * k9 - k7 * x40 * abs_x248);
+    let x46 = 5000000000000000.0 * x35;
+    let x47 = 0.0000000000000002 * (508333806465933.0 * x36 * c - x46);
+    let x48 = 5000000000000000.0 * x37;
+    let x49 = 0.0000000000000002 * (x48 - 508333806465933.0 * x38 * c);
+    let abs_x271 = blade_core::dual::abs(x47);
+    let sign_x271 = blade_core::dual::sign(x47);
+    let x50 = x49 + theta_0 * x47;
+    let x51 = 0.055595258613343614 * k8 * abs_x271 * x50;
+    let x52 = 0.055595258613343614 * c
+        * (k9 * x49 * sign_x271 * x50 - k7 * x47 * abs_x271);
+    let x53 = 2000000000000000.0 * x35;
+    let x54 = 0.0000000000000005 * (474467590083671.0 * x36 * c - x53);
+    let x55 = 2000000000000000.0 * x37;
+    let x56 = 0.0000000000000005 * (x55 - 474467590083671.0 * x38 * c);
+    let abs_x292 = blade_core::dual::abs(x54);
+    let sign_x292 = blade_core::dual::sign(x54);
+    let x57 = x56 + theta_0 * x54;
+    let x58 = 0.07842666146947185 * k8 * abs_x292 * x57;
+    let x59 = 0.07842666146947185 * c
+        * (k9 * x56 * sign_x292 * x57 - k7 * x54 * abs_x292);
+    let x60 = 100000000000000000.0 * x35;
+    let x61 = 0.00000000000000001 * (40828267875217510.0 * x36 * c - x60);
+    let x62 = 100000000000000000.0 * x37;
+    let x63 = 0.00000000000000001 * (x62 - 40828267875217510.0 * x38 * c);
+    let abs_x313 = blade_core::dual::abs(x61);
+    let sign_x313 = blade_core::dual::sign(x61);
     let x64 = x63 + theta_0 * x61;
-    let x65 = 0.0253071340725942 * abs_x248 * x64 * k8;
-    let x66 = 0.0253071340725942 * c
-        * (x63 * sign_x248 * x64 * k9 - k7 * x61 * abs_x248);
-    let x67 = 5000000000000000.0 * x56;
-    let x68 = 0.0000000000000002 * (508333806465933.0 * x57 * c - x67);
-    let x69 = 5000000000000000.0 * x58;
-    let x70 = 0.0000000000000002 * (x69 - 508333806465933.0 * x59 * c);
-    let abs_x271 = blade_core::dual::abs(x68);
-    let sign_x271 = blade_core::dual::sign(x68);
-    let x71 = x70 + theta_0 * x68;
-    let x72 = 0.055595258613343614 * k8 * abs_x271 * x71;
-    let x73 = 0.055595258613343614 * c
-        * (k9 * x70 * sign_x271 * x71 - k7 * x68 * abs_x271);
-    let x74 = 2000000000000000.0 * x56;
-    let x75 = 0.0000000000000005 * (474467590083671.0 * x57 * c - x74);
-    let x76 = 2000000000000000.0 * x58;
-    let x77 = 0.0000000000000005 * (x76 - 474467590083671.0 * x59 * c);
-    let abs_x292 = blade_core::dual::abs(x75);
-    let sign_x292 = blade_core::dual::sign(x75);
-    let x78 = x77 + theta_0 * x75;
-    let x79 = 0.07842666146947185 * k8 * abs_x292 * x78;
-    let x80 = 0.07842666146947185 * c
-        * (k9 * x77 * sign_x292 * x78 - k7 * x75 * abs_x292);
-    let x81 = 100000000000000000.0 * x56;
-    let x82 = 0.00000000000000001 * (40828267875217510.0 * x57 * c - x81);
-    let x83 = 100000000000000000.0 * x58;
-    let x84 = 0.00000000000000001 * (x83 - 40828267875217510.0 * x59 * c);
-    let abs_x313 = blade_core::dual::abs(x82);
-    let sign_x313 = blade_core::dual::sign(x82);
-    let x85 = x84 + theta_0 * x82;
-    let x86 = 0.0906709458445905 * k8 * abs_x313 * x85;
-    let x87 = 0.0906709458445905 * c
-        * (k9 * x84 * sign_x313 * x85 - k7 * x82 * abs_x313);
-    let x88 = 0.00000000000000001 * (59171732124782490.0 * x57 * c - x81);
-    let x89 = 0.00000000000000001 * (x83 - 59171732124782490.0 * x59 * c);
-    let abs_x332 = blade_core::dual::abs(x88);
-    let sign_x332 = blade_core::dual::sign(x88);
-    let x90 = x89 + theta_0 * x88;
-    let x91 = 0.0906709458445905 * k8 * abs_x332 * x90;
-    let x92 = 0.0906709458445905 * c
-        * (k9 * x89 * sign_x332 * x90 - k7 * x88 * abs_x332);
-    let x93 = 0.0000000000000005 * (1525532409916329.0 * x57 * c - x74);
-    let x94 = 0.0000000000000005 * (x76 - 1525532409916329.0 * x59 * c);
-    let abs_x350 = blade_core::dual::abs(x93);
-    let sign_x350 = blade_core::dual::sign(x93);
-    let x95 = x94 + theta_0 * x93;
-    let x96 = 0.07842666146947185 * k8 * abs_x350 * x95;
-    let x97 = 0.07842666146947185 * c
-        * (k9 * x94 * sign_x350 * x95 - k7 * x93 * abs_x350);
-    let x98 = 0.0000000000000002 * (4491666193534067.0 * x57 * c - x67);
-    let x99 = 0.0000000000000002 * (x69 - 4491666193534067.0 * x59 * c);
-    let abs_x368 = blade_core::dual::abs(x98);
-    let sign_x368 = blade_core::dual::sign(x98);
-    let x100 = x99 + theta_0 * x98;
-    let x101 = 0.055595258613343614 * k8 * abs_x368 * x100;
-    let x102 = 0.055595258613343614 * c
-        * (k9 * x99 * sign_x368 * x100 - k7 * x98 * abs_x368);
-    let x103 = 0.00000000000000005 * (19602898564975364.0 * x57 * c - x60);
-    let x104 = 0.00000000000000005 * (x62 - 19602898564975364.0 * x59 * c);
-    let abs_x386 = blade_core::dual::abs(x103);
-    let sign_x386 = blade_core::dual::sign(x103);
-    let x105 = x104 + theta_0 * x103;
-    let x106 = 0.0253071340725942 * k8 * abs_x386 * x105;
-    let x107 = 0.0253071340725942 * c
-        * (k9 * x104 * sign_x386 * x105 - k7 * x103 * abs_x386);
-    let x108 = x65 + x72 + x79 + x86 + x91 + x96 + x101 + x106;
-    let x109 = x66 + x73 + x80 + x87 + x92 + x97 + x102 + x107;
-    let x110 = 0.00000000000000001 * c
-        * (1985507175123185.0 * x65 + 10166676129318660.0 * x72
-            + 23723379504183550.0 * x79 + 40828267875217510.0 * x86
-            + 59171732124782490.0 * x91 + 76276620495816450.0 * x96
-            + 89833323870681340.0 * x101 + 98014492824876820.0 * x106);
-    let x111 = 0.00000000000000001 * c
-        * (1985507175123185.0 * x66 + 10166676129318660.0 * x73
-            + 23723379504183550.0 * x80 + 40828267875217510.0 * x87
-            + 59171732124782490.0 * x92 + 76276620495816450.0 * x97
-            + 89833323870681340.0 * x102 + 98014492824876820.0 * x107);
-    let x112 = cos_beta_0_beta * x108;
-    let x113 = x12 * x108 + x7 * x109;
-    let x114 = -(x2 * b);
-    let x115 = k3 + (-(cos_zeta_0_zeta * b));
-    let x116 = x114 * M_seg1;
-    let x117 = x115 * M_seg1;
-    let x118 = x4 * x116;
-    let x119 = -(x17 * c);
-    let x120 = x18 + (-(x11 * c));
-    let x121 = x19 + (-(x15 * c));
-    let x122 = x120 * M_seg2;
-    let x123 = x121 * M_seg2;
-    let x124 = x119 * M_seg2;
-    let x125 = x121 * x123;
-    let x126 = x119 * x124;
-    let x127 = x125 + x126;
-    let x128 = x120 * x122;
-    let x129 = x126 + x128;
-    let x130 = x125 + x128;
-    let x131 = -(x121 * x122);
-    let x132 = -(x119 * x122);
-    let x133 = -(x119 * x123);
-    let x134 = x4 * x122 - x23 * x124;
-    let x135 = x23 * x127 + x24 * x131 + x4 * x132 + x25 * x123;
-    let x136 = x23 * x131 + x24 * x129 + x4 * x133 + x3 * x124 - x25 * x122;
-    let x137 = x23 * x132 + x24 * x133 + x4 * x130 + (-(x3 * x123));
-    let x138 = x3 * M_seg2 + x24 * x124 - x4 * x123;
-    let x139 = x25 * M_seg2 + x23 * x123 - x24 * x122;
-    let x140 = x20 * x132 + x21 * x133;
-    let x141 = x20 * x127 + x21 * x131 + x22 * x123;
-    let x142 = x20 * x131 + x21 * x129 - x22 * x122;
-    let x143 = x21 * x124;
-    let x144 = -(x20 * x124);
-    let x145 = x20 * x123 + x22 * M_seg2 - x21 * x122;
-    let x146 = 1.0 / (x20 * x141 + x21 * x142 + x22 * x145);
-    let x147 = Q_beta
-        - (x20
-            * (x24 * x137 - x4 * x136 + (-(x25 * x134))
-                - (x19 * x112 + x110 * (x16 * x17 - cos_beta_0_beta * x15)
-                    + x111 * x13 * x17))
-            + x21
-                * (x4 * x135 - x23 * x137 + x25 * x138 - x3 * x139
-                    - ((-(x18 * x112)) + x110 * (cos_beta_0_beta * x11 - x12 * x17)
-                        + x111 * (-(x7 * x17))))
-            + x22 * (x23 * x134 - x24 * x138 - x112)) - beta * kb - beta_dot * cb;
-    let x148 = -(x140 * x145 * x146);
-    let x149 = -(x143 * x145 * x146);
-    let x150 = x146 * x147;
-    let x151 = (-((x123 + x140 * x143 * x146))) - x117;
-    let x152 = (1.0
-        / (x114 * x116 + x115 * x117 + x130 - x146 * x140 * x140 - a * x151
-            + (-(a * (x151 - a * (M_seg1 + M_seg2 - x146 * x143 * x143))))))
+    let x65 = 0.0906709458445905 * k8 * abs_x313 * x64;
+    let x66 = 0.0906709458445905 * c
+        * (k9 * x63 * sign_x313 * x64 - k7 * x61 * abs_x313);
+    let x67 = 0.00000000000000001 * (59171732124782490.0 * x36 * c - x60);
+    let x68 = 0.00000000000000001 * (x62 - 59171732124782490.0 * x38 * c);
+    let abs_x332 = blade_core::dual::abs(x67);
+    let sign_x332 = blade_core::dual::sign(x67);
+    let x69 = x68 + theta_0 * x67;
+    let x70 = 0.0906709458445905 * k8 * abs_x332 * x69;
+    let x71 = 0.0906709458445905 * c
+        * (k9 * x68 * sign_x332 * x69 - k7 * x67 * abs_x332);
+    let x72 = 0.0000000000000005 * (1525532409916329.0 * x36 * c - x53);
+    let x73 = 0.0000000000000005 * (x55 - 1525532409916329.0 * x38 * c);
+    let abs_x350 = blade_core::dual::abs(x72);
+    let sign_x350 = blade_core::dual::sign(x72);
+    let x74 = x73 + theta_0 * x72;
+    let x75 = 0.07842666146947185 * k8 * abs_x350 * x74;
+    let x76 = 0.07842666146947185 * c
+        * (k9 * x73 * sign_x350 * x74 - k7 * x72 * abs_x350);
+    let x77 = 0.0000000000000002 * (4491666193534067.0 * x36 * c - x46);
+    let x78 = 0.0000000000000002 * (x48 - 4491666193534067.0 * x38 * c);
+    let abs_x368 = blade_core::dual::abs(x77);
+    let sign_x368 = blade_core::dual::sign(x77);
+    let x79 = x78 + theta_0 * x77;
+    let x80 = 0.055595258613343614 * k8 * abs_x368 * x79;
+    let x81 = 0.055595258613343614 * c
+        * (k9 * x78 * sign_x368 * x79 - k7 * x77 * abs_x368);
+    let x82 = 0.00000000000000005 * (19602898564975364.0 * x36 * c - x39);
+    let x83 = 0.00000000000000005 * (x41 - 19602898564975364.0 * x38 * c);
+    let abs_x386 = blade_core::dual::abs(x82);
+    let sign_x386 = blade_core::dual::sign(x82);
+    let x84 = x83 + theta_0 * x82;
+    let x85 = 0.0253071340725942 * k8 * abs_x386 * x84;
+    let x86 = 0.0253071340725942 * c
+        * (k9 * x83 * sign_x386 * x84 - k7 * x82 * abs_x386);
+    let x87 = x44 + x51 + x58 + x65 + x70 + x75 + x80 + x85;
+    let x88 = x45 + x52 + x59 + x66 + x71 + x76 + x81 + x86;
+    let x89 = 0.00000000000000001 * c
+        * (1985507175123185.0 * x44 + 10166676129318660.0 * x51
+            + 23723379504183550.0 * x58 + 40828267875217510.0 * x65
+            + 59171732124782490.0 * x70 + 76276620495816450.0 * x75
+            + 89833323870681340.0 * x80 + 98014492824876820.0 * x85);
+    let x90 = 0.00000000000000001 * c
+        * (1985507175123185.0 * x45 + 10166676129318660.0 * x52
+            + 23723379504183550.0 * x59 + 40828267875217510.0 * x66
+            + 59171732124782490.0 * x71 + 76276620495816450.0 * x76
+            + 89833323870681340.0 * x81 + 98014492824876820.0 * x86);
+    let x91 = cos_beta_0_beta * x87;
+    let x92 = r_seg2_xz * x87 + r_seg2_xx * x88;
+    // seg1: inertia, forces, energy
+    let x93 = -(r_seg1_xy * b);
+    let x94 = k3 + (-(cos_zeta_0_zeta * b));
+    let h_seg1_x = x93 * M_seg1;
+    let h_seg1_y = x94 * M_seg1;
+    let x95 = omega_seg1_z * h_seg1_x;
+    // seg2: inertia, forces, energy
+    let x96 = -(r_seg2_zy * c);
+    let x97 = o_seg2_x + (-(r_seg2_xy * c));
+    let x98 = o_seg2_y + (-(r_seg2_yy * c));
+    let h_seg2_x = x97 * M_seg2;
+    let h_seg2_y = x98 * M_seg2;
+    let h_seg2_z = x96 * M_seg2;
+    let x99 = x98 * h_seg2_y;
+    let x100 = x96 * h_seg2_z;
+    let j_seg2_xx = x99 + x100;
+    let x101 = x97 * h_seg2_x;
+    let j_seg2_yy = x100 + x101;
+    let j_seg2_zz = x99 + x101;
+    let j_seg2_xy = -(x98 * h_seg2_x);
+    let j_seg2_xz = -(x96 * h_seg2_x);
+    let j_seg2_yz = -(x96 * h_seg2_y);
+    let x102 = omega_seg1_z * h_seg2_x - omega_seg2_x * h_seg2_z;
+    let x103 = omega_seg2_x * j_seg2_xx + omega_seg2_y * j_seg2_xy
+        + omega_seg1_z * j_seg2_xz + v_seg2_z * h_seg2_y;
+    let x104 = omega_seg2_x * j_seg2_xy + omega_seg2_y * j_seg2_yy
+        + omega_seg1_z * j_seg2_yz + v_seg1_x * h_seg2_z - v_seg2_z * h_seg2_x;
+    let x105 = omega_seg2_x * j_seg2_xz + omega_seg2_y * j_seg2_yz
+        + omega_seg1_z * j_seg2_zz + (-(v_seg1_x * h_seg2_y));
+    let x106 = v_seg1_x * M_seg2 + omega_seg2_y * h_seg2_z - omega_seg1_z * h_seg2_y;
+    let x107 = v_seg2_z * M_seg2 + omega_seg2_x * h_seg2_y - omega_seg2_y * h_seg2_x;
+    // flap_hinge: joint force and mass-matrix column
+    let x108 = s_flap_hinge_x * j_seg2_xz + s_flap_hinge_y * j_seg2_yz;
+    // flap_hinge -> seg2: articulated inertia and bias force
+    let x109 = s_flap_hinge_x * j_seg2_xx + s_flap_hinge_y * j_seg2_xy
+        + sl_flap_hinge_z * h_seg2_y;
+    let x110 = s_flap_hinge_x * j_seg2_xy + s_flap_hinge_y * j_seg2_yy
+        - sl_flap_hinge_z * h_seg2_x;
+    let x111 = s_flap_hinge_y * h_seg2_z;
+    let x112 = -(s_flap_hinge_x * h_seg2_z);
+    let x113 = s_flap_hinge_x * h_seg2_y + sl_flap_hinge_z * M_seg2
+        - s_flap_hinge_y * h_seg2_x;
+    let inv_d_flap_hinge = 1.0
+        / (s_flap_hinge_x * x109 + s_flap_hinge_y * x110 + sl_flap_hinge_z * x113);
+    let u_flap_hinge = Q_beta
+        - (s_flap_hinge_x
+            * (omega_seg2_y * x105 - omega_seg1_z * x104 + (-(v_seg2_z * x102))
+                - (o_seg2_y * x91
+                    + x89 * (r_seg2_yz * r_seg2_zy - cos_beta_0_beta * r_seg2_yy)
+                    + x90 * r_seg2_yx * r_seg2_zy))
+            + s_flap_hinge_y
+                * (omega_seg1_z * x103 - omega_seg2_x * x105 + v_seg2_z * x106
+                    - v_seg1_x * x107
+                    - ((-(o_seg2_x * x91))
+                        + x89 * (cos_beta_0_beta * r_seg2_xy - r_seg2_xz * r_seg2_zy)
+                        + x90 * (-(r_seg2_xx * r_seg2_zy))))
+            + sl_flap_hinge_z * (omega_seg2_x * x102 - omega_seg2_y * x106 - x91))
+        - beta * kb - beta_dot * cb;
+    let x114 = -(x108 * x113 * inv_d_flap_hinge);
+    let x115 = -(x111 * x113 * inv_d_flap_hinge);
+    let x116 = inv_d_flap_hinge * u_flap_hinge;
+    let x117 = (-((h_seg2_y + x108 * x111 * inv_d_flap_hinge))) - h_seg1_y;
+    // lag_hinge -> seg1: acceleration
+    let qdd_lag_hinge = (1.0
+        / (x93 * h_seg1_x + x94 * h_seg1_y + j_seg2_zz - inv_d_flap_hinge * x108 * x108
+            - a * x117
+            + (-(a * (x117 - a * (M_seg1 + M_seg2 - inv_d_flap_hinge * x111 * x111))))))
         * (Q_zeta
-            - (x3 * x118
-                - (a * x51
+            - (v_seg1_x * x95
+                - (a * x30
                     + 0.00000000000000001 * B
-                        * (1985507175123185.0 * x33 + 10166676129318660.0 * x36
-                            + 23723379504183550.0 * x39 + 40828267875217510.0 * x42
-                            + 59171732124782490.0 * x44 + 76276620495816450.0 * x46
-                            + 89833323870681340.0 * x48 + 98014492824876820.0 * x50)
-                        * (cos_zeta_0_zeta * cos_zeta_0_zeta - sin_zeta_0_zeta * x2))
-                + x140 * x150 + x23 * x136 - x24 * x135 + x3 * x134
-                - (x18 * (x16 * x108 + x13 * x109) - x19 * x113
-                    + x110 * (x12 * x15 - x11 * x16) + x111 * (x7 * x15 - x11 * x13))
-                + x26 * (x132 - x140 * x141 * x146) + x27 * (x133 - x140 * x142 * x146)
-                + x28 * x148
+                        * (1985507175123185.0 * x12 + 10166676129318660.0 * x15
+                            + 23723379504183550.0 * x18 + 40828267875217510.0 * x21
+                            + 59171732124782490.0 * x23 + 76276620495816450.0 * x25
+                            + 89833323870681340.0 * x27 + 98014492824876820.0 * x29)
+                        * (cos_zeta_0_zeta * cos_zeta_0_zeta
+                            - sin_zeta_0_zeta * r_seg1_xy)) + x108 * x116
+                + omega_seg2_x * x104 - omega_seg2_y * x103 + v_seg1_x * x102
+                - (o_seg2_x * (r_seg2_yz * x87 + r_seg2_yx * x88) - o_seg2_y * x92
+                    + x89 * (r_seg2_xz * r_seg2_yy - r_seg2_xy * r_seg2_yz)
+                    + x90 * (r_seg2_xx * r_seg2_yy - r_seg2_xy * r_seg2_yx))
+                + alpha_seg2_x * (j_seg2_xz - x108 * x109 * inv_d_flap_hinge)
+                + alpha_seg2_y * (j_seg2_yz - x108 * x110 * inv_d_flap_hinge) + x7 * x114
                 + (-(a
-                    * ((-(x4 * x118)) - x51 + x143 * x150 + x24 * x139 - x4 * x134 - x113
-                        + x26 * (-(x141 * x143 * x146))
-                        + x27 * (x124 - x142 * x143 * x146) + x28 * x149)))) - zeta * kz
-            - zeta_dot * cz
-            - (x5 * (x116 + x122 - x140 * x144 * x146 - a * (-(x143 * x144 * x146)))
-                + g * (x148 - a * x149)));
+                    * ((-(omega_seg1_z * x95)) - x30 + x111 * x116 + omega_seg2_y * x107
+                        - omega_seg1_z * x102 - x92
+                        + alpha_seg2_x * (-(x109 * x111 * inv_d_flap_hinge))
+                        + alpha_seg2_y * (h_seg2_z - x110 * x111 * inv_d_flap_hinge)
+                        + x7 * x115)))) - zeta * kz - zeta_dot * cz
+            - (a_seg1_y
+                * (h_seg1_x + h_seg2_x - x108 * x112 * inv_d_flap_hinge
+                    - a * (-(x111 * x112 * inv_d_flap_hinge))) + g * (x114 - a * x115)));
     SVector::from([
-        x152,
-        x146
-            * (x147
-                - (x26 * x141 + x27 * x142 + x140 * x152 + x143 * (-(a * x152))
-                    + x5 * x144 + (x28 + g) * x145)),
+        qdd_lag_hinge,
+        inv_d_flap_hinge
+            * (u_flap_hinge
+                - (alpha_seg2_x * x109 + alpha_seg2_y * x110 + x108 * qdd_lag_hinge
+                    + x111 * (-(a * qdd_lag_hinge)) + a_seg1_y * x112 + (x7 + g) * x113)),
     ])
 }
 /// The sections' thrust (N, along the ground's `+z`) and the operating values of momentum
@@ -1459,118 +1556,126 @@ pub fn aerodynamics_with(
     let k24 = constants_.k24;
     let x1 = zeta + zeta_0;
     let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x1.sin_cos();
-    let x2 = -(sin_zeta_0_zeta);
-    let x3 = -(a * zeta_dot);
-    let x4 = zeta_dot + Omega;
-    let x5 = cos_zeta_0_zeta * k1;
-    let x6 = x5 + x2 * k2;
-    let x7 = beta + beta_0;
-    let (sin_beta_0_beta, cos_beta_0_beta) = x7.sin_cos();
-    let x8 = cos_zeta_0_zeta * k2;
-    let x9 = x2 * k1 - x8;
-    let x10 = cos_beta_0_beta * x9;
-    let x11 = x9 * sin_beta_0_beta;
-    let x12 = x8 + sin_zeta_0_zeta * k1;
-    let x13 = x5 - sin_zeta_0_zeta * k2;
-    let x14 = cos_beta_0_beta * x13;
-    let x15 = sin_beta_0_beta * x13;
-    let x16 = -(sin_beta_0_beta);
-    let x17 = -(x2 * B);
-    let x18 = (-(cos_zeta_0_zeta * B)) + k3;
-    let x19 = -(x6);
-    let x20 = -(x12);
-    let x21 = x19 * beta_dot;
-    let x22 = x20 * beta_dot;
-    let x23 = -(cos_zeta_0_zeta * (x3 + a * x4));
-    let x24 = cos_zeta_0_zeta * cos_zeta_0_zeta * x4 + sin_zeta_0_zeta * (-(x2 * x4));
-    let x25 = 20000000000000000.0 * x23;
-    let x26 = 0.00000000000000005 * (397101435024637.0 * B * x24 - x25);
-    let abs_x62 = blade_core::dual::abs(x26);
-    let x27 = 5000000000000000.0 * x23;
-    let x28 = 0.0000000000000002 * (508333806465933.0 * B * x24 - x27);
-    let abs_x74 = blade_core::dual::abs(x28);
-    let x29 = 2000000000000000.0 * x23;
-    let x30 = 0.0000000000000005 * (474467590083671.0 * B * x24 - x29);
-    let abs_x83 = blade_core::dual::abs(x30);
-    let x31 = 100000000000000000.0 * x23;
-    let x32 = 0.00000000000000001 * (40828267875217510.0 * B * x24 - x31);
-    let abs_x92 = blade_core::dual::abs(x32);
-    let x33 = 0.00000000000000001 * (59171732124782490.0 * B * x24 - x31);
-    let abs_x99 = blade_core::dual::abs(x33);
-    let x34 = 0.0000000000000005 * (1525532409916329.0 * B * x24 - x29);
-    let abs_x106 = blade_core::dual::abs(x34);
-    let x35 = 0.0000000000000002 * (4491666193534067.0 * B * x24 - x27);
-    let abs_x113 = blade_core::dual::abs(x35);
-    let x36 = 0.00000000000000005 * (19602898564975364.0 * B * x24 - x25);
-    let abs_x120 = blade_core::dual::abs(x36);
-    let x37 = x4 * x17;
-    let x38 = x3 + (-(x4 * x18));
-    let x39 = x4 * x14 - x16 * x22;
-    let x40 = x16 * x21 - x4 * x10;
-    let x41 = -((x6 * x38 + x12 * x37));
-    let x42 = x6 * x39 + x12 * x40;
-    let x43 = cos_beta_0_beta
-        * (k4 - ((x17 * x20 - x18 * x19) * beta_dot + x18 * x21 - x17 * x22)) - x11 * x38
-        - x15 * x37;
-    let x44 = x11 * x39 + x15 * x40 + cos_beta_0_beta * (x10 * x22 - x14 * x21);
-    let x45 = 20000000000000000.0 * x41;
-    let x46 = 0.00000000000000005 * (397101435024637.0 * x42 * c - x45);
-    let x47 = 20000000000000000.0 * x43;
-    let abs_x170 = blade_core::dual::abs(x46);
-    let x48 = 5000000000000000.0 * x41;
-    let x49 = 0.0000000000000002 * (508333806465933.0 * x42 * c - x48);
-    let x50 = 5000000000000000.0 * x43;
-    let abs_x185 = blade_core::dual::abs(x49);
-    let x51 = 2000000000000000.0 * x41;
-    let x52 = 0.0000000000000005 * (474467590083671.0 * x42 * c - x51);
-    let x53 = 2000000000000000.0 * x43;
-    let abs_x199 = blade_core::dual::abs(x52);
-    let x54 = 100000000000000000.0 * x41;
-    let x55 = 0.00000000000000001 * (40828267875217510.0 * x42 * c - x54);
-    let x56 = 100000000000000000.0 * x43;
-    let abs_x213 = blade_core::dual::abs(x55);
-    let x57 = 0.00000000000000001 * (59171732124782490.0 * x42 * c - x54);
-    let abs_x225 = blade_core::dual::abs(x57);
-    let x58 = 0.0000000000000005 * (1525532409916329.0 * x42 * c - x51);
-    let abs_x236 = blade_core::dual::abs(x58);
-    let x59 = 0.0000000000000002 * (4491666193534067.0 * x42 * c - x48);
-    let abs_x247 = blade_core::dual::abs(x59);
-    let x60 = 0.00000000000000005 * (19602898564975364.0 * x42 * c - x45);
-    let abs_x258 = blade_core::dual::abs(x60);
+    // lag_hinge -> seg1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg1_xy = -(sin_zeta_0_zeta);
+    let v_seg1_x = -(a * zeta_dot);
+    let omega_seg1_z = zeta_dot + Omega;
+    let x2 = cos_zeta_0_zeta * k1;
+    // flap_hinge -> seg2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg2_xx = x2 + r_seg1_xy * k2;
+    let x3 = beta + beta_0;
+    let (sin_beta_0_beta, cos_beta_0_beta) = x3.sin_cos();
+    let x4 = cos_zeta_0_zeta * k2;
+    let x5 = r_seg1_xy * k1 - x4;
+    let r_seg2_xy = cos_beta_0_beta * x5;
+    let r_seg2_xz = x5 * sin_beta_0_beta;
+    let r_seg2_yx = x4 + sin_zeta_0_zeta * k1;
+    let x6 = x2 - sin_zeta_0_zeta * k2;
+    let r_seg2_yy = cos_beta_0_beta * x6;
+    let r_seg2_yz = sin_beta_0_beta * x6;
+    let r_seg2_zy = -(sin_beta_0_beta);
+    let o_seg2_x = -(r_seg1_xy * B);
+    let o_seg2_y = (-(cos_zeta_0_zeta * B)) + k3;
+    let s_flap_hinge_x = -(r_seg2_xx);
+    let s_flap_hinge_y = -(r_seg2_yx);
+    let omega_seg2_x = s_flap_hinge_x * beta_dot;
+    let omega_seg2_y = s_flap_hinge_y * beta_dot;
+    // seg1: aerodynamic section
+    let x7 = -(cos_zeta_0_zeta * (v_seg1_x + a * omega_seg1_z));
+    let x8 = cos_zeta_0_zeta * cos_zeta_0_zeta * omega_seg1_z
+        + sin_zeta_0_zeta * (-(r_seg1_xy * omega_seg1_z));
+    let x9 = 20000000000000000.0 * x7;
+    let x10 = 0.00000000000000005 * (397101435024637.0 * B * x8 - x9);
+    let abs_x62 = blade_core::dual::abs(x10);
+    let x11 = 5000000000000000.0 * x7;
+    let x12 = 0.0000000000000002 * (508333806465933.0 * B * x8 - x11);
+    let abs_x74 = blade_core::dual::abs(x12);
+    let x13 = 2000000000000000.0 * x7;
+    let x14 = 0.0000000000000005 * (474467590083671.0 * B * x8 - x13);
+    let abs_x83 = blade_core::dual::abs(x14);
+    let x15 = 100000000000000000.0 * x7;
+    let x16 = 0.00000000000000001 * (40828267875217510.0 * B * x8 - x15);
+    let abs_x92 = blade_core::dual::abs(x16);
+    let x17 = 0.00000000000000001 * (59171732124782490.0 * B * x8 - x15);
+    let abs_x99 = blade_core::dual::abs(x17);
+    let x18 = 0.0000000000000005 * (1525532409916329.0 * B * x8 - x13);
+    let abs_x106 = blade_core::dual::abs(x18);
+    let x19 = 0.0000000000000002 * (4491666193534067.0 * B * x8 - x11);
+    let abs_x113 = blade_core::dual::abs(x19);
+    let x20 = 0.00000000000000005 * (19602898564975364.0 * B * x8 - x9);
+    let abs_x120 = blade_core::dual::abs(x20);
+    // seg2: aerodynamic section
+    let x21 = omega_seg1_z * o_seg2_x;
+    let x22 = v_seg1_x + (-(omega_seg1_z * o_seg2_y));
+    let x23 = omega_seg1_z * r_seg2_yy - r_seg2_zy * omega_seg2_y;
+    let x24 = r_seg2_zy * omega_seg2_x - omega_seg1_z * r_seg2_xy;
+    let x25 = -((r_seg2_xx * x22 + r_seg2_yx * x21));
+    let x26 = r_seg2_xx * x23 + r_seg2_yx * x24;
+    let x27 = cos_beta_0_beta
+        * (k4
+            - ((o_seg2_x * s_flap_hinge_y - o_seg2_y * s_flap_hinge_x) * beta_dot
+                + o_seg2_y * omega_seg2_x - o_seg2_x * omega_seg2_y)) - r_seg2_xz * x22
+        - r_seg2_yz * x21;
+    let x28 = r_seg2_xz * x23 + r_seg2_yz * x24
+        + cos_beta_0_beta * (r_seg2_xy * omega_seg2_y - r_seg2_yy * omega_seg2_x);
+    let x29 = 20000000000000000.0 * x25;
+    let x30 = 0.00000000000000005 * (397101435024637.0 * x26 * c - x29);
+    let x31 = 20000000000000000.0 * x27;
+    let abs_x170 = blade_core::dual::abs(x30);
+    let x32 = 5000000000000000.0 * x25;
+    let x33 = 0.0000000000000002 * (508333806465933.0 * x26 * c - x32);
+    let x34 = 5000000000000000.0 * x27;
+    let abs_x185 = blade_core::dual::abs(x33);
+    let x35 = 2000000000000000.0 * x25;
+    let x36 = 0.0000000000000005 * (474467590083671.0 * x26 * c - x35);
+    let x37 = 2000000000000000.0 * x27;
+    let abs_x199 = blade_core::dual::abs(x36);
+    let x38 = 100000000000000000.0 * x25;
+    let x39 = 0.00000000000000001 * (40828267875217510.0 * x26 * c - x38);
+    let x40 = 100000000000000000.0 * x27;
+    let abs_x213 = blade_core::dual::abs(x39);
+    let x41 = 0.00000000000000001 * (59171732124782490.0 * x26 * c - x38);
+    let abs_x225 = blade_core::dual::abs(x41);
+    let x42 = 0.0000000000000005 * (1525532409916329.0 * x26 * c - x35);
+    let abs_x236 = blade_core::dual::abs(x42);
+    let x43 = 0.0000000000000002 * (4491666193534067.0 * x26 * c - x32);
+    let abs_x247 = blade_core::dual::abs(x43);
+    let x44 = 0.00000000000000005 * (19602898564975364.0 * x26 * c - x29);
+    let abs_x258 = blade_core::dual::abs(x44);
     [
-        0.0253071340725942 * abs_x62 * (x26 * theta_0 + k4) * k5
-            + 0.055595258613343614 * k5 * abs_x74 * (k4 + theta_0 * x28)
-            + 0.07842666146947185 * k5 * abs_x83 * (k4 + theta_0 * x30)
-            + 0.0906709458445905 * k5 * abs_x92 * (k4 + theta_0 * x32)
-            + 0.0906709458445905 * k5 * abs_x99 * (k4 + theta_0 * x33)
-            + 0.07842666146947185 * k5 * abs_x106 * (k4 + theta_0 * x34)
-            + 0.055595258613343614 * k5 * abs_x113 * (k4 + theta_0 * x35)
-            + 0.0253071340725942 * k5 * abs_x120 * (k4 + theta_0 * x36)
+        0.0253071340725942 * abs_x62 * (x10 * theta_0 + k4) * k5
+            + 0.055595258613343614 * k5 * abs_x74 * (k4 + theta_0 * x12)
+            + 0.07842666146947185 * k5 * abs_x83 * (k4 + theta_0 * x14)
+            + 0.0906709458445905 * k5 * abs_x92 * (k4 + theta_0 * x16)
+            + 0.0906709458445905 * k5 * abs_x99 * (k4 + theta_0 * x17)
+            + 0.07842666146947185 * k5 * abs_x106 * (k4 + theta_0 * x18)
+            + 0.055595258613343614 * k5 * abs_x113 * (k4 + theta_0 * x19)
+            + 0.0253071340725942 * k5 * abs_x120 * (k4 + theta_0 * x20)
             + cos_beta_0_beta
                 * (0.0253071340725942 * abs_x170
-                    * (0.00000000000000005 * (x47 - 397101435024637.0 * x44 * c)
-                        + theta_0 * x46) * k8
+                    * (0.00000000000000005 * (x31 - 397101435024637.0 * x28 * c)
+                        + theta_0 * x30) * k8
                     + 0.055595258613343614 * k8 * abs_x185
-                        * (0.0000000000000002 * (x50 - 508333806465933.0 * x44 * c)
-                            + theta_0 * x49)
+                        * (0.0000000000000002 * (x34 - 508333806465933.0 * x28 * c)
+                            + theta_0 * x33)
                     + 0.07842666146947185 * k8 * abs_x199
-                        * (0.0000000000000005 * (x53 - 474467590083671.0 * x44 * c)
-                            + theta_0 * x52)
+                        * (0.0000000000000005 * (x37 - 474467590083671.0 * x28 * c)
+                            + theta_0 * x36)
                     + 0.0906709458445905 * k8 * abs_x213
-                        * (0.00000000000000001 * (x56 - 40828267875217510.0 * x44 * c)
-                            + theta_0 * x55)
+                        * (0.00000000000000001 * (x40 - 40828267875217510.0 * x28 * c)
+                            + theta_0 * x39)
                     + 0.0906709458445905 * k8 * abs_x225
-                        * (0.00000000000000001 * (x56 - 59171732124782490.0 * x44 * c)
-                            + theta_0 * x57)
+                        * (0.00000000000000001 * (x40 - 59171732124782490.0 * x28 * c)
+                            + theta_0 * x41)
                     + 0.07842666146947185 * k8 * abs_x236
-                        * (0.0000000000000005 * (x53 - 1525532409916329.0 * x44 * c)
-                            + theta_0 * x58)
+                        * (0.0000000000000005 * (x37 - 1525532409916329.0 * x28 * c)
+                            + theta_0 * x42)
                     + 0.055595258613343614 * k8 * abs_x247
-                        * (0.0000000000000002 * (x50 - 4491666193534067.0 * x44 * c)
-                            + theta_0 * x59)
+                        * (0.0000000000000002 * (x34 - 4491666193534067.0 * x28 * c)
+                            + theta_0 * x43)
                     + 0.0253071340725942 * k8 * abs_x258
-                        * (0.00000000000000005 * (x47 - 19602898564975364.0 * x44 * c)
-                            + theta_0 * x60)),
+                        * (0.00000000000000005 * (x31 - 19602898564975364.0 * x28 * c)
+                            + theta_0 * x44)),
         rho,
         k23,
         4.0,

@@ -129,7 +129,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(8),
         inflow: None,
     },
-    fingerprint: "fnv1a64:3a7007b1c1fcda37",
+    fingerprint: "fnv1a64:2c87b895ccd0b873",
     derivation: blade_core::Derivation::Closed,
     bodies: &[
         blade_core::BodyInfo {

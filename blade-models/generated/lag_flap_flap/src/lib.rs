@@ -147,7 +147,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(2),
         inflow: None,
     },
-    fingerprint: "fnv1a64:59fc2c86d590ef7d",
+    fingerprint: "fnv1a64:b870a29313e6563d",
     derivation: blade_core::Derivation::Closed,
     bodies: &[
         blade_core::BodyInfo {

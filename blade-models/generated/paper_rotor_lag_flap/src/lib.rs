@@ -189,7 +189,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(8),
         inflow: None,
     },
-    fingerprint: "fnv1a64:f99b4ec57f7ecd40",
+    fingerprint: "fnv1a64:8fa876230c9fa33e",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -691,335 +691,499 @@ pub fn mass_matrix_and_forces_with(
     let k12 = constants_.k12;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = -(sin_x2);
-    let x3 = Omega * y_h + x_h_dot;
-    let x4 = (-(Omega * x_h)) + y_h_dot;
-    let x5 = Omega * y_h_dot;
-    let x6 = -(Omega * x_h_dot);
-    let x7 = 0.0000000000000001
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xy = -(sin_x2);
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.0000000000000001
         * (20943951023931950.0 + 10000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x7.sin_cos();
-    let x8 = -(sin_x19);
-    let x9 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x9.sin_cos();
-    let x10 = -(sin_x26);
-    let x11 = x_h + (-(x2 * a));
-    let x12 = y_h + (-(cos_x2 * a));
-    let x13 = x_h + (-(x8 * a));
-    let x14 = y_h + (-(cos_x19 * a));
-    let x15 = x_h + (-(x10 * a));
-    let x16 = y_h + (-(cos_x26 * a));
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xy = -(sin_x19);
+    let x3 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
+    let (sin_x26, cos_x26) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xy = -(sin_x26);
+    // hub_radius_1 -> hub_mass_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_1_x = x_h + (-(r_azimuth_1_xy * a));
+    let o_hub_mass_1_y = y_h + (-(cos_x2 * a));
+    // hub_radius_2 -> hub_mass_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_2_x = x_h + (-(r_azimuth_2_xy * a));
+    let o_hub_mass_2_y = y_h + (-(cos_x19 * a));
+    // hub_radius_3 -> hub_mass_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_3_x = x_h + (-(r_azimuth_3_xy * a));
+    let o_hub_mass_3_y = y_h + (-(cos_x26 * a));
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x17 = cos_x2 * cos_zeta_1;
-    let x18 = x17 + x2 * sin_zeta_1;
-    let x19 = cos_x2 * sin_zeta_1;
-    let x20 = x2 * cos_zeta_1 - x19;
-    let x21 = x19 + sin_x2 * cos_zeta_1;
-    let x22 = x17 - sin_x2 * sin_zeta_1;
-    let x23 = Omega + zeta_1_dot;
-    let x24 = x3 + x12 * zeta_1_dot;
-    let x25 = x4 + (-(x11 * zeta_1_dot));
-    let x26 = x5 + zeta_1_dot * (x4 + Omega * x11);
-    let x27 = x6 + zeta_1_dot * (Omega * x12 - x3);
+    let x4 = cos_x2 * cos_zeta_1;
+    // lag_hinge_1 -> segment_1_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_1_xx = x4 + r_azimuth_1_xy * sin_zeta_1;
+    let x5 = cos_x2 * sin_zeta_1;
+    let r_segment_1_1_xy = r_azimuth_1_xy * cos_zeta_1 - x5;
+    let r_segment_1_1_yx = x5 + sin_x2 * cos_zeta_1;
+    let r_segment_1_1_yy = x4 - sin_x2 * sin_zeta_1;
+    let omega_segment_1_1_z = Omega + zeta_1_dot;
+    let v_segment_1_1_x = v_azimuth_1_x + o_hub_mass_1_y * zeta_1_dot;
+    let v_segment_1_1_y = v_azimuth_1_y + (-(o_hub_mass_1_x * zeta_1_dot));
+    let a_segment_1_1_x = a_azimuth_1_x
+        + zeta_1_dot * (v_azimuth_1_y + Omega * o_hub_mass_1_x);
+    let a_segment_1_1_y = a_azimuth_1_y
+        + zeta_1_dot * (Omega * o_hub_mass_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x28 = cos_x19 * cos_zeta_2;
-    let x29 = x28 + x8 * sin_zeta_2;
-    let x30 = cos_x19 * sin_zeta_2;
-    let x31 = x8 * cos_zeta_2 - x30;
-    let x32 = x30 + sin_x19 * cos_zeta_2;
-    let x33 = x28 - sin_x19 * sin_zeta_2;
-    let x34 = Omega + zeta_2_dot;
-    let x35 = x3 + x14 * zeta_2_dot;
-    let x36 = x4 + (-(x13 * zeta_2_dot));
-    let x37 = x5 + zeta_2_dot * (x4 + Omega * x13);
-    let x38 = x6 + zeta_2_dot * (Omega * x14 - x3);
+    let x6 = cos_x19 * cos_zeta_2;
+    // lag_hinge_2 -> segment_1_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_2_xx = x6 + r_azimuth_2_xy * sin_zeta_2;
+    let x7 = cos_x19 * sin_zeta_2;
+    let r_segment_1_2_xy = r_azimuth_2_xy * cos_zeta_2 - x7;
+    let r_segment_1_2_yx = x7 + sin_x19 * cos_zeta_2;
+    let r_segment_1_2_yy = x6 - sin_x19 * sin_zeta_2;
+    let omega_segment_1_2_z = Omega + zeta_2_dot;
+    let v_segment_1_2_x = v_azimuth_1_x + o_hub_mass_2_y * zeta_2_dot;
+    let v_segment_1_2_y = v_azimuth_1_y + (-(o_hub_mass_2_x * zeta_2_dot));
+    let a_segment_1_2_x = a_azimuth_1_x
+        + zeta_2_dot * (v_azimuth_1_y + Omega * o_hub_mass_2_x);
+    let a_segment_1_2_y = a_azimuth_1_y
+        + zeta_2_dot * (Omega * o_hub_mass_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x39 = cos_x26 * cos_zeta_3;
-    let x40 = x39 + x10 * sin_zeta_3;
-    let x41 = cos_x26 * sin_zeta_3;
-    let x42 = x10 * cos_zeta_3 - x41;
-    let x43 = x41 + sin_x26 * cos_zeta_3;
-    let x44 = x39 - sin_x26 * sin_zeta_3;
-    let x45 = Omega + zeta_3_dot;
-    let x46 = x3 + x16 * zeta_3_dot;
-    let x47 = x4 + (-(x15 * zeta_3_dot));
-    let x48 = x5 + zeta_3_dot * (x4 + Omega * x15);
-    let x49 = x6 + zeta_3_dot * (Omega * x16 - x3);
+    let x8 = cos_x26 * cos_zeta_3;
+    // lag_hinge_3 -> segment_1_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_3_xx = x8 + r_azimuth_3_xy * sin_zeta_3;
+    let x9 = cos_x26 * sin_zeta_3;
+    let r_segment_1_3_xy = r_azimuth_3_xy * cos_zeta_3 - x9;
+    let r_segment_1_3_yx = x9 + sin_x26 * cos_zeta_3;
+    let r_segment_1_3_yy = x8 - sin_x26 * sin_zeta_3;
+    let omega_segment_1_3_z = Omega + zeta_3_dot;
+    let v_segment_1_3_x = v_azimuth_1_x + o_hub_mass_3_y * zeta_3_dot;
+    let v_segment_1_3_y = v_azimuth_1_y + (-(o_hub_mass_3_x * zeta_3_dot));
+    let a_segment_1_3_x = a_azimuth_1_x
+        + zeta_3_dot * (v_azimuth_1_y + Omega * o_hub_mass_3_x);
+    let a_segment_1_3_y = a_azimuth_1_y
+        + zeta_3_dot * (Omega * o_hub_mass_3_y - v_azimuth_1_x);
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x50 = x11 + (-(x20 * B));
-    let x51 = x12 + (-(x22 * B));
-    let x52 = -((x18 * k0 + x20 * k1));
-    let x53 = -((x21 * k0 + x22 * k1));
-    let x54 = x50 * x53 - x51 * x52;
-    let x55 = x52 * beta_1_dot;
-    let x56 = x53 * beta_1_dot;
-    let x57 = x54 * beta_1_dot;
-    let x58 = beta_1_dot * (-(x23 * x53));
-    let x59 = beta_1_dot * x23 * x52;
-    let x60 = beta_1_dot * (x24 * x53 - x25 * x52) + g;
+    // flap_hinge_1 -> segment_2_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_1_x = o_hub_mass_1_x + (-(r_segment_1_1_xy * B));
+    let o_segment_2_1_y = o_hub_mass_1_y + (-(r_segment_1_1_yy * B));
+    let s_flap_hinge_1_x = -((r_segment_1_1_xx * k0 + r_segment_1_1_xy * k1));
+    let s_flap_hinge_1_y = -((r_segment_1_1_yx * k0 + r_segment_1_1_yy * k1));
+    let sl_flap_hinge_1_z = o_segment_2_1_x * s_flap_hinge_1_y
+        - o_segment_2_1_y * s_flap_hinge_1_x;
+    let omega_segment_2_1_x = s_flap_hinge_1_x * beta_1_dot;
+    let omega_segment_2_1_y = s_flap_hinge_1_y * beta_1_dot;
+    let v_segment_2_1_z = sl_flap_hinge_1_z * beta_1_dot;
+    let alpha_segment_2_1_x = beta_1_dot * (-(omega_segment_1_1_z * s_flap_hinge_1_y));
+    let alpha_segment_2_1_y = beta_1_dot * omega_segment_1_1_z * s_flap_hinge_1_x;
+    let a_segment_2_1_z = beta_1_dot
+        * (v_segment_1_1_x * s_flap_hinge_1_y - v_segment_1_1_y * s_flap_hinge_1_x) + g;
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x61 = x13 + (-(x31 * B));
-    let x62 = x14 + (-(x33 * B));
-    let x63 = -((x29 * k0 + x31 * k1));
-    let x64 = -((x32 * k0 + x33 * k1));
-    let x65 = x61 * x64 - x62 * x63;
-    let x66 = x63 * beta_2_dot;
-    let x67 = x64 * beta_2_dot;
-    let x68 = x65 * beta_2_dot;
-    let x69 = beta_2_dot * (-(x34 * x64));
-    let x70 = beta_2_dot * x34 * x63;
-    let x71 = g + beta_2_dot * (x35 * x64 - x36 * x63);
+    // flap_hinge_2 -> segment_2_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_2_x = o_hub_mass_2_x + (-(r_segment_1_2_xy * B));
+    let o_segment_2_2_y = o_hub_mass_2_y + (-(r_segment_1_2_yy * B));
+    let s_flap_hinge_2_x = -((r_segment_1_2_xx * k0 + r_segment_1_2_xy * k1));
+    let s_flap_hinge_2_y = -((r_segment_1_2_yx * k0 + r_segment_1_2_yy * k1));
+    let sl_flap_hinge_2_z = o_segment_2_2_x * s_flap_hinge_2_y
+        - o_segment_2_2_y * s_flap_hinge_2_x;
+    let omega_segment_2_2_x = s_flap_hinge_2_x * beta_2_dot;
+    let omega_segment_2_2_y = s_flap_hinge_2_y * beta_2_dot;
+    let v_segment_2_2_z = sl_flap_hinge_2_z * beta_2_dot;
+    let alpha_segment_2_2_x = beta_2_dot * (-(omega_segment_1_2_z * s_flap_hinge_2_y));
+    let alpha_segment_2_2_y = beta_2_dot * omega_segment_1_2_z * s_flap_hinge_2_x;
+    let a_segment_2_2_z = g
+        + beta_2_dot
+            * (v_segment_1_2_x * s_flap_hinge_2_y - v_segment_1_2_y * s_flap_hinge_2_x);
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x72 = x15 + (-(x42 * B));
-    let x73 = x16 + (-(x44 * B));
-    let x74 = -((x40 * k0 + x42 * k1));
-    let x75 = -((x43 * k0 + x44 * k1));
-    let x76 = x72 * x75 - x73 * x74;
-    let x77 = x74 * beta_3_dot;
-    let x78 = x75 * beta_3_dot;
-    let x79 = x76 * beta_3_dot;
-    let x80 = beta_3_dot * (-(x45 * x75));
-    let x81 = beta_3_dot * x45 * x74;
-    let x82 = g + beta_3_dot * (x46 * x75 - x47 * x74);
-    let x83 = x3 * M_hub;
-    let x84 = x4 * M_hub;
-    let x85 = x5 * M_hub;
-    let x86 = x6 * M_hub;
-    let x87 = x11 + (-(x20 * b));
-    let x88 = x12 + (-(x22 * b));
-    let x89 = x87 * M_seg1;
-    let x90 = x88 * M_seg1;
-    let x91 = x24 * M_seg1 + (-(x23 * x90));
-    let x92 = x25 * M_seg1 + x23 * x89;
-    let x93 = x13 + (-(x31 * b));
-    let x94 = x14 + (-(x33 * b));
-    let x95 = M_seg1 * x93;
-    let x96 = M_seg1 * x94;
-    let x97 = x35 * M_seg1 + (-(x34 * x96));
-    let x98 = x36 * M_seg1 + x34 * x95;
-    let x99 = x15 + (-(x42 * b));
-    let x100 = x16 + (-(x44 * b));
-    let x101 = M_seg1 * x99;
-    let x102 = M_seg1 * x100;
-    let x103 = x46 * M_seg1 + (-(x45 * x102));
-    let x104 = x47 * M_seg1 + x45 * x101;
-    let x105 = -((-(sin_beta_1)) * c);
-    let x106 = x50 + (-(cos_beta_1 * (x20 * k0 - x18 * k1) * c));
-    let x107 = x51 + (-(cos_beta_1 * (x22 * k0 - x21 * k1) * c));
-    let x108 = x106 * M_seg2;
-    let x109 = x107 * M_seg2;
-    let x110 = x105 * M_seg2;
-    let x111 = x107 * x109;
-    let x112 = x105 * x110;
-    let x113 = x111 + x112;
-    let x114 = x106 * x108;
-    let x115 = x112 + x114;
-    let x116 = x111 + x114;
-    let x117 = -(x107 * x108);
-    let x118 = -(x105 * x108);
-    let x119 = -(x105 * x109);
-    let x120 = x55 * x113 + x56 * x117 + x23 * x118 + x57 * x109 - x25 * x110;
-    let x121 = x55 * x117 + x56 * x115 + x23 * x119 + x24 * x110 - x57 * x108;
-    let x122 = x55 * x118 + x56 * x119 + x23 * x116 + x25 * x108 - x24 * x109;
-    let x123 = x24 * M_seg2 + x56 * x110 - x23 * x109;
-    let x124 = x25 * M_seg2 + x23 * x108 - x55 * x110;
-    let x125 = x57 * M_seg2 + x55 * x109 - x56 * x108;
-    let x126 = -((-(sin_beta_2)) * c);
-    let x127 = x61 + (-(cos_beta_2 * (x31 * k0 - x29 * k1) * c));
-    let x128 = x62 + (-(cos_beta_2 * (x33 * k0 - x32 * k1) * c));
-    let x129 = M_seg2 * x127;
-    let x130 = M_seg2 * x128;
-    let x131 = M_seg2 * x126;
-    let x132 = x128 * x130;
-    let x133 = x126 * x131;
-    let x134 = x132 + x133;
-    let x135 = x127 * x129;
-    let x136 = x133 + x135;
-    let x137 = x132 + x135;
-    let x138 = -(x128 * x129);
-    let x139 = -(x126 * x129);
-    let x140 = -(x126 * x130);
-    let x141 = x66 * x134 + x67 * x138 + x34 * x139 + x68 * x130 - x36 * x131;
-    let x142 = x66 * x138 + x67 * x136 + x34 * x140 + x35 * x131 - x68 * x129;
-    let x143 = x66 * x139 + x67 * x140 + x34 * x137 + x36 * x129 - x35 * x130;
-    let x144 = x35 * M_seg2 + x67 * x131 - x34 * x130;
-    let x145 = x36 * M_seg2 + x34 * x129 - x66 * x131;
-    let x146 = x68 * M_seg2 + x66 * x130 - x67 * x129;
-    let x147 = -((-(sin_beta_3)) * c);
-    let x148 = x72 + (-(cos_beta_3 * (x42 * k0 - x40 * k1) * c));
-    let x149 = x73 + (-(cos_beta_3 * (x44 * k0 - x43 * k1) * c));
-    let x150 = M_seg2 * x148;
-    let x151 = M_seg2 * x149;
-    let x152 = M_seg2 * x147;
-    let x153 = x149 * x151;
-    let x154 = x147 * x152;
-    let x155 = x153 + x154;
-    let x156 = x148 * x150;
-    let x157 = x154 + x156;
-    let x158 = x153 + x156;
-    let x159 = -(x149 * x150);
-    let x160 = -(x147 * x150);
-    let x161 = -(x147 * x151);
-    let x162 = x77 * x155 + x78 * x159 + x45 * x160 + x79 * x151 - x47 * x152;
-    let x163 = x77 * x159 + x78 * x157 + x45 * x161 + x46 * x152 - x79 * x150;
-    let x164 = x77 * x160 + x78 * x161 + x45 * x158 + x47 * x150 - x46 * x151;
-    let x165 = x46 * M_seg2 + x78 * x152 - x45 * x151;
-    let x166 = x47 * M_seg2 + x45 * x150 - x77 * x152;
-    let x167 = x79 * M_seg2 + x77 * x151 - x78 * x150;
-    let x168 = x101 + x150;
-    let x169 = x102 + x151;
-    let x170 = x48 * M_seg1 + (-(x45 * x104)) + x48 * M_seg2 + x81 * x152 + x78 * x167
-        - x45 * x166;
-    let x171 = x49 * M_seg1 + x45 * x103 + x49 * M_seg2 + (-(x80 * x152)) + x45 * x165
-        - x77 * x167;
-    let x172 = x95 + x129;
-    let x173 = x96 + x130;
-    let x174 = x37 * M_seg1 + (-(x34 * x98)) + x37 * M_seg2 + x70 * x131 + x67 * x146
-        - x34 * x145;
-    let x175 = x38 * M_seg1 + x34 * x97 + x38 * M_seg2 + (-(x69 * x131)) + x34 * x144
-        - x66 * x146;
-    let x176 = x89 + x108;
-    let x177 = x90 + x109;
-    let x178 = x26 * M_seg1 + (-(x23 * x92)) + x26 * M_seg2 + x59 * x110 + x56 * x125
-        - x23 * x124;
-    let x179 = x27 * M_seg1 + x23 * x91 + x27 * M_seg2 + (-(x58 * x110)) + x23 * x123
-        - x55 * x125;
-    let x180 = x12 * k5 - x177;
-    let x181 = x176 + (-(x11 * k5));
-    let x182 = x14 * k5 - x173;
-    let x183 = x172 + (-(x13 * k5));
-    let x184 = x16 * k5 - x169;
-    let x185 = x168 + (-(x15 * k5));
-    let x186 = x53 * x110;
-    let x187 = -(x52 * x110);
-    let x188 = x52 * x118 + x53 * x119 + x12 * x186 - x11 * x187;
-    let x189 = x64 * x131;
-    let x190 = -(x63 * x131);
-    let x191 = x63 * x139 + x64 * x140 + x14 * x189 - x13 * x190;
-    let x192 = x75 * x152;
-    let x193 = -(x74 * x152);
-    let x194 = x74 * x160 + x75 * x161 + x16 * x192 - x15 * x193;
+    // flap_hinge_3 -> segment_2_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_3_x = o_hub_mass_3_x + (-(r_segment_1_3_xy * B));
+    let o_segment_2_3_y = o_hub_mass_3_y + (-(r_segment_1_3_yy * B));
+    let s_flap_hinge_3_x = -((r_segment_1_3_xx * k0 + r_segment_1_3_xy * k1));
+    let s_flap_hinge_3_y = -((r_segment_1_3_yx * k0 + r_segment_1_3_yy * k1));
+    let sl_flap_hinge_3_z = o_segment_2_3_x * s_flap_hinge_3_y
+        - o_segment_2_3_y * s_flap_hinge_3_x;
+    let omega_segment_2_3_x = s_flap_hinge_3_x * beta_3_dot;
+    let omega_segment_2_3_y = s_flap_hinge_3_y * beta_3_dot;
+    let v_segment_2_3_z = sl_flap_hinge_3_z * beta_3_dot;
+    let alpha_segment_2_3_x = beta_3_dot * (-(omega_segment_1_3_z * s_flap_hinge_3_y));
+    let alpha_segment_2_3_y = beta_3_dot * omega_segment_1_3_z * s_flap_hinge_3_x;
+    let a_segment_2_3_z = g
+        + beta_3_dot
+            * (v_segment_1_3_x * s_flap_hinge_3_y - v_segment_1_3_y * s_flap_hinge_3_x);
+    // hub_mass_1: inertia, forces, energy
+    let x10 = v_azimuth_1_x * M_hub;
+    let x11 = v_azimuth_1_y * M_hub;
+    let x12 = a_azimuth_1_x * M_hub;
+    let x13 = a_azimuth_1_y * M_hub;
+    // segment_1_1: inertia, forces, energy
+    let x14 = o_hub_mass_1_x + (-(r_segment_1_1_xy * b));
+    let x15 = o_hub_mass_1_y + (-(r_segment_1_1_yy * b));
+    let h_segment_1_1_x = x14 * M_seg1;
+    let h_segment_1_1_y = x15 * M_seg1;
+    let x16 = v_segment_1_1_x * M_seg1 + (-(omega_segment_1_1_z * h_segment_1_1_y));
+    let x17 = v_segment_1_1_y * M_seg1 + omega_segment_1_1_z * h_segment_1_1_x;
+    // segment_1_2: inertia, forces, energy
+    let x18 = o_hub_mass_2_x + (-(r_segment_1_2_xy * b));
+    let x19 = o_hub_mass_2_y + (-(r_segment_1_2_yy * b));
+    let h_segment_1_2_x = M_seg1 * x18;
+    let h_segment_1_2_y = M_seg1 * x19;
+    let x20 = v_segment_1_2_x * M_seg1 + (-(omega_segment_1_2_z * h_segment_1_2_y));
+    let x21 = v_segment_1_2_y * M_seg1 + omega_segment_1_2_z * h_segment_1_2_x;
+    // segment_1_3: inertia, forces, energy
+    let x22 = o_hub_mass_3_x + (-(r_segment_1_3_xy * b));
+    let x23 = o_hub_mass_3_y + (-(r_segment_1_3_yy * b));
+    let h_segment_1_3_x = M_seg1 * x22;
+    let h_segment_1_3_y = M_seg1 * x23;
+    let x24 = v_segment_1_3_x * M_seg1 + (-(omega_segment_1_3_z * h_segment_1_3_y));
+    let x25 = v_segment_1_3_y * M_seg1 + omega_segment_1_3_z * h_segment_1_3_x;
+    // segment_2_1: inertia, forces, energy
+    let x26 = -((-(sin_beta_1)) * c);
+    let x27 = o_segment_2_1_x
+        + (-(cos_beta_1 * (r_segment_1_1_xy * k0 - r_segment_1_1_xx * k1) * c));
+    let x28 = o_segment_2_1_y
+        + (-(cos_beta_1 * (r_segment_1_1_yy * k0 - r_segment_1_1_yx * k1) * c));
+    let h_segment_2_1_x = x27 * M_seg2;
+    let h_segment_2_1_y = x28 * M_seg2;
+    let h_segment_2_1_z = x26 * M_seg2;
+    let x29 = x28 * h_segment_2_1_y;
+    let x30 = x26 * h_segment_2_1_z;
+    let j_segment_2_1_xx = x29 + x30;
+    let x31 = x27 * h_segment_2_1_x;
+    let j_segment_2_1_yy = x30 + x31;
+    let j_segment_2_1_zz = x29 + x31;
+    let j_segment_2_1_xy = -(x28 * h_segment_2_1_x);
+    let j_segment_2_1_xz = -(x26 * h_segment_2_1_x);
+    let j_segment_2_1_yz = -(x26 * h_segment_2_1_y);
+    let x32 = omega_segment_2_1_x * j_segment_2_1_xx
+        + omega_segment_2_1_y * j_segment_2_1_xy + omega_segment_1_1_z * j_segment_2_1_xz
+        + v_segment_2_1_z * h_segment_2_1_y - v_segment_1_1_y * h_segment_2_1_z;
+    let x33 = omega_segment_2_1_x * j_segment_2_1_xy
+        + omega_segment_2_1_y * j_segment_2_1_yy + omega_segment_1_1_z * j_segment_2_1_yz
+        + v_segment_1_1_x * h_segment_2_1_z - v_segment_2_1_z * h_segment_2_1_x;
+    let x34 = omega_segment_2_1_x * j_segment_2_1_xz
+        + omega_segment_2_1_y * j_segment_2_1_yz + omega_segment_1_1_z * j_segment_2_1_zz
+        + v_segment_1_1_y * h_segment_2_1_x - v_segment_1_1_x * h_segment_2_1_y;
+    let x35 = v_segment_1_1_x * M_seg2 + omega_segment_2_1_y * h_segment_2_1_z
+        - omega_segment_1_1_z * h_segment_2_1_y;
+    let x36 = v_segment_1_1_y * M_seg2 + omega_segment_1_1_z * h_segment_2_1_x
+        - omega_segment_2_1_x * h_segment_2_1_z;
+    let x37 = v_segment_2_1_z * M_seg2 + omega_segment_2_1_x * h_segment_2_1_y
+        - omega_segment_2_1_y * h_segment_2_1_x;
+    // segment_2_2: inertia, forces, energy
+    let x38 = -((-(sin_beta_2)) * c);
+    let x39 = o_segment_2_2_x
+        + (-(cos_beta_2 * (r_segment_1_2_xy * k0 - r_segment_1_2_xx * k1) * c));
+    let x40 = o_segment_2_2_y
+        + (-(cos_beta_2 * (r_segment_1_2_yy * k0 - r_segment_1_2_yx * k1) * c));
+    let h_segment_2_2_x = M_seg2 * x39;
+    let h_segment_2_2_y = M_seg2 * x40;
+    let h_segment_2_2_z = M_seg2 * x38;
+    let x41 = x40 * h_segment_2_2_y;
+    let x42 = x38 * h_segment_2_2_z;
+    let j_segment_2_2_xx = x41 + x42;
+    let x43 = x39 * h_segment_2_2_x;
+    let j_segment_2_2_yy = x42 + x43;
+    let j_segment_2_2_zz = x41 + x43;
+    let j_segment_2_2_xy = -(x40 * h_segment_2_2_x);
+    let j_segment_2_2_xz = -(x38 * h_segment_2_2_x);
+    let j_segment_2_2_yz = -(x38 * h_segment_2_2_y);
+    let x44 = omega_segment_2_2_x * j_segment_2_2_xx
+        + omega_segment_2_2_y * j_segment_2_2_xy + omega_segment_1_2_z * j_segment_2_2_xz
+        + v_segment_2_2_z * h_segment_2_2_y - v_segment_1_2_y * h_segment_2_2_z;
+    let x45 = omega_segment_2_2_x * j_segment_2_2_xy
+        + omega_segment_2_2_y * j_segment_2_2_yy + omega_segment_1_2_z * j_segment_2_2_yz
+        + v_segment_1_2_x * h_segment_2_2_z - v_segment_2_2_z * h_segment_2_2_x;
+    let x46 = omega_segment_2_2_x * j_segment_2_2_xz
+        + omega_segment_2_2_y * j_segment_2_2_yz + omega_segment_1_2_z * j_segment_2_2_zz
+        + v_segment_1_2_y * h_segment_2_2_x - v_segment_1_2_x * h_segment_2_2_y;
+    let x47 = v_segment_1_2_x * M_seg2 + omega_segment_2_2_y * h_segment_2_2_z
+        - omega_segment_1_2_z * h_segment_2_2_y;
+    let x48 = v_segment_1_2_y * M_seg2 + omega_segment_1_2_z * h_segment_2_2_x
+        - omega_segment_2_2_x * h_segment_2_2_z;
+    let x49 = v_segment_2_2_z * M_seg2 + omega_segment_2_2_x * h_segment_2_2_y
+        - omega_segment_2_2_y * h_segment_2_2_x;
+    // segment_2_3: inertia, forces, energy
+    let x50 = -((-(sin_beta_3)) * c);
+    let x51 = o_segment_2_3_x
+        + (-(cos_beta_3 * (r_segment_1_3_xy * k0 - r_segment_1_3_xx * k1) * c));
+    let x52 = o_segment_2_3_y
+        + (-(cos_beta_3 * (r_segment_1_3_yy * k0 - r_segment_1_3_yx * k1) * c));
+    let h_segment_2_3_x = M_seg2 * x51;
+    let h_segment_2_3_y = M_seg2 * x52;
+    let h_segment_2_3_z = M_seg2 * x50;
+    let x53 = x52 * h_segment_2_3_y;
+    let x54 = x50 * h_segment_2_3_z;
+    let j_segment_2_3_xx = x53 + x54;
+    let x55 = x51 * h_segment_2_3_x;
+    let j_segment_2_3_yy = x54 + x55;
+    let j_segment_2_3_zz = x53 + x55;
+    let j_segment_2_3_xy = -(x52 * h_segment_2_3_x);
+    let j_segment_2_3_xz = -(x50 * h_segment_2_3_x);
+    let j_segment_2_3_yz = -(x50 * h_segment_2_3_y);
+    let x56 = omega_segment_2_3_x * j_segment_2_3_xx
+        + omega_segment_2_3_y * j_segment_2_3_xy + omega_segment_1_3_z * j_segment_2_3_xz
+        + v_segment_2_3_z * h_segment_2_3_y - v_segment_1_3_y * h_segment_2_3_z;
+    let x57 = omega_segment_2_3_x * j_segment_2_3_xy
+        + omega_segment_2_3_y * j_segment_2_3_yy + omega_segment_1_3_z * j_segment_2_3_yz
+        + v_segment_1_3_x * h_segment_2_3_z - v_segment_2_3_z * h_segment_2_3_x;
+    let x58 = omega_segment_2_3_x * j_segment_2_3_xz
+        + omega_segment_2_3_y * j_segment_2_3_yz + omega_segment_1_3_z * j_segment_2_3_zz
+        + v_segment_1_3_y * h_segment_2_3_x - v_segment_1_3_x * h_segment_2_3_y;
+    let x59 = v_segment_1_3_x * M_seg2 + omega_segment_2_3_y * h_segment_2_3_z
+        - omega_segment_1_3_z * h_segment_2_3_y;
+    let x60 = v_segment_1_3_y * M_seg2 + omega_segment_1_3_z * h_segment_2_3_x
+        - omega_segment_2_3_x * h_segment_2_3_z;
+    let x61 = v_segment_2_3_z * M_seg2 + omega_segment_2_3_x * h_segment_2_3_y
+        - omega_segment_2_3_y * h_segment_2_3_x;
+    // segment_1_3: composite inertia and force (adding segment_2_3)
+    let hc_segment_1_3_x = h_segment_1_3_x + h_segment_2_3_x;
+    let hc_segment_1_3_y = h_segment_1_3_y + h_segment_2_3_y;
+    let fc_segment_1_3_x = a_segment_1_3_x * M_seg1 + (-(omega_segment_1_3_z * x25))
+        + a_segment_1_3_x * M_seg2 + alpha_segment_2_3_y * h_segment_2_3_z
+        + omega_segment_2_3_y * x61 - omega_segment_1_3_z * x60;
+    let fc_segment_1_3_y = a_segment_1_3_y * M_seg1 + omega_segment_1_3_z * x24
+        + a_segment_1_3_y * M_seg2 + (-(alpha_segment_2_3_x * h_segment_2_3_z))
+        + omega_segment_1_3_z * x59 - omega_segment_2_3_x * x61;
+    // segment_1_2: composite inertia and force (adding segment_2_2)
+    let hc_segment_1_2_x = h_segment_1_2_x + h_segment_2_2_x;
+    let hc_segment_1_2_y = h_segment_1_2_y + h_segment_2_2_y;
+    let fc_segment_1_2_x = a_segment_1_2_x * M_seg1 + (-(omega_segment_1_2_z * x21))
+        + a_segment_1_2_x * M_seg2 + alpha_segment_2_2_y * h_segment_2_2_z
+        + omega_segment_2_2_y * x49 - omega_segment_1_2_z * x48;
+    let fc_segment_1_2_y = a_segment_1_2_y * M_seg1 + omega_segment_1_2_z * x20
+        + a_segment_1_2_y * M_seg2 + (-(alpha_segment_2_2_x * h_segment_2_2_z))
+        + omega_segment_1_2_z * x47 - omega_segment_2_2_x * x49;
+    // segment_1_1: composite inertia and force (adding segment_2_1)
+    let hc_segment_1_1_x = h_segment_1_1_x + h_segment_2_1_x;
+    let hc_segment_1_1_y = h_segment_1_1_y + h_segment_2_1_y;
+    let fc_segment_1_1_x = a_segment_1_1_x * M_seg1 + (-(omega_segment_1_1_z * x17))
+        + a_segment_1_1_x * M_seg2 + alpha_segment_2_1_y * h_segment_2_1_z
+        + omega_segment_2_1_y * x37 - omega_segment_1_1_z * x36;
+    let fc_segment_1_1_y = a_segment_1_1_y * M_seg1 + omega_segment_1_1_z * x16
+        + a_segment_1_1_y * M_seg2 + (-(alpha_segment_2_1_x * h_segment_2_1_z))
+        + omega_segment_1_1_z * x35 - omega_segment_2_1_x * x37;
+    // lag_hinge_1: joint force and mass-matrix column
+    let x62 = o_hub_mass_1_y * k5 - hc_segment_1_1_y;
+    let x63 = hc_segment_1_1_x + (-(o_hub_mass_1_x * k5));
+    // lag_hinge_2: joint force and mass-matrix column
+    let x64 = o_hub_mass_2_y * k5 - hc_segment_1_2_y;
+    let x65 = hc_segment_1_2_x + (-(o_hub_mass_2_x * k5));
+    // lag_hinge_3: joint force and mass-matrix column
+    let x66 = o_hub_mass_3_y * k5 - hc_segment_1_3_y;
+    let x67 = hc_segment_1_3_x + (-(o_hub_mass_3_x * k5));
+    // flap_hinge_1: joint force and mass-matrix column
+    let x68 = s_flap_hinge_1_y * h_segment_2_1_z;
+    let x69 = -(s_flap_hinge_1_x * h_segment_2_1_z);
+    let x70 = s_flap_hinge_1_x * j_segment_2_1_xz + s_flap_hinge_1_y * j_segment_2_1_yz
+        + o_hub_mass_1_y * x68 - o_hub_mass_1_x * x69;
+    // flap_hinge_2: joint force and mass-matrix column
+    let x71 = s_flap_hinge_2_y * h_segment_2_2_z;
+    let x72 = -(s_flap_hinge_2_x * h_segment_2_2_z);
+    let x73 = s_flap_hinge_2_x * j_segment_2_2_xz + s_flap_hinge_2_y * j_segment_2_2_yz
+        + o_hub_mass_2_y * x71 - o_hub_mass_2_x * x72;
+    // flap_hinge_3: joint force and mass-matrix column
+    let x74 = s_flap_hinge_3_y * h_segment_2_3_z;
+    let x75 = -(s_flap_hinge_3_x * h_segment_2_3_z);
+    let x76 = s_flap_hinge_3_x * j_segment_2_3_xz + s_flap_hinge_3_y * j_segment_2_3_yz
+        + o_hub_mass_3_y * x74 - o_hub_mass_3_x * x75;
     (
         SMatrix::from([
-            [k9, 0.0, x180, x186, x182, x189, x184, x192],
-            [0.0, k9, x181, x187, x183, x190, x185, x193],
+            [k9, 0.0, x62, x68, x64, x71, x66, x74],
+            [0.0, k9, x63, x69, x65, x72, x67, x75],
             [
-                x180,
-                x181,
-                x87 * x89 + x88 * x90 + x116 + (-((x11 * x176 + x12 * x177)))
-                    + x12 * x180 - x11 * x181,
-                x188,
+                x62,
+                x63,
+                x14 * h_segment_1_1_x + x15 * h_segment_1_1_y + j_segment_2_1_zz
+                    + (-((o_hub_mass_1_x * hc_segment_1_1_x
+                        + o_hub_mass_1_y * hc_segment_1_1_y))) + o_hub_mass_1_y * x62
+                    - o_hub_mass_1_x * x63,
+                x70,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
             ],
             [
-                x186,
-                x187,
-                x188,
-                x52 * (x52 * x113 + x53 * x117 + x54 * x109)
-                    + x53 * (x52 * x117 + x53 * x115 + (-(x54 * x108)))
-                    + x54 * (x54 * M_seg2 + x52 * x109 - x53 * x108),
+                x68,
+                x69,
+                x70,
+                s_flap_hinge_1_x
+                    * (s_flap_hinge_1_x * j_segment_2_1_xx
+                        + s_flap_hinge_1_y * j_segment_2_1_xy
+                        + sl_flap_hinge_1_z * h_segment_2_1_y)
+                    + s_flap_hinge_1_y
+                        * (s_flap_hinge_1_x * j_segment_2_1_xy
+                            + s_flap_hinge_1_y * j_segment_2_1_yy
+                            + (-(sl_flap_hinge_1_z * h_segment_2_1_x)))
+                    + sl_flap_hinge_1_z
+                        * (sl_flap_hinge_1_z * M_seg2
+                            + s_flap_hinge_1_x * h_segment_2_1_y
+                            - s_flap_hinge_1_y * h_segment_2_1_x),
                 0.0,
                 0.0,
                 0.0,
                 0.0,
             ],
             [
-                x182,
-                x183,
+                x64,
+                x65,
                 0.0,
                 0.0,
-                x93 * x95 + x94 * x96 + x137 + (-((x13 * x172 + x14 * x173)))
-                    + x14 * x182 - x13 * x183,
-                x191,
-                0.0,
-                0.0,
-            ],
-            [
-                x189,
-                x190,
-                0.0,
-                0.0,
-                x191,
-                x63 * (x63 * x134 + x64 * x138 + x65 * x130)
-                    + x64 * (x63 * x138 + x64 * x136 + (-(x65 * x129)))
-                    + x65 * (x65 * M_seg2 + x63 * x130 - x64 * x129),
+                x18 * h_segment_1_2_x + x19 * h_segment_1_2_y + j_segment_2_2_zz
+                    + (-((o_hub_mass_2_x * hc_segment_1_2_x
+                        + o_hub_mass_2_y * hc_segment_1_2_y))) + o_hub_mass_2_y * x64
+                    - o_hub_mass_2_x * x65,
+                x73,
                 0.0,
                 0.0,
             ],
             [
-                x184,
-                x185,
+                x71,
+                x72,
                 0.0,
                 0.0,
+                x73,
+                s_flap_hinge_2_x
+                    * (s_flap_hinge_2_x * j_segment_2_2_xx
+                        + s_flap_hinge_2_y * j_segment_2_2_xy
+                        + sl_flap_hinge_2_z * h_segment_2_2_y)
+                    + s_flap_hinge_2_y
+                        * (s_flap_hinge_2_x * j_segment_2_2_xy
+                            + s_flap_hinge_2_y * j_segment_2_2_yy
+                            + (-(sl_flap_hinge_2_z * h_segment_2_2_x)))
+                    + sl_flap_hinge_2_z
+                        * (sl_flap_hinge_2_z * M_seg2
+                            + s_flap_hinge_2_x * h_segment_2_2_y
+                            - s_flap_hinge_2_y * h_segment_2_2_x),
                 0.0,
                 0.0,
-                x99 * x101 + x100 * x102 + x158 + (-((x15 * x168 + x16 * x169)))
-                    + x16 * x184 - x15 * x185,
-                x194,
             ],
             [
-                x192,
-                x193,
+                x66,
+                x67,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
-                x194,
-                x74 * (x74 * x155 + x75 * x159 + x76 * x151)
-                    + x75 * (x74 * x159 + x75 * x157 + (-(x76 * x150)))
-                    + x76 * (x76 * M_seg2 + x74 * x151 - x75 * x150),
+                x22 * h_segment_1_3_x + x23 * h_segment_1_3_y + j_segment_2_3_zz
+                    + (-((o_hub_mass_3_x * hc_segment_1_3_x
+                        + o_hub_mass_3_y * hc_segment_1_3_y))) + o_hub_mass_3_y * x66
+                    - o_hub_mass_3_x * x67,
+                x76,
+            ],
+            [
+                x74,
+                x75,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x76,
+                s_flap_hinge_3_x
+                    * (s_flap_hinge_3_x * j_segment_2_3_xx
+                        + s_flap_hinge_3_y * j_segment_2_3_xy
+                        + sl_flap_hinge_3_z * h_segment_2_3_y)
+                    + s_flap_hinge_3_y
+                        * (s_flap_hinge_3_x * j_segment_2_3_xy
+                            + s_flap_hinge_3_y * j_segment_2_3_yy
+                            + (-(sl_flap_hinge_3_z * h_segment_2_3_x)))
+                    + sl_flap_hinge_3_z
+                        * (sl_flap_hinge_3_z * M_seg2
+                            + s_flap_hinge_3_x * h_segment_2_3_y
+                            - s_flap_hinge_3_y * h_segment_2_3_x),
             ],
         ]),
         SVector::from([
-            -((x85 + (-(Omega * (x84 + Omega * x11 * M_hub))) + x178 + x85
-                + (-(Omega * (x84 + Omega * x15 * M_hub))) + x170 + x85
-                + (-(Omega * (x84 + Omega * x13 * M_hub))) + x174 + x_h * k_h
-                + x_h_dot * c_h)),
-            -((x86 + Omega * (x83 + (-(Omega * x12 * M_hub))) + x179 + x86
-                + Omega * (x83 + (-(Omega * x16 * M_hub))) + x171 + x86
-                + Omega * (x83 + (-(Omega * x14 * M_hub))) + x175 + y_h * k_h
-                + y_h_dot * c_h)),
-            -((x27 * x89 - x26 * x90 + x24 * x92 - x25 * x91 + x58 * x118 + x59 * x119
-                + x27 * x108 - x26 * x109 + x55 * x121 - x56 * x120 + x24 * x124
-                - x25 * x123 + x12 * x178 - x11 * x179 + zeta_1 * kz
-                + zeta_1_dot * k12)),
-            -((x52
-                * (x58 * x113 + x59 * x117 + x60 * x109 - x27 * x110 + x56 * x122
-                    - x23 * x121 + x25 * x125 - x57 * x124)
-                + x53
-                    * (x58 * x117 + x59 * x115 + x26 * x110 - x60 * x108 + x23 * x120
-                        - x55 * x122 + x57 * x123 - x24 * x125)
-                + x54
-                    * (x60 * M_seg2 + x58 * x109 - x59 * x108 + x55 * x124 - x56 * x123)
+            -((x12 + (-(Omega * (x11 + Omega * o_hub_mass_1_x * M_hub)))
+                + fc_segment_1_1_x + x12
+                + (-(Omega * (x11 + Omega * o_hub_mass_3_x * M_hub))) + fc_segment_1_3_x
+                + x12 + (-(Omega * (x11 + Omega * o_hub_mass_2_x * M_hub)))
+                + fc_segment_1_2_x + x_h * k_h + x_h_dot * c_h)),
+            -((x13 + Omega * (x10 + (-(Omega * o_hub_mass_1_y * M_hub)))
+                + fc_segment_1_1_y + x13
+                + Omega * (x10 + (-(Omega * o_hub_mass_3_y * M_hub))) + fc_segment_1_3_y
+                + x13 + Omega * (x10 + (-(Omega * o_hub_mass_2_y * M_hub)))
+                + fc_segment_1_2_y + y_h * k_h + y_h_dot * c_h)),
+            -((a_segment_1_1_y * h_segment_1_1_x - a_segment_1_1_x * h_segment_1_1_y
+                + v_segment_1_1_x * x17 - v_segment_1_1_y * x16
+                + alpha_segment_2_1_x * j_segment_2_1_xz
+                + alpha_segment_2_1_y * j_segment_2_1_yz
+                + a_segment_1_1_y * h_segment_2_1_x - a_segment_1_1_x * h_segment_2_1_y
+                + omega_segment_2_1_x * x33 - omega_segment_2_1_y * x32
+                + v_segment_1_1_x * x36 - v_segment_1_1_y * x35
+                + o_hub_mass_1_y * fc_segment_1_1_x - o_hub_mass_1_x * fc_segment_1_1_y
+                + zeta_1 * kz + zeta_1_dot * k12)),
+            -((s_flap_hinge_1_x
+                * (alpha_segment_2_1_x * j_segment_2_1_xx
+                    + alpha_segment_2_1_y * j_segment_2_1_xy
+                    + a_segment_2_1_z * h_segment_2_1_y
+                    - a_segment_1_1_y * h_segment_2_1_z + omega_segment_2_1_y * x34
+                    - omega_segment_1_1_z * x33 + v_segment_1_1_y * x37
+                    - v_segment_2_1_z * x36)
+                + s_flap_hinge_1_y
+                    * (alpha_segment_2_1_x * j_segment_2_1_xy
+                        + alpha_segment_2_1_y * j_segment_2_1_yy
+                        + a_segment_1_1_x * h_segment_2_1_z
+                        - a_segment_2_1_z * h_segment_2_1_x + omega_segment_1_1_z * x32
+                        - omega_segment_2_1_x * x34 + v_segment_2_1_z * x35
+                        - v_segment_1_1_x * x37)
+                + sl_flap_hinge_1_z
+                    * (a_segment_2_1_z * M_seg2 + alpha_segment_2_1_x * h_segment_2_1_y
+                        - alpha_segment_2_1_y * h_segment_2_1_x
+                        + omega_segment_2_1_x * x36 - omega_segment_2_1_y * x35)
                 + beta_1 * kb + beta_1_dot * cb)),
-            -((x38 * x95 - x37 * x96 + x35 * x98 - x36 * x97 + x69 * x139 + x70 * x140
-                + x38 * x129 - x37 * x130 + x66 * x142 - x67 * x141 + x35 * x145
-                - x36 * x144 + x14 * x174 - x13 * x175 + zeta_2 * kz
-                + zeta_2_dot * k11)),
-            -((x63
-                * (x69 * x134 + x70 * x138 + x71 * x130 - x38 * x131 + x67 * x143
-                    - x34 * x142 + x36 * x146 - x68 * x145)
-                + x64
-                    * (x69 * x138 + x70 * x136 + x37 * x131 - x71 * x129 + x34 * x141
-                        - x66 * x143 + x68 * x144 - x35 * x146)
-                + x65
-                    * (x71 * M_seg2 + x69 * x130 - x70 * x129 + x66 * x145 - x67 * x144)
+            -((a_segment_1_2_y * h_segment_1_2_x - a_segment_1_2_x * h_segment_1_2_y
+                + v_segment_1_2_x * x21 - v_segment_1_2_y * x20
+                + alpha_segment_2_2_x * j_segment_2_2_xz
+                + alpha_segment_2_2_y * j_segment_2_2_yz
+                + a_segment_1_2_y * h_segment_2_2_x - a_segment_1_2_x * h_segment_2_2_y
+                + omega_segment_2_2_x * x45 - omega_segment_2_2_y * x44
+                + v_segment_1_2_x * x48 - v_segment_1_2_y * x47
+                + o_hub_mass_2_y * fc_segment_1_2_x - o_hub_mass_2_x * fc_segment_1_2_y
+                + zeta_2 * kz + zeta_2_dot * k11)),
+            -((s_flap_hinge_2_x
+                * (alpha_segment_2_2_x * j_segment_2_2_xx
+                    + alpha_segment_2_2_y * j_segment_2_2_xy
+                    + a_segment_2_2_z * h_segment_2_2_y
+                    - a_segment_1_2_y * h_segment_2_2_z + omega_segment_2_2_y * x46
+                    - omega_segment_1_2_z * x45 + v_segment_1_2_y * x49
+                    - v_segment_2_2_z * x48)
+                + s_flap_hinge_2_y
+                    * (alpha_segment_2_2_x * j_segment_2_2_xy
+                        + alpha_segment_2_2_y * j_segment_2_2_yy
+                        + a_segment_1_2_x * h_segment_2_2_z
+                        - a_segment_2_2_z * h_segment_2_2_x + omega_segment_1_2_z * x44
+                        - omega_segment_2_2_x * x46 + v_segment_2_2_z * x47
+                        - v_segment_1_2_x * x49)
+                + sl_flap_hinge_2_z
+                    * (a_segment_2_2_z * M_seg2 + alpha_segment_2_2_x * h_segment_2_2_y
+                        - alpha_segment_2_2_y * h_segment_2_2_x
+                        + omega_segment_2_2_x * x48 - omega_segment_2_2_y * x47)
                 + beta_2 * kb + beta_2_dot * cb)),
-            -((x49 * x101 - x48 * x102 + x46 * x104 - x47 * x103 + x80 * x160
-                + x81 * x161 + x49 * x150 - x48 * x151 + x77 * x163 - x78 * x162
-                + x46 * x166 - x47 * x165 + x16 * x170 - x15 * x171 + zeta_3 * kz
-                + zeta_3_dot * k10)),
-            -((x74
-                * (x80 * x155 + x81 * x159 + x82 * x151 - x49 * x152 + x78 * x164
-                    - x45 * x163 + x47 * x167 - x79 * x166)
-                + x75
-                    * (x80 * x159 + x81 * x157 + x48 * x152 - x82 * x150 + x45 * x162
-                        - x77 * x164 + x79 * x165 - x46 * x167)
-                + x76
-                    * (x82 * M_seg2 + x80 * x151 - x81 * x150 + x77 * x166 - x78 * x165)
+            -((a_segment_1_3_y * h_segment_1_3_x - a_segment_1_3_x * h_segment_1_3_y
+                + v_segment_1_3_x * x25 - v_segment_1_3_y * x24
+                + alpha_segment_2_3_x * j_segment_2_3_xz
+                + alpha_segment_2_3_y * j_segment_2_3_yz
+                + a_segment_1_3_y * h_segment_2_3_x - a_segment_1_3_x * h_segment_2_3_y
+                + omega_segment_2_3_x * x57 - omega_segment_2_3_y * x56
+                + v_segment_1_3_x * x60 - v_segment_1_3_y * x59
+                + o_hub_mass_3_y * fc_segment_1_3_x - o_hub_mass_3_x * fc_segment_1_3_y
+                + zeta_3 * kz + zeta_3_dot * k10)),
+            -((s_flap_hinge_3_x
+                * (alpha_segment_2_3_x * j_segment_2_3_xx
+                    + alpha_segment_2_3_y * j_segment_2_3_xy
+                    + a_segment_2_3_z * h_segment_2_3_y
+                    - a_segment_1_3_y * h_segment_2_3_z + omega_segment_2_3_y * x58
+                    - omega_segment_1_3_z * x57 + v_segment_1_3_y * x61
+                    - v_segment_2_3_z * x60)
+                + s_flap_hinge_3_y
+                    * (alpha_segment_2_3_x * j_segment_2_3_xy
+                        + alpha_segment_2_3_y * j_segment_2_3_yy
+                        + a_segment_1_3_x * h_segment_2_3_z
+                        - a_segment_2_3_z * h_segment_2_3_x + omega_segment_1_3_z * x56
+                        - omega_segment_2_3_x * x58 + v_segment_2_3_z * x59
+                        - v_segment_1_3_x * x61)
+                + sl_flap_hinge_3_z
+                    * (a_segment_2_3_z * M_seg2 + alpha_segment_2_3_x * h_segment_2_3_y
+                        - alpha_segment_2_3_y * h_segment_2_3_x
+                        + omega_segment_2_3_x * x60 - omega_segment_2_3_y * x59)
                 + beta_3 * kb + beta_3_dot * cb)),
         ]),
     )
@@ -1071,226 +1235,345 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k12 = S::from(constants_.k12);
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = -(sin_x2);
-    let x3 = Omega * y_h + x_h_dot;
-    let x4 = (-(Omega * x_h)) + y_h_dot;
-    let x5 = Omega * y_h_dot;
-    let x6 = -(Omega * x_h_dot);
-    let x7 = (t * Omega * 10000000000000000.0 + 20943951023931950.0)
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xy = -(sin_x2);
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = (t * Omega * 10000000000000000.0 + 20943951023931950.0)
         * 0.0000000000000001;
-    let (sin_x19, cos_x19) = x7.sin_cos();
-    let x8 = -(sin_x19);
-    let x9 = (t * Omega * 2000000000000000.0 + 8377580409572781.0) * 0.0000000000000005;
-    let (sin_x26, cos_x26) = x9.sin_cos();
-    let x10 = -(sin_x26);
-    let x11 = x_h + (-(x2 * a));
-    let x12 = y_h + (-(cos_x2 * a));
-    let x13 = x_h + (-(x8 * a));
-    let x14 = y_h + (-(cos_x19 * a));
-    let x15 = x_h + (-(x10 * a));
-    let x16 = y_h + (-(cos_x26 * a));
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xy = -(sin_x19);
+    let x3 = (t * Omega * 2000000000000000.0 + 8377580409572781.0) * 0.0000000000000005;
+    let (sin_x26, cos_x26) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xy = -(sin_x26);
+    // hub_radius_1 -> hub_mass_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_1_x = x_h + (-(r_azimuth_1_xy * a));
+    let o_hub_mass_1_y = y_h + (-(cos_x2 * a));
+    // hub_radius_2 -> hub_mass_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_2_x = x_h + (-(r_azimuth_2_xy * a));
+    let o_hub_mass_2_y = y_h + (-(cos_x19 * a));
+    // hub_radius_3 -> hub_mass_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_3_x = x_h + (-(r_azimuth_3_xy * a));
+    let o_hub_mass_3_y = y_h + (-(cos_x26 * a));
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x17 = cos_x2 * cos_zeta_1;
-    let x18 = x17 + x2 * sin_zeta_1;
-    let x19 = cos_x2 * sin_zeta_1;
-    let x20 = x2 * cos_zeta_1 - x19;
-    let x21 = x19 + sin_x2 * cos_zeta_1;
-    let x22 = x17 - sin_x2 * sin_zeta_1;
-    let x23 = Omega + zeta_1_dot;
-    let x24 = x3 + x12 * zeta_1_dot;
-    let x25 = x4 + (-(x11 * zeta_1_dot));
-    let x26 = x5 + zeta_1_dot * (x4 + Omega * x11);
-    let x27 = x6 + zeta_1_dot * (Omega * x12 - x3);
+    let x4 = cos_x2 * cos_zeta_1;
+    // lag_hinge_1 -> segment_1_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_1_xx = x4 + r_azimuth_1_xy * sin_zeta_1;
+    let x5 = cos_x2 * sin_zeta_1;
+    let r_segment_1_1_xy = r_azimuth_1_xy * cos_zeta_1 - x5;
+    let r_segment_1_1_yx = x5 + sin_x2 * cos_zeta_1;
+    let r_segment_1_1_yy = x4 - sin_x2 * sin_zeta_1;
+    let omega_segment_1_1_z = Omega + zeta_1_dot;
+    let v_segment_1_1_x = v_azimuth_1_x + o_hub_mass_1_y * zeta_1_dot;
+    let v_segment_1_1_y = v_azimuth_1_y + (-(o_hub_mass_1_x * zeta_1_dot));
+    let a_segment_1_1_x = a_azimuth_1_x
+        + zeta_1_dot * (v_azimuth_1_y + Omega * o_hub_mass_1_x);
+    let a_segment_1_1_y = a_azimuth_1_y
+        + zeta_1_dot * (Omega * o_hub_mass_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x28 = cos_x19 * cos_zeta_2;
-    let x29 = x28 + x8 * sin_zeta_2;
-    let x30 = cos_x19 * sin_zeta_2;
-    let x31 = x8 * cos_zeta_2 - x30;
-    let x32 = x30 + sin_x19 * cos_zeta_2;
-    let x33 = x28 - sin_x19 * sin_zeta_2;
-    let x34 = Omega + zeta_2_dot;
-    let x35 = x3 + x14 * zeta_2_dot;
-    let x36 = x4 + (-(x13 * zeta_2_dot));
-    let x37 = x5 + zeta_2_dot * (x4 + Omega * x13);
-    let x38 = x6 + zeta_2_dot * (Omega * x14 - x3);
+    let x6 = cos_x19 * cos_zeta_2;
+    // lag_hinge_2 -> segment_1_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_2_xx = x6 + r_azimuth_2_xy * sin_zeta_2;
+    let x7 = cos_x19 * sin_zeta_2;
+    let r_segment_1_2_xy = r_azimuth_2_xy * cos_zeta_2 - x7;
+    let r_segment_1_2_yx = x7 + sin_x19 * cos_zeta_2;
+    let r_segment_1_2_yy = x6 - sin_x19 * sin_zeta_2;
+    let omega_segment_1_2_z = Omega + zeta_2_dot;
+    let v_segment_1_2_x = v_azimuth_1_x + o_hub_mass_2_y * zeta_2_dot;
+    let v_segment_1_2_y = v_azimuth_1_y + (-(o_hub_mass_2_x * zeta_2_dot));
+    let a_segment_1_2_x = a_azimuth_1_x
+        + zeta_2_dot * (v_azimuth_1_y + Omega * o_hub_mass_2_x);
+    let a_segment_1_2_y = a_azimuth_1_y
+        + zeta_2_dot * (Omega * o_hub_mass_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x39 = cos_x26 * cos_zeta_3;
-    let x40 = x39 + x10 * sin_zeta_3;
-    let x41 = cos_x26 * sin_zeta_3;
-    let x42 = x10 * cos_zeta_3 - x41;
-    let x43 = x41 + sin_x26 * cos_zeta_3;
-    let x44 = x39 - sin_x26 * sin_zeta_3;
-    let x45 = Omega + zeta_3_dot;
-    let x46 = x3 + x16 * zeta_3_dot;
-    let x47 = x4 + (-(x15 * zeta_3_dot));
-    let x48 = x5 + zeta_3_dot * (x4 + Omega * x15);
-    let x49 = x6 + zeta_3_dot * (Omega * x16 - x3);
+    let x8 = cos_x26 * cos_zeta_3;
+    // lag_hinge_3 -> segment_1_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_3_xx = x8 + r_azimuth_3_xy * sin_zeta_3;
+    let x9 = cos_x26 * sin_zeta_3;
+    let r_segment_1_3_xy = r_azimuth_3_xy * cos_zeta_3 - x9;
+    let r_segment_1_3_yx = x9 + sin_x26 * cos_zeta_3;
+    let r_segment_1_3_yy = x8 - sin_x26 * sin_zeta_3;
+    let omega_segment_1_3_z = Omega + zeta_3_dot;
+    let v_segment_1_3_x = v_azimuth_1_x + o_hub_mass_3_y * zeta_3_dot;
+    let v_segment_1_3_y = v_azimuth_1_y + (-(o_hub_mass_3_x * zeta_3_dot));
+    let a_segment_1_3_x = a_azimuth_1_x
+        + zeta_3_dot * (v_azimuth_1_y + Omega * o_hub_mass_3_x);
+    let a_segment_1_3_y = a_azimuth_1_y
+        + zeta_3_dot * (Omega * o_hub_mass_3_y - v_azimuth_1_x);
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x50 = x11 + (-(x20 * B));
-    let x51 = x12 + (-(x22 * B));
-    let x52 = -((x18 * k0 + x20 * k1));
-    let x53 = -((x21 * k0 + x22 * k1));
-    let x54 = x50 * x53 - x51 * x52;
-    let x55 = x52 * beta_1_dot;
-    let x56 = x53 * beta_1_dot;
-    let x57 = x54 * beta_1_dot;
-    let x58 = beta_1_dot * (-(x23 * x53));
-    let x59 = beta_1_dot * x23 * x52;
-    let x60 = beta_1_dot * (x24 * x53 - x25 * x52) + g;
+    // flap_hinge_1 -> segment_2_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_1_x = o_hub_mass_1_x + (-(r_segment_1_1_xy * B));
+    let o_segment_2_1_y = o_hub_mass_1_y + (-(r_segment_1_1_yy * B));
+    let s_flap_hinge_1_x = -((r_segment_1_1_xx * k0 + r_segment_1_1_xy * k1));
+    let s_flap_hinge_1_y = -((r_segment_1_1_yx * k0 + r_segment_1_1_yy * k1));
+    let sl_flap_hinge_1_z = o_segment_2_1_x * s_flap_hinge_1_y
+        - o_segment_2_1_y * s_flap_hinge_1_x;
+    let omega_segment_2_1_x = s_flap_hinge_1_x * beta_1_dot;
+    let omega_segment_2_1_y = s_flap_hinge_1_y * beta_1_dot;
+    let v_segment_2_1_z = sl_flap_hinge_1_z * beta_1_dot;
+    let alpha_segment_2_1_x = beta_1_dot * (-(omega_segment_1_1_z * s_flap_hinge_1_y));
+    let alpha_segment_2_1_y = beta_1_dot * omega_segment_1_1_z * s_flap_hinge_1_x;
+    let a_segment_2_1_z = beta_1_dot
+        * (v_segment_1_1_x * s_flap_hinge_1_y - v_segment_1_1_y * s_flap_hinge_1_x) + g;
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x61 = x13 + (-(x31 * B));
-    let x62 = x14 + (-(x33 * B));
-    let x63 = -((x29 * k0 + x31 * k1));
-    let x64 = -((x32 * k0 + x33 * k1));
-    let x65 = x61 * x64 - x62 * x63;
-    let x66 = x63 * beta_2_dot;
-    let x67 = x64 * beta_2_dot;
-    let x68 = x65 * beta_2_dot;
-    let x69 = beta_2_dot * (-(x34 * x64));
-    let x70 = beta_2_dot * x34 * x63;
-    let x71 = g + beta_2_dot * (x35 * x64 - x36 * x63);
+    // flap_hinge_2 -> segment_2_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_2_x = o_hub_mass_2_x + (-(r_segment_1_2_xy * B));
+    let o_segment_2_2_y = o_hub_mass_2_y + (-(r_segment_1_2_yy * B));
+    let s_flap_hinge_2_x = -((r_segment_1_2_xx * k0 + r_segment_1_2_xy * k1));
+    let s_flap_hinge_2_y = -((r_segment_1_2_yx * k0 + r_segment_1_2_yy * k1));
+    let sl_flap_hinge_2_z = o_segment_2_2_x * s_flap_hinge_2_y
+        - o_segment_2_2_y * s_flap_hinge_2_x;
+    let omega_segment_2_2_x = s_flap_hinge_2_x * beta_2_dot;
+    let omega_segment_2_2_y = s_flap_hinge_2_y * beta_2_dot;
+    let v_segment_2_2_z = sl_flap_hinge_2_z * beta_2_dot;
+    let alpha_segment_2_2_x = beta_2_dot * (-(omega_segment_1_2_z * s_flap_hinge_2_y));
+    let alpha_segment_2_2_y = beta_2_dot * omega_segment_1_2_z * s_flap_hinge_2_x;
+    let a_segment_2_2_z = g
+        + beta_2_dot
+            * (v_segment_1_2_x * s_flap_hinge_2_y - v_segment_1_2_y * s_flap_hinge_2_x);
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x72 = x15 + (-(x42 * B));
-    let x73 = x16 + (-(x44 * B));
-    let x74 = -((x40 * k0 + x42 * k1));
-    let x75 = -((x43 * k0 + x44 * k1));
-    let x76 = x72 * x75 - x73 * x74;
-    let x77 = x74 * beta_3_dot;
-    let x78 = x75 * beta_3_dot;
-    let x79 = x76 * beta_3_dot;
-    let x80 = beta_3_dot * (-(x45 * x75));
-    let x81 = beta_3_dot * x45 * x74;
-    let x82 = g + beta_3_dot * (x46 * x75 - x47 * x74);
-    let x83 = x3 * M_hub;
-    let x84 = x4 * M_hub;
-    let x85 = x5 * M_hub;
-    let x86 = x6 * M_hub;
-    let x87 = (x11 + (-(x20 * b))) * M_seg1;
-    let x88 = (x12 + (-(x22 * b))) * M_seg1;
-    let x89 = x24 * M_seg1 + (-(x23 * x88));
-    let x90 = x25 * M_seg1 + x23 * x87;
-    let x91 = M_seg1 * (x13 + (-(x31 * b)));
-    let x92 = M_seg1 * (x14 + (-(x33 * b)));
-    let x93 = x35 * M_seg1 + (-(x34 * x92));
-    let x94 = x36 * M_seg1 + x34 * x91;
-    let x95 = M_seg1 * (x15 + (-(x42 * b)));
-    let x96 = M_seg1 * (x16 + (-(x44 * b)));
-    let x97 = x46 * M_seg1 + (-(x45 * x96));
-    let x98 = x47 * M_seg1 + x45 * x95;
-    let x99 = -((-(sin_beta_1)) * c);
-    let x100 = x50 + (-(cos_beta_1 * (x20 * k0 - x18 * k1) * c));
-    let x101 = x51 + (-(cos_beta_1 * (x22 * k0 - x21 * k1) * c));
-    let x102 = x100 * M_seg2;
-    let x103 = x101 * M_seg2;
-    let x104 = x99 * M_seg2;
-    let x105 = x101 * x103;
-    let x106 = x99 * x104;
-    let x107 = x105 + x106;
-    let x108 = x100 * x102;
-    let x109 = x106 + x108;
-    let x110 = -(x101 * x102);
-    let x111 = -(x99 * x102);
-    let x112 = -(x99 * x103);
-    let x113 = x55 * x107 + x56 * x110 + x23 * x111 + x57 * x103 - x25 * x104;
-    let x114 = x55 * x110 + x56 * x109 + x23 * x112 + x24 * x104 - x57 * x102;
-    let x115 = x55 * x111 + x56 * x112 + x23 * (x105 + x108) + x25 * x102 - x24 * x103;
-    let x116 = x24 * M_seg2 + x56 * x104 - x23 * x103;
-    let x117 = x25 * M_seg2 + x23 * x102 - x55 * x104;
-    let x118 = x57 * M_seg2 + x55 * x103 - x56 * x102;
-    let x119 = -((-(sin_beta_2)) * c);
-    let x120 = x61 + (-(cos_beta_2 * (x31 * k0 - x29 * k1) * c));
-    let x121 = x62 + (-(cos_beta_2 * (x33 * k0 - x32 * k1) * c));
-    let x122 = M_seg2 * x120;
-    let x123 = M_seg2 * x121;
-    let x124 = M_seg2 * x119;
-    let x125 = x121 * x123;
-    let x126 = x119 * x124;
-    let x127 = x125 + x126;
-    let x128 = x120 * x122;
-    let x129 = x126 + x128;
-    let x130 = -(x121 * x122);
-    let x131 = -(x119 * x122);
-    let x132 = -(x119 * x123);
-    let x133 = x66 * x127 + x67 * x130 + x34 * x131 + x68 * x123 - x36 * x124;
-    let x134 = x66 * x130 + x67 * x129 + x34 * x132 + x35 * x124 - x68 * x122;
-    let x135 = x66 * x131 + x67 * x132 + x34 * (x125 + x128) + x36 * x122 - x35 * x123;
-    let x136 = x35 * M_seg2 + x67 * x124 - x34 * x123;
-    let x137 = x36 * M_seg2 + x34 * x122 - x66 * x124;
-    let x138 = x68 * M_seg2 + x66 * x123 - x67 * x122;
-    let x139 = -((-(sin_beta_3)) * c);
-    let x140 = x72 + (-(cos_beta_3 * (x42 * k0 - x40 * k1) * c));
-    let x141 = x73 + (-(cos_beta_3 * (x44 * k0 - x43 * k1) * c));
-    let x142 = M_seg2 * x140;
-    let x143 = M_seg2 * x141;
-    let x144 = M_seg2 * x139;
-    let x145 = x141 * x143;
-    let x146 = x139 * x144;
-    let x147 = x145 + x146;
-    let x148 = x140 * x142;
-    let x149 = x146 + x148;
-    let x150 = -(x141 * x142);
-    let x151 = -(x139 * x142);
-    let x152 = -(x139 * x143);
-    let x153 = x77 * x147 + x78 * x150 + x45 * x151 + x79 * x143 - x47 * x144;
-    let x154 = x77 * x150 + x78 * x149 + x45 * x152 + x46 * x144 - x79 * x142;
-    let x155 = x77 * x151 + x78 * x152 + x45 * (x145 + x148) + x47 * x142 - x46 * x143;
-    let x156 = x46 * M_seg2 + x78 * x144 - x45 * x143;
-    let x157 = x47 * M_seg2 + x45 * x142 - x77 * x144;
-    let x158 = x79 * M_seg2 + x77 * x143 - x78 * x142;
-    let x159 = x48 * M_seg1 + (-(x45 * x98)) + x48 * M_seg2 + x81 * x144 + x78 * x158
-        - x45 * x157;
-    let x160 = x49 * M_seg1 + x45 * x97 + x49 * M_seg2 + (-(x80 * x144)) + x45 * x156
-        - x77 * x158;
-    let x161 = x37 * M_seg1 + (-(x34 * x94)) + x37 * M_seg2 + x70 * x124 + x67 * x138
-        - x34 * x137;
-    let x162 = x38 * M_seg1 + x34 * x93 + x38 * M_seg2 + (-(x69 * x124)) + x34 * x136
-        - x66 * x138;
-    let x163 = x26 * M_seg1 + (-(x23 * x90)) + x26 * M_seg2 + x59 * x104 + x56 * x118
-        - x23 * x117;
-    let x164 = x27 * M_seg1 + x23 * x89 + x27 * M_seg2 + (-(x58 * x104)) + x23 * x116
-        - x55 * x118;
+    // flap_hinge_3 -> segment_2_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_3_x = o_hub_mass_3_x + (-(r_segment_1_3_xy * B));
+    let o_segment_2_3_y = o_hub_mass_3_y + (-(r_segment_1_3_yy * B));
+    let s_flap_hinge_3_x = -((r_segment_1_3_xx * k0 + r_segment_1_3_xy * k1));
+    let s_flap_hinge_3_y = -((r_segment_1_3_yx * k0 + r_segment_1_3_yy * k1));
+    let sl_flap_hinge_3_z = o_segment_2_3_x * s_flap_hinge_3_y
+        - o_segment_2_3_y * s_flap_hinge_3_x;
+    let omega_segment_2_3_x = s_flap_hinge_3_x * beta_3_dot;
+    let omega_segment_2_3_y = s_flap_hinge_3_y * beta_3_dot;
+    let v_segment_2_3_z = sl_flap_hinge_3_z * beta_3_dot;
+    let alpha_segment_2_3_x = beta_3_dot * (-(omega_segment_1_3_z * s_flap_hinge_3_y));
+    let alpha_segment_2_3_y = beta_3_dot * omega_segment_1_3_z * s_flap_hinge_3_x;
+    let a_segment_2_3_z = g
+        + beta_3_dot
+            * (v_segment_1_3_x * s_flap_hinge_3_y - v_segment_1_3_y * s_flap_hinge_3_x);
+    // hub_mass_1: inertia, forces, energy
+    let x10 = v_azimuth_1_x * M_hub;
+    let x11 = v_azimuth_1_y * M_hub;
+    let x12 = a_azimuth_1_x * M_hub;
+    let x13 = a_azimuth_1_y * M_hub;
+    // segment_1_1: inertia, forces, energy
+    let h_segment_1_1_x = (o_hub_mass_1_x + (-(r_segment_1_1_xy * b))) * M_seg1;
+    let h_segment_1_1_y = (o_hub_mass_1_y + (-(r_segment_1_1_yy * b))) * M_seg1;
+    let x14 = v_segment_1_1_x * M_seg1 + (-(omega_segment_1_1_z * h_segment_1_1_y));
+    let x15 = v_segment_1_1_y * M_seg1 + omega_segment_1_1_z * h_segment_1_1_x;
+    // segment_1_2: inertia, forces, energy
+    let h_segment_1_2_x = M_seg1 * (o_hub_mass_2_x + (-(r_segment_1_2_xy * b)));
+    let h_segment_1_2_y = M_seg1 * (o_hub_mass_2_y + (-(r_segment_1_2_yy * b)));
+    let x16 = v_segment_1_2_x * M_seg1 + (-(omega_segment_1_2_z * h_segment_1_2_y));
+    let x17 = v_segment_1_2_y * M_seg1 + omega_segment_1_2_z * h_segment_1_2_x;
+    // segment_1_3: inertia, forces, energy
+    let h_segment_1_3_x = M_seg1 * (o_hub_mass_3_x + (-(r_segment_1_3_xy * b)));
+    let h_segment_1_3_y = M_seg1 * (o_hub_mass_3_y + (-(r_segment_1_3_yy * b)));
+    let x18 = v_segment_1_3_x * M_seg1 + (-(omega_segment_1_3_z * h_segment_1_3_y));
+    let x19 = v_segment_1_3_y * M_seg1 + omega_segment_1_3_z * h_segment_1_3_x;
+    // segment_2_1: inertia, forces, energy
+    let x20 = -((-(sin_beta_1)) * c);
+    let x21 = o_segment_2_1_x
+        + (-(cos_beta_1 * (r_segment_1_1_xy * k0 - r_segment_1_1_xx * k1) * c));
+    let x22 = o_segment_2_1_y
+        + (-(cos_beta_1 * (r_segment_1_1_yy * k0 - r_segment_1_1_yx * k1) * c));
+    let h_segment_2_1_x = x21 * M_seg2;
+    let h_segment_2_1_y = x22 * M_seg2;
+    let h_segment_2_1_z = x20 * M_seg2;
+    let x23 = x22 * h_segment_2_1_y;
+    let x24 = x20 * h_segment_2_1_z;
+    let j_segment_2_1_xx = x23 + x24;
+    let x25 = x21 * h_segment_2_1_x;
+    let j_segment_2_1_yy = x24 + x25;
+    let j_segment_2_1_xy = -(x22 * h_segment_2_1_x);
+    let j_segment_2_1_xz = -(x20 * h_segment_2_1_x);
+    let j_segment_2_1_yz = -(x20 * h_segment_2_1_y);
+    let x26 = omega_segment_2_1_x * j_segment_2_1_xx
+        + omega_segment_2_1_y * j_segment_2_1_xy + omega_segment_1_1_z * j_segment_2_1_xz
+        + v_segment_2_1_z * h_segment_2_1_y - v_segment_1_1_y * h_segment_2_1_z;
+    let x27 = omega_segment_2_1_x * j_segment_2_1_xy
+        + omega_segment_2_1_y * j_segment_2_1_yy + omega_segment_1_1_z * j_segment_2_1_yz
+        + v_segment_1_1_x * h_segment_2_1_z - v_segment_2_1_z * h_segment_2_1_x;
+    let x28 = omega_segment_2_1_x * j_segment_2_1_xz
+        + omega_segment_2_1_y * j_segment_2_1_yz + omega_segment_1_1_z * (x23 + x25)
+        + v_segment_1_1_y * h_segment_2_1_x - v_segment_1_1_x * h_segment_2_1_y;
+    let x29 = v_segment_1_1_x * M_seg2 + omega_segment_2_1_y * h_segment_2_1_z
+        - omega_segment_1_1_z * h_segment_2_1_y;
+    let x30 = v_segment_1_1_y * M_seg2 + omega_segment_1_1_z * h_segment_2_1_x
+        - omega_segment_2_1_x * h_segment_2_1_z;
+    let x31 = v_segment_2_1_z * M_seg2 + omega_segment_2_1_x * h_segment_2_1_y
+        - omega_segment_2_1_y * h_segment_2_1_x;
+    // segment_2_2: inertia, forces, energy
+    let x32 = -((-(sin_beta_2)) * c);
+    let x33 = o_segment_2_2_x
+        + (-(cos_beta_2 * (r_segment_1_2_xy * k0 - r_segment_1_2_xx * k1) * c));
+    let x34 = o_segment_2_2_y
+        + (-(cos_beta_2 * (r_segment_1_2_yy * k0 - r_segment_1_2_yx * k1) * c));
+    let h_segment_2_2_x = M_seg2 * x33;
+    let h_segment_2_2_y = M_seg2 * x34;
+    let h_segment_2_2_z = M_seg2 * x32;
+    let x35 = x34 * h_segment_2_2_y;
+    let x36 = x32 * h_segment_2_2_z;
+    let j_segment_2_2_xx = x35 + x36;
+    let x37 = x33 * h_segment_2_2_x;
+    let j_segment_2_2_yy = x36 + x37;
+    let j_segment_2_2_xy = -(x34 * h_segment_2_2_x);
+    let j_segment_2_2_xz = -(x32 * h_segment_2_2_x);
+    let j_segment_2_2_yz = -(x32 * h_segment_2_2_y);
+    let x38 = omega_segment_2_2_x * j_segment_2_2_xx
+        + omega_segment_2_2_y * j_segment_2_2_xy + omega_segment_1_2_z * j_segment_2_2_xz
+        + v_segment_2_2_z * h_segment_2_2_y - v_segment_1_2_y * h_segment_2_2_z;
+    let x39 = omega_segment_2_2_x * j_segment_2_2_xy
+        + omega_segment_2_2_y * j_segment_2_2_yy + omega_segment_1_2_z * j_segment_2_2_yz
+        + v_segment_1_2_x * h_segment_2_2_z - v_segment_2_2_z * h_segment_2_2_x;
+    let x40 = omega_segment_2_2_x * j_segment_2_2_xz
+        + omega_segment_2_2_y * j_segment_2_2_yz + omega_segment_1_2_z * (x35 + x37)
+        + v_segment_1_2_y * h_segment_2_2_x - v_segment_1_2_x * h_segment_2_2_y;
+    let x41 = v_segment_1_2_x * M_seg2 + omega_segment_2_2_y * h_segment_2_2_z
+        - omega_segment_1_2_z * h_segment_2_2_y;
+    let x42 = v_segment_1_2_y * M_seg2 + omega_segment_1_2_z * h_segment_2_2_x
+        - omega_segment_2_2_x * h_segment_2_2_z;
+    let x43 = v_segment_2_2_z * M_seg2 + omega_segment_2_2_x * h_segment_2_2_y
+        - omega_segment_2_2_y * h_segment_2_2_x;
+    // segment_2_3: inertia, forces, energy
+    let x44 = -((-(sin_beta_3)) * c);
+    let x45 = o_segment_2_3_x
+        + (-(cos_beta_3 * (r_segment_1_3_xy * k0 - r_segment_1_3_xx * k1) * c));
+    let x46 = o_segment_2_3_y
+        + (-(cos_beta_3 * (r_segment_1_3_yy * k0 - r_segment_1_3_yx * k1) * c));
+    let h_segment_2_3_x = M_seg2 * x45;
+    let h_segment_2_3_y = M_seg2 * x46;
+    let h_segment_2_3_z = M_seg2 * x44;
+    let x47 = x46 * h_segment_2_3_y;
+    let x48 = x44 * h_segment_2_3_z;
+    let j_segment_2_3_xx = x47 + x48;
+    let x49 = x45 * h_segment_2_3_x;
+    let j_segment_2_3_yy = x48 + x49;
+    let j_segment_2_3_xy = -(x46 * h_segment_2_3_x);
+    let j_segment_2_3_xz = -(x44 * h_segment_2_3_x);
+    let j_segment_2_3_yz = -(x44 * h_segment_2_3_y);
+    let x50 = omega_segment_2_3_x * j_segment_2_3_xx
+        + omega_segment_2_3_y * j_segment_2_3_xy + omega_segment_1_3_z * j_segment_2_3_xz
+        + v_segment_2_3_z * h_segment_2_3_y - v_segment_1_3_y * h_segment_2_3_z;
+    let x51 = omega_segment_2_3_x * j_segment_2_3_xy
+        + omega_segment_2_3_y * j_segment_2_3_yy + omega_segment_1_3_z * j_segment_2_3_yz
+        + v_segment_1_3_x * h_segment_2_3_z - v_segment_2_3_z * h_segment_2_3_x;
+    let x52 = omega_segment_2_3_x * j_segment_2_3_xz
+        + omega_segment_2_3_y * j_segment_2_3_yz + omega_segment_1_3_z * (x47 + x49)
+        + v_segment_1_3_y * h_segment_2_3_x - v_segment_1_3_x * h_segment_2_3_y;
+    let x53 = v_segment_1_3_x * M_seg2 + omega_segment_2_3_y * h_segment_2_3_z
+        - omega_segment_1_3_z * h_segment_2_3_y;
+    let x54 = v_segment_1_3_y * M_seg2 + omega_segment_1_3_z * h_segment_2_3_x
+        - omega_segment_2_3_x * h_segment_2_3_z;
+    let x55 = v_segment_2_3_z * M_seg2 + omega_segment_2_3_x * h_segment_2_3_y
+        - omega_segment_2_3_y * h_segment_2_3_x;
+    // segment_1_3: composite inertia and force (adding segment_2_3)
+    let fc_segment_1_3_x = a_segment_1_3_x * M_seg1 + (-(omega_segment_1_3_z * x19))
+        + a_segment_1_3_x * M_seg2 + alpha_segment_2_3_y * h_segment_2_3_z
+        + omega_segment_2_3_y * x55 - omega_segment_1_3_z * x54;
+    let fc_segment_1_3_y = a_segment_1_3_y * M_seg1 + omega_segment_1_3_z * x18
+        + a_segment_1_3_y * M_seg2 + (-(alpha_segment_2_3_x * h_segment_2_3_z))
+        + omega_segment_1_3_z * x53 - omega_segment_2_3_x * x55;
+    // segment_1_2: composite inertia and force (adding segment_2_2)
+    let fc_segment_1_2_x = a_segment_1_2_x * M_seg1 + (-(omega_segment_1_2_z * x17))
+        + a_segment_1_2_x * M_seg2 + alpha_segment_2_2_y * h_segment_2_2_z
+        + omega_segment_2_2_y * x43 - omega_segment_1_2_z * x42;
+    let fc_segment_1_2_y = a_segment_1_2_y * M_seg1 + omega_segment_1_2_z * x16
+        + a_segment_1_2_y * M_seg2 + (-(alpha_segment_2_2_x * h_segment_2_2_z))
+        + omega_segment_1_2_z * x41 - omega_segment_2_2_x * x43;
+    // segment_1_1: composite inertia and force (adding segment_2_1)
+    let fc_segment_1_1_x = a_segment_1_1_x * M_seg1 + (-(omega_segment_1_1_z * x15))
+        + a_segment_1_1_x * M_seg2 + alpha_segment_2_1_y * h_segment_2_1_z
+        + omega_segment_2_1_y * x31 - omega_segment_1_1_z * x30;
+    let fc_segment_1_1_y = a_segment_1_1_y * M_seg1 + omega_segment_1_1_z * x14
+        + a_segment_1_1_y * M_seg2 + (-(alpha_segment_2_1_x * h_segment_2_1_z))
+        + omega_segment_1_1_z * x29 - omega_segment_2_1_x * x31;
     [
-        -((x85 + (-(Omega * (x84 + Omega * x11 * M_hub))) + x163 + x85
-            + (-(Omega * (x84 + Omega * x15 * M_hub))) + x159 + x85
-            + (-(Omega * (x84 + Omega * x13 * M_hub))) + x161 + x_h * k_h
-            + x_h_dot * c_h)),
-        -((x86 + Omega * (x83 + (-(Omega * x12 * M_hub))) + x164 + x86
-            + Omega * (x83 + (-(Omega * x16 * M_hub))) + x160 + x86
-            + Omega * (x83 + (-(Omega * x14 * M_hub))) + x162 + y_h * k_h
-            + y_h_dot * c_h)),
-        -((x27 * x87 - x26 * x88 + x24 * x90 - x25 * x89 + x58 * x111 + x59 * x112
-            + x27 * x102 - x26 * x103 + x55 * x114 - x56 * x113 + x24 * x117 - x25 * x116
-            + x12 * x163 - x11 * x164 + zeta_1 * kz + zeta_1_dot * k12)),
-        -((x52
-            * (x58 * x107 + x59 * x110 + x60 * x103 - x27 * x104 + x56 * x115
-                - x23 * x114 + x25 * x118 - x57 * x117)
-            + x53
-                * (x58 * x110 + x59 * x109 + x26 * x104 - x60 * x102 + x23 * x113
-                    - x55 * x115 + x57 * x116 - x24 * x118)
-            + x54 * (x60 * M_seg2 + x58 * x103 - x59 * x102 + x55 * x117 - x56 * x116)
-            + beta_1 * kb + beta_1_dot * cb)),
-        -((x38 * x91 - x37 * x92 + x35 * x94 - x36 * x93 + x69 * x131 + x70 * x132
-            + x38 * x122 - x37 * x123 + x66 * x134 - x67 * x133 + x35 * x137 - x36 * x136
-            + x14 * x161 - x13 * x162 + zeta_2 * kz + zeta_2_dot * k11)),
-        -((x63
-            * (x69 * x127 + x70 * x130 + x71 * x123 - x38 * x124 + x67 * x135
-                - x34 * x134 + x36 * x138 - x68 * x137)
-            + x64
-                * (x69 * x130 + x70 * x129 + x37 * x124 - x71 * x122 + x34 * x133
-                    - x66 * x135 + x68 * x136 - x35 * x138)
-            + x65 * (x71 * M_seg2 + x69 * x123 - x70 * x122 + x66 * x137 - x67 * x136)
-            + beta_2 * kb + beta_2_dot * cb)),
-        -((x49 * x95 - x48 * x96 + x46 * x98 - x47 * x97 + x80 * x151 + x81 * x152
-            + x49 * x142 - x48 * x143 + x77 * x154 - x78 * x153 + x46 * x157 - x47 * x156
-            + x16 * x159 - x15 * x160 + zeta_3 * kz + zeta_3_dot * k10)),
-        -((x74
-            * (x80 * x147 + x81 * x150 + x82 * x143 - x49 * x144 + x78 * x155
-                - x45 * x154 + x47 * x158 - x79 * x157)
-            + x75
-                * (x80 * x150 + x81 * x149 + x48 * x144 - x82 * x142 + x45 * x153
-                    - x77 * x155 + x79 * x156 - x46 * x158)
-            + x76 * (x82 * M_seg2 + x80 * x143 - x81 * x142 + x77 * x157 - x78 * x156)
-            + beta_3 * kb + beta_3_dot * cb)),
+        -((x12 + (-(Omega * (x11 + Omega * o_hub_mass_1_x * M_hub))) + fc_segment_1_1_x
+            + x12 + (-(Omega * (x11 + Omega * o_hub_mass_3_x * M_hub)))
+            + fc_segment_1_3_x + x12
+            + (-(Omega * (x11 + Omega * o_hub_mass_2_x * M_hub))) + fc_segment_1_2_x
+            + x_h * k_h + x_h_dot * c_h)),
+        -((x13 + Omega * (x10 + (-(Omega * o_hub_mass_1_y * M_hub))) + fc_segment_1_1_y
+            + x13 + Omega * (x10 + (-(Omega * o_hub_mass_3_y * M_hub)))
+            + fc_segment_1_3_y + x13
+            + Omega * (x10 + (-(Omega * o_hub_mass_2_y * M_hub))) + fc_segment_1_2_y
+            + y_h * k_h + y_h_dot * c_h)),
+        -((a_segment_1_1_y * h_segment_1_1_x - a_segment_1_1_x * h_segment_1_1_y
+            + v_segment_1_1_x * x15 - v_segment_1_1_y * x14
+            + alpha_segment_2_1_x * j_segment_2_1_xz
+            + alpha_segment_2_1_y * j_segment_2_1_yz + a_segment_1_1_y * h_segment_2_1_x
+            - a_segment_1_1_x * h_segment_2_1_y + omega_segment_2_1_x * x27
+            - omega_segment_2_1_y * x26 + v_segment_1_1_x * x30 - v_segment_1_1_y * x29
+            + o_hub_mass_1_y * fc_segment_1_1_x - o_hub_mass_1_x * fc_segment_1_1_y
+            + zeta_1 * kz + zeta_1_dot * k12)),
+        -((s_flap_hinge_1_x
+            * (alpha_segment_2_1_x * j_segment_2_1_xx
+                + alpha_segment_2_1_y * j_segment_2_1_xy
+                + a_segment_2_1_z * h_segment_2_1_y - a_segment_1_1_y * h_segment_2_1_z
+                + omega_segment_2_1_y * x28 - omega_segment_1_1_z * x27
+                + v_segment_1_1_y * x31 - v_segment_2_1_z * x30)
+            + s_flap_hinge_1_y
+                * (alpha_segment_2_1_x * j_segment_2_1_xy
+                    + alpha_segment_2_1_y * j_segment_2_1_yy
+                    + a_segment_1_1_x * h_segment_2_1_z
+                    - a_segment_2_1_z * h_segment_2_1_x + omega_segment_1_1_z * x26
+                    - omega_segment_2_1_x * x28 + v_segment_2_1_z * x29
+                    - v_segment_1_1_x * x31)
+            + sl_flap_hinge_1_z
+                * (a_segment_2_1_z * M_seg2 + alpha_segment_2_1_x * h_segment_2_1_y
+                    - alpha_segment_2_1_y * h_segment_2_1_x + omega_segment_2_1_x * x30
+                    - omega_segment_2_1_y * x29) + beta_1 * kb + beta_1_dot * cb)),
+        -((a_segment_1_2_y * h_segment_1_2_x - a_segment_1_2_x * h_segment_1_2_y
+            + v_segment_1_2_x * x17 - v_segment_1_2_y * x16
+            + alpha_segment_2_2_x * j_segment_2_2_xz
+            + alpha_segment_2_2_y * j_segment_2_2_yz + a_segment_1_2_y * h_segment_2_2_x
+            - a_segment_1_2_x * h_segment_2_2_y + omega_segment_2_2_x * x39
+            - omega_segment_2_2_y * x38 + v_segment_1_2_x * x42 - v_segment_1_2_y * x41
+            + o_hub_mass_2_y * fc_segment_1_2_x - o_hub_mass_2_x * fc_segment_1_2_y
+            + zeta_2 * kz + zeta_2_dot * k11)),
+        -((s_flap_hinge_2_x
+            * (alpha_segment_2_2_x * j_segment_2_2_xx
+                + alpha_segment_2_2_y * j_segment_2_2_xy
+                + a_segment_2_2_z * h_segment_2_2_y - a_segment_1_2_y * h_segment_2_2_z
+                + omega_segment_2_2_y * x40 - omega_segment_1_2_z * x39
+                + v_segment_1_2_y * x43 - v_segment_2_2_z * x42)
+            + s_flap_hinge_2_y
+                * (alpha_segment_2_2_x * j_segment_2_2_xy
+                    + alpha_segment_2_2_y * j_segment_2_2_yy
+                    + a_segment_1_2_x * h_segment_2_2_z
+                    - a_segment_2_2_z * h_segment_2_2_x + omega_segment_1_2_z * x38
+                    - omega_segment_2_2_x * x40 + v_segment_2_2_z * x41
+                    - v_segment_1_2_x * x43)
+            + sl_flap_hinge_2_z
+                * (a_segment_2_2_z * M_seg2 + alpha_segment_2_2_x * h_segment_2_2_y
+                    - alpha_segment_2_2_y * h_segment_2_2_x + omega_segment_2_2_x * x42
+                    - omega_segment_2_2_y * x41) + beta_2 * kb + beta_2_dot * cb)),
+        -((a_segment_1_3_y * h_segment_1_3_x - a_segment_1_3_x * h_segment_1_3_y
+            + v_segment_1_3_x * x19 - v_segment_1_3_y * x18
+            + alpha_segment_2_3_x * j_segment_2_3_xz
+            + alpha_segment_2_3_y * j_segment_2_3_yz + a_segment_1_3_y * h_segment_2_3_x
+            - a_segment_1_3_x * h_segment_2_3_y + omega_segment_2_3_x * x51
+            - omega_segment_2_3_y * x50 + v_segment_1_3_x * x54 - v_segment_1_3_y * x53
+            + o_hub_mass_3_y * fc_segment_1_3_x - o_hub_mass_3_x * fc_segment_1_3_y
+            + zeta_3 * kz + zeta_3_dot * k10)),
+        -((s_flap_hinge_3_x
+            * (alpha_segment_2_3_x * j_segment_2_3_xx
+                + alpha_segment_2_3_y * j_segment_2_3_xy
+                + a_segment_2_3_z * h_segment_2_3_y - a_segment_1_3_y * h_segment_2_3_z
+                + omega_segment_2_3_y * x52 - omega_segment_1_3_z * x51
+                + v_segment_1_3_y * x55 - v_segment_2_3_z * x54)
+            + s_flap_hinge_3_y
+                * (alpha_segment_2_3_x * j_segment_2_3_xy
+                    + alpha_segment_2_3_y * j_segment_2_3_yy
+                    + a_segment_1_3_x * h_segment_2_3_z
+                    - a_segment_2_3_z * h_segment_2_3_x + omega_segment_1_3_z * x50
+                    - omega_segment_2_3_x * x52 + v_segment_2_3_z * x53
+                    - v_segment_1_3_x * x55)
+            + sl_flap_hinge_3_z
+                * (a_segment_2_3_z * M_seg2 + alpha_segment_2_3_x * h_segment_2_3_y
+                    - alpha_segment_2_3_y * h_segment_2_3_x + omega_segment_2_3_x * x54
+                    - omega_segment_2_3_y * x53) + beta_3 * kb + beta_3_dot * cb)),
     ]
 }
 /// Kinetic energy `T`, potential energy `V` and the kinetic energy `T0` of the prescribed
@@ -1324,222 +1607,353 @@ pub fn energy_parts(
     let k1 = constants_.k1;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = -(sin_x2);
-    let x3 = Omega * y_h;
-    let x4 = -(Omega * x_h);
-    let x5 = x3 + x_h_dot;
-    let x6 = x4 + y_h_dot;
-    let x7 = 0.0000000000000001
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xy = -(sin_x2);
+    let x2 = Omega * y_h;
+    let x3 = -(Omega * x_h);
+    let v_azimuth_1_x = x2 + x_h_dot;
+    let v_azimuth_1_y = x3 + y_h_dot;
+    let x4 = 0.0000000000000001
         * (20943951023931950.0 + 10000000000000000.0 * t * Omega);
-    let (sin_x17, cos_x17) = x7.sin_cos();
-    let x8 = -(sin_x17);
-    let x9 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
-    let (sin_x24, cos_x24) = x9.sin_cos();
-    let x10 = -(sin_x24);
-    let x11 = x_h + (-(x2 * a));
-    let x12 = y_h + (-(cos_x2 * a));
-    let x13 = x_h + (-(x8 * a));
-    let x14 = y_h + (-(cos_x17 * a));
-    let x15 = x_h + (-(x10 * a));
-    let x16 = y_h + (-(cos_x24 * a));
+    let (sin_x17, cos_x17) = x4.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xy = -(sin_x17);
+    let x5 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
+    let (sin_x24, cos_x24) = x5.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xy = -(sin_x24);
+    // hub_radius_1 -> hub_mass_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_1_x = x_h + (-(r_azimuth_1_xy * a));
+    let o_hub_mass_1_y = y_h + (-(cos_x2 * a));
+    // hub_radius_2 -> hub_mass_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_2_x = x_h + (-(r_azimuth_2_xy * a));
+    let o_hub_mass_2_y = y_h + (-(cos_x17 * a));
+    // hub_radius_3 -> hub_mass_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_3_x = x_h + (-(r_azimuth_3_xy * a));
+    let o_hub_mass_3_y = y_h + (-(cos_x24 * a));
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x17 = cos_x2 * cos_zeta_1;
-    let x18 = x17 + x2 * sin_zeta_1;
-    let x19 = cos_x2 * sin_zeta_1;
-    let x20 = x2 * cos_zeta_1 - x19;
-    let x21 = x19 + sin_x2 * cos_zeta_1;
-    let x22 = x17 - sin_x2 * sin_zeta_1;
-    let x23 = Omega + zeta_1_dot;
-    let x24 = x5 + x12 * zeta_1_dot;
-    let x25 = x6 + (-(x11 * zeta_1_dot));
+    let x6 = cos_x2 * cos_zeta_1;
+    // lag_hinge_1 -> segment_1_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_1_xx = x6 + r_azimuth_1_xy * sin_zeta_1;
+    let x7 = cos_x2 * sin_zeta_1;
+    let r_segment_1_1_xy = r_azimuth_1_xy * cos_zeta_1 - x7;
+    let r_segment_1_1_yx = x7 + sin_x2 * cos_zeta_1;
+    let r_segment_1_1_yy = x6 - sin_x2 * sin_zeta_1;
+    let omega_segment_1_1_z = Omega + zeta_1_dot;
+    let v_segment_1_1_x = v_azimuth_1_x + o_hub_mass_1_y * zeta_1_dot;
+    let v_segment_1_1_y = v_azimuth_1_y + (-(o_hub_mass_1_x * zeta_1_dot));
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x26 = cos_x17 * cos_zeta_2;
-    let x27 = x26 + x8 * sin_zeta_2;
-    let x28 = cos_x17 * sin_zeta_2;
-    let x29 = x8 * cos_zeta_2 - x28;
-    let x30 = x28 + sin_x17 * cos_zeta_2;
-    let x31 = x26 - sin_x17 * sin_zeta_2;
-    let x32 = Omega + zeta_2_dot;
-    let x33 = x5 + x14 * zeta_2_dot;
-    let x34 = x6 + (-(x13 * zeta_2_dot));
+    let x8 = cos_x17 * cos_zeta_2;
+    // lag_hinge_2 -> segment_1_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_2_xx = x8 + r_azimuth_2_xy * sin_zeta_2;
+    let x9 = cos_x17 * sin_zeta_2;
+    let r_segment_1_2_xy = r_azimuth_2_xy * cos_zeta_2 - x9;
+    let r_segment_1_2_yx = x9 + sin_x17 * cos_zeta_2;
+    let r_segment_1_2_yy = x8 - sin_x17 * sin_zeta_2;
+    let omega_segment_1_2_z = Omega + zeta_2_dot;
+    let v_segment_1_2_x = v_azimuth_1_x + o_hub_mass_2_y * zeta_2_dot;
+    let v_segment_1_2_y = v_azimuth_1_y + (-(o_hub_mass_2_x * zeta_2_dot));
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x35 = cos_x24 * cos_zeta_3;
-    let x36 = x35 + x10 * sin_zeta_3;
-    let x37 = cos_x24 * sin_zeta_3;
-    let x38 = x10 * cos_zeta_3 - x37;
-    let x39 = x37 + sin_x24 * cos_zeta_3;
-    let x40 = x35 - sin_x24 * sin_zeta_3;
-    let x41 = Omega + zeta_3_dot;
-    let x42 = x5 + x16 * zeta_3_dot;
-    let x43 = x6 + (-(x15 * zeta_3_dot));
+    let x10 = cos_x24 * cos_zeta_3;
+    // lag_hinge_3 -> segment_1_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_3_xx = x10 + r_azimuth_3_xy * sin_zeta_3;
+    let x11 = cos_x24 * sin_zeta_3;
+    let r_segment_1_3_xy = r_azimuth_3_xy * cos_zeta_3 - x11;
+    let r_segment_1_3_yx = x11 + sin_x24 * cos_zeta_3;
+    let r_segment_1_3_yy = x10 - sin_x24 * sin_zeta_3;
+    let omega_segment_1_3_z = Omega + zeta_3_dot;
+    let v_segment_1_3_x = v_azimuth_1_x + o_hub_mass_3_y * zeta_3_dot;
+    let v_segment_1_3_y = v_azimuth_1_y + (-(o_hub_mass_3_x * zeta_3_dot));
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x44 = x11 + (-(x20 * B));
-    let x45 = x12 + (-(x22 * B));
-    let x46 = -((x18 * k0 + x20 * k1));
-    let x47 = -((x21 * k0 + x22 * k1));
-    let x48 = x46 * beta_1_dot;
-    let x49 = x47 * beta_1_dot;
-    let x50 = (x44 * x47 - x45 * x46) * beta_1_dot;
+    // flap_hinge_1 -> segment_2_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_1_x = o_hub_mass_1_x + (-(r_segment_1_1_xy * B));
+    let o_segment_2_1_y = o_hub_mass_1_y + (-(r_segment_1_1_yy * B));
+    let s_flap_hinge_1_x = -((r_segment_1_1_xx * k0 + r_segment_1_1_xy * k1));
+    let s_flap_hinge_1_y = -((r_segment_1_1_yx * k0 + r_segment_1_1_yy * k1));
+    let omega_segment_2_1_x = s_flap_hinge_1_x * beta_1_dot;
+    let omega_segment_2_1_y = s_flap_hinge_1_y * beta_1_dot;
+    let v_segment_2_1_z = (o_segment_2_1_x * s_flap_hinge_1_y
+        - o_segment_2_1_y * s_flap_hinge_1_x) * beta_1_dot;
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x51 = x13 + (-(x29 * B));
-    let x52 = x14 + (-(x31 * B));
-    let x53 = -((x27 * k0 + x29 * k1));
-    let x54 = -((x30 * k0 + x31 * k1));
-    let x55 = x53 * beta_2_dot;
-    let x56 = x54 * beta_2_dot;
-    let x57 = (x51 * x54 - x52 * x53) * beta_2_dot;
+    // flap_hinge_2 -> segment_2_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_2_x = o_hub_mass_2_x + (-(r_segment_1_2_xy * B));
+    let o_segment_2_2_y = o_hub_mass_2_y + (-(r_segment_1_2_yy * B));
+    let s_flap_hinge_2_x = -((r_segment_1_2_xx * k0 + r_segment_1_2_xy * k1));
+    let s_flap_hinge_2_y = -((r_segment_1_2_yx * k0 + r_segment_1_2_yy * k1));
+    let omega_segment_2_2_x = s_flap_hinge_2_x * beta_2_dot;
+    let omega_segment_2_2_y = s_flap_hinge_2_y * beta_2_dot;
+    let v_segment_2_2_z = (o_segment_2_2_x * s_flap_hinge_2_y
+        - o_segment_2_2_y * s_flap_hinge_2_x) * beta_2_dot;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x58 = x15 + (-(x38 * B));
-    let x59 = x16 + (-(x40 * B));
-    let x60 = -((x36 * k0 + x38 * k1));
-    let x61 = -((x39 * k0 + x40 * k1));
-    let x62 = x60 * beta_3_dot;
-    let x63 = x61 * beta_3_dot;
-    let x64 = (x58 * x61 - x59 * x60) * beta_3_dot;
-    let x65 = x11 * M_hub;
-    let x66 = x12 * M_hub;
-    let x67 = Omega * (x11 * x65 + x12 * x66);
-    let x68 = x5 * M_hub;
-    let x69 = x6 * M_hub;
-    let x70 = -(Omega * x66);
-    let x71 = Omega * x65;
-    let x72 = x3 * M_hub;
-    let x73 = x4 * M_hub;
-    let x74 = x13 * M_hub;
-    let x75 = x14 * M_hub;
-    let x76 = Omega * (x13 * x74 + x14 * x75);
-    let x77 = -(Omega * x75);
-    let x78 = Omega * x74;
-    let x79 = x15 * M_hub;
-    let x80 = x16 * M_hub;
-    let x81 = Omega * (x15 * x79 + x16 * x80);
-    let x82 = -(Omega * x80);
-    let x83 = Omega * x79;
-    let x84 = x11 + (-(x20 * b));
-    let x85 = x12 + (-(x22 * b));
-    let x86 = x84 * M_seg1;
-    let x87 = x85 * M_seg1;
-    let x88 = x84 * x86 + x85 * x87;
-    let x89 = x3 * M_seg1;
-    let x90 = x4 * M_seg1;
-    let x91 = x13 + (-(x29 * b));
-    let x92 = x14 + (-(x31 * b));
-    let x93 = M_seg1 * x91;
-    let x94 = M_seg1 * x92;
-    let x95 = x91 * x93 + x92 * x94;
-    let x96 = x15 + (-(x38 * b));
-    let x97 = x16 + (-(x40 * b));
-    let x98 = M_seg1 * x96;
-    let x99 = M_seg1 * x97;
-    let x100 = x96 * x98 + x97 * x99;
-    let x101 = -((-(sin_beta_1)) * c);
-    let x102 = x44 + (-(cos_beta_1 * (x20 * k0 - x18 * k1) * c));
-    let x103 = x45 + (-(cos_beta_1 * (x22 * k0 - x21 * k1) * c));
-    let x104 = x102 * M_seg2;
-    let x105 = x103 * M_seg2;
-    let x106 = x101 * M_seg2;
-    let x107 = x103 * x105;
-    let x108 = x101 * x106;
-    let x109 = x102 * x104;
-    let x110 = x107 + x109;
-    let x111 = -(x103 * x104);
-    let x112 = -(x101 * x104);
-    let x113 = -(x101 * x105);
-    let x114 = x3 * M_seg2;
-    let x115 = x4 * M_seg2;
-    let x116 = -((-(sin_beta_2)) * c);
-    let x117 = x51 + (-(cos_beta_2 * (x29 * k0 - x27 * k1) * c));
-    let x118 = x52 + (-(cos_beta_2 * (x31 * k0 - x30 * k1) * c));
-    let x119 = M_seg2 * x117;
-    let x120 = M_seg2 * x118;
-    let x121 = M_seg2 * x116;
-    let x122 = x118 * x120;
-    let x123 = x116 * x121;
-    let x124 = x117 * x119;
-    let x125 = x122 + x124;
-    let x126 = -(x118 * x119);
-    let x127 = -(x116 * x119);
-    let x128 = -(x116 * x120);
-    let x129 = -((-(sin_beta_3)) * c);
-    let x130 = x58 + (-(cos_beta_3 * (x38 * k0 - x36 * k1) * c));
-    let x131 = x59 + (-(cos_beta_3 * (x40 * k0 - x39 * k1) * c));
-    let x132 = M_seg2 * x130;
-    let x133 = M_seg2 * x131;
-    let x134 = M_seg2 * x129;
-    let x135 = x131 * x133;
-    let x136 = x129 * x134;
-    let x137 = x130 * x132;
-    let x138 = x135 + x137;
-    let x139 = -(x131 * x132);
-    let x140 = -(x129 * x132);
-    let x141 = -(x129 * x133);
+    // flap_hinge_3 -> segment_2_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_3_x = o_hub_mass_3_x + (-(r_segment_1_3_xy * B));
+    let o_segment_2_3_y = o_hub_mass_3_y + (-(r_segment_1_3_yy * B));
+    let s_flap_hinge_3_x = -((r_segment_1_3_xx * k0 + r_segment_1_3_xy * k1));
+    let s_flap_hinge_3_y = -((r_segment_1_3_yx * k0 + r_segment_1_3_yy * k1));
+    let omega_segment_2_3_x = s_flap_hinge_3_x * beta_3_dot;
+    let omega_segment_2_3_y = s_flap_hinge_3_y * beta_3_dot;
+    let v_segment_2_3_z = (o_segment_2_3_x * s_flap_hinge_3_y
+        - o_segment_2_3_y * s_flap_hinge_3_x) * beta_3_dot;
+    // hub_mass_1: inertia, forces, energy
+    let h_hub_mass_1_x = o_hub_mass_1_x * M_hub;
+    let h_hub_mass_1_y = o_hub_mass_1_y * M_hub;
+    let x12 = Omega
+        * (o_hub_mass_1_x * h_hub_mass_1_x + o_hub_mass_1_y * h_hub_mass_1_y);
+    let x13 = v_azimuth_1_x * M_hub;
+    let x14 = v_azimuth_1_y * M_hub;
+    let x15 = -(Omega * h_hub_mass_1_y);
+    let x16 = Omega * h_hub_mass_1_x;
+    let x17 = x2 * M_hub;
+    let x18 = x3 * M_hub;
+    // hub_mass_2: inertia, forces, energy
+    let h_hub_mass_2_x = o_hub_mass_2_x * M_hub;
+    let h_hub_mass_2_y = o_hub_mass_2_y * M_hub;
+    let x19 = Omega
+        * (o_hub_mass_2_x * h_hub_mass_2_x + o_hub_mass_2_y * h_hub_mass_2_y);
+    let x20 = -(Omega * h_hub_mass_2_y);
+    let x21 = Omega * h_hub_mass_2_x;
+    // hub_mass_3: inertia, forces, energy
+    let h_hub_mass_3_x = o_hub_mass_3_x * M_hub;
+    let h_hub_mass_3_y = o_hub_mass_3_y * M_hub;
+    let x22 = Omega
+        * (o_hub_mass_3_x * h_hub_mass_3_x + o_hub_mass_3_y * h_hub_mass_3_y);
+    let x23 = -(Omega * h_hub_mass_3_y);
+    let x24 = Omega * h_hub_mass_3_x;
+    // segment_1_1: inertia, forces, energy
+    let x25 = o_hub_mass_1_x + (-(r_segment_1_1_xy * b));
+    let x26 = o_hub_mass_1_y + (-(r_segment_1_1_yy * b));
+    let h_segment_1_1_x = x25 * M_seg1;
+    let h_segment_1_1_y = x26 * M_seg1;
+    let j_segment_1_1_zz = x25 * h_segment_1_1_x + x26 * h_segment_1_1_y;
+    let x27 = x2 * M_seg1;
+    let x28 = x3 * M_seg1;
+    // segment_1_2: inertia, forces, energy
+    let x29 = o_hub_mass_2_x + (-(r_segment_1_2_xy * b));
+    let x30 = o_hub_mass_2_y + (-(r_segment_1_2_yy * b));
+    let h_segment_1_2_x = M_seg1 * x29;
+    let h_segment_1_2_y = M_seg1 * x30;
+    let j_segment_1_2_zz = x29 * h_segment_1_2_x + x30 * h_segment_1_2_y;
+    // segment_1_3: inertia, forces, energy
+    let x31 = o_hub_mass_3_x + (-(r_segment_1_3_xy * b));
+    let x32 = o_hub_mass_3_y + (-(r_segment_1_3_yy * b));
+    let h_segment_1_3_x = M_seg1 * x31;
+    let h_segment_1_3_y = M_seg1 * x32;
+    let j_segment_1_3_zz = x31 * h_segment_1_3_x + x32 * h_segment_1_3_y;
+    // segment_2_1: inertia, forces, energy
+    let x33 = -((-(sin_beta_1)) * c);
+    let x34 = o_segment_2_1_x
+        + (-(cos_beta_1 * (r_segment_1_1_xy * k0 - r_segment_1_1_xx * k1) * c));
+    let x35 = o_segment_2_1_y
+        + (-(cos_beta_1 * (r_segment_1_1_yy * k0 - r_segment_1_1_yx * k1) * c));
+    let h_segment_2_1_x = x34 * M_seg2;
+    let h_segment_2_1_y = x35 * M_seg2;
+    let h_segment_2_1_z = x33 * M_seg2;
+    let x36 = x35 * h_segment_2_1_y;
+    let x37 = x33 * h_segment_2_1_z;
+    let x38 = x34 * h_segment_2_1_x;
+    let j_segment_2_1_zz = x36 + x38;
+    let j_segment_2_1_xy = -(x35 * h_segment_2_1_x);
+    let j_segment_2_1_xz = -(x33 * h_segment_2_1_x);
+    let j_segment_2_1_yz = -(x33 * h_segment_2_1_y);
+    let x39 = x2 * M_seg2;
+    let x40 = x3 * M_seg2;
+    // segment_2_2: inertia, forces, energy
+    let x41 = -((-(sin_beta_2)) * c);
+    let x42 = o_segment_2_2_x
+        + (-(cos_beta_2 * (r_segment_1_2_xy * k0 - r_segment_1_2_xx * k1) * c));
+    let x43 = o_segment_2_2_y
+        + (-(cos_beta_2 * (r_segment_1_2_yy * k0 - r_segment_1_2_yx * k1) * c));
+    let h_segment_2_2_x = M_seg2 * x42;
+    let h_segment_2_2_y = M_seg2 * x43;
+    let h_segment_2_2_z = M_seg2 * x41;
+    let x44 = x43 * h_segment_2_2_y;
+    let x45 = x41 * h_segment_2_2_z;
+    let x46 = x42 * h_segment_2_2_x;
+    let j_segment_2_2_zz = x44 + x46;
+    let j_segment_2_2_xy = -(x43 * h_segment_2_2_x);
+    let j_segment_2_2_xz = -(x41 * h_segment_2_2_x);
+    let j_segment_2_2_yz = -(x41 * h_segment_2_2_y);
+    // segment_2_3: inertia, forces, energy
+    let x47 = -((-(sin_beta_3)) * c);
+    let x48 = o_segment_2_3_x
+        + (-(cos_beta_3 * (r_segment_1_3_xy * k0 - r_segment_1_3_xx * k1) * c));
+    let x49 = o_segment_2_3_y
+        + (-(cos_beta_3 * (r_segment_1_3_yy * k0 - r_segment_1_3_yx * k1) * c));
+    let h_segment_2_3_x = M_seg2 * x48;
+    let h_segment_2_3_y = M_seg2 * x49;
+    let h_segment_2_3_z = M_seg2 * x47;
+    let x50 = x49 * h_segment_2_3_y;
+    let x51 = x47 * h_segment_2_3_z;
+    let x52 = x48 * h_segment_2_3_x;
+    let j_segment_2_3_zz = x50 + x52;
+    let j_segment_2_3_xy = -(x49 * h_segment_2_3_x);
+    let j_segment_2_3_xz = -(x47 * h_segment_2_3_x);
+    let j_segment_2_3_yz = -(x47 * h_segment_2_3_y);
     [
         0.5
             * (x_h_dot * x_h_dot * m_h + y_h_dot * y_h_dot * m_h
-                + Omega * (x67 + x6 * x65 - x5 * x66) + x5 * (x68 + x70)
-                + x6 * (x69 + x71) + Omega * (x76 + x6 * x74 - x5 * x75)
-                + x5 * (x68 + x77) + x6 * (x69 + x78)
-                + Omega * (x81 + x6 * x79 - x5 * x80) + x5 * (x68 + x82)
-                + x6 * (x69 + x83) + x23 * (x23 * x88 + x25 * x86 - x24 * x87)
-                + x24 * (x24 * M_seg1 + (-(x23 * x87)))
-                + x25 * (x25 * M_seg1 + x23 * x86)
-                + x32 * (x32 * x95 + x34 * x93 - x33 * x94)
-                + x33 * (x33 * M_seg1 + (-(x32 * x94)))
-                + x34 * (x34 * M_seg1 + x32 * x93)
-                + x41 * (x41 * x100 + x43 * x98 - x42 * x99)
-                + x42 * (x42 * M_seg1 + (-(x41 * x99)))
-                + x43 * (x43 * M_seg1 + x41 * x98)
-                + x48
-                    * (x48 * (x107 + x108) + x49 * x111 + x23 * x112 + x50 * x105
-                        - x25 * x106)
-                + x49
-                    * (x48 * x111 + x49 * (x108 + x109) + x23 * x113 + x24 * x106
-                        - x50 * x104)
-                + x23 * (x48 * x112 + x49 * x113 + x23 * x110 + x25 * x104 - x24 * x105)
-                + x24 * (x24 * M_seg2 + x49 * x106 - x23 * x105)
-                + x25 * (x25 * M_seg2 + x23 * x104 - x48 * x106)
-                + x50 * (x50 * M_seg2 + x48 * x105 - x49 * x104)
-                + x55
-                    * (x55 * (x122 + x123) + x56 * x126 + x32 * x127 + x57 * x120
-                        - x34 * x121)
-                + x56
-                    * (x55 * x126 + x56 * (x123 + x124) + x32 * x128 + x33 * x121
-                        - x57 * x119)
-                + x32 * (x55 * x127 + x56 * x128 + x32 * x125 + x34 * x119 - x33 * x120)
-                + x33 * (x33 * M_seg2 + x56 * x121 - x32 * x120)
-                + x34 * (x34 * M_seg2 + x32 * x119 - x55 * x121)
-                + x57 * (x57 * M_seg2 + x55 * x120 - x56 * x119)
-                + x62
-                    * (x62 * (x135 + x136) + x63 * x139 + x41 * x140 + x64 * x133
-                        - x43 * x134)
-                + x63
-                    * (x62 * x139 + x63 * (x136 + x137) + x41 * x141 + x42 * x134
-                        - x64 * x132)
-                + x41 * (x62 * x140 + x63 * x141 + x41 * x138 + x43 * x132 - x42 * x133)
-                + x42 * (x42 * M_seg2 + x63 * x134 - x41 * x133)
-                + x43 * (x43 * M_seg2 + x41 * x132 - x62 * x134)
-                + x64 * (x64 * M_seg2 + x62 * x133 - x63 * x132)),
+                + Omega
+                    * (x12 + v_azimuth_1_y * h_hub_mass_1_x
+                        - v_azimuth_1_x * h_hub_mass_1_y) + v_azimuth_1_x * (x13 + x15)
+                + v_azimuth_1_y * (x14 + x16)
+                + Omega
+                    * (x19 + v_azimuth_1_y * h_hub_mass_2_x
+                        - v_azimuth_1_x * h_hub_mass_2_y) + v_azimuth_1_x * (x13 + x20)
+                + v_azimuth_1_y * (x14 + x21)
+                + Omega
+                    * (x22 + v_azimuth_1_y * h_hub_mass_3_x
+                        - v_azimuth_1_x * h_hub_mass_3_y) + v_azimuth_1_x * (x13 + x23)
+                + v_azimuth_1_y * (x14 + x24)
+                + omega_segment_1_1_z
+                    * (omega_segment_1_1_z * j_segment_1_1_zz
+                        + v_segment_1_1_y * h_segment_1_1_x
+                        - v_segment_1_1_x * h_segment_1_1_y)
+                + v_segment_1_1_x
+                    * (v_segment_1_1_x * M_seg1
+                        + (-(omega_segment_1_1_z * h_segment_1_1_y)))
+                + v_segment_1_1_y
+                    * (v_segment_1_1_y * M_seg1 + omega_segment_1_1_z * h_segment_1_1_x)
+                + omega_segment_1_2_z
+                    * (omega_segment_1_2_z * j_segment_1_2_zz
+                        + v_segment_1_2_y * h_segment_1_2_x
+                        - v_segment_1_2_x * h_segment_1_2_y)
+                + v_segment_1_2_x
+                    * (v_segment_1_2_x * M_seg1
+                        + (-(omega_segment_1_2_z * h_segment_1_2_y)))
+                + v_segment_1_2_y
+                    * (v_segment_1_2_y * M_seg1 + omega_segment_1_2_z * h_segment_1_2_x)
+                + omega_segment_1_3_z
+                    * (omega_segment_1_3_z * j_segment_1_3_zz
+                        + v_segment_1_3_y * h_segment_1_3_x
+                        - v_segment_1_3_x * h_segment_1_3_y)
+                + v_segment_1_3_x
+                    * (v_segment_1_3_x * M_seg1
+                        + (-(omega_segment_1_3_z * h_segment_1_3_y)))
+                + v_segment_1_3_y
+                    * (v_segment_1_3_y * M_seg1 + omega_segment_1_3_z * h_segment_1_3_x)
+                + omega_segment_2_1_x
+                    * (omega_segment_2_1_x * (x36 + x37)
+                        + omega_segment_2_1_y * j_segment_2_1_xy
+                        + omega_segment_1_1_z * j_segment_2_1_xz
+                        + v_segment_2_1_z * h_segment_2_1_y
+                        - v_segment_1_1_y * h_segment_2_1_z)
+                + omega_segment_2_1_y
+                    * (omega_segment_2_1_x * j_segment_2_1_xy
+                        + omega_segment_2_1_y * (x37 + x38)
+                        + omega_segment_1_1_z * j_segment_2_1_yz
+                        + v_segment_1_1_x * h_segment_2_1_z
+                        - v_segment_2_1_z * h_segment_2_1_x)
+                + omega_segment_1_1_z
+                    * (omega_segment_2_1_x * j_segment_2_1_xz
+                        + omega_segment_2_1_y * j_segment_2_1_yz
+                        + omega_segment_1_1_z * j_segment_2_1_zz
+                        + v_segment_1_1_y * h_segment_2_1_x
+                        - v_segment_1_1_x * h_segment_2_1_y)
+                + v_segment_1_1_x
+                    * (v_segment_1_1_x * M_seg2 + omega_segment_2_1_y * h_segment_2_1_z
+                        - omega_segment_1_1_z * h_segment_2_1_y)
+                + v_segment_1_1_y
+                    * (v_segment_1_1_y * M_seg2 + omega_segment_1_1_z * h_segment_2_1_x
+                        - omega_segment_2_1_x * h_segment_2_1_z)
+                + v_segment_2_1_z
+                    * (v_segment_2_1_z * M_seg2 + omega_segment_2_1_x * h_segment_2_1_y
+                        - omega_segment_2_1_y * h_segment_2_1_x)
+                + omega_segment_2_2_x
+                    * (omega_segment_2_2_x * (x44 + x45)
+                        + omega_segment_2_2_y * j_segment_2_2_xy
+                        + omega_segment_1_2_z * j_segment_2_2_xz
+                        + v_segment_2_2_z * h_segment_2_2_y
+                        - v_segment_1_2_y * h_segment_2_2_z)
+                + omega_segment_2_2_y
+                    * (omega_segment_2_2_x * j_segment_2_2_xy
+                        + omega_segment_2_2_y * (x45 + x46)
+                        + omega_segment_1_2_z * j_segment_2_2_yz
+                        + v_segment_1_2_x * h_segment_2_2_z
+                        - v_segment_2_2_z * h_segment_2_2_x)
+                + omega_segment_1_2_z
+                    * (omega_segment_2_2_x * j_segment_2_2_xz
+                        + omega_segment_2_2_y * j_segment_2_2_yz
+                        + omega_segment_1_2_z * j_segment_2_2_zz
+                        + v_segment_1_2_y * h_segment_2_2_x
+                        - v_segment_1_2_x * h_segment_2_2_y)
+                + v_segment_1_2_x
+                    * (v_segment_1_2_x * M_seg2 + omega_segment_2_2_y * h_segment_2_2_z
+                        - omega_segment_1_2_z * h_segment_2_2_y)
+                + v_segment_1_2_y
+                    * (v_segment_1_2_y * M_seg2 + omega_segment_1_2_z * h_segment_2_2_x
+                        - omega_segment_2_2_x * h_segment_2_2_z)
+                + v_segment_2_2_z
+                    * (v_segment_2_2_z * M_seg2 + omega_segment_2_2_x * h_segment_2_2_y
+                        - omega_segment_2_2_y * h_segment_2_2_x)
+                + omega_segment_2_3_x
+                    * (omega_segment_2_3_x * (x50 + x51)
+                        + omega_segment_2_3_y * j_segment_2_3_xy
+                        + omega_segment_1_3_z * j_segment_2_3_xz
+                        + v_segment_2_3_z * h_segment_2_3_y
+                        - v_segment_1_3_y * h_segment_2_3_z)
+                + omega_segment_2_3_y
+                    * (omega_segment_2_3_x * j_segment_2_3_xy
+                        + omega_segment_2_3_y * (x51 + x52)
+                        + omega_segment_1_3_z * j_segment_2_3_yz
+                        + v_segment_1_3_x * h_segment_2_3_z
+                        - v_segment_2_3_z * h_segment_2_3_x)
+                + omega_segment_1_3_z
+                    * (omega_segment_2_3_x * j_segment_2_3_xz
+                        + omega_segment_2_3_y * j_segment_2_3_yz
+                        + omega_segment_1_3_z * j_segment_2_3_zz
+                        + v_segment_1_3_y * h_segment_2_3_x
+                        - v_segment_1_3_x * h_segment_2_3_y)
+                + v_segment_1_3_x
+                    * (v_segment_1_3_x * M_seg2 + omega_segment_2_3_y * h_segment_2_3_z
+                        - omega_segment_1_3_z * h_segment_2_3_y)
+                + v_segment_1_3_y
+                    * (v_segment_1_3_y * M_seg2 + omega_segment_1_3_z * h_segment_2_3_x
+                        - omega_segment_2_3_x * h_segment_2_3_z)
+                + v_segment_2_3_z
+                    * (v_segment_2_3_z * M_seg2 + omega_segment_2_3_x * h_segment_2_3_y
+                        - omega_segment_2_3_y * h_segment_2_3_x)),
         0.5 * kz * (zeta_1 * zeta_1 + zeta_2 * zeta_2 + zeta_3 * zeta_3)
             + 0.5 * kb * (beta_1 * beta_1 + beta_2 * beta_2 + beta_3 * beta_3)
             + 0.5 * k_h * (x_h * x_h + y_h * y_h)
-            - ((-(x106 * g)) + (-(g * x121)) + (-(g * x134))),
+            - ((-(h_segment_2_1_z * g)) + (-(g * h_segment_2_2_z))
+                + (-(g * h_segment_2_3_z))),
         0.5
-            * (Omega * (x67 + x4 * x65 - x3 * x66) + x3 * (x70 + x72) + x4 * (x71 + x73)
-                + Omega * (x76 + x4 * x74 - x3 * x75) + x3 * (x72 + x77)
-                + x4 * (x73 + x78) + Omega * (x81 + x4 * x79 - x3 * x80)
-                + x3 * (x72 + x82) + x4 * (x73 + x83)
-                + Omega * (Omega * x88 + x4 * x86 - x3 * x87)
-                + x3 * (x89 + (-(Omega * x87))) + x4 * (x90 + Omega * x86)
-                + Omega * (Omega * x95 + x4 * x93 - x3 * x94)
-                + x3 * (x89 + (-(Omega * x94))) + x4 * (x90 + Omega * x93)
-                + Omega * (Omega * x100 + x4 * x98 - x3 * x99)
-                + x3 * (x89 + (-(Omega * x99))) + x4 * (x90 + Omega * x98)
-                + Omega * (Omega * x110 + x4 * x104 - x3 * x105)
-                + x3 * (x114 + (-(Omega * x105))) + x4 * (x115 + Omega * x104)
-                + Omega * (Omega * x125 + x4 * x119 - x3 * x120)
-                + x3 * (x114 + (-(Omega * x120))) + x4 * (x115 + Omega * x119)
-                + Omega * (Omega * x138 + x4 * x132 - x3 * x133)
-                + x3 * (x114 + (-(Omega * x133))) + x4 * (x115 + Omega * x132)),
+            * (Omega * (x12 + x3 * h_hub_mass_1_x - x2 * h_hub_mass_1_y)
+                + x2 * (x15 + x17) + x3 * (x16 + x18)
+                + Omega * (x19 + x3 * h_hub_mass_2_x - x2 * h_hub_mass_2_y)
+                + x2 * (x17 + x20) + x3 * (x18 + x21)
+                + Omega * (x22 + x3 * h_hub_mass_3_x - x2 * h_hub_mass_3_y)
+                + x2 * (x17 + x23) + x3 * (x18 + x24)
+                + Omega
+                    * (Omega * j_segment_1_1_zz + x3 * h_segment_1_1_x
+                        - x2 * h_segment_1_1_y)
+                + x2 * (x27 + (-(Omega * h_segment_1_1_y)))
+                + x3 * (x28 + Omega * h_segment_1_1_x)
+                + Omega
+                    * (Omega * j_segment_1_2_zz + x3 * h_segment_1_2_x
+                        - x2 * h_segment_1_2_y)
+                + x2 * (x27 + (-(Omega * h_segment_1_2_y)))
+                + x3 * (x28 + Omega * h_segment_1_2_x)
+                + Omega
+                    * (Omega * j_segment_1_3_zz + x3 * h_segment_1_3_x
+                        - x2 * h_segment_1_3_y)
+                + x2 * (x27 + (-(Omega * h_segment_1_3_y)))
+                + x3 * (x28 + Omega * h_segment_1_3_x)
+                + Omega
+                    * (Omega * j_segment_2_1_zz + x3 * h_segment_2_1_x
+                        - x2 * h_segment_2_1_y)
+                + x2 * (x39 + (-(Omega * h_segment_2_1_y)))
+                + x3 * (x40 + Omega * h_segment_2_1_x)
+                + Omega
+                    * (Omega * j_segment_2_2_zz + x3 * h_segment_2_2_x
+                        - x2 * h_segment_2_2_y)
+                + x2 * (x39 + (-(Omega * h_segment_2_2_y)))
+                + x3 * (x40 + Omega * h_segment_2_2_x)
+                + Omega
+                    * (Omega * j_segment_2_3_zz + x3 * h_segment_2_3_x
+                        - x2 * h_segment_2_3_y)
+                + x2 * (x39 + (-(Omega * h_segment_2_3_y)))
+                + x3 * (x40 + Omega * h_segment_2_3_x)),
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -1603,358 +2017,504 @@ pub fn acceleration_with(
     let Q_beta_3 = qext[7];
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    let x2 = -(sin_x2);
-    let x3 = Omega * y_h + x_h_dot;
-    let x4 = (-(Omega * x_h)) + y_h_dot;
-    let x5 = Omega * y_h_dot;
-    let x6 = -(Omega * x_h_dot);
-    let x7 = 0.0000000000000001
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xy = -(sin_x2);
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let a_azimuth_1_x = Omega * y_h_dot;
+    let a_azimuth_1_y = -(Omega * x_h_dot);
+    let x2 = 0.0000000000000001
         * (20943951023931950.0 + 10000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x7.sin_cos();
-    let x8 = -(sin_x19);
-    let x9 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x9.sin_cos();
-    let x10 = -(sin_x26);
-    let x11 = x_h + (-(x2 * a));
-    let x12 = y_h + (-(cos_x2 * a));
-    let x13 = x_h + (-(x8 * a));
-    let x14 = y_h + (-(cos_x19 * a));
-    let x15 = x_h + (-(x10 * a));
-    let x16 = y_h + (-(cos_x26 * a));
+    let (sin_x19, cos_x19) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xy = -(sin_x19);
+    let x3 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
+    let (sin_x26, cos_x26) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xy = -(sin_x26);
+    // hub_radius_1 -> hub_mass_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_1_x = x_h + (-(r_azimuth_1_xy * a));
+    let o_hub_mass_1_y = y_h + (-(cos_x2 * a));
+    // hub_radius_2 -> hub_mass_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_2_x = x_h + (-(r_azimuth_2_xy * a));
+    let o_hub_mass_2_y = y_h + (-(cos_x19 * a));
+    // hub_radius_3 -> hub_mass_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_mass_3_x = x_h + (-(r_azimuth_3_xy * a));
+    let o_hub_mass_3_y = y_h + (-(cos_x26 * a));
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x17 = cos_x2 * cos_zeta_1;
-    let x18 = x17 + x2 * sin_zeta_1;
-    let x19 = cos_x2 * sin_zeta_1;
-    let x20 = x2 * cos_zeta_1 - x19;
-    let x21 = x19 + sin_x2 * cos_zeta_1;
-    let x22 = x17 - sin_x2 * sin_zeta_1;
-    let x23 = Omega + zeta_1_dot;
-    let x24 = x3 + x12 * zeta_1_dot;
-    let x25 = x4 + (-(x11 * zeta_1_dot));
-    let x26 = zeta_1_dot * (x4 + Omega * x11);
-    let x27 = zeta_1_dot * (Omega * x12 - x3);
+    let x4 = cos_x2 * cos_zeta_1;
+    // lag_hinge_1 -> segment_1_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_1_xx = x4 + r_azimuth_1_xy * sin_zeta_1;
+    let x5 = cos_x2 * sin_zeta_1;
+    let r_segment_1_1_xy = r_azimuth_1_xy * cos_zeta_1 - x5;
+    let r_segment_1_1_yx = x5 + sin_x2 * cos_zeta_1;
+    let r_segment_1_1_yy = x4 - sin_x2 * sin_zeta_1;
+    let omega_segment_1_1_z = Omega + zeta_1_dot;
+    let v_segment_1_1_x = v_azimuth_1_x + o_hub_mass_1_y * zeta_1_dot;
+    let v_segment_1_1_y = v_azimuth_1_y + (-(o_hub_mass_1_x * zeta_1_dot));
+    let x6 = zeta_1_dot * (v_azimuth_1_y + Omega * o_hub_mass_1_x);
+    let x7 = zeta_1_dot * (Omega * o_hub_mass_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x28 = cos_x19 * cos_zeta_2;
-    let x29 = x28 + x8 * sin_zeta_2;
-    let x30 = cos_x19 * sin_zeta_2;
-    let x31 = x8 * cos_zeta_2 - x30;
-    let x32 = x30 + sin_x19 * cos_zeta_2;
-    let x33 = x28 - sin_x19 * sin_zeta_2;
-    let x34 = Omega + zeta_2_dot;
-    let x35 = x3 + x14 * zeta_2_dot;
-    let x36 = x4 + (-(x13 * zeta_2_dot));
-    let x37 = zeta_2_dot * (x4 + Omega * x13);
-    let x38 = zeta_2_dot * (Omega * x14 - x3);
+    let x8 = cos_x19 * cos_zeta_2;
+    // lag_hinge_2 -> segment_1_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_2_xx = x8 + r_azimuth_2_xy * sin_zeta_2;
+    let x9 = cos_x19 * sin_zeta_2;
+    let r_segment_1_2_xy = r_azimuth_2_xy * cos_zeta_2 - x9;
+    let r_segment_1_2_yx = x9 + sin_x19 * cos_zeta_2;
+    let r_segment_1_2_yy = x8 - sin_x19 * sin_zeta_2;
+    let omega_segment_1_2_z = Omega + zeta_2_dot;
+    let v_segment_1_2_x = v_azimuth_1_x + o_hub_mass_2_y * zeta_2_dot;
+    let v_segment_1_2_y = v_azimuth_1_y + (-(o_hub_mass_2_x * zeta_2_dot));
+    let x10 = zeta_2_dot * (v_azimuth_1_y + Omega * o_hub_mass_2_x);
+    let x11 = zeta_2_dot * (Omega * o_hub_mass_2_y - v_azimuth_1_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x39 = cos_x26 * cos_zeta_3;
-    let x40 = x39 + x10 * sin_zeta_3;
-    let x41 = cos_x26 * sin_zeta_3;
-    let x42 = x10 * cos_zeta_3 - x41;
-    let x43 = x41 + sin_x26 * cos_zeta_3;
-    let x44 = x39 - sin_x26 * sin_zeta_3;
-    let x45 = Omega + zeta_3_dot;
-    let x46 = x3 + x16 * zeta_3_dot;
-    let x47 = x4 + (-(x15 * zeta_3_dot));
-    let x48 = zeta_3_dot * (x4 + Omega * x15);
-    let x49 = zeta_3_dot * (Omega * x16 - x3);
+    let x12 = cos_x26 * cos_zeta_3;
+    // lag_hinge_3 -> segment_1_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_segment_1_3_xx = x12 + r_azimuth_3_xy * sin_zeta_3;
+    let x13 = cos_x26 * sin_zeta_3;
+    let r_segment_1_3_xy = r_azimuth_3_xy * cos_zeta_3 - x13;
+    let r_segment_1_3_yx = x13 + sin_x26 * cos_zeta_3;
+    let r_segment_1_3_yy = x12 - sin_x26 * sin_zeta_3;
+    let omega_segment_1_3_z = Omega + zeta_3_dot;
+    let v_segment_1_3_x = v_azimuth_1_x + o_hub_mass_3_y * zeta_3_dot;
+    let v_segment_1_3_y = v_azimuth_1_y + (-(o_hub_mass_3_x * zeta_3_dot));
+    let x14 = zeta_3_dot * (v_azimuth_1_y + Omega * o_hub_mass_3_x);
+    let x15 = zeta_3_dot * (Omega * o_hub_mass_3_y - v_azimuth_1_x);
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x50 = x11 + (-(x20 * B));
-    let x51 = x12 + (-(x22 * B));
-    let x52 = -((x18 * k0 + x20 * k1));
-    let x53 = -((x21 * k0 + x22 * k1));
-    let x54 = x50 * x53 - x51 * x52;
-    let x55 = x52 * beta_1_dot;
-    let x56 = x53 * beta_1_dot;
-    let x57 = x54 * beta_1_dot;
-    let x58 = beta_1_dot * (-(x23 * x53));
-    let x59 = beta_1_dot * x23 * x52;
-    let x60 = beta_1_dot * (x24 * x53 - x25 * x52);
+    // flap_hinge_1 -> segment_2_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_1_x = o_hub_mass_1_x + (-(r_segment_1_1_xy * B));
+    let o_segment_2_1_y = o_hub_mass_1_y + (-(r_segment_1_1_yy * B));
+    let s_flap_hinge_1_x = -((r_segment_1_1_xx * k0 + r_segment_1_1_xy * k1));
+    let s_flap_hinge_1_y = -((r_segment_1_1_yx * k0 + r_segment_1_1_yy * k1));
+    let sl_flap_hinge_1_z = o_segment_2_1_x * s_flap_hinge_1_y
+        - o_segment_2_1_y * s_flap_hinge_1_x;
+    let omega_segment_2_1_x = s_flap_hinge_1_x * beta_1_dot;
+    let omega_segment_2_1_y = s_flap_hinge_1_y * beta_1_dot;
+    let v_segment_2_1_z = sl_flap_hinge_1_z * beta_1_dot;
+    let alpha_segment_2_1_x = beta_1_dot * (-(omega_segment_1_1_z * s_flap_hinge_1_y));
+    let alpha_segment_2_1_y = beta_1_dot * omega_segment_1_1_z * s_flap_hinge_1_x;
+    let x16 = beta_1_dot
+        * (v_segment_1_1_x * s_flap_hinge_1_y - v_segment_1_1_y * s_flap_hinge_1_x);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x61 = x13 + (-(x31 * B));
-    let x62 = x14 + (-(x33 * B));
-    let x63 = -((x29 * k0 + x31 * k1));
-    let x64 = -((x32 * k0 + x33 * k1));
-    let x65 = x61 * x64 - x62 * x63;
-    let x66 = x63 * beta_2_dot;
-    let x67 = x64 * beta_2_dot;
-    let x68 = x65 * beta_2_dot;
-    let x69 = beta_2_dot * (-(x34 * x64));
-    let x70 = beta_2_dot * x34 * x63;
-    let x71 = beta_2_dot * (x35 * x64 - x36 * x63);
+    // flap_hinge_2 -> segment_2_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_2_x = o_hub_mass_2_x + (-(r_segment_1_2_xy * B));
+    let o_segment_2_2_y = o_hub_mass_2_y + (-(r_segment_1_2_yy * B));
+    let s_flap_hinge_2_x = -((r_segment_1_2_xx * k0 + r_segment_1_2_xy * k1));
+    let s_flap_hinge_2_y = -((r_segment_1_2_yx * k0 + r_segment_1_2_yy * k1));
+    let sl_flap_hinge_2_z = o_segment_2_2_x * s_flap_hinge_2_y
+        - o_segment_2_2_y * s_flap_hinge_2_x;
+    let omega_segment_2_2_x = s_flap_hinge_2_x * beta_2_dot;
+    let omega_segment_2_2_y = s_flap_hinge_2_y * beta_2_dot;
+    let v_segment_2_2_z = sl_flap_hinge_2_z * beta_2_dot;
+    let alpha_segment_2_2_x = beta_2_dot * (-(omega_segment_1_2_z * s_flap_hinge_2_y));
+    let alpha_segment_2_2_y = beta_2_dot * omega_segment_1_2_z * s_flap_hinge_2_x;
+    let x17 = beta_2_dot
+        * (v_segment_1_2_x * s_flap_hinge_2_y - v_segment_1_2_y * s_flap_hinge_2_x);
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x72 = x15 + (-(x42 * B));
-    let x73 = x16 + (-(x44 * B));
-    let x74 = -((x40 * k0 + x42 * k1));
-    let x75 = -((x43 * k0 + x44 * k1));
-    let x76 = x72 * x75 - x73 * x74;
-    let x77 = x74 * beta_3_dot;
-    let x78 = x75 * beta_3_dot;
-    let x79 = x76 * beta_3_dot;
-    let x80 = beta_3_dot * (-(x45 * x75));
-    let x81 = beta_3_dot * x45 * x74;
-    let x82 = beta_3_dot * (x46 * x75 - x47 * x74);
-    let x83 = x3 * M_hub;
-    let x84 = x4 * M_hub;
-    let x85 = x11 + (-(x20 * b));
-    let x86 = x12 + (-(x22 * b));
-    let x87 = x85 * M_seg1;
-    let x88 = x86 * M_seg1;
-    let x89 = x24 * M_seg1 + (-(x23 * x88));
-    let x90 = x25 * M_seg1 + x23 * x87;
-    let x91 = x13 + (-(x31 * b));
-    let x92 = x14 + (-(x33 * b));
-    let x93 = M_seg1 * x91;
-    let x94 = M_seg1 * x92;
-    let x95 = x35 * M_seg1 + (-(x34 * x94));
-    let x96 = x36 * M_seg1 + x34 * x93;
-    let x97 = x15 + (-(x42 * b));
-    let x98 = x16 + (-(x44 * b));
-    let x99 = M_seg1 * x97;
-    let x100 = M_seg1 * x98;
-    let x101 = x46 * M_seg1 + (-(x45 * x100));
-    let x102 = x47 * M_seg1 + x45 * x99;
-    let x103 = -((-(sin_beta_1)) * c);
-    let x104 = x50 + (-(cos_beta_1 * (x20 * k0 - x18 * k1) * c));
-    let x105 = x51 + (-(cos_beta_1 * (x22 * k0 - x21 * k1) * c));
-    let x106 = x104 * M_seg2;
-    let x107 = x105 * M_seg2;
-    let x108 = x103 * M_seg2;
-    let x109 = x105 * x107;
-    let x110 = x103 * x108;
-    let x111 = x109 + x110;
-    let x112 = x104 * x106;
-    let x113 = x110 + x112;
-    let x114 = x109 + x112;
-    let x115 = -(x105 * x106);
-    let x116 = -(x103 * x106);
-    let x117 = -(x103 * x107);
-    let x118 = x55 * x111 + x56 * x115 + x23 * x116 + x57 * x107 - x25 * x108;
-    let x119 = x55 * x115 + x56 * x113 + x23 * x117 + x24 * x108 - x57 * x106;
-    let x120 = x55 * x116 + x56 * x117 + x23 * x114 + x25 * x106 - x24 * x107;
-    let x121 = x24 * M_seg2 + x56 * x108 - x23 * x107;
-    let x122 = x25 * M_seg2 + x23 * x106 - x55 * x108;
-    let x123 = x57 * M_seg2 + x55 * x107 - x56 * x106;
-    let x124 = -((-(sin_beta_2)) * c);
-    let x125 = x61 + (-(cos_beta_2 * (x31 * k0 - x29 * k1) * c));
-    let x126 = x62 + (-(cos_beta_2 * (x33 * k0 - x32 * k1) * c));
-    let x127 = M_seg2 * x125;
-    let x128 = M_seg2 * x126;
-    let x129 = M_seg2 * x124;
-    let x130 = x126 * x128;
-    let x131 = x124 * x129;
-    let x132 = x130 + x131;
-    let x133 = x125 * x127;
-    let x134 = x131 + x133;
-    let x135 = x130 + x133;
-    let x136 = -(x126 * x127);
-    let x137 = -(x124 * x127);
-    let x138 = -(x124 * x128);
-    let x139 = x66 * x132 + x67 * x136 + x34 * x137 + x68 * x128 - x36 * x129;
-    let x140 = x66 * x136 + x67 * x134 + x34 * x138 + x35 * x129 - x68 * x127;
-    let x141 = x66 * x137 + x67 * x138 + x34 * x135 + x36 * x127 - x35 * x128;
-    let x142 = x35 * M_seg2 + x67 * x129 - x34 * x128;
-    let x143 = x36 * M_seg2 + x34 * x127 - x66 * x129;
-    let x144 = x68 * M_seg2 + x66 * x128 - x67 * x127;
-    let x145 = -((-(sin_beta_3)) * c);
-    let x146 = x72 + (-(cos_beta_3 * (x42 * k0 - x40 * k1) * c));
-    let x147 = x73 + (-(cos_beta_3 * (x44 * k0 - x43 * k1) * c));
-    let x148 = M_seg2 * x146;
-    let x149 = M_seg2 * x147;
-    let x150 = M_seg2 * x145;
-    let x151 = x147 * x149;
-    let x152 = x145 * x150;
-    let x153 = x151 + x152;
-    let x154 = x146 * x148;
-    let x155 = x152 + x154;
-    let x156 = x151 + x154;
-    let x157 = -(x147 * x148);
-    let x158 = -(x145 * x148);
-    let x159 = -(x145 * x149);
-    let x160 = x77 * x153 + x78 * x157 + x45 * x158 + x79 * x149 - x47 * x150;
-    let x161 = x77 * x157 + x78 * x155 + x45 * x159 + x46 * x150 - x79 * x148;
-    let x162 = x77 * x158 + x78 * x159 + x45 * x156 + x47 * x148 - x46 * x149;
-    let x163 = x46 * M_seg2 + x78 * x150 - x45 * x149;
-    let x164 = x47 * M_seg2 + x45 * x148 - x77 * x150;
-    let x165 = x79 * M_seg2 + x77 * x149 - x78 * x148;
-    let x166 = x52 * x116 + x53 * x117;
-    let x167 = x63 * x137 + x64 * x138;
-    let x168 = x74 * x158 + x75 * x159;
-    let x169 = x74 * x153 + x75 * x157 + x76 * x149;
-    let x170 = x74 * x157 + x75 * x155 - x76 * x148;
-    let x171 = x75 * x150;
-    let x172 = -(x74 * x150);
-    let x173 = x74 * x149 + x76 * M_seg2 - x75 * x148;
-    let x174 = 1.0 / (x74 * x169 + x75 * x170 + x76 * x173);
-    let x175 = Q_beta_3
-        - (x74 * (x78 * x162 - x45 * x161 + x47 * x165 - x79 * x164)
-            + x75 * (x45 * x160 - x77 * x162 + x79 * x163 - x46 * x165)
-            + x76 * (x77 * x164 - x78 * x163)) - beta_3 * kb - beta_3_dot * cb;
-    let x176 = -(x168 * x173 * x174);
-    let x177 = -(x171 * x172 * x174);
-    let x178 = -(x171 * x173 * x174);
-    let x179 = -(x172 * x173 * x174);
-    let x180 = x174 * x175;
-    let x181 = (-((x149 + x168 * x171 * x174))) - x100;
-    let x182 = x99 + x148 - x168 * x172 * x174;
-    let x183 = M_seg1 + M_seg2 - x174 * x171 * x171;
-    let x184 = M_seg1 + M_seg2 - x174 * x172 * x172;
-    let x185 = (-(x45 * x102)) + x171 * x180 + x78 * x165 - x45 * x164
-        + x80 * (-(x169 * x171 * x174)) + x81 * (x150 - x170 * x171 * x174) + x82 * x178;
-    let x186 = x45 * x101 + x172 * x180 + x45 * x163 - x77 * x165
-        + x80 * (-((x150 + x169 * x172 * x174))) + x81 * (-(x170 * x172 * x174))
-        + x82 * x179;
-    let x187 = x63 * x132 + x64 * x136 + x65 * x128;
-    let x188 = x63 * x136 + x64 * x134 - x65 * x127;
-    let x189 = x64 * x129;
-    let x190 = -(x63 * x129);
-    let x191 = x63 * x128 + x65 * M_seg2 - x64 * x127;
-    let x192 = 1.0 / (x63 * x187 + x64 * x188 + x65 * x191);
-    let x193 = Q_beta_2
-        - (x63 * (x67 * x141 - x34 * x140 + x36 * x144 - x68 * x143)
-            + x64 * (x34 * x139 - x66 * x141 + x68 * x142 - x35 * x144)
-            + x65 * (x66 * x143 - x67 * x142)) - beta_2 * kb - beta_2_dot * cb;
-    let x194 = -(x167 * x191 * x192);
-    let x195 = -(x189 * x190 * x192);
-    let x196 = -(x189 * x191 * x192);
-    let x197 = -(x190 * x191 * x192);
-    let x198 = x192 * x193;
-    let x199 = (-((x128 + x167 * x189 * x192))) - x94;
-    let x200 = x93 + x127 - x167 * x190 * x192;
-    let x201 = M_seg1 + M_seg2 - x192 * x189 * x189;
-    let x202 = M_seg1 + M_seg2 - x192 * x190 * x190;
-    let x203 = (-(x34 * x96)) + x189 * x198 + x67 * x144 - x34 * x143
-        + x69 * (-(x187 * x189 * x192)) + x70 * (x129 - x188 * x189 * x192) + x71 * x196;
-    let x204 = x34 * x95 + x190 * x198 + x34 * x142 - x66 * x144
-        + x69 * (-((x129 + x187 * x190 * x192))) + x70 * (-(x188 * x190 * x192))
-        + x71 * x197;
-    let x205 = x52 * x111 + x53 * x115 + x54 * x107;
-    let x206 = x52 * x115 + x53 * x113 - x54 * x106;
-    let x207 = x53 * x108;
-    let x208 = -(x52 * x108);
-    let x209 = x52 * x107 + x54 * M_seg2 - x53 * x106;
-    let x210 = 1.0 / (x52 * x205 + x53 * x206 + x54 * x209);
-    let x211 = Q_beta_1
-        - (x52 * (x56 * x120 - x23 * x119 + x25 * x123 - x57 * x122)
-            + x53 * (x23 * x118 - x55 * x120 + x57 * x121 - x24 * x123)
-            + x54 * (x55 * x122 - x56 * x121)) - beta_1 * kb - beta_1_dot * cb;
-    let x212 = -(x166 * x209 * x210);
-    let x213 = -(x207 * x208 * x210);
-    let x214 = -(x207 * x209 * x210);
-    let x215 = -(x208 * x209 * x210);
-    let x216 = x210 * x211;
-    let x217 = (-((x107 + x166 * x207 * x210))) - x88;
-    let x218 = x87 + x106 - x166 * x208 * x210;
-    let x219 = M_seg1 + M_seg2 - x210 * x207 * x207;
-    let x220 = M_seg1 + M_seg2 - x210 * x208 * x208;
-    let x221 = (-(x23 * x90)) + x207 * x216 + x56 * x123 - x23 * x122
-        + x58 * (-(x205 * x207 * x210)) + x59 * (x108 - x206 * x207 * x210) + x60 * x214;
-    let x222 = x23 * x89 + x208 * x216 + x23 * x121 - x55 * x123
-        + x58 * (-((x108 + x205 * x208 * x210))) + x59 * (-(x206 * x208 * x210))
-        + x60 * x215;
-    let x223 = x181 + x16 * x183 - x15 * x177;
-    let x224 = x182 + x16 * x177 - x15 * x184;
-    let x225 = x176 + x16 * x178 - x15 * x179;
-    let x226 = 1.0
-        / (x97 * x99 + x98 * x100 + x156 - x174 * x168 * x168 + x16 * x181 - x15 * x182
-            + x16 * x223 - x15 * x224);
-    let x227 = Q_zeta_3
-        - (x46 * x102 - x47 * x101 + x168 * x180 + x77 * x161 - x78 * x160 + x46 * x164
-            - x47 * x163 + x80 * (x158 - x168 * x169 * x174)
-            + x81 * (x159 - x168 * x170 * x174) + x82 * x176 + x16 * x185 - x15 * x186)
-        - zeta_3 * kz - zeta_3_dot * k10;
-    let x228 = x183 - x226 * x223 * x223;
-    let x229 = x177 - x223 * x224 * x226;
-    let x230 = x184 - x226 * x224 * x224;
-    let x231 = x226 * x227;
-    let x232 = M_hub + x228;
-    let x233 = M_hub + x230;
-    let x234 = x199 + x14 * x201 - x13 * x195;
-    let x235 = x200 + x14 * x195 - x13 * x202;
-    let x236 = x194 + x14 * x196 - x13 * x197;
-    let x237 = 1.0
-        / (x91 * x93 + x92 * x94 + x135 - x192 * x167 * x167 + x14 * x199 - x13 * x200
-            + x14 * x234 - x13 * x235);
-    let x238 = Q_zeta_2
-        - (x35 * x96 - x36 * x95 + x167 * x198 + x66 * x140 - x67 * x139 + x35 * x143
-            - x36 * x142 + x69 * (x137 - x167 * x187 * x192)
-            + x70 * (x138 - x167 * x188 * x192) + x71 * x194 + x14 * x203 - x13 * x204)
-        - zeta_2 * kz - zeta_2_dot * k11;
-    let x239 = x201 - x237 * x234 * x234;
-    let x240 = x195 - x234 * x235 * x237;
-    let x241 = x202 - x237 * x235 * x235;
-    let x242 = x237 * x238;
-    let x243 = M_hub + x239;
-    let x244 = M_hub + x241;
-    let x245 = x217 + x12 * x219 - x11 * x213;
-    let x246 = x218 + x12 * x213 - x11 * x220;
-    let x247 = x212 + x12 * x214 - x11 * x215;
-    let x248 = 1.0
-        / (x85 * x87 + x86 * x88 + x114 - x210 * x166 * x166 + x12 * x217 - x11 * x218
-            + x12 * x245 - x11 * x246);
-    let x249 = Q_zeta_1
-        - (x24 * x90 - x25 * x89 + x166 * x216 + x55 * x119 - x56 * x118 + x24 * x122
-            - x25 * x121 + x58 * (x116 - x166 * x205 * x210)
-            + x59 * (x117 - x166 * x206 * x210) + x60 * x212 + x12 * x221 - x11 * x222)
-        - zeta_1 * kz - zeta_1_dot * k12;
-    let x250 = x219 - x248 * x245 * x245;
-    let x251 = x213 - x245 * x246 * x248;
-    let x252 = x220 - x248 * x246 * x246;
-    let x253 = x248 * x249;
-    let x254 = M_hub + x250;
-    let x255 = M_hub + x252;
-    let x256 = x251 + x229 + x240;
-    let x257 = x215 - x246 * x247 * x248 + x179 - x224 * x225 * x226 + x197
-        - x235 * x236 * x237;
-    let x258 = 1.0 / (x255 + x244 + x233 + m_h);
-    let x259 = Q_y_h
-        - (Omega * (x83 + (-(Omega * x16 * M_hub))) + x224 * x231 + x186 + x48 * x229
-            + x49 * x230 + x5 * x229 + x6 * x233
-            + Omega * (x83 + (-(Omega * x14 * M_hub))) + x235 * x242 + x204 + x37 * x240
-            + x38 * x241 + x5 * x240 + x6 * x244
-            + Omega * (x83 + (-(Omega * x12 * M_hub))) + x246 * x253 + x222 + x26 * x251
-            + x27 * x252 + x5 * x251 + x6 * x255) - y_h * k_h - y_h_dot * c_h;
-    let x260 = (1.0 / (x254 + x243 + x232 + m_h - x258 * x256 * x256))
+    // flap_hinge_3 -> segment_2_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_segment_2_3_x = o_hub_mass_3_x + (-(r_segment_1_3_xy * B));
+    let o_segment_2_3_y = o_hub_mass_3_y + (-(r_segment_1_3_yy * B));
+    let s_flap_hinge_3_x = -((r_segment_1_3_xx * k0 + r_segment_1_3_xy * k1));
+    let s_flap_hinge_3_y = -((r_segment_1_3_yx * k0 + r_segment_1_3_yy * k1));
+    let sl_flap_hinge_3_z = o_segment_2_3_x * s_flap_hinge_3_y
+        - o_segment_2_3_y * s_flap_hinge_3_x;
+    let omega_segment_2_3_x = s_flap_hinge_3_x * beta_3_dot;
+    let omega_segment_2_3_y = s_flap_hinge_3_y * beta_3_dot;
+    let v_segment_2_3_z = sl_flap_hinge_3_z * beta_3_dot;
+    let alpha_segment_2_3_x = beta_3_dot * (-(omega_segment_1_3_z * s_flap_hinge_3_y));
+    let alpha_segment_2_3_y = beta_3_dot * omega_segment_1_3_z * s_flap_hinge_3_x;
+    let x18 = beta_3_dot
+        * (v_segment_1_3_x * s_flap_hinge_3_y - v_segment_1_3_y * s_flap_hinge_3_x);
+    // hub_mass_1: inertia, forces, energy
+    let x19 = v_azimuth_1_x * M_hub;
+    let x20 = v_azimuth_1_y * M_hub;
+    // segment_1_1: inertia, forces, energy
+    let x21 = o_hub_mass_1_x + (-(r_segment_1_1_xy * b));
+    let x22 = o_hub_mass_1_y + (-(r_segment_1_1_yy * b));
+    let h_segment_1_1_x = x21 * M_seg1;
+    let h_segment_1_1_y = x22 * M_seg1;
+    let x23 = v_segment_1_1_x * M_seg1 + (-(omega_segment_1_1_z * h_segment_1_1_y));
+    let x24 = v_segment_1_1_y * M_seg1 + omega_segment_1_1_z * h_segment_1_1_x;
+    // segment_1_2: inertia, forces, energy
+    let x25 = o_hub_mass_2_x + (-(r_segment_1_2_xy * b));
+    let x26 = o_hub_mass_2_y + (-(r_segment_1_2_yy * b));
+    let h_segment_1_2_x = M_seg1 * x25;
+    let h_segment_1_2_y = M_seg1 * x26;
+    let x27 = v_segment_1_2_x * M_seg1 + (-(omega_segment_1_2_z * h_segment_1_2_y));
+    let x28 = v_segment_1_2_y * M_seg1 + omega_segment_1_2_z * h_segment_1_2_x;
+    // segment_1_3: inertia, forces, energy
+    let x29 = o_hub_mass_3_x + (-(r_segment_1_3_xy * b));
+    let x30 = o_hub_mass_3_y + (-(r_segment_1_3_yy * b));
+    let h_segment_1_3_x = M_seg1 * x29;
+    let h_segment_1_3_y = M_seg1 * x30;
+    let x31 = v_segment_1_3_x * M_seg1 + (-(omega_segment_1_3_z * h_segment_1_3_y));
+    let x32 = v_segment_1_3_y * M_seg1 + omega_segment_1_3_z * h_segment_1_3_x;
+    // segment_2_1: inertia, forces, energy
+    let x33 = -((-(sin_beta_1)) * c);
+    let x34 = o_segment_2_1_x
+        + (-(cos_beta_1 * (r_segment_1_1_xy * k0 - r_segment_1_1_xx * k1) * c));
+    let x35 = o_segment_2_1_y
+        + (-(cos_beta_1 * (r_segment_1_1_yy * k0 - r_segment_1_1_yx * k1) * c));
+    let h_segment_2_1_x = x34 * M_seg2;
+    let h_segment_2_1_y = x35 * M_seg2;
+    let h_segment_2_1_z = x33 * M_seg2;
+    let x36 = x35 * h_segment_2_1_y;
+    let x37 = x33 * h_segment_2_1_z;
+    let j_segment_2_1_xx = x36 + x37;
+    let x38 = x34 * h_segment_2_1_x;
+    let j_segment_2_1_yy = x37 + x38;
+    let j_segment_2_1_zz = x36 + x38;
+    let j_segment_2_1_xy = -(x35 * h_segment_2_1_x);
+    let j_segment_2_1_xz = -(x33 * h_segment_2_1_x);
+    let j_segment_2_1_yz = -(x33 * h_segment_2_1_y);
+    let x39 = omega_segment_2_1_x * j_segment_2_1_xx
+        + omega_segment_2_1_y * j_segment_2_1_xy + omega_segment_1_1_z * j_segment_2_1_xz
+        + v_segment_2_1_z * h_segment_2_1_y - v_segment_1_1_y * h_segment_2_1_z;
+    let x40 = omega_segment_2_1_x * j_segment_2_1_xy
+        + omega_segment_2_1_y * j_segment_2_1_yy + omega_segment_1_1_z * j_segment_2_1_yz
+        + v_segment_1_1_x * h_segment_2_1_z - v_segment_2_1_z * h_segment_2_1_x;
+    let x41 = omega_segment_2_1_x * j_segment_2_1_xz
+        + omega_segment_2_1_y * j_segment_2_1_yz + omega_segment_1_1_z * j_segment_2_1_zz
+        + v_segment_1_1_y * h_segment_2_1_x - v_segment_1_1_x * h_segment_2_1_y;
+    let x42 = v_segment_1_1_x * M_seg2 + omega_segment_2_1_y * h_segment_2_1_z
+        - omega_segment_1_1_z * h_segment_2_1_y;
+    let x43 = v_segment_1_1_y * M_seg2 + omega_segment_1_1_z * h_segment_2_1_x
+        - omega_segment_2_1_x * h_segment_2_1_z;
+    let x44 = v_segment_2_1_z * M_seg2 + omega_segment_2_1_x * h_segment_2_1_y
+        - omega_segment_2_1_y * h_segment_2_1_x;
+    // segment_2_2: inertia, forces, energy
+    let x45 = -((-(sin_beta_2)) * c);
+    let x46 = o_segment_2_2_x
+        + (-(cos_beta_2 * (r_segment_1_2_xy * k0 - r_segment_1_2_xx * k1) * c));
+    let x47 = o_segment_2_2_y
+        + (-(cos_beta_2 * (r_segment_1_2_yy * k0 - r_segment_1_2_yx * k1) * c));
+    let h_segment_2_2_x = M_seg2 * x46;
+    let h_segment_2_2_y = M_seg2 * x47;
+    let h_segment_2_2_z = M_seg2 * x45;
+    let x48 = x47 * h_segment_2_2_y;
+    let x49 = x45 * h_segment_2_2_z;
+    let j_segment_2_2_xx = x48 + x49;
+    let x50 = x46 * h_segment_2_2_x;
+    let j_segment_2_2_yy = x49 + x50;
+    let j_segment_2_2_zz = x48 + x50;
+    let j_segment_2_2_xy = -(x47 * h_segment_2_2_x);
+    let j_segment_2_2_xz = -(x45 * h_segment_2_2_x);
+    let j_segment_2_2_yz = -(x45 * h_segment_2_2_y);
+    let x51 = omega_segment_2_2_x * j_segment_2_2_xx
+        + omega_segment_2_2_y * j_segment_2_2_xy + omega_segment_1_2_z * j_segment_2_2_xz
+        + v_segment_2_2_z * h_segment_2_2_y - v_segment_1_2_y * h_segment_2_2_z;
+    let x52 = omega_segment_2_2_x * j_segment_2_2_xy
+        + omega_segment_2_2_y * j_segment_2_2_yy + omega_segment_1_2_z * j_segment_2_2_yz
+        + v_segment_1_2_x * h_segment_2_2_z - v_segment_2_2_z * h_segment_2_2_x;
+    let x53 = omega_segment_2_2_x * j_segment_2_2_xz
+        + omega_segment_2_2_y * j_segment_2_2_yz + omega_segment_1_2_z * j_segment_2_2_zz
+        + v_segment_1_2_y * h_segment_2_2_x - v_segment_1_2_x * h_segment_2_2_y;
+    let x54 = v_segment_1_2_x * M_seg2 + omega_segment_2_2_y * h_segment_2_2_z
+        - omega_segment_1_2_z * h_segment_2_2_y;
+    let x55 = v_segment_1_2_y * M_seg2 + omega_segment_1_2_z * h_segment_2_2_x
+        - omega_segment_2_2_x * h_segment_2_2_z;
+    let x56 = v_segment_2_2_z * M_seg2 + omega_segment_2_2_x * h_segment_2_2_y
+        - omega_segment_2_2_y * h_segment_2_2_x;
+    // segment_2_3: inertia, forces, energy
+    let x57 = -((-(sin_beta_3)) * c);
+    let x58 = o_segment_2_3_x
+        + (-(cos_beta_3 * (r_segment_1_3_xy * k0 - r_segment_1_3_xx * k1) * c));
+    let x59 = o_segment_2_3_y
+        + (-(cos_beta_3 * (r_segment_1_3_yy * k0 - r_segment_1_3_yx * k1) * c));
+    let h_segment_2_3_x = M_seg2 * x58;
+    let h_segment_2_3_y = M_seg2 * x59;
+    let h_segment_2_3_z = M_seg2 * x57;
+    let x60 = x59 * h_segment_2_3_y;
+    let x61 = x57 * h_segment_2_3_z;
+    let j_segment_2_3_xx = x60 + x61;
+    let x62 = x58 * h_segment_2_3_x;
+    let j_segment_2_3_yy = x61 + x62;
+    let j_segment_2_3_zz = x60 + x62;
+    let j_segment_2_3_xy = -(x59 * h_segment_2_3_x);
+    let j_segment_2_3_xz = -(x57 * h_segment_2_3_x);
+    let j_segment_2_3_yz = -(x57 * h_segment_2_3_y);
+    let x63 = omega_segment_2_3_x * j_segment_2_3_xx
+        + omega_segment_2_3_y * j_segment_2_3_xy + omega_segment_1_3_z * j_segment_2_3_xz
+        + v_segment_2_3_z * h_segment_2_3_y - v_segment_1_3_y * h_segment_2_3_z;
+    let x64 = omega_segment_2_3_x * j_segment_2_3_xy
+        + omega_segment_2_3_y * j_segment_2_3_yy + omega_segment_1_3_z * j_segment_2_3_yz
+        + v_segment_1_3_x * h_segment_2_3_z - v_segment_2_3_z * h_segment_2_3_x;
+    let x65 = omega_segment_2_3_x * j_segment_2_3_xz
+        + omega_segment_2_3_y * j_segment_2_3_yz + omega_segment_1_3_z * j_segment_2_3_zz
+        + v_segment_1_3_y * h_segment_2_3_x - v_segment_1_3_x * h_segment_2_3_y;
+    let x66 = v_segment_1_3_x * M_seg2 + omega_segment_2_3_y * h_segment_2_3_z
+        - omega_segment_1_3_z * h_segment_2_3_y;
+    let x67 = v_segment_1_3_y * M_seg2 + omega_segment_1_3_z * h_segment_2_3_x
+        - omega_segment_2_3_x * h_segment_2_3_z;
+    let x68 = v_segment_2_3_z * M_seg2 + omega_segment_2_3_x * h_segment_2_3_y
+        - omega_segment_2_3_y * h_segment_2_3_x;
+    // flap_hinge_1: joint force and mass-matrix column
+    let x69 = s_flap_hinge_1_x * j_segment_2_1_xz + s_flap_hinge_1_y * j_segment_2_1_yz;
+    // flap_hinge_2: joint force and mass-matrix column
+    let x70 = s_flap_hinge_2_x * j_segment_2_2_xz + s_flap_hinge_2_y * j_segment_2_2_yz;
+    // flap_hinge_3: joint force and mass-matrix column
+    let x71 = s_flap_hinge_3_x * j_segment_2_3_xz + s_flap_hinge_3_y * j_segment_2_3_yz;
+    // flap_hinge_3 -> segment_2_3: articulated inertia and bias force
+    let x72 = s_flap_hinge_3_x * j_segment_2_3_xx + s_flap_hinge_3_y * j_segment_2_3_xy
+        + sl_flap_hinge_3_z * h_segment_2_3_y;
+    let x73 = s_flap_hinge_3_x * j_segment_2_3_xy + s_flap_hinge_3_y * j_segment_2_3_yy
+        - sl_flap_hinge_3_z * h_segment_2_3_x;
+    let x74 = s_flap_hinge_3_y * h_segment_2_3_z;
+    let x75 = -(s_flap_hinge_3_x * h_segment_2_3_z);
+    let x76 = s_flap_hinge_3_x * h_segment_2_3_y + sl_flap_hinge_3_z * M_seg2
+        - s_flap_hinge_3_y * h_segment_2_3_x;
+    let inv_d_flap_hinge_3 = 1.0
+        / (s_flap_hinge_3_x * x72 + s_flap_hinge_3_y * x73 + sl_flap_hinge_3_z * x76);
+    let u_flap_hinge_3 = Q_beta_3
+        - (s_flap_hinge_3_x
+            * (omega_segment_2_3_y * x65 - omega_segment_1_3_z * x64
+                + v_segment_1_3_y * x68 - v_segment_2_3_z * x67)
+            + s_flap_hinge_3_y
+                * (omega_segment_1_3_z * x63 - omega_segment_2_3_x * x65
+                    + v_segment_2_3_z * x66 - v_segment_1_3_x * x68)
+            + sl_flap_hinge_3_z
+                * (omega_segment_2_3_x * x67 - omega_segment_2_3_y * x66)) - beta_3 * kb
+        - beta_3_dot * cb;
+    let x77 = -(x71 * x76 * inv_d_flap_hinge_3);
+    let x78 = -(x74 * x75 * inv_d_flap_hinge_3);
+    let x79 = -(x74 * x76 * inv_d_flap_hinge_3);
+    let x80 = -(x75 * x76 * inv_d_flap_hinge_3);
+    let x81 = inv_d_flap_hinge_3 * u_flap_hinge_3;
+    let x82 = (-((h_segment_2_3_y + x71 * x74 * inv_d_flap_hinge_3))) - h_segment_1_3_y;
+    let x83 = h_segment_1_3_x + h_segment_2_3_x - x71 * x75 * inv_d_flap_hinge_3;
+    let x84 = M_seg1 + M_seg2 - inv_d_flap_hinge_3 * x74 * x74;
+    let x85 = M_seg1 + M_seg2 - inv_d_flap_hinge_3 * x75 * x75;
+    let x86 = (-(omega_segment_1_3_z * x32)) + x74 * x81 + omega_segment_2_3_y * x68
+        - omega_segment_1_3_z * x67
+        + alpha_segment_2_3_x * (-(x72 * x74 * inv_d_flap_hinge_3))
+        + alpha_segment_2_3_y * (h_segment_2_3_z - x73 * x74 * inv_d_flap_hinge_3)
+        + x18 * x79;
+    let x87 = omega_segment_1_3_z * x31 + x75 * x81 + omega_segment_1_3_z * x66
+        - omega_segment_2_3_x * x68
+        + alpha_segment_2_3_x * (-((h_segment_2_3_z + x72 * x75 * inv_d_flap_hinge_3)))
+        + alpha_segment_2_3_y * (-(x73 * x75 * inv_d_flap_hinge_3)) + x18 * x80;
+    // flap_hinge_2 -> segment_2_2: articulated inertia and bias force
+    let x88 = s_flap_hinge_2_x * j_segment_2_2_xx + s_flap_hinge_2_y * j_segment_2_2_xy
+        + sl_flap_hinge_2_z * h_segment_2_2_y;
+    let x89 = s_flap_hinge_2_x * j_segment_2_2_xy + s_flap_hinge_2_y * j_segment_2_2_yy
+        - sl_flap_hinge_2_z * h_segment_2_2_x;
+    let x90 = s_flap_hinge_2_y * h_segment_2_2_z;
+    let x91 = -(s_flap_hinge_2_x * h_segment_2_2_z);
+    let x92 = s_flap_hinge_2_x * h_segment_2_2_y + sl_flap_hinge_2_z * M_seg2
+        - s_flap_hinge_2_y * h_segment_2_2_x;
+    let inv_d_flap_hinge_2 = 1.0
+        / (s_flap_hinge_2_x * x88 + s_flap_hinge_2_y * x89 + sl_flap_hinge_2_z * x92);
+    let u_flap_hinge_2 = Q_beta_2
+        - (s_flap_hinge_2_x
+            * (omega_segment_2_2_y * x53 - omega_segment_1_2_z * x52
+                + v_segment_1_2_y * x56 - v_segment_2_2_z * x55)
+            + s_flap_hinge_2_y
+                * (omega_segment_1_2_z * x51 - omega_segment_2_2_x * x53
+                    + v_segment_2_2_z * x54 - v_segment_1_2_x * x56)
+            + sl_flap_hinge_2_z
+                * (omega_segment_2_2_x * x55 - omega_segment_2_2_y * x54)) - beta_2 * kb
+        - beta_2_dot * cb;
+    let x93 = -(x70 * x92 * inv_d_flap_hinge_2);
+    let x94 = -(x90 * x91 * inv_d_flap_hinge_2);
+    let x95 = -(x90 * x92 * inv_d_flap_hinge_2);
+    let x96 = -(x91 * x92 * inv_d_flap_hinge_2);
+    let x97 = inv_d_flap_hinge_2 * u_flap_hinge_2;
+    let x98 = (-((h_segment_2_2_y + x70 * x90 * inv_d_flap_hinge_2))) - h_segment_1_2_y;
+    let x99 = h_segment_1_2_x + h_segment_2_2_x - x70 * x91 * inv_d_flap_hinge_2;
+    let x100 = M_seg1 + M_seg2 - inv_d_flap_hinge_2 * x90 * x90;
+    let x101 = M_seg1 + M_seg2 - inv_d_flap_hinge_2 * x91 * x91;
+    let x102 = (-(omega_segment_1_2_z * x28)) + x90 * x97 + omega_segment_2_2_y * x56
+        - omega_segment_1_2_z * x55
+        + alpha_segment_2_2_x * (-(x88 * x90 * inv_d_flap_hinge_2))
+        + alpha_segment_2_2_y * (h_segment_2_2_z - x89 * x90 * inv_d_flap_hinge_2)
+        + x17 * x95;
+    let x103 = omega_segment_1_2_z * x27 + x91 * x97 + omega_segment_1_2_z * x54
+        - omega_segment_2_2_x * x56
+        + alpha_segment_2_2_x * (-((h_segment_2_2_z + x88 * x91 * inv_d_flap_hinge_2)))
+        + alpha_segment_2_2_y * (-(x89 * x91 * inv_d_flap_hinge_2)) + x17 * x96;
+    // flap_hinge_1 -> segment_2_1: articulated inertia and bias force
+    let x104 = s_flap_hinge_1_x * j_segment_2_1_xx + s_flap_hinge_1_y * j_segment_2_1_xy
+        + sl_flap_hinge_1_z * h_segment_2_1_y;
+    let x105 = s_flap_hinge_1_x * j_segment_2_1_xy + s_flap_hinge_1_y * j_segment_2_1_yy
+        - sl_flap_hinge_1_z * h_segment_2_1_x;
+    let x106 = s_flap_hinge_1_y * h_segment_2_1_z;
+    let x107 = -(s_flap_hinge_1_x * h_segment_2_1_z);
+    let x108 = s_flap_hinge_1_x * h_segment_2_1_y + sl_flap_hinge_1_z * M_seg2
+        - s_flap_hinge_1_y * h_segment_2_1_x;
+    let inv_d_flap_hinge_1 = 1.0
+        / (s_flap_hinge_1_x * x104 + s_flap_hinge_1_y * x105 + sl_flap_hinge_1_z * x108);
+    let u_flap_hinge_1 = Q_beta_1
+        - (s_flap_hinge_1_x
+            * (omega_segment_2_1_y * x41 - omega_segment_1_1_z * x40
+                + v_segment_1_1_y * x44 - v_segment_2_1_z * x43)
+            + s_flap_hinge_1_y
+                * (omega_segment_1_1_z * x39 - omega_segment_2_1_x * x41
+                    + v_segment_2_1_z * x42 - v_segment_1_1_x * x44)
+            + sl_flap_hinge_1_z
+                * (omega_segment_2_1_x * x43 - omega_segment_2_1_y * x42)) - beta_1 * kb
+        - beta_1_dot * cb;
+    let x109 = -(x69 * x108 * inv_d_flap_hinge_1);
+    let x110 = -(x106 * x107 * inv_d_flap_hinge_1);
+    let x111 = -(x106 * x108 * inv_d_flap_hinge_1);
+    let x112 = -(x107 * x108 * inv_d_flap_hinge_1);
+    let x113 = inv_d_flap_hinge_1 * u_flap_hinge_1;
+    let x114 = (-((h_segment_2_1_y + x69 * x106 * inv_d_flap_hinge_1)))
+        - h_segment_1_1_y;
+    let x115 = h_segment_1_1_x + h_segment_2_1_x - x69 * x107 * inv_d_flap_hinge_1;
+    let x116 = M_seg1 + M_seg2 - inv_d_flap_hinge_1 * x106 * x106;
+    let x117 = M_seg1 + M_seg2 - inv_d_flap_hinge_1 * x107 * x107;
+    let x118 = (-(omega_segment_1_1_z * x24)) + x106 * x113 + omega_segment_2_1_y * x44
+        - omega_segment_1_1_z * x43
+        + alpha_segment_2_1_x * (-(x104 * x106 * inv_d_flap_hinge_1))
+        + alpha_segment_2_1_y * (h_segment_2_1_z - x105 * x106 * inv_d_flap_hinge_1)
+        + x16 * x111;
+    let x119 = omega_segment_1_1_z * x23 + x107 * x113 + omega_segment_1_1_z * x42
+        - omega_segment_2_1_x * x44
+        + alpha_segment_2_1_x * (-((h_segment_2_1_z + x104 * x107 * inv_d_flap_hinge_1)))
+        + alpha_segment_2_1_y * (-(x105 * x107 * inv_d_flap_hinge_1)) + x16 * x112;
+    // lag_hinge_3 -> segment_1_3: articulated inertia and bias force
+    let x120 = x82 + o_hub_mass_3_y * x84 - o_hub_mass_3_x * x78;
+    let x121 = x83 + o_hub_mass_3_y * x78 - o_hub_mass_3_x * x85;
+    let x122 = x77 + o_hub_mass_3_y * x79 - o_hub_mass_3_x * x80;
+    let inv_d_lag_hinge_3 = 1.0
+        / (x29 * h_segment_1_3_x + x30 * h_segment_1_3_y + j_segment_2_3_zz
+            - inv_d_flap_hinge_3 * x71 * x71 + o_hub_mass_3_y * x82
+            - o_hub_mass_3_x * x83 + o_hub_mass_3_y * x120 - o_hub_mass_3_x * x121);
+    let u_lag_hinge_3 = Q_zeta_3
+        - (v_segment_1_3_x * x32 - v_segment_1_3_y * x31 + x71 * x81
+            + omega_segment_2_3_x * x64 - omega_segment_2_3_y * x63
+            + v_segment_1_3_x * x67 - v_segment_1_3_y * x66
+            + alpha_segment_2_3_x * (j_segment_2_3_xz - x71 * x72 * inv_d_flap_hinge_3)
+            + alpha_segment_2_3_y * (j_segment_2_3_yz - x71 * x73 * inv_d_flap_hinge_3)
+            + x18 * x77 + o_hub_mass_3_y * x86 - o_hub_mass_3_x * x87) - zeta_3 * kz
+        - zeta_3_dot * k10;
+    let x123 = x84 - inv_d_lag_hinge_3 * x120 * x120;
+    let x124 = x78 - x120 * x121 * inv_d_lag_hinge_3;
+    let x125 = x85 - inv_d_lag_hinge_3 * x121 * x121;
+    let x126 = inv_d_lag_hinge_3 * u_lag_hinge_3;
+    let x127 = M_hub + x123;
+    let x128 = M_hub + x125;
+    // lag_hinge_2 -> segment_1_2: articulated inertia and bias force
+    let x129 = x98 + o_hub_mass_2_y * x100 - o_hub_mass_2_x * x94;
+    let x130 = x99 + o_hub_mass_2_y * x94 - o_hub_mass_2_x * x101;
+    let x131 = x93 + o_hub_mass_2_y * x95 - o_hub_mass_2_x * x96;
+    let inv_d_lag_hinge_2 = 1.0
+        / (x25 * h_segment_1_2_x + x26 * h_segment_1_2_y + j_segment_2_2_zz
+            - inv_d_flap_hinge_2 * x70 * x70 + o_hub_mass_2_y * x98
+            - o_hub_mass_2_x * x99 + o_hub_mass_2_y * x129 - o_hub_mass_2_x * x130);
+    let u_lag_hinge_2 = Q_zeta_2
+        - (v_segment_1_2_x * x28 - v_segment_1_2_y * x27 + x70 * x97
+            + omega_segment_2_2_x * x52 - omega_segment_2_2_y * x51
+            + v_segment_1_2_x * x55 - v_segment_1_2_y * x54
+            + alpha_segment_2_2_x * (j_segment_2_2_xz - x70 * x88 * inv_d_flap_hinge_2)
+            + alpha_segment_2_2_y * (j_segment_2_2_yz - x70 * x89 * inv_d_flap_hinge_2)
+            + x17 * x93 + o_hub_mass_2_y * x102 - o_hub_mass_2_x * x103) - zeta_2 * kz
+        - zeta_2_dot * k11;
+    let x132 = x100 - inv_d_lag_hinge_2 * x129 * x129;
+    let x133 = x94 - x129 * x130 * inv_d_lag_hinge_2;
+    let x134 = x101 - inv_d_lag_hinge_2 * x130 * x130;
+    let x135 = inv_d_lag_hinge_2 * u_lag_hinge_2;
+    let x136 = M_hub + x132;
+    let x137 = M_hub + x134;
+    // lag_hinge_1 -> segment_1_1: articulated inertia and bias force
+    let x138 = x114 + o_hub_mass_1_y * x116 - o_hub_mass_1_x * x110;
+    let x139 = x115 + o_hub_mass_1_y * x110 - o_hub_mass_1_x * x117;
+    let x140 = x109 + o_hub_mass_1_y * x111 - o_hub_mass_1_x * x112;
+    let inv_d_lag_hinge_1 = 1.0
+        / (x21 * h_segment_1_1_x + x22 * h_segment_1_1_y + j_segment_2_1_zz
+            - inv_d_flap_hinge_1 * x69 * x69 + o_hub_mass_1_y * x114
+            - o_hub_mass_1_x * x115 + o_hub_mass_1_y * x138 - o_hub_mass_1_x * x139);
+    let u_lag_hinge_1 = Q_zeta_1
+        - (v_segment_1_1_x * x24 - v_segment_1_1_y * x23 + x69 * x113
+            + omega_segment_2_1_x * x40 - omega_segment_2_1_y * x39
+            + v_segment_1_1_x * x43 - v_segment_1_1_y * x42
+            + alpha_segment_2_1_x * (j_segment_2_1_xz - x69 * x104 * inv_d_flap_hinge_1)
+            + alpha_segment_2_1_y * (j_segment_2_1_yz - x69 * x105 * inv_d_flap_hinge_1)
+            + x16 * x109 + o_hub_mass_1_y * x118 - o_hub_mass_1_x * x119) - zeta_1 * kz
+        - zeta_1_dot * k12;
+    let x141 = x116 - inv_d_lag_hinge_1 * x138 * x138;
+    let x142 = x110 - x138 * x139 * inv_d_lag_hinge_1;
+    let x143 = x117 - inv_d_lag_hinge_1 * x139 * x139;
+    let x144 = inv_d_lag_hinge_1 * u_lag_hinge_1;
+    let x145 = M_hub + x141;
+    let x146 = M_hub + x143;
+    // spin_1 -> azimuth_1: articulated inertia and bias force
+    let x147 = x142 + x124 + x133;
+    let x148 = x112 - x139 * x140 * inv_d_lag_hinge_1 + x80
+        - x121 * x122 * inv_d_lag_hinge_3 + x96 - x130 * x131 * inv_d_lag_hinge_2;
+    // gear_y -> hub: articulated inertia and bias force
+    let inv_d_gear_y = 1.0 / (x146 + x137 + x128 + m_h);
+    let u_gear_y = Q_y_h
+        - (Omega * (x19 + (-(Omega * o_hub_mass_3_y * M_hub))) + x121 * x126 + x87
+            + x14 * x124 + x15 * x125 + a_azimuth_1_x * x124 + a_azimuth_1_y * x128
+            + Omega * (x19 + (-(Omega * o_hub_mass_2_y * M_hub))) + x130 * x135 + x103
+            + x10 * x133 + x11 * x134 + a_azimuth_1_x * x133 + a_azimuth_1_y * x137
+            + Omega * (x19 + (-(Omega * o_hub_mass_1_y * M_hub))) + x139 * x144 + x119
+            + x6 * x142 + x7 * x143 + a_azimuth_1_x * x142 + a_azimuth_1_y * x146)
+        - y_h * k_h - y_h_dot * c_h;
+    // gear_x -> carriage: acceleration
+    let qdd_gear_x = (1.0 / (x145 + x136 + x127 + m_h - inv_d_gear_y * x147 * x147))
         * (Q_x_h
-            - ((-(Omega * (x84 + Omega * x15 * M_hub))) + x223 * x231 + x185 + x48 * x228
-                + x49 * x229 + x5 * x232 + x6 * x229
-                + (-(Omega * (x84 + Omega * x13 * M_hub))) + x234 * x242 + x203
-                + x37 * x239 + x38 * x240 + x5 * x243 + x6 * x240
-                + (-(Omega * (x84 + Omega * x11 * M_hub))) + x245 * x253 + x221
-                + x26 * x250 + x27 * x251 + x5 * x254 + x6 * x251 + x256 * x258 * x259)
-            - x_h * k_h - x_h_dot * c_h
+            - ((-(Omega * (x20 + Omega * o_hub_mass_3_x * M_hub))) + x120 * x126 + x86
+                + x14 * x123 + x15 * x124 + a_azimuth_1_x * x127 + a_azimuth_1_y * x124
+                + (-(Omega * (x20 + Omega * o_hub_mass_2_x * M_hub))) + x129 * x135
+                + x102 + x10 * x132 + x11 * x133 + a_azimuth_1_x * x136
+                + a_azimuth_1_y * x133
+                + (-(Omega * (x20 + Omega * o_hub_mass_1_x * M_hub))) + x138 * x144
+                + x118 + x6 * x141 + x7 * x142 + a_azimuth_1_x * x145
+                + a_azimuth_1_y * x142 + x147 * inv_d_gear_y * u_gear_y) - x_h * k_h
+            - x_h_dot * c_h
             - g
-                * (x214 - x245 * x247 * x248 + x178 - x223 * x225 * x226 + x196
-                    - x234 * x236 * x237 - x256 * x257 * x258));
-    let x261 = x258 * (x259 - (x256 * x260 + g * x257));
-    let x262 = x5 + x260;
-    let x263 = x6 + x261;
-    let x264 = x26 + x262;
-    let x265 = x27 + x263;
-    let x266 = x248 * (x249 - (x245 * x264 + x246 * x265 + g * x247));
-    let x267 = x37 + x262;
-    let x268 = x38 + x263;
-    let x269 = x237 * (x238 - (x234 * x267 + x235 * x268 + g * x236));
-    let x270 = x48 + x262;
-    let x271 = x49 + x263;
-    let x272 = x226 * (x227 - (x223 * x270 + x224 * x271 + g * x225));
+                * (x111 - x138 * x140 * inv_d_lag_hinge_1 + x79
+                    - x120 * x122 * inv_d_lag_hinge_3 + x95
+                    - x129 * x131 * inv_d_lag_hinge_2 - x147 * x148 * inv_d_gear_y));
+    // gear_y -> hub: acceleration
+    let qdd_gear_y = inv_d_gear_y * (u_gear_y - (x147 * qdd_gear_x + g * x148));
+    // spin_1 -> azimuth_1: acceleration
+    let x149 = a_azimuth_1_x + qdd_gear_x;
+    let x150 = a_azimuth_1_y + qdd_gear_y;
+    // lag_hinge_1 -> segment_1_1: acceleration
+    let x151 = x6 + x149;
+    let x152 = x7 + x150;
+    let qdd_lag_hinge_1 = inv_d_lag_hinge_1
+        * (u_lag_hinge_1 - (x138 * x151 + x139 * x152 + g * x140));
+    // lag_hinge_2 -> segment_1_2: acceleration
+    let x153 = x10 + x149;
+    let x154 = x11 + x150;
+    let qdd_lag_hinge_2 = inv_d_lag_hinge_2
+        * (u_lag_hinge_2 - (x129 * x153 + x130 * x154 + g * x131));
+    // lag_hinge_3 -> segment_1_3: acceleration
+    let x155 = x14 + x149;
+    let x156 = x15 + x150;
+    let qdd_lag_hinge_3 = inv_d_lag_hinge_3
+        * (u_lag_hinge_3 - (x120 * x155 + x121 * x156 + g * x122));
     SVector::from([
-        x260,
-        x261,
-        x266,
-        x210
-            * (x211
-                - (x58 * x205 + x59 * x206 + x166 * x266 + x207 * (x264 + x12 * x266)
-                    + x208 * (x265 + (-(x11 * x266))) + (x60 + g) * x209)),
-        x269,
-        x192
-            * (x193
-                - (x69 * x187 + x70 * x188 + x167 * x269 + x189 * (x267 + x14 * x269)
-                    + x190 * (x268 + (-(x13 * x269))) + (g + x71) * x191)),
-        x272,
-        x174
-            * (x175
-                - (x80 * x169 + x81 * x170 + x168 * x272 + x171 * (x270 + x16 * x272)
-                    + x172 * (x271 + (-(x15 * x272))) + (g + x82) * x173)),
+        qdd_gear_x,
+        qdd_gear_y,
+        qdd_lag_hinge_1,
+        inv_d_flap_hinge_1
+            * (u_flap_hinge_1
+                - (alpha_segment_2_1_x * x104 + alpha_segment_2_1_y * x105
+                    + x69 * qdd_lag_hinge_1
+                    + x106 * (x151 + o_hub_mass_1_y * qdd_lag_hinge_1)
+                    + x107 * (x152 + (-(o_hub_mass_1_x * qdd_lag_hinge_1)))
+                    + (x16 + g) * x108)),
+        qdd_lag_hinge_2,
+        inv_d_flap_hinge_2
+            * (u_flap_hinge_2
+                - (alpha_segment_2_2_x * x88 + alpha_segment_2_2_y * x89
+                    + x70 * qdd_lag_hinge_2
+                    + x90 * (x153 + o_hub_mass_2_y * qdd_lag_hinge_2)
+                    + x91 * (x154 + (-(o_hub_mass_2_x * qdd_lag_hinge_2)))
+                    + (g + x17) * x92)),
+        qdd_lag_hinge_3,
+        inv_d_flap_hinge_3
+            * (u_flap_hinge_3
+                - (alpha_segment_2_3_x * x72 + alpha_segment_2_3_y * x73
+                    + x71 * qdd_lag_hinge_3
+                    + x74 * (x155 + o_hub_mass_3_y * qdd_lag_hinge_3)
+                    + x75 * (x156 + (-(o_hub_mass_3_x * qdd_lag_hinge_3)))
+                    + (g + x18) * x76)),
     ])
 }
 /// The `paper_rotor_lag_flap` model with its parameters (and their precomputed [`Constants`]).

@@ -243,7 +243,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(2),
         inflow: None,
     },
-    fingerprint: "fnv1a64:6fac3ff0d317c2da",
+    fingerprint: "fnv1a64:ec7bd0f3491c2307",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -717,282 +717,398 @@ pub fn mass_matrix_and_forces_with(
     let k7 = constants_.k7;
     let k9 = constants_.k9;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x1 = -(sin_beta_1);
-    let x2 = -(a * beta_1_dot);
+    // hinge_1 -> link_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_1_zy = -(sin_beta_1);
+    let v_link_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x3 = cos_beta_1 * cos_beta_2;
-    let x4 = x3 - sin_beta_1 * sin_beta_2;
-    let x5 = cos_beta_1 * sin_beta_2;
-    let x6 = x5 + sin_beta_1 * cos_beta_2;
-    let x7 = x1 * cos_beta_2 - x5;
-    let x8 = x3 + x1 * sin_beta_2;
-    let x9 = -(0.125 * x1 * L);
-    let x10 = (-(0.125 * cos_beta_1 * L)) + k0;
-    let x11 = -(x9 * beta_2_dot);
-    let x12 = -((beta_1_dot + beta_2_dot));
-    let x13 = x2 + x10 * beta_2_dot;
-    let x14 = beta_2_dot * (beta_1_dot * x10 - x2);
-    let x15 = beta_2_dot * beta_1_dot * x9 + g;
+    let x1 = cos_beta_1 * cos_beta_2;
+    // hinge_2 -> link_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_2_yy = x1 - sin_beta_1 * sin_beta_2;
+    let x2 = cos_beta_1 * sin_beta_2;
+    let r_link_2_yz = x2 + sin_beta_1 * cos_beta_2;
+    let r_link_2_zy = r_link_1_zy * cos_beta_2 - x2;
+    let r_link_2_zz = x1 + r_link_1_zy * sin_beta_2;
+    let o_link_2_z = -(0.125 * r_link_1_zy * L);
+    let o_link_2_y = (-(0.125 * cos_beta_1 * L)) + k0;
+    let v_link_2_y = -(o_link_2_z * beta_2_dot);
+    let omega_link_2_x = -((beta_1_dot + beta_2_dot));
+    let v_link_2_z = v_link_1_z + o_link_2_y * beta_2_dot;
+    let a_link_2_y = beta_2_dot * (beta_1_dot * o_link_2_y - v_link_1_z);
+    let a_link_2_z = beta_2_dot * beta_1_dot * o_link_2_z + g;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x16 = x4 * cos_beta_3 - x6 * sin_beta_3;
-    let x17 = x4 * sin_beta_3 + x6 * cos_beta_3;
-    let x18 = x7 * cos_beta_3 - x8 * sin_beta_3;
-    let x19 = x7 * sin_beta_3 + x8 * cos_beta_3;
-    let x20 = x10 + (-(0.125 * x4 * L));
-    let x21 = x9 + (-(0.125 * x7 * L));
-    let x22 = x12 - beta_3_dot;
-    let x23 = x11 + (-(x21 * beta_3_dot));
-    let x24 = x13 + x20 * beta_3_dot;
-    let x25 = x14 + beta_3_dot * ((-(x12 * x20)) - x13);
-    let x26 = x15 + beta_3_dot * (x11 + (-(x12 * x21)));
+    // hinge_3 -> link_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_3_yy = r_link_2_yy * cos_beta_3 - r_link_2_yz * sin_beta_3;
+    let r_link_3_yz = r_link_2_yy * sin_beta_3 + r_link_2_yz * cos_beta_3;
+    let r_link_3_zy = r_link_2_zy * cos_beta_3 - r_link_2_zz * sin_beta_3;
+    let r_link_3_zz = r_link_2_zy * sin_beta_3 + r_link_2_zz * cos_beta_3;
+    let o_link_3_y = o_link_2_y + (-(0.125 * r_link_2_yy * L));
+    let o_link_3_z = o_link_2_z + (-(0.125 * r_link_2_zy * L));
+    let omega_link_3_x = omega_link_2_x - beta_3_dot;
+    let v_link_3_y = v_link_2_y + (-(o_link_3_z * beta_3_dot));
+    let v_link_3_z = v_link_2_z + o_link_3_y * beta_3_dot;
+    let a_link_3_y = a_link_2_y
+        + beta_3_dot * ((-(omega_link_2_x * o_link_3_y)) - v_link_2_z);
+    let a_link_3_z = a_link_2_z
+        + beta_3_dot * (v_link_2_y + (-(omega_link_2_x * o_link_3_z)));
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
-    let x27 = x16 * cos_beta_4 - x17 * sin_beta_4;
-    let x28 = x16 * sin_beta_4 + x17 * cos_beta_4;
-    let x29 = x18 * cos_beta_4 - x19 * sin_beta_4;
-    let x30 = x18 * sin_beta_4 + x19 * cos_beta_4;
-    let x31 = x20 + (-(0.125 * L * x16));
-    let x32 = x21 + (-(0.125 * L * x18));
-    let x33 = x22 - beta_4_dot;
-    let x34 = x23 + (-(x32 * beta_4_dot));
-    let x35 = x24 + x31 * beta_4_dot;
-    let x36 = x25 + beta_4_dot * ((-(x22 * x31)) - x24);
-    let x37 = x26 + beta_4_dot * (x23 + (-(x22 * x32)));
+    // hinge_4 -> link_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_4_yy = r_link_3_yy * cos_beta_4 - r_link_3_yz * sin_beta_4;
+    let r_link_4_yz = r_link_3_yy * sin_beta_4 + r_link_3_yz * cos_beta_4;
+    let r_link_4_zy = r_link_3_zy * cos_beta_4 - r_link_3_zz * sin_beta_4;
+    let r_link_4_zz = r_link_3_zy * sin_beta_4 + r_link_3_zz * cos_beta_4;
+    let o_link_4_y = o_link_3_y + (-(0.125 * L * r_link_3_yy));
+    let o_link_4_z = o_link_3_z + (-(0.125 * L * r_link_3_zy));
+    let omega_link_4_x = omega_link_3_x - beta_4_dot;
+    let v_link_4_y = v_link_3_y + (-(o_link_4_z * beta_4_dot));
+    let v_link_4_z = v_link_3_z + o_link_4_y * beta_4_dot;
+    let a_link_4_y = a_link_3_y
+        + beta_4_dot * ((-(omega_link_3_x * o_link_4_y)) - v_link_3_z);
+    let a_link_4_z = a_link_3_z
+        + beta_4_dot * (v_link_3_y + (-(omega_link_3_x * o_link_4_z)));
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
-    let x38 = x27 * cos_beta_5 - x28 * sin_beta_5;
-    let x39 = x27 * sin_beta_5 + x28 * cos_beta_5;
-    let x40 = x29 * cos_beta_5 - x30 * sin_beta_5;
-    let x41 = x29 * sin_beta_5 + x30 * cos_beta_5;
-    let x42 = x31 + (-(0.125 * L * x27));
-    let x43 = x32 + (-(0.125 * L * x29));
-    let x44 = x33 - beta_5_dot;
-    let x45 = x34 + (-(x43 * beta_5_dot));
-    let x46 = x35 + x42 * beta_5_dot;
-    let x47 = x36 + beta_5_dot * ((-(x33 * x42)) - x35);
-    let x48 = x37 + beta_5_dot * (x34 + (-(x33 * x43)));
+    // hinge_5 -> link_5: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_5_yy = r_link_4_yy * cos_beta_5 - r_link_4_yz * sin_beta_5;
+    let r_link_5_yz = r_link_4_yy * sin_beta_5 + r_link_4_yz * cos_beta_5;
+    let r_link_5_zy = r_link_4_zy * cos_beta_5 - r_link_4_zz * sin_beta_5;
+    let r_link_5_zz = r_link_4_zy * sin_beta_5 + r_link_4_zz * cos_beta_5;
+    let o_link_5_y = o_link_4_y + (-(0.125 * L * r_link_4_yy));
+    let o_link_5_z = o_link_4_z + (-(0.125 * L * r_link_4_zy));
+    let omega_link_5_x = omega_link_4_x - beta_5_dot;
+    let v_link_5_y = v_link_4_y + (-(o_link_5_z * beta_5_dot));
+    let v_link_5_z = v_link_4_z + o_link_5_y * beta_5_dot;
+    let a_link_5_y = a_link_4_y
+        + beta_5_dot * ((-(omega_link_4_x * o_link_5_y)) - v_link_4_z);
+    let a_link_5_z = a_link_4_z
+        + beta_5_dot * (v_link_4_y + (-(omega_link_4_x * o_link_5_z)));
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
-    let x49 = x38 * cos_beta_6 - x39 * sin_beta_6;
-    let x50 = x38 * sin_beta_6 + x39 * cos_beta_6;
-    let x51 = x40 * cos_beta_6 - x41 * sin_beta_6;
-    let x52 = x40 * sin_beta_6 + x41 * cos_beta_6;
-    let x53 = x42 + (-(0.125 * L * x38));
-    let x54 = x43 + (-(0.125 * L * x40));
-    let x55 = x44 - beta_6_dot;
-    let x56 = x45 + (-(x54 * beta_6_dot));
-    let x57 = x46 + x53 * beta_6_dot;
-    let x58 = x47 + beta_6_dot * ((-(x44 * x53)) - x46);
-    let x59 = x48 + beta_6_dot * (x45 + (-(x44 * x54)));
+    // hinge_6 -> link_6: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_6_yy = r_link_5_yy * cos_beta_6 - r_link_5_yz * sin_beta_6;
+    let r_link_6_yz = r_link_5_yy * sin_beta_6 + r_link_5_yz * cos_beta_6;
+    let r_link_6_zy = r_link_5_zy * cos_beta_6 - r_link_5_zz * sin_beta_6;
+    let r_link_6_zz = r_link_5_zy * sin_beta_6 + r_link_5_zz * cos_beta_6;
+    let o_link_6_y = o_link_5_y + (-(0.125 * L * r_link_5_yy));
+    let o_link_6_z = o_link_5_z + (-(0.125 * L * r_link_5_zy));
+    let omega_link_6_x = omega_link_5_x - beta_6_dot;
+    let v_link_6_y = v_link_5_y + (-(o_link_6_z * beta_6_dot));
+    let v_link_6_z = v_link_5_z + o_link_6_y * beta_6_dot;
+    let a_link_6_y = a_link_5_y
+        + beta_6_dot * ((-(omega_link_5_x * o_link_6_y)) - v_link_5_z);
+    let a_link_6_z = a_link_5_z
+        + beta_6_dot * (v_link_5_y + (-(omega_link_5_x * o_link_6_z)));
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
-    let x60 = x49 * cos_beta_7 - x50 * sin_beta_7;
-    let x61 = x51 * cos_beta_7 - x52 * sin_beta_7;
-    let x62 = x53 + (-(0.125 * L * x49));
-    let x63 = x54 + (-(0.125 * L * x51));
-    let x64 = x55 - beta_7_dot;
-    let x65 = x56 + (-(x63 * beta_7_dot));
-    let x66 = x57 + x62 * beta_7_dot;
-    let x67 = x58 + beta_7_dot * ((-(x55 * x62)) - x57);
-    let x68 = x59 + beta_7_dot * (x56 + (-(x55 * x63)));
+    // hinge_7 -> link_7: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_7_yy = r_link_6_yy * cos_beta_7 - r_link_6_yz * sin_beta_7;
+    let r_link_7_zy = r_link_6_zy * cos_beta_7 - r_link_6_zz * sin_beta_7;
+    let o_link_7_y = o_link_6_y + (-(0.125 * L * r_link_6_yy));
+    let o_link_7_z = o_link_6_z + (-(0.125 * L * r_link_6_zy));
+    let omega_link_7_x = omega_link_6_x - beta_7_dot;
+    let v_link_7_y = v_link_6_y + (-(o_link_7_z * beta_7_dot));
+    let v_link_7_z = v_link_6_z + o_link_7_y * beta_7_dot;
+    let a_link_7_y = a_link_6_y
+        + beta_7_dot * ((-(omega_link_6_x * o_link_7_y)) - v_link_6_z);
+    let a_link_7_z = a_link_6_z
+        + beta_7_dot * (v_link_6_y + (-(omega_link_6_x * o_link_7_z)));
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
-    let x69 = x62 + (-(0.125 * L * x60));
-    let x70 = x63 + (-(0.125 * L * x61));
-    let x71 = x64 - beta_8_dot;
-    let x72 = x65 + (-(x70 * beta_8_dot));
-    let x73 = x66 + x69 * beta_8_dot;
-    let x74 = x67 + beta_8_dot * ((-(x64 * x69)) - x66);
-    let x75 = x68 + beta_8_dot * (x65 + (-(x64 * x70)));
-    let x76 = -(x1 * r_beta_1);
-    let x77 = k0 + (-(cos_beta_1 * r_beta_1));
-    let x78 = x77 * m_beta_1;
-    let x79 = x76 * m_beta_1;
-    let x80 = beta_1_dot * x79;
-    let x81 = x10 + (-(x4 * r_beta_2));
-    let x82 = x9 + (-(x7 * r_beta_2));
-    let x83 = x81 * m_beta_2;
-    let x84 = x82 * m_beta_2;
-    let x85 = x11 * m_beta_2 + (-(x12 * x84));
-    let x86 = x13 * m_beta_2 + x12 * x83;
-    let x87 = x20 + (-(x16 * r_beta_3));
-    let x88 = x21 + (-(x18 * r_beta_3));
-    let x89 = x87 * m_beta_3;
-    let x90 = x88 * m_beta_3;
-    let x91 = x23 * m_beta_3 + (-(x22 * x90));
-    let x92 = x24 * m_beta_3 + x22 * x89;
-    let x93 = x31 + (-(x27 * r_beta_4));
-    let x94 = x32 + (-(x29 * r_beta_4));
-    let x95 = x93 * m_beta_4;
-    let x96 = x94 * m_beta_4;
-    let x97 = x34 * m_beta_4 + (-(x33 * x96));
-    let x98 = x35 * m_beta_4 + x33 * x95;
-    let x99 = x42 + (-(x38 * r_beta_5));
-    let x100 = x43 + (-(x40 * r_beta_5));
-    let x101 = x99 * m_beta_5;
-    let x102 = x100 * m_beta_5;
-    let x103 = x45 * m_beta_5 + (-(x44 * x102));
-    let x104 = x46 * m_beta_5 + x44 * x101;
-    let x105 = x53 + (-(x49 * r_beta_6));
-    let x106 = x54 + (-(x51 * r_beta_6));
-    let x107 = x105 * m_beta_6;
-    let x108 = x106 * m_beta_6;
-    let x109 = x56 * m_beta_6 + (-(x55 * x108));
-    let x110 = x57 * m_beta_6 + x55 * x107;
-    let x111 = x62 + (-(x60 * r_beta_7));
-    let x112 = x63 + (-(x61 * r_beta_7));
-    let x113 = x111 * m_beta_7;
-    let x114 = x112 * m_beta_7;
-    let x115 = x65 * m_beta_7 + (-(x64 * x114));
-    let x116 = x66 * m_beta_7 + x64 * x113;
-    let x117 = x69
-        + (-((x60 * cos_beta_8 - (x49 * sin_beta_7 + x50 * cos_beta_7) * sin_beta_8)
+    // hinge_8 -> link_8: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_link_8_y = o_link_7_y + (-(0.125 * L * r_link_7_yy));
+    let o_link_8_z = o_link_7_z + (-(0.125 * L * r_link_7_zy));
+    let omega_link_8_x = omega_link_7_x - beta_8_dot;
+    let v_link_8_y = v_link_7_y + (-(o_link_8_z * beta_8_dot));
+    let v_link_8_z = v_link_7_z + o_link_8_y * beta_8_dot;
+    let a_link_8_y = a_link_7_y
+        + beta_8_dot * ((-(omega_link_7_x * o_link_8_y)) - v_link_7_z);
+    let a_link_8_z = a_link_7_z
+        + beta_8_dot * (v_link_7_y + (-(omega_link_7_x * o_link_8_z)));
+    // link_1: inertia, forces, energy
+    let x3 = -(r_link_1_zy * r_beta_1);
+    let x4 = k0 + (-(cos_beta_1 * r_beta_1));
+    let h_link_1_y = x4 * m_beta_1;
+    let h_link_1_z = x3 * m_beta_1;
+    let x5 = beta_1_dot * h_link_1_z;
+    // link_2: inertia, forces, energy
+    let x6 = o_link_2_y + (-(r_link_2_yy * r_beta_2));
+    let x7 = o_link_2_z + (-(r_link_2_zy * r_beta_2));
+    let h_link_2_y = x6 * m_beta_2;
+    let h_link_2_z = x7 * m_beta_2;
+    let x8 = v_link_2_y * m_beta_2 + (-(omega_link_2_x * h_link_2_z));
+    let x9 = v_link_2_z * m_beta_2 + omega_link_2_x * h_link_2_y;
+    // link_3: inertia, forces, energy
+    let x10 = o_link_3_y + (-(r_link_3_yy * r_beta_3));
+    let x11 = o_link_3_z + (-(r_link_3_zy * r_beta_3));
+    let h_link_3_y = x10 * m_beta_3;
+    let h_link_3_z = x11 * m_beta_3;
+    let x12 = v_link_3_y * m_beta_3 + (-(omega_link_3_x * h_link_3_z));
+    let x13 = v_link_3_z * m_beta_3 + omega_link_3_x * h_link_3_y;
+    // link_4: inertia, forces, energy
+    let x14 = o_link_4_y + (-(r_link_4_yy * r_beta_4));
+    let x15 = o_link_4_z + (-(r_link_4_zy * r_beta_4));
+    let h_link_4_y = x14 * m_beta_4;
+    let h_link_4_z = x15 * m_beta_4;
+    let x16 = v_link_4_y * m_beta_4 + (-(omega_link_4_x * h_link_4_z));
+    let x17 = v_link_4_z * m_beta_4 + omega_link_4_x * h_link_4_y;
+    // link_5: inertia, forces, energy
+    let x18 = o_link_5_y + (-(r_link_5_yy * r_beta_5));
+    let x19 = o_link_5_z + (-(r_link_5_zy * r_beta_5));
+    let h_link_5_y = x18 * m_beta_5;
+    let h_link_5_z = x19 * m_beta_5;
+    let x20 = v_link_5_y * m_beta_5 + (-(omega_link_5_x * h_link_5_z));
+    let x21 = v_link_5_z * m_beta_5 + omega_link_5_x * h_link_5_y;
+    // link_6: inertia, forces, energy
+    let x22 = o_link_6_y + (-(r_link_6_yy * r_beta_6));
+    let x23 = o_link_6_z + (-(r_link_6_zy * r_beta_6));
+    let h_link_6_y = x22 * m_beta_6;
+    let h_link_6_z = x23 * m_beta_6;
+    let x24 = v_link_6_y * m_beta_6 + (-(omega_link_6_x * h_link_6_z));
+    let x25 = v_link_6_z * m_beta_6 + omega_link_6_x * h_link_6_y;
+    // link_7: inertia, forces, energy
+    let x26 = o_link_7_y + (-(r_link_7_yy * r_beta_7));
+    let x27 = o_link_7_z + (-(r_link_7_zy * r_beta_7));
+    let h_link_7_y = x26 * m_beta_7;
+    let h_link_7_z = x27 * m_beta_7;
+    let x28 = v_link_7_y * m_beta_7 + (-(omega_link_7_x * h_link_7_z));
+    let x29 = v_link_7_z * m_beta_7 + omega_link_7_x * h_link_7_y;
+    // link_8: inertia, forces, energy
+    let x30 = o_link_8_y
+        + (-((r_link_7_yy * cos_beta_8
+            - (r_link_6_yy * sin_beta_7 + r_link_6_yz * cos_beta_7) * sin_beta_8)
             * r_beta_8));
-    let x118 = x70
-        + (-((x61 * cos_beta_8 - (x51 * sin_beta_7 + x52 * cos_beta_7) * sin_beta_8)
+    let x31 = o_link_8_z
+        + (-((r_link_7_zy * cos_beta_8
+            - (r_link_6_zy * sin_beta_7 + r_link_6_zz * cos_beta_7) * sin_beta_8)
             * r_beta_8));
-    let x119 = x117 * m_beta_8;
-    let x120 = x118 * m_beta_8;
-    let x121 = x117 * x119 + x118 * x120;
-    let x122 = x72 * m_beta_8 + (-(x71 * x120));
-    let x123 = x73 * m_beta_8 + x71 * x119;
-    let x124 = x75 * x119 - x74 * x120 + (-(Omega * Omega * (-(x118 * x119))))
-        + x72 * x123 - x73 * x122;
-    let x125 = x74 * m_beta_8 + Omega * (-(Omega * x119)) - x71 * x123;
-    let x126 = x75 * m_beta_8 + x71 * x122;
-    let x127 = x113 + x119;
-    let x128 = x114 + x120;
-    let x129 = x111 * x113 + x112 * x114 + x121;
-    let x130 = x68 * x113 - x67 * x114 + (-(Omega * Omega * (-(x112 * x113))))
-        + x65 * x116 - x66 * x115 + x124;
-    let x131 = x67 * m_beta_7 + Omega * (-(Omega * x113)) - x64 * x116 + x125;
-    let x132 = x68 * m_beta_7 + x64 * x115 + x126;
-    let x133 = x107 + x127;
-    let x134 = x108 + x128;
-    let x135 = x105 * x107 + x106 * x108 + x129;
-    let x136 = x59 * x107 - x58 * x108 + (-(Omega * Omega * (-(x106 * x107))))
-        + x56 * x110 - x57 * x109 + x130;
-    let x137 = x58 * m_beta_6 + Omega * (-(Omega * x107)) - x55 * x110 + x131;
-    let x138 = x59 * m_beta_6 + x55 * x109 + x132;
-    let x139 = x101 + x133;
-    let x140 = x102 + x134;
-    let x141 = x99 * x101 + x100 * x102 + x135;
-    let x142 = x48 * x101 - x47 * x102 + (-(Omega * Omega * (-(x100 * x101))))
-        + x45 * x104 - x46 * x103 + x136;
-    let x143 = x47 * m_beta_5 + Omega * (-(Omega * x101)) - x44 * x104 + x137;
-    let x144 = x48 * m_beta_5 + x44 * x103 + x138;
-    let x145 = x95 + x139;
-    let x146 = x96 + x140;
-    let x147 = x93 * x95 + x94 * x96 + x141;
-    let x148 = x37 * x95 - x36 * x96 + (-(Omega * Omega * (-(x94 * x95)))) + x34 * x98
-        - x35 * x97 + x142;
-    let x149 = x36 * m_beta_4 + Omega * (-(Omega * x95)) - x33 * x98 + x143;
-    let x150 = x37 * m_beta_4 + x33 * x97 + x144;
-    let x151 = x89 + x145;
-    let x152 = x90 + x146;
-    let x153 = x87 * x89 + x88 * x90 + x147;
-    let x154 = x26 * x89 - x25 * x90 + (-(Omega * Omega * (-(x88 * x89)))) + x23 * x92
-        - x24 * x91 + x148;
-    let x155 = x25 * m_beta_3 + Omega * (-(Omega * x89)) - x22 * x92 + x149;
-    let x156 = x26 * m_beta_3 + x22 * x91 + x150;
-    let x157 = x83 + x151;
-    let x158 = x84 + x152;
-    let x159 = x81 * x83 + x82 * x84 + x153;
-    let x160 = x15 * x83 - x14 * x84 + (-(Omega * Omega * (-(x82 * x83)))) + x11 * x86
-        - x13 * x85 + x154;
-    let x161 = x15 * m_beta_2 + x12 * x85 + x156;
-    let x162 = x78 + x157;
-    let x163 = x10 * x157 + x9 * x158 - x159;
-    let x164 = x10 * k7 - x157;
-    let x165 = (-(a * x164)) - x163;
-    let x166 = x20 * x151 + x21 * x152 - x153;
-    let x167 = x152 + (-(x21 * k6));
-    let x168 = x20 * k6 - x151;
-    let x169 = x10 * x168 - x9 * x167 - x166;
-    let x170 = (-(a * x168)) - x166;
-    let x171 = x31 * x145 + x32 * x146 - x147;
-    let x172 = x146 + (-(x32 * k5));
-    let x173 = x31 * k5 - x145;
-    let x174 = x20 * x173 - x21 * x172 - x171;
-    let x175 = x10 * x173 - x9 * x172 - x171;
-    let x176 = (-(a * x173)) - x171;
-    let x177 = x42 * x139 + x43 * x140 - x141;
-    let x178 = x140 + (-(x43 * k4));
-    let x179 = x42 * k4 - x139;
-    let x180 = x31 * x179 - x32 * x178 - x177;
-    let x181 = x20 * x179 - x21 * x178 - x177;
-    let x182 = x10 * x179 - x9 * x178 - x177;
-    let x183 = (-(a * x179)) - x177;
-    let x184 = x53 * x133 + x54 * x134 - x135;
-    let x185 = x134 + (-(x54 * k3));
-    let x186 = x53 * k3 - x133;
-    let x187 = x42 * x186 - x43 * x185 - x184;
-    let x188 = x31 * x186 - x32 * x185 - x184;
-    let x189 = x20 * x186 - x21 * x185 - x184;
-    let x190 = x10 * x186 - x9 * x185 - x184;
-    let x191 = (-(a * x186)) - x184;
-    let x192 = x62 * x127 + x63 * x128 - x129;
-    let x193 = x128 + (-(x63 * k2));
-    let x194 = x62 * k2 - x127;
-    let x195 = x53 * x194 - x54 * x193 - x192;
-    let x196 = x42 * x194 - x43 * x193 - x192;
-    let x197 = x31 * x194 - x32 * x193 - x192;
-    let x198 = x20 * x194 - x21 * x193 - x192;
-    let x199 = x10 * x194 - x9 * x193 - x192;
-    let x200 = (-(a * x194)) - x192;
-    let x201 = x69 * x119 + x70 * x120 - x121;
-    let x202 = x120 + (-(x70 * m_beta_8));
-    let x203 = x69 * m_beta_8 - x119;
-    let x204 = x62 * x203 - x63 * x202 - x201;
-    let x205 = x53 * x203 - x54 * x202 - x201;
-    let x206 = x42 * x203 - x43 * x202 - x201;
-    let x207 = x31 * x203 - x32 * x202 - x201;
-    let x208 = x20 * x203 - x21 * x202 - x201;
-    let x209 = x10 * x203 - x9 * x202 - x201;
-    let x210 = (-(a * x203)) - x201;
+    let h_link_8_y = x30 * m_beta_8;
+    let h_link_8_z = x31 * m_beta_8;
+    let j_link_8_xx = x30 * h_link_8_y + x31 * h_link_8_z;
+    let x32 = v_link_8_y * m_beta_8 + (-(omega_link_8_x * h_link_8_z));
+    let x33 = v_link_8_z * m_beta_8 + omega_link_8_x * h_link_8_y;
+    let n_link_8_x = a_link_8_z * h_link_8_y - a_link_8_y * h_link_8_z
+        + (-(Omega * Omega * (-(x31 * h_link_8_y)))) + v_link_8_y * x33
+        - v_link_8_z * x32;
+    let f_link_8_y = a_link_8_y * m_beta_8 + Omega * (-(Omega * h_link_8_y))
+        - omega_link_8_x * x33;
+    let f_link_8_z = a_link_8_z * m_beta_8 + omega_link_8_x * x32;
+    // link_7: composite inertia and force (adding link_8)
+    let hc_link_7_y = h_link_7_y + h_link_8_y;
+    let hc_link_7_z = h_link_7_z + h_link_8_z;
+    let x34 = x26 * h_link_7_y + x27 * h_link_7_z + j_link_8_xx;
+    let nc_link_7_x = a_link_7_z * h_link_7_y - a_link_7_y * h_link_7_z
+        + (-(Omega * Omega * (-(x27 * h_link_7_y)))) + v_link_7_y * x29
+        - v_link_7_z * x28 + n_link_8_x;
+    let fc_link_7_y = a_link_7_y * m_beta_7 + Omega * (-(Omega * h_link_7_y))
+        - omega_link_7_x * x29 + f_link_8_y;
+    let fc_link_7_z = a_link_7_z * m_beta_7 + omega_link_7_x * x28 + f_link_8_z;
+    // link_6: composite inertia and force (adding link_7)
+    let hc_link_6_y = h_link_6_y + hc_link_7_y;
+    let hc_link_6_z = h_link_6_z + hc_link_7_z;
+    let x35 = x22 * h_link_6_y + x23 * h_link_6_z + x34;
+    let nc_link_6_x = a_link_6_z * h_link_6_y - a_link_6_y * h_link_6_z
+        + (-(Omega * Omega * (-(x23 * h_link_6_y)))) + v_link_6_y * x25
+        - v_link_6_z * x24 + nc_link_7_x;
+    let fc_link_6_y = a_link_6_y * m_beta_6 + Omega * (-(Omega * h_link_6_y))
+        - omega_link_6_x * x25 + fc_link_7_y;
+    let fc_link_6_z = a_link_6_z * m_beta_6 + omega_link_6_x * x24 + fc_link_7_z;
+    // link_5: composite inertia and force (adding link_6)
+    let hc_link_5_y = h_link_5_y + hc_link_6_y;
+    let hc_link_5_z = h_link_5_z + hc_link_6_z;
+    let x36 = x18 * h_link_5_y + x19 * h_link_5_z + x35;
+    let nc_link_5_x = a_link_5_z * h_link_5_y - a_link_5_y * h_link_5_z
+        + (-(Omega * Omega * (-(x19 * h_link_5_y)))) + v_link_5_y * x21
+        - v_link_5_z * x20 + nc_link_6_x;
+    let fc_link_5_y = a_link_5_y * m_beta_5 + Omega * (-(Omega * h_link_5_y))
+        - omega_link_5_x * x21 + fc_link_6_y;
+    let fc_link_5_z = a_link_5_z * m_beta_5 + omega_link_5_x * x20 + fc_link_6_z;
+    // link_4: composite inertia and force (adding link_5)
+    let hc_link_4_y = h_link_4_y + hc_link_5_y;
+    let hc_link_4_z = h_link_4_z + hc_link_5_z;
+    let x37 = x14 * h_link_4_y + x15 * h_link_4_z + x36;
+    let nc_link_4_x = a_link_4_z * h_link_4_y - a_link_4_y * h_link_4_z
+        + (-(Omega * Omega * (-(x15 * h_link_4_y)))) + v_link_4_y * x17
+        - v_link_4_z * x16 + nc_link_5_x;
+    let fc_link_4_y = a_link_4_y * m_beta_4 + Omega * (-(Omega * h_link_4_y))
+        - omega_link_4_x * x17 + fc_link_5_y;
+    let fc_link_4_z = a_link_4_z * m_beta_4 + omega_link_4_x * x16 + fc_link_5_z;
+    // link_3: composite inertia and force (adding link_4)
+    let hc_link_3_y = h_link_3_y + hc_link_4_y;
+    let hc_link_3_z = h_link_3_z + hc_link_4_z;
+    let x38 = x10 * h_link_3_y + x11 * h_link_3_z + x37;
+    let nc_link_3_x = a_link_3_z * h_link_3_y - a_link_3_y * h_link_3_z
+        + (-(Omega * Omega * (-(x11 * h_link_3_y)))) + v_link_3_y * x13
+        - v_link_3_z * x12 + nc_link_4_x;
+    let fc_link_3_y = a_link_3_y * m_beta_3 + Omega * (-(Omega * h_link_3_y))
+        - omega_link_3_x * x13 + fc_link_4_y;
+    let fc_link_3_z = a_link_3_z * m_beta_3 + omega_link_3_x * x12 + fc_link_4_z;
+    // link_2: composite inertia and force (adding link_3)
+    let hc_link_2_y = h_link_2_y + hc_link_3_y;
+    let hc_link_2_z = h_link_2_z + hc_link_3_z;
+    let x39 = x6 * h_link_2_y + x7 * h_link_2_z + x38;
+    let nc_link_2_x = a_link_2_z * h_link_2_y - a_link_2_y * h_link_2_z
+        + (-(Omega * Omega * (-(x7 * h_link_2_y)))) + v_link_2_y * x9 - v_link_2_z * x8
+        + nc_link_3_x;
+    let fc_link_2_z = a_link_2_z * m_beta_2 + omega_link_2_x * x8 + fc_link_3_z;
+    // link_1: composite inertia and force (adding link_2)
+    let hc_link_1_y = h_link_1_y + hc_link_2_y;
+    // hinge_2: joint force and mass-matrix column
+    let x40 = o_link_2_y * hc_link_2_y + o_link_2_z * hc_link_2_z - x39;
+    let x41 = o_link_2_y * k7 - hc_link_2_y;
+    let x42 = (-(a * x41)) - x40;
+    // hinge_3: joint force and mass-matrix column
+    let x43 = o_link_3_y * hc_link_3_y + o_link_3_z * hc_link_3_z - x38;
+    let x44 = hc_link_3_z + (-(o_link_3_z * k6));
+    let x45 = o_link_3_y * k6 - hc_link_3_y;
+    let x46 = o_link_2_y * x45 - o_link_2_z * x44 - x43;
+    let x47 = (-(a * x45)) - x43;
+    // hinge_4: joint force and mass-matrix column
+    let x48 = o_link_4_y * hc_link_4_y + o_link_4_z * hc_link_4_z - x37;
+    let x49 = hc_link_4_z + (-(o_link_4_z * k5));
+    let x50 = o_link_4_y * k5 - hc_link_4_y;
+    let x51 = o_link_3_y * x50 - o_link_3_z * x49 - x48;
+    let x52 = o_link_2_y * x50 - o_link_2_z * x49 - x48;
+    let x53 = (-(a * x50)) - x48;
+    // hinge_5: joint force and mass-matrix column
+    let x54 = o_link_5_y * hc_link_5_y + o_link_5_z * hc_link_5_z - x36;
+    let x55 = hc_link_5_z + (-(o_link_5_z * k4));
+    let x56 = o_link_5_y * k4 - hc_link_5_y;
+    let x57 = o_link_4_y * x56 - o_link_4_z * x55 - x54;
+    let x58 = o_link_3_y * x56 - o_link_3_z * x55 - x54;
+    let x59 = o_link_2_y * x56 - o_link_2_z * x55 - x54;
+    let x60 = (-(a * x56)) - x54;
+    // hinge_6: joint force and mass-matrix column
+    let x61 = o_link_6_y * hc_link_6_y + o_link_6_z * hc_link_6_z - x35;
+    let x62 = hc_link_6_z + (-(o_link_6_z * k3));
+    let x63 = o_link_6_y * k3 - hc_link_6_y;
+    let x64 = o_link_5_y * x63 - o_link_5_z * x62 - x61;
+    let x65 = o_link_4_y * x63 - o_link_4_z * x62 - x61;
+    let x66 = o_link_3_y * x63 - o_link_3_z * x62 - x61;
+    let x67 = o_link_2_y * x63 - o_link_2_z * x62 - x61;
+    let x68 = (-(a * x63)) - x61;
+    // hinge_7: joint force and mass-matrix column
+    let x69 = o_link_7_y * hc_link_7_y + o_link_7_z * hc_link_7_z - x34;
+    let x70 = hc_link_7_z + (-(o_link_7_z * k2));
+    let x71 = o_link_7_y * k2 - hc_link_7_y;
+    let x72 = o_link_6_y * x71 - o_link_6_z * x70 - x69;
+    let x73 = o_link_5_y * x71 - o_link_5_z * x70 - x69;
+    let x74 = o_link_4_y * x71 - o_link_4_z * x70 - x69;
+    let x75 = o_link_3_y * x71 - o_link_3_z * x70 - x69;
+    let x76 = o_link_2_y * x71 - o_link_2_z * x70 - x69;
+    let x77 = (-(a * x71)) - x69;
+    // hinge_8: joint force and mass-matrix column
+    let x78 = o_link_8_y * h_link_8_y + o_link_8_z * h_link_8_z - j_link_8_xx;
+    let x79 = h_link_8_z + (-(o_link_8_z * m_beta_8));
+    let x80 = o_link_8_y * m_beta_8 - h_link_8_y;
+    let x81 = o_link_7_y * x80 - o_link_7_z * x79 - x78;
+    let x82 = o_link_6_y * x80 - o_link_6_z * x79 - x78;
+    let x83 = o_link_5_y * x80 - o_link_5_z * x79 - x78;
+    let x84 = o_link_4_y * x80 - o_link_4_z * x79 - x78;
+    let x85 = o_link_3_y * x80 - o_link_3_z * x79 - x78;
+    let x86 = o_link_2_y * x80 - o_link_2_z * x79 - x78;
+    let x87 = (-(a * x80)) - x78;
     (
         SMatrix::from([
             [
-                (-(a * (k9 - x162))) - ((-(a * x162)) - (x77 * x78 + x76 * x79 + x159)),
-                x165,
-                x170,
-                x176,
-                x183,
-                x191,
-                x200,
-                x210,
+                (-(a * (k9 - hc_link_1_y)))
+                    - ((-(a * hc_link_1_y)) - (x4 * h_link_1_y + x3 * h_link_1_z + x39)),
+                x42,
+                x47,
+                x53,
+                x60,
+                x68,
+                x77,
+                x87,
             ],
             [
-                x165,
-                x10 * x164 - x9 * (x158 + (-(x9 * k7))) - x163,
-                x169,
-                x175,
-                x182,
-                x190,
-                x199,
-                x209,
+                x42,
+                o_link_2_y * x41 - o_link_2_z * (hc_link_2_z + (-(o_link_2_z * k7)))
+                    - x40,
+                x46,
+                x52,
+                x59,
+                x67,
+                x76,
+                x86,
             ],
-            [x170, x169, x20 * x168 - x21 * x167 - x166, x174, x181, x189, x198, x208],
-            [x176, x175, x174, x31 * x173 - x32 * x172 - x171, x180, x188, x197, x207],
-            [x183, x182, x181, x180, x42 * x179 - x43 * x178 - x177, x187, x196, x206],
-            [x191, x190, x189, x188, x187, x53 * x186 - x54 * x185 - x184, x195, x205],
-            [x200, x199, x198, x197, x196, x195, x62 * x194 - x63 * x193 - x192, x204],
-            [x210, x209, x208, x207, x206, x205, x204, x69 * x203 - x70 * x202 - x201],
+            [
+                x47,
+                x46,
+                o_link_3_y * x45 - o_link_3_z * x44 - x43,
+                x51,
+                x58,
+                x66,
+                x75,
+                x85,
+            ],
+            [
+                x53,
+                x52,
+                x51,
+                o_link_4_y * x50 - o_link_4_z * x49 - x48,
+                x57,
+                x65,
+                x74,
+                x84,
+            ],
+            [
+                x60,
+                x59,
+                x58,
+                x57,
+                o_link_5_y * x56 - o_link_5_z * x55 - x54,
+                x64,
+                x73,
+                x83,
+            ],
+            [
+                x68,
+                x67,
+                x66,
+                x65,
+                x64,
+                o_link_6_y * x63 - o_link_6_z * x62 - x61,
+                x72,
+                x82,
+            ],
+            [
+                x77,
+                x76,
+                x75,
+                x74,
+                x73,
+                x72,
+                o_link_7_y * x71 - o_link_7_z * x70 - x69,
+                x81,
+            ],
+            [
+                x87,
+                x86,
+                x85,
+                x84,
+                x83,
+                x82,
+                x81,
+                o_link_8_y * x80 - o_link_8_z * x79 - x78,
+            ],
         ]),
         SVector::from([
-            -(((-(a * ((-(beta_1_dot * x80)) + k1 + x161)))
-                - (g * x78 + (-(Omega * (-(x76 * x78)) * Omega)) + (-(x2 * x80)) + x160)
-                + beta_1 * k_beta_1 + beta_1_dot * c_joint)),
-            -((x10 * x161
-                - x9 * (x14 * m_beta_2 + Omega * (-(Omega * x83)) - x12 * x86 + x155)
-                - x160 + beta_2 * k_beta_2 + beta_2_dot * c_joint)),
-            -((x20 * x156 - x21 * x155 - x154 + beta_3 * k_beta_3
-                + beta_3_dot * c_joint)),
-            -((x31 * x150 - x32 * x149 - x148 + beta_4 * k_beta_4
-                + beta_4_dot * c_joint)),
-            -((x42 * x144 - x43 * x143 - x142 + beta_5 * k_beta_5
-                + beta_5_dot * c_joint)),
-            -((x53 * x138 - x54 * x137 - x136 + beta_6 * k_beta_6
-                + beta_6_dot * c_joint)),
-            -((x62 * x132 - x63 * x131 - x130 + beta_7 * k_beta_7
-                + beta_7_dot * c_joint)),
-            -((x69 * x126 - x70 * x125 - x124 + beta_8 * k_beta_8
-                + beta_8_dot * c_joint)),
+            -(((-(a * ((-(beta_1_dot * x5)) + k1 + fc_link_2_z)))
+                - (g * h_link_1_y + (-(Omega * (-(x3 * h_link_1_y)) * Omega))
+                    + (-(v_link_1_z * x5)) + nc_link_2_x) + beta_1 * k_beta_1
+                + beta_1_dot * c_joint)),
+            -((o_link_2_y * fc_link_2_z
+                - o_link_2_z
+                    * (a_link_2_y * m_beta_2 + Omega * (-(Omega * h_link_2_y))
+                        - omega_link_2_x * x9 + fc_link_3_y) - nc_link_2_x
+                + beta_2 * k_beta_2 + beta_2_dot * c_joint)),
+            -((o_link_3_y * fc_link_3_z - o_link_3_z * fc_link_3_y - nc_link_3_x
+                + beta_3 * k_beta_3 + beta_3_dot * c_joint)),
+            -((o_link_4_y * fc_link_4_z - o_link_4_z * fc_link_4_y - nc_link_4_x
+                + beta_4 * k_beta_4 + beta_4_dot * c_joint)),
+            -((o_link_5_y * fc_link_5_z - o_link_5_z * fc_link_5_y - nc_link_5_x
+                + beta_5 * k_beta_5 + beta_5_dot * c_joint)),
+            -((o_link_6_y * fc_link_6_z - o_link_6_z * fc_link_6_y - nc_link_6_x
+                + beta_6 * k_beta_6 + beta_6_dot * c_joint)),
+            -((o_link_7_y * fc_link_7_z - o_link_7_z * fc_link_7_y - nc_link_7_x
+                + beta_7 * k_beta_7 + beta_7_dot * c_joint)),
+            -((o_link_8_y * f_link_8_z - o_link_8_z * f_link_8_y - n_link_8_x
+                + beta_8 * k_beta_8 + beta_8_dot * c_joint)),
         ]),
     )
 }
@@ -1053,170 +1169,228 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k0 = S::from(constants_.k0);
     let k1 = S::from(constants_.k1);
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x1 = -(sin_beta_1);
-    let x2 = -(a * beta_1_dot);
+    // hinge_1 -> link_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_1_zy = -(sin_beta_1);
+    let v_link_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x3 = cos_beta_1 * cos_beta_2;
-    let x4 = x3 - sin_beta_1 * sin_beta_2;
-    let x5 = cos_beta_1 * sin_beta_2;
-    let x6 = x5 + sin_beta_1 * cos_beta_2;
-    let x7 = x1 * cos_beta_2 - x5;
-    let x8 = x3 + x1 * sin_beta_2;
-    let x9 = -(x1 * L * 0.125);
-    let x10 = (-(cos_beta_1 * L * 0.125)) + k0;
-    let x11 = -(x9 * beta_2_dot);
-    let x12 = -((beta_1_dot + beta_2_dot));
-    let x13 = x2 + x10 * beta_2_dot;
-    let x14 = beta_2_dot * (beta_1_dot * x10 - x2);
-    let x15 = beta_2_dot * beta_1_dot * x9 + g;
+    let x1 = cos_beta_1 * cos_beta_2;
+    // hinge_2 -> link_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_2_yy = x1 - sin_beta_1 * sin_beta_2;
+    let x2 = cos_beta_1 * sin_beta_2;
+    let r_link_2_yz = x2 + sin_beta_1 * cos_beta_2;
+    let r_link_2_zy = r_link_1_zy * cos_beta_2 - x2;
+    let r_link_2_zz = x1 + r_link_1_zy * sin_beta_2;
+    let o_link_2_z = -(r_link_1_zy * L * 0.125);
+    let o_link_2_y = (-(cos_beta_1 * L * 0.125)) + k0;
+    let v_link_2_y = -(o_link_2_z * beta_2_dot);
+    let omega_link_2_x = -((beta_1_dot + beta_2_dot));
+    let v_link_2_z = v_link_1_z + o_link_2_y * beta_2_dot;
+    let a_link_2_y = beta_2_dot * (beta_1_dot * o_link_2_y - v_link_1_z);
+    let a_link_2_z = beta_2_dot * beta_1_dot * o_link_2_z + g;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x16 = x4 * cos_beta_3 - x6 * sin_beta_3;
-    let x17 = x4 * sin_beta_3 + x6 * cos_beta_3;
-    let x18 = x7 * cos_beta_3 - x8 * sin_beta_3;
-    let x19 = x7 * sin_beta_3 + x8 * cos_beta_3;
-    let x20 = x10 + (-(x4 * L * 0.125));
-    let x21 = x9 + (-(x7 * L * 0.125));
-    let x22 = x12 - beta_3_dot;
-    let x23 = x11 + (-(x21 * beta_3_dot));
-    let x24 = x13 + x20 * beta_3_dot;
-    let x25 = x14 + beta_3_dot * ((-(x12 * x20)) - x13);
-    let x26 = x15 + beta_3_dot * (x11 + (-(x12 * x21)));
+    // hinge_3 -> link_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_3_yy = r_link_2_yy * cos_beta_3 - r_link_2_yz * sin_beta_3;
+    let r_link_3_yz = r_link_2_yy * sin_beta_3 + r_link_2_yz * cos_beta_3;
+    let r_link_3_zy = r_link_2_zy * cos_beta_3 - r_link_2_zz * sin_beta_3;
+    let r_link_3_zz = r_link_2_zy * sin_beta_3 + r_link_2_zz * cos_beta_3;
+    let o_link_3_y = o_link_2_y + (-(r_link_2_yy * L * 0.125));
+    let o_link_3_z = o_link_2_z + (-(r_link_2_zy * L * 0.125));
+    let omega_link_3_x = omega_link_2_x - beta_3_dot;
+    let v_link_3_y = v_link_2_y + (-(o_link_3_z * beta_3_dot));
+    let v_link_3_z = v_link_2_z + o_link_3_y * beta_3_dot;
+    let a_link_3_y = a_link_2_y
+        + beta_3_dot * ((-(omega_link_2_x * o_link_3_y)) - v_link_2_z);
+    let a_link_3_z = a_link_2_z
+        + beta_3_dot * (v_link_2_y + (-(omega_link_2_x * o_link_3_z)));
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
-    let x27 = x16 * cos_beta_4 - x17 * sin_beta_4;
-    let x28 = x16 * sin_beta_4 + x17 * cos_beta_4;
-    let x29 = x18 * cos_beta_4 - x19 * sin_beta_4;
-    let x30 = x18 * sin_beta_4 + x19 * cos_beta_4;
-    let x31 = x20 + (-(L * x16 * 0.125));
-    let x32 = x21 + (-(L * x18 * 0.125));
-    let x33 = x22 - beta_4_dot;
-    let x34 = x23 + (-(x32 * beta_4_dot));
-    let x35 = x24 + x31 * beta_4_dot;
-    let x36 = x25 + beta_4_dot * ((-(x22 * x31)) - x24);
-    let x37 = x26 + beta_4_dot * (x23 + (-(x22 * x32)));
+    // hinge_4 -> link_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_4_yy = r_link_3_yy * cos_beta_4 - r_link_3_yz * sin_beta_4;
+    let r_link_4_yz = r_link_3_yy * sin_beta_4 + r_link_3_yz * cos_beta_4;
+    let r_link_4_zy = r_link_3_zy * cos_beta_4 - r_link_3_zz * sin_beta_4;
+    let r_link_4_zz = r_link_3_zy * sin_beta_4 + r_link_3_zz * cos_beta_4;
+    let o_link_4_y = o_link_3_y + (-(L * r_link_3_yy * 0.125));
+    let o_link_4_z = o_link_3_z + (-(L * r_link_3_zy * 0.125));
+    let omega_link_4_x = omega_link_3_x - beta_4_dot;
+    let v_link_4_y = v_link_3_y + (-(o_link_4_z * beta_4_dot));
+    let v_link_4_z = v_link_3_z + o_link_4_y * beta_4_dot;
+    let a_link_4_y = a_link_3_y
+        + beta_4_dot * ((-(omega_link_3_x * o_link_4_y)) - v_link_3_z);
+    let a_link_4_z = a_link_3_z
+        + beta_4_dot * (v_link_3_y + (-(omega_link_3_x * o_link_4_z)));
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
-    let x38 = x27 * cos_beta_5 - x28 * sin_beta_5;
-    let x39 = x27 * sin_beta_5 + x28 * cos_beta_5;
-    let x40 = x29 * cos_beta_5 - x30 * sin_beta_5;
-    let x41 = x29 * sin_beta_5 + x30 * cos_beta_5;
-    let x42 = x31 + (-(L * x27 * 0.125));
-    let x43 = x32 + (-(L * x29 * 0.125));
-    let x44 = x33 - beta_5_dot;
-    let x45 = x34 + (-(x43 * beta_5_dot));
-    let x46 = x35 + x42 * beta_5_dot;
-    let x47 = x36 + beta_5_dot * ((-(x33 * x42)) - x35);
-    let x48 = x37 + beta_5_dot * (x34 + (-(x33 * x43)));
+    // hinge_5 -> link_5: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_5_yy = r_link_4_yy * cos_beta_5 - r_link_4_yz * sin_beta_5;
+    let r_link_5_yz = r_link_4_yy * sin_beta_5 + r_link_4_yz * cos_beta_5;
+    let r_link_5_zy = r_link_4_zy * cos_beta_5 - r_link_4_zz * sin_beta_5;
+    let r_link_5_zz = r_link_4_zy * sin_beta_5 + r_link_4_zz * cos_beta_5;
+    let o_link_5_y = o_link_4_y + (-(L * r_link_4_yy * 0.125));
+    let o_link_5_z = o_link_4_z + (-(L * r_link_4_zy * 0.125));
+    let omega_link_5_x = omega_link_4_x - beta_5_dot;
+    let v_link_5_y = v_link_4_y + (-(o_link_5_z * beta_5_dot));
+    let v_link_5_z = v_link_4_z + o_link_5_y * beta_5_dot;
+    let a_link_5_y = a_link_4_y
+        + beta_5_dot * ((-(omega_link_4_x * o_link_5_y)) - v_link_4_z);
+    let a_link_5_z = a_link_4_z
+        + beta_5_dot * (v_link_4_y + (-(omega_link_4_x * o_link_5_z)));
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
-    let x49 = x38 * cos_beta_6 - x39 * sin_beta_6;
-    let x50 = x38 * sin_beta_6 + x39 * cos_beta_6;
-    let x51 = x40 * cos_beta_6 - x41 * sin_beta_6;
-    let x52 = x40 * sin_beta_6 + x41 * cos_beta_6;
-    let x53 = x42 + (-(L * x38 * 0.125));
-    let x54 = x43 + (-(L * x40 * 0.125));
-    let x55 = x44 - beta_6_dot;
-    let x56 = x45 + (-(x54 * beta_6_dot));
-    let x57 = x46 + x53 * beta_6_dot;
-    let x58 = x47 + beta_6_dot * ((-(x44 * x53)) - x46);
-    let x59 = x48 + beta_6_dot * (x45 + (-(x44 * x54)));
+    // hinge_6 -> link_6: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_6_yy = r_link_5_yy * cos_beta_6 - r_link_5_yz * sin_beta_6;
+    let r_link_6_yz = r_link_5_yy * sin_beta_6 + r_link_5_yz * cos_beta_6;
+    let r_link_6_zy = r_link_5_zy * cos_beta_6 - r_link_5_zz * sin_beta_6;
+    let r_link_6_zz = r_link_5_zy * sin_beta_6 + r_link_5_zz * cos_beta_6;
+    let o_link_6_y = o_link_5_y + (-(L * r_link_5_yy * 0.125));
+    let o_link_6_z = o_link_5_z + (-(L * r_link_5_zy * 0.125));
+    let omega_link_6_x = omega_link_5_x - beta_6_dot;
+    let v_link_6_y = v_link_5_y + (-(o_link_6_z * beta_6_dot));
+    let v_link_6_z = v_link_5_z + o_link_6_y * beta_6_dot;
+    let a_link_6_y = a_link_5_y
+        + beta_6_dot * ((-(omega_link_5_x * o_link_6_y)) - v_link_5_z);
+    let a_link_6_z = a_link_5_z
+        + beta_6_dot * (v_link_5_y + (-(omega_link_5_x * o_link_6_z)));
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
-    let x60 = x49 * cos_beta_7 - x50 * sin_beta_7;
-    let x61 = x51 * cos_beta_7 - x52 * sin_beta_7;
-    let x62 = x53 + (-(L * x49 * 0.125));
-    let x63 = x54 + (-(L * x51 * 0.125));
-    let x64 = x55 - beta_7_dot;
-    let x65 = x56 + (-(x63 * beta_7_dot));
-    let x66 = x57 + x62 * beta_7_dot;
-    let x67 = x58 + beta_7_dot * ((-(x55 * x62)) - x57);
-    let x68 = x59 + beta_7_dot * (x56 + (-(x55 * x63)));
+    // hinge_7 -> link_7: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_7_yy = r_link_6_yy * cos_beta_7 - r_link_6_yz * sin_beta_7;
+    let r_link_7_zy = r_link_6_zy * cos_beta_7 - r_link_6_zz * sin_beta_7;
+    let o_link_7_y = o_link_6_y + (-(L * r_link_6_yy * 0.125));
+    let o_link_7_z = o_link_6_z + (-(L * r_link_6_zy * 0.125));
+    let omega_link_7_x = omega_link_6_x - beta_7_dot;
+    let v_link_7_y = v_link_6_y + (-(o_link_7_z * beta_7_dot));
+    let v_link_7_z = v_link_6_z + o_link_7_y * beta_7_dot;
+    let a_link_7_y = a_link_6_y
+        + beta_7_dot * ((-(omega_link_6_x * o_link_7_y)) - v_link_6_z);
+    let a_link_7_z = a_link_6_z
+        + beta_7_dot * (v_link_6_y + (-(omega_link_6_x * o_link_7_z)));
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
-    let x69 = x62 + (-(L * x60 * 0.125));
-    let x70 = x63 + (-(L * x61 * 0.125));
-    let x71 = x64 - beta_8_dot;
-    let x72 = x65 + (-(x70 * beta_8_dot));
-    let x73 = x66 + x69 * beta_8_dot;
-    let x74 = x67 + beta_8_dot * ((-(x64 * x69)) - x66);
-    let x75 = x68 + beta_8_dot * (x65 + (-(x64 * x70)));
-    let x76 = -(x1 * r_beta_1);
-    let x77 = (k0 + (-(cos_beta_1 * r_beta_1))) * m_beta_1;
-    let x78 = beta_1_dot * x76 * m_beta_1;
-    let x79 = x9 + (-(x7 * r_beta_2));
-    let x80 = (x10 + (-(x4 * r_beta_2))) * m_beta_2;
-    let x81 = x79 * m_beta_2;
-    let x82 = x11 * m_beta_2 + (-(x12 * x81));
-    let x83 = x13 * m_beta_2 + x12 * x80;
-    let x84 = x21 + (-(x18 * r_beta_3));
-    let x85 = (x20 + (-(x16 * r_beta_3))) * m_beta_3;
-    let x86 = x84 * m_beta_3;
-    let x87 = x23 * m_beta_3 + (-(x22 * x86));
-    let x88 = x24 * m_beta_3 + x22 * x85;
-    let x89 = x32 + (-(x29 * r_beta_4));
-    let x90 = (x31 + (-(x27 * r_beta_4))) * m_beta_4;
-    let x91 = x89 * m_beta_4;
-    let x92 = x34 * m_beta_4 + (-(x33 * x91));
-    let x93 = x35 * m_beta_4 + x33 * x90;
-    let x94 = x43 + (-(x40 * r_beta_5));
-    let x95 = (x42 + (-(x38 * r_beta_5))) * m_beta_5;
-    let x96 = x94 * m_beta_5;
-    let x97 = x45 * m_beta_5 + (-(x44 * x96));
-    let x98 = x46 * m_beta_5 + x44 * x95;
-    let x99 = x54 + (-(x51 * r_beta_6));
-    let x100 = (x53 + (-(x49 * r_beta_6))) * m_beta_6;
-    let x101 = x99 * m_beta_6;
-    let x102 = x56 * m_beta_6 + (-(x55 * x101));
-    let x103 = x57 * m_beta_6 + x55 * x100;
-    let x104 = x63 + (-(x61 * r_beta_7));
-    let x105 = (x62 + (-(x60 * r_beta_7))) * m_beta_7;
-    let x106 = x104 * m_beta_7;
-    let x107 = x65 * m_beta_7 + (-(x64 * x106));
-    let x108 = x66 * m_beta_7 + x64 * x105;
-    let x109 = x70
-        + (-((x61 * cos_beta_8 - (x51 * sin_beta_7 + x52 * cos_beta_7) * sin_beta_8)
+    // hinge_8 -> link_8: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_link_8_y = o_link_7_y + (-(L * r_link_7_yy * 0.125));
+    let o_link_8_z = o_link_7_z + (-(L * r_link_7_zy * 0.125));
+    let omega_link_8_x = omega_link_7_x - beta_8_dot;
+    let v_link_8_y = v_link_7_y + (-(o_link_8_z * beta_8_dot));
+    let v_link_8_z = v_link_7_z + o_link_8_y * beta_8_dot;
+    let a_link_8_y = a_link_7_y
+        + beta_8_dot * ((-(omega_link_7_x * o_link_8_y)) - v_link_7_z);
+    let a_link_8_z = a_link_7_z
+        + beta_8_dot * (v_link_7_y + (-(omega_link_7_x * o_link_8_z)));
+    // link_1: inertia, forces, energy
+    let x3 = -(r_link_1_zy * r_beta_1);
+    let h_link_1_y = (k0 + (-(cos_beta_1 * r_beta_1))) * m_beta_1;
+    let x4 = beta_1_dot * x3 * m_beta_1;
+    // link_2: inertia, forces, energy
+    let x5 = o_link_2_z + (-(r_link_2_zy * r_beta_2));
+    let h_link_2_y = (o_link_2_y + (-(r_link_2_yy * r_beta_2))) * m_beta_2;
+    let h_link_2_z = x5 * m_beta_2;
+    let x6 = v_link_2_y * m_beta_2 + (-(omega_link_2_x * h_link_2_z));
+    let x7 = v_link_2_z * m_beta_2 + omega_link_2_x * h_link_2_y;
+    // link_3: inertia, forces, energy
+    let x8 = o_link_3_z + (-(r_link_3_zy * r_beta_3));
+    let h_link_3_y = (o_link_3_y + (-(r_link_3_yy * r_beta_3))) * m_beta_3;
+    let h_link_3_z = x8 * m_beta_3;
+    let x9 = v_link_3_y * m_beta_3 + (-(omega_link_3_x * h_link_3_z));
+    let x10 = v_link_3_z * m_beta_3 + omega_link_3_x * h_link_3_y;
+    // link_4: inertia, forces, energy
+    let x11 = o_link_4_z + (-(r_link_4_zy * r_beta_4));
+    let h_link_4_y = (o_link_4_y + (-(r_link_4_yy * r_beta_4))) * m_beta_4;
+    let h_link_4_z = x11 * m_beta_4;
+    let x12 = v_link_4_y * m_beta_4 + (-(omega_link_4_x * h_link_4_z));
+    let x13 = v_link_4_z * m_beta_4 + omega_link_4_x * h_link_4_y;
+    // link_5: inertia, forces, energy
+    let x14 = o_link_5_z + (-(r_link_5_zy * r_beta_5));
+    let h_link_5_y = (o_link_5_y + (-(r_link_5_yy * r_beta_5))) * m_beta_5;
+    let h_link_5_z = x14 * m_beta_5;
+    let x15 = v_link_5_y * m_beta_5 + (-(omega_link_5_x * h_link_5_z));
+    let x16 = v_link_5_z * m_beta_5 + omega_link_5_x * h_link_5_y;
+    // link_6: inertia, forces, energy
+    let x17 = o_link_6_z + (-(r_link_6_zy * r_beta_6));
+    let h_link_6_y = (o_link_6_y + (-(r_link_6_yy * r_beta_6))) * m_beta_6;
+    let h_link_6_z = x17 * m_beta_6;
+    let x18 = v_link_6_y * m_beta_6 + (-(omega_link_6_x * h_link_6_z));
+    let x19 = v_link_6_z * m_beta_6 + omega_link_6_x * h_link_6_y;
+    // link_7: inertia, forces, energy
+    let x20 = o_link_7_z + (-(r_link_7_zy * r_beta_7));
+    let h_link_7_y = (o_link_7_y + (-(r_link_7_yy * r_beta_7))) * m_beta_7;
+    let h_link_7_z = x20 * m_beta_7;
+    let x21 = v_link_7_y * m_beta_7 + (-(omega_link_7_x * h_link_7_z));
+    let x22 = v_link_7_z * m_beta_7 + omega_link_7_x * h_link_7_y;
+    // link_8: inertia, forces, energy
+    let x23 = o_link_8_z
+        + (-((r_link_7_zy * cos_beta_8
+            - (r_link_6_zy * sin_beta_7 + r_link_6_zz * cos_beta_7) * sin_beta_8)
             * r_beta_8));
-    let x110 = (x69
-        + (-((x60 * cos_beta_8 - (x49 * sin_beta_7 + x50 * cos_beta_7) * sin_beta_8)
+    let h_link_8_y = (o_link_8_y
+        + (-((r_link_7_yy * cos_beta_8
+            - (r_link_6_yy * sin_beta_7 + r_link_6_yz * cos_beta_7) * sin_beta_8)
             * r_beta_8))) * m_beta_8;
-    let x111 = x109 * m_beta_8;
-    let x112 = x72 * m_beta_8 + (-(x71 * x111));
-    let x113 = x73 * m_beta_8 + x71 * x110;
-    let x114 = x75 * x110 - x74 * x111 + (-(Omega * Omega * (-(x109 * x110))))
-        + x72 * x113 - x73 * x112;
-    let x115 = x74 * m_beta_8 + Omega * (-(Omega * x110)) - x71 * x113;
-    let x116 = x75 * m_beta_8 + x71 * x112;
-    let x117 = x68 * x105 - x67 * x106 + (-(Omega * Omega * (-(x104 * x105))))
-        + x65 * x108 - x66 * x107 + x114;
-    let x118 = x67 * m_beta_7 + Omega * (-(Omega * x105)) - x64 * x108 + x115;
-    let x119 = x68 * m_beta_7 + x64 * x107 + x116;
-    let x120 = x59 * x100 - x58 * x101 + (-(Omega * Omega * (-(x99 * x100))))
-        + x56 * x103 - x57 * x102 + x117;
-    let x121 = x58 * m_beta_6 + Omega * (-(Omega * x100)) - x55 * x103 + x118;
-    let x122 = x59 * m_beta_6 + x55 * x102 + x119;
-    let x123 = x48 * x95 - x47 * x96 + (-(Omega * Omega * (-(x94 * x95)))) + x45 * x98
-        - x46 * x97 + x120;
-    let x124 = x47 * m_beta_5 + Omega * (-(Omega * x95)) - x44 * x98 + x121;
-    let x125 = x48 * m_beta_5 + x44 * x97 + x122;
-    let x126 = x37 * x90 - x36 * x91 + (-(Omega * Omega * (-(x89 * x90)))) + x34 * x93
-        - x35 * x92 + x123;
-    let x127 = x36 * m_beta_4 + Omega * (-(Omega * x90)) - x33 * x93 + x124;
-    let x128 = x37 * m_beta_4 + x33 * x92 + x125;
-    let x129 = x26 * x85 - x25 * x86 + (-(Omega * Omega * (-(x84 * x85)))) + x23 * x88
-        - x24 * x87 + x126;
-    let x130 = x25 * m_beta_3 + Omega * (-(Omega * x85)) - x22 * x88 + x127;
-    let x131 = x26 * m_beta_3 + x22 * x87 + x128;
-    let x132 = x15 * x80 - x14 * x81 + (-(Omega * Omega * (-(x79 * x80)))) + x11 * x83
-        - x13 * x82 + x129;
-    let x133 = x15 * m_beta_2 + x12 * x82 + x131;
+    let h_link_8_z = x23 * m_beta_8;
+    let x24 = v_link_8_y * m_beta_8 + (-(omega_link_8_x * h_link_8_z));
+    let x25 = v_link_8_z * m_beta_8 + omega_link_8_x * h_link_8_y;
+    let n_link_8_x = a_link_8_z * h_link_8_y - a_link_8_y * h_link_8_z
+        + (-(Omega * Omega * (-(x23 * h_link_8_y)))) + v_link_8_y * x25
+        - v_link_8_z * x24;
+    let f_link_8_y = a_link_8_y * m_beta_8 + Omega * (-(Omega * h_link_8_y))
+        - omega_link_8_x * x25;
+    let f_link_8_z = a_link_8_z * m_beta_8 + omega_link_8_x * x24;
+    // link_7: composite inertia and force (adding link_8)
+    let nc_link_7_x = a_link_7_z * h_link_7_y - a_link_7_y * h_link_7_z
+        + (-(Omega * Omega * (-(x20 * h_link_7_y)))) + v_link_7_y * x22
+        - v_link_7_z * x21 + n_link_8_x;
+    let fc_link_7_y = a_link_7_y * m_beta_7 + Omega * (-(Omega * h_link_7_y))
+        - omega_link_7_x * x22 + f_link_8_y;
+    let fc_link_7_z = a_link_7_z * m_beta_7 + omega_link_7_x * x21 + f_link_8_z;
+    // link_6: composite inertia and force (adding link_7)
+    let nc_link_6_x = a_link_6_z * h_link_6_y - a_link_6_y * h_link_6_z
+        + (-(Omega * Omega * (-(x17 * h_link_6_y)))) + v_link_6_y * x19
+        - v_link_6_z * x18 + nc_link_7_x;
+    let fc_link_6_y = a_link_6_y * m_beta_6 + Omega * (-(Omega * h_link_6_y))
+        - omega_link_6_x * x19 + fc_link_7_y;
+    let fc_link_6_z = a_link_6_z * m_beta_6 + omega_link_6_x * x18 + fc_link_7_z;
+    // link_5: composite inertia and force (adding link_6)
+    let nc_link_5_x = a_link_5_z * h_link_5_y - a_link_5_y * h_link_5_z
+        + (-(Omega * Omega * (-(x14 * h_link_5_y)))) + v_link_5_y * x16
+        - v_link_5_z * x15 + nc_link_6_x;
+    let fc_link_5_y = a_link_5_y * m_beta_5 + Omega * (-(Omega * h_link_5_y))
+        - omega_link_5_x * x16 + fc_link_6_y;
+    let fc_link_5_z = a_link_5_z * m_beta_5 + omega_link_5_x * x15 + fc_link_6_z;
+    // link_4: composite inertia and force (adding link_5)
+    let nc_link_4_x = a_link_4_z * h_link_4_y - a_link_4_y * h_link_4_z
+        + (-(Omega * Omega * (-(x11 * h_link_4_y)))) + v_link_4_y * x13
+        - v_link_4_z * x12 + nc_link_5_x;
+    let fc_link_4_y = a_link_4_y * m_beta_4 + Omega * (-(Omega * h_link_4_y))
+        - omega_link_4_x * x13 + fc_link_5_y;
+    let fc_link_4_z = a_link_4_z * m_beta_4 + omega_link_4_x * x12 + fc_link_5_z;
+    // link_3: composite inertia and force (adding link_4)
+    let nc_link_3_x = a_link_3_z * h_link_3_y - a_link_3_y * h_link_3_z
+        + (-(Omega * Omega * (-(x8 * h_link_3_y)))) + v_link_3_y * x10 - v_link_3_z * x9
+        + nc_link_4_x;
+    let fc_link_3_y = a_link_3_y * m_beta_3 + Omega * (-(Omega * h_link_3_y))
+        - omega_link_3_x * x10 + fc_link_4_y;
+    let fc_link_3_z = a_link_3_z * m_beta_3 + omega_link_3_x * x9 + fc_link_4_z;
+    // link_2: composite inertia and force (adding link_3)
+    let nc_link_2_x = a_link_2_z * h_link_2_y - a_link_2_y * h_link_2_z
+        + (-(Omega * Omega * (-(x5 * h_link_2_y)))) + v_link_2_y * x7 - v_link_2_z * x6
+        + nc_link_3_x;
+    let fc_link_2_z = a_link_2_z * m_beta_2 + omega_link_2_x * x6 + fc_link_3_z;
     [
-        -(((-(a * ((-(beta_1_dot * x78)) + k1 + x133)))
-            - (g * x77 + (-(Omega * (-(x76 * x77)) * Omega)) + (-(x2 * x78)) + x132)
-            + beta_1 * k_beta_1 + beta_1_dot * c_joint)),
-        -((x10 * x133
-            - x9 * (x14 * m_beta_2 + Omega * (-(Omega * x80)) - x12 * x83 + x130) - x132
+        -(((-(a * ((-(beta_1_dot * x4)) + k1 + fc_link_2_z)))
+            - (g * h_link_1_y + (-(Omega * (-(x3 * h_link_1_y)) * Omega))
+                + (-(v_link_1_z * x4)) + nc_link_2_x) + beta_1 * k_beta_1
+            + beta_1_dot * c_joint)),
+        -((o_link_2_y * fc_link_2_z
+            - o_link_2_z
+                * (a_link_2_y * m_beta_2 + Omega * (-(Omega * h_link_2_y))
+                    - omega_link_2_x * x7 + fc_link_3_y) - nc_link_2_x
             + beta_2 * k_beta_2 + beta_2_dot * c_joint)),
-        -((x20 * x131 - x21 * x130 - x129 + beta_3 * k_beta_3 + beta_3_dot * c_joint)),
-        -((x31 * x128 - x32 * x127 - x126 + beta_4 * k_beta_4 + beta_4_dot * c_joint)),
-        -((x42 * x125 - x43 * x124 - x123 + beta_5 * k_beta_5 + beta_5_dot * c_joint)),
-        -((x53 * x122 - x54 * x121 - x120 + beta_6 * k_beta_6 + beta_6_dot * c_joint)),
-        -((x62 * x119 - x63 * x118 - x117 + beta_7 * k_beta_7 + beta_7_dot * c_joint)),
-        -((x69 * x116 - x70 * x115 - x114 + beta_8 * k_beta_8 + beta_8_dot * c_joint)),
+        -((o_link_3_y * fc_link_3_z - o_link_3_z * fc_link_3_y - nc_link_3_x
+            + beta_3 * k_beta_3 + beta_3_dot * c_joint)),
+        -((o_link_4_y * fc_link_4_z - o_link_4_z * fc_link_4_y - nc_link_4_x
+            + beta_4 * k_beta_4 + beta_4_dot * c_joint)),
+        -((o_link_5_y * fc_link_5_z - o_link_5_z * fc_link_5_y - nc_link_5_x
+            + beta_5 * k_beta_5 + beta_5_dot * c_joint)),
+        -((o_link_6_y * fc_link_6_z - o_link_6_z * fc_link_6_y - nc_link_6_x
+            + beta_6 * k_beta_6 + beta_6_dot * c_joint)),
+        -((o_link_7_y * fc_link_7_z - o_link_7_z * fc_link_7_y - nc_link_7_x
+            + beta_7 * k_beta_7 + beta_7_dot * c_joint)),
+        -((o_link_8_y * f_link_8_z - o_link_8_z * f_link_8_y - n_link_8_x
+            + beta_8 * k_beta_8 + beta_8_dot * c_joint)),
     ]
 }
 /// Kinetic energy `T`, potential energy `V` and the kinetic energy `T0` of the prescribed
@@ -1278,160 +1452,196 @@ pub fn energy_parts(
     let beta_8_dot = qd[7];
     let k0 = constants_.k0;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x1 = -(sin_beta_1);
-    let x2 = -(a * beta_1_dot);
+    // hinge_1 -> link_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_1_zy = -(sin_beta_1);
+    let v_link_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x3 = cos_beta_1 * cos_beta_2;
-    let x4 = x3 - sin_beta_1 * sin_beta_2;
-    let x5 = cos_beta_1 * sin_beta_2;
-    let x6 = x5 + sin_beta_1 * cos_beta_2;
-    let x7 = x1 * cos_beta_2 - x5;
-    let x8 = x3 + x1 * sin_beta_2;
-    let x9 = -(0.125 * x1 * L);
-    let x10 = (-(0.125 * cos_beta_1 * L)) + k0;
-    let x11 = -(x9 * beta_2_dot);
-    let x12 = -((beta_1_dot + beta_2_dot));
-    let x13 = x2 + x10 * beta_2_dot;
+    let x1 = cos_beta_1 * cos_beta_2;
+    // hinge_2 -> link_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_2_yy = x1 - sin_beta_1 * sin_beta_2;
+    let x2 = cos_beta_1 * sin_beta_2;
+    let r_link_2_yz = x2 + sin_beta_1 * cos_beta_2;
+    let r_link_2_zy = r_link_1_zy * cos_beta_2 - x2;
+    let r_link_2_zz = x1 + r_link_1_zy * sin_beta_2;
+    let o_link_2_z = -(0.125 * r_link_1_zy * L);
+    let o_link_2_y = (-(0.125 * cos_beta_1 * L)) + k0;
+    let v_link_2_y = -(o_link_2_z * beta_2_dot);
+    let omega_link_2_x = -((beta_1_dot + beta_2_dot));
+    let v_link_2_z = v_link_1_z + o_link_2_y * beta_2_dot;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x14 = x4 * cos_beta_3 - x6 * sin_beta_3;
-    let x15 = x4 * sin_beta_3 + x6 * cos_beta_3;
-    let x16 = x7 * cos_beta_3 - x8 * sin_beta_3;
-    let x17 = x7 * sin_beta_3 + x8 * cos_beta_3;
-    let x18 = x10 + (-(0.125 * x4 * L));
-    let x19 = x9 + (-(0.125 * x7 * L));
-    let x20 = x12 - beta_3_dot;
-    let x21 = x11 + (-(x19 * beta_3_dot));
-    let x22 = x13 + x18 * beta_3_dot;
+    // hinge_3 -> link_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_3_yy = r_link_2_yy * cos_beta_3 - r_link_2_yz * sin_beta_3;
+    let r_link_3_yz = r_link_2_yy * sin_beta_3 + r_link_2_yz * cos_beta_3;
+    let r_link_3_zy = r_link_2_zy * cos_beta_3 - r_link_2_zz * sin_beta_3;
+    let r_link_3_zz = r_link_2_zy * sin_beta_3 + r_link_2_zz * cos_beta_3;
+    let o_link_3_y = o_link_2_y + (-(0.125 * r_link_2_yy * L));
+    let o_link_3_z = o_link_2_z + (-(0.125 * r_link_2_zy * L));
+    let omega_link_3_x = omega_link_2_x - beta_3_dot;
+    let v_link_3_y = v_link_2_y + (-(o_link_3_z * beta_3_dot));
+    let v_link_3_z = v_link_2_z + o_link_3_y * beta_3_dot;
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
-    let x23 = x14 * cos_beta_4 - x15 * sin_beta_4;
-    let x24 = x14 * sin_beta_4 + x15 * cos_beta_4;
-    let x25 = x16 * cos_beta_4 - x17 * sin_beta_4;
-    let x26 = x16 * sin_beta_4 + x17 * cos_beta_4;
-    let x27 = x18 + (-(0.125 * L * x14));
-    let x28 = x19 + (-(0.125 * L * x16));
-    let x29 = x20 - beta_4_dot;
-    let x30 = x21 + (-(x28 * beta_4_dot));
-    let x31 = x22 + x27 * beta_4_dot;
+    // hinge_4 -> link_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_4_yy = r_link_3_yy * cos_beta_4 - r_link_3_yz * sin_beta_4;
+    let r_link_4_yz = r_link_3_yy * sin_beta_4 + r_link_3_yz * cos_beta_4;
+    let r_link_4_zy = r_link_3_zy * cos_beta_4 - r_link_3_zz * sin_beta_4;
+    let r_link_4_zz = r_link_3_zy * sin_beta_4 + r_link_3_zz * cos_beta_4;
+    let o_link_4_y = o_link_3_y + (-(0.125 * L * r_link_3_yy));
+    let o_link_4_z = o_link_3_z + (-(0.125 * L * r_link_3_zy));
+    let omega_link_4_x = omega_link_3_x - beta_4_dot;
+    let v_link_4_y = v_link_3_y + (-(o_link_4_z * beta_4_dot));
+    let v_link_4_z = v_link_3_z + o_link_4_y * beta_4_dot;
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
-    let x32 = x23 * cos_beta_5 - x24 * sin_beta_5;
-    let x33 = x23 * sin_beta_5 + x24 * cos_beta_5;
-    let x34 = x25 * cos_beta_5 - x26 * sin_beta_5;
-    let x35 = x25 * sin_beta_5 + x26 * cos_beta_5;
-    let x36 = x27 + (-(0.125 * L * x23));
-    let x37 = x28 + (-(0.125 * L * x25));
-    let x38 = x29 - beta_5_dot;
-    let x39 = x30 + (-(x37 * beta_5_dot));
-    let x40 = x31 + x36 * beta_5_dot;
+    // hinge_5 -> link_5: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_5_yy = r_link_4_yy * cos_beta_5 - r_link_4_yz * sin_beta_5;
+    let r_link_5_yz = r_link_4_yy * sin_beta_5 + r_link_4_yz * cos_beta_5;
+    let r_link_5_zy = r_link_4_zy * cos_beta_5 - r_link_4_zz * sin_beta_5;
+    let r_link_5_zz = r_link_4_zy * sin_beta_5 + r_link_4_zz * cos_beta_5;
+    let o_link_5_y = o_link_4_y + (-(0.125 * L * r_link_4_yy));
+    let o_link_5_z = o_link_4_z + (-(0.125 * L * r_link_4_zy));
+    let omega_link_5_x = omega_link_4_x - beta_5_dot;
+    let v_link_5_y = v_link_4_y + (-(o_link_5_z * beta_5_dot));
+    let v_link_5_z = v_link_4_z + o_link_5_y * beta_5_dot;
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
-    let x41 = x32 * cos_beta_6 - x33 * sin_beta_6;
-    let x42 = x32 * sin_beta_6 + x33 * cos_beta_6;
-    let x43 = x34 * cos_beta_6 - x35 * sin_beta_6;
-    let x44 = x34 * sin_beta_6 + x35 * cos_beta_6;
-    let x45 = x36 + (-(0.125 * L * x32));
-    let x46 = x37 + (-(0.125 * L * x34));
-    let x47 = x38 - beta_6_dot;
-    let x48 = x39 + (-(x46 * beta_6_dot));
-    let x49 = x40 + x45 * beta_6_dot;
+    // hinge_6 -> link_6: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_6_yy = r_link_5_yy * cos_beta_6 - r_link_5_yz * sin_beta_6;
+    let r_link_6_yz = r_link_5_yy * sin_beta_6 + r_link_5_yz * cos_beta_6;
+    let r_link_6_zy = r_link_5_zy * cos_beta_6 - r_link_5_zz * sin_beta_6;
+    let r_link_6_zz = r_link_5_zy * sin_beta_6 + r_link_5_zz * cos_beta_6;
+    let o_link_6_y = o_link_5_y + (-(0.125 * L * r_link_5_yy));
+    let o_link_6_z = o_link_5_z + (-(0.125 * L * r_link_5_zy));
+    let omega_link_6_x = omega_link_5_x - beta_6_dot;
+    let v_link_6_y = v_link_5_y + (-(o_link_6_z * beta_6_dot));
+    let v_link_6_z = v_link_5_z + o_link_6_y * beta_6_dot;
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
-    let x50 = x41 * cos_beta_7 - x42 * sin_beta_7;
-    let x51 = x43 * cos_beta_7 - x44 * sin_beta_7;
-    let x52 = x45 + (-(0.125 * L * x41));
-    let x53 = x46 + (-(0.125 * L * x43));
-    let x54 = x47 - beta_7_dot;
-    let x55 = x48 + (-(x53 * beta_7_dot));
-    let x56 = x49 + x52 * beta_7_dot;
+    // hinge_7 -> link_7: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_7_yy = r_link_6_yy * cos_beta_7 - r_link_6_yz * sin_beta_7;
+    let r_link_7_zy = r_link_6_zy * cos_beta_7 - r_link_6_zz * sin_beta_7;
+    let o_link_7_y = o_link_6_y + (-(0.125 * L * r_link_6_yy));
+    let o_link_7_z = o_link_6_z + (-(0.125 * L * r_link_6_zy));
+    let omega_link_7_x = omega_link_6_x - beta_7_dot;
+    let v_link_7_y = v_link_6_y + (-(o_link_7_z * beta_7_dot));
+    let v_link_7_z = v_link_6_z + o_link_7_y * beta_7_dot;
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
-    let x57 = x52 + (-(0.125 * L * x50));
-    let x58 = x53 + (-(0.125 * L * x51));
-    let x59 = x54 - beta_8_dot;
-    let x60 = x55 + (-(x58 * beta_8_dot));
-    let x61 = x56 + x57 * beta_8_dot;
-    let x62 = -(x1 * r_beta_1);
-    let x63 = k0 + (-(cos_beta_1 * r_beta_1));
-    let x64 = x63 * m_beta_1;
-    let x65 = x62 * m_beta_1;
-    let x66 = x63 * x64;
-    let x67 = Omega * x66 * Omega;
-    let x68 = x10 + (-(x4 * r_beta_2));
-    let x69 = x9 + (-(x7 * r_beta_2));
-    let x70 = x68 * m_beta_2;
-    let x71 = x69 * m_beta_2;
-    let x72 = x68 * x70;
-    let x73 = Omega * Omega * x72;
-    let x74 = x18 + (-(x14 * r_beta_3));
-    let x75 = x19 + (-(x16 * r_beta_3));
-    let x76 = x74 * m_beta_3;
-    let x77 = x75 * m_beta_3;
-    let x78 = x74 * x76;
-    let x79 = Omega * Omega * x78;
-    let x80 = x27 + (-(x23 * r_beta_4));
-    let x81 = x28 + (-(x25 * r_beta_4));
-    let x82 = x80 * m_beta_4;
-    let x83 = x81 * m_beta_4;
-    let x84 = x80 * x82;
-    let x85 = Omega * Omega * x84;
-    let x86 = x36 + (-(x32 * r_beta_5));
-    let x87 = x37 + (-(x34 * r_beta_5));
-    let x88 = x86 * m_beta_5;
-    let x89 = x87 * m_beta_5;
-    let x90 = x86 * x88;
-    let x91 = Omega * Omega * x90;
-    let x92 = x45 + (-(x41 * r_beta_6));
-    let x93 = x46 + (-(x43 * r_beta_6));
-    let x94 = x92 * m_beta_6;
-    let x95 = x93 * m_beta_6;
-    let x96 = x92 * x94;
-    let x97 = Omega * Omega * x96;
-    let x98 = x52 + (-(x50 * r_beta_7));
-    let x99 = x53 + (-(x51 * r_beta_7));
-    let x100 = x98 * m_beta_7;
-    let x101 = x99 * m_beta_7;
-    let x102 = x98 * x100;
-    let x103 = Omega * Omega * x102;
-    let x104 = x57
-        + (-((x50 * cos_beta_8 - (x41 * sin_beta_7 + x42 * cos_beta_7) * sin_beta_8)
+    // hinge_8 -> link_8: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_link_8_y = o_link_7_y + (-(0.125 * L * r_link_7_yy));
+    let o_link_8_z = o_link_7_z + (-(0.125 * L * r_link_7_zy));
+    let omega_link_8_x = omega_link_7_x - beta_8_dot;
+    let v_link_8_y = v_link_7_y + (-(o_link_8_z * beta_8_dot));
+    let v_link_8_z = v_link_7_z + o_link_8_y * beta_8_dot;
+    // link_1: inertia, forces, energy
+    let x3 = -(r_link_1_zy * r_beta_1);
+    let x4 = k0 + (-(cos_beta_1 * r_beta_1));
+    let h_link_1_y = x4 * m_beta_1;
+    let h_link_1_z = x3 * m_beta_1;
+    let j_link_1_zz = x4 * h_link_1_y;
+    let x5 = Omega * j_link_1_zz * Omega;
+    // link_2: inertia, forces, energy
+    let x6 = o_link_2_y + (-(r_link_2_yy * r_beta_2));
+    let x7 = o_link_2_z + (-(r_link_2_zy * r_beta_2));
+    let h_link_2_y = x6 * m_beta_2;
+    let h_link_2_z = x7 * m_beta_2;
+    let j_link_2_zz = x6 * h_link_2_y;
+    let x8 = Omega * Omega * j_link_2_zz;
+    // link_3: inertia, forces, energy
+    let x9 = o_link_3_y + (-(r_link_3_yy * r_beta_3));
+    let x10 = o_link_3_z + (-(r_link_3_zy * r_beta_3));
+    let h_link_3_y = x9 * m_beta_3;
+    let h_link_3_z = x10 * m_beta_3;
+    let j_link_3_zz = x9 * h_link_3_y;
+    let x11 = Omega * Omega * j_link_3_zz;
+    // link_4: inertia, forces, energy
+    let x12 = o_link_4_y + (-(r_link_4_yy * r_beta_4));
+    let x13 = o_link_4_z + (-(r_link_4_zy * r_beta_4));
+    let h_link_4_y = x12 * m_beta_4;
+    let h_link_4_z = x13 * m_beta_4;
+    let j_link_4_zz = x12 * h_link_4_y;
+    let x14 = Omega * Omega * j_link_4_zz;
+    // link_5: inertia, forces, energy
+    let x15 = o_link_5_y + (-(r_link_5_yy * r_beta_5));
+    let x16 = o_link_5_z + (-(r_link_5_zy * r_beta_5));
+    let h_link_5_y = x15 * m_beta_5;
+    let h_link_5_z = x16 * m_beta_5;
+    let j_link_5_zz = x15 * h_link_5_y;
+    let x17 = Omega * Omega * j_link_5_zz;
+    // link_6: inertia, forces, energy
+    let x18 = o_link_6_y + (-(r_link_6_yy * r_beta_6));
+    let x19 = o_link_6_z + (-(r_link_6_zy * r_beta_6));
+    let h_link_6_y = x18 * m_beta_6;
+    let h_link_6_z = x19 * m_beta_6;
+    let j_link_6_zz = x18 * h_link_6_y;
+    let x20 = Omega * Omega * j_link_6_zz;
+    // link_7: inertia, forces, energy
+    let x21 = o_link_7_y + (-(r_link_7_yy * r_beta_7));
+    let x22 = o_link_7_z + (-(r_link_7_zy * r_beta_7));
+    let h_link_7_y = x21 * m_beta_7;
+    let h_link_7_z = x22 * m_beta_7;
+    let j_link_7_zz = x21 * h_link_7_y;
+    let x23 = Omega * Omega * j_link_7_zz;
+    // link_8: inertia, forces, energy
+    let x24 = o_link_8_y
+        + (-((r_link_7_yy * cos_beta_8
+            - (r_link_6_yy * sin_beta_7 + r_link_6_yz * cos_beta_7) * sin_beta_8)
             * r_beta_8));
-    let x105 = x58
-        + (-((x51 * cos_beta_8 - (x43 * sin_beta_7 + x44 * cos_beta_7) * sin_beta_8)
+    let x25 = o_link_8_z
+        + (-((r_link_7_zy * cos_beta_8
+            - (r_link_6_zy * sin_beta_7 + r_link_6_zz * cos_beta_7) * sin_beta_8)
             * r_beta_8));
-    let x106 = x104 * m_beta_8;
-    let x107 = x105 * m_beta_8;
-    let x108 = x104 * x106;
-    let x109 = Omega * Omega * x108;
+    let h_link_8_y = x24 * m_beta_8;
+    let h_link_8_z = x25 * m_beta_8;
+    let j_link_8_zz = x24 * h_link_8_y;
+    let x26 = Omega * Omega * j_link_8_zz;
     [
         0.5
-            * (x67 - beta_1_dot * ((-(beta_1_dot * (x66 + x62 * x65))) + x2 * x64)
-                + x2 * (x2 * m_beta_1 + (-(beta_1_dot * x64)))
-                + x12 * (x12 * (x72 + x69 * x71) + x13 * x70 - x11 * x71) + x73
-                + x11 * (x11 * m_beta_2 + (-(x12 * x71)))
-                + x13 * (x13 * m_beta_2 + x12 * x70)
-                + x20 * (x20 * (x78 + x75 * x77) + x22 * x76 - x21 * x77) + x79
-                + x21 * (x21 * m_beta_3 + (-(x20 * x77)))
-                + x22 * (x22 * m_beta_3 + x20 * x76)
-                + x29 * (x29 * (x84 + x81 * x83) + x31 * x82 - x30 * x83) + x85
-                + x30 * (x30 * m_beta_4 + (-(x29 * x83)))
-                + x31 * (x31 * m_beta_4 + x29 * x82)
-                + x38 * (x38 * (x90 + x87 * x89) + x40 * x88 - x39 * x89) + x91
-                + x39 * (x39 * m_beta_5 + (-(x38 * x89)))
-                + x40 * (x40 * m_beta_5 + x38 * x88)
-                + x47 * (x47 * (x96 + x93 * x95) + x49 * x94 - x48 * x95) + x97
-                + x48 * (x48 * m_beta_6 + (-(x47 * x95)))
-                + x49 * (x49 * m_beta_6 + x47 * x94)
-                + x54 * (x54 * (x102 + x99 * x101) + x56 * x100 - x55 * x101) + x103
-                + x55 * (x55 * m_beta_7 + (-(x54 * x101)))
-                + x56 * (x56 * m_beta_7 + x54 * x100)
-                + x59 * (x59 * (x108 + x105 * x107) + x61 * x106 - x60 * x107) + x109
-                + x60 * (x60 * m_beta_8 + (-(x59 * x107)))
-                + x61 * (x61 * m_beta_8 + x59 * x106)),
+            * (x5
+                - beta_1_dot
+                    * ((-(beta_1_dot * (j_link_1_zz + x3 * h_link_1_z)))
+                        + v_link_1_z * h_link_1_y)
+                + v_link_1_z * (v_link_1_z * m_beta_1 + (-(beta_1_dot * h_link_1_y)))
+                + omega_link_2_x
+                    * (omega_link_2_x * (j_link_2_zz + x7 * h_link_2_z)
+                        + v_link_2_z * h_link_2_y - v_link_2_y * h_link_2_z) + x8
+                + v_link_2_y * (v_link_2_y * m_beta_2 + (-(omega_link_2_x * h_link_2_z)))
+                + v_link_2_z * (v_link_2_z * m_beta_2 + omega_link_2_x * h_link_2_y)
+                + omega_link_3_x
+                    * (omega_link_3_x * (j_link_3_zz + x10 * h_link_3_z)
+                        + v_link_3_z * h_link_3_y - v_link_3_y * h_link_3_z) + x11
+                + v_link_3_y * (v_link_3_y * m_beta_3 + (-(omega_link_3_x * h_link_3_z)))
+                + v_link_3_z * (v_link_3_z * m_beta_3 + omega_link_3_x * h_link_3_y)
+                + omega_link_4_x
+                    * (omega_link_4_x * (j_link_4_zz + x13 * h_link_4_z)
+                        + v_link_4_z * h_link_4_y - v_link_4_y * h_link_4_z) + x14
+                + v_link_4_y * (v_link_4_y * m_beta_4 + (-(omega_link_4_x * h_link_4_z)))
+                + v_link_4_z * (v_link_4_z * m_beta_4 + omega_link_4_x * h_link_4_y)
+                + omega_link_5_x
+                    * (omega_link_5_x * (j_link_5_zz + x16 * h_link_5_z)
+                        + v_link_5_z * h_link_5_y - v_link_5_y * h_link_5_z) + x17
+                + v_link_5_y * (v_link_5_y * m_beta_5 + (-(omega_link_5_x * h_link_5_z)))
+                + v_link_5_z * (v_link_5_z * m_beta_5 + omega_link_5_x * h_link_5_y)
+                + omega_link_6_x
+                    * (omega_link_6_x * (j_link_6_zz + x19 * h_link_6_z)
+                        + v_link_6_z * h_link_6_y - v_link_6_y * h_link_6_z) + x20
+                + v_link_6_y * (v_link_6_y * m_beta_6 + (-(omega_link_6_x * h_link_6_z)))
+                + v_link_6_z * (v_link_6_z * m_beta_6 + omega_link_6_x * h_link_6_y)
+                + omega_link_7_x
+                    * (omega_link_7_x * (j_link_7_zz + x22 * h_link_7_z)
+                        + v_link_7_z * h_link_7_y - v_link_7_y * h_link_7_z) + x23
+                + v_link_7_y * (v_link_7_y * m_beta_7 + (-(omega_link_7_x * h_link_7_z)))
+                + v_link_7_z * (v_link_7_z * m_beta_7 + omega_link_7_x * h_link_7_y)
+                + omega_link_8_x
+                    * (omega_link_8_x * (j_link_8_zz + x25 * h_link_8_z)
+                        + v_link_8_z * h_link_8_y - v_link_8_y * h_link_8_z) + x26
+                + v_link_8_y * (v_link_8_y * m_beta_8 + (-(omega_link_8_x * h_link_8_z)))
+                + v_link_8_z * (v_link_8_z * m_beta_8 + omega_link_8_x * h_link_8_y)),
         0.5
             * (k_beta_1 * beta_1 * beta_1 + k_beta_2 * beta_2 * beta_2
                 + k_beta_3 * beta_3 * beta_3 + k_beta_4 * beta_4 * beta_4
                 + k_beta_5 * beta_5 * beta_5 + k_beta_6 * beta_6 * beta_6
                 + k_beta_7 * beta_7 * beta_7 + k_beta_8 * beta_8 * beta_8
-                - 2.0 * (-(x65 * g)) - 2.0 * (-(g * x71)) - 2.0 * (-(g * x77))
-                - 2.0 * (-(g * x83)) - 2.0 * (-(g * x89)) - 2.0 * (-(g * x95))
-                - 2.0 * (-(g * x101)) - 2.0 * (-(g * x107))),
-        0.5 * (x67 + x73 + x79 + x85 + x91 + x97 + x103 + x109),
+                - 2.0 * (-(h_link_1_z * g)) - 2.0 * (-(g * h_link_2_z))
+                - 2.0 * (-(g * h_link_3_z)) - 2.0 * (-(g * h_link_4_z))
+                - 2.0 * (-(g * h_link_5_z)) - 2.0 * (-(g * h_link_6_z))
+                - 2.0 * (-(g * h_link_7_z)) - 2.0 * (-(g * h_link_8_z))),
+        0.5 * (x5 + x8 + x11 + x14 + x17 + x20 + x23 + x26),
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -1504,330 +1714,375 @@ pub fn acceleration_with(
     let Q_beta_7 = qext[6];
     let Q_beta_8 = qext[7];
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x1 = -(sin_beta_1);
-    let x2 = -(a * beta_1_dot);
+    // hinge_1 -> link_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_1_zy = -(sin_beta_1);
+    let v_link_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x3 = cos_beta_1 * cos_beta_2;
-    let x4 = x3 - sin_beta_1 * sin_beta_2;
-    let x5 = cos_beta_1 * sin_beta_2;
-    let x6 = x5 + sin_beta_1 * cos_beta_2;
-    let x7 = x1 * cos_beta_2 - x5;
-    let x8 = x3 + x1 * sin_beta_2;
-    let x9 = -(0.125 * x1 * L);
-    let x10 = (-(0.125 * cos_beta_1 * L)) + k0;
-    let x11 = -(x9 * beta_2_dot);
-    let x12 = -((beta_1_dot + beta_2_dot));
-    let x13 = x2 + x10 * beta_2_dot;
-    let x14 = beta_2_dot * (beta_1_dot * x10 - x2);
-    let x15 = beta_2_dot * beta_1_dot * x9;
+    let x1 = cos_beta_1 * cos_beta_2;
+    // hinge_2 -> link_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_2_yy = x1 - sin_beta_1 * sin_beta_2;
+    let x2 = cos_beta_1 * sin_beta_2;
+    let r_link_2_yz = x2 + sin_beta_1 * cos_beta_2;
+    let r_link_2_zy = r_link_1_zy * cos_beta_2 - x2;
+    let r_link_2_zz = x1 + r_link_1_zy * sin_beta_2;
+    let o_link_2_z = -(0.125 * r_link_1_zy * L);
+    let o_link_2_y = (-(0.125 * cos_beta_1 * L)) + k0;
+    let v_link_2_y = -(o_link_2_z * beta_2_dot);
+    let omega_link_2_x = -((beta_1_dot + beta_2_dot));
+    let v_link_2_z = v_link_1_z + o_link_2_y * beta_2_dot;
+    let a_link_2_y = beta_2_dot * (beta_1_dot * o_link_2_y - v_link_1_z);
+    let x3 = beta_2_dot * beta_1_dot * o_link_2_z;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x16 = x4 * cos_beta_3 - x6 * sin_beta_3;
-    let x17 = x4 * sin_beta_3 + x6 * cos_beta_3;
-    let x18 = x7 * cos_beta_3 - x8 * sin_beta_3;
-    let x19 = x7 * sin_beta_3 + x8 * cos_beta_3;
-    let x20 = x10 + (-(0.125 * x4 * L));
-    let x21 = x9 + (-(0.125 * x7 * L));
-    let x22 = x12 - beta_3_dot;
-    let x23 = x11 + (-(x21 * beta_3_dot));
-    let x24 = x13 + x20 * beta_3_dot;
-    let x25 = beta_3_dot * ((-(x12 * x20)) - x13);
-    let x26 = beta_3_dot * (x11 + (-(x12 * x21)));
+    // hinge_3 -> link_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_3_yy = r_link_2_yy * cos_beta_3 - r_link_2_yz * sin_beta_3;
+    let r_link_3_yz = r_link_2_yy * sin_beta_3 + r_link_2_yz * cos_beta_3;
+    let r_link_3_zy = r_link_2_zy * cos_beta_3 - r_link_2_zz * sin_beta_3;
+    let r_link_3_zz = r_link_2_zy * sin_beta_3 + r_link_2_zz * cos_beta_3;
+    let o_link_3_y = o_link_2_y + (-(0.125 * r_link_2_yy * L));
+    let o_link_3_z = o_link_2_z + (-(0.125 * r_link_2_zy * L));
+    let omega_link_3_x = omega_link_2_x - beta_3_dot;
+    let v_link_3_y = v_link_2_y + (-(o_link_3_z * beta_3_dot));
+    let v_link_3_z = v_link_2_z + o_link_3_y * beta_3_dot;
+    let x4 = beta_3_dot * ((-(omega_link_2_x * o_link_3_y)) - v_link_2_z);
+    let x5 = beta_3_dot * (v_link_2_y + (-(omega_link_2_x * o_link_3_z)));
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
-    let x27 = x16 * cos_beta_4 - x17 * sin_beta_4;
-    let x28 = x16 * sin_beta_4 + x17 * cos_beta_4;
-    let x29 = x18 * cos_beta_4 - x19 * sin_beta_4;
-    let x30 = x18 * sin_beta_4 + x19 * cos_beta_4;
-    let x31 = x20 + (-(0.125 * L * x16));
-    let x32 = x21 + (-(0.125 * L * x18));
-    let x33 = x22 - beta_4_dot;
-    let x34 = x23 + (-(x32 * beta_4_dot));
-    let x35 = x24 + x31 * beta_4_dot;
-    let x36 = beta_4_dot * ((-(x22 * x31)) - x24);
-    let x37 = beta_4_dot * (x23 + (-(x22 * x32)));
+    // hinge_4 -> link_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_4_yy = r_link_3_yy * cos_beta_4 - r_link_3_yz * sin_beta_4;
+    let r_link_4_yz = r_link_3_yy * sin_beta_4 + r_link_3_yz * cos_beta_4;
+    let r_link_4_zy = r_link_3_zy * cos_beta_4 - r_link_3_zz * sin_beta_4;
+    let r_link_4_zz = r_link_3_zy * sin_beta_4 + r_link_3_zz * cos_beta_4;
+    let o_link_4_y = o_link_3_y + (-(0.125 * L * r_link_3_yy));
+    let o_link_4_z = o_link_3_z + (-(0.125 * L * r_link_3_zy));
+    let omega_link_4_x = omega_link_3_x - beta_4_dot;
+    let v_link_4_y = v_link_3_y + (-(o_link_4_z * beta_4_dot));
+    let v_link_4_z = v_link_3_z + o_link_4_y * beta_4_dot;
+    let x6 = beta_4_dot * ((-(omega_link_3_x * o_link_4_y)) - v_link_3_z);
+    let x7 = beta_4_dot * (v_link_3_y + (-(omega_link_3_x * o_link_4_z)));
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
-    let x38 = x27 * cos_beta_5 - x28 * sin_beta_5;
-    let x39 = x27 * sin_beta_5 + x28 * cos_beta_5;
-    let x40 = x29 * cos_beta_5 - x30 * sin_beta_5;
-    let x41 = x29 * sin_beta_5 + x30 * cos_beta_5;
-    let x42 = x31 + (-(0.125 * L * x27));
-    let x43 = x32 + (-(0.125 * L * x29));
-    let x44 = x33 - beta_5_dot;
-    let x45 = x34 + (-(x43 * beta_5_dot));
-    let x46 = x35 + x42 * beta_5_dot;
-    let x47 = beta_5_dot * ((-(x33 * x42)) - x35);
-    let x48 = beta_5_dot * (x34 + (-(x33 * x43)));
+    // hinge_5 -> link_5: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_5_yy = r_link_4_yy * cos_beta_5 - r_link_4_yz * sin_beta_5;
+    let r_link_5_yz = r_link_4_yy * sin_beta_5 + r_link_4_yz * cos_beta_5;
+    let r_link_5_zy = r_link_4_zy * cos_beta_5 - r_link_4_zz * sin_beta_5;
+    let r_link_5_zz = r_link_4_zy * sin_beta_5 + r_link_4_zz * cos_beta_5;
+    let o_link_5_y = o_link_4_y + (-(0.125 * L * r_link_4_yy));
+    let o_link_5_z = o_link_4_z + (-(0.125 * L * r_link_4_zy));
+    let omega_link_5_x = omega_link_4_x - beta_5_dot;
+    let v_link_5_y = v_link_4_y + (-(o_link_5_z * beta_5_dot));
+    let v_link_5_z = v_link_4_z + o_link_5_y * beta_5_dot;
+    let x8 = beta_5_dot * ((-(omega_link_4_x * o_link_5_y)) - v_link_4_z);
+    let x9 = beta_5_dot * (v_link_4_y + (-(omega_link_4_x * o_link_5_z)));
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
-    let x49 = x38 * cos_beta_6 - x39 * sin_beta_6;
-    let x50 = x38 * sin_beta_6 + x39 * cos_beta_6;
-    let x51 = x40 * cos_beta_6 - x41 * sin_beta_6;
-    let x52 = x40 * sin_beta_6 + x41 * cos_beta_6;
-    let x53 = x42 + (-(0.125 * L * x38));
-    let x54 = x43 + (-(0.125 * L * x40));
-    let x55 = x44 - beta_6_dot;
-    let x56 = x45 + (-(x54 * beta_6_dot));
-    let x57 = x46 + x53 * beta_6_dot;
-    let x58 = beta_6_dot * ((-(x44 * x53)) - x46);
-    let x59 = beta_6_dot * (x45 + (-(x44 * x54)));
+    // hinge_6 -> link_6: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_6_yy = r_link_5_yy * cos_beta_6 - r_link_5_yz * sin_beta_6;
+    let r_link_6_yz = r_link_5_yy * sin_beta_6 + r_link_5_yz * cos_beta_6;
+    let r_link_6_zy = r_link_5_zy * cos_beta_6 - r_link_5_zz * sin_beta_6;
+    let r_link_6_zz = r_link_5_zy * sin_beta_6 + r_link_5_zz * cos_beta_6;
+    let o_link_6_y = o_link_5_y + (-(0.125 * L * r_link_5_yy));
+    let o_link_6_z = o_link_5_z + (-(0.125 * L * r_link_5_zy));
+    let omega_link_6_x = omega_link_5_x - beta_6_dot;
+    let v_link_6_y = v_link_5_y + (-(o_link_6_z * beta_6_dot));
+    let v_link_6_z = v_link_5_z + o_link_6_y * beta_6_dot;
+    let x10 = beta_6_dot * ((-(omega_link_5_x * o_link_6_y)) - v_link_5_z);
+    let x11 = beta_6_dot * (v_link_5_y + (-(omega_link_5_x * o_link_6_z)));
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
-    let x60 = x49 * cos_beta_7 - x50 * sin_beta_7;
-    let x61 = x51 * cos_beta_7 - x52 * sin_beta_7;
-    let x62 = x53 + (-(0.125 * L * x49));
-    let x63 = x54 + (-(0.125 * L * x51));
-    let x64 = x55 - beta_7_dot;
-    let x65 = x56 + (-(x63 * beta_7_dot));
-    let x66 = x57 + x62 * beta_7_dot;
-    let x67 = beta_7_dot * ((-(x55 * x62)) - x57);
-    let x68 = beta_7_dot * (x56 + (-(x55 * x63)));
+    // hinge_7 -> link_7: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_7_yy = r_link_6_yy * cos_beta_7 - r_link_6_yz * sin_beta_7;
+    let r_link_7_zy = r_link_6_zy * cos_beta_7 - r_link_6_zz * sin_beta_7;
+    let o_link_7_y = o_link_6_y + (-(0.125 * L * r_link_6_yy));
+    let o_link_7_z = o_link_6_z + (-(0.125 * L * r_link_6_zy));
+    let omega_link_7_x = omega_link_6_x - beta_7_dot;
+    let v_link_7_y = v_link_6_y + (-(o_link_7_z * beta_7_dot));
+    let v_link_7_z = v_link_6_z + o_link_7_y * beta_7_dot;
+    let x12 = beta_7_dot * ((-(omega_link_6_x * o_link_7_y)) - v_link_6_z);
+    let x13 = beta_7_dot * (v_link_6_y + (-(omega_link_6_x * o_link_7_z)));
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
-    let x69 = x62 + (-(0.125 * L * x60));
-    let x70 = x63 + (-(0.125 * L * x61));
-    let x71 = x64 - beta_8_dot;
-    let x72 = x65 + (-(x70 * beta_8_dot));
-    let x73 = x66 + x69 * beta_8_dot;
-    let x74 = beta_8_dot * ((-(x64 * x69)) - x66);
-    let x75 = beta_8_dot * (x65 + (-(x64 * x70)));
-    let x76 = -(x1 * r_beta_1);
-    let x77 = k0 + (-(cos_beta_1 * r_beta_1));
-    let x78 = x77 * m_beta_1;
-    let x79 = x76 * m_beta_1;
-    let x80 = beta_1_dot * x79;
-    let x81 = x10 + (-(x4 * r_beta_2));
-    let x82 = x9 + (-(x7 * r_beta_2));
-    let x83 = x81 * m_beta_2;
-    let x84 = x82 * m_beta_2;
-    let x85 = x11 * m_beta_2 + (-(x12 * x84));
-    let x86 = x13 * m_beta_2 + x12 * x83;
-    let x87 = x20 + (-(x16 * r_beta_3));
-    let x88 = x21 + (-(x18 * r_beta_3));
-    let x89 = x87 * m_beta_3;
-    let x90 = x88 * m_beta_3;
-    let x91 = x23 * m_beta_3 + (-(x22 * x90));
-    let x92 = x24 * m_beta_3 + x22 * x89;
-    let x93 = x31 + (-(x27 * r_beta_4));
-    let x94 = x32 + (-(x29 * r_beta_4));
-    let x95 = x93 * m_beta_4;
-    let x96 = x94 * m_beta_4;
-    let x97 = x34 * m_beta_4 + (-(x33 * x96));
-    let x98 = x35 * m_beta_4 + x33 * x95;
-    let x99 = x42 + (-(x38 * r_beta_5));
-    let x100 = x43 + (-(x40 * r_beta_5));
-    let x101 = x99 * m_beta_5;
-    let x102 = x100 * m_beta_5;
-    let x103 = x45 * m_beta_5 + (-(x44 * x102));
-    let x104 = x46 * m_beta_5 + x44 * x101;
-    let x105 = x53 + (-(x49 * r_beta_6));
-    let x106 = x54 + (-(x51 * r_beta_6));
-    let x107 = x105 * m_beta_6;
-    let x108 = x106 * m_beta_6;
-    let x109 = x56 * m_beta_6 + (-(x55 * x108));
-    let x110 = x57 * m_beta_6 + x55 * x107;
-    let x111 = x62 + (-(x60 * r_beta_7));
-    let x112 = x63 + (-(x61 * r_beta_7));
-    let x113 = x111 * m_beta_7;
-    let x114 = x112 * m_beta_7;
-    let x115 = x65 * m_beta_7 + (-(x64 * x114));
-    let x116 = x66 * m_beta_7 + x64 * x113;
-    let x117 = x69
-        + (-((x60 * cos_beta_8 - (x49 * sin_beta_7 + x50 * cos_beta_7) * sin_beta_8)
+    // hinge_8 -> link_8: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_link_8_y = o_link_7_y + (-(0.125 * L * r_link_7_yy));
+    let o_link_8_z = o_link_7_z + (-(0.125 * L * r_link_7_zy));
+    let omega_link_8_x = omega_link_7_x - beta_8_dot;
+    let v_link_8_y = v_link_7_y + (-(o_link_8_z * beta_8_dot));
+    let v_link_8_z = v_link_7_z + o_link_8_y * beta_8_dot;
+    let x14 = beta_8_dot * ((-(omega_link_7_x * o_link_8_y)) - v_link_7_z);
+    let x15 = beta_8_dot * (v_link_7_y + (-(omega_link_7_x * o_link_8_z)));
+    // link_1: inertia, forces, energy
+    let x16 = -(r_link_1_zy * r_beta_1);
+    let x17 = k0 + (-(cos_beta_1 * r_beta_1));
+    let h_link_1_y = x17 * m_beta_1;
+    let h_link_1_z = x16 * m_beta_1;
+    let x18 = beta_1_dot * h_link_1_z;
+    // link_2: inertia, forces, energy
+    let x19 = o_link_2_y + (-(r_link_2_yy * r_beta_2));
+    let x20 = o_link_2_z + (-(r_link_2_zy * r_beta_2));
+    let h_link_2_y = x19 * m_beta_2;
+    let h_link_2_z = x20 * m_beta_2;
+    let x21 = v_link_2_y * m_beta_2 + (-(omega_link_2_x * h_link_2_z));
+    let x22 = v_link_2_z * m_beta_2 + omega_link_2_x * h_link_2_y;
+    // link_3: inertia, forces, energy
+    let x23 = o_link_3_y + (-(r_link_3_yy * r_beta_3));
+    let x24 = o_link_3_z + (-(r_link_3_zy * r_beta_3));
+    let h_link_3_y = x23 * m_beta_3;
+    let h_link_3_z = x24 * m_beta_3;
+    let x25 = v_link_3_y * m_beta_3 + (-(omega_link_3_x * h_link_3_z));
+    let x26 = v_link_3_z * m_beta_3 + omega_link_3_x * h_link_3_y;
+    // link_4: inertia, forces, energy
+    let x27 = o_link_4_y + (-(r_link_4_yy * r_beta_4));
+    let x28 = o_link_4_z + (-(r_link_4_zy * r_beta_4));
+    let h_link_4_y = x27 * m_beta_4;
+    let h_link_4_z = x28 * m_beta_4;
+    let x29 = v_link_4_y * m_beta_4 + (-(omega_link_4_x * h_link_4_z));
+    let x30 = v_link_4_z * m_beta_4 + omega_link_4_x * h_link_4_y;
+    // link_5: inertia, forces, energy
+    let x31 = o_link_5_y + (-(r_link_5_yy * r_beta_5));
+    let x32 = o_link_5_z + (-(r_link_5_zy * r_beta_5));
+    let h_link_5_y = x31 * m_beta_5;
+    let h_link_5_z = x32 * m_beta_5;
+    let x33 = v_link_5_y * m_beta_5 + (-(omega_link_5_x * h_link_5_z));
+    let x34 = v_link_5_z * m_beta_5 + omega_link_5_x * h_link_5_y;
+    // link_6: inertia, forces, energy
+    let x35 = o_link_6_y + (-(r_link_6_yy * r_beta_6));
+    let x36 = o_link_6_z + (-(r_link_6_zy * r_beta_6));
+    let h_link_6_y = x35 * m_beta_6;
+    let h_link_6_z = x36 * m_beta_6;
+    let x37 = v_link_6_y * m_beta_6 + (-(omega_link_6_x * h_link_6_z));
+    let x38 = v_link_6_z * m_beta_6 + omega_link_6_x * h_link_6_y;
+    // link_7: inertia, forces, energy
+    let x39 = o_link_7_y + (-(r_link_7_yy * r_beta_7));
+    let x40 = o_link_7_z + (-(r_link_7_zy * r_beta_7));
+    let h_link_7_y = x39 * m_beta_7;
+    let h_link_7_z = x40 * m_beta_7;
+    let x41 = v_link_7_y * m_beta_7 + (-(omega_link_7_x * h_link_7_z));
+    let x42 = v_link_7_z * m_beta_7 + omega_link_7_x * h_link_7_y;
+    // link_8: inertia, forces, energy
+    let x43 = o_link_8_y
+        + (-((r_link_7_yy * cos_beta_8
+            - (r_link_6_yy * sin_beta_7 + r_link_6_yz * cos_beta_7) * sin_beta_8)
             * r_beta_8));
-    let x118 = x70
-        + (-((x61 * cos_beta_8 - (x51 * sin_beta_7 + x52 * cos_beta_7) * sin_beta_8)
+    let x44 = o_link_8_z
+        + (-((r_link_7_zy * cos_beta_8
+            - (r_link_6_zy * sin_beta_7 + r_link_6_zz * cos_beta_7) * sin_beta_8)
             * r_beta_8));
-    let x119 = x117 * m_beta_8;
-    let x120 = x118 * m_beta_8;
-    let x121 = x117 * x119 + x118 * x120;
-    let x122 = x72 * m_beta_8 + (-(x71 * x120));
-    let x123 = x73 * m_beta_8 + x71 * x119;
-    let x124 = (-(Omega * Omega * (-(x118 * x119)))) + x72 * x123 - x73 * x122;
-    let x125 = Omega * (-(Omega * x119)) - x71 * x123;
-    let x126 = x71 * x122;
-    let x127 = x70 * x120 + x69 * x119 - x121;
-    let x128 = x120 - x70 * m_beta_8;
-    let x129 = x69 * m_beta_8 - x119;
-    let x130 = 1.0 / (x69 * x129 - x70 * x128 - x127);
-    let x131 = Q_beta_8 - (x69 * x126 - x70 * x125 - x124) - beta_8 * k_beta_8
-        - beta_8_dot * c_joint;
-    let x132 = -((x120 + x127 * x128 * x130));
-    let x133 = x119 - x127 * x129 * x130;
-    let x134 = m_beta_8 - x130 * x128 * x128;
-    let x135 = -(x128 * x129 * x130);
-    let x136 = m_beta_8 - x130 * x129 * x129;
-    let x137 = x130 * x131;
-    let x138 = x111 * x113 + x112 * x114 + x121 - x130 * x127 * x127;
-    let x139 = x132 - x114;
-    let x140 = x113 + x133;
-    let x141 = m_beta_7 + x134;
-    let x142 = m_beta_7 + x136;
-    let x143 = (-(Omega * Omega * (-(x112 * x113)))) + x65 * x116 - x66 * x115
-        + x127 * x137 + x124 + x74 * x132 + x75 * x133;
-    let x144 = Omega * (-(Omega * x113)) - x64 * x116 + x128 * x137 + x125 + x74 * x134
-        + x75 * x135;
-    let x145 = x64 * x115 + x129 * x137 + x126 + x74 * x135 + x75 * x136;
-    let x146 = x62 * x140 - x138 - x63 * x139;
-    let x147 = x62 * x135 - x139 - x63 * x141;
-    let x148 = x62 * x142 - x140 - x63 * x135;
-    let x149 = 1.0 / (x62 * x148 - x63 * x147 - x146);
-    let x150 = Q_beta_7 - (x62 * x145 - x63 * x144 - x143) - beta_7 * k_beta_7
-        - beta_7_dot * c_joint;
-    let x151 = x139 - x146 * x147 * x149;
-    let x152 = x140 - x146 * x148 * x149;
-    let x153 = x141 - x149 * x147 * x147;
-    let x154 = x135 - x147 * x148 * x149;
-    let x155 = x142 - x149 * x148 * x148;
-    let x156 = x149 * x150;
-    let x157 = x105 * x107 + x106 * x108 + x138 - x149 * x146 * x146;
-    let x158 = x151 - x108;
-    let x159 = x107 + x152;
-    let x160 = m_beta_6 + x153;
-    let x161 = m_beta_6 + x155;
-    let x162 = (-(Omega * Omega * (-(x106 * x107)))) + x56 * x110 - x57 * x109
-        + x146 * x156 + x143 + x67 * x151 + x68 * x152;
-    let x163 = Omega * (-(Omega * x107)) - x55 * x110 + x147 * x156 + x144 + x67 * x153
-        + x68 * x154;
-    let x164 = x55 * x109 + x148 * x156 + x145 + x67 * x154 + x68 * x155;
-    let x165 = x53 * x159 - x157 - x54 * x158;
-    let x166 = x53 * x154 - x158 - x54 * x160;
-    let x167 = x53 * x161 - x159 - x54 * x154;
-    let x168 = 1.0 / (x53 * x167 - x54 * x166 - x165);
-    let x169 = Q_beta_6 - (x53 * x164 - x54 * x163 - x162) - beta_6 * k_beta_6
-        - beta_6_dot * c_joint;
-    let x170 = x158 - x165 * x166 * x168;
-    let x171 = x159 - x165 * x167 * x168;
-    let x172 = x160 - x168 * x166 * x166;
-    let x173 = x154 - x166 * x167 * x168;
-    let x174 = x161 - x168 * x167 * x167;
-    let x175 = x168 * x169;
-    let x176 = x99 * x101 + x100 * x102 + x157 - x168 * x165 * x165;
-    let x177 = x170 - x102;
-    let x178 = x101 + x171;
-    let x179 = m_beta_5 + x172;
-    let x180 = m_beta_5 + x174;
-    let x181 = (-(Omega * Omega * (-(x100 * x101)))) + x45 * x104 - x46 * x103
-        + x165 * x175 + x162 + x58 * x170 + x59 * x171;
-    let x182 = Omega * (-(Omega * x101)) - x44 * x104 + x166 * x175 + x163 + x58 * x172
-        + x59 * x173;
-    let x183 = x44 * x103 + x167 * x175 + x164 + x58 * x173 + x59 * x174;
-    let x184 = x42 * x178 - x176 - x43 * x177;
-    let x185 = x42 * x173 - x177 - x43 * x179;
-    let x186 = x42 * x180 - x178 - x43 * x173;
-    let x187 = 1.0 / (x42 * x186 - x43 * x185 - x184);
-    let x188 = Q_beta_5 - (x42 * x183 - x43 * x182 - x181) - beta_5 * k_beta_5
-        - beta_5_dot * c_joint;
-    let x189 = x177 - x184 * x185 * x187;
-    let x190 = x178 - x184 * x186 * x187;
-    let x191 = x179 - x187 * x185 * x185;
-    let x192 = x173 - x185 * x186 * x187;
-    let x193 = x180 - x187 * x186 * x186;
-    let x194 = x187 * x188;
-    let x195 = x93 * x95 + x94 * x96 + x176 - x187 * x184 * x184;
-    let x196 = x189 - x96;
-    let x197 = x95 + x190;
-    let x198 = m_beta_4 + x191;
-    let x199 = m_beta_4 + x193;
-    let x200 = (-(Omega * Omega * (-(x94 * x95)))) + x34 * x98 - x35 * x97 + x184 * x194
-        + x181 + x47 * x189 + x48 * x190;
-    let x201 = Omega * (-(Omega * x95)) - x33 * x98 + x185 * x194 + x182 + x47 * x191
-        + x48 * x192;
-    let x202 = x33 * x97 + x186 * x194 + x183 + x47 * x192 + x48 * x193;
-    let x203 = x31 * x197 - x195 - x32 * x196;
-    let x204 = x31 * x192 - x196 - x32 * x198;
-    let x205 = x31 * x199 - x197 - x32 * x192;
-    let x206 = 1.0 / (x31 * x205 - x32 * x204 - x203);
-    let x207 = Q_beta_4 - (x31 * x202 - x32 * x201 - x200) - beta_4 * k_beta_4
-        - beta_4_dot * c_joint;
-    let x208 = x196 - x203 * x204 * x206;
-    let x209 = x197 - x203 * x205 * x206;
-    let x210 = x198 - x206 * x204 * x204;
-    let x211 = x192 - x204 * x205 * x206;
-    let x212 = x199 - x206 * x205 * x205;
-    let x213 = x206 * x207;
-    let x214 = x87 * x89 + x88 * x90 + x195 - x206 * x203 * x203;
-    let x215 = x208 - x90;
-    let x216 = x89 + x209;
-    let x217 = m_beta_3 + x210;
-    let x218 = m_beta_3 + x212;
-    let x219 = (-(Omega * Omega * (-(x88 * x89)))) + x23 * x92 - x24 * x91 + x203 * x213
-        + x200 + x36 * x208 + x37 * x209;
-    let x220 = Omega * (-(Omega * x89)) - x22 * x92 + x204 * x213 + x201 + x36 * x210
-        + x37 * x211;
-    let x221 = x22 * x91 + x205 * x213 + x202 + x36 * x211 + x37 * x212;
-    let x222 = x20 * x216 - x214 - x21 * x215;
-    let x223 = x20 * x211 - x215 - x21 * x217;
-    let x224 = x20 * x218 - x216 - x21 * x211;
-    let x225 = 1.0 / (x20 * x224 - x21 * x223 - x222);
-    let x226 = Q_beta_3 - (x20 * x221 - x21 * x220 - x219) - beta_3 * k_beta_3
-        - beta_3_dot * c_joint;
-    let x227 = x215 - x222 * x223 * x225;
-    let x228 = x216 - x222 * x224 * x225;
-    let x229 = x217 - x225 * x223 * x223;
-    let x230 = x211 - x223 * x224 * x225;
-    let x231 = x218 - x225 * x224 * x224;
-    let x232 = x225 * x226;
-    let x233 = x81 * x83 + x82 * x84 + x214 - x225 * x222 * x222;
-    let x234 = x227 - x84;
-    let x235 = x83 + x228;
-    let x236 = m_beta_2 + x231;
-    let x237 = (-(Omega * Omega * (-(x82 * x83)))) + x11 * x86 - x13 * x85 + x222 * x232
-        + x219 + x25 * x227 + x26 * x228;
-    let x238 = x12 * x85 + x224 * x232 + x221 + x25 * x230 + x26 * x231;
-    let x239 = x10 * x235 - x233 - x9 * x234;
-    let x240 = x10 * x230 - x234 - x9 * (m_beta_2 + x229);
-    let x241 = x10 * x236 - x235 - x9 * x230;
-    let x242 = 1.0 / (x10 * x241 - x9 * x240 - x239);
-    let x243 = Q_beta_2
-        - (x10 * x238
-            - x9
-                * (Omega * (-(Omega * x83)) - x12 * x86 + x223 * x232 + x220 + x25 * x229
-                    + x26 * x230) - x237) - beta_2 * k_beta_2 - beta_2_dot * c_joint;
-    let x244 = x235 - x239 * x241 * x242;
-    let x245 = x236 - x242 * x241 * x241;
-    let x246 = x242 * x243;
-    let x247 = x78 + x244;
-    let x248 = -((x247 + a * (m_beta_1 + x245)));
-    let x249 = (1.0
-        / ((-(a * x248))
-            - (-((x77 * x78 + x76 * x79 + x233 - x242 * x239 * x239 + a * x247)))))
+    let h_link_8_y = x43 * m_beta_8;
+    let h_link_8_z = x44 * m_beta_8;
+    let j_link_8_xx = x43 * h_link_8_y + x44 * h_link_8_z;
+    let x45 = v_link_8_y * m_beta_8 + (-(omega_link_8_x * h_link_8_z));
+    let x46 = v_link_8_z * m_beta_8 + omega_link_8_x * h_link_8_y;
+    let x47 = (-(Omega * Omega * (-(x44 * h_link_8_y)))) + v_link_8_y * x46
+        - v_link_8_z * x45;
+    let x48 = Omega * (-(Omega * h_link_8_y)) - omega_link_8_x * x46;
+    let x49 = omega_link_8_x * x45;
+    // hinge_8 -> link_8: articulated inertia and bias force
+    let x50 = o_link_8_z * h_link_8_z + o_link_8_y * h_link_8_y - j_link_8_xx;
+    let x51 = h_link_8_z - o_link_8_z * m_beta_8;
+    let x52 = o_link_8_y * m_beta_8 - h_link_8_y;
+    let inv_d_hinge_8 = 1.0 / (o_link_8_y * x52 - o_link_8_z * x51 - x50);
+    let u_hinge_8 = Q_beta_8 - (o_link_8_y * x49 - o_link_8_z * x48 - x47)
+        - beta_8 * k_beta_8 - beta_8_dot * c_joint;
+    let x53 = -((h_link_8_z + x50 * x51 * inv_d_hinge_8));
+    let x54 = h_link_8_y - x50 * x52 * inv_d_hinge_8;
+    let x55 = m_beta_8 - inv_d_hinge_8 * x51 * x51;
+    let x56 = -(x51 * x52 * inv_d_hinge_8);
+    let x57 = m_beta_8 - inv_d_hinge_8 * x52 * x52;
+    let x58 = inv_d_hinge_8 * u_hinge_8;
+    let x59 = x39 * h_link_7_y + x40 * h_link_7_z + j_link_8_xx
+        - inv_d_hinge_8 * x50 * x50;
+    let x60 = x53 - h_link_7_z;
+    let x61 = h_link_7_y + x54;
+    let x62 = m_beta_7 + x55;
+    let x63 = m_beta_7 + x57;
+    let x64 = (-(Omega * Omega * (-(x40 * h_link_7_y)))) + v_link_7_y * x42
+        - v_link_7_z * x41 + x50 * x58 + x47 + x14 * x53 + x15 * x54;
+    let x65 = Omega * (-(Omega * h_link_7_y)) - omega_link_7_x * x42 + x51 * x58 + x48
+        + x14 * x55 + x15 * x56;
+    let x66 = omega_link_7_x * x41 + x52 * x58 + x49 + x14 * x56 + x15 * x57;
+    // hinge_7 -> link_7: articulated inertia and bias force
+    let x67 = o_link_7_y * x61 - x59 - o_link_7_z * x60;
+    let x68 = o_link_7_y * x56 - x60 - o_link_7_z * x62;
+    let x69 = o_link_7_y * x63 - x61 - o_link_7_z * x56;
+    let inv_d_hinge_7 = 1.0 / (o_link_7_y * x69 - o_link_7_z * x68 - x67);
+    let u_hinge_7 = Q_beta_7 - (o_link_7_y * x66 - o_link_7_z * x65 - x64)
+        - beta_7 * k_beta_7 - beta_7_dot * c_joint;
+    let x70 = x60 - x67 * x68 * inv_d_hinge_7;
+    let x71 = x61 - x67 * x69 * inv_d_hinge_7;
+    let x72 = x62 - inv_d_hinge_7 * x68 * x68;
+    let x73 = x56 - x68 * x69 * inv_d_hinge_7;
+    let x74 = x63 - inv_d_hinge_7 * x69 * x69;
+    let x75 = inv_d_hinge_7 * u_hinge_7;
+    let x76 = x35 * h_link_6_y + x36 * h_link_6_z + x59 - inv_d_hinge_7 * x67 * x67;
+    let x77 = x70 - h_link_6_z;
+    let x78 = h_link_6_y + x71;
+    let x79 = m_beta_6 + x72;
+    let x80 = m_beta_6 + x74;
+    let x81 = (-(Omega * Omega * (-(x36 * h_link_6_y)))) + v_link_6_y * x38
+        - v_link_6_z * x37 + x67 * x75 + x64 + x12 * x70 + x13 * x71;
+    let x82 = Omega * (-(Omega * h_link_6_y)) - omega_link_6_x * x38 + x68 * x75 + x65
+        + x12 * x72 + x13 * x73;
+    let x83 = omega_link_6_x * x37 + x69 * x75 + x66 + x12 * x73 + x13 * x74;
+    // hinge_6 -> link_6: articulated inertia and bias force
+    let x84 = o_link_6_y * x78 - x76 - o_link_6_z * x77;
+    let x85 = o_link_6_y * x73 - x77 - o_link_6_z * x79;
+    let x86 = o_link_6_y * x80 - x78 - o_link_6_z * x73;
+    let inv_d_hinge_6 = 1.0 / (o_link_6_y * x86 - o_link_6_z * x85 - x84);
+    let u_hinge_6 = Q_beta_6 - (o_link_6_y * x83 - o_link_6_z * x82 - x81)
+        - beta_6 * k_beta_6 - beta_6_dot * c_joint;
+    let x87 = x77 - x84 * x85 * inv_d_hinge_6;
+    let x88 = x78 - x84 * x86 * inv_d_hinge_6;
+    let x89 = x79 - inv_d_hinge_6 * x85 * x85;
+    let x90 = x73 - x85 * x86 * inv_d_hinge_6;
+    let x91 = x80 - inv_d_hinge_6 * x86 * x86;
+    let x92 = inv_d_hinge_6 * u_hinge_6;
+    let x93 = x31 * h_link_5_y + x32 * h_link_5_z + x76 - inv_d_hinge_6 * x84 * x84;
+    let x94 = x87 - h_link_5_z;
+    let x95 = h_link_5_y + x88;
+    let x96 = m_beta_5 + x89;
+    let x97 = m_beta_5 + x91;
+    let x98 = (-(Omega * Omega * (-(x32 * h_link_5_y)))) + v_link_5_y * x34
+        - v_link_5_z * x33 + x84 * x92 + x81 + x10 * x87 + x11 * x88;
+    let x99 = Omega * (-(Omega * h_link_5_y)) - omega_link_5_x * x34 + x85 * x92 + x82
+        + x10 * x89 + x11 * x90;
+    let x100 = omega_link_5_x * x33 + x86 * x92 + x83 + x10 * x90 + x11 * x91;
+    // hinge_5 -> link_5: articulated inertia and bias force
+    let x101 = o_link_5_y * x95 - x93 - o_link_5_z * x94;
+    let x102 = o_link_5_y * x90 - x94 - o_link_5_z * x96;
+    let x103 = o_link_5_y * x97 - x95 - o_link_5_z * x90;
+    let inv_d_hinge_5 = 1.0 / (o_link_5_y * x103 - o_link_5_z * x102 - x101);
+    let u_hinge_5 = Q_beta_5 - (o_link_5_y * x100 - o_link_5_z * x99 - x98)
+        - beta_5 * k_beta_5 - beta_5_dot * c_joint;
+    let x104 = x94 - x101 * x102 * inv_d_hinge_5;
+    let x105 = x95 - x101 * x103 * inv_d_hinge_5;
+    let x106 = x96 - inv_d_hinge_5 * x102 * x102;
+    let x107 = x90 - x102 * x103 * inv_d_hinge_5;
+    let x108 = x97 - inv_d_hinge_5 * x103 * x103;
+    let x109 = inv_d_hinge_5 * u_hinge_5;
+    let x110 = x27 * h_link_4_y + x28 * h_link_4_z + x93 - inv_d_hinge_5 * x101 * x101;
+    let x111 = x104 - h_link_4_z;
+    let x112 = h_link_4_y + x105;
+    let x113 = m_beta_4 + x106;
+    let x114 = m_beta_4 + x108;
+    let x115 = (-(Omega * Omega * (-(x28 * h_link_4_y)))) + v_link_4_y * x30
+        - v_link_4_z * x29 + x101 * x109 + x98 + x8 * x104 + x9 * x105;
+    let x116 = Omega * (-(Omega * h_link_4_y)) - omega_link_4_x * x30 + x102 * x109 + x99
+        + x8 * x106 + x9 * x107;
+    let x117 = omega_link_4_x * x29 + x103 * x109 + x100 + x8 * x107 + x9 * x108;
+    // hinge_4 -> link_4: articulated inertia and bias force
+    let x118 = o_link_4_y * x112 - x110 - o_link_4_z * x111;
+    let x119 = o_link_4_y * x107 - x111 - o_link_4_z * x113;
+    let x120 = o_link_4_y * x114 - x112 - o_link_4_z * x107;
+    let inv_d_hinge_4 = 1.0 / (o_link_4_y * x120 - o_link_4_z * x119 - x118);
+    let u_hinge_4 = Q_beta_4 - (o_link_4_y * x117 - o_link_4_z * x116 - x115)
+        - beta_4 * k_beta_4 - beta_4_dot * c_joint;
+    let x121 = x111 - x118 * x119 * inv_d_hinge_4;
+    let x122 = x112 - x118 * x120 * inv_d_hinge_4;
+    let x123 = x113 - inv_d_hinge_4 * x119 * x119;
+    let x124 = x107 - x119 * x120 * inv_d_hinge_4;
+    let x125 = x114 - inv_d_hinge_4 * x120 * x120;
+    let x126 = inv_d_hinge_4 * u_hinge_4;
+    let x127 = x23 * h_link_3_y + x24 * h_link_3_z + x110 - inv_d_hinge_4 * x118 * x118;
+    let x128 = x121 - h_link_3_z;
+    let x129 = h_link_3_y + x122;
+    let x130 = m_beta_3 + x123;
+    let x131 = m_beta_3 + x125;
+    let x132 = (-(Omega * Omega * (-(x24 * h_link_3_y)))) + v_link_3_y * x26
+        - v_link_3_z * x25 + x118 * x126 + x115 + x6 * x121 + x7 * x122;
+    let x133 = Omega * (-(Omega * h_link_3_y)) - omega_link_3_x * x26 + x119 * x126
+        + x116 + x6 * x123 + x7 * x124;
+    let x134 = omega_link_3_x * x25 + x120 * x126 + x117 + x6 * x124 + x7 * x125;
+    // hinge_3 -> link_3: articulated inertia and bias force
+    let x135 = o_link_3_y * x129 - x127 - o_link_3_z * x128;
+    let x136 = o_link_3_y * x124 - x128 - o_link_3_z * x130;
+    let x137 = o_link_3_y * x131 - x129 - o_link_3_z * x124;
+    let inv_d_hinge_3 = 1.0 / (o_link_3_y * x137 - o_link_3_z * x136 - x135);
+    let u_hinge_3 = Q_beta_3 - (o_link_3_y * x134 - o_link_3_z * x133 - x132)
+        - beta_3 * k_beta_3 - beta_3_dot * c_joint;
+    let x138 = x128 - x135 * x136 * inv_d_hinge_3;
+    let x139 = x129 - x135 * x137 * inv_d_hinge_3;
+    let x140 = x130 - inv_d_hinge_3 * x136 * x136;
+    let x141 = x124 - x136 * x137 * inv_d_hinge_3;
+    let x142 = x131 - inv_d_hinge_3 * x137 * x137;
+    let x143 = inv_d_hinge_3 * u_hinge_3;
+    let x144 = x19 * h_link_2_y + x20 * h_link_2_z + x127 - inv_d_hinge_3 * x135 * x135;
+    let x145 = x138 - h_link_2_z;
+    let x146 = h_link_2_y + x139;
+    let x147 = m_beta_2 + x142;
+    let x148 = (-(Omega * Omega * (-(x20 * h_link_2_y)))) + v_link_2_y * x22
+        - v_link_2_z * x21 + x135 * x143 + x132 + x4 * x138 + x5 * x139;
+    let x149 = omega_link_2_x * x21 + x137 * x143 + x134 + x4 * x141 + x5 * x142;
+    // hinge_2 -> link_2: articulated inertia and bias force
+    let x150 = o_link_2_y * x146 - x144 - o_link_2_z * x145;
+    let x151 = o_link_2_y * x141 - x145 - o_link_2_z * (m_beta_2 + x140);
+    let x152 = o_link_2_y * x147 - x146 - o_link_2_z * x141;
+    let inv_d_hinge_2 = 1.0 / (o_link_2_y * x152 - o_link_2_z * x151 - x150);
+    let u_hinge_2 = Q_beta_2
+        - (o_link_2_y * x149
+            - o_link_2_z
+                * (Omega * (-(Omega * h_link_2_y)) - omega_link_2_x * x22 + x136 * x143
+                    + x133 + x4 * x140 + x5 * x141) - x148) - beta_2 * k_beta_2
+        - beta_2_dot * c_joint;
+    let x153 = x146 - x150 * x152 * inv_d_hinge_2;
+    let x154 = x147 - inv_d_hinge_2 * x152 * x152;
+    let x155 = inv_d_hinge_2 * u_hinge_2;
+    let x156 = h_link_1_y + x153;
+    // hinge_1 -> link_1: articulated inertia and bias force
+    let x157 = -((x156 + a * (m_beta_1 + x154)));
+    // hinge_1 -> link_1: acceleration
+    let qdd_hinge_1 = (1.0
+        / ((-(a * x157))
+            - (-((x17 * h_link_1_y + x16 * h_link_1_z + x144
+                - inv_d_hinge_2 * x150 * x150 + a * x156)))))
         * (Q_beta_1
             - ((-(a
-                * ((-(beta_1_dot * x80)) + x241 * x246 + x238
-                    + x14 * (x230 - x240 * x241 * x242) + x15 * x245)))
-                - ((-(Omega * (-(x76 * x78)) * Omega)) + (-(x2 * x80)) + x239 * x246
-                    + x237 + x14 * (x234 - x239 * x240 * x242) + x15 * x244))
-            - beta_1 * k_beta_1 - beta_1_dot * c_joint - x248 * g);
-    let x250 = x15 + g + (-(a * x249));
-    let x251 = x242 * (x243 - ((-(x239 * x249)) + x14 * x240 + x241 * x250));
-    let x252 = -((x249 + x251));
-    let x253 = x25 + x14 + (-(x9 * x251));
-    let x254 = x26 + x250 + x10 * x251;
-    let x255 = x225 * (x226 - (x222 * x252 + x223 * x253 + x224 * x254));
-    let x256 = x252 - x255;
-    let x257 = x36 + x253 + (-(x21 * x255));
-    let x258 = x37 + x254 + x20 * x255;
-    let x259 = x206 * (x207 - (x203 * x256 + x204 * x257 + x205 * x258));
-    let x260 = x256 - x259;
-    let x261 = x47 + x257 + (-(x32 * x259));
-    let x262 = x48 + x258 + x31 * x259;
-    let x263 = x187 * (x188 - (x184 * x260 + x185 * x261 + x186 * x262));
-    let x264 = x260 - x263;
-    let x265 = x58 + x261 + (-(x43 * x263));
-    let x266 = x59 + x262 + x42 * x263;
-    let x267 = x168 * (x169 - (x165 * x264 + x166 * x265 + x167 * x266));
-    let x268 = x264 - x267;
-    let x269 = x67 + x265 + (-(x54 * x267));
-    let x270 = x68 + x266 + x53 * x267;
-    let x271 = x149 * (x150 - (x146 * x268 + x147 * x269 + x148 * x270));
+                * ((-(beta_1_dot * x18)) + x152 * x155 + x149
+                    + a_link_2_y * (x141 - x151 * x152 * inv_d_hinge_2) + x3 * x154)))
+                - ((-(Omega * (-(x16 * h_link_1_y)) * Omega)) + (-(v_link_1_z * x18))
+                    + x150 * x155 + x148
+                    + a_link_2_y * (x145 - x150 * x151 * inv_d_hinge_2) + x3 * x153))
+            - beta_1 * k_beta_1 - beta_1_dot * c_joint - x157 * g);
+    // hinge_2 -> link_2: acceleration
+    let x158 = x3 + g + (-(a * qdd_hinge_1));
+    let qdd_hinge_2 = inv_d_hinge_2
+        * (u_hinge_2 - ((-(x150 * qdd_hinge_1)) + a_link_2_y * x151 + x152 * x158));
+    let x159 = -((qdd_hinge_1 + qdd_hinge_2));
+    // hinge_3 -> link_3: acceleration
+    let x160 = x4 + a_link_2_y + (-(o_link_2_z * qdd_hinge_2));
+    let x161 = x5 + x158 + o_link_2_y * qdd_hinge_2;
+    let qdd_hinge_3 = inv_d_hinge_3
+        * (u_hinge_3 - (x135 * x159 + x136 * x160 + x137 * x161));
+    let x162 = x159 - qdd_hinge_3;
+    // hinge_4 -> link_4: acceleration
+    let x163 = x6 + x160 + (-(o_link_3_z * qdd_hinge_3));
+    let x164 = x7 + x161 + o_link_3_y * qdd_hinge_3;
+    let qdd_hinge_4 = inv_d_hinge_4
+        * (u_hinge_4 - (x118 * x162 + x119 * x163 + x120 * x164));
+    let x165 = x162 - qdd_hinge_4;
+    // hinge_5 -> link_5: acceleration
+    let x166 = x8 + x163 + (-(o_link_4_z * qdd_hinge_4));
+    let x167 = x9 + x164 + o_link_4_y * qdd_hinge_4;
+    let qdd_hinge_5 = inv_d_hinge_5
+        * (u_hinge_5 - (x101 * x165 + x102 * x166 + x103 * x167));
+    let x168 = x165 - qdd_hinge_5;
+    // hinge_6 -> link_6: acceleration
+    let x169 = x10 + x166 + (-(o_link_5_z * qdd_hinge_5));
+    let x170 = x11 + x167 + o_link_5_y * qdd_hinge_5;
+    let qdd_hinge_6 = inv_d_hinge_6
+        * (u_hinge_6 - (x84 * x168 + x85 * x169 + x86 * x170));
+    let x171 = x168 - qdd_hinge_6;
+    // hinge_7 -> link_7: acceleration
+    let x172 = x12 + x169 + (-(o_link_6_z * qdd_hinge_6));
+    let x173 = x13 + x170 + o_link_6_y * qdd_hinge_6;
+    let qdd_hinge_7 = inv_d_hinge_7
+        * (u_hinge_7 - (x67 * x171 + x68 * x172 + x69 * x173));
     SVector::from([
-        x249,
-        x251,
-        x255,
-        x259,
-        x263,
-        x267,
-        x271,
-        x130
-            * (x131
-                - (x127 * (x268 - x271) + x128 * (x74 + x269 + (-(x63 * x271)))
-                    + x129 * (x75 + x270 + x62 * x271))),
+        qdd_hinge_1,
+        qdd_hinge_2,
+        qdd_hinge_3,
+        qdd_hinge_4,
+        qdd_hinge_5,
+        qdd_hinge_6,
+        qdd_hinge_7,
+        inv_d_hinge_8
+            * (u_hinge_8
+                - (x50 * (x171 - qdd_hinge_7)
+                    + x51 * (x14 + x172 + (-(o_link_7_z * qdd_hinge_7)))
+                    + x52 * (x15 + x173 + o_link_7_y * qdd_hinge_7))),
     ])
 }
 /// The `tapered_flap_8` model with its parameters (and their precomputed [`Constants`]).

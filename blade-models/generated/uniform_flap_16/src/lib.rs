@@ -159,7 +159,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(4),
         inflow: None,
     },
-    fingerprint: "fnv1a64:280da8801b235050",
+    fingerprint: "fnv1a64:e7144d13a72dc710",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -720,880 +720,1004 @@ pub fn mass_matrix_and_forces_with(
     let k18 = constants_.k18;
     let k19 = constants_.k19;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x1 = -(sin_beta_1);
-    let x2 = -(a * beta_1_dot);
+    // hinge_1 -> link_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_1_zy = -(sin_beta_1);
+    let v_link_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x3 = cos_beta_1 * cos_beta_2;
-    let x4 = x3 - sin_beta_1 * sin_beta_2;
-    let x5 = cos_beta_1 * sin_beta_2;
-    let x6 = x5 + sin_beta_1 * cos_beta_2;
-    let x7 = x1 * cos_beta_2 - x5;
-    let x8 = x3 + x1 * sin_beta_2;
-    let x9 = -(0.0625 * x1 * L);
-    let x10 = (-(0.0625 * cos_beta_1 * L)) + k0;
-    let x11 = -(x9 * beta_2_dot);
-    let x12 = -((beta_1_dot + beta_2_dot));
-    let x13 = x2 + x10 * beta_2_dot;
-    let x14 = beta_2_dot * (beta_1_dot * x10 - x2);
-    let x15 = beta_2_dot * beta_1_dot * x9 + g;
+    let x1 = cos_beta_1 * cos_beta_2;
+    // hinge_2 -> link_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_2_yy = x1 - sin_beta_1 * sin_beta_2;
+    let x2 = cos_beta_1 * sin_beta_2;
+    let r_link_2_yz = x2 + sin_beta_1 * cos_beta_2;
+    let r_link_2_zy = r_link_1_zy * cos_beta_2 - x2;
+    let r_link_2_zz = x1 + r_link_1_zy * sin_beta_2;
+    let o_link_2_z = -(0.0625 * r_link_1_zy * L);
+    let o_link_2_y = (-(0.0625 * cos_beta_1 * L)) + k0;
+    let v_link_2_y = -(o_link_2_z * beta_2_dot);
+    let omega_link_2_x = -((beta_1_dot + beta_2_dot));
+    let v_link_2_z = v_link_1_z + o_link_2_y * beta_2_dot;
+    let a_link_2_y = beta_2_dot * (beta_1_dot * o_link_2_y - v_link_1_z);
+    let a_link_2_z = beta_2_dot * beta_1_dot * o_link_2_z + g;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x16 = x4 * cos_beta_3 - x6 * sin_beta_3;
-    let x17 = x4 * sin_beta_3 + x6 * cos_beta_3;
-    let x18 = x7 * cos_beta_3 - x8 * sin_beta_3;
-    let x19 = x7 * sin_beta_3 + x8 * cos_beta_3;
-    let x20 = x10 + (-(0.0625 * x4 * L));
-    let x21 = x9 + (-(0.0625 * x7 * L));
-    let x22 = x12 - beta_3_dot;
-    let x23 = x11 + (-(x21 * beta_3_dot));
-    let x24 = x13 + x20 * beta_3_dot;
-    let x25 = x14 + beta_3_dot * ((-(x12 * x20)) - x13);
-    let x26 = x15 + beta_3_dot * (x11 + (-(x12 * x21)));
+    // hinge_3 -> link_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_3_yy = r_link_2_yy * cos_beta_3 - r_link_2_yz * sin_beta_3;
+    let r_link_3_yz = r_link_2_yy * sin_beta_3 + r_link_2_yz * cos_beta_3;
+    let r_link_3_zy = r_link_2_zy * cos_beta_3 - r_link_2_zz * sin_beta_3;
+    let r_link_3_zz = r_link_2_zy * sin_beta_3 + r_link_2_zz * cos_beta_3;
+    let o_link_3_y = o_link_2_y + (-(0.0625 * r_link_2_yy * L));
+    let o_link_3_z = o_link_2_z + (-(0.0625 * r_link_2_zy * L));
+    let omega_link_3_x = omega_link_2_x - beta_3_dot;
+    let v_link_3_y = v_link_2_y + (-(o_link_3_z * beta_3_dot));
+    let v_link_3_z = v_link_2_z + o_link_3_y * beta_3_dot;
+    let a_link_3_y = a_link_2_y
+        + beta_3_dot * ((-(omega_link_2_x * o_link_3_y)) - v_link_2_z);
+    let a_link_3_z = a_link_2_z
+        + beta_3_dot * (v_link_2_y + (-(omega_link_2_x * o_link_3_z)));
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
-    let x27 = x16 * cos_beta_4 - x17 * sin_beta_4;
-    let x28 = x16 * sin_beta_4 + x17 * cos_beta_4;
-    let x29 = x18 * cos_beta_4 - x19 * sin_beta_4;
-    let x30 = x18 * sin_beta_4 + x19 * cos_beta_4;
-    let x31 = x20 + (-(0.0625 * L * x16));
-    let x32 = x21 + (-(0.0625 * L * x18));
-    let x33 = x22 - beta_4_dot;
-    let x34 = x23 + (-(x32 * beta_4_dot));
-    let x35 = x24 + x31 * beta_4_dot;
-    let x36 = x25 + beta_4_dot * ((-(x22 * x31)) - x24);
-    let x37 = x26 + beta_4_dot * (x23 + (-(x22 * x32)));
+    // hinge_4 -> link_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_4_yy = r_link_3_yy * cos_beta_4 - r_link_3_yz * sin_beta_4;
+    let r_link_4_yz = r_link_3_yy * sin_beta_4 + r_link_3_yz * cos_beta_4;
+    let r_link_4_zy = r_link_3_zy * cos_beta_4 - r_link_3_zz * sin_beta_4;
+    let r_link_4_zz = r_link_3_zy * sin_beta_4 + r_link_3_zz * cos_beta_4;
+    let o_link_4_y = o_link_3_y + (-(0.0625 * L * r_link_3_yy));
+    let o_link_4_z = o_link_3_z + (-(0.0625 * L * r_link_3_zy));
+    let omega_link_4_x = omega_link_3_x - beta_4_dot;
+    let v_link_4_y = v_link_3_y + (-(o_link_4_z * beta_4_dot));
+    let v_link_4_z = v_link_3_z + o_link_4_y * beta_4_dot;
+    let a_link_4_y = a_link_3_y
+        + beta_4_dot * ((-(omega_link_3_x * o_link_4_y)) - v_link_3_z);
+    let a_link_4_z = a_link_3_z
+        + beta_4_dot * (v_link_3_y + (-(omega_link_3_x * o_link_4_z)));
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
-    let x38 = x27 * cos_beta_5 - x28 * sin_beta_5;
-    let x39 = x27 * sin_beta_5 + x28 * cos_beta_5;
-    let x40 = x29 * cos_beta_5 - x30 * sin_beta_5;
-    let x41 = x29 * sin_beta_5 + x30 * cos_beta_5;
-    let x42 = x31 + (-(0.0625 * L * x27));
-    let x43 = x32 + (-(0.0625 * L * x29));
-    let x44 = x33 - beta_5_dot;
-    let x45 = x34 + (-(x43 * beta_5_dot));
-    let x46 = x35 + x42 * beta_5_dot;
-    let x47 = x36 + beta_5_dot * ((-(x33 * x42)) - x35);
-    let x48 = x37 + beta_5_dot * (x34 + (-(x33 * x43)));
+    // hinge_5 -> link_5: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_5_yy = r_link_4_yy * cos_beta_5 - r_link_4_yz * sin_beta_5;
+    let r_link_5_yz = r_link_4_yy * sin_beta_5 + r_link_4_yz * cos_beta_5;
+    let r_link_5_zy = r_link_4_zy * cos_beta_5 - r_link_4_zz * sin_beta_5;
+    let r_link_5_zz = r_link_4_zy * sin_beta_5 + r_link_4_zz * cos_beta_5;
+    let o_link_5_y = o_link_4_y + (-(0.0625 * L * r_link_4_yy));
+    let o_link_5_z = o_link_4_z + (-(0.0625 * L * r_link_4_zy));
+    let omega_link_5_x = omega_link_4_x - beta_5_dot;
+    let v_link_5_y = v_link_4_y + (-(o_link_5_z * beta_5_dot));
+    let v_link_5_z = v_link_4_z + o_link_5_y * beta_5_dot;
+    let a_link_5_y = a_link_4_y
+        + beta_5_dot * ((-(omega_link_4_x * o_link_5_y)) - v_link_4_z);
+    let a_link_5_z = a_link_4_z
+        + beta_5_dot * (v_link_4_y + (-(omega_link_4_x * o_link_5_z)));
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
-    let x49 = x38 * cos_beta_6 - x39 * sin_beta_6;
-    let x50 = x38 * sin_beta_6 + x39 * cos_beta_6;
-    let x51 = x40 * cos_beta_6 - x41 * sin_beta_6;
-    let x52 = x40 * sin_beta_6 + x41 * cos_beta_6;
-    let x53 = x42 + (-(0.0625 * L * x38));
-    let x54 = x43 + (-(0.0625 * L * x40));
-    let x55 = x44 - beta_6_dot;
-    let x56 = x45 + (-(x54 * beta_6_dot));
-    let x57 = x46 + x53 * beta_6_dot;
-    let x58 = x47 + beta_6_dot * ((-(x44 * x53)) - x46);
-    let x59 = x48 + beta_6_dot * (x45 + (-(x44 * x54)));
+    // hinge_6 -> link_6: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_6_yy = r_link_5_yy * cos_beta_6 - r_link_5_yz * sin_beta_6;
+    let r_link_6_yz = r_link_5_yy * sin_beta_6 + r_link_5_yz * cos_beta_6;
+    let r_link_6_zy = r_link_5_zy * cos_beta_6 - r_link_5_zz * sin_beta_6;
+    let r_link_6_zz = r_link_5_zy * sin_beta_6 + r_link_5_zz * cos_beta_6;
+    let o_link_6_y = o_link_5_y + (-(0.0625 * L * r_link_5_yy));
+    let o_link_6_z = o_link_5_z + (-(0.0625 * L * r_link_5_zy));
+    let omega_link_6_x = omega_link_5_x - beta_6_dot;
+    let v_link_6_y = v_link_5_y + (-(o_link_6_z * beta_6_dot));
+    let v_link_6_z = v_link_5_z + o_link_6_y * beta_6_dot;
+    let a_link_6_y = a_link_5_y
+        + beta_6_dot * ((-(omega_link_5_x * o_link_6_y)) - v_link_5_z);
+    let a_link_6_z = a_link_5_z
+        + beta_6_dot * (v_link_5_y + (-(omega_link_5_x * o_link_6_z)));
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
-    let x60 = x49 * cos_beta_7 - x50 * sin_beta_7;
-    let x61 = x49 * sin_beta_7 + x50 * cos_beta_7;
-    let x62 = x51 * cos_beta_7 - x52 * sin_beta_7;
-    let x63 = x51 * sin_beta_7 + x52 * cos_beta_7;
-    let x64 = x53 + (-(0.0625 * L * x49));
-    let x65 = x54 + (-(0.0625 * L * x51));
-    let x66 = x55 - beta_7_dot;
-    let x67 = x56 + (-(x65 * beta_7_dot));
-    let x68 = x57 + x64 * beta_7_dot;
-    let x69 = x58 + beta_7_dot * ((-(x55 * x64)) - x57);
-    let x70 = x59 + beta_7_dot * (x56 + (-(x55 * x65)));
+    // hinge_7 -> link_7: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_7_yy = r_link_6_yy * cos_beta_7 - r_link_6_yz * sin_beta_7;
+    let r_link_7_yz = r_link_6_yy * sin_beta_7 + r_link_6_yz * cos_beta_7;
+    let r_link_7_zy = r_link_6_zy * cos_beta_7 - r_link_6_zz * sin_beta_7;
+    let r_link_7_zz = r_link_6_zy * sin_beta_7 + r_link_6_zz * cos_beta_7;
+    let o_link_7_y = o_link_6_y + (-(0.0625 * L * r_link_6_yy));
+    let o_link_7_z = o_link_6_z + (-(0.0625 * L * r_link_6_zy));
+    let omega_link_7_x = omega_link_6_x - beta_7_dot;
+    let v_link_7_y = v_link_6_y + (-(o_link_7_z * beta_7_dot));
+    let v_link_7_z = v_link_6_z + o_link_7_y * beta_7_dot;
+    let a_link_7_y = a_link_6_y
+        + beta_7_dot * ((-(omega_link_6_x * o_link_7_y)) - v_link_6_z);
+    let a_link_7_z = a_link_6_z
+        + beta_7_dot * (v_link_6_y + (-(omega_link_6_x * o_link_7_z)));
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
-    let x71 = x60 * cos_beta_8 - x61 * sin_beta_8;
-    let x72 = x60 * sin_beta_8 + x61 * cos_beta_8;
-    let x73 = x62 * cos_beta_8 - x63 * sin_beta_8;
-    let x74 = x62 * sin_beta_8 + x63 * cos_beta_8;
-    let x75 = x64 + (-(0.0625 * L * x60));
-    let x76 = x65 + (-(0.0625 * L * x62));
-    let x77 = x66 - beta_8_dot;
-    let x78 = x67 + (-(x76 * beta_8_dot));
-    let x79 = x68 + x75 * beta_8_dot;
-    let x80 = x69 + beta_8_dot * ((-(x66 * x75)) - x68);
-    let x81 = x70 + beta_8_dot * (x67 + (-(x66 * x76)));
+    // hinge_8 -> link_8: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_8_yy = r_link_7_yy * cos_beta_8 - r_link_7_yz * sin_beta_8;
+    let r_link_8_yz = r_link_7_yy * sin_beta_8 + r_link_7_yz * cos_beta_8;
+    let r_link_8_zy = r_link_7_zy * cos_beta_8 - r_link_7_zz * sin_beta_8;
+    let r_link_8_zz = r_link_7_zy * sin_beta_8 + r_link_7_zz * cos_beta_8;
+    let o_link_8_y = o_link_7_y + (-(0.0625 * L * r_link_7_yy));
+    let o_link_8_z = o_link_7_z + (-(0.0625 * L * r_link_7_zy));
+    let omega_link_8_x = omega_link_7_x - beta_8_dot;
+    let v_link_8_y = v_link_7_y + (-(o_link_8_z * beta_8_dot));
+    let v_link_8_z = v_link_7_z + o_link_8_y * beta_8_dot;
+    let a_link_8_y = a_link_7_y
+        + beta_8_dot * ((-(omega_link_7_x * o_link_8_y)) - v_link_7_z);
+    let a_link_8_z = a_link_7_z
+        + beta_8_dot * (v_link_7_y + (-(omega_link_7_x * o_link_8_z)));
     let (sin_beta_9, cos_beta_9) = beta_9.sin_cos();
-    let x82 = x71 * cos_beta_9 - x72 * sin_beta_9;
-    let x83 = x71 * sin_beta_9 + x72 * cos_beta_9;
-    let x84 = x73 * cos_beta_9 - x74 * sin_beta_9;
-    let x85 = x73 * sin_beta_9 + x74 * cos_beta_9;
-    let x86 = x75 + (-(0.0625 * L * x71));
-    let x87 = x76 + (-(0.0625 * L * x73));
-    let x88 = x77 - beta_9_dot;
-    let x89 = x78 + (-(x87 * beta_9_dot));
-    let x90 = x79 + x86 * beta_9_dot;
-    let x91 = x80 + beta_9_dot * ((-(x77 * x86)) - x79);
-    let x92 = x81 + beta_9_dot * (x78 + (-(x77 * x87)));
+    // hinge_9 -> link_9: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_9_yy = r_link_8_yy * cos_beta_9 - r_link_8_yz * sin_beta_9;
+    let r_link_9_yz = r_link_8_yy * sin_beta_9 + r_link_8_yz * cos_beta_9;
+    let r_link_9_zy = r_link_8_zy * cos_beta_9 - r_link_8_zz * sin_beta_9;
+    let r_link_9_zz = r_link_8_zy * sin_beta_9 + r_link_8_zz * cos_beta_9;
+    let o_link_9_y = o_link_8_y + (-(0.0625 * L * r_link_8_yy));
+    let o_link_9_z = o_link_8_z + (-(0.0625 * L * r_link_8_zy));
+    let omega_link_9_x = omega_link_8_x - beta_9_dot;
+    let v_link_9_y = v_link_8_y + (-(o_link_9_z * beta_9_dot));
+    let v_link_9_z = v_link_8_z + o_link_9_y * beta_9_dot;
+    let a_link_9_y = a_link_8_y
+        + beta_9_dot * ((-(omega_link_8_x * o_link_9_y)) - v_link_8_z);
+    let a_link_9_z = a_link_8_z
+        + beta_9_dot * (v_link_8_y + (-(omega_link_8_x * o_link_9_z)));
     let (sin_beta_10, cos_beta_10) = beta_10.sin_cos();
-    let x93 = x82 * cos_beta_10 - x83 * sin_beta_10;
-    let x94 = x82 * sin_beta_10 + x83 * cos_beta_10;
-    let x95 = x84 * cos_beta_10 - x85 * sin_beta_10;
-    let x96 = x84 * sin_beta_10 + x85 * cos_beta_10;
-    let x97 = x86 + (-(0.0625 * L * x82));
-    let x98 = x87 + (-(0.0625 * L * x84));
-    let x99 = x88 - beta_10_dot;
-    let x100 = x89 + (-(x98 * beta_10_dot));
-    let x101 = x90 + x97 * beta_10_dot;
-    let x102 = x91 + beta_10_dot * ((-(x88 * x97)) - x90);
-    let x103 = x92 + beta_10_dot * (x89 + (-(x88 * x98)));
+    // hinge_10 -> link_10: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_10_yy = r_link_9_yy * cos_beta_10 - r_link_9_yz * sin_beta_10;
+    let r_link_10_yz = r_link_9_yy * sin_beta_10 + r_link_9_yz * cos_beta_10;
+    let r_link_10_zy = r_link_9_zy * cos_beta_10 - r_link_9_zz * sin_beta_10;
+    let r_link_10_zz = r_link_9_zy * sin_beta_10 + r_link_9_zz * cos_beta_10;
+    let o_link_10_y = o_link_9_y + (-(0.0625 * L * r_link_9_yy));
+    let o_link_10_z = o_link_9_z + (-(0.0625 * L * r_link_9_zy));
+    let omega_link_10_x = omega_link_9_x - beta_10_dot;
+    let v_link_10_y = v_link_9_y + (-(o_link_10_z * beta_10_dot));
+    let v_link_10_z = v_link_9_z + o_link_10_y * beta_10_dot;
+    let a_link_10_y = a_link_9_y
+        + beta_10_dot * ((-(omega_link_9_x * o_link_10_y)) - v_link_9_z);
+    let a_link_10_z = a_link_9_z
+        + beta_10_dot * (v_link_9_y + (-(omega_link_9_x * o_link_10_z)));
     let (sin_beta_11, cos_beta_11) = beta_11.sin_cos();
-    let x104 = x93 * cos_beta_11 - x94 * sin_beta_11;
-    let x105 = x93 * sin_beta_11 + x94 * cos_beta_11;
-    let x106 = x95 * cos_beta_11 - x96 * sin_beta_11;
-    let x107 = x95 * sin_beta_11 + x96 * cos_beta_11;
-    let x108 = x97 + (-(0.0625 * L * x93));
-    let x109 = x98 + (-(0.0625 * L * x95));
-    let x110 = x99 - beta_11_dot;
-    let x111 = x100 + (-(x109 * beta_11_dot));
-    let x112 = x101 + x108 * beta_11_dot;
-    let x113 = x102 + beta_11_dot * ((-(x99 * x108)) - x101);
-    let x114 = x103 + beta_11_dot * (x100 + (-(x99 * x109)));
+    // hinge_11 -> link_11: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_11_yy = r_link_10_yy * cos_beta_11 - r_link_10_yz * sin_beta_11;
+    let r_link_11_yz = r_link_10_yy * sin_beta_11 + r_link_10_yz * cos_beta_11;
+    let r_link_11_zy = r_link_10_zy * cos_beta_11 - r_link_10_zz * sin_beta_11;
+    let r_link_11_zz = r_link_10_zy * sin_beta_11 + r_link_10_zz * cos_beta_11;
+    let o_link_11_y = o_link_10_y + (-(0.0625 * L * r_link_10_yy));
+    let o_link_11_z = o_link_10_z + (-(0.0625 * L * r_link_10_zy));
+    let omega_link_11_x = omega_link_10_x - beta_11_dot;
+    let v_link_11_y = v_link_10_y + (-(o_link_11_z * beta_11_dot));
+    let v_link_11_z = v_link_10_z + o_link_11_y * beta_11_dot;
+    let a_link_11_y = a_link_10_y
+        + beta_11_dot * ((-(omega_link_10_x * o_link_11_y)) - v_link_10_z);
+    let a_link_11_z = a_link_10_z
+        + beta_11_dot * (v_link_10_y + (-(omega_link_10_x * o_link_11_z)));
     let (sin_beta_12, cos_beta_12) = beta_12.sin_cos();
-    let x115 = x104 * cos_beta_12 - x105 * sin_beta_12;
-    let x116 = x104 * sin_beta_12 + x105 * cos_beta_12;
-    let x117 = x106 * cos_beta_12 - x107 * sin_beta_12;
-    let x118 = x106 * sin_beta_12 + x107 * cos_beta_12;
-    let x119 = x108 + (-(0.0625 * L * x104));
-    let x120 = x109 + (-(0.0625 * L * x106));
-    let x121 = x110 - beta_12_dot;
-    let x122 = x111 + (-(x120 * beta_12_dot));
-    let x123 = x112 + x119 * beta_12_dot;
-    let x124 = x113 + beta_12_dot * ((-(x110 * x119)) - x112);
-    let x125 = x114 + beta_12_dot * (x111 + (-(x110 * x120)));
+    // hinge_12 -> link_12: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_12_yy = r_link_11_yy * cos_beta_12 - r_link_11_yz * sin_beta_12;
+    let r_link_12_yz = r_link_11_yy * sin_beta_12 + r_link_11_yz * cos_beta_12;
+    let r_link_12_zy = r_link_11_zy * cos_beta_12 - r_link_11_zz * sin_beta_12;
+    let r_link_12_zz = r_link_11_zy * sin_beta_12 + r_link_11_zz * cos_beta_12;
+    let o_link_12_y = o_link_11_y + (-(0.0625 * L * r_link_11_yy));
+    let o_link_12_z = o_link_11_z + (-(0.0625 * L * r_link_11_zy));
+    let omega_link_12_x = omega_link_11_x - beta_12_dot;
+    let v_link_12_y = v_link_11_y + (-(o_link_12_z * beta_12_dot));
+    let v_link_12_z = v_link_11_z + o_link_12_y * beta_12_dot;
+    let a_link_12_y = a_link_11_y
+        + beta_12_dot * ((-(omega_link_11_x * o_link_12_y)) - v_link_11_z);
+    let a_link_12_z = a_link_11_z
+        + beta_12_dot * (v_link_11_y + (-(omega_link_11_x * o_link_12_z)));
     let (sin_beta_13, cos_beta_13) = beta_13.sin_cos();
-    let x126 = x115 * cos_beta_13 - x116 * sin_beta_13;
-    let x127 = x115 * sin_beta_13 + x116 * cos_beta_13;
-    let x128 = x117 * cos_beta_13 - x118 * sin_beta_13;
-    let x129 = x117 * sin_beta_13 + x118 * cos_beta_13;
-    let x130 = x119 + (-(0.0625 * L * x115));
-    let x131 = x120 + (-(0.0625 * L * x117));
-    let x132 = x121 - beta_13_dot;
-    let x133 = x122 + (-(x131 * beta_13_dot));
-    let x134 = x123 + x130 * beta_13_dot;
-    let x135 = x124 + beta_13_dot * ((-(x121 * x130)) - x123);
-    let x136 = x125 + beta_13_dot * (x122 + (-(x121 * x131)));
+    // hinge_13 -> link_13: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_13_yy = r_link_12_yy * cos_beta_13 - r_link_12_yz * sin_beta_13;
+    let r_link_13_yz = r_link_12_yy * sin_beta_13 + r_link_12_yz * cos_beta_13;
+    let r_link_13_zy = r_link_12_zy * cos_beta_13 - r_link_12_zz * sin_beta_13;
+    let r_link_13_zz = r_link_12_zy * sin_beta_13 + r_link_12_zz * cos_beta_13;
+    let o_link_13_y = o_link_12_y + (-(0.0625 * L * r_link_12_yy));
+    let o_link_13_z = o_link_12_z + (-(0.0625 * L * r_link_12_zy));
+    let omega_link_13_x = omega_link_12_x - beta_13_dot;
+    let v_link_13_y = v_link_12_y + (-(o_link_13_z * beta_13_dot));
+    let v_link_13_z = v_link_12_z + o_link_13_y * beta_13_dot;
+    let a_link_13_y = a_link_12_y
+        + beta_13_dot * ((-(omega_link_12_x * o_link_13_y)) - v_link_12_z);
+    let a_link_13_z = a_link_12_z
+        + beta_13_dot * (v_link_12_y + (-(omega_link_12_x * o_link_13_z)));
     let (sin_beta_14, cos_beta_14) = beta_14.sin_cos();
-    let x137 = x126 * cos_beta_14 - x127 * sin_beta_14;
-    let x138 = x126 * sin_beta_14 + x127 * cos_beta_14;
-    let x139 = x128 * cos_beta_14 - x129 * sin_beta_14;
-    let x140 = x128 * sin_beta_14 + x129 * cos_beta_14;
-    let x141 = x130 + (-(0.0625 * L * x126));
-    let x142 = x131 + (-(0.0625 * L * x128));
-    let x143 = x132 - beta_14_dot;
-    let x144 = x133 + (-(x142 * beta_14_dot));
-    let x145 = x134 + x141 * beta_14_dot;
-    let x146 = x135 + beta_14_dot * ((-(x132 * x141)) - x134);
-    let x147 = x136 + beta_14_dot * (x133 + (-(x132 * x142)));
+    // hinge_14 -> link_14: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_14_yy = r_link_13_yy * cos_beta_14 - r_link_13_yz * sin_beta_14;
+    let r_link_14_yz = r_link_13_yy * sin_beta_14 + r_link_13_yz * cos_beta_14;
+    let r_link_14_zy = r_link_13_zy * cos_beta_14 - r_link_13_zz * sin_beta_14;
+    let r_link_14_zz = r_link_13_zy * sin_beta_14 + r_link_13_zz * cos_beta_14;
+    let o_link_14_y = o_link_13_y + (-(0.0625 * L * r_link_13_yy));
+    let o_link_14_z = o_link_13_z + (-(0.0625 * L * r_link_13_zy));
+    let omega_link_14_x = omega_link_13_x - beta_14_dot;
+    let v_link_14_y = v_link_13_y + (-(o_link_14_z * beta_14_dot));
+    let v_link_14_z = v_link_13_z + o_link_14_y * beta_14_dot;
+    let a_link_14_y = a_link_13_y
+        + beta_14_dot * ((-(omega_link_13_x * o_link_14_y)) - v_link_13_z);
+    let a_link_14_z = a_link_13_z
+        + beta_14_dot * (v_link_13_y + (-(omega_link_13_x * o_link_14_z)));
     let (sin_beta_15, cos_beta_15) = beta_15.sin_cos();
-    let x148 = x137 * cos_beta_15 - x138 * sin_beta_15;
-    let x149 = x139 * cos_beta_15 - x140 * sin_beta_15;
-    let x150 = x141 + (-(0.0625 * L * x137));
-    let x151 = x142 + (-(0.0625 * L * x139));
-    let x152 = x143 - beta_15_dot;
-    let x153 = x144 + (-(x151 * beta_15_dot));
-    let x154 = x145 + x150 * beta_15_dot;
-    let x155 = x146 + beta_15_dot * ((-(x143 * x150)) - x145);
-    let x156 = x147 + beta_15_dot * (x144 + (-(x143 * x151)));
+    // hinge_15 -> link_15: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_15_yy = r_link_14_yy * cos_beta_15 - r_link_14_yz * sin_beta_15;
+    let r_link_15_zy = r_link_14_zy * cos_beta_15 - r_link_14_zz * sin_beta_15;
+    let o_link_15_y = o_link_14_y + (-(0.0625 * L * r_link_14_yy));
+    let o_link_15_z = o_link_14_z + (-(0.0625 * L * r_link_14_zy));
+    let omega_link_15_x = omega_link_14_x - beta_15_dot;
+    let v_link_15_y = v_link_14_y + (-(o_link_15_z * beta_15_dot));
+    let v_link_15_z = v_link_14_z + o_link_15_y * beta_15_dot;
+    let a_link_15_y = a_link_14_y
+        + beta_15_dot * ((-(omega_link_14_x * o_link_15_y)) - v_link_14_z);
+    let a_link_15_z = a_link_14_z
+        + beta_15_dot * (v_link_14_y + (-(omega_link_14_x * o_link_15_z)));
     let (sin_beta_16, cos_beta_16) = beta_16.sin_cos();
-    let x157 = x150 + (-(0.0625 * L * x148));
-    let x158 = x151 + (-(0.0625 * L * x149));
-    let x159 = x152 - beta_16_dot;
-    let x160 = x153 + (-(x158 * beta_16_dot));
-    let x161 = x154 + x157 * beta_16_dot;
-    let x162 = x155 + beta_16_dot * ((-(x152 * x157)) - x154);
-    let x163 = x156 + beta_16_dot * (x153 + (-(x152 * x158)));
-    let x164 = -(0.03125 * x1 * L);
-    let x165 = k0 + (-(0.03125 * cos_beta_1 * L));
-    let x166 = 0.0625 * x165 * k1;
-    let x167 = 0.0625 * x164 * k1;
-    let x168 = beta_1_dot * x167;
-    let x169 = x10 + (-(0.03125 * x4 * L));
-    let x170 = x9 + (-(0.03125 * x7 * L));
-    let x171 = 0.0625 * k1 * x169;
-    let x172 = 0.0625 * k1 * x170;
-    let x173 = 0.0625 * x11 * k1 + (-(x12 * x172));
-    let x174 = 0.0625 * x13 * k1 + x12 * x171;
-    let x175 = x20 + (-(0.03125 * L * x16));
-    let x176 = x21 + (-(0.03125 * L * x18));
-    let x177 = 0.0625 * k1 * x175;
-    let x178 = 0.0625 * k1 * x176;
-    let x179 = 0.0625 * x23 * k1 + (-(x22 * x178));
-    let x180 = 0.0625 * x24 * k1 + x22 * x177;
-    let x181 = x31 + (-(0.03125 * L * x27));
-    let x182 = x32 + (-(0.03125 * L * x29));
-    let x183 = 0.0625 * k1 * x181;
-    let x184 = 0.0625 * k1 * x182;
-    let x185 = 0.0625 * x34 * k1 + (-(x33 * x184));
-    let x186 = 0.0625 * x35 * k1 + x33 * x183;
-    let x187 = x42 + (-(0.03125 * L * x38));
-    let x188 = x43 + (-(0.03125 * L * x40));
-    let x189 = 0.0625 * k1 * x187;
-    let x190 = 0.0625 * k1 * x188;
-    let x191 = 0.0625 * x45 * k1 + (-(x44 * x190));
-    let x192 = 0.0625 * x46 * k1 + x44 * x189;
-    let x193 = x53 + (-(0.03125 * L * x49));
-    let x194 = x54 + (-(0.03125 * L * x51));
-    let x195 = 0.0625 * k1 * x193;
-    let x196 = 0.0625 * k1 * x194;
-    let x197 = 0.0625 * x56 * k1 + (-(x55 * x196));
-    let x198 = 0.0625 * x57 * k1 + x55 * x195;
-    let x199 = x64 + (-(0.03125 * L * x60));
-    let x200 = x65 + (-(0.03125 * L * x62));
-    let x201 = 0.0625 * k1 * x199;
-    let x202 = 0.0625 * k1 * x200;
-    let x203 = 0.0625 * x67 * k1 + (-(x66 * x202));
-    let x204 = 0.0625 * x68 * k1 + x66 * x201;
-    let x205 = x75 + (-(0.03125 * L * x71));
-    let x206 = x76 + (-(0.03125 * L * x73));
-    let x207 = 0.0625 * k1 * x205;
-    let x208 = 0.0625 * k1 * x206;
-    let x209 = 0.0625 * x78 * k1 + (-(x77 * x208));
-    let x210 = 0.0625 * x79 * k1 + x77 * x207;
-    let x211 = x86 + (-(0.03125 * L * x82));
-    let x212 = x87 + (-(0.03125 * L * x84));
-    let x213 = 0.0625 * k1 * x211;
-    let x214 = 0.0625 * k1 * x212;
-    let x215 = 0.0625 * x89 * k1 + (-(x88 * x214));
-    let x216 = 0.0625 * x90 * k1 + x88 * x213;
-    let x217 = x97 + (-(0.03125 * L * x93));
-    let x218 = x98 + (-(0.03125 * L * x95));
-    let x219 = 0.0625 * k1 * x217;
-    let x220 = 0.0625 * k1 * x218;
-    let x221 = 0.0625 * x100 * k1 + (-(x99 * x220));
-    let x222 = 0.0625 * x101 * k1 + x99 * x219;
-    let x223 = x108 + (-(0.03125 * L * x104));
-    let x224 = x109 + (-(0.03125 * L * x106));
-    let x225 = 0.0625 * k1 * x223;
-    let x226 = 0.0625 * k1 * x224;
-    let x227 = 0.0625 * x111 * k1 + (-(x110 * x226));
-    let x228 = 0.0625 * x112 * k1 + x110 * x225;
-    let x229 = x119 + (-(0.03125 * L * x115));
-    let x230 = x120 + (-(0.03125 * L * x117));
-    let x231 = 0.0625 * k1 * x229;
-    let x232 = 0.0625 * k1 * x230;
-    let x233 = 0.0625 * x122 * k1 + (-(x121 * x232));
-    let x234 = 0.0625 * x123 * k1 + x121 * x231;
-    let x235 = x130 + (-(0.03125 * L * x126));
-    let x236 = x131 + (-(0.03125 * L * x128));
-    let x237 = 0.0625 * k1 * x235;
-    let x238 = 0.0625 * k1 * x236;
-    let x239 = 0.0625 * x133 * k1 + (-(x132 * x238));
-    let x240 = 0.0625 * x134 * k1 + x132 * x237;
-    let x241 = x141 + (-(0.03125 * L * x137));
-    let x242 = x142 + (-(0.03125 * L * x139));
-    let x243 = 0.0625 * k1 * x241;
-    let x244 = 0.0625 * k1 * x242;
-    let x245 = 0.0625 * x144 * k1 + (-(x143 * x244));
-    let x246 = 0.0625 * x145 * k1 + x143 * x243;
-    let x247 = x150 + (-(0.03125 * L * x148));
-    let x248 = x151 + (-(0.03125 * L * x149));
-    let x249 = 0.0625 * k1 * x247;
-    let x250 = 0.0625 * k1 * x248;
-    let x251 = 0.0625 * x153 * k1 + (-(x152 * x250));
-    let x252 = 0.0625 * x154 * k1 + x152 * x249;
-    let x253 = x157
+    // hinge_16 -> link_16: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_link_16_y = o_link_15_y + (-(0.0625 * L * r_link_15_yy));
+    let o_link_16_z = o_link_15_z + (-(0.0625 * L * r_link_15_zy));
+    let omega_link_16_x = omega_link_15_x - beta_16_dot;
+    let v_link_16_y = v_link_15_y + (-(o_link_16_z * beta_16_dot));
+    let v_link_16_z = v_link_15_z + o_link_16_y * beta_16_dot;
+    let a_link_16_y = a_link_15_y
+        + beta_16_dot * ((-(omega_link_15_x * o_link_16_y)) - v_link_15_z);
+    let a_link_16_z = a_link_15_z
+        + beta_16_dot * (v_link_15_y + (-(omega_link_15_x * o_link_16_z)));
+    // link_1: inertia, forces, energy
+    let x3 = -(0.03125 * r_link_1_zy * L);
+    let x4 = k0 + (-(0.03125 * cos_beta_1 * L));
+    let h_link_1_y = 0.0625 * x4 * k1;
+    let h_link_1_z = 0.0625 * x3 * k1;
+    let x5 = beta_1_dot * h_link_1_z;
+    // link_2: inertia, forces, energy
+    let x6 = o_link_2_y + (-(0.03125 * r_link_2_yy * L));
+    let x7 = o_link_2_z + (-(0.03125 * r_link_2_zy * L));
+    let h_link_2_y = 0.0625 * k1 * x6;
+    let h_link_2_z = 0.0625 * k1 * x7;
+    let x8 = 0.0625 * v_link_2_y * k1 + (-(omega_link_2_x * h_link_2_z));
+    let x9 = 0.0625 * v_link_2_z * k1 + omega_link_2_x * h_link_2_y;
+    // link_3: inertia, forces, energy
+    let x10 = o_link_3_y + (-(0.03125 * L * r_link_3_yy));
+    let x11 = o_link_3_z + (-(0.03125 * L * r_link_3_zy));
+    let h_link_3_y = 0.0625 * k1 * x10;
+    let h_link_3_z = 0.0625 * k1 * x11;
+    let x12 = 0.0625 * v_link_3_y * k1 + (-(omega_link_3_x * h_link_3_z));
+    let x13 = 0.0625 * v_link_3_z * k1 + omega_link_3_x * h_link_3_y;
+    // link_4: inertia, forces, energy
+    let x14 = o_link_4_y + (-(0.03125 * L * r_link_4_yy));
+    let x15 = o_link_4_z + (-(0.03125 * L * r_link_4_zy));
+    let h_link_4_y = 0.0625 * k1 * x14;
+    let h_link_4_z = 0.0625 * k1 * x15;
+    let x16 = 0.0625 * v_link_4_y * k1 + (-(omega_link_4_x * h_link_4_z));
+    let x17 = 0.0625 * v_link_4_z * k1 + omega_link_4_x * h_link_4_y;
+    // link_5: inertia, forces, energy
+    let x18 = o_link_5_y + (-(0.03125 * L * r_link_5_yy));
+    let x19 = o_link_5_z + (-(0.03125 * L * r_link_5_zy));
+    let h_link_5_y = 0.0625 * k1 * x18;
+    let h_link_5_z = 0.0625 * k1 * x19;
+    let x20 = 0.0625 * v_link_5_y * k1 + (-(omega_link_5_x * h_link_5_z));
+    let x21 = 0.0625 * v_link_5_z * k1 + omega_link_5_x * h_link_5_y;
+    // link_6: inertia, forces, energy
+    let x22 = o_link_6_y + (-(0.03125 * L * r_link_6_yy));
+    let x23 = o_link_6_z + (-(0.03125 * L * r_link_6_zy));
+    let h_link_6_y = 0.0625 * k1 * x22;
+    let h_link_6_z = 0.0625 * k1 * x23;
+    let x24 = 0.0625 * v_link_6_y * k1 + (-(omega_link_6_x * h_link_6_z));
+    let x25 = 0.0625 * v_link_6_z * k1 + omega_link_6_x * h_link_6_y;
+    // link_7: inertia, forces, energy
+    let x26 = o_link_7_y + (-(0.03125 * L * r_link_7_yy));
+    let x27 = o_link_7_z + (-(0.03125 * L * r_link_7_zy));
+    let h_link_7_y = 0.0625 * k1 * x26;
+    let h_link_7_z = 0.0625 * k1 * x27;
+    let x28 = 0.0625 * v_link_7_y * k1 + (-(omega_link_7_x * h_link_7_z));
+    let x29 = 0.0625 * v_link_7_z * k1 + omega_link_7_x * h_link_7_y;
+    // link_8: inertia, forces, energy
+    let x30 = o_link_8_y + (-(0.03125 * L * r_link_8_yy));
+    let x31 = o_link_8_z + (-(0.03125 * L * r_link_8_zy));
+    let h_link_8_y = 0.0625 * k1 * x30;
+    let h_link_8_z = 0.0625 * k1 * x31;
+    let x32 = 0.0625 * v_link_8_y * k1 + (-(omega_link_8_x * h_link_8_z));
+    let x33 = 0.0625 * v_link_8_z * k1 + omega_link_8_x * h_link_8_y;
+    // link_9: inertia, forces, energy
+    let x34 = o_link_9_y + (-(0.03125 * L * r_link_9_yy));
+    let x35 = o_link_9_z + (-(0.03125 * L * r_link_9_zy));
+    let h_link_9_y = 0.0625 * k1 * x34;
+    let h_link_9_z = 0.0625 * k1 * x35;
+    let x36 = 0.0625 * v_link_9_y * k1 + (-(omega_link_9_x * h_link_9_z));
+    let x37 = 0.0625 * v_link_9_z * k1 + omega_link_9_x * h_link_9_y;
+    // link_10: inertia, forces, energy
+    let x38 = o_link_10_y + (-(0.03125 * L * r_link_10_yy));
+    let x39 = o_link_10_z + (-(0.03125 * L * r_link_10_zy));
+    let h_link_10_y = 0.0625 * k1 * x38;
+    let h_link_10_z = 0.0625 * k1 * x39;
+    let x40 = 0.0625 * v_link_10_y * k1 + (-(omega_link_10_x * h_link_10_z));
+    let x41 = 0.0625 * v_link_10_z * k1 + omega_link_10_x * h_link_10_y;
+    // link_11: inertia, forces, energy
+    let x42 = o_link_11_y + (-(0.03125 * L * r_link_11_yy));
+    let x43 = o_link_11_z + (-(0.03125 * L * r_link_11_zy));
+    let h_link_11_y = 0.0625 * k1 * x42;
+    let h_link_11_z = 0.0625 * k1 * x43;
+    let x44 = 0.0625 * v_link_11_y * k1 + (-(omega_link_11_x * h_link_11_z));
+    let x45 = 0.0625 * v_link_11_z * k1 + omega_link_11_x * h_link_11_y;
+    // link_12: inertia, forces, energy
+    let x46 = o_link_12_y + (-(0.03125 * L * r_link_12_yy));
+    let x47 = o_link_12_z + (-(0.03125 * L * r_link_12_zy));
+    let h_link_12_y = 0.0625 * k1 * x46;
+    let h_link_12_z = 0.0625 * k1 * x47;
+    let x48 = 0.0625 * v_link_12_y * k1 + (-(omega_link_12_x * h_link_12_z));
+    let x49 = 0.0625 * v_link_12_z * k1 + omega_link_12_x * h_link_12_y;
+    // link_13: inertia, forces, energy
+    let x50 = o_link_13_y + (-(0.03125 * L * r_link_13_yy));
+    let x51 = o_link_13_z + (-(0.03125 * L * r_link_13_zy));
+    let h_link_13_y = 0.0625 * k1 * x50;
+    let h_link_13_z = 0.0625 * k1 * x51;
+    let x52 = 0.0625 * v_link_13_y * k1 + (-(omega_link_13_x * h_link_13_z));
+    let x53 = 0.0625 * v_link_13_z * k1 + omega_link_13_x * h_link_13_y;
+    // link_14: inertia, forces, energy
+    let x54 = o_link_14_y + (-(0.03125 * L * r_link_14_yy));
+    let x55 = o_link_14_z + (-(0.03125 * L * r_link_14_zy));
+    let h_link_14_y = 0.0625 * k1 * x54;
+    let h_link_14_z = 0.0625 * k1 * x55;
+    let x56 = 0.0625 * v_link_14_y * k1 + (-(omega_link_14_x * h_link_14_z));
+    let x57 = 0.0625 * v_link_14_z * k1 + omega_link_14_x * h_link_14_y;
+    // link_15: inertia, forces, energy
+    let x58 = o_link_15_y + (-(0.03125 * L * r_link_15_yy));
+    let x59 = o_link_15_z + (-(0.03125 * L * r_link_15_zy));
+    let h_link_15_y = 0.0625 * k1 * x58;
+    let h_link_15_z = 0.0625 * k1 * x59;
+    let x60 = 0.0625 * v_link_15_y * k1 + (-(omega_link_15_x * h_link_15_z));
+    let x61 = 0.0625 * v_link_15_z * k1 + omega_link_15_x * h_link_15_y;
+    // link_16: inertia, forces, energy
+    let x62 = o_link_16_y
         + (-(0.03125 * L
-            * (x148 * cos_beta_16
-                - (x137 * sin_beta_15 + x138 * cos_beta_15) * sin_beta_16)));
-    let x254 = x158
+            * (r_link_15_yy * cos_beta_16
+                - (r_link_14_yy * sin_beta_15 + r_link_14_yz * cos_beta_15)
+                    * sin_beta_16)));
+    let x63 = o_link_16_z
         + (-(0.03125 * L
-            * (x149 * cos_beta_16
-                - (x139 * sin_beta_15 + x140 * cos_beta_15) * sin_beta_16)));
-    let x255 = 0.0625 * k1 * x253;
-    let x256 = 0.0625 * k1 * x254;
-    let x257 = x253 * x255 + x254 * x256;
-    let x258 = 0.0625 * x160 * k1 + (-(x159 * x256));
-    let x259 = 0.0625 * x161 * k1 + x159 * x255;
-    let x260 = x163 * x255 - x162 * x256 + (-(Omega * Omega * (-(x254 * x255))))
-        + x160 * x259 - x161 * x258;
-    let x261 = 0.0625 * x162 * k1 + Omega * (-(Omega * x255)) - x159 * x259;
-    let x262 = 0.0625 * x163 * k1 + x159 * x258;
-    let x263 = x249 + x255;
-    let x264 = x250 + x256;
-    let x265 = x247 * x249 + x248 * x250 + x257;
-    let x266 = x156 * x249 - x155 * x250 + (-(Omega * Omega * (-(x248 * x249))))
-        + x153 * x252 - x154 * x251 + x260;
-    let x267 = 0.0625 * x155 * k1 + Omega * (-(Omega * x249)) - x152 * x252 + x261;
-    let x268 = 0.0625 * x156 * k1 + x152 * x251 + x262;
-    let x269 = x243 + x263;
-    let x270 = x244 + x264;
-    let x271 = x241 * x243 + x242 * x244 + x265;
-    let x272 = x147 * x243 - x146 * x244 + (-(Omega * Omega * (-(x242 * x243))))
-        + x144 * x246 - x145 * x245 + x266;
-    let x273 = 0.0625 * x146 * k1 + Omega * (-(Omega * x243)) - x143 * x246 + x267;
-    let x274 = 0.0625 * x147 * k1 + x143 * x245 + x268;
-    let x275 = x237 + x269;
-    let x276 = x238 + x270;
-    let x277 = x235 * x237 + x236 * x238 + x271;
-    let x278 = x136 * x237 - x135 * x238 + (-(Omega * Omega * (-(x236 * x237))))
-        + x133 * x240 - x134 * x239 + x272;
-    let x279 = 0.0625 * x135 * k1 + Omega * (-(Omega * x237)) - x132 * x240 + x273;
-    let x280 = 0.0625 * x136 * k1 + x132 * x239 + x274;
-    let x281 = x231 + x275;
-    let x282 = x232 + x276;
-    let x283 = x229 * x231 + x230 * x232 + x277;
-    let x284 = x125 * x231 - x124 * x232 + (-(Omega * Omega * (-(x230 * x231))))
-        + x122 * x234 - x123 * x233 + x278;
-    let x285 = 0.0625 * x124 * k1 + Omega * (-(Omega * x231)) - x121 * x234 + x279;
-    let x286 = 0.0625 * x125 * k1 + x121 * x233 + x280;
-    let x287 = x225 + x281;
-    let x288 = x226 + x282;
-    let x289 = x223 * x225 + x224 * x226 + x283;
-    let x290 = x114 * x225 - x113 * x226 + (-(Omega * Omega * (-(x224 * x225))))
-        + x111 * x228 - x112 * x227 + x284;
-    let x291 = 0.0625 * x113 * k1 + Omega * (-(Omega * x225)) - x110 * x228 + x285;
-    let x292 = 0.0625 * x114 * k1 + x110 * x227 + x286;
-    let x293 = x219 + x287;
-    let x294 = x220 + x288;
-    let x295 = x217 * x219 + x218 * x220 + x289;
-    let x296 = x103 * x219 - x102 * x220 + (-(Omega * Omega * (-(x218 * x219))))
-        + x100 * x222 - x101 * x221 + x290;
-    let x297 = 0.0625 * x102 * k1 + Omega * (-(Omega * x219)) - x99 * x222 + x291;
-    let x298 = 0.0625 * x103 * k1 + x99 * x221 + x292;
-    let x299 = x213 + x293;
-    let x300 = x214 + x294;
-    let x301 = x211 * x213 + x212 * x214 + x295;
-    let x302 = x92 * x213 - x91 * x214 + (-(Omega * Omega * (-(x212 * x213))))
-        + x89 * x216 - x90 * x215 + x296;
-    let x303 = 0.0625 * x91 * k1 + Omega * (-(Omega * x213)) - x88 * x216 + x297;
-    let x304 = 0.0625 * x92 * k1 + x88 * x215 + x298;
-    let x305 = x207 + x299;
-    let x306 = x208 + x300;
-    let x307 = x205 * x207 + x206 * x208 + x301;
-    let x308 = x81 * x207 - x80 * x208 + (-(Omega * Omega * (-(x206 * x207))))
-        + x78 * x210 - x79 * x209 + x302;
-    let x309 = 0.0625 * x80 * k1 + Omega * (-(Omega * x207)) - x77 * x210 + x303;
-    let x310 = 0.0625 * x81 * k1 + x77 * x209 + x304;
-    let x311 = x201 + x305;
-    let x312 = x202 + x306;
-    let x313 = x199 * x201 + x200 * x202 + x307;
-    let x314 = x70 * x201 - x69 * x202 + (-(Omega * Omega * (-(x200 * x201))))
-        + x67 * x204 - x68 * x203 + x308;
-    let x315 = 0.0625 * x69 * k1 + Omega * (-(Omega * x201)) - x66 * x204 + x309;
-    let x316 = 0.0625 * x70 * k1 + x66 * x203 + x310;
-    let x317 = x195 + x311;
-    let x318 = x196 + x312;
-    let x319 = x193 * x195 + x194 * x196 + x313;
-    let x320 = x59 * x195 - x58 * x196 + (-(Omega * Omega * (-(x194 * x195))))
-        + x56 * x198 - x57 * x197 + x314;
-    let x321 = 0.0625 * x58 * k1 + Omega * (-(Omega * x195)) - x55 * x198 + x315;
-    let x322 = 0.0625 * x59 * k1 + x55 * x197 + x316;
-    let x323 = x189 + x317;
-    let x324 = x190 + x318;
-    let x325 = x187 * x189 + x188 * x190 + x319;
-    let x326 = x48 * x189 - x47 * x190 + (-(Omega * Omega * (-(x188 * x189))))
-        + x45 * x192 - x46 * x191 + x320;
-    let x327 = 0.0625 * x47 * k1 + Omega * (-(Omega * x189)) - x44 * x192 + x321;
-    let x328 = 0.0625 * x48 * k1 + x44 * x191 + x322;
-    let x329 = x183 + x323;
-    let x330 = x184 + x324;
-    let x331 = x181 * x183 + x182 * x184 + x325;
-    let x332 = x37 * x183 - x36 * x184 + (-(Omega * Omega * (-(x182 * x183))))
-        + x34 * x186 - x35 * x185 + x326;
-    let x333 = 0.0625 * x36 * k1 + Omega * (-(Omega * x183)) - x33 * x186 + x327;
-    let x334 = 0.0625 * x37 * k1 + x33 * x185 + x328;
-    let x335 = x177 + x329;
-    let x336 = x178 + x330;
-    let x337 = x175 * x177 + x176 * x178 + x331;
-    let x338 = x26 * x177 - x25 * x178 + (-(Omega * Omega * (-(x176 * x177))))
-        + x23 * x180 - x24 * x179 + x332;
-    let x339 = 0.0625 * x25 * k1 + Omega * (-(Omega * x177)) - x22 * x180 + x333;
-    let x340 = 0.0625 * x26 * k1 + x22 * x179 + x334;
-    let x341 = x171 + x335;
-    let x342 = x172 + x336;
-    let x343 = x169 * x171 + x170 * x172 + x337;
-    let x344 = x15 * x171 - x14 * x172 + (-(Omega * Omega * (-(x170 * x171))))
-        + x11 * x174 - x13 * x173 + x338;
-    let x345 = 0.0625 * x15 * k1 + x12 * x173 + x340;
-    let x346 = x166 + x341;
-    let x347 = x10 * x341 + x9 * x342 - x343;
-    let x348 = x10 * k16 - x341;
-    let x349 = (-(a * x348)) - x347;
-    let x350 = x20 * x335 + x21 * x336 - x337;
-    let x351 = x336 + (-(x21 * k15));
-    let x352 = x20 * k15 - x335;
-    let x353 = x10 * x352 - x9 * x351 - x350;
-    let x354 = (-(a * x352)) - x350;
-    let x355 = x31 * x329 + x32 * x330 - x331;
-    let x356 = x330 + (-(x32 * k14));
-    let x357 = x31 * k14 - x329;
-    let x358 = x20 * x357 - x21 * x356 - x355;
-    let x359 = x10 * x357 - x9 * x356 - x355;
-    let x360 = (-(a * x357)) - x355;
-    let x361 = x42 * x323 + x43 * x324 - x325;
-    let x362 = x324 + (-(x43 * k13));
-    let x363 = x42 * k13 - x323;
-    let x364 = x31 * x363 - x32 * x362 - x361;
-    let x365 = x20 * x363 - x21 * x362 - x361;
-    let x366 = x10 * x363 - x9 * x362 - x361;
-    let x367 = (-(a * x363)) - x361;
-    let x368 = x53 * x317 + x54 * x318 - x319;
-    let x369 = x318 + (-(x54 * k12));
-    let x370 = x53 * k12 - x317;
-    let x371 = x42 * x370 - x43 * x369 - x368;
-    let x372 = x31 * x370 - x32 * x369 - x368;
-    let x373 = x20 * x370 - x21 * x369 - x368;
-    let x374 = x10 * x370 - x9 * x369 - x368;
-    let x375 = (-(a * x370)) - x368;
-    let x376 = x64 * x311 + x65 * x312 - x313;
-    let x377 = x312 + (-(x65 * k11));
-    let x378 = x64 * k11 - x311;
-    let x379 = x53 * x378 - x54 * x377 - x376;
-    let x380 = x42 * x378 - x43 * x377 - x376;
-    let x381 = x31 * x378 - x32 * x377 - x376;
-    let x382 = x20 * x378 - x21 * x377 - x376;
-    let x383 = x10 * x378 - x9 * x377 - x376;
-    let x384 = (-(a * x378)) - x376;
-    let x385 = x75 * x305 + x76 * x306 - x307;
-    let x386 = x306 + (-(x76 * k10));
-    let x387 = x75 * k10 - x305;
-    let x388 = x64 * x387 - x65 * x386 - x385;
-    let x389 = x53 * x387 - x54 * x386 - x385;
-    let x390 = x42 * x387 - x43 * x386 - x385;
-    let x391 = x31 * x387 - x32 * x386 - x385;
-    let x392 = x20 * x387 - x21 * x386 - x385;
-    let x393 = x10 * x387 - x9 * x386 - x385;
-    let x394 = (-(a * x387)) - x385;
-    let x395 = x86 * x299 + x87 * x300 - x301;
-    let x396 = x300 + (-(x87 * k9));
-    let x397 = x86 * k9 - x299;
-    let x398 = x75 * x397 - x76 * x396 - x395;
-    let x399 = x64 * x397 - x65 * x396 - x395;
-    let x400 = x53 * x397 - x54 * x396 - x395;
-    let x401 = x42 * x397 - x43 * x396 - x395;
-    let x402 = x31 * x397 - x32 * x396 - x395;
-    let x403 = x20 * x397 - x21 * x396 - x395;
-    let x404 = x10 * x397 - x9 * x396 - x395;
-    let x405 = (-(a * x397)) - x395;
-    let x406 = x97 * x293 + x98 * x294 - x295;
-    let x407 = x294 + (-(x98 * k8));
-    let x408 = x97 * k8 - x293;
-    let x409 = x86 * x408 - x87 * x407 - x406;
-    let x410 = x75 * x408 - x76 * x407 - x406;
-    let x411 = x64 * x408 - x65 * x407 - x406;
-    let x412 = x53 * x408 - x54 * x407 - x406;
-    let x413 = x42 * x408 - x43 * x407 - x406;
-    let x414 = x31 * x408 - x32 * x407 - x406;
-    let x415 = x20 * x408 - x21 * x407 - x406;
-    let x416 = x10 * x408 - x9 * x407 - x406;
-    let x417 = (-(a * x408)) - x406;
-    let x418 = x108 * x287 + x109 * x288 - x289;
-    let x419 = x288 + (-(x109 * k7));
-    let x420 = x108 * k7 - x287;
-    let x421 = x97 * x420 - x98 * x419 - x418;
-    let x422 = x86 * x420 - x87 * x419 - x418;
-    let x423 = x75 * x420 - x76 * x419 - x418;
-    let x424 = x64 * x420 - x65 * x419 - x418;
-    let x425 = x53 * x420 - x54 * x419 - x418;
-    let x426 = x42 * x420 - x43 * x419 - x418;
-    let x427 = x31 * x420 - x32 * x419 - x418;
-    let x428 = x20 * x420 - x21 * x419 - x418;
-    let x429 = x10 * x420 - x9 * x419 - x418;
-    let x430 = (-(a * x420)) - x418;
-    let x431 = x119 * x281 + x120 * x282 - x283;
-    let x432 = x282 + (-(x120 * k6));
-    let x433 = x119 * k6 - x281;
-    let x434 = x108 * x433 - x109 * x432 - x431;
-    let x435 = x97 * x433 - x98 * x432 - x431;
-    let x436 = x86 * x433 - x87 * x432 - x431;
-    let x437 = x75 * x433 - x76 * x432 - x431;
-    let x438 = x64 * x433 - x65 * x432 - x431;
-    let x439 = x53 * x433 - x54 * x432 - x431;
-    let x440 = x42 * x433 - x43 * x432 - x431;
-    let x441 = x31 * x433 - x32 * x432 - x431;
-    let x442 = x20 * x433 - x21 * x432 - x431;
-    let x443 = x10 * x433 - x9 * x432 - x431;
-    let x444 = (-(a * x433)) - x431;
-    let x445 = x130 * x275 + x131 * x276 - x277;
-    let x446 = x276 + (-(x131 * k5));
-    let x447 = x130 * k5 - x275;
-    let x448 = x119 * x447 - x120 * x446 - x445;
-    let x449 = x108 * x447 - x109 * x446 - x445;
-    let x450 = x97 * x447 - x98 * x446 - x445;
-    let x451 = x86 * x447 - x87 * x446 - x445;
-    let x452 = x75 * x447 - x76 * x446 - x445;
-    let x453 = x64 * x447 - x65 * x446 - x445;
-    let x454 = x53 * x447 - x54 * x446 - x445;
-    let x455 = x42 * x447 - x43 * x446 - x445;
-    let x456 = x31 * x447 - x32 * x446 - x445;
-    let x457 = x20 * x447 - x21 * x446 - x445;
-    let x458 = x10 * x447 - x9 * x446 - x445;
-    let x459 = (-(a * x447)) - x445;
-    let x460 = x141 * x269 + x142 * x270 - x271;
-    let x461 = x270 + (-(x142 * k4));
-    let x462 = x141 * k4 - x269;
-    let x463 = x130 * x462 - x131 * x461 - x460;
-    let x464 = x119 * x462 - x120 * x461 - x460;
-    let x465 = x108 * x462 - x109 * x461 - x460;
-    let x466 = x97 * x462 - x98 * x461 - x460;
-    let x467 = x86 * x462 - x87 * x461 - x460;
-    let x468 = x75 * x462 - x76 * x461 - x460;
-    let x469 = x64 * x462 - x65 * x461 - x460;
-    let x470 = x53 * x462 - x54 * x461 - x460;
-    let x471 = x42 * x462 - x43 * x461 - x460;
-    let x472 = x31 * x462 - x32 * x461 - x460;
-    let x473 = x20 * x462 - x21 * x461 - x460;
-    let x474 = x10 * x462 - x9 * x461 - x460;
-    let x475 = (-(a * x462)) - x460;
-    let x476 = x150 * x263 + x151 * x264 - x265;
-    let x477 = x264 + (-(x151 * k3));
-    let x478 = x150 * k3 - x263;
-    let x479 = x141 * x478 - x142 * x477 - x476;
-    let x480 = x130 * x478 - x131 * x477 - x476;
-    let x481 = x119 * x478 - x120 * x477 - x476;
-    let x482 = x108 * x478 - x109 * x477 - x476;
-    let x483 = x97 * x478 - x98 * x477 - x476;
-    let x484 = x86 * x478 - x87 * x477 - x476;
-    let x485 = x75 * x478 - x76 * x477 - x476;
-    let x486 = x64 * x478 - x65 * x477 - x476;
-    let x487 = x53 * x478 - x54 * x477 - x476;
-    let x488 = x42 * x478 - x43 * x477 - x476;
-    let x489 = x31 * x478 - x32 * x477 - x476;
-    let x490 = x20 * x478 - x21 * x477 - x476;
-    let x491 = x10 * x478 - x9 * x477 - x476;
-    let x492 = (-(a * x478)) - x476;
-    let x493 = x157 * x255 + x158 * x256 - x257;
-    let x494 = x256 + (-(0.0625 * x158 * k1));
-    let x495 = 0.0625 * x157 * k1 - x255;
-    let x496 = x150 * x495 - x151 * x494 - x493;
-    let x497 = x141 * x495 - x142 * x494 - x493;
-    let x498 = x130 * x495 - x131 * x494 - x493;
-    let x499 = x119 * x495 - x120 * x494 - x493;
-    let x500 = x108 * x495 - x109 * x494 - x493;
-    let x501 = x97 * x495 - x98 * x494 - x493;
-    let x502 = x86 * x495 - x87 * x494 - x493;
-    let x503 = x75 * x495 - x76 * x494 - x493;
-    let x504 = x64 * x495 - x65 * x494 - x493;
-    let x505 = x53 * x495 - x54 * x494 - x493;
-    let x506 = x42 * x495 - x43 * x494 - x493;
-    let x507 = x31 * x495 - x32 * x494 - x493;
-    let x508 = x20 * x495 - x21 * x494 - x493;
-    let x509 = x10 * x495 - x9 * x494 - x493;
-    let x510 = (-(a * x495)) - x493;
+            * (r_link_15_zy * cos_beta_16
+                - (r_link_14_zy * sin_beta_15 + r_link_14_zz * cos_beta_15)
+                    * sin_beta_16)));
+    let h_link_16_y = 0.0625 * k1 * x62;
+    let h_link_16_z = 0.0625 * k1 * x63;
+    let j_link_16_xx = x62 * h_link_16_y + x63 * h_link_16_z;
+    let x64 = 0.0625 * v_link_16_y * k1 + (-(omega_link_16_x * h_link_16_z));
+    let x65 = 0.0625 * v_link_16_z * k1 + omega_link_16_x * h_link_16_y;
+    let n_link_16_x = a_link_16_z * h_link_16_y - a_link_16_y * h_link_16_z
+        + (-(Omega * Omega * (-(x63 * h_link_16_y)))) + v_link_16_y * x65
+        - v_link_16_z * x64;
+    let f_link_16_y = 0.0625 * a_link_16_y * k1 + Omega * (-(Omega * h_link_16_y))
+        - omega_link_16_x * x65;
+    let f_link_16_z = 0.0625 * a_link_16_z * k1 + omega_link_16_x * x64;
+    // link_15: composite inertia and force (adding link_16)
+    let hc_link_15_y = h_link_15_y + h_link_16_y;
+    let hc_link_15_z = h_link_15_z + h_link_16_z;
+    let x66 = x58 * h_link_15_y + x59 * h_link_15_z + j_link_16_xx;
+    let nc_link_15_x = a_link_15_z * h_link_15_y - a_link_15_y * h_link_15_z
+        + (-(Omega * Omega * (-(x59 * h_link_15_y)))) + v_link_15_y * x61
+        - v_link_15_z * x60 + n_link_16_x;
+    let fc_link_15_y = 0.0625 * a_link_15_y * k1 + Omega * (-(Omega * h_link_15_y))
+        - omega_link_15_x * x61 + f_link_16_y;
+    let fc_link_15_z = 0.0625 * a_link_15_z * k1 + omega_link_15_x * x60 + f_link_16_z;
+    // link_14: composite inertia and force (adding link_15)
+    let hc_link_14_y = h_link_14_y + hc_link_15_y;
+    let hc_link_14_z = h_link_14_z + hc_link_15_z;
+    let x67 = x54 * h_link_14_y + x55 * h_link_14_z + x66;
+    let nc_link_14_x = a_link_14_z * h_link_14_y - a_link_14_y * h_link_14_z
+        + (-(Omega * Omega * (-(x55 * h_link_14_y)))) + v_link_14_y * x57
+        - v_link_14_z * x56 + nc_link_15_x;
+    let fc_link_14_y = 0.0625 * a_link_14_y * k1 + Omega * (-(Omega * h_link_14_y))
+        - omega_link_14_x * x57 + fc_link_15_y;
+    let fc_link_14_z = 0.0625 * a_link_14_z * k1 + omega_link_14_x * x56 + fc_link_15_z;
+    // link_13: composite inertia and force (adding link_14)
+    let hc_link_13_y = h_link_13_y + hc_link_14_y;
+    let hc_link_13_z = h_link_13_z + hc_link_14_z;
+    let x68 = x50 * h_link_13_y + x51 * h_link_13_z + x67;
+    let nc_link_13_x = a_link_13_z * h_link_13_y - a_link_13_y * h_link_13_z
+        + (-(Omega * Omega * (-(x51 * h_link_13_y)))) + v_link_13_y * x53
+        - v_link_13_z * x52 + nc_link_14_x;
+    let fc_link_13_y = 0.0625 * a_link_13_y * k1 + Omega * (-(Omega * h_link_13_y))
+        - omega_link_13_x * x53 + fc_link_14_y;
+    let fc_link_13_z = 0.0625 * a_link_13_z * k1 + omega_link_13_x * x52 + fc_link_14_z;
+    // link_12: composite inertia and force (adding link_13)
+    let hc_link_12_y = h_link_12_y + hc_link_13_y;
+    let hc_link_12_z = h_link_12_z + hc_link_13_z;
+    let x69 = x46 * h_link_12_y + x47 * h_link_12_z + x68;
+    let nc_link_12_x = a_link_12_z * h_link_12_y - a_link_12_y * h_link_12_z
+        + (-(Omega * Omega * (-(x47 * h_link_12_y)))) + v_link_12_y * x49
+        - v_link_12_z * x48 + nc_link_13_x;
+    let fc_link_12_y = 0.0625 * a_link_12_y * k1 + Omega * (-(Omega * h_link_12_y))
+        - omega_link_12_x * x49 + fc_link_13_y;
+    let fc_link_12_z = 0.0625 * a_link_12_z * k1 + omega_link_12_x * x48 + fc_link_13_z;
+    // link_11: composite inertia and force (adding link_12)
+    let hc_link_11_y = h_link_11_y + hc_link_12_y;
+    let hc_link_11_z = h_link_11_z + hc_link_12_z;
+    let x70 = x42 * h_link_11_y + x43 * h_link_11_z + x69;
+    let nc_link_11_x = a_link_11_z * h_link_11_y - a_link_11_y * h_link_11_z
+        + (-(Omega * Omega * (-(x43 * h_link_11_y)))) + v_link_11_y * x45
+        - v_link_11_z * x44 + nc_link_12_x;
+    let fc_link_11_y = 0.0625 * a_link_11_y * k1 + Omega * (-(Omega * h_link_11_y))
+        - omega_link_11_x * x45 + fc_link_12_y;
+    let fc_link_11_z = 0.0625 * a_link_11_z * k1 + omega_link_11_x * x44 + fc_link_12_z;
+    // link_10: composite inertia and force (adding link_11)
+    let hc_link_10_y = h_link_10_y + hc_link_11_y;
+    let hc_link_10_z = h_link_10_z + hc_link_11_z;
+    let x71 = x38 * h_link_10_y + x39 * h_link_10_z + x70;
+    let nc_link_10_x = a_link_10_z * h_link_10_y - a_link_10_y * h_link_10_z
+        + (-(Omega * Omega * (-(x39 * h_link_10_y)))) + v_link_10_y * x41
+        - v_link_10_z * x40 + nc_link_11_x;
+    let fc_link_10_y = 0.0625 * a_link_10_y * k1 + Omega * (-(Omega * h_link_10_y))
+        - omega_link_10_x * x41 + fc_link_11_y;
+    let fc_link_10_z = 0.0625 * a_link_10_z * k1 + omega_link_10_x * x40 + fc_link_11_z;
+    // link_9: composite inertia and force (adding link_10)
+    let hc_link_9_y = h_link_9_y + hc_link_10_y;
+    let hc_link_9_z = h_link_9_z + hc_link_10_z;
+    let x72 = x34 * h_link_9_y + x35 * h_link_9_z + x71;
+    let nc_link_9_x = a_link_9_z * h_link_9_y - a_link_9_y * h_link_9_z
+        + (-(Omega * Omega * (-(x35 * h_link_9_y)))) + v_link_9_y * x37
+        - v_link_9_z * x36 + nc_link_10_x;
+    let fc_link_9_y = 0.0625 * a_link_9_y * k1 + Omega * (-(Omega * h_link_9_y))
+        - omega_link_9_x * x37 + fc_link_10_y;
+    let fc_link_9_z = 0.0625 * a_link_9_z * k1 + omega_link_9_x * x36 + fc_link_10_z;
+    // link_8: composite inertia and force (adding link_9)
+    let hc_link_8_y = h_link_8_y + hc_link_9_y;
+    let hc_link_8_z = h_link_8_z + hc_link_9_z;
+    let x73 = x30 * h_link_8_y + x31 * h_link_8_z + x72;
+    let nc_link_8_x = a_link_8_z * h_link_8_y - a_link_8_y * h_link_8_z
+        + (-(Omega * Omega * (-(x31 * h_link_8_y)))) + v_link_8_y * x33
+        - v_link_8_z * x32 + nc_link_9_x;
+    let fc_link_8_y = 0.0625 * a_link_8_y * k1 + Omega * (-(Omega * h_link_8_y))
+        - omega_link_8_x * x33 + fc_link_9_y;
+    let fc_link_8_z = 0.0625 * a_link_8_z * k1 + omega_link_8_x * x32 + fc_link_9_z;
+    // link_7: composite inertia and force (adding link_8)
+    let hc_link_7_y = h_link_7_y + hc_link_8_y;
+    let hc_link_7_z = h_link_7_z + hc_link_8_z;
+    let x74 = x26 * h_link_7_y + x27 * h_link_7_z + x73;
+    let nc_link_7_x = a_link_7_z * h_link_7_y - a_link_7_y * h_link_7_z
+        + (-(Omega * Omega * (-(x27 * h_link_7_y)))) + v_link_7_y * x29
+        - v_link_7_z * x28 + nc_link_8_x;
+    let fc_link_7_y = 0.0625 * a_link_7_y * k1 + Omega * (-(Omega * h_link_7_y))
+        - omega_link_7_x * x29 + fc_link_8_y;
+    let fc_link_7_z = 0.0625 * a_link_7_z * k1 + omega_link_7_x * x28 + fc_link_8_z;
+    // link_6: composite inertia and force (adding link_7)
+    let hc_link_6_y = h_link_6_y + hc_link_7_y;
+    let hc_link_6_z = h_link_6_z + hc_link_7_z;
+    let x75 = x22 * h_link_6_y + x23 * h_link_6_z + x74;
+    let nc_link_6_x = a_link_6_z * h_link_6_y - a_link_6_y * h_link_6_z
+        + (-(Omega * Omega * (-(x23 * h_link_6_y)))) + v_link_6_y * x25
+        - v_link_6_z * x24 + nc_link_7_x;
+    let fc_link_6_y = 0.0625 * a_link_6_y * k1 + Omega * (-(Omega * h_link_6_y))
+        - omega_link_6_x * x25 + fc_link_7_y;
+    let fc_link_6_z = 0.0625 * a_link_6_z * k1 + omega_link_6_x * x24 + fc_link_7_z;
+    // link_5: composite inertia and force (adding link_6)
+    let hc_link_5_y = h_link_5_y + hc_link_6_y;
+    let hc_link_5_z = h_link_5_z + hc_link_6_z;
+    let x76 = x18 * h_link_5_y + x19 * h_link_5_z + x75;
+    let nc_link_5_x = a_link_5_z * h_link_5_y - a_link_5_y * h_link_5_z
+        + (-(Omega * Omega * (-(x19 * h_link_5_y)))) + v_link_5_y * x21
+        - v_link_5_z * x20 + nc_link_6_x;
+    let fc_link_5_y = 0.0625 * a_link_5_y * k1 + Omega * (-(Omega * h_link_5_y))
+        - omega_link_5_x * x21 + fc_link_6_y;
+    let fc_link_5_z = 0.0625 * a_link_5_z * k1 + omega_link_5_x * x20 + fc_link_6_z;
+    // link_4: composite inertia and force (adding link_5)
+    let hc_link_4_y = h_link_4_y + hc_link_5_y;
+    let hc_link_4_z = h_link_4_z + hc_link_5_z;
+    let x77 = x14 * h_link_4_y + x15 * h_link_4_z + x76;
+    let nc_link_4_x = a_link_4_z * h_link_4_y - a_link_4_y * h_link_4_z
+        + (-(Omega * Omega * (-(x15 * h_link_4_y)))) + v_link_4_y * x17
+        - v_link_4_z * x16 + nc_link_5_x;
+    let fc_link_4_y = 0.0625 * a_link_4_y * k1 + Omega * (-(Omega * h_link_4_y))
+        - omega_link_4_x * x17 + fc_link_5_y;
+    let fc_link_4_z = 0.0625 * a_link_4_z * k1 + omega_link_4_x * x16 + fc_link_5_z;
+    // link_3: composite inertia and force (adding link_4)
+    let hc_link_3_y = h_link_3_y + hc_link_4_y;
+    let hc_link_3_z = h_link_3_z + hc_link_4_z;
+    let x78 = x10 * h_link_3_y + x11 * h_link_3_z + x77;
+    let nc_link_3_x = a_link_3_z * h_link_3_y - a_link_3_y * h_link_3_z
+        + (-(Omega * Omega * (-(x11 * h_link_3_y)))) + v_link_3_y * x13
+        - v_link_3_z * x12 + nc_link_4_x;
+    let fc_link_3_y = 0.0625 * a_link_3_y * k1 + Omega * (-(Omega * h_link_3_y))
+        - omega_link_3_x * x13 + fc_link_4_y;
+    let fc_link_3_z = 0.0625 * a_link_3_z * k1 + omega_link_3_x * x12 + fc_link_4_z;
+    // link_2: composite inertia and force (adding link_3)
+    let hc_link_2_y = h_link_2_y + hc_link_3_y;
+    let hc_link_2_z = h_link_2_z + hc_link_3_z;
+    let x79 = x6 * h_link_2_y + x7 * h_link_2_z + x78;
+    let nc_link_2_x = a_link_2_z * h_link_2_y - a_link_2_y * h_link_2_z
+        + (-(Omega * Omega * (-(x7 * h_link_2_y)))) + v_link_2_y * x9 - v_link_2_z * x8
+        + nc_link_3_x;
+    let fc_link_2_z = 0.0625 * a_link_2_z * k1 + omega_link_2_x * x8 + fc_link_3_z;
+    // link_1: composite inertia and force (adding link_2)
+    let hc_link_1_y = h_link_1_y + hc_link_2_y;
+    // hinge_2: joint force and mass-matrix column
+    let x80 = o_link_2_y * hc_link_2_y + o_link_2_z * hc_link_2_z - x79;
+    let x81 = o_link_2_y * k16 - hc_link_2_y;
+    let x82 = (-(a * x81)) - x80;
+    // hinge_3: joint force and mass-matrix column
+    let x83 = o_link_3_y * hc_link_3_y + o_link_3_z * hc_link_3_z - x78;
+    let x84 = hc_link_3_z + (-(o_link_3_z * k15));
+    let x85 = o_link_3_y * k15 - hc_link_3_y;
+    let x86 = o_link_2_y * x85 - o_link_2_z * x84 - x83;
+    let x87 = (-(a * x85)) - x83;
+    // hinge_4: joint force and mass-matrix column
+    let x88 = o_link_4_y * hc_link_4_y + o_link_4_z * hc_link_4_z - x77;
+    let x89 = hc_link_4_z + (-(o_link_4_z * k14));
+    let x90 = o_link_4_y * k14 - hc_link_4_y;
+    let x91 = o_link_3_y * x90 - o_link_3_z * x89 - x88;
+    let x92 = o_link_2_y * x90 - o_link_2_z * x89 - x88;
+    let x93 = (-(a * x90)) - x88;
+    // hinge_5: joint force and mass-matrix column
+    let x94 = o_link_5_y * hc_link_5_y + o_link_5_z * hc_link_5_z - x76;
+    let x95 = hc_link_5_z + (-(o_link_5_z * k13));
+    let x96 = o_link_5_y * k13 - hc_link_5_y;
+    let x97 = o_link_4_y * x96 - o_link_4_z * x95 - x94;
+    let x98 = o_link_3_y * x96 - o_link_3_z * x95 - x94;
+    let x99 = o_link_2_y * x96 - o_link_2_z * x95 - x94;
+    let x100 = (-(a * x96)) - x94;
+    // hinge_6: joint force and mass-matrix column
+    let x101 = o_link_6_y * hc_link_6_y + o_link_6_z * hc_link_6_z - x75;
+    let x102 = hc_link_6_z + (-(o_link_6_z * k12));
+    let x103 = o_link_6_y * k12 - hc_link_6_y;
+    let x104 = o_link_5_y * x103 - o_link_5_z * x102 - x101;
+    let x105 = o_link_4_y * x103 - o_link_4_z * x102 - x101;
+    let x106 = o_link_3_y * x103 - o_link_3_z * x102 - x101;
+    let x107 = o_link_2_y * x103 - o_link_2_z * x102 - x101;
+    let x108 = (-(a * x103)) - x101;
+    // hinge_7: joint force and mass-matrix column
+    let x109 = o_link_7_y * hc_link_7_y + o_link_7_z * hc_link_7_z - x74;
+    let x110 = hc_link_7_z + (-(o_link_7_z * k11));
+    let x111 = o_link_7_y * k11 - hc_link_7_y;
+    let x112 = o_link_6_y * x111 - o_link_6_z * x110 - x109;
+    let x113 = o_link_5_y * x111 - o_link_5_z * x110 - x109;
+    let x114 = o_link_4_y * x111 - o_link_4_z * x110 - x109;
+    let x115 = o_link_3_y * x111 - o_link_3_z * x110 - x109;
+    let x116 = o_link_2_y * x111 - o_link_2_z * x110 - x109;
+    let x117 = (-(a * x111)) - x109;
+    // hinge_8: joint force and mass-matrix column
+    let x118 = o_link_8_y * hc_link_8_y + o_link_8_z * hc_link_8_z - x73;
+    let x119 = hc_link_8_z + (-(o_link_8_z * k10));
+    let x120 = o_link_8_y * k10 - hc_link_8_y;
+    let x121 = o_link_7_y * x120 - o_link_7_z * x119 - x118;
+    let x122 = o_link_6_y * x120 - o_link_6_z * x119 - x118;
+    let x123 = o_link_5_y * x120 - o_link_5_z * x119 - x118;
+    let x124 = o_link_4_y * x120 - o_link_4_z * x119 - x118;
+    let x125 = o_link_3_y * x120 - o_link_3_z * x119 - x118;
+    let x126 = o_link_2_y * x120 - o_link_2_z * x119 - x118;
+    let x127 = (-(a * x120)) - x118;
+    // hinge_9: joint force and mass-matrix column
+    let x128 = o_link_9_y * hc_link_9_y + o_link_9_z * hc_link_9_z - x72;
+    let x129 = hc_link_9_z + (-(o_link_9_z * k9));
+    let x130 = o_link_9_y * k9 - hc_link_9_y;
+    let x131 = o_link_8_y * x130 - o_link_8_z * x129 - x128;
+    let x132 = o_link_7_y * x130 - o_link_7_z * x129 - x128;
+    let x133 = o_link_6_y * x130 - o_link_6_z * x129 - x128;
+    let x134 = o_link_5_y * x130 - o_link_5_z * x129 - x128;
+    let x135 = o_link_4_y * x130 - o_link_4_z * x129 - x128;
+    let x136 = o_link_3_y * x130 - o_link_3_z * x129 - x128;
+    let x137 = o_link_2_y * x130 - o_link_2_z * x129 - x128;
+    let x138 = (-(a * x130)) - x128;
+    // hinge_10: joint force and mass-matrix column
+    let x139 = o_link_10_y * hc_link_10_y + o_link_10_z * hc_link_10_z - x71;
+    let x140 = hc_link_10_z + (-(o_link_10_z * k8));
+    let x141 = o_link_10_y * k8 - hc_link_10_y;
+    let x142 = o_link_9_y * x141 - o_link_9_z * x140 - x139;
+    let x143 = o_link_8_y * x141 - o_link_8_z * x140 - x139;
+    let x144 = o_link_7_y * x141 - o_link_7_z * x140 - x139;
+    let x145 = o_link_6_y * x141 - o_link_6_z * x140 - x139;
+    let x146 = o_link_5_y * x141 - o_link_5_z * x140 - x139;
+    let x147 = o_link_4_y * x141 - o_link_4_z * x140 - x139;
+    let x148 = o_link_3_y * x141 - o_link_3_z * x140 - x139;
+    let x149 = o_link_2_y * x141 - o_link_2_z * x140 - x139;
+    let x150 = (-(a * x141)) - x139;
+    // hinge_11: joint force and mass-matrix column
+    let x151 = o_link_11_y * hc_link_11_y + o_link_11_z * hc_link_11_z - x70;
+    let x152 = hc_link_11_z + (-(o_link_11_z * k7));
+    let x153 = o_link_11_y * k7 - hc_link_11_y;
+    let x154 = o_link_10_y * x153 - o_link_10_z * x152 - x151;
+    let x155 = o_link_9_y * x153 - o_link_9_z * x152 - x151;
+    let x156 = o_link_8_y * x153 - o_link_8_z * x152 - x151;
+    let x157 = o_link_7_y * x153 - o_link_7_z * x152 - x151;
+    let x158 = o_link_6_y * x153 - o_link_6_z * x152 - x151;
+    let x159 = o_link_5_y * x153 - o_link_5_z * x152 - x151;
+    let x160 = o_link_4_y * x153 - o_link_4_z * x152 - x151;
+    let x161 = o_link_3_y * x153 - o_link_3_z * x152 - x151;
+    let x162 = o_link_2_y * x153 - o_link_2_z * x152 - x151;
+    let x163 = (-(a * x153)) - x151;
+    // hinge_12: joint force and mass-matrix column
+    let x164 = o_link_12_y * hc_link_12_y + o_link_12_z * hc_link_12_z - x69;
+    let x165 = hc_link_12_z + (-(o_link_12_z * k6));
+    let x166 = o_link_12_y * k6 - hc_link_12_y;
+    let x167 = o_link_11_y * x166 - o_link_11_z * x165 - x164;
+    let x168 = o_link_10_y * x166 - o_link_10_z * x165 - x164;
+    let x169 = o_link_9_y * x166 - o_link_9_z * x165 - x164;
+    let x170 = o_link_8_y * x166 - o_link_8_z * x165 - x164;
+    let x171 = o_link_7_y * x166 - o_link_7_z * x165 - x164;
+    let x172 = o_link_6_y * x166 - o_link_6_z * x165 - x164;
+    let x173 = o_link_5_y * x166 - o_link_5_z * x165 - x164;
+    let x174 = o_link_4_y * x166 - o_link_4_z * x165 - x164;
+    let x175 = o_link_3_y * x166 - o_link_3_z * x165 - x164;
+    let x176 = o_link_2_y * x166 - o_link_2_z * x165 - x164;
+    let x177 = (-(a * x166)) - x164;
+    // hinge_13: joint force and mass-matrix column
+    let x178 = o_link_13_y * hc_link_13_y + o_link_13_z * hc_link_13_z - x68;
+    let x179 = hc_link_13_z + (-(o_link_13_z * k5));
+    let x180 = o_link_13_y * k5 - hc_link_13_y;
+    let x181 = o_link_12_y * x180 - o_link_12_z * x179 - x178;
+    let x182 = o_link_11_y * x180 - o_link_11_z * x179 - x178;
+    let x183 = o_link_10_y * x180 - o_link_10_z * x179 - x178;
+    let x184 = o_link_9_y * x180 - o_link_9_z * x179 - x178;
+    let x185 = o_link_8_y * x180 - o_link_8_z * x179 - x178;
+    let x186 = o_link_7_y * x180 - o_link_7_z * x179 - x178;
+    let x187 = o_link_6_y * x180 - o_link_6_z * x179 - x178;
+    let x188 = o_link_5_y * x180 - o_link_5_z * x179 - x178;
+    let x189 = o_link_4_y * x180 - o_link_4_z * x179 - x178;
+    let x190 = o_link_3_y * x180 - o_link_3_z * x179 - x178;
+    let x191 = o_link_2_y * x180 - o_link_2_z * x179 - x178;
+    let x192 = (-(a * x180)) - x178;
+    // hinge_14: joint force and mass-matrix column
+    let x193 = o_link_14_y * hc_link_14_y + o_link_14_z * hc_link_14_z - x67;
+    let x194 = hc_link_14_z + (-(o_link_14_z * k4));
+    let x195 = o_link_14_y * k4 - hc_link_14_y;
+    let x196 = o_link_13_y * x195 - o_link_13_z * x194 - x193;
+    let x197 = o_link_12_y * x195 - o_link_12_z * x194 - x193;
+    let x198 = o_link_11_y * x195 - o_link_11_z * x194 - x193;
+    let x199 = o_link_10_y * x195 - o_link_10_z * x194 - x193;
+    let x200 = o_link_9_y * x195 - o_link_9_z * x194 - x193;
+    let x201 = o_link_8_y * x195 - o_link_8_z * x194 - x193;
+    let x202 = o_link_7_y * x195 - o_link_7_z * x194 - x193;
+    let x203 = o_link_6_y * x195 - o_link_6_z * x194 - x193;
+    let x204 = o_link_5_y * x195 - o_link_5_z * x194 - x193;
+    let x205 = o_link_4_y * x195 - o_link_4_z * x194 - x193;
+    let x206 = o_link_3_y * x195 - o_link_3_z * x194 - x193;
+    let x207 = o_link_2_y * x195 - o_link_2_z * x194 - x193;
+    let x208 = (-(a * x195)) - x193;
+    // hinge_15: joint force and mass-matrix column
+    let x209 = o_link_15_y * hc_link_15_y + o_link_15_z * hc_link_15_z - x66;
+    let x210 = hc_link_15_z + (-(o_link_15_z * k3));
+    let x211 = o_link_15_y * k3 - hc_link_15_y;
+    let x212 = o_link_14_y * x211 - o_link_14_z * x210 - x209;
+    let x213 = o_link_13_y * x211 - o_link_13_z * x210 - x209;
+    let x214 = o_link_12_y * x211 - o_link_12_z * x210 - x209;
+    let x215 = o_link_11_y * x211 - o_link_11_z * x210 - x209;
+    let x216 = o_link_10_y * x211 - o_link_10_z * x210 - x209;
+    let x217 = o_link_9_y * x211 - o_link_9_z * x210 - x209;
+    let x218 = o_link_8_y * x211 - o_link_8_z * x210 - x209;
+    let x219 = o_link_7_y * x211 - o_link_7_z * x210 - x209;
+    let x220 = o_link_6_y * x211 - o_link_6_z * x210 - x209;
+    let x221 = o_link_5_y * x211 - o_link_5_z * x210 - x209;
+    let x222 = o_link_4_y * x211 - o_link_4_z * x210 - x209;
+    let x223 = o_link_3_y * x211 - o_link_3_z * x210 - x209;
+    let x224 = o_link_2_y * x211 - o_link_2_z * x210 - x209;
+    let x225 = (-(a * x211)) - x209;
+    // hinge_16: joint force and mass-matrix column
+    let x226 = o_link_16_y * h_link_16_y + o_link_16_z * h_link_16_z - j_link_16_xx;
+    let x227 = h_link_16_z + (-(0.0625 * o_link_16_z * k1));
+    let x228 = 0.0625 * o_link_16_y * k1 - h_link_16_y;
+    let x229 = o_link_15_y * x228 - o_link_15_z * x227 - x226;
+    let x230 = o_link_14_y * x228 - o_link_14_z * x227 - x226;
+    let x231 = o_link_13_y * x228 - o_link_13_z * x227 - x226;
+    let x232 = o_link_12_y * x228 - o_link_12_z * x227 - x226;
+    let x233 = o_link_11_y * x228 - o_link_11_z * x227 - x226;
+    let x234 = o_link_10_y * x228 - o_link_10_z * x227 - x226;
+    let x235 = o_link_9_y * x228 - o_link_9_z * x227 - x226;
+    let x236 = o_link_8_y * x228 - o_link_8_z * x227 - x226;
+    let x237 = o_link_7_y * x228 - o_link_7_z * x227 - x226;
+    let x238 = o_link_6_y * x228 - o_link_6_z * x227 - x226;
+    let x239 = o_link_5_y * x228 - o_link_5_z * x227 - x226;
+    let x240 = o_link_4_y * x228 - o_link_4_z * x227 - x226;
+    let x241 = o_link_3_y * x228 - o_link_3_z * x227 - x226;
+    let x242 = o_link_2_y * x228 - o_link_2_z * x227 - x226;
+    let x243 = (-(a * x228)) - x226;
     (
         SMatrix::from([
             [
-                (-(a * (k18 - x346)))
-                    - ((-(a * x346)) - (x165 * x166 + x164 * x167 + x343)),
-                x349,
-                x354,
-                x360,
-                x367,
-                x375,
-                x384,
-                x394,
-                x405,
-                x417,
-                x430,
-                x444,
-                x459,
-                x475,
-                x492,
-                x510,
+                (-(a * (k18 - hc_link_1_y)))
+                    - ((-(a * hc_link_1_y)) - (x4 * h_link_1_y + x3 * h_link_1_z + x79)),
+                x82,
+                x87,
+                x93,
+                x100,
+                x108,
+                x117,
+                x127,
+                x138,
+                x150,
+                x163,
+                x177,
+                x192,
+                x208,
+                x225,
+                x243,
             ],
             [
-                x349,
-                x10 * x348 - x9 * (x342 + (-(x9 * k16))) - x347,
-                x353,
-                x359,
-                x366,
-                x374,
-                x383,
-                x393,
-                x404,
-                x416,
-                x429,
-                x443,
-                x458,
-                x474,
-                x491,
-                x509,
+                x82,
+                o_link_2_y * x81 - o_link_2_z * (hc_link_2_z + (-(o_link_2_z * k16)))
+                    - x80,
+                x86,
+                x92,
+                x99,
+                x107,
+                x116,
+                x126,
+                x137,
+                x149,
+                x162,
+                x176,
+                x191,
+                x207,
+                x224,
+                x242,
             ],
             [
-                x354,
-                x353,
-                x20 * x352 - x21 * x351 - x350,
-                x358,
-                x365,
-                x373,
-                x382,
-                x392,
-                x403,
-                x415,
-                x428,
-                x442,
-                x457,
-                x473,
-                x490,
-                x508,
+                x87,
+                x86,
+                o_link_3_y * x85 - o_link_3_z * x84 - x83,
+                x91,
+                x98,
+                x106,
+                x115,
+                x125,
+                x136,
+                x148,
+                x161,
+                x175,
+                x190,
+                x206,
+                x223,
+                x241,
             ],
             [
-                x360,
-                x359,
-                x358,
-                x31 * x357 - x32 * x356 - x355,
-                x364,
-                x372,
-                x381,
-                x391,
-                x402,
-                x414,
-                x427,
-                x441,
-                x456,
-                x472,
-                x489,
-                x507,
+                x93,
+                x92,
+                x91,
+                o_link_4_y * x90 - o_link_4_z * x89 - x88,
+                x97,
+                x105,
+                x114,
+                x124,
+                x135,
+                x147,
+                x160,
+                x174,
+                x189,
+                x205,
+                x222,
+                x240,
             ],
             [
-                x367,
-                x366,
-                x365,
-                x364,
-                x42 * x363 - x43 * x362 - x361,
-                x371,
-                x380,
-                x390,
-                x401,
-                x413,
-                x426,
-                x440,
-                x455,
-                x471,
-                x488,
-                x506,
+                x100,
+                x99,
+                x98,
+                x97,
+                o_link_5_y * x96 - o_link_5_z * x95 - x94,
+                x104,
+                x113,
+                x123,
+                x134,
+                x146,
+                x159,
+                x173,
+                x188,
+                x204,
+                x221,
+                x239,
             ],
             [
-                x375,
-                x374,
-                x373,
-                x372,
-                x371,
-                x53 * x370 - x54 * x369 - x368,
-                x379,
-                x389,
-                x400,
-                x412,
-                x425,
-                x439,
-                x454,
-                x470,
-                x487,
-                x505,
+                x108,
+                x107,
+                x106,
+                x105,
+                x104,
+                o_link_6_y * x103 - o_link_6_z * x102 - x101,
+                x112,
+                x122,
+                x133,
+                x145,
+                x158,
+                x172,
+                x187,
+                x203,
+                x220,
+                x238,
             ],
             [
-                x384,
-                x383,
-                x382,
-                x381,
-                x380,
-                x379,
-                x64 * x378 - x65 * x377 - x376,
-                x388,
-                x399,
-                x411,
-                x424,
-                x438,
-                x453,
-                x469,
-                x486,
-                x504,
+                x117,
+                x116,
+                x115,
+                x114,
+                x113,
+                x112,
+                o_link_7_y * x111 - o_link_7_z * x110 - x109,
+                x121,
+                x132,
+                x144,
+                x157,
+                x171,
+                x186,
+                x202,
+                x219,
+                x237,
             ],
             [
-                x394,
-                x393,
-                x392,
-                x391,
-                x390,
-                x389,
-                x388,
-                x75 * x387 - x76 * x386 - x385,
-                x398,
-                x410,
-                x423,
-                x437,
-                x452,
-                x468,
-                x485,
-                x503,
+                x127,
+                x126,
+                x125,
+                x124,
+                x123,
+                x122,
+                x121,
+                o_link_8_y * x120 - o_link_8_z * x119 - x118,
+                x131,
+                x143,
+                x156,
+                x170,
+                x185,
+                x201,
+                x218,
+                x236,
             ],
             [
-                x405,
-                x404,
-                x403,
-                x402,
-                x401,
-                x400,
-                x399,
-                x398,
-                x86 * x397 - x87 * x396 - x395,
-                x409,
-                x422,
-                x436,
-                x451,
-                x467,
-                x484,
-                x502,
+                x138,
+                x137,
+                x136,
+                x135,
+                x134,
+                x133,
+                x132,
+                x131,
+                o_link_9_y * x130 - o_link_9_z * x129 - x128,
+                x142,
+                x155,
+                x169,
+                x184,
+                x200,
+                x217,
+                x235,
             ],
             [
-                x417,
-                x416,
-                x415,
-                x414,
-                x413,
-                x412,
-                x411,
-                x410,
-                x409,
-                x97 * x408 - x98 * x407 - x406,
-                x421,
-                x435,
-                x450,
-                x466,
-                x483,
-                x501,
+                x150,
+                x149,
+                x148,
+                x147,
+                x146,
+                x145,
+                x144,
+                x143,
+                x142,
+                o_link_10_y * x141 - o_link_10_z * x140 - x139,
+                x154,
+                x168,
+                x183,
+                x199,
+                x216,
+                x234,
             ],
             [
-                x430,
-                x429,
-                x428,
-                x427,
-                x426,
-                x425,
-                x424,
-                x423,
-                x422,
-                x421,
-                x108 * x420 - x109 * x419 - x418,
-                x434,
-                x449,
-                x465,
-                x482,
-                x500,
+                x163,
+                x162,
+                x161,
+                x160,
+                x159,
+                x158,
+                x157,
+                x156,
+                x155,
+                x154,
+                o_link_11_y * x153 - o_link_11_z * x152 - x151,
+                x167,
+                x182,
+                x198,
+                x215,
+                x233,
             ],
             [
-                x444,
-                x443,
-                x442,
-                x441,
-                x440,
-                x439,
-                x438,
-                x437,
-                x436,
-                x435,
-                x434,
-                x119 * x433 - x120 * x432 - x431,
-                x448,
-                x464,
-                x481,
-                x499,
+                x177,
+                x176,
+                x175,
+                x174,
+                x173,
+                x172,
+                x171,
+                x170,
+                x169,
+                x168,
+                x167,
+                o_link_12_y * x166 - o_link_12_z * x165 - x164,
+                x181,
+                x197,
+                x214,
+                x232,
             ],
             [
-                x459,
-                x458,
-                x457,
-                x456,
-                x455,
-                x454,
-                x453,
-                x452,
-                x451,
-                x450,
-                x449,
-                x448,
-                x130 * x447 - x131 * x446 - x445,
-                x463,
-                x480,
-                x498,
+                x192,
+                x191,
+                x190,
+                x189,
+                x188,
+                x187,
+                x186,
+                x185,
+                x184,
+                x183,
+                x182,
+                x181,
+                o_link_13_y * x180 - o_link_13_z * x179 - x178,
+                x196,
+                x213,
+                x231,
             ],
             [
-                x475,
-                x474,
-                x473,
-                x472,
-                x471,
-                x470,
-                x469,
-                x468,
-                x467,
-                x466,
-                x465,
-                x464,
-                x463,
-                x141 * x462 - x142 * x461 - x460,
-                x479,
-                x497,
+                x208,
+                x207,
+                x206,
+                x205,
+                x204,
+                x203,
+                x202,
+                x201,
+                x200,
+                x199,
+                x198,
+                x197,
+                x196,
+                o_link_14_y * x195 - o_link_14_z * x194 - x193,
+                x212,
+                x230,
             ],
             [
-                x492,
-                x491,
-                x490,
-                x489,
-                x488,
-                x487,
-                x486,
-                x485,
-                x484,
-                x483,
-                x482,
-                x481,
-                x480,
-                x479,
-                x150 * x478 - x151 * x477 - x476,
-                x496,
+                x225,
+                x224,
+                x223,
+                x222,
+                x221,
+                x220,
+                x219,
+                x218,
+                x217,
+                x216,
+                x215,
+                x214,
+                x213,
+                x212,
+                o_link_15_y * x211 - o_link_15_z * x210 - x209,
+                x229,
             ],
             [
-                x510,
-                x509,
-                x508,
-                x507,
-                x506,
-                x505,
-                x504,
-                x503,
-                x502,
-                x501,
-                x500,
-                x499,
-                x498,
-                x497,
-                x496,
-                x157 * x495 - x158 * x494 - x493,
+                x243,
+                x242,
+                x241,
+                x240,
+                x239,
+                x238,
+                x237,
+                x236,
+                x235,
+                x234,
+                x233,
+                x232,
+                x231,
+                x230,
+                x229,
+                o_link_16_y * x228 - o_link_16_z * x227 - x226,
             ],
         ]),
         SVector::from([
-            -(((-(a * ((-(beta_1_dot * x168)) + k2 + x345)))
-                - (g * x166 + (-(Omega * (-(x164 * x166)) * Omega)) + (-(x2 * x168))
-                    + x344) + 32.0 * beta_1 * k19 + beta_1_dot * c_joint)),
-            -((x10 * x345
-                - x9
-                    * (0.0625 * x14 * k1 + Omega * (-(Omega * x171)) - x12 * x174 + x339)
-                - x344 + 16.0 * beta_2 * k19 + beta_2_dot * c_joint)),
-            -((x20 * x340 - x21 * x339 - x338 + 16.0 * beta_3 * k19
-                + beta_3_dot * c_joint)),
-            -((x31 * x334 - x32 * x333 - x332 + 16.0 * beta_4 * k19
-                + beta_4_dot * c_joint)),
-            -((x42 * x328 - x43 * x327 - x326 + 16.0 * beta_5 * k19
-                + beta_5_dot * c_joint)),
-            -((x53 * x322 - x54 * x321 - x320 + 16.0 * beta_6 * k19
-                + beta_6_dot * c_joint)),
-            -((x64 * x316 - x65 * x315 - x314 + 16.0 * beta_7 * k19
-                + beta_7_dot * c_joint)),
-            -((x75 * x310 - x76 * x309 - x308 + 16.0 * beta_8 * k19
-                + beta_8_dot * c_joint)),
-            -((x86 * x304 - x87 * x303 - x302 + 16.0 * beta_9 * k19
-                + beta_9_dot * c_joint)),
-            -((x97 * x298 - x98 * x297 - x296 + 16.0 * beta_10 * k19
-                + beta_10_dot * c_joint)),
-            -((x108 * x292 - x109 * x291 - x290 + 16.0 * beta_11 * k19
-                + beta_11_dot * c_joint)),
-            -((x119 * x286 - x120 * x285 - x284 + 16.0 * beta_12 * k19
-                + beta_12_dot * c_joint)),
-            -((x130 * x280 - x131 * x279 - x278 + 16.0 * beta_13 * k19
-                + beta_13_dot * c_joint)),
-            -((x141 * x274 - x142 * x273 - x272 + 16.0 * beta_14 * k19
-                + beta_14_dot * c_joint)),
-            -((x150 * x268 - x151 * x267 - x266 + 16.0 * beta_15 * k19
-                + beta_15_dot * c_joint)),
-            -((x157 * x262 - x158 * x261 - x260 + 16.0 * beta_16 * k19
-                + beta_16_dot * c_joint)),
+            -(((-(a * ((-(beta_1_dot * x5)) + k2 + fc_link_2_z)))
+                - (g * h_link_1_y + (-(Omega * (-(x3 * h_link_1_y)) * Omega))
+                    + (-(v_link_1_z * x5)) + nc_link_2_x) + 32.0 * beta_1 * k19
+                + beta_1_dot * c_joint)),
+            -((o_link_2_y * fc_link_2_z
+                - o_link_2_z
+                    * (0.0625 * a_link_2_y * k1 + Omega * (-(Omega * h_link_2_y))
+                        - omega_link_2_x * x9 + fc_link_3_y) - nc_link_2_x
+                + 16.0 * beta_2 * k19 + beta_2_dot * c_joint)),
+            -((o_link_3_y * fc_link_3_z - o_link_3_z * fc_link_3_y - nc_link_3_x
+                + 16.0 * beta_3 * k19 + beta_3_dot * c_joint)),
+            -((o_link_4_y * fc_link_4_z - o_link_4_z * fc_link_4_y - nc_link_4_x
+                + 16.0 * beta_4 * k19 + beta_4_dot * c_joint)),
+            -((o_link_5_y * fc_link_5_z - o_link_5_z * fc_link_5_y - nc_link_5_x
+                + 16.0 * beta_5 * k19 + beta_5_dot * c_joint)),
+            -((o_link_6_y * fc_link_6_z - o_link_6_z * fc_link_6_y - nc_link_6_x
+                + 16.0 * beta_6 * k19 + beta_6_dot * c_joint)),
+            -((o_link_7_y * fc_link_7_z - o_link_7_z * fc_link_7_y - nc_link_7_x
+                + 16.0 * beta_7 * k19 + beta_7_dot * c_joint)),
+            -((o_link_8_y * fc_link_8_z - o_link_8_z * fc_link_8_y - nc_link_8_x
+                + 16.0 * beta_8 * k19 + beta_8_dot * c_joint)),
+            -((o_link_9_y * fc_link_9_z - o_link_9_z * fc_link_9_y - nc_link_9_x
+                + 16.0 * beta_9 * k19 + beta_9_dot * c_joint)),
+            -((o_link_10_y * fc_link_10_z - o_link_10_z * fc_link_10_y - nc_link_10_x
+                + 16.0 * beta_10 * k19 + beta_10_dot * c_joint)),
+            -((o_link_11_y * fc_link_11_z - o_link_11_z * fc_link_11_y - nc_link_11_x
+                + 16.0 * beta_11 * k19 + beta_11_dot * c_joint)),
+            -((o_link_12_y * fc_link_12_z - o_link_12_z * fc_link_12_y - nc_link_12_x
+                + 16.0 * beta_12 * k19 + beta_12_dot * c_joint)),
+            -((o_link_13_y * fc_link_13_z - o_link_13_z * fc_link_13_y - nc_link_13_x
+                + 16.0 * beta_13 * k19 + beta_13_dot * c_joint)),
+            -((o_link_14_y * fc_link_14_z - o_link_14_z * fc_link_14_y - nc_link_14_x
+                + 16.0 * beta_14 * k19 + beta_14_dot * c_joint)),
+            -((o_link_15_y * fc_link_15_z - o_link_15_z * fc_link_15_y - nc_link_15_x
+                + 16.0 * beta_15 * k19 + beta_15_dot * c_joint)),
+            -((o_link_16_y * f_link_16_z - o_link_16_z * f_link_16_y - n_link_16_x
+                + 16.0 * beta_16 * k19 + beta_16_dot * c_joint)),
         ]),
     )
 }
@@ -1648,357 +1772,471 @@ pub fn forces_generic<S: blade_core::Scalar>(
     let k2 = S::from(constants_.k2);
     let k19 = S::from(constants_.k19);
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x1 = -(sin_beta_1);
-    let x2 = -(a * beta_1_dot);
+    // hinge_1 -> link_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_1_zy = -(sin_beta_1);
+    let v_link_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x3 = cos_beta_1 * cos_beta_2;
-    let x4 = x3 - sin_beta_1 * sin_beta_2;
-    let x5 = cos_beta_1 * sin_beta_2;
-    let x6 = x5 + sin_beta_1 * cos_beta_2;
-    let x7 = x1 * cos_beta_2 - x5;
-    let x8 = x3 + x1 * sin_beta_2;
-    let x9 = -(x1 * L * 0.0625);
-    let x10 = (-(cos_beta_1 * L * 0.0625)) + k0;
-    let x11 = -(x9 * beta_2_dot);
-    let x12 = -((beta_1_dot + beta_2_dot));
-    let x13 = x2 + x10 * beta_2_dot;
-    let x14 = beta_2_dot * (beta_1_dot * x10 - x2);
-    let x15 = beta_2_dot * beta_1_dot * x9 + g;
+    let x1 = cos_beta_1 * cos_beta_2;
+    // hinge_2 -> link_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_2_yy = x1 - sin_beta_1 * sin_beta_2;
+    let x2 = cos_beta_1 * sin_beta_2;
+    let r_link_2_yz = x2 + sin_beta_1 * cos_beta_2;
+    let r_link_2_zy = r_link_1_zy * cos_beta_2 - x2;
+    let r_link_2_zz = x1 + r_link_1_zy * sin_beta_2;
+    let o_link_2_z = -(r_link_1_zy * L * 0.0625);
+    let o_link_2_y = (-(cos_beta_1 * L * 0.0625)) + k0;
+    let v_link_2_y = -(o_link_2_z * beta_2_dot);
+    let omega_link_2_x = -((beta_1_dot + beta_2_dot));
+    let v_link_2_z = v_link_1_z + o_link_2_y * beta_2_dot;
+    let a_link_2_y = beta_2_dot * (beta_1_dot * o_link_2_y - v_link_1_z);
+    let a_link_2_z = beta_2_dot * beta_1_dot * o_link_2_z + g;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x16 = x4 * cos_beta_3 - x6 * sin_beta_3;
-    let x17 = x4 * sin_beta_3 + x6 * cos_beta_3;
-    let x18 = x7 * cos_beta_3 - x8 * sin_beta_3;
-    let x19 = x7 * sin_beta_3 + x8 * cos_beta_3;
-    let x20 = x10 + (-(x4 * L * 0.0625));
-    let x21 = x9 + (-(x7 * L * 0.0625));
-    let x22 = x12 - beta_3_dot;
-    let x23 = x11 + (-(x21 * beta_3_dot));
-    let x24 = x13 + x20 * beta_3_dot;
-    let x25 = x14 + beta_3_dot * ((-(x12 * x20)) - x13);
-    let x26 = x15 + beta_3_dot * (x11 + (-(x12 * x21)));
+    // hinge_3 -> link_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_3_yy = r_link_2_yy * cos_beta_3 - r_link_2_yz * sin_beta_3;
+    let r_link_3_yz = r_link_2_yy * sin_beta_3 + r_link_2_yz * cos_beta_3;
+    let r_link_3_zy = r_link_2_zy * cos_beta_3 - r_link_2_zz * sin_beta_3;
+    let r_link_3_zz = r_link_2_zy * sin_beta_3 + r_link_2_zz * cos_beta_3;
+    let o_link_3_y = o_link_2_y + (-(r_link_2_yy * L * 0.0625));
+    let o_link_3_z = o_link_2_z + (-(r_link_2_zy * L * 0.0625));
+    let omega_link_3_x = omega_link_2_x - beta_3_dot;
+    let v_link_3_y = v_link_2_y + (-(o_link_3_z * beta_3_dot));
+    let v_link_3_z = v_link_2_z + o_link_3_y * beta_3_dot;
+    let a_link_3_y = a_link_2_y
+        + beta_3_dot * ((-(omega_link_2_x * o_link_3_y)) - v_link_2_z);
+    let a_link_3_z = a_link_2_z
+        + beta_3_dot * (v_link_2_y + (-(omega_link_2_x * o_link_3_z)));
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
-    let x27 = x16 * cos_beta_4 - x17 * sin_beta_4;
-    let x28 = x16 * sin_beta_4 + x17 * cos_beta_4;
-    let x29 = x18 * cos_beta_4 - x19 * sin_beta_4;
-    let x30 = x18 * sin_beta_4 + x19 * cos_beta_4;
-    let x31 = x20 + (-(L * x16 * 0.0625));
-    let x32 = x21 + (-(L * x18 * 0.0625));
-    let x33 = x22 - beta_4_dot;
-    let x34 = x23 + (-(x32 * beta_4_dot));
-    let x35 = x24 + x31 * beta_4_dot;
-    let x36 = x25 + beta_4_dot * ((-(x22 * x31)) - x24);
-    let x37 = x26 + beta_4_dot * (x23 + (-(x22 * x32)));
+    // hinge_4 -> link_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_4_yy = r_link_3_yy * cos_beta_4 - r_link_3_yz * sin_beta_4;
+    let r_link_4_yz = r_link_3_yy * sin_beta_4 + r_link_3_yz * cos_beta_4;
+    let r_link_4_zy = r_link_3_zy * cos_beta_4 - r_link_3_zz * sin_beta_4;
+    let r_link_4_zz = r_link_3_zy * sin_beta_4 + r_link_3_zz * cos_beta_4;
+    let o_link_4_y = o_link_3_y + (-(L * r_link_3_yy * 0.0625));
+    let o_link_4_z = o_link_3_z + (-(L * r_link_3_zy * 0.0625));
+    let omega_link_4_x = omega_link_3_x - beta_4_dot;
+    let v_link_4_y = v_link_3_y + (-(o_link_4_z * beta_4_dot));
+    let v_link_4_z = v_link_3_z + o_link_4_y * beta_4_dot;
+    let a_link_4_y = a_link_3_y
+        + beta_4_dot * ((-(omega_link_3_x * o_link_4_y)) - v_link_3_z);
+    let a_link_4_z = a_link_3_z
+        + beta_4_dot * (v_link_3_y + (-(omega_link_3_x * o_link_4_z)));
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
-    let x38 = x27 * cos_beta_5 - x28 * sin_beta_5;
-    let x39 = x27 * sin_beta_5 + x28 * cos_beta_5;
-    let x40 = x29 * cos_beta_5 - x30 * sin_beta_5;
-    let x41 = x29 * sin_beta_5 + x30 * cos_beta_5;
-    let x42 = x31 + (-(L * x27 * 0.0625));
-    let x43 = x32 + (-(L * x29 * 0.0625));
-    let x44 = x33 - beta_5_dot;
-    let x45 = x34 + (-(x43 * beta_5_dot));
-    let x46 = x35 + x42 * beta_5_dot;
-    let x47 = x36 + beta_5_dot * ((-(x33 * x42)) - x35);
-    let x48 = x37 + beta_5_dot * (x34 + (-(x33 * x43)));
+    // hinge_5 -> link_5: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_5_yy = r_link_4_yy * cos_beta_5 - r_link_4_yz * sin_beta_5;
+    let r_link_5_yz = r_link_4_yy * sin_beta_5 + r_link_4_yz * cos_beta_5;
+    let r_link_5_zy = r_link_4_zy * cos_beta_5 - r_link_4_zz * sin_beta_5;
+    let r_link_5_zz = r_link_4_zy * sin_beta_5 + r_link_4_zz * cos_beta_5;
+    let o_link_5_y = o_link_4_y + (-(L * r_link_4_yy * 0.0625));
+    let o_link_5_z = o_link_4_z + (-(L * r_link_4_zy * 0.0625));
+    let omega_link_5_x = omega_link_4_x - beta_5_dot;
+    let v_link_5_y = v_link_4_y + (-(o_link_5_z * beta_5_dot));
+    let v_link_5_z = v_link_4_z + o_link_5_y * beta_5_dot;
+    let a_link_5_y = a_link_4_y
+        + beta_5_dot * ((-(omega_link_4_x * o_link_5_y)) - v_link_4_z);
+    let a_link_5_z = a_link_4_z
+        + beta_5_dot * (v_link_4_y + (-(omega_link_4_x * o_link_5_z)));
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
-    let x49 = x38 * cos_beta_6 - x39 * sin_beta_6;
-    let x50 = x38 * sin_beta_6 + x39 * cos_beta_6;
-    let x51 = x40 * cos_beta_6 - x41 * sin_beta_6;
-    let x52 = x40 * sin_beta_6 + x41 * cos_beta_6;
-    let x53 = x42 + (-(L * x38 * 0.0625));
-    let x54 = x43 + (-(L * x40 * 0.0625));
-    let x55 = x44 - beta_6_dot;
-    let x56 = x45 + (-(x54 * beta_6_dot));
-    let x57 = x46 + x53 * beta_6_dot;
-    let x58 = x47 + beta_6_dot * ((-(x44 * x53)) - x46);
-    let x59 = x48 + beta_6_dot * (x45 + (-(x44 * x54)));
+    // hinge_6 -> link_6: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_6_yy = r_link_5_yy * cos_beta_6 - r_link_5_yz * sin_beta_6;
+    let r_link_6_yz = r_link_5_yy * sin_beta_6 + r_link_5_yz * cos_beta_6;
+    let r_link_6_zy = r_link_5_zy * cos_beta_6 - r_link_5_zz * sin_beta_6;
+    let r_link_6_zz = r_link_5_zy * sin_beta_6 + r_link_5_zz * cos_beta_6;
+    let o_link_6_y = o_link_5_y + (-(L * r_link_5_yy * 0.0625));
+    let o_link_6_z = o_link_5_z + (-(L * r_link_5_zy * 0.0625));
+    let omega_link_6_x = omega_link_5_x - beta_6_dot;
+    let v_link_6_y = v_link_5_y + (-(o_link_6_z * beta_6_dot));
+    let v_link_6_z = v_link_5_z + o_link_6_y * beta_6_dot;
+    let a_link_6_y = a_link_5_y
+        + beta_6_dot * ((-(omega_link_5_x * o_link_6_y)) - v_link_5_z);
+    let a_link_6_z = a_link_5_z
+        + beta_6_dot * (v_link_5_y + (-(omega_link_5_x * o_link_6_z)));
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
-    let x60 = x49 * cos_beta_7 - x50 * sin_beta_7;
-    let x61 = x49 * sin_beta_7 + x50 * cos_beta_7;
-    let x62 = x51 * cos_beta_7 - x52 * sin_beta_7;
-    let x63 = x51 * sin_beta_7 + x52 * cos_beta_7;
-    let x64 = x53 + (-(L * x49 * 0.0625));
-    let x65 = x54 + (-(L * x51 * 0.0625));
-    let x66 = x55 - beta_7_dot;
-    let x67 = x56 + (-(x65 * beta_7_dot));
-    let x68 = x57 + x64 * beta_7_dot;
-    let x69 = x58 + beta_7_dot * ((-(x55 * x64)) - x57);
-    let x70 = x59 + beta_7_dot * (x56 + (-(x55 * x65)));
+    // hinge_7 -> link_7: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_7_yy = r_link_6_yy * cos_beta_7 - r_link_6_yz * sin_beta_7;
+    let r_link_7_yz = r_link_6_yy * sin_beta_7 + r_link_6_yz * cos_beta_7;
+    let r_link_7_zy = r_link_6_zy * cos_beta_7 - r_link_6_zz * sin_beta_7;
+    let r_link_7_zz = r_link_6_zy * sin_beta_7 + r_link_6_zz * cos_beta_7;
+    let o_link_7_y = o_link_6_y + (-(L * r_link_6_yy * 0.0625));
+    let o_link_7_z = o_link_6_z + (-(L * r_link_6_zy * 0.0625));
+    let omega_link_7_x = omega_link_6_x - beta_7_dot;
+    let v_link_7_y = v_link_6_y + (-(o_link_7_z * beta_7_dot));
+    let v_link_7_z = v_link_6_z + o_link_7_y * beta_7_dot;
+    let a_link_7_y = a_link_6_y
+        + beta_7_dot * ((-(omega_link_6_x * o_link_7_y)) - v_link_6_z);
+    let a_link_7_z = a_link_6_z
+        + beta_7_dot * (v_link_6_y + (-(omega_link_6_x * o_link_7_z)));
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
-    let x71 = x60 * cos_beta_8 - x61 * sin_beta_8;
-    let x72 = x60 * sin_beta_8 + x61 * cos_beta_8;
-    let x73 = x62 * cos_beta_8 - x63 * sin_beta_8;
-    let x74 = x62 * sin_beta_8 + x63 * cos_beta_8;
-    let x75 = x64 + (-(L * x60 * 0.0625));
-    let x76 = x65 + (-(L * x62 * 0.0625));
-    let x77 = x66 - beta_8_dot;
-    let x78 = x67 + (-(x76 * beta_8_dot));
-    let x79 = x68 + x75 * beta_8_dot;
-    let x80 = x69 + beta_8_dot * ((-(x66 * x75)) - x68);
-    let x81 = x70 + beta_8_dot * (x67 + (-(x66 * x76)));
+    // hinge_8 -> link_8: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_8_yy = r_link_7_yy * cos_beta_8 - r_link_7_yz * sin_beta_8;
+    let r_link_8_yz = r_link_7_yy * sin_beta_8 + r_link_7_yz * cos_beta_8;
+    let r_link_8_zy = r_link_7_zy * cos_beta_8 - r_link_7_zz * sin_beta_8;
+    let r_link_8_zz = r_link_7_zy * sin_beta_8 + r_link_7_zz * cos_beta_8;
+    let o_link_8_y = o_link_7_y + (-(L * r_link_7_yy * 0.0625));
+    let o_link_8_z = o_link_7_z + (-(L * r_link_7_zy * 0.0625));
+    let omega_link_8_x = omega_link_7_x - beta_8_dot;
+    let v_link_8_y = v_link_7_y + (-(o_link_8_z * beta_8_dot));
+    let v_link_8_z = v_link_7_z + o_link_8_y * beta_8_dot;
+    let a_link_8_y = a_link_7_y
+        + beta_8_dot * ((-(omega_link_7_x * o_link_8_y)) - v_link_7_z);
+    let a_link_8_z = a_link_7_z
+        + beta_8_dot * (v_link_7_y + (-(omega_link_7_x * o_link_8_z)));
     let (sin_beta_9, cos_beta_9) = beta_9.sin_cos();
-    let x82 = x71 * cos_beta_9 - x72 * sin_beta_9;
-    let x83 = x71 * sin_beta_9 + x72 * cos_beta_9;
-    let x84 = x73 * cos_beta_9 - x74 * sin_beta_9;
-    let x85 = x73 * sin_beta_9 + x74 * cos_beta_9;
-    let x86 = x75 + (-(L * x71 * 0.0625));
-    let x87 = x76 + (-(L * x73 * 0.0625));
-    let x88 = x77 - beta_9_dot;
-    let x89 = x78 + (-(x87 * beta_9_dot));
-    let x90 = x79 + x86 * beta_9_dot;
-    let x91 = x80 + beta_9_dot * ((-(x77 * x86)) - x79);
-    let x92 = x81 + beta_9_dot * (x78 + (-(x77 * x87)));
+    // hinge_9 -> link_9: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_9_yy = r_link_8_yy * cos_beta_9 - r_link_8_yz * sin_beta_9;
+    let r_link_9_yz = r_link_8_yy * sin_beta_9 + r_link_8_yz * cos_beta_9;
+    let r_link_9_zy = r_link_8_zy * cos_beta_9 - r_link_8_zz * sin_beta_9;
+    let r_link_9_zz = r_link_8_zy * sin_beta_9 + r_link_8_zz * cos_beta_9;
+    let o_link_9_y = o_link_8_y + (-(L * r_link_8_yy * 0.0625));
+    let o_link_9_z = o_link_8_z + (-(L * r_link_8_zy * 0.0625));
+    let omega_link_9_x = omega_link_8_x - beta_9_dot;
+    let v_link_9_y = v_link_8_y + (-(o_link_9_z * beta_9_dot));
+    let v_link_9_z = v_link_8_z + o_link_9_y * beta_9_dot;
+    let a_link_9_y = a_link_8_y
+        + beta_9_dot * ((-(omega_link_8_x * o_link_9_y)) - v_link_8_z);
+    let a_link_9_z = a_link_8_z
+        + beta_9_dot * (v_link_8_y + (-(omega_link_8_x * o_link_9_z)));
     let (sin_beta_10, cos_beta_10) = beta_10.sin_cos();
-    let x93 = x82 * cos_beta_10 - x83 * sin_beta_10;
-    let x94 = x82 * sin_beta_10 + x83 * cos_beta_10;
-    let x95 = x84 * cos_beta_10 - x85 * sin_beta_10;
-    let x96 = x84 * sin_beta_10 + x85 * cos_beta_10;
-    let x97 = x86 + (-(L * x82 * 0.0625));
-    let x98 = x87 + (-(L * x84 * 0.0625));
-    let x99 = x88 - beta_10_dot;
-    let x100 = x89 + (-(x98 * beta_10_dot));
-    let x101 = x90 + x97 * beta_10_dot;
-    let x102 = x91 + beta_10_dot * ((-(x88 * x97)) - x90);
-    let x103 = x92 + beta_10_dot * (x89 + (-(x88 * x98)));
+    // hinge_10 -> link_10: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_10_yy = r_link_9_yy * cos_beta_10 - r_link_9_yz * sin_beta_10;
+    let r_link_10_yz = r_link_9_yy * sin_beta_10 + r_link_9_yz * cos_beta_10;
+    let r_link_10_zy = r_link_9_zy * cos_beta_10 - r_link_9_zz * sin_beta_10;
+    let r_link_10_zz = r_link_9_zy * sin_beta_10 + r_link_9_zz * cos_beta_10;
+    let o_link_10_y = o_link_9_y + (-(L * r_link_9_yy * 0.0625));
+    let o_link_10_z = o_link_9_z + (-(L * r_link_9_zy * 0.0625));
+    let omega_link_10_x = omega_link_9_x - beta_10_dot;
+    let v_link_10_y = v_link_9_y + (-(o_link_10_z * beta_10_dot));
+    let v_link_10_z = v_link_9_z + o_link_10_y * beta_10_dot;
+    let a_link_10_y = a_link_9_y
+        + beta_10_dot * ((-(omega_link_9_x * o_link_10_y)) - v_link_9_z);
+    let a_link_10_z = a_link_9_z
+        + beta_10_dot * (v_link_9_y + (-(omega_link_9_x * o_link_10_z)));
     let (sin_beta_11, cos_beta_11) = beta_11.sin_cos();
-    let x104 = x93 * cos_beta_11 - x94 * sin_beta_11;
-    let x105 = x93 * sin_beta_11 + x94 * cos_beta_11;
-    let x106 = x95 * cos_beta_11 - x96 * sin_beta_11;
-    let x107 = x95 * sin_beta_11 + x96 * cos_beta_11;
-    let x108 = x97 + (-(L * x93 * 0.0625));
-    let x109 = x98 + (-(L * x95 * 0.0625));
-    let x110 = x99 - beta_11_dot;
-    let x111 = x100 + (-(x109 * beta_11_dot));
-    let x112 = x101 + x108 * beta_11_dot;
-    let x113 = x102 + beta_11_dot * ((-(x99 * x108)) - x101);
-    let x114 = x103 + beta_11_dot * (x100 + (-(x99 * x109)));
+    // hinge_11 -> link_11: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_11_yy = r_link_10_yy * cos_beta_11 - r_link_10_yz * sin_beta_11;
+    let r_link_11_yz = r_link_10_yy * sin_beta_11 + r_link_10_yz * cos_beta_11;
+    let r_link_11_zy = r_link_10_zy * cos_beta_11 - r_link_10_zz * sin_beta_11;
+    let r_link_11_zz = r_link_10_zy * sin_beta_11 + r_link_10_zz * cos_beta_11;
+    let o_link_11_y = o_link_10_y + (-(L * r_link_10_yy * 0.0625));
+    let o_link_11_z = o_link_10_z + (-(L * r_link_10_zy * 0.0625));
+    let omega_link_11_x = omega_link_10_x - beta_11_dot;
+    let v_link_11_y = v_link_10_y + (-(o_link_11_z * beta_11_dot));
+    let v_link_11_z = v_link_10_z + o_link_11_y * beta_11_dot;
+    let a_link_11_y = a_link_10_y
+        + beta_11_dot * ((-(omega_link_10_x * o_link_11_y)) - v_link_10_z);
+    let a_link_11_z = a_link_10_z
+        + beta_11_dot * (v_link_10_y + (-(omega_link_10_x * o_link_11_z)));
     let (sin_beta_12, cos_beta_12) = beta_12.sin_cos();
-    let x115 = x104 * cos_beta_12 - x105 * sin_beta_12;
-    let x116 = x104 * sin_beta_12 + x105 * cos_beta_12;
-    let x117 = x106 * cos_beta_12 - x107 * sin_beta_12;
-    let x118 = x106 * sin_beta_12 + x107 * cos_beta_12;
-    let x119 = x108 + (-(L * x104 * 0.0625));
-    let x120 = x109 + (-(L * x106 * 0.0625));
-    let x121 = x110 - beta_12_dot;
-    let x122 = x111 + (-(x120 * beta_12_dot));
-    let x123 = x112 + x119 * beta_12_dot;
-    let x124 = x113 + beta_12_dot * ((-(x110 * x119)) - x112);
-    let x125 = x114 + beta_12_dot * (x111 + (-(x110 * x120)));
+    // hinge_12 -> link_12: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_12_yy = r_link_11_yy * cos_beta_12 - r_link_11_yz * sin_beta_12;
+    let r_link_12_yz = r_link_11_yy * sin_beta_12 + r_link_11_yz * cos_beta_12;
+    let r_link_12_zy = r_link_11_zy * cos_beta_12 - r_link_11_zz * sin_beta_12;
+    let r_link_12_zz = r_link_11_zy * sin_beta_12 + r_link_11_zz * cos_beta_12;
+    let o_link_12_y = o_link_11_y + (-(L * r_link_11_yy * 0.0625));
+    let o_link_12_z = o_link_11_z + (-(L * r_link_11_zy * 0.0625));
+    let omega_link_12_x = omega_link_11_x - beta_12_dot;
+    let v_link_12_y = v_link_11_y + (-(o_link_12_z * beta_12_dot));
+    let v_link_12_z = v_link_11_z + o_link_12_y * beta_12_dot;
+    let a_link_12_y = a_link_11_y
+        + beta_12_dot * ((-(omega_link_11_x * o_link_12_y)) - v_link_11_z);
+    let a_link_12_z = a_link_11_z
+        + beta_12_dot * (v_link_11_y + (-(omega_link_11_x * o_link_12_z)));
     let (sin_beta_13, cos_beta_13) = beta_13.sin_cos();
-    let x126 = x115 * cos_beta_13 - x116 * sin_beta_13;
-    let x127 = x115 * sin_beta_13 + x116 * cos_beta_13;
-    let x128 = x117 * cos_beta_13 - x118 * sin_beta_13;
-    let x129 = x117 * sin_beta_13 + x118 * cos_beta_13;
-    let x130 = x119 + (-(L * x115 * 0.0625));
-    let x131 = x120 + (-(L * x117 * 0.0625));
-    let x132 = x121 - beta_13_dot;
-    let x133 = x122 + (-(x131 * beta_13_dot));
-    let x134 = x123 + x130 * beta_13_dot;
-    let x135 = x124 + beta_13_dot * ((-(x121 * x130)) - x123);
-    let x136 = x125 + beta_13_dot * (x122 + (-(x121 * x131)));
+    // hinge_13 -> link_13: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_13_yy = r_link_12_yy * cos_beta_13 - r_link_12_yz * sin_beta_13;
+    let r_link_13_yz = r_link_12_yy * sin_beta_13 + r_link_12_yz * cos_beta_13;
+    let r_link_13_zy = r_link_12_zy * cos_beta_13 - r_link_12_zz * sin_beta_13;
+    let r_link_13_zz = r_link_12_zy * sin_beta_13 + r_link_12_zz * cos_beta_13;
+    let o_link_13_y = o_link_12_y + (-(L * r_link_12_yy * 0.0625));
+    let o_link_13_z = o_link_12_z + (-(L * r_link_12_zy * 0.0625));
+    let omega_link_13_x = omega_link_12_x - beta_13_dot;
+    let v_link_13_y = v_link_12_y + (-(o_link_13_z * beta_13_dot));
+    let v_link_13_z = v_link_12_z + o_link_13_y * beta_13_dot;
+    let a_link_13_y = a_link_12_y
+        + beta_13_dot * ((-(omega_link_12_x * o_link_13_y)) - v_link_12_z);
+    let a_link_13_z = a_link_12_z
+        + beta_13_dot * (v_link_12_y + (-(omega_link_12_x * o_link_13_z)));
     let (sin_beta_14, cos_beta_14) = beta_14.sin_cos();
-    let x137 = x126 * cos_beta_14 - x127 * sin_beta_14;
-    let x138 = x126 * sin_beta_14 + x127 * cos_beta_14;
-    let x139 = x128 * cos_beta_14 - x129 * sin_beta_14;
-    let x140 = x128 * sin_beta_14 + x129 * cos_beta_14;
-    let x141 = x130 + (-(L * x126 * 0.0625));
-    let x142 = x131 + (-(L * x128 * 0.0625));
-    let x143 = x132 - beta_14_dot;
-    let x144 = x133 + (-(x142 * beta_14_dot));
-    let x145 = x134 + x141 * beta_14_dot;
-    let x146 = x135 + beta_14_dot * ((-(x132 * x141)) - x134);
-    let x147 = x136 + beta_14_dot * (x133 + (-(x132 * x142)));
+    // hinge_14 -> link_14: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_14_yy = r_link_13_yy * cos_beta_14 - r_link_13_yz * sin_beta_14;
+    let r_link_14_yz = r_link_13_yy * sin_beta_14 + r_link_13_yz * cos_beta_14;
+    let r_link_14_zy = r_link_13_zy * cos_beta_14 - r_link_13_zz * sin_beta_14;
+    let r_link_14_zz = r_link_13_zy * sin_beta_14 + r_link_13_zz * cos_beta_14;
+    let o_link_14_y = o_link_13_y + (-(L * r_link_13_yy * 0.0625));
+    let o_link_14_z = o_link_13_z + (-(L * r_link_13_zy * 0.0625));
+    let omega_link_14_x = omega_link_13_x - beta_14_dot;
+    let v_link_14_y = v_link_13_y + (-(o_link_14_z * beta_14_dot));
+    let v_link_14_z = v_link_13_z + o_link_14_y * beta_14_dot;
+    let a_link_14_y = a_link_13_y
+        + beta_14_dot * ((-(omega_link_13_x * o_link_14_y)) - v_link_13_z);
+    let a_link_14_z = a_link_13_z
+        + beta_14_dot * (v_link_13_y + (-(omega_link_13_x * o_link_14_z)));
     let (sin_beta_15, cos_beta_15) = beta_15.sin_cos();
-    let x148 = x137 * cos_beta_15 - x138 * sin_beta_15;
-    let x149 = x139 * cos_beta_15 - x140 * sin_beta_15;
-    let x150 = x141 + (-(L * x137 * 0.0625));
-    let x151 = x142 + (-(L * x139 * 0.0625));
-    let x152 = x143 - beta_15_dot;
-    let x153 = x144 + (-(x151 * beta_15_dot));
-    let x154 = x145 + x150 * beta_15_dot;
-    let x155 = x146 + beta_15_dot * ((-(x143 * x150)) - x145);
-    let x156 = x147 + beta_15_dot * (x144 + (-(x143 * x151)));
+    // hinge_15 -> link_15: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_15_yy = r_link_14_yy * cos_beta_15 - r_link_14_yz * sin_beta_15;
+    let r_link_15_zy = r_link_14_zy * cos_beta_15 - r_link_14_zz * sin_beta_15;
+    let o_link_15_y = o_link_14_y + (-(L * r_link_14_yy * 0.0625));
+    let o_link_15_z = o_link_14_z + (-(L * r_link_14_zy * 0.0625));
+    let omega_link_15_x = omega_link_14_x - beta_15_dot;
+    let v_link_15_y = v_link_14_y + (-(o_link_15_z * beta_15_dot));
+    let v_link_15_z = v_link_14_z + o_link_15_y * beta_15_dot;
+    let a_link_15_y = a_link_14_y
+        + beta_15_dot * ((-(omega_link_14_x * o_link_15_y)) - v_link_14_z);
+    let a_link_15_z = a_link_14_z
+        + beta_15_dot * (v_link_14_y + (-(omega_link_14_x * o_link_15_z)));
     let (sin_beta_16, cos_beta_16) = beta_16.sin_cos();
-    let x157 = x150 + (-(L * x148 * 0.0625));
-    let x158 = x151 + (-(L * x149 * 0.0625));
-    let x159 = x152 - beta_16_dot;
-    let x160 = x153 + (-(x158 * beta_16_dot));
-    let x161 = x154 + x157 * beta_16_dot;
-    let x162 = x155 + beta_16_dot * ((-(x152 * x157)) - x154);
-    let x163 = x156 + beta_16_dot * (x153 + (-(x152 * x158)));
-    let x164 = -(x1 * L * 0.03125);
-    let x165 = (k0 + (-(cos_beta_1 * L * 0.03125))) * k1 * 0.0625;
-    let x166 = beta_1_dot * x164 * k1 * 0.0625;
-    let x167 = x9 + (-(x7 * L * 0.03125));
-    let x168 = k1 * (x10 + (-(x4 * L * 0.03125))) * 0.0625;
-    let x169 = k1 * x167 * 0.0625;
-    let x170 = x11 * k1 * 0.0625 + (-(x12 * x169));
-    let x171 = x13 * k1 * 0.0625 + x12 * x168;
-    let x172 = x21 + (-(L * x18 * 0.03125));
-    let x173 = k1 * (x20 + (-(L * x16 * 0.03125))) * 0.0625;
-    let x174 = k1 * x172 * 0.0625;
-    let x175 = x23 * k1 * 0.0625 + (-(x22 * x174));
-    let x176 = x24 * k1 * 0.0625 + x22 * x173;
-    let x177 = x32 + (-(L * x29 * 0.03125));
-    let x178 = k1 * (x31 + (-(L * x27 * 0.03125))) * 0.0625;
-    let x179 = k1 * x177 * 0.0625;
-    let x180 = x34 * k1 * 0.0625 + (-(x33 * x179));
-    let x181 = x35 * k1 * 0.0625 + x33 * x178;
-    let x182 = x43 + (-(L * x40 * 0.03125));
-    let x183 = k1 * (x42 + (-(L * x38 * 0.03125))) * 0.0625;
-    let x184 = k1 * x182 * 0.0625;
-    let x185 = x45 * k1 * 0.0625 + (-(x44 * x184));
-    let x186 = x46 * k1 * 0.0625 + x44 * x183;
-    let x187 = x54 + (-(L * x51 * 0.03125));
-    let x188 = k1 * (x53 + (-(L * x49 * 0.03125))) * 0.0625;
-    let x189 = k1 * x187 * 0.0625;
-    let x190 = x56 * k1 * 0.0625 + (-(x55 * x189));
-    let x191 = x57 * k1 * 0.0625 + x55 * x188;
-    let x192 = x65 + (-(L * x62 * 0.03125));
-    let x193 = k1 * (x64 + (-(L * x60 * 0.03125))) * 0.0625;
-    let x194 = k1 * x192 * 0.0625;
-    let x195 = x67 * k1 * 0.0625 + (-(x66 * x194));
-    let x196 = x68 * k1 * 0.0625 + x66 * x193;
-    let x197 = x76 + (-(L * x73 * 0.03125));
-    let x198 = k1 * (x75 + (-(L * x71 * 0.03125))) * 0.0625;
-    let x199 = k1 * x197 * 0.0625;
-    let x200 = x78 * k1 * 0.0625 + (-(x77 * x199));
-    let x201 = x79 * k1 * 0.0625 + x77 * x198;
-    let x202 = x87 + (-(L * x84 * 0.03125));
-    let x203 = k1 * (x86 + (-(L * x82 * 0.03125))) * 0.0625;
-    let x204 = k1 * x202 * 0.0625;
-    let x205 = x89 * k1 * 0.0625 + (-(x88 * x204));
-    let x206 = x90 * k1 * 0.0625 + x88 * x203;
-    let x207 = x98 + (-(L * x95 * 0.03125));
-    let x208 = k1 * (x97 + (-(L * x93 * 0.03125))) * 0.0625;
-    let x209 = k1 * x207 * 0.0625;
-    let x210 = x100 * k1 * 0.0625 + (-(x99 * x209));
-    let x211 = x101 * k1 * 0.0625 + x99 * x208;
-    let x212 = x109 + (-(L * x106 * 0.03125));
-    let x213 = k1 * (x108 + (-(L * x104 * 0.03125))) * 0.0625;
-    let x214 = k1 * x212 * 0.0625;
-    let x215 = x111 * k1 * 0.0625 + (-(x110 * x214));
-    let x216 = x112 * k1 * 0.0625 + x110 * x213;
-    let x217 = x120 + (-(L * x117 * 0.03125));
-    let x218 = k1 * (x119 + (-(L * x115 * 0.03125))) * 0.0625;
-    let x219 = k1 * x217 * 0.0625;
-    let x220 = x122 * k1 * 0.0625 + (-(x121 * x219));
-    let x221 = x123 * k1 * 0.0625 + x121 * x218;
-    let x222 = x131 + (-(L * x128 * 0.03125));
-    let x223 = k1 * (x130 + (-(L * x126 * 0.03125))) * 0.0625;
-    let x224 = k1 * x222 * 0.0625;
-    let x225 = x133 * k1 * 0.0625 + (-(x132 * x224));
-    let x226 = x134 * k1 * 0.0625 + x132 * x223;
-    let x227 = x142 + (-(L * x139 * 0.03125));
-    let x228 = k1 * (x141 + (-(L * x137 * 0.03125))) * 0.0625;
-    let x229 = k1 * x227 * 0.0625;
-    let x230 = x144 * k1 * 0.0625 + (-(x143 * x229));
-    let x231 = x145 * k1 * 0.0625 + x143 * x228;
-    let x232 = x151 + (-(L * x149 * 0.03125));
-    let x233 = k1 * (x150 + (-(L * x148 * 0.03125))) * 0.0625;
-    let x234 = k1 * x232 * 0.0625;
-    let x235 = x153 * k1 * 0.0625 + (-(x152 * x234));
-    let x236 = x154 * k1 * 0.0625 + x152 * x233;
-    let x237 = x158
+    // hinge_16 -> link_16: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_link_16_y = o_link_15_y + (-(L * r_link_15_yy * 0.0625));
+    let o_link_16_z = o_link_15_z + (-(L * r_link_15_zy * 0.0625));
+    let omega_link_16_x = omega_link_15_x - beta_16_dot;
+    let v_link_16_y = v_link_15_y + (-(o_link_16_z * beta_16_dot));
+    let v_link_16_z = v_link_15_z + o_link_16_y * beta_16_dot;
+    let a_link_16_y = a_link_15_y
+        + beta_16_dot * ((-(omega_link_15_x * o_link_16_y)) - v_link_15_z);
+    let a_link_16_z = a_link_15_z
+        + beta_16_dot * (v_link_15_y + (-(omega_link_15_x * o_link_16_z)));
+    // link_1: inertia, forces, energy
+    let x3 = -(r_link_1_zy * L * 0.03125);
+    let h_link_1_y = (k0 + (-(cos_beta_1 * L * 0.03125))) * k1 * 0.0625;
+    let x4 = beta_1_dot * x3 * k1 * 0.0625;
+    // link_2: inertia, forces, energy
+    let x5 = o_link_2_z + (-(r_link_2_zy * L * 0.03125));
+    let h_link_2_y = k1 * (o_link_2_y + (-(r_link_2_yy * L * 0.03125))) * 0.0625;
+    let h_link_2_z = k1 * x5 * 0.0625;
+    let x6 = v_link_2_y * k1 * 0.0625 + (-(omega_link_2_x * h_link_2_z));
+    let x7 = v_link_2_z * k1 * 0.0625 + omega_link_2_x * h_link_2_y;
+    // link_3: inertia, forces, energy
+    let x8 = o_link_3_z + (-(L * r_link_3_zy * 0.03125));
+    let h_link_3_y = k1 * (o_link_3_y + (-(L * r_link_3_yy * 0.03125))) * 0.0625;
+    let h_link_3_z = k1 * x8 * 0.0625;
+    let x9 = v_link_3_y * k1 * 0.0625 + (-(omega_link_3_x * h_link_3_z));
+    let x10 = v_link_3_z * k1 * 0.0625 + omega_link_3_x * h_link_3_y;
+    // link_4: inertia, forces, energy
+    let x11 = o_link_4_z + (-(L * r_link_4_zy * 0.03125));
+    let h_link_4_y = k1 * (o_link_4_y + (-(L * r_link_4_yy * 0.03125))) * 0.0625;
+    let h_link_4_z = k1 * x11 * 0.0625;
+    let x12 = v_link_4_y * k1 * 0.0625 + (-(omega_link_4_x * h_link_4_z));
+    let x13 = v_link_4_z * k1 * 0.0625 + omega_link_4_x * h_link_4_y;
+    // link_5: inertia, forces, energy
+    let x14 = o_link_5_z + (-(L * r_link_5_zy * 0.03125));
+    let h_link_5_y = k1 * (o_link_5_y + (-(L * r_link_5_yy * 0.03125))) * 0.0625;
+    let h_link_5_z = k1 * x14 * 0.0625;
+    let x15 = v_link_5_y * k1 * 0.0625 + (-(omega_link_5_x * h_link_5_z));
+    let x16 = v_link_5_z * k1 * 0.0625 + omega_link_5_x * h_link_5_y;
+    // link_6: inertia, forces, energy
+    let x17 = o_link_6_z + (-(L * r_link_6_zy * 0.03125));
+    let h_link_6_y = k1 * (o_link_6_y + (-(L * r_link_6_yy * 0.03125))) * 0.0625;
+    let h_link_6_z = k1 * x17 * 0.0625;
+    let x18 = v_link_6_y * k1 * 0.0625 + (-(omega_link_6_x * h_link_6_z));
+    let x19 = v_link_6_z * k1 * 0.0625 + omega_link_6_x * h_link_6_y;
+    // link_7: inertia, forces, energy
+    let x20 = o_link_7_z + (-(L * r_link_7_zy * 0.03125));
+    let h_link_7_y = k1 * (o_link_7_y + (-(L * r_link_7_yy * 0.03125))) * 0.0625;
+    let h_link_7_z = k1 * x20 * 0.0625;
+    let x21 = v_link_7_y * k1 * 0.0625 + (-(omega_link_7_x * h_link_7_z));
+    let x22 = v_link_7_z * k1 * 0.0625 + omega_link_7_x * h_link_7_y;
+    // link_8: inertia, forces, energy
+    let x23 = o_link_8_z + (-(L * r_link_8_zy * 0.03125));
+    let h_link_8_y = k1 * (o_link_8_y + (-(L * r_link_8_yy * 0.03125))) * 0.0625;
+    let h_link_8_z = k1 * x23 * 0.0625;
+    let x24 = v_link_8_y * k1 * 0.0625 + (-(omega_link_8_x * h_link_8_z));
+    let x25 = v_link_8_z * k1 * 0.0625 + omega_link_8_x * h_link_8_y;
+    // link_9: inertia, forces, energy
+    let x26 = o_link_9_z + (-(L * r_link_9_zy * 0.03125));
+    let h_link_9_y = k1 * (o_link_9_y + (-(L * r_link_9_yy * 0.03125))) * 0.0625;
+    let h_link_9_z = k1 * x26 * 0.0625;
+    let x27 = v_link_9_y * k1 * 0.0625 + (-(omega_link_9_x * h_link_9_z));
+    let x28 = v_link_9_z * k1 * 0.0625 + omega_link_9_x * h_link_9_y;
+    // link_10: inertia, forces, energy
+    let x29 = o_link_10_z + (-(L * r_link_10_zy * 0.03125));
+    let h_link_10_y = k1 * (o_link_10_y + (-(L * r_link_10_yy * 0.03125))) * 0.0625;
+    let h_link_10_z = k1 * x29 * 0.0625;
+    let x30 = v_link_10_y * k1 * 0.0625 + (-(omega_link_10_x * h_link_10_z));
+    let x31 = v_link_10_z * k1 * 0.0625 + omega_link_10_x * h_link_10_y;
+    // link_11: inertia, forces, energy
+    let x32 = o_link_11_z + (-(L * r_link_11_zy * 0.03125));
+    let h_link_11_y = k1 * (o_link_11_y + (-(L * r_link_11_yy * 0.03125))) * 0.0625;
+    let h_link_11_z = k1 * x32 * 0.0625;
+    let x33 = v_link_11_y * k1 * 0.0625 + (-(omega_link_11_x * h_link_11_z));
+    let x34 = v_link_11_z * k1 * 0.0625 + omega_link_11_x * h_link_11_y;
+    // link_12: inertia, forces, energy
+    let x35 = o_link_12_z + (-(L * r_link_12_zy * 0.03125));
+    let h_link_12_y = k1 * (o_link_12_y + (-(L * r_link_12_yy * 0.03125))) * 0.0625;
+    let h_link_12_z = k1 * x35 * 0.0625;
+    let x36 = v_link_12_y * k1 * 0.0625 + (-(omega_link_12_x * h_link_12_z));
+    let x37 = v_link_12_z * k1 * 0.0625 + omega_link_12_x * h_link_12_y;
+    // link_13: inertia, forces, energy
+    let x38 = o_link_13_z + (-(L * r_link_13_zy * 0.03125));
+    let h_link_13_y = k1 * (o_link_13_y + (-(L * r_link_13_yy * 0.03125))) * 0.0625;
+    let h_link_13_z = k1 * x38 * 0.0625;
+    let x39 = v_link_13_y * k1 * 0.0625 + (-(omega_link_13_x * h_link_13_z));
+    let x40 = v_link_13_z * k1 * 0.0625 + omega_link_13_x * h_link_13_y;
+    // link_14: inertia, forces, energy
+    let x41 = o_link_14_z + (-(L * r_link_14_zy * 0.03125));
+    let h_link_14_y = k1 * (o_link_14_y + (-(L * r_link_14_yy * 0.03125))) * 0.0625;
+    let h_link_14_z = k1 * x41 * 0.0625;
+    let x42 = v_link_14_y * k1 * 0.0625 + (-(omega_link_14_x * h_link_14_z));
+    let x43 = v_link_14_z * k1 * 0.0625 + omega_link_14_x * h_link_14_y;
+    // link_15: inertia, forces, energy
+    let x44 = o_link_15_z + (-(L * r_link_15_zy * 0.03125));
+    let h_link_15_y = k1 * (o_link_15_y + (-(L * r_link_15_yy * 0.03125))) * 0.0625;
+    let h_link_15_z = k1 * x44 * 0.0625;
+    let x45 = v_link_15_y * k1 * 0.0625 + (-(omega_link_15_x * h_link_15_z));
+    let x46 = v_link_15_z * k1 * 0.0625 + omega_link_15_x * h_link_15_y;
+    // link_16: inertia, forces, energy
+    let x47 = o_link_16_z
         + (-(L
-            * (x149 * cos_beta_16
-                - (x139 * sin_beta_15 + x140 * cos_beta_15) * sin_beta_16) * 0.03125));
-    let x238 = k1
-        * (x157
+            * (r_link_15_zy * cos_beta_16
+                - (r_link_14_zy * sin_beta_15 + r_link_14_zz * cos_beta_15)
+                    * sin_beta_16) * 0.03125));
+    let h_link_16_y = k1
+        * (o_link_16_y
             + (-(L
-                * (x148 * cos_beta_16
-                    - (x137 * sin_beta_15 + x138 * cos_beta_15) * sin_beta_16)
-                * 0.03125))) * 0.0625;
-    let x239 = k1 * x237 * 0.0625;
-    let x240 = x160 * k1 * 0.0625 + (-(x159 * x239));
-    let x241 = x161 * k1 * 0.0625 + x159 * x238;
-    let x242 = x163 * x238 - x162 * x239 + (-(Omega * Omega * (-(x237 * x238))))
-        + x160 * x241 - x161 * x240;
-    let x243 = x162 * k1 * 0.0625 + Omega * (-(Omega * x238)) - x159 * x241;
-    let x244 = x163 * k1 * 0.0625 + x159 * x240;
-    let x245 = x156 * x233 - x155 * x234 + (-(Omega * Omega * (-(x232 * x233))))
-        + x153 * x236 - x154 * x235 + x242;
-    let x246 = x155 * k1 * 0.0625 + Omega * (-(Omega * x233)) - x152 * x236 + x243;
-    let x247 = x156 * k1 * 0.0625 + x152 * x235 + x244;
-    let x248 = x147 * x228 - x146 * x229 + (-(Omega * Omega * (-(x227 * x228))))
-        + x144 * x231 - x145 * x230 + x245;
-    let x249 = x146 * k1 * 0.0625 + Omega * (-(Omega * x228)) - x143 * x231 + x246;
-    let x250 = x147 * k1 * 0.0625 + x143 * x230 + x247;
-    let x251 = x136 * x223 - x135 * x224 + (-(Omega * Omega * (-(x222 * x223))))
-        + x133 * x226 - x134 * x225 + x248;
-    let x252 = x135 * k1 * 0.0625 + Omega * (-(Omega * x223)) - x132 * x226 + x249;
-    let x253 = x136 * k1 * 0.0625 + x132 * x225 + x250;
-    let x254 = x125 * x218 - x124 * x219 + (-(Omega * Omega * (-(x217 * x218))))
-        + x122 * x221 - x123 * x220 + x251;
-    let x255 = x124 * k1 * 0.0625 + Omega * (-(Omega * x218)) - x121 * x221 + x252;
-    let x256 = x125 * k1 * 0.0625 + x121 * x220 + x253;
-    let x257 = x114 * x213 - x113 * x214 + (-(Omega * Omega * (-(x212 * x213))))
-        + x111 * x216 - x112 * x215 + x254;
-    let x258 = x113 * k1 * 0.0625 + Omega * (-(Omega * x213)) - x110 * x216 + x255;
-    let x259 = x114 * k1 * 0.0625 + x110 * x215 + x256;
-    let x260 = x103 * x208 - x102 * x209 + (-(Omega * Omega * (-(x207 * x208))))
-        + x100 * x211 - x101 * x210 + x257;
-    let x261 = x102 * k1 * 0.0625 + Omega * (-(Omega * x208)) - x99 * x211 + x258;
-    let x262 = x103 * k1 * 0.0625 + x99 * x210 + x259;
-    let x263 = x92 * x203 - x91 * x204 + (-(Omega * Omega * (-(x202 * x203))))
-        + x89 * x206 - x90 * x205 + x260;
-    let x264 = x91 * k1 * 0.0625 + Omega * (-(Omega * x203)) - x88 * x206 + x261;
-    let x265 = x92 * k1 * 0.0625 + x88 * x205 + x262;
-    let x266 = x81 * x198 - x80 * x199 + (-(Omega * Omega * (-(x197 * x198))))
-        + x78 * x201 - x79 * x200 + x263;
-    let x267 = x80 * k1 * 0.0625 + Omega * (-(Omega * x198)) - x77 * x201 + x264;
-    let x268 = x81 * k1 * 0.0625 + x77 * x200 + x265;
-    let x269 = x70 * x193 - x69 * x194 + (-(Omega * Omega * (-(x192 * x193))))
-        + x67 * x196 - x68 * x195 + x266;
-    let x270 = x69 * k1 * 0.0625 + Omega * (-(Omega * x193)) - x66 * x196 + x267;
-    let x271 = x70 * k1 * 0.0625 + x66 * x195 + x268;
-    let x272 = x59 * x188 - x58 * x189 + (-(Omega * Omega * (-(x187 * x188))))
-        + x56 * x191 - x57 * x190 + x269;
-    let x273 = x58 * k1 * 0.0625 + Omega * (-(Omega * x188)) - x55 * x191 + x270;
-    let x274 = x59 * k1 * 0.0625 + x55 * x190 + x271;
-    let x275 = x48 * x183 - x47 * x184 + (-(Omega * Omega * (-(x182 * x183))))
-        + x45 * x186 - x46 * x185 + x272;
-    let x276 = x47 * k1 * 0.0625 + Omega * (-(Omega * x183)) - x44 * x186 + x273;
-    let x277 = x48 * k1 * 0.0625 + x44 * x185 + x274;
-    let x278 = x37 * x178 - x36 * x179 + (-(Omega * Omega * (-(x177 * x178))))
-        + x34 * x181 - x35 * x180 + x275;
-    let x279 = x36 * k1 * 0.0625 + Omega * (-(Omega * x178)) - x33 * x181 + x276;
-    let x280 = x37 * k1 * 0.0625 + x33 * x180 + x277;
-    let x281 = x26 * x173 - x25 * x174 + (-(Omega * Omega * (-(x172 * x173))))
-        + x23 * x176 - x24 * x175 + x278;
-    let x282 = x25 * k1 * 0.0625 + Omega * (-(Omega * x173)) - x22 * x176 + x279;
-    let x283 = x26 * k1 * 0.0625 + x22 * x175 + x280;
-    let x284 = x15 * x168 - x14 * x169 + (-(Omega * Omega * (-(x167 * x168))))
-        + x11 * x171 - x13 * x170 + x281;
-    let x285 = x15 * k1 * 0.0625 + x12 * x170 + x283;
+                * (r_link_15_yy * cos_beta_16
+                    - (r_link_14_yy * sin_beta_15 + r_link_14_yz * cos_beta_15)
+                        * sin_beta_16) * 0.03125))) * 0.0625;
+    let h_link_16_z = k1 * x47 * 0.0625;
+    let x48 = v_link_16_y * k1 * 0.0625 + (-(omega_link_16_x * h_link_16_z));
+    let x49 = v_link_16_z * k1 * 0.0625 + omega_link_16_x * h_link_16_y;
+    let n_link_16_x = a_link_16_z * h_link_16_y - a_link_16_y * h_link_16_z
+        + (-(Omega * Omega * (-(x47 * h_link_16_y)))) + v_link_16_y * x49
+        - v_link_16_z * x48;
+    let f_link_16_y = a_link_16_y * k1 * 0.0625 + Omega * (-(Omega * h_link_16_y))
+        - omega_link_16_x * x49;
+    let f_link_16_z = a_link_16_z * k1 * 0.0625 + omega_link_16_x * x48;
+    // link_15: composite inertia and force (adding link_16)
+    let nc_link_15_x = a_link_15_z * h_link_15_y - a_link_15_y * h_link_15_z
+        + (-(Omega * Omega * (-(x44 * h_link_15_y)))) + v_link_15_y * x46
+        - v_link_15_z * x45 + n_link_16_x;
+    let fc_link_15_y = a_link_15_y * k1 * 0.0625 + Omega * (-(Omega * h_link_15_y))
+        - omega_link_15_x * x46 + f_link_16_y;
+    let fc_link_15_z = a_link_15_z * k1 * 0.0625 + omega_link_15_x * x45 + f_link_16_z;
+    // link_14: composite inertia and force (adding link_15)
+    let nc_link_14_x = a_link_14_z * h_link_14_y - a_link_14_y * h_link_14_z
+        + (-(Omega * Omega * (-(x41 * h_link_14_y)))) + v_link_14_y * x43
+        - v_link_14_z * x42 + nc_link_15_x;
+    let fc_link_14_y = a_link_14_y * k1 * 0.0625 + Omega * (-(Omega * h_link_14_y))
+        - omega_link_14_x * x43 + fc_link_15_y;
+    let fc_link_14_z = a_link_14_z * k1 * 0.0625 + omega_link_14_x * x42 + fc_link_15_z;
+    // link_13: composite inertia and force (adding link_14)
+    let nc_link_13_x = a_link_13_z * h_link_13_y - a_link_13_y * h_link_13_z
+        + (-(Omega * Omega * (-(x38 * h_link_13_y)))) + v_link_13_y * x40
+        - v_link_13_z * x39 + nc_link_14_x;
+    let fc_link_13_y = a_link_13_y * k1 * 0.0625 + Omega * (-(Omega * h_link_13_y))
+        - omega_link_13_x * x40 + fc_link_14_y;
+    let fc_link_13_z = a_link_13_z * k1 * 0.0625 + omega_link_13_x * x39 + fc_link_14_z;
+    // link_12: composite inertia and force (adding link_13)
+    let nc_link_12_x = a_link_12_z * h_link_12_y - a_link_12_y * h_link_12_z
+        + (-(Omega * Omega * (-(x35 * h_link_12_y)))) + v_link_12_y * x37
+        - v_link_12_z * x36 + nc_link_13_x;
+    let fc_link_12_y = a_link_12_y * k1 * 0.0625 + Omega * (-(Omega * h_link_12_y))
+        - omega_link_12_x * x37 + fc_link_13_y;
+    let fc_link_12_z = a_link_12_z * k1 * 0.0625 + omega_link_12_x * x36 + fc_link_13_z;
+    // link_11: composite inertia and force (adding link_12)
+    let nc_link_11_x = a_link_11_z * h_link_11_y - a_link_11_y * h_link_11_z
+        + (-(Omega * Omega * (-(x32 * h_link_11_y)))) + v_link_11_y * x34
+        - v_link_11_z * x33 + nc_link_12_x;
+    let fc_link_11_y = a_link_11_y * k1 * 0.0625 + Omega * (-(Omega * h_link_11_y))
+        - omega_link_11_x * x34 + fc_link_12_y;
+    let fc_link_11_z = a_link_11_z * k1 * 0.0625 + omega_link_11_x * x33 + fc_link_12_z;
+    // link_10: composite inertia and force (adding link_11)
+    let nc_link_10_x = a_link_10_z * h_link_10_y - a_link_10_y * h_link_10_z
+        + (-(Omega * Omega * (-(x29 * h_link_10_y)))) + v_link_10_y * x31
+        - v_link_10_z * x30 + nc_link_11_x;
+    let fc_link_10_y = a_link_10_y * k1 * 0.0625 + Omega * (-(Omega * h_link_10_y))
+        - omega_link_10_x * x31 + fc_link_11_y;
+    let fc_link_10_z = a_link_10_z * k1 * 0.0625 + omega_link_10_x * x30 + fc_link_11_z;
+    // link_9: composite inertia and force (adding link_10)
+    let nc_link_9_x = a_link_9_z * h_link_9_y - a_link_9_y * h_link_9_z
+        + (-(Omega * Omega * (-(x26 * h_link_9_y)))) + v_link_9_y * x28
+        - v_link_9_z * x27 + nc_link_10_x;
+    let fc_link_9_y = a_link_9_y * k1 * 0.0625 + Omega * (-(Omega * h_link_9_y))
+        - omega_link_9_x * x28 + fc_link_10_y;
+    let fc_link_9_z = a_link_9_z * k1 * 0.0625 + omega_link_9_x * x27 + fc_link_10_z;
+    // link_8: composite inertia and force (adding link_9)
+    let nc_link_8_x = a_link_8_z * h_link_8_y - a_link_8_y * h_link_8_z
+        + (-(Omega * Omega * (-(x23 * h_link_8_y)))) + v_link_8_y * x25
+        - v_link_8_z * x24 + nc_link_9_x;
+    let fc_link_8_y = a_link_8_y * k1 * 0.0625 + Omega * (-(Omega * h_link_8_y))
+        - omega_link_8_x * x25 + fc_link_9_y;
+    let fc_link_8_z = a_link_8_z * k1 * 0.0625 + omega_link_8_x * x24 + fc_link_9_z;
+    // link_7: composite inertia and force (adding link_8)
+    let nc_link_7_x = a_link_7_z * h_link_7_y - a_link_7_y * h_link_7_z
+        + (-(Omega * Omega * (-(x20 * h_link_7_y)))) + v_link_7_y * x22
+        - v_link_7_z * x21 + nc_link_8_x;
+    let fc_link_7_y = a_link_7_y * k1 * 0.0625 + Omega * (-(Omega * h_link_7_y))
+        - omega_link_7_x * x22 + fc_link_8_y;
+    let fc_link_7_z = a_link_7_z * k1 * 0.0625 + omega_link_7_x * x21 + fc_link_8_z;
+    // link_6: composite inertia and force (adding link_7)
+    let nc_link_6_x = a_link_6_z * h_link_6_y - a_link_6_y * h_link_6_z
+        + (-(Omega * Omega * (-(x17 * h_link_6_y)))) + v_link_6_y * x19
+        - v_link_6_z * x18 + nc_link_7_x;
+    let fc_link_6_y = a_link_6_y * k1 * 0.0625 + Omega * (-(Omega * h_link_6_y))
+        - omega_link_6_x * x19 + fc_link_7_y;
+    let fc_link_6_z = a_link_6_z * k1 * 0.0625 + omega_link_6_x * x18 + fc_link_7_z;
+    // link_5: composite inertia and force (adding link_6)
+    let nc_link_5_x = a_link_5_z * h_link_5_y - a_link_5_y * h_link_5_z
+        + (-(Omega * Omega * (-(x14 * h_link_5_y)))) + v_link_5_y * x16
+        - v_link_5_z * x15 + nc_link_6_x;
+    let fc_link_5_y = a_link_5_y * k1 * 0.0625 + Omega * (-(Omega * h_link_5_y))
+        - omega_link_5_x * x16 + fc_link_6_y;
+    let fc_link_5_z = a_link_5_z * k1 * 0.0625 + omega_link_5_x * x15 + fc_link_6_z;
+    // link_4: composite inertia and force (adding link_5)
+    let nc_link_4_x = a_link_4_z * h_link_4_y - a_link_4_y * h_link_4_z
+        + (-(Omega * Omega * (-(x11 * h_link_4_y)))) + v_link_4_y * x13
+        - v_link_4_z * x12 + nc_link_5_x;
+    let fc_link_4_y = a_link_4_y * k1 * 0.0625 + Omega * (-(Omega * h_link_4_y))
+        - omega_link_4_x * x13 + fc_link_5_y;
+    let fc_link_4_z = a_link_4_z * k1 * 0.0625 + omega_link_4_x * x12 + fc_link_5_z;
+    // link_3: composite inertia and force (adding link_4)
+    let nc_link_3_x = a_link_3_z * h_link_3_y - a_link_3_y * h_link_3_z
+        + (-(Omega * Omega * (-(x8 * h_link_3_y)))) + v_link_3_y * x10 - v_link_3_z * x9
+        + nc_link_4_x;
+    let fc_link_3_y = a_link_3_y * k1 * 0.0625 + Omega * (-(Omega * h_link_3_y))
+        - omega_link_3_x * x10 + fc_link_4_y;
+    let fc_link_3_z = a_link_3_z * k1 * 0.0625 + omega_link_3_x * x9 + fc_link_4_z;
+    // link_2: composite inertia and force (adding link_3)
+    let nc_link_2_x = a_link_2_z * h_link_2_y - a_link_2_y * h_link_2_z
+        + (-(Omega * Omega * (-(x5 * h_link_2_y)))) + v_link_2_y * x7 - v_link_2_z * x6
+        + nc_link_3_x;
+    let fc_link_2_z = a_link_2_z * k1 * 0.0625 + omega_link_2_x * x6 + fc_link_3_z;
     [
-        -(((-(a * ((-(beta_1_dot * x166)) + k2 + x285)))
-            - (g * x165 + (-(Omega * (-(x164 * x165)) * Omega)) + (-(x2 * x166)) + x284)
-            + beta_1 * k19 * 32.0 + beta_1_dot * c_joint)),
-        -((x10 * x285
-            - x9 * (x14 * k1 * 0.0625 + Omega * (-(Omega * x168)) - x12 * x171 + x282)
-            - x284 + beta_2 * k19 * 16.0 + beta_2_dot * c_joint)),
-        -((x20 * x283 - x21 * x282 - x281 + beta_3 * k19 * 16.0 + beta_3_dot * c_joint)),
-        -((x31 * x280 - x32 * x279 - x278 + beta_4 * k19 * 16.0 + beta_4_dot * c_joint)),
-        -((x42 * x277 - x43 * x276 - x275 + beta_5 * k19 * 16.0 + beta_5_dot * c_joint)),
-        -((x53 * x274 - x54 * x273 - x272 + beta_6 * k19 * 16.0 + beta_6_dot * c_joint)),
-        -((x64 * x271 - x65 * x270 - x269 + beta_7 * k19 * 16.0 + beta_7_dot * c_joint)),
-        -((x75 * x268 - x76 * x267 - x266 + beta_8 * k19 * 16.0 + beta_8_dot * c_joint)),
-        -((x86 * x265 - x87 * x264 - x263 + beta_9 * k19 * 16.0 + beta_9_dot * c_joint)),
-        -((x97 * x262 - x98 * x261 - x260 + beta_10 * k19 * 16.0
-            + beta_10_dot * c_joint)),
-        -((x108 * x259 - x109 * x258 - x257 + beta_11 * k19 * 16.0
-            + beta_11_dot * c_joint)),
-        -((x119 * x256 - x120 * x255 - x254 + beta_12 * k19 * 16.0
-            + beta_12_dot * c_joint)),
-        -((x130 * x253 - x131 * x252 - x251 + beta_13 * k19 * 16.0
-            + beta_13_dot * c_joint)),
-        -((x141 * x250 - x142 * x249 - x248 + beta_14 * k19 * 16.0
-            + beta_14_dot * c_joint)),
-        -((x150 * x247 - x151 * x246 - x245 + beta_15 * k19 * 16.0
-            + beta_15_dot * c_joint)),
-        -((x157 * x244 - x158 * x243 - x242 + beta_16 * k19 * 16.0
-            + beta_16_dot * c_joint)),
+        -(((-(a * ((-(beta_1_dot * x4)) + k2 + fc_link_2_z)))
+            - (g * h_link_1_y + (-(Omega * (-(x3 * h_link_1_y)) * Omega))
+                + (-(v_link_1_z * x4)) + nc_link_2_x) + beta_1 * k19 * 32.0
+            + beta_1_dot * c_joint)),
+        -((o_link_2_y * fc_link_2_z
+            - o_link_2_z
+                * (a_link_2_y * k1 * 0.0625 + Omega * (-(Omega * h_link_2_y))
+                    - omega_link_2_x * x7 + fc_link_3_y) - nc_link_2_x
+            + beta_2 * k19 * 16.0 + beta_2_dot * c_joint)),
+        -((o_link_3_y * fc_link_3_z - o_link_3_z * fc_link_3_y - nc_link_3_x
+            + beta_3 * k19 * 16.0 + beta_3_dot * c_joint)),
+        -((o_link_4_y * fc_link_4_z - o_link_4_z * fc_link_4_y - nc_link_4_x
+            + beta_4 * k19 * 16.0 + beta_4_dot * c_joint)),
+        -((o_link_5_y * fc_link_5_z - o_link_5_z * fc_link_5_y - nc_link_5_x
+            + beta_5 * k19 * 16.0 + beta_5_dot * c_joint)),
+        -((o_link_6_y * fc_link_6_z - o_link_6_z * fc_link_6_y - nc_link_6_x
+            + beta_6 * k19 * 16.0 + beta_6_dot * c_joint)),
+        -((o_link_7_y * fc_link_7_z - o_link_7_z * fc_link_7_y - nc_link_7_x
+            + beta_7 * k19 * 16.0 + beta_7_dot * c_joint)),
+        -((o_link_8_y * fc_link_8_z - o_link_8_z * fc_link_8_y - nc_link_8_x
+            + beta_8 * k19 * 16.0 + beta_8_dot * c_joint)),
+        -((o_link_9_y * fc_link_9_z - o_link_9_z * fc_link_9_y - nc_link_9_x
+            + beta_9 * k19 * 16.0 + beta_9_dot * c_joint)),
+        -((o_link_10_y * fc_link_10_z - o_link_10_z * fc_link_10_y - nc_link_10_x
+            + beta_10 * k19 * 16.0 + beta_10_dot * c_joint)),
+        -((o_link_11_y * fc_link_11_z - o_link_11_z * fc_link_11_y - nc_link_11_x
+            + beta_11 * k19 * 16.0 + beta_11_dot * c_joint)),
+        -((o_link_12_y * fc_link_12_z - o_link_12_z * fc_link_12_y - nc_link_12_x
+            + beta_12 * k19 * 16.0 + beta_12_dot * c_joint)),
+        -((o_link_13_y * fc_link_13_z - o_link_13_z * fc_link_13_y - nc_link_13_x
+            + beta_13 * k19 * 16.0 + beta_13_dot * c_joint)),
+        -((o_link_14_y * fc_link_14_z - o_link_14_z * fc_link_14_y - nc_link_14_x
+            + beta_14 * k19 * 16.0 + beta_14_dot * c_joint)),
+        -((o_link_15_y * fc_link_15_z - o_link_15_z * fc_link_15_y - nc_link_15_x
+            + beta_15 * k19 * 16.0 + beta_15_dot * c_joint)),
+        -((o_link_16_y * f_link_16_z - o_link_16_z * f_link_16_y - n_link_16_x
+            + beta_16 * k19 * 16.0 + beta_16_dot * c_joint)),
     ]
 }
 /// Kinetic energy `T`, potential energy `V` and the kinetic energy `T0` of the prescribed
@@ -2048,318 +2286,409 @@ pub fn energy_parts(
     let k1 = constants_.k1;
     let k19 = constants_.k19;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x1 = -(sin_beta_1);
-    let x2 = -(a * beta_1_dot);
+    // hinge_1 -> link_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_1_zy = -(sin_beta_1);
+    let v_link_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x3 = cos_beta_1 * cos_beta_2;
-    let x4 = x3 - sin_beta_1 * sin_beta_2;
-    let x5 = cos_beta_1 * sin_beta_2;
-    let x6 = x5 + sin_beta_1 * cos_beta_2;
-    let x7 = x1 * cos_beta_2 - x5;
-    let x8 = x3 + x1 * sin_beta_2;
-    let x9 = -(0.0625 * x1 * L);
-    let x10 = (-(0.0625 * cos_beta_1 * L)) + k0;
-    let x11 = -(x9 * beta_2_dot);
-    let x12 = -((beta_1_dot + beta_2_dot));
-    let x13 = x2 + x10 * beta_2_dot;
+    let x1 = cos_beta_1 * cos_beta_2;
+    // hinge_2 -> link_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_2_yy = x1 - sin_beta_1 * sin_beta_2;
+    let x2 = cos_beta_1 * sin_beta_2;
+    let r_link_2_yz = x2 + sin_beta_1 * cos_beta_2;
+    let r_link_2_zy = r_link_1_zy * cos_beta_2 - x2;
+    let r_link_2_zz = x1 + r_link_1_zy * sin_beta_2;
+    let o_link_2_z = -(0.0625 * r_link_1_zy * L);
+    let o_link_2_y = (-(0.0625 * cos_beta_1 * L)) + k0;
+    let v_link_2_y = -(o_link_2_z * beta_2_dot);
+    let omega_link_2_x = -((beta_1_dot + beta_2_dot));
+    let v_link_2_z = v_link_1_z + o_link_2_y * beta_2_dot;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x14 = x4 * cos_beta_3 - x6 * sin_beta_3;
-    let x15 = x4 * sin_beta_3 + x6 * cos_beta_3;
-    let x16 = x7 * cos_beta_3 - x8 * sin_beta_3;
-    let x17 = x7 * sin_beta_3 + x8 * cos_beta_3;
-    let x18 = x10 + (-(0.0625 * x4 * L));
-    let x19 = x9 + (-(0.0625 * x7 * L));
-    let x20 = x12 - beta_3_dot;
-    let x21 = x11 + (-(x19 * beta_3_dot));
-    let x22 = x13 + x18 * beta_3_dot;
+    // hinge_3 -> link_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_3_yy = r_link_2_yy * cos_beta_3 - r_link_2_yz * sin_beta_3;
+    let r_link_3_yz = r_link_2_yy * sin_beta_3 + r_link_2_yz * cos_beta_3;
+    let r_link_3_zy = r_link_2_zy * cos_beta_3 - r_link_2_zz * sin_beta_3;
+    let r_link_3_zz = r_link_2_zy * sin_beta_3 + r_link_2_zz * cos_beta_3;
+    let o_link_3_y = o_link_2_y + (-(0.0625 * r_link_2_yy * L));
+    let o_link_3_z = o_link_2_z + (-(0.0625 * r_link_2_zy * L));
+    let omega_link_3_x = omega_link_2_x - beta_3_dot;
+    let v_link_3_y = v_link_2_y + (-(o_link_3_z * beta_3_dot));
+    let v_link_3_z = v_link_2_z + o_link_3_y * beta_3_dot;
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
-    let x23 = x14 * cos_beta_4 - x15 * sin_beta_4;
-    let x24 = x14 * sin_beta_4 + x15 * cos_beta_4;
-    let x25 = x16 * cos_beta_4 - x17 * sin_beta_4;
-    let x26 = x16 * sin_beta_4 + x17 * cos_beta_4;
-    let x27 = x18 + (-(0.0625 * L * x14));
-    let x28 = x19 + (-(0.0625 * L * x16));
-    let x29 = x20 - beta_4_dot;
-    let x30 = x21 + (-(x28 * beta_4_dot));
-    let x31 = x22 + x27 * beta_4_dot;
+    // hinge_4 -> link_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_4_yy = r_link_3_yy * cos_beta_4 - r_link_3_yz * sin_beta_4;
+    let r_link_4_yz = r_link_3_yy * sin_beta_4 + r_link_3_yz * cos_beta_4;
+    let r_link_4_zy = r_link_3_zy * cos_beta_4 - r_link_3_zz * sin_beta_4;
+    let r_link_4_zz = r_link_3_zy * sin_beta_4 + r_link_3_zz * cos_beta_4;
+    let o_link_4_y = o_link_3_y + (-(0.0625 * L * r_link_3_yy));
+    let o_link_4_z = o_link_3_z + (-(0.0625 * L * r_link_3_zy));
+    let omega_link_4_x = omega_link_3_x - beta_4_dot;
+    let v_link_4_y = v_link_3_y + (-(o_link_4_z * beta_4_dot));
+    let v_link_4_z = v_link_3_z + o_link_4_y * beta_4_dot;
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
-    let x32 = x23 * cos_beta_5 - x24 * sin_beta_5;
-    let x33 = x23 * sin_beta_5 + x24 * cos_beta_5;
-    let x34 = x25 * cos_beta_5 - x26 * sin_beta_5;
-    let x35 = x25 * sin_beta_5 + x26 * cos_beta_5;
-    let x36 = x27 + (-(0.0625 * L * x23));
-    let x37 = x28 + (-(0.0625 * L * x25));
-    let x38 = x29 - beta_5_dot;
-    let x39 = x30 + (-(x37 * beta_5_dot));
-    let x40 = x31 + x36 * beta_5_dot;
+    // hinge_5 -> link_5: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_5_yy = r_link_4_yy * cos_beta_5 - r_link_4_yz * sin_beta_5;
+    let r_link_5_yz = r_link_4_yy * sin_beta_5 + r_link_4_yz * cos_beta_5;
+    let r_link_5_zy = r_link_4_zy * cos_beta_5 - r_link_4_zz * sin_beta_5;
+    let r_link_5_zz = r_link_4_zy * sin_beta_5 + r_link_4_zz * cos_beta_5;
+    let o_link_5_y = o_link_4_y + (-(0.0625 * L * r_link_4_yy));
+    let o_link_5_z = o_link_4_z + (-(0.0625 * L * r_link_4_zy));
+    let omega_link_5_x = omega_link_4_x - beta_5_dot;
+    let v_link_5_y = v_link_4_y + (-(o_link_5_z * beta_5_dot));
+    let v_link_5_z = v_link_4_z + o_link_5_y * beta_5_dot;
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
-    let x41 = x32 * cos_beta_6 - x33 * sin_beta_6;
-    let x42 = x32 * sin_beta_6 + x33 * cos_beta_6;
-    let x43 = x34 * cos_beta_6 - x35 * sin_beta_6;
-    let x44 = x34 * sin_beta_6 + x35 * cos_beta_6;
-    let x45 = x36 + (-(0.0625 * L * x32));
-    let x46 = x37 + (-(0.0625 * L * x34));
-    let x47 = x38 - beta_6_dot;
-    let x48 = x39 + (-(x46 * beta_6_dot));
-    let x49 = x40 + x45 * beta_6_dot;
+    // hinge_6 -> link_6: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_6_yy = r_link_5_yy * cos_beta_6 - r_link_5_yz * sin_beta_6;
+    let r_link_6_yz = r_link_5_yy * sin_beta_6 + r_link_5_yz * cos_beta_6;
+    let r_link_6_zy = r_link_5_zy * cos_beta_6 - r_link_5_zz * sin_beta_6;
+    let r_link_6_zz = r_link_5_zy * sin_beta_6 + r_link_5_zz * cos_beta_6;
+    let o_link_6_y = o_link_5_y + (-(0.0625 * L * r_link_5_yy));
+    let o_link_6_z = o_link_5_z + (-(0.0625 * L * r_link_5_zy));
+    let omega_link_6_x = omega_link_5_x - beta_6_dot;
+    let v_link_6_y = v_link_5_y + (-(o_link_6_z * beta_6_dot));
+    let v_link_6_z = v_link_5_z + o_link_6_y * beta_6_dot;
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
-    let x50 = x41 * cos_beta_7 - x42 * sin_beta_7;
-    let x51 = x41 * sin_beta_7 + x42 * cos_beta_7;
-    let x52 = x43 * cos_beta_7 - x44 * sin_beta_7;
-    let x53 = x43 * sin_beta_7 + x44 * cos_beta_7;
-    let x54 = x45 + (-(0.0625 * L * x41));
-    let x55 = x46 + (-(0.0625 * L * x43));
-    let x56 = x47 - beta_7_dot;
-    let x57 = x48 + (-(x55 * beta_7_dot));
-    let x58 = x49 + x54 * beta_7_dot;
+    // hinge_7 -> link_7: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_7_yy = r_link_6_yy * cos_beta_7 - r_link_6_yz * sin_beta_7;
+    let r_link_7_yz = r_link_6_yy * sin_beta_7 + r_link_6_yz * cos_beta_7;
+    let r_link_7_zy = r_link_6_zy * cos_beta_7 - r_link_6_zz * sin_beta_7;
+    let r_link_7_zz = r_link_6_zy * sin_beta_7 + r_link_6_zz * cos_beta_7;
+    let o_link_7_y = o_link_6_y + (-(0.0625 * L * r_link_6_yy));
+    let o_link_7_z = o_link_6_z + (-(0.0625 * L * r_link_6_zy));
+    let omega_link_7_x = omega_link_6_x - beta_7_dot;
+    let v_link_7_y = v_link_6_y + (-(o_link_7_z * beta_7_dot));
+    let v_link_7_z = v_link_6_z + o_link_7_y * beta_7_dot;
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
-    let x59 = x50 * cos_beta_8 - x51 * sin_beta_8;
-    let x60 = x50 * sin_beta_8 + x51 * cos_beta_8;
-    let x61 = x52 * cos_beta_8 - x53 * sin_beta_8;
-    let x62 = x52 * sin_beta_8 + x53 * cos_beta_8;
-    let x63 = x54 + (-(0.0625 * L * x50));
-    let x64 = x55 + (-(0.0625 * L * x52));
-    let x65 = x56 - beta_8_dot;
-    let x66 = x57 + (-(x64 * beta_8_dot));
-    let x67 = x58 + x63 * beta_8_dot;
+    // hinge_8 -> link_8: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_8_yy = r_link_7_yy * cos_beta_8 - r_link_7_yz * sin_beta_8;
+    let r_link_8_yz = r_link_7_yy * sin_beta_8 + r_link_7_yz * cos_beta_8;
+    let r_link_8_zy = r_link_7_zy * cos_beta_8 - r_link_7_zz * sin_beta_8;
+    let r_link_8_zz = r_link_7_zy * sin_beta_8 + r_link_7_zz * cos_beta_8;
+    let o_link_8_y = o_link_7_y + (-(0.0625 * L * r_link_7_yy));
+    let o_link_8_z = o_link_7_z + (-(0.0625 * L * r_link_7_zy));
+    let omega_link_8_x = omega_link_7_x - beta_8_dot;
+    let v_link_8_y = v_link_7_y + (-(o_link_8_z * beta_8_dot));
+    let v_link_8_z = v_link_7_z + o_link_8_y * beta_8_dot;
     let (sin_beta_9, cos_beta_9) = beta_9.sin_cos();
-    let x68 = x59 * cos_beta_9 - x60 * sin_beta_9;
-    let x69 = x59 * sin_beta_9 + x60 * cos_beta_9;
-    let x70 = x61 * cos_beta_9 - x62 * sin_beta_9;
-    let x71 = x61 * sin_beta_9 + x62 * cos_beta_9;
-    let x72 = x63 + (-(0.0625 * L * x59));
-    let x73 = x64 + (-(0.0625 * L * x61));
-    let x74 = x65 - beta_9_dot;
-    let x75 = x66 + (-(x73 * beta_9_dot));
-    let x76 = x67 + x72 * beta_9_dot;
+    // hinge_9 -> link_9: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_9_yy = r_link_8_yy * cos_beta_9 - r_link_8_yz * sin_beta_9;
+    let r_link_9_yz = r_link_8_yy * sin_beta_9 + r_link_8_yz * cos_beta_9;
+    let r_link_9_zy = r_link_8_zy * cos_beta_9 - r_link_8_zz * sin_beta_9;
+    let r_link_9_zz = r_link_8_zy * sin_beta_9 + r_link_8_zz * cos_beta_9;
+    let o_link_9_y = o_link_8_y + (-(0.0625 * L * r_link_8_yy));
+    let o_link_9_z = o_link_8_z + (-(0.0625 * L * r_link_8_zy));
+    let omega_link_9_x = omega_link_8_x - beta_9_dot;
+    let v_link_9_y = v_link_8_y + (-(o_link_9_z * beta_9_dot));
+    let v_link_9_z = v_link_8_z + o_link_9_y * beta_9_dot;
     let (sin_beta_10, cos_beta_10) = beta_10.sin_cos();
-    let x77 = x68 * cos_beta_10 - x69 * sin_beta_10;
-    let x78 = x68 * sin_beta_10 + x69 * cos_beta_10;
-    let x79 = x70 * cos_beta_10 - x71 * sin_beta_10;
-    let x80 = x70 * sin_beta_10 + x71 * cos_beta_10;
-    let x81 = x72 + (-(0.0625 * L * x68));
-    let x82 = x73 + (-(0.0625 * L * x70));
-    let x83 = x74 - beta_10_dot;
-    let x84 = x75 + (-(x82 * beta_10_dot));
-    let x85 = x76 + x81 * beta_10_dot;
+    // hinge_10 -> link_10: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_10_yy = r_link_9_yy * cos_beta_10 - r_link_9_yz * sin_beta_10;
+    let r_link_10_yz = r_link_9_yy * sin_beta_10 + r_link_9_yz * cos_beta_10;
+    let r_link_10_zy = r_link_9_zy * cos_beta_10 - r_link_9_zz * sin_beta_10;
+    let r_link_10_zz = r_link_9_zy * sin_beta_10 + r_link_9_zz * cos_beta_10;
+    let o_link_10_y = o_link_9_y + (-(0.0625 * L * r_link_9_yy));
+    let o_link_10_z = o_link_9_z + (-(0.0625 * L * r_link_9_zy));
+    let omega_link_10_x = omega_link_9_x - beta_10_dot;
+    let v_link_10_y = v_link_9_y + (-(o_link_10_z * beta_10_dot));
+    let v_link_10_z = v_link_9_z + o_link_10_y * beta_10_dot;
     let (sin_beta_11, cos_beta_11) = beta_11.sin_cos();
-    let x86 = x77 * cos_beta_11 - x78 * sin_beta_11;
-    let x87 = x77 * sin_beta_11 + x78 * cos_beta_11;
-    let x88 = x79 * cos_beta_11 - x80 * sin_beta_11;
-    let x89 = x79 * sin_beta_11 + x80 * cos_beta_11;
-    let x90 = x81 + (-(0.0625 * L * x77));
-    let x91 = x82 + (-(0.0625 * L * x79));
-    let x92 = x83 - beta_11_dot;
-    let x93 = x84 + (-(x91 * beta_11_dot));
-    let x94 = x85 + x90 * beta_11_dot;
+    // hinge_11 -> link_11: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_11_yy = r_link_10_yy * cos_beta_11 - r_link_10_yz * sin_beta_11;
+    let r_link_11_yz = r_link_10_yy * sin_beta_11 + r_link_10_yz * cos_beta_11;
+    let r_link_11_zy = r_link_10_zy * cos_beta_11 - r_link_10_zz * sin_beta_11;
+    let r_link_11_zz = r_link_10_zy * sin_beta_11 + r_link_10_zz * cos_beta_11;
+    let o_link_11_y = o_link_10_y + (-(0.0625 * L * r_link_10_yy));
+    let o_link_11_z = o_link_10_z + (-(0.0625 * L * r_link_10_zy));
+    let omega_link_11_x = omega_link_10_x - beta_11_dot;
+    let v_link_11_y = v_link_10_y + (-(o_link_11_z * beta_11_dot));
+    let v_link_11_z = v_link_10_z + o_link_11_y * beta_11_dot;
     let (sin_beta_12, cos_beta_12) = beta_12.sin_cos();
-    let x95 = x86 * cos_beta_12 - x87 * sin_beta_12;
-    let x96 = x86 * sin_beta_12 + x87 * cos_beta_12;
-    let x97 = x88 * cos_beta_12 - x89 * sin_beta_12;
-    let x98 = x88 * sin_beta_12 + x89 * cos_beta_12;
-    let x99 = x90 + (-(0.0625 * L * x86));
-    let x100 = x91 + (-(0.0625 * L * x88));
-    let x101 = x92 - beta_12_dot;
-    let x102 = x93 + (-(x100 * beta_12_dot));
-    let x103 = x94 + x99 * beta_12_dot;
+    // hinge_12 -> link_12: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_12_yy = r_link_11_yy * cos_beta_12 - r_link_11_yz * sin_beta_12;
+    let r_link_12_yz = r_link_11_yy * sin_beta_12 + r_link_11_yz * cos_beta_12;
+    let r_link_12_zy = r_link_11_zy * cos_beta_12 - r_link_11_zz * sin_beta_12;
+    let r_link_12_zz = r_link_11_zy * sin_beta_12 + r_link_11_zz * cos_beta_12;
+    let o_link_12_y = o_link_11_y + (-(0.0625 * L * r_link_11_yy));
+    let o_link_12_z = o_link_11_z + (-(0.0625 * L * r_link_11_zy));
+    let omega_link_12_x = omega_link_11_x - beta_12_dot;
+    let v_link_12_y = v_link_11_y + (-(o_link_12_z * beta_12_dot));
+    let v_link_12_z = v_link_11_z + o_link_12_y * beta_12_dot;
     let (sin_beta_13, cos_beta_13) = beta_13.sin_cos();
-    let x104 = x95 * cos_beta_13 - x96 * sin_beta_13;
-    let x105 = x95 * sin_beta_13 + x96 * cos_beta_13;
-    let x106 = x97 * cos_beta_13 - x98 * sin_beta_13;
-    let x107 = x97 * sin_beta_13 + x98 * cos_beta_13;
-    let x108 = x99 + (-(0.0625 * L * x95));
-    let x109 = x100 + (-(0.0625 * L * x97));
-    let x110 = x101 - beta_13_dot;
-    let x111 = x102 + (-(x109 * beta_13_dot));
-    let x112 = x103 + x108 * beta_13_dot;
+    // hinge_13 -> link_13: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_13_yy = r_link_12_yy * cos_beta_13 - r_link_12_yz * sin_beta_13;
+    let r_link_13_yz = r_link_12_yy * sin_beta_13 + r_link_12_yz * cos_beta_13;
+    let r_link_13_zy = r_link_12_zy * cos_beta_13 - r_link_12_zz * sin_beta_13;
+    let r_link_13_zz = r_link_12_zy * sin_beta_13 + r_link_12_zz * cos_beta_13;
+    let o_link_13_y = o_link_12_y + (-(0.0625 * L * r_link_12_yy));
+    let o_link_13_z = o_link_12_z + (-(0.0625 * L * r_link_12_zy));
+    let omega_link_13_x = omega_link_12_x - beta_13_dot;
+    let v_link_13_y = v_link_12_y + (-(o_link_13_z * beta_13_dot));
+    let v_link_13_z = v_link_12_z + o_link_13_y * beta_13_dot;
     let (sin_beta_14, cos_beta_14) = beta_14.sin_cos();
-    let x113 = x104 * cos_beta_14 - x105 * sin_beta_14;
-    let x114 = x104 * sin_beta_14 + x105 * cos_beta_14;
-    let x115 = x106 * cos_beta_14 - x107 * sin_beta_14;
-    let x116 = x106 * sin_beta_14 + x107 * cos_beta_14;
-    let x117 = x108 + (-(0.0625 * L * x104));
-    let x118 = x109 + (-(0.0625 * L * x106));
-    let x119 = x110 - beta_14_dot;
-    let x120 = x111 + (-(x118 * beta_14_dot));
-    let x121 = x112 + x117 * beta_14_dot;
+    // hinge_14 -> link_14: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_14_yy = r_link_13_yy * cos_beta_14 - r_link_13_yz * sin_beta_14;
+    let r_link_14_yz = r_link_13_yy * sin_beta_14 + r_link_13_yz * cos_beta_14;
+    let r_link_14_zy = r_link_13_zy * cos_beta_14 - r_link_13_zz * sin_beta_14;
+    let r_link_14_zz = r_link_13_zy * sin_beta_14 + r_link_13_zz * cos_beta_14;
+    let o_link_14_y = o_link_13_y + (-(0.0625 * L * r_link_13_yy));
+    let o_link_14_z = o_link_13_z + (-(0.0625 * L * r_link_13_zy));
+    let omega_link_14_x = omega_link_13_x - beta_14_dot;
+    let v_link_14_y = v_link_13_y + (-(o_link_14_z * beta_14_dot));
+    let v_link_14_z = v_link_13_z + o_link_14_y * beta_14_dot;
     let (sin_beta_15, cos_beta_15) = beta_15.sin_cos();
-    let x122 = x113 * cos_beta_15 - x114 * sin_beta_15;
-    let x123 = x115 * cos_beta_15 - x116 * sin_beta_15;
-    let x124 = x117 + (-(0.0625 * L * x113));
-    let x125 = x118 + (-(0.0625 * L * x115));
-    let x126 = x119 - beta_15_dot;
-    let x127 = x120 + (-(x125 * beta_15_dot));
-    let x128 = x121 + x124 * beta_15_dot;
+    // hinge_15 -> link_15: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_15_yy = r_link_14_yy * cos_beta_15 - r_link_14_yz * sin_beta_15;
+    let r_link_15_zy = r_link_14_zy * cos_beta_15 - r_link_14_zz * sin_beta_15;
+    let o_link_15_y = o_link_14_y + (-(0.0625 * L * r_link_14_yy));
+    let o_link_15_z = o_link_14_z + (-(0.0625 * L * r_link_14_zy));
+    let omega_link_15_x = omega_link_14_x - beta_15_dot;
+    let v_link_15_y = v_link_14_y + (-(o_link_15_z * beta_15_dot));
+    let v_link_15_z = v_link_14_z + o_link_15_y * beta_15_dot;
     let (sin_beta_16, cos_beta_16) = beta_16.sin_cos();
-    let x129 = x124 + (-(0.0625 * L * x122));
-    let x130 = x125 + (-(0.0625 * L * x123));
-    let x131 = x126 - beta_16_dot;
-    let x132 = x127 + (-(x130 * beta_16_dot));
-    let x133 = x128 + x129 * beta_16_dot;
-    let x134 = -(0.03125 * x1 * L);
-    let x135 = k0 + (-(0.03125 * cos_beta_1 * L));
-    let x136 = 0.0625 * x135 * k1;
-    let x137 = 0.0625 * x134 * k1;
-    let x138 = x135 * x136;
-    let x139 = Omega * x138 * Omega;
-    let x140 = x10 + (-(0.03125 * x4 * L));
-    let x141 = x9 + (-(0.03125 * x7 * L));
-    let x142 = 0.0625 * k1 * x140;
-    let x143 = 0.0625 * k1 * x141;
-    let x144 = x140 * x142;
-    let x145 = Omega * Omega * x144;
-    let x146 = x18 + (-(0.03125 * L * x14));
-    let x147 = x19 + (-(0.03125 * L * x16));
-    let x148 = 0.0625 * k1 * x146;
-    let x149 = 0.0625 * k1 * x147;
-    let x150 = x146 * x148;
-    let x151 = Omega * Omega * x150;
-    let x152 = x27 + (-(0.03125 * L * x23));
-    let x153 = x28 + (-(0.03125 * L * x25));
-    let x154 = 0.0625 * k1 * x152;
-    let x155 = 0.0625 * k1 * x153;
-    let x156 = x152 * x154;
-    let x157 = Omega * Omega * x156;
-    let x158 = x36 + (-(0.03125 * L * x32));
-    let x159 = x37 + (-(0.03125 * L * x34));
-    let x160 = 0.0625 * k1 * x158;
-    let x161 = 0.0625 * k1 * x159;
-    let x162 = x158 * x160;
-    let x163 = Omega * Omega * x162;
-    let x164 = x45 + (-(0.03125 * L * x41));
-    let x165 = x46 + (-(0.03125 * L * x43));
-    let x166 = 0.0625 * k1 * x164;
-    let x167 = 0.0625 * k1 * x165;
-    let x168 = x164 * x166;
-    let x169 = Omega * Omega * x168;
-    let x170 = x54 + (-(0.03125 * L * x50));
-    let x171 = x55 + (-(0.03125 * L * x52));
-    let x172 = 0.0625 * k1 * x170;
-    let x173 = 0.0625 * k1 * x171;
-    let x174 = x170 * x172;
-    let x175 = Omega * Omega * x174;
-    let x176 = x63 + (-(0.03125 * L * x59));
-    let x177 = x64 + (-(0.03125 * L * x61));
-    let x178 = 0.0625 * k1 * x176;
-    let x179 = 0.0625 * k1 * x177;
-    let x180 = x176 * x178;
-    let x181 = Omega * Omega * x180;
-    let x182 = x72 + (-(0.03125 * L * x68));
-    let x183 = x73 + (-(0.03125 * L * x70));
-    let x184 = 0.0625 * k1 * x182;
-    let x185 = 0.0625 * k1 * x183;
-    let x186 = x182 * x184;
-    let x187 = Omega * Omega * x186;
-    let x188 = x81 + (-(0.03125 * L * x77));
-    let x189 = x82 + (-(0.03125 * L * x79));
-    let x190 = 0.0625 * k1 * x188;
-    let x191 = 0.0625 * k1 * x189;
-    let x192 = x188 * x190;
-    let x193 = Omega * Omega * x192;
-    let x194 = x90 + (-(0.03125 * L * x86));
-    let x195 = x91 + (-(0.03125 * L * x88));
-    let x196 = 0.0625 * k1 * x194;
-    let x197 = 0.0625 * k1 * x195;
-    let x198 = x194 * x196;
-    let x199 = Omega * Omega * x198;
-    let x200 = x99 + (-(0.03125 * L * x95));
-    let x201 = x100 + (-(0.03125 * L * x97));
-    let x202 = 0.0625 * k1 * x200;
-    let x203 = 0.0625 * k1 * x201;
-    let x204 = x200 * x202;
-    let x205 = Omega * Omega * x204;
-    let x206 = x108 + (-(0.03125 * L * x104));
-    let x207 = x109 + (-(0.03125 * L * x106));
-    let x208 = 0.0625 * k1 * x206;
-    let x209 = 0.0625 * k1 * x207;
-    let x210 = x206 * x208;
-    let x211 = Omega * Omega * x210;
-    let x212 = x117 + (-(0.03125 * L * x113));
-    let x213 = x118 + (-(0.03125 * L * x115));
-    let x214 = 0.0625 * k1 * x212;
-    let x215 = 0.0625 * k1 * x213;
-    let x216 = x212 * x214;
-    let x217 = Omega * Omega * x216;
-    let x218 = x124 + (-(0.03125 * L * x122));
-    let x219 = x125 + (-(0.03125 * L * x123));
-    let x220 = 0.0625 * k1 * x218;
-    let x221 = 0.0625 * k1 * x219;
-    let x222 = x218 * x220;
-    let x223 = Omega * Omega * x222;
-    let x224 = x129
+    // hinge_16 -> link_16: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_link_16_y = o_link_15_y + (-(0.0625 * L * r_link_15_yy));
+    let o_link_16_z = o_link_15_z + (-(0.0625 * L * r_link_15_zy));
+    let omega_link_16_x = omega_link_15_x - beta_16_dot;
+    let v_link_16_y = v_link_15_y + (-(o_link_16_z * beta_16_dot));
+    let v_link_16_z = v_link_15_z + o_link_16_y * beta_16_dot;
+    // link_1: inertia, forces, energy
+    let x3 = -(0.03125 * r_link_1_zy * L);
+    let x4 = k0 + (-(0.03125 * cos_beta_1 * L));
+    let h_link_1_y = 0.0625 * x4 * k1;
+    let h_link_1_z = 0.0625 * x3 * k1;
+    let j_link_1_zz = x4 * h_link_1_y;
+    let x5 = Omega * j_link_1_zz * Omega;
+    // link_2: inertia, forces, energy
+    let x6 = o_link_2_y + (-(0.03125 * r_link_2_yy * L));
+    let x7 = o_link_2_z + (-(0.03125 * r_link_2_zy * L));
+    let h_link_2_y = 0.0625 * k1 * x6;
+    let h_link_2_z = 0.0625 * k1 * x7;
+    let j_link_2_zz = x6 * h_link_2_y;
+    let x8 = Omega * Omega * j_link_2_zz;
+    // link_3: inertia, forces, energy
+    let x9 = o_link_3_y + (-(0.03125 * L * r_link_3_yy));
+    let x10 = o_link_3_z + (-(0.03125 * L * r_link_3_zy));
+    let h_link_3_y = 0.0625 * k1 * x9;
+    let h_link_3_z = 0.0625 * k1 * x10;
+    let j_link_3_zz = x9 * h_link_3_y;
+    let x11 = Omega * Omega * j_link_3_zz;
+    // link_4: inertia, forces, energy
+    let x12 = o_link_4_y + (-(0.03125 * L * r_link_4_yy));
+    let x13 = o_link_4_z + (-(0.03125 * L * r_link_4_zy));
+    let h_link_4_y = 0.0625 * k1 * x12;
+    let h_link_4_z = 0.0625 * k1 * x13;
+    let j_link_4_zz = x12 * h_link_4_y;
+    let x14 = Omega * Omega * j_link_4_zz;
+    // link_5: inertia, forces, energy
+    let x15 = o_link_5_y + (-(0.03125 * L * r_link_5_yy));
+    let x16 = o_link_5_z + (-(0.03125 * L * r_link_5_zy));
+    let h_link_5_y = 0.0625 * k1 * x15;
+    let h_link_5_z = 0.0625 * k1 * x16;
+    let j_link_5_zz = x15 * h_link_5_y;
+    let x17 = Omega * Omega * j_link_5_zz;
+    // link_6: inertia, forces, energy
+    let x18 = o_link_6_y + (-(0.03125 * L * r_link_6_yy));
+    let x19 = o_link_6_z + (-(0.03125 * L * r_link_6_zy));
+    let h_link_6_y = 0.0625 * k1 * x18;
+    let h_link_6_z = 0.0625 * k1 * x19;
+    let j_link_6_zz = x18 * h_link_6_y;
+    let x20 = Omega * Omega * j_link_6_zz;
+    // link_7: inertia, forces, energy
+    let x21 = o_link_7_y + (-(0.03125 * L * r_link_7_yy));
+    let x22 = o_link_7_z + (-(0.03125 * L * r_link_7_zy));
+    let h_link_7_y = 0.0625 * k1 * x21;
+    let h_link_7_z = 0.0625 * k1 * x22;
+    let j_link_7_zz = x21 * h_link_7_y;
+    let x23 = Omega * Omega * j_link_7_zz;
+    // link_8: inertia, forces, energy
+    let x24 = o_link_8_y + (-(0.03125 * L * r_link_8_yy));
+    let x25 = o_link_8_z + (-(0.03125 * L * r_link_8_zy));
+    let h_link_8_y = 0.0625 * k1 * x24;
+    let h_link_8_z = 0.0625 * k1 * x25;
+    let j_link_8_zz = x24 * h_link_8_y;
+    let x26 = Omega * Omega * j_link_8_zz;
+    // link_9: inertia, forces, energy
+    let x27 = o_link_9_y + (-(0.03125 * L * r_link_9_yy));
+    let x28 = o_link_9_z + (-(0.03125 * L * r_link_9_zy));
+    let h_link_9_y = 0.0625 * k1 * x27;
+    let h_link_9_z = 0.0625 * k1 * x28;
+    let j_link_9_zz = x27 * h_link_9_y;
+    let x29 = Omega * Omega * j_link_9_zz;
+    // link_10: inertia, forces, energy
+    let x30 = o_link_10_y + (-(0.03125 * L * r_link_10_yy));
+    let x31 = o_link_10_z + (-(0.03125 * L * r_link_10_zy));
+    let h_link_10_y = 0.0625 * k1 * x30;
+    let h_link_10_z = 0.0625 * k1 * x31;
+    let j_link_10_zz = x30 * h_link_10_y;
+    let x32 = Omega * Omega * j_link_10_zz;
+    // link_11: inertia, forces, energy
+    let x33 = o_link_11_y + (-(0.03125 * L * r_link_11_yy));
+    let x34 = o_link_11_z + (-(0.03125 * L * r_link_11_zy));
+    let h_link_11_y = 0.0625 * k1 * x33;
+    let h_link_11_z = 0.0625 * k1 * x34;
+    let j_link_11_zz = x33 * h_link_11_y;
+    let x35 = Omega * Omega * j_link_11_zz;
+    // link_12: inertia, forces, energy
+    let x36 = o_link_12_y + (-(0.03125 * L * r_link_12_yy));
+    let x37 = o_link_12_z + (-(0.03125 * L * r_link_12_zy));
+    let h_link_12_y = 0.0625 * k1 * x36;
+    let h_link_12_z = 0.0625 * k1 * x37;
+    let j_link_12_zz = x36 * h_link_12_y;
+    let x38 = Omega * Omega * j_link_12_zz;
+    // link_13: inertia, forces, energy
+    let x39 = o_link_13_y + (-(0.03125 * L * r_link_13_yy));
+    let x40 = o_link_13_z + (-(0.03125 * L * r_link_13_zy));
+    let h_link_13_y = 0.0625 * k1 * x39;
+    let h_link_13_z = 0.0625 * k1 * x40;
+    let j_link_13_zz = x39 * h_link_13_y;
+    let x41 = Omega * Omega * j_link_13_zz;
+    // link_14: inertia, forces, energy
+    let x42 = o_link_14_y + (-(0.03125 * L * r_link_14_yy));
+    let x43 = o_link_14_z + (-(0.03125 * L * r_link_14_zy));
+    let h_link_14_y = 0.0625 * k1 * x42;
+    let h_link_14_z = 0.0625 * k1 * x43;
+    let j_link_14_zz = x42 * h_link_14_y;
+    let x44 = Omega * Omega * j_link_14_zz;
+    // link_15: inertia, forces, energy
+    let x45 = o_link_15_y + (-(0.03125 * L * r_link_15_yy));
+    let x46 = o_link_15_z + (-(0.03125 * L * r_link_15_zy));
+    let h_link_15_y = 0.0625 * k1 * x45;
+    let h_link_15_z = 0.0625 * k1 * x46;
+    let j_link_15_zz = x45 * h_link_15_y;
+    let x47 = Omega * Omega * j_link_15_zz;
+    // link_16: inertia, forces, energy
+    let x48 = o_link_16_y
         + (-(0.03125 * L
-            * (x122 * cos_beta_16
-                - (x113 * sin_beta_15 + x114 * cos_beta_15) * sin_beta_16)));
-    let x225 = x130
+            * (r_link_15_yy * cos_beta_16
+                - (r_link_14_yy * sin_beta_15 + r_link_14_yz * cos_beta_15)
+                    * sin_beta_16)));
+    let x49 = o_link_16_z
         + (-(0.03125 * L
-            * (x123 * cos_beta_16
-                - (x115 * sin_beta_15 + x116 * cos_beta_15) * sin_beta_16)));
-    let x226 = 0.0625 * k1 * x224;
-    let x227 = 0.0625 * k1 * x225;
-    let x228 = x224 * x226;
-    let x229 = Omega * Omega * x228;
+            * (r_link_15_zy * cos_beta_16
+                - (r_link_14_zy * sin_beta_15 + r_link_14_zz * cos_beta_15)
+                    * sin_beta_16)));
+    let h_link_16_y = 0.0625 * k1 * x48;
+    let h_link_16_z = 0.0625 * k1 * x49;
+    let j_link_16_zz = x48 * h_link_16_y;
+    let x50 = Omega * Omega * j_link_16_zz;
     [
         0.5
-            * (x139 - beta_1_dot * ((-(beta_1_dot * (x138 + x134 * x137))) + x2 * x136)
-                + x2 * (0.0625 * x2 * k1 + (-(beta_1_dot * x136)))
-                + x12 * (x12 * (x144 + x141 * x143) + x13 * x142 - x11 * x143) + x145
-                + x11 * (0.0625 * x11 * k1 + (-(x12 * x143)))
-                + x13 * (0.0625 * x13 * k1 + x12 * x142)
-                + x20 * (x20 * (x150 + x147 * x149) + x22 * x148 - x21 * x149) + x151
-                + x21 * (0.0625 * x21 * k1 + (-(x20 * x149)))
-                + x22 * (0.0625 * x22 * k1 + x20 * x148)
-                + x29 * (x29 * (x156 + x153 * x155) + x31 * x154 - x30 * x155) + x157
-                + x30 * (0.0625 * x30 * k1 + (-(x29 * x155)))
-                + x31 * (0.0625 * x31 * k1 + x29 * x154)
-                + x38 * (x38 * (x162 + x159 * x161) + x40 * x160 - x39 * x161) + x163
-                + x39 * (0.0625 * x39 * k1 + (-(x38 * x161)))
-                + x40 * (0.0625 * x40 * k1 + x38 * x160)
-                + x47 * (x47 * (x168 + x165 * x167) + x49 * x166 - x48 * x167) + x169
-                + x48 * (0.0625 * x48 * k1 + (-(x47 * x167)))
-                + x49 * (0.0625 * x49 * k1 + x47 * x166)
-                + x56 * (x56 * (x174 + x171 * x173) + x58 * x172 - x57 * x173) + x175
-                + x57 * (0.0625 * x57 * k1 + (-(x56 * x173)))
-                + x58 * (0.0625 * x58 * k1 + x56 * x172)
-                + x65 * (x65 * (x180 + x177 * x179) + x67 * x178 - x66 * x179) + x181
-                + x66 * (0.0625 * x66 * k1 + (-(x65 * x179)))
-                + x67 * (0.0625 * x67 * k1 + x65 * x178)
-                + x74 * (x74 * (x186 + x183 * x185) + x76 * x184 - x75 * x185) + x187
-                + x75 * (0.0625 * x75 * k1 + (-(x74 * x185)))
-                + x76 * (0.0625 * x76 * k1 + x74 * x184)
-                + x83 * (x83 * (x192 + x189 * x191) + x85 * x190 - x84 * x191) + x193
-                + x84 * (0.0625 * x84 * k1 + (-(x83 * x191)))
-                + x85 * (0.0625 * x85 * k1 + x83 * x190)
-                + x92 * (x92 * (x198 + x195 * x197) + x94 * x196 - x93 * x197) + x199
-                + x93 * (0.0625 * x93 * k1 + (-(x92 * x197)))
-                + x94 * (0.0625 * x94 * k1 + x92 * x196)
-                + x101 * (x101 * (x204 + x201 * x203) + x103 * x202 - x102 * x203) + x205
-                + x102 * (0.0625 * x102 * k1 + (-(x101 * x203)))
-                + x103 * (0.0625 * x103 * k1 + x101 * x202)
-                + x110 * (x110 * (x210 + x207 * x209) + x112 * x208 - x111 * x209) + x211
-                + x111 * (0.0625 * x111 * k1 + (-(x110 * x209)))
-                + x112 * (0.0625 * x112 * k1 + x110 * x208)
-                + x119 * (x119 * (x216 + x213 * x215) + x121 * x214 - x120 * x215) + x217
-                + x120 * (0.0625 * x120 * k1 + (-(x119 * x215)))
-                + x121 * (0.0625 * x121 * k1 + x119 * x214)
-                + x126 * (x126 * (x222 + x219 * x221) + x128 * x220 - x127 * x221) + x223
-                + x127 * (0.0625 * x127 * k1 + (-(x126 * x221)))
-                + x128 * (0.0625 * x128 * k1 + x126 * x220)
-                + x131 * (x131 * (x228 + x225 * x227) + x133 * x226 - x132 * x227) + x229
-                + x132 * (0.0625 * x132 * k1 + (-(x131 * x227)))
-                + x133 * (0.0625 * x133 * k1 + x131 * x226)),
+            * (x5
+                - beta_1_dot
+                    * ((-(beta_1_dot * (j_link_1_zz + x3 * h_link_1_z)))
+                        + v_link_1_z * h_link_1_y)
+                + v_link_1_z * (0.0625 * v_link_1_z * k1 + (-(beta_1_dot * h_link_1_y)))
+                + omega_link_2_x
+                    * (omega_link_2_x * (j_link_2_zz + x7 * h_link_2_z)
+                        + v_link_2_z * h_link_2_y - v_link_2_y * h_link_2_z) + x8
+                + v_link_2_y
+                    * (0.0625 * v_link_2_y * k1 + (-(omega_link_2_x * h_link_2_z)))
+                + v_link_2_z * (0.0625 * v_link_2_z * k1 + omega_link_2_x * h_link_2_y)
+                + omega_link_3_x
+                    * (omega_link_3_x * (j_link_3_zz + x10 * h_link_3_z)
+                        + v_link_3_z * h_link_3_y - v_link_3_y * h_link_3_z) + x11
+                + v_link_3_y
+                    * (0.0625 * v_link_3_y * k1 + (-(omega_link_3_x * h_link_3_z)))
+                + v_link_3_z * (0.0625 * v_link_3_z * k1 + omega_link_3_x * h_link_3_y)
+                + omega_link_4_x
+                    * (omega_link_4_x * (j_link_4_zz + x13 * h_link_4_z)
+                        + v_link_4_z * h_link_4_y - v_link_4_y * h_link_4_z) + x14
+                + v_link_4_y
+                    * (0.0625 * v_link_4_y * k1 + (-(omega_link_4_x * h_link_4_z)))
+                + v_link_4_z * (0.0625 * v_link_4_z * k1 + omega_link_4_x * h_link_4_y)
+                + omega_link_5_x
+                    * (omega_link_5_x * (j_link_5_zz + x16 * h_link_5_z)
+                        + v_link_5_z * h_link_5_y - v_link_5_y * h_link_5_z) + x17
+                + v_link_5_y
+                    * (0.0625 * v_link_5_y * k1 + (-(omega_link_5_x * h_link_5_z)))
+                + v_link_5_z * (0.0625 * v_link_5_z * k1 + omega_link_5_x * h_link_5_y)
+                + omega_link_6_x
+                    * (omega_link_6_x * (j_link_6_zz + x19 * h_link_6_z)
+                        + v_link_6_z * h_link_6_y - v_link_6_y * h_link_6_z) + x20
+                + v_link_6_y
+                    * (0.0625 * v_link_6_y * k1 + (-(omega_link_6_x * h_link_6_z)))
+                + v_link_6_z * (0.0625 * v_link_6_z * k1 + omega_link_6_x * h_link_6_y)
+                + omega_link_7_x
+                    * (omega_link_7_x * (j_link_7_zz + x22 * h_link_7_z)
+                        + v_link_7_z * h_link_7_y - v_link_7_y * h_link_7_z) + x23
+                + v_link_7_y
+                    * (0.0625 * v_link_7_y * k1 + (-(omega_link_7_x * h_link_7_z)))
+                + v_link_7_z * (0.0625 * v_link_7_z * k1 + omega_link_7_x * h_link_7_y)
+                + omega_link_8_x
+                    * (omega_link_8_x * (j_link_8_zz + x25 * h_link_8_z)
+                        + v_link_8_z * h_link_8_y - v_link_8_y * h_link_8_z) + x26
+                + v_link_8_y
+                    * (0.0625 * v_link_8_y * k1 + (-(omega_link_8_x * h_link_8_z)))
+                + v_link_8_z * (0.0625 * v_link_8_z * k1 + omega_link_8_x * h_link_8_y)
+                + omega_link_9_x
+                    * (omega_link_9_x * (j_link_9_zz + x28 * h_link_9_z)
+                        + v_link_9_z * h_link_9_y - v_link_9_y * h_link_9_z) + x29
+                + v_link_9_y
+                    * (0.0625 * v_link_9_y * k1 + (-(omega_link_9_x * h_link_9_z)))
+                + v_link_9_z * (0.0625 * v_link_9_z * k1 + omega_link_9_x * h_link_9_y)
+                + omega_link_10_x
+                    * (omega_link_10_x * (j_link_10_zz + x31 * h_link_10_z)
+                        + v_link_10_z * h_link_10_y - v_link_10_y * h_link_10_z) + x32
+                + v_link_10_y
+                    * (0.0625 * v_link_10_y * k1 + (-(omega_link_10_x * h_link_10_z)))
+                + v_link_10_z
+                    * (0.0625 * v_link_10_z * k1 + omega_link_10_x * h_link_10_y)
+                + omega_link_11_x
+                    * (omega_link_11_x * (j_link_11_zz + x34 * h_link_11_z)
+                        + v_link_11_z * h_link_11_y - v_link_11_y * h_link_11_z) + x35
+                + v_link_11_y
+                    * (0.0625 * v_link_11_y * k1 + (-(omega_link_11_x * h_link_11_z)))
+                + v_link_11_z
+                    * (0.0625 * v_link_11_z * k1 + omega_link_11_x * h_link_11_y)
+                + omega_link_12_x
+                    * (omega_link_12_x * (j_link_12_zz + x37 * h_link_12_z)
+                        + v_link_12_z * h_link_12_y - v_link_12_y * h_link_12_z) + x38
+                + v_link_12_y
+                    * (0.0625 * v_link_12_y * k1 + (-(omega_link_12_x * h_link_12_z)))
+                + v_link_12_z
+                    * (0.0625 * v_link_12_z * k1 + omega_link_12_x * h_link_12_y)
+                + omega_link_13_x
+                    * (omega_link_13_x * (j_link_13_zz + x40 * h_link_13_z)
+                        + v_link_13_z * h_link_13_y - v_link_13_y * h_link_13_z) + x41
+                + v_link_13_y
+                    * (0.0625 * v_link_13_y * k1 + (-(omega_link_13_x * h_link_13_z)))
+                + v_link_13_z
+                    * (0.0625 * v_link_13_z * k1 + omega_link_13_x * h_link_13_y)
+                + omega_link_14_x
+                    * (omega_link_14_x * (j_link_14_zz + x43 * h_link_14_z)
+                        + v_link_14_z * h_link_14_y - v_link_14_y * h_link_14_z) + x44
+                + v_link_14_y
+                    * (0.0625 * v_link_14_y * k1 + (-(omega_link_14_x * h_link_14_z)))
+                + v_link_14_z
+                    * (0.0625 * v_link_14_z * k1 + omega_link_14_x * h_link_14_y)
+                + omega_link_15_x
+                    * (omega_link_15_x * (j_link_15_zz + x46 * h_link_15_z)
+                        + v_link_15_z * h_link_15_y - v_link_15_y * h_link_15_z) + x47
+                + v_link_15_y
+                    * (0.0625 * v_link_15_y * k1 + (-(omega_link_15_x * h_link_15_z)))
+                + v_link_15_z
+                    * (0.0625 * v_link_15_z * k1 + omega_link_15_x * h_link_15_y)
+                + omega_link_16_x
+                    * (omega_link_16_x * (j_link_16_zz + x49 * h_link_16_z)
+                        + v_link_16_z * h_link_16_y - v_link_16_y * h_link_16_z) + x50
+                + v_link_16_y
+                    * (0.0625 * v_link_16_y * k1 + (-(omega_link_16_x * h_link_16_z)))
+                + v_link_16_z
+                    * (0.0625 * v_link_16_z * k1 + omega_link_16_x * h_link_16_y)),
         8.0 * k19
             * (2.0 * beta_1 * beta_1 + beta_2 * beta_2 + beta_3 * beta_3
                 + beta_4 * beta_4 + beta_5 * beta_5 + beta_6 * beta_6 + beta_7 * beta_7
                 + beta_8 * beta_8 + beta_9 * beta_9 + beta_10 * beta_10
                 + beta_11 * beta_11 + beta_12 * beta_12 + beta_13 * beta_13
                 + beta_14 * beta_14 + beta_15 * beta_15 + beta_16 * beta_16)
-            - ((-(x137 * g)) + (-(g * x143)) + (-(g * x149)) + (-(g * x155))
-                + (-(g * x161)) + (-(g * x167)) + (-(g * x173)) + (-(g * x179))
-                + (-(g * x185)) + (-(g * x191)) + (-(g * x197)) + (-(g * x203))
-                + (-(g * x209)) + (-(g * x215)) + (-(g * x221)) + (-(g * x227))),
+            - ((-(h_link_1_z * g)) + (-(g * h_link_2_z)) + (-(g * h_link_3_z))
+                + (-(g * h_link_4_z)) + (-(g * h_link_5_z)) + (-(g * h_link_6_z))
+                + (-(g * h_link_7_z)) + (-(g * h_link_8_z)) + (-(g * h_link_9_z))
+                + (-(g * h_link_10_z)) + (-(g * h_link_11_z)) + (-(g * h_link_12_z))
+                + (-(g * h_link_13_z)) + (-(g * h_link_14_z)) + (-(g * h_link_15_z))
+                + (-(g * h_link_16_z))),
         0.5
-            * (x139 + x145 + x151 + x157 + x163 + x169 + x175 + x181 + x187 + x193 + x199
-                + x205 + x211 + x217 + x223 + x229),
+            * (x5 + x8 + x11 + x14 + x17 + x20 + x23 + x26 + x29 + x32 + x35 + x38 + x41
+                + x44 + x47 + x50),
     ]
 }
 /// The accelerations `q'' = M^-1 (F + Q)` for the external forces `qext = Q` (N m) by the
@@ -2428,693 +2757,782 @@ pub fn acceleration_with(
     let Q_beta_15 = qext[14];
     let Q_beta_16 = qext[15];
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    let x1 = -(sin_beta_1);
-    let x2 = -(a * beta_1_dot);
+    // hinge_1 -> link_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_1_zy = -(sin_beta_1);
+    let v_link_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
-    let x3 = cos_beta_1 * cos_beta_2;
-    let x4 = x3 - sin_beta_1 * sin_beta_2;
-    let x5 = cos_beta_1 * sin_beta_2;
-    let x6 = x5 + sin_beta_1 * cos_beta_2;
-    let x7 = x1 * cos_beta_2 - x5;
-    let x8 = x3 + x1 * sin_beta_2;
-    let x9 = -(0.0625 * x1 * L);
-    let x10 = (-(0.0625 * cos_beta_1 * L)) + k0;
-    let x11 = -(x9 * beta_2_dot);
-    let x12 = -((beta_1_dot + beta_2_dot));
-    let x13 = x2 + x10 * beta_2_dot;
-    let x14 = beta_2_dot * (beta_1_dot * x10 - x2);
-    let x15 = beta_2_dot * beta_1_dot * x9;
+    let x1 = cos_beta_1 * cos_beta_2;
+    // hinge_2 -> link_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_2_yy = x1 - sin_beta_1 * sin_beta_2;
+    let x2 = cos_beta_1 * sin_beta_2;
+    let r_link_2_yz = x2 + sin_beta_1 * cos_beta_2;
+    let r_link_2_zy = r_link_1_zy * cos_beta_2 - x2;
+    let r_link_2_zz = x1 + r_link_1_zy * sin_beta_2;
+    let o_link_2_z = -(0.0625 * r_link_1_zy * L);
+    let o_link_2_y = (-(0.0625 * cos_beta_1 * L)) + k0;
+    let v_link_2_y = -(o_link_2_z * beta_2_dot);
+    let omega_link_2_x = -((beta_1_dot + beta_2_dot));
+    let v_link_2_z = v_link_1_z + o_link_2_y * beta_2_dot;
+    let a_link_2_y = beta_2_dot * (beta_1_dot * o_link_2_y - v_link_1_z);
+    let x3 = beta_2_dot * beta_1_dot * o_link_2_z;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
-    let x16 = x4 * cos_beta_3 - x6 * sin_beta_3;
-    let x17 = x4 * sin_beta_3 + x6 * cos_beta_3;
-    let x18 = x7 * cos_beta_3 - x8 * sin_beta_3;
-    let x19 = x7 * sin_beta_3 + x8 * cos_beta_3;
-    let x20 = x10 + (-(0.0625 * x4 * L));
-    let x21 = x9 + (-(0.0625 * x7 * L));
-    let x22 = x12 - beta_3_dot;
-    let x23 = x11 + (-(x21 * beta_3_dot));
-    let x24 = x13 + x20 * beta_3_dot;
-    let x25 = beta_3_dot * ((-(x12 * x20)) - x13);
-    let x26 = beta_3_dot * (x11 + (-(x12 * x21)));
+    // hinge_3 -> link_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_3_yy = r_link_2_yy * cos_beta_3 - r_link_2_yz * sin_beta_3;
+    let r_link_3_yz = r_link_2_yy * sin_beta_3 + r_link_2_yz * cos_beta_3;
+    let r_link_3_zy = r_link_2_zy * cos_beta_3 - r_link_2_zz * sin_beta_3;
+    let r_link_3_zz = r_link_2_zy * sin_beta_3 + r_link_2_zz * cos_beta_3;
+    let o_link_3_y = o_link_2_y + (-(0.0625 * r_link_2_yy * L));
+    let o_link_3_z = o_link_2_z + (-(0.0625 * r_link_2_zy * L));
+    let omega_link_3_x = omega_link_2_x - beta_3_dot;
+    let v_link_3_y = v_link_2_y + (-(o_link_3_z * beta_3_dot));
+    let v_link_3_z = v_link_2_z + o_link_3_y * beta_3_dot;
+    let x4 = beta_3_dot * ((-(omega_link_2_x * o_link_3_y)) - v_link_2_z);
+    let x5 = beta_3_dot * (v_link_2_y + (-(omega_link_2_x * o_link_3_z)));
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
-    let x27 = x16 * cos_beta_4 - x17 * sin_beta_4;
-    let x28 = x16 * sin_beta_4 + x17 * cos_beta_4;
-    let x29 = x18 * cos_beta_4 - x19 * sin_beta_4;
-    let x30 = x18 * sin_beta_4 + x19 * cos_beta_4;
-    let x31 = x20 + (-(0.0625 * L * x16));
-    let x32 = x21 + (-(0.0625 * L * x18));
-    let x33 = x22 - beta_4_dot;
-    let x34 = x23 + (-(x32 * beta_4_dot));
-    let x35 = x24 + x31 * beta_4_dot;
-    let x36 = beta_4_dot * ((-(x22 * x31)) - x24);
-    let x37 = beta_4_dot * (x23 + (-(x22 * x32)));
+    // hinge_4 -> link_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_4_yy = r_link_3_yy * cos_beta_4 - r_link_3_yz * sin_beta_4;
+    let r_link_4_yz = r_link_3_yy * sin_beta_4 + r_link_3_yz * cos_beta_4;
+    let r_link_4_zy = r_link_3_zy * cos_beta_4 - r_link_3_zz * sin_beta_4;
+    let r_link_4_zz = r_link_3_zy * sin_beta_4 + r_link_3_zz * cos_beta_4;
+    let o_link_4_y = o_link_3_y + (-(0.0625 * L * r_link_3_yy));
+    let o_link_4_z = o_link_3_z + (-(0.0625 * L * r_link_3_zy));
+    let omega_link_4_x = omega_link_3_x - beta_4_dot;
+    let v_link_4_y = v_link_3_y + (-(o_link_4_z * beta_4_dot));
+    let v_link_4_z = v_link_3_z + o_link_4_y * beta_4_dot;
+    let x6 = beta_4_dot * ((-(omega_link_3_x * o_link_4_y)) - v_link_3_z);
+    let x7 = beta_4_dot * (v_link_3_y + (-(omega_link_3_x * o_link_4_z)));
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
-    let x38 = x27 * cos_beta_5 - x28 * sin_beta_5;
-    let x39 = x27 * sin_beta_5 + x28 * cos_beta_5;
-    let x40 = x29 * cos_beta_5 - x30 * sin_beta_5;
-    let x41 = x29 * sin_beta_5 + x30 * cos_beta_5;
-    let x42 = x31 + (-(0.0625 * L * x27));
-    let x43 = x32 + (-(0.0625 * L * x29));
-    let x44 = x33 - beta_5_dot;
-    let x45 = x34 + (-(x43 * beta_5_dot));
-    let x46 = x35 + x42 * beta_5_dot;
-    let x47 = beta_5_dot * ((-(x33 * x42)) - x35);
-    let x48 = beta_5_dot * (x34 + (-(x33 * x43)));
+    // hinge_5 -> link_5: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_5_yy = r_link_4_yy * cos_beta_5 - r_link_4_yz * sin_beta_5;
+    let r_link_5_yz = r_link_4_yy * sin_beta_5 + r_link_4_yz * cos_beta_5;
+    let r_link_5_zy = r_link_4_zy * cos_beta_5 - r_link_4_zz * sin_beta_5;
+    let r_link_5_zz = r_link_4_zy * sin_beta_5 + r_link_4_zz * cos_beta_5;
+    let o_link_5_y = o_link_4_y + (-(0.0625 * L * r_link_4_yy));
+    let o_link_5_z = o_link_4_z + (-(0.0625 * L * r_link_4_zy));
+    let omega_link_5_x = omega_link_4_x - beta_5_dot;
+    let v_link_5_y = v_link_4_y + (-(o_link_5_z * beta_5_dot));
+    let v_link_5_z = v_link_4_z + o_link_5_y * beta_5_dot;
+    let x8 = beta_5_dot * ((-(omega_link_4_x * o_link_5_y)) - v_link_4_z);
+    let x9 = beta_5_dot * (v_link_4_y + (-(omega_link_4_x * o_link_5_z)));
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
-    let x49 = x38 * cos_beta_6 - x39 * sin_beta_6;
-    let x50 = x38 * sin_beta_6 + x39 * cos_beta_6;
-    let x51 = x40 * cos_beta_6 - x41 * sin_beta_6;
-    let x52 = x40 * sin_beta_6 + x41 * cos_beta_6;
-    let x53 = x42 + (-(0.0625 * L * x38));
-    let x54 = x43 + (-(0.0625 * L * x40));
-    let x55 = x44 - beta_6_dot;
-    let x56 = x45 + (-(x54 * beta_6_dot));
-    let x57 = x46 + x53 * beta_6_dot;
-    let x58 = beta_6_dot * ((-(x44 * x53)) - x46);
-    let x59 = beta_6_dot * (x45 + (-(x44 * x54)));
+    // hinge_6 -> link_6: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_6_yy = r_link_5_yy * cos_beta_6 - r_link_5_yz * sin_beta_6;
+    let r_link_6_yz = r_link_5_yy * sin_beta_6 + r_link_5_yz * cos_beta_6;
+    let r_link_6_zy = r_link_5_zy * cos_beta_6 - r_link_5_zz * sin_beta_6;
+    let r_link_6_zz = r_link_5_zy * sin_beta_6 + r_link_5_zz * cos_beta_6;
+    let o_link_6_y = o_link_5_y + (-(0.0625 * L * r_link_5_yy));
+    let o_link_6_z = o_link_5_z + (-(0.0625 * L * r_link_5_zy));
+    let omega_link_6_x = omega_link_5_x - beta_6_dot;
+    let v_link_6_y = v_link_5_y + (-(o_link_6_z * beta_6_dot));
+    let v_link_6_z = v_link_5_z + o_link_6_y * beta_6_dot;
+    let x10 = beta_6_dot * ((-(omega_link_5_x * o_link_6_y)) - v_link_5_z);
+    let x11 = beta_6_dot * (v_link_5_y + (-(omega_link_5_x * o_link_6_z)));
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
-    let x60 = x49 * cos_beta_7 - x50 * sin_beta_7;
-    let x61 = x49 * sin_beta_7 + x50 * cos_beta_7;
-    let x62 = x51 * cos_beta_7 - x52 * sin_beta_7;
-    let x63 = x51 * sin_beta_7 + x52 * cos_beta_7;
-    let x64 = x53 + (-(0.0625 * L * x49));
-    let x65 = x54 + (-(0.0625 * L * x51));
-    let x66 = x55 - beta_7_dot;
-    let x67 = x56 + (-(x65 * beta_7_dot));
-    let x68 = x57 + x64 * beta_7_dot;
-    let x69 = beta_7_dot * ((-(x55 * x64)) - x57);
-    let x70 = beta_7_dot * (x56 + (-(x55 * x65)));
+    // hinge_7 -> link_7: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_7_yy = r_link_6_yy * cos_beta_7 - r_link_6_yz * sin_beta_7;
+    let r_link_7_yz = r_link_6_yy * sin_beta_7 + r_link_6_yz * cos_beta_7;
+    let r_link_7_zy = r_link_6_zy * cos_beta_7 - r_link_6_zz * sin_beta_7;
+    let r_link_7_zz = r_link_6_zy * sin_beta_7 + r_link_6_zz * cos_beta_7;
+    let o_link_7_y = o_link_6_y + (-(0.0625 * L * r_link_6_yy));
+    let o_link_7_z = o_link_6_z + (-(0.0625 * L * r_link_6_zy));
+    let omega_link_7_x = omega_link_6_x - beta_7_dot;
+    let v_link_7_y = v_link_6_y + (-(o_link_7_z * beta_7_dot));
+    let v_link_7_z = v_link_6_z + o_link_7_y * beta_7_dot;
+    let x12 = beta_7_dot * ((-(omega_link_6_x * o_link_7_y)) - v_link_6_z);
+    let x13 = beta_7_dot * (v_link_6_y + (-(omega_link_6_x * o_link_7_z)));
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
-    let x71 = x60 * cos_beta_8 - x61 * sin_beta_8;
-    let x72 = x60 * sin_beta_8 + x61 * cos_beta_8;
-    let x73 = x62 * cos_beta_8 - x63 * sin_beta_8;
-    let x74 = x62 * sin_beta_8 + x63 * cos_beta_8;
-    let x75 = x64 + (-(0.0625 * L * x60));
-    let x76 = x65 + (-(0.0625 * L * x62));
-    let x77 = x66 - beta_8_dot;
-    let x78 = x67 + (-(x76 * beta_8_dot));
-    let x79 = x68 + x75 * beta_8_dot;
-    let x80 = beta_8_dot * ((-(x66 * x75)) - x68);
-    let x81 = beta_8_dot * (x67 + (-(x66 * x76)));
+    // hinge_8 -> link_8: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_8_yy = r_link_7_yy * cos_beta_8 - r_link_7_yz * sin_beta_8;
+    let r_link_8_yz = r_link_7_yy * sin_beta_8 + r_link_7_yz * cos_beta_8;
+    let r_link_8_zy = r_link_7_zy * cos_beta_8 - r_link_7_zz * sin_beta_8;
+    let r_link_8_zz = r_link_7_zy * sin_beta_8 + r_link_7_zz * cos_beta_8;
+    let o_link_8_y = o_link_7_y + (-(0.0625 * L * r_link_7_yy));
+    let o_link_8_z = o_link_7_z + (-(0.0625 * L * r_link_7_zy));
+    let omega_link_8_x = omega_link_7_x - beta_8_dot;
+    let v_link_8_y = v_link_7_y + (-(o_link_8_z * beta_8_dot));
+    let v_link_8_z = v_link_7_z + o_link_8_y * beta_8_dot;
+    let x14 = beta_8_dot * ((-(omega_link_7_x * o_link_8_y)) - v_link_7_z);
+    let x15 = beta_8_dot * (v_link_7_y + (-(omega_link_7_x * o_link_8_z)));
     let (sin_beta_9, cos_beta_9) = beta_9.sin_cos();
-    let x82 = x71 * cos_beta_9 - x72 * sin_beta_9;
-    let x83 = x71 * sin_beta_9 + x72 * cos_beta_9;
-    let x84 = x73 * cos_beta_9 - x74 * sin_beta_9;
-    let x85 = x73 * sin_beta_9 + x74 * cos_beta_9;
-    let x86 = x75 + (-(0.0625 * L * x71));
-    let x87 = x76 + (-(0.0625 * L * x73));
-    let x88 = x77 - beta_9_dot;
-    let x89 = x78 + (-(x87 * beta_9_dot));
-    let x90 = x79 + x86 * beta_9_dot;
-    let x91 = beta_9_dot * ((-(x77 * x86)) - x79);
-    let x92 = beta_9_dot * (x78 + (-(x77 * x87)));
+    // hinge_9 -> link_9: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_9_yy = r_link_8_yy * cos_beta_9 - r_link_8_yz * sin_beta_9;
+    let r_link_9_yz = r_link_8_yy * sin_beta_9 + r_link_8_yz * cos_beta_9;
+    let r_link_9_zy = r_link_8_zy * cos_beta_9 - r_link_8_zz * sin_beta_9;
+    let r_link_9_zz = r_link_8_zy * sin_beta_9 + r_link_8_zz * cos_beta_9;
+    let o_link_9_y = o_link_8_y + (-(0.0625 * L * r_link_8_yy));
+    let o_link_9_z = o_link_8_z + (-(0.0625 * L * r_link_8_zy));
+    let omega_link_9_x = omega_link_8_x - beta_9_dot;
+    let v_link_9_y = v_link_8_y + (-(o_link_9_z * beta_9_dot));
+    let v_link_9_z = v_link_8_z + o_link_9_y * beta_9_dot;
+    let x16 = beta_9_dot * ((-(omega_link_8_x * o_link_9_y)) - v_link_8_z);
+    let x17 = beta_9_dot * (v_link_8_y + (-(omega_link_8_x * o_link_9_z)));
     let (sin_beta_10, cos_beta_10) = beta_10.sin_cos();
-    let x93 = x82 * cos_beta_10 - x83 * sin_beta_10;
-    let x94 = x82 * sin_beta_10 + x83 * cos_beta_10;
-    let x95 = x84 * cos_beta_10 - x85 * sin_beta_10;
-    let x96 = x84 * sin_beta_10 + x85 * cos_beta_10;
-    let x97 = x86 + (-(0.0625 * L * x82));
-    let x98 = x87 + (-(0.0625 * L * x84));
-    let x99 = x88 - beta_10_dot;
-    let x100 = x89 + (-(x98 * beta_10_dot));
-    let x101 = x90 + x97 * beta_10_dot;
-    let x102 = beta_10_dot * ((-(x88 * x97)) - x90);
-    let x103 = beta_10_dot * (x89 + (-(x88 * x98)));
+    // hinge_10 -> link_10: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_10_yy = r_link_9_yy * cos_beta_10 - r_link_9_yz * sin_beta_10;
+    let r_link_10_yz = r_link_9_yy * sin_beta_10 + r_link_9_yz * cos_beta_10;
+    let r_link_10_zy = r_link_9_zy * cos_beta_10 - r_link_9_zz * sin_beta_10;
+    let r_link_10_zz = r_link_9_zy * sin_beta_10 + r_link_9_zz * cos_beta_10;
+    let o_link_10_y = o_link_9_y + (-(0.0625 * L * r_link_9_yy));
+    let o_link_10_z = o_link_9_z + (-(0.0625 * L * r_link_9_zy));
+    let omega_link_10_x = omega_link_9_x - beta_10_dot;
+    let v_link_10_y = v_link_9_y + (-(o_link_10_z * beta_10_dot));
+    let v_link_10_z = v_link_9_z + o_link_10_y * beta_10_dot;
+    let x18 = beta_10_dot * ((-(omega_link_9_x * o_link_10_y)) - v_link_9_z);
+    let x19 = beta_10_dot * (v_link_9_y + (-(omega_link_9_x * o_link_10_z)));
     let (sin_beta_11, cos_beta_11) = beta_11.sin_cos();
-    let x104 = x93 * cos_beta_11 - x94 * sin_beta_11;
-    let x105 = x93 * sin_beta_11 + x94 * cos_beta_11;
-    let x106 = x95 * cos_beta_11 - x96 * sin_beta_11;
-    let x107 = x95 * sin_beta_11 + x96 * cos_beta_11;
-    let x108 = x97 + (-(0.0625 * L * x93));
-    let x109 = x98 + (-(0.0625 * L * x95));
-    let x110 = x99 - beta_11_dot;
-    let x111 = x100 + (-(x109 * beta_11_dot));
-    let x112 = x101 + x108 * beta_11_dot;
-    let x113 = beta_11_dot * ((-(x99 * x108)) - x101);
-    let x114 = beta_11_dot * (x100 + (-(x99 * x109)));
+    // hinge_11 -> link_11: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_11_yy = r_link_10_yy * cos_beta_11 - r_link_10_yz * sin_beta_11;
+    let r_link_11_yz = r_link_10_yy * sin_beta_11 + r_link_10_yz * cos_beta_11;
+    let r_link_11_zy = r_link_10_zy * cos_beta_11 - r_link_10_zz * sin_beta_11;
+    let r_link_11_zz = r_link_10_zy * sin_beta_11 + r_link_10_zz * cos_beta_11;
+    let o_link_11_y = o_link_10_y + (-(0.0625 * L * r_link_10_yy));
+    let o_link_11_z = o_link_10_z + (-(0.0625 * L * r_link_10_zy));
+    let omega_link_11_x = omega_link_10_x - beta_11_dot;
+    let v_link_11_y = v_link_10_y + (-(o_link_11_z * beta_11_dot));
+    let v_link_11_z = v_link_10_z + o_link_11_y * beta_11_dot;
+    let x20 = beta_11_dot * ((-(omega_link_10_x * o_link_11_y)) - v_link_10_z);
+    let x21 = beta_11_dot * (v_link_10_y + (-(omega_link_10_x * o_link_11_z)));
     let (sin_beta_12, cos_beta_12) = beta_12.sin_cos();
-    let x115 = x104 * cos_beta_12 - x105 * sin_beta_12;
-    let x116 = x104 * sin_beta_12 + x105 * cos_beta_12;
-    let x117 = x106 * cos_beta_12 - x107 * sin_beta_12;
-    let x118 = x106 * sin_beta_12 + x107 * cos_beta_12;
-    let x119 = x108 + (-(0.0625 * L * x104));
-    let x120 = x109 + (-(0.0625 * L * x106));
-    let x121 = x110 - beta_12_dot;
-    let x122 = x111 + (-(x120 * beta_12_dot));
-    let x123 = x112 + x119 * beta_12_dot;
-    let x124 = beta_12_dot * ((-(x110 * x119)) - x112);
-    let x125 = beta_12_dot * (x111 + (-(x110 * x120)));
+    // hinge_12 -> link_12: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_12_yy = r_link_11_yy * cos_beta_12 - r_link_11_yz * sin_beta_12;
+    let r_link_12_yz = r_link_11_yy * sin_beta_12 + r_link_11_yz * cos_beta_12;
+    let r_link_12_zy = r_link_11_zy * cos_beta_12 - r_link_11_zz * sin_beta_12;
+    let r_link_12_zz = r_link_11_zy * sin_beta_12 + r_link_11_zz * cos_beta_12;
+    let o_link_12_y = o_link_11_y + (-(0.0625 * L * r_link_11_yy));
+    let o_link_12_z = o_link_11_z + (-(0.0625 * L * r_link_11_zy));
+    let omega_link_12_x = omega_link_11_x - beta_12_dot;
+    let v_link_12_y = v_link_11_y + (-(o_link_12_z * beta_12_dot));
+    let v_link_12_z = v_link_11_z + o_link_12_y * beta_12_dot;
+    let x22 = beta_12_dot * ((-(omega_link_11_x * o_link_12_y)) - v_link_11_z);
+    let x23 = beta_12_dot * (v_link_11_y + (-(omega_link_11_x * o_link_12_z)));
     let (sin_beta_13, cos_beta_13) = beta_13.sin_cos();
-    let x126 = x115 * cos_beta_13 - x116 * sin_beta_13;
-    let x127 = x115 * sin_beta_13 + x116 * cos_beta_13;
-    let x128 = x117 * cos_beta_13 - x118 * sin_beta_13;
-    let x129 = x117 * sin_beta_13 + x118 * cos_beta_13;
-    let x130 = x119 + (-(0.0625 * L * x115));
-    let x131 = x120 + (-(0.0625 * L * x117));
-    let x132 = x121 - beta_13_dot;
-    let x133 = x122 + (-(x131 * beta_13_dot));
-    let x134 = x123 + x130 * beta_13_dot;
-    let x135 = beta_13_dot * ((-(x121 * x130)) - x123);
-    let x136 = beta_13_dot * (x122 + (-(x121 * x131)));
+    // hinge_13 -> link_13: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_13_yy = r_link_12_yy * cos_beta_13 - r_link_12_yz * sin_beta_13;
+    let r_link_13_yz = r_link_12_yy * sin_beta_13 + r_link_12_yz * cos_beta_13;
+    let r_link_13_zy = r_link_12_zy * cos_beta_13 - r_link_12_zz * sin_beta_13;
+    let r_link_13_zz = r_link_12_zy * sin_beta_13 + r_link_12_zz * cos_beta_13;
+    let o_link_13_y = o_link_12_y + (-(0.0625 * L * r_link_12_yy));
+    let o_link_13_z = o_link_12_z + (-(0.0625 * L * r_link_12_zy));
+    let omega_link_13_x = omega_link_12_x - beta_13_dot;
+    let v_link_13_y = v_link_12_y + (-(o_link_13_z * beta_13_dot));
+    let v_link_13_z = v_link_12_z + o_link_13_y * beta_13_dot;
+    let x24 = beta_13_dot * ((-(omega_link_12_x * o_link_13_y)) - v_link_12_z);
+    let x25 = beta_13_dot * (v_link_12_y + (-(omega_link_12_x * o_link_13_z)));
     let (sin_beta_14, cos_beta_14) = beta_14.sin_cos();
-    let x137 = x126 * cos_beta_14 - x127 * sin_beta_14;
-    let x138 = x126 * sin_beta_14 + x127 * cos_beta_14;
-    let x139 = x128 * cos_beta_14 - x129 * sin_beta_14;
-    let x140 = x128 * sin_beta_14 + x129 * cos_beta_14;
-    let x141 = x130 + (-(0.0625 * L * x126));
-    let x142 = x131 + (-(0.0625 * L * x128));
-    let x143 = x132 - beta_14_dot;
-    let x144 = x133 + (-(x142 * beta_14_dot));
-    let x145 = x134 + x141 * beta_14_dot;
-    let x146 = beta_14_dot * ((-(x132 * x141)) - x134);
-    let x147 = beta_14_dot * (x133 + (-(x132 * x142)));
+    // hinge_14 -> link_14: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_14_yy = r_link_13_yy * cos_beta_14 - r_link_13_yz * sin_beta_14;
+    let r_link_14_yz = r_link_13_yy * sin_beta_14 + r_link_13_yz * cos_beta_14;
+    let r_link_14_zy = r_link_13_zy * cos_beta_14 - r_link_13_zz * sin_beta_14;
+    let r_link_14_zz = r_link_13_zy * sin_beta_14 + r_link_13_zz * cos_beta_14;
+    let o_link_14_y = o_link_13_y + (-(0.0625 * L * r_link_13_yy));
+    let o_link_14_z = o_link_13_z + (-(0.0625 * L * r_link_13_zy));
+    let omega_link_14_x = omega_link_13_x - beta_14_dot;
+    let v_link_14_y = v_link_13_y + (-(o_link_14_z * beta_14_dot));
+    let v_link_14_z = v_link_13_z + o_link_14_y * beta_14_dot;
+    let x26 = beta_14_dot * ((-(omega_link_13_x * o_link_14_y)) - v_link_13_z);
+    let x27 = beta_14_dot * (v_link_13_y + (-(omega_link_13_x * o_link_14_z)));
     let (sin_beta_15, cos_beta_15) = beta_15.sin_cos();
-    let x148 = x137 * cos_beta_15 - x138 * sin_beta_15;
-    let x149 = x139 * cos_beta_15 - x140 * sin_beta_15;
-    let x150 = x141 + (-(0.0625 * L * x137));
-    let x151 = x142 + (-(0.0625 * L * x139));
-    let x152 = x143 - beta_15_dot;
-    let x153 = x144 + (-(x151 * beta_15_dot));
-    let x154 = x145 + x150 * beta_15_dot;
-    let x155 = beta_15_dot * ((-(x143 * x150)) - x145);
-    let x156 = beta_15_dot * (x144 + (-(x143 * x151)));
+    // hinge_15 -> link_15: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_link_15_yy = r_link_14_yy * cos_beta_15 - r_link_14_yz * sin_beta_15;
+    let r_link_15_zy = r_link_14_zy * cos_beta_15 - r_link_14_zz * sin_beta_15;
+    let o_link_15_y = o_link_14_y + (-(0.0625 * L * r_link_14_yy));
+    let o_link_15_z = o_link_14_z + (-(0.0625 * L * r_link_14_zy));
+    let omega_link_15_x = omega_link_14_x - beta_15_dot;
+    let v_link_15_y = v_link_14_y + (-(o_link_15_z * beta_15_dot));
+    let v_link_15_z = v_link_14_z + o_link_15_y * beta_15_dot;
+    let x28 = beta_15_dot * ((-(omega_link_14_x * o_link_15_y)) - v_link_14_z);
+    let x29 = beta_15_dot * (v_link_14_y + (-(omega_link_14_x * o_link_15_z)));
     let (sin_beta_16, cos_beta_16) = beta_16.sin_cos();
-    let x157 = x150 + (-(0.0625 * L * x148));
-    let x158 = x151 + (-(0.0625 * L * x149));
-    let x159 = x152 - beta_16_dot;
-    let x160 = x153 + (-(x158 * beta_16_dot));
-    let x161 = x154 + x157 * beta_16_dot;
-    let x162 = beta_16_dot * ((-(x152 * x157)) - x154);
-    let x163 = beta_16_dot * (x153 + (-(x152 * x158)));
-    let x164 = -(0.03125 * x1 * L);
-    let x165 = k0 + (-(0.03125 * cos_beta_1 * L));
-    let x166 = 0.0625 * x165 * k1;
-    let x167 = 0.0625 * x164 * k1;
-    let x168 = beta_1_dot * x167;
-    let x169 = x10 + (-(0.03125 * x4 * L));
-    let x170 = x9 + (-(0.03125 * x7 * L));
-    let x171 = 0.0625 * k1 * x169;
-    let x172 = 0.0625 * k1 * x170;
-    let x173 = 0.0625 * x11 * k1 + (-(x12 * x172));
-    let x174 = 0.0625 * x13 * k1 + x12 * x171;
-    let x175 = x20 + (-(0.03125 * L * x16));
-    let x176 = x21 + (-(0.03125 * L * x18));
-    let x177 = 0.0625 * k1 * x175;
-    let x178 = 0.0625 * k1 * x176;
-    let x179 = 0.0625 * x23 * k1 + (-(x22 * x178));
-    let x180 = 0.0625 * x24 * k1 + x22 * x177;
-    let x181 = x31 + (-(0.03125 * L * x27));
-    let x182 = x32 + (-(0.03125 * L * x29));
-    let x183 = 0.0625 * k1 * x181;
-    let x184 = 0.0625 * k1 * x182;
-    let x185 = 0.0625 * x34 * k1 + (-(x33 * x184));
-    let x186 = 0.0625 * x35 * k1 + x33 * x183;
-    let x187 = x42 + (-(0.03125 * L * x38));
-    let x188 = x43 + (-(0.03125 * L * x40));
-    let x189 = 0.0625 * k1 * x187;
-    let x190 = 0.0625 * k1 * x188;
-    let x191 = 0.0625 * x45 * k1 + (-(x44 * x190));
-    let x192 = 0.0625 * x46 * k1 + x44 * x189;
-    let x193 = x53 + (-(0.03125 * L * x49));
-    let x194 = x54 + (-(0.03125 * L * x51));
-    let x195 = 0.0625 * k1 * x193;
-    let x196 = 0.0625 * k1 * x194;
-    let x197 = 0.0625 * x56 * k1 + (-(x55 * x196));
-    let x198 = 0.0625 * x57 * k1 + x55 * x195;
-    let x199 = x64 + (-(0.03125 * L * x60));
-    let x200 = x65 + (-(0.03125 * L * x62));
-    let x201 = 0.0625 * k1 * x199;
-    let x202 = 0.0625 * k1 * x200;
-    let x203 = 0.0625 * x67 * k1 + (-(x66 * x202));
-    let x204 = 0.0625 * x68 * k1 + x66 * x201;
-    let x205 = x75 + (-(0.03125 * L * x71));
-    let x206 = x76 + (-(0.03125 * L * x73));
-    let x207 = 0.0625 * k1 * x205;
-    let x208 = 0.0625 * k1 * x206;
-    let x209 = 0.0625 * x78 * k1 + (-(x77 * x208));
-    let x210 = 0.0625 * x79 * k1 + x77 * x207;
-    let x211 = x86 + (-(0.03125 * L * x82));
-    let x212 = x87 + (-(0.03125 * L * x84));
-    let x213 = 0.0625 * k1 * x211;
-    let x214 = 0.0625 * k1 * x212;
-    let x215 = 0.0625 * x89 * k1 + (-(x88 * x214));
-    let x216 = 0.0625 * x90 * k1 + x88 * x213;
-    let x217 = x97 + (-(0.03125 * L * x93));
-    let x218 = x98 + (-(0.03125 * L * x95));
-    let x219 = 0.0625 * k1 * x217;
-    let x220 = 0.0625 * k1 * x218;
-    let x221 = 0.0625 * x100 * k1 + (-(x99 * x220));
-    let x222 = 0.0625 * x101 * k1 + x99 * x219;
-    let x223 = x108 + (-(0.03125 * L * x104));
-    let x224 = x109 + (-(0.03125 * L * x106));
-    let x225 = 0.0625 * k1 * x223;
-    let x226 = 0.0625 * k1 * x224;
-    let x227 = 0.0625 * x111 * k1 + (-(x110 * x226));
-    let x228 = 0.0625 * x112 * k1 + x110 * x225;
-    let x229 = x119 + (-(0.03125 * L * x115));
-    let x230 = x120 + (-(0.03125 * L * x117));
-    let x231 = 0.0625 * k1 * x229;
-    let x232 = 0.0625 * k1 * x230;
-    let x233 = 0.0625 * x122 * k1 + (-(x121 * x232));
-    let x234 = 0.0625 * x123 * k1 + x121 * x231;
-    let x235 = x130 + (-(0.03125 * L * x126));
-    let x236 = x131 + (-(0.03125 * L * x128));
-    let x237 = 0.0625 * k1 * x235;
-    let x238 = 0.0625 * k1 * x236;
-    let x239 = 0.0625 * x133 * k1 + (-(x132 * x238));
-    let x240 = 0.0625 * x134 * k1 + x132 * x237;
-    let x241 = x141 + (-(0.03125 * L * x137));
-    let x242 = x142 + (-(0.03125 * L * x139));
-    let x243 = 0.0625 * k1 * x241;
-    let x244 = 0.0625 * k1 * x242;
-    let x245 = 0.0625 * x144 * k1 + (-(x143 * x244));
-    let x246 = 0.0625 * x145 * k1 + x143 * x243;
-    let x247 = x150 + (-(0.03125 * L * x148));
-    let x248 = x151 + (-(0.03125 * L * x149));
-    let x249 = 0.0625 * k1 * x247;
-    let x250 = 0.0625 * k1 * x248;
-    let x251 = 0.0625 * x153 * k1 + (-(x152 * x250));
-    let x252 = 0.0625 * x154 * k1 + x152 * x249;
-    let x253 = x157
+    // hinge_16 -> link_16: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_link_16_y = o_link_15_y + (-(0.0625 * L * r_link_15_yy));
+    let o_link_16_z = o_link_15_z + (-(0.0625 * L * r_link_15_zy));
+    let omega_link_16_x = omega_link_15_x - beta_16_dot;
+    let v_link_16_y = v_link_15_y + (-(o_link_16_z * beta_16_dot));
+    let v_link_16_z = v_link_15_z + o_link_16_y * beta_16_dot;
+    let x30 = beta_16_dot * ((-(omega_link_15_x * o_link_16_y)) - v_link_15_z);
+    let x31 = beta_16_dot * (v_link_15_y + (-(omega_link_15_x * o_link_16_z)));
+    // link_1: inertia, forces, energy
+    let x32 = -(0.03125 * r_link_1_zy * L);
+    let x33 = k0 + (-(0.03125 * cos_beta_1 * L));
+    let h_link_1_y = 0.0625 * x33 * k1;
+    let h_link_1_z = 0.0625 * x32 * k1;
+    let x34 = beta_1_dot * h_link_1_z;
+    // link_2: inertia, forces, energy
+    let x35 = o_link_2_y + (-(0.03125 * r_link_2_yy * L));
+    let x36 = o_link_2_z + (-(0.03125 * r_link_2_zy * L));
+    let h_link_2_y = 0.0625 * k1 * x35;
+    let h_link_2_z = 0.0625 * k1 * x36;
+    let x37 = 0.0625 * v_link_2_y * k1 + (-(omega_link_2_x * h_link_2_z));
+    let x38 = 0.0625 * v_link_2_z * k1 + omega_link_2_x * h_link_2_y;
+    // link_3: inertia, forces, energy
+    let x39 = o_link_3_y + (-(0.03125 * L * r_link_3_yy));
+    let x40 = o_link_3_z + (-(0.03125 * L * r_link_3_zy));
+    let h_link_3_y = 0.0625 * k1 * x39;
+    let h_link_3_z = 0.0625 * k1 * x40;
+    let x41 = 0.0625 * v_link_3_y * k1 + (-(omega_link_3_x * h_link_3_z));
+    let x42 = 0.0625 * v_link_3_z * k1 + omega_link_3_x * h_link_3_y;
+    // link_4: inertia, forces, energy
+    let x43 = o_link_4_y + (-(0.03125 * L * r_link_4_yy));
+    let x44 = o_link_4_z + (-(0.03125 * L * r_link_4_zy));
+    let h_link_4_y = 0.0625 * k1 * x43;
+    let h_link_4_z = 0.0625 * k1 * x44;
+    let x45 = 0.0625 * v_link_4_y * k1 + (-(omega_link_4_x * h_link_4_z));
+    let x46 = 0.0625 * v_link_4_z * k1 + omega_link_4_x * h_link_4_y;
+    // link_5: inertia, forces, energy
+    let x47 = o_link_5_y + (-(0.03125 * L * r_link_5_yy));
+    let x48 = o_link_5_z + (-(0.03125 * L * r_link_5_zy));
+    let h_link_5_y = 0.0625 * k1 * x47;
+    let h_link_5_z = 0.0625 * k1 * x48;
+    let x49 = 0.0625 * v_link_5_y * k1 + (-(omega_link_5_x * h_link_5_z));
+    let x50 = 0.0625 * v_link_5_z * k1 + omega_link_5_x * h_link_5_y;
+    // link_6: inertia, forces, energy
+    let x51 = o_link_6_y + (-(0.03125 * L * r_link_6_yy));
+    let x52 = o_link_6_z + (-(0.03125 * L * r_link_6_zy));
+    let h_link_6_y = 0.0625 * k1 * x51;
+    let h_link_6_z = 0.0625 * k1 * x52;
+    let x53 = 0.0625 * v_link_6_y * k1 + (-(omega_link_6_x * h_link_6_z));
+    let x54 = 0.0625 * v_link_6_z * k1 + omega_link_6_x * h_link_6_y;
+    // link_7: inertia, forces, energy
+    let x55 = o_link_7_y + (-(0.03125 * L * r_link_7_yy));
+    let x56 = o_link_7_z + (-(0.03125 * L * r_link_7_zy));
+    let h_link_7_y = 0.0625 * k1 * x55;
+    let h_link_7_z = 0.0625 * k1 * x56;
+    let x57 = 0.0625 * v_link_7_y * k1 + (-(omega_link_7_x * h_link_7_z));
+    let x58 = 0.0625 * v_link_7_z * k1 + omega_link_7_x * h_link_7_y;
+    // link_8: inertia, forces, energy
+    let x59 = o_link_8_y + (-(0.03125 * L * r_link_8_yy));
+    let x60 = o_link_8_z + (-(0.03125 * L * r_link_8_zy));
+    let h_link_8_y = 0.0625 * k1 * x59;
+    let h_link_8_z = 0.0625 * k1 * x60;
+    let x61 = 0.0625 * v_link_8_y * k1 + (-(omega_link_8_x * h_link_8_z));
+    let x62 = 0.0625 * v_link_8_z * k1 + omega_link_8_x * h_link_8_y;
+    // link_9: inertia, forces, energy
+    let x63 = o_link_9_y + (-(0.03125 * L * r_link_9_yy));
+    let x64 = o_link_9_z + (-(0.03125 * L * r_link_9_zy));
+    let h_link_9_y = 0.0625 * k1 * x63;
+    let h_link_9_z = 0.0625 * k1 * x64;
+    let x65 = 0.0625 * v_link_9_y * k1 + (-(omega_link_9_x * h_link_9_z));
+    let x66 = 0.0625 * v_link_9_z * k1 + omega_link_9_x * h_link_9_y;
+    // link_10: inertia, forces, energy
+    let x67 = o_link_10_y + (-(0.03125 * L * r_link_10_yy));
+    let x68 = o_link_10_z + (-(0.03125 * L * r_link_10_zy));
+    let h_link_10_y = 0.0625 * k1 * x67;
+    let h_link_10_z = 0.0625 * k1 * x68;
+    let x69 = 0.0625 * v_link_10_y * k1 + (-(omega_link_10_x * h_link_10_z));
+    let x70 = 0.0625 * v_link_10_z * k1 + omega_link_10_x * h_link_10_y;
+    // link_11: inertia, forces, energy
+    let x71 = o_link_11_y + (-(0.03125 * L * r_link_11_yy));
+    let x72 = o_link_11_z + (-(0.03125 * L * r_link_11_zy));
+    let h_link_11_y = 0.0625 * k1 * x71;
+    let h_link_11_z = 0.0625 * k1 * x72;
+    let x73 = 0.0625 * v_link_11_y * k1 + (-(omega_link_11_x * h_link_11_z));
+    let x74 = 0.0625 * v_link_11_z * k1 + omega_link_11_x * h_link_11_y;
+    // link_12: inertia, forces, energy
+    let x75 = o_link_12_y + (-(0.03125 * L * r_link_12_yy));
+    let x76 = o_link_12_z + (-(0.03125 * L * r_link_12_zy));
+    let h_link_12_y = 0.0625 * k1 * x75;
+    let h_link_12_z = 0.0625 * k1 * x76;
+    let x77 = 0.0625 * v_link_12_y * k1 + (-(omega_link_12_x * h_link_12_z));
+    let x78 = 0.0625 * v_link_12_z * k1 + omega_link_12_x * h_link_12_y;
+    // link_13: inertia, forces, energy
+    let x79 = o_link_13_y + (-(0.03125 * L * r_link_13_yy));
+    let x80 = o_link_13_z + (-(0.03125 * L * r_link_13_zy));
+    let h_link_13_y = 0.0625 * k1 * x79;
+    let h_link_13_z = 0.0625 * k1 * x80;
+    let x81 = 0.0625 * v_link_13_y * k1 + (-(omega_link_13_x * h_link_13_z));
+    let x82 = 0.0625 * v_link_13_z * k1 + omega_link_13_x * h_link_13_y;
+    // link_14: inertia, forces, energy
+    let x83 = o_link_14_y + (-(0.03125 * L * r_link_14_yy));
+    let x84 = o_link_14_z + (-(0.03125 * L * r_link_14_zy));
+    let h_link_14_y = 0.0625 * k1 * x83;
+    let h_link_14_z = 0.0625 * k1 * x84;
+    let x85 = 0.0625 * v_link_14_y * k1 + (-(omega_link_14_x * h_link_14_z));
+    let x86 = 0.0625 * v_link_14_z * k1 + omega_link_14_x * h_link_14_y;
+    // link_15: inertia, forces, energy
+    let x87 = o_link_15_y + (-(0.03125 * L * r_link_15_yy));
+    let x88 = o_link_15_z + (-(0.03125 * L * r_link_15_zy));
+    let h_link_15_y = 0.0625 * k1 * x87;
+    let h_link_15_z = 0.0625 * k1 * x88;
+    let x89 = 0.0625 * v_link_15_y * k1 + (-(omega_link_15_x * h_link_15_z));
+    let x90 = 0.0625 * v_link_15_z * k1 + omega_link_15_x * h_link_15_y;
+    // link_16: inertia, forces, energy
+    let x91 = o_link_16_y
         + (-(0.03125 * L
-            * (x148 * cos_beta_16
-                - (x137 * sin_beta_15 + x138 * cos_beta_15) * sin_beta_16)));
-    let x254 = x158
+            * (r_link_15_yy * cos_beta_16
+                - (r_link_14_yy * sin_beta_15 + r_link_14_yz * cos_beta_15)
+                    * sin_beta_16)));
+    let x92 = o_link_16_z
         + (-(0.03125 * L
-            * (x149 * cos_beta_16
-                - (x139 * sin_beta_15 + x140 * cos_beta_15) * sin_beta_16)));
-    let x255 = 0.0625 * k1 * x253;
-    let x256 = 0.0625 * k1 * x254;
-    let x257 = x253 * x255 + x254 * x256;
-    let x258 = 0.0625 * x160 * k1 + (-(x159 * x256));
-    let x259 = 0.0625 * x161 * k1 + x159 * x255;
-    let x260 = (-(Omega * Omega * (-(x254 * x255)))) + x160 * x259 - x161 * x258;
-    let x261 = Omega * (-(Omega * x255)) - x159 * x259;
-    let x262 = x159 * x258;
-    let x263 = x158 * x256 + x157 * x255 - x257;
-    let x264 = 0.0625 * (16.0 * x256 - x158 * k1);
-    let x265 = 0.0625 * (x157 * k1 - 16.0 * x255);
-    let x266 = 1.0 / (x157 * x265 - x158 * x264 - x263);
-    let x267 = Q_beta_16 - (x157 * x262 - x158 * x261 - x260) - 16.0 * beta_16 * k19
-        - beta_16_dot * c_joint;
-    let x268 = -((x256 + x263 * x264 * x266));
-    let x269 = x255 - x263 * x265 * x266;
-    let x270 = k20 - x266 * x264 * x264;
-    let x271 = -(x264 * x265 * x266);
-    let x272 = k20 - x266 * x265 * x265;
-    let x273 = x266 * x267;
-    let x274 = x247 * x249 + x248 * x250 + x257 - x266 * x263 * x263;
-    let x275 = x268 - x250;
-    let x276 = x249 + x269;
-    let x277 = k20 + x270;
-    let x278 = k20 + x272;
-    let x279 = (-(Omega * Omega * (-(x248 * x249)))) + x153 * x252 - x154 * x251
-        + x263 * x273 + x260 + x162 * x268 + x163 * x269;
-    let x280 = Omega * (-(Omega * x249)) - x152 * x252 + x264 * x273 + x261 + x162 * x270
-        + x163 * x271;
-    let x281 = x152 * x251 + x265 * x273 + x262 + x162 * x271 + x163 * x272;
-    let x282 = x150 * x276 - x274 - x151 * x275;
-    let x283 = x150 * x271 - x275 - x151 * x277;
-    let x284 = x150 * x278 - x276 - x151 * x271;
-    let x285 = 1.0 / (x150 * x284 - x151 * x283 - x282);
-    let x286 = Q_beta_15 - (x150 * x281 - x151 * x280 - x279) - 16.0 * beta_15 * k19
-        - beta_15_dot * c_joint;
-    let x287 = x275 - x282 * x283 * x285;
-    let x288 = x276 - x282 * x284 * x285;
-    let x289 = x277 - x285 * x283 * x283;
-    let x290 = x271 - x283 * x284 * x285;
-    let x291 = x278 - x285 * x284 * x284;
-    let x292 = x285 * x286;
-    let x293 = x241 * x243 + x242 * x244 + x274 - x285 * x282 * x282;
-    let x294 = x287 - x244;
-    let x295 = x243 + x288;
-    let x296 = k20 + x289;
-    let x297 = k20 + x291;
-    let x298 = (-(Omega * Omega * (-(x242 * x243)))) + x144 * x246 - x145 * x245
-        + x282 * x292 + x279 + x155 * x287 + x156 * x288;
-    let x299 = Omega * (-(Omega * x243)) - x143 * x246 + x283 * x292 + x280 + x155 * x289
-        + x156 * x290;
-    let x300 = x143 * x245 + x284 * x292 + x281 + x155 * x290 + x156 * x291;
-    let x301 = x141 * x295 - x293 - x142 * x294;
-    let x302 = x141 * x290 - x294 - x142 * x296;
-    let x303 = x141 * x297 - x295 - x142 * x290;
-    let x304 = 1.0 / (x141 * x303 - x142 * x302 - x301);
-    let x305 = Q_beta_14 - (x141 * x300 - x142 * x299 - x298) - 16.0 * beta_14 * k19
-        - beta_14_dot * c_joint;
-    let x306 = x294 - x301 * x302 * x304;
-    let x307 = x295 - x301 * x303 * x304;
-    let x308 = x296 - x304 * x302 * x302;
-    let x309 = x290 - x302 * x303 * x304;
-    let x310 = x297 - x304 * x303 * x303;
-    let x311 = x304 * x305;
-    let x312 = x235 * x237 + x236 * x238 + x293 - x304 * x301 * x301;
-    let x313 = x306 - x238;
-    let x314 = x237 + x307;
-    let x315 = k20 + x308;
-    let x316 = k20 + x310;
-    let x317 = (-(Omega * Omega * (-(x236 * x237)))) + x133 * x240 - x134 * x239
-        + x301 * x311 + x298 + x146 * x306 + x147 * x307;
-    let x318 = Omega * (-(Omega * x237)) - x132 * x240 + x302 * x311 + x299 + x146 * x308
-        + x147 * x309;
-    let x319 = x132 * x239 + x303 * x311 + x300 + x146 * x309 + x147 * x310;
-    let x320 = x130 * x314 - x312 - x131 * x313;
-    let x321 = x130 * x309 - x313 - x131 * x315;
-    let x322 = x130 * x316 - x314 - x131 * x309;
-    let x323 = 1.0 / (x130 * x322 - x131 * x321 - x320);
-    let x324 = Q_beta_13 - (x130 * x319 - x131 * x318 - x317) - 16.0 * beta_13 * k19
-        - beta_13_dot * c_joint;
-    let x325 = x313 - x320 * x321 * x323;
-    let x326 = x314 - x320 * x322 * x323;
-    let x327 = x315 - x323 * x321 * x321;
-    let x328 = x309 - x321 * x322 * x323;
-    let x329 = x316 - x323 * x322 * x322;
-    let x330 = x323 * x324;
-    let x331 = x229 * x231 + x230 * x232 + x312 - x323 * x320 * x320;
-    let x332 = x325 - x232;
-    let x333 = x231 + x326;
-    let x334 = k20 + x327;
-    let x335 = k20 + x329;
-    let x336 = (-(Omega * Omega * (-(x230 * x231)))) + x122 * x234 - x123 * x233
-        + x320 * x330 + x317 + x135 * x325 + x136 * x326;
-    let x337 = Omega * (-(Omega * x231)) - x121 * x234 + x321 * x330 + x318 + x135 * x327
-        + x136 * x328;
-    let x338 = x121 * x233 + x322 * x330 + x319 + x135 * x328 + x136 * x329;
-    let x339 = x119 * x333 - x331 - x120 * x332;
-    let x340 = x119 * x328 - x332 - x120 * x334;
-    let x341 = x119 * x335 - x333 - x120 * x328;
-    let x342 = 1.0 / (x119 * x341 - x120 * x340 - x339);
-    let x343 = Q_beta_12 - (x119 * x338 - x120 * x337 - x336) - 16.0 * beta_12 * k19
-        - beta_12_dot * c_joint;
-    let x344 = x332 - x339 * x340 * x342;
-    let x345 = x333 - x339 * x341 * x342;
-    let x346 = x334 - x342 * x340 * x340;
-    let x347 = x328 - x340 * x341 * x342;
-    let x348 = x335 - x342 * x341 * x341;
-    let x349 = x342 * x343;
-    let x350 = x223 * x225 + x224 * x226 + x331 - x342 * x339 * x339;
-    let x351 = x344 - x226;
-    let x352 = x225 + x345;
-    let x353 = k20 + x346;
-    let x354 = k20 + x348;
-    let x355 = (-(Omega * Omega * (-(x224 * x225)))) + x111 * x228 - x112 * x227
-        + x339 * x349 + x336 + x124 * x344 + x125 * x345;
-    let x356 = Omega * (-(Omega * x225)) - x110 * x228 + x340 * x349 + x337 + x124 * x346
-        + x125 * x347;
-    let x357 = x110 * x227 + x341 * x349 + x338 + x124 * x347 + x125 * x348;
-    let x358 = x108 * x352 - x350 - x109 * x351;
-    let x359 = x108 * x347 - x351 - x109 * x353;
-    let x360 = x108 * x354 - x352 - x109 * x347;
-    let x361 = 1.0 / (x108 * x360 - x109 * x359 - x358);
-    let x362 = Q_beta_11 - (x108 * x357 - x109 * x356 - x355) - 16.0 * beta_11 * k19
-        - beta_11_dot * c_joint;
-    let x363 = x351 - x358 * x359 * x361;
-    let x364 = x352 - x358 * x360 * x361;
-    let x365 = x353 - x361 * x359 * x359;
-    let x366 = x347 - x359 * x360 * x361;
-    let x367 = x354 - x361 * x360 * x360;
-    let x368 = x361 * x362;
-    let x369 = x217 * x219 + x218 * x220 + x350 - x361 * x358 * x358;
-    let x370 = x363 - x220;
-    let x371 = x219 + x364;
-    let x372 = k20 + x365;
-    let x373 = k20 + x367;
-    let x374 = (-(Omega * Omega * (-(x218 * x219)))) + x100 * x222 - x101 * x221
-        + x358 * x368 + x355 + x113 * x363 + x114 * x364;
-    let x375 = Omega * (-(Omega * x219)) - x99 * x222 + x359 * x368 + x356 + x113 * x365
-        + x114 * x366;
-    let x376 = x99 * x221 + x360 * x368 + x357 + x113 * x366 + x114 * x367;
-    let x377 = x97 * x371 - x369 - x98 * x370;
-    let x378 = x97 * x366 - x370 - x98 * x372;
-    let x379 = x97 * x373 - x371 - x98 * x366;
-    let x380 = 1.0 / (x97 * x379 - x98 * x378 - x377);
-    let x381 = Q_beta_10 - (x97 * x376 - x98 * x375 - x374) - 16.0 * beta_10 * k19
-        - beta_10_dot * c_joint;
-    let x382 = x370 - x377 * x378 * x380;
-    let x383 = x371 - x377 * x379 * x380;
-    let x384 = x372 - x380 * x378 * x378;
-    let x385 = x366 - x378 * x379 * x380;
-    let x386 = x373 - x380 * x379 * x379;
-    let x387 = x380 * x381;
-    let x388 = x211 * x213 + x212 * x214 + x369 - x380 * x377 * x377;
-    let x389 = x382 - x214;
-    let x390 = x213 + x383;
-    let x391 = k20 + x384;
-    let x392 = k20 + x386;
-    let x393 = (-(Omega * Omega * (-(x212 * x213)))) + x89 * x216 - x90 * x215
-        + x377 * x387 + x374 + x102 * x382 + x103 * x383;
-    let x394 = Omega * (-(Omega * x213)) - x88 * x216 + x378 * x387 + x375 + x102 * x384
-        + x103 * x385;
-    let x395 = x88 * x215 + x379 * x387 + x376 + x102 * x385 + x103 * x386;
-    let x396 = x86 * x390 - x388 - x87 * x389;
-    let x397 = x86 * x385 - x389 - x87 * x391;
-    let x398 = x86 * x392 - x390 - x87 * x385;
-    let x399 = 1.0 / (x86 * x398 - x87 * x397 - x396);
-    let x400 = Q_beta_9 - (x86 * x395 - x87 * x394 - x393) - 16.0 * beta_9 * k19
-        - beta_9_dot * c_joint;
-    let x401 = x389 - x396 * x397 * x399;
-    let x402 = x390 - x396 * x398 * x399;
-    let x403 = x391 - x399 * x397 * x397;
-    let x404 = x385 - x397 * x398 * x399;
-    let x405 = x392 - x399 * x398 * x398;
-    let x406 = x399 * x400;
-    let x407 = x205 * x207 + x206 * x208 + x388 - x399 * x396 * x396;
-    let x408 = x401 - x208;
-    let x409 = x207 + x402;
-    let x410 = k20 + x403;
-    let x411 = k20 + x405;
-    let x412 = (-(Omega * Omega * (-(x206 * x207)))) + x78 * x210 - x79 * x209
-        + x396 * x406 + x393 + x91 * x401 + x92 * x402;
-    let x413 = Omega * (-(Omega * x207)) - x77 * x210 + x397 * x406 + x394 + x91 * x403
-        + x92 * x404;
-    let x414 = x77 * x209 + x398 * x406 + x395 + x91 * x404 + x92 * x405;
-    let x415 = x75 * x409 - x407 - x76 * x408;
-    let x416 = x75 * x404 - x408 - x76 * x410;
-    let x417 = x75 * x411 - x409 - x76 * x404;
-    let x418 = 1.0 / (x75 * x417 - x76 * x416 - x415);
-    let x419 = Q_beta_8 - (x75 * x414 - x76 * x413 - x412) - 16.0 * beta_8 * k19
-        - beta_8_dot * c_joint;
-    let x420 = x408 - x415 * x416 * x418;
-    let x421 = x409 - x415 * x417 * x418;
-    let x422 = x410 - x418 * x416 * x416;
-    let x423 = x404 - x416 * x417 * x418;
-    let x424 = x411 - x418 * x417 * x417;
-    let x425 = x418 * x419;
-    let x426 = x199 * x201 + x200 * x202 + x407 - x418 * x415 * x415;
-    let x427 = x420 - x202;
-    let x428 = x201 + x421;
-    let x429 = k20 + x422;
-    let x430 = k20 + x424;
-    let x431 = (-(Omega * Omega * (-(x200 * x201)))) + x67 * x204 - x68 * x203
-        + x415 * x425 + x412 + x80 * x420 + x81 * x421;
-    let x432 = Omega * (-(Omega * x201)) - x66 * x204 + x416 * x425 + x413 + x80 * x422
-        + x81 * x423;
-    let x433 = x66 * x203 + x417 * x425 + x414 + x80 * x423 + x81 * x424;
-    let x434 = x64 * x428 - x426 - x65 * x427;
-    let x435 = x64 * x423 - x427 - x65 * x429;
-    let x436 = x64 * x430 - x428 - x65 * x423;
-    let x437 = 1.0 / (x64 * x436 - x65 * x435 - x434);
-    let x438 = Q_beta_7 - (x64 * x433 - x65 * x432 - x431) - 16.0 * beta_7 * k19
-        - beta_7_dot * c_joint;
-    let x439 = x427 - x434 * x435 * x437;
-    let x440 = x428 - x434 * x436 * x437;
-    let x441 = x429 - x437 * x435 * x435;
-    let x442 = x423 - x435 * x436 * x437;
-    let x443 = x430 - x437 * x436 * x436;
-    let x444 = x437 * x438;
-    let x445 = x193 * x195 + x194 * x196 + x426 - x437 * x434 * x434;
-    let x446 = x439 - x196;
-    let x447 = x195 + x440;
-    let x448 = k20 + x441;
-    let x449 = k20 + x443;
-    let x450 = (-(Omega * Omega * (-(x194 * x195)))) + x56 * x198 - x57 * x197
-        + x434 * x444 + x431 + x69 * x439 + x70 * x440;
-    let x451 = Omega * (-(Omega * x195)) - x55 * x198 + x435 * x444 + x432 + x69 * x441
-        + x70 * x442;
-    let x452 = x55 * x197 + x436 * x444 + x433 + x69 * x442 + x70 * x443;
-    let x453 = x53 * x447 - x445 - x54 * x446;
-    let x454 = x53 * x442 - x446 - x54 * x448;
-    let x455 = x53 * x449 - x447 - x54 * x442;
-    let x456 = 1.0 / (x53 * x455 - x54 * x454 - x453);
-    let x457 = Q_beta_6 - (x53 * x452 - x54 * x451 - x450) - 16.0 * beta_6 * k19
-        - beta_6_dot * c_joint;
-    let x458 = x446 - x453 * x454 * x456;
-    let x459 = x447 - x453 * x455 * x456;
-    let x460 = x448 - x456 * x454 * x454;
-    let x461 = x442 - x454 * x455 * x456;
-    let x462 = x449 - x456 * x455 * x455;
-    let x463 = x456 * x457;
-    let x464 = x187 * x189 + x188 * x190 + x445 - x456 * x453 * x453;
-    let x465 = x458 - x190;
-    let x466 = x189 + x459;
-    let x467 = k20 + x460;
-    let x468 = k20 + x462;
-    let x469 = (-(Omega * Omega * (-(x188 * x189)))) + x45 * x192 - x46 * x191
-        + x453 * x463 + x450 + x58 * x458 + x59 * x459;
-    let x470 = Omega * (-(Omega * x189)) - x44 * x192 + x454 * x463 + x451 + x58 * x460
-        + x59 * x461;
-    let x471 = x44 * x191 + x455 * x463 + x452 + x58 * x461 + x59 * x462;
-    let x472 = x42 * x466 - x464 - x43 * x465;
-    let x473 = x42 * x461 - x465 - x43 * x467;
-    let x474 = x42 * x468 - x466 - x43 * x461;
-    let x475 = 1.0 / (x42 * x474 - x43 * x473 - x472);
-    let x476 = Q_beta_5 - (x42 * x471 - x43 * x470 - x469) - 16.0 * beta_5 * k19
-        - beta_5_dot * c_joint;
-    let x477 = x465 - x472 * x473 * x475;
-    let x478 = x466 - x472 * x474 * x475;
-    let x479 = x467 - x475 * x473 * x473;
-    let x480 = x461 - x473 * x474 * x475;
-    let x481 = x468 - x475 * x474 * x474;
-    let x482 = x475 * x476;
-    let x483 = x181 * x183 + x182 * x184 + x464 - x475 * x472 * x472;
-    let x484 = x477 - x184;
-    let x485 = x183 + x478;
-    let x486 = k20 + x479;
-    let x487 = k20 + x481;
-    let x488 = (-(Omega * Omega * (-(x182 * x183)))) + x34 * x186 - x35 * x185
-        + x472 * x482 + x469 + x47 * x477 + x48 * x478;
-    let x489 = Omega * (-(Omega * x183)) - x33 * x186 + x473 * x482 + x470 + x47 * x479
-        + x48 * x480;
-    let x490 = x33 * x185 + x474 * x482 + x471 + x47 * x480 + x48 * x481;
-    let x491 = x31 * x485 - x483 - x32 * x484;
-    let x492 = x31 * x480 - x484 - x32 * x486;
-    let x493 = x31 * x487 - x485 - x32 * x480;
-    let x494 = 1.0 / (x31 * x493 - x32 * x492 - x491);
-    let x495 = Q_beta_4 - (x31 * x490 - x32 * x489 - x488) - 16.0 * beta_4 * k19
-        - beta_4_dot * c_joint;
-    let x496 = x484 - x491 * x492 * x494;
-    let x497 = x485 - x491 * x493 * x494;
-    let x498 = x486 - x494 * x492 * x492;
-    let x499 = x480 - x492 * x493 * x494;
-    let x500 = x487 - x494 * x493 * x493;
-    let x501 = x494 * x495;
-    let x502 = x175 * x177 + x176 * x178 + x483 - x494 * x491 * x491;
-    let x503 = x496 - x178;
-    let x504 = x177 + x497;
-    let x505 = k20 + x498;
-    let x506 = k20 + x500;
-    let x507 = (-(Omega * Omega * (-(x176 * x177)))) + x23 * x180 - x24 * x179
-        + x491 * x501 + x488 + x36 * x496 + x37 * x497;
-    let x508 = Omega * (-(Omega * x177)) - x22 * x180 + x492 * x501 + x489 + x36 * x498
-        + x37 * x499;
-    let x509 = x22 * x179 + x493 * x501 + x490 + x36 * x499 + x37 * x500;
-    let x510 = x20 * x504 - x502 - x21 * x503;
-    let x511 = x20 * x499 - x503 - x21 * x505;
-    let x512 = x20 * x506 - x504 - x21 * x499;
-    let x513 = 1.0 / (x20 * x512 - x21 * x511 - x510);
-    let x514 = Q_beta_3 - (x20 * x509 - x21 * x508 - x507) - 16.0 * beta_3 * k19
-        - beta_3_dot * c_joint;
-    let x515 = x503 - x510 * x511 * x513;
-    let x516 = x504 - x510 * x512 * x513;
-    let x517 = x505 - x513 * x511 * x511;
-    let x518 = x499 - x511 * x512 * x513;
-    let x519 = x506 - x513 * x512 * x512;
-    let x520 = x513 * x514;
-    let x521 = x169 * x171 + x170 * x172 + x502 - x513 * x510 * x510;
-    let x522 = x515 - x172;
-    let x523 = x171 + x516;
-    let x524 = k20 + x519;
-    let x525 = (-(Omega * Omega * (-(x170 * x171)))) + x11 * x174 - x13 * x173
-        + x510 * x520 + x507 + x25 * x515 + x26 * x516;
-    let x526 = x12 * x173 + x512 * x520 + x509 + x25 * x518 + x26 * x519;
-    let x527 = x10 * x523 - x521 - x9 * x522;
-    let x528 = x10 * x518 - x522 - x9 * (k20 + x517);
-    let x529 = x10 * x524 - x523 - x9 * x518;
-    let x530 = 1.0 / (x10 * x529 - x9 * x528 - x527);
-    let x531 = Q_beta_2
-        - (x10 * x526
-            - x9
-                * (Omega * (-(Omega * x171)) - x12 * x174 + x511 * x520 + x508
-                    + x25 * x517 + x26 * x518) - x525) - 16.0 * beta_2 * k19
+            * (r_link_15_zy * cos_beta_16
+                - (r_link_14_zy * sin_beta_15 + r_link_14_zz * cos_beta_15)
+                    * sin_beta_16)));
+    let h_link_16_y = 0.0625 * k1 * x91;
+    let h_link_16_z = 0.0625 * k1 * x92;
+    let j_link_16_xx = x91 * h_link_16_y + x92 * h_link_16_z;
+    let x93 = 0.0625 * v_link_16_y * k1 + (-(omega_link_16_x * h_link_16_z));
+    let x94 = 0.0625 * v_link_16_z * k1 + omega_link_16_x * h_link_16_y;
+    let x95 = (-(Omega * Omega * (-(x92 * h_link_16_y)))) + v_link_16_y * x94
+        - v_link_16_z * x93;
+    let x96 = Omega * (-(Omega * h_link_16_y)) - omega_link_16_x * x94;
+    let x97 = omega_link_16_x * x93;
+    // hinge_16 -> link_16: articulated inertia and bias force
+    let x98 = o_link_16_z * h_link_16_z + o_link_16_y * h_link_16_y - j_link_16_xx;
+    let x99 = 0.0625 * (16.0 * h_link_16_z - o_link_16_z * k1);
+    let x100 = 0.0625 * (o_link_16_y * k1 - 16.0 * h_link_16_y);
+    let inv_d_hinge_16 = 1.0 / (o_link_16_y * x100 - o_link_16_z * x99 - x98);
+    let u_hinge_16 = Q_beta_16 - (o_link_16_y * x97 - o_link_16_z * x96 - x95)
+        - 16.0 * beta_16 * k19 - beta_16_dot * c_joint;
+    let x101 = -((h_link_16_z + x98 * x99 * inv_d_hinge_16));
+    let x102 = h_link_16_y - x98 * x100 * inv_d_hinge_16;
+    let x103 = k20 - inv_d_hinge_16 * x99 * x99;
+    let x104 = -(x99 * x100 * inv_d_hinge_16);
+    let x105 = k20 - inv_d_hinge_16 * x100 * x100;
+    let x106 = inv_d_hinge_16 * u_hinge_16;
+    let x107 = x87 * h_link_15_y + x88 * h_link_15_z + j_link_16_xx
+        - inv_d_hinge_16 * x98 * x98;
+    let x108 = x101 - h_link_15_z;
+    let x109 = h_link_15_y + x102;
+    let x110 = k20 + x103;
+    let x111 = k20 + x105;
+    let x112 = (-(Omega * Omega * (-(x88 * h_link_15_y)))) + v_link_15_y * x90
+        - v_link_15_z * x89 + x98 * x106 + x95 + x30 * x101 + x31 * x102;
+    let x113 = Omega * (-(Omega * h_link_15_y)) - omega_link_15_x * x90 + x99 * x106
+        + x96 + x30 * x103 + x31 * x104;
+    let x114 = omega_link_15_x * x89 + x100 * x106 + x97 + x30 * x104 + x31 * x105;
+    // hinge_15 -> link_15: articulated inertia and bias force
+    let x115 = o_link_15_y * x109 - x107 - o_link_15_z * x108;
+    let x116 = o_link_15_y * x104 - x108 - o_link_15_z * x110;
+    let x117 = o_link_15_y * x111 - x109 - o_link_15_z * x104;
+    let inv_d_hinge_15 = 1.0 / (o_link_15_y * x117 - o_link_15_z * x116 - x115);
+    let u_hinge_15 = Q_beta_15 - (o_link_15_y * x114 - o_link_15_z * x113 - x112)
+        - 16.0 * beta_15 * k19 - beta_15_dot * c_joint;
+    let x118 = x108 - x115 * x116 * inv_d_hinge_15;
+    let x119 = x109 - x115 * x117 * inv_d_hinge_15;
+    let x120 = x110 - inv_d_hinge_15 * x116 * x116;
+    let x121 = x104 - x116 * x117 * inv_d_hinge_15;
+    let x122 = x111 - inv_d_hinge_15 * x117 * x117;
+    let x123 = inv_d_hinge_15 * u_hinge_15;
+    let x124 = x83 * h_link_14_y + x84 * h_link_14_z + x107
+        - inv_d_hinge_15 * x115 * x115;
+    let x125 = x118 - h_link_14_z;
+    let x126 = h_link_14_y + x119;
+    let x127 = k20 + x120;
+    let x128 = k20 + x122;
+    let x129 = (-(Omega * Omega * (-(x84 * h_link_14_y)))) + v_link_14_y * x86
+        - v_link_14_z * x85 + x115 * x123 + x112 + x28 * x118 + x29 * x119;
+    let x130 = Omega * (-(Omega * h_link_14_y)) - omega_link_14_x * x86 + x116 * x123
+        + x113 + x28 * x120 + x29 * x121;
+    let x131 = omega_link_14_x * x85 + x117 * x123 + x114 + x28 * x121 + x29 * x122;
+    // hinge_14 -> link_14: articulated inertia and bias force
+    let x132 = o_link_14_y * x126 - x124 - o_link_14_z * x125;
+    let x133 = o_link_14_y * x121 - x125 - o_link_14_z * x127;
+    let x134 = o_link_14_y * x128 - x126 - o_link_14_z * x121;
+    let inv_d_hinge_14 = 1.0 / (o_link_14_y * x134 - o_link_14_z * x133 - x132);
+    let u_hinge_14 = Q_beta_14 - (o_link_14_y * x131 - o_link_14_z * x130 - x129)
+        - 16.0 * beta_14 * k19 - beta_14_dot * c_joint;
+    let x135 = x125 - x132 * x133 * inv_d_hinge_14;
+    let x136 = x126 - x132 * x134 * inv_d_hinge_14;
+    let x137 = x127 - inv_d_hinge_14 * x133 * x133;
+    let x138 = x121 - x133 * x134 * inv_d_hinge_14;
+    let x139 = x128 - inv_d_hinge_14 * x134 * x134;
+    let x140 = inv_d_hinge_14 * u_hinge_14;
+    let x141 = x79 * h_link_13_y + x80 * h_link_13_z + x124
+        - inv_d_hinge_14 * x132 * x132;
+    let x142 = x135 - h_link_13_z;
+    let x143 = h_link_13_y + x136;
+    let x144 = k20 + x137;
+    let x145 = k20 + x139;
+    let x146 = (-(Omega * Omega * (-(x80 * h_link_13_y)))) + v_link_13_y * x82
+        - v_link_13_z * x81 + x132 * x140 + x129 + x26 * x135 + x27 * x136;
+    let x147 = Omega * (-(Omega * h_link_13_y)) - omega_link_13_x * x82 + x133 * x140
+        + x130 + x26 * x137 + x27 * x138;
+    let x148 = omega_link_13_x * x81 + x134 * x140 + x131 + x26 * x138 + x27 * x139;
+    // hinge_13 -> link_13: articulated inertia and bias force
+    let x149 = o_link_13_y * x143 - x141 - o_link_13_z * x142;
+    let x150 = o_link_13_y * x138 - x142 - o_link_13_z * x144;
+    let x151 = o_link_13_y * x145 - x143 - o_link_13_z * x138;
+    let inv_d_hinge_13 = 1.0 / (o_link_13_y * x151 - o_link_13_z * x150 - x149);
+    let u_hinge_13 = Q_beta_13 - (o_link_13_y * x148 - o_link_13_z * x147 - x146)
+        - 16.0 * beta_13 * k19 - beta_13_dot * c_joint;
+    let x152 = x142 - x149 * x150 * inv_d_hinge_13;
+    let x153 = x143 - x149 * x151 * inv_d_hinge_13;
+    let x154 = x144 - inv_d_hinge_13 * x150 * x150;
+    let x155 = x138 - x150 * x151 * inv_d_hinge_13;
+    let x156 = x145 - inv_d_hinge_13 * x151 * x151;
+    let x157 = inv_d_hinge_13 * u_hinge_13;
+    let x158 = x75 * h_link_12_y + x76 * h_link_12_z + x141
+        - inv_d_hinge_13 * x149 * x149;
+    let x159 = x152 - h_link_12_z;
+    let x160 = h_link_12_y + x153;
+    let x161 = k20 + x154;
+    let x162 = k20 + x156;
+    let x163 = (-(Omega * Omega * (-(x76 * h_link_12_y)))) + v_link_12_y * x78
+        - v_link_12_z * x77 + x149 * x157 + x146 + x24 * x152 + x25 * x153;
+    let x164 = Omega * (-(Omega * h_link_12_y)) - omega_link_12_x * x78 + x150 * x157
+        + x147 + x24 * x154 + x25 * x155;
+    let x165 = omega_link_12_x * x77 + x151 * x157 + x148 + x24 * x155 + x25 * x156;
+    // hinge_12 -> link_12: articulated inertia and bias force
+    let x166 = o_link_12_y * x160 - x158 - o_link_12_z * x159;
+    let x167 = o_link_12_y * x155 - x159 - o_link_12_z * x161;
+    let x168 = o_link_12_y * x162 - x160 - o_link_12_z * x155;
+    let inv_d_hinge_12 = 1.0 / (o_link_12_y * x168 - o_link_12_z * x167 - x166);
+    let u_hinge_12 = Q_beta_12 - (o_link_12_y * x165 - o_link_12_z * x164 - x163)
+        - 16.0 * beta_12 * k19 - beta_12_dot * c_joint;
+    let x169 = x159 - x166 * x167 * inv_d_hinge_12;
+    let x170 = x160 - x166 * x168 * inv_d_hinge_12;
+    let x171 = x161 - inv_d_hinge_12 * x167 * x167;
+    let x172 = x155 - x167 * x168 * inv_d_hinge_12;
+    let x173 = x162 - inv_d_hinge_12 * x168 * x168;
+    let x174 = inv_d_hinge_12 * u_hinge_12;
+    let x175 = x71 * h_link_11_y + x72 * h_link_11_z + x158
+        - inv_d_hinge_12 * x166 * x166;
+    let x176 = x169 - h_link_11_z;
+    let x177 = h_link_11_y + x170;
+    let x178 = k20 + x171;
+    let x179 = k20 + x173;
+    let x180 = (-(Omega * Omega * (-(x72 * h_link_11_y)))) + v_link_11_y * x74
+        - v_link_11_z * x73 + x166 * x174 + x163 + x22 * x169 + x23 * x170;
+    let x181 = Omega * (-(Omega * h_link_11_y)) - omega_link_11_x * x74 + x167 * x174
+        + x164 + x22 * x171 + x23 * x172;
+    let x182 = omega_link_11_x * x73 + x168 * x174 + x165 + x22 * x172 + x23 * x173;
+    // hinge_11 -> link_11: articulated inertia and bias force
+    let x183 = o_link_11_y * x177 - x175 - o_link_11_z * x176;
+    let x184 = o_link_11_y * x172 - x176 - o_link_11_z * x178;
+    let x185 = o_link_11_y * x179 - x177 - o_link_11_z * x172;
+    let inv_d_hinge_11 = 1.0 / (o_link_11_y * x185 - o_link_11_z * x184 - x183);
+    let u_hinge_11 = Q_beta_11 - (o_link_11_y * x182 - o_link_11_z * x181 - x180)
+        - 16.0 * beta_11 * k19 - beta_11_dot * c_joint;
+    let x186 = x176 - x183 * x184 * inv_d_hinge_11;
+    let x187 = x177 - x183 * x185 * inv_d_hinge_11;
+    let x188 = x178 - inv_d_hinge_11 * x184 * x184;
+    let x189 = x172 - x184 * x185 * inv_d_hinge_11;
+    let x190 = x179 - inv_d_hinge_11 * x185 * x185;
+    let x191 = inv_d_hinge_11 * u_hinge_11;
+    let x192 = x67 * h_link_10_y + x68 * h_link_10_z + x175
+        - inv_d_hinge_11 * x183 * x183;
+    let x193 = x186 - h_link_10_z;
+    let x194 = h_link_10_y + x187;
+    let x195 = k20 + x188;
+    let x196 = k20 + x190;
+    let x197 = (-(Omega * Omega * (-(x68 * h_link_10_y)))) + v_link_10_y * x70
+        - v_link_10_z * x69 + x183 * x191 + x180 + x20 * x186 + x21 * x187;
+    let x198 = Omega * (-(Omega * h_link_10_y)) - omega_link_10_x * x70 + x184 * x191
+        + x181 + x20 * x188 + x21 * x189;
+    let x199 = omega_link_10_x * x69 + x185 * x191 + x182 + x20 * x189 + x21 * x190;
+    // hinge_10 -> link_10: articulated inertia and bias force
+    let x200 = o_link_10_y * x194 - x192 - o_link_10_z * x193;
+    let x201 = o_link_10_y * x189 - x193 - o_link_10_z * x195;
+    let x202 = o_link_10_y * x196 - x194 - o_link_10_z * x189;
+    let inv_d_hinge_10 = 1.0 / (o_link_10_y * x202 - o_link_10_z * x201 - x200);
+    let u_hinge_10 = Q_beta_10 - (o_link_10_y * x199 - o_link_10_z * x198 - x197)
+        - 16.0 * beta_10 * k19 - beta_10_dot * c_joint;
+    let x203 = x193 - x200 * x201 * inv_d_hinge_10;
+    let x204 = x194 - x200 * x202 * inv_d_hinge_10;
+    let x205 = x195 - inv_d_hinge_10 * x201 * x201;
+    let x206 = x189 - x201 * x202 * inv_d_hinge_10;
+    let x207 = x196 - inv_d_hinge_10 * x202 * x202;
+    let x208 = inv_d_hinge_10 * u_hinge_10;
+    let x209 = x63 * h_link_9_y + x64 * h_link_9_z + x192 - inv_d_hinge_10 * x200 * x200;
+    let x210 = x203 - h_link_9_z;
+    let x211 = h_link_9_y + x204;
+    let x212 = k20 + x205;
+    let x213 = k20 + x207;
+    let x214 = (-(Omega * Omega * (-(x64 * h_link_9_y)))) + v_link_9_y * x66
+        - v_link_9_z * x65 + x200 * x208 + x197 + x18 * x203 + x19 * x204;
+    let x215 = Omega * (-(Omega * h_link_9_y)) - omega_link_9_x * x66 + x201 * x208
+        + x198 + x18 * x205 + x19 * x206;
+    let x216 = omega_link_9_x * x65 + x202 * x208 + x199 + x18 * x206 + x19 * x207;
+    // hinge_9 -> link_9: articulated inertia and bias force
+    let x217 = o_link_9_y * x211 - x209 - o_link_9_z * x210;
+    let x218 = o_link_9_y * x206 - x210 - o_link_9_z * x212;
+    let x219 = o_link_9_y * x213 - x211 - o_link_9_z * x206;
+    let inv_d_hinge_9 = 1.0 / (o_link_9_y * x219 - o_link_9_z * x218 - x217);
+    let u_hinge_9 = Q_beta_9 - (o_link_9_y * x216 - o_link_9_z * x215 - x214)
+        - 16.0 * beta_9 * k19 - beta_9_dot * c_joint;
+    let x220 = x210 - x217 * x218 * inv_d_hinge_9;
+    let x221 = x211 - x217 * x219 * inv_d_hinge_9;
+    let x222 = x212 - inv_d_hinge_9 * x218 * x218;
+    let x223 = x206 - x218 * x219 * inv_d_hinge_9;
+    let x224 = x213 - inv_d_hinge_9 * x219 * x219;
+    let x225 = inv_d_hinge_9 * u_hinge_9;
+    let x226 = x59 * h_link_8_y + x60 * h_link_8_z + x209 - inv_d_hinge_9 * x217 * x217;
+    let x227 = x220 - h_link_8_z;
+    let x228 = h_link_8_y + x221;
+    let x229 = k20 + x222;
+    let x230 = k20 + x224;
+    let x231 = (-(Omega * Omega * (-(x60 * h_link_8_y)))) + v_link_8_y * x62
+        - v_link_8_z * x61 + x217 * x225 + x214 + x16 * x220 + x17 * x221;
+    let x232 = Omega * (-(Omega * h_link_8_y)) - omega_link_8_x * x62 + x218 * x225
+        + x215 + x16 * x222 + x17 * x223;
+    let x233 = omega_link_8_x * x61 + x219 * x225 + x216 + x16 * x223 + x17 * x224;
+    // hinge_8 -> link_8: articulated inertia and bias force
+    let x234 = o_link_8_y * x228 - x226 - o_link_8_z * x227;
+    let x235 = o_link_8_y * x223 - x227 - o_link_8_z * x229;
+    let x236 = o_link_8_y * x230 - x228 - o_link_8_z * x223;
+    let inv_d_hinge_8 = 1.0 / (o_link_8_y * x236 - o_link_8_z * x235 - x234);
+    let u_hinge_8 = Q_beta_8 - (o_link_8_y * x233 - o_link_8_z * x232 - x231)
+        - 16.0 * beta_8 * k19 - beta_8_dot * c_joint;
+    let x237 = x227 - x234 * x235 * inv_d_hinge_8;
+    let x238 = x228 - x234 * x236 * inv_d_hinge_8;
+    let x239 = x229 - inv_d_hinge_8 * x235 * x235;
+    let x240 = x223 - x235 * x236 * inv_d_hinge_8;
+    let x241 = x230 - inv_d_hinge_8 * x236 * x236;
+    let x242 = inv_d_hinge_8 * u_hinge_8;
+    let x243 = x55 * h_link_7_y + x56 * h_link_7_z + x226 - inv_d_hinge_8 * x234 * x234;
+    let x244 = x237 - h_link_7_z;
+    let x245 = h_link_7_y + x238;
+    let x246 = k20 + x239;
+    let x247 = k20 + x241;
+    let x248 = (-(Omega * Omega * (-(x56 * h_link_7_y)))) + v_link_7_y * x58
+        - v_link_7_z * x57 + x234 * x242 + x231 + x14 * x237 + x15 * x238;
+    let x249 = Omega * (-(Omega * h_link_7_y)) - omega_link_7_x * x58 + x235 * x242
+        + x232 + x14 * x239 + x15 * x240;
+    let x250 = omega_link_7_x * x57 + x236 * x242 + x233 + x14 * x240 + x15 * x241;
+    // hinge_7 -> link_7: articulated inertia and bias force
+    let x251 = o_link_7_y * x245 - x243 - o_link_7_z * x244;
+    let x252 = o_link_7_y * x240 - x244 - o_link_7_z * x246;
+    let x253 = o_link_7_y * x247 - x245 - o_link_7_z * x240;
+    let inv_d_hinge_7 = 1.0 / (o_link_7_y * x253 - o_link_7_z * x252 - x251);
+    let u_hinge_7 = Q_beta_7 - (o_link_7_y * x250 - o_link_7_z * x249 - x248)
+        - 16.0 * beta_7 * k19 - beta_7_dot * c_joint;
+    let x254 = x244 - x251 * x252 * inv_d_hinge_7;
+    let x255 = x245 - x251 * x253 * inv_d_hinge_7;
+    let x256 = x246 - inv_d_hinge_7 * x252 * x252;
+    let x257 = x240 - x252 * x253 * inv_d_hinge_7;
+    let x258 = x247 - inv_d_hinge_7 * x253 * x253;
+    let x259 = inv_d_hinge_7 * u_hinge_7;
+    let x260 = x51 * h_link_6_y + x52 * h_link_6_z + x243 - inv_d_hinge_7 * x251 * x251;
+    let x261 = x254 - h_link_6_z;
+    let x262 = h_link_6_y + x255;
+    let x263 = k20 + x256;
+    let x264 = k20 + x258;
+    let x265 = (-(Omega * Omega * (-(x52 * h_link_6_y)))) + v_link_6_y * x54
+        - v_link_6_z * x53 + x251 * x259 + x248 + x12 * x254 + x13 * x255;
+    let x266 = Omega * (-(Omega * h_link_6_y)) - omega_link_6_x * x54 + x252 * x259
+        + x249 + x12 * x256 + x13 * x257;
+    let x267 = omega_link_6_x * x53 + x253 * x259 + x250 + x12 * x257 + x13 * x258;
+    // hinge_6 -> link_6: articulated inertia and bias force
+    let x268 = o_link_6_y * x262 - x260 - o_link_6_z * x261;
+    let x269 = o_link_6_y * x257 - x261 - o_link_6_z * x263;
+    let x270 = o_link_6_y * x264 - x262 - o_link_6_z * x257;
+    let inv_d_hinge_6 = 1.0 / (o_link_6_y * x270 - o_link_6_z * x269 - x268);
+    let u_hinge_6 = Q_beta_6 - (o_link_6_y * x267 - o_link_6_z * x266 - x265)
+        - 16.0 * beta_6 * k19 - beta_6_dot * c_joint;
+    let x271 = x261 - x268 * x269 * inv_d_hinge_6;
+    let x272 = x262 - x268 * x270 * inv_d_hinge_6;
+    let x273 = x263 - inv_d_hinge_6 * x269 * x269;
+    let x274 = x257 - x269 * x270 * inv_d_hinge_6;
+    let x275 = x264 - inv_d_hinge_6 * x270 * x270;
+    let x276 = inv_d_hinge_6 * u_hinge_6;
+    let x277 = x47 * h_link_5_y + x48 * h_link_5_z + x260 - inv_d_hinge_6 * x268 * x268;
+    let x278 = x271 - h_link_5_z;
+    let x279 = h_link_5_y + x272;
+    let x280 = k20 + x273;
+    let x281 = k20 + x275;
+    let x282 = (-(Omega * Omega * (-(x48 * h_link_5_y)))) + v_link_5_y * x50
+        - v_link_5_z * x49 + x268 * x276 + x265 + x10 * x271 + x11 * x272;
+    let x283 = Omega * (-(Omega * h_link_5_y)) - omega_link_5_x * x50 + x269 * x276
+        + x266 + x10 * x273 + x11 * x274;
+    let x284 = omega_link_5_x * x49 + x270 * x276 + x267 + x10 * x274 + x11 * x275;
+    // hinge_5 -> link_5: articulated inertia and bias force
+    let x285 = o_link_5_y * x279 - x277 - o_link_5_z * x278;
+    let x286 = o_link_5_y * x274 - x278 - o_link_5_z * x280;
+    let x287 = o_link_5_y * x281 - x279 - o_link_5_z * x274;
+    let inv_d_hinge_5 = 1.0 / (o_link_5_y * x287 - o_link_5_z * x286 - x285);
+    let u_hinge_5 = Q_beta_5 - (o_link_5_y * x284 - o_link_5_z * x283 - x282)
+        - 16.0 * beta_5 * k19 - beta_5_dot * c_joint;
+    let x288 = x278 - x285 * x286 * inv_d_hinge_5;
+    let x289 = x279 - x285 * x287 * inv_d_hinge_5;
+    let x290 = x280 - inv_d_hinge_5 * x286 * x286;
+    let x291 = x274 - x286 * x287 * inv_d_hinge_5;
+    let x292 = x281 - inv_d_hinge_5 * x287 * x287;
+    let x293 = inv_d_hinge_5 * u_hinge_5;
+    let x294 = x43 * h_link_4_y + x44 * h_link_4_z + x277 - inv_d_hinge_5 * x285 * x285;
+    let x295 = x288 - h_link_4_z;
+    let x296 = h_link_4_y + x289;
+    let x297 = k20 + x290;
+    let x298 = k20 + x292;
+    let x299 = (-(Omega * Omega * (-(x44 * h_link_4_y)))) + v_link_4_y * x46
+        - v_link_4_z * x45 + x285 * x293 + x282 + x8 * x288 + x9 * x289;
+    let x300 = Omega * (-(Omega * h_link_4_y)) - omega_link_4_x * x46 + x286 * x293
+        + x283 + x8 * x290 + x9 * x291;
+    let x301 = omega_link_4_x * x45 + x287 * x293 + x284 + x8 * x291 + x9 * x292;
+    // hinge_4 -> link_4: articulated inertia and bias force
+    let x302 = o_link_4_y * x296 - x294 - o_link_4_z * x295;
+    let x303 = o_link_4_y * x291 - x295 - o_link_4_z * x297;
+    let x304 = o_link_4_y * x298 - x296 - o_link_4_z * x291;
+    let inv_d_hinge_4 = 1.0 / (o_link_4_y * x304 - o_link_4_z * x303 - x302);
+    let u_hinge_4 = Q_beta_4 - (o_link_4_y * x301 - o_link_4_z * x300 - x299)
+        - 16.0 * beta_4 * k19 - beta_4_dot * c_joint;
+    let x305 = x295 - x302 * x303 * inv_d_hinge_4;
+    let x306 = x296 - x302 * x304 * inv_d_hinge_4;
+    let x307 = x297 - inv_d_hinge_4 * x303 * x303;
+    let x308 = x291 - x303 * x304 * inv_d_hinge_4;
+    let x309 = x298 - inv_d_hinge_4 * x304 * x304;
+    let x310 = inv_d_hinge_4 * u_hinge_4;
+    let x311 = x39 * h_link_3_y + x40 * h_link_3_z + x294 - inv_d_hinge_4 * x302 * x302;
+    let x312 = x305 - h_link_3_z;
+    let x313 = h_link_3_y + x306;
+    let x314 = k20 + x307;
+    let x315 = k20 + x309;
+    let x316 = (-(Omega * Omega * (-(x40 * h_link_3_y)))) + v_link_3_y * x42
+        - v_link_3_z * x41 + x302 * x310 + x299 + x6 * x305 + x7 * x306;
+    let x317 = Omega * (-(Omega * h_link_3_y)) - omega_link_3_x * x42 + x303 * x310
+        + x300 + x6 * x307 + x7 * x308;
+    let x318 = omega_link_3_x * x41 + x304 * x310 + x301 + x6 * x308 + x7 * x309;
+    // hinge_3 -> link_3: articulated inertia and bias force
+    let x319 = o_link_3_y * x313 - x311 - o_link_3_z * x312;
+    let x320 = o_link_3_y * x308 - x312 - o_link_3_z * x314;
+    let x321 = o_link_3_y * x315 - x313 - o_link_3_z * x308;
+    let inv_d_hinge_3 = 1.0 / (o_link_3_y * x321 - o_link_3_z * x320 - x319);
+    let u_hinge_3 = Q_beta_3 - (o_link_3_y * x318 - o_link_3_z * x317 - x316)
+        - 16.0 * beta_3 * k19 - beta_3_dot * c_joint;
+    let x322 = x312 - x319 * x320 * inv_d_hinge_3;
+    let x323 = x313 - x319 * x321 * inv_d_hinge_3;
+    let x324 = x314 - inv_d_hinge_3 * x320 * x320;
+    let x325 = x308 - x320 * x321 * inv_d_hinge_3;
+    let x326 = x315 - inv_d_hinge_3 * x321 * x321;
+    let x327 = inv_d_hinge_3 * u_hinge_3;
+    let x328 = x35 * h_link_2_y + x36 * h_link_2_z + x311 - inv_d_hinge_3 * x319 * x319;
+    let x329 = x322 - h_link_2_z;
+    let x330 = h_link_2_y + x323;
+    let x331 = k20 + x326;
+    let x332 = (-(Omega * Omega * (-(x36 * h_link_2_y)))) + v_link_2_y * x38
+        - v_link_2_z * x37 + x319 * x327 + x316 + x4 * x322 + x5 * x323;
+    let x333 = omega_link_2_x * x37 + x321 * x327 + x318 + x4 * x325 + x5 * x326;
+    // hinge_2 -> link_2: articulated inertia and bias force
+    let x334 = o_link_2_y * x330 - x328 - o_link_2_z * x329;
+    let x335 = o_link_2_y * x325 - x329 - o_link_2_z * (k20 + x324);
+    let x336 = o_link_2_y * x331 - x330 - o_link_2_z * x325;
+    let inv_d_hinge_2 = 1.0 / (o_link_2_y * x336 - o_link_2_z * x335 - x334);
+    let u_hinge_2 = Q_beta_2
+        - (o_link_2_y * x333
+            - o_link_2_z
+                * (Omega * (-(Omega * h_link_2_y)) - omega_link_2_x * x38 + x320 * x327
+                    + x317 + x4 * x324 + x5 * x325) - x332) - 16.0 * beta_2 * k19
         - beta_2_dot * c_joint;
-    let x532 = x523 - x527 * x529 * x530;
-    let x533 = x524 - x530 * x529 * x529;
-    let x534 = x530 * x531;
-    let x535 = x166 + x532;
-    let x536 = -((x535 + a * (k20 + x533)));
-    let x537 = (1.0
-        / ((-(a * x536))
-            - (-((x165 * x166 + x164 * x167 + x521 - x530 * x527 * x527 + a * x535)))))
+    let x337 = x330 - x334 * x336 * inv_d_hinge_2;
+    let x338 = x331 - inv_d_hinge_2 * x336 * x336;
+    let x339 = inv_d_hinge_2 * u_hinge_2;
+    let x340 = h_link_1_y + x337;
+    // hinge_1 -> link_1: articulated inertia and bias force
+    let x341 = -((x340 + a * (k20 + x338)));
+    // hinge_1 -> link_1: acceleration
+    let qdd_hinge_1 = (1.0
+        / ((-(a * x341))
+            - (-((x33 * h_link_1_y + x32 * h_link_1_z + x328
+                - inv_d_hinge_2 * x334 * x334 + a * x340)))))
         * (Q_beta_1
             - ((-(a
-                * ((-(beta_1_dot * x168)) + x529 * x534 + x526
-                    + x14 * (x518 - x528 * x529 * x530) + x15 * x533)))
-                - ((-(Omega * (-(x164 * x166)) * Omega)) + (-(x2 * x168)) + x527 * x534
-                    + x525 + x14 * (x522 - x527 * x528 * x530) + x15 * x532))
-            - 32.0 * beta_1 * k19 - beta_1_dot * c_joint - x536 * g);
-    let x538 = x15 + g + (-(a * x537));
-    let x539 = x530 * (x531 - ((-(x527 * x537)) + x14 * x528 + x529 * x538));
-    let x540 = -((x537 + x539));
-    let x541 = x25 + x14 + (-(x9 * x539));
-    let x542 = x26 + x538 + x10 * x539;
-    let x543 = x513 * (x514 - (x510 * x540 + x511 * x541 + x512 * x542));
-    let x544 = x540 - x543;
-    let x545 = x36 + x541 + (-(x21 * x543));
-    let x546 = x37 + x542 + x20 * x543;
-    let x547 = x494 * (x495 - (x491 * x544 + x492 * x545 + x493 * x546));
-    let x548 = x544 - x547;
-    let x549 = x47 + x545 + (-(x32 * x547));
-    let x550 = x48 + x546 + x31 * x547;
-    let x551 = x475 * (x476 - (x472 * x548 + x473 * x549 + x474 * x550));
-    let x552 = x548 - x551;
-    let x553 = x58 + x549 + (-(x43 * x551));
-    let x554 = x59 + x550 + x42 * x551;
-    let x555 = x456 * (x457 - (x453 * x552 + x454 * x553 + x455 * x554));
-    let x556 = x552 - x555;
-    let x557 = x69 + x553 + (-(x54 * x555));
-    let x558 = x70 + x554 + x53 * x555;
-    let x559 = x437 * (x438 - (x434 * x556 + x435 * x557 + x436 * x558));
-    let x560 = x556 - x559;
-    let x561 = x80 + x557 + (-(x65 * x559));
-    let x562 = x81 + x558 + x64 * x559;
-    let x563 = x418 * (x419 - (x415 * x560 + x416 * x561 + x417 * x562));
-    let x564 = x560 - x563;
-    let x565 = x91 + x561 + (-(x76 * x563));
-    let x566 = x92 + x562 + x75 * x563;
-    let x567 = x399 * (x400 - (x396 * x564 + x397 * x565 + x398 * x566));
-    let x568 = x564 - x567;
-    let x569 = x102 + x565 + (-(x87 * x567));
-    let x570 = x103 + x566 + x86 * x567;
-    let x571 = x380 * (x381 - (x377 * x568 + x378 * x569 + x379 * x570));
-    let x572 = x568 - x571;
-    let x573 = x113 + x569 + (-(x98 * x571));
-    let x574 = x114 + x570 + x97 * x571;
-    let x575 = x361 * (x362 - (x358 * x572 + x359 * x573 + x360 * x574));
-    let x576 = x572 - x575;
-    let x577 = x124 + x573 + (-(x109 * x575));
-    let x578 = x125 + x574 + x108 * x575;
-    let x579 = x342 * (x343 - (x339 * x576 + x340 * x577 + x341 * x578));
-    let x580 = x576 - x579;
-    let x581 = x135 + x577 + (-(x120 * x579));
-    let x582 = x136 + x578 + x119 * x579;
-    let x583 = x323 * (x324 - (x320 * x580 + x321 * x581 + x322 * x582));
-    let x584 = x580 - x583;
-    let x585 = x146 + x581 + (-(x131 * x583));
-    let x586 = x147 + x582 + x130 * x583;
-    let x587 = x304 * (x305 - (x301 * x584 + x302 * x585 + x303 * x586));
-    let x588 = x584 - x587;
-    let x589 = x155 + x585 + (-(x142 * x587));
-    let x590 = x156 + x586 + x141 * x587;
-    let x591 = x285 * (x286 - (x282 * x588 + x283 * x589 + x284 * x590));
+                * ((-(beta_1_dot * x34)) + x336 * x339 + x333
+                    + a_link_2_y * (x325 - x335 * x336 * inv_d_hinge_2) + x3 * x338)))
+                - ((-(Omega * (-(x32 * h_link_1_y)) * Omega)) + (-(v_link_1_z * x34))
+                    + x334 * x339 + x332
+                    + a_link_2_y * (x329 - x334 * x335 * inv_d_hinge_2) + x3 * x337))
+            - 32.0 * beta_1 * k19 - beta_1_dot * c_joint - x341 * g);
+    // hinge_2 -> link_2: acceleration
+    let x342 = x3 + g + (-(a * qdd_hinge_1));
+    let qdd_hinge_2 = inv_d_hinge_2
+        * (u_hinge_2 - ((-(x334 * qdd_hinge_1)) + a_link_2_y * x335 + x336 * x342));
+    let x343 = -((qdd_hinge_1 + qdd_hinge_2));
+    // hinge_3 -> link_3: acceleration
+    let x344 = x4 + a_link_2_y + (-(o_link_2_z * qdd_hinge_2));
+    let x345 = x5 + x342 + o_link_2_y * qdd_hinge_2;
+    let qdd_hinge_3 = inv_d_hinge_3
+        * (u_hinge_3 - (x319 * x343 + x320 * x344 + x321 * x345));
+    let x346 = x343 - qdd_hinge_3;
+    // hinge_4 -> link_4: acceleration
+    let x347 = x6 + x344 + (-(o_link_3_z * qdd_hinge_3));
+    let x348 = x7 + x345 + o_link_3_y * qdd_hinge_3;
+    let qdd_hinge_4 = inv_d_hinge_4
+        * (u_hinge_4 - (x302 * x346 + x303 * x347 + x304 * x348));
+    let x349 = x346 - qdd_hinge_4;
+    // hinge_5 -> link_5: acceleration
+    let x350 = x8 + x347 + (-(o_link_4_z * qdd_hinge_4));
+    let x351 = x9 + x348 + o_link_4_y * qdd_hinge_4;
+    let qdd_hinge_5 = inv_d_hinge_5
+        * (u_hinge_5 - (x285 * x349 + x286 * x350 + x287 * x351));
+    let x352 = x349 - qdd_hinge_5;
+    // hinge_6 -> link_6: acceleration
+    let x353 = x10 + x350 + (-(o_link_5_z * qdd_hinge_5));
+    let x354 = x11 + x351 + o_link_5_y * qdd_hinge_5;
+    let qdd_hinge_6 = inv_d_hinge_6
+        * (u_hinge_6 - (x268 * x352 + x269 * x353 + x270 * x354));
+    let x355 = x352 - qdd_hinge_6;
+    // hinge_7 -> link_7: acceleration
+    let x356 = x12 + x353 + (-(o_link_6_z * qdd_hinge_6));
+    let x357 = x13 + x354 + o_link_6_y * qdd_hinge_6;
+    let qdd_hinge_7 = inv_d_hinge_7
+        * (u_hinge_7 - (x251 * x355 + x252 * x356 + x253 * x357));
+    let x358 = x355 - qdd_hinge_7;
+    // hinge_8 -> link_8: acceleration
+    let x359 = x14 + x356 + (-(o_link_7_z * qdd_hinge_7));
+    let x360 = x15 + x357 + o_link_7_y * qdd_hinge_7;
+    let qdd_hinge_8 = inv_d_hinge_8
+        * (u_hinge_8 - (x234 * x358 + x235 * x359 + x236 * x360));
+    let x361 = x358 - qdd_hinge_8;
+    // hinge_9 -> link_9: acceleration
+    let x362 = x16 + x359 + (-(o_link_8_z * qdd_hinge_8));
+    let x363 = x17 + x360 + o_link_8_y * qdd_hinge_8;
+    let qdd_hinge_9 = inv_d_hinge_9
+        * (u_hinge_9 - (x217 * x361 + x218 * x362 + x219 * x363));
+    let x364 = x361 - qdd_hinge_9;
+    // hinge_10 -> link_10: acceleration
+    let x365 = x18 + x362 + (-(o_link_9_z * qdd_hinge_9));
+    let x366 = x19 + x363 + o_link_9_y * qdd_hinge_9;
+    let qdd_hinge_10 = inv_d_hinge_10
+        * (u_hinge_10 - (x200 * x364 + x201 * x365 + x202 * x366));
+    let x367 = x364 - qdd_hinge_10;
+    // hinge_11 -> link_11: acceleration
+    let x368 = x20 + x365 + (-(o_link_10_z * qdd_hinge_10));
+    let x369 = x21 + x366 + o_link_10_y * qdd_hinge_10;
+    let qdd_hinge_11 = inv_d_hinge_11
+        * (u_hinge_11 - (x183 * x367 + x184 * x368 + x185 * x369));
+    let x370 = x367 - qdd_hinge_11;
+    // hinge_12 -> link_12: acceleration
+    let x371 = x22 + x368 + (-(o_link_11_z * qdd_hinge_11));
+    let x372 = x23 + x369 + o_link_11_y * qdd_hinge_11;
+    let qdd_hinge_12 = inv_d_hinge_12
+        * (u_hinge_12 - (x166 * x370 + x167 * x371 + x168 * x372));
+    let x373 = x370 - qdd_hinge_12;
+    // hinge_13 -> link_13: acceleration
+    let x374 = x24 + x371 + (-(o_link_12_z * qdd_hinge_12));
+    let x375 = x25 + x372 + o_link_12_y * qdd_hinge_12;
+    let qdd_hinge_13 = inv_d_hinge_13
+        * (u_hinge_13 - (x149 * x373 + x150 * x374 + x151 * x375));
+    let x376 = x373 - qdd_hinge_13;
+    // hinge_14 -> link_14: acceleration
+    let x377 = x26 + x374 + (-(o_link_13_z * qdd_hinge_13));
+    let x378 = x27 + x375 + o_link_13_y * qdd_hinge_13;
+    let qdd_hinge_14 = inv_d_hinge_14
+        * (u_hinge_14 - (x132 * x376 + x133 * x377 + x134 * x378));
+    let x379 = x376 - qdd_hinge_14;
+    // hinge_15 -> link_15: acceleration
+    let x380 = x28 + x377 + (-(o_link_14_z * qdd_hinge_14));
+    let x381 = x29 + x378 + o_link_14_y * qdd_hinge_14;
+    let qdd_hinge_15 = inv_d_hinge_15
+        * (u_hinge_15 - (x115 * x379 + x116 * x380 + x117 * x381));
     SVector::from([
-        x537,
-        x539,
-        x543,
-        x547,
-        x551,
-        x555,
-        x559,
-        x563,
-        x567,
-        x571,
-        x575,
-        x579,
-        x583,
-        x587,
-        x591,
-        x266
-            * (x267
-                - (x263 * (x588 - x591) + x264 * (x162 + x589 + (-(x151 * x591)))
-                    + x265 * (x163 + x590 + x150 * x591))),
+        qdd_hinge_1,
+        qdd_hinge_2,
+        qdd_hinge_3,
+        qdd_hinge_4,
+        qdd_hinge_5,
+        qdd_hinge_6,
+        qdd_hinge_7,
+        qdd_hinge_8,
+        qdd_hinge_9,
+        qdd_hinge_10,
+        qdd_hinge_11,
+        qdd_hinge_12,
+        qdd_hinge_13,
+        qdd_hinge_14,
+        qdd_hinge_15,
+        inv_d_hinge_16
+            * (u_hinge_16
+                - (x98 * (x379 - qdd_hinge_15)
+                    + x99 * (x30 + x380 + (-(o_link_15_z * qdd_hinge_15)))
+                    + x100 * (x31 + x381 + o_link_15_y * qdd_hinge_15))),
     ])
 }
 /// The `uniform_flap_16` model with its parameters (and their precomputed [`Constants`]).

@@ -87,7 +87,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(4),
         inflow: None,
     },
-    fingerprint: "fnv1a64:1e1fc57977b5e6d9",
+    fingerprint: "fnv1a64:52c3921b2e573631",
     derivation: blade_core::Derivation::Closed,
     bodies: &[
         blade_core::BodyInfo {

@@ -111,7 +111,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(4),
         inflow: None,
     },
-    fingerprint: "fnv1a64:a20cade31887d56c",
+    fingerprint: "fnv1a64:c8c8adc9ea6d7ec6",
     derivation: blade_core::Derivation::Closed,
     bodies: &[
         blade_core::BodyInfo {
