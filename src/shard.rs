@@ -203,7 +203,7 @@ pub trait ShardedAnalysis: Sized + Sync {
     /// The swept quantity (`Omega`, or the swept parameter).
     fn parameter(&self) -> &str;
     /// The number of points of the whole run.
-    fn len(&self) -> usize;
+    fn point_count(&self) -> usize;
     /// One label per point of the whole run (`Omega=12.5`).
     fn labels(&self) -> Vec<String>;
     /// What the fingerprint covers ([`analysis_inputs`]).
@@ -236,7 +236,7 @@ pub trait ShardedAnalysis: Sized + Sync {
     /// # Errors
     /// [`AnalysisError`].
     fn run_all(&self, cancel: Option<&AtomicBool>) -> Result<Self::Output, AnalysisError> {
-        let all: Vec<usize> = (0..self.len()).collect();
+        let all: Vec<usize> = (0..self.point_count()).collect();
         self.finish(self.compute(&all, cancel)?, cancel)
     }
 }

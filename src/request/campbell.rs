@@ -92,7 +92,7 @@ impl ShardedAnalysis for CampbellAnalysis {
         "Omega"
     }
 
-    fn len(&self) -> usize {
+    fn point_count(&self) -> usize {
         self.omegas.len()
     }
 

@@ -253,7 +253,7 @@ fn cholesky_pivot(m: &[f64], n: usize) -> Option<(usize, f64)> {
         for k in 0..j {
             d -= l[j + n * k] * l[j + n * k];
         }
-        if !(d > floor) {
+        if d.is_nan() || d <= floor {
             return Some((j, d));
         }
         let djj = d.sqrt();
@@ -505,7 +505,7 @@ fn check_inflow(model: &dyn Model, inflow: crate::stability::inflow::Inflow) -> 
 
 /// Refuses rotor speeds that are not positive (a periodic system needs a period).
 fn positive_speeds(omegas: &[f64], field: Field) -> Result<(), RequestError> {
-    match omegas.iter().find(|w| !(**w > 0.0)) {
+    match omegas.iter().find(|w| w.is_nan() || **w <= 0.0) {
         Some(w) => Err(RequestError::new(field, format!("every rotor speed must be positive (a periodic system needs a period), got {} rad/s", Num(*w)))),
         None => Ok(()),
     }

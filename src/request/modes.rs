@@ -156,7 +156,7 @@ impl ShardedAnalysis for ModesAnalysis {
         self.values.as_ref().map_or("", |v| self.model.info().parameters[v.index].name)
     }
 
-    fn len(&self) -> usize {
+    fn point_count(&self) -> usize {
         self.configurations().len()
     }
 

@@ -108,7 +108,7 @@ impl ShardedAnalysis for StabilityAnalysis {
         "Omega"
     }
 
-    fn len(&self) -> usize {
+    fn point_count(&self) -> usize {
         self.omegas.len()
     }
 

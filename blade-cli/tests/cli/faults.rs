@@ -335,9 +335,9 @@ fn sigterm_stops_every_phase_within_a_second() {
         latencies.push(latency);
         no_panic(&o);
         assert_eq!(o.status.code(), Some(130), "at {fraction}: {}", stderr(&o));
-        // Nothing committed: the directory the run created is gone (or holds only its lock file).
-        let left: Vec<String> = std::fs::read_dir(&out).map(|d| d.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect()).unwrap_or_default();
-        assert!(left.iter().all(|n| n == ".blade-lock"), "files left after an interrupted run: {left:?}");
+        // Nothing committed: the directory the run created is gone, lock file and all.
+        assert!(stderr(&o).contains("nothing was written"), "{}", stderr(&o));
+        assert!(!out.exists(), "an interrupted run left the directory it created: {:?}", std::fs::read_dir(&out).map(|d| d.flatten().map(|e| e.file_name()).collect::<Vec<_>>()));
         // Generous: the requirement is one second; the bound only catches a command that ignores the signal.
         assert!(latency < Duration::from_secs(5), "at {fraction} of the run the command took {latency:?} to stop");
     }
