@@ -89,6 +89,25 @@ pub struct ModelInfo {
     /// The rotor's layout, for a model described as a rotor (`[rotor]`): what multiblade
     /// coordinates and the Floquet analysis need.
     pub rotor: Option<RotorInfo>,
+    /// The model description the equations were derived from (its TOML text): the bodies'
+    /// kinematics for mode shapes are evaluated from it (`blade-interp`).
+    pub description: &'static str,
+    /// For a discretised blade (`blade chain`): which blade and mesh, so that the models of one
+    /// blade at several segment counts can be paired (Richardson extrapolation).
+    pub discretisation: Option<DiscretisationInfo>,
+}
+
+/// What a discretised blade's model stands for (`[model.discretisation]` of its description).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DiscretisationInfo {
+    /// The blade's name.
+    pub blade: &'static str,
+    /// A hash of the blade's properties other than the mesh: equal for the models of one blade.
+    pub fingerprint: &'static str,
+    /// Number of elastic segments.
+    pub segments: usize,
+    /// Convergence order of the frequencies in the segment length.
+    pub order: u32,
 }
 
 /// The layout of a rotor of identical blades (`docs/model-description.md`, "Rotors").
@@ -119,6 +138,8 @@ pub enum Derivation {
     Closed,
     /// Recursive kinematics and Newton-Euler over the tree of bodies.
     Recursive,
+    /// No derivation: the description evaluated numerically (`blade-interp`).
+    Interpreted,
 }
 
 impl Derivation {
@@ -127,6 +148,7 @@ impl Derivation {
         match self {
             Derivation::Closed => "closed form",
             Derivation::Recursive => "recursive",
+            Derivation::Interpreted => "interpreted",
         }
     }
 }

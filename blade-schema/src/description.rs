@@ -49,6 +49,11 @@ pub struct Description {
     pub rotor: Option<crate::rotor::Rotor>,
     /// Aerodynamic sections on the tree's bodies (`[aerodynamics]`).
     pub aerodynamics: Option<crate::aero::Aerodynamics>,
+    /// The blade and mesh a discretised description stands for (`[model.discretisation]`).
+    pub discretisation: Option<crate::raw::RawDiscretisation>,
+    /// The description's text as read (generated code embeds it: the interpreter reads the
+    /// bodies' kinematics from it).
+    pub text: String,
 }
 
 /// The mechanical content of a description.
@@ -176,6 +181,11 @@ fn validate_expanded(path: &Path, ctx: &Ctx, raw: RawDescription, rotor: Option<
             return Err(ctx.err(Some(raw.joints[MAX_SEGMENTS].name.span()), "joints", format!("the tree has {} joints; at most {MAX_SEGMENTS} are accepted", raw.joints.len())));
         }
     }
+    if !tree::is_tree(&raw)
+        && let Some(v) = raw.potentials.first()
+    {
+        return Err(ctx.err(Some(v.expression.span()), "potentials[0]", "[[potentials]] couple the coordinates of a tree ([[bodies]] and [[joints]]); a chain or a point description writes its potential energy in [[springs]] or on its links"));
+    }
     if raw.chain.is_none() && raw.coordinates.is_empty() {
         return Err(ctx.err(None, "coordinates", "a model needs at least one [[coordinates]] entry (or a [chain])"));
     }
@@ -248,6 +258,8 @@ fn validate_expanded(path: &Path, ctx: &Ctx, raw: RawDescription, rotor: Option<
         body,
         rotor,
         aerodynamics,
+        discretisation: raw.model.discretisation.clone(),
+        text: ctx.src.text.to_owned(),
     })
 }
 

@@ -56,4 +56,4 @@ pub use expr::{Ast, Func};
 pub use number::{Fixed, Num};
 pub use suggest::{closest, did_you_mean};
 pub use rotor::Rotor;
-pub use tree::{Hinge, Inertia, Joint, JointKind, JointSpring, Motion, Tree, TreeBody, GROUND};
+pub use tree::{Hinge, Inertia, Joint, JointKind, JointSpring, Motion, Potential, Tree, TreeBody, GROUND};

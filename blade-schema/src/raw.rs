@@ -58,6 +58,9 @@ pub struct RawDescription {
     /// `[[joints]]` (tree descriptions).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub joints: Vec<RawJoint>,
+    /// `[[potentials]]`: potential energies of several coordinates (tree descriptions).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub potentials: Vec<RawPotential>,
     /// `[rotor]`: `Nb` copies of a blade template on the hub (rotor descriptions).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotor: Option<RawRotor>,
@@ -82,6 +85,25 @@ pub struct RawModel {
     /// in `chain.rotor_speed`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotor_speed: Option<Spanned<String>>,
+    /// What a description written by `blade chain` discretises (`[model.discretisation]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub discretisation: Option<RawDiscretisation>,
+}
+
+/// `[model.discretisation]`: the blade and the mesh a description discretises, so that the
+/// runtime can pair the models of one blade at several segment counts (Richardson
+/// extrapolation).
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawDiscretisation {
+    /// The blade's name (its file's `name`, or the model's).
+    pub blade: String,
+    /// A hash of the blade's properties other than the mesh (`fnv1a64:<16 hex digits>`).
+    pub fingerprint: String,
+    /// Number of elastic segments.
+    pub segments: u32,
+    /// The order at which the frequencies converge with the segment length.
+    pub order: u32,
 }
 
 /// `[[coordinates]]`.
@@ -332,6 +354,18 @@ pub struct RawJointSpring {
     pub potential: Option<Spanned<String>>,
 }
 
+/// `[[potentials]]`: a potential energy `V(q, parameters)` (J) of a tree's coordinates, beside the
+/// joints' own springs: an elastic coupling of several joints.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPotential {
+    /// `V` as an expression of coordinates and parameters (not `t`).
+    pub expression: Spanned<String>,
+    /// Free text.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub note: String,
+}
+
 /// `[[joints]]`: connects a body to its parent.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -376,6 +410,10 @@ pub struct RawJoint {
     /// Droop: a fixed rotation by `-droop` about the flap axis (rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub droop: Option<Spanned<Scalar>>,
+    /// Twist: a fixed rotation by `twist` about the pitch axis, after the flap-axis rotation
+    /// (rad, nose up positive): a pretwisted section's orientation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub twist: Option<Spanned<Scalar>>,
     /// A spring on the coordinate.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spring: Option<Spanned<RawJointSpring>>,
@@ -408,6 +446,7 @@ impl RawJoint {
             prelag: None,
             precone: None,
             droop: None,
+            twist: None,
             spring: None,
             damper: None,
             note: String::new(),
@@ -452,6 +491,9 @@ pub struct RawRotorBlade {
     /// The blade's joints; the root joint's parent is `azimuth`.
     #[serde(default)]
     pub joints: Vec<RawJoint>,
+    /// The blade's potentials (one copy per blade, its coordinates renamed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub potentials: Vec<RawPotential>,
     /// The blade as a chain of hinged links instead (`[rotor.blade.chain]`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chain: Option<RawBladeChain>,

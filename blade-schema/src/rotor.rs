@@ -76,7 +76,7 @@ fn chain_template(ctx: &Ctx, chain: RawBladeChain) -> Result<RawRotorBlade, File
         return Err(ctx.err(Some(at), "rotor.blade.chain.links", format!("a chain has at most {} links, got {n}", crate::limits::MAX_SEGMENTS)));
     }
     let links = crate::chain::link_tree(ctx, &chain.links, &chain.hub_radius, ROTATING_FRAME, "rotor.blade.chain.links")?;
-    let mut blade = RawRotorBlade { coordinates: links.coordinates, bodies: Vec::new(), joints: Vec::new(), chain: None };
+    let mut blade = RawRotorBlade { coordinates: links.coordinates, bodies: Vec::new(), joints: Vec::new(), potentials: Vec::new(), chain: None };
     if let Some(m) = &chain.hub_mass {
         let offset = links.joints[0].offset.clone();
         blade.bodies.push(RawBody { name: Spanned::new(m.span(), "hub_mass".to_owned()), mass: Some(Spanned::new(m.span(), Scalar::Text(m.get_ref().clone()))), com: None, inertia: None, products: None, note: "the hub mass at the first hinge".to_owned() });
@@ -221,6 +221,7 @@ impl Copier<'_> {
             prelag: self.opt(&j.prelag),
             precone: self.opt(&j.precone),
             droop: self.opt(&j.droop),
+            twist: self.opt(&j.twist),
             spring,
             damper: self.opt(&j.damper),
             note: if j.note.is_empty() { format!("blade {}", self.k) } else { format!("{} (blade {})", j.note, self.k) },
@@ -250,6 +251,7 @@ pub(crate) fn expand(ctx: &Ctx, mut raw: RawDescription) -> Result<(RawDescripti
         coordinates: (raw.coordinates.len(), rotor.blade.coordinates.len()),
         bodies: (raw.bodies.len(), rotor.blade.bodies.len()),
         joints: (raw.joints.len(), rotor.blade.joints.len()),
+        potentials: (raw.potentials.len(), rotor.blade.potentials.len()),
     };
     let nb = *rotor.blades.get_ref();
     if !(1..=MAX_BLADES as i64).contains(&nb) {
@@ -346,6 +348,9 @@ pub(crate) fn expand(ctx: &Ctx, mut raw: RawDescription) -> Result<(RawDescripti
         for j in &rotor.blade.joints {
             raw.joints.push(copier.joint(j));
         }
+        for v in &rotor.blade.potentials {
+            raw.potentials.push(crate::raw::RawPotential { expression: copier.string(&v.expression), note: v.note.clone() });
+        }
         for p in &per_blade {
             let at = rotor.per_blade.iter().find(|q| q.get_ref() == p).map_or(rotor.speed.span(), |q| q.span());
             raw.parameters.push(RawParameter {
@@ -420,6 +425,7 @@ pub(crate) struct Fields {
     coordinates: (usize, usize),
     bodies: (usize, usize),
     joints: (usize, usize),
+    potentials: (usize, usize),
 }
 
 impl Fields {
@@ -429,7 +435,7 @@ impl Fields {
             return e;
         }
         let Some(field) = e.field.clone() else { return e };
-        for (section, (fixed, template), generated) in [("coordinates", self.coordinates, false), ("bodies", self.bodies, true), ("joints", self.joints, true)] {
+        for (section, (fixed, template), generated) in [("coordinates", self.coordinates, false), ("bodies", self.bodies, true), ("joints", self.joints, true), ("potentials", self.potentials, false)] {
             let Some(rest) = field.strip_prefix(&format!("{section}[")) else { continue };
             let Some((index, tail)) = rest.split_once(']') else { continue };
             let Ok(i) = index.parse::<usize>() else { continue };

@@ -8,7 +8,7 @@
 //! parent frame moved by `offset` and turned by the fixed orientation
 //!
 //! ```text
-//! C = Rot(lag, prelag - sweep) Rot(flap, precone - droop)
+//! C = Rot(lag, prelag - sweep) Rot(flap, precone - droop) Rot(pitch, twist)
 //! ```
 //!
 //! and the child frame is the joint frame turned by `Rot(axis, preset + q)`
@@ -43,6 +43,19 @@ pub struct Tree {
     pub bodies: Vec<TreeBody>,
     /// `joints[k]` attaches `bodies[k]` to its parent.
     pub joints: Vec<Joint>,
+    /// Potential energies of several coordinates (`[[potentials]]`).
+    pub potentials: Vec<Potential>,
+}
+
+/// A potential energy of a tree's coordinates (`[[potentials]]`).
+#[derive(Debug, Clone)]
+pub struct Potential {
+    /// `V` (J), coordinates and parameters only.
+    pub expression: Ast,
+    /// The coordinates it reads, in equation order.
+    pub coordinates: Vec<usize>,
+    /// Free text.
+    pub note: String,
 }
 
 /// A rigid body of a tree.
@@ -178,6 +191,8 @@ pub struct Joint {
     pub lag_turn: Option<Ast>,
     /// Fixed rotation about the flap axis, `precone - droop` (rad), absent when zero.
     pub flap_turn: Option<Ast>,
+    /// Fixed rotation about the pitch axis, `twist` (rad), absent when zero.
+    pub pitch_turn: Option<Ast>,
     /// Spring on the coordinate.
     pub spring: Option<JointSpring>,
     /// Rayleigh damper on the coordinate, `D = c/2 q'^2`, parameters only.
@@ -622,7 +637,8 @@ pub(crate) fn validate(ctx: &Ctx, raw: &RawDescription, names: &Names, coordinat
         joints.push(joint(&ch, &raw.joints[j], j, parent.map(position), coordinates)?);
         bodies.push(raw_bodies[b].clone());
     }
-    let tree = Tree { bodies, joints };
+    let potentials = raw.potentials.iter().enumerate().map(|(i, v)| potential(ctx, names, v, i, coordinates)).collect::<Result<Vec<_>, _>>()?;
+    let tree = Tree { bodies, joints, potentials };
     // Every coordinate must move something: some body with mass at or beyond its joint.
     for (k, jt) in tree.joints.iter().enumerate() {
         if let Motion::Coordinate(ci) = jt.motion
@@ -637,6 +653,25 @@ pub(crate) fn validate(ctx: &Ctx, raw: &RawDescription, names: &Names, coordinat
         }
     }
     Ok(tree)
+}
+
+/// A `[[potentials]]` entry: an expression of coordinates and parameters that reads at least one
+/// coordinate and not `t`.
+fn potential(ctx: &Ctx, names: &Names, raw: &crate::raw::RawPotential, i: usize, coordinates: &[Coordinate]) -> Result<Potential, FileError> {
+    let field = format!("potentials[{i}].expression");
+    let ast = ctx.expr(&raw.expression, &field)?;
+    names.check(ctx, &raw.expression, &ast, &field, Allowed::Kinematic)?;
+    for (name, offset) in ast.symbols() {
+        if name == "t" {
+            let at = raw.expression.span().start + 1 + offset;
+            return Err(ctx.err(Some(at..at + 1), field, "a potential may not depend on time `t` (a time-dependent load is a prescribed motion or an external force)"));
+        }
+    }
+    let read: Vec<usize> = (0..coordinates.len()).filter(|&c| ast.mentions(&coordinates[c].name)).collect();
+    if read.is_empty() {
+        return Err(ctx.err(Some(raw.expression.span()), field, "the potential reads no coordinate, so it adds no force; write it in terms of the coordinates it couples"));
+    }
+    Ok(Potential { expression: ast, coordinates: read, note: raw.note.clone() })
 }
 
 fn joint(ch: &Checker, raw: &RawJoint, j: usize, parent: Option<usize>, coordinates: &[Coordinate]) -> Result<Joint, FileError> {
@@ -689,7 +724,7 @@ fn joint(ch: &Checker, raw: &RawJoint, j: usize, parent: Option<usize>, coordina
     if kind == JointKind::Fixed
         && let Some(p) = &raw.preset
     {
-        return Err(wrong(p.span(), "preset", "a fixed joint does not move; use `sweep`, `prelag`, `precone` or `droop` to orient it".into()));
+        return Err(wrong(p.span(), "preset", "a fixed joint does not move; use `sweep`, `prelag`, `precone`, `droop` or `twist` to orient it".into()));
     }
     let (offset, _) = ch.optional_vector(&raw.offset, &f("offset"))?;
     let turn = |a: &Option<Spanned<Scalar>>, b: &Option<Spanned<Scalar>>, fa: &str, fb: &str| -> Result<Option<Ast>, FileError> {
@@ -704,6 +739,7 @@ fn joint(ch: &Checker, raw: &RawJoint, j: usize, parent: Option<usize>, coordina
     };
     let lag_turn = turn(&raw.prelag, &raw.sweep, "prelag", "sweep")?;
     let flap_turn = turn(&raw.precone, &raw.droop, "precone", "droop")?;
+    let pitch_turn = ch.optional_scalar(&raw.twist, &f("twist"))?.map(|v| v.ast).filter(|x| !is_zero(x));
     let free = matches!(motion, Motion::Coordinate(_));
     let spring = match &raw.spring {
         None => None,
@@ -759,6 +795,7 @@ fn joint(ch: &Checker, raw: &RawJoint, j: usize, parent: Option<usize>, coordina
         offset,
         lag_turn,
         flap_turn,
+        pitch_turn,
         spring,
         damper,
     })

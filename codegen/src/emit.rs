@@ -832,6 +832,16 @@ fn emit_info(l: &Lowered) -> TokenStream {
             }))
         }
     };
+    let description = &m.header.text;
+    let discretisation = match &m.header.discretisation {
+        None => quote!(None),
+        Some(d) => {
+            let (b, f) = (&d.blade, &d.fingerprint);
+            let n = Literal::usize_unsuffixed(d.segments as usize);
+            let o = Literal::u32_unsuffixed(d.order);
+            quote!(Some(blade_core::DiscretisationInfo { blade: #b, fingerprint: #f, segments: #n, order: #o }))
+        }
+    };
     quote! {
         /// Names, units, defaults and roles of this model.
         pub static INFO: ModelInfo = ModelInfo {
@@ -845,6 +855,8 @@ fn emit_info(l: &Lowered) -> TokenStream {
             bodies: &[#(#bodies)*],
             joints: &[#(#joints)*],
             rotor: #rotor,
+            description: #description,
+            discretisation: #discretisation,
         };
     }
 }
@@ -1379,7 +1391,7 @@ pub fn emit_registry_manifest(models: &[String]) -> String {
         deps.push_str(&format!("{} = {{ path = {} }}\n", crate_name(name), toml_string(&format!("generated/{name}"))));
     }
     format!(
-        "{}[package]\nname = \"blade-models\"\ndescription = \"Every generated blade model, by name: the registry the `blade` binary passes to the runtime\"\nversion.workspace = true\nedition.workspace = true\nrust-version.workspace = true\nlicense.workspace = true\nautotests = false\n\n[dependencies]\nblade-core.workspace = true\n{deps}\n[dev-dependencies]\nblade-schema.workspace = true\nnalgebra.workspace = true\nproptest.workspace = true\n# Forward-mode automatic differentiation for tests/models/independent_check.rs.\nnum-dual = \"0.11\"\n\n[lints]\nworkspace = true\n\n# The tests are one binary.\n[[test]]\nname = \"models\"\npath = \"tests/models/main.rs\"\n",
+        "{}[package]\nname = \"blade-models\"\ndescription = \"Every generated blade model, by name: the registry the `blade` binary passes to the runtime\"\nversion.workspace = true\nedition.workspace = true\nrust-version.workspace = true\nlicense.workspace = true\nautotests = false\n\n[dependencies]\nblade-core.workspace = true\n{deps}\n[dev-dependencies]\n# The interpreter: every model against its description evaluated numerically (tests/models/interpreted.rs).\nblade-interp.workspace = true\nblade-schema.workspace = true\nnalgebra.workspace = true\nproptest.workspace = true\n# Forward-mode automatic differentiation for tests/models/independent_check.rs.\nnum-dual = \"0.11\"\n\n[lints]\nworkspace = true\n\n# The tests are one binary.\n[[test]]\nname = \"models\"\npath = \"tests/models/main.rs\"\n",
         manifest_header(""),
     )
 }

@@ -202,6 +202,10 @@ pub struct Header {
     pub inflow_parameter: Option<usize>,
     /// The rotor's layout (blades, azimuths, coordinate groups), for a `[rotor]` description.
     pub rotor: Option<blade_schema::Rotor>,
+    /// The description's text (embedded in `INFO`).
+    pub text: String,
+    /// What a discretised blade stands for.
+    pub discretisation: Option<blade_schema::raw::RawDiscretisation>,
 }
 
 impl Header {
@@ -218,6 +222,8 @@ impl Header {
             rotor_speed: desc.rotor_speed,
             inflow_parameter: desc.aerodynamics.as_ref().and_then(|a| a.momentum.as_ref()).map(|m| m.parameter),
             rotor: desc.rotor.clone(),
+            text: desc.text.clone(),
+            discretisation: desc.discretisation.clone(),
         }
     }
 }
@@ -359,7 +365,7 @@ impl Structure {
                 axis: {
                     let bare = |a: &blade_schema::Ast| a.to_string().trim_start_matches('(').trim_end_matches(')').to_owned();
                     let mut text = j.axis_text.clone();
-                    let turns: Vec<String> = [(&j.lag_turn, "lag"), (&j.flap_turn, "flap")]
+                    let turns: Vec<String> = [(&j.lag_turn, "lag"), (&j.flap_turn, "flap"), (&j.pitch_turn, "pitch")]
                         .iter()
                         .filter_map(|(t, axis)| t.as_ref().map(|t| format!("{} about {axis}", bare(t))))
                         .collect();

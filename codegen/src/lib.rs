@@ -72,6 +72,7 @@ pub fn derive_by(description: Description, path: Derivation) -> Result<ir::Deriv
     symbolic::run_on_worker(move || match path {
         Derivation::Closed => symbolic::derive_closed(&description),
         Derivation::Recursive => recursive::derive(&description),
+        Derivation::Interpreted => Err(CodegenError::Internal { model: description.name.clone(), message: "an interpreted model is not derived".into() }),
     })
     .unwrap_or_else(|| Err(CodegenError::Internal { model: name, message: "the computer-algebra system panicked".into() }))
 }

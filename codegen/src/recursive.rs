@@ -68,7 +68,7 @@ impl Deriver {
         Ok([self.ir3(&m[0])?, self.ir3(&m[1])?, self.ir3(&m[2])?])
     }
 
-    /// The fixed orientation `C = Rot(lag, lag_turn) Rot(flap, flap_turn)`.
+    /// The fixed orientation `C = Rot(lag, lag_turn) Rot(flap, flap_turn) Rot(pitch, pitch_turn)`.
     fn orientation(&self, j: &blade_schema::Joint) -> Result<A33, CodegenError> {
         let mut c = identity();
         if let Some(t) = &j.lag_turn {
@@ -76,6 +76,9 @@ impl Deriver {
         }
         if let Some(t) = &j.flap_turn {
             c = mat_mul(&c, &rotation(&[num(-1), num(0), num(0)], &self.atom(t)?));
+        }
+        if let Some(t) = &j.pitch_turn {
+            c = mat_mul(&c, &rotation(&[num(0), num(-1), num(0)], &self.atom(t)?));
         }
         Ok(c)
     }
@@ -227,12 +230,18 @@ pub(crate) fn derive(desc: &Description) -> Result<DerivedModel, CodegenError> {
                 JointSpring::Potential(v) => d.atom(v)?,
             };
             let force = -potential.derivative(d.syms.q[i]);
-            springs.push(LocalSpring { coordinate: i, force: d.ir_expanded(&force)?, potential: d.ir_expanded(&potential)? });
+            springs.push(LocalSpring { forces: vec![(i, d.ir_expanded(&force)?)], potential: d.ir_expanded(&potential)? });
         }
         if let Some(c) = &j.damper {
             let f = -d.atom(c)? * Atom::var(d.syms.qd[i]);
             dampers.push((i, d.ir_expanded(&f)?));
         }
+    }
+
+    for v in &tree.potentials {
+        let potential = d.atom(&v.expression)?;
+        let forces = v.coordinates.iter().map(|&i| Ok((i, d.ir_expanded(&-potential.derivative(d.syms.q[i]))?))).collect::<Result<Vec<_>, CodegenError>>()?;
+        springs.push(LocalSpring { forces, potential: d.ir_expanded(&potential)? });
     }
 
     let names = tree.joints.iter().zip(&tree.bodies).map(|(j, b)| (j.name.clone(), b.name.clone())).collect();

@@ -77,13 +77,11 @@ pub struct LocalBody {
     pub inertia: [Expr; 6],
 }
 
-/// A spring on a coordinate: its generalised force and potential energy.
+/// A spring on one or more coordinates: its generalised forces and potential energy.
 #[derive(Debug, Clone)]
 pub struct LocalSpring {
-    /// Coordinate.
-    pub coordinate: usize,
-    /// `-dV/dq`.
-    pub force: Expr,
+    /// `(coordinate i, -dV/dq_i)` for every coordinate `V` reads.
+    pub forces: Vec<(usize, Expr)>,
     /// `V`.
     pub potential: Expr,
 }
@@ -476,7 +474,9 @@ pub fn recursive(local: &Local) -> Outputs {
     // The joint forces of springs and dampers.
     let mut joint_force = vec![zero(); dof];
     for s in &local.springs {
-        joint_force[s.coordinate] = g.add([joint_force[s.coordinate].clone(), s.force.clone()]);
+        for (c, f) in &s.forces {
+            joint_force[*c] = g.add([joint_force[*c].clone(), f.clone()]);
+        }
         potential.push(s.potential.clone());
     }
     for (c, f) in &local.dampers {

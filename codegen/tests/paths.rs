@@ -136,7 +136,7 @@ fn both_derivations_agree_on_every_shipped_model_both_can_derive() {
         compared.push(d.name);
     }
     // Every relative-angle chain of point masses the closed form accepts.
-    for name in ["flap_chain_3", "lag_flap_chain", "lag_flap_flap", "tapered_flap_8", "uniform_flap_4", "uniform_flap_8", "uniform_flap_16"] {
+    for name in ["flap_chain_3", "lag_flap_chain", "lag_flap_flap"] {
         assert!(compared.iter().any(|c| c == name), "{name} was not compared: {compared:?}");
     }
 }
@@ -171,7 +171,7 @@ fn chain_blade_templates_give_the_chains_equations() {
 #[test]
 fn the_rule_keeps_the_cheaper_derivation() {
     let dir = root().join("blade-models/models");
-    for name in ["uniform_flap_4", "uniform_flap_16", "articulated_blade"] {
+    for name in ["flap_chain_3", "lag_flap_chain", "articulated_blade"] {
         let d = blade_schema::load(&dir.join(format!("{name}.toml"))).unwrap();
         let chosen = codegen::derive(d).unwrap();
         let best = chosen.costs.iter().map(|(_, c)| *c).min().unwrap();

@@ -122,8 +122,9 @@ fn coupled_lag_flap_chain_against_rotating_beam_theory() {
         for k in 0..3 {
             let reference = row[k + 1];
             let e_flap = flap[k] / reference - 1.0;
-            assert!(e_flap.abs() < 0.01, "flap mode {} at lambda = {lambda}: {:.4} vs Wright {reference} ({:+.3} %)", k + 1, flap[k], 100.0 * e_flap);
-            // The exact relation of the uniform beam, which the point-mass chain keeps exactly.
+            assert!(e_flap < 0.0 && e_flap.abs() < 0.011, "flap mode {} at lambda = {lambda}: {:.4} vs Wright {reference} ({:+.3} %)", k + 1, flap[k], 100.0 * e_flap);
+            // The exact relation of the uniform beam, which the rigid-segment chain keeps exactly (the
+            // segments' rotary inertia J adds Omega^2 J to the flap stiffness and J to both masses).
             let own = (flap[k] * flap[k] - lambda * lambda).sqrt();
             let relation = lag[k] / own - 1.0;
             assert!(relation.abs() < 1e-9, "lag mode {} at lambda = {lambda}: {} vs sqrt(omega_flap^2 - Omega^2) = {own}", k + 1, lag[k]);
@@ -144,10 +145,10 @@ fn coupled_lag_flap_chain_against_rotating_beam_theory() {
             );
             worst_flap = worst_flap.max(e_flap.abs());
             worst_relation = worst_relation.max(relation.abs());
-            // Within 1 % wherever the amplification of the flap error allows it (every mode at lambda <= 8,
-            // modes 2 and 3 everywhere); mode 1 above reaches -1.86 % at lambda = 12 with 16 segments.
+            // Within 1.1 % wherever the amplification of the flap error allows it (every mode at lambda <= 8,
+            // modes 2 and 3 everywhere); mode 1 above reaches -1.9 % at lambda = 12 with 16 segments.
             if k > 0 || lambda <= 8.0 {
-                assert!(e_lag.abs() < 0.01, "lag mode {} at lambda = {lambda}: {:+.3} %", k + 1, 100.0 * e_lag);
+                assert!(e_lag.abs() < 0.011, "lag mode {} at lambda = {lambda}: {:+.3} %", k + 1, 100.0 * e_lag);
             }
             assert!(e_lag.abs() < 0.02, "lag mode {} at lambda = {lambda}: {:+.3} %", k + 1, 100.0 * e_lag);
             worst_lag_beam = worst_lag_beam.max(e_lag.abs());

@@ -1,6 +1,6 @@
-//! `blade chain`: writes a chain description (a model description with a
-//! `[chain]` table) from blade properties; the discretiser is the crate
-//! `blade-discretise`.
+//! `blade chain`: writes the model description of a discretised blade (a tree
+//! of rigid segments and hinge groups, or a rotor of such blades) from its
+//! properties; the discretiser is the crate `blade-discretise`.
 //!
 //! The properties come from a blade file (`--blade`) and/or the flags, which
 //! override the file. Numbers may carry units (`--rotor-speed "300 rpm"`).
@@ -26,7 +26,10 @@ pub struct Args {
     /// Number of equal segments (rigid links), >= 1.
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub segments: Option<String>,
-    /// Hinges at each joint: `flap` (default), `lag`, `lag-flap` or `lag-flap-pitch`.
+    /// Every segment split in K (the finer model of a Richardson pair: 2).
+    #[arg(long, value_name = "K", allow_negative_numbers = true)]
+    pub refine: Option<String>,
+    /// Hinges at each joint: `flap` (default), `lag`, `lag-flap`, `lag-flap-pitch` or `lag-flap-pitch-axial`.
     #[arg(long, value_name = "PATTERN")]
     pub hinges: Option<String>,
     /// Root: `clamped` (default) or `hinged`.
@@ -78,6 +81,7 @@ fn given(args: &Args) -> Vec<(&'static str, &'static str, &str)> {
     let all = [
         ("name", "--name", &args.name),
         ("segments", "--segments", &args.segments),
+        ("refine", "--refine", &args.refine),
         ("hinges", "--hinges", &args.hinges),
         ("root", "--root", &args.root),
         ("length", "--length", &args.length),
@@ -100,6 +104,7 @@ fn flag_of(field: &str) -> Option<&'static str> {
     Some(match field {
         "name" => "--name",
         "segments" => "--segments",
+        "refine" => "--refine",
         "hinges" => "--hinges",
         "root" => "--root",
         "length" => "--length",
@@ -131,18 +136,21 @@ fn flag_inputs(args: &Args) -> Result<BladeInputs, CliError> {
                 let n: i64 = text.trim().parse().map_err(|_| bad(format!("`{text}` is not a whole number of segments")))?;
                 inputs.segments = Some(n);
             }
+            "refine" => {
+                let n: i64 = text.trim().parse().map_err(|_| bad(format!("`{text}` is not a whole number")))?;
+                inputs.refine = Some(n);
+            }
             "hinges" => inputs.hinges = Some(HingePattern::parse(text.trim()).map_err(bad)?),
             "root" => inputs.root = Some(Root::parse(text.trim()).map_err(bad)?),
             _ => {
                 let v = blade_schema::units::parse_value(text, discretise::unit_of(field)).map_err(|e| bad(e.to_string()))?;
+                if let Some(f) = discretise::Field::named(field) {
+                    inputs.set_uniform(f, Some(v));
+                    continue;
+                }
                 let slot = match field {
                     "length" => &mut inputs.length,
                     "hub_radius" => &mut inputs.hub_radius,
-                    "mass_per_length" => &mut inputs.mass_per_length,
-                    "flap_stiffness" => &mut inputs.flap_stiffness,
-                    "lag_stiffness" => &mut inputs.lag_stiffness,
-                    "torsional_stiffness" => &mut inputs.torsional_stiffness,
-                    "pitch_inertia" => &mut inputs.pitch_inertia,
                     "rotor_speed" => &mut inputs.rotor_speed,
                     "gravity" => &mut inputs.gravity,
                     "joint_damping" => &mut inputs.joint_damping,
@@ -164,7 +172,8 @@ pub fn run(args: Args) -> Result<String, CliError> {
         Some(path) => {
             let shown = path.display().to_string();
             let text = std::fs::read_to_string(path).map_err(|e| input(anyhow!("cannot read blade file `{shown}`: {e}")))?;
-            Some(discretise::parse_blade_file(&text, &shown).map_err(input)?)
+            let dir = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+            Some(discretise::parse_blade_file(&text, &shown, &dir).map_err(input)?)
         }
         None => None,
     };
@@ -220,20 +229,19 @@ fn report(args: &Args, props: &discretise::BladeProperties, chain: &discretise::
             props.name
         ));
     }
-    let coords: Vec<&str> = chain.links.iter().map(|l| l.coordinate.as_str()).collect();
+    let coords: Vec<&str> = chain.coordinates().map(|d| d.coordinate.as_str()).collect();
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "wrote {}: model `{}`, {} segments, {} hinges, {} root, {} coordinates ({}), total mass {} kg, link values {}",
+        "wrote {}: model `{}`, {} segments, {} joints, {} root, {} coordinates ({}), total mass {} kg",
         args.out.display(),
         props.name,
-        props.segments,
+        chain.segments.len(),
         props.hinges.name(),
-        props.root.name(),
+        if props.root_hinges.is_empty() { props.root.name().to_owned() } else { format!("{}-hinge", props.root_hinges.len()) },
         coords.len(),
         abbreviate(&coords),
-        chain.total_mass(),
-        if chain.symbolic { "as expressions of the blade parameters" } else { "as parameters of their own, from the table" }
+        blade_schema::Num(format!("{:.9e}", chain.total_mass()).parse::<f64>().unwrap_or(f64::NAN)),
     );
     let _ = writeln!(s, "next: cargo xtask derive --model {}", props.name);
     s

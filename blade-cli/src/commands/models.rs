@@ -43,6 +43,7 @@ pub fn describe(infos: &[&'static ModelInfo]) -> String {
             (blade_core::Derivation::Recursive, _) => "recursive (kinematics, composite inertias and Newton-Euler over the tree)",
             (blade_core::Derivation::Closed, true) => "closed form (Lagrange's equations of the explicit points)",
             (blade_core::Derivation::Closed, false) => "closed form (Lagrange's equations of the chain in compound angles)",
+            (blade_core::Derivation::Interpreted, _) => "interpreted (the description evaluated numerically, not derived)",
         };
         let _ = writeln!(s, "  equations: {form}");
         if !info.joints.is_empty() {

@@ -1,6 +1,6 @@
-//! `blade chain` end to end: the written description, overwrite protection,
-//! input errors, and the shipped uniform chains kept in sync with the
-//! discretiser.
+//! `blade chain` end to end: the written description (read back by the schema),
+//! overwrite protection, input errors, and the shipped chains kept in sync with
+//! the discretiser.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -32,8 +32,36 @@ fn parse(path: &Path) -> toml::Value {
 
 const UNIFORM: [&str; 12] = ["--segments", "8", "--length", "2", "--mass-per-length", "3", "--flap-stiffness", "5", "--rotor-speed", "60 rpm", "--gravity", "9.81"];
 
+/// The written description read back by the schema, with a value helper: an expression of the
+/// description's parameters at their defaults.
+struct Written {
+    desc: blade_schema::Description,
+    tree: blade_schema::Tree,
+}
+
+impl Written {
+    fn read(path: &Path) -> Written {
+        let desc = blade_schema::load(path).unwrap_or_else(|e| panic!("{e}"));
+        let tree = desc.body.tree().expect("a tree");
+        Written { desc, tree }
+    }
+    fn value(&self, a: &blade_schema::Ast) -> f64 {
+        a.eval(&|n| self.desc.parameters.iter().find(|p| p.name == n).map(|p| p.default)).unwrap()
+    }
+    fn body(&self, name: &str) -> &blade_schema::TreeBody {
+        self.tree.bodies.iter().find(|b| b.name == name).unwrap_or_else(|| panic!("no body `{name}`"))
+    }
+    fn spring(&self, joint: &str) -> f64 {
+        let j = self.tree.joints.iter().find(|j| j.name == joint).unwrap_or_else(|| panic!("no joint `{joint}`"));
+        match &j.spring {
+            Some(blade_schema::JointSpring::Linear { stiffness, .. }) => self.value(stiffness),
+            other => panic!("{joint}: {other:?}"),
+        }
+    }
+}
+
 #[test]
-fn writes_a_parseable_chain_description_from_flags() {
+fn writes_a_parseable_description_from_flags() {
     let dir = temp("flags");
     let out = dir.join("blade_8.toml");
     let o = run(&UNIFORM, &out);
@@ -44,28 +72,32 @@ fn writes_a_parseable_chain_description_from_flags() {
     assert!(text.starts_with("# Written by `blade chain` from the command line: --segments 8 --length 2"), "{text}");
     let v = parse(&out);
     assert_eq!(v["model"]["name"].as_str(), Some("blade_8"));
+    assert_eq!(v["model"]["discretisation"]["segments"].as_integer(), Some(8));
     let params: Vec<(&str, f64)> = v["parameters"].as_array().unwrap().iter().map(|p| (p["name"].as_str().unwrap(), p["default"].as_float().unwrap())).collect();
     let names: Vec<&str> = params.iter().map(|p| p.0).collect();
-    assert_eq!(names, ["L", "a", "m", "EI_flap", "Omega", "g", "c_joint"]);
-    assert_eq!(params[0].1, 2.0);
-    assert_eq!(params[2].1, 3.0);
-    assert!((params[4].1 - 2.0 * std::f64::consts::PI).abs() < 1e-12, "60 rpm in rad/s");
-    assert_eq!(params[5].1, 9.81);
-    assert_eq!(v["chain"]["hub_radius"].as_str(), Some("a"));
-    assert_eq!(v["chain"]["rotor_speed"].as_str(), Some("Omega"));
-    assert_eq!(v["chain"]["flap_angles"].as_str(), Some("relative"));
-    assert_eq!(v["gravity"]["acceleration"].as_str(), Some("g"));
-    let links = v["chain"]["links"].as_array().unwrap();
-    assert_eq!(links.len(), 8);
-    for (j, l) in links.iter().enumerate() {
-        assert_eq!(l["hinge"].as_str(), Some("flap"));
-        assert_eq!(l["coordinate"].as_str().unwrap(), format!("beta_{}", j + 1));
-        assert_eq!(l["hinge_to_mass"].as_str(), Some("L/16"));
-        assert_eq!(l["mass"].as_str(), Some("m*L/8"));
-        assert_eq!(l["spring"].as_str(), Some(if j == 0 { "16*EI_flap/L" } else { "8*EI_flap/L" }));
-        assert_eq!(l["damper"].as_str(), Some("c_joint"));
-        assert_eq!(l.get("hinge_to_next").and_then(|x| x.as_str()), if j == 7 { None } else { Some("L/8") });
+    assert_eq!(names, ["Omega", "L", "a", "m", "EI_flap", "g", "c_joint"]);
+    assert!((params[0].1 - 2.0 * std::f64::consts::PI).abs() < 1e-12, "60 rpm in rad/s");
+    assert_eq!((params[1].1, params[3].1, params[5].1), (2.0, 3.0, 9.81));
+    // A uniform blade is written in its parameters: segments m L/8 at L/16, springs 8 EI/L (16 at the root).
+    let bodies = v["bodies"].as_array().unwrap();
+    let segments: Vec<&toml::Value> = bodies.iter().filter(|b| b["name"].as_str().unwrap().starts_with("seg_")).collect();
+    assert_eq!(segments.len(), 8);
+    for s in &segments {
+        assert_eq!(s["mass"].as_str(), Some("m*L/8"));
+        assert_eq!(s["com"][1].as_str(), Some("-L/16"));
+        assert_eq!(s["inertia"][0].as_str(), Some("m*L^3/6144"));
     }
+    let joints = v["joints"].as_array().unwrap();
+    assert_eq!(joints[0]["angle"].as_str(), Some("Omega*t"));
+    for (j, joint) in joints[1..].iter().enumerate() {
+        assert_eq!(joint["axis"].as_str(), Some("flap"));
+        assert_eq!(joint["coordinate"].as_str().unwrap(), format!("beta_{}", j + 1));
+        assert_eq!(joint["spring"]["stiffness"].as_str(), Some(if j == 0 { "16*EI_flap/L" } else { "8*EI_flap/L" }));
+        assert_eq!(joint["offset"][1].as_str(), Some(if j == 0 { "-a" } else { "-L/8" }));
+        assert_eq!(joint["damper"].as_str(), Some("c_joint"));
+    }
+    let w = Written::read(&out);
+    assert_eq!(w.desc.coordinates.len(), 8);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -81,44 +113,26 @@ fn tabulated_lag_flap_blade_file_with_hinged_root() {
     let out = dir.join("tapered_lf.toml");
     let o = blade().args(["chain", "--blade"]).arg(&file).arg("--out").arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let v = parse(&out);
-    let names: Vec<&str> = v["parameters"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
-    // Tabulated link values are parameters of their own (the root springs are `k_root`).
-    assert_eq!(names, ["L", "a", "Omega", "m_beta_1", "r_beta_1", "k_zeta_2", "m_beta_2", "r_beta_2", "k_beta_2", "g", "c_joint", "k_root"]);
-    let links = v["chain"]["links"].as_array().unwrap();
-    let coords: Vec<&str> = links.iter().map(|l| l["coordinate"].as_str().unwrap()).collect();
+    let w = Written::read(&out);
+    let coords: Vec<&str> = w.desc.coordinates.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(coords, ["zeta_1", "beta_1", "zeta_2", "beta_2"]);
-    let params = v["parameters"].as_array().unwrap().clone();
-    // A link value: a number, or the default of the parameter it names.
-    let num = |l: &toml::Value, k: &str| {
-        let text = l[k].as_str().unwrap();
-        text.parse::<f64>().unwrap_or_else(|_| {
-            params.iter().find(|p| p["name"].as_str() == Some(text)).and_then(|p| p["default"].as_float()).unwrap_or_else(|| panic!("`{text}` is neither a number nor a parameter"))
-        })
-    };
-    // Massless, zero-length lag links; the root hinges have the root spring.
-    for lag in [&links[0], &links[2]] {
-        assert_eq!((num(lag, "mass"), num(lag, "hinge_to_mass"), num(lag, "hinge_to_next")), (0.0, 0.0, 0.0));
-    }
-    assert_eq!(links[0]["spring"].as_str(), Some("k_root"));
-    assert_eq!(links[1]["spring"].as_str(), Some("k_root"));
-    // m(r) = 2 - r/2: segment masses 1.75 and 1.25, total 3.
-    assert!((num(&links[1], "mass") - 1.75).abs() < 1e-15 && (num(&links[3], "mass") - 1.25).abs() < 1e-15);
-    // Centre of mass of [0, 1]: (1 - 1/6) / 1.75.
-    assert!((num(&links[1], "hinge_to_mass") - (1.0 - 1.0 / 6.0) / 1.75).abs() < 1e-15);
-    assert_eq!(links[1]["hinge_to_next"].as_str(), Some("L/2"));
-    // Interior flap spring: 1/∫_{0.5}^{1.5} dr/(4 - r), lag spring 40/1.
-    assert!((num(&links[3], "spring") - 1.0 / (3.5f64 / 2.5).ln()).abs() < 1e-13);
-    assert!((num(&links[2], "spring") - 40.0).abs() < 1e-13);
+    // Tabulated values are parameters of their own: m(r) = 2 - r/2, segment masses 1.75 and 1.25.
+    assert!((w.value(&w.body("seg_1").mass) - 1.75).abs() < 1e-13 && (w.value(&w.body("seg_2").mass) - 1.25).abs() < 1e-13);
+    // Centre of mass of [0, 1]: (1 - 1/6)/1.75 along -y.
+    assert!((w.value(&w.body("seg_1").com[1]) + (1.0 - 1.0 / 6.0) / 1.75).abs() < 1e-13);
+    // Interior flap spring: 1/int_{0.5}^{1.5} dr/(4 - r); lag spring 40/1.
+    assert!((w.spring("j2_flap") - 1.0 / (3.5f64 / 2.5).ln()).abs() < 1e-10);
+    assert!((w.spring("j2_lag") - 40.0).abs() < 1e-10);
+    // The root hinges: the root spring 7 in series with the blade's first half segment.
+    assert!((w.spring("j1_lag") - 1.0 / (1.0 / 7.0 + 0.5 / 40.0)).abs() < 1e-10, "{}", w.spring("j1_lag"));
+    assert!((w.spring("j1_flap") - 1.0 / (1.0 / 7.0 + (4.0f64 / 3.5).ln())).abs() < 1e-10, "{}", w.spring("j1_flap"));
     // A flag overrides the table's column (uniform mass) and the name.
     let out2 = dir.join("override.toml");
     let o = blade().args(["chain", "--blade"]).arg(&file).args(["--mass-per-length", "3", "--name", "override"]).arg("--out").arg(&out2).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let v = parse(&out2);
-    let params2 = v["parameters"].as_array().unwrap().clone();
-    let value = |text: &str| text.parse::<f64>().unwrap_or_else(|_| params2.iter().find(|p| p["name"].as_str() == Some(text)).and_then(|p| p["default"].as_float()).unwrap());
-    let masses: Vec<f64> = v["chain"]["links"].as_array().unwrap().iter().map(|l| value(l["mass"].as_str().unwrap())).collect();
-    assert_eq!(masses, [0.0, 3.0, 0.0, 3.0]);
+    let w = Written::read(&out2);
+    assert_eq!(w.desc.name, "override");
+    assert!((w.value(&w.body("seg_1").mass) - 3.0).abs() < 1e-13 && (w.value(&w.body("seg_2").mass) - 3.0).abs() < 1e-13);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -210,14 +224,16 @@ fn shipped_uniform_chains_are_reproduced_byte_for_byte() {
         );
     }
     // The coupled chains of the unit blade.
-    for (name, n, hinges) in [("uniform_lag_flap_16", 16, "lag-flap"), ("uniform_lfp_20", 20, "lag-flap-pitch")] {
+    for (name, extra) in [("uniform_lag_flap_16", "--segments 16 --hinges lag-flap"), ("uniform_lfp_20", "--segments 20 --hinges lag-flap-pitch --torsional-stiffness 0.25 --pitch-inertia 0.001")] {
         let out = dir.join(format!("{name}.toml"));
-        let o = run(&["--blade", "blade-models/blades/unit_blade.toml", "--segments", &n.to_string(), "--hinges", hinges], &out);
+        let mut args = vec!["--blade", "blade-models/blades/unit_blade.toml"];
+        args.extend(extra.split(' '));
+        let o = run(&args, &out);
         assert!(o.status.success(), "{}", stderr(&o));
         let expected = std::fs::read_to_string(root.join(format!("blade-models/models/{name}.toml"))).unwrap();
         assert!(
             std::fs::read_to_string(&out).unwrap() == expected,
-            "blade-models/models/{name}.toml is out of date with `blade chain`; regenerate it with\n  blade chain --blade blade-models/blades/unit_blade.toml --segments {n} --hinges {hinges} --out blade-models/models/{name}.toml --force"
+            "blade-models/models/{name}.toml is out of date with `blade chain`; regenerate it with\n  blade chain --blade blade-models/blades/unit_blade.toml {extra} --out blade-models/models/{name}.toml --force"
         );
     }
     // The tabulated blade.

@@ -161,7 +161,7 @@ fn special_files_as_out_are_refused_or_written_through_never_replaced() {
         let o = blade().args(chain(Path::new(out))).output().unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
         let text = String::from_utf8_lossy(&o.stdout);
-        assert!(text.starts_with("# Written by `blade chain`") && text.contains("[[chain.links]]"), "{out}: {text}");
+        assert!(text.starts_with("# Written by `blade chain`") && text.contains("[[joints]]"), "{out}: {text}");
     }
     let reader = {
         let fifo = fifo.clone();
@@ -173,7 +173,7 @@ fn special_files_as_out_are_refused_or_written_through_never_replaced() {
     };
     let o = blade().args(chain(&fifo)).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(reader.join().unwrap().contains("[[chain.links]]"));
+    assert!(reader.join().unwrap().contains("[[joints]]"));
     assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
 
     // Inside an output directory: a FIFO or a symbolic link where a result goes is refused, and kept.

@@ -182,29 +182,7 @@ fn chain_of(name: &str, m: &dyn Model) -> Chain {
             ];
             Chain { a: p("a"), hub_mass: p("M_hub"), omega: p("Omega"), g: p("g"), absolute: false, links }
         }
-        "tapered_flap_8" => {
-            // Tabulated blade from `blade chain`: one parameter per link value; links L/8 apart.
-            let n = 8;
-            let links = (1..=n)
-                .map(|i| {
-                    let c = format!("beta_{i}");
-                    let l = if i < n { p("L") / n as f64 } else { 0.0 };
-                    link(false, p(&format!("r_{c}")), l, p(&format!("m_{c}")), p(&format!("k_{c}")), p("c_joint"))
-                })
-                .collect();
-            Chain { a: p("a"), hub_mass: 0.0, omega: p("Omega"), g: p("g"), absolute: false, links }
-        }
-        _ => {
-            // Uniform flap chains from `blade chain`: N equal segments, masses at the
-            // mid-points, joint springs EI/D, the clamped root 2 EI/D.
-            let n: usize = name.strip_prefix("uniform_flap_").and_then(|s| s.parse().ok()).unwrap_or_else(|| panic!("no link data for `{name}`"));
-            let d = p("L") / n as f64;
-            let ei = p("EI_flap");
-            let links = (0..n)
-                .map(|i| link(false, d / 2.0, if i + 1 < n { d } else { 0.0 }, p("m") * d, if i == 0 { 2.0 * ei / d } else { ei / d }, p("c_joint")))
-                .collect();
-            Chain { a: p("a"), hub_mass: 0.0, omega: p("Omega"), g: p("g"), absolute: false, links }
-        }
+        other => panic!("no link data for `{other}` (the blades written by `blade chain` are trees: tests/models/interpreted.rs and tree_check.rs check them)"),
     }
 }
 
@@ -369,27 +347,3 @@ fn lag_flap_flap_matches_an_independent_derivation() {
     ad_check::<7, 6>("lag_flap_flap", 100, true);
 }
 
-/// The dual numbers of the larger chains are big stack values: run on a thread with room.
-fn with_big_stack(f: impl FnOnce() + Send + 'static) {
-    std::thread::Builder::new().stack_size(1 << 30).spawn(f).unwrap().join().unwrap();
-}
-
-#[test]
-fn uniform_flap_4_matches_an_independent_derivation() {
-    with_big_stack(|| ad_check::<9, 8>("uniform_flap_4", 40, true));
-}
-
-#[test]
-fn uniform_flap_8_matches_an_independent_derivation() {
-    with_big_stack(|| ad_check::<17, 16>("uniform_flap_8", 5, true));
-}
-
-#[test]
-fn tapered_flap_8_matches_an_independent_derivation() {
-    with_big_stack(|| ad_check::<17, 16>("tapered_flap_8", 5, true));
-}
-
-#[test]
-fn uniform_flap_16_matches_an_independent_derivation() {
-    with_big_stack(|| ad_check::<33, 32>("uniform_flap_16", 3, false));
-}

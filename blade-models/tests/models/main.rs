@@ -6,6 +6,7 @@
 
 mod acceleration;
 mod chain_check;
+mod interpreted;
 mod independent_check;
 mod proptest_physics;
 mod tree_check;

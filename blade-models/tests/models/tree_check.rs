@@ -92,6 +92,10 @@ struct Body {
 struct Tree {
     joints: Vec<Joint>,
     bodies: Vec<Body>,
+    /// Joints of three hinges (lag, flap, pitch coordinates) whose springs store the energy of
+    /// the rotation vector, `1/2 sum k_c phi_c^2` with `phi = (q_l + q_f q_p/2, q_f - q_l q_p/2,
+    /// q_p + q_l q_f/2)` (`docs/model-description.md`, "Blade files"); their joints have `k = 0`.
+    triples: Vec<([usize; 3], [f64; 3])>,
     g: f64,
     /// Blade-element sections, if any.
     aero: Option<Aero>,
@@ -154,12 +158,14 @@ fn articulated(m: &dyn Model) -> Tree {
         Joint { sweep: 0.0, parent: Some(1), prismatic: false, axis: LAG, offset: [0.0; 3], preset: 0.0, motion: Motion::Free(1), k: p("k_zeta"), c: p("c_zeta") },
         Joint { sweep: 0.0, parent: Some(2), prismatic: false, axis: PITCH, offset: [0.0; 3], preset: p("theta_0"), motion: Motion::Free(2), k: p("k_theta"), c: 0.0 },
     ];
-    Tree { joints, bodies: vec![hub, frame, frame, blade], g: p("g"), aero: None }
+    Tree { joints, bodies: vec![hub, frame, frame, blade], triples: Vec::new(), g: p("g"), aero: None }
 }
 
-/// A uniform Hencky chain from `blade chain` with `hinges` at every one of `n`
-/// joints (lag, flap, pitch in that order); the last hinge of a joint carries
-/// the segment (mass `m D` at `D/2`, inertia `[0, i_p D, i_p D]` with pitch hinges).
+/// A uniform chain from `blade chain` with `hinges` at every one of `n` joints (lag, flap,
+/// pitch in that order); the last hinge of a joint carries the segment, a rigid rod of mass
+/// `m D` at `D/2` with the rod's `m D^3/12` about `x` and `z` and the thin section's `i_p D` about
+/// `y` and `z`; springs `EI/D` (`2 EI/D` at the root), three hinges with the rotation vector's
+/// energy.
 fn uniform_chain(m: &dyn Model, n: usize, hinges: &[[f64; 3]]) -> Tree {
     let p = |s: &str| m.param(s).unwrap();
     let d = p("L") / n as f64;
@@ -168,8 +174,11 @@ fn uniform_chain(m: &dyn Model, n: usize, hinges: &[[f64; 3]]) -> Tree {
     let mut bodies = vec![hub];
     let pitch = hinges.contains(&PITCH);
     let ip = if pitch { p("i_p") * d } else { 0.0 };
+    let rod = p("m") * d * d * d / 12.0;
     let mut carrier = 0;
+    let mut triples = Vec::new();
     for j in 0..n {
+        let mut springs = Vec::new();
         for (h, axis) in hinges.iter().enumerate() {
             let stiffness = match *axis {
                 LAG => p("EI_lag"),
@@ -177,15 +186,20 @@ fn uniform_chain(m: &dyn Model, n: usize, hinges: &[[f64; 3]]) -> Tree {
                 _ => p("GJ"),
             };
             let k = if j == 0 { 2.0 * stiffness / d } else { stiffness / d };
+            springs.push(k);
             let offset = if h > 0 { [0.0; 3] } else if j == 0 { [0.0, -p("a"), 0.0] } else { [0.0, -d, 0.0] };
             let parent = if h > 0 { bodies.len() - 1 } else { carrier };
-            joints.push(Joint { sweep: 0.0, parent: Some(parent), prismatic: false, axis: *axis, offset, preset: 0.0, motion: Motion::Free(joints.len() - 1), k, c: p("c_joint") });
+            joints.push(Joint { sweep: 0.0, parent: Some(parent), prismatic: false, axis: *axis, offset, preset: 0.0, motion: Motion::Free(joints.len() - 1), k: if pitch { 0.0 } else { k }, c: p("c_joint") });
             let carries = h + 1 == hinges.len();
-            bodies.push(if carries { Body { m: p("m") * d, com: [0.0, -d / 2.0, 0.0], inertia: [0.0, ip, ip] } } else { Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] } });
+            bodies.push(if carries { Body { m: p("m") * d, com: [0.0, -d / 2.0, 0.0], inertia: [rod, ip, rod + ip] } } else { Body { m: 0.0, com: [0.0; 3], inertia: [0.0; 3] } });
+        }
+        if pitch {
+            let c = joints.len() - 1;
+            triples.push(([c - 3, c - 2, c - 1], [springs[0], springs[1], springs[2]]));
         }
         carrier = bodies.len() - 1;
     }
-    Tree { joints, bodies, g: p("g"), aero: None }
+    Tree { joints, bodies, triples, g: p("g"), aero: None }
 }
 
 /// A ground-resonance rotor: the hub on two carriages (prismatic x, then y, with springs and
@@ -209,7 +223,7 @@ fn rotor(m: &dyn Model, nb: usize) -> Tree {
         joints.push(Joint { sweep: 0.0, parent: Some(joints.len() - 1), prismatic: false, axis: LAG, offset: [p("e_h"), 0.0, 0.0], preset: 0.0, motion: Motion::Free(2 + k), k: p("k_zeta"), c: damper });
         bodies.push(Body { m: mb, com: [sb / mb, 0.0, 0.0], inertia: [0.0, icg, icg] });
     }
-    Tree { joints, bodies, g: 0.0, aero: None }
+    Tree { joints, bodies, triples: Vec::new(), g: 0.0, aero: None }
 }
 
 /// `paper_rotor_lag_flap`: the hub as in [`rotor`] (isotropic, massless x carriage), three of the
@@ -238,7 +252,7 @@ fn paper_rotor(m: &dyn Model) -> Tree {
         joints.push(Joint { sweep: p("gamma"), parent: Some(spin + 2), prismatic: false, axis: FLAP, offset: [0.0, -p("B"), 0.0], preset: 0.0, motion: Motion::Free(3 + 2 * k), k: p("kb"), c: p("cb") });
         bodies.push(point(p("M_seg2"), [0.0, -p("c"), 0.0]));
     }
-    Tree { joints, bodies, g: p("g"), aero: None }
+    Tree { joints, bodies, triples: Vec::new(), g: p("g"), aero: None }
 }
 
 /// `ground_resonance_roll_pitch`: the airframe rolls about the ground's x, then pitches about its own y
@@ -266,7 +280,7 @@ fn roll_pitch(m: &dyn Model) -> Tree {
         joints.push(Joint { sweep: 0.0, parent: Some(joints.len() - 1), prismatic: false, axis: LAG, offset: [p("e_h"), 0.0, 0.0], preset: 0.0, motion: Motion::Free(2 + k), k: p("k_zeta"), c: damper });
         bodies.push(Body { m: mb, com: [sb / mb, 0.0, 0.0], inertia: [0.0, icg, icg] });
     }
-    Tree { joints, bodies, g: p("g"), aero: None }
+    Tree { joints, bodies, triples: Vec::new(), g: p("g"), aero: None }
 }
 
 /// `articulated_blade_aero`: [`articulated`] with one section on the blade from the hinges to the tip
@@ -308,7 +322,7 @@ fn flap_blade_aero(m: &dyn Model) -> Tree {
         cm: 0.0,
         points: 8,
     };
-    Tree { joints, bodies: vec![hub, blade], g: 0.0, aero: Some(Aero { rho, inflow: p("lambda_i") * p("Omega") * r, forward: p("mu") * p("Omega") * r, sections: vec![section] }) }
+    Tree { joints, bodies: vec![hub, blade], triples: Vec::new(), g: 0.0, aero: Some(Aero { rho, inflow: p("lambda_i") * p("Omega") * r, forward: p("mu") * p("Omega") * r, sections: vec![section] }) }
 }
 
 /// `ground_resonance_aero`: [`rotor`] with a section on every blade (span `+x`, leading edge `+y`,
@@ -402,6 +416,13 @@ fn energies<S: DualNum<f64> + Copy>(tr: &Tree, t: S, q: &[S], qd: &[S]) -> (S, S
     for j in &tr.joints {
         if let Motion::Free(i) = j.motion {
             potential += q[i] * q[i] * (0.5 * j.k);
+        }
+    }
+    for ([l, f, p], k) in &tr.triples {
+        let (l, f, p) = (q[*l], q[*f], q[*p]);
+        let phi = [l + f * p * 0.5, f - l * p * 0.5, p + l * f * 0.5];
+        for (c, kc) in phi.iter().zip(k) {
+            potential += *c * *c * (0.5 * *kc);
         }
     }
     (kinetic, potential)

@@ -66,6 +66,8 @@ pub static INFO: ModelInfo = ModelInfo {
     bodies: &[],
     joints: &[],
     rotor: None,
+    description: "# A point mass m at distance l outboard of a flap hinge at radius a on a hub\n# turning at Omega, with a torsional spring k and gravity g along -z. Closed form:\n# m l^2 beta'' = -m l Omega^2 sin(beta) (a + l cos(beta)) - k beta - m g l cos(beta).\n[model]\nname = \"hinged_flap_arm\"\nsummary = \"Point mass on a flap-hinged arm of a rotating hub\"\nrotor_speed = \"Omega\"\n\n[[coordinates]]\nname = \"beta\"\nlabel = \"flap angle\"\n\n[[parameters]]\nname = \"a\"\ndefault = 0.5\nunit = \"m\"\nmeaning = \"hinge radius\"\n\n[[parameters]]\nname = \"l\"\ndefault = 2.0\nunit = \"m\"\nmeaning = \"hinge to mass\"\n\n[[parameters]]\nname = \"m\"\ndefault = 3.0\nunit = \"kg\"\nmeaning = \"point mass\"\n\n[[parameters]]\nname = \"Omega\"\ndefault = 10.0\nunit = \"rad/s\"\nmeaning = \"hub speed\"\n\n[[parameters]]\nname = \"k\"\ndefault = 100.0\nunit = \"N m/rad\"\nmeaning = \"spring\"\n\n[[parameters]]\nname = \"g\"\ndefault = 9.81\nunit = \"m/s^2\"\nmeaning = \"gravity\"\n\n[[points]]\nname = \"mass\"\nx = \"(a + l*cos(beta))*sin(Omega*t)\"\ny = \"-(a + l*cos(beta))*cos(Omega*t)\"\nz = \"l*sin(beta)\"\n\n[[masses]]\npoint = \"mass\"\nmass = \"m\"\n\n[gravity]\nacceleration = \"g\"\n\n[[springs]]\ncoordinate = \"beta\"\nstiffness = \"k\"\n",
+    discretisation: None,
 };
 /// Parameters (SI units, angles in rad). `Default` gives the description's defaults.
 #[allow(non_snake_case)]

@@ -66,6 +66,8 @@ pub static INFO: ModelInfo = ModelInfo {
     bodies: &[],
     joints: &[],
     rotor: None,
+    description: "# A point mass m at distance l outboard of a lead-lag hinge at radius a on a hub\n# turning at Omega, with a torsional spring k and damper cd. Closed form:\n# m l^2 zeta'' = -m a l Omega^2 sin(zeta) - k zeta - cd zeta'.\n[model]\nname = \"hinged_lag_arm\"\nsummary = \"Point mass on a lead-lag hinged arm of a rotating hub\"\nrotor_speed = \"Omega\"\n\n[[coordinates]]\nname = \"zeta\"\nlabel = \"lag angle\"\nforcible = true\n\n[[parameters]]\nname = \"a\"\ndefault = 0.5\nunit = \"m\"\nmeaning = \"hinge radius\"\n\n[[parameters]]\nname = \"l\"\ndefault = 2.0\nunit = \"m\"\nmeaning = \"hinge to mass\"\n\n[[parameters]]\nname = \"m\"\ndefault = 3.0\nunit = \"kg\"\nmeaning = \"point mass\"\n\n[[parameters]]\nname = \"Omega\"\ndefault = 10.0\nunit = \"rad/s\"\nmeaning = \"hub speed\"\n\n[[parameters]]\nname = \"k\"\ndefault = 100.0\nunit = \"N m/rad\"\nmeaning = \"spring\"\n\n[[parameters]]\nname = \"cd\"\ndefault = 2.0\nunit = \"N m s/rad\"\nmeaning = \"damper\"\n\n[[points]]\nname = \"hinge\"\nx = \"a*sin(Omega*t)\"\ny = \"-a*cos(Omega*t)\"\nz = \"0\"\n\n[[points]]\nname = \"arm\"\nx = \"l*sin(Omega*t + zeta)\"\ny = \"-l*cos(Omega*t + zeta)\"\nz = \"0\"\n\n[[points]]\nname = \"mass\"\nsum = [\"hinge\", \"arm\"]\n\n[[masses]]\npoint = \"mass\"\nmass = \"m\"\n\n[[springs]]\ncoordinate = \"zeta\"\nstiffness = \"k\"\n\n[[dampers]]\ncoordinate = \"zeta\"\ncoefficient = \"cd\"\n",
+    discretisation: None,
 };
 /// Parameters (SI units, angles in rad). `Default` gives the description's defaults.
 #[allow(non_snake_case)]
