@@ -59,6 +59,9 @@ pub fn flag(field: Field) -> Option<&'static str> {
         Field::TEnd => "--t-end",
         Field::Plots => "--plots",
         Field::Shard => "--shard",
+        Field::Blade => "--blade",
+        Field::Segments => "--segments",
+        Field::Richardson => "--richardson",
     })
 }
 

@@ -1,7 +1,7 @@
 //! The discretised blade as a model description ([`RawDescription`], a tree of bodies and
 //! joints, or a rotor of such blades) and its TOML text.
 
-use blade_schema::raw::{unspanned, RawAxis, RawBody, RawCoordinate, RawDescription, RawDiscretisation, RawGravity, RawJoint, RawJointSpring, RawModel, RawParameter, RawPotential, RawRotor, RawRotorBlade, Scalar};
+use blade_schema::raw::{unspanned, RawAxis, RawBody, RawCoordinate, RawDescription, RawDiscretisation, RawGravity, RawJoint, RawJointSpring, RawModel, RawMomentum, RawParameter, RawPotential, RawRotor, RawRotorBlade, RawSection, RawAerodynamics, Scalar};
 use nalgebra::Vector3;
 
 use crate::properties::{BladeProperties, Field};
@@ -422,8 +422,91 @@ pub fn description(p: &BladeProperties, d: &Discretisation) -> RawDescription {
             }
         }
     }
+    if let Some(rho) = p.air_density {
+        raw.aerodynamics = Some(aerodynamics(&mut w, d, rho));
+    }
     raw.parameters = w.parameters;
     raw
+}
+
+/// The aerodynamic sections of the blade (with `air_density`): one per segment, on the segment's
+/// body, from its origin (on the elastic axis) along the span axis `-y` of the section frame, the
+/// leading edge `x`; the chord, lift slope, drag and moment coefficients at the segment's middle,
+/// the twist rate of the segment (the body frame already has the twist at its inboard end and the
+/// collective), the aerodynamic centre's offset from the elastic axis. Uniform inflow `v_i` (found
+/// by momentum theory with `--inflow momentum`), flight speed `V`, cyclic pitch `theta_1c`,
+/// `theta_1s`: parameters, zero by default.
+fn aerodynamics(w: &mut Writer, d: &Discretisation, rho: f64) -> RawAerodynamics {
+    let p = w.p;
+    w.param("rho", rho, "kg/m^3", "air density");
+    w.param("v_i", 0.0, "m/s", "uniform inflow down through the disc");
+    w.param("V", 0.0, "m/s", "flight speed of the hub");
+    w.param("theta_1c", 0.0, "rad", "lateral cyclic pitch");
+    w.param("theta_1s", 0.0, "rad", "longitudinal cyclic pitch");
+    let radius = p.hub_radius + p.length;
+    w.param("R_disc", radius, "m", "disc radius for momentum theory (hub radius + blade length)");
+    let blades = match &p.rotor {
+        Some(_) => None,
+        None => {
+            w.param("N_b", 1.0, "1", "blades of the rotor this blade belongs to (the disc carries N_b times its thrust)");
+            Some(sp(text("N_b")))
+        }
+    };
+    let at = |f: Field, r: f64| p.sections.get(f).map_or(0.0, |v| v.at(r));
+    let geometry = crate::geometry::Geometry::new(p);
+    let sections = d
+        .segments
+        .iter()
+        .filter(|s| s.name != "hub")
+        .map(|s| {
+            let name = &s.name;
+            let mid = 0.5 * (s.from + s.to);
+            let span = s.to - s.from;
+            let chord = w.number(&format!("chord_{name}"), at(Field::Chord, mid), 1.0, "m", &format!("chord of `{name}`"));
+            let slope = w.number(&format!("a_{name}"), at(Field::LiftSlope, mid), 1.0, "1/rad", &format!("lift-curve slope of `{name}`"));
+            let drag = w.number(&format!("cd_{name}"), at(Field::Drag, mid), 1.0, "1", &format!("drag coefficient of `{name}`"));
+            let moment = w.number(&format!("cm_{name}"), at(Field::Moment, mid), 1.0, "1", &format!("moment coefficient of `{name}`"));
+            let twist_rate = (at(Field::Twist, s.to) - at(Field::Twist, s.from)) / span;
+            let twist = w.number(&format!("tw_{name}"), twist_rate, 1.0, "rad/m", &format!("twist rate along `{name}`"));
+            let ac = at(Field::AcOffset, mid) - at(Field::ElasticAxis, mid);
+            let ac = w.number(&format!("x_ac_{name}"), ac, at(Field::Chord, mid), "m", &format!("aerodynamic centre of `{name}` ahead of its elastic axis"));
+            let length = w.number(&format!("span_{name}"), span, span, "m", &format!("span of `{name}`"));
+            // The chord line at the segment's root in its body frame: a body on a root hinge has the
+            // untwisted frame, so its section pitches by the twist there.
+            let chord_line = s.frame.transpose() * geometry.section_frame(s.from) * Vector3::x();
+            let pitch = w.number(&format!("pitch_{name}"), chord_line.z.atan2(chord_line.x), 1.0, "rad", &format!("pitch of `{name}`'s chord line at its root in its frame"));
+            let opt = |v: String| (v != "0").then(|| sp(text(v)));
+            RawSection {
+                body: sp(name.clone()),
+                span_axis: None,
+                leading_edge: None,
+                from: sp(text("0")),
+                to: sp(text(length)),
+                chord: sp(text(chord)),
+                lift_slope: sp(text(slope)),
+                drag: opt(drag),
+                pitch: opt(pitch),
+                twist: opt(twist),
+                cyclic_cos: Some(sp(text("theta_1c"))),
+                cyclic_sin: Some(sp(text("theta_1s"))),
+                ac_offset: opt(ac),
+                moment: opt(moment),
+                azimuth: None,
+                copy_of: None,
+            }
+        })
+        .collect();
+    RawAerodynamics {
+        density: sp(text("rho")),
+        inflow: Some(sp(text("v_i"))),
+        points: None,
+        form: None,
+        forward: Some(sp(text("V"))),
+        heading: None,
+        azimuth: None,
+        momentum: Some(RawMomentum { parameter: sp("v_i".into()), radius: sp(text("R_disc")), blades, climb: None }),
+        sections,
+    }
 }
 
 /// Writes the description (TOML text, deterministic).

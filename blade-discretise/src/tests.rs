@@ -158,3 +158,36 @@ fn errors_name_their_fields() {
     let e = bad("[[hinge]]\ntype = \"flap\"\nat = 0.5\n[[hinge]]\ntype = \"lag\"\nat = 0.2\n");
     assert_eq!(e.field, "hinge[1].at");
 }
+
+#[test]
+fn aerodynamic_sections_carry_the_tables_values_per_segment() {
+    // Chord 0.5 -> 0.3 m, twist 0 -> -0.4 rad, the aerodynamic centre 0.02 m ahead of the pitch
+    // axis and the elastic axis 0.01 m behind it: each segment's section has the values at its
+    // middle, its own twist rate, and the centre's offset from the elastic axis (0.03 m).
+    let text = format!(
+        "{UNIFORM}air_density = 1.2\nlift_slope = 5.7\ndrag = 0.01\nmoment = -0.02\nac_offset = 0.02\nelastic_axis = -0.01\n[[span]]\nr = 0.0\nchord = 0.5\ntwist = 0.0\n[[span]]\nr = 2.0\nchord = 0.3\ntwist = -0.4\n"
+    );
+    let p = props(&text);
+    let d = discretise(&p).unwrap();
+    let raw = description(&p, &d);
+    let aero = raw.aerodynamics.as_ref().expect("sections with air_density");
+    assert_eq!(aero.sections.len(), 8);
+    let value = |s: &blade_schema::raw::Scalar| -> f64 {
+        match s {
+            blade_schema::raw::Scalar::Number(x) => *x,
+            blade_schema::raw::Scalar::Text(t) => raw.parameters.iter().find(|q| q.name.get_ref() == t).map_or_else(|| t.parse().unwrap_or(f64::NAN), |q| *q.default.get_ref()),
+        }
+    };
+    for (k, s) in aero.sections.iter().enumerate() {
+        let mid = 0.25 * (k as f64 + 0.5);
+        assert!(close(value(s.chord.get_ref()), 0.5 - 0.1 * mid, 1e-12), "segment {k}: chord");
+        assert!(close(value(s.to.get_ref()), 0.25, 1e-12));
+        assert!(close(value(s.twist.as_ref().unwrap().get_ref()), -0.2, 1e-12), "twist rate");
+        assert!(close(value(s.ac_offset.as_ref().unwrap().get_ref()), 0.03, 1e-12), "ac offset from the elastic axis");
+        assert!(close(value(s.lift_slope.get_ref()), 5.7, 1e-12));
+        assert!(s.pitch.is_none(), "the body frame has the twist at its root");
+    }
+    // The description reads back through the schema (the sections' bodies exist, axes are right).
+    let written = render(&p, &d, &Origin { inputs: "the test".into(), regenerate: String::new() });
+    blade_schema::parse_str(Path::new("test_blade.toml"), &written).unwrap_or_else(|e| panic!("{e}"));
+}

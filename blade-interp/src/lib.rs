@@ -110,6 +110,15 @@ impl Interpreted {
         Ok(Interpreted { shared: Arc::new(Shared { info, layout }), params, numbers })
     }
 
+    /// Sets every parameter at once (`p` in the order of the model's parameters; extra values
+    /// ignored, missing ones kept).
+    pub fn set_params(&mut self, p: &[f64]) {
+        for (x, v) in self.params.iter_mut().zip(p) {
+            *x = *v;
+        }
+        self.numbers = Arc::new(self.shared.layout.numbers(&self.params));
+    }
+
     fn forces_generic<S: math::Real>(&self, t: f64, q: &[S], qd: &[S]) -> Vec<S> {
         match &self.shared.layout.form {
             Form::Tree(tr) => tree::forces(tr, &self.numbers, &self.params, t, q, qd),

@@ -19,6 +19,7 @@ pub use blade_model_lag_flap_aero as lag_flap_aero;
 pub use blade_model_lag_flap_chain as lag_flap_chain;
 pub use blade_model_lag_flap_flap as lag_flap_flap;
 pub use blade_model_paper_rotor_lag_flap as paper_rotor_lag_flap;
+pub use blade_model_representative_lfp_30 as representative_lfp_30;
 pub use blade_model_tapered_flap_8 as tapered_flap_8;
 pub use blade_model_uniform_flap_16 as uniform_flap_16;
 pub use blade_model_uniform_flap_4 as uniform_flap_4;
@@ -101,6 +102,10 @@ pub static REGISTRY: Registry = Registry::new(
             new: paper_rotor_lag_flap::boxed,
         },
         ModelEntry {
+            info: &representative_lfp_30::INFO,
+            new: representative_lfp_30::boxed,
+        },
+        ModelEntry {
             info: &tapered_flap_8::INFO,
             new: tapered_flap_8::boxed,
         },
@@ -146,6 +151,7 @@ pub static MODEL_NAMES: &[&str] = &[
     "lag_flap_chain",
     "lag_flap_flap",
     "paper_rotor_lag_flap",
+    "representative_lfp_30",
     "tapered_flap_8",
     "uniform_flap_16",
     "uniform_flap_4",

@@ -44,12 +44,14 @@ pub fn parse_value(text: &str, si_unit: &str) -> Result<f64, UnitError> {
     if text.parse::<f64>().is_ok_and(|v| !v.is_finite()) {
         return Err(UnitError::NotFinite(text.to_owned()));
     }
-    let split = text
+    // `5.9 1/rad`: a space ends the number (a unit may start with a digit); `20deg`: the first
+    // letter that is not an exponent does.
+    let split = text.find(char::is_whitespace).filter(|&i| text[..i].parse::<f64>().is_ok()).unwrap_or_else(|| text
         .char_indices()
         .find(|&(i, c)| {
             c.is_ascii_alphabetic() && !(matches!(c, 'e' | 'E') && text[i + 1..].starts_with(|d: char| d.is_ascii_digit() || d == '-' || d == '+'))
         })
-        .map_or(text.len(), |(i, _)| i);
+        .map_or(text.len(), |(i, _)| i));
     let (num, unit) = (text[..split].trim(), text[split..].trim());
     let value: f64 = num.parse().map_err(|_| UnitError::NotANumber(text.to_owned()))?;
     if !value.is_finite() {

@@ -411,11 +411,11 @@ fn chunked(spec: &Chunked, b: &Body, finish: impl Fn(&[TokenStream]) -> TokenStr
     let mut calls = Vec::new();
     for (k, range) in parts.iter().enumerate() {
         let part = format_ident!("{}_part{k}", spec.name);
-        let loads = imports[k].iter().map(|id| {
-            let name = &b.bound[id];
-            let i = Literal::usize_unsuffixed(slot[id]);
-            quote! { let #name = w[#i]; }
-        });
+        // One `let` for all the loads: every `let` opens a lexical scope nested in the previous
+        // one, and LLVM's debug-info writer recurses once per scope (it overflowed rustc's stack
+        // on the thousands of loads of a 90-coordinate model's last part).
+        let (load_names, load_slots): (Vec<&TokenStream>, Vec<Literal>) = imports[k].iter().map(|id| (&b.bound[id], Literal::usize_unsuffixed(slot[id]))).unzip();
+        let loads = (!load_names.is_empty()).then(|| quote! { let [#(#load_names),*] = [#(w[#load_slots]),*]; });
         let mut body = Vec::new();
         for i in range.clone() {
             body.push(stmts[i].clone());
@@ -436,7 +436,7 @@ fn chunked(spec: &Chunked, b: &Body, finish: impl Fn(&[TokenStream]) -> TokenStr
                 #[allow(non_snake_case, unused_variables, clippy::all)]
                 fn #part #generics (#args, w: &mut [#work; #slots]) -> #ret {
                     #prelude
-                    #(#loads)*
+                    #loads
                     #(#body)*
                     #value
                 }
@@ -449,7 +449,7 @@ fn chunked(spec: &Chunked, b: &Body, finish: impl Fn(&[TokenStream]) -> TokenStr
                 #[allow(non_snake_case, unused_variables, clippy::all)]
                 fn #part #generics (#args, w: &mut [#work; #slots]) {
                     #prelude
-                    #(#loads)*
+                    #loads
                     #(#body)*
                 }
             });
@@ -1151,14 +1151,29 @@ fn emit_step(l: &Lowered) -> TokenStream {
         },
     };
     chunked(&spec, &b, |outs| {
-        let cols = outs[..n * n].chunks(n).map(|col| quote!([#(#col),*]));
-        let fo = &outs[n * n..];
-        let (mut mm, mut ff) = (quote!(SMatrix::from([#(#cols),*])), quote!(SVector::from([#(#fo),*])));
+        // Entry by entry (zeros left out): an array literal of every entry is one expression of
+        // n^2 operands that rustc's stack does not survive at 90 coordinates.
+        let is_zero = |e: &TokenStream| matches!(e.to_string().as_str(), "0.0" | "0" | "0f64");
+        let m_entries = outs[..n * n].iter().enumerate().filter(|(_, e)| !is_zero(e)).map(|(k, e)| {
+            let (r, c) = (Literal::usize_unsuffixed(k % n), Literal::usize_unsuffixed(k / n));
+            quote! { m_[(#r, #c)] = #e; }
+        });
+        let f_entries = outs[n * n..].iter().enumerate().filter(|(_, e)| !is_zero(e)).map(|(k, e)| {
+            let k = Literal::usize_unsuffixed(k);
+            quote! { f_[#k] = #e; }
+        });
+        let assembled = quote! {
+            let mut m_ = SMatrix::<f64, N, N>::zeros();
+            let mut f_ = SVector::<f64, N>::zeros();
+            #(#m_entries)*
+            #(#f_entries)*
+        };
+        let (mut mm, mut ff) = (quote!(m_), quote!(f_));
         if compound {
             mm = quote!(blade_core::compound::congruence(&PREVIOUS, #mm));
             ff = quote!(blade_core::compound::pull_back(&PREVIOUS, #ff));
         }
-        quote!((#mm, #ff))
+        quote!({ #assembled (#mm, #ff) })
     })
 }
 
@@ -1391,7 +1406,7 @@ pub fn emit_registry_manifest(models: &[String]) -> String {
         deps.push_str(&format!("{} = {{ path = {} }}\n", crate_name(name), toml_string(&format!("generated/{name}"))));
     }
     format!(
-        "{}[package]\nname = \"blade-models\"\ndescription = \"Every generated blade model, by name: the registry the `blade` binary passes to the runtime\"\nversion.workspace = true\nedition.workspace = true\nrust-version.workspace = true\nlicense.workspace = true\nautotests = false\n\n[dependencies]\nblade-core.workspace = true\n{deps}\n[dev-dependencies]\n# The interpreter: every model against its description evaluated numerically (tests/models/interpreted.rs).\nblade-interp.workspace = true\nblade-schema.workspace = true\nnalgebra.workspace = true\nproptest.workspace = true\n# Forward-mode automatic differentiation for tests/models/independent_check.rs.\nnum-dual = \"0.11\"\n\n[lints]\nworkspace = true\n\n# The tests are one binary.\n[[test]]\nname = \"models\"\npath = \"tests/models/main.rs\"\n",
+        "{}[package]\nname = \"blade-models\"\ndescription = \"Every generated blade model, by name: the registry the `blade` binary passes to the runtime\"\nversion.workspace = true\nedition.workspace = true\nrust-version.workspace = true\nlicense.workspace = true\nautotests = false\n\n[dependencies]\nblade-core.workspace = true\n{deps}\n[dev-dependencies]\n# The interpreter: every model against its description evaluated numerically (tests/models/interpreted.rs).\nblade-interp.workspace = true\n# The paper's blade file discretised (tests/models/paper_blade.rs).\nblade-discretise.workspace = true\nblade-schema.workspace = true\nnalgebra.workspace = true\nproptest.workspace = true\n# Forward-mode automatic differentiation for tests/models/independent_check.rs.\nnum-dual = \"0.11\"\n\n[lints]\nworkspace = true\n\n# The tests are one binary.\n[[test]]\nname = \"models\"\npath = \"tests/models/main.rs\"\n",
         manifest_header(""),
     )
 }

@@ -41,7 +41,8 @@ def models() -> List[Dict[str, Any]]:
 
 
 class Model(_blade.Model):
-    """A model with its parameters: ``Model("lag_flap", gamma=np.radians(20))``.
+    """A model with its parameters: ``Model("lag_flap", gamma=np.radians(20))``, or a blade file
+    discretised and evaluated at run time: ``Model(blade="blade.toml", segments=16)``.
 
     Arrays are 1-D ``float64`` of the model's ``dof`` (``q``, ``qd``) or ``2 dof`` (``y``);
     matrices come back ``dof x dof``. ``t`` defaults to 0 (it matters only for models with a
@@ -73,7 +74,11 @@ def _model(model: Optional[_ModelArg], params: Dict[str, Any], analysis: str) ->
         model = DEFAULTS[f"{analysis}_model"]
     if isinstance(model, Model):
         if params:
-            m = Model(model.name, **model.parameters)
+            blade_file = model._blade
+            if blade_file is None:
+                m = Model(model.name, **model.parameters)
+            else:
+                m = Model(blade=blade_file[0], segments=blade_file[1], **model.parameters)
             m.set(**params)
             return m
         return model
@@ -115,11 +120,18 @@ def simulate(
     return out
 
 
-def modes(model: Optional[_ModelArg] = None, *, param: Optional[str] = None, values: Optional[Sequence[float]] = None, inflow: Optional[str] = None, **params: Any) -> Dict[str, Any]:
+def modes(model: Optional[_ModelArg] = None, *, param: Optional[str] = None, values: Optional[Sequence[float]] = None, inflow: Optional[str] = None, richardson: bool = False, **params: Any) -> Dict[str, Any]:
     """``blade modes``: the equilibrium and the natural modes (the content of ``modes.json``),
     for the model as set or against ``param`` over ``values`` (SI); ``inflow="momentum"``
-    finds the inflow by momentum theory at each configuration."""
-    return _json.loads(_blade._modes(_model(model, params, "modes"), param, values, inflow))
+    finds the inflow by momentum theory at each configuration.
+
+    Each mode carries its name (``"name": "2F"``, ``"label": "2F/1T 62/35 %"``, ``"family"``,
+    ``"order"``, ``"nodes"``, ``"shares"``); ``"mode_shapes"`` holds the deflections along the span
+    of every mode (the content of ``mode_shapes.json``). ``richardson=True`` (a model from
+    ``Model(blade=FILE)``, or a discretised blade whose refined partner is shipped) adds
+    ``"richardson"``: each mode at ``N`` and ``2N`` segments, extrapolated, with its error
+    estimate."""
+    return _json.loads(_blade._modes(_model(model, params, "modes"), param, values, inflow, richardson))
 
 
 def campbell(model: Optional[_ModelArg], omega: _Speeds, *, unit: Optional[str] = None, per_rev: Optional[int] = None, **params: Any) -> Dict[str, Any]:

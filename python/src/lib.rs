@@ -15,7 +15,7 @@ use std::time::Duration;
 
 use blade::modal::report::{campbell_json, modes_json, state_space_json};
 use blade::request::{
-    AnalysisError, CampbellRequest, Field, LineariseRequest, ModelSpec, ModesRequest, ParamSweep, ParamValue, PeriodicRequest, Request, RequestError, Setting, SimulateRequest, Speeds, StabilityRequest, Values,
+    AnalysisError, BladeSpec, CampbellRequest, Field, LineariseRequest, ModelSpec, ModesRequest, ParamSweep, ParamValue, PeriodicRequest, Request, RequestError, Setting, SimulateRequest, Speeds, StabilityRequest, Values,
 };
 use blade::run::RunStatus;
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayMethods, PyUntypedArrayMethods};
@@ -46,6 +46,9 @@ fn argument(field: Field) -> Option<&'static str> {
         Field::TEnd => "t_end",
         Field::Plots => "plots",
         Field::Shard => "shard",
+        Field::Blade => "blade",
+        Field::Segments => "segments",
+        Field::Richardson => "richardson",
     })
 }
 
@@ -156,6 +159,8 @@ fn vector(v: &Bound<'_, PyAny>, what: &str, n: usize, model: &str, unit: &str) -
 struct Model {
     inner: Box<dyn blade_core::Model>,
     n: usize,
+    /// The blade file a model from `Model.from_blade` was discretised from.
+    blade: Option<BladeSpec>,
 }
 
 impl Model {
@@ -166,7 +171,7 @@ impl Model {
     /// The request form of this model: its name and every parameter's current value (exact).
     fn spec(&self) -> ModelSpec {
         let info = self.inner.info();
-        ModelSpec { name: info.name.to_owned(), set: info.parameters.iter().zip(self.inner.params()).map(|(p, v)| Setting::number(p.name, v)).collect() }
+        ModelSpec { name: info.name.to_owned(), set: info.parameters.iter().zip(self.inner.params()).map(|(p, v)| Setting::number(p.name, v)).collect(), blade: self.blade.clone() }
     }
 
     fn matrix<'py>(&self, py: Python<'py>, column_major: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -184,12 +189,33 @@ impl Model {
 
 #[pymethods]
 impl Model {
+    /// `Model("lag_flap", gamma=0.3)`, or `Model(blade="blade.toml", segments=16)`: a blade file
+    /// (`docs/model-description.md`, "Blade files") discretised into `segments` segments (the
+    /// file's own without it) and evaluated at run time, nothing derived or built.
     #[new]
-    #[pyo3(signature = (name, **params))]
-    fn new(name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let inner = ModelSpec { name: name.to_owned(), set: settings(params)? }.build(registry()).map_err(refused)?;
+    #[pyo3(signature = (name = None, *, blade = None, segments = None, **params))]
+    fn new(name: Option<&str>, blade: Option<std::path::PathBuf>, segments: Option<u32>, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let (spec, blade) = match (name, blade) {
+            (Some(name), None) => (ModelSpec { name: name.to_owned(), set: settings(params)?, blade: None }, None),
+            (None, Some(file)) => {
+                let b = BladeSpec { file, segments };
+                (ModelSpec::of_blade(b.clone(), settings(params)?), Some(b))
+            }
+            (Some(_), Some(_)) => return Err(input("give a model name or blade=FILE, not both")),
+            (None, None) => return Err(input("give a model name (see blade.models()) or blade=FILE")),
+        };
+        if segments.is_some() && blade.is_none() {
+            return Err(input("segments: only with blade=FILE"));
+        }
+        let inner = spec.build(registry()).map_err(refused)?;
         let n = inner.info().dof();
-        Ok(Model { inner, n })
+        Ok(Model { inner, n, blade })
+    }
+
+    /// The blade file of a model made with `blade=`, and its segments.
+    #[getter]
+    fn _blade(&self) -> Option<(std::path::PathBuf, Option<u32>)> {
+        self.blade.as_ref().map(|b| (b.file.clone(), b.segments))
     }
 
     /// The model's name.
@@ -381,12 +407,17 @@ fn parsed<T: std::str::FromStr<Err = String>>(text: Option<&str>, field: Field) 
 /// `blade modes` at the model's parameters (or against `param` over `values`): the JSON of
 /// `modes.json`.
 #[pyfunction]
-#[pyo3(signature = (model, param = None, values = None, inflow = None))]
-fn _modes(py: Python<'_>, model: &Model, param: Option<String>, values: Option<&Bound<'_, PyAny>>, inflow: Option<&str>) -> PyResult<String> {
-    let request = ModesRequest { model: model.spec(), sweep: sweep(param, values)?, inflow: parsed(inflow, Field::Inflow)?.unwrap_or_default() };
+#[pyo3(signature = (model, param = None, values = None, inflow = None, richardson = false))]
+fn _modes(py: Python<'_>, model: &Model, param: Option<String>, values: Option<&Bound<'_, PyAny>>, inflow: Option<&str>, richardson: bool) -> PyResult<String> {
+    let request = ModesRequest { model: model.spec(), sweep: sweep(param, values)?, inflow: parsed(inflow, Field::Inflow)?.unwrap_or_default(), richardson };
     let modes = request.validate(registry()).map_err(refused)?;
     let output = analysed(interruptible(py, |cancel| modes.run(Some(cancel)))?)?;
-    Ok(modes_json(&output.table).to_string())
+    let mut json = modes_json(&output.table);
+    json["mode_shapes"] = blade::modal::report::mode_shapes_json(&output.table)["rows"].take();
+    if richardson {
+        json["richardson"] = serde_json::json!(output.richardson);
+    }
+    Ok(json.to_string())
 }
 
 /// `blade campbell`: the JSON of `campbell.json` and the frequency table (speeds x modes, Hz and

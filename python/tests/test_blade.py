@@ -242,3 +242,23 @@ def test_ctrl_c_raises_keyboard_interrupt_promptly_in_a_fresh_process(call):
     # The requirement is one second; the generous bound only catches a call that ignores Ctrl-C.
     assert latency < 5.0, latency
     print(f"{call}: stopped {latency:.3f} s after SIGINT")
+
+
+def test_modes_are_named_and_a_blade_file_is_extrapolated(tmp_path):
+    """Modes carry the engineer's names and shapes; a blade file is analysed without building, its
+    frequencies extrapolated from 16 and 32 segments (the first flap frequency of the uniform
+    cantilever, omega sqrt(m L^4/EI) = 3.5160, Wright et al. 1982)."""
+    out = blade.modes("uniform_lfp_20")
+    names = [m["name"] for m in out["rows"][0]["modes"][:5]]
+    assert names == ["1L", "1F", "2L", "2F", "1T"]
+    shapes = out["mode_shapes"][0]["modes"][0]
+    assert shapes["name"] == "1L" and len(shapes["span"]["station"]) == 20
+    f = tmp_path / "unit.toml"
+    f.write_text("length = 1.0\nmass_per_length = 1.0\nflap_stiffness = 1.0\nsegments = 16\nhinges = \"flap\"\n")
+    m = blade.Model(blade=str(f))
+    assert m.dof == 16
+    r = blade.modes(m, richardson=True)["richardson"][0]["modes"][0]
+    assert r["name"] == "1F"
+    assert abs(r["extrapolated_hz"] * 2 * np.pi / 3.5160 - 1) < 1e-4
+    with pytest.raises(ValueError, match="blade"):
+        blade.Model(blade=str(tmp_path / "missing.toml"))

@@ -5,7 +5,8 @@
 //! first speed, and at each further speed the mode whose undamped shape matches
 //! it best (the modal assurance criterion, best pairs first; [`track_modes`]), so
 //! a curve that crosses another keeps its name and its crossings with the
-//! per-rev lines are its own.
+//! per-rev lines are its own. Each track is named (`1F`, `2L`, [`super::naming`]) by its mode
+//! at the first speed.
 
 use blade_core::Model;
 
@@ -30,6 +31,8 @@ pub struct CampbellPoint {
 pub struct Crossing {
     /// Mode index (frequency order at the first speed, followed by shape).
     pub mode: usize,
+    /// The track's name ([`Campbell::names`]).
+    pub name: String,
     /// Dominant coordinate of the mode near the crossing.
     pub dominant: &'static str,
     /// Harmonic `k` of the `k/rev` line.
@@ -49,6 +52,11 @@ pub struct Campbell {
     pub crossings: Vec<Crossing>,
     /// Highest harmonic drawn.
     pub max_per_rev: u32,
+    /// The name of each track (`1F`, `2L`; the dominant coordinate where the model's bodies cannot
+    /// be read): the name of its mode at the first speed with modes, so a track keeps its name
+    /// through crossings and veerings (where its mode's own name at a speed can change: each
+    /// point's modes keep theirs).
+    pub names: Vec<String>,
 }
 
 /// Why a Campbell diagram cannot be drawn.
@@ -125,8 +133,9 @@ pub fn modes_at(model: &dyn Model, index: usize, omega: f64, options: &NewtonOpt
 /// crossings with the per-rev lines.
 pub fn finish(mut points: Vec<CampbellPoint>, max_per_rev: u32) -> Campbell {
     track_modes(&mut points);
-    let crossings = find_crossings(&points, max_per_rev);
-    Campbell { points, crossings, max_per_rev }
+    let names: Vec<String> = points.iter().find_map(|p| p.modes.as_ref().ok()).map(|m| m.iter().map(|m| m.name().to_owned()).collect()).unwrap_or_default();
+    let crossings = find_crossings(&points, max_per_rev, &names);
+    Campbell { points, crossings, max_per_rev, names }
 }
 
 /// A point as a shard stores it (every field of every mode, or the error's message).
@@ -192,7 +201,7 @@ pub fn track_modes(points: &mut [CampbellPoint]) {
     }
 }
 
-fn find_crossings(points: &[CampbellPoint], max_per_rev: u32) -> Vec<Crossing> {
+fn find_crossings(points: &[CampbellPoint], max_per_rev: u32, names: &[String]) -> Vec<Crossing> {
     let mut out = Vec::new();
     let two_pi = 2.0 * std::f64::consts::PI;
     for w in points.windows(2) {
@@ -207,6 +216,7 @@ fn find_crossings(points: &[CampbellPoint], max_per_rev: u32) -> Vec<Crossing> {
                     let omega = w[0].omega + s * (w[1].omega - w[0].omega);
                     out.push(Crossing {
                         mode: i,
+                        name: names.get(i).cloned().unwrap_or_default(),
                         dominant: if s < 0.5 { ma.dominant_name } else { mb.dominant_name },
                         per_rev: k,
                         omega,

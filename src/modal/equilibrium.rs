@@ -87,9 +87,12 @@ pub fn equilibrium(model: &dyn Model, options: &NewtonOptions) -> Result<Equilib
     let t = options.t;
     let mut q = options.start.clone().unwrap_or_else(|| vec![0.0; n]);
     let zero = vec![0.0; n];
-    let k_scale = jacobian(model, t, &zero).amax();
+    // The Jacobian at rest sets the scale; from rest it is also the first Newton step's.
+    let at_rest = jacobian(model, t, &zero);
+    let k_scale = at_rest.amax();
     let scale = forces(model, t, &zero).amax().max(k_scale * 1e-3).max(f64::MIN_POSITIVE);
     let mut f = forces(model, t, &q);
+    let mut first = q.iter().all(|x| *x == 0.0).then_some(at_rest);
     for it in 0..=options.max_iterations {
         let r = f.amax();
         if !r.is_finite() {
@@ -101,7 +104,7 @@ pub fn equilibrium(model: &dyn Model, options: &NewtonOptions) -> Result<Equilib
         if it == options.max_iterations {
             break;
         }
-        let j = jacobian(model, t, &q);
+        let j = first.take().unwrap_or_else(|| jacobian(model, t, &q));
         let Some(step) = j.lu().solve(&(-&f)) else {
             return Err(EquilibriumError::SingularJacobian { q });
         };

@@ -16,6 +16,10 @@
 //! * [`equilibrium`]: damped Newton iteration on `F(q, 0) = 0` with the generated `dF/dq`.
 //! * [`modes`]: the eigenproblems (undamped and damped), documented in the manner of
 //!   nalgebra's decompositions.
+//! * [`naming`]: modes in the engineer's words (`1F`, `2F/1T 62/35 %`) and their deflection
+//!   along the span.
+//! * [`richardson`]: a discretised blade's frequencies extrapolated from `N` and `2N` segments,
+//!   with their error estimates.
 //! * [`campbell`]: frequencies against rotor speed, with the per-rev excitation lines
 //!   and their crossings.
 //! * [`state_space`]: `A`, `B`, `C`, `D` at the equilibrium (`blade linearise`).
@@ -24,7 +28,9 @@
 pub mod campbell;
 pub mod equilibrium;
 pub mod modes;
+pub mod naming;
 pub mod report;
+pub mod richardson;
 pub mod state_space;
 
 pub use campbell::{campbell, Campbell, CampbellError, Crossing};

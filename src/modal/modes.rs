@@ -21,6 +21,8 @@
 //!   reported with [`Stability::Divergent`], its growth rate in `growth_rate` and
 //!   frequencies of zero. Overdamped modes (real negative eigenvalues) are
 //!   [`Stability::Overdamped`].
+//! * Modes are named as engineers name them (`1F`, `2F`, `1L`, `1T`, `2F/1T 62/35 %`) from
+//!   the bodies' deflections along the span ([`super::naming`]).
 //! * Mode shapes are the coordinate part of the eigenvectors, scaled so that the
 //!   largest component is `1` (real for undamped modes; rotated to a real largest
 //!   component for damped ones, magnitudes reported), and labelled by their dominant coordinate.
@@ -29,6 +31,7 @@ use blade_core::Model;
 use nalgebra::{Complex, DMatrix};
 
 use super::equilibrium::{equilibrium, Equilibrium, EquilibriumError, NewtonOptions};
+use super::naming::{name_all, Kinematics, ModeName, Named, SpanShape};
 
 /// The linear system at an equilibrium.
 #[derive(Debug, Clone)]
@@ -80,6 +83,13 @@ pub struct Mode {
     pub dominant: usize,
     /// Name of the dominant coordinate.
     pub dominant_name: &'static str,
+    /// The mode in the engineer's words (`2F`, `1L`; [`super::naming`]), where the model's
+    /// bodies can be read.
+    #[serde(flatten)]
+    pub naming: Option<ModeName>,
+    /// The deflection along the span (scaled as [`super::naming::name_all`] says); not stored.
+    #[serde(skip)]
+    pub span: Option<SpanShape>,
 }
 
 /// A number of JSON, where `null` stands for NaN (JSON has no NaN; serde_json writes it as `null`).
@@ -116,6 +126,8 @@ pub fn restore_mode(v: &serde_json::Value, info: &'static blade_core::ModelInfo)
         #[serde(deserialize_with = "nan_or_numbers")]
         undamped_shape: Vec<f64>,
         dominant: usize,
+        #[serde(flatten)]
+        naming: Option<ModeName>,
     }
     let m: Stored = serde_json::from_value(v.clone()).map_err(|e| format!("not a stored mode: {e}"))?;
     let dominant_name = info.coordinates.get(m.dominant).ok_or_else(|| format!("a stored mode's dominant coordinate {} is not one of `{}`'s", m.dominant, info.name))?.name;
@@ -130,10 +142,34 @@ pub fn restore_mode(v: &serde_json::Value, info: &'static blade_core::ModelInfo)
         undamped_shape: m.undamped_shape,
         dominant: m.dominant,
         dominant_name,
+        naming: m.naming,
+        span: None,
     })
 }
 
+impl Named for Mode {
+    fn real_shape(&self) -> &[f64] {
+        if self.undamped_shape.is_empty() { &self.shape } else { &self.undamped_shape }
+    }
+
+    fn set_name(&mut self, name: ModeName, shape: SpanShape) {
+        self.naming = Some(name);
+        self.span = Some(shape);
+    }
+}
+
 impl Mode {
+    /// The mode's name: `2F` ([`super::naming`]), or the dominant coordinate's name where the
+    /// model's bodies cannot be read.
+    pub fn name(&self) -> &str {
+        self.naming.as_ref().map_or(self.dominant_name, |n| n.name.as_str())
+    }
+
+    /// The name with the shares of a coupled mode (`2F/1T 62/35 %`).
+    pub fn label(&self) -> &str {
+        self.naming.as_ref().map_or(self.dominant_name, |n| n.label.as_str())
+    }
+
     /// Frequency per rotor revolution (`natural_hz / (Omega / 2 pi)`), if `omega` > 0.
     pub fn per_rev(&self, omega: f64) -> Option<f64> {
         (omega > 0.0).then(|| self.natural_hz / (omega / (2.0 * std::f64::consts::PI)))
@@ -226,7 +262,10 @@ pub fn linearise(model: &dyn Model, options: &NewtonOptions) -> Result<Linearisa
 /// Equilibrium, linearisation and modes of a model at its current parameters.
 pub fn modal_analysis(model: &dyn Model, options: &NewtonOptions) -> Result<ModalAnalysis, ModalError> {
     let linear = linearise(model, options)?;
-    let modes = modes_of(&linear, model.info().coordinates.iter().map(|c| c.name).collect())?;
+    let mut modes = modes_of(&linear, model.info().coordinates.iter().map(|c| c.name).collect())?;
+    if let Some(kin) = Kinematics::of(model, None) {
+        name_all(&kin, options.t, &linear.equilibrium.q, &mut modes);
+    }
     Ok(ModalAnalysis { linear, modes })
 }
 
@@ -250,46 +289,51 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
     // Undamped: L^-1 K_s L^-T y = w^2 y, phi = L^-T y.
     let ks = (&lin.stiffness + lin.stiffness.transpose()) * 0.5;
     let l = chol.l();
-    let linv = l.clone().try_inverse().ok_or(ModalError::MassNotPositiveDefinite { q: q.clone() })?;
-    let sym = &linv * ks * linv.transpose();
+    // L^-1 K_s L^-T by two triangular solves.
+    let x = l.solve_lower_triangular(&ks).ok_or(ModalError::MassNotPositiveDefinite { q: q.clone() })?;
+    let sym = l.solve_lower_triangular(&x.transpose()).ok_or(ModalError::MassNotPositiveDefinite { q: q.clone() })?;
     let sym = (&sym + sym.transpose()) * 0.5;
-    let eig = sym.symmetric_eigen();
-    let mut undamped: Vec<(f64, Vec<f64>)> = (0..n)
-        .map(|k| {
-            let phi = linv.transpose() * eig.eigenvectors.column(k);
-            (eig.eigenvalues[k], phi.iter().copied().collect())
+    let (values, vectors) = blade_linalg::symmetric_eigen(n, sym.as_slice()).ok_or(ModalError::Eigen)?;
+    let lt = l.transpose();
+    let mut undamped: Vec<(f64, Vec<f64>)> = values
+        .into_iter()
+        .zip(vectors)
+        .map(|(w2, y)| {
+            let phi = lt.solve_upper_triangular(&nalgebra::DVector::from_vec(y)).unwrap_or_else(|| nalgebra::DVector::zeros(n));
+            (w2, phi.iter().copied().collect())
         })
         .collect();
     undamped.sort_by(|a, b| a.0.total_cmp(&b.0));
 
     // Damped: first-order matrix A.
-    let minv = chol.inverse();
     let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
     a.view_mut((0, n), (n, n)).copy_from(&DMatrix::identity(n, n));
-    a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * &lin.stiffness));
-    a.view_mut((n, n), (n, n)).copy_from(&(-&minv * &lin.damping));
-    let lambdas = a.complex_eigenvalues();
-    if lambdas.iter().any(|l| !l.re.is_finite() || !l.im.is_finite()) {
-        return Err(ModalError::Eigen);
-    }
+    a.view_mut((n, 0), (n, n)).copy_from(&(-chol.solve(&lin.stiffness)));
+    a.view_mut((n, n), (n, n)).copy_from(&(-chol.solve(&lin.damping)));
+    let eig = blade_linalg::eigen(2 * n, a.as_slice()).ok_or(ModalError::Eigen)?;
+    let pairs: Vec<(Complex<f64>, Vec<Complex<f64>>)> = eig
+        .values
+        .iter()
+        .zip(eig.vectors)
+        .map(|(&(re, im), v)| (Complex::new(re, im), v[..n].iter().map(|&(r, i)| Complex::new(r, i)).collect()))
+        .collect();
     // One eigenvalue per mode: positive imaginary part, or the real ones.
-    let mut picked: Vec<Complex<f64>> = lambdas.iter().copied().filter(|l| l.im > 1e-9 * l.norm().max(1.0)).collect();
-    let mut reals: Vec<Complex<f64>> = lambdas.iter().copied().filter(|l| l.im.abs() <= 1e-9 * l.norm().max(1.0)).collect();
-    reals.sort_by(|x, y| y.re.total_cmp(&x.re));
+    let oscillates = |l: &Complex<f64>| l.im > 1e-9 * l.norm().max(1.0);
+    let mut picked: Vec<(Complex<f64>, Vec<Complex<f64>>)> = pairs.iter().filter(|(l, _)| oscillates(l)).cloned().collect();
+    let mut reals: Vec<(Complex<f64>, Vec<Complex<f64>>)> = pairs.iter().filter(|(l, _)| l.im.abs() <= 1e-9 * l.norm().max(1.0)).cloned().collect();
+    reals.sort_by(|x, y| y.0.re.total_cmp(&x.0.re));
     // Real eigenvalues come in pairs per mode (overdamped or divergent); keep the
     // more unstable (larger real part) of each pair.
-    picked.extend(reals.iter().step_by(2).copied());
+    picked.extend(reals.iter().step_by(2).cloned());
     picked.truncate(n);
     // The eigensolver's round-off on a real part is about eps * |A|: for a stiff
     // chain |A| ~ omega_max^2 dwarfs the low modes' |lambda|, so a mode only counts
     // as growing when its real part clears that noise floor.
     let noise = 1e3 * f64::EPSILON * a.norm();
-    let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
     let mut vectors: Vec<Vec<Complex<f64>>> = Vec::with_capacity(picked.len());
     let mut modes: Vec<Mode> = picked
-        .iter()
-        .map(|&lambda| {
-            let vector = eigenvector(&ac, lambda, n);
+        .into_iter()
+        .map(|(lambda, vector)| {
             let shape = magnitudes(&vector);
             vectors.push(vector);
             let oscillatory = lambda.im > 1e-9 * lambda.norm().max(1.0);
@@ -311,6 +355,8 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
                 undamped_shape: vec![],
                 dominant,
                 dominant_name: names.get(dominant).copied().unwrap_or(""),
+                naming: None,
+                span: None,
             }
         })
         .collect();
@@ -350,16 +396,6 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
     }
     modes.sort_by(|x, y| x.natural_hz.total_cmp(&y.natural_hz));
     Ok(modes)
-}
-
-/// The coordinate part of the eigenvector of `a` for `lambda`: the right singular vector of the
-/// smallest singular value of `a - lambda I` (unit norm, arbitrary complex phase).
-pub(crate) fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>, n: usize) -> Vec<Complex<f64>> {
-    let shifted = a - DMatrix::<Complex<f64>>::identity(a.nrows(), a.ncols()) * lambda;
-    let svd = shifted.svd(false, true);
-    let Some(v_t) = svd.v_t else { return vec![Complex::new(0.0, 0.0); n] };
-    let k = svd.singular_values.iter().enumerate().fold(0, |b, (i, s)| if *s < svd.singular_values[b] { i } else { b });
-    (0..n).map(|i| v_t[(k, i)].conj()).collect()
 }
 
 /// Magnitudes of a complex shape, largest component = 1.

@@ -14,6 +14,7 @@
 //! The analyses themselves live in [`crate::modal`], [`crate::stability`], [`crate::run`] and
 //! [`crate::sweep`]; the validated analysis types here call them.
 
+pub mod blade;
 pub mod campbell;
 pub mod linearise;
 pub mod modes;
@@ -28,6 +29,7 @@ use std::str::FromStr;
 use blade_core::{Model, Num, Registry};
 use serde::{Deserialize, Serialize};
 
+pub use blade::{BladeSpec, DiscretisedBlade};
 pub use campbell::{CampbellAnalysis, CampbellRequest};
 pub use linearise::{LineariseAnalysis, LineariseRequest};
 pub use modes::{ModesAnalysis, ModesOutput, ModesRequest};
@@ -89,6 +91,12 @@ pub enum Field {
     Plots,
     /// The shard of a sharded analysis.
     Shard,
+    /// The blade file of a model discretised at run time.
+    Blade,
+    /// The segments of a blade file's chain.
+    Segments,
+    /// The Richardson extrapolation of a discretised blade's frequencies.
+    Richardson,
 }
 
 /// A request that cannot be analysed: what is wrong, and where.
@@ -157,12 +165,15 @@ pub struct ModelSpec {
     /// Overrides of its defaults.
     #[serde(default)]
     pub set: Vec<Setting>,
+    /// A blade file discretised at run time in place of the registry's model `name`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blade: Option<BladeSpec>,
 }
 
 impl ModelSpec {
     /// The model with its defaults.
     pub fn named(name: impl Into<String>) -> Self {
-        ModelSpec { name: name.into(), set: Vec::new() }
+        ModelSpec { name: name.into(), set: Vec::new(), blade: None }
     }
 
     /// The model with these overrides, checked for physical sense ([`check_physics`]).
@@ -177,8 +188,31 @@ impl ModelSpec {
         Ok(model)
     }
 
+    /// The model of a blade file: [`ModelSpec::blade`] with these overrides.
+    pub fn of_blade(blade: BladeSpec, set: Vec<Setting>) -> Self {
+        ModelSpec { name: String::new(), set, blade: Some(blade) }
+    }
+
+    /// The model with its overrides and its segments multiplied by `refine` (a blade file only;
+    /// the registry's models are built as they are).
+    ///
+    /// # Errors
+    /// As [`ModelSpec::build`].
+    pub fn build_refined(&self, registry: &Registry, refine: u32) -> Result<Box<dyn Model>, RequestError> {
+        let mut model = match &self.blade {
+            Some(b) => b.model(refine)?,
+            None => self.build_unchecked(registry)?,
+        };
+        apply(model.as_mut(), &self.set)?;
+        check_physics(model.as_ref())?;
+        Ok(model)
+    }
+
     fn build_unchecked(&self, registry: &Registry) -> Result<Box<dyn Model>, RequestError> {
-        registry.model(&self.name).map_err(|e| RequestError::new(Field::Model, e))
+        match &self.blade {
+            Some(b) => b.model(1),
+            None => registry.model(&self.name).map_err(|e| RequestError::new(Field::Model, e)),
+        }
     }
 }
 

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{check_cancel, check_inflow, refuse_rotor, AnalysisError, Field, ModelSpec, ParamSweep, Request, RequestError};
 use crate::modal::report::{modes_row, restore_row, store_row};
+use crate::modal::richardson::Extrapolated;
 use crate::modal::{ModesRow, ModesTable, NewtonOptions};
 use crate::shard::{analysis_inputs, ShardedAnalysis, MODES_KIND};
 use crate::stability::inflow::{momentum_inflow, Inflow, InflowTrim, MomentumOptions};
@@ -23,6 +24,11 @@ pub struct ModesRequest {
     /// Where the inflow comes from.
     #[serde(default)]
     pub inflow: Inflow,
+    /// Also analyse the chain at twice the segments and extrapolate each mode's frequency
+    /// (Richardson, [`crate::modal::richardson`]): a blade file's model, or a registry model of a
+    /// discretised blade whose refined partner is in the registry.
+    #[serde(default)]
+    pub richardson: bool,
 }
 
 impl ModesRequest {
@@ -31,7 +37,7 @@ impl ModesRequest {
 
     /// The modes of `model` as set, inflow as set.
     pub fn of(model: ModelSpec) -> Self {
-        ModesRequest { model, sweep: None, inflow: Inflow::AsSet }
+        ModesRequest { model, sweep: None, inflow: Inflow::AsSet, richardson: false }
     }
 }
 
@@ -42,6 +48,8 @@ pub struct ModesAnalysis {
     model: Box<dyn Model>,
     values: Option<SweepValues>,
     newton: NewtonOptions,
+    /// The chain at twice the segments, with `--richardson`.
+    fine: Option<Box<dyn Model>>,
 }
 
 /// The modes and, with momentum inflow, the inflow found at each configuration.
@@ -51,6 +59,8 @@ pub struct ModesOutput {
     pub table: ModesTable,
     /// The momentum inflow of each row (empty with the inflow as set).
     pub trims: Vec<InflowTrim>,
+    /// With `--richardson`: each row's modes extrapolated from the chain and its refinement.
+    pub richardson: Vec<Extrapolated>,
 }
 
 impl Request for ModesRequest {
@@ -63,11 +73,50 @@ impl Request for ModesRequest {
         refuse_rotor(model.as_ref())?;
         check_inflow(model.as_ref(), self.inflow)?;
         let values = self.sweep.as_ref().map(|s| s.validate(model.as_ref())).transpose()?;
-        Ok(ModesAnalysis { request: self.clone(), model, values, newton: NewtonOptions::default() })
+        let fine = if self.richardson { Some(self.fine_model(model.as_ref(), registry)?) } else { None };
+        Ok(ModesAnalysis { request: self.clone(), model, values, newton: NewtonOptions::default(), fine })
+    }
+}
+
+impl ModesRequest {
+    /// The refined partner of `model` for the Richardson extrapolation: the blade file at twice the
+    /// segments, or the registry's model of the same blade (equal
+    /// [`blade_core::DiscretisationInfo::fingerprint`]) at twice the segments.
+    fn fine_model(&self, model: &dyn Model, registry: &Registry) -> Result<Box<dyn Model>, RequestError> {
+        if self.model.blade.is_some() {
+            return self.model.build_refined(registry, 2);
+        }
+        let info = model.info();
+        let Some(d) = info.discretisation else {
+            return Err(RequestError::new(Field::Richardson, format!("model `{}` is not a discretised blade (it has no [model.discretisation]); give a blade file (--blade FILE --segments N) to extrapolate", info.name)));
+        };
+        let partner = registry.names().find_map(|name| {
+            let m = registry.model(name).ok()?;
+            let p = m.info().discretisation?;
+            (p.fingerprint == d.fingerprint && p.segments == 2 * d.segments).then_some(m)
+        });
+        let Some(mut fine) = partner else {
+            return Err(RequestError::new(
+                Field::Richardson,
+                format!("no model of blade `{}` at {} segments in the registry to pair with `{}` ({} segments); analyse the blade file instead (--blade FILE --segments {})", d.blade, 2 * d.segments, info.name, d.segments, d.segments),
+            ));
+        };
+        // The same parameters where the names agree (the rotor speed, the overrides).
+        for (p, v) in info.parameters.iter().zip(model.params()) {
+            if let Ok(i) = crate::params::parameter_index(fine.as_ref(), p.name) {
+                fine.set_param_by_index(i, v);
+            }
+        }
+        Ok(fine)
     }
 }
 
 impl ModesAnalysis {
+    /// The refined chain of `--richardson`.
+    pub fn fine_model(&self) -> Option<&dyn Model> {
+        self.fine.as_deref()
+    }
+
     /// The model.
     pub fn model(&self) -> &dyn Model {
         self.model.as_ref()
@@ -104,6 +153,25 @@ impl ModesAnalysis {
         Ok((row, trim))
     }
 
+    /// The refined chain's row at one configuration (its inflow and swept value as the coarse
+    /// row's), extrapolated with the coarse row.
+    fn extrapolate(&self, coarse: &ModesRow, at: Option<(usize, f64)>, trim: Option<&InflowTrim>) -> Result<Option<Extrapolated>, AnalysisError> {
+        let Some(fine) = &self.fine else { return Ok(None) };
+        let info = self.model.info();
+        let mut m = fine.boxed_clone();
+        if let Some((i, x)) = at {
+            let j = crate::params::parameter_index(m.as_ref(), info.parameters[i].name).map_err(|e| AnalysisError::Failed(e.to_string()))?;
+            m.set_param_by_index(j, x);
+        }
+        if let (Some(t), Some(k)) = (trim, info.roles.inflow) {
+            let j = crate::params::parameter_index(m.as_ref(), info.parameters[k].name).map_err(|e| AnalysisError::Failed(e.to_string()))?;
+            m.set_param_by_index(j, t.value);
+        }
+        let row = modes_row(m.as_ref(), at, &self.newton).map_err(|e| AnalysisError::Failed(format!("the refined chain: {e}")))?;
+        let order = self.model.info().discretisation.map_or(2, |d| d.order);
+        Ok(Some(crate::modal::richardson::extrapolate(coarse, &row, order)))
+    }
+
     /// The modes of every configuration (the first failure fails the analysis: its message
     /// names the configuration).
     ///
@@ -112,13 +180,15 @@ impl ModesAnalysis {
     pub fn run(&self, cancel: Option<&AtomicBool>) -> Result<ModesOutput, AnalysisError> {
         let mut rows = Vec::new();
         let mut trims = Vec::new();
+        let mut richardson = Vec::new();
         for at in self.configurations() {
             check_cancel(cancel)?;
             let (row, trim) = self.row(at)?;
+            richardson.extend(self.extrapolate(&row, at, trim.as_ref())?);
             rows.push(row);
             trims.extend(trim);
         }
-        Ok(ModesOutput { table: self.table(rows), trims })
+        Ok(ModesOutput { table: self.table(rows), trims, richardson })
     }
 
     fn table(&self, rows: Vec<ModesRow>) -> ModesTable {
@@ -145,6 +215,9 @@ impl ShardedAnalysis for ModesAnalysis {
     fn check_sharded(&self) -> Result<(), RequestError> {
         if self.values.is_none() {
             return Err(RequestError::new(Field::Shard, "shards split a sweep's values: give the parameter and its values"));
+        }
+        if self.request.richardson {
+            return Err(RequestError::new(Field::Richardson, "the Richardson extrapolation is not sharded; run the sweep unsharded"));
         }
         if self.request.inflow == Inflow::Momentum {
             return Err(RequestError::new(Field::Inflow, "momentum inflow is not found in shards (each configuration's inflow is found in one process); run the sweep unsharded"));

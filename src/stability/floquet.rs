@@ -256,6 +256,7 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
         let shape = if norm > 0.0 { best.2.iter().map(|x| x / norm).collect() } else { best.2 };
         pairs.push((Complex::new(eta.re, eta.im.max(0.0)), shape));
     }
-    let modes = name_modes(pairs, &weights, &coordinates, p.omega);
+    let namer = super::rotor_modes::BladeNamer::of(p);
+    let modes = name_modes(pairs, &weights, &coordinates, p.omega, namer.as_ref());
     Ok(Floquet { monodromy, multipliers, modes, period })
 }

@@ -39,7 +39,7 @@ use super::steady::{state_matrix, Periodic, PeriodicError};
 pub const MBC_SAMPLES: usize = 16;
 
 /// What a multiblade coordinate is.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MbcKind {
     /// A fixed-frame (hub) coordinate.
     Fixed,

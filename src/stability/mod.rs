@@ -203,7 +203,8 @@ pub fn analyse(model: &dyn Model, omega: f64, options: &StabilityOptions) -> Res
         let b = mbc.as_ref().expect("checked above");
         let pairs = rotor_modes::eigenpairs(&b.state, n).ok_or(StabilityError::Eigen)?;
         let weights: Vec<f64> = (0..n).map(|i| b.mass[(i, i)]).collect();
-        let modes = rotor_modes::name_modes(pairs, &weights, &b.transform.coordinates, omega);
+        let namer = rotor_modes::BladeNamer::of(&p);
+        let modes = rotor_modes::name_modes(pairs, &weights, &b.transform.coordinates, omega, namer.as_ref());
         return Ok(Point { omega, method: StabilityMethod::Mbc, mbc_residual: Some(b.residual), modes });
     }
     let f = floquet(&p, &options.floquet)?;

@@ -20,11 +20,16 @@
 //!   it is at `omega_w - l Omega`: **advancing** when that is positive,
 //!   **regressing** when negative (`zeta regressing`, `zeta advancing`; `zeta
 //!   cyclic 2 regressing` for `l = 2`).
+//! * Where the model's bodies can be read ([`BladeNamer`]), the blade coordinate's name gives
+//!   way to the blade mode's (`1L regressing`, `2F collective`; [`crate::modal::naming`]):
+//!   blade 0's shape in the dominant group, read from its bodies' deflections.
 
 use nalgebra::DMatrix;
 use nalgebra::Complex;
 
 use super::mbc::{MbcCoordinate, MbcKind};
+use super::steady::Periodic;
+use crate::modal::naming::{nodes, Family, Kinematics};
 
 /// An eigenvalue with the coordinate part of its eigenvector.
 pub type Eigenpair = (Complex<f64>, Vec<Complex<f64>>);
@@ -61,12 +66,64 @@ pub fn plain_coordinates(names: &[&str]) -> Vec<MbcCoordinate> {
     names.iter().map(|n| MbcCoordinate { name: (*n).to_owned(), base: (*n).to_owned(), kind: MbcKind::Fixed }).collect()
 }
 
-/// The modes of an eigenpair list: `lambdas` with their eigenvectors' coordinate parts.
-pub fn name_modes(pairs: Vec<Eigenpair>, mass_diagonal: &[f64], coordinates: &[MbcCoordinate], omega: f64) -> Vec<RotorMode> {
+/// Names the blade's part of rotor modes in the engineer's words ([`crate::modal::naming`]):
+/// the shape of blade 0 (the multiblade group of the dominant coordinate, every template
+/// coordinate of that group, turned to a real shape) read from the bodies of blade 0.
+#[derive(Debug, Clone)]
+pub struct BladeNamer {
+    kin: Kinematics,
+    q: Vec<f64>,
+    /// Template coordinate `j` -> coordinate of blade 0 (the identity for a single blade).
+    blade: Vec<usize>,
+    rotor: bool,
+}
+
+impl BladeNamer {
+    /// The namer of `p`'s model at its steady state at `t = 0`; `None` when its bodies cannot be
+    /// read.
+    pub fn of(p: &Periodic<'_>) -> Option<BladeNamer> {
+        let info = p.model.info();
+        let n = info.dof();
+        let q: Vec<f64> = p.initial_state()[..n].to_vec();
+        let (blade, rotor) = match info.rotor {
+            Some(r) => (r.blade_coordinates.first()?.to_vec(), true),
+            None => ((0..n).collect(), false),
+        };
+        let kin = Kinematics::of(p.model, Some(&blade))?;
+        Some(BladeNamer { kin, q, blade, rotor })
+    }
+
+    /// The name (`1L`) of a complex template shape.
+    fn name(&self, template: &[Complex<f64>]) -> Option<String> {
+        let big = template.iter().copied().fold(Complex::new(0.0, 0.0), |b, x| if x.norm() > b.norm() { x } else { b });
+        if big.norm() == 0.0 {
+            return None;
+        }
+        let turn = big.conj() / big.norm();
+        let mut phi = vec![0.0; self.q.len()];
+        for (&c, x) in self.blade.iter().zip(template) {
+            phi[c] = (x * turn).re;
+        }
+        let (shape, shares) = self.kin.deflection(0.0, &self.q, &phi);
+        let family = shares.ranked()[0];
+        let values = match family {
+            Family::Flap => &shape.flap,
+            Family::Lag => &shape.lag,
+            Family::Torsion => &shape.torsion,
+            Family::Axial => &shape.axial,
+        };
+        Some(format!("{}{}", nodes(values) + 1, family.letter()))
+    }
+}
+
+/// The modes of an eigenpair list: `lambdas` with their eigenvectors' coordinate parts; `blade`
+/// names the blade's part in the engineer's words (`1L regressing`), else the dominant
+/// coordinate's name does (`zeta regressing`).
+pub fn name_modes(pairs: Vec<Eigenpair>, mass_diagonal: &[f64], coordinates: &[MbcCoordinate], omega: f64, blade: Option<&BladeNamer>) -> Vec<RotorMode> {
     let mut modes: Vec<RotorMode> = pairs
         .into_iter()
         .map(|(lambda, shape)| {
-            let (name, dominant) = name_of(&shape, mass_diagonal, coordinates, lambda.im, omega);
+            let (name, dominant) = name_of(&shape, mass_diagonal, coordinates, lambda.im, omega, blade);
             RotorMode {
                 real_part: lambda.re,
                 imag_part: lambda.im,
@@ -187,7 +244,7 @@ fn pure_basis(mut b: Vec<Vec<Complex<f64>>>, coords: usize) -> Vec<Vec<Complex<f
     b
 }
 
-fn name_of(shape: &[Complex<f64>], mass_diagonal: &[f64], coordinates: &[MbcCoordinate], omega_mode: f64, omega: f64) -> (String, usize) {
+fn name_of(shape: &[Complex<f64>], mass_diagonal: &[f64], coordinates: &[MbcCoordinate], omega_mode: f64, omega: f64, blade: Option<&BladeNamer>) -> (String, usize) {
     let energy = |i: usize| mass_diagonal.get(i).copied().unwrap_or(1.0).abs() * shape[i].norm_sqr();
     // Group the cyclic pairs: the sine partner of a cosine coordinate follows it.
     let mut best = (f64::NEG_INFINITY, 0usize);
@@ -204,18 +261,47 @@ fn name_of(shape: &[Complex<f64>], mass_diagonal: &[f64], coordinates: &[MbcCoor
     }
     let d = best.1;
     let c = &coordinates[d];
-    let name = match c.kind {
-        MbcKind::Fixed => c.base.clone(),
-        MbcKind::Collective => format!("{} collective", c.base),
-        MbcKind::Differential => format!("{} differential", c.base),
-        MbcKind::Cosine(l) | MbcKind::Sine(l) => {
+    // The blade's shape in the dominant coordinate's group: every template coordinate's entry of
+    // that kind (a cyclic pair as `a +- i b` in the sense of its whirl).
+    let i = Complex::new(0.0, 1.0);
+    let forward = match c.kind {
+        MbcKind::Cosine(_) | MbcKind::Sine(_) => {
             let (a, b) = (shape[d], shape.get(d + 1).copied().unwrap_or_default());
-            let i = Complex::new(0.0, 1.0);
-            let (forward, backward) = ((a + i * b).norm(), (a - i * b).norm());
-            let whirl = if forward >= backward { omega_mode } else { -omega_mode };
+            (a + i * b).norm() >= (a - i * b).norm()
+        }
+        _ => true,
+    };
+    let group = |kind: MbcKind| -> Vec<Complex<f64>> {
+        let bases: Vec<&str> = coordinates.iter().filter(|x| x.kind == MbcKind::Collective).map(|x| x.base.as_str()).collect();
+        bases
+            .iter()
+            .map(|b| {
+                let at = |k: MbcKind| coordinates.iter().position(|x| x.base == *b && x.kind == k).map_or(Complex::new(0.0, 0.0), |j| shape[j]);
+                match kind {
+                    MbcKind::Cosine(l) | MbcKind::Sine(l) => {
+                        let (a, s) = (at(MbcKind::Cosine(l)), at(MbcKind::Sine(l)));
+                        if forward { a + i * s } else { a - i * s }
+                    }
+                    k => at(k),
+                }
+            })
+            .collect()
+    };
+    let base = match (blade, c.kind) {
+        (Some(namer), MbcKind::Fixed) if !namer.rotor => namer.name(shape),
+        (Some(namer), kind) if namer.rotor && kind != MbcKind::Fixed => namer.name(&group(kind)),
+        _ => None,
+    }
+    .unwrap_or_else(|| c.base.clone());
+    let name = match c.kind {
+        MbcKind::Fixed => base,
+        MbcKind::Collective => format!("{base} collective"),
+        MbcKind::Differential => format!("{base} differential"),
+        MbcKind::Cosine(l) | MbcKind::Sine(l) => {
+            let whirl = if forward { omega_mode } else { -omega_mode };
             let rotating = whirl - l as f64 * omega;
             let sense = if rotating > 0.0 { "advancing" } else { "regressing" };
-            if l == 1 { format!("{} {sense}", c.base) } else { format!("{} cyclic {l} {sense}", c.base) }
+            if l == 1 { format!("{base} {sense}") } else { format!("{base} cyclic {l} {sense}") }
         }
     };
     (name, d)

@@ -7,6 +7,7 @@ mod beam_convergence;
 mod code_map;
 mod forward_flight;
 mod modal;
+mod naming;
 mod ode_closed_forms;
 mod output_files;
 mod proptest_cases;

@@ -132,7 +132,7 @@ fn coupled_modes(p: &Point) -> Vec<&RotorMode> {
 #[test]
 fn hammond_rotor_matches_the_hand_derived_fixed_frame_system() {
     let options = StabilityOptions { method: StabilityMethod::Mbc, ..StabilityOptions::default() };
-    for (name, reactionless) in [(HAMMOND, &["zeta collective", "zeta differential"][..]), ("ground_resonance_three_blades", &["zeta collective"][..])] {
+    for (name, reactionless) in [(HAMMOND, &["1L collective", "1L differential"][..]), ("ground_resonance_three_blades", &["1L collective"][..])] {
     let m = rotor(name, &[]);
     let nb = m.info().rotor.unwrap().blades;
     // Above 6.6 rad/s the lag modes are underdamped (omega_zeta > c/(2I)): six oscillatory modes.
@@ -167,7 +167,7 @@ fn hammond_rotor_matches_the_hand_derived_fixed_frame_system() {
     }
     // Names: the lowest coupled mode at 17 rad/s is the regressing lag mode's partner family.
     let names: Vec<&str> = p.modes.iter().map(|m| m.name.as_str()).collect();
-    for n in ["zeta regressing", "zeta advancing", "zeta collective", "zeta differential"] {
+    for n in ["1L regressing", "1L advancing", "1L collective", "1L differential"] {
         assert!(names.contains(&n), "{n} missing from {names:?}");
     }
 }
@@ -229,7 +229,7 @@ fn undamped_coleman_instability_boundaries() {
         assert!((g - h).abs() < 1e-5 * h, "boundary {g} vs hand-derived {h}");
     }
     for r in &s.ranges {
-        assert_eq!(r.mode, "zeta regressing", "{r:?}");
+        assert_eq!(r.mode, "1L regressing", "{r:?}");
     }
 }
 
@@ -417,7 +417,7 @@ fn the_papers_lag_dampers_are_not_enough_on_a_tuned_landing_gear() {
     assert!(paper.points.iter().all(|p| p.as_ref().is_ok_and(|p| p.method == StabilityMethod::Mbc && p.mbc_residual.unwrap() < 1e-12)));
     let at_paper_speed = analyse(rotor("paper_rotor_lag_flap", &[]).as_ref(), 109.22, &options).unwrap();
     assert!(at_paper_speed.growth_margin() > 1.0, "unstable at the paper's rotor speed with its 500 N m s/rad: {}", at_paper_speed.largest_real_part());
-    assert_eq!(at_paper_speed.modes.iter().max_by(|a, b| a.real_part.total_cmp(&b.real_part)).unwrap().name, "zeta regressing");
+    assert_eq!(at_paper_speed.modes.iter().max_by(|a, b| a.real_part.total_cmp(&b.real_part)).unwrap().name, "1L regressing");
     // Fifty-five times the paper's damper removes the instability over the whole range.
     let damped = sweep(rotor("paper_rotor_lag_flap", &[("cz", 30000.0)]).as_ref(), &omegas, &options);
     assert!(damped.ranges.is_empty(), "{:?}", damped.ranges);

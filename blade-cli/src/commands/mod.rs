@@ -25,7 +25,8 @@ mod simulate;
 mod stability;
 mod sweep;
 
-use blade::request::{ModelSpec, Setting, Speeds};
+use blade::request::{BladeSpec, ModelSpec, Setting, Speeds};
+use std::path::PathBuf;
 use blade_core::Registry;
 use clap::Subcommand;
 
@@ -83,8 +84,15 @@ pub fn run(command: Command, registry: &Registry) -> Result<String, CliError> {
 #[derive(clap::Args)]
 pub struct ModelArgs {
     /// Model name (see `blade models`).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "blade")]
     pub model: Option<String>,
+    /// A blade file (`docs/model-description.md`, "Blade files"), discretised and evaluated at run
+    /// time in place of a model of the registry (nothing to derive or build).
+    #[arg(long, value_name = "FILE")]
+    pub blade: Option<PathBuf>,
+    /// With `--blade`: the chain's segments (the file's `segments` without it).
+    #[arg(long, value_name = "N", requires = "blade")]
+    pub segments: Option<u32>,
     /// Parameter override `name=value[unit]`, repeatable (`--set kb=2900 --set gamma=-45deg`).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<Setting>,
@@ -93,7 +101,10 @@ pub struct ModelArgs {
 impl ModelArgs {
     /// The model, or `default` without `--model`.
     pub fn spec(&self, default: &str) -> ModelSpec {
-        ModelSpec { name: self.model.clone().unwrap_or_else(|| default.to_owned()), set: self.set.clone() }
+        match &self.blade {
+            Some(file) => ModelSpec::of_blade(BladeSpec { file: file.clone(), segments: self.segments }, self.set.clone()),
+            None => ModelSpec { name: self.model.clone().unwrap_or_else(|| default.to_owned()), set: self.set.clone(), blade: None },
+        }
     }
 }
 

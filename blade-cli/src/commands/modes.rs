@@ -32,6 +32,11 @@ pub struct Args {
     /// configuration; the model needs `[aerodynamics.momentum]`).
     #[arg(long, default_value_t)]
     pub inflow: Inflow,
+    /// Also analyse the chain at twice the segments and report each mode's frequency extrapolated
+    /// (Richardson) with its error estimate: a blade file (`--blade`), or a model of a
+    /// discretised blade whose refined partner is in the registry.
+    #[arg(long)]
+    pub richardson: bool,
     /// With `--param` and `--out`: analyse only shard K of N of the values (`i mod N = K`, from 0)
     /// and write `shard.json` instead of the tables; `blade merge` joins the shards.
     #[arg(long, value_name = "K/N", requires_all = ["param", "out"])]
@@ -65,7 +70,7 @@ impl SweepArgs {
 
 /// Runs `blade modes`.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
-    let request = ModesRequest { model: args.model.spec(ModesRequest::DEFAULT_MODEL), sweep: args.sweep.sweep(), inflow: args.inflow };
+    let request = ModesRequest { model: args.model.spec(ModesRequest::DEFAULT_MODEL), sweep: args.sweep.sweep(), inflow: args.inflow, richardson: args.richardson };
     let modes = request.validate(registry)?;
     if let (Some(shard), Some(out)) = (args.shard, &args.out) {
         return super::shard::run(&modes, Some(shard), out);
@@ -76,7 +81,13 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     let table = &output.table;
     if let Some(dir) = &dir {
         write_modes(table, dir.path()).map_err(runtime)?;
-        warn(&format!("wrote {}/modes.csv and modes.json", shown.display()));
+        let shapes = if table.rows.iter().any(|r| r.modes.iter().any(|m| m.span.is_some())) { ", mode_shapes.csv, mode_shapes.json and the mode-shape plots" } else { "" };
+        if !output.richardson.is_empty() {
+            blade::modal::report::write_richardson(&output.richardson, table, dir.path()).map_err(runtime)?;
+            warn(&format!("wrote {}/modes.csv, modes.json{shapes}, richardson.csv and richardson.json", shown.display()));
+        } else {
+            warn(&format!("wrote {}/modes.csv and modes.json{shapes}", shown.display()));
+        }
     }
     let mut text = String::new();
     for (row, t) in table.rows.iter().zip(&output.trims) {
@@ -84,6 +95,10 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
         text.push_str(&format!("{at}momentum inflow {} = {:.6e} (inflow {:.4} m/s, thrust {:.6e} N, {} secant steps)\n", t.parameter, t.value, t.inflow, t.thrust, t.iterations));
     }
     text.push_str(&modes_text(table));
+    if !output.richardson.is_empty() {
+        let (n, n2) = (modes.model().info().discretisation.map(|d| d.segments), modes.fine_model().and_then(|m| m.info().discretisation).map(|d| d.segments));
+        text.push_str(&blade::modal::report::richardson_text(&output.richardson, table, n, n2));
+    }
     Ok(text)
 }
 

@@ -245,5 +245,14 @@ fn shipped_uniform_chains_are_reproduced_byte_for_byte() {
         std::fs::read_to_string(&out).unwrap() == expected,
         "blade-models/models/tapered_flap_8.toml is out of date with `blade chain`; regenerate it with\n  blade chain --blade blade-models/blades/tapered_blade.toml --out blade-models/models/tapered_flap_8.toml --force"
     );
+    // The representative blade's 30-joint chain (a CSV table, twist, offsets, a swept tip).
+    let out = dir.join("representative_lfp_30.toml");
+    let o = run(&["--blade", "blade-models/blades/representative_hingeless.toml", "--segments", "30", "--name", "representative_lfp_30"], &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let expected = std::fs::read_to_string(root.join("blade-models/models/representative_lfp_30.toml")).unwrap();
+    assert!(
+        std::fs::read_to_string(&out).unwrap() == expected,
+        "blade-models/models/representative_lfp_30.toml is out of date with `blade chain`; regenerate it with\n  blade chain --blade blade-models/blades/representative_hingeless.toml --segments 30 --name representative_lfp_30 --out blade-models/models/representative_lfp_30.toml --force"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

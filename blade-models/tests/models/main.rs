@@ -7,6 +7,7 @@
 mod acceleration;
 mod chain_check;
 mod interpreted;
+mod paper_blade;
 mod independent_check;
 mod proptest_physics;
 mod tree_check;

@@ -37,6 +37,13 @@ fn config(cases: u32) -> Config {
 
 /// The physical range of a parameter, from its unit and default.
 fn range(info: &ModelInfo, index: usize) -> (f64, f64) {
+    let (a, b) = scaled(info, index);
+    // A negative default (a coupling term of a twisted blade's stiffness, a product of inertia)
+    // scales the same way: the range in increasing order.
+    (a.min(b), a.max(b))
+}
+
+fn scaled(info: &ModelInfo, index: usize) -> (f64, f64) {
     let p = &info.parameters[index];
     let d = p.default;
     match p.unit {
@@ -53,6 +60,8 @@ fn range(info: &ModelInfo, index: usize) -> (f64, f64) {
         "N/m" | "N s/m" | "1" => (0.0, 2.0 * d),
         // Aerodynamic sections: a lift-curve slope, an air density.
         "1/rad" | "kg/m^3" => (0.5 * d, 2.0 * d),
+        // A discretised blade's twist rates and section values.
+        "rad/m" => (0.5 * d, 2.0 * d),
         other => panic!("model `{}`: parameter `{}` has unit `{other}`, which this test has no physical range for", info.name, p.name),
     }
 }

@@ -490,42 +490,35 @@ pub fn mass_matrix_and_forces_with(
         - r_lag_frame_xy * h_blade_y;
     let x26 = sin_beta * x22 + cos_beta * x23 + sl_lag_hinge_x * x24;
     let x27 = (-(e_h * x25)) - x21;
-    (
-        SMatrix::from([
-            [
-                (-(e_h * (k5 - h_blade_y))) - ((-(e_h * h_blade_y)) - j_blade_xx),
-                x20,
-                x27,
-            ],
-            [
-                x20,
-                sin_beta
-                    * (sin_beta * j_blade_yy + cos_beta * j_blade_yz
-                        + sl_lag_hinge_x * h_blade_z)
-                    + cos_beta
-                        * (sin_beta * j_blade_yz + cos_beta * j_blade_zz
-                            + (-(sl_lag_hinge_x * h_blade_y)))
-                    + sl_lag_hinge_x
-                        * (sl_lag_hinge_x * m_b + sin_beta * h_blade_z
-                            - cos_beta * h_blade_y),
-                x26,
-            ],
-            [
-                x27,
-                x26,
-                (-((r_lag_frame_xy * x21 + r_lag_frame_yy * x22 + r_lag_frame_zy * x23)))
-                    + sl_pitch_bearing_x * x24 + sl_pitch_bearing_z * x25,
-            ],
-        ]),
-        SVector::from([
-            -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta)),
-            -((sin_beta * n_blade_y + cos_beta * n_blade_z + sl_lag_hinge_x * f_blade_x
-                + zeta * k_zeta + zeta_dot * c_zeta)),
-            -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
-                + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
-                + sl_pitch_bearing_z * f_blade_z + theta * k_theta)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = (-(e_h * (k5 - h_blade_y))) - ((-(e_h * h_blade_y)) - j_blade_xx);
+        m_[(1, 0)] = x20;
+        m_[(2, 0)] = x27;
+        m_[(0, 1)] = x20;
+        m_[(1, 1)] = sin_beta
+            * (sin_beta * j_blade_yy + cos_beta * j_blade_yz
+                + sl_lag_hinge_x * h_blade_z)
+            + cos_beta
+                * (sin_beta * j_blade_yz + cos_beta * j_blade_zz
+                    + (-(sl_lag_hinge_x * h_blade_y)))
+            + sl_lag_hinge_x
+                * (sl_lag_hinge_x * m_b + sin_beta * h_blade_z - cos_beta * h_blade_y);
+        m_[(2, 1)] = x26;
+        m_[(0, 2)] = x27;
+        m_[(1, 2)] = x26;
+        m_[(2, 2)] = (-((r_lag_frame_xy * x21 + r_lag_frame_yy * x22
+            + r_lag_frame_zy * x23))) + sl_pitch_bearing_x * x24
+            + sl_pitch_bearing_z * x25;
+        f_[0] = -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta));
+        f_[1] = -((sin_beta * n_blade_y + cos_beta * n_blade_z
+            + sl_lag_hinge_x * f_blade_x + zeta * k_zeta + zeta_dot * c_zeta));
+        f_[2] = -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
+            + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
+            + sl_pitch_bearing_z * f_blade_z + theta * k_theta));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

@@ -843,42 +843,35 @@ pub fn mass_matrix_and_forces_with(
         - r_lag_frame_xy * h_blade_y;
     let x89 = sin_beta * x85 + cos_beta * x86 + sl_lag_hinge_x * x87;
     let x90 = (-(e_h * x88)) - x84;
-    (
-        SMatrix::from([
-            [
-                (-(e_h * (k29 - h_blade_y))) - ((-(e_h * h_blade_y)) - j_blade_xx),
-                x83,
-                x90,
-            ],
-            [
-                x83,
-                sin_beta
-                    * (sin_beta * j_blade_yy + cos_beta * j_blade_yz
-                        + sl_lag_hinge_x * h_blade_z)
-                    + cos_beta
-                        * (sin_beta * j_blade_yz + cos_beta * j_blade_zz
-                            + (-(sl_lag_hinge_x * h_blade_y)))
-                    + sl_lag_hinge_x
-                        * (sl_lag_hinge_x * m_b + sin_beta * h_blade_z
-                            - cos_beta * h_blade_y),
-                x89,
-            ],
-            [
-                x90,
-                x89,
-                (-((r_lag_frame_xy * x84 + r_lag_frame_yy * x85 + r_lag_frame_zy * x86)))
-                    + sl_pitch_bearing_x * x87 + sl_pitch_bearing_z * x88,
-            ],
-        ]),
-        SVector::from([
-            -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta)),
-            -((sin_beta * n_blade_y + cos_beta * n_blade_z + sl_lag_hinge_x * f_blade_x
-                + zeta * k_zeta + zeta_dot * c_zeta)),
-            -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
-                + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
-                + sl_pitch_bearing_z * f_blade_z + theta * k_theta)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = (-(e_h * (k29 - h_blade_y))) - ((-(e_h * h_blade_y)) - j_blade_xx);
+        m_[(1, 0)] = x83;
+        m_[(2, 0)] = x90;
+        m_[(0, 1)] = x83;
+        m_[(1, 1)] = sin_beta
+            * (sin_beta * j_blade_yy + cos_beta * j_blade_yz
+                + sl_lag_hinge_x * h_blade_z)
+            + cos_beta
+                * (sin_beta * j_blade_yz + cos_beta * j_blade_zz
+                    + (-(sl_lag_hinge_x * h_blade_y)))
+            + sl_lag_hinge_x
+                * (sl_lag_hinge_x * m_b + sin_beta * h_blade_z - cos_beta * h_blade_y);
+        m_[(2, 1)] = x89;
+        m_[(0, 2)] = x90;
+        m_[(1, 2)] = x89;
+        m_[(2, 2)] = (-((r_lag_frame_xy * x84 + r_lag_frame_yy * x85
+            + r_lag_frame_zy * x86))) + sl_pitch_bearing_x * x87
+            + sl_pitch_bearing_z * x88;
+        f_[0] = -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta));
+        f_[1] = -((sin_beta * n_blade_y + cos_beta * n_blade_z
+            + sl_lag_hinge_x * f_blade_x + zeta * k_zeta + zeta_dot * c_zeta));
+        f_[2] = -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
+            + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
+            + sl_pitch_bearing_z * f_blade_z + theta * k_theta));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

@@ -608,26 +608,23 @@ pub fn mass_matrix_and_forces_with(
     let h_blade_y = x26 * m_b;
     let h_blade_z = x25 * m_b;
     let x27 = beta_dot * h_blade_z;
-    (
-        SMatrix::from([
-            [
-                (-(e_h * (k35 - h_blade_y)))
-                    - ((-(e_h * h_blade_y)) - (x26 * h_blade_y + x25 * h_blade_z + k32)),
-            ],
-        ]),
-        SVector::from([
-            -(((-(e_h * ((-(beta_dot * x27)) - x24)))
-                - ((-(Omega * Omega
-                    * (r_blade_zy * 0.08333333333333333 * cos_beta * k33
-                        + cos_beta * sin_beta * k34 - x25 * h_blade_y)))
-                    + (-(v_blade_z * x27))
-                    - ((-(e_h * x24))
-                        + (k4 * x9 + k10 * x11 + k14 * x13 + k18 * x15 + k22 * x17
-                            + k24 * x19 + k26 * x21 + k28 * x23)
-                            * (sin_beta * r_blade_zy - cos_beta * cos_beta)))
-                + beta * k_beta)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = (-(e_h * (k35 - h_blade_y)))
+            - ((-(e_h * h_blade_y)) - (x26 * h_blade_y + x25 * h_blade_z + k32));
+        f_[0] = -(((-(e_h * ((-(beta_dot * x27)) - x24)))
+            - ((-(Omega * Omega
+                * (r_blade_zy * 0.08333333333333333 * cos_beta * k33
+                    + cos_beta * sin_beta * k34 - x25 * h_blade_y)))
+                + (-(v_blade_z * x27))
+                - ((-(e_h * x24))
+                    + (k4 * x9 + k10 * x11 + k14 * x13 + k18 * x15 + k22 * x17
+                        + k24 * x19 + k26 * x21 + k28 * x23)
+                        * (sin_beta * r_blade_zy - cos_beta * cos_beta)))
+            + beta * k_beta));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

@@ -738,86 +738,83 @@ pub fn mass_matrix_and_forces_with(
     let x15 = cos_phi_beta_3 * k39;
     let x16 = 2.0 * k29 + x15;
     let x17 = 0.5 * k34;
-    (
-        blade_core::compound::congruence(
-            &PREVIOUS,
-            SMatrix::from([
-                [k0, x4, x5],
-                [x4, cos_phi_beta_3 * (0.25 * cos_phi_beta_3 * x6 + k7) + k8, x7],
-                [x5, x7, k11],
-            ]),
-        ),
-        blade_core::compound::pull_back(
-            &PREVIOUS,
-            SVector::from([
-                sin_phi_beta_1
-                    * (cos_phi_beta_2
-                        * (phi_beta_2_dot
-                            * (-0.5 * x2 * phi_beta_2_dot
-                                - cos_phi_beta_3 * k1_ * phi_beta_3_dot)
-                            - 0.5 * cos_phi_beta_3 * (k23 + k3_ * x8) - x9)
-                        + sin_phi_beta_3
-                            * (sin_phi_beta_2
-                                * (0.5 * phi_beta_2_dot
-                                    * (k1_ * phi_beta_2_dot + 2.0 * k3_ * phi_beta_3_dot)
-                                    + 0.5 * (k25 + k1_ * x8)) - phi_beta_3_dot * k16)
-                        - 0.25 * cos_phi_beta_1 * (4.0 * k18 + 4.0 * k19 + k24)
-                        - 0.5 * (2.0 * k12 + 2.0 * k13 + k20))
-                    + cos_phi_beta_1
-                        * (phi_beta_2_dot
-                            * (x3 * phi_beta_2_dot
-                                + phi_beta_3_dot
-                                    * (sin_phi_beta_2 * cos_phi_beta_3 * k1_
-                                        + k3_ * sin_phi_beta_3 * cos_phi_beta_2))
-                            + 0.5 * phi_beta_3_dot * phi_beta_3_dot
-                                * (sin_phi_beta_2 * k3_ * cos_phi_beta_3
-                                    + k1_ * sin_phi_beta_3 * cos_phi_beta_2)
-                            - 0.5 * (2.0 * k14 + 2.0 * k15 + k21))
-                    + k2 * (phi_beta_2 - phi_beta_1)
-                    + c_joint * (phi_beta_2_dot - 2.0 * phi_beta_1_dot)
-                    - phi_beta_1 * k1,
-                sin_phi_beta_2
-                    * (cos_phi_beta_3
-                        * (cos_phi_beta_2 * (-x10 - k30) - x12
-                            - 0.5 * (k33 + sin_phi_beta_3 * phi_beta_3_dot * k37))
-                        + cos_phi_beta_1
-                            * (-x9 - 0.5 * phi_beta_1_dot * phi_beta_1_dot * (k2_ + x1))
-                        + 0.5 * sin_phi_beta_3 * (k43 - 2.0 * phi_beta_3_dot * k28 - x13)
-                        + 0.25 * cos_phi_beta_2 * (k42 - 4.0 * k31 - k40)
-                        - 0.5 * (2.0 * k26 + k32))
-                    + cos_phi_beta_2
-                        * (sin_phi_beta_3 * (-x14 - 0.5 * cos_phi_beta_2 * x16 - x17)
-                            + 0.5 * sin_phi_beta_1 * x2 * phi_beta_1_dot * phi_beta_1_dot
-                            + 0.5 * phi_beta_3_dot * k38
-                                * (cos_phi_beta_3 * cos_phi_beta_3 - 1.0)
-                            - 0.5 * (2.0 * k27 + k35 + cos_phi_beta_3 * k36))
-                    + sin_phi_beta_3
-                        * (phi_beta_3_dot
-                            * (phi_beta_2_dot * (k7 + 0.5 * cos_phi_beta_3 * x6)
-                                + 0.5 * k9 * phi_beta_3_dot) + 0.25 * x16)
-                    + k2 * (phi_beta_1 - phi_beta_2)
-                    + c_joint * (phi_beta_1_dot - phi_beta_2_dot),
-                sin_phi_beta_3
-                    * (cos_phi_beta_2
-                        * (cos_phi_beta_2 * (-x10 - 0.5 * k30) - x12 - 0.5 * k33)
-                        + phi_beta_2_dot
-                            * (phi_beta_2_dot
-                                * (0.25 * cos_phi_beta_3 * (k5 - k6) - 0.5 * k7)
-                                + 0.5 * sin_phi_beta_2 * (cos_phi_beta_3 * k37 + 2.0 * k28))
-                        + 0.5 * sin_phi_beta_1 * phi_beta_1_dot
-                            * (2.0 * k16 - sin_phi_beta_2 * k3_ * phi_beta_1_dot)
-                        + 0.25 * (cos_phi_beta_3 * k41 + 2.0 * sin_phi_beta_2 * k36))
-                    + cos_phi_beta_3
-                        * (sin_phi_beta_2
-                            * (-x14 - x17 - 0.5 * cos_phi_beta_2 * (k29 + x15))
-                            + 0.5 * cos_phi_beta_2
-                                * (x13 - k43 - cos_phi_beta_3 * phi_beta_2_dot * k38))
-                    + 0.25 * cos_phi_beta_2
-                        * (sin_phi_beta_2 * k39 + 2.0 * phi_beta_2_dot * k38)
-                    - (phi_beta_3 * k3 + phi_beta_3_dot * c_joint),
-            ]),
-        ),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k0;
+        m_[(1, 0)] = x4;
+        m_[(2, 0)] = x5;
+        m_[(0, 1)] = x4;
+        m_[(1, 1)] = cos_phi_beta_3 * (0.25 * cos_phi_beta_3 * x6 + k7) + k8;
+        m_[(2, 1)] = x7;
+        m_[(0, 2)] = x5;
+        m_[(1, 2)] = x7;
+        m_[(2, 2)] = k11;
+        f_[0] = sin_phi_beta_1
+            * (cos_phi_beta_2
+                * (phi_beta_2_dot
+                    * (-0.5 * x2 * phi_beta_2_dot
+                        - cos_phi_beta_3 * k1_ * phi_beta_3_dot)
+                    - 0.5 * cos_phi_beta_3 * (k23 + k3_ * x8) - x9)
+                + sin_phi_beta_3
+                    * (sin_phi_beta_2
+                        * (0.5 * phi_beta_2_dot
+                            * (k1_ * phi_beta_2_dot + 2.0 * k3_ * phi_beta_3_dot)
+                            + 0.5 * (k25 + k1_ * x8)) - phi_beta_3_dot * k16)
+                - 0.25 * cos_phi_beta_1 * (4.0 * k18 + 4.0 * k19 + k24)
+                - 0.5 * (2.0 * k12 + 2.0 * k13 + k20))
+            + cos_phi_beta_1
+                * (phi_beta_2_dot
+                    * (x3 * phi_beta_2_dot
+                        + phi_beta_3_dot
+                            * (sin_phi_beta_2 * cos_phi_beta_3 * k1_
+                                + k3_ * sin_phi_beta_3 * cos_phi_beta_2))
+                    + 0.5 * phi_beta_3_dot * phi_beta_3_dot
+                        * (sin_phi_beta_2 * k3_ * cos_phi_beta_3
+                            + k1_ * sin_phi_beta_3 * cos_phi_beta_2)
+                    - 0.5 * (2.0 * k14 + 2.0 * k15 + k21))
+            + k2 * (phi_beta_2 - phi_beta_1)
+            + c_joint * (phi_beta_2_dot - 2.0 * phi_beta_1_dot) - phi_beta_1 * k1;
+        f_[1] = sin_phi_beta_2
+            * (cos_phi_beta_3
+                * (cos_phi_beta_2 * (-x10 - k30) - x12
+                    - 0.5 * (k33 + sin_phi_beta_3 * phi_beta_3_dot * k37))
+                + cos_phi_beta_1
+                    * (-x9 - 0.5 * phi_beta_1_dot * phi_beta_1_dot * (k2_ + x1))
+                + 0.5 * sin_phi_beta_3 * (k43 - 2.0 * phi_beta_3_dot * k28 - x13)
+                + 0.25 * cos_phi_beta_2 * (k42 - 4.0 * k31 - k40)
+                - 0.5 * (2.0 * k26 + k32))
+            + cos_phi_beta_2
+                * (sin_phi_beta_3 * (-x14 - 0.5 * cos_phi_beta_2 * x16 - x17)
+                    + 0.5 * sin_phi_beta_1 * x2 * phi_beta_1_dot * phi_beta_1_dot
+                    + 0.5 * phi_beta_3_dot * k38
+                        * (cos_phi_beta_3 * cos_phi_beta_3 - 1.0)
+                    - 0.5 * (2.0 * k27 + k35 + cos_phi_beta_3 * k36))
+            + sin_phi_beta_3
+                * (phi_beta_3_dot
+                    * (phi_beta_2_dot * (k7 + 0.5 * cos_phi_beta_3 * x6)
+                        + 0.5 * k9 * phi_beta_3_dot) + 0.25 * x16)
+            + k2 * (phi_beta_1 - phi_beta_2)
+            + c_joint * (phi_beta_1_dot - phi_beta_2_dot);
+        f_[2] = sin_phi_beta_3
+            * (cos_phi_beta_2 * (cos_phi_beta_2 * (-x10 - 0.5 * k30) - x12 - 0.5 * k33)
+                + phi_beta_2_dot
+                    * (phi_beta_2_dot * (0.25 * cos_phi_beta_3 * (k5 - k6) - 0.5 * k7)
+                        + 0.5 * sin_phi_beta_2 * (cos_phi_beta_3 * k37 + 2.0 * k28))
+                + 0.5 * sin_phi_beta_1 * phi_beta_1_dot
+                    * (2.0 * k16 - sin_phi_beta_2 * k3_ * phi_beta_1_dot)
+                + 0.25 * (cos_phi_beta_3 * k41 + 2.0 * sin_phi_beta_2 * k36))
+            + cos_phi_beta_3
+                * (sin_phi_beta_2 * (-x14 - x17 - 0.5 * cos_phi_beta_2 * (k29 + x15))
+                    + 0.5 * cos_phi_beta_2
+                        * (x13 - k43 - cos_phi_beta_3 * phi_beta_2_dot * k38))
+            + 0.25 * cos_phi_beta_2 * (sin_phi_beta_2 * k39 + 2.0 * phi_beta_2_dot * k38)
+            - (phi_beta_3 * k3 + phi_beta_3_dot * c_joint);
+        (
+            blade_core::compound::congruence(&PREVIOUS, m_),
+            blade_core::compound::pull_back(&PREVIOUS, f_),
+        )
+    }
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
 #[allow(non_snake_case, clippy::all)]

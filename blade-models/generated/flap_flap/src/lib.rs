@@ -421,24 +421,25 @@ pub fn mass_matrix_and_forces_with(
     let (sin_beta_0_beta, cos_beta_0_beta) = x2.sin_cos();
     let x3 = k1 * sin_zeta_0_zeta * sin_beta_0_beta
         + k2 * cos_zeta_0_zeta * cos_beta_0_beta;
-    (
-        SMatrix::from([[k0, x3], [x3, k3]]),
-        SVector::from([
-            sin_zeta_0_zeta
-                * (-beta_dot
-                    * (2.0 * sin_beta_0_beta * k4 + k1 * cos_beta_0_beta * beta_dot)
-                    - cos_zeta_0_zeta * (k10 + k11) - (k5 + k6 + cos_beta_0_beta * k8))
-                + cos_zeta_0_zeta
-                    * (sin_beta_0_beta * k2 * beta_dot * beta_dot - k7 - k9)
-                - (zeta * kz + cz * zeta_dot),
-            sin_beta_0_beta
-                * (zeta_dot
-                    * (2.0 * sin_zeta_0_zeta * k4 - k1 * cos_zeta_0_zeta * zeta_dot)
-                    - (k12 + cos_zeta_0_zeta * k8 + cos_beta_0_beta * k14))
-                + cos_beta_0_beta * (sin_zeta_0_zeta * k2 * zeta_dot * zeta_dot - k13)
-                - (beta * kb + beta_dot * cb),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k0;
+        m_[(1, 0)] = x3;
+        m_[(0, 1)] = x3;
+        m_[(1, 1)] = k3;
+        f_[0] = sin_zeta_0_zeta
+            * (-beta_dot * (2.0 * sin_beta_0_beta * k4 + k1 * cos_beta_0_beta * beta_dot)
+                - cos_zeta_0_zeta * (k10 + k11) - (k5 + k6 + cos_beta_0_beta * k8))
+            + cos_zeta_0_zeta * (sin_beta_0_beta * k2 * beta_dot * beta_dot - k7 - k9)
+            - (zeta * kz + cz * zeta_dot);
+        f_[1] = sin_beta_0_beta
+            * (zeta_dot * (2.0 * sin_zeta_0_zeta * k4 - k1 * cos_zeta_0_zeta * zeta_dot)
+                - (k12 + cos_zeta_0_zeta * k8 + cos_beta_0_beta * k14))
+            + cos_beta_0_beta * (sin_zeta_0_zeta * k2 * zeta_dot * zeta_dot - k13)
+            - (beta * kb + beta_dot * cb);
+        (m_, f_)
+    }
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
 #[allow(non_snake_case, clippy::all)]

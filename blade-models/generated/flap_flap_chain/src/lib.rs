@@ -467,28 +467,30 @@ pub fn mass_matrix_and_forces_with(
     let (sin_phi_zeta, cos_phi_zeta) = phi_zeta.sin_cos();
     let (sin_phi_beta, cos_phi_beta) = phi_beta.sin_cos();
     let x1 = k1 * sin_phi_zeta * sin_phi_beta + k2 * cos_phi_zeta * cos_phi_beta;
-    (
-        blade_core::compound::congruence(&PREVIOUS, SMatrix::from([[k0, x1], [x1, k3]])),
-        blade_core::compound::pull_back(
-            &PREVIOUS,
-            SVector::from([
-                sin_phi_zeta
-                    * (-phi_beta_dot
-                        * (2.0 * sin_phi_beta * k4 + k1 * cos_phi_beta * phi_beta_dot)
-                        - cos_phi_zeta * (k10 + k11) - (k5 + k6 + cos_phi_beta * k8))
-                    + cos_phi_zeta
-                        * (sin_phi_beta * k2 * phi_beta_dot * phi_beta_dot - k7 - k9)
-                    + k12 - phi_zeta * kz - cz * phi_zeta_dot,
-                sin_phi_beta
-                    * (phi_zeta_dot
-                        * (2.0 * sin_phi_zeta * k4 - k1 * cos_phi_zeta * phi_zeta_dot)
-                        - (k13 + cos_phi_zeta * k8 + cos_phi_beta * k15))
-                    + cos_phi_beta
-                        * (sin_phi_zeta * k2 * phi_zeta_dot * phi_zeta_dot - k14) + k16
-                    - phi_beta * kb - phi_beta_dot * cb,
-            ]),
-        ),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k0;
+        m_[(1, 0)] = x1;
+        m_[(0, 1)] = x1;
+        m_[(1, 1)] = k3;
+        f_[0] = sin_phi_zeta
+            * (-phi_beta_dot
+                * (2.0 * sin_phi_beta * k4 + k1 * cos_phi_beta * phi_beta_dot)
+                - cos_phi_zeta * (k10 + k11) - (k5 + k6 + cos_phi_beta * k8))
+            + cos_phi_zeta * (sin_phi_beta * k2 * phi_beta_dot * phi_beta_dot - k7 - k9)
+            + k12 - phi_zeta * kz - cz * phi_zeta_dot;
+        f_[1] = sin_phi_beta
+            * (phi_zeta_dot
+                * (2.0 * sin_phi_zeta * k4 - k1 * cos_phi_zeta * phi_zeta_dot)
+                - (k13 + cos_phi_zeta * k8 + cos_phi_beta * k15))
+            + cos_phi_beta * (sin_phi_zeta * k2 * phi_zeta_dot * phi_zeta_dot - k14)
+            + k16 - phi_beta * kb - phi_beta_dot * cb;
+        (
+            blade_core::compound::congruence(&PREVIOUS, m_),
+            blade_core::compound::pull_back(&PREVIOUS, f_),
+        )
+    }
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
 #[allow(non_snake_case, clippy::all)]

@@ -1033,102 +1033,89 @@ pub fn mass_matrix_and_forces_with(
     // lag_hinge_4: joint force and mass-matrix column
     let x135 = o_blade_4_y * m_b - h_blade_4_y;
     let x136 = h_blade_4_x + (-(o_blade_4_x * m_b));
-    (
-        SMatrix::from([
-            [k12, 0.0, x129, x131, x133, x135],
-            [0.0, k11, x130, x132, x134, x136],
-            [
-                x129,
-                x130,
-                x113 * h_blade_1_x + x114 * h_blade_1_y + k7
-                    + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
-                    + o_blade_1_y * x129 - o_blade_1_x * x130,
-                0.0,
-                0.0,
-                0.0,
-            ],
-            [
-                x131,
-                x132,
-                0.0,
-                k7 + x117 * h_blade_2_x + x118 * h_blade_2_y
-                    + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
-                    + o_blade_2_y * x131 - o_blade_2_x * x132,
-                0.0,
-                0.0,
-            ],
-            [
-                x133,
-                x134,
-                0.0,
-                0.0,
-                k7 + x121 * h_blade_3_x + x122 * h_blade_3_y
-                    + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
-                    + o_blade_3_y * x133 - o_blade_3_x * x134,
-                0.0,
-            ],
-            [
-                x135,
-                x136,
-                0.0,
-                0.0,
-                0.0,
-                k7 + x125 * h_blade_4_x + x126 * h_blade_4_y
-                    + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)))
-                    + o_blade_4_y * x135 - o_blade_4_x * x136,
-            ],
-        ]),
-        SVector::from([
-            -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
-                + x_h_dot * c_x)),
-            -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
-                + y_h_dot * c_y)),
-            -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x116
-                - v_blade_1_y * x115
-                - (o_blade_1_x * x37 - o_blade_1_y * x36
-                    + 0.00000000000000001 * L_b
-                        * (1985507175123185.0 * x17 + 10166676129318660.0 * x20
-                            + 23723379504183550.0 * x23 + 40828267875217510.0 * x26
-                            + 59171732124782490.0 * x28 + 76276620495816450.0 * x30
-                            + 89833323870681340.0 * x32 + 98014492824876820.0 * x34)
-                        * (r_blade_1_xx * r_blade_1_yy - r_blade_1_xy * r_blade_1_yx))
-                + o_blade_1_y * f_blade_1_x - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta
-                + zeta_1_dot * k16)),
-            -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x120
-                - v_blade_2_y * x119
-                - (o_blade_2_x * x62 - o_blade_2_y * x61
-                    + 0.00000000000000001 * L_b
-                        * (1985507175123185.0 * x42 + 10166676129318660.0 * x45
-                            + 23723379504183550.0 * x48 + 40828267875217510.0 * x51
-                            + 59171732124782490.0 * x53 + 76276620495816450.0 * x55
-                            + 89833323870681340.0 * x57 + 98014492824876820.0 * x59)
-                        * (r_blade_2_xx * r_blade_2_yy - r_blade_2_xy * r_blade_2_yx))
-                + o_blade_2_y * f_blade_2_x - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta
-                + zeta_2_dot * k15)),
-            -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y + v_blade_3_x * x124
-                - v_blade_3_y * x123
-                - (o_blade_3_x * x87 - o_blade_3_y * x86
-                    + 0.00000000000000001 * L_b
-                        * (1985507175123185.0 * x67 + 10166676129318660.0 * x70
-                            + 23723379504183550.0 * x73 + 40828267875217510.0 * x76
-                            + 59171732124782490.0 * x78 + 76276620495816450.0 * x80
-                            + 89833323870681340.0 * x82 + 98014492824876820.0 * x84)
-                        * (r_blade_3_xx * r_blade_3_yy - r_blade_3_xy * r_blade_3_yx))
-                + o_blade_3_y * f_blade_3_x - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta
-                + zeta_3_dot * k14)),
-            -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y + v_blade_4_x * x128
-                - v_blade_4_y * x127
-                - (o_blade_4_x * x112 - o_blade_4_y * x111
-                    + 0.00000000000000001 * L_b
-                        * (1985507175123185.0 * x92 + 10166676129318660.0 * x95
-                            + 23723379504183550.0 * x98 + 40828267875217510.0 * x101
-                            + 59171732124782490.0 * x103 + 76276620495816450.0 * x105
-                            + 89833323870681340.0 * x107 + 98014492824876820.0 * x109)
-                        * (r_blade_4_xx * r_blade_4_yy - r_blade_4_xy * r_blade_4_yx))
-                + o_blade_4_y * f_blade_4_x - o_blade_4_x * f_blade_4_y + zeta_4 * k_zeta
-                + zeta_4_dot * k13)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k12;
+        m_[(2, 0)] = x129;
+        m_[(3, 0)] = x131;
+        m_[(4, 0)] = x133;
+        m_[(5, 0)] = x135;
+        m_[(1, 1)] = k11;
+        m_[(2, 1)] = x130;
+        m_[(3, 1)] = x132;
+        m_[(4, 1)] = x134;
+        m_[(5, 1)] = x136;
+        m_[(0, 2)] = x129;
+        m_[(1, 2)] = x130;
+        m_[(2, 2)] = x113 * h_blade_1_x + x114 * h_blade_1_y + k7
+            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
+            + o_blade_1_y * x129 - o_blade_1_x * x130;
+        m_[(0, 3)] = x131;
+        m_[(1, 3)] = x132;
+        m_[(3, 3)] = k7 + x117 * h_blade_2_x + x118 * h_blade_2_y
+            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
+            + o_blade_2_y * x131 - o_blade_2_x * x132;
+        m_[(0, 4)] = x133;
+        m_[(1, 4)] = x134;
+        m_[(4, 4)] = k7 + x121 * h_blade_3_x + x122 * h_blade_3_y
+            + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
+            + o_blade_3_y * x133 - o_blade_3_x * x134;
+        m_[(0, 5)] = x135;
+        m_[(1, 5)] = x136;
+        m_[(5, 5)] = k7 + x125 * h_blade_4_x + x126 * h_blade_4_y
+            + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)))
+            + o_blade_4_y * x135 - o_blade_4_x * x136;
+        f_[0] = -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
+            + x_h_dot * c_x));
+        f_[1] = -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
+            + y_h_dot * c_y));
+        f_[2] = -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y
+            + v_blade_1_x * x116 - v_blade_1_y * x115
+            - (o_blade_1_x * x37 - o_blade_1_y * x36
+                + 0.00000000000000001 * L_b
+                    * (1985507175123185.0 * x17 + 10166676129318660.0 * x20
+                        + 23723379504183550.0 * x23 + 40828267875217510.0 * x26
+                        + 59171732124782490.0 * x28 + 76276620495816450.0 * x30
+                        + 89833323870681340.0 * x32 + 98014492824876820.0 * x34)
+                    * (r_blade_1_xx * r_blade_1_yy - r_blade_1_xy * r_blade_1_yx))
+            + o_blade_1_y * f_blade_1_x - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta
+            + zeta_1_dot * k16));
+        f_[3] = -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y
+            + v_blade_2_x * x120 - v_blade_2_y * x119
+            - (o_blade_2_x * x62 - o_blade_2_y * x61
+                + 0.00000000000000001 * L_b
+                    * (1985507175123185.0 * x42 + 10166676129318660.0 * x45
+                        + 23723379504183550.0 * x48 + 40828267875217510.0 * x51
+                        + 59171732124782490.0 * x53 + 76276620495816450.0 * x55
+                        + 89833323870681340.0 * x57 + 98014492824876820.0 * x59)
+                    * (r_blade_2_xx * r_blade_2_yy - r_blade_2_xy * r_blade_2_yx))
+            + o_blade_2_y * f_blade_2_x - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta
+            + zeta_2_dot * k15));
+        f_[4] = -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y
+            + v_blade_3_x * x124 - v_blade_3_y * x123
+            - (o_blade_3_x * x87 - o_blade_3_y * x86
+                + 0.00000000000000001 * L_b
+                    * (1985507175123185.0 * x67 + 10166676129318660.0 * x70
+                        + 23723379504183550.0 * x73 + 40828267875217510.0 * x76
+                        + 59171732124782490.0 * x78 + 76276620495816450.0 * x80
+                        + 89833323870681340.0 * x82 + 98014492824876820.0 * x84)
+                    * (r_blade_3_xx * r_blade_3_yy - r_blade_3_xy * r_blade_3_yx))
+            + o_blade_3_y * f_blade_3_x - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta
+            + zeta_3_dot * k14));
+        f_[5] = -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y
+            + v_blade_4_x * x128 - v_blade_4_y * x127
+            - (o_blade_4_x * x112 - o_blade_4_y * x111
+                + 0.00000000000000001 * L_b
+                    * (1985507175123185.0 * x92 + 10166676129318660.0 * x95
+                        + 23723379504183550.0 * x98 + 40828267875217510.0 * x101
+                        + 59171732124782490.0 * x103 + 76276620495816450.0 * x105
+                        + 89833323870681340.0 * x107 + 98014492824876820.0 * x109)
+                    * (r_blade_4_xx * r_blade_4_yy - r_blade_4_xy * r_blade_4_yx))
+            + o_blade_4_y * f_blade_4_x - o_blade_4_x * f_blade_4_y + zeta_4 * k_zeta
+            + zeta_4_dot * k13));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

@@ -674,70 +674,57 @@ pub fn mass_matrix_and_forces_with(
     // lag_hinge_4: joint force and mass-matrix column
     let x27 = o_blade_4_y * m_b - h_blade_4_y;
     let x28 = h_blade_4_x + (-(o_blade_4_x * m_b));
-    (
-        SMatrix::from([
-            [k7, 0.0, x21, x23, x25, x27],
-            [0.0, k6, x22, x24, x26, x28],
-            [
-                x21,
-                x22,
-                x5 * h_blade_1_x + x6 * h_blade_1_y + k2
-                    + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
-                    + o_blade_1_y * x21 - o_blade_1_x * x22,
-                0.0,
-                0.0,
-                0.0,
-            ],
-            [
-                x23,
-                x24,
-                0.0,
-                k2 + x9 * h_blade_2_x + x10 * h_blade_2_y
-                    + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
-                    + o_blade_2_y * x23 - o_blade_2_x * x24,
-                0.0,
-                0.0,
-            ],
-            [
-                x25,
-                x26,
-                0.0,
-                0.0,
-                k2 + x13 * h_blade_3_x + x14 * h_blade_3_y
-                    + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
-                    + o_blade_3_y * x25 - o_blade_3_x * x26,
-                0.0,
-            ],
-            [
-                x27,
-                x28,
-                0.0,
-                0.0,
-                0.0,
-                k2 + x17 * h_blade_4_x + x18 * h_blade_4_y
-                    + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)))
-                    + o_blade_4_y * x27 - o_blade_4_x * x28,
-            ],
-        ]),
-        SVector::from([
-            -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
-                + x_h_dot * c_x)),
-            -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
-                + y_h_dot * c_y)),
-            -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x8
-                - v_blade_1_y * x7 + o_blade_1_y * f_blade_1_x
-                - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k11)),
-            -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x12
-                - v_blade_2_y * x11 + o_blade_2_y * f_blade_2_x
-                - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k10)),
-            -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y + v_blade_3_x * x16
-                - v_blade_3_y * x15 + o_blade_3_y * f_blade_3_x
-                - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta + zeta_3_dot * k9)),
-            -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y + v_blade_4_x * x20
-                - v_blade_4_y * x19 + o_blade_4_y * f_blade_4_x
-                - o_blade_4_x * f_blade_4_y + zeta_4 * k_zeta + zeta_4_dot * k8)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k7;
+        m_[(2, 0)] = x21;
+        m_[(3, 0)] = x23;
+        m_[(4, 0)] = x25;
+        m_[(5, 0)] = x27;
+        m_[(1, 1)] = k6;
+        m_[(2, 1)] = x22;
+        m_[(3, 1)] = x24;
+        m_[(4, 1)] = x26;
+        m_[(5, 1)] = x28;
+        m_[(0, 2)] = x21;
+        m_[(1, 2)] = x22;
+        m_[(2, 2)] = x5 * h_blade_1_x + x6 * h_blade_1_y + k2
+            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
+            + o_blade_1_y * x21 - o_blade_1_x * x22;
+        m_[(0, 3)] = x23;
+        m_[(1, 3)] = x24;
+        m_[(3, 3)] = k2 + x9 * h_blade_2_x + x10 * h_blade_2_y
+            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
+            + o_blade_2_y * x23 - o_blade_2_x * x24;
+        m_[(0, 4)] = x25;
+        m_[(1, 4)] = x26;
+        m_[(4, 4)] = k2 + x13 * h_blade_3_x + x14 * h_blade_3_y
+            + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
+            + o_blade_3_y * x25 - o_blade_3_x * x26;
+        m_[(0, 5)] = x27;
+        m_[(1, 5)] = x28;
+        m_[(5, 5)] = k2 + x17 * h_blade_4_x + x18 * h_blade_4_y
+            + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)))
+            + o_blade_4_y * x27 - o_blade_4_x * x28;
+        f_[0] = -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
+            + x_h_dot * c_x));
+        f_[1] = -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
+            + y_h_dot * c_y));
+        f_[2] = -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y
+            + v_blade_1_x * x8 - v_blade_1_y * x7 + o_blade_1_y * f_blade_1_x
+            - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k11));
+        f_[3] = -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y
+            + v_blade_2_x * x12 - v_blade_2_y * x11 + o_blade_2_y * f_blade_2_x
+            - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k10));
+        f_[4] = -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y
+            + v_blade_3_x * x16 - v_blade_3_y * x15 + o_blade_3_y * f_blade_3_x
+            - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta + zeta_3_dot * k9));
+        f_[5] = -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y
+            + v_blade_4_x * x20 - v_blade_4_y * x19 + o_blade_4_y * f_blade_4_x
+            - o_blade_4_x * f_blade_4_y + zeta_4 * k_zeta + zeta_4_dot * k8));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

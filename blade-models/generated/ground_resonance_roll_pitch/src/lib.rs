@@ -1011,200 +1011,163 @@ pub fn mass_matrix_and_forces_with(
         + sl_lag_hinge_4_z * h_blade_4_y - sl_lag_hinge_4_y * h_blade_4_z;
     let x82 = sin_theta * j_blade_4_xy + cos_theta * j_blade_4_yz
         + sl_lag_hinge_4_x * h_blade_4_z - sl_lag_hinge_4_z * h_blade_4_x;
-    (
-        SMatrix::from([
-            [
-                cos_theta * x10 + sin_theta * x11 + j_blade_1_xx + j_blade_2_xx
-                    + j_blade_3_xx + j_hub_xx + j_blade_4_xx,
-                x74,
-                x75,
-                x77,
-                x79,
-                x81,
-            ],
-            [
-                x74,
-                j_blade_1_yy + j_blade_2_yy + j_blade_3_yy + j_hub_xx + o_hub_x * h_hub_x
-                    + j_blade_4_yy + I_yy,
-                x76,
-                x78,
-                x80,
-                x82,
-            ],
-            [
-                x75,
-                x76,
-                sin_theta * x75
-                    + cos_theta
-                        * (sin_theta * j_blade_1_xz + cos_theta * j_blade_1_zz
-                            + sl_lag_hinge_1_y * h_blade_1_x
-                            - sl_lag_hinge_1_x * h_blade_1_y)
-                    + sl_lag_hinge_1_x
-                        * (sl_lag_hinge_1_x * m_b + (-(cos_theta * h_blade_1_y)))
-                    + sl_lag_hinge_1_y
-                        * (sl_lag_hinge_1_y * m_b + cos_theta * h_blade_1_x
-                            - sin_theta * h_blade_1_z)
-                    + sl_lag_hinge_1_z
-                        * (sl_lag_hinge_1_z * m_b + sin_theta * h_blade_1_y),
-                0.0,
-                0.0,
-                0.0,
-            ],
-            [
-                x77,
-                x78,
-                0.0,
-                sin_theta * x77
-                    + cos_theta
-                        * (sin_theta * j_blade_2_xz + cos_theta * j_blade_2_zz
-                            + sl_lag_hinge_2_y * h_blade_2_x
-                            - sl_lag_hinge_2_x * h_blade_2_y)
-                    + sl_lag_hinge_2_x
-                        * (sl_lag_hinge_2_x * m_b + (-(cos_theta * h_blade_2_y)))
-                    + sl_lag_hinge_2_y
-                        * (sl_lag_hinge_2_y * m_b + cos_theta * h_blade_2_x
-                            - sin_theta * h_blade_2_z)
-                    + sl_lag_hinge_2_z
-                        * (sl_lag_hinge_2_z * m_b + sin_theta * h_blade_2_y),
-                0.0,
-                0.0,
-            ],
-            [
-                x79,
-                x80,
-                0.0,
-                0.0,
-                sin_theta * x79
-                    + cos_theta
-                        * (sin_theta * j_blade_3_xz + cos_theta * j_blade_3_zz
-                            + sl_lag_hinge_3_y * h_blade_3_x
-                            - sl_lag_hinge_3_x * h_blade_3_y)
-                    + sl_lag_hinge_3_x
-                        * (sl_lag_hinge_3_x * m_b + (-(cos_theta * h_blade_3_y)))
-                    + sl_lag_hinge_3_y
-                        * (sl_lag_hinge_3_y * m_b + cos_theta * h_blade_3_x
-                            - sin_theta * h_blade_3_z)
-                    + sl_lag_hinge_3_z
-                        * (sl_lag_hinge_3_z * m_b + sin_theta * h_blade_3_y),
-                0.0,
-            ],
-            [
-                x81,
-                x82,
-                0.0,
-                0.0,
-                0.0,
-                sin_theta * x81
-                    + cos_theta
-                        * (sin_theta * j_blade_4_xz + cos_theta * j_blade_4_zz
-                            + sl_lag_hinge_4_y * h_blade_4_x
-                            - sl_lag_hinge_4_x * h_blade_4_y)
-                    + sl_lag_hinge_4_x
-                        * (sl_lag_hinge_4_x * m_b + (-(cos_theta * h_blade_4_y)))
-                    + sl_lag_hinge_4_y
-                        * (sl_lag_hinge_4_y * m_b + cos_theta * h_blade_4_x
-                            - sin_theta * h_blade_4_z)
-                    + sl_lag_hinge_4_z
-                        * (sl_lag_hinge_4_z * m_b + sin_theta * h_blade_4_y),
-            ],
-        ]),
-        SVector::from([
-            -((alpha_airframe_z * j_airframe_xz + theta_dot * x12 + n_blade_1_x
-                + n_blade_2_x + n_blade_3_x + alpha_airframe_z * j_hub_xz
-                + (-(a_roll_frame_y * h_hub_z)) + theta_dot * x13 + n_blade_4_x
-                + phi * k_phi + phi_dot * c_phi)),
-            -(((-(phi_dot * x12)) + alpha_blade_1_x * j_blade_1_xy
-                + alpha_blade_1_y * j_blade_1_yy + alpha_blade_1_z * j_blade_1_yz
-                + a_blade_1_x * h_blade_1_z - a_blade_1_z * h_blade_1_x
-                + omega_blade_1_z * x26 - omega_blade_1_x * x28 + v_blade_1_z * x29
-                - v_blade_1_x * x31 + alpha_blade_2_x * j_blade_2_xy
-                + alpha_blade_2_y * j_blade_2_yy + alpha_blade_2_z * j_blade_2_yz
-                + a_blade_2_x * h_blade_2_z - a_blade_2_z * h_blade_2_x
-                + omega_blade_2_z * x40 - omega_blade_2_x * x42 + v_blade_2_z * x43
-                - v_blade_2_x * x45 + alpha_blade_3_x * j_blade_3_xy
-                + alpha_blade_3_y * j_blade_3_yy + alpha_blade_3_z * j_blade_3_yz
-                + a_blade_3_x * h_blade_3_z - a_blade_3_z * h_blade_3_x
-                + omega_blade_3_z * x54 - omega_blade_3_x * x56 + v_blade_3_z * x57
-                - v_blade_3_x * x59 + (-(a_roll_frame_z * h_hub_x)) + (-(phi_dot * x13))
-                + alpha_blade_4_x * j_blade_4_xy + alpha_blade_4_y * j_blade_4_yy
-                + alpha_blade_4_z * j_blade_4_yz + a_blade_4_x * h_blade_4_z
-                - a_blade_4_z * h_blade_4_x + omega_blade_4_z * x68
-                - omega_blade_4_x * x70 + v_blade_4_z * x71 - v_blade_4_x * x73
-                + theta * k_theta + theta_dot * c_theta)),
-            -((sin_theta * n_blade_1_x
-                + cos_theta
-                    * (alpha_blade_1_x * j_blade_1_xz + alpha_blade_1_y * j_blade_1_yz
-                        + alpha_blade_1_z * j_blade_1_zz + a_blade_1_y * h_blade_1_x
-                        - a_blade_1_x * h_blade_1_y + omega_blade_1_x * x27
-                        - theta_dot * x26 + v_blade_1_x * x30 - v_blade_1_y * x29)
-                + sl_lag_hinge_1_x
-                    * (a_blade_1_x * m_b + alpha_blade_1_y * h_blade_1_z
-                        - alpha_blade_1_z * h_blade_1_y + theta_dot * x31
-                        - omega_blade_1_z * x30)
-                + sl_lag_hinge_1_y
-                    * (a_blade_1_y * m_b + alpha_blade_1_z * h_blade_1_x
-                        - alpha_blade_1_x * h_blade_1_z + omega_blade_1_z * x29
-                        - omega_blade_1_x * x31)
-                + sl_lag_hinge_1_z
-                    * (a_blade_1_z * m_b + alpha_blade_1_x * h_blade_1_y
-                        - alpha_blade_1_y * h_blade_1_x + omega_blade_1_x * x30
-                        - theta_dot * x29) + zeta_1 * k_zeta + zeta_1_dot * k10)),
-            -((sin_theta * n_blade_2_x
-                + cos_theta
-                    * (alpha_blade_2_x * j_blade_2_xz + alpha_blade_2_y * j_blade_2_yz
-                        + alpha_blade_2_z * j_blade_2_zz + a_blade_2_y * h_blade_2_x
-                        - a_blade_2_x * h_blade_2_y + omega_blade_2_x * x41
-                        - theta_dot * x40 + v_blade_2_x * x44 - v_blade_2_y * x43)
-                + sl_lag_hinge_2_x
-                    * (a_blade_2_x * m_b + alpha_blade_2_y * h_blade_2_z
-                        - alpha_blade_2_z * h_blade_2_y + theta_dot * x45
-                        - omega_blade_2_z * x44)
-                + sl_lag_hinge_2_y
-                    * (a_blade_2_y * m_b + alpha_blade_2_z * h_blade_2_x
-                        - alpha_blade_2_x * h_blade_2_z + omega_blade_2_z * x43
-                        - omega_blade_2_x * x45)
-                + sl_lag_hinge_2_z
-                    * (a_blade_2_z * m_b + alpha_blade_2_x * h_blade_2_y
-                        - alpha_blade_2_y * h_blade_2_x + omega_blade_2_x * x44
-                        - theta_dot * x43) + zeta_2 * k_zeta + zeta_2_dot * k9)),
-            -((sin_theta * n_blade_3_x
-                + cos_theta
-                    * (alpha_blade_3_x * j_blade_3_xz + alpha_blade_3_y * j_blade_3_yz
-                        + alpha_blade_3_z * j_blade_3_zz + a_blade_3_y * h_blade_3_x
-                        - a_blade_3_x * h_blade_3_y + omega_blade_3_x * x55
-                        - theta_dot * x54 + v_blade_3_x * x58 - v_blade_3_y * x57)
-                + sl_lag_hinge_3_x
-                    * (a_blade_3_x * m_b + alpha_blade_3_y * h_blade_3_z
-                        - alpha_blade_3_z * h_blade_3_y + theta_dot * x59
-                        - omega_blade_3_z * x58)
-                + sl_lag_hinge_3_y
-                    * (a_blade_3_y * m_b + alpha_blade_3_z * h_blade_3_x
-                        - alpha_blade_3_x * h_blade_3_z + omega_blade_3_z * x57
-                        - omega_blade_3_x * x59)
-                + sl_lag_hinge_3_z
-                    * (a_blade_3_z * m_b + alpha_blade_3_x * h_blade_3_y
-                        - alpha_blade_3_y * h_blade_3_x + omega_blade_3_x * x58
-                        - theta_dot * x57) + zeta_3 * k_zeta + zeta_3_dot * k8)),
-            -((sin_theta * n_blade_4_x
-                + cos_theta
-                    * (alpha_blade_4_x * j_blade_4_xz + alpha_blade_4_y * j_blade_4_yz
-                        + alpha_blade_4_z * j_blade_4_zz + a_blade_4_y * h_blade_4_x
-                        - a_blade_4_x * h_blade_4_y + omega_blade_4_x * x69
-                        - theta_dot * x68 + v_blade_4_x * x72 - v_blade_4_y * x71)
-                + sl_lag_hinge_4_x
-                    * (a_blade_4_x * m_b + alpha_blade_4_y * h_blade_4_z
-                        - alpha_blade_4_z * h_blade_4_y + theta_dot * x73
-                        - omega_blade_4_z * x72)
-                + sl_lag_hinge_4_y
-                    * (a_blade_4_y * m_b + alpha_blade_4_z * h_blade_4_x
-                        - alpha_blade_4_x * h_blade_4_z + omega_blade_4_z * x71
-                        - omega_blade_4_x * x73)
-                + sl_lag_hinge_4_z
-                    * (a_blade_4_z * m_b + alpha_blade_4_x * h_blade_4_y
-                        - alpha_blade_4_y * h_blade_4_x + omega_blade_4_x * x72
-                        - theta_dot * x71) + zeta_4 * k_zeta + zeta_4_dot * k7)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = cos_theta * x10 + sin_theta * x11 + j_blade_1_xx + j_blade_2_xx
+            + j_blade_3_xx + j_hub_xx + j_blade_4_xx;
+        m_[(1, 0)] = x74;
+        m_[(2, 0)] = x75;
+        m_[(3, 0)] = x77;
+        m_[(4, 0)] = x79;
+        m_[(5, 0)] = x81;
+        m_[(0, 1)] = x74;
+        m_[(1, 1)] = j_blade_1_yy + j_blade_2_yy + j_blade_3_yy + j_hub_xx
+            + o_hub_x * h_hub_x + j_blade_4_yy + I_yy;
+        m_[(2, 1)] = x76;
+        m_[(3, 1)] = x78;
+        m_[(4, 1)] = x80;
+        m_[(5, 1)] = x82;
+        m_[(0, 2)] = x75;
+        m_[(1, 2)] = x76;
+        m_[(2, 2)] = sin_theta * x75
+            + cos_theta
+                * (sin_theta * j_blade_1_xz + cos_theta * j_blade_1_zz
+                    + sl_lag_hinge_1_y * h_blade_1_x - sl_lag_hinge_1_x * h_blade_1_y)
+            + sl_lag_hinge_1_x * (sl_lag_hinge_1_x * m_b + (-(cos_theta * h_blade_1_y)))
+            + sl_lag_hinge_1_y
+                * (sl_lag_hinge_1_y * m_b + cos_theta * h_blade_1_x
+                    - sin_theta * h_blade_1_z)
+            + sl_lag_hinge_1_z * (sl_lag_hinge_1_z * m_b + sin_theta * h_blade_1_y);
+        m_[(0, 3)] = x77;
+        m_[(1, 3)] = x78;
+        m_[(3, 3)] = sin_theta * x77
+            + cos_theta
+                * (sin_theta * j_blade_2_xz + cos_theta * j_blade_2_zz
+                    + sl_lag_hinge_2_y * h_blade_2_x - sl_lag_hinge_2_x * h_blade_2_y)
+            + sl_lag_hinge_2_x * (sl_lag_hinge_2_x * m_b + (-(cos_theta * h_blade_2_y)))
+            + sl_lag_hinge_2_y
+                * (sl_lag_hinge_2_y * m_b + cos_theta * h_blade_2_x
+                    - sin_theta * h_blade_2_z)
+            + sl_lag_hinge_2_z * (sl_lag_hinge_2_z * m_b + sin_theta * h_blade_2_y);
+        m_[(0, 4)] = x79;
+        m_[(1, 4)] = x80;
+        m_[(4, 4)] = sin_theta * x79
+            + cos_theta
+                * (sin_theta * j_blade_3_xz + cos_theta * j_blade_3_zz
+                    + sl_lag_hinge_3_y * h_blade_3_x - sl_lag_hinge_3_x * h_blade_3_y)
+            + sl_lag_hinge_3_x * (sl_lag_hinge_3_x * m_b + (-(cos_theta * h_blade_3_y)))
+            + sl_lag_hinge_3_y
+                * (sl_lag_hinge_3_y * m_b + cos_theta * h_blade_3_x
+                    - sin_theta * h_blade_3_z)
+            + sl_lag_hinge_3_z * (sl_lag_hinge_3_z * m_b + sin_theta * h_blade_3_y);
+        m_[(0, 5)] = x81;
+        m_[(1, 5)] = x82;
+        m_[(5, 5)] = sin_theta * x81
+            + cos_theta
+                * (sin_theta * j_blade_4_xz + cos_theta * j_blade_4_zz
+                    + sl_lag_hinge_4_y * h_blade_4_x - sl_lag_hinge_4_x * h_blade_4_y)
+            + sl_lag_hinge_4_x * (sl_lag_hinge_4_x * m_b + (-(cos_theta * h_blade_4_y)))
+            + sl_lag_hinge_4_y
+                * (sl_lag_hinge_4_y * m_b + cos_theta * h_blade_4_x
+                    - sin_theta * h_blade_4_z)
+            + sl_lag_hinge_4_z * (sl_lag_hinge_4_z * m_b + sin_theta * h_blade_4_y);
+        f_[0] = -((alpha_airframe_z * j_airframe_xz + theta_dot * x12 + n_blade_1_x
+            + n_blade_2_x + n_blade_3_x + alpha_airframe_z * j_hub_xz
+            + (-(a_roll_frame_y * h_hub_z)) + theta_dot * x13 + n_blade_4_x + phi * k_phi
+            + phi_dot * c_phi));
+        f_[1] = -(((-(phi_dot * x12)) + alpha_blade_1_x * j_blade_1_xy
+            + alpha_blade_1_y * j_blade_1_yy + alpha_blade_1_z * j_blade_1_yz
+            + a_blade_1_x * h_blade_1_z - a_blade_1_z * h_blade_1_x
+            + omega_blade_1_z * x26 - omega_blade_1_x * x28 + v_blade_1_z * x29
+            - v_blade_1_x * x31 + alpha_blade_2_x * j_blade_2_xy
+            + alpha_blade_2_y * j_blade_2_yy + alpha_blade_2_z * j_blade_2_yz
+            + a_blade_2_x * h_blade_2_z - a_blade_2_z * h_blade_2_x
+            + omega_blade_2_z * x40 - omega_blade_2_x * x42 + v_blade_2_z * x43
+            - v_blade_2_x * x45 + alpha_blade_3_x * j_blade_3_xy
+            + alpha_blade_3_y * j_blade_3_yy + alpha_blade_3_z * j_blade_3_yz
+            + a_blade_3_x * h_blade_3_z - a_blade_3_z * h_blade_3_x
+            + omega_blade_3_z * x54 - omega_blade_3_x * x56 + v_blade_3_z * x57
+            - v_blade_3_x * x59 + (-(a_roll_frame_z * h_hub_x)) + (-(phi_dot * x13))
+            + alpha_blade_4_x * j_blade_4_xy + alpha_blade_4_y * j_blade_4_yy
+            + alpha_blade_4_z * j_blade_4_yz + a_blade_4_x * h_blade_4_z
+            - a_blade_4_z * h_blade_4_x + omega_blade_4_z * x68 - omega_blade_4_x * x70
+            + v_blade_4_z * x71 - v_blade_4_x * x73 + theta * k_theta
+            + theta_dot * c_theta));
+        f_[2] = -((sin_theta * n_blade_1_x
+            + cos_theta
+                * (alpha_blade_1_x * j_blade_1_xz + alpha_blade_1_y * j_blade_1_yz
+                    + alpha_blade_1_z * j_blade_1_zz + a_blade_1_y * h_blade_1_x
+                    - a_blade_1_x * h_blade_1_y + omega_blade_1_x * x27 - theta_dot * x26
+                    + v_blade_1_x * x30 - v_blade_1_y * x29)
+            + sl_lag_hinge_1_x
+                * (a_blade_1_x * m_b + alpha_blade_1_y * h_blade_1_z
+                    - alpha_blade_1_z * h_blade_1_y + theta_dot * x31
+                    - omega_blade_1_z * x30)
+            + sl_lag_hinge_1_y
+                * (a_blade_1_y * m_b + alpha_blade_1_z * h_blade_1_x
+                    - alpha_blade_1_x * h_blade_1_z + omega_blade_1_z * x29
+                    - omega_blade_1_x * x31)
+            + sl_lag_hinge_1_z
+                * (a_blade_1_z * m_b + alpha_blade_1_x * h_blade_1_y
+                    - alpha_blade_1_y * h_blade_1_x + omega_blade_1_x * x30
+                    - theta_dot * x29) + zeta_1 * k_zeta + zeta_1_dot * k10));
+        f_[3] = -((sin_theta * n_blade_2_x
+            + cos_theta
+                * (alpha_blade_2_x * j_blade_2_xz + alpha_blade_2_y * j_blade_2_yz
+                    + alpha_blade_2_z * j_blade_2_zz + a_blade_2_y * h_blade_2_x
+                    - a_blade_2_x * h_blade_2_y + omega_blade_2_x * x41 - theta_dot * x40
+                    + v_blade_2_x * x44 - v_blade_2_y * x43)
+            + sl_lag_hinge_2_x
+                * (a_blade_2_x * m_b + alpha_blade_2_y * h_blade_2_z
+                    - alpha_blade_2_z * h_blade_2_y + theta_dot * x45
+                    - omega_blade_2_z * x44)
+            + sl_lag_hinge_2_y
+                * (a_blade_2_y * m_b + alpha_blade_2_z * h_blade_2_x
+                    - alpha_blade_2_x * h_blade_2_z + omega_blade_2_z * x43
+                    - omega_blade_2_x * x45)
+            + sl_lag_hinge_2_z
+                * (a_blade_2_z * m_b + alpha_blade_2_x * h_blade_2_y
+                    - alpha_blade_2_y * h_blade_2_x + omega_blade_2_x * x44
+                    - theta_dot * x43) + zeta_2 * k_zeta + zeta_2_dot * k9));
+        f_[4] = -((sin_theta * n_blade_3_x
+            + cos_theta
+                * (alpha_blade_3_x * j_blade_3_xz + alpha_blade_3_y * j_blade_3_yz
+                    + alpha_blade_3_z * j_blade_3_zz + a_blade_3_y * h_blade_3_x
+                    - a_blade_3_x * h_blade_3_y + omega_blade_3_x * x55 - theta_dot * x54
+                    + v_blade_3_x * x58 - v_blade_3_y * x57)
+            + sl_lag_hinge_3_x
+                * (a_blade_3_x * m_b + alpha_blade_3_y * h_blade_3_z
+                    - alpha_blade_3_z * h_blade_3_y + theta_dot * x59
+                    - omega_blade_3_z * x58)
+            + sl_lag_hinge_3_y
+                * (a_blade_3_y * m_b + alpha_blade_3_z * h_blade_3_x
+                    - alpha_blade_3_x * h_blade_3_z + omega_blade_3_z * x57
+                    - omega_blade_3_x * x59)
+            + sl_lag_hinge_3_z
+                * (a_blade_3_z * m_b + alpha_blade_3_x * h_blade_3_y
+                    - alpha_blade_3_y * h_blade_3_x + omega_blade_3_x * x58
+                    - theta_dot * x57) + zeta_3 * k_zeta + zeta_3_dot * k8));
+        f_[5] = -((sin_theta * n_blade_4_x
+            + cos_theta
+                * (alpha_blade_4_x * j_blade_4_xz + alpha_blade_4_y * j_blade_4_yz
+                    + alpha_blade_4_z * j_blade_4_zz + a_blade_4_y * h_blade_4_x
+                    - a_blade_4_x * h_blade_4_y + omega_blade_4_x * x69 - theta_dot * x68
+                    + v_blade_4_x * x72 - v_blade_4_y * x71)
+            + sl_lag_hinge_4_x
+                * (a_blade_4_x * m_b + alpha_blade_4_y * h_blade_4_z
+                    - alpha_blade_4_z * h_blade_4_y + theta_dot * x73
+                    - omega_blade_4_z * x72)
+            + sl_lag_hinge_4_y
+                * (a_blade_4_y * m_b + alpha_blade_4_z * h_blade_4_x
+                    - alpha_blade_4_x * h_blade_4_z + omega_blade_4_z * x71
+                    - omega_blade_4_x * x73)
+            + sl_lag_hinge_4_z
+                * (a_blade_4_z * m_b + alpha_blade_4_x * h_blade_4_y
+                    - alpha_blade_4_y * h_blade_4_x + omega_blade_4_x * x72
+                    - theta_dot * x71) + zeta_4 * k_zeta + zeta_4_dot * k7));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

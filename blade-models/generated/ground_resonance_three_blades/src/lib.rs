@@ -599,52 +599,45 @@ pub fn mass_matrix_and_forces_with(
     // lag_hinge_3: joint force and mass-matrix column
     let x20 = o_blade_3_y * m_b - h_blade_3_y;
     let x21 = h_blade_3_x + (-(o_blade_3_x * m_b));
-    (
-        SMatrix::from([
-            [k6, 0.0, x16, x18, x20],
-            [0.0, k5, x17, x19, x21],
-            [
-                x16,
-                x17,
-                x4 * h_blade_1_x + x5 * h_blade_1_y + k2
-                    + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
-                    + o_blade_1_y * x16 - o_blade_1_x * x17,
-                0.0,
-                0.0,
-            ],
-            [
-                x18,
-                x19,
-                0.0,
-                k2 + x8 * h_blade_2_x + x9 * h_blade_2_y
-                    + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
-                    + o_blade_2_y * x18 - o_blade_2_x * x19,
-                0.0,
-            ],
-            [
-                x20,
-                x21,
-                0.0,
-                0.0,
-                k2 + x12 * h_blade_3_x + x13 * h_blade_3_y
-                    + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
-                    + o_blade_3_y * x20 - o_blade_3_x * x21,
-            ],
-        ]),
-        SVector::from([
-            -((f_blade_1_x + f_blade_2_x + f_blade_3_x + x_h * k_x + x_h_dot * c_x)),
-            -((f_blade_1_y + f_blade_2_y + f_blade_3_y + y_h * k_y + y_h_dot * c_y)),
-            -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x7
-                - v_blade_1_y * x6 + o_blade_1_y * f_blade_1_x
-                - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k9)),
-            -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x11
-                - v_blade_2_y * x10 + o_blade_2_y * f_blade_2_x
-                - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k8)),
-            -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y + v_blade_3_x * x15
-                - v_blade_3_y * x14 + o_blade_3_y * f_blade_3_x
-                - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta + zeta_3_dot * k7)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k6;
+        m_[(2, 0)] = x16;
+        m_[(3, 0)] = x18;
+        m_[(4, 0)] = x20;
+        m_[(1, 1)] = k5;
+        m_[(2, 1)] = x17;
+        m_[(3, 1)] = x19;
+        m_[(4, 1)] = x21;
+        m_[(0, 2)] = x16;
+        m_[(1, 2)] = x17;
+        m_[(2, 2)] = x4 * h_blade_1_x + x5 * h_blade_1_y + k2
+            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
+            + o_blade_1_y * x16 - o_blade_1_x * x17;
+        m_[(0, 3)] = x18;
+        m_[(1, 3)] = x19;
+        m_[(3, 3)] = k2 + x8 * h_blade_2_x + x9 * h_blade_2_y
+            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
+            + o_blade_2_y * x18 - o_blade_2_x * x19;
+        m_[(0, 4)] = x20;
+        m_[(1, 4)] = x21;
+        m_[(4, 4)] = k2 + x12 * h_blade_3_x + x13 * h_blade_3_y
+            + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
+            + o_blade_3_y * x20 - o_blade_3_x * x21;
+        f_[0] = -((f_blade_1_x + f_blade_2_x + f_blade_3_x + x_h * k_x + x_h_dot * c_x));
+        f_[1] = -((f_blade_1_y + f_blade_2_y + f_blade_3_y + y_h * k_y + y_h_dot * c_y));
+        f_[2] = -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y
+            + v_blade_1_x * x7 - v_blade_1_y * x6 + o_blade_1_y * f_blade_1_x
+            - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k9));
+        f_[3] = -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y
+            + v_blade_2_x * x11 - v_blade_2_y * x10 + o_blade_2_y * f_blade_2_x
+            - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k8));
+        f_[4] = -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y
+            + v_blade_3_x * x15 - v_blade_3_y * x14 + o_blade_3_y * f_blade_3_x
+            - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta + zeta_3_dot * k7));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

@@ -523,38 +523,35 @@ pub fn mass_matrix_and_forces_with(
     // lag_hinge_2: joint force and mass-matrix column
     let x13 = o_blade_2_y * m_b - h_blade_2_y;
     let x14 = h_blade_2_x + (-(o_blade_2_x * m_b));
-    (
-        SMatrix::from([
-            [k5, 0.0, x11, x13],
-            [0.0, k4, x12, x14],
-            [
-                x11,
-                x12,
-                x3 * h_blade_1_x + x4 * h_blade_1_y + k2
-                    + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
-                    + o_blade_1_y * x11 - o_blade_1_x * x12,
-                0.0,
-            ],
-            [
-                x13,
-                x14,
-                0.0,
-                k2 + x7 * h_blade_2_x + x8 * h_blade_2_y
-                    + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
-                    + o_blade_2_y * x13 - o_blade_2_x * x14,
-            ],
-        ]),
-        SVector::from([
-            -((f_blade_1_x + f_blade_2_x + x_h * k_x + x_h_dot * c_x)),
-            -((f_blade_1_y + f_blade_2_y + y_h * k_y + y_h_dot * c_y)),
-            -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y + v_blade_1_x * x6
-                - v_blade_1_y * x5 + o_blade_1_y * f_blade_1_x
-                - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k7)),
-            -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y + v_blade_2_x * x10
-                - v_blade_2_y * x9 + o_blade_2_y * f_blade_2_x
-                - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k6)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k5;
+        m_[(2, 0)] = x11;
+        m_[(3, 0)] = x13;
+        m_[(1, 1)] = k4;
+        m_[(2, 1)] = x12;
+        m_[(3, 1)] = x14;
+        m_[(0, 2)] = x11;
+        m_[(1, 2)] = x12;
+        m_[(2, 2)] = x3 * h_blade_1_x + x4 * h_blade_1_y + k2
+            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
+            + o_blade_1_y * x11 - o_blade_1_x * x12;
+        m_[(0, 3)] = x13;
+        m_[(1, 3)] = x14;
+        m_[(3, 3)] = k2 + x7 * h_blade_2_x + x8 * h_blade_2_y
+            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
+            + o_blade_2_y * x13 - o_blade_2_x * x14;
+        f_[0] = -((f_blade_1_x + f_blade_2_x + x_h * k_x + x_h_dot * c_x));
+        f_[1] = -((f_blade_1_y + f_blade_2_y + y_h * k_y + y_h_dot * c_y));
+        f_[2] = -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y
+            + v_blade_1_x * x6 - v_blade_1_y * x5 + o_blade_1_y * f_blade_1_x
+            - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k7));
+        f_[3] = -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y
+            + v_blade_2_x * x10 - v_blade_2_y * x9 + o_blade_2_y * f_blade_2_x
+            - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k6));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

@@ -198,10 +198,13 @@ pub fn mass_matrix_and_forces_with(
     let k2 = constants_.k2;
     let k3 = constants_.k3;
     let (sin_beta, cos_beta) = beta.sin_cos();
-    (
-        SMatrix::from([[k0]]),
-        SVector::from([-sin_beta * (k1 + k3 * cos_beta) - (cos_beta * k2 + beta * k)]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k0;
+        f_[0] = -sin_beta * (k1 + k3 * cos_beta) - (cos_beta * k2 + beta * k);
+        (m_, f_)
+    }
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
 #[allow(non_snake_case, clippy::all)]

@@ -187,10 +187,13 @@ pub fn mass_matrix_and_forces_with(
     let k0 = constants_.k0;
     let k1 = constants_.k1;
     let sin_zeta = zeta.sin();
-    (
-        SMatrix::from([[k0]]),
-        SVector::from([-((k1 * sin_zeta + zeta * k + cd * zeta_dot))]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k0;
+        f_[0] = -((k1 * sin_zeta + zeta * k + cd * zeta_dot));
+        (m_, f_)
+    }
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
 #[allow(non_snake_case, clippy::all)]

@@ -417,22 +417,26 @@ pub fn mass_matrix_and_forces_with(
     let x5 = 2.0 * (k7 + cos_beta_0_beta * k8);
     let x6 = zeta + zeta_0;
     let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x6.sin_cos();
-    (
-        SMatrix::from([[cos_beta_0_beta * (2.0 * k0 + x2) + k2, x3], [x3, k1]]),
-        SVector::from([
-            beta_dot
-                * (sin_beta_0_beta * (2.0 * zeta_dot * x4 + x5)
-                    - cos_beta_0_beta * k3 * beta_dot)
-                + cos_beta_0_beta * k9 * cos_zeta_0_zeta
-                - sin_zeta_0_zeta * (k4 + k5 + cos_beta_0_beta * k6) - zeta * kz
-                - zeta_dot * cz,
-            sin_beta_0_beta
-                * (zeta_dot * (-x5 - zeta_dot * x4)
-                    - (sin_zeta_0_zeta * k9 + k6 * cos_zeta_0_zeta + k10
-                        + cos_beta_0_beta * k12))
-                - (cos_beta_0_beta * k11 + beta * kb + beta_dot * cb),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = cos_beta_0_beta * (2.0 * k0 + x2) + k2;
+        m_[(1, 0)] = x3;
+        m_[(0, 1)] = x3;
+        m_[(1, 1)] = k1;
+        f_[0] = beta_dot
+            * (sin_beta_0_beta * (2.0 * zeta_dot * x4 + x5)
+                - cos_beta_0_beta * k3 * beta_dot)
+            + cos_beta_0_beta * k9 * cos_zeta_0_zeta
+            - sin_zeta_0_zeta * (k4 + k5 + cos_beta_0_beta * k6) - zeta * kz
+            - zeta_dot * cz;
+        f_[1] = sin_beta_0_beta
+            * (zeta_dot * (-x5 - zeta_dot * x4)
+                - (sin_zeta_0_zeta * k9 + k6 * cos_zeta_0_zeta + k10
+                    + cos_beta_0_beta * k12))
+            - (cos_beta_0_beta * k11 + beta * kb + beta_dot * cb);
+        (m_, f_)
+    }
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
 #[allow(non_snake_case, clippy::all)]

@@ -784,65 +784,59 @@ pub fn mass_matrix_and_forces_with(
     // flap_hinge: joint force and mass-matrix column
     let x107 = s_flap_hinge_x * j_seg2_xz + s_flap_hinge_y * j_seg2_yz
         + (-(a * s_flap_hinge_y * h_seg2_z));
-    (
-        SMatrix::from([
-            [
-                x92 * h_seg1_x + x93 * h_seg1_y + j_seg2_zz + a * hc_seg1_y
-                    + (-(a * (k21 - hc_seg1_y))),
-                x107,
-            ],
-            [
-                x107,
-                s_flap_hinge_x
-                    * (s_flap_hinge_x * j_seg2_xx + s_flap_hinge_y * j_seg2_xy
-                        + sl_flap_hinge_z * h_seg2_y)
-                    + s_flap_hinge_y
-                        * (s_flap_hinge_x * j_seg2_xy + s_flap_hinge_y * j_seg2_yy
-                            + (-(sl_flap_hinge_z * h_seg2_x)))
-                    + sl_flap_hinge_z
-                        * (sl_flap_hinge_z * M_seg2 + s_flap_hinge_x * h_seg2_y
-                            - s_flap_hinge_y * h_seg2_x),
-            ],
-        ]),
-        SVector::from([
-            -((a_seg1_y * h_seg1_x + v_seg1_x * x94
-                - (a * x29
-                    + 0.00000000000000001 * B
-                        * (1985507175123185.0 * x11 + 10166676129318660.0 * x14
-                            + 23723379504183550.0 * x17 + 40828267875217510.0 * x20
-                            + 59171732124782490.0 * x22 + 76276620495816450.0 * x24
-                            + 89833323870681340.0 * x26 + 98014492824876820.0 * x28)
-                        * (cos_zeta_0_zeta * cos_zeta_0_zeta
-                            - sin_zeta_0_zeta * r_seg1_xy)) + alpha_seg2_x * j_seg2_xz
-                + alpha_seg2_y * j_seg2_yz + a_seg1_y * h_seg2_x + omega_seg2_x * x103
-                - omega_seg2_y * x102 + v_seg1_x * x101
-                - (o_seg2_x * (r_seg2_yz * x86 + r_seg2_yx * x87) - o_seg2_y * x91
-                    + x88 * (r_seg2_xz * r_seg2_yy - r_seg2_xy * r_seg2_yz)
-                    + x89 * (r_seg2_xx * r_seg2_yy - r_seg2_xy * r_seg2_yx))
-                + (-(a
-                    * ((-(omega_seg1_z * x94)) - x29 + alpha_seg2_y * h_seg2_z
-                        + omega_seg2_y * x106 - omega_seg1_z * x101 - x91))) + zeta * kz
-                + zeta_dot * cz)),
-            -((s_flap_hinge_x
-                * (alpha_seg2_x * j_seg2_xx + alpha_seg2_y * j_seg2_xy
-                    + a_seg2_z * h_seg2_y - a_seg1_y * h_seg2_z + omega_seg2_y * x104
-                    - omega_seg1_z * x103 + (-(v_seg2_z * x101))
-                    - (o_seg2_y * x90
-                        + x88 * (r_seg2_yz * r_seg2_zy - cos_beta_0_beta * r_seg2_yy)
-                        + x89 * r_seg2_yx * r_seg2_zy))
-                + s_flap_hinge_y
-                    * (alpha_seg2_x * j_seg2_xy + alpha_seg2_y * j_seg2_yy
-                        + (-(a_seg2_z * h_seg2_x)) + omega_seg1_z * x102
-                        - omega_seg2_x * x104 + v_seg2_z * x105 - v_seg1_x * x106
-                        - ((-(o_seg2_x * x90))
-                            + x88 * (cos_beta_0_beta * r_seg2_xy - r_seg2_xz * r_seg2_zy)
-                            + x89 * (-(r_seg2_xx * r_seg2_zy))))
-                + sl_flap_hinge_z
-                    * (a_seg2_z * M_seg2 + alpha_seg2_x * h_seg2_y
-                        - alpha_seg2_y * h_seg2_x + omega_seg2_x * x101
-                        - omega_seg2_y * x105 - x90) + beta * kb + beta_dot * cb)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = x92 * h_seg1_x + x93 * h_seg1_y + j_seg2_zz + a * hc_seg1_y
+            + (-(a * (k21 - hc_seg1_y)));
+        m_[(1, 0)] = x107;
+        m_[(0, 1)] = x107;
+        m_[(1, 1)] = s_flap_hinge_x
+            * (s_flap_hinge_x * j_seg2_xx + s_flap_hinge_y * j_seg2_xy
+                + sl_flap_hinge_z * h_seg2_y)
+            + s_flap_hinge_y
+                * (s_flap_hinge_x * j_seg2_xy + s_flap_hinge_y * j_seg2_yy
+                    + (-(sl_flap_hinge_z * h_seg2_x)))
+            + sl_flap_hinge_z
+                * (sl_flap_hinge_z * M_seg2 + s_flap_hinge_x * h_seg2_y
+                    - s_flap_hinge_y * h_seg2_x);
+        f_[0] = -((a_seg1_y * h_seg1_x + v_seg1_x * x94
+            - (a * x29
+                + 0.00000000000000001 * B
+                    * (1985507175123185.0 * x11 + 10166676129318660.0 * x14
+                        + 23723379504183550.0 * x17 + 40828267875217510.0 * x20
+                        + 59171732124782490.0 * x22 + 76276620495816450.0 * x24
+                        + 89833323870681340.0 * x26 + 98014492824876820.0 * x28)
+                    * (cos_zeta_0_zeta * cos_zeta_0_zeta - sin_zeta_0_zeta * r_seg1_xy))
+            + alpha_seg2_x * j_seg2_xz + alpha_seg2_y * j_seg2_yz + a_seg1_y * h_seg2_x
+            + omega_seg2_x * x103 - omega_seg2_y * x102 + v_seg1_x * x101
+            - (o_seg2_x * (r_seg2_yz * x86 + r_seg2_yx * x87) - o_seg2_y * x91
+                + x88 * (r_seg2_xz * r_seg2_yy - r_seg2_xy * r_seg2_yz)
+                + x89 * (r_seg2_xx * r_seg2_yy - r_seg2_xy * r_seg2_yx))
+            + (-(a
+                * ((-(omega_seg1_z * x94)) - x29 + alpha_seg2_y * h_seg2_z
+                    + omega_seg2_y * x106 - omega_seg1_z * x101 - x91))) + zeta * kz
+            + zeta_dot * cz));
+        f_[1] = -((s_flap_hinge_x
+            * (alpha_seg2_x * j_seg2_xx + alpha_seg2_y * j_seg2_xy + a_seg2_z * h_seg2_y
+                - a_seg1_y * h_seg2_z + omega_seg2_y * x104 - omega_seg1_z * x103
+                + (-(v_seg2_z * x101))
+                - (o_seg2_y * x90
+                    + x88 * (r_seg2_yz * r_seg2_zy - cos_beta_0_beta * r_seg2_yy)
+                    + x89 * r_seg2_yx * r_seg2_zy))
+            + s_flap_hinge_y
+                * (alpha_seg2_x * j_seg2_xy + alpha_seg2_y * j_seg2_yy
+                    + (-(a_seg2_z * h_seg2_x)) + omega_seg1_z * x102
+                    - omega_seg2_x * x104 + v_seg2_z * x105 - v_seg1_x * x106
+                    - ((-(o_seg2_x * x90))
+                        + x88 * (cos_beta_0_beta * r_seg2_xy - r_seg2_xz * r_seg2_zy)
+                        + x89 * (-(r_seg2_xx * r_seg2_zy))))
+            + sl_flap_hinge_z
+                * (a_seg2_z * M_seg2 + alpha_seg2_x * h_seg2_y - alpha_seg2_y * h_seg2_x
+                    + omega_seg2_x * x101 - omega_seg2_y * x105 - x90) + beta * kb
+            + beta_dot * cb));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

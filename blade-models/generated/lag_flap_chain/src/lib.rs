@@ -503,28 +503,27 @@ pub fn mass_matrix_and_forces_with(
     let x3 = k0 + x1;
     let x4 = 2.0 * (k7 + cos_phi_beta * k8);
     let (sin_phi_zeta, cos_phi_zeta) = phi_zeta.sin_cos();
-    (
-        blade_core::compound::congruence(
-            &PREVIOUS,
-            SMatrix::from([[cos_phi_beta * (2.0 * k0 + x1) + k2, x2], [x2, k1]]),
-        ),
-        blade_core::compound::pull_back(
-            &PREVIOUS,
-            SVector::from([
-                phi_beta_dot
-                    * (sin_phi_beta * (2.0 * phi_zeta_dot * x3 + x4)
-                        - cos_phi_beta * k3 * phi_beta_dot)
-                    + cos_phi_beta * k9 * cos_phi_zeta + k10
-                    - sin_phi_zeta * (k4 + k5 + cos_phi_beta * k6) - phi_zeta * kz
-                    - phi_zeta_dot * cz,
-                sin_phi_beta
-                    * (phi_zeta_dot * (-x4 - phi_zeta_dot * x3)
-                        - (sin_phi_zeta * k9 + k6 * cos_phi_zeta + k11
-                            + cos_phi_beta * k13)) + k14 - cos_phi_beta * k12
-                    - phi_beta * kb - phi_beta_dot * cb,
-            ]),
-        ),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = cos_phi_beta * (2.0 * k0 + x1) + k2;
+        m_[(1, 0)] = x2;
+        m_[(0, 1)] = x2;
+        m_[(1, 1)] = k1;
+        f_[0] = phi_beta_dot
+            * (sin_phi_beta * (2.0 * phi_zeta_dot * x3 + x4)
+                - cos_phi_beta * k3 * phi_beta_dot) + cos_phi_beta * k9 * cos_phi_zeta
+            + k10 - sin_phi_zeta * (k4 + k5 + cos_phi_beta * k6) - phi_zeta * kz
+            - phi_zeta_dot * cz;
+        f_[1] = sin_phi_beta
+            * (phi_zeta_dot * (-x4 - phi_zeta_dot * x3)
+                - (sin_phi_zeta * k9 + k6 * cos_phi_zeta + k11 + cos_phi_beta * k13))
+            + k14 - cos_phi_beta * k12 - phi_beta * kb - phi_beta_dot * cb;
+        (
+            blade_core::compound::congruence(&PREVIOUS, m_),
+            blade_core::compound::pull_back(&PREVIOUS, f_),
+        )
+    }
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
 #[allow(non_snake_case, clippy::all)]

@@ -920,121 +920,108 @@ pub fn mass_matrix_and_forces_with(
     let x30 = cos_phi_beta_2 * k41;
     let x31 = cos_phi_zeta * k35 + k48;
     let x32 = x6 - 1.0;
-    (
-        blade_core::compound::congruence(
-            &PREVIOUS,
-            SMatrix::from([
-                [
-                    cos_phi_beta_1
-                        * (cos_phi_beta_1 * (cos_phi_beta_2 * (x2 + x3) + k9 + k10 - k4)
-                            + 2.0 * x5 - 2.0 * sin_phi_beta_1 * sin_phi_beta_2 * x4)
-                        + k11 - 2.0 * sin_phi_beta_1 * sin_phi_beta_2 * k0 - k3 * x6,
-                    x8,
-                    x9,
-                ],
-                [x8, cos_phi_beta_2 * (x3 + cos_phi_beta_2 * x10) + k16, x11],
-                [x9, x11, k4],
-            ]),
-        ),
-        blade_core::compound::pull_back(
-            &PREVIOUS,
-            SVector::from([
-                cos_phi_beta_1
-                    * (phi_beta_1_dot
-                        * (sin_phi_beta_1
-                            * (phi_zeta_dot
-                                * (cos_phi_beta_2 * (2.0 * cos_phi_beta_2 * x1 + 4.0 * k8)
-                                    + 2.0 * (k9 + k10 - k4)) + cos_phi_beta_2 * (x13 + x14)
-                                + 2.0 * (k32 + k33 - k18))
-                            + sin_phi_beta_2
-                                * (cos_phi_beta_1 * (4.0 * x4 * phi_zeta_dot + x16)
-                                    + 2.0 * (k30 + x17))
-                            + cos_phi_beta_2
-                                * (x7 * phi_beta_1_dot
-                                    + 2.0 * cos_phi_beta_2 * k14 * phi_beta_2_dot))
-                        + phi_beta_2_dot
-                            * (cos_phi_beta_2
-                                * (phi_zeta_dot
-                                    * (2.0 * sin_phi_beta_1 * x18
-                                        + 2.0 * cos_phi_beta_1 * x1 * sin_phi_beta_2) + x19 + x20
-                                    - k12 * phi_beta_2_dot)
-                                + sin_phi_beta_2 * (2.0 * phi_zeta_dot * x21 + x22)
-                                - 2.0 * sin_phi_beta_1 * (k19 + x23)) - sin_phi_zeta * x24)
-                    + phi_beta_1_dot
-                        * (sin_phi_beta_1
-                            * (cos_phi_beta_2
-                                * (2.0 * (k29 + k7 * phi_zeta_dot)
-                                    - sin_phi_beta_2
-                                        * (2.0 * k13 * phi_beta_2_dot + k14 * phi_beta_1_dot))
-                                + 2.0 * phi_zeta_dot * (k5 + k6) + 2.0 * (k27 + k28))
-                            + sin_phi_beta_2 * (-x25 - x26))
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = cos_phi_beta_1
+            * (cos_phi_beta_1 * (cos_phi_beta_2 * (x2 + x3) + k9 + k10 - k4) + 2.0 * x5
+                - 2.0 * sin_phi_beta_1 * sin_phi_beta_2 * x4) + k11
+            - 2.0 * sin_phi_beta_1 * sin_phi_beta_2 * k0 - k3 * x6;
+        m_[(1, 0)] = x8;
+        m_[(2, 0)] = x9;
+        m_[(0, 1)] = x8;
+        m_[(1, 1)] = cos_phi_beta_2 * (x3 + cos_phi_beta_2 * x10) + k16;
+        m_[(2, 1)] = x11;
+        m_[(0, 2)] = x9;
+        m_[(1, 2)] = x11;
+        m_[(2, 2)] = k4;
+        f_[0] = cos_phi_beta_1
+            * (phi_beta_1_dot
+                * (sin_phi_beta_1
+                    * (phi_zeta_dot
+                        * (cos_phi_beta_2 * (2.0 * cos_phi_beta_2 * x1 + 4.0 * k8)
+                            + 2.0 * (k9 + k10 - k4)) + cos_phi_beta_2 * (x13 + x14)
+                        + 2.0 * (k32 + k33 - k18))
+                    + sin_phi_beta_2
+                        * (cos_phi_beta_1 * (4.0 * x4 * phi_zeta_dot + x16)
+                            + 2.0 * (k30 + x17))
                     + cos_phi_beta_2
-                        * (phi_beta_2_dot
-                            * (2.0 * phi_zeta_dot
-                                * (sin_phi_beta_1 * k0 - k3 * sin_phi_beta_2)
-                                + 2.0 * sin_phi_beta_1 * k30 - 2.0 * sin_phi_beta_2 * k20
-                                - k15 * phi_beta_2_dot) + k34 * cos_phi_zeta)
-                    + sin_phi_zeta
-                        * (sin_phi_beta_1 * sin_phi_beta_2 * k35 - k21 - k22 - k23)
-                    - (phi_zeta * kz + phi_zeta_dot * cz),
-                sin_phi_beta_1
-                    * (phi_zeta_dot
-                        * (cos_phi_beta_1
-                            * (phi_zeta_dot
-                                * (k4 + cos_phi_beta_2 * (-x2 - x3) - k9 - k10)
-                                + cos_phi_beta_2 * (-x13 - x14) + 2.0 * (k18 - k32 - k33))
-                            - x5 * phi_zeta_dot
-                            - 2.0 * sin_phi_beta_2 * x7 * phi_beta_2_dot
-                            - 2.0 * (k27 + k28 + cos_phi_beta_2 * k29))
-                        + cos_phi_beta_1
-                            * (k52 + cos_phi_beta_2 * (-cos_phi_beta_2 * x27 - 2.0 * k40)
-                                - k49 - k50)
-                        + sin_phi_beta_2 * (k53 - 2.0 * phi_beta_2_dot * x28)
-                        - x24 * cos_phi_zeta - (k45 + k46 + cos_phi_beta_2 * k47))
-                    + sin_phi_beta_2
+                        * (x7 * phi_beta_1_dot
+                            + 2.0 * cos_phi_beta_2 * k14 * phi_beta_2_dot))
+                + phi_beta_2_dot
+                    * (cos_phi_beta_2
                         * (phi_zeta_dot
-                            * (x26
-                                + cos_phi_beta_1 * (cos_phi_beta_1 * (-x16 - x25) - x29)
-                                + x4 * phi_zeta_dot)
-                            + phi_beta_2_dot
-                                * (phi_beta_1_dot * (x3 + 2.0 * cos_phi_beta_2 * x10)
-                                    + k1 * phi_beta_2_dot) + k39 + x30
-                            + cos_phi_beta_1
-                                * (-2.0 * cos_phi_beta_1 * (k39 + x30) - x31))
-                    + cos_phi_beta_1
-                        * (phi_beta_2_dot
-                            * (2.0 * k14 * phi_zeta_dot * x32 + 2.0 * x32 * k38)
-                            - (k42 + k43 + cos_phi_beta_2 * k44))
-                    - (phi_beta_1 * kb + phi_beta_1_dot * cb),
-                cos_phi_beta_1
+                            * (2.0 * sin_phi_beta_1 * x18
+                                + 2.0 * cos_phi_beta_1 * x1 * sin_phi_beta_2) + x19 + x20
+                            - k12 * phi_beta_2_dot)
+                        + sin_phi_beta_2 * (2.0 * phi_zeta_dot * x21 + x22)
+                        - 2.0 * sin_phi_beta_1 * (k19 + x23)) - sin_phi_zeta * x24)
+            + phi_beta_1_dot
+                * (sin_phi_beta_1
+                    * (cos_phi_beta_2
+                        * (2.0 * (k29 + k7 * phi_zeta_dot)
+                            - sin_phi_beta_2
+                                * (2.0 * k13 * phi_beta_2_dot + k14 * phi_beta_1_dot))
+                        + 2.0 * phi_zeta_dot * (k5 + k6) + 2.0 * (k27 + k28))
+                    + sin_phi_beta_2 * (-x25 - x26))
+            + cos_phi_beta_2
+                * (phi_beta_2_dot
+                    * (2.0 * phi_zeta_dot * (sin_phi_beta_1 * k0 - k3 * sin_phi_beta_2)
+                        + 2.0 * sin_phi_beta_1 * k30 - 2.0 * sin_phi_beta_2 * k20
+                        - k15 * phi_beta_2_dot) + k34 * cos_phi_zeta)
+            + sin_phi_zeta * (sin_phi_beta_1 * sin_phi_beta_2 * k35 - k21 - k22 - k23)
+            - (phi_zeta * kz + phi_zeta_dot * cz);
+        f_[1] = sin_phi_beta_1
+            * (phi_zeta_dot
+                * (cos_phi_beta_1
+                    * (phi_zeta_dot * (k4 + cos_phi_beta_2 * (-x2 - x3) - k9 - k10)
+                        + cos_phi_beta_2 * (-x13 - x14) + 2.0 * (k18 - k32 - k33))
+                    - x5 * phi_zeta_dot - 2.0 * sin_phi_beta_2 * x7 * phi_beta_2_dot
+                    - 2.0 * (k27 + k28 + cos_phi_beta_2 * k29))
+                + cos_phi_beta_1
+                    * (k52 + cos_phi_beta_2 * (-cos_phi_beta_2 * x27 - 2.0 * k40) - k49
+                        - k50) + sin_phi_beta_2 * (k53 - 2.0 * phi_beta_2_dot * x28)
+                - x24 * cos_phi_zeta - (k45 + k46 + cos_phi_beta_2 * k47))
+            + sin_phi_beta_2
+                * (phi_zeta_dot
+                    * (x26 + cos_phi_beta_1 * (cos_phi_beta_1 * (-x16 - x25) - x29)
+                        + x4 * phi_zeta_dot)
+                    + phi_beta_2_dot
+                        * (phi_beta_1_dot * (x3 + 2.0 * cos_phi_beta_2 * x10)
+                            + k1 * phi_beta_2_dot) + k39 + x30
+                    + cos_phi_beta_1 * (-2.0 * cos_phi_beta_1 * (k39 + x30) - x31))
+            + cos_phi_beta_1
+                * (phi_beta_2_dot * (2.0 * k14 * phi_zeta_dot * x32 + 2.0 * x32 * k38)
+                    - (k42 + k43 + cos_phi_beta_2 * k44))
+            - (phi_beta_1 * kb + phi_beta_1_dot * cb);
+        f_[2] = cos_phi_beta_1
+            * (phi_zeta_dot
+                * (cos_phi_beta_2
                     * (phi_zeta_dot
-                        * (cos_phi_beta_2
-                            * (phi_zeta_dot
-                                * (-sin_phi_beta_1 * x18
-                                    - cos_phi_beta_1 * x1 * sin_phi_beta_2) - x19 - x20
-                                - 2.0 * cos_phi_beta_2 * k14 * phi_beta_1_dot)
-                            + sin_phi_beta_2 * (-x22 - phi_zeta_dot * x21)
-                            + sin_phi_beta_1 * (x23 + 2.0 * k19)
-                            + 2.0 * k14 * phi_beta_1_dot)
-                        + cos_phi_beta_2
-                            * (-sin_phi_beta_1 * (k39 + 2.0 * cos_phi_beta_2 * k41)
-                                - cos_phi_beta_1 * sin_phi_beta_2 * x27
-                                - (k53 + 2.0 * cos_phi_beta_2 * phi_beta_1_dot * k38))
-                        + 2.0 * phi_beta_1_dot * k38 + sin_phi_beta_1 * k41
-                        - sin_phi_beta_2
-                            * (k47 + k26 * cos_phi_zeta + cos_phi_beta_1 * k40))
-                    + sin_phi_beta_2
-                        * (phi_beta_1_dot
-                            * (sin_phi_beta_1 * (2.0 * x7 * phi_zeta_dot + 2.0 * x28)
-                                + phi_beta_1_dot * (cos_phi_beta_2 * (k4 - k3) - k8))
-                            + cos_phi_beta_2
-                                * (k51 + phi_zeta_dot * (2.0 * k20 + k3 * phi_zeta_dot))
-                            + sin_phi_beta_1 * k44 - sin_phi_zeta * k34)
-                    + cos_phi_beta_2 * sin_phi_beta_1 * (-x31 - phi_zeta_dot * x29)
-                    - (phi_beta_2 * kb2 + phi_beta_2_dot * cb),
-            ]),
-        ),
-    )
+                        * (-sin_phi_beta_1 * x18 - cos_phi_beta_1 * x1 * sin_phi_beta_2)
+                        - x19 - x20 - 2.0 * cos_phi_beta_2 * k14 * phi_beta_1_dot)
+                    + sin_phi_beta_2 * (-x22 - phi_zeta_dot * x21)
+                    + sin_phi_beta_1 * (x23 + 2.0 * k19) + 2.0 * k14 * phi_beta_1_dot)
+                + cos_phi_beta_2
+                    * (-sin_phi_beta_1 * (k39 + 2.0 * cos_phi_beta_2 * k41)
+                        - cos_phi_beta_1 * sin_phi_beta_2 * x27
+                        - (k53 + 2.0 * cos_phi_beta_2 * phi_beta_1_dot * k38))
+                + 2.0 * phi_beta_1_dot * k38 + sin_phi_beta_1 * k41
+                - sin_phi_beta_2 * (k47 + k26 * cos_phi_zeta + cos_phi_beta_1 * k40))
+            + sin_phi_beta_2
+                * (phi_beta_1_dot
+                    * (sin_phi_beta_1 * (2.0 * x7 * phi_zeta_dot + 2.0 * x28)
+                        + phi_beta_1_dot * (cos_phi_beta_2 * (k4 - k3) - k8))
+                    + cos_phi_beta_2
+                        * (k51 + phi_zeta_dot * (2.0 * k20 + k3 * phi_zeta_dot))
+                    + sin_phi_beta_1 * k44 - sin_phi_zeta * k34)
+            + cos_phi_beta_2 * sin_phi_beta_1 * (-x31 - phi_zeta_dot * x29)
+            - (phi_beta_2 * kb2 + phi_beta_2_dot * cb);
+        (
+            blade_core::compound::congruence(&PREVIOUS, m_),
+            blade_core::compound::pull_back(&PREVIOUS, f_),
+        )
+    }
 }
 /// Jacobian `dF/dq` (N m/rad); entry `(i, j)` is `dF_i/dq_j`.
 #[allow(non_snake_case, clippy::all)]

@@ -985,210 +985,170 @@ pub fn mass_matrix_and_forces_with(
     let x75 = -(s_flap_hinge_3_x * h_segment_2_3_z);
     let x76 = s_flap_hinge_3_x * j_segment_2_3_xz + s_flap_hinge_3_y * j_segment_2_3_yz
         + o_hub_mass_3_y * x74 - o_hub_mass_3_x * x75;
-    (
-        SMatrix::from([
-            [k9, 0.0, x62, x68, x64, x71, x66, x74],
-            [0.0, k9, x63, x69, x65, x72, x67, x75],
-            [
-                x62,
-                x63,
-                x14 * h_segment_1_1_x + x15 * h_segment_1_1_y + j_segment_2_1_zz
-                    + (-((o_hub_mass_1_x * hc_segment_1_1_x
-                        + o_hub_mass_1_y * hc_segment_1_1_y))) + o_hub_mass_1_y * x62
-                    - o_hub_mass_1_x * x63,
-                x70,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-            ],
-            [
-                x68,
-                x69,
-                x70,
-                s_flap_hinge_1_x
-                    * (s_flap_hinge_1_x * j_segment_2_1_xx
-                        + s_flap_hinge_1_y * j_segment_2_1_xy
-                        + sl_flap_hinge_1_z * h_segment_2_1_y)
-                    + s_flap_hinge_1_y
-                        * (s_flap_hinge_1_x * j_segment_2_1_xy
-                            + s_flap_hinge_1_y * j_segment_2_1_yy
-                            + (-(sl_flap_hinge_1_z * h_segment_2_1_x)))
-                    + sl_flap_hinge_1_z
-                        * (sl_flap_hinge_1_z * M_seg2
-                            + s_flap_hinge_1_x * h_segment_2_1_y
-                            - s_flap_hinge_1_y * h_segment_2_1_x),
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-            ],
-            [
-                x64,
-                x65,
-                0.0,
-                0.0,
-                x18 * h_segment_1_2_x + x19 * h_segment_1_2_y + j_segment_2_2_zz
-                    + (-((o_hub_mass_2_x * hc_segment_1_2_x
-                        + o_hub_mass_2_y * hc_segment_1_2_y))) + o_hub_mass_2_y * x64
-                    - o_hub_mass_2_x * x65,
-                x73,
-                0.0,
-                0.0,
-            ],
-            [
-                x71,
-                x72,
-                0.0,
-                0.0,
-                x73,
-                s_flap_hinge_2_x
-                    * (s_flap_hinge_2_x * j_segment_2_2_xx
-                        + s_flap_hinge_2_y * j_segment_2_2_xy
-                        + sl_flap_hinge_2_z * h_segment_2_2_y)
-                    + s_flap_hinge_2_y
-                        * (s_flap_hinge_2_x * j_segment_2_2_xy
-                            + s_flap_hinge_2_y * j_segment_2_2_yy
-                            + (-(sl_flap_hinge_2_z * h_segment_2_2_x)))
-                    + sl_flap_hinge_2_z
-                        * (sl_flap_hinge_2_z * M_seg2
-                            + s_flap_hinge_2_x * h_segment_2_2_y
-                            - s_flap_hinge_2_y * h_segment_2_2_x),
-                0.0,
-                0.0,
-            ],
-            [
-                x66,
-                x67,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x22 * h_segment_1_3_x + x23 * h_segment_1_3_y + j_segment_2_3_zz
-                    + (-((o_hub_mass_3_x * hc_segment_1_3_x
-                        + o_hub_mass_3_y * hc_segment_1_3_y))) + o_hub_mass_3_y * x66
-                    - o_hub_mass_3_x * x67,
-                x76,
-            ],
-            [
-                x74,
-                x75,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x76,
-                s_flap_hinge_3_x
-                    * (s_flap_hinge_3_x * j_segment_2_3_xx
-                        + s_flap_hinge_3_y * j_segment_2_3_xy
-                        + sl_flap_hinge_3_z * h_segment_2_3_y)
-                    + s_flap_hinge_3_y
-                        * (s_flap_hinge_3_x * j_segment_2_3_xy
-                            + s_flap_hinge_3_y * j_segment_2_3_yy
-                            + (-(sl_flap_hinge_3_z * h_segment_2_3_x)))
-                    + sl_flap_hinge_3_z
-                        * (sl_flap_hinge_3_z * M_seg2
-                            + s_flap_hinge_3_x * h_segment_2_3_y
-                            - s_flap_hinge_3_y * h_segment_2_3_x),
-            ],
-        ]),
-        SVector::from([
-            -((x12 + (-(Omega * (x11 + Omega * o_hub_mass_1_x * M_hub)))
-                + fc_segment_1_1_x + x12
-                + (-(Omega * (x11 + Omega * o_hub_mass_3_x * M_hub))) + fc_segment_1_3_x
-                + x12 + (-(Omega * (x11 + Omega * o_hub_mass_2_x * M_hub)))
-                + fc_segment_1_2_x + x_h * k_h + x_h_dot * c_h)),
-            -((x13 + Omega * (x10 + (-(Omega * o_hub_mass_1_y * M_hub)))
-                + fc_segment_1_1_y + x13
-                + Omega * (x10 + (-(Omega * o_hub_mass_3_y * M_hub))) + fc_segment_1_3_y
-                + x13 + Omega * (x10 + (-(Omega * o_hub_mass_2_y * M_hub)))
-                + fc_segment_1_2_y + y_h * k_h + y_h_dot * c_h)),
-            -((a_segment_1_1_y * h_segment_1_1_x - a_segment_1_1_x * h_segment_1_1_y
-                + v_segment_1_1_x * x17 - v_segment_1_1_y * x16
-                + alpha_segment_2_1_x * j_segment_2_1_xz
-                + alpha_segment_2_1_y * j_segment_2_1_yz
-                + a_segment_1_1_y * h_segment_2_1_x - a_segment_1_1_x * h_segment_2_1_y
-                + omega_segment_2_1_x * x33 - omega_segment_2_1_y * x32
-                + v_segment_1_1_x * x36 - v_segment_1_1_y * x35
-                + o_hub_mass_1_y * fc_segment_1_1_x - o_hub_mass_1_x * fc_segment_1_1_y
-                + zeta_1 * kz + zeta_1_dot * k12)),
-            -((s_flap_hinge_1_x
-                * (alpha_segment_2_1_x * j_segment_2_1_xx
-                    + alpha_segment_2_1_y * j_segment_2_1_xy
-                    + a_segment_2_1_z * h_segment_2_1_y
-                    - a_segment_1_1_y * h_segment_2_1_z + omega_segment_2_1_y * x34
-                    - omega_segment_1_1_z * x33 + v_segment_1_1_y * x37
-                    - v_segment_2_1_z * x36)
-                + s_flap_hinge_1_y
-                    * (alpha_segment_2_1_x * j_segment_2_1_xy
-                        + alpha_segment_2_1_y * j_segment_2_1_yy
-                        + a_segment_1_1_x * h_segment_2_1_z
-                        - a_segment_2_1_z * h_segment_2_1_x + omega_segment_1_1_z * x32
-                        - omega_segment_2_1_x * x34 + v_segment_2_1_z * x35
-                        - v_segment_1_1_x * x37)
-                + sl_flap_hinge_1_z
-                    * (a_segment_2_1_z * M_seg2 + alpha_segment_2_1_x * h_segment_2_1_y
-                        - alpha_segment_2_1_y * h_segment_2_1_x
-                        + omega_segment_2_1_x * x36 - omega_segment_2_1_y * x35)
-                + beta_1 * kb + beta_1_dot * cb)),
-            -((a_segment_1_2_y * h_segment_1_2_x - a_segment_1_2_x * h_segment_1_2_y
-                + v_segment_1_2_x * x21 - v_segment_1_2_y * x20
-                + alpha_segment_2_2_x * j_segment_2_2_xz
-                + alpha_segment_2_2_y * j_segment_2_2_yz
-                + a_segment_1_2_y * h_segment_2_2_x - a_segment_1_2_x * h_segment_2_2_y
-                + omega_segment_2_2_x * x45 - omega_segment_2_2_y * x44
-                + v_segment_1_2_x * x48 - v_segment_1_2_y * x47
-                + o_hub_mass_2_y * fc_segment_1_2_x - o_hub_mass_2_x * fc_segment_1_2_y
-                + zeta_2 * kz + zeta_2_dot * k11)),
-            -((s_flap_hinge_2_x
-                * (alpha_segment_2_2_x * j_segment_2_2_xx
-                    + alpha_segment_2_2_y * j_segment_2_2_xy
-                    + a_segment_2_2_z * h_segment_2_2_y
-                    - a_segment_1_2_y * h_segment_2_2_z + omega_segment_2_2_y * x46
-                    - omega_segment_1_2_z * x45 + v_segment_1_2_y * x49
-                    - v_segment_2_2_z * x48)
-                + s_flap_hinge_2_y
-                    * (alpha_segment_2_2_x * j_segment_2_2_xy
-                        + alpha_segment_2_2_y * j_segment_2_2_yy
-                        + a_segment_1_2_x * h_segment_2_2_z
-                        - a_segment_2_2_z * h_segment_2_2_x + omega_segment_1_2_z * x44
-                        - omega_segment_2_2_x * x46 + v_segment_2_2_z * x47
-                        - v_segment_1_2_x * x49)
-                + sl_flap_hinge_2_z
-                    * (a_segment_2_2_z * M_seg2 + alpha_segment_2_2_x * h_segment_2_2_y
-                        - alpha_segment_2_2_y * h_segment_2_2_x
-                        + omega_segment_2_2_x * x48 - omega_segment_2_2_y * x47)
-                + beta_2 * kb + beta_2_dot * cb)),
-            -((a_segment_1_3_y * h_segment_1_3_x - a_segment_1_3_x * h_segment_1_3_y
-                + v_segment_1_3_x * x25 - v_segment_1_3_y * x24
-                + alpha_segment_2_3_x * j_segment_2_3_xz
-                + alpha_segment_2_3_y * j_segment_2_3_yz
-                + a_segment_1_3_y * h_segment_2_3_x - a_segment_1_3_x * h_segment_2_3_y
-                + omega_segment_2_3_x * x57 - omega_segment_2_3_y * x56
-                + v_segment_1_3_x * x60 - v_segment_1_3_y * x59
-                + o_hub_mass_3_y * fc_segment_1_3_x - o_hub_mass_3_x * fc_segment_1_3_y
-                + zeta_3 * kz + zeta_3_dot * k10)),
-            -((s_flap_hinge_3_x
-                * (alpha_segment_2_3_x * j_segment_2_3_xx
-                    + alpha_segment_2_3_y * j_segment_2_3_xy
-                    + a_segment_2_3_z * h_segment_2_3_y
-                    - a_segment_1_3_y * h_segment_2_3_z + omega_segment_2_3_y * x58
-                    - omega_segment_1_3_z * x57 + v_segment_1_3_y * x61
-                    - v_segment_2_3_z * x60)
-                + s_flap_hinge_3_y
-                    * (alpha_segment_2_3_x * j_segment_2_3_xy
-                        + alpha_segment_2_3_y * j_segment_2_3_yy
-                        + a_segment_1_3_x * h_segment_2_3_z
-                        - a_segment_2_3_z * h_segment_2_3_x + omega_segment_1_3_z * x56
-                        - omega_segment_2_3_x * x58 + v_segment_2_3_z * x59
-                        - v_segment_1_3_x * x61)
-                + sl_flap_hinge_3_z
-                    * (a_segment_2_3_z * M_seg2 + alpha_segment_2_3_x * h_segment_2_3_y
-                        - alpha_segment_2_3_y * h_segment_2_3_x
-                        + omega_segment_2_3_x * x60 - omega_segment_2_3_y * x59)
-                + beta_3 * kb + beta_3_dot * cb)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = k9;
+        m_[(2, 0)] = x62;
+        m_[(3, 0)] = x68;
+        m_[(4, 0)] = x64;
+        m_[(5, 0)] = x71;
+        m_[(6, 0)] = x66;
+        m_[(7, 0)] = x74;
+        m_[(1, 1)] = k9;
+        m_[(2, 1)] = x63;
+        m_[(3, 1)] = x69;
+        m_[(4, 1)] = x65;
+        m_[(5, 1)] = x72;
+        m_[(6, 1)] = x67;
+        m_[(7, 1)] = x75;
+        m_[(0, 2)] = x62;
+        m_[(1, 2)] = x63;
+        m_[(2, 2)] = x14 * h_segment_1_1_x + x15 * h_segment_1_1_y + j_segment_2_1_zz
+            + (-((o_hub_mass_1_x * hc_segment_1_1_x
+                + o_hub_mass_1_y * hc_segment_1_1_y))) + o_hub_mass_1_y * x62
+            - o_hub_mass_1_x * x63;
+        m_[(3, 2)] = x70;
+        m_[(0, 3)] = x68;
+        m_[(1, 3)] = x69;
+        m_[(2, 3)] = x70;
+        m_[(3, 3)] = s_flap_hinge_1_x
+            * (s_flap_hinge_1_x * j_segment_2_1_xx + s_flap_hinge_1_y * j_segment_2_1_xy
+                + sl_flap_hinge_1_z * h_segment_2_1_y)
+            + s_flap_hinge_1_y
+                * (s_flap_hinge_1_x * j_segment_2_1_xy
+                    + s_flap_hinge_1_y * j_segment_2_1_yy
+                    + (-(sl_flap_hinge_1_z * h_segment_2_1_x)))
+            + sl_flap_hinge_1_z
+                * (sl_flap_hinge_1_z * M_seg2 + s_flap_hinge_1_x * h_segment_2_1_y
+                    - s_flap_hinge_1_y * h_segment_2_1_x);
+        m_[(0, 4)] = x64;
+        m_[(1, 4)] = x65;
+        m_[(4, 4)] = x18 * h_segment_1_2_x + x19 * h_segment_1_2_y + j_segment_2_2_zz
+            + (-((o_hub_mass_2_x * hc_segment_1_2_x
+                + o_hub_mass_2_y * hc_segment_1_2_y))) + o_hub_mass_2_y * x64
+            - o_hub_mass_2_x * x65;
+        m_[(5, 4)] = x73;
+        m_[(0, 5)] = x71;
+        m_[(1, 5)] = x72;
+        m_[(4, 5)] = x73;
+        m_[(5, 5)] = s_flap_hinge_2_x
+            * (s_flap_hinge_2_x * j_segment_2_2_xx + s_flap_hinge_2_y * j_segment_2_2_xy
+                + sl_flap_hinge_2_z * h_segment_2_2_y)
+            + s_flap_hinge_2_y
+                * (s_flap_hinge_2_x * j_segment_2_2_xy
+                    + s_flap_hinge_2_y * j_segment_2_2_yy
+                    + (-(sl_flap_hinge_2_z * h_segment_2_2_x)))
+            + sl_flap_hinge_2_z
+                * (sl_flap_hinge_2_z * M_seg2 + s_flap_hinge_2_x * h_segment_2_2_y
+                    - s_flap_hinge_2_y * h_segment_2_2_x);
+        m_[(0, 6)] = x66;
+        m_[(1, 6)] = x67;
+        m_[(6, 6)] = x22 * h_segment_1_3_x + x23 * h_segment_1_3_y + j_segment_2_3_zz
+            + (-((o_hub_mass_3_x * hc_segment_1_3_x
+                + o_hub_mass_3_y * hc_segment_1_3_y))) + o_hub_mass_3_y * x66
+            - o_hub_mass_3_x * x67;
+        m_[(7, 6)] = x76;
+        m_[(0, 7)] = x74;
+        m_[(1, 7)] = x75;
+        m_[(6, 7)] = x76;
+        m_[(7, 7)] = s_flap_hinge_3_x
+            * (s_flap_hinge_3_x * j_segment_2_3_xx + s_flap_hinge_3_y * j_segment_2_3_xy
+                + sl_flap_hinge_3_z * h_segment_2_3_y)
+            + s_flap_hinge_3_y
+                * (s_flap_hinge_3_x * j_segment_2_3_xy
+                    + s_flap_hinge_3_y * j_segment_2_3_yy
+                    + (-(sl_flap_hinge_3_z * h_segment_2_3_x)))
+            + sl_flap_hinge_3_z
+                * (sl_flap_hinge_3_z * M_seg2 + s_flap_hinge_3_x * h_segment_2_3_y
+                    - s_flap_hinge_3_y * h_segment_2_3_x);
+        f_[0] = -((x12 + (-(Omega * (x11 + Omega * o_hub_mass_1_x * M_hub)))
+            + fc_segment_1_1_x + x12
+            + (-(Omega * (x11 + Omega * o_hub_mass_3_x * M_hub))) + fc_segment_1_3_x
+            + x12 + (-(Omega * (x11 + Omega * o_hub_mass_2_x * M_hub)))
+            + fc_segment_1_2_x + x_h * k_h + x_h_dot * c_h));
+        f_[1] = -((x13 + Omega * (x10 + (-(Omega * o_hub_mass_1_y * M_hub)))
+            + fc_segment_1_1_y + x13
+            + Omega * (x10 + (-(Omega * o_hub_mass_3_y * M_hub))) + fc_segment_1_3_y
+            + x13 + Omega * (x10 + (-(Omega * o_hub_mass_2_y * M_hub)))
+            + fc_segment_1_2_y + y_h * k_h + y_h_dot * c_h));
+        f_[2] = -((a_segment_1_1_y * h_segment_1_1_x - a_segment_1_1_x * h_segment_1_1_y
+            + v_segment_1_1_x * x17 - v_segment_1_1_y * x16
+            + alpha_segment_2_1_x * j_segment_2_1_xz
+            + alpha_segment_2_1_y * j_segment_2_1_yz + a_segment_1_1_y * h_segment_2_1_x
+            - a_segment_1_1_x * h_segment_2_1_y + omega_segment_2_1_x * x33
+            - omega_segment_2_1_y * x32 + v_segment_1_1_x * x36 - v_segment_1_1_y * x35
+            + o_hub_mass_1_y * fc_segment_1_1_x - o_hub_mass_1_x * fc_segment_1_1_y
+            + zeta_1 * kz + zeta_1_dot * k12));
+        f_[3] = -((s_flap_hinge_1_x
+            * (alpha_segment_2_1_x * j_segment_2_1_xx
+                + alpha_segment_2_1_y * j_segment_2_1_xy
+                + a_segment_2_1_z * h_segment_2_1_y - a_segment_1_1_y * h_segment_2_1_z
+                + omega_segment_2_1_y * x34 - omega_segment_1_1_z * x33
+                + v_segment_1_1_y * x37 - v_segment_2_1_z * x36)
+            + s_flap_hinge_1_y
+                * (alpha_segment_2_1_x * j_segment_2_1_xy
+                    + alpha_segment_2_1_y * j_segment_2_1_yy
+                    + a_segment_1_1_x * h_segment_2_1_z
+                    - a_segment_2_1_z * h_segment_2_1_x + omega_segment_1_1_z * x32
+                    - omega_segment_2_1_x * x34 + v_segment_2_1_z * x35
+                    - v_segment_1_1_x * x37)
+            + sl_flap_hinge_1_z
+                * (a_segment_2_1_z * M_seg2 + alpha_segment_2_1_x * h_segment_2_1_y
+                    - alpha_segment_2_1_y * h_segment_2_1_x + omega_segment_2_1_x * x36
+                    - omega_segment_2_1_y * x35) + beta_1 * kb + beta_1_dot * cb));
+        f_[4] = -((a_segment_1_2_y * h_segment_1_2_x - a_segment_1_2_x * h_segment_1_2_y
+            + v_segment_1_2_x * x21 - v_segment_1_2_y * x20
+            + alpha_segment_2_2_x * j_segment_2_2_xz
+            + alpha_segment_2_2_y * j_segment_2_2_yz + a_segment_1_2_y * h_segment_2_2_x
+            - a_segment_1_2_x * h_segment_2_2_y + omega_segment_2_2_x * x45
+            - omega_segment_2_2_y * x44 + v_segment_1_2_x * x48 - v_segment_1_2_y * x47
+            + o_hub_mass_2_y * fc_segment_1_2_x - o_hub_mass_2_x * fc_segment_1_2_y
+            + zeta_2 * kz + zeta_2_dot * k11));
+        f_[5] = -((s_flap_hinge_2_x
+            * (alpha_segment_2_2_x * j_segment_2_2_xx
+                + alpha_segment_2_2_y * j_segment_2_2_xy
+                + a_segment_2_2_z * h_segment_2_2_y - a_segment_1_2_y * h_segment_2_2_z
+                + omega_segment_2_2_y * x46 - omega_segment_1_2_z * x45
+                + v_segment_1_2_y * x49 - v_segment_2_2_z * x48)
+            + s_flap_hinge_2_y
+                * (alpha_segment_2_2_x * j_segment_2_2_xy
+                    + alpha_segment_2_2_y * j_segment_2_2_yy
+                    + a_segment_1_2_x * h_segment_2_2_z
+                    - a_segment_2_2_z * h_segment_2_2_x + omega_segment_1_2_z * x44
+                    - omega_segment_2_2_x * x46 + v_segment_2_2_z * x47
+                    - v_segment_1_2_x * x49)
+            + sl_flap_hinge_2_z
+                * (a_segment_2_2_z * M_seg2 + alpha_segment_2_2_x * h_segment_2_2_y
+                    - alpha_segment_2_2_y * h_segment_2_2_x + omega_segment_2_2_x * x48
+                    - omega_segment_2_2_y * x47) + beta_2 * kb + beta_2_dot * cb));
+        f_[6] = -((a_segment_1_3_y * h_segment_1_3_x - a_segment_1_3_x * h_segment_1_3_y
+            + v_segment_1_3_x * x25 - v_segment_1_3_y * x24
+            + alpha_segment_2_3_x * j_segment_2_3_xz
+            + alpha_segment_2_3_y * j_segment_2_3_yz + a_segment_1_3_y * h_segment_2_3_x
+            - a_segment_1_3_x * h_segment_2_3_y + omega_segment_2_3_x * x57
+            - omega_segment_2_3_y * x56 + v_segment_1_3_x * x60 - v_segment_1_3_y * x59
+            + o_hub_mass_3_y * fc_segment_1_3_x - o_hub_mass_3_x * fc_segment_1_3_y
+            + zeta_3 * kz + zeta_3_dot * k10));
+        f_[7] = -((s_flap_hinge_3_x
+            * (alpha_segment_2_3_x * j_segment_2_3_xx
+                + alpha_segment_2_3_y * j_segment_2_3_xy
+                + a_segment_2_3_z * h_segment_2_3_y - a_segment_1_3_y * h_segment_2_3_z
+                + omega_segment_2_3_y * x58 - omega_segment_1_3_z * x57
+                + v_segment_1_3_y * x61 - v_segment_2_3_z * x60)
+            + s_flap_hinge_3_y
+                * (alpha_segment_2_3_x * j_segment_2_3_xy
+                    + alpha_segment_2_3_y * j_segment_2_3_yy
+                    + a_segment_1_3_x * h_segment_2_3_z
+                    - a_segment_2_3_z * h_segment_2_3_x + omega_segment_1_3_z * x56
+                    - omega_segment_2_3_x * x58 + v_segment_2_3_z * x59
+                    - v_segment_1_3_x * x61)
+            + sl_flap_hinge_3_z
+                * (a_segment_2_3_z * M_seg2 + alpha_segment_2_3_x * h_segment_2_3_y
+                    - alpha_segment_2_3_y * h_segment_2_3_x + omega_segment_2_3_x * x60
+                    - omega_segment_2_3_y * x59) + beta_3 * kb + beta_3_dot * cb));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

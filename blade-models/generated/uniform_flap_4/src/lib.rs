@@ -509,43 +509,44 @@ pub fn mass_matrix_and_forces_with(
     let x31 = o_seg_3_y * x30 - o_seg_3_z * x29 - x28;
     let x32 = o_seg_2_y * x30 - o_seg_2_z * x29 - x28;
     let x33 = (-(a * x30)) - x28;
-    (
-        SMatrix::from([
-            [
-                (-(a * (k8 - hc_seg_1_y)))
-                    - ((-(a * hc_seg_1_y))
-                        - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x19)),
-                x22,
-                x27,
-                x33,
-            ],
-            [
-                x22,
-                o_seg_2_y * x21 - o_seg_2_z * (hc_seg_2_z + (-(o_seg_2_z * k6))) - x20,
-                x26,
-                x32,
-            ],
-            [x27, x26, o_seg_3_y * x25 - o_seg_3_z * x24 - x23, x31],
-            [x33, x32, x31, o_seg_4_y * x30 - o_seg_4_z * x29 - x28],
-        ]),
-        SVector::from([
-            -(((-(a * ((-(beta_1_dot * x5)) + k4 + fc_seg_2_z)))
-                - (g * h_seg_1_y
-                    + (-(Omega
-                        * (cos_beta_1 * 0.0013020833333333333 * sin_beta_1 * k3
-                            - x3 * h_seg_1_y) * Omega)) + (-(v_seg_1_z * x5))
-                    + nc_seg_2_x) + 8.0 * beta_1 * k9 + beta_1_dot * c_joint)),
-            -((o_seg_2_y * fc_seg_2_z
-                - o_seg_2_z
-                    * (0.25 * a_seg_2_y * k1 + Omega * (-(Omega * h_seg_2_y))
-                        - omega_seg_2_x * x9 + fc_seg_3_y) - nc_seg_2_x
-                + 4.0 * beta_2 * k9 + beta_2_dot * c_joint)),
-            -((o_seg_3_y * fc_seg_3_z - o_seg_3_z * fc_seg_3_y - nc_seg_3_x
-                + 4.0 * beta_3 * k9 + beta_3_dot * c_joint)),
-            -((o_seg_4_y * f_seg_4_z - o_seg_4_z * f_seg_4_y - n_seg_4_x
-                + 4.0 * beta_4 * k9 + beta_4_dot * c_joint)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = (-(a * (k8 - hc_seg_1_y)))
+            - ((-(a * hc_seg_1_y)) - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x19));
+        m_[(1, 0)] = x22;
+        m_[(2, 0)] = x27;
+        m_[(3, 0)] = x33;
+        m_[(0, 1)] = x22;
+        m_[(1, 1)] = o_seg_2_y * x21 - o_seg_2_z * (hc_seg_2_z + (-(o_seg_2_z * k6)))
+            - x20;
+        m_[(2, 1)] = x26;
+        m_[(3, 1)] = x32;
+        m_[(0, 2)] = x27;
+        m_[(1, 2)] = x26;
+        m_[(2, 2)] = o_seg_3_y * x25 - o_seg_3_z * x24 - x23;
+        m_[(3, 2)] = x31;
+        m_[(0, 3)] = x33;
+        m_[(1, 3)] = x32;
+        m_[(2, 3)] = x31;
+        m_[(3, 3)] = o_seg_4_y * x30 - o_seg_4_z * x29 - x28;
+        f_[0] = -(((-(a * ((-(beta_1_dot * x5)) + k4 + fc_seg_2_z)))
+            - (g * h_seg_1_y
+                + (-(Omega
+                    * (cos_beta_1 * 0.0013020833333333333 * sin_beta_1 * k3
+                        - x3 * h_seg_1_y) * Omega)) + (-(v_seg_1_z * x5)) + nc_seg_2_x)
+            + 8.0 * beta_1 * k9 + beta_1_dot * c_joint));
+        f_[1] = -((o_seg_2_y * fc_seg_2_z
+            - o_seg_2_z
+                * (0.25 * a_seg_2_y * k1 + Omega * (-(Omega * h_seg_2_y))
+                    - omega_seg_2_x * x9 + fc_seg_3_y) - nc_seg_2_x + 4.0 * beta_2 * k9
+            + beta_2_dot * c_joint));
+        f_[2] = -((o_seg_3_y * fc_seg_3_z - o_seg_3_z * fc_seg_3_y - nc_seg_3_x
+            + 4.0 * beta_3 * k9 + beta_3_dot * c_joint));
+        f_[3] = -((o_seg_4_y * f_seg_4_z - o_seg_4_z * f_seg_4_y - n_seg_4_x
+            + 4.0 * beta_4 * k9 + beta_4_dot * c_joint));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

@@ -795,63 +795,100 @@ pub fn mass_matrix_and_forces_with(
     let x85 = o_seg_3_y * x80 - o_seg_3_z * x79 - x78;
     let x86 = o_seg_2_y * x80 - o_seg_2_z * x79 - x78;
     let x87 = (-(a * x80)) - x78;
-    (
-        SMatrix::from([
-            [
-                (-(a * (k12 - hc_seg_1_y)))
-                    - ((-(a * hc_seg_1_y))
-                        - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x39)),
-                x42,
-                x47,
-                x53,
-                x60,
-                x68,
-                x77,
-                x87,
-            ],
-            [
-                x42,
-                o_seg_2_y * x41 - o_seg_2_z * (hc_seg_2_z + (-(o_seg_2_z * k10))) - x40,
-                x46,
-                x52,
-                x59,
-                x67,
-                x76,
-                x86,
-            ],
-            [x47, x46, o_seg_3_y * x45 - o_seg_3_z * x44 - x43, x51, x58, x66, x75, x85],
-            [x53, x52, x51, o_seg_4_y * x50 - o_seg_4_z * x49 - x48, x57, x65, x74, x84],
-            [x60, x59, x58, x57, o_seg_5_y * x56 - o_seg_5_z * x55 - x54, x64, x73, x83],
-            [x68, x67, x66, x65, x64, o_seg_6_y * x63 - o_seg_6_z * x62 - x61, x72, x82],
-            [x77, x76, x75, x74, x73, x72, o_seg_7_y * x71 - o_seg_7_z * x70 - x69, x81],
-            [x87, x86, x85, x84, x83, x82, x81, o_seg_8_y * x80 - o_seg_8_z * x79 - x78],
-        ]),
-        SVector::from([
-            -(((-(a * ((-(beta_1_dot * x5)) + k4 + fc_seg_2_z)))
-                - (g * h_seg_1_y
-                    + (-(Omega
-                        * (cos_beta_1 * 0.00016276041666666666 * sin_beta_1 * k3
-                            - x3 * h_seg_1_y) * Omega)) + (-(v_seg_1_z * x5))
-                    + nc_seg_2_x) + 16.0 * beta_1 * k13 + beta_1_dot * c_joint)),
-            -((o_seg_2_y * fc_seg_2_z
-                - o_seg_2_z
-                    * (0.125 * a_seg_2_y * k1 + Omega * (-(Omega * h_seg_2_y))
-                        - omega_seg_2_x * x9 + fc_seg_3_y) - nc_seg_2_x
-                + 8.0 * beta_2 * k13 + beta_2_dot * c_joint)),
-            -((o_seg_3_y * fc_seg_3_z - o_seg_3_z * fc_seg_3_y - nc_seg_3_x
-                + 8.0 * beta_3 * k13 + beta_3_dot * c_joint)),
-            -((o_seg_4_y * fc_seg_4_z - o_seg_4_z * fc_seg_4_y - nc_seg_4_x
-                + 8.0 * beta_4 * k13 + beta_4_dot * c_joint)),
-            -((o_seg_5_y * fc_seg_5_z - o_seg_5_z * fc_seg_5_y - nc_seg_5_x
-                + 8.0 * beta_5 * k13 + beta_5_dot * c_joint)),
-            -((o_seg_6_y * fc_seg_6_z - o_seg_6_z * fc_seg_6_y - nc_seg_6_x
-                + 8.0 * beta_6 * k13 + beta_6_dot * c_joint)),
-            -((o_seg_7_y * fc_seg_7_z - o_seg_7_z * fc_seg_7_y - nc_seg_7_x
-                + 8.0 * beta_7 * k13 + beta_7_dot * c_joint)),
-            -((o_seg_8_y * f_seg_8_z - o_seg_8_z * f_seg_8_y - n_seg_8_x
-                + 8.0 * beta_8 * k13 + beta_8_dot * c_joint)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = (-(a * (k12 - hc_seg_1_y)))
+            - ((-(a * hc_seg_1_y)) - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x39));
+        m_[(1, 0)] = x42;
+        m_[(2, 0)] = x47;
+        m_[(3, 0)] = x53;
+        m_[(4, 0)] = x60;
+        m_[(5, 0)] = x68;
+        m_[(6, 0)] = x77;
+        m_[(7, 0)] = x87;
+        m_[(0, 1)] = x42;
+        m_[(1, 1)] = o_seg_2_y * x41 - o_seg_2_z * (hc_seg_2_z + (-(o_seg_2_z * k10)))
+            - x40;
+        m_[(2, 1)] = x46;
+        m_[(3, 1)] = x52;
+        m_[(4, 1)] = x59;
+        m_[(5, 1)] = x67;
+        m_[(6, 1)] = x76;
+        m_[(7, 1)] = x86;
+        m_[(0, 2)] = x47;
+        m_[(1, 2)] = x46;
+        m_[(2, 2)] = o_seg_3_y * x45 - o_seg_3_z * x44 - x43;
+        m_[(3, 2)] = x51;
+        m_[(4, 2)] = x58;
+        m_[(5, 2)] = x66;
+        m_[(6, 2)] = x75;
+        m_[(7, 2)] = x85;
+        m_[(0, 3)] = x53;
+        m_[(1, 3)] = x52;
+        m_[(2, 3)] = x51;
+        m_[(3, 3)] = o_seg_4_y * x50 - o_seg_4_z * x49 - x48;
+        m_[(4, 3)] = x57;
+        m_[(5, 3)] = x65;
+        m_[(6, 3)] = x74;
+        m_[(7, 3)] = x84;
+        m_[(0, 4)] = x60;
+        m_[(1, 4)] = x59;
+        m_[(2, 4)] = x58;
+        m_[(3, 4)] = x57;
+        m_[(4, 4)] = o_seg_5_y * x56 - o_seg_5_z * x55 - x54;
+        m_[(5, 4)] = x64;
+        m_[(6, 4)] = x73;
+        m_[(7, 4)] = x83;
+        m_[(0, 5)] = x68;
+        m_[(1, 5)] = x67;
+        m_[(2, 5)] = x66;
+        m_[(3, 5)] = x65;
+        m_[(4, 5)] = x64;
+        m_[(5, 5)] = o_seg_6_y * x63 - o_seg_6_z * x62 - x61;
+        m_[(6, 5)] = x72;
+        m_[(7, 5)] = x82;
+        m_[(0, 6)] = x77;
+        m_[(1, 6)] = x76;
+        m_[(2, 6)] = x75;
+        m_[(3, 6)] = x74;
+        m_[(4, 6)] = x73;
+        m_[(5, 6)] = x72;
+        m_[(6, 6)] = o_seg_7_y * x71 - o_seg_7_z * x70 - x69;
+        m_[(7, 6)] = x81;
+        m_[(0, 7)] = x87;
+        m_[(1, 7)] = x86;
+        m_[(2, 7)] = x85;
+        m_[(3, 7)] = x84;
+        m_[(4, 7)] = x83;
+        m_[(5, 7)] = x82;
+        m_[(6, 7)] = x81;
+        m_[(7, 7)] = o_seg_8_y * x80 - o_seg_8_z * x79 - x78;
+        f_[0] = -(((-(a * ((-(beta_1_dot * x5)) + k4 + fc_seg_2_z)))
+            - (g * h_seg_1_y
+                + (-(Omega
+                    * (cos_beta_1 * 0.00016276041666666666 * sin_beta_1 * k3
+                        - x3 * h_seg_1_y) * Omega)) + (-(v_seg_1_z * x5)) + nc_seg_2_x)
+            + 16.0 * beta_1 * k13 + beta_1_dot * c_joint));
+        f_[1] = -((o_seg_2_y * fc_seg_2_z
+            - o_seg_2_z
+                * (0.125 * a_seg_2_y * k1 + Omega * (-(Omega * h_seg_2_y))
+                    - omega_seg_2_x * x9 + fc_seg_3_y) - nc_seg_2_x + 8.0 * beta_2 * k13
+            + beta_2_dot * c_joint));
+        f_[2] = -((o_seg_3_y * fc_seg_3_z - o_seg_3_z * fc_seg_3_y - nc_seg_3_x
+            + 8.0 * beta_3 * k13 + beta_3_dot * c_joint));
+        f_[3] = -((o_seg_4_y * fc_seg_4_z - o_seg_4_z * fc_seg_4_y - nc_seg_4_x
+            + 8.0 * beta_4 * k13 + beta_4_dot * c_joint));
+        f_[4] = -((o_seg_5_y * fc_seg_5_z - o_seg_5_z * fc_seg_5_y - nc_seg_5_x
+            + 8.0 * beta_5 * k13 + beta_5_dot * c_joint));
+        f_[5] = -((o_seg_6_y * fc_seg_6_z - o_seg_6_z * fc_seg_6_y - nc_seg_6_x
+            + 8.0 * beta_6 * k13 + beta_6_dot * c_joint));
+        f_[6] = -((o_seg_7_y * fc_seg_7_z - o_seg_7_z * fc_seg_7_y - nc_seg_7_x
+            + 8.0 * beta_7 * k13 + beta_7_dot * c_joint));
+        f_[7] = -((o_seg_8_y * f_seg_8_z - o_seg_8_z * f_seg_8_y - n_seg_8_x
+            + 8.0 * beta_8 * k13 + beta_8_dot * c_joint));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

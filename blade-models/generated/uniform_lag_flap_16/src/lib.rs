@@ -4558,626 +4558,706 @@ fn mass_matrix_and_forces_with_part1(
     let k20 = constants_.k20;
     let k21 = constants_.k21;
     let k22 = constants_.k22;
-    let cos_zeta_1 = w[0];
-    let sin_zeta_1 = w[1];
-    let v_j1_lag_frame_x = w[2];
-    let omega_j1_lag_frame_z = w[3];
-    let a_j1_lag_frame_y = w[4];
-    let cos_beta_1 = w[5];
-    let r_seg_1_xz = w[6];
-    let r_seg_1_yz = w[7];
-    let sl_j1_flap_z = w[8];
-    let omega_seg_1_x = w[9];
-    let omega_seg_1_y = w[10];
-    let v_seg_1_z = w[11];
-    let alpha_seg_1_x = w[12];
-    let alpha_seg_1_y = w[13];
-    let a_seg_1_z = w[14];
-    let r_j2_lag_frame_xx = w[15];
-    let r_j2_lag_frame_yx = w[16];
-    let r_j2_lag_frame_zx = w[17];
-    let sl_j2_lag_x = w[18];
-    let sl_j2_lag_y = w[19];
-    let sl_j2_lag_z = w[20];
-    let r_seg_2_xz = w[21];
-    let r_seg_2_yz = w[22];
-    let r_seg_2_zz = w[23];
-    let sl_j2_flap_x = w[24];
-    let sl_j2_flap_y = w[25];
-    let sl_j2_flap_z = w[26];
-    let r_j3_lag_frame_xx = w[27];
-    let r_j3_lag_frame_yx = w[28];
-    let r_j3_lag_frame_zx = w[29];
-    let sl_j3_lag_x = w[30];
-    let sl_j3_lag_y = w[31];
-    let sl_j3_lag_z = w[32];
-    let r_seg_3_xz = w[33];
-    let r_seg_3_yz = w[34];
-    let r_seg_3_zz = w[35];
-    let sl_j3_flap_x = w[36];
-    let sl_j3_flap_y = w[37];
-    let sl_j3_flap_z = w[38];
-    let r_j4_lag_frame_xx = w[39];
-    let r_j4_lag_frame_yx = w[40];
-    let r_j4_lag_frame_zx = w[41];
-    let sl_j4_lag_x = w[42];
-    let sl_j4_lag_y = w[43];
-    let sl_j4_lag_z = w[44];
-    let r_seg_4_xz = w[45];
-    let r_seg_4_yz = w[46];
-    let r_seg_4_zz = w[47];
-    let sl_j4_flap_x = w[48];
-    let sl_j4_flap_y = w[49];
-    let sl_j4_flap_z = w[50];
-    let r_j5_lag_frame_xx = w[51];
-    let r_j5_lag_frame_yx = w[52];
-    let r_j5_lag_frame_zx = w[53];
-    let sl_j5_lag_x = w[54];
-    let sl_j5_lag_y = w[55];
-    let sl_j5_lag_z = w[56];
-    let r_seg_5_xz = w[57];
-    let r_seg_5_yz = w[58];
-    let r_seg_5_zz = w[59];
-    let sl_j5_flap_x = w[60];
-    let sl_j5_flap_y = w[61];
-    let sl_j5_flap_z = w[62];
-    let r_j6_lag_frame_xx = w[63];
-    let r_j6_lag_frame_yx = w[64];
-    let r_j6_lag_frame_zx = w[65];
-    let sl_j6_lag_x = w[66];
-    let sl_j6_lag_y = w[67];
-    let sl_j6_lag_z = w[68];
-    let r_seg_6_xz = w[69];
-    let r_seg_6_yz = w[70];
-    let r_seg_6_zz = w[71];
-    let sl_j6_flap_x = w[72];
-    let sl_j6_flap_y = w[73];
-    let sl_j6_flap_z = w[74];
-    let r_j7_lag_frame_xx = w[75];
-    let r_j7_lag_frame_yx = w[76];
-    let r_j7_lag_frame_zx = w[77];
-    let sl_j7_lag_x = w[78];
-    let sl_j7_lag_y = w[79];
-    let sl_j7_lag_z = w[80];
-    let r_seg_7_xz = w[81];
-    let r_seg_7_yz = w[82];
-    let r_seg_7_zz = w[83];
-    let sl_j7_flap_x = w[84];
-    let sl_j7_flap_y = w[85];
-    let sl_j7_flap_z = w[86];
-    let r_j8_lag_frame_xx = w[87];
-    let r_j8_lag_frame_yx = w[88];
-    let r_j8_lag_frame_zx = w[89];
-    let sl_j8_lag_x = w[90];
-    let sl_j8_lag_y = w[91];
-    let sl_j8_lag_z = w[92];
-    let r_seg_8_xz = w[93];
-    let r_seg_8_yz = w[94];
-    let r_seg_8_zz = w[95];
-    let sl_j8_flap_x = w[96];
-    let sl_j8_flap_y = w[97];
-    let sl_j8_flap_z = w[98];
-    let r_j9_lag_frame_xx = w[99];
-    let r_j9_lag_frame_yx = w[100];
-    let r_j9_lag_frame_zx = w[101];
-    let sl_j9_lag_x = w[102];
-    let sl_j9_lag_y = w[103];
-    let sl_j9_lag_z = w[104];
-    let r_seg_9_xz = w[105];
-    let r_seg_9_yz = w[106];
-    let r_seg_9_zz = w[107];
-    let sl_j9_flap_x = w[108];
-    let sl_j9_flap_y = w[109];
-    let sl_j9_flap_z = w[110];
-    let r_j10_lag_frame_xx = w[111];
-    let r_j10_lag_frame_yx = w[112];
-    let r_j10_lag_frame_zx = w[113];
-    let sl_j10_lag_x = w[114];
-    let sl_j10_lag_y = w[115];
-    let sl_j10_lag_z = w[116];
-    let r_seg_10_xz = w[117];
-    let r_seg_10_yz = w[118];
-    let r_seg_10_zz = w[119];
-    let sl_j10_flap_x = w[120];
-    let sl_j10_flap_y = w[121];
-    let sl_j10_flap_z = w[122];
-    let r_j11_lag_frame_xx = w[123];
-    let r_j11_lag_frame_yx = w[124];
-    let r_j11_lag_frame_zx = w[125];
-    let sl_j11_lag_x = w[126];
-    let sl_j11_lag_y = w[127];
-    let sl_j11_lag_z = w[128];
-    let r_seg_11_xz = w[129];
-    let r_seg_11_yz = w[130];
-    let r_seg_11_zz = w[131];
-    let sl_j11_flap_x = w[132];
-    let sl_j11_flap_y = w[133];
-    let sl_j11_flap_z = w[134];
-    let r_j12_lag_frame_xx = w[135];
-    let r_j12_lag_frame_yx = w[136];
-    let r_j12_lag_frame_zx = w[137];
-    let sl_j12_lag_x = w[138];
-    let sl_j12_lag_y = w[139];
-    let sl_j12_lag_z = w[140];
-    let r_seg_12_xz = w[141];
-    let r_seg_12_yz = w[142];
-    let r_seg_12_zz = w[143];
-    let sl_j12_flap_x = w[144];
-    let sl_j12_flap_y = w[145];
-    let sl_j12_flap_z = w[146];
-    let r_j13_lag_frame_xx = w[147];
-    let r_j13_lag_frame_yx = w[148];
-    let r_j13_lag_frame_zx = w[149];
-    let sl_j13_lag_x = w[150];
-    let sl_j13_lag_y = w[151];
-    let sl_j13_lag_z = w[152];
-    let r_seg_13_xz = w[153];
-    let r_seg_13_yz = w[154];
-    let r_seg_13_zz = w[155];
-    let sl_j13_flap_x = w[156];
-    let sl_j13_flap_y = w[157];
-    let sl_j13_flap_z = w[158];
-    let r_j14_lag_frame_xx = w[159];
-    let r_j14_lag_frame_yx = w[160];
-    let r_j14_lag_frame_zx = w[161];
-    let sl_j14_lag_x = w[162];
-    let sl_j14_lag_y = w[163];
-    let sl_j14_lag_z = w[164];
-    let r_seg_14_xz = w[165];
-    let r_seg_14_yz = w[166];
-    let r_seg_14_zz = w[167];
-    let sl_j14_flap_x = w[168];
-    let sl_j14_flap_y = w[169];
-    let sl_j14_flap_z = w[170];
-    let r_j15_lag_frame_xx = w[171];
-    let r_j15_lag_frame_yx = w[172];
-    let r_j15_lag_frame_zx = w[173];
-    let sl_j15_lag_x = w[174];
-    let sl_j15_lag_y = w[175];
-    let sl_j15_lag_z = w[176];
-    let r_seg_15_xz = w[177];
-    let r_seg_15_yz = w[178];
-    let r_seg_15_zz = w[179];
-    let sl_j15_flap_x = w[180];
-    let sl_j15_flap_y = w[181];
-    let sl_j15_flap_z = w[182];
-    let r_j16_lag_frame_xx = w[183];
-    let r_j16_lag_frame_yx = w[184];
-    let r_j16_lag_frame_zx = w[185];
-    let sl_j16_lag_x = w[186];
-    let sl_j16_lag_y = w[187];
-    let sl_j16_lag_z = w[188];
-    let sl_j16_flap_x = w[189];
-    let sl_j16_flap_y = w[190];
-    let sl_j16_flap_z = w[191];
-    let h_seg_1_x = w[192];
-    let h_seg_1_y = w[193];
-    let h_seg_1_z = w[194];
-    let j_seg_1_xx = w[195];
-    let j_seg_1_yy = w[196];
-    let j_seg_1_zz = w[197];
-    let j_seg_1_xy = w[198];
-    let j_seg_1_xz = w[199];
-    let j_seg_1_yz = w[200];
-    let x10 = w[201];
-    let x11 = w[202];
-    let x12 = w[203];
-    let x13 = w[204];
-    let x14 = w[205];
-    let x15 = w[206];
-    let h_seg_16_x = w[207];
-    let h_seg_16_y = w[208];
-    let h_seg_16_z = w[209];
-    let j_seg_16_xx = w[210];
-    let j_seg_16_yy = w[211];
-    let j_seg_16_zz = w[212];
-    let j_seg_16_xy = w[213];
-    let j_seg_16_xz = w[214];
-    let j_seg_16_yz = w[215];
-    let n_seg_16_x = w[216];
-    let n_seg_16_y = w[217];
-    let n_seg_16_z = w[218];
-    let f_seg_16_x = w[219];
-    let f_seg_16_y = w[220];
-    let f_seg_16_z = w[221];
-    let hc_seg_15_x = w[222];
-    let hc_seg_15_y = w[223];
-    let hc_seg_15_z = w[224];
-    let x256 = w[225];
-    let x257 = w[226];
-    let x258 = w[227];
-    let x259 = w[228];
-    let x260 = w[229];
-    let x261 = w[230];
-    let nc_seg_15_x = w[231];
-    let nc_seg_15_y = w[232];
-    let nc_seg_15_z = w[233];
-    let fc_seg_15_x = w[234];
-    let fc_seg_15_y = w[235];
-    let fc_seg_15_z = w[236];
-    let hc_seg_14_x = w[237];
-    let hc_seg_14_y = w[238];
-    let hc_seg_14_z = w[239];
-    let x262 = w[240];
-    let x263 = w[241];
-    let x264 = w[242];
-    let x265 = w[243];
-    let x266 = w[244];
-    let x267 = w[245];
-    let nc_seg_14_x = w[246];
-    let nc_seg_14_y = w[247];
-    let nc_seg_14_z = w[248];
-    let fc_seg_14_x = w[249];
-    let fc_seg_14_y = w[250];
-    let fc_seg_14_z = w[251];
-    let hc_seg_13_x = w[252];
-    let hc_seg_13_y = w[253];
-    let hc_seg_13_z = w[254];
-    let x268 = w[255];
-    let x269 = w[256];
-    let x270 = w[257];
-    let x271 = w[258];
-    let x272 = w[259];
-    let x273 = w[260];
-    let nc_seg_13_x = w[261];
-    let nc_seg_13_y = w[262];
-    let nc_seg_13_z = w[263];
-    let fc_seg_13_x = w[264];
-    let fc_seg_13_y = w[265];
-    let fc_seg_13_z = w[266];
-    let hc_seg_12_x = w[267];
-    let hc_seg_12_y = w[268];
-    let hc_seg_12_z = w[269];
-    let x274 = w[270];
-    let x275 = w[271];
-    let x276 = w[272];
-    let x277 = w[273];
-    let x278 = w[274];
-    let x279 = w[275];
-    let nc_seg_12_x = w[276];
-    let nc_seg_12_y = w[277];
-    let nc_seg_12_z = w[278];
-    let fc_seg_12_x = w[279];
-    let fc_seg_12_y = w[280];
-    let fc_seg_12_z = w[281];
-    let hc_seg_11_x = w[282];
-    let hc_seg_11_y = w[283];
-    let hc_seg_11_z = w[284];
-    let x280 = w[285];
-    let x281 = w[286];
-    let x282 = w[287];
-    let x283 = w[288];
-    let x284 = w[289];
-    let x285 = w[290];
-    let nc_seg_11_x = w[291];
-    let nc_seg_11_y = w[292];
-    let nc_seg_11_z = w[293];
-    let fc_seg_11_x = w[294];
-    let fc_seg_11_y = w[295];
-    let fc_seg_11_z = w[296];
-    let hc_seg_10_x = w[297];
-    let hc_seg_10_y = w[298];
-    let hc_seg_10_z = w[299];
-    let x286 = w[300];
-    let x287 = w[301];
-    let x288 = w[302];
-    let x289 = w[303];
-    let x290 = w[304];
-    let x291 = w[305];
-    let nc_seg_10_x = w[306];
-    let nc_seg_10_y = w[307];
-    let nc_seg_10_z = w[308];
-    let fc_seg_10_x = w[309];
-    let fc_seg_10_y = w[310];
-    let fc_seg_10_z = w[311];
-    let nc_seg_9_x = w[312];
-    let nc_seg_9_y = w[313];
-    let nc_seg_9_z = w[314];
-    let fc_seg_9_x = w[315];
-    let fc_seg_9_y = w[316];
-    let fc_seg_9_z = w[317];
-    let nc_seg_8_x = w[318];
-    let nc_seg_8_y = w[319];
-    let nc_seg_8_z = w[320];
-    let fc_seg_8_x = w[321];
-    let fc_seg_8_y = w[322];
-    let fc_seg_8_z = w[323];
-    let nc_seg_7_x = w[324];
-    let nc_seg_7_y = w[325];
-    let nc_seg_7_z = w[326];
-    let fc_seg_7_x = w[327];
-    let fc_seg_7_y = w[328];
-    let fc_seg_7_z = w[329];
-    let nc_seg_6_x = w[330];
-    let nc_seg_6_y = w[331];
-    let nc_seg_6_z = w[332];
-    let fc_seg_6_x = w[333];
-    let fc_seg_6_y = w[334];
-    let fc_seg_6_z = w[335];
-    let nc_seg_5_x = w[336];
-    let nc_seg_5_y = w[337];
-    let nc_seg_5_z = w[338];
-    let fc_seg_5_x = w[339];
-    let fc_seg_5_y = w[340];
-    let fc_seg_5_z = w[341];
-    let nc_seg_4_x = w[342];
-    let nc_seg_4_y = w[343];
-    let nc_seg_4_z = w[344];
-    let fc_seg_4_x = w[345];
-    let fc_seg_4_y = w[346];
-    let fc_seg_4_z = w[347];
-    let nc_seg_3_x = w[348];
-    let nc_seg_3_y = w[349];
-    let nc_seg_3_z = w[350];
-    let fc_seg_3_x = w[351];
-    let fc_seg_3_y = w[352];
-    let fc_seg_3_z = w[353];
-    let hc_seg_2_x = w[354];
-    let hc_seg_2_z = w[355];
-    let x334 = w[356];
-    let x335 = w[357];
-    let x336 = w[358];
-    let nc_seg_2_x = w[359];
-    let nc_seg_2_y = w[360];
-    let nc_seg_2_z = w[361];
-    let fc_seg_2_x = w[362];
-    let fc_seg_2_y = w[363];
-    let fc_seg_2_z = w[364];
-    let hc_seg_1_x = w[365];
-    let hc_seg_1_y = w[366];
-    let x340 = w[367];
-    let x341 = w[368];
-    let x342 = w[369];
-    let x343 = w[370];
-    let x344 = w[371];
-    let x345 = w[372];
-    let x346 = w[373];
-    let x347 = w[374];
-    let x348 = w[375];
-    let x349 = w[376];
-    let x350 = w[377];
-    let x351 = w[378];
-    let x352 = w[379];
-    let x353 = w[380];
-    let x354 = w[381];
-    let x355 = w[382];
-    let x356 = w[383];
-    let x357 = w[384];
-    let x358 = w[385];
-    let x359 = w[386];
-    let x360 = w[387];
-    let x361 = w[388];
-    let x362 = w[389];
-    let x363 = w[390];
-    let x364 = w[391];
-    let x365 = w[392];
-    let x366 = w[393];
-    let x367 = w[394];
-    let x368 = w[395];
-    let x369 = w[396];
-    let x370 = w[397];
-    let x371 = w[398];
-    let x372 = w[399];
-    let x373 = w[400];
-    let x374 = w[401];
-    let x375 = w[402];
-    let x376 = w[403];
-    let x377 = w[404];
-    let x378 = w[405];
-    let x379 = w[406];
-    let x380 = w[407];
-    let x381 = w[408];
-    let x382 = w[409];
-    let x383 = w[410];
-    let x384 = w[411];
-    let x385 = w[412];
-    let x386 = w[413];
-    let x387 = w[414];
-    let x388 = w[415];
-    let x389 = w[416];
-    let x390 = w[417];
-    let x391 = w[418];
-    let x392 = w[419];
-    let x393 = w[420];
-    let x394 = w[421];
-    let x395 = w[422];
-    let x396 = w[423];
-    let x397 = w[424];
-    let x398 = w[425];
-    let x399 = w[426];
-    let x400 = w[427];
-    let x401 = w[428];
-    let x402 = w[429];
-    let x403 = w[430];
-    let x404 = w[431];
-    let x405 = w[432];
-    let x406 = w[433];
-    let x407 = w[434];
-    let x408 = w[435];
-    let x409 = w[436];
-    let x410 = w[437];
-    let x411 = w[438];
-    let x412 = w[439];
-    let x413 = w[440];
-    let x414 = w[441];
-    let x415 = w[442];
-    let x416 = w[443];
-    let x417 = w[444];
-    let x418 = w[445];
-    let x419 = w[446];
-    let x420 = w[447];
-    let x421 = w[448];
-    let x422 = w[449];
-    let x423 = w[450];
-    let x424 = w[451];
-    let x425 = w[452];
-    let x426 = w[453];
-    let x427 = w[454];
-    let x428 = w[455];
-    let x429 = w[456];
-    let x430 = w[457];
-    let x431 = w[458];
-    let x432 = w[459];
-    let x433 = w[460];
-    let x434 = w[461];
-    let x435 = w[462];
-    let x436 = w[463];
-    let x437 = w[464];
-    let x438 = w[465];
-    let x439 = w[466];
-    let x440 = w[467];
-    let x441 = w[468];
-    let x442 = w[469];
-    let x443 = w[470];
-    let x444 = w[471];
-    let x445 = w[472];
-    let x446 = w[473];
-    let x447 = w[474];
-    let x448 = w[475];
-    let x449 = w[476];
-    let x450 = w[477];
-    let x451 = w[478];
-    let x452 = w[479];
-    let x453 = w[480];
-    let x454 = w[481];
-    let x455 = w[482];
-    let x456 = w[483];
-    let x457 = w[484];
-    let x458 = w[485];
-    let x459 = w[486];
-    let x460 = w[487];
-    let x461 = w[488];
-    let x462 = w[489];
-    let x463 = w[490];
-    let x464 = w[491];
-    let x465 = w[492];
-    let x466 = w[493];
-    let x467 = w[494];
-    let x468 = w[495];
-    let x469 = w[496];
-    let x470 = w[497];
-    let x471 = w[498];
-    let x472 = w[499];
-    let x473 = w[500];
-    let x474 = w[501];
-    let x475 = w[502];
-    let x476 = w[503];
-    let x477 = w[504];
-    let x478 = w[505];
-    let x479 = w[506];
-    let x480 = w[507];
-    let x481 = w[508];
-    let x482 = w[509];
-    let x483 = w[510];
-    let x484 = w[511];
-    let x485 = w[512];
-    let x486 = w[513];
-    let x487 = w[514];
-    let x488 = w[515];
-    let x489 = w[516];
-    let x490 = w[517];
-    let x491 = w[518];
-    let x492 = w[519];
-    let x493 = w[520];
-    let x494 = w[521];
-    let x495 = w[522];
-    let x496 = w[523];
-    let x497 = w[524];
-    let x498 = w[525];
-    let x499 = w[526];
-    let x500 = w[527];
-    let x501 = w[528];
-    let x502 = w[529];
-    let x503 = w[530];
-    let x504 = w[531];
-    let x505 = w[532];
-    let x506 = w[533];
-    let x507 = w[534];
-    let x508 = w[535];
-    let x509 = w[536];
-    let x510 = w[537];
-    let x511 = w[538];
-    let x512 = w[539];
-    let x513 = w[540];
-    let x514 = w[541];
-    let x515 = w[542];
-    let x516 = w[543];
-    let x517 = w[544];
-    let x518 = w[545];
-    let x519 = w[546];
-    let x520 = w[547];
-    let x521 = w[548];
-    let x522 = w[549];
-    let x523 = w[550];
-    let x524 = w[551];
-    let x525 = w[552];
-    let x526 = w[553];
-    let x527 = w[554];
-    let x528 = w[555];
-    let x529 = w[556];
-    let x530 = w[557];
-    let x531 = w[558];
-    let x532 = w[559];
-    let x533 = w[560];
-    let x534 = w[561];
-    let x535 = w[562];
-    let x536 = w[563];
-    let x537 = w[564];
-    let x538 = w[565];
-    let x539 = w[566];
-    let x540 = w[567];
-    let x541 = w[568];
-    let x542 = w[569];
-    let x543 = w[570];
-    let x544 = w[571];
-    let x545 = w[572];
-    let x546 = w[573];
-    let x547 = w[574];
-    let x548 = w[575];
-    let x549 = w[576];
-    let x550 = w[577];
-    let x551 = w[578];
-    let x552 = w[579];
-    let x553 = w[580];
-    let x554 = w[581];
-    let x555 = w[582];
-    let x556 = w[583];
-    let x557 = w[584];
-    let x558 = w[585];
-    let x559 = w[586];
-    let x560 = w[587];
-    let x561 = w[588];
-    let x562 = w[589];
-    let x563 = w[590];
-    let x564 = w[591];
-    let x565 = w[592];
-    let x566 = w[593];
-    let x567 = w[594];
-    let x568 = w[595];
-    let x569 = w[596];
-    let x570 = w[597];
-    let x571 = w[598];
-    let x572 = w[599];
-    let x573 = w[600];
-    let x574 = w[601];
-    let x575 = w[602];
-    let x576 = w[603];
-    let x577 = w[604];
-    let x578 = w[605];
-    let x579 = w[606];
-    let x580 = w[607];
-    let x581 = w[608];
-    let x582 = w[609];
-    let x583 = w[610];
-    let x584 = w[611];
-    let x585 = w[612];
-    let x586 = w[613];
-    let x587 = w[614];
-    let x588 = w[615];
-    let x589 = w[616];
-    let x590 = w[617];
-    let x591 = w[618];
-    let x592 = w[619];
+    let [cos_zeta_1, sin_zeta_1, v_j1_lag_frame_x, omega_j1_lag_frame_z,
+    a_j1_lag_frame_y, cos_beta_1, r_seg_1_xz, r_seg_1_yz, sl_j1_flap_z, omega_seg_1_x,
+    omega_seg_1_y, v_seg_1_z, alpha_seg_1_x, alpha_seg_1_y, a_seg_1_z, r_j2_lag_frame_xx,
+    r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y, sl_j2_lag_z,
+    r_seg_2_xz, r_seg_2_yz, r_seg_2_zz, sl_j2_flap_x, sl_j2_flap_y, sl_j2_flap_z,
+    r_j3_lag_frame_xx, r_j3_lag_frame_yx, r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y,
+    sl_j3_lag_z, r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_flap_x, sl_j3_flap_y,
+    sl_j3_flap_z, r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx, sl_j4_lag_x,
+    sl_j4_lag_y, sl_j4_lag_z, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz, sl_j4_flap_x,
+    sl_j4_flap_y, sl_j4_flap_z, r_j5_lag_frame_xx, r_j5_lag_frame_yx, r_j5_lag_frame_zx,
+    sl_j5_lag_x, sl_j5_lag_y, sl_j5_lag_z, r_seg_5_xz, r_seg_5_yz, r_seg_5_zz,
+    sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z, r_j6_lag_frame_xx, r_j6_lag_frame_yx,
+    r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y, sl_j6_lag_z, r_seg_6_xz, r_seg_6_yz,
+    r_seg_6_zz, sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z, r_j7_lag_frame_xx,
+    r_j7_lag_frame_yx, r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z,
+    r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z,
+    r_j8_lag_frame_xx, r_j8_lag_frame_yx, r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y,
+    sl_j8_lag_z, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz, sl_j8_flap_x, sl_j8_flap_y,
+    sl_j8_flap_z, r_j9_lag_frame_xx, r_j9_lag_frame_yx, r_j9_lag_frame_zx, sl_j9_lag_x,
+    sl_j9_lag_y, sl_j9_lag_z, r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_flap_x,
+    sl_j9_flap_y, sl_j9_flap_z, r_j10_lag_frame_xx, r_j10_lag_frame_yx,
+    r_j10_lag_frame_zx, sl_j10_lag_x, sl_j10_lag_y, sl_j10_lag_z, r_seg_10_xz,
+    r_seg_10_yz, r_seg_10_zz, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z,
+    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
+    sl_j11_lag_y, sl_j11_lag_z, r_seg_11_xz, r_seg_11_yz, r_seg_11_zz, sl_j11_flap_x,
+    sl_j11_flap_y, sl_j11_flap_z, r_j12_lag_frame_xx, r_j12_lag_frame_yx,
+    r_j12_lag_frame_zx, sl_j12_lag_x, sl_j12_lag_y, sl_j12_lag_z, r_seg_12_xz,
+    r_seg_12_yz, r_seg_12_zz, sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z,
+    r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x,
+    sl_j13_lag_y, sl_j13_lag_z, r_seg_13_xz, r_seg_13_yz, r_seg_13_zz, sl_j13_flap_x,
+    sl_j13_flap_y, sl_j13_flap_z, r_j14_lag_frame_xx, r_j14_lag_frame_yx,
+    r_j14_lag_frame_zx, sl_j14_lag_x, sl_j14_lag_y, sl_j14_lag_z, r_seg_14_xz,
+    r_seg_14_yz, r_seg_14_zz, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z,
+    r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx, sl_j15_lag_x,
+    sl_j15_lag_y, sl_j15_lag_z, r_seg_15_xz, r_seg_15_yz, r_seg_15_zz, sl_j15_flap_x,
+    sl_j15_flap_y, sl_j15_flap_z, r_j16_lag_frame_xx, r_j16_lag_frame_yx,
+    r_j16_lag_frame_zx, sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, sl_j16_flap_x,
+    sl_j16_flap_y, sl_j16_flap_z, h_seg_1_x, h_seg_1_y, h_seg_1_z, j_seg_1_xx,
+    j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz, j_seg_1_yz, x10, x11, x12, x13, x14,
+    x15, h_seg_16_x, h_seg_16_y, h_seg_16_z, j_seg_16_xx, j_seg_16_yy, j_seg_16_zz,
+    j_seg_16_xy, j_seg_16_xz, j_seg_16_yz, n_seg_16_x, n_seg_16_y, n_seg_16_z,
+    f_seg_16_x, f_seg_16_y, f_seg_16_z, hc_seg_15_x, hc_seg_15_y, hc_seg_15_z, x256,
+    x257, x258, x259, x260, x261, nc_seg_15_x, nc_seg_15_y, nc_seg_15_z, fc_seg_15_x,
+    fc_seg_15_y, fc_seg_15_z, hc_seg_14_x, hc_seg_14_y, hc_seg_14_z, x262, x263, x264,
+    x265, x266, x267, nc_seg_14_x, nc_seg_14_y, nc_seg_14_z, fc_seg_14_x, fc_seg_14_y,
+    fc_seg_14_z, hc_seg_13_x, hc_seg_13_y, hc_seg_13_z, x268, x269, x270, x271, x272,
+    x273, nc_seg_13_x, nc_seg_13_y, nc_seg_13_z, fc_seg_13_x, fc_seg_13_y, fc_seg_13_z,
+    hc_seg_12_x, hc_seg_12_y, hc_seg_12_z, x274, x275, x276, x277, x278, x279,
+    nc_seg_12_x, nc_seg_12_y, nc_seg_12_z, fc_seg_12_x, fc_seg_12_y, fc_seg_12_z,
+    hc_seg_11_x, hc_seg_11_y, hc_seg_11_z, x280, x281, x282, x283, x284, x285,
+    nc_seg_11_x, nc_seg_11_y, nc_seg_11_z, fc_seg_11_x, fc_seg_11_y, fc_seg_11_z,
+    hc_seg_10_x, hc_seg_10_y, hc_seg_10_z, x286, x287, x288, x289, x290, x291,
+    nc_seg_10_x, nc_seg_10_y, nc_seg_10_z, fc_seg_10_x, fc_seg_10_y, fc_seg_10_z,
+    nc_seg_9_x, nc_seg_9_y, nc_seg_9_z, fc_seg_9_x, fc_seg_9_y, fc_seg_9_z, nc_seg_8_x,
+    nc_seg_8_y, nc_seg_8_z, fc_seg_8_x, fc_seg_8_y, fc_seg_8_z, nc_seg_7_x, nc_seg_7_y,
+    nc_seg_7_z, fc_seg_7_x, fc_seg_7_y, fc_seg_7_z, nc_seg_6_x, nc_seg_6_y, nc_seg_6_z,
+    fc_seg_6_x, fc_seg_6_y, fc_seg_6_z, nc_seg_5_x, nc_seg_5_y, nc_seg_5_z, fc_seg_5_x,
+    fc_seg_5_y, fc_seg_5_z, nc_seg_4_x, nc_seg_4_y, nc_seg_4_z, fc_seg_4_x, fc_seg_4_y,
+    fc_seg_4_z, nc_seg_3_x, nc_seg_3_y, nc_seg_3_z, fc_seg_3_x, fc_seg_3_y, fc_seg_3_z,
+    hc_seg_2_x, hc_seg_2_z, x334, x335, x336, nc_seg_2_x, nc_seg_2_y, nc_seg_2_z,
+    fc_seg_2_x, fc_seg_2_y, fc_seg_2_z, hc_seg_1_x, hc_seg_1_y, x340, x341, x342, x343,
+    x344, x345, x346, x347, x348, x349, x350, x351, x352, x353, x354, x355, x356, x357,
+    x358, x359, x360, x361, x362, x363, x364, x365, x366, x367, x368, x369, x370, x371,
+    x372, x373, x374, x375, x376, x377, x378, x379, x380, x381, x382, x383, x384, x385,
+    x386, x387, x388, x389, x390, x391, x392, x393, x394, x395, x396, x397, x398, x399,
+    x400, x401, x402, x403, x404, x405, x406, x407, x408, x409, x410, x411, x412, x413,
+    x414, x415, x416, x417, x418, x419, x420, x421, x422, x423, x424, x425, x426, x427,
+    x428, x429, x430, x431, x432, x433, x434, x435, x436, x437, x438, x439, x440, x441,
+    x442, x443, x444, x445, x446, x447, x448, x449, x450, x451, x452, x453, x454, x455,
+    x456, x457, x458, x459, x460, x461, x462, x463, x464, x465, x466, x467, x468, x469,
+    x470, x471, x472, x473, x474, x475, x476, x477, x478, x479, x480, x481, x482, x483,
+    x484, x485, x486, x487, x488, x489, x490, x491, x492, x493, x494, x495, x496, x497,
+    x498, x499, x500, x501, x502, x503, x504, x505, x506, x507, x508, x509, x510, x511,
+    x512, x513, x514, x515, x516, x517, x518, x519, x520, x521, x522, x523, x524, x525,
+    x526, x527, x528, x529, x530, x531, x532, x533, x534, x535, x536, x537, x538, x539,
+    x540, x541, x542, x543, x544, x545, x546, x547, x548, x549, x550, x551, x552, x553,
+    x554, x555, x556, x557, x558, x559, x560, x561, x562, x563, x564, x565, x566, x567,
+    x568, x569, x570, x571, x572, x573, x574, x575, x576, x577, x578, x579, x580, x581,
+    x582, x583, x584, x585, x586, x587, x588, x589, x590, x591, x592] = [
+        w[0],
+        w[1],
+        w[2],
+        w[3],
+        w[4],
+        w[5],
+        w[6],
+        w[7],
+        w[8],
+        w[9],
+        w[10],
+        w[11],
+        w[12],
+        w[13],
+        w[14],
+        w[15],
+        w[16],
+        w[17],
+        w[18],
+        w[19],
+        w[20],
+        w[21],
+        w[22],
+        w[23],
+        w[24],
+        w[25],
+        w[26],
+        w[27],
+        w[28],
+        w[29],
+        w[30],
+        w[31],
+        w[32],
+        w[33],
+        w[34],
+        w[35],
+        w[36],
+        w[37],
+        w[38],
+        w[39],
+        w[40],
+        w[41],
+        w[42],
+        w[43],
+        w[44],
+        w[45],
+        w[46],
+        w[47],
+        w[48],
+        w[49],
+        w[50],
+        w[51],
+        w[52],
+        w[53],
+        w[54],
+        w[55],
+        w[56],
+        w[57],
+        w[58],
+        w[59],
+        w[60],
+        w[61],
+        w[62],
+        w[63],
+        w[64],
+        w[65],
+        w[66],
+        w[67],
+        w[68],
+        w[69],
+        w[70],
+        w[71],
+        w[72],
+        w[73],
+        w[74],
+        w[75],
+        w[76],
+        w[77],
+        w[78],
+        w[79],
+        w[80],
+        w[81],
+        w[82],
+        w[83],
+        w[84],
+        w[85],
+        w[86],
+        w[87],
+        w[88],
+        w[89],
+        w[90],
+        w[91],
+        w[92],
+        w[93],
+        w[94],
+        w[95],
+        w[96],
+        w[97],
+        w[98],
+        w[99],
+        w[100],
+        w[101],
+        w[102],
+        w[103],
+        w[104],
+        w[105],
+        w[106],
+        w[107],
+        w[108],
+        w[109],
+        w[110],
+        w[111],
+        w[112],
+        w[113],
+        w[114],
+        w[115],
+        w[116],
+        w[117],
+        w[118],
+        w[119],
+        w[120],
+        w[121],
+        w[122],
+        w[123],
+        w[124],
+        w[125],
+        w[126],
+        w[127],
+        w[128],
+        w[129],
+        w[130],
+        w[131],
+        w[132],
+        w[133],
+        w[134],
+        w[135],
+        w[136],
+        w[137],
+        w[138],
+        w[139],
+        w[140],
+        w[141],
+        w[142],
+        w[143],
+        w[144],
+        w[145],
+        w[146],
+        w[147],
+        w[148],
+        w[149],
+        w[150],
+        w[151],
+        w[152],
+        w[153],
+        w[154],
+        w[155],
+        w[156],
+        w[157],
+        w[158],
+        w[159],
+        w[160],
+        w[161],
+        w[162],
+        w[163],
+        w[164],
+        w[165],
+        w[166],
+        w[167],
+        w[168],
+        w[169],
+        w[170],
+        w[171],
+        w[172],
+        w[173],
+        w[174],
+        w[175],
+        w[176],
+        w[177],
+        w[178],
+        w[179],
+        w[180],
+        w[181],
+        w[182],
+        w[183],
+        w[184],
+        w[185],
+        w[186],
+        w[187],
+        w[188],
+        w[189],
+        w[190],
+        w[191],
+        w[192],
+        w[193],
+        w[194],
+        w[195],
+        w[196],
+        w[197],
+        w[198],
+        w[199],
+        w[200],
+        w[201],
+        w[202],
+        w[203],
+        w[204],
+        w[205],
+        w[206],
+        w[207],
+        w[208],
+        w[209],
+        w[210],
+        w[211],
+        w[212],
+        w[213],
+        w[214],
+        w[215],
+        w[216],
+        w[217],
+        w[218],
+        w[219],
+        w[220],
+        w[221],
+        w[222],
+        w[223],
+        w[224],
+        w[225],
+        w[226],
+        w[227],
+        w[228],
+        w[229],
+        w[230],
+        w[231],
+        w[232],
+        w[233],
+        w[234],
+        w[235],
+        w[236],
+        w[237],
+        w[238],
+        w[239],
+        w[240],
+        w[241],
+        w[242],
+        w[243],
+        w[244],
+        w[245],
+        w[246],
+        w[247],
+        w[248],
+        w[249],
+        w[250],
+        w[251],
+        w[252],
+        w[253],
+        w[254],
+        w[255],
+        w[256],
+        w[257],
+        w[258],
+        w[259],
+        w[260],
+        w[261],
+        w[262],
+        w[263],
+        w[264],
+        w[265],
+        w[266],
+        w[267],
+        w[268],
+        w[269],
+        w[270],
+        w[271],
+        w[272],
+        w[273],
+        w[274],
+        w[275],
+        w[276],
+        w[277],
+        w[278],
+        w[279],
+        w[280],
+        w[281],
+        w[282],
+        w[283],
+        w[284],
+        w[285],
+        w[286],
+        w[287],
+        w[288],
+        w[289],
+        w[290],
+        w[291],
+        w[292],
+        w[293],
+        w[294],
+        w[295],
+        w[296],
+        w[297],
+        w[298],
+        w[299],
+        w[300],
+        w[301],
+        w[302],
+        w[303],
+        w[304],
+        w[305],
+        w[306],
+        w[307],
+        w[308],
+        w[309],
+        w[310],
+        w[311],
+        w[312],
+        w[313],
+        w[314],
+        w[315],
+        w[316],
+        w[317],
+        w[318],
+        w[319],
+        w[320],
+        w[321],
+        w[322],
+        w[323],
+        w[324],
+        w[325],
+        w[326],
+        w[327],
+        w[328],
+        w[329],
+        w[330],
+        w[331],
+        w[332],
+        w[333],
+        w[334],
+        w[335],
+        w[336],
+        w[337],
+        w[338],
+        w[339],
+        w[340],
+        w[341],
+        w[342],
+        w[343],
+        w[344],
+        w[345],
+        w[346],
+        w[347],
+        w[348],
+        w[349],
+        w[350],
+        w[351],
+        w[352],
+        w[353],
+        w[354],
+        w[355],
+        w[356],
+        w[357],
+        w[358],
+        w[359],
+        w[360],
+        w[361],
+        w[362],
+        w[363],
+        w[364],
+        w[365],
+        w[366],
+        w[367],
+        w[368],
+        w[369],
+        w[370],
+        w[371],
+        w[372],
+        w[373],
+        w[374],
+        w[375],
+        w[376],
+        w[377],
+        w[378],
+        w[379],
+        w[380],
+        w[381],
+        w[382],
+        w[383],
+        w[384],
+        w[385],
+        w[386],
+        w[387],
+        w[388],
+        w[389],
+        w[390],
+        w[391],
+        w[392],
+        w[393],
+        w[394],
+        w[395],
+        w[396],
+        w[397],
+        w[398],
+        w[399],
+        w[400],
+        w[401],
+        w[402],
+        w[403],
+        w[404],
+        w[405],
+        w[406],
+        w[407],
+        w[408],
+        w[409],
+        w[410],
+        w[411],
+        w[412],
+        w[413],
+        w[414],
+        w[415],
+        w[416],
+        w[417],
+        w[418],
+        w[419],
+        w[420],
+        w[421],
+        w[422],
+        w[423],
+        w[424],
+        w[425],
+        w[426],
+        w[427],
+        w[428],
+        w[429],
+        w[430],
+        w[431],
+        w[432],
+        w[433],
+        w[434],
+        w[435],
+        w[436],
+        w[437],
+        w[438],
+        w[439],
+        w[440],
+        w[441],
+        w[442],
+        w[443],
+        w[444],
+        w[445],
+        w[446],
+        w[447],
+        w[448],
+        w[449],
+        w[450],
+        w[451],
+        w[452],
+        w[453],
+        w[454],
+        w[455],
+        w[456],
+        w[457],
+        w[458],
+        w[459],
+        w[460],
+        w[461],
+        w[462],
+        w[463],
+        w[464],
+        w[465],
+        w[466],
+        w[467],
+        w[468],
+        w[469],
+        w[470],
+        w[471],
+        w[472],
+        w[473],
+        w[474],
+        w[475],
+        w[476],
+        w[477],
+        w[478],
+        w[479],
+        w[480],
+        w[481],
+        w[482],
+        w[483],
+        w[484],
+        w[485],
+        w[486],
+        w[487],
+        w[488],
+        w[489],
+        w[490],
+        w[491],
+        w[492],
+        w[493],
+        w[494],
+        w[495],
+        w[496],
+        w[497],
+        w[498],
+        w[499],
+        w[500],
+        w[501],
+        w[502],
+        w[503],
+        w[504],
+        w[505],
+        w[506],
+        w[507],
+        w[508],
+        w[509],
+        w[510],
+        w[511],
+        w[512],
+        w[513],
+        w[514],
+        w[515],
+        w[516],
+        w[517],
+        w[518],
+        w[519],
+        w[520],
+        w[521],
+        w[522],
+        w[523],
+        w[524],
+        w[525],
+        w[526],
+        w[527],
+        w[528],
+        w[529],
+        w[530],
+        w[531],
+        w[532],
+        w[533],
+        w[534],
+        w[535],
+        w[536],
+        w[537],
+        w[538],
+        w[539],
+        w[540],
+        w[541],
+        w[542],
+        w[543],
+        w[544],
+        w[545],
+        w[546],
+        w[547],
+        w[548],
+        w[549],
+        w[550],
+        w[551],
+        w[552],
+        w[553],
+        w[554],
+        w[555],
+        w[556],
+        w[557],
+        w[558],
+        w[559],
+        w[560],
+        w[561],
+        w[562],
+        w[563],
+        w[564],
+        w[565],
+        w[566],
+        w[567],
+        w[568],
+        w[569],
+        w[570],
+        w[571],
+        w[572],
+        w[573],
+        w[574],
+        w[575],
+        w[576],
+        w[577],
+        w[578],
+        w[579],
+        w[580],
+        w[581],
+        w[582],
+        w[583],
+        w[584],
+        w[585],
+        w[586],
+        w[587],
+        w[588],
+        w[589],
+        w[590],
+        w[591],
+        w[592],
+        w[593],
+        w[594],
+        w[595],
+        w[596],
+        w[597],
+        w[598],
+        w[599],
+        w[600],
+        w[601],
+        w[602],
+        w[603],
+        w[604],
+        w[605],
+        w[606],
+        w[607],
+        w[608],
+        w[609],
+        w[610],
+        w[611],
+        w[612],
+        w[613],
+        w[614],
+        w[615],
+        w[616],
+        w[617],
+        w[618],
+        w[619],
+    ];
     let x593 = sl_j10_lag_y * k10 + r_seg_9_zz * hc_seg_10_x - r_seg_9_xz * hc_seg_10_z;
     let x594 = sl_j10_lag_z * k10 + r_seg_9_xz * hc_seg_10_y - r_seg_9_yz * hc_seg_10_x;
     let x595 = (-((r_j9_lag_frame_xx * x589 + r_j9_lag_frame_yx * x590
@@ -6167,1298 +6247,1239 @@ fn mass_matrix_and_forces_with_part1(
         + sl_j2_lag_x * x982 + sl_j2_lag_y * x983 + sl_j2_lag_z * x984;
     let x1014 = (-((cos_zeta_1 * x979 + sin_zeta_1 * x980))) + sl_j1_flap_z * x984;
     let x1015 = x981 + (-(a * x982));
-    (
-        SMatrix::from([
-            [
-                j_seg_1_zz + x336 + a * hc_seg_1_y + (-(a * (k20 - hc_seg_1_y))),
-                x341,
-                x348,
-                x357,
-                x367,
-                x378,
-                x390,
-                x403,
-                x417,
-                x432,
-                x448,
-                x465,
-                x483,
-                x502,
-                x522,
-                x543,
-                x565,
-                x588,
-                x612,
-                x637,
-                x663,
-                x690,
-                x718,
-                x747,
-                x777,
-                x808,
-                x840,
-                x873,
-                x907,
-                x942,
-                x978,
-                x1015,
-            ],
-            [
-                x341,
-                (-((cos_zeta_1
-                    * ((-((cos_zeta_1 * (j_seg_1_xx + x334) + sin_zeta_1 * x340)))
-                        + sl_j1_flap_z * hc_seg_1_y)
-                    + sin_zeta_1
-                        * ((-((cos_zeta_1 * x340 + sin_zeta_1 * (j_seg_1_yy + x335))))
-                            + (-(sl_j1_flap_z * hc_seg_1_x))))))
-                    + sl_j1_flap_z
-                        * (sl_j1_flap_z * k19 + sin_zeta_1 * hc_seg_1_x
-                            - cos_zeta_1 * hc_seg_1_y),
-                x347,
-                x356,
-                x366,
-                x377,
-                x389,
-                x402,
-                x416,
-                x431,
-                x447,
-                x464,
-                x482,
-                x501,
-                x521,
-                x542,
-                x564,
-                x587,
-                x611,
-                x636,
-                x662,
-                x689,
-                x717,
-                x746,
-                x776,
-                x807,
-                x839,
-                x872,
-                x906,
-                x941,
-                x977,
-                x1014,
-            ],
-            [
-                x348,
-                x347,
-                r_seg_1_xz * x342 + r_seg_1_yz * x343 + cos_beta_1 * x344
-                    + sl_j2_lag_x * x345
-                    + sl_j2_lag_y
-                        * (sl_j2_lag_y * k18 + cos_beta_1 * hc_seg_2_x
-                            - r_seg_1_xz * hc_seg_2_z) + sl_j2_lag_z * x346,
-                x355,
-                x365,
-                x376,
-                x388,
-                x401,
-                x415,
-                x430,
-                x446,
-                x463,
-                x481,
-                x500,
-                x520,
-                x541,
-                x563,
-                x586,
-                x610,
-                x635,
-                x661,
-                x688,
-                x716,
-                x745,
-                x775,
-                x806,
-                x838,
-                x871,
-                x905,
-                x940,
-                x976,
-                x1013,
-            ],
-            [
-                x357,
-                x356,
-                x355,
-                (-((r_j2_lag_frame_xx * x349 + r_j2_lag_frame_yx * x350
-                    + r_j2_lag_frame_zx * x351))) + sl_j2_flap_x * x352
-                    + sl_j2_flap_y * x353 + sl_j2_flap_z * x354,
-                x364,
-                x375,
-                x387,
-                x400,
-                x414,
-                x429,
-                x445,
-                x462,
-                x480,
-                x499,
-                x519,
-                x540,
-                x562,
-                x585,
-                x609,
-                x634,
-                x660,
-                x687,
-                x715,
-                x744,
-                x774,
-                x805,
-                x837,
-                x870,
-                x904,
-                x939,
-                x975,
-                x1012,
-            ],
-            [
-                x367,
-                x366,
-                x365,
-                x364,
-                r_seg_2_xz * x358 + r_seg_2_yz * x359 + r_seg_2_zz * x360
-                    + sl_j3_lag_x * x361 + sl_j3_lag_y * x362 + sl_j3_lag_z * x363,
-                x374,
-                x386,
-                x399,
-                x413,
-                x428,
-                x444,
-                x461,
-                x479,
-                x498,
-                x518,
-                x539,
-                x561,
-                x584,
-                x608,
-                x633,
-                x659,
-                x686,
-                x714,
-                x743,
-                x773,
-                x804,
-                x836,
-                x869,
-                x903,
-                x938,
-                x974,
-                x1011,
-            ],
-            [
-                x378,
-                x377,
-                x376,
-                x375,
-                x374,
-                (-((r_j3_lag_frame_xx * x368 + r_j3_lag_frame_yx * x369
-                    + r_j3_lag_frame_zx * x370))) + sl_j3_flap_x * x371
-                    + sl_j3_flap_y * x372 + sl_j3_flap_z * x373,
-                x385,
-                x398,
-                x412,
-                x427,
-                x443,
-                x460,
-                x478,
-                x497,
-                x517,
-                x538,
-                x560,
-                x583,
-                x607,
-                x632,
-                x658,
-                x685,
-                x713,
-                x742,
-                x772,
-                x803,
-                x835,
-                x868,
-                x902,
-                x937,
-                x973,
-                x1010,
-            ],
-            [
-                x390,
-                x389,
-                x388,
-                x387,
-                x386,
-                x385,
-                r_seg_3_xz * x379 + r_seg_3_yz * x380 + r_seg_3_zz * x381
-                    + sl_j4_lag_x * x382 + sl_j4_lag_y * x383 + sl_j4_lag_z * x384,
-                x397,
-                x411,
-                x426,
-                x442,
-                x459,
-                x477,
-                x496,
-                x516,
-                x537,
-                x559,
-                x582,
-                x606,
-                x631,
-                x657,
-                x684,
-                x712,
-                x741,
-                x771,
-                x802,
-                x834,
-                x867,
-                x901,
-                x936,
-                x972,
-                x1009,
-            ],
-            [
-                x403,
-                x402,
-                x401,
-                x400,
-                x399,
-                x398,
-                x397,
-                (-((r_j4_lag_frame_xx * x391 + r_j4_lag_frame_yx * x392
-                    + r_j4_lag_frame_zx * x393))) + sl_j4_flap_x * x394
-                    + sl_j4_flap_y * x395 + sl_j4_flap_z * x396,
-                x410,
-                x425,
-                x441,
-                x458,
-                x476,
-                x495,
-                x515,
-                x536,
-                x558,
-                x581,
-                x605,
-                x630,
-                x656,
-                x683,
-                x711,
-                x740,
-                x770,
-                x801,
-                x833,
-                x866,
-                x900,
-                x935,
-                x971,
-                x1008,
-            ],
-            [
-                x417,
-                x416,
-                x415,
-                x414,
-                x413,
-                x412,
-                x411,
-                x410,
-                r_seg_4_xz * x404 + r_seg_4_yz * x405 + r_seg_4_zz * x406
-                    + sl_j5_lag_x * x407 + sl_j5_lag_y * x408 + sl_j5_lag_z * x409,
-                x424,
-                x440,
-                x457,
-                x475,
-                x494,
-                x514,
-                x535,
-                x557,
-                x580,
-                x604,
-                x629,
-                x655,
-                x682,
-                x710,
-                x739,
-                x769,
-                x800,
-                x832,
-                x865,
-                x899,
-                x934,
-                x970,
-                x1007,
-            ],
-            [
-                x432,
-                x431,
-                x430,
-                x429,
-                x428,
-                x427,
-                x426,
-                x425,
-                x424,
-                (-((r_j5_lag_frame_xx * x418 + r_j5_lag_frame_yx * x419
-                    + r_j5_lag_frame_zx * x420))) + sl_j5_flap_x * x421
-                    + sl_j5_flap_y * x422 + sl_j5_flap_z * x423,
-                x439,
-                x456,
-                x474,
-                x493,
-                x513,
-                x534,
-                x556,
-                x579,
-                x603,
-                x628,
-                x654,
-                x681,
-                x709,
-                x738,
-                x768,
-                x799,
-                x831,
-                x864,
-                x898,
-                x933,
-                x969,
-                x1006,
-            ],
-            [
-                x448,
-                x447,
-                x446,
-                x445,
-                x444,
-                x443,
-                x442,
-                x441,
-                x440,
-                x439,
-                r_seg_5_xz * x433 + r_seg_5_yz * x434 + r_seg_5_zz * x435
-                    + sl_j6_lag_x * x436 + sl_j6_lag_y * x437 + sl_j6_lag_z * x438,
-                x455,
-                x473,
-                x492,
-                x512,
-                x533,
-                x555,
-                x578,
-                x602,
-                x627,
-                x653,
-                x680,
-                x708,
-                x737,
-                x767,
-                x798,
-                x830,
-                x863,
-                x897,
-                x932,
-                x968,
-                x1005,
-            ],
-            [
-                x465,
-                x464,
-                x463,
-                x462,
-                x461,
-                x460,
-                x459,
-                x458,
-                x457,
-                x456,
-                x455,
-                (-((r_j6_lag_frame_xx * x449 + r_j6_lag_frame_yx * x450
-                    + r_j6_lag_frame_zx * x451))) + sl_j6_flap_x * x452
-                    + sl_j6_flap_y * x453 + sl_j6_flap_z * x454,
-                x472,
-                x491,
-                x511,
-                x532,
-                x554,
-                x577,
-                x601,
-                x626,
-                x652,
-                x679,
-                x707,
-                x736,
-                x766,
-                x797,
-                x829,
-                x862,
-                x896,
-                x931,
-                x967,
-                x1004,
-            ],
-            [
-                x483,
-                x482,
-                x481,
-                x480,
-                x479,
-                x478,
-                x477,
-                x476,
-                x475,
-                x474,
-                x473,
-                x472,
-                r_seg_6_xz * x466 + r_seg_6_yz * x467 + r_seg_6_zz * x468
-                    + sl_j7_lag_x * x469 + sl_j7_lag_y * x470 + sl_j7_lag_z * x471,
-                x490,
-                x510,
-                x531,
-                x553,
-                x576,
-                x600,
-                x625,
-                x651,
-                x678,
-                x706,
-                x735,
-                x765,
-                x796,
-                x828,
-                x861,
-                x895,
-                x930,
-                x966,
-                x1003,
-            ],
-            [
-                x502,
-                x501,
-                x500,
-                x499,
-                x498,
-                x497,
-                x496,
-                x495,
-                x494,
-                x493,
-                x492,
-                x491,
-                x490,
-                (-((r_j7_lag_frame_xx * x484 + r_j7_lag_frame_yx * x485
-                    + r_j7_lag_frame_zx * x486))) + sl_j7_flap_x * x487
-                    + sl_j7_flap_y * x488 + sl_j7_flap_z * x489,
-                x509,
-                x530,
-                x552,
-                x575,
-                x599,
-                x624,
-                x650,
-                x677,
-                x705,
-                x734,
-                x764,
-                x795,
-                x827,
-                x860,
-                x894,
-                x929,
-                x965,
-                x1002,
-            ],
-            [
-                x522,
-                x521,
-                x520,
-                x519,
-                x518,
-                x517,
-                x516,
-                x515,
-                x514,
-                x513,
-                x512,
-                x511,
-                x510,
-                x509,
-                r_seg_7_xz * x503 + r_seg_7_yz * x504 + r_seg_7_zz * x505
-                    + sl_j8_lag_x * x506 + sl_j8_lag_y * x507 + sl_j8_lag_z * x508,
-                x529,
-                x551,
-                x574,
-                x598,
-                x623,
-                x649,
-                x676,
-                x704,
-                x733,
-                x763,
-                x794,
-                x826,
-                x859,
-                x893,
-                x928,
-                x964,
-                x1001,
-            ],
-            [
-                x543,
-                x542,
-                x541,
-                x540,
-                x539,
-                x538,
-                x537,
-                x536,
-                x535,
-                x534,
-                x533,
-                x532,
-                x531,
-                x530,
-                x529,
-                (-((r_j8_lag_frame_xx * x523 + r_j8_lag_frame_yx * x524
-                    + r_j8_lag_frame_zx * x525))) + sl_j8_flap_x * x526
-                    + sl_j8_flap_y * x527 + sl_j8_flap_z * x528,
-                x550,
-                x573,
-                x597,
-                x622,
-                x648,
-                x675,
-                x703,
-                x732,
-                x762,
-                x793,
-                x825,
-                x858,
-                x892,
-                x927,
-                x963,
-                x1000,
-            ],
-            [
-                x565,
-                x564,
-                x563,
-                x562,
-                x561,
-                x560,
-                x559,
-                x558,
-                x557,
-                x556,
-                x555,
-                x554,
-                x553,
-                x552,
-                x551,
-                x550,
-                r_seg_8_xz * x544 + r_seg_8_yz * x545 + r_seg_8_zz * x546
-                    + sl_j9_lag_x * x547 + sl_j9_lag_y * x548 + sl_j9_lag_z * x549,
-                x572,
-                x596,
-                x621,
-                x647,
-                x674,
-                x702,
-                x731,
-                x761,
-                x792,
-                x824,
-                x857,
-                x891,
-                x926,
-                x962,
-                x999,
-            ],
-            [
-                x588,
-                x587,
-                x586,
-                x585,
-                x584,
-                x583,
-                x582,
-                x581,
-                x580,
-                x579,
-                x578,
-                x577,
-                x576,
-                x575,
-                x574,
-                x573,
-                x572,
-                (-((r_j9_lag_frame_xx * x566 + r_j9_lag_frame_yx * x567
-                    + r_j9_lag_frame_zx * x568))) + sl_j9_flap_x * x569
-                    + sl_j9_flap_y * x570 + sl_j9_flap_z * x571,
-                x595,
-                x620,
-                x646,
-                x673,
-                x701,
-                x730,
-                x760,
-                x791,
-                x823,
-                x856,
-                x890,
-                x925,
-                x961,
-                x998,
-            ],
-            [
-                x612,
-                x611,
-                x610,
-                x609,
-                x608,
-                x607,
-                x606,
-                x605,
-                x604,
-                x603,
-                x602,
-                x601,
-                x600,
-                x599,
-                x598,
-                x597,
-                x596,
-                x595,
-                r_seg_9_xz * x589 + r_seg_9_yz * x590 + r_seg_9_zz * x591
-                    + sl_j10_lag_x * x592 + sl_j10_lag_y * x593 + sl_j10_lag_z * x594,
-                x619,
-                x645,
-                x672,
-                x700,
-                x729,
-                x759,
-                x790,
-                x822,
-                x855,
-                x889,
-                x924,
-                x960,
-                x997,
-            ],
-            [
-                x637,
-                x636,
-                x635,
-                x634,
-                x633,
-                x632,
-                x631,
-                x630,
-                x629,
-                x628,
-                x627,
-                x626,
-                x625,
-                x624,
-                x623,
-                x622,
-                x621,
-                x620,
-                x619,
-                (-((r_j10_lag_frame_xx * x613 + r_j10_lag_frame_yx * x614
-                    + r_j10_lag_frame_zx * x615))) + sl_j10_flap_x * x616
-                    + sl_j10_flap_y * x617 + sl_j10_flap_z * x618,
-                x644,
-                x671,
-                x699,
-                x728,
-                x758,
-                x789,
-                x821,
-                x854,
-                x888,
-                x923,
-                x959,
-                x996,
-            ],
-            [
-                x663,
-                x662,
-                x661,
-                x660,
-                x659,
-                x658,
-                x657,
-                x656,
-                x655,
-                x654,
-                x653,
-                x652,
-                x651,
-                x650,
-                x649,
-                x648,
-                x647,
-                x646,
-                x645,
-                x644,
-                r_seg_10_xz * x638 + r_seg_10_yz * x639 + r_seg_10_zz * x640
-                    + sl_j11_lag_x * x641 + sl_j11_lag_y * x642 + sl_j11_lag_z * x643,
-                x670,
-                x698,
-                x727,
-                x757,
-                x788,
-                x820,
-                x853,
-                x887,
-                x922,
-                x958,
-                x995,
-            ],
-            [
-                x690,
-                x689,
-                x688,
-                x687,
-                x686,
-                x685,
-                x684,
-                x683,
-                x682,
-                x681,
-                x680,
-                x679,
-                x678,
-                x677,
-                x676,
-                x675,
-                x674,
-                x673,
-                x672,
-                x671,
-                x670,
-                (-((r_j11_lag_frame_xx * x664 + r_j11_lag_frame_yx * x665
-                    + r_j11_lag_frame_zx * x666))) + sl_j11_flap_x * x667
-                    + sl_j11_flap_y * x668 + sl_j11_flap_z * x669,
-                x697,
-                x726,
-                x756,
-                x787,
-                x819,
-                x852,
-                x886,
-                x921,
-                x957,
-                x994,
-            ],
-            [
-                x718,
-                x717,
-                x716,
-                x715,
-                x714,
-                x713,
-                x712,
-                x711,
-                x710,
-                x709,
-                x708,
-                x707,
-                x706,
-                x705,
-                x704,
-                x703,
-                x702,
-                x701,
-                x700,
-                x699,
-                x698,
-                x697,
-                r_seg_11_xz * x691 + r_seg_11_yz * x692 + r_seg_11_zz * x693
-                    + sl_j12_lag_x * x694 + sl_j12_lag_y * x695 + sl_j12_lag_z * x696,
-                x725,
-                x755,
-                x786,
-                x818,
-                x851,
-                x885,
-                x920,
-                x956,
-                x993,
-            ],
-            [
-                x747,
-                x746,
-                x745,
-                x744,
-                x743,
-                x742,
-                x741,
-                x740,
-                x739,
-                x738,
-                x737,
-                x736,
-                x735,
-                x734,
-                x733,
-                x732,
-                x731,
-                x730,
-                x729,
-                x728,
-                x727,
-                x726,
-                x725,
-                (-((r_j12_lag_frame_xx * x719 + r_j12_lag_frame_yx * x720
-                    + r_j12_lag_frame_zx * x721))) + sl_j12_flap_x * x722
-                    + sl_j12_flap_y * x723 + sl_j12_flap_z * x724,
-                x754,
-                x785,
-                x817,
-                x850,
-                x884,
-                x919,
-                x955,
-                x992,
-            ],
-            [
-                x777,
-                x776,
-                x775,
-                x774,
-                x773,
-                x772,
-                x771,
-                x770,
-                x769,
-                x768,
-                x767,
-                x766,
-                x765,
-                x764,
-                x763,
-                x762,
-                x761,
-                x760,
-                x759,
-                x758,
-                x757,
-                x756,
-                x755,
-                x754,
-                r_seg_12_xz * x748 + r_seg_12_yz * x749 + r_seg_12_zz * x750
-                    + sl_j13_lag_x * x751 + sl_j13_lag_y * x752 + sl_j13_lag_z * x753,
-                x784,
-                x816,
-                x849,
-                x883,
-                x918,
-                x954,
-                x991,
-            ],
-            [
-                x808,
-                x807,
-                x806,
-                x805,
-                x804,
-                x803,
-                x802,
-                x801,
-                x800,
-                x799,
-                x798,
-                x797,
-                x796,
-                x795,
-                x794,
-                x793,
-                x792,
-                x791,
-                x790,
-                x789,
-                x788,
-                x787,
-                x786,
-                x785,
-                x784,
-                (-((r_j13_lag_frame_xx * x778 + r_j13_lag_frame_yx * x779
-                    + r_j13_lag_frame_zx * x780))) + sl_j13_flap_x * x781
-                    + sl_j13_flap_y * x782 + sl_j13_flap_z * x783,
-                x815,
-                x848,
-                x882,
-                x917,
-                x953,
-                x990,
-            ],
-            [
-                x840,
-                x839,
-                x838,
-                x837,
-                x836,
-                x835,
-                x834,
-                x833,
-                x832,
-                x831,
-                x830,
-                x829,
-                x828,
-                x827,
-                x826,
-                x825,
-                x824,
-                x823,
-                x822,
-                x821,
-                x820,
-                x819,
-                x818,
-                x817,
-                x816,
-                x815,
-                r_seg_13_xz * x809 + r_seg_13_yz * x810 + r_seg_13_zz * x811
-                    + sl_j14_lag_x * x812 + sl_j14_lag_y * x813 + sl_j14_lag_z * x814,
-                x847,
-                x881,
-                x916,
-                x952,
-                x989,
-            ],
-            [
-                x873,
-                x872,
-                x871,
-                x870,
-                x869,
-                x868,
-                x867,
-                x866,
-                x865,
-                x864,
-                x863,
-                x862,
-                x861,
-                x860,
-                x859,
-                x858,
-                x857,
-                x856,
-                x855,
-                x854,
-                x853,
-                x852,
-                x851,
-                x850,
-                x849,
-                x848,
-                x847,
-                (-((r_j14_lag_frame_xx * x841 + r_j14_lag_frame_yx * x842
-                    + r_j14_lag_frame_zx * x843))) + sl_j14_flap_x * x844
-                    + sl_j14_flap_y * x845 + sl_j14_flap_z * x846,
-                x880,
-                x915,
-                x951,
-                x988,
-            ],
-            [
-                x907,
-                x906,
-                x905,
-                x904,
-                x903,
-                x902,
-                x901,
-                x900,
-                x899,
-                x898,
-                x897,
-                x896,
-                x895,
-                x894,
-                x893,
-                x892,
-                x891,
-                x890,
-                x889,
-                x888,
-                x887,
-                x886,
-                x885,
-                x884,
-                x883,
-                x882,
-                x881,
-                x880,
-                r_seg_14_xz * x874 + r_seg_14_yz * x875 + r_seg_14_zz * x876
-                    + sl_j15_lag_x * x877 + sl_j15_lag_y * x878 + sl_j15_lag_z * x879,
-                x914,
-                x950,
-                x987,
-            ],
-            [
-                x942,
-                x941,
-                x940,
-                x939,
-                x938,
-                x937,
-                x936,
-                x935,
-                x934,
-                x933,
-                x932,
-                x931,
-                x930,
-                x929,
-                x928,
-                x927,
-                x926,
-                x925,
-                x924,
-                x923,
-                x922,
-                x921,
-                x920,
-                x919,
-                x918,
-                x917,
-                x916,
-                x915,
-                x914,
-                (-((r_j15_lag_frame_xx * x908 + r_j15_lag_frame_yx * x909
-                    + r_j15_lag_frame_zx * x910))) + sl_j15_flap_x * x911
-                    + sl_j15_flap_y * x912 + sl_j15_flap_z * x913,
-                x949,
-                x986,
-            ],
-            [
-                x978,
-                x977,
-                x976,
-                x975,
-                x974,
-                x973,
-                x972,
-                x971,
-                x970,
-                x969,
-                x968,
-                x967,
-                x966,
-                x965,
-                x964,
-                x963,
-                x962,
-                x961,
-                x960,
-                x959,
-                x958,
-                x957,
-                x956,
-                x955,
-                x954,
-                x953,
-                x952,
-                x951,
-                x950,
-                x949,
-                r_seg_15_xz * x943 + r_seg_15_yz * x944 + r_seg_15_zz * x945
-                    + sl_j16_lag_x * x946 + sl_j16_lag_y * x947 + sl_j16_lag_z * x948,
-                x985,
-            ],
-            [
-                x1015,
-                x1014,
-                x1013,
-                x1012,
-                x1011,
-                x1010,
-                x1009,
-                x1008,
-                x1007,
-                x1006,
-                x1005,
-                x1004,
-                x1003,
-                x1002,
-                x1001,
-                x1000,
-                x999,
-                x998,
-                x997,
-                x996,
-                x995,
-                x994,
-                x993,
-                x992,
-                x991,
-                x990,
-                x989,
-                x988,
-                x987,
-                x986,
-                x985,
-                (-((r_j16_lag_frame_xx * x979 + r_j16_lag_frame_yx * x980
-                    + r_j16_lag_frame_zx * x981))) + sl_j16_flap_x * x982
-                    + sl_j16_flap_y * x983 + sl_j16_flap_z * x984,
-            ],
-        ]),
-        SVector::from([
-            -((alpha_seg_1_x * j_seg_1_xz + alpha_seg_1_y * j_seg_1_yz
-                + a_j1_lag_frame_y * h_seg_1_x + omega_seg_1_x * x12
-                - omega_seg_1_y * x11 + v_j1_lag_frame_x * x10 + nc_seg_2_z
-                + (-(a
-                    * (alpha_seg_1_y * h_seg_1_z + omega_seg_1_y * x15
-                        - omega_j1_lag_frame_z * x10 + fc_seg_2_x)))
-                + 32.0 * zeta_1 * k22 + zeta_1_dot * c_joint)),
-            -(((-((cos_zeta_1
-                * (alpha_seg_1_x * j_seg_1_xx + alpha_seg_1_y * j_seg_1_xy
-                    + a_seg_1_z * h_seg_1_y - a_j1_lag_frame_y * h_seg_1_z
-                    + omega_seg_1_y * x13 - omega_j1_lag_frame_z * x12
-                    + (-(v_seg_1_z * x10)) + nc_seg_2_x)
-                + sin_zeta_1
-                    * (alpha_seg_1_x * j_seg_1_xy + alpha_seg_1_y * j_seg_1_yy
-                        + (-(a_seg_1_z * h_seg_1_x)) + omega_j1_lag_frame_z * x11
-                        - omega_seg_1_x * x13 + v_seg_1_z * x14 - v_j1_lag_frame_x * x15
-                        + nc_seg_2_y))))
-                + sl_j1_flap_z
-                    * (0.0625 * a_seg_1_z * k2 + alpha_seg_1_x * h_seg_1_y
-                        - alpha_seg_1_y * h_seg_1_x + omega_seg_1_x * x10
-                        - omega_seg_1_y * x14 + fc_seg_2_z) + 32.0 * beta_1 * k21
-                + beta_1_dot * c_joint)),
-            -((r_seg_1_xz * nc_seg_2_x + r_seg_1_yz * nc_seg_2_y
-                + cos_beta_1 * nc_seg_2_z + sl_j2_lag_x * fc_seg_2_x
-                + sl_j2_lag_y * fc_seg_2_y + sl_j2_lag_z * fc_seg_2_z
-                + 16.0 * zeta_2 * k22 + zeta_2_dot * c_joint)),
-            -(((-((r_j2_lag_frame_xx * nc_seg_2_x + r_j2_lag_frame_yx * nc_seg_2_y
-                + r_j2_lag_frame_zx * nc_seg_2_z))) + sl_j2_flap_x * fc_seg_2_x
-                + sl_j2_flap_y * fc_seg_2_y + sl_j2_flap_z * fc_seg_2_z
-                + 16.0 * beta_2 * k21 + beta_2_dot * c_joint)),
-            -((r_seg_2_xz * nc_seg_3_x + r_seg_2_yz * nc_seg_3_y
-                + r_seg_2_zz * nc_seg_3_z + sl_j3_lag_x * fc_seg_3_x
-                + sl_j3_lag_y * fc_seg_3_y + sl_j3_lag_z * fc_seg_3_z
-                + 16.0 * zeta_3 * k22 + zeta_3_dot * c_joint)),
-            -(((-((r_j3_lag_frame_xx * nc_seg_3_x + r_j3_lag_frame_yx * nc_seg_3_y
-                + r_j3_lag_frame_zx * nc_seg_3_z))) + sl_j3_flap_x * fc_seg_3_x
-                + sl_j3_flap_y * fc_seg_3_y + sl_j3_flap_z * fc_seg_3_z
-                + 16.0 * beta_3 * k21 + beta_3_dot * c_joint)),
-            -((r_seg_3_xz * nc_seg_4_x + r_seg_3_yz * nc_seg_4_y
-                + r_seg_3_zz * nc_seg_4_z + sl_j4_lag_x * fc_seg_4_x
-                + sl_j4_lag_y * fc_seg_4_y + sl_j4_lag_z * fc_seg_4_z
-                + 16.0 * zeta_4 * k22 + zeta_4_dot * c_joint)),
-            -(((-((r_j4_lag_frame_xx * nc_seg_4_x + r_j4_lag_frame_yx * nc_seg_4_y
-                + r_j4_lag_frame_zx * nc_seg_4_z))) + sl_j4_flap_x * fc_seg_4_x
-                + sl_j4_flap_y * fc_seg_4_y + sl_j4_flap_z * fc_seg_4_z
-                + 16.0 * beta_4 * k21 + beta_4_dot * c_joint)),
-            -((r_seg_4_xz * nc_seg_5_x + r_seg_4_yz * nc_seg_5_y
-                + r_seg_4_zz * nc_seg_5_z + sl_j5_lag_x * fc_seg_5_x
-                + sl_j5_lag_y * fc_seg_5_y + sl_j5_lag_z * fc_seg_5_z
-                + 16.0 * zeta_5 * k22 + zeta_5_dot * c_joint)),
-            -(((-((r_j5_lag_frame_xx * nc_seg_5_x + r_j5_lag_frame_yx * nc_seg_5_y
-                + r_j5_lag_frame_zx * nc_seg_5_z))) + sl_j5_flap_x * fc_seg_5_x
-                + sl_j5_flap_y * fc_seg_5_y + sl_j5_flap_z * fc_seg_5_z
-                + 16.0 * beta_5 * k21 + beta_5_dot * c_joint)),
-            -((r_seg_5_xz * nc_seg_6_x + r_seg_5_yz * nc_seg_6_y
-                + r_seg_5_zz * nc_seg_6_z + sl_j6_lag_x * fc_seg_6_x
-                + sl_j6_lag_y * fc_seg_6_y + sl_j6_lag_z * fc_seg_6_z
-                + 16.0 * zeta_6 * k22 + zeta_6_dot * c_joint)),
-            -(((-((r_j6_lag_frame_xx * nc_seg_6_x + r_j6_lag_frame_yx * nc_seg_6_y
-                + r_j6_lag_frame_zx * nc_seg_6_z))) + sl_j6_flap_x * fc_seg_6_x
-                + sl_j6_flap_y * fc_seg_6_y + sl_j6_flap_z * fc_seg_6_z
-                + 16.0 * beta_6 * k21 + beta_6_dot * c_joint)),
-            -((r_seg_6_xz * nc_seg_7_x + r_seg_6_yz * nc_seg_7_y
-                + r_seg_6_zz * nc_seg_7_z + sl_j7_lag_x * fc_seg_7_x
-                + sl_j7_lag_y * fc_seg_7_y + sl_j7_lag_z * fc_seg_7_z
-                + 16.0 * zeta_7 * k22 + zeta_7_dot * c_joint)),
-            -(((-((r_j7_lag_frame_xx * nc_seg_7_x + r_j7_lag_frame_yx * nc_seg_7_y
-                + r_j7_lag_frame_zx * nc_seg_7_z))) + sl_j7_flap_x * fc_seg_7_x
-                + sl_j7_flap_y * fc_seg_7_y + sl_j7_flap_z * fc_seg_7_z
-                + 16.0 * beta_7 * k21 + beta_7_dot * c_joint)),
-            -((r_seg_7_xz * nc_seg_8_x + r_seg_7_yz * nc_seg_8_y
-                + r_seg_7_zz * nc_seg_8_z + sl_j8_lag_x * fc_seg_8_x
-                + sl_j8_lag_y * fc_seg_8_y + sl_j8_lag_z * fc_seg_8_z
-                + 16.0 * zeta_8 * k22 + zeta_8_dot * c_joint)),
-            -(((-((r_j8_lag_frame_xx * nc_seg_8_x + r_j8_lag_frame_yx * nc_seg_8_y
-                + r_j8_lag_frame_zx * nc_seg_8_z))) + sl_j8_flap_x * fc_seg_8_x
-                + sl_j8_flap_y * fc_seg_8_y + sl_j8_flap_z * fc_seg_8_z
-                + 16.0 * beta_8 * k21 + beta_8_dot * c_joint)),
-            -((r_seg_8_xz * nc_seg_9_x + r_seg_8_yz * nc_seg_9_y
-                + r_seg_8_zz * nc_seg_9_z + sl_j9_lag_x * fc_seg_9_x
-                + sl_j9_lag_y * fc_seg_9_y + sl_j9_lag_z * fc_seg_9_z
-                + 16.0 * zeta_9 * k22 + zeta_9_dot * c_joint)),
-            -(((-((r_j9_lag_frame_xx * nc_seg_9_x + r_j9_lag_frame_yx * nc_seg_9_y
-                + r_j9_lag_frame_zx * nc_seg_9_z))) + sl_j9_flap_x * fc_seg_9_x
-                + sl_j9_flap_y * fc_seg_9_y + sl_j9_flap_z * fc_seg_9_z
-                + 16.0 * beta_9 * k21 + beta_9_dot * c_joint)),
-            -((r_seg_9_xz * nc_seg_10_x + r_seg_9_yz * nc_seg_10_y
-                + r_seg_9_zz * nc_seg_10_z + sl_j10_lag_x * fc_seg_10_x
-                + sl_j10_lag_y * fc_seg_10_y + sl_j10_lag_z * fc_seg_10_z
-                + 16.0 * zeta_10 * k22 + zeta_10_dot * c_joint)),
-            -(((-((r_j10_lag_frame_xx * nc_seg_10_x + r_j10_lag_frame_yx * nc_seg_10_y
-                + r_j10_lag_frame_zx * nc_seg_10_z))) + sl_j10_flap_x * fc_seg_10_x
-                + sl_j10_flap_y * fc_seg_10_y + sl_j10_flap_z * fc_seg_10_z
-                + 16.0 * beta_10 * k21 + beta_10_dot * c_joint)),
-            -((r_seg_10_xz * nc_seg_11_x + r_seg_10_yz * nc_seg_11_y
-                + r_seg_10_zz * nc_seg_11_z + sl_j11_lag_x * fc_seg_11_x
-                + sl_j11_lag_y * fc_seg_11_y + sl_j11_lag_z * fc_seg_11_z
-                + 16.0 * zeta_11 * k22 + zeta_11_dot * c_joint)),
-            -(((-((r_j11_lag_frame_xx * nc_seg_11_x + r_j11_lag_frame_yx * nc_seg_11_y
-                + r_j11_lag_frame_zx * nc_seg_11_z))) + sl_j11_flap_x * fc_seg_11_x
-                + sl_j11_flap_y * fc_seg_11_y + sl_j11_flap_z * fc_seg_11_z
-                + 16.0 * beta_11 * k21 + beta_11_dot * c_joint)),
-            -((r_seg_11_xz * nc_seg_12_x + r_seg_11_yz * nc_seg_12_y
-                + r_seg_11_zz * nc_seg_12_z + sl_j12_lag_x * fc_seg_12_x
-                + sl_j12_lag_y * fc_seg_12_y + sl_j12_lag_z * fc_seg_12_z
-                + 16.0 * zeta_12 * k22 + zeta_12_dot * c_joint)),
-            -(((-((r_j12_lag_frame_xx * nc_seg_12_x + r_j12_lag_frame_yx * nc_seg_12_y
-                + r_j12_lag_frame_zx * nc_seg_12_z))) + sl_j12_flap_x * fc_seg_12_x
-                + sl_j12_flap_y * fc_seg_12_y + sl_j12_flap_z * fc_seg_12_z
-                + 16.0 * beta_12 * k21 + beta_12_dot * c_joint)),
-            -((r_seg_12_xz * nc_seg_13_x + r_seg_12_yz * nc_seg_13_y
-                + r_seg_12_zz * nc_seg_13_z + sl_j13_lag_x * fc_seg_13_x
-                + sl_j13_lag_y * fc_seg_13_y + sl_j13_lag_z * fc_seg_13_z
-                + 16.0 * zeta_13 * k22 + zeta_13_dot * c_joint)),
-            -(((-((r_j13_lag_frame_xx * nc_seg_13_x + r_j13_lag_frame_yx * nc_seg_13_y
-                + r_j13_lag_frame_zx * nc_seg_13_z))) + sl_j13_flap_x * fc_seg_13_x
-                + sl_j13_flap_y * fc_seg_13_y + sl_j13_flap_z * fc_seg_13_z
-                + 16.0 * beta_13 * k21 + beta_13_dot * c_joint)),
-            -((r_seg_13_xz * nc_seg_14_x + r_seg_13_yz * nc_seg_14_y
-                + r_seg_13_zz * nc_seg_14_z + sl_j14_lag_x * fc_seg_14_x
-                + sl_j14_lag_y * fc_seg_14_y + sl_j14_lag_z * fc_seg_14_z
-                + 16.0 * zeta_14 * k22 + zeta_14_dot * c_joint)),
-            -(((-((r_j14_lag_frame_xx * nc_seg_14_x + r_j14_lag_frame_yx * nc_seg_14_y
-                + r_j14_lag_frame_zx * nc_seg_14_z))) + sl_j14_flap_x * fc_seg_14_x
-                + sl_j14_flap_y * fc_seg_14_y + sl_j14_flap_z * fc_seg_14_z
-                + 16.0 * beta_14 * k21 + beta_14_dot * c_joint)),
-            -((r_seg_14_xz * nc_seg_15_x + r_seg_14_yz * nc_seg_15_y
-                + r_seg_14_zz * nc_seg_15_z + sl_j15_lag_x * fc_seg_15_x
-                + sl_j15_lag_y * fc_seg_15_y + sl_j15_lag_z * fc_seg_15_z
-                + 16.0 * zeta_15 * k22 + zeta_15_dot * c_joint)),
-            -(((-((r_j15_lag_frame_xx * nc_seg_15_x + r_j15_lag_frame_yx * nc_seg_15_y
-                + r_j15_lag_frame_zx * nc_seg_15_z))) + sl_j15_flap_x * fc_seg_15_x
-                + sl_j15_flap_y * fc_seg_15_y + sl_j15_flap_z * fc_seg_15_z
-                + 16.0 * beta_15 * k21 + beta_15_dot * c_joint)),
-            -((r_seg_15_xz * n_seg_16_x + r_seg_15_yz * n_seg_16_y
-                + r_seg_15_zz * n_seg_16_z + sl_j16_lag_x * f_seg_16_x
-                + sl_j16_lag_y * f_seg_16_y + sl_j16_lag_z * f_seg_16_z
-                + 16.0 * zeta_16 * k22 + zeta_16_dot * c_joint)),
-            -(((-((r_j16_lag_frame_xx * n_seg_16_x + r_j16_lag_frame_yx * n_seg_16_y
-                + r_j16_lag_frame_zx * n_seg_16_z))) + sl_j16_flap_x * f_seg_16_x
-                + sl_j16_flap_y * f_seg_16_y + sl_j16_flap_z * f_seg_16_z
-                + 16.0 * beta_16 * k21 + beta_16_dot * c_joint)),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = j_seg_1_zz + x336 + a * hc_seg_1_y + (-(a * (k20 - hc_seg_1_y)));
+        m_[(1, 0)] = x341;
+        m_[(2, 0)] = x348;
+        m_[(3, 0)] = x357;
+        m_[(4, 0)] = x367;
+        m_[(5, 0)] = x378;
+        m_[(6, 0)] = x390;
+        m_[(7, 0)] = x403;
+        m_[(8, 0)] = x417;
+        m_[(9, 0)] = x432;
+        m_[(10, 0)] = x448;
+        m_[(11, 0)] = x465;
+        m_[(12, 0)] = x483;
+        m_[(13, 0)] = x502;
+        m_[(14, 0)] = x522;
+        m_[(15, 0)] = x543;
+        m_[(16, 0)] = x565;
+        m_[(17, 0)] = x588;
+        m_[(18, 0)] = x612;
+        m_[(19, 0)] = x637;
+        m_[(20, 0)] = x663;
+        m_[(21, 0)] = x690;
+        m_[(22, 0)] = x718;
+        m_[(23, 0)] = x747;
+        m_[(24, 0)] = x777;
+        m_[(25, 0)] = x808;
+        m_[(26, 0)] = x840;
+        m_[(27, 0)] = x873;
+        m_[(28, 0)] = x907;
+        m_[(29, 0)] = x942;
+        m_[(30, 0)] = x978;
+        m_[(31, 0)] = x1015;
+        m_[(0, 1)] = x341;
+        m_[(1, 1)] = (-((cos_zeta_1
+            * ((-((cos_zeta_1 * (j_seg_1_xx + x334) + sin_zeta_1 * x340)))
+                + sl_j1_flap_z * hc_seg_1_y)
+            + sin_zeta_1
+                * ((-((cos_zeta_1 * x340 + sin_zeta_1 * (j_seg_1_yy + x335))))
+                    + (-(sl_j1_flap_z * hc_seg_1_x))))))
+            + sl_j1_flap_z
+                * (sl_j1_flap_z * k19 + sin_zeta_1 * hc_seg_1_x
+                    - cos_zeta_1 * hc_seg_1_y);
+        m_[(2, 1)] = x347;
+        m_[(3, 1)] = x356;
+        m_[(4, 1)] = x366;
+        m_[(5, 1)] = x377;
+        m_[(6, 1)] = x389;
+        m_[(7, 1)] = x402;
+        m_[(8, 1)] = x416;
+        m_[(9, 1)] = x431;
+        m_[(10, 1)] = x447;
+        m_[(11, 1)] = x464;
+        m_[(12, 1)] = x482;
+        m_[(13, 1)] = x501;
+        m_[(14, 1)] = x521;
+        m_[(15, 1)] = x542;
+        m_[(16, 1)] = x564;
+        m_[(17, 1)] = x587;
+        m_[(18, 1)] = x611;
+        m_[(19, 1)] = x636;
+        m_[(20, 1)] = x662;
+        m_[(21, 1)] = x689;
+        m_[(22, 1)] = x717;
+        m_[(23, 1)] = x746;
+        m_[(24, 1)] = x776;
+        m_[(25, 1)] = x807;
+        m_[(26, 1)] = x839;
+        m_[(27, 1)] = x872;
+        m_[(28, 1)] = x906;
+        m_[(29, 1)] = x941;
+        m_[(30, 1)] = x977;
+        m_[(31, 1)] = x1014;
+        m_[(0, 2)] = x348;
+        m_[(1, 2)] = x347;
+        m_[(2, 2)] = r_seg_1_xz * x342 + r_seg_1_yz * x343 + cos_beta_1 * x344
+            + sl_j2_lag_x * x345
+            + sl_j2_lag_y
+                * (sl_j2_lag_y * k18 + cos_beta_1 * hc_seg_2_x - r_seg_1_xz * hc_seg_2_z)
+            + sl_j2_lag_z * x346;
+        m_[(3, 2)] = x355;
+        m_[(4, 2)] = x365;
+        m_[(5, 2)] = x376;
+        m_[(6, 2)] = x388;
+        m_[(7, 2)] = x401;
+        m_[(8, 2)] = x415;
+        m_[(9, 2)] = x430;
+        m_[(10, 2)] = x446;
+        m_[(11, 2)] = x463;
+        m_[(12, 2)] = x481;
+        m_[(13, 2)] = x500;
+        m_[(14, 2)] = x520;
+        m_[(15, 2)] = x541;
+        m_[(16, 2)] = x563;
+        m_[(17, 2)] = x586;
+        m_[(18, 2)] = x610;
+        m_[(19, 2)] = x635;
+        m_[(20, 2)] = x661;
+        m_[(21, 2)] = x688;
+        m_[(22, 2)] = x716;
+        m_[(23, 2)] = x745;
+        m_[(24, 2)] = x775;
+        m_[(25, 2)] = x806;
+        m_[(26, 2)] = x838;
+        m_[(27, 2)] = x871;
+        m_[(28, 2)] = x905;
+        m_[(29, 2)] = x940;
+        m_[(30, 2)] = x976;
+        m_[(31, 2)] = x1013;
+        m_[(0, 3)] = x357;
+        m_[(1, 3)] = x356;
+        m_[(2, 3)] = x355;
+        m_[(3, 3)] = (-((r_j2_lag_frame_xx * x349 + r_j2_lag_frame_yx * x350
+            + r_j2_lag_frame_zx * x351))) + sl_j2_flap_x * x352 + sl_j2_flap_y * x353
+            + sl_j2_flap_z * x354;
+        m_[(4, 3)] = x364;
+        m_[(5, 3)] = x375;
+        m_[(6, 3)] = x387;
+        m_[(7, 3)] = x400;
+        m_[(8, 3)] = x414;
+        m_[(9, 3)] = x429;
+        m_[(10, 3)] = x445;
+        m_[(11, 3)] = x462;
+        m_[(12, 3)] = x480;
+        m_[(13, 3)] = x499;
+        m_[(14, 3)] = x519;
+        m_[(15, 3)] = x540;
+        m_[(16, 3)] = x562;
+        m_[(17, 3)] = x585;
+        m_[(18, 3)] = x609;
+        m_[(19, 3)] = x634;
+        m_[(20, 3)] = x660;
+        m_[(21, 3)] = x687;
+        m_[(22, 3)] = x715;
+        m_[(23, 3)] = x744;
+        m_[(24, 3)] = x774;
+        m_[(25, 3)] = x805;
+        m_[(26, 3)] = x837;
+        m_[(27, 3)] = x870;
+        m_[(28, 3)] = x904;
+        m_[(29, 3)] = x939;
+        m_[(30, 3)] = x975;
+        m_[(31, 3)] = x1012;
+        m_[(0, 4)] = x367;
+        m_[(1, 4)] = x366;
+        m_[(2, 4)] = x365;
+        m_[(3, 4)] = x364;
+        m_[(4, 4)] = r_seg_2_xz * x358 + r_seg_2_yz * x359 + r_seg_2_zz * x360
+            + sl_j3_lag_x * x361 + sl_j3_lag_y * x362 + sl_j3_lag_z * x363;
+        m_[(5, 4)] = x374;
+        m_[(6, 4)] = x386;
+        m_[(7, 4)] = x399;
+        m_[(8, 4)] = x413;
+        m_[(9, 4)] = x428;
+        m_[(10, 4)] = x444;
+        m_[(11, 4)] = x461;
+        m_[(12, 4)] = x479;
+        m_[(13, 4)] = x498;
+        m_[(14, 4)] = x518;
+        m_[(15, 4)] = x539;
+        m_[(16, 4)] = x561;
+        m_[(17, 4)] = x584;
+        m_[(18, 4)] = x608;
+        m_[(19, 4)] = x633;
+        m_[(20, 4)] = x659;
+        m_[(21, 4)] = x686;
+        m_[(22, 4)] = x714;
+        m_[(23, 4)] = x743;
+        m_[(24, 4)] = x773;
+        m_[(25, 4)] = x804;
+        m_[(26, 4)] = x836;
+        m_[(27, 4)] = x869;
+        m_[(28, 4)] = x903;
+        m_[(29, 4)] = x938;
+        m_[(30, 4)] = x974;
+        m_[(31, 4)] = x1011;
+        m_[(0, 5)] = x378;
+        m_[(1, 5)] = x377;
+        m_[(2, 5)] = x376;
+        m_[(3, 5)] = x375;
+        m_[(4, 5)] = x374;
+        m_[(5, 5)] = (-((r_j3_lag_frame_xx * x368 + r_j3_lag_frame_yx * x369
+            + r_j3_lag_frame_zx * x370))) + sl_j3_flap_x * x371 + sl_j3_flap_y * x372
+            + sl_j3_flap_z * x373;
+        m_[(6, 5)] = x385;
+        m_[(7, 5)] = x398;
+        m_[(8, 5)] = x412;
+        m_[(9, 5)] = x427;
+        m_[(10, 5)] = x443;
+        m_[(11, 5)] = x460;
+        m_[(12, 5)] = x478;
+        m_[(13, 5)] = x497;
+        m_[(14, 5)] = x517;
+        m_[(15, 5)] = x538;
+        m_[(16, 5)] = x560;
+        m_[(17, 5)] = x583;
+        m_[(18, 5)] = x607;
+        m_[(19, 5)] = x632;
+        m_[(20, 5)] = x658;
+        m_[(21, 5)] = x685;
+        m_[(22, 5)] = x713;
+        m_[(23, 5)] = x742;
+        m_[(24, 5)] = x772;
+        m_[(25, 5)] = x803;
+        m_[(26, 5)] = x835;
+        m_[(27, 5)] = x868;
+        m_[(28, 5)] = x902;
+        m_[(29, 5)] = x937;
+        m_[(30, 5)] = x973;
+        m_[(31, 5)] = x1010;
+        m_[(0, 6)] = x390;
+        m_[(1, 6)] = x389;
+        m_[(2, 6)] = x388;
+        m_[(3, 6)] = x387;
+        m_[(4, 6)] = x386;
+        m_[(5, 6)] = x385;
+        m_[(6, 6)] = r_seg_3_xz * x379 + r_seg_3_yz * x380 + r_seg_3_zz * x381
+            + sl_j4_lag_x * x382 + sl_j4_lag_y * x383 + sl_j4_lag_z * x384;
+        m_[(7, 6)] = x397;
+        m_[(8, 6)] = x411;
+        m_[(9, 6)] = x426;
+        m_[(10, 6)] = x442;
+        m_[(11, 6)] = x459;
+        m_[(12, 6)] = x477;
+        m_[(13, 6)] = x496;
+        m_[(14, 6)] = x516;
+        m_[(15, 6)] = x537;
+        m_[(16, 6)] = x559;
+        m_[(17, 6)] = x582;
+        m_[(18, 6)] = x606;
+        m_[(19, 6)] = x631;
+        m_[(20, 6)] = x657;
+        m_[(21, 6)] = x684;
+        m_[(22, 6)] = x712;
+        m_[(23, 6)] = x741;
+        m_[(24, 6)] = x771;
+        m_[(25, 6)] = x802;
+        m_[(26, 6)] = x834;
+        m_[(27, 6)] = x867;
+        m_[(28, 6)] = x901;
+        m_[(29, 6)] = x936;
+        m_[(30, 6)] = x972;
+        m_[(31, 6)] = x1009;
+        m_[(0, 7)] = x403;
+        m_[(1, 7)] = x402;
+        m_[(2, 7)] = x401;
+        m_[(3, 7)] = x400;
+        m_[(4, 7)] = x399;
+        m_[(5, 7)] = x398;
+        m_[(6, 7)] = x397;
+        m_[(7, 7)] = (-((r_j4_lag_frame_xx * x391 + r_j4_lag_frame_yx * x392
+            + r_j4_lag_frame_zx * x393))) + sl_j4_flap_x * x394 + sl_j4_flap_y * x395
+            + sl_j4_flap_z * x396;
+        m_[(8, 7)] = x410;
+        m_[(9, 7)] = x425;
+        m_[(10, 7)] = x441;
+        m_[(11, 7)] = x458;
+        m_[(12, 7)] = x476;
+        m_[(13, 7)] = x495;
+        m_[(14, 7)] = x515;
+        m_[(15, 7)] = x536;
+        m_[(16, 7)] = x558;
+        m_[(17, 7)] = x581;
+        m_[(18, 7)] = x605;
+        m_[(19, 7)] = x630;
+        m_[(20, 7)] = x656;
+        m_[(21, 7)] = x683;
+        m_[(22, 7)] = x711;
+        m_[(23, 7)] = x740;
+        m_[(24, 7)] = x770;
+        m_[(25, 7)] = x801;
+        m_[(26, 7)] = x833;
+        m_[(27, 7)] = x866;
+        m_[(28, 7)] = x900;
+        m_[(29, 7)] = x935;
+        m_[(30, 7)] = x971;
+        m_[(31, 7)] = x1008;
+        m_[(0, 8)] = x417;
+        m_[(1, 8)] = x416;
+        m_[(2, 8)] = x415;
+        m_[(3, 8)] = x414;
+        m_[(4, 8)] = x413;
+        m_[(5, 8)] = x412;
+        m_[(6, 8)] = x411;
+        m_[(7, 8)] = x410;
+        m_[(8, 8)] = r_seg_4_xz * x404 + r_seg_4_yz * x405 + r_seg_4_zz * x406
+            + sl_j5_lag_x * x407 + sl_j5_lag_y * x408 + sl_j5_lag_z * x409;
+        m_[(9, 8)] = x424;
+        m_[(10, 8)] = x440;
+        m_[(11, 8)] = x457;
+        m_[(12, 8)] = x475;
+        m_[(13, 8)] = x494;
+        m_[(14, 8)] = x514;
+        m_[(15, 8)] = x535;
+        m_[(16, 8)] = x557;
+        m_[(17, 8)] = x580;
+        m_[(18, 8)] = x604;
+        m_[(19, 8)] = x629;
+        m_[(20, 8)] = x655;
+        m_[(21, 8)] = x682;
+        m_[(22, 8)] = x710;
+        m_[(23, 8)] = x739;
+        m_[(24, 8)] = x769;
+        m_[(25, 8)] = x800;
+        m_[(26, 8)] = x832;
+        m_[(27, 8)] = x865;
+        m_[(28, 8)] = x899;
+        m_[(29, 8)] = x934;
+        m_[(30, 8)] = x970;
+        m_[(31, 8)] = x1007;
+        m_[(0, 9)] = x432;
+        m_[(1, 9)] = x431;
+        m_[(2, 9)] = x430;
+        m_[(3, 9)] = x429;
+        m_[(4, 9)] = x428;
+        m_[(5, 9)] = x427;
+        m_[(6, 9)] = x426;
+        m_[(7, 9)] = x425;
+        m_[(8, 9)] = x424;
+        m_[(9, 9)] = (-((r_j5_lag_frame_xx * x418 + r_j5_lag_frame_yx * x419
+            + r_j5_lag_frame_zx * x420))) + sl_j5_flap_x * x421 + sl_j5_flap_y * x422
+            + sl_j5_flap_z * x423;
+        m_[(10, 9)] = x439;
+        m_[(11, 9)] = x456;
+        m_[(12, 9)] = x474;
+        m_[(13, 9)] = x493;
+        m_[(14, 9)] = x513;
+        m_[(15, 9)] = x534;
+        m_[(16, 9)] = x556;
+        m_[(17, 9)] = x579;
+        m_[(18, 9)] = x603;
+        m_[(19, 9)] = x628;
+        m_[(20, 9)] = x654;
+        m_[(21, 9)] = x681;
+        m_[(22, 9)] = x709;
+        m_[(23, 9)] = x738;
+        m_[(24, 9)] = x768;
+        m_[(25, 9)] = x799;
+        m_[(26, 9)] = x831;
+        m_[(27, 9)] = x864;
+        m_[(28, 9)] = x898;
+        m_[(29, 9)] = x933;
+        m_[(30, 9)] = x969;
+        m_[(31, 9)] = x1006;
+        m_[(0, 10)] = x448;
+        m_[(1, 10)] = x447;
+        m_[(2, 10)] = x446;
+        m_[(3, 10)] = x445;
+        m_[(4, 10)] = x444;
+        m_[(5, 10)] = x443;
+        m_[(6, 10)] = x442;
+        m_[(7, 10)] = x441;
+        m_[(8, 10)] = x440;
+        m_[(9, 10)] = x439;
+        m_[(10, 10)] = r_seg_5_xz * x433 + r_seg_5_yz * x434 + r_seg_5_zz * x435
+            + sl_j6_lag_x * x436 + sl_j6_lag_y * x437 + sl_j6_lag_z * x438;
+        m_[(11, 10)] = x455;
+        m_[(12, 10)] = x473;
+        m_[(13, 10)] = x492;
+        m_[(14, 10)] = x512;
+        m_[(15, 10)] = x533;
+        m_[(16, 10)] = x555;
+        m_[(17, 10)] = x578;
+        m_[(18, 10)] = x602;
+        m_[(19, 10)] = x627;
+        m_[(20, 10)] = x653;
+        m_[(21, 10)] = x680;
+        m_[(22, 10)] = x708;
+        m_[(23, 10)] = x737;
+        m_[(24, 10)] = x767;
+        m_[(25, 10)] = x798;
+        m_[(26, 10)] = x830;
+        m_[(27, 10)] = x863;
+        m_[(28, 10)] = x897;
+        m_[(29, 10)] = x932;
+        m_[(30, 10)] = x968;
+        m_[(31, 10)] = x1005;
+        m_[(0, 11)] = x465;
+        m_[(1, 11)] = x464;
+        m_[(2, 11)] = x463;
+        m_[(3, 11)] = x462;
+        m_[(4, 11)] = x461;
+        m_[(5, 11)] = x460;
+        m_[(6, 11)] = x459;
+        m_[(7, 11)] = x458;
+        m_[(8, 11)] = x457;
+        m_[(9, 11)] = x456;
+        m_[(10, 11)] = x455;
+        m_[(11, 11)] = (-((r_j6_lag_frame_xx * x449 + r_j6_lag_frame_yx * x450
+            + r_j6_lag_frame_zx * x451))) + sl_j6_flap_x * x452 + sl_j6_flap_y * x453
+            + sl_j6_flap_z * x454;
+        m_[(12, 11)] = x472;
+        m_[(13, 11)] = x491;
+        m_[(14, 11)] = x511;
+        m_[(15, 11)] = x532;
+        m_[(16, 11)] = x554;
+        m_[(17, 11)] = x577;
+        m_[(18, 11)] = x601;
+        m_[(19, 11)] = x626;
+        m_[(20, 11)] = x652;
+        m_[(21, 11)] = x679;
+        m_[(22, 11)] = x707;
+        m_[(23, 11)] = x736;
+        m_[(24, 11)] = x766;
+        m_[(25, 11)] = x797;
+        m_[(26, 11)] = x829;
+        m_[(27, 11)] = x862;
+        m_[(28, 11)] = x896;
+        m_[(29, 11)] = x931;
+        m_[(30, 11)] = x967;
+        m_[(31, 11)] = x1004;
+        m_[(0, 12)] = x483;
+        m_[(1, 12)] = x482;
+        m_[(2, 12)] = x481;
+        m_[(3, 12)] = x480;
+        m_[(4, 12)] = x479;
+        m_[(5, 12)] = x478;
+        m_[(6, 12)] = x477;
+        m_[(7, 12)] = x476;
+        m_[(8, 12)] = x475;
+        m_[(9, 12)] = x474;
+        m_[(10, 12)] = x473;
+        m_[(11, 12)] = x472;
+        m_[(12, 12)] = r_seg_6_xz * x466 + r_seg_6_yz * x467 + r_seg_6_zz * x468
+            + sl_j7_lag_x * x469 + sl_j7_lag_y * x470 + sl_j7_lag_z * x471;
+        m_[(13, 12)] = x490;
+        m_[(14, 12)] = x510;
+        m_[(15, 12)] = x531;
+        m_[(16, 12)] = x553;
+        m_[(17, 12)] = x576;
+        m_[(18, 12)] = x600;
+        m_[(19, 12)] = x625;
+        m_[(20, 12)] = x651;
+        m_[(21, 12)] = x678;
+        m_[(22, 12)] = x706;
+        m_[(23, 12)] = x735;
+        m_[(24, 12)] = x765;
+        m_[(25, 12)] = x796;
+        m_[(26, 12)] = x828;
+        m_[(27, 12)] = x861;
+        m_[(28, 12)] = x895;
+        m_[(29, 12)] = x930;
+        m_[(30, 12)] = x966;
+        m_[(31, 12)] = x1003;
+        m_[(0, 13)] = x502;
+        m_[(1, 13)] = x501;
+        m_[(2, 13)] = x500;
+        m_[(3, 13)] = x499;
+        m_[(4, 13)] = x498;
+        m_[(5, 13)] = x497;
+        m_[(6, 13)] = x496;
+        m_[(7, 13)] = x495;
+        m_[(8, 13)] = x494;
+        m_[(9, 13)] = x493;
+        m_[(10, 13)] = x492;
+        m_[(11, 13)] = x491;
+        m_[(12, 13)] = x490;
+        m_[(13, 13)] = (-((r_j7_lag_frame_xx * x484 + r_j7_lag_frame_yx * x485
+            + r_j7_lag_frame_zx * x486))) + sl_j7_flap_x * x487 + sl_j7_flap_y * x488
+            + sl_j7_flap_z * x489;
+        m_[(14, 13)] = x509;
+        m_[(15, 13)] = x530;
+        m_[(16, 13)] = x552;
+        m_[(17, 13)] = x575;
+        m_[(18, 13)] = x599;
+        m_[(19, 13)] = x624;
+        m_[(20, 13)] = x650;
+        m_[(21, 13)] = x677;
+        m_[(22, 13)] = x705;
+        m_[(23, 13)] = x734;
+        m_[(24, 13)] = x764;
+        m_[(25, 13)] = x795;
+        m_[(26, 13)] = x827;
+        m_[(27, 13)] = x860;
+        m_[(28, 13)] = x894;
+        m_[(29, 13)] = x929;
+        m_[(30, 13)] = x965;
+        m_[(31, 13)] = x1002;
+        m_[(0, 14)] = x522;
+        m_[(1, 14)] = x521;
+        m_[(2, 14)] = x520;
+        m_[(3, 14)] = x519;
+        m_[(4, 14)] = x518;
+        m_[(5, 14)] = x517;
+        m_[(6, 14)] = x516;
+        m_[(7, 14)] = x515;
+        m_[(8, 14)] = x514;
+        m_[(9, 14)] = x513;
+        m_[(10, 14)] = x512;
+        m_[(11, 14)] = x511;
+        m_[(12, 14)] = x510;
+        m_[(13, 14)] = x509;
+        m_[(14, 14)] = r_seg_7_xz * x503 + r_seg_7_yz * x504 + r_seg_7_zz * x505
+            + sl_j8_lag_x * x506 + sl_j8_lag_y * x507 + sl_j8_lag_z * x508;
+        m_[(15, 14)] = x529;
+        m_[(16, 14)] = x551;
+        m_[(17, 14)] = x574;
+        m_[(18, 14)] = x598;
+        m_[(19, 14)] = x623;
+        m_[(20, 14)] = x649;
+        m_[(21, 14)] = x676;
+        m_[(22, 14)] = x704;
+        m_[(23, 14)] = x733;
+        m_[(24, 14)] = x763;
+        m_[(25, 14)] = x794;
+        m_[(26, 14)] = x826;
+        m_[(27, 14)] = x859;
+        m_[(28, 14)] = x893;
+        m_[(29, 14)] = x928;
+        m_[(30, 14)] = x964;
+        m_[(31, 14)] = x1001;
+        m_[(0, 15)] = x543;
+        m_[(1, 15)] = x542;
+        m_[(2, 15)] = x541;
+        m_[(3, 15)] = x540;
+        m_[(4, 15)] = x539;
+        m_[(5, 15)] = x538;
+        m_[(6, 15)] = x537;
+        m_[(7, 15)] = x536;
+        m_[(8, 15)] = x535;
+        m_[(9, 15)] = x534;
+        m_[(10, 15)] = x533;
+        m_[(11, 15)] = x532;
+        m_[(12, 15)] = x531;
+        m_[(13, 15)] = x530;
+        m_[(14, 15)] = x529;
+        m_[(15, 15)] = (-((r_j8_lag_frame_xx * x523 + r_j8_lag_frame_yx * x524
+            + r_j8_lag_frame_zx * x525))) + sl_j8_flap_x * x526 + sl_j8_flap_y * x527
+            + sl_j8_flap_z * x528;
+        m_[(16, 15)] = x550;
+        m_[(17, 15)] = x573;
+        m_[(18, 15)] = x597;
+        m_[(19, 15)] = x622;
+        m_[(20, 15)] = x648;
+        m_[(21, 15)] = x675;
+        m_[(22, 15)] = x703;
+        m_[(23, 15)] = x732;
+        m_[(24, 15)] = x762;
+        m_[(25, 15)] = x793;
+        m_[(26, 15)] = x825;
+        m_[(27, 15)] = x858;
+        m_[(28, 15)] = x892;
+        m_[(29, 15)] = x927;
+        m_[(30, 15)] = x963;
+        m_[(31, 15)] = x1000;
+        m_[(0, 16)] = x565;
+        m_[(1, 16)] = x564;
+        m_[(2, 16)] = x563;
+        m_[(3, 16)] = x562;
+        m_[(4, 16)] = x561;
+        m_[(5, 16)] = x560;
+        m_[(6, 16)] = x559;
+        m_[(7, 16)] = x558;
+        m_[(8, 16)] = x557;
+        m_[(9, 16)] = x556;
+        m_[(10, 16)] = x555;
+        m_[(11, 16)] = x554;
+        m_[(12, 16)] = x553;
+        m_[(13, 16)] = x552;
+        m_[(14, 16)] = x551;
+        m_[(15, 16)] = x550;
+        m_[(16, 16)] = r_seg_8_xz * x544 + r_seg_8_yz * x545 + r_seg_8_zz * x546
+            + sl_j9_lag_x * x547 + sl_j9_lag_y * x548 + sl_j9_lag_z * x549;
+        m_[(17, 16)] = x572;
+        m_[(18, 16)] = x596;
+        m_[(19, 16)] = x621;
+        m_[(20, 16)] = x647;
+        m_[(21, 16)] = x674;
+        m_[(22, 16)] = x702;
+        m_[(23, 16)] = x731;
+        m_[(24, 16)] = x761;
+        m_[(25, 16)] = x792;
+        m_[(26, 16)] = x824;
+        m_[(27, 16)] = x857;
+        m_[(28, 16)] = x891;
+        m_[(29, 16)] = x926;
+        m_[(30, 16)] = x962;
+        m_[(31, 16)] = x999;
+        m_[(0, 17)] = x588;
+        m_[(1, 17)] = x587;
+        m_[(2, 17)] = x586;
+        m_[(3, 17)] = x585;
+        m_[(4, 17)] = x584;
+        m_[(5, 17)] = x583;
+        m_[(6, 17)] = x582;
+        m_[(7, 17)] = x581;
+        m_[(8, 17)] = x580;
+        m_[(9, 17)] = x579;
+        m_[(10, 17)] = x578;
+        m_[(11, 17)] = x577;
+        m_[(12, 17)] = x576;
+        m_[(13, 17)] = x575;
+        m_[(14, 17)] = x574;
+        m_[(15, 17)] = x573;
+        m_[(16, 17)] = x572;
+        m_[(17, 17)] = (-((r_j9_lag_frame_xx * x566 + r_j9_lag_frame_yx * x567
+            + r_j9_lag_frame_zx * x568))) + sl_j9_flap_x * x569 + sl_j9_flap_y * x570
+            + sl_j9_flap_z * x571;
+        m_[(18, 17)] = x595;
+        m_[(19, 17)] = x620;
+        m_[(20, 17)] = x646;
+        m_[(21, 17)] = x673;
+        m_[(22, 17)] = x701;
+        m_[(23, 17)] = x730;
+        m_[(24, 17)] = x760;
+        m_[(25, 17)] = x791;
+        m_[(26, 17)] = x823;
+        m_[(27, 17)] = x856;
+        m_[(28, 17)] = x890;
+        m_[(29, 17)] = x925;
+        m_[(30, 17)] = x961;
+        m_[(31, 17)] = x998;
+        m_[(0, 18)] = x612;
+        m_[(1, 18)] = x611;
+        m_[(2, 18)] = x610;
+        m_[(3, 18)] = x609;
+        m_[(4, 18)] = x608;
+        m_[(5, 18)] = x607;
+        m_[(6, 18)] = x606;
+        m_[(7, 18)] = x605;
+        m_[(8, 18)] = x604;
+        m_[(9, 18)] = x603;
+        m_[(10, 18)] = x602;
+        m_[(11, 18)] = x601;
+        m_[(12, 18)] = x600;
+        m_[(13, 18)] = x599;
+        m_[(14, 18)] = x598;
+        m_[(15, 18)] = x597;
+        m_[(16, 18)] = x596;
+        m_[(17, 18)] = x595;
+        m_[(18, 18)] = r_seg_9_xz * x589 + r_seg_9_yz * x590 + r_seg_9_zz * x591
+            + sl_j10_lag_x * x592 + sl_j10_lag_y * x593 + sl_j10_lag_z * x594;
+        m_[(19, 18)] = x619;
+        m_[(20, 18)] = x645;
+        m_[(21, 18)] = x672;
+        m_[(22, 18)] = x700;
+        m_[(23, 18)] = x729;
+        m_[(24, 18)] = x759;
+        m_[(25, 18)] = x790;
+        m_[(26, 18)] = x822;
+        m_[(27, 18)] = x855;
+        m_[(28, 18)] = x889;
+        m_[(29, 18)] = x924;
+        m_[(30, 18)] = x960;
+        m_[(31, 18)] = x997;
+        m_[(0, 19)] = x637;
+        m_[(1, 19)] = x636;
+        m_[(2, 19)] = x635;
+        m_[(3, 19)] = x634;
+        m_[(4, 19)] = x633;
+        m_[(5, 19)] = x632;
+        m_[(6, 19)] = x631;
+        m_[(7, 19)] = x630;
+        m_[(8, 19)] = x629;
+        m_[(9, 19)] = x628;
+        m_[(10, 19)] = x627;
+        m_[(11, 19)] = x626;
+        m_[(12, 19)] = x625;
+        m_[(13, 19)] = x624;
+        m_[(14, 19)] = x623;
+        m_[(15, 19)] = x622;
+        m_[(16, 19)] = x621;
+        m_[(17, 19)] = x620;
+        m_[(18, 19)] = x619;
+        m_[(19, 19)] = (-((r_j10_lag_frame_xx * x613 + r_j10_lag_frame_yx * x614
+            + r_j10_lag_frame_zx * x615))) + sl_j10_flap_x * x616 + sl_j10_flap_y * x617
+            + sl_j10_flap_z * x618;
+        m_[(20, 19)] = x644;
+        m_[(21, 19)] = x671;
+        m_[(22, 19)] = x699;
+        m_[(23, 19)] = x728;
+        m_[(24, 19)] = x758;
+        m_[(25, 19)] = x789;
+        m_[(26, 19)] = x821;
+        m_[(27, 19)] = x854;
+        m_[(28, 19)] = x888;
+        m_[(29, 19)] = x923;
+        m_[(30, 19)] = x959;
+        m_[(31, 19)] = x996;
+        m_[(0, 20)] = x663;
+        m_[(1, 20)] = x662;
+        m_[(2, 20)] = x661;
+        m_[(3, 20)] = x660;
+        m_[(4, 20)] = x659;
+        m_[(5, 20)] = x658;
+        m_[(6, 20)] = x657;
+        m_[(7, 20)] = x656;
+        m_[(8, 20)] = x655;
+        m_[(9, 20)] = x654;
+        m_[(10, 20)] = x653;
+        m_[(11, 20)] = x652;
+        m_[(12, 20)] = x651;
+        m_[(13, 20)] = x650;
+        m_[(14, 20)] = x649;
+        m_[(15, 20)] = x648;
+        m_[(16, 20)] = x647;
+        m_[(17, 20)] = x646;
+        m_[(18, 20)] = x645;
+        m_[(19, 20)] = x644;
+        m_[(20, 20)] = r_seg_10_xz * x638 + r_seg_10_yz * x639 + r_seg_10_zz * x640
+            + sl_j11_lag_x * x641 + sl_j11_lag_y * x642 + sl_j11_lag_z * x643;
+        m_[(21, 20)] = x670;
+        m_[(22, 20)] = x698;
+        m_[(23, 20)] = x727;
+        m_[(24, 20)] = x757;
+        m_[(25, 20)] = x788;
+        m_[(26, 20)] = x820;
+        m_[(27, 20)] = x853;
+        m_[(28, 20)] = x887;
+        m_[(29, 20)] = x922;
+        m_[(30, 20)] = x958;
+        m_[(31, 20)] = x995;
+        m_[(0, 21)] = x690;
+        m_[(1, 21)] = x689;
+        m_[(2, 21)] = x688;
+        m_[(3, 21)] = x687;
+        m_[(4, 21)] = x686;
+        m_[(5, 21)] = x685;
+        m_[(6, 21)] = x684;
+        m_[(7, 21)] = x683;
+        m_[(8, 21)] = x682;
+        m_[(9, 21)] = x681;
+        m_[(10, 21)] = x680;
+        m_[(11, 21)] = x679;
+        m_[(12, 21)] = x678;
+        m_[(13, 21)] = x677;
+        m_[(14, 21)] = x676;
+        m_[(15, 21)] = x675;
+        m_[(16, 21)] = x674;
+        m_[(17, 21)] = x673;
+        m_[(18, 21)] = x672;
+        m_[(19, 21)] = x671;
+        m_[(20, 21)] = x670;
+        m_[(21, 21)] = (-((r_j11_lag_frame_xx * x664 + r_j11_lag_frame_yx * x665
+            + r_j11_lag_frame_zx * x666))) + sl_j11_flap_x * x667 + sl_j11_flap_y * x668
+            + sl_j11_flap_z * x669;
+        m_[(22, 21)] = x697;
+        m_[(23, 21)] = x726;
+        m_[(24, 21)] = x756;
+        m_[(25, 21)] = x787;
+        m_[(26, 21)] = x819;
+        m_[(27, 21)] = x852;
+        m_[(28, 21)] = x886;
+        m_[(29, 21)] = x921;
+        m_[(30, 21)] = x957;
+        m_[(31, 21)] = x994;
+        m_[(0, 22)] = x718;
+        m_[(1, 22)] = x717;
+        m_[(2, 22)] = x716;
+        m_[(3, 22)] = x715;
+        m_[(4, 22)] = x714;
+        m_[(5, 22)] = x713;
+        m_[(6, 22)] = x712;
+        m_[(7, 22)] = x711;
+        m_[(8, 22)] = x710;
+        m_[(9, 22)] = x709;
+        m_[(10, 22)] = x708;
+        m_[(11, 22)] = x707;
+        m_[(12, 22)] = x706;
+        m_[(13, 22)] = x705;
+        m_[(14, 22)] = x704;
+        m_[(15, 22)] = x703;
+        m_[(16, 22)] = x702;
+        m_[(17, 22)] = x701;
+        m_[(18, 22)] = x700;
+        m_[(19, 22)] = x699;
+        m_[(20, 22)] = x698;
+        m_[(21, 22)] = x697;
+        m_[(22, 22)] = r_seg_11_xz * x691 + r_seg_11_yz * x692 + r_seg_11_zz * x693
+            + sl_j12_lag_x * x694 + sl_j12_lag_y * x695 + sl_j12_lag_z * x696;
+        m_[(23, 22)] = x725;
+        m_[(24, 22)] = x755;
+        m_[(25, 22)] = x786;
+        m_[(26, 22)] = x818;
+        m_[(27, 22)] = x851;
+        m_[(28, 22)] = x885;
+        m_[(29, 22)] = x920;
+        m_[(30, 22)] = x956;
+        m_[(31, 22)] = x993;
+        m_[(0, 23)] = x747;
+        m_[(1, 23)] = x746;
+        m_[(2, 23)] = x745;
+        m_[(3, 23)] = x744;
+        m_[(4, 23)] = x743;
+        m_[(5, 23)] = x742;
+        m_[(6, 23)] = x741;
+        m_[(7, 23)] = x740;
+        m_[(8, 23)] = x739;
+        m_[(9, 23)] = x738;
+        m_[(10, 23)] = x737;
+        m_[(11, 23)] = x736;
+        m_[(12, 23)] = x735;
+        m_[(13, 23)] = x734;
+        m_[(14, 23)] = x733;
+        m_[(15, 23)] = x732;
+        m_[(16, 23)] = x731;
+        m_[(17, 23)] = x730;
+        m_[(18, 23)] = x729;
+        m_[(19, 23)] = x728;
+        m_[(20, 23)] = x727;
+        m_[(21, 23)] = x726;
+        m_[(22, 23)] = x725;
+        m_[(23, 23)] = (-((r_j12_lag_frame_xx * x719 + r_j12_lag_frame_yx * x720
+            + r_j12_lag_frame_zx * x721))) + sl_j12_flap_x * x722 + sl_j12_flap_y * x723
+            + sl_j12_flap_z * x724;
+        m_[(24, 23)] = x754;
+        m_[(25, 23)] = x785;
+        m_[(26, 23)] = x817;
+        m_[(27, 23)] = x850;
+        m_[(28, 23)] = x884;
+        m_[(29, 23)] = x919;
+        m_[(30, 23)] = x955;
+        m_[(31, 23)] = x992;
+        m_[(0, 24)] = x777;
+        m_[(1, 24)] = x776;
+        m_[(2, 24)] = x775;
+        m_[(3, 24)] = x774;
+        m_[(4, 24)] = x773;
+        m_[(5, 24)] = x772;
+        m_[(6, 24)] = x771;
+        m_[(7, 24)] = x770;
+        m_[(8, 24)] = x769;
+        m_[(9, 24)] = x768;
+        m_[(10, 24)] = x767;
+        m_[(11, 24)] = x766;
+        m_[(12, 24)] = x765;
+        m_[(13, 24)] = x764;
+        m_[(14, 24)] = x763;
+        m_[(15, 24)] = x762;
+        m_[(16, 24)] = x761;
+        m_[(17, 24)] = x760;
+        m_[(18, 24)] = x759;
+        m_[(19, 24)] = x758;
+        m_[(20, 24)] = x757;
+        m_[(21, 24)] = x756;
+        m_[(22, 24)] = x755;
+        m_[(23, 24)] = x754;
+        m_[(24, 24)] = r_seg_12_xz * x748 + r_seg_12_yz * x749 + r_seg_12_zz * x750
+            + sl_j13_lag_x * x751 + sl_j13_lag_y * x752 + sl_j13_lag_z * x753;
+        m_[(25, 24)] = x784;
+        m_[(26, 24)] = x816;
+        m_[(27, 24)] = x849;
+        m_[(28, 24)] = x883;
+        m_[(29, 24)] = x918;
+        m_[(30, 24)] = x954;
+        m_[(31, 24)] = x991;
+        m_[(0, 25)] = x808;
+        m_[(1, 25)] = x807;
+        m_[(2, 25)] = x806;
+        m_[(3, 25)] = x805;
+        m_[(4, 25)] = x804;
+        m_[(5, 25)] = x803;
+        m_[(6, 25)] = x802;
+        m_[(7, 25)] = x801;
+        m_[(8, 25)] = x800;
+        m_[(9, 25)] = x799;
+        m_[(10, 25)] = x798;
+        m_[(11, 25)] = x797;
+        m_[(12, 25)] = x796;
+        m_[(13, 25)] = x795;
+        m_[(14, 25)] = x794;
+        m_[(15, 25)] = x793;
+        m_[(16, 25)] = x792;
+        m_[(17, 25)] = x791;
+        m_[(18, 25)] = x790;
+        m_[(19, 25)] = x789;
+        m_[(20, 25)] = x788;
+        m_[(21, 25)] = x787;
+        m_[(22, 25)] = x786;
+        m_[(23, 25)] = x785;
+        m_[(24, 25)] = x784;
+        m_[(25, 25)] = (-((r_j13_lag_frame_xx * x778 + r_j13_lag_frame_yx * x779
+            + r_j13_lag_frame_zx * x780))) + sl_j13_flap_x * x781 + sl_j13_flap_y * x782
+            + sl_j13_flap_z * x783;
+        m_[(26, 25)] = x815;
+        m_[(27, 25)] = x848;
+        m_[(28, 25)] = x882;
+        m_[(29, 25)] = x917;
+        m_[(30, 25)] = x953;
+        m_[(31, 25)] = x990;
+        m_[(0, 26)] = x840;
+        m_[(1, 26)] = x839;
+        m_[(2, 26)] = x838;
+        m_[(3, 26)] = x837;
+        m_[(4, 26)] = x836;
+        m_[(5, 26)] = x835;
+        m_[(6, 26)] = x834;
+        m_[(7, 26)] = x833;
+        m_[(8, 26)] = x832;
+        m_[(9, 26)] = x831;
+        m_[(10, 26)] = x830;
+        m_[(11, 26)] = x829;
+        m_[(12, 26)] = x828;
+        m_[(13, 26)] = x827;
+        m_[(14, 26)] = x826;
+        m_[(15, 26)] = x825;
+        m_[(16, 26)] = x824;
+        m_[(17, 26)] = x823;
+        m_[(18, 26)] = x822;
+        m_[(19, 26)] = x821;
+        m_[(20, 26)] = x820;
+        m_[(21, 26)] = x819;
+        m_[(22, 26)] = x818;
+        m_[(23, 26)] = x817;
+        m_[(24, 26)] = x816;
+        m_[(25, 26)] = x815;
+        m_[(26, 26)] = r_seg_13_xz * x809 + r_seg_13_yz * x810 + r_seg_13_zz * x811
+            + sl_j14_lag_x * x812 + sl_j14_lag_y * x813 + sl_j14_lag_z * x814;
+        m_[(27, 26)] = x847;
+        m_[(28, 26)] = x881;
+        m_[(29, 26)] = x916;
+        m_[(30, 26)] = x952;
+        m_[(31, 26)] = x989;
+        m_[(0, 27)] = x873;
+        m_[(1, 27)] = x872;
+        m_[(2, 27)] = x871;
+        m_[(3, 27)] = x870;
+        m_[(4, 27)] = x869;
+        m_[(5, 27)] = x868;
+        m_[(6, 27)] = x867;
+        m_[(7, 27)] = x866;
+        m_[(8, 27)] = x865;
+        m_[(9, 27)] = x864;
+        m_[(10, 27)] = x863;
+        m_[(11, 27)] = x862;
+        m_[(12, 27)] = x861;
+        m_[(13, 27)] = x860;
+        m_[(14, 27)] = x859;
+        m_[(15, 27)] = x858;
+        m_[(16, 27)] = x857;
+        m_[(17, 27)] = x856;
+        m_[(18, 27)] = x855;
+        m_[(19, 27)] = x854;
+        m_[(20, 27)] = x853;
+        m_[(21, 27)] = x852;
+        m_[(22, 27)] = x851;
+        m_[(23, 27)] = x850;
+        m_[(24, 27)] = x849;
+        m_[(25, 27)] = x848;
+        m_[(26, 27)] = x847;
+        m_[(27, 27)] = (-((r_j14_lag_frame_xx * x841 + r_j14_lag_frame_yx * x842
+            + r_j14_lag_frame_zx * x843))) + sl_j14_flap_x * x844 + sl_j14_flap_y * x845
+            + sl_j14_flap_z * x846;
+        m_[(28, 27)] = x880;
+        m_[(29, 27)] = x915;
+        m_[(30, 27)] = x951;
+        m_[(31, 27)] = x988;
+        m_[(0, 28)] = x907;
+        m_[(1, 28)] = x906;
+        m_[(2, 28)] = x905;
+        m_[(3, 28)] = x904;
+        m_[(4, 28)] = x903;
+        m_[(5, 28)] = x902;
+        m_[(6, 28)] = x901;
+        m_[(7, 28)] = x900;
+        m_[(8, 28)] = x899;
+        m_[(9, 28)] = x898;
+        m_[(10, 28)] = x897;
+        m_[(11, 28)] = x896;
+        m_[(12, 28)] = x895;
+        m_[(13, 28)] = x894;
+        m_[(14, 28)] = x893;
+        m_[(15, 28)] = x892;
+        m_[(16, 28)] = x891;
+        m_[(17, 28)] = x890;
+        m_[(18, 28)] = x889;
+        m_[(19, 28)] = x888;
+        m_[(20, 28)] = x887;
+        m_[(21, 28)] = x886;
+        m_[(22, 28)] = x885;
+        m_[(23, 28)] = x884;
+        m_[(24, 28)] = x883;
+        m_[(25, 28)] = x882;
+        m_[(26, 28)] = x881;
+        m_[(27, 28)] = x880;
+        m_[(28, 28)] = r_seg_14_xz * x874 + r_seg_14_yz * x875 + r_seg_14_zz * x876
+            + sl_j15_lag_x * x877 + sl_j15_lag_y * x878 + sl_j15_lag_z * x879;
+        m_[(29, 28)] = x914;
+        m_[(30, 28)] = x950;
+        m_[(31, 28)] = x987;
+        m_[(0, 29)] = x942;
+        m_[(1, 29)] = x941;
+        m_[(2, 29)] = x940;
+        m_[(3, 29)] = x939;
+        m_[(4, 29)] = x938;
+        m_[(5, 29)] = x937;
+        m_[(6, 29)] = x936;
+        m_[(7, 29)] = x935;
+        m_[(8, 29)] = x934;
+        m_[(9, 29)] = x933;
+        m_[(10, 29)] = x932;
+        m_[(11, 29)] = x931;
+        m_[(12, 29)] = x930;
+        m_[(13, 29)] = x929;
+        m_[(14, 29)] = x928;
+        m_[(15, 29)] = x927;
+        m_[(16, 29)] = x926;
+        m_[(17, 29)] = x925;
+        m_[(18, 29)] = x924;
+        m_[(19, 29)] = x923;
+        m_[(20, 29)] = x922;
+        m_[(21, 29)] = x921;
+        m_[(22, 29)] = x920;
+        m_[(23, 29)] = x919;
+        m_[(24, 29)] = x918;
+        m_[(25, 29)] = x917;
+        m_[(26, 29)] = x916;
+        m_[(27, 29)] = x915;
+        m_[(28, 29)] = x914;
+        m_[(29, 29)] = (-((r_j15_lag_frame_xx * x908 + r_j15_lag_frame_yx * x909
+            + r_j15_lag_frame_zx * x910))) + sl_j15_flap_x * x911 + sl_j15_flap_y * x912
+            + sl_j15_flap_z * x913;
+        m_[(30, 29)] = x949;
+        m_[(31, 29)] = x986;
+        m_[(0, 30)] = x978;
+        m_[(1, 30)] = x977;
+        m_[(2, 30)] = x976;
+        m_[(3, 30)] = x975;
+        m_[(4, 30)] = x974;
+        m_[(5, 30)] = x973;
+        m_[(6, 30)] = x972;
+        m_[(7, 30)] = x971;
+        m_[(8, 30)] = x970;
+        m_[(9, 30)] = x969;
+        m_[(10, 30)] = x968;
+        m_[(11, 30)] = x967;
+        m_[(12, 30)] = x966;
+        m_[(13, 30)] = x965;
+        m_[(14, 30)] = x964;
+        m_[(15, 30)] = x963;
+        m_[(16, 30)] = x962;
+        m_[(17, 30)] = x961;
+        m_[(18, 30)] = x960;
+        m_[(19, 30)] = x959;
+        m_[(20, 30)] = x958;
+        m_[(21, 30)] = x957;
+        m_[(22, 30)] = x956;
+        m_[(23, 30)] = x955;
+        m_[(24, 30)] = x954;
+        m_[(25, 30)] = x953;
+        m_[(26, 30)] = x952;
+        m_[(27, 30)] = x951;
+        m_[(28, 30)] = x950;
+        m_[(29, 30)] = x949;
+        m_[(30, 30)] = r_seg_15_xz * x943 + r_seg_15_yz * x944 + r_seg_15_zz * x945
+            + sl_j16_lag_x * x946 + sl_j16_lag_y * x947 + sl_j16_lag_z * x948;
+        m_[(31, 30)] = x985;
+        m_[(0, 31)] = x1015;
+        m_[(1, 31)] = x1014;
+        m_[(2, 31)] = x1013;
+        m_[(3, 31)] = x1012;
+        m_[(4, 31)] = x1011;
+        m_[(5, 31)] = x1010;
+        m_[(6, 31)] = x1009;
+        m_[(7, 31)] = x1008;
+        m_[(8, 31)] = x1007;
+        m_[(9, 31)] = x1006;
+        m_[(10, 31)] = x1005;
+        m_[(11, 31)] = x1004;
+        m_[(12, 31)] = x1003;
+        m_[(13, 31)] = x1002;
+        m_[(14, 31)] = x1001;
+        m_[(15, 31)] = x1000;
+        m_[(16, 31)] = x999;
+        m_[(17, 31)] = x998;
+        m_[(18, 31)] = x997;
+        m_[(19, 31)] = x996;
+        m_[(20, 31)] = x995;
+        m_[(21, 31)] = x994;
+        m_[(22, 31)] = x993;
+        m_[(23, 31)] = x992;
+        m_[(24, 31)] = x991;
+        m_[(25, 31)] = x990;
+        m_[(26, 31)] = x989;
+        m_[(27, 31)] = x988;
+        m_[(28, 31)] = x987;
+        m_[(29, 31)] = x986;
+        m_[(30, 31)] = x985;
+        m_[(31, 31)] = (-((r_j16_lag_frame_xx * x979 + r_j16_lag_frame_yx * x980
+            + r_j16_lag_frame_zx * x981))) + sl_j16_flap_x * x982 + sl_j16_flap_y * x983
+            + sl_j16_flap_z * x984;
+        f_[0] = -((alpha_seg_1_x * j_seg_1_xz + alpha_seg_1_y * j_seg_1_yz
+            + a_j1_lag_frame_y * h_seg_1_x + omega_seg_1_x * x12 - omega_seg_1_y * x11
+            + v_j1_lag_frame_x * x10 + nc_seg_2_z
+            + (-(a
+                * (alpha_seg_1_y * h_seg_1_z + omega_seg_1_y * x15
+                    - omega_j1_lag_frame_z * x10 + fc_seg_2_x))) + 32.0 * zeta_1 * k22
+            + zeta_1_dot * c_joint));
+        f_[1] = -(((-((cos_zeta_1
+            * (alpha_seg_1_x * j_seg_1_xx + alpha_seg_1_y * j_seg_1_xy
+                + a_seg_1_z * h_seg_1_y - a_j1_lag_frame_y * h_seg_1_z
+                + omega_seg_1_y * x13 - omega_j1_lag_frame_z * x12 + (-(v_seg_1_z * x10))
+                + nc_seg_2_x)
+            + sin_zeta_1
+                * (alpha_seg_1_x * j_seg_1_xy + alpha_seg_1_y * j_seg_1_yy
+                    + (-(a_seg_1_z * h_seg_1_x)) + omega_j1_lag_frame_z * x11
+                    - omega_seg_1_x * x13 + v_seg_1_z * x14 - v_j1_lag_frame_x * x15
+                    + nc_seg_2_y))))
+            + sl_j1_flap_z
+                * (0.0625 * a_seg_1_z * k2 + alpha_seg_1_x * h_seg_1_y
+                    - alpha_seg_1_y * h_seg_1_x + omega_seg_1_x * x10
+                    - omega_seg_1_y * x14 + fc_seg_2_z) + 32.0 * beta_1 * k21
+            + beta_1_dot * c_joint));
+        f_[2] = -((r_seg_1_xz * nc_seg_2_x + r_seg_1_yz * nc_seg_2_y
+            + cos_beta_1 * nc_seg_2_z + sl_j2_lag_x * fc_seg_2_x
+            + sl_j2_lag_y * fc_seg_2_y + sl_j2_lag_z * fc_seg_2_z + 16.0 * zeta_2 * k22
+            + zeta_2_dot * c_joint));
+        f_[3] = -(((-((r_j2_lag_frame_xx * nc_seg_2_x + r_j2_lag_frame_yx * nc_seg_2_y
+            + r_j2_lag_frame_zx * nc_seg_2_z))) + sl_j2_flap_x * fc_seg_2_x
+            + sl_j2_flap_y * fc_seg_2_y + sl_j2_flap_z * fc_seg_2_z + 16.0 * beta_2 * k21
+            + beta_2_dot * c_joint));
+        f_[4] = -((r_seg_2_xz * nc_seg_3_x + r_seg_2_yz * nc_seg_3_y
+            + r_seg_2_zz * nc_seg_3_z + sl_j3_lag_x * fc_seg_3_x
+            + sl_j3_lag_y * fc_seg_3_y + sl_j3_lag_z * fc_seg_3_z + 16.0 * zeta_3 * k22
+            + zeta_3_dot * c_joint));
+        f_[5] = -(((-((r_j3_lag_frame_xx * nc_seg_3_x + r_j3_lag_frame_yx * nc_seg_3_y
+            + r_j3_lag_frame_zx * nc_seg_3_z))) + sl_j3_flap_x * fc_seg_3_x
+            + sl_j3_flap_y * fc_seg_3_y + sl_j3_flap_z * fc_seg_3_z + 16.0 * beta_3 * k21
+            + beta_3_dot * c_joint));
+        f_[6] = -((r_seg_3_xz * nc_seg_4_x + r_seg_3_yz * nc_seg_4_y
+            + r_seg_3_zz * nc_seg_4_z + sl_j4_lag_x * fc_seg_4_x
+            + sl_j4_lag_y * fc_seg_4_y + sl_j4_lag_z * fc_seg_4_z + 16.0 * zeta_4 * k22
+            + zeta_4_dot * c_joint));
+        f_[7] = -(((-((r_j4_lag_frame_xx * nc_seg_4_x + r_j4_lag_frame_yx * nc_seg_4_y
+            + r_j4_lag_frame_zx * nc_seg_4_z))) + sl_j4_flap_x * fc_seg_4_x
+            + sl_j4_flap_y * fc_seg_4_y + sl_j4_flap_z * fc_seg_4_z + 16.0 * beta_4 * k21
+            + beta_4_dot * c_joint));
+        f_[8] = -((r_seg_4_xz * nc_seg_5_x + r_seg_4_yz * nc_seg_5_y
+            + r_seg_4_zz * nc_seg_5_z + sl_j5_lag_x * fc_seg_5_x
+            + sl_j5_lag_y * fc_seg_5_y + sl_j5_lag_z * fc_seg_5_z + 16.0 * zeta_5 * k22
+            + zeta_5_dot * c_joint));
+        f_[9] = -(((-((r_j5_lag_frame_xx * nc_seg_5_x + r_j5_lag_frame_yx * nc_seg_5_y
+            + r_j5_lag_frame_zx * nc_seg_5_z))) + sl_j5_flap_x * fc_seg_5_x
+            + sl_j5_flap_y * fc_seg_5_y + sl_j5_flap_z * fc_seg_5_z + 16.0 * beta_5 * k21
+            + beta_5_dot * c_joint));
+        f_[10] = -((r_seg_5_xz * nc_seg_6_x + r_seg_5_yz * nc_seg_6_y
+            + r_seg_5_zz * nc_seg_6_z + sl_j6_lag_x * fc_seg_6_x
+            + sl_j6_lag_y * fc_seg_6_y + sl_j6_lag_z * fc_seg_6_z + 16.0 * zeta_6 * k22
+            + zeta_6_dot * c_joint));
+        f_[11] = -(((-((r_j6_lag_frame_xx * nc_seg_6_x + r_j6_lag_frame_yx * nc_seg_6_y
+            + r_j6_lag_frame_zx * nc_seg_6_z))) + sl_j6_flap_x * fc_seg_6_x
+            + sl_j6_flap_y * fc_seg_6_y + sl_j6_flap_z * fc_seg_6_z + 16.0 * beta_6 * k21
+            + beta_6_dot * c_joint));
+        f_[12] = -((r_seg_6_xz * nc_seg_7_x + r_seg_6_yz * nc_seg_7_y
+            + r_seg_6_zz * nc_seg_7_z + sl_j7_lag_x * fc_seg_7_x
+            + sl_j7_lag_y * fc_seg_7_y + sl_j7_lag_z * fc_seg_7_z + 16.0 * zeta_7 * k22
+            + zeta_7_dot * c_joint));
+        f_[13] = -(((-((r_j7_lag_frame_xx * nc_seg_7_x + r_j7_lag_frame_yx * nc_seg_7_y
+            + r_j7_lag_frame_zx * nc_seg_7_z))) + sl_j7_flap_x * fc_seg_7_x
+            + sl_j7_flap_y * fc_seg_7_y + sl_j7_flap_z * fc_seg_7_z + 16.0 * beta_7 * k21
+            + beta_7_dot * c_joint));
+        f_[14] = -((r_seg_7_xz * nc_seg_8_x + r_seg_7_yz * nc_seg_8_y
+            + r_seg_7_zz * nc_seg_8_z + sl_j8_lag_x * fc_seg_8_x
+            + sl_j8_lag_y * fc_seg_8_y + sl_j8_lag_z * fc_seg_8_z + 16.0 * zeta_8 * k22
+            + zeta_8_dot * c_joint));
+        f_[15] = -(((-((r_j8_lag_frame_xx * nc_seg_8_x + r_j8_lag_frame_yx * nc_seg_8_y
+            + r_j8_lag_frame_zx * nc_seg_8_z))) + sl_j8_flap_x * fc_seg_8_x
+            + sl_j8_flap_y * fc_seg_8_y + sl_j8_flap_z * fc_seg_8_z + 16.0 * beta_8 * k21
+            + beta_8_dot * c_joint));
+        f_[16] = -((r_seg_8_xz * nc_seg_9_x + r_seg_8_yz * nc_seg_9_y
+            + r_seg_8_zz * nc_seg_9_z + sl_j9_lag_x * fc_seg_9_x
+            + sl_j9_lag_y * fc_seg_9_y + sl_j9_lag_z * fc_seg_9_z + 16.0 * zeta_9 * k22
+            + zeta_9_dot * c_joint));
+        f_[17] = -(((-((r_j9_lag_frame_xx * nc_seg_9_x + r_j9_lag_frame_yx * nc_seg_9_y
+            + r_j9_lag_frame_zx * nc_seg_9_z))) + sl_j9_flap_x * fc_seg_9_x
+            + sl_j9_flap_y * fc_seg_9_y + sl_j9_flap_z * fc_seg_9_z + 16.0 * beta_9 * k21
+            + beta_9_dot * c_joint));
+        f_[18] = -((r_seg_9_xz * nc_seg_10_x + r_seg_9_yz * nc_seg_10_y
+            + r_seg_9_zz * nc_seg_10_z + sl_j10_lag_x * fc_seg_10_x
+            + sl_j10_lag_y * fc_seg_10_y + sl_j10_lag_z * fc_seg_10_z
+            + 16.0 * zeta_10 * k22 + zeta_10_dot * c_joint));
+        f_[19] = -(((-((r_j10_lag_frame_xx * nc_seg_10_x
+            + r_j10_lag_frame_yx * nc_seg_10_y + r_j10_lag_frame_zx * nc_seg_10_z)))
+            + sl_j10_flap_x * fc_seg_10_x + sl_j10_flap_y * fc_seg_10_y
+            + sl_j10_flap_z * fc_seg_10_z + 16.0 * beta_10 * k21
+            + beta_10_dot * c_joint));
+        f_[20] = -((r_seg_10_xz * nc_seg_11_x + r_seg_10_yz * nc_seg_11_y
+            + r_seg_10_zz * nc_seg_11_z + sl_j11_lag_x * fc_seg_11_x
+            + sl_j11_lag_y * fc_seg_11_y + sl_j11_lag_z * fc_seg_11_z
+            + 16.0 * zeta_11 * k22 + zeta_11_dot * c_joint));
+        f_[21] = -(((-((r_j11_lag_frame_xx * nc_seg_11_x
+            + r_j11_lag_frame_yx * nc_seg_11_y + r_j11_lag_frame_zx * nc_seg_11_z)))
+            + sl_j11_flap_x * fc_seg_11_x + sl_j11_flap_y * fc_seg_11_y
+            + sl_j11_flap_z * fc_seg_11_z + 16.0 * beta_11 * k21
+            + beta_11_dot * c_joint));
+        f_[22] = -((r_seg_11_xz * nc_seg_12_x + r_seg_11_yz * nc_seg_12_y
+            + r_seg_11_zz * nc_seg_12_z + sl_j12_lag_x * fc_seg_12_x
+            + sl_j12_lag_y * fc_seg_12_y + sl_j12_lag_z * fc_seg_12_z
+            + 16.0 * zeta_12 * k22 + zeta_12_dot * c_joint));
+        f_[23] = -(((-((r_j12_lag_frame_xx * nc_seg_12_x
+            + r_j12_lag_frame_yx * nc_seg_12_y + r_j12_lag_frame_zx * nc_seg_12_z)))
+            + sl_j12_flap_x * fc_seg_12_x + sl_j12_flap_y * fc_seg_12_y
+            + sl_j12_flap_z * fc_seg_12_z + 16.0 * beta_12 * k21
+            + beta_12_dot * c_joint));
+        f_[24] = -((r_seg_12_xz * nc_seg_13_x + r_seg_12_yz * nc_seg_13_y
+            + r_seg_12_zz * nc_seg_13_z + sl_j13_lag_x * fc_seg_13_x
+            + sl_j13_lag_y * fc_seg_13_y + sl_j13_lag_z * fc_seg_13_z
+            + 16.0 * zeta_13 * k22 + zeta_13_dot * c_joint));
+        f_[25] = -(((-((r_j13_lag_frame_xx * nc_seg_13_x
+            + r_j13_lag_frame_yx * nc_seg_13_y + r_j13_lag_frame_zx * nc_seg_13_z)))
+            + sl_j13_flap_x * fc_seg_13_x + sl_j13_flap_y * fc_seg_13_y
+            + sl_j13_flap_z * fc_seg_13_z + 16.0 * beta_13 * k21
+            + beta_13_dot * c_joint));
+        f_[26] = -((r_seg_13_xz * nc_seg_14_x + r_seg_13_yz * nc_seg_14_y
+            + r_seg_13_zz * nc_seg_14_z + sl_j14_lag_x * fc_seg_14_x
+            + sl_j14_lag_y * fc_seg_14_y + sl_j14_lag_z * fc_seg_14_z
+            + 16.0 * zeta_14 * k22 + zeta_14_dot * c_joint));
+        f_[27] = -(((-((r_j14_lag_frame_xx * nc_seg_14_x
+            + r_j14_lag_frame_yx * nc_seg_14_y + r_j14_lag_frame_zx * nc_seg_14_z)))
+            + sl_j14_flap_x * fc_seg_14_x + sl_j14_flap_y * fc_seg_14_y
+            + sl_j14_flap_z * fc_seg_14_z + 16.0 * beta_14 * k21
+            + beta_14_dot * c_joint));
+        f_[28] = -((r_seg_14_xz * nc_seg_15_x + r_seg_14_yz * nc_seg_15_y
+            + r_seg_14_zz * nc_seg_15_z + sl_j15_lag_x * fc_seg_15_x
+            + sl_j15_lag_y * fc_seg_15_y + sl_j15_lag_z * fc_seg_15_z
+            + 16.0 * zeta_15 * k22 + zeta_15_dot * c_joint));
+        f_[29] = -(((-((r_j15_lag_frame_xx * nc_seg_15_x
+            + r_j15_lag_frame_yx * nc_seg_15_y + r_j15_lag_frame_zx * nc_seg_15_z)))
+            + sl_j15_flap_x * fc_seg_15_x + sl_j15_flap_y * fc_seg_15_y
+            + sl_j15_flap_z * fc_seg_15_z + 16.0 * beta_15 * k21
+            + beta_15_dot * c_joint));
+        f_[30] = -((r_seg_15_xz * n_seg_16_x + r_seg_15_yz * n_seg_16_y
+            + r_seg_15_zz * n_seg_16_z + sl_j16_lag_x * f_seg_16_x
+            + sl_j16_lag_y * f_seg_16_y + sl_j16_lag_z * f_seg_16_z
+            + 16.0 * zeta_16 * k22 + zeta_16_dot * c_joint));
+        f_[31] = -(((-((r_j16_lag_frame_xx * n_seg_16_x + r_j16_lag_frame_yx * n_seg_16_y
+            + r_j16_lag_frame_zx * n_seg_16_z))) + sl_j16_flap_x * f_seg_16_x
+            + sl_j16_flap_y * f_seg_16_y + sl_j16_flap_z * f_seg_16_z
+            + 16.0 * beta_16 * k21 + beta_16_dot * c_joint));
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.
@@ -14511,698 +14532,785 @@ fn acceleration_with_part1(
     let Q_beta_15 = qext[29];
     let Q_zeta_16 = qext[30];
     let Q_beta_16 = qext[31];
-    let cos_zeta_1 = w[0];
-    let sin_zeta_1 = w[1];
-    let v_j1_lag_frame_x = w[2];
-    let omega_j1_lag_frame_z = w[3];
-    let a_j1_lag_frame_y = w[4];
-    let cos_beta_1 = w[5];
-    let r_seg_1_xz = w[6];
-    let r_seg_1_yz = w[7];
-    let sl_j1_flap_z = w[8];
-    let omega_seg_1_x = w[9];
-    let omega_seg_1_y = w[10];
-    let v_seg_1_z = w[11];
-    let alpha_seg_1_x = w[12];
-    let alpha_seg_1_y = w[13];
-    let x1 = w[14];
-    let a_seg_1_z = w[15];
-    let r_j2_lag_frame_xx = w[16];
-    let r_j2_lag_frame_yx = w[17];
-    let r_j2_lag_frame_zx = w[18];
-    let sl_j2_lag_x = w[19];
-    let sl_j2_lag_y = w[20];
-    let sl_j2_lag_z = w[21];
-    let x2 = w[22];
-    let x3 = w[23];
-    let alpha_j2_lag_frame_z = w[24];
-    let a_j2_lag_frame_x = w[25];
-    let x4 = w[26];
-    let x5 = w[27];
-    let a_j2_lag_frame_y = w[28];
-    let r_seg_2_xz = w[29];
-    let r_seg_2_yz = w[30];
-    let r_seg_2_zz = w[31];
-    let sl_j2_flap_x = w[32];
-    let sl_j2_flap_y = w[33];
-    let sl_j2_flap_z = w[34];
-    let omega_seg_2_x = w[35];
-    let omega_seg_2_y = w[36];
-    let omega_seg_2_z = w[37];
-    let v_seg_2_x = w[38];
-    let v_seg_2_y = w[39];
-    let v_seg_2_z = w[40];
-    let x6 = w[41];
-    let x7 = w[42];
-    let x8 = w[43];
-    let x9 = w[44];
-    let x10 = w[45];
-    let x11 = w[46];
-    let r_j3_lag_frame_xx = w[47];
-    let r_j3_lag_frame_yx = w[48];
-    let r_j3_lag_frame_zx = w[49];
-    let sl_j3_lag_x = w[50];
-    let sl_j3_lag_y = w[51];
-    let sl_j3_lag_z = w[52];
-    let x12 = w[53];
-    let x13 = w[54];
-    let x14 = w[55];
-    let x15 = w[56];
-    let x16 = w[57];
-    let x17 = w[58];
-    let r_seg_3_xz = w[59];
-    let r_seg_3_yz = w[60];
-    let r_seg_3_zz = w[61];
-    let sl_j3_flap_x = w[62];
-    let sl_j3_flap_y = w[63];
-    let sl_j3_flap_z = w[64];
-    let omega_seg_3_x = w[65];
-    let omega_seg_3_y = w[66];
-    let omega_seg_3_z = w[67];
-    let v_seg_3_x = w[68];
-    let v_seg_3_y = w[69];
-    let v_seg_3_z = w[70];
-    let x18 = w[71];
-    let x19 = w[72];
-    let x20 = w[73];
-    let x21 = w[74];
-    let x22 = w[75];
-    let x23 = w[76];
-    let r_j4_lag_frame_xx = w[77];
-    let r_j4_lag_frame_yx = w[78];
-    let r_j4_lag_frame_zx = w[79];
-    let sl_j4_lag_x = w[80];
-    let sl_j4_lag_y = w[81];
-    let sl_j4_lag_z = w[82];
-    let x24 = w[83];
-    let x25 = w[84];
-    let x26 = w[85];
-    let x27 = w[86];
-    let x28 = w[87];
-    let x29 = w[88];
-    let r_seg_4_xz = w[89];
-    let r_seg_4_yz = w[90];
-    let r_seg_4_zz = w[91];
-    let sl_j4_flap_x = w[92];
-    let sl_j4_flap_y = w[93];
-    let sl_j4_flap_z = w[94];
-    let omega_seg_4_x = w[95];
-    let omega_seg_4_y = w[96];
-    let omega_seg_4_z = w[97];
-    let v_seg_4_x = w[98];
-    let v_seg_4_y = w[99];
-    let v_seg_4_z = w[100];
-    let x30 = w[101];
-    let x31 = w[102];
-    let x32 = w[103];
-    let x33 = w[104];
-    let x34 = w[105];
-    let x35 = w[106];
-    let r_j5_lag_frame_xx = w[107];
-    let r_j5_lag_frame_yx = w[108];
-    let r_j5_lag_frame_zx = w[109];
-    let sl_j5_lag_x = w[110];
-    let sl_j5_lag_y = w[111];
-    let sl_j5_lag_z = w[112];
-    let x36 = w[113];
-    let x37 = w[114];
-    let x38 = w[115];
-    let x39 = w[116];
-    let x40 = w[117];
-    let x41 = w[118];
-    let r_seg_5_xz = w[119];
-    let r_seg_5_yz = w[120];
-    let r_seg_5_zz = w[121];
-    let sl_j5_flap_x = w[122];
-    let sl_j5_flap_y = w[123];
-    let sl_j5_flap_z = w[124];
-    let omega_seg_5_x = w[125];
-    let omega_seg_5_y = w[126];
-    let omega_seg_5_z = w[127];
-    let v_seg_5_x = w[128];
-    let v_seg_5_y = w[129];
-    let v_seg_5_z = w[130];
-    let x42 = w[131];
-    let x43 = w[132];
-    let x44 = w[133];
-    let x45 = w[134];
-    let x46 = w[135];
-    let x47 = w[136];
-    let r_j6_lag_frame_xx = w[137];
-    let r_j6_lag_frame_yx = w[138];
-    let r_j6_lag_frame_zx = w[139];
-    let sl_j6_lag_x = w[140];
-    let sl_j6_lag_y = w[141];
-    let sl_j6_lag_z = w[142];
-    let x48 = w[143];
-    let x49 = w[144];
-    let x50 = w[145];
-    let x51 = w[146];
-    let x52 = w[147];
-    let x53 = w[148];
-    let r_seg_6_xz = w[149];
-    let r_seg_6_yz = w[150];
-    let r_seg_6_zz = w[151];
-    let sl_j6_flap_x = w[152];
-    let sl_j6_flap_y = w[153];
-    let sl_j6_flap_z = w[154];
-    let omega_seg_6_x = w[155];
-    let omega_seg_6_y = w[156];
-    let omega_seg_6_z = w[157];
-    let v_seg_6_x = w[158];
-    let v_seg_6_y = w[159];
-    let v_seg_6_z = w[160];
-    let x54 = w[161];
-    let x55 = w[162];
-    let x56 = w[163];
-    let x57 = w[164];
-    let x58 = w[165];
-    let x59 = w[166];
-    let r_j7_lag_frame_xx = w[167];
-    let r_j7_lag_frame_yx = w[168];
-    let r_j7_lag_frame_zx = w[169];
-    let sl_j7_lag_x = w[170];
-    let sl_j7_lag_y = w[171];
-    let sl_j7_lag_z = w[172];
-    let x60 = w[173];
-    let x61 = w[174];
-    let x62 = w[175];
-    let x63 = w[176];
-    let x64 = w[177];
-    let x65 = w[178];
-    let r_seg_7_xz = w[179];
-    let r_seg_7_yz = w[180];
-    let r_seg_7_zz = w[181];
-    let sl_j7_flap_x = w[182];
-    let sl_j7_flap_y = w[183];
-    let sl_j7_flap_z = w[184];
-    let omega_seg_7_x = w[185];
-    let omega_seg_7_y = w[186];
-    let omega_seg_7_z = w[187];
-    let v_seg_7_x = w[188];
-    let v_seg_7_y = w[189];
-    let v_seg_7_z = w[190];
-    let x66 = w[191];
-    let x67 = w[192];
-    let x68 = w[193];
-    let x69 = w[194];
-    let x70 = w[195];
-    let x71 = w[196];
-    let r_j8_lag_frame_xx = w[197];
-    let r_j8_lag_frame_yx = w[198];
-    let r_j8_lag_frame_zx = w[199];
-    let sl_j8_lag_x = w[200];
-    let sl_j8_lag_y = w[201];
-    let sl_j8_lag_z = w[202];
-    let x72 = w[203];
-    let x73 = w[204];
-    let x74 = w[205];
-    let x75 = w[206];
-    let x76 = w[207];
-    let x77 = w[208];
-    let r_seg_8_xz = w[209];
-    let r_seg_8_yz = w[210];
-    let r_seg_8_zz = w[211];
-    let sl_j8_flap_x = w[212];
-    let sl_j8_flap_y = w[213];
-    let sl_j8_flap_z = w[214];
-    let omega_seg_8_x = w[215];
-    let omega_seg_8_y = w[216];
-    let omega_seg_8_z = w[217];
-    let v_seg_8_x = w[218];
-    let v_seg_8_y = w[219];
-    let v_seg_8_z = w[220];
-    let x78 = w[221];
-    let x79 = w[222];
-    let x80 = w[223];
-    let x81 = w[224];
-    let x82 = w[225];
-    let x83 = w[226];
-    let r_j9_lag_frame_xx = w[227];
-    let r_j9_lag_frame_yx = w[228];
-    let r_j9_lag_frame_zx = w[229];
-    let sl_j9_lag_x = w[230];
-    let sl_j9_lag_y = w[231];
-    let sl_j9_lag_z = w[232];
-    let x84 = w[233];
-    let x85 = w[234];
-    let x86 = w[235];
-    let x87 = w[236];
-    let x88 = w[237];
-    let x89 = w[238];
-    let r_seg_9_xz = w[239];
-    let r_seg_9_yz = w[240];
-    let r_seg_9_zz = w[241];
-    let sl_j9_flap_x = w[242];
-    let sl_j9_flap_y = w[243];
-    let sl_j9_flap_z = w[244];
-    let omega_seg_9_x = w[245];
-    let omega_seg_9_y = w[246];
-    let omega_seg_9_z = w[247];
-    let v_seg_9_x = w[248];
-    let v_seg_9_y = w[249];
-    let v_seg_9_z = w[250];
-    let x90 = w[251];
-    let x91 = w[252];
-    let x92 = w[253];
-    let x93 = w[254];
-    let x94 = w[255];
-    let x95 = w[256];
-    let r_j10_lag_frame_xx = w[257];
-    let r_j10_lag_frame_yx = w[258];
-    let r_j10_lag_frame_zx = w[259];
-    let sl_j10_lag_x = w[260];
-    let sl_j10_lag_y = w[261];
-    let sl_j10_lag_z = w[262];
-    let x96 = w[263];
-    let x97 = w[264];
-    let x98 = w[265];
-    let x99 = w[266];
-    let x100 = w[267];
-    let x101 = w[268];
-    let r_seg_10_xz = w[269];
-    let r_seg_10_yz = w[270];
-    let r_seg_10_zz = w[271];
-    let sl_j10_flap_x = w[272];
-    let sl_j10_flap_y = w[273];
-    let sl_j10_flap_z = w[274];
-    let omega_seg_10_x = w[275];
-    let omega_seg_10_y = w[276];
-    let omega_seg_10_z = w[277];
-    let v_seg_10_x = w[278];
-    let v_seg_10_y = w[279];
-    let v_seg_10_z = w[280];
-    let x102 = w[281];
-    let x103 = w[282];
-    let x104 = w[283];
-    let x105 = w[284];
-    let x106 = w[285];
-    let x107 = w[286];
-    let r_j11_lag_frame_xx = w[287];
-    let r_j11_lag_frame_yx = w[288];
-    let r_j11_lag_frame_zx = w[289];
-    let sl_j11_lag_x = w[290];
-    let sl_j11_lag_y = w[291];
-    let sl_j11_lag_z = w[292];
-    let x108 = w[293];
-    let x109 = w[294];
-    let x110 = w[295];
-    let x111 = w[296];
-    let x112 = w[297];
-    let x113 = w[298];
-    let r_seg_11_xz = w[299];
-    let r_seg_11_yz = w[300];
-    let r_seg_11_zz = w[301];
-    let sl_j11_flap_x = w[302];
-    let sl_j11_flap_y = w[303];
-    let sl_j11_flap_z = w[304];
-    let omega_seg_11_x = w[305];
-    let omega_seg_11_y = w[306];
-    let omega_seg_11_z = w[307];
-    let v_seg_11_x = w[308];
-    let v_seg_11_y = w[309];
-    let v_seg_11_z = w[310];
-    let x114 = w[311];
-    let x115 = w[312];
-    let x116 = w[313];
-    let x117 = w[314];
-    let x118 = w[315];
-    let x119 = w[316];
-    let r_j12_lag_frame_xx = w[317];
-    let r_j12_lag_frame_yx = w[318];
-    let r_j12_lag_frame_zx = w[319];
-    let sl_j12_lag_x = w[320];
-    let sl_j12_lag_y = w[321];
-    let sl_j12_lag_z = w[322];
-    let x120 = w[323];
-    let x121 = w[324];
-    let x122 = w[325];
-    let x123 = w[326];
-    let x124 = w[327];
-    let x125 = w[328];
-    let r_seg_12_xz = w[329];
-    let r_seg_12_yz = w[330];
-    let r_seg_12_zz = w[331];
-    let sl_j12_flap_x = w[332];
-    let sl_j12_flap_y = w[333];
-    let sl_j12_flap_z = w[334];
-    let x126 = w[335];
-    let x127 = w[336];
-    let x128 = w[337];
-    let x129 = w[338];
-    let x130 = w[339];
-    let x131 = w[340];
-    let r_j13_lag_frame_xx = w[341];
-    let r_j13_lag_frame_yx = w[342];
-    let r_j13_lag_frame_zx = w[343];
-    let sl_j13_lag_x = w[344];
-    let sl_j13_lag_y = w[345];
-    let sl_j13_lag_z = w[346];
-    let x132 = w[347];
-    let x133 = w[348];
-    let x134 = w[349];
-    let x135 = w[350];
-    let x136 = w[351];
-    let x137 = w[352];
-    let r_seg_13_xz = w[353];
-    let r_seg_13_yz = w[354];
-    let r_seg_13_zz = w[355];
-    let sl_j13_flap_x = w[356];
-    let sl_j13_flap_y = w[357];
-    let sl_j13_flap_z = w[358];
-    let x138 = w[359];
-    let x139 = w[360];
-    let x140 = w[361];
-    let x141 = w[362];
-    let x142 = w[363];
-    let x143 = w[364];
-    let r_j14_lag_frame_xx = w[365];
-    let r_j14_lag_frame_yx = w[366];
-    let r_j14_lag_frame_zx = w[367];
-    let sl_j14_lag_x = w[368];
-    let sl_j14_lag_y = w[369];
-    let sl_j14_lag_z = w[370];
-    let x144 = w[371];
-    let x145 = w[372];
-    let x146 = w[373];
-    let x147 = w[374];
-    let x148 = w[375];
-    let x149 = w[376];
-    let r_seg_14_xz = w[377];
-    let r_seg_14_yz = w[378];
-    let r_seg_14_zz = w[379];
-    let sl_j14_flap_x = w[380];
-    let sl_j14_flap_y = w[381];
-    let sl_j14_flap_z = w[382];
-    let x150 = w[383];
-    let x151 = w[384];
-    let x152 = w[385];
-    let x153 = w[386];
-    let x154 = w[387];
-    let x155 = w[388];
-    let r_j15_lag_frame_xx = w[389];
-    let r_j15_lag_frame_yx = w[390];
-    let r_j15_lag_frame_zx = w[391];
-    let sl_j15_lag_x = w[392];
-    let sl_j15_lag_y = w[393];
-    let sl_j15_lag_z = w[394];
-    let x156 = w[395];
-    let x157 = w[396];
-    let x158 = w[397];
-    let x159 = w[398];
-    let x160 = w[399];
-    let x161 = w[400];
-    let r_seg_15_xz = w[401];
-    let r_seg_15_yz = w[402];
-    let r_seg_15_zz = w[403];
-    let sl_j15_flap_x = w[404];
-    let sl_j15_flap_y = w[405];
-    let sl_j15_flap_z = w[406];
-    let x162 = w[407];
-    let x163 = w[408];
-    let x164 = w[409];
-    let x165 = w[410];
-    let x166 = w[411];
-    let x167 = w[412];
-    let sl_j16_lag_x = w[413];
-    let sl_j16_lag_y = w[414];
-    let sl_j16_lag_z = w[415];
-    let x168 = w[416];
-    let x169 = w[417];
-    let x170 = w[418];
-    let x171 = w[419];
-    let x172 = w[420];
-    let x173 = w[421];
-    let x174 = w[422];
-    let x175 = w[423];
-    let x176 = w[424];
-    let x177 = w[425];
-    let x178 = w[426];
-    let x179 = w[427];
-    let h_seg_1_x = w[428];
-    let h_seg_1_y = w[429];
-    let h_seg_1_z = w[430];
-    let j_seg_1_xx = w[431];
-    let j_seg_1_yy = w[432];
-    let j_seg_1_zz = w[433];
-    let j_seg_1_xy = w[434];
-    let j_seg_1_xz = w[435];
-    let j_seg_1_yz = w[436];
-    let x189 = w[437];
-    let x190 = w[438];
-    let x191 = w[439];
-    let x192 = w[440];
-    let x193 = w[441];
-    let x194 = w[442];
-    let h_seg_2_x = w[443];
-    let h_seg_2_y = w[444];
-    let h_seg_2_z = w[445];
-    let j_seg_2_xx = w[446];
-    let j_seg_2_yy = w[447];
-    let j_seg_2_zz = w[448];
-    let j_seg_2_xy = w[449];
-    let j_seg_2_xz = w[450];
-    let j_seg_2_yz = w[451];
-    let x205 = w[452];
-    let x206 = w[453];
-    let x207 = w[454];
-    let x208 = w[455];
-    let x209 = w[456];
-    let x210 = w[457];
-    let h_seg_3_x = w[458];
-    let h_seg_3_y = w[459];
-    let h_seg_3_z = w[460];
-    let j_seg_3_xx = w[461];
-    let j_seg_3_yy = w[462];
-    let j_seg_3_zz = w[463];
-    let j_seg_3_xy = w[464];
-    let j_seg_3_xz = w[465];
-    let j_seg_3_yz = w[466];
-    let x221 = w[467];
-    let x222 = w[468];
-    let x223 = w[469];
-    let x224 = w[470];
-    let x225 = w[471];
-    let x226 = w[472];
-    let h_seg_4_x = w[473];
-    let h_seg_4_y = w[474];
-    let h_seg_4_z = w[475];
-    let j_seg_4_xx = w[476];
-    let j_seg_4_yy = w[477];
-    let j_seg_4_zz = w[478];
-    let j_seg_4_xy = w[479];
-    let j_seg_4_xz = w[480];
-    let j_seg_4_yz = w[481];
-    let x237 = w[482];
-    let x238 = w[483];
-    let x239 = w[484];
-    let x240 = w[485];
-    let x241 = w[486];
-    let x242 = w[487];
-    let h_seg_5_x = w[488];
-    let h_seg_5_y = w[489];
-    let h_seg_5_z = w[490];
-    let j_seg_5_xx = w[491];
-    let j_seg_5_yy = w[492];
-    let j_seg_5_zz = w[493];
-    let j_seg_5_xy = w[494];
-    let j_seg_5_xz = w[495];
-    let j_seg_5_yz = w[496];
-    let x253 = w[497];
-    let x254 = w[498];
-    let x255 = w[499];
-    let x256 = w[500];
-    let x257 = w[501];
-    let x258 = w[502];
-    let h_seg_6_x = w[503];
-    let h_seg_6_y = w[504];
-    let h_seg_6_z = w[505];
-    let j_seg_6_xx = w[506];
-    let j_seg_6_yy = w[507];
-    let j_seg_6_zz = w[508];
-    let j_seg_6_xy = w[509];
-    let j_seg_6_xz = w[510];
-    let j_seg_6_yz = w[511];
-    let x269 = w[512];
-    let x270 = w[513];
-    let x271 = w[514];
-    let x272 = w[515];
-    let x273 = w[516];
-    let x274 = w[517];
-    let h_seg_7_x = w[518];
-    let h_seg_7_y = w[519];
-    let h_seg_7_z = w[520];
-    let j_seg_7_xx = w[521];
-    let j_seg_7_yy = w[522];
-    let j_seg_7_zz = w[523];
-    let j_seg_7_xy = w[524];
-    let j_seg_7_xz = w[525];
-    let j_seg_7_yz = w[526];
-    let x285 = w[527];
-    let x286 = w[528];
-    let x287 = w[529];
-    let x288 = w[530];
-    let x289 = w[531];
-    let x290 = w[532];
-    let h_seg_8_x = w[533];
-    let h_seg_8_y = w[534];
-    let h_seg_8_z = w[535];
-    let j_seg_8_xx = w[536];
-    let j_seg_8_yy = w[537];
-    let j_seg_8_zz = w[538];
-    let j_seg_8_xy = w[539];
-    let j_seg_8_xz = w[540];
-    let j_seg_8_yz = w[541];
-    let x301 = w[542];
-    let x302 = w[543];
-    let x303 = w[544];
-    let x304 = w[545];
-    let x305 = w[546];
-    let x306 = w[547];
-    let h_seg_9_x = w[548];
-    let h_seg_9_y = w[549];
-    let h_seg_9_z = w[550];
-    let j_seg_9_xx = w[551];
-    let j_seg_9_yy = w[552];
-    let j_seg_9_zz = w[553];
-    let j_seg_9_xy = w[554];
-    let j_seg_9_xz = w[555];
-    let j_seg_9_yz = w[556];
-    let x317 = w[557];
-    let x318 = w[558];
-    let x319 = w[559];
-    let x320 = w[560];
-    let x321 = w[561];
-    let x322 = w[562];
-    let h_seg_10_x = w[563];
-    let h_seg_10_y = w[564];
-    let h_seg_10_z = w[565];
-    let j_seg_10_xx = w[566];
-    let j_seg_10_yy = w[567];
-    let j_seg_10_zz = w[568];
-    let j_seg_10_xy = w[569];
-    let j_seg_10_xz = w[570];
-    let j_seg_10_yz = w[571];
-    let x333 = w[572];
-    let x334 = w[573];
-    let x335 = w[574];
-    let x336 = w[575];
-    let x337 = w[576];
-    let x338 = w[577];
-    let h_seg_11_x = w[578];
-    let h_seg_11_y = w[579];
-    let h_seg_11_z = w[580];
-    let j_seg_11_xx = w[581];
-    let j_seg_11_yy = w[582];
-    let j_seg_11_zz = w[583];
-    let j_seg_11_xy = w[584];
-    let j_seg_11_xz = w[585];
-    let j_seg_11_yz = w[586];
-    let x349 = w[587];
-    let x350 = w[588];
-    let x351 = w[589];
-    let x352 = w[590];
-    let x353 = w[591];
-    let x354 = w[592];
-    let x441 = w[593];
-    let x442 = w[594];
-    let x443 = w[595];
-    let x444 = w[596];
-    let x445 = w[597];
-    let x446 = w[598];
-    let inv_d_j16_flap = w[599];
-    let u_j16_flap = w[600];
-    let x475 = w[601];
-    let x476 = w[602];
-    let x477 = w[603];
-    let x478 = w[604];
-    let x479 = w[605];
-    let x480 = w[606];
-    let inv_d_j16_lag = w[607];
-    let u_j16_lag = w[608];
-    let x524 = w[609];
-    let x525 = w[610];
-    let x526 = w[611];
-    let x527 = w[612];
-    let x528 = w[613];
-    let x529 = w[614];
-    let inv_d_j15_flap = w[615];
-    let u_j15_flap = w[616];
-    let x558 = w[617];
-    let x559 = w[618];
-    let x560 = w[619];
-    let x561 = w[620];
-    let x562 = w[621];
-    let x563 = w[622];
-    let inv_d_j15_lag = w[623];
-    let u_j15_lag = w[624];
-    let x607 = w[625];
-    let x608 = w[626];
-    let x609 = w[627];
-    let x610 = w[628];
-    let x611 = w[629];
-    let x612 = w[630];
-    let inv_d_j14_flap = w[631];
-    let u_j14_flap = w[632];
-    let x641 = w[633];
-    let x642 = w[634];
-    let x643 = w[635];
-    let x644 = w[636];
-    let x645 = w[637];
-    let x646 = w[638];
-    let inv_d_j14_lag = w[639];
-    let u_j14_lag = w[640];
-    let x690 = w[641];
-    let x691 = w[642];
-    let x692 = w[643];
-    let x693 = w[644];
-    let x694 = w[645];
-    let x695 = w[646];
-    let inv_d_j13_flap = w[647];
-    let u_j13_flap = w[648];
-    let x724 = w[649];
-    let x725 = w[650];
-    let x726 = w[651];
-    let x727 = w[652];
-    let x728 = w[653];
-    let x729 = w[654];
-    let inv_d_j13_lag = w[655];
-    let u_j13_lag = w[656];
-    let x747 = w[657];
-    let x749 = w[658];
-    let x765 = w[659];
-    let x766 = w[660];
-    let x767 = w[661];
-    let x768 = w[662];
-    let x769 = w[663];
-    let x770 = w[664];
-    let x771 = w[665];
-    let x772 = w[666];
-    let x773 = w[667];
-    let x774 = w[668];
-    let x775 = w[669];
-    let x776 = w[670];
-    let x777 = w[671];
-    let x778 = w[672];
-    let inv_d_j12_flap = w[673];
-    let u_j12_flap = w[674];
-    let x779 = w[675];
-    let x780 = w[676];
-    let x781 = w[677];
-    let x782 = w[678];
-    let x783 = w[679];
-    let x784 = w[680];
-    let x785 = w[681];
-    let x786 = w[682];
-    let x787 = w[683];
-    let x788 = w[684];
-    let x789 = w[685];
-    let x790 = w[686];
-    let x791 = w[687];
-    let x792 = w[688];
-    let x793 = w[689];
-    let x794 = w[690];
-    let x795 = w[691];
+    let [cos_zeta_1, sin_zeta_1, v_j1_lag_frame_x, omega_j1_lag_frame_z,
+    a_j1_lag_frame_y, cos_beta_1, r_seg_1_xz, r_seg_1_yz, sl_j1_flap_z, omega_seg_1_x,
+    omega_seg_1_y, v_seg_1_z, alpha_seg_1_x, alpha_seg_1_y, x1, a_seg_1_z,
+    r_j2_lag_frame_xx, r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y,
+    sl_j2_lag_z, x2, x3, alpha_j2_lag_frame_z, a_j2_lag_frame_x, x4, x5,
+    a_j2_lag_frame_y, r_seg_2_xz, r_seg_2_yz, r_seg_2_zz, sl_j2_flap_x, sl_j2_flap_y,
+    sl_j2_flap_z, omega_seg_2_x, omega_seg_2_y, omega_seg_2_z, v_seg_2_x, v_seg_2_y,
+    v_seg_2_z, x6, x7, x8, x9, x10, x11, r_j3_lag_frame_xx, r_j3_lag_frame_yx,
+    r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y, sl_j3_lag_z, x12, x13, x14, x15, x16,
+    x17, r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_flap_x, sl_j3_flap_y, sl_j3_flap_z,
+    omega_seg_3_x, omega_seg_3_y, omega_seg_3_z, v_seg_3_x, v_seg_3_y, v_seg_3_z, x18,
+    x19, x20, x21, x22, x23, r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx,
+    sl_j4_lag_x, sl_j4_lag_y, sl_j4_lag_z, x24, x25, x26, x27, x28, x29, r_seg_4_xz,
+    r_seg_4_yz, r_seg_4_zz, sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z, omega_seg_4_x,
+    omega_seg_4_y, omega_seg_4_z, v_seg_4_x, v_seg_4_y, v_seg_4_z, x30, x31, x32, x33,
+    x34, x35, r_j5_lag_frame_xx, r_j5_lag_frame_yx, r_j5_lag_frame_zx, sl_j5_lag_x,
+    sl_j5_lag_y, sl_j5_lag_z, x36, x37, x38, x39, x40, x41, r_seg_5_xz, r_seg_5_yz,
+    r_seg_5_zz, sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z, omega_seg_5_x, omega_seg_5_y,
+    omega_seg_5_z, v_seg_5_x, v_seg_5_y, v_seg_5_z, x42, x43, x44, x45, x46, x47,
+    r_j6_lag_frame_xx, r_j6_lag_frame_yx, r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y,
+    sl_j6_lag_z, x48, x49, x50, x51, x52, x53, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz,
+    sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z, omega_seg_6_x, omega_seg_6_y,
+    omega_seg_6_z, v_seg_6_x, v_seg_6_y, v_seg_6_z, x54, x55, x56, x57, x58, x59,
+    r_j7_lag_frame_xx, r_j7_lag_frame_yx, r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y,
+    sl_j7_lag_z, x60, x61, x62, x63, x64, x65, r_seg_7_xz, r_seg_7_yz, r_seg_7_zz,
+    sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z, omega_seg_7_x, omega_seg_7_y,
+    omega_seg_7_z, v_seg_7_x, v_seg_7_y, v_seg_7_z, x66, x67, x68, x69, x70, x71,
+    r_j8_lag_frame_xx, r_j8_lag_frame_yx, r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y,
+    sl_j8_lag_z, x72, x73, x74, x75, x76, x77, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz,
+    sl_j8_flap_x, sl_j8_flap_y, sl_j8_flap_z, omega_seg_8_x, omega_seg_8_y,
+    omega_seg_8_z, v_seg_8_x, v_seg_8_y, v_seg_8_z, x78, x79, x80, x81, x82, x83,
+    r_j9_lag_frame_xx, r_j9_lag_frame_yx, r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y,
+    sl_j9_lag_z, x84, x85, x86, x87, x88, x89, r_seg_9_xz, r_seg_9_yz, r_seg_9_zz,
+    sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z, omega_seg_9_x, omega_seg_9_y,
+    omega_seg_9_z, v_seg_9_x, v_seg_9_y, v_seg_9_z, x90, x91, x92, x93, x94, x95,
+    r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx, sl_j10_lag_x,
+    sl_j10_lag_y, sl_j10_lag_z, x96, x97, x98, x99, x100, x101, r_seg_10_xz, r_seg_10_yz,
+    r_seg_10_zz, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z, omega_seg_10_x,
+    omega_seg_10_y, omega_seg_10_z, v_seg_10_x, v_seg_10_y, v_seg_10_z, x102, x103, x104,
+    x105, x106, x107, r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx,
+    sl_j11_lag_x, sl_j11_lag_y, sl_j11_lag_z, x108, x109, x110, x111, x112, x113,
+    r_seg_11_xz, r_seg_11_yz, r_seg_11_zz, sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z,
+    omega_seg_11_x, omega_seg_11_y, omega_seg_11_z, v_seg_11_x, v_seg_11_y, v_seg_11_z,
+    x114, x115, x116, x117, x118, x119, r_j12_lag_frame_xx, r_j12_lag_frame_yx,
+    r_j12_lag_frame_zx, sl_j12_lag_x, sl_j12_lag_y, sl_j12_lag_z, x120, x121, x122, x123,
+    x124, x125, r_seg_12_xz, r_seg_12_yz, r_seg_12_zz, sl_j12_flap_x, sl_j12_flap_y,
+    sl_j12_flap_z, x126, x127, x128, x129, x130, x131, r_j13_lag_frame_xx,
+    r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x, sl_j13_lag_y, sl_j13_lag_z,
+    x132, x133, x134, x135, x136, x137, r_seg_13_xz, r_seg_13_yz, r_seg_13_zz,
+    sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, x138, x139, x140, x141, x142, x143,
+    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
+    sl_j14_lag_y, sl_j14_lag_z, x144, x145, x146, x147, x148, x149, r_seg_14_xz,
+    r_seg_14_yz, r_seg_14_zz, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z, x150, x151,
+    x152, x153, x154, x155, r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx,
+    sl_j15_lag_x, sl_j15_lag_y, sl_j15_lag_z, x156, x157, x158, x159, x160, x161,
+    r_seg_15_xz, r_seg_15_yz, r_seg_15_zz, sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z,
+    x162, x163, x164, x165, x166, x167, sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, x168,
+    x169, x170, x171, x172, x173, x174, x175, x176, x177, x178, x179, h_seg_1_x,
+    h_seg_1_y, h_seg_1_z, j_seg_1_xx, j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz,
+    j_seg_1_yz, x189, x190, x191, x192, x193, x194, h_seg_2_x, h_seg_2_y, h_seg_2_z,
+    j_seg_2_xx, j_seg_2_yy, j_seg_2_zz, j_seg_2_xy, j_seg_2_xz, j_seg_2_yz, x205, x206,
+    x207, x208, x209, x210, h_seg_3_x, h_seg_3_y, h_seg_3_z, j_seg_3_xx, j_seg_3_yy,
+    j_seg_3_zz, j_seg_3_xy, j_seg_3_xz, j_seg_3_yz, x221, x222, x223, x224, x225, x226,
+    h_seg_4_x, h_seg_4_y, h_seg_4_z, j_seg_4_xx, j_seg_4_yy, j_seg_4_zz, j_seg_4_xy,
+    j_seg_4_xz, j_seg_4_yz, x237, x238, x239, x240, x241, x242, h_seg_5_x, h_seg_5_y,
+    h_seg_5_z, j_seg_5_xx, j_seg_5_yy, j_seg_5_zz, j_seg_5_xy, j_seg_5_xz, j_seg_5_yz,
+    x253, x254, x255, x256, x257, x258, h_seg_6_x, h_seg_6_y, h_seg_6_z, j_seg_6_xx,
+    j_seg_6_yy, j_seg_6_zz, j_seg_6_xy, j_seg_6_xz, j_seg_6_yz, x269, x270, x271, x272,
+    x273, x274, h_seg_7_x, h_seg_7_y, h_seg_7_z, j_seg_7_xx, j_seg_7_yy, j_seg_7_zz,
+    j_seg_7_xy, j_seg_7_xz, j_seg_7_yz, x285, x286, x287, x288, x289, x290, h_seg_8_x,
+    h_seg_8_y, h_seg_8_z, j_seg_8_xx, j_seg_8_yy, j_seg_8_zz, j_seg_8_xy, j_seg_8_xz,
+    j_seg_8_yz, x301, x302, x303, x304, x305, x306, h_seg_9_x, h_seg_9_y, h_seg_9_z,
+    j_seg_9_xx, j_seg_9_yy, j_seg_9_zz, j_seg_9_xy, j_seg_9_xz, j_seg_9_yz, x317, x318,
+    x319, x320, x321, x322, h_seg_10_x, h_seg_10_y, h_seg_10_z, j_seg_10_xx, j_seg_10_yy,
+    j_seg_10_zz, j_seg_10_xy, j_seg_10_xz, j_seg_10_yz, x333, x334, x335, x336, x337,
+    x338, h_seg_11_x, h_seg_11_y, h_seg_11_z, j_seg_11_xx, j_seg_11_yy, j_seg_11_zz,
+    j_seg_11_xy, j_seg_11_xz, j_seg_11_yz, x349, x350, x351, x352, x353, x354, x441,
+    x442, x443, x444, x445, x446, inv_d_j16_flap, u_j16_flap, x475, x476, x477, x478,
+    x479, x480, inv_d_j16_lag, u_j16_lag, x524, x525, x526, x527, x528, x529,
+    inv_d_j15_flap, u_j15_flap, x558, x559, x560, x561, x562, x563, inv_d_j15_lag,
+    u_j15_lag, x607, x608, x609, x610, x611, x612, inv_d_j14_flap, u_j14_flap, x641,
+    x642, x643, x644, x645, x646, inv_d_j14_lag, u_j14_lag, x690, x691, x692, x693, x694,
+    x695, inv_d_j13_flap, u_j13_flap, x724, x725, x726, x727, x728, x729, inv_d_j13_lag,
+    u_j13_lag, x747, x749, x765, x766, x767, x768, x769, x770, x771, x772, x773, x774,
+    x775, x776, x777, x778, inv_d_j12_flap, u_j12_flap, x779, x780, x781, x782, x783,
+    x784, x785, x786, x787, x788, x789, x790, x791, x792, x793, x794, x795] = [
+        w[0],
+        w[1],
+        w[2],
+        w[3],
+        w[4],
+        w[5],
+        w[6],
+        w[7],
+        w[8],
+        w[9],
+        w[10],
+        w[11],
+        w[12],
+        w[13],
+        w[14],
+        w[15],
+        w[16],
+        w[17],
+        w[18],
+        w[19],
+        w[20],
+        w[21],
+        w[22],
+        w[23],
+        w[24],
+        w[25],
+        w[26],
+        w[27],
+        w[28],
+        w[29],
+        w[30],
+        w[31],
+        w[32],
+        w[33],
+        w[34],
+        w[35],
+        w[36],
+        w[37],
+        w[38],
+        w[39],
+        w[40],
+        w[41],
+        w[42],
+        w[43],
+        w[44],
+        w[45],
+        w[46],
+        w[47],
+        w[48],
+        w[49],
+        w[50],
+        w[51],
+        w[52],
+        w[53],
+        w[54],
+        w[55],
+        w[56],
+        w[57],
+        w[58],
+        w[59],
+        w[60],
+        w[61],
+        w[62],
+        w[63],
+        w[64],
+        w[65],
+        w[66],
+        w[67],
+        w[68],
+        w[69],
+        w[70],
+        w[71],
+        w[72],
+        w[73],
+        w[74],
+        w[75],
+        w[76],
+        w[77],
+        w[78],
+        w[79],
+        w[80],
+        w[81],
+        w[82],
+        w[83],
+        w[84],
+        w[85],
+        w[86],
+        w[87],
+        w[88],
+        w[89],
+        w[90],
+        w[91],
+        w[92],
+        w[93],
+        w[94],
+        w[95],
+        w[96],
+        w[97],
+        w[98],
+        w[99],
+        w[100],
+        w[101],
+        w[102],
+        w[103],
+        w[104],
+        w[105],
+        w[106],
+        w[107],
+        w[108],
+        w[109],
+        w[110],
+        w[111],
+        w[112],
+        w[113],
+        w[114],
+        w[115],
+        w[116],
+        w[117],
+        w[118],
+        w[119],
+        w[120],
+        w[121],
+        w[122],
+        w[123],
+        w[124],
+        w[125],
+        w[126],
+        w[127],
+        w[128],
+        w[129],
+        w[130],
+        w[131],
+        w[132],
+        w[133],
+        w[134],
+        w[135],
+        w[136],
+        w[137],
+        w[138],
+        w[139],
+        w[140],
+        w[141],
+        w[142],
+        w[143],
+        w[144],
+        w[145],
+        w[146],
+        w[147],
+        w[148],
+        w[149],
+        w[150],
+        w[151],
+        w[152],
+        w[153],
+        w[154],
+        w[155],
+        w[156],
+        w[157],
+        w[158],
+        w[159],
+        w[160],
+        w[161],
+        w[162],
+        w[163],
+        w[164],
+        w[165],
+        w[166],
+        w[167],
+        w[168],
+        w[169],
+        w[170],
+        w[171],
+        w[172],
+        w[173],
+        w[174],
+        w[175],
+        w[176],
+        w[177],
+        w[178],
+        w[179],
+        w[180],
+        w[181],
+        w[182],
+        w[183],
+        w[184],
+        w[185],
+        w[186],
+        w[187],
+        w[188],
+        w[189],
+        w[190],
+        w[191],
+        w[192],
+        w[193],
+        w[194],
+        w[195],
+        w[196],
+        w[197],
+        w[198],
+        w[199],
+        w[200],
+        w[201],
+        w[202],
+        w[203],
+        w[204],
+        w[205],
+        w[206],
+        w[207],
+        w[208],
+        w[209],
+        w[210],
+        w[211],
+        w[212],
+        w[213],
+        w[214],
+        w[215],
+        w[216],
+        w[217],
+        w[218],
+        w[219],
+        w[220],
+        w[221],
+        w[222],
+        w[223],
+        w[224],
+        w[225],
+        w[226],
+        w[227],
+        w[228],
+        w[229],
+        w[230],
+        w[231],
+        w[232],
+        w[233],
+        w[234],
+        w[235],
+        w[236],
+        w[237],
+        w[238],
+        w[239],
+        w[240],
+        w[241],
+        w[242],
+        w[243],
+        w[244],
+        w[245],
+        w[246],
+        w[247],
+        w[248],
+        w[249],
+        w[250],
+        w[251],
+        w[252],
+        w[253],
+        w[254],
+        w[255],
+        w[256],
+        w[257],
+        w[258],
+        w[259],
+        w[260],
+        w[261],
+        w[262],
+        w[263],
+        w[264],
+        w[265],
+        w[266],
+        w[267],
+        w[268],
+        w[269],
+        w[270],
+        w[271],
+        w[272],
+        w[273],
+        w[274],
+        w[275],
+        w[276],
+        w[277],
+        w[278],
+        w[279],
+        w[280],
+        w[281],
+        w[282],
+        w[283],
+        w[284],
+        w[285],
+        w[286],
+        w[287],
+        w[288],
+        w[289],
+        w[290],
+        w[291],
+        w[292],
+        w[293],
+        w[294],
+        w[295],
+        w[296],
+        w[297],
+        w[298],
+        w[299],
+        w[300],
+        w[301],
+        w[302],
+        w[303],
+        w[304],
+        w[305],
+        w[306],
+        w[307],
+        w[308],
+        w[309],
+        w[310],
+        w[311],
+        w[312],
+        w[313],
+        w[314],
+        w[315],
+        w[316],
+        w[317],
+        w[318],
+        w[319],
+        w[320],
+        w[321],
+        w[322],
+        w[323],
+        w[324],
+        w[325],
+        w[326],
+        w[327],
+        w[328],
+        w[329],
+        w[330],
+        w[331],
+        w[332],
+        w[333],
+        w[334],
+        w[335],
+        w[336],
+        w[337],
+        w[338],
+        w[339],
+        w[340],
+        w[341],
+        w[342],
+        w[343],
+        w[344],
+        w[345],
+        w[346],
+        w[347],
+        w[348],
+        w[349],
+        w[350],
+        w[351],
+        w[352],
+        w[353],
+        w[354],
+        w[355],
+        w[356],
+        w[357],
+        w[358],
+        w[359],
+        w[360],
+        w[361],
+        w[362],
+        w[363],
+        w[364],
+        w[365],
+        w[366],
+        w[367],
+        w[368],
+        w[369],
+        w[370],
+        w[371],
+        w[372],
+        w[373],
+        w[374],
+        w[375],
+        w[376],
+        w[377],
+        w[378],
+        w[379],
+        w[380],
+        w[381],
+        w[382],
+        w[383],
+        w[384],
+        w[385],
+        w[386],
+        w[387],
+        w[388],
+        w[389],
+        w[390],
+        w[391],
+        w[392],
+        w[393],
+        w[394],
+        w[395],
+        w[396],
+        w[397],
+        w[398],
+        w[399],
+        w[400],
+        w[401],
+        w[402],
+        w[403],
+        w[404],
+        w[405],
+        w[406],
+        w[407],
+        w[408],
+        w[409],
+        w[410],
+        w[411],
+        w[412],
+        w[413],
+        w[414],
+        w[415],
+        w[416],
+        w[417],
+        w[418],
+        w[419],
+        w[420],
+        w[421],
+        w[422],
+        w[423],
+        w[424],
+        w[425],
+        w[426],
+        w[427],
+        w[428],
+        w[429],
+        w[430],
+        w[431],
+        w[432],
+        w[433],
+        w[434],
+        w[435],
+        w[436],
+        w[437],
+        w[438],
+        w[439],
+        w[440],
+        w[441],
+        w[442],
+        w[443],
+        w[444],
+        w[445],
+        w[446],
+        w[447],
+        w[448],
+        w[449],
+        w[450],
+        w[451],
+        w[452],
+        w[453],
+        w[454],
+        w[455],
+        w[456],
+        w[457],
+        w[458],
+        w[459],
+        w[460],
+        w[461],
+        w[462],
+        w[463],
+        w[464],
+        w[465],
+        w[466],
+        w[467],
+        w[468],
+        w[469],
+        w[470],
+        w[471],
+        w[472],
+        w[473],
+        w[474],
+        w[475],
+        w[476],
+        w[477],
+        w[478],
+        w[479],
+        w[480],
+        w[481],
+        w[482],
+        w[483],
+        w[484],
+        w[485],
+        w[486],
+        w[487],
+        w[488],
+        w[489],
+        w[490],
+        w[491],
+        w[492],
+        w[493],
+        w[494],
+        w[495],
+        w[496],
+        w[497],
+        w[498],
+        w[499],
+        w[500],
+        w[501],
+        w[502],
+        w[503],
+        w[504],
+        w[505],
+        w[506],
+        w[507],
+        w[508],
+        w[509],
+        w[510],
+        w[511],
+        w[512],
+        w[513],
+        w[514],
+        w[515],
+        w[516],
+        w[517],
+        w[518],
+        w[519],
+        w[520],
+        w[521],
+        w[522],
+        w[523],
+        w[524],
+        w[525],
+        w[526],
+        w[527],
+        w[528],
+        w[529],
+        w[530],
+        w[531],
+        w[532],
+        w[533],
+        w[534],
+        w[535],
+        w[536],
+        w[537],
+        w[538],
+        w[539],
+        w[540],
+        w[541],
+        w[542],
+        w[543],
+        w[544],
+        w[545],
+        w[546],
+        w[547],
+        w[548],
+        w[549],
+        w[550],
+        w[551],
+        w[552],
+        w[553],
+        w[554],
+        w[555],
+        w[556],
+        w[557],
+        w[558],
+        w[559],
+        w[560],
+        w[561],
+        w[562],
+        w[563],
+        w[564],
+        w[565],
+        w[566],
+        w[567],
+        w[568],
+        w[569],
+        w[570],
+        w[571],
+        w[572],
+        w[573],
+        w[574],
+        w[575],
+        w[576],
+        w[577],
+        w[578],
+        w[579],
+        w[580],
+        w[581],
+        w[582],
+        w[583],
+        w[584],
+        w[585],
+        w[586],
+        w[587],
+        w[588],
+        w[589],
+        w[590],
+        w[591],
+        w[592],
+        w[593],
+        w[594],
+        w[595],
+        w[596],
+        w[597],
+        w[598],
+        w[599],
+        w[600],
+        w[601],
+        w[602],
+        w[603],
+        w[604],
+        w[605],
+        w[606],
+        w[607],
+        w[608],
+        w[609],
+        w[610],
+        w[611],
+        w[612],
+        w[613],
+        w[614],
+        w[615],
+        w[616],
+        w[617],
+        w[618],
+        w[619],
+        w[620],
+        w[621],
+        w[622],
+        w[623],
+        w[624],
+        w[625],
+        w[626],
+        w[627],
+        w[628],
+        w[629],
+        w[630],
+        w[631],
+        w[632],
+        w[633],
+        w[634],
+        w[635],
+        w[636],
+        w[637],
+        w[638],
+        w[639],
+        w[640],
+        w[641],
+        w[642],
+        w[643],
+        w[644],
+        w[645],
+        w[646],
+        w[647],
+        w[648],
+        w[649],
+        w[650],
+        w[651],
+        w[652],
+        w[653],
+        w[654],
+        w[655],
+        w[656],
+        w[657],
+        w[658],
+        w[659],
+        w[660],
+        w[661],
+        w[662],
+        w[663],
+        w[664],
+        w[665],
+        w[666],
+        w[667],
+        w[668],
+        w[669],
+        w[670],
+        w[671],
+        w[672],
+        w[673],
+        w[674],
+        w[675],
+        w[676],
+        w[677],
+        w[678],
+        w[679],
+        w[680],
+        w[681],
+        w[682],
+        w[683],
+        w[684],
+        w[685],
+        w[686],
+        w[687],
+        w[688],
+        w[689],
+        w[690],
+        w[691],
+    ];
     let x796 = x747 - x776 * x778 * inv_d_j12_flap;
     let x797 = x765 - inv_d_j12_flap * x777 * x777;
     let x798 = x749 - x777 * x778 * inv_d_j12_flap;

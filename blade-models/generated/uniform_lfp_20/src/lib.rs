@@ -5941,770 +5941,901 @@ fn mass_matrix_and_forces_with_part1(
     let k27 = constants_.k27;
     let k28 = constants_.k28;
     let k29 = constants_.k29;
-    let cos_zeta_1 = w[0];
-    let sin_zeta_1 = w[1];
-    let r_j1_flap_frame_xy = w[2];
-    let r_j1_flap_frame_yy = w[3];
-    let r_j1_flap_frame_zy = w[4];
-    let sl_j1_flap_z = w[5];
-    let r_seg_1_xz = w[6];
-    let r_seg_1_yz = w[7];
-    let r_seg_1_zz = w[8];
-    let sl_j1_pitch_x = w[9];
-    let sl_j1_pitch_z = w[10];
-    let omega_seg_1_x = w[11];
-    let omega_seg_1_y = w[12];
-    let omega_seg_1_z = w[13];
-    let v_seg_1_x = w[14];
-    let v_seg_1_z = w[15];
-    let alpha_seg_1_z = w[16];
-    let a_seg_1_x = w[17];
-    let alpha_seg_1_x = w[18];
-    let alpha_seg_1_y = w[19];
-    let a_seg_1_y = w[20];
-    let a_seg_1_z = w[21];
-    let r_j2_lag_frame_xx = w[22];
-    let r_j2_lag_frame_yx = w[23];
-    let r_j2_lag_frame_zx = w[24];
-    let sl_j2_lag_x = w[25];
-    let sl_j2_lag_y = w[26];
-    let sl_j2_lag_z = w[27];
-    let r_j2_flap_frame_xy = w[28];
-    let r_j2_flap_frame_yy = w[29];
-    let r_j2_flap_frame_zy = w[30];
-    let sl_j2_flap_x = w[31];
-    let sl_j2_flap_y = w[32];
-    let sl_j2_flap_z = w[33];
-    let r_seg_2_xz = w[34];
-    let r_seg_2_yz = w[35];
-    let r_seg_2_zz = w[36];
-    let sl_j2_pitch_x = w[37];
-    let sl_j2_pitch_y = w[38];
-    let sl_j2_pitch_z = w[39];
-    let omega_seg_2_x = w[40];
-    let omega_seg_2_y = w[41];
-    let omega_seg_2_z = w[42];
-    let v_seg_2_x = w[43];
-    let v_seg_2_y = w[44];
-    let v_seg_2_z = w[45];
-    let alpha_seg_2_x = w[46];
-    let alpha_seg_2_y = w[47];
-    let alpha_seg_2_z = w[48];
-    let a_seg_2_x = w[49];
-    let a_seg_2_y = w[50];
-    let a_seg_2_z = w[51];
-    let r_j3_lag_frame_xx = w[52];
-    let r_j3_lag_frame_yx = w[53];
-    let r_j3_lag_frame_zx = w[54];
-    let sl_j3_lag_x = w[55];
-    let sl_j3_lag_y = w[56];
-    let sl_j3_lag_z = w[57];
-    let r_j3_flap_frame_xy = w[58];
-    let r_j3_flap_frame_yy = w[59];
-    let r_j3_flap_frame_zy = w[60];
-    let sl_j3_flap_x = w[61];
-    let sl_j3_flap_y = w[62];
-    let sl_j3_flap_z = w[63];
-    let r_seg_3_xz = w[64];
-    let r_seg_3_yz = w[65];
-    let r_seg_3_zz = w[66];
-    let sl_j3_pitch_x = w[67];
-    let sl_j3_pitch_y = w[68];
-    let sl_j3_pitch_z = w[69];
-    let omega_seg_3_x = w[70];
-    let omega_seg_3_y = w[71];
-    let omega_seg_3_z = w[72];
-    let v_seg_3_x = w[73];
-    let v_seg_3_y = w[74];
-    let v_seg_3_z = w[75];
-    let alpha_seg_3_x = w[76];
-    let alpha_seg_3_y = w[77];
-    let alpha_seg_3_z = w[78];
-    let a_seg_3_x = w[79];
-    let a_seg_3_y = w[80];
-    let a_seg_3_z = w[81];
-    let r_j4_lag_frame_xx = w[82];
-    let r_j4_lag_frame_yx = w[83];
-    let r_j4_lag_frame_zx = w[84];
-    let sl_j4_lag_x = w[85];
-    let sl_j4_lag_y = w[86];
-    let sl_j4_lag_z = w[87];
-    let r_j4_flap_frame_xy = w[88];
-    let r_j4_flap_frame_yy = w[89];
-    let r_j4_flap_frame_zy = w[90];
-    let sl_j4_flap_x = w[91];
-    let sl_j4_flap_y = w[92];
-    let sl_j4_flap_z = w[93];
-    let r_seg_4_xz = w[94];
-    let r_seg_4_yz = w[95];
-    let r_seg_4_zz = w[96];
-    let sl_j4_pitch_x = w[97];
-    let sl_j4_pitch_y = w[98];
-    let sl_j4_pitch_z = w[99];
-    let omega_seg_4_x = w[100];
-    let omega_seg_4_y = w[101];
-    let omega_seg_4_z = w[102];
-    let v_seg_4_x = w[103];
-    let v_seg_4_y = w[104];
-    let v_seg_4_z = w[105];
-    let alpha_seg_4_x = w[106];
-    let alpha_seg_4_y = w[107];
-    let alpha_seg_4_z = w[108];
-    let a_seg_4_x = w[109];
-    let a_seg_4_y = w[110];
-    let a_seg_4_z = w[111];
-    let r_j5_lag_frame_xx = w[112];
-    let r_j5_lag_frame_yx = w[113];
-    let r_j5_lag_frame_zx = w[114];
-    let sl_j5_lag_x = w[115];
-    let sl_j5_lag_y = w[116];
-    let sl_j5_lag_z = w[117];
-    let r_j5_flap_frame_xy = w[118];
-    let r_j5_flap_frame_yy = w[119];
-    let r_j5_flap_frame_zy = w[120];
-    let sl_j5_flap_x = w[121];
-    let sl_j5_flap_y = w[122];
-    let sl_j5_flap_z = w[123];
-    let r_seg_5_xz = w[124];
-    let r_seg_5_yz = w[125];
-    let r_seg_5_zz = w[126];
-    let sl_j5_pitch_x = w[127];
-    let sl_j5_pitch_y = w[128];
-    let sl_j5_pitch_z = w[129];
-    let omega_seg_5_x = w[130];
-    let omega_seg_5_y = w[131];
-    let omega_seg_5_z = w[132];
-    let v_seg_5_x = w[133];
-    let v_seg_5_y = w[134];
-    let v_seg_5_z = w[135];
-    let alpha_seg_5_x = w[136];
-    let alpha_seg_5_y = w[137];
-    let alpha_seg_5_z = w[138];
-    let a_seg_5_x = w[139];
-    let a_seg_5_y = w[140];
-    let a_seg_5_z = w[141];
-    let r_j6_lag_frame_xx = w[142];
-    let r_j6_lag_frame_yx = w[143];
-    let r_j6_lag_frame_zx = w[144];
-    let sl_j6_lag_x = w[145];
-    let sl_j6_lag_y = w[146];
-    let sl_j6_lag_z = w[147];
-    let r_j6_flap_frame_xy = w[148];
-    let r_j6_flap_frame_yy = w[149];
-    let r_j6_flap_frame_zy = w[150];
-    let sl_j6_flap_x = w[151];
-    let sl_j6_flap_y = w[152];
-    let sl_j6_flap_z = w[153];
-    let r_seg_6_xz = w[154];
-    let r_seg_6_yz = w[155];
-    let r_seg_6_zz = w[156];
-    let sl_j6_pitch_x = w[157];
-    let sl_j6_pitch_y = w[158];
-    let sl_j6_pitch_z = w[159];
-    let omega_seg_6_x = w[160];
-    let omega_seg_6_y = w[161];
-    let omega_seg_6_z = w[162];
-    let v_seg_6_x = w[163];
-    let v_seg_6_y = w[164];
-    let v_seg_6_z = w[165];
-    let alpha_seg_6_x = w[166];
-    let alpha_seg_6_y = w[167];
-    let alpha_seg_6_z = w[168];
-    let a_seg_6_x = w[169];
-    let a_seg_6_y = w[170];
-    let a_seg_6_z = w[171];
-    let r_j7_lag_frame_xx = w[172];
-    let r_j7_lag_frame_yx = w[173];
-    let r_j7_lag_frame_zx = w[174];
-    let sl_j7_lag_x = w[175];
-    let sl_j7_lag_y = w[176];
-    let sl_j7_lag_z = w[177];
-    let r_j7_flap_frame_xy = w[178];
-    let r_j7_flap_frame_yy = w[179];
-    let r_j7_flap_frame_zy = w[180];
-    let sl_j7_flap_x = w[181];
-    let sl_j7_flap_y = w[182];
-    let sl_j7_flap_z = w[183];
-    let r_seg_7_xz = w[184];
-    let r_seg_7_yz = w[185];
-    let r_seg_7_zz = w[186];
-    let sl_j7_pitch_x = w[187];
-    let sl_j7_pitch_y = w[188];
-    let sl_j7_pitch_z = w[189];
-    let omega_seg_7_x = w[190];
-    let omega_seg_7_y = w[191];
-    let omega_seg_7_z = w[192];
-    let v_seg_7_x = w[193];
-    let v_seg_7_y = w[194];
-    let v_seg_7_z = w[195];
-    let alpha_seg_7_x = w[196];
-    let alpha_seg_7_y = w[197];
-    let alpha_seg_7_z = w[198];
-    let a_seg_7_x = w[199];
-    let a_seg_7_y = w[200];
-    let a_seg_7_z = w[201];
-    let r_j8_lag_frame_xx = w[202];
-    let r_j8_lag_frame_yx = w[203];
-    let r_j8_lag_frame_zx = w[204];
-    let sl_j8_lag_x = w[205];
-    let sl_j8_lag_y = w[206];
-    let sl_j8_lag_z = w[207];
-    let r_j8_flap_frame_xy = w[208];
-    let r_j8_flap_frame_yy = w[209];
-    let r_j8_flap_frame_zy = w[210];
-    let sl_j8_flap_x = w[211];
-    let sl_j8_flap_y = w[212];
-    let sl_j8_flap_z = w[213];
-    let r_seg_8_xz = w[214];
-    let r_seg_8_yz = w[215];
-    let r_seg_8_zz = w[216];
-    let sl_j8_pitch_x = w[217];
-    let sl_j8_pitch_y = w[218];
-    let sl_j8_pitch_z = w[219];
-    let omega_seg_8_x = w[220];
-    let omega_seg_8_y = w[221];
-    let omega_seg_8_z = w[222];
-    let v_seg_8_x = w[223];
-    let v_seg_8_y = w[224];
-    let v_seg_8_z = w[225];
-    let alpha_seg_8_x = w[226];
-    let alpha_seg_8_y = w[227];
-    let alpha_seg_8_z = w[228];
-    let a_seg_8_x = w[229];
-    let a_seg_8_y = w[230];
-    let a_seg_8_z = w[231];
-    let r_j9_lag_frame_xx = w[232];
-    let r_j9_lag_frame_yx = w[233];
-    let r_j9_lag_frame_zx = w[234];
-    let sl_j9_lag_x = w[235];
-    let sl_j9_lag_y = w[236];
-    let sl_j9_lag_z = w[237];
-    let r_j9_flap_frame_xy = w[238];
-    let r_j9_flap_frame_yy = w[239];
-    let r_j9_flap_frame_zy = w[240];
-    let sl_j9_flap_x = w[241];
-    let sl_j9_flap_y = w[242];
-    let sl_j9_flap_z = w[243];
-    let r_seg_9_xz = w[244];
-    let r_seg_9_yz = w[245];
-    let r_seg_9_zz = w[246];
-    let sl_j9_pitch_x = w[247];
-    let sl_j9_pitch_y = w[248];
-    let sl_j9_pitch_z = w[249];
-    let omega_seg_9_x = w[250];
-    let omega_seg_9_y = w[251];
-    let omega_seg_9_z = w[252];
-    let v_seg_9_x = w[253];
-    let v_seg_9_y = w[254];
-    let v_seg_9_z = w[255];
-    let alpha_seg_9_x = w[256];
-    let alpha_seg_9_y = w[257];
-    let alpha_seg_9_z = w[258];
-    let a_seg_9_x = w[259];
-    let a_seg_9_y = w[260];
-    let a_seg_9_z = w[261];
-    let r_j10_lag_frame_xx = w[262];
-    let r_j10_lag_frame_yx = w[263];
-    let r_j10_lag_frame_zx = w[264];
-    let sl_j10_lag_x = w[265];
-    let sl_j10_lag_y = w[266];
-    let sl_j10_lag_z = w[267];
-    let r_j10_flap_frame_xy = w[268];
-    let r_j10_flap_frame_yy = w[269];
-    let r_j10_flap_frame_zy = w[270];
-    let sl_j10_flap_x = w[271];
-    let sl_j10_flap_y = w[272];
-    let sl_j10_flap_z = w[273];
-    let r_seg_10_xz = w[274];
-    let r_seg_10_yz = w[275];
-    let r_seg_10_zz = w[276];
-    let sl_j10_pitch_x = w[277];
-    let sl_j10_pitch_y = w[278];
-    let sl_j10_pitch_z = w[279];
-    let omega_seg_10_x = w[280];
-    let omega_seg_10_y = w[281];
-    let omega_seg_10_z = w[282];
-    let v_seg_10_x = w[283];
-    let v_seg_10_y = w[284];
-    let v_seg_10_z = w[285];
-    let alpha_seg_10_x = w[286];
-    let alpha_seg_10_y = w[287];
-    let alpha_seg_10_z = w[288];
-    let a_seg_10_x = w[289];
-    let a_seg_10_y = w[290];
-    let a_seg_10_z = w[291];
-    let r_j11_lag_frame_xx = w[292];
-    let r_j11_lag_frame_yx = w[293];
-    let r_j11_lag_frame_zx = w[294];
-    let sl_j11_lag_x = w[295];
-    let sl_j11_lag_y = w[296];
-    let sl_j11_lag_z = w[297];
-    let r_j11_flap_frame_xy = w[298];
-    let r_j11_flap_frame_yy = w[299];
-    let r_j11_flap_frame_zy = w[300];
-    let sl_j11_flap_x = w[301];
-    let sl_j11_flap_y = w[302];
-    let sl_j11_flap_z = w[303];
-    let r_seg_11_xz = w[304];
-    let r_seg_11_yz = w[305];
-    let r_seg_11_zz = w[306];
-    let sl_j11_pitch_x = w[307];
-    let sl_j11_pitch_y = w[308];
-    let sl_j11_pitch_z = w[309];
-    let omega_seg_11_x = w[310];
-    let omega_seg_11_y = w[311];
-    let omega_seg_11_z = w[312];
-    let v_seg_11_x = w[313];
-    let v_seg_11_y = w[314];
-    let v_seg_11_z = w[315];
-    let alpha_seg_11_x = w[316];
-    let alpha_seg_11_y = w[317];
-    let alpha_seg_11_z = w[318];
-    let a_seg_11_x = w[319];
-    let a_seg_11_y = w[320];
-    let a_seg_11_z = w[321];
-    let r_j12_lag_frame_xx = w[322];
-    let r_j12_lag_frame_yx = w[323];
-    let r_j12_lag_frame_zx = w[324];
-    let sl_j12_lag_x = w[325];
-    let sl_j12_lag_y = w[326];
-    let sl_j12_lag_z = w[327];
-    let r_j12_flap_frame_xy = w[328];
-    let r_j12_flap_frame_yy = w[329];
-    let r_j12_flap_frame_zy = w[330];
-    let sl_j12_flap_x = w[331];
-    let sl_j12_flap_y = w[332];
-    let sl_j12_flap_z = w[333];
-    let r_seg_12_xz = w[334];
-    let r_seg_12_yz = w[335];
-    let r_seg_12_zz = w[336];
-    let sl_j12_pitch_x = w[337];
-    let sl_j12_pitch_y = w[338];
-    let sl_j12_pitch_z = w[339];
-    let omega_seg_12_x = w[340];
-    let omega_seg_12_y = w[341];
-    let omega_seg_12_z = w[342];
-    let v_seg_12_x = w[343];
-    let v_seg_12_y = w[344];
-    let v_seg_12_z = w[345];
-    let alpha_seg_12_x = w[346];
-    let alpha_seg_12_y = w[347];
-    let alpha_seg_12_z = w[348];
-    let a_seg_12_x = w[349];
-    let a_seg_12_y = w[350];
-    let a_seg_12_z = w[351];
-    let r_j13_lag_frame_xx = w[352];
-    let r_j13_lag_frame_yx = w[353];
-    let r_j13_lag_frame_zx = w[354];
-    let sl_j13_lag_x = w[355];
-    let sl_j13_lag_y = w[356];
-    let sl_j13_lag_z = w[357];
-    let r_j13_flap_frame_xy = w[358];
-    let r_j13_flap_frame_yy = w[359];
-    let r_j13_flap_frame_zy = w[360];
-    let sl_j13_flap_x = w[361];
-    let sl_j13_flap_y = w[362];
-    let sl_j13_flap_z = w[363];
-    let r_seg_13_xz = w[364];
-    let r_seg_13_yz = w[365];
-    let r_seg_13_zz = w[366];
-    let sl_j13_pitch_x = w[367];
-    let sl_j13_pitch_y = w[368];
-    let sl_j13_pitch_z = w[369];
-    let omega_seg_13_x = w[370];
-    let omega_seg_13_y = w[371];
-    let omega_seg_13_z = w[372];
-    let v_seg_13_x = w[373];
-    let v_seg_13_y = w[374];
-    let v_seg_13_z = w[375];
-    let alpha_seg_13_x = w[376];
-    let alpha_seg_13_y = w[377];
-    let alpha_seg_13_z = w[378];
-    let a_seg_13_x = w[379];
-    let a_seg_13_y = w[380];
-    let a_seg_13_z = w[381];
-    let r_j14_lag_frame_xx = w[382];
-    let r_j14_lag_frame_yx = w[383];
-    let r_j14_lag_frame_zx = w[384];
-    let sl_j14_lag_x = w[385];
-    let sl_j14_lag_y = w[386];
-    let sl_j14_lag_z = w[387];
-    let r_j14_flap_frame_xy = w[388];
-    let r_j14_flap_frame_yy = w[389];
-    let r_j14_flap_frame_zy = w[390];
-    let sl_j14_flap_x = w[391];
-    let sl_j14_flap_y = w[392];
-    let sl_j14_flap_z = w[393];
-    let sl_j14_pitch_y = w[398];
-    let sl_j14_pitch_z = w[399];
-    let omega_seg_14_x = w[400];
-    let omega_seg_14_y = w[401];
-    let omega_seg_14_z = w[402];
-    let v_seg_14_x = w[403];
-    let v_seg_14_y = w[404];
-    let v_seg_14_z = w[405];
-    let alpha_seg_14_x = w[406];
-    let alpha_seg_14_y = w[407];
-    let alpha_seg_14_z = w[408];
-    let a_seg_14_x = w[409];
-    let a_seg_14_y = w[410];
-    let a_seg_14_z = w[411];
-    let r_j15_flap_frame_xy = w[418];
-    let r_j15_flap_frame_yy = w[419];
-    let r_j15_flap_frame_zy = w[420];
-    let r_seg_15_xx = w[424];
-    let r_seg_15_xz = w[425];
-    let r_seg_15_yx = w[426];
-    let r_seg_15_yz = w[427];
-    let r_seg_15_zx = w[428];
-    let r_seg_15_zz = w[429];
-    let omega_seg_15_x = w[433];
-    let omega_seg_15_y = w[434];
-    let omega_seg_15_z = w[435];
-    let v_seg_15_x = w[436];
-    let v_seg_15_y = w[437];
-    let v_seg_15_z = w[438];
-    let alpha_seg_15_x = w[439];
-    let alpha_seg_15_y = w[440];
-    let alpha_seg_15_z = w[441];
-    let a_seg_15_x = w[442];
-    let a_seg_15_y = w[443];
-    let a_seg_15_z = w[444];
-    let o_j16_lag_frame_x = w[448];
-    let o_j16_lag_frame_y = w[449];
-    let o_j16_lag_frame_z = w[450];
-    let r_j16_flap_frame_xy = w[454];
-    let r_j16_flap_frame_yy = w[455];
-    let r_j16_flap_frame_zy = w[456];
-    let r_seg_16_xx = w[460];
-    let r_seg_16_xz = w[461];
-    let r_seg_16_yx = w[462];
-    let r_seg_16_yz = w[463];
-    let r_seg_16_zx = w[464];
-    let r_seg_16_zz = w[465];
-    let omega_seg_16_x = w[469];
-    let omega_seg_16_y = w[470];
-    let omega_seg_16_z = w[471];
-    let v_seg_16_x = w[472];
-    let v_seg_16_y = w[473];
-    let v_seg_16_z = w[474];
-    let alpha_seg_16_x = w[475];
-    let alpha_seg_16_y = w[476];
-    let alpha_seg_16_z = w[477];
-    let a_seg_16_x = w[478];
-    let a_seg_16_y = w[479];
-    let a_seg_16_z = w[480];
-    let o_j17_lag_frame_x = w[484];
-    let o_j17_lag_frame_y = w[485];
-    let o_j17_lag_frame_z = w[486];
-    let r_j17_flap_frame_xy = w[490];
-    let r_j17_flap_frame_yy = w[491];
-    let r_j17_flap_frame_zy = w[492];
-    let r_seg_17_xx = w[496];
-    let r_seg_17_xz = w[497];
-    let r_seg_17_yx = w[498];
-    let r_seg_17_yz = w[499];
-    let r_seg_17_zx = w[500];
-    let r_seg_17_zz = w[501];
-    let omega_seg_17_x = w[505];
-    let omega_seg_17_y = w[506];
-    let omega_seg_17_z = w[507];
-    let v_seg_17_x = w[508];
-    let v_seg_17_y = w[509];
-    let v_seg_17_z = w[510];
-    let alpha_seg_17_x = w[511];
-    let alpha_seg_17_y = w[512];
-    let alpha_seg_17_z = w[513];
-    let a_seg_17_x = w[514];
-    let a_seg_17_y = w[515];
-    let a_seg_17_z = w[516];
-    let o_j18_lag_frame_x = w[520];
-    let o_j18_lag_frame_y = w[521];
-    let o_j18_lag_frame_z = w[522];
-    let r_j18_flap_frame_xy = w[526];
-    let r_j18_flap_frame_yy = w[527];
-    let r_j18_flap_frame_zy = w[528];
-    let r_seg_18_xx = w[532];
-    let r_seg_18_xz = w[533];
-    let r_seg_18_yx = w[534];
-    let r_seg_18_yz = w[535];
-    let r_seg_18_zx = w[536];
-    let r_seg_18_zz = w[537];
-    let omega_seg_18_x = w[541];
-    let omega_seg_18_y = w[542];
-    let omega_seg_18_z = w[543];
-    let v_seg_18_x = w[544];
-    let v_seg_18_y = w[545];
-    let v_seg_18_z = w[546];
-    let alpha_seg_18_x = w[547];
-    let alpha_seg_18_y = w[548];
-    let alpha_seg_18_z = w[549];
-    let a_seg_18_x = w[550];
-    let a_seg_18_y = w[551];
-    let a_seg_18_z = w[552];
-    let o_j19_lag_frame_x = w[556];
-    let o_j19_lag_frame_y = w[557];
-    let o_j19_lag_frame_z = w[558];
-    let r_j19_flap_frame_xy = w[562];
-    let r_j19_flap_frame_yy = w[563];
-    let r_j19_flap_frame_zy = w[564];
-    let r_seg_19_xx = w[568];
-    let r_seg_19_xz = w[569];
-    let r_seg_19_yx = w[570];
-    let r_seg_19_yz = w[571];
-    let r_seg_19_zx = w[572];
-    let r_seg_19_zz = w[573];
-    let omega_seg_19_x = w[577];
-    let omega_seg_19_y = w[578];
-    let omega_seg_19_z = w[579];
-    let v_seg_19_x = w[580];
-    let v_seg_19_y = w[581];
-    let v_seg_19_z = w[582];
-    let alpha_seg_19_x = w[583];
-    let alpha_seg_19_y = w[584];
-    let alpha_seg_19_z = w[585];
-    let a_seg_19_x = w[586];
-    let a_seg_19_y = w[587];
-    let a_seg_19_z = w[588];
-    let o_j20_lag_frame_x = w[592];
-    let o_j20_lag_frame_y = w[593];
-    let o_j20_lag_frame_z = w[594];
-    let r_j20_flap_frame_xy = w[598];
-    let r_j20_flap_frame_yy = w[599];
-    let r_j20_flap_frame_zy = w[600];
-    let r_seg_20_xx = w[604];
-    let r_seg_20_xz = w[605];
-    let r_seg_20_yx = w[606];
-    let r_seg_20_yz = w[607];
-    let r_seg_20_zx = w[608];
-    let r_seg_20_zz = w[609];
-    let omega_seg_20_x = w[613];
-    let omega_seg_20_y = w[614];
-    let omega_seg_20_z = w[615];
-    let v_seg_20_x = w[616];
-    let v_seg_20_y = w[617];
-    let v_seg_20_z = w[618];
-    let alpha_seg_20_x = w[619];
-    let alpha_seg_20_y = w[620];
-    let alpha_seg_20_z = w[621];
-    let a_seg_20_x = w[622];
-    let a_seg_20_y = w[623];
-    let a_seg_20_z = w[624];
-    let h_seg_1_x = w[625];
-    let h_seg_1_y = w[626];
-    let h_seg_1_z = w[627];
-    let j_seg_1_xx = w[628];
-    let j_seg_1_yy = w[629];
-    let j_seg_1_zz = w[630];
-    let j_seg_1_xy = w[631];
-    let j_seg_1_xz = w[632];
-    let j_seg_1_yz = w[633];
-    let x13 = w[634];
-    let x14 = w[635];
-    let x15 = w[636];
-    let x16 = w[637];
-    let x17 = w[638];
-    let x18 = w[639];
-    let h_seg_2_x = w[640];
-    let h_seg_2_y = w[641];
-    let h_seg_2_z = w[642];
-    let j_seg_2_xx = w[643];
-    let j_seg_2_yy = w[644];
-    let j_seg_2_zz = w[645];
-    let j_seg_2_xy = w[646];
-    let j_seg_2_xz = w[647];
-    let j_seg_2_yz = w[648];
-    let x31 = w[649];
-    let x32 = w[650];
-    let x33 = w[651];
-    let x34 = w[652];
-    let x35 = w[653];
-    let x36 = w[654];
-    let h_seg_3_x = w[655];
-    let h_seg_3_y = w[656];
-    let h_seg_3_z = w[657];
-    let j_seg_3_xx = w[658];
-    let j_seg_3_yy = w[659];
-    let j_seg_3_zz = w[660];
-    let j_seg_3_xy = w[661];
-    let j_seg_3_xz = w[662];
-    let j_seg_3_yz = w[663];
-    let x49 = w[664];
-    let x50 = w[665];
-    let x51 = w[666];
-    let x52 = w[667];
-    let x53 = w[668];
-    let x54 = w[669];
-    let h_seg_4_x = w[670];
-    let h_seg_4_y = w[671];
-    let h_seg_4_z = w[672];
-    let j_seg_4_xx = w[673];
-    let j_seg_4_yy = w[674];
-    let j_seg_4_zz = w[675];
-    let j_seg_4_xy = w[676];
-    let j_seg_4_xz = w[677];
-    let j_seg_4_yz = w[678];
-    let x67 = w[679];
-    let x68 = w[680];
-    let x69 = w[681];
-    let x70 = w[682];
-    let x71 = w[683];
-    let x72 = w[684];
-    let h_seg_5_x = w[685];
-    let h_seg_5_y = w[686];
-    let h_seg_5_z = w[687];
-    let j_seg_5_xx = w[688];
-    let j_seg_5_yy = w[689];
-    let j_seg_5_zz = w[690];
-    let j_seg_5_xy = w[691];
-    let j_seg_5_xz = w[692];
-    let j_seg_5_yz = w[693];
-    let x85 = w[694];
-    let x86 = w[695];
-    let x87 = w[696];
-    let x88 = w[697];
-    let x89 = w[698];
-    let x90 = w[699];
-    let h_seg_6_x = w[700];
-    let h_seg_6_y = w[701];
-    let h_seg_6_z = w[702];
-    let j_seg_6_xx = w[703];
-    let j_seg_6_yy = w[704];
-    let j_seg_6_zz = w[705];
-    let j_seg_6_xy = w[706];
-    let j_seg_6_xz = w[707];
-    let j_seg_6_yz = w[708];
-    let x103 = w[709];
-    let x104 = w[710];
-    let x105 = w[711];
-    let x106 = w[712];
-    let x107 = w[713];
-    let x108 = w[714];
-    let h_seg_7_x = w[715];
-    let h_seg_7_y = w[716];
-    let h_seg_7_z = w[717];
-    let j_seg_7_xx = w[718];
-    let j_seg_7_yy = w[719];
-    let j_seg_7_zz = w[720];
-    let j_seg_7_xy = w[721];
-    let j_seg_7_xz = w[722];
-    let j_seg_7_yz = w[723];
-    let x121 = w[724];
-    let x122 = w[725];
-    let x123 = w[726];
-    let x124 = w[727];
-    let x125 = w[728];
-    let x126 = w[729];
-    let h_seg_8_x = w[730];
-    let h_seg_8_y = w[731];
-    let h_seg_8_z = w[732];
-    let j_seg_8_xx = w[733];
-    let j_seg_8_yy = w[734];
-    let j_seg_8_zz = w[735];
-    let j_seg_8_xy = w[736];
-    let j_seg_8_xz = w[737];
-    let j_seg_8_yz = w[738];
-    let x139 = w[739];
-    let x140 = w[740];
-    let x141 = w[741];
-    let x142 = w[742];
-    let x143 = w[743];
-    let x144 = w[744];
-    let h_seg_9_x = w[745];
-    let h_seg_9_y = w[746];
-    let h_seg_9_z = w[747];
-    let j_seg_9_xx = w[748];
-    let j_seg_9_yy = w[749];
-    let j_seg_9_zz = w[750];
-    let j_seg_9_xy = w[751];
-    let j_seg_9_xz = w[752];
-    let j_seg_9_yz = w[753];
-    let x157 = w[754];
-    let x158 = w[755];
-    let x159 = w[756];
-    let x160 = w[757];
-    let x161 = w[758];
-    let x162 = w[759];
-    let h_seg_10_x = w[760];
-    let h_seg_10_y = w[761];
-    let h_seg_10_z = w[762];
-    let j_seg_10_xx = w[763];
-    let j_seg_10_yy = w[764];
-    let j_seg_10_zz = w[765];
-    let j_seg_10_xy = w[766];
-    let j_seg_10_xz = w[767];
-    let j_seg_10_yz = w[768];
-    let x175 = w[769];
-    let x176 = w[770];
-    let x177 = w[771];
-    let x178 = w[772];
-    let x179 = w[773];
-    let x180 = w[774];
-    let h_seg_11_x = w[775];
-    let h_seg_11_y = w[776];
-    let h_seg_11_z = w[777];
-    let j_seg_11_xx = w[778];
-    let j_seg_11_yy = w[779];
-    let j_seg_11_zz = w[780];
-    let j_seg_11_xy = w[781];
-    let j_seg_11_xz = w[782];
-    let j_seg_11_yz = w[783];
-    let x193 = w[784];
-    let x194 = w[785];
-    let x195 = w[786];
-    let x196 = w[787];
-    let x197 = w[788];
-    let x198 = w[789];
-    let h_seg_12_x = w[790];
-    let h_seg_12_y = w[791];
-    let h_seg_12_z = w[792];
-    let j_seg_12_xx = w[793];
-    let j_seg_12_yy = w[794];
-    let j_seg_12_zz = w[795];
-    let j_seg_12_xy = w[796];
-    let j_seg_12_xz = w[797];
-    let j_seg_12_yz = w[798];
-    let x211 = w[799];
-    let x212 = w[800];
-    let x213 = w[801];
-    let x214 = w[802];
-    let x215 = w[803];
-    let x216 = w[804];
-    let h_seg_13_x = w[805];
-    let h_seg_13_y = w[806];
-    let h_seg_13_z = w[807];
-    let j_seg_13_xx = w[808];
-    let j_seg_13_yy = w[809];
-    let j_seg_13_zz = w[810];
-    let j_seg_13_xy = w[811];
-    let j_seg_13_xz = w[812];
-    let j_seg_13_yz = w[813];
-    let x229 = w[814];
-    let x230 = w[815];
-    let x231 = w[816];
-    let x232 = w[817];
-    let x233 = w[818];
-    let x234 = w[819];
-    let h_seg_14_x = w[820];
-    let h_seg_14_y = w[821];
-    let h_seg_14_z = w[822];
-    let j_seg_14_xx = w[823];
-    let j_seg_14_yy = w[824];
-    let j_seg_14_zz = w[825];
-    let j_seg_14_xy = w[826];
-    let j_seg_14_xz = w[827];
-    let j_seg_14_yz = w[828];
-    let x247 = w[829];
-    let x248 = w[830];
-    let x249 = w[831];
-    let x250 = w[832];
-    let x251 = w[833];
-    let x252 = w[834];
-    let x253 = w[835];
-    let x254 = w[836];
-    let x255 = w[837];
-    let h_seg_15_x = w[838];
-    let h_seg_15_y = w[839];
+    let [cos_zeta_1, sin_zeta_1, r_j1_flap_frame_xy, r_j1_flap_frame_yy,
+    r_j1_flap_frame_zy, sl_j1_flap_z, r_seg_1_xz, r_seg_1_yz, r_seg_1_zz, sl_j1_pitch_x,
+    sl_j1_pitch_z, omega_seg_1_x, omega_seg_1_y, omega_seg_1_z, v_seg_1_x, v_seg_1_z,
+    alpha_seg_1_z, a_seg_1_x, alpha_seg_1_x, alpha_seg_1_y, a_seg_1_y, a_seg_1_z,
+    r_j2_lag_frame_xx, r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y,
+    sl_j2_lag_z, r_j2_flap_frame_xy, r_j2_flap_frame_yy, r_j2_flap_frame_zy,
+    sl_j2_flap_x, sl_j2_flap_y, sl_j2_flap_z, r_seg_2_xz, r_seg_2_yz, r_seg_2_zz,
+    sl_j2_pitch_x, sl_j2_pitch_y, sl_j2_pitch_z, omega_seg_2_x, omega_seg_2_y,
+    omega_seg_2_z, v_seg_2_x, v_seg_2_y, v_seg_2_z, alpha_seg_2_x, alpha_seg_2_y,
+    alpha_seg_2_z, a_seg_2_x, a_seg_2_y, a_seg_2_z, r_j3_lag_frame_xx, r_j3_lag_frame_yx,
+    r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y, sl_j3_lag_z, r_j3_flap_frame_xy,
+    r_j3_flap_frame_yy, r_j3_flap_frame_zy, sl_j3_flap_x, sl_j3_flap_y, sl_j3_flap_z,
+    r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_pitch_x, sl_j3_pitch_y, sl_j3_pitch_z,
+    omega_seg_3_x, omega_seg_3_y, omega_seg_3_z, v_seg_3_x, v_seg_3_y, v_seg_3_z,
+    alpha_seg_3_x, alpha_seg_3_y, alpha_seg_3_z, a_seg_3_x, a_seg_3_y, a_seg_3_z,
+    r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx, sl_j4_lag_x, sl_j4_lag_y,
+    sl_j4_lag_z, r_j4_flap_frame_xy, r_j4_flap_frame_yy, r_j4_flap_frame_zy,
+    sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz,
+    sl_j4_pitch_x, sl_j4_pitch_y, sl_j4_pitch_z, omega_seg_4_x, omega_seg_4_y,
+    omega_seg_4_z, v_seg_4_x, v_seg_4_y, v_seg_4_z, alpha_seg_4_x, alpha_seg_4_y,
+    alpha_seg_4_z, a_seg_4_x, a_seg_4_y, a_seg_4_z, r_j5_lag_frame_xx, r_j5_lag_frame_yx,
+    r_j5_lag_frame_zx, sl_j5_lag_x, sl_j5_lag_y, sl_j5_lag_z, r_j5_flap_frame_xy,
+    r_j5_flap_frame_yy, r_j5_flap_frame_zy, sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z,
+    r_seg_5_xz, r_seg_5_yz, r_seg_5_zz, sl_j5_pitch_x, sl_j5_pitch_y, sl_j5_pitch_z,
+    omega_seg_5_x, omega_seg_5_y, omega_seg_5_z, v_seg_5_x, v_seg_5_y, v_seg_5_z,
+    alpha_seg_5_x, alpha_seg_5_y, alpha_seg_5_z, a_seg_5_x, a_seg_5_y, a_seg_5_z,
+    r_j6_lag_frame_xx, r_j6_lag_frame_yx, r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y,
+    sl_j6_lag_z, r_j6_flap_frame_xy, r_j6_flap_frame_yy, r_j6_flap_frame_zy,
+    sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz,
+    sl_j6_pitch_x, sl_j6_pitch_y, sl_j6_pitch_z, omega_seg_6_x, omega_seg_6_y,
+    omega_seg_6_z, v_seg_6_x, v_seg_6_y, v_seg_6_z, alpha_seg_6_x, alpha_seg_6_y,
+    alpha_seg_6_z, a_seg_6_x, a_seg_6_y, a_seg_6_z, r_j7_lag_frame_xx, r_j7_lag_frame_yx,
+    r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z, r_j7_flap_frame_xy,
+    r_j7_flap_frame_yy, r_j7_flap_frame_zy, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z,
+    r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_pitch_x, sl_j7_pitch_y, sl_j7_pitch_z,
+    omega_seg_7_x, omega_seg_7_y, omega_seg_7_z, v_seg_7_x, v_seg_7_y, v_seg_7_z,
+    alpha_seg_7_x, alpha_seg_7_y, alpha_seg_7_z, a_seg_7_x, a_seg_7_y, a_seg_7_z,
+    r_j8_lag_frame_xx, r_j8_lag_frame_yx, r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y,
+    sl_j8_lag_z, r_j8_flap_frame_xy, r_j8_flap_frame_yy, r_j8_flap_frame_zy,
+    sl_j8_flap_x, sl_j8_flap_y, sl_j8_flap_z, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz,
+    sl_j8_pitch_x, sl_j8_pitch_y, sl_j8_pitch_z, omega_seg_8_x, omega_seg_8_y,
+    omega_seg_8_z, v_seg_8_x, v_seg_8_y, v_seg_8_z, alpha_seg_8_x, alpha_seg_8_y,
+    alpha_seg_8_z, a_seg_8_x, a_seg_8_y, a_seg_8_z, r_j9_lag_frame_xx, r_j9_lag_frame_yx,
+    r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, r_j9_flap_frame_xy,
+    r_j9_flap_frame_yy, r_j9_flap_frame_zy, sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z,
+    r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z,
+    omega_seg_9_x, omega_seg_9_y, omega_seg_9_z, v_seg_9_x, v_seg_9_y, v_seg_9_z,
+    alpha_seg_9_x, alpha_seg_9_y, alpha_seg_9_z, a_seg_9_x, a_seg_9_y, a_seg_9_z,
+    r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx, sl_j10_lag_x,
+    sl_j10_lag_y, sl_j10_lag_z, r_j10_flap_frame_xy, r_j10_flap_frame_yy,
+    r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z, r_seg_10_xz,
+    r_seg_10_yz, r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z,
+    omega_seg_10_x, omega_seg_10_y, omega_seg_10_z, v_seg_10_x, v_seg_10_y, v_seg_10_z,
+    alpha_seg_10_x, alpha_seg_10_y, alpha_seg_10_z, a_seg_10_x, a_seg_10_y, a_seg_10_z,
+    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
+    sl_j11_lag_y, sl_j11_lag_z, r_j11_flap_frame_xy, r_j11_flap_frame_yy,
+    r_j11_flap_frame_zy, sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z, r_seg_11_xz,
+    r_seg_11_yz, r_seg_11_zz, sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z,
+    omega_seg_11_x, omega_seg_11_y, omega_seg_11_z, v_seg_11_x, v_seg_11_y, v_seg_11_z,
+    alpha_seg_11_x, alpha_seg_11_y, alpha_seg_11_z, a_seg_11_x, a_seg_11_y, a_seg_11_z,
+    r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx, sl_j12_lag_x,
+    sl_j12_lag_y, sl_j12_lag_z, r_j12_flap_frame_xy, r_j12_flap_frame_yy,
+    r_j12_flap_frame_zy, sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, r_seg_12_xz,
+    r_seg_12_yz, r_seg_12_zz, sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z,
+    omega_seg_12_x, omega_seg_12_y, omega_seg_12_z, v_seg_12_x, v_seg_12_y, v_seg_12_z,
+    alpha_seg_12_x, alpha_seg_12_y, alpha_seg_12_z, a_seg_12_x, a_seg_12_y, a_seg_12_z,
+    r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x,
+    sl_j13_lag_y, sl_j13_lag_z, r_j13_flap_frame_xy, r_j13_flap_frame_yy,
+    r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, r_seg_13_xz,
+    r_seg_13_yz, r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z,
+    omega_seg_13_x, omega_seg_13_y, omega_seg_13_z, v_seg_13_x, v_seg_13_y, v_seg_13_z,
+    alpha_seg_13_x, alpha_seg_13_y, alpha_seg_13_z, a_seg_13_x, a_seg_13_y, a_seg_13_z,
+    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
+    sl_j14_lag_y, sl_j14_lag_z, r_j14_flap_frame_xy, r_j14_flap_frame_yy,
+    r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z, sl_j14_pitch_y,
+    sl_j14_pitch_z, omega_seg_14_x, omega_seg_14_y, omega_seg_14_z, v_seg_14_x,
+    v_seg_14_y, v_seg_14_z, alpha_seg_14_x, alpha_seg_14_y, alpha_seg_14_z, a_seg_14_x,
+    a_seg_14_y, a_seg_14_z, r_j15_flap_frame_xy, r_j15_flap_frame_yy,
+    r_j15_flap_frame_zy, r_seg_15_xx, r_seg_15_xz, r_seg_15_yx, r_seg_15_yz, r_seg_15_zx,
+    r_seg_15_zz, omega_seg_15_x, omega_seg_15_y, omega_seg_15_z, v_seg_15_x, v_seg_15_y,
+    v_seg_15_z, alpha_seg_15_x, alpha_seg_15_y, alpha_seg_15_z, a_seg_15_x, a_seg_15_y,
+    a_seg_15_z, o_j16_lag_frame_x, o_j16_lag_frame_y, o_j16_lag_frame_z,
+    r_j16_flap_frame_xy, r_j16_flap_frame_yy, r_j16_flap_frame_zy, r_seg_16_xx,
+    r_seg_16_xz, r_seg_16_yx, r_seg_16_yz, r_seg_16_zx, r_seg_16_zz, omega_seg_16_x,
+    omega_seg_16_y, omega_seg_16_z, v_seg_16_x, v_seg_16_y, v_seg_16_z, alpha_seg_16_x,
+    alpha_seg_16_y, alpha_seg_16_z, a_seg_16_x, a_seg_16_y, a_seg_16_z,
+    o_j17_lag_frame_x, o_j17_lag_frame_y, o_j17_lag_frame_z, r_j17_flap_frame_xy,
+    r_j17_flap_frame_yy, r_j17_flap_frame_zy, r_seg_17_xx, r_seg_17_xz, r_seg_17_yx,
+    r_seg_17_yz, r_seg_17_zx, r_seg_17_zz, omega_seg_17_x, omega_seg_17_y,
+    omega_seg_17_z, v_seg_17_x, v_seg_17_y, v_seg_17_z, alpha_seg_17_x, alpha_seg_17_y,
+    alpha_seg_17_z, a_seg_17_x, a_seg_17_y, a_seg_17_z, o_j18_lag_frame_x,
+    o_j18_lag_frame_y, o_j18_lag_frame_z, r_j18_flap_frame_xy, r_j18_flap_frame_yy,
+    r_j18_flap_frame_zy, r_seg_18_xx, r_seg_18_xz, r_seg_18_yx, r_seg_18_yz, r_seg_18_zx,
+    r_seg_18_zz, omega_seg_18_x, omega_seg_18_y, omega_seg_18_z, v_seg_18_x, v_seg_18_y,
+    v_seg_18_z, alpha_seg_18_x, alpha_seg_18_y, alpha_seg_18_z, a_seg_18_x, a_seg_18_y,
+    a_seg_18_z, o_j19_lag_frame_x, o_j19_lag_frame_y, o_j19_lag_frame_z,
+    r_j19_flap_frame_xy, r_j19_flap_frame_yy, r_j19_flap_frame_zy, r_seg_19_xx,
+    r_seg_19_xz, r_seg_19_yx, r_seg_19_yz, r_seg_19_zx, r_seg_19_zz, omega_seg_19_x,
+    omega_seg_19_y, omega_seg_19_z, v_seg_19_x, v_seg_19_y, v_seg_19_z, alpha_seg_19_x,
+    alpha_seg_19_y, alpha_seg_19_z, a_seg_19_x, a_seg_19_y, a_seg_19_z,
+    o_j20_lag_frame_x, o_j20_lag_frame_y, o_j20_lag_frame_z, r_j20_flap_frame_xy,
+    r_j20_flap_frame_yy, r_j20_flap_frame_zy, r_seg_20_xx, r_seg_20_xz, r_seg_20_yx,
+    r_seg_20_yz, r_seg_20_zx, r_seg_20_zz, omega_seg_20_x, omega_seg_20_y,
+    omega_seg_20_z, v_seg_20_x, v_seg_20_y, v_seg_20_z, alpha_seg_20_x, alpha_seg_20_y,
+    alpha_seg_20_z, a_seg_20_x, a_seg_20_y, a_seg_20_z, h_seg_1_x, h_seg_1_y, h_seg_1_z,
+    j_seg_1_xx, j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz, j_seg_1_yz, x13, x14,
+    x15, x16, x17, x18, h_seg_2_x, h_seg_2_y, h_seg_2_z, j_seg_2_xx, j_seg_2_yy,
+    j_seg_2_zz, j_seg_2_xy, j_seg_2_xz, j_seg_2_yz, x31, x32, x33, x34, x35, x36,
+    h_seg_3_x, h_seg_3_y, h_seg_3_z, j_seg_3_xx, j_seg_3_yy, j_seg_3_zz, j_seg_3_xy,
+    j_seg_3_xz, j_seg_3_yz, x49, x50, x51, x52, x53, x54, h_seg_4_x, h_seg_4_y,
+    h_seg_4_z, j_seg_4_xx, j_seg_4_yy, j_seg_4_zz, j_seg_4_xy, j_seg_4_xz, j_seg_4_yz,
+    x67, x68, x69, x70, x71, x72, h_seg_5_x, h_seg_5_y, h_seg_5_z, j_seg_5_xx,
+    j_seg_5_yy, j_seg_5_zz, j_seg_5_xy, j_seg_5_xz, j_seg_5_yz, x85, x86, x87, x88, x89,
+    x90, h_seg_6_x, h_seg_6_y, h_seg_6_z, j_seg_6_xx, j_seg_6_yy, j_seg_6_zz, j_seg_6_xy,
+    j_seg_6_xz, j_seg_6_yz, x103, x104, x105, x106, x107, x108, h_seg_7_x, h_seg_7_y,
+    h_seg_7_z, j_seg_7_xx, j_seg_7_yy, j_seg_7_zz, j_seg_7_xy, j_seg_7_xz, j_seg_7_yz,
+    x121, x122, x123, x124, x125, x126, h_seg_8_x, h_seg_8_y, h_seg_8_z, j_seg_8_xx,
+    j_seg_8_yy, j_seg_8_zz, j_seg_8_xy, j_seg_8_xz, j_seg_8_yz, x139, x140, x141, x142,
+    x143, x144, h_seg_9_x, h_seg_9_y, h_seg_9_z, j_seg_9_xx, j_seg_9_yy, j_seg_9_zz,
+    j_seg_9_xy, j_seg_9_xz, j_seg_9_yz, x157, x158, x159, x160, x161, x162, h_seg_10_x,
+    h_seg_10_y, h_seg_10_z, j_seg_10_xx, j_seg_10_yy, j_seg_10_zz, j_seg_10_xy,
+    j_seg_10_xz, j_seg_10_yz, x175, x176, x177, x178, x179, x180, h_seg_11_x, h_seg_11_y,
+    h_seg_11_z, j_seg_11_xx, j_seg_11_yy, j_seg_11_zz, j_seg_11_xy, j_seg_11_xz,
+    j_seg_11_yz, x193, x194, x195, x196, x197, x198, h_seg_12_x, h_seg_12_y, h_seg_12_z,
+    j_seg_12_xx, j_seg_12_yy, j_seg_12_zz, j_seg_12_xy, j_seg_12_xz, j_seg_12_yz, x211,
+    x212, x213, x214, x215, x216, h_seg_13_x, h_seg_13_y, h_seg_13_z, j_seg_13_xx,
+    j_seg_13_yy, j_seg_13_zz, j_seg_13_xy, j_seg_13_xz, j_seg_13_yz, x229, x230, x231,
+    x232, x233, x234, h_seg_14_x, h_seg_14_y, h_seg_14_z, j_seg_14_xx, j_seg_14_yy,
+    j_seg_14_zz, j_seg_14_xy, j_seg_14_xz, j_seg_14_yz, x247, x248, x249, x250, x251,
+    x252, x253, x254, x255, h_seg_15_x, h_seg_15_y] = [
+        w[0],
+        w[1],
+        w[2],
+        w[3],
+        w[4],
+        w[5],
+        w[6],
+        w[7],
+        w[8],
+        w[9],
+        w[10],
+        w[11],
+        w[12],
+        w[13],
+        w[14],
+        w[15],
+        w[16],
+        w[17],
+        w[18],
+        w[19],
+        w[20],
+        w[21],
+        w[22],
+        w[23],
+        w[24],
+        w[25],
+        w[26],
+        w[27],
+        w[28],
+        w[29],
+        w[30],
+        w[31],
+        w[32],
+        w[33],
+        w[34],
+        w[35],
+        w[36],
+        w[37],
+        w[38],
+        w[39],
+        w[40],
+        w[41],
+        w[42],
+        w[43],
+        w[44],
+        w[45],
+        w[46],
+        w[47],
+        w[48],
+        w[49],
+        w[50],
+        w[51],
+        w[52],
+        w[53],
+        w[54],
+        w[55],
+        w[56],
+        w[57],
+        w[58],
+        w[59],
+        w[60],
+        w[61],
+        w[62],
+        w[63],
+        w[64],
+        w[65],
+        w[66],
+        w[67],
+        w[68],
+        w[69],
+        w[70],
+        w[71],
+        w[72],
+        w[73],
+        w[74],
+        w[75],
+        w[76],
+        w[77],
+        w[78],
+        w[79],
+        w[80],
+        w[81],
+        w[82],
+        w[83],
+        w[84],
+        w[85],
+        w[86],
+        w[87],
+        w[88],
+        w[89],
+        w[90],
+        w[91],
+        w[92],
+        w[93],
+        w[94],
+        w[95],
+        w[96],
+        w[97],
+        w[98],
+        w[99],
+        w[100],
+        w[101],
+        w[102],
+        w[103],
+        w[104],
+        w[105],
+        w[106],
+        w[107],
+        w[108],
+        w[109],
+        w[110],
+        w[111],
+        w[112],
+        w[113],
+        w[114],
+        w[115],
+        w[116],
+        w[117],
+        w[118],
+        w[119],
+        w[120],
+        w[121],
+        w[122],
+        w[123],
+        w[124],
+        w[125],
+        w[126],
+        w[127],
+        w[128],
+        w[129],
+        w[130],
+        w[131],
+        w[132],
+        w[133],
+        w[134],
+        w[135],
+        w[136],
+        w[137],
+        w[138],
+        w[139],
+        w[140],
+        w[141],
+        w[142],
+        w[143],
+        w[144],
+        w[145],
+        w[146],
+        w[147],
+        w[148],
+        w[149],
+        w[150],
+        w[151],
+        w[152],
+        w[153],
+        w[154],
+        w[155],
+        w[156],
+        w[157],
+        w[158],
+        w[159],
+        w[160],
+        w[161],
+        w[162],
+        w[163],
+        w[164],
+        w[165],
+        w[166],
+        w[167],
+        w[168],
+        w[169],
+        w[170],
+        w[171],
+        w[172],
+        w[173],
+        w[174],
+        w[175],
+        w[176],
+        w[177],
+        w[178],
+        w[179],
+        w[180],
+        w[181],
+        w[182],
+        w[183],
+        w[184],
+        w[185],
+        w[186],
+        w[187],
+        w[188],
+        w[189],
+        w[190],
+        w[191],
+        w[192],
+        w[193],
+        w[194],
+        w[195],
+        w[196],
+        w[197],
+        w[198],
+        w[199],
+        w[200],
+        w[201],
+        w[202],
+        w[203],
+        w[204],
+        w[205],
+        w[206],
+        w[207],
+        w[208],
+        w[209],
+        w[210],
+        w[211],
+        w[212],
+        w[213],
+        w[214],
+        w[215],
+        w[216],
+        w[217],
+        w[218],
+        w[219],
+        w[220],
+        w[221],
+        w[222],
+        w[223],
+        w[224],
+        w[225],
+        w[226],
+        w[227],
+        w[228],
+        w[229],
+        w[230],
+        w[231],
+        w[232],
+        w[233],
+        w[234],
+        w[235],
+        w[236],
+        w[237],
+        w[238],
+        w[239],
+        w[240],
+        w[241],
+        w[242],
+        w[243],
+        w[244],
+        w[245],
+        w[246],
+        w[247],
+        w[248],
+        w[249],
+        w[250],
+        w[251],
+        w[252],
+        w[253],
+        w[254],
+        w[255],
+        w[256],
+        w[257],
+        w[258],
+        w[259],
+        w[260],
+        w[261],
+        w[262],
+        w[263],
+        w[264],
+        w[265],
+        w[266],
+        w[267],
+        w[268],
+        w[269],
+        w[270],
+        w[271],
+        w[272],
+        w[273],
+        w[274],
+        w[275],
+        w[276],
+        w[277],
+        w[278],
+        w[279],
+        w[280],
+        w[281],
+        w[282],
+        w[283],
+        w[284],
+        w[285],
+        w[286],
+        w[287],
+        w[288],
+        w[289],
+        w[290],
+        w[291],
+        w[292],
+        w[293],
+        w[294],
+        w[295],
+        w[296],
+        w[297],
+        w[298],
+        w[299],
+        w[300],
+        w[301],
+        w[302],
+        w[303],
+        w[304],
+        w[305],
+        w[306],
+        w[307],
+        w[308],
+        w[309],
+        w[310],
+        w[311],
+        w[312],
+        w[313],
+        w[314],
+        w[315],
+        w[316],
+        w[317],
+        w[318],
+        w[319],
+        w[320],
+        w[321],
+        w[322],
+        w[323],
+        w[324],
+        w[325],
+        w[326],
+        w[327],
+        w[328],
+        w[329],
+        w[330],
+        w[331],
+        w[332],
+        w[333],
+        w[334],
+        w[335],
+        w[336],
+        w[337],
+        w[338],
+        w[339],
+        w[340],
+        w[341],
+        w[342],
+        w[343],
+        w[344],
+        w[345],
+        w[346],
+        w[347],
+        w[348],
+        w[349],
+        w[350],
+        w[351],
+        w[352],
+        w[353],
+        w[354],
+        w[355],
+        w[356],
+        w[357],
+        w[358],
+        w[359],
+        w[360],
+        w[361],
+        w[362],
+        w[363],
+        w[364],
+        w[365],
+        w[366],
+        w[367],
+        w[368],
+        w[369],
+        w[370],
+        w[371],
+        w[372],
+        w[373],
+        w[374],
+        w[375],
+        w[376],
+        w[377],
+        w[378],
+        w[379],
+        w[380],
+        w[381],
+        w[382],
+        w[383],
+        w[384],
+        w[385],
+        w[386],
+        w[387],
+        w[388],
+        w[389],
+        w[390],
+        w[391],
+        w[392],
+        w[393],
+        w[398],
+        w[399],
+        w[400],
+        w[401],
+        w[402],
+        w[403],
+        w[404],
+        w[405],
+        w[406],
+        w[407],
+        w[408],
+        w[409],
+        w[410],
+        w[411],
+        w[418],
+        w[419],
+        w[420],
+        w[424],
+        w[425],
+        w[426],
+        w[427],
+        w[428],
+        w[429],
+        w[433],
+        w[434],
+        w[435],
+        w[436],
+        w[437],
+        w[438],
+        w[439],
+        w[440],
+        w[441],
+        w[442],
+        w[443],
+        w[444],
+        w[448],
+        w[449],
+        w[450],
+        w[454],
+        w[455],
+        w[456],
+        w[460],
+        w[461],
+        w[462],
+        w[463],
+        w[464],
+        w[465],
+        w[469],
+        w[470],
+        w[471],
+        w[472],
+        w[473],
+        w[474],
+        w[475],
+        w[476],
+        w[477],
+        w[478],
+        w[479],
+        w[480],
+        w[484],
+        w[485],
+        w[486],
+        w[490],
+        w[491],
+        w[492],
+        w[496],
+        w[497],
+        w[498],
+        w[499],
+        w[500],
+        w[501],
+        w[505],
+        w[506],
+        w[507],
+        w[508],
+        w[509],
+        w[510],
+        w[511],
+        w[512],
+        w[513],
+        w[514],
+        w[515],
+        w[516],
+        w[520],
+        w[521],
+        w[522],
+        w[526],
+        w[527],
+        w[528],
+        w[532],
+        w[533],
+        w[534],
+        w[535],
+        w[536],
+        w[537],
+        w[541],
+        w[542],
+        w[543],
+        w[544],
+        w[545],
+        w[546],
+        w[547],
+        w[548],
+        w[549],
+        w[550],
+        w[551],
+        w[552],
+        w[556],
+        w[557],
+        w[558],
+        w[562],
+        w[563],
+        w[564],
+        w[568],
+        w[569],
+        w[570],
+        w[571],
+        w[572],
+        w[573],
+        w[577],
+        w[578],
+        w[579],
+        w[580],
+        w[581],
+        w[582],
+        w[583],
+        w[584],
+        w[585],
+        w[586],
+        w[587],
+        w[588],
+        w[592],
+        w[593],
+        w[594],
+        w[598],
+        w[599],
+        w[600],
+        w[604],
+        w[605],
+        w[606],
+        w[607],
+        w[608],
+        w[609],
+        w[613],
+        w[614],
+        w[615],
+        w[616],
+        w[617],
+        w[618],
+        w[619],
+        w[620],
+        w[621],
+        w[622],
+        w[623],
+        w[624],
+        w[625],
+        w[626],
+        w[627],
+        w[628],
+        w[629],
+        w[630],
+        w[631],
+        w[632],
+        w[633],
+        w[634],
+        w[635],
+        w[636],
+        w[637],
+        w[638],
+        w[639],
+        w[640],
+        w[641],
+        w[642],
+        w[643],
+        w[644],
+        w[645],
+        w[646],
+        w[647],
+        w[648],
+        w[649],
+        w[650],
+        w[651],
+        w[652],
+        w[653],
+        w[654],
+        w[655],
+        w[656],
+        w[657],
+        w[658],
+        w[659],
+        w[660],
+        w[661],
+        w[662],
+        w[663],
+        w[664],
+        w[665],
+        w[666],
+        w[667],
+        w[668],
+        w[669],
+        w[670],
+        w[671],
+        w[672],
+        w[673],
+        w[674],
+        w[675],
+        w[676],
+        w[677],
+        w[678],
+        w[679],
+        w[680],
+        w[681],
+        w[682],
+        w[683],
+        w[684],
+        w[685],
+        w[686],
+        w[687],
+        w[688],
+        w[689],
+        w[690],
+        w[691],
+        w[692],
+        w[693],
+        w[694],
+        w[695],
+        w[696],
+        w[697],
+        w[698],
+        w[699],
+        w[700],
+        w[701],
+        w[702],
+        w[703],
+        w[704],
+        w[705],
+        w[706],
+        w[707],
+        w[708],
+        w[709],
+        w[710],
+        w[711],
+        w[712],
+        w[713],
+        w[714],
+        w[715],
+        w[716],
+        w[717],
+        w[718],
+        w[719],
+        w[720],
+        w[721],
+        w[722],
+        w[723],
+        w[724],
+        w[725],
+        w[726],
+        w[727],
+        w[728],
+        w[729],
+        w[730],
+        w[731],
+        w[732],
+        w[733],
+        w[734],
+        w[735],
+        w[736],
+        w[737],
+        w[738],
+        w[739],
+        w[740],
+        w[741],
+        w[742],
+        w[743],
+        w[744],
+        w[745],
+        w[746],
+        w[747],
+        w[748],
+        w[749],
+        w[750],
+        w[751],
+        w[752],
+        w[753],
+        w[754],
+        w[755],
+        w[756],
+        w[757],
+        w[758],
+        w[759],
+        w[760],
+        w[761],
+        w[762],
+        w[763],
+        w[764],
+        w[765],
+        w[766],
+        w[767],
+        w[768],
+        w[769],
+        w[770],
+        w[771],
+        w[772],
+        w[773],
+        w[774],
+        w[775],
+        w[776],
+        w[777],
+        w[778],
+        w[779],
+        w[780],
+        w[781],
+        w[782],
+        w[783],
+        w[784],
+        w[785],
+        w[786],
+        w[787],
+        w[788],
+        w[789],
+        w[790],
+        w[791],
+        w[792],
+        w[793],
+        w[794],
+        w[795],
+        w[796],
+        w[797],
+        w[798],
+        w[799],
+        w[800],
+        w[801],
+        w[802],
+        w[803],
+        w[804],
+        w[805],
+        w[806],
+        w[807],
+        w[808],
+        w[809],
+        w[810],
+        w[811],
+        w[812],
+        w[813],
+        w[814],
+        w[815],
+        w[816],
+        w[817],
+        w[818],
+        w[819],
+        w[820],
+        w[821],
+        w[822],
+        w[823],
+        w[824],
+        w[825],
+        w[826],
+        w[827],
+        w[828],
+        w[829],
+        w[830],
+        w[831],
+        w[832],
+        w[833],
+        w[834],
+        w[835],
+        w[836],
+        w[837],
+        w[838],
+        w[839],
+    ];
     let h_seg_15_z = 0.05 * k2 * x255;
     let x256 = 0.000010416666666666666 * r_seg_15_xx * k3;
     let x257 = 0.05 * r_j15_flap_frame_xy * k4;
@@ -11546,1598 +11677,1781 @@ fn mass_matrix_and_forces_with_part2(
     let k27 = constants_.k27;
     let k28 = constants_.k28;
     let k29 = constants_.k29;
-    let cos_zeta_1 = w[0];
-    let sin_zeta_1 = w[1];
-    let r_j1_flap_frame_xy = w[2];
-    let r_j1_flap_frame_yy = w[3];
-    let r_j1_flap_frame_zy = w[4];
-    let sl_j1_flap_z = w[5];
-    let r_seg_1_xz = w[6];
-    let r_seg_1_yz = w[7];
-    let r_seg_1_zz = w[8];
-    let sl_j1_pitch_x = w[9];
-    let sl_j1_pitch_z = w[10];
-    let r_j2_lag_frame_xx = w[22];
-    let r_j2_lag_frame_yx = w[23];
-    let r_j2_lag_frame_zx = w[24];
-    let sl_j2_lag_x = w[25];
-    let sl_j2_lag_y = w[26];
-    let sl_j2_lag_z = w[27];
-    let r_j2_flap_frame_xy = w[28];
-    let r_j2_flap_frame_yy = w[29];
-    let r_j2_flap_frame_zy = w[30];
-    let sl_j2_flap_x = w[31];
-    let sl_j2_flap_y = w[32];
-    let sl_j2_flap_z = w[33];
-    let r_seg_2_xz = w[34];
-    let r_seg_2_yz = w[35];
-    let r_seg_2_zz = w[36];
-    let sl_j2_pitch_x = w[37];
-    let sl_j2_pitch_y = w[38];
-    let sl_j2_pitch_z = w[39];
-    let r_j3_lag_frame_xx = w[52];
-    let r_j3_lag_frame_yx = w[53];
-    let r_j3_lag_frame_zx = w[54];
-    let sl_j3_lag_x = w[55];
-    let sl_j3_lag_y = w[56];
-    let sl_j3_lag_z = w[57];
-    let r_j3_flap_frame_xy = w[58];
-    let r_j3_flap_frame_yy = w[59];
-    let r_j3_flap_frame_zy = w[60];
-    let sl_j3_flap_x = w[61];
-    let sl_j3_flap_y = w[62];
-    let sl_j3_flap_z = w[63];
-    let r_seg_3_xz = w[64];
-    let r_seg_3_yz = w[65];
-    let r_seg_3_zz = w[66];
-    let sl_j3_pitch_x = w[67];
-    let sl_j3_pitch_y = w[68];
-    let sl_j3_pitch_z = w[69];
-    let r_j4_lag_frame_xx = w[82];
-    let r_j4_lag_frame_yx = w[83];
-    let r_j4_lag_frame_zx = w[84];
-    let sl_j4_lag_x = w[85];
-    let sl_j4_lag_y = w[86];
-    let sl_j4_lag_z = w[87];
-    let r_j4_flap_frame_xy = w[88];
-    let r_j4_flap_frame_yy = w[89];
-    let r_j4_flap_frame_zy = w[90];
-    let sl_j4_flap_x = w[91];
-    let sl_j4_flap_y = w[92];
-    let sl_j4_flap_z = w[93];
-    let r_seg_4_xz = w[94];
-    let r_seg_4_yz = w[95];
-    let r_seg_4_zz = w[96];
-    let sl_j4_pitch_x = w[97];
-    let sl_j4_pitch_y = w[98];
-    let sl_j4_pitch_z = w[99];
-    let r_j5_lag_frame_xx = w[112];
-    let r_j5_lag_frame_yx = w[113];
-    let r_j5_lag_frame_zx = w[114];
-    let sl_j5_lag_x = w[115];
-    let sl_j5_lag_y = w[116];
-    let sl_j5_lag_z = w[117];
-    let r_j5_flap_frame_xy = w[118];
-    let r_j5_flap_frame_yy = w[119];
-    let r_j5_flap_frame_zy = w[120];
-    let sl_j5_flap_x = w[121];
-    let sl_j5_flap_y = w[122];
-    let sl_j5_flap_z = w[123];
-    let r_seg_5_xz = w[124];
-    let r_seg_5_yz = w[125];
-    let r_seg_5_zz = w[126];
-    let sl_j5_pitch_x = w[127];
-    let sl_j5_pitch_y = w[128];
-    let sl_j5_pitch_z = w[129];
-    let r_j6_lag_frame_xx = w[142];
-    let r_j6_lag_frame_yx = w[143];
-    let r_j6_lag_frame_zx = w[144];
-    let sl_j6_lag_x = w[145];
-    let sl_j6_lag_y = w[146];
-    let sl_j6_lag_z = w[147];
-    let r_j6_flap_frame_xy = w[148];
-    let r_j6_flap_frame_yy = w[149];
-    let r_j6_flap_frame_zy = w[150];
-    let sl_j6_flap_x = w[151];
-    let sl_j6_flap_y = w[152];
-    let sl_j6_flap_z = w[153];
-    let r_seg_6_xz = w[154];
-    let r_seg_6_yz = w[155];
-    let r_seg_6_zz = w[156];
-    let sl_j6_pitch_x = w[157];
-    let sl_j6_pitch_y = w[158];
-    let sl_j6_pitch_z = w[159];
-    let r_j7_lag_frame_xx = w[172];
-    let r_j7_lag_frame_yx = w[173];
-    let r_j7_lag_frame_zx = w[174];
-    let sl_j7_lag_x = w[175];
-    let sl_j7_lag_y = w[176];
-    let sl_j7_lag_z = w[177];
-    let r_j7_flap_frame_xy = w[178];
-    let r_j7_flap_frame_yy = w[179];
-    let r_j7_flap_frame_zy = w[180];
-    let sl_j7_flap_x = w[181];
-    let sl_j7_flap_y = w[182];
-    let sl_j7_flap_z = w[183];
-    let r_seg_7_xz = w[184];
-    let r_seg_7_yz = w[185];
-    let r_seg_7_zz = w[186];
-    let sl_j7_pitch_x = w[187];
-    let sl_j7_pitch_y = w[188];
-    let sl_j7_pitch_z = w[189];
-    let r_j8_lag_frame_xx = w[202];
-    let r_j8_lag_frame_yx = w[203];
-    let r_j8_lag_frame_zx = w[204];
-    let sl_j8_lag_x = w[205];
-    let sl_j8_lag_y = w[206];
-    let sl_j8_lag_z = w[207];
-    let r_j8_flap_frame_xy = w[208];
-    let r_j8_flap_frame_yy = w[209];
-    let r_j8_flap_frame_zy = w[210];
-    let sl_j8_flap_x = w[211];
-    let sl_j8_flap_y = w[212];
-    let sl_j8_flap_z = w[213];
-    let r_seg_8_xz = w[214];
-    let r_seg_8_yz = w[215];
-    let r_seg_8_zz = w[216];
-    let sl_j8_pitch_x = w[217];
-    let sl_j8_pitch_y = w[218];
-    let sl_j8_pitch_z = w[219];
-    let r_j9_lag_frame_xx = w[232];
-    let r_j9_lag_frame_yx = w[233];
-    let r_j9_lag_frame_zx = w[234];
-    let sl_j9_lag_x = w[235];
-    let sl_j9_lag_y = w[236];
-    let sl_j9_lag_z = w[237];
-    let r_j9_flap_frame_xy = w[238];
-    let r_j9_flap_frame_yy = w[239];
-    let r_j9_flap_frame_zy = w[240];
-    let sl_j9_flap_x = w[241];
-    let sl_j9_flap_y = w[242];
-    let sl_j9_flap_z = w[243];
-    let r_seg_9_xz = w[244];
-    let r_seg_9_yz = w[245];
-    let r_seg_9_zz = w[246];
-    let sl_j9_pitch_x = w[247];
-    let sl_j9_pitch_y = w[248];
-    let sl_j9_pitch_z = w[249];
-    let r_j10_lag_frame_xx = w[262];
-    let r_j10_lag_frame_yx = w[263];
-    let r_j10_lag_frame_zx = w[264];
-    let sl_j10_lag_x = w[265];
-    let sl_j10_lag_y = w[266];
-    let sl_j10_lag_z = w[267];
-    let r_j10_flap_frame_xy = w[268];
-    let r_j10_flap_frame_yy = w[269];
-    let r_j10_flap_frame_zy = w[270];
-    let sl_j10_flap_x = w[271];
-    let sl_j10_flap_y = w[272];
-    let sl_j10_flap_z = w[273];
-    let r_seg_10_xz = w[274];
-    let r_seg_10_yz = w[275];
-    let r_seg_10_zz = w[276];
-    let sl_j10_pitch_x = w[277];
-    let sl_j10_pitch_y = w[278];
-    let sl_j10_pitch_z = w[279];
-    let r_j11_lag_frame_xx = w[292];
-    let r_j11_lag_frame_yx = w[293];
-    let r_j11_lag_frame_zx = w[294];
-    let sl_j11_lag_x = w[295];
-    let sl_j11_lag_y = w[296];
-    let sl_j11_lag_z = w[297];
-    let r_j11_flap_frame_xy = w[298];
-    let r_j11_flap_frame_yy = w[299];
-    let r_j11_flap_frame_zy = w[300];
-    let sl_j11_flap_x = w[301];
-    let sl_j11_flap_y = w[302];
-    let sl_j11_flap_z = w[303];
-    let r_seg_11_xz = w[304];
-    let r_seg_11_yz = w[305];
-    let r_seg_11_zz = w[306];
-    let sl_j11_pitch_x = w[307];
-    let sl_j11_pitch_y = w[308];
-    let sl_j11_pitch_z = w[309];
-    let r_j12_lag_frame_xx = w[322];
-    let r_j12_lag_frame_yx = w[323];
-    let r_j12_lag_frame_zx = w[324];
-    let sl_j12_lag_x = w[325];
-    let sl_j12_lag_y = w[326];
-    let sl_j12_lag_z = w[327];
-    let r_j12_flap_frame_xy = w[328];
-    let r_j12_flap_frame_yy = w[329];
-    let r_j12_flap_frame_zy = w[330];
-    let sl_j12_flap_x = w[331];
-    let sl_j12_flap_y = w[332];
-    let sl_j12_flap_z = w[333];
-    let r_seg_12_xz = w[334];
-    let r_seg_12_yz = w[335];
-    let r_seg_12_zz = w[336];
-    let sl_j12_pitch_x = w[337];
-    let sl_j12_pitch_y = w[338];
-    let sl_j12_pitch_z = w[339];
-    let r_j13_lag_frame_xx = w[352];
-    let r_j13_lag_frame_yx = w[353];
-    let r_j13_lag_frame_zx = w[354];
-    let sl_j13_lag_x = w[355];
-    let sl_j13_lag_y = w[356];
-    let sl_j13_lag_z = w[357];
-    let r_j13_flap_frame_xy = w[358];
-    let r_j13_flap_frame_yy = w[359];
-    let r_j13_flap_frame_zy = w[360];
-    let sl_j13_flap_x = w[361];
-    let sl_j13_flap_y = w[362];
-    let sl_j13_flap_z = w[363];
-    let r_seg_13_xz = w[364];
-    let r_seg_13_yz = w[365];
-    let r_seg_13_zz = w[366];
-    let sl_j13_pitch_x = w[367];
-    let sl_j13_pitch_y = w[368];
-    let sl_j13_pitch_z = w[369];
-    let r_j14_lag_frame_xx = w[382];
-    let r_j14_lag_frame_yx = w[383];
-    let r_j14_lag_frame_zx = w[384];
-    let sl_j14_lag_x = w[385];
-    let sl_j14_lag_y = w[386];
-    let sl_j14_lag_z = w[387];
-    let r_j14_flap_frame_xy = w[388];
-    let r_j14_flap_frame_yy = w[389];
-    let r_j14_flap_frame_zy = w[390];
-    let sl_j14_flap_x = w[391];
-    let sl_j14_flap_y = w[392];
-    let sl_j14_flap_z = w[393];
-    let r_seg_14_xz = w[394];
-    let r_seg_14_yz = w[395];
-    let r_seg_14_zz = w[396];
-    let sl_j14_pitch_x = w[397];
-    let sl_j14_pitch_y = w[398];
-    let sl_j14_pitch_z = w[399];
-    let r_j15_lag_frame_xx = w[412];
-    let r_j15_lag_frame_yx = w[413];
-    let r_j15_lag_frame_zx = w[414];
-    let sl_j15_lag_x = w[415];
-    let sl_j15_lag_y = w[416];
-    let sl_j15_lag_z = w[417];
-    let r_j15_flap_frame_xy = w[418];
-    let r_j15_flap_frame_yy = w[419];
-    let r_j15_flap_frame_zy = w[420];
-    let sl_j15_flap_x = w[421];
-    let sl_j15_flap_y = w[422];
-    let sl_j15_flap_z = w[423];
-    let r_seg_15_xz = w[425];
-    let r_seg_15_yz = w[427];
-    let r_seg_15_zz = w[429];
-    let sl_j15_pitch_x = w[430];
-    let sl_j15_pitch_y = w[431];
-    let sl_j15_pitch_z = w[432];
-    let r_j16_lag_frame_xx = w[445];
-    let r_j16_lag_frame_yx = w[446];
-    let r_j16_lag_frame_zx = w[447];
-    let sl_j16_lag_x = w[451];
-    let sl_j16_lag_y = w[452];
-    let sl_j16_lag_z = w[453];
-    let r_j16_flap_frame_xy = w[454];
-    let r_j16_flap_frame_yy = w[455];
-    let r_j16_flap_frame_zy = w[456];
-    let sl_j16_flap_x = w[457];
-    let sl_j16_flap_y = w[458];
-    let sl_j16_flap_z = w[459];
-    let r_seg_16_xz = w[461];
-    let r_seg_16_yz = w[463];
-    let r_seg_16_zz = w[465];
-    let sl_j16_pitch_x = w[466];
-    let sl_j16_pitch_y = w[467];
-    let sl_j16_pitch_z = w[468];
-    let r_j17_lag_frame_xx = w[481];
-    let r_j17_lag_frame_yx = w[482];
-    let r_j17_lag_frame_zx = w[483];
-    let sl_j17_lag_x = w[487];
-    let sl_j17_lag_y = w[488];
-    let sl_j17_lag_z = w[489];
-    let r_j17_flap_frame_xy = w[490];
-    let r_j17_flap_frame_yy = w[491];
-    let r_j17_flap_frame_zy = w[492];
-    let sl_j17_flap_x = w[493];
-    let sl_j17_flap_y = w[494];
-    let sl_j17_flap_z = w[495];
-    let r_seg_17_xz = w[497];
-    let r_seg_17_yz = w[499];
-    let r_seg_17_zz = w[501];
-    let sl_j17_pitch_x = w[502];
-    let sl_j17_pitch_y = w[503];
-    let sl_j17_pitch_z = w[504];
-    let r_j18_lag_frame_xx = w[517];
-    let r_j18_lag_frame_yx = w[518];
-    let r_j18_lag_frame_zx = w[519];
-    let sl_j18_lag_x = w[523];
-    let sl_j18_lag_y = w[524];
-    let sl_j18_lag_z = w[525];
-    let r_j18_flap_frame_xy = w[526];
-    let r_j18_flap_frame_yy = w[527];
-    let r_j18_flap_frame_zy = w[528];
-    let sl_j18_flap_x = w[529];
-    let sl_j18_flap_y = w[530];
-    let sl_j18_flap_z = w[531];
-    let r_seg_18_xz = w[533];
-    let r_seg_18_yz = w[535];
-    let r_seg_18_zz = w[537];
-    let sl_j18_pitch_x = w[538];
-    let sl_j18_pitch_y = w[539];
-    let sl_j18_pitch_z = w[540];
-    let r_j19_lag_frame_xx = w[553];
-    let r_j19_lag_frame_yx = w[554];
-    let r_j19_lag_frame_zx = w[555];
-    let sl_j19_lag_x = w[559];
-    let sl_j19_lag_y = w[560];
-    let sl_j19_lag_z = w[561];
-    let r_j19_flap_frame_xy = w[562];
-    let r_j19_flap_frame_yy = w[563];
-    let r_j19_flap_frame_zy = w[564];
-    let sl_j19_flap_x = w[565];
-    let sl_j19_flap_y = w[566];
-    let sl_j19_flap_z = w[567];
-    let r_seg_19_xz = w[569];
-    let r_seg_19_yz = w[571];
-    let r_seg_19_zz = w[573];
-    let sl_j19_pitch_x = w[574];
-    let sl_j19_pitch_y = w[575];
-    let sl_j19_pitch_z = w[576];
-    let r_j20_lag_frame_xx = w[589];
-    let r_j20_lag_frame_yx = w[590];
-    let r_j20_lag_frame_zx = w[591];
-    let sl_j20_lag_x = w[595];
-    let sl_j20_lag_y = w[596];
-    let sl_j20_lag_z = w[597];
-    let r_j20_flap_frame_xy = w[598];
-    let r_j20_flap_frame_yy = w[599];
-    let r_j20_flap_frame_zy = w[600];
-    let sl_j20_flap_x = w[601];
-    let sl_j20_flap_y = w[602];
-    let sl_j20_flap_z = w[603];
-    let sl_j20_pitch_x = w[610];
-    let sl_j20_pitch_y = w[611];
-    let sl_j20_pitch_z = w[612];
-    let h_seg_20_x = w[840];
-    let h_seg_20_y = w[841];
-    let h_seg_20_z = w[842];
-    let j_seg_20_xx = w[843];
-    let j_seg_20_yy = w[844];
-    let j_seg_20_zz = w[845];
-    let j_seg_20_xy = w[846];
-    let j_seg_20_xz = w[847];
-    let j_seg_20_yz = w[848];
-    let n_seg_20_x = w[849];
-    let n_seg_20_y = w[850];
-    let n_seg_20_z = w[851];
-    let f_seg_20_x = w[852];
-    let f_seg_20_y = w[853];
-    let f_seg_20_z = w[854];
-    let hc_seg_19_x = w[855];
-    let hc_seg_19_y = w[856];
-    let hc_seg_19_z = w[857];
-    let x361 = w[858];
-    let x362 = w[859];
-    let x363 = w[860];
-    let x364 = w[861];
-    let x365 = w[862];
-    let x366 = w[863];
-    let nc_seg_19_x = w[864];
-    let nc_seg_19_y = w[865];
-    let nc_seg_19_z = w[866];
-    let fc_seg_19_x = w[867];
-    let fc_seg_19_y = w[868];
-    let fc_seg_19_z = w[869];
-    let hc_seg_18_x = w[870];
-    let hc_seg_18_y = w[871];
-    let hc_seg_18_z = w[872];
-    let x367 = w[873];
-    let x368 = w[874];
-    let x369 = w[875];
-    let x370 = w[876];
-    let x371 = w[877];
-    let x372 = w[878];
-    let nc_seg_18_x = w[879];
-    let nc_seg_18_y = w[880];
-    let nc_seg_18_z = w[881];
-    let fc_seg_18_x = w[882];
-    let fc_seg_18_y = w[883];
-    let fc_seg_18_z = w[884];
-    let hc_seg_17_x = w[885];
-    let hc_seg_17_y = w[886];
-    let hc_seg_17_z = w[887];
-    let x373 = w[888];
-    let x374 = w[889];
-    let x375 = w[890];
-    let x376 = w[891];
-    let x377 = w[892];
-    let x378 = w[893];
-    let nc_seg_17_x = w[894];
-    let nc_seg_17_y = w[895];
-    let nc_seg_17_z = w[896];
-    let fc_seg_17_x = w[897];
-    let fc_seg_17_y = w[898];
-    let fc_seg_17_z = w[899];
-    let hc_seg_16_x = w[900];
-    let hc_seg_16_y = w[901];
-    let hc_seg_16_z = w[902];
-    let x379 = w[903];
-    let x380 = w[904];
-    let x381 = w[905];
-    let x382 = w[906];
-    let x383 = w[907];
-    let x384 = w[908];
-    let nc_seg_16_x = w[909];
-    let nc_seg_16_y = w[910];
-    let nc_seg_16_z = w[911];
-    let fc_seg_16_x = w[912];
-    let fc_seg_16_y = w[913];
-    let fc_seg_16_z = w[914];
-    let hc_seg_15_x = w[915];
-    let hc_seg_15_y = w[916];
-    let hc_seg_15_z = w[917];
-    let x385 = w[918];
-    let x386 = w[919];
-    let x387 = w[920];
-    let x388 = w[921];
-    let x389 = w[922];
-    let x390 = w[923];
-    let nc_seg_15_x = w[924];
-    let nc_seg_15_y = w[925];
-    let nc_seg_15_z = w[926];
-    let fc_seg_15_x = w[927];
-    let fc_seg_15_y = w[928];
-    let fc_seg_15_z = w[929];
-    let hc_seg_14_x = w[930];
-    let hc_seg_14_y = w[931];
-    let hc_seg_14_z = w[932];
-    let x392 = w[933];
-    let x393 = w[934];
-    let x394 = w[935];
-    let x395 = w[936];
-    let x396 = w[937];
-    let nc_seg_14_x = w[938];
-    let nc_seg_14_y = w[939];
-    let nc_seg_14_z = w[940];
-    let fc_seg_14_x = w[941];
-    let fc_seg_14_y = w[942];
-    let fc_seg_14_z = w[943];
-    let nc_seg_13_x = w[944];
-    let nc_seg_13_y = w[945];
-    let nc_seg_13_z = w[946];
-    let fc_seg_13_x = w[947];
-    let fc_seg_13_y = w[948];
-    let fc_seg_13_z = w[949];
-    let nc_seg_12_x = w[950];
-    let nc_seg_12_y = w[951];
-    let nc_seg_12_z = w[952];
-    let fc_seg_12_x = w[953];
-    let fc_seg_12_y = w[954];
-    let fc_seg_12_z = w[955];
-    let nc_seg_11_x = w[956];
-    let nc_seg_11_y = w[957];
-    let nc_seg_11_z = w[958];
-    let fc_seg_11_x = w[959];
-    let fc_seg_11_y = w[960];
-    let fc_seg_11_z = w[961];
-    let nc_seg_10_x = w[962];
-    let nc_seg_10_y = w[963];
-    let nc_seg_10_z = w[964];
-    let fc_seg_10_x = w[965];
-    let fc_seg_10_y = w[966];
-    let fc_seg_10_z = w[967];
-    let nc_seg_9_x = w[968];
-    let nc_seg_9_y = w[969];
-    let nc_seg_9_z = w[970];
-    let fc_seg_9_x = w[971];
-    let fc_seg_9_y = w[972];
-    let fc_seg_9_z = w[973];
-    let nc_seg_8_x = w[974];
-    let nc_seg_8_y = w[975];
-    let nc_seg_8_z = w[976];
-    let fc_seg_8_x = w[977];
-    let fc_seg_8_y = w[978];
-    let fc_seg_8_z = w[979];
-    let nc_seg_7_x = w[980];
-    let nc_seg_7_y = w[981];
-    let nc_seg_7_z = w[982];
-    let fc_seg_7_x = w[983];
-    let fc_seg_7_y = w[984];
-    let fc_seg_7_z = w[985];
-    let nc_seg_6_x = w[986];
-    let nc_seg_6_y = w[987];
-    let nc_seg_6_z = w[988];
-    let fc_seg_6_x = w[989];
-    let fc_seg_6_y = w[990];
-    let fc_seg_6_z = w[991];
-    let nc_seg_5_x = w[992];
-    let nc_seg_5_y = w[993];
-    let nc_seg_5_z = w[994];
-    let fc_seg_5_x = w[995];
-    let fc_seg_5_y = w[996];
-    let fc_seg_5_z = w[997];
-    let nc_seg_4_x = w[998];
-    let nc_seg_4_y = w[999];
-    let nc_seg_4_z = w[1000];
-    let fc_seg_4_x = w[1001];
-    let fc_seg_4_y = w[1002];
-    let fc_seg_4_z = w[1003];
-    let nc_seg_3_x = w[1004];
-    let nc_seg_3_y = w[1005];
-    let nc_seg_3_z = w[1006];
-    let fc_seg_3_x = w[1007];
-    let fc_seg_3_y = w[1008];
-    let fc_seg_3_z = w[1009];
-    let hc_seg_2_x = w[1010];
-    let hc_seg_2_z = w[1011];
-    let nc_seg_2_x = w[1012];
-    let nc_seg_2_y = w[1013];
-    let nc_seg_2_z = w[1014];
-    let fc_seg_2_x = w[1015];
-    let fc_seg_2_y = w[1016];
-    let fc_seg_2_z = w[1017];
-    let hc_seg_1_x = w[1018];
-    let hc_seg_1_y = w[1019];
-    let x469 = w[1020];
-    let x470 = w[1021];
-    let x471 = w[1022];
-    let x472 = w[1023];
-    let nc_seg_1_x = w[1024];
-    let nc_seg_1_y = w[1025];
-    let nc_seg_1_z = w[1026];
-    let fc_seg_1_x = w[1027];
-    let fc_seg_1_z = w[1028];
-    let x475 = w[1029];
-    let x476 = w[1030];
-    let x477 = w[1031];
-    let x478 = w[1032];
-    let x479 = w[1033];
-    let x480 = w[1034];
-    let x481 = w[1035];
-    let x482 = w[1036];
-    let x483 = w[1037];
-    let x484 = w[1038];
-    let x485 = w[1039];
-    let x486 = w[1040];
-    let x487 = w[1041];
-    let x488 = w[1042];
-    let x489 = w[1043];
-    let x490 = w[1044];
-    let x491 = w[1045];
-    let x492 = w[1046];
-    let x493 = w[1047];
-    let x494 = w[1048];
-    let x495 = w[1049];
-    let x496 = w[1050];
-    let x497 = w[1051];
-    let x498 = w[1052];
-    let x499 = w[1053];
-    let x500 = w[1054];
-    let x501 = w[1055];
-    let x502 = w[1056];
-    let x503 = w[1057];
-    let x504 = w[1058];
-    let x505 = w[1059];
-    let x506 = w[1060];
-    let x507 = w[1061];
-    let x508 = w[1062];
-    let x509 = w[1063];
-    let x510 = w[1064];
-    let x511 = w[1065];
-    let x512 = w[1066];
-    let x513 = w[1067];
-    let x514 = w[1068];
-    let x515 = w[1069];
-    let x516 = w[1070];
-    let x517 = w[1071];
-    let x518 = w[1072];
-    let x519 = w[1073];
-    let x520 = w[1074];
-    let x521 = w[1075];
-    let x522 = w[1076];
-    let x523 = w[1077];
-    let x524 = w[1078];
-    let x525 = w[1079];
-    let x526 = w[1080];
-    let x527 = w[1081];
-    let x528 = w[1082];
-    let x529 = w[1083];
-    let x530 = w[1084];
-    let x531 = w[1085];
-    let x532 = w[1086];
-    let x533 = w[1087];
-    let x534 = w[1088];
-    let x535 = w[1089];
-    let x536 = w[1090];
-    let x537 = w[1091];
-    let x538 = w[1092];
-    let x539 = w[1093];
-    let x540 = w[1094];
-    let x541 = w[1095];
-    let x542 = w[1096];
-    let x543 = w[1097];
-    let x544 = w[1098];
-    let x545 = w[1099];
-    let x546 = w[1100];
-    let x547 = w[1101];
-    let x548 = w[1102];
-    let x549 = w[1103];
-    let x550 = w[1104];
-    let x551 = w[1105];
-    let x552 = w[1106];
-    let x553 = w[1107];
-    let x554 = w[1108];
-    let x555 = w[1109];
-    let x556 = w[1110];
-    let x557 = w[1111];
-    let x558 = w[1112];
-    let x559 = w[1113];
-    let x560 = w[1114];
-    let x561 = w[1115];
-    let x562 = w[1116];
-    let x563 = w[1117];
-    let x564 = w[1118];
-    let x565 = w[1119];
-    let x566 = w[1120];
-    let x567 = w[1121];
-    let x568 = w[1122];
-    let x569 = w[1123];
-    let x570 = w[1124];
-    let x571 = w[1125];
-    let x572 = w[1126];
-    let x573 = w[1127];
-    let x574 = w[1128];
-    let x575 = w[1129];
-    let x576 = w[1130];
-    let x577 = w[1131];
-    let x578 = w[1132];
-    let x579 = w[1133];
-    let x580 = w[1134];
-    let x581 = w[1135];
-    let x582 = w[1136];
-    let x583 = w[1137];
-    let x584 = w[1138];
-    let x585 = w[1139];
-    let x586 = w[1140];
-    let x587 = w[1141];
-    let x588 = w[1142];
-    let x589 = w[1143];
-    let x590 = w[1144];
-    let x591 = w[1145];
-    let x592 = w[1146];
-    let x593 = w[1147];
-    let x594 = w[1148];
-    let x595 = w[1149];
-    let x596 = w[1150];
-    let x597 = w[1151];
-    let x598 = w[1152];
-    let x599 = w[1153];
-    let x600 = w[1154];
-    let x601 = w[1155];
-    let x602 = w[1156];
-    let x603 = w[1157];
-    let x604 = w[1158];
-    let x605 = w[1159];
-    let x606 = w[1160];
-    let x607 = w[1161];
-    let x608 = w[1162];
-    let x609 = w[1163];
-    let x610 = w[1164];
-    let x611 = w[1165];
-    let x612 = w[1166];
-    let x613 = w[1167];
-    let x614 = w[1168];
-    let x615 = w[1169];
-    let x616 = w[1170];
-    let x617 = w[1171];
-    let x618 = w[1172];
-    let x619 = w[1173];
-    let x620 = w[1174];
-    let x621 = w[1175];
-    let x622 = w[1176];
-    let x623 = w[1177];
-    let x624 = w[1178];
-    let x625 = w[1179];
-    let x626 = w[1180];
-    let x627 = w[1181];
-    let x628 = w[1182];
-    let x629 = w[1183];
-    let x630 = w[1184];
-    let x631 = w[1185];
-    let x632 = w[1186];
-    let x633 = w[1187];
-    let x634 = w[1188];
-    let x635 = w[1189];
-    let x636 = w[1190];
-    let x637 = w[1191];
-    let x638 = w[1192];
-    let x639 = w[1193];
-    let x640 = w[1194];
-    let x641 = w[1195];
-    let x642 = w[1196];
-    let x643 = w[1197];
-    let x644 = w[1198];
-    let x645 = w[1199];
-    let x646 = w[1200];
-    let x647 = w[1201];
-    let x648 = w[1202];
-    let x649 = w[1203];
-    let x650 = w[1204];
-    let x651 = w[1205];
-    let x652 = w[1206];
-    let x653 = w[1207];
-    let x654 = w[1208];
-    let x655 = w[1209];
-    let x656 = w[1210];
-    let x657 = w[1211];
-    let x658 = w[1212];
-    let x659 = w[1213];
-    let x660 = w[1214];
-    let x661 = w[1215];
-    let x662 = w[1216];
-    let x663 = w[1217];
-    let x664 = w[1218];
-    let x665 = w[1219];
-    let x666 = w[1220];
-    let x667 = w[1221];
-    let x668 = w[1222];
-    let x669 = w[1223];
-    let x670 = w[1224];
-    let x671 = w[1225];
-    let x672 = w[1226];
-    let x673 = w[1227];
-    let x674 = w[1228];
-    let x675 = w[1229];
-    let x676 = w[1230];
-    let x677 = w[1231];
-    let x678 = w[1232];
-    let x679 = w[1233];
-    let x680 = w[1234];
-    let x681 = w[1235];
-    let x682 = w[1236];
-    let x683 = w[1237];
-    let x684 = w[1238];
-    let x685 = w[1239];
-    let x686 = w[1240];
-    let x687 = w[1241];
-    let x688 = w[1242];
-    let x689 = w[1243];
-    let x690 = w[1244];
-    let x691 = w[1245];
-    let x692 = w[1246];
-    let x693 = w[1247];
-    let x694 = w[1248];
-    let x695 = w[1249];
-    let x696 = w[1250];
-    let x697 = w[1251];
-    let x698 = w[1252];
-    let x699 = w[1253];
-    let x700 = w[1254];
-    let x701 = w[1255];
-    let x702 = w[1256];
-    let x703 = w[1257];
-    let x704 = w[1258];
-    let x705 = w[1259];
-    let x706 = w[1260];
-    let x707 = w[1261];
-    let x708 = w[1262];
-    let x709 = w[1263];
-    let x710 = w[1264];
-    let x711 = w[1265];
-    let x712 = w[1266];
-    let x713 = w[1267];
-    let x714 = w[1268];
-    let x715 = w[1269];
-    let x716 = w[1270];
-    let x717 = w[1271];
-    let x718 = w[1272];
-    let x719 = w[1273];
-    let x720 = w[1274];
-    let x721 = w[1275];
-    let x722 = w[1276];
-    let x723 = w[1277];
-    let x724 = w[1278];
-    let x725 = w[1279];
-    let x726 = w[1280];
-    let x727 = w[1281];
-    let x728 = w[1282];
-    let x729 = w[1283];
-    let x730 = w[1284];
-    let x731 = w[1285];
-    let x732 = w[1286];
-    let x733 = w[1287];
-    let x734 = w[1288];
-    let x735 = w[1289];
-    let x736 = w[1290];
-    let x737 = w[1291];
-    let x738 = w[1292];
-    let x739 = w[1293];
-    let x740 = w[1294];
-    let x741 = w[1295];
-    let x742 = w[1296];
-    let x743 = w[1297];
-    let x744 = w[1298];
-    let x745 = w[1299];
-    let x746 = w[1300];
-    let x747 = w[1301];
-    let x748 = w[1302];
-    let x749 = w[1303];
-    let x750 = w[1304];
-    let x751 = w[1305];
-    let x752 = w[1306];
-    let x753 = w[1307];
-    let x754 = w[1308];
-    let x755 = w[1309];
-    let x756 = w[1310];
-    let x757 = w[1311];
-    let x758 = w[1312];
-    let x759 = w[1313];
-    let x760 = w[1314];
-    let x761 = w[1315];
-    let x762 = w[1316];
-    let x763 = w[1317];
-    let x764 = w[1318];
-    let x765 = w[1319];
-    let x766 = w[1320];
-    let x767 = w[1321];
-    let x768 = w[1322];
-    let x769 = w[1323];
-    let x770 = w[1324];
-    let x771 = w[1325];
-    let x772 = w[1326];
-    let x773 = w[1327];
-    let x774 = w[1328];
-    let x775 = w[1329];
-    let x776 = w[1330];
-    let x777 = w[1331];
-    let x778 = w[1332];
-    let x779 = w[1333];
-    let x780 = w[1334];
-    let x781 = w[1335];
-    let x782 = w[1336];
-    let x783 = w[1337];
-    let x784 = w[1338];
-    let x785 = w[1339];
-    let x786 = w[1340];
-    let x787 = w[1341];
-    let x788 = w[1342];
-    let x789 = w[1343];
-    let x790 = w[1344];
-    let x791 = w[1345];
-    let x792 = w[1346];
-    let x793 = w[1347];
-    let x794 = w[1348];
-    let x795 = w[1349];
-    let x796 = w[1350];
-    let x797 = w[1351];
-    let x798 = w[1352];
-    let x799 = w[1353];
-    let x800 = w[1354];
-    let x801 = w[1355];
-    let x802 = w[1356];
-    let x803 = w[1357];
-    let x804 = w[1358];
-    let x805 = w[1359];
-    let x806 = w[1360];
-    let x807 = w[1361];
-    let x808 = w[1362];
-    let x809 = w[1363];
-    let x810 = w[1364];
-    let x811 = w[1365];
-    let x812 = w[1366];
-    let x813 = w[1367];
-    let x814 = w[1368];
-    let x815 = w[1369];
-    let x816 = w[1370];
-    let x817 = w[1371];
-    let x818 = w[1372];
-    let x819 = w[1373];
-    let x820 = w[1374];
-    let x821 = w[1375];
-    let x822 = w[1376];
-    let x823 = w[1377];
-    let x824 = w[1378];
-    let x825 = w[1379];
-    let x826 = w[1380];
-    let x827 = w[1381];
-    let x828 = w[1382];
-    let x829 = w[1383];
-    let x830 = w[1384];
-    let x831 = w[1385];
-    let x832 = w[1386];
-    let x833 = w[1387];
-    let x834 = w[1388];
-    let x835 = w[1389];
-    let x836 = w[1390];
-    let x837 = w[1391];
-    let x838 = w[1392];
-    let x839 = w[1393];
-    let x840 = w[1394];
-    let x841 = w[1395];
-    let x842 = w[1396];
-    let x843 = w[1397];
-    let x844 = w[1398];
-    let x845 = w[1399];
-    let x846 = w[1400];
-    let x847 = w[1401];
-    let x848 = w[1402];
-    let x849 = w[1403];
-    let x850 = w[1404];
-    let x851 = w[1405];
-    let x852 = w[1406];
-    let x853 = w[1407];
-    let x854 = w[1408];
-    let x855 = w[1409];
-    let x856 = w[1410];
-    let x857 = w[1411];
-    let x858 = w[1412];
-    let x859 = w[1413];
-    let x860 = w[1414];
-    let x861 = w[1415];
-    let x862 = w[1416];
-    let x863 = w[1417];
-    let x864 = w[1418];
-    let x865 = w[1419];
-    let x866 = w[1420];
-    let x867 = w[1421];
-    let x868 = w[1422];
-    let x869 = w[1423];
-    let x870 = w[1424];
-    let x871 = w[1425];
-    let x872 = w[1426];
-    let x873 = w[1427];
-    let x874 = w[1428];
-    let x875 = w[1429];
-    let x876 = w[1430];
-    let x877 = w[1431];
-    let x878 = w[1432];
-    let x879 = w[1433];
-    let x880 = w[1434];
-    let x881 = w[1435];
-    let x882 = w[1436];
-    let x883 = w[1437];
-    let x884 = w[1438];
-    let x885 = w[1439];
-    let x886 = w[1440];
-    let x887 = w[1441];
-    let x888 = w[1442];
-    let x889 = w[1443];
-    let x890 = w[1444];
-    let x891 = w[1445];
-    let x892 = w[1446];
-    let x893 = w[1447];
-    let x894 = w[1448];
-    let x895 = w[1449];
-    let x896 = w[1450];
-    let x897 = w[1451];
-    let x898 = w[1452];
-    let x899 = w[1453];
-    let x900 = w[1454];
-    let x901 = w[1455];
-    let x902 = w[1456];
-    let x903 = w[1457];
-    let x904 = w[1458];
-    let x905 = w[1459];
-    let x906 = w[1460];
-    let x907 = w[1461];
-    let x908 = w[1462];
-    let x909 = w[1463];
-    let x910 = w[1464];
-    let x911 = w[1465];
-    let x912 = w[1466];
-    let x913 = w[1467];
-    let x914 = w[1468];
-    let x915 = w[1469];
-    let x916 = w[1470];
-    let x917 = w[1471];
-    let x918 = w[1472];
-    let x919 = w[1473];
-    let x920 = w[1474];
-    let x921 = w[1475];
-    let x922 = w[1476];
-    let x923 = w[1477];
-    let x924 = w[1478];
-    let x925 = w[1479];
-    let x926 = w[1480];
-    let x927 = w[1481];
-    let x928 = w[1482];
-    let x929 = w[1483];
-    let x930 = w[1484];
-    let x931 = w[1485];
-    let x932 = w[1486];
-    let x933 = w[1487];
-    let x934 = w[1488];
-    let x935 = w[1489];
-    let x936 = w[1490];
-    let x937 = w[1491];
-    let x938 = w[1492];
-    let x939 = w[1493];
-    let x940 = w[1494];
-    let x941 = w[1495];
-    let x942 = w[1496];
-    let x943 = w[1497];
-    let x944 = w[1498];
-    let x945 = w[1499];
-    let x946 = w[1500];
-    let x947 = w[1501];
-    let x948 = w[1502];
-    let x949 = w[1503];
-    let x950 = w[1504];
-    let x951 = w[1505];
-    let x952 = w[1506];
-    let x953 = w[1507];
-    let x954 = w[1508];
-    let x955 = w[1509];
-    let x956 = w[1510];
-    let x957 = w[1511];
-    let x958 = w[1512];
-    let x959 = w[1513];
-    let x960 = w[1514];
-    let x961 = w[1515];
-    let x962 = w[1516];
-    let x963 = w[1517];
-    let x964 = w[1518];
-    let x965 = w[1519];
-    let x966 = w[1520];
-    let x967 = w[1521];
-    let x968 = w[1522];
-    let x969 = w[1523];
-    let x970 = w[1524];
-    let x971 = w[1525];
-    let x972 = w[1526];
-    let x973 = w[1527];
-    let x974 = w[1528];
-    let x975 = w[1529];
-    let x976 = w[1530];
-    let x977 = w[1531];
-    let x978 = w[1532];
-    let x979 = w[1533];
-    let x980 = w[1534];
-    let x981 = w[1535];
-    let x982 = w[1536];
-    let x983 = w[1537];
-    let x984 = w[1538];
-    let x985 = w[1539];
-    let x986 = w[1540];
-    let x987 = w[1541];
-    let x988 = w[1542];
-    let x989 = w[1543];
-    let x990 = w[1544];
-    let x991 = w[1545];
-    let x992 = w[1546];
-    let x993 = w[1547];
-    let x994 = w[1548];
-    let x995 = w[1549];
-    let x996 = w[1550];
-    let x997 = w[1551];
-    let x998 = w[1552];
-    let x999 = w[1553];
-    let x1000 = w[1554];
-    let x1001 = w[1555];
-    let x1002 = w[1556];
-    let x1003 = w[1557];
-    let x1004 = w[1558];
-    let x1005 = w[1559];
-    let x1006 = w[1560];
-    let x1007 = w[1561];
-    let x1008 = w[1562];
-    let x1009 = w[1563];
-    let x1010 = w[1564];
-    let x1011 = w[1565];
-    let x1012 = w[1566];
-    let x1013 = w[1567];
-    let x1014 = w[1568];
-    let x1015 = w[1569];
-    let x1016 = w[1570];
-    let x1017 = w[1571];
-    let x1018 = w[1572];
-    let x1019 = w[1573];
-    let x1020 = w[1574];
-    let x1021 = w[1575];
-    let x1022 = w[1576];
-    let x1023 = w[1577];
-    let x1024 = w[1578];
-    let x1025 = w[1579];
-    let x1026 = w[1580];
-    let x1027 = w[1581];
-    let x1028 = w[1582];
-    let x1029 = w[1583];
-    let x1030 = w[1584];
-    let x1031 = w[1585];
-    let x1032 = w[1586];
-    let x1033 = w[1587];
-    let x1034 = w[1588];
-    let x1035 = w[1589];
-    let x1036 = w[1590];
-    let x1037 = w[1591];
-    let x1038 = w[1592];
-    let x1039 = w[1593];
-    let x1040 = w[1594];
-    let x1041 = w[1595];
-    let x1042 = w[1596];
-    let x1043 = w[1597];
-    let x1044 = w[1598];
-    let x1045 = w[1599];
-    let x1046 = w[1600];
-    let x1047 = w[1601];
-    let x1048 = w[1602];
-    let x1049 = w[1603];
-    let x1050 = w[1604];
-    let x1051 = w[1605];
-    let x1052 = w[1606];
-    let x1053 = w[1607];
-    let x1054 = w[1608];
-    let x1055 = w[1609];
-    let x1056 = w[1610];
-    let x1057 = w[1611];
-    let x1058 = w[1612];
-    let x1059 = w[1613];
-    let x1060 = w[1614];
-    let x1061 = w[1615];
-    let x1062 = w[1616];
-    let x1063 = w[1617];
-    let x1064 = w[1618];
-    let x1065 = w[1619];
-    let x1066 = w[1620];
-    let x1067 = w[1621];
-    let x1068 = w[1622];
-    let x1069 = w[1623];
-    let x1070 = w[1624];
-    let x1071 = w[1625];
-    let x1072 = w[1626];
-    let x1073 = w[1627];
-    let x1074 = w[1628];
-    let x1075 = w[1629];
-    let x1076 = w[1630];
-    let x1077 = w[1631];
-    let x1078 = w[1632];
-    let x1079 = w[1633];
-    let x1080 = w[1634];
-    let x1081 = w[1635];
-    let x1082 = w[1636];
-    let x1083 = w[1637];
-    let x1084 = w[1638];
-    let x1085 = w[1639];
-    let x1086 = w[1640];
-    let x1087 = w[1641];
-    let x1088 = w[1642];
-    let x1089 = w[1643];
-    let x1090 = w[1644];
-    let x1091 = w[1645];
-    let x1092 = w[1646];
-    let x1093 = w[1647];
-    let x1094 = w[1648];
-    let x1095 = w[1649];
-    let x1096 = w[1650];
-    let x1097 = w[1651];
-    let x1098 = w[1652];
-    let x1099 = w[1653];
-    let x1100 = w[1654];
-    let x1101 = w[1655];
-    let x1102 = w[1656];
-    let x1103 = w[1657];
-    let x1104 = w[1658];
-    let x1105 = w[1659];
-    let x1106 = w[1660];
-    let x1107 = w[1661];
-    let x1108 = w[1662];
-    let x1109 = w[1663];
-    let x1110 = w[1664];
-    let x1111 = w[1665];
-    let x1112 = w[1666];
-    let x1113 = w[1667];
-    let x1114 = w[1668];
-    let x1115 = w[1669];
-    let x1116 = w[1670];
-    let x1117 = w[1671];
-    let x1118 = w[1672];
-    let x1119 = w[1673];
-    let x1120 = w[1674];
-    let x1121 = w[1675];
-    let x1122 = w[1676];
-    let x1123 = w[1677];
-    let x1124 = w[1678];
-    let x1125 = w[1679];
-    let x1126 = w[1680];
-    let x1127 = w[1681];
-    let x1128 = w[1682];
-    let x1129 = w[1683];
-    let x1130 = w[1684];
-    let x1131 = w[1685];
-    let x1132 = w[1686];
-    let x1133 = w[1687];
-    let x1134 = w[1688];
-    let x1135 = w[1689];
-    let x1136 = w[1690];
-    let x1137 = w[1691];
-    let x1138 = w[1692];
-    let x1139 = w[1693];
-    let x1140 = w[1694];
-    let x1141 = w[1695];
-    let x1142 = w[1696];
-    let x1143 = w[1697];
-    let x1144 = w[1698];
-    let x1145 = w[1699];
-    let x1146 = w[1700];
-    let x1147 = w[1701];
-    let x1148 = w[1702];
-    let x1149 = w[1703];
-    let x1150 = w[1704];
-    let x1151 = w[1705];
-    let x1152 = w[1706];
-    let x1153 = w[1707];
-    let x1154 = w[1708];
-    let x1155 = w[1709];
-    let x1156 = w[1710];
-    let x1157 = w[1711];
-    let x1158 = w[1712];
-    let x1159 = w[1713];
-    let x1160 = w[1714];
-    let x1161 = w[1715];
-    let x1162 = w[1716];
-    let x1163 = w[1717];
-    let x1164 = w[1718];
-    let x1165 = w[1719];
-    let x1166 = w[1720];
-    let x1167 = w[1721];
-    let x1168 = w[1722];
-    let x1169 = w[1723];
-    let x1170 = w[1724];
-    let x1171 = w[1725];
-    let x1172 = w[1726];
-    let x1173 = w[1727];
-    let x1174 = w[1728];
-    let x1175 = w[1729];
-    let x1176 = w[1730];
-    let x1177 = w[1731];
-    let x1178 = w[1732];
-    let x1179 = w[1733];
-    let x1180 = w[1734];
-    let x1181 = w[1735];
-    let x1182 = w[1736];
-    let x1183 = w[1737];
-    let x1184 = w[1738];
-    let x1185 = w[1739];
-    let x1186 = w[1740];
-    let x1187 = w[1741];
-    let x1188 = w[1742];
-    let x1189 = w[1743];
-    let x1190 = w[1744];
-    let x1191 = w[1745];
-    let x1192 = w[1746];
-    let x1193 = w[1747];
-    let x1194 = w[1748];
-    let x1195 = w[1749];
-    let x1196 = w[1750];
-    let x1197 = w[1751];
-    let x1198 = w[1752];
-    let x1199 = w[1753];
-    let x1200 = w[1754];
-    let x1201 = w[1755];
-    let x1202 = w[1756];
-    let x1203 = w[1757];
-    let x1204 = w[1758];
-    let x1205 = w[1759];
-    let x1206 = w[1760];
-    let x1207 = w[1761];
-    let x1208 = w[1762];
-    let x1209 = w[1763];
-    let x1210 = w[1764];
-    let x1211 = w[1765];
-    let x1212 = w[1766];
-    let x1213 = w[1767];
-    let x1214 = w[1768];
-    let x1215 = w[1769];
-    let x1216 = w[1770];
-    let x1217 = w[1771];
-    let x1218 = w[1772];
-    let x1219 = w[1773];
-    let x1220 = w[1774];
-    let x1221 = w[1775];
-    let x1222 = w[1776];
-    let x1223 = w[1777];
-    let x1224 = w[1778];
-    let x1225 = w[1779];
-    let x1226 = w[1780];
-    let x1227 = w[1781];
-    let x1228 = w[1782];
-    let x1229 = w[1783];
-    let x1230 = w[1784];
-    let x1231 = w[1785];
-    let x1232 = w[1786];
-    let x1233 = w[1787];
-    let x1234 = w[1788];
-    let x1235 = w[1789];
-    let x1236 = w[1790];
-    let x1237 = w[1791];
-    let x1238 = w[1792];
-    let x1239 = w[1793];
-    let x1240 = w[1794];
-    let x1241 = w[1795];
-    let x1242 = w[1796];
-    let x1243 = w[1797];
-    let x1244 = w[1798];
-    let x1245 = w[1799];
-    let x1246 = w[1800];
-    let x1247 = w[1801];
-    let x1248 = w[1802];
-    let x1249 = w[1803];
-    let x1250 = w[1804];
-    let x1251 = w[1805];
-    let x1252 = w[1806];
-    let x1253 = w[1807];
-    let x1254 = w[1808];
-    let x1255 = w[1809];
-    let x1256 = w[1810];
-    let x1257 = w[1811];
-    let x1258 = w[1812];
-    let x1259 = w[1813];
-    let x1260 = w[1814];
-    let x1261 = w[1815];
-    let x1262 = w[1816];
-    let x1263 = w[1817];
-    let x1264 = w[1818];
-    let x1265 = w[1819];
-    let x1266 = w[1820];
-    let x1267 = w[1821];
-    let x1268 = w[1822];
-    let x1269 = w[1823];
-    let x1270 = w[1824];
-    let x1271 = w[1825];
-    let x1272 = w[1826];
-    let x1273 = w[1827];
-    let x1274 = w[1828];
-    let x1275 = w[1829];
-    let x1276 = w[1830];
-    let x1277 = w[1831];
-    let x1278 = w[1832];
-    let x1279 = w[1833];
-    let x1280 = w[1834];
-    let x1281 = w[1835];
-    let x1282 = w[1836];
-    let x1283 = w[1837];
-    let x1284 = w[1838];
-    let x1285 = w[1839];
-    let x1286 = w[1840];
-    let x1287 = w[1841];
-    let x1288 = w[1842];
-    let x1289 = w[1843];
-    let x1290 = w[1844];
-    let x1291 = w[1845];
-    let x1292 = w[1846];
-    let x1293 = w[1847];
-    let x1294 = w[1848];
-    let x1295 = w[1849];
-    let x1296 = w[1850];
-    let x1297 = w[1851];
-    let x1298 = w[1852];
-    let x1299 = w[1853];
-    let x1300 = w[1854];
-    let x1301 = w[1855];
-    let x1302 = w[1856];
-    let x1303 = w[1857];
-    let x1304 = w[1858];
-    let x1305 = w[1859];
-    let x1306 = w[1860];
-    let x1307 = w[1861];
-    let x1308 = w[1862];
-    let x1309 = w[1863];
-    let x1310 = w[1864];
-    let x1311 = w[1865];
-    let x1312 = w[1866];
-    let x1313 = w[1867];
-    let x1314 = w[1868];
-    let x1315 = w[1869];
-    let x1316 = w[1870];
-    let x1317 = w[1871];
-    let x1318 = w[1872];
-    let x1319 = w[1873];
-    let x1320 = w[1874];
-    let x1321 = w[1875];
-    let x1322 = w[1876];
-    let x1323 = w[1877];
-    let x1324 = w[1878];
-    let x1325 = w[1879];
-    let x1326 = w[1880];
-    let x1327 = w[1881];
-    let x1328 = w[1882];
-    let x1329 = w[1883];
-    let x1330 = w[1884];
-    let x1331 = w[1885];
-    let x1332 = w[1886];
-    let x1333 = w[1887];
-    let x1334 = w[1888];
-    let x1335 = w[1889];
-    let x1336 = w[1890];
-    let x1337 = w[1891];
-    let x1338 = w[1892];
-    let x1339 = w[1893];
-    let x1340 = w[1894];
-    let x1341 = w[1895];
-    let x1342 = w[1896];
-    let x1343 = w[1897];
-    let x1344 = w[1898];
-    let x1345 = w[1899];
-    let x1346 = w[1900];
-    let x1347 = w[1901];
-    let x1348 = w[1902];
-    let x1349 = w[1903];
-    let x1350 = w[1904];
-    let x1351 = w[1905];
-    let x1352 = w[1906];
-    let x1353 = w[1907];
-    let x1354 = w[1908];
-    let x1355 = w[1909];
-    let x1356 = w[1910];
-    let x1357 = w[1911];
-    let x1358 = w[1912];
-    let x1359 = w[1913];
-    let x1360 = w[1914];
-    let x1361 = w[1915];
-    let x1362 = w[1916];
-    let x1363 = w[1917];
-    let x1364 = w[1918];
-    let x1365 = w[1919];
-    let x1366 = w[1920];
-    let x1367 = w[1921];
-    let x1368 = w[1922];
-    let x1369 = w[1923];
-    let x1370 = w[1924];
-    let x1371 = w[1925];
-    let x1372 = w[1926];
-    let x1373 = w[1927];
-    let x1374 = w[1928];
-    let x1375 = w[1929];
-    let x1376 = w[1930];
-    let x1377 = w[1931];
-    let x1378 = w[1932];
-    let x1379 = w[1933];
-    let x1380 = w[1934];
-    let x1381 = w[1935];
-    let x1382 = w[1936];
-    let x1383 = w[1937];
-    let x1384 = w[1938];
-    let x1385 = w[1939];
-    let x1386 = w[1940];
-    let x1387 = w[1941];
-    let x1388 = w[1942];
-    let x1389 = w[1943];
-    let x1390 = w[1944];
-    let x1391 = w[1945];
-    let x1392 = w[1946];
-    let x1393 = w[1947];
-    let x1394 = w[1948];
-    let x1395 = w[1949];
-    let x1396 = w[1950];
-    let x1397 = w[1951];
-    let x1398 = w[1952];
-    let x1399 = w[1953];
-    let x1400 = w[1954];
-    let x1401 = w[1955];
-    let x1402 = w[1956];
-    let x1403 = w[1957];
-    let x1404 = w[1958];
-    let x1405 = w[1959];
-    let x1406 = w[1960];
-    let x1407 = w[1961];
-    let x1408 = w[1962];
-    let x1409 = w[1963];
-    let x1410 = w[1964];
-    let x1411 = w[1965];
-    let x1412 = w[1966];
-    let x1413 = w[1967];
-    let x1414 = w[1968];
-    let x1415 = w[1969];
-    let x1416 = w[1970];
-    let x1417 = w[1971];
-    let x1418 = w[1972];
-    let x1419 = w[1973];
-    let x1420 = w[1974];
-    let x1421 = w[1975];
-    let x1422 = w[1976];
-    let x1423 = w[1977];
-    let x1424 = w[1978];
-    let x1425 = w[1979];
-    let x1426 = w[1980];
-    let x1427 = w[1981];
-    let x1428 = w[1982];
-    let x1429 = w[1983];
-    let x1430 = w[1984];
-    let x1431 = w[1985];
-    let x1432 = w[1986];
-    let x1433 = w[1987];
-    let x1434 = w[1988];
-    let x1435 = w[1989];
-    let x1436 = w[1990];
-    let x1437 = w[1991];
-    let x1438 = w[1992];
-    let x1439 = w[1993];
-    let x1440 = w[1994];
-    let x1441 = w[1995];
-    let x1442 = w[1996];
-    let x1443 = w[1997];
-    let x1444 = w[1998];
-    let x1445 = w[1999];
-    let x1446 = w[2000];
-    let x1447 = w[2001];
-    let x1448 = w[2002];
-    let x1449 = w[2003];
-    let x1450 = w[2004];
-    let x1451 = w[2005];
-    let x1452 = w[2006];
-    let x1453 = w[2007];
-    let x1454 = w[2008];
-    let x1455 = w[2009];
-    let x1456 = w[2010];
-    let x1457 = w[2011];
-    let x1458 = w[2012];
-    let x1459 = w[2013];
-    let x1460 = w[2014];
-    let x1461 = w[2015];
-    let x1462 = w[2016];
-    let x1463 = w[2017];
-    let x1464 = w[2018];
-    let x1465 = w[2019];
-    let x1466 = w[2020];
-    let x1467 = w[2021];
-    let x1468 = w[2022];
-    let x1469 = w[2023];
-    let x1470 = w[2024];
-    let x1471 = w[2025];
-    let x1472 = w[2026];
-    let x1473 = w[2027];
-    let x1474 = w[2028];
-    let x1475 = w[2029];
-    let x1476 = w[2030];
-    let x1477 = w[2031];
-    let x1478 = w[2032];
-    let x1479 = w[2033];
-    let x1480 = w[2034];
-    let x1481 = w[2035];
-    let x1482 = w[2036];
-    let x1483 = w[2037];
-    let x1484 = w[2038];
-    let x1485 = w[2039];
-    let x1486 = w[2040];
-    let x1487 = w[2041];
-    let x1488 = w[2042];
-    let x1489 = w[2043];
-    let x1490 = w[2044];
-    let x1491 = w[2045];
-    let x1492 = w[2046];
-    let x1493 = w[2047];
-    let x1494 = w[2048];
-    let x1495 = w[2049];
-    let x1496 = w[2050];
-    let x1497 = w[2051];
-    let x1498 = w[2052];
-    let x1499 = w[2053];
-    let x1500 = w[2054];
-    let x1501 = w[2055];
-    let x1502 = w[2056];
-    let x1503 = w[2057];
-    let x1504 = w[2058];
-    let x1505 = w[2059];
-    let x1506 = w[2060];
-    let x1507 = w[2061];
-    let x1508 = w[2062];
-    let x1509 = w[2063];
-    let x1510 = w[2064];
-    let x1511 = w[2065];
-    let x1512 = w[2066];
-    let x1513 = w[2067];
-    let x1514 = w[2068];
-    let x1515 = w[2069];
-    let x1516 = w[2070];
-    let x1517 = w[2071];
-    let x1518 = w[2072];
-    let x1519 = w[2073];
-    let x1520 = w[2074];
-    let x1521 = w[2075];
-    let x1522 = w[2076];
-    let x1523 = w[2077];
-    let x1524 = w[2078];
-    let x1525 = w[2079];
-    let x1526 = w[2080];
-    let x1527 = w[2081];
+    let [cos_zeta_1, sin_zeta_1, r_j1_flap_frame_xy, r_j1_flap_frame_yy,
+    r_j1_flap_frame_zy, sl_j1_flap_z, r_seg_1_xz, r_seg_1_yz, r_seg_1_zz, sl_j1_pitch_x,
+    sl_j1_pitch_z, r_j2_lag_frame_xx, r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x,
+    sl_j2_lag_y, sl_j2_lag_z, r_j2_flap_frame_xy, r_j2_flap_frame_yy, r_j2_flap_frame_zy,
+    sl_j2_flap_x, sl_j2_flap_y, sl_j2_flap_z, r_seg_2_xz, r_seg_2_yz, r_seg_2_zz,
+    sl_j2_pitch_x, sl_j2_pitch_y, sl_j2_pitch_z, r_j3_lag_frame_xx, r_j3_lag_frame_yx,
+    r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y, sl_j3_lag_z, r_j3_flap_frame_xy,
+    r_j3_flap_frame_yy, r_j3_flap_frame_zy, sl_j3_flap_x, sl_j3_flap_y, sl_j3_flap_z,
+    r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_pitch_x, sl_j3_pitch_y, sl_j3_pitch_z,
+    r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx, sl_j4_lag_x, sl_j4_lag_y,
+    sl_j4_lag_z, r_j4_flap_frame_xy, r_j4_flap_frame_yy, r_j4_flap_frame_zy,
+    sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz,
+    sl_j4_pitch_x, sl_j4_pitch_y, sl_j4_pitch_z, r_j5_lag_frame_xx, r_j5_lag_frame_yx,
+    r_j5_lag_frame_zx, sl_j5_lag_x, sl_j5_lag_y, sl_j5_lag_z, r_j5_flap_frame_xy,
+    r_j5_flap_frame_yy, r_j5_flap_frame_zy, sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z,
+    r_seg_5_xz, r_seg_5_yz, r_seg_5_zz, sl_j5_pitch_x, sl_j5_pitch_y, sl_j5_pitch_z,
+    r_j6_lag_frame_xx, r_j6_lag_frame_yx, r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y,
+    sl_j6_lag_z, r_j6_flap_frame_xy, r_j6_flap_frame_yy, r_j6_flap_frame_zy,
+    sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz,
+    sl_j6_pitch_x, sl_j6_pitch_y, sl_j6_pitch_z, r_j7_lag_frame_xx, r_j7_lag_frame_yx,
+    r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z, r_j7_flap_frame_xy,
+    r_j7_flap_frame_yy, r_j7_flap_frame_zy, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z,
+    r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_pitch_x, sl_j7_pitch_y, sl_j7_pitch_z,
+    r_j8_lag_frame_xx, r_j8_lag_frame_yx, r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y,
+    sl_j8_lag_z, r_j8_flap_frame_xy, r_j8_flap_frame_yy, r_j8_flap_frame_zy,
+    sl_j8_flap_x, sl_j8_flap_y, sl_j8_flap_z, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz,
+    sl_j8_pitch_x, sl_j8_pitch_y, sl_j8_pitch_z, r_j9_lag_frame_xx, r_j9_lag_frame_yx,
+    r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, r_j9_flap_frame_xy,
+    r_j9_flap_frame_yy, r_j9_flap_frame_zy, sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z,
+    r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z,
+    r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx, sl_j10_lag_x,
+    sl_j10_lag_y, sl_j10_lag_z, r_j10_flap_frame_xy, r_j10_flap_frame_yy,
+    r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z, r_seg_10_xz,
+    r_seg_10_yz, r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z,
+    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
+    sl_j11_lag_y, sl_j11_lag_z, r_j11_flap_frame_xy, r_j11_flap_frame_yy,
+    r_j11_flap_frame_zy, sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z, r_seg_11_xz,
+    r_seg_11_yz, r_seg_11_zz, sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z,
+    r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx, sl_j12_lag_x,
+    sl_j12_lag_y, sl_j12_lag_z, r_j12_flap_frame_xy, r_j12_flap_frame_yy,
+    r_j12_flap_frame_zy, sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, r_seg_12_xz,
+    r_seg_12_yz, r_seg_12_zz, sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z,
+    r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x,
+    sl_j13_lag_y, sl_j13_lag_z, r_j13_flap_frame_xy, r_j13_flap_frame_yy,
+    r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, r_seg_13_xz,
+    r_seg_13_yz, r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z,
+    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
+    sl_j14_lag_y, sl_j14_lag_z, r_j14_flap_frame_xy, r_j14_flap_frame_yy,
+    r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z, r_seg_14_xz,
+    r_seg_14_yz, r_seg_14_zz, sl_j14_pitch_x, sl_j14_pitch_y, sl_j14_pitch_z,
+    r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx, sl_j15_lag_x,
+    sl_j15_lag_y, sl_j15_lag_z, r_j15_flap_frame_xy, r_j15_flap_frame_yy,
+    r_j15_flap_frame_zy, sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z, r_seg_15_xz,
+    r_seg_15_yz, r_seg_15_zz, sl_j15_pitch_x, sl_j15_pitch_y, sl_j15_pitch_z,
+    r_j16_lag_frame_xx, r_j16_lag_frame_yx, r_j16_lag_frame_zx, sl_j16_lag_x,
+    sl_j16_lag_y, sl_j16_lag_z, r_j16_flap_frame_xy, r_j16_flap_frame_yy,
+    r_j16_flap_frame_zy, sl_j16_flap_x, sl_j16_flap_y, sl_j16_flap_z, r_seg_16_xz,
+    r_seg_16_yz, r_seg_16_zz, sl_j16_pitch_x, sl_j16_pitch_y, sl_j16_pitch_z,
+    r_j17_lag_frame_xx, r_j17_lag_frame_yx, r_j17_lag_frame_zx, sl_j17_lag_x,
+    sl_j17_lag_y, sl_j17_lag_z, r_j17_flap_frame_xy, r_j17_flap_frame_yy,
+    r_j17_flap_frame_zy, sl_j17_flap_x, sl_j17_flap_y, sl_j17_flap_z, r_seg_17_xz,
+    r_seg_17_yz, r_seg_17_zz, sl_j17_pitch_x, sl_j17_pitch_y, sl_j17_pitch_z,
+    r_j18_lag_frame_xx, r_j18_lag_frame_yx, r_j18_lag_frame_zx, sl_j18_lag_x,
+    sl_j18_lag_y, sl_j18_lag_z, r_j18_flap_frame_xy, r_j18_flap_frame_yy,
+    r_j18_flap_frame_zy, sl_j18_flap_x, sl_j18_flap_y, sl_j18_flap_z, r_seg_18_xz,
+    r_seg_18_yz, r_seg_18_zz, sl_j18_pitch_x, sl_j18_pitch_y, sl_j18_pitch_z,
+    r_j19_lag_frame_xx, r_j19_lag_frame_yx, r_j19_lag_frame_zx, sl_j19_lag_x,
+    sl_j19_lag_y, sl_j19_lag_z, r_j19_flap_frame_xy, r_j19_flap_frame_yy,
+    r_j19_flap_frame_zy, sl_j19_flap_x, sl_j19_flap_y, sl_j19_flap_z, r_seg_19_xz,
+    r_seg_19_yz, r_seg_19_zz, sl_j19_pitch_x, sl_j19_pitch_y, sl_j19_pitch_z,
+    r_j20_lag_frame_xx, r_j20_lag_frame_yx, r_j20_lag_frame_zx, sl_j20_lag_x,
+    sl_j20_lag_y, sl_j20_lag_z, r_j20_flap_frame_xy, r_j20_flap_frame_yy,
+    r_j20_flap_frame_zy, sl_j20_flap_x, sl_j20_flap_y, sl_j20_flap_z, sl_j20_pitch_x,
+    sl_j20_pitch_y, sl_j20_pitch_z, h_seg_20_x, h_seg_20_y, h_seg_20_z, j_seg_20_xx,
+    j_seg_20_yy, j_seg_20_zz, j_seg_20_xy, j_seg_20_xz, j_seg_20_yz, n_seg_20_x,
+    n_seg_20_y, n_seg_20_z, f_seg_20_x, f_seg_20_y, f_seg_20_z, hc_seg_19_x, hc_seg_19_y,
+    hc_seg_19_z, x361, x362, x363, x364, x365, x366, nc_seg_19_x, nc_seg_19_y,
+    nc_seg_19_z, fc_seg_19_x, fc_seg_19_y, fc_seg_19_z, hc_seg_18_x, hc_seg_18_y,
+    hc_seg_18_z, x367, x368, x369, x370, x371, x372, nc_seg_18_x, nc_seg_18_y,
+    nc_seg_18_z, fc_seg_18_x, fc_seg_18_y, fc_seg_18_z, hc_seg_17_x, hc_seg_17_y,
+    hc_seg_17_z, x373, x374, x375, x376, x377, x378, nc_seg_17_x, nc_seg_17_y,
+    nc_seg_17_z, fc_seg_17_x, fc_seg_17_y, fc_seg_17_z, hc_seg_16_x, hc_seg_16_y,
+    hc_seg_16_z, x379, x380, x381, x382, x383, x384, nc_seg_16_x, nc_seg_16_y,
+    nc_seg_16_z, fc_seg_16_x, fc_seg_16_y, fc_seg_16_z, hc_seg_15_x, hc_seg_15_y,
+    hc_seg_15_z, x385, x386, x387, x388, x389, x390, nc_seg_15_x, nc_seg_15_y,
+    nc_seg_15_z, fc_seg_15_x, fc_seg_15_y, fc_seg_15_z, hc_seg_14_x, hc_seg_14_y,
+    hc_seg_14_z, x392, x393, x394, x395, x396, nc_seg_14_x, nc_seg_14_y, nc_seg_14_z,
+    fc_seg_14_x, fc_seg_14_y, fc_seg_14_z, nc_seg_13_x, nc_seg_13_y, nc_seg_13_z,
+    fc_seg_13_x, fc_seg_13_y, fc_seg_13_z, nc_seg_12_x, nc_seg_12_y, nc_seg_12_z,
+    fc_seg_12_x, fc_seg_12_y, fc_seg_12_z, nc_seg_11_x, nc_seg_11_y, nc_seg_11_z,
+    fc_seg_11_x, fc_seg_11_y, fc_seg_11_z, nc_seg_10_x, nc_seg_10_y, nc_seg_10_z,
+    fc_seg_10_x, fc_seg_10_y, fc_seg_10_z, nc_seg_9_x, nc_seg_9_y, nc_seg_9_z,
+    fc_seg_9_x, fc_seg_9_y, fc_seg_9_z, nc_seg_8_x, nc_seg_8_y, nc_seg_8_z, fc_seg_8_x,
+    fc_seg_8_y, fc_seg_8_z, nc_seg_7_x, nc_seg_7_y, nc_seg_7_z, fc_seg_7_x, fc_seg_7_y,
+    fc_seg_7_z, nc_seg_6_x, nc_seg_6_y, nc_seg_6_z, fc_seg_6_x, fc_seg_6_y, fc_seg_6_z,
+    nc_seg_5_x, nc_seg_5_y, nc_seg_5_z, fc_seg_5_x, fc_seg_5_y, fc_seg_5_z, nc_seg_4_x,
+    nc_seg_4_y, nc_seg_4_z, fc_seg_4_x, fc_seg_4_y, fc_seg_4_z, nc_seg_3_x, nc_seg_3_y,
+    nc_seg_3_z, fc_seg_3_x, fc_seg_3_y, fc_seg_3_z, hc_seg_2_x, hc_seg_2_z, nc_seg_2_x,
+    nc_seg_2_y, nc_seg_2_z, fc_seg_2_x, fc_seg_2_y, fc_seg_2_z, hc_seg_1_x, hc_seg_1_y,
+    x469, x470, x471, x472, nc_seg_1_x, nc_seg_1_y, nc_seg_1_z, fc_seg_1_x, fc_seg_1_z,
+    x475, x476, x477, x478, x479, x480, x481, x482, x483, x484, x485, x486, x487, x488,
+    x489, x490, x491, x492, x493, x494, x495, x496, x497, x498, x499, x500, x501, x502,
+    x503, x504, x505, x506, x507, x508, x509, x510, x511, x512, x513, x514, x515, x516,
+    x517, x518, x519, x520, x521, x522, x523, x524, x525, x526, x527, x528, x529, x530,
+    x531, x532, x533, x534, x535, x536, x537, x538, x539, x540, x541, x542, x543, x544,
+    x545, x546, x547, x548, x549, x550, x551, x552, x553, x554, x555, x556, x557, x558,
+    x559, x560, x561, x562, x563, x564, x565, x566, x567, x568, x569, x570, x571, x572,
+    x573, x574, x575, x576, x577, x578, x579, x580, x581, x582, x583, x584, x585, x586,
+    x587, x588, x589, x590, x591, x592, x593, x594, x595, x596, x597, x598, x599, x600,
+    x601, x602, x603, x604, x605, x606, x607, x608, x609, x610, x611, x612, x613, x614,
+    x615, x616, x617, x618, x619, x620, x621, x622, x623, x624, x625, x626, x627, x628,
+    x629, x630, x631, x632, x633, x634, x635, x636, x637, x638, x639, x640, x641, x642,
+    x643, x644, x645, x646, x647, x648, x649, x650, x651, x652, x653, x654, x655, x656,
+    x657, x658, x659, x660, x661, x662, x663, x664, x665, x666, x667, x668, x669, x670,
+    x671, x672, x673, x674, x675, x676, x677, x678, x679, x680, x681, x682, x683, x684,
+    x685, x686, x687, x688, x689, x690, x691, x692, x693, x694, x695, x696, x697, x698,
+    x699, x700, x701, x702, x703, x704, x705, x706, x707, x708, x709, x710, x711, x712,
+    x713, x714, x715, x716, x717, x718, x719, x720, x721, x722, x723, x724, x725, x726,
+    x727, x728, x729, x730, x731, x732, x733, x734, x735, x736, x737, x738, x739, x740,
+    x741, x742, x743, x744, x745, x746, x747, x748, x749, x750, x751, x752, x753, x754,
+    x755, x756, x757, x758, x759, x760, x761, x762, x763, x764, x765, x766, x767, x768,
+    x769, x770, x771, x772, x773, x774, x775, x776, x777, x778, x779, x780, x781, x782,
+    x783, x784, x785, x786, x787, x788, x789, x790, x791, x792, x793, x794, x795, x796,
+    x797, x798, x799, x800, x801, x802, x803, x804, x805, x806, x807, x808, x809, x810,
+    x811, x812, x813, x814, x815, x816, x817, x818, x819, x820, x821, x822, x823, x824,
+    x825, x826, x827, x828, x829, x830, x831, x832, x833, x834, x835, x836, x837, x838,
+    x839, x840, x841, x842, x843, x844, x845, x846, x847, x848, x849, x850, x851, x852,
+    x853, x854, x855, x856, x857, x858, x859, x860, x861, x862, x863, x864, x865, x866,
+    x867, x868, x869, x870, x871, x872, x873, x874, x875, x876, x877, x878, x879, x880,
+    x881, x882, x883, x884, x885, x886, x887, x888, x889, x890, x891, x892, x893, x894,
+    x895, x896, x897, x898, x899, x900, x901, x902, x903, x904, x905, x906, x907, x908,
+    x909, x910, x911, x912, x913, x914, x915, x916, x917, x918, x919, x920, x921, x922,
+    x923, x924, x925, x926, x927, x928, x929, x930, x931, x932, x933, x934, x935, x936,
+    x937, x938, x939, x940, x941, x942, x943, x944, x945, x946, x947, x948, x949, x950,
+    x951, x952, x953, x954, x955, x956, x957, x958, x959, x960, x961, x962, x963, x964,
+    x965, x966, x967, x968, x969, x970, x971, x972, x973, x974, x975, x976, x977, x978,
+    x979, x980, x981, x982, x983, x984, x985, x986, x987, x988, x989, x990, x991, x992,
+    x993, x994, x995, x996, x997, x998, x999, x1000, x1001, x1002, x1003, x1004, x1005,
+    x1006, x1007, x1008, x1009, x1010, x1011, x1012, x1013, x1014, x1015, x1016, x1017,
+    x1018, x1019, x1020, x1021, x1022, x1023, x1024, x1025, x1026, x1027, x1028, x1029,
+    x1030, x1031, x1032, x1033, x1034, x1035, x1036, x1037, x1038, x1039, x1040, x1041,
+    x1042, x1043, x1044, x1045, x1046, x1047, x1048, x1049, x1050, x1051, x1052, x1053,
+    x1054, x1055, x1056, x1057, x1058, x1059, x1060, x1061, x1062, x1063, x1064, x1065,
+    x1066, x1067, x1068, x1069, x1070, x1071, x1072, x1073, x1074, x1075, x1076, x1077,
+    x1078, x1079, x1080, x1081, x1082, x1083, x1084, x1085, x1086, x1087, x1088, x1089,
+    x1090, x1091, x1092, x1093, x1094, x1095, x1096, x1097, x1098, x1099, x1100, x1101,
+    x1102, x1103, x1104, x1105, x1106, x1107, x1108, x1109, x1110, x1111, x1112, x1113,
+    x1114, x1115, x1116, x1117, x1118, x1119, x1120, x1121, x1122, x1123, x1124, x1125,
+    x1126, x1127, x1128, x1129, x1130, x1131, x1132, x1133, x1134, x1135, x1136, x1137,
+    x1138, x1139, x1140, x1141, x1142, x1143, x1144, x1145, x1146, x1147, x1148, x1149,
+    x1150, x1151, x1152, x1153, x1154, x1155, x1156, x1157, x1158, x1159, x1160, x1161,
+    x1162, x1163, x1164, x1165, x1166, x1167, x1168, x1169, x1170, x1171, x1172, x1173,
+    x1174, x1175, x1176, x1177, x1178, x1179, x1180, x1181, x1182, x1183, x1184, x1185,
+    x1186, x1187, x1188, x1189, x1190, x1191, x1192, x1193, x1194, x1195, x1196, x1197,
+    x1198, x1199, x1200, x1201, x1202, x1203, x1204, x1205, x1206, x1207, x1208, x1209,
+    x1210, x1211, x1212, x1213, x1214, x1215, x1216, x1217, x1218, x1219, x1220, x1221,
+    x1222, x1223, x1224, x1225, x1226, x1227, x1228, x1229, x1230, x1231, x1232, x1233,
+    x1234, x1235, x1236, x1237, x1238, x1239, x1240, x1241, x1242, x1243, x1244, x1245,
+    x1246, x1247, x1248, x1249, x1250, x1251, x1252, x1253, x1254, x1255, x1256, x1257,
+    x1258, x1259, x1260, x1261, x1262, x1263, x1264, x1265, x1266, x1267, x1268, x1269,
+    x1270, x1271, x1272, x1273, x1274, x1275, x1276, x1277, x1278, x1279, x1280, x1281,
+    x1282, x1283, x1284, x1285, x1286, x1287, x1288, x1289, x1290, x1291, x1292, x1293,
+    x1294, x1295, x1296, x1297, x1298, x1299, x1300, x1301, x1302, x1303, x1304, x1305,
+    x1306, x1307, x1308, x1309, x1310, x1311, x1312, x1313, x1314, x1315, x1316, x1317,
+    x1318, x1319, x1320, x1321, x1322, x1323, x1324, x1325, x1326, x1327, x1328, x1329,
+    x1330, x1331, x1332, x1333, x1334, x1335, x1336, x1337, x1338, x1339, x1340, x1341,
+    x1342, x1343, x1344, x1345, x1346, x1347, x1348, x1349, x1350, x1351, x1352, x1353,
+    x1354, x1355, x1356, x1357, x1358, x1359, x1360, x1361, x1362, x1363, x1364, x1365,
+    x1366, x1367, x1368, x1369, x1370, x1371, x1372, x1373, x1374, x1375, x1376, x1377,
+    x1378, x1379, x1380, x1381, x1382, x1383, x1384, x1385, x1386, x1387, x1388, x1389,
+    x1390, x1391, x1392, x1393, x1394, x1395, x1396, x1397, x1398, x1399, x1400, x1401,
+    x1402, x1403, x1404, x1405, x1406, x1407, x1408, x1409, x1410, x1411, x1412, x1413,
+    x1414, x1415, x1416, x1417, x1418, x1419, x1420, x1421, x1422, x1423, x1424, x1425,
+    x1426, x1427, x1428, x1429, x1430, x1431, x1432, x1433, x1434, x1435, x1436, x1437,
+    x1438, x1439, x1440, x1441, x1442, x1443, x1444, x1445, x1446, x1447, x1448, x1449,
+    x1450, x1451, x1452, x1453, x1454, x1455, x1456, x1457, x1458, x1459, x1460, x1461,
+    x1462, x1463, x1464, x1465, x1466, x1467, x1468, x1469, x1470, x1471, x1472, x1473,
+    x1474, x1475, x1476, x1477, x1478, x1479, x1480, x1481, x1482, x1483, x1484, x1485,
+    x1486, x1487, x1488, x1489, x1490, x1491, x1492, x1493, x1494, x1495, x1496, x1497,
+    x1498, x1499, x1500, x1501, x1502, x1503, x1504, x1505, x1506, x1507, x1508, x1509,
+    x1510, x1511, x1512, x1513, x1514, x1515, x1516, x1517, x1518, x1519, x1520, x1521,
+    x1522, x1523, x1524, x1525, x1526, x1527] = [
+        w[0],
+        w[1],
+        w[2],
+        w[3],
+        w[4],
+        w[5],
+        w[6],
+        w[7],
+        w[8],
+        w[9],
+        w[10],
+        w[22],
+        w[23],
+        w[24],
+        w[25],
+        w[26],
+        w[27],
+        w[28],
+        w[29],
+        w[30],
+        w[31],
+        w[32],
+        w[33],
+        w[34],
+        w[35],
+        w[36],
+        w[37],
+        w[38],
+        w[39],
+        w[52],
+        w[53],
+        w[54],
+        w[55],
+        w[56],
+        w[57],
+        w[58],
+        w[59],
+        w[60],
+        w[61],
+        w[62],
+        w[63],
+        w[64],
+        w[65],
+        w[66],
+        w[67],
+        w[68],
+        w[69],
+        w[82],
+        w[83],
+        w[84],
+        w[85],
+        w[86],
+        w[87],
+        w[88],
+        w[89],
+        w[90],
+        w[91],
+        w[92],
+        w[93],
+        w[94],
+        w[95],
+        w[96],
+        w[97],
+        w[98],
+        w[99],
+        w[112],
+        w[113],
+        w[114],
+        w[115],
+        w[116],
+        w[117],
+        w[118],
+        w[119],
+        w[120],
+        w[121],
+        w[122],
+        w[123],
+        w[124],
+        w[125],
+        w[126],
+        w[127],
+        w[128],
+        w[129],
+        w[142],
+        w[143],
+        w[144],
+        w[145],
+        w[146],
+        w[147],
+        w[148],
+        w[149],
+        w[150],
+        w[151],
+        w[152],
+        w[153],
+        w[154],
+        w[155],
+        w[156],
+        w[157],
+        w[158],
+        w[159],
+        w[172],
+        w[173],
+        w[174],
+        w[175],
+        w[176],
+        w[177],
+        w[178],
+        w[179],
+        w[180],
+        w[181],
+        w[182],
+        w[183],
+        w[184],
+        w[185],
+        w[186],
+        w[187],
+        w[188],
+        w[189],
+        w[202],
+        w[203],
+        w[204],
+        w[205],
+        w[206],
+        w[207],
+        w[208],
+        w[209],
+        w[210],
+        w[211],
+        w[212],
+        w[213],
+        w[214],
+        w[215],
+        w[216],
+        w[217],
+        w[218],
+        w[219],
+        w[232],
+        w[233],
+        w[234],
+        w[235],
+        w[236],
+        w[237],
+        w[238],
+        w[239],
+        w[240],
+        w[241],
+        w[242],
+        w[243],
+        w[244],
+        w[245],
+        w[246],
+        w[247],
+        w[248],
+        w[249],
+        w[262],
+        w[263],
+        w[264],
+        w[265],
+        w[266],
+        w[267],
+        w[268],
+        w[269],
+        w[270],
+        w[271],
+        w[272],
+        w[273],
+        w[274],
+        w[275],
+        w[276],
+        w[277],
+        w[278],
+        w[279],
+        w[292],
+        w[293],
+        w[294],
+        w[295],
+        w[296],
+        w[297],
+        w[298],
+        w[299],
+        w[300],
+        w[301],
+        w[302],
+        w[303],
+        w[304],
+        w[305],
+        w[306],
+        w[307],
+        w[308],
+        w[309],
+        w[322],
+        w[323],
+        w[324],
+        w[325],
+        w[326],
+        w[327],
+        w[328],
+        w[329],
+        w[330],
+        w[331],
+        w[332],
+        w[333],
+        w[334],
+        w[335],
+        w[336],
+        w[337],
+        w[338],
+        w[339],
+        w[352],
+        w[353],
+        w[354],
+        w[355],
+        w[356],
+        w[357],
+        w[358],
+        w[359],
+        w[360],
+        w[361],
+        w[362],
+        w[363],
+        w[364],
+        w[365],
+        w[366],
+        w[367],
+        w[368],
+        w[369],
+        w[382],
+        w[383],
+        w[384],
+        w[385],
+        w[386],
+        w[387],
+        w[388],
+        w[389],
+        w[390],
+        w[391],
+        w[392],
+        w[393],
+        w[394],
+        w[395],
+        w[396],
+        w[397],
+        w[398],
+        w[399],
+        w[412],
+        w[413],
+        w[414],
+        w[415],
+        w[416],
+        w[417],
+        w[418],
+        w[419],
+        w[420],
+        w[421],
+        w[422],
+        w[423],
+        w[425],
+        w[427],
+        w[429],
+        w[430],
+        w[431],
+        w[432],
+        w[445],
+        w[446],
+        w[447],
+        w[451],
+        w[452],
+        w[453],
+        w[454],
+        w[455],
+        w[456],
+        w[457],
+        w[458],
+        w[459],
+        w[461],
+        w[463],
+        w[465],
+        w[466],
+        w[467],
+        w[468],
+        w[481],
+        w[482],
+        w[483],
+        w[487],
+        w[488],
+        w[489],
+        w[490],
+        w[491],
+        w[492],
+        w[493],
+        w[494],
+        w[495],
+        w[497],
+        w[499],
+        w[501],
+        w[502],
+        w[503],
+        w[504],
+        w[517],
+        w[518],
+        w[519],
+        w[523],
+        w[524],
+        w[525],
+        w[526],
+        w[527],
+        w[528],
+        w[529],
+        w[530],
+        w[531],
+        w[533],
+        w[535],
+        w[537],
+        w[538],
+        w[539],
+        w[540],
+        w[553],
+        w[554],
+        w[555],
+        w[559],
+        w[560],
+        w[561],
+        w[562],
+        w[563],
+        w[564],
+        w[565],
+        w[566],
+        w[567],
+        w[569],
+        w[571],
+        w[573],
+        w[574],
+        w[575],
+        w[576],
+        w[589],
+        w[590],
+        w[591],
+        w[595],
+        w[596],
+        w[597],
+        w[598],
+        w[599],
+        w[600],
+        w[601],
+        w[602],
+        w[603],
+        w[610],
+        w[611],
+        w[612],
+        w[840],
+        w[841],
+        w[842],
+        w[843],
+        w[844],
+        w[845],
+        w[846],
+        w[847],
+        w[848],
+        w[849],
+        w[850],
+        w[851],
+        w[852],
+        w[853],
+        w[854],
+        w[855],
+        w[856],
+        w[857],
+        w[858],
+        w[859],
+        w[860],
+        w[861],
+        w[862],
+        w[863],
+        w[864],
+        w[865],
+        w[866],
+        w[867],
+        w[868],
+        w[869],
+        w[870],
+        w[871],
+        w[872],
+        w[873],
+        w[874],
+        w[875],
+        w[876],
+        w[877],
+        w[878],
+        w[879],
+        w[880],
+        w[881],
+        w[882],
+        w[883],
+        w[884],
+        w[885],
+        w[886],
+        w[887],
+        w[888],
+        w[889],
+        w[890],
+        w[891],
+        w[892],
+        w[893],
+        w[894],
+        w[895],
+        w[896],
+        w[897],
+        w[898],
+        w[899],
+        w[900],
+        w[901],
+        w[902],
+        w[903],
+        w[904],
+        w[905],
+        w[906],
+        w[907],
+        w[908],
+        w[909],
+        w[910],
+        w[911],
+        w[912],
+        w[913],
+        w[914],
+        w[915],
+        w[916],
+        w[917],
+        w[918],
+        w[919],
+        w[920],
+        w[921],
+        w[922],
+        w[923],
+        w[924],
+        w[925],
+        w[926],
+        w[927],
+        w[928],
+        w[929],
+        w[930],
+        w[931],
+        w[932],
+        w[933],
+        w[934],
+        w[935],
+        w[936],
+        w[937],
+        w[938],
+        w[939],
+        w[940],
+        w[941],
+        w[942],
+        w[943],
+        w[944],
+        w[945],
+        w[946],
+        w[947],
+        w[948],
+        w[949],
+        w[950],
+        w[951],
+        w[952],
+        w[953],
+        w[954],
+        w[955],
+        w[956],
+        w[957],
+        w[958],
+        w[959],
+        w[960],
+        w[961],
+        w[962],
+        w[963],
+        w[964],
+        w[965],
+        w[966],
+        w[967],
+        w[968],
+        w[969],
+        w[970],
+        w[971],
+        w[972],
+        w[973],
+        w[974],
+        w[975],
+        w[976],
+        w[977],
+        w[978],
+        w[979],
+        w[980],
+        w[981],
+        w[982],
+        w[983],
+        w[984],
+        w[985],
+        w[986],
+        w[987],
+        w[988],
+        w[989],
+        w[990],
+        w[991],
+        w[992],
+        w[993],
+        w[994],
+        w[995],
+        w[996],
+        w[997],
+        w[998],
+        w[999],
+        w[1000],
+        w[1001],
+        w[1002],
+        w[1003],
+        w[1004],
+        w[1005],
+        w[1006],
+        w[1007],
+        w[1008],
+        w[1009],
+        w[1010],
+        w[1011],
+        w[1012],
+        w[1013],
+        w[1014],
+        w[1015],
+        w[1016],
+        w[1017],
+        w[1018],
+        w[1019],
+        w[1020],
+        w[1021],
+        w[1022],
+        w[1023],
+        w[1024],
+        w[1025],
+        w[1026],
+        w[1027],
+        w[1028],
+        w[1029],
+        w[1030],
+        w[1031],
+        w[1032],
+        w[1033],
+        w[1034],
+        w[1035],
+        w[1036],
+        w[1037],
+        w[1038],
+        w[1039],
+        w[1040],
+        w[1041],
+        w[1042],
+        w[1043],
+        w[1044],
+        w[1045],
+        w[1046],
+        w[1047],
+        w[1048],
+        w[1049],
+        w[1050],
+        w[1051],
+        w[1052],
+        w[1053],
+        w[1054],
+        w[1055],
+        w[1056],
+        w[1057],
+        w[1058],
+        w[1059],
+        w[1060],
+        w[1061],
+        w[1062],
+        w[1063],
+        w[1064],
+        w[1065],
+        w[1066],
+        w[1067],
+        w[1068],
+        w[1069],
+        w[1070],
+        w[1071],
+        w[1072],
+        w[1073],
+        w[1074],
+        w[1075],
+        w[1076],
+        w[1077],
+        w[1078],
+        w[1079],
+        w[1080],
+        w[1081],
+        w[1082],
+        w[1083],
+        w[1084],
+        w[1085],
+        w[1086],
+        w[1087],
+        w[1088],
+        w[1089],
+        w[1090],
+        w[1091],
+        w[1092],
+        w[1093],
+        w[1094],
+        w[1095],
+        w[1096],
+        w[1097],
+        w[1098],
+        w[1099],
+        w[1100],
+        w[1101],
+        w[1102],
+        w[1103],
+        w[1104],
+        w[1105],
+        w[1106],
+        w[1107],
+        w[1108],
+        w[1109],
+        w[1110],
+        w[1111],
+        w[1112],
+        w[1113],
+        w[1114],
+        w[1115],
+        w[1116],
+        w[1117],
+        w[1118],
+        w[1119],
+        w[1120],
+        w[1121],
+        w[1122],
+        w[1123],
+        w[1124],
+        w[1125],
+        w[1126],
+        w[1127],
+        w[1128],
+        w[1129],
+        w[1130],
+        w[1131],
+        w[1132],
+        w[1133],
+        w[1134],
+        w[1135],
+        w[1136],
+        w[1137],
+        w[1138],
+        w[1139],
+        w[1140],
+        w[1141],
+        w[1142],
+        w[1143],
+        w[1144],
+        w[1145],
+        w[1146],
+        w[1147],
+        w[1148],
+        w[1149],
+        w[1150],
+        w[1151],
+        w[1152],
+        w[1153],
+        w[1154],
+        w[1155],
+        w[1156],
+        w[1157],
+        w[1158],
+        w[1159],
+        w[1160],
+        w[1161],
+        w[1162],
+        w[1163],
+        w[1164],
+        w[1165],
+        w[1166],
+        w[1167],
+        w[1168],
+        w[1169],
+        w[1170],
+        w[1171],
+        w[1172],
+        w[1173],
+        w[1174],
+        w[1175],
+        w[1176],
+        w[1177],
+        w[1178],
+        w[1179],
+        w[1180],
+        w[1181],
+        w[1182],
+        w[1183],
+        w[1184],
+        w[1185],
+        w[1186],
+        w[1187],
+        w[1188],
+        w[1189],
+        w[1190],
+        w[1191],
+        w[1192],
+        w[1193],
+        w[1194],
+        w[1195],
+        w[1196],
+        w[1197],
+        w[1198],
+        w[1199],
+        w[1200],
+        w[1201],
+        w[1202],
+        w[1203],
+        w[1204],
+        w[1205],
+        w[1206],
+        w[1207],
+        w[1208],
+        w[1209],
+        w[1210],
+        w[1211],
+        w[1212],
+        w[1213],
+        w[1214],
+        w[1215],
+        w[1216],
+        w[1217],
+        w[1218],
+        w[1219],
+        w[1220],
+        w[1221],
+        w[1222],
+        w[1223],
+        w[1224],
+        w[1225],
+        w[1226],
+        w[1227],
+        w[1228],
+        w[1229],
+        w[1230],
+        w[1231],
+        w[1232],
+        w[1233],
+        w[1234],
+        w[1235],
+        w[1236],
+        w[1237],
+        w[1238],
+        w[1239],
+        w[1240],
+        w[1241],
+        w[1242],
+        w[1243],
+        w[1244],
+        w[1245],
+        w[1246],
+        w[1247],
+        w[1248],
+        w[1249],
+        w[1250],
+        w[1251],
+        w[1252],
+        w[1253],
+        w[1254],
+        w[1255],
+        w[1256],
+        w[1257],
+        w[1258],
+        w[1259],
+        w[1260],
+        w[1261],
+        w[1262],
+        w[1263],
+        w[1264],
+        w[1265],
+        w[1266],
+        w[1267],
+        w[1268],
+        w[1269],
+        w[1270],
+        w[1271],
+        w[1272],
+        w[1273],
+        w[1274],
+        w[1275],
+        w[1276],
+        w[1277],
+        w[1278],
+        w[1279],
+        w[1280],
+        w[1281],
+        w[1282],
+        w[1283],
+        w[1284],
+        w[1285],
+        w[1286],
+        w[1287],
+        w[1288],
+        w[1289],
+        w[1290],
+        w[1291],
+        w[1292],
+        w[1293],
+        w[1294],
+        w[1295],
+        w[1296],
+        w[1297],
+        w[1298],
+        w[1299],
+        w[1300],
+        w[1301],
+        w[1302],
+        w[1303],
+        w[1304],
+        w[1305],
+        w[1306],
+        w[1307],
+        w[1308],
+        w[1309],
+        w[1310],
+        w[1311],
+        w[1312],
+        w[1313],
+        w[1314],
+        w[1315],
+        w[1316],
+        w[1317],
+        w[1318],
+        w[1319],
+        w[1320],
+        w[1321],
+        w[1322],
+        w[1323],
+        w[1324],
+        w[1325],
+        w[1326],
+        w[1327],
+        w[1328],
+        w[1329],
+        w[1330],
+        w[1331],
+        w[1332],
+        w[1333],
+        w[1334],
+        w[1335],
+        w[1336],
+        w[1337],
+        w[1338],
+        w[1339],
+        w[1340],
+        w[1341],
+        w[1342],
+        w[1343],
+        w[1344],
+        w[1345],
+        w[1346],
+        w[1347],
+        w[1348],
+        w[1349],
+        w[1350],
+        w[1351],
+        w[1352],
+        w[1353],
+        w[1354],
+        w[1355],
+        w[1356],
+        w[1357],
+        w[1358],
+        w[1359],
+        w[1360],
+        w[1361],
+        w[1362],
+        w[1363],
+        w[1364],
+        w[1365],
+        w[1366],
+        w[1367],
+        w[1368],
+        w[1369],
+        w[1370],
+        w[1371],
+        w[1372],
+        w[1373],
+        w[1374],
+        w[1375],
+        w[1376],
+        w[1377],
+        w[1378],
+        w[1379],
+        w[1380],
+        w[1381],
+        w[1382],
+        w[1383],
+        w[1384],
+        w[1385],
+        w[1386],
+        w[1387],
+        w[1388],
+        w[1389],
+        w[1390],
+        w[1391],
+        w[1392],
+        w[1393],
+        w[1394],
+        w[1395],
+        w[1396],
+        w[1397],
+        w[1398],
+        w[1399],
+        w[1400],
+        w[1401],
+        w[1402],
+        w[1403],
+        w[1404],
+        w[1405],
+        w[1406],
+        w[1407],
+        w[1408],
+        w[1409],
+        w[1410],
+        w[1411],
+        w[1412],
+        w[1413],
+        w[1414],
+        w[1415],
+        w[1416],
+        w[1417],
+        w[1418],
+        w[1419],
+        w[1420],
+        w[1421],
+        w[1422],
+        w[1423],
+        w[1424],
+        w[1425],
+        w[1426],
+        w[1427],
+        w[1428],
+        w[1429],
+        w[1430],
+        w[1431],
+        w[1432],
+        w[1433],
+        w[1434],
+        w[1435],
+        w[1436],
+        w[1437],
+        w[1438],
+        w[1439],
+        w[1440],
+        w[1441],
+        w[1442],
+        w[1443],
+        w[1444],
+        w[1445],
+        w[1446],
+        w[1447],
+        w[1448],
+        w[1449],
+        w[1450],
+        w[1451],
+        w[1452],
+        w[1453],
+        w[1454],
+        w[1455],
+        w[1456],
+        w[1457],
+        w[1458],
+        w[1459],
+        w[1460],
+        w[1461],
+        w[1462],
+        w[1463],
+        w[1464],
+        w[1465],
+        w[1466],
+        w[1467],
+        w[1468],
+        w[1469],
+        w[1470],
+        w[1471],
+        w[1472],
+        w[1473],
+        w[1474],
+        w[1475],
+        w[1476],
+        w[1477],
+        w[1478],
+        w[1479],
+        w[1480],
+        w[1481],
+        w[1482],
+        w[1483],
+        w[1484],
+        w[1485],
+        w[1486],
+        w[1487],
+        w[1488],
+        w[1489],
+        w[1490],
+        w[1491],
+        w[1492],
+        w[1493],
+        w[1494],
+        w[1495],
+        w[1496],
+        w[1497],
+        w[1498],
+        w[1499],
+        w[1500],
+        w[1501],
+        w[1502],
+        w[1503],
+        w[1504],
+        w[1505],
+        w[1506],
+        w[1507],
+        w[1508],
+        w[1509],
+        w[1510],
+        w[1511],
+        w[1512],
+        w[1513],
+        w[1514],
+        w[1515],
+        w[1516],
+        w[1517],
+        w[1518],
+        w[1519],
+        w[1520],
+        w[1521],
+        w[1522],
+        w[1523],
+        w[1524],
+        w[1525],
+        w[1526],
+        w[1527],
+        w[1528],
+        w[1529],
+        w[1530],
+        w[1531],
+        w[1532],
+        w[1533],
+        w[1534],
+        w[1535],
+        w[1536],
+        w[1537],
+        w[1538],
+        w[1539],
+        w[1540],
+        w[1541],
+        w[1542],
+        w[1543],
+        w[1544],
+        w[1545],
+        w[1546],
+        w[1547],
+        w[1548],
+        w[1549],
+        w[1550],
+        w[1551],
+        w[1552],
+        w[1553],
+        w[1554],
+        w[1555],
+        w[1556],
+        w[1557],
+        w[1558],
+        w[1559],
+        w[1560],
+        w[1561],
+        w[1562],
+        w[1563],
+        w[1564],
+        w[1565],
+        w[1566],
+        w[1567],
+        w[1568],
+        w[1569],
+        w[1570],
+        w[1571],
+        w[1572],
+        w[1573],
+        w[1574],
+        w[1575],
+        w[1576],
+        w[1577],
+        w[1578],
+        w[1579],
+        w[1580],
+        w[1581],
+        w[1582],
+        w[1583],
+        w[1584],
+        w[1585],
+        w[1586],
+        w[1587],
+        w[1588],
+        w[1589],
+        w[1590],
+        w[1591],
+        w[1592],
+        w[1593],
+        w[1594],
+        w[1595],
+        w[1596],
+        w[1597],
+        w[1598],
+        w[1599],
+        w[1600],
+        w[1601],
+        w[1602],
+        w[1603],
+        w[1604],
+        w[1605],
+        w[1606],
+        w[1607],
+        w[1608],
+        w[1609],
+        w[1610],
+        w[1611],
+        w[1612],
+        w[1613],
+        w[1614],
+        w[1615],
+        w[1616],
+        w[1617],
+        w[1618],
+        w[1619],
+        w[1620],
+        w[1621],
+        w[1622],
+        w[1623],
+        w[1624],
+        w[1625],
+        w[1626],
+        w[1627],
+        w[1628],
+        w[1629],
+        w[1630],
+        w[1631],
+        w[1632],
+        w[1633],
+        w[1634],
+        w[1635],
+        w[1636],
+        w[1637],
+        w[1638],
+        w[1639],
+        w[1640],
+        w[1641],
+        w[1642],
+        w[1643],
+        w[1644],
+        w[1645],
+        w[1646],
+        w[1647],
+        w[1648],
+        w[1649],
+        w[1650],
+        w[1651],
+        w[1652],
+        w[1653],
+        w[1654],
+        w[1655],
+        w[1656],
+        w[1657],
+        w[1658],
+        w[1659],
+        w[1660],
+        w[1661],
+        w[1662],
+        w[1663],
+        w[1664],
+        w[1665],
+        w[1666],
+        w[1667],
+        w[1668],
+        w[1669],
+        w[1670],
+        w[1671],
+        w[1672],
+        w[1673],
+        w[1674],
+        w[1675],
+        w[1676],
+        w[1677],
+        w[1678],
+        w[1679],
+        w[1680],
+        w[1681],
+        w[1682],
+        w[1683],
+        w[1684],
+        w[1685],
+        w[1686],
+        w[1687],
+        w[1688],
+        w[1689],
+        w[1690],
+        w[1691],
+        w[1692],
+        w[1693],
+        w[1694],
+        w[1695],
+        w[1696],
+        w[1697],
+        w[1698],
+        w[1699],
+        w[1700],
+        w[1701],
+        w[1702],
+        w[1703],
+        w[1704],
+        w[1705],
+        w[1706],
+        w[1707],
+        w[1708],
+        w[1709],
+        w[1710],
+        w[1711],
+        w[1712],
+        w[1713],
+        w[1714],
+        w[1715],
+        w[1716],
+        w[1717],
+        w[1718],
+        w[1719],
+        w[1720],
+        w[1721],
+        w[1722],
+        w[1723],
+        w[1724],
+        w[1725],
+        w[1726],
+        w[1727],
+        w[1728],
+        w[1729],
+        w[1730],
+        w[1731],
+        w[1732],
+        w[1733],
+        w[1734],
+        w[1735],
+        w[1736],
+        w[1737],
+        w[1738],
+        w[1739],
+        w[1740],
+        w[1741],
+        w[1742],
+        w[1743],
+        w[1744],
+        w[1745],
+        w[1746],
+        w[1747],
+        w[1748],
+        w[1749],
+        w[1750],
+        w[1751],
+        w[1752],
+        w[1753],
+        w[1754],
+        w[1755],
+        w[1756],
+        w[1757],
+        w[1758],
+        w[1759],
+        w[1760],
+        w[1761],
+        w[1762],
+        w[1763],
+        w[1764],
+        w[1765],
+        w[1766],
+        w[1767],
+        w[1768],
+        w[1769],
+        w[1770],
+        w[1771],
+        w[1772],
+        w[1773],
+        w[1774],
+        w[1775],
+        w[1776],
+        w[1777],
+        w[1778],
+        w[1779],
+        w[1780],
+        w[1781],
+        w[1782],
+        w[1783],
+        w[1784],
+        w[1785],
+        w[1786],
+        w[1787],
+        w[1788],
+        w[1789],
+        w[1790],
+        w[1791],
+        w[1792],
+        w[1793],
+        w[1794],
+        w[1795],
+        w[1796],
+        w[1797],
+        w[1798],
+        w[1799],
+        w[1800],
+        w[1801],
+        w[1802],
+        w[1803],
+        w[1804],
+        w[1805],
+        w[1806],
+        w[1807],
+        w[1808],
+        w[1809],
+        w[1810],
+        w[1811],
+        w[1812],
+        w[1813],
+        w[1814],
+        w[1815],
+        w[1816],
+        w[1817],
+        w[1818],
+        w[1819],
+        w[1820],
+        w[1821],
+        w[1822],
+        w[1823],
+        w[1824],
+        w[1825],
+        w[1826],
+        w[1827],
+        w[1828],
+        w[1829],
+        w[1830],
+        w[1831],
+        w[1832],
+        w[1833],
+        w[1834],
+        w[1835],
+        w[1836],
+        w[1837],
+        w[1838],
+        w[1839],
+        w[1840],
+        w[1841],
+        w[1842],
+        w[1843],
+        w[1844],
+        w[1845],
+        w[1846],
+        w[1847],
+        w[1848],
+        w[1849],
+        w[1850],
+        w[1851],
+        w[1852],
+        w[1853],
+        w[1854],
+        w[1855],
+        w[1856],
+        w[1857],
+        w[1858],
+        w[1859],
+        w[1860],
+        w[1861],
+        w[1862],
+        w[1863],
+        w[1864],
+        w[1865],
+        w[1866],
+        w[1867],
+        w[1868],
+        w[1869],
+        w[1870],
+        w[1871],
+        w[1872],
+        w[1873],
+        w[1874],
+        w[1875],
+        w[1876],
+        w[1877],
+        w[1878],
+        w[1879],
+        w[1880],
+        w[1881],
+        w[1882],
+        w[1883],
+        w[1884],
+        w[1885],
+        w[1886],
+        w[1887],
+        w[1888],
+        w[1889],
+        w[1890],
+        w[1891],
+        w[1892],
+        w[1893],
+        w[1894],
+        w[1895],
+        w[1896],
+        w[1897],
+        w[1898],
+        w[1899],
+        w[1900],
+        w[1901],
+        w[1902],
+        w[1903],
+        w[1904],
+        w[1905],
+        w[1906],
+        w[1907],
+        w[1908],
+        w[1909],
+        w[1910],
+        w[1911],
+        w[1912],
+        w[1913],
+        w[1914],
+        w[1915],
+        w[1916],
+        w[1917],
+        w[1918],
+        w[1919],
+        w[1920],
+        w[1921],
+        w[1922],
+        w[1923],
+        w[1924],
+        w[1925],
+        w[1926],
+        w[1927],
+        w[1928],
+        w[1929],
+        w[1930],
+        w[1931],
+        w[1932],
+        w[1933],
+        w[1934],
+        w[1935],
+        w[1936],
+        w[1937],
+        w[1938],
+        w[1939],
+        w[1940],
+        w[1941],
+        w[1942],
+        w[1943],
+        w[1944],
+        w[1945],
+        w[1946],
+        w[1947],
+        w[1948],
+        w[1949],
+        w[1950],
+        w[1951],
+        w[1952],
+        w[1953],
+        w[1954],
+        w[1955],
+        w[1956],
+        w[1957],
+        w[1958],
+        w[1959],
+        w[1960],
+        w[1961],
+        w[1962],
+        w[1963],
+        w[1964],
+        w[1965],
+        w[1966],
+        w[1967],
+        w[1968],
+        w[1969],
+        w[1970],
+        w[1971],
+        w[1972],
+        w[1973],
+        w[1974],
+        w[1975],
+        w[1976],
+        w[1977],
+        w[1978],
+        w[1979],
+        w[1980],
+        w[1981],
+        w[1982],
+        w[1983],
+        w[1984],
+        w[1985],
+        w[1986],
+        w[1987],
+        w[1988],
+        w[1989],
+        w[1990],
+        w[1991],
+        w[1992],
+        w[1993],
+        w[1994],
+        w[1995],
+        w[1996],
+        w[1997],
+        w[1998],
+        w[1999],
+        w[2000],
+        w[2001],
+        w[2002],
+        w[2003],
+        w[2004],
+        w[2005],
+        w[2006],
+        w[2007],
+        w[2008],
+        w[2009],
+        w[2010],
+        w[2011],
+        w[2012],
+        w[2013],
+        w[2014],
+        w[2015],
+        w[2016],
+        w[2017],
+        w[2018],
+        w[2019],
+        w[2020],
+        w[2021],
+        w[2022],
+        w[2023],
+        w[2024],
+        w[2025],
+        w[2026],
+        w[2027],
+        w[2028],
+        w[2029],
+        w[2030],
+        w[2031],
+        w[2032],
+        w[2033],
+        w[2034],
+        w[2035],
+        w[2036],
+        w[2037],
+        w[2038],
+        w[2039],
+        w[2040],
+        w[2041],
+        w[2042],
+        w[2043],
+        w[2044],
+        w[2045],
+        w[2046],
+        w[2047],
+        w[2048],
+        w[2049],
+        w[2050],
+        w[2051],
+        w[2052],
+        w[2053],
+        w[2054],
+        w[2055],
+        w[2056],
+        w[2057],
+        w[2058],
+        w[2059],
+        w[2060],
+        w[2061],
+        w[2062],
+        w[2063],
+        w[2064],
+        w[2065],
+        w[2066],
+        w[2067],
+        w[2068],
+        w[2069],
+        w[2070],
+        w[2071],
+        w[2072],
+        w[2073],
+        w[2074],
+        w[2075],
+        w[2076],
+        w[2077],
+        w[2078],
+        w[2079],
+        w[2080],
+        w[2081],
+    ];
     let x1528 = (-((r_j14_flap_frame_xy * x394 + r_j14_flap_frame_yy * x392
         + r_j14_flap_frame_zy * x396))) + sl_j14_pitch_x * hc_seg_14_z
         - sl_j14_pitch_z * hc_seg_14_x;
@@ -15915,4175 +16229,4031 @@ fn mass_matrix_and_forces_with_part2(
     let x2632 = theta_19 * theta_19;
     let x2633 = 10.0 * theta_20 * x2591 - 5.0 * zeta_20 * beta_20 * k27;
     let x2634 = theta_20 * theta_20;
-    (
-        SMatrix::from([
-            [
-                x471 + a * hc_seg_1_y + (-(a * (k26 - hc_seg_1_y))),
-                x475,
-                x482,
-                x490,
-                x500,
-                x511,
-                x523,
-                x536,
-                x550,
-                x565,
-                x581,
-                x598,
-                x616,
-                x635,
-                x655,
-                x676,
-                x698,
-                x721,
-                x745,
-                x770,
-                x796,
-                x823,
-                x851,
-                x880,
-                x910,
-                x941,
-                x973,
-                x1006,
-                x1040,
-                x1075,
-                x1111,
-                x1148,
-                x1186,
-                x1225,
-                x1265,
-                x1306,
-                x1348,
-                x1391,
-                x1435,
-                x1480,
-                x1526,
-                x1573,
-                x1621,
-                x1670,
-                x1720,
-                x1771,
-                x1823,
-                x1876,
-                x1930,
-                x1985,
-                x2041,
-                x2098,
-                x2156,
-                x2215,
-                x2275,
-                x2336,
-                x2398,
-                x2461,
-                x2525,
-                x2590,
-            ],
-            [
-                x475,
-                (-((cos_zeta_1
-                    * ((-((cos_zeta_1 * x469 + sin_zeta_1 * x472)))
-                        + sl_j1_flap_z * hc_seg_1_y)
-                    + sin_zeta_1
-                        * ((-((cos_zeta_1 * x472 + sin_zeta_1 * x470)))
-                            + (-(sl_j1_flap_z * hc_seg_1_x))))))
-                    + sl_j1_flap_z
-                        * (sl_j1_flap_z * k25 + sin_zeta_1 * hc_seg_1_x
-                            - cos_zeta_1 * hc_seg_1_y),
-                x481,
-                x489,
-                x499,
-                x510,
-                x522,
-                x535,
-                x549,
-                x564,
-                x580,
-                x597,
-                x615,
-                x634,
-                x654,
-                x675,
-                x697,
-                x720,
-                x744,
-                x769,
-                x795,
-                x822,
-                x850,
-                x879,
-                x909,
-                x940,
-                x972,
-                x1005,
-                x1039,
-                x1074,
-                x1110,
-                x1147,
-                x1185,
-                x1224,
-                x1264,
-                x1305,
-                x1347,
-                x1390,
-                x1434,
-                x1479,
-                x1525,
-                x1572,
-                x1620,
-                x1669,
-                x1719,
-                x1770,
-                x1822,
-                x1875,
-                x1929,
-                x1984,
-                x2040,
-                x2097,
-                x2155,
-                x2214,
-                x2274,
-                x2335,
-                x2397,
-                x2460,
-                x2524,
-                x2589,
-            ],
-            [
-                x482,
-                x481,
-                (-((r_j1_flap_frame_xy * x476 + r_j1_flap_frame_yy * x477
-                    + r_j1_flap_frame_zy * x478))) + sl_j1_pitch_x * x479
-                    + sl_j1_pitch_z * x480,
-                x488,
-                x498,
-                x509,
-                x521,
-                x534,
-                x548,
-                x563,
-                x579,
-                x596,
-                x614,
-                x633,
-                x653,
-                x674,
-                x696,
-                x719,
-                x743,
-                x768,
-                x794,
-                x821,
-                x849,
-                x878,
-                x908,
-                x939,
-                x971,
-                x1004,
-                x1038,
-                x1073,
-                x1109,
-                x1146,
-                x1184,
-                x1223,
-                x1263,
-                x1304,
-                x1346,
-                x1389,
-                x1433,
-                x1478,
-                x1524,
-                x1571,
-                x1619,
-                x1668,
-                x1718,
-                x1769,
-                x1821,
-                x1874,
-                x1928,
-                x1983,
-                x2039,
-                x2096,
-                x2154,
-                x2213,
-                x2273,
-                x2334,
-                x2396,
-                x2459,
-                x2523,
-                x2588,
-            ],
-            [
-                x490,
-                x489,
-                x488,
-                r_seg_1_xz * x483 + r_seg_1_yz * x484 + r_seg_1_zz * x485
-                    + sl_j2_lag_x * x486
-                    + sl_j2_lag_y
-                        * (sl_j2_lag_y * k24 + r_seg_1_zz * hc_seg_2_x
-                            - r_seg_1_xz * hc_seg_2_z) + sl_j2_lag_z * x487,
-                x497,
-                x508,
-                x520,
-                x533,
-                x547,
-                x562,
-                x578,
-                x595,
-                x613,
-                x632,
-                x652,
-                x673,
-                x695,
-                x718,
-                x742,
-                x767,
-                x793,
-                x820,
-                x848,
-                x877,
-                x907,
-                x938,
-                x970,
-                x1003,
-                x1037,
-                x1072,
-                x1108,
-                x1145,
-                x1183,
-                x1222,
-                x1262,
-                x1303,
-                x1345,
-                x1388,
-                x1432,
-                x1477,
-                x1523,
-                x1570,
-                x1618,
-                x1667,
-                x1717,
-                x1768,
-                x1820,
-                x1873,
-                x1927,
-                x1982,
-                x2038,
-                x2095,
-                x2153,
-                x2212,
-                x2272,
-                x2333,
-                x2395,
-                x2458,
-                x2522,
-                x2587,
-            ],
-            [
-                x500,
-                x499,
-                x498,
-                x497,
-                (-((r_j2_lag_frame_xx * x491 + r_j2_lag_frame_yx * x492
-                    + r_j2_lag_frame_zx * x493))) + sl_j2_flap_x * x494
-                    + sl_j2_flap_y * x495 + sl_j2_flap_z * x496,
-                x507,
-                x519,
-                x532,
-                x546,
-                x561,
-                x577,
-                x594,
-                x612,
-                x631,
-                x651,
-                x672,
-                x694,
-                x717,
-                x741,
-                x766,
-                x792,
-                x819,
-                x847,
-                x876,
-                x906,
-                x937,
-                x969,
-                x1002,
-                x1036,
-                x1071,
-                x1107,
-                x1144,
-                x1182,
-                x1221,
-                x1261,
-                x1302,
-                x1344,
-                x1387,
-                x1431,
-                x1476,
-                x1522,
-                x1569,
-                x1617,
-                x1666,
-                x1716,
-                x1767,
-                x1819,
-                x1872,
-                x1926,
-                x1981,
-                x2037,
-                x2094,
-                x2152,
-                x2211,
-                x2271,
-                x2332,
-                x2394,
-                x2457,
-                x2521,
-                x2586,
-            ],
-            [
-                x511,
-                x510,
-                x509,
-                x508,
-                x507,
-                (-((r_j2_flap_frame_xy * x501 + r_j2_flap_frame_yy * x502
-                    + r_j2_flap_frame_zy * x503))) + sl_j2_pitch_x * x504
-                    + sl_j2_pitch_y * x505 + sl_j2_pitch_z * x506,
-                x518,
-                x531,
-                x545,
-                x560,
-                x576,
-                x593,
-                x611,
-                x630,
-                x650,
-                x671,
-                x693,
-                x716,
-                x740,
-                x765,
-                x791,
-                x818,
-                x846,
-                x875,
-                x905,
-                x936,
-                x968,
-                x1001,
-                x1035,
-                x1070,
-                x1106,
-                x1143,
-                x1181,
-                x1220,
-                x1260,
-                x1301,
-                x1343,
-                x1386,
-                x1430,
-                x1475,
-                x1521,
-                x1568,
-                x1616,
-                x1665,
-                x1715,
-                x1766,
-                x1818,
-                x1871,
-                x1925,
-                x1980,
-                x2036,
-                x2093,
-                x2151,
-                x2210,
-                x2270,
-                x2331,
-                x2393,
-                x2456,
-                x2520,
-                x2585,
-            ],
-            [
-                x523,
-                x522,
-                x521,
-                x520,
-                x519,
-                x518,
-                r_seg_2_xz * x512 + r_seg_2_yz * x513 + r_seg_2_zz * x514
-                    + sl_j3_lag_x * x515 + sl_j3_lag_y * x516 + sl_j3_lag_z * x517,
-                x530,
-                x544,
-                x559,
-                x575,
-                x592,
-                x610,
-                x629,
-                x649,
-                x670,
-                x692,
-                x715,
-                x739,
-                x764,
-                x790,
-                x817,
-                x845,
-                x874,
-                x904,
-                x935,
-                x967,
-                x1000,
-                x1034,
-                x1069,
-                x1105,
-                x1142,
-                x1180,
-                x1219,
-                x1259,
-                x1300,
-                x1342,
-                x1385,
-                x1429,
-                x1474,
-                x1520,
-                x1567,
-                x1615,
-                x1664,
-                x1714,
-                x1765,
-                x1817,
-                x1870,
-                x1924,
-                x1979,
-                x2035,
-                x2092,
-                x2150,
-                x2209,
-                x2269,
-                x2330,
-                x2392,
-                x2455,
-                x2519,
-                x2584,
-            ],
-            [
-                x536,
-                x535,
-                x534,
-                x533,
-                x532,
-                x531,
-                x530,
-                (-((r_j3_lag_frame_xx * x524 + r_j3_lag_frame_yx * x525
-                    + r_j3_lag_frame_zx * x526))) + sl_j3_flap_x * x527
-                    + sl_j3_flap_y * x528 + sl_j3_flap_z * x529,
-                x543,
-                x558,
-                x574,
-                x591,
-                x609,
-                x628,
-                x648,
-                x669,
-                x691,
-                x714,
-                x738,
-                x763,
-                x789,
-                x816,
-                x844,
-                x873,
-                x903,
-                x934,
-                x966,
-                x999,
-                x1033,
-                x1068,
-                x1104,
-                x1141,
-                x1179,
-                x1218,
-                x1258,
-                x1299,
-                x1341,
-                x1384,
-                x1428,
-                x1473,
-                x1519,
-                x1566,
-                x1614,
-                x1663,
-                x1713,
-                x1764,
-                x1816,
-                x1869,
-                x1923,
-                x1978,
-                x2034,
-                x2091,
-                x2149,
-                x2208,
-                x2268,
-                x2329,
-                x2391,
-                x2454,
-                x2518,
-                x2583,
-            ],
-            [
-                x550,
-                x549,
-                x548,
-                x547,
-                x546,
-                x545,
-                x544,
-                x543,
-                (-((r_j3_flap_frame_xy * x537 + r_j3_flap_frame_yy * x538
-                    + r_j3_flap_frame_zy * x539))) + sl_j3_pitch_x * x540
-                    + sl_j3_pitch_y * x541 + sl_j3_pitch_z * x542,
-                x557,
-                x573,
-                x590,
-                x608,
-                x627,
-                x647,
-                x668,
-                x690,
-                x713,
-                x737,
-                x762,
-                x788,
-                x815,
-                x843,
-                x872,
-                x902,
-                x933,
-                x965,
-                x998,
-                x1032,
-                x1067,
-                x1103,
-                x1140,
-                x1178,
-                x1217,
-                x1257,
-                x1298,
-                x1340,
-                x1383,
-                x1427,
-                x1472,
-                x1518,
-                x1565,
-                x1613,
-                x1662,
-                x1712,
-                x1763,
-                x1815,
-                x1868,
-                x1922,
-                x1977,
-                x2033,
-                x2090,
-                x2148,
-                x2207,
-                x2267,
-                x2328,
-                x2390,
-                x2453,
-                x2517,
-                x2582,
-            ],
-            [
-                x565,
-                x564,
-                x563,
-                x562,
-                x561,
-                x560,
-                x559,
-                x558,
-                x557,
-                r_seg_3_xz * x551 + r_seg_3_yz * x552 + r_seg_3_zz * x553
-                    + sl_j4_lag_x * x554 + sl_j4_lag_y * x555 + sl_j4_lag_z * x556,
-                x572,
-                x589,
-                x607,
-                x626,
-                x646,
-                x667,
-                x689,
-                x712,
-                x736,
-                x761,
-                x787,
-                x814,
-                x842,
-                x871,
-                x901,
-                x932,
-                x964,
-                x997,
-                x1031,
-                x1066,
-                x1102,
-                x1139,
-                x1177,
-                x1216,
-                x1256,
-                x1297,
-                x1339,
-                x1382,
-                x1426,
-                x1471,
-                x1517,
-                x1564,
-                x1612,
-                x1661,
-                x1711,
-                x1762,
-                x1814,
-                x1867,
-                x1921,
-                x1976,
-                x2032,
-                x2089,
-                x2147,
-                x2206,
-                x2266,
-                x2327,
-                x2389,
-                x2452,
-                x2516,
-                x2581,
-            ],
-            [
-                x581,
-                x580,
-                x579,
-                x578,
-                x577,
-                x576,
-                x575,
-                x574,
-                x573,
-                x572,
-                (-((r_j4_lag_frame_xx * x566 + r_j4_lag_frame_yx * x567
-                    + r_j4_lag_frame_zx * x568))) + sl_j4_flap_x * x569
-                    + sl_j4_flap_y * x570 + sl_j4_flap_z * x571,
-                x588,
-                x606,
-                x625,
-                x645,
-                x666,
-                x688,
-                x711,
-                x735,
-                x760,
-                x786,
-                x813,
-                x841,
-                x870,
-                x900,
-                x931,
-                x963,
-                x996,
-                x1030,
-                x1065,
-                x1101,
-                x1138,
-                x1176,
-                x1215,
-                x1255,
-                x1296,
-                x1338,
-                x1381,
-                x1425,
-                x1470,
-                x1516,
-                x1563,
-                x1611,
-                x1660,
-                x1710,
-                x1761,
-                x1813,
-                x1866,
-                x1920,
-                x1975,
-                x2031,
-                x2088,
-                x2146,
-                x2205,
-                x2265,
-                x2326,
-                x2388,
-                x2451,
-                x2515,
-                x2580,
-            ],
-            [
-                x598,
-                x597,
-                x596,
-                x595,
-                x594,
-                x593,
-                x592,
-                x591,
-                x590,
-                x589,
-                x588,
-                (-((r_j4_flap_frame_xy * x582 + r_j4_flap_frame_yy * x583
-                    + r_j4_flap_frame_zy * x584))) + sl_j4_pitch_x * x585
-                    + sl_j4_pitch_y * x586 + sl_j4_pitch_z * x587,
-                x605,
-                x624,
-                x644,
-                x665,
-                x687,
-                x710,
-                x734,
-                x759,
-                x785,
-                x812,
-                x840,
-                x869,
-                x899,
-                x930,
-                x962,
-                x995,
-                x1029,
-                x1064,
-                x1100,
-                x1137,
-                x1175,
-                x1214,
-                x1254,
-                x1295,
-                x1337,
-                x1380,
-                x1424,
-                x1469,
-                x1515,
-                x1562,
-                x1610,
-                x1659,
-                x1709,
-                x1760,
-                x1812,
-                x1865,
-                x1919,
-                x1974,
-                x2030,
-                x2087,
-                x2145,
-                x2204,
-                x2264,
-                x2325,
-                x2387,
-                x2450,
-                x2514,
-                x2579,
-            ],
-            [
-                x616,
-                x615,
-                x614,
-                x613,
-                x612,
-                x611,
-                x610,
-                x609,
-                x608,
-                x607,
-                x606,
-                x605,
-                r_seg_4_xz * x599 + r_seg_4_yz * x600 + r_seg_4_zz * x601
-                    + sl_j5_lag_x * x602 + sl_j5_lag_y * x603 + sl_j5_lag_z * x604,
-                x623,
-                x643,
-                x664,
-                x686,
-                x709,
-                x733,
-                x758,
-                x784,
-                x811,
-                x839,
-                x868,
-                x898,
-                x929,
-                x961,
-                x994,
-                x1028,
-                x1063,
-                x1099,
-                x1136,
-                x1174,
-                x1213,
-                x1253,
-                x1294,
-                x1336,
-                x1379,
-                x1423,
-                x1468,
-                x1514,
-                x1561,
-                x1609,
-                x1658,
-                x1708,
-                x1759,
-                x1811,
-                x1864,
-                x1918,
-                x1973,
-                x2029,
-                x2086,
-                x2144,
-                x2203,
-                x2263,
-                x2324,
-                x2386,
-                x2449,
-                x2513,
-                x2578,
-            ],
-            [
-                x635,
-                x634,
-                x633,
-                x632,
-                x631,
-                x630,
-                x629,
-                x628,
-                x627,
-                x626,
-                x625,
-                x624,
-                x623,
-                (-((r_j5_lag_frame_xx * x617 + r_j5_lag_frame_yx * x618
-                    + r_j5_lag_frame_zx * x619))) + sl_j5_flap_x * x620
-                    + sl_j5_flap_y * x621 + sl_j5_flap_z * x622,
-                x642,
-                x663,
-                x685,
-                x708,
-                x732,
-                x757,
-                x783,
-                x810,
-                x838,
-                x867,
-                x897,
-                x928,
-                x960,
-                x993,
-                x1027,
-                x1062,
-                x1098,
-                x1135,
-                x1173,
-                x1212,
-                x1252,
-                x1293,
-                x1335,
-                x1378,
-                x1422,
-                x1467,
-                x1513,
-                x1560,
-                x1608,
-                x1657,
-                x1707,
-                x1758,
-                x1810,
-                x1863,
-                x1917,
-                x1972,
-                x2028,
-                x2085,
-                x2143,
-                x2202,
-                x2262,
-                x2323,
-                x2385,
-                x2448,
-                x2512,
-                x2577,
-            ],
-            [
-                x655,
-                x654,
-                x653,
-                x652,
-                x651,
-                x650,
-                x649,
-                x648,
-                x647,
-                x646,
-                x645,
-                x644,
-                x643,
-                x642,
-                (-((r_j5_flap_frame_xy * x636 + r_j5_flap_frame_yy * x637
-                    + r_j5_flap_frame_zy * x638))) + sl_j5_pitch_x * x639
-                    + sl_j5_pitch_y * x640 + sl_j5_pitch_z * x641,
-                x662,
-                x684,
-                x707,
-                x731,
-                x756,
-                x782,
-                x809,
-                x837,
-                x866,
-                x896,
-                x927,
-                x959,
-                x992,
-                x1026,
-                x1061,
-                x1097,
-                x1134,
-                x1172,
-                x1211,
-                x1251,
-                x1292,
-                x1334,
-                x1377,
-                x1421,
-                x1466,
-                x1512,
-                x1559,
-                x1607,
-                x1656,
-                x1706,
-                x1757,
-                x1809,
-                x1862,
-                x1916,
-                x1971,
-                x2027,
-                x2084,
-                x2142,
-                x2201,
-                x2261,
-                x2322,
-                x2384,
-                x2447,
-                x2511,
-                x2576,
-            ],
-            [
-                x676,
-                x675,
-                x674,
-                x673,
-                x672,
-                x671,
-                x670,
-                x669,
-                x668,
-                x667,
-                x666,
-                x665,
-                x664,
-                x663,
-                x662,
-                r_seg_5_xz * x656 + r_seg_5_yz * x657 + r_seg_5_zz * x658
-                    + sl_j6_lag_x * x659 + sl_j6_lag_y * x660 + sl_j6_lag_z * x661,
-                x683,
-                x706,
-                x730,
-                x755,
-                x781,
-                x808,
-                x836,
-                x865,
-                x895,
-                x926,
-                x958,
-                x991,
-                x1025,
-                x1060,
-                x1096,
-                x1133,
-                x1171,
-                x1210,
-                x1250,
-                x1291,
-                x1333,
-                x1376,
-                x1420,
-                x1465,
-                x1511,
-                x1558,
-                x1606,
-                x1655,
-                x1705,
-                x1756,
-                x1808,
-                x1861,
-                x1915,
-                x1970,
-                x2026,
-                x2083,
-                x2141,
-                x2200,
-                x2260,
-                x2321,
-                x2383,
-                x2446,
-                x2510,
-                x2575,
-            ],
-            [
-                x698,
-                x697,
-                x696,
-                x695,
-                x694,
-                x693,
-                x692,
-                x691,
-                x690,
-                x689,
-                x688,
-                x687,
-                x686,
-                x685,
-                x684,
-                x683,
-                (-((r_j6_lag_frame_xx * x677 + r_j6_lag_frame_yx * x678
-                    + r_j6_lag_frame_zx * x679))) + sl_j6_flap_x * x680
-                    + sl_j6_flap_y * x681 + sl_j6_flap_z * x682,
-                x705,
-                x729,
-                x754,
-                x780,
-                x807,
-                x835,
-                x864,
-                x894,
-                x925,
-                x957,
-                x990,
-                x1024,
-                x1059,
-                x1095,
-                x1132,
-                x1170,
-                x1209,
-                x1249,
-                x1290,
-                x1332,
-                x1375,
-                x1419,
-                x1464,
-                x1510,
-                x1557,
-                x1605,
-                x1654,
-                x1704,
-                x1755,
-                x1807,
-                x1860,
-                x1914,
-                x1969,
-                x2025,
-                x2082,
-                x2140,
-                x2199,
-                x2259,
-                x2320,
-                x2382,
-                x2445,
-                x2509,
-                x2574,
-            ],
-            [
-                x721,
-                x720,
-                x719,
-                x718,
-                x717,
-                x716,
-                x715,
-                x714,
-                x713,
-                x712,
-                x711,
-                x710,
-                x709,
-                x708,
-                x707,
-                x706,
-                x705,
-                (-((r_j6_flap_frame_xy * x699 + r_j6_flap_frame_yy * x700
-                    + r_j6_flap_frame_zy * x701))) + sl_j6_pitch_x * x702
-                    + sl_j6_pitch_y * x703 + sl_j6_pitch_z * x704,
-                x728,
-                x753,
-                x779,
-                x806,
-                x834,
-                x863,
-                x893,
-                x924,
-                x956,
-                x989,
-                x1023,
-                x1058,
-                x1094,
-                x1131,
-                x1169,
-                x1208,
-                x1248,
-                x1289,
-                x1331,
-                x1374,
-                x1418,
-                x1463,
-                x1509,
-                x1556,
-                x1604,
-                x1653,
-                x1703,
-                x1754,
-                x1806,
-                x1859,
-                x1913,
-                x1968,
-                x2024,
-                x2081,
-                x2139,
-                x2198,
-                x2258,
-                x2319,
-                x2381,
-                x2444,
-                x2508,
-                x2573,
-            ],
-            [
-                x745,
-                x744,
-                x743,
-                x742,
-                x741,
-                x740,
-                x739,
-                x738,
-                x737,
-                x736,
-                x735,
-                x734,
-                x733,
-                x732,
-                x731,
-                x730,
-                x729,
-                x728,
-                r_seg_6_xz * x722 + r_seg_6_yz * x723 + r_seg_6_zz * x724
-                    + sl_j7_lag_x * x725 + sl_j7_lag_y * x726 + sl_j7_lag_z * x727,
-                x752,
-                x778,
-                x805,
-                x833,
-                x862,
-                x892,
-                x923,
-                x955,
-                x988,
-                x1022,
-                x1057,
-                x1093,
-                x1130,
-                x1168,
-                x1207,
-                x1247,
-                x1288,
-                x1330,
-                x1373,
-                x1417,
-                x1462,
-                x1508,
-                x1555,
-                x1603,
-                x1652,
-                x1702,
-                x1753,
-                x1805,
-                x1858,
-                x1912,
-                x1967,
-                x2023,
-                x2080,
-                x2138,
-                x2197,
-                x2257,
-                x2318,
-                x2380,
-                x2443,
-                x2507,
-                x2572,
-            ],
-            [
-                x770,
-                x769,
-                x768,
-                x767,
-                x766,
-                x765,
-                x764,
-                x763,
-                x762,
-                x761,
-                x760,
-                x759,
-                x758,
-                x757,
-                x756,
-                x755,
-                x754,
-                x753,
-                x752,
-                (-((r_j7_lag_frame_xx * x746 + r_j7_lag_frame_yx * x747
-                    + r_j7_lag_frame_zx * x748))) + sl_j7_flap_x * x749
-                    + sl_j7_flap_y * x750 + sl_j7_flap_z * x751,
-                x777,
-                x804,
-                x832,
-                x861,
-                x891,
-                x922,
-                x954,
-                x987,
-                x1021,
-                x1056,
-                x1092,
-                x1129,
-                x1167,
-                x1206,
-                x1246,
-                x1287,
-                x1329,
-                x1372,
-                x1416,
-                x1461,
-                x1507,
-                x1554,
-                x1602,
-                x1651,
-                x1701,
-                x1752,
-                x1804,
-                x1857,
-                x1911,
-                x1966,
-                x2022,
-                x2079,
-                x2137,
-                x2196,
-                x2256,
-                x2317,
-                x2379,
-                x2442,
-                x2506,
-                x2571,
-            ],
-            [
-                x796,
-                x795,
-                x794,
-                x793,
-                x792,
-                x791,
-                x790,
-                x789,
-                x788,
-                x787,
-                x786,
-                x785,
-                x784,
-                x783,
-                x782,
-                x781,
-                x780,
-                x779,
-                x778,
-                x777,
-                (-((r_j7_flap_frame_xy * x771 + r_j7_flap_frame_yy * x772
-                    + r_j7_flap_frame_zy * x773))) + sl_j7_pitch_x * x774
-                    + sl_j7_pitch_y * x775 + sl_j7_pitch_z * x776,
-                x803,
-                x831,
-                x860,
-                x890,
-                x921,
-                x953,
-                x986,
-                x1020,
-                x1055,
-                x1091,
-                x1128,
-                x1166,
-                x1205,
-                x1245,
-                x1286,
-                x1328,
-                x1371,
-                x1415,
-                x1460,
-                x1506,
-                x1553,
-                x1601,
-                x1650,
-                x1700,
-                x1751,
-                x1803,
-                x1856,
-                x1910,
-                x1965,
-                x2021,
-                x2078,
-                x2136,
-                x2195,
-                x2255,
-                x2316,
-                x2378,
-                x2441,
-                x2505,
-                x2570,
-            ],
-            [
-                x823,
-                x822,
-                x821,
-                x820,
-                x819,
-                x818,
-                x817,
-                x816,
-                x815,
-                x814,
-                x813,
-                x812,
-                x811,
-                x810,
-                x809,
-                x808,
-                x807,
-                x806,
-                x805,
-                x804,
-                x803,
-                r_seg_7_xz * x797 + r_seg_7_yz * x798 + r_seg_7_zz * x799
-                    + sl_j8_lag_x * x800 + sl_j8_lag_y * x801 + sl_j8_lag_z * x802,
-                x830,
-                x859,
-                x889,
-                x920,
-                x952,
-                x985,
-                x1019,
-                x1054,
-                x1090,
-                x1127,
-                x1165,
-                x1204,
-                x1244,
-                x1285,
-                x1327,
-                x1370,
-                x1414,
-                x1459,
-                x1505,
-                x1552,
-                x1600,
-                x1649,
-                x1699,
-                x1750,
-                x1802,
-                x1855,
-                x1909,
-                x1964,
-                x2020,
-                x2077,
-                x2135,
-                x2194,
-                x2254,
-                x2315,
-                x2377,
-                x2440,
-                x2504,
-                x2569,
-            ],
-            [
-                x851,
-                x850,
-                x849,
-                x848,
-                x847,
-                x846,
-                x845,
-                x844,
-                x843,
-                x842,
-                x841,
-                x840,
-                x839,
-                x838,
-                x837,
-                x836,
-                x835,
-                x834,
-                x833,
-                x832,
-                x831,
-                x830,
-                (-((r_j8_lag_frame_xx * x824 + r_j8_lag_frame_yx * x825
-                    + r_j8_lag_frame_zx * x826))) + sl_j8_flap_x * x827
-                    + sl_j8_flap_y * x828 + sl_j8_flap_z * x829,
-                x858,
-                x888,
-                x919,
-                x951,
-                x984,
-                x1018,
-                x1053,
-                x1089,
-                x1126,
-                x1164,
-                x1203,
-                x1243,
-                x1284,
-                x1326,
-                x1369,
-                x1413,
-                x1458,
-                x1504,
-                x1551,
-                x1599,
-                x1648,
-                x1698,
-                x1749,
-                x1801,
-                x1854,
-                x1908,
-                x1963,
-                x2019,
-                x2076,
-                x2134,
-                x2193,
-                x2253,
-                x2314,
-                x2376,
-                x2439,
-                x2503,
-                x2568,
-            ],
-            [
-                x880,
-                x879,
-                x878,
-                x877,
-                x876,
-                x875,
-                x874,
-                x873,
-                x872,
-                x871,
-                x870,
-                x869,
-                x868,
-                x867,
-                x866,
-                x865,
-                x864,
-                x863,
-                x862,
-                x861,
-                x860,
-                x859,
-                x858,
-                (-((r_j8_flap_frame_xy * x852 + r_j8_flap_frame_yy * x853
-                    + r_j8_flap_frame_zy * x854))) + sl_j8_pitch_x * x855
-                    + sl_j8_pitch_y * x856 + sl_j8_pitch_z * x857,
-                x887,
-                x918,
-                x950,
-                x983,
-                x1017,
-                x1052,
-                x1088,
-                x1125,
-                x1163,
-                x1202,
-                x1242,
-                x1283,
-                x1325,
-                x1368,
-                x1412,
-                x1457,
-                x1503,
-                x1550,
-                x1598,
-                x1647,
-                x1697,
-                x1748,
-                x1800,
-                x1853,
-                x1907,
-                x1962,
-                x2018,
-                x2075,
-                x2133,
-                x2192,
-                x2252,
-                x2313,
-                x2375,
-                x2438,
-                x2502,
-                x2567,
-            ],
-            [
-                x910,
-                x909,
-                x908,
-                x907,
-                x906,
-                x905,
-                x904,
-                x903,
-                x902,
-                x901,
-                x900,
-                x899,
-                x898,
-                x897,
-                x896,
-                x895,
-                x894,
-                x893,
-                x892,
-                x891,
-                x890,
-                x889,
-                x888,
-                x887,
-                r_seg_8_xz * x881 + r_seg_8_yz * x882 + r_seg_8_zz * x883
-                    + sl_j9_lag_x * x884 + sl_j9_lag_y * x885 + sl_j9_lag_z * x886,
-                x917,
-                x949,
-                x982,
-                x1016,
-                x1051,
-                x1087,
-                x1124,
-                x1162,
-                x1201,
-                x1241,
-                x1282,
-                x1324,
-                x1367,
-                x1411,
-                x1456,
-                x1502,
-                x1549,
-                x1597,
-                x1646,
-                x1696,
-                x1747,
-                x1799,
-                x1852,
-                x1906,
-                x1961,
-                x2017,
-                x2074,
-                x2132,
-                x2191,
-                x2251,
-                x2312,
-                x2374,
-                x2437,
-                x2501,
-                x2566,
-            ],
-            [
-                x941,
-                x940,
-                x939,
-                x938,
-                x937,
-                x936,
-                x935,
-                x934,
-                x933,
-                x932,
-                x931,
-                x930,
-                x929,
-                x928,
-                x927,
-                x926,
-                x925,
-                x924,
-                x923,
-                x922,
-                x921,
-                x920,
-                x919,
-                x918,
-                x917,
-                (-((r_j9_lag_frame_xx * x911 + r_j9_lag_frame_yx * x912
-                    + r_j9_lag_frame_zx * x913))) + sl_j9_flap_x * x914
-                    + sl_j9_flap_y * x915 + sl_j9_flap_z * x916,
-                x948,
-                x981,
-                x1015,
-                x1050,
-                x1086,
-                x1123,
-                x1161,
-                x1200,
-                x1240,
-                x1281,
-                x1323,
-                x1366,
-                x1410,
-                x1455,
-                x1501,
-                x1548,
-                x1596,
-                x1645,
-                x1695,
-                x1746,
-                x1798,
-                x1851,
-                x1905,
-                x1960,
-                x2016,
-                x2073,
-                x2131,
-                x2190,
-                x2250,
-                x2311,
-                x2373,
-                x2436,
-                x2500,
-                x2565,
-            ],
-            [
-                x973,
-                x972,
-                x971,
-                x970,
-                x969,
-                x968,
-                x967,
-                x966,
-                x965,
-                x964,
-                x963,
-                x962,
-                x961,
-                x960,
-                x959,
-                x958,
-                x957,
-                x956,
-                x955,
-                x954,
-                x953,
-                x952,
-                x951,
-                x950,
-                x949,
-                x948,
-                (-((r_j9_flap_frame_xy * x942 + r_j9_flap_frame_yy * x943
-                    + r_j9_flap_frame_zy * x944))) + sl_j9_pitch_x * x945
-                    + sl_j9_pitch_y * x946 + sl_j9_pitch_z * x947,
-                x980,
-                x1014,
-                x1049,
-                x1085,
-                x1122,
-                x1160,
-                x1199,
-                x1239,
-                x1280,
-                x1322,
-                x1365,
-                x1409,
-                x1454,
-                x1500,
-                x1547,
-                x1595,
-                x1644,
-                x1694,
-                x1745,
-                x1797,
-                x1850,
-                x1904,
-                x1959,
-                x2015,
-                x2072,
-                x2130,
-                x2189,
-                x2249,
-                x2310,
-                x2372,
-                x2435,
-                x2499,
-                x2564,
-            ],
-            [
-                x1006,
-                x1005,
-                x1004,
-                x1003,
-                x1002,
-                x1001,
-                x1000,
-                x999,
-                x998,
-                x997,
-                x996,
-                x995,
-                x994,
-                x993,
-                x992,
-                x991,
-                x990,
-                x989,
-                x988,
-                x987,
-                x986,
-                x985,
-                x984,
-                x983,
-                x982,
-                x981,
-                x980,
-                r_seg_9_xz * x974 + r_seg_9_yz * x975 + r_seg_9_zz * x976
-                    + sl_j10_lag_x * x977 + sl_j10_lag_y * x978 + sl_j10_lag_z * x979,
-                x1013,
-                x1048,
-                x1084,
-                x1121,
-                x1159,
-                x1198,
-                x1238,
-                x1279,
-                x1321,
-                x1364,
-                x1408,
-                x1453,
-                x1499,
-                x1546,
-                x1594,
-                x1643,
-                x1693,
-                x1744,
-                x1796,
-                x1849,
-                x1903,
-                x1958,
-                x2014,
-                x2071,
-                x2129,
-                x2188,
-                x2248,
-                x2309,
-                x2371,
-                x2434,
-                x2498,
-                x2563,
-            ],
-            [
-                x1040,
-                x1039,
-                x1038,
-                x1037,
-                x1036,
-                x1035,
-                x1034,
-                x1033,
-                x1032,
-                x1031,
-                x1030,
-                x1029,
-                x1028,
-                x1027,
-                x1026,
-                x1025,
-                x1024,
-                x1023,
-                x1022,
-                x1021,
-                x1020,
-                x1019,
-                x1018,
-                x1017,
-                x1016,
-                x1015,
-                x1014,
-                x1013,
-                (-((r_j10_lag_frame_xx * x1007 + r_j10_lag_frame_yx * x1008
-                    + r_j10_lag_frame_zx * x1009))) + sl_j10_flap_x * x1010
-                    + sl_j10_flap_y * x1011 + sl_j10_flap_z * x1012,
-                x1047,
-                x1083,
-                x1120,
-                x1158,
-                x1197,
-                x1237,
-                x1278,
-                x1320,
-                x1363,
-                x1407,
-                x1452,
-                x1498,
-                x1545,
-                x1593,
-                x1642,
-                x1692,
-                x1743,
-                x1795,
-                x1848,
-                x1902,
-                x1957,
-                x2013,
-                x2070,
-                x2128,
-                x2187,
-                x2247,
-                x2308,
-                x2370,
-                x2433,
-                x2497,
-                x2562,
-            ],
-            [
-                x1075,
-                x1074,
-                x1073,
-                x1072,
-                x1071,
-                x1070,
-                x1069,
-                x1068,
-                x1067,
-                x1066,
-                x1065,
-                x1064,
-                x1063,
-                x1062,
-                x1061,
-                x1060,
-                x1059,
-                x1058,
-                x1057,
-                x1056,
-                x1055,
-                x1054,
-                x1053,
-                x1052,
-                x1051,
-                x1050,
-                x1049,
-                x1048,
-                x1047,
-                (-((r_j10_flap_frame_xy * x1041 + r_j10_flap_frame_yy * x1042
-                    + r_j10_flap_frame_zy * x1043))) + sl_j10_pitch_x * x1044
-                    + sl_j10_pitch_y * x1045 + sl_j10_pitch_z * x1046,
-                x1082,
-                x1119,
-                x1157,
-                x1196,
-                x1236,
-                x1277,
-                x1319,
-                x1362,
-                x1406,
-                x1451,
-                x1497,
-                x1544,
-                x1592,
-                x1641,
-                x1691,
-                x1742,
-                x1794,
-                x1847,
-                x1901,
-                x1956,
-                x2012,
-                x2069,
-                x2127,
-                x2186,
-                x2246,
-                x2307,
-                x2369,
-                x2432,
-                x2496,
-                x2561,
-            ],
-            [
-                x1111,
-                x1110,
-                x1109,
-                x1108,
-                x1107,
-                x1106,
-                x1105,
-                x1104,
-                x1103,
-                x1102,
-                x1101,
-                x1100,
-                x1099,
-                x1098,
-                x1097,
-                x1096,
-                x1095,
-                x1094,
-                x1093,
-                x1092,
-                x1091,
-                x1090,
-                x1089,
-                x1088,
-                x1087,
-                x1086,
-                x1085,
-                x1084,
-                x1083,
-                x1082,
-                r_seg_10_xz * x1076 + r_seg_10_yz * x1077 + r_seg_10_zz * x1078
-                    + sl_j11_lag_x * x1079 + sl_j11_lag_y * x1080 + sl_j11_lag_z * x1081,
-                x1118,
-                x1156,
-                x1195,
-                x1235,
-                x1276,
-                x1318,
-                x1361,
-                x1405,
-                x1450,
-                x1496,
-                x1543,
-                x1591,
-                x1640,
-                x1690,
-                x1741,
-                x1793,
-                x1846,
-                x1900,
-                x1955,
-                x2011,
-                x2068,
-                x2126,
-                x2185,
-                x2245,
-                x2306,
-                x2368,
-                x2431,
-                x2495,
-                x2560,
-            ],
-            [
-                x1148,
-                x1147,
-                x1146,
-                x1145,
-                x1144,
-                x1143,
-                x1142,
-                x1141,
-                x1140,
-                x1139,
-                x1138,
-                x1137,
-                x1136,
-                x1135,
-                x1134,
-                x1133,
-                x1132,
-                x1131,
-                x1130,
-                x1129,
-                x1128,
-                x1127,
-                x1126,
-                x1125,
-                x1124,
-                x1123,
-                x1122,
-                x1121,
-                x1120,
-                x1119,
-                x1118,
-                (-((r_j11_lag_frame_xx * x1112 + r_j11_lag_frame_yx * x1113
-                    + r_j11_lag_frame_zx * x1114))) + sl_j11_flap_x * x1115
-                    + sl_j11_flap_y * x1116 + sl_j11_flap_z * x1117,
-                x1155,
-                x1194,
-                x1234,
-                x1275,
-                x1317,
-                x1360,
-                x1404,
-                x1449,
-                x1495,
-                x1542,
-                x1590,
-                x1639,
-                x1689,
-                x1740,
-                x1792,
-                x1845,
-                x1899,
-                x1954,
-                x2010,
-                x2067,
-                x2125,
-                x2184,
-                x2244,
-                x2305,
-                x2367,
-                x2430,
-                x2494,
-                x2559,
-            ],
-            [
-                x1186,
-                x1185,
-                x1184,
-                x1183,
-                x1182,
-                x1181,
-                x1180,
-                x1179,
-                x1178,
-                x1177,
-                x1176,
-                x1175,
-                x1174,
-                x1173,
-                x1172,
-                x1171,
-                x1170,
-                x1169,
-                x1168,
-                x1167,
-                x1166,
-                x1165,
-                x1164,
-                x1163,
-                x1162,
-                x1161,
-                x1160,
-                x1159,
-                x1158,
-                x1157,
-                x1156,
-                x1155,
-                (-((r_j11_flap_frame_xy * x1149 + r_j11_flap_frame_yy * x1150
-                    + r_j11_flap_frame_zy * x1151))) + sl_j11_pitch_x * x1152
-                    + sl_j11_pitch_y * x1153 + sl_j11_pitch_z * x1154,
-                x1193,
-                x1233,
-                x1274,
-                x1316,
-                x1359,
-                x1403,
-                x1448,
-                x1494,
-                x1541,
-                x1589,
-                x1638,
-                x1688,
-                x1739,
-                x1791,
-                x1844,
-                x1898,
-                x1953,
-                x2009,
-                x2066,
-                x2124,
-                x2183,
-                x2243,
-                x2304,
-                x2366,
-                x2429,
-                x2493,
-                x2558,
-            ],
-            [
-                x1225,
-                x1224,
-                x1223,
-                x1222,
-                x1221,
-                x1220,
-                x1219,
-                x1218,
-                x1217,
-                x1216,
-                x1215,
-                x1214,
-                x1213,
-                x1212,
-                x1211,
-                x1210,
-                x1209,
-                x1208,
-                x1207,
-                x1206,
-                x1205,
-                x1204,
-                x1203,
-                x1202,
-                x1201,
-                x1200,
-                x1199,
-                x1198,
-                x1197,
-                x1196,
-                x1195,
-                x1194,
-                x1193,
-                r_seg_11_xz * x1187 + r_seg_11_yz * x1188 + r_seg_11_zz * x1189
-                    + sl_j12_lag_x * x1190 + sl_j12_lag_y * x1191 + sl_j12_lag_z * x1192,
-                x1232,
-                x1273,
-                x1315,
-                x1358,
-                x1402,
-                x1447,
-                x1493,
-                x1540,
-                x1588,
-                x1637,
-                x1687,
-                x1738,
-                x1790,
-                x1843,
-                x1897,
-                x1952,
-                x2008,
-                x2065,
-                x2123,
-                x2182,
-                x2242,
-                x2303,
-                x2365,
-                x2428,
-                x2492,
-                x2557,
-            ],
-            [
-                x1265,
-                x1264,
-                x1263,
-                x1262,
-                x1261,
-                x1260,
-                x1259,
-                x1258,
-                x1257,
-                x1256,
-                x1255,
-                x1254,
-                x1253,
-                x1252,
-                x1251,
-                x1250,
-                x1249,
-                x1248,
-                x1247,
-                x1246,
-                x1245,
-                x1244,
-                x1243,
-                x1242,
-                x1241,
-                x1240,
-                x1239,
-                x1238,
-                x1237,
-                x1236,
-                x1235,
-                x1234,
-                x1233,
-                x1232,
-                (-((r_j12_lag_frame_xx * x1226 + r_j12_lag_frame_yx * x1227
-                    + r_j12_lag_frame_zx * x1228))) + sl_j12_flap_x * x1229
-                    + sl_j12_flap_y * x1230 + sl_j12_flap_z * x1231,
-                x1272,
-                x1314,
-                x1357,
-                x1401,
-                x1446,
-                x1492,
-                x1539,
-                x1587,
-                x1636,
-                x1686,
-                x1737,
-                x1789,
-                x1842,
-                x1896,
-                x1951,
-                x2007,
-                x2064,
-                x2122,
-                x2181,
-                x2241,
-                x2302,
-                x2364,
-                x2427,
-                x2491,
-                x2556,
-            ],
-            [
-                x1306,
-                x1305,
-                x1304,
-                x1303,
-                x1302,
-                x1301,
-                x1300,
-                x1299,
-                x1298,
-                x1297,
-                x1296,
-                x1295,
-                x1294,
-                x1293,
-                x1292,
-                x1291,
-                x1290,
-                x1289,
-                x1288,
-                x1287,
-                x1286,
-                x1285,
-                x1284,
-                x1283,
-                x1282,
-                x1281,
-                x1280,
-                x1279,
-                x1278,
-                x1277,
-                x1276,
-                x1275,
-                x1274,
-                x1273,
-                x1272,
-                (-((r_j12_flap_frame_xy * x1266 + r_j12_flap_frame_yy * x1267
-                    + r_j12_flap_frame_zy * x1268))) + sl_j12_pitch_x * x1269
-                    + sl_j12_pitch_y * x1270 + sl_j12_pitch_z * x1271,
-                x1313,
-                x1356,
-                x1400,
-                x1445,
-                x1491,
-                x1538,
-                x1586,
-                x1635,
-                x1685,
-                x1736,
-                x1788,
-                x1841,
-                x1895,
-                x1950,
-                x2006,
-                x2063,
-                x2121,
-                x2180,
-                x2240,
-                x2301,
-                x2363,
-                x2426,
-                x2490,
-                x2555,
-            ],
-            [
-                x1348,
-                x1347,
-                x1346,
-                x1345,
-                x1344,
-                x1343,
-                x1342,
-                x1341,
-                x1340,
-                x1339,
-                x1338,
-                x1337,
-                x1336,
-                x1335,
-                x1334,
-                x1333,
-                x1332,
-                x1331,
-                x1330,
-                x1329,
-                x1328,
-                x1327,
-                x1326,
-                x1325,
-                x1324,
-                x1323,
-                x1322,
-                x1321,
-                x1320,
-                x1319,
-                x1318,
-                x1317,
-                x1316,
-                x1315,
-                x1314,
-                x1313,
-                r_seg_12_xz * x1307 + r_seg_12_yz * x1308 + r_seg_12_zz * x1309
-                    + sl_j13_lag_x * x1310 + sl_j13_lag_y * x1311 + sl_j13_lag_z * x1312,
-                x1355,
-                x1399,
-                x1444,
-                x1490,
-                x1537,
-                x1585,
-                x1634,
-                x1684,
-                x1735,
-                x1787,
-                x1840,
-                x1894,
-                x1949,
-                x2005,
-                x2062,
-                x2120,
-                x2179,
-                x2239,
-                x2300,
-                x2362,
-                x2425,
-                x2489,
-                x2554,
-            ],
-            [
-                x1391,
-                x1390,
-                x1389,
-                x1388,
-                x1387,
-                x1386,
-                x1385,
-                x1384,
-                x1383,
-                x1382,
-                x1381,
-                x1380,
-                x1379,
-                x1378,
-                x1377,
-                x1376,
-                x1375,
-                x1374,
-                x1373,
-                x1372,
-                x1371,
-                x1370,
-                x1369,
-                x1368,
-                x1367,
-                x1366,
-                x1365,
-                x1364,
-                x1363,
-                x1362,
-                x1361,
-                x1360,
-                x1359,
-                x1358,
-                x1357,
-                x1356,
-                x1355,
-                (-((r_j13_lag_frame_xx * x1349 + r_j13_lag_frame_yx * x1350
-                    + r_j13_lag_frame_zx * x1351))) + sl_j13_flap_x * x1352
-                    + sl_j13_flap_y * x1353 + sl_j13_flap_z * x1354,
-                x1398,
-                x1443,
-                x1489,
-                x1536,
-                x1584,
-                x1633,
-                x1683,
-                x1734,
-                x1786,
-                x1839,
-                x1893,
-                x1948,
-                x2004,
-                x2061,
-                x2119,
-                x2178,
-                x2238,
-                x2299,
-                x2361,
-                x2424,
-                x2488,
-                x2553,
-            ],
-            [
-                x1435,
-                x1434,
-                x1433,
-                x1432,
-                x1431,
-                x1430,
-                x1429,
-                x1428,
-                x1427,
-                x1426,
-                x1425,
-                x1424,
-                x1423,
-                x1422,
-                x1421,
-                x1420,
-                x1419,
-                x1418,
-                x1417,
-                x1416,
-                x1415,
-                x1414,
-                x1413,
-                x1412,
-                x1411,
-                x1410,
-                x1409,
-                x1408,
-                x1407,
-                x1406,
-                x1405,
-                x1404,
-                x1403,
-                x1402,
-                x1401,
-                x1400,
-                x1399,
-                x1398,
-                (-((r_j13_flap_frame_xy * x1392 + r_j13_flap_frame_yy * x1393
-                    + r_j13_flap_frame_zy * x1394))) + sl_j13_pitch_x * x1395
-                    + sl_j13_pitch_y * x1396 + sl_j13_pitch_z * x1397,
-                x1442,
-                x1488,
-                x1535,
-                x1583,
-                x1632,
-                x1682,
-                x1733,
-                x1785,
-                x1838,
-                x1892,
-                x1947,
-                x2003,
-                x2060,
-                x2118,
-                x2177,
-                x2237,
-                x2298,
-                x2360,
-                x2423,
-                x2487,
-                x2552,
-            ],
-            [
-                x1480,
-                x1479,
-                x1478,
-                x1477,
-                x1476,
-                x1475,
-                x1474,
-                x1473,
-                x1472,
-                x1471,
-                x1470,
-                x1469,
-                x1468,
-                x1467,
-                x1466,
-                x1465,
-                x1464,
-                x1463,
-                x1462,
-                x1461,
-                x1460,
-                x1459,
-                x1458,
-                x1457,
-                x1456,
-                x1455,
-                x1454,
-                x1453,
-                x1452,
-                x1451,
-                x1450,
-                x1449,
-                x1448,
-                x1447,
-                x1446,
-                x1445,
-                x1444,
-                x1443,
-                x1442,
-                r_seg_13_xz * x1436 + r_seg_13_yz * x1437 + r_seg_13_zz * x1438
-                    + sl_j14_lag_x * x1439 + sl_j14_lag_y * x1440 + sl_j14_lag_z * x1441,
-                x1487,
-                x1534,
-                x1582,
-                x1631,
-                x1681,
-                x1732,
-                x1784,
-                x1837,
-                x1891,
-                x1946,
-                x2002,
-                x2059,
-                x2117,
-                x2176,
-                x2236,
-                x2297,
-                x2359,
-                x2422,
-                x2486,
-                x2551,
-            ],
-            [
-                x1526,
-                x1525,
-                x1524,
-                x1523,
-                x1522,
-                x1521,
-                x1520,
-                x1519,
-                x1518,
-                x1517,
-                x1516,
-                x1515,
-                x1514,
-                x1513,
-                x1512,
-                x1511,
-                x1510,
-                x1509,
-                x1508,
-                x1507,
-                x1506,
-                x1505,
-                x1504,
-                x1503,
-                x1502,
-                x1501,
-                x1500,
-                x1499,
-                x1498,
-                x1497,
-                x1496,
-                x1495,
-                x1494,
-                x1493,
-                x1492,
-                x1491,
-                x1490,
-                x1489,
-                x1488,
-                x1487,
-                (-((r_j14_lag_frame_xx * x1481 + r_j14_lag_frame_yx * x1482
-                    + r_j14_lag_frame_zx * x1483))) + sl_j14_flap_x * x1484
-                    + sl_j14_flap_y * x1485 + sl_j14_flap_z * x1486,
-                x1533,
-                x1581,
-                x1630,
-                x1680,
-                x1731,
-                x1783,
-                x1836,
-                x1890,
-                x1945,
-                x2001,
-                x2058,
-                x2116,
-                x2175,
-                x2235,
-                x2296,
-                x2358,
-                x2421,
-                x2485,
-                x2550,
-            ],
-            [
-                x1573,
-                x1572,
-                x1571,
-                x1570,
-                x1569,
-                x1568,
-                x1567,
-                x1566,
-                x1565,
-                x1564,
-                x1563,
-                x1562,
-                x1561,
-                x1560,
-                x1559,
-                x1558,
-                x1557,
-                x1556,
-                x1555,
-                x1554,
-                x1553,
-                x1552,
-                x1551,
-                x1550,
-                x1549,
-                x1548,
-                x1547,
-                x1546,
-                x1545,
-                x1544,
-                x1543,
-                x1542,
-                x1541,
-                x1540,
-                x1539,
-                x1538,
-                x1537,
-                x1536,
-                x1535,
-                x1534,
-                x1533,
-                (-((r_j14_flap_frame_xy * x1527 + r_j14_flap_frame_yy * x1528
-                    + r_j14_flap_frame_zy * x1529))) + sl_j14_pitch_x * x1530
-                    + sl_j14_pitch_y * x1531 + sl_j14_pitch_z * x1532,
-                x1580,
-                x1629,
-                x1679,
-                x1730,
-                x1782,
-                x1835,
-                x1889,
-                x1944,
-                x2000,
-                x2057,
-                x2115,
-                x2174,
-                x2234,
-                x2295,
-                x2357,
-                x2420,
-                x2484,
-                x2549,
-            ],
-            [
-                x1621,
-                x1620,
-                x1619,
-                x1618,
-                x1617,
-                x1616,
-                x1615,
-                x1614,
-                x1613,
-                x1612,
-                x1611,
-                x1610,
-                x1609,
-                x1608,
-                x1607,
-                x1606,
-                x1605,
-                x1604,
-                x1603,
-                x1602,
-                x1601,
-                x1600,
-                x1599,
-                x1598,
-                x1597,
-                x1596,
-                x1595,
-                x1594,
-                x1593,
-                x1592,
-                x1591,
-                x1590,
-                x1589,
-                x1588,
-                x1587,
-                x1586,
-                x1585,
-                x1584,
-                x1583,
-                x1582,
-                x1581,
-                x1580,
-                r_seg_14_xz * x1574 + r_seg_14_yz * x1575 + r_seg_14_zz * x1576
-                    + sl_j15_lag_x * x1577 + sl_j15_lag_y * x1578 + sl_j15_lag_z * x1579,
-                x1628,
-                x1678,
-                x1729,
-                x1781,
-                x1834,
-                x1888,
-                x1943,
-                x1999,
-                x2056,
-                x2114,
-                x2173,
-                x2233,
-                x2294,
-                x2356,
-                x2419,
-                x2483,
-                x2548,
-            ],
-            [
-                x1670,
-                x1669,
-                x1668,
-                x1667,
-                x1666,
-                x1665,
-                x1664,
-                x1663,
-                x1662,
-                x1661,
-                x1660,
-                x1659,
-                x1658,
-                x1657,
-                x1656,
-                x1655,
-                x1654,
-                x1653,
-                x1652,
-                x1651,
-                x1650,
-                x1649,
-                x1648,
-                x1647,
-                x1646,
-                x1645,
-                x1644,
-                x1643,
-                x1642,
-                x1641,
-                x1640,
-                x1639,
-                x1638,
-                x1637,
-                x1636,
-                x1635,
-                x1634,
-                x1633,
-                x1632,
-                x1631,
-                x1630,
-                x1629,
-                x1628,
-                (-((r_j15_lag_frame_xx * x1622 + r_j15_lag_frame_yx * x1623
-                    + r_j15_lag_frame_zx * x1624))) + sl_j15_flap_x * x1625
-                    + sl_j15_flap_y * x1626 + sl_j15_flap_z * x1627,
-                x1677,
-                x1728,
-                x1780,
-                x1833,
-                x1887,
-                x1942,
-                x1998,
-                x2055,
-                x2113,
-                x2172,
-                x2232,
-                x2293,
-                x2355,
-                x2418,
-                x2482,
-                x2547,
-            ],
-            [
-                x1720,
-                x1719,
-                x1718,
-                x1717,
-                x1716,
-                x1715,
-                x1714,
-                x1713,
-                x1712,
-                x1711,
-                x1710,
-                x1709,
-                x1708,
-                x1707,
-                x1706,
-                x1705,
-                x1704,
-                x1703,
-                x1702,
-                x1701,
-                x1700,
-                x1699,
-                x1698,
-                x1697,
-                x1696,
-                x1695,
-                x1694,
-                x1693,
-                x1692,
-                x1691,
-                x1690,
-                x1689,
-                x1688,
-                x1687,
-                x1686,
-                x1685,
-                x1684,
-                x1683,
-                x1682,
-                x1681,
-                x1680,
-                x1679,
-                x1678,
-                x1677,
-                (-((r_j15_flap_frame_xy * x1671 + r_j15_flap_frame_yy * x1672
-                    + r_j15_flap_frame_zy * x1673))) + sl_j15_pitch_x * x1674
-                    + sl_j15_pitch_y * x1675 + sl_j15_pitch_z * x1676,
-                x1727,
-                x1779,
-                x1832,
-                x1886,
-                x1941,
-                x1997,
-                x2054,
-                x2112,
-                x2171,
-                x2231,
-                x2292,
-                x2354,
-                x2417,
-                x2481,
-                x2546,
-            ],
-            [
-                x1771,
-                x1770,
-                x1769,
-                x1768,
-                x1767,
-                x1766,
-                x1765,
-                x1764,
-                x1763,
-                x1762,
-                x1761,
-                x1760,
-                x1759,
-                x1758,
-                x1757,
-                x1756,
-                x1755,
-                x1754,
-                x1753,
-                x1752,
-                x1751,
-                x1750,
-                x1749,
-                x1748,
-                x1747,
-                x1746,
-                x1745,
-                x1744,
-                x1743,
-                x1742,
-                x1741,
-                x1740,
-                x1739,
-                x1738,
-                x1737,
-                x1736,
-                x1735,
-                x1734,
-                x1733,
-                x1732,
-                x1731,
-                x1730,
-                x1729,
-                x1728,
-                x1727,
-                r_seg_15_xz * x1721 + r_seg_15_yz * x1722 + r_seg_15_zz * x1723
-                    + sl_j16_lag_x * x1724 + sl_j16_lag_y * x1725 + sl_j16_lag_z * x1726,
-                x1778,
-                x1831,
-                x1885,
-                x1940,
-                x1996,
-                x2053,
-                x2111,
-                x2170,
-                x2230,
-                x2291,
-                x2353,
-                x2416,
-                x2480,
-                x2545,
-            ],
-            [
-                x1823,
-                x1822,
-                x1821,
-                x1820,
-                x1819,
-                x1818,
-                x1817,
-                x1816,
-                x1815,
-                x1814,
-                x1813,
-                x1812,
-                x1811,
-                x1810,
-                x1809,
-                x1808,
-                x1807,
-                x1806,
-                x1805,
-                x1804,
-                x1803,
-                x1802,
-                x1801,
-                x1800,
-                x1799,
-                x1798,
-                x1797,
-                x1796,
-                x1795,
-                x1794,
-                x1793,
-                x1792,
-                x1791,
-                x1790,
-                x1789,
-                x1788,
-                x1787,
-                x1786,
-                x1785,
-                x1784,
-                x1783,
-                x1782,
-                x1781,
-                x1780,
-                x1779,
-                x1778,
-                (-((r_j16_lag_frame_xx * x1772 + r_j16_lag_frame_yx * x1773
-                    + r_j16_lag_frame_zx * x1774))) + sl_j16_flap_x * x1775
-                    + sl_j16_flap_y * x1776 + sl_j16_flap_z * x1777,
-                x1830,
-                x1884,
-                x1939,
-                x1995,
-                x2052,
-                x2110,
-                x2169,
-                x2229,
-                x2290,
-                x2352,
-                x2415,
-                x2479,
-                x2544,
-            ],
-            [
-                x1876,
-                x1875,
-                x1874,
-                x1873,
-                x1872,
-                x1871,
-                x1870,
-                x1869,
-                x1868,
-                x1867,
-                x1866,
-                x1865,
-                x1864,
-                x1863,
-                x1862,
-                x1861,
-                x1860,
-                x1859,
-                x1858,
-                x1857,
-                x1856,
-                x1855,
-                x1854,
-                x1853,
-                x1852,
-                x1851,
-                x1850,
-                x1849,
-                x1848,
-                x1847,
-                x1846,
-                x1845,
-                x1844,
-                x1843,
-                x1842,
-                x1841,
-                x1840,
-                x1839,
-                x1838,
-                x1837,
-                x1836,
-                x1835,
-                x1834,
-                x1833,
-                x1832,
-                x1831,
-                x1830,
-                (-((r_j16_flap_frame_xy * x1824 + r_j16_flap_frame_yy * x1825
-                    + r_j16_flap_frame_zy * x1826))) + sl_j16_pitch_x * x1827
-                    + sl_j16_pitch_y * x1828 + sl_j16_pitch_z * x1829,
-                x1883,
-                x1938,
-                x1994,
-                x2051,
-                x2109,
-                x2168,
-                x2228,
-                x2289,
-                x2351,
-                x2414,
-                x2478,
-                x2543,
-            ],
-            [
-                x1930,
-                x1929,
-                x1928,
-                x1927,
-                x1926,
-                x1925,
-                x1924,
-                x1923,
-                x1922,
-                x1921,
-                x1920,
-                x1919,
-                x1918,
-                x1917,
-                x1916,
-                x1915,
-                x1914,
-                x1913,
-                x1912,
-                x1911,
-                x1910,
-                x1909,
-                x1908,
-                x1907,
-                x1906,
-                x1905,
-                x1904,
-                x1903,
-                x1902,
-                x1901,
-                x1900,
-                x1899,
-                x1898,
-                x1897,
-                x1896,
-                x1895,
-                x1894,
-                x1893,
-                x1892,
-                x1891,
-                x1890,
-                x1889,
-                x1888,
-                x1887,
-                x1886,
-                x1885,
-                x1884,
-                x1883,
-                r_seg_16_xz * x1877 + r_seg_16_yz * x1878 + r_seg_16_zz * x1879
-                    + sl_j17_lag_x * x1880 + sl_j17_lag_y * x1881 + sl_j17_lag_z * x1882,
-                x1937,
-                x1993,
-                x2050,
-                x2108,
-                x2167,
-                x2227,
-                x2288,
-                x2350,
-                x2413,
-                x2477,
-                x2542,
-            ],
-            [
-                x1985,
-                x1984,
-                x1983,
-                x1982,
-                x1981,
-                x1980,
-                x1979,
-                x1978,
-                x1977,
-                x1976,
-                x1975,
-                x1974,
-                x1973,
-                x1972,
-                x1971,
-                x1970,
-                x1969,
-                x1968,
-                x1967,
-                x1966,
-                x1965,
-                x1964,
-                x1963,
-                x1962,
-                x1961,
-                x1960,
-                x1959,
-                x1958,
-                x1957,
-                x1956,
-                x1955,
-                x1954,
-                x1953,
-                x1952,
-                x1951,
-                x1950,
-                x1949,
-                x1948,
-                x1947,
-                x1946,
-                x1945,
-                x1944,
-                x1943,
-                x1942,
-                x1941,
-                x1940,
-                x1939,
-                x1938,
-                x1937,
-                (-((r_j17_lag_frame_xx * x1931 + r_j17_lag_frame_yx * x1932
-                    + r_j17_lag_frame_zx * x1933))) + sl_j17_flap_x * x1934
-                    + sl_j17_flap_y * x1935 + sl_j17_flap_z * x1936,
-                x1992,
-                x2049,
-                x2107,
-                x2166,
-                x2226,
-                x2287,
-                x2349,
-                x2412,
-                x2476,
-                x2541,
-            ],
-            [
-                x2041,
-                x2040,
-                x2039,
-                x2038,
-                x2037,
-                x2036,
-                x2035,
-                x2034,
-                x2033,
-                x2032,
-                x2031,
-                x2030,
-                x2029,
-                x2028,
-                x2027,
-                x2026,
-                x2025,
-                x2024,
-                x2023,
-                x2022,
-                x2021,
-                x2020,
-                x2019,
-                x2018,
-                x2017,
-                x2016,
-                x2015,
-                x2014,
-                x2013,
-                x2012,
-                x2011,
-                x2010,
-                x2009,
-                x2008,
-                x2007,
-                x2006,
-                x2005,
-                x2004,
-                x2003,
-                x2002,
-                x2001,
-                x2000,
-                x1999,
-                x1998,
-                x1997,
-                x1996,
-                x1995,
-                x1994,
-                x1993,
-                x1992,
-                (-((r_j17_flap_frame_xy * x1986 + r_j17_flap_frame_yy * x1987
-                    + r_j17_flap_frame_zy * x1988))) + sl_j17_pitch_x * x1989
-                    + sl_j17_pitch_y * x1990 + sl_j17_pitch_z * x1991,
-                x2048,
-                x2106,
-                x2165,
-                x2225,
-                x2286,
-                x2348,
-                x2411,
-                x2475,
-                x2540,
-            ],
-            [
-                x2098,
-                x2097,
-                x2096,
-                x2095,
-                x2094,
-                x2093,
-                x2092,
-                x2091,
-                x2090,
-                x2089,
-                x2088,
-                x2087,
-                x2086,
-                x2085,
-                x2084,
-                x2083,
-                x2082,
-                x2081,
-                x2080,
-                x2079,
-                x2078,
-                x2077,
-                x2076,
-                x2075,
-                x2074,
-                x2073,
-                x2072,
-                x2071,
-                x2070,
-                x2069,
-                x2068,
-                x2067,
-                x2066,
-                x2065,
-                x2064,
-                x2063,
-                x2062,
-                x2061,
-                x2060,
-                x2059,
-                x2058,
-                x2057,
-                x2056,
-                x2055,
-                x2054,
-                x2053,
-                x2052,
-                x2051,
-                x2050,
-                x2049,
-                x2048,
-                r_seg_17_xz * x2042 + r_seg_17_yz * x2043 + r_seg_17_zz * x2044
-                    + sl_j18_lag_x * x2045 + sl_j18_lag_y * x2046 + sl_j18_lag_z * x2047,
-                x2105,
-                x2164,
-                x2224,
-                x2285,
-                x2347,
-                x2410,
-                x2474,
-                x2539,
-            ],
-            [
-                x2156,
-                x2155,
-                x2154,
-                x2153,
-                x2152,
-                x2151,
-                x2150,
-                x2149,
-                x2148,
-                x2147,
-                x2146,
-                x2145,
-                x2144,
-                x2143,
-                x2142,
-                x2141,
-                x2140,
-                x2139,
-                x2138,
-                x2137,
-                x2136,
-                x2135,
-                x2134,
-                x2133,
-                x2132,
-                x2131,
-                x2130,
-                x2129,
-                x2128,
-                x2127,
-                x2126,
-                x2125,
-                x2124,
-                x2123,
-                x2122,
-                x2121,
-                x2120,
-                x2119,
-                x2118,
-                x2117,
-                x2116,
-                x2115,
-                x2114,
-                x2113,
-                x2112,
-                x2111,
-                x2110,
-                x2109,
-                x2108,
-                x2107,
-                x2106,
-                x2105,
-                (-((r_j18_lag_frame_xx * x2099 + r_j18_lag_frame_yx * x2100
-                    + r_j18_lag_frame_zx * x2101))) + sl_j18_flap_x * x2102
-                    + sl_j18_flap_y * x2103 + sl_j18_flap_z * x2104,
-                x2163,
-                x2223,
-                x2284,
-                x2346,
-                x2409,
-                x2473,
-                x2538,
-            ],
-            [
-                x2215,
-                x2214,
-                x2213,
-                x2212,
-                x2211,
-                x2210,
-                x2209,
-                x2208,
-                x2207,
-                x2206,
-                x2205,
-                x2204,
-                x2203,
-                x2202,
-                x2201,
-                x2200,
-                x2199,
-                x2198,
-                x2197,
-                x2196,
-                x2195,
-                x2194,
-                x2193,
-                x2192,
-                x2191,
-                x2190,
-                x2189,
-                x2188,
-                x2187,
-                x2186,
-                x2185,
-                x2184,
-                x2183,
-                x2182,
-                x2181,
-                x2180,
-                x2179,
-                x2178,
-                x2177,
-                x2176,
-                x2175,
-                x2174,
-                x2173,
-                x2172,
-                x2171,
-                x2170,
-                x2169,
-                x2168,
-                x2167,
-                x2166,
-                x2165,
-                x2164,
-                x2163,
-                (-((r_j18_flap_frame_xy * x2157 + r_j18_flap_frame_yy * x2158
-                    + r_j18_flap_frame_zy * x2159))) + sl_j18_pitch_x * x2160
-                    + sl_j18_pitch_y * x2161 + sl_j18_pitch_z * x2162,
-                x2222,
-                x2283,
-                x2345,
-                x2408,
-                x2472,
-                x2537,
-            ],
-            [
-                x2275,
-                x2274,
-                x2273,
-                x2272,
-                x2271,
-                x2270,
-                x2269,
-                x2268,
-                x2267,
-                x2266,
-                x2265,
-                x2264,
-                x2263,
-                x2262,
-                x2261,
-                x2260,
-                x2259,
-                x2258,
-                x2257,
-                x2256,
-                x2255,
-                x2254,
-                x2253,
-                x2252,
-                x2251,
-                x2250,
-                x2249,
-                x2248,
-                x2247,
-                x2246,
-                x2245,
-                x2244,
-                x2243,
-                x2242,
-                x2241,
-                x2240,
-                x2239,
-                x2238,
-                x2237,
-                x2236,
-                x2235,
-                x2234,
-                x2233,
-                x2232,
-                x2231,
-                x2230,
-                x2229,
-                x2228,
-                x2227,
-                x2226,
-                x2225,
-                x2224,
-                x2223,
-                x2222,
-                r_seg_18_xz * x2216 + r_seg_18_yz * x2217 + r_seg_18_zz * x2218
-                    + sl_j19_lag_x * x2219 + sl_j19_lag_y * x2220 + sl_j19_lag_z * x2221,
-                x2282,
-                x2344,
-                x2407,
-                x2471,
-                x2536,
-            ],
-            [
-                x2336,
-                x2335,
-                x2334,
-                x2333,
-                x2332,
-                x2331,
-                x2330,
-                x2329,
-                x2328,
-                x2327,
-                x2326,
-                x2325,
-                x2324,
-                x2323,
-                x2322,
-                x2321,
-                x2320,
-                x2319,
-                x2318,
-                x2317,
-                x2316,
-                x2315,
-                x2314,
-                x2313,
-                x2312,
-                x2311,
-                x2310,
-                x2309,
-                x2308,
-                x2307,
-                x2306,
-                x2305,
-                x2304,
-                x2303,
-                x2302,
-                x2301,
-                x2300,
-                x2299,
-                x2298,
-                x2297,
-                x2296,
-                x2295,
-                x2294,
-                x2293,
-                x2292,
-                x2291,
-                x2290,
-                x2289,
-                x2288,
-                x2287,
-                x2286,
-                x2285,
-                x2284,
-                x2283,
-                x2282,
-                (-((r_j19_lag_frame_xx * x2276 + r_j19_lag_frame_yx * x2277
-                    + r_j19_lag_frame_zx * x2278))) + sl_j19_flap_x * x2279
-                    + sl_j19_flap_y * x2280 + sl_j19_flap_z * x2281,
-                x2343,
-                x2406,
-                x2470,
-                x2535,
-            ],
-            [
-                x2398,
-                x2397,
-                x2396,
-                x2395,
-                x2394,
-                x2393,
-                x2392,
-                x2391,
-                x2390,
-                x2389,
-                x2388,
-                x2387,
-                x2386,
-                x2385,
-                x2384,
-                x2383,
-                x2382,
-                x2381,
-                x2380,
-                x2379,
-                x2378,
-                x2377,
-                x2376,
-                x2375,
-                x2374,
-                x2373,
-                x2372,
-                x2371,
-                x2370,
-                x2369,
-                x2368,
-                x2367,
-                x2366,
-                x2365,
-                x2364,
-                x2363,
-                x2362,
-                x2361,
-                x2360,
-                x2359,
-                x2358,
-                x2357,
-                x2356,
-                x2355,
-                x2354,
-                x2353,
-                x2352,
-                x2351,
-                x2350,
-                x2349,
-                x2348,
-                x2347,
-                x2346,
-                x2345,
-                x2344,
-                x2343,
-                (-((r_j19_flap_frame_xy * x2337 + r_j19_flap_frame_yy * x2338
-                    + r_j19_flap_frame_zy * x2339))) + sl_j19_pitch_x * x2340
-                    + sl_j19_pitch_y * x2341 + sl_j19_pitch_z * x2342,
-                x2405,
-                x2469,
-                x2534,
-            ],
-            [
-                x2461,
-                x2460,
-                x2459,
-                x2458,
-                x2457,
-                x2456,
-                x2455,
-                x2454,
-                x2453,
-                x2452,
-                x2451,
-                x2450,
-                x2449,
-                x2448,
-                x2447,
-                x2446,
-                x2445,
-                x2444,
-                x2443,
-                x2442,
-                x2441,
-                x2440,
-                x2439,
-                x2438,
-                x2437,
-                x2436,
-                x2435,
-                x2434,
-                x2433,
-                x2432,
-                x2431,
-                x2430,
-                x2429,
-                x2428,
-                x2427,
-                x2426,
-                x2425,
-                x2424,
-                x2423,
-                x2422,
-                x2421,
-                x2420,
-                x2419,
-                x2418,
-                x2417,
-                x2416,
-                x2415,
-                x2414,
-                x2413,
-                x2412,
-                x2411,
-                x2410,
-                x2409,
-                x2408,
-                x2407,
-                x2406,
-                x2405,
-                r_seg_19_xz * x2399 + r_seg_19_yz * x2400 + r_seg_19_zz * x2401
-                    + sl_j20_lag_x * x2402 + sl_j20_lag_y * x2403 + sl_j20_lag_z * x2404,
-                x2468,
-                x2533,
-            ],
-            [
-                x2525,
-                x2524,
-                x2523,
-                x2522,
-                x2521,
-                x2520,
-                x2519,
-                x2518,
-                x2517,
-                x2516,
-                x2515,
-                x2514,
-                x2513,
-                x2512,
-                x2511,
-                x2510,
-                x2509,
-                x2508,
-                x2507,
-                x2506,
-                x2505,
-                x2504,
-                x2503,
-                x2502,
-                x2501,
-                x2500,
-                x2499,
-                x2498,
-                x2497,
-                x2496,
-                x2495,
-                x2494,
-                x2493,
-                x2492,
-                x2491,
-                x2490,
-                x2489,
-                x2488,
-                x2487,
-                x2486,
-                x2485,
-                x2484,
-                x2483,
-                x2482,
-                x2481,
-                x2480,
-                x2479,
-                x2478,
-                x2477,
-                x2476,
-                x2475,
-                x2474,
-                x2473,
-                x2472,
-                x2471,
-                x2470,
-                x2469,
-                x2468,
-                (-((r_j20_lag_frame_xx * x2462 + r_j20_lag_frame_yx * x2463
-                    + r_j20_lag_frame_zx * x2464))) + sl_j20_flap_x * x2465
-                    + sl_j20_flap_y * x2466 + sl_j20_flap_z * x2467,
-                x2532,
-            ],
-            [
-                x2590,
-                x2589,
-                x2588,
-                x2587,
-                x2586,
-                x2585,
-                x2584,
-                x2583,
-                x2582,
-                x2581,
-                x2580,
-                x2579,
-                x2578,
-                x2577,
-                x2576,
-                x2575,
-                x2574,
-                x2573,
-                x2572,
-                x2571,
-                x2570,
-                x2569,
-                x2568,
-                x2567,
-                x2566,
-                x2565,
-                x2564,
-                x2563,
-                x2562,
-                x2561,
-                x2560,
-                x2559,
-                x2558,
-                x2557,
-                x2556,
-                x2555,
-                x2554,
-                x2553,
-                x2552,
-                x2551,
-                x2550,
-                x2549,
-                x2548,
-                x2547,
-                x2546,
-                x2545,
-                x2544,
-                x2543,
-                x2542,
-                x2541,
-                x2540,
-                x2539,
-                x2538,
-                x2537,
-                x2536,
-                x2535,
-                x2534,
-                x2533,
-                x2532,
-                (-((r_j20_flap_frame_xy * x2526 + r_j20_flap_frame_yy * x2527
-                    + r_j20_flap_frame_zy * x2528))) + sl_j20_pitch_x * x2529
-                    + sl_j20_pitch_y * x2530 + sl_j20_pitch_z * x2531,
-            ],
-        ]),
-        SVector::from([
-            beta_1 * x2592 - 10.0 * zeta_1 * (x2593 + k29 * x2594)
-                - (nc_seg_1_z + (-(a * fc_seg_1_x)) + zeta_1_dot * c_joint),
-            zeta_1 * x2592 - 10.0 * beta_1 * (x2595 + k28 * x2594)
-                - ((-((cos_zeta_1 * nc_seg_1_x + sin_zeta_1 * nc_seg_1_y)))
-                    + sl_j1_flap_z * fc_seg_1_z + beta_1_dot * c_joint),
-            zeta_1 * (20.0 * beta_1 * x2591 - 10.0 * zeta_1 * theta_1 * k29)
-                - 10.0 * theta_1 * (x2596 + k28 * beta_1 * beta_1)
-                - ((-((r_j1_flap_frame_xy * nc_seg_1_x + r_j1_flap_frame_yy * nc_seg_1_y
-                    + r_j1_flap_frame_zy * nc_seg_1_z))) + sl_j1_pitch_x * fc_seg_1_x
-                    + sl_j1_pitch_z * fc_seg_1_z + theta_1_dot * c_joint),
-            beta_2 * x2597 - 5.0 * zeta_2 * (x2593 + k29 * x2598)
-                - (r_seg_1_xz * nc_seg_2_x + r_seg_1_yz * nc_seg_2_y
-                    + r_seg_1_zz * nc_seg_2_z + sl_j2_lag_x * fc_seg_2_x
-                    + sl_j2_lag_y * fc_seg_2_y + sl_j2_lag_z * fc_seg_2_z
-                    + zeta_2_dot * c_joint),
-            zeta_2 * x2597 - 5.0 * beta_2 * (x2595 + k28 * x2598)
-                - ((-((r_j2_lag_frame_xx * nc_seg_2_x + r_j2_lag_frame_yx * nc_seg_2_y
-                    + r_j2_lag_frame_zx * nc_seg_2_z))) + sl_j2_flap_x * fc_seg_2_x
-                    + sl_j2_flap_y * fc_seg_2_y + sl_j2_flap_z * fc_seg_2_z
-                    + beta_2_dot * c_joint),
-            zeta_2 * (10.0 * beta_2 * x2591 - 5.0 * zeta_2 * theta_2 * k29)
-                - 5.0 * theta_2 * (x2596 + k28 * beta_2 * beta_2)
-                - ((-((r_j2_flap_frame_xy * nc_seg_2_x + r_j2_flap_frame_yy * nc_seg_2_y
-                    + r_j2_flap_frame_zy * nc_seg_2_z))) + sl_j2_pitch_x * fc_seg_2_x
-                    + sl_j2_pitch_y * fc_seg_2_y + sl_j2_pitch_z * fc_seg_2_z
-                    + theta_2_dot * c_joint),
-            beta_3 * x2599 - 5.0 * zeta_3 * (x2593 + k29 * x2600)
-                - (r_seg_2_xz * nc_seg_3_x + r_seg_2_yz * nc_seg_3_y
-                    + r_seg_2_zz * nc_seg_3_z + sl_j3_lag_x * fc_seg_3_x
-                    + sl_j3_lag_y * fc_seg_3_y + sl_j3_lag_z * fc_seg_3_z
-                    + zeta_3_dot * c_joint),
-            zeta_3 * x2599 - 5.0 * beta_3 * (x2595 + k28 * x2600)
-                - ((-((r_j3_lag_frame_xx * nc_seg_3_x + r_j3_lag_frame_yx * nc_seg_3_y
-                    + r_j3_lag_frame_zx * nc_seg_3_z))) + sl_j3_flap_x * fc_seg_3_x
-                    + sl_j3_flap_y * fc_seg_3_y + sl_j3_flap_z * fc_seg_3_z
-                    + beta_3_dot * c_joint),
-            zeta_3 * (10.0 * beta_3 * x2591 - 5.0 * zeta_3 * theta_3 * k29)
-                - 5.0 * theta_3 * (x2596 + k28 * beta_3 * beta_3)
-                - ((-((r_j3_flap_frame_xy * nc_seg_3_x + r_j3_flap_frame_yy * nc_seg_3_y
-                    + r_j3_flap_frame_zy * nc_seg_3_z))) + sl_j3_pitch_x * fc_seg_3_x
-                    + sl_j3_pitch_y * fc_seg_3_y + sl_j3_pitch_z * fc_seg_3_z
-                    + theta_3_dot * c_joint),
-            beta_4 * x2601 - 5.0 * zeta_4 * (x2593 + k29 * x2602)
-                - (r_seg_3_xz * nc_seg_4_x + r_seg_3_yz * nc_seg_4_y
-                    + r_seg_3_zz * nc_seg_4_z + sl_j4_lag_x * fc_seg_4_x
-                    + sl_j4_lag_y * fc_seg_4_y + sl_j4_lag_z * fc_seg_4_z
-                    + zeta_4_dot * c_joint),
-            zeta_4 * x2601 - 5.0 * beta_4 * (x2595 + k28 * x2602)
-                - ((-((r_j4_lag_frame_xx * nc_seg_4_x + r_j4_lag_frame_yx * nc_seg_4_y
-                    + r_j4_lag_frame_zx * nc_seg_4_z))) + sl_j4_flap_x * fc_seg_4_x
-                    + sl_j4_flap_y * fc_seg_4_y + sl_j4_flap_z * fc_seg_4_z
-                    + beta_4_dot * c_joint),
-            zeta_4 * (10.0 * beta_4 * x2591 - 5.0 * zeta_4 * theta_4 * k29)
-                - 5.0 * theta_4 * (x2596 + k28 * beta_4 * beta_4)
-                - ((-((r_j4_flap_frame_xy * nc_seg_4_x + r_j4_flap_frame_yy * nc_seg_4_y
-                    + r_j4_flap_frame_zy * nc_seg_4_z))) + sl_j4_pitch_x * fc_seg_4_x
-                    + sl_j4_pitch_y * fc_seg_4_y + sl_j4_pitch_z * fc_seg_4_z
-                    + theta_4_dot * c_joint),
-            beta_5 * x2603 - 5.0 * zeta_5 * (x2593 + k29 * x2604)
-                - (r_seg_4_xz * nc_seg_5_x + r_seg_4_yz * nc_seg_5_y
-                    + r_seg_4_zz * nc_seg_5_z + sl_j5_lag_x * fc_seg_5_x
-                    + sl_j5_lag_y * fc_seg_5_y + sl_j5_lag_z * fc_seg_5_z
-                    + zeta_5_dot * c_joint),
-            zeta_5 * x2603 - 5.0 * beta_5 * (x2595 + k28 * x2604)
-                - ((-((r_j5_lag_frame_xx * nc_seg_5_x + r_j5_lag_frame_yx * nc_seg_5_y
-                    + r_j5_lag_frame_zx * nc_seg_5_z))) + sl_j5_flap_x * fc_seg_5_x
-                    + sl_j5_flap_y * fc_seg_5_y + sl_j5_flap_z * fc_seg_5_z
-                    + beta_5_dot * c_joint),
-            zeta_5 * (10.0 * beta_5 * x2591 - 5.0 * zeta_5 * theta_5 * k29)
-                - 5.0 * theta_5 * (x2596 + k28 * beta_5 * beta_5)
-                - ((-((r_j5_flap_frame_xy * nc_seg_5_x + r_j5_flap_frame_yy * nc_seg_5_y
-                    + r_j5_flap_frame_zy * nc_seg_5_z))) + sl_j5_pitch_x * fc_seg_5_x
-                    + sl_j5_pitch_y * fc_seg_5_y + sl_j5_pitch_z * fc_seg_5_z
-                    + theta_5_dot * c_joint),
-            beta_6 * x2605 - 5.0 * zeta_6 * (x2593 + k29 * x2606)
-                - (r_seg_5_xz * nc_seg_6_x + r_seg_5_yz * nc_seg_6_y
-                    + r_seg_5_zz * nc_seg_6_z + sl_j6_lag_x * fc_seg_6_x
-                    + sl_j6_lag_y * fc_seg_6_y + sl_j6_lag_z * fc_seg_6_z
-                    + zeta_6_dot * c_joint),
-            zeta_6 * x2605 - 5.0 * beta_6 * (x2595 + k28 * x2606)
-                - ((-((r_j6_lag_frame_xx * nc_seg_6_x + r_j6_lag_frame_yx * nc_seg_6_y
-                    + r_j6_lag_frame_zx * nc_seg_6_z))) + sl_j6_flap_x * fc_seg_6_x
-                    + sl_j6_flap_y * fc_seg_6_y + sl_j6_flap_z * fc_seg_6_z
-                    + beta_6_dot * c_joint),
-            zeta_6 * (10.0 * beta_6 * x2591 - 5.0 * zeta_6 * theta_6 * k29)
-                - 5.0 * theta_6 * (x2596 + k28 * beta_6 * beta_6)
-                - ((-((r_j6_flap_frame_xy * nc_seg_6_x + r_j6_flap_frame_yy * nc_seg_6_y
-                    + r_j6_flap_frame_zy * nc_seg_6_z))) + sl_j6_pitch_x * fc_seg_6_x
-                    + sl_j6_pitch_y * fc_seg_6_y + sl_j6_pitch_z * fc_seg_6_z
-                    + theta_6_dot * c_joint),
-            beta_7 * x2607 - 5.0 * zeta_7 * (x2593 + k29 * x2608)
-                - (r_seg_6_xz * nc_seg_7_x + r_seg_6_yz * nc_seg_7_y
-                    + r_seg_6_zz * nc_seg_7_z + sl_j7_lag_x * fc_seg_7_x
-                    + sl_j7_lag_y * fc_seg_7_y + sl_j7_lag_z * fc_seg_7_z
-                    + zeta_7_dot * c_joint),
-            zeta_7 * x2607 - 5.0 * beta_7 * (x2595 + k28 * x2608)
-                - ((-((r_j7_lag_frame_xx * nc_seg_7_x + r_j7_lag_frame_yx * nc_seg_7_y
-                    + r_j7_lag_frame_zx * nc_seg_7_z))) + sl_j7_flap_x * fc_seg_7_x
-                    + sl_j7_flap_y * fc_seg_7_y + sl_j7_flap_z * fc_seg_7_z
-                    + beta_7_dot * c_joint),
-            zeta_7 * (10.0 * beta_7 * x2591 - 5.0 * zeta_7 * theta_7 * k29)
-                - 5.0 * theta_7 * (x2596 + k28 * beta_7 * beta_7)
-                - ((-((r_j7_flap_frame_xy * nc_seg_7_x + r_j7_flap_frame_yy * nc_seg_7_y
-                    + r_j7_flap_frame_zy * nc_seg_7_z))) + sl_j7_pitch_x * fc_seg_7_x
-                    + sl_j7_pitch_y * fc_seg_7_y + sl_j7_pitch_z * fc_seg_7_z
-                    + theta_7_dot * c_joint),
-            beta_8 * x2609 - 5.0 * zeta_8 * (x2593 + k29 * x2610)
-                - (r_seg_7_xz * nc_seg_8_x + r_seg_7_yz * nc_seg_8_y
-                    + r_seg_7_zz * nc_seg_8_z + sl_j8_lag_x * fc_seg_8_x
-                    + sl_j8_lag_y * fc_seg_8_y + sl_j8_lag_z * fc_seg_8_z
-                    + zeta_8_dot * c_joint),
-            zeta_8 * x2609 - 5.0 * beta_8 * (x2595 + k28 * x2610)
-                - ((-((r_j8_lag_frame_xx * nc_seg_8_x + r_j8_lag_frame_yx * nc_seg_8_y
-                    + r_j8_lag_frame_zx * nc_seg_8_z))) + sl_j8_flap_x * fc_seg_8_x
-                    + sl_j8_flap_y * fc_seg_8_y + sl_j8_flap_z * fc_seg_8_z
-                    + beta_8_dot * c_joint),
-            zeta_8 * (10.0 * beta_8 * x2591 - 5.0 * zeta_8 * theta_8 * k29)
-                - 5.0 * theta_8 * (x2596 + k28 * beta_8 * beta_8)
-                - ((-((r_j8_flap_frame_xy * nc_seg_8_x + r_j8_flap_frame_yy * nc_seg_8_y
-                    + r_j8_flap_frame_zy * nc_seg_8_z))) + sl_j8_pitch_x * fc_seg_8_x
-                    + sl_j8_pitch_y * fc_seg_8_y + sl_j8_pitch_z * fc_seg_8_z
-                    + theta_8_dot * c_joint),
-            beta_9 * x2611 - 5.0 * zeta_9 * (x2593 + k29 * x2612)
-                - (r_seg_8_xz * nc_seg_9_x + r_seg_8_yz * nc_seg_9_y
-                    + r_seg_8_zz * nc_seg_9_z + sl_j9_lag_x * fc_seg_9_x
-                    + sl_j9_lag_y * fc_seg_9_y + sl_j9_lag_z * fc_seg_9_z
-                    + zeta_9_dot * c_joint),
-            zeta_9 * x2611 - 5.0 * beta_9 * (x2595 + k28 * x2612)
-                - ((-((r_j9_lag_frame_xx * nc_seg_9_x + r_j9_lag_frame_yx * nc_seg_9_y
-                    + r_j9_lag_frame_zx * nc_seg_9_z))) + sl_j9_flap_x * fc_seg_9_x
-                    + sl_j9_flap_y * fc_seg_9_y + sl_j9_flap_z * fc_seg_9_z
-                    + beta_9_dot * c_joint),
-            zeta_9 * (10.0 * beta_9 * x2591 - 5.0 * zeta_9 * theta_9 * k29)
-                - 5.0 * theta_9 * (x2596 + k28 * beta_9 * beta_9)
-                - ((-((r_j9_flap_frame_xy * nc_seg_9_x + r_j9_flap_frame_yy * nc_seg_9_y
-                    + r_j9_flap_frame_zy * nc_seg_9_z))) + sl_j9_pitch_x * fc_seg_9_x
-                    + sl_j9_pitch_y * fc_seg_9_y + sl_j9_pitch_z * fc_seg_9_z
-                    + theta_9_dot * c_joint),
-            beta_10 * x2613 - 5.0 * zeta_10 * (x2593 + k29 * x2614)
-                - (r_seg_9_xz * nc_seg_10_x + r_seg_9_yz * nc_seg_10_y
-                    + r_seg_9_zz * nc_seg_10_z + sl_j10_lag_x * fc_seg_10_x
-                    + sl_j10_lag_y * fc_seg_10_y + sl_j10_lag_z * fc_seg_10_z
-                    + zeta_10_dot * c_joint),
-            zeta_10 * x2613 - 5.0 * beta_10 * (x2595 + k28 * x2614)
-                - ((-((r_j10_lag_frame_xx * nc_seg_10_x
-                    + r_j10_lag_frame_yx * nc_seg_10_y
-                    + r_j10_lag_frame_zx * nc_seg_10_z))) + sl_j10_flap_x * fc_seg_10_x
-                    + sl_j10_flap_y * fc_seg_10_y + sl_j10_flap_z * fc_seg_10_z
-                    + beta_10_dot * c_joint),
-            zeta_10 * (10.0 * beta_10 * x2591 - 5.0 * zeta_10 * theta_10 * k29)
-                - 5.0 * theta_10 * (x2596 + k28 * beta_10 * beta_10)
-                - ((-((r_j10_flap_frame_xy * nc_seg_10_x
-                    + r_j10_flap_frame_yy * nc_seg_10_y
-                    + r_j10_flap_frame_zy * nc_seg_10_z))) + sl_j10_pitch_x * fc_seg_10_x
-                    + sl_j10_pitch_y * fc_seg_10_y + sl_j10_pitch_z * fc_seg_10_z
-                    + theta_10_dot * c_joint),
-            beta_11 * x2615 - 5.0 * zeta_11 * (x2593 + k29 * x2616)
-                - (r_seg_10_xz * nc_seg_11_x + r_seg_10_yz * nc_seg_11_y
-                    + r_seg_10_zz * nc_seg_11_z + sl_j11_lag_x * fc_seg_11_x
-                    + sl_j11_lag_y * fc_seg_11_y + sl_j11_lag_z * fc_seg_11_z
-                    + zeta_11_dot * c_joint),
-            zeta_11 * x2615 - 5.0 * beta_11 * (x2595 + k28 * x2616)
-                - ((-((r_j11_lag_frame_xx * nc_seg_11_x
-                    + r_j11_lag_frame_yx * nc_seg_11_y
-                    + r_j11_lag_frame_zx * nc_seg_11_z))) + sl_j11_flap_x * fc_seg_11_x
-                    + sl_j11_flap_y * fc_seg_11_y + sl_j11_flap_z * fc_seg_11_z
-                    + beta_11_dot * c_joint),
-            zeta_11 * (10.0 * beta_11 * x2591 - 5.0 * zeta_11 * theta_11 * k29)
-                - 5.0 * theta_11 * (x2596 + k28 * beta_11 * beta_11)
-                - ((-((r_j11_flap_frame_xy * nc_seg_11_x
-                    + r_j11_flap_frame_yy * nc_seg_11_y
-                    + r_j11_flap_frame_zy * nc_seg_11_z))) + sl_j11_pitch_x * fc_seg_11_x
-                    + sl_j11_pitch_y * fc_seg_11_y + sl_j11_pitch_z * fc_seg_11_z
-                    + theta_11_dot * c_joint),
-            beta_12 * x2617 - 5.0 * zeta_12 * (x2593 + k29 * x2618)
-                - (r_seg_11_xz * nc_seg_12_x + r_seg_11_yz * nc_seg_12_y
-                    + r_seg_11_zz * nc_seg_12_z + sl_j12_lag_x * fc_seg_12_x
-                    + sl_j12_lag_y * fc_seg_12_y + sl_j12_lag_z * fc_seg_12_z
-                    + zeta_12_dot * c_joint),
-            zeta_12 * x2617 - 5.0 * beta_12 * (x2595 + k28 * x2618)
-                - ((-((r_j12_lag_frame_xx * nc_seg_12_x
-                    + r_j12_lag_frame_yx * nc_seg_12_y
-                    + r_j12_lag_frame_zx * nc_seg_12_z))) + sl_j12_flap_x * fc_seg_12_x
-                    + sl_j12_flap_y * fc_seg_12_y + sl_j12_flap_z * fc_seg_12_z
-                    + beta_12_dot * c_joint),
-            zeta_12 * (10.0 * beta_12 * x2591 - 5.0 * zeta_12 * theta_12 * k29)
-                - 5.0 * theta_12 * (x2596 + k28 * beta_12 * beta_12)
-                - ((-((r_j12_flap_frame_xy * nc_seg_12_x
-                    + r_j12_flap_frame_yy * nc_seg_12_y
-                    + r_j12_flap_frame_zy * nc_seg_12_z))) + sl_j12_pitch_x * fc_seg_12_x
-                    + sl_j12_pitch_y * fc_seg_12_y + sl_j12_pitch_z * fc_seg_12_z
-                    + theta_12_dot * c_joint),
-            beta_13 * x2619 - 5.0 * zeta_13 * (x2593 + k29 * x2620)
-                - (r_seg_12_xz * nc_seg_13_x + r_seg_12_yz * nc_seg_13_y
-                    + r_seg_12_zz * nc_seg_13_z + sl_j13_lag_x * fc_seg_13_x
-                    + sl_j13_lag_y * fc_seg_13_y + sl_j13_lag_z * fc_seg_13_z
-                    + zeta_13_dot * c_joint),
-            zeta_13 * x2619 - 5.0 * beta_13 * (x2595 + k28 * x2620)
-                - ((-((r_j13_lag_frame_xx * nc_seg_13_x
-                    + r_j13_lag_frame_yx * nc_seg_13_y
-                    + r_j13_lag_frame_zx * nc_seg_13_z))) + sl_j13_flap_x * fc_seg_13_x
-                    + sl_j13_flap_y * fc_seg_13_y + sl_j13_flap_z * fc_seg_13_z
-                    + beta_13_dot * c_joint),
-            zeta_13 * (10.0 * beta_13 * x2591 - 5.0 * zeta_13 * theta_13 * k29)
-                - 5.0 * theta_13 * (x2596 + k28 * beta_13 * beta_13)
-                - ((-((r_j13_flap_frame_xy * nc_seg_13_x
-                    + r_j13_flap_frame_yy * nc_seg_13_y
-                    + r_j13_flap_frame_zy * nc_seg_13_z))) + sl_j13_pitch_x * fc_seg_13_x
-                    + sl_j13_pitch_y * fc_seg_13_y + sl_j13_pitch_z * fc_seg_13_z
-                    + theta_13_dot * c_joint),
-            beta_14 * x2621 - 5.0 * zeta_14 * (x2593 + k29 * x2622)
-                - (r_seg_13_xz * nc_seg_14_x + r_seg_13_yz * nc_seg_14_y
-                    + r_seg_13_zz * nc_seg_14_z + sl_j14_lag_x * fc_seg_14_x
-                    + sl_j14_lag_y * fc_seg_14_y + sl_j14_lag_z * fc_seg_14_z
-                    + zeta_14_dot * c_joint),
-            zeta_14 * x2621 - 5.0 * beta_14 * (x2595 + k28 * x2622)
-                - ((-((r_j14_lag_frame_xx * nc_seg_14_x
-                    + r_j14_lag_frame_yx * nc_seg_14_y
-                    + r_j14_lag_frame_zx * nc_seg_14_z))) + sl_j14_flap_x * fc_seg_14_x
-                    + sl_j14_flap_y * fc_seg_14_y + sl_j14_flap_z * fc_seg_14_z
-                    + beta_14_dot * c_joint),
-            zeta_14 * (10.0 * beta_14 * x2591 - 5.0 * zeta_14 * theta_14 * k29)
-                - 5.0 * theta_14 * (x2596 + k28 * beta_14 * beta_14)
-                - ((-((r_j14_flap_frame_xy * nc_seg_14_x
-                    + r_j14_flap_frame_yy * nc_seg_14_y
-                    + r_j14_flap_frame_zy * nc_seg_14_z))) + sl_j14_pitch_x * fc_seg_14_x
-                    + sl_j14_pitch_y * fc_seg_14_y + sl_j14_pitch_z * fc_seg_14_z
-                    + theta_14_dot * c_joint),
-            beta_15 * x2623 - 5.0 * zeta_15 * (x2593 + k29 * x2624)
-                - (r_seg_14_xz * nc_seg_15_x + r_seg_14_yz * nc_seg_15_y
-                    + r_seg_14_zz * nc_seg_15_z + sl_j15_lag_x * fc_seg_15_x
-                    + sl_j15_lag_y * fc_seg_15_y + sl_j15_lag_z * fc_seg_15_z
-                    + zeta_15_dot * c_joint),
-            zeta_15 * x2623 - 5.0 * beta_15 * (x2595 + k28 * x2624)
-                - ((-((r_j15_lag_frame_xx * nc_seg_15_x
-                    + r_j15_lag_frame_yx * nc_seg_15_y
-                    + r_j15_lag_frame_zx * nc_seg_15_z))) + sl_j15_flap_x * fc_seg_15_x
-                    + sl_j15_flap_y * fc_seg_15_y + sl_j15_flap_z * fc_seg_15_z
-                    + beta_15_dot * c_joint),
-            zeta_15 * (10.0 * beta_15 * x2591 - 5.0 * zeta_15 * theta_15 * k29)
-                - 5.0 * theta_15 * (x2596 + k28 * beta_15 * beta_15)
-                - ((-((r_j15_flap_frame_xy * nc_seg_15_x
-                    + r_j15_flap_frame_yy * nc_seg_15_y
-                    + r_j15_flap_frame_zy * nc_seg_15_z))) + sl_j15_pitch_x * fc_seg_15_x
-                    + sl_j15_pitch_y * fc_seg_15_y + sl_j15_pitch_z * fc_seg_15_z
-                    + theta_15_dot * c_joint),
-            beta_16 * x2625 - 5.0 * zeta_16 * (x2593 + k29 * x2626)
-                - (r_seg_15_xz * nc_seg_16_x + r_seg_15_yz * nc_seg_16_y
-                    + r_seg_15_zz * nc_seg_16_z + sl_j16_lag_x * fc_seg_16_x
-                    + sl_j16_lag_y * fc_seg_16_y + sl_j16_lag_z * fc_seg_16_z
-                    + zeta_16_dot * c_joint),
-            zeta_16 * x2625 - 5.0 * beta_16 * (x2595 + k28 * x2626)
-                - ((-((r_j16_lag_frame_xx * nc_seg_16_x
-                    + r_j16_lag_frame_yx * nc_seg_16_y
-                    + r_j16_lag_frame_zx * nc_seg_16_z))) + sl_j16_flap_x * fc_seg_16_x
-                    + sl_j16_flap_y * fc_seg_16_y + sl_j16_flap_z * fc_seg_16_z
-                    + beta_16_dot * c_joint),
-            zeta_16 * (10.0 * beta_16 * x2591 - 5.0 * zeta_16 * theta_16 * k29)
-                - 5.0 * theta_16 * (x2596 + k28 * beta_16 * beta_16)
-                - ((-((r_j16_flap_frame_xy * nc_seg_16_x
-                    + r_j16_flap_frame_yy * nc_seg_16_y
-                    + r_j16_flap_frame_zy * nc_seg_16_z))) + sl_j16_pitch_x * fc_seg_16_x
-                    + sl_j16_pitch_y * fc_seg_16_y + sl_j16_pitch_z * fc_seg_16_z
-                    + theta_16_dot * c_joint),
-            beta_17 * x2627 - 5.0 * zeta_17 * (x2593 + k29 * x2628)
-                - (r_seg_16_xz * nc_seg_17_x + r_seg_16_yz * nc_seg_17_y
-                    + r_seg_16_zz * nc_seg_17_z + sl_j17_lag_x * fc_seg_17_x
-                    + sl_j17_lag_y * fc_seg_17_y + sl_j17_lag_z * fc_seg_17_z
-                    + zeta_17_dot * c_joint),
-            zeta_17 * x2627 - 5.0 * beta_17 * (x2595 + k28 * x2628)
-                - ((-((r_j17_lag_frame_xx * nc_seg_17_x
-                    + r_j17_lag_frame_yx * nc_seg_17_y
-                    + r_j17_lag_frame_zx * nc_seg_17_z))) + sl_j17_flap_x * fc_seg_17_x
-                    + sl_j17_flap_y * fc_seg_17_y + sl_j17_flap_z * fc_seg_17_z
-                    + beta_17_dot * c_joint),
-            zeta_17 * (10.0 * beta_17 * x2591 - 5.0 * zeta_17 * theta_17 * k29)
-                - 5.0 * theta_17 * (x2596 + k28 * beta_17 * beta_17)
-                - ((-((r_j17_flap_frame_xy * nc_seg_17_x
-                    + r_j17_flap_frame_yy * nc_seg_17_y
-                    + r_j17_flap_frame_zy * nc_seg_17_z))) + sl_j17_pitch_x * fc_seg_17_x
-                    + sl_j17_pitch_y * fc_seg_17_y + sl_j17_pitch_z * fc_seg_17_z
-                    + theta_17_dot * c_joint),
-            beta_18 * x2629 - 5.0 * zeta_18 * (x2593 + k29 * x2630)
-                - (r_seg_17_xz * nc_seg_18_x + r_seg_17_yz * nc_seg_18_y
-                    + r_seg_17_zz * nc_seg_18_z + sl_j18_lag_x * fc_seg_18_x
-                    + sl_j18_lag_y * fc_seg_18_y + sl_j18_lag_z * fc_seg_18_z
-                    + zeta_18_dot * c_joint),
-            zeta_18 * x2629 - 5.0 * beta_18 * (x2595 + k28 * x2630)
-                - ((-((r_j18_lag_frame_xx * nc_seg_18_x
-                    + r_j18_lag_frame_yx * nc_seg_18_y
-                    + r_j18_lag_frame_zx * nc_seg_18_z))) + sl_j18_flap_x * fc_seg_18_x
-                    + sl_j18_flap_y * fc_seg_18_y + sl_j18_flap_z * fc_seg_18_z
-                    + beta_18_dot * c_joint),
-            zeta_18 * (10.0 * beta_18 * x2591 - 5.0 * zeta_18 * theta_18 * k29)
-                - 5.0 * theta_18 * (x2596 + k28 * beta_18 * beta_18)
-                - ((-((r_j18_flap_frame_xy * nc_seg_18_x
-                    + r_j18_flap_frame_yy * nc_seg_18_y
-                    + r_j18_flap_frame_zy * nc_seg_18_z))) + sl_j18_pitch_x * fc_seg_18_x
-                    + sl_j18_pitch_y * fc_seg_18_y + sl_j18_pitch_z * fc_seg_18_z
-                    + theta_18_dot * c_joint),
-            beta_19 * x2631 - 5.0 * zeta_19 * (x2593 + k29 * x2632)
-                - (r_seg_18_xz * nc_seg_19_x + r_seg_18_yz * nc_seg_19_y
-                    + r_seg_18_zz * nc_seg_19_z + sl_j19_lag_x * fc_seg_19_x
-                    + sl_j19_lag_y * fc_seg_19_y + sl_j19_lag_z * fc_seg_19_z
-                    + zeta_19_dot * c_joint),
-            zeta_19 * x2631 - 5.0 * beta_19 * (x2595 + k28 * x2632)
-                - ((-((r_j19_lag_frame_xx * nc_seg_19_x
-                    + r_j19_lag_frame_yx * nc_seg_19_y
-                    + r_j19_lag_frame_zx * nc_seg_19_z))) + sl_j19_flap_x * fc_seg_19_x
-                    + sl_j19_flap_y * fc_seg_19_y + sl_j19_flap_z * fc_seg_19_z
-                    + beta_19_dot * c_joint),
-            zeta_19 * (10.0 * beta_19 * x2591 - 5.0 * zeta_19 * theta_19 * k29)
-                - 5.0 * theta_19 * (x2596 + k28 * beta_19 * beta_19)
-                - ((-((r_j19_flap_frame_xy * nc_seg_19_x
-                    + r_j19_flap_frame_yy * nc_seg_19_y
-                    + r_j19_flap_frame_zy * nc_seg_19_z))) + sl_j19_pitch_x * fc_seg_19_x
-                    + sl_j19_pitch_y * fc_seg_19_y + sl_j19_pitch_z * fc_seg_19_z
-                    + theta_19_dot * c_joint),
-            beta_20 * x2633 - 5.0 * zeta_20 * (x2593 + k29 * x2634)
-                - (r_seg_19_xz * n_seg_20_x + r_seg_19_yz * n_seg_20_y
-                    + r_seg_19_zz * n_seg_20_z + sl_j20_lag_x * f_seg_20_x
-                    + sl_j20_lag_y * f_seg_20_y + sl_j20_lag_z * f_seg_20_z
-                    + zeta_20_dot * c_joint),
-            zeta_20 * x2633 - 5.0 * beta_20 * (x2595 + k28 * x2634)
-                - ((-((r_j20_lag_frame_xx * n_seg_20_x + r_j20_lag_frame_yx * n_seg_20_y
-                    + r_j20_lag_frame_zx * n_seg_20_z))) + sl_j20_flap_x * f_seg_20_x
-                    + sl_j20_flap_y * f_seg_20_y + sl_j20_flap_z * f_seg_20_z
-                    + beta_20_dot * c_joint),
-            zeta_20 * (10.0 * beta_20 * x2591 - 5.0 * zeta_20 * theta_20 * k29)
-                - 5.0 * theta_20 * (x2596 + k28 * beta_20 * beta_20)
-                - ((-((r_j20_flap_frame_xy * n_seg_20_x
-                    + r_j20_flap_frame_yy * n_seg_20_y
-                    + r_j20_flap_frame_zy * n_seg_20_z))) + sl_j20_pitch_x * f_seg_20_x
-                    + sl_j20_pitch_y * f_seg_20_y + sl_j20_pitch_z * f_seg_20_z
-                    + theta_20_dot * c_joint),
-        ]),
-    )
+    {
+        let mut m_ = SMatrix::<f64, N, N>::zeros();
+        let mut f_ = SVector::<f64, N>::zeros();
+        m_[(0, 0)] = x471 + a * hc_seg_1_y + (-(a * (k26 - hc_seg_1_y)));
+        m_[(1, 0)] = x475;
+        m_[(2, 0)] = x482;
+        m_[(3, 0)] = x490;
+        m_[(4, 0)] = x500;
+        m_[(5, 0)] = x511;
+        m_[(6, 0)] = x523;
+        m_[(7, 0)] = x536;
+        m_[(8, 0)] = x550;
+        m_[(9, 0)] = x565;
+        m_[(10, 0)] = x581;
+        m_[(11, 0)] = x598;
+        m_[(12, 0)] = x616;
+        m_[(13, 0)] = x635;
+        m_[(14, 0)] = x655;
+        m_[(15, 0)] = x676;
+        m_[(16, 0)] = x698;
+        m_[(17, 0)] = x721;
+        m_[(18, 0)] = x745;
+        m_[(19, 0)] = x770;
+        m_[(20, 0)] = x796;
+        m_[(21, 0)] = x823;
+        m_[(22, 0)] = x851;
+        m_[(23, 0)] = x880;
+        m_[(24, 0)] = x910;
+        m_[(25, 0)] = x941;
+        m_[(26, 0)] = x973;
+        m_[(27, 0)] = x1006;
+        m_[(28, 0)] = x1040;
+        m_[(29, 0)] = x1075;
+        m_[(30, 0)] = x1111;
+        m_[(31, 0)] = x1148;
+        m_[(32, 0)] = x1186;
+        m_[(33, 0)] = x1225;
+        m_[(34, 0)] = x1265;
+        m_[(35, 0)] = x1306;
+        m_[(36, 0)] = x1348;
+        m_[(37, 0)] = x1391;
+        m_[(38, 0)] = x1435;
+        m_[(39, 0)] = x1480;
+        m_[(40, 0)] = x1526;
+        m_[(41, 0)] = x1573;
+        m_[(42, 0)] = x1621;
+        m_[(43, 0)] = x1670;
+        m_[(44, 0)] = x1720;
+        m_[(45, 0)] = x1771;
+        m_[(46, 0)] = x1823;
+        m_[(47, 0)] = x1876;
+        m_[(48, 0)] = x1930;
+        m_[(49, 0)] = x1985;
+        m_[(50, 0)] = x2041;
+        m_[(51, 0)] = x2098;
+        m_[(52, 0)] = x2156;
+        m_[(53, 0)] = x2215;
+        m_[(54, 0)] = x2275;
+        m_[(55, 0)] = x2336;
+        m_[(56, 0)] = x2398;
+        m_[(57, 0)] = x2461;
+        m_[(58, 0)] = x2525;
+        m_[(59, 0)] = x2590;
+        m_[(0, 1)] = x475;
+        m_[(1, 1)] = (-((cos_zeta_1
+            * ((-((cos_zeta_1 * x469 + sin_zeta_1 * x472))) + sl_j1_flap_z * hc_seg_1_y)
+            + sin_zeta_1
+                * ((-((cos_zeta_1 * x472 + sin_zeta_1 * x470)))
+                    + (-(sl_j1_flap_z * hc_seg_1_x))))))
+            + sl_j1_flap_z
+                * (sl_j1_flap_z * k25 + sin_zeta_1 * hc_seg_1_x
+                    - cos_zeta_1 * hc_seg_1_y);
+        m_[(2, 1)] = x481;
+        m_[(3, 1)] = x489;
+        m_[(4, 1)] = x499;
+        m_[(5, 1)] = x510;
+        m_[(6, 1)] = x522;
+        m_[(7, 1)] = x535;
+        m_[(8, 1)] = x549;
+        m_[(9, 1)] = x564;
+        m_[(10, 1)] = x580;
+        m_[(11, 1)] = x597;
+        m_[(12, 1)] = x615;
+        m_[(13, 1)] = x634;
+        m_[(14, 1)] = x654;
+        m_[(15, 1)] = x675;
+        m_[(16, 1)] = x697;
+        m_[(17, 1)] = x720;
+        m_[(18, 1)] = x744;
+        m_[(19, 1)] = x769;
+        m_[(20, 1)] = x795;
+        m_[(21, 1)] = x822;
+        m_[(22, 1)] = x850;
+        m_[(23, 1)] = x879;
+        m_[(24, 1)] = x909;
+        m_[(25, 1)] = x940;
+        m_[(26, 1)] = x972;
+        m_[(27, 1)] = x1005;
+        m_[(28, 1)] = x1039;
+        m_[(29, 1)] = x1074;
+        m_[(30, 1)] = x1110;
+        m_[(31, 1)] = x1147;
+        m_[(32, 1)] = x1185;
+        m_[(33, 1)] = x1224;
+        m_[(34, 1)] = x1264;
+        m_[(35, 1)] = x1305;
+        m_[(36, 1)] = x1347;
+        m_[(37, 1)] = x1390;
+        m_[(38, 1)] = x1434;
+        m_[(39, 1)] = x1479;
+        m_[(40, 1)] = x1525;
+        m_[(41, 1)] = x1572;
+        m_[(42, 1)] = x1620;
+        m_[(43, 1)] = x1669;
+        m_[(44, 1)] = x1719;
+        m_[(45, 1)] = x1770;
+        m_[(46, 1)] = x1822;
+        m_[(47, 1)] = x1875;
+        m_[(48, 1)] = x1929;
+        m_[(49, 1)] = x1984;
+        m_[(50, 1)] = x2040;
+        m_[(51, 1)] = x2097;
+        m_[(52, 1)] = x2155;
+        m_[(53, 1)] = x2214;
+        m_[(54, 1)] = x2274;
+        m_[(55, 1)] = x2335;
+        m_[(56, 1)] = x2397;
+        m_[(57, 1)] = x2460;
+        m_[(58, 1)] = x2524;
+        m_[(59, 1)] = x2589;
+        m_[(0, 2)] = x482;
+        m_[(1, 2)] = x481;
+        m_[(2, 2)] = (-((r_j1_flap_frame_xy * x476 + r_j1_flap_frame_yy * x477
+            + r_j1_flap_frame_zy * x478))) + sl_j1_pitch_x * x479 + sl_j1_pitch_z * x480;
+        m_[(3, 2)] = x488;
+        m_[(4, 2)] = x498;
+        m_[(5, 2)] = x509;
+        m_[(6, 2)] = x521;
+        m_[(7, 2)] = x534;
+        m_[(8, 2)] = x548;
+        m_[(9, 2)] = x563;
+        m_[(10, 2)] = x579;
+        m_[(11, 2)] = x596;
+        m_[(12, 2)] = x614;
+        m_[(13, 2)] = x633;
+        m_[(14, 2)] = x653;
+        m_[(15, 2)] = x674;
+        m_[(16, 2)] = x696;
+        m_[(17, 2)] = x719;
+        m_[(18, 2)] = x743;
+        m_[(19, 2)] = x768;
+        m_[(20, 2)] = x794;
+        m_[(21, 2)] = x821;
+        m_[(22, 2)] = x849;
+        m_[(23, 2)] = x878;
+        m_[(24, 2)] = x908;
+        m_[(25, 2)] = x939;
+        m_[(26, 2)] = x971;
+        m_[(27, 2)] = x1004;
+        m_[(28, 2)] = x1038;
+        m_[(29, 2)] = x1073;
+        m_[(30, 2)] = x1109;
+        m_[(31, 2)] = x1146;
+        m_[(32, 2)] = x1184;
+        m_[(33, 2)] = x1223;
+        m_[(34, 2)] = x1263;
+        m_[(35, 2)] = x1304;
+        m_[(36, 2)] = x1346;
+        m_[(37, 2)] = x1389;
+        m_[(38, 2)] = x1433;
+        m_[(39, 2)] = x1478;
+        m_[(40, 2)] = x1524;
+        m_[(41, 2)] = x1571;
+        m_[(42, 2)] = x1619;
+        m_[(43, 2)] = x1668;
+        m_[(44, 2)] = x1718;
+        m_[(45, 2)] = x1769;
+        m_[(46, 2)] = x1821;
+        m_[(47, 2)] = x1874;
+        m_[(48, 2)] = x1928;
+        m_[(49, 2)] = x1983;
+        m_[(50, 2)] = x2039;
+        m_[(51, 2)] = x2096;
+        m_[(52, 2)] = x2154;
+        m_[(53, 2)] = x2213;
+        m_[(54, 2)] = x2273;
+        m_[(55, 2)] = x2334;
+        m_[(56, 2)] = x2396;
+        m_[(57, 2)] = x2459;
+        m_[(58, 2)] = x2523;
+        m_[(59, 2)] = x2588;
+        m_[(0, 3)] = x490;
+        m_[(1, 3)] = x489;
+        m_[(2, 3)] = x488;
+        m_[(3, 3)] = r_seg_1_xz * x483 + r_seg_1_yz * x484 + r_seg_1_zz * x485
+            + sl_j2_lag_x * x486
+            + sl_j2_lag_y
+                * (sl_j2_lag_y * k24 + r_seg_1_zz * hc_seg_2_x - r_seg_1_xz * hc_seg_2_z)
+            + sl_j2_lag_z * x487;
+        m_[(4, 3)] = x497;
+        m_[(5, 3)] = x508;
+        m_[(6, 3)] = x520;
+        m_[(7, 3)] = x533;
+        m_[(8, 3)] = x547;
+        m_[(9, 3)] = x562;
+        m_[(10, 3)] = x578;
+        m_[(11, 3)] = x595;
+        m_[(12, 3)] = x613;
+        m_[(13, 3)] = x632;
+        m_[(14, 3)] = x652;
+        m_[(15, 3)] = x673;
+        m_[(16, 3)] = x695;
+        m_[(17, 3)] = x718;
+        m_[(18, 3)] = x742;
+        m_[(19, 3)] = x767;
+        m_[(20, 3)] = x793;
+        m_[(21, 3)] = x820;
+        m_[(22, 3)] = x848;
+        m_[(23, 3)] = x877;
+        m_[(24, 3)] = x907;
+        m_[(25, 3)] = x938;
+        m_[(26, 3)] = x970;
+        m_[(27, 3)] = x1003;
+        m_[(28, 3)] = x1037;
+        m_[(29, 3)] = x1072;
+        m_[(30, 3)] = x1108;
+        m_[(31, 3)] = x1145;
+        m_[(32, 3)] = x1183;
+        m_[(33, 3)] = x1222;
+        m_[(34, 3)] = x1262;
+        m_[(35, 3)] = x1303;
+        m_[(36, 3)] = x1345;
+        m_[(37, 3)] = x1388;
+        m_[(38, 3)] = x1432;
+        m_[(39, 3)] = x1477;
+        m_[(40, 3)] = x1523;
+        m_[(41, 3)] = x1570;
+        m_[(42, 3)] = x1618;
+        m_[(43, 3)] = x1667;
+        m_[(44, 3)] = x1717;
+        m_[(45, 3)] = x1768;
+        m_[(46, 3)] = x1820;
+        m_[(47, 3)] = x1873;
+        m_[(48, 3)] = x1927;
+        m_[(49, 3)] = x1982;
+        m_[(50, 3)] = x2038;
+        m_[(51, 3)] = x2095;
+        m_[(52, 3)] = x2153;
+        m_[(53, 3)] = x2212;
+        m_[(54, 3)] = x2272;
+        m_[(55, 3)] = x2333;
+        m_[(56, 3)] = x2395;
+        m_[(57, 3)] = x2458;
+        m_[(58, 3)] = x2522;
+        m_[(59, 3)] = x2587;
+        m_[(0, 4)] = x500;
+        m_[(1, 4)] = x499;
+        m_[(2, 4)] = x498;
+        m_[(3, 4)] = x497;
+        m_[(4, 4)] = (-((r_j2_lag_frame_xx * x491 + r_j2_lag_frame_yx * x492
+            + r_j2_lag_frame_zx * x493))) + sl_j2_flap_x * x494 + sl_j2_flap_y * x495
+            + sl_j2_flap_z * x496;
+        m_[(5, 4)] = x507;
+        m_[(6, 4)] = x519;
+        m_[(7, 4)] = x532;
+        m_[(8, 4)] = x546;
+        m_[(9, 4)] = x561;
+        m_[(10, 4)] = x577;
+        m_[(11, 4)] = x594;
+        m_[(12, 4)] = x612;
+        m_[(13, 4)] = x631;
+        m_[(14, 4)] = x651;
+        m_[(15, 4)] = x672;
+        m_[(16, 4)] = x694;
+        m_[(17, 4)] = x717;
+        m_[(18, 4)] = x741;
+        m_[(19, 4)] = x766;
+        m_[(20, 4)] = x792;
+        m_[(21, 4)] = x819;
+        m_[(22, 4)] = x847;
+        m_[(23, 4)] = x876;
+        m_[(24, 4)] = x906;
+        m_[(25, 4)] = x937;
+        m_[(26, 4)] = x969;
+        m_[(27, 4)] = x1002;
+        m_[(28, 4)] = x1036;
+        m_[(29, 4)] = x1071;
+        m_[(30, 4)] = x1107;
+        m_[(31, 4)] = x1144;
+        m_[(32, 4)] = x1182;
+        m_[(33, 4)] = x1221;
+        m_[(34, 4)] = x1261;
+        m_[(35, 4)] = x1302;
+        m_[(36, 4)] = x1344;
+        m_[(37, 4)] = x1387;
+        m_[(38, 4)] = x1431;
+        m_[(39, 4)] = x1476;
+        m_[(40, 4)] = x1522;
+        m_[(41, 4)] = x1569;
+        m_[(42, 4)] = x1617;
+        m_[(43, 4)] = x1666;
+        m_[(44, 4)] = x1716;
+        m_[(45, 4)] = x1767;
+        m_[(46, 4)] = x1819;
+        m_[(47, 4)] = x1872;
+        m_[(48, 4)] = x1926;
+        m_[(49, 4)] = x1981;
+        m_[(50, 4)] = x2037;
+        m_[(51, 4)] = x2094;
+        m_[(52, 4)] = x2152;
+        m_[(53, 4)] = x2211;
+        m_[(54, 4)] = x2271;
+        m_[(55, 4)] = x2332;
+        m_[(56, 4)] = x2394;
+        m_[(57, 4)] = x2457;
+        m_[(58, 4)] = x2521;
+        m_[(59, 4)] = x2586;
+        m_[(0, 5)] = x511;
+        m_[(1, 5)] = x510;
+        m_[(2, 5)] = x509;
+        m_[(3, 5)] = x508;
+        m_[(4, 5)] = x507;
+        m_[(5, 5)] = (-((r_j2_flap_frame_xy * x501 + r_j2_flap_frame_yy * x502
+            + r_j2_flap_frame_zy * x503))) + sl_j2_pitch_x * x504 + sl_j2_pitch_y * x505
+            + sl_j2_pitch_z * x506;
+        m_[(6, 5)] = x518;
+        m_[(7, 5)] = x531;
+        m_[(8, 5)] = x545;
+        m_[(9, 5)] = x560;
+        m_[(10, 5)] = x576;
+        m_[(11, 5)] = x593;
+        m_[(12, 5)] = x611;
+        m_[(13, 5)] = x630;
+        m_[(14, 5)] = x650;
+        m_[(15, 5)] = x671;
+        m_[(16, 5)] = x693;
+        m_[(17, 5)] = x716;
+        m_[(18, 5)] = x740;
+        m_[(19, 5)] = x765;
+        m_[(20, 5)] = x791;
+        m_[(21, 5)] = x818;
+        m_[(22, 5)] = x846;
+        m_[(23, 5)] = x875;
+        m_[(24, 5)] = x905;
+        m_[(25, 5)] = x936;
+        m_[(26, 5)] = x968;
+        m_[(27, 5)] = x1001;
+        m_[(28, 5)] = x1035;
+        m_[(29, 5)] = x1070;
+        m_[(30, 5)] = x1106;
+        m_[(31, 5)] = x1143;
+        m_[(32, 5)] = x1181;
+        m_[(33, 5)] = x1220;
+        m_[(34, 5)] = x1260;
+        m_[(35, 5)] = x1301;
+        m_[(36, 5)] = x1343;
+        m_[(37, 5)] = x1386;
+        m_[(38, 5)] = x1430;
+        m_[(39, 5)] = x1475;
+        m_[(40, 5)] = x1521;
+        m_[(41, 5)] = x1568;
+        m_[(42, 5)] = x1616;
+        m_[(43, 5)] = x1665;
+        m_[(44, 5)] = x1715;
+        m_[(45, 5)] = x1766;
+        m_[(46, 5)] = x1818;
+        m_[(47, 5)] = x1871;
+        m_[(48, 5)] = x1925;
+        m_[(49, 5)] = x1980;
+        m_[(50, 5)] = x2036;
+        m_[(51, 5)] = x2093;
+        m_[(52, 5)] = x2151;
+        m_[(53, 5)] = x2210;
+        m_[(54, 5)] = x2270;
+        m_[(55, 5)] = x2331;
+        m_[(56, 5)] = x2393;
+        m_[(57, 5)] = x2456;
+        m_[(58, 5)] = x2520;
+        m_[(59, 5)] = x2585;
+        m_[(0, 6)] = x523;
+        m_[(1, 6)] = x522;
+        m_[(2, 6)] = x521;
+        m_[(3, 6)] = x520;
+        m_[(4, 6)] = x519;
+        m_[(5, 6)] = x518;
+        m_[(6, 6)] = r_seg_2_xz * x512 + r_seg_2_yz * x513 + r_seg_2_zz * x514
+            + sl_j3_lag_x * x515 + sl_j3_lag_y * x516 + sl_j3_lag_z * x517;
+        m_[(7, 6)] = x530;
+        m_[(8, 6)] = x544;
+        m_[(9, 6)] = x559;
+        m_[(10, 6)] = x575;
+        m_[(11, 6)] = x592;
+        m_[(12, 6)] = x610;
+        m_[(13, 6)] = x629;
+        m_[(14, 6)] = x649;
+        m_[(15, 6)] = x670;
+        m_[(16, 6)] = x692;
+        m_[(17, 6)] = x715;
+        m_[(18, 6)] = x739;
+        m_[(19, 6)] = x764;
+        m_[(20, 6)] = x790;
+        m_[(21, 6)] = x817;
+        m_[(22, 6)] = x845;
+        m_[(23, 6)] = x874;
+        m_[(24, 6)] = x904;
+        m_[(25, 6)] = x935;
+        m_[(26, 6)] = x967;
+        m_[(27, 6)] = x1000;
+        m_[(28, 6)] = x1034;
+        m_[(29, 6)] = x1069;
+        m_[(30, 6)] = x1105;
+        m_[(31, 6)] = x1142;
+        m_[(32, 6)] = x1180;
+        m_[(33, 6)] = x1219;
+        m_[(34, 6)] = x1259;
+        m_[(35, 6)] = x1300;
+        m_[(36, 6)] = x1342;
+        m_[(37, 6)] = x1385;
+        m_[(38, 6)] = x1429;
+        m_[(39, 6)] = x1474;
+        m_[(40, 6)] = x1520;
+        m_[(41, 6)] = x1567;
+        m_[(42, 6)] = x1615;
+        m_[(43, 6)] = x1664;
+        m_[(44, 6)] = x1714;
+        m_[(45, 6)] = x1765;
+        m_[(46, 6)] = x1817;
+        m_[(47, 6)] = x1870;
+        m_[(48, 6)] = x1924;
+        m_[(49, 6)] = x1979;
+        m_[(50, 6)] = x2035;
+        m_[(51, 6)] = x2092;
+        m_[(52, 6)] = x2150;
+        m_[(53, 6)] = x2209;
+        m_[(54, 6)] = x2269;
+        m_[(55, 6)] = x2330;
+        m_[(56, 6)] = x2392;
+        m_[(57, 6)] = x2455;
+        m_[(58, 6)] = x2519;
+        m_[(59, 6)] = x2584;
+        m_[(0, 7)] = x536;
+        m_[(1, 7)] = x535;
+        m_[(2, 7)] = x534;
+        m_[(3, 7)] = x533;
+        m_[(4, 7)] = x532;
+        m_[(5, 7)] = x531;
+        m_[(6, 7)] = x530;
+        m_[(7, 7)] = (-((r_j3_lag_frame_xx * x524 + r_j3_lag_frame_yx * x525
+            + r_j3_lag_frame_zx * x526))) + sl_j3_flap_x * x527 + sl_j3_flap_y * x528
+            + sl_j3_flap_z * x529;
+        m_[(8, 7)] = x543;
+        m_[(9, 7)] = x558;
+        m_[(10, 7)] = x574;
+        m_[(11, 7)] = x591;
+        m_[(12, 7)] = x609;
+        m_[(13, 7)] = x628;
+        m_[(14, 7)] = x648;
+        m_[(15, 7)] = x669;
+        m_[(16, 7)] = x691;
+        m_[(17, 7)] = x714;
+        m_[(18, 7)] = x738;
+        m_[(19, 7)] = x763;
+        m_[(20, 7)] = x789;
+        m_[(21, 7)] = x816;
+        m_[(22, 7)] = x844;
+        m_[(23, 7)] = x873;
+        m_[(24, 7)] = x903;
+        m_[(25, 7)] = x934;
+        m_[(26, 7)] = x966;
+        m_[(27, 7)] = x999;
+        m_[(28, 7)] = x1033;
+        m_[(29, 7)] = x1068;
+        m_[(30, 7)] = x1104;
+        m_[(31, 7)] = x1141;
+        m_[(32, 7)] = x1179;
+        m_[(33, 7)] = x1218;
+        m_[(34, 7)] = x1258;
+        m_[(35, 7)] = x1299;
+        m_[(36, 7)] = x1341;
+        m_[(37, 7)] = x1384;
+        m_[(38, 7)] = x1428;
+        m_[(39, 7)] = x1473;
+        m_[(40, 7)] = x1519;
+        m_[(41, 7)] = x1566;
+        m_[(42, 7)] = x1614;
+        m_[(43, 7)] = x1663;
+        m_[(44, 7)] = x1713;
+        m_[(45, 7)] = x1764;
+        m_[(46, 7)] = x1816;
+        m_[(47, 7)] = x1869;
+        m_[(48, 7)] = x1923;
+        m_[(49, 7)] = x1978;
+        m_[(50, 7)] = x2034;
+        m_[(51, 7)] = x2091;
+        m_[(52, 7)] = x2149;
+        m_[(53, 7)] = x2208;
+        m_[(54, 7)] = x2268;
+        m_[(55, 7)] = x2329;
+        m_[(56, 7)] = x2391;
+        m_[(57, 7)] = x2454;
+        m_[(58, 7)] = x2518;
+        m_[(59, 7)] = x2583;
+        m_[(0, 8)] = x550;
+        m_[(1, 8)] = x549;
+        m_[(2, 8)] = x548;
+        m_[(3, 8)] = x547;
+        m_[(4, 8)] = x546;
+        m_[(5, 8)] = x545;
+        m_[(6, 8)] = x544;
+        m_[(7, 8)] = x543;
+        m_[(8, 8)] = (-((r_j3_flap_frame_xy * x537 + r_j3_flap_frame_yy * x538
+            + r_j3_flap_frame_zy * x539))) + sl_j3_pitch_x * x540 + sl_j3_pitch_y * x541
+            + sl_j3_pitch_z * x542;
+        m_[(9, 8)] = x557;
+        m_[(10, 8)] = x573;
+        m_[(11, 8)] = x590;
+        m_[(12, 8)] = x608;
+        m_[(13, 8)] = x627;
+        m_[(14, 8)] = x647;
+        m_[(15, 8)] = x668;
+        m_[(16, 8)] = x690;
+        m_[(17, 8)] = x713;
+        m_[(18, 8)] = x737;
+        m_[(19, 8)] = x762;
+        m_[(20, 8)] = x788;
+        m_[(21, 8)] = x815;
+        m_[(22, 8)] = x843;
+        m_[(23, 8)] = x872;
+        m_[(24, 8)] = x902;
+        m_[(25, 8)] = x933;
+        m_[(26, 8)] = x965;
+        m_[(27, 8)] = x998;
+        m_[(28, 8)] = x1032;
+        m_[(29, 8)] = x1067;
+        m_[(30, 8)] = x1103;
+        m_[(31, 8)] = x1140;
+        m_[(32, 8)] = x1178;
+        m_[(33, 8)] = x1217;
+        m_[(34, 8)] = x1257;
+        m_[(35, 8)] = x1298;
+        m_[(36, 8)] = x1340;
+        m_[(37, 8)] = x1383;
+        m_[(38, 8)] = x1427;
+        m_[(39, 8)] = x1472;
+        m_[(40, 8)] = x1518;
+        m_[(41, 8)] = x1565;
+        m_[(42, 8)] = x1613;
+        m_[(43, 8)] = x1662;
+        m_[(44, 8)] = x1712;
+        m_[(45, 8)] = x1763;
+        m_[(46, 8)] = x1815;
+        m_[(47, 8)] = x1868;
+        m_[(48, 8)] = x1922;
+        m_[(49, 8)] = x1977;
+        m_[(50, 8)] = x2033;
+        m_[(51, 8)] = x2090;
+        m_[(52, 8)] = x2148;
+        m_[(53, 8)] = x2207;
+        m_[(54, 8)] = x2267;
+        m_[(55, 8)] = x2328;
+        m_[(56, 8)] = x2390;
+        m_[(57, 8)] = x2453;
+        m_[(58, 8)] = x2517;
+        m_[(59, 8)] = x2582;
+        m_[(0, 9)] = x565;
+        m_[(1, 9)] = x564;
+        m_[(2, 9)] = x563;
+        m_[(3, 9)] = x562;
+        m_[(4, 9)] = x561;
+        m_[(5, 9)] = x560;
+        m_[(6, 9)] = x559;
+        m_[(7, 9)] = x558;
+        m_[(8, 9)] = x557;
+        m_[(9, 9)] = r_seg_3_xz * x551 + r_seg_3_yz * x552 + r_seg_3_zz * x553
+            + sl_j4_lag_x * x554 + sl_j4_lag_y * x555 + sl_j4_lag_z * x556;
+        m_[(10, 9)] = x572;
+        m_[(11, 9)] = x589;
+        m_[(12, 9)] = x607;
+        m_[(13, 9)] = x626;
+        m_[(14, 9)] = x646;
+        m_[(15, 9)] = x667;
+        m_[(16, 9)] = x689;
+        m_[(17, 9)] = x712;
+        m_[(18, 9)] = x736;
+        m_[(19, 9)] = x761;
+        m_[(20, 9)] = x787;
+        m_[(21, 9)] = x814;
+        m_[(22, 9)] = x842;
+        m_[(23, 9)] = x871;
+        m_[(24, 9)] = x901;
+        m_[(25, 9)] = x932;
+        m_[(26, 9)] = x964;
+        m_[(27, 9)] = x997;
+        m_[(28, 9)] = x1031;
+        m_[(29, 9)] = x1066;
+        m_[(30, 9)] = x1102;
+        m_[(31, 9)] = x1139;
+        m_[(32, 9)] = x1177;
+        m_[(33, 9)] = x1216;
+        m_[(34, 9)] = x1256;
+        m_[(35, 9)] = x1297;
+        m_[(36, 9)] = x1339;
+        m_[(37, 9)] = x1382;
+        m_[(38, 9)] = x1426;
+        m_[(39, 9)] = x1471;
+        m_[(40, 9)] = x1517;
+        m_[(41, 9)] = x1564;
+        m_[(42, 9)] = x1612;
+        m_[(43, 9)] = x1661;
+        m_[(44, 9)] = x1711;
+        m_[(45, 9)] = x1762;
+        m_[(46, 9)] = x1814;
+        m_[(47, 9)] = x1867;
+        m_[(48, 9)] = x1921;
+        m_[(49, 9)] = x1976;
+        m_[(50, 9)] = x2032;
+        m_[(51, 9)] = x2089;
+        m_[(52, 9)] = x2147;
+        m_[(53, 9)] = x2206;
+        m_[(54, 9)] = x2266;
+        m_[(55, 9)] = x2327;
+        m_[(56, 9)] = x2389;
+        m_[(57, 9)] = x2452;
+        m_[(58, 9)] = x2516;
+        m_[(59, 9)] = x2581;
+        m_[(0, 10)] = x581;
+        m_[(1, 10)] = x580;
+        m_[(2, 10)] = x579;
+        m_[(3, 10)] = x578;
+        m_[(4, 10)] = x577;
+        m_[(5, 10)] = x576;
+        m_[(6, 10)] = x575;
+        m_[(7, 10)] = x574;
+        m_[(8, 10)] = x573;
+        m_[(9, 10)] = x572;
+        m_[(10, 10)] = (-((r_j4_lag_frame_xx * x566 + r_j4_lag_frame_yx * x567
+            + r_j4_lag_frame_zx * x568))) + sl_j4_flap_x * x569 + sl_j4_flap_y * x570
+            + sl_j4_flap_z * x571;
+        m_[(11, 10)] = x588;
+        m_[(12, 10)] = x606;
+        m_[(13, 10)] = x625;
+        m_[(14, 10)] = x645;
+        m_[(15, 10)] = x666;
+        m_[(16, 10)] = x688;
+        m_[(17, 10)] = x711;
+        m_[(18, 10)] = x735;
+        m_[(19, 10)] = x760;
+        m_[(20, 10)] = x786;
+        m_[(21, 10)] = x813;
+        m_[(22, 10)] = x841;
+        m_[(23, 10)] = x870;
+        m_[(24, 10)] = x900;
+        m_[(25, 10)] = x931;
+        m_[(26, 10)] = x963;
+        m_[(27, 10)] = x996;
+        m_[(28, 10)] = x1030;
+        m_[(29, 10)] = x1065;
+        m_[(30, 10)] = x1101;
+        m_[(31, 10)] = x1138;
+        m_[(32, 10)] = x1176;
+        m_[(33, 10)] = x1215;
+        m_[(34, 10)] = x1255;
+        m_[(35, 10)] = x1296;
+        m_[(36, 10)] = x1338;
+        m_[(37, 10)] = x1381;
+        m_[(38, 10)] = x1425;
+        m_[(39, 10)] = x1470;
+        m_[(40, 10)] = x1516;
+        m_[(41, 10)] = x1563;
+        m_[(42, 10)] = x1611;
+        m_[(43, 10)] = x1660;
+        m_[(44, 10)] = x1710;
+        m_[(45, 10)] = x1761;
+        m_[(46, 10)] = x1813;
+        m_[(47, 10)] = x1866;
+        m_[(48, 10)] = x1920;
+        m_[(49, 10)] = x1975;
+        m_[(50, 10)] = x2031;
+        m_[(51, 10)] = x2088;
+        m_[(52, 10)] = x2146;
+        m_[(53, 10)] = x2205;
+        m_[(54, 10)] = x2265;
+        m_[(55, 10)] = x2326;
+        m_[(56, 10)] = x2388;
+        m_[(57, 10)] = x2451;
+        m_[(58, 10)] = x2515;
+        m_[(59, 10)] = x2580;
+        m_[(0, 11)] = x598;
+        m_[(1, 11)] = x597;
+        m_[(2, 11)] = x596;
+        m_[(3, 11)] = x595;
+        m_[(4, 11)] = x594;
+        m_[(5, 11)] = x593;
+        m_[(6, 11)] = x592;
+        m_[(7, 11)] = x591;
+        m_[(8, 11)] = x590;
+        m_[(9, 11)] = x589;
+        m_[(10, 11)] = x588;
+        m_[(11, 11)] = (-((r_j4_flap_frame_xy * x582 + r_j4_flap_frame_yy * x583
+            + r_j4_flap_frame_zy * x584))) + sl_j4_pitch_x * x585 + sl_j4_pitch_y * x586
+            + sl_j4_pitch_z * x587;
+        m_[(12, 11)] = x605;
+        m_[(13, 11)] = x624;
+        m_[(14, 11)] = x644;
+        m_[(15, 11)] = x665;
+        m_[(16, 11)] = x687;
+        m_[(17, 11)] = x710;
+        m_[(18, 11)] = x734;
+        m_[(19, 11)] = x759;
+        m_[(20, 11)] = x785;
+        m_[(21, 11)] = x812;
+        m_[(22, 11)] = x840;
+        m_[(23, 11)] = x869;
+        m_[(24, 11)] = x899;
+        m_[(25, 11)] = x930;
+        m_[(26, 11)] = x962;
+        m_[(27, 11)] = x995;
+        m_[(28, 11)] = x1029;
+        m_[(29, 11)] = x1064;
+        m_[(30, 11)] = x1100;
+        m_[(31, 11)] = x1137;
+        m_[(32, 11)] = x1175;
+        m_[(33, 11)] = x1214;
+        m_[(34, 11)] = x1254;
+        m_[(35, 11)] = x1295;
+        m_[(36, 11)] = x1337;
+        m_[(37, 11)] = x1380;
+        m_[(38, 11)] = x1424;
+        m_[(39, 11)] = x1469;
+        m_[(40, 11)] = x1515;
+        m_[(41, 11)] = x1562;
+        m_[(42, 11)] = x1610;
+        m_[(43, 11)] = x1659;
+        m_[(44, 11)] = x1709;
+        m_[(45, 11)] = x1760;
+        m_[(46, 11)] = x1812;
+        m_[(47, 11)] = x1865;
+        m_[(48, 11)] = x1919;
+        m_[(49, 11)] = x1974;
+        m_[(50, 11)] = x2030;
+        m_[(51, 11)] = x2087;
+        m_[(52, 11)] = x2145;
+        m_[(53, 11)] = x2204;
+        m_[(54, 11)] = x2264;
+        m_[(55, 11)] = x2325;
+        m_[(56, 11)] = x2387;
+        m_[(57, 11)] = x2450;
+        m_[(58, 11)] = x2514;
+        m_[(59, 11)] = x2579;
+        m_[(0, 12)] = x616;
+        m_[(1, 12)] = x615;
+        m_[(2, 12)] = x614;
+        m_[(3, 12)] = x613;
+        m_[(4, 12)] = x612;
+        m_[(5, 12)] = x611;
+        m_[(6, 12)] = x610;
+        m_[(7, 12)] = x609;
+        m_[(8, 12)] = x608;
+        m_[(9, 12)] = x607;
+        m_[(10, 12)] = x606;
+        m_[(11, 12)] = x605;
+        m_[(12, 12)] = r_seg_4_xz * x599 + r_seg_4_yz * x600 + r_seg_4_zz * x601
+            + sl_j5_lag_x * x602 + sl_j5_lag_y * x603 + sl_j5_lag_z * x604;
+        m_[(13, 12)] = x623;
+        m_[(14, 12)] = x643;
+        m_[(15, 12)] = x664;
+        m_[(16, 12)] = x686;
+        m_[(17, 12)] = x709;
+        m_[(18, 12)] = x733;
+        m_[(19, 12)] = x758;
+        m_[(20, 12)] = x784;
+        m_[(21, 12)] = x811;
+        m_[(22, 12)] = x839;
+        m_[(23, 12)] = x868;
+        m_[(24, 12)] = x898;
+        m_[(25, 12)] = x929;
+        m_[(26, 12)] = x961;
+        m_[(27, 12)] = x994;
+        m_[(28, 12)] = x1028;
+        m_[(29, 12)] = x1063;
+        m_[(30, 12)] = x1099;
+        m_[(31, 12)] = x1136;
+        m_[(32, 12)] = x1174;
+        m_[(33, 12)] = x1213;
+        m_[(34, 12)] = x1253;
+        m_[(35, 12)] = x1294;
+        m_[(36, 12)] = x1336;
+        m_[(37, 12)] = x1379;
+        m_[(38, 12)] = x1423;
+        m_[(39, 12)] = x1468;
+        m_[(40, 12)] = x1514;
+        m_[(41, 12)] = x1561;
+        m_[(42, 12)] = x1609;
+        m_[(43, 12)] = x1658;
+        m_[(44, 12)] = x1708;
+        m_[(45, 12)] = x1759;
+        m_[(46, 12)] = x1811;
+        m_[(47, 12)] = x1864;
+        m_[(48, 12)] = x1918;
+        m_[(49, 12)] = x1973;
+        m_[(50, 12)] = x2029;
+        m_[(51, 12)] = x2086;
+        m_[(52, 12)] = x2144;
+        m_[(53, 12)] = x2203;
+        m_[(54, 12)] = x2263;
+        m_[(55, 12)] = x2324;
+        m_[(56, 12)] = x2386;
+        m_[(57, 12)] = x2449;
+        m_[(58, 12)] = x2513;
+        m_[(59, 12)] = x2578;
+        m_[(0, 13)] = x635;
+        m_[(1, 13)] = x634;
+        m_[(2, 13)] = x633;
+        m_[(3, 13)] = x632;
+        m_[(4, 13)] = x631;
+        m_[(5, 13)] = x630;
+        m_[(6, 13)] = x629;
+        m_[(7, 13)] = x628;
+        m_[(8, 13)] = x627;
+        m_[(9, 13)] = x626;
+        m_[(10, 13)] = x625;
+        m_[(11, 13)] = x624;
+        m_[(12, 13)] = x623;
+        m_[(13, 13)] = (-((r_j5_lag_frame_xx * x617 + r_j5_lag_frame_yx * x618
+            + r_j5_lag_frame_zx * x619))) + sl_j5_flap_x * x620 + sl_j5_flap_y * x621
+            + sl_j5_flap_z * x622;
+        m_[(14, 13)] = x642;
+        m_[(15, 13)] = x663;
+        m_[(16, 13)] = x685;
+        m_[(17, 13)] = x708;
+        m_[(18, 13)] = x732;
+        m_[(19, 13)] = x757;
+        m_[(20, 13)] = x783;
+        m_[(21, 13)] = x810;
+        m_[(22, 13)] = x838;
+        m_[(23, 13)] = x867;
+        m_[(24, 13)] = x897;
+        m_[(25, 13)] = x928;
+        m_[(26, 13)] = x960;
+        m_[(27, 13)] = x993;
+        m_[(28, 13)] = x1027;
+        m_[(29, 13)] = x1062;
+        m_[(30, 13)] = x1098;
+        m_[(31, 13)] = x1135;
+        m_[(32, 13)] = x1173;
+        m_[(33, 13)] = x1212;
+        m_[(34, 13)] = x1252;
+        m_[(35, 13)] = x1293;
+        m_[(36, 13)] = x1335;
+        m_[(37, 13)] = x1378;
+        m_[(38, 13)] = x1422;
+        m_[(39, 13)] = x1467;
+        m_[(40, 13)] = x1513;
+        m_[(41, 13)] = x1560;
+        m_[(42, 13)] = x1608;
+        m_[(43, 13)] = x1657;
+        m_[(44, 13)] = x1707;
+        m_[(45, 13)] = x1758;
+        m_[(46, 13)] = x1810;
+        m_[(47, 13)] = x1863;
+        m_[(48, 13)] = x1917;
+        m_[(49, 13)] = x1972;
+        m_[(50, 13)] = x2028;
+        m_[(51, 13)] = x2085;
+        m_[(52, 13)] = x2143;
+        m_[(53, 13)] = x2202;
+        m_[(54, 13)] = x2262;
+        m_[(55, 13)] = x2323;
+        m_[(56, 13)] = x2385;
+        m_[(57, 13)] = x2448;
+        m_[(58, 13)] = x2512;
+        m_[(59, 13)] = x2577;
+        m_[(0, 14)] = x655;
+        m_[(1, 14)] = x654;
+        m_[(2, 14)] = x653;
+        m_[(3, 14)] = x652;
+        m_[(4, 14)] = x651;
+        m_[(5, 14)] = x650;
+        m_[(6, 14)] = x649;
+        m_[(7, 14)] = x648;
+        m_[(8, 14)] = x647;
+        m_[(9, 14)] = x646;
+        m_[(10, 14)] = x645;
+        m_[(11, 14)] = x644;
+        m_[(12, 14)] = x643;
+        m_[(13, 14)] = x642;
+        m_[(14, 14)] = (-((r_j5_flap_frame_xy * x636 + r_j5_flap_frame_yy * x637
+            + r_j5_flap_frame_zy * x638))) + sl_j5_pitch_x * x639 + sl_j5_pitch_y * x640
+            + sl_j5_pitch_z * x641;
+        m_[(15, 14)] = x662;
+        m_[(16, 14)] = x684;
+        m_[(17, 14)] = x707;
+        m_[(18, 14)] = x731;
+        m_[(19, 14)] = x756;
+        m_[(20, 14)] = x782;
+        m_[(21, 14)] = x809;
+        m_[(22, 14)] = x837;
+        m_[(23, 14)] = x866;
+        m_[(24, 14)] = x896;
+        m_[(25, 14)] = x927;
+        m_[(26, 14)] = x959;
+        m_[(27, 14)] = x992;
+        m_[(28, 14)] = x1026;
+        m_[(29, 14)] = x1061;
+        m_[(30, 14)] = x1097;
+        m_[(31, 14)] = x1134;
+        m_[(32, 14)] = x1172;
+        m_[(33, 14)] = x1211;
+        m_[(34, 14)] = x1251;
+        m_[(35, 14)] = x1292;
+        m_[(36, 14)] = x1334;
+        m_[(37, 14)] = x1377;
+        m_[(38, 14)] = x1421;
+        m_[(39, 14)] = x1466;
+        m_[(40, 14)] = x1512;
+        m_[(41, 14)] = x1559;
+        m_[(42, 14)] = x1607;
+        m_[(43, 14)] = x1656;
+        m_[(44, 14)] = x1706;
+        m_[(45, 14)] = x1757;
+        m_[(46, 14)] = x1809;
+        m_[(47, 14)] = x1862;
+        m_[(48, 14)] = x1916;
+        m_[(49, 14)] = x1971;
+        m_[(50, 14)] = x2027;
+        m_[(51, 14)] = x2084;
+        m_[(52, 14)] = x2142;
+        m_[(53, 14)] = x2201;
+        m_[(54, 14)] = x2261;
+        m_[(55, 14)] = x2322;
+        m_[(56, 14)] = x2384;
+        m_[(57, 14)] = x2447;
+        m_[(58, 14)] = x2511;
+        m_[(59, 14)] = x2576;
+        m_[(0, 15)] = x676;
+        m_[(1, 15)] = x675;
+        m_[(2, 15)] = x674;
+        m_[(3, 15)] = x673;
+        m_[(4, 15)] = x672;
+        m_[(5, 15)] = x671;
+        m_[(6, 15)] = x670;
+        m_[(7, 15)] = x669;
+        m_[(8, 15)] = x668;
+        m_[(9, 15)] = x667;
+        m_[(10, 15)] = x666;
+        m_[(11, 15)] = x665;
+        m_[(12, 15)] = x664;
+        m_[(13, 15)] = x663;
+        m_[(14, 15)] = x662;
+        m_[(15, 15)] = r_seg_5_xz * x656 + r_seg_5_yz * x657 + r_seg_5_zz * x658
+            + sl_j6_lag_x * x659 + sl_j6_lag_y * x660 + sl_j6_lag_z * x661;
+        m_[(16, 15)] = x683;
+        m_[(17, 15)] = x706;
+        m_[(18, 15)] = x730;
+        m_[(19, 15)] = x755;
+        m_[(20, 15)] = x781;
+        m_[(21, 15)] = x808;
+        m_[(22, 15)] = x836;
+        m_[(23, 15)] = x865;
+        m_[(24, 15)] = x895;
+        m_[(25, 15)] = x926;
+        m_[(26, 15)] = x958;
+        m_[(27, 15)] = x991;
+        m_[(28, 15)] = x1025;
+        m_[(29, 15)] = x1060;
+        m_[(30, 15)] = x1096;
+        m_[(31, 15)] = x1133;
+        m_[(32, 15)] = x1171;
+        m_[(33, 15)] = x1210;
+        m_[(34, 15)] = x1250;
+        m_[(35, 15)] = x1291;
+        m_[(36, 15)] = x1333;
+        m_[(37, 15)] = x1376;
+        m_[(38, 15)] = x1420;
+        m_[(39, 15)] = x1465;
+        m_[(40, 15)] = x1511;
+        m_[(41, 15)] = x1558;
+        m_[(42, 15)] = x1606;
+        m_[(43, 15)] = x1655;
+        m_[(44, 15)] = x1705;
+        m_[(45, 15)] = x1756;
+        m_[(46, 15)] = x1808;
+        m_[(47, 15)] = x1861;
+        m_[(48, 15)] = x1915;
+        m_[(49, 15)] = x1970;
+        m_[(50, 15)] = x2026;
+        m_[(51, 15)] = x2083;
+        m_[(52, 15)] = x2141;
+        m_[(53, 15)] = x2200;
+        m_[(54, 15)] = x2260;
+        m_[(55, 15)] = x2321;
+        m_[(56, 15)] = x2383;
+        m_[(57, 15)] = x2446;
+        m_[(58, 15)] = x2510;
+        m_[(59, 15)] = x2575;
+        m_[(0, 16)] = x698;
+        m_[(1, 16)] = x697;
+        m_[(2, 16)] = x696;
+        m_[(3, 16)] = x695;
+        m_[(4, 16)] = x694;
+        m_[(5, 16)] = x693;
+        m_[(6, 16)] = x692;
+        m_[(7, 16)] = x691;
+        m_[(8, 16)] = x690;
+        m_[(9, 16)] = x689;
+        m_[(10, 16)] = x688;
+        m_[(11, 16)] = x687;
+        m_[(12, 16)] = x686;
+        m_[(13, 16)] = x685;
+        m_[(14, 16)] = x684;
+        m_[(15, 16)] = x683;
+        m_[(16, 16)] = (-((r_j6_lag_frame_xx * x677 + r_j6_lag_frame_yx * x678
+            + r_j6_lag_frame_zx * x679))) + sl_j6_flap_x * x680 + sl_j6_flap_y * x681
+            + sl_j6_flap_z * x682;
+        m_[(17, 16)] = x705;
+        m_[(18, 16)] = x729;
+        m_[(19, 16)] = x754;
+        m_[(20, 16)] = x780;
+        m_[(21, 16)] = x807;
+        m_[(22, 16)] = x835;
+        m_[(23, 16)] = x864;
+        m_[(24, 16)] = x894;
+        m_[(25, 16)] = x925;
+        m_[(26, 16)] = x957;
+        m_[(27, 16)] = x990;
+        m_[(28, 16)] = x1024;
+        m_[(29, 16)] = x1059;
+        m_[(30, 16)] = x1095;
+        m_[(31, 16)] = x1132;
+        m_[(32, 16)] = x1170;
+        m_[(33, 16)] = x1209;
+        m_[(34, 16)] = x1249;
+        m_[(35, 16)] = x1290;
+        m_[(36, 16)] = x1332;
+        m_[(37, 16)] = x1375;
+        m_[(38, 16)] = x1419;
+        m_[(39, 16)] = x1464;
+        m_[(40, 16)] = x1510;
+        m_[(41, 16)] = x1557;
+        m_[(42, 16)] = x1605;
+        m_[(43, 16)] = x1654;
+        m_[(44, 16)] = x1704;
+        m_[(45, 16)] = x1755;
+        m_[(46, 16)] = x1807;
+        m_[(47, 16)] = x1860;
+        m_[(48, 16)] = x1914;
+        m_[(49, 16)] = x1969;
+        m_[(50, 16)] = x2025;
+        m_[(51, 16)] = x2082;
+        m_[(52, 16)] = x2140;
+        m_[(53, 16)] = x2199;
+        m_[(54, 16)] = x2259;
+        m_[(55, 16)] = x2320;
+        m_[(56, 16)] = x2382;
+        m_[(57, 16)] = x2445;
+        m_[(58, 16)] = x2509;
+        m_[(59, 16)] = x2574;
+        m_[(0, 17)] = x721;
+        m_[(1, 17)] = x720;
+        m_[(2, 17)] = x719;
+        m_[(3, 17)] = x718;
+        m_[(4, 17)] = x717;
+        m_[(5, 17)] = x716;
+        m_[(6, 17)] = x715;
+        m_[(7, 17)] = x714;
+        m_[(8, 17)] = x713;
+        m_[(9, 17)] = x712;
+        m_[(10, 17)] = x711;
+        m_[(11, 17)] = x710;
+        m_[(12, 17)] = x709;
+        m_[(13, 17)] = x708;
+        m_[(14, 17)] = x707;
+        m_[(15, 17)] = x706;
+        m_[(16, 17)] = x705;
+        m_[(17, 17)] = (-((r_j6_flap_frame_xy * x699 + r_j6_flap_frame_yy * x700
+            + r_j6_flap_frame_zy * x701))) + sl_j6_pitch_x * x702 + sl_j6_pitch_y * x703
+            + sl_j6_pitch_z * x704;
+        m_[(18, 17)] = x728;
+        m_[(19, 17)] = x753;
+        m_[(20, 17)] = x779;
+        m_[(21, 17)] = x806;
+        m_[(22, 17)] = x834;
+        m_[(23, 17)] = x863;
+        m_[(24, 17)] = x893;
+        m_[(25, 17)] = x924;
+        m_[(26, 17)] = x956;
+        m_[(27, 17)] = x989;
+        m_[(28, 17)] = x1023;
+        m_[(29, 17)] = x1058;
+        m_[(30, 17)] = x1094;
+        m_[(31, 17)] = x1131;
+        m_[(32, 17)] = x1169;
+        m_[(33, 17)] = x1208;
+        m_[(34, 17)] = x1248;
+        m_[(35, 17)] = x1289;
+        m_[(36, 17)] = x1331;
+        m_[(37, 17)] = x1374;
+        m_[(38, 17)] = x1418;
+        m_[(39, 17)] = x1463;
+        m_[(40, 17)] = x1509;
+        m_[(41, 17)] = x1556;
+        m_[(42, 17)] = x1604;
+        m_[(43, 17)] = x1653;
+        m_[(44, 17)] = x1703;
+        m_[(45, 17)] = x1754;
+        m_[(46, 17)] = x1806;
+        m_[(47, 17)] = x1859;
+        m_[(48, 17)] = x1913;
+        m_[(49, 17)] = x1968;
+        m_[(50, 17)] = x2024;
+        m_[(51, 17)] = x2081;
+        m_[(52, 17)] = x2139;
+        m_[(53, 17)] = x2198;
+        m_[(54, 17)] = x2258;
+        m_[(55, 17)] = x2319;
+        m_[(56, 17)] = x2381;
+        m_[(57, 17)] = x2444;
+        m_[(58, 17)] = x2508;
+        m_[(59, 17)] = x2573;
+        m_[(0, 18)] = x745;
+        m_[(1, 18)] = x744;
+        m_[(2, 18)] = x743;
+        m_[(3, 18)] = x742;
+        m_[(4, 18)] = x741;
+        m_[(5, 18)] = x740;
+        m_[(6, 18)] = x739;
+        m_[(7, 18)] = x738;
+        m_[(8, 18)] = x737;
+        m_[(9, 18)] = x736;
+        m_[(10, 18)] = x735;
+        m_[(11, 18)] = x734;
+        m_[(12, 18)] = x733;
+        m_[(13, 18)] = x732;
+        m_[(14, 18)] = x731;
+        m_[(15, 18)] = x730;
+        m_[(16, 18)] = x729;
+        m_[(17, 18)] = x728;
+        m_[(18, 18)] = r_seg_6_xz * x722 + r_seg_6_yz * x723 + r_seg_6_zz * x724
+            + sl_j7_lag_x * x725 + sl_j7_lag_y * x726 + sl_j7_lag_z * x727;
+        m_[(19, 18)] = x752;
+        m_[(20, 18)] = x778;
+        m_[(21, 18)] = x805;
+        m_[(22, 18)] = x833;
+        m_[(23, 18)] = x862;
+        m_[(24, 18)] = x892;
+        m_[(25, 18)] = x923;
+        m_[(26, 18)] = x955;
+        m_[(27, 18)] = x988;
+        m_[(28, 18)] = x1022;
+        m_[(29, 18)] = x1057;
+        m_[(30, 18)] = x1093;
+        m_[(31, 18)] = x1130;
+        m_[(32, 18)] = x1168;
+        m_[(33, 18)] = x1207;
+        m_[(34, 18)] = x1247;
+        m_[(35, 18)] = x1288;
+        m_[(36, 18)] = x1330;
+        m_[(37, 18)] = x1373;
+        m_[(38, 18)] = x1417;
+        m_[(39, 18)] = x1462;
+        m_[(40, 18)] = x1508;
+        m_[(41, 18)] = x1555;
+        m_[(42, 18)] = x1603;
+        m_[(43, 18)] = x1652;
+        m_[(44, 18)] = x1702;
+        m_[(45, 18)] = x1753;
+        m_[(46, 18)] = x1805;
+        m_[(47, 18)] = x1858;
+        m_[(48, 18)] = x1912;
+        m_[(49, 18)] = x1967;
+        m_[(50, 18)] = x2023;
+        m_[(51, 18)] = x2080;
+        m_[(52, 18)] = x2138;
+        m_[(53, 18)] = x2197;
+        m_[(54, 18)] = x2257;
+        m_[(55, 18)] = x2318;
+        m_[(56, 18)] = x2380;
+        m_[(57, 18)] = x2443;
+        m_[(58, 18)] = x2507;
+        m_[(59, 18)] = x2572;
+        m_[(0, 19)] = x770;
+        m_[(1, 19)] = x769;
+        m_[(2, 19)] = x768;
+        m_[(3, 19)] = x767;
+        m_[(4, 19)] = x766;
+        m_[(5, 19)] = x765;
+        m_[(6, 19)] = x764;
+        m_[(7, 19)] = x763;
+        m_[(8, 19)] = x762;
+        m_[(9, 19)] = x761;
+        m_[(10, 19)] = x760;
+        m_[(11, 19)] = x759;
+        m_[(12, 19)] = x758;
+        m_[(13, 19)] = x757;
+        m_[(14, 19)] = x756;
+        m_[(15, 19)] = x755;
+        m_[(16, 19)] = x754;
+        m_[(17, 19)] = x753;
+        m_[(18, 19)] = x752;
+        m_[(19, 19)] = (-((r_j7_lag_frame_xx * x746 + r_j7_lag_frame_yx * x747
+            + r_j7_lag_frame_zx * x748))) + sl_j7_flap_x * x749 + sl_j7_flap_y * x750
+            + sl_j7_flap_z * x751;
+        m_[(20, 19)] = x777;
+        m_[(21, 19)] = x804;
+        m_[(22, 19)] = x832;
+        m_[(23, 19)] = x861;
+        m_[(24, 19)] = x891;
+        m_[(25, 19)] = x922;
+        m_[(26, 19)] = x954;
+        m_[(27, 19)] = x987;
+        m_[(28, 19)] = x1021;
+        m_[(29, 19)] = x1056;
+        m_[(30, 19)] = x1092;
+        m_[(31, 19)] = x1129;
+        m_[(32, 19)] = x1167;
+        m_[(33, 19)] = x1206;
+        m_[(34, 19)] = x1246;
+        m_[(35, 19)] = x1287;
+        m_[(36, 19)] = x1329;
+        m_[(37, 19)] = x1372;
+        m_[(38, 19)] = x1416;
+        m_[(39, 19)] = x1461;
+        m_[(40, 19)] = x1507;
+        m_[(41, 19)] = x1554;
+        m_[(42, 19)] = x1602;
+        m_[(43, 19)] = x1651;
+        m_[(44, 19)] = x1701;
+        m_[(45, 19)] = x1752;
+        m_[(46, 19)] = x1804;
+        m_[(47, 19)] = x1857;
+        m_[(48, 19)] = x1911;
+        m_[(49, 19)] = x1966;
+        m_[(50, 19)] = x2022;
+        m_[(51, 19)] = x2079;
+        m_[(52, 19)] = x2137;
+        m_[(53, 19)] = x2196;
+        m_[(54, 19)] = x2256;
+        m_[(55, 19)] = x2317;
+        m_[(56, 19)] = x2379;
+        m_[(57, 19)] = x2442;
+        m_[(58, 19)] = x2506;
+        m_[(59, 19)] = x2571;
+        m_[(0, 20)] = x796;
+        m_[(1, 20)] = x795;
+        m_[(2, 20)] = x794;
+        m_[(3, 20)] = x793;
+        m_[(4, 20)] = x792;
+        m_[(5, 20)] = x791;
+        m_[(6, 20)] = x790;
+        m_[(7, 20)] = x789;
+        m_[(8, 20)] = x788;
+        m_[(9, 20)] = x787;
+        m_[(10, 20)] = x786;
+        m_[(11, 20)] = x785;
+        m_[(12, 20)] = x784;
+        m_[(13, 20)] = x783;
+        m_[(14, 20)] = x782;
+        m_[(15, 20)] = x781;
+        m_[(16, 20)] = x780;
+        m_[(17, 20)] = x779;
+        m_[(18, 20)] = x778;
+        m_[(19, 20)] = x777;
+        m_[(20, 20)] = (-((r_j7_flap_frame_xy * x771 + r_j7_flap_frame_yy * x772
+            + r_j7_flap_frame_zy * x773))) + sl_j7_pitch_x * x774 + sl_j7_pitch_y * x775
+            + sl_j7_pitch_z * x776;
+        m_[(21, 20)] = x803;
+        m_[(22, 20)] = x831;
+        m_[(23, 20)] = x860;
+        m_[(24, 20)] = x890;
+        m_[(25, 20)] = x921;
+        m_[(26, 20)] = x953;
+        m_[(27, 20)] = x986;
+        m_[(28, 20)] = x1020;
+        m_[(29, 20)] = x1055;
+        m_[(30, 20)] = x1091;
+        m_[(31, 20)] = x1128;
+        m_[(32, 20)] = x1166;
+        m_[(33, 20)] = x1205;
+        m_[(34, 20)] = x1245;
+        m_[(35, 20)] = x1286;
+        m_[(36, 20)] = x1328;
+        m_[(37, 20)] = x1371;
+        m_[(38, 20)] = x1415;
+        m_[(39, 20)] = x1460;
+        m_[(40, 20)] = x1506;
+        m_[(41, 20)] = x1553;
+        m_[(42, 20)] = x1601;
+        m_[(43, 20)] = x1650;
+        m_[(44, 20)] = x1700;
+        m_[(45, 20)] = x1751;
+        m_[(46, 20)] = x1803;
+        m_[(47, 20)] = x1856;
+        m_[(48, 20)] = x1910;
+        m_[(49, 20)] = x1965;
+        m_[(50, 20)] = x2021;
+        m_[(51, 20)] = x2078;
+        m_[(52, 20)] = x2136;
+        m_[(53, 20)] = x2195;
+        m_[(54, 20)] = x2255;
+        m_[(55, 20)] = x2316;
+        m_[(56, 20)] = x2378;
+        m_[(57, 20)] = x2441;
+        m_[(58, 20)] = x2505;
+        m_[(59, 20)] = x2570;
+        m_[(0, 21)] = x823;
+        m_[(1, 21)] = x822;
+        m_[(2, 21)] = x821;
+        m_[(3, 21)] = x820;
+        m_[(4, 21)] = x819;
+        m_[(5, 21)] = x818;
+        m_[(6, 21)] = x817;
+        m_[(7, 21)] = x816;
+        m_[(8, 21)] = x815;
+        m_[(9, 21)] = x814;
+        m_[(10, 21)] = x813;
+        m_[(11, 21)] = x812;
+        m_[(12, 21)] = x811;
+        m_[(13, 21)] = x810;
+        m_[(14, 21)] = x809;
+        m_[(15, 21)] = x808;
+        m_[(16, 21)] = x807;
+        m_[(17, 21)] = x806;
+        m_[(18, 21)] = x805;
+        m_[(19, 21)] = x804;
+        m_[(20, 21)] = x803;
+        m_[(21, 21)] = r_seg_7_xz * x797 + r_seg_7_yz * x798 + r_seg_7_zz * x799
+            + sl_j8_lag_x * x800 + sl_j8_lag_y * x801 + sl_j8_lag_z * x802;
+        m_[(22, 21)] = x830;
+        m_[(23, 21)] = x859;
+        m_[(24, 21)] = x889;
+        m_[(25, 21)] = x920;
+        m_[(26, 21)] = x952;
+        m_[(27, 21)] = x985;
+        m_[(28, 21)] = x1019;
+        m_[(29, 21)] = x1054;
+        m_[(30, 21)] = x1090;
+        m_[(31, 21)] = x1127;
+        m_[(32, 21)] = x1165;
+        m_[(33, 21)] = x1204;
+        m_[(34, 21)] = x1244;
+        m_[(35, 21)] = x1285;
+        m_[(36, 21)] = x1327;
+        m_[(37, 21)] = x1370;
+        m_[(38, 21)] = x1414;
+        m_[(39, 21)] = x1459;
+        m_[(40, 21)] = x1505;
+        m_[(41, 21)] = x1552;
+        m_[(42, 21)] = x1600;
+        m_[(43, 21)] = x1649;
+        m_[(44, 21)] = x1699;
+        m_[(45, 21)] = x1750;
+        m_[(46, 21)] = x1802;
+        m_[(47, 21)] = x1855;
+        m_[(48, 21)] = x1909;
+        m_[(49, 21)] = x1964;
+        m_[(50, 21)] = x2020;
+        m_[(51, 21)] = x2077;
+        m_[(52, 21)] = x2135;
+        m_[(53, 21)] = x2194;
+        m_[(54, 21)] = x2254;
+        m_[(55, 21)] = x2315;
+        m_[(56, 21)] = x2377;
+        m_[(57, 21)] = x2440;
+        m_[(58, 21)] = x2504;
+        m_[(59, 21)] = x2569;
+        m_[(0, 22)] = x851;
+        m_[(1, 22)] = x850;
+        m_[(2, 22)] = x849;
+        m_[(3, 22)] = x848;
+        m_[(4, 22)] = x847;
+        m_[(5, 22)] = x846;
+        m_[(6, 22)] = x845;
+        m_[(7, 22)] = x844;
+        m_[(8, 22)] = x843;
+        m_[(9, 22)] = x842;
+        m_[(10, 22)] = x841;
+        m_[(11, 22)] = x840;
+        m_[(12, 22)] = x839;
+        m_[(13, 22)] = x838;
+        m_[(14, 22)] = x837;
+        m_[(15, 22)] = x836;
+        m_[(16, 22)] = x835;
+        m_[(17, 22)] = x834;
+        m_[(18, 22)] = x833;
+        m_[(19, 22)] = x832;
+        m_[(20, 22)] = x831;
+        m_[(21, 22)] = x830;
+        m_[(22, 22)] = (-((r_j8_lag_frame_xx * x824 + r_j8_lag_frame_yx * x825
+            + r_j8_lag_frame_zx * x826))) + sl_j8_flap_x * x827 + sl_j8_flap_y * x828
+            + sl_j8_flap_z * x829;
+        m_[(23, 22)] = x858;
+        m_[(24, 22)] = x888;
+        m_[(25, 22)] = x919;
+        m_[(26, 22)] = x951;
+        m_[(27, 22)] = x984;
+        m_[(28, 22)] = x1018;
+        m_[(29, 22)] = x1053;
+        m_[(30, 22)] = x1089;
+        m_[(31, 22)] = x1126;
+        m_[(32, 22)] = x1164;
+        m_[(33, 22)] = x1203;
+        m_[(34, 22)] = x1243;
+        m_[(35, 22)] = x1284;
+        m_[(36, 22)] = x1326;
+        m_[(37, 22)] = x1369;
+        m_[(38, 22)] = x1413;
+        m_[(39, 22)] = x1458;
+        m_[(40, 22)] = x1504;
+        m_[(41, 22)] = x1551;
+        m_[(42, 22)] = x1599;
+        m_[(43, 22)] = x1648;
+        m_[(44, 22)] = x1698;
+        m_[(45, 22)] = x1749;
+        m_[(46, 22)] = x1801;
+        m_[(47, 22)] = x1854;
+        m_[(48, 22)] = x1908;
+        m_[(49, 22)] = x1963;
+        m_[(50, 22)] = x2019;
+        m_[(51, 22)] = x2076;
+        m_[(52, 22)] = x2134;
+        m_[(53, 22)] = x2193;
+        m_[(54, 22)] = x2253;
+        m_[(55, 22)] = x2314;
+        m_[(56, 22)] = x2376;
+        m_[(57, 22)] = x2439;
+        m_[(58, 22)] = x2503;
+        m_[(59, 22)] = x2568;
+        m_[(0, 23)] = x880;
+        m_[(1, 23)] = x879;
+        m_[(2, 23)] = x878;
+        m_[(3, 23)] = x877;
+        m_[(4, 23)] = x876;
+        m_[(5, 23)] = x875;
+        m_[(6, 23)] = x874;
+        m_[(7, 23)] = x873;
+        m_[(8, 23)] = x872;
+        m_[(9, 23)] = x871;
+        m_[(10, 23)] = x870;
+        m_[(11, 23)] = x869;
+        m_[(12, 23)] = x868;
+        m_[(13, 23)] = x867;
+        m_[(14, 23)] = x866;
+        m_[(15, 23)] = x865;
+        m_[(16, 23)] = x864;
+        m_[(17, 23)] = x863;
+        m_[(18, 23)] = x862;
+        m_[(19, 23)] = x861;
+        m_[(20, 23)] = x860;
+        m_[(21, 23)] = x859;
+        m_[(22, 23)] = x858;
+        m_[(23, 23)] = (-((r_j8_flap_frame_xy * x852 + r_j8_flap_frame_yy * x853
+            + r_j8_flap_frame_zy * x854))) + sl_j8_pitch_x * x855 + sl_j8_pitch_y * x856
+            + sl_j8_pitch_z * x857;
+        m_[(24, 23)] = x887;
+        m_[(25, 23)] = x918;
+        m_[(26, 23)] = x950;
+        m_[(27, 23)] = x983;
+        m_[(28, 23)] = x1017;
+        m_[(29, 23)] = x1052;
+        m_[(30, 23)] = x1088;
+        m_[(31, 23)] = x1125;
+        m_[(32, 23)] = x1163;
+        m_[(33, 23)] = x1202;
+        m_[(34, 23)] = x1242;
+        m_[(35, 23)] = x1283;
+        m_[(36, 23)] = x1325;
+        m_[(37, 23)] = x1368;
+        m_[(38, 23)] = x1412;
+        m_[(39, 23)] = x1457;
+        m_[(40, 23)] = x1503;
+        m_[(41, 23)] = x1550;
+        m_[(42, 23)] = x1598;
+        m_[(43, 23)] = x1647;
+        m_[(44, 23)] = x1697;
+        m_[(45, 23)] = x1748;
+        m_[(46, 23)] = x1800;
+        m_[(47, 23)] = x1853;
+        m_[(48, 23)] = x1907;
+        m_[(49, 23)] = x1962;
+        m_[(50, 23)] = x2018;
+        m_[(51, 23)] = x2075;
+        m_[(52, 23)] = x2133;
+        m_[(53, 23)] = x2192;
+        m_[(54, 23)] = x2252;
+        m_[(55, 23)] = x2313;
+        m_[(56, 23)] = x2375;
+        m_[(57, 23)] = x2438;
+        m_[(58, 23)] = x2502;
+        m_[(59, 23)] = x2567;
+        m_[(0, 24)] = x910;
+        m_[(1, 24)] = x909;
+        m_[(2, 24)] = x908;
+        m_[(3, 24)] = x907;
+        m_[(4, 24)] = x906;
+        m_[(5, 24)] = x905;
+        m_[(6, 24)] = x904;
+        m_[(7, 24)] = x903;
+        m_[(8, 24)] = x902;
+        m_[(9, 24)] = x901;
+        m_[(10, 24)] = x900;
+        m_[(11, 24)] = x899;
+        m_[(12, 24)] = x898;
+        m_[(13, 24)] = x897;
+        m_[(14, 24)] = x896;
+        m_[(15, 24)] = x895;
+        m_[(16, 24)] = x894;
+        m_[(17, 24)] = x893;
+        m_[(18, 24)] = x892;
+        m_[(19, 24)] = x891;
+        m_[(20, 24)] = x890;
+        m_[(21, 24)] = x889;
+        m_[(22, 24)] = x888;
+        m_[(23, 24)] = x887;
+        m_[(24, 24)] = r_seg_8_xz * x881 + r_seg_8_yz * x882 + r_seg_8_zz * x883
+            + sl_j9_lag_x * x884 + sl_j9_lag_y * x885 + sl_j9_lag_z * x886;
+        m_[(25, 24)] = x917;
+        m_[(26, 24)] = x949;
+        m_[(27, 24)] = x982;
+        m_[(28, 24)] = x1016;
+        m_[(29, 24)] = x1051;
+        m_[(30, 24)] = x1087;
+        m_[(31, 24)] = x1124;
+        m_[(32, 24)] = x1162;
+        m_[(33, 24)] = x1201;
+        m_[(34, 24)] = x1241;
+        m_[(35, 24)] = x1282;
+        m_[(36, 24)] = x1324;
+        m_[(37, 24)] = x1367;
+        m_[(38, 24)] = x1411;
+        m_[(39, 24)] = x1456;
+        m_[(40, 24)] = x1502;
+        m_[(41, 24)] = x1549;
+        m_[(42, 24)] = x1597;
+        m_[(43, 24)] = x1646;
+        m_[(44, 24)] = x1696;
+        m_[(45, 24)] = x1747;
+        m_[(46, 24)] = x1799;
+        m_[(47, 24)] = x1852;
+        m_[(48, 24)] = x1906;
+        m_[(49, 24)] = x1961;
+        m_[(50, 24)] = x2017;
+        m_[(51, 24)] = x2074;
+        m_[(52, 24)] = x2132;
+        m_[(53, 24)] = x2191;
+        m_[(54, 24)] = x2251;
+        m_[(55, 24)] = x2312;
+        m_[(56, 24)] = x2374;
+        m_[(57, 24)] = x2437;
+        m_[(58, 24)] = x2501;
+        m_[(59, 24)] = x2566;
+        m_[(0, 25)] = x941;
+        m_[(1, 25)] = x940;
+        m_[(2, 25)] = x939;
+        m_[(3, 25)] = x938;
+        m_[(4, 25)] = x937;
+        m_[(5, 25)] = x936;
+        m_[(6, 25)] = x935;
+        m_[(7, 25)] = x934;
+        m_[(8, 25)] = x933;
+        m_[(9, 25)] = x932;
+        m_[(10, 25)] = x931;
+        m_[(11, 25)] = x930;
+        m_[(12, 25)] = x929;
+        m_[(13, 25)] = x928;
+        m_[(14, 25)] = x927;
+        m_[(15, 25)] = x926;
+        m_[(16, 25)] = x925;
+        m_[(17, 25)] = x924;
+        m_[(18, 25)] = x923;
+        m_[(19, 25)] = x922;
+        m_[(20, 25)] = x921;
+        m_[(21, 25)] = x920;
+        m_[(22, 25)] = x919;
+        m_[(23, 25)] = x918;
+        m_[(24, 25)] = x917;
+        m_[(25, 25)] = (-((r_j9_lag_frame_xx * x911 + r_j9_lag_frame_yx * x912
+            + r_j9_lag_frame_zx * x913))) + sl_j9_flap_x * x914 + sl_j9_flap_y * x915
+            + sl_j9_flap_z * x916;
+        m_[(26, 25)] = x948;
+        m_[(27, 25)] = x981;
+        m_[(28, 25)] = x1015;
+        m_[(29, 25)] = x1050;
+        m_[(30, 25)] = x1086;
+        m_[(31, 25)] = x1123;
+        m_[(32, 25)] = x1161;
+        m_[(33, 25)] = x1200;
+        m_[(34, 25)] = x1240;
+        m_[(35, 25)] = x1281;
+        m_[(36, 25)] = x1323;
+        m_[(37, 25)] = x1366;
+        m_[(38, 25)] = x1410;
+        m_[(39, 25)] = x1455;
+        m_[(40, 25)] = x1501;
+        m_[(41, 25)] = x1548;
+        m_[(42, 25)] = x1596;
+        m_[(43, 25)] = x1645;
+        m_[(44, 25)] = x1695;
+        m_[(45, 25)] = x1746;
+        m_[(46, 25)] = x1798;
+        m_[(47, 25)] = x1851;
+        m_[(48, 25)] = x1905;
+        m_[(49, 25)] = x1960;
+        m_[(50, 25)] = x2016;
+        m_[(51, 25)] = x2073;
+        m_[(52, 25)] = x2131;
+        m_[(53, 25)] = x2190;
+        m_[(54, 25)] = x2250;
+        m_[(55, 25)] = x2311;
+        m_[(56, 25)] = x2373;
+        m_[(57, 25)] = x2436;
+        m_[(58, 25)] = x2500;
+        m_[(59, 25)] = x2565;
+        m_[(0, 26)] = x973;
+        m_[(1, 26)] = x972;
+        m_[(2, 26)] = x971;
+        m_[(3, 26)] = x970;
+        m_[(4, 26)] = x969;
+        m_[(5, 26)] = x968;
+        m_[(6, 26)] = x967;
+        m_[(7, 26)] = x966;
+        m_[(8, 26)] = x965;
+        m_[(9, 26)] = x964;
+        m_[(10, 26)] = x963;
+        m_[(11, 26)] = x962;
+        m_[(12, 26)] = x961;
+        m_[(13, 26)] = x960;
+        m_[(14, 26)] = x959;
+        m_[(15, 26)] = x958;
+        m_[(16, 26)] = x957;
+        m_[(17, 26)] = x956;
+        m_[(18, 26)] = x955;
+        m_[(19, 26)] = x954;
+        m_[(20, 26)] = x953;
+        m_[(21, 26)] = x952;
+        m_[(22, 26)] = x951;
+        m_[(23, 26)] = x950;
+        m_[(24, 26)] = x949;
+        m_[(25, 26)] = x948;
+        m_[(26, 26)] = (-((r_j9_flap_frame_xy * x942 + r_j9_flap_frame_yy * x943
+            + r_j9_flap_frame_zy * x944))) + sl_j9_pitch_x * x945 + sl_j9_pitch_y * x946
+            + sl_j9_pitch_z * x947;
+        m_[(27, 26)] = x980;
+        m_[(28, 26)] = x1014;
+        m_[(29, 26)] = x1049;
+        m_[(30, 26)] = x1085;
+        m_[(31, 26)] = x1122;
+        m_[(32, 26)] = x1160;
+        m_[(33, 26)] = x1199;
+        m_[(34, 26)] = x1239;
+        m_[(35, 26)] = x1280;
+        m_[(36, 26)] = x1322;
+        m_[(37, 26)] = x1365;
+        m_[(38, 26)] = x1409;
+        m_[(39, 26)] = x1454;
+        m_[(40, 26)] = x1500;
+        m_[(41, 26)] = x1547;
+        m_[(42, 26)] = x1595;
+        m_[(43, 26)] = x1644;
+        m_[(44, 26)] = x1694;
+        m_[(45, 26)] = x1745;
+        m_[(46, 26)] = x1797;
+        m_[(47, 26)] = x1850;
+        m_[(48, 26)] = x1904;
+        m_[(49, 26)] = x1959;
+        m_[(50, 26)] = x2015;
+        m_[(51, 26)] = x2072;
+        m_[(52, 26)] = x2130;
+        m_[(53, 26)] = x2189;
+        m_[(54, 26)] = x2249;
+        m_[(55, 26)] = x2310;
+        m_[(56, 26)] = x2372;
+        m_[(57, 26)] = x2435;
+        m_[(58, 26)] = x2499;
+        m_[(59, 26)] = x2564;
+        m_[(0, 27)] = x1006;
+        m_[(1, 27)] = x1005;
+        m_[(2, 27)] = x1004;
+        m_[(3, 27)] = x1003;
+        m_[(4, 27)] = x1002;
+        m_[(5, 27)] = x1001;
+        m_[(6, 27)] = x1000;
+        m_[(7, 27)] = x999;
+        m_[(8, 27)] = x998;
+        m_[(9, 27)] = x997;
+        m_[(10, 27)] = x996;
+        m_[(11, 27)] = x995;
+        m_[(12, 27)] = x994;
+        m_[(13, 27)] = x993;
+        m_[(14, 27)] = x992;
+        m_[(15, 27)] = x991;
+        m_[(16, 27)] = x990;
+        m_[(17, 27)] = x989;
+        m_[(18, 27)] = x988;
+        m_[(19, 27)] = x987;
+        m_[(20, 27)] = x986;
+        m_[(21, 27)] = x985;
+        m_[(22, 27)] = x984;
+        m_[(23, 27)] = x983;
+        m_[(24, 27)] = x982;
+        m_[(25, 27)] = x981;
+        m_[(26, 27)] = x980;
+        m_[(27, 27)] = r_seg_9_xz * x974 + r_seg_9_yz * x975 + r_seg_9_zz * x976
+            + sl_j10_lag_x * x977 + sl_j10_lag_y * x978 + sl_j10_lag_z * x979;
+        m_[(28, 27)] = x1013;
+        m_[(29, 27)] = x1048;
+        m_[(30, 27)] = x1084;
+        m_[(31, 27)] = x1121;
+        m_[(32, 27)] = x1159;
+        m_[(33, 27)] = x1198;
+        m_[(34, 27)] = x1238;
+        m_[(35, 27)] = x1279;
+        m_[(36, 27)] = x1321;
+        m_[(37, 27)] = x1364;
+        m_[(38, 27)] = x1408;
+        m_[(39, 27)] = x1453;
+        m_[(40, 27)] = x1499;
+        m_[(41, 27)] = x1546;
+        m_[(42, 27)] = x1594;
+        m_[(43, 27)] = x1643;
+        m_[(44, 27)] = x1693;
+        m_[(45, 27)] = x1744;
+        m_[(46, 27)] = x1796;
+        m_[(47, 27)] = x1849;
+        m_[(48, 27)] = x1903;
+        m_[(49, 27)] = x1958;
+        m_[(50, 27)] = x2014;
+        m_[(51, 27)] = x2071;
+        m_[(52, 27)] = x2129;
+        m_[(53, 27)] = x2188;
+        m_[(54, 27)] = x2248;
+        m_[(55, 27)] = x2309;
+        m_[(56, 27)] = x2371;
+        m_[(57, 27)] = x2434;
+        m_[(58, 27)] = x2498;
+        m_[(59, 27)] = x2563;
+        m_[(0, 28)] = x1040;
+        m_[(1, 28)] = x1039;
+        m_[(2, 28)] = x1038;
+        m_[(3, 28)] = x1037;
+        m_[(4, 28)] = x1036;
+        m_[(5, 28)] = x1035;
+        m_[(6, 28)] = x1034;
+        m_[(7, 28)] = x1033;
+        m_[(8, 28)] = x1032;
+        m_[(9, 28)] = x1031;
+        m_[(10, 28)] = x1030;
+        m_[(11, 28)] = x1029;
+        m_[(12, 28)] = x1028;
+        m_[(13, 28)] = x1027;
+        m_[(14, 28)] = x1026;
+        m_[(15, 28)] = x1025;
+        m_[(16, 28)] = x1024;
+        m_[(17, 28)] = x1023;
+        m_[(18, 28)] = x1022;
+        m_[(19, 28)] = x1021;
+        m_[(20, 28)] = x1020;
+        m_[(21, 28)] = x1019;
+        m_[(22, 28)] = x1018;
+        m_[(23, 28)] = x1017;
+        m_[(24, 28)] = x1016;
+        m_[(25, 28)] = x1015;
+        m_[(26, 28)] = x1014;
+        m_[(27, 28)] = x1013;
+        m_[(28, 28)] = (-((r_j10_lag_frame_xx * x1007 + r_j10_lag_frame_yx * x1008
+            + r_j10_lag_frame_zx * x1009))) + sl_j10_flap_x * x1010
+            + sl_j10_flap_y * x1011 + sl_j10_flap_z * x1012;
+        m_[(29, 28)] = x1047;
+        m_[(30, 28)] = x1083;
+        m_[(31, 28)] = x1120;
+        m_[(32, 28)] = x1158;
+        m_[(33, 28)] = x1197;
+        m_[(34, 28)] = x1237;
+        m_[(35, 28)] = x1278;
+        m_[(36, 28)] = x1320;
+        m_[(37, 28)] = x1363;
+        m_[(38, 28)] = x1407;
+        m_[(39, 28)] = x1452;
+        m_[(40, 28)] = x1498;
+        m_[(41, 28)] = x1545;
+        m_[(42, 28)] = x1593;
+        m_[(43, 28)] = x1642;
+        m_[(44, 28)] = x1692;
+        m_[(45, 28)] = x1743;
+        m_[(46, 28)] = x1795;
+        m_[(47, 28)] = x1848;
+        m_[(48, 28)] = x1902;
+        m_[(49, 28)] = x1957;
+        m_[(50, 28)] = x2013;
+        m_[(51, 28)] = x2070;
+        m_[(52, 28)] = x2128;
+        m_[(53, 28)] = x2187;
+        m_[(54, 28)] = x2247;
+        m_[(55, 28)] = x2308;
+        m_[(56, 28)] = x2370;
+        m_[(57, 28)] = x2433;
+        m_[(58, 28)] = x2497;
+        m_[(59, 28)] = x2562;
+        m_[(0, 29)] = x1075;
+        m_[(1, 29)] = x1074;
+        m_[(2, 29)] = x1073;
+        m_[(3, 29)] = x1072;
+        m_[(4, 29)] = x1071;
+        m_[(5, 29)] = x1070;
+        m_[(6, 29)] = x1069;
+        m_[(7, 29)] = x1068;
+        m_[(8, 29)] = x1067;
+        m_[(9, 29)] = x1066;
+        m_[(10, 29)] = x1065;
+        m_[(11, 29)] = x1064;
+        m_[(12, 29)] = x1063;
+        m_[(13, 29)] = x1062;
+        m_[(14, 29)] = x1061;
+        m_[(15, 29)] = x1060;
+        m_[(16, 29)] = x1059;
+        m_[(17, 29)] = x1058;
+        m_[(18, 29)] = x1057;
+        m_[(19, 29)] = x1056;
+        m_[(20, 29)] = x1055;
+        m_[(21, 29)] = x1054;
+        m_[(22, 29)] = x1053;
+        m_[(23, 29)] = x1052;
+        m_[(24, 29)] = x1051;
+        m_[(25, 29)] = x1050;
+        m_[(26, 29)] = x1049;
+        m_[(27, 29)] = x1048;
+        m_[(28, 29)] = x1047;
+        m_[(29, 29)] = (-((r_j10_flap_frame_xy * x1041 + r_j10_flap_frame_yy * x1042
+            + r_j10_flap_frame_zy * x1043))) + sl_j10_pitch_x * x1044
+            + sl_j10_pitch_y * x1045 + sl_j10_pitch_z * x1046;
+        m_[(30, 29)] = x1082;
+        m_[(31, 29)] = x1119;
+        m_[(32, 29)] = x1157;
+        m_[(33, 29)] = x1196;
+        m_[(34, 29)] = x1236;
+        m_[(35, 29)] = x1277;
+        m_[(36, 29)] = x1319;
+        m_[(37, 29)] = x1362;
+        m_[(38, 29)] = x1406;
+        m_[(39, 29)] = x1451;
+        m_[(40, 29)] = x1497;
+        m_[(41, 29)] = x1544;
+        m_[(42, 29)] = x1592;
+        m_[(43, 29)] = x1641;
+        m_[(44, 29)] = x1691;
+        m_[(45, 29)] = x1742;
+        m_[(46, 29)] = x1794;
+        m_[(47, 29)] = x1847;
+        m_[(48, 29)] = x1901;
+        m_[(49, 29)] = x1956;
+        m_[(50, 29)] = x2012;
+        m_[(51, 29)] = x2069;
+        m_[(52, 29)] = x2127;
+        m_[(53, 29)] = x2186;
+        m_[(54, 29)] = x2246;
+        m_[(55, 29)] = x2307;
+        m_[(56, 29)] = x2369;
+        m_[(57, 29)] = x2432;
+        m_[(58, 29)] = x2496;
+        m_[(59, 29)] = x2561;
+        m_[(0, 30)] = x1111;
+        m_[(1, 30)] = x1110;
+        m_[(2, 30)] = x1109;
+        m_[(3, 30)] = x1108;
+        m_[(4, 30)] = x1107;
+        m_[(5, 30)] = x1106;
+        m_[(6, 30)] = x1105;
+        m_[(7, 30)] = x1104;
+        m_[(8, 30)] = x1103;
+        m_[(9, 30)] = x1102;
+        m_[(10, 30)] = x1101;
+        m_[(11, 30)] = x1100;
+        m_[(12, 30)] = x1099;
+        m_[(13, 30)] = x1098;
+        m_[(14, 30)] = x1097;
+        m_[(15, 30)] = x1096;
+        m_[(16, 30)] = x1095;
+        m_[(17, 30)] = x1094;
+        m_[(18, 30)] = x1093;
+        m_[(19, 30)] = x1092;
+        m_[(20, 30)] = x1091;
+        m_[(21, 30)] = x1090;
+        m_[(22, 30)] = x1089;
+        m_[(23, 30)] = x1088;
+        m_[(24, 30)] = x1087;
+        m_[(25, 30)] = x1086;
+        m_[(26, 30)] = x1085;
+        m_[(27, 30)] = x1084;
+        m_[(28, 30)] = x1083;
+        m_[(29, 30)] = x1082;
+        m_[(30, 30)] = r_seg_10_xz * x1076 + r_seg_10_yz * x1077 + r_seg_10_zz * x1078
+            + sl_j11_lag_x * x1079 + sl_j11_lag_y * x1080 + sl_j11_lag_z * x1081;
+        m_[(31, 30)] = x1118;
+        m_[(32, 30)] = x1156;
+        m_[(33, 30)] = x1195;
+        m_[(34, 30)] = x1235;
+        m_[(35, 30)] = x1276;
+        m_[(36, 30)] = x1318;
+        m_[(37, 30)] = x1361;
+        m_[(38, 30)] = x1405;
+        m_[(39, 30)] = x1450;
+        m_[(40, 30)] = x1496;
+        m_[(41, 30)] = x1543;
+        m_[(42, 30)] = x1591;
+        m_[(43, 30)] = x1640;
+        m_[(44, 30)] = x1690;
+        m_[(45, 30)] = x1741;
+        m_[(46, 30)] = x1793;
+        m_[(47, 30)] = x1846;
+        m_[(48, 30)] = x1900;
+        m_[(49, 30)] = x1955;
+        m_[(50, 30)] = x2011;
+        m_[(51, 30)] = x2068;
+        m_[(52, 30)] = x2126;
+        m_[(53, 30)] = x2185;
+        m_[(54, 30)] = x2245;
+        m_[(55, 30)] = x2306;
+        m_[(56, 30)] = x2368;
+        m_[(57, 30)] = x2431;
+        m_[(58, 30)] = x2495;
+        m_[(59, 30)] = x2560;
+        m_[(0, 31)] = x1148;
+        m_[(1, 31)] = x1147;
+        m_[(2, 31)] = x1146;
+        m_[(3, 31)] = x1145;
+        m_[(4, 31)] = x1144;
+        m_[(5, 31)] = x1143;
+        m_[(6, 31)] = x1142;
+        m_[(7, 31)] = x1141;
+        m_[(8, 31)] = x1140;
+        m_[(9, 31)] = x1139;
+        m_[(10, 31)] = x1138;
+        m_[(11, 31)] = x1137;
+        m_[(12, 31)] = x1136;
+        m_[(13, 31)] = x1135;
+        m_[(14, 31)] = x1134;
+        m_[(15, 31)] = x1133;
+        m_[(16, 31)] = x1132;
+        m_[(17, 31)] = x1131;
+        m_[(18, 31)] = x1130;
+        m_[(19, 31)] = x1129;
+        m_[(20, 31)] = x1128;
+        m_[(21, 31)] = x1127;
+        m_[(22, 31)] = x1126;
+        m_[(23, 31)] = x1125;
+        m_[(24, 31)] = x1124;
+        m_[(25, 31)] = x1123;
+        m_[(26, 31)] = x1122;
+        m_[(27, 31)] = x1121;
+        m_[(28, 31)] = x1120;
+        m_[(29, 31)] = x1119;
+        m_[(30, 31)] = x1118;
+        m_[(31, 31)] = (-((r_j11_lag_frame_xx * x1112 + r_j11_lag_frame_yx * x1113
+            + r_j11_lag_frame_zx * x1114))) + sl_j11_flap_x * x1115
+            + sl_j11_flap_y * x1116 + sl_j11_flap_z * x1117;
+        m_[(32, 31)] = x1155;
+        m_[(33, 31)] = x1194;
+        m_[(34, 31)] = x1234;
+        m_[(35, 31)] = x1275;
+        m_[(36, 31)] = x1317;
+        m_[(37, 31)] = x1360;
+        m_[(38, 31)] = x1404;
+        m_[(39, 31)] = x1449;
+        m_[(40, 31)] = x1495;
+        m_[(41, 31)] = x1542;
+        m_[(42, 31)] = x1590;
+        m_[(43, 31)] = x1639;
+        m_[(44, 31)] = x1689;
+        m_[(45, 31)] = x1740;
+        m_[(46, 31)] = x1792;
+        m_[(47, 31)] = x1845;
+        m_[(48, 31)] = x1899;
+        m_[(49, 31)] = x1954;
+        m_[(50, 31)] = x2010;
+        m_[(51, 31)] = x2067;
+        m_[(52, 31)] = x2125;
+        m_[(53, 31)] = x2184;
+        m_[(54, 31)] = x2244;
+        m_[(55, 31)] = x2305;
+        m_[(56, 31)] = x2367;
+        m_[(57, 31)] = x2430;
+        m_[(58, 31)] = x2494;
+        m_[(59, 31)] = x2559;
+        m_[(0, 32)] = x1186;
+        m_[(1, 32)] = x1185;
+        m_[(2, 32)] = x1184;
+        m_[(3, 32)] = x1183;
+        m_[(4, 32)] = x1182;
+        m_[(5, 32)] = x1181;
+        m_[(6, 32)] = x1180;
+        m_[(7, 32)] = x1179;
+        m_[(8, 32)] = x1178;
+        m_[(9, 32)] = x1177;
+        m_[(10, 32)] = x1176;
+        m_[(11, 32)] = x1175;
+        m_[(12, 32)] = x1174;
+        m_[(13, 32)] = x1173;
+        m_[(14, 32)] = x1172;
+        m_[(15, 32)] = x1171;
+        m_[(16, 32)] = x1170;
+        m_[(17, 32)] = x1169;
+        m_[(18, 32)] = x1168;
+        m_[(19, 32)] = x1167;
+        m_[(20, 32)] = x1166;
+        m_[(21, 32)] = x1165;
+        m_[(22, 32)] = x1164;
+        m_[(23, 32)] = x1163;
+        m_[(24, 32)] = x1162;
+        m_[(25, 32)] = x1161;
+        m_[(26, 32)] = x1160;
+        m_[(27, 32)] = x1159;
+        m_[(28, 32)] = x1158;
+        m_[(29, 32)] = x1157;
+        m_[(30, 32)] = x1156;
+        m_[(31, 32)] = x1155;
+        m_[(32, 32)] = (-((r_j11_flap_frame_xy * x1149 + r_j11_flap_frame_yy * x1150
+            + r_j11_flap_frame_zy * x1151))) + sl_j11_pitch_x * x1152
+            + sl_j11_pitch_y * x1153 + sl_j11_pitch_z * x1154;
+        m_[(33, 32)] = x1193;
+        m_[(34, 32)] = x1233;
+        m_[(35, 32)] = x1274;
+        m_[(36, 32)] = x1316;
+        m_[(37, 32)] = x1359;
+        m_[(38, 32)] = x1403;
+        m_[(39, 32)] = x1448;
+        m_[(40, 32)] = x1494;
+        m_[(41, 32)] = x1541;
+        m_[(42, 32)] = x1589;
+        m_[(43, 32)] = x1638;
+        m_[(44, 32)] = x1688;
+        m_[(45, 32)] = x1739;
+        m_[(46, 32)] = x1791;
+        m_[(47, 32)] = x1844;
+        m_[(48, 32)] = x1898;
+        m_[(49, 32)] = x1953;
+        m_[(50, 32)] = x2009;
+        m_[(51, 32)] = x2066;
+        m_[(52, 32)] = x2124;
+        m_[(53, 32)] = x2183;
+        m_[(54, 32)] = x2243;
+        m_[(55, 32)] = x2304;
+        m_[(56, 32)] = x2366;
+        m_[(57, 32)] = x2429;
+        m_[(58, 32)] = x2493;
+        m_[(59, 32)] = x2558;
+        m_[(0, 33)] = x1225;
+        m_[(1, 33)] = x1224;
+        m_[(2, 33)] = x1223;
+        m_[(3, 33)] = x1222;
+        m_[(4, 33)] = x1221;
+        m_[(5, 33)] = x1220;
+        m_[(6, 33)] = x1219;
+        m_[(7, 33)] = x1218;
+        m_[(8, 33)] = x1217;
+        m_[(9, 33)] = x1216;
+        m_[(10, 33)] = x1215;
+        m_[(11, 33)] = x1214;
+        m_[(12, 33)] = x1213;
+        m_[(13, 33)] = x1212;
+        m_[(14, 33)] = x1211;
+        m_[(15, 33)] = x1210;
+        m_[(16, 33)] = x1209;
+        m_[(17, 33)] = x1208;
+        m_[(18, 33)] = x1207;
+        m_[(19, 33)] = x1206;
+        m_[(20, 33)] = x1205;
+        m_[(21, 33)] = x1204;
+        m_[(22, 33)] = x1203;
+        m_[(23, 33)] = x1202;
+        m_[(24, 33)] = x1201;
+        m_[(25, 33)] = x1200;
+        m_[(26, 33)] = x1199;
+        m_[(27, 33)] = x1198;
+        m_[(28, 33)] = x1197;
+        m_[(29, 33)] = x1196;
+        m_[(30, 33)] = x1195;
+        m_[(31, 33)] = x1194;
+        m_[(32, 33)] = x1193;
+        m_[(33, 33)] = r_seg_11_xz * x1187 + r_seg_11_yz * x1188 + r_seg_11_zz * x1189
+            + sl_j12_lag_x * x1190 + sl_j12_lag_y * x1191 + sl_j12_lag_z * x1192;
+        m_[(34, 33)] = x1232;
+        m_[(35, 33)] = x1273;
+        m_[(36, 33)] = x1315;
+        m_[(37, 33)] = x1358;
+        m_[(38, 33)] = x1402;
+        m_[(39, 33)] = x1447;
+        m_[(40, 33)] = x1493;
+        m_[(41, 33)] = x1540;
+        m_[(42, 33)] = x1588;
+        m_[(43, 33)] = x1637;
+        m_[(44, 33)] = x1687;
+        m_[(45, 33)] = x1738;
+        m_[(46, 33)] = x1790;
+        m_[(47, 33)] = x1843;
+        m_[(48, 33)] = x1897;
+        m_[(49, 33)] = x1952;
+        m_[(50, 33)] = x2008;
+        m_[(51, 33)] = x2065;
+        m_[(52, 33)] = x2123;
+        m_[(53, 33)] = x2182;
+        m_[(54, 33)] = x2242;
+        m_[(55, 33)] = x2303;
+        m_[(56, 33)] = x2365;
+        m_[(57, 33)] = x2428;
+        m_[(58, 33)] = x2492;
+        m_[(59, 33)] = x2557;
+        m_[(0, 34)] = x1265;
+        m_[(1, 34)] = x1264;
+        m_[(2, 34)] = x1263;
+        m_[(3, 34)] = x1262;
+        m_[(4, 34)] = x1261;
+        m_[(5, 34)] = x1260;
+        m_[(6, 34)] = x1259;
+        m_[(7, 34)] = x1258;
+        m_[(8, 34)] = x1257;
+        m_[(9, 34)] = x1256;
+        m_[(10, 34)] = x1255;
+        m_[(11, 34)] = x1254;
+        m_[(12, 34)] = x1253;
+        m_[(13, 34)] = x1252;
+        m_[(14, 34)] = x1251;
+        m_[(15, 34)] = x1250;
+        m_[(16, 34)] = x1249;
+        m_[(17, 34)] = x1248;
+        m_[(18, 34)] = x1247;
+        m_[(19, 34)] = x1246;
+        m_[(20, 34)] = x1245;
+        m_[(21, 34)] = x1244;
+        m_[(22, 34)] = x1243;
+        m_[(23, 34)] = x1242;
+        m_[(24, 34)] = x1241;
+        m_[(25, 34)] = x1240;
+        m_[(26, 34)] = x1239;
+        m_[(27, 34)] = x1238;
+        m_[(28, 34)] = x1237;
+        m_[(29, 34)] = x1236;
+        m_[(30, 34)] = x1235;
+        m_[(31, 34)] = x1234;
+        m_[(32, 34)] = x1233;
+        m_[(33, 34)] = x1232;
+        m_[(34, 34)] = (-((r_j12_lag_frame_xx * x1226 + r_j12_lag_frame_yx * x1227
+            + r_j12_lag_frame_zx * x1228))) + sl_j12_flap_x * x1229
+            + sl_j12_flap_y * x1230 + sl_j12_flap_z * x1231;
+        m_[(35, 34)] = x1272;
+        m_[(36, 34)] = x1314;
+        m_[(37, 34)] = x1357;
+        m_[(38, 34)] = x1401;
+        m_[(39, 34)] = x1446;
+        m_[(40, 34)] = x1492;
+        m_[(41, 34)] = x1539;
+        m_[(42, 34)] = x1587;
+        m_[(43, 34)] = x1636;
+        m_[(44, 34)] = x1686;
+        m_[(45, 34)] = x1737;
+        m_[(46, 34)] = x1789;
+        m_[(47, 34)] = x1842;
+        m_[(48, 34)] = x1896;
+        m_[(49, 34)] = x1951;
+        m_[(50, 34)] = x2007;
+        m_[(51, 34)] = x2064;
+        m_[(52, 34)] = x2122;
+        m_[(53, 34)] = x2181;
+        m_[(54, 34)] = x2241;
+        m_[(55, 34)] = x2302;
+        m_[(56, 34)] = x2364;
+        m_[(57, 34)] = x2427;
+        m_[(58, 34)] = x2491;
+        m_[(59, 34)] = x2556;
+        m_[(0, 35)] = x1306;
+        m_[(1, 35)] = x1305;
+        m_[(2, 35)] = x1304;
+        m_[(3, 35)] = x1303;
+        m_[(4, 35)] = x1302;
+        m_[(5, 35)] = x1301;
+        m_[(6, 35)] = x1300;
+        m_[(7, 35)] = x1299;
+        m_[(8, 35)] = x1298;
+        m_[(9, 35)] = x1297;
+        m_[(10, 35)] = x1296;
+        m_[(11, 35)] = x1295;
+        m_[(12, 35)] = x1294;
+        m_[(13, 35)] = x1293;
+        m_[(14, 35)] = x1292;
+        m_[(15, 35)] = x1291;
+        m_[(16, 35)] = x1290;
+        m_[(17, 35)] = x1289;
+        m_[(18, 35)] = x1288;
+        m_[(19, 35)] = x1287;
+        m_[(20, 35)] = x1286;
+        m_[(21, 35)] = x1285;
+        m_[(22, 35)] = x1284;
+        m_[(23, 35)] = x1283;
+        m_[(24, 35)] = x1282;
+        m_[(25, 35)] = x1281;
+        m_[(26, 35)] = x1280;
+        m_[(27, 35)] = x1279;
+        m_[(28, 35)] = x1278;
+        m_[(29, 35)] = x1277;
+        m_[(30, 35)] = x1276;
+        m_[(31, 35)] = x1275;
+        m_[(32, 35)] = x1274;
+        m_[(33, 35)] = x1273;
+        m_[(34, 35)] = x1272;
+        m_[(35, 35)] = (-((r_j12_flap_frame_xy * x1266 + r_j12_flap_frame_yy * x1267
+            + r_j12_flap_frame_zy * x1268))) + sl_j12_pitch_x * x1269
+            + sl_j12_pitch_y * x1270 + sl_j12_pitch_z * x1271;
+        m_[(36, 35)] = x1313;
+        m_[(37, 35)] = x1356;
+        m_[(38, 35)] = x1400;
+        m_[(39, 35)] = x1445;
+        m_[(40, 35)] = x1491;
+        m_[(41, 35)] = x1538;
+        m_[(42, 35)] = x1586;
+        m_[(43, 35)] = x1635;
+        m_[(44, 35)] = x1685;
+        m_[(45, 35)] = x1736;
+        m_[(46, 35)] = x1788;
+        m_[(47, 35)] = x1841;
+        m_[(48, 35)] = x1895;
+        m_[(49, 35)] = x1950;
+        m_[(50, 35)] = x2006;
+        m_[(51, 35)] = x2063;
+        m_[(52, 35)] = x2121;
+        m_[(53, 35)] = x2180;
+        m_[(54, 35)] = x2240;
+        m_[(55, 35)] = x2301;
+        m_[(56, 35)] = x2363;
+        m_[(57, 35)] = x2426;
+        m_[(58, 35)] = x2490;
+        m_[(59, 35)] = x2555;
+        m_[(0, 36)] = x1348;
+        m_[(1, 36)] = x1347;
+        m_[(2, 36)] = x1346;
+        m_[(3, 36)] = x1345;
+        m_[(4, 36)] = x1344;
+        m_[(5, 36)] = x1343;
+        m_[(6, 36)] = x1342;
+        m_[(7, 36)] = x1341;
+        m_[(8, 36)] = x1340;
+        m_[(9, 36)] = x1339;
+        m_[(10, 36)] = x1338;
+        m_[(11, 36)] = x1337;
+        m_[(12, 36)] = x1336;
+        m_[(13, 36)] = x1335;
+        m_[(14, 36)] = x1334;
+        m_[(15, 36)] = x1333;
+        m_[(16, 36)] = x1332;
+        m_[(17, 36)] = x1331;
+        m_[(18, 36)] = x1330;
+        m_[(19, 36)] = x1329;
+        m_[(20, 36)] = x1328;
+        m_[(21, 36)] = x1327;
+        m_[(22, 36)] = x1326;
+        m_[(23, 36)] = x1325;
+        m_[(24, 36)] = x1324;
+        m_[(25, 36)] = x1323;
+        m_[(26, 36)] = x1322;
+        m_[(27, 36)] = x1321;
+        m_[(28, 36)] = x1320;
+        m_[(29, 36)] = x1319;
+        m_[(30, 36)] = x1318;
+        m_[(31, 36)] = x1317;
+        m_[(32, 36)] = x1316;
+        m_[(33, 36)] = x1315;
+        m_[(34, 36)] = x1314;
+        m_[(35, 36)] = x1313;
+        m_[(36, 36)] = r_seg_12_xz * x1307 + r_seg_12_yz * x1308 + r_seg_12_zz * x1309
+            + sl_j13_lag_x * x1310 + sl_j13_lag_y * x1311 + sl_j13_lag_z * x1312;
+        m_[(37, 36)] = x1355;
+        m_[(38, 36)] = x1399;
+        m_[(39, 36)] = x1444;
+        m_[(40, 36)] = x1490;
+        m_[(41, 36)] = x1537;
+        m_[(42, 36)] = x1585;
+        m_[(43, 36)] = x1634;
+        m_[(44, 36)] = x1684;
+        m_[(45, 36)] = x1735;
+        m_[(46, 36)] = x1787;
+        m_[(47, 36)] = x1840;
+        m_[(48, 36)] = x1894;
+        m_[(49, 36)] = x1949;
+        m_[(50, 36)] = x2005;
+        m_[(51, 36)] = x2062;
+        m_[(52, 36)] = x2120;
+        m_[(53, 36)] = x2179;
+        m_[(54, 36)] = x2239;
+        m_[(55, 36)] = x2300;
+        m_[(56, 36)] = x2362;
+        m_[(57, 36)] = x2425;
+        m_[(58, 36)] = x2489;
+        m_[(59, 36)] = x2554;
+        m_[(0, 37)] = x1391;
+        m_[(1, 37)] = x1390;
+        m_[(2, 37)] = x1389;
+        m_[(3, 37)] = x1388;
+        m_[(4, 37)] = x1387;
+        m_[(5, 37)] = x1386;
+        m_[(6, 37)] = x1385;
+        m_[(7, 37)] = x1384;
+        m_[(8, 37)] = x1383;
+        m_[(9, 37)] = x1382;
+        m_[(10, 37)] = x1381;
+        m_[(11, 37)] = x1380;
+        m_[(12, 37)] = x1379;
+        m_[(13, 37)] = x1378;
+        m_[(14, 37)] = x1377;
+        m_[(15, 37)] = x1376;
+        m_[(16, 37)] = x1375;
+        m_[(17, 37)] = x1374;
+        m_[(18, 37)] = x1373;
+        m_[(19, 37)] = x1372;
+        m_[(20, 37)] = x1371;
+        m_[(21, 37)] = x1370;
+        m_[(22, 37)] = x1369;
+        m_[(23, 37)] = x1368;
+        m_[(24, 37)] = x1367;
+        m_[(25, 37)] = x1366;
+        m_[(26, 37)] = x1365;
+        m_[(27, 37)] = x1364;
+        m_[(28, 37)] = x1363;
+        m_[(29, 37)] = x1362;
+        m_[(30, 37)] = x1361;
+        m_[(31, 37)] = x1360;
+        m_[(32, 37)] = x1359;
+        m_[(33, 37)] = x1358;
+        m_[(34, 37)] = x1357;
+        m_[(35, 37)] = x1356;
+        m_[(36, 37)] = x1355;
+        m_[(37, 37)] = (-((r_j13_lag_frame_xx * x1349 + r_j13_lag_frame_yx * x1350
+            + r_j13_lag_frame_zx * x1351))) + sl_j13_flap_x * x1352
+            + sl_j13_flap_y * x1353 + sl_j13_flap_z * x1354;
+        m_[(38, 37)] = x1398;
+        m_[(39, 37)] = x1443;
+        m_[(40, 37)] = x1489;
+        m_[(41, 37)] = x1536;
+        m_[(42, 37)] = x1584;
+        m_[(43, 37)] = x1633;
+        m_[(44, 37)] = x1683;
+        m_[(45, 37)] = x1734;
+        m_[(46, 37)] = x1786;
+        m_[(47, 37)] = x1839;
+        m_[(48, 37)] = x1893;
+        m_[(49, 37)] = x1948;
+        m_[(50, 37)] = x2004;
+        m_[(51, 37)] = x2061;
+        m_[(52, 37)] = x2119;
+        m_[(53, 37)] = x2178;
+        m_[(54, 37)] = x2238;
+        m_[(55, 37)] = x2299;
+        m_[(56, 37)] = x2361;
+        m_[(57, 37)] = x2424;
+        m_[(58, 37)] = x2488;
+        m_[(59, 37)] = x2553;
+        m_[(0, 38)] = x1435;
+        m_[(1, 38)] = x1434;
+        m_[(2, 38)] = x1433;
+        m_[(3, 38)] = x1432;
+        m_[(4, 38)] = x1431;
+        m_[(5, 38)] = x1430;
+        m_[(6, 38)] = x1429;
+        m_[(7, 38)] = x1428;
+        m_[(8, 38)] = x1427;
+        m_[(9, 38)] = x1426;
+        m_[(10, 38)] = x1425;
+        m_[(11, 38)] = x1424;
+        m_[(12, 38)] = x1423;
+        m_[(13, 38)] = x1422;
+        m_[(14, 38)] = x1421;
+        m_[(15, 38)] = x1420;
+        m_[(16, 38)] = x1419;
+        m_[(17, 38)] = x1418;
+        m_[(18, 38)] = x1417;
+        m_[(19, 38)] = x1416;
+        m_[(20, 38)] = x1415;
+        m_[(21, 38)] = x1414;
+        m_[(22, 38)] = x1413;
+        m_[(23, 38)] = x1412;
+        m_[(24, 38)] = x1411;
+        m_[(25, 38)] = x1410;
+        m_[(26, 38)] = x1409;
+        m_[(27, 38)] = x1408;
+        m_[(28, 38)] = x1407;
+        m_[(29, 38)] = x1406;
+        m_[(30, 38)] = x1405;
+        m_[(31, 38)] = x1404;
+        m_[(32, 38)] = x1403;
+        m_[(33, 38)] = x1402;
+        m_[(34, 38)] = x1401;
+        m_[(35, 38)] = x1400;
+        m_[(36, 38)] = x1399;
+        m_[(37, 38)] = x1398;
+        m_[(38, 38)] = (-((r_j13_flap_frame_xy * x1392 + r_j13_flap_frame_yy * x1393
+            + r_j13_flap_frame_zy * x1394))) + sl_j13_pitch_x * x1395
+            + sl_j13_pitch_y * x1396 + sl_j13_pitch_z * x1397;
+        m_[(39, 38)] = x1442;
+        m_[(40, 38)] = x1488;
+        m_[(41, 38)] = x1535;
+        m_[(42, 38)] = x1583;
+        m_[(43, 38)] = x1632;
+        m_[(44, 38)] = x1682;
+        m_[(45, 38)] = x1733;
+        m_[(46, 38)] = x1785;
+        m_[(47, 38)] = x1838;
+        m_[(48, 38)] = x1892;
+        m_[(49, 38)] = x1947;
+        m_[(50, 38)] = x2003;
+        m_[(51, 38)] = x2060;
+        m_[(52, 38)] = x2118;
+        m_[(53, 38)] = x2177;
+        m_[(54, 38)] = x2237;
+        m_[(55, 38)] = x2298;
+        m_[(56, 38)] = x2360;
+        m_[(57, 38)] = x2423;
+        m_[(58, 38)] = x2487;
+        m_[(59, 38)] = x2552;
+        m_[(0, 39)] = x1480;
+        m_[(1, 39)] = x1479;
+        m_[(2, 39)] = x1478;
+        m_[(3, 39)] = x1477;
+        m_[(4, 39)] = x1476;
+        m_[(5, 39)] = x1475;
+        m_[(6, 39)] = x1474;
+        m_[(7, 39)] = x1473;
+        m_[(8, 39)] = x1472;
+        m_[(9, 39)] = x1471;
+        m_[(10, 39)] = x1470;
+        m_[(11, 39)] = x1469;
+        m_[(12, 39)] = x1468;
+        m_[(13, 39)] = x1467;
+        m_[(14, 39)] = x1466;
+        m_[(15, 39)] = x1465;
+        m_[(16, 39)] = x1464;
+        m_[(17, 39)] = x1463;
+        m_[(18, 39)] = x1462;
+        m_[(19, 39)] = x1461;
+        m_[(20, 39)] = x1460;
+        m_[(21, 39)] = x1459;
+        m_[(22, 39)] = x1458;
+        m_[(23, 39)] = x1457;
+        m_[(24, 39)] = x1456;
+        m_[(25, 39)] = x1455;
+        m_[(26, 39)] = x1454;
+        m_[(27, 39)] = x1453;
+        m_[(28, 39)] = x1452;
+        m_[(29, 39)] = x1451;
+        m_[(30, 39)] = x1450;
+        m_[(31, 39)] = x1449;
+        m_[(32, 39)] = x1448;
+        m_[(33, 39)] = x1447;
+        m_[(34, 39)] = x1446;
+        m_[(35, 39)] = x1445;
+        m_[(36, 39)] = x1444;
+        m_[(37, 39)] = x1443;
+        m_[(38, 39)] = x1442;
+        m_[(39, 39)] = r_seg_13_xz * x1436 + r_seg_13_yz * x1437 + r_seg_13_zz * x1438
+            + sl_j14_lag_x * x1439 + sl_j14_lag_y * x1440 + sl_j14_lag_z * x1441;
+        m_[(40, 39)] = x1487;
+        m_[(41, 39)] = x1534;
+        m_[(42, 39)] = x1582;
+        m_[(43, 39)] = x1631;
+        m_[(44, 39)] = x1681;
+        m_[(45, 39)] = x1732;
+        m_[(46, 39)] = x1784;
+        m_[(47, 39)] = x1837;
+        m_[(48, 39)] = x1891;
+        m_[(49, 39)] = x1946;
+        m_[(50, 39)] = x2002;
+        m_[(51, 39)] = x2059;
+        m_[(52, 39)] = x2117;
+        m_[(53, 39)] = x2176;
+        m_[(54, 39)] = x2236;
+        m_[(55, 39)] = x2297;
+        m_[(56, 39)] = x2359;
+        m_[(57, 39)] = x2422;
+        m_[(58, 39)] = x2486;
+        m_[(59, 39)] = x2551;
+        m_[(0, 40)] = x1526;
+        m_[(1, 40)] = x1525;
+        m_[(2, 40)] = x1524;
+        m_[(3, 40)] = x1523;
+        m_[(4, 40)] = x1522;
+        m_[(5, 40)] = x1521;
+        m_[(6, 40)] = x1520;
+        m_[(7, 40)] = x1519;
+        m_[(8, 40)] = x1518;
+        m_[(9, 40)] = x1517;
+        m_[(10, 40)] = x1516;
+        m_[(11, 40)] = x1515;
+        m_[(12, 40)] = x1514;
+        m_[(13, 40)] = x1513;
+        m_[(14, 40)] = x1512;
+        m_[(15, 40)] = x1511;
+        m_[(16, 40)] = x1510;
+        m_[(17, 40)] = x1509;
+        m_[(18, 40)] = x1508;
+        m_[(19, 40)] = x1507;
+        m_[(20, 40)] = x1506;
+        m_[(21, 40)] = x1505;
+        m_[(22, 40)] = x1504;
+        m_[(23, 40)] = x1503;
+        m_[(24, 40)] = x1502;
+        m_[(25, 40)] = x1501;
+        m_[(26, 40)] = x1500;
+        m_[(27, 40)] = x1499;
+        m_[(28, 40)] = x1498;
+        m_[(29, 40)] = x1497;
+        m_[(30, 40)] = x1496;
+        m_[(31, 40)] = x1495;
+        m_[(32, 40)] = x1494;
+        m_[(33, 40)] = x1493;
+        m_[(34, 40)] = x1492;
+        m_[(35, 40)] = x1491;
+        m_[(36, 40)] = x1490;
+        m_[(37, 40)] = x1489;
+        m_[(38, 40)] = x1488;
+        m_[(39, 40)] = x1487;
+        m_[(40, 40)] = (-((r_j14_lag_frame_xx * x1481 + r_j14_lag_frame_yx * x1482
+            + r_j14_lag_frame_zx * x1483))) + sl_j14_flap_x * x1484
+            + sl_j14_flap_y * x1485 + sl_j14_flap_z * x1486;
+        m_[(41, 40)] = x1533;
+        m_[(42, 40)] = x1581;
+        m_[(43, 40)] = x1630;
+        m_[(44, 40)] = x1680;
+        m_[(45, 40)] = x1731;
+        m_[(46, 40)] = x1783;
+        m_[(47, 40)] = x1836;
+        m_[(48, 40)] = x1890;
+        m_[(49, 40)] = x1945;
+        m_[(50, 40)] = x2001;
+        m_[(51, 40)] = x2058;
+        m_[(52, 40)] = x2116;
+        m_[(53, 40)] = x2175;
+        m_[(54, 40)] = x2235;
+        m_[(55, 40)] = x2296;
+        m_[(56, 40)] = x2358;
+        m_[(57, 40)] = x2421;
+        m_[(58, 40)] = x2485;
+        m_[(59, 40)] = x2550;
+        m_[(0, 41)] = x1573;
+        m_[(1, 41)] = x1572;
+        m_[(2, 41)] = x1571;
+        m_[(3, 41)] = x1570;
+        m_[(4, 41)] = x1569;
+        m_[(5, 41)] = x1568;
+        m_[(6, 41)] = x1567;
+        m_[(7, 41)] = x1566;
+        m_[(8, 41)] = x1565;
+        m_[(9, 41)] = x1564;
+        m_[(10, 41)] = x1563;
+        m_[(11, 41)] = x1562;
+        m_[(12, 41)] = x1561;
+        m_[(13, 41)] = x1560;
+        m_[(14, 41)] = x1559;
+        m_[(15, 41)] = x1558;
+        m_[(16, 41)] = x1557;
+        m_[(17, 41)] = x1556;
+        m_[(18, 41)] = x1555;
+        m_[(19, 41)] = x1554;
+        m_[(20, 41)] = x1553;
+        m_[(21, 41)] = x1552;
+        m_[(22, 41)] = x1551;
+        m_[(23, 41)] = x1550;
+        m_[(24, 41)] = x1549;
+        m_[(25, 41)] = x1548;
+        m_[(26, 41)] = x1547;
+        m_[(27, 41)] = x1546;
+        m_[(28, 41)] = x1545;
+        m_[(29, 41)] = x1544;
+        m_[(30, 41)] = x1543;
+        m_[(31, 41)] = x1542;
+        m_[(32, 41)] = x1541;
+        m_[(33, 41)] = x1540;
+        m_[(34, 41)] = x1539;
+        m_[(35, 41)] = x1538;
+        m_[(36, 41)] = x1537;
+        m_[(37, 41)] = x1536;
+        m_[(38, 41)] = x1535;
+        m_[(39, 41)] = x1534;
+        m_[(40, 41)] = x1533;
+        m_[(41, 41)] = (-((r_j14_flap_frame_xy * x1527 + r_j14_flap_frame_yy * x1528
+            + r_j14_flap_frame_zy * x1529))) + sl_j14_pitch_x * x1530
+            + sl_j14_pitch_y * x1531 + sl_j14_pitch_z * x1532;
+        m_[(42, 41)] = x1580;
+        m_[(43, 41)] = x1629;
+        m_[(44, 41)] = x1679;
+        m_[(45, 41)] = x1730;
+        m_[(46, 41)] = x1782;
+        m_[(47, 41)] = x1835;
+        m_[(48, 41)] = x1889;
+        m_[(49, 41)] = x1944;
+        m_[(50, 41)] = x2000;
+        m_[(51, 41)] = x2057;
+        m_[(52, 41)] = x2115;
+        m_[(53, 41)] = x2174;
+        m_[(54, 41)] = x2234;
+        m_[(55, 41)] = x2295;
+        m_[(56, 41)] = x2357;
+        m_[(57, 41)] = x2420;
+        m_[(58, 41)] = x2484;
+        m_[(59, 41)] = x2549;
+        m_[(0, 42)] = x1621;
+        m_[(1, 42)] = x1620;
+        m_[(2, 42)] = x1619;
+        m_[(3, 42)] = x1618;
+        m_[(4, 42)] = x1617;
+        m_[(5, 42)] = x1616;
+        m_[(6, 42)] = x1615;
+        m_[(7, 42)] = x1614;
+        m_[(8, 42)] = x1613;
+        m_[(9, 42)] = x1612;
+        m_[(10, 42)] = x1611;
+        m_[(11, 42)] = x1610;
+        m_[(12, 42)] = x1609;
+        m_[(13, 42)] = x1608;
+        m_[(14, 42)] = x1607;
+        m_[(15, 42)] = x1606;
+        m_[(16, 42)] = x1605;
+        m_[(17, 42)] = x1604;
+        m_[(18, 42)] = x1603;
+        m_[(19, 42)] = x1602;
+        m_[(20, 42)] = x1601;
+        m_[(21, 42)] = x1600;
+        m_[(22, 42)] = x1599;
+        m_[(23, 42)] = x1598;
+        m_[(24, 42)] = x1597;
+        m_[(25, 42)] = x1596;
+        m_[(26, 42)] = x1595;
+        m_[(27, 42)] = x1594;
+        m_[(28, 42)] = x1593;
+        m_[(29, 42)] = x1592;
+        m_[(30, 42)] = x1591;
+        m_[(31, 42)] = x1590;
+        m_[(32, 42)] = x1589;
+        m_[(33, 42)] = x1588;
+        m_[(34, 42)] = x1587;
+        m_[(35, 42)] = x1586;
+        m_[(36, 42)] = x1585;
+        m_[(37, 42)] = x1584;
+        m_[(38, 42)] = x1583;
+        m_[(39, 42)] = x1582;
+        m_[(40, 42)] = x1581;
+        m_[(41, 42)] = x1580;
+        m_[(42, 42)] = r_seg_14_xz * x1574 + r_seg_14_yz * x1575 + r_seg_14_zz * x1576
+            + sl_j15_lag_x * x1577 + sl_j15_lag_y * x1578 + sl_j15_lag_z * x1579;
+        m_[(43, 42)] = x1628;
+        m_[(44, 42)] = x1678;
+        m_[(45, 42)] = x1729;
+        m_[(46, 42)] = x1781;
+        m_[(47, 42)] = x1834;
+        m_[(48, 42)] = x1888;
+        m_[(49, 42)] = x1943;
+        m_[(50, 42)] = x1999;
+        m_[(51, 42)] = x2056;
+        m_[(52, 42)] = x2114;
+        m_[(53, 42)] = x2173;
+        m_[(54, 42)] = x2233;
+        m_[(55, 42)] = x2294;
+        m_[(56, 42)] = x2356;
+        m_[(57, 42)] = x2419;
+        m_[(58, 42)] = x2483;
+        m_[(59, 42)] = x2548;
+        m_[(0, 43)] = x1670;
+        m_[(1, 43)] = x1669;
+        m_[(2, 43)] = x1668;
+        m_[(3, 43)] = x1667;
+        m_[(4, 43)] = x1666;
+        m_[(5, 43)] = x1665;
+        m_[(6, 43)] = x1664;
+        m_[(7, 43)] = x1663;
+        m_[(8, 43)] = x1662;
+        m_[(9, 43)] = x1661;
+        m_[(10, 43)] = x1660;
+        m_[(11, 43)] = x1659;
+        m_[(12, 43)] = x1658;
+        m_[(13, 43)] = x1657;
+        m_[(14, 43)] = x1656;
+        m_[(15, 43)] = x1655;
+        m_[(16, 43)] = x1654;
+        m_[(17, 43)] = x1653;
+        m_[(18, 43)] = x1652;
+        m_[(19, 43)] = x1651;
+        m_[(20, 43)] = x1650;
+        m_[(21, 43)] = x1649;
+        m_[(22, 43)] = x1648;
+        m_[(23, 43)] = x1647;
+        m_[(24, 43)] = x1646;
+        m_[(25, 43)] = x1645;
+        m_[(26, 43)] = x1644;
+        m_[(27, 43)] = x1643;
+        m_[(28, 43)] = x1642;
+        m_[(29, 43)] = x1641;
+        m_[(30, 43)] = x1640;
+        m_[(31, 43)] = x1639;
+        m_[(32, 43)] = x1638;
+        m_[(33, 43)] = x1637;
+        m_[(34, 43)] = x1636;
+        m_[(35, 43)] = x1635;
+        m_[(36, 43)] = x1634;
+        m_[(37, 43)] = x1633;
+        m_[(38, 43)] = x1632;
+        m_[(39, 43)] = x1631;
+        m_[(40, 43)] = x1630;
+        m_[(41, 43)] = x1629;
+        m_[(42, 43)] = x1628;
+        m_[(43, 43)] = (-((r_j15_lag_frame_xx * x1622 + r_j15_lag_frame_yx * x1623
+            + r_j15_lag_frame_zx * x1624))) + sl_j15_flap_x * x1625
+            + sl_j15_flap_y * x1626 + sl_j15_flap_z * x1627;
+        m_[(44, 43)] = x1677;
+        m_[(45, 43)] = x1728;
+        m_[(46, 43)] = x1780;
+        m_[(47, 43)] = x1833;
+        m_[(48, 43)] = x1887;
+        m_[(49, 43)] = x1942;
+        m_[(50, 43)] = x1998;
+        m_[(51, 43)] = x2055;
+        m_[(52, 43)] = x2113;
+        m_[(53, 43)] = x2172;
+        m_[(54, 43)] = x2232;
+        m_[(55, 43)] = x2293;
+        m_[(56, 43)] = x2355;
+        m_[(57, 43)] = x2418;
+        m_[(58, 43)] = x2482;
+        m_[(59, 43)] = x2547;
+        m_[(0, 44)] = x1720;
+        m_[(1, 44)] = x1719;
+        m_[(2, 44)] = x1718;
+        m_[(3, 44)] = x1717;
+        m_[(4, 44)] = x1716;
+        m_[(5, 44)] = x1715;
+        m_[(6, 44)] = x1714;
+        m_[(7, 44)] = x1713;
+        m_[(8, 44)] = x1712;
+        m_[(9, 44)] = x1711;
+        m_[(10, 44)] = x1710;
+        m_[(11, 44)] = x1709;
+        m_[(12, 44)] = x1708;
+        m_[(13, 44)] = x1707;
+        m_[(14, 44)] = x1706;
+        m_[(15, 44)] = x1705;
+        m_[(16, 44)] = x1704;
+        m_[(17, 44)] = x1703;
+        m_[(18, 44)] = x1702;
+        m_[(19, 44)] = x1701;
+        m_[(20, 44)] = x1700;
+        m_[(21, 44)] = x1699;
+        m_[(22, 44)] = x1698;
+        m_[(23, 44)] = x1697;
+        m_[(24, 44)] = x1696;
+        m_[(25, 44)] = x1695;
+        m_[(26, 44)] = x1694;
+        m_[(27, 44)] = x1693;
+        m_[(28, 44)] = x1692;
+        m_[(29, 44)] = x1691;
+        m_[(30, 44)] = x1690;
+        m_[(31, 44)] = x1689;
+        m_[(32, 44)] = x1688;
+        m_[(33, 44)] = x1687;
+        m_[(34, 44)] = x1686;
+        m_[(35, 44)] = x1685;
+        m_[(36, 44)] = x1684;
+        m_[(37, 44)] = x1683;
+        m_[(38, 44)] = x1682;
+        m_[(39, 44)] = x1681;
+        m_[(40, 44)] = x1680;
+        m_[(41, 44)] = x1679;
+        m_[(42, 44)] = x1678;
+        m_[(43, 44)] = x1677;
+        m_[(44, 44)] = (-((r_j15_flap_frame_xy * x1671 + r_j15_flap_frame_yy * x1672
+            + r_j15_flap_frame_zy * x1673))) + sl_j15_pitch_x * x1674
+            + sl_j15_pitch_y * x1675 + sl_j15_pitch_z * x1676;
+        m_[(45, 44)] = x1727;
+        m_[(46, 44)] = x1779;
+        m_[(47, 44)] = x1832;
+        m_[(48, 44)] = x1886;
+        m_[(49, 44)] = x1941;
+        m_[(50, 44)] = x1997;
+        m_[(51, 44)] = x2054;
+        m_[(52, 44)] = x2112;
+        m_[(53, 44)] = x2171;
+        m_[(54, 44)] = x2231;
+        m_[(55, 44)] = x2292;
+        m_[(56, 44)] = x2354;
+        m_[(57, 44)] = x2417;
+        m_[(58, 44)] = x2481;
+        m_[(59, 44)] = x2546;
+        m_[(0, 45)] = x1771;
+        m_[(1, 45)] = x1770;
+        m_[(2, 45)] = x1769;
+        m_[(3, 45)] = x1768;
+        m_[(4, 45)] = x1767;
+        m_[(5, 45)] = x1766;
+        m_[(6, 45)] = x1765;
+        m_[(7, 45)] = x1764;
+        m_[(8, 45)] = x1763;
+        m_[(9, 45)] = x1762;
+        m_[(10, 45)] = x1761;
+        m_[(11, 45)] = x1760;
+        m_[(12, 45)] = x1759;
+        m_[(13, 45)] = x1758;
+        m_[(14, 45)] = x1757;
+        m_[(15, 45)] = x1756;
+        m_[(16, 45)] = x1755;
+        m_[(17, 45)] = x1754;
+        m_[(18, 45)] = x1753;
+        m_[(19, 45)] = x1752;
+        m_[(20, 45)] = x1751;
+        m_[(21, 45)] = x1750;
+        m_[(22, 45)] = x1749;
+        m_[(23, 45)] = x1748;
+        m_[(24, 45)] = x1747;
+        m_[(25, 45)] = x1746;
+        m_[(26, 45)] = x1745;
+        m_[(27, 45)] = x1744;
+        m_[(28, 45)] = x1743;
+        m_[(29, 45)] = x1742;
+        m_[(30, 45)] = x1741;
+        m_[(31, 45)] = x1740;
+        m_[(32, 45)] = x1739;
+        m_[(33, 45)] = x1738;
+        m_[(34, 45)] = x1737;
+        m_[(35, 45)] = x1736;
+        m_[(36, 45)] = x1735;
+        m_[(37, 45)] = x1734;
+        m_[(38, 45)] = x1733;
+        m_[(39, 45)] = x1732;
+        m_[(40, 45)] = x1731;
+        m_[(41, 45)] = x1730;
+        m_[(42, 45)] = x1729;
+        m_[(43, 45)] = x1728;
+        m_[(44, 45)] = x1727;
+        m_[(45, 45)] = r_seg_15_xz * x1721 + r_seg_15_yz * x1722 + r_seg_15_zz * x1723
+            + sl_j16_lag_x * x1724 + sl_j16_lag_y * x1725 + sl_j16_lag_z * x1726;
+        m_[(46, 45)] = x1778;
+        m_[(47, 45)] = x1831;
+        m_[(48, 45)] = x1885;
+        m_[(49, 45)] = x1940;
+        m_[(50, 45)] = x1996;
+        m_[(51, 45)] = x2053;
+        m_[(52, 45)] = x2111;
+        m_[(53, 45)] = x2170;
+        m_[(54, 45)] = x2230;
+        m_[(55, 45)] = x2291;
+        m_[(56, 45)] = x2353;
+        m_[(57, 45)] = x2416;
+        m_[(58, 45)] = x2480;
+        m_[(59, 45)] = x2545;
+        m_[(0, 46)] = x1823;
+        m_[(1, 46)] = x1822;
+        m_[(2, 46)] = x1821;
+        m_[(3, 46)] = x1820;
+        m_[(4, 46)] = x1819;
+        m_[(5, 46)] = x1818;
+        m_[(6, 46)] = x1817;
+        m_[(7, 46)] = x1816;
+        m_[(8, 46)] = x1815;
+        m_[(9, 46)] = x1814;
+        m_[(10, 46)] = x1813;
+        m_[(11, 46)] = x1812;
+        m_[(12, 46)] = x1811;
+        m_[(13, 46)] = x1810;
+        m_[(14, 46)] = x1809;
+        m_[(15, 46)] = x1808;
+        m_[(16, 46)] = x1807;
+        m_[(17, 46)] = x1806;
+        m_[(18, 46)] = x1805;
+        m_[(19, 46)] = x1804;
+        m_[(20, 46)] = x1803;
+        m_[(21, 46)] = x1802;
+        m_[(22, 46)] = x1801;
+        m_[(23, 46)] = x1800;
+        m_[(24, 46)] = x1799;
+        m_[(25, 46)] = x1798;
+        m_[(26, 46)] = x1797;
+        m_[(27, 46)] = x1796;
+        m_[(28, 46)] = x1795;
+        m_[(29, 46)] = x1794;
+        m_[(30, 46)] = x1793;
+        m_[(31, 46)] = x1792;
+        m_[(32, 46)] = x1791;
+        m_[(33, 46)] = x1790;
+        m_[(34, 46)] = x1789;
+        m_[(35, 46)] = x1788;
+        m_[(36, 46)] = x1787;
+        m_[(37, 46)] = x1786;
+        m_[(38, 46)] = x1785;
+        m_[(39, 46)] = x1784;
+        m_[(40, 46)] = x1783;
+        m_[(41, 46)] = x1782;
+        m_[(42, 46)] = x1781;
+        m_[(43, 46)] = x1780;
+        m_[(44, 46)] = x1779;
+        m_[(45, 46)] = x1778;
+        m_[(46, 46)] = (-((r_j16_lag_frame_xx * x1772 + r_j16_lag_frame_yx * x1773
+            + r_j16_lag_frame_zx * x1774))) + sl_j16_flap_x * x1775
+            + sl_j16_flap_y * x1776 + sl_j16_flap_z * x1777;
+        m_[(47, 46)] = x1830;
+        m_[(48, 46)] = x1884;
+        m_[(49, 46)] = x1939;
+        m_[(50, 46)] = x1995;
+        m_[(51, 46)] = x2052;
+        m_[(52, 46)] = x2110;
+        m_[(53, 46)] = x2169;
+        m_[(54, 46)] = x2229;
+        m_[(55, 46)] = x2290;
+        m_[(56, 46)] = x2352;
+        m_[(57, 46)] = x2415;
+        m_[(58, 46)] = x2479;
+        m_[(59, 46)] = x2544;
+        m_[(0, 47)] = x1876;
+        m_[(1, 47)] = x1875;
+        m_[(2, 47)] = x1874;
+        m_[(3, 47)] = x1873;
+        m_[(4, 47)] = x1872;
+        m_[(5, 47)] = x1871;
+        m_[(6, 47)] = x1870;
+        m_[(7, 47)] = x1869;
+        m_[(8, 47)] = x1868;
+        m_[(9, 47)] = x1867;
+        m_[(10, 47)] = x1866;
+        m_[(11, 47)] = x1865;
+        m_[(12, 47)] = x1864;
+        m_[(13, 47)] = x1863;
+        m_[(14, 47)] = x1862;
+        m_[(15, 47)] = x1861;
+        m_[(16, 47)] = x1860;
+        m_[(17, 47)] = x1859;
+        m_[(18, 47)] = x1858;
+        m_[(19, 47)] = x1857;
+        m_[(20, 47)] = x1856;
+        m_[(21, 47)] = x1855;
+        m_[(22, 47)] = x1854;
+        m_[(23, 47)] = x1853;
+        m_[(24, 47)] = x1852;
+        m_[(25, 47)] = x1851;
+        m_[(26, 47)] = x1850;
+        m_[(27, 47)] = x1849;
+        m_[(28, 47)] = x1848;
+        m_[(29, 47)] = x1847;
+        m_[(30, 47)] = x1846;
+        m_[(31, 47)] = x1845;
+        m_[(32, 47)] = x1844;
+        m_[(33, 47)] = x1843;
+        m_[(34, 47)] = x1842;
+        m_[(35, 47)] = x1841;
+        m_[(36, 47)] = x1840;
+        m_[(37, 47)] = x1839;
+        m_[(38, 47)] = x1838;
+        m_[(39, 47)] = x1837;
+        m_[(40, 47)] = x1836;
+        m_[(41, 47)] = x1835;
+        m_[(42, 47)] = x1834;
+        m_[(43, 47)] = x1833;
+        m_[(44, 47)] = x1832;
+        m_[(45, 47)] = x1831;
+        m_[(46, 47)] = x1830;
+        m_[(47, 47)] = (-((r_j16_flap_frame_xy * x1824 + r_j16_flap_frame_yy * x1825
+            + r_j16_flap_frame_zy * x1826))) + sl_j16_pitch_x * x1827
+            + sl_j16_pitch_y * x1828 + sl_j16_pitch_z * x1829;
+        m_[(48, 47)] = x1883;
+        m_[(49, 47)] = x1938;
+        m_[(50, 47)] = x1994;
+        m_[(51, 47)] = x2051;
+        m_[(52, 47)] = x2109;
+        m_[(53, 47)] = x2168;
+        m_[(54, 47)] = x2228;
+        m_[(55, 47)] = x2289;
+        m_[(56, 47)] = x2351;
+        m_[(57, 47)] = x2414;
+        m_[(58, 47)] = x2478;
+        m_[(59, 47)] = x2543;
+        m_[(0, 48)] = x1930;
+        m_[(1, 48)] = x1929;
+        m_[(2, 48)] = x1928;
+        m_[(3, 48)] = x1927;
+        m_[(4, 48)] = x1926;
+        m_[(5, 48)] = x1925;
+        m_[(6, 48)] = x1924;
+        m_[(7, 48)] = x1923;
+        m_[(8, 48)] = x1922;
+        m_[(9, 48)] = x1921;
+        m_[(10, 48)] = x1920;
+        m_[(11, 48)] = x1919;
+        m_[(12, 48)] = x1918;
+        m_[(13, 48)] = x1917;
+        m_[(14, 48)] = x1916;
+        m_[(15, 48)] = x1915;
+        m_[(16, 48)] = x1914;
+        m_[(17, 48)] = x1913;
+        m_[(18, 48)] = x1912;
+        m_[(19, 48)] = x1911;
+        m_[(20, 48)] = x1910;
+        m_[(21, 48)] = x1909;
+        m_[(22, 48)] = x1908;
+        m_[(23, 48)] = x1907;
+        m_[(24, 48)] = x1906;
+        m_[(25, 48)] = x1905;
+        m_[(26, 48)] = x1904;
+        m_[(27, 48)] = x1903;
+        m_[(28, 48)] = x1902;
+        m_[(29, 48)] = x1901;
+        m_[(30, 48)] = x1900;
+        m_[(31, 48)] = x1899;
+        m_[(32, 48)] = x1898;
+        m_[(33, 48)] = x1897;
+        m_[(34, 48)] = x1896;
+        m_[(35, 48)] = x1895;
+        m_[(36, 48)] = x1894;
+        m_[(37, 48)] = x1893;
+        m_[(38, 48)] = x1892;
+        m_[(39, 48)] = x1891;
+        m_[(40, 48)] = x1890;
+        m_[(41, 48)] = x1889;
+        m_[(42, 48)] = x1888;
+        m_[(43, 48)] = x1887;
+        m_[(44, 48)] = x1886;
+        m_[(45, 48)] = x1885;
+        m_[(46, 48)] = x1884;
+        m_[(47, 48)] = x1883;
+        m_[(48, 48)] = r_seg_16_xz * x1877 + r_seg_16_yz * x1878 + r_seg_16_zz * x1879
+            + sl_j17_lag_x * x1880 + sl_j17_lag_y * x1881 + sl_j17_lag_z * x1882;
+        m_[(49, 48)] = x1937;
+        m_[(50, 48)] = x1993;
+        m_[(51, 48)] = x2050;
+        m_[(52, 48)] = x2108;
+        m_[(53, 48)] = x2167;
+        m_[(54, 48)] = x2227;
+        m_[(55, 48)] = x2288;
+        m_[(56, 48)] = x2350;
+        m_[(57, 48)] = x2413;
+        m_[(58, 48)] = x2477;
+        m_[(59, 48)] = x2542;
+        m_[(0, 49)] = x1985;
+        m_[(1, 49)] = x1984;
+        m_[(2, 49)] = x1983;
+        m_[(3, 49)] = x1982;
+        m_[(4, 49)] = x1981;
+        m_[(5, 49)] = x1980;
+        m_[(6, 49)] = x1979;
+        m_[(7, 49)] = x1978;
+        m_[(8, 49)] = x1977;
+        m_[(9, 49)] = x1976;
+        m_[(10, 49)] = x1975;
+        m_[(11, 49)] = x1974;
+        m_[(12, 49)] = x1973;
+        m_[(13, 49)] = x1972;
+        m_[(14, 49)] = x1971;
+        m_[(15, 49)] = x1970;
+        m_[(16, 49)] = x1969;
+        m_[(17, 49)] = x1968;
+        m_[(18, 49)] = x1967;
+        m_[(19, 49)] = x1966;
+        m_[(20, 49)] = x1965;
+        m_[(21, 49)] = x1964;
+        m_[(22, 49)] = x1963;
+        m_[(23, 49)] = x1962;
+        m_[(24, 49)] = x1961;
+        m_[(25, 49)] = x1960;
+        m_[(26, 49)] = x1959;
+        m_[(27, 49)] = x1958;
+        m_[(28, 49)] = x1957;
+        m_[(29, 49)] = x1956;
+        m_[(30, 49)] = x1955;
+        m_[(31, 49)] = x1954;
+        m_[(32, 49)] = x1953;
+        m_[(33, 49)] = x1952;
+        m_[(34, 49)] = x1951;
+        m_[(35, 49)] = x1950;
+        m_[(36, 49)] = x1949;
+        m_[(37, 49)] = x1948;
+        m_[(38, 49)] = x1947;
+        m_[(39, 49)] = x1946;
+        m_[(40, 49)] = x1945;
+        m_[(41, 49)] = x1944;
+        m_[(42, 49)] = x1943;
+        m_[(43, 49)] = x1942;
+        m_[(44, 49)] = x1941;
+        m_[(45, 49)] = x1940;
+        m_[(46, 49)] = x1939;
+        m_[(47, 49)] = x1938;
+        m_[(48, 49)] = x1937;
+        m_[(49, 49)] = (-((r_j17_lag_frame_xx * x1931 + r_j17_lag_frame_yx * x1932
+            + r_j17_lag_frame_zx * x1933))) + sl_j17_flap_x * x1934
+            + sl_j17_flap_y * x1935 + sl_j17_flap_z * x1936;
+        m_[(50, 49)] = x1992;
+        m_[(51, 49)] = x2049;
+        m_[(52, 49)] = x2107;
+        m_[(53, 49)] = x2166;
+        m_[(54, 49)] = x2226;
+        m_[(55, 49)] = x2287;
+        m_[(56, 49)] = x2349;
+        m_[(57, 49)] = x2412;
+        m_[(58, 49)] = x2476;
+        m_[(59, 49)] = x2541;
+        m_[(0, 50)] = x2041;
+        m_[(1, 50)] = x2040;
+        m_[(2, 50)] = x2039;
+        m_[(3, 50)] = x2038;
+        m_[(4, 50)] = x2037;
+        m_[(5, 50)] = x2036;
+        m_[(6, 50)] = x2035;
+        m_[(7, 50)] = x2034;
+        m_[(8, 50)] = x2033;
+        m_[(9, 50)] = x2032;
+        m_[(10, 50)] = x2031;
+        m_[(11, 50)] = x2030;
+        m_[(12, 50)] = x2029;
+        m_[(13, 50)] = x2028;
+        m_[(14, 50)] = x2027;
+        m_[(15, 50)] = x2026;
+        m_[(16, 50)] = x2025;
+        m_[(17, 50)] = x2024;
+        m_[(18, 50)] = x2023;
+        m_[(19, 50)] = x2022;
+        m_[(20, 50)] = x2021;
+        m_[(21, 50)] = x2020;
+        m_[(22, 50)] = x2019;
+        m_[(23, 50)] = x2018;
+        m_[(24, 50)] = x2017;
+        m_[(25, 50)] = x2016;
+        m_[(26, 50)] = x2015;
+        m_[(27, 50)] = x2014;
+        m_[(28, 50)] = x2013;
+        m_[(29, 50)] = x2012;
+        m_[(30, 50)] = x2011;
+        m_[(31, 50)] = x2010;
+        m_[(32, 50)] = x2009;
+        m_[(33, 50)] = x2008;
+        m_[(34, 50)] = x2007;
+        m_[(35, 50)] = x2006;
+        m_[(36, 50)] = x2005;
+        m_[(37, 50)] = x2004;
+        m_[(38, 50)] = x2003;
+        m_[(39, 50)] = x2002;
+        m_[(40, 50)] = x2001;
+        m_[(41, 50)] = x2000;
+        m_[(42, 50)] = x1999;
+        m_[(43, 50)] = x1998;
+        m_[(44, 50)] = x1997;
+        m_[(45, 50)] = x1996;
+        m_[(46, 50)] = x1995;
+        m_[(47, 50)] = x1994;
+        m_[(48, 50)] = x1993;
+        m_[(49, 50)] = x1992;
+        m_[(50, 50)] = (-((r_j17_flap_frame_xy * x1986 + r_j17_flap_frame_yy * x1987
+            + r_j17_flap_frame_zy * x1988))) + sl_j17_pitch_x * x1989
+            + sl_j17_pitch_y * x1990 + sl_j17_pitch_z * x1991;
+        m_[(51, 50)] = x2048;
+        m_[(52, 50)] = x2106;
+        m_[(53, 50)] = x2165;
+        m_[(54, 50)] = x2225;
+        m_[(55, 50)] = x2286;
+        m_[(56, 50)] = x2348;
+        m_[(57, 50)] = x2411;
+        m_[(58, 50)] = x2475;
+        m_[(59, 50)] = x2540;
+        m_[(0, 51)] = x2098;
+        m_[(1, 51)] = x2097;
+        m_[(2, 51)] = x2096;
+        m_[(3, 51)] = x2095;
+        m_[(4, 51)] = x2094;
+        m_[(5, 51)] = x2093;
+        m_[(6, 51)] = x2092;
+        m_[(7, 51)] = x2091;
+        m_[(8, 51)] = x2090;
+        m_[(9, 51)] = x2089;
+        m_[(10, 51)] = x2088;
+        m_[(11, 51)] = x2087;
+        m_[(12, 51)] = x2086;
+        m_[(13, 51)] = x2085;
+        m_[(14, 51)] = x2084;
+        m_[(15, 51)] = x2083;
+        m_[(16, 51)] = x2082;
+        m_[(17, 51)] = x2081;
+        m_[(18, 51)] = x2080;
+        m_[(19, 51)] = x2079;
+        m_[(20, 51)] = x2078;
+        m_[(21, 51)] = x2077;
+        m_[(22, 51)] = x2076;
+        m_[(23, 51)] = x2075;
+        m_[(24, 51)] = x2074;
+        m_[(25, 51)] = x2073;
+        m_[(26, 51)] = x2072;
+        m_[(27, 51)] = x2071;
+        m_[(28, 51)] = x2070;
+        m_[(29, 51)] = x2069;
+        m_[(30, 51)] = x2068;
+        m_[(31, 51)] = x2067;
+        m_[(32, 51)] = x2066;
+        m_[(33, 51)] = x2065;
+        m_[(34, 51)] = x2064;
+        m_[(35, 51)] = x2063;
+        m_[(36, 51)] = x2062;
+        m_[(37, 51)] = x2061;
+        m_[(38, 51)] = x2060;
+        m_[(39, 51)] = x2059;
+        m_[(40, 51)] = x2058;
+        m_[(41, 51)] = x2057;
+        m_[(42, 51)] = x2056;
+        m_[(43, 51)] = x2055;
+        m_[(44, 51)] = x2054;
+        m_[(45, 51)] = x2053;
+        m_[(46, 51)] = x2052;
+        m_[(47, 51)] = x2051;
+        m_[(48, 51)] = x2050;
+        m_[(49, 51)] = x2049;
+        m_[(50, 51)] = x2048;
+        m_[(51, 51)] = r_seg_17_xz * x2042 + r_seg_17_yz * x2043 + r_seg_17_zz * x2044
+            + sl_j18_lag_x * x2045 + sl_j18_lag_y * x2046 + sl_j18_lag_z * x2047;
+        m_[(52, 51)] = x2105;
+        m_[(53, 51)] = x2164;
+        m_[(54, 51)] = x2224;
+        m_[(55, 51)] = x2285;
+        m_[(56, 51)] = x2347;
+        m_[(57, 51)] = x2410;
+        m_[(58, 51)] = x2474;
+        m_[(59, 51)] = x2539;
+        m_[(0, 52)] = x2156;
+        m_[(1, 52)] = x2155;
+        m_[(2, 52)] = x2154;
+        m_[(3, 52)] = x2153;
+        m_[(4, 52)] = x2152;
+        m_[(5, 52)] = x2151;
+        m_[(6, 52)] = x2150;
+        m_[(7, 52)] = x2149;
+        m_[(8, 52)] = x2148;
+        m_[(9, 52)] = x2147;
+        m_[(10, 52)] = x2146;
+        m_[(11, 52)] = x2145;
+        m_[(12, 52)] = x2144;
+        m_[(13, 52)] = x2143;
+        m_[(14, 52)] = x2142;
+        m_[(15, 52)] = x2141;
+        m_[(16, 52)] = x2140;
+        m_[(17, 52)] = x2139;
+        m_[(18, 52)] = x2138;
+        m_[(19, 52)] = x2137;
+        m_[(20, 52)] = x2136;
+        m_[(21, 52)] = x2135;
+        m_[(22, 52)] = x2134;
+        m_[(23, 52)] = x2133;
+        m_[(24, 52)] = x2132;
+        m_[(25, 52)] = x2131;
+        m_[(26, 52)] = x2130;
+        m_[(27, 52)] = x2129;
+        m_[(28, 52)] = x2128;
+        m_[(29, 52)] = x2127;
+        m_[(30, 52)] = x2126;
+        m_[(31, 52)] = x2125;
+        m_[(32, 52)] = x2124;
+        m_[(33, 52)] = x2123;
+        m_[(34, 52)] = x2122;
+        m_[(35, 52)] = x2121;
+        m_[(36, 52)] = x2120;
+        m_[(37, 52)] = x2119;
+        m_[(38, 52)] = x2118;
+        m_[(39, 52)] = x2117;
+        m_[(40, 52)] = x2116;
+        m_[(41, 52)] = x2115;
+        m_[(42, 52)] = x2114;
+        m_[(43, 52)] = x2113;
+        m_[(44, 52)] = x2112;
+        m_[(45, 52)] = x2111;
+        m_[(46, 52)] = x2110;
+        m_[(47, 52)] = x2109;
+        m_[(48, 52)] = x2108;
+        m_[(49, 52)] = x2107;
+        m_[(50, 52)] = x2106;
+        m_[(51, 52)] = x2105;
+        m_[(52, 52)] = (-((r_j18_lag_frame_xx * x2099 + r_j18_lag_frame_yx * x2100
+            + r_j18_lag_frame_zx * x2101))) + sl_j18_flap_x * x2102
+            + sl_j18_flap_y * x2103 + sl_j18_flap_z * x2104;
+        m_[(53, 52)] = x2163;
+        m_[(54, 52)] = x2223;
+        m_[(55, 52)] = x2284;
+        m_[(56, 52)] = x2346;
+        m_[(57, 52)] = x2409;
+        m_[(58, 52)] = x2473;
+        m_[(59, 52)] = x2538;
+        m_[(0, 53)] = x2215;
+        m_[(1, 53)] = x2214;
+        m_[(2, 53)] = x2213;
+        m_[(3, 53)] = x2212;
+        m_[(4, 53)] = x2211;
+        m_[(5, 53)] = x2210;
+        m_[(6, 53)] = x2209;
+        m_[(7, 53)] = x2208;
+        m_[(8, 53)] = x2207;
+        m_[(9, 53)] = x2206;
+        m_[(10, 53)] = x2205;
+        m_[(11, 53)] = x2204;
+        m_[(12, 53)] = x2203;
+        m_[(13, 53)] = x2202;
+        m_[(14, 53)] = x2201;
+        m_[(15, 53)] = x2200;
+        m_[(16, 53)] = x2199;
+        m_[(17, 53)] = x2198;
+        m_[(18, 53)] = x2197;
+        m_[(19, 53)] = x2196;
+        m_[(20, 53)] = x2195;
+        m_[(21, 53)] = x2194;
+        m_[(22, 53)] = x2193;
+        m_[(23, 53)] = x2192;
+        m_[(24, 53)] = x2191;
+        m_[(25, 53)] = x2190;
+        m_[(26, 53)] = x2189;
+        m_[(27, 53)] = x2188;
+        m_[(28, 53)] = x2187;
+        m_[(29, 53)] = x2186;
+        m_[(30, 53)] = x2185;
+        m_[(31, 53)] = x2184;
+        m_[(32, 53)] = x2183;
+        m_[(33, 53)] = x2182;
+        m_[(34, 53)] = x2181;
+        m_[(35, 53)] = x2180;
+        m_[(36, 53)] = x2179;
+        m_[(37, 53)] = x2178;
+        m_[(38, 53)] = x2177;
+        m_[(39, 53)] = x2176;
+        m_[(40, 53)] = x2175;
+        m_[(41, 53)] = x2174;
+        m_[(42, 53)] = x2173;
+        m_[(43, 53)] = x2172;
+        m_[(44, 53)] = x2171;
+        m_[(45, 53)] = x2170;
+        m_[(46, 53)] = x2169;
+        m_[(47, 53)] = x2168;
+        m_[(48, 53)] = x2167;
+        m_[(49, 53)] = x2166;
+        m_[(50, 53)] = x2165;
+        m_[(51, 53)] = x2164;
+        m_[(52, 53)] = x2163;
+        m_[(53, 53)] = (-((r_j18_flap_frame_xy * x2157 + r_j18_flap_frame_yy * x2158
+            + r_j18_flap_frame_zy * x2159))) + sl_j18_pitch_x * x2160
+            + sl_j18_pitch_y * x2161 + sl_j18_pitch_z * x2162;
+        m_[(54, 53)] = x2222;
+        m_[(55, 53)] = x2283;
+        m_[(56, 53)] = x2345;
+        m_[(57, 53)] = x2408;
+        m_[(58, 53)] = x2472;
+        m_[(59, 53)] = x2537;
+        m_[(0, 54)] = x2275;
+        m_[(1, 54)] = x2274;
+        m_[(2, 54)] = x2273;
+        m_[(3, 54)] = x2272;
+        m_[(4, 54)] = x2271;
+        m_[(5, 54)] = x2270;
+        m_[(6, 54)] = x2269;
+        m_[(7, 54)] = x2268;
+        m_[(8, 54)] = x2267;
+        m_[(9, 54)] = x2266;
+        m_[(10, 54)] = x2265;
+        m_[(11, 54)] = x2264;
+        m_[(12, 54)] = x2263;
+        m_[(13, 54)] = x2262;
+        m_[(14, 54)] = x2261;
+        m_[(15, 54)] = x2260;
+        m_[(16, 54)] = x2259;
+        m_[(17, 54)] = x2258;
+        m_[(18, 54)] = x2257;
+        m_[(19, 54)] = x2256;
+        m_[(20, 54)] = x2255;
+        m_[(21, 54)] = x2254;
+        m_[(22, 54)] = x2253;
+        m_[(23, 54)] = x2252;
+        m_[(24, 54)] = x2251;
+        m_[(25, 54)] = x2250;
+        m_[(26, 54)] = x2249;
+        m_[(27, 54)] = x2248;
+        m_[(28, 54)] = x2247;
+        m_[(29, 54)] = x2246;
+        m_[(30, 54)] = x2245;
+        m_[(31, 54)] = x2244;
+        m_[(32, 54)] = x2243;
+        m_[(33, 54)] = x2242;
+        m_[(34, 54)] = x2241;
+        m_[(35, 54)] = x2240;
+        m_[(36, 54)] = x2239;
+        m_[(37, 54)] = x2238;
+        m_[(38, 54)] = x2237;
+        m_[(39, 54)] = x2236;
+        m_[(40, 54)] = x2235;
+        m_[(41, 54)] = x2234;
+        m_[(42, 54)] = x2233;
+        m_[(43, 54)] = x2232;
+        m_[(44, 54)] = x2231;
+        m_[(45, 54)] = x2230;
+        m_[(46, 54)] = x2229;
+        m_[(47, 54)] = x2228;
+        m_[(48, 54)] = x2227;
+        m_[(49, 54)] = x2226;
+        m_[(50, 54)] = x2225;
+        m_[(51, 54)] = x2224;
+        m_[(52, 54)] = x2223;
+        m_[(53, 54)] = x2222;
+        m_[(54, 54)] = r_seg_18_xz * x2216 + r_seg_18_yz * x2217 + r_seg_18_zz * x2218
+            + sl_j19_lag_x * x2219 + sl_j19_lag_y * x2220 + sl_j19_lag_z * x2221;
+        m_[(55, 54)] = x2282;
+        m_[(56, 54)] = x2344;
+        m_[(57, 54)] = x2407;
+        m_[(58, 54)] = x2471;
+        m_[(59, 54)] = x2536;
+        m_[(0, 55)] = x2336;
+        m_[(1, 55)] = x2335;
+        m_[(2, 55)] = x2334;
+        m_[(3, 55)] = x2333;
+        m_[(4, 55)] = x2332;
+        m_[(5, 55)] = x2331;
+        m_[(6, 55)] = x2330;
+        m_[(7, 55)] = x2329;
+        m_[(8, 55)] = x2328;
+        m_[(9, 55)] = x2327;
+        m_[(10, 55)] = x2326;
+        m_[(11, 55)] = x2325;
+        m_[(12, 55)] = x2324;
+        m_[(13, 55)] = x2323;
+        m_[(14, 55)] = x2322;
+        m_[(15, 55)] = x2321;
+        m_[(16, 55)] = x2320;
+        m_[(17, 55)] = x2319;
+        m_[(18, 55)] = x2318;
+        m_[(19, 55)] = x2317;
+        m_[(20, 55)] = x2316;
+        m_[(21, 55)] = x2315;
+        m_[(22, 55)] = x2314;
+        m_[(23, 55)] = x2313;
+        m_[(24, 55)] = x2312;
+        m_[(25, 55)] = x2311;
+        m_[(26, 55)] = x2310;
+        m_[(27, 55)] = x2309;
+        m_[(28, 55)] = x2308;
+        m_[(29, 55)] = x2307;
+        m_[(30, 55)] = x2306;
+        m_[(31, 55)] = x2305;
+        m_[(32, 55)] = x2304;
+        m_[(33, 55)] = x2303;
+        m_[(34, 55)] = x2302;
+        m_[(35, 55)] = x2301;
+        m_[(36, 55)] = x2300;
+        m_[(37, 55)] = x2299;
+        m_[(38, 55)] = x2298;
+        m_[(39, 55)] = x2297;
+        m_[(40, 55)] = x2296;
+        m_[(41, 55)] = x2295;
+        m_[(42, 55)] = x2294;
+        m_[(43, 55)] = x2293;
+        m_[(44, 55)] = x2292;
+        m_[(45, 55)] = x2291;
+        m_[(46, 55)] = x2290;
+        m_[(47, 55)] = x2289;
+        m_[(48, 55)] = x2288;
+        m_[(49, 55)] = x2287;
+        m_[(50, 55)] = x2286;
+        m_[(51, 55)] = x2285;
+        m_[(52, 55)] = x2284;
+        m_[(53, 55)] = x2283;
+        m_[(54, 55)] = x2282;
+        m_[(55, 55)] = (-((r_j19_lag_frame_xx * x2276 + r_j19_lag_frame_yx * x2277
+            + r_j19_lag_frame_zx * x2278))) + sl_j19_flap_x * x2279
+            + sl_j19_flap_y * x2280 + sl_j19_flap_z * x2281;
+        m_[(56, 55)] = x2343;
+        m_[(57, 55)] = x2406;
+        m_[(58, 55)] = x2470;
+        m_[(59, 55)] = x2535;
+        m_[(0, 56)] = x2398;
+        m_[(1, 56)] = x2397;
+        m_[(2, 56)] = x2396;
+        m_[(3, 56)] = x2395;
+        m_[(4, 56)] = x2394;
+        m_[(5, 56)] = x2393;
+        m_[(6, 56)] = x2392;
+        m_[(7, 56)] = x2391;
+        m_[(8, 56)] = x2390;
+        m_[(9, 56)] = x2389;
+        m_[(10, 56)] = x2388;
+        m_[(11, 56)] = x2387;
+        m_[(12, 56)] = x2386;
+        m_[(13, 56)] = x2385;
+        m_[(14, 56)] = x2384;
+        m_[(15, 56)] = x2383;
+        m_[(16, 56)] = x2382;
+        m_[(17, 56)] = x2381;
+        m_[(18, 56)] = x2380;
+        m_[(19, 56)] = x2379;
+        m_[(20, 56)] = x2378;
+        m_[(21, 56)] = x2377;
+        m_[(22, 56)] = x2376;
+        m_[(23, 56)] = x2375;
+        m_[(24, 56)] = x2374;
+        m_[(25, 56)] = x2373;
+        m_[(26, 56)] = x2372;
+        m_[(27, 56)] = x2371;
+        m_[(28, 56)] = x2370;
+        m_[(29, 56)] = x2369;
+        m_[(30, 56)] = x2368;
+        m_[(31, 56)] = x2367;
+        m_[(32, 56)] = x2366;
+        m_[(33, 56)] = x2365;
+        m_[(34, 56)] = x2364;
+        m_[(35, 56)] = x2363;
+        m_[(36, 56)] = x2362;
+        m_[(37, 56)] = x2361;
+        m_[(38, 56)] = x2360;
+        m_[(39, 56)] = x2359;
+        m_[(40, 56)] = x2358;
+        m_[(41, 56)] = x2357;
+        m_[(42, 56)] = x2356;
+        m_[(43, 56)] = x2355;
+        m_[(44, 56)] = x2354;
+        m_[(45, 56)] = x2353;
+        m_[(46, 56)] = x2352;
+        m_[(47, 56)] = x2351;
+        m_[(48, 56)] = x2350;
+        m_[(49, 56)] = x2349;
+        m_[(50, 56)] = x2348;
+        m_[(51, 56)] = x2347;
+        m_[(52, 56)] = x2346;
+        m_[(53, 56)] = x2345;
+        m_[(54, 56)] = x2344;
+        m_[(55, 56)] = x2343;
+        m_[(56, 56)] = (-((r_j19_flap_frame_xy * x2337 + r_j19_flap_frame_yy * x2338
+            + r_j19_flap_frame_zy * x2339))) + sl_j19_pitch_x * x2340
+            + sl_j19_pitch_y * x2341 + sl_j19_pitch_z * x2342;
+        m_[(57, 56)] = x2405;
+        m_[(58, 56)] = x2469;
+        m_[(59, 56)] = x2534;
+        m_[(0, 57)] = x2461;
+        m_[(1, 57)] = x2460;
+        m_[(2, 57)] = x2459;
+        m_[(3, 57)] = x2458;
+        m_[(4, 57)] = x2457;
+        m_[(5, 57)] = x2456;
+        m_[(6, 57)] = x2455;
+        m_[(7, 57)] = x2454;
+        m_[(8, 57)] = x2453;
+        m_[(9, 57)] = x2452;
+        m_[(10, 57)] = x2451;
+        m_[(11, 57)] = x2450;
+        m_[(12, 57)] = x2449;
+        m_[(13, 57)] = x2448;
+        m_[(14, 57)] = x2447;
+        m_[(15, 57)] = x2446;
+        m_[(16, 57)] = x2445;
+        m_[(17, 57)] = x2444;
+        m_[(18, 57)] = x2443;
+        m_[(19, 57)] = x2442;
+        m_[(20, 57)] = x2441;
+        m_[(21, 57)] = x2440;
+        m_[(22, 57)] = x2439;
+        m_[(23, 57)] = x2438;
+        m_[(24, 57)] = x2437;
+        m_[(25, 57)] = x2436;
+        m_[(26, 57)] = x2435;
+        m_[(27, 57)] = x2434;
+        m_[(28, 57)] = x2433;
+        m_[(29, 57)] = x2432;
+        m_[(30, 57)] = x2431;
+        m_[(31, 57)] = x2430;
+        m_[(32, 57)] = x2429;
+        m_[(33, 57)] = x2428;
+        m_[(34, 57)] = x2427;
+        m_[(35, 57)] = x2426;
+        m_[(36, 57)] = x2425;
+        m_[(37, 57)] = x2424;
+        m_[(38, 57)] = x2423;
+        m_[(39, 57)] = x2422;
+        m_[(40, 57)] = x2421;
+        m_[(41, 57)] = x2420;
+        m_[(42, 57)] = x2419;
+        m_[(43, 57)] = x2418;
+        m_[(44, 57)] = x2417;
+        m_[(45, 57)] = x2416;
+        m_[(46, 57)] = x2415;
+        m_[(47, 57)] = x2414;
+        m_[(48, 57)] = x2413;
+        m_[(49, 57)] = x2412;
+        m_[(50, 57)] = x2411;
+        m_[(51, 57)] = x2410;
+        m_[(52, 57)] = x2409;
+        m_[(53, 57)] = x2408;
+        m_[(54, 57)] = x2407;
+        m_[(55, 57)] = x2406;
+        m_[(56, 57)] = x2405;
+        m_[(57, 57)] = r_seg_19_xz * x2399 + r_seg_19_yz * x2400 + r_seg_19_zz * x2401
+            + sl_j20_lag_x * x2402 + sl_j20_lag_y * x2403 + sl_j20_lag_z * x2404;
+        m_[(58, 57)] = x2468;
+        m_[(59, 57)] = x2533;
+        m_[(0, 58)] = x2525;
+        m_[(1, 58)] = x2524;
+        m_[(2, 58)] = x2523;
+        m_[(3, 58)] = x2522;
+        m_[(4, 58)] = x2521;
+        m_[(5, 58)] = x2520;
+        m_[(6, 58)] = x2519;
+        m_[(7, 58)] = x2518;
+        m_[(8, 58)] = x2517;
+        m_[(9, 58)] = x2516;
+        m_[(10, 58)] = x2515;
+        m_[(11, 58)] = x2514;
+        m_[(12, 58)] = x2513;
+        m_[(13, 58)] = x2512;
+        m_[(14, 58)] = x2511;
+        m_[(15, 58)] = x2510;
+        m_[(16, 58)] = x2509;
+        m_[(17, 58)] = x2508;
+        m_[(18, 58)] = x2507;
+        m_[(19, 58)] = x2506;
+        m_[(20, 58)] = x2505;
+        m_[(21, 58)] = x2504;
+        m_[(22, 58)] = x2503;
+        m_[(23, 58)] = x2502;
+        m_[(24, 58)] = x2501;
+        m_[(25, 58)] = x2500;
+        m_[(26, 58)] = x2499;
+        m_[(27, 58)] = x2498;
+        m_[(28, 58)] = x2497;
+        m_[(29, 58)] = x2496;
+        m_[(30, 58)] = x2495;
+        m_[(31, 58)] = x2494;
+        m_[(32, 58)] = x2493;
+        m_[(33, 58)] = x2492;
+        m_[(34, 58)] = x2491;
+        m_[(35, 58)] = x2490;
+        m_[(36, 58)] = x2489;
+        m_[(37, 58)] = x2488;
+        m_[(38, 58)] = x2487;
+        m_[(39, 58)] = x2486;
+        m_[(40, 58)] = x2485;
+        m_[(41, 58)] = x2484;
+        m_[(42, 58)] = x2483;
+        m_[(43, 58)] = x2482;
+        m_[(44, 58)] = x2481;
+        m_[(45, 58)] = x2480;
+        m_[(46, 58)] = x2479;
+        m_[(47, 58)] = x2478;
+        m_[(48, 58)] = x2477;
+        m_[(49, 58)] = x2476;
+        m_[(50, 58)] = x2475;
+        m_[(51, 58)] = x2474;
+        m_[(52, 58)] = x2473;
+        m_[(53, 58)] = x2472;
+        m_[(54, 58)] = x2471;
+        m_[(55, 58)] = x2470;
+        m_[(56, 58)] = x2469;
+        m_[(57, 58)] = x2468;
+        m_[(58, 58)] = (-((r_j20_lag_frame_xx * x2462 + r_j20_lag_frame_yx * x2463
+            + r_j20_lag_frame_zx * x2464))) + sl_j20_flap_x * x2465
+            + sl_j20_flap_y * x2466 + sl_j20_flap_z * x2467;
+        m_[(59, 58)] = x2532;
+        m_[(0, 59)] = x2590;
+        m_[(1, 59)] = x2589;
+        m_[(2, 59)] = x2588;
+        m_[(3, 59)] = x2587;
+        m_[(4, 59)] = x2586;
+        m_[(5, 59)] = x2585;
+        m_[(6, 59)] = x2584;
+        m_[(7, 59)] = x2583;
+        m_[(8, 59)] = x2582;
+        m_[(9, 59)] = x2581;
+        m_[(10, 59)] = x2580;
+        m_[(11, 59)] = x2579;
+        m_[(12, 59)] = x2578;
+        m_[(13, 59)] = x2577;
+        m_[(14, 59)] = x2576;
+        m_[(15, 59)] = x2575;
+        m_[(16, 59)] = x2574;
+        m_[(17, 59)] = x2573;
+        m_[(18, 59)] = x2572;
+        m_[(19, 59)] = x2571;
+        m_[(20, 59)] = x2570;
+        m_[(21, 59)] = x2569;
+        m_[(22, 59)] = x2568;
+        m_[(23, 59)] = x2567;
+        m_[(24, 59)] = x2566;
+        m_[(25, 59)] = x2565;
+        m_[(26, 59)] = x2564;
+        m_[(27, 59)] = x2563;
+        m_[(28, 59)] = x2562;
+        m_[(29, 59)] = x2561;
+        m_[(30, 59)] = x2560;
+        m_[(31, 59)] = x2559;
+        m_[(32, 59)] = x2558;
+        m_[(33, 59)] = x2557;
+        m_[(34, 59)] = x2556;
+        m_[(35, 59)] = x2555;
+        m_[(36, 59)] = x2554;
+        m_[(37, 59)] = x2553;
+        m_[(38, 59)] = x2552;
+        m_[(39, 59)] = x2551;
+        m_[(40, 59)] = x2550;
+        m_[(41, 59)] = x2549;
+        m_[(42, 59)] = x2548;
+        m_[(43, 59)] = x2547;
+        m_[(44, 59)] = x2546;
+        m_[(45, 59)] = x2545;
+        m_[(46, 59)] = x2544;
+        m_[(47, 59)] = x2543;
+        m_[(48, 59)] = x2542;
+        m_[(49, 59)] = x2541;
+        m_[(50, 59)] = x2540;
+        m_[(51, 59)] = x2539;
+        m_[(52, 59)] = x2538;
+        m_[(53, 59)] = x2537;
+        m_[(54, 59)] = x2536;
+        m_[(55, 59)] = x2535;
+        m_[(56, 59)] = x2534;
+        m_[(57, 59)] = x2533;
+        m_[(58, 59)] = x2532;
+        m_[(59, 59)] = (-((r_j20_flap_frame_xy * x2526 + r_j20_flap_frame_yy * x2527
+            + r_j20_flap_frame_zy * x2528))) + sl_j20_pitch_x * x2529
+            + sl_j20_pitch_y * x2530 + sl_j20_pitch_z * x2531;
+        f_[0] = beta_1 * x2592 - 10.0 * zeta_1 * (x2593 + k29 * x2594)
+            - (nc_seg_1_z + (-(a * fc_seg_1_x)) + zeta_1_dot * c_joint);
+        f_[1] = zeta_1 * x2592 - 10.0 * beta_1 * (x2595 + k28 * x2594)
+            - ((-((cos_zeta_1 * nc_seg_1_x + sin_zeta_1 * nc_seg_1_y)))
+                + sl_j1_flap_z * fc_seg_1_z + beta_1_dot * c_joint);
+        f_[2] = zeta_1 * (20.0 * beta_1 * x2591 - 10.0 * zeta_1 * theta_1 * k29)
+            - 10.0 * theta_1 * (x2596 + k28 * beta_1 * beta_1)
+            - ((-((r_j1_flap_frame_xy * nc_seg_1_x + r_j1_flap_frame_yy * nc_seg_1_y
+                + r_j1_flap_frame_zy * nc_seg_1_z))) + sl_j1_pitch_x * fc_seg_1_x
+                + sl_j1_pitch_z * fc_seg_1_z + theta_1_dot * c_joint);
+        f_[3] = beta_2 * x2597 - 5.0 * zeta_2 * (x2593 + k29 * x2598)
+            - (r_seg_1_xz * nc_seg_2_x + r_seg_1_yz * nc_seg_2_y
+                + r_seg_1_zz * nc_seg_2_z + sl_j2_lag_x * fc_seg_2_x
+                + sl_j2_lag_y * fc_seg_2_y + sl_j2_lag_z * fc_seg_2_z
+                + zeta_2_dot * c_joint);
+        f_[4] = zeta_2 * x2597 - 5.0 * beta_2 * (x2595 + k28 * x2598)
+            - ((-((r_j2_lag_frame_xx * nc_seg_2_x + r_j2_lag_frame_yx * nc_seg_2_y
+                + r_j2_lag_frame_zx * nc_seg_2_z))) + sl_j2_flap_x * fc_seg_2_x
+                + sl_j2_flap_y * fc_seg_2_y + sl_j2_flap_z * fc_seg_2_z
+                + beta_2_dot * c_joint);
+        f_[5] = zeta_2 * (10.0 * beta_2 * x2591 - 5.0 * zeta_2 * theta_2 * k29)
+            - 5.0 * theta_2 * (x2596 + k28 * beta_2 * beta_2)
+            - ((-((r_j2_flap_frame_xy * nc_seg_2_x + r_j2_flap_frame_yy * nc_seg_2_y
+                + r_j2_flap_frame_zy * nc_seg_2_z))) + sl_j2_pitch_x * fc_seg_2_x
+                + sl_j2_pitch_y * fc_seg_2_y + sl_j2_pitch_z * fc_seg_2_z
+                + theta_2_dot * c_joint);
+        f_[6] = beta_3 * x2599 - 5.0 * zeta_3 * (x2593 + k29 * x2600)
+            - (r_seg_2_xz * nc_seg_3_x + r_seg_2_yz * nc_seg_3_y
+                + r_seg_2_zz * nc_seg_3_z + sl_j3_lag_x * fc_seg_3_x
+                + sl_j3_lag_y * fc_seg_3_y + sl_j3_lag_z * fc_seg_3_z
+                + zeta_3_dot * c_joint);
+        f_[7] = zeta_3 * x2599 - 5.0 * beta_3 * (x2595 + k28 * x2600)
+            - ((-((r_j3_lag_frame_xx * nc_seg_3_x + r_j3_lag_frame_yx * nc_seg_3_y
+                + r_j3_lag_frame_zx * nc_seg_3_z))) + sl_j3_flap_x * fc_seg_3_x
+                + sl_j3_flap_y * fc_seg_3_y + sl_j3_flap_z * fc_seg_3_z
+                + beta_3_dot * c_joint);
+        f_[8] = zeta_3 * (10.0 * beta_3 * x2591 - 5.0 * zeta_3 * theta_3 * k29)
+            - 5.0 * theta_3 * (x2596 + k28 * beta_3 * beta_3)
+            - ((-((r_j3_flap_frame_xy * nc_seg_3_x + r_j3_flap_frame_yy * nc_seg_3_y
+                + r_j3_flap_frame_zy * nc_seg_3_z))) + sl_j3_pitch_x * fc_seg_3_x
+                + sl_j3_pitch_y * fc_seg_3_y + sl_j3_pitch_z * fc_seg_3_z
+                + theta_3_dot * c_joint);
+        f_[9] = beta_4 * x2601 - 5.0 * zeta_4 * (x2593 + k29 * x2602)
+            - (r_seg_3_xz * nc_seg_4_x + r_seg_3_yz * nc_seg_4_y
+                + r_seg_3_zz * nc_seg_4_z + sl_j4_lag_x * fc_seg_4_x
+                + sl_j4_lag_y * fc_seg_4_y + sl_j4_lag_z * fc_seg_4_z
+                + zeta_4_dot * c_joint);
+        f_[10] = zeta_4 * x2601 - 5.0 * beta_4 * (x2595 + k28 * x2602)
+            - ((-((r_j4_lag_frame_xx * nc_seg_4_x + r_j4_lag_frame_yx * nc_seg_4_y
+                + r_j4_lag_frame_zx * nc_seg_4_z))) + sl_j4_flap_x * fc_seg_4_x
+                + sl_j4_flap_y * fc_seg_4_y + sl_j4_flap_z * fc_seg_4_z
+                + beta_4_dot * c_joint);
+        f_[11] = zeta_4 * (10.0 * beta_4 * x2591 - 5.0 * zeta_4 * theta_4 * k29)
+            - 5.0 * theta_4 * (x2596 + k28 * beta_4 * beta_4)
+            - ((-((r_j4_flap_frame_xy * nc_seg_4_x + r_j4_flap_frame_yy * nc_seg_4_y
+                + r_j4_flap_frame_zy * nc_seg_4_z))) + sl_j4_pitch_x * fc_seg_4_x
+                + sl_j4_pitch_y * fc_seg_4_y + sl_j4_pitch_z * fc_seg_4_z
+                + theta_4_dot * c_joint);
+        f_[12] = beta_5 * x2603 - 5.0 * zeta_5 * (x2593 + k29 * x2604)
+            - (r_seg_4_xz * nc_seg_5_x + r_seg_4_yz * nc_seg_5_y
+                + r_seg_4_zz * nc_seg_5_z + sl_j5_lag_x * fc_seg_5_x
+                + sl_j5_lag_y * fc_seg_5_y + sl_j5_lag_z * fc_seg_5_z
+                + zeta_5_dot * c_joint);
+        f_[13] = zeta_5 * x2603 - 5.0 * beta_5 * (x2595 + k28 * x2604)
+            - ((-((r_j5_lag_frame_xx * nc_seg_5_x + r_j5_lag_frame_yx * nc_seg_5_y
+                + r_j5_lag_frame_zx * nc_seg_5_z))) + sl_j5_flap_x * fc_seg_5_x
+                + sl_j5_flap_y * fc_seg_5_y + sl_j5_flap_z * fc_seg_5_z
+                + beta_5_dot * c_joint);
+        f_[14] = zeta_5 * (10.0 * beta_5 * x2591 - 5.0 * zeta_5 * theta_5 * k29)
+            - 5.0 * theta_5 * (x2596 + k28 * beta_5 * beta_5)
+            - ((-((r_j5_flap_frame_xy * nc_seg_5_x + r_j5_flap_frame_yy * nc_seg_5_y
+                + r_j5_flap_frame_zy * nc_seg_5_z))) + sl_j5_pitch_x * fc_seg_5_x
+                + sl_j5_pitch_y * fc_seg_5_y + sl_j5_pitch_z * fc_seg_5_z
+                + theta_5_dot * c_joint);
+        f_[15] = beta_6 * x2605 - 5.0 * zeta_6 * (x2593 + k29 * x2606)
+            - (r_seg_5_xz * nc_seg_6_x + r_seg_5_yz * nc_seg_6_y
+                + r_seg_5_zz * nc_seg_6_z + sl_j6_lag_x * fc_seg_6_x
+                + sl_j6_lag_y * fc_seg_6_y + sl_j6_lag_z * fc_seg_6_z
+                + zeta_6_dot * c_joint);
+        f_[16] = zeta_6 * x2605 - 5.0 * beta_6 * (x2595 + k28 * x2606)
+            - ((-((r_j6_lag_frame_xx * nc_seg_6_x + r_j6_lag_frame_yx * nc_seg_6_y
+                + r_j6_lag_frame_zx * nc_seg_6_z))) + sl_j6_flap_x * fc_seg_6_x
+                + sl_j6_flap_y * fc_seg_6_y + sl_j6_flap_z * fc_seg_6_z
+                + beta_6_dot * c_joint);
+        f_[17] = zeta_6 * (10.0 * beta_6 * x2591 - 5.0 * zeta_6 * theta_6 * k29)
+            - 5.0 * theta_6 * (x2596 + k28 * beta_6 * beta_6)
+            - ((-((r_j6_flap_frame_xy * nc_seg_6_x + r_j6_flap_frame_yy * nc_seg_6_y
+                + r_j6_flap_frame_zy * nc_seg_6_z))) + sl_j6_pitch_x * fc_seg_6_x
+                + sl_j6_pitch_y * fc_seg_6_y + sl_j6_pitch_z * fc_seg_6_z
+                + theta_6_dot * c_joint);
+        f_[18] = beta_7 * x2607 - 5.0 * zeta_7 * (x2593 + k29 * x2608)
+            - (r_seg_6_xz * nc_seg_7_x + r_seg_6_yz * nc_seg_7_y
+                + r_seg_6_zz * nc_seg_7_z + sl_j7_lag_x * fc_seg_7_x
+                + sl_j7_lag_y * fc_seg_7_y + sl_j7_lag_z * fc_seg_7_z
+                + zeta_7_dot * c_joint);
+        f_[19] = zeta_7 * x2607 - 5.0 * beta_7 * (x2595 + k28 * x2608)
+            - ((-((r_j7_lag_frame_xx * nc_seg_7_x + r_j7_lag_frame_yx * nc_seg_7_y
+                + r_j7_lag_frame_zx * nc_seg_7_z))) + sl_j7_flap_x * fc_seg_7_x
+                + sl_j7_flap_y * fc_seg_7_y + sl_j7_flap_z * fc_seg_7_z
+                + beta_7_dot * c_joint);
+        f_[20] = zeta_7 * (10.0 * beta_7 * x2591 - 5.0 * zeta_7 * theta_7 * k29)
+            - 5.0 * theta_7 * (x2596 + k28 * beta_7 * beta_7)
+            - ((-((r_j7_flap_frame_xy * nc_seg_7_x + r_j7_flap_frame_yy * nc_seg_7_y
+                + r_j7_flap_frame_zy * nc_seg_7_z))) + sl_j7_pitch_x * fc_seg_7_x
+                + sl_j7_pitch_y * fc_seg_7_y + sl_j7_pitch_z * fc_seg_7_z
+                + theta_7_dot * c_joint);
+        f_[21] = beta_8 * x2609 - 5.0 * zeta_8 * (x2593 + k29 * x2610)
+            - (r_seg_7_xz * nc_seg_8_x + r_seg_7_yz * nc_seg_8_y
+                + r_seg_7_zz * nc_seg_8_z + sl_j8_lag_x * fc_seg_8_x
+                + sl_j8_lag_y * fc_seg_8_y + sl_j8_lag_z * fc_seg_8_z
+                + zeta_8_dot * c_joint);
+        f_[22] = zeta_8 * x2609 - 5.0 * beta_8 * (x2595 + k28 * x2610)
+            - ((-((r_j8_lag_frame_xx * nc_seg_8_x + r_j8_lag_frame_yx * nc_seg_8_y
+                + r_j8_lag_frame_zx * nc_seg_8_z))) + sl_j8_flap_x * fc_seg_8_x
+                + sl_j8_flap_y * fc_seg_8_y + sl_j8_flap_z * fc_seg_8_z
+                + beta_8_dot * c_joint);
+        f_[23] = zeta_8 * (10.0 * beta_8 * x2591 - 5.0 * zeta_8 * theta_8 * k29)
+            - 5.0 * theta_8 * (x2596 + k28 * beta_8 * beta_8)
+            - ((-((r_j8_flap_frame_xy * nc_seg_8_x + r_j8_flap_frame_yy * nc_seg_8_y
+                + r_j8_flap_frame_zy * nc_seg_8_z))) + sl_j8_pitch_x * fc_seg_8_x
+                + sl_j8_pitch_y * fc_seg_8_y + sl_j8_pitch_z * fc_seg_8_z
+                + theta_8_dot * c_joint);
+        f_[24] = beta_9 * x2611 - 5.0 * zeta_9 * (x2593 + k29 * x2612)
+            - (r_seg_8_xz * nc_seg_9_x + r_seg_8_yz * nc_seg_9_y
+                + r_seg_8_zz * nc_seg_9_z + sl_j9_lag_x * fc_seg_9_x
+                + sl_j9_lag_y * fc_seg_9_y + sl_j9_lag_z * fc_seg_9_z
+                + zeta_9_dot * c_joint);
+        f_[25] = zeta_9 * x2611 - 5.0 * beta_9 * (x2595 + k28 * x2612)
+            - ((-((r_j9_lag_frame_xx * nc_seg_9_x + r_j9_lag_frame_yx * nc_seg_9_y
+                + r_j9_lag_frame_zx * nc_seg_9_z))) + sl_j9_flap_x * fc_seg_9_x
+                + sl_j9_flap_y * fc_seg_9_y + sl_j9_flap_z * fc_seg_9_z
+                + beta_9_dot * c_joint);
+        f_[26] = zeta_9 * (10.0 * beta_9 * x2591 - 5.0 * zeta_9 * theta_9 * k29)
+            - 5.0 * theta_9 * (x2596 + k28 * beta_9 * beta_9)
+            - ((-((r_j9_flap_frame_xy * nc_seg_9_x + r_j9_flap_frame_yy * nc_seg_9_y
+                + r_j9_flap_frame_zy * nc_seg_9_z))) + sl_j9_pitch_x * fc_seg_9_x
+                + sl_j9_pitch_y * fc_seg_9_y + sl_j9_pitch_z * fc_seg_9_z
+                + theta_9_dot * c_joint);
+        f_[27] = beta_10 * x2613 - 5.0 * zeta_10 * (x2593 + k29 * x2614)
+            - (r_seg_9_xz * nc_seg_10_x + r_seg_9_yz * nc_seg_10_y
+                + r_seg_9_zz * nc_seg_10_z + sl_j10_lag_x * fc_seg_10_x
+                + sl_j10_lag_y * fc_seg_10_y + sl_j10_lag_z * fc_seg_10_z
+                + zeta_10_dot * c_joint);
+        f_[28] = zeta_10 * x2613 - 5.0 * beta_10 * (x2595 + k28 * x2614)
+            - ((-((r_j10_lag_frame_xx * nc_seg_10_x + r_j10_lag_frame_yx * nc_seg_10_y
+                + r_j10_lag_frame_zx * nc_seg_10_z))) + sl_j10_flap_x * fc_seg_10_x
+                + sl_j10_flap_y * fc_seg_10_y + sl_j10_flap_z * fc_seg_10_z
+                + beta_10_dot * c_joint);
+        f_[29] = zeta_10 * (10.0 * beta_10 * x2591 - 5.0 * zeta_10 * theta_10 * k29)
+            - 5.0 * theta_10 * (x2596 + k28 * beta_10 * beta_10)
+            - ((-((r_j10_flap_frame_xy * nc_seg_10_x + r_j10_flap_frame_yy * nc_seg_10_y
+                + r_j10_flap_frame_zy * nc_seg_10_z))) + sl_j10_pitch_x * fc_seg_10_x
+                + sl_j10_pitch_y * fc_seg_10_y + sl_j10_pitch_z * fc_seg_10_z
+                + theta_10_dot * c_joint);
+        f_[30] = beta_11 * x2615 - 5.0 * zeta_11 * (x2593 + k29 * x2616)
+            - (r_seg_10_xz * nc_seg_11_x + r_seg_10_yz * nc_seg_11_y
+                + r_seg_10_zz * nc_seg_11_z + sl_j11_lag_x * fc_seg_11_x
+                + sl_j11_lag_y * fc_seg_11_y + sl_j11_lag_z * fc_seg_11_z
+                + zeta_11_dot * c_joint);
+        f_[31] = zeta_11 * x2615 - 5.0 * beta_11 * (x2595 + k28 * x2616)
+            - ((-((r_j11_lag_frame_xx * nc_seg_11_x + r_j11_lag_frame_yx * nc_seg_11_y
+                + r_j11_lag_frame_zx * nc_seg_11_z))) + sl_j11_flap_x * fc_seg_11_x
+                + sl_j11_flap_y * fc_seg_11_y + sl_j11_flap_z * fc_seg_11_z
+                + beta_11_dot * c_joint);
+        f_[32] = zeta_11 * (10.0 * beta_11 * x2591 - 5.0 * zeta_11 * theta_11 * k29)
+            - 5.0 * theta_11 * (x2596 + k28 * beta_11 * beta_11)
+            - ((-((r_j11_flap_frame_xy * nc_seg_11_x + r_j11_flap_frame_yy * nc_seg_11_y
+                + r_j11_flap_frame_zy * nc_seg_11_z))) + sl_j11_pitch_x * fc_seg_11_x
+                + sl_j11_pitch_y * fc_seg_11_y + sl_j11_pitch_z * fc_seg_11_z
+                + theta_11_dot * c_joint);
+        f_[33] = beta_12 * x2617 - 5.0 * zeta_12 * (x2593 + k29 * x2618)
+            - (r_seg_11_xz * nc_seg_12_x + r_seg_11_yz * nc_seg_12_y
+                + r_seg_11_zz * nc_seg_12_z + sl_j12_lag_x * fc_seg_12_x
+                + sl_j12_lag_y * fc_seg_12_y + sl_j12_lag_z * fc_seg_12_z
+                + zeta_12_dot * c_joint);
+        f_[34] = zeta_12 * x2617 - 5.0 * beta_12 * (x2595 + k28 * x2618)
+            - ((-((r_j12_lag_frame_xx * nc_seg_12_x + r_j12_lag_frame_yx * nc_seg_12_y
+                + r_j12_lag_frame_zx * nc_seg_12_z))) + sl_j12_flap_x * fc_seg_12_x
+                + sl_j12_flap_y * fc_seg_12_y + sl_j12_flap_z * fc_seg_12_z
+                + beta_12_dot * c_joint);
+        f_[35] = zeta_12 * (10.0 * beta_12 * x2591 - 5.0 * zeta_12 * theta_12 * k29)
+            - 5.0 * theta_12 * (x2596 + k28 * beta_12 * beta_12)
+            - ((-((r_j12_flap_frame_xy * nc_seg_12_x + r_j12_flap_frame_yy * nc_seg_12_y
+                + r_j12_flap_frame_zy * nc_seg_12_z))) + sl_j12_pitch_x * fc_seg_12_x
+                + sl_j12_pitch_y * fc_seg_12_y + sl_j12_pitch_z * fc_seg_12_z
+                + theta_12_dot * c_joint);
+        f_[36] = beta_13 * x2619 - 5.0 * zeta_13 * (x2593 + k29 * x2620)
+            - (r_seg_12_xz * nc_seg_13_x + r_seg_12_yz * nc_seg_13_y
+                + r_seg_12_zz * nc_seg_13_z + sl_j13_lag_x * fc_seg_13_x
+                + sl_j13_lag_y * fc_seg_13_y + sl_j13_lag_z * fc_seg_13_z
+                + zeta_13_dot * c_joint);
+        f_[37] = zeta_13 * x2619 - 5.0 * beta_13 * (x2595 + k28 * x2620)
+            - ((-((r_j13_lag_frame_xx * nc_seg_13_x + r_j13_lag_frame_yx * nc_seg_13_y
+                + r_j13_lag_frame_zx * nc_seg_13_z))) + sl_j13_flap_x * fc_seg_13_x
+                + sl_j13_flap_y * fc_seg_13_y + sl_j13_flap_z * fc_seg_13_z
+                + beta_13_dot * c_joint);
+        f_[38] = zeta_13 * (10.0 * beta_13 * x2591 - 5.0 * zeta_13 * theta_13 * k29)
+            - 5.0 * theta_13 * (x2596 + k28 * beta_13 * beta_13)
+            - ((-((r_j13_flap_frame_xy * nc_seg_13_x + r_j13_flap_frame_yy * nc_seg_13_y
+                + r_j13_flap_frame_zy * nc_seg_13_z))) + sl_j13_pitch_x * fc_seg_13_x
+                + sl_j13_pitch_y * fc_seg_13_y + sl_j13_pitch_z * fc_seg_13_z
+                + theta_13_dot * c_joint);
+        f_[39] = beta_14 * x2621 - 5.0 * zeta_14 * (x2593 + k29 * x2622)
+            - (r_seg_13_xz * nc_seg_14_x + r_seg_13_yz * nc_seg_14_y
+                + r_seg_13_zz * nc_seg_14_z + sl_j14_lag_x * fc_seg_14_x
+                + sl_j14_lag_y * fc_seg_14_y + sl_j14_lag_z * fc_seg_14_z
+                + zeta_14_dot * c_joint);
+        f_[40] = zeta_14 * x2621 - 5.0 * beta_14 * (x2595 + k28 * x2622)
+            - ((-((r_j14_lag_frame_xx * nc_seg_14_x + r_j14_lag_frame_yx * nc_seg_14_y
+                + r_j14_lag_frame_zx * nc_seg_14_z))) + sl_j14_flap_x * fc_seg_14_x
+                + sl_j14_flap_y * fc_seg_14_y + sl_j14_flap_z * fc_seg_14_z
+                + beta_14_dot * c_joint);
+        f_[41] = zeta_14 * (10.0 * beta_14 * x2591 - 5.0 * zeta_14 * theta_14 * k29)
+            - 5.0 * theta_14 * (x2596 + k28 * beta_14 * beta_14)
+            - ((-((r_j14_flap_frame_xy * nc_seg_14_x + r_j14_flap_frame_yy * nc_seg_14_y
+                + r_j14_flap_frame_zy * nc_seg_14_z))) + sl_j14_pitch_x * fc_seg_14_x
+                + sl_j14_pitch_y * fc_seg_14_y + sl_j14_pitch_z * fc_seg_14_z
+                + theta_14_dot * c_joint);
+        f_[42] = beta_15 * x2623 - 5.0 * zeta_15 * (x2593 + k29 * x2624)
+            - (r_seg_14_xz * nc_seg_15_x + r_seg_14_yz * nc_seg_15_y
+                + r_seg_14_zz * nc_seg_15_z + sl_j15_lag_x * fc_seg_15_x
+                + sl_j15_lag_y * fc_seg_15_y + sl_j15_lag_z * fc_seg_15_z
+                + zeta_15_dot * c_joint);
+        f_[43] = zeta_15 * x2623 - 5.0 * beta_15 * (x2595 + k28 * x2624)
+            - ((-((r_j15_lag_frame_xx * nc_seg_15_x + r_j15_lag_frame_yx * nc_seg_15_y
+                + r_j15_lag_frame_zx * nc_seg_15_z))) + sl_j15_flap_x * fc_seg_15_x
+                + sl_j15_flap_y * fc_seg_15_y + sl_j15_flap_z * fc_seg_15_z
+                + beta_15_dot * c_joint);
+        f_[44] = zeta_15 * (10.0 * beta_15 * x2591 - 5.0 * zeta_15 * theta_15 * k29)
+            - 5.0 * theta_15 * (x2596 + k28 * beta_15 * beta_15)
+            - ((-((r_j15_flap_frame_xy * nc_seg_15_x + r_j15_flap_frame_yy * nc_seg_15_y
+                + r_j15_flap_frame_zy * nc_seg_15_z))) + sl_j15_pitch_x * fc_seg_15_x
+                + sl_j15_pitch_y * fc_seg_15_y + sl_j15_pitch_z * fc_seg_15_z
+                + theta_15_dot * c_joint);
+        f_[45] = beta_16 * x2625 - 5.0 * zeta_16 * (x2593 + k29 * x2626)
+            - (r_seg_15_xz * nc_seg_16_x + r_seg_15_yz * nc_seg_16_y
+                + r_seg_15_zz * nc_seg_16_z + sl_j16_lag_x * fc_seg_16_x
+                + sl_j16_lag_y * fc_seg_16_y + sl_j16_lag_z * fc_seg_16_z
+                + zeta_16_dot * c_joint);
+        f_[46] = zeta_16 * x2625 - 5.0 * beta_16 * (x2595 + k28 * x2626)
+            - ((-((r_j16_lag_frame_xx * nc_seg_16_x + r_j16_lag_frame_yx * nc_seg_16_y
+                + r_j16_lag_frame_zx * nc_seg_16_z))) + sl_j16_flap_x * fc_seg_16_x
+                + sl_j16_flap_y * fc_seg_16_y + sl_j16_flap_z * fc_seg_16_z
+                + beta_16_dot * c_joint);
+        f_[47] = zeta_16 * (10.0 * beta_16 * x2591 - 5.0 * zeta_16 * theta_16 * k29)
+            - 5.0 * theta_16 * (x2596 + k28 * beta_16 * beta_16)
+            - ((-((r_j16_flap_frame_xy * nc_seg_16_x + r_j16_flap_frame_yy * nc_seg_16_y
+                + r_j16_flap_frame_zy * nc_seg_16_z))) + sl_j16_pitch_x * fc_seg_16_x
+                + sl_j16_pitch_y * fc_seg_16_y + sl_j16_pitch_z * fc_seg_16_z
+                + theta_16_dot * c_joint);
+        f_[48] = beta_17 * x2627 - 5.0 * zeta_17 * (x2593 + k29 * x2628)
+            - (r_seg_16_xz * nc_seg_17_x + r_seg_16_yz * nc_seg_17_y
+                + r_seg_16_zz * nc_seg_17_z + sl_j17_lag_x * fc_seg_17_x
+                + sl_j17_lag_y * fc_seg_17_y + sl_j17_lag_z * fc_seg_17_z
+                + zeta_17_dot * c_joint);
+        f_[49] = zeta_17 * x2627 - 5.0 * beta_17 * (x2595 + k28 * x2628)
+            - ((-((r_j17_lag_frame_xx * nc_seg_17_x + r_j17_lag_frame_yx * nc_seg_17_y
+                + r_j17_lag_frame_zx * nc_seg_17_z))) + sl_j17_flap_x * fc_seg_17_x
+                + sl_j17_flap_y * fc_seg_17_y + sl_j17_flap_z * fc_seg_17_z
+                + beta_17_dot * c_joint);
+        f_[50] = zeta_17 * (10.0 * beta_17 * x2591 - 5.0 * zeta_17 * theta_17 * k29)
+            - 5.0 * theta_17 * (x2596 + k28 * beta_17 * beta_17)
+            - ((-((r_j17_flap_frame_xy * nc_seg_17_x + r_j17_flap_frame_yy * nc_seg_17_y
+                + r_j17_flap_frame_zy * nc_seg_17_z))) + sl_j17_pitch_x * fc_seg_17_x
+                + sl_j17_pitch_y * fc_seg_17_y + sl_j17_pitch_z * fc_seg_17_z
+                + theta_17_dot * c_joint);
+        f_[51] = beta_18 * x2629 - 5.0 * zeta_18 * (x2593 + k29 * x2630)
+            - (r_seg_17_xz * nc_seg_18_x + r_seg_17_yz * nc_seg_18_y
+                + r_seg_17_zz * nc_seg_18_z + sl_j18_lag_x * fc_seg_18_x
+                + sl_j18_lag_y * fc_seg_18_y + sl_j18_lag_z * fc_seg_18_z
+                + zeta_18_dot * c_joint);
+        f_[52] = zeta_18 * x2629 - 5.0 * beta_18 * (x2595 + k28 * x2630)
+            - ((-((r_j18_lag_frame_xx * nc_seg_18_x + r_j18_lag_frame_yx * nc_seg_18_y
+                + r_j18_lag_frame_zx * nc_seg_18_z))) + sl_j18_flap_x * fc_seg_18_x
+                + sl_j18_flap_y * fc_seg_18_y + sl_j18_flap_z * fc_seg_18_z
+                + beta_18_dot * c_joint);
+        f_[53] = zeta_18 * (10.0 * beta_18 * x2591 - 5.0 * zeta_18 * theta_18 * k29)
+            - 5.0 * theta_18 * (x2596 + k28 * beta_18 * beta_18)
+            - ((-((r_j18_flap_frame_xy * nc_seg_18_x + r_j18_flap_frame_yy * nc_seg_18_y
+                + r_j18_flap_frame_zy * nc_seg_18_z))) + sl_j18_pitch_x * fc_seg_18_x
+                + sl_j18_pitch_y * fc_seg_18_y + sl_j18_pitch_z * fc_seg_18_z
+                + theta_18_dot * c_joint);
+        f_[54] = beta_19 * x2631 - 5.0 * zeta_19 * (x2593 + k29 * x2632)
+            - (r_seg_18_xz * nc_seg_19_x + r_seg_18_yz * nc_seg_19_y
+                + r_seg_18_zz * nc_seg_19_z + sl_j19_lag_x * fc_seg_19_x
+                + sl_j19_lag_y * fc_seg_19_y + sl_j19_lag_z * fc_seg_19_z
+                + zeta_19_dot * c_joint);
+        f_[55] = zeta_19 * x2631 - 5.0 * beta_19 * (x2595 + k28 * x2632)
+            - ((-((r_j19_lag_frame_xx * nc_seg_19_x + r_j19_lag_frame_yx * nc_seg_19_y
+                + r_j19_lag_frame_zx * nc_seg_19_z))) + sl_j19_flap_x * fc_seg_19_x
+                + sl_j19_flap_y * fc_seg_19_y + sl_j19_flap_z * fc_seg_19_z
+                + beta_19_dot * c_joint);
+        f_[56] = zeta_19 * (10.0 * beta_19 * x2591 - 5.0 * zeta_19 * theta_19 * k29)
+            - 5.0 * theta_19 * (x2596 + k28 * beta_19 * beta_19)
+            - ((-((r_j19_flap_frame_xy * nc_seg_19_x + r_j19_flap_frame_yy * nc_seg_19_y
+                + r_j19_flap_frame_zy * nc_seg_19_z))) + sl_j19_pitch_x * fc_seg_19_x
+                + sl_j19_pitch_y * fc_seg_19_y + sl_j19_pitch_z * fc_seg_19_z
+                + theta_19_dot * c_joint);
+        f_[57] = beta_20 * x2633 - 5.0 * zeta_20 * (x2593 + k29 * x2634)
+            - (r_seg_19_xz * n_seg_20_x + r_seg_19_yz * n_seg_20_y
+                + r_seg_19_zz * n_seg_20_z + sl_j20_lag_x * f_seg_20_x
+                + sl_j20_lag_y * f_seg_20_y + sl_j20_lag_z * f_seg_20_z
+                + zeta_20_dot * c_joint);
+        f_[58] = zeta_20 * x2633 - 5.0 * beta_20 * (x2595 + k28 * x2634)
+            - ((-((r_j20_lag_frame_xx * n_seg_20_x + r_j20_lag_frame_yx * n_seg_20_y
+                + r_j20_lag_frame_zx * n_seg_20_z))) + sl_j20_flap_x * f_seg_20_x
+                + sl_j20_flap_y * f_seg_20_y + sl_j20_flap_z * f_seg_20_z
+                + beta_20_dot * c_joint);
+        f_[59] = zeta_20 * (10.0 * beta_20 * x2591 - 5.0 * zeta_20 * theta_20 * k29)
+            - 5.0 * theta_20 * (x2596 + k28 * beta_20 * beta_20)
+            - ((-((r_j20_flap_frame_xy * n_seg_20_x + r_j20_flap_frame_yy * n_seg_20_y
+                + r_j20_flap_frame_zy * n_seg_20_z))) + sl_j20_pitch_x * f_seg_20_x
+                + sl_j20_pitch_y * f_seg_20_y + sl_j20_pitch_z * f_seg_20_z
+                + theta_20_dot * c_joint);
+        (m_, f_)
+    }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.
@@ -24528,846 +24698,992 @@ fn forces_generic_part1<S: blade_core::Scalar>(
     let k27 = S::from(constants_.k27);
     let k28 = S::from(constants_.k28);
     let k29 = S::from(constants_.k29);
-    let cos_zeta_1 = w[0];
-    let sin_zeta_1 = w[1];
-    let r_j1_flap_frame_xy = w[2];
-    let r_j1_flap_frame_yy = w[3];
-    let r_j1_flap_frame_zy = w[4];
-    let sl_j1_flap_z = w[5];
-    let r_seg_1_xz = w[6];
-    let r_seg_1_yz = w[7];
-    let r_seg_1_zz = w[8];
-    let sl_j1_pitch_x = w[9];
-    let sl_j1_pitch_z = w[10];
-    let omega_seg_1_x = w[11];
-    let omega_seg_1_y = w[12];
-    let omega_seg_1_z = w[13];
-    let v_seg_1_x = w[14];
-    let v_seg_1_z = w[15];
-    let alpha_seg_1_z = w[16];
-    let a_seg_1_x = w[17];
-    let alpha_seg_1_x = w[18];
-    let alpha_seg_1_y = w[19];
-    let a_seg_1_y = w[20];
-    let a_seg_1_z = w[21];
-    let r_j2_lag_frame_xx = w[22];
-    let r_j2_lag_frame_yx = w[23];
-    let r_j2_lag_frame_zx = w[24];
-    let sl_j2_lag_x = w[25];
-    let sl_j2_lag_y = w[26];
-    let sl_j2_lag_z = w[27];
-    let r_j2_flap_frame_xy = w[28];
-    let r_j2_flap_frame_yy = w[29];
-    let r_j2_flap_frame_zy = w[30];
-    let sl_j2_flap_x = w[31];
-    let sl_j2_flap_y = w[32];
-    let sl_j2_flap_z = w[33];
-    let r_seg_2_xz = w[34];
-    let r_seg_2_yz = w[35];
-    let r_seg_2_zz = w[36];
-    let sl_j2_pitch_x = w[37];
-    let sl_j2_pitch_y = w[38];
-    let sl_j2_pitch_z = w[39];
-    let omega_seg_2_x = w[40];
-    let omega_seg_2_y = w[41];
-    let omega_seg_2_z = w[42];
-    let v_seg_2_x = w[43];
-    let v_seg_2_y = w[44];
-    let v_seg_2_z = w[45];
-    let alpha_seg_2_x = w[46];
-    let alpha_seg_2_y = w[47];
-    let alpha_seg_2_z = w[48];
-    let a_seg_2_x = w[49];
-    let a_seg_2_y = w[50];
-    let a_seg_2_z = w[51];
-    let r_j3_lag_frame_xx = w[52];
-    let r_j3_lag_frame_yx = w[53];
-    let r_j3_lag_frame_zx = w[54];
-    let sl_j3_lag_x = w[55];
-    let sl_j3_lag_y = w[56];
-    let sl_j3_lag_z = w[57];
-    let r_j3_flap_frame_xy = w[58];
-    let r_j3_flap_frame_yy = w[59];
-    let r_j3_flap_frame_zy = w[60];
-    let sl_j3_flap_x = w[61];
-    let sl_j3_flap_y = w[62];
-    let sl_j3_flap_z = w[63];
-    let r_seg_3_xz = w[64];
-    let r_seg_3_yz = w[65];
-    let r_seg_3_zz = w[66];
-    let sl_j3_pitch_x = w[67];
-    let sl_j3_pitch_y = w[68];
-    let sl_j3_pitch_z = w[69];
-    let omega_seg_3_x = w[70];
-    let omega_seg_3_y = w[71];
-    let omega_seg_3_z = w[72];
-    let v_seg_3_x = w[73];
-    let v_seg_3_y = w[74];
-    let v_seg_3_z = w[75];
-    let alpha_seg_3_x = w[76];
-    let alpha_seg_3_y = w[77];
-    let alpha_seg_3_z = w[78];
-    let a_seg_3_x = w[79];
-    let a_seg_3_y = w[80];
-    let a_seg_3_z = w[81];
-    let r_j4_lag_frame_xx = w[82];
-    let r_j4_lag_frame_yx = w[83];
-    let r_j4_lag_frame_zx = w[84];
-    let sl_j4_lag_x = w[85];
-    let sl_j4_lag_y = w[86];
-    let sl_j4_lag_z = w[87];
-    let r_j4_flap_frame_xy = w[88];
-    let r_j4_flap_frame_yy = w[89];
-    let r_j4_flap_frame_zy = w[90];
-    let sl_j4_flap_x = w[91];
-    let sl_j4_flap_y = w[92];
-    let sl_j4_flap_z = w[93];
-    let r_seg_4_xz = w[94];
-    let r_seg_4_yz = w[95];
-    let r_seg_4_zz = w[96];
-    let sl_j4_pitch_x = w[97];
-    let sl_j4_pitch_y = w[98];
-    let sl_j4_pitch_z = w[99];
-    let omega_seg_4_x = w[100];
-    let omega_seg_4_y = w[101];
-    let omega_seg_4_z = w[102];
-    let v_seg_4_x = w[103];
-    let v_seg_4_y = w[104];
-    let v_seg_4_z = w[105];
-    let alpha_seg_4_x = w[106];
-    let alpha_seg_4_y = w[107];
-    let alpha_seg_4_z = w[108];
-    let a_seg_4_x = w[109];
-    let a_seg_4_y = w[110];
-    let a_seg_4_z = w[111];
-    let r_j5_lag_frame_xx = w[112];
-    let r_j5_lag_frame_yx = w[113];
-    let r_j5_lag_frame_zx = w[114];
-    let sl_j5_lag_x = w[115];
-    let sl_j5_lag_y = w[116];
-    let sl_j5_lag_z = w[117];
-    let r_j5_flap_frame_xy = w[118];
-    let r_j5_flap_frame_yy = w[119];
-    let r_j5_flap_frame_zy = w[120];
-    let sl_j5_flap_x = w[121];
-    let sl_j5_flap_y = w[122];
-    let sl_j5_flap_z = w[123];
-    let r_seg_5_xz = w[124];
-    let r_seg_5_yz = w[125];
-    let r_seg_5_zz = w[126];
-    let sl_j5_pitch_x = w[127];
-    let sl_j5_pitch_y = w[128];
-    let sl_j5_pitch_z = w[129];
-    let omega_seg_5_x = w[130];
-    let omega_seg_5_y = w[131];
-    let omega_seg_5_z = w[132];
-    let v_seg_5_x = w[133];
-    let v_seg_5_y = w[134];
-    let v_seg_5_z = w[135];
-    let alpha_seg_5_x = w[136];
-    let alpha_seg_5_y = w[137];
-    let alpha_seg_5_z = w[138];
-    let a_seg_5_x = w[139];
-    let a_seg_5_y = w[140];
-    let a_seg_5_z = w[141];
-    let r_j6_lag_frame_xx = w[142];
-    let r_j6_lag_frame_yx = w[143];
-    let r_j6_lag_frame_zx = w[144];
-    let sl_j6_lag_x = w[145];
-    let sl_j6_lag_y = w[146];
-    let sl_j6_lag_z = w[147];
-    let r_j6_flap_frame_xy = w[148];
-    let r_j6_flap_frame_yy = w[149];
-    let r_j6_flap_frame_zy = w[150];
-    let sl_j6_flap_x = w[151];
-    let sl_j6_flap_y = w[152];
-    let sl_j6_flap_z = w[153];
-    let r_seg_6_xz = w[154];
-    let r_seg_6_yz = w[155];
-    let r_seg_6_zz = w[156];
-    let sl_j6_pitch_x = w[157];
-    let sl_j6_pitch_y = w[158];
-    let sl_j6_pitch_z = w[159];
-    let omega_seg_6_x = w[160];
-    let omega_seg_6_y = w[161];
-    let omega_seg_6_z = w[162];
-    let v_seg_6_x = w[163];
-    let v_seg_6_y = w[164];
-    let v_seg_6_z = w[165];
-    let alpha_seg_6_x = w[166];
-    let alpha_seg_6_y = w[167];
-    let alpha_seg_6_z = w[168];
-    let a_seg_6_x = w[169];
-    let a_seg_6_y = w[170];
-    let a_seg_6_z = w[171];
-    let r_j7_lag_frame_xx = w[172];
-    let r_j7_lag_frame_yx = w[173];
-    let r_j7_lag_frame_zx = w[174];
-    let sl_j7_lag_x = w[175];
-    let sl_j7_lag_y = w[176];
-    let sl_j7_lag_z = w[177];
-    let r_j7_flap_frame_xy = w[178];
-    let r_j7_flap_frame_yy = w[179];
-    let r_j7_flap_frame_zy = w[180];
-    let sl_j7_flap_x = w[181];
-    let sl_j7_flap_y = w[182];
-    let sl_j7_flap_z = w[183];
-    let r_seg_7_xz = w[184];
-    let r_seg_7_yz = w[185];
-    let r_seg_7_zz = w[186];
-    let sl_j7_pitch_x = w[187];
-    let sl_j7_pitch_y = w[188];
-    let sl_j7_pitch_z = w[189];
-    let omega_seg_7_x = w[190];
-    let omega_seg_7_y = w[191];
-    let omega_seg_7_z = w[192];
-    let v_seg_7_x = w[193];
-    let v_seg_7_y = w[194];
-    let v_seg_7_z = w[195];
-    let alpha_seg_7_x = w[196];
-    let alpha_seg_7_y = w[197];
-    let alpha_seg_7_z = w[198];
-    let a_seg_7_x = w[199];
-    let a_seg_7_y = w[200];
-    let a_seg_7_z = w[201];
-    let r_j8_lag_frame_xx = w[202];
-    let r_j8_lag_frame_yx = w[203];
-    let r_j8_lag_frame_zx = w[204];
-    let sl_j8_lag_x = w[205];
-    let sl_j8_lag_y = w[206];
-    let sl_j8_lag_z = w[207];
-    let r_j8_flap_frame_xy = w[208];
-    let r_j8_flap_frame_yy = w[209];
-    let r_j8_flap_frame_zy = w[210];
-    let sl_j8_flap_x = w[211];
-    let sl_j8_flap_y = w[212];
-    let sl_j8_flap_z = w[213];
-    let r_seg_8_xz = w[214];
-    let r_seg_8_yz = w[215];
-    let r_seg_8_zz = w[216];
-    let sl_j8_pitch_x = w[217];
-    let sl_j8_pitch_y = w[218];
-    let sl_j8_pitch_z = w[219];
-    let omega_seg_8_x = w[220];
-    let omega_seg_8_y = w[221];
-    let omega_seg_8_z = w[222];
-    let v_seg_8_x = w[223];
-    let v_seg_8_y = w[224];
-    let v_seg_8_z = w[225];
-    let alpha_seg_8_x = w[226];
-    let alpha_seg_8_y = w[227];
-    let alpha_seg_8_z = w[228];
-    let a_seg_8_x = w[229];
-    let a_seg_8_y = w[230];
-    let a_seg_8_z = w[231];
-    let r_j9_lag_frame_xx = w[232];
-    let r_j9_lag_frame_yx = w[233];
-    let r_j9_lag_frame_zx = w[234];
-    let sl_j9_lag_x = w[235];
-    let sl_j9_lag_y = w[236];
-    let sl_j9_lag_z = w[237];
-    let r_j9_flap_frame_xy = w[238];
-    let r_j9_flap_frame_yy = w[239];
-    let r_j9_flap_frame_zy = w[240];
-    let sl_j9_flap_x = w[241];
-    let sl_j9_flap_y = w[242];
-    let sl_j9_flap_z = w[243];
-    let r_seg_9_xz = w[244];
-    let r_seg_9_yz = w[245];
-    let r_seg_9_zz = w[246];
-    let sl_j9_pitch_x = w[247];
-    let sl_j9_pitch_y = w[248];
-    let sl_j9_pitch_z = w[249];
-    let omega_seg_9_x = w[250];
-    let omega_seg_9_y = w[251];
-    let omega_seg_9_z = w[252];
-    let v_seg_9_x = w[253];
-    let v_seg_9_y = w[254];
-    let v_seg_9_z = w[255];
-    let alpha_seg_9_x = w[256];
-    let alpha_seg_9_y = w[257];
-    let alpha_seg_9_z = w[258];
-    let a_seg_9_x = w[259];
-    let a_seg_9_y = w[260];
-    let a_seg_9_z = w[261];
-    let r_j10_lag_frame_xx = w[262];
-    let r_j10_lag_frame_yx = w[263];
-    let r_j10_lag_frame_zx = w[264];
-    let sl_j10_lag_x = w[265];
-    let sl_j10_lag_y = w[266];
-    let sl_j10_lag_z = w[267];
-    let r_j10_flap_frame_xy = w[268];
-    let r_j10_flap_frame_yy = w[269];
-    let r_j10_flap_frame_zy = w[270];
-    let sl_j10_flap_x = w[271];
-    let sl_j10_flap_y = w[272];
-    let sl_j10_flap_z = w[273];
-    let r_seg_10_xz = w[274];
-    let r_seg_10_yz = w[275];
-    let r_seg_10_zz = w[276];
-    let sl_j10_pitch_x = w[277];
-    let sl_j10_pitch_y = w[278];
-    let sl_j10_pitch_z = w[279];
-    let omega_seg_10_x = w[280];
-    let omega_seg_10_y = w[281];
-    let omega_seg_10_z = w[282];
-    let v_seg_10_x = w[283];
-    let v_seg_10_y = w[284];
-    let v_seg_10_z = w[285];
-    let alpha_seg_10_x = w[286];
-    let alpha_seg_10_y = w[287];
-    let alpha_seg_10_z = w[288];
-    let a_seg_10_x = w[289];
-    let a_seg_10_y = w[290];
-    let a_seg_10_z = w[291];
-    let r_j11_lag_frame_xx = w[292];
-    let r_j11_lag_frame_yx = w[293];
-    let r_j11_lag_frame_zx = w[294];
-    let sl_j11_lag_x = w[295];
-    let sl_j11_lag_y = w[296];
-    let sl_j11_lag_z = w[297];
-    let r_j11_flap_frame_xy = w[298];
-    let r_j11_flap_frame_yy = w[299];
-    let r_j11_flap_frame_zy = w[300];
-    let sl_j11_flap_x = w[301];
-    let sl_j11_flap_y = w[302];
-    let sl_j11_flap_z = w[303];
-    let r_seg_11_xz = w[304];
-    let r_seg_11_yz = w[305];
-    let r_seg_11_zz = w[306];
-    let sl_j11_pitch_x = w[307];
-    let sl_j11_pitch_y = w[308];
-    let sl_j11_pitch_z = w[309];
-    let omega_seg_11_x = w[310];
-    let omega_seg_11_y = w[311];
-    let omega_seg_11_z = w[312];
-    let v_seg_11_x = w[313];
-    let v_seg_11_y = w[314];
-    let v_seg_11_z = w[315];
-    let alpha_seg_11_x = w[316];
-    let alpha_seg_11_y = w[317];
-    let alpha_seg_11_z = w[318];
-    let a_seg_11_x = w[319];
-    let a_seg_11_y = w[320];
-    let a_seg_11_z = w[321];
-    let r_j12_lag_frame_xx = w[322];
-    let r_j12_lag_frame_yx = w[323];
-    let r_j12_lag_frame_zx = w[324];
-    let sl_j12_lag_x = w[325];
-    let sl_j12_lag_y = w[326];
-    let sl_j12_lag_z = w[327];
-    let r_j12_flap_frame_xy = w[328];
-    let r_j12_flap_frame_yy = w[329];
-    let r_j12_flap_frame_zy = w[330];
-    let sl_j12_flap_x = w[331];
-    let sl_j12_flap_y = w[332];
-    let sl_j12_flap_z = w[333];
-    let r_seg_12_xz = w[334];
-    let r_seg_12_yz = w[335];
-    let r_seg_12_zz = w[336];
-    let sl_j12_pitch_x = w[337];
-    let sl_j12_pitch_y = w[338];
-    let sl_j12_pitch_z = w[339];
-    let omega_seg_12_x = w[340];
-    let omega_seg_12_y = w[341];
-    let omega_seg_12_z = w[342];
-    let v_seg_12_x = w[343];
-    let v_seg_12_y = w[344];
-    let v_seg_12_z = w[345];
-    let alpha_seg_12_x = w[346];
-    let alpha_seg_12_y = w[347];
-    let alpha_seg_12_z = w[348];
-    let a_seg_12_x = w[349];
-    let a_seg_12_y = w[350];
-    let a_seg_12_z = w[351];
-    let r_j13_lag_frame_xx = w[352];
-    let r_j13_lag_frame_yx = w[353];
-    let r_j13_lag_frame_zx = w[354];
-    let sl_j13_lag_x = w[355];
-    let sl_j13_lag_y = w[356];
-    let sl_j13_lag_z = w[357];
-    let r_j13_flap_frame_xy = w[358];
-    let r_j13_flap_frame_yy = w[359];
-    let r_j13_flap_frame_zy = w[360];
-    let sl_j13_flap_x = w[361];
-    let sl_j13_flap_y = w[362];
-    let sl_j13_flap_z = w[363];
-    let r_seg_13_xz = w[364];
-    let r_seg_13_yz = w[365];
-    let r_seg_13_zz = w[366];
-    let sl_j13_pitch_x = w[367];
-    let sl_j13_pitch_y = w[368];
-    let sl_j13_pitch_z = w[369];
-    let omega_seg_13_x = w[370];
-    let omega_seg_13_y = w[371];
-    let omega_seg_13_z = w[372];
-    let v_seg_13_x = w[373];
-    let v_seg_13_y = w[374];
-    let v_seg_13_z = w[375];
-    let alpha_seg_13_x = w[376];
-    let alpha_seg_13_y = w[377];
-    let alpha_seg_13_z = w[378];
-    let a_seg_13_x = w[379];
-    let a_seg_13_y = w[380];
-    let a_seg_13_z = w[381];
-    let r_j14_lag_frame_xx = w[382];
-    let r_j14_lag_frame_yx = w[383];
-    let r_j14_lag_frame_zx = w[384];
-    let sl_j14_lag_x = w[385];
-    let sl_j14_lag_y = w[386];
-    let sl_j14_lag_z = w[387];
-    let r_j14_flap_frame_xy = w[388];
-    let r_j14_flap_frame_yy = w[389];
-    let r_j14_flap_frame_zy = w[390];
-    let sl_j14_flap_x = w[391];
-    let sl_j14_flap_y = w[392];
-    let sl_j14_flap_z = w[393];
-    let r_seg_14_xz = w[394];
-    let r_seg_14_yz = w[395];
-    let r_seg_14_zz = w[396];
-    let sl_j14_pitch_x = w[397];
-    let sl_j14_pitch_y = w[398];
-    let sl_j14_pitch_z = w[399];
-    let omega_seg_14_x = w[400];
-    let omega_seg_14_y = w[401];
-    let omega_seg_14_z = w[402];
-    let v_seg_14_x = w[403];
-    let v_seg_14_y = w[404];
-    let v_seg_14_z = w[405];
-    let alpha_seg_14_x = w[406];
-    let alpha_seg_14_y = w[407];
-    let alpha_seg_14_z = w[408];
-    let a_seg_14_x = w[409];
-    let a_seg_14_y = w[410];
-    let a_seg_14_z = w[411];
-    let r_j15_lag_frame_xx = w[412];
-    let r_j15_lag_frame_yx = w[413];
-    let r_j15_lag_frame_zx = w[414];
-    let sl_j15_lag_x = w[415];
-    let sl_j15_lag_y = w[416];
-    let sl_j15_lag_z = w[417];
-    let r_j15_flap_frame_xy = w[418];
-    let r_j15_flap_frame_yy = w[419];
-    let r_j15_flap_frame_zy = w[420];
-    let sl_j15_flap_x = w[421];
-    let sl_j15_flap_y = w[422];
-    let sl_j15_flap_z = w[423];
-    let r_seg_15_xx = w[424];
-    let r_seg_15_xz = w[425];
-    let r_seg_15_yx = w[426];
-    let r_seg_15_yz = w[427];
-    let r_seg_15_zx = w[428];
-    let r_seg_15_zz = w[429];
-    let sl_j15_pitch_x = w[430];
-    let sl_j15_pitch_y = w[431];
-    let sl_j15_pitch_z = w[432];
-    let omega_seg_15_x = w[433];
-    let omega_seg_15_y = w[434];
-    let omega_seg_15_z = w[435];
-    let v_seg_15_x = w[436];
-    let v_seg_15_y = w[437];
-    let v_seg_15_z = w[438];
-    let alpha_seg_15_x = w[439];
-    let alpha_seg_15_y = w[440];
-    let alpha_seg_15_z = w[441];
-    let a_seg_15_x = w[442];
-    let a_seg_15_y = w[443];
-    let a_seg_15_z = w[444];
-    let r_j16_lag_frame_xx = w[445];
-    let r_j16_lag_frame_yx = w[446];
-    let r_j16_lag_frame_zx = w[447];
-    let o_j16_lag_frame_x = w[448];
-    let o_j16_lag_frame_y = w[449];
-    let o_j16_lag_frame_z = w[450];
-    let sl_j16_lag_x = w[451];
-    let sl_j16_lag_y = w[452];
-    let sl_j16_lag_z = w[453];
-    let r_j16_flap_frame_xy = w[454];
-    let r_j16_flap_frame_yy = w[455];
-    let r_j16_flap_frame_zy = w[456];
-    let sl_j16_flap_x = w[457];
-    let sl_j16_flap_y = w[458];
-    let sl_j16_flap_z = w[459];
-    let r_seg_16_xx = w[460];
-    let r_seg_16_xz = w[461];
-    let r_seg_16_yx = w[462];
-    let r_seg_16_yz = w[463];
-    let r_seg_16_zx = w[464];
-    let r_seg_16_zz = w[465];
-    let sl_j16_pitch_x = w[466];
-    let sl_j16_pitch_y = w[467];
-    let sl_j16_pitch_z = w[468];
-    let omega_seg_16_x = w[469];
-    let omega_seg_16_y = w[470];
-    let omega_seg_16_z = w[471];
-    let v_seg_16_x = w[472];
-    let v_seg_16_y = w[473];
-    let v_seg_16_z = w[474];
-    let alpha_seg_16_x = w[475];
-    let alpha_seg_16_y = w[476];
-    let alpha_seg_16_z = w[477];
-    let a_seg_16_x = w[478];
-    let a_seg_16_y = w[479];
-    let a_seg_16_z = w[480];
-    let r_j17_lag_frame_xx = w[481];
-    let r_j17_lag_frame_yx = w[482];
-    let r_j17_lag_frame_zx = w[483];
-    let o_j17_lag_frame_x = w[484];
-    let o_j17_lag_frame_y = w[485];
-    let o_j17_lag_frame_z = w[486];
-    let sl_j17_lag_x = w[487];
-    let sl_j17_lag_y = w[488];
-    let sl_j17_lag_z = w[489];
-    let r_j17_flap_frame_xy = w[490];
-    let r_j17_flap_frame_yy = w[491];
-    let r_j17_flap_frame_zy = w[492];
-    let sl_j17_flap_x = w[493];
-    let sl_j17_flap_y = w[494];
-    let sl_j17_flap_z = w[495];
-    let r_seg_17_xx = w[496];
-    let r_seg_17_xz = w[497];
-    let r_seg_17_yx = w[498];
-    let r_seg_17_yz = w[499];
-    let r_seg_17_zx = w[500];
-    let r_seg_17_zz = w[501];
-    let sl_j17_pitch_x = w[502];
-    let sl_j17_pitch_y = w[503];
-    let sl_j17_pitch_z = w[504];
-    let omega_seg_17_x = w[505];
-    let omega_seg_17_y = w[506];
-    let omega_seg_17_z = w[507];
-    let v_seg_17_x = w[508];
-    let v_seg_17_y = w[509];
-    let v_seg_17_z = w[510];
-    let alpha_seg_17_x = w[511];
-    let alpha_seg_17_y = w[512];
-    let alpha_seg_17_z = w[513];
-    let a_seg_17_x = w[514];
-    let a_seg_17_y = w[515];
-    let a_seg_17_z = w[516];
-    let r_j18_lag_frame_xx = w[517];
-    let r_j18_lag_frame_yx = w[518];
-    let r_j18_lag_frame_zx = w[519];
-    let o_j18_lag_frame_x = w[520];
-    let o_j18_lag_frame_y = w[521];
-    let o_j18_lag_frame_z = w[522];
-    let sl_j18_lag_x = w[523];
-    let sl_j18_lag_y = w[524];
-    let sl_j18_lag_z = w[525];
-    let r_j18_flap_frame_xy = w[526];
-    let r_j18_flap_frame_yy = w[527];
-    let r_j18_flap_frame_zy = w[528];
-    let sl_j18_flap_x = w[529];
-    let sl_j18_flap_y = w[530];
-    let sl_j18_flap_z = w[531];
-    let r_seg_18_xx = w[532];
-    let r_seg_18_xz = w[533];
-    let r_seg_18_yx = w[534];
-    let r_seg_18_yz = w[535];
-    let r_seg_18_zx = w[536];
-    let r_seg_18_zz = w[537];
-    let sl_j18_pitch_x = w[538];
-    let sl_j18_pitch_y = w[539];
-    let sl_j18_pitch_z = w[540];
-    let omega_seg_18_x = w[541];
-    let omega_seg_18_y = w[542];
-    let omega_seg_18_z = w[543];
-    let v_seg_18_x = w[544];
-    let v_seg_18_y = w[545];
-    let v_seg_18_z = w[546];
-    let alpha_seg_18_x = w[547];
-    let alpha_seg_18_y = w[548];
-    let alpha_seg_18_z = w[549];
-    let a_seg_18_x = w[550];
-    let a_seg_18_y = w[551];
-    let a_seg_18_z = w[552];
-    let r_j19_lag_frame_xx = w[553];
-    let r_j19_lag_frame_yx = w[554];
-    let r_j19_lag_frame_zx = w[555];
-    let o_j19_lag_frame_x = w[556];
-    let o_j19_lag_frame_y = w[557];
-    let o_j19_lag_frame_z = w[558];
-    let sl_j19_lag_x = w[559];
-    let sl_j19_lag_y = w[560];
-    let sl_j19_lag_z = w[561];
-    let r_j19_flap_frame_xy = w[562];
-    let r_j19_flap_frame_yy = w[563];
-    let r_j19_flap_frame_zy = w[564];
-    let sl_j19_flap_x = w[565];
-    let sl_j19_flap_y = w[566];
-    let sl_j19_flap_z = w[567];
-    let r_seg_19_xx = w[568];
-    let r_seg_19_xz = w[569];
-    let r_seg_19_yx = w[570];
-    let r_seg_19_yz = w[571];
-    let r_seg_19_zx = w[572];
-    let r_seg_19_zz = w[573];
-    let sl_j19_pitch_x = w[574];
-    let sl_j19_pitch_y = w[575];
-    let sl_j19_pitch_z = w[576];
-    let omega_seg_19_x = w[577];
-    let omega_seg_19_y = w[578];
-    let omega_seg_19_z = w[579];
-    let v_seg_19_x = w[580];
-    let v_seg_19_y = w[581];
-    let v_seg_19_z = w[582];
-    let alpha_seg_19_x = w[583];
-    let alpha_seg_19_y = w[584];
-    let alpha_seg_19_z = w[585];
-    let a_seg_19_x = w[586];
-    let a_seg_19_y = w[587];
-    let a_seg_19_z = w[588];
-    let r_j20_lag_frame_xx = w[589];
-    let r_j20_lag_frame_yx = w[590];
-    let r_j20_lag_frame_zx = w[591];
-    let o_j20_lag_frame_x = w[592];
-    let o_j20_lag_frame_y = w[593];
-    let o_j20_lag_frame_z = w[594];
-    let sl_j20_lag_x = w[595];
-    let sl_j20_lag_y = w[596];
-    let sl_j20_lag_z = w[597];
-    let r_j20_flap_frame_xy = w[598];
-    let r_j20_flap_frame_yy = w[599];
-    let r_j20_flap_frame_zy = w[600];
-    let sl_j20_flap_x = w[601];
-    let sl_j20_flap_y = w[602];
-    let sl_j20_flap_z = w[603];
-    let r_seg_20_xx = w[604];
-    let r_seg_20_xz = w[605];
-    let r_seg_20_yx = w[606];
-    let r_seg_20_yz = w[607];
-    let r_seg_20_zx = w[608];
-    let r_seg_20_zz = w[609];
-    let sl_j20_pitch_x = w[610];
-    let sl_j20_pitch_y = w[611];
-    let sl_j20_pitch_z = w[612];
-    let omega_seg_20_x = w[613];
-    let omega_seg_20_y = w[614];
-    let omega_seg_20_z = w[615];
-    let v_seg_20_x = w[616];
-    let v_seg_20_y = w[617];
-    let v_seg_20_z = w[618];
-    let alpha_seg_20_x = w[619];
-    let alpha_seg_20_y = w[620];
-    let alpha_seg_20_z = w[621];
-    let a_seg_20_x = w[622];
-    let a_seg_20_y = w[623];
-    let a_seg_20_z = w[624];
-    let h_seg_1_x = w[625];
-    let h_seg_1_y = w[626];
-    let h_seg_1_z = w[627];
-    let j_seg_1_xx = w[628];
-    let j_seg_1_yy = w[629];
-    let j_seg_1_zz = w[630];
-    let j_seg_1_xy = w[631];
-    let j_seg_1_xz = w[632];
-    let j_seg_1_yz = w[633];
-    let x13 = w[634];
-    let x14 = w[635];
-    let x15 = w[636];
-    let x16 = w[637];
-    let x17 = w[638];
-    let x18 = w[639];
-    let h_seg_2_x = w[640];
-    let h_seg_2_y = w[641];
-    let h_seg_2_z = w[642];
-    let j_seg_2_xx = w[643];
-    let j_seg_2_yy = w[644];
-    let j_seg_2_zz = w[645];
-    let j_seg_2_xy = w[646];
-    let j_seg_2_xz = w[647];
-    let j_seg_2_yz = w[648];
-    let x31 = w[649];
-    let x32 = w[650];
-    let x33 = w[651];
-    let x34 = w[652];
-    let x35 = w[653];
-    let x36 = w[654];
-    let h_seg_3_x = w[655];
-    let h_seg_3_y = w[656];
-    let h_seg_3_z = w[657];
-    let j_seg_3_xx = w[658];
-    let j_seg_3_yy = w[659];
-    let j_seg_3_zz = w[660];
-    let j_seg_3_xy = w[661];
-    let j_seg_3_xz = w[662];
-    let j_seg_3_yz = w[663];
-    let x49 = w[664];
-    let x50 = w[665];
-    let x51 = w[666];
-    let x52 = w[667];
-    let x53 = w[668];
-    let x54 = w[669];
-    let h_seg_4_x = w[670];
-    let h_seg_4_y = w[671];
-    let h_seg_4_z = w[672];
-    let j_seg_4_xx = w[673];
-    let j_seg_4_yy = w[674];
-    let j_seg_4_zz = w[675];
-    let j_seg_4_xy = w[676];
-    let j_seg_4_xz = w[677];
-    let j_seg_4_yz = w[678];
-    let x67 = w[679];
-    let x68 = w[680];
-    let x69 = w[681];
-    let x70 = w[682];
-    let x71 = w[683];
-    let x72 = w[684];
-    let h_seg_5_x = w[685];
-    let h_seg_5_y = w[686];
-    let h_seg_5_z = w[687];
-    let j_seg_5_xx = w[688];
-    let j_seg_5_yy = w[689];
-    let j_seg_5_zz = w[690];
-    let j_seg_5_xy = w[691];
-    let j_seg_5_xz = w[692];
-    let j_seg_5_yz = w[693];
-    let x85 = w[694];
-    let x86 = w[695];
-    let x87 = w[696];
-    let x88 = w[697];
-    let x89 = w[698];
-    let x90 = w[699];
-    let h_seg_6_x = w[700];
-    let h_seg_6_y = w[701];
-    let h_seg_6_z = w[702];
-    let j_seg_6_xx = w[703];
-    let j_seg_6_yy = w[704];
-    let j_seg_6_zz = w[705];
-    let j_seg_6_xy = w[706];
-    let j_seg_6_xz = w[707];
-    let j_seg_6_yz = w[708];
-    let x103 = w[709];
-    let x104 = w[710];
-    let x105 = w[711];
-    let x106 = w[712];
-    let x107 = w[713];
-    let x108 = w[714];
-    let h_seg_7_x = w[715];
-    let h_seg_7_y = w[716];
-    let h_seg_7_z = w[717];
-    let j_seg_7_xx = w[718];
-    let j_seg_7_yy = w[719];
-    let j_seg_7_zz = w[720];
-    let j_seg_7_xy = w[721];
-    let j_seg_7_xz = w[722];
-    let j_seg_7_yz = w[723];
-    let x121 = w[724];
-    let x122 = w[725];
-    let x123 = w[726];
-    let x124 = w[727];
-    let x125 = w[728];
-    let x126 = w[729];
-    let h_seg_8_x = w[730];
-    let h_seg_8_y = w[731];
-    let h_seg_8_z = w[732];
-    let j_seg_8_xx = w[733];
-    let j_seg_8_yy = w[734];
-    let j_seg_8_zz = w[735];
-    let j_seg_8_xy = w[736];
-    let j_seg_8_xz = w[737];
-    let j_seg_8_yz = w[738];
-    let x139 = w[739];
-    let x140 = w[740];
-    let x141 = w[741];
-    let x142 = w[742];
-    let x143 = w[743];
-    let x144 = w[744];
-    let h_seg_9_x = w[745];
-    let h_seg_9_y = w[746];
-    let h_seg_9_z = w[747];
-    let j_seg_9_xx = w[748];
-    let j_seg_9_yy = w[749];
-    let j_seg_9_zz = w[750];
-    let j_seg_9_xy = w[751];
-    let j_seg_9_xz = w[752];
-    let j_seg_9_yz = w[753];
-    let x157 = w[754];
-    let x158 = w[755];
-    let x159 = w[756];
-    let x160 = w[757];
-    let x161 = w[758];
-    let x162 = w[759];
-    let h_seg_10_x = w[760];
-    let h_seg_10_y = w[761];
-    let h_seg_10_z = w[762];
-    let j_seg_10_xx = w[763];
-    let j_seg_10_yy = w[764];
-    let j_seg_10_zz = w[765];
-    let j_seg_10_xy = w[766];
-    let j_seg_10_xz = w[767];
-    let j_seg_10_yz = w[768];
-    let x175 = w[769];
-    let x176 = w[770];
-    let x177 = w[771];
-    let x178 = w[772];
-    let x179 = w[773];
-    let x180 = w[774];
-    let h_seg_11_x = w[775];
-    let h_seg_11_y = w[776];
-    let h_seg_11_z = w[777];
-    let j_seg_11_xx = w[778];
-    let j_seg_11_yy = w[779];
-    let j_seg_11_zz = w[780];
-    let j_seg_11_xy = w[781];
-    let j_seg_11_xz = w[782];
-    let j_seg_11_yz = w[783];
-    let x193 = w[784];
-    let x194 = w[785];
-    let x195 = w[786];
-    let x196 = w[787];
-    let x197 = w[788];
-    let x198 = w[789];
-    let h_seg_12_x = w[790];
-    let h_seg_12_y = w[791];
-    let h_seg_12_z = w[792];
-    let j_seg_12_xx = w[793];
-    let j_seg_12_yy = w[794];
-    let j_seg_12_zz = w[795];
-    let j_seg_12_xy = w[796];
-    let j_seg_12_xz = w[797];
-    let j_seg_12_yz = w[798];
-    let x211 = w[799];
-    let x212 = w[800];
-    let x213 = w[801];
-    let x214 = w[802];
-    let x215 = w[803];
-    let x216 = w[804];
-    let h_seg_13_x = w[805];
-    let h_seg_13_y = w[806];
-    let h_seg_13_z = w[807];
-    let j_seg_13_xx = w[808];
-    let j_seg_13_yy = w[809];
-    let j_seg_13_zz = w[810];
-    let j_seg_13_xy = w[811];
-    let j_seg_13_xz = w[812];
-    let j_seg_13_yz = w[813];
-    let x229 = w[814];
-    let x230 = w[815];
-    let x231 = w[816];
-    let x232 = w[817];
-    let x233 = w[818];
-    let x234 = w[819];
-    let h_seg_14_x = w[820];
-    let h_seg_14_y = w[821];
-    let h_seg_14_z = w[822];
-    let j_seg_14_xx = w[823];
-    let j_seg_14_yy = w[824];
-    let j_seg_14_zz = w[825];
-    let j_seg_14_xy = w[826];
-    let j_seg_14_xz = w[827];
-    let j_seg_14_yz = w[828];
-    let x247 = w[829];
-    let x248 = w[830];
-    let x249 = w[831];
-    let x250 = w[832];
-    let x251 = w[833];
-    let x252 = w[834];
-    let x253 = w[835];
-    let x254 = w[836];
-    let x255 = w[837];
-    let h_seg_15_x = w[838];
-    let h_seg_15_y = w[839];
+    let [cos_zeta_1, sin_zeta_1, r_j1_flap_frame_xy, r_j1_flap_frame_yy,
+    r_j1_flap_frame_zy, sl_j1_flap_z, r_seg_1_xz, r_seg_1_yz, r_seg_1_zz, sl_j1_pitch_x,
+    sl_j1_pitch_z, omega_seg_1_x, omega_seg_1_y, omega_seg_1_z, v_seg_1_x, v_seg_1_z,
+    alpha_seg_1_z, a_seg_1_x, alpha_seg_1_x, alpha_seg_1_y, a_seg_1_y, a_seg_1_z,
+    r_j2_lag_frame_xx, r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y,
+    sl_j2_lag_z, r_j2_flap_frame_xy, r_j2_flap_frame_yy, r_j2_flap_frame_zy,
+    sl_j2_flap_x, sl_j2_flap_y, sl_j2_flap_z, r_seg_2_xz, r_seg_2_yz, r_seg_2_zz,
+    sl_j2_pitch_x, sl_j2_pitch_y, sl_j2_pitch_z, omega_seg_2_x, omega_seg_2_y,
+    omega_seg_2_z, v_seg_2_x, v_seg_2_y, v_seg_2_z, alpha_seg_2_x, alpha_seg_2_y,
+    alpha_seg_2_z, a_seg_2_x, a_seg_2_y, a_seg_2_z, r_j3_lag_frame_xx, r_j3_lag_frame_yx,
+    r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y, sl_j3_lag_z, r_j3_flap_frame_xy,
+    r_j3_flap_frame_yy, r_j3_flap_frame_zy, sl_j3_flap_x, sl_j3_flap_y, sl_j3_flap_z,
+    r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_pitch_x, sl_j3_pitch_y, sl_j3_pitch_z,
+    omega_seg_3_x, omega_seg_3_y, omega_seg_3_z, v_seg_3_x, v_seg_3_y, v_seg_3_z,
+    alpha_seg_3_x, alpha_seg_3_y, alpha_seg_3_z, a_seg_3_x, a_seg_3_y, a_seg_3_z,
+    r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx, sl_j4_lag_x, sl_j4_lag_y,
+    sl_j4_lag_z, r_j4_flap_frame_xy, r_j4_flap_frame_yy, r_j4_flap_frame_zy,
+    sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz,
+    sl_j4_pitch_x, sl_j4_pitch_y, sl_j4_pitch_z, omega_seg_4_x, omega_seg_4_y,
+    omega_seg_4_z, v_seg_4_x, v_seg_4_y, v_seg_4_z, alpha_seg_4_x, alpha_seg_4_y,
+    alpha_seg_4_z, a_seg_4_x, a_seg_4_y, a_seg_4_z, r_j5_lag_frame_xx, r_j5_lag_frame_yx,
+    r_j5_lag_frame_zx, sl_j5_lag_x, sl_j5_lag_y, sl_j5_lag_z, r_j5_flap_frame_xy,
+    r_j5_flap_frame_yy, r_j5_flap_frame_zy, sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z,
+    r_seg_5_xz, r_seg_5_yz, r_seg_5_zz, sl_j5_pitch_x, sl_j5_pitch_y, sl_j5_pitch_z,
+    omega_seg_5_x, omega_seg_5_y, omega_seg_5_z, v_seg_5_x, v_seg_5_y, v_seg_5_z,
+    alpha_seg_5_x, alpha_seg_5_y, alpha_seg_5_z, a_seg_5_x, a_seg_5_y, a_seg_5_z,
+    r_j6_lag_frame_xx, r_j6_lag_frame_yx, r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y,
+    sl_j6_lag_z, r_j6_flap_frame_xy, r_j6_flap_frame_yy, r_j6_flap_frame_zy,
+    sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz,
+    sl_j6_pitch_x, sl_j6_pitch_y, sl_j6_pitch_z, omega_seg_6_x, omega_seg_6_y,
+    omega_seg_6_z, v_seg_6_x, v_seg_6_y, v_seg_6_z, alpha_seg_6_x, alpha_seg_6_y,
+    alpha_seg_6_z, a_seg_6_x, a_seg_6_y, a_seg_6_z, r_j7_lag_frame_xx, r_j7_lag_frame_yx,
+    r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z, r_j7_flap_frame_xy,
+    r_j7_flap_frame_yy, r_j7_flap_frame_zy, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z,
+    r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_pitch_x, sl_j7_pitch_y, sl_j7_pitch_z,
+    omega_seg_7_x, omega_seg_7_y, omega_seg_7_z, v_seg_7_x, v_seg_7_y, v_seg_7_z,
+    alpha_seg_7_x, alpha_seg_7_y, alpha_seg_7_z, a_seg_7_x, a_seg_7_y, a_seg_7_z,
+    r_j8_lag_frame_xx, r_j8_lag_frame_yx, r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y,
+    sl_j8_lag_z, r_j8_flap_frame_xy, r_j8_flap_frame_yy, r_j8_flap_frame_zy,
+    sl_j8_flap_x, sl_j8_flap_y, sl_j8_flap_z, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz,
+    sl_j8_pitch_x, sl_j8_pitch_y, sl_j8_pitch_z, omega_seg_8_x, omega_seg_8_y,
+    omega_seg_8_z, v_seg_8_x, v_seg_8_y, v_seg_8_z, alpha_seg_8_x, alpha_seg_8_y,
+    alpha_seg_8_z, a_seg_8_x, a_seg_8_y, a_seg_8_z, r_j9_lag_frame_xx, r_j9_lag_frame_yx,
+    r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, r_j9_flap_frame_xy,
+    r_j9_flap_frame_yy, r_j9_flap_frame_zy, sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z,
+    r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z,
+    omega_seg_9_x, omega_seg_9_y, omega_seg_9_z, v_seg_9_x, v_seg_9_y, v_seg_9_z,
+    alpha_seg_9_x, alpha_seg_9_y, alpha_seg_9_z, a_seg_9_x, a_seg_9_y, a_seg_9_z,
+    r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx, sl_j10_lag_x,
+    sl_j10_lag_y, sl_j10_lag_z, r_j10_flap_frame_xy, r_j10_flap_frame_yy,
+    r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z, r_seg_10_xz,
+    r_seg_10_yz, r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z,
+    omega_seg_10_x, omega_seg_10_y, omega_seg_10_z, v_seg_10_x, v_seg_10_y, v_seg_10_z,
+    alpha_seg_10_x, alpha_seg_10_y, alpha_seg_10_z, a_seg_10_x, a_seg_10_y, a_seg_10_z,
+    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
+    sl_j11_lag_y, sl_j11_lag_z, r_j11_flap_frame_xy, r_j11_flap_frame_yy,
+    r_j11_flap_frame_zy, sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z, r_seg_11_xz,
+    r_seg_11_yz, r_seg_11_zz, sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z,
+    omega_seg_11_x, omega_seg_11_y, omega_seg_11_z, v_seg_11_x, v_seg_11_y, v_seg_11_z,
+    alpha_seg_11_x, alpha_seg_11_y, alpha_seg_11_z, a_seg_11_x, a_seg_11_y, a_seg_11_z,
+    r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx, sl_j12_lag_x,
+    sl_j12_lag_y, sl_j12_lag_z, r_j12_flap_frame_xy, r_j12_flap_frame_yy,
+    r_j12_flap_frame_zy, sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, r_seg_12_xz,
+    r_seg_12_yz, r_seg_12_zz, sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z,
+    omega_seg_12_x, omega_seg_12_y, omega_seg_12_z, v_seg_12_x, v_seg_12_y, v_seg_12_z,
+    alpha_seg_12_x, alpha_seg_12_y, alpha_seg_12_z, a_seg_12_x, a_seg_12_y, a_seg_12_z,
+    r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x,
+    sl_j13_lag_y, sl_j13_lag_z, r_j13_flap_frame_xy, r_j13_flap_frame_yy,
+    r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, r_seg_13_xz,
+    r_seg_13_yz, r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z,
+    omega_seg_13_x, omega_seg_13_y, omega_seg_13_z, v_seg_13_x, v_seg_13_y, v_seg_13_z,
+    alpha_seg_13_x, alpha_seg_13_y, alpha_seg_13_z, a_seg_13_x, a_seg_13_y, a_seg_13_z,
+    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
+    sl_j14_lag_y, sl_j14_lag_z, r_j14_flap_frame_xy, r_j14_flap_frame_yy,
+    r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z, r_seg_14_xz,
+    r_seg_14_yz, r_seg_14_zz, sl_j14_pitch_x, sl_j14_pitch_y, sl_j14_pitch_z,
+    omega_seg_14_x, omega_seg_14_y, omega_seg_14_z, v_seg_14_x, v_seg_14_y, v_seg_14_z,
+    alpha_seg_14_x, alpha_seg_14_y, alpha_seg_14_z, a_seg_14_x, a_seg_14_y, a_seg_14_z,
+    r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx, sl_j15_lag_x,
+    sl_j15_lag_y, sl_j15_lag_z, r_j15_flap_frame_xy, r_j15_flap_frame_yy,
+    r_j15_flap_frame_zy, sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z, r_seg_15_xx,
+    r_seg_15_xz, r_seg_15_yx, r_seg_15_yz, r_seg_15_zx, r_seg_15_zz, sl_j15_pitch_x,
+    sl_j15_pitch_y, sl_j15_pitch_z, omega_seg_15_x, omega_seg_15_y, omega_seg_15_z,
+    v_seg_15_x, v_seg_15_y, v_seg_15_z, alpha_seg_15_x, alpha_seg_15_y, alpha_seg_15_z,
+    a_seg_15_x, a_seg_15_y, a_seg_15_z, r_j16_lag_frame_xx, r_j16_lag_frame_yx,
+    r_j16_lag_frame_zx, o_j16_lag_frame_x, o_j16_lag_frame_y, o_j16_lag_frame_z,
+    sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, r_j16_flap_frame_xy, r_j16_flap_frame_yy,
+    r_j16_flap_frame_zy, sl_j16_flap_x, sl_j16_flap_y, sl_j16_flap_z, r_seg_16_xx,
+    r_seg_16_xz, r_seg_16_yx, r_seg_16_yz, r_seg_16_zx, r_seg_16_zz, sl_j16_pitch_x,
+    sl_j16_pitch_y, sl_j16_pitch_z, omega_seg_16_x, omega_seg_16_y, omega_seg_16_z,
+    v_seg_16_x, v_seg_16_y, v_seg_16_z, alpha_seg_16_x, alpha_seg_16_y, alpha_seg_16_z,
+    a_seg_16_x, a_seg_16_y, a_seg_16_z, r_j17_lag_frame_xx, r_j17_lag_frame_yx,
+    r_j17_lag_frame_zx, o_j17_lag_frame_x, o_j17_lag_frame_y, o_j17_lag_frame_z,
+    sl_j17_lag_x, sl_j17_lag_y, sl_j17_lag_z, r_j17_flap_frame_xy, r_j17_flap_frame_yy,
+    r_j17_flap_frame_zy, sl_j17_flap_x, sl_j17_flap_y, sl_j17_flap_z, r_seg_17_xx,
+    r_seg_17_xz, r_seg_17_yx, r_seg_17_yz, r_seg_17_zx, r_seg_17_zz, sl_j17_pitch_x,
+    sl_j17_pitch_y, sl_j17_pitch_z, omega_seg_17_x, omega_seg_17_y, omega_seg_17_z,
+    v_seg_17_x, v_seg_17_y, v_seg_17_z, alpha_seg_17_x, alpha_seg_17_y, alpha_seg_17_z,
+    a_seg_17_x, a_seg_17_y, a_seg_17_z, r_j18_lag_frame_xx, r_j18_lag_frame_yx,
+    r_j18_lag_frame_zx, o_j18_lag_frame_x, o_j18_lag_frame_y, o_j18_lag_frame_z,
+    sl_j18_lag_x, sl_j18_lag_y, sl_j18_lag_z, r_j18_flap_frame_xy, r_j18_flap_frame_yy,
+    r_j18_flap_frame_zy, sl_j18_flap_x, sl_j18_flap_y, sl_j18_flap_z, r_seg_18_xx,
+    r_seg_18_xz, r_seg_18_yx, r_seg_18_yz, r_seg_18_zx, r_seg_18_zz, sl_j18_pitch_x,
+    sl_j18_pitch_y, sl_j18_pitch_z, omega_seg_18_x, omega_seg_18_y, omega_seg_18_z,
+    v_seg_18_x, v_seg_18_y, v_seg_18_z, alpha_seg_18_x, alpha_seg_18_y, alpha_seg_18_z,
+    a_seg_18_x, a_seg_18_y, a_seg_18_z, r_j19_lag_frame_xx, r_j19_lag_frame_yx,
+    r_j19_lag_frame_zx, o_j19_lag_frame_x, o_j19_lag_frame_y, o_j19_lag_frame_z,
+    sl_j19_lag_x, sl_j19_lag_y, sl_j19_lag_z, r_j19_flap_frame_xy, r_j19_flap_frame_yy,
+    r_j19_flap_frame_zy, sl_j19_flap_x, sl_j19_flap_y, sl_j19_flap_z, r_seg_19_xx,
+    r_seg_19_xz, r_seg_19_yx, r_seg_19_yz, r_seg_19_zx, r_seg_19_zz, sl_j19_pitch_x,
+    sl_j19_pitch_y, sl_j19_pitch_z, omega_seg_19_x, omega_seg_19_y, omega_seg_19_z,
+    v_seg_19_x, v_seg_19_y, v_seg_19_z, alpha_seg_19_x, alpha_seg_19_y, alpha_seg_19_z,
+    a_seg_19_x, a_seg_19_y, a_seg_19_z, r_j20_lag_frame_xx, r_j20_lag_frame_yx,
+    r_j20_lag_frame_zx, o_j20_lag_frame_x, o_j20_lag_frame_y, o_j20_lag_frame_z,
+    sl_j20_lag_x, sl_j20_lag_y, sl_j20_lag_z, r_j20_flap_frame_xy, r_j20_flap_frame_yy,
+    r_j20_flap_frame_zy, sl_j20_flap_x, sl_j20_flap_y, sl_j20_flap_z, r_seg_20_xx,
+    r_seg_20_xz, r_seg_20_yx, r_seg_20_yz, r_seg_20_zx, r_seg_20_zz, sl_j20_pitch_x,
+    sl_j20_pitch_y, sl_j20_pitch_z, omega_seg_20_x, omega_seg_20_y, omega_seg_20_z,
+    v_seg_20_x, v_seg_20_y, v_seg_20_z, alpha_seg_20_x, alpha_seg_20_y, alpha_seg_20_z,
+    a_seg_20_x, a_seg_20_y, a_seg_20_z, h_seg_1_x, h_seg_1_y, h_seg_1_z, j_seg_1_xx,
+    j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz, j_seg_1_yz, x13, x14, x15, x16, x17,
+    x18, h_seg_2_x, h_seg_2_y, h_seg_2_z, j_seg_2_xx, j_seg_2_yy, j_seg_2_zz, j_seg_2_xy,
+    j_seg_2_xz, j_seg_2_yz, x31, x32, x33, x34, x35, x36, h_seg_3_x, h_seg_3_y,
+    h_seg_3_z, j_seg_3_xx, j_seg_3_yy, j_seg_3_zz, j_seg_3_xy, j_seg_3_xz, j_seg_3_yz,
+    x49, x50, x51, x52, x53, x54, h_seg_4_x, h_seg_4_y, h_seg_4_z, j_seg_4_xx,
+    j_seg_4_yy, j_seg_4_zz, j_seg_4_xy, j_seg_4_xz, j_seg_4_yz, x67, x68, x69, x70, x71,
+    x72, h_seg_5_x, h_seg_5_y, h_seg_5_z, j_seg_5_xx, j_seg_5_yy, j_seg_5_zz, j_seg_5_xy,
+    j_seg_5_xz, j_seg_5_yz, x85, x86, x87, x88, x89, x90, h_seg_6_x, h_seg_6_y,
+    h_seg_6_z, j_seg_6_xx, j_seg_6_yy, j_seg_6_zz, j_seg_6_xy, j_seg_6_xz, j_seg_6_yz,
+    x103, x104, x105, x106, x107, x108, h_seg_7_x, h_seg_7_y, h_seg_7_z, j_seg_7_xx,
+    j_seg_7_yy, j_seg_7_zz, j_seg_7_xy, j_seg_7_xz, j_seg_7_yz, x121, x122, x123, x124,
+    x125, x126, h_seg_8_x, h_seg_8_y, h_seg_8_z, j_seg_8_xx, j_seg_8_yy, j_seg_8_zz,
+    j_seg_8_xy, j_seg_8_xz, j_seg_8_yz, x139, x140, x141, x142, x143, x144, h_seg_9_x,
+    h_seg_9_y, h_seg_9_z, j_seg_9_xx, j_seg_9_yy, j_seg_9_zz, j_seg_9_xy, j_seg_9_xz,
+    j_seg_9_yz, x157, x158, x159, x160, x161, x162, h_seg_10_x, h_seg_10_y, h_seg_10_z,
+    j_seg_10_xx, j_seg_10_yy, j_seg_10_zz, j_seg_10_xy, j_seg_10_xz, j_seg_10_yz, x175,
+    x176, x177, x178, x179, x180, h_seg_11_x, h_seg_11_y, h_seg_11_z, j_seg_11_xx,
+    j_seg_11_yy, j_seg_11_zz, j_seg_11_xy, j_seg_11_xz, j_seg_11_yz, x193, x194, x195,
+    x196, x197, x198, h_seg_12_x, h_seg_12_y, h_seg_12_z, j_seg_12_xx, j_seg_12_yy,
+    j_seg_12_zz, j_seg_12_xy, j_seg_12_xz, j_seg_12_yz, x211, x212, x213, x214, x215,
+    x216, h_seg_13_x, h_seg_13_y, h_seg_13_z, j_seg_13_xx, j_seg_13_yy, j_seg_13_zz,
+    j_seg_13_xy, j_seg_13_xz, j_seg_13_yz, x229, x230, x231, x232, x233, x234,
+    h_seg_14_x, h_seg_14_y, h_seg_14_z, j_seg_14_xx, j_seg_14_yy, j_seg_14_zz,
+    j_seg_14_xy, j_seg_14_xz, j_seg_14_yz, x247, x248, x249, x250, x251, x252, x253,
+    x254, x255, h_seg_15_x, h_seg_15_y] = [
+        w[0],
+        w[1],
+        w[2],
+        w[3],
+        w[4],
+        w[5],
+        w[6],
+        w[7],
+        w[8],
+        w[9],
+        w[10],
+        w[11],
+        w[12],
+        w[13],
+        w[14],
+        w[15],
+        w[16],
+        w[17],
+        w[18],
+        w[19],
+        w[20],
+        w[21],
+        w[22],
+        w[23],
+        w[24],
+        w[25],
+        w[26],
+        w[27],
+        w[28],
+        w[29],
+        w[30],
+        w[31],
+        w[32],
+        w[33],
+        w[34],
+        w[35],
+        w[36],
+        w[37],
+        w[38],
+        w[39],
+        w[40],
+        w[41],
+        w[42],
+        w[43],
+        w[44],
+        w[45],
+        w[46],
+        w[47],
+        w[48],
+        w[49],
+        w[50],
+        w[51],
+        w[52],
+        w[53],
+        w[54],
+        w[55],
+        w[56],
+        w[57],
+        w[58],
+        w[59],
+        w[60],
+        w[61],
+        w[62],
+        w[63],
+        w[64],
+        w[65],
+        w[66],
+        w[67],
+        w[68],
+        w[69],
+        w[70],
+        w[71],
+        w[72],
+        w[73],
+        w[74],
+        w[75],
+        w[76],
+        w[77],
+        w[78],
+        w[79],
+        w[80],
+        w[81],
+        w[82],
+        w[83],
+        w[84],
+        w[85],
+        w[86],
+        w[87],
+        w[88],
+        w[89],
+        w[90],
+        w[91],
+        w[92],
+        w[93],
+        w[94],
+        w[95],
+        w[96],
+        w[97],
+        w[98],
+        w[99],
+        w[100],
+        w[101],
+        w[102],
+        w[103],
+        w[104],
+        w[105],
+        w[106],
+        w[107],
+        w[108],
+        w[109],
+        w[110],
+        w[111],
+        w[112],
+        w[113],
+        w[114],
+        w[115],
+        w[116],
+        w[117],
+        w[118],
+        w[119],
+        w[120],
+        w[121],
+        w[122],
+        w[123],
+        w[124],
+        w[125],
+        w[126],
+        w[127],
+        w[128],
+        w[129],
+        w[130],
+        w[131],
+        w[132],
+        w[133],
+        w[134],
+        w[135],
+        w[136],
+        w[137],
+        w[138],
+        w[139],
+        w[140],
+        w[141],
+        w[142],
+        w[143],
+        w[144],
+        w[145],
+        w[146],
+        w[147],
+        w[148],
+        w[149],
+        w[150],
+        w[151],
+        w[152],
+        w[153],
+        w[154],
+        w[155],
+        w[156],
+        w[157],
+        w[158],
+        w[159],
+        w[160],
+        w[161],
+        w[162],
+        w[163],
+        w[164],
+        w[165],
+        w[166],
+        w[167],
+        w[168],
+        w[169],
+        w[170],
+        w[171],
+        w[172],
+        w[173],
+        w[174],
+        w[175],
+        w[176],
+        w[177],
+        w[178],
+        w[179],
+        w[180],
+        w[181],
+        w[182],
+        w[183],
+        w[184],
+        w[185],
+        w[186],
+        w[187],
+        w[188],
+        w[189],
+        w[190],
+        w[191],
+        w[192],
+        w[193],
+        w[194],
+        w[195],
+        w[196],
+        w[197],
+        w[198],
+        w[199],
+        w[200],
+        w[201],
+        w[202],
+        w[203],
+        w[204],
+        w[205],
+        w[206],
+        w[207],
+        w[208],
+        w[209],
+        w[210],
+        w[211],
+        w[212],
+        w[213],
+        w[214],
+        w[215],
+        w[216],
+        w[217],
+        w[218],
+        w[219],
+        w[220],
+        w[221],
+        w[222],
+        w[223],
+        w[224],
+        w[225],
+        w[226],
+        w[227],
+        w[228],
+        w[229],
+        w[230],
+        w[231],
+        w[232],
+        w[233],
+        w[234],
+        w[235],
+        w[236],
+        w[237],
+        w[238],
+        w[239],
+        w[240],
+        w[241],
+        w[242],
+        w[243],
+        w[244],
+        w[245],
+        w[246],
+        w[247],
+        w[248],
+        w[249],
+        w[250],
+        w[251],
+        w[252],
+        w[253],
+        w[254],
+        w[255],
+        w[256],
+        w[257],
+        w[258],
+        w[259],
+        w[260],
+        w[261],
+        w[262],
+        w[263],
+        w[264],
+        w[265],
+        w[266],
+        w[267],
+        w[268],
+        w[269],
+        w[270],
+        w[271],
+        w[272],
+        w[273],
+        w[274],
+        w[275],
+        w[276],
+        w[277],
+        w[278],
+        w[279],
+        w[280],
+        w[281],
+        w[282],
+        w[283],
+        w[284],
+        w[285],
+        w[286],
+        w[287],
+        w[288],
+        w[289],
+        w[290],
+        w[291],
+        w[292],
+        w[293],
+        w[294],
+        w[295],
+        w[296],
+        w[297],
+        w[298],
+        w[299],
+        w[300],
+        w[301],
+        w[302],
+        w[303],
+        w[304],
+        w[305],
+        w[306],
+        w[307],
+        w[308],
+        w[309],
+        w[310],
+        w[311],
+        w[312],
+        w[313],
+        w[314],
+        w[315],
+        w[316],
+        w[317],
+        w[318],
+        w[319],
+        w[320],
+        w[321],
+        w[322],
+        w[323],
+        w[324],
+        w[325],
+        w[326],
+        w[327],
+        w[328],
+        w[329],
+        w[330],
+        w[331],
+        w[332],
+        w[333],
+        w[334],
+        w[335],
+        w[336],
+        w[337],
+        w[338],
+        w[339],
+        w[340],
+        w[341],
+        w[342],
+        w[343],
+        w[344],
+        w[345],
+        w[346],
+        w[347],
+        w[348],
+        w[349],
+        w[350],
+        w[351],
+        w[352],
+        w[353],
+        w[354],
+        w[355],
+        w[356],
+        w[357],
+        w[358],
+        w[359],
+        w[360],
+        w[361],
+        w[362],
+        w[363],
+        w[364],
+        w[365],
+        w[366],
+        w[367],
+        w[368],
+        w[369],
+        w[370],
+        w[371],
+        w[372],
+        w[373],
+        w[374],
+        w[375],
+        w[376],
+        w[377],
+        w[378],
+        w[379],
+        w[380],
+        w[381],
+        w[382],
+        w[383],
+        w[384],
+        w[385],
+        w[386],
+        w[387],
+        w[388],
+        w[389],
+        w[390],
+        w[391],
+        w[392],
+        w[393],
+        w[394],
+        w[395],
+        w[396],
+        w[397],
+        w[398],
+        w[399],
+        w[400],
+        w[401],
+        w[402],
+        w[403],
+        w[404],
+        w[405],
+        w[406],
+        w[407],
+        w[408],
+        w[409],
+        w[410],
+        w[411],
+        w[412],
+        w[413],
+        w[414],
+        w[415],
+        w[416],
+        w[417],
+        w[418],
+        w[419],
+        w[420],
+        w[421],
+        w[422],
+        w[423],
+        w[424],
+        w[425],
+        w[426],
+        w[427],
+        w[428],
+        w[429],
+        w[430],
+        w[431],
+        w[432],
+        w[433],
+        w[434],
+        w[435],
+        w[436],
+        w[437],
+        w[438],
+        w[439],
+        w[440],
+        w[441],
+        w[442],
+        w[443],
+        w[444],
+        w[445],
+        w[446],
+        w[447],
+        w[448],
+        w[449],
+        w[450],
+        w[451],
+        w[452],
+        w[453],
+        w[454],
+        w[455],
+        w[456],
+        w[457],
+        w[458],
+        w[459],
+        w[460],
+        w[461],
+        w[462],
+        w[463],
+        w[464],
+        w[465],
+        w[466],
+        w[467],
+        w[468],
+        w[469],
+        w[470],
+        w[471],
+        w[472],
+        w[473],
+        w[474],
+        w[475],
+        w[476],
+        w[477],
+        w[478],
+        w[479],
+        w[480],
+        w[481],
+        w[482],
+        w[483],
+        w[484],
+        w[485],
+        w[486],
+        w[487],
+        w[488],
+        w[489],
+        w[490],
+        w[491],
+        w[492],
+        w[493],
+        w[494],
+        w[495],
+        w[496],
+        w[497],
+        w[498],
+        w[499],
+        w[500],
+        w[501],
+        w[502],
+        w[503],
+        w[504],
+        w[505],
+        w[506],
+        w[507],
+        w[508],
+        w[509],
+        w[510],
+        w[511],
+        w[512],
+        w[513],
+        w[514],
+        w[515],
+        w[516],
+        w[517],
+        w[518],
+        w[519],
+        w[520],
+        w[521],
+        w[522],
+        w[523],
+        w[524],
+        w[525],
+        w[526],
+        w[527],
+        w[528],
+        w[529],
+        w[530],
+        w[531],
+        w[532],
+        w[533],
+        w[534],
+        w[535],
+        w[536],
+        w[537],
+        w[538],
+        w[539],
+        w[540],
+        w[541],
+        w[542],
+        w[543],
+        w[544],
+        w[545],
+        w[546],
+        w[547],
+        w[548],
+        w[549],
+        w[550],
+        w[551],
+        w[552],
+        w[553],
+        w[554],
+        w[555],
+        w[556],
+        w[557],
+        w[558],
+        w[559],
+        w[560],
+        w[561],
+        w[562],
+        w[563],
+        w[564],
+        w[565],
+        w[566],
+        w[567],
+        w[568],
+        w[569],
+        w[570],
+        w[571],
+        w[572],
+        w[573],
+        w[574],
+        w[575],
+        w[576],
+        w[577],
+        w[578],
+        w[579],
+        w[580],
+        w[581],
+        w[582],
+        w[583],
+        w[584],
+        w[585],
+        w[586],
+        w[587],
+        w[588],
+        w[589],
+        w[590],
+        w[591],
+        w[592],
+        w[593],
+        w[594],
+        w[595],
+        w[596],
+        w[597],
+        w[598],
+        w[599],
+        w[600],
+        w[601],
+        w[602],
+        w[603],
+        w[604],
+        w[605],
+        w[606],
+        w[607],
+        w[608],
+        w[609],
+        w[610],
+        w[611],
+        w[612],
+        w[613],
+        w[614],
+        w[615],
+        w[616],
+        w[617],
+        w[618],
+        w[619],
+        w[620],
+        w[621],
+        w[622],
+        w[623],
+        w[624],
+        w[625],
+        w[626],
+        w[627],
+        w[628],
+        w[629],
+        w[630],
+        w[631],
+        w[632],
+        w[633],
+        w[634],
+        w[635],
+        w[636],
+        w[637],
+        w[638],
+        w[639],
+        w[640],
+        w[641],
+        w[642],
+        w[643],
+        w[644],
+        w[645],
+        w[646],
+        w[647],
+        w[648],
+        w[649],
+        w[650],
+        w[651],
+        w[652],
+        w[653],
+        w[654],
+        w[655],
+        w[656],
+        w[657],
+        w[658],
+        w[659],
+        w[660],
+        w[661],
+        w[662],
+        w[663],
+        w[664],
+        w[665],
+        w[666],
+        w[667],
+        w[668],
+        w[669],
+        w[670],
+        w[671],
+        w[672],
+        w[673],
+        w[674],
+        w[675],
+        w[676],
+        w[677],
+        w[678],
+        w[679],
+        w[680],
+        w[681],
+        w[682],
+        w[683],
+        w[684],
+        w[685],
+        w[686],
+        w[687],
+        w[688],
+        w[689],
+        w[690],
+        w[691],
+        w[692],
+        w[693],
+        w[694],
+        w[695],
+        w[696],
+        w[697],
+        w[698],
+        w[699],
+        w[700],
+        w[701],
+        w[702],
+        w[703],
+        w[704],
+        w[705],
+        w[706],
+        w[707],
+        w[708],
+        w[709],
+        w[710],
+        w[711],
+        w[712],
+        w[713],
+        w[714],
+        w[715],
+        w[716],
+        w[717],
+        w[718],
+        w[719],
+        w[720],
+        w[721],
+        w[722],
+        w[723],
+        w[724],
+        w[725],
+        w[726],
+        w[727],
+        w[728],
+        w[729],
+        w[730],
+        w[731],
+        w[732],
+        w[733],
+        w[734],
+        w[735],
+        w[736],
+        w[737],
+        w[738],
+        w[739],
+        w[740],
+        w[741],
+        w[742],
+        w[743],
+        w[744],
+        w[745],
+        w[746],
+        w[747],
+        w[748],
+        w[749],
+        w[750],
+        w[751],
+        w[752],
+        w[753],
+        w[754],
+        w[755],
+        w[756],
+        w[757],
+        w[758],
+        w[759],
+        w[760],
+        w[761],
+        w[762],
+        w[763],
+        w[764],
+        w[765],
+        w[766],
+        w[767],
+        w[768],
+        w[769],
+        w[770],
+        w[771],
+        w[772],
+        w[773],
+        w[774],
+        w[775],
+        w[776],
+        w[777],
+        w[778],
+        w[779],
+        w[780],
+        w[781],
+        w[782],
+        w[783],
+        w[784],
+        w[785],
+        w[786],
+        w[787],
+        w[788],
+        w[789],
+        w[790],
+        w[791],
+        w[792],
+        w[793],
+        w[794],
+        w[795],
+        w[796],
+        w[797],
+        w[798],
+        w[799],
+        w[800],
+        w[801],
+        w[802],
+        w[803],
+        w[804],
+        w[805],
+        w[806],
+        w[807],
+        w[808],
+        w[809],
+        w[810],
+        w[811],
+        w[812],
+        w[813],
+        w[814],
+        w[815],
+        w[816],
+        w[817],
+        w[818],
+        w[819],
+        w[820],
+        w[821],
+        w[822],
+        w[823],
+        w[824],
+        w[825],
+        w[826],
+        w[827],
+        w[828],
+        w[829],
+        w[830],
+        w[831],
+        w[832],
+        w[833],
+        w[834],
+        w[835],
+        w[836],
+        w[837],
+        w[838],
+        w[839],
+    ];
     let h_seg_15_z = k2 * x255 * 0.05;
     let x256 = r_seg_15_xx * k3 * 0.000010416666666666666;
     let x257 = r_j15_flap_frame_xy * k4 * 0.05;
@@ -33165,550 +33481,638 @@ fn acceleration_with_part1(
     let Q_zeta_20 = qext[57];
     let Q_beta_20 = qext[58];
     let Q_theta_20 = qext[59];
-    let r_j6_flap_frame_xy = w[209];
-    let r_j6_flap_frame_yy = w[210];
-    let r_j6_flap_frame_zy = w[211];
-    let r_seg_6_xx = w[221];
-    let r_seg_6_xz = w[222];
-    let r_seg_6_yx = w[223];
-    let r_seg_6_yz = w[224];
-    let r_seg_6_zx = w[225];
-    let r_seg_6_zz = w[226];
-    let omega_seg_6_x = w[230];
-    let omega_seg_6_y = w[231];
-    let omega_seg_6_z = w[232];
-    let v_seg_6_x = w[233];
-    let v_seg_6_y = w[234];
-    let v_seg_6_z = w[235];
-    let o_j7_lag_frame_x = w[245];
-    let o_j7_lag_frame_y = w[246];
-    let o_j7_lag_frame_z = w[247];
-    let r_j7_flap_frame_xy = w[257];
-    let r_j7_flap_frame_yy = w[258];
-    let r_j7_flap_frame_zy = w[259];
-    let r_seg_7_xx = w[269];
-    let r_seg_7_xz = w[270];
-    let r_seg_7_yx = w[271];
-    let r_seg_7_yz = w[272];
-    let r_seg_7_zx = w[273];
-    let r_seg_7_zz = w[274];
-    let omega_seg_7_x = w[278];
-    let omega_seg_7_y = w[279];
-    let omega_seg_7_z = w[280];
-    let v_seg_7_x = w[281];
-    let v_seg_7_y = w[282];
-    let v_seg_7_z = w[283];
-    let o_j8_lag_frame_x = w[293];
-    let o_j8_lag_frame_y = w[294];
-    let o_j8_lag_frame_z = w[295];
-    let r_j8_flap_frame_xy = w[305];
-    let r_j8_flap_frame_yy = w[306];
-    let r_j8_flap_frame_zy = w[307];
-    let r_seg_8_xx = w[317];
-    let r_seg_8_xz = w[318];
-    let r_seg_8_yx = w[319];
-    let r_seg_8_yz = w[320];
-    let r_seg_8_zx = w[321];
-    let r_seg_8_zz = w[322];
-    let omega_seg_8_x = w[326];
-    let omega_seg_8_y = w[327];
-    let omega_seg_8_z = w[328];
-    let v_seg_8_x = w[329];
-    let v_seg_8_y = w[330];
-    let v_seg_8_z = w[331];
-    let o_j9_lag_frame_x = w[341];
-    let o_j9_lag_frame_y = w[342];
-    let o_j9_lag_frame_z = w[343];
-    let r_j9_flap_frame_xy = w[353];
-    let r_j9_flap_frame_yy = w[354];
-    let r_j9_flap_frame_zy = w[355];
-    let r_seg_9_xx = w[365];
-    let r_seg_9_xz = w[366];
-    let r_seg_9_yx = w[367];
-    let r_seg_9_yz = w[368];
-    let r_seg_9_zx = w[369];
-    let r_seg_9_zz = w[370];
-    let omega_seg_9_x = w[374];
-    let omega_seg_9_y = w[375];
-    let omega_seg_9_z = w[376];
-    let v_seg_9_x = w[377];
-    let v_seg_9_y = w[378];
-    let v_seg_9_z = w[379];
-    let o_j10_lag_frame_x = w[389];
-    let o_j10_lag_frame_y = w[390];
-    let o_j10_lag_frame_z = w[391];
-    let r_j10_flap_frame_xy = w[401];
-    let r_j10_flap_frame_yy = w[402];
-    let r_j10_flap_frame_zy = w[403];
-    let r_seg_10_xx = w[413];
-    let r_seg_10_xz = w[414];
-    let r_seg_10_yx = w[415];
-    let r_seg_10_yz = w[416];
-    let r_seg_10_zx = w[417];
-    let r_seg_10_zz = w[418];
-    let omega_seg_10_x = w[422];
-    let omega_seg_10_y = w[423];
-    let omega_seg_10_z = w[424];
-    let v_seg_10_x = w[425];
-    let v_seg_10_y = w[426];
-    let v_seg_10_z = w[427];
-    let o_j11_lag_frame_x = w[437];
-    let o_j11_lag_frame_y = w[438];
-    let o_j11_lag_frame_z = w[439];
-    let r_j11_flap_frame_xy = w[449];
-    let r_j11_flap_frame_yy = w[450];
-    let r_j11_flap_frame_zy = w[451];
-    let r_seg_11_xx = w[461];
-    let r_seg_11_xz = w[462];
-    let r_seg_11_yx = w[463];
-    let r_seg_11_yz = w[464];
-    let r_seg_11_zx = w[465];
-    let r_seg_11_zz = w[466];
-    let omega_seg_11_x = w[470];
-    let omega_seg_11_y = w[471];
-    let omega_seg_11_z = w[472];
-    let v_seg_11_x = w[473];
-    let v_seg_11_y = w[474];
-    let v_seg_11_z = w[475];
-    let r_j12_lag_frame_xx = w[482];
-    let r_j12_lag_frame_yx = w[483];
-    let r_j12_lag_frame_zx = w[484];
-    let o_j12_lag_frame_x = w[485];
-    let o_j12_lag_frame_y = w[486];
-    let o_j12_lag_frame_z = w[487];
-    let sl_j12_lag_x = w[488];
-    let sl_j12_lag_y = w[489];
-    let sl_j12_lag_z = w[490];
-    let r_j12_flap_frame_xy = w[497];
-    let r_j12_flap_frame_yy = w[498];
-    let r_j12_flap_frame_zy = w[499];
-    let sl_j12_flap_x = w[500];
-    let sl_j12_flap_y = w[501];
-    let sl_j12_flap_z = w[502];
-    let x192 = w[503];
-    let x193 = w[504];
-    let x194 = w[505];
-    let x195 = w[506];
-    let x196 = w[507];
-    let x197 = w[508];
-    let r_seg_12_xx = w[509];
-    let r_seg_12_xz = w[510];
-    let r_seg_12_yx = w[511];
-    let r_seg_12_yz = w[512];
-    let r_seg_12_zx = w[513];
-    let r_seg_12_zz = w[514];
-    let sl_j12_pitch_x = w[515];
-    let sl_j12_pitch_y = w[516];
-    let sl_j12_pitch_z = w[517];
-    let omega_seg_12_x = w[518];
-    let omega_seg_12_y = w[519];
-    let omega_seg_12_z = w[520];
-    let v_seg_12_x = w[521];
-    let v_seg_12_y = w[522];
-    let v_seg_12_z = w[523];
-    let x198 = w[524];
-    let x199 = w[525];
-    let x200 = w[526];
-    let x201 = w[527];
-    let x202 = w[528];
-    let x203 = w[529];
-    let r_j13_lag_frame_xx = w[530];
-    let r_j13_lag_frame_yx = w[531];
-    let r_j13_lag_frame_zx = w[532];
-    let o_j13_lag_frame_x = w[533];
-    let o_j13_lag_frame_y = w[534];
-    let o_j13_lag_frame_z = w[535];
-    let sl_j13_lag_x = w[536];
-    let sl_j13_lag_y = w[537];
-    let sl_j13_lag_z = w[538];
-    let x204 = w[539];
-    let x205 = w[540];
-    let x206 = w[541];
-    let x207 = w[542];
-    let x208 = w[543];
-    let x209 = w[544];
-    let r_j13_flap_frame_xy = w[545];
-    let r_j13_flap_frame_yy = w[546];
-    let r_j13_flap_frame_zy = w[547];
-    let sl_j13_flap_x = w[548];
-    let sl_j13_flap_y = w[549];
-    let sl_j13_flap_z = w[550];
-    let x210 = w[551];
-    let x211 = w[552];
-    let x212 = w[553];
-    let x213 = w[554];
-    let x214 = w[555];
-    let x215 = w[556];
-    let r_seg_13_xx = w[557];
-    let r_seg_13_xz = w[558];
-    let r_seg_13_yx = w[559];
-    let r_seg_13_yz = w[560];
-    let r_seg_13_zx = w[561];
-    let r_seg_13_zz = w[562];
-    let sl_j13_pitch_x = w[563];
-    let sl_j13_pitch_y = w[564];
-    let sl_j13_pitch_z = w[565];
-    let omega_seg_13_x = w[566];
-    let omega_seg_13_y = w[567];
-    let omega_seg_13_z = w[568];
-    let v_seg_13_x = w[569];
-    let v_seg_13_y = w[570];
-    let v_seg_13_z = w[571];
-    let x216 = w[572];
-    let x217 = w[573];
-    let x218 = w[574];
-    let x219 = w[575];
-    let x220 = w[576];
-    let x221 = w[577];
-    let r_j14_lag_frame_xx = w[578];
-    let r_j14_lag_frame_yx = w[579];
-    let r_j14_lag_frame_zx = w[580];
-    let o_j14_lag_frame_x = w[581];
-    let o_j14_lag_frame_y = w[582];
-    let o_j14_lag_frame_z = w[583];
-    let sl_j14_lag_x = w[584];
-    let sl_j14_lag_y = w[585];
-    let sl_j14_lag_z = w[586];
-    let x222 = w[587];
-    let x223 = w[588];
-    let x224 = w[589];
-    let x225 = w[590];
-    let x226 = w[591];
-    let x227 = w[592];
-    let r_j14_flap_frame_xy = w[593];
-    let r_j14_flap_frame_yy = w[594];
-    let r_j14_flap_frame_zy = w[595];
-    let sl_j14_flap_x = w[596];
-    let sl_j14_flap_y = w[597];
-    let sl_j14_flap_z = w[598];
-    let x228 = w[599];
-    let x229 = w[600];
-    let x230 = w[601];
-    let x231 = w[602];
-    let x232 = w[603];
-    let x233 = w[604];
-    let r_seg_14_xx = w[605];
-    let r_seg_14_xz = w[606];
-    let r_seg_14_yx = w[607];
-    let r_seg_14_yz = w[608];
-    let r_seg_14_zx = w[609];
-    let r_seg_14_zz = w[610];
-    let sl_j14_pitch_x = w[611];
-    let sl_j14_pitch_y = w[612];
-    let sl_j14_pitch_z = w[613];
-    let omega_seg_14_x = w[614];
-    let omega_seg_14_y = w[615];
-    let omega_seg_14_z = w[616];
-    let v_seg_14_x = w[617];
-    let v_seg_14_y = w[618];
-    let v_seg_14_z = w[619];
-    let x234 = w[620];
-    let x235 = w[621];
-    let x236 = w[622];
-    let x237 = w[623];
-    let x238 = w[624];
-    let x239 = w[625];
-    let r_j15_lag_frame_xx = w[626];
-    let r_j15_lag_frame_yx = w[627];
-    let r_j15_lag_frame_zx = w[628];
-    let o_j15_lag_frame_x = w[629];
-    let o_j15_lag_frame_y = w[630];
-    let o_j15_lag_frame_z = w[631];
-    let sl_j15_lag_x = w[632];
-    let sl_j15_lag_y = w[633];
-    let sl_j15_lag_z = w[634];
-    let x240 = w[635];
-    let x241 = w[636];
-    let x242 = w[637];
-    let x243 = w[638];
-    let x244 = w[639];
-    let x245 = w[640];
-    let r_j15_flap_frame_xy = w[641];
-    let r_j15_flap_frame_yy = w[642];
-    let r_j15_flap_frame_zy = w[643];
-    let sl_j15_flap_x = w[644];
-    let sl_j15_flap_y = w[645];
-    let sl_j15_flap_z = w[646];
-    let x246 = w[647];
-    let x247 = w[648];
-    let x248 = w[649];
-    let x249 = w[650];
-    let x250 = w[651];
-    let x251 = w[652];
-    let r_seg_15_xx = w[653];
-    let r_seg_15_xz = w[654];
-    let r_seg_15_yx = w[655];
-    let r_seg_15_yz = w[656];
-    let r_seg_15_zx = w[657];
-    let r_seg_15_zz = w[658];
-    let sl_j15_pitch_x = w[659];
-    let sl_j15_pitch_y = w[660];
-    let sl_j15_pitch_z = w[661];
-    let omega_seg_15_x = w[662];
-    let omega_seg_15_y = w[663];
-    let omega_seg_15_z = w[664];
-    let v_seg_15_x = w[665];
-    let v_seg_15_y = w[666];
-    let v_seg_15_z = w[667];
-    let x252 = w[668];
-    let x253 = w[669];
-    let x254 = w[670];
-    let x255 = w[671];
-    let x256 = w[672];
-    let x257 = w[673];
-    let r_j16_lag_frame_xx = w[674];
-    let r_j16_lag_frame_yx = w[675];
-    let r_j16_lag_frame_zx = w[676];
-    let o_j16_lag_frame_x = w[677];
-    let o_j16_lag_frame_y = w[678];
-    let o_j16_lag_frame_z = w[679];
-    let sl_j16_lag_x = w[680];
-    let sl_j16_lag_y = w[681];
-    let sl_j16_lag_z = w[682];
-    let x258 = w[683];
-    let x259 = w[684];
-    let x260 = w[685];
-    let x261 = w[686];
-    let x262 = w[687];
-    let x263 = w[688];
-    let r_j16_flap_frame_xy = w[689];
-    let r_j16_flap_frame_yy = w[690];
-    let r_j16_flap_frame_zy = w[691];
-    let sl_j16_flap_x = w[692];
-    let sl_j16_flap_y = w[693];
-    let sl_j16_flap_z = w[694];
-    let x264 = w[695];
-    let x265 = w[696];
-    let x266 = w[697];
-    let x267 = w[698];
-    let x268 = w[699];
-    let x269 = w[700];
-    let r_seg_16_xx = w[701];
-    let r_seg_16_xz = w[702];
-    let r_seg_16_yx = w[703];
-    let r_seg_16_yz = w[704];
-    let r_seg_16_zx = w[705];
-    let r_seg_16_zz = w[706];
-    let sl_j16_pitch_x = w[707];
-    let sl_j16_pitch_y = w[708];
-    let sl_j16_pitch_z = w[709];
-    let omega_seg_16_x = w[710];
-    let omega_seg_16_y = w[711];
-    let omega_seg_16_z = w[712];
-    let v_seg_16_x = w[713];
-    let v_seg_16_y = w[714];
-    let v_seg_16_z = w[715];
-    let x270 = w[716];
-    let x271 = w[717];
-    let x272 = w[718];
-    let x273 = w[719];
-    let x274 = w[720];
-    let x275 = w[721];
-    let r_j17_lag_frame_xx = w[722];
-    let r_j17_lag_frame_yx = w[723];
-    let r_j17_lag_frame_zx = w[724];
-    let o_j17_lag_frame_x = w[725];
-    let o_j17_lag_frame_y = w[726];
-    let o_j17_lag_frame_z = w[727];
-    let sl_j17_lag_x = w[728];
-    let sl_j17_lag_y = w[729];
-    let sl_j17_lag_z = w[730];
-    let x276 = w[731];
-    let x277 = w[732];
-    let x278 = w[733];
-    let x279 = w[734];
-    let x280 = w[735];
-    let x281 = w[736];
-    let r_j17_flap_frame_xy = w[737];
-    let r_j17_flap_frame_yy = w[738];
-    let r_j17_flap_frame_zy = w[739];
-    let sl_j17_flap_x = w[740];
-    let sl_j17_flap_y = w[741];
-    let sl_j17_flap_z = w[742];
-    let x282 = w[743];
-    let x283 = w[744];
-    let x284 = w[745];
-    let x285 = w[746];
-    let x286 = w[747];
-    let x287 = w[748];
-    let r_seg_17_xx = w[749];
-    let r_seg_17_xz = w[750];
-    let r_seg_17_yx = w[751];
-    let r_seg_17_yz = w[752];
-    let r_seg_17_zx = w[753];
-    let r_seg_17_zz = w[754];
-    let sl_j17_pitch_x = w[755];
-    let sl_j17_pitch_y = w[756];
-    let sl_j17_pitch_z = w[757];
-    let omega_seg_17_x = w[758];
-    let omega_seg_17_y = w[759];
-    let omega_seg_17_z = w[760];
-    let v_seg_17_x = w[761];
-    let v_seg_17_y = w[762];
-    let v_seg_17_z = w[763];
-    let x288 = w[764];
-    let x289 = w[765];
-    let x290 = w[766];
-    let x291 = w[767];
-    let x292 = w[768];
-    let x293 = w[769];
-    let r_j18_lag_frame_xx = w[770];
-    let r_j18_lag_frame_yx = w[771];
-    let r_j18_lag_frame_zx = w[772];
-    let o_j18_lag_frame_x = w[773];
-    let o_j18_lag_frame_y = w[774];
-    let o_j18_lag_frame_z = w[775];
-    let sl_j18_lag_x = w[776];
-    let sl_j18_lag_y = w[777];
-    let sl_j18_lag_z = w[778];
-    let x294 = w[779];
-    let x295 = w[780];
-    let x296 = w[781];
-    let x297 = w[782];
-    let x298 = w[783];
-    let x299 = w[784];
-    let r_j18_flap_frame_xy = w[785];
-    let r_j18_flap_frame_yy = w[786];
-    let r_j18_flap_frame_zy = w[787];
-    let sl_j18_flap_x = w[788];
-    let sl_j18_flap_y = w[789];
-    let sl_j18_flap_z = w[790];
-    let x300 = w[791];
-    let x301 = w[792];
-    let x302 = w[793];
-    let x303 = w[794];
-    let x304 = w[795];
-    let x305 = w[796];
-    let r_seg_18_xx = w[797];
-    let r_seg_18_xz = w[798];
-    let r_seg_18_yx = w[799];
-    let r_seg_18_yz = w[800];
-    let r_seg_18_zx = w[801];
-    let r_seg_18_zz = w[802];
-    let sl_j18_pitch_x = w[803];
-    let sl_j18_pitch_y = w[804];
-    let sl_j18_pitch_z = w[805];
-    let omega_seg_18_x = w[806];
-    let omega_seg_18_y = w[807];
-    let omega_seg_18_z = w[808];
-    let v_seg_18_x = w[809];
-    let v_seg_18_y = w[810];
-    let v_seg_18_z = w[811];
-    let x306 = w[812];
-    let x307 = w[813];
-    let x308 = w[814];
-    let x309 = w[815];
-    let x310 = w[816];
-    let x311 = w[817];
-    let r_j19_lag_frame_xx = w[818];
-    let r_j19_lag_frame_yx = w[819];
-    let r_j19_lag_frame_zx = w[820];
-    let o_j19_lag_frame_x = w[821];
-    let o_j19_lag_frame_y = w[822];
-    let o_j19_lag_frame_z = w[823];
-    let sl_j19_lag_x = w[824];
-    let sl_j19_lag_y = w[825];
-    let sl_j19_lag_z = w[826];
-    let x312 = w[827];
-    let x313 = w[828];
-    let x314 = w[829];
-    let x315 = w[830];
-    let x316 = w[831];
-    let x317 = w[832];
-    let r_j19_flap_frame_xy = w[833];
-    let r_j19_flap_frame_yy = w[834];
-    let r_j19_flap_frame_zy = w[835];
-    let sl_j19_flap_x = w[836];
-    let sl_j19_flap_y = w[837];
-    let sl_j19_flap_z = w[838];
-    let x318 = w[839];
-    let x319 = w[840];
-    let x320 = w[841];
-    let x321 = w[842];
-    let x322 = w[843];
-    let x323 = w[844];
-    let r_seg_19_xx = w[845];
-    let r_seg_19_xz = w[846];
-    let r_seg_19_yx = w[847];
-    let r_seg_19_yz = w[848];
-    let r_seg_19_zx = w[849];
-    let r_seg_19_zz = w[850];
-    let sl_j19_pitch_x = w[851];
-    let sl_j19_pitch_y = w[852];
-    let sl_j19_pitch_z = w[853];
-    let omega_seg_19_x = w[854];
-    let omega_seg_19_y = w[855];
-    let omega_seg_19_z = w[856];
-    let v_seg_19_x = w[857];
-    let v_seg_19_y = w[858];
-    let v_seg_19_z = w[859];
-    let x324 = w[860];
-    let x325 = w[861];
-    let x326 = w[862];
-    let x327 = w[863];
-    let x328 = w[864];
-    let x329 = w[865];
-    let r_j20_lag_frame_xx = w[866];
-    let r_j20_lag_frame_yx = w[867];
-    let r_j20_lag_frame_zx = w[868];
-    let o_j20_lag_frame_x = w[869];
-    let o_j20_lag_frame_y = w[870];
-    let o_j20_lag_frame_z = w[871];
-    let sl_j20_lag_x = w[872];
-    let sl_j20_lag_y = w[873];
-    let sl_j20_lag_z = w[874];
-    let x330 = w[875];
-    let x331 = w[876];
-    let x332 = w[877];
-    let x333 = w[878];
-    let x334 = w[879];
-    let x335 = w[880];
-    let r_j20_flap_frame_xy = w[881];
-    let r_j20_flap_frame_yy = w[882];
-    let r_j20_flap_frame_zy = w[883];
-    let sl_j20_flap_x = w[884];
-    let sl_j20_flap_y = w[885];
-    let sl_j20_flap_z = w[886];
-    let x336 = w[887];
-    let x337 = w[888];
-    let x338 = w[889];
-    let x339 = w[890];
-    let x340 = w[891];
-    let x341 = w[892];
-    let r_seg_20_xx = w[893];
-    let r_seg_20_xz = w[894];
-    let r_seg_20_yx = w[895];
-    let r_seg_20_yz = w[896];
-    let r_seg_20_zx = w[897];
-    let r_seg_20_zz = w[898];
-    let sl_j20_pitch_x = w[899];
-    let sl_j20_pitch_y = w[900];
-    let sl_j20_pitch_z = w[901];
-    let omega_seg_20_x = w[902];
-    let omega_seg_20_y = w[903];
-    let omega_seg_20_z = w[904];
-    let v_seg_20_x = w[905];
-    let v_seg_20_y = w[906];
-    let v_seg_20_z = w[907];
-    let x342 = w[908];
-    let x343 = w[909];
-    let x344 = w[910];
-    let x345 = w[911];
-    let x346 = w[912];
-    let x347 = w[913];
-    let x438 = w[989];
-    let x439 = w[990];
-    let x440 = w[991];
-    let h_seg_6_x = w[992];
-    let h_seg_6_y = w[993];
-    let h_seg_6_z = w[994];
-    let x441 = w[995];
-    let x442 = w[996];
-    let x443 = w[997];
-    let x444 = w[998];
-    let x445 = w[999];
-    let x446 = w[1000];
-    let x447 = w[1001];
+    let [r_j6_flap_frame_xy, r_j6_flap_frame_yy, r_j6_flap_frame_zy, r_seg_6_xx,
+    r_seg_6_xz, r_seg_6_yx, r_seg_6_yz, r_seg_6_zx, r_seg_6_zz, omega_seg_6_x,
+    omega_seg_6_y, omega_seg_6_z, v_seg_6_x, v_seg_6_y, v_seg_6_z, o_j7_lag_frame_x,
+    o_j7_lag_frame_y, o_j7_lag_frame_z, r_j7_flap_frame_xy, r_j7_flap_frame_yy,
+    r_j7_flap_frame_zy, r_seg_7_xx, r_seg_7_xz, r_seg_7_yx, r_seg_7_yz, r_seg_7_zx,
+    r_seg_7_zz, omega_seg_7_x, omega_seg_7_y, omega_seg_7_z, v_seg_7_x, v_seg_7_y,
+    v_seg_7_z, o_j8_lag_frame_x, o_j8_lag_frame_y, o_j8_lag_frame_z, r_j8_flap_frame_xy,
+    r_j8_flap_frame_yy, r_j8_flap_frame_zy, r_seg_8_xx, r_seg_8_xz, r_seg_8_yx,
+    r_seg_8_yz, r_seg_8_zx, r_seg_8_zz, omega_seg_8_x, omega_seg_8_y, omega_seg_8_z,
+    v_seg_8_x, v_seg_8_y, v_seg_8_z, o_j9_lag_frame_x, o_j9_lag_frame_y,
+    o_j9_lag_frame_z, r_j9_flap_frame_xy, r_j9_flap_frame_yy, r_j9_flap_frame_zy,
+    r_seg_9_xx, r_seg_9_xz, r_seg_9_yx, r_seg_9_yz, r_seg_9_zx, r_seg_9_zz,
+    omega_seg_9_x, omega_seg_9_y, omega_seg_9_z, v_seg_9_x, v_seg_9_y, v_seg_9_z,
+    o_j10_lag_frame_x, o_j10_lag_frame_y, o_j10_lag_frame_z, r_j10_flap_frame_xy,
+    r_j10_flap_frame_yy, r_j10_flap_frame_zy, r_seg_10_xx, r_seg_10_xz, r_seg_10_yx,
+    r_seg_10_yz, r_seg_10_zx, r_seg_10_zz, omega_seg_10_x, omega_seg_10_y,
+    omega_seg_10_z, v_seg_10_x, v_seg_10_y, v_seg_10_z, o_j11_lag_frame_x,
+    o_j11_lag_frame_y, o_j11_lag_frame_z, r_j11_flap_frame_xy, r_j11_flap_frame_yy,
+    r_j11_flap_frame_zy, r_seg_11_xx, r_seg_11_xz, r_seg_11_yx, r_seg_11_yz, r_seg_11_zx,
+    r_seg_11_zz, omega_seg_11_x, omega_seg_11_y, omega_seg_11_z, v_seg_11_x, v_seg_11_y,
+    v_seg_11_z, r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx,
+    o_j12_lag_frame_x, o_j12_lag_frame_y, o_j12_lag_frame_z, sl_j12_lag_x, sl_j12_lag_y,
+    sl_j12_lag_z, r_j12_flap_frame_xy, r_j12_flap_frame_yy, r_j12_flap_frame_zy,
+    sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, x192, x193, x194, x195, x196, x197,
+    r_seg_12_xx, r_seg_12_xz, r_seg_12_yx, r_seg_12_yz, r_seg_12_zx, r_seg_12_zz,
+    sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z, omega_seg_12_x, omega_seg_12_y,
+    omega_seg_12_z, v_seg_12_x, v_seg_12_y, v_seg_12_z, x198, x199, x200, x201, x202,
+    x203, r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, o_j13_lag_frame_x,
+    o_j13_lag_frame_y, o_j13_lag_frame_z, sl_j13_lag_x, sl_j13_lag_y, sl_j13_lag_z, x204,
+    x205, x206, x207, x208, x209, r_j13_flap_frame_xy, r_j13_flap_frame_yy,
+    r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, x210, x211, x212,
+    x213, x214, x215, r_seg_13_xx, r_seg_13_xz, r_seg_13_yx, r_seg_13_yz, r_seg_13_zx,
+    r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z, omega_seg_13_x,
+    omega_seg_13_y, omega_seg_13_z, v_seg_13_x, v_seg_13_y, v_seg_13_z, x216, x217, x218,
+    x219, x220, x221, r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx,
+    o_j14_lag_frame_x, o_j14_lag_frame_y, o_j14_lag_frame_z, sl_j14_lag_x, sl_j14_lag_y,
+    sl_j14_lag_z, x222, x223, x224, x225, x226, x227, r_j14_flap_frame_xy,
+    r_j14_flap_frame_yy, r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y,
+    sl_j14_flap_z, x228, x229, x230, x231, x232, x233, r_seg_14_xx, r_seg_14_xz,
+    r_seg_14_yx, r_seg_14_yz, r_seg_14_zx, r_seg_14_zz, sl_j14_pitch_x, sl_j14_pitch_y,
+    sl_j14_pitch_z, omega_seg_14_x, omega_seg_14_y, omega_seg_14_z, v_seg_14_x,
+    v_seg_14_y, v_seg_14_z, x234, x235, x236, x237, x238, x239, r_j15_lag_frame_xx,
+    r_j15_lag_frame_yx, r_j15_lag_frame_zx, o_j15_lag_frame_x, o_j15_lag_frame_y,
+    o_j15_lag_frame_z, sl_j15_lag_x, sl_j15_lag_y, sl_j15_lag_z, x240, x241, x242, x243,
+    x244, x245, r_j15_flap_frame_xy, r_j15_flap_frame_yy, r_j15_flap_frame_zy,
+    sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z, x246, x247, x248, x249, x250, x251,
+    r_seg_15_xx, r_seg_15_xz, r_seg_15_yx, r_seg_15_yz, r_seg_15_zx, r_seg_15_zz,
+    sl_j15_pitch_x, sl_j15_pitch_y, sl_j15_pitch_z, omega_seg_15_x, omega_seg_15_y,
+    omega_seg_15_z, v_seg_15_x, v_seg_15_y, v_seg_15_z, x252, x253, x254, x255, x256,
+    x257, r_j16_lag_frame_xx, r_j16_lag_frame_yx, r_j16_lag_frame_zx, o_j16_lag_frame_x,
+    o_j16_lag_frame_y, o_j16_lag_frame_z, sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, x258,
+    x259, x260, x261, x262, x263, r_j16_flap_frame_xy, r_j16_flap_frame_yy,
+    r_j16_flap_frame_zy, sl_j16_flap_x, sl_j16_flap_y, sl_j16_flap_z, x264, x265, x266,
+    x267, x268, x269, r_seg_16_xx, r_seg_16_xz, r_seg_16_yx, r_seg_16_yz, r_seg_16_zx,
+    r_seg_16_zz, sl_j16_pitch_x, sl_j16_pitch_y, sl_j16_pitch_z, omega_seg_16_x,
+    omega_seg_16_y, omega_seg_16_z, v_seg_16_x, v_seg_16_y, v_seg_16_z, x270, x271, x272,
+    x273, x274, x275, r_j17_lag_frame_xx, r_j17_lag_frame_yx, r_j17_lag_frame_zx,
+    o_j17_lag_frame_x, o_j17_lag_frame_y, o_j17_lag_frame_z, sl_j17_lag_x, sl_j17_lag_y,
+    sl_j17_lag_z, x276, x277, x278, x279, x280, x281, r_j17_flap_frame_xy,
+    r_j17_flap_frame_yy, r_j17_flap_frame_zy, sl_j17_flap_x, sl_j17_flap_y,
+    sl_j17_flap_z, x282, x283, x284, x285, x286, x287, r_seg_17_xx, r_seg_17_xz,
+    r_seg_17_yx, r_seg_17_yz, r_seg_17_zx, r_seg_17_zz, sl_j17_pitch_x, sl_j17_pitch_y,
+    sl_j17_pitch_z, omega_seg_17_x, omega_seg_17_y, omega_seg_17_z, v_seg_17_x,
+    v_seg_17_y, v_seg_17_z, x288, x289, x290, x291, x292, x293, r_j18_lag_frame_xx,
+    r_j18_lag_frame_yx, r_j18_lag_frame_zx, o_j18_lag_frame_x, o_j18_lag_frame_y,
+    o_j18_lag_frame_z, sl_j18_lag_x, sl_j18_lag_y, sl_j18_lag_z, x294, x295, x296, x297,
+    x298, x299, r_j18_flap_frame_xy, r_j18_flap_frame_yy, r_j18_flap_frame_zy,
+    sl_j18_flap_x, sl_j18_flap_y, sl_j18_flap_z, x300, x301, x302, x303, x304, x305,
+    r_seg_18_xx, r_seg_18_xz, r_seg_18_yx, r_seg_18_yz, r_seg_18_zx, r_seg_18_zz,
+    sl_j18_pitch_x, sl_j18_pitch_y, sl_j18_pitch_z, omega_seg_18_x, omega_seg_18_y,
+    omega_seg_18_z, v_seg_18_x, v_seg_18_y, v_seg_18_z, x306, x307, x308, x309, x310,
+    x311, r_j19_lag_frame_xx, r_j19_lag_frame_yx, r_j19_lag_frame_zx, o_j19_lag_frame_x,
+    o_j19_lag_frame_y, o_j19_lag_frame_z, sl_j19_lag_x, sl_j19_lag_y, sl_j19_lag_z, x312,
+    x313, x314, x315, x316, x317, r_j19_flap_frame_xy, r_j19_flap_frame_yy,
+    r_j19_flap_frame_zy, sl_j19_flap_x, sl_j19_flap_y, sl_j19_flap_z, x318, x319, x320,
+    x321, x322, x323, r_seg_19_xx, r_seg_19_xz, r_seg_19_yx, r_seg_19_yz, r_seg_19_zx,
+    r_seg_19_zz, sl_j19_pitch_x, sl_j19_pitch_y, sl_j19_pitch_z, omega_seg_19_x,
+    omega_seg_19_y, omega_seg_19_z, v_seg_19_x, v_seg_19_y, v_seg_19_z, x324, x325, x326,
+    x327, x328, x329, r_j20_lag_frame_xx, r_j20_lag_frame_yx, r_j20_lag_frame_zx,
+    o_j20_lag_frame_x, o_j20_lag_frame_y, o_j20_lag_frame_z, sl_j20_lag_x, sl_j20_lag_y,
+    sl_j20_lag_z, x330, x331, x332, x333, x334, x335, r_j20_flap_frame_xy,
+    r_j20_flap_frame_yy, r_j20_flap_frame_zy, sl_j20_flap_x, sl_j20_flap_y,
+    sl_j20_flap_z, x336, x337, x338, x339, x340, x341, r_seg_20_xx, r_seg_20_xz,
+    r_seg_20_yx, r_seg_20_yz, r_seg_20_zx, r_seg_20_zz, sl_j20_pitch_x, sl_j20_pitch_y,
+    sl_j20_pitch_z, omega_seg_20_x, omega_seg_20_y, omega_seg_20_z, v_seg_20_x,
+    v_seg_20_y, v_seg_20_z, x342, x343, x344, x345, x346, x347, x438, x439, x440,
+    h_seg_6_x, h_seg_6_y, h_seg_6_z, x441, x442, x443, x444, x445, x446, x447] = [
+        w[209],
+        w[210],
+        w[211],
+        w[221],
+        w[222],
+        w[223],
+        w[224],
+        w[225],
+        w[226],
+        w[230],
+        w[231],
+        w[232],
+        w[233],
+        w[234],
+        w[235],
+        w[245],
+        w[246],
+        w[247],
+        w[257],
+        w[258],
+        w[259],
+        w[269],
+        w[270],
+        w[271],
+        w[272],
+        w[273],
+        w[274],
+        w[278],
+        w[279],
+        w[280],
+        w[281],
+        w[282],
+        w[283],
+        w[293],
+        w[294],
+        w[295],
+        w[305],
+        w[306],
+        w[307],
+        w[317],
+        w[318],
+        w[319],
+        w[320],
+        w[321],
+        w[322],
+        w[326],
+        w[327],
+        w[328],
+        w[329],
+        w[330],
+        w[331],
+        w[341],
+        w[342],
+        w[343],
+        w[353],
+        w[354],
+        w[355],
+        w[365],
+        w[366],
+        w[367],
+        w[368],
+        w[369],
+        w[370],
+        w[374],
+        w[375],
+        w[376],
+        w[377],
+        w[378],
+        w[379],
+        w[389],
+        w[390],
+        w[391],
+        w[401],
+        w[402],
+        w[403],
+        w[413],
+        w[414],
+        w[415],
+        w[416],
+        w[417],
+        w[418],
+        w[422],
+        w[423],
+        w[424],
+        w[425],
+        w[426],
+        w[427],
+        w[437],
+        w[438],
+        w[439],
+        w[449],
+        w[450],
+        w[451],
+        w[461],
+        w[462],
+        w[463],
+        w[464],
+        w[465],
+        w[466],
+        w[470],
+        w[471],
+        w[472],
+        w[473],
+        w[474],
+        w[475],
+        w[482],
+        w[483],
+        w[484],
+        w[485],
+        w[486],
+        w[487],
+        w[488],
+        w[489],
+        w[490],
+        w[497],
+        w[498],
+        w[499],
+        w[500],
+        w[501],
+        w[502],
+        w[503],
+        w[504],
+        w[505],
+        w[506],
+        w[507],
+        w[508],
+        w[509],
+        w[510],
+        w[511],
+        w[512],
+        w[513],
+        w[514],
+        w[515],
+        w[516],
+        w[517],
+        w[518],
+        w[519],
+        w[520],
+        w[521],
+        w[522],
+        w[523],
+        w[524],
+        w[525],
+        w[526],
+        w[527],
+        w[528],
+        w[529],
+        w[530],
+        w[531],
+        w[532],
+        w[533],
+        w[534],
+        w[535],
+        w[536],
+        w[537],
+        w[538],
+        w[539],
+        w[540],
+        w[541],
+        w[542],
+        w[543],
+        w[544],
+        w[545],
+        w[546],
+        w[547],
+        w[548],
+        w[549],
+        w[550],
+        w[551],
+        w[552],
+        w[553],
+        w[554],
+        w[555],
+        w[556],
+        w[557],
+        w[558],
+        w[559],
+        w[560],
+        w[561],
+        w[562],
+        w[563],
+        w[564],
+        w[565],
+        w[566],
+        w[567],
+        w[568],
+        w[569],
+        w[570],
+        w[571],
+        w[572],
+        w[573],
+        w[574],
+        w[575],
+        w[576],
+        w[577],
+        w[578],
+        w[579],
+        w[580],
+        w[581],
+        w[582],
+        w[583],
+        w[584],
+        w[585],
+        w[586],
+        w[587],
+        w[588],
+        w[589],
+        w[590],
+        w[591],
+        w[592],
+        w[593],
+        w[594],
+        w[595],
+        w[596],
+        w[597],
+        w[598],
+        w[599],
+        w[600],
+        w[601],
+        w[602],
+        w[603],
+        w[604],
+        w[605],
+        w[606],
+        w[607],
+        w[608],
+        w[609],
+        w[610],
+        w[611],
+        w[612],
+        w[613],
+        w[614],
+        w[615],
+        w[616],
+        w[617],
+        w[618],
+        w[619],
+        w[620],
+        w[621],
+        w[622],
+        w[623],
+        w[624],
+        w[625],
+        w[626],
+        w[627],
+        w[628],
+        w[629],
+        w[630],
+        w[631],
+        w[632],
+        w[633],
+        w[634],
+        w[635],
+        w[636],
+        w[637],
+        w[638],
+        w[639],
+        w[640],
+        w[641],
+        w[642],
+        w[643],
+        w[644],
+        w[645],
+        w[646],
+        w[647],
+        w[648],
+        w[649],
+        w[650],
+        w[651],
+        w[652],
+        w[653],
+        w[654],
+        w[655],
+        w[656],
+        w[657],
+        w[658],
+        w[659],
+        w[660],
+        w[661],
+        w[662],
+        w[663],
+        w[664],
+        w[665],
+        w[666],
+        w[667],
+        w[668],
+        w[669],
+        w[670],
+        w[671],
+        w[672],
+        w[673],
+        w[674],
+        w[675],
+        w[676],
+        w[677],
+        w[678],
+        w[679],
+        w[680],
+        w[681],
+        w[682],
+        w[683],
+        w[684],
+        w[685],
+        w[686],
+        w[687],
+        w[688],
+        w[689],
+        w[690],
+        w[691],
+        w[692],
+        w[693],
+        w[694],
+        w[695],
+        w[696],
+        w[697],
+        w[698],
+        w[699],
+        w[700],
+        w[701],
+        w[702],
+        w[703],
+        w[704],
+        w[705],
+        w[706],
+        w[707],
+        w[708],
+        w[709],
+        w[710],
+        w[711],
+        w[712],
+        w[713],
+        w[714],
+        w[715],
+        w[716],
+        w[717],
+        w[718],
+        w[719],
+        w[720],
+        w[721],
+        w[722],
+        w[723],
+        w[724],
+        w[725],
+        w[726],
+        w[727],
+        w[728],
+        w[729],
+        w[730],
+        w[731],
+        w[732],
+        w[733],
+        w[734],
+        w[735],
+        w[736],
+        w[737],
+        w[738],
+        w[739],
+        w[740],
+        w[741],
+        w[742],
+        w[743],
+        w[744],
+        w[745],
+        w[746],
+        w[747],
+        w[748],
+        w[749],
+        w[750],
+        w[751],
+        w[752],
+        w[753],
+        w[754],
+        w[755],
+        w[756],
+        w[757],
+        w[758],
+        w[759],
+        w[760],
+        w[761],
+        w[762],
+        w[763],
+        w[764],
+        w[765],
+        w[766],
+        w[767],
+        w[768],
+        w[769],
+        w[770],
+        w[771],
+        w[772],
+        w[773],
+        w[774],
+        w[775],
+        w[776],
+        w[777],
+        w[778],
+        w[779],
+        w[780],
+        w[781],
+        w[782],
+        w[783],
+        w[784],
+        w[785],
+        w[786],
+        w[787],
+        w[788],
+        w[789],
+        w[790],
+        w[791],
+        w[792],
+        w[793],
+        w[794],
+        w[795],
+        w[796],
+        w[797],
+        w[798],
+        w[799],
+        w[800],
+        w[801],
+        w[802],
+        w[803],
+        w[804],
+        w[805],
+        w[806],
+        w[807],
+        w[808],
+        w[809],
+        w[810],
+        w[811],
+        w[812],
+        w[813],
+        w[814],
+        w[815],
+        w[816],
+        w[817],
+        w[818],
+        w[819],
+        w[820],
+        w[821],
+        w[822],
+        w[823],
+        w[824],
+        w[825],
+        w[826],
+        w[827],
+        w[828],
+        w[829],
+        w[830],
+        w[831],
+        w[832],
+        w[833],
+        w[834],
+        w[835],
+        w[836],
+        w[837],
+        w[838],
+        w[839],
+        w[840],
+        w[841],
+        w[842],
+        w[843],
+        w[844],
+        w[845],
+        w[846],
+        w[847],
+        w[848],
+        w[849],
+        w[850],
+        w[851],
+        w[852],
+        w[853],
+        w[854],
+        w[855],
+        w[856],
+        w[857],
+        w[858],
+        w[859],
+        w[860],
+        w[861],
+        w[862],
+        w[863],
+        w[864],
+        w[865],
+        w[866],
+        w[867],
+        w[868],
+        w[869],
+        w[870],
+        w[871],
+        w[872],
+        w[873],
+        w[874],
+        w[875],
+        w[876],
+        w[877],
+        w[878],
+        w[879],
+        w[880],
+        w[881],
+        w[882],
+        w[883],
+        w[884],
+        w[885],
+        w[886],
+        w[887],
+        w[888],
+        w[889],
+        w[890],
+        w[891],
+        w[892],
+        w[893],
+        w[894],
+        w[895],
+        w[896],
+        w[897],
+        w[898],
+        w[899],
+        w[900],
+        w[901],
+        w[902],
+        w[903],
+        w[904],
+        w[905],
+        w[906],
+        w[907],
+        w[908],
+        w[909],
+        w[910],
+        w[911],
+        w[912],
+        w[913],
+        w[989],
+        w[990],
+        w[991],
+        w[992],
+        w[993],
+        w[994],
+        w[995],
+        w[996],
+        w[997],
+        w[998],
+        w[999],
+        w[1000],
+        w[1001],
+    ];
     let x448 = x440 * h_seg_6_z;
     let j_seg_6_xx = r_seg_6_xx * x441 + r_j6_flap_frame_xy * x442 + r_seg_6_xz * x443
         + x447 + x448;
@@ -36673,662 +37077,749 @@ fn acceleration_with_part2(
     let Q_zeta_20 = qext[57];
     let Q_beta_20 = qext[58];
     let Q_theta_20 = qext[59];
-    let cos_zeta_1 = w[0];
-    let sin_zeta_1 = w[1];
-    let a_j1_lag_frame_y = w[2];
-    let r_j1_flap_frame_xy = w[3];
-    let r_j1_flap_frame_yy = w[4];
-    let r_j1_flap_frame_zy = w[5];
-    let sl_j1_flap_z = w[6];
-    let alpha_j1_flap_frame_x = w[7];
-    let alpha_j1_flap_frame_y = w[8];
-    let x1 = w[9];
-    let a_j1_flap_frame_z = w[10];
-    let r_seg_1_xz = w[11];
-    let r_seg_1_yz = w[12];
-    let r_seg_1_zz = w[13];
-    let sl_j1_pitch_x = w[14];
-    let sl_j1_pitch_z = w[15];
-    let omega_seg_1_x = w[16];
-    let omega_seg_1_y = w[17];
-    let omega_seg_1_z = w[18];
-    let v_seg_1_x = w[19];
-    let v_seg_1_z = w[20];
-    let x2 = w[21];
-    let x3 = w[22];
-    let alpha_seg_1_z = w[23];
-    let a_seg_1_x = w[24];
-    let x4 = w[25];
-    let x5 = w[26];
-    let a_seg_1_y = w[27];
-    let r_j2_lag_frame_xx = w[28];
-    let r_j2_lag_frame_yx = w[29];
-    let r_j2_lag_frame_zx = w[30];
-    let sl_j2_lag_x = w[31];
-    let sl_j2_lag_y = w[32];
-    let sl_j2_lag_z = w[33];
-    let x6 = w[34];
-    let x7 = w[35];
-    let x8 = w[36];
-    let x9 = w[37];
-    let x10 = w[38];
-    let x11 = w[39];
-    let a_j2_lag_frame_y = w[40];
-    let r_j2_flap_frame_xy = w[41];
-    let r_j2_flap_frame_yy = w[42];
-    let r_j2_flap_frame_zy = w[43];
-    let sl_j2_flap_x = w[44];
-    let sl_j2_flap_y = w[45];
-    let sl_j2_flap_z = w[46];
-    let x12 = w[47];
-    let x13 = w[48];
-    let x14 = w[49];
-    let x15 = w[50];
-    let x16 = w[51];
-    let x17 = w[52];
-    let r_seg_2_xz = w[53];
-    let r_seg_2_yz = w[54];
-    let r_seg_2_zz = w[55];
-    let sl_j2_pitch_x = w[56];
-    let sl_j2_pitch_y = w[57];
-    let sl_j2_pitch_z = w[58];
-    let omega_seg_2_x = w[59];
-    let omega_seg_2_y = w[60];
-    let omega_seg_2_z = w[61];
-    let v_seg_2_x = w[62];
-    let v_seg_2_y = w[63];
-    let v_seg_2_z = w[64];
-    let x18 = w[65];
-    let x19 = w[66];
-    let x20 = w[67];
-    let x21 = w[68];
-    let x22 = w[69];
-    let x23 = w[70];
-    let r_j3_lag_frame_xx = w[71];
-    let r_j3_lag_frame_yx = w[72];
-    let r_j3_lag_frame_zx = w[73];
-    let sl_j3_lag_x = w[74];
-    let sl_j3_lag_y = w[75];
-    let sl_j3_lag_z = w[76];
-    let x24 = w[77];
-    let x25 = w[78];
-    let x26 = w[79];
-    let x27 = w[80];
-    let x28 = w[81];
-    let x29 = w[82];
-    let r_j3_flap_frame_xy = w[83];
-    let r_j3_flap_frame_yy = w[84];
-    let r_j3_flap_frame_zy = w[85];
-    let sl_j3_flap_x = w[86];
-    let sl_j3_flap_y = w[87];
-    let sl_j3_flap_z = w[88];
-    let x30 = w[89];
-    let x31 = w[90];
-    let x32 = w[91];
-    let x33 = w[92];
-    let x34 = w[93];
-    let x35 = w[94];
-    let r_seg_3_xz = w[95];
-    let r_seg_3_yz = w[96];
-    let r_seg_3_zz = w[97];
-    let sl_j3_pitch_x = w[98];
-    let sl_j3_pitch_y = w[99];
-    let sl_j3_pitch_z = w[100];
-    let omega_seg_3_x = w[101];
-    let omega_seg_3_y = w[102];
-    let omega_seg_3_z = w[103];
-    let v_seg_3_x = w[104];
-    let v_seg_3_y = w[105];
-    let v_seg_3_z = w[106];
-    let x36 = w[107];
-    let x37 = w[108];
-    let x38 = w[109];
-    let x39 = w[110];
-    let x40 = w[111];
-    let x41 = w[112];
-    let r_j4_lag_frame_xx = w[113];
-    let r_j4_lag_frame_yx = w[114];
-    let r_j4_lag_frame_zx = w[115];
-    let sl_j4_lag_x = w[116];
-    let sl_j4_lag_y = w[117];
-    let sl_j4_lag_z = w[118];
-    let x42 = w[119];
-    let x43 = w[120];
-    let x44 = w[121];
-    let x45 = w[122];
-    let x46 = w[123];
-    let x47 = w[124];
-    let r_j4_flap_frame_xy = w[125];
-    let r_j4_flap_frame_yy = w[126];
-    let r_j4_flap_frame_zy = w[127];
-    let sl_j4_flap_x = w[128];
-    let sl_j4_flap_y = w[129];
-    let sl_j4_flap_z = w[130];
-    let x48 = w[131];
-    let x49 = w[132];
-    let x50 = w[133];
-    let x51 = w[134];
-    let x52 = w[135];
-    let x53 = w[136];
-    let r_seg_4_xz = w[137];
-    let r_seg_4_yz = w[138];
-    let r_seg_4_zz = w[139];
-    let sl_j4_pitch_x = w[140];
-    let sl_j4_pitch_y = w[141];
-    let sl_j4_pitch_z = w[142];
-    let omega_seg_4_x = w[143];
-    let omega_seg_4_y = w[144];
-    let omega_seg_4_z = w[145];
-    let v_seg_4_x = w[146];
-    let v_seg_4_y = w[147];
-    let v_seg_4_z = w[148];
-    let x54 = w[149];
-    let x55 = w[150];
-    let x56 = w[151];
-    let x57 = w[152];
-    let x58 = w[153];
-    let x59 = w[154];
-    let r_j5_lag_frame_xx = w[155];
-    let r_j5_lag_frame_yx = w[156];
-    let r_j5_lag_frame_zx = w[157];
-    let sl_j5_lag_x = w[158];
-    let sl_j5_lag_y = w[159];
-    let sl_j5_lag_z = w[160];
-    let x60 = w[161];
-    let x61 = w[162];
-    let x62 = w[163];
-    let x63 = w[164];
-    let x64 = w[165];
-    let x65 = w[166];
-    let r_j5_flap_frame_xy = w[167];
-    let r_j5_flap_frame_yy = w[168];
-    let r_j5_flap_frame_zy = w[169];
-    let sl_j5_flap_x = w[170];
-    let sl_j5_flap_y = w[171];
-    let sl_j5_flap_z = w[172];
-    let x66 = w[173];
-    let x67 = w[174];
-    let x68 = w[175];
-    let x69 = w[176];
-    let x70 = w[177];
-    let x71 = w[178];
-    let r_seg_5_xz = w[179];
-    let r_seg_5_yz = w[180];
-    let r_seg_5_zz = w[181];
-    let sl_j5_pitch_x = w[182];
-    let sl_j5_pitch_y = w[183];
-    let sl_j5_pitch_z = w[184];
-    let omega_seg_5_x = w[185];
-    let omega_seg_5_y = w[186];
-    let omega_seg_5_z = w[187];
-    let v_seg_5_x = w[188];
-    let v_seg_5_y = w[189];
-    let v_seg_5_z = w[190];
-    let x72 = w[191];
-    let x73 = w[192];
-    let x74 = w[193];
-    let x75 = w[194];
-    let x76 = w[195];
-    let x77 = w[196];
-    let r_j6_lag_frame_xx = w[197];
-    let r_j6_lag_frame_yx = w[198];
-    let r_j6_lag_frame_zx = w[199];
-    let sl_j6_lag_x = w[200];
-    let sl_j6_lag_y = w[201];
-    let sl_j6_lag_z = w[202];
-    let x78 = w[203];
-    let x79 = w[204];
-    let x80 = w[205];
-    let x81 = w[206];
-    let x82 = w[207];
-    let x83 = w[208];
-    let r_j6_flap_frame_xy = w[209];
-    let r_j6_flap_frame_yy = w[210];
-    let r_j6_flap_frame_zy = w[211];
-    let sl_j6_flap_x = w[212];
-    let sl_j6_flap_y = w[213];
-    let sl_j6_flap_z = w[214];
-    let x84 = w[215];
-    let x85 = w[216];
-    let x86 = w[217];
-    let x87 = w[218];
-    let x88 = w[219];
-    let x89 = w[220];
-    let r_seg_6_xz = w[222];
-    let r_seg_6_yz = w[224];
-    let r_seg_6_zz = w[226];
-    let sl_j6_pitch_x = w[227];
-    let sl_j6_pitch_y = w[228];
-    let sl_j6_pitch_z = w[229];
-    let omega_seg_6_x = w[230];
-    let omega_seg_6_y = w[231];
-    let omega_seg_6_z = w[232];
-    let v_seg_6_x = w[233];
-    let v_seg_6_y = w[234];
-    let v_seg_6_z = w[235];
-    let x90 = w[236];
-    let x91 = w[237];
-    let x92 = w[238];
-    let x93 = w[239];
-    let x94 = w[240];
-    let x95 = w[241];
-    let r_j7_lag_frame_xx = w[242];
-    let r_j7_lag_frame_yx = w[243];
-    let r_j7_lag_frame_zx = w[244];
-    let sl_j7_lag_x = w[248];
-    let sl_j7_lag_y = w[249];
-    let sl_j7_lag_z = w[250];
-    let x96 = w[251];
-    let x97 = w[252];
-    let x98 = w[253];
-    let x99 = w[254];
-    let x100 = w[255];
-    let x101 = w[256];
-    let r_j7_flap_frame_xy = w[257];
-    let r_j7_flap_frame_yy = w[258];
-    let r_j7_flap_frame_zy = w[259];
-    let sl_j7_flap_x = w[260];
-    let sl_j7_flap_y = w[261];
-    let sl_j7_flap_z = w[262];
-    let x102 = w[263];
-    let x103 = w[264];
-    let x104 = w[265];
-    let x105 = w[266];
-    let x106 = w[267];
-    let x107 = w[268];
-    let r_seg_7_xz = w[270];
-    let r_seg_7_yz = w[272];
-    let r_seg_7_zz = w[274];
-    let sl_j7_pitch_x = w[275];
-    let sl_j7_pitch_y = w[276];
-    let sl_j7_pitch_z = w[277];
-    let omega_seg_7_x = w[278];
-    let omega_seg_7_y = w[279];
-    let omega_seg_7_z = w[280];
-    let v_seg_7_x = w[281];
-    let v_seg_7_y = w[282];
-    let v_seg_7_z = w[283];
-    let x108 = w[284];
-    let x109 = w[285];
-    let x110 = w[286];
-    let x111 = w[287];
-    let x112 = w[288];
-    let x113 = w[289];
-    let r_j8_lag_frame_xx = w[290];
-    let r_j8_lag_frame_yx = w[291];
-    let r_j8_lag_frame_zx = w[292];
-    let sl_j8_lag_x = w[296];
-    let sl_j8_lag_y = w[297];
-    let sl_j8_lag_z = w[298];
-    let x114 = w[299];
-    let x115 = w[300];
-    let x116 = w[301];
-    let x117 = w[302];
-    let x118 = w[303];
-    let x119 = w[304];
-    let r_j8_flap_frame_xy = w[305];
-    let r_j8_flap_frame_yy = w[306];
-    let r_j8_flap_frame_zy = w[307];
-    let sl_j8_flap_x = w[308];
-    let sl_j8_flap_y = w[309];
-    let sl_j8_flap_z = w[310];
-    let x120 = w[311];
-    let x121 = w[312];
-    let x122 = w[313];
-    let x123 = w[314];
-    let x124 = w[315];
-    let x125 = w[316];
-    let r_seg_8_xz = w[318];
-    let r_seg_8_yz = w[320];
-    let r_seg_8_zz = w[322];
-    let sl_j8_pitch_x = w[323];
-    let sl_j8_pitch_y = w[324];
-    let sl_j8_pitch_z = w[325];
-    let omega_seg_8_x = w[326];
-    let omega_seg_8_y = w[327];
-    let omega_seg_8_z = w[328];
-    let v_seg_8_x = w[329];
-    let v_seg_8_y = w[330];
-    let v_seg_8_z = w[331];
-    let x126 = w[332];
-    let x127 = w[333];
-    let x128 = w[334];
-    let x129 = w[335];
-    let x130 = w[336];
-    let x131 = w[337];
-    let r_j9_lag_frame_xx = w[338];
-    let r_j9_lag_frame_yx = w[339];
-    let r_j9_lag_frame_zx = w[340];
-    let sl_j9_lag_x = w[344];
-    let sl_j9_lag_y = w[345];
-    let sl_j9_lag_z = w[346];
-    let x132 = w[347];
-    let x133 = w[348];
-    let x134 = w[349];
-    let x135 = w[350];
-    let x136 = w[351];
-    let x137 = w[352];
-    let r_j9_flap_frame_xy = w[353];
-    let r_j9_flap_frame_yy = w[354];
-    let r_j9_flap_frame_zy = w[355];
-    let sl_j9_flap_x = w[356];
-    let sl_j9_flap_y = w[357];
-    let sl_j9_flap_z = w[358];
-    let x138 = w[359];
-    let x139 = w[360];
-    let x140 = w[361];
-    let x141 = w[362];
-    let x142 = w[363];
-    let x143 = w[364];
-    let r_seg_9_xz = w[366];
-    let r_seg_9_yz = w[368];
-    let r_seg_9_zz = w[370];
-    let sl_j9_pitch_x = w[371];
-    let sl_j9_pitch_y = w[372];
-    let sl_j9_pitch_z = w[373];
-    let omega_seg_9_x = w[374];
-    let omega_seg_9_y = w[375];
-    let omega_seg_9_z = w[376];
-    let v_seg_9_x = w[377];
-    let v_seg_9_y = w[378];
-    let v_seg_9_z = w[379];
-    let x144 = w[380];
-    let x145 = w[381];
-    let x146 = w[382];
-    let x147 = w[383];
-    let x148 = w[384];
-    let x149 = w[385];
-    let r_j10_lag_frame_xx = w[386];
-    let r_j10_lag_frame_yx = w[387];
-    let r_j10_lag_frame_zx = w[388];
-    let sl_j10_lag_x = w[392];
-    let sl_j10_lag_y = w[393];
-    let sl_j10_lag_z = w[394];
-    let x150 = w[395];
-    let x151 = w[396];
-    let x152 = w[397];
-    let x153 = w[398];
-    let x154 = w[399];
-    let x155 = w[400];
-    let r_j10_flap_frame_xy = w[401];
-    let r_j10_flap_frame_yy = w[402];
-    let r_j10_flap_frame_zy = w[403];
-    let sl_j10_flap_x = w[404];
-    let sl_j10_flap_y = w[405];
-    let sl_j10_flap_z = w[406];
-    let x156 = w[407];
-    let x157 = w[408];
-    let x158 = w[409];
-    let x159 = w[410];
-    let x160 = w[411];
-    let x161 = w[412];
-    let r_seg_10_xz = w[414];
-    let r_seg_10_yz = w[416];
-    let r_seg_10_zz = w[418];
-    let sl_j10_pitch_x = w[419];
-    let sl_j10_pitch_y = w[420];
-    let sl_j10_pitch_z = w[421];
-    let omega_seg_10_x = w[422];
-    let omega_seg_10_y = w[423];
-    let omega_seg_10_z = w[424];
-    let v_seg_10_x = w[425];
-    let v_seg_10_y = w[426];
-    let v_seg_10_z = w[427];
-    let x162 = w[428];
-    let x163 = w[429];
-    let x164 = w[430];
-    let x165 = w[431];
-    let x166 = w[432];
-    let x167 = w[433];
-    let r_j11_lag_frame_xx = w[434];
-    let r_j11_lag_frame_yx = w[435];
-    let r_j11_lag_frame_zx = w[436];
-    let sl_j11_lag_x = w[440];
-    let sl_j11_lag_y = w[441];
-    let sl_j11_lag_z = w[442];
-    let x168 = w[443];
-    let x169 = w[444];
-    let x170 = w[445];
-    let x171 = w[446];
-    let x172 = w[447];
-    let x173 = w[448];
-    let r_j11_flap_frame_xy = w[449];
-    let r_j11_flap_frame_yy = w[450];
-    let r_j11_flap_frame_zy = w[451];
-    let sl_j11_flap_x = w[452];
-    let sl_j11_flap_y = w[453];
-    let sl_j11_flap_z = w[454];
-    let x174 = w[455];
-    let x175 = w[456];
-    let x176 = w[457];
-    let x177 = w[458];
-    let x178 = w[459];
-    let x179 = w[460];
-    let sl_j11_pitch_x = w[467];
-    let sl_j11_pitch_y = w[468];
-    let sl_j11_pitch_z = w[469];
-    let omega_seg_11_x = w[470];
-    let omega_seg_11_y = w[471];
-    let omega_seg_11_z = w[472];
-    let v_seg_11_x = w[473];
-    let v_seg_11_y = w[474];
-    let v_seg_11_z = w[475];
-    let x180 = w[476];
-    let x181 = w[477];
-    let x182 = w[478];
-    let x183 = w[479];
-    let x184 = w[480];
-    let x185 = w[481];
-    let x186 = w[491];
-    let x187 = w[492];
-    let x188 = w[493];
-    let x189 = w[494];
-    let x190 = w[495];
-    let x191 = w[496];
-    let h_seg_1_x = w[914];
-    let h_seg_1_y = w[915];
-    let h_seg_1_z = w[916];
-    let j_seg_1_xx = w[917];
-    let j_seg_1_yy = w[918];
-    let j_seg_1_zz = w[919];
-    let j_seg_1_xy = w[920];
-    let j_seg_1_xz = w[921];
-    let j_seg_1_yz = w[922];
-    let x360 = w[923];
-    let x361 = w[924];
-    let x362 = w[925];
-    let x363 = w[926];
-    let x364 = w[927];
-    let x365 = w[928];
-    let h_seg_2_x = w[929];
-    let h_seg_2_y = w[930];
-    let h_seg_2_z = w[931];
-    let j_seg_2_xx = w[932];
-    let j_seg_2_yy = w[933];
-    let j_seg_2_zz = w[934];
-    let j_seg_2_xy = w[935];
-    let j_seg_2_xz = w[936];
-    let j_seg_2_yz = w[937];
-    let x378 = w[938];
-    let x379 = w[939];
-    let x380 = w[940];
-    let x381 = w[941];
-    let x382 = w[942];
-    let x383 = w[943];
-    let h_seg_3_x = w[944];
-    let h_seg_3_y = w[945];
-    let h_seg_3_z = w[946];
-    let j_seg_3_xx = w[947];
-    let j_seg_3_yy = w[948];
-    let j_seg_3_zz = w[949];
-    let j_seg_3_xy = w[950];
-    let j_seg_3_xz = w[951];
-    let j_seg_3_yz = w[952];
-    let x396 = w[953];
-    let x397 = w[954];
-    let x398 = w[955];
-    let x399 = w[956];
-    let x400 = w[957];
-    let x401 = w[958];
-    let h_seg_4_x = w[959];
-    let h_seg_4_y = w[960];
-    let h_seg_4_z = w[961];
-    let j_seg_4_xx = w[962];
-    let j_seg_4_yy = w[963];
-    let j_seg_4_zz = w[964];
-    let j_seg_4_xy = w[965];
-    let j_seg_4_xz = w[966];
-    let j_seg_4_yz = w[967];
-    let x414 = w[968];
-    let x415 = w[969];
-    let x416 = w[970];
-    let x417 = w[971];
-    let x418 = w[972];
-    let x419 = w[973];
-    let h_seg_5_x = w[974];
-    let h_seg_5_y = w[975];
-    let h_seg_5_z = w[976];
-    let j_seg_5_xx = w[977];
-    let j_seg_5_yy = w[978];
-    let j_seg_5_zz = w[979];
-    let j_seg_5_xy = w[980];
-    let j_seg_5_xz = w[981];
-    let j_seg_5_yz = w[982];
-    let x432 = w[983];
-    let x433 = w[984];
-    let x434 = w[985];
-    let x435 = w[986];
-    let x436 = w[987];
-    let x437 = w[988];
-    let h_seg_6_x = w[992];
-    let h_seg_6_y = w[993];
-    let h_seg_6_z = w[994];
-    let j_seg_6_xx = w[1002];
-    let j_seg_6_yy = w[1003];
-    let j_seg_6_zz = w[1004];
-    let j_seg_6_xy = w[1005];
-    let j_seg_6_xz = w[1006];
-    let j_seg_6_yz = w[1007];
-    let x450 = w[1008];
-    let x451 = w[1009];
-    let x452 = w[1010];
-    let x453 = w[1011];
-    let x454 = w[1012];
-    let x455 = w[1013];
-    let h_seg_7_x = w[1014];
-    let h_seg_7_y = w[1015];
-    let h_seg_7_z = w[1016];
-    let j_seg_7_xx = w[1017];
-    let j_seg_7_yy = w[1018];
-    let j_seg_7_zz = w[1019];
-    let j_seg_7_xy = w[1020];
-    let j_seg_7_xz = w[1021];
-    let j_seg_7_yz = w[1022];
-    let x468 = w[1023];
-    let x469 = w[1024];
-    let x470 = w[1025];
-    let x471 = w[1026];
-    let x472 = w[1027];
-    let x473 = w[1028];
-    let h_seg_8_x = w[1029];
-    let h_seg_8_y = w[1030];
-    let h_seg_8_z = w[1031];
-    let j_seg_8_xx = w[1032];
-    let j_seg_8_yy = w[1033];
-    let j_seg_8_zz = w[1034];
-    let j_seg_8_xy = w[1035];
-    let j_seg_8_xz = w[1036];
-    let j_seg_8_yz = w[1037];
-    let x486 = w[1038];
-    let x487 = w[1039];
-    let x488 = w[1040];
-    let x489 = w[1041];
-    let x490 = w[1042];
-    let x491 = w[1043];
-    let h_seg_9_x = w[1044];
-    let h_seg_9_y = w[1045];
-    let h_seg_9_z = w[1046];
-    let j_seg_9_xx = w[1047];
-    let j_seg_9_yy = w[1048];
-    let j_seg_9_zz = w[1049];
-    let j_seg_9_xy = w[1050];
-    let j_seg_9_xz = w[1051];
-    let j_seg_9_yz = w[1052];
-    let x504 = w[1053];
-    let x505 = w[1054];
-    let x506 = w[1055];
-    let x507 = w[1056];
-    let x508 = w[1057];
-    let x509 = w[1058];
-    let h_seg_10_x = w[1059];
-    let h_seg_10_y = w[1060];
-    let h_seg_10_z = w[1061];
-    let j_seg_10_xx = w[1062];
-    let j_seg_10_yy = w[1063];
-    let j_seg_10_zz = w[1064];
-    let j_seg_10_xy = w[1065];
-    let j_seg_10_xz = w[1066];
-    let j_seg_10_yz = w[1067];
-    let x522 = w[1068];
-    let x523 = w[1069];
-    let x524 = w[1070];
-    let x525 = w[1071];
-    let x526 = w[1072];
-    let x527 = w[1073];
-    let h_seg_11_x = w[1074];
-    let h_seg_11_y = w[1075];
-    let h_seg_11_z = w[1076];
-    let j_seg_11_xx = w[1077];
-    let j_seg_11_yy = w[1078];
-    let j_seg_11_zz = w[1079];
-    let j_seg_11_xy = w[1080];
-    let j_seg_11_xz = w[1081];
-    let j_seg_11_yz = w[1082];
-    let x540 = w[1083];
-    let x541 = w[1084];
-    let x542 = w[1085];
-    let x543 = w[1086];
-    let x544 = w[1087];
-    let x545 = w[1088];
-    let x720 = w[1096];
-    let x721 = w[1097];
-    let x757 = w[1106];
-    let x793 = w[1115];
-    let x1728 = w[1301];
-    let x1729 = w[1302];
-    let x1730 = w[1303];
-    let x1731 = w[1304];
-    let x1732 = w[1305];
-    let x1734 = w[1306];
-    let x1735 = w[1307];
-    let x1736 = w[1308];
-    let x1737 = w[1309];
-    let x1738 = w[1310];
-    let x1739 = w[1311];
-    let x1740 = w[1312];
-    let x1741 = w[1313];
-    let x1742 = w[1314];
-    let x1743 = w[1315];
-    let x1744 = w[1316];
-    let x1745 = w[1317];
-    let inv_d_j12_lag = w[1318];
-    let u_j12_lag = w[1319];
-    let x1746 = w[1320];
-    let x1747 = w[1321];
-    let x1748 = w[1322];
-    let x1749 = w[1323];
-    let x1750 = w[1324];
-    let x1751 = w[1325];
-    let x1752 = w[1326];
-    let x1753 = w[1327];
-    let x1754 = w[1328];
-    let x1755 = w[1329];
-    let x1756 = w[1330];
-    let x1757 = w[1331];
-    let x1758 = w[1332];
-    let x1759 = w[1333];
-    let x1760 = w[1334];
-    let x1761 = w[1335];
+    let [cos_zeta_1, sin_zeta_1, a_j1_lag_frame_y, r_j1_flap_frame_xy,
+    r_j1_flap_frame_yy, r_j1_flap_frame_zy, sl_j1_flap_z, alpha_j1_flap_frame_x,
+    alpha_j1_flap_frame_y, x1, a_j1_flap_frame_z, r_seg_1_xz, r_seg_1_yz, r_seg_1_zz,
+    sl_j1_pitch_x, sl_j1_pitch_z, omega_seg_1_x, omega_seg_1_y, omega_seg_1_z, v_seg_1_x,
+    v_seg_1_z, x2, x3, alpha_seg_1_z, a_seg_1_x, x4, x5, a_seg_1_y, r_j2_lag_frame_xx,
+    r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y, sl_j2_lag_z, x6, x7,
+    x8, x9, x10, x11, a_j2_lag_frame_y, r_j2_flap_frame_xy, r_j2_flap_frame_yy,
+    r_j2_flap_frame_zy, sl_j2_flap_x, sl_j2_flap_y, sl_j2_flap_z, x12, x13, x14, x15,
+    x16, x17, r_seg_2_xz, r_seg_2_yz, r_seg_2_zz, sl_j2_pitch_x, sl_j2_pitch_y,
+    sl_j2_pitch_z, omega_seg_2_x, omega_seg_2_y, omega_seg_2_z, v_seg_2_x, v_seg_2_y,
+    v_seg_2_z, x18, x19, x20, x21, x22, x23, r_j3_lag_frame_xx, r_j3_lag_frame_yx,
+    r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y, sl_j3_lag_z, x24, x25, x26, x27, x28,
+    x29, r_j3_flap_frame_xy, r_j3_flap_frame_yy, r_j3_flap_frame_zy, sl_j3_flap_x,
+    sl_j3_flap_y, sl_j3_flap_z, x30, x31, x32, x33, x34, x35, r_seg_3_xz, r_seg_3_yz,
+    r_seg_3_zz, sl_j3_pitch_x, sl_j3_pitch_y, sl_j3_pitch_z, omega_seg_3_x,
+    omega_seg_3_y, omega_seg_3_z, v_seg_3_x, v_seg_3_y, v_seg_3_z, x36, x37, x38, x39,
+    x40, x41, r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx, sl_j4_lag_x,
+    sl_j4_lag_y, sl_j4_lag_z, x42, x43, x44, x45, x46, x47, r_j4_flap_frame_xy,
+    r_j4_flap_frame_yy, r_j4_flap_frame_zy, sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z,
+    x48, x49, x50, x51, x52, x53, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz, sl_j4_pitch_x,
+    sl_j4_pitch_y, sl_j4_pitch_z, omega_seg_4_x, omega_seg_4_y, omega_seg_4_z, v_seg_4_x,
+    v_seg_4_y, v_seg_4_z, x54, x55, x56, x57, x58, x59, r_j5_lag_frame_xx,
+    r_j5_lag_frame_yx, r_j5_lag_frame_zx, sl_j5_lag_x, sl_j5_lag_y, sl_j5_lag_z, x60,
+    x61, x62, x63, x64, x65, r_j5_flap_frame_xy, r_j5_flap_frame_yy, r_j5_flap_frame_zy,
+    sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z, x66, x67, x68, x69, x70, x71, r_seg_5_xz,
+    r_seg_5_yz, r_seg_5_zz, sl_j5_pitch_x, sl_j5_pitch_y, sl_j5_pitch_z, omega_seg_5_x,
+    omega_seg_5_y, omega_seg_5_z, v_seg_5_x, v_seg_5_y, v_seg_5_z, x72, x73, x74, x75,
+    x76, x77, r_j6_lag_frame_xx, r_j6_lag_frame_yx, r_j6_lag_frame_zx, sl_j6_lag_x,
+    sl_j6_lag_y, sl_j6_lag_z, x78, x79, x80, x81, x82, x83, r_j6_flap_frame_xy,
+    r_j6_flap_frame_yy, r_j6_flap_frame_zy, sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z,
+    x84, x85, x86, x87, x88, x89, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz, sl_j6_pitch_x,
+    sl_j6_pitch_y, sl_j6_pitch_z, omega_seg_6_x, omega_seg_6_y, omega_seg_6_z, v_seg_6_x,
+    v_seg_6_y, v_seg_6_z, x90, x91, x92, x93, x94, x95, r_j7_lag_frame_xx,
+    r_j7_lag_frame_yx, r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z, x96,
+    x97, x98, x99, x100, x101, r_j7_flap_frame_xy, r_j7_flap_frame_yy,
+    r_j7_flap_frame_zy, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z, x102, x103, x104, x105,
+    x106, x107, r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_pitch_x, sl_j7_pitch_y,
+    sl_j7_pitch_z, omega_seg_7_x, omega_seg_7_y, omega_seg_7_z, v_seg_7_x, v_seg_7_y,
+    v_seg_7_z, x108, x109, x110, x111, x112, x113, r_j8_lag_frame_xx, r_j8_lag_frame_yx,
+    r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y, sl_j8_lag_z, x114, x115, x116, x117,
+    x118, x119, r_j8_flap_frame_xy, r_j8_flap_frame_yy, r_j8_flap_frame_zy, sl_j8_flap_x,
+    sl_j8_flap_y, sl_j8_flap_z, x120, x121, x122, x123, x124, x125, r_seg_8_xz,
+    r_seg_8_yz, r_seg_8_zz, sl_j8_pitch_x, sl_j8_pitch_y, sl_j8_pitch_z, omega_seg_8_x,
+    omega_seg_8_y, omega_seg_8_z, v_seg_8_x, v_seg_8_y, v_seg_8_z, x126, x127, x128,
+    x129, x130, x131, r_j9_lag_frame_xx, r_j9_lag_frame_yx, r_j9_lag_frame_zx,
+    sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, x132, x133, x134, x135, x136, x137,
+    r_j9_flap_frame_xy, r_j9_flap_frame_yy, r_j9_flap_frame_zy, sl_j9_flap_x,
+    sl_j9_flap_y, sl_j9_flap_z, x138, x139, x140, x141, x142, x143, r_seg_9_xz,
+    r_seg_9_yz, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z, omega_seg_9_x,
+    omega_seg_9_y, omega_seg_9_z, v_seg_9_x, v_seg_9_y, v_seg_9_z, x144, x145, x146,
+    x147, x148, x149, r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx,
+    sl_j10_lag_x, sl_j10_lag_y, sl_j10_lag_z, x150, x151, x152, x153, x154, x155,
+    r_j10_flap_frame_xy, r_j10_flap_frame_yy, r_j10_flap_frame_zy, sl_j10_flap_x,
+    sl_j10_flap_y, sl_j10_flap_z, x156, x157, x158, x159, x160, x161, r_seg_10_xz,
+    r_seg_10_yz, r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z,
+    omega_seg_10_x, omega_seg_10_y, omega_seg_10_z, v_seg_10_x, v_seg_10_y, v_seg_10_z,
+    x162, x163, x164, x165, x166, x167, r_j11_lag_frame_xx, r_j11_lag_frame_yx,
+    r_j11_lag_frame_zx, sl_j11_lag_x, sl_j11_lag_y, sl_j11_lag_z, x168, x169, x170, x171,
+    x172, x173, r_j11_flap_frame_xy, r_j11_flap_frame_yy, r_j11_flap_frame_zy,
+    sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z, x174, x175, x176, x177, x178, x179,
+    sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z, omega_seg_11_x, omega_seg_11_y,
+    omega_seg_11_z, v_seg_11_x, v_seg_11_y, v_seg_11_z, x180, x181, x182, x183, x184,
+    x185, x186, x187, x188, x189, x190, x191, h_seg_1_x, h_seg_1_y, h_seg_1_z,
+    j_seg_1_xx, j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz, j_seg_1_yz, x360, x361,
+    x362, x363, x364, x365, h_seg_2_x, h_seg_2_y, h_seg_2_z, j_seg_2_xx, j_seg_2_yy,
+    j_seg_2_zz, j_seg_2_xy, j_seg_2_xz, j_seg_2_yz, x378, x379, x380, x381, x382, x383,
+    h_seg_3_x, h_seg_3_y, h_seg_3_z, j_seg_3_xx, j_seg_3_yy, j_seg_3_zz, j_seg_3_xy,
+    j_seg_3_xz, j_seg_3_yz, x396, x397, x398, x399, x400, x401, h_seg_4_x, h_seg_4_y,
+    h_seg_4_z, j_seg_4_xx, j_seg_4_yy, j_seg_4_zz, j_seg_4_xy, j_seg_4_xz, j_seg_4_yz,
+    x414, x415, x416, x417, x418, x419, h_seg_5_x, h_seg_5_y, h_seg_5_z, j_seg_5_xx,
+    j_seg_5_yy, j_seg_5_zz, j_seg_5_xy, j_seg_5_xz, j_seg_5_yz, x432, x433, x434, x435,
+    x436, x437, h_seg_6_x, h_seg_6_y, h_seg_6_z, j_seg_6_xx, j_seg_6_yy, j_seg_6_zz,
+    j_seg_6_xy, j_seg_6_xz, j_seg_6_yz, x450, x451, x452, x453, x454, x455, h_seg_7_x,
+    h_seg_7_y, h_seg_7_z, j_seg_7_xx, j_seg_7_yy, j_seg_7_zz, j_seg_7_xy, j_seg_7_xz,
+    j_seg_7_yz, x468, x469, x470, x471, x472, x473, h_seg_8_x, h_seg_8_y, h_seg_8_z,
+    j_seg_8_xx, j_seg_8_yy, j_seg_8_zz, j_seg_8_xy, j_seg_8_xz, j_seg_8_yz, x486, x487,
+    x488, x489, x490, x491, h_seg_9_x, h_seg_9_y, h_seg_9_z, j_seg_9_xx, j_seg_9_yy,
+    j_seg_9_zz, j_seg_9_xy, j_seg_9_xz, j_seg_9_yz, x504, x505, x506, x507, x508, x509,
+    h_seg_10_x, h_seg_10_y, h_seg_10_z, j_seg_10_xx, j_seg_10_yy, j_seg_10_zz,
+    j_seg_10_xy, j_seg_10_xz, j_seg_10_yz, x522, x523, x524, x525, x526, x527,
+    h_seg_11_x, h_seg_11_y, h_seg_11_z, j_seg_11_xx, j_seg_11_yy, j_seg_11_zz,
+    j_seg_11_xy, j_seg_11_xz, j_seg_11_yz, x540, x541, x542, x543, x544, x545, x720,
+    x721, x757, x793, x1728, x1729, x1730, x1731, x1732, x1734, x1735, x1736, x1737,
+    x1738, x1739, x1740, x1741, x1742, x1743, x1744, x1745, inv_d_j12_lag, u_j12_lag,
+    x1746, x1747, x1748, x1749, x1750, x1751, x1752, x1753, x1754, x1755, x1756, x1757,
+    x1758, x1759, x1760, x1761] = [
+        w[0],
+        w[1],
+        w[2],
+        w[3],
+        w[4],
+        w[5],
+        w[6],
+        w[7],
+        w[8],
+        w[9],
+        w[10],
+        w[11],
+        w[12],
+        w[13],
+        w[14],
+        w[15],
+        w[16],
+        w[17],
+        w[18],
+        w[19],
+        w[20],
+        w[21],
+        w[22],
+        w[23],
+        w[24],
+        w[25],
+        w[26],
+        w[27],
+        w[28],
+        w[29],
+        w[30],
+        w[31],
+        w[32],
+        w[33],
+        w[34],
+        w[35],
+        w[36],
+        w[37],
+        w[38],
+        w[39],
+        w[40],
+        w[41],
+        w[42],
+        w[43],
+        w[44],
+        w[45],
+        w[46],
+        w[47],
+        w[48],
+        w[49],
+        w[50],
+        w[51],
+        w[52],
+        w[53],
+        w[54],
+        w[55],
+        w[56],
+        w[57],
+        w[58],
+        w[59],
+        w[60],
+        w[61],
+        w[62],
+        w[63],
+        w[64],
+        w[65],
+        w[66],
+        w[67],
+        w[68],
+        w[69],
+        w[70],
+        w[71],
+        w[72],
+        w[73],
+        w[74],
+        w[75],
+        w[76],
+        w[77],
+        w[78],
+        w[79],
+        w[80],
+        w[81],
+        w[82],
+        w[83],
+        w[84],
+        w[85],
+        w[86],
+        w[87],
+        w[88],
+        w[89],
+        w[90],
+        w[91],
+        w[92],
+        w[93],
+        w[94],
+        w[95],
+        w[96],
+        w[97],
+        w[98],
+        w[99],
+        w[100],
+        w[101],
+        w[102],
+        w[103],
+        w[104],
+        w[105],
+        w[106],
+        w[107],
+        w[108],
+        w[109],
+        w[110],
+        w[111],
+        w[112],
+        w[113],
+        w[114],
+        w[115],
+        w[116],
+        w[117],
+        w[118],
+        w[119],
+        w[120],
+        w[121],
+        w[122],
+        w[123],
+        w[124],
+        w[125],
+        w[126],
+        w[127],
+        w[128],
+        w[129],
+        w[130],
+        w[131],
+        w[132],
+        w[133],
+        w[134],
+        w[135],
+        w[136],
+        w[137],
+        w[138],
+        w[139],
+        w[140],
+        w[141],
+        w[142],
+        w[143],
+        w[144],
+        w[145],
+        w[146],
+        w[147],
+        w[148],
+        w[149],
+        w[150],
+        w[151],
+        w[152],
+        w[153],
+        w[154],
+        w[155],
+        w[156],
+        w[157],
+        w[158],
+        w[159],
+        w[160],
+        w[161],
+        w[162],
+        w[163],
+        w[164],
+        w[165],
+        w[166],
+        w[167],
+        w[168],
+        w[169],
+        w[170],
+        w[171],
+        w[172],
+        w[173],
+        w[174],
+        w[175],
+        w[176],
+        w[177],
+        w[178],
+        w[179],
+        w[180],
+        w[181],
+        w[182],
+        w[183],
+        w[184],
+        w[185],
+        w[186],
+        w[187],
+        w[188],
+        w[189],
+        w[190],
+        w[191],
+        w[192],
+        w[193],
+        w[194],
+        w[195],
+        w[196],
+        w[197],
+        w[198],
+        w[199],
+        w[200],
+        w[201],
+        w[202],
+        w[203],
+        w[204],
+        w[205],
+        w[206],
+        w[207],
+        w[208],
+        w[209],
+        w[210],
+        w[211],
+        w[212],
+        w[213],
+        w[214],
+        w[215],
+        w[216],
+        w[217],
+        w[218],
+        w[219],
+        w[220],
+        w[222],
+        w[224],
+        w[226],
+        w[227],
+        w[228],
+        w[229],
+        w[230],
+        w[231],
+        w[232],
+        w[233],
+        w[234],
+        w[235],
+        w[236],
+        w[237],
+        w[238],
+        w[239],
+        w[240],
+        w[241],
+        w[242],
+        w[243],
+        w[244],
+        w[248],
+        w[249],
+        w[250],
+        w[251],
+        w[252],
+        w[253],
+        w[254],
+        w[255],
+        w[256],
+        w[257],
+        w[258],
+        w[259],
+        w[260],
+        w[261],
+        w[262],
+        w[263],
+        w[264],
+        w[265],
+        w[266],
+        w[267],
+        w[268],
+        w[270],
+        w[272],
+        w[274],
+        w[275],
+        w[276],
+        w[277],
+        w[278],
+        w[279],
+        w[280],
+        w[281],
+        w[282],
+        w[283],
+        w[284],
+        w[285],
+        w[286],
+        w[287],
+        w[288],
+        w[289],
+        w[290],
+        w[291],
+        w[292],
+        w[296],
+        w[297],
+        w[298],
+        w[299],
+        w[300],
+        w[301],
+        w[302],
+        w[303],
+        w[304],
+        w[305],
+        w[306],
+        w[307],
+        w[308],
+        w[309],
+        w[310],
+        w[311],
+        w[312],
+        w[313],
+        w[314],
+        w[315],
+        w[316],
+        w[318],
+        w[320],
+        w[322],
+        w[323],
+        w[324],
+        w[325],
+        w[326],
+        w[327],
+        w[328],
+        w[329],
+        w[330],
+        w[331],
+        w[332],
+        w[333],
+        w[334],
+        w[335],
+        w[336],
+        w[337],
+        w[338],
+        w[339],
+        w[340],
+        w[344],
+        w[345],
+        w[346],
+        w[347],
+        w[348],
+        w[349],
+        w[350],
+        w[351],
+        w[352],
+        w[353],
+        w[354],
+        w[355],
+        w[356],
+        w[357],
+        w[358],
+        w[359],
+        w[360],
+        w[361],
+        w[362],
+        w[363],
+        w[364],
+        w[366],
+        w[368],
+        w[370],
+        w[371],
+        w[372],
+        w[373],
+        w[374],
+        w[375],
+        w[376],
+        w[377],
+        w[378],
+        w[379],
+        w[380],
+        w[381],
+        w[382],
+        w[383],
+        w[384],
+        w[385],
+        w[386],
+        w[387],
+        w[388],
+        w[392],
+        w[393],
+        w[394],
+        w[395],
+        w[396],
+        w[397],
+        w[398],
+        w[399],
+        w[400],
+        w[401],
+        w[402],
+        w[403],
+        w[404],
+        w[405],
+        w[406],
+        w[407],
+        w[408],
+        w[409],
+        w[410],
+        w[411],
+        w[412],
+        w[414],
+        w[416],
+        w[418],
+        w[419],
+        w[420],
+        w[421],
+        w[422],
+        w[423],
+        w[424],
+        w[425],
+        w[426],
+        w[427],
+        w[428],
+        w[429],
+        w[430],
+        w[431],
+        w[432],
+        w[433],
+        w[434],
+        w[435],
+        w[436],
+        w[440],
+        w[441],
+        w[442],
+        w[443],
+        w[444],
+        w[445],
+        w[446],
+        w[447],
+        w[448],
+        w[449],
+        w[450],
+        w[451],
+        w[452],
+        w[453],
+        w[454],
+        w[455],
+        w[456],
+        w[457],
+        w[458],
+        w[459],
+        w[460],
+        w[467],
+        w[468],
+        w[469],
+        w[470],
+        w[471],
+        w[472],
+        w[473],
+        w[474],
+        w[475],
+        w[476],
+        w[477],
+        w[478],
+        w[479],
+        w[480],
+        w[481],
+        w[491],
+        w[492],
+        w[493],
+        w[494],
+        w[495],
+        w[496],
+        w[914],
+        w[915],
+        w[916],
+        w[917],
+        w[918],
+        w[919],
+        w[920],
+        w[921],
+        w[922],
+        w[923],
+        w[924],
+        w[925],
+        w[926],
+        w[927],
+        w[928],
+        w[929],
+        w[930],
+        w[931],
+        w[932],
+        w[933],
+        w[934],
+        w[935],
+        w[936],
+        w[937],
+        w[938],
+        w[939],
+        w[940],
+        w[941],
+        w[942],
+        w[943],
+        w[944],
+        w[945],
+        w[946],
+        w[947],
+        w[948],
+        w[949],
+        w[950],
+        w[951],
+        w[952],
+        w[953],
+        w[954],
+        w[955],
+        w[956],
+        w[957],
+        w[958],
+        w[959],
+        w[960],
+        w[961],
+        w[962],
+        w[963],
+        w[964],
+        w[965],
+        w[966],
+        w[967],
+        w[968],
+        w[969],
+        w[970],
+        w[971],
+        w[972],
+        w[973],
+        w[974],
+        w[975],
+        w[976],
+        w[977],
+        w[978],
+        w[979],
+        w[980],
+        w[981],
+        w[982],
+        w[983],
+        w[984],
+        w[985],
+        w[986],
+        w[987],
+        w[988],
+        w[992],
+        w[993],
+        w[994],
+        w[1002],
+        w[1003],
+        w[1004],
+        w[1005],
+        w[1006],
+        w[1007],
+        w[1008],
+        w[1009],
+        w[1010],
+        w[1011],
+        w[1012],
+        w[1013],
+        w[1014],
+        w[1015],
+        w[1016],
+        w[1017],
+        w[1018],
+        w[1019],
+        w[1020],
+        w[1021],
+        w[1022],
+        w[1023],
+        w[1024],
+        w[1025],
+        w[1026],
+        w[1027],
+        w[1028],
+        w[1029],
+        w[1030],
+        w[1031],
+        w[1032],
+        w[1033],
+        w[1034],
+        w[1035],
+        w[1036],
+        w[1037],
+        w[1038],
+        w[1039],
+        w[1040],
+        w[1041],
+        w[1042],
+        w[1043],
+        w[1044],
+        w[1045],
+        w[1046],
+        w[1047],
+        w[1048],
+        w[1049],
+        w[1050],
+        w[1051],
+        w[1052],
+        w[1053],
+        w[1054],
+        w[1055],
+        w[1056],
+        w[1057],
+        w[1058],
+        w[1059],
+        w[1060],
+        w[1061],
+        w[1062],
+        w[1063],
+        w[1064],
+        w[1065],
+        w[1066],
+        w[1067],
+        w[1068],
+        w[1069],
+        w[1070],
+        w[1071],
+        w[1072],
+        w[1073],
+        w[1074],
+        w[1075],
+        w[1076],
+        w[1077],
+        w[1078],
+        w[1079],
+        w[1080],
+        w[1081],
+        w[1082],
+        w[1083],
+        w[1084],
+        w[1085],
+        w[1086],
+        w[1087],
+        w[1088],
+        w[1096],
+        w[1097],
+        w[1106],
+        w[1115],
+        w[1301],
+        w[1302],
+        w[1303],
+        w[1304],
+        w[1305],
+        w[1306],
+        w[1307],
+        w[1308],
+        w[1309],
+        w[1310],
+        w[1311],
+        w[1312],
+        w[1313],
+        w[1314],
+        w[1315],
+        w[1316],
+        w[1317],
+        w[1318],
+        w[1319],
+        w[1320],
+        w[1321],
+        w[1322],
+        w[1323],
+        w[1324],
+        w[1325],
+        w[1326],
+        w[1327],
+        w[1328],
+        w[1329],
+        w[1330],
+        w[1331],
+        w[1332],
+        w[1333],
+        w[1334],
+        w[1335],
+    ];
     let x1762 = x1728 - x1743 * x1744 * inv_d_j12_lag;
     let x1763 = x1729 - x1743 * x1745 * inv_d_j12_lag;
     let x1764 = x1730 - inv_d_j12_lag * x1744 * x1744;
@@ -40053,678 +40544,764 @@ fn acceleration_with_part3(
     let Q_zeta_20 = qext[57];
     let Q_beta_20 = qext[58];
     let Q_theta_20 = qext[59];
-    let r_seg_9_yz = w[368];
-    let r_seg_9_zz = w[370];
-    let r_j10_lag_frame_xx = w[386];
-    let r_j10_lag_frame_yx = w[387];
-    let r_j10_lag_frame_zx = w[388];
-    let sl_j10_lag_x = w[392];
-    let sl_j10_lag_y = w[393];
-    let sl_j10_lag_z = w[394];
-    let r_j10_flap_frame_xy = w[401];
-    let r_j10_flap_frame_yy = w[402];
-    let r_j10_flap_frame_zy = w[403];
-    let sl_j10_flap_x = w[404];
-    let sl_j10_flap_y = w[405];
-    let sl_j10_flap_z = w[406];
-    let x157 = w[408];
-    let x158 = w[409];
-    let x159 = w[410];
-    let x160 = w[411];
-    let x161 = w[412];
-    let r_seg_10_xz = w[414];
-    let r_seg_10_yz = w[416];
-    let r_seg_10_zz = w[418];
-    let sl_j10_pitch_x = w[419];
-    let sl_j10_pitch_y = w[420];
-    let sl_j10_pitch_z = w[421];
-    let x162 = w[428];
-    let x163 = w[429];
-    let x164 = w[430];
-    let x165 = w[431];
-    let x166 = w[432];
-    let x167 = w[433];
-    let r_j11_lag_frame_xx = w[434];
-    let r_j11_lag_frame_yx = w[435];
-    let r_j11_lag_frame_zx = w[436];
-    let sl_j11_lag_x = w[440];
-    let sl_j11_lag_y = w[441];
-    let sl_j11_lag_z = w[442];
-    let x168 = w[443];
-    let x169 = w[444];
-    let x170 = w[445];
-    let x171 = w[446];
-    let x172 = w[447];
-    let x173 = w[448];
-    let r_j11_flap_frame_xy = w[449];
-    let r_j11_flap_frame_yy = w[450];
-    let r_j11_flap_frame_zy = w[451];
-    let sl_j11_flap_x = w[452];
-    let sl_j11_flap_y = w[453];
-    let sl_j11_flap_z = w[454];
-    let x174 = w[455];
-    let x175 = w[456];
-    let x176 = w[457];
-    let x177 = w[458];
-    let x178 = w[459];
-    let x179 = w[460];
-    let r_seg_11_xz = w[462];
-    let r_seg_11_yz = w[464];
-    let r_seg_11_zz = w[466];
-    let sl_j11_pitch_x = w[467];
-    let sl_j11_pitch_y = w[468];
-    let sl_j11_pitch_z = w[469];
-    let x180 = w[476];
-    let x181 = w[477];
-    let x182 = w[478];
-    let x183 = w[479];
-    let x184 = w[480];
-    let x185 = w[481];
-    let r_j12_lag_frame_xx = w[482];
-    let r_j12_lag_frame_yx = w[483];
-    let r_j12_lag_frame_zx = w[484];
-    let sl_j12_lag_x = w[488];
-    let sl_j12_lag_y = w[489];
-    let sl_j12_lag_z = w[490];
-    let x186 = w[491];
-    let x187 = w[492];
-    let x188 = w[493];
-    let x189 = w[494];
-    let x190 = w[495];
-    let x191 = w[496];
-    let r_j12_flap_frame_xy = w[497];
-    let r_j12_flap_frame_yy = w[498];
-    let r_j12_flap_frame_zy = w[499];
-    let sl_j12_flap_x = w[500];
-    let sl_j12_flap_y = w[501];
-    let sl_j12_flap_z = w[502];
-    let x192 = w[503];
-    let x193 = w[504];
-    let x194 = w[505];
-    let x195 = w[506];
-    let x196 = w[507];
-    let x197 = w[508];
-    let r_seg_12_xz = w[510];
-    let r_seg_12_yz = w[512];
-    let r_seg_12_zz = w[514];
-    let sl_j12_pitch_x = w[515];
-    let sl_j12_pitch_y = w[516];
-    let sl_j12_pitch_z = w[517];
-    let x198 = w[524];
-    let x199 = w[525];
-    let x200 = w[526];
-    let x201 = w[527];
-    let x202 = w[528];
-    let x203 = w[529];
-    let r_j13_lag_frame_xx = w[530];
-    let r_j13_lag_frame_yx = w[531];
-    let r_j13_lag_frame_zx = w[532];
-    let sl_j13_lag_x = w[536];
-    let sl_j13_lag_y = w[537];
-    let sl_j13_lag_z = w[538];
-    let x204 = w[539];
-    let x205 = w[540];
-    let x206 = w[541];
-    let x207 = w[542];
-    let x208 = w[543];
-    let x209 = w[544];
-    let r_j13_flap_frame_xy = w[545];
-    let r_j13_flap_frame_yy = w[546];
-    let r_j13_flap_frame_zy = w[547];
-    let sl_j13_flap_x = w[548];
-    let sl_j13_flap_y = w[549];
-    let sl_j13_flap_z = w[550];
-    let x210 = w[551];
-    let x211 = w[552];
-    let x212 = w[553];
-    let x213 = w[554];
-    let x214 = w[555];
-    let x215 = w[556];
-    let r_seg_13_xz = w[558];
-    let r_seg_13_yz = w[560];
-    let r_seg_13_zz = w[562];
-    let sl_j13_pitch_x = w[563];
-    let sl_j13_pitch_y = w[564];
-    let sl_j13_pitch_z = w[565];
-    let x216 = w[572];
-    let x217 = w[573];
-    let x218 = w[574];
-    let x219 = w[575];
-    let x220 = w[576];
-    let x221 = w[577];
-    let r_j14_lag_frame_xx = w[578];
-    let r_j14_lag_frame_yx = w[579];
-    let r_j14_lag_frame_zx = w[580];
-    let sl_j14_lag_x = w[584];
-    let sl_j14_lag_y = w[585];
-    let sl_j14_lag_z = w[586];
-    let x222 = w[587];
-    let x223 = w[588];
-    let x224 = w[589];
-    let x225 = w[590];
-    let x226 = w[591];
-    let x227 = w[592];
-    let r_j14_flap_frame_xy = w[593];
-    let r_j14_flap_frame_yy = w[594];
-    let r_j14_flap_frame_zy = w[595];
-    let sl_j14_flap_x = w[596];
-    let sl_j14_flap_y = w[597];
-    let sl_j14_flap_z = w[598];
-    let x228 = w[599];
-    let x229 = w[600];
-    let x230 = w[601];
-    let x231 = w[602];
-    let x232 = w[603];
-    let x233 = w[604];
-    let r_seg_14_xz = w[606];
-    let r_seg_14_yz = w[608];
-    let r_seg_14_zz = w[610];
-    let sl_j14_pitch_x = w[611];
-    let sl_j14_pitch_y = w[612];
-    let sl_j14_pitch_z = w[613];
-    let x234 = w[620];
-    let x235 = w[621];
-    let x236 = w[622];
-    let x237 = w[623];
-    let x238 = w[624];
-    let x239 = w[625];
-    let r_j15_lag_frame_xx = w[626];
-    let r_j15_lag_frame_yx = w[627];
-    let r_j15_lag_frame_zx = w[628];
-    let sl_j15_lag_x = w[632];
-    let sl_j15_lag_y = w[633];
-    let sl_j15_lag_z = w[634];
-    let x240 = w[635];
-    let x241 = w[636];
-    let x242 = w[637];
-    let x243 = w[638];
-    let x244 = w[639];
-    let x245 = w[640];
-    let r_j15_flap_frame_xy = w[641];
-    let r_j15_flap_frame_yy = w[642];
-    let r_j15_flap_frame_zy = w[643];
-    let sl_j15_flap_x = w[644];
-    let sl_j15_flap_y = w[645];
-    let sl_j15_flap_z = w[646];
-    let x246 = w[647];
-    let x247 = w[648];
-    let x248 = w[649];
-    let x249 = w[650];
-    let x250 = w[651];
-    let x251 = w[652];
-    let r_seg_15_xz = w[654];
-    let r_seg_15_yz = w[656];
-    let r_seg_15_zz = w[658];
-    let sl_j15_pitch_x = w[659];
-    let sl_j15_pitch_y = w[660];
-    let sl_j15_pitch_z = w[661];
-    let x252 = w[668];
-    let x253 = w[669];
-    let x254 = w[670];
-    let x255 = w[671];
-    let x256 = w[672];
-    let x257 = w[673];
-    let r_j16_lag_frame_xx = w[674];
-    let r_j16_lag_frame_yx = w[675];
-    let r_j16_lag_frame_zx = w[676];
-    let sl_j16_lag_x = w[680];
-    let sl_j16_lag_y = w[681];
-    let sl_j16_lag_z = w[682];
-    let x258 = w[683];
-    let x259 = w[684];
-    let x260 = w[685];
-    let x261 = w[686];
-    let x262 = w[687];
-    let x263 = w[688];
-    let r_j16_flap_frame_xy = w[689];
-    let r_j16_flap_frame_yy = w[690];
-    let r_j16_flap_frame_zy = w[691];
-    let sl_j16_flap_x = w[692];
-    let sl_j16_flap_y = w[693];
-    let sl_j16_flap_z = w[694];
-    let x264 = w[695];
-    let x265 = w[696];
-    let x266 = w[697];
-    let x267 = w[698];
-    let x268 = w[699];
-    let x269 = w[700];
-    let r_seg_16_xz = w[702];
-    let r_seg_16_yz = w[704];
-    let r_seg_16_zz = w[706];
-    let sl_j16_pitch_x = w[707];
-    let sl_j16_pitch_y = w[708];
-    let sl_j16_pitch_z = w[709];
-    let x270 = w[716];
-    let x271 = w[717];
-    let x272 = w[718];
-    let x273 = w[719];
-    let x274 = w[720];
-    let x275 = w[721];
-    let r_j17_lag_frame_xx = w[722];
-    let r_j17_lag_frame_yx = w[723];
-    let r_j17_lag_frame_zx = w[724];
-    let sl_j17_lag_x = w[728];
-    let sl_j17_lag_y = w[729];
-    let sl_j17_lag_z = w[730];
-    let x276 = w[731];
-    let x277 = w[732];
-    let x278 = w[733];
-    let x279 = w[734];
-    let x280 = w[735];
-    let x281 = w[736];
-    let r_j17_flap_frame_xy = w[737];
-    let r_j17_flap_frame_yy = w[738];
-    let r_j17_flap_frame_zy = w[739];
-    let sl_j17_flap_x = w[740];
-    let sl_j17_flap_y = w[741];
-    let sl_j17_flap_z = w[742];
-    let x282 = w[743];
-    let x283 = w[744];
-    let x284 = w[745];
-    let x285 = w[746];
-    let x286 = w[747];
-    let x287 = w[748];
-    let r_seg_17_xz = w[750];
-    let r_seg_17_yz = w[752];
-    let r_seg_17_zz = w[754];
-    let sl_j17_pitch_x = w[755];
-    let sl_j17_pitch_y = w[756];
-    let sl_j17_pitch_z = w[757];
-    let x288 = w[764];
-    let x289 = w[765];
-    let x290 = w[766];
-    let x291 = w[767];
-    let x292 = w[768];
-    let x293 = w[769];
-    let r_j18_lag_frame_xx = w[770];
-    let r_j18_lag_frame_yx = w[771];
-    let r_j18_lag_frame_zx = w[772];
-    let sl_j18_lag_x = w[776];
-    let sl_j18_lag_y = w[777];
-    let sl_j18_lag_z = w[778];
-    let x294 = w[779];
-    let x295 = w[780];
-    let x296 = w[781];
-    let x297 = w[782];
-    let x298 = w[783];
-    let x299 = w[784];
-    let r_j18_flap_frame_xy = w[785];
-    let r_j18_flap_frame_yy = w[786];
-    let r_j18_flap_frame_zy = w[787];
-    let sl_j18_flap_x = w[788];
-    let sl_j18_flap_y = w[789];
-    let sl_j18_flap_z = w[790];
-    let x300 = w[791];
-    let x301 = w[792];
-    let x302 = w[793];
-    let x303 = w[794];
-    let x304 = w[795];
-    let x305 = w[796];
-    let r_seg_18_xz = w[798];
-    let r_seg_18_yz = w[800];
-    let r_seg_18_zz = w[802];
-    let sl_j18_pitch_x = w[803];
-    let sl_j18_pitch_y = w[804];
-    let sl_j18_pitch_z = w[805];
-    let x306 = w[812];
-    let x307 = w[813];
-    let x308 = w[814];
-    let x309 = w[815];
-    let x310 = w[816];
-    let x311 = w[817];
-    let r_j19_lag_frame_xx = w[818];
-    let r_j19_lag_frame_yx = w[819];
-    let r_j19_lag_frame_zx = w[820];
-    let sl_j19_lag_x = w[824];
-    let sl_j19_lag_y = w[825];
-    let sl_j19_lag_z = w[826];
-    let x312 = w[827];
-    let x313 = w[828];
-    let x314 = w[829];
-    let x315 = w[830];
-    let x316 = w[831];
-    let x317 = w[832];
-    let r_j19_flap_frame_xy = w[833];
-    let r_j19_flap_frame_yy = w[834];
-    let r_j19_flap_frame_zy = w[835];
-    let sl_j19_flap_x = w[836];
-    let sl_j19_flap_y = w[837];
-    let sl_j19_flap_z = w[838];
-    let x318 = w[839];
-    let x319 = w[840];
-    let x320 = w[841];
-    let x321 = w[842];
-    let x322 = w[843];
-    let x323 = w[844];
-    let r_seg_19_xz = w[846];
-    let r_seg_19_yz = w[848];
-    let r_seg_19_zz = w[850];
-    let sl_j19_pitch_x = w[851];
-    let sl_j19_pitch_y = w[852];
-    let sl_j19_pitch_z = w[853];
-    let x324 = w[860];
-    let x325 = w[861];
-    let x326 = w[862];
-    let x327 = w[863];
-    let x328 = w[864];
-    let x329 = w[865];
-    let r_j20_lag_frame_xx = w[866];
-    let r_j20_lag_frame_yx = w[867];
-    let r_j20_lag_frame_zx = w[868];
-    let sl_j20_lag_x = w[872];
-    let sl_j20_lag_y = w[873];
-    let sl_j20_lag_z = w[874];
-    let x330 = w[875];
-    let x331 = w[876];
-    let x332 = w[877];
-    let x333 = w[878];
-    let x334 = w[879];
-    let x335 = w[880];
-    let sl_j20_flap_x = w[884];
-    let sl_j20_flap_y = w[885];
-    let sl_j20_flap_z = w[886];
-    let x336 = w[887];
-    let x337 = w[888];
-    let x338 = w[889];
-    let x339 = w[890];
-    let x340 = w[891];
-    let x341 = w[892];
-    let x342 = w[908];
-    let x343 = w[909];
-    let x344 = w[910];
-    let x345 = w[911];
-    let x346 = w[912];
-    let x347 = w[913];
-    let x714 = w[1089];
-    let x715 = w[1090];
-    let x716 = w[1091];
-    let x717 = w[1092];
-    let x718 = w[1093];
-    let x719 = w[1094];
-    let inv_d_j20_pitch = w[1095];
-    let u_j20_pitch = w[1098];
-    let x750 = w[1099];
-    let x751 = w[1100];
-    let x752 = w[1101];
-    let x753 = w[1102];
-    let x754 = w[1103];
-    let x755 = w[1104];
-    let inv_d_j20_flap = w[1105];
-    let u_j20_flap = w[1107];
-    let x787 = w[1108];
-    let x788 = w[1109];
-    let x789 = w[1110];
-    let x790 = w[1111];
-    let x791 = w[1112];
-    let x792 = w[1113];
-    let inv_d_j20_lag = w[1114];
-    let u_j20_lag = w[1116];
-    let x837 = w[1117];
-    let x838 = w[1118];
-    let x839 = w[1119];
-    let x840 = w[1120];
-    let x841 = w[1121];
-    let x842 = w[1122];
-    let inv_d_j19_pitch = w[1123];
-    let u_j19_pitch = w[1124];
-    let x871 = w[1125];
-    let x872 = w[1126];
-    let x873 = w[1127];
-    let x874 = w[1128];
-    let x875 = w[1129];
-    let x876 = w[1130];
-    let inv_d_j19_flap = w[1131];
-    let u_j19_flap = w[1132];
-    let x907 = w[1133];
-    let x908 = w[1134];
-    let x909 = w[1135];
-    let x910 = w[1136];
-    let x911 = w[1137];
-    let x912 = w[1138];
-    let inv_d_j19_lag = w[1139];
-    let u_j19_lag = w[1140];
-    let x956 = w[1141];
-    let x957 = w[1142];
-    let x958 = w[1143];
-    let x959 = w[1144];
-    let x960 = w[1145];
-    let x961 = w[1146];
-    let inv_d_j18_pitch = w[1147];
-    let u_j18_pitch = w[1148];
-    let x990 = w[1149];
-    let x991 = w[1150];
-    let x992 = w[1151];
-    let x993 = w[1152];
-    let x994 = w[1153];
-    let x995 = w[1154];
-    let inv_d_j18_flap = w[1155];
-    let u_j18_flap = w[1156];
-    let x1026 = w[1157];
-    let x1027 = w[1158];
-    let x1028 = w[1159];
-    let x1029 = w[1160];
-    let x1030 = w[1161];
-    let x1031 = w[1162];
-    let inv_d_j18_lag = w[1163];
-    let u_j18_lag = w[1164];
-    let x1075 = w[1165];
-    let x1076 = w[1166];
-    let x1077 = w[1167];
-    let x1078 = w[1168];
-    let x1079 = w[1169];
-    let x1080 = w[1170];
-    let inv_d_j17_pitch = w[1171];
-    let u_j17_pitch = w[1172];
-    let x1109 = w[1173];
-    let x1110 = w[1174];
-    let x1111 = w[1175];
-    let x1112 = w[1176];
-    let x1113 = w[1177];
-    let x1114 = w[1178];
-    let inv_d_j17_flap = w[1179];
-    let u_j17_flap = w[1180];
-    let x1145 = w[1181];
-    let x1146 = w[1182];
-    let x1147 = w[1183];
-    let x1148 = w[1184];
-    let x1149 = w[1185];
-    let x1150 = w[1186];
-    let inv_d_j17_lag = w[1187];
-    let u_j17_lag = w[1188];
-    let x1194 = w[1189];
-    let x1195 = w[1190];
-    let x1196 = w[1191];
-    let x1197 = w[1192];
-    let x1198 = w[1193];
-    let x1199 = w[1194];
-    let inv_d_j16_pitch = w[1195];
-    let u_j16_pitch = w[1196];
-    let x1228 = w[1197];
-    let x1229 = w[1198];
-    let x1230 = w[1199];
-    let x1231 = w[1200];
-    let x1232 = w[1201];
-    let x1233 = w[1202];
-    let inv_d_j16_flap = w[1203];
-    let u_j16_flap = w[1204];
-    let x1264 = w[1205];
-    let x1265 = w[1206];
-    let x1266 = w[1207];
-    let x1267 = w[1208];
-    let x1268 = w[1209];
-    let x1269 = w[1210];
-    let inv_d_j16_lag = w[1211];
-    let u_j16_lag = w[1212];
-    let x1313 = w[1213];
-    let x1314 = w[1214];
-    let x1315 = w[1215];
-    let x1316 = w[1216];
-    let x1317 = w[1217];
-    let x1318 = w[1218];
-    let inv_d_j15_pitch = w[1219];
-    let u_j15_pitch = w[1220];
-    let x1347 = w[1221];
-    let x1348 = w[1222];
-    let x1349 = w[1223];
-    let x1350 = w[1224];
-    let x1351 = w[1225];
-    let x1352 = w[1226];
-    let inv_d_j15_flap = w[1227];
-    let u_j15_flap = w[1228];
-    let x1383 = w[1229];
-    let x1384 = w[1230];
-    let x1385 = w[1231];
-    let x1386 = w[1232];
-    let x1387 = w[1233];
-    let x1388 = w[1234];
-    let inv_d_j15_lag = w[1235];
-    let u_j15_lag = w[1236];
-    let x1432 = w[1237];
-    let x1433 = w[1238];
-    let x1434 = w[1239];
-    let x1435 = w[1240];
-    let x1436 = w[1241];
-    let x1437 = w[1242];
-    let inv_d_j14_pitch = w[1243];
-    let u_j14_pitch = w[1244];
-    let x1466 = w[1245];
-    let x1467 = w[1246];
-    let x1468 = w[1247];
-    let x1469 = w[1248];
-    let x1470 = w[1249];
-    let x1471 = w[1250];
-    let inv_d_j14_flap = w[1251];
-    let u_j14_flap = w[1252];
-    let x1502 = w[1253];
-    let x1503 = w[1254];
-    let x1504 = w[1255];
-    let x1505 = w[1256];
-    let x1506 = w[1257];
-    let x1507 = w[1258];
-    let inv_d_j14_lag = w[1259];
-    let u_j14_lag = w[1260];
-    let x1551 = w[1261];
-    let x1552 = w[1262];
-    let x1553 = w[1263];
-    let x1554 = w[1264];
-    let x1555 = w[1265];
-    let x1556 = w[1266];
-    let inv_d_j13_pitch = w[1267];
-    let u_j13_pitch = w[1268];
-    let x1585 = w[1269];
-    let x1586 = w[1270];
-    let x1587 = w[1271];
-    let x1588 = w[1272];
-    let x1589 = w[1273];
-    let x1590 = w[1274];
-    let inv_d_j13_flap = w[1275];
-    let u_j13_flap = w[1276];
-    let x1621 = w[1277];
-    let x1622 = w[1278];
-    let x1623 = w[1279];
-    let x1624 = w[1280];
-    let x1625 = w[1281];
-    let x1626 = w[1282];
-    let inv_d_j13_lag = w[1283];
-    let u_j13_lag = w[1284];
-    let x1670 = w[1285];
-    let x1671 = w[1286];
-    let x1672 = w[1287];
-    let x1673 = w[1288];
-    let x1674 = w[1289];
-    let x1675 = w[1290];
-    let inv_d_j12_pitch = w[1291];
-    let u_j12_pitch = w[1292];
-    let x1704 = w[1293];
-    let x1705 = w[1294];
-    let x1706 = w[1295];
-    let x1707 = w[1296];
-    let x1708 = w[1297];
-    let x1709 = w[1298];
-    let inv_d_j12_flap = w[1299];
-    let u_j12_flap = w[1300];
-    let x1740 = w[1312];
-    let x1741 = w[1313];
-    let x1742 = w[1314];
-    let x1743 = w[1315];
-    let x1744 = w[1316];
-    let x1745 = w[1317];
-    let inv_d_j12_lag = w[1318];
-    let u_j12_lag = w[1319];
-    let x1789 = w[1336];
-    let x1790 = w[1337];
-    let x1791 = w[1338];
-    let x1792 = w[1339];
-    let x1793 = w[1340];
-    let x1794 = w[1341];
-    let inv_d_j11_pitch = w[1342];
-    let u_j11_pitch = w[1343];
-    let x1823 = w[1344];
-    let x1824 = w[1345];
-    let x1825 = w[1346];
-    let x1826 = w[1347];
-    let x1827 = w[1348];
-    let x1828 = w[1349];
-    let inv_d_j11_flap = w[1350];
-    let u_j11_flap = w[1351];
-    let x1859 = w[1352];
-    let x1860 = w[1353];
-    let x1861 = w[1354];
-    let x1862 = w[1355];
-    let x1863 = w[1356];
-    let x1864 = w[1357];
-    let inv_d_j11_lag = w[1358];
-    let u_j11_lag = w[1359];
-    let x1908 = w[1360];
-    let x1909 = w[1361];
-    let x1910 = w[1362];
-    let x1911 = w[1363];
-    let x1912 = w[1364];
-    let x1913 = w[1365];
-    let inv_d_j10_pitch = w[1366];
-    let u_j10_pitch = w[1367];
-    let x1942 = w[1368];
-    let x1943 = w[1369];
-    let x1944 = w[1370];
-    let x1945 = w[1371];
-    let x1946 = w[1372];
-    let x1947 = w[1373];
-    let inv_d_j10_flap = w[1374];
-    let u_j10_flap = w[1375];
-    let qdd_j1_lag = w[1376];
-    let qdd_j1_flap = w[1377];
-    let qdd_j1_pitch = w[1378];
-    let qdd_j2_lag = w[1379];
-    let qdd_j2_flap = w[1380];
-    let qdd_j2_pitch = w[1381];
-    let qdd_j3_lag = w[1382];
-    let qdd_j3_flap = w[1383];
-    let qdd_j3_pitch = w[1384];
-    let qdd_j4_lag = w[1385];
-    let qdd_j4_flap = w[1386];
-    let qdd_j4_pitch = w[1387];
-    let qdd_j5_lag = w[1388];
-    let qdd_j5_flap = w[1389];
-    let qdd_j5_pitch = w[1390];
-    let qdd_j6_lag = w[1391];
-    let qdd_j6_flap = w[1392];
-    let qdd_j6_pitch = w[1393];
-    let qdd_j7_lag = w[1394];
-    let qdd_j7_flap = w[1395];
-    let qdd_j7_pitch = w[1396];
-    let qdd_j8_lag = w[1397];
-    let qdd_j8_flap = w[1398];
-    let qdd_j8_pitch = w[1399];
-    let qdd_j9_lag = w[1400];
-    let qdd_j9_flap = w[1401];
-    let qdd_j9_pitch = w[1402];
-    let x3164 = w[1403];
-    let x3165 = w[1404];
-    let x3166 = w[1405];
-    let x3167 = w[1406];
-    let x3168 = w[1407];
-    let qdd_j10_lag = w[1408];
-    let x3169 = w[1409];
+    let [r_seg_9_yz, r_seg_9_zz, r_j10_lag_frame_xx, r_j10_lag_frame_yx,
+    r_j10_lag_frame_zx, sl_j10_lag_x, sl_j10_lag_y, sl_j10_lag_z, r_j10_flap_frame_xy,
+    r_j10_flap_frame_yy, r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y,
+    sl_j10_flap_z, x157, x158, x159, x160, x161, r_seg_10_xz, r_seg_10_yz, r_seg_10_zz,
+    sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z, x162, x163, x164, x165, x166, x167,
+    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
+    sl_j11_lag_y, sl_j11_lag_z, x168, x169, x170, x171, x172, x173, r_j11_flap_frame_xy,
+    r_j11_flap_frame_yy, r_j11_flap_frame_zy, sl_j11_flap_x, sl_j11_flap_y,
+    sl_j11_flap_z, x174, x175, x176, x177, x178, x179, r_seg_11_xz, r_seg_11_yz,
+    r_seg_11_zz, sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z, x180, x181, x182, x183,
+    x184, x185, r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx, sl_j12_lag_x,
+    sl_j12_lag_y, sl_j12_lag_z, x186, x187, x188, x189, x190, x191, r_j12_flap_frame_xy,
+    r_j12_flap_frame_yy, r_j12_flap_frame_zy, sl_j12_flap_x, sl_j12_flap_y,
+    sl_j12_flap_z, x192, x193, x194, x195, x196, x197, r_seg_12_xz, r_seg_12_yz,
+    r_seg_12_zz, sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z, x198, x199, x200, x201,
+    x202, x203, r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x,
+    sl_j13_lag_y, sl_j13_lag_z, x204, x205, x206, x207, x208, x209, r_j13_flap_frame_xy,
+    r_j13_flap_frame_yy, r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y,
+    sl_j13_flap_z, x210, x211, x212, x213, x214, x215, r_seg_13_xz, r_seg_13_yz,
+    r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z, x216, x217, x218, x219,
+    x220, x221, r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
+    sl_j14_lag_y, sl_j14_lag_z, x222, x223, x224, x225, x226, x227, r_j14_flap_frame_xy,
+    r_j14_flap_frame_yy, r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y,
+    sl_j14_flap_z, x228, x229, x230, x231, x232, x233, r_seg_14_xz, r_seg_14_yz,
+    r_seg_14_zz, sl_j14_pitch_x, sl_j14_pitch_y, sl_j14_pitch_z, x234, x235, x236, x237,
+    x238, x239, r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx, sl_j15_lag_x,
+    sl_j15_lag_y, sl_j15_lag_z, x240, x241, x242, x243, x244, x245, r_j15_flap_frame_xy,
+    r_j15_flap_frame_yy, r_j15_flap_frame_zy, sl_j15_flap_x, sl_j15_flap_y,
+    sl_j15_flap_z, x246, x247, x248, x249, x250, x251, r_seg_15_xz, r_seg_15_yz,
+    r_seg_15_zz, sl_j15_pitch_x, sl_j15_pitch_y, sl_j15_pitch_z, x252, x253, x254, x255,
+    x256, x257, r_j16_lag_frame_xx, r_j16_lag_frame_yx, r_j16_lag_frame_zx, sl_j16_lag_x,
+    sl_j16_lag_y, sl_j16_lag_z, x258, x259, x260, x261, x262, x263, r_j16_flap_frame_xy,
+    r_j16_flap_frame_yy, r_j16_flap_frame_zy, sl_j16_flap_x, sl_j16_flap_y,
+    sl_j16_flap_z, x264, x265, x266, x267, x268, x269, r_seg_16_xz, r_seg_16_yz,
+    r_seg_16_zz, sl_j16_pitch_x, sl_j16_pitch_y, sl_j16_pitch_z, x270, x271, x272, x273,
+    x274, x275, r_j17_lag_frame_xx, r_j17_lag_frame_yx, r_j17_lag_frame_zx, sl_j17_lag_x,
+    sl_j17_lag_y, sl_j17_lag_z, x276, x277, x278, x279, x280, x281, r_j17_flap_frame_xy,
+    r_j17_flap_frame_yy, r_j17_flap_frame_zy, sl_j17_flap_x, sl_j17_flap_y,
+    sl_j17_flap_z, x282, x283, x284, x285, x286, x287, r_seg_17_xz, r_seg_17_yz,
+    r_seg_17_zz, sl_j17_pitch_x, sl_j17_pitch_y, sl_j17_pitch_z, x288, x289, x290, x291,
+    x292, x293, r_j18_lag_frame_xx, r_j18_lag_frame_yx, r_j18_lag_frame_zx, sl_j18_lag_x,
+    sl_j18_lag_y, sl_j18_lag_z, x294, x295, x296, x297, x298, x299, r_j18_flap_frame_xy,
+    r_j18_flap_frame_yy, r_j18_flap_frame_zy, sl_j18_flap_x, sl_j18_flap_y,
+    sl_j18_flap_z, x300, x301, x302, x303, x304, x305, r_seg_18_xz, r_seg_18_yz,
+    r_seg_18_zz, sl_j18_pitch_x, sl_j18_pitch_y, sl_j18_pitch_z, x306, x307, x308, x309,
+    x310, x311, r_j19_lag_frame_xx, r_j19_lag_frame_yx, r_j19_lag_frame_zx, sl_j19_lag_x,
+    sl_j19_lag_y, sl_j19_lag_z, x312, x313, x314, x315, x316, x317, r_j19_flap_frame_xy,
+    r_j19_flap_frame_yy, r_j19_flap_frame_zy, sl_j19_flap_x, sl_j19_flap_y,
+    sl_j19_flap_z, x318, x319, x320, x321, x322, x323, r_seg_19_xz, r_seg_19_yz,
+    r_seg_19_zz, sl_j19_pitch_x, sl_j19_pitch_y, sl_j19_pitch_z, x324, x325, x326, x327,
+    x328, x329, r_j20_lag_frame_xx, r_j20_lag_frame_yx, r_j20_lag_frame_zx, sl_j20_lag_x,
+    sl_j20_lag_y, sl_j20_lag_z, x330, x331, x332, x333, x334, x335, sl_j20_flap_x,
+    sl_j20_flap_y, sl_j20_flap_z, x336, x337, x338, x339, x340, x341, x342, x343, x344,
+    x345, x346, x347, x714, x715, x716, x717, x718, x719, inv_d_j20_pitch, u_j20_pitch,
+    x750, x751, x752, x753, x754, x755, inv_d_j20_flap, u_j20_flap, x787, x788, x789,
+    x790, x791, x792, inv_d_j20_lag, u_j20_lag, x837, x838, x839, x840, x841, x842,
+    inv_d_j19_pitch, u_j19_pitch, x871, x872, x873, x874, x875, x876, inv_d_j19_flap,
+    u_j19_flap, x907, x908, x909, x910, x911, x912, inv_d_j19_lag, u_j19_lag, x956, x957,
+    x958, x959, x960, x961, inv_d_j18_pitch, u_j18_pitch, x990, x991, x992, x993, x994,
+    x995, inv_d_j18_flap, u_j18_flap, x1026, x1027, x1028, x1029, x1030, x1031,
+    inv_d_j18_lag, u_j18_lag, x1075, x1076, x1077, x1078, x1079, x1080, inv_d_j17_pitch,
+    u_j17_pitch, x1109, x1110, x1111, x1112, x1113, x1114, inv_d_j17_flap, u_j17_flap,
+    x1145, x1146, x1147, x1148, x1149, x1150, inv_d_j17_lag, u_j17_lag, x1194, x1195,
+    x1196, x1197, x1198, x1199, inv_d_j16_pitch, u_j16_pitch, x1228, x1229, x1230, x1231,
+    x1232, x1233, inv_d_j16_flap, u_j16_flap, x1264, x1265, x1266, x1267, x1268, x1269,
+    inv_d_j16_lag, u_j16_lag, x1313, x1314, x1315, x1316, x1317, x1318, inv_d_j15_pitch,
+    u_j15_pitch, x1347, x1348, x1349, x1350, x1351, x1352, inv_d_j15_flap, u_j15_flap,
+    x1383, x1384, x1385, x1386, x1387, x1388, inv_d_j15_lag, u_j15_lag, x1432, x1433,
+    x1434, x1435, x1436, x1437, inv_d_j14_pitch, u_j14_pitch, x1466, x1467, x1468, x1469,
+    x1470, x1471, inv_d_j14_flap, u_j14_flap, x1502, x1503, x1504, x1505, x1506, x1507,
+    inv_d_j14_lag, u_j14_lag, x1551, x1552, x1553, x1554, x1555, x1556, inv_d_j13_pitch,
+    u_j13_pitch, x1585, x1586, x1587, x1588, x1589, x1590, inv_d_j13_flap, u_j13_flap,
+    x1621, x1622, x1623, x1624, x1625, x1626, inv_d_j13_lag, u_j13_lag, x1670, x1671,
+    x1672, x1673, x1674, x1675, inv_d_j12_pitch, u_j12_pitch, x1704, x1705, x1706, x1707,
+    x1708, x1709, inv_d_j12_flap, u_j12_flap, x1740, x1741, x1742, x1743, x1744, x1745,
+    inv_d_j12_lag, u_j12_lag, x1789, x1790, x1791, x1792, x1793, x1794, inv_d_j11_pitch,
+    u_j11_pitch, x1823, x1824, x1825, x1826, x1827, x1828, inv_d_j11_flap, u_j11_flap,
+    x1859, x1860, x1861, x1862, x1863, x1864, inv_d_j11_lag, u_j11_lag, x1908, x1909,
+    x1910, x1911, x1912, x1913, inv_d_j10_pitch, u_j10_pitch, x1942, x1943, x1944, x1945,
+    x1946, x1947, inv_d_j10_flap, u_j10_flap, qdd_j1_lag, qdd_j1_flap, qdd_j1_pitch,
+    qdd_j2_lag, qdd_j2_flap, qdd_j2_pitch, qdd_j3_lag, qdd_j3_flap, qdd_j3_pitch,
+    qdd_j4_lag, qdd_j4_flap, qdd_j4_pitch, qdd_j5_lag, qdd_j5_flap, qdd_j5_pitch,
+    qdd_j6_lag, qdd_j6_flap, qdd_j6_pitch, qdd_j7_lag, qdd_j7_flap, qdd_j7_pitch,
+    qdd_j8_lag, qdd_j8_flap, qdd_j8_pitch, qdd_j9_lag, qdd_j9_flap, qdd_j9_pitch, x3164,
+    x3165, x3166, x3167, x3168, qdd_j10_lag, x3169] = [
+        w[368],
+        w[370],
+        w[386],
+        w[387],
+        w[388],
+        w[392],
+        w[393],
+        w[394],
+        w[401],
+        w[402],
+        w[403],
+        w[404],
+        w[405],
+        w[406],
+        w[408],
+        w[409],
+        w[410],
+        w[411],
+        w[412],
+        w[414],
+        w[416],
+        w[418],
+        w[419],
+        w[420],
+        w[421],
+        w[428],
+        w[429],
+        w[430],
+        w[431],
+        w[432],
+        w[433],
+        w[434],
+        w[435],
+        w[436],
+        w[440],
+        w[441],
+        w[442],
+        w[443],
+        w[444],
+        w[445],
+        w[446],
+        w[447],
+        w[448],
+        w[449],
+        w[450],
+        w[451],
+        w[452],
+        w[453],
+        w[454],
+        w[455],
+        w[456],
+        w[457],
+        w[458],
+        w[459],
+        w[460],
+        w[462],
+        w[464],
+        w[466],
+        w[467],
+        w[468],
+        w[469],
+        w[476],
+        w[477],
+        w[478],
+        w[479],
+        w[480],
+        w[481],
+        w[482],
+        w[483],
+        w[484],
+        w[488],
+        w[489],
+        w[490],
+        w[491],
+        w[492],
+        w[493],
+        w[494],
+        w[495],
+        w[496],
+        w[497],
+        w[498],
+        w[499],
+        w[500],
+        w[501],
+        w[502],
+        w[503],
+        w[504],
+        w[505],
+        w[506],
+        w[507],
+        w[508],
+        w[510],
+        w[512],
+        w[514],
+        w[515],
+        w[516],
+        w[517],
+        w[524],
+        w[525],
+        w[526],
+        w[527],
+        w[528],
+        w[529],
+        w[530],
+        w[531],
+        w[532],
+        w[536],
+        w[537],
+        w[538],
+        w[539],
+        w[540],
+        w[541],
+        w[542],
+        w[543],
+        w[544],
+        w[545],
+        w[546],
+        w[547],
+        w[548],
+        w[549],
+        w[550],
+        w[551],
+        w[552],
+        w[553],
+        w[554],
+        w[555],
+        w[556],
+        w[558],
+        w[560],
+        w[562],
+        w[563],
+        w[564],
+        w[565],
+        w[572],
+        w[573],
+        w[574],
+        w[575],
+        w[576],
+        w[577],
+        w[578],
+        w[579],
+        w[580],
+        w[584],
+        w[585],
+        w[586],
+        w[587],
+        w[588],
+        w[589],
+        w[590],
+        w[591],
+        w[592],
+        w[593],
+        w[594],
+        w[595],
+        w[596],
+        w[597],
+        w[598],
+        w[599],
+        w[600],
+        w[601],
+        w[602],
+        w[603],
+        w[604],
+        w[606],
+        w[608],
+        w[610],
+        w[611],
+        w[612],
+        w[613],
+        w[620],
+        w[621],
+        w[622],
+        w[623],
+        w[624],
+        w[625],
+        w[626],
+        w[627],
+        w[628],
+        w[632],
+        w[633],
+        w[634],
+        w[635],
+        w[636],
+        w[637],
+        w[638],
+        w[639],
+        w[640],
+        w[641],
+        w[642],
+        w[643],
+        w[644],
+        w[645],
+        w[646],
+        w[647],
+        w[648],
+        w[649],
+        w[650],
+        w[651],
+        w[652],
+        w[654],
+        w[656],
+        w[658],
+        w[659],
+        w[660],
+        w[661],
+        w[668],
+        w[669],
+        w[670],
+        w[671],
+        w[672],
+        w[673],
+        w[674],
+        w[675],
+        w[676],
+        w[680],
+        w[681],
+        w[682],
+        w[683],
+        w[684],
+        w[685],
+        w[686],
+        w[687],
+        w[688],
+        w[689],
+        w[690],
+        w[691],
+        w[692],
+        w[693],
+        w[694],
+        w[695],
+        w[696],
+        w[697],
+        w[698],
+        w[699],
+        w[700],
+        w[702],
+        w[704],
+        w[706],
+        w[707],
+        w[708],
+        w[709],
+        w[716],
+        w[717],
+        w[718],
+        w[719],
+        w[720],
+        w[721],
+        w[722],
+        w[723],
+        w[724],
+        w[728],
+        w[729],
+        w[730],
+        w[731],
+        w[732],
+        w[733],
+        w[734],
+        w[735],
+        w[736],
+        w[737],
+        w[738],
+        w[739],
+        w[740],
+        w[741],
+        w[742],
+        w[743],
+        w[744],
+        w[745],
+        w[746],
+        w[747],
+        w[748],
+        w[750],
+        w[752],
+        w[754],
+        w[755],
+        w[756],
+        w[757],
+        w[764],
+        w[765],
+        w[766],
+        w[767],
+        w[768],
+        w[769],
+        w[770],
+        w[771],
+        w[772],
+        w[776],
+        w[777],
+        w[778],
+        w[779],
+        w[780],
+        w[781],
+        w[782],
+        w[783],
+        w[784],
+        w[785],
+        w[786],
+        w[787],
+        w[788],
+        w[789],
+        w[790],
+        w[791],
+        w[792],
+        w[793],
+        w[794],
+        w[795],
+        w[796],
+        w[798],
+        w[800],
+        w[802],
+        w[803],
+        w[804],
+        w[805],
+        w[812],
+        w[813],
+        w[814],
+        w[815],
+        w[816],
+        w[817],
+        w[818],
+        w[819],
+        w[820],
+        w[824],
+        w[825],
+        w[826],
+        w[827],
+        w[828],
+        w[829],
+        w[830],
+        w[831],
+        w[832],
+        w[833],
+        w[834],
+        w[835],
+        w[836],
+        w[837],
+        w[838],
+        w[839],
+        w[840],
+        w[841],
+        w[842],
+        w[843],
+        w[844],
+        w[846],
+        w[848],
+        w[850],
+        w[851],
+        w[852],
+        w[853],
+        w[860],
+        w[861],
+        w[862],
+        w[863],
+        w[864],
+        w[865],
+        w[866],
+        w[867],
+        w[868],
+        w[872],
+        w[873],
+        w[874],
+        w[875],
+        w[876],
+        w[877],
+        w[878],
+        w[879],
+        w[880],
+        w[884],
+        w[885],
+        w[886],
+        w[887],
+        w[888],
+        w[889],
+        w[890],
+        w[891],
+        w[892],
+        w[908],
+        w[909],
+        w[910],
+        w[911],
+        w[912],
+        w[913],
+        w[1089],
+        w[1090],
+        w[1091],
+        w[1092],
+        w[1093],
+        w[1094],
+        w[1095],
+        w[1098],
+        w[1099],
+        w[1100],
+        w[1101],
+        w[1102],
+        w[1103],
+        w[1104],
+        w[1105],
+        w[1107],
+        w[1108],
+        w[1109],
+        w[1110],
+        w[1111],
+        w[1112],
+        w[1113],
+        w[1114],
+        w[1116],
+        w[1117],
+        w[1118],
+        w[1119],
+        w[1120],
+        w[1121],
+        w[1122],
+        w[1123],
+        w[1124],
+        w[1125],
+        w[1126],
+        w[1127],
+        w[1128],
+        w[1129],
+        w[1130],
+        w[1131],
+        w[1132],
+        w[1133],
+        w[1134],
+        w[1135],
+        w[1136],
+        w[1137],
+        w[1138],
+        w[1139],
+        w[1140],
+        w[1141],
+        w[1142],
+        w[1143],
+        w[1144],
+        w[1145],
+        w[1146],
+        w[1147],
+        w[1148],
+        w[1149],
+        w[1150],
+        w[1151],
+        w[1152],
+        w[1153],
+        w[1154],
+        w[1155],
+        w[1156],
+        w[1157],
+        w[1158],
+        w[1159],
+        w[1160],
+        w[1161],
+        w[1162],
+        w[1163],
+        w[1164],
+        w[1165],
+        w[1166],
+        w[1167],
+        w[1168],
+        w[1169],
+        w[1170],
+        w[1171],
+        w[1172],
+        w[1173],
+        w[1174],
+        w[1175],
+        w[1176],
+        w[1177],
+        w[1178],
+        w[1179],
+        w[1180],
+        w[1181],
+        w[1182],
+        w[1183],
+        w[1184],
+        w[1185],
+        w[1186],
+        w[1187],
+        w[1188],
+        w[1189],
+        w[1190],
+        w[1191],
+        w[1192],
+        w[1193],
+        w[1194],
+        w[1195],
+        w[1196],
+        w[1197],
+        w[1198],
+        w[1199],
+        w[1200],
+        w[1201],
+        w[1202],
+        w[1203],
+        w[1204],
+        w[1205],
+        w[1206],
+        w[1207],
+        w[1208],
+        w[1209],
+        w[1210],
+        w[1211],
+        w[1212],
+        w[1213],
+        w[1214],
+        w[1215],
+        w[1216],
+        w[1217],
+        w[1218],
+        w[1219],
+        w[1220],
+        w[1221],
+        w[1222],
+        w[1223],
+        w[1224],
+        w[1225],
+        w[1226],
+        w[1227],
+        w[1228],
+        w[1229],
+        w[1230],
+        w[1231],
+        w[1232],
+        w[1233],
+        w[1234],
+        w[1235],
+        w[1236],
+        w[1237],
+        w[1238],
+        w[1239],
+        w[1240],
+        w[1241],
+        w[1242],
+        w[1243],
+        w[1244],
+        w[1245],
+        w[1246],
+        w[1247],
+        w[1248],
+        w[1249],
+        w[1250],
+        w[1251],
+        w[1252],
+        w[1253],
+        w[1254],
+        w[1255],
+        w[1256],
+        w[1257],
+        w[1258],
+        w[1259],
+        w[1260],
+        w[1261],
+        w[1262],
+        w[1263],
+        w[1264],
+        w[1265],
+        w[1266],
+        w[1267],
+        w[1268],
+        w[1269],
+        w[1270],
+        w[1271],
+        w[1272],
+        w[1273],
+        w[1274],
+        w[1275],
+        w[1276],
+        w[1277],
+        w[1278],
+        w[1279],
+        w[1280],
+        w[1281],
+        w[1282],
+        w[1283],
+        w[1284],
+        w[1285],
+        w[1286],
+        w[1287],
+        w[1288],
+        w[1289],
+        w[1290],
+        w[1291],
+        w[1292],
+        w[1293],
+        w[1294],
+        w[1295],
+        w[1296],
+        w[1297],
+        w[1298],
+        w[1299],
+        w[1300],
+        w[1312],
+        w[1313],
+        w[1314],
+        w[1315],
+        w[1316],
+        w[1317],
+        w[1318],
+        w[1319],
+        w[1336],
+        w[1337],
+        w[1338],
+        w[1339],
+        w[1340],
+        w[1341],
+        w[1342],
+        w[1343],
+        w[1344],
+        w[1345],
+        w[1346],
+        w[1347],
+        w[1348],
+        w[1349],
+        w[1350],
+        w[1351],
+        w[1352],
+        w[1353],
+        w[1354],
+        w[1355],
+        w[1356],
+        w[1357],
+        w[1358],
+        w[1359],
+        w[1360],
+        w[1361],
+        w[1362],
+        w[1363],
+        w[1364],
+        w[1365],
+        w[1366],
+        w[1367],
+        w[1368],
+        w[1369],
+        w[1370],
+        w[1371],
+        w[1372],
+        w[1373],
+        w[1374],
+        w[1375],
+        w[1376],
+        w[1377],
+        w[1378],
+        w[1379],
+        w[1380],
+        w[1381],
+        w[1382],
+        w[1383],
+        w[1384],
+        w[1385],
+        w[1386],
+        w[1387],
+        w[1388],
+        w[1389],
+        w[1390],
+        w[1391],
+        w[1392],
+        w[1393],
+        w[1394],
+        w[1395],
+        w[1396],
+        w[1397],
+        w[1398],
+        w[1399],
+        w[1400],
+        w[1401],
+        w[1402],
+        w[1403],
+        w[1404],
+        w[1405],
+        w[1406],
+        w[1407],
+        w[1408],
+        w[1409],
+    ];
     let x3170 = x157 + x3164 + r_seg_9_yz * qdd_j10_lag;
     let x3171 = x158 + x3165 + r_seg_9_zz * qdd_j10_lag;
     let x3172 = x159 + x3166 + sl_j10_lag_x * qdd_j10_lag;
