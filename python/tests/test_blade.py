@@ -126,7 +126,10 @@ def test_arrays_of_other_dtypes_are_converted_and_bad_shapes_named():
 
 def test_modes_linearise_campbell_stability_equal_the_cli_json(tmp_path):
     cli("modes", "--model", "lag_flap", "--set", "gamma=20deg", "--out", str(tmp_path / "modes"))
-    assert blade.modes("lag_flap", gamma="20deg") == json.loads((tmp_path / "modes" / "modes.json").read_text())
+    got = blade.modes("lag_flap", gamma="20deg")
+    shapes = got.pop("mode_shapes")
+    assert got == json.loads((tmp_path / "modes" / "modes.json").read_text())
+    assert shapes == json.loads((tmp_path / "modes" / "mode_shapes.json").read_text())["rows"]
 
     cli("linearise", "--model", "flap_flap", "--set", "gamma=-30deg", "--out", str(tmp_path / "ss.json"))
     want = json.loads((tmp_path / "ss.json").read_text())
@@ -147,7 +150,7 @@ def test_modes_linearise_campbell_stability_equal_the_cli_json(tmp_path):
     want = json.loads((tmp_path / "campbell" / "campbell.json").read_text())
     assert {k: c[k] for k in want} == want
     table = np.genfromtxt(tmp_path / "campbell" / "campbell.csv", delimiter=",", skip_header=1)
-    assert np.array_equal(table[:, 1::2], c["frequency_hz"], equal_nan=True)
+    assert np.array_equal(table[:, 1::3], c["frequency_hz"], equal_nan=True)
 
     cli("stability", "--model", "ground_resonance_hammond", "--omega", "10:30:5", "--set", "c_zeta_factor_1=0", "--out", str(tmp_path / "stab"))
     s = blade.stability("ground_resonance_hammond", "10:30:5", c_zeta_factor_1=0)
@@ -254,7 +257,7 @@ def test_modes_are_named_and_a_blade_file_is_extrapolated(tmp_path):
     shapes = out["mode_shapes"][0]["modes"][0]
     assert shapes["name"] == "1L" and len(shapes["span"]["station"]) == 20
     f = tmp_path / "unit.toml"
-    f.write_text("length = 1.0\nmass_per_length = 1.0\nflap_stiffness = 1.0\nsegments = 16\nhinges = \"flap\"\n")
+    f.write_text("length = 1.0\nmass_per_length = 1.0\nflap_stiffness = 1.0\nrotor_speed = 0.0\nsegments = 16\nhinges = \"flap\"\n")
     m = blade.Model(blade=str(f))
     assert m.dof == 16
     r = blade.modes(m, richardson=True)["richardson"][0]["modes"][0]
