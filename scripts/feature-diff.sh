@@ -2,7 +2,10 @@
 # Lists the dependencies of Symbolica whose features differ between
 # `cargo xtask derive` (xtask's own resolution) and `cargo test --workspace`
 # (the whole workspace with dev-dependencies). Every line printed makes Cargo
-# build Symbolica twice; add the missing features to workspace-hack/Cargo.toml.
+# build Symbolica twice; add the missing features to workspace-hack/Cargo.toml. `cargo tree` merges a
+# package's host (proc-macro, build script) and target features, so a difference in the host context
+# alone is not listed: CI's count of Symbolica builds catches it (a proc-macro dependency of a new
+# workspace crate is unified by making workspace-hack depend on that crate, as it does on faer).
 # Prints nothing and exits 0 when the two agree.
 set -euo pipefail
 cd "$(dirname "$0")/.."

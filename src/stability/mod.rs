@@ -9,7 +9,7 @@
 //!   time invariance.
 //! * [`floquet`]: the monodromy matrix, multipliers, exponents and the frequency
 //!   ambiguity resolved by harmonic content.
-//! * [`rotor_modes`]: fixed-frame modes of a rotor and their names (`zeta regressing`, `x_h`).
+//! * [`rotor_modes`]: fixed-frame modes of a rotor and their names (`1L regressing`, `x_h`).
 //! * [`report`]: the tables, plots and JSON of `blade stability`.
 //!
 //! [`analyse`] runs one rotor speed; [`sweep`] runs a list of speeds, follows

@@ -45,7 +45,7 @@ pub struct RotorMode {
     pub frequency_hz: f64,
     /// `-sigma/|lambda|`.
     pub damping_ratio: f64,
-    /// Name from the dominant coordinate (`zeta regressing`, `x_h`).
+    /// Name from the dominant coordinate (`1L regressing`, `x_h`; `zeta regressing` where the bodies cannot be read).
     pub name: String,
     /// Index of the dominant coordinate.
     pub dominant: usize,
