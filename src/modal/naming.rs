@@ -36,7 +36,7 @@
 //! read) keep the name of the dominant coordinate.
 
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Mutex, OnceLock};
 
 use blade_core::{Model, ModelInfo};
 use blade_interp::Interpreted;
@@ -143,7 +143,8 @@ pub struct SpanShape {
 }
 
 impl SpanShape {
-    fn family(&self, f: Family) -> &[f64] {
+    /// The deflections of family `f`.
+    pub fn family(&self, f: Family) -> &[f64] {
         match f {
             Family::Flap => &self.flap,
             Family::Lag => &self.lag,
@@ -327,9 +328,6 @@ pub fn name_all<M: Named>(kin: &Kinematics, t: f64, q: &[f64], modes: &mut [M]) 
         m.set_name(ModeName { name, label, family, order, nodes: own, shares }, shape);
     }
 }
-
-/// [`Arc`] of a kinematics, shared by the speeds of a Campbell diagram.
-pub type SharedKinematics = Arc<Kinematics>;
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]

@@ -90,11 +90,8 @@ impl ModesRequest {
         let Some(d) = info.discretisation else {
             return Err(RequestError::new(Field::Richardson, format!("model `{}` is not a discretised blade (it has no [model.discretisation]); give a blade file (--blade FILE --segments N) to extrapolate", info.name)));
         };
-        let partner = registry.names().find_map(|name| {
-            let m = registry.model(name).ok()?;
-            let p = m.info().discretisation?;
-            (p.fingerprint == d.fingerprint && p.segments == 2 * d.segments).then_some(m)
-        });
+        // Read from the entries' static descriptions: only the partner is built.
+        let partner = registry.entries().iter().find(|e| e.info.discretisation.is_some_and(|p| p.fingerprint == d.fingerprint && p.segments == 2 * d.segments)).map(|e| (e.new)());
         let Some(mut fine) = partner else {
             return Err(RequestError::new(
                 Field::Richardson,

@@ -29,7 +29,7 @@ use nalgebra::Complex;
 
 use super::mbc::{MbcCoordinate, MbcKind};
 use super::steady::Periodic;
-use crate::modal::naming::{nodes, Family, Kinematics};
+use crate::modal::naming::{nodes, Kinematics};
 
 /// An eigenvalue with the coordinate part of its eigenvector.
 pub type Eigenpair = (Complex<f64>, Vec<Complex<f64>>);
@@ -106,13 +106,7 @@ impl BladeNamer {
         }
         let (shape, shares) = self.kin.deflection(0.0, &self.q, &phi);
         let family = shares.ranked()[0];
-        let values = match family {
-            Family::Flap => &shape.flap,
-            Family::Lag => &shape.lag,
-            Family::Torsion => &shape.torsion,
-            Family::Axial => &shape.axial,
-        };
-        Some(format!("{}{}", nodes(values) + 1, family.letter()))
+        Some(format!("{}{}", nodes(shape.family(family)) + 1, family.letter()))
     }
 }
 
