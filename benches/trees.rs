@@ -1,6 +1,7 @@
 //! Trees of rigid bodies: one `Model::acceleration` (M, F and the Cholesky
 //! solve) and its parts, for the recursive models of growing size, against the
-//! 30 us target for 60 coordinates (issue: rigid-body trees; docs/performance.md).
+//! 30 us targets for 60 and 90 coordinates (issues: rigid-body trees, real blades;
+//! docs/performance.md).
 //!
 //! Run with `cargo bench --bench trees`.
 
@@ -13,7 +14,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 
 fn bench_trees(c: &mut Criterion) {
     let mut g = c.benchmark_group("trees");
-    for name in ["articulated_blade", "uniform_flap_16", "uniform_lag_flap_16", "uniform_lfp_20"] {
+    for name in ["articulated_blade", "uniform_flap_16", "uniform_lag_flap_16", "uniform_lfp_20", "representative_lfp_30"] {
         let model = blade_models::find(name).expect("model exists");
         let n = model.info().dof();
         let q: Vec<f64> = (0..n).map(|i| 0.01 * ((i % 7) as f64 - 3.0)).collect();

@@ -4,10 +4,13 @@
 # right-side evaluation, for flap chains of N segments.
 #
 #   scripts/chain-scaling.sh [N ...]        (default: 2 4 8 12 16 24 32)
+#   FAMILIES=representative scripts/chain-scaling.sh 10 20 30 40
 #
-# Two families: `uniform` (the unit blade of `blade chain`, link data as
-# multiples of L, m, EI) and `general` (every link with its own length, mass,
-# spring and damper parameter: nothing combines). For each N the description is
+# Families (FAMILIES, default `uniform general`): `uniform` (the unit blade of
+# `blade chain`, link data as multiples of L, m, EI), `general` (every link with
+# its own length, mass, spring and damper parameter: nothing combines) and
+# `representative` (the representative hingeless blade file at N lag-flap-pitch
+# segments, 3N coordinates, written by the release `blade chain`). For each N the description is
 # derived with the codegen example `derive_dir` (debug build, as `cargo xtask
 # derive` runs), the generated model crate is compiled alone in a scratch
 # workspace (release, `cargo build`, dependencies pre-built), and a probe there
@@ -25,6 +28,13 @@ derive="$root/target/debug/examples/derive_dir"
 params() { printf '[[parameters]]\nname = "%s"\ndefault = %s\nunit = "%s"\n\n' "$1" "$2" "$3"; }
 describe() { # family n -> description on stdout
   local fam=$1 n=$2 i
+  if [[ $fam == representative ]]; then
+    local tmp="$work/representative_$n.written.toml"
+    "$root/target/release/blade" chain --blade "$root/blade-models/blades/representative_hingeless.toml" \
+      --name "representative_$n" --segments "$n" --out "$tmp" --force >/dev/null
+    cat "$tmp"
+    return
+  fi
   printf '[model]\nname = "%s_%s"\nsummary = "%s flap chain of %s segments"\n\n' "$fam" "$n" "$fam" "$n"
   params Omega 10.0 rad/s; params g 9.81 m/s^2; params a 0.3 m
   if [[ $fam == uniform ]]; then params L 1.0 m; params m 1.0 kg/m; params EI 1.0 'N m^2'; params c_joint 0.01 'N m s/rad'; fi
@@ -44,8 +54,12 @@ describe() { # family n -> description on stdout
 }
 
 echo "family,segments,derive_s,emit_s,ops_all_after,mf_ops,mf_calls,bytes,compile_s,rhs_ns" >"$work/results.csv"
+read -r -a families <<<"${FAMILIES:-uniform general}"
+if [[ " ${families[*]} " == *" representative "* ]]; then
+  cargo build -q --manifest-path "$root/Cargo.toml" --release -p blade-cli
+fi
 export CARGO_TARGET_DIR="$work/target"
-for fam in uniform general; do
+for fam in "${families[@]}"; do
   for n in "${sizes[@]}"; do
     name="${fam}_$n"
     dir="$work/$name"

@@ -25,6 +25,7 @@ use std::fmt;
 
 pub mod compound;
 pub mod dual;
+pub mod mass;
 mod registry;
 mod solve;
 

@@ -101,6 +101,16 @@ impl Interpreted {
         Interpreted::new(&desc, text)
     }
 
+    /// The body kinematics of a description ([`Interpreted::poses`], [`Interpreted::pose_rates`]),
+    /// its `[aerodynamics]` sections left out: a model with sections (which [`Interpreted::parse`]
+    /// refuses) moves its bodies the same, so its modes are named and drawn from this. Its forces
+    /// lack the sections' loads: use it for where the bodies are and how they move, not as a model.
+    pub fn parse_kinematics(path: &Path, text: &str) -> Result<Interpreted, InterpError> {
+        let mut desc = blade_schema::parse_str(path, text)?;
+        desc.aerodynamics = None;
+        Interpreted::new(&desc, text)
+    }
+
     /// Interprets a validated description; `text` is its source (for the fingerprint).
     pub fn new(desc: &Description, text: &str) -> Result<Interpreted, InterpError> {
         let layout = Layout::of(desc)?;

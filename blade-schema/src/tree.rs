@@ -661,13 +661,17 @@ fn potential(ctx: &Ctx, names: &Names, raw: &crate::raw::RawPotential, i: usize,
     let field = format!("potentials[{i}].expression");
     let ast = ctx.expr(&raw.expression, &field)?;
     names.check(ctx, &raw.expression, &ast, &field, Allowed::Kinematic)?;
-    for (name, offset) in ast.symbols() {
+    let symbols = ast.symbols();
+    for &(name, offset) in &symbols {
         if name == "t" {
             let at = raw.expression.span().start + 1 + offset;
             return Err(ctx.err(Some(at..at + 1), field, "a potential may not depend on time `t` (a time-dependent load is a prescribed motion or an external force)"));
         }
     }
-    let read: Vec<usize> = (0..coordinates.len()).filter(|&c| ast.mentions(&coordinates[c].name)).collect();
+    // One pass over the symbols, not one per coordinate (a blade's 30 rotation-vector
+    // potentials against its 90 coordinates).
+    let mentioned: std::collections::HashSet<&str> = symbols.iter().map(|&(n, _)| n).collect();
+    let read: Vec<usize> = (0..coordinates.len()).filter(|&c| mentioned.contains(coordinates[c].name.as_str())).collect();
     if read.is_empty() {
         return Err(ctx.err(Some(raw.expression.span()), field, "the potential reads no coordinate, so it adds no force; write it in terms of the coordinates it couples"));
     }

@@ -715,9 +715,8 @@ pub fn emit_model(l: &Lowered) -> Result<String, CodegenError> {
             emit_info(l),
             emit_params(m),
             emit_constants(l),
-            emit_recursive_wrappers(),
-            emit_mass_matrix_and_forces(),
-            emit_step(l),
+            emit_recursive_wrappers(l),
+            emit_mass_step(l),
             emit_forces_generic(l),
             emit_energy_parts(l),
             emit_acceleration(l),
@@ -1177,13 +1176,90 @@ fn emit_step(l: &Lowered) -> TokenStream {
     })
 }
 
+/// `mass_matrix_with` of a recursive model: the composite-inertia factors `I^c_i S_i` and
+/// `S_i` of every coordinate as straight-line code, and `M` assembled from them over the
+/// ancestor chains by `blade_core::mass::assemble` (a loop of six-term dot products, not
+/// `N^2/2` printed entries: the code grows like `N`, the work like the entries).
+fn emit_mass_step(l: &Lowered) -> TokenStream {
+    let m = &l.model;
+    let r = l.recursive.as_ref().expect("a recursive model");
+    let f = &l.step;
+    let mut names = Names::with_constants(m, l.constants.len());
+    let b = body(&f.program, &mut names);
+    let binds = bind_leaves(m, &names, &f.leaves);
+    let t = arg("t", f.leaves.contains(&Leaf::Time));
+    let q = arg("q", f.reads(|l| matches!(l, Leaf::Q(_))));
+    let mut prelude = TokenStream::new();
+    if f.reads(|l| matches!(l, Leaf::Param(_))) {
+        prelude.extend(quote! { let p = &constants_.params; });
+    }
+    prelude.extend(binds);
+    let c = arg("constants_", f.reads(|l| matches!(l, Leaf::Const(_) | Leaf::Param(_))));
+    let spec = Chunked {
+        name: "mass_matrix_with",
+        generics: TokenStream::new(),
+        args: quote!(#c: &Constants, #t: f64, #q: &SVector<f64, N>),
+        pass: quote!(#c, #t, #q),
+        ret: quote!(SMatrix<f64, N, N>),
+        work: quote!(f64),
+        prelude,
+        head: quote! {
+            /// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+            /// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+            /// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
+            #[allow(non_snake_case, clippy::all)]
+        },
+    };
+    let parents = r.mass_parent.iter().map(|p| match p {
+        Some(j) => {
+            let j = Literal::usize_unsuffixed(*j);
+            quote!(Some(#j))
+        }
+        None => quote!(None),
+    });
+    let table = quote! {
+        /// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+        /// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+        /// on `j`'s.
+        pub const MASS_PARENT: [Option<usize>; N] = [#(#parents),*];
+    };
+    let function = chunked(&spec, &b, |outs| {
+        let is_zero = |e: &TokenStream| matches!(e.to_string().as_str(), "0.0" | "0" | "0f64");
+        let entries = outs.iter().enumerate().filter(|(_, e)| !is_zero(e)).map(|(k, e)| {
+            let (i, c) = (Literal::usize_unsuffixed(k / 12), Literal::usize_unsuffixed(k % 12));
+            quote! { a_[#i][#c] = #e; }
+        });
+        quote!({
+            let mut a_ = [[0.0f64; 12]; N];
+            #(#entries)*
+            blade_core::mass::assemble(&MASS_PARENT, &a_)
+        })
+    });
+    quote! { #table #function }
+}
+
 /// The evaluation functions of a recursive model, built on the step, the
 /// generic forces and the energy parts.
-fn emit_recursive_wrappers() -> TokenStream {
+fn emit_recursive_wrappers(l: &Lowered) -> TokenStream {
+    // The time argument as the generated functions name it (`_t` where no equation reads it).
+    let t = arg("t", l.model.time_dependent);
     quote! {
         /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
         pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-            mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+            mass_matrix_with(&Constants::new(p), t, q)
+        }
+
+        /// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+        pub fn mass_matrix_and_forces(p: &Params, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+            mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+        }
+
+        /// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+        /// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+        /// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+        pub fn mass_matrix_and_forces_with(constants_: &Constants, #t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+            let (qa, qda): ([f64; N], [f64; N]) = (std::array::from_fn(|i| q[i]), std::array::from_fn(|i| qd[i]));
+            (mass_matrix_with(constants_, #t, q), SVector::<f64, N>::from_column_slice(&forces_generic(constants_, #t, &qa, &qda)))
         }
 
         /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
@@ -1211,7 +1287,7 @@ fn emit_recursive_wrappers() -> TokenStream {
         /// the latter as `q'^T M q' / 2 - T0 + V` (`T0`: the kinetic energy of the prescribed motion).
         pub fn energies(p: &Params, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Energies {
             let constants = Constants::new(p);
-            let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+            let m = mass_matrix_with(&constants, t, q);
             let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
             Energies { kinetic, potential, jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential }
         }

@@ -301,6 +301,12 @@ pub enum Form {
     Recursive {
         /// `Leaf::Tmp(i)` is `intermediates[i]`; each reads only earlier ones.
         intermediates: Vec<Expr>,
+        /// `M` as its factors, by coordinate: `I^c_i S_i` then `S_i` (six each; see
+        /// `crate::spatial::Outputs::mass_factors`), what the emitted code assembles `M` from.
+        mass_factors: Vec<[Expr; 12]>,
+        /// By coordinate: the nearest ancestor joint's coordinate (`None` at a root), so
+        /// `M_ij` is nonzero only for `j` on the chain `i, parent(i), ...` (or the reverse).
+        mass_parent: Vec<Option<usize>>,
         /// Kinetic energy `T`, potential energy `V`, and the kinetic energy `T0`
         /// of the prescribed motion alone (every `q' = 0`).
         energy_parts: [Expr; 3],

@@ -78,10 +78,14 @@ pub fn derive_by(description: Description, path: Derivation) -> Result<ir::Deriv
 }
 
 /// The cost of one right-side evaluation by which the paths are compared:
-/// the operations of `mass_matrix_and_forces_with` (M and F, hoisted and
-/// shared) with a transcendental call counted as ten.
+/// the operations of `M` and `F` (hoisted; for the closed form shared in
+/// `mass_matrix_and_forces_with`, for a recursive model `mass_matrix_with` with
+/// its assembly plus `forces_generic`) with a transcendental call counted as ten.
 pub fn step_cost(l: &lower::Lowered) -> usize {
-    let c = l.step.counts.after;
+    let mut c = l.step.counts.after;
+    if let Some(r) = &l.recursive {
+        c += r.forces.counts.after;
+    }
     c.arithmetic() + 10 * c.calls
 }
 
@@ -150,7 +154,8 @@ pub struct ModelReport {
     pub dof: usize,
     /// Operation counts of all generated evaluation functions.
     pub counts: lower::Counts,
-    /// Operation counts of one right-side evaluation (`M` and `F` together, with hoisted constants).
+    /// Operation counts of `M` and `F` with hoisted constants (the closed form's fused step; a
+    /// recursive model's `mass_matrix_with` and `forces_generic`).
     pub step_counts: lower::Counts,
     /// Operation counts of the articulated-body accelerations of a recursive model.
     pub acceleration_counts: Option<lower::Counts>,
@@ -235,7 +240,14 @@ pub fn generate_model(layout: &Layout, d: Description) -> Result<(Vec<GeneratedF
         name: derived.header.name.clone(),
         dof: derived.dof(),
         counts: lowered.counts,
-        step_counts: lowered.step.counts,
+        step_counts: {
+            let mut c = lowered.step.counts;
+            if let Some(r) = &lowered.recursive {
+                c.before += r.forces.counts.before;
+                c.after += r.forces.counts.after;
+            }
+            c
+        },
         acceleration_counts: lowered.recursive.as_ref().filter(|r| r.articulated).map(|r| r.accelerations.counts),
         derivation_seconds: total,
         emission_seconds,

@@ -82,6 +82,18 @@ pub struct RecursivePrograms {
     /// than `M`, `F` and a Cholesky solve: always, for a recursive model (measured
     /// faster from three coordinates on, `docs/performance.md`, "Trees").
     pub articulated: bool,
+    /// By coordinate, the nearest ancestor joint's coordinate: the chains over which
+    /// `mass_matrix_with` assembles `M` from the step's factors.
+    pub mass_parent: Vec<Option<usize>>,
+}
+
+impl RecursivePrograms {
+    /// The nonzero entries of `M` on and below the diagonal: one per coordinate and ancestor.
+    pub fn mass_entries(&self) -> usize {
+        (0..self.mass_parent.len())
+            .map(|i| std::iter::successors(Some(i), |&j| self.mass_parent[j]).count())
+            .sum()
+    }
 }
 
 /// A derived model, lowered to the programs the emitter prints.
@@ -99,8 +111,9 @@ pub struct Lowered {
     pub constants: Vec<Constant>,
     /// `Constants::new`: one output per constant.
     pub constants_new: LoweredFunction,
-    /// `mass_matrix_and_forces_with`: `N*N` mass-matrix outputs then `N` forces,
-    /// reading the constants as [`Leaf::Const`].
+    /// `mass_matrix_and_forces_with`: `N*N` mass-matrix outputs then `N` forces, reading
+    /// the constants as [`Leaf::Const`]; for a recursive model `mass_matrix_with`, the
+    /// `12 N` factors of `M` (see [`lower_recursive`]).
     pub step: LoweredFunction,
     /// For chains: `compound_angles`, the `N` values `q_i + offset_i` before accumulation.
     pub compound_offsets: Option<LoweredFunction>,
@@ -119,8 +132,8 @@ impl Lowered {
 
 /// Lowers a derived model.
 pub fn lower(m: &DerivedModel) -> Lowered {
-    if let crate::ir::Form::Recursive { intermediates, energy_parts, accelerations, aerodynamics, .. } = &m.form {
-        return lower_recursive(m, intermediates, energy_parts, accelerations, aerodynamics.as_deref());
+    if let crate::ir::Form::Recursive { intermediates, mass_factors, mass_parent, energy_parts, accelerations, aerodynamics, .. } = &m.form {
+        return lower_recursive(m, intermediates, mass_factors, mass_parent, energy_parts, accelerations, aerodynamics.as_deref());
     }
     let mut counts = Counts::default();
     let functions: Vec<(Function, LoweredFunction)> = Function::ALL
@@ -159,24 +172,33 @@ pub fn lower(m: &DerivedModel) -> Lowered {
     lowered
 }
 
-/// A recursive model: one hoisting over `M`, `F` and the energy parts, so the
-/// step, the generic forces and the energies read the same `Constants`.
-fn lower_recursive(m: &DerivedModel, defs: &[Expr], energy_parts: &[Expr; 3], accelerations: &[Expr], aerodynamics: Option<&[Expr]>) -> Lowered {
+/// A recursive model: one hoisting over the mass-matrix factors, `F`, the energy parts, the
+/// accelerations and the sections, so every function reads the same `Constants`. The step
+/// is `mass_matrix_with`: the factors `I^c_i S_i` and `S_i` of every coordinate, which the
+/// emitted code assembles into `M` over the ancestor chains (`blade_core::mass`); `F` is
+/// `forces_generic` alone (the integrators use the articulated-body accelerations).
+fn lower_recursive(m: &DerivedModel, defs: &[Expr], factors: &[[Expr; 12]], mass_parent: &[Option<usize>], energy_parts: &[Expr; 3], accelerations: &[Expr], aerodynamics: Option<&[Expr]>) -> Lowered {
     let n = m.dof();
-    let all: Vec<Expr> = m.mass_matrix.iter().chain(&m.forces).chain(energy_parts.iter()).chain(accelerations).chain(aerodynamics.unwrap_or_default()).cloned().collect();
+    let flat: Vec<Expr> = factors.iter().flatten().cloned().collect();
+    let all: Vec<Expr> = flat.iter().chain(&m.forces).chain(energy_parts.iter()).chain(accelerations).chain(aerodynamics.unwrap_or_default()).cloned().collect();
     let (defs_h, all_h, hoisted) = crate::hoist::hoist_with(defs, &all);
-    let (mf, rest) = all_h.split_at(n * n + n);
+    let (mass, rest) = all_h.split_at(12 * n);
+    let (f, rest) = rest.split_at(n);
     let (parts, rest) = rest.split_at(3);
     let (acc, aero) = rest.split_at(accelerations.len());
     let aerodynamics = aerodynamics.map(|_| LoweredFunction::build_with(&defs_h, aero));
-    let mut step = LoweredFunction::build_with(&defs_h, mf);
-    let forces = LoweredFunction::build_with(&defs_h, &mf[n * n..]);
+    let mut step = LoweredFunction::build_with(&defs_h, mass);
+    let forces = LoweredFunction::build_with(&defs_h, f);
     let energy = LoweredFunction::build_with(&defs_h, parts);
     let accelerations = LoweredFunction::build_with(&defs_h, acc);
     let articulated = true;
-    // As derived: the expressions before hoisting, each intermediate once.
-    let fused: Vec<Expr> = m.mass_matrix.iter().chain(&m.forces).cloned().collect();
-    step.counts.before = LoweredFunction::build_with(defs, &fused).counts.before;
+    // As derived: the factors before hoisting, each intermediate once.
+    step.counts.before = LoweredFunction::build_with(defs, &flat).counts.before;
+    // The assembly's six-term dot products, one per nonzero entry on and below the diagonal.
+    let entries: usize = (0..n).map(|i| std::iter::successors(Some(i), |&j| mass_parent[j]).count()).sum();
+    let assembly = OpCount { add: 5 * entries, mul: 6 * entries, div: 0, calls: 0 };
+    step.counts.before += assembly;
+    step.counts.after += assembly;
     let constants_new = LoweredFunction::from_program(Program::build_chained(&hoisted.constants), hoisted.constants.iter().map(tree_count));
     let mut counts = Counts::default();
     for f in [&step, &forces, &energy].into_iter().chain(articulated.then_some(&accelerations)) {
@@ -187,7 +209,7 @@ fn lower_recursive(m: &DerivedModel, defs: &[Expr], energy_parts: &[Expr; 3], ac
     let mut lowered = Lowered {
         model: m.clone(),
         functions: Vec::new(),
-        recursive: Some(RecursivePrograms { forces, energy_parts: energy, accelerations, aerodynamics, articulated }),
+        recursive: Some(RecursivePrograms { forces, energy_parts: energy, accelerations, aerodynamics, articulated, mass_parent: mass_parent.to_vec() }),
         constants,
         constants_new,
         step,
@@ -231,7 +253,12 @@ fn fingerprint(l: &Lowered) -> String {
         program(&format!("{k:?}"), f);
     }
     program("constants", &l.constants_new);
-    program("step", &l.step);
+    // A recursive step's outputs are the factors of `M`; its tree says where they go.
+    let step = match &l.recursive {
+        Some(r) => format!("step mass_parent {:?}", r.mass_parent),
+        None => "step".to_owned(),
+    };
+    program(&step, &l.step);
     if let Some(r) = &l.recursive {
         program("forces_generic", &r.forces);
         program("energy_parts", &r.energy_parts);

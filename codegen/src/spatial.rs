@@ -161,8 +161,16 @@ pub struct LocalSection {
 pub struct Outputs {
     /// `Leaf::Tmp(i)` is `intermediates[i]`.
     pub intermediates: Vec<Expr>,
-    /// `M`, column-major.
+    /// `M`, column-major (for the derivation's own checks and evaluation; the emitted code
+    /// assembles `M` from [`Outputs::mass_factors`]).
     pub mass_matrix: Vec<Expr>,
+    /// `M` as the composite-inertia algorithm leaves it, by coordinate `i`: the composite
+    /// inertia times the motion subspace, `I^c_i S_i = (n, f)`, then `S_i = (s, u)`; with
+    /// [`Outputs::mass_parent`], `M_ij = (I^c_i S_i) . S_j` for `j` = `i` or an ancestor's
+    /// coordinate, zero otherwise.
+    pub mass_factors: Vec<[Expr; 12]>,
+    /// By coordinate: the coordinate of the nearest ancestor joint that has one (`None` at a root).
+    pub mass_parent: Vec<Option<usize>>,
     /// `F`.
     pub forces: Vec<Expr>,
     /// `T`.
@@ -452,6 +460,8 @@ pub fn recursive(local: &Local) -> Outputs {
     }
     let mut forces = vec![zero(); dof];
     let mut mass_matrix = vec![zero(); dof * dof];
+    let mut mass_factors: Vec<[Expr; 12]> = vec![std::array::from_fn(|_| zero()); dof];
+    let mut mass_parent: Vec<Option<usize>> = vec![None; dof];
     for k in 0..n {
         let (Some(i), Some(sk)) = (local.joints[k].coordinate, &subspace[k]) else { continue };
         let joint = &local.names[k].0;
@@ -461,6 +471,20 @@ pub fn recursive(local: &Local) -> Outputs {
         forces[i] = g.neg(tau);
         // M: the composite inertia of k times S_k, against S_j of k and its ancestors.
         let fk = apply(&mut g, &composite[k], sk);
+        mass_factors[i] = std::array::from_fn(|c| match c {
+            0..3 => fk.ang[c].clone(),
+            3..6 => fk.lin[c - 3].clone(),
+            6..9 => sk.ang[c - 6].clone(),
+            _ => sk.lin[c - 9].clone(),
+        });
+        let mut up = local.joints[k].parent;
+        while let Some(a) = up {
+            if let (Some(ia), Some(_)) = (local.joints[a].coordinate, &subspace[a]) {
+                mass_parent[i] = Some(ia);
+                break;
+            }
+            up = local.joints[a].parent;
+        }
         let mut j = Some(k);
         while let Some(a) = j {
             if let (Some(ia), Some(sa)) = (local.joints[a].coordinate, &subspace[a]) {
@@ -497,7 +521,7 @@ pub fn recursive(local: &Local) -> Outputs {
     let kinetic_prescribed = half(&mut g, kinetic0);
     let potential = g.add(potential);
     let aerodynamics = local.aero.as_ref().map(|a| std::iter::once(thrust).chain(a.state.iter().cloned()).collect());
-    Outputs { intermediates: g.defs, mass_matrix, forces, kinetic, potential, kinetic_prescribed, accelerations, aerodynamics, labels: g.labels }
+    Outputs { intermediates: g.defs, mass_matrix, mass_factors, mass_parent, forces, kinetic, potential, kinetic_prescribed, accelerations, aerodynamics, labels: g.labels }
 }
 
 /// The aerodynamic spatial force `(moment about the origin, force)` on each body with sections

@@ -37,6 +37,9 @@ pub struct Equilibrium {
     pub relative_residual: f64,
     /// Newton iterations taken.
     pub iterations: usize,
+    /// The largest `|dF/dq|` at rest (N m/rad), the stiffness scale of the convergence test
+    /// (and of [`steady_residual`]).
+    pub stiffness_scale: f64,
 }
 
 /// Why no equilibrium was found.
@@ -80,8 +83,13 @@ fn jacobian(model: &dyn Model, t: f64, q: &[f64]) -> DMatrix<f64> {
     DMatrix::from_column_slice(n, n, &j)
 }
 
-/// Solves `F(q, 0) = 0` by Newton's method with the generated Jacobian `dF/dq`,
-/// halving the step until the residual decreases (damped Newton).
+/// Solves `F(q, 0) = 0` by Newton's method with the generated Jacobian `dF/dq`, halving the
+/// step until the residual decreases (damped Newton). A factored Jacobian is kept while it
+/// contracts the residual at least fourfold per step (the chord method; a blade's equilibrium
+/// under centrifugal load is a small deflection, where the Jacobian at rest already gives
+/// several digits per step) and recomputed at the iterate otherwise, so the iteration is
+/// Newton's wherever the Jacobian matters and a 90-coordinate blade needs one or two `N`-pass
+/// Jacobians instead of one per step.
 pub fn equilibrium(model: &dyn Model, options: &NewtonOptions) -> Result<Equilibrium, EquilibriumError> {
     let n = model.info().dof();
     let t = options.t;
@@ -91,40 +99,52 @@ pub fn equilibrium(model: &dyn Model, options: &NewtonOptions) -> Result<Equilib
     let at_rest = jacobian(model, t, &zero);
     let k_scale = at_rest.amax();
     let scale = forces(model, t, &zero).amax().max(k_scale * 1e-3).max(f64::MIN_POSITIVE);
+    let done = |r: f64, it: usize, q: Vec<f64>| Equilibrium { residual: r, relative_residual: r / scale, iterations: it, stiffness_scale: k_scale, q };
     let mut f = forces(model, t, &q);
-    let mut first = q.iter().all(|x| *x == 0.0).then_some(at_rest);
+    // The factored Jacobian in use, and whether it was computed at the current iterate.
+    let mut current = q.iter().all(|x| *x == 0.0).then(|| (at_rest.lu(), true));
     for it in 0..=options.max_iterations {
         let r = f.amax();
         if !r.is_finite() {
             return Err(EquilibriumError::NonFinite { q });
         }
         if r <= options.tolerance * scale {
-            return Ok(Equilibrium { residual: r, relative_residual: r / scale, iterations: it, q });
+            return Ok(done(r, it, q));
         }
         if it == options.max_iterations {
             break;
         }
-        let j = first.take().unwrap_or_else(|| jacobian(model, t, &q));
-        let Some(step) = j.lu().solve(&(-&f)) else {
-            return Err(EquilibriumError::SingularJacobian { q });
+        let (lu, fresh) = current.take().unwrap_or_else(|| (jacobian(model, t, &q).lu(), true));
+        let Some(step) = lu.solve(&(-&f)) else {
+            if fresh {
+                return Err(EquilibriumError::SingularJacobian { q });
+            }
+            continue;
         };
         let mut lambda = 1.0;
-        loop {
+        let accepted = loop {
             let trial: Vec<f64> = q.iter().zip(step.iter()).map(|(a, d)| a + lambda * d).collect();
             let ft = forces(model, t, &trial);
             if ft.amax().is_finite() && ft.amax() < r {
                 q = trial;
                 f = ft;
-                break;
+                break true;
+            }
+            if !fresh {
+                // A kept Jacobian that no longer descends: recompute it at this iterate.
+                break false;
             }
             lambda *= 0.5;
             if lambda < options.min_step {
                 // At the round-off floor of F no step reduces the residual further.
                 if r <= 100.0 * options.tolerance * scale {
-                    return Ok(Equilibrium { residual: r, relative_residual: r / scale, iterations: it, q });
+                    return Ok(done(r, it, q));
                 }
                 return Err(EquilibriumError::NotConverged { iterations: it + 1, residual: r, q });
             }
+        };
+        if accepted && lambda == 1.0 && f.amax() <= 0.25 * r {
+            current = Some((lu, false));
         }
     }
     Err(EquilibriumError::NotConverged { iterations: options.max_iterations, residual: f.amax(), q })
@@ -134,14 +154,13 @@ pub fn equilibrium(model: &dyn Model, options: &NewtonOptions) -> Result<Equilib
 pub const EQUILIBRIUM_SAMPLES: usize = 16;
 
 /// Whether `q` stays an equilibrium over one period: `None` when `|F(t, q, 0)|_inf <= 1e-9` of the
-/// force scale (`1e-3` of the largest `|dF/dq|` at rest) at `samples` instants of `period`, else the
+/// force scale (`1e-3` of `stiffness_scale`, the largest `|dF/dq|` at rest, as
+/// [`Equilibrium::stiffness_scale`] reports it) at `samples` instants of `period`, else the
 /// largest residual and its instant.
-pub fn steady_residual(model: &dyn Model, q: &[f64], period: f64, samples: usize) -> Option<(f64, f64)> {
+pub fn steady_residual(model: &dyn Model, q: &[f64], stiffness_scale: f64, period: f64, samples: usize) -> Option<(f64, f64)> {
     let n = q.len();
     let zero = vec![0.0; n];
-    let mut k = vec![0.0; n * n];
-    model.forces_jacobian_q(0.0, &zero, &zero, &mut k);
-    let scale = (k.iter().fold(0.0f64, |m, x| m.max(x.abs())) * 1e-3).max(f64::MIN_POSITIVE);
+    let scale = (stiffness_scale * 1e-3).max(f64::MIN_POSITIVE);
     let (mut worst, mut at) = (0.0f64, 0.0);
     for s in 0..samples {
         let t = period * s as f64 / samples as f64;

@@ -245,7 +245,7 @@ pub fn linearise(model: &dyn Model, options: &NewtonOptions) -> Result<Linearisa
     if let Some(speed) = info.roles.rotor_speed {
         let omega = model.params()[speed];
         if omega > 0.0 && omega.is_finite()
-            && let Some((residual, t)) = super::steady_residual(model, &eq.q, 2.0 * std::f64::consts::PI / omega, super::equilibrium::EQUILIBRIUM_SAMPLES)
+            && let Some((residual, t)) = super::steady_residual(model, &eq.q, eq.stiffness_scale, 2.0 * std::f64::consts::PI / omega, super::equilibrium::EQUILIBRIUM_SAMPLES)
         {
             return Err(ModalError::NotSteady { model: info.name.to_owned(), residual, t });
         }
@@ -363,10 +363,20 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
     // Pair each damped mode with the undamped mode of the largest modal assurance criterion between the
     // complex eigenvector and the real undamped shape (phases included, so shapes of equal magnitudes but
     // different signs, such as the first and a high torsion mode, are told apart), best pairs first.
-    let mut scores: Vec<(f64, usize, usize)> = Vec::with_capacity(vectors.len() * n);
-    for (i, v) in vectors.iter().enumerate() {
-        for (k, u) in undamped.iter().enumerate() {
-            scores.push((mac(&u.1, v), i, k));
+    // The dot products u_k . v_i of every pair as two real matrix products (the real and
+    // imaginary parts), the norms once each: `O(n^3)` in a product, not `n^2` separate loops.
+    let m_count = vectors.len();
+    let u_mat = DMatrix::<f64>::from_fn(n, n, |r, k| undamped[k].1[r]);
+    let v_re = DMatrix::<f64>::from_fn(n, m_count, |r, i| vectors[i][r].re);
+    let v_im = DMatrix::<f64>::from_fn(n, m_count, |r, i| vectors[i][r].im);
+    let (dot_re, dot_im) = (u_mat.tr_mul(&v_re), u_mat.tr_mul(&v_im));
+    let nu: Vec<f64> = (0..n).map(|k| u_mat.column(k).norm_squared()).collect();
+    let nv: Vec<f64> = (0..m_count).map(|i| v_re.column(i).norm_squared() + v_im.column(i).norm_squared()).collect();
+    let mut scores: Vec<(f64, usize, usize)> = Vec::with_capacity(m_count * n);
+    for i in 0..m_count {
+        for k in 0..n {
+            let score = if nu[k] > 0.0 && nv[i] > 0.0 { (dot_re[(k, i)].powi(2) + dot_im[(k, i)].powi(2)) / (nu[k] * nv[i]) } else { 0.0 };
+            scores.push((score, i, k));
         }
     }
     scores.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
@@ -403,12 +413,4 @@ pub(crate) fn magnitudes(v: &[Complex<f64>]) -> Vec<f64> {
     let m: Vec<f64> = v.iter().map(|x| x.norm()).collect();
     let big = m.iter().copied().fold(0.0, f64::max);
     if big > 0.0 { m.iter().map(|x| x / big).collect() } else { m }
-}
-
-/// The modal assurance criterion `|u^H v|^2 / (|u|^2 |v|^2)` of a real and a complex shape: 1 for
-/// shapes equal up to a complex factor, 0 for orthogonal ones.
-pub(crate) fn mac(u: &[f64], v: &[Complex<f64>]) -> f64 {
-    let dot: Complex<f64> = u.iter().zip(v).map(|(a, b)| b * *a).sum();
-    let (nu, nv) = (u.iter().map(|x| x * x).sum::<f64>(), v.iter().map(|x| x.norm_sqr()).sum::<f64>());
-    if nu > 0.0 && nv > 0.0 { dot.norm_sqr() / (nu * nv) } else { 0.0 }
 }

@@ -204,7 +204,7 @@ fn interpreted(info: &'static ModelInfo) -> Option<Interpreted> {
     let key = (info.name, info.fingerprint);
     let mut map = cache().lock().unwrap_or_else(std::sync::PoisonError::into_inner);
     map.entry(key)
-        .or_insert_with(|| Interpreted::parse(std::path::Path::new(info.name), info.description).ok().filter(|i| i.info().dof() == info.dof() && i.info().parameters.len() == info.parameters.len()))
+        .or_insert_with(|| Interpreted::parse_kinematics(std::path::Path::new(info.name), info.description).ok().filter(|i| i.info().dof() == info.dof() && i.info().parameters.len() == info.parameters.len()))
         .clone()
 }
 

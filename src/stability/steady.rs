@@ -108,7 +108,7 @@ impl<'a> Periodic<'a> {
         let eq = equilibrium(model, &NewtonOptions { t: 0.0, ..options.clone() });
         let period = 2.0 * std::f64::consts::PI / omega;
         let (residual, at) = match &eq {
-            Ok(e) => match steady_residual(model, &e.q, period, EQUILIBRIUM_SAMPLES) {
+            Ok(e) => match steady_residual(model, &e.q, e.stiffness_scale, period, EQUILIBRIUM_SAMPLES) {
                 None => return Ok(Periodic { model, steady: Steady::Equilibrium(eq.expect("matched Ok")), omega }),
                 Some(worst) => worst,
             },

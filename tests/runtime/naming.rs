@@ -137,3 +137,24 @@ fn a_campbell_diagram_names_its_tracks_and_crossings() {
     assert!(c.crossings.iter().any(|x| x.name == "1L" && x.per_rev == 1), "{:?}", c.crossings);
     assert!(c.crossings.iter().all(|x| !x.name.is_empty()));
 }
+
+/// A model with aerodynamic sections moves its bodies as the same model in vacuo: its modes are
+/// named from the description's kinematics too (the sections left out of the interpreter), by the
+/// hinge each mode swings, whatever the air does to the frequencies and the damping.
+#[test]
+fn a_blade_with_aerodynamic_sections_has_named_modes() {
+    let m = model("articulated_blade_aero", &[]);
+    let modes = modes(m.as_ref());
+    let info = m.info();
+    for md in &modes {
+        let expected = match info.coordinates[md.dominant].name {
+            "zeta" => "1L",
+            "beta" => "1F",
+            "theta" => "1T",
+            other => panic!("unexpected coordinate {other}"),
+        };
+        assert!(md.naming.is_some(), "{md:?}");
+        assert_eq!(md.name(), expected, "{md:?}");
+    }
+    assert_eq!(modes.len(), 3);
+}

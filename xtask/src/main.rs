@@ -40,6 +40,9 @@ fn project_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace root").to_owned()
 }
 
+/// Generated code above this size is compiled at opt-level 2 in the release profile.
+const LARGE_MODEL_BYTES: usize = 1_000_000;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.task {
@@ -85,6 +88,19 @@ fn derive(model: Option<&str>, check: bool) -> anyhow::Result<ExitCode> {
     }
 
     let rel = |p: &Path| p.strip_prefix(&root).unwrap_or(p).display().to_string();
+    // Large generated crates compile more than twice as fast at opt-level 2 (docs/performance.md,
+    // "Real blades"); a profile entry can only live in the workspace's own manifest.
+    let manifest = std::fs::read_to_string(root.join("Cargo.toml")).unwrap_or_default();
+    for r in generation.reports.iter().filter(|r| r.bytes > LARGE_MODEL_BYTES) {
+        let package = codegen::emit::crate_name(&r.name);
+        if !manifest.contains(&format!("[profile.release.package.{package}]")) {
+            eprintln!(
+                "note: `{}` is {:.1} MB of Rust; its release build takes about half the time at opt-level 2 (for about a quarter more per acceleration): add\n  [profile.release.package.{package}]\n  opt-level = 2\nto Cargo.toml",
+                r.name,
+                r.bytes as f64 / 1e6
+            );
+        }
+    }
     for name in &generation.underived {
         eprintln!("warning: blade-models/models/{name}.toml has no generated crate yet and is left out of the registry; derive it with `cargo xtask derive --model {name}` (or `cargo xtask derive`)");
     }

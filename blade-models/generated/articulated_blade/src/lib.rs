@@ -105,7 +105,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(4),
         inflow: None,
     },
-    fingerprint: "fnv1a64:88bd6c10a54d1f18",
+    fingerprint: "fnv1a64:992d98673522e39e",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -275,7 +275,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, _t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, _t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -332,7 +359,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -340,34 +367,24 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [None, Some(0), Some(1)];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { e_h, m_b, Omega, g, k_beta, k_zeta, c_zeta, k_theta, theta_0, .. } = *p;
+    let Params { e_h, m_b, theta_0, .. } = *p;
     let beta = q[0];
     let zeta = q[1];
     let theta = q[2];
-    let beta_dot = qd[0];
-    let zeta_dot = qd[1];
-    let theta_dot = qd[2];
     let k0 = constants_.k0;
     let k1 = constants_.k1;
     let k2 = constants_.k2;
@@ -377,7 +394,6 @@ pub fn mass_matrix_and_forces_with(
     let (sin_beta, cos_beta) = beta.sin_cos();
     // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_flap_frame_zy = -(sin_beta);
-    let v_flap_frame_z = -(e_h * beta_dot);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
     // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_lag_frame_xy = -(sin_zeta);
@@ -386,9 +402,6 @@ pub fn mass_matrix_and_forces_with(
     let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
     let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
     let sl_lag_hinge_x = -(cos_beta * e_h);
-    let omega_lag_frame_y = sin_beta * zeta_dot;
-    let v_lag_frame_x = sl_lag_hinge_x * zeta_dot;
-    let omega_lag_frame_z = Omega + cos_beta * zeta_dot;
     let x1 = theta + theta_0;
     let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
     // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
@@ -398,31 +411,8 @@ pub fn mass_matrix_and_forces_with(
     let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
     let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
     let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
-    let sl_pitch_bearing_x = e_h * r_lag_frame_zy;
-    let sl_pitch_bearing_z = -(e_h * r_lag_frame_xy);
-    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
-    let omega_blade_y = omega_lag_frame_y + (-(r_lag_frame_yy * theta_dot));
-    let omega_blade_z = omega_lag_frame_z + (-(r_lag_frame_zy * theta_dot));
-    let v_blade_x = v_lag_frame_x + sl_pitch_bearing_x * theta_dot;
-    let v_blade_z = v_flap_frame_z + sl_pitch_bearing_z * theta_dot;
-    let alpha_blade_x = zeta_dot * (-(sin_beta * Omega))
-        + theta_dot
-            * (r_lag_frame_yy * omega_lag_frame_z - r_lag_frame_zy * omega_lag_frame_y);
-    let alpha_blade_y = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
-        + theta_dot
-            * (-((r_lag_frame_xy * omega_lag_frame_z + beta_dot * r_lag_frame_zy)));
-    let alpha_blade_z = zeta_dot * (-(sin_beta * beta_dot))
-        + theta_dot * (beta_dot * r_lag_frame_yy + r_lag_frame_xy * omega_lag_frame_y);
-    let a_blade_x = zeta_dot * (-(sin_beta * v_flap_frame_z))
-        + theta_dot
-            * (omega_lag_frame_y * sl_pitch_bearing_z + v_flap_frame_z * r_lag_frame_yy);
-    let a_blade_y = zeta_dot * Omega * sl_lag_hinge_x
-        + theta_dot
-            * (omega_lag_frame_z * sl_pitch_bearing_x + beta_dot * sl_pitch_bearing_z
-                + r_lag_frame_zy * v_lag_frame_x - v_flap_frame_z * r_lag_frame_xy);
-    let a_blade_z = theta_dot
-        * ((-(omega_lag_frame_y * sl_pitch_bearing_x))
-            + (-(r_lag_frame_yy * v_lag_frame_x))) + g;
+    let sl_pitch_bearing_x = r_lag_frame_zy * e_h;
+    let sl_pitch_bearing_z = -(r_lag_frame_xy * e_h);
     // blade: inertia, forces, energy
     let x2 = r_lag_frame_xy * k0;
     let x3 = r_lag_frame_zy * k0;
@@ -451,73 +441,44 @@ pub fn mass_matrix_and_forces_with(
         - x3 * h_blade_x;
     let j_blade_yz = r_blade_zx * x8 + r_lag_frame_zy * x9 + r_blade_zz * x10
         - x3 * h_blade_y;
-    let x14 = omega_blade_z * h_blade_x - omega_blade_x * h_blade_z;
-    let x15 = omega_blade_x * j_blade_xx + omega_blade_y * j_blade_xy
-        + omega_blade_z * j_blade_xz + v_blade_z * h_blade_y;
-    let x16 = omega_blade_x * j_blade_xy + omega_blade_y * j_blade_yy
-        + omega_blade_z * j_blade_yz + v_blade_x * h_blade_z - v_blade_z * h_blade_x;
-    let x17 = omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
-        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y));
-    let x18 = v_blade_x * m_b + omega_blade_y * h_blade_z - omega_blade_z * h_blade_y;
-    let x19 = v_blade_z * m_b + omega_blade_x * h_blade_y - omega_blade_y * h_blade_x;
-    let n_blade_x = alpha_blade_x * j_blade_xx + alpha_blade_y * j_blade_xy
-        + alpha_blade_z * j_blade_xz + a_blade_z * h_blade_y - a_blade_y * h_blade_z
-        + omega_blade_y * x17 - omega_blade_z * x16 + (-(v_blade_z * x14));
-    let n_blade_y = alpha_blade_x * j_blade_xy + alpha_blade_y * j_blade_yy
-        + alpha_blade_z * j_blade_yz + a_blade_x * h_blade_z - a_blade_z * h_blade_x
-        + omega_blade_z * x15 - omega_blade_x * x17 + v_blade_z * x18 - v_blade_x * x19;
-    let n_blade_z = alpha_blade_x * j_blade_xz + alpha_blade_y * j_blade_yz
-        + alpha_blade_z * j_blade_zz + a_blade_y * h_blade_x - a_blade_x * h_blade_y
-        + omega_blade_x * x16 - omega_blade_y * x15 + v_blade_x * x14;
-    let f_blade_x = a_blade_x * m_b + alpha_blade_y * h_blade_z
-        - alpha_blade_z * h_blade_y + omega_blade_y * x19 - omega_blade_z * x14;
-    let f_blade_z = a_blade_z * m_b + alpha_blade_x * h_blade_y
-        - alpha_blade_y * h_blade_x + omega_blade_x * x14 - omega_blade_y * x18;
-    // lag_hinge: joint force and mass-matrix column
-    let x20 = (-(e_h * (-(sin_beta * h_blade_x))))
-        - (sin_beta * j_blade_xy + cos_beta * j_blade_xz);
-    // pitch_bearing: joint force and mass-matrix column
-    let x21 = (-((r_lag_frame_xy * j_blade_xx + r_lag_frame_yy * j_blade_xy
-        + r_lag_frame_zy * j_blade_xz))) + sl_pitch_bearing_z * h_blade_y;
-    let x22 = (-((r_lag_frame_xy * j_blade_xy + r_lag_frame_yy * j_blade_yy
-        + r_lag_frame_zy * j_blade_yz))) + sl_pitch_bearing_x * h_blade_z
-        - sl_pitch_bearing_z * h_blade_x;
-    let x23 = (-((r_lag_frame_xy * j_blade_xz + r_lag_frame_yy * j_blade_yz
-        + r_lag_frame_zy * j_blade_zz))) + (-(sl_pitch_bearing_x * h_blade_y));
-    let x24 = sl_pitch_bearing_x * m_b + r_lag_frame_zy * h_blade_y
-        - r_lag_frame_yy * h_blade_z;
-    let x25 = sl_pitch_bearing_z * m_b + r_lag_frame_yy * h_blade_x
-        - r_lag_frame_xy * h_blade_y;
-    let x26 = sin_beta * x22 + cos_beta * x23 + sl_lag_hinge_x * x24;
-    let x27 = (-(e_h * x25)) - x21;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = (-(e_h * (k5 - h_blade_y))) - ((-(e_h * h_blade_y)) - j_blade_xx);
-        m_[(1, 0)] = x20;
-        m_[(2, 0)] = x27;
-        m_[(0, 1)] = x20;
-        m_[(1, 1)] = sin_beta
-            * (sin_beta * j_blade_yy + cos_beta * j_blade_yz
-                + sl_lag_hinge_x * h_blade_z)
-            + cos_beta
-                * (sin_beta * j_blade_yz + cos_beta * j_blade_zz
-                    + (-(sl_lag_hinge_x * h_blade_y)))
-            + sl_lag_hinge_x
-                * (sl_lag_hinge_x * m_b + sin_beta * h_blade_z - cos_beta * h_blade_y);
-        m_[(2, 1)] = x26;
-        m_[(0, 2)] = x27;
-        m_[(1, 2)] = x26;
-        m_[(2, 2)] = (-((r_lag_frame_xy * x21 + r_lag_frame_yy * x22
-            + r_lag_frame_zy * x23))) + sl_pitch_bearing_x * x24
-            + sl_pitch_bearing_z * x25;
-        f_[0] = -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta));
-        f_[1] = -((sin_beta * n_blade_y + cos_beta * n_blade_z
-            + sl_lag_hinge_x * f_blade_x + zeta * k_zeta + zeta_dot * c_zeta));
-        f_[2] = -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
-            + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
-            + sl_pitch_bearing_z * f_blade_z + theta * k_theta));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = (-(e_h * h_blade_y)) - j_blade_xx;
+        a_[0][1] = e_h * h_blade_x - j_blade_xy;
+        a_[0][2] = -(j_blade_xz);
+        a_[0][4] = h_blade_z;
+        a_[0][5] = k5 - h_blade_y;
+        a_[0][6] = -1.0;
+        a_[0][11] = k1;
+        a_[1][0] = sin_beta * j_blade_xy + cos_beta * j_blade_xz;
+        a_[1][1] = sin_beta * j_blade_yy + cos_beta * j_blade_yz
+            + sl_lag_hinge_x * h_blade_z;
+        a_[1][2] = sin_beta * j_blade_yz + cos_beta * j_blade_zz
+            + (-(sl_lag_hinge_x * h_blade_y));
+        a_[1][3] = sl_lag_hinge_x * m_b + sin_beta * h_blade_z - cos_beta * h_blade_y;
+        a_[1][4] = cos_beta * h_blade_x;
+        a_[1][5] = -(sin_beta * h_blade_x);
+        a_[1][7] = sin_beta;
+        a_[1][8] = cos_beta;
+        a_[1][9] = sl_lag_hinge_x;
+        a_[2][0] = (-((r_lag_frame_xy * j_blade_xx + r_lag_frame_yy * j_blade_xy
+            + r_lag_frame_zy * j_blade_xz))) + sl_pitch_bearing_z * h_blade_y;
+        a_[2][1] = (-((r_lag_frame_xy * j_blade_xy + r_lag_frame_yy * j_blade_yy
+            + r_lag_frame_zy * j_blade_yz))) + sl_pitch_bearing_x * h_blade_z
+            - sl_pitch_bearing_z * h_blade_x;
+        a_[2][2] = (-((r_lag_frame_xy * j_blade_xz + r_lag_frame_yy * j_blade_yz
+            + r_lag_frame_zy * j_blade_zz))) + (-(sl_pitch_bearing_x * h_blade_y));
+        a_[2][3] = sl_pitch_bearing_x * m_b + r_lag_frame_zy * h_blade_y
+            - r_lag_frame_yy * h_blade_z;
+        a_[2][4] = r_lag_frame_xy * h_blade_z - r_lag_frame_zy * h_blade_x;
+        a_[2][5] = sl_pitch_bearing_z * m_b + r_lag_frame_yy * h_blade_x
+            - r_lag_frame_xy * h_blade_y;
+        a_[2][6] = -(r_lag_frame_xy);
+        a_[2][7] = -(r_lag_frame_yy);
+        a_[2][8] = -(r_lag_frame_zy);
+        a_[2][9] = sl_pitch_bearing_x;
+        a_[2][11] = sl_pitch_bearing_z;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

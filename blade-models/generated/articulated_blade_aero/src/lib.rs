@@ -165,7 +165,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(4),
         inflow: Some(14),
     },
-    fingerprint: "fnv1a64:e111b2faccf53c71",
+    fingerprint: "fnv1a64:0adec40124b52bf2",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -491,7 +491,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -548,7 +575,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -556,73 +583,25 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [None, Some(0), Some(1)];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
-    t: f64,
+    _t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params {
-        e_h,
-        m_b,
-        Omega,
-        g,
-        k_beta,
-        k_zeta,
-        c_zeta,
-        k_theta,
-        theta_0,
-        theta_1c,
-        theta_1s,
-        x_ac,
-        ..
-    } = *p;
+    let Params { e_h, m_b, theta_0, .. } = *p;
     let beta = q[0];
     let zeta = q[1];
     let theta = q[2];
-    let beta_dot = qd[0];
-    let zeta_dot = qd[1];
-    let theta_dot = qd[2];
     let k0 = constants_.k0;
-    let k1 = constants_.k1;
-    let k2 = constants_.k2;
-    let k3 = constants_.k3;
-    let k4 = constants_.k4;
-    let k5 = constants_.k5;
-    let k6 = constants_.k6;
-    let k7 = constants_.k7;
-    let k8 = constants_.k8;
-    let k9 = constants_.k9;
-    let k10 = constants_.k10;
-    let k11 = constants_.k11;
-    let k12 = constants_.k12;
-    let k13 = constants_.k13;
-    let k14 = constants_.k14;
-    let k15 = constants_.k15;
-    let k16 = constants_.k16;
-    let k17 = constants_.k17;
-    let k18 = constants_.k18;
-    let k19 = constants_.k19;
-    let k20 = constants_.k20;
-    let k21 = constants_.k21;
-    let k22 = constants_.k22;
-    let k23 = constants_.k23;
-    let k24 = constants_.k24;
     let k25 = constants_.k25;
     let k26 = constants_.k26;
     let k27 = constants_.k27;
@@ -631,7 +610,6 @@ pub fn mass_matrix_and_forces_with(
     let (sin_beta, cos_beta) = beta.sin_cos();
     // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_flap_frame_zy = -(sin_beta);
-    let v_flap_frame_z = -(e_h * beta_dot);
     let (sin_zeta, cos_zeta) = zeta.sin_cos();
     // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_lag_frame_xy = -(sin_zeta);
@@ -640,9 +618,6 @@ pub fn mass_matrix_and_forces_with(
     let r_lag_frame_zx = r_flap_frame_zy * sin_zeta;
     let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
     let sl_lag_hinge_x = -(cos_beta * e_h);
-    let omega_lag_frame_y = sin_beta * zeta_dot;
-    let v_lag_frame_x = sl_lag_hinge_x * zeta_dot;
-    let omega_lag_frame_z = Omega + cos_beta * zeta_dot;
     let x1 = theta + theta_0;
     let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
     // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
@@ -652,225 +627,74 @@ pub fn mass_matrix_and_forces_with(
     let r_blade_yz = sin_beta * cos_theta_0_theta - r_lag_frame_yx * sin_theta_0_theta;
     let r_blade_zx = r_lag_frame_zx * cos_theta_0_theta + cos_beta * sin_theta_0_theta;
     let r_blade_zz = cos_beta * cos_theta_0_theta - r_lag_frame_zx * sin_theta_0_theta;
-    let sl_pitch_bearing_x = e_h * r_lag_frame_zy;
-    let sl_pitch_bearing_z = -(e_h * r_lag_frame_xy);
-    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
-    let omega_blade_y = omega_lag_frame_y + (-(r_lag_frame_yy * theta_dot));
-    let omega_blade_z = omega_lag_frame_z + (-(r_lag_frame_zy * theta_dot));
-    let v_blade_x = v_lag_frame_x + sl_pitch_bearing_x * theta_dot;
-    let v_blade_z = v_flap_frame_z + sl_pitch_bearing_z * theta_dot;
-    let alpha_blade_x = zeta_dot * (-(sin_beta * Omega))
-        + theta_dot
-            * (r_lag_frame_yy * omega_lag_frame_z - r_lag_frame_zy * omega_lag_frame_y);
-    let alpha_blade_y = (-(beta_dot * Omega)) + zeta_dot * cos_beta * beta_dot
-        + theta_dot
-            * (-((r_lag_frame_xy * omega_lag_frame_z + beta_dot * r_lag_frame_zy)));
-    let alpha_blade_z = zeta_dot * (-(sin_beta * beta_dot))
-        + theta_dot * (beta_dot * r_lag_frame_yy + r_lag_frame_xy * omega_lag_frame_y);
-    let a_blade_x = zeta_dot * (-(sin_beta * v_flap_frame_z))
-        + theta_dot
-            * (omega_lag_frame_y * sl_pitch_bearing_z + v_flap_frame_z * r_lag_frame_yy);
-    let a_blade_y = zeta_dot * Omega * sl_lag_hinge_x
-        + theta_dot
-            * (omega_lag_frame_z * sl_pitch_bearing_x + beta_dot * sl_pitch_bearing_z
-                + r_lag_frame_zy * v_lag_frame_x - v_flap_frame_z * r_lag_frame_xy);
-    let a_blade_z = theta_dot
-        * ((-(omega_lag_frame_y * sl_pitch_bearing_x))
-            + (-(r_lag_frame_yy * v_lag_frame_x))) + g;
-    // blade: aerodynamic section
-    let x2 = r_blade_xx * x_ac;
-    let x3 = r_blade_zx * x_ac;
-    let x4 = r_blade_yx * x_ac + k0;
-    let x5 = Omega * t;
-    let (sin_x129, cos_x129) = x5.sin_cos();
-    let x6 = -((v_blade_x + omega_blade_y * x3 - omega_blade_z * x4 + k1 * sin_x129));
-    let x7 = -((omega_blade_z * x2 - omega_blade_x * x3 + k1 * cos_x129));
-    let x8 = k2 - (v_blade_z + omega_blade_x * x4 - omega_blade_y * x2);
-    let x9 = r_lag_frame_yy * omega_blade_z - r_lag_frame_zy * omega_blade_y;
-    let x10 = r_lag_frame_zy * omega_blade_x - r_lag_frame_xy * omega_blade_z;
-    let x11 = r_lag_frame_xy * omega_blade_y - r_lag_frame_yy * omega_blade_x;
-    let x12 = r_blade_xx * x6 + r_blade_yx * x7 + r_blade_zx * x8;
-    let x13 = r_blade_xx * x9 + r_blade_yx * x10 + r_blade_zx * x11;
-    let x14 = r_blade_xz * x6 + r_blade_yz * x7 + r_blade_zz * x8;
-    let x15 = r_blade_xz * x9 + r_blade_yz * x10 + r_blade_zz * x11;
-    let x16 = x13 * k3 - x12;
-    let x17 = x14 - x15 * k3;
-    let x18 = cos_x129 * theta_1c + sin_x129 * theta_1s;
-    let abs_x172 = blade_core::dual::abs(x16);
-    let sign_x172 = blade_core::dual::sign(x16);
-    let x19 = x17 + x16 * x18;
-    let x20 = abs_x172 * x19 * k4;
-    let x21 = k7 * (x17 * sign_x172 * x19 * k5 - x16 * abs_x172 * k6);
-    let x22 = x13 * k8 - x12;
-    let x23 = x14 - x15 * k8;
-    let abs_x197 = blade_core::dual::abs(x22);
-    let sign_x197 = blade_core::dual::sign(x22);
-    let x24 = x23 + x18 * x22;
-    let x25 = abs_x197 * x24 * k9;
-    let x26 = k10 * (k5 * x23 * sign_x197 * x24 - k6 * x22 * abs_x197);
-    let x27 = x13 * k11 - x12;
-    let x28 = x14 - x15 * k11;
-    let abs_x215 = blade_core::dual::abs(x27);
-    let sign_x215 = blade_core::dual::sign(x27);
-    let x29 = x28 + x18 * x27;
-    let x30 = abs_x215 * x29 * k12;
-    let x31 = k13 * (k5 * x28 * sign_x215 * x29 - k6 * x27 * abs_x215);
-    let x32 = x13 * k14 - x12;
-    let x33 = x14 - x15 * k14;
-    let abs_x233 = blade_core::dual::abs(x32);
-    let sign_x233 = blade_core::dual::sign(x32);
-    let x34 = x33 + x18 * x32;
-    let x35 = abs_x233 * x34 * k15;
-    let x36 = k16 * (k5 * x33 * sign_x233 * x34 - k6 * x32 * abs_x233);
-    let x37 = x13 * k17 - x12;
-    let x38 = x14 - x15 * k17;
-    let abs_x251 = blade_core::dual::abs(x37);
-    let sign_x251 = blade_core::dual::sign(x37);
-    let x39 = x38 + x18 * x37;
-    let x40 = k15 * abs_x251 * x39;
-    let x41 = k16 * (k5 * x38 * sign_x251 * x39 - k6 * x37 * abs_x251);
-    let x42 = x13 * k18 - x12;
-    let x43 = x14 - x15 * k18;
-    let abs_x267 = blade_core::dual::abs(x42);
-    let sign_x267 = blade_core::dual::sign(x42);
-    let x44 = x43 + x18 * x42;
-    let x45 = k12 * abs_x267 * x44;
-    let x46 = k13 * (k5 * x43 * sign_x267 * x44 - k6 * x42 * abs_x267);
-    let x47 = x13 * k19 - x12;
-    let x48 = x14 - x15 * k19;
-    let abs_x283 = blade_core::dual::abs(x47);
-    let sign_x283 = blade_core::dual::sign(x47);
-    let x49 = x48 + x18 * x47;
-    let x50 = k9 * abs_x283 * x49;
-    let x51 = k10 * (k5 * x48 * sign_x283 * x49 - k6 * x47 * abs_x283);
-    let x52 = x13 * k20 - x12;
-    let x53 = x14 - x15 * k20;
-    let abs_x299 = blade_core::dual::abs(x52);
-    let sign_x299 = blade_core::dual::sign(x52);
-    let x54 = x53 + x18 * x52;
-    let x55 = k4 * abs_x299 * x54;
-    let x56 = k7 * (k5 * x53 * sign_x299 * x54 - k6 * x52 * abs_x299);
-    let x57 = x20 + x25 + x30 + x35 + x40 + x45 + x50 + x55;
-    let x58 = x21 + x26 + x31 + x36 + x41 + x46 + x51 + x56;
-    let x59 = k3 * x20 + k8 * x25 + k11 * x30 + k14 * x35 + k17 * x40 + k18 * x45
-        + k19 * x50 + k20 * x55;
-    let x60 = k3 * x21 + k8 * x26 + k11 * x31 + k14 * x36 + k17 * x41 + k18 * x46
-        + k19 * x51 + k20 * x56;
-    let x61 = r_blade_xz * x57 + r_blade_xx * x58;
-    let x62 = r_blade_yz * x57 + r_blade_yx * x58;
-    let x63 = r_blade_zz * x57 + r_blade_zx * x58;
-    let x64 = k21 * (x16 * abs_x172 + x52 * abs_x299)
-        + k22 * (x22 * abs_x197 + x47 * abs_x283)
-        + k23 * (x27 * abs_x215 + x42 * abs_x267)
-        + k24 * (x32 * abs_x233 + x37 * abs_x251);
+    let sl_pitch_bearing_x = r_lag_frame_zy * e_h;
+    let sl_pitch_bearing_z = -(r_lag_frame_xy * e_h);
     // blade: inertia, forces, energy
-    let x65 = r_lag_frame_xy * k25;
-    let x66 = r_lag_frame_zy * k25;
-    let x67 = k0 + r_lag_frame_yy * k25;
-    let h_blade_x = x65 * m_b;
-    let h_blade_y = x67 * m_b;
-    let h_blade_z = x66 * m_b;
-    let x68 = r_blade_xx * k26;
-    let x69 = 0.08333333333333333 * r_lag_frame_xy * k27;
-    let x70 = r_blade_xz * k28;
-    let x71 = r_blade_yx * k26;
-    let x72 = 0.08333333333333333 * r_lag_frame_yy * k27;
-    let x73 = r_blade_yz * k28;
-    let x74 = x67 * h_blade_y;
-    let x75 = x66 * h_blade_z;
-    let j_blade_xx = r_blade_xx * x68 + r_lag_frame_xy * x69 + r_blade_xz * x70 + x74
-        + x75;
-    let x76 = x65 * h_blade_x;
-    let j_blade_yy = r_blade_yx * x71 + r_lag_frame_yy * x72 + r_blade_yz * x73 + x75
-        + x76;
+    let x2 = r_lag_frame_xy * k25;
+    let x3 = r_lag_frame_zy * k25;
+    let x4 = r_lag_frame_yy * k25 + k0;
+    let h_blade_x = x2 * m_b;
+    let h_blade_y = x4 * m_b;
+    let h_blade_z = x3 * m_b;
+    let x5 = r_blade_xx * k26;
+    let x6 = 0.08333333333333333 * r_lag_frame_xy * k27;
+    let x7 = r_blade_xz * k28;
+    let x8 = r_blade_yx * k26;
+    let x9 = 0.08333333333333333 * r_lag_frame_yy * k27;
+    let x10 = r_blade_yz * k28;
+    let x11 = x4 * h_blade_y;
+    let x12 = x3 * h_blade_z;
+    let j_blade_xx = r_blade_xx * x5 + r_lag_frame_xy * x6 + r_blade_xz * x7 + x11 + x12;
+    let x13 = x2 * h_blade_x;
+    let j_blade_yy = r_blade_yx * x8 + r_lag_frame_yy * x9 + r_blade_yz * x10 + x12
+        + x13;
     let j_blade_zz = r_blade_zx * r_blade_zx * k26
         + r_lag_frame_zy * 0.08333333333333333 * r_lag_frame_zy * k27
-        + r_blade_zz * r_blade_zz * k28 + x74 + x76;
-    let j_blade_xy = r_blade_yx * x68 + r_lag_frame_yy * x69 + r_blade_yz * x70
-        - x67 * h_blade_x;
-    let j_blade_xz = r_blade_zx * x68 + r_lag_frame_zy * x69 + r_blade_zz * x70
-        - x66 * h_blade_x;
-    let j_blade_yz = r_blade_zx * x71 + r_lag_frame_zy * x72 + r_blade_zz * x73
-        - x66 * h_blade_y;
-    let x77 = omega_blade_z * h_blade_x - omega_blade_x * h_blade_z;
-    let x78 = omega_blade_x * j_blade_xx + omega_blade_y * j_blade_xy
-        + omega_blade_z * j_blade_xz + v_blade_z * h_blade_y;
-    let x79 = omega_blade_x * j_blade_xy + omega_blade_y * j_blade_yy
-        + omega_blade_z * j_blade_yz + v_blade_x * h_blade_z - v_blade_z * h_blade_x;
-    let x80 = omega_blade_x * j_blade_xz + omega_blade_y * j_blade_yz
-        + omega_blade_z * j_blade_zz + (-(v_blade_x * h_blade_y));
-    let x81 = v_blade_x * m_b + omega_blade_y * h_blade_z - omega_blade_z * h_blade_y;
-    let x82 = v_blade_z * m_b + omega_blade_x * h_blade_y - omega_blade_y * h_blade_x;
-    let n_blade_x = alpha_blade_x * j_blade_xx + alpha_blade_y * j_blade_xy
-        + alpha_blade_z * j_blade_xz + a_blade_z * h_blade_y - a_blade_y * h_blade_z
-        + omega_blade_y * x80 - omega_blade_z * x79 + (-(v_blade_z * x77))
-        - (x4 * x63 - x3 * x62
-            + x59 * (r_lag_frame_zy * r_blade_yz - r_lag_frame_yy * r_blade_zz)
-            + x60 * (r_lag_frame_zy * r_blade_yx - r_lag_frame_yy * r_blade_zx)
-            + (-(r_lag_frame_xy * x64)));
-    let n_blade_y = alpha_blade_x * j_blade_xy + alpha_blade_y * j_blade_yy
-        + alpha_blade_z * j_blade_yz + a_blade_x * h_blade_z - a_blade_z * h_blade_x
-        + omega_blade_z * x78 - omega_blade_x * x80 + v_blade_z * x81 - v_blade_x * x82
-        - (x3 * x61 - x2 * x63
-            + x59 * (r_lag_frame_xy * r_blade_zz - r_lag_frame_zy * r_blade_xz)
-            + x60 * (r_lag_frame_xy * r_blade_zx - r_lag_frame_zy * r_blade_xx)
-            + (-(r_lag_frame_yy * x64)));
-    let n_blade_z = alpha_blade_x * j_blade_xz + alpha_blade_y * j_blade_yz
-        + alpha_blade_z * j_blade_zz + a_blade_y * h_blade_x - a_blade_x * h_blade_y
-        + omega_blade_x * x79 - omega_blade_y * x78 + v_blade_x * x77
-        - (x2 * x62 - x4 * x61
-            + x59 * (r_lag_frame_yy * r_blade_xz - r_lag_frame_xy * r_blade_yz)
-            + x60 * (r_lag_frame_yy * r_blade_xx - r_lag_frame_xy * r_blade_yx)
-            + (-(r_lag_frame_zy * x64)));
-    let f_blade_x = a_blade_x * m_b + alpha_blade_y * h_blade_z
-        - alpha_blade_z * h_blade_y + omega_blade_y * x82 - omega_blade_z * x77 - x61;
-    let f_blade_z = a_blade_z * m_b + alpha_blade_x * h_blade_y
-        - alpha_blade_y * h_blade_x + omega_blade_x * x77 - omega_blade_y * x81 - x63;
-    // lag_hinge: joint force and mass-matrix column
-    let x83 = (-(e_h * (-(sin_beta * h_blade_x))))
-        - (sin_beta * j_blade_xy + cos_beta * j_blade_xz);
-    // pitch_bearing: joint force and mass-matrix column
-    let x84 = (-((r_lag_frame_xy * j_blade_xx + r_lag_frame_yy * j_blade_xy
-        + r_lag_frame_zy * j_blade_xz))) + sl_pitch_bearing_z * h_blade_y;
-    let x85 = (-((r_lag_frame_xy * j_blade_xy + r_lag_frame_yy * j_blade_yy
-        + r_lag_frame_zy * j_blade_yz))) + sl_pitch_bearing_x * h_blade_z
-        - sl_pitch_bearing_z * h_blade_x;
-    let x86 = (-((r_lag_frame_xy * j_blade_xz + r_lag_frame_yy * j_blade_yz
-        + r_lag_frame_zy * j_blade_zz))) + (-(sl_pitch_bearing_x * h_blade_y));
-    let x87 = sl_pitch_bearing_x * m_b + r_lag_frame_zy * h_blade_y
-        - r_lag_frame_yy * h_blade_z;
-    let x88 = sl_pitch_bearing_z * m_b + r_lag_frame_yy * h_blade_x
-        - r_lag_frame_xy * h_blade_y;
-    let x89 = sin_beta * x85 + cos_beta * x86 + sl_lag_hinge_x * x87;
-    let x90 = (-(e_h * x88)) - x84;
+        + r_blade_zz * r_blade_zz * k28 + x11 + x13;
+    let j_blade_xy = r_blade_yx * x5 + r_lag_frame_yy * x6 + r_blade_yz * x7
+        - x4 * h_blade_x;
+    let j_blade_xz = r_blade_zx * x5 + r_lag_frame_zy * x6 + r_blade_zz * x7
+        - x3 * h_blade_x;
+    let j_blade_yz = r_blade_zx * x8 + r_lag_frame_zy * x9 + r_blade_zz * x10
+        - x3 * h_blade_y;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = (-(e_h * (k29 - h_blade_y))) - ((-(e_h * h_blade_y)) - j_blade_xx);
-        m_[(1, 0)] = x83;
-        m_[(2, 0)] = x90;
-        m_[(0, 1)] = x83;
-        m_[(1, 1)] = sin_beta
-            * (sin_beta * j_blade_yy + cos_beta * j_blade_yz
-                + sl_lag_hinge_x * h_blade_z)
-            + cos_beta
-                * (sin_beta * j_blade_yz + cos_beta * j_blade_zz
-                    + (-(sl_lag_hinge_x * h_blade_y)))
-            + sl_lag_hinge_x
-                * (sl_lag_hinge_x * m_b + sin_beta * h_blade_z - cos_beta * h_blade_y);
-        m_[(2, 1)] = x89;
-        m_[(0, 2)] = x90;
-        m_[(1, 2)] = x89;
-        m_[(2, 2)] = (-((r_lag_frame_xy * x84 + r_lag_frame_yy * x85
-            + r_lag_frame_zy * x86))) + sl_pitch_bearing_x * x87
-            + sl_pitch_bearing_z * x88;
-        f_[0] = -(((-(e_h * f_blade_z)) - n_blade_x + beta * k_beta));
-        f_[1] = -((sin_beta * n_blade_y + cos_beta * n_blade_z
-            + sl_lag_hinge_x * f_blade_x + zeta * k_zeta + zeta_dot * c_zeta));
-        f_[2] = -(((-((r_lag_frame_xy * n_blade_x + r_lag_frame_yy * n_blade_y
-            + r_lag_frame_zy * n_blade_z))) + sl_pitch_bearing_x * f_blade_x
-            + sl_pitch_bearing_z * f_blade_z + theta * k_theta));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = (-(e_h * h_blade_y)) - j_blade_xx;
+        a_[0][1] = e_h * h_blade_x - j_blade_xy;
+        a_[0][2] = -(j_blade_xz);
+        a_[0][4] = h_blade_z;
+        a_[0][5] = k29 - h_blade_y;
+        a_[0][6] = -1.0;
+        a_[0][11] = k0;
+        a_[1][0] = sin_beta * j_blade_xy + cos_beta * j_blade_xz;
+        a_[1][1] = sin_beta * j_blade_yy + cos_beta * j_blade_yz
+            + sl_lag_hinge_x * h_blade_z;
+        a_[1][2] = sin_beta * j_blade_yz + cos_beta * j_blade_zz
+            + (-(sl_lag_hinge_x * h_blade_y));
+        a_[1][3] = sl_lag_hinge_x * m_b + sin_beta * h_blade_z - cos_beta * h_blade_y;
+        a_[1][4] = cos_beta * h_blade_x;
+        a_[1][5] = -(sin_beta * h_blade_x);
+        a_[1][7] = sin_beta;
+        a_[1][8] = cos_beta;
+        a_[1][9] = sl_lag_hinge_x;
+        a_[2][0] = (-((r_lag_frame_xy * j_blade_xx + r_lag_frame_yy * j_blade_xy
+            + r_lag_frame_zy * j_blade_xz))) + sl_pitch_bearing_z * h_blade_y;
+        a_[2][1] = (-((r_lag_frame_xy * j_blade_xy + r_lag_frame_yy * j_blade_yy
+            + r_lag_frame_zy * j_blade_yz))) + sl_pitch_bearing_x * h_blade_z
+            - sl_pitch_bearing_z * h_blade_x;
+        a_[2][2] = (-((r_lag_frame_xy * j_blade_xz + r_lag_frame_yy * j_blade_yz
+            + r_lag_frame_zy * j_blade_zz))) + (-(sl_pitch_bearing_x * h_blade_y));
+        a_[2][3] = sl_pitch_bearing_x * m_b + r_lag_frame_zy * h_blade_y
+            - r_lag_frame_yy * h_blade_z;
+        a_[2][4] = r_lag_frame_xy * h_blade_z - r_lag_frame_zy * h_blade_x;
+        a_[2][5] = sl_pitch_bearing_z * m_b + r_lag_frame_yy * h_blade_x
+            - r_lag_frame_xy * h_blade_y;
+        a_[2][6] = -(r_lag_frame_xy);
+        a_[2][7] = -(r_lag_frame_yy);
+        a_[2][8] = -(r_lag_frame_zy);
+        a_[2][9] = sl_pitch_bearing_x;
+        a_[2][11] = sl_pitch_bearing_z;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

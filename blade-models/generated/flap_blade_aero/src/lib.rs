@@ -129,7 +129,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(5),
         inflow: Some(14),
     },
-    fingerprint: "fnv1a64:0760acdcbbac2d95",
+    fingerprint: "fnv1a64:401042b001ba82c1",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -445,7 +445,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -502,7 +529,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -510,120 +537,40 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [None];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
-    t: f64,
+    _t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { e_h, m_b, Omega, k_beta, theta_1c, theta_1s, .. } = *p;
+    let Params { e_h, m_b, .. } = *p;
     let beta = q[0];
-    let beta_dot = qd[0];
-    let k1 = constants_.k1;
-    let k2 = constants_.k2;
-    let k3 = constants_.k3;
-    let k4 = constants_.k4;
-    let k5 = constants_.k5;
-    let k6 = constants_.k6;
-    let k10 = constants_.k10;
-    let k11 = constants_.k11;
-    let k12 = constants_.k12;
-    let k14 = constants_.k14;
-    let k15 = constants_.k15;
-    let k16 = constants_.k16;
-    let k18 = constants_.k18;
-    let k19 = constants_.k19;
-    let k20 = constants_.k20;
-    let k22 = constants_.k22;
-    let k23 = constants_.k23;
-    let k24 = constants_.k24;
-    let k25 = constants_.k25;
-    let k26 = constants_.k26;
-    let k27 = constants_.k27;
-    let k28 = constants_.k28;
-    let k29 = constants_.k29;
     let k30 = constants_.k30;
     let k31 = constants_.k31;
     let k32 = constants_.k32;
-    let k33 = constants_.k33;
-    let k34 = constants_.k34;
     let k35 = constants_.k35;
     let (sin_beta, cos_beta) = beta.sin_cos();
-    // flap_hinge -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_blade_zy = -(sin_beta);
-    let v_blade_z = -(e_h * beta_dot);
-    let x1 = t * Omega;
-    let (sin_x12, cos_x12) = x1.sin_cos();
-    // blade: aerodynamic section
-    let x2 = k2 - k1 * sin_x12;
-    let x3 = cos_beta * Omega;
-    let x4 = sin_beta * (-(k1 * cos_x12))
-        + cos_beta * (k3 - (v_blade_z + e_h * beta_dot));
-    let x5 = sin_beta * (-(r_blade_zy * beta_dot)) + cos_beta * cos_beta * beta_dot;
-    let x6 = x3 * k4 - x2;
-    let x7 = cos_x12 * theta_1c;
-    let x8 = sin_x12 * theta_1s;
-    let abs_x35 = blade_core::dual::abs(x6);
-    let x9 = abs_x35 * (x4 - x5 * k4 + x6 * (x7 + x8 + k5)) * k6;
-    let x10 = x3 * k10 - x2;
-    let abs_x52 = blade_core::dual::abs(x10);
-    let x11 = abs_x52 * (x4 - x5 * k10 + x10 * (x7 + x8 + k11)) * k12;
-    let x12 = x3 * k14 - x2;
-    let abs_x65 = blade_core::dual::abs(x12);
-    let x13 = abs_x65 * (x4 - x5 * k14 + x12 * (x7 + x8 + k15)) * k16;
-    let x14 = x3 * k18 - x2;
-    let abs_x78 = blade_core::dual::abs(x14);
-    let x15 = abs_x78 * (x4 - x5 * k18 + x14 * (x7 + x8 + k19)) * k20;
-    let x16 = x3 * k22 - x2;
-    let abs_x91 = blade_core::dual::abs(x16);
-    let x17 = k20 * abs_x91 * (x4 - x5 * k22 + x16 * (x7 + x8 + k23));
-    let x18 = x3 * k24 - x2;
-    let abs_x103 = blade_core::dual::abs(x18);
-    let x19 = k16 * abs_x103 * (x4 - x5 * k24 + x18 * (x7 + x8 + k25));
-    let x20 = x3 * k26 - x2;
-    let abs_x115 = blade_core::dual::abs(x20);
-    let x21 = k12 * abs_x115 * (x4 - x5 * k26 + x20 * (x7 + x8 + k27));
-    let x22 = x3 * k28 - x2;
-    let abs_x127 = blade_core::dual::abs(x22);
-    let x23 = k6 * abs_x127 * (x4 - x5 * k28 + x22 * (x7 + x8 + k29));
-    let x24 = cos_beta * (x9 + x11 + x13 + x15 + x17 + x19 + x21 + x23);
     // blade: inertia, forces, energy
-    let x25 = r_blade_zy * k30;
-    let x26 = cos_beta * k30 + k31;
-    let h_blade_y = x26 * m_b;
-    let h_blade_z = x25 * m_b;
-    let x27 = beta_dot * h_blade_z;
+    let x1 = (-(sin_beta)) * k30;
+    let x2 = cos_beta * k30 + k31;
+    let h_blade_y = x2 * m_b;
+    let h_blade_z = x1 * m_b;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = (-(e_h * (k35 - h_blade_y)))
-            - ((-(e_h * h_blade_y)) - (x26 * h_blade_y + x25 * h_blade_z + k32));
-        f_[0] = -(((-(e_h * ((-(beta_dot * x27)) - x24)))
-            - ((-(Omega * Omega
-                * (r_blade_zy * 0.08333333333333333 * cos_beta * k33
-                    + cos_beta * sin_beta * k34 - x25 * h_blade_y)))
-                + (-(v_blade_z * x27))
-                - ((-(e_h * x24))
-                    + (k4 * x9 + k10 * x11 + k14 * x13 + k18 * x15 + k22 * x17
-                        + k24 * x19 + k26 * x21 + k28 * x23)
-                        * (sin_beta * r_blade_zy - cos_beta * cos_beta)))
-            + beta * k_beta));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = (-(h_blade_y * e_h)) - (x2 * h_blade_y + x1 * h_blade_z + k32);
+        a_[0][4] = h_blade_z;
+        a_[0][5] = k35 - h_blade_y;
+        a_[0][6] = -1.0;
+        a_[0][11] = k31;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

@@ -207,7 +207,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: Some(19),
     },
-    fingerprint: "fnv1a64:9be8eb0b96c40cc3",
+    fingerprint: "fnv1a64:36b94b8a07eaf898",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -586,7 +586,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -643,7 +670,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -651,470 +678,120 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [
+    None,
+    Some(0),
+    Some(1),
+    Some(1),
+    Some(1),
+    Some(1),
+];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { Omega, m_b, e_h, k_zeta, k_x, k_y, c_x, c_y, L_b, theta_0, .. } = *p;
+    let Params { Omega, m_b, e_h, m_y, .. } = *p;
     let x_h = q[0];
     let y_h = q[1];
     let zeta_1 = q[2];
     let zeta_2 = q[3];
     let zeta_3 = q[4];
     let zeta_4 = q[5];
-    let x_h_dot = qd[0];
-    let y_h_dot = qd[1];
-    let zeta_1_dot = qd[2];
-    let zeta_2_dot = qd[3];
-    let zeta_3_dot = qd[4];
-    let zeta_4_dot = qd[5];
-    let k0 = constants_.k0;
-    let k1 = constants_.k1;
-    let k3 = constants_.k3;
-    let k4 = constants_.k4;
     let k6 = constants_.k6;
     let k7 = constants_.k7;
     let k11 = constants_.k11;
     let k12 = constants_.k12;
-    let k13 = constants_.k13;
-    let k14 = constants_.k14;
-    let k15 = constants_.k15;
-    let k16 = constants_.k16;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_1_xy = -(sin_x2);
-    let v_azimuth_1_x = Omega * y_h + x_h_dot;
-    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
-    let a_azimuth_1_x = Omega * y_h_dot;
-    let a_azimuth_1_y = -(Omega * x_h_dot);
     let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x2.sin_cos();
-    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_2_xy = -(sin_x19);
+    let (sin_x9, cos_x9) = x2.sin_cos();
     let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x3.sin_cos();
-    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_3_xy = -(sin_x26);
+    let (sin_x16, cos_x16) = x3.sin_cos();
     let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x33, cos_x33) = x4.sin_cos();
-    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_4_xy = -(sin_x33);
+    let (sin_x23, cos_x23) = x4.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    let x5 = cos_x2 * cos_zeta_1;
     // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_blade_1_xx = x5 + r_azimuth_1_xy * sin_zeta_1;
-    let x6 = cos_x2 * sin_zeta_1;
-    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - x6;
-    let r_blade_1_yx = x6 + sin_x2 * cos_zeta_1;
-    let r_blade_1_yy = x5 - sin_x2 * sin_zeta_1;
-    let o_blade_1_x = x_h + cos_x2 * e_h;
-    let o_blade_1_y = y_h + sin_x2 * e_h;
-    let omega_blade_1_z = Omega + zeta_1_dot;
-    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
-    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
-    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
-    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
+    let o_blade_1_x = cos_x2 * e_h + x_h;
+    let o_blade_1_y = sin_x2 * e_h + y_h;
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x7 = cos_x19 * cos_zeta_2;
     // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_blade_2_xx = x7 + r_azimuth_2_xy * sin_zeta_2;
-    let x8 = cos_x19 * sin_zeta_2;
-    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - x8;
-    let r_blade_2_yx = x8 + sin_x19 * cos_zeta_2;
-    let r_blade_2_yy = x7 - sin_x19 * sin_zeta_2;
-    let o_blade_2_x = x_h + cos_x19 * e_h;
-    let o_blade_2_y = y_h + sin_x19 * e_h;
-    let omega_blade_2_z = Omega + zeta_2_dot;
-    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
-    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
-    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
-    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
+    let o_blade_2_x = x_h + cos_x9 * e_h;
+    let o_blade_2_y = y_h + sin_x9 * e_h;
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x9 = cos_x26 * cos_zeta_3;
     // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_blade_3_xx = x9 + r_azimuth_3_xy * sin_zeta_3;
-    let x10 = cos_x26 * sin_zeta_3;
-    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - x10;
-    let r_blade_3_yx = x10 + sin_x26 * cos_zeta_3;
-    let r_blade_3_yy = x9 - sin_x26 * sin_zeta_3;
-    let o_blade_3_x = x_h + cos_x26 * e_h;
-    let o_blade_3_y = y_h + sin_x26 * e_h;
-    let omega_blade_3_z = Omega + zeta_3_dot;
-    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
-    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
-    let a_blade_3_x = a_azimuth_1_x + zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
-    let a_blade_3_y = a_azimuth_1_y + zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
+    let o_blade_3_x = x_h + cos_x16 * e_h;
+    let o_blade_3_y = y_h + sin_x16 * e_h;
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
-    let x11 = cos_x33 * cos_zeta_4;
     // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_blade_4_xx = x11 + r_azimuth_4_xy * sin_zeta_4;
-    let x12 = cos_x33 * sin_zeta_4;
-    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - x12;
-    let r_blade_4_yx = x12 + sin_x33 * cos_zeta_4;
-    let r_blade_4_yy = x11 - sin_x33 * sin_zeta_4;
-    let o_blade_4_x = x_h + cos_x33 * e_h;
-    let o_blade_4_y = y_h + sin_x33 * e_h;
-    let omega_blade_4_z = Omega + zeta_4_dot;
-    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
-    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
-    let a_blade_4_x = a_azimuth_1_x + zeta_4_dot * (v_azimuth_1_y + Omega * o_blade_4_x);
-    let a_blade_4_y = a_azimuth_1_y + zeta_4_dot * (Omega * o_blade_4_y - v_azimuth_1_x);
-    // blade_1: aerodynamic section
-    let x13 = r_blade_1_yy * (k0 - (v_blade_1_y + o_blade_1_x * omega_blade_1_z))
-        - r_blade_1_xy * (v_blade_1_x + (-(o_blade_1_y * omega_blade_1_z)));
-    let x14 = r_blade_1_xy * (-(r_blade_1_yx * omega_blade_1_z))
-        + r_blade_1_yy * r_blade_1_xx * omega_blade_1_z;
-    let x15 = 20000000000000000.0 * x13;
-    let x16 = 0.00000000000000005 * (397101435024637.0 * x14 * L_b - x15);
-    let abs_x192 = blade_core::dual::abs(x16);
-    let sign_x192 = blade_core::dual::sign(x16);
-    let x17 = 0.0253071340725942 * L_b
-        * (sign_x192 * (x16 * theta_0 + k1) * k3 - x16 * abs_x192 * k4);
-    let x18 = 5000000000000000.0 * x13;
-    let x19 = 0.0000000000000002 * (508333806465933.0 * x14 * L_b - x18);
-    let abs_x211 = blade_core::dual::abs(x19);
-    let sign_x211 = blade_core::dual::sign(x19);
-    let x20 = 0.055595258613343614 * L_b
-        * (k3 * sign_x211 * (k1 + theta_0 * x19) - k4 * x19 * abs_x211);
-    let x21 = 2000000000000000.0 * x13;
-    let x22 = 0.0000000000000005 * (474467590083671.0 * x14 * L_b - x21);
-    let abs_x226 = blade_core::dual::abs(x22);
-    let sign_x226 = blade_core::dual::sign(x22);
-    let x23 = 0.07842666146947185 * L_b
-        * (k3 * sign_x226 * (k1 + theta_0 * x22) - k4 * x22 * abs_x226);
-    let x24 = 100000000000000000.0 * x13;
-    let x25 = 0.00000000000000001 * (40828267875217510.0 * x14 * L_b - x24);
-    let abs_x241 = blade_core::dual::abs(x25);
-    let sign_x241 = blade_core::dual::sign(x25);
-    let x26 = 0.0906709458445905 * L_b
-        * (k3 * sign_x241 * (k1 + theta_0 * x25) - k4 * x25 * abs_x241);
-    let x27 = 0.00000000000000001 * (59171732124782490.0 * x14 * L_b - x24);
-    let abs_x254 = blade_core::dual::abs(x27);
-    let sign_x254 = blade_core::dual::sign(x27);
-    let x28 = 0.0906709458445905 * L_b
-        * (k3 * sign_x254 * (k1 + theta_0 * x27) - k4 * x27 * abs_x254);
-    let x29 = 0.0000000000000005 * (1525532409916329.0 * x14 * L_b - x21);
-    let abs_x267 = blade_core::dual::abs(x29);
-    let sign_x267 = blade_core::dual::sign(x29);
-    let x30 = 0.07842666146947185 * L_b
-        * (k3 * sign_x267 * (k1 + theta_0 * x29) - k4 * x29 * abs_x267);
-    let x31 = 0.0000000000000002 * (4491666193534067.0 * x14 * L_b - x18);
-    let abs_x280 = blade_core::dual::abs(x31);
-    let sign_x280 = blade_core::dual::sign(x31);
-    let x32 = 0.055595258613343614 * L_b
-        * (k3 * sign_x280 * (k1 + theta_0 * x31) - k4 * x31 * abs_x280);
-    let x33 = 0.00000000000000005 * (19602898564975364.0 * x14 * L_b - x15);
-    let abs_x293 = blade_core::dual::abs(x33);
-    let sign_x293 = blade_core::dual::sign(x33);
-    let x34 = 0.0253071340725942 * L_b
-        * (k3 * sign_x293 * (k1 + theta_0 * x33) - k4 * x33 * abs_x293);
-    let x35 = x17 + x20 + x23 + x26 + x28 + x30 + x32 + x34;
-    let x36 = r_blade_1_xy * x35;
-    let x37 = r_blade_1_yy * x35;
-    // blade_2: aerodynamic section
-    let x38 = r_blade_2_yy * (k0 - (v_blade_2_y + o_blade_2_x * omega_blade_2_z))
-        - r_blade_2_xy * (v_blade_2_x + (-(o_blade_2_y * omega_blade_2_z)));
-    let x39 = r_blade_2_xy * (-(r_blade_2_yx * omega_blade_2_z))
-        + r_blade_2_yy * r_blade_2_xx * omega_blade_2_z;
-    let x40 = 20000000000000000.0 * x38;
-    let x41 = 0.00000000000000005 * (397101435024637.0 * L_b * x39 - x40);
-    let abs_x347 = blade_core::dual::abs(x41);
-    let sign_x347 = blade_core::dual::sign(x41);
-    let x42 = 0.0253071340725942 * L_b
-        * (k3 * sign_x347 * (k1 + theta_0 * x41) - k4 * x41 * abs_x347);
-    let x43 = 5000000000000000.0 * x38;
-    let x44 = 0.0000000000000002 * (508333806465933.0 * L_b * x39 - x43);
-    let abs_x362 = blade_core::dual::abs(x44);
-    let sign_x362 = blade_core::dual::sign(x44);
-    let x45 = 0.055595258613343614 * L_b
-        * (k3 * sign_x362 * (k1 + theta_0 * x44) - k4 * x44 * abs_x362);
-    let x46 = 2000000000000000.0 * x38;
-    let x47 = 0.0000000000000005 * (474467590083671.0 * L_b * x39 - x46);
-    let abs_x377 = blade_core::dual::abs(x47);
-    let sign_x377 = blade_core::dual::sign(x47);
-    let x48 = 0.07842666146947185 * L_b
-        * (k3 * sign_x377 * (k1 + theta_0 * x47) - k4 * x47 * abs_x377);
-    let x49 = 100000000000000000.0 * x38;
-    let x50 = 0.00000000000000001 * (40828267875217510.0 * L_b * x39 - x49);
-    let abs_x392 = blade_core::dual::abs(x50);
-    let sign_x392 = blade_core::dual::sign(x50);
-    let x51 = 0.0906709458445905 * L_b
-        * (k3 * sign_x392 * (k1 + theta_0 * x50) - k4 * x50 * abs_x392);
-    let x52 = 0.00000000000000001 * (59171732124782490.0 * L_b * x39 - x49);
-    let abs_x405 = blade_core::dual::abs(x52);
-    let sign_x405 = blade_core::dual::sign(x52);
-    let x53 = 0.0906709458445905 * L_b
-        * (k3 * sign_x405 * (k1 + theta_0 * x52) - k4 * x52 * abs_x405);
-    let x54 = 0.0000000000000005 * (1525532409916329.0 * L_b * x39 - x46);
-    let abs_x418 = blade_core::dual::abs(x54);
-    let sign_x418 = blade_core::dual::sign(x54);
-    let x55 = 0.07842666146947185 * L_b
-        * (k3 * sign_x418 * (k1 + theta_0 * x54) - k4 * x54 * abs_x418);
-    let x56 = 0.0000000000000002 * (4491666193534067.0 * L_b * x39 - x43);
-    let abs_x431 = blade_core::dual::abs(x56);
-    let sign_x431 = blade_core::dual::sign(x56);
-    let x57 = 0.055595258613343614 * L_b
-        * (k3 * sign_x431 * (k1 + theta_0 * x56) - k4 * x56 * abs_x431);
-    let x58 = 0.00000000000000005 * (19602898564975364.0 * L_b * x39 - x40);
-    let abs_x444 = blade_core::dual::abs(x58);
-    let sign_x444 = blade_core::dual::sign(x58);
-    let x59 = 0.0253071340725942 * L_b
-        * (k3 * sign_x444 * (k1 + theta_0 * x58) - k4 * x58 * abs_x444);
-    let x60 = x42 + x45 + x48 + x51 + x53 + x55 + x57 + x59;
-    let x61 = r_blade_2_xy * x60;
-    let x62 = r_blade_2_yy * x60;
-    // blade_3: aerodynamic section
-    let x63 = r_blade_3_yy * (k0 - (v_blade_3_y + o_blade_3_x * omega_blade_3_z))
-        - r_blade_3_xy * (v_blade_3_x + (-(o_blade_3_y * omega_blade_3_z)));
-    let x64 = r_blade_3_xy * (-(r_blade_3_yx * omega_blade_3_z))
-        + r_blade_3_yy * r_blade_3_xx * omega_blade_3_z;
-    let x65 = 20000000000000000.0 * x63;
-    let x66 = 0.00000000000000005 * (397101435024637.0 * L_b * x64 - x65);
-    let abs_x498 = blade_core::dual::abs(x66);
-    let sign_x498 = blade_core::dual::sign(x66);
-    let x67 = 0.0253071340725942 * L_b
-        * (k3 * sign_x498 * (k1 + theta_0 * x66) - k4 * x66 * abs_x498);
-    let x68 = 5000000000000000.0 * x63;
-    let x69 = 0.0000000000000002 * (508333806465933.0 * L_b * x64 - x68);
-    let abs_x513 = blade_core::dual::abs(x69);
-    let sign_x513 = blade_core::dual::sign(x69);
-    let x70 = 0.055595258613343614 * L_b
-        * (k3 * sign_x513 * (k1 + theta_0 * x69) - k4 * x69 * abs_x513);
-    let x71 = 2000000000000000.0 * x63;
-    let x72 = 0.0000000000000005 * (474467590083671.0 * L_b * x64 - x71);
-    let abs_x528 = blade_core::dual::abs(x72);
-    let sign_x528 = blade_core::dual::sign(x72);
-    let x73 = 0.07842666146947185 * L_b
-        * (k3 * sign_x528 * (k1 + theta_0 * x72) - k4 * x72 * abs_x528);
-    let x74 = 100000000000000000.0 * x63;
-    let x75 = 0.00000000000000001 * (40828267875217510.0 * L_b * x64 - x74);
-    let abs_x543 = blade_core::dual::abs(x75);
-    let sign_x543 = blade_core::dual::sign(x75);
-    let x76 = 0.0906709458445905 * L_b
-        * (k3 * sign_x543 * (k1 + theta_0 * x75) - k4 * x75 * abs_x543);
-    let x77 = 0.00000000000000001 * (59171732124782490.0 * L_b * x64 - x74);
-    let abs_x556 = blade_core::dual::abs(x77);
-    let sign_x556 = blade_core::dual::sign(x77);
-    let x78 = 0.0906709458445905 * L_b
-        * (k3 * sign_x556 * (k1 + theta_0 * x77) - k4 * x77 * abs_x556);
-    let x79 = 0.0000000000000005 * (1525532409916329.0 * L_b * x64 - x71);
-    let abs_x569 = blade_core::dual::abs(x79);
-    let sign_x569 = blade_core::dual::sign(x79);
-    let x80 = 0.07842666146947185 * L_b
-        * (k3 * sign_x569 * (k1 + theta_0 * x79) - k4 * x79 * abs_x569);
-    let x81 = 0.0000000000000002 * (4491666193534067.0 * L_b * x64 - x68);
-    let abs_x582 = blade_core::dual::abs(x81);
-    let sign_x582 = blade_core::dual::sign(x81);
-    let x82 = 0.055595258613343614 * L_b
-        * (k3 * sign_x582 * (k1 + theta_0 * x81) - k4 * x81 * abs_x582);
-    let x83 = 0.00000000000000005 * (19602898564975364.0 * L_b * x64 - x65);
-    let abs_x595 = blade_core::dual::abs(x83);
-    let sign_x595 = blade_core::dual::sign(x83);
-    let x84 = 0.0253071340725942 * L_b
-        * (k3 * sign_x595 * (k1 + theta_0 * x83) - k4 * x83 * abs_x595);
-    let x85 = x67 + x70 + x73 + x76 + x78 + x80 + x82 + x84;
-    let x86 = r_blade_3_xy * x85;
-    let x87 = r_blade_3_yy * x85;
-    // blade_4: aerodynamic section
-    let x88 = r_blade_4_yy * (k0 - (v_blade_4_y + o_blade_4_x * omega_blade_4_z))
-        - r_blade_4_xy * (v_blade_4_x + (-(o_blade_4_y * omega_blade_4_z)));
-    let x89 = r_blade_4_xy * (-(r_blade_4_yx * omega_blade_4_z))
-        + r_blade_4_yy * r_blade_4_xx * omega_blade_4_z;
-    let x90 = 20000000000000000.0 * x88;
-    let x91 = 0.00000000000000005 * (397101435024637.0 * L_b * x89 - x90);
-    let abs_x649 = blade_core::dual::abs(x91);
-    let sign_x649 = blade_core::dual::sign(x91);
-    let x92 = 0.0253071340725942 * L_b
-        * (k3 * sign_x649 * (k1 + theta_0 * x91) - k4 * x91 * abs_x649);
-    let x93 = 5000000000000000.0 * x88;
-    let x94 = 0.0000000000000002 * (508333806465933.0 * L_b * x89 - x93);
-    let abs_x664 = blade_core::dual::abs(x94);
-    let sign_x664 = blade_core::dual::sign(x94);
-    let x95 = 0.055595258613343614 * L_b
-        * (k3 * sign_x664 * (k1 + theta_0 * x94) - k4 * x94 * abs_x664);
-    let x96 = 2000000000000000.0 * x88;
-    let x97 = 0.0000000000000005 * (474467590083671.0 * L_b * x89 - x96);
-    let abs_x679 = blade_core::dual::abs(x97);
-    let sign_x679 = blade_core::dual::sign(x97);
-    let x98 = 0.07842666146947185 * L_b
-        * (k3 * sign_x679 * (k1 + theta_0 * x97) - k4 * x97 * abs_x679);
-    let x99 = 100000000000000000.0 * x88;
-    let x100 = 0.00000000000000001 * (40828267875217510.0 * L_b * x89 - x99);
-    let abs_x694 = blade_core::dual::abs(x100);
-    let sign_x694 = blade_core::dual::sign(x100);
-    let x101 = 0.0906709458445905 * L_b
-        * (k3 * sign_x694 * (k1 + theta_0 * x100) - k4 * x100 * abs_x694);
-    let x102 = 0.00000000000000001 * (59171732124782490.0 * L_b * x89 - x99);
-    let abs_x707 = blade_core::dual::abs(x102);
-    let sign_x707 = blade_core::dual::sign(x102);
-    let x103 = 0.0906709458445905 * L_b
-        * (k3 * sign_x707 * (k1 + theta_0 * x102) - k4 * x102 * abs_x707);
-    let x104 = 0.0000000000000005 * (1525532409916329.0 * L_b * x89 - x96);
-    let abs_x720 = blade_core::dual::abs(x104);
-    let sign_x720 = blade_core::dual::sign(x104);
-    let x105 = 0.07842666146947185 * L_b
-        * (k3 * sign_x720 * (k1 + theta_0 * x104) - k4 * x104 * abs_x720);
-    let x106 = 0.0000000000000002 * (4491666193534067.0 * L_b * x89 - x93);
-    let abs_x733 = blade_core::dual::abs(x106);
-    let sign_x733 = blade_core::dual::sign(x106);
-    let x107 = 0.055595258613343614 * L_b
-        * (k3 * sign_x733 * (k1 + theta_0 * x106) - k4 * x106 * abs_x733);
-    let x108 = 0.00000000000000005 * (19602898564975364.0 * L_b * x89 - x90);
-    let abs_x746 = blade_core::dual::abs(x108);
-    let sign_x746 = blade_core::dual::sign(x108);
-    let x109 = 0.0253071340725942 * L_b
-        * (k3 * sign_x746 * (k1 + theta_0 * x108) - k4 * x108 * abs_x746);
-    let x110 = x92 + x95 + x98 + x101 + x103 + x105 + x107 + x109;
-    let x111 = r_blade_4_xy * x110;
-    let x112 = r_blade_4_yy * x110;
+    let o_blade_4_x = x_h + cos_x23 * e_h;
+    let o_blade_4_y = y_h + sin_x23 * e_h;
     // blade_1: inertia, forces, energy
-    let x113 = o_blade_1_x + r_blade_1_xx * k6;
-    let x114 = o_blade_1_y + r_blade_1_yx * k6;
-    let h_blade_1_x = x113 * m_b;
-    let h_blade_1_y = x114 * m_b;
-    let x115 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
-    let x116 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
-    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x116)) - x36;
-    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x115 - x37;
+    let x5 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k6;
+    let x6 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k6;
+    let h_blade_1_x = x5 * m_b;
+    let h_blade_1_y = x6 * m_b;
     // blade_2: inertia, forces, energy
-    let x117 = o_blade_2_x + r_blade_2_xx * k6;
-    let x118 = o_blade_2_y + r_blade_2_yx * k6;
-    let h_blade_2_x = m_b * x117;
-    let h_blade_2_y = m_b * x118;
-    let x119 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
-    let x120 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
-    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x120)) - x61;
-    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x119 - x62;
+    let x7 = o_blade_2_x + (cos_x9 * cos_zeta_2 + (-(sin_x9)) * sin_zeta_2) * k6;
+    let x8 = o_blade_2_y + (sin_x9 * cos_zeta_2 + cos_x9 * sin_zeta_2) * k6;
+    let h_blade_2_x = m_b * x7;
+    let h_blade_2_y = m_b * x8;
     // blade_3: inertia, forces, energy
-    let x121 = o_blade_3_x + r_blade_3_xx * k6;
-    let x122 = o_blade_3_y + r_blade_3_yx * k6;
-    let h_blade_3_x = m_b * x121;
-    let h_blade_3_y = m_b * x122;
-    let x123 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
-    let x124 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
-    let f_blade_3_x = a_blade_3_x * m_b + (-(omega_blade_3_z * x124)) - x86;
-    let f_blade_3_y = a_blade_3_y * m_b + omega_blade_3_z * x123 - x87;
+    let x9 = o_blade_3_x + (cos_x16 * cos_zeta_3 + (-(sin_x16)) * sin_zeta_3) * k6;
+    let x10 = o_blade_3_y + (sin_x16 * cos_zeta_3 + cos_x16 * sin_zeta_3) * k6;
+    let h_blade_3_x = m_b * x9;
+    let h_blade_3_y = m_b * x10;
     // blade_4: inertia, forces, energy
-    let x125 = o_blade_4_x + r_blade_4_xx * k6;
-    let x126 = o_blade_4_y + r_blade_4_yx * k6;
-    let h_blade_4_x = m_b * x125;
-    let h_blade_4_y = m_b * x126;
-    let x127 = v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y));
-    let x128 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x;
-    let f_blade_4_x = a_blade_4_x * m_b + (-(omega_blade_4_z * x128)) - x111;
-    let f_blade_4_y = a_blade_4_y * m_b + omega_blade_4_z * x127 - x112;
-    // lag_hinge_1: joint force and mass-matrix column
-    let x129 = o_blade_1_y * m_b - h_blade_1_y;
-    let x130 = h_blade_1_x + (-(o_blade_1_x * m_b));
-    // lag_hinge_2: joint force and mass-matrix column
-    let x131 = o_blade_2_y * m_b - h_blade_2_y;
-    let x132 = h_blade_2_x + (-(o_blade_2_x * m_b));
-    // lag_hinge_3: joint force and mass-matrix column
-    let x133 = o_blade_3_y * m_b - h_blade_3_y;
-    let x134 = h_blade_3_x + (-(o_blade_3_x * m_b));
-    // lag_hinge_4: joint force and mass-matrix column
-    let x135 = o_blade_4_y * m_b - h_blade_4_y;
-    let x136 = h_blade_4_x + (-(o_blade_4_x * m_b));
+    let x11 = o_blade_4_x + (cos_x23 * cos_zeta_4 + (-(sin_x23)) * sin_zeta_4) * k6;
+    let x12 = o_blade_4_y + (sin_x23 * cos_zeta_4 + cos_x23 * sin_zeta_4) * k6;
+    let h_blade_4_x = m_b * x11;
+    let h_blade_4_y = m_b * x12;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = k12;
-        m_[(2, 0)] = x129;
-        m_[(3, 0)] = x131;
-        m_[(4, 0)] = x133;
-        m_[(5, 0)] = x135;
-        m_[(1, 1)] = k11;
-        m_[(2, 1)] = x130;
-        m_[(3, 1)] = x132;
-        m_[(4, 1)] = x134;
-        m_[(5, 1)] = x136;
-        m_[(0, 2)] = x129;
-        m_[(1, 2)] = x130;
-        m_[(2, 2)] = x113 * h_blade_1_x + x114 * h_blade_1_y + k7
-            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
-            + o_blade_1_y * x129 - o_blade_1_x * x130;
-        m_[(0, 3)] = x131;
-        m_[(1, 3)] = x132;
-        m_[(3, 3)] = k7 + x117 * h_blade_2_x + x118 * h_blade_2_y
-            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
-            + o_blade_2_y * x131 - o_blade_2_x * x132;
-        m_[(0, 4)] = x133;
-        m_[(1, 4)] = x134;
-        m_[(4, 4)] = k7 + x121 * h_blade_3_x + x122 * h_blade_3_y
-            + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
-            + o_blade_3_y * x133 - o_blade_3_x * x134;
-        m_[(0, 5)] = x135;
-        m_[(1, 5)] = x136;
-        m_[(5, 5)] = k7 + x125 * h_blade_4_x + x126 * h_blade_4_y
-            + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)))
-            + o_blade_4_y * x135 - o_blade_4_x * x136;
-        f_[0] = -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
-            + x_h_dot * c_x));
-        f_[1] = -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
-            + y_h_dot * c_y));
-        f_[2] = -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y
-            + v_blade_1_x * x116 - v_blade_1_y * x115
-            - (o_blade_1_x * x37 - o_blade_1_y * x36
-                + 0.00000000000000001 * L_b
-                    * (1985507175123185.0 * x17 + 10166676129318660.0 * x20
-                        + 23723379504183550.0 * x23 + 40828267875217510.0 * x26
-                        + 59171732124782490.0 * x28 + 76276620495816450.0 * x30
-                        + 89833323870681340.0 * x32 + 98014492824876820.0 * x34)
-                    * (r_blade_1_xx * r_blade_1_yy - r_blade_1_xy * r_blade_1_yx))
-            + o_blade_1_y * f_blade_1_x - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta
-            + zeta_1_dot * k16));
-        f_[3] = -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y
-            + v_blade_2_x * x120 - v_blade_2_y * x119
-            - (o_blade_2_x * x62 - o_blade_2_y * x61
-                + 0.00000000000000001 * L_b
-                    * (1985507175123185.0 * x42 + 10166676129318660.0 * x45
-                        + 23723379504183550.0 * x48 + 40828267875217510.0 * x51
-                        + 59171732124782490.0 * x53 + 76276620495816450.0 * x55
-                        + 89833323870681340.0 * x57 + 98014492824876820.0 * x59)
-                    * (r_blade_2_xx * r_blade_2_yy - r_blade_2_xy * r_blade_2_yx))
-            + o_blade_2_y * f_blade_2_x - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta
-            + zeta_2_dot * k15));
-        f_[4] = -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y
-            + v_blade_3_x * x124 - v_blade_3_y * x123
-            - (o_blade_3_x * x87 - o_blade_3_y * x86
-                + 0.00000000000000001 * L_b
-                    * (1985507175123185.0 * x67 + 10166676129318660.0 * x70
-                        + 23723379504183550.0 * x73 + 40828267875217510.0 * x76
-                        + 59171732124782490.0 * x78 + 76276620495816450.0 * x80
-                        + 89833323870681340.0 * x82 + 98014492824876820.0 * x84)
-                    * (r_blade_3_xx * r_blade_3_yy - r_blade_3_xy * r_blade_3_yx))
-            + o_blade_3_y * f_blade_3_x - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta
-            + zeta_3_dot * k14));
-        f_[5] = -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y
-            + v_blade_4_x * x128 - v_blade_4_y * x127
-            - (o_blade_4_x * x112 - o_blade_4_y * x111
-                + 0.00000000000000001 * L_b
-                    * (1985507175123185.0 * x92 + 10166676129318660.0 * x95
-                        + 23723379504183550.0 * x98 + 40828267875217510.0 * x101
-                        + 59171732124782490.0 * x103 + 76276620495816450.0 * x105
-                        + 89833323870681340.0 * x107 + 98014492824876820.0 * x109)
-                    * (r_blade_4_xx * r_blade_4_yy - r_blade_4_xy * r_blade_4_yx))
-            + o_blade_4_y * f_blade_4_x - o_blade_4_x * f_blade_4_y + zeta_4 * k_zeta
-            + zeta_4_dot * k13));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][2] = -((h_blade_1_y + h_blade_2_y + h_blade_3_y + y_h * m_y
+            + h_blade_4_y));
+        a_[0][3] = k12;
+        a_[0][9] = 1.0;
+        a_[1][2] = h_blade_1_x + h_blade_2_x + h_blade_3_x + x_h * m_y + h_blade_4_x;
+        a_[1][4] = k11;
+        a_[1][10] = 1.0;
+        a_[2][2] = x5 * h_blade_1_x + x6 * h_blade_1_y + k7
+            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)));
+        a_[2][3] = o_blade_1_y * m_b - h_blade_1_y;
+        a_[2][4] = h_blade_1_x + (-(o_blade_1_x * m_b));
+        a_[2][8] = 1.0;
+        a_[2][9] = o_blade_1_y;
+        a_[2][10] = -(o_blade_1_x);
+        a_[3][2] = k7 + x7 * h_blade_2_x + x8 * h_blade_2_y
+            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)));
+        a_[3][3] = o_blade_2_y * m_b - h_blade_2_y;
+        a_[3][4] = h_blade_2_x + (-(o_blade_2_x * m_b));
+        a_[3][8] = 1.0;
+        a_[3][9] = o_blade_2_y;
+        a_[3][10] = -(o_blade_2_x);
+        a_[4][2] = k7 + x9 * h_blade_3_x + x10 * h_blade_3_y
+            + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)));
+        a_[4][3] = o_blade_3_y * m_b - h_blade_3_y;
+        a_[4][4] = h_blade_3_x + (-(o_blade_3_x * m_b));
+        a_[4][8] = 1.0;
+        a_[4][9] = o_blade_3_y;
+        a_[4][10] = -(o_blade_3_x);
+        a_[5][2] = k7 + x11 * h_blade_4_x + x12 * h_blade_4_y
+            + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)));
+        a_[5][3] = o_blade_4_y * m_b - h_blade_4_y;
+        a_[5][4] = h_blade_4_x + (-(o_blade_4_x * m_b));
+        a_[5][8] = 1.0;
+        a_[5][9] = o_blade_4_y;
+        a_[5][10] = -(o_blade_4_x);
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

@@ -159,7 +159,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:d833479a2d10ad83",
+    fingerprint: "fnv1a64:cab688d7bd15feae",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -470,7 +470,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -527,7 +554,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -535,195 +562,120 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [
+    None,
+    Some(0),
+    Some(1),
+    Some(1),
+    Some(1),
+    Some(1),
+];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { Omega, m_b, e_h, k_zeta, k_x, k_y, c_x, c_y, .. } = *p;
+    let Params { Omega, m_b, e_h, m_y, .. } = *p;
     let x_h = q[0];
     let y_h = q[1];
     let zeta_1 = q[2];
     let zeta_2 = q[3];
     let zeta_3 = q[4];
     let zeta_4 = q[5];
-    let x_h_dot = qd[0];
-    let y_h_dot = qd[1];
-    let zeta_1_dot = qd[2];
-    let zeta_2_dot = qd[3];
-    let zeta_3_dot = qd[4];
-    let zeta_4_dot = qd[5];
     let k1 = constants_.k1;
     let k2 = constants_.k2;
     let k6 = constants_.k6;
     let k7 = constants_.k7;
-    let k8 = constants_.k8;
-    let k9 = constants_.k9;
-    let k10 = constants_.k10;
-    let k11 = constants_.k11;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
-    let v_azimuth_1_x = Omega * y_h + x_h_dot;
-    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
-    let a_azimuth_1_x = Omega * y_h_dot;
-    let a_azimuth_1_y = -(Omega * x_h_dot);
     let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x2.sin_cos();
+    let (sin_x9, cos_x9) = x2.sin_cos();
     let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x3.sin_cos();
+    let (sin_x16, cos_x16) = x3.sin_cos();
     let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x33, cos_x33) = x4.sin_cos();
+    let (sin_x23, cos_x23) = x4.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
     // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
-    let o_blade_1_x = x_h + cos_x2 * e_h;
-    let o_blade_1_y = y_h + sin_x2 * e_h;
-    let omega_blade_1_z = Omega + zeta_1_dot;
-    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
-    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
-    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
-    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
+    let o_blade_1_x = cos_x2 * e_h + x_h;
+    let o_blade_1_y = sin_x2 * e_h + y_h;
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
     // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
-    let o_blade_2_x = x_h + cos_x19 * e_h;
-    let o_blade_2_y = y_h + sin_x19 * e_h;
-    let omega_blade_2_z = Omega + zeta_2_dot;
-    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
-    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
-    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
-    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
+    let o_blade_2_x = x_h + cos_x9 * e_h;
+    let o_blade_2_y = y_h + sin_x9 * e_h;
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
     // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
-    let o_blade_3_x = x_h + cos_x26 * e_h;
-    let o_blade_3_y = y_h + sin_x26 * e_h;
-    let omega_blade_3_z = Omega + zeta_3_dot;
-    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
-    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
-    let a_blade_3_x = a_azimuth_1_x + zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
-    let a_blade_3_y = a_azimuth_1_y + zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
+    let o_blade_3_x = x_h + cos_x16 * e_h;
+    let o_blade_3_y = y_h + sin_x16 * e_h;
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
     // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
-    let o_blade_4_x = x_h + cos_x33 * e_h;
-    let o_blade_4_y = y_h + sin_x33 * e_h;
-    let omega_blade_4_z = Omega + zeta_4_dot;
-    let v_blade_4_x = v_azimuth_1_x + o_blade_4_y * zeta_4_dot;
-    let v_blade_4_y = v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot));
-    let a_blade_4_x = a_azimuth_1_x + zeta_4_dot * (v_azimuth_1_y + Omega * o_blade_4_x);
-    let a_blade_4_y = a_azimuth_1_y + zeta_4_dot * (Omega * o_blade_4_y - v_azimuth_1_x);
+    let o_blade_4_x = x_h + cos_x23 * e_h;
+    let o_blade_4_y = y_h + sin_x23 * e_h;
     // blade_1: inertia, forces, energy
     let x5 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
     let x6 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
     let h_blade_1_x = x5 * m_b;
     let h_blade_1_y = x6 * m_b;
-    let x7 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
-    let x8 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
-    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x8));
-    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x7;
     // blade_2: inertia, forces, energy
-    let x9 = o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
-    let x10 = o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
-    let h_blade_2_x = m_b * x9;
-    let h_blade_2_y = m_b * x10;
-    let x11 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
-    let x12 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
-    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x12));
-    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x11;
+    let x7 = o_blade_2_x + (cos_x9 * cos_zeta_2 + (-(sin_x9)) * sin_zeta_2) * k1;
+    let x8 = o_blade_2_y + (sin_x9 * cos_zeta_2 + cos_x9 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x7;
+    let h_blade_2_y = m_b * x8;
     // blade_3: inertia, forces, energy
-    let x13 = o_blade_3_x + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
-    let x14 = o_blade_3_y + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
-    let h_blade_3_x = m_b * x13;
-    let h_blade_3_y = m_b * x14;
-    let x15 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
-    let x16 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
-    let f_blade_3_x = a_blade_3_x * m_b + (-(omega_blade_3_z * x16));
-    let f_blade_3_y = a_blade_3_y * m_b + omega_blade_3_z * x15;
+    let x9 = o_blade_3_x + (cos_x16 * cos_zeta_3 + (-(sin_x16)) * sin_zeta_3) * k1;
+    let x10 = o_blade_3_y + (sin_x16 * cos_zeta_3 + cos_x16 * sin_zeta_3) * k1;
+    let h_blade_3_x = m_b * x9;
+    let h_blade_3_y = m_b * x10;
     // blade_4: inertia, forces, energy
-    let x17 = o_blade_4_x + (cos_x33 * cos_zeta_4 + (-(sin_x33)) * sin_zeta_4) * k1;
-    let x18 = o_blade_4_y + (sin_x33 * cos_zeta_4 + cos_x33 * sin_zeta_4) * k1;
-    let h_blade_4_x = m_b * x17;
-    let h_blade_4_y = m_b * x18;
-    let x19 = v_blade_4_x * m_b + (-(omega_blade_4_z * h_blade_4_y));
-    let x20 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x;
-    let f_blade_4_x = a_blade_4_x * m_b + (-(omega_blade_4_z * x20));
-    let f_blade_4_y = a_blade_4_y * m_b + omega_blade_4_z * x19;
-    // lag_hinge_1: joint force and mass-matrix column
-    let x21 = o_blade_1_y * m_b - h_blade_1_y;
-    let x22 = h_blade_1_x + (-(o_blade_1_x * m_b));
-    // lag_hinge_2: joint force and mass-matrix column
-    let x23 = o_blade_2_y * m_b - h_blade_2_y;
-    let x24 = h_blade_2_x + (-(o_blade_2_x * m_b));
-    // lag_hinge_3: joint force and mass-matrix column
-    let x25 = o_blade_3_y * m_b - h_blade_3_y;
-    let x26 = h_blade_3_x + (-(o_blade_3_x * m_b));
-    // lag_hinge_4: joint force and mass-matrix column
-    let x27 = o_blade_4_y * m_b - h_blade_4_y;
-    let x28 = h_blade_4_x + (-(o_blade_4_x * m_b));
+    let x11 = o_blade_4_x + (cos_x23 * cos_zeta_4 + (-(sin_x23)) * sin_zeta_4) * k1;
+    let x12 = o_blade_4_y + (sin_x23 * cos_zeta_4 + cos_x23 * sin_zeta_4) * k1;
+    let h_blade_4_x = m_b * x11;
+    let h_blade_4_y = m_b * x12;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = k7;
-        m_[(2, 0)] = x21;
-        m_[(3, 0)] = x23;
-        m_[(4, 0)] = x25;
-        m_[(5, 0)] = x27;
-        m_[(1, 1)] = k6;
-        m_[(2, 1)] = x22;
-        m_[(3, 1)] = x24;
-        m_[(4, 1)] = x26;
-        m_[(5, 1)] = x28;
-        m_[(0, 2)] = x21;
-        m_[(1, 2)] = x22;
-        m_[(2, 2)] = x5 * h_blade_1_x + x6 * h_blade_1_y + k2
-            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
-            + o_blade_1_y * x21 - o_blade_1_x * x22;
-        m_[(0, 3)] = x23;
-        m_[(1, 3)] = x24;
-        m_[(3, 3)] = k2 + x9 * h_blade_2_x + x10 * h_blade_2_y
-            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
-            + o_blade_2_y * x23 - o_blade_2_x * x24;
-        m_[(0, 4)] = x25;
-        m_[(1, 4)] = x26;
-        m_[(4, 4)] = k2 + x13 * h_blade_3_x + x14 * h_blade_3_y
-            + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
-            + o_blade_3_y * x25 - o_blade_3_x * x26;
-        m_[(0, 5)] = x27;
-        m_[(1, 5)] = x28;
-        m_[(5, 5)] = k2 + x17 * h_blade_4_x + x18 * h_blade_4_y
-            + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)))
-            + o_blade_4_y * x27 - o_blade_4_x * x28;
-        f_[0] = -((f_blade_1_x + f_blade_2_x + f_blade_3_x + f_blade_4_x + x_h * k_x
-            + x_h_dot * c_x));
-        f_[1] = -((f_blade_1_y + f_blade_2_y + f_blade_3_y + f_blade_4_y + y_h * k_y
-            + y_h_dot * c_y));
-        f_[2] = -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y
-            + v_blade_1_x * x8 - v_blade_1_y * x7 + o_blade_1_y * f_blade_1_x
-            - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k11));
-        f_[3] = -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y
-            + v_blade_2_x * x12 - v_blade_2_y * x11 + o_blade_2_y * f_blade_2_x
-            - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k10));
-        f_[4] = -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y
-            + v_blade_3_x * x16 - v_blade_3_y * x15 + o_blade_3_y * f_blade_3_x
-            - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta + zeta_3_dot * k9));
-        f_[5] = -((a_blade_4_y * h_blade_4_x - a_blade_4_x * h_blade_4_y
-            + v_blade_4_x * x20 - v_blade_4_y * x19 + o_blade_4_y * f_blade_4_x
-            - o_blade_4_x * f_blade_4_y + zeta_4 * k_zeta + zeta_4_dot * k8));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][2] = -((h_blade_1_y + h_blade_2_y + h_blade_3_y + y_h * m_y
+            + h_blade_4_y));
+        a_[0][3] = k7;
+        a_[0][9] = 1.0;
+        a_[1][2] = h_blade_1_x + h_blade_2_x + h_blade_3_x + x_h * m_y + h_blade_4_x;
+        a_[1][4] = k6;
+        a_[1][10] = 1.0;
+        a_[2][2] = x5 * h_blade_1_x + x6 * h_blade_1_y + k2
+            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)));
+        a_[2][3] = o_blade_1_y * m_b - h_blade_1_y;
+        a_[2][4] = h_blade_1_x + (-(o_blade_1_x * m_b));
+        a_[2][8] = 1.0;
+        a_[2][9] = o_blade_1_y;
+        a_[2][10] = -(o_blade_1_x);
+        a_[3][2] = k2 + x7 * h_blade_2_x + x8 * h_blade_2_y
+            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)));
+        a_[3][3] = o_blade_2_y * m_b - h_blade_2_y;
+        a_[3][4] = h_blade_2_x + (-(o_blade_2_x * m_b));
+        a_[3][8] = 1.0;
+        a_[3][9] = o_blade_2_y;
+        a_[3][10] = -(o_blade_2_x);
+        a_[4][2] = k2 + x9 * h_blade_3_x + x10 * h_blade_3_y
+            + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)));
+        a_[4][3] = o_blade_3_y * m_b - h_blade_3_y;
+        a_[4][4] = h_blade_3_x + (-(o_blade_3_x * m_b));
+        a_[4][8] = 1.0;
+        a_[4][9] = o_blade_3_y;
+        a_[4][10] = -(o_blade_3_x);
+        a_[5][2] = k2 + x11 * h_blade_4_x + x12 * h_blade_4_y
+            + (-((o_blade_4_x * h_blade_4_x + o_blade_4_y * h_blade_4_y)));
+        a_[5][3] = o_blade_4_y * m_b - h_blade_4_y;
+        a_[5][4] = h_blade_4_x + (-(o_blade_4_x * m_b));
+        a_[5][8] = 1.0;
+        a_[5][9] = o_blade_4_y;
+        a_[5][10] = -(o_blade_4_x);
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

@@ -189,7 +189,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:398864c437ea9e12",
+    fingerprint: "fnv1a64:1024d75c9aed1788",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -534,7 +534,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -591,7 +618,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -599,574 +626,282 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [
+    None,
+    Some(0),
+    Some(1),
+    Some(1),
+    Some(1),
+    Some(1),
+];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params {
-        Omega,
-        m_b,
-        e_h,
-        k_zeta,
-        h,
-        m_h,
-        I_xx,
-        I_yy,
-        I_zz,
-        k_phi,
-        k_theta,
-        c_phi,
-        c_theta,
-        g,
-        ..
-    } = *p;
-    let phi = q[0];
+    let Params { Omega, m_b, e_h, h, m_h, I_xx, I_yy, I_zz, .. } = *p;
     let theta = q[1];
     let zeta_1 = q[2];
     let zeta_2 = q[3];
     let zeta_3 = q[4];
     let zeta_4 = q[5];
-    let phi_dot = qd[0];
-    let theta_dot = qd[1];
-    let zeta_1_dot = qd[2];
-    let zeta_2_dot = qd[3];
-    let zeta_3_dot = qd[4];
-    let zeta_4_dot = qd[5];
     let k0 = constants_.k0;
     let k1 = constants_.k1;
-    let k7 = constants_.k7;
-    let k8 = constants_.k8;
-    let k9 = constants_.k9;
-    let k10 = constants_.k10;
-    let (sin_phi, cos_phi) = phi.sin_cos();
-    let a_roll_frame_y = g * sin_phi;
-    let a_roll_frame_z = g * cos_phi;
     let (sin_theta, cos_theta) = theta.sin_cos();
     // gear_pitch -> airframe: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_airframe_zx = -(sin_theta);
-    let alpha_airframe_z = phi_dot * theta_dot;
     // mast -> hub: kinematics (rotation, origin, axis, velocity, acceleration)
     let o_hub_x = sin_theta * h;
     let o_hub_z = cos_theta * h;
     let x1 = t * Omega;
-    let (sin_x18, cos_x18) = x1.sin_cos();
+    let (sin_x9, cos_x9) = x1.sin_cos();
     // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_1_xx = cos_theta * cos_x18;
-    let r_azimuth_1_xy = -(cos_theta * sin_x18);
-    let r_azimuth_1_zx = r_airframe_zx * cos_x18;
-    let r_azimuth_1_zy = -(r_airframe_zx * sin_x18);
-    let sl_spin_1_y = sin_theta * o_hub_z - cos_theta * o_hub_x;
-    let omega_azimuth_1_z = cos_theta * Omega;
-    let v_azimuth_1_y = Omega * sl_spin_1_y;
-    let omega_azimuth_1_x = phi_dot + sin_theta * Omega;
-    let x2 = cos_theta * theta_dot;
-    let x3 = -(sin_theta * theta_dot);
-    let alpha_azimuth_1_x = Omega * x2;
-    let alpha_azimuth_1_y = Omega * (-(cos_theta * phi_dot));
-    let alpha_azimuth_1_z = alpha_airframe_z + Omega * x3;
-    let a_azimuth_1_z = a_roll_frame_z + Omega * phi_dot * sl_spin_1_y;
-    let x4 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
-    let (sin_x46, cos_x46) = x4.sin_cos();
+    let r_azimuth_1_xx = cos_theta * cos_x9;
+    let r_azimuth_1_xy = -(cos_theta * sin_x9);
+    let r_azimuth_1_zx = r_airframe_zx * cos_x9;
+    let r_azimuth_1_zy = -(r_airframe_zx * sin_x9);
+    let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x19, cos_x19) = x2.sin_cos();
     // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_2_xx = cos_theta * cos_x46;
-    let r_azimuth_2_xy = -(cos_theta * sin_x46);
-    let r_azimuth_2_zx = r_airframe_zx * cos_x46;
-    let r_azimuth_2_zy = -(r_airframe_zx * sin_x46);
-    let x5 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
-    let (sin_x56, cos_x56) = x5.sin_cos();
+    let r_azimuth_2_xx = cos_theta * cos_x19;
+    let r_azimuth_2_xy = -(cos_theta * sin_x19);
+    let r_azimuth_2_zx = r_airframe_zx * cos_x19;
+    let r_azimuth_2_zy = -(r_airframe_zx * sin_x19);
+    let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x29, cos_x29) = x3.sin_cos();
     // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_3_xx = cos_theta * cos_x56;
-    let r_azimuth_3_xy = -(cos_theta * sin_x56);
-    let r_azimuth_3_zx = r_airframe_zx * cos_x56;
-    let r_azimuth_3_zy = -(r_airframe_zx * sin_x56);
-    let x6 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
-    let (sin_x66, cos_x66) = x6.sin_cos();
+    let r_azimuth_3_xx = cos_theta * cos_x29;
+    let r_azimuth_3_xy = -(cos_theta * sin_x29);
+    let r_azimuth_3_zx = r_airframe_zx * cos_x29;
+    let r_azimuth_3_zy = -(r_airframe_zx * sin_x29);
+    let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x39, cos_x39) = x4.sin_cos();
     // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_4_xx = cos_theta * cos_x66;
-    let r_azimuth_4_xy = -(cos_theta * sin_x66);
-    let r_azimuth_4_zx = r_airframe_zx * cos_x66;
-    let r_azimuth_4_zy = -(r_airframe_zx * sin_x66);
+    let r_azimuth_4_xx = cos_theta * cos_x39;
+    let r_azimuth_4_xy = -(cos_theta * sin_x39);
+    let r_azimuth_4_zx = r_airframe_zx * cos_x39;
+    let r_azimuth_4_zy = -(r_airframe_zx * sin_x39);
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
     // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - r_azimuth_1_xx * sin_zeta_1;
-    let r_blade_1_yy = cos_x18 * cos_zeta_1 - sin_x18 * sin_zeta_1;
+    let r_blade_1_yy = cos_x9 * cos_zeta_1 - sin_x9 * sin_zeta_1;
     let r_blade_1_zy = r_azimuth_1_zy * cos_zeta_1 - r_azimuth_1_zx * sin_zeta_1;
-    let o_blade_1_y = sin_x18 * e_h;
+    let o_blade_1_y = sin_x9 * e_h;
     let o_blade_1_x = o_hub_x + r_azimuth_1_xx * e_h;
     let o_blade_1_z = o_hub_z + r_azimuth_1_zx * e_h;
     let sl_lag_hinge_1_x = cos_theta * o_blade_1_y;
     let sl_lag_hinge_1_y = sin_theta * o_blade_1_z - cos_theta * o_blade_1_x;
     let sl_lag_hinge_1_z = -(sin_theta * o_blade_1_y);
-    let v_blade_1_x = sl_lag_hinge_1_x * zeta_1_dot;
-    let v_blade_1_z = sl_lag_hinge_1_z * zeta_1_dot;
-    let omega_blade_1_x = omega_azimuth_1_x + sin_theta * zeta_1_dot;
-    let omega_blade_1_z = omega_azimuth_1_z + cos_theta * zeta_1_dot;
-    let v_blade_1_y = v_azimuth_1_y + sl_lag_hinge_1_y * zeta_1_dot;
-    let x7 = sin_theta * omega_azimuth_1_z - cos_theta * omega_azimuth_1_x;
-    let x8 = cos_theta * v_azimuth_1_y;
-    let x9 = -(sin_theta * v_azimuth_1_y);
-    let a_blade_1_x = zeta_1_dot
-        * (theta_dot * sl_lag_hinge_1_z - omega_azimuth_1_z * sl_lag_hinge_1_y + x8);
-    let alpha_blade_1_x = alpha_azimuth_1_x + x2 * zeta_1_dot;
-    let alpha_blade_1_y = alpha_azimuth_1_y + zeta_1_dot * x7;
-    let alpha_blade_1_z = alpha_azimuth_1_z + x3 * zeta_1_dot;
-    let a_blade_1_y = a_roll_frame_y
-        + zeta_1_dot
-            * (omega_azimuth_1_z * sl_lag_hinge_1_x
-                - omega_azimuth_1_x * sl_lag_hinge_1_z);
-    let a_blade_1_z = a_azimuth_1_z
-        + zeta_1_dot
-            * (omega_azimuth_1_x * sl_lag_hinge_1_y - theta_dot * sl_lag_hinge_1_x + x9);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
     // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - r_azimuth_2_xx * sin_zeta_2;
-    let r_blade_2_yy = cos_x46 * cos_zeta_2 - sin_x46 * sin_zeta_2;
+    let r_blade_2_yy = cos_x19 * cos_zeta_2 - sin_x19 * sin_zeta_2;
     let r_blade_2_zy = r_azimuth_2_zy * cos_zeta_2 - r_azimuth_2_zx * sin_zeta_2;
-    let o_blade_2_y = sin_x46 * e_h;
+    let o_blade_2_y = sin_x19 * e_h;
     let o_blade_2_x = o_hub_x + r_azimuth_2_xx * e_h;
     let o_blade_2_z = o_hub_z + r_azimuth_2_zx * e_h;
     let sl_lag_hinge_2_x = cos_theta * o_blade_2_y;
     let sl_lag_hinge_2_y = sin_theta * o_blade_2_z - cos_theta * o_blade_2_x;
     let sl_lag_hinge_2_z = -(sin_theta * o_blade_2_y);
-    let v_blade_2_x = sl_lag_hinge_2_x * zeta_2_dot;
-    let v_blade_2_z = sl_lag_hinge_2_z * zeta_2_dot;
-    let omega_blade_2_x = omega_azimuth_1_x + sin_theta * zeta_2_dot;
-    let omega_blade_2_z = omega_azimuth_1_z + cos_theta * zeta_2_dot;
-    let v_blade_2_y = v_azimuth_1_y + sl_lag_hinge_2_y * zeta_2_dot;
-    let a_blade_2_x = zeta_2_dot
-        * (x8 + theta_dot * sl_lag_hinge_2_z - omega_azimuth_1_z * sl_lag_hinge_2_y);
-    let alpha_blade_2_x = alpha_azimuth_1_x + x2 * zeta_2_dot;
-    let alpha_blade_2_y = alpha_azimuth_1_y + x7 * zeta_2_dot;
-    let alpha_blade_2_z = alpha_azimuth_1_z + x3 * zeta_2_dot;
-    let a_blade_2_y = a_roll_frame_y
-        + zeta_2_dot
-            * (omega_azimuth_1_z * sl_lag_hinge_2_x
-                - omega_azimuth_1_x * sl_lag_hinge_2_z);
-    let a_blade_2_z = a_azimuth_1_z
-        + zeta_2_dot
-            * (x9 + omega_azimuth_1_x * sl_lag_hinge_2_y - theta_dot * sl_lag_hinge_2_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
     // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - r_azimuth_3_xx * sin_zeta_3;
-    let r_blade_3_yy = cos_x56 * cos_zeta_3 - sin_x56 * sin_zeta_3;
+    let r_blade_3_yy = cos_x29 * cos_zeta_3 - sin_x29 * sin_zeta_3;
     let r_blade_3_zy = r_azimuth_3_zy * cos_zeta_3 - r_azimuth_3_zx * sin_zeta_3;
-    let o_blade_3_y = sin_x56 * e_h;
+    let o_blade_3_y = sin_x29 * e_h;
     let o_blade_3_x = o_hub_x + r_azimuth_3_xx * e_h;
     let o_blade_3_z = o_hub_z + r_azimuth_3_zx * e_h;
     let sl_lag_hinge_3_x = cos_theta * o_blade_3_y;
     let sl_lag_hinge_3_y = sin_theta * o_blade_3_z - cos_theta * o_blade_3_x;
     let sl_lag_hinge_3_z = -(sin_theta * o_blade_3_y);
-    let v_blade_3_x = sl_lag_hinge_3_x * zeta_3_dot;
-    let v_blade_3_z = sl_lag_hinge_3_z * zeta_3_dot;
-    let omega_blade_3_x = omega_azimuth_1_x + sin_theta * zeta_3_dot;
-    let omega_blade_3_z = omega_azimuth_1_z + cos_theta * zeta_3_dot;
-    let v_blade_3_y = v_azimuth_1_y + sl_lag_hinge_3_y * zeta_3_dot;
-    let a_blade_3_x = zeta_3_dot
-        * (x8 + theta_dot * sl_lag_hinge_3_z - omega_azimuth_1_z * sl_lag_hinge_3_y);
-    let alpha_blade_3_x = alpha_azimuth_1_x + x2 * zeta_3_dot;
-    let alpha_blade_3_y = alpha_azimuth_1_y + x7 * zeta_3_dot;
-    let alpha_blade_3_z = alpha_azimuth_1_z + x3 * zeta_3_dot;
-    let a_blade_3_y = a_roll_frame_y
-        + zeta_3_dot
-            * (omega_azimuth_1_z * sl_lag_hinge_3_x
-                - omega_azimuth_1_x * sl_lag_hinge_3_z);
-    let a_blade_3_z = a_azimuth_1_z
-        + zeta_3_dot
-            * (x9 + omega_azimuth_1_x * sl_lag_hinge_3_y - theta_dot * sl_lag_hinge_3_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
     // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - r_azimuth_4_xx * sin_zeta_4;
-    let r_blade_4_yy = cos_x66 * cos_zeta_4 - sin_x66 * sin_zeta_4;
+    let r_blade_4_yy = cos_x39 * cos_zeta_4 - sin_x39 * sin_zeta_4;
     let r_blade_4_zy = r_azimuth_4_zy * cos_zeta_4 - r_azimuth_4_zx * sin_zeta_4;
-    let o_blade_4_y = sin_x66 * e_h;
+    let o_blade_4_y = sin_x39 * e_h;
     let o_blade_4_x = o_hub_x + r_azimuth_4_xx * e_h;
     let o_blade_4_z = o_hub_z + r_azimuth_4_zx * e_h;
     let sl_lag_hinge_4_x = cos_theta * o_blade_4_y;
     let sl_lag_hinge_4_y = sin_theta * o_blade_4_z - cos_theta * o_blade_4_x;
     let sl_lag_hinge_4_z = -(sin_theta * o_blade_4_y);
-    let v_blade_4_x = sl_lag_hinge_4_x * zeta_4_dot;
-    let v_blade_4_z = sl_lag_hinge_4_z * zeta_4_dot;
-    let omega_blade_4_x = omega_azimuth_1_x + sin_theta * zeta_4_dot;
-    let omega_blade_4_z = omega_azimuth_1_z + cos_theta * zeta_4_dot;
-    let v_blade_4_y = v_azimuth_1_y + sl_lag_hinge_4_y * zeta_4_dot;
-    let a_blade_4_x = zeta_4_dot
-        * (x8 + theta_dot * sl_lag_hinge_4_z - omega_azimuth_1_z * sl_lag_hinge_4_y);
-    let alpha_blade_4_x = alpha_azimuth_1_x + x2 * zeta_4_dot;
-    let alpha_blade_4_y = alpha_azimuth_1_y + x7 * zeta_4_dot;
-    let alpha_blade_4_z = alpha_azimuth_1_z + x3 * zeta_4_dot;
-    let a_blade_4_y = a_roll_frame_y
-        + zeta_4_dot
-            * (omega_azimuth_1_z * sl_lag_hinge_4_x
-                - omega_azimuth_1_x * sl_lag_hinge_4_z);
-    let a_blade_4_z = a_azimuth_1_z
-        + zeta_4_dot
-            * (x9 + omega_azimuth_1_x * sl_lag_hinge_4_y - theta_dot * sl_lag_hinge_4_x);
     // airframe: inertia, forces, energy
-    let x10 = cos_theta * I_xx;
-    let x11 = sin_theta * I_zz;
-    let j_airframe_xz = r_airframe_zx * x10 + cos_theta * x11;
-    let x12 = phi_dot * j_airframe_xz;
+    let x5 = cos_theta * I_xx;
+    let x6 = sin_theta * I_zz;
     // hub: inertia, forces, energy
     let h_hub_x = o_hub_x * m_h;
     let h_hub_z = o_hub_z * m_h;
     let j_hub_xx = o_hub_z * h_hub_z;
-    let j_hub_xz = -(o_hub_z * h_hub_x);
-    let x13 = phi_dot * j_hub_xz;
     // blade_1: inertia, forces, energy
-    let x14 = o_blade_1_x
+    let x7 = o_blade_1_x
         + (r_azimuth_1_xx * cos_zeta_1 + r_azimuth_1_xy * sin_zeta_1) * k0;
-    let x15 = o_blade_1_y + (sin_x18 * cos_zeta_1 + cos_x18 * sin_zeta_1) * k0;
-    let x16 = o_blade_1_z
+    let x8 = o_blade_1_y + (sin_x9 * cos_zeta_1 + cos_x9 * sin_zeta_1) * k0;
+    let x9 = o_blade_1_z
         + (r_azimuth_1_zx * cos_zeta_1 + r_azimuth_1_zy * sin_zeta_1) * k0;
-    let h_blade_1_x = x14 * m_b;
-    let h_blade_1_y = x15 * m_b;
-    let h_blade_1_z = x16 * m_b;
-    let x17 = r_blade_1_xy * k1;
-    let x18 = sin_theta * k1;
-    let x19 = r_blade_1_yy * k1;
-    let x20 = sin_theta * x18;
-    let x21 = cos_theta * cos_theta * k1;
-    let x22 = cos_theta * x18;
-    let x23 = x15 * h_blade_1_y;
-    let x24 = x16 * h_blade_1_z;
-    let j_blade_1_xx = r_blade_1_xy * x17 + x20 + x23 + x24;
-    let x25 = x14 * h_blade_1_x;
-    let j_blade_1_yy = r_blade_1_yy * x19 + x24 + x25;
-    let j_blade_1_zz = r_blade_1_zy * r_blade_1_zy * k1 + x21 + x23 + x25;
-    let j_blade_1_xy = r_blade_1_yy * x17 - x15 * h_blade_1_x;
-    let j_blade_1_xz = r_blade_1_zy * x17 + x22 - x16 * h_blade_1_x;
-    let j_blade_1_yz = r_blade_1_zy * x19 - x16 * h_blade_1_y;
-    let x26 = omega_blade_1_x * j_blade_1_xx + theta_dot * j_blade_1_xy
-        + omega_blade_1_z * j_blade_1_xz + v_blade_1_z * h_blade_1_y
-        - v_blade_1_y * h_blade_1_z;
-    let x27 = omega_blade_1_x * j_blade_1_xy + theta_dot * j_blade_1_yy
-        + omega_blade_1_z * j_blade_1_yz + v_blade_1_x * h_blade_1_z
-        - v_blade_1_z * h_blade_1_x;
-    let x28 = omega_blade_1_x * j_blade_1_xz + theta_dot * j_blade_1_yz
-        + omega_blade_1_z * j_blade_1_zz + v_blade_1_y * h_blade_1_x
-        - v_blade_1_x * h_blade_1_y;
-    let x29 = v_blade_1_x * m_b + theta_dot * h_blade_1_z
-        - omega_blade_1_z * h_blade_1_y;
-    let x30 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x
-        - omega_blade_1_x * h_blade_1_z;
-    let x31 = v_blade_1_z * m_b + omega_blade_1_x * h_blade_1_y
-        - theta_dot * h_blade_1_x;
-    let n_blade_1_x = alpha_blade_1_x * j_blade_1_xx + alpha_blade_1_y * j_blade_1_xy
-        + alpha_blade_1_z * j_blade_1_xz + a_blade_1_z * h_blade_1_y
-        - a_blade_1_y * h_blade_1_z + theta_dot * x28 - omega_blade_1_z * x27
-        + v_blade_1_y * x31 - v_blade_1_z * x30;
+    let h_blade_1_x = x7 * m_b;
+    let h_blade_1_y = x8 * m_b;
+    let h_blade_1_z = x9 * m_b;
+    let x10 = r_blade_1_xy * k1;
+    let x11 = sin_theta * k1;
+    let x12 = r_blade_1_yy * k1;
+    let x13 = sin_theta * x11;
+    let x14 = cos_theta * cos_theta * k1;
+    let x15 = cos_theta * x11;
+    let x16 = x8 * h_blade_1_y;
+    let x17 = x9 * h_blade_1_z;
+    let j_blade_1_xx = r_blade_1_xy * x10 + x13 + x16 + x17;
+    let x18 = x7 * h_blade_1_x;
+    let j_blade_1_xy = r_blade_1_yy * x10 - x8 * h_blade_1_x;
+    let j_blade_1_xz = r_blade_1_zy * x10 + x15 - x9 * h_blade_1_x;
+    let j_blade_1_yz = r_blade_1_zy * x12 - x9 * h_blade_1_y;
     // blade_2: inertia, forces, energy
-    let x32 = o_blade_2_x
+    let x19 = o_blade_2_x
         + (r_azimuth_2_xx * cos_zeta_2 + r_azimuth_2_xy * sin_zeta_2) * k0;
-    let x33 = o_blade_2_y + (sin_x46 * cos_zeta_2 + cos_x46 * sin_zeta_2) * k0;
-    let x34 = o_blade_2_z
+    let x20 = o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k0;
+    let x21 = o_blade_2_z
         + (r_azimuth_2_zx * cos_zeta_2 + r_azimuth_2_zy * sin_zeta_2) * k0;
-    let h_blade_2_x = m_b * x32;
-    let h_blade_2_y = m_b * x33;
-    let h_blade_2_z = m_b * x34;
-    let x35 = r_blade_2_xy * k1;
-    let x36 = r_blade_2_yy * k1;
-    let x37 = x33 * h_blade_2_y;
-    let x38 = x34 * h_blade_2_z;
-    let j_blade_2_xx = x20 + r_blade_2_xy * x35 + x37 + x38;
-    let x39 = x32 * h_blade_2_x;
-    let j_blade_2_yy = r_blade_2_yy * x36 + x38 + x39;
-    let j_blade_2_zz = x21 + r_blade_2_zy * r_blade_2_zy * k1 + x37 + x39;
-    let j_blade_2_xy = r_blade_2_yy * x35 - x33 * h_blade_2_x;
-    let j_blade_2_xz = x22 + r_blade_2_zy * x35 - x34 * h_blade_2_x;
-    let j_blade_2_yz = r_blade_2_zy * x36 - x34 * h_blade_2_y;
-    let x40 = omega_blade_2_x * j_blade_2_xx + theta_dot * j_blade_2_xy
-        + omega_blade_2_z * j_blade_2_xz + v_blade_2_z * h_blade_2_y
-        - v_blade_2_y * h_blade_2_z;
-    let x41 = omega_blade_2_x * j_blade_2_xy + theta_dot * j_blade_2_yy
-        + omega_blade_2_z * j_blade_2_yz + v_blade_2_x * h_blade_2_z
-        - v_blade_2_z * h_blade_2_x;
-    let x42 = omega_blade_2_x * j_blade_2_xz + theta_dot * j_blade_2_yz
-        + omega_blade_2_z * j_blade_2_zz + v_blade_2_y * h_blade_2_x
-        - v_blade_2_x * h_blade_2_y;
-    let x43 = v_blade_2_x * m_b + theta_dot * h_blade_2_z
-        - omega_blade_2_z * h_blade_2_y;
-    let x44 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x
-        - omega_blade_2_x * h_blade_2_z;
-    let x45 = v_blade_2_z * m_b + omega_blade_2_x * h_blade_2_y
-        - theta_dot * h_blade_2_x;
-    let n_blade_2_x = alpha_blade_2_x * j_blade_2_xx + alpha_blade_2_y * j_blade_2_xy
-        + alpha_blade_2_z * j_blade_2_xz + a_blade_2_z * h_blade_2_y
-        - a_blade_2_y * h_blade_2_z + theta_dot * x42 - omega_blade_2_z * x41
-        + v_blade_2_y * x45 - v_blade_2_z * x44;
+    let h_blade_2_x = m_b * x19;
+    let h_blade_2_y = m_b * x20;
+    let h_blade_2_z = m_b * x21;
+    let x22 = r_blade_2_xy * k1;
+    let x23 = r_blade_2_yy * k1;
+    let x24 = x20 * h_blade_2_y;
+    let x25 = x21 * h_blade_2_z;
+    let j_blade_2_xx = x13 + r_blade_2_xy * x22 + x24 + x25;
+    let x26 = x19 * h_blade_2_x;
+    let j_blade_2_xy = r_blade_2_yy * x22 - x20 * h_blade_2_x;
+    let j_blade_2_xz = x15 + r_blade_2_zy * x22 - x21 * h_blade_2_x;
+    let j_blade_2_yz = r_blade_2_zy * x23 - x21 * h_blade_2_y;
     // blade_3: inertia, forces, energy
-    let x46 = o_blade_3_x
+    let x27 = o_blade_3_x
         + (r_azimuth_3_xx * cos_zeta_3 + r_azimuth_3_xy * sin_zeta_3) * k0;
-    let x47 = o_blade_3_y + (sin_x56 * cos_zeta_3 + cos_x56 * sin_zeta_3) * k0;
-    let x48 = o_blade_3_z
+    let x28 = o_blade_3_y + (sin_x29 * cos_zeta_3 + cos_x29 * sin_zeta_3) * k0;
+    let x29 = o_blade_3_z
         + (r_azimuth_3_zx * cos_zeta_3 + r_azimuth_3_zy * sin_zeta_3) * k0;
-    let h_blade_3_x = m_b * x46;
-    let h_blade_3_y = m_b * x47;
-    let h_blade_3_z = m_b * x48;
-    let x49 = r_blade_3_xy * k1;
-    let x50 = r_blade_3_yy * k1;
-    let x51 = x47 * h_blade_3_y;
-    let x52 = x48 * h_blade_3_z;
-    let j_blade_3_xx = x20 + r_blade_3_xy * x49 + x51 + x52;
-    let x53 = x46 * h_blade_3_x;
-    let j_blade_3_yy = r_blade_3_yy * x50 + x52 + x53;
-    let j_blade_3_zz = x21 + r_blade_3_zy * r_blade_3_zy * k1 + x51 + x53;
-    let j_blade_3_xy = r_blade_3_yy * x49 - x47 * h_blade_3_x;
-    let j_blade_3_xz = x22 + r_blade_3_zy * x49 - x48 * h_blade_3_x;
-    let j_blade_3_yz = r_blade_3_zy * x50 - x48 * h_blade_3_y;
-    let x54 = omega_blade_3_x * j_blade_3_xx + theta_dot * j_blade_3_xy
-        + omega_blade_3_z * j_blade_3_xz + v_blade_3_z * h_blade_3_y
-        - v_blade_3_y * h_blade_3_z;
-    let x55 = omega_blade_3_x * j_blade_3_xy + theta_dot * j_blade_3_yy
-        + omega_blade_3_z * j_blade_3_yz + v_blade_3_x * h_blade_3_z
-        - v_blade_3_z * h_blade_3_x;
-    let x56 = omega_blade_3_x * j_blade_3_xz + theta_dot * j_blade_3_yz
-        + omega_blade_3_z * j_blade_3_zz + v_blade_3_y * h_blade_3_x
-        - v_blade_3_x * h_blade_3_y;
-    let x57 = v_blade_3_x * m_b + theta_dot * h_blade_3_z
-        - omega_blade_3_z * h_blade_3_y;
-    let x58 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x
-        - omega_blade_3_x * h_blade_3_z;
-    let x59 = v_blade_3_z * m_b + omega_blade_3_x * h_blade_3_y
-        - theta_dot * h_blade_3_x;
-    let n_blade_3_x = alpha_blade_3_x * j_blade_3_xx + alpha_blade_3_y * j_blade_3_xy
-        + alpha_blade_3_z * j_blade_3_xz + a_blade_3_z * h_blade_3_y
-        - a_blade_3_y * h_blade_3_z + theta_dot * x56 - omega_blade_3_z * x55
-        + v_blade_3_y * x59 - v_blade_3_z * x58;
+    let h_blade_3_x = m_b * x27;
+    let h_blade_3_y = m_b * x28;
+    let h_blade_3_z = m_b * x29;
+    let x30 = r_blade_3_xy * k1;
+    let x31 = r_blade_3_yy * k1;
+    let x32 = x28 * h_blade_3_y;
+    let x33 = x29 * h_blade_3_z;
+    let j_blade_3_xx = x13 + r_blade_3_xy * x30 + x32 + x33;
+    let x34 = x27 * h_blade_3_x;
+    let j_blade_3_xy = r_blade_3_yy * x30 - x28 * h_blade_3_x;
+    let j_blade_3_xz = x15 + r_blade_3_zy * x30 - x29 * h_blade_3_x;
+    let j_blade_3_yz = r_blade_3_zy * x31 - x29 * h_blade_3_y;
     // blade_4: inertia, forces, energy
-    let x60 = o_blade_4_x
+    let x35 = o_blade_4_x
         + (r_azimuth_4_xx * cos_zeta_4 + r_azimuth_4_xy * sin_zeta_4) * k0;
-    let x61 = o_blade_4_y + (sin_x66 * cos_zeta_4 + cos_x66 * sin_zeta_4) * k0;
-    let x62 = o_blade_4_z
+    let x36 = o_blade_4_y + (sin_x39 * cos_zeta_4 + cos_x39 * sin_zeta_4) * k0;
+    let x37 = o_blade_4_z
         + (r_azimuth_4_zx * cos_zeta_4 + r_azimuth_4_zy * sin_zeta_4) * k0;
-    let h_blade_4_x = m_b * x60;
-    let h_blade_4_y = m_b * x61;
-    let h_blade_4_z = m_b * x62;
-    let x63 = r_blade_4_xy * k1;
-    let x64 = r_blade_4_yy * k1;
-    let x65 = x61 * h_blade_4_y;
-    let x66 = x62 * h_blade_4_z;
-    let j_blade_4_xx = x20 + r_blade_4_xy * x63 + x65 + x66;
-    let x67 = x60 * h_blade_4_x;
-    let j_blade_4_yy = r_blade_4_yy * x64 + x66 + x67;
-    let j_blade_4_zz = x21 + r_blade_4_zy * r_blade_4_zy * k1 + x65 + x67;
-    let j_blade_4_xy = r_blade_4_yy * x63 - x61 * h_blade_4_x;
-    let j_blade_4_xz = x22 + r_blade_4_zy * x63 - x62 * h_blade_4_x;
-    let j_blade_4_yz = r_blade_4_zy * x64 - x62 * h_blade_4_y;
-    let x68 = omega_blade_4_x * j_blade_4_xx + theta_dot * j_blade_4_xy
-        + omega_blade_4_z * j_blade_4_xz + v_blade_4_z * h_blade_4_y
-        - v_blade_4_y * h_blade_4_z;
-    let x69 = omega_blade_4_x * j_blade_4_xy + theta_dot * j_blade_4_yy
-        + omega_blade_4_z * j_blade_4_yz + v_blade_4_x * h_blade_4_z
-        - v_blade_4_z * h_blade_4_x;
-    let x70 = omega_blade_4_x * j_blade_4_xz + theta_dot * j_blade_4_yz
-        + omega_blade_4_z * j_blade_4_zz + v_blade_4_y * h_blade_4_x
-        - v_blade_4_x * h_blade_4_y;
-    let x71 = v_blade_4_x * m_b + theta_dot * h_blade_4_z
-        - omega_blade_4_z * h_blade_4_y;
-    let x72 = v_blade_4_y * m_b + omega_blade_4_z * h_blade_4_x
-        - omega_blade_4_x * h_blade_4_z;
-    let x73 = v_blade_4_z * m_b + omega_blade_4_x * h_blade_4_y
-        - theta_dot * h_blade_4_x;
-    let n_blade_4_x = alpha_blade_4_x * j_blade_4_xx + alpha_blade_4_y * j_blade_4_xy
-        + alpha_blade_4_z * j_blade_4_xz + a_blade_4_z * h_blade_4_y
-        - a_blade_4_y * h_blade_4_z + theta_dot * x70 - omega_blade_4_z * x69
-        + v_blade_4_y * x73 - v_blade_4_z * x72;
+    let h_blade_4_x = m_b * x35;
+    let h_blade_4_y = m_b * x36;
+    let h_blade_4_z = m_b * x37;
+    let x38 = r_blade_4_xy * k1;
+    let x39 = r_blade_4_yy * k1;
+    let x40 = x36 * h_blade_4_y;
+    let x41 = x37 * h_blade_4_z;
+    let j_blade_4_xx = x13 + r_blade_4_xy * x38 + x40 + x41;
+    let x42 = x35 * h_blade_4_x;
+    let j_blade_4_xy = r_blade_4_yy * x38 - x36 * h_blade_4_x;
+    let j_blade_4_xz = x15 + r_blade_4_zy * x38 - x37 * h_blade_4_x;
+    let j_blade_4_yz = r_blade_4_zy * x39 - x37 * h_blade_4_y;
     // hub: composite inertia and force (adding azimuth_1)
-    let x74 = j_blade_1_xy + j_blade_2_xy + j_blade_3_xy + j_blade_4_xy;
-    // lag_hinge_1: joint force and mass-matrix column
-    let x75 = sin_theta * j_blade_1_xx + cos_theta * j_blade_1_xz
-        + sl_lag_hinge_1_z * h_blade_1_y - sl_lag_hinge_1_y * h_blade_1_z;
-    let x76 = sin_theta * j_blade_1_xy + cos_theta * j_blade_1_yz
-        + sl_lag_hinge_1_x * h_blade_1_z - sl_lag_hinge_1_z * h_blade_1_x;
-    // lag_hinge_2: joint force and mass-matrix column
-    let x77 = sin_theta * j_blade_2_xx + cos_theta * j_blade_2_xz
-        + sl_lag_hinge_2_z * h_blade_2_y - sl_lag_hinge_2_y * h_blade_2_z;
-    let x78 = sin_theta * j_blade_2_xy + cos_theta * j_blade_2_yz
-        + sl_lag_hinge_2_x * h_blade_2_z - sl_lag_hinge_2_z * h_blade_2_x;
-    // lag_hinge_3: joint force and mass-matrix column
-    let x79 = sin_theta * j_blade_3_xx + cos_theta * j_blade_3_xz
-        + sl_lag_hinge_3_z * h_blade_3_y - sl_lag_hinge_3_y * h_blade_3_z;
-    let x80 = sin_theta * j_blade_3_xy + cos_theta * j_blade_3_yz
-        + sl_lag_hinge_3_x * h_blade_3_z - sl_lag_hinge_3_z * h_blade_3_x;
-    // lag_hinge_4: joint force and mass-matrix column
-    let x81 = sin_theta * j_blade_4_xx + cos_theta * j_blade_4_xz
-        + sl_lag_hinge_4_z * h_blade_4_y - sl_lag_hinge_4_y * h_blade_4_z;
-    let x82 = sin_theta * j_blade_4_xy + cos_theta * j_blade_4_yz
-        + sl_lag_hinge_4_x * h_blade_4_z - sl_lag_hinge_4_z * h_blade_4_x;
+    let hc_hub_z = h_blade_1_z + h_blade_2_z + h_blade_3_z + h_hub_z + h_blade_4_z;
+    let x43 = j_blade_1_xy + j_blade_2_xy + j_blade_3_xy + j_blade_4_xy;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = cos_theta * x10 + sin_theta * x11 + j_blade_1_xx + j_blade_2_xx
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = cos_theta * x5 + sin_theta * x6 + j_blade_1_xx + j_blade_2_xx
             + j_blade_3_xx + j_hub_xx + j_blade_4_xx;
-        m_[(1, 0)] = x74;
-        m_[(2, 0)] = x75;
-        m_[(3, 0)] = x77;
-        m_[(4, 0)] = x79;
-        m_[(5, 0)] = x81;
-        m_[(0, 1)] = x74;
-        m_[(1, 1)] = j_blade_1_yy + j_blade_2_yy + j_blade_3_yy + j_hub_xx
-            + o_hub_x * h_hub_x + j_blade_4_yy + I_yy;
-        m_[(2, 1)] = x76;
-        m_[(3, 1)] = x78;
-        m_[(4, 1)] = x80;
-        m_[(5, 1)] = x82;
-        m_[(0, 2)] = x75;
-        m_[(1, 2)] = x76;
-        m_[(2, 2)] = sin_theta * x75
-            + cos_theta
-                * (sin_theta * j_blade_1_xz + cos_theta * j_blade_1_zz
-                    + sl_lag_hinge_1_y * h_blade_1_x - sl_lag_hinge_1_x * h_blade_1_y)
-            + sl_lag_hinge_1_x * (sl_lag_hinge_1_x * m_b + (-(cos_theta * h_blade_1_y)))
-            + sl_lag_hinge_1_y
-                * (sl_lag_hinge_1_y * m_b + cos_theta * h_blade_1_x
-                    - sin_theta * h_blade_1_z)
-            + sl_lag_hinge_1_z * (sl_lag_hinge_1_z * m_b + sin_theta * h_blade_1_y);
-        m_[(0, 3)] = x77;
-        m_[(1, 3)] = x78;
-        m_[(3, 3)] = sin_theta * x77
-            + cos_theta
-                * (sin_theta * j_blade_2_xz + cos_theta * j_blade_2_zz
-                    + sl_lag_hinge_2_y * h_blade_2_x - sl_lag_hinge_2_x * h_blade_2_y)
-            + sl_lag_hinge_2_x * (sl_lag_hinge_2_x * m_b + (-(cos_theta * h_blade_2_y)))
-            + sl_lag_hinge_2_y
-                * (sl_lag_hinge_2_y * m_b + cos_theta * h_blade_2_x
-                    - sin_theta * h_blade_2_z)
-            + sl_lag_hinge_2_z * (sl_lag_hinge_2_z * m_b + sin_theta * h_blade_2_y);
-        m_[(0, 4)] = x79;
-        m_[(1, 4)] = x80;
-        m_[(4, 4)] = sin_theta * x79
-            + cos_theta
-                * (sin_theta * j_blade_3_xz + cos_theta * j_blade_3_zz
-                    + sl_lag_hinge_3_y * h_blade_3_x - sl_lag_hinge_3_x * h_blade_3_y)
-            + sl_lag_hinge_3_x * (sl_lag_hinge_3_x * m_b + (-(cos_theta * h_blade_3_y)))
-            + sl_lag_hinge_3_y
-                * (sl_lag_hinge_3_y * m_b + cos_theta * h_blade_3_x
-                    - sin_theta * h_blade_3_z)
-            + sl_lag_hinge_3_z * (sl_lag_hinge_3_z * m_b + sin_theta * h_blade_3_y);
-        m_[(0, 5)] = x81;
-        m_[(1, 5)] = x82;
-        m_[(5, 5)] = sin_theta * x81
-            + cos_theta
-                * (sin_theta * j_blade_4_xz + cos_theta * j_blade_4_zz
-                    + sl_lag_hinge_4_y * h_blade_4_x - sl_lag_hinge_4_x * h_blade_4_y)
-            + sl_lag_hinge_4_x * (sl_lag_hinge_4_x * m_b + (-(cos_theta * h_blade_4_y)))
-            + sl_lag_hinge_4_y
-                * (sl_lag_hinge_4_y * m_b + cos_theta * h_blade_4_x
-                    - sin_theta * h_blade_4_z)
-            + sl_lag_hinge_4_z * (sl_lag_hinge_4_z * m_b + sin_theta * h_blade_4_y);
-        f_[0] = -((alpha_airframe_z * j_airframe_xz + theta_dot * x12 + n_blade_1_x
-            + n_blade_2_x + n_blade_3_x + alpha_airframe_z * j_hub_xz
-            + (-(a_roll_frame_y * h_hub_z)) + theta_dot * x13 + n_blade_4_x + phi * k_phi
-            + phi_dot * c_phi));
-        f_[1] = -(((-(phi_dot * x12)) + alpha_blade_1_x * j_blade_1_xy
-            + alpha_blade_1_y * j_blade_1_yy + alpha_blade_1_z * j_blade_1_yz
-            + a_blade_1_x * h_blade_1_z - a_blade_1_z * h_blade_1_x
-            + omega_blade_1_z * x26 - omega_blade_1_x * x28 + v_blade_1_z * x29
-            - v_blade_1_x * x31 + alpha_blade_2_x * j_blade_2_xy
-            + alpha_blade_2_y * j_blade_2_yy + alpha_blade_2_z * j_blade_2_yz
-            + a_blade_2_x * h_blade_2_z - a_blade_2_z * h_blade_2_x
-            + omega_blade_2_z * x40 - omega_blade_2_x * x42 + v_blade_2_z * x43
-            - v_blade_2_x * x45 + alpha_blade_3_x * j_blade_3_xy
-            + alpha_blade_3_y * j_blade_3_yy + alpha_blade_3_z * j_blade_3_yz
-            + a_blade_3_x * h_blade_3_z - a_blade_3_z * h_blade_3_x
-            + omega_blade_3_z * x54 - omega_blade_3_x * x56 + v_blade_3_z * x57
-            - v_blade_3_x * x59 + (-(a_roll_frame_z * h_hub_x)) + (-(phi_dot * x13))
-            + alpha_blade_4_x * j_blade_4_xy + alpha_blade_4_y * j_blade_4_yy
-            + alpha_blade_4_z * j_blade_4_yz + a_blade_4_x * h_blade_4_z
-            - a_blade_4_z * h_blade_4_x + omega_blade_4_z * x68 - omega_blade_4_x * x70
-            + v_blade_4_z * x71 - v_blade_4_x * x73 + theta * k_theta
-            + theta_dot * c_theta));
-        f_[2] = -((sin_theta * n_blade_1_x
-            + cos_theta
-                * (alpha_blade_1_x * j_blade_1_xz + alpha_blade_1_y * j_blade_1_yz
-                    + alpha_blade_1_z * j_blade_1_zz + a_blade_1_y * h_blade_1_x
-                    - a_blade_1_x * h_blade_1_y + omega_blade_1_x * x27 - theta_dot * x26
-                    + v_blade_1_x * x30 - v_blade_1_y * x29)
-            + sl_lag_hinge_1_x
-                * (a_blade_1_x * m_b + alpha_blade_1_y * h_blade_1_z
-                    - alpha_blade_1_z * h_blade_1_y + theta_dot * x31
-                    - omega_blade_1_z * x30)
-            + sl_lag_hinge_1_y
-                * (a_blade_1_y * m_b + alpha_blade_1_z * h_blade_1_x
-                    - alpha_blade_1_x * h_blade_1_z + omega_blade_1_z * x29
-                    - omega_blade_1_x * x31)
-            + sl_lag_hinge_1_z
-                * (a_blade_1_z * m_b + alpha_blade_1_x * h_blade_1_y
-                    - alpha_blade_1_y * h_blade_1_x + omega_blade_1_x * x30
-                    - theta_dot * x29) + zeta_1 * k_zeta + zeta_1_dot * k10));
-        f_[3] = -((sin_theta * n_blade_2_x
-            + cos_theta
-                * (alpha_blade_2_x * j_blade_2_xz + alpha_blade_2_y * j_blade_2_yz
-                    + alpha_blade_2_z * j_blade_2_zz + a_blade_2_y * h_blade_2_x
-                    - a_blade_2_x * h_blade_2_y + omega_blade_2_x * x41 - theta_dot * x40
-                    + v_blade_2_x * x44 - v_blade_2_y * x43)
-            + sl_lag_hinge_2_x
-                * (a_blade_2_x * m_b + alpha_blade_2_y * h_blade_2_z
-                    - alpha_blade_2_z * h_blade_2_y + theta_dot * x45
-                    - omega_blade_2_z * x44)
-            + sl_lag_hinge_2_y
-                * (a_blade_2_y * m_b + alpha_blade_2_z * h_blade_2_x
-                    - alpha_blade_2_x * h_blade_2_z + omega_blade_2_z * x43
-                    - omega_blade_2_x * x45)
-            + sl_lag_hinge_2_z
-                * (a_blade_2_z * m_b + alpha_blade_2_x * h_blade_2_y
-                    - alpha_blade_2_y * h_blade_2_x + omega_blade_2_x * x44
-                    - theta_dot * x43) + zeta_2 * k_zeta + zeta_2_dot * k9));
-        f_[4] = -((sin_theta * n_blade_3_x
-            + cos_theta
-                * (alpha_blade_3_x * j_blade_3_xz + alpha_blade_3_y * j_blade_3_yz
-                    + alpha_blade_3_z * j_blade_3_zz + a_blade_3_y * h_blade_3_x
-                    - a_blade_3_x * h_blade_3_y + omega_blade_3_x * x55 - theta_dot * x54
-                    + v_blade_3_x * x58 - v_blade_3_y * x57)
-            + sl_lag_hinge_3_x
-                * (a_blade_3_x * m_b + alpha_blade_3_y * h_blade_3_z
-                    - alpha_blade_3_z * h_blade_3_y + theta_dot * x59
-                    - omega_blade_3_z * x58)
-            + sl_lag_hinge_3_y
-                * (a_blade_3_y * m_b + alpha_blade_3_z * h_blade_3_x
-                    - alpha_blade_3_x * h_blade_3_z + omega_blade_3_z * x57
-                    - omega_blade_3_x * x59)
-            + sl_lag_hinge_3_z
-                * (a_blade_3_z * m_b + alpha_blade_3_x * h_blade_3_y
-                    - alpha_blade_3_y * h_blade_3_x + omega_blade_3_x * x58
-                    - theta_dot * x57) + zeta_3 * k_zeta + zeta_3_dot * k8));
-        f_[5] = -((sin_theta * n_blade_4_x
-            + cos_theta
-                * (alpha_blade_4_x * j_blade_4_xz + alpha_blade_4_y * j_blade_4_yz
-                    + alpha_blade_4_z * j_blade_4_zz + a_blade_4_y * h_blade_4_x
-                    - a_blade_4_x * h_blade_4_y + omega_blade_4_x * x69 - theta_dot * x68
-                    + v_blade_4_x * x72 - v_blade_4_y * x71)
-            + sl_lag_hinge_4_x
-                * (a_blade_4_x * m_b + alpha_blade_4_y * h_blade_4_z
-                    - alpha_blade_4_z * h_blade_4_y + theta_dot * x73
-                    - omega_blade_4_z * x72)
-            + sl_lag_hinge_4_y
-                * (a_blade_4_y * m_b + alpha_blade_4_z * h_blade_4_x
-                    - alpha_blade_4_x * h_blade_4_z + omega_blade_4_z * x71
-                    - omega_blade_4_x * x73)
-            + sl_lag_hinge_4_z
-                * (a_blade_4_z * m_b + alpha_blade_4_x * h_blade_4_y
-                    - alpha_blade_4_y * h_blade_4_x + omega_blade_4_x * x72
-                    - theta_dot * x71) + zeta_4 * k_zeta + zeta_4_dot * k7));
-        (m_, f_)
+        a_[0][1] = x43;
+        a_[0][2] = r_airframe_zx * x5 + cos_theta * x6 + j_blade_1_xz + j_blade_2_xz
+            + j_blade_3_xz + (-(o_hub_z * h_hub_x)) + j_blade_4_xz;
+        a_[0][4] = -(hc_hub_z);
+        a_[0][5] = h_blade_1_y + h_blade_2_y + h_blade_3_y + h_blade_4_y;
+        a_[0][6] = 1.0;
+        a_[1][0] = x43;
+        a_[1][1] = r_blade_1_yy * x12 + x17 + x18 + r_blade_2_yy * x23 + x25 + x26
+            + r_blade_3_yy * x31 + x33 + x34 + j_hub_xx + o_hub_x * h_hub_x
+            + r_blade_4_yy * x39 + x41 + x42 + I_yy;
+        a_[1][2] = j_blade_1_yz + j_blade_2_yz + j_blade_3_yz + j_blade_4_yz;
+        a_[1][3] = hc_hub_z;
+        a_[1][5] = -((h_blade_1_x + h_blade_2_x + h_blade_3_x + h_hub_x + h_blade_4_x));
+        a_[1][7] = 1.0;
+        a_[2][0] = sin_theta * j_blade_1_xx + cos_theta * j_blade_1_xz
+            + sl_lag_hinge_1_z * h_blade_1_y - sl_lag_hinge_1_y * h_blade_1_z;
+        a_[2][1] = sin_theta * j_blade_1_xy + cos_theta * j_blade_1_yz
+            + sl_lag_hinge_1_x * h_blade_1_z - sl_lag_hinge_1_z * h_blade_1_x;
+        a_[2][2] = sin_theta * j_blade_1_xz
+            + cos_theta * (r_blade_1_zy * r_blade_1_zy * k1 + x14 + x16 + x18)
+            + sl_lag_hinge_1_y * h_blade_1_x - sl_lag_hinge_1_x * h_blade_1_y;
+        a_[2][3] = sl_lag_hinge_1_x * m_b + (-(cos_theta * h_blade_1_y));
+        a_[2][4] = sl_lag_hinge_1_y * m_b + cos_theta * h_blade_1_x
+            - sin_theta * h_blade_1_z;
+        a_[2][5] = sl_lag_hinge_1_z * m_b + sin_theta * h_blade_1_y;
+        a_[2][6] = sin_theta;
+        a_[2][8] = cos_theta;
+        a_[2][9] = sl_lag_hinge_1_x;
+        a_[2][10] = sl_lag_hinge_1_y;
+        a_[2][11] = sl_lag_hinge_1_z;
+        a_[3][0] = sin_theta * j_blade_2_xx + cos_theta * j_blade_2_xz
+            + sl_lag_hinge_2_z * h_blade_2_y - sl_lag_hinge_2_y * h_blade_2_z;
+        a_[3][1] = sin_theta * j_blade_2_xy + cos_theta * j_blade_2_yz
+            + sl_lag_hinge_2_x * h_blade_2_z - sl_lag_hinge_2_z * h_blade_2_x;
+        a_[3][2] = sin_theta * j_blade_2_xz
+            + cos_theta * (x14 + r_blade_2_zy * r_blade_2_zy * k1 + x24 + x26)
+            + sl_lag_hinge_2_y * h_blade_2_x - sl_lag_hinge_2_x * h_blade_2_y;
+        a_[3][3] = sl_lag_hinge_2_x * m_b + (-(cos_theta * h_blade_2_y));
+        a_[3][4] = sl_lag_hinge_2_y * m_b + cos_theta * h_blade_2_x
+            - sin_theta * h_blade_2_z;
+        a_[3][5] = sl_lag_hinge_2_z * m_b + sin_theta * h_blade_2_y;
+        a_[3][6] = sin_theta;
+        a_[3][8] = cos_theta;
+        a_[3][9] = sl_lag_hinge_2_x;
+        a_[3][10] = sl_lag_hinge_2_y;
+        a_[3][11] = sl_lag_hinge_2_z;
+        a_[4][0] = sin_theta * j_blade_3_xx + cos_theta * j_blade_3_xz
+            + sl_lag_hinge_3_z * h_blade_3_y - sl_lag_hinge_3_y * h_blade_3_z;
+        a_[4][1] = sin_theta * j_blade_3_xy + cos_theta * j_blade_3_yz
+            + sl_lag_hinge_3_x * h_blade_3_z - sl_lag_hinge_3_z * h_blade_3_x;
+        a_[4][2] = sin_theta * j_blade_3_xz
+            + cos_theta * (x14 + r_blade_3_zy * r_blade_3_zy * k1 + x32 + x34)
+            + sl_lag_hinge_3_y * h_blade_3_x - sl_lag_hinge_3_x * h_blade_3_y;
+        a_[4][3] = sl_lag_hinge_3_x * m_b + (-(cos_theta * h_blade_3_y));
+        a_[4][4] = sl_lag_hinge_3_y * m_b + cos_theta * h_blade_3_x
+            - sin_theta * h_blade_3_z;
+        a_[4][5] = sl_lag_hinge_3_z * m_b + sin_theta * h_blade_3_y;
+        a_[4][6] = sin_theta;
+        a_[4][8] = cos_theta;
+        a_[4][9] = sl_lag_hinge_3_x;
+        a_[4][10] = sl_lag_hinge_3_y;
+        a_[4][11] = sl_lag_hinge_3_z;
+        a_[5][0] = sin_theta * j_blade_4_xx + cos_theta * j_blade_4_xz
+            + sl_lag_hinge_4_z * h_blade_4_y - sl_lag_hinge_4_y * h_blade_4_z;
+        a_[5][1] = sin_theta * j_blade_4_xy + cos_theta * j_blade_4_yz
+            + sl_lag_hinge_4_x * h_blade_4_z - sl_lag_hinge_4_z * h_blade_4_x;
+        a_[5][2] = sin_theta * j_blade_4_xz
+            + cos_theta * (x14 + r_blade_4_zy * r_blade_4_zy * k1 + x40 + x42)
+            + sl_lag_hinge_4_y * h_blade_4_x - sl_lag_hinge_4_x * h_blade_4_y;
+        a_[5][3] = sl_lag_hinge_4_x * m_b + (-(cos_theta * h_blade_4_y));
+        a_[5][4] = sl_lag_hinge_4_y * m_b + cos_theta * h_blade_4_x
+            - sin_theta * h_blade_4_z;
+        a_[5][5] = sl_lag_hinge_4_z * m_b + sin_theta * h_blade_4_y;
+        a_[5][6] = sin_theta;
+        a_[5][8] = cos_theta;
+        a_[5][9] = sl_lag_hinge_4_x;
+        a_[5][10] = sl_lag_hinge_4_y;
+        a_[5][11] = sl_lag_hinge_4_z;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

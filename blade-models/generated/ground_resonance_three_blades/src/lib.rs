@@ -147,7 +147,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:ea00d88b4fcaa324",
+    fingerprint: "fnv1a64:e77023c536a4c283",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -420,7 +420,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -477,7 +504,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -485,158 +512,94 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [None, Some(0), Some(1), Some(1), Some(1)];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { Omega, m_b, e_h, k_zeta, k_x, k_y, c_x, c_y, .. } = *p;
+    let Params { Omega, m_b, e_h, m_y, .. } = *p;
     let x_h = q[0];
     let y_h = q[1];
     let zeta_1 = q[2];
     let zeta_2 = q[3];
     let zeta_3 = q[4];
-    let x_h_dot = qd[0];
-    let y_h_dot = qd[1];
-    let zeta_1_dot = qd[2];
-    let zeta_2_dot = qd[3];
-    let zeta_3_dot = qd[4];
     let k1 = constants_.k1;
     let k2 = constants_.k2;
     let k5 = constants_.k5;
     let k6 = constants_.k6;
-    let k7 = constants_.k7;
-    let k8 = constants_.k8;
-    let k9 = constants_.k9;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
-    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
-    let v_azimuth_1_x = Omega * y_h + x_h_dot;
-    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
-    let a_azimuth_1_x = Omega * y_h_dot;
-    let a_azimuth_1_y = -(Omega * x_h_dot);
     let x2 = 0.0000000000000001
         * (20943951023931950.0 + 10000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x2.sin_cos();
+    let (sin_x9, cos_x9) = x2.sin_cos();
     let x3 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x3.sin_cos();
+    let (sin_x16, cos_x16) = x3.sin_cos();
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
     // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
-    let o_blade_1_x = x_h + cos_x2 * e_h;
-    let o_blade_1_y = y_h + sin_x2 * e_h;
-    let omega_blade_1_z = Omega + zeta_1_dot;
-    let v_blade_1_x = v_azimuth_1_x + o_blade_1_y * zeta_1_dot;
-    let v_blade_1_y = v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot));
-    let a_blade_1_x = a_azimuth_1_x + zeta_1_dot * (v_azimuth_1_y + Omega * o_blade_1_x);
-    let a_blade_1_y = a_azimuth_1_y + zeta_1_dot * (Omega * o_blade_1_y - v_azimuth_1_x);
+    let o_blade_1_x = cos_x2 * e_h + x_h;
+    let o_blade_1_y = sin_x2 * e_h + y_h;
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
     // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
-    let o_blade_2_x = x_h + cos_x19 * e_h;
-    let o_blade_2_y = y_h + sin_x19 * e_h;
-    let omega_blade_2_z = Omega + zeta_2_dot;
-    let v_blade_2_x = v_azimuth_1_x + o_blade_2_y * zeta_2_dot;
-    let v_blade_2_y = v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot));
-    let a_blade_2_x = a_azimuth_1_x + zeta_2_dot * (v_azimuth_1_y + Omega * o_blade_2_x);
-    let a_blade_2_y = a_azimuth_1_y + zeta_2_dot * (Omega * o_blade_2_y - v_azimuth_1_x);
+    let o_blade_2_x = x_h + cos_x9 * e_h;
+    let o_blade_2_y = y_h + sin_x9 * e_h;
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
     // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
-    let o_blade_3_x = x_h + cos_x26 * e_h;
-    let o_blade_3_y = y_h + sin_x26 * e_h;
-    let omega_blade_3_z = Omega + zeta_3_dot;
-    let v_blade_3_x = v_azimuth_1_x + o_blade_3_y * zeta_3_dot;
-    let v_blade_3_y = v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot));
-    let a_blade_3_x = a_azimuth_1_x + zeta_3_dot * (v_azimuth_1_y + Omega * o_blade_3_x);
-    let a_blade_3_y = a_azimuth_1_y + zeta_3_dot * (Omega * o_blade_3_y - v_azimuth_1_x);
+    let o_blade_3_x = x_h + cos_x16 * e_h;
+    let o_blade_3_y = y_h + sin_x16 * e_h;
     // blade_1: inertia, forces, energy
     let x4 = o_blade_1_x + (cos_x2 * cos_zeta_1 + (-(sin_x2)) * sin_zeta_1) * k1;
     let x5 = o_blade_1_y + (sin_x2 * cos_zeta_1 + cos_x2 * sin_zeta_1) * k1;
     let h_blade_1_x = x4 * m_b;
     let h_blade_1_y = x5 * m_b;
-    let x6 = v_blade_1_x * m_b + (-(omega_blade_1_z * h_blade_1_y));
-    let x7 = v_blade_1_y * m_b + omega_blade_1_z * h_blade_1_x;
-    let f_blade_1_x = a_blade_1_x * m_b + (-(omega_blade_1_z * x7));
-    let f_blade_1_y = a_blade_1_y * m_b + omega_blade_1_z * x6;
     // blade_2: inertia, forces, energy
-    let x8 = o_blade_2_x + (cos_x19 * cos_zeta_2 + (-(sin_x19)) * sin_zeta_2) * k1;
-    let x9 = o_blade_2_y + (sin_x19 * cos_zeta_2 + cos_x19 * sin_zeta_2) * k1;
-    let h_blade_2_x = m_b * x8;
-    let h_blade_2_y = m_b * x9;
-    let x10 = v_blade_2_x * m_b + (-(omega_blade_2_z * h_blade_2_y));
-    let x11 = v_blade_2_y * m_b + omega_blade_2_z * h_blade_2_x;
-    let f_blade_2_x = a_blade_2_x * m_b + (-(omega_blade_2_z * x11));
-    let f_blade_2_y = a_blade_2_y * m_b + omega_blade_2_z * x10;
+    let x6 = o_blade_2_x + (cos_x9 * cos_zeta_2 + (-(sin_x9)) * sin_zeta_2) * k1;
+    let x7 = o_blade_2_y + (sin_x9 * cos_zeta_2 + cos_x9 * sin_zeta_2) * k1;
+    let h_blade_2_x = m_b * x6;
+    let h_blade_2_y = m_b * x7;
     // blade_3: inertia, forces, energy
-    let x12 = o_blade_3_x + (cos_x26 * cos_zeta_3 + (-(sin_x26)) * sin_zeta_3) * k1;
-    let x13 = o_blade_3_y + (sin_x26 * cos_zeta_3 + cos_x26 * sin_zeta_3) * k1;
-    let h_blade_3_x = m_b * x12;
-    let h_blade_3_y = m_b * x13;
-    let x14 = v_blade_3_x * m_b + (-(omega_blade_3_z * h_blade_3_y));
-    let x15 = v_blade_3_y * m_b + omega_blade_3_z * h_blade_3_x;
-    let f_blade_3_x = a_blade_3_x * m_b + (-(omega_blade_3_z * x15));
-    let f_blade_3_y = a_blade_3_y * m_b + omega_blade_3_z * x14;
-    // lag_hinge_1: joint force and mass-matrix column
-    let x16 = o_blade_1_y * m_b - h_blade_1_y;
-    let x17 = h_blade_1_x + (-(o_blade_1_x * m_b));
-    // lag_hinge_2: joint force and mass-matrix column
-    let x18 = o_blade_2_y * m_b - h_blade_2_y;
-    let x19 = h_blade_2_x + (-(o_blade_2_x * m_b));
-    // lag_hinge_3: joint force and mass-matrix column
-    let x20 = o_blade_3_y * m_b - h_blade_3_y;
-    let x21 = h_blade_3_x + (-(o_blade_3_x * m_b));
+    let x8 = o_blade_3_x + (cos_x16 * cos_zeta_3 + (-(sin_x16)) * sin_zeta_3) * k1;
+    let x9 = o_blade_3_y + (sin_x16 * cos_zeta_3 + cos_x16 * sin_zeta_3) * k1;
+    let h_blade_3_x = m_b * x8;
+    let h_blade_3_y = m_b * x9;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = k6;
-        m_[(2, 0)] = x16;
-        m_[(3, 0)] = x18;
-        m_[(4, 0)] = x20;
-        m_[(1, 1)] = k5;
-        m_[(2, 1)] = x17;
-        m_[(3, 1)] = x19;
-        m_[(4, 1)] = x21;
-        m_[(0, 2)] = x16;
-        m_[(1, 2)] = x17;
-        m_[(2, 2)] = x4 * h_blade_1_x + x5 * h_blade_1_y + k2
-            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)))
-            + o_blade_1_y * x16 - o_blade_1_x * x17;
-        m_[(0, 3)] = x18;
-        m_[(1, 3)] = x19;
-        m_[(3, 3)] = k2 + x8 * h_blade_2_x + x9 * h_blade_2_y
-            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)))
-            + o_blade_2_y * x18 - o_blade_2_x * x19;
-        m_[(0, 4)] = x20;
-        m_[(1, 4)] = x21;
-        m_[(4, 4)] = k2 + x12 * h_blade_3_x + x13 * h_blade_3_y
-            + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)))
-            + o_blade_3_y * x20 - o_blade_3_x * x21;
-        f_[0] = -((f_blade_1_x + f_blade_2_x + f_blade_3_x + x_h * k_x + x_h_dot * c_x));
-        f_[1] = -((f_blade_1_y + f_blade_2_y + f_blade_3_y + y_h * k_y + y_h_dot * c_y));
-        f_[2] = -((a_blade_1_y * h_blade_1_x - a_blade_1_x * h_blade_1_y
-            + v_blade_1_x * x7 - v_blade_1_y * x6 + o_blade_1_y * f_blade_1_x
-            - o_blade_1_x * f_blade_1_y + zeta_1 * k_zeta + zeta_1_dot * k9));
-        f_[3] = -((a_blade_2_y * h_blade_2_x - a_blade_2_x * h_blade_2_y
-            + v_blade_2_x * x11 - v_blade_2_y * x10 + o_blade_2_y * f_blade_2_x
-            - o_blade_2_x * f_blade_2_y + zeta_2 * k_zeta + zeta_2_dot * k8));
-        f_[4] = -((a_blade_3_y * h_blade_3_x - a_blade_3_x * h_blade_3_y
-            + v_blade_3_x * x15 - v_blade_3_y * x14 + o_blade_3_y * f_blade_3_x
-            - o_blade_3_x * f_blade_3_y + zeta_3 * k_zeta + zeta_3_dot * k7));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][2] = -((h_blade_1_y + h_blade_2_y + y_h * m_y + h_blade_3_y));
+        a_[0][3] = k6;
+        a_[0][9] = 1.0;
+        a_[1][2] = h_blade_1_x + h_blade_2_x + x_h * m_y + h_blade_3_x;
+        a_[1][4] = k5;
+        a_[1][10] = 1.0;
+        a_[2][2] = x4 * h_blade_1_x + x5 * h_blade_1_y + k2
+            + (-((o_blade_1_x * h_blade_1_x + o_blade_1_y * h_blade_1_y)));
+        a_[2][3] = o_blade_1_y * m_b - h_blade_1_y;
+        a_[2][4] = h_blade_1_x + (-(o_blade_1_x * m_b));
+        a_[2][8] = 1.0;
+        a_[2][9] = o_blade_1_y;
+        a_[2][10] = -(o_blade_1_x);
+        a_[3][2] = k2 + x6 * h_blade_2_x + x7 * h_blade_2_y
+            + (-((o_blade_2_x * h_blade_2_x + o_blade_2_y * h_blade_2_y)));
+        a_[3][3] = o_blade_2_y * m_b - h_blade_2_y;
+        a_[3][4] = h_blade_2_x + (-(o_blade_2_x * m_b));
+        a_[3][8] = 1.0;
+        a_[3][9] = o_blade_2_y;
+        a_[3][10] = -(o_blade_2_x);
+        a_[4][2] = k2 + x8 * h_blade_3_x + x9 * h_blade_3_y
+            + (-((o_blade_3_x * h_blade_3_x + o_blade_3_y * h_blade_3_y)));
+        a_[4][3] = o_blade_3_y * m_b - h_blade_3_y;
+        a_[4][4] = h_blade_3_x + (-(o_blade_3_x * m_b));
+        a_[4][8] = 1.0;
+        a_[4][9] = o_blade_3_y;
+        a_[4][10] = -(o_blade_3_x);
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

@@ -165,7 +165,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(8),
         inflow: Some(21),
     },
-    fingerprint: "fnv1a64:1fc6d9895c15867f",
+    fingerprint: "fnv1a64:1e6ebe8388071032",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -451,7 +451,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, _t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, _t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -508,7 +535,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -516,326 +543,83 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [None, Some(0)];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params {
-        a,
-        b,
-        B,
-        c,
-        g,
-        M_seg1,
-        M_seg2,
-        Omega,
-        kz,
-        kb,
-        cz,
-        cb,
-        zeta_0,
-        beta_0,
-        theta_0,
-        ..
-    } = *p;
+    let Params { a, b, B, c, M_seg1, M_seg2, zeta_0, beta_0, .. } = *p;
     let zeta = q[0];
     let beta = q[1];
-    let zeta_dot = qd[0];
-    let beta_dot = qd[1];
-    let k0 = constants_.k0;
     let k1 = constants_.k1;
     let k2 = constants_.k2;
     let k3 = constants_.k3;
-    let k4 = constants_.k4;
-    let k6 = constants_.k6;
-    let k7 = constants_.k7;
-    let k8 = constants_.k8;
-    let k9 = constants_.k9;
     let k21 = constants_.k21;
     let x1 = zeta + zeta_0;
     let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x1.sin_cos();
     // lag_hinge -> seg1: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg1_xy = -(sin_zeta_0_zeta);
-    let v_seg1_x = -(a * zeta_dot);
-    let omega_seg1_z = zeta_dot + Omega;
-    let a_seg1_y = zeta_dot * k0;
-    let x2 = cos_zeta_0_zeta * k1;
+    let x2 = beta + beta_0;
+    let (sin_beta_0_beta, cos_beta_0_beta) = x2.sin_cos();
+    let x3 = cos_zeta_0_zeta * k2;
+    let x4 = cos_zeta_0_zeta * k1;
     // flap_hinge -> seg2: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_seg2_xx = x2 + r_seg1_xy * k2;
-    let x3 = beta + beta_0;
-    let (sin_beta_0_beta, cos_beta_0_beta) = x3.sin_cos();
-    let x4 = cos_zeta_0_zeta * k2;
-    let x5 = r_seg1_xy * k1 - x4;
-    let r_seg2_xy = cos_beta_0_beta * x5;
-    let r_seg2_xz = x5 * sin_beta_0_beta;
-    let r_seg2_yx = x4 + sin_zeta_0_zeta * k1;
-    let x6 = x2 - sin_zeta_0_zeta * k2;
-    let r_seg2_yy = cos_beta_0_beta * x6;
-    let r_seg2_yz = sin_beta_0_beta * x6;
-    let r_seg2_zy = -(sin_beta_0_beta);
     let o_seg2_x = -(r_seg1_xy * B);
     let o_seg2_y = (-(cos_zeta_0_zeta * B)) + k3;
-    let s_flap_hinge_x = -(r_seg2_xx);
-    let s_flap_hinge_y = -(r_seg2_yx);
+    let s_flap_hinge_x = -((x4 + r_seg1_xy * k2));
+    let s_flap_hinge_y = -((x3 + sin_zeta_0_zeta * k1));
     let sl_flap_hinge_z = o_seg2_x * s_flap_hinge_y - o_seg2_y * s_flap_hinge_x;
-    let omega_seg2_x = s_flap_hinge_x * beta_dot;
-    let omega_seg2_y = s_flap_hinge_y * beta_dot;
-    let v_seg2_z = sl_flap_hinge_z * beta_dot;
-    let alpha_seg2_x = beta_dot * (-(omega_seg1_z * s_flap_hinge_y));
-    let alpha_seg2_y = beta_dot * omega_seg1_z * s_flap_hinge_x;
-    let a_seg2_z = beta_dot * v_seg1_x * s_flap_hinge_y + g;
-    // seg1: aerodynamic section
-    let x7 = -(cos_zeta_0_zeta * (v_seg1_x + a * omega_seg1_z));
-    let x8 = cos_zeta_0_zeta * cos_zeta_0_zeta * omega_seg1_z
-        + sin_zeta_0_zeta * (-(r_seg1_xy * omega_seg1_z));
-    let x9 = 20000000000000000.0 * x7;
-    let x10 = 0.00000000000000005 * (397101435024637.0 * B * x8 - x9);
-    let abs_x72 = blade_core::dual::abs(x10);
-    let sign_x72 = blade_core::dual::sign(x10);
-    let x11 = 0.0253071340725942 * B
-        * (sign_x72 * (x10 * theta_0 + k4) * k6 - x10 * abs_x72 * k7);
-    let x12 = 5000000000000000.0 * x7;
-    let x13 = 0.0000000000000002 * (508333806465933.0 * B * x8 - x12);
-    let abs_x91 = blade_core::dual::abs(x13);
-    let sign_x91 = blade_core::dual::sign(x13);
-    let x14 = 0.055595258613343614 * B
-        * (k6 * sign_x91 * (k4 + theta_0 * x13) - k7 * x13 * abs_x91);
-    let x15 = 2000000000000000.0 * x7;
-    let x16 = 0.0000000000000005 * (474467590083671.0 * B * x8 - x15);
-    let abs_x106 = blade_core::dual::abs(x16);
-    let sign_x106 = blade_core::dual::sign(x16);
-    let x17 = 0.07842666146947185 * B
-        * (k6 * sign_x106 * (k4 + theta_0 * x16) - k7 * x16 * abs_x106);
-    let x18 = 100000000000000000.0 * x7;
-    let x19 = 0.00000000000000001 * (40828267875217510.0 * B * x8 - x18);
-    let abs_x121 = blade_core::dual::abs(x19);
-    let sign_x121 = blade_core::dual::sign(x19);
-    let x20 = 0.0906709458445905 * B
-        * (k6 * sign_x121 * (k4 + theta_0 * x19) - k7 * x19 * abs_x121);
-    let x21 = 0.00000000000000001 * (59171732124782490.0 * B * x8 - x18);
-    let abs_x134 = blade_core::dual::abs(x21);
-    let sign_x134 = blade_core::dual::sign(x21);
-    let x22 = 0.0906709458445905 * B
-        * (k6 * sign_x134 * (k4 + theta_0 * x21) - k7 * x21 * abs_x134);
-    let x23 = 0.0000000000000005 * (1525532409916329.0 * B * x8 - x15);
-    let abs_x147 = blade_core::dual::abs(x23);
-    let sign_x147 = blade_core::dual::sign(x23);
-    let x24 = 0.07842666146947185 * B
-        * (k6 * sign_x147 * (k4 + theta_0 * x23) - k7 * x23 * abs_x147);
-    let x25 = 0.0000000000000002 * (4491666193534067.0 * B * x8 - x12);
-    let abs_x160 = blade_core::dual::abs(x25);
-    let sign_x160 = blade_core::dual::sign(x25);
-    let x26 = 0.055595258613343614 * B
-        * (k6 * sign_x160 * (k4 + theta_0 * x25) - k7 * x25 * abs_x160);
-    let x27 = 0.00000000000000005 * (19602898564975364.0 * B * x8 - x9);
-    let abs_x173 = blade_core::dual::abs(x27);
-    let sign_x173 = blade_core::dual::sign(x27);
-    let x28 = 0.0253071340725942 * B
-        * (k6 * sign_x173 * (k4 + theta_0 * x27) - k7 * x27 * abs_x173);
-    let x29 = cos_zeta_0_zeta * (x11 + x14 + x17 + x20 + x22 + x24 + x26 + x28);
-    // seg2: aerodynamic section
-    let x30 = omega_seg1_z * o_seg2_x;
-    let x31 = v_seg1_x + (-(omega_seg1_z * o_seg2_y));
-    let x32 = omega_seg1_z * r_seg2_yy - r_seg2_zy * omega_seg2_y;
-    let x33 = r_seg2_zy * omega_seg2_x - omega_seg1_z * r_seg2_xy;
-    let x34 = -((r_seg2_xx * x31 + r_seg2_yx * x30));
-    let x35 = r_seg2_xx * x32 + r_seg2_yx * x33;
-    let x36 = cos_beta_0_beta
-        * (k4 - (v_seg2_z + o_seg2_y * omega_seg2_x - o_seg2_x * omega_seg2_y))
-        - r_seg2_xz * x31 - r_seg2_yz * x30;
-    let x37 = r_seg2_xz * x32 + r_seg2_yz * x33
-        + cos_beta_0_beta * (r_seg2_xy * omega_seg2_y - r_seg2_yy * omega_seg2_x);
-    let x38 = 20000000000000000.0 * x34;
-    let x39 = 0.00000000000000005 * (397101435024637.0 * x35 * c - x38);
-    let x40 = 20000000000000000.0 * x36;
-    let x41 = 0.00000000000000005 * (x40 - 397101435024637.0 * x37 * c);
-    let abs_x248 = blade_core::dual::abs(x39);
-    let sign_x248 = blade_core::dual::sign(x39);
-    let x42 = x41 + theta_0 * x39;
-    let x43 = 0.0253071340725942 * abs_x248 * x42 * k8;
-    let x44 = 0.0253071340725942 * c
-        * (x41 * sign_x248 * x42 * k9 - k7 * x39 * abs_x248);
-    let x45 = 5000000000000000.0 * x34;
-    let x46 = 0.0000000000000002 * (508333806465933.0 * x35 * c - x45);
-    let x47 = 5000000000000000.0 * x36;
-    let x48 = 0.0000000000000002 * (x47 - 508333806465933.0 * x37 * c);
-    let abs_x271 = blade_core::dual::abs(x46);
-    let sign_x271 = blade_core::dual::sign(x46);
-    let x49 = x48 + theta_0 * x46;
-    let x50 = 0.055595258613343614 * k8 * abs_x271 * x49;
-    let x51 = 0.055595258613343614 * c
-        * (k9 * x48 * sign_x271 * x49 - k7 * x46 * abs_x271);
-    let x52 = 2000000000000000.0 * x34;
-    let x53 = 0.0000000000000005 * (474467590083671.0 * x35 * c - x52);
-    let x54 = 2000000000000000.0 * x36;
-    let x55 = 0.0000000000000005 * (x54 - 474467590083671.0 * x37 * c);
-    let abs_x292 = blade_core::dual::abs(x53);
-    let sign_x292 = blade_core::dual::sign(x53);
-    let x56 = x55 + theta_0 * x53;
-    let x57 = 0.07842666146947185 * k8 * abs_x292 * x56;
-    let x58 = 0.07842666146947185 * c
-        * (k9 * x55 * sign_x292 * x56 - k7 * x53 * abs_x292);
-    let x59 = 100000000000000000.0 * x34;
-    let x60 = 0.00000000000000001 * (40828267875217510.0 * x35 * c - x59);
-    let x61 = 100000000000000000.0 * x36;
-    let x62 = 0.00000000000000001 * (x61 - 40828267875217510.0 * x37 * c);
-    let abs_x313 = blade_core::dual::abs(x60);
-    let sign_x313 = blade_core::dual::sign(x60);
-    let x63 = x62 + theta_0 * x60;
-    let x64 = 0.0906709458445905 * k8 * abs_x313 * x63;
-    let x65 = 0.0906709458445905 * c
-        * (k9 * x62 * sign_x313 * x63 - k7 * x60 * abs_x313);
-    let x66 = 0.00000000000000001 * (59171732124782490.0 * x35 * c - x59);
-    let x67 = 0.00000000000000001 * (x61 - 59171732124782490.0 * x37 * c);
-    let abs_x332 = blade_core::dual::abs(x66);
-    let sign_x332 = blade_core::dual::sign(x66);
-    let x68 = x67 + theta_0 * x66;
-    let x69 = 0.0906709458445905 * k8 * abs_x332 * x68;
-    let x70 = 0.0906709458445905 * c
-        * (k9 * x67 * sign_x332 * x68 - k7 * x66 * abs_x332);
-    let x71 = 0.0000000000000005 * (1525532409916329.0 * x35 * c - x52);
-    let x72 = 0.0000000000000005 * (x54 - 1525532409916329.0 * x37 * c);
-    let abs_x350 = blade_core::dual::abs(x71);
-    let sign_x350 = blade_core::dual::sign(x71);
-    let x73 = x72 + theta_0 * x71;
-    let x74 = 0.07842666146947185 * k8 * abs_x350 * x73;
-    let x75 = 0.07842666146947185 * c
-        * (k9 * x72 * sign_x350 * x73 - k7 * x71 * abs_x350);
-    let x76 = 0.0000000000000002 * (4491666193534067.0 * x35 * c - x45);
-    let x77 = 0.0000000000000002 * (x47 - 4491666193534067.0 * x37 * c);
-    let abs_x368 = blade_core::dual::abs(x76);
-    let sign_x368 = blade_core::dual::sign(x76);
-    let x78 = x77 + theta_0 * x76;
-    let x79 = 0.055595258613343614 * k8 * abs_x368 * x78;
-    let x80 = 0.055595258613343614 * c
-        * (k9 * x77 * sign_x368 * x78 - k7 * x76 * abs_x368);
-    let x81 = 0.00000000000000005 * (19602898564975364.0 * x35 * c - x38);
-    let x82 = 0.00000000000000005 * (x40 - 19602898564975364.0 * x37 * c);
-    let abs_x386 = blade_core::dual::abs(x81);
-    let sign_x386 = blade_core::dual::sign(x81);
-    let x83 = x82 + theta_0 * x81;
-    let x84 = 0.0253071340725942 * k8 * abs_x386 * x83;
-    let x85 = 0.0253071340725942 * c
-        * (k9 * x82 * sign_x386 * x83 - k7 * x81 * abs_x386);
-    let x86 = x43 + x50 + x57 + x64 + x69 + x74 + x79 + x84;
-    let x87 = x44 + x51 + x58 + x65 + x70 + x75 + x80 + x85;
-    let x88 = 0.00000000000000001 * c
-        * (1985507175123185.0 * x43 + 10166676129318660.0 * x50
-            + 23723379504183550.0 * x57 + 40828267875217510.0 * x64
-            + 59171732124782490.0 * x69 + 76276620495816450.0 * x74
-            + 89833323870681340.0 * x79 + 98014492824876820.0 * x84);
-    let x89 = 0.00000000000000001 * c
-        * (1985507175123185.0 * x44 + 10166676129318660.0 * x51
-            + 23723379504183550.0 * x58 + 40828267875217510.0 * x65
-            + 59171732124782490.0 * x70 + 76276620495816450.0 * x75
-            + 89833323870681340.0 * x80 + 98014492824876820.0 * x85);
-    let x90 = cos_beta_0_beta * x86;
-    let x91 = r_seg2_xz * x86 + r_seg2_xx * x87;
     // seg1: inertia, forces, energy
-    let x92 = -(r_seg1_xy * b);
-    let x93 = k3 + (-(cos_zeta_0_zeta * b));
-    let h_seg1_x = x92 * M_seg1;
-    let h_seg1_y = x93 * M_seg1;
-    let x94 = omega_seg1_z * h_seg1_x;
+    let x5 = -(r_seg1_xy * b);
+    let x6 = k3 + (-(cos_zeta_0_zeta * b));
+    let h_seg1_x = x5 * M_seg1;
+    let h_seg1_y = x6 * M_seg1;
     // seg2: inertia, forces, energy
-    let x95 = -(r_seg2_zy * c);
-    let x96 = o_seg2_x + (-(r_seg2_xy * c));
-    let x97 = o_seg2_y + (-(r_seg2_yy * c));
-    let h_seg2_x = x96 * M_seg2;
-    let h_seg2_y = x97 * M_seg2;
-    let h_seg2_z = x95 * M_seg2;
-    let x98 = x97 * h_seg2_y;
-    let x99 = x95 * h_seg2_z;
-    let j_seg2_xx = x98 + x99;
-    let x100 = x96 * h_seg2_x;
-    let j_seg2_yy = x99 + x100;
-    let j_seg2_zz = x98 + x100;
-    let j_seg2_xy = -(x97 * h_seg2_x);
-    let j_seg2_xz = -(x95 * h_seg2_x);
-    let j_seg2_yz = -(x95 * h_seg2_y);
-    let x101 = omega_seg1_z * h_seg2_x - omega_seg2_x * h_seg2_z;
-    let x102 = omega_seg2_x * j_seg2_xx + omega_seg2_y * j_seg2_xy
-        + omega_seg1_z * j_seg2_xz + v_seg2_z * h_seg2_y;
-    let x103 = omega_seg2_x * j_seg2_xy + omega_seg2_y * j_seg2_yy
-        + omega_seg1_z * j_seg2_yz + v_seg1_x * h_seg2_z - v_seg2_z * h_seg2_x;
-    let x104 = omega_seg2_x * j_seg2_xz + omega_seg2_y * j_seg2_yz
-        + omega_seg1_z * j_seg2_zz + (-(v_seg1_x * h_seg2_y));
-    let x105 = v_seg1_x * M_seg2 + omega_seg2_y * h_seg2_z - omega_seg1_z * h_seg2_y;
-    let x106 = v_seg2_z * M_seg2 + omega_seg2_x * h_seg2_y - omega_seg2_y * h_seg2_x;
+    let x7 = -((-(sin_beta_0_beta)) * c);
+    let x8 = o_seg2_x + (-(cos_beta_0_beta * (r_seg1_xy * k1 - x3) * c));
+    let x9 = o_seg2_y + (-(cos_beta_0_beta * (x4 - sin_zeta_0_zeta * k2) * c));
+    let h_seg2_x = x8 * M_seg2;
+    let h_seg2_y = x9 * M_seg2;
+    let h_seg2_z = x7 * M_seg2;
+    let x10 = x9 * h_seg2_y;
+    let x11 = x7 * h_seg2_z;
+    let x12 = x8 * h_seg2_x;
+    let j_seg2_xy = -(x9 * h_seg2_x);
+    let j_seg2_xz = -(x7 * h_seg2_x);
+    let j_seg2_yz = -(x7 * h_seg2_y);
     // seg1: composite inertia and force (adding seg2)
     let hc_seg1_y = h_seg1_y + h_seg2_y;
-    // flap_hinge: joint force and mass-matrix column
-    let x107 = s_flap_hinge_x * j_seg2_xz + s_flap_hinge_y * j_seg2_yz
-        + (-(a * s_flap_hinge_y * h_seg2_z));
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = x92 * h_seg1_x + x93 * h_seg1_y + j_seg2_zz + a * hc_seg1_y
-            + (-(a * (k21 - hc_seg1_y)));
-        m_[(1, 0)] = x107;
-        m_[(0, 1)] = x107;
-        m_[(1, 1)] = s_flap_hinge_x
-            * (s_flap_hinge_x * j_seg2_xx + s_flap_hinge_y * j_seg2_xy
-                + sl_flap_hinge_z * h_seg2_y)
-            + s_flap_hinge_y
-                * (s_flap_hinge_x * j_seg2_xy + s_flap_hinge_y * j_seg2_yy
-                    + (-(sl_flap_hinge_z * h_seg2_x)))
-            + sl_flap_hinge_z
-                * (sl_flap_hinge_z * M_seg2 + s_flap_hinge_x * h_seg2_y
-                    - s_flap_hinge_y * h_seg2_x);
-        f_[0] = -((a_seg1_y * h_seg1_x + v_seg1_x * x94
-            - (a * x29
-                + 0.00000000000000001 * B
-                    * (1985507175123185.0 * x11 + 10166676129318660.0 * x14
-                        + 23723379504183550.0 * x17 + 40828267875217510.0 * x20
-                        + 59171732124782490.0 * x22 + 76276620495816450.0 * x24
-                        + 89833323870681340.0 * x26 + 98014492824876820.0 * x28)
-                    * (cos_zeta_0_zeta * cos_zeta_0_zeta - sin_zeta_0_zeta * r_seg1_xy))
-            + alpha_seg2_x * j_seg2_xz + alpha_seg2_y * j_seg2_yz + a_seg1_y * h_seg2_x
-            + omega_seg2_x * x103 - omega_seg2_y * x102 + v_seg1_x * x101
-            - (o_seg2_x * (r_seg2_yz * x86 + r_seg2_yx * x87) - o_seg2_y * x91
-                + x88 * (r_seg2_xz * r_seg2_yy - r_seg2_xy * r_seg2_yz)
-                + x89 * (r_seg2_xx * r_seg2_yy - r_seg2_xy * r_seg2_yx))
-            + (-(a
-                * ((-(omega_seg1_z * x94)) - x29 + alpha_seg2_y * h_seg2_z
-                    + omega_seg2_y * x106 - omega_seg1_z * x101 - x91))) + zeta * kz
-            + zeta_dot * cz));
-        f_[1] = -((s_flap_hinge_x
-            * (alpha_seg2_x * j_seg2_xx + alpha_seg2_y * j_seg2_xy + a_seg2_z * h_seg2_y
-                - a_seg1_y * h_seg2_z + omega_seg2_y * x104 - omega_seg1_z * x103
-                + (-(v_seg2_z * x101))
-                - (o_seg2_y * x90
-                    + x88 * (r_seg2_yz * r_seg2_zy - cos_beta_0_beta * r_seg2_yy)
-                    + x89 * r_seg2_yx * r_seg2_zy))
-            + s_flap_hinge_y
-                * (alpha_seg2_x * j_seg2_xy + alpha_seg2_y * j_seg2_yy
-                    + (-(a_seg2_z * h_seg2_x)) + omega_seg1_z * x102
-                    - omega_seg2_x * x104 + v_seg2_z * x105 - v_seg1_x * x106
-                    - ((-(o_seg2_x * x90))
-                        + x88 * (cos_beta_0_beta * r_seg2_xy - r_seg2_xz * r_seg2_zy)
-                        + x89 * (-(r_seg2_xx * r_seg2_zy))))
-            + sl_flap_hinge_z
-                * (a_seg2_z * M_seg2 + alpha_seg2_x * h_seg2_y - alpha_seg2_y * h_seg2_x
-                    + omega_seg2_x * x101 - omega_seg2_y * x105 - x90) + beta * kb
-            + beta_dot * cb));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = j_seg2_xz;
+        a_[0][1] = j_seg2_yz + (-(h_seg2_z * a));
+        a_[0][2] = x5 * h_seg1_x + x6 * h_seg1_y + x10 + x12 + hc_seg1_y * a;
+        a_[0][3] = k21 - hc_seg1_y;
+        a_[0][4] = h_seg1_x + h_seg2_x;
+        a_[0][8] = 1.0;
+        a_[0][9] = k3;
+        a_[1][0] = s_flap_hinge_x * (x10 + x11) + s_flap_hinge_y * j_seg2_xy
+            + sl_flap_hinge_z * h_seg2_y;
+        a_[1][1] = s_flap_hinge_x * j_seg2_xy + s_flap_hinge_y * (x11 + x12)
+            + (-(sl_flap_hinge_z * h_seg2_x));
+        a_[1][2] = s_flap_hinge_x * j_seg2_xz + s_flap_hinge_y * j_seg2_yz;
+        a_[1][3] = s_flap_hinge_y * h_seg2_z;
+        a_[1][4] = -(s_flap_hinge_x * h_seg2_z);
+        a_[1][5] = sl_flap_hinge_z * M_seg2 + s_flap_hinge_x * h_seg2_y
+            - s_flap_hinge_y * h_seg2_x;
+        a_[1][6] = s_flap_hinge_x;
+        a_[1][7] = s_flap_hinge_y;
+        a_[1][11] = sl_flap_hinge_z;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

@@ -189,7 +189,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(8),
         inflow: None,
     },
-    fingerprint: "fnv1a64:8fa876230c9fa33e",
+    fingerprint: "fnv1a64:1958a7fdc494ea10",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -565,7 +565,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -622,7 +649,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -630,44 +657,30 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [
+    None,
+    Some(0),
+    Some(1),
+    Some(2),
+    Some(1),
+    Some(4),
+    Some(1),
+    Some(6),
+];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params {
-        a,
-        b,
-        B,
-        c,
-        g,
-        M_hub,
-        M_seg1,
-        M_seg2,
-        Omega,
-        kz,
-        kb,
-        cb,
-        k_h,
-        c_h,
-        ..
-    } = *p;
+    let Params { a, b, B, c, M_hub, M_seg1, M_seg2, Omega, m_h, .. } = *p;
     let x_h = q[0];
     let y_h = q[1];
     let zeta_1 = q[2];
@@ -676,47 +689,32 @@ pub fn mass_matrix_and_forces_with(
     let beta_2 = q[5];
     let zeta_3 = q[6];
     let beta_3 = q[7];
-    let x_h_dot = qd[0];
-    let y_h_dot = qd[1];
-    let zeta_1_dot = qd[2];
-    let beta_1_dot = qd[3];
-    let zeta_2_dot = qd[4];
-    let beta_2_dot = qd[5];
-    let zeta_3_dot = qd[6];
-    let beta_3_dot = qd[7];
     let k0 = constants_.k0;
     let k1 = constants_.k1;
     let k5 = constants_.k5;
     let k9 = constants_.k9;
-    let k10 = constants_.k10;
-    let k11 = constants_.k11;
-    let k12 = constants_.k12;
     let x1 = t * Omega;
     let (sin_x2, cos_x2) = x1.sin_cos();
     // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_azimuth_1_xy = -(sin_x2);
-    let v_azimuth_1_x = Omega * y_h + x_h_dot;
-    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
-    let a_azimuth_1_x = Omega * y_h_dot;
-    let a_azimuth_1_y = -(Omega * x_h_dot);
     let x2 = 0.0000000000000001
         * (20943951023931950.0 + 10000000000000000.0 * t * Omega);
-    let (sin_x19, cos_x19) = x2.sin_cos();
+    let (sin_x9, cos_x9) = x2.sin_cos();
     // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_2_xy = -(sin_x19);
+    let r_azimuth_2_xy = -(sin_x9);
     let x3 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
-    let (sin_x26, cos_x26) = x3.sin_cos();
+    let (sin_x16, cos_x16) = x3.sin_cos();
     // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
-    let r_azimuth_3_xy = -(sin_x26);
+    let r_azimuth_3_xy = -(sin_x16);
     // hub_radius_1 -> hub_mass_1: kinematics (rotation, origin, axis, velocity, acceleration)
-    let o_hub_mass_1_x = x_h + (-(r_azimuth_1_xy * a));
-    let o_hub_mass_1_y = y_h + (-(cos_x2 * a));
+    let o_hub_mass_1_x = (-(r_azimuth_1_xy * a)) + x_h;
+    let o_hub_mass_1_y = (-(cos_x2 * a)) + y_h;
     // hub_radius_2 -> hub_mass_2: kinematics (rotation, origin, axis, velocity, acceleration)
     let o_hub_mass_2_x = x_h + (-(r_azimuth_2_xy * a));
-    let o_hub_mass_2_y = y_h + (-(cos_x19 * a));
+    let o_hub_mass_2_y = y_h + (-(cos_x9 * a));
     // hub_radius_3 -> hub_mass_3: kinematics (rotation, origin, axis, velocity, acceleration)
     let o_hub_mass_3_x = x_h + (-(r_azimuth_3_xy * a));
-    let o_hub_mass_3_y = y_h + (-(cos_x26 * a));
+    let o_hub_mass_3_y = y_h + (-(cos_x16 * a));
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
     let x4 = cos_x2 * cos_zeta_1;
     // lag_hinge_1 -> segment_1_1: kinematics (rotation, origin, axis, velocity, acceleration)
@@ -725,43 +723,22 @@ pub fn mass_matrix_and_forces_with(
     let r_segment_1_1_xy = r_azimuth_1_xy * cos_zeta_1 - x5;
     let r_segment_1_1_yx = x5 + sin_x2 * cos_zeta_1;
     let r_segment_1_1_yy = x4 - sin_x2 * sin_zeta_1;
-    let omega_segment_1_1_z = Omega + zeta_1_dot;
-    let v_segment_1_1_x = v_azimuth_1_x + o_hub_mass_1_y * zeta_1_dot;
-    let v_segment_1_1_y = v_azimuth_1_y + (-(o_hub_mass_1_x * zeta_1_dot));
-    let a_segment_1_1_x = a_azimuth_1_x
-        + zeta_1_dot * (v_azimuth_1_y + Omega * o_hub_mass_1_x);
-    let a_segment_1_1_y = a_azimuth_1_y
-        + zeta_1_dot * (Omega * o_hub_mass_1_y - v_azimuth_1_x);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
-    let x6 = cos_x19 * cos_zeta_2;
+    let x6 = cos_x9 * cos_zeta_2;
     // lag_hinge_2 -> segment_1_2: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_segment_1_2_xx = x6 + r_azimuth_2_xy * sin_zeta_2;
-    let x7 = cos_x19 * sin_zeta_2;
+    let x7 = cos_x9 * sin_zeta_2;
     let r_segment_1_2_xy = r_azimuth_2_xy * cos_zeta_2 - x7;
-    let r_segment_1_2_yx = x7 + sin_x19 * cos_zeta_2;
-    let r_segment_1_2_yy = x6 - sin_x19 * sin_zeta_2;
-    let omega_segment_1_2_z = Omega + zeta_2_dot;
-    let v_segment_1_2_x = v_azimuth_1_x + o_hub_mass_2_y * zeta_2_dot;
-    let v_segment_1_2_y = v_azimuth_1_y + (-(o_hub_mass_2_x * zeta_2_dot));
-    let a_segment_1_2_x = a_azimuth_1_x
-        + zeta_2_dot * (v_azimuth_1_y + Omega * o_hub_mass_2_x);
-    let a_segment_1_2_y = a_azimuth_1_y
-        + zeta_2_dot * (Omega * o_hub_mass_2_y - v_azimuth_1_x);
+    let r_segment_1_2_yx = x7 + sin_x9 * cos_zeta_2;
+    let r_segment_1_2_yy = x6 - sin_x9 * sin_zeta_2;
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
-    let x8 = cos_x26 * cos_zeta_3;
+    let x8 = cos_x16 * cos_zeta_3;
     // lag_hinge_3 -> segment_1_3: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_segment_1_3_xx = x8 + r_azimuth_3_xy * sin_zeta_3;
-    let x9 = cos_x26 * sin_zeta_3;
+    let x9 = cos_x16 * sin_zeta_3;
     let r_segment_1_3_xy = r_azimuth_3_xy * cos_zeta_3 - x9;
-    let r_segment_1_3_yx = x9 + sin_x26 * cos_zeta_3;
-    let r_segment_1_3_yy = x8 - sin_x26 * sin_zeta_3;
-    let omega_segment_1_3_z = Omega + zeta_3_dot;
-    let v_segment_1_3_x = v_azimuth_1_x + o_hub_mass_3_y * zeta_3_dot;
-    let v_segment_1_3_y = v_azimuth_1_y + (-(o_hub_mass_3_x * zeta_3_dot));
-    let a_segment_1_3_x = a_azimuth_1_x
-        + zeta_3_dot * (v_azimuth_1_y + Omega * o_hub_mass_3_x);
-    let a_segment_1_3_y = a_azimuth_1_y
-        + zeta_3_dot * (Omega * o_hub_mass_3_y - v_azimuth_1_x);
+    let r_segment_1_3_yx = x9 + sin_x16 * cos_zeta_3;
+    let r_segment_1_3_yy = x8 - sin_x16 * sin_zeta_3;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
     // flap_hinge_1 -> segment_2_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let o_segment_2_1_x = o_hub_mass_1_x + (-(r_segment_1_1_xy * B));
@@ -770,13 +747,6 @@ pub fn mass_matrix_and_forces_with(
     let s_flap_hinge_1_y = -((r_segment_1_1_yx * k0 + r_segment_1_1_yy * k1));
     let sl_flap_hinge_1_z = o_segment_2_1_x * s_flap_hinge_1_y
         - o_segment_2_1_y * s_flap_hinge_1_x;
-    let omega_segment_2_1_x = s_flap_hinge_1_x * beta_1_dot;
-    let omega_segment_2_1_y = s_flap_hinge_1_y * beta_1_dot;
-    let v_segment_2_1_z = sl_flap_hinge_1_z * beta_1_dot;
-    let alpha_segment_2_1_x = beta_1_dot * (-(omega_segment_1_1_z * s_flap_hinge_1_y));
-    let alpha_segment_2_1_y = beta_1_dot * omega_segment_1_1_z * s_flap_hinge_1_x;
-    let a_segment_2_1_z = beta_1_dot
-        * (v_segment_1_1_x * s_flap_hinge_1_y - v_segment_1_1_y * s_flap_hinge_1_x) + g;
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
     // flap_hinge_2 -> segment_2_2: kinematics (rotation, origin, axis, velocity, acceleration)
     let o_segment_2_2_x = o_hub_mass_2_x + (-(r_segment_1_2_xy * B));
@@ -785,14 +755,6 @@ pub fn mass_matrix_and_forces_with(
     let s_flap_hinge_2_y = -((r_segment_1_2_yx * k0 + r_segment_1_2_yy * k1));
     let sl_flap_hinge_2_z = o_segment_2_2_x * s_flap_hinge_2_y
         - o_segment_2_2_y * s_flap_hinge_2_x;
-    let omega_segment_2_2_x = s_flap_hinge_2_x * beta_2_dot;
-    let omega_segment_2_2_y = s_flap_hinge_2_y * beta_2_dot;
-    let v_segment_2_2_z = sl_flap_hinge_2_z * beta_2_dot;
-    let alpha_segment_2_2_x = beta_2_dot * (-(omega_segment_1_2_z * s_flap_hinge_2_y));
-    let alpha_segment_2_2_y = beta_2_dot * omega_segment_1_2_z * s_flap_hinge_2_x;
-    let a_segment_2_2_z = g
-        + beta_2_dot
-            * (v_segment_1_2_x * s_flap_hinge_2_y - v_segment_1_2_y * s_flap_hinge_2_x);
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
     // flap_hinge_3 -> segment_2_3: kinematics (rotation, origin, axis, velocity, acceleration)
     let o_segment_2_3_x = o_hub_mass_3_x + (-(r_segment_1_3_xy * B));
@@ -801,353 +763,159 @@ pub fn mass_matrix_and_forces_with(
     let s_flap_hinge_3_y = -((r_segment_1_3_yx * k0 + r_segment_1_3_yy * k1));
     let sl_flap_hinge_3_z = o_segment_2_3_x * s_flap_hinge_3_y
         - o_segment_2_3_y * s_flap_hinge_3_x;
-    let omega_segment_2_3_x = s_flap_hinge_3_x * beta_3_dot;
-    let omega_segment_2_3_y = s_flap_hinge_3_y * beta_3_dot;
-    let v_segment_2_3_z = sl_flap_hinge_3_z * beta_3_dot;
-    let alpha_segment_2_3_x = beta_3_dot * (-(omega_segment_1_3_z * s_flap_hinge_3_y));
-    let alpha_segment_2_3_y = beta_3_dot * omega_segment_1_3_z * s_flap_hinge_3_x;
-    let a_segment_2_3_z = g
-        + beta_3_dot
-            * (v_segment_1_3_x * s_flap_hinge_3_y - v_segment_1_3_y * s_flap_hinge_3_x);
-    // hub_mass_1: inertia, forces, energy
-    let x10 = v_azimuth_1_x * M_hub;
-    let x11 = v_azimuth_1_y * M_hub;
-    let x12 = a_azimuth_1_x * M_hub;
-    let x13 = a_azimuth_1_y * M_hub;
     // segment_1_1: inertia, forces, energy
-    let x14 = o_hub_mass_1_x + (-(r_segment_1_1_xy * b));
-    let x15 = o_hub_mass_1_y + (-(r_segment_1_1_yy * b));
-    let h_segment_1_1_x = x14 * M_seg1;
-    let h_segment_1_1_y = x15 * M_seg1;
-    let x16 = v_segment_1_1_x * M_seg1 + (-(omega_segment_1_1_z * h_segment_1_1_y));
-    let x17 = v_segment_1_1_y * M_seg1 + omega_segment_1_1_z * h_segment_1_1_x;
+    let x10 = o_hub_mass_1_x + (-(r_segment_1_1_xy * b));
+    let x11 = o_hub_mass_1_y + (-(r_segment_1_1_yy * b));
+    let h_segment_1_1_x = x10 * M_seg1;
+    let h_segment_1_1_y = x11 * M_seg1;
     // segment_1_2: inertia, forces, energy
-    let x18 = o_hub_mass_2_x + (-(r_segment_1_2_xy * b));
-    let x19 = o_hub_mass_2_y + (-(r_segment_1_2_yy * b));
-    let h_segment_1_2_x = M_seg1 * x18;
-    let h_segment_1_2_y = M_seg1 * x19;
-    let x20 = v_segment_1_2_x * M_seg1 + (-(omega_segment_1_2_z * h_segment_1_2_y));
-    let x21 = v_segment_1_2_y * M_seg1 + omega_segment_1_2_z * h_segment_1_2_x;
+    let x12 = o_hub_mass_2_x + (-(r_segment_1_2_xy * b));
+    let x13 = o_hub_mass_2_y + (-(r_segment_1_2_yy * b));
+    let h_segment_1_2_x = M_seg1 * x12;
+    let h_segment_1_2_y = M_seg1 * x13;
     // segment_1_3: inertia, forces, energy
-    let x22 = o_hub_mass_3_x + (-(r_segment_1_3_xy * b));
-    let x23 = o_hub_mass_3_y + (-(r_segment_1_3_yy * b));
-    let h_segment_1_3_x = M_seg1 * x22;
-    let h_segment_1_3_y = M_seg1 * x23;
-    let x24 = v_segment_1_3_x * M_seg1 + (-(omega_segment_1_3_z * h_segment_1_3_y));
-    let x25 = v_segment_1_3_y * M_seg1 + omega_segment_1_3_z * h_segment_1_3_x;
+    let x14 = o_hub_mass_3_x + (-(r_segment_1_3_xy * b));
+    let x15 = o_hub_mass_3_y + (-(r_segment_1_3_yy * b));
+    let h_segment_1_3_x = M_seg1 * x14;
+    let h_segment_1_3_y = M_seg1 * x15;
     // segment_2_1: inertia, forces, energy
-    let x26 = -((-(sin_beta_1)) * c);
-    let x27 = o_segment_2_1_x
+    let x16 = -((-(sin_beta_1)) * c);
+    let x17 = o_segment_2_1_x
         + (-(cos_beta_1 * (r_segment_1_1_xy * k0 - r_segment_1_1_xx * k1) * c));
-    let x28 = o_segment_2_1_y
+    let x18 = o_segment_2_1_y
         + (-(cos_beta_1 * (r_segment_1_1_yy * k0 - r_segment_1_1_yx * k1) * c));
-    let h_segment_2_1_x = x27 * M_seg2;
-    let h_segment_2_1_y = x28 * M_seg2;
-    let h_segment_2_1_z = x26 * M_seg2;
-    let x29 = x28 * h_segment_2_1_y;
-    let x30 = x26 * h_segment_2_1_z;
-    let j_segment_2_1_xx = x29 + x30;
-    let x31 = x27 * h_segment_2_1_x;
-    let j_segment_2_1_yy = x30 + x31;
-    let j_segment_2_1_zz = x29 + x31;
-    let j_segment_2_1_xy = -(x28 * h_segment_2_1_x);
-    let j_segment_2_1_xz = -(x26 * h_segment_2_1_x);
-    let j_segment_2_1_yz = -(x26 * h_segment_2_1_y);
-    let x32 = omega_segment_2_1_x * j_segment_2_1_xx
-        + omega_segment_2_1_y * j_segment_2_1_xy + omega_segment_1_1_z * j_segment_2_1_xz
-        + v_segment_2_1_z * h_segment_2_1_y - v_segment_1_1_y * h_segment_2_1_z;
-    let x33 = omega_segment_2_1_x * j_segment_2_1_xy
-        + omega_segment_2_1_y * j_segment_2_1_yy + omega_segment_1_1_z * j_segment_2_1_yz
-        + v_segment_1_1_x * h_segment_2_1_z - v_segment_2_1_z * h_segment_2_1_x;
-    let x34 = omega_segment_2_1_x * j_segment_2_1_xz
-        + omega_segment_2_1_y * j_segment_2_1_yz + omega_segment_1_1_z * j_segment_2_1_zz
-        + v_segment_1_1_y * h_segment_2_1_x - v_segment_1_1_x * h_segment_2_1_y;
-    let x35 = v_segment_1_1_x * M_seg2 + omega_segment_2_1_y * h_segment_2_1_z
-        - omega_segment_1_1_z * h_segment_2_1_y;
-    let x36 = v_segment_1_1_y * M_seg2 + omega_segment_1_1_z * h_segment_2_1_x
-        - omega_segment_2_1_x * h_segment_2_1_z;
-    let x37 = v_segment_2_1_z * M_seg2 + omega_segment_2_1_x * h_segment_2_1_y
-        - omega_segment_2_1_y * h_segment_2_1_x;
+    let h_segment_2_1_x = x17 * M_seg2;
+    let h_segment_2_1_y = x18 * M_seg2;
+    let h_segment_2_1_z = x16 * M_seg2;
+    let x19 = x18 * h_segment_2_1_y;
+    let x20 = x16 * h_segment_2_1_z;
+    let x21 = x17 * h_segment_2_1_x;
+    let j_segment_2_1_xy = -(x18 * h_segment_2_1_x);
+    let j_segment_2_1_xz = -(x16 * h_segment_2_1_x);
+    let j_segment_2_1_yz = -(x16 * h_segment_2_1_y);
     // segment_2_2: inertia, forces, energy
-    let x38 = -((-(sin_beta_2)) * c);
-    let x39 = o_segment_2_2_x
+    let x22 = -((-(sin_beta_2)) * c);
+    let x23 = o_segment_2_2_x
         + (-(cos_beta_2 * (r_segment_1_2_xy * k0 - r_segment_1_2_xx * k1) * c));
-    let x40 = o_segment_2_2_y
+    let x24 = o_segment_2_2_y
         + (-(cos_beta_2 * (r_segment_1_2_yy * k0 - r_segment_1_2_yx * k1) * c));
-    let h_segment_2_2_x = M_seg2 * x39;
-    let h_segment_2_2_y = M_seg2 * x40;
-    let h_segment_2_2_z = M_seg2 * x38;
-    let x41 = x40 * h_segment_2_2_y;
-    let x42 = x38 * h_segment_2_2_z;
-    let j_segment_2_2_xx = x41 + x42;
-    let x43 = x39 * h_segment_2_2_x;
-    let j_segment_2_2_yy = x42 + x43;
-    let j_segment_2_2_zz = x41 + x43;
-    let j_segment_2_2_xy = -(x40 * h_segment_2_2_x);
-    let j_segment_2_2_xz = -(x38 * h_segment_2_2_x);
-    let j_segment_2_2_yz = -(x38 * h_segment_2_2_y);
-    let x44 = omega_segment_2_2_x * j_segment_2_2_xx
-        + omega_segment_2_2_y * j_segment_2_2_xy + omega_segment_1_2_z * j_segment_2_2_xz
-        + v_segment_2_2_z * h_segment_2_2_y - v_segment_1_2_y * h_segment_2_2_z;
-    let x45 = omega_segment_2_2_x * j_segment_2_2_xy
-        + omega_segment_2_2_y * j_segment_2_2_yy + omega_segment_1_2_z * j_segment_2_2_yz
-        + v_segment_1_2_x * h_segment_2_2_z - v_segment_2_2_z * h_segment_2_2_x;
-    let x46 = omega_segment_2_2_x * j_segment_2_2_xz
-        + omega_segment_2_2_y * j_segment_2_2_yz + omega_segment_1_2_z * j_segment_2_2_zz
-        + v_segment_1_2_y * h_segment_2_2_x - v_segment_1_2_x * h_segment_2_2_y;
-    let x47 = v_segment_1_2_x * M_seg2 + omega_segment_2_2_y * h_segment_2_2_z
-        - omega_segment_1_2_z * h_segment_2_2_y;
-    let x48 = v_segment_1_2_y * M_seg2 + omega_segment_1_2_z * h_segment_2_2_x
-        - omega_segment_2_2_x * h_segment_2_2_z;
-    let x49 = v_segment_2_2_z * M_seg2 + omega_segment_2_2_x * h_segment_2_2_y
-        - omega_segment_2_2_y * h_segment_2_2_x;
+    let h_segment_2_2_x = M_seg2 * x23;
+    let h_segment_2_2_y = M_seg2 * x24;
+    let h_segment_2_2_z = M_seg2 * x22;
+    let x25 = x24 * h_segment_2_2_y;
+    let x26 = x22 * h_segment_2_2_z;
+    let x27 = x23 * h_segment_2_2_x;
+    let j_segment_2_2_xy = -(x24 * h_segment_2_2_x);
+    let j_segment_2_2_xz = -(x22 * h_segment_2_2_x);
+    let j_segment_2_2_yz = -(x22 * h_segment_2_2_y);
     // segment_2_3: inertia, forces, energy
-    let x50 = -((-(sin_beta_3)) * c);
-    let x51 = o_segment_2_3_x
+    let x28 = -((-(sin_beta_3)) * c);
+    let x29 = o_segment_2_3_x
         + (-(cos_beta_3 * (r_segment_1_3_xy * k0 - r_segment_1_3_xx * k1) * c));
-    let x52 = o_segment_2_3_y
+    let x30 = o_segment_2_3_y
         + (-(cos_beta_3 * (r_segment_1_3_yy * k0 - r_segment_1_3_yx * k1) * c));
-    let h_segment_2_3_x = M_seg2 * x51;
-    let h_segment_2_3_y = M_seg2 * x52;
-    let h_segment_2_3_z = M_seg2 * x50;
-    let x53 = x52 * h_segment_2_3_y;
-    let x54 = x50 * h_segment_2_3_z;
-    let j_segment_2_3_xx = x53 + x54;
-    let x55 = x51 * h_segment_2_3_x;
-    let j_segment_2_3_yy = x54 + x55;
-    let j_segment_2_3_zz = x53 + x55;
-    let j_segment_2_3_xy = -(x52 * h_segment_2_3_x);
-    let j_segment_2_3_xz = -(x50 * h_segment_2_3_x);
-    let j_segment_2_3_yz = -(x50 * h_segment_2_3_y);
-    let x56 = omega_segment_2_3_x * j_segment_2_3_xx
-        + omega_segment_2_3_y * j_segment_2_3_xy + omega_segment_1_3_z * j_segment_2_3_xz
-        + v_segment_2_3_z * h_segment_2_3_y - v_segment_1_3_y * h_segment_2_3_z;
-    let x57 = omega_segment_2_3_x * j_segment_2_3_xy
-        + omega_segment_2_3_y * j_segment_2_3_yy + omega_segment_1_3_z * j_segment_2_3_yz
-        + v_segment_1_3_x * h_segment_2_3_z - v_segment_2_3_z * h_segment_2_3_x;
-    let x58 = omega_segment_2_3_x * j_segment_2_3_xz
-        + omega_segment_2_3_y * j_segment_2_3_yz + omega_segment_1_3_z * j_segment_2_3_zz
-        + v_segment_1_3_y * h_segment_2_3_x - v_segment_1_3_x * h_segment_2_3_y;
-    let x59 = v_segment_1_3_x * M_seg2 + omega_segment_2_3_y * h_segment_2_3_z
-        - omega_segment_1_3_z * h_segment_2_3_y;
-    let x60 = v_segment_1_3_y * M_seg2 + omega_segment_1_3_z * h_segment_2_3_x
-        - omega_segment_2_3_x * h_segment_2_3_z;
-    let x61 = v_segment_2_3_z * M_seg2 + omega_segment_2_3_x * h_segment_2_3_y
-        - omega_segment_2_3_y * h_segment_2_3_x;
+    let h_segment_2_3_x = M_seg2 * x29;
+    let h_segment_2_3_y = M_seg2 * x30;
+    let h_segment_2_3_z = M_seg2 * x28;
+    let x31 = x30 * h_segment_2_3_y;
+    let x32 = x28 * h_segment_2_3_z;
+    let x33 = x29 * h_segment_2_3_x;
+    let j_segment_2_3_xy = -(x30 * h_segment_2_3_x);
+    let j_segment_2_3_xz = -(x28 * h_segment_2_3_x);
+    let j_segment_2_3_yz = -(x28 * h_segment_2_3_y);
     // segment_1_3: composite inertia and force (adding segment_2_3)
     let hc_segment_1_3_x = h_segment_1_3_x + h_segment_2_3_x;
     let hc_segment_1_3_y = h_segment_1_3_y + h_segment_2_3_y;
-    let fc_segment_1_3_x = a_segment_1_3_x * M_seg1 + (-(omega_segment_1_3_z * x25))
-        + a_segment_1_3_x * M_seg2 + alpha_segment_2_3_y * h_segment_2_3_z
-        + omega_segment_2_3_y * x61 - omega_segment_1_3_z * x60;
-    let fc_segment_1_3_y = a_segment_1_3_y * M_seg1 + omega_segment_1_3_z * x24
-        + a_segment_1_3_y * M_seg2 + (-(alpha_segment_2_3_x * h_segment_2_3_z))
-        + omega_segment_1_3_z * x59 - omega_segment_2_3_x * x61;
     // segment_1_2: composite inertia and force (adding segment_2_2)
     let hc_segment_1_2_x = h_segment_1_2_x + h_segment_2_2_x;
     let hc_segment_1_2_y = h_segment_1_2_y + h_segment_2_2_y;
-    let fc_segment_1_2_x = a_segment_1_2_x * M_seg1 + (-(omega_segment_1_2_z * x21))
-        + a_segment_1_2_x * M_seg2 + alpha_segment_2_2_y * h_segment_2_2_z
-        + omega_segment_2_2_y * x49 - omega_segment_1_2_z * x48;
-    let fc_segment_1_2_y = a_segment_1_2_y * M_seg1 + omega_segment_1_2_z * x20
-        + a_segment_1_2_y * M_seg2 + (-(alpha_segment_2_2_x * h_segment_2_2_z))
-        + omega_segment_1_2_z * x47 - omega_segment_2_2_x * x49;
     // segment_1_1: composite inertia and force (adding segment_2_1)
     let hc_segment_1_1_x = h_segment_1_1_x + h_segment_2_1_x;
     let hc_segment_1_1_y = h_segment_1_1_y + h_segment_2_1_y;
-    let fc_segment_1_1_x = a_segment_1_1_x * M_seg1 + (-(omega_segment_1_1_z * x17))
-        + a_segment_1_1_x * M_seg2 + alpha_segment_2_1_y * h_segment_2_1_z
-        + omega_segment_2_1_y * x37 - omega_segment_1_1_z * x36;
-    let fc_segment_1_1_y = a_segment_1_1_y * M_seg1 + omega_segment_1_1_z * x16
-        + a_segment_1_1_y * M_seg2 + (-(alpha_segment_2_1_x * h_segment_2_1_z))
-        + omega_segment_1_1_z * x35 - omega_segment_2_1_x * x37;
-    // lag_hinge_1: joint force and mass-matrix column
-    let x62 = o_hub_mass_1_y * k5 - hc_segment_1_1_y;
-    let x63 = hc_segment_1_1_x + (-(o_hub_mass_1_x * k5));
-    // lag_hinge_2: joint force and mass-matrix column
-    let x64 = o_hub_mass_2_y * k5 - hc_segment_1_2_y;
-    let x65 = hc_segment_1_2_x + (-(o_hub_mass_2_x * k5));
-    // lag_hinge_3: joint force and mass-matrix column
-    let x66 = o_hub_mass_3_y * k5 - hc_segment_1_3_y;
-    let x67 = hc_segment_1_3_x + (-(o_hub_mass_3_x * k5));
-    // flap_hinge_1: joint force and mass-matrix column
-    let x68 = s_flap_hinge_1_y * h_segment_2_1_z;
-    let x69 = -(s_flap_hinge_1_x * h_segment_2_1_z);
-    let x70 = s_flap_hinge_1_x * j_segment_2_1_xz + s_flap_hinge_1_y * j_segment_2_1_yz
-        + o_hub_mass_1_y * x68 - o_hub_mass_1_x * x69;
-    // flap_hinge_2: joint force and mass-matrix column
-    let x71 = s_flap_hinge_2_y * h_segment_2_2_z;
-    let x72 = -(s_flap_hinge_2_x * h_segment_2_2_z);
-    let x73 = s_flap_hinge_2_x * j_segment_2_2_xz + s_flap_hinge_2_y * j_segment_2_2_yz
-        + o_hub_mass_2_y * x71 - o_hub_mass_2_x * x72;
-    // flap_hinge_3: joint force and mass-matrix column
-    let x74 = s_flap_hinge_3_y * h_segment_2_3_z;
-    let x75 = -(s_flap_hinge_3_x * h_segment_2_3_z);
-    let x76 = s_flap_hinge_3_x * j_segment_2_3_xz + s_flap_hinge_3_y * j_segment_2_3_yz
-        + o_hub_mass_3_y * x74 - o_hub_mass_3_x * x75;
+    // hub: composite inertia and force (adding azimuth_1)
+    let hc_hub_z = h_segment_2_1_z + h_segment_2_2_z + h_segment_2_3_z;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = k9;
-        m_[(2, 0)] = x62;
-        m_[(3, 0)] = x68;
-        m_[(4, 0)] = x64;
-        m_[(5, 0)] = x71;
-        m_[(6, 0)] = x66;
-        m_[(7, 0)] = x74;
-        m_[(1, 1)] = k9;
-        m_[(2, 1)] = x63;
-        m_[(3, 1)] = x69;
-        m_[(4, 1)] = x65;
-        m_[(5, 1)] = x72;
-        m_[(6, 1)] = x67;
-        m_[(7, 1)] = x75;
-        m_[(0, 2)] = x62;
-        m_[(1, 2)] = x63;
-        m_[(2, 2)] = x14 * h_segment_1_1_x + x15 * h_segment_1_1_y + j_segment_2_1_zz
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][1] = hc_hub_z;
+        a_[0][2] = -((o_hub_mass_1_y * M_hub + hc_segment_1_1_y + o_hub_mass_2_y * M_hub
+            + hc_segment_1_2_y + y_h * m_h + o_hub_mass_3_y * M_hub + hc_segment_1_3_y));
+        a_[0][3] = k9;
+        a_[0][9] = 1.0;
+        a_[1][0] = -(hc_hub_z);
+        a_[1][2] = o_hub_mass_1_x * M_hub + hc_segment_1_1_x + o_hub_mass_2_x * M_hub
+            + hc_segment_1_2_x + x_h * m_h + o_hub_mass_3_x * M_hub + hc_segment_1_3_x;
+        a_[1][4] = k9;
+        a_[1][10] = 1.0;
+        a_[2][0] = j_segment_2_1_xz + o_hub_mass_1_x * h_segment_2_1_z;
+        a_[2][1] = j_segment_2_1_yz + o_hub_mass_1_y * h_segment_2_1_z;
+        a_[2][2] = x10 * h_segment_1_1_x + x11 * h_segment_1_1_y + x19 + x21
             + (-((o_hub_mass_1_x * hc_segment_1_1_x
-                + o_hub_mass_1_y * hc_segment_1_1_y))) + o_hub_mass_1_y * x62
-            - o_hub_mass_1_x * x63;
-        m_[(3, 2)] = x70;
-        m_[(0, 3)] = x68;
-        m_[(1, 3)] = x69;
-        m_[(2, 3)] = x70;
-        m_[(3, 3)] = s_flap_hinge_1_x
-            * (s_flap_hinge_1_x * j_segment_2_1_xx + s_flap_hinge_1_y * j_segment_2_1_xy
-                + sl_flap_hinge_1_z * h_segment_2_1_y)
-            + s_flap_hinge_1_y
-                * (s_flap_hinge_1_x * j_segment_2_1_xy
-                    + s_flap_hinge_1_y * j_segment_2_1_yy
-                    + (-(sl_flap_hinge_1_z * h_segment_2_1_x)))
-            + sl_flap_hinge_1_z
-                * (sl_flap_hinge_1_z * M_seg2 + s_flap_hinge_1_x * h_segment_2_1_y
-                    - s_flap_hinge_1_y * h_segment_2_1_x);
-        m_[(0, 4)] = x64;
-        m_[(1, 4)] = x65;
-        m_[(4, 4)] = x18 * h_segment_1_2_x + x19 * h_segment_1_2_y + j_segment_2_2_zz
+                + o_hub_mass_1_y * hc_segment_1_1_y)));
+        a_[2][3] = o_hub_mass_1_y * k5 - hc_segment_1_1_y;
+        a_[2][4] = hc_segment_1_1_x + (-(o_hub_mass_1_x * k5));
+        a_[2][8] = 1.0;
+        a_[2][9] = o_hub_mass_1_y;
+        a_[2][10] = -(o_hub_mass_1_x);
+        a_[3][0] = s_flap_hinge_1_x * (x19 + x20) + s_flap_hinge_1_y * j_segment_2_1_xy
+            + sl_flap_hinge_1_z * h_segment_2_1_y;
+        a_[3][1] = s_flap_hinge_1_x * j_segment_2_1_xy + s_flap_hinge_1_y * (x20 + x21)
+            + (-(sl_flap_hinge_1_z * h_segment_2_1_x));
+        a_[3][2] = s_flap_hinge_1_x * j_segment_2_1_xz
+            + s_flap_hinge_1_y * j_segment_2_1_yz;
+        a_[3][3] = s_flap_hinge_1_y * h_segment_2_1_z;
+        a_[3][4] = -(s_flap_hinge_1_x * h_segment_2_1_z);
+        a_[3][5] = sl_flap_hinge_1_z * M_seg2 + s_flap_hinge_1_x * h_segment_2_1_y
+            - s_flap_hinge_1_y * h_segment_2_1_x;
+        a_[3][6] = s_flap_hinge_1_x;
+        a_[3][7] = s_flap_hinge_1_y;
+        a_[3][11] = sl_flap_hinge_1_z;
+        a_[4][0] = j_segment_2_2_xz + o_hub_mass_2_x * h_segment_2_2_z;
+        a_[4][1] = j_segment_2_2_yz + o_hub_mass_2_y * h_segment_2_2_z;
+        a_[4][2] = x12 * h_segment_1_2_x + x13 * h_segment_1_2_y + x25 + x27
             + (-((o_hub_mass_2_x * hc_segment_1_2_x
-                + o_hub_mass_2_y * hc_segment_1_2_y))) + o_hub_mass_2_y * x64
-            - o_hub_mass_2_x * x65;
-        m_[(5, 4)] = x73;
-        m_[(0, 5)] = x71;
-        m_[(1, 5)] = x72;
-        m_[(4, 5)] = x73;
-        m_[(5, 5)] = s_flap_hinge_2_x
-            * (s_flap_hinge_2_x * j_segment_2_2_xx + s_flap_hinge_2_y * j_segment_2_2_xy
-                + sl_flap_hinge_2_z * h_segment_2_2_y)
-            + s_flap_hinge_2_y
-                * (s_flap_hinge_2_x * j_segment_2_2_xy
-                    + s_flap_hinge_2_y * j_segment_2_2_yy
-                    + (-(sl_flap_hinge_2_z * h_segment_2_2_x)))
-            + sl_flap_hinge_2_z
-                * (sl_flap_hinge_2_z * M_seg2 + s_flap_hinge_2_x * h_segment_2_2_y
-                    - s_flap_hinge_2_y * h_segment_2_2_x);
-        m_[(0, 6)] = x66;
-        m_[(1, 6)] = x67;
-        m_[(6, 6)] = x22 * h_segment_1_3_x + x23 * h_segment_1_3_y + j_segment_2_3_zz
+                + o_hub_mass_2_y * hc_segment_1_2_y)));
+        a_[4][3] = o_hub_mass_2_y * k5 - hc_segment_1_2_y;
+        a_[4][4] = hc_segment_1_2_x + (-(o_hub_mass_2_x * k5));
+        a_[4][8] = 1.0;
+        a_[4][9] = o_hub_mass_2_y;
+        a_[4][10] = -(o_hub_mass_2_x);
+        a_[5][0] = s_flap_hinge_2_x * (x25 + x26) + s_flap_hinge_2_y * j_segment_2_2_xy
+            + sl_flap_hinge_2_z * h_segment_2_2_y;
+        a_[5][1] = s_flap_hinge_2_x * j_segment_2_2_xy + s_flap_hinge_2_y * (x26 + x27)
+            + (-(sl_flap_hinge_2_z * h_segment_2_2_x));
+        a_[5][2] = s_flap_hinge_2_x * j_segment_2_2_xz
+            + s_flap_hinge_2_y * j_segment_2_2_yz;
+        a_[5][3] = s_flap_hinge_2_y * h_segment_2_2_z;
+        a_[5][4] = -(s_flap_hinge_2_x * h_segment_2_2_z);
+        a_[5][5] = sl_flap_hinge_2_z * M_seg2 + s_flap_hinge_2_x * h_segment_2_2_y
+            - s_flap_hinge_2_y * h_segment_2_2_x;
+        a_[5][6] = s_flap_hinge_2_x;
+        a_[5][7] = s_flap_hinge_2_y;
+        a_[5][11] = sl_flap_hinge_2_z;
+        a_[6][0] = j_segment_2_3_xz + o_hub_mass_3_x * h_segment_2_3_z;
+        a_[6][1] = j_segment_2_3_yz + o_hub_mass_3_y * h_segment_2_3_z;
+        a_[6][2] = x14 * h_segment_1_3_x + x15 * h_segment_1_3_y + x31 + x33
             + (-((o_hub_mass_3_x * hc_segment_1_3_x
-                + o_hub_mass_3_y * hc_segment_1_3_y))) + o_hub_mass_3_y * x66
-            - o_hub_mass_3_x * x67;
-        m_[(7, 6)] = x76;
-        m_[(0, 7)] = x74;
-        m_[(1, 7)] = x75;
-        m_[(6, 7)] = x76;
-        m_[(7, 7)] = s_flap_hinge_3_x
-            * (s_flap_hinge_3_x * j_segment_2_3_xx + s_flap_hinge_3_y * j_segment_2_3_xy
-                + sl_flap_hinge_3_z * h_segment_2_3_y)
-            + s_flap_hinge_3_y
-                * (s_flap_hinge_3_x * j_segment_2_3_xy
-                    + s_flap_hinge_3_y * j_segment_2_3_yy
-                    + (-(sl_flap_hinge_3_z * h_segment_2_3_x)))
-            + sl_flap_hinge_3_z
-                * (sl_flap_hinge_3_z * M_seg2 + s_flap_hinge_3_x * h_segment_2_3_y
-                    - s_flap_hinge_3_y * h_segment_2_3_x);
-        f_[0] = -((x12 + (-(Omega * (x11 + Omega * o_hub_mass_1_x * M_hub)))
-            + fc_segment_1_1_x + x12
-            + (-(Omega * (x11 + Omega * o_hub_mass_3_x * M_hub))) + fc_segment_1_3_x
-            + x12 + (-(Omega * (x11 + Omega * o_hub_mass_2_x * M_hub)))
-            + fc_segment_1_2_x + x_h * k_h + x_h_dot * c_h));
-        f_[1] = -((x13 + Omega * (x10 + (-(Omega * o_hub_mass_1_y * M_hub)))
-            + fc_segment_1_1_y + x13
-            + Omega * (x10 + (-(Omega * o_hub_mass_3_y * M_hub))) + fc_segment_1_3_y
-            + x13 + Omega * (x10 + (-(Omega * o_hub_mass_2_y * M_hub)))
-            + fc_segment_1_2_y + y_h * k_h + y_h_dot * c_h));
-        f_[2] = -((a_segment_1_1_y * h_segment_1_1_x - a_segment_1_1_x * h_segment_1_1_y
-            + v_segment_1_1_x * x17 - v_segment_1_1_y * x16
-            + alpha_segment_2_1_x * j_segment_2_1_xz
-            + alpha_segment_2_1_y * j_segment_2_1_yz + a_segment_1_1_y * h_segment_2_1_x
-            - a_segment_1_1_x * h_segment_2_1_y + omega_segment_2_1_x * x33
-            - omega_segment_2_1_y * x32 + v_segment_1_1_x * x36 - v_segment_1_1_y * x35
-            + o_hub_mass_1_y * fc_segment_1_1_x - o_hub_mass_1_x * fc_segment_1_1_y
-            + zeta_1 * kz + zeta_1_dot * k12));
-        f_[3] = -((s_flap_hinge_1_x
-            * (alpha_segment_2_1_x * j_segment_2_1_xx
-                + alpha_segment_2_1_y * j_segment_2_1_xy
-                + a_segment_2_1_z * h_segment_2_1_y - a_segment_1_1_y * h_segment_2_1_z
-                + omega_segment_2_1_y * x34 - omega_segment_1_1_z * x33
-                + v_segment_1_1_y * x37 - v_segment_2_1_z * x36)
-            + s_flap_hinge_1_y
-                * (alpha_segment_2_1_x * j_segment_2_1_xy
-                    + alpha_segment_2_1_y * j_segment_2_1_yy
-                    + a_segment_1_1_x * h_segment_2_1_z
-                    - a_segment_2_1_z * h_segment_2_1_x + omega_segment_1_1_z * x32
-                    - omega_segment_2_1_x * x34 + v_segment_2_1_z * x35
-                    - v_segment_1_1_x * x37)
-            + sl_flap_hinge_1_z
-                * (a_segment_2_1_z * M_seg2 + alpha_segment_2_1_x * h_segment_2_1_y
-                    - alpha_segment_2_1_y * h_segment_2_1_x + omega_segment_2_1_x * x36
-                    - omega_segment_2_1_y * x35) + beta_1 * kb + beta_1_dot * cb));
-        f_[4] = -((a_segment_1_2_y * h_segment_1_2_x - a_segment_1_2_x * h_segment_1_2_y
-            + v_segment_1_2_x * x21 - v_segment_1_2_y * x20
-            + alpha_segment_2_2_x * j_segment_2_2_xz
-            + alpha_segment_2_2_y * j_segment_2_2_yz + a_segment_1_2_y * h_segment_2_2_x
-            - a_segment_1_2_x * h_segment_2_2_y + omega_segment_2_2_x * x45
-            - omega_segment_2_2_y * x44 + v_segment_1_2_x * x48 - v_segment_1_2_y * x47
-            + o_hub_mass_2_y * fc_segment_1_2_x - o_hub_mass_2_x * fc_segment_1_2_y
-            + zeta_2 * kz + zeta_2_dot * k11));
-        f_[5] = -((s_flap_hinge_2_x
-            * (alpha_segment_2_2_x * j_segment_2_2_xx
-                + alpha_segment_2_2_y * j_segment_2_2_xy
-                + a_segment_2_2_z * h_segment_2_2_y - a_segment_1_2_y * h_segment_2_2_z
-                + omega_segment_2_2_y * x46 - omega_segment_1_2_z * x45
-                + v_segment_1_2_y * x49 - v_segment_2_2_z * x48)
-            + s_flap_hinge_2_y
-                * (alpha_segment_2_2_x * j_segment_2_2_xy
-                    + alpha_segment_2_2_y * j_segment_2_2_yy
-                    + a_segment_1_2_x * h_segment_2_2_z
-                    - a_segment_2_2_z * h_segment_2_2_x + omega_segment_1_2_z * x44
-                    - omega_segment_2_2_x * x46 + v_segment_2_2_z * x47
-                    - v_segment_1_2_x * x49)
-            + sl_flap_hinge_2_z
-                * (a_segment_2_2_z * M_seg2 + alpha_segment_2_2_x * h_segment_2_2_y
-                    - alpha_segment_2_2_y * h_segment_2_2_x + omega_segment_2_2_x * x48
-                    - omega_segment_2_2_y * x47) + beta_2 * kb + beta_2_dot * cb));
-        f_[6] = -((a_segment_1_3_y * h_segment_1_3_x - a_segment_1_3_x * h_segment_1_3_y
-            + v_segment_1_3_x * x25 - v_segment_1_3_y * x24
-            + alpha_segment_2_3_x * j_segment_2_3_xz
-            + alpha_segment_2_3_y * j_segment_2_3_yz + a_segment_1_3_y * h_segment_2_3_x
-            - a_segment_1_3_x * h_segment_2_3_y + omega_segment_2_3_x * x57
-            - omega_segment_2_3_y * x56 + v_segment_1_3_x * x60 - v_segment_1_3_y * x59
-            + o_hub_mass_3_y * fc_segment_1_3_x - o_hub_mass_3_x * fc_segment_1_3_y
-            + zeta_3 * kz + zeta_3_dot * k10));
-        f_[7] = -((s_flap_hinge_3_x
-            * (alpha_segment_2_3_x * j_segment_2_3_xx
-                + alpha_segment_2_3_y * j_segment_2_3_xy
-                + a_segment_2_3_z * h_segment_2_3_y - a_segment_1_3_y * h_segment_2_3_z
-                + omega_segment_2_3_y * x58 - omega_segment_1_3_z * x57
-                + v_segment_1_3_y * x61 - v_segment_2_3_z * x60)
-            + s_flap_hinge_3_y
-                * (alpha_segment_2_3_x * j_segment_2_3_xy
-                    + alpha_segment_2_3_y * j_segment_2_3_yy
-                    + a_segment_1_3_x * h_segment_2_3_z
-                    - a_segment_2_3_z * h_segment_2_3_x + omega_segment_1_3_z * x56
-                    - omega_segment_2_3_x * x58 + v_segment_2_3_z * x59
-                    - v_segment_1_3_x * x61)
-            + sl_flap_hinge_3_z
-                * (a_segment_2_3_z * M_seg2 + alpha_segment_2_3_x * h_segment_2_3_y
-                    - alpha_segment_2_3_y * h_segment_2_3_x + omega_segment_2_3_x * x60
-                    - omega_segment_2_3_y * x59) + beta_3 * kb + beta_3_dot * cb));
-        (m_, f_)
+                + o_hub_mass_3_y * hc_segment_1_3_y)));
+        a_[6][3] = o_hub_mass_3_y * k5 - hc_segment_1_3_y;
+        a_[6][4] = hc_segment_1_3_x + (-(o_hub_mass_3_x * k5));
+        a_[6][8] = 1.0;
+        a_[6][9] = o_hub_mass_3_y;
+        a_[6][10] = -(o_hub_mass_3_x);
+        a_[7][0] = s_flap_hinge_3_x * (x31 + x32) + s_flap_hinge_3_y * j_segment_2_3_xy
+            + sl_flap_hinge_3_z * h_segment_2_3_y;
+        a_[7][1] = s_flap_hinge_3_x * j_segment_2_3_xy + s_flap_hinge_3_y * (x32 + x33)
+            + (-(sl_flap_hinge_3_z * h_segment_2_3_x));
+        a_[7][2] = s_flap_hinge_3_x * j_segment_2_3_xz
+            + s_flap_hinge_3_y * j_segment_2_3_yz;
+        a_[7][3] = s_flap_hinge_3_y * h_segment_2_3_z;
+        a_[7][4] = -(s_flap_hinge_3_x * h_segment_2_3_z);
+        a_[7][5] = sl_flap_hinge_3_z * M_seg2 + s_flap_hinge_3_x * h_segment_2_3_y
+            - s_flap_hinge_3_y * h_segment_2_3_x;
+        a_[7][6] = s_flap_hinge_3_x;
+        a_[7][7] = s_flap_hinge_3_y;
+        a_[7][11] = sl_flap_hinge_3_z;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

@@ -159,7 +159,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:caa868c05fd06e22",
+    fingerprint: "fnv1a64:c3520321a3db2524",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -594,7 +594,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, _t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, _t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -651,7 +678,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -659,28 +686,38 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [
+    None,
+    Some(0),
+    Some(1),
+    Some(2),
+    Some(3),
+    Some(4),
+    Some(5),
+    Some(6),
+    Some(7),
+    Some(8),
+    Some(9),
+    Some(10),
+    Some(11),
+    Some(12),
+    Some(13),
+    Some(14),
+];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { Omega, L, a, g, c_joint, .. } = *p;
+    let Params { L, a, .. } = *p;
     let beta_1 = q[0];
     let beta_2 = q[1];
     let beta_3 = q[2];
@@ -697,27 +734,9 @@ pub fn mass_matrix_and_forces_with(
     let beta_14 = q[13];
     let beta_15 = q[14];
     let beta_16 = q[15];
-    let beta_1_dot = qd[0];
-    let beta_2_dot = qd[1];
-    let beta_3_dot = qd[2];
-    let beta_4_dot = qd[3];
-    let beta_5_dot = qd[4];
-    let beta_6_dot = qd[5];
-    let beta_7_dot = qd[6];
-    let beta_8_dot = qd[7];
-    let beta_9_dot = qd[8];
-    let beta_10_dot = qd[9];
-    let beta_11_dot = qd[10];
-    let beta_12_dot = qd[11];
-    let beta_13_dot = qd[12];
-    let beta_14_dot = qd[13];
-    let beta_15_dot = qd[14];
-    let beta_16_dot = qd[15];
     let k0 = constants_.k0;
     let k1 = constants_.k1;
     let k2 = constants_.k2;
-    let k3 = constants_.k3;
-    let k4 = constants_.k4;
     let k5 = constants_.k5;
     let k6 = constants_.k6;
     let k7 = constants_.k7;
@@ -733,11 +752,9 @@ pub fn mass_matrix_and_forces_with(
     let k17 = constants_.k17;
     let k18 = constants_.k18;
     let k20 = constants_.k20;
-    let k21 = constants_.k21;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
     // j1_flap -> seg_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_1_zy = -(sin_beta_1);
-    let v_seg_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
     let x1 = cos_beta_1 * cos_beta_2;
     // j2_flap -> seg_2: kinematics (rotation, origin, axis, velocity, acceleration)
@@ -748,11 +765,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_2_zz = x1 + r_seg_1_zy * sin_beta_2;
     let o_seg_2_z = -(0.0625 * r_seg_1_zy * L);
     let o_seg_2_y = (-(0.0625 * cos_beta_1 * L)) + k0;
-    let v_seg_2_y = -(o_seg_2_z * beta_2_dot);
-    let omega_seg_2_x = -((beta_1_dot + beta_2_dot));
-    let v_seg_2_z = v_seg_1_z + o_seg_2_y * beta_2_dot;
-    let a_seg_2_y = beta_2_dot * (beta_1_dot * o_seg_2_y - v_seg_1_z);
-    let a_seg_2_z = beta_2_dot * beta_1_dot * o_seg_2_z + g;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
     // j3_flap -> seg_3: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_3_yy = r_seg_2_yy * cos_beta_3 - r_seg_2_yz * sin_beta_3;
@@ -761,13 +773,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_3_zz = r_seg_2_zy * sin_beta_3 + r_seg_2_zz * cos_beta_3;
     let o_seg_3_y = o_seg_2_y + (-(0.0625 * r_seg_2_yy * L));
     let o_seg_3_z = o_seg_2_z + (-(0.0625 * r_seg_2_zy * L));
-    let omega_seg_3_x = omega_seg_2_x - beta_3_dot;
-    let v_seg_3_y = v_seg_2_y + (-(o_seg_3_z * beta_3_dot));
-    let v_seg_3_z = v_seg_2_z + o_seg_3_y * beta_3_dot;
-    let a_seg_3_y = a_seg_2_y
-        + beta_3_dot * ((-(omega_seg_2_x * o_seg_3_y)) - v_seg_2_z);
-    let a_seg_3_z = a_seg_2_z
-        + beta_3_dot * (v_seg_2_y + (-(omega_seg_2_x * o_seg_3_z)));
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
     // j4_flap -> seg_4: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_4_yy = r_seg_3_yy * cos_beta_4 - r_seg_3_yz * sin_beta_4;
@@ -776,13 +781,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_4_zz = r_seg_3_zy * sin_beta_4 + r_seg_3_zz * cos_beta_4;
     let o_seg_4_y = o_seg_3_y + (-(0.0625 * L * r_seg_3_yy));
     let o_seg_4_z = o_seg_3_z + (-(0.0625 * L * r_seg_3_zy));
-    let omega_seg_4_x = omega_seg_3_x - beta_4_dot;
-    let v_seg_4_y = v_seg_3_y + (-(o_seg_4_z * beta_4_dot));
-    let v_seg_4_z = v_seg_3_z + o_seg_4_y * beta_4_dot;
-    let a_seg_4_y = a_seg_3_y
-        + beta_4_dot * ((-(omega_seg_3_x * o_seg_4_y)) - v_seg_3_z);
-    let a_seg_4_z = a_seg_3_z
-        + beta_4_dot * (v_seg_3_y + (-(omega_seg_3_x * o_seg_4_z)));
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
     // j5_flap -> seg_5: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_5_yy = r_seg_4_yy * cos_beta_5 - r_seg_4_yz * sin_beta_5;
@@ -791,13 +789,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_5_zz = r_seg_4_zy * sin_beta_5 + r_seg_4_zz * cos_beta_5;
     let o_seg_5_y = o_seg_4_y + (-(0.0625 * L * r_seg_4_yy));
     let o_seg_5_z = o_seg_4_z + (-(0.0625 * L * r_seg_4_zy));
-    let omega_seg_5_x = omega_seg_4_x - beta_5_dot;
-    let v_seg_5_y = v_seg_4_y + (-(o_seg_5_z * beta_5_dot));
-    let v_seg_5_z = v_seg_4_z + o_seg_5_y * beta_5_dot;
-    let a_seg_5_y = a_seg_4_y
-        + beta_5_dot * ((-(omega_seg_4_x * o_seg_5_y)) - v_seg_4_z);
-    let a_seg_5_z = a_seg_4_z
-        + beta_5_dot * (v_seg_4_y + (-(omega_seg_4_x * o_seg_5_z)));
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
     // j6_flap -> seg_6: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_6_yy = r_seg_5_yy * cos_beta_6 - r_seg_5_yz * sin_beta_6;
@@ -806,13 +797,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_6_zz = r_seg_5_zy * sin_beta_6 + r_seg_5_zz * cos_beta_6;
     let o_seg_6_y = o_seg_5_y + (-(0.0625 * L * r_seg_5_yy));
     let o_seg_6_z = o_seg_5_z + (-(0.0625 * L * r_seg_5_zy));
-    let omega_seg_6_x = omega_seg_5_x - beta_6_dot;
-    let v_seg_6_y = v_seg_5_y + (-(o_seg_6_z * beta_6_dot));
-    let v_seg_6_z = v_seg_5_z + o_seg_6_y * beta_6_dot;
-    let a_seg_6_y = a_seg_5_y
-        + beta_6_dot * ((-(omega_seg_5_x * o_seg_6_y)) - v_seg_5_z);
-    let a_seg_6_z = a_seg_5_z
-        + beta_6_dot * (v_seg_5_y + (-(omega_seg_5_x * o_seg_6_z)));
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
     // j7_flap -> seg_7: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_7_yy = r_seg_6_yy * cos_beta_7 - r_seg_6_yz * sin_beta_7;
@@ -821,13 +805,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_7_zz = r_seg_6_zy * sin_beta_7 + r_seg_6_zz * cos_beta_7;
     let o_seg_7_y = o_seg_6_y + (-(0.0625 * L * r_seg_6_yy));
     let o_seg_7_z = o_seg_6_z + (-(0.0625 * L * r_seg_6_zy));
-    let omega_seg_7_x = omega_seg_6_x - beta_7_dot;
-    let v_seg_7_y = v_seg_6_y + (-(o_seg_7_z * beta_7_dot));
-    let v_seg_7_z = v_seg_6_z + o_seg_7_y * beta_7_dot;
-    let a_seg_7_y = a_seg_6_y
-        + beta_7_dot * ((-(omega_seg_6_x * o_seg_7_y)) - v_seg_6_z);
-    let a_seg_7_z = a_seg_6_z
-        + beta_7_dot * (v_seg_6_y + (-(omega_seg_6_x * o_seg_7_z)));
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
     // j8_flap -> seg_8: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_8_yy = r_seg_7_yy * cos_beta_8 - r_seg_7_yz * sin_beta_8;
@@ -836,13 +813,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_8_zz = r_seg_7_zy * sin_beta_8 + r_seg_7_zz * cos_beta_8;
     let o_seg_8_y = o_seg_7_y + (-(0.0625 * L * r_seg_7_yy));
     let o_seg_8_z = o_seg_7_z + (-(0.0625 * L * r_seg_7_zy));
-    let omega_seg_8_x = omega_seg_7_x - beta_8_dot;
-    let v_seg_8_y = v_seg_7_y + (-(o_seg_8_z * beta_8_dot));
-    let v_seg_8_z = v_seg_7_z + o_seg_8_y * beta_8_dot;
-    let a_seg_8_y = a_seg_7_y
-        + beta_8_dot * ((-(omega_seg_7_x * o_seg_8_y)) - v_seg_7_z);
-    let a_seg_8_z = a_seg_7_z
-        + beta_8_dot * (v_seg_7_y + (-(omega_seg_7_x * o_seg_8_z)));
     let (sin_beta_9, cos_beta_9) = beta_9.sin_cos();
     // j9_flap -> seg_9: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_9_yy = r_seg_8_yy * cos_beta_9 - r_seg_8_yz * sin_beta_9;
@@ -851,13 +821,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_9_zz = r_seg_8_zy * sin_beta_9 + r_seg_8_zz * cos_beta_9;
     let o_seg_9_y = o_seg_8_y + (-(0.0625 * L * r_seg_8_yy));
     let o_seg_9_z = o_seg_8_z + (-(0.0625 * L * r_seg_8_zy));
-    let omega_seg_9_x = omega_seg_8_x - beta_9_dot;
-    let v_seg_9_y = v_seg_8_y + (-(o_seg_9_z * beta_9_dot));
-    let v_seg_9_z = v_seg_8_z + o_seg_9_y * beta_9_dot;
-    let a_seg_9_y = a_seg_8_y
-        + beta_9_dot * ((-(omega_seg_8_x * o_seg_9_y)) - v_seg_8_z);
-    let a_seg_9_z = a_seg_8_z
-        + beta_9_dot * (v_seg_8_y + (-(omega_seg_8_x * o_seg_9_z)));
     let (sin_beta_10, cos_beta_10) = beta_10.sin_cos();
     // j10_flap -> seg_10: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_10_yy = r_seg_9_yy * cos_beta_10 - r_seg_9_yz * sin_beta_10;
@@ -866,13 +829,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_10_zz = r_seg_9_zy * sin_beta_10 + r_seg_9_zz * cos_beta_10;
     let o_seg_10_y = o_seg_9_y + (-(0.0625 * L * r_seg_9_yy));
     let o_seg_10_z = o_seg_9_z + (-(0.0625 * L * r_seg_9_zy));
-    let omega_seg_10_x = omega_seg_9_x - beta_10_dot;
-    let v_seg_10_y = v_seg_9_y + (-(o_seg_10_z * beta_10_dot));
-    let v_seg_10_z = v_seg_9_z + o_seg_10_y * beta_10_dot;
-    let a_seg_10_y = a_seg_9_y
-        + beta_10_dot * ((-(omega_seg_9_x * o_seg_10_y)) - v_seg_9_z);
-    let a_seg_10_z = a_seg_9_z
-        + beta_10_dot * (v_seg_9_y + (-(omega_seg_9_x * o_seg_10_z)));
     let (sin_beta_11, cos_beta_11) = beta_11.sin_cos();
     // j11_flap -> seg_11: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_11_yy = r_seg_10_yy * cos_beta_11 - r_seg_10_yz * sin_beta_11;
@@ -881,13 +837,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_11_zz = r_seg_10_zy * sin_beta_11 + r_seg_10_zz * cos_beta_11;
     let o_seg_11_y = o_seg_10_y + (-(0.0625 * L * r_seg_10_yy));
     let o_seg_11_z = o_seg_10_z + (-(0.0625 * L * r_seg_10_zy));
-    let omega_seg_11_x = omega_seg_10_x - beta_11_dot;
-    let v_seg_11_y = v_seg_10_y + (-(o_seg_11_z * beta_11_dot));
-    let v_seg_11_z = v_seg_10_z + o_seg_11_y * beta_11_dot;
-    let a_seg_11_y = a_seg_10_y
-        + beta_11_dot * ((-(omega_seg_10_x * o_seg_11_y)) - v_seg_10_z);
-    let a_seg_11_z = a_seg_10_z
-        + beta_11_dot * (v_seg_10_y + (-(omega_seg_10_x * o_seg_11_z)));
     let (sin_beta_12, cos_beta_12) = beta_12.sin_cos();
     // j12_flap -> seg_12: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_12_yy = r_seg_11_yy * cos_beta_12 - r_seg_11_yz * sin_beta_12;
@@ -896,13 +845,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_12_zz = r_seg_11_zy * sin_beta_12 + r_seg_11_zz * cos_beta_12;
     let o_seg_12_y = o_seg_11_y + (-(0.0625 * L * r_seg_11_yy));
     let o_seg_12_z = o_seg_11_z + (-(0.0625 * L * r_seg_11_zy));
-    let omega_seg_12_x = omega_seg_11_x - beta_12_dot;
-    let v_seg_12_y = v_seg_11_y + (-(o_seg_12_z * beta_12_dot));
-    let v_seg_12_z = v_seg_11_z + o_seg_12_y * beta_12_dot;
-    let a_seg_12_y = a_seg_11_y
-        + beta_12_dot * ((-(omega_seg_11_x * o_seg_12_y)) - v_seg_11_z);
-    let a_seg_12_z = a_seg_11_z
-        + beta_12_dot * (v_seg_11_y + (-(omega_seg_11_x * o_seg_12_z)));
     let (sin_beta_13, cos_beta_13) = beta_13.sin_cos();
     // j13_flap -> seg_13: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_13_yy = r_seg_12_yy * cos_beta_13 - r_seg_12_yz * sin_beta_13;
@@ -911,13 +853,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_13_zz = r_seg_12_zy * sin_beta_13 + r_seg_12_zz * cos_beta_13;
     let o_seg_13_y = o_seg_12_y + (-(0.0625 * L * r_seg_12_yy));
     let o_seg_13_z = o_seg_12_z + (-(0.0625 * L * r_seg_12_zy));
-    let omega_seg_13_x = omega_seg_12_x - beta_13_dot;
-    let v_seg_13_y = v_seg_12_y + (-(o_seg_13_z * beta_13_dot));
-    let v_seg_13_z = v_seg_12_z + o_seg_13_y * beta_13_dot;
-    let a_seg_13_y = a_seg_12_y
-        + beta_13_dot * ((-(omega_seg_12_x * o_seg_13_y)) - v_seg_12_z);
-    let a_seg_13_z = a_seg_12_z
-        + beta_13_dot * (v_seg_12_y + (-(omega_seg_12_x * o_seg_13_z)));
     let (sin_beta_14, cos_beta_14) = beta_14.sin_cos();
     // j14_flap -> seg_14: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_14_yy = r_seg_13_yy * cos_beta_14 - r_seg_13_yz * sin_beta_14;
@@ -926,801 +861,261 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_14_zz = r_seg_13_zy * sin_beta_14 + r_seg_13_zz * cos_beta_14;
     let o_seg_14_y = o_seg_13_y + (-(0.0625 * L * r_seg_13_yy));
     let o_seg_14_z = o_seg_13_z + (-(0.0625 * L * r_seg_13_zy));
-    let omega_seg_14_x = omega_seg_13_x - beta_14_dot;
-    let v_seg_14_y = v_seg_13_y + (-(o_seg_14_z * beta_14_dot));
-    let v_seg_14_z = v_seg_13_z + o_seg_14_y * beta_14_dot;
-    let a_seg_14_y = a_seg_13_y
-        + beta_14_dot * ((-(omega_seg_13_x * o_seg_14_y)) - v_seg_13_z);
-    let a_seg_14_z = a_seg_13_z
-        + beta_14_dot * (v_seg_13_y + (-(omega_seg_13_x * o_seg_14_z)));
     let (sin_beta_15, cos_beta_15) = beta_15.sin_cos();
     // j15_flap -> seg_15: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_15_yy = r_seg_14_yy * cos_beta_15 - r_seg_14_yz * sin_beta_15;
-    let r_seg_15_yz = r_seg_14_yy * sin_beta_15 + r_seg_14_yz * cos_beta_15;
     let r_seg_15_zy = r_seg_14_zy * cos_beta_15 - r_seg_14_zz * sin_beta_15;
-    let r_seg_15_zz = r_seg_14_zy * sin_beta_15 + r_seg_14_zz * cos_beta_15;
     let o_seg_15_y = o_seg_14_y + (-(0.0625 * L * r_seg_14_yy));
     let o_seg_15_z = o_seg_14_z + (-(0.0625 * L * r_seg_14_zy));
-    let omega_seg_15_x = omega_seg_14_x - beta_15_dot;
-    let v_seg_15_y = v_seg_14_y + (-(o_seg_15_z * beta_15_dot));
-    let v_seg_15_z = v_seg_14_z + o_seg_15_y * beta_15_dot;
-    let a_seg_15_y = a_seg_14_y
-        + beta_15_dot * ((-(omega_seg_14_x * o_seg_15_y)) - v_seg_14_z);
-    let a_seg_15_z = a_seg_14_z
-        + beta_15_dot * (v_seg_14_y + (-(omega_seg_14_x * o_seg_15_z)));
     let (sin_beta_16, cos_beta_16) = beta_16.sin_cos();
     // j16_flap -> seg_16: kinematics (rotation, origin, axis, velocity, acceleration)
     let o_seg_16_y = o_seg_15_y + (-(0.0625 * L * r_seg_15_yy));
     let o_seg_16_z = o_seg_15_z + (-(0.0625 * L * r_seg_15_zy));
-    let omega_seg_16_x = omega_seg_15_x - beta_16_dot;
-    let v_seg_16_y = v_seg_15_y + (-(o_seg_16_z * beta_16_dot));
-    let v_seg_16_z = v_seg_15_z + o_seg_16_y * beta_16_dot;
-    let a_seg_16_y = a_seg_15_y
-        + beta_16_dot * ((-(omega_seg_15_x * o_seg_16_y)) - v_seg_15_z);
-    let a_seg_16_z = a_seg_15_z
-        + beta_16_dot * (v_seg_15_y + (-(omega_seg_15_x * o_seg_16_z)));
     // seg_1: inertia, forces, energy
     let x3 = -(0.03125 * r_seg_1_zy * L);
     let x4 = k0 + (-(0.03125 * cos_beta_1 * L));
     let h_seg_1_y = 0.0625 * x4 * k1;
     let h_seg_1_z = 0.0625 * x3 * k1;
-    let x5 = beta_1_dot * h_seg_1_z;
     // seg_2: inertia, forces, energy
-    let x6 = o_seg_2_y + (-(0.03125 * r_seg_2_yy * L));
-    let x7 = o_seg_2_z + (-(0.03125 * r_seg_2_zy * L));
-    let h_seg_2_y = 0.0625 * k1 * x6;
-    let h_seg_2_z = 0.0625 * k1 * x7;
-    let x8 = 0.0625 * v_seg_2_y * k1 + (-(omega_seg_2_x * h_seg_2_z));
-    let x9 = 0.0625 * v_seg_2_z * k1 + omega_seg_2_x * h_seg_2_y;
+    let x5 = o_seg_2_y + (-(0.03125 * r_seg_2_yy * L));
+    let x6 = o_seg_2_z + (-(0.03125 * r_seg_2_zy * L));
+    let h_seg_2_y = 0.0625 * k1 * x5;
+    let h_seg_2_z = 0.0625 * k1 * x6;
     // seg_3: inertia, forces, energy
-    let x10 = o_seg_3_y + (-(0.03125 * L * r_seg_3_yy));
-    let x11 = o_seg_3_z + (-(0.03125 * L * r_seg_3_zy));
-    let h_seg_3_y = 0.0625 * k1 * x10;
-    let h_seg_3_z = 0.0625 * k1 * x11;
-    let x12 = 0.0625 * v_seg_3_y * k1 + (-(omega_seg_3_x * h_seg_3_z));
-    let x13 = 0.0625 * v_seg_3_z * k1 + omega_seg_3_x * h_seg_3_y;
+    let x7 = o_seg_3_y + (-(0.03125 * L * r_seg_3_yy));
+    let x8 = o_seg_3_z + (-(0.03125 * L * r_seg_3_zy));
+    let h_seg_3_y = 0.0625 * k1 * x7;
+    let h_seg_3_z = 0.0625 * k1 * x8;
     // seg_4: inertia, forces, energy
-    let x14 = o_seg_4_y + (-(0.03125 * L * r_seg_4_yy));
-    let x15 = o_seg_4_z + (-(0.03125 * L * r_seg_4_zy));
-    let h_seg_4_y = 0.0625 * k1 * x14;
-    let h_seg_4_z = 0.0625 * k1 * x15;
-    let x16 = 0.0625 * v_seg_4_y * k1 + (-(omega_seg_4_x * h_seg_4_z));
-    let x17 = 0.0625 * v_seg_4_z * k1 + omega_seg_4_x * h_seg_4_y;
+    let x9 = o_seg_4_y + (-(0.03125 * L * r_seg_4_yy));
+    let x10 = o_seg_4_z + (-(0.03125 * L * r_seg_4_zy));
+    let h_seg_4_y = 0.0625 * k1 * x9;
+    let h_seg_4_z = 0.0625 * k1 * x10;
     // seg_5: inertia, forces, energy
-    let x18 = o_seg_5_y + (-(0.03125 * L * r_seg_5_yy));
-    let x19 = o_seg_5_z + (-(0.03125 * L * r_seg_5_zy));
-    let h_seg_5_y = 0.0625 * k1 * x18;
-    let h_seg_5_z = 0.0625 * k1 * x19;
-    let x20 = 0.0625 * v_seg_5_y * k1 + (-(omega_seg_5_x * h_seg_5_z));
-    let x21 = 0.0625 * v_seg_5_z * k1 + omega_seg_5_x * h_seg_5_y;
+    let x11 = o_seg_5_y + (-(0.03125 * L * r_seg_5_yy));
+    let x12 = o_seg_5_z + (-(0.03125 * L * r_seg_5_zy));
+    let h_seg_5_y = 0.0625 * k1 * x11;
+    let h_seg_5_z = 0.0625 * k1 * x12;
     // seg_6: inertia, forces, energy
-    let x22 = o_seg_6_y + (-(0.03125 * L * r_seg_6_yy));
-    let x23 = o_seg_6_z + (-(0.03125 * L * r_seg_6_zy));
-    let h_seg_6_y = 0.0625 * k1 * x22;
-    let h_seg_6_z = 0.0625 * k1 * x23;
-    let x24 = 0.0625 * v_seg_6_y * k1 + (-(omega_seg_6_x * h_seg_6_z));
-    let x25 = 0.0625 * v_seg_6_z * k1 + omega_seg_6_x * h_seg_6_y;
+    let x13 = o_seg_6_y + (-(0.03125 * L * r_seg_6_yy));
+    let x14 = o_seg_6_z + (-(0.03125 * L * r_seg_6_zy));
+    let h_seg_6_y = 0.0625 * k1 * x13;
+    let h_seg_6_z = 0.0625 * k1 * x14;
     // seg_7: inertia, forces, energy
-    let x26 = o_seg_7_y + (-(0.03125 * L * r_seg_7_yy));
-    let x27 = o_seg_7_z + (-(0.03125 * L * r_seg_7_zy));
-    let h_seg_7_y = 0.0625 * k1 * x26;
-    let h_seg_7_z = 0.0625 * k1 * x27;
-    let x28 = 0.0625 * v_seg_7_y * k1 + (-(omega_seg_7_x * h_seg_7_z));
-    let x29 = 0.0625 * v_seg_7_z * k1 + omega_seg_7_x * h_seg_7_y;
+    let x15 = o_seg_7_y + (-(0.03125 * L * r_seg_7_yy));
+    let x16 = o_seg_7_z + (-(0.03125 * L * r_seg_7_zy));
+    let h_seg_7_y = 0.0625 * k1 * x15;
+    let h_seg_7_z = 0.0625 * k1 * x16;
     // seg_8: inertia, forces, energy
-    let x30 = o_seg_8_y + (-(0.03125 * L * r_seg_8_yy));
-    let x31 = o_seg_8_z + (-(0.03125 * L * r_seg_8_zy));
-    let h_seg_8_y = 0.0625 * k1 * x30;
-    let h_seg_8_z = 0.0625 * k1 * x31;
-    let x32 = 0.0625 * v_seg_8_y * k1 + (-(omega_seg_8_x * h_seg_8_z));
-    let x33 = 0.0625 * v_seg_8_z * k1 + omega_seg_8_x * h_seg_8_y;
+    let x17 = o_seg_8_y + (-(0.03125 * L * r_seg_8_yy));
+    let x18 = o_seg_8_z + (-(0.03125 * L * r_seg_8_zy));
+    let h_seg_8_y = 0.0625 * k1 * x17;
+    let h_seg_8_z = 0.0625 * k1 * x18;
     // seg_9: inertia, forces, energy
-    let x34 = o_seg_9_y + (-(0.03125 * L * r_seg_9_yy));
-    let x35 = o_seg_9_z + (-(0.03125 * L * r_seg_9_zy));
-    let h_seg_9_y = 0.0625 * k1 * x34;
-    let h_seg_9_z = 0.0625 * k1 * x35;
-    let x36 = 0.0625 * v_seg_9_y * k1 + (-(omega_seg_9_x * h_seg_9_z));
-    let x37 = 0.0625 * v_seg_9_z * k1 + omega_seg_9_x * h_seg_9_y;
+    let x19 = o_seg_9_y + (-(0.03125 * L * r_seg_9_yy));
+    let x20 = o_seg_9_z + (-(0.03125 * L * r_seg_9_zy));
+    let h_seg_9_y = 0.0625 * k1 * x19;
+    let h_seg_9_z = 0.0625 * k1 * x20;
     // seg_10: inertia, forces, energy
-    let x38 = o_seg_10_y + (-(0.03125 * L * r_seg_10_yy));
-    let x39 = o_seg_10_z + (-(0.03125 * L * r_seg_10_zy));
-    let h_seg_10_y = 0.0625 * k1 * x38;
-    let h_seg_10_z = 0.0625 * k1 * x39;
-    let x40 = 0.0625 * v_seg_10_y * k1 + (-(omega_seg_10_x * h_seg_10_z));
-    let x41 = 0.0625 * v_seg_10_z * k1 + omega_seg_10_x * h_seg_10_y;
+    let x21 = o_seg_10_y + (-(0.03125 * L * r_seg_10_yy));
+    let x22 = o_seg_10_z + (-(0.03125 * L * r_seg_10_zy));
+    let h_seg_10_y = 0.0625 * k1 * x21;
+    let h_seg_10_z = 0.0625 * k1 * x22;
     // seg_11: inertia, forces, energy
-    let x42 = o_seg_11_y + (-(0.03125 * L * r_seg_11_yy));
-    let x43 = o_seg_11_z + (-(0.03125 * L * r_seg_11_zy));
-    let h_seg_11_y = 0.0625 * k1 * x42;
-    let h_seg_11_z = 0.0625 * k1 * x43;
-    let x44 = 0.0625 * v_seg_11_y * k1 + (-(omega_seg_11_x * h_seg_11_z));
-    let x45 = 0.0625 * v_seg_11_z * k1 + omega_seg_11_x * h_seg_11_y;
+    let x23 = o_seg_11_y + (-(0.03125 * L * r_seg_11_yy));
+    let x24 = o_seg_11_z + (-(0.03125 * L * r_seg_11_zy));
+    let h_seg_11_y = 0.0625 * k1 * x23;
+    let h_seg_11_z = 0.0625 * k1 * x24;
     // seg_12: inertia, forces, energy
-    let x46 = o_seg_12_y + (-(0.03125 * L * r_seg_12_yy));
-    let x47 = o_seg_12_z + (-(0.03125 * L * r_seg_12_zy));
-    let h_seg_12_y = 0.0625 * k1 * x46;
-    let h_seg_12_z = 0.0625 * k1 * x47;
-    let x48 = 0.0625 * v_seg_12_y * k1 + (-(omega_seg_12_x * h_seg_12_z));
-    let x49 = 0.0625 * v_seg_12_z * k1 + omega_seg_12_x * h_seg_12_y;
+    let x25 = o_seg_12_y + (-(0.03125 * L * r_seg_12_yy));
+    let x26 = o_seg_12_z + (-(0.03125 * L * r_seg_12_zy));
+    let h_seg_12_y = 0.0625 * k1 * x25;
+    let h_seg_12_z = 0.0625 * k1 * x26;
     // seg_13: inertia, forces, energy
-    let x50 = o_seg_13_y + (-(0.03125 * L * r_seg_13_yy));
-    let x51 = o_seg_13_z + (-(0.03125 * L * r_seg_13_zy));
-    let h_seg_13_y = 0.0625 * k1 * x50;
-    let h_seg_13_z = 0.0625 * k1 * x51;
-    let x52 = 0.0625 * v_seg_13_y * k1 + (-(omega_seg_13_x * h_seg_13_z));
-    let x53 = 0.0625 * v_seg_13_z * k1 + omega_seg_13_x * h_seg_13_y;
+    let x27 = o_seg_13_y + (-(0.03125 * L * r_seg_13_yy));
+    let x28 = o_seg_13_z + (-(0.03125 * L * r_seg_13_zy));
+    let h_seg_13_y = 0.0625 * k1 * x27;
+    let h_seg_13_z = 0.0625 * k1 * x28;
     // seg_14: inertia, forces, energy
-    let x54 = o_seg_14_y + (-(0.03125 * L * r_seg_14_yy));
-    let x55 = o_seg_14_z + (-(0.03125 * L * r_seg_14_zy));
-    let h_seg_14_y = 0.0625 * k1 * x54;
-    let h_seg_14_z = 0.0625 * k1 * x55;
-    let x56 = 0.0625 * v_seg_14_y * k1 + (-(omega_seg_14_x * h_seg_14_z));
-    let x57 = 0.0625 * v_seg_14_z * k1 + omega_seg_14_x * h_seg_14_y;
+    let x29 = o_seg_14_y + (-(0.03125 * L * r_seg_14_yy));
+    let x30 = o_seg_14_z + (-(0.03125 * L * r_seg_14_zy));
+    let h_seg_14_y = 0.0625 * k1 * x29;
+    let h_seg_14_z = 0.0625 * k1 * x30;
     // seg_15: inertia, forces, energy
-    let x58 = o_seg_15_y + (-(0.03125 * L * r_seg_15_yy));
-    let x59 = o_seg_15_z + (-(0.03125 * L * r_seg_15_zy));
-    let h_seg_15_y = 0.0625 * k1 * x58;
-    let h_seg_15_z = 0.0625 * k1 * x59;
-    let x60 = 0.0625 * v_seg_15_y * k1 + (-(omega_seg_15_x * h_seg_15_z));
-    let x61 = 0.0625 * v_seg_15_z * k1 + omega_seg_15_x * h_seg_15_y;
+    let x31 = o_seg_15_y + (-(0.03125 * L * r_seg_15_yy));
+    let x32 = o_seg_15_z + (-(0.03125 * L * r_seg_15_zy));
+    let h_seg_15_y = 0.0625 * k1 * x31;
+    let h_seg_15_z = 0.0625 * k1 * x32;
     // seg_16: inertia, forces, energy
-    let x62 = o_seg_16_y
-        + (-(0.03125 * L * (r_seg_15_yy * cos_beta_16 - r_seg_15_yz * sin_beta_16)));
-    let x63 = o_seg_16_z
-        + (-(0.03125 * L * (r_seg_15_zy * cos_beta_16 - r_seg_15_zz * sin_beta_16)));
-    let h_seg_16_y = 0.0625 * k1 * x62;
-    let h_seg_16_z = 0.0625 * k1 * x63;
-    let j_seg_16_xx = k2 + x62 * h_seg_16_y + x63 * h_seg_16_z;
-    let x64 = 0.0625 * v_seg_16_y * k1 + (-(omega_seg_16_x * h_seg_16_z));
-    let x65 = 0.0625 * v_seg_16_z * k1 + omega_seg_16_x * h_seg_16_y;
-    let n_seg_16_x = a_seg_16_z * h_seg_16_y - a_seg_16_y * h_seg_16_z
-        + (-(Omega * Omega
-            * ((r_seg_15_zy * sin_beta_16 + r_seg_15_zz * cos_beta_16)
-                * 0.000020345052083333332
-                * (r_seg_15_yy * sin_beta_16 + r_seg_15_yz * cos_beta_16) * k3
-                - x63 * h_seg_16_y))) + v_seg_16_y * x65 - v_seg_16_z * x64;
-    let f_seg_16_y = 0.0625 * a_seg_16_y * k1 + Omega * (-(Omega * h_seg_16_y))
-        - omega_seg_16_x * x65;
-    let f_seg_16_z = 0.0625 * a_seg_16_z * k1 + omega_seg_16_x * x64;
+    let x33 = o_seg_16_y
+        + (-(0.03125 * L
+            * (r_seg_15_yy * cos_beta_16
+                - (r_seg_14_yy * sin_beta_15 + r_seg_14_yz * cos_beta_15)
+                    * sin_beta_16)));
+    let x34 = o_seg_16_z
+        + (-(0.03125 * L
+            * (r_seg_15_zy * cos_beta_16
+                - (r_seg_14_zy * sin_beta_15 + r_seg_14_zz * cos_beta_15)
+                    * sin_beta_16)));
+    let h_seg_16_y = 0.0625 * k1 * x33;
+    let h_seg_16_z = 0.0625 * k1 * x34;
+    let j_seg_16_xx = k2 + x33 * h_seg_16_y + x34 * h_seg_16_z;
     // seg_15: composite inertia and force (adding seg_16)
     let hc_seg_15_y = h_seg_15_y + h_seg_16_y;
     let hc_seg_15_z = h_seg_15_z + h_seg_16_z;
-    let x66 = k2 + x58 * h_seg_15_y + x59 * h_seg_15_z + j_seg_16_xx;
-    let nc_seg_15_x = a_seg_15_z * h_seg_15_y - a_seg_15_y * h_seg_15_z
-        + (-(Omega * Omega
-            * (r_seg_15_zz * 0.000020345052083333332 * r_seg_15_yz * k3
-                - x59 * h_seg_15_y))) + v_seg_15_y * x61 - v_seg_15_z * x60 + n_seg_16_x;
-    let fc_seg_15_y = 0.0625 * a_seg_15_y * k1 + Omega * (-(Omega * h_seg_15_y))
-        - omega_seg_15_x * x61 + f_seg_16_y;
-    let fc_seg_15_z = 0.0625 * a_seg_15_z * k1 + omega_seg_15_x * x60 + f_seg_16_z;
+    let x35 = k2 + x31 * h_seg_15_y + x32 * h_seg_15_z + j_seg_16_xx;
     // seg_14: composite inertia and force (adding seg_15)
     let hc_seg_14_y = h_seg_14_y + hc_seg_15_y;
     let hc_seg_14_z = h_seg_14_z + hc_seg_15_z;
-    let x67 = k2 + x54 * h_seg_14_y + x55 * h_seg_14_z + x66;
-    let nc_seg_14_x = a_seg_14_z * h_seg_14_y - a_seg_14_y * h_seg_14_z
-        + (-(Omega * Omega
-            * (r_seg_14_zz * 0.000020345052083333332 * r_seg_14_yz * k3
-                - x55 * h_seg_14_y))) + v_seg_14_y * x57 - v_seg_14_z * x56
-        + nc_seg_15_x;
-    let fc_seg_14_y = 0.0625 * a_seg_14_y * k1 + Omega * (-(Omega * h_seg_14_y))
-        - omega_seg_14_x * x57 + fc_seg_15_y;
-    let fc_seg_14_z = 0.0625 * a_seg_14_z * k1 + omega_seg_14_x * x56 + fc_seg_15_z;
+    let x36 = k2 + x29 * h_seg_14_y + x30 * h_seg_14_z + x35;
     // seg_13: composite inertia and force (adding seg_14)
     let hc_seg_13_y = h_seg_13_y + hc_seg_14_y;
     let hc_seg_13_z = h_seg_13_z + hc_seg_14_z;
-    let x68 = k2 + x50 * h_seg_13_y + x51 * h_seg_13_z + x67;
-    let nc_seg_13_x = a_seg_13_z * h_seg_13_y - a_seg_13_y * h_seg_13_z
-        + (-(Omega * Omega
-            * (r_seg_13_zz * 0.000020345052083333332 * r_seg_13_yz * k3
-                - x51 * h_seg_13_y))) + v_seg_13_y * x53 - v_seg_13_z * x52
-        + nc_seg_14_x;
-    let fc_seg_13_y = 0.0625 * a_seg_13_y * k1 + Omega * (-(Omega * h_seg_13_y))
-        - omega_seg_13_x * x53 + fc_seg_14_y;
-    let fc_seg_13_z = 0.0625 * a_seg_13_z * k1 + omega_seg_13_x * x52 + fc_seg_14_z;
+    let x37 = k2 + x27 * h_seg_13_y + x28 * h_seg_13_z + x36;
     // seg_12: composite inertia and force (adding seg_13)
     let hc_seg_12_y = h_seg_12_y + hc_seg_13_y;
     let hc_seg_12_z = h_seg_12_z + hc_seg_13_z;
-    let x69 = k2 + x46 * h_seg_12_y + x47 * h_seg_12_z + x68;
-    let nc_seg_12_x = a_seg_12_z * h_seg_12_y - a_seg_12_y * h_seg_12_z
-        + (-(Omega * Omega
-            * (r_seg_12_zz * 0.000020345052083333332 * r_seg_12_yz * k3
-                - x47 * h_seg_12_y))) + v_seg_12_y * x49 - v_seg_12_z * x48
-        + nc_seg_13_x;
-    let fc_seg_12_y = 0.0625 * a_seg_12_y * k1 + Omega * (-(Omega * h_seg_12_y))
-        - omega_seg_12_x * x49 + fc_seg_13_y;
-    let fc_seg_12_z = 0.0625 * a_seg_12_z * k1 + omega_seg_12_x * x48 + fc_seg_13_z;
+    let x38 = k2 + x25 * h_seg_12_y + x26 * h_seg_12_z + x37;
     // seg_11: composite inertia and force (adding seg_12)
     let hc_seg_11_y = h_seg_11_y + hc_seg_12_y;
     let hc_seg_11_z = h_seg_11_z + hc_seg_12_z;
-    let x70 = k2 + x42 * h_seg_11_y + x43 * h_seg_11_z + x69;
-    let nc_seg_11_x = a_seg_11_z * h_seg_11_y - a_seg_11_y * h_seg_11_z
-        + (-(Omega * Omega
-            * (r_seg_11_zz * 0.000020345052083333332 * r_seg_11_yz * k3
-                - x43 * h_seg_11_y))) + v_seg_11_y * x45 - v_seg_11_z * x44
-        + nc_seg_12_x;
-    let fc_seg_11_y = 0.0625 * a_seg_11_y * k1 + Omega * (-(Omega * h_seg_11_y))
-        - omega_seg_11_x * x45 + fc_seg_12_y;
-    let fc_seg_11_z = 0.0625 * a_seg_11_z * k1 + omega_seg_11_x * x44 + fc_seg_12_z;
+    let x39 = k2 + x23 * h_seg_11_y + x24 * h_seg_11_z + x38;
     // seg_10: composite inertia and force (adding seg_11)
     let hc_seg_10_y = h_seg_10_y + hc_seg_11_y;
     let hc_seg_10_z = h_seg_10_z + hc_seg_11_z;
-    let x71 = k2 + x38 * h_seg_10_y + x39 * h_seg_10_z + x70;
-    let nc_seg_10_x = a_seg_10_z * h_seg_10_y - a_seg_10_y * h_seg_10_z
-        + (-(Omega * Omega
-            * (r_seg_10_zz * 0.000020345052083333332 * r_seg_10_yz * k3
-                - x39 * h_seg_10_y))) + v_seg_10_y * x41 - v_seg_10_z * x40
-        + nc_seg_11_x;
-    let fc_seg_10_y = 0.0625 * a_seg_10_y * k1 + Omega * (-(Omega * h_seg_10_y))
-        - omega_seg_10_x * x41 + fc_seg_11_y;
-    let fc_seg_10_z = 0.0625 * a_seg_10_z * k1 + omega_seg_10_x * x40 + fc_seg_11_z;
+    let x40 = k2 + x21 * h_seg_10_y + x22 * h_seg_10_z + x39;
     // seg_9: composite inertia and force (adding seg_10)
     let hc_seg_9_y = h_seg_9_y + hc_seg_10_y;
     let hc_seg_9_z = h_seg_9_z + hc_seg_10_z;
-    let x72 = k2 + x34 * h_seg_9_y + x35 * h_seg_9_z + x71;
-    let nc_seg_9_x = a_seg_9_z * h_seg_9_y - a_seg_9_y * h_seg_9_z
-        + (-(Omega * Omega
-            * (r_seg_9_zz * 0.000020345052083333332 * r_seg_9_yz * k3
-                - x35 * h_seg_9_y))) + v_seg_9_y * x37 - v_seg_9_z * x36 + nc_seg_10_x;
-    let fc_seg_9_y = 0.0625 * a_seg_9_y * k1 + Omega * (-(Omega * h_seg_9_y))
-        - omega_seg_9_x * x37 + fc_seg_10_y;
-    let fc_seg_9_z = 0.0625 * a_seg_9_z * k1 + omega_seg_9_x * x36 + fc_seg_10_z;
+    let x41 = k2 + x19 * h_seg_9_y + x20 * h_seg_9_z + x40;
     // seg_8: composite inertia and force (adding seg_9)
     let hc_seg_8_y = h_seg_8_y + hc_seg_9_y;
     let hc_seg_8_z = h_seg_8_z + hc_seg_9_z;
-    let x73 = k2 + x30 * h_seg_8_y + x31 * h_seg_8_z + x72;
-    let nc_seg_8_x = a_seg_8_z * h_seg_8_y - a_seg_8_y * h_seg_8_z
-        + (-(Omega * Omega
-            * (r_seg_8_zz * 0.000020345052083333332 * r_seg_8_yz * k3
-                - x31 * h_seg_8_y))) + v_seg_8_y * x33 - v_seg_8_z * x32 + nc_seg_9_x;
-    let fc_seg_8_y = 0.0625 * a_seg_8_y * k1 + Omega * (-(Omega * h_seg_8_y))
-        - omega_seg_8_x * x33 + fc_seg_9_y;
-    let fc_seg_8_z = 0.0625 * a_seg_8_z * k1 + omega_seg_8_x * x32 + fc_seg_9_z;
+    let x42 = k2 + x17 * h_seg_8_y + x18 * h_seg_8_z + x41;
     // seg_7: composite inertia and force (adding seg_8)
     let hc_seg_7_y = h_seg_7_y + hc_seg_8_y;
     let hc_seg_7_z = h_seg_7_z + hc_seg_8_z;
-    let x74 = k2 + x26 * h_seg_7_y + x27 * h_seg_7_z + x73;
-    let nc_seg_7_x = a_seg_7_z * h_seg_7_y - a_seg_7_y * h_seg_7_z
-        + (-(Omega * Omega
-            * (r_seg_7_zz * 0.000020345052083333332 * r_seg_7_yz * k3
-                - x27 * h_seg_7_y))) + v_seg_7_y * x29 - v_seg_7_z * x28 + nc_seg_8_x;
-    let fc_seg_7_y = 0.0625 * a_seg_7_y * k1 + Omega * (-(Omega * h_seg_7_y))
-        - omega_seg_7_x * x29 + fc_seg_8_y;
-    let fc_seg_7_z = 0.0625 * a_seg_7_z * k1 + omega_seg_7_x * x28 + fc_seg_8_z;
+    let x43 = k2 + x15 * h_seg_7_y + x16 * h_seg_7_z + x42;
     // seg_6: composite inertia and force (adding seg_7)
     let hc_seg_6_y = h_seg_6_y + hc_seg_7_y;
     let hc_seg_6_z = h_seg_6_z + hc_seg_7_z;
-    let x75 = k2 + x22 * h_seg_6_y + x23 * h_seg_6_z + x74;
-    let nc_seg_6_x = a_seg_6_z * h_seg_6_y - a_seg_6_y * h_seg_6_z
-        + (-(Omega * Omega
-            * (r_seg_6_zz * 0.000020345052083333332 * r_seg_6_yz * k3
-                - x23 * h_seg_6_y))) + v_seg_6_y * x25 - v_seg_6_z * x24 + nc_seg_7_x;
-    let fc_seg_6_y = 0.0625 * a_seg_6_y * k1 + Omega * (-(Omega * h_seg_6_y))
-        - omega_seg_6_x * x25 + fc_seg_7_y;
-    let fc_seg_6_z = 0.0625 * a_seg_6_z * k1 + omega_seg_6_x * x24 + fc_seg_7_z;
+    let x44 = k2 + x13 * h_seg_6_y + x14 * h_seg_6_z + x43;
     // seg_5: composite inertia and force (adding seg_6)
     let hc_seg_5_y = h_seg_5_y + hc_seg_6_y;
     let hc_seg_5_z = h_seg_5_z + hc_seg_6_z;
-    let x76 = k2 + x18 * h_seg_5_y + x19 * h_seg_5_z + x75;
-    let nc_seg_5_x = a_seg_5_z * h_seg_5_y - a_seg_5_y * h_seg_5_z
-        + (-(Omega * Omega
-            * (r_seg_5_zz * 0.000020345052083333332 * r_seg_5_yz * k3
-                - x19 * h_seg_5_y))) + v_seg_5_y * x21 - v_seg_5_z * x20 + nc_seg_6_x;
-    let fc_seg_5_y = 0.0625 * a_seg_5_y * k1 + Omega * (-(Omega * h_seg_5_y))
-        - omega_seg_5_x * x21 + fc_seg_6_y;
-    let fc_seg_5_z = 0.0625 * a_seg_5_z * k1 + omega_seg_5_x * x20 + fc_seg_6_z;
+    let x45 = k2 + x11 * h_seg_5_y + x12 * h_seg_5_z + x44;
     // seg_4: composite inertia and force (adding seg_5)
     let hc_seg_4_y = h_seg_4_y + hc_seg_5_y;
     let hc_seg_4_z = h_seg_4_z + hc_seg_5_z;
-    let x77 = k2 + x14 * h_seg_4_y + x15 * h_seg_4_z + x76;
-    let nc_seg_4_x = a_seg_4_z * h_seg_4_y - a_seg_4_y * h_seg_4_z
-        + (-(Omega * Omega
-            * (r_seg_4_zz * 0.000020345052083333332 * r_seg_4_yz * k3
-                - x15 * h_seg_4_y))) + v_seg_4_y * x17 - v_seg_4_z * x16 + nc_seg_5_x;
-    let fc_seg_4_y = 0.0625 * a_seg_4_y * k1 + Omega * (-(Omega * h_seg_4_y))
-        - omega_seg_4_x * x17 + fc_seg_5_y;
-    let fc_seg_4_z = 0.0625 * a_seg_4_z * k1 + omega_seg_4_x * x16 + fc_seg_5_z;
+    let x46 = k2 + x9 * h_seg_4_y + x10 * h_seg_4_z + x45;
     // seg_3: composite inertia and force (adding seg_4)
     let hc_seg_3_y = h_seg_3_y + hc_seg_4_y;
     let hc_seg_3_z = h_seg_3_z + hc_seg_4_z;
-    let x78 = k2 + x10 * h_seg_3_y + x11 * h_seg_3_z + x77;
-    let nc_seg_3_x = a_seg_3_z * h_seg_3_y - a_seg_3_y * h_seg_3_z
-        + (-(Omega * Omega
-            * (r_seg_3_zz * 0.000020345052083333332 * r_seg_3_yz * k3
-                - x11 * h_seg_3_y))) + v_seg_3_y * x13 - v_seg_3_z * x12 + nc_seg_4_x;
-    let fc_seg_3_y = 0.0625 * a_seg_3_y * k1 + Omega * (-(Omega * h_seg_3_y))
-        - omega_seg_3_x * x13 + fc_seg_4_y;
-    let fc_seg_3_z = 0.0625 * a_seg_3_z * k1 + omega_seg_3_x * x12 + fc_seg_4_z;
+    let x47 = k2 + x7 * h_seg_3_y + x8 * h_seg_3_z + x46;
     // seg_2: composite inertia and force (adding seg_3)
     let hc_seg_2_y = h_seg_2_y + hc_seg_3_y;
     let hc_seg_2_z = h_seg_2_z + hc_seg_3_z;
-    let x79 = k2 + x6 * h_seg_2_y + x7 * h_seg_2_z + x78;
-    let nc_seg_2_x = a_seg_2_z * h_seg_2_y - a_seg_2_y * h_seg_2_z
-        + (-(Omega * Omega
-            * (r_seg_2_zz * 0.000020345052083333332 * r_seg_2_yz * k3 - x7 * h_seg_2_y)))
-        + v_seg_2_y * x9 - v_seg_2_z * x8 + nc_seg_3_x;
-    let fc_seg_2_z = 0.0625 * a_seg_2_z * k1 + omega_seg_2_x * x8 + fc_seg_3_z;
+    let x48 = k2 + x5 * h_seg_2_y + x6 * h_seg_2_z + x47;
     // seg_1: composite inertia and force (adding seg_2)
     let hc_seg_1_y = h_seg_1_y + hc_seg_2_y;
-    // j2_flap: joint force and mass-matrix column
-    let x80 = o_seg_2_y * hc_seg_2_y + o_seg_2_z * hc_seg_2_z - x79;
-    let x81 = o_seg_2_y * k18 - hc_seg_2_y;
-    let x82 = (-(a * x81)) - x80;
-    // j3_flap: joint force and mass-matrix column
-    let x83 = o_seg_3_y * hc_seg_3_y + o_seg_3_z * hc_seg_3_z - x78;
-    let x84 = hc_seg_3_z + (-(o_seg_3_z * k17));
-    let x85 = o_seg_3_y * k17 - hc_seg_3_y;
-    let x86 = o_seg_2_y * x85 - o_seg_2_z * x84 - x83;
-    let x87 = (-(a * x85)) - x83;
-    // j4_flap: joint force and mass-matrix column
-    let x88 = o_seg_4_y * hc_seg_4_y + o_seg_4_z * hc_seg_4_z - x77;
-    let x89 = hc_seg_4_z + (-(o_seg_4_z * k16));
-    let x90 = o_seg_4_y * k16 - hc_seg_4_y;
-    let x91 = o_seg_3_y * x90 - o_seg_3_z * x89 - x88;
-    let x92 = o_seg_2_y * x90 - o_seg_2_z * x89 - x88;
-    let x93 = (-(a * x90)) - x88;
-    // j5_flap: joint force and mass-matrix column
-    let x94 = o_seg_5_y * hc_seg_5_y + o_seg_5_z * hc_seg_5_z - x76;
-    let x95 = hc_seg_5_z + (-(o_seg_5_z * k15));
-    let x96 = o_seg_5_y * k15 - hc_seg_5_y;
-    let x97 = o_seg_4_y * x96 - o_seg_4_z * x95 - x94;
-    let x98 = o_seg_3_y * x96 - o_seg_3_z * x95 - x94;
-    let x99 = o_seg_2_y * x96 - o_seg_2_z * x95 - x94;
-    let x100 = (-(a * x96)) - x94;
-    // j6_flap: joint force and mass-matrix column
-    let x101 = o_seg_6_y * hc_seg_6_y + o_seg_6_z * hc_seg_6_z - x75;
-    let x102 = hc_seg_6_z + (-(o_seg_6_z * k14));
-    let x103 = o_seg_6_y * k14 - hc_seg_6_y;
-    let x104 = o_seg_5_y * x103 - o_seg_5_z * x102 - x101;
-    let x105 = o_seg_4_y * x103 - o_seg_4_z * x102 - x101;
-    let x106 = o_seg_3_y * x103 - o_seg_3_z * x102 - x101;
-    let x107 = o_seg_2_y * x103 - o_seg_2_z * x102 - x101;
-    let x108 = (-(a * x103)) - x101;
-    // j7_flap: joint force and mass-matrix column
-    let x109 = o_seg_7_y * hc_seg_7_y + o_seg_7_z * hc_seg_7_z - x74;
-    let x110 = hc_seg_7_z + (-(o_seg_7_z * k13));
-    let x111 = o_seg_7_y * k13 - hc_seg_7_y;
-    let x112 = o_seg_6_y * x111 - o_seg_6_z * x110 - x109;
-    let x113 = o_seg_5_y * x111 - o_seg_5_z * x110 - x109;
-    let x114 = o_seg_4_y * x111 - o_seg_4_z * x110 - x109;
-    let x115 = o_seg_3_y * x111 - o_seg_3_z * x110 - x109;
-    let x116 = o_seg_2_y * x111 - o_seg_2_z * x110 - x109;
-    let x117 = (-(a * x111)) - x109;
-    // j8_flap: joint force and mass-matrix column
-    let x118 = o_seg_8_y * hc_seg_8_y + o_seg_8_z * hc_seg_8_z - x73;
-    let x119 = hc_seg_8_z + (-(o_seg_8_z * k12));
-    let x120 = o_seg_8_y * k12 - hc_seg_8_y;
-    let x121 = o_seg_7_y * x120 - o_seg_7_z * x119 - x118;
-    let x122 = o_seg_6_y * x120 - o_seg_6_z * x119 - x118;
-    let x123 = o_seg_5_y * x120 - o_seg_5_z * x119 - x118;
-    let x124 = o_seg_4_y * x120 - o_seg_4_z * x119 - x118;
-    let x125 = o_seg_3_y * x120 - o_seg_3_z * x119 - x118;
-    let x126 = o_seg_2_y * x120 - o_seg_2_z * x119 - x118;
-    let x127 = (-(a * x120)) - x118;
-    // j9_flap: joint force and mass-matrix column
-    let x128 = o_seg_9_y * hc_seg_9_y + o_seg_9_z * hc_seg_9_z - x72;
-    let x129 = hc_seg_9_z + (-(o_seg_9_z * k11));
-    let x130 = o_seg_9_y * k11 - hc_seg_9_y;
-    let x131 = o_seg_8_y * x130 - o_seg_8_z * x129 - x128;
-    let x132 = o_seg_7_y * x130 - o_seg_7_z * x129 - x128;
-    let x133 = o_seg_6_y * x130 - o_seg_6_z * x129 - x128;
-    let x134 = o_seg_5_y * x130 - o_seg_5_z * x129 - x128;
-    let x135 = o_seg_4_y * x130 - o_seg_4_z * x129 - x128;
-    let x136 = o_seg_3_y * x130 - o_seg_3_z * x129 - x128;
-    let x137 = o_seg_2_y * x130 - o_seg_2_z * x129 - x128;
-    let x138 = (-(a * x130)) - x128;
-    // j10_flap: joint force and mass-matrix column
-    let x139 = o_seg_10_y * hc_seg_10_y + o_seg_10_z * hc_seg_10_z - x71;
-    let x140 = hc_seg_10_z + (-(o_seg_10_z * k10));
-    let x141 = o_seg_10_y * k10 - hc_seg_10_y;
-    let x142 = o_seg_9_y * x141 - o_seg_9_z * x140 - x139;
-    let x143 = o_seg_8_y * x141 - o_seg_8_z * x140 - x139;
-    let x144 = o_seg_7_y * x141 - o_seg_7_z * x140 - x139;
-    let x145 = o_seg_6_y * x141 - o_seg_6_z * x140 - x139;
-    let x146 = o_seg_5_y * x141 - o_seg_5_z * x140 - x139;
-    let x147 = o_seg_4_y * x141 - o_seg_4_z * x140 - x139;
-    let x148 = o_seg_3_y * x141 - o_seg_3_z * x140 - x139;
-    let x149 = o_seg_2_y * x141 - o_seg_2_z * x140 - x139;
-    let x150 = (-(a * x141)) - x139;
-    // j11_flap: joint force and mass-matrix column
-    let x151 = o_seg_11_y * hc_seg_11_y + o_seg_11_z * hc_seg_11_z - x70;
-    let x152 = hc_seg_11_z + (-(o_seg_11_z * k9));
-    let x153 = o_seg_11_y * k9 - hc_seg_11_y;
-    let x154 = o_seg_10_y * x153 - o_seg_10_z * x152 - x151;
-    let x155 = o_seg_9_y * x153 - o_seg_9_z * x152 - x151;
-    let x156 = o_seg_8_y * x153 - o_seg_8_z * x152 - x151;
-    let x157 = o_seg_7_y * x153 - o_seg_7_z * x152 - x151;
-    let x158 = o_seg_6_y * x153 - o_seg_6_z * x152 - x151;
-    let x159 = o_seg_5_y * x153 - o_seg_5_z * x152 - x151;
-    let x160 = o_seg_4_y * x153 - o_seg_4_z * x152 - x151;
-    let x161 = o_seg_3_y * x153 - o_seg_3_z * x152 - x151;
-    let x162 = o_seg_2_y * x153 - o_seg_2_z * x152 - x151;
-    let x163 = (-(a * x153)) - x151;
-    // j12_flap: joint force and mass-matrix column
-    let x164 = o_seg_12_y * hc_seg_12_y + o_seg_12_z * hc_seg_12_z - x69;
-    let x165 = hc_seg_12_z + (-(o_seg_12_z * k8));
-    let x166 = o_seg_12_y * k8 - hc_seg_12_y;
-    let x167 = o_seg_11_y * x166 - o_seg_11_z * x165 - x164;
-    let x168 = o_seg_10_y * x166 - o_seg_10_z * x165 - x164;
-    let x169 = o_seg_9_y * x166 - o_seg_9_z * x165 - x164;
-    let x170 = o_seg_8_y * x166 - o_seg_8_z * x165 - x164;
-    let x171 = o_seg_7_y * x166 - o_seg_7_z * x165 - x164;
-    let x172 = o_seg_6_y * x166 - o_seg_6_z * x165 - x164;
-    let x173 = o_seg_5_y * x166 - o_seg_5_z * x165 - x164;
-    let x174 = o_seg_4_y * x166 - o_seg_4_z * x165 - x164;
-    let x175 = o_seg_3_y * x166 - o_seg_3_z * x165 - x164;
-    let x176 = o_seg_2_y * x166 - o_seg_2_z * x165 - x164;
-    let x177 = (-(a * x166)) - x164;
-    // j13_flap: joint force and mass-matrix column
-    let x178 = o_seg_13_y * hc_seg_13_y + o_seg_13_z * hc_seg_13_z - x68;
-    let x179 = hc_seg_13_z + (-(o_seg_13_z * k7));
-    let x180 = o_seg_13_y * k7 - hc_seg_13_y;
-    let x181 = o_seg_12_y * x180 - o_seg_12_z * x179 - x178;
-    let x182 = o_seg_11_y * x180 - o_seg_11_z * x179 - x178;
-    let x183 = o_seg_10_y * x180 - o_seg_10_z * x179 - x178;
-    let x184 = o_seg_9_y * x180 - o_seg_9_z * x179 - x178;
-    let x185 = o_seg_8_y * x180 - o_seg_8_z * x179 - x178;
-    let x186 = o_seg_7_y * x180 - o_seg_7_z * x179 - x178;
-    let x187 = o_seg_6_y * x180 - o_seg_6_z * x179 - x178;
-    let x188 = o_seg_5_y * x180 - o_seg_5_z * x179 - x178;
-    let x189 = o_seg_4_y * x180 - o_seg_4_z * x179 - x178;
-    let x190 = o_seg_3_y * x180 - o_seg_3_z * x179 - x178;
-    let x191 = o_seg_2_y * x180 - o_seg_2_z * x179 - x178;
-    let x192 = (-(a * x180)) - x178;
-    // j14_flap: joint force and mass-matrix column
-    let x193 = o_seg_14_y * hc_seg_14_y + o_seg_14_z * hc_seg_14_z - x67;
-    let x194 = hc_seg_14_z + (-(o_seg_14_z * k6));
-    let x195 = o_seg_14_y * k6 - hc_seg_14_y;
-    let x196 = o_seg_13_y * x195 - o_seg_13_z * x194 - x193;
-    let x197 = o_seg_12_y * x195 - o_seg_12_z * x194 - x193;
-    let x198 = o_seg_11_y * x195 - o_seg_11_z * x194 - x193;
-    let x199 = o_seg_10_y * x195 - o_seg_10_z * x194 - x193;
-    let x200 = o_seg_9_y * x195 - o_seg_9_z * x194 - x193;
-    let x201 = o_seg_8_y * x195 - o_seg_8_z * x194 - x193;
-    let x202 = o_seg_7_y * x195 - o_seg_7_z * x194 - x193;
-    let x203 = o_seg_6_y * x195 - o_seg_6_z * x194 - x193;
-    let x204 = o_seg_5_y * x195 - o_seg_5_z * x194 - x193;
-    let x205 = o_seg_4_y * x195 - o_seg_4_z * x194 - x193;
-    let x206 = o_seg_3_y * x195 - o_seg_3_z * x194 - x193;
-    let x207 = o_seg_2_y * x195 - o_seg_2_z * x194 - x193;
-    let x208 = (-(a * x195)) - x193;
-    // j15_flap: joint force and mass-matrix column
-    let x209 = o_seg_15_y * hc_seg_15_y + o_seg_15_z * hc_seg_15_z - x66;
-    let x210 = hc_seg_15_z + (-(o_seg_15_z * k5));
-    let x211 = o_seg_15_y * k5 - hc_seg_15_y;
-    let x212 = o_seg_14_y * x211 - o_seg_14_z * x210 - x209;
-    let x213 = o_seg_13_y * x211 - o_seg_13_z * x210 - x209;
-    let x214 = o_seg_12_y * x211 - o_seg_12_z * x210 - x209;
-    let x215 = o_seg_11_y * x211 - o_seg_11_z * x210 - x209;
-    let x216 = o_seg_10_y * x211 - o_seg_10_z * x210 - x209;
-    let x217 = o_seg_9_y * x211 - o_seg_9_z * x210 - x209;
-    let x218 = o_seg_8_y * x211 - o_seg_8_z * x210 - x209;
-    let x219 = o_seg_7_y * x211 - o_seg_7_z * x210 - x209;
-    let x220 = o_seg_6_y * x211 - o_seg_6_z * x210 - x209;
-    let x221 = o_seg_5_y * x211 - o_seg_5_z * x210 - x209;
-    let x222 = o_seg_4_y * x211 - o_seg_4_z * x210 - x209;
-    let x223 = o_seg_3_y * x211 - o_seg_3_z * x210 - x209;
-    let x224 = o_seg_2_y * x211 - o_seg_2_z * x210 - x209;
-    let x225 = (-(a * x211)) - x209;
-    // j16_flap: joint force and mass-matrix column
-    let x226 = o_seg_16_y * h_seg_16_y + o_seg_16_z * h_seg_16_z - j_seg_16_xx;
-    let x227 = h_seg_16_z + (-(0.0625 * o_seg_16_z * k1));
-    let x228 = 0.0625 * o_seg_16_y * k1 - h_seg_16_y;
-    let x229 = o_seg_15_y * x228 - o_seg_15_z * x227 - x226;
-    let x230 = o_seg_14_y * x228 - o_seg_14_z * x227 - x226;
-    let x231 = o_seg_13_y * x228 - o_seg_13_z * x227 - x226;
-    let x232 = o_seg_12_y * x228 - o_seg_12_z * x227 - x226;
-    let x233 = o_seg_11_y * x228 - o_seg_11_z * x227 - x226;
-    let x234 = o_seg_10_y * x228 - o_seg_10_z * x227 - x226;
-    let x235 = o_seg_9_y * x228 - o_seg_9_z * x227 - x226;
-    let x236 = o_seg_8_y * x228 - o_seg_8_z * x227 - x226;
-    let x237 = o_seg_7_y * x228 - o_seg_7_z * x227 - x226;
-    let x238 = o_seg_6_y * x228 - o_seg_6_z * x227 - x226;
-    let x239 = o_seg_5_y * x228 - o_seg_5_z * x227 - x226;
-    let x240 = o_seg_4_y * x228 - o_seg_4_z * x227 - x226;
-    let x241 = o_seg_3_y * x228 - o_seg_3_z * x227 - x226;
-    let x242 = o_seg_2_y * x228 - o_seg_2_z * x227 - x226;
-    let x243 = (-(a * x228)) - x226;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = (-(a * (k20 - hc_seg_1_y)))
-            - ((-(a * hc_seg_1_y)) - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x79));
-        m_[(1, 0)] = x82;
-        m_[(2, 0)] = x87;
-        m_[(3, 0)] = x93;
-        m_[(4, 0)] = x100;
-        m_[(5, 0)] = x108;
-        m_[(6, 0)] = x117;
-        m_[(7, 0)] = x127;
-        m_[(8, 0)] = x138;
-        m_[(9, 0)] = x150;
-        m_[(10, 0)] = x163;
-        m_[(11, 0)] = x177;
-        m_[(12, 0)] = x192;
-        m_[(13, 0)] = x208;
-        m_[(14, 0)] = x225;
-        m_[(15, 0)] = x243;
-        m_[(0, 1)] = x82;
-        m_[(1, 1)] = o_seg_2_y * x81 - o_seg_2_z * (hc_seg_2_z + (-(o_seg_2_z * k18)))
-            - x80;
-        m_[(2, 1)] = x86;
-        m_[(3, 1)] = x92;
-        m_[(4, 1)] = x99;
-        m_[(5, 1)] = x107;
-        m_[(6, 1)] = x116;
-        m_[(7, 1)] = x126;
-        m_[(8, 1)] = x137;
-        m_[(9, 1)] = x149;
-        m_[(10, 1)] = x162;
-        m_[(11, 1)] = x176;
-        m_[(12, 1)] = x191;
-        m_[(13, 1)] = x207;
-        m_[(14, 1)] = x224;
-        m_[(15, 1)] = x242;
-        m_[(0, 2)] = x87;
-        m_[(1, 2)] = x86;
-        m_[(2, 2)] = o_seg_3_y * x85 - o_seg_3_z * x84 - x83;
-        m_[(3, 2)] = x91;
-        m_[(4, 2)] = x98;
-        m_[(5, 2)] = x106;
-        m_[(6, 2)] = x115;
-        m_[(7, 2)] = x125;
-        m_[(8, 2)] = x136;
-        m_[(9, 2)] = x148;
-        m_[(10, 2)] = x161;
-        m_[(11, 2)] = x175;
-        m_[(12, 2)] = x190;
-        m_[(13, 2)] = x206;
-        m_[(14, 2)] = x223;
-        m_[(15, 2)] = x241;
-        m_[(0, 3)] = x93;
-        m_[(1, 3)] = x92;
-        m_[(2, 3)] = x91;
-        m_[(3, 3)] = o_seg_4_y * x90 - o_seg_4_z * x89 - x88;
-        m_[(4, 3)] = x97;
-        m_[(5, 3)] = x105;
-        m_[(6, 3)] = x114;
-        m_[(7, 3)] = x124;
-        m_[(8, 3)] = x135;
-        m_[(9, 3)] = x147;
-        m_[(10, 3)] = x160;
-        m_[(11, 3)] = x174;
-        m_[(12, 3)] = x189;
-        m_[(13, 3)] = x205;
-        m_[(14, 3)] = x222;
-        m_[(15, 3)] = x240;
-        m_[(0, 4)] = x100;
-        m_[(1, 4)] = x99;
-        m_[(2, 4)] = x98;
-        m_[(3, 4)] = x97;
-        m_[(4, 4)] = o_seg_5_y * x96 - o_seg_5_z * x95 - x94;
-        m_[(5, 4)] = x104;
-        m_[(6, 4)] = x113;
-        m_[(7, 4)] = x123;
-        m_[(8, 4)] = x134;
-        m_[(9, 4)] = x146;
-        m_[(10, 4)] = x159;
-        m_[(11, 4)] = x173;
-        m_[(12, 4)] = x188;
-        m_[(13, 4)] = x204;
-        m_[(14, 4)] = x221;
-        m_[(15, 4)] = x239;
-        m_[(0, 5)] = x108;
-        m_[(1, 5)] = x107;
-        m_[(2, 5)] = x106;
-        m_[(3, 5)] = x105;
-        m_[(4, 5)] = x104;
-        m_[(5, 5)] = o_seg_6_y * x103 - o_seg_6_z * x102 - x101;
-        m_[(6, 5)] = x112;
-        m_[(7, 5)] = x122;
-        m_[(8, 5)] = x133;
-        m_[(9, 5)] = x145;
-        m_[(10, 5)] = x158;
-        m_[(11, 5)] = x172;
-        m_[(12, 5)] = x187;
-        m_[(13, 5)] = x203;
-        m_[(14, 5)] = x220;
-        m_[(15, 5)] = x238;
-        m_[(0, 6)] = x117;
-        m_[(1, 6)] = x116;
-        m_[(2, 6)] = x115;
-        m_[(3, 6)] = x114;
-        m_[(4, 6)] = x113;
-        m_[(5, 6)] = x112;
-        m_[(6, 6)] = o_seg_7_y * x111 - o_seg_7_z * x110 - x109;
-        m_[(7, 6)] = x121;
-        m_[(8, 6)] = x132;
-        m_[(9, 6)] = x144;
-        m_[(10, 6)] = x157;
-        m_[(11, 6)] = x171;
-        m_[(12, 6)] = x186;
-        m_[(13, 6)] = x202;
-        m_[(14, 6)] = x219;
-        m_[(15, 6)] = x237;
-        m_[(0, 7)] = x127;
-        m_[(1, 7)] = x126;
-        m_[(2, 7)] = x125;
-        m_[(3, 7)] = x124;
-        m_[(4, 7)] = x123;
-        m_[(5, 7)] = x122;
-        m_[(6, 7)] = x121;
-        m_[(7, 7)] = o_seg_8_y * x120 - o_seg_8_z * x119 - x118;
-        m_[(8, 7)] = x131;
-        m_[(9, 7)] = x143;
-        m_[(10, 7)] = x156;
-        m_[(11, 7)] = x170;
-        m_[(12, 7)] = x185;
-        m_[(13, 7)] = x201;
-        m_[(14, 7)] = x218;
-        m_[(15, 7)] = x236;
-        m_[(0, 8)] = x138;
-        m_[(1, 8)] = x137;
-        m_[(2, 8)] = x136;
-        m_[(3, 8)] = x135;
-        m_[(4, 8)] = x134;
-        m_[(5, 8)] = x133;
-        m_[(6, 8)] = x132;
-        m_[(7, 8)] = x131;
-        m_[(8, 8)] = o_seg_9_y * x130 - o_seg_9_z * x129 - x128;
-        m_[(9, 8)] = x142;
-        m_[(10, 8)] = x155;
-        m_[(11, 8)] = x169;
-        m_[(12, 8)] = x184;
-        m_[(13, 8)] = x200;
-        m_[(14, 8)] = x217;
-        m_[(15, 8)] = x235;
-        m_[(0, 9)] = x150;
-        m_[(1, 9)] = x149;
-        m_[(2, 9)] = x148;
-        m_[(3, 9)] = x147;
-        m_[(4, 9)] = x146;
-        m_[(5, 9)] = x145;
-        m_[(6, 9)] = x144;
-        m_[(7, 9)] = x143;
-        m_[(8, 9)] = x142;
-        m_[(9, 9)] = o_seg_10_y * x141 - o_seg_10_z * x140 - x139;
-        m_[(10, 9)] = x154;
-        m_[(11, 9)] = x168;
-        m_[(12, 9)] = x183;
-        m_[(13, 9)] = x199;
-        m_[(14, 9)] = x216;
-        m_[(15, 9)] = x234;
-        m_[(0, 10)] = x163;
-        m_[(1, 10)] = x162;
-        m_[(2, 10)] = x161;
-        m_[(3, 10)] = x160;
-        m_[(4, 10)] = x159;
-        m_[(5, 10)] = x158;
-        m_[(6, 10)] = x157;
-        m_[(7, 10)] = x156;
-        m_[(8, 10)] = x155;
-        m_[(9, 10)] = x154;
-        m_[(10, 10)] = o_seg_11_y * x153 - o_seg_11_z * x152 - x151;
-        m_[(11, 10)] = x167;
-        m_[(12, 10)] = x182;
-        m_[(13, 10)] = x198;
-        m_[(14, 10)] = x215;
-        m_[(15, 10)] = x233;
-        m_[(0, 11)] = x177;
-        m_[(1, 11)] = x176;
-        m_[(2, 11)] = x175;
-        m_[(3, 11)] = x174;
-        m_[(4, 11)] = x173;
-        m_[(5, 11)] = x172;
-        m_[(6, 11)] = x171;
-        m_[(7, 11)] = x170;
-        m_[(8, 11)] = x169;
-        m_[(9, 11)] = x168;
-        m_[(10, 11)] = x167;
-        m_[(11, 11)] = o_seg_12_y * x166 - o_seg_12_z * x165 - x164;
-        m_[(12, 11)] = x181;
-        m_[(13, 11)] = x197;
-        m_[(14, 11)] = x214;
-        m_[(15, 11)] = x232;
-        m_[(0, 12)] = x192;
-        m_[(1, 12)] = x191;
-        m_[(2, 12)] = x190;
-        m_[(3, 12)] = x189;
-        m_[(4, 12)] = x188;
-        m_[(5, 12)] = x187;
-        m_[(6, 12)] = x186;
-        m_[(7, 12)] = x185;
-        m_[(8, 12)] = x184;
-        m_[(9, 12)] = x183;
-        m_[(10, 12)] = x182;
-        m_[(11, 12)] = x181;
-        m_[(12, 12)] = o_seg_13_y * x180 - o_seg_13_z * x179 - x178;
-        m_[(13, 12)] = x196;
-        m_[(14, 12)] = x213;
-        m_[(15, 12)] = x231;
-        m_[(0, 13)] = x208;
-        m_[(1, 13)] = x207;
-        m_[(2, 13)] = x206;
-        m_[(3, 13)] = x205;
-        m_[(4, 13)] = x204;
-        m_[(5, 13)] = x203;
-        m_[(6, 13)] = x202;
-        m_[(7, 13)] = x201;
-        m_[(8, 13)] = x200;
-        m_[(9, 13)] = x199;
-        m_[(10, 13)] = x198;
-        m_[(11, 13)] = x197;
-        m_[(12, 13)] = x196;
-        m_[(13, 13)] = o_seg_14_y * x195 - o_seg_14_z * x194 - x193;
-        m_[(14, 13)] = x212;
-        m_[(15, 13)] = x230;
-        m_[(0, 14)] = x225;
-        m_[(1, 14)] = x224;
-        m_[(2, 14)] = x223;
-        m_[(3, 14)] = x222;
-        m_[(4, 14)] = x221;
-        m_[(5, 14)] = x220;
-        m_[(6, 14)] = x219;
-        m_[(7, 14)] = x218;
-        m_[(8, 14)] = x217;
-        m_[(9, 14)] = x216;
-        m_[(10, 14)] = x215;
-        m_[(11, 14)] = x214;
-        m_[(12, 14)] = x213;
-        m_[(13, 14)] = x212;
-        m_[(14, 14)] = o_seg_15_y * x211 - o_seg_15_z * x210 - x209;
-        m_[(15, 14)] = x229;
-        m_[(0, 15)] = x243;
-        m_[(1, 15)] = x242;
-        m_[(2, 15)] = x241;
-        m_[(3, 15)] = x240;
-        m_[(4, 15)] = x239;
-        m_[(5, 15)] = x238;
-        m_[(6, 15)] = x237;
-        m_[(7, 15)] = x236;
-        m_[(8, 15)] = x235;
-        m_[(9, 15)] = x234;
-        m_[(10, 15)] = x233;
-        m_[(11, 15)] = x232;
-        m_[(12, 15)] = x231;
-        m_[(13, 15)] = x230;
-        m_[(14, 15)] = x229;
-        m_[(15, 15)] = o_seg_16_y * x228 - o_seg_16_z * x227 - x226;
-        f_[0] = -(((-(a * ((-(beta_1_dot * x5)) + k4 + fc_seg_2_z)))
-            - (g * h_seg_1_y
-                + (-(Omega
-                    * (cos_beta_1 * 0.000020345052083333332 * sin_beta_1 * k3
-                        - x3 * h_seg_1_y) * Omega)) + (-(v_seg_1_z * x5)) + nc_seg_2_x)
-            + 32.0 * beta_1 * k21 + beta_1_dot * c_joint));
-        f_[1] = -((o_seg_2_y * fc_seg_2_z
-            - o_seg_2_z
-                * (0.0625 * a_seg_2_y * k1 + Omega * (-(Omega * h_seg_2_y))
-                    - omega_seg_2_x * x9 + fc_seg_3_y) - nc_seg_2_x + 16.0 * beta_2 * k21
-            + beta_2_dot * c_joint));
-        f_[2] = -((o_seg_3_y * fc_seg_3_z - o_seg_3_z * fc_seg_3_y - nc_seg_3_x
-            + 16.0 * beta_3 * k21 + beta_3_dot * c_joint));
-        f_[3] = -((o_seg_4_y * fc_seg_4_z - o_seg_4_z * fc_seg_4_y - nc_seg_4_x
-            + 16.0 * beta_4 * k21 + beta_4_dot * c_joint));
-        f_[4] = -((o_seg_5_y * fc_seg_5_z - o_seg_5_z * fc_seg_5_y - nc_seg_5_x
-            + 16.0 * beta_5 * k21 + beta_5_dot * c_joint));
-        f_[5] = -((o_seg_6_y * fc_seg_6_z - o_seg_6_z * fc_seg_6_y - nc_seg_6_x
-            + 16.0 * beta_6 * k21 + beta_6_dot * c_joint));
-        f_[6] = -((o_seg_7_y * fc_seg_7_z - o_seg_7_z * fc_seg_7_y - nc_seg_7_x
-            + 16.0 * beta_7 * k21 + beta_7_dot * c_joint));
-        f_[7] = -((o_seg_8_y * fc_seg_8_z - o_seg_8_z * fc_seg_8_y - nc_seg_8_x
-            + 16.0 * beta_8 * k21 + beta_8_dot * c_joint));
-        f_[8] = -((o_seg_9_y * fc_seg_9_z - o_seg_9_z * fc_seg_9_y - nc_seg_9_x
-            + 16.0 * beta_9 * k21 + beta_9_dot * c_joint));
-        f_[9] = -((o_seg_10_y * fc_seg_10_z - o_seg_10_z * fc_seg_10_y - nc_seg_10_x
-            + 16.0 * beta_10 * k21 + beta_10_dot * c_joint));
-        f_[10] = -((o_seg_11_y * fc_seg_11_z - o_seg_11_z * fc_seg_11_y - nc_seg_11_x
-            + 16.0 * beta_11 * k21 + beta_11_dot * c_joint));
-        f_[11] = -((o_seg_12_y * fc_seg_12_z - o_seg_12_z * fc_seg_12_y - nc_seg_12_x
-            + 16.0 * beta_12 * k21 + beta_12_dot * c_joint));
-        f_[12] = -((o_seg_13_y * fc_seg_13_z - o_seg_13_z * fc_seg_13_y - nc_seg_13_x
-            + 16.0 * beta_13 * k21 + beta_13_dot * c_joint));
-        f_[13] = -((o_seg_14_y * fc_seg_14_z - o_seg_14_z * fc_seg_14_y - nc_seg_14_x
-            + 16.0 * beta_14 * k21 + beta_14_dot * c_joint));
-        f_[14] = -((o_seg_15_y * fc_seg_15_z - o_seg_15_z * fc_seg_15_y - nc_seg_15_x
-            + 16.0 * beta_15 * k21 + beta_15_dot * c_joint));
-        f_[15] = -((o_seg_16_y * f_seg_16_z - o_seg_16_z * f_seg_16_y - n_seg_16_x
-            + 16.0 * beta_16 * k21 + beta_16_dot * c_joint));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = (-(hc_seg_1_y * a)) - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x48);
+        a_[0][4] = h_seg_1_z + hc_seg_2_z;
+        a_[0][5] = k20 - hc_seg_1_y;
+        a_[0][6] = -1.0;
+        a_[0][11] = k0;
+        a_[1][0] = o_seg_2_y * hc_seg_2_y + o_seg_2_z * hc_seg_2_z - x48;
+        a_[1][4] = hc_seg_2_z + (-(o_seg_2_z * k18));
+        a_[1][5] = o_seg_2_y * k18 - hc_seg_2_y;
+        a_[1][6] = -1.0;
+        a_[1][10] = -(o_seg_2_z);
+        a_[1][11] = o_seg_2_y;
+        a_[2][0] = o_seg_3_y * hc_seg_3_y + o_seg_3_z * hc_seg_3_z - x47;
+        a_[2][4] = hc_seg_3_z + (-(o_seg_3_z * k17));
+        a_[2][5] = o_seg_3_y * k17 - hc_seg_3_y;
+        a_[2][6] = -1.0;
+        a_[2][10] = -(o_seg_3_z);
+        a_[2][11] = o_seg_3_y;
+        a_[3][0] = o_seg_4_y * hc_seg_4_y + o_seg_4_z * hc_seg_4_z - x46;
+        a_[3][4] = hc_seg_4_z + (-(o_seg_4_z * k16));
+        a_[3][5] = o_seg_4_y * k16 - hc_seg_4_y;
+        a_[3][6] = -1.0;
+        a_[3][10] = -(o_seg_4_z);
+        a_[3][11] = o_seg_4_y;
+        a_[4][0] = o_seg_5_y * hc_seg_5_y + o_seg_5_z * hc_seg_5_z - x45;
+        a_[4][4] = hc_seg_5_z + (-(o_seg_5_z * k15));
+        a_[4][5] = o_seg_5_y * k15 - hc_seg_5_y;
+        a_[4][6] = -1.0;
+        a_[4][10] = -(o_seg_5_z);
+        a_[4][11] = o_seg_5_y;
+        a_[5][0] = o_seg_6_y * hc_seg_6_y + o_seg_6_z * hc_seg_6_z - x44;
+        a_[5][4] = hc_seg_6_z + (-(o_seg_6_z * k14));
+        a_[5][5] = o_seg_6_y * k14 - hc_seg_6_y;
+        a_[5][6] = -1.0;
+        a_[5][10] = -(o_seg_6_z);
+        a_[5][11] = o_seg_6_y;
+        a_[6][0] = o_seg_7_y * hc_seg_7_y + o_seg_7_z * hc_seg_7_z - x43;
+        a_[6][4] = hc_seg_7_z + (-(o_seg_7_z * k13));
+        a_[6][5] = o_seg_7_y * k13 - hc_seg_7_y;
+        a_[6][6] = -1.0;
+        a_[6][10] = -(o_seg_7_z);
+        a_[6][11] = o_seg_7_y;
+        a_[7][0] = o_seg_8_y * hc_seg_8_y + o_seg_8_z * hc_seg_8_z - x42;
+        a_[7][4] = hc_seg_8_z + (-(o_seg_8_z * k12));
+        a_[7][5] = o_seg_8_y * k12 - hc_seg_8_y;
+        a_[7][6] = -1.0;
+        a_[7][10] = -(o_seg_8_z);
+        a_[7][11] = o_seg_8_y;
+        a_[8][0] = o_seg_9_y * hc_seg_9_y + o_seg_9_z * hc_seg_9_z - x41;
+        a_[8][4] = hc_seg_9_z + (-(o_seg_9_z * k11));
+        a_[8][5] = o_seg_9_y * k11 - hc_seg_9_y;
+        a_[8][6] = -1.0;
+        a_[8][10] = -(o_seg_9_z);
+        a_[8][11] = o_seg_9_y;
+        a_[9][0] = o_seg_10_y * hc_seg_10_y + o_seg_10_z * hc_seg_10_z - x40;
+        a_[9][4] = hc_seg_10_z + (-(o_seg_10_z * k10));
+        a_[9][5] = o_seg_10_y * k10 - hc_seg_10_y;
+        a_[9][6] = -1.0;
+        a_[9][10] = -(o_seg_10_z);
+        a_[9][11] = o_seg_10_y;
+        a_[10][0] = o_seg_11_y * hc_seg_11_y + o_seg_11_z * hc_seg_11_z - x39;
+        a_[10][4] = hc_seg_11_z + (-(o_seg_11_z * k9));
+        a_[10][5] = o_seg_11_y * k9 - hc_seg_11_y;
+        a_[10][6] = -1.0;
+        a_[10][10] = -(o_seg_11_z);
+        a_[10][11] = o_seg_11_y;
+        a_[11][0] = o_seg_12_y * hc_seg_12_y + o_seg_12_z * hc_seg_12_z - x38;
+        a_[11][4] = hc_seg_12_z + (-(o_seg_12_z * k8));
+        a_[11][5] = o_seg_12_y * k8 - hc_seg_12_y;
+        a_[11][6] = -1.0;
+        a_[11][10] = -(o_seg_12_z);
+        a_[11][11] = o_seg_12_y;
+        a_[12][0] = o_seg_13_y * hc_seg_13_y + o_seg_13_z * hc_seg_13_z - x37;
+        a_[12][4] = hc_seg_13_z + (-(o_seg_13_z * k7));
+        a_[12][5] = o_seg_13_y * k7 - hc_seg_13_y;
+        a_[12][6] = -1.0;
+        a_[12][10] = -(o_seg_13_z);
+        a_[12][11] = o_seg_13_y;
+        a_[13][0] = o_seg_14_y * hc_seg_14_y + o_seg_14_z * hc_seg_14_z - x36;
+        a_[13][4] = hc_seg_14_z + (-(o_seg_14_z * k6));
+        a_[13][5] = o_seg_14_y * k6 - hc_seg_14_y;
+        a_[13][6] = -1.0;
+        a_[13][10] = -(o_seg_14_z);
+        a_[13][11] = o_seg_14_y;
+        a_[14][0] = o_seg_15_y * hc_seg_15_y + o_seg_15_z * hc_seg_15_z - x35;
+        a_[14][4] = hc_seg_15_z + (-(o_seg_15_z * k5));
+        a_[14][5] = o_seg_15_y * k5 - hc_seg_15_y;
+        a_[14][6] = -1.0;
+        a_[14][10] = -(o_seg_15_z);
+        a_[14][11] = o_seg_15_y;
+        a_[15][0] = o_seg_16_y * h_seg_16_y + o_seg_16_z * h_seg_16_z - j_seg_16_xx;
+        a_[15][4] = h_seg_16_z + (-(0.0625 * o_seg_16_z * k1));
+        a_[15][5] = 0.0625 * o_seg_16_y * k1 - h_seg_16_y;
+        a_[15][6] = -1.0;
+        a_[15][10] = -(o_seg_16_z);
+        a_[15][11] = o_seg_16_y;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

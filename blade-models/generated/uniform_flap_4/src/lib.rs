@@ -87,7 +87,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:18550973a8bb6686",
+    fingerprint: "fnv1a64:b2a2b9ff10ab990f",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -282,7 +282,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, _t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, _t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -339,7 +366,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -347,49 +374,34 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [None, Some(0), Some(1), Some(2)];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { Omega, L, a, g, c_joint, .. } = *p;
+    let Params { L, a, .. } = *p;
     let beta_1 = q[0];
     let beta_2 = q[1];
     let beta_3 = q[2];
     let beta_4 = q[3];
-    let beta_1_dot = qd[0];
-    let beta_2_dot = qd[1];
-    let beta_3_dot = qd[2];
-    let beta_4_dot = qd[3];
     let k0 = constants_.k0;
     let k1 = constants_.k1;
     let k2 = constants_.k2;
-    let k3 = constants_.k3;
-    let k4 = constants_.k4;
     let k5 = constants_.k5;
     let k6 = constants_.k6;
     let k8 = constants_.k8;
-    let k9 = constants_.k9;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
     // j1_flap -> seg_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_1_zy = -(sin_beta_1);
-    let v_seg_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
     let x1 = cos_beta_1 * cos_beta_2;
     // j2_flap -> seg_2: kinematics (rotation, origin, axis, velocity, acceleration)
@@ -400,152 +412,79 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_2_zz = x1 + r_seg_1_zy * sin_beta_2;
     let o_seg_2_z = -(0.25 * r_seg_1_zy * L);
     let o_seg_2_y = (-(0.25 * cos_beta_1 * L)) + k0;
-    let v_seg_2_y = -(o_seg_2_z * beta_2_dot);
-    let omega_seg_2_x = -((beta_1_dot + beta_2_dot));
-    let v_seg_2_z = v_seg_1_z + o_seg_2_y * beta_2_dot;
-    let a_seg_2_y = beta_2_dot * (beta_1_dot * o_seg_2_y - v_seg_1_z);
-    let a_seg_2_z = beta_2_dot * beta_1_dot * o_seg_2_z + g;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
     // j3_flap -> seg_3: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_3_yy = r_seg_2_yy * cos_beta_3 - r_seg_2_yz * sin_beta_3;
-    let r_seg_3_yz = r_seg_2_yy * sin_beta_3 + r_seg_2_yz * cos_beta_3;
     let r_seg_3_zy = r_seg_2_zy * cos_beta_3 - r_seg_2_zz * sin_beta_3;
-    let r_seg_3_zz = r_seg_2_zy * sin_beta_3 + r_seg_2_zz * cos_beta_3;
     let o_seg_3_y = o_seg_2_y + (-(0.25 * r_seg_2_yy * L));
     let o_seg_3_z = o_seg_2_z + (-(0.25 * r_seg_2_zy * L));
-    let omega_seg_3_x = omega_seg_2_x - beta_3_dot;
-    let v_seg_3_y = v_seg_2_y + (-(o_seg_3_z * beta_3_dot));
-    let v_seg_3_z = v_seg_2_z + o_seg_3_y * beta_3_dot;
-    let a_seg_3_y = a_seg_2_y
-        + beta_3_dot * ((-(omega_seg_2_x * o_seg_3_y)) - v_seg_2_z);
-    let a_seg_3_z = a_seg_2_z
-        + beta_3_dot * (v_seg_2_y + (-(omega_seg_2_x * o_seg_3_z)));
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
     // j4_flap -> seg_4: kinematics (rotation, origin, axis, velocity, acceleration)
     let o_seg_4_y = o_seg_3_y + (-(0.25 * L * r_seg_3_yy));
     let o_seg_4_z = o_seg_3_z + (-(0.25 * L * r_seg_3_zy));
-    let omega_seg_4_x = omega_seg_3_x - beta_4_dot;
-    let v_seg_4_y = v_seg_3_y + (-(o_seg_4_z * beta_4_dot));
-    let v_seg_4_z = v_seg_3_z + o_seg_4_y * beta_4_dot;
-    let a_seg_4_y = a_seg_3_y
-        + beta_4_dot * ((-(omega_seg_3_x * o_seg_4_y)) - v_seg_3_z);
-    let a_seg_4_z = a_seg_3_z
-        + beta_4_dot * (v_seg_3_y + (-(omega_seg_3_x * o_seg_4_z)));
     // seg_1: inertia, forces, energy
     let x3 = -(0.125 * r_seg_1_zy * L);
     let x4 = k0 + (-(0.125 * cos_beta_1 * L));
     let h_seg_1_y = 0.25 * x4 * k1;
     let h_seg_1_z = 0.25 * x3 * k1;
-    let x5 = beta_1_dot * h_seg_1_z;
     // seg_2: inertia, forces, energy
-    let x6 = o_seg_2_y + (-(0.125 * r_seg_2_yy * L));
-    let x7 = o_seg_2_z + (-(0.125 * r_seg_2_zy * L));
-    let h_seg_2_y = 0.25 * k1 * x6;
-    let h_seg_2_z = 0.25 * k1 * x7;
-    let x8 = 0.25 * v_seg_2_y * k1 + (-(omega_seg_2_x * h_seg_2_z));
-    let x9 = 0.25 * v_seg_2_z * k1 + omega_seg_2_x * h_seg_2_y;
+    let x5 = o_seg_2_y + (-(0.125 * r_seg_2_yy * L));
+    let x6 = o_seg_2_z + (-(0.125 * r_seg_2_zy * L));
+    let h_seg_2_y = 0.25 * k1 * x5;
+    let h_seg_2_z = 0.25 * k1 * x6;
     // seg_3: inertia, forces, energy
-    let x10 = o_seg_3_y + (-(0.125 * L * r_seg_3_yy));
-    let x11 = o_seg_3_z + (-(0.125 * L * r_seg_3_zy));
-    let h_seg_3_y = 0.25 * k1 * x10;
-    let h_seg_3_z = 0.25 * k1 * x11;
-    let x12 = 0.25 * v_seg_3_y * k1 + (-(omega_seg_3_x * h_seg_3_z));
-    let x13 = 0.25 * v_seg_3_z * k1 + omega_seg_3_x * h_seg_3_y;
+    let x7 = o_seg_3_y + (-(0.125 * L * r_seg_3_yy));
+    let x8 = o_seg_3_z + (-(0.125 * L * r_seg_3_zy));
+    let h_seg_3_y = 0.25 * k1 * x7;
+    let h_seg_3_z = 0.25 * k1 * x8;
     // seg_4: inertia, forces, energy
-    let x14 = o_seg_4_y
-        + (-(0.125 * L * (r_seg_3_yy * cos_beta_4 - r_seg_3_yz * sin_beta_4)));
-    let x15 = o_seg_4_z
-        + (-(0.125 * L * (r_seg_3_zy * cos_beta_4 - r_seg_3_zz * sin_beta_4)));
-    let h_seg_4_y = 0.25 * k1 * x14;
-    let h_seg_4_z = 0.25 * k1 * x15;
-    let j_seg_4_xx = k2 + x14 * h_seg_4_y + x15 * h_seg_4_z;
-    let x16 = 0.25 * v_seg_4_y * k1 + (-(omega_seg_4_x * h_seg_4_z));
-    let x17 = 0.25 * v_seg_4_z * k1 + omega_seg_4_x * h_seg_4_y;
-    let n_seg_4_x = a_seg_4_z * h_seg_4_y - a_seg_4_y * h_seg_4_z
-        + (-(Omega * Omega
-            * ((r_seg_3_zy * sin_beta_4 + r_seg_3_zz * cos_beta_4)
-                * 0.0013020833333333333
-                * (r_seg_3_yy * sin_beta_4 + r_seg_3_yz * cos_beta_4) * k3
-                - x15 * h_seg_4_y))) + v_seg_4_y * x17 - v_seg_4_z * x16;
-    let f_seg_4_y = 0.25 * a_seg_4_y * k1 + Omega * (-(Omega * h_seg_4_y))
-        - omega_seg_4_x * x17;
-    let f_seg_4_z = 0.25 * a_seg_4_z * k1 + omega_seg_4_x * x16;
+    let x9 = o_seg_4_y
+        + (-(0.125 * L
+            * (r_seg_3_yy * cos_beta_4
+                - (r_seg_2_yy * sin_beta_3 + r_seg_2_yz * cos_beta_3) * sin_beta_4)));
+    let x10 = o_seg_4_z
+        + (-(0.125 * L
+            * (r_seg_3_zy * cos_beta_4
+                - (r_seg_2_zy * sin_beta_3 + r_seg_2_zz * cos_beta_3) * sin_beta_4)));
+    let h_seg_4_y = 0.25 * k1 * x9;
+    let h_seg_4_z = 0.25 * k1 * x10;
+    let j_seg_4_xx = k2 + x9 * h_seg_4_y + x10 * h_seg_4_z;
     // seg_3: composite inertia and force (adding seg_4)
     let hc_seg_3_y = h_seg_3_y + h_seg_4_y;
     let hc_seg_3_z = h_seg_3_z + h_seg_4_z;
-    let x18 = k2 + x10 * h_seg_3_y + x11 * h_seg_3_z + j_seg_4_xx;
-    let nc_seg_3_x = a_seg_3_z * h_seg_3_y - a_seg_3_y * h_seg_3_z
-        + (-(Omega * Omega
-            * (r_seg_3_zz * 0.0013020833333333333 * r_seg_3_yz * k3 - x11 * h_seg_3_y)))
-        + v_seg_3_y * x13 - v_seg_3_z * x12 + n_seg_4_x;
-    let fc_seg_3_y = 0.25 * a_seg_3_y * k1 + Omega * (-(Omega * h_seg_3_y))
-        - omega_seg_3_x * x13 + f_seg_4_y;
-    let fc_seg_3_z = 0.25 * a_seg_3_z * k1 + omega_seg_3_x * x12 + f_seg_4_z;
+    let x11 = k2 + x7 * h_seg_3_y + x8 * h_seg_3_z + j_seg_4_xx;
     // seg_2: composite inertia and force (adding seg_3)
     let hc_seg_2_y = h_seg_2_y + hc_seg_3_y;
     let hc_seg_2_z = h_seg_2_z + hc_seg_3_z;
-    let x19 = k2 + x6 * h_seg_2_y + x7 * h_seg_2_z + x18;
-    let nc_seg_2_x = a_seg_2_z * h_seg_2_y - a_seg_2_y * h_seg_2_z
-        + (-(Omega * Omega
-            * (r_seg_2_zz * 0.0013020833333333333 * r_seg_2_yz * k3 - x7 * h_seg_2_y)))
-        + v_seg_2_y * x9 - v_seg_2_z * x8 + nc_seg_3_x;
-    let fc_seg_2_z = 0.25 * a_seg_2_z * k1 + omega_seg_2_x * x8 + fc_seg_3_z;
+    let x12 = k2 + x5 * h_seg_2_y + x6 * h_seg_2_z + x11;
     // seg_1: composite inertia and force (adding seg_2)
     let hc_seg_1_y = h_seg_1_y + hc_seg_2_y;
-    // j2_flap: joint force and mass-matrix column
-    let x20 = o_seg_2_y * hc_seg_2_y + o_seg_2_z * hc_seg_2_z - x19;
-    let x21 = o_seg_2_y * k6 - hc_seg_2_y;
-    let x22 = (-(a * x21)) - x20;
-    // j3_flap: joint force and mass-matrix column
-    let x23 = o_seg_3_y * hc_seg_3_y + o_seg_3_z * hc_seg_3_z - x18;
-    let x24 = hc_seg_3_z + (-(o_seg_3_z * k5));
-    let x25 = o_seg_3_y * k5 - hc_seg_3_y;
-    let x26 = o_seg_2_y * x25 - o_seg_2_z * x24 - x23;
-    let x27 = (-(a * x25)) - x23;
-    // j4_flap: joint force and mass-matrix column
-    let x28 = o_seg_4_y * h_seg_4_y + o_seg_4_z * h_seg_4_z - j_seg_4_xx;
-    let x29 = h_seg_4_z + (-(0.25 * o_seg_4_z * k1));
-    let x30 = 0.25 * o_seg_4_y * k1 - h_seg_4_y;
-    let x31 = o_seg_3_y * x30 - o_seg_3_z * x29 - x28;
-    let x32 = o_seg_2_y * x30 - o_seg_2_z * x29 - x28;
-    let x33 = (-(a * x30)) - x28;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = (-(a * (k8 - hc_seg_1_y)))
-            - ((-(a * hc_seg_1_y)) - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x19));
-        m_[(1, 0)] = x22;
-        m_[(2, 0)] = x27;
-        m_[(3, 0)] = x33;
-        m_[(0, 1)] = x22;
-        m_[(1, 1)] = o_seg_2_y * x21 - o_seg_2_z * (hc_seg_2_z + (-(o_seg_2_z * k6)))
-            - x20;
-        m_[(2, 1)] = x26;
-        m_[(3, 1)] = x32;
-        m_[(0, 2)] = x27;
-        m_[(1, 2)] = x26;
-        m_[(2, 2)] = o_seg_3_y * x25 - o_seg_3_z * x24 - x23;
-        m_[(3, 2)] = x31;
-        m_[(0, 3)] = x33;
-        m_[(1, 3)] = x32;
-        m_[(2, 3)] = x31;
-        m_[(3, 3)] = o_seg_4_y * x30 - o_seg_4_z * x29 - x28;
-        f_[0] = -(((-(a * ((-(beta_1_dot * x5)) + k4 + fc_seg_2_z)))
-            - (g * h_seg_1_y
-                + (-(Omega
-                    * (cos_beta_1 * 0.0013020833333333333 * sin_beta_1 * k3
-                        - x3 * h_seg_1_y) * Omega)) + (-(v_seg_1_z * x5)) + nc_seg_2_x)
-            + 8.0 * beta_1 * k9 + beta_1_dot * c_joint));
-        f_[1] = -((o_seg_2_y * fc_seg_2_z
-            - o_seg_2_z
-                * (0.25 * a_seg_2_y * k1 + Omega * (-(Omega * h_seg_2_y))
-                    - omega_seg_2_x * x9 + fc_seg_3_y) - nc_seg_2_x + 4.0 * beta_2 * k9
-            + beta_2_dot * c_joint));
-        f_[2] = -((o_seg_3_y * fc_seg_3_z - o_seg_3_z * fc_seg_3_y - nc_seg_3_x
-            + 4.0 * beta_3 * k9 + beta_3_dot * c_joint));
-        f_[3] = -((o_seg_4_y * f_seg_4_z - o_seg_4_z * f_seg_4_y - n_seg_4_x
-            + 4.0 * beta_4 * k9 + beta_4_dot * c_joint));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = (-(hc_seg_1_y * a)) - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x12);
+        a_[0][4] = h_seg_1_z + hc_seg_2_z;
+        a_[0][5] = k8 - hc_seg_1_y;
+        a_[0][6] = -1.0;
+        a_[0][11] = k0;
+        a_[1][0] = o_seg_2_y * hc_seg_2_y + o_seg_2_z * hc_seg_2_z - x12;
+        a_[1][4] = hc_seg_2_z + (-(o_seg_2_z * k6));
+        a_[1][5] = o_seg_2_y * k6 - hc_seg_2_y;
+        a_[1][6] = -1.0;
+        a_[1][10] = -(o_seg_2_z);
+        a_[1][11] = o_seg_2_y;
+        a_[2][0] = o_seg_3_y * hc_seg_3_y + o_seg_3_z * hc_seg_3_z - x11;
+        a_[2][4] = hc_seg_3_z + (-(o_seg_3_z * k5));
+        a_[2][5] = o_seg_3_y * k5 - hc_seg_3_y;
+        a_[2][6] = -1.0;
+        a_[2][10] = -(o_seg_3_z);
+        a_[2][11] = o_seg_3_y;
+        a_[3][0] = o_seg_4_y * h_seg_4_y + o_seg_4_z * h_seg_4_z - j_seg_4_xx;
+        a_[3][4] = h_seg_4_z + (-(0.25 * o_seg_4_z * k1));
+        a_[3][5] = 0.25 * o_seg_4_y * k1 - h_seg_4_y;
+        a_[3][6] = -1.0;
+        a_[3][10] = -(o_seg_4_z);
+        a_[3][11] = o_seg_4_y;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

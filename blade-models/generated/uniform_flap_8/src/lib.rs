@@ -111,7 +111,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:99b48dc4b9ceeb3e",
+    fingerprint: "fnv1a64:66277f312612105a",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -386,7 +386,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, _t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, _t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -443,7 +470,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -451,28 +478,30 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [
+    None,
+    Some(0),
+    Some(1),
+    Some(2),
+    Some(3),
+    Some(4),
+    Some(5),
+    Some(6),
+];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { Omega, L, a, g, c_joint, .. } = *p;
+    let Params { L, a, .. } = *p;
     let beta_1 = q[0];
     let beta_2 = q[1];
     let beta_3 = q[2];
@@ -481,19 +510,9 @@ pub fn mass_matrix_and_forces_with(
     let beta_6 = q[5];
     let beta_7 = q[6];
     let beta_8 = q[7];
-    let beta_1_dot = qd[0];
-    let beta_2_dot = qd[1];
-    let beta_3_dot = qd[2];
-    let beta_4_dot = qd[3];
-    let beta_5_dot = qd[4];
-    let beta_6_dot = qd[5];
-    let beta_7_dot = qd[6];
-    let beta_8_dot = qd[7];
     let k0 = constants_.k0;
     let k1 = constants_.k1;
     let k2 = constants_.k2;
-    let k3 = constants_.k3;
-    let k4 = constants_.k4;
     let k5 = constants_.k5;
     let k6 = constants_.k6;
     let k7 = constants_.k7;
@@ -501,11 +520,9 @@ pub fn mass_matrix_and_forces_with(
     let k9 = constants_.k9;
     let k10 = constants_.k10;
     let k12 = constants_.k12;
-    let k13 = constants_.k13;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
     // j1_flap -> seg_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_1_zy = -(sin_beta_1);
-    let v_seg_1_z = -(a * beta_1_dot);
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
     let x1 = cos_beta_1 * cos_beta_2;
     // j2_flap -> seg_2: kinematics (rotation, origin, axis, velocity, acceleration)
@@ -516,11 +533,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_2_zz = x1 + r_seg_1_zy * sin_beta_2;
     let o_seg_2_z = -(0.125 * r_seg_1_zy * L);
     let o_seg_2_y = (-(0.125 * cos_beta_1 * L)) + k0;
-    let v_seg_2_y = -(o_seg_2_z * beta_2_dot);
-    let omega_seg_2_x = -((beta_1_dot + beta_2_dot));
-    let v_seg_2_z = v_seg_1_z + o_seg_2_y * beta_2_dot;
-    let a_seg_2_y = beta_2_dot * (beta_1_dot * o_seg_2_y - v_seg_1_z);
-    let a_seg_2_z = beta_2_dot * beta_1_dot * o_seg_2_z + g;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
     // j3_flap -> seg_3: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_3_yy = r_seg_2_yy * cos_beta_3 - r_seg_2_yz * sin_beta_3;
@@ -529,13 +541,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_3_zz = r_seg_2_zy * sin_beta_3 + r_seg_2_zz * cos_beta_3;
     let o_seg_3_y = o_seg_2_y + (-(0.125 * r_seg_2_yy * L));
     let o_seg_3_z = o_seg_2_z + (-(0.125 * r_seg_2_zy * L));
-    let omega_seg_3_x = omega_seg_2_x - beta_3_dot;
-    let v_seg_3_y = v_seg_2_y + (-(o_seg_3_z * beta_3_dot));
-    let v_seg_3_z = v_seg_2_z + o_seg_3_y * beta_3_dot;
-    let a_seg_3_y = a_seg_2_y
-        + beta_3_dot * ((-(omega_seg_2_x * o_seg_3_y)) - v_seg_2_z);
-    let a_seg_3_z = a_seg_2_z
-        + beta_3_dot * (v_seg_2_y + (-(omega_seg_2_x * o_seg_3_z)));
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
     // j4_flap -> seg_4: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_4_yy = r_seg_3_yy * cos_beta_4 - r_seg_3_yz * sin_beta_4;
@@ -544,13 +549,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_4_zz = r_seg_3_zy * sin_beta_4 + r_seg_3_zz * cos_beta_4;
     let o_seg_4_y = o_seg_3_y + (-(0.125 * L * r_seg_3_yy));
     let o_seg_4_z = o_seg_3_z + (-(0.125 * L * r_seg_3_zy));
-    let omega_seg_4_x = omega_seg_3_x - beta_4_dot;
-    let v_seg_4_y = v_seg_3_y + (-(o_seg_4_z * beta_4_dot));
-    let v_seg_4_z = v_seg_3_z + o_seg_4_y * beta_4_dot;
-    let a_seg_4_y = a_seg_3_y
-        + beta_4_dot * ((-(omega_seg_3_x * o_seg_4_y)) - v_seg_3_z);
-    let a_seg_4_z = a_seg_3_z
-        + beta_4_dot * (v_seg_3_y + (-(omega_seg_3_x * o_seg_4_z)));
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
     // j5_flap -> seg_5: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_5_yy = r_seg_4_yy * cos_beta_5 - r_seg_4_yz * sin_beta_5;
@@ -559,13 +557,6 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_5_zz = r_seg_4_zy * sin_beta_5 + r_seg_4_zz * cos_beta_5;
     let o_seg_5_y = o_seg_4_y + (-(0.125 * L * r_seg_4_yy));
     let o_seg_5_z = o_seg_4_z + (-(0.125 * L * r_seg_4_zy));
-    let omega_seg_5_x = omega_seg_4_x - beta_5_dot;
-    let v_seg_5_y = v_seg_4_y + (-(o_seg_5_z * beta_5_dot));
-    let v_seg_5_z = v_seg_4_z + o_seg_5_y * beta_5_dot;
-    let a_seg_5_y = a_seg_4_y
-        + beta_5_dot * ((-(omega_seg_4_x * o_seg_5_y)) - v_seg_4_z);
-    let a_seg_5_z = a_seg_4_z
-        + beta_5_dot * (v_seg_4_y + (-(omega_seg_4_x * o_seg_5_z)));
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
     // j6_flap -> seg_6: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_6_yy = r_seg_5_yy * cos_beta_6 - r_seg_5_yz * sin_beta_6;
@@ -574,320 +565,139 @@ pub fn mass_matrix_and_forces_with(
     let r_seg_6_zz = r_seg_5_zy * sin_beta_6 + r_seg_5_zz * cos_beta_6;
     let o_seg_6_y = o_seg_5_y + (-(0.125 * L * r_seg_5_yy));
     let o_seg_6_z = o_seg_5_z + (-(0.125 * L * r_seg_5_zy));
-    let omega_seg_6_x = omega_seg_5_x - beta_6_dot;
-    let v_seg_6_y = v_seg_5_y + (-(o_seg_6_z * beta_6_dot));
-    let v_seg_6_z = v_seg_5_z + o_seg_6_y * beta_6_dot;
-    let a_seg_6_y = a_seg_5_y
-        + beta_6_dot * ((-(omega_seg_5_x * o_seg_6_y)) - v_seg_5_z);
-    let a_seg_6_z = a_seg_5_z
-        + beta_6_dot * (v_seg_5_y + (-(omega_seg_5_x * o_seg_6_z)));
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
     // j7_flap -> seg_7: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_7_yy = r_seg_6_yy * cos_beta_7 - r_seg_6_yz * sin_beta_7;
-    let r_seg_7_yz = r_seg_6_yy * sin_beta_7 + r_seg_6_yz * cos_beta_7;
     let r_seg_7_zy = r_seg_6_zy * cos_beta_7 - r_seg_6_zz * sin_beta_7;
-    let r_seg_7_zz = r_seg_6_zy * sin_beta_7 + r_seg_6_zz * cos_beta_7;
     let o_seg_7_y = o_seg_6_y + (-(0.125 * L * r_seg_6_yy));
     let o_seg_7_z = o_seg_6_z + (-(0.125 * L * r_seg_6_zy));
-    let omega_seg_7_x = omega_seg_6_x - beta_7_dot;
-    let v_seg_7_y = v_seg_6_y + (-(o_seg_7_z * beta_7_dot));
-    let v_seg_7_z = v_seg_6_z + o_seg_7_y * beta_7_dot;
-    let a_seg_7_y = a_seg_6_y
-        + beta_7_dot * ((-(omega_seg_6_x * o_seg_7_y)) - v_seg_6_z);
-    let a_seg_7_z = a_seg_6_z
-        + beta_7_dot * (v_seg_6_y + (-(omega_seg_6_x * o_seg_7_z)));
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
     // j8_flap -> seg_8: kinematics (rotation, origin, axis, velocity, acceleration)
     let o_seg_8_y = o_seg_7_y + (-(0.125 * L * r_seg_7_yy));
     let o_seg_8_z = o_seg_7_z + (-(0.125 * L * r_seg_7_zy));
-    let omega_seg_8_x = omega_seg_7_x - beta_8_dot;
-    let v_seg_8_y = v_seg_7_y + (-(o_seg_8_z * beta_8_dot));
-    let v_seg_8_z = v_seg_7_z + o_seg_8_y * beta_8_dot;
-    let a_seg_8_y = a_seg_7_y
-        + beta_8_dot * ((-(omega_seg_7_x * o_seg_8_y)) - v_seg_7_z);
-    let a_seg_8_z = a_seg_7_z
-        + beta_8_dot * (v_seg_7_y + (-(omega_seg_7_x * o_seg_8_z)));
     // seg_1: inertia, forces, energy
     let x3 = -(0.0625 * r_seg_1_zy * L);
     let x4 = k0 + (-(0.0625 * cos_beta_1 * L));
     let h_seg_1_y = 0.125 * x4 * k1;
     let h_seg_1_z = 0.125 * x3 * k1;
-    let x5 = beta_1_dot * h_seg_1_z;
     // seg_2: inertia, forces, energy
-    let x6 = o_seg_2_y + (-(0.0625 * r_seg_2_yy * L));
-    let x7 = o_seg_2_z + (-(0.0625 * r_seg_2_zy * L));
-    let h_seg_2_y = 0.125 * k1 * x6;
-    let h_seg_2_z = 0.125 * k1 * x7;
-    let x8 = 0.125 * v_seg_2_y * k1 + (-(omega_seg_2_x * h_seg_2_z));
-    let x9 = 0.125 * v_seg_2_z * k1 + omega_seg_2_x * h_seg_2_y;
+    let x5 = o_seg_2_y + (-(0.0625 * r_seg_2_yy * L));
+    let x6 = o_seg_2_z + (-(0.0625 * r_seg_2_zy * L));
+    let h_seg_2_y = 0.125 * k1 * x5;
+    let h_seg_2_z = 0.125 * k1 * x6;
     // seg_3: inertia, forces, energy
-    let x10 = o_seg_3_y + (-(0.0625 * L * r_seg_3_yy));
-    let x11 = o_seg_3_z + (-(0.0625 * L * r_seg_3_zy));
-    let h_seg_3_y = 0.125 * k1 * x10;
-    let h_seg_3_z = 0.125 * k1 * x11;
-    let x12 = 0.125 * v_seg_3_y * k1 + (-(omega_seg_3_x * h_seg_3_z));
-    let x13 = 0.125 * v_seg_3_z * k1 + omega_seg_3_x * h_seg_3_y;
+    let x7 = o_seg_3_y + (-(0.0625 * L * r_seg_3_yy));
+    let x8 = o_seg_3_z + (-(0.0625 * L * r_seg_3_zy));
+    let h_seg_3_y = 0.125 * k1 * x7;
+    let h_seg_3_z = 0.125 * k1 * x8;
     // seg_4: inertia, forces, energy
-    let x14 = o_seg_4_y + (-(0.0625 * L * r_seg_4_yy));
-    let x15 = o_seg_4_z + (-(0.0625 * L * r_seg_4_zy));
-    let h_seg_4_y = 0.125 * k1 * x14;
-    let h_seg_4_z = 0.125 * k1 * x15;
-    let x16 = 0.125 * v_seg_4_y * k1 + (-(omega_seg_4_x * h_seg_4_z));
-    let x17 = 0.125 * v_seg_4_z * k1 + omega_seg_4_x * h_seg_4_y;
+    let x9 = o_seg_4_y + (-(0.0625 * L * r_seg_4_yy));
+    let x10 = o_seg_4_z + (-(0.0625 * L * r_seg_4_zy));
+    let h_seg_4_y = 0.125 * k1 * x9;
+    let h_seg_4_z = 0.125 * k1 * x10;
     // seg_5: inertia, forces, energy
-    let x18 = o_seg_5_y + (-(0.0625 * L * r_seg_5_yy));
-    let x19 = o_seg_5_z + (-(0.0625 * L * r_seg_5_zy));
-    let h_seg_5_y = 0.125 * k1 * x18;
-    let h_seg_5_z = 0.125 * k1 * x19;
-    let x20 = 0.125 * v_seg_5_y * k1 + (-(omega_seg_5_x * h_seg_5_z));
-    let x21 = 0.125 * v_seg_5_z * k1 + omega_seg_5_x * h_seg_5_y;
+    let x11 = o_seg_5_y + (-(0.0625 * L * r_seg_5_yy));
+    let x12 = o_seg_5_z + (-(0.0625 * L * r_seg_5_zy));
+    let h_seg_5_y = 0.125 * k1 * x11;
+    let h_seg_5_z = 0.125 * k1 * x12;
     // seg_6: inertia, forces, energy
-    let x22 = o_seg_6_y + (-(0.0625 * L * r_seg_6_yy));
-    let x23 = o_seg_6_z + (-(0.0625 * L * r_seg_6_zy));
-    let h_seg_6_y = 0.125 * k1 * x22;
-    let h_seg_6_z = 0.125 * k1 * x23;
-    let x24 = 0.125 * v_seg_6_y * k1 + (-(omega_seg_6_x * h_seg_6_z));
-    let x25 = 0.125 * v_seg_6_z * k1 + omega_seg_6_x * h_seg_6_y;
+    let x13 = o_seg_6_y + (-(0.0625 * L * r_seg_6_yy));
+    let x14 = o_seg_6_z + (-(0.0625 * L * r_seg_6_zy));
+    let h_seg_6_y = 0.125 * k1 * x13;
+    let h_seg_6_z = 0.125 * k1 * x14;
     // seg_7: inertia, forces, energy
-    let x26 = o_seg_7_y + (-(0.0625 * L * r_seg_7_yy));
-    let x27 = o_seg_7_z + (-(0.0625 * L * r_seg_7_zy));
-    let h_seg_7_y = 0.125 * k1 * x26;
-    let h_seg_7_z = 0.125 * k1 * x27;
-    let x28 = 0.125 * v_seg_7_y * k1 + (-(omega_seg_7_x * h_seg_7_z));
-    let x29 = 0.125 * v_seg_7_z * k1 + omega_seg_7_x * h_seg_7_y;
+    let x15 = o_seg_7_y + (-(0.0625 * L * r_seg_7_yy));
+    let x16 = o_seg_7_z + (-(0.0625 * L * r_seg_7_zy));
+    let h_seg_7_y = 0.125 * k1 * x15;
+    let h_seg_7_z = 0.125 * k1 * x16;
     // seg_8: inertia, forces, energy
-    let x30 = o_seg_8_y
-        + (-(0.0625 * L * (r_seg_7_yy * cos_beta_8 - r_seg_7_yz * sin_beta_8)));
-    let x31 = o_seg_8_z
-        + (-(0.0625 * L * (r_seg_7_zy * cos_beta_8 - r_seg_7_zz * sin_beta_8)));
-    let h_seg_8_y = 0.125 * k1 * x30;
-    let h_seg_8_z = 0.125 * k1 * x31;
-    let j_seg_8_xx = k2 + x30 * h_seg_8_y + x31 * h_seg_8_z;
-    let x32 = 0.125 * v_seg_8_y * k1 + (-(omega_seg_8_x * h_seg_8_z));
-    let x33 = 0.125 * v_seg_8_z * k1 + omega_seg_8_x * h_seg_8_y;
-    let n_seg_8_x = a_seg_8_z * h_seg_8_y - a_seg_8_y * h_seg_8_z
-        + (-(Omega * Omega
-            * ((r_seg_7_zy * sin_beta_8 + r_seg_7_zz * cos_beta_8)
-                * 0.00016276041666666666
-                * (r_seg_7_yy * sin_beta_8 + r_seg_7_yz * cos_beta_8) * k3
-                - x31 * h_seg_8_y))) + v_seg_8_y * x33 - v_seg_8_z * x32;
-    let f_seg_8_y = 0.125 * a_seg_8_y * k1 + Omega * (-(Omega * h_seg_8_y))
-        - omega_seg_8_x * x33;
-    let f_seg_8_z = 0.125 * a_seg_8_z * k1 + omega_seg_8_x * x32;
+    let x17 = o_seg_8_y
+        + (-(0.0625 * L
+            * (r_seg_7_yy * cos_beta_8
+                - (r_seg_6_yy * sin_beta_7 + r_seg_6_yz * cos_beta_7) * sin_beta_8)));
+    let x18 = o_seg_8_z
+        + (-(0.0625 * L
+            * (r_seg_7_zy * cos_beta_8
+                - (r_seg_6_zy * sin_beta_7 + r_seg_6_zz * cos_beta_7) * sin_beta_8)));
+    let h_seg_8_y = 0.125 * k1 * x17;
+    let h_seg_8_z = 0.125 * k1 * x18;
+    let j_seg_8_xx = k2 + x17 * h_seg_8_y + x18 * h_seg_8_z;
     // seg_7: composite inertia and force (adding seg_8)
     let hc_seg_7_y = h_seg_7_y + h_seg_8_y;
     let hc_seg_7_z = h_seg_7_z + h_seg_8_z;
-    let x34 = k2 + x26 * h_seg_7_y + x27 * h_seg_7_z + j_seg_8_xx;
-    let nc_seg_7_x = a_seg_7_z * h_seg_7_y - a_seg_7_y * h_seg_7_z
-        + (-(Omega * Omega
-            * (r_seg_7_zz * 0.00016276041666666666 * r_seg_7_yz * k3 - x27 * h_seg_7_y)))
-        + v_seg_7_y * x29 - v_seg_7_z * x28 + n_seg_8_x;
-    let fc_seg_7_y = 0.125 * a_seg_7_y * k1 + Omega * (-(Omega * h_seg_7_y))
-        - omega_seg_7_x * x29 + f_seg_8_y;
-    let fc_seg_7_z = 0.125 * a_seg_7_z * k1 + omega_seg_7_x * x28 + f_seg_8_z;
+    let x19 = k2 + x15 * h_seg_7_y + x16 * h_seg_7_z + j_seg_8_xx;
     // seg_6: composite inertia and force (adding seg_7)
     let hc_seg_6_y = h_seg_6_y + hc_seg_7_y;
     let hc_seg_6_z = h_seg_6_z + hc_seg_7_z;
-    let x35 = k2 + x22 * h_seg_6_y + x23 * h_seg_6_z + x34;
-    let nc_seg_6_x = a_seg_6_z * h_seg_6_y - a_seg_6_y * h_seg_6_z
-        + (-(Omega * Omega
-            * (r_seg_6_zz * 0.00016276041666666666 * r_seg_6_yz * k3 - x23 * h_seg_6_y)))
-        + v_seg_6_y * x25 - v_seg_6_z * x24 + nc_seg_7_x;
-    let fc_seg_6_y = 0.125 * a_seg_6_y * k1 + Omega * (-(Omega * h_seg_6_y))
-        - omega_seg_6_x * x25 + fc_seg_7_y;
-    let fc_seg_6_z = 0.125 * a_seg_6_z * k1 + omega_seg_6_x * x24 + fc_seg_7_z;
+    let x20 = k2 + x13 * h_seg_6_y + x14 * h_seg_6_z + x19;
     // seg_5: composite inertia and force (adding seg_6)
     let hc_seg_5_y = h_seg_5_y + hc_seg_6_y;
     let hc_seg_5_z = h_seg_5_z + hc_seg_6_z;
-    let x36 = k2 + x18 * h_seg_5_y + x19 * h_seg_5_z + x35;
-    let nc_seg_5_x = a_seg_5_z * h_seg_5_y - a_seg_5_y * h_seg_5_z
-        + (-(Omega * Omega
-            * (r_seg_5_zz * 0.00016276041666666666 * r_seg_5_yz * k3 - x19 * h_seg_5_y)))
-        + v_seg_5_y * x21 - v_seg_5_z * x20 + nc_seg_6_x;
-    let fc_seg_5_y = 0.125 * a_seg_5_y * k1 + Omega * (-(Omega * h_seg_5_y))
-        - omega_seg_5_x * x21 + fc_seg_6_y;
-    let fc_seg_5_z = 0.125 * a_seg_5_z * k1 + omega_seg_5_x * x20 + fc_seg_6_z;
+    let x21 = k2 + x11 * h_seg_5_y + x12 * h_seg_5_z + x20;
     // seg_4: composite inertia and force (adding seg_5)
     let hc_seg_4_y = h_seg_4_y + hc_seg_5_y;
     let hc_seg_4_z = h_seg_4_z + hc_seg_5_z;
-    let x37 = k2 + x14 * h_seg_4_y + x15 * h_seg_4_z + x36;
-    let nc_seg_4_x = a_seg_4_z * h_seg_4_y - a_seg_4_y * h_seg_4_z
-        + (-(Omega * Omega
-            * (r_seg_4_zz * 0.00016276041666666666 * r_seg_4_yz * k3 - x15 * h_seg_4_y)))
-        + v_seg_4_y * x17 - v_seg_4_z * x16 + nc_seg_5_x;
-    let fc_seg_4_y = 0.125 * a_seg_4_y * k1 + Omega * (-(Omega * h_seg_4_y))
-        - omega_seg_4_x * x17 + fc_seg_5_y;
-    let fc_seg_4_z = 0.125 * a_seg_4_z * k1 + omega_seg_4_x * x16 + fc_seg_5_z;
+    let x22 = k2 + x9 * h_seg_4_y + x10 * h_seg_4_z + x21;
     // seg_3: composite inertia and force (adding seg_4)
     let hc_seg_3_y = h_seg_3_y + hc_seg_4_y;
     let hc_seg_3_z = h_seg_3_z + hc_seg_4_z;
-    let x38 = k2 + x10 * h_seg_3_y + x11 * h_seg_3_z + x37;
-    let nc_seg_3_x = a_seg_3_z * h_seg_3_y - a_seg_3_y * h_seg_3_z
-        + (-(Omega * Omega
-            * (r_seg_3_zz * 0.00016276041666666666 * r_seg_3_yz * k3 - x11 * h_seg_3_y)))
-        + v_seg_3_y * x13 - v_seg_3_z * x12 + nc_seg_4_x;
-    let fc_seg_3_y = 0.125 * a_seg_3_y * k1 + Omega * (-(Omega * h_seg_3_y))
-        - omega_seg_3_x * x13 + fc_seg_4_y;
-    let fc_seg_3_z = 0.125 * a_seg_3_z * k1 + omega_seg_3_x * x12 + fc_seg_4_z;
+    let x23 = k2 + x7 * h_seg_3_y + x8 * h_seg_3_z + x22;
     // seg_2: composite inertia and force (adding seg_3)
     let hc_seg_2_y = h_seg_2_y + hc_seg_3_y;
     let hc_seg_2_z = h_seg_2_z + hc_seg_3_z;
-    let x39 = k2 + x6 * h_seg_2_y + x7 * h_seg_2_z + x38;
-    let nc_seg_2_x = a_seg_2_z * h_seg_2_y - a_seg_2_y * h_seg_2_z
-        + (-(Omega * Omega
-            * (r_seg_2_zz * 0.00016276041666666666 * r_seg_2_yz * k3 - x7 * h_seg_2_y)))
-        + v_seg_2_y * x9 - v_seg_2_z * x8 + nc_seg_3_x;
-    let fc_seg_2_z = 0.125 * a_seg_2_z * k1 + omega_seg_2_x * x8 + fc_seg_3_z;
+    let x24 = k2 + x5 * h_seg_2_y + x6 * h_seg_2_z + x23;
     // seg_1: composite inertia and force (adding seg_2)
     let hc_seg_1_y = h_seg_1_y + hc_seg_2_y;
-    // j2_flap: joint force and mass-matrix column
-    let x40 = o_seg_2_y * hc_seg_2_y + o_seg_2_z * hc_seg_2_z - x39;
-    let x41 = o_seg_2_y * k10 - hc_seg_2_y;
-    let x42 = (-(a * x41)) - x40;
-    // j3_flap: joint force and mass-matrix column
-    let x43 = o_seg_3_y * hc_seg_3_y + o_seg_3_z * hc_seg_3_z - x38;
-    let x44 = hc_seg_3_z + (-(o_seg_3_z * k9));
-    let x45 = o_seg_3_y * k9 - hc_seg_3_y;
-    let x46 = o_seg_2_y * x45 - o_seg_2_z * x44 - x43;
-    let x47 = (-(a * x45)) - x43;
-    // j4_flap: joint force and mass-matrix column
-    let x48 = o_seg_4_y * hc_seg_4_y + o_seg_4_z * hc_seg_4_z - x37;
-    let x49 = hc_seg_4_z + (-(o_seg_4_z * k8));
-    let x50 = o_seg_4_y * k8 - hc_seg_4_y;
-    let x51 = o_seg_3_y * x50 - o_seg_3_z * x49 - x48;
-    let x52 = o_seg_2_y * x50 - o_seg_2_z * x49 - x48;
-    let x53 = (-(a * x50)) - x48;
-    // j5_flap: joint force and mass-matrix column
-    let x54 = o_seg_5_y * hc_seg_5_y + o_seg_5_z * hc_seg_5_z - x36;
-    let x55 = hc_seg_5_z + (-(o_seg_5_z * k7));
-    let x56 = o_seg_5_y * k7 - hc_seg_5_y;
-    let x57 = o_seg_4_y * x56 - o_seg_4_z * x55 - x54;
-    let x58 = o_seg_3_y * x56 - o_seg_3_z * x55 - x54;
-    let x59 = o_seg_2_y * x56 - o_seg_2_z * x55 - x54;
-    let x60 = (-(a * x56)) - x54;
-    // j6_flap: joint force and mass-matrix column
-    let x61 = o_seg_6_y * hc_seg_6_y + o_seg_6_z * hc_seg_6_z - x35;
-    let x62 = hc_seg_6_z + (-(o_seg_6_z * k6));
-    let x63 = o_seg_6_y * k6 - hc_seg_6_y;
-    let x64 = o_seg_5_y * x63 - o_seg_5_z * x62 - x61;
-    let x65 = o_seg_4_y * x63 - o_seg_4_z * x62 - x61;
-    let x66 = o_seg_3_y * x63 - o_seg_3_z * x62 - x61;
-    let x67 = o_seg_2_y * x63 - o_seg_2_z * x62 - x61;
-    let x68 = (-(a * x63)) - x61;
-    // j7_flap: joint force and mass-matrix column
-    let x69 = o_seg_7_y * hc_seg_7_y + o_seg_7_z * hc_seg_7_z - x34;
-    let x70 = hc_seg_7_z + (-(o_seg_7_z * k5));
-    let x71 = o_seg_7_y * k5 - hc_seg_7_y;
-    let x72 = o_seg_6_y * x71 - o_seg_6_z * x70 - x69;
-    let x73 = o_seg_5_y * x71 - o_seg_5_z * x70 - x69;
-    let x74 = o_seg_4_y * x71 - o_seg_4_z * x70 - x69;
-    let x75 = o_seg_3_y * x71 - o_seg_3_z * x70 - x69;
-    let x76 = o_seg_2_y * x71 - o_seg_2_z * x70 - x69;
-    let x77 = (-(a * x71)) - x69;
-    // j8_flap: joint force and mass-matrix column
-    let x78 = o_seg_8_y * h_seg_8_y + o_seg_8_z * h_seg_8_z - j_seg_8_xx;
-    let x79 = h_seg_8_z + (-(0.125 * o_seg_8_z * k1));
-    let x80 = 0.125 * o_seg_8_y * k1 - h_seg_8_y;
-    let x81 = o_seg_7_y * x80 - o_seg_7_z * x79 - x78;
-    let x82 = o_seg_6_y * x80 - o_seg_6_z * x79 - x78;
-    let x83 = o_seg_5_y * x80 - o_seg_5_z * x79 - x78;
-    let x84 = o_seg_4_y * x80 - o_seg_4_z * x79 - x78;
-    let x85 = o_seg_3_y * x80 - o_seg_3_z * x79 - x78;
-    let x86 = o_seg_2_y * x80 - o_seg_2_z * x79 - x78;
-    let x87 = (-(a * x80)) - x78;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = (-(a * (k12 - hc_seg_1_y)))
-            - ((-(a * hc_seg_1_y)) - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x39));
-        m_[(1, 0)] = x42;
-        m_[(2, 0)] = x47;
-        m_[(3, 0)] = x53;
-        m_[(4, 0)] = x60;
-        m_[(5, 0)] = x68;
-        m_[(6, 0)] = x77;
-        m_[(7, 0)] = x87;
-        m_[(0, 1)] = x42;
-        m_[(1, 1)] = o_seg_2_y * x41 - o_seg_2_z * (hc_seg_2_z + (-(o_seg_2_z * k10)))
-            - x40;
-        m_[(2, 1)] = x46;
-        m_[(3, 1)] = x52;
-        m_[(4, 1)] = x59;
-        m_[(5, 1)] = x67;
-        m_[(6, 1)] = x76;
-        m_[(7, 1)] = x86;
-        m_[(0, 2)] = x47;
-        m_[(1, 2)] = x46;
-        m_[(2, 2)] = o_seg_3_y * x45 - o_seg_3_z * x44 - x43;
-        m_[(3, 2)] = x51;
-        m_[(4, 2)] = x58;
-        m_[(5, 2)] = x66;
-        m_[(6, 2)] = x75;
-        m_[(7, 2)] = x85;
-        m_[(0, 3)] = x53;
-        m_[(1, 3)] = x52;
-        m_[(2, 3)] = x51;
-        m_[(3, 3)] = o_seg_4_y * x50 - o_seg_4_z * x49 - x48;
-        m_[(4, 3)] = x57;
-        m_[(5, 3)] = x65;
-        m_[(6, 3)] = x74;
-        m_[(7, 3)] = x84;
-        m_[(0, 4)] = x60;
-        m_[(1, 4)] = x59;
-        m_[(2, 4)] = x58;
-        m_[(3, 4)] = x57;
-        m_[(4, 4)] = o_seg_5_y * x56 - o_seg_5_z * x55 - x54;
-        m_[(5, 4)] = x64;
-        m_[(6, 4)] = x73;
-        m_[(7, 4)] = x83;
-        m_[(0, 5)] = x68;
-        m_[(1, 5)] = x67;
-        m_[(2, 5)] = x66;
-        m_[(3, 5)] = x65;
-        m_[(4, 5)] = x64;
-        m_[(5, 5)] = o_seg_6_y * x63 - o_seg_6_z * x62 - x61;
-        m_[(6, 5)] = x72;
-        m_[(7, 5)] = x82;
-        m_[(0, 6)] = x77;
-        m_[(1, 6)] = x76;
-        m_[(2, 6)] = x75;
-        m_[(3, 6)] = x74;
-        m_[(4, 6)] = x73;
-        m_[(5, 6)] = x72;
-        m_[(6, 6)] = o_seg_7_y * x71 - o_seg_7_z * x70 - x69;
-        m_[(7, 6)] = x81;
-        m_[(0, 7)] = x87;
-        m_[(1, 7)] = x86;
-        m_[(2, 7)] = x85;
-        m_[(3, 7)] = x84;
-        m_[(4, 7)] = x83;
-        m_[(5, 7)] = x82;
-        m_[(6, 7)] = x81;
-        m_[(7, 7)] = o_seg_8_y * x80 - o_seg_8_z * x79 - x78;
-        f_[0] = -(((-(a * ((-(beta_1_dot * x5)) + k4 + fc_seg_2_z)))
-            - (g * h_seg_1_y
-                + (-(Omega
-                    * (cos_beta_1 * 0.00016276041666666666 * sin_beta_1 * k3
-                        - x3 * h_seg_1_y) * Omega)) + (-(v_seg_1_z * x5)) + nc_seg_2_x)
-            + 16.0 * beta_1 * k13 + beta_1_dot * c_joint));
-        f_[1] = -((o_seg_2_y * fc_seg_2_z
-            - o_seg_2_z
-                * (0.125 * a_seg_2_y * k1 + Omega * (-(Omega * h_seg_2_y))
-                    - omega_seg_2_x * x9 + fc_seg_3_y) - nc_seg_2_x + 8.0 * beta_2 * k13
-            + beta_2_dot * c_joint));
-        f_[2] = -((o_seg_3_y * fc_seg_3_z - o_seg_3_z * fc_seg_3_y - nc_seg_3_x
-            + 8.0 * beta_3 * k13 + beta_3_dot * c_joint));
-        f_[3] = -((o_seg_4_y * fc_seg_4_z - o_seg_4_z * fc_seg_4_y - nc_seg_4_x
-            + 8.0 * beta_4 * k13 + beta_4_dot * c_joint));
-        f_[4] = -((o_seg_5_y * fc_seg_5_z - o_seg_5_z * fc_seg_5_y - nc_seg_5_x
-            + 8.0 * beta_5 * k13 + beta_5_dot * c_joint));
-        f_[5] = -((o_seg_6_y * fc_seg_6_z - o_seg_6_z * fc_seg_6_y - nc_seg_6_x
-            + 8.0 * beta_6 * k13 + beta_6_dot * c_joint));
-        f_[6] = -((o_seg_7_y * fc_seg_7_z - o_seg_7_z * fc_seg_7_y - nc_seg_7_x
-            + 8.0 * beta_7 * k13 + beta_7_dot * c_joint));
-        f_[7] = -((o_seg_8_y * f_seg_8_z - o_seg_8_z * f_seg_8_y - n_seg_8_x
-            + 8.0 * beta_8 * k13 + beta_8_dot * c_joint));
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = (-(hc_seg_1_y * a)) - (x4 * h_seg_1_y + x3 * h_seg_1_z + k2 + x24);
+        a_[0][4] = h_seg_1_z + hc_seg_2_z;
+        a_[0][5] = k12 - hc_seg_1_y;
+        a_[0][6] = -1.0;
+        a_[0][11] = k0;
+        a_[1][0] = o_seg_2_y * hc_seg_2_y + o_seg_2_z * hc_seg_2_z - x24;
+        a_[1][4] = hc_seg_2_z + (-(o_seg_2_z * k10));
+        a_[1][5] = o_seg_2_y * k10 - hc_seg_2_y;
+        a_[1][6] = -1.0;
+        a_[1][10] = -(o_seg_2_z);
+        a_[1][11] = o_seg_2_y;
+        a_[2][0] = o_seg_3_y * hc_seg_3_y + o_seg_3_z * hc_seg_3_z - x23;
+        a_[2][4] = hc_seg_3_z + (-(o_seg_3_z * k9));
+        a_[2][5] = o_seg_3_y * k9 - hc_seg_3_y;
+        a_[2][6] = -1.0;
+        a_[2][10] = -(o_seg_3_z);
+        a_[2][11] = o_seg_3_y;
+        a_[3][0] = o_seg_4_y * hc_seg_4_y + o_seg_4_z * hc_seg_4_z - x22;
+        a_[3][4] = hc_seg_4_z + (-(o_seg_4_z * k8));
+        a_[3][5] = o_seg_4_y * k8 - hc_seg_4_y;
+        a_[3][6] = -1.0;
+        a_[3][10] = -(o_seg_4_z);
+        a_[3][11] = o_seg_4_y;
+        a_[4][0] = o_seg_5_y * hc_seg_5_y + o_seg_5_z * hc_seg_5_z - x21;
+        a_[4][4] = hc_seg_5_z + (-(o_seg_5_z * k7));
+        a_[4][5] = o_seg_5_y * k7 - hc_seg_5_y;
+        a_[4][6] = -1.0;
+        a_[4][10] = -(o_seg_5_z);
+        a_[4][11] = o_seg_5_y;
+        a_[5][0] = o_seg_6_y * hc_seg_6_y + o_seg_6_z * hc_seg_6_z - x20;
+        a_[5][4] = hc_seg_6_z + (-(o_seg_6_z * k6));
+        a_[5][5] = o_seg_6_y * k6 - hc_seg_6_y;
+        a_[5][6] = -1.0;
+        a_[5][10] = -(o_seg_6_z);
+        a_[5][11] = o_seg_6_y;
+        a_[6][0] = o_seg_7_y * hc_seg_7_y + o_seg_7_z * hc_seg_7_z - x19;
+        a_[6][4] = hc_seg_7_z + (-(o_seg_7_z * k5));
+        a_[6][5] = o_seg_7_y * k5 - hc_seg_7_y;
+        a_[6][6] = -1.0;
+        a_[6][10] = -(o_seg_7_z);
+        a_[6][11] = o_seg_7_y;
+        a_[7][0] = o_seg_8_y * h_seg_8_y + o_seg_8_z * h_seg_8_z - j_seg_8_xx;
+        a_[7][4] = h_seg_8_z + (-(0.125 * o_seg_8_z * k1));
+        a_[7][5] = 0.125 * o_seg_8_y * k1 - h_seg_8_y;
+        a_[7][6] = -1.0;
+        a_[7][10] = -(o_seg_8_z);
+        a_[7][11] = o_seg_8_y;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

@@ -261,7 +261,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:bb5bd949e1c01500",
+    fingerprint: "fnv1a64:f1b4045151da1280",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -836,7 +836,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, _t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, _t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -893,7 +920,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -901,42 +928,54 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [
+    None,
+    Some(0),
+    Some(1),
+    Some(2),
+    Some(3),
+    Some(4),
+    Some(5),
+    Some(6),
+    Some(7),
+    Some(8),
+    Some(9),
+    Some(10),
+    Some(11),
+    Some(12),
+    Some(13),
+    Some(14),
+    Some(15),
+    Some(16),
+    Some(17),
+    Some(18),
+    Some(19),
+    Some(20),
+    Some(21),
+    Some(22),
+    Some(23),
+    Some(24),
+    Some(25),
+    Some(26),
+    Some(27),
+    Some(28),
+    Some(29),
+    Some(30),
+];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let mut w = [0.0; 620];
-    mass_matrix_and_forces_with_part0(constants_, _t, q, qd, &mut w);
-    mass_matrix_and_forces_with_part1(constants_, _t, q, qd, &mut w)
-}
-/// Part 1 of 2 of [`mass_matrix_and_forces_with`].
-#[inline(never)]
-#[allow(non_snake_case, unused_variables, clippy::all)]
-fn mass_matrix_and_forces_with_part0(
-    constants_: &Constants,
-    _t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-    w: &mut [f64; 620],
-) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { Omega, L, a, g, c_joint, .. } = *p;
+    let Params { L, a, .. } = *p;
     let zeta_1 = q[0];
     let beta_1 = q[1];
     let zeta_2 = q[2];
@@ -969,39 +1008,6 @@ fn mass_matrix_and_forces_with_part0(
     let beta_15 = q[29];
     let zeta_16 = q[30];
     let beta_16 = q[31];
-    let zeta_1_dot = qd[0];
-    let beta_1_dot = qd[1];
-    let zeta_2_dot = qd[2];
-    let beta_2_dot = qd[3];
-    let zeta_3_dot = qd[4];
-    let beta_3_dot = qd[5];
-    let zeta_4_dot = qd[6];
-    let beta_4_dot = qd[7];
-    let zeta_5_dot = qd[8];
-    let beta_5_dot = qd[9];
-    let zeta_6_dot = qd[10];
-    let beta_6_dot = qd[11];
-    let zeta_7_dot = qd[12];
-    let beta_7_dot = qd[13];
-    let zeta_8_dot = qd[14];
-    let beta_8_dot = qd[15];
-    let zeta_9_dot = qd[16];
-    let beta_9_dot = qd[17];
-    let zeta_10_dot = qd[18];
-    let beta_10_dot = qd[19];
-    let zeta_11_dot = qd[20];
-    let beta_11_dot = qd[21];
-    let zeta_12_dot = qd[22];
-    let beta_12_dot = qd[23];
-    let zeta_13_dot = qd[24];
-    let beta_13_dot = qd[25];
-    let zeta_14_dot = qd[26];
-    let beta_14_dot = qd[27];
-    let zeta_15_dot = qd[28];
-    let beta_15_dot = qd[29];
-    let zeta_16_dot = qd[30];
-    let beta_16_dot = qd[31];
-    let k0 = constants_.k0;
     let k1 = constants_.k1;
     let k2 = constants_.k2;
     let k3 = constants_.k3;
@@ -1022,1396 +1028,459 @@ fn mass_matrix_and_forces_with_part0(
     let k18 = constants_.k18;
     let k19 = constants_.k19;
     let k20 = constants_.k20;
-    let k21 = constants_.k21;
-    let k22 = constants_.k22;
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    w[1] = sin_zeta_1;
-    w[0] = cos_zeta_1;
     // j1_lag -> j1_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j1_lag_frame_xy = -(sin_zeta_1);
-    let v_j1_lag_frame_x = -(a * zeta_1_dot);
-    w[2] = v_j1_lag_frame_x;
-    let omega_j1_lag_frame_z = zeta_1_dot + Omega;
-    w[3] = omega_j1_lag_frame_z;
-    let a_j1_lag_frame_y = zeta_1_dot * k0;
-    w[4] = a_j1_lag_frame_y;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
-    w[5] = cos_beta_1;
     // j1_flap -> seg_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_1_xy = r_j1_lag_frame_xy * cos_beta_1;
     let r_seg_1_xz = r_j1_lag_frame_xy * sin_beta_1;
-    w[6] = r_seg_1_xz;
     let r_seg_1_yy = cos_zeta_1 * cos_beta_1;
     let r_seg_1_yz = cos_zeta_1 * sin_beta_1;
-    w[7] = r_seg_1_yz;
     let r_seg_1_zy = -(sin_beta_1);
     let sl_j1_flap_z = -(cos_zeta_1 * a);
-    w[8] = sl_j1_flap_z;
-    let omega_seg_1_x = -(cos_zeta_1 * beta_1_dot);
-    w[9] = omega_seg_1_x;
-    let omega_seg_1_y = -(sin_zeta_1 * beta_1_dot);
-    w[10] = omega_seg_1_y;
-    let v_seg_1_z = sl_j1_flap_z * beta_1_dot;
-    w[11] = v_seg_1_z;
-    let alpha_seg_1_x = beta_1_dot * sin_zeta_1 * omega_j1_lag_frame_z;
-    w[12] = alpha_seg_1_x;
-    let alpha_seg_1_y = beta_1_dot * (-(cos_zeta_1 * omega_j1_lag_frame_z));
-    w[13] = alpha_seg_1_y;
-    let a_seg_1_z = beta_1_dot * (-(sin_zeta_1 * v_j1_lag_frame_x)) + g;
-    w[14] = a_seg_1_z;
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
     // j2_lag -> j2_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j2_lag_frame_xx = cos_zeta_1 * cos_zeta_2 + r_seg_1_xy * sin_zeta_2;
-    w[15] = r_j2_lag_frame_xx;
     let r_j2_lag_frame_xy = r_seg_1_xy * cos_zeta_2 - cos_zeta_1 * sin_zeta_2;
     let r_j2_lag_frame_yx = sin_zeta_1 * cos_zeta_2 + r_seg_1_yy * sin_zeta_2;
-    w[16] = r_j2_lag_frame_yx;
     let r_j2_lag_frame_yy = r_seg_1_yy * cos_zeta_2 - sin_zeta_1 * sin_zeta_2;
     let r_j2_lag_frame_zx = r_seg_1_zy * sin_zeta_2;
-    w[17] = r_j2_lag_frame_zx;
     let r_j2_lag_frame_zy = r_seg_1_zy * cos_zeta_2;
     let o_j2_lag_frame_x = -(0.0625 * r_seg_1_xy * L);
     let o_j2_lag_frame_z = -(0.0625 * r_seg_1_zy * L);
     let o_j2_lag_frame_y = (-(0.0625 * r_seg_1_yy * L)) + k1;
     let sl_j2_lag_x = cos_beta_1 * o_j2_lag_frame_y - r_seg_1_yz * o_j2_lag_frame_z;
-    w[18] = sl_j2_lag_x;
     let sl_j2_lag_y = r_seg_1_xz * o_j2_lag_frame_z - cos_beta_1 * o_j2_lag_frame_x;
-    w[19] = sl_j2_lag_y;
     let sl_j2_lag_z = r_seg_1_yz * o_j2_lag_frame_x - r_seg_1_xz * o_j2_lag_frame_y;
-    w[20] = sl_j2_lag_z;
-    let v_j2_lag_frame_y = sl_j2_lag_y * zeta_2_dot;
-    let omega_j2_lag_frame_x = omega_seg_1_x + r_seg_1_xz * zeta_2_dot;
-    let omega_j2_lag_frame_y = omega_seg_1_y + r_seg_1_yz * zeta_2_dot;
-    let omega_j2_lag_frame_z = omega_j1_lag_frame_z + cos_beta_1 * zeta_2_dot;
-    let v_j2_lag_frame_x = v_j1_lag_frame_x + sl_j2_lag_x * zeta_2_dot;
-    let v_j2_lag_frame_z = v_seg_1_z + sl_j2_lag_z * zeta_2_dot;
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
     // j2_flap -> seg_2: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_2_xy = r_j2_lag_frame_xy * cos_beta_2 - r_seg_1_xz * sin_beta_2;
     let r_seg_2_xz = r_j2_lag_frame_xy * sin_beta_2 + r_seg_1_xz * cos_beta_2;
-    w[21] = r_seg_2_xz;
     let r_seg_2_yy = r_j2_lag_frame_yy * cos_beta_2 - r_seg_1_yz * sin_beta_2;
     let r_seg_2_yz = r_j2_lag_frame_yy * sin_beta_2 + r_seg_1_yz * cos_beta_2;
-    w[22] = r_seg_2_yz;
     let r_seg_2_zy = r_j2_lag_frame_zy * cos_beta_2 - cos_beta_1 * sin_beta_2;
     let r_seg_2_zz = r_j2_lag_frame_zy * sin_beta_2 + cos_beta_1 * cos_beta_2;
-    w[23] = r_seg_2_zz;
     let sl_j2_flap_x = r_j2_lag_frame_yx * o_j2_lag_frame_z
         - r_j2_lag_frame_zx * o_j2_lag_frame_y;
-    w[24] = sl_j2_flap_x;
     let sl_j2_flap_y = r_j2_lag_frame_zx * o_j2_lag_frame_x
         - r_j2_lag_frame_xx * o_j2_lag_frame_z;
-    w[25] = sl_j2_flap_y;
     let sl_j2_flap_z = r_j2_lag_frame_xx * o_j2_lag_frame_y
         - r_j2_lag_frame_yx * o_j2_lag_frame_x;
-    w[26] = sl_j2_flap_z;
-    let omega_seg_2_x = omega_j2_lag_frame_x + (-(r_j2_lag_frame_xx * beta_2_dot));
-    let omega_seg_2_y = omega_j2_lag_frame_y + (-(r_j2_lag_frame_yx * beta_2_dot));
-    let omega_seg_2_z = omega_j2_lag_frame_z + (-(r_j2_lag_frame_zx * beta_2_dot));
-    let v_seg_2_x = v_j2_lag_frame_x + sl_j2_flap_x * beta_2_dot;
-    let v_seg_2_y = v_j2_lag_frame_y + sl_j2_flap_y * beta_2_dot;
-    let v_seg_2_z = v_j2_lag_frame_z + sl_j2_flap_z * beta_2_dot;
-    let alpha_seg_2_x = alpha_seg_1_x
-        + zeta_2_dot * (cos_beta_1 * omega_seg_1_y - omega_j1_lag_frame_z * r_seg_1_yz)
-        + beta_2_dot
-            * (r_j2_lag_frame_yx * omega_j2_lag_frame_z
-                - r_j2_lag_frame_zx * omega_j2_lag_frame_y);
-    let alpha_seg_2_y = alpha_seg_1_y
-        + zeta_2_dot * (omega_j1_lag_frame_z * r_seg_1_xz - cos_beta_1 * omega_seg_1_x)
-        + beta_2_dot
-            * (r_j2_lag_frame_zx * omega_j2_lag_frame_x
-                - r_j2_lag_frame_xx * omega_j2_lag_frame_z);
-    let alpha_seg_2_z = zeta_2_dot
-        * (r_seg_1_yz * omega_seg_1_x - r_seg_1_xz * omega_seg_1_y)
-        + beta_2_dot
-            * (r_j2_lag_frame_xx * omega_j2_lag_frame_y
-                - r_j2_lag_frame_yx * omega_j2_lag_frame_x);
-    let a_seg_2_x = zeta_2_dot
-        * (omega_seg_1_y * sl_j2_lag_z - omega_j1_lag_frame_z * sl_j2_lag_y
-            + (-(r_seg_1_yz * v_seg_1_z)))
-        + beta_2_dot
-            * (omega_j2_lag_frame_y * sl_j2_flap_z - omega_j2_lag_frame_z * sl_j2_flap_y
-                + r_j2_lag_frame_yx * v_j2_lag_frame_z
-                - r_j2_lag_frame_zx * v_j2_lag_frame_y);
-    let a_seg_2_y = a_j1_lag_frame_y
-        + zeta_2_dot
-            * (omega_j1_lag_frame_z * sl_j2_lag_x - omega_seg_1_x * sl_j2_lag_z
-                + r_seg_1_xz * v_seg_1_z - v_j1_lag_frame_x * cos_beta_1)
-        + beta_2_dot
-            * (omega_j2_lag_frame_z * sl_j2_flap_x - omega_j2_lag_frame_x * sl_j2_flap_z
-                + r_j2_lag_frame_zx * v_j2_lag_frame_x
-                - r_j2_lag_frame_xx * v_j2_lag_frame_z);
-    let a_seg_2_z = a_seg_1_z
-        + zeta_2_dot
-            * (omega_seg_1_x * sl_j2_lag_y - omega_seg_1_y * sl_j2_lag_x
-                + v_j1_lag_frame_x * r_seg_1_yz)
-        + beta_2_dot
-            * (omega_j2_lag_frame_x * sl_j2_flap_y - omega_j2_lag_frame_y * sl_j2_flap_x
-                + r_j2_lag_frame_xx * v_j2_lag_frame_y
-                - r_j2_lag_frame_yx * v_j2_lag_frame_x);
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
     // j3_lag -> j3_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j3_lag_frame_xx = r_j2_lag_frame_xx * cos_zeta_3 + r_seg_2_xy * sin_zeta_3;
-    w[27] = r_j3_lag_frame_xx;
     let r_j3_lag_frame_xy = r_seg_2_xy * cos_zeta_3 - r_j2_lag_frame_xx * sin_zeta_3;
     let r_j3_lag_frame_yx = r_j2_lag_frame_yx * cos_zeta_3 + r_seg_2_yy * sin_zeta_3;
-    w[28] = r_j3_lag_frame_yx;
     let r_j3_lag_frame_yy = r_seg_2_yy * cos_zeta_3 - r_j2_lag_frame_yx * sin_zeta_3;
     let r_j3_lag_frame_zx = r_j2_lag_frame_zx * cos_zeta_3 + r_seg_2_zy * sin_zeta_3;
-    w[29] = r_j3_lag_frame_zx;
     let r_j3_lag_frame_zy = r_seg_2_zy * cos_zeta_3 - r_j2_lag_frame_zx * sin_zeta_3;
     let o_j3_lag_frame_x = o_j2_lag_frame_x + (-(0.0625 * L * r_seg_2_xy));
     let o_j3_lag_frame_y = o_j2_lag_frame_y + (-(0.0625 * L * r_seg_2_yy));
     let o_j3_lag_frame_z = o_j2_lag_frame_z + (-(0.0625 * L * r_seg_2_zy));
     let sl_j3_lag_x = r_seg_2_zz * o_j3_lag_frame_y - r_seg_2_yz * o_j3_lag_frame_z;
-    w[30] = sl_j3_lag_x;
     let sl_j3_lag_y = r_seg_2_xz * o_j3_lag_frame_z - r_seg_2_zz * o_j3_lag_frame_x;
-    w[31] = sl_j3_lag_y;
     let sl_j3_lag_z = r_seg_2_yz * o_j3_lag_frame_x - r_seg_2_xz * o_j3_lag_frame_y;
-    w[32] = sl_j3_lag_z;
-    let omega_j3_lag_frame_x = omega_seg_2_x + r_seg_2_xz * zeta_3_dot;
-    let omega_j3_lag_frame_y = omega_seg_2_y + r_seg_2_yz * zeta_3_dot;
-    let omega_j3_lag_frame_z = omega_seg_2_z + r_seg_2_zz * zeta_3_dot;
-    let v_j3_lag_frame_x = v_seg_2_x + sl_j3_lag_x * zeta_3_dot;
-    let v_j3_lag_frame_y = v_seg_2_y + sl_j3_lag_y * zeta_3_dot;
-    let v_j3_lag_frame_z = v_seg_2_z + sl_j3_lag_z * zeta_3_dot;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
     // j3_flap -> seg_3: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_3_xy = r_j3_lag_frame_xy * cos_beta_3 - r_seg_2_xz * sin_beta_3;
     let r_seg_3_xz = r_j3_lag_frame_xy * sin_beta_3 + r_seg_2_xz * cos_beta_3;
-    w[33] = r_seg_3_xz;
     let r_seg_3_yy = r_j3_lag_frame_yy * cos_beta_3 - r_seg_2_yz * sin_beta_3;
     let r_seg_3_yz = r_j3_lag_frame_yy * sin_beta_3 + r_seg_2_yz * cos_beta_3;
-    w[34] = r_seg_3_yz;
     let r_seg_3_zy = r_j3_lag_frame_zy * cos_beta_3 - r_seg_2_zz * sin_beta_3;
     let r_seg_3_zz = r_j3_lag_frame_zy * sin_beta_3 + r_seg_2_zz * cos_beta_3;
-    w[35] = r_seg_3_zz;
     let sl_j3_flap_x = r_j3_lag_frame_yx * o_j3_lag_frame_z
         - r_j3_lag_frame_zx * o_j3_lag_frame_y;
-    w[36] = sl_j3_flap_x;
     let sl_j3_flap_y = r_j3_lag_frame_zx * o_j3_lag_frame_x
         - r_j3_lag_frame_xx * o_j3_lag_frame_z;
-    w[37] = sl_j3_flap_y;
     let sl_j3_flap_z = r_j3_lag_frame_xx * o_j3_lag_frame_y
         - r_j3_lag_frame_yx * o_j3_lag_frame_x;
-    w[38] = sl_j3_flap_z;
-    let omega_seg_3_x = omega_j3_lag_frame_x + (-(r_j3_lag_frame_xx * beta_3_dot));
-    let omega_seg_3_y = omega_j3_lag_frame_y + (-(r_j3_lag_frame_yx * beta_3_dot));
-    let omega_seg_3_z = omega_j3_lag_frame_z + (-(r_j3_lag_frame_zx * beta_3_dot));
-    let v_seg_3_x = v_j3_lag_frame_x + sl_j3_flap_x * beta_3_dot;
-    let v_seg_3_y = v_j3_lag_frame_y + sl_j3_flap_y * beta_3_dot;
-    let v_seg_3_z = v_j3_lag_frame_z + sl_j3_flap_z * beta_3_dot;
-    let alpha_seg_3_x = alpha_seg_2_x
-        + zeta_3_dot * (r_seg_2_zz * omega_seg_2_y - r_seg_2_yz * omega_seg_2_z)
-        + beta_3_dot
-            * (r_j3_lag_frame_yx * omega_j3_lag_frame_z
-                - r_j3_lag_frame_zx * omega_j3_lag_frame_y);
-    let alpha_seg_3_y = alpha_seg_2_y
-        + zeta_3_dot * (r_seg_2_xz * omega_seg_2_z - r_seg_2_zz * omega_seg_2_x)
-        + beta_3_dot
-            * (r_j3_lag_frame_zx * omega_j3_lag_frame_x
-                - r_j3_lag_frame_xx * omega_j3_lag_frame_z);
-    let alpha_seg_3_z = alpha_seg_2_z
-        + zeta_3_dot * (r_seg_2_yz * omega_seg_2_x - r_seg_2_xz * omega_seg_2_y)
-        + beta_3_dot
-            * (r_j3_lag_frame_xx * omega_j3_lag_frame_y
-                - r_j3_lag_frame_yx * omega_j3_lag_frame_x);
-    let a_seg_3_x = a_seg_2_x
-        + zeta_3_dot
-            * (omega_seg_2_y * sl_j3_lag_z - omega_seg_2_z * sl_j3_lag_y
-                + r_seg_2_zz * v_seg_2_y - r_seg_2_yz * v_seg_2_z)
-        + beta_3_dot
-            * (omega_j3_lag_frame_y * sl_j3_flap_z - omega_j3_lag_frame_z * sl_j3_flap_y
-                + r_j3_lag_frame_yx * v_j3_lag_frame_z
-                - r_j3_lag_frame_zx * v_j3_lag_frame_y);
-    let a_seg_3_y = a_seg_2_y
-        + zeta_3_dot
-            * (omega_seg_2_z * sl_j3_lag_x - omega_seg_2_x * sl_j3_lag_z
-                + r_seg_2_xz * v_seg_2_z - r_seg_2_zz * v_seg_2_x)
-        + beta_3_dot
-            * (omega_j3_lag_frame_z * sl_j3_flap_x - omega_j3_lag_frame_x * sl_j3_flap_z
-                + r_j3_lag_frame_zx * v_j3_lag_frame_x
-                - r_j3_lag_frame_xx * v_j3_lag_frame_z);
-    let a_seg_3_z = a_seg_2_z
-        + zeta_3_dot
-            * (omega_seg_2_x * sl_j3_lag_y - omega_seg_2_y * sl_j3_lag_x
-                + r_seg_2_yz * v_seg_2_x - r_seg_2_xz * v_seg_2_y)
-        + beta_3_dot
-            * (omega_j3_lag_frame_x * sl_j3_flap_y - omega_j3_lag_frame_y * sl_j3_flap_x
-                + r_j3_lag_frame_xx * v_j3_lag_frame_y
-                - r_j3_lag_frame_yx * v_j3_lag_frame_x);
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
     // j4_lag -> j4_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j4_lag_frame_xx = r_j3_lag_frame_xx * cos_zeta_4 + r_seg_3_xy * sin_zeta_4;
-    w[39] = r_j4_lag_frame_xx;
     let r_j4_lag_frame_xy = r_seg_3_xy * cos_zeta_4 - r_j3_lag_frame_xx * sin_zeta_4;
     let r_j4_lag_frame_yx = r_j3_lag_frame_yx * cos_zeta_4 + r_seg_3_yy * sin_zeta_4;
-    w[40] = r_j4_lag_frame_yx;
     let r_j4_lag_frame_yy = r_seg_3_yy * cos_zeta_4 - r_j3_lag_frame_yx * sin_zeta_4;
     let r_j4_lag_frame_zx = r_j3_lag_frame_zx * cos_zeta_4 + r_seg_3_zy * sin_zeta_4;
-    w[41] = r_j4_lag_frame_zx;
     let r_j4_lag_frame_zy = r_seg_3_zy * cos_zeta_4 - r_j3_lag_frame_zx * sin_zeta_4;
     let o_j4_lag_frame_x = o_j3_lag_frame_x + (-(0.0625 * L * r_seg_3_xy));
     let o_j4_lag_frame_y = o_j3_lag_frame_y + (-(0.0625 * L * r_seg_3_yy));
     let o_j4_lag_frame_z = o_j3_lag_frame_z + (-(0.0625 * L * r_seg_3_zy));
     let sl_j4_lag_x = r_seg_3_zz * o_j4_lag_frame_y - r_seg_3_yz * o_j4_lag_frame_z;
-    w[42] = sl_j4_lag_x;
     let sl_j4_lag_y = r_seg_3_xz * o_j4_lag_frame_z - r_seg_3_zz * o_j4_lag_frame_x;
-    w[43] = sl_j4_lag_y;
     let sl_j4_lag_z = r_seg_3_yz * o_j4_lag_frame_x - r_seg_3_xz * o_j4_lag_frame_y;
-    w[44] = sl_j4_lag_z;
-    let omega_j4_lag_frame_x = omega_seg_3_x + r_seg_3_xz * zeta_4_dot;
-    let omega_j4_lag_frame_y = omega_seg_3_y + r_seg_3_yz * zeta_4_dot;
-    let omega_j4_lag_frame_z = omega_seg_3_z + r_seg_3_zz * zeta_4_dot;
-    let v_j4_lag_frame_x = v_seg_3_x + sl_j4_lag_x * zeta_4_dot;
-    let v_j4_lag_frame_y = v_seg_3_y + sl_j4_lag_y * zeta_4_dot;
-    let v_j4_lag_frame_z = v_seg_3_z + sl_j4_lag_z * zeta_4_dot;
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
     // j4_flap -> seg_4: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_4_xy = r_j4_lag_frame_xy * cos_beta_4 - r_seg_3_xz * sin_beta_4;
     let r_seg_4_xz = r_j4_lag_frame_xy * sin_beta_4 + r_seg_3_xz * cos_beta_4;
-    w[45] = r_seg_4_xz;
     let r_seg_4_yy = r_j4_lag_frame_yy * cos_beta_4 - r_seg_3_yz * sin_beta_4;
     let r_seg_4_yz = r_j4_lag_frame_yy * sin_beta_4 + r_seg_3_yz * cos_beta_4;
-    w[46] = r_seg_4_yz;
     let r_seg_4_zy = r_j4_lag_frame_zy * cos_beta_4 - r_seg_3_zz * sin_beta_4;
     let r_seg_4_zz = r_j4_lag_frame_zy * sin_beta_4 + r_seg_3_zz * cos_beta_4;
-    w[47] = r_seg_4_zz;
     let sl_j4_flap_x = r_j4_lag_frame_yx * o_j4_lag_frame_z
         - r_j4_lag_frame_zx * o_j4_lag_frame_y;
-    w[48] = sl_j4_flap_x;
     let sl_j4_flap_y = r_j4_lag_frame_zx * o_j4_lag_frame_x
         - r_j4_lag_frame_xx * o_j4_lag_frame_z;
-    w[49] = sl_j4_flap_y;
     let sl_j4_flap_z = r_j4_lag_frame_xx * o_j4_lag_frame_y
         - r_j4_lag_frame_yx * o_j4_lag_frame_x;
-    w[50] = sl_j4_flap_z;
-    let omega_seg_4_x = omega_j4_lag_frame_x + (-(r_j4_lag_frame_xx * beta_4_dot));
-    let omega_seg_4_y = omega_j4_lag_frame_y + (-(r_j4_lag_frame_yx * beta_4_dot));
-    let omega_seg_4_z = omega_j4_lag_frame_z + (-(r_j4_lag_frame_zx * beta_4_dot));
-    let v_seg_4_x = v_j4_lag_frame_x + sl_j4_flap_x * beta_4_dot;
-    let v_seg_4_y = v_j4_lag_frame_y + sl_j4_flap_y * beta_4_dot;
-    let v_seg_4_z = v_j4_lag_frame_z + sl_j4_flap_z * beta_4_dot;
-    let alpha_seg_4_x = alpha_seg_3_x
-        + zeta_4_dot * (r_seg_3_zz * omega_seg_3_y - r_seg_3_yz * omega_seg_3_z)
-        + beta_4_dot
-            * (r_j4_lag_frame_yx * omega_j4_lag_frame_z
-                - r_j4_lag_frame_zx * omega_j4_lag_frame_y);
-    let alpha_seg_4_y = alpha_seg_3_y
-        + zeta_4_dot * (r_seg_3_xz * omega_seg_3_z - r_seg_3_zz * omega_seg_3_x)
-        + beta_4_dot
-            * (r_j4_lag_frame_zx * omega_j4_lag_frame_x
-                - r_j4_lag_frame_xx * omega_j4_lag_frame_z);
-    let alpha_seg_4_z = alpha_seg_3_z
-        + zeta_4_dot * (r_seg_3_yz * omega_seg_3_x - r_seg_3_xz * omega_seg_3_y)
-        + beta_4_dot
-            * (r_j4_lag_frame_xx * omega_j4_lag_frame_y
-                - r_j4_lag_frame_yx * omega_j4_lag_frame_x);
-    let a_seg_4_x = a_seg_3_x
-        + zeta_4_dot
-            * (omega_seg_3_y * sl_j4_lag_z - omega_seg_3_z * sl_j4_lag_y
-                + r_seg_3_zz * v_seg_3_y - r_seg_3_yz * v_seg_3_z)
-        + beta_4_dot
-            * (omega_j4_lag_frame_y * sl_j4_flap_z - omega_j4_lag_frame_z * sl_j4_flap_y
-                + r_j4_lag_frame_yx * v_j4_lag_frame_z
-                - r_j4_lag_frame_zx * v_j4_lag_frame_y);
-    let a_seg_4_y = a_seg_3_y
-        + zeta_4_dot
-            * (omega_seg_3_z * sl_j4_lag_x - omega_seg_3_x * sl_j4_lag_z
-                + r_seg_3_xz * v_seg_3_z - r_seg_3_zz * v_seg_3_x)
-        + beta_4_dot
-            * (omega_j4_lag_frame_z * sl_j4_flap_x - omega_j4_lag_frame_x * sl_j4_flap_z
-                + r_j4_lag_frame_zx * v_j4_lag_frame_x
-                - r_j4_lag_frame_xx * v_j4_lag_frame_z);
-    let a_seg_4_z = a_seg_3_z
-        + zeta_4_dot
-            * (omega_seg_3_x * sl_j4_lag_y - omega_seg_3_y * sl_j4_lag_x
-                + r_seg_3_yz * v_seg_3_x - r_seg_3_xz * v_seg_3_y)
-        + beta_4_dot
-            * (omega_j4_lag_frame_x * sl_j4_flap_y - omega_j4_lag_frame_y * sl_j4_flap_x
-                + r_j4_lag_frame_xx * v_j4_lag_frame_y
-                - r_j4_lag_frame_yx * v_j4_lag_frame_x);
     let (sin_zeta_5, cos_zeta_5) = zeta_5.sin_cos();
     // j5_lag -> j5_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j5_lag_frame_xx = r_j4_lag_frame_xx * cos_zeta_5 + r_seg_4_xy * sin_zeta_5;
-    w[51] = r_j5_lag_frame_xx;
     let r_j5_lag_frame_xy = r_seg_4_xy * cos_zeta_5 - r_j4_lag_frame_xx * sin_zeta_5;
     let r_j5_lag_frame_yx = r_j4_lag_frame_yx * cos_zeta_5 + r_seg_4_yy * sin_zeta_5;
-    w[52] = r_j5_lag_frame_yx;
     let r_j5_lag_frame_yy = r_seg_4_yy * cos_zeta_5 - r_j4_lag_frame_yx * sin_zeta_5;
     let r_j5_lag_frame_zx = r_j4_lag_frame_zx * cos_zeta_5 + r_seg_4_zy * sin_zeta_5;
-    w[53] = r_j5_lag_frame_zx;
     let r_j5_lag_frame_zy = r_seg_4_zy * cos_zeta_5 - r_j4_lag_frame_zx * sin_zeta_5;
     let o_j5_lag_frame_x = o_j4_lag_frame_x + (-(0.0625 * L * r_seg_4_xy));
     let o_j5_lag_frame_y = o_j4_lag_frame_y + (-(0.0625 * L * r_seg_4_yy));
     let o_j5_lag_frame_z = o_j4_lag_frame_z + (-(0.0625 * L * r_seg_4_zy));
     let sl_j5_lag_x = r_seg_4_zz * o_j5_lag_frame_y - r_seg_4_yz * o_j5_lag_frame_z;
-    w[54] = sl_j5_lag_x;
     let sl_j5_lag_y = r_seg_4_xz * o_j5_lag_frame_z - r_seg_4_zz * o_j5_lag_frame_x;
-    w[55] = sl_j5_lag_y;
     let sl_j5_lag_z = r_seg_4_yz * o_j5_lag_frame_x - r_seg_4_xz * o_j5_lag_frame_y;
-    w[56] = sl_j5_lag_z;
-    let omega_j5_lag_frame_x = omega_seg_4_x + r_seg_4_xz * zeta_5_dot;
-    let omega_j5_lag_frame_y = omega_seg_4_y + r_seg_4_yz * zeta_5_dot;
-    let omega_j5_lag_frame_z = omega_seg_4_z + r_seg_4_zz * zeta_5_dot;
-    let v_j5_lag_frame_x = v_seg_4_x + sl_j5_lag_x * zeta_5_dot;
-    let v_j5_lag_frame_y = v_seg_4_y + sl_j5_lag_y * zeta_5_dot;
-    let v_j5_lag_frame_z = v_seg_4_z + sl_j5_lag_z * zeta_5_dot;
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
     // j5_flap -> seg_5: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_5_xy = r_j5_lag_frame_xy * cos_beta_5 - r_seg_4_xz * sin_beta_5;
     let r_seg_5_xz = r_j5_lag_frame_xy * sin_beta_5 + r_seg_4_xz * cos_beta_5;
-    w[57] = r_seg_5_xz;
     let r_seg_5_yy = r_j5_lag_frame_yy * cos_beta_5 - r_seg_4_yz * sin_beta_5;
     let r_seg_5_yz = r_j5_lag_frame_yy * sin_beta_5 + r_seg_4_yz * cos_beta_5;
-    w[58] = r_seg_5_yz;
     let r_seg_5_zy = r_j5_lag_frame_zy * cos_beta_5 - r_seg_4_zz * sin_beta_5;
     let r_seg_5_zz = r_j5_lag_frame_zy * sin_beta_5 + r_seg_4_zz * cos_beta_5;
-    w[59] = r_seg_5_zz;
     let sl_j5_flap_x = r_j5_lag_frame_yx * o_j5_lag_frame_z
         - r_j5_lag_frame_zx * o_j5_lag_frame_y;
-    w[60] = sl_j5_flap_x;
     let sl_j5_flap_y = r_j5_lag_frame_zx * o_j5_lag_frame_x
         - r_j5_lag_frame_xx * o_j5_lag_frame_z;
-    w[61] = sl_j5_flap_y;
     let sl_j5_flap_z = r_j5_lag_frame_xx * o_j5_lag_frame_y
         - r_j5_lag_frame_yx * o_j5_lag_frame_x;
-    w[62] = sl_j5_flap_z;
-    let omega_seg_5_x = omega_j5_lag_frame_x + (-(r_j5_lag_frame_xx * beta_5_dot));
-    let omega_seg_5_y = omega_j5_lag_frame_y + (-(r_j5_lag_frame_yx * beta_5_dot));
-    let omega_seg_5_z = omega_j5_lag_frame_z + (-(r_j5_lag_frame_zx * beta_5_dot));
-    let v_seg_5_x = v_j5_lag_frame_x + sl_j5_flap_x * beta_5_dot;
-    let v_seg_5_y = v_j5_lag_frame_y + sl_j5_flap_y * beta_5_dot;
-    let v_seg_5_z = v_j5_lag_frame_z + sl_j5_flap_z * beta_5_dot;
-    let alpha_seg_5_x = alpha_seg_4_x
-        + zeta_5_dot * (r_seg_4_zz * omega_seg_4_y - r_seg_4_yz * omega_seg_4_z)
-        + beta_5_dot
-            * (r_j5_lag_frame_yx * omega_j5_lag_frame_z
-                - r_j5_lag_frame_zx * omega_j5_lag_frame_y);
-    let alpha_seg_5_y = alpha_seg_4_y
-        + zeta_5_dot * (r_seg_4_xz * omega_seg_4_z - r_seg_4_zz * omega_seg_4_x)
-        + beta_5_dot
-            * (r_j5_lag_frame_zx * omega_j5_lag_frame_x
-                - r_j5_lag_frame_xx * omega_j5_lag_frame_z);
-    let alpha_seg_5_z = alpha_seg_4_z
-        + zeta_5_dot * (r_seg_4_yz * omega_seg_4_x - r_seg_4_xz * omega_seg_4_y)
-        + beta_5_dot
-            * (r_j5_lag_frame_xx * omega_j5_lag_frame_y
-                - r_j5_lag_frame_yx * omega_j5_lag_frame_x);
-    let a_seg_5_x = a_seg_4_x
-        + zeta_5_dot
-            * (omega_seg_4_y * sl_j5_lag_z - omega_seg_4_z * sl_j5_lag_y
-                + r_seg_4_zz * v_seg_4_y - r_seg_4_yz * v_seg_4_z)
-        + beta_5_dot
-            * (omega_j5_lag_frame_y * sl_j5_flap_z - omega_j5_lag_frame_z * sl_j5_flap_y
-                + r_j5_lag_frame_yx * v_j5_lag_frame_z
-                - r_j5_lag_frame_zx * v_j5_lag_frame_y);
-    let a_seg_5_y = a_seg_4_y
-        + zeta_5_dot
-            * (omega_seg_4_z * sl_j5_lag_x - omega_seg_4_x * sl_j5_lag_z
-                + r_seg_4_xz * v_seg_4_z - r_seg_4_zz * v_seg_4_x)
-        + beta_5_dot
-            * (omega_j5_lag_frame_z * sl_j5_flap_x - omega_j5_lag_frame_x * sl_j5_flap_z
-                + r_j5_lag_frame_zx * v_j5_lag_frame_x
-                - r_j5_lag_frame_xx * v_j5_lag_frame_z);
-    let a_seg_5_z = a_seg_4_z
-        + zeta_5_dot
-            * (omega_seg_4_x * sl_j5_lag_y - omega_seg_4_y * sl_j5_lag_x
-                + r_seg_4_yz * v_seg_4_x - r_seg_4_xz * v_seg_4_y)
-        + beta_5_dot
-            * (omega_j5_lag_frame_x * sl_j5_flap_y - omega_j5_lag_frame_y * sl_j5_flap_x
-                + r_j5_lag_frame_xx * v_j5_lag_frame_y
-                - r_j5_lag_frame_yx * v_j5_lag_frame_x);
     let (sin_zeta_6, cos_zeta_6) = zeta_6.sin_cos();
     // j6_lag -> j6_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j6_lag_frame_xx = r_j5_lag_frame_xx * cos_zeta_6 + r_seg_5_xy * sin_zeta_6;
-    w[63] = r_j6_lag_frame_xx;
     let r_j6_lag_frame_xy = r_seg_5_xy * cos_zeta_6 - r_j5_lag_frame_xx * sin_zeta_6;
     let r_j6_lag_frame_yx = r_j5_lag_frame_yx * cos_zeta_6 + r_seg_5_yy * sin_zeta_6;
-    w[64] = r_j6_lag_frame_yx;
     let r_j6_lag_frame_yy = r_seg_5_yy * cos_zeta_6 - r_j5_lag_frame_yx * sin_zeta_6;
     let r_j6_lag_frame_zx = r_j5_lag_frame_zx * cos_zeta_6 + r_seg_5_zy * sin_zeta_6;
-    w[65] = r_j6_lag_frame_zx;
     let r_j6_lag_frame_zy = r_seg_5_zy * cos_zeta_6 - r_j5_lag_frame_zx * sin_zeta_6;
     let o_j6_lag_frame_x = o_j5_lag_frame_x + (-(0.0625 * L * r_seg_5_xy));
     let o_j6_lag_frame_y = o_j5_lag_frame_y + (-(0.0625 * L * r_seg_5_yy));
     let o_j6_lag_frame_z = o_j5_lag_frame_z + (-(0.0625 * L * r_seg_5_zy));
     let sl_j6_lag_x = r_seg_5_zz * o_j6_lag_frame_y - r_seg_5_yz * o_j6_lag_frame_z;
-    w[66] = sl_j6_lag_x;
     let sl_j6_lag_y = r_seg_5_xz * o_j6_lag_frame_z - r_seg_5_zz * o_j6_lag_frame_x;
-    w[67] = sl_j6_lag_y;
     let sl_j6_lag_z = r_seg_5_yz * o_j6_lag_frame_x - r_seg_5_xz * o_j6_lag_frame_y;
-    w[68] = sl_j6_lag_z;
-    let omega_j6_lag_frame_x = omega_seg_5_x + r_seg_5_xz * zeta_6_dot;
-    let omega_j6_lag_frame_y = omega_seg_5_y + r_seg_5_yz * zeta_6_dot;
-    let omega_j6_lag_frame_z = omega_seg_5_z + r_seg_5_zz * zeta_6_dot;
-    let v_j6_lag_frame_x = v_seg_5_x + sl_j6_lag_x * zeta_6_dot;
-    let v_j6_lag_frame_y = v_seg_5_y + sl_j6_lag_y * zeta_6_dot;
-    let v_j6_lag_frame_z = v_seg_5_z + sl_j6_lag_z * zeta_6_dot;
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
     // j6_flap -> seg_6: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_6_xy = r_j6_lag_frame_xy * cos_beta_6 - r_seg_5_xz * sin_beta_6;
     let r_seg_6_xz = r_j6_lag_frame_xy * sin_beta_6 + r_seg_5_xz * cos_beta_6;
-    w[69] = r_seg_6_xz;
     let r_seg_6_yy = r_j6_lag_frame_yy * cos_beta_6 - r_seg_5_yz * sin_beta_6;
     let r_seg_6_yz = r_j6_lag_frame_yy * sin_beta_6 + r_seg_5_yz * cos_beta_6;
-    w[70] = r_seg_6_yz;
     let r_seg_6_zy = r_j6_lag_frame_zy * cos_beta_6 - r_seg_5_zz * sin_beta_6;
     let r_seg_6_zz = r_j6_lag_frame_zy * sin_beta_6 + r_seg_5_zz * cos_beta_6;
-    w[71] = r_seg_6_zz;
     let sl_j6_flap_x = r_j6_lag_frame_yx * o_j6_lag_frame_z
         - r_j6_lag_frame_zx * o_j6_lag_frame_y;
-    w[72] = sl_j6_flap_x;
     let sl_j6_flap_y = r_j6_lag_frame_zx * o_j6_lag_frame_x
         - r_j6_lag_frame_xx * o_j6_lag_frame_z;
-    w[73] = sl_j6_flap_y;
     let sl_j6_flap_z = r_j6_lag_frame_xx * o_j6_lag_frame_y
         - r_j6_lag_frame_yx * o_j6_lag_frame_x;
-    w[74] = sl_j6_flap_z;
-    let omega_seg_6_x = omega_j6_lag_frame_x + (-(r_j6_lag_frame_xx * beta_6_dot));
-    let omega_seg_6_y = omega_j6_lag_frame_y + (-(r_j6_lag_frame_yx * beta_6_dot));
-    let omega_seg_6_z = omega_j6_lag_frame_z + (-(r_j6_lag_frame_zx * beta_6_dot));
-    let v_seg_6_x = v_j6_lag_frame_x + sl_j6_flap_x * beta_6_dot;
-    let v_seg_6_y = v_j6_lag_frame_y + sl_j6_flap_y * beta_6_dot;
-    let v_seg_6_z = v_j6_lag_frame_z + sl_j6_flap_z * beta_6_dot;
-    let alpha_seg_6_x = alpha_seg_5_x
-        + zeta_6_dot * (r_seg_5_zz * omega_seg_5_y - r_seg_5_yz * omega_seg_5_z)
-        + beta_6_dot
-            * (r_j6_lag_frame_yx * omega_j6_lag_frame_z
-                - r_j6_lag_frame_zx * omega_j6_lag_frame_y);
-    let alpha_seg_6_y = alpha_seg_5_y
-        + zeta_6_dot * (r_seg_5_xz * omega_seg_5_z - r_seg_5_zz * omega_seg_5_x)
-        + beta_6_dot
-            * (r_j6_lag_frame_zx * omega_j6_lag_frame_x
-                - r_j6_lag_frame_xx * omega_j6_lag_frame_z);
-    let alpha_seg_6_z = alpha_seg_5_z
-        + zeta_6_dot * (r_seg_5_yz * omega_seg_5_x - r_seg_5_xz * omega_seg_5_y)
-        + beta_6_dot
-            * (r_j6_lag_frame_xx * omega_j6_lag_frame_y
-                - r_j6_lag_frame_yx * omega_j6_lag_frame_x);
-    let a_seg_6_x = a_seg_5_x
-        + zeta_6_dot
-            * (omega_seg_5_y * sl_j6_lag_z - omega_seg_5_z * sl_j6_lag_y
-                + r_seg_5_zz * v_seg_5_y - r_seg_5_yz * v_seg_5_z)
-        + beta_6_dot
-            * (omega_j6_lag_frame_y * sl_j6_flap_z - omega_j6_lag_frame_z * sl_j6_flap_y
-                + r_j6_lag_frame_yx * v_j6_lag_frame_z
-                - r_j6_lag_frame_zx * v_j6_lag_frame_y);
-    let a_seg_6_y = a_seg_5_y
-        + zeta_6_dot
-            * (omega_seg_5_z * sl_j6_lag_x - omega_seg_5_x * sl_j6_lag_z
-                + r_seg_5_xz * v_seg_5_z - r_seg_5_zz * v_seg_5_x)
-        + beta_6_dot
-            * (omega_j6_lag_frame_z * sl_j6_flap_x - omega_j6_lag_frame_x * sl_j6_flap_z
-                + r_j6_lag_frame_zx * v_j6_lag_frame_x
-                - r_j6_lag_frame_xx * v_j6_lag_frame_z);
-    let a_seg_6_z = a_seg_5_z
-        + zeta_6_dot
-            * (omega_seg_5_x * sl_j6_lag_y - omega_seg_5_y * sl_j6_lag_x
-                + r_seg_5_yz * v_seg_5_x - r_seg_5_xz * v_seg_5_y)
-        + beta_6_dot
-            * (omega_j6_lag_frame_x * sl_j6_flap_y - omega_j6_lag_frame_y * sl_j6_flap_x
-                + r_j6_lag_frame_xx * v_j6_lag_frame_y
-                - r_j6_lag_frame_yx * v_j6_lag_frame_x);
     let (sin_zeta_7, cos_zeta_7) = zeta_7.sin_cos();
     // j7_lag -> j7_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j7_lag_frame_xx = r_j6_lag_frame_xx * cos_zeta_7 + r_seg_6_xy * sin_zeta_7;
-    w[75] = r_j7_lag_frame_xx;
     let r_j7_lag_frame_xy = r_seg_6_xy * cos_zeta_7 - r_j6_lag_frame_xx * sin_zeta_7;
     let r_j7_lag_frame_yx = r_j6_lag_frame_yx * cos_zeta_7 + r_seg_6_yy * sin_zeta_7;
-    w[76] = r_j7_lag_frame_yx;
     let r_j7_lag_frame_yy = r_seg_6_yy * cos_zeta_7 - r_j6_lag_frame_yx * sin_zeta_7;
     let r_j7_lag_frame_zx = r_j6_lag_frame_zx * cos_zeta_7 + r_seg_6_zy * sin_zeta_7;
-    w[77] = r_j7_lag_frame_zx;
     let r_j7_lag_frame_zy = r_seg_6_zy * cos_zeta_7 - r_j6_lag_frame_zx * sin_zeta_7;
     let o_j7_lag_frame_x = o_j6_lag_frame_x + (-(0.0625 * L * r_seg_6_xy));
     let o_j7_lag_frame_y = o_j6_lag_frame_y + (-(0.0625 * L * r_seg_6_yy));
     let o_j7_lag_frame_z = o_j6_lag_frame_z + (-(0.0625 * L * r_seg_6_zy));
     let sl_j7_lag_x = r_seg_6_zz * o_j7_lag_frame_y - r_seg_6_yz * o_j7_lag_frame_z;
-    w[78] = sl_j7_lag_x;
     let sl_j7_lag_y = r_seg_6_xz * o_j7_lag_frame_z - r_seg_6_zz * o_j7_lag_frame_x;
-    w[79] = sl_j7_lag_y;
     let sl_j7_lag_z = r_seg_6_yz * o_j7_lag_frame_x - r_seg_6_xz * o_j7_lag_frame_y;
-    w[80] = sl_j7_lag_z;
-    let omega_j7_lag_frame_x = omega_seg_6_x + r_seg_6_xz * zeta_7_dot;
-    let omega_j7_lag_frame_y = omega_seg_6_y + r_seg_6_yz * zeta_7_dot;
-    let omega_j7_lag_frame_z = omega_seg_6_z + r_seg_6_zz * zeta_7_dot;
-    let v_j7_lag_frame_x = v_seg_6_x + sl_j7_lag_x * zeta_7_dot;
-    let v_j7_lag_frame_y = v_seg_6_y + sl_j7_lag_y * zeta_7_dot;
-    let v_j7_lag_frame_z = v_seg_6_z + sl_j7_lag_z * zeta_7_dot;
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
     // j7_flap -> seg_7: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_7_xy = r_j7_lag_frame_xy * cos_beta_7 - r_seg_6_xz * sin_beta_7;
     let r_seg_7_xz = r_j7_lag_frame_xy * sin_beta_7 + r_seg_6_xz * cos_beta_7;
-    w[81] = r_seg_7_xz;
     let r_seg_7_yy = r_j7_lag_frame_yy * cos_beta_7 - r_seg_6_yz * sin_beta_7;
     let r_seg_7_yz = r_j7_lag_frame_yy * sin_beta_7 + r_seg_6_yz * cos_beta_7;
-    w[82] = r_seg_7_yz;
     let r_seg_7_zy = r_j7_lag_frame_zy * cos_beta_7 - r_seg_6_zz * sin_beta_7;
     let r_seg_7_zz = r_j7_lag_frame_zy * sin_beta_7 + r_seg_6_zz * cos_beta_7;
-    w[83] = r_seg_7_zz;
     let sl_j7_flap_x = r_j7_lag_frame_yx * o_j7_lag_frame_z
         - r_j7_lag_frame_zx * o_j7_lag_frame_y;
-    w[84] = sl_j7_flap_x;
     let sl_j7_flap_y = r_j7_lag_frame_zx * o_j7_lag_frame_x
         - r_j7_lag_frame_xx * o_j7_lag_frame_z;
-    w[85] = sl_j7_flap_y;
     let sl_j7_flap_z = r_j7_lag_frame_xx * o_j7_lag_frame_y
         - r_j7_lag_frame_yx * o_j7_lag_frame_x;
-    w[86] = sl_j7_flap_z;
-    let omega_seg_7_x = omega_j7_lag_frame_x + (-(r_j7_lag_frame_xx * beta_7_dot));
-    let omega_seg_7_y = omega_j7_lag_frame_y + (-(r_j7_lag_frame_yx * beta_7_dot));
-    let omega_seg_7_z = omega_j7_lag_frame_z + (-(r_j7_lag_frame_zx * beta_7_dot));
-    let v_seg_7_x = v_j7_lag_frame_x + sl_j7_flap_x * beta_7_dot;
-    let v_seg_7_y = v_j7_lag_frame_y + sl_j7_flap_y * beta_7_dot;
-    let v_seg_7_z = v_j7_lag_frame_z + sl_j7_flap_z * beta_7_dot;
-    let alpha_seg_7_x = alpha_seg_6_x
-        + zeta_7_dot * (r_seg_6_zz * omega_seg_6_y - r_seg_6_yz * omega_seg_6_z)
-        + beta_7_dot
-            * (r_j7_lag_frame_yx * omega_j7_lag_frame_z
-                - r_j7_lag_frame_zx * omega_j7_lag_frame_y);
-    let alpha_seg_7_y = alpha_seg_6_y
-        + zeta_7_dot * (r_seg_6_xz * omega_seg_6_z - r_seg_6_zz * omega_seg_6_x)
-        + beta_7_dot
-            * (r_j7_lag_frame_zx * omega_j7_lag_frame_x
-                - r_j7_lag_frame_xx * omega_j7_lag_frame_z);
-    let alpha_seg_7_z = alpha_seg_6_z
-        + zeta_7_dot * (r_seg_6_yz * omega_seg_6_x - r_seg_6_xz * omega_seg_6_y)
-        + beta_7_dot
-            * (r_j7_lag_frame_xx * omega_j7_lag_frame_y
-                - r_j7_lag_frame_yx * omega_j7_lag_frame_x);
-    let a_seg_7_x = a_seg_6_x
-        + zeta_7_dot
-            * (omega_seg_6_y * sl_j7_lag_z - omega_seg_6_z * sl_j7_lag_y
-                + r_seg_6_zz * v_seg_6_y - r_seg_6_yz * v_seg_6_z)
-        + beta_7_dot
-            * (omega_j7_lag_frame_y * sl_j7_flap_z - omega_j7_lag_frame_z * sl_j7_flap_y
-                + r_j7_lag_frame_yx * v_j7_lag_frame_z
-                - r_j7_lag_frame_zx * v_j7_lag_frame_y);
-    let a_seg_7_y = a_seg_6_y
-        + zeta_7_dot
-            * (omega_seg_6_z * sl_j7_lag_x - omega_seg_6_x * sl_j7_lag_z
-                + r_seg_6_xz * v_seg_6_z - r_seg_6_zz * v_seg_6_x)
-        + beta_7_dot
-            * (omega_j7_lag_frame_z * sl_j7_flap_x - omega_j7_lag_frame_x * sl_j7_flap_z
-                + r_j7_lag_frame_zx * v_j7_lag_frame_x
-                - r_j7_lag_frame_xx * v_j7_lag_frame_z);
-    let a_seg_7_z = a_seg_6_z
-        + zeta_7_dot
-            * (omega_seg_6_x * sl_j7_lag_y - omega_seg_6_y * sl_j7_lag_x
-                + r_seg_6_yz * v_seg_6_x - r_seg_6_xz * v_seg_6_y)
-        + beta_7_dot
-            * (omega_j7_lag_frame_x * sl_j7_flap_y - omega_j7_lag_frame_y * sl_j7_flap_x
-                + r_j7_lag_frame_xx * v_j7_lag_frame_y
-                - r_j7_lag_frame_yx * v_j7_lag_frame_x);
     let (sin_zeta_8, cos_zeta_8) = zeta_8.sin_cos();
     // j8_lag -> j8_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j8_lag_frame_xx = r_j7_lag_frame_xx * cos_zeta_8 + r_seg_7_xy * sin_zeta_8;
-    w[87] = r_j8_lag_frame_xx;
     let r_j8_lag_frame_xy = r_seg_7_xy * cos_zeta_8 - r_j7_lag_frame_xx * sin_zeta_8;
     let r_j8_lag_frame_yx = r_j7_lag_frame_yx * cos_zeta_8 + r_seg_7_yy * sin_zeta_8;
-    w[88] = r_j8_lag_frame_yx;
     let r_j8_lag_frame_yy = r_seg_7_yy * cos_zeta_8 - r_j7_lag_frame_yx * sin_zeta_8;
     let r_j8_lag_frame_zx = r_j7_lag_frame_zx * cos_zeta_8 + r_seg_7_zy * sin_zeta_8;
-    w[89] = r_j8_lag_frame_zx;
     let r_j8_lag_frame_zy = r_seg_7_zy * cos_zeta_8 - r_j7_lag_frame_zx * sin_zeta_8;
     let o_j8_lag_frame_x = o_j7_lag_frame_x + (-(0.0625 * L * r_seg_7_xy));
     let o_j8_lag_frame_y = o_j7_lag_frame_y + (-(0.0625 * L * r_seg_7_yy));
     let o_j8_lag_frame_z = o_j7_lag_frame_z + (-(0.0625 * L * r_seg_7_zy));
     let sl_j8_lag_x = r_seg_7_zz * o_j8_lag_frame_y - r_seg_7_yz * o_j8_lag_frame_z;
-    w[90] = sl_j8_lag_x;
     let sl_j8_lag_y = r_seg_7_xz * o_j8_lag_frame_z - r_seg_7_zz * o_j8_lag_frame_x;
-    w[91] = sl_j8_lag_y;
     let sl_j8_lag_z = r_seg_7_yz * o_j8_lag_frame_x - r_seg_7_xz * o_j8_lag_frame_y;
-    w[92] = sl_j8_lag_z;
-    let omega_j8_lag_frame_x = omega_seg_7_x + r_seg_7_xz * zeta_8_dot;
-    let omega_j8_lag_frame_y = omega_seg_7_y + r_seg_7_yz * zeta_8_dot;
-    let omega_j8_lag_frame_z = omega_seg_7_z + r_seg_7_zz * zeta_8_dot;
-    let v_j8_lag_frame_x = v_seg_7_x + sl_j8_lag_x * zeta_8_dot;
-    let v_j8_lag_frame_y = v_seg_7_y + sl_j8_lag_y * zeta_8_dot;
-    let v_j8_lag_frame_z = v_seg_7_z + sl_j8_lag_z * zeta_8_dot;
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
     // j8_flap -> seg_8: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_8_xy = r_j8_lag_frame_xy * cos_beta_8 - r_seg_7_xz * sin_beta_8;
     let r_seg_8_xz = r_j8_lag_frame_xy * sin_beta_8 + r_seg_7_xz * cos_beta_8;
-    w[93] = r_seg_8_xz;
     let r_seg_8_yy = r_j8_lag_frame_yy * cos_beta_8 - r_seg_7_yz * sin_beta_8;
     let r_seg_8_yz = r_j8_lag_frame_yy * sin_beta_8 + r_seg_7_yz * cos_beta_8;
-    w[94] = r_seg_8_yz;
     let r_seg_8_zy = r_j8_lag_frame_zy * cos_beta_8 - r_seg_7_zz * sin_beta_8;
     let r_seg_8_zz = r_j8_lag_frame_zy * sin_beta_8 + r_seg_7_zz * cos_beta_8;
-    w[95] = r_seg_8_zz;
     let sl_j8_flap_x = r_j8_lag_frame_yx * o_j8_lag_frame_z
         - r_j8_lag_frame_zx * o_j8_lag_frame_y;
-    w[96] = sl_j8_flap_x;
     let sl_j8_flap_y = r_j8_lag_frame_zx * o_j8_lag_frame_x
         - r_j8_lag_frame_xx * o_j8_lag_frame_z;
-    w[97] = sl_j8_flap_y;
     let sl_j8_flap_z = r_j8_lag_frame_xx * o_j8_lag_frame_y
         - r_j8_lag_frame_yx * o_j8_lag_frame_x;
-    w[98] = sl_j8_flap_z;
-    let omega_seg_8_x = omega_j8_lag_frame_x + (-(r_j8_lag_frame_xx * beta_8_dot));
-    let omega_seg_8_y = omega_j8_lag_frame_y + (-(r_j8_lag_frame_yx * beta_8_dot));
-    let omega_seg_8_z = omega_j8_lag_frame_z + (-(r_j8_lag_frame_zx * beta_8_dot));
-    let v_seg_8_x = v_j8_lag_frame_x + sl_j8_flap_x * beta_8_dot;
-    let v_seg_8_y = v_j8_lag_frame_y + sl_j8_flap_y * beta_8_dot;
-    let v_seg_8_z = v_j8_lag_frame_z + sl_j8_flap_z * beta_8_dot;
-    let alpha_seg_8_x = alpha_seg_7_x
-        + zeta_8_dot * (r_seg_7_zz * omega_seg_7_y - r_seg_7_yz * omega_seg_7_z)
-        + beta_8_dot
-            * (r_j8_lag_frame_yx * omega_j8_lag_frame_z
-                - r_j8_lag_frame_zx * omega_j8_lag_frame_y);
-    let alpha_seg_8_y = alpha_seg_7_y
-        + zeta_8_dot * (r_seg_7_xz * omega_seg_7_z - r_seg_7_zz * omega_seg_7_x)
-        + beta_8_dot
-            * (r_j8_lag_frame_zx * omega_j8_lag_frame_x
-                - r_j8_lag_frame_xx * omega_j8_lag_frame_z);
-    let alpha_seg_8_z = alpha_seg_7_z
-        + zeta_8_dot * (r_seg_7_yz * omega_seg_7_x - r_seg_7_xz * omega_seg_7_y)
-        + beta_8_dot
-            * (r_j8_lag_frame_xx * omega_j8_lag_frame_y
-                - r_j8_lag_frame_yx * omega_j8_lag_frame_x);
-    let a_seg_8_x = a_seg_7_x
-        + zeta_8_dot
-            * (omega_seg_7_y * sl_j8_lag_z - omega_seg_7_z * sl_j8_lag_y
-                + r_seg_7_zz * v_seg_7_y - r_seg_7_yz * v_seg_7_z)
-        + beta_8_dot
-            * (omega_j8_lag_frame_y * sl_j8_flap_z - omega_j8_lag_frame_z * sl_j8_flap_y
-                + r_j8_lag_frame_yx * v_j8_lag_frame_z
-                - r_j8_lag_frame_zx * v_j8_lag_frame_y);
-    let a_seg_8_y = a_seg_7_y
-        + zeta_8_dot
-            * (omega_seg_7_z * sl_j8_lag_x - omega_seg_7_x * sl_j8_lag_z
-                + r_seg_7_xz * v_seg_7_z - r_seg_7_zz * v_seg_7_x)
-        + beta_8_dot
-            * (omega_j8_lag_frame_z * sl_j8_flap_x - omega_j8_lag_frame_x * sl_j8_flap_z
-                + r_j8_lag_frame_zx * v_j8_lag_frame_x
-                - r_j8_lag_frame_xx * v_j8_lag_frame_z);
-    let a_seg_8_z = a_seg_7_z
-        + zeta_8_dot
-            * (omega_seg_7_x * sl_j8_lag_y - omega_seg_7_y * sl_j8_lag_x
-                + r_seg_7_yz * v_seg_7_x - r_seg_7_xz * v_seg_7_y)
-        + beta_8_dot
-            * (omega_j8_lag_frame_x * sl_j8_flap_y - omega_j8_lag_frame_y * sl_j8_flap_x
-                + r_j8_lag_frame_xx * v_j8_lag_frame_y
-                - r_j8_lag_frame_yx * v_j8_lag_frame_x);
     let (sin_zeta_9, cos_zeta_9) = zeta_9.sin_cos();
     // j9_lag -> j9_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j9_lag_frame_xx = r_j8_lag_frame_xx * cos_zeta_9 + r_seg_8_xy * sin_zeta_9;
-    w[99] = r_j9_lag_frame_xx;
     let r_j9_lag_frame_xy = r_seg_8_xy * cos_zeta_9 - r_j8_lag_frame_xx * sin_zeta_9;
     let r_j9_lag_frame_yx = r_j8_lag_frame_yx * cos_zeta_9 + r_seg_8_yy * sin_zeta_9;
-    w[100] = r_j9_lag_frame_yx;
     let r_j9_lag_frame_yy = r_seg_8_yy * cos_zeta_9 - r_j8_lag_frame_yx * sin_zeta_9;
     let r_j9_lag_frame_zx = r_j8_lag_frame_zx * cos_zeta_9 + r_seg_8_zy * sin_zeta_9;
-    w[101] = r_j9_lag_frame_zx;
     let r_j9_lag_frame_zy = r_seg_8_zy * cos_zeta_9 - r_j8_lag_frame_zx * sin_zeta_9;
     let o_j9_lag_frame_x = o_j8_lag_frame_x + (-(0.0625 * L * r_seg_8_xy));
     let o_j9_lag_frame_y = o_j8_lag_frame_y + (-(0.0625 * L * r_seg_8_yy));
     let o_j9_lag_frame_z = o_j8_lag_frame_z + (-(0.0625 * L * r_seg_8_zy));
     let sl_j9_lag_x = r_seg_8_zz * o_j9_lag_frame_y - r_seg_8_yz * o_j9_lag_frame_z;
-    w[102] = sl_j9_lag_x;
     let sl_j9_lag_y = r_seg_8_xz * o_j9_lag_frame_z - r_seg_8_zz * o_j9_lag_frame_x;
-    w[103] = sl_j9_lag_y;
     let sl_j9_lag_z = r_seg_8_yz * o_j9_lag_frame_x - r_seg_8_xz * o_j9_lag_frame_y;
-    w[104] = sl_j9_lag_z;
-    let omega_j9_lag_frame_x = omega_seg_8_x + r_seg_8_xz * zeta_9_dot;
-    let omega_j9_lag_frame_y = omega_seg_8_y + r_seg_8_yz * zeta_9_dot;
-    let omega_j9_lag_frame_z = omega_seg_8_z + r_seg_8_zz * zeta_9_dot;
-    let v_j9_lag_frame_x = v_seg_8_x + sl_j9_lag_x * zeta_9_dot;
-    let v_j9_lag_frame_y = v_seg_8_y + sl_j9_lag_y * zeta_9_dot;
-    let v_j9_lag_frame_z = v_seg_8_z + sl_j9_lag_z * zeta_9_dot;
     let (sin_beta_9, cos_beta_9) = beta_9.sin_cos();
     // j9_flap -> seg_9: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_9_xy = r_j9_lag_frame_xy * cos_beta_9 - r_seg_8_xz * sin_beta_9;
     let r_seg_9_xz = r_j9_lag_frame_xy * sin_beta_9 + r_seg_8_xz * cos_beta_9;
-    w[105] = r_seg_9_xz;
     let r_seg_9_yy = r_j9_lag_frame_yy * cos_beta_9 - r_seg_8_yz * sin_beta_9;
     let r_seg_9_yz = r_j9_lag_frame_yy * sin_beta_9 + r_seg_8_yz * cos_beta_9;
-    w[106] = r_seg_9_yz;
     let r_seg_9_zy = r_j9_lag_frame_zy * cos_beta_9 - r_seg_8_zz * sin_beta_9;
     let r_seg_9_zz = r_j9_lag_frame_zy * sin_beta_9 + r_seg_8_zz * cos_beta_9;
-    w[107] = r_seg_9_zz;
     let sl_j9_flap_x = r_j9_lag_frame_yx * o_j9_lag_frame_z
         - r_j9_lag_frame_zx * o_j9_lag_frame_y;
-    w[108] = sl_j9_flap_x;
     let sl_j9_flap_y = r_j9_lag_frame_zx * o_j9_lag_frame_x
         - r_j9_lag_frame_xx * o_j9_lag_frame_z;
-    w[109] = sl_j9_flap_y;
     let sl_j9_flap_z = r_j9_lag_frame_xx * o_j9_lag_frame_y
         - r_j9_lag_frame_yx * o_j9_lag_frame_x;
-    w[110] = sl_j9_flap_z;
-    let omega_seg_9_x = omega_j9_lag_frame_x + (-(r_j9_lag_frame_xx * beta_9_dot));
-    let omega_seg_9_y = omega_j9_lag_frame_y + (-(r_j9_lag_frame_yx * beta_9_dot));
-    let omega_seg_9_z = omega_j9_lag_frame_z + (-(r_j9_lag_frame_zx * beta_9_dot));
-    let v_seg_9_x = v_j9_lag_frame_x + sl_j9_flap_x * beta_9_dot;
-    let v_seg_9_y = v_j9_lag_frame_y + sl_j9_flap_y * beta_9_dot;
-    let v_seg_9_z = v_j9_lag_frame_z + sl_j9_flap_z * beta_9_dot;
-    let alpha_seg_9_x = alpha_seg_8_x
-        + zeta_9_dot * (r_seg_8_zz * omega_seg_8_y - r_seg_8_yz * omega_seg_8_z)
-        + beta_9_dot
-            * (r_j9_lag_frame_yx * omega_j9_lag_frame_z
-                - r_j9_lag_frame_zx * omega_j9_lag_frame_y);
-    let alpha_seg_9_y = alpha_seg_8_y
-        + zeta_9_dot * (r_seg_8_xz * omega_seg_8_z - r_seg_8_zz * omega_seg_8_x)
-        + beta_9_dot
-            * (r_j9_lag_frame_zx * omega_j9_lag_frame_x
-                - r_j9_lag_frame_xx * omega_j9_lag_frame_z);
-    let alpha_seg_9_z = alpha_seg_8_z
-        + zeta_9_dot * (r_seg_8_yz * omega_seg_8_x - r_seg_8_xz * omega_seg_8_y)
-        + beta_9_dot
-            * (r_j9_lag_frame_xx * omega_j9_lag_frame_y
-                - r_j9_lag_frame_yx * omega_j9_lag_frame_x);
-    let a_seg_9_x = a_seg_8_x
-        + zeta_9_dot
-            * (omega_seg_8_y * sl_j9_lag_z - omega_seg_8_z * sl_j9_lag_y
-                + r_seg_8_zz * v_seg_8_y - r_seg_8_yz * v_seg_8_z)
-        + beta_9_dot
-            * (omega_j9_lag_frame_y * sl_j9_flap_z - omega_j9_lag_frame_z * sl_j9_flap_y
-                + r_j9_lag_frame_yx * v_j9_lag_frame_z
-                - r_j9_lag_frame_zx * v_j9_lag_frame_y);
-    let a_seg_9_y = a_seg_8_y
-        + zeta_9_dot
-            * (omega_seg_8_z * sl_j9_lag_x - omega_seg_8_x * sl_j9_lag_z
-                + r_seg_8_xz * v_seg_8_z - r_seg_8_zz * v_seg_8_x)
-        + beta_9_dot
-            * (omega_j9_lag_frame_z * sl_j9_flap_x - omega_j9_lag_frame_x * sl_j9_flap_z
-                + r_j9_lag_frame_zx * v_j9_lag_frame_x
-                - r_j9_lag_frame_xx * v_j9_lag_frame_z);
-    let a_seg_9_z = a_seg_8_z
-        + zeta_9_dot
-            * (omega_seg_8_x * sl_j9_lag_y - omega_seg_8_y * sl_j9_lag_x
-                + r_seg_8_yz * v_seg_8_x - r_seg_8_xz * v_seg_8_y)
-        + beta_9_dot
-            * (omega_j9_lag_frame_x * sl_j9_flap_y - omega_j9_lag_frame_y * sl_j9_flap_x
-                + r_j9_lag_frame_xx * v_j9_lag_frame_y
-                - r_j9_lag_frame_yx * v_j9_lag_frame_x);
     let (sin_zeta_10, cos_zeta_10) = zeta_10.sin_cos();
     // j10_lag -> j10_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j10_lag_frame_xx = r_j9_lag_frame_xx * cos_zeta_10 + r_seg_9_xy * sin_zeta_10;
-    w[111] = r_j10_lag_frame_xx;
     let r_j10_lag_frame_xy = r_seg_9_xy * cos_zeta_10 - r_j9_lag_frame_xx * sin_zeta_10;
     let r_j10_lag_frame_yx = r_j9_lag_frame_yx * cos_zeta_10 + r_seg_9_yy * sin_zeta_10;
-    w[112] = r_j10_lag_frame_yx;
     let r_j10_lag_frame_yy = r_seg_9_yy * cos_zeta_10 - r_j9_lag_frame_yx * sin_zeta_10;
     let r_j10_lag_frame_zx = r_j9_lag_frame_zx * cos_zeta_10 + r_seg_9_zy * sin_zeta_10;
-    w[113] = r_j10_lag_frame_zx;
     let r_j10_lag_frame_zy = r_seg_9_zy * cos_zeta_10 - r_j9_lag_frame_zx * sin_zeta_10;
     let o_j10_lag_frame_x = o_j9_lag_frame_x + (-(0.0625 * L * r_seg_9_xy));
     let o_j10_lag_frame_y = o_j9_lag_frame_y + (-(0.0625 * L * r_seg_9_yy));
     let o_j10_lag_frame_z = o_j9_lag_frame_z + (-(0.0625 * L * r_seg_9_zy));
     let sl_j10_lag_x = r_seg_9_zz * o_j10_lag_frame_y - r_seg_9_yz * o_j10_lag_frame_z;
-    w[114] = sl_j10_lag_x;
     let sl_j10_lag_y = r_seg_9_xz * o_j10_lag_frame_z - r_seg_9_zz * o_j10_lag_frame_x;
-    w[115] = sl_j10_lag_y;
     let sl_j10_lag_z = r_seg_9_yz * o_j10_lag_frame_x - r_seg_9_xz * o_j10_lag_frame_y;
-    w[116] = sl_j10_lag_z;
-    let omega_j10_lag_frame_x = omega_seg_9_x + r_seg_9_xz * zeta_10_dot;
-    let omega_j10_lag_frame_y = omega_seg_9_y + r_seg_9_yz * zeta_10_dot;
-    let omega_j10_lag_frame_z = omega_seg_9_z + r_seg_9_zz * zeta_10_dot;
-    let v_j10_lag_frame_x = v_seg_9_x + sl_j10_lag_x * zeta_10_dot;
-    let v_j10_lag_frame_y = v_seg_9_y + sl_j10_lag_y * zeta_10_dot;
-    let v_j10_lag_frame_z = v_seg_9_z + sl_j10_lag_z * zeta_10_dot;
     let (sin_beta_10, cos_beta_10) = beta_10.sin_cos();
     // j10_flap -> seg_10: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_10_xy = r_j10_lag_frame_xy * cos_beta_10 - r_seg_9_xz * sin_beta_10;
     let r_seg_10_xz = r_j10_lag_frame_xy * sin_beta_10 + r_seg_9_xz * cos_beta_10;
-    w[117] = r_seg_10_xz;
     let r_seg_10_yy = r_j10_lag_frame_yy * cos_beta_10 - r_seg_9_yz * sin_beta_10;
     let r_seg_10_yz = r_j10_lag_frame_yy * sin_beta_10 + r_seg_9_yz * cos_beta_10;
-    w[118] = r_seg_10_yz;
     let r_seg_10_zy = r_j10_lag_frame_zy * cos_beta_10 - r_seg_9_zz * sin_beta_10;
     let r_seg_10_zz = r_j10_lag_frame_zy * sin_beta_10 + r_seg_9_zz * cos_beta_10;
-    w[119] = r_seg_10_zz;
     let sl_j10_flap_x = r_j10_lag_frame_yx * o_j10_lag_frame_z
         - r_j10_lag_frame_zx * o_j10_lag_frame_y;
-    w[120] = sl_j10_flap_x;
     let sl_j10_flap_y = r_j10_lag_frame_zx * o_j10_lag_frame_x
         - r_j10_lag_frame_xx * o_j10_lag_frame_z;
-    w[121] = sl_j10_flap_y;
     let sl_j10_flap_z = r_j10_lag_frame_xx * o_j10_lag_frame_y
         - r_j10_lag_frame_yx * o_j10_lag_frame_x;
-    w[122] = sl_j10_flap_z;
-    let omega_seg_10_x = omega_j10_lag_frame_x + (-(r_j10_lag_frame_xx * beta_10_dot));
-    let omega_seg_10_y = omega_j10_lag_frame_y + (-(r_j10_lag_frame_yx * beta_10_dot));
-    let omega_seg_10_z = omega_j10_lag_frame_z + (-(r_j10_lag_frame_zx * beta_10_dot));
-    let v_seg_10_x = v_j10_lag_frame_x + sl_j10_flap_x * beta_10_dot;
-    let v_seg_10_y = v_j10_lag_frame_y + sl_j10_flap_y * beta_10_dot;
-    let v_seg_10_z = v_j10_lag_frame_z + sl_j10_flap_z * beta_10_dot;
-    let alpha_seg_10_x = alpha_seg_9_x
-        + zeta_10_dot * (r_seg_9_zz * omega_seg_9_y - r_seg_9_yz * omega_seg_9_z)
-        + beta_10_dot
-            * (r_j10_lag_frame_yx * omega_j10_lag_frame_z
-                - r_j10_lag_frame_zx * omega_j10_lag_frame_y);
-    let alpha_seg_10_y = alpha_seg_9_y
-        + zeta_10_dot * (r_seg_9_xz * omega_seg_9_z - r_seg_9_zz * omega_seg_9_x)
-        + beta_10_dot
-            * (r_j10_lag_frame_zx * omega_j10_lag_frame_x
-                - r_j10_lag_frame_xx * omega_j10_lag_frame_z);
-    let alpha_seg_10_z = alpha_seg_9_z
-        + zeta_10_dot * (r_seg_9_yz * omega_seg_9_x - r_seg_9_xz * omega_seg_9_y)
-        + beta_10_dot
-            * (r_j10_lag_frame_xx * omega_j10_lag_frame_y
-                - r_j10_lag_frame_yx * omega_j10_lag_frame_x);
-    let a_seg_10_x = a_seg_9_x
-        + zeta_10_dot
-            * (omega_seg_9_y * sl_j10_lag_z - omega_seg_9_z * sl_j10_lag_y
-                + r_seg_9_zz * v_seg_9_y - r_seg_9_yz * v_seg_9_z)
-        + beta_10_dot
-            * (omega_j10_lag_frame_y * sl_j10_flap_z
-                - omega_j10_lag_frame_z * sl_j10_flap_y
-                + r_j10_lag_frame_yx * v_j10_lag_frame_z
-                - r_j10_lag_frame_zx * v_j10_lag_frame_y);
-    let a_seg_10_y = a_seg_9_y
-        + zeta_10_dot
-            * (omega_seg_9_z * sl_j10_lag_x - omega_seg_9_x * sl_j10_lag_z
-                + r_seg_9_xz * v_seg_9_z - r_seg_9_zz * v_seg_9_x)
-        + beta_10_dot
-            * (omega_j10_lag_frame_z * sl_j10_flap_x
-                - omega_j10_lag_frame_x * sl_j10_flap_z
-                + r_j10_lag_frame_zx * v_j10_lag_frame_x
-                - r_j10_lag_frame_xx * v_j10_lag_frame_z);
-    let a_seg_10_z = a_seg_9_z
-        + zeta_10_dot
-            * (omega_seg_9_x * sl_j10_lag_y - omega_seg_9_y * sl_j10_lag_x
-                + r_seg_9_yz * v_seg_9_x - r_seg_9_xz * v_seg_9_y)
-        + beta_10_dot
-            * (omega_j10_lag_frame_x * sl_j10_flap_y
-                - omega_j10_lag_frame_y * sl_j10_flap_x
-                + r_j10_lag_frame_xx * v_j10_lag_frame_y
-                - r_j10_lag_frame_yx * v_j10_lag_frame_x);
     let (sin_zeta_11, cos_zeta_11) = zeta_11.sin_cos();
     // j11_lag -> j11_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j11_lag_frame_xx = r_j10_lag_frame_xx * cos_zeta_11
         + r_seg_10_xy * sin_zeta_11;
-    w[123] = r_j11_lag_frame_xx;
     let r_j11_lag_frame_xy = r_seg_10_xy * cos_zeta_11
         - r_j10_lag_frame_xx * sin_zeta_11;
     let r_j11_lag_frame_yx = r_j10_lag_frame_yx * cos_zeta_11
         + r_seg_10_yy * sin_zeta_11;
-    w[124] = r_j11_lag_frame_yx;
     let r_j11_lag_frame_yy = r_seg_10_yy * cos_zeta_11
         - r_j10_lag_frame_yx * sin_zeta_11;
     let r_j11_lag_frame_zx = r_j10_lag_frame_zx * cos_zeta_11
         + r_seg_10_zy * sin_zeta_11;
-    w[125] = r_j11_lag_frame_zx;
     let r_j11_lag_frame_zy = r_seg_10_zy * cos_zeta_11
         - r_j10_lag_frame_zx * sin_zeta_11;
     let o_j11_lag_frame_x = o_j10_lag_frame_x + (-(0.0625 * L * r_seg_10_xy));
     let o_j11_lag_frame_y = o_j10_lag_frame_y + (-(0.0625 * L * r_seg_10_yy));
     let o_j11_lag_frame_z = o_j10_lag_frame_z + (-(0.0625 * L * r_seg_10_zy));
     let sl_j11_lag_x = r_seg_10_zz * o_j11_lag_frame_y - r_seg_10_yz * o_j11_lag_frame_z;
-    w[126] = sl_j11_lag_x;
     let sl_j11_lag_y = r_seg_10_xz * o_j11_lag_frame_z - r_seg_10_zz * o_j11_lag_frame_x;
-    w[127] = sl_j11_lag_y;
     let sl_j11_lag_z = r_seg_10_yz * o_j11_lag_frame_x - r_seg_10_xz * o_j11_lag_frame_y;
-    w[128] = sl_j11_lag_z;
-    let omega_j11_lag_frame_x = omega_seg_10_x + r_seg_10_xz * zeta_11_dot;
-    let omega_j11_lag_frame_y = omega_seg_10_y + r_seg_10_yz * zeta_11_dot;
-    let omega_j11_lag_frame_z = omega_seg_10_z + r_seg_10_zz * zeta_11_dot;
-    let v_j11_lag_frame_x = v_seg_10_x + sl_j11_lag_x * zeta_11_dot;
-    let v_j11_lag_frame_y = v_seg_10_y + sl_j11_lag_y * zeta_11_dot;
-    let v_j11_lag_frame_z = v_seg_10_z + sl_j11_lag_z * zeta_11_dot;
     let (sin_beta_11, cos_beta_11) = beta_11.sin_cos();
     // j11_flap -> seg_11: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_11_xy = r_j11_lag_frame_xy * cos_beta_11 - r_seg_10_xz * sin_beta_11;
     let r_seg_11_xz = r_j11_lag_frame_xy * sin_beta_11 + r_seg_10_xz * cos_beta_11;
-    w[129] = r_seg_11_xz;
     let r_seg_11_yy = r_j11_lag_frame_yy * cos_beta_11 - r_seg_10_yz * sin_beta_11;
     let r_seg_11_yz = r_j11_lag_frame_yy * sin_beta_11 + r_seg_10_yz * cos_beta_11;
-    w[130] = r_seg_11_yz;
     let r_seg_11_zy = r_j11_lag_frame_zy * cos_beta_11 - r_seg_10_zz * sin_beta_11;
     let r_seg_11_zz = r_j11_lag_frame_zy * sin_beta_11 + r_seg_10_zz * cos_beta_11;
-    w[131] = r_seg_11_zz;
     let sl_j11_flap_x = r_j11_lag_frame_yx * o_j11_lag_frame_z
         - r_j11_lag_frame_zx * o_j11_lag_frame_y;
-    w[132] = sl_j11_flap_x;
     let sl_j11_flap_y = r_j11_lag_frame_zx * o_j11_lag_frame_x
         - r_j11_lag_frame_xx * o_j11_lag_frame_z;
-    w[133] = sl_j11_flap_y;
     let sl_j11_flap_z = r_j11_lag_frame_xx * o_j11_lag_frame_y
         - r_j11_lag_frame_yx * o_j11_lag_frame_x;
-    w[134] = sl_j11_flap_z;
-    let omega_seg_11_x = omega_j11_lag_frame_x + (-(r_j11_lag_frame_xx * beta_11_dot));
-    let omega_seg_11_y = omega_j11_lag_frame_y + (-(r_j11_lag_frame_yx * beta_11_dot));
-    let omega_seg_11_z = omega_j11_lag_frame_z + (-(r_j11_lag_frame_zx * beta_11_dot));
-    let v_seg_11_x = v_j11_lag_frame_x + sl_j11_flap_x * beta_11_dot;
-    let v_seg_11_y = v_j11_lag_frame_y + sl_j11_flap_y * beta_11_dot;
-    let v_seg_11_z = v_j11_lag_frame_z + sl_j11_flap_z * beta_11_dot;
-    let alpha_seg_11_x = alpha_seg_10_x
-        + zeta_11_dot * (r_seg_10_zz * omega_seg_10_y - r_seg_10_yz * omega_seg_10_z)
-        + beta_11_dot
-            * (r_j11_lag_frame_yx * omega_j11_lag_frame_z
-                - r_j11_lag_frame_zx * omega_j11_lag_frame_y);
-    let alpha_seg_11_y = alpha_seg_10_y
-        + zeta_11_dot * (r_seg_10_xz * omega_seg_10_z - r_seg_10_zz * omega_seg_10_x)
-        + beta_11_dot
-            * (r_j11_lag_frame_zx * omega_j11_lag_frame_x
-                - r_j11_lag_frame_xx * omega_j11_lag_frame_z);
-    let alpha_seg_11_z = alpha_seg_10_z
-        + zeta_11_dot * (r_seg_10_yz * omega_seg_10_x - r_seg_10_xz * omega_seg_10_y)
-        + beta_11_dot
-            * (r_j11_lag_frame_xx * omega_j11_lag_frame_y
-                - r_j11_lag_frame_yx * omega_j11_lag_frame_x);
-    let a_seg_11_x = a_seg_10_x
-        + zeta_11_dot
-            * (omega_seg_10_y * sl_j11_lag_z - omega_seg_10_z * sl_j11_lag_y
-                + r_seg_10_zz * v_seg_10_y - r_seg_10_yz * v_seg_10_z)
-        + beta_11_dot
-            * (omega_j11_lag_frame_y * sl_j11_flap_z
-                - omega_j11_lag_frame_z * sl_j11_flap_y
-                + r_j11_lag_frame_yx * v_j11_lag_frame_z
-                - r_j11_lag_frame_zx * v_j11_lag_frame_y);
-    let a_seg_11_y = a_seg_10_y
-        + zeta_11_dot
-            * (omega_seg_10_z * sl_j11_lag_x - omega_seg_10_x * sl_j11_lag_z
-                + r_seg_10_xz * v_seg_10_z - r_seg_10_zz * v_seg_10_x)
-        + beta_11_dot
-            * (omega_j11_lag_frame_z * sl_j11_flap_x
-                - omega_j11_lag_frame_x * sl_j11_flap_z
-                + r_j11_lag_frame_zx * v_j11_lag_frame_x
-                - r_j11_lag_frame_xx * v_j11_lag_frame_z);
-    let a_seg_11_z = a_seg_10_z
-        + zeta_11_dot
-            * (omega_seg_10_x * sl_j11_lag_y - omega_seg_10_y * sl_j11_lag_x
-                + r_seg_10_yz * v_seg_10_x - r_seg_10_xz * v_seg_10_y)
-        + beta_11_dot
-            * (omega_j11_lag_frame_x * sl_j11_flap_y
-                - omega_j11_lag_frame_y * sl_j11_flap_x
-                + r_j11_lag_frame_xx * v_j11_lag_frame_y
-                - r_j11_lag_frame_yx * v_j11_lag_frame_x);
     let (sin_zeta_12, cos_zeta_12) = zeta_12.sin_cos();
     // j12_lag -> j12_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j12_lag_frame_xx = r_j11_lag_frame_xx * cos_zeta_12
         + r_seg_11_xy * sin_zeta_12;
-    w[135] = r_j12_lag_frame_xx;
     let r_j12_lag_frame_xy = r_seg_11_xy * cos_zeta_12
         - r_j11_lag_frame_xx * sin_zeta_12;
     let r_j12_lag_frame_yx = r_j11_lag_frame_yx * cos_zeta_12
         + r_seg_11_yy * sin_zeta_12;
-    w[136] = r_j12_lag_frame_yx;
     let r_j12_lag_frame_yy = r_seg_11_yy * cos_zeta_12
         - r_j11_lag_frame_yx * sin_zeta_12;
     let r_j12_lag_frame_zx = r_j11_lag_frame_zx * cos_zeta_12
         + r_seg_11_zy * sin_zeta_12;
-    w[137] = r_j12_lag_frame_zx;
     let r_j12_lag_frame_zy = r_seg_11_zy * cos_zeta_12
         - r_j11_lag_frame_zx * sin_zeta_12;
     let o_j12_lag_frame_x = o_j11_lag_frame_x + (-(0.0625 * L * r_seg_11_xy));
     let o_j12_lag_frame_y = o_j11_lag_frame_y + (-(0.0625 * L * r_seg_11_yy));
     let o_j12_lag_frame_z = o_j11_lag_frame_z + (-(0.0625 * L * r_seg_11_zy));
     let sl_j12_lag_x = r_seg_11_zz * o_j12_lag_frame_y - r_seg_11_yz * o_j12_lag_frame_z;
-    w[138] = sl_j12_lag_x;
     let sl_j12_lag_y = r_seg_11_xz * o_j12_lag_frame_z - r_seg_11_zz * o_j12_lag_frame_x;
-    w[139] = sl_j12_lag_y;
     let sl_j12_lag_z = r_seg_11_yz * o_j12_lag_frame_x - r_seg_11_xz * o_j12_lag_frame_y;
-    w[140] = sl_j12_lag_z;
-    let omega_j12_lag_frame_x = omega_seg_11_x + r_seg_11_xz * zeta_12_dot;
-    let omega_j12_lag_frame_y = omega_seg_11_y + r_seg_11_yz * zeta_12_dot;
-    let omega_j12_lag_frame_z = omega_seg_11_z + r_seg_11_zz * zeta_12_dot;
-    let v_j12_lag_frame_x = v_seg_11_x + sl_j12_lag_x * zeta_12_dot;
-    let v_j12_lag_frame_y = v_seg_11_y + sl_j12_lag_y * zeta_12_dot;
-    let v_j12_lag_frame_z = v_seg_11_z + sl_j12_lag_z * zeta_12_dot;
     let (sin_beta_12, cos_beta_12) = beta_12.sin_cos();
     // j12_flap -> seg_12: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_12_xy = r_j12_lag_frame_xy * cos_beta_12 - r_seg_11_xz * sin_beta_12;
     let r_seg_12_xz = r_j12_lag_frame_xy * sin_beta_12 + r_seg_11_xz * cos_beta_12;
-    w[141] = r_seg_12_xz;
     let r_seg_12_yy = r_j12_lag_frame_yy * cos_beta_12 - r_seg_11_yz * sin_beta_12;
     let r_seg_12_yz = r_j12_lag_frame_yy * sin_beta_12 + r_seg_11_yz * cos_beta_12;
-    w[142] = r_seg_12_yz;
     let r_seg_12_zy = r_j12_lag_frame_zy * cos_beta_12 - r_seg_11_zz * sin_beta_12;
     let r_seg_12_zz = r_j12_lag_frame_zy * sin_beta_12 + r_seg_11_zz * cos_beta_12;
-    w[143] = r_seg_12_zz;
     let sl_j12_flap_x = r_j12_lag_frame_yx * o_j12_lag_frame_z
         - r_j12_lag_frame_zx * o_j12_lag_frame_y;
-    w[144] = sl_j12_flap_x;
     let sl_j12_flap_y = r_j12_lag_frame_zx * o_j12_lag_frame_x
         - r_j12_lag_frame_xx * o_j12_lag_frame_z;
-    w[145] = sl_j12_flap_y;
     let sl_j12_flap_z = r_j12_lag_frame_xx * o_j12_lag_frame_y
         - r_j12_lag_frame_yx * o_j12_lag_frame_x;
-    w[146] = sl_j12_flap_z;
-    let omega_seg_12_x = omega_j12_lag_frame_x + (-(r_j12_lag_frame_xx * beta_12_dot));
-    let omega_seg_12_y = omega_j12_lag_frame_y + (-(r_j12_lag_frame_yx * beta_12_dot));
-    let omega_seg_12_z = omega_j12_lag_frame_z + (-(r_j12_lag_frame_zx * beta_12_dot));
-    let v_seg_12_x = v_j12_lag_frame_x + sl_j12_flap_x * beta_12_dot;
-    let v_seg_12_y = v_j12_lag_frame_y + sl_j12_flap_y * beta_12_dot;
-    let v_seg_12_z = v_j12_lag_frame_z + sl_j12_flap_z * beta_12_dot;
-    let alpha_seg_12_x = alpha_seg_11_x
-        + zeta_12_dot * (r_seg_11_zz * omega_seg_11_y - r_seg_11_yz * omega_seg_11_z)
-        + beta_12_dot
-            * (r_j12_lag_frame_yx * omega_j12_lag_frame_z
-                - r_j12_lag_frame_zx * omega_j12_lag_frame_y);
-    let alpha_seg_12_y = alpha_seg_11_y
-        + zeta_12_dot * (r_seg_11_xz * omega_seg_11_z - r_seg_11_zz * omega_seg_11_x)
-        + beta_12_dot
-            * (r_j12_lag_frame_zx * omega_j12_lag_frame_x
-                - r_j12_lag_frame_xx * omega_j12_lag_frame_z);
-    let alpha_seg_12_z = alpha_seg_11_z
-        + zeta_12_dot * (r_seg_11_yz * omega_seg_11_x - r_seg_11_xz * omega_seg_11_y)
-        + beta_12_dot
-            * (r_j12_lag_frame_xx * omega_j12_lag_frame_y
-                - r_j12_lag_frame_yx * omega_j12_lag_frame_x);
-    let a_seg_12_x = a_seg_11_x
-        + zeta_12_dot
-            * (omega_seg_11_y * sl_j12_lag_z - omega_seg_11_z * sl_j12_lag_y
-                + r_seg_11_zz * v_seg_11_y - r_seg_11_yz * v_seg_11_z)
-        + beta_12_dot
-            * (omega_j12_lag_frame_y * sl_j12_flap_z
-                - omega_j12_lag_frame_z * sl_j12_flap_y
-                + r_j12_lag_frame_yx * v_j12_lag_frame_z
-                - r_j12_lag_frame_zx * v_j12_lag_frame_y);
-    let a_seg_12_y = a_seg_11_y
-        + zeta_12_dot
-            * (omega_seg_11_z * sl_j12_lag_x - omega_seg_11_x * sl_j12_lag_z
-                + r_seg_11_xz * v_seg_11_z - r_seg_11_zz * v_seg_11_x)
-        + beta_12_dot
-            * (omega_j12_lag_frame_z * sl_j12_flap_x
-                - omega_j12_lag_frame_x * sl_j12_flap_z
-                + r_j12_lag_frame_zx * v_j12_lag_frame_x
-                - r_j12_lag_frame_xx * v_j12_lag_frame_z);
-    let a_seg_12_z = a_seg_11_z
-        + zeta_12_dot
-            * (omega_seg_11_x * sl_j12_lag_y - omega_seg_11_y * sl_j12_lag_x
-                + r_seg_11_yz * v_seg_11_x - r_seg_11_xz * v_seg_11_y)
-        + beta_12_dot
-            * (omega_j12_lag_frame_x * sl_j12_flap_y
-                - omega_j12_lag_frame_y * sl_j12_flap_x
-                + r_j12_lag_frame_xx * v_j12_lag_frame_y
-                - r_j12_lag_frame_yx * v_j12_lag_frame_x);
     let (sin_zeta_13, cos_zeta_13) = zeta_13.sin_cos();
     // j13_lag -> j13_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j13_lag_frame_xx = r_j12_lag_frame_xx * cos_zeta_13
         + r_seg_12_xy * sin_zeta_13;
-    w[147] = r_j13_lag_frame_xx;
     let r_j13_lag_frame_xy = r_seg_12_xy * cos_zeta_13
         - r_j12_lag_frame_xx * sin_zeta_13;
     let r_j13_lag_frame_yx = r_j12_lag_frame_yx * cos_zeta_13
         + r_seg_12_yy * sin_zeta_13;
-    w[148] = r_j13_lag_frame_yx;
     let r_j13_lag_frame_yy = r_seg_12_yy * cos_zeta_13
         - r_j12_lag_frame_yx * sin_zeta_13;
     let r_j13_lag_frame_zx = r_j12_lag_frame_zx * cos_zeta_13
         + r_seg_12_zy * sin_zeta_13;
-    w[149] = r_j13_lag_frame_zx;
     let r_j13_lag_frame_zy = r_seg_12_zy * cos_zeta_13
         - r_j12_lag_frame_zx * sin_zeta_13;
     let o_j13_lag_frame_x = o_j12_lag_frame_x + (-(0.0625 * L * r_seg_12_xy));
     let o_j13_lag_frame_y = o_j12_lag_frame_y + (-(0.0625 * L * r_seg_12_yy));
     let o_j13_lag_frame_z = o_j12_lag_frame_z + (-(0.0625 * L * r_seg_12_zy));
     let sl_j13_lag_x = r_seg_12_zz * o_j13_lag_frame_y - r_seg_12_yz * o_j13_lag_frame_z;
-    w[150] = sl_j13_lag_x;
     let sl_j13_lag_y = r_seg_12_xz * o_j13_lag_frame_z - r_seg_12_zz * o_j13_lag_frame_x;
-    w[151] = sl_j13_lag_y;
     let sl_j13_lag_z = r_seg_12_yz * o_j13_lag_frame_x - r_seg_12_xz * o_j13_lag_frame_y;
-    w[152] = sl_j13_lag_z;
-    let omega_j13_lag_frame_x = omega_seg_12_x + r_seg_12_xz * zeta_13_dot;
-    let omega_j13_lag_frame_y = omega_seg_12_y + r_seg_12_yz * zeta_13_dot;
-    let omega_j13_lag_frame_z = omega_seg_12_z + r_seg_12_zz * zeta_13_dot;
-    let v_j13_lag_frame_x = v_seg_12_x + sl_j13_lag_x * zeta_13_dot;
-    let v_j13_lag_frame_y = v_seg_12_y + sl_j13_lag_y * zeta_13_dot;
-    let v_j13_lag_frame_z = v_seg_12_z + sl_j13_lag_z * zeta_13_dot;
     let (sin_beta_13, cos_beta_13) = beta_13.sin_cos();
     // j13_flap -> seg_13: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_13_xy = r_j13_lag_frame_xy * cos_beta_13 - r_seg_12_xz * sin_beta_13;
     let r_seg_13_xz = r_j13_lag_frame_xy * sin_beta_13 + r_seg_12_xz * cos_beta_13;
-    w[153] = r_seg_13_xz;
     let r_seg_13_yy = r_j13_lag_frame_yy * cos_beta_13 - r_seg_12_yz * sin_beta_13;
     let r_seg_13_yz = r_j13_lag_frame_yy * sin_beta_13 + r_seg_12_yz * cos_beta_13;
-    w[154] = r_seg_13_yz;
     let r_seg_13_zy = r_j13_lag_frame_zy * cos_beta_13 - r_seg_12_zz * sin_beta_13;
     let r_seg_13_zz = r_j13_lag_frame_zy * sin_beta_13 + r_seg_12_zz * cos_beta_13;
-    w[155] = r_seg_13_zz;
     let sl_j13_flap_x = r_j13_lag_frame_yx * o_j13_lag_frame_z
         - r_j13_lag_frame_zx * o_j13_lag_frame_y;
-    w[156] = sl_j13_flap_x;
     let sl_j13_flap_y = r_j13_lag_frame_zx * o_j13_lag_frame_x
         - r_j13_lag_frame_xx * o_j13_lag_frame_z;
-    w[157] = sl_j13_flap_y;
     let sl_j13_flap_z = r_j13_lag_frame_xx * o_j13_lag_frame_y
         - r_j13_lag_frame_yx * o_j13_lag_frame_x;
-    w[158] = sl_j13_flap_z;
-    let omega_seg_13_x = omega_j13_lag_frame_x + (-(r_j13_lag_frame_xx * beta_13_dot));
-    let omega_seg_13_y = omega_j13_lag_frame_y + (-(r_j13_lag_frame_yx * beta_13_dot));
-    let omega_seg_13_z = omega_j13_lag_frame_z + (-(r_j13_lag_frame_zx * beta_13_dot));
-    let v_seg_13_x = v_j13_lag_frame_x + sl_j13_flap_x * beta_13_dot;
-    let v_seg_13_y = v_j13_lag_frame_y + sl_j13_flap_y * beta_13_dot;
-    let v_seg_13_z = v_j13_lag_frame_z + sl_j13_flap_z * beta_13_dot;
-    let alpha_seg_13_x = alpha_seg_12_x
-        + zeta_13_dot * (r_seg_12_zz * omega_seg_12_y - r_seg_12_yz * omega_seg_12_z)
-        + beta_13_dot
-            * (r_j13_lag_frame_yx * omega_j13_lag_frame_z
-                - r_j13_lag_frame_zx * omega_j13_lag_frame_y);
-    let alpha_seg_13_y = alpha_seg_12_y
-        + zeta_13_dot * (r_seg_12_xz * omega_seg_12_z - r_seg_12_zz * omega_seg_12_x)
-        + beta_13_dot
-            * (r_j13_lag_frame_zx * omega_j13_lag_frame_x
-                - r_j13_lag_frame_xx * omega_j13_lag_frame_z);
-    let alpha_seg_13_z = alpha_seg_12_z
-        + zeta_13_dot * (r_seg_12_yz * omega_seg_12_x - r_seg_12_xz * omega_seg_12_y)
-        + beta_13_dot
-            * (r_j13_lag_frame_xx * omega_j13_lag_frame_y
-                - r_j13_lag_frame_yx * omega_j13_lag_frame_x);
-    let a_seg_13_x = a_seg_12_x
-        + zeta_13_dot
-            * (omega_seg_12_y * sl_j13_lag_z - omega_seg_12_z * sl_j13_lag_y
-                + r_seg_12_zz * v_seg_12_y - r_seg_12_yz * v_seg_12_z)
-        + beta_13_dot
-            * (omega_j13_lag_frame_y * sl_j13_flap_z
-                - omega_j13_lag_frame_z * sl_j13_flap_y
-                + r_j13_lag_frame_yx * v_j13_lag_frame_z
-                - r_j13_lag_frame_zx * v_j13_lag_frame_y);
-    let a_seg_13_y = a_seg_12_y
-        + zeta_13_dot
-            * (omega_seg_12_z * sl_j13_lag_x - omega_seg_12_x * sl_j13_lag_z
-                + r_seg_12_xz * v_seg_12_z - r_seg_12_zz * v_seg_12_x)
-        + beta_13_dot
-            * (omega_j13_lag_frame_z * sl_j13_flap_x
-                - omega_j13_lag_frame_x * sl_j13_flap_z
-                + r_j13_lag_frame_zx * v_j13_lag_frame_x
-                - r_j13_lag_frame_xx * v_j13_lag_frame_z);
-    let a_seg_13_z = a_seg_12_z
-        + zeta_13_dot
-            * (omega_seg_12_x * sl_j13_lag_y - omega_seg_12_y * sl_j13_lag_x
-                + r_seg_12_yz * v_seg_12_x - r_seg_12_xz * v_seg_12_y)
-        + beta_13_dot
-            * (omega_j13_lag_frame_x * sl_j13_flap_y
-                - omega_j13_lag_frame_y * sl_j13_flap_x
-                + r_j13_lag_frame_xx * v_j13_lag_frame_y
-                - r_j13_lag_frame_yx * v_j13_lag_frame_x);
     let (sin_zeta_14, cos_zeta_14) = zeta_14.sin_cos();
     // j14_lag -> j14_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j14_lag_frame_xx = r_j13_lag_frame_xx * cos_zeta_14
         + r_seg_13_xy * sin_zeta_14;
-    w[159] = r_j14_lag_frame_xx;
     let r_j14_lag_frame_xy = r_seg_13_xy * cos_zeta_14
         - r_j13_lag_frame_xx * sin_zeta_14;
     let r_j14_lag_frame_yx = r_j13_lag_frame_yx * cos_zeta_14
         + r_seg_13_yy * sin_zeta_14;
-    w[160] = r_j14_lag_frame_yx;
     let r_j14_lag_frame_yy = r_seg_13_yy * cos_zeta_14
         - r_j13_lag_frame_yx * sin_zeta_14;
     let r_j14_lag_frame_zx = r_j13_lag_frame_zx * cos_zeta_14
         + r_seg_13_zy * sin_zeta_14;
-    w[161] = r_j14_lag_frame_zx;
     let r_j14_lag_frame_zy = r_seg_13_zy * cos_zeta_14
         - r_j13_lag_frame_zx * sin_zeta_14;
     let o_j14_lag_frame_x = o_j13_lag_frame_x + (-(0.0625 * L * r_seg_13_xy));
     let o_j14_lag_frame_y = o_j13_lag_frame_y + (-(0.0625 * L * r_seg_13_yy));
     let o_j14_lag_frame_z = o_j13_lag_frame_z + (-(0.0625 * L * r_seg_13_zy));
     let sl_j14_lag_x = r_seg_13_zz * o_j14_lag_frame_y - r_seg_13_yz * o_j14_lag_frame_z;
-    w[162] = sl_j14_lag_x;
     let sl_j14_lag_y = r_seg_13_xz * o_j14_lag_frame_z - r_seg_13_zz * o_j14_lag_frame_x;
-    w[163] = sl_j14_lag_y;
     let sl_j14_lag_z = r_seg_13_yz * o_j14_lag_frame_x - r_seg_13_xz * o_j14_lag_frame_y;
-    w[164] = sl_j14_lag_z;
-    let omega_j14_lag_frame_x = omega_seg_13_x + r_seg_13_xz * zeta_14_dot;
-    let omega_j14_lag_frame_y = omega_seg_13_y + r_seg_13_yz * zeta_14_dot;
-    let omega_j14_lag_frame_z = omega_seg_13_z + r_seg_13_zz * zeta_14_dot;
-    let v_j14_lag_frame_x = v_seg_13_x + sl_j14_lag_x * zeta_14_dot;
-    let v_j14_lag_frame_y = v_seg_13_y + sl_j14_lag_y * zeta_14_dot;
-    let v_j14_lag_frame_z = v_seg_13_z + sl_j14_lag_z * zeta_14_dot;
     let (sin_beta_14, cos_beta_14) = beta_14.sin_cos();
     // j14_flap -> seg_14: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_14_xy = r_j14_lag_frame_xy * cos_beta_14 - r_seg_13_xz * sin_beta_14;
     let r_seg_14_xz = r_j14_lag_frame_xy * sin_beta_14 + r_seg_13_xz * cos_beta_14;
-    w[165] = r_seg_14_xz;
     let r_seg_14_yy = r_j14_lag_frame_yy * cos_beta_14 - r_seg_13_yz * sin_beta_14;
     let r_seg_14_yz = r_j14_lag_frame_yy * sin_beta_14 + r_seg_13_yz * cos_beta_14;
-    w[166] = r_seg_14_yz;
     let r_seg_14_zy = r_j14_lag_frame_zy * cos_beta_14 - r_seg_13_zz * sin_beta_14;
     let r_seg_14_zz = r_j14_lag_frame_zy * sin_beta_14 + r_seg_13_zz * cos_beta_14;
-    w[167] = r_seg_14_zz;
     let sl_j14_flap_x = r_j14_lag_frame_yx * o_j14_lag_frame_z
         - r_j14_lag_frame_zx * o_j14_lag_frame_y;
-    w[168] = sl_j14_flap_x;
     let sl_j14_flap_y = r_j14_lag_frame_zx * o_j14_lag_frame_x
         - r_j14_lag_frame_xx * o_j14_lag_frame_z;
-    w[169] = sl_j14_flap_y;
     let sl_j14_flap_z = r_j14_lag_frame_xx * o_j14_lag_frame_y
         - r_j14_lag_frame_yx * o_j14_lag_frame_x;
-    w[170] = sl_j14_flap_z;
-    let omega_seg_14_x = omega_j14_lag_frame_x + (-(r_j14_lag_frame_xx * beta_14_dot));
-    let omega_seg_14_y = omega_j14_lag_frame_y + (-(r_j14_lag_frame_yx * beta_14_dot));
-    let omega_seg_14_z = omega_j14_lag_frame_z + (-(r_j14_lag_frame_zx * beta_14_dot));
-    let v_seg_14_x = v_j14_lag_frame_x + sl_j14_flap_x * beta_14_dot;
-    let v_seg_14_y = v_j14_lag_frame_y + sl_j14_flap_y * beta_14_dot;
-    let v_seg_14_z = v_j14_lag_frame_z + sl_j14_flap_z * beta_14_dot;
-    let alpha_seg_14_x = alpha_seg_13_x
-        + zeta_14_dot * (r_seg_13_zz * omega_seg_13_y - r_seg_13_yz * omega_seg_13_z)
-        + beta_14_dot
-            * (r_j14_lag_frame_yx * omega_j14_lag_frame_z
-                - r_j14_lag_frame_zx * omega_j14_lag_frame_y);
-    let alpha_seg_14_y = alpha_seg_13_y
-        + zeta_14_dot * (r_seg_13_xz * omega_seg_13_z - r_seg_13_zz * omega_seg_13_x)
-        + beta_14_dot
-            * (r_j14_lag_frame_zx * omega_j14_lag_frame_x
-                - r_j14_lag_frame_xx * omega_j14_lag_frame_z);
-    let alpha_seg_14_z = alpha_seg_13_z
-        + zeta_14_dot * (r_seg_13_yz * omega_seg_13_x - r_seg_13_xz * omega_seg_13_y)
-        + beta_14_dot
-            * (r_j14_lag_frame_xx * omega_j14_lag_frame_y
-                - r_j14_lag_frame_yx * omega_j14_lag_frame_x);
-    let a_seg_14_x = a_seg_13_x
-        + zeta_14_dot
-            * (omega_seg_13_y * sl_j14_lag_z - omega_seg_13_z * sl_j14_lag_y
-                + r_seg_13_zz * v_seg_13_y - r_seg_13_yz * v_seg_13_z)
-        + beta_14_dot
-            * (omega_j14_lag_frame_y * sl_j14_flap_z
-                - omega_j14_lag_frame_z * sl_j14_flap_y
-                + r_j14_lag_frame_yx * v_j14_lag_frame_z
-                - r_j14_lag_frame_zx * v_j14_lag_frame_y);
-    let a_seg_14_y = a_seg_13_y
-        + zeta_14_dot
-            * (omega_seg_13_z * sl_j14_lag_x - omega_seg_13_x * sl_j14_lag_z
-                + r_seg_13_xz * v_seg_13_z - r_seg_13_zz * v_seg_13_x)
-        + beta_14_dot
-            * (omega_j14_lag_frame_z * sl_j14_flap_x
-                - omega_j14_lag_frame_x * sl_j14_flap_z
-                + r_j14_lag_frame_zx * v_j14_lag_frame_x
-                - r_j14_lag_frame_xx * v_j14_lag_frame_z);
-    let a_seg_14_z = a_seg_13_z
-        + zeta_14_dot
-            * (omega_seg_13_x * sl_j14_lag_y - omega_seg_13_y * sl_j14_lag_x
-                + r_seg_13_yz * v_seg_13_x - r_seg_13_xz * v_seg_13_y)
-        + beta_14_dot
-            * (omega_j14_lag_frame_x * sl_j14_flap_y
-                - omega_j14_lag_frame_y * sl_j14_flap_x
-                + r_j14_lag_frame_xx * v_j14_lag_frame_y
-                - r_j14_lag_frame_yx * v_j14_lag_frame_x);
     let (sin_zeta_15, cos_zeta_15) = zeta_15.sin_cos();
     // j15_lag -> j15_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j15_lag_frame_xx = r_j14_lag_frame_xx * cos_zeta_15
         + r_seg_14_xy * sin_zeta_15;
-    w[171] = r_j15_lag_frame_xx;
     let r_j15_lag_frame_xy = r_seg_14_xy * cos_zeta_15
         - r_j14_lag_frame_xx * sin_zeta_15;
     let r_j15_lag_frame_yx = r_j14_lag_frame_yx * cos_zeta_15
         + r_seg_14_yy * sin_zeta_15;
-    w[172] = r_j15_lag_frame_yx;
     let r_j15_lag_frame_yy = r_seg_14_yy * cos_zeta_15
         - r_j14_lag_frame_yx * sin_zeta_15;
     let r_j15_lag_frame_zx = r_j14_lag_frame_zx * cos_zeta_15
         + r_seg_14_zy * sin_zeta_15;
-    w[173] = r_j15_lag_frame_zx;
     let r_j15_lag_frame_zy = r_seg_14_zy * cos_zeta_15
         - r_j14_lag_frame_zx * sin_zeta_15;
     let o_j15_lag_frame_x = o_j14_lag_frame_x + (-(0.0625 * L * r_seg_14_xy));
     let o_j15_lag_frame_y = o_j14_lag_frame_y + (-(0.0625 * L * r_seg_14_yy));
     let o_j15_lag_frame_z = o_j14_lag_frame_z + (-(0.0625 * L * r_seg_14_zy));
     let sl_j15_lag_x = r_seg_14_zz * o_j15_lag_frame_y - r_seg_14_yz * o_j15_lag_frame_z;
-    w[174] = sl_j15_lag_x;
     let sl_j15_lag_y = r_seg_14_xz * o_j15_lag_frame_z - r_seg_14_zz * o_j15_lag_frame_x;
-    w[175] = sl_j15_lag_y;
     let sl_j15_lag_z = r_seg_14_yz * o_j15_lag_frame_x - r_seg_14_xz * o_j15_lag_frame_y;
-    w[176] = sl_j15_lag_z;
-    let omega_j15_lag_frame_x = omega_seg_14_x + r_seg_14_xz * zeta_15_dot;
-    let omega_j15_lag_frame_y = omega_seg_14_y + r_seg_14_yz * zeta_15_dot;
-    let omega_j15_lag_frame_z = omega_seg_14_z + r_seg_14_zz * zeta_15_dot;
-    let v_j15_lag_frame_x = v_seg_14_x + sl_j15_lag_x * zeta_15_dot;
-    let v_j15_lag_frame_y = v_seg_14_y + sl_j15_lag_y * zeta_15_dot;
-    let v_j15_lag_frame_z = v_seg_14_z + sl_j15_lag_z * zeta_15_dot;
     let (sin_beta_15, cos_beta_15) = beta_15.sin_cos();
     // j15_flap -> seg_15: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_15_xy = r_j15_lag_frame_xy * cos_beta_15 - r_seg_14_xz * sin_beta_15;
     let r_seg_15_xz = r_j15_lag_frame_xy * sin_beta_15 + r_seg_14_xz * cos_beta_15;
-    w[177] = r_seg_15_xz;
     let r_seg_15_yy = r_j15_lag_frame_yy * cos_beta_15 - r_seg_14_yz * sin_beta_15;
     let r_seg_15_yz = r_j15_lag_frame_yy * sin_beta_15 + r_seg_14_yz * cos_beta_15;
-    w[178] = r_seg_15_yz;
     let r_seg_15_zy = r_j15_lag_frame_zy * cos_beta_15 - r_seg_14_zz * sin_beta_15;
     let r_seg_15_zz = r_j15_lag_frame_zy * sin_beta_15 + r_seg_14_zz * cos_beta_15;
-    w[179] = r_seg_15_zz;
     let sl_j15_flap_x = r_j15_lag_frame_yx * o_j15_lag_frame_z
         - r_j15_lag_frame_zx * o_j15_lag_frame_y;
-    w[180] = sl_j15_flap_x;
     let sl_j15_flap_y = r_j15_lag_frame_zx * o_j15_lag_frame_x
         - r_j15_lag_frame_xx * o_j15_lag_frame_z;
-    w[181] = sl_j15_flap_y;
     let sl_j15_flap_z = r_j15_lag_frame_xx * o_j15_lag_frame_y
         - r_j15_lag_frame_yx * o_j15_lag_frame_x;
-    w[182] = sl_j15_flap_z;
-    let omega_seg_15_x = omega_j15_lag_frame_x + (-(r_j15_lag_frame_xx * beta_15_dot));
-    let omega_seg_15_y = omega_j15_lag_frame_y + (-(r_j15_lag_frame_yx * beta_15_dot));
-    let omega_seg_15_z = omega_j15_lag_frame_z + (-(r_j15_lag_frame_zx * beta_15_dot));
-    let v_seg_15_x = v_j15_lag_frame_x + sl_j15_flap_x * beta_15_dot;
-    let v_seg_15_y = v_j15_lag_frame_y + sl_j15_flap_y * beta_15_dot;
-    let v_seg_15_z = v_j15_lag_frame_z + sl_j15_flap_z * beta_15_dot;
-    let alpha_seg_15_x = alpha_seg_14_x
-        + zeta_15_dot * (r_seg_14_zz * omega_seg_14_y - r_seg_14_yz * omega_seg_14_z)
-        + beta_15_dot
-            * (r_j15_lag_frame_yx * omega_j15_lag_frame_z
-                - r_j15_lag_frame_zx * omega_j15_lag_frame_y);
-    let alpha_seg_15_y = alpha_seg_14_y
-        + zeta_15_dot * (r_seg_14_xz * omega_seg_14_z - r_seg_14_zz * omega_seg_14_x)
-        + beta_15_dot
-            * (r_j15_lag_frame_zx * omega_j15_lag_frame_x
-                - r_j15_lag_frame_xx * omega_j15_lag_frame_z);
-    let alpha_seg_15_z = alpha_seg_14_z
-        + zeta_15_dot * (r_seg_14_yz * omega_seg_14_x - r_seg_14_xz * omega_seg_14_y)
-        + beta_15_dot
-            * (r_j15_lag_frame_xx * omega_j15_lag_frame_y
-                - r_j15_lag_frame_yx * omega_j15_lag_frame_x);
-    let a_seg_15_x = a_seg_14_x
-        + zeta_15_dot
-            * (omega_seg_14_y * sl_j15_lag_z - omega_seg_14_z * sl_j15_lag_y
-                + r_seg_14_zz * v_seg_14_y - r_seg_14_yz * v_seg_14_z)
-        + beta_15_dot
-            * (omega_j15_lag_frame_y * sl_j15_flap_z
-                - omega_j15_lag_frame_z * sl_j15_flap_y
-                + r_j15_lag_frame_yx * v_j15_lag_frame_z
-                - r_j15_lag_frame_zx * v_j15_lag_frame_y);
-    let a_seg_15_y = a_seg_14_y
-        + zeta_15_dot
-            * (omega_seg_14_z * sl_j15_lag_x - omega_seg_14_x * sl_j15_lag_z
-                + r_seg_14_xz * v_seg_14_z - r_seg_14_zz * v_seg_14_x)
-        + beta_15_dot
-            * (omega_j15_lag_frame_z * sl_j15_flap_x
-                - omega_j15_lag_frame_x * sl_j15_flap_z
-                + r_j15_lag_frame_zx * v_j15_lag_frame_x
-                - r_j15_lag_frame_xx * v_j15_lag_frame_z);
-    let a_seg_15_z = a_seg_14_z
-        + zeta_15_dot
-            * (omega_seg_14_x * sl_j15_lag_y - omega_seg_14_y * sl_j15_lag_x
-                + r_seg_14_yz * v_seg_14_x - r_seg_14_xz * v_seg_14_y)
-        + beta_15_dot
-            * (omega_j15_lag_frame_x * sl_j15_flap_y
-                - omega_j15_lag_frame_y * sl_j15_flap_x
-                + r_j15_lag_frame_xx * v_j15_lag_frame_y
-                - r_j15_lag_frame_yx * v_j15_lag_frame_x);
     let (sin_zeta_16, cos_zeta_16) = zeta_16.sin_cos();
     // j16_lag -> j16_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j16_lag_frame_xx = r_j15_lag_frame_xx * cos_zeta_16
         + r_seg_15_xy * sin_zeta_16;
-    w[183] = r_j16_lag_frame_xx;
     let r_j16_lag_frame_xy = r_seg_15_xy * cos_zeta_16
         - r_j15_lag_frame_xx * sin_zeta_16;
     let r_j16_lag_frame_yx = r_j15_lag_frame_yx * cos_zeta_16
         + r_seg_15_yy * sin_zeta_16;
-    w[184] = r_j16_lag_frame_yx;
     let r_j16_lag_frame_yy = r_seg_15_yy * cos_zeta_16
         - r_j15_lag_frame_yx * sin_zeta_16;
     let r_j16_lag_frame_zx = r_j15_lag_frame_zx * cos_zeta_16
         + r_seg_15_zy * sin_zeta_16;
-    w[185] = r_j16_lag_frame_zx;
     let r_j16_lag_frame_zy = r_seg_15_zy * cos_zeta_16
         - r_j15_lag_frame_zx * sin_zeta_16;
     let o_j16_lag_frame_x = o_j15_lag_frame_x + (-(0.0625 * L * r_seg_15_xy));
     let o_j16_lag_frame_y = o_j15_lag_frame_y + (-(0.0625 * L * r_seg_15_yy));
     let o_j16_lag_frame_z = o_j15_lag_frame_z + (-(0.0625 * L * r_seg_15_zy));
     let sl_j16_lag_x = r_seg_15_zz * o_j16_lag_frame_y - r_seg_15_yz * o_j16_lag_frame_z;
-    w[186] = sl_j16_lag_x;
     let sl_j16_lag_y = r_seg_15_xz * o_j16_lag_frame_z - r_seg_15_zz * o_j16_lag_frame_x;
-    w[187] = sl_j16_lag_y;
     let sl_j16_lag_z = r_seg_15_yz * o_j16_lag_frame_x - r_seg_15_xz * o_j16_lag_frame_y;
-    w[188] = sl_j16_lag_z;
-    let omega_j16_lag_frame_x = omega_seg_15_x + r_seg_15_xz * zeta_16_dot;
-    let omega_j16_lag_frame_y = omega_seg_15_y + r_seg_15_yz * zeta_16_dot;
-    let omega_j16_lag_frame_z = omega_seg_15_z + r_seg_15_zz * zeta_16_dot;
-    let v_j16_lag_frame_x = v_seg_15_x + sl_j16_lag_x * zeta_16_dot;
-    let v_j16_lag_frame_y = v_seg_15_y + sl_j16_lag_y * zeta_16_dot;
-    let v_j16_lag_frame_z = v_seg_15_z + sl_j16_lag_z * zeta_16_dot;
     let (sin_beta_16, cos_beta_16) = beta_16.sin_cos();
     // j16_flap -> seg_16: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_16_xz = r_j16_lag_frame_xy * sin_beta_16 + r_seg_15_xz * cos_beta_16;
@@ -2419,5066 +1488,1015 @@ fn mass_matrix_and_forces_with_part0(
     let r_seg_16_zz = r_j16_lag_frame_zy * sin_beta_16 + r_seg_15_zz * cos_beta_16;
     let sl_j16_flap_x = r_j16_lag_frame_yx * o_j16_lag_frame_z
         - r_j16_lag_frame_zx * o_j16_lag_frame_y;
-    w[189] = sl_j16_flap_x;
     let sl_j16_flap_y = r_j16_lag_frame_zx * o_j16_lag_frame_x
         - r_j16_lag_frame_xx * o_j16_lag_frame_z;
-    w[190] = sl_j16_flap_y;
     let sl_j16_flap_z = r_j16_lag_frame_xx * o_j16_lag_frame_y
         - r_j16_lag_frame_yx * o_j16_lag_frame_x;
-    w[191] = sl_j16_flap_z;
-    let omega_seg_16_x = omega_j16_lag_frame_x + (-(r_j16_lag_frame_xx * beta_16_dot));
-    let omega_seg_16_y = omega_j16_lag_frame_y + (-(r_j16_lag_frame_yx * beta_16_dot));
-    let omega_seg_16_z = omega_j16_lag_frame_z + (-(r_j16_lag_frame_zx * beta_16_dot));
-    let v_seg_16_x = v_j16_lag_frame_x + sl_j16_flap_x * beta_16_dot;
-    let v_seg_16_y = v_j16_lag_frame_y + sl_j16_flap_y * beta_16_dot;
-    let v_seg_16_z = v_j16_lag_frame_z + sl_j16_flap_z * beta_16_dot;
-    let alpha_seg_16_x = alpha_seg_15_x
-        + zeta_16_dot * (r_seg_15_zz * omega_seg_15_y - r_seg_15_yz * omega_seg_15_z)
-        + beta_16_dot
-            * (r_j16_lag_frame_yx * omega_j16_lag_frame_z
-                - r_j16_lag_frame_zx * omega_j16_lag_frame_y);
-    let alpha_seg_16_y = alpha_seg_15_y
-        + zeta_16_dot * (r_seg_15_xz * omega_seg_15_z - r_seg_15_zz * omega_seg_15_x)
-        + beta_16_dot
-            * (r_j16_lag_frame_zx * omega_j16_lag_frame_x
-                - r_j16_lag_frame_xx * omega_j16_lag_frame_z);
-    let alpha_seg_16_z = alpha_seg_15_z
-        + zeta_16_dot * (r_seg_15_yz * omega_seg_15_x - r_seg_15_xz * omega_seg_15_y)
-        + beta_16_dot
-            * (r_j16_lag_frame_xx * omega_j16_lag_frame_y
-                - r_j16_lag_frame_yx * omega_j16_lag_frame_x);
-    let a_seg_16_x = a_seg_15_x
-        + zeta_16_dot
-            * (omega_seg_15_y * sl_j16_lag_z - omega_seg_15_z * sl_j16_lag_y
-                + r_seg_15_zz * v_seg_15_y - r_seg_15_yz * v_seg_15_z)
-        + beta_16_dot
-            * (omega_j16_lag_frame_y * sl_j16_flap_z
-                - omega_j16_lag_frame_z * sl_j16_flap_y
-                + r_j16_lag_frame_yx * v_j16_lag_frame_z
-                - r_j16_lag_frame_zx * v_j16_lag_frame_y);
-    let a_seg_16_y = a_seg_15_y
-        + zeta_16_dot
-            * (omega_seg_15_z * sl_j16_lag_x - omega_seg_15_x * sl_j16_lag_z
-                + r_seg_15_xz * v_seg_15_z - r_seg_15_zz * v_seg_15_x)
-        + beta_16_dot
-            * (omega_j16_lag_frame_z * sl_j16_flap_x
-                - omega_j16_lag_frame_x * sl_j16_flap_z
-                + r_j16_lag_frame_zx * v_j16_lag_frame_x
-                - r_j16_lag_frame_xx * v_j16_lag_frame_z);
-    let a_seg_16_z = a_seg_15_z
-        + zeta_16_dot
-            * (omega_seg_15_x * sl_j16_lag_y - omega_seg_15_y * sl_j16_lag_x
-                + r_seg_15_yz * v_seg_15_x - r_seg_15_xz * v_seg_15_y)
-        + beta_16_dot
-            * (omega_j16_lag_frame_x * sl_j16_flap_y
-                - omega_j16_lag_frame_y * sl_j16_flap_x
-                + r_j16_lag_frame_xx * v_j16_lag_frame_y
-                - r_j16_lag_frame_yx * v_j16_lag_frame_x);
     // seg_1: inertia, forces, energy
     let x1 = -(0.03125 * r_seg_1_xy * L);
     let x2 = -(0.03125 * r_seg_1_zy * L);
     let x3 = k1 + (-(0.03125 * r_seg_1_yy * L));
     let h_seg_1_x = 0.0625 * x1 * k2;
-    w[192] = h_seg_1_x;
     let h_seg_1_y = 0.0625 * x3 * k2;
-    w[193] = h_seg_1_y;
     let h_seg_1_z = 0.0625 * x2 * k2;
-    w[194] = h_seg_1_z;
     let x4 = 0.000020345052083333332 * cos_zeta_1 * k3;
     let x5 = 0.000020345052083333332 * r_seg_1_xz * k3;
     let x6 = 0.000020345052083333332 * r_seg_1_yz * k3;
     let x7 = x3 * h_seg_1_y;
     let x8 = x2 * h_seg_1_z;
-    let j_seg_1_xx = cos_zeta_1 * x4 + r_seg_1_xz * x5 + x7 + x8;
-    w[195] = j_seg_1_xx;
     let x9 = x1 * h_seg_1_x;
-    let j_seg_1_yy = sin_zeta_1 * 0.000020345052083333332 * sin_zeta_1 * k3
-        + r_seg_1_yz * x6 + x8 + x9;
-    w[196] = j_seg_1_yy;
-    let j_seg_1_zz = cos_beta_1 * 0.000020345052083333332 * cos_beta_1 * k3 + x7 + x9;
-    w[197] = j_seg_1_zz;
-    let j_seg_1_xy = sin_zeta_1 * x4 + r_seg_1_yz * x5 - x3 * h_seg_1_x;
-    w[198] = j_seg_1_xy;
-    let j_seg_1_xz = cos_beta_1 * x5 - x2 * h_seg_1_x;
-    w[199] = j_seg_1_xz;
-    let j_seg_1_yz = cos_beta_1 * x6 - x2 * h_seg_1_y;
-    w[200] = j_seg_1_yz;
-    let x10 = omega_j1_lag_frame_z * h_seg_1_x - omega_seg_1_x * h_seg_1_z;
-    w[201] = x10;
-    let x11 = omega_seg_1_x * j_seg_1_xx + omega_seg_1_y * j_seg_1_xy
-        + omega_j1_lag_frame_z * j_seg_1_xz + v_seg_1_z * h_seg_1_y;
-    w[202] = x11;
-    let x12 = omega_seg_1_x * j_seg_1_xy + omega_seg_1_y * j_seg_1_yy
-        + omega_j1_lag_frame_z * j_seg_1_yz + v_j1_lag_frame_x * h_seg_1_z
-        - v_seg_1_z * h_seg_1_x;
-    w[203] = x12;
-    let x13 = omega_seg_1_x * j_seg_1_xz + omega_seg_1_y * j_seg_1_yz
-        + omega_j1_lag_frame_z * j_seg_1_zz + (-(v_j1_lag_frame_x * h_seg_1_y));
-    w[204] = x13;
-    let x14 = 0.0625 * v_j1_lag_frame_x * k2 + omega_seg_1_y * h_seg_1_z
-        - omega_j1_lag_frame_z * h_seg_1_y;
-    w[205] = x14;
-    let x15 = 0.0625 * v_seg_1_z * k2 + omega_seg_1_x * h_seg_1_y
-        - omega_seg_1_y * h_seg_1_x;
-    w[206] = x15;
     // seg_2: inertia, forces, energy
-    let x16 = o_j2_lag_frame_x + (-(0.03125 * L * r_seg_2_xy));
-    let x17 = o_j2_lag_frame_y + (-(0.03125 * L * r_seg_2_yy));
-    let x18 = o_j2_lag_frame_z + (-(0.03125 * L * r_seg_2_zy));
-    let h_seg_2_x = 0.0625 * k2 * x16;
-    let h_seg_2_y = 0.0625 * k2 * x17;
-    let h_seg_2_z = 0.0625 * k2 * x18;
-    let x19 = 0.000020345052083333332 * r_j2_lag_frame_xx * k3;
-    let x20 = 0.000020345052083333332 * r_seg_2_xz * k3;
-    let x21 = 0.000020345052083333332 * r_j2_lag_frame_yx * k3;
-    let x22 = 0.000020345052083333332 * r_seg_2_yz * k3;
-    let x23 = x17 * h_seg_2_y;
-    let x24 = x18 * h_seg_2_z;
-    let j_seg_2_xx = r_j2_lag_frame_xx * x19 + r_seg_2_xz * x20 + x23 + x24;
-    let x25 = x16 * h_seg_2_x;
-    let j_seg_2_yy = r_j2_lag_frame_yx * x21 + r_seg_2_yz * x22 + x24 + x25;
-    let j_seg_2_zz = r_j2_lag_frame_zx * 0.000020345052083333332 * r_j2_lag_frame_zx * k3
-        + r_seg_2_zz * 0.000020345052083333332 * r_seg_2_zz * k3 + x23 + x25;
-    let j_seg_2_xy = r_j2_lag_frame_yx * x19 + r_seg_2_yz * x20 - x17 * h_seg_2_x;
-    let j_seg_2_xz = r_j2_lag_frame_zx * x19 + r_seg_2_zz * x20 - x18 * h_seg_2_x;
-    let j_seg_2_yz = r_j2_lag_frame_zx * x21 + r_seg_2_zz * x22 - x18 * h_seg_2_y;
-    let x26 = omega_seg_2_x * j_seg_2_xx + omega_seg_2_y * j_seg_2_xy
-        + omega_seg_2_z * j_seg_2_xz + v_seg_2_z * h_seg_2_y - v_seg_2_y * h_seg_2_z;
-    let x27 = omega_seg_2_x * j_seg_2_xy + omega_seg_2_y * j_seg_2_yy
-        + omega_seg_2_z * j_seg_2_yz + v_seg_2_x * h_seg_2_z - v_seg_2_z * h_seg_2_x;
-    let x28 = omega_seg_2_x * j_seg_2_xz + omega_seg_2_y * j_seg_2_yz
-        + omega_seg_2_z * j_seg_2_zz + v_seg_2_y * h_seg_2_x - v_seg_2_x * h_seg_2_y;
-    let x29 = 0.0625 * v_seg_2_x * k2 + omega_seg_2_y * h_seg_2_z
-        - omega_seg_2_z * h_seg_2_y;
-    let x30 = 0.0625 * v_seg_2_y * k2 + omega_seg_2_z * h_seg_2_x
-        - omega_seg_2_x * h_seg_2_z;
-    let x31 = 0.0625 * v_seg_2_z * k2 + omega_seg_2_x * h_seg_2_y
-        - omega_seg_2_y * h_seg_2_x;
+    let x10 = o_j2_lag_frame_x + (-(0.03125 * L * r_seg_2_xy));
+    let x11 = o_j2_lag_frame_y + (-(0.03125 * L * r_seg_2_yy));
+    let x12 = o_j2_lag_frame_z + (-(0.03125 * L * r_seg_2_zy));
+    let h_seg_2_x = 0.0625 * k2 * x10;
+    let h_seg_2_y = 0.0625 * k2 * x11;
+    let h_seg_2_z = 0.0625 * k2 * x12;
+    let x13 = 0.000020345052083333332 * r_j2_lag_frame_xx * k3;
+    let x14 = 0.000020345052083333332 * r_seg_2_xz * k3;
+    let x15 = 0.000020345052083333332 * r_j2_lag_frame_yx * k3;
+    let x16 = 0.000020345052083333332 * r_seg_2_yz * k3;
+    let x17 = x11 * h_seg_2_y;
+    let x18 = x12 * h_seg_2_z;
+    let x19 = x10 * h_seg_2_x;
     // seg_3: inertia, forces, energy
-    let x32 = o_j3_lag_frame_x + (-(0.03125 * L * r_seg_3_xy));
-    let x33 = o_j3_lag_frame_y + (-(0.03125 * L * r_seg_3_yy));
-    let x34 = o_j3_lag_frame_z + (-(0.03125 * L * r_seg_3_zy));
-    let h_seg_3_x = 0.0625 * k2 * x32;
-    let h_seg_3_y = 0.0625 * k2 * x33;
-    let h_seg_3_z = 0.0625 * k2 * x34;
-    let x35 = 0.000020345052083333332 * r_j3_lag_frame_xx * k3;
-    let x36 = 0.000020345052083333332 * r_seg_3_xz * k3;
-    let x37 = 0.000020345052083333332 * r_j3_lag_frame_yx * k3;
-    let x38 = 0.000020345052083333332 * r_seg_3_yz * k3;
-    let x39 = x33 * h_seg_3_y;
-    let x40 = x34 * h_seg_3_z;
-    let j_seg_3_xx = r_j3_lag_frame_xx * x35 + r_seg_3_xz * x36 + x39 + x40;
-    let x41 = x32 * h_seg_3_x;
-    let j_seg_3_yy = r_j3_lag_frame_yx * x37 + r_seg_3_yz * x38 + x40 + x41;
-    let j_seg_3_zz = r_j3_lag_frame_zx * 0.000020345052083333332 * r_j3_lag_frame_zx * k3
-        + r_seg_3_zz * 0.000020345052083333332 * r_seg_3_zz * k3 + x39 + x41;
-    let j_seg_3_xy = r_j3_lag_frame_yx * x35 + r_seg_3_yz * x36 - x33 * h_seg_3_x;
-    let j_seg_3_xz = r_j3_lag_frame_zx * x35 + r_seg_3_zz * x36 - x34 * h_seg_3_x;
-    let j_seg_3_yz = r_j3_lag_frame_zx * x37 + r_seg_3_zz * x38 - x34 * h_seg_3_y;
-    let x42 = omega_seg_3_x * j_seg_3_xx + omega_seg_3_y * j_seg_3_xy
-        + omega_seg_3_z * j_seg_3_xz + v_seg_3_z * h_seg_3_y - v_seg_3_y * h_seg_3_z;
-    let x43 = omega_seg_3_x * j_seg_3_xy + omega_seg_3_y * j_seg_3_yy
-        + omega_seg_3_z * j_seg_3_yz + v_seg_3_x * h_seg_3_z - v_seg_3_z * h_seg_3_x;
-    let x44 = omega_seg_3_x * j_seg_3_xz + omega_seg_3_y * j_seg_3_yz
-        + omega_seg_3_z * j_seg_3_zz + v_seg_3_y * h_seg_3_x - v_seg_3_x * h_seg_3_y;
-    let x45 = 0.0625 * v_seg_3_x * k2 + omega_seg_3_y * h_seg_3_z
-        - omega_seg_3_z * h_seg_3_y;
-    let x46 = 0.0625 * v_seg_3_y * k2 + omega_seg_3_z * h_seg_3_x
-        - omega_seg_3_x * h_seg_3_z;
-    let x47 = 0.0625 * v_seg_3_z * k2 + omega_seg_3_x * h_seg_3_y
-        - omega_seg_3_y * h_seg_3_x;
+    let x20 = o_j3_lag_frame_x + (-(0.03125 * L * r_seg_3_xy));
+    let x21 = o_j3_lag_frame_y + (-(0.03125 * L * r_seg_3_yy));
+    let x22 = o_j3_lag_frame_z + (-(0.03125 * L * r_seg_3_zy));
+    let h_seg_3_x = 0.0625 * k2 * x20;
+    let h_seg_3_y = 0.0625 * k2 * x21;
+    let h_seg_3_z = 0.0625 * k2 * x22;
+    let x23 = 0.000020345052083333332 * r_j3_lag_frame_xx * k3;
+    let x24 = 0.000020345052083333332 * r_seg_3_xz * k3;
+    let x25 = 0.000020345052083333332 * r_j3_lag_frame_yx * k3;
+    let x26 = 0.000020345052083333332 * r_seg_3_yz * k3;
+    let x27 = x21 * h_seg_3_y;
+    let x28 = x22 * h_seg_3_z;
+    let x29 = x20 * h_seg_3_x;
     // seg_4: inertia, forces, energy
-    let x48 = o_j4_lag_frame_x + (-(0.03125 * L * r_seg_4_xy));
-    let x49 = o_j4_lag_frame_y + (-(0.03125 * L * r_seg_4_yy));
-    let x50 = o_j4_lag_frame_z + (-(0.03125 * L * r_seg_4_zy));
-    let h_seg_4_x = 0.0625 * k2 * x48;
-    let h_seg_4_y = 0.0625 * k2 * x49;
-    let h_seg_4_z = 0.0625 * k2 * x50;
-    let x51 = 0.000020345052083333332 * r_j4_lag_frame_xx * k3;
-    let x52 = 0.000020345052083333332 * r_seg_4_xz * k3;
-    let x53 = 0.000020345052083333332 * r_j4_lag_frame_yx * k3;
-    let x54 = 0.000020345052083333332 * r_seg_4_yz * k3;
-    let x55 = x49 * h_seg_4_y;
-    let x56 = x50 * h_seg_4_z;
-    let j_seg_4_xx = r_j4_lag_frame_xx * x51 + r_seg_4_xz * x52 + x55 + x56;
-    let x57 = x48 * h_seg_4_x;
-    let j_seg_4_yy = r_j4_lag_frame_yx * x53 + r_seg_4_yz * x54 + x56 + x57;
-    let j_seg_4_zz = r_j4_lag_frame_zx * 0.000020345052083333332 * r_j4_lag_frame_zx * k3
-        + r_seg_4_zz * 0.000020345052083333332 * r_seg_4_zz * k3 + x55 + x57;
-    let j_seg_4_xy = r_j4_lag_frame_yx * x51 + r_seg_4_yz * x52 - x49 * h_seg_4_x;
-    let j_seg_4_xz = r_j4_lag_frame_zx * x51 + r_seg_4_zz * x52 - x50 * h_seg_4_x;
-    let j_seg_4_yz = r_j4_lag_frame_zx * x53 + r_seg_4_zz * x54 - x50 * h_seg_4_y;
-    let x58 = omega_seg_4_x * j_seg_4_xx + omega_seg_4_y * j_seg_4_xy
-        + omega_seg_4_z * j_seg_4_xz + v_seg_4_z * h_seg_4_y - v_seg_4_y * h_seg_4_z;
-    let x59 = omega_seg_4_x * j_seg_4_xy + omega_seg_4_y * j_seg_4_yy
-        + omega_seg_4_z * j_seg_4_yz + v_seg_4_x * h_seg_4_z - v_seg_4_z * h_seg_4_x;
-    let x60 = omega_seg_4_x * j_seg_4_xz + omega_seg_4_y * j_seg_4_yz
-        + omega_seg_4_z * j_seg_4_zz + v_seg_4_y * h_seg_4_x - v_seg_4_x * h_seg_4_y;
-    let x61 = 0.0625 * v_seg_4_x * k2 + omega_seg_4_y * h_seg_4_z
-        - omega_seg_4_z * h_seg_4_y;
-    let x62 = 0.0625 * v_seg_4_y * k2 + omega_seg_4_z * h_seg_4_x
-        - omega_seg_4_x * h_seg_4_z;
-    let x63 = 0.0625 * v_seg_4_z * k2 + omega_seg_4_x * h_seg_4_y
-        - omega_seg_4_y * h_seg_4_x;
+    let x30 = o_j4_lag_frame_x + (-(0.03125 * L * r_seg_4_xy));
+    let x31 = o_j4_lag_frame_y + (-(0.03125 * L * r_seg_4_yy));
+    let x32 = o_j4_lag_frame_z + (-(0.03125 * L * r_seg_4_zy));
+    let h_seg_4_x = 0.0625 * k2 * x30;
+    let h_seg_4_y = 0.0625 * k2 * x31;
+    let h_seg_4_z = 0.0625 * k2 * x32;
+    let x33 = 0.000020345052083333332 * r_j4_lag_frame_xx * k3;
+    let x34 = 0.000020345052083333332 * r_seg_4_xz * k3;
+    let x35 = 0.000020345052083333332 * r_j4_lag_frame_yx * k3;
+    let x36 = 0.000020345052083333332 * r_seg_4_yz * k3;
+    let x37 = x31 * h_seg_4_y;
+    let x38 = x32 * h_seg_4_z;
+    let x39 = x30 * h_seg_4_x;
     // seg_5: inertia, forces, energy
-    let x64 = o_j5_lag_frame_x + (-(0.03125 * L * r_seg_5_xy));
-    let x65 = o_j5_lag_frame_y + (-(0.03125 * L * r_seg_5_yy));
-    let x66 = o_j5_lag_frame_z + (-(0.03125 * L * r_seg_5_zy));
-    let h_seg_5_x = 0.0625 * k2 * x64;
-    let h_seg_5_y = 0.0625 * k2 * x65;
-    let h_seg_5_z = 0.0625 * k2 * x66;
-    let x67 = 0.000020345052083333332 * r_j5_lag_frame_xx * k3;
-    let x68 = 0.000020345052083333332 * r_seg_5_xz * k3;
-    let x69 = 0.000020345052083333332 * r_j5_lag_frame_yx * k3;
-    let x70 = 0.000020345052083333332 * r_seg_5_yz * k3;
-    let x71 = x65 * h_seg_5_y;
-    let x72 = x66 * h_seg_5_z;
-    let j_seg_5_xx = r_j5_lag_frame_xx * x67 + r_seg_5_xz * x68 + x71 + x72;
-    let x73 = x64 * h_seg_5_x;
-    let j_seg_5_yy = r_j5_lag_frame_yx * x69 + r_seg_5_yz * x70 + x72 + x73;
-    let j_seg_5_zz = r_j5_lag_frame_zx * 0.000020345052083333332 * r_j5_lag_frame_zx * k3
-        + r_seg_5_zz * 0.000020345052083333332 * r_seg_5_zz * k3 + x71 + x73;
-    let j_seg_5_xy = r_j5_lag_frame_yx * x67 + r_seg_5_yz * x68 - x65 * h_seg_5_x;
-    let j_seg_5_xz = r_j5_lag_frame_zx * x67 + r_seg_5_zz * x68 - x66 * h_seg_5_x;
-    let j_seg_5_yz = r_j5_lag_frame_zx * x69 + r_seg_5_zz * x70 - x66 * h_seg_5_y;
-    let x74 = omega_seg_5_x * j_seg_5_xx + omega_seg_5_y * j_seg_5_xy
-        + omega_seg_5_z * j_seg_5_xz + v_seg_5_z * h_seg_5_y - v_seg_5_y * h_seg_5_z;
-    let x75 = omega_seg_5_x * j_seg_5_xy + omega_seg_5_y * j_seg_5_yy
-        + omega_seg_5_z * j_seg_5_yz + v_seg_5_x * h_seg_5_z - v_seg_5_z * h_seg_5_x;
-    let x76 = omega_seg_5_x * j_seg_5_xz + omega_seg_5_y * j_seg_5_yz
-        + omega_seg_5_z * j_seg_5_zz + v_seg_5_y * h_seg_5_x - v_seg_5_x * h_seg_5_y;
-    let x77 = 0.0625 * v_seg_5_x * k2 + omega_seg_5_y * h_seg_5_z
-        - omega_seg_5_z * h_seg_5_y;
-    let x78 = 0.0625 * v_seg_5_y * k2 + omega_seg_5_z * h_seg_5_x
-        - omega_seg_5_x * h_seg_5_z;
-    let x79 = 0.0625 * v_seg_5_z * k2 + omega_seg_5_x * h_seg_5_y
-        - omega_seg_5_y * h_seg_5_x;
+    let x40 = o_j5_lag_frame_x + (-(0.03125 * L * r_seg_5_xy));
+    let x41 = o_j5_lag_frame_y + (-(0.03125 * L * r_seg_5_yy));
+    let x42 = o_j5_lag_frame_z + (-(0.03125 * L * r_seg_5_zy));
+    let h_seg_5_x = 0.0625 * k2 * x40;
+    let h_seg_5_y = 0.0625 * k2 * x41;
+    let h_seg_5_z = 0.0625 * k2 * x42;
+    let x43 = 0.000020345052083333332 * r_j5_lag_frame_xx * k3;
+    let x44 = 0.000020345052083333332 * r_seg_5_xz * k3;
+    let x45 = 0.000020345052083333332 * r_j5_lag_frame_yx * k3;
+    let x46 = 0.000020345052083333332 * r_seg_5_yz * k3;
+    let x47 = x41 * h_seg_5_y;
+    let x48 = x42 * h_seg_5_z;
+    let x49 = x40 * h_seg_5_x;
     // seg_6: inertia, forces, energy
-    let x80 = o_j6_lag_frame_x + (-(0.03125 * L * r_seg_6_xy));
-    let x81 = o_j6_lag_frame_y + (-(0.03125 * L * r_seg_6_yy));
-    let x82 = o_j6_lag_frame_z + (-(0.03125 * L * r_seg_6_zy));
-    let h_seg_6_x = 0.0625 * k2 * x80;
-    let h_seg_6_y = 0.0625 * k2 * x81;
-    let h_seg_6_z = 0.0625 * k2 * x82;
-    let x83 = 0.000020345052083333332 * r_j6_lag_frame_xx * k3;
-    let x84 = 0.000020345052083333332 * r_seg_6_xz * k3;
-    let x85 = 0.000020345052083333332 * r_j6_lag_frame_yx * k3;
-    let x86 = 0.000020345052083333332 * r_seg_6_yz * k3;
-    let x87 = x81 * h_seg_6_y;
-    let x88 = x82 * h_seg_6_z;
-    let j_seg_6_xx = r_j6_lag_frame_xx * x83 + r_seg_6_xz * x84 + x87 + x88;
-    let x89 = x80 * h_seg_6_x;
-    let j_seg_6_yy = r_j6_lag_frame_yx * x85 + r_seg_6_yz * x86 + x88 + x89;
-    let j_seg_6_zz = r_j6_lag_frame_zx * 0.000020345052083333332 * r_j6_lag_frame_zx * k3
-        + r_seg_6_zz * 0.000020345052083333332 * r_seg_6_zz * k3 + x87 + x89;
-    let j_seg_6_xy = r_j6_lag_frame_yx * x83 + r_seg_6_yz * x84 - x81 * h_seg_6_x;
-    let j_seg_6_xz = r_j6_lag_frame_zx * x83 + r_seg_6_zz * x84 - x82 * h_seg_6_x;
-    let j_seg_6_yz = r_j6_lag_frame_zx * x85 + r_seg_6_zz * x86 - x82 * h_seg_6_y;
-    let x90 = omega_seg_6_x * j_seg_6_xx + omega_seg_6_y * j_seg_6_xy
-        + omega_seg_6_z * j_seg_6_xz + v_seg_6_z * h_seg_6_y - v_seg_6_y * h_seg_6_z;
-    let x91 = omega_seg_6_x * j_seg_6_xy + omega_seg_6_y * j_seg_6_yy
-        + omega_seg_6_z * j_seg_6_yz + v_seg_6_x * h_seg_6_z - v_seg_6_z * h_seg_6_x;
-    let x92 = omega_seg_6_x * j_seg_6_xz + omega_seg_6_y * j_seg_6_yz
-        + omega_seg_6_z * j_seg_6_zz + v_seg_6_y * h_seg_6_x - v_seg_6_x * h_seg_6_y;
-    let x93 = 0.0625 * v_seg_6_x * k2 + omega_seg_6_y * h_seg_6_z
-        - omega_seg_6_z * h_seg_6_y;
-    let x94 = 0.0625 * v_seg_6_y * k2 + omega_seg_6_z * h_seg_6_x
-        - omega_seg_6_x * h_seg_6_z;
-    let x95 = 0.0625 * v_seg_6_z * k2 + omega_seg_6_x * h_seg_6_y
-        - omega_seg_6_y * h_seg_6_x;
+    let x50 = o_j6_lag_frame_x + (-(0.03125 * L * r_seg_6_xy));
+    let x51 = o_j6_lag_frame_y + (-(0.03125 * L * r_seg_6_yy));
+    let x52 = o_j6_lag_frame_z + (-(0.03125 * L * r_seg_6_zy));
+    let h_seg_6_x = 0.0625 * k2 * x50;
+    let h_seg_6_y = 0.0625 * k2 * x51;
+    let h_seg_6_z = 0.0625 * k2 * x52;
+    let x53 = 0.000020345052083333332 * r_j6_lag_frame_xx * k3;
+    let x54 = 0.000020345052083333332 * r_seg_6_xz * k3;
+    let x55 = 0.000020345052083333332 * r_j6_lag_frame_yx * k3;
+    let x56 = 0.000020345052083333332 * r_seg_6_yz * k3;
+    let x57 = x51 * h_seg_6_y;
+    let x58 = x52 * h_seg_6_z;
+    let x59 = x50 * h_seg_6_x;
     // seg_7: inertia, forces, energy
-    let x96 = o_j7_lag_frame_x + (-(0.03125 * L * r_seg_7_xy));
-    let x97 = o_j7_lag_frame_y + (-(0.03125 * L * r_seg_7_yy));
-    let x98 = o_j7_lag_frame_z + (-(0.03125 * L * r_seg_7_zy));
-    let h_seg_7_x = 0.0625 * k2 * x96;
-    let h_seg_7_y = 0.0625 * k2 * x97;
-    let h_seg_7_z = 0.0625 * k2 * x98;
-    let x99 = 0.000020345052083333332 * r_j7_lag_frame_xx * k3;
-    let x100 = 0.000020345052083333332 * r_seg_7_xz * k3;
-    let x101 = 0.000020345052083333332 * r_j7_lag_frame_yx * k3;
-    let x102 = 0.000020345052083333332 * r_seg_7_yz * k3;
-    let x103 = x97 * h_seg_7_y;
-    let x104 = x98 * h_seg_7_z;
-    let j_seg_7_xx = r_j7_lag_frame_xx * x99 + r_seg_7_xz * x100 + x103 + x104;
-    let x105 = x96 * h_seg_7_x;
-    let j_seg_7_yy = r_j7_lag_frame_yx * x101 + r_seg_7_yz * x102 + x104 + x105;
-    let j_seg_7_zz = r_j7_lag_frame_zx * 0.000020345052083333332 * r_j7_lag_frame_zx * k3
-        + r_seg_7_zz * 0.000020345052083333332 * r_seg_7_zz * k3 + x103 + x105;
-    let j_seg_7_xy = r_j7_lag_frame_yx * x99 + r_seg_7_yz * x100 - x97 * h_seg_7_x;
-    let j_seg_7_xz = r_j7_lag_frame_zx * x99 + r_seg_7_zz * x100 - x98 * h_seg_7_x;
-    let j_seg_7_yz = r_j7_lag_frame_zx * x101 + r_seg_7_zz * x102 - x98 * h_seg_7_y;
-    let x106 = omega_seg_7_x * j_seg_7_xx + omega_seg_7_y * j_seg_7_xy
-        + omega_seg_7_z * j_seg_7_xz + v_seg_7_z * h_seg_7_y - v_seg_7_y * h_seg_7_z;
-    let x107 = omega_seg_7_x * j_seg_7_xy + omega_seg_7_y * j_seg_7_yy
-        + omega_seg_7_z * j_seg_7_yz + v_seg_7_x * h_seg_7_z - v_seg_7_z * h_seg_7_x;
-    let x108 = omega_seg_7_x * j_seg_7_xz + omega_seg_7_y * j_seg_7_yz
-        + omega_seg_7_z * j_seg_7_zz + v_seg_7_y * h_seg_7_x - v_seg_7_x * h_seg_7_y;
-    let x109 = 0.0625 * v_seg_7_x * k2 + omega_seg_7_y * h_seg_7_z
-        - omega_seg_7_z * h_seg_7_y;
-    let x110 = 0.0625 * v_seg_7_y * k2 + omega_seg_7_z * h_seg_7_x
-        - omega_seg_7_x * h_seg_7_z;
-    let x111 = 0.0625 * v_seg_7_z * k2 + omega_seg_7_x * h_seg_7_y
-        - omega_seg_7_y * h_seg_7_x;
+    let x60 = o_j7_lag_frame_x + (-(0.03125 * L * r_seg_7_xy));
+    let x61 = o_j7_lag_frame_y + (-(0.03125 * L * r_seg_7_yy));
+    let x62 = o_j7_lag_frame_z + (-(0.03125 * L * r_seg_7_zy));
+    let h_seg_7_x = 0.0625 * k2 * x60;
+    let h_seg_7_y = 0.0625 * k2 * x61;
+    let h_seg_7_z = 0.0625 * k2 * x62;
+    let x63 = 0.000020345052083333332 * r_j7_lag_frame_xx * k3;
+    let x64 = 0.000020345052083333332 * r_seg_7_xz * k3;
+    let x65 = 0.000020345052083333332 * r_j7_lag_frame_yx * k3;
+    let x66 = 0.000020345052083333332 * r_seg_7_yz * k3;
+    let x67 = x61 * h_seg_7_y;
+    let x68 = x62 * h_seg_7_z;
+    let x69 = x60 * h_seg_7_x;
     // seg_8: inertia, forces, energy
-    let x112 = o_j8_lag_frame_x + (-(0.03125 * L * r_seg_8_xy));
-    let x113 = o_j8_lag_frame_y + (-(0.03125 * L * r_seg_8_yy));
-    let x114 = o_j8_lag_frame_z + (-(0.03125 * L * r_seg_8_zy));
-    let h_seg_8_x = 0.0625 * k2 * x112;
-    let h_seg_8_y = 0.0625 * k2 * x113;
-    let h_seg_8_z = 0.0625 * k2 * x114;
-    let x115 = 0.000020345052083333332 * r_j8_lag_frame_xx * k3;
-    let x116 = 0.000020345052083333332 * r_seg_8_xz * k3;
-    let x117 = 0.000020345052083333332 * r_j8_lag_frame_yx * k3;
-    let x118 = 0.000020345052083333332 * r_seg_8_yz * k3;
-    let x119 = x113 * h_seg_8_y;
-    let x120 = x114 * h_seg_8_z;
-    let j_seg_8_xx = r_j8_lag_frame_xx * x115 + r_seg_8_xz * x116 + x119 + x120;
-    let x121 = x112 * h_seg_8_x;
-    let j_seg_8_yy = r_j8_lag_frame_yx * x117 + r_seg_8_yz * x118 + x120 + x121;
-    let j_seg_8_zz = r_j8_lag_frame_zx * 0.000020345052083333332 * r_j8_lag_frame_zx * k3
-        + r_seg_8_zz * 0.000020345052083333332 * r_seg_8_zz * k3 + x119 + x121;
-    let j_seg_8_xy = r_j8_lag_frame_yx * x115 + r_seg_8_yz * x116 - x113 * h_seg_8_x;
-    let j_seg_8_xz = r_j8_lag_frame_zx * x115 + r_seg_8_zz * x116 - x114 * h_seg_8_x;
-    let j_seg_8_yz = r_j8_lag_frame_zx * x117 + r_seg_8_zz * x118 - x114 * h_seg_8_y;
-    let x122 = omega_seg_8_x * j_seg_8_xx + omega_seg_8_y * j_seg_8_xy
-        + omega_seg_8_z * j_seg_8_xz + v_seg_8_z * h_seg_8_y - v_seg_8_y * h_seg_8_z;
-    let x123 = omega_seg_8_x * j_seg_8_xy + omega_seg_8_y * j_seg_8_yy
-        + omega_seg_8_z * j_seg_8_yz + v_seg_8_x * h_seg_8_z - v_seg_8_z * h_seg_8_x;
-    let x124 = omega_seg_8_x * j_seg_8_xz + omega_seg_8_y * j_seg_8_yz
-        + omega_seg_8_z * j_seg_8_zz + v_seg_8_y * h_seg_8_x - v_seg_8_x * h_seg_8_y;
-    let x125 = 0.0625 * v_seg_8_x * k2 + omega_seg_8_y * h_seg_8_z
-        - omega_seg_8_z * h_seg_8_y;
-    let x126 = 0.0625 * v_seg_8_y * k2 + omega_seg_8_z * h_seg_8_x
-        - omega_seg_8_x * h_seg_8_z;
-    let x127 = 0.0625 * v_seg_8_z * k2 + omega_seg_8_x * h_seg_8_y
-        - omega_seg_8_y * h_seg_8_x;
+    let x70 = o_j8_lag_frame_x + (-(0.03125 * L * r_seg_8_xy));
+    let x71 = o_j8_lag_frame_y + (-(0.03125 * L * r_seg_8_yy));
+    let x72 = o_j8_lag_frame_z + (-(0.03125 * L * r_seg_8_zy));
+    let h_seg_8_x = 0.0625 * k2 * x70;
+    let h_seg_8_y = 0.0625 * k2 * x71;
+    let h_seg_8_z = 0.0625 * k2 * x72;
+    let x73 = 0.000020345052083333332 * r_j8_lag_frame_xx * k3;
+    let x74 = 0.000020345052083333332 * r_seg_8_xz * k3;
+    let x75 = 0.000020345052083333332 * r_j8_lag_frame_yx * k3;
+    let x76 = 0.000020345052083333332 * r_seg_8_yz * k3;
+    let x77 = x71 * h_seg_8_y;
+    let x78 = x72 * h_seg_8_z;
+    let x79 = x70 * h_seg_8_x;
     // seg_9: inertia, forces, energy
-    let x128 = o_j9_lag_frame_x + (-(0.03125 * L * r_seg_9_xy));
-    let x129 = o_j9_lag_frame_y + (-(0.03125 * L * r_seg_9_yy));
-    let x130 = o_j9_lag_frame_z + (-(0.03125 * L * r_seg_9_zy));
-    let h_seg_9_x = 0.0625 * k2 * x128;
-    let h_seg_9_y = 0.0625 * k2 * x129;
-    let h_seg_9_z = 0.0625 * k2 * x130;
-    let x131 = 0.000020345052083333332 * r_j9_lag_frame_xx * k3;
-    let x132 = 0.000020345052083333332 * r_seg_9_xz * k3;
-    let x133 = 0.000020345052083333332 * r_j9_lag_frame_yx * k3;
-    let x134 = 0.000020345052083333332 * r_seg_9_yz * k3;
-    let x135 = x129 * h_seg_9_y;
-    let x136 = x130 * h_seg_9_z;
-    let j_seg_9_xx = r_j9_lag_frame_xx * x131 + r_seg_9_xz * x132 + x135 + x136;
-    let x137 = x128 * h_seg_9_x;
-    let j_seg_9_yy = r_j9_lag_frame_yx * x133 + r_seg_9_yz * x134 + x136 + x137;
-    let j_seg_9_zz = r_j9_lag_frame_zx * 0.000020345052083333332 * r_j9_lag_frame_zx * k3
-        + r_seg_9_zz * 0.000020345052083333332 * r_seg_9_zz * k3 + x135 + x137;
-    let j_seg_9_xy = r_j9_lag_frame_yx * x131 + r_seg_9_yz * x132 - x129 * h_seg_9_x;
-    let j_seg_9_xz = r_j9_lag_frame_zx * x131 + r_seg_9_zz * x132 - x130 * h_seg_9_x;
-    let j_seg_9_yz = r_j9_lag_frame_zx * x133 + r_seg_9_zz * x134 - x130 * h_seg_9_y;
-    let x138 = omega_seg_9_x * j_seg_9_xx + omega_seg_9_y * j_seg_9_xy
-        + omega_seg_9_z * j_seg_9_xz + v_seg_9_z * h_seg_9_y - v_seg_9_y * h_seg_9_z;
-    let x139 = omega_seg_9_x * j_seg_9_xy + omega_seg_9_y * j_seg_9_yy
-        + omega_seg_9_z * j_seg_9_yz + v_seg_9_x * h_seg_9_z - v_seg_9_z * h_seg_9_x;
-    let x140 = omega_seg_9_x * j_seg_9_xz + omega_seg_9_y * j_seg_9_yz
-        + omega_seg_9_z * j_seg_9_zz + v_seg_9_y * h_seg_9_x - v_seg_9_x * h_seg_9_y;
-    let x141 = 0.0625 * v_seg_9_x * k2 + omega_seg_9_y * h_seg_9_z
-        - omega_seg_9_z * h_seg_9_y;
-    let x142 = 0.0625 * v_seg_9_y * k2 + omega_seg_9_z * h_seg_9_x
-        - omega_seg_9_x * h_seg_9_z;
-    let x143 = 0.0625 * v_seg_9_z * k2 + omega_seg_9_x * h_seg_9_y
-        - omega_seg_9_y * h_seg_9_x;
+    let x80 = o_j9_lag_frame_x + (-(0.03125 * L * r_seg_9_xy));
+    let x81 = o_j9_lag_frame_y + (-(0.03125 * L * r_seg_9_yy));
+    let x82 = o_j9_lag_frame_z + (-(0.03125 * L * r_seg_9_zy));
+    let h_seg_9_x = 0.0625 * k2 * x80;
+    let h_seg_9_y = 0.0625 * k2 * x81;
+    let h_seg_9_z = 0.0625 * k2 * x82;
+    let x83 = 0.000020345052083333332 * r_j9_lag_frame_xx * k3;
+    let x84 = 0.000020345052083333332 * r_seg_9_xz * k3;
+    let x85 = 0.000020345052083333332 * r_j9_lag_frame_yx * k3;
+    let x86 = 0.000020345052083333332 * r_seg_9_yz * k3;
+    let x87 = x81 * h_seg_9_y;
+    let x88 = x82 * h_seg_9_z;
+    let x89 = x80 * h_seg_9_x;
     // seg_10: inertia, forces, energy
-    let x144 = o_j10_lag_frame_x + (-(0.03125 * L * r_seg_10_xy));
-    let x145 = o_j10_lag_frame_y + (-(0.03125 * L * r_seg_10_yy));
-    let x146 = o_j10_lag_frame_z + (-(0.03125 * L * r_seg_10_zy));
-    let h_seg_10_x = 0.0625 * k2 * x144;
-    let h_seg_10_y = 0.0625 * k2 * x145;
-    let h_seg_10_z = 0.0625 * k2 * x146;
-    let x147 = 0.000020345052083333332 * r_j10_lag_frame_xx * k3;
-    let x148 = 0.000020345052083333332 * r_seg_10_xz * k3;
-    let x149 = 0.000020345052083333332 * r_j10_lag_frame_yx * k3;
-    let x150 = 0.000020345052083333332 * r_seg_10_yz * k3;
-    let x151 = x145 * h_seg_10_y;
-    let x152 = x146 * h_seg_10_z;
-    let j_seg_10_xx = r_j10_lag_frame_xx * x147 + r_seg_10_xz * x148 + x151 + x152;
-    let x153 = x144 * h_seg_10_x;
-    let j_seg_10_yy = r_j10_lag_frame_yx * x149 + r_seg_10_yz * x150 + x152 + x153;
-    let j_seg_10_zz = r_j10_lag_frame_zx * 0.000020345052083333332 * r_j10_lag_frame_zx
-        * k3 + r_seg_10_zz * 0.000020345052083333332 * r_seg_10_zz * k3 + x151 + x153;
-    let j_seg_10_xy = r_j10_lag_frame_yx * x147 + r_seg_10_yz * x148 - x145 * h_seg_10_x;
-    let j_seg_10_xz = r_j10_lag_frame_zx * x147 + r_seg_10_zz * x148 - x146 * h_seg_10_x;
-    let j_seg_10_yz = r_j10_lag_frame_zx * x149 + r_seg_10_zz * x150 - x146 * h_seg_10_y;
-    let x154 = omega_seg_10_x * j_seg_10_xx + omega_seg_10_y * j_seg_10_xy
-        + omega_seg_10_z * j_seg_10_xz + v_seg_10_z * h_seg_10_y
-        - v_seg_10_y * h_seg_10_z;
-    let x155 = omega_seg_10_x * j_seg_10_xy + omega_seg_10_y * j_seg_10_yy
-        + omega_seg_10_z * j_seg_10_yz + v_seg_10_x * h_seg_10_z
-        - v_seg_10_z * h_seg_10_x;
-    let x156 = omega_seg_10_x * j_seg_10_xz + omega_seg_10_y * j_seg_10_yz
-        + omega_seg_10_z * j_seg_10_zz + v_seg_10_y * h_seg_10_x
-        - v_seg_10_x * h_seg_10_y;
-    let x157 = 0.0625 * v_seg_10_x * k2 + omega_seg_10_y * h_seg_10_z
-        - omega_seg_10_z * h_seg_10_y;
-    let x158 = 0.0625 * v_seg_10_y * k2 + omega_seg_10_z * h_seg_10_x
-        - omega_seg_10_x * h_seg_10_z;
-    let x159 = 0.0625 * v_seg_10_z * k2 + omega_seg_10_x * h_seg_10_y
-        - omega_seg_10_y * h_seg_10_x;
+    let x90 = o_j10_lag_frame_x + (-(0.03125 * L * r_seg_10_xy));
+    let x91 = o_j10_lag_frame_y + (-(0.03125 * L * r_seg_10_yy));
+    let x92 = o_j10_lag_frame_z + (-(0.03125 * L * r_seg_10_zy));
+    let h_seg_10_x = 0.0625 * k2 * x90;
+    let h_seg_10_y = 0.0625 * k2 * x91;
+    let h_seg_10_z = 0.0625 * k2 * x92;
+    let x93 = 0.000020345052083333332 * r_j10_lag_frame_xx * k3;
+    let x94 = 0.000020345052083333332 * r_seg_10_xz * k3;
+    let x95 = 0.000020345052083333332 * r_j10_lag_frame_yx * k3;
+    let x96 = 0.000020345052083333332 * r_seg_10_yz * k3;
+    let x97 = x91 * h_seg_10_y;
+    let x98 = x92 * h_seg_10_z;
+    let x99 = x90 * h_seg_10_x;
     // seg_11: inertia, forces, energy
-    let x160 = o_j11_lag_frame_x + (-(0.03125 * L * r_seg_11_xy));
-    let x161 = o_j11_lag_frame_y + (-(0.03125 * L * r_seg_11_yy));
-    let x162 = o_j11_lag_frame_z + (-(0.03125 * L * r_seg_11_zy));
-    let h_seg_11_x = 0.0625 * k2 * x160;
-    let h_seg_11_y = 0.0625 * k2 * x161;
-    let h_seg_11_z = 0.0625 * k2 * x162;
-    let x163 = 0.000020345052083333332 * r_j11_lag_frame_xx * k3;
-    let x164 = 0.000020345052083333332 * r_seg_11_xz * k3;
-    let x165 = 0.000020345052083333332 * r_j11_lag_frame_yx * k3;
-    let x166 = 0.000020345052083333332 * r_seg_11_yz * k3;
-    let x167 = x161 * h_seg_11_y;
-    let x168 = x162 * h_seg_11_z;
-    let j_seg_11_xx = r_j11_lag_frame_xx * x163 + r_seg_11_xz * x164 + x167 + x168;
-    let x169 = x160 * h_seg_11_x;
-    let j_seg_11_yy = r_j11_lag_frame_yx * x165 + r_seg_11_yz * x166 + x168 + x169;
-    let j_seg_11_zz = r_j11_lag_frame_zx * 0.000020345052083333332 * r_j11_lag_frame_zx
-        * k3 + r_seg_11_zz * 0.000020345052083333332 * r_seg_11_zz * k3 + x167 + x169;
-    let j_seg_11_xy = r_j11_lag_frame_yx * x163 + r_seg_11_yz * x164 - x161 * h_seg_11_x;
-    let j_seg_11_xz = r_j11_lag_frame_zx * x163 + r_seg_11_zz * x164 - x162 * h_seg_11_x;
-    let j_seg_11_yz = r_j11_lag_frame_zx * x165 + r_seg_11_zz * x166 - x162 * h_seg_11_y;
-    let x170 = omega_seg_11_x * j_seg_11_xx + omega_seg_11_y * j_seg_11_xy
-        + omega_seg_11_z * j_seg_11_xz + v_seg_11_z * h_seg_11_y
-        - v_seg_11_y * h_seg_11_z;
-    let x171 = omega_seg_11_x * j_seg_11_xy + omega_seg_11_y * j_seg_11_yy
-        + omega_seg_11_z * j_seg_11_yz + v_seg_11_x * h_seg_11_z
-        - v_seg_11_z * h_seg_11_x;
-    let x172 = omega_seg_11_x * j_seg_11_xz + omega_seg_11_y * j_seg_11_yz
-        + omega_seg_11_z * j_seg_11_zz + v_seg_11_y * h_seg_11_x
-        - v_seg_11_x * h_seg_11_y;
-    let x173 = 0.0625 * v_seg_11_x * k2 + omega_seg_11_y * h_seg_11_z
-        - omega_seg_11_z * h_seg_11_y;
-    let x174 = 0.0625 * v_seg_11_y * k2 + omega_seg_11_z * h_seg_11_x
-        - omega_seg_11_x * h_seg_11_z;
-    let x175 = 0.0625 * v_seg_11_z * k2 + omega_seg_11_x * h_seg_11_y
-        - omega_seg_11_y * h_seg_11_x;
+    let x100 = o_j11_lag_frame_x + (-(0.03125 * L * r_seg_11_xy));
+    let x101 = o_j11_lag_frame_y + (-(0.03125 * L * r_seg_11_yy));
+    let x102 = o_j11_lag_frame_z + (-(0.03125 * L * r_seg_11_zy));
+    let h_seg_11_x = 0.0625 * k2 * x100;
+    let h_seg_11_y = 0.0625 * k2 * x101;
+    let h_seg_11_z = 0.0625 * k2 * x102;
+    let x103 = 0.000020345052083333332 * r_j11_lag_frame_xx * k3;
+    let x104 = 0.000020345052083333332 * r_seg_11_xz * k3;
+    let x105 = 0.000020345052083333332 * r_j11_lag_frame_yx * k3;
+    let x106 = 0.000020345052083333332 * r_seg_11_yz * k3;
+    let x107 = x101 * h_seg_11_y;
+    let x108 = x102 * h_seg_11_z;
+    let x109 = x100 * h_seg_11_x;
     // seg_12: inertia, forces, energy
-    let x176 = o_j12_lag_frame_x + (-(0.03125 * L * r_seg_12_xy));
-    let x177 = o_j12_lag_frame_y + (-(0.03125 * L * r_seg_12_yy));
-    let x178 = o_j12_lag_frame_z + (-(0.03125 * L * r_seg_12_zy));
-    let h_seg_12_x = 0.0625 * k2 * x176;
-    let h_seg_12_y = 0.0625 * k2 * x177;
-    let h_seg_12_z = 0.0625 * k2 * x178;
-    let x179 = 0.000020345052083333332 * r_j12_lag_frame_xx * k3;
-    let x180 = 0.000020345052083333332 * r_seg_12_xz * k3;
-    let x181 = 0.000020345052083333332 * r_j12_lag_frame_yx * k3;
-    let x182 = 0.000020345052083333332 * r_seg_12_yz * k3;
-    let x183 = x177 * h_seg_12_y;
-    let x184 = x178 * h_seg_12_z;
-    let j_seg_12_xx = r_j12_lag_frame_xx * x179 + r_seg_12_xz * x180 + x183 + x184;
-    let x185 = x176 * h_seg_12_x;
-    let j_seg_12_yy = r_j12_lag_frame_yx * x181 + r_seg_12_yz * x182 + x184 + x185;
-    let j_seg_12_zz = r_j12_lag_frame_zx * 0.000020345052083333332 * r_j12_lag_frame_zx
-        * k3 + r_seg_12_zz * 0.000020345052083333332 * r_seg_12_zz * k3 + x183 + x185;
-    let j_seg_12_xy = r_j12_lag_frame_yx * x179 + r_seg_12_yz * x180 - x177 * h_seg_12_x;
-    let j_seg_12_xz = r_j12_lag_frame_zx * x179 + r_seg_12_zz * x180 - x178 * h_seg_12_x;
-    let j_seg_12_yz = r_j12_lag_frame_zx * x181 + r_seg_12_zz * x182 - x178 * h_seg_12_y;
-    let x186 = omega_seg_12_x * j_seg_12_xx + omega_seg_12_y * j_seg_12_xy
-        + omega_seg_12_z * j_seg_12_xz + v_seg_12_z * h_seg_12_y
-        - v_seg_12_y * h_seg_12_z;
-    let x187 = omega_seg_12_x * j_seg_12_xy + omega_seg_12_y * j_seg_12_yy
-        + omega_seg_12_z * j_seg_12_yz + v_seg_12_x * h_seg_12_z
-        - v_seg_12_z * h_seg_12_x;
-    let x188 = omega_seg_12_x * j_seg_12_xz + omega_seg_12_y * j_seg_12_yz
-        + omega_seg_12_z * j_seg_12_zz + v_seg_12_y * h_seg_12_x
-        - v_seg_12_x * h_seg_12_y;
-    let x189 = 0.0625 * v_seg_12_x * k2 + omega_seg_12_y * h_seg_12_z
-        - omega_seg_12_z * h_seg_12_y;
-    let x190 = 0.0625 * v_seg_12_y * k2 + omega_seg_12_z * h_seg_12_x
-        - omega_seg_12_x * h_seg_12_z;
-    let x191 = 0.0625 * v_seg_12_z * k2 + omega_seg_12_x * h_seg_12_y
-        - omega_seg_12_y * h_seg_12_x;
+    let x110 = o_j12_lag_frame_x + (-(0.03125 * L * r_seg_12_xy));
+    let x111 = o_j12_lag_frame_y + (-(0.03125 * L * r_seg_12_yy));
+    let x112 = o_j12_lag_frame_z + (-(0.03125 * L * r_seg_12_zy));
+    let h_seg_12_x = 0.0625 * k2 * x110;
+    let h_seg_12_y = 0.0625 * k2 * x111;
+    let h_seg_12_z = 0.0625 * k2 * x112;
+    let x113 = 0.000020345052083333332 * r_j12_lag_frame_xx * k3;
+    let x114 = 0.000020345052083333332 * r_seg_12_xz * k3;
+    let x115 = 0.000020345052083333332 * r_j12_lag_frame_yx * k3;
+    let x116 = 0.000020345052083333332 * r_seg_12_yz * k3;
+    let x117 = x111 * h_seg_12_y;
+    let x118 = x112 * h_seg_12_z;
+    let x119 = x110 * h_seg_12_x;
     // seg_13: inertia, forces, energy
-    let x192 = o_j13_lag_frame_x + (-(0.03125 * L * r_seg_13_xy));
-    let x193 = o_j13_lag_frame_y + (-(0.03125 * L * r_seg_13_yy));
-    let x194 = o_j13_lag_frame_z + (-(0.03125 * L * r_seg_13_zy));
-    let h_seg_13_x = 0.0625 * k2 * x192;
-    let h_seg_13_y = 0.0625 * k2 * x193;
-    let h_seg_13_z = 0.0625 * k2 * x194;
-    let x195 = 0.000020345052083333332 * r_j13_lag_frame_xx * k3;
-    let x196 = 0.000020345052083333332 * r_seg_13_xz * k3;
-    let x197 = 0.000020345052083333332 * r_j13_lag_frame_yx * k3;
-    let x198 = 0.000020345052083333332 * r_seg_13_yz * k3;
-    let x199 = x193 * h_seg_13_y;
-    let x200 = x194 * h_seg_13_z;
-    let j_seg_13_xx = r_j13_lag_frame_xx * x195 + r_seg_13_xz * x196 + x199 + x200;
-    let x201 = x192 * h_seg_13_x;
-    let j_seg_13_yy = r_j13_lag_frame_yx * x197 + r_seg_13_yz * x198 + x200 + x201;
-    let j_seg_13_zz = r_j13_lag_frame_zx * 0.000020345052083333332 * r_j13_lag_frame_zx
-        * k3 + r_seg_13_zz * 0.000020345052083333332 * r_seg_13_zz * k3 + x199 + x201;
-    let j_seg_13_xy = r_j13_lag_frame_yx * x195 + r_seg_13_yz * x196 - x193 * h_seg_13_x;
-    let j_seg_13_xz = r_j13_lag_frame_zx * x195 + r_seg_13_zz * x196 - x194 * h_seg_13_x;
-    let j_seg_13_yz = r_j13_lag_frame_zx * x197 + r_seg_13_zz * x198 - x194 * h_seg_13_y;
-    let x202 = omega_seg_13_x * j_seg_13_xx + omega_seg_13_y * j_seg_13_xy
-        + omega_seg_13_z * j_seg_13_xz + v_seg_13_z * h_seg_13_y
-        - v_seg_13_y * h_seg_13_z;
-    let x203 = omega_seg_13_x * j_seg_13_xy + omega_seg_13_y * j_seg_13_yy
-        + omega_seg_13_z * j_seg_13_yz + v_seg_13_x * h_seg_13_z
-        - v_seg_13_z * h_seg_13_x;
-    let x204 = omega_seg_13_x * j_seg_13_xz + omega_seg_13_y * j_seg_13_yz
-        + omega_seg_13_z * j_seg_13_zz + v_seg_13_y * h_seg_13_x
-        - v_seg_13_x * h_seg_13_y;
-    let x205 = 0.0625 * v_seg_13_x * k2 + omega_seg_13_y * h_seg_13_z
-        - omega_seg_13_z * h_seg_13_y;
-    let x206 = 0.0625 * v_seg_13_y * k2 + omega_seg_13_z * h_seg_13_x
-        - omega_seg_13_x * h_seg_13_z;
-    let x207 = 0.0625 * v_seg_13_z * k2 + omega_seg_13_x * h_seg_13_y
-        - omega_seg_13_y * h_seg_13_x;
+    let x120 = o_j13_lag_frame_x + (-(0.03125 * L * r_seg_13_xy));
+    let x121 = o_j13_lag_frame_y + (-(0.03125 * L * r_seg_13_yy));
+    let x122 = o_j13_lag_frame_z + (-(0.03125 * L * r_seg_13_zy));
+    let h_seg_13_x = 0.0625 * k2 * x120;
+    let h_seg_13_y = 0.0625 * k2 * x121;
+    let h_seg_13_z = 0.0625 * k2 * x122;
+    let x123 = 0.000020345052083333332 * r_j13_lag_frame_xx * k3;
+    let x124 = 0.000020345052083333332 * r_seg_13_xz * k3;
+    let x125 = 0.000020345052083333332 * r_j13_lag_frame_yx * k3;
+    let x126 = 0.000020345052083333332 * r_seg_13_yz * k3;
+    let x127 = x121 * h_seg_13_y;
+    let x128 = x122 * h_seg_13_z;
+    let x129 = x120 * h_seg_13_x;
     // seg_14: inertia, forces, energy
-    let x208 = o_j14_lag_frame_x + (-(0.03125 * L * r_seg_14_xy));
-    let x209 = o_j14_lag_frame_y + (-(0.03125 * L * r_seg_14_yy));
-    let x210 = o_j14_lag_frame_z + (-(0.03125 * L * r_seg_14_zy));
-    let h_seg_14_x = 0.0625 * k2 * x208;
-    let h_seg_14_y = 0.0625 * k2 * x209;
-    let h_seg_14_z = 0.0625 * k2 * x210;
-    let x211 = 0.000020345052083333332 * r_j14_lag_frame_xx * k3;
-    let x212 = 0.000020345052083333332 * r_seg_14_xz * k3;
-    let x213 = 0.000020345052083333332 * r_j14_lag_frame_yx * k3;
-    let x214 = 0.000020345052083333332 * r_seg_14_yz * k3;
-    let x215 = x209 * h_seg_14_y;
-    let x216 = x210 * h_seg_14_z;
-    let j_seg_14_xx = r_j14_lag_frame_xx * x211 + r_seg_14_xz * x212 + x215 + x216;
-    let x217 = x208 * h_seg_14_x;
-    let j_seg_14_yy = r_j14_lag_frame_yx * x213 + r_seg_14_yz * x214 + x216 + x217;
-    let j_seg_14_zz = r_j14_lag_frame_zx * 0.000020345052083333332 * r_j14_lag_frame_zx
-        * k3 + r_seg_14_zz * 0.000020345052083333332 * r_seg_14_zz * k3 + x215 + x217;
-    let j_seg_14_xy = r_j14_lag_frame_yx * x211 + r_seg_14_yz * x212 - x209 * h_seg_14_x;
-    let j_seg_14_xz = r_j14_lag_frame_zx * x211 + r_seg_14_zz * x212 - x210 * h_seg_14_x;
-    let j_seg_14_yz = r_j14_lag_frame_zx * x213 + r_seg_14_zz * x214 - x210 * h_seg_14_y;
-    let x218 = omega_seg_14_x * j_seg_14_xx + omega_seg_14_y * j_seg_14_xy
-        + omega_seg_14_z * j_seg_14_xz + v_seg_14_z * h_seg_14_y
-        - v_seg_14_y * h_seg_14_z;
-    let x219 = omega_seg_14_x * j_seg_14_xy + omega_seg_14_y * j_seg_14_yy
-        + omega_seg_14_z * j_seg_14_yz + v_seg_14_x * h_seg_14_z
-        - v_seg_14_z * h_seg_14_x;
-    let x220 = omega_seg_14_x * j_seg_14_xz + omega_seg_14_y * j_seg_14_yz
-        + omega_seg_14_z * j_seg_14_zz + v_seg_14_y * h_seg_14_x
-        - v_seg_14_x * h_seg_14_y;
-    let x221 = 0.0625 * v_seg_14_x * k2 + omega_seg_14_y * h_seg_14_z
-        - omega_seg_14_z * h_seg_14_y;
-    let x222 = 0.0625 * v_seg_14_y * k2 + omega_seg_14_z * h_seg_14_x
-        - omega_seg_14_x * h_seg_14_z;
-    let x223 = 0.0625 * v_seg_14_z * k2 + omega_seg_14_x * h_seg_14_y
-        - omega_seg_14_y * h_seg_14_x;
+    let x130 = o_j14_lag_frame_x + (-(0.03125 * L * r_seg_14_xy));
+    let x131 = o_j14_lag_frame_y + (-(0.03125 * L * r_seg_14_yy));
+    let x132 = o_j14_lag_frame_z + (-(0.03125 * L * r_seg_14_zy));
+    let h_seg_14_x = 0.0625 * k2 * x130;
+    let h_seg_14_y = 0.0625 * k2 * x131;
+    let h_seg_14_z = 0.0625 * k2 * x132;
+    let x133 = 0.000020345052083333332 * r_j14_lag_frame_xx * k3;
+    let x134 = 0.000020345052083333332 * r_seg_14_xz * k3;
+    let x135 = 0.000020345052083333332 * r_j14_lag_frame_yx * k3;
+    let x136 = 0.000020345052083333332 * r_seg_14_yz * k3;
+    let x137 = x131 * h_seg_14_y;
+    let x138 = x132 * h_seg_14_z;
+    let x139 = x130 * h_seg_14_x;
     // seg_15: inertia, forces, energy
-    let x224 = o_j15_lag_frame_x + (-(0.03125 * L * r_seg_15_xy));
-    let x225 = o_j15_lag_frame_y + (-(0.03125 * L * r_seg_15_yy));
-    let x226 = o_j15_lag_frame_z + (-(0.03125 * L * r_seg_15_zy));
-    let h_seg_15_x = 0.0625 * k2 * x224;
-    let h_seg_15_y = 0.0625 * k2 * x225;
-    let h_seg_15_z = 0.0625 * k2 * x226;
-    let x227 = 0.000020345052083333332 * r_j15_lag_frame_xx * k3;
-    let x228 = 0.000020345052083333332 * r_seg_15_xz * k3;
-    let x229 = 0.000020345052083333332 * r_j15_lag_frame_yx * k3;
-    let x230 = 0.000020345052083333332 * r_seg_15_yz * k3;
-    let x231 = x225 * h_seg_15_y;
-    let x232 = x226 * h_seg_15_z;
-    let j_seg_15_xx = r_j15_lag_frame_xx * x227 + r_seg_15_xz * x228 + x231 + x232;
-    let x233 = x224 * h_seg_15_x;
-    let j_seg_15_yy = r_j15_lag_frame_yx * x229 + r_seg_15_yz * x230 + x232 + x233;
-    let j_seg_15_zz = r_j15_lag_frame_zx * 0.000020345052083333332 * r_j15_lag_frame_zx
-        * k3 + r_seg_15_zz * 0.000020345052083333332 * r_seg_15_zz * k3 + x231 + x233;
-    let j_seg_15_xy = r_j15_lag_frame_yx * x227 + r_seg_15_yz * x228 - x225 * h_seg_15_x;
-    let j_seg_15_xz = r_j15_lag_frame_zx * x227 + r_seg_15_zz * x228 - x226 * h_seg_15_x;
-    let j_seg_15_yz = r_j15_lag_frame_zx * x229 + r_seg_15_zz * x230 - x226 * h_seg_15_y;
-    let x234 = omega_seg_15_x * j_seg_15_xx + omega_seg_15_y * j_seg_15_xy
-        + omega_seg_15_z * j_seg_15_xz + v_seg_15_z * h_seg_15_y
-        - v_seg_15_y * h_seg_15_z;
-    let x235 = omega_seg_15_x * j_seg_15_xy + omega_seg_15_y * j_seg_15_yy
-        + omega_seg_15_z * j_seg_15_yz + v_seg_15_x * h_seg_15_z
-        - v_seg_15_z * h_seg_15_x;
-    let x236 = omega_seg_15_x * j_seg_15_xz + omega_seg_15_y * j_seg_15_yz
-        + omega_seg_15_z * j_seg_15_zz + v_seg_15_y * h_seg_15_x
-        - v_seg_15_x * h_seg_15_y;
-    let x237 = 0.0625 * v_seg_15_x * k2 + omega_seg_15_y * h_seg_15_z
-        - omega_seg_15_z * h_seg_15_y;
-    let x238 = 0.0625 * v_seg_15_y * k2 + omega_seg_15_z * h_seg_15_x
-        - omega_seg_15_x * h_seg_15_z;
-    let x239 = 0.0625 * v_seg_15_z * k2 + omega_seg_15_x * h_seg_15_y
-        - omega_seg_15_y * h_seg_15_x;
+    let x140 = o_j15_lag_frame_x + (-(0.03125 * L * r_seg_15_xy));
+    let x141 = o_j15_lag_frame_y + (-(0.03125 * L * r_seg_15_yy));
+    let x142 = o_j15_lag_frame_z + (-(0.03125 * L * r_seg_15_zy));
+    let h_seg_15_x = 0.0625 * k2 * x140;
+    let h_seg_15_y = 0.0625 * k2 * x141;
+    let h_seg_15_z = 0.0625 * k2 * x142;
+    let x143 = 0.000020345052083333332 * r_j15_lag_frame_xx * k3;
+    let x144 = 0.000020345052083333332 * r_seg_15_xz * k3;
+    let x145 = 0.000020345052083333332 * r_j15_lag_frame_yx * k3;
+    let x146 = 0.000020345052083333332 * r_seg_15_yz * k3;
+    let x147 = x141 * h_seg_15_y;
+    let x148 = x142 * h_seg_15_z;
+    let x149 = x140 * h_seg_15_x;
     // seg_16: inertia, forces, energy
-    let x240 = o_j16_lag_frame_x
+    let x150 = o_j16_lag_frame_x
         + (-(0.03125 * L
             * (r_j16_lag_frame_xy * cos_beta_16 - r_seg_15_xz * sin_beta_16)));
-    let x241 = o_j16_lag_frame_y
+    let x151 = o_j16_lag_frame_y
         + (-(0.03125 * L
             * (r_j16_lag_frame_yy * cos_beta_16 - r_seg_15_yz * sin_beta_16)));
-    let x242 = o_j16_lag_frame_z
+    let x152 = o_j16_lag_frame_z
         + (-(0.03125 * L
             * (r_j16_lag_frame_zy * cos_beta_16 - r_seg_15_zz * sin_beta_16)));
-    let h_seg_16_x = 0.0625 * k2 * x240;
-    w[207] = h_seg_16_x;
-    let h_seg_16_y = 0.0625 * k2 * x241;
-    w[208] = h_seg_16_y;
-    let h_seg_16_z = 0.0625 * k2 * x242;
-    w[209] = h_seg_16_z;
-    let x243 = 0.000020345052083333332 * r_j16_lag_frame_xx * k3;
-    let x244 = 0.000020345052083333332 * r_seg_16_xz * k3;
-    let x245 = 0.000020345052083333332 * r_j16_lag_frame_yx * k3;
-    let x246 = 0.000020345052083333332 * r_seg_16_yz * k3;
-    let x247 = x241 * h_seg_16_y;
-    let x248 = x242 * h_seg_16_z;
-    let j_seg_16_xx = r_j16_lag_frame_xx * x243 + r_seg_16_xz * x244 + x247 + x248;
-    w[210] = j_seg_16_xx;
-    let x249 = x240 * h_seg_16_x;
-    let j_seg_16_yy = r_j16_lag_frame_yx * x245 + r_seg_16_yz * x246 + x248 + x249;
-    w[211] = j_seg_16_yy;
+    let h_seg_16_x = 0.0625 * k2 * x150;
+    let h_seg_16_y = 0.0625 * k2 * x151;
+    let h_seg_16_z = 0.0625 * k2 * x152;
+    let x153 = 0.000020345052083333332 * r_j16_lag_frame_xx * k3;
+    let x154 = 0.000020345052083333332 * r_seg_16_xz * k3;
+    let x155 = 0.000020345052083333332 * r_j16_lag_frame_yx * k3;
+    let x156 = 0.000020345052083333332 * r_seg_16_yz * k3;
+    let x157 = x151 * h_seg_16_y;
+    let x158 = x152 * h_seg_16_z;
+    let j_seg_16_xx = r_j16_lag_frame_xx * x153 + r_seg_16_xz * x154 + x157 + x158;
+    let x159 = x150 * h_seg_16_x;
+    let j_seg_16_yy = r_j16_lag_frame_yx * x155 + r_seg_16_yz * x156 + x158 + x159;
     let j_seg_16_zz = r_j16_lag_frame_zx * 0.000020345052083333332 * r_j16_lag_frame_zx
-        * k3 + r_seg_16_zz * 0.000020345052083333332 * r_seg_16_zz * k3 + x247 + x249;
-    w[212] = j_seg_16_zz;
-    let j_seg_16_xy = r_j16_lag_frame_yx * x243 + r_seg_16_yz * x244 - x241 * h_seg_16_x;
-    w[213] = j_seg_16_xy;
-    let j_seg_16_xz = r_j16_lag_frame_zx * x243 + r_seg_16_zz * x244 - x242 * h_seg_16_x;
-    w[214] = j_seg_16_xz;
-    let j_seg_16_yz = r_j16_lag_frame_zx * x245 + r_seg_16_zz * x246 - x242 * h_seg_16_y;
-    w[215] = j_seg_16_yz;
-    let x250 = omega_seg_16_x * j_seg_16_xx + omega_seg_16_y * j_seg_16_xy
-        + omega_seg_16_z * j_seg_16_xz + v_seg_16_z * h_seg_16_y
-        - v_seg_16_y * h_seg_16_z;
-    let x251 = omega_seg_16_x * j_seg_16_xy + omega_seg_16_y * j_seg_16_yy
-        + omega_seg_16_z * j_seg_16_yz + v_seg_16_x * h_seg_16_z
-        - v_seg_16_z * h_seg_16_x;
-    let x252 = omega_seg_16_x * j_seg_16_xz + omega_seg_16_y * j_seg_16_yz
-        + omega_seg_16_z * j_seg_16_zz + v_seg_16_y * h_seg_16_x
-        - v_seg_16_x * h_seg_16_y;
-    let x253 = 0.0625 * v_seg_16_x * k2 + omega_seg_16_y * h_seg_16_z
-        - omega_seg_16_z * h_seg_16_y;
-    let x254 = 0.0625 * v_seg_16_y * k2 + omega_seg_16_z * h_seg_16_x
-        - omega_seg_16_x * h_seg_16_z;
-    let x255 = 0.0625 * v_seg_16_z * k2 + omega_seg_16_x * h_seg_16_y
-        - omega_seg_16_y * h_seg_16_x;
-    let n_seg_16_x = alpha_seg_16_x * j_seg_16_xx + alpha_seg_16_y * j_seg_16_xy
-        + alpha_seg_16_z * j_seg_16_xz + a_seg_16_z * h_seg_16_y
-        - a_seg_16_y * h_seg_16_z + omega_seg_16_y * x252 - omega_seg_16_z * x251
-        + v_seg_16_y * x255 - v_seg_16_z * x254;
-    w[216] = n_seg_16_x;
-    let n_seg_16_y = alpha_seg_16_x * j_seg_16_xy + alpha_seg_16_y * j_seg_16_yy
-        + alpha_seg_16_z * j_seg_16_yz + a_seg_16_x * h_seg_16_z
-        - a_seg_16_z * h_seg_16_x + omega_seg_16_z * x250 - omega_seg_16_x * x252
-        + v_seg_16_z * x253 - v_seg_16_x * x255;
-    w[217] = n_seg_16_y;
-    let n_seg_16_z = alpha_seg_16_x * j_seg_16_xz + alpha_seg_16_y * j_seg_16_yz
-        + alpha_seg_16_z * j_seg_16_zz + a_seg_16_y * h_seg_16_x
-        - a_seg_16_x * h_seg_16_y + omega_seg_16_x * x251 - omega_seg_16_y * x250
-        + v_seg_16_x * x254 - v_seg_16_y * x253;
-    w[218] = n_seg_16_z;
-    let f_seg_16_x = 0.0625 * a_seg_16_x * k2 + alpha_seg_16_y * h_seg_16_z
-        - alpha_seg_16_z * h_seg_16_y + omega_seg_16_y * x255 - omega_seg_16_z * x254;
-    w[219] = f_seg_16_x;
-    let f_seg_16_y = 0.0625 * a_seg_16_y * k2 + alpha_seg_16_z * h_seg_16_x
-        - alpha_seg_16_x * h_seg_16_z + omega_seg_16_z * x253 - omega_seg_16_x * x255;
-    w[220] = f_seg_16_y;
-    let f_seg_16_z = 0.0625 * a_seg_16_z * k2 + alpha_seg_16_x * h_seg_16_y
-        - alpha_seg_16_y * h_seg_16_x + omega_seg_16_x * x254 - omega_seg_16_y * x253;
-    w[221] = f_seg_16_z;
+        * k3 + r_seg_16_zz * 0.000020345052083333332 * r_seg_16_zz * k3 + x157 + x159;
+    let j_seg_16_xy = r_j16_lag_frame_yx * x153 + r_seg_16_yz * x154 - x151 * h_seg_16_x;
+    let j_seg_16_xz = r_j16_lag_frame_zx * x153 + r_seg_16_zz * x154 - x152 * h_seg_16_x;
+    let j_seg_16_yz = r_j16_lag_frame_zx * x155 + r_seg_16_zz * x156 - x152 * h_seg_16_y;
     // seg_15: composite inertia and force (adding j16_lag_frame)
     let hc_seg_15_x = h_seg_15_x + h_seg_16_x;
-    w[222] = hc_seg_15_x;
     let hc_seg_15_y = h_seg_15_y + h_seg_16_y;
-    w[223] = hc_seg_15_y;
     let hc_seg_15_z = h_seg_15_z + h_seg_16_z;
-    w[224] = hc_seg_15_z;
-    let x256 = j_seg_15_xx + j_seg_16_xx;
-    w[225] = x256;
-    let x257 = j_seg_15_yy + j_seg_16_yy;
-    w[226] = x257;
-    let x258 = j_seg_15_zz + j_seg_16_zz;
-    w[227] = x258;
-    let x259 = j_seg_15_xy + j_seg_16_xy;
-    w[228] = x259;
-    let x260 = j_seg_15_xz + j_seg_16_xz;
-    w[229] = x260;
-    let x261 = j_seg_15_yz + j_seg_16_yz;
-    w[230] = x261;
-    let nc_seg_15_x = alpha_seg_15_x * j_seg_15_xx + alpha_seg_15_y * j_seg_15_xy
-        + alpha_seg_15_z * j_seg_15_xz + a_seg_15_z * h_seg_15_y
-        - a_seg_15_y * h_seg_15_z + omega_seg_15_y * x236 - omega_seg_15_z * x235
-        + v_seg_15_y * x239 - v_seg_15_z * x238 + n_seg_16_x;
-    w[231] = nc_seg_15_x;
-    let nc_seg_15_y = alpha_seg_15_x * j_seg_15_xy + alpha_seg_15_y * j_seg_15_yy
-        + alpha_seg_15_z * j_seg_15_yz + a_seg_15_x * h_seg_15_z
-        - a_seg_15_z * h_seg_15_x + omega_seg_15_z * x234 - omega_seg_15_x * x236
-        + v_seg_15_z * x237 - v_seg_15_x * x239 + n_seg_16_y;
-    w[232] = nc_seg_15_y;
-    let nc_seg_15_z = alpha_seg_15_x * j_seg_15_xz + alpha_seg_15_y * j_seg_15_yz
-        + alpha_seg_15_z * j_seg_15_zz + a_seg_15_y * h_seg_15_x
-        - a_seg_15_x * h_seg_15_y + omega_seg_15_x * x235 - omega_seg_15_y * x234
-        + v_seg_15_x * x238 - v_seg_15_y * x237 + n_seg_16_z;
-    w[233] = nc_seg_15_z;
-    let fc_seg_15_x = 0.0625 * a_seg_15_x * k2 + alpha_seg_15_y * h_seg_15_z
-        - alpha_seg_15_z * h_seg_15_y + omega_seg_15_y * x239 - omega_seg_15_z * x238
-        + f_seg_16_x;
-    w[234] = fc_seg_15_x;
-    let fc_seg_15_y = 0.0625 * a_seg_15_y * k2 + alpha_seg_15_z * h_seg_15_x
-        - alpha_seg_15_x * h_seg_15_z + omega_seg_15_z * x237 - omega_seg_15_x * x239
-        + f_seg_16_y;
-    w[235] = fc_seg_15_y;
-    let fc_seg_15_z = 0.0625 * a_seg_15_z * k2 + alpha_seg_15_x * h_seg_15_y
-        - alpha_seg_15_y * h_seg_15_x + omega_seg_15_x * x238 - omega_seg_15_y * x237
-        + f_seg_16_z;
-    w[236] = fc_seg_15_z;
+    let x160 = r_j15_lag_frame_xx * x143 + r_seg_15_xz * x144 + x147 + x148
+        + j_seg_16_xx;
+    let x161 = r_j15_lag_frame_yx * x145 + r_seg_15_yz * x146 + x148 + x149
+        + j_seg_16_yy;
+    let x162 = r_j15_lag_frame_zx * 0.000020345052083333332 * r_j15_lag_frame_zx * k3
+        + r_seg_15_zz * 0.000020345052083333332 * r_seg_15_zz * k3 + x147 + x149
+        + j_seg_16_zz;
+    let x163 = r_j15_lag_frame_yx * x143 + r_seg_15_yz * x144 - x141 * h_seg_15_x
+        + j_seg_16_xy;
+    let x164 = r_j15_lag_frame_zx * x143 + r_seg_15_zz * x144 - x142 * h_seg_15_x
+        + j_seg_16_xz;
+    let x165 = r_j15_lag_frame_zx * x145 + r_seg_15_zz * x146 - x142 * h_seg_15_y
+        + j_seg_16_yz;
     // seg_14: composite inertia and force (adding j15_lag_frame)
     let hc_seg_14_x = h_seg_14_x + hc_seg_15_x;
-    w[237] = hc_seg_14_x;
     let hc_seg_14_y = h_seg_14_y + hc_seg_15_y;
-    w[238] = hc_seg_14_y;
     let hc_seg_14_z = h_seg_14_z + hc_seg_15_z;
-    w[239] = hc_seg_14_z;
-    let x262 = j_seg_14_xx + x256;
-    w[240] = x262;
-    let x263 = j_seg_14_yy + x257;
-    w[241] = x263;
-    let x264 = j_seg_14_zz + x258;
-    w[242] = x264;
-    let x265 = j_seg_14_xy + x259;
-    w[243] = x265;
-    let x266 = j_seg_14_xz + x260;
-    w[244] = x266;
-    let x267 = j_seg_14_yz + x261;
-    w[245] = x267;
-    let nc_seg_14_x = alpha_seg_14_x * j_seg_14_xx + alpha_seg_14_y * j_seg_14_xy
-        + alpha_seg_14_z * j_seg_14_xz + a_seg_14_z * h_seg_14_y
-        - a_seg_14_y * h_seg_14_z + omega_seg_14_y * x220 - omega_seg_14_z * x219
-        + v_seg_14_y * x223 - v_seg_14_z * x222 + nc_seg_15_x;
-    w[246] = nc_seg_14_x;
-    let nc_seg_14_y = alpha_seg_14_x * j_seg_14_xy + alpha_seg_14_y * j_seg_14_yy
-        + alpha_seg_14_z * j_seg_14_yz + a_seg_14_x * h_seg_14_z
-        - a_seg_14_z * h_seg_14_x + omega_seg_14_z * x218 - omega_seg_14_x * x220
-        + v_seg_14_z * x221 - v_seg_14_x * x223 + nc_seg_15_y;
-    w[247] = nc_seg_14_y;
-    let nc_seg_14_z = alpha_seg_14_x * j_seg_14_xz + alpha_seg_14_y * j_seg_14_yz
-        + alpha_seg_14_z * j_seg_14_zz + a_seg_14_y * h_seg_14_x
-        - a_seg_14_x * h_seg_14_y + omega_seg_14_x * x219 - omega_seg_14_y * x218
-        + v_seg_14_x * x222 - v_seg_14_y * x221 + nc_seg_15_z;
-    w[248] = nc_seg_14_z;
-    let fc_seg_14_x = 0.0625 * a_seg_14_x * k2 + alpha_seg_14_y * h_seg_14_z
-        - alpha_seg_14_z * h_seg_14_y + omega_seg_14_y * x223 - omega_seg_14_z * x222
-        + fc_seg_15_x;
-    w[249] = fc_seg_14_x;
-    let fc_seg_14_y = 0.0625 * a_seg_14_y * k2 + alpha_seg_14_z * h_seg_14_x
-        - alpha_seg_14_x * h_seg_14_z + omega_seg_14_z * x221 - omega_seg_14_x * x223
-        + fc_seg_15_y;
-    w[250] = fc_seg_14_y;
-    let fc_seg_14_z = 0.0625 * a_seg_14_z * k2 + alpha_seg_14_x * h_seg_14_y
-        - alpha_seg_14_y * h_seg_14_x + omega_seg_14_x * x222 - omega_seg_14_y * x221
-        + fc_seg_15_z;
-    w[251] = fc_seg_14_z;
+    let x166 = r_j14_lag_frame_xx * x133 + r_seg_14_xz * x134 + x137 + x138 + x160;
+    let x167 = r_j14_lag_frame_yx * x135 + r_seg_14_yz * x136 + x138 + x139 + x161;
+    let x168 = r_j14_lag_frame_zx * 0.000020345052083333332 * r_j14_lag_frame_zx * k3
+        + r_seg_14_zz * 0.000020345052083333332 * r_seg_14_zz * k3 + x137 + x139 + x162;
+    let x169 = r_j14_lag_frame_yx * x133 + r_seg_14_yz * x134 - x131 * h_seg_14_x + x163;
+    let x170 = r_j14_lag_frame_zx * x133 + r_seg_14_zz * x134 - x132 * h_seg_14_x + x164;
+    let x171 = r_j14_lag_frame_zx * x135 + r_seg_14_zz * x136 - x132 * h_seg_14_y + x165;
     // seg_13: composite inertia and force (adding j14_lag_frame)
     let hc_seg_13_x = h_seg_13_x + hc_seg_14_x;
-    w[252] = hc_seg_13_x;
     let hc_seg_13_y = h_seg_13_y + hc_seg_14_y;
-    w[253] = hc_seg_13_y;
     let hc_seg_13_z = h_seg_13_z + hc_seg_14_z;
-    w[254] = hc_seg_13_z;
-    let x268 = j_seg_13_xx + x262;
-    w[255] = x268;
-    let x269 = j_seg_13_yy + x263;
-    w[256] = x269;
-    let x270 = j_seg_13_zz + x264;
-    w[257] = x270;
-    let x271 = j_seg_13_xy + x265;
-    w[258] = x271;
-    let x272 = j_seg_13_xz + x266;
-    w[259] = x272;
-    let x273 = j_seg_13_yz + x267;
-    w[260] = x273;
-    let nc_seg_13_x = alpha_seg_13_x * j_seg_13_xx + alpha_seg_13_y * j_seg_13_xy
-        + alpha_seg_13_z * j_seg_13_xz + a_seg_13_z * h_seg_13_y
-        - a_seg_13_y * h_seg_13_z + omega_seg_13_y * x204 - omega_seg_13_z * x203
-        + v_seg_13_y * x207 - v_seg_13_z * x206 + nc_seg_14_x;
-    w[261] = nc_seg_13_x;
-    let nc_seg_13_y = alpha_seg_13_x * j_seg_13_xy + alpha_seg_13_y * j_seg_13_yy
-        + alpha_seg_13_z * j_seg_13_yz + a_seg_13_x * h_seg_13_z
-        - a_seg_13_z * h_seg_13_x + omega_seg_13_z * x202 - omega_seg_13_x * x204
-        + v_seg_13_z * x205 - v_seg_13_x * x207 + nc_seg_14_y;
-    w[262] = nc_seg_13_y;
-    let nc_seg_13_z = alpha_seg_13_x * j_seg_13_xz + alpha_seg_13_y * j_seg_13_yz
-        + alpha_seg_13_z * j_seg_13_zz + a_seg_13_y * h_seg_13_x
-        - a_seg_13_x * h_seg_13_y + omega_seg_13_x * x203 - omega_seg_13_y * x202
-        + v_seg_13_x * x206 - v_seg_13_y * x205 + nc_seg_14_z;
-    w[263] = nc_seg_13_z;
-    let fc_seg_13_x = 0.0625 * a_seg_13_x * k2 + alpha_seg_13_y * h_seg_13_z
-        - alpha_seg_13_z * h_seg_13_y + omega_seg_13_y * x207 - omega_seg_13_z * x206
-        + fc_seg_14_x;
-    w[264] = fc_seg_13_x;
-    let fc_seg_13_y = 0.0625 * a_seg_13_y * k2 + alpha_seg_13_z * h_seg_13_x
-        - alpha_seg_13_x * h_seg_13_z + omega_seg_13_z * x205 - omega_seg_13_x * x207
-        + fc_seg_14_y;
-    w[265] = fc_seg_13_y;
-    let fc_seg_13_z = 0.0625 * a_seg_13_z * k2 + alpha_seg_13_x * h_seg_13_y
-        - alpha_seg_13_y * h_seg_13_x + omega_seg_13_x * x206 - omega_seg_13_y * x205
-        + fc_seg_14_z;
-    w[266] = fc_seg_13_z;
+    let x172 = r_j13_lag_frame_xx * x123 + r_seg_13_xz * x124 + x127 + x128 + x166;
+    let x173 = r_j13_lag_frame_yx * x125 + r_seg_13_yz * x126 + x128 + x129 + x167;
+    let x174 = r_j13_lag_frame_zx * 0.000020345052083333332 * r_j13_lag_frame_zx * k3
+        + r_seg_13_zz * 0.000020345052083333332 * r_seg_13_zz * k3 + x127 + x129 + x168;
+    let x175 = r_j13_lag_frame_yx * x123 + r_seg_13_yz * x124 - x121 * h_seg_13_x + x169;
+    let x176 = r_j13_lag_frame_zx * x123 + r_seg_13_zz * x124 - x122 * h_seg_13_x + x170;
+    let x177 = r_j13_lag_frame_zx * x125 + r_seg_13_zz * x126 - x122 * h_seg_13_y + x171;
     // seg_12: composite inertia and force (adding j13_lag_frame)
     let hc_seg_12_x = h_seg_12_x + hc_seg_13_x;
-    w[267] = hc_seg_12_x;
     let hc_seg_12_y = h_seg_12_y + hc_seg_13_y;
-    w[268] = hc_seg_12_y;
     let hc_seg_12_z = h_seg_12_z + hc_seg_13_z;
-    w[269] = hc_seg_12_z;
-    let x274 = j_seg_12_xx + x268;
-    w[270] = x274;
-    let x275 = j_seg_12_yy + x269;
-    w[271] = x275;
-    let x276 = j_seg_12_zz + x270;
-    w[272] = x276;
-    let x277 = j_seg_12_xy + x271;
-    w[273] = x277;
-    let x278 = j_seg_12_xz + x272;
-    w[274] = x278;
-    let x279 = j_seg_12_yz + x273;
-    w[275] = x279;
-    let nc_seg_12_x = alpha_seg_12_x * j_seg_12_xx + alpha_seg_12_y * j_seg_12_xy
-        + alpha_seg_12_z * j_seg_12_xz + a_seg_12_z * h_seg_12_y
-        - a_seg_12_y * h_seg_12_z + omega_seg_12_y * x188 - omega_seg_12_z * x187
-        + v_seg_12_y * x191 - v_seg_12_z * x190 + nc_seg_13_x;
-    w[276] = nc_seg_12_x;
-    let nc_seg_12_y = alpha_seg_12_x * j_seg_12_xy + alpha_seg_12_y * j_seg_12_yy
-        + alpha_seg_12_z * j_seg_12_yz + a_seg_12_x * h_seg_12_z
-        - a_seg_12_z * h_seg_12_x + omega_seg_12_z * x186 - omega_seg_12_x * x188
-        + v_seg_12_z * x189 - v_seg_12_x * x191 + nc_seg_13_y;
-    w[277] = nc_seg_12_y;
-    let nc_seg_12_z = alpha_seg_12_x * j_seg_12_xz + alpha_seg_12_y * j_seg_12_yz
-        + alpha_seg_12_z * j_seg_12_zz + a_seg_12_y * h_seg_12_x
-        - a_seg_12_x * h_seg_12_y + omega_seg_12_x * x187 - omega_seg_12_y * x186
-        + v_seg_12_x * x190 - v_seg_12_y * x189 + nc_seg_13_z;
-    w[278] = nc_seg_12_z;
-    let fc_seg_12_x = 0.0625 * a_seg_12_x * k2 + alpha_seg_12_y * h_seg_12_z
-        - alpha_seg_12_z * h_seg_12_y + omega_seg_12_y * x191 - omega_seg_12_z * x190
-        + fc_seg_13_x;
-    w[279] = fc_seg_12_x;
-    let fc_seg_12_y = 0.0625 * a_seg_12_y * k2 + alpha_seg_12_z * h_seg_12_x
-        - alpha_seg_12_x * h_seg_12_z + omega_seg_12_z * x189 - omega_seg_12_x * x191
-        + fc_seg_13_y;
-    w[280] = fc_seg_12_y;
-    let fc_seg_12_z = 0.0625 * a_seg_12_z * k2 + alpha_seg_12_x * h_seg_12_y
-        - alpha_seg_12_y * h_seg_12_x + omega_seg_12_x * x190 - omega_seg_12_y * x189
-        + fc_seg_13_z;
-    w[281] = fc_seg_12_z;
+    let x178 = r_j12_lag_frame_xx * x113 + r_seg_12_xz * x114 + x117 + x118 + x172;
+    let x179 = r_j12_lag_frame_yx * x115 + r_seg_12_yz * x116 + x118 + x119 + x173;
+    let x180 = r_j12_lag_frame_zx * 0.000020345052083333332 * r_j12_lag_frame_zx * k3
+        + r_seg_12_zz * 0.000020345052083333332 * r_seg_12_zz * k3 + x117 + x119 + x174;
+    let x181 = r_j12_lag_frame_yx * x113 + r_seg_12_yz * x114 - x111 * h_seg_12_x + x175;
+    let x182 = r_j12_lag_frame_zx * x113 + r_seg_12_zz * x114 - x112 * h_seg_12_x + x176;
+    let x183 = r_j12_lag_frame_zx * x115 + r_seg_12_zz * x116 - x112 * h_seg_12_y + x177;
     // seg_11: composite inertia and force (adding j12_lag_frame)
     let hc_seg_11_x = h_seg_11_x + hc_seg_12_x;
-    w[282] = hc_seg_11_x;
     let hc_seg_11_y = h_seg_11_y + hc_seg_12_y;
-    w[283] = hc_seg_11_y;
     let hc_seg_11_z = h_seg_11_z + hc_seg_12_z;
-    w[284] = hc_seg_11_z;
-    let x280 = j_seg_11_xx + x274;
-    w[285] = x280;
-    let x281 = j_seg_11_yy + x275;
-    w[286] = x281;
-    let x282 = j_seg_11_zz + x276;
-    w[287] = x282;
-    let x283 = j_seg_11_xy + x277;
-    w[288] = x283;
-    let x284 = j_seg_11_xz + x278;
-    w[289] = x284;
-    let x285 = j_seg_11_yz + x279;
-    w[290] = x285;
-    let nc_seg_11_x = alpha_seg_11_x * j_seg_11_xx + alpha_seg_11_y * j_seg_11_xy
-        + alpha_seg_11_z * j_seg_11_xz + a_seg_11_z * h_seg_11_y
-        - a_seg_11_y * h_seg_11_z + omega_seg_11_y * x172 - omega_seg_11_z * x171
-        + v_seg_11_y * x175 - v_seg_11_z * x174 + nc_seg_12_x;
-    w[291] = nc_seg_11_x;
-    let nc_seg_11_y = alpha_seg_11_x * j_seg_11_xy + alpha_seg_11_y * j_seg_11_yy
-        + alpha_seg_11_z * j_seg_11_yz + a_seg_11_x * h_seg_11_z
-        - a_seg_11_z * h_seg_11_x + omega_seg_11_z * x170 - omega_seg_11_x * x172
-        + v_seg_11_z * x173 - v_seg_11_x * x175 + nc_seg_12_y;
-    w[292] = nc_seg_11_y;
-    let nc_seg_11_z = alpha_seg_11_x * j_seg_11_xz + alpha_seg_11_y * j_seg_11_yz
-        + alpha_seg_11_z * j_seg_11_zz + a_seg_11_y * h_seg_11_x
-        - a_seg_11_x * h_seg_11_y + omega_seg_11_x * x171 - omega_seg_11_y * x170
-        + v_seg_11_x * x174 - v_seg_11_y * x173 + nc_seg_12_z;
-    w[293] = nc_seg_11_z;
-    let fc_seg_11_x = 0.0625 * a_seg_11_x * k2 + alpha_seg_11_y * h_seg_11_z
-        - alpha_seg_11_z * h_seg_11_y + omega_seg_11_y * x175 - omega_seg_11_z * x174
-        + fc_seg_12_x;
-    w[294] = fc_seg_11_x;
-    let fc_seg_11_y = 0.0625 * a_seg_11_y * k2 + alpha_seg_11_z * h_seg_11_x
-        - alpha_seg_11_x * h_seg_11_z + omega_seg_11_z * x173 - omega_seg_11_x * x175
-        + fc_seg_12_y;
-    w[295] = fc_seg_11_y;
-    let fc_seg_11_z = 0.0625 * a_seg_11_z * k2 + alpha_seg_11_x * h_seg_11_y
-        - alpha_seg_11_y * h_seg_11_x + omega_seg_11_x * x174 - omega_seg_11_y * x173
-        + fc_seg_12_z;
-    w[296] = fc_seg_11_z;
+    let x184 = r_j11_lag_frame_xx * x103 + r_seg_11_xz * x104 + x107 + x108 + x178;
+    let x185 = r_j11_lag_frame_yx * x105 + r_seg_11_yz * x106 + x108 + x109 + x179;
+    let x186 = r_j11_lag_frame_zx * 0.000020345052083333332 * r_j11_lag_frame_zx * k3
+        + r_seg_11_zz * 0.000020345052083333332 * r_seg_11_zz * k3 + x107 + x109 + x180;
+    let x187 = r_j11_lag_frame_yx * x103 + r_seg_11_yz * x104 - x101 * h_seg_11_x + x181;
+    let x188 = r_j11_lag_frame_zx * x103 + r_seg_11_zz * x104 - x102 * h_seg_11_x + x182;
+    let x189 = r_j11_lag_frame_zx * x105 + r_seg_11_zz * x106 - x102 * h_seg_11_y + x183;
     // seg_10: composite inertia and force (adding j11_lag_frame)
     let hc_seg_10_x = h_seg_10_x + hc_seg_11_x;
-    w[297] = hc_seg_10_x;
     let hc_seg_10_y = h_seg_10_y + hc_seg_11_y;
-    w[298] = hc_seg_10_y;
     let hc_seg_10_z = h_seg_10_z + hc_seg_11_z;
-    w[299] = hc_seg_10_z;
-    let x286 = j_seg_10_xx + x280;
-    w[300] = x286;
-    let x287 = j_seg_10_yy + x281;
-    w[301] = x287;
-    let x288 = j_seg_10_zz + x282;
-    w[302] = x288;
-    let x289 = j_seg_10_xy + x283;
-    w[303] = x289;
-    let x290 = j_seg_10_xz + x284;
-    w[304] = x290;
-    let x291 = j_seg_10_yz + x285;
-    w[305] = x291;
-    let nc_seg_10_x = alpha_seg_10_x * j_seg_10_xx + alpha_seg_10_y * j_seg_10_xy
-        + alpha_seg_10_z * j_seg_10_xz + a_seg_10_z * h_seg_10_y
-        - a_seg_10_y * h_seg_10_z + omega_seg_10_y * x156 - omega_seg_10_z * x155
-        + v_seg_10_y * x159 - v_seg_10_z * x158 + nc_seg_11_x;
-    w[306] = nc_seg_10_x;
-    let nc_seg_10_y = alpha_seg_10_x * j_seg_10_xy + alpha_seg_10_y * j_seg_10_yy
-        + alpha_seg_10_z * j_seg_10_yz + a_seg_10_x * h_seg_10_z
-        - a_seg_10_z * h_seg_10_x + omega_seg_10_z * x154 - omega_seg_10_x * x156
-        + v_seg_10_z * x157 - v_seg_10_x * x159 + nc_seg_11_y;
-    w[307] = nc_seg_10_y;
-    let nc_seg_10_z = alpha_seg_10_x * j_seg_10_xz + alpha_seg_10_y * j_seg_10_yz
-        + alpha_seg_10_z * j_seg_10_zz + a_seg_10_y * h_seg_10_x
-        - a_seg_10_x * h_seg_10_y + omega_seg_10_x * x155 - omega_seg_10_y * x154
-        + v_seg_10_x * x158 - v_seg_10_y * x157 + nc_seg_11_z;
-    w[308] = nc_seg_10_z;
-    let fc_seg_10_x = 0.0625 * a_seg_10_x * k2 + alpha_seg_10_y * h_seg_10_z
-        - alpha_seg_10_z * h_seg_10_y + omega_seg_10_y * x159 - omega_seg_10_z * x158
-        + fc_seg_11_x;
-    w[309] = fc_seg_10_x;
-    let fc_seg_10_y = 0.0625 * a_seg_10_y * k2 + alpha_seg_10_z * h_seg_10_x
-        - alpha_seg_10_x * h_seg_10_z + omega_seg_10_z * x157 - omega_seg_10_x * x159
-        + fc_seg_11_y;
-    w[310] = fc_seg_10_y;
-    let fc_seg_10_z = 0.0625 * a_seg_10_z * k2 + alpha_seg_10_x * h_seg_10_y
-        - alpha_seg_10_y * h_seg_10_x + omega_seg_10_x * x158 - omega_seg_10_y * x157
-        + fc_seg_11_z;
-    w[311] = fc_seg_10_z;
+    let x190 = r_j10_lag_frame_xx * x93 + r_seg_10_xz * x94 + x97 + x98 + x184;
+    let x191 = r_j10_lag_frame_yx * x95 + r_seg_10_yz * x96 + x98 + x99 + x185;
+    let x192 = r_j10_lag_frame_zx * 0.000020345052083333332 * r_j10_lag_frame_zx * k3
+        + r_seg_10_zz * 0.000020345052083333332 * r_seg_10_zz * k3 + x97 + x99 + x186;
+    let x193 = r_j10_lag_frame_yx * x93 + r_seg_10_yz * x94 - x91 * h_seg_10_x + x187;
+    let x194 = r_j10_lag_frame_zx * x93 + r_seg_10_zz * x94 - x92 * h_seg_10_x + x188;
+    let x195 = r_j10_lag_frame_zx * x95 + r_seg_10_zz * x96 - x92 * h_seg_10_y + x189;
     // seg_9: composite inertia and force (adding j10_lag_frame)
     let hc_seg_9_x = h_seg_9_x + hc_seg_10_x;
     let hc_seg_9_y = h_seg_9_y + hc_seg_10_y;
     let hc_seg_9_z = h_seg_9_z + hc_seg_10_z;
-    let x292 = j_seg_9_xx + x286;
-    let x293 = j_seg_9_yy + x287;
-    let x294 = j_seg_9_zz + x288;
-    let x295 = j_seg_9_xy + x289;
-    let x296 = j_seg_9_xz + x290;
-    let x297 = j_seg_9_yz + x291;
-    let nc_seg_9_x = alpha_seg_9_x * j_seg_9_xx + alpha_seg_9_y * j_seg_9_xy
-        + alpha_seg_9_z * j_seg_9_xz + a_seg_9_z * h_seg_9_y - a_seg_9_y * h_seg_9_z
-        + omega_seg_9_y * x140 - omega_seg_9_z * x139 + v_seg_9_y * x143
-        - v_seg_9_z * x142 + nc_seg_10_x;
-    w[312] = nc_seg_9_x;
-    let nc_seg_9_y = alpha_seg_9_x * j_seg_9_xy + alpha_seg_9_y * j_seg_9_yy
-        + alpha_seg_9_z * j_seg_9_yz + a_seg_9_x * h_seg_9_z - a_seg_9_z * h_seg_9_x
-        + omega_seg_9_z * x138 - omega_seg_9_x * x140 + v_seg_9_z * x141
-        - v_seg_9_x * x143 + nc_seg_10_y;
-    w[313] = nc_seg_9_y;
-    let nc_seg_9_z = alpha_seg_9_x * j_seg_9_xz + alpha_seg_9_y * j_seg_9_yz
-        + alpha_seg_9_z * j_seg_9_zz + a_seg_9_y * h_seg_9_x - a_seg_9_x * h_seg_9_y
-        + omega_seg_9_x * x139 - omega_seg_9_y * x138 + v_seg_9_x * x142
-        - v_seg_9_y * x141 + nc_seg_10_z;
-    w[314] = nc_seg_9_z;
-    let fc_seg_9_x = 0.0625 * a_seg_9_x * k2 + alpha_seg_9_y * h_seg_9_z
-        - alpha_seg_9_z * h_seg_9_y + omega_seg_9_y * x143 - omega_seg_9_z * x142
-        + fc_seg_10_x;
-    w[315] = fc_seg_9_x;
-    let fc_seg_9_y = 0.0625 * a_seg_9_y * k2 + alpha_seg_9_z * h_seg_9_x
-        - alpha_seg_9_x * h_seg_9_z + omega_seg_9_z * x141 - omega_seg_9_x * x143
-        + fc_seg_10_y;
-    w[316] = fc_seg_9_y;
-    let fc_seg_9_z = 0.0625 * a_seg_9_z * k2 + alpha_seg_9_x * h_seg_9_y
-        - alpha_seg_9_y * h_seg_9_x + omega_seg_9_x * x142 - omega_seg_9_y * x141
-        + fc_seg_10_z;
-    w[317] = fc_seg_9_z;
+    let x196 = r_j9_lag_frame_xx * x83 + r_seg_9_xz * x84 + x87 + x88 + x190;
+    let x197 = r_j9_lag_frame_yx * x85 + r_seg_9_yz * x86 + x88 + x89 + x191;
+    let x198 = r_j9_lag_frame_zx * 0.000020345052083333332 * r_j9_lag_frame_zx * k3
+        + r_seg_9_zz * 0.000020345052083333332 * r_seg_9_zz * k3 + x87 + x89 + x192;
+    let x199 = r_j9_lag_frame_yx * x83 + r_seg_9_yz * x84 - x81 * h_seg_9_x + x193;
+    let x200 = r_j9_lag_frame_zx * x83 + r_seg_9_zz * x84 - x82 * h_seg_9_x + x194;
+    let x201 = r_j9_lag_frame_zx * x85 + r_seg_9_zz * x86 - x82 * h_seg_9_y + x195;
     // seg_8: composite inertia and force (adding j9_lag_frame)
     let hc_seg_8_x = h_seg_8_x + hc_seg_9_x;
     let hc_seg_8_y = h_seg_8_y + hc_seg_9_y;
     let hc_seg_8_z = h_seg_8_z + hc_seg_9_z;
-    let x298 = j_seg_8_xx + x292;
-    let x299 = j_seg_8_yy + x293;
-    let x300 = j_seg_8_zz + x294;
-    let x301 = j_seg_8_xy + x295;
-    let x302 = j_seg_8_xz + x296;
-    let x303 = j_seg_8_yz + x297;
-    let nc_seg_8_x = alpha_seg_8_x * j_seg_8_xx + alpha_seg_8_y * j_seg_8_xy
-        + alpha_seg_8_z * j_seg_8_xz + a_seg_8_z * h_seg_8_y - a_seg_8_y * h_seg_8_z
-        + omega_seg_8_y * x124 - omega_seg_8_z * x123 + v_seg_8_y * x127
-        - v_seg_8_z * x126 + nc_seg_9_x;
-    w[318] = nc_seg_8_x;
-    let nc_seg_8_y = alpha_seg_8_x * j_seg_8_xy + alpha_seg_8_y * j_seg_8_yy
-        + alpha_seg_8_z * j_seg_8_yz + a_seg_8_x * h_seg_8_z - a_seg_8_z * h_seg_8_x
-        + omega_seg_8_z * x122 - omega_seg_8_x * x124 + v_seg_8_z * x125
-        - v_seg_8_x * x127 + nc_seg_9_y;
-    w[319] = nc_seg_8_y;
-    let nc_seg_8_z = alpha_seg_8_x * j_seg_8_xz + alpha_seg_8_y * j_seg_8_yz
-        + alpha_seg_8_z * j_seg_8_zz + a_seg_8_y * h_seg_8_x - a_seg_8_x * h_seg_8_y
-        + omega_seg_8_x * x123 - omega_seg_8_y * x122 + v_seg_8_x * x126
-        - v_seg_8_y * x125 + nc_seg_9_z;
-    w[320] = nc_seg_8_z;
-    let fc_seg_8_x = 0.0625 * a_seg_8_x * k2 + alpha_seg_8_y * h_seg_8_z
-        - alpha_seg_8_z * h_seg_8_y + omega_seg_8_y * x127 - omega_seg_8_z * x126
-        + fc_seg_9_x;
-    w[321] = fc_seg_8_x;
-    let fc_seg_8_y = 0.0625 * a_seg_8_y * k2 + alpha_seg_8_z * h_seg_8_x
-        - alpha_seg_8_x * h_seg_8_z + omega_seg_8_z * x125 - omega_seg_8_x * x127
-        + fc_seg_9_y;
-    w[322] = fc_seg_8_y;
-    let fc_seg_8_z = 0.0625 * a_seg_8_z * k2 + alpha_seg_8_x * h_seg_8_y
-        - alpha_seg_8_y * h_seg_8_x + omega_seg_8_x * x126 - omega_seg_8_y * x125
-        + fc_seg_9_z;
-    w[323] = fc_seg_8_z;
+    let x202 = r_j8_lag_frame_xx * x73 + r_seg_8_xz * x74 + x77 + x78 + x196;
+    let x203 = r_j8_lag_frame_yx * x75 + r_seg_8_yz * x76 + x78 + x79 + x197;
+    let x204 = r_j8_lag_frame_zx * 0.000020345052083333332 * r_j8_lag_frame_zx * k3
+        + r_seg_8_zz * 0.000020345052083333332 * r_seg_8_zz * k3 + x77 + x79 + x198;
+    let x205 = r_j8_lag_frame_yx * x73 + r_seg_8_yz * x74 - x71 * h_seg_8_x + x199;
+    let x206 = r_j8_lag_frame_zx * x73 + r_seg_8_zz * x74 - x72 * h_seg_8_x + x200;
+    let x207 = r_j8_lag_frame_zx * x75 + r_seg_8_zz * x76 - x72 * h_seg_8_y + x201;
     // seg_7: composite inertia and force (adding j8_lag_frame)
     let hc_seg_7_x = h_seg_7_x + hc_seg_8_x;
     let hc_seg_7_y = h_seg_7_y + hc_seg_8_y;
     let hc_seg_7_z = h_seg_7_z + hc_seg_8_z;
-    let x304 = j_seg_7_xx + x298;
-    let x305 = j_seg_7_yy + x299;
-    let x306 = j_seg_7_zz + x300;
-    let x307 = j_seg_7_xy + x301;
-    let x308 = j_seg_7_xz + x302;
-    let x309 = j_seg_7_yz + x303;
-    let nc_seg_7_x = alpha_seg_7_x * j_seg_7_xx + alpha_seg_7_y * j_seg_7_xy
-        + alpha_seg_7_z * j_seg_7_xz + a_seg_7_z * h_seg_7_y - a_seg_7_y * h_seg_7_z
-        + omega_seg_7_y * x108 - omega_seg_7_z * x107 + v_seg_7_y * x111
-        - v_seg_7_z * x110 + nc_seg_8_x;
-    w[324] = nc_seg_7_x;
-    let nc_seg_7_y = alpha_seg_7_x * j_seg_7_xy + alpha_seg_7_y * j_seg_7_yy
-        + alpha_seg_7_z * j_seg_7_yz + a_seg_7_x * h_seg_7_z - a_seg_7_z * h_seg_7_x
-        + omega_seg_7_z * x106 - omega_seg_7_x * x108 + v_seg_7_z * x109
-        - v_seg_7_x * x111 + nc_seg_8_y;
-    w[325] = nc_seg_7_y;
-    let nc_seg_7_z = alpha_seg_7_x * j_seg_7_xz + alpha_seg_7_y * j_seg_7_yz
-        + alpha_seg_7_z * j_seg_7_zz + a_seg_7_y * h_seg_7_x - a_seg_7_x * h_seg_7_y
-        + omega_seg_7_x * x107 - omega_seg_7_y * x106 + v_seg_7_x * x110
-        - v_seg_7_y * x109 + nc_seg_8_z;
-    w[326] = nc_seg_7_z;
-    let fc_seg_7_x = 0.0625 * a_seg_7_x * k2 + alpha_seg_7_y * h_seg_7_z
-        - alpha_seg_7_z * h_seg_7_y + omega_seg_7_y * x111 - omega_seg_7_z * x110
-        + fc_seg_8_x;
-    w[327] = fc_seg_7_x;
-    let fc_seg_7_y = 0.0625 * a_seg_7_y * k2 + alpha_seg_7_z * h_seg_7_x
-        - alpha_seg_7_x * h_seg_7_z + omega_seg_7_z * x109 - omega_seg_7_x * x111
-        + fc_seg_8_y;
-    w[328] = fc_seg_7_y;
-    let fc_seg_7_z = 0.0625 * a_seg_7_z * k2 + alpha_seg_7_x * h_seg_7_y
-        - alpha_seg_7_y * h_seg_7_x + omega_seg_7_x * x110 - omega_seg_7_y * x109
-        + fc_seg_8_z;
-    w[329] = fc_seg_7_z;
+    let x208 = r_j7_lag_frame_xx * x63 + r_seg_7_xz * x64 + x67 + x68 + x202;
+    let x209 = r_j7_lag_frame_yx * x65 + r_seg_7_yz * x66 + x68 + x69 + x203;
+    let x210 = r_j7_lag_frame_zx * 0.000020345052083333332 * r_j7_lag_frame_zx * k3
+        + r_seg_7_zz * 0.000020345052083333332 * r_seg_7_zz * k3 + x67 + x69 + x204;
+    let x211 = r_j7_lag_frame_yx * x63 + r_seg_7_yz * x64 - x61 * h_seg_7_x + x205;
+    let x212 = r_j7_lag_frame_zx * x63 + r_seg_7_zz * x64 - x62 * h_seg_7_x + x206;
+    let x213 = r_j7_lag_frame_zx * x65 + r_seg_7_zz * x66 - x62 * h_seg_7_y + x207;
     // seg_6: composite inertia and force (adding j7_lag_frame)
     let hc_seg_6_x = h_seg_6_x + hc_seg_7_x;
     let hc_seg_6_y = h_seg_6_y + hc_seg_7_y;
     let hc_seg_6_z = h_seg_6_z + hc_seg_7_z;
-    let x310 = j_seg_6_xx + x304;
-    let x311 = j_seg_6_yy + x305;
-    let x312 = j_seg_6_zz + x306;
-    let x313 = j_seg_6_xy + x307;
-    let x314 = j_seg_6_xz + x308;
-    let x315 = j_seg_6_yz + x309;
-    let nc_seg_6_x = alpha_seg_6_x * j_seg_6_xx + alpha_seg_6_y * j_seg_6_xy
-        + alpha_seg_6_z * j_seg_6_xz + a_seg_6_z * h_seg_6_y - a_seg_6_y * h_seg_6_z
-        + omega_seg_6_y * x92 - omega_seg_6_z * x91 + v_seg_6_y * x95 - v_seg_6_z * x94
-        + nc_seg_7_x;
-    w[330] = nc_seg_6_x;
-    let nc_seg_6_y = alpha_seg_6_x * j_seg_6_xy + alpha_seg_6_y * j_seg_6_yy
-        + alpha_seg_6_z * j_seg_6_yz + a_seg_6_x * h_seg_6_z - a_seg_6_z * h_seg_6_x
-        + omega_seg_6_z * x90 - omega_seg_6_x * x92 + v_seg_6_z * x93 - v_seg_6_x * x95
-        + nc_seg_7_y;
-    w[331] = nc_seg_6_y;
-    let nc_seg_6_z = alpha_seg_6_x * j_seg_6_xz + alpha_seg_6_y * j_seg_6_yz
-        + alpha_seg_6_z * j_seg_6_zz + a_seg_6_y * h_seg_6_x - a_seg_6_x * h_seg_6_y
-        + omega_seg_6_x * x91 - omega_seg_6_y * x90 + v_seg_6_x * x94 - v_seg_6_y * x93
-        + nc_seg_7_z;
-    w[332] = nc_seg_6_z;
-    let fc_seg_6_x = 0.0625 * a_seg_6_x * k2 + alpha_seg_6_y * h_seg_6_z
-        - alpha_seg_6_z * h_seg_6_y + omega_seg_6_y * x95 - omega_seg_6_z * x94
-        + fc_seg_7_x;
-    w[333] = fc_seg_6_x;
-    let fc_seg_6_y = 0.0625 * a_seg_6_y * k2 + alpha_seg_6_z * h_seg_6_x
-        - alpha_seg_6_x * h_seg_6_z + omega_seg_6_z * x93 - omega_seg_6_x * x95
-        + fc_seg_7_y;
-    w[334] = fc_seg_6_y;
-    let fc_seg_6_z = 0.0625 * a_seg_6_z * k2 + alpha_seg_6_x * h_seg_6_y
-        - alpha_seg_6_y * h_seg_6_x + omega_seg_6_x * x94 - omega_seg_6_y * x93
-        + fc_seg_7_z;
-    w[335] = fc_seg_6_z;
+    let x214 = r_j6_lag_frame_xx * x53 + r_seg_6_xz * x54 + x57 + x58 + x208;
+    let x215 = r_j6_lag_frame_yx * x55 + r_seg_6_yz * x56 + x58 + x59 + x209;
+    let x216 = r_j6_lag_frame_zx * 0.000020345052083333332 * r_j6_lag_frame_zx * k3
+        + r_seg_6_zz * 0.000020345052083333332 * r_seg_6_zz * k3 + x57 + x59 + x210;
+    let x217 = r_j6_lag_frame_yx * x53 + r_seg_6_yz * x54 - x51 * h_seg_6_x + x211;
+    let x218 = r_j6_lag_frame_zx * x53 + r_seg_6_zz * x54 - x52 * h_seg_6_x + x212;
+    let x219 = r_j6_lag_frame_zx * x55 + r_seg_6_zz * x56 - x52 * h_seg_6_y + x213;
     // seg_5: composite inertia and force (adding j6_lag_frame)
     let hc_seg_5_x = h_seg_5_x + hc_seg_6_x;
     let hc_seg_5_y = h_seg_5_y + hc_seg_6_y;
     let hc_seg_5_z = h_seg_5_z + hc_seg_6_z;
-    let x316 = j_seg_5_xx + x310;
-    let x317 = j_seg_5_yy + x311;
-    let x318 = j_seg_5_zz + x312;
-    let x319 = j_seg_5_xy + x313;
-    let x320 = j_seg_5_xz + x314;
-    let x321 = j_seg_5_yz + x315;
-    let nc_seg_5_x = alpha_seg_5_x * j_seg_5_xx + alpha_seg_5_y * j_seg_5_xy
-        + alpha_seg_5_z * j_seg_5_xz + a_seg_5_z * h_seg_5_y - a_seg_5_y * h_seg_5_z
-        + omega_seg_5_y * x76 - omega_seg_5_z * x75 + v_seg_5_y * x79 - v_seg_5_z * x78
-        + nc_seg_6_x;
-    w[336] = nc_seg_5_x;
-    let nc_seg_5_y = alpha_seg_5_x * j_seg_5_xy + alpha_seg_5_y * j_seg_5_yy
-        + alpha_seg_5_z * j_seg_5_yz + a_seg_5_x * h_seg_5_z - a_seg_5_z * h_seg_5_x
-        + omega_seg_5_z * x74 - omega_seg_5_x * x76 + v_seg_5_z * x77 - v_seg_5_x * x79
-        + nc_seg_6_y;
-    w[337] = nc_seg_5_y;
-    let nc_seg_5_z = alpha_seg_5_x * j_seg_5_xz + alpha_seg_5_y * j_seg_5_yz
-        + alpha_seg_5_z * j_seg_5_zz + a_seg_5_y * h_seg_5_x - a_seg_5_x * h_seg_5_y
-        + omega_seg_5_x * x75 - omega_seg_5_y * x74 + v_seg_5_x * x78 - v_seg_5_y * x77
-        + nc_seg_6_z;
-    w[338] = nc_seg_5_z;
-    let fc_seg_5_x = 0.0625 * a_seg_5_x * k2 + alpha_seg_5_y * h_seg_5_z
-        - alpha_seg_5_z * h_seg_5_y + omega_seg_5_y * x79 - omega_seg_5_z * x78
-        + fc_seg_6_x;
-    w[339] = fc_seg_5_x;
-    let fc_seg_5_y = 0.0625 * a_seg_5_y * k2 + alpha_seg_5_z * h_seg_5_x
-        - alpha_seg_5_x * h_seg_5_z + omega_seg_5_z * x77 - omega_seg_5_x * x79
-        + fc_seg_6_y;
-    w[340] = fc_seg_5_y;
-    let fc_seg_5_z = 0.0625 * a_seg_5_z * k2 + alpha_seg_5_x * h_seg_5_y
-        - alpha_seg_5_y * h_seg_5_x + omega_seg_5_x * x78 - omega_seg_5_y * x77
-        + fc_seg_6_z;
-    w[341] = fc_seg_5_z;
+    let x220 = r_j5_lag_frame_xx * x43 + r_seg_5_xz * x44 + x47 + x48 + x214;
+    let x221 = r_j5_lag_frame_yx * x45 + r_seg_5_yz * x46 + x48 + x49 + x215;
+    let x222 = r_j5_lag_frame_zx * 0.000020345052083333332 * r_j5_lag_frame_zx * k3
+        + r_seg_5_zz * 0.000020345052083333332 * r_seg_5_zz * k3 + x47 + x49 + x216;
+    let x223 = r_j5_lag_frame_yx * x43 + r_seg_5_yz * x44 - x41 * h_seg_5_x + x217;
+    let x224 = r_j5_lag_frame_zx * x43 + r_seg_5_zz * x44 - x42 * h_seg_5_x + x218;
+    let x225 = r_j5_lag_frame_zx * x45 + r_seg_5_zz * x46 - x42 * h_seg_5_y + x219;
     // seg_4: composite inertia and force (adding j5_lag_frame)
     let hc_seg_4_x = h_seg_4_x + hc_seg_5_x;
     let hc_seg_4_y = h_seg_4_y + hc_seg_5_y;
     let hc_seg_4_z = h_seg_4_z + hc_seg_5_z;
-    let x322 = j_seg_4_xx + x316;
-    let x323 = j_seg_4_yy + x317;
-    let x324 = j_seg_4_zz + x318;
-    let x325 = j_seg_4_xy + x319;
-    let x326 = j_seg_4_xz + x320;
-    let x327 = j_seg_4_yz + x321;
-    let nc_seg_4_x = alpha_seg_4_x * j_seg_4_xx + alpha_seg_4_y * j_seg_4_xy
-        + alpha_seg_4_z * j_seg_4_xz + a_seg_4_z * h_seg_4_y - a_seg_4_y * h_seg_4_z
-        + omega_seg_4_y * x60 - omega_seg_4_z * x59 + v_seg_4_y * x63 - v_seg_4_z * x62
-        + nc_seg_5_x;
-    w[342] = nc_seg_4_x;
-    let nc_seg_4_y = alpha_seg_4_x * j_seg_4_xy + alpha_seg_4_y * j_seg_4_yy
-        + alpha_seg_4_z * j_seg_4_yz + a_seg_4_x * h_seg_4_z - a_seg_4_z * h_seg_4_x
-        + omega_seg_4_z * x58 - omega_seg_4_x * x60 + v_seg_4_z * x61 - v_seg_4_x * x63
-        + nc_seg_5_y;
-    w[343] = nc_seg_4_y;
-    let nc_seg_4_z = alpha_seg_4_x * j_seg_4_xz + alpha_seg_4_y * j_seg_4_yz
-        + alpha_seg_4_z * j_seg_4_zz + a_seg_4_y * h_seg_4_x - a_seg_4_x * h_seg_4_y
-        + omega_seg_4_x * x59 - omega_seg_4_y * x58 + v_seg_4_x * x62 - v_seg_4_y * x61
-        + nc_seg_5_z;
-    w[344] = nc_seg_4_z;
-    let fc_seg_4_x = 0.0625 * a_seg_4_x * k2 + alpha_seg_4_y * h_seg_4_z
-        - alpha_seg_4_z * h_seg_4_y + omega_seg_4_y * x63 - omega_seg_4_z * x62
-        + fc_seg_5_x;
-    w[345] = fc_seg_4_x;
-    let fc_seg_4_y = 0.0625 * a_seg_4_y * k2 + alpha_seg_4_z * h_seg_4_x
-        - alpha_seg_4_x * h_seg_4_z + omega_seg_4_z * x61 - omega_seg_4_x * x63
-        + fc_seg_5_y;
-    w[346] = fc_seg_4_y;
-    let fc_seg_4_z = 0.0625 * a_seg_4_z * k2 + alpha_seg_4_x * h_seg_4_y
-        - alpha_seg_4_y * h_seg_4_x + omega_seg_4_x * x62 - omega_seg_4_y * x61
-        + fc_seg_5_z;
-    w[347] = fc_seg_4_z;
+    let x226 = r_j4_lag_frame_xx * x33 + r_seg_4_xz * x34 + x37 + x38 + x220;
+    let x227 = r_j4_lag_frame_yx * x35 + r_seg_4_yz * x36 + x38 + x39 + x221;
+    let x228 = r_j4_lag_frame_zx * 0.000020345052083333332 * r_j4_lag_frame_zx * k3
+        + r_seg_4_zz * 0.000020345052083333332 * r_seg_4_zz * k3 + x37 + x39 + x222;
+    let x229 = r_j4_lag_frame_yx * x33 + r_seg_4_yz * x34 - x31 * h_seg_4_x + x223;
+    let x230 = r_j4_lag_frame_zx * x33 + r_seg_4_zz * x34 - x32 * h_seg_4_x + x224;
+    let x231 = r_j4_lag_frame_zx * x35 + r_seg_4_zz * x36 - x32 * h_seg_4_y + x225;
     // seg_3: composite inertia and force (adding j4_lag_frame)
     let hc_seg_3_x = h_seg_3_x + hc_seg_4_x;
     let hc_seg_3_y = h_seg_3_y + hc_seg_4_y;
     let hc_seg_3_z = h_seg_3_z + hc_seg_4_z;
-    let x328 = j_seg_3_xx + x322;
-    let x329 = j_seg_3_yy + x323;
-    let x330 = j_seg_3_zz + x324;
-    let x331 = j_seg_3_xy + x325;
-    let x332 = j_seg_3_xz + x326;
-    let x333 = j_seg_3_yz + x327;
-    let nc_seg_3_x = alpha_seg_3_x * j_seg_3_xx + alpha_seg_3_y * j_seg_3_xy
-        + alpha_seg_3_z * j_seg_3_xz + a_seg_3_z * h_seg_3_y - a_seg_3_y * h_seg_3_z
-        + omega_seg_3_y * x44 - omega_seg_3_z * x43 + v_seg_3_y * x47 - v_seg_3_z * x46
-        + nc_seg_4_x;
-    w[348] = nc_seg_3_x;
-    let nc_seg_3_y = alpha_seg_3_x * j_seg_3_xy + alpha_seg_3_y * j_seg_3_yy
-        + alpha_seg_3_z * j_seg_3_yz + a_seg_3_x * h_seg_3_z - a_seg_3_z * h_seg_3_x
-        + omega_seg_3_z * x42 - omega_seg_3_x * x44 + v_seg_3_z * x45 - v_seg_3_x * x47
-        + nc_seg_4_y;
-    w[349] = nc_seg_3_y;
-    let nc_seg_3_z = alpha_seg_3_x * j_seg_3_xz + alpha_seg_3_y * j_seg_3_yz
-        + alpha_seg_3_z * j_seg_3_zz + a_seg_3_y * h_seg_3_x - a_seg_3_x * h_seg_3_y
-        + omega_seg_3_x * x43 - omega_seg_3_y * x42 + v_seg_3_x * x46 - v_seg_3_y * x45
-        + nc_seg_4_z;
-    w[350] = nc_seg_3_z;
-    let fc_seg_3_x = 0.0625 * a_seg_3_x * k2 + alpha_seg_3_y * h_seg_3_z
-        - alpha_seg_3_z * h_seg_3_y + omega_seg_3_y * x47 - omega_seg_3_z * x46
-        + fc_seg_4_x;
-    w[351] = fc_seg_3_x;
-    let fc_seg_3_y = 0.0625 * a_seg_3_y * k2 + alpha_seg_3_z * h_seg_3_x
-        - alpha_seg_3_x * h_seg_3_z + omega_seg_3_z * x45 - omega_seg_3_x * x47
-        + fc_seg_4_y;
-    w[352] = fc_seg_3_y;
-    let fc_seg_3_z = 0.0625 * a_seg_3_z * k2 + alpha_seg_3_x * h_seg_3_y
-        - alpha_seg_3_y * h_seg_3_x + omega_seg_3_x * x46 - omega_seg_3_y * x45
-        + fc_seg_4_z;
-    w[353] = fc_seg_3_z;
+    let x232 = r_j3_lag_frame_xx * x23 + r_seg_3_xz * x24 + x27 + x28 + x226;
+    let x233 = r_j3_lag_frame_yx * x25 + r_seg_3_yz * x26 + x28 + x29 + x227;
+    let x234 = r_j3_lag_frame_zx * 0.000020345052083333332 * r_j3_lag_frame_zx * k3
+        + r_seg_3_zz * 0.000020345052083333332 * r_seg_3_zz * k3 + x27 + x29 + x228;
+    let x235 = r_j3_lag_frame_yx * x23 + r_seg_3_yz * x24 - x21 * h_seg_3_x + x229;
+    let x236 = r_j3_lag_frame_zx * x23 + r_seg_3_zz * x24 - x22 * h_seg_3_x + x230;
+    let x237 = r_j3_lag_frame_zx * x25 + r_seg_3_zz * x26 - x22 * h_seg_3_y + x231;
     // seg_2: composite inertia and force (adding j3_lag_frame)
     let hc_seg_2_x = h_seg_2_x + hc_seg_3_x;
-    w[354] = hc_seg_2_x;
     let hc_seg_2_y = h_seg_2_y + hc_seg_3_y;
     let hc_seg_2_z = h_seg_2_z + hc_seg_3_z;
-    w[355] = hc_seg_2_z;
-    let x334 = j_seg_2_xx + x328;
-    w[356] = x334;
-    let x335 = j_seg_2_yy + x329;
-    w[357] = x335;
-    let x336 = j_seg_2_zz + x330;
-    w[358] = x336;
-    let x337 = j_seg_2_xy + x331;
-    let x338 = j_seg_2_xz + x332;
-    let x339 = j_seg_2_yz + x333;
-    let nc_seg_2_x = alpha_seg_2_x * j_seg_2_xx + alpha_seg_2_y * j_seg_2_xy
-        + alpha_seg_2_z * j_seg_2_xz + a_seg_2_z * h_seg_2_y - a_seg_2_y * h_seg_2_z
-        + omega_seg_2_y * x28 - omega_seg_2_z * x27 + v_seg_2_y * x31 - v_seg_2_z * x30
-        + nc_seg_3_x;
-    w[359] = nc_seg_2_x;
-    let nc_seg_2_y = alpha_seg_2_x * j_seg_2_xy + alpha_seg_2_y * j_seg_2_yy
-        + alpha_seg_2_z * j_seg_2_yz + a_seg_2_x * h_seg_2_z - a_seg_2_z * h_seg_2_x
-        + omega_seg_2_z * x26 - omega_seg_2_x * x28 + v_seg_2_z * x29 - v_seg_2_x * x31
-        + nc_seg_3_y;
-    w[360] = nc_seg_2_y;
-    let nc_seg_2_z = alpha_seg_2_x * j_seg_2_xz + alpha_seg_2_y * j_seg_2_yz
-        + alpha_seg_2_z * j_seg_2_zz + a_seg_2_y * h_seg_2_x - a_seg_2_x * h_seg_2_y
-        + omega_seg_2_x * x27 - omega_seg_2_y * x26 + v_seg_2_x * x30 - v_seg_2_y * x29
-        + nc_seg_3_z;
-    w[361] = nc_seg_2_z;
-    let fc_seg_2_x = 0.0625 * a_seg_2_x * k2 + alpha_seg_2_y * h_seg_2_z
-        - alpha_seg_2_z * h_seg_2_y + omega_seg_2_y * x31 - omega_seg_2_z * x30
-        + fc_seg_3_x;
-    w[362] = fc_seg_2_x;
-    let fc_seg_2_y = 0.0625 * a_seg_2_y * k2 + alpha_seg_2_z * h_seg_2_x
-        - alpha_seg_2_x * h_seg_2_z + omega_seg_2_z * x29 - omega_seg_2_x * x31
-        + fc_seg_3_y;
-    w[363] = fc_seg_2_y;
-    let fc_seg_2_z = 0.0625 * a_seg_2_z * k2 + alpha_seg_2_x * h_seg_2_y
-        - alpha_seg_2_y * h_seg_2_x + omega_seg_2_x * x30 - omega_seg_2_y * x29
-        + fc_seg_3_z;
-    w[364] = fc_seg_2_z;
+    let x238 = r_j2_lag_frame_xx * x13 + r_seg_2_xz * x14 + x17 + x18 + x232;
+    let x239 = r_j2_lag_frame_yx * x15 + r_seg_2_yz * x16 + x18 + x19 + x233;
+    let x240 = r_j2_lag_frame_zx * 0.000020345052083333332 * r_j2_lag_frame_zx * k3
+        + r_seg_2_zz * 0.000020345052083333332 * r_seg_2_zz * k3 + x17 + x19 + x234;
+    let x241 = r_j2_lag_frame_yx * x13 + r_seg_2_yz * x14 - x11 * h_seg_2_x + x235;
+    let x242 = r_j2_lag_frame_zx * x13 + r_seg_2_zz * x14 - x12 * h_seg_2_x + x236;
+    let x243 = r_j2_lag_frame_zx * x15 + r_seg_2_zz * x16 - x12 * h_seg_2_y + x237;
     // seg_1: composite inertia and force (adding j2_lag_frame)
     let hc_seg_1_x = h_seg_1_x + hc_seg_2_x;
-    w[365] = hc_seg_1_x;
     let hc_seg_1_y = h_seg_1_y + hc_seg_2_y;
-    w[366] = hc_seg_1_y;
-    let x340 = j_seg_1_xy + x337;
-    w[367] = x340;
-    // j1_flap: joint force and mass-matrix column
-    let x341 = (-((cos_zeta_1 * (j_seg_1_xz + x338) + sin_zeta_1 * (j_seg_1_yz + x339))))
-        + (-(a * (-(sin_zeta_1 * (h_seg_1_z + hc_seg_2_z)))));
-    w[368] = x341;
-    // j2_lag: joint force and mass-matrix column
-    let x342 = r_seg_1_xz * x334 + r_seg_1_yz * x337 + cos_beta_1 * x338
-        + sl_j2_lag_z * hc_seg_2_y - sl_j2_lag_y * hc_seg_2_z;
-    w[369] = x342;
-    let x343 = r_seg_1_xz * x337 + r_seg_1_yz * x335 + cos_beta_1 * x339
-        + sl_j2_lag_x * hc_seg_2_z - sl_j2_lag_z * hc_seg_2_x;
-    w[370] = x343;
-    let x344 = r_seg_1_xz * x338 + r_seg_1_yz * x339 + cos_beta_1 * x336
-        + sl_j2_lag_y * hc_seg_2_x - sl_j2_lag_x * hc_seg_2_y;
-    w[371] = x344;
-    let x345 = sl_j2_lag_x * k18 + r_seg_1_yz * hc_seg_2_z - cos_beta_1 * hc_seg_2_y;
-    w[372] = x345;
-    let x346 = sl_j2_lag_z * k18 + r_seg_1_xz * hc_seg_2_y - r_seg_1_yz * hc_seg_2_x;
-    w[373] = x346;
-    let x347 = (-((cos_zeta_1 * x342 + sin_zeta_1 * x343))) + sl_j1_flap_z * x346;
-    w[374] = x347;
-    let x348 = x344 + (-(a * x345));
-    w[375] = x348;
-    // j2_flap: joint force and mass-matrix column
-    let x349 = (-((r_j2_lag_frame_xx * x334 + r_j2_lag_frame_yx * x337
-        + r_j2_lag_frame_zx * x338))) + sl_j2_flap_z * hc_seg_2_y
-        - sl_j2_flap_y * hc_seg_2_z;
-    w[376] = x349;
-    let x350 = (-((r_j2_lag_frame_xx * x337 + r_j2_lag_frame_yx * x335
-        + r_j2_lag_frame_zx * x339))) + sl_j2_flap_x * hc_seg_2_z
-        - sl_j2_flap_z * hc_seg_2_x;
-    w[377] = x350;
-    let x351 = (-((r_j2_lag_frame_xx * x338 + r_j2_lag_frame_yx * x339
-        + r_j2_lag_frame_zx * x336))) + sl_j2_flap_y * hc_seg_2_x
-        - sl_j2_flap_x * hc_seg_2_y;
-    w[378] = x351;
-    let x352 = sl_j2_flap_x * k18 + r_j2_lag_frame_zx * hc_seg_2_y
-        - r_j2_lag_frame_yx * hc_seg_2_z;
-    w[379] = x352;
-    let x353 = sl_j2_flap_y * k18 + r_j2_lag_frame_xx * hc_seg_2_z
-        - r_j2_lag_frame_zx * hc_seg_2_x;
-    w[380] = x353;
-    let x354 = sl_j2_flap_z * k18 + r_j2_lag_frame_yx * hc_seg_2_x
-        - r_j2_lag_frame_xx * hc_seg_2_y;
-    w[381] = x354;
-    let x355 = r_seg_1_xz * x349 + r_seg_1_yz * x350 + cos_beta_1 * x351
-        + sl_j2_lag_x * x352 + sl_j2_lag_y * x353 + sl_j2_lag_z * x354;
-    w[382] = x355;
-    let x356 = (-((cos_zeta_1 * x349 + sin_zeta_1 * x350))) + sl_j1_flap_z * x354;
-    w[383] = x356;
-    let x357 = x351 + (-(a * x352));
-    w[384] = x357;
-    // j3_lag: joint force and mass-matrix column
-    let x358 = r_seg_2_xz * x328 + r_seg_2_yz * x331 + r_seg_2_zz * x332
-        + sl_j3_lag_z * hc_seg_3_y - sl_j3_lag_y * hc_seg_3_z;
-    w[385] = x358;
-    let x359 = r_seg_2_xz * x331 + r_seg_2_yz * x329 + r_seg_2_zz * x333
-        + sl_j3_lag_x * hc_seg_3_z - sl_j3_lag_z * hc_seg_3_x;
-    w[386] = x359;
-    let x360 = r_seg_2_xz * x332 + r_seg_2_yz * x333 + r_seg_2_zz * x330
-        + sl_j3_lag_y * hc_seg_3_x - sl_j3_lag_x * hc_seg_3_y;
-    w[387] = x360;
-    let x361 = sl_j3_lag_x * k17 + r_seg_2_yz * hc_seg_3_z - r_seg_2_zz * hc_seg_3_y;
-    w[388] = x361;
-    let x362 = sl_j3_lag_y * k17 + r_seg_2_zz * hc_seg_3_x - r_seg_2_xz * hc_seg_3_z;
-    w[389] = x362;
-    let x363 = sl_j3_lag_z * k17 + r_seg_2_xz * hc_seg_3_y - r_seg_2_yz * hc_seg_3_x;
-    w[390] = x363;
-    let x364 = (-((r_j2_lag_frame_xx * x358 + r_j2_lag_frame_yx * x359
-        + r_j2_lag_frame_zx * x360))) + sl_j2_flap_x * x361 + sl_j2_flap_y * x362
-        + sl_j2_flap_z * x363;
-    w[391] = x364;
-    let x365 = r_seg_1_xz * x358 + r_seg_1_yz * x359 + cos_beta_1 * x360
-        + sl_j2_lag_x * x361 + sl_j2_lag_y * x362 + sl_j2_lag_z * x363;
-    w[392] = x365;
-    let x366 = (-((cos_zeta_1 * x358 + sin_zeta_1 * x359))) + sl_j1_flap_z * x363;
-    w[393] = x366;
-    let x367 = x360 + (-(a * x361));
-    w[394] = x367;
-    // j3_flap: joint force and mass-matrix column
-    let x368 = (-((r_j3_lag_frame_xx * x328 + r_j3_lag_frame_yx * x331
-        + r_j3_lag_frame_zx * x332))) + sl_j3_flap_z * hc_seg_3_y
-        - sl_j3_flap_y * hc_seg_3_z;
-    w[395] = x368;
-    let x369 = (-((r_j3_lag_frame_xx * x331 + r_j3_lag_frame_yx * x329
-        + r_j3_lag_frame_zx * x333))) + sl_j3_flap_x * hc_seg_3_z
-        - sl_j3_flap_z * hc_seg_3_x;
-    w[396] = x369;
-    let x370 = (-((r_j3_lag_frame_xx * x332 + r_j3_lag_frame_yx * x333
-        + r_j3_lag_frame_zx * x330))) + sl_j3_flap_y * hc_seg_3_x
-        - sl_j3_flap_x * hc_seg_3_y;
-    w[397] = x370;
-    let x371 = sl_j3_flap_x * k17 + r_j3_lag_frame_zx * hc_seg_3_y
-        - r_j3_lag_frame_yx * hc_seg_3_z;
-    w[398] = x371;
-    let x372 = sl_j3_flap_y * k17 + r_j3_lag_frame_xx * hc_seg_3_z
-        - r_j3_lag_frame_zx * hc_seg_3_x;
-    w[399] = x372;
-    let x373 = sl_j3_flap_z * k17 + r_j3_lag_frame_yx * hc_seg_3_x
-        - r_j3_lag_frame_xx * hc_seg_3_y;
-    w[400] = x373;
-    let x374 = r_seg_2_xz * x368 + r_seg_2_yz * x369 + r_seg_2_zz * x370
-        + sl_j3_lag_x * x371 + sl_j3_lag_y * x372 + sl_j3_lag_z * x373;
-    w[401] = x374;
-    let x375 = (-((r_j2_lag_frame_xx * x368 + r_j2_lag_frame_yx * x369
-        + r_j2_lag_frame_zx * x370))) + sl_j2_flap_x * x371 + sl_j2_flap_y * x372
-        + sl_j2_flap_z * x373;
-    w[402] = x375;
-    let x376 = r_seg_1_xz * x368 + r_seg_1_yz * x369 + cos_beta_1 * x370
-        + sl_j2_lag_x * x371 + sl_j2_lag_y * x372 + sl_j2_lag_z * x373;
-    w[403] = x376;
-    let x377 = (-((cos_zeta_1 * x368 + sin_zeta_1 * x369))) + sl_j1_flap_z * x373;
-    w[404] = x377;
-    let x378 = x370 + (-(a * x371));
-    w[405] = x378;
-    // j4_lag: joint force and mass-matrix column
-    let x379 = r_seg_3_xz * x322 + r_seg_3_yz * x325 + r_seg_3_zz * x326
-        + sl_j4_lag_z * hc_seg_4_y - sl_j4_lag_y * hc_seg_4_z;
-    w[406] = x379;
-    let x380 = r_seg_3_xz * x325 + r_seg_3_yz * x323 + r_seg_3_zz * x327
-        + sl_j4_lag_x * hc_seg_4_z - sl_j4_lag_z * hc_seg_4_x;
-    w[407] = x380;
-    let x381 = r_seg_3_xz * x326 + r_seg_3_yz * x327 + r_seg_3_zz * x324
-        + sl_j4_lag_y * hc_seg_4_x - sl_j4_lag_x * hc_seg_4_y;
-    w[408] = x381;
-    let x382 = sl_j4_lag_x * k16 + r_seg_3_yz * hc_seg_4_z - r_seg_3_zz * hc_seg_4_y;
-    w[409] = x382;
-    let x383 = sl_j4_lag_y * k16 + r_seg_3_zz * hc_seg_4_x - r_seg_3_xz * hc_seg_4_z;
-    w[410] = x383;
-    let x384 = sl_j4_lag_z * k16 + r_seg_3_xz * hc_seg_4_y - r_seg_3_yz * hc_seg_4_x;
-    w[411] = x384;
-    let x385 = (-((r_j3_lag_frame_xx * x379 + r_j3_lag_frame_yx * x380
-        + r_j3_lag_frame_zx * x381))) + sl_j3_flap_x * x382 + sl_j3_flap_y * x383
-        + sl_j3_flap_z * x384;
-    w[412] = x385;
-    let x386 = r_seg_2_xz * x379 + r_seg_2_yz * x380 + r_seg_2_zz * x381
-        + sl_j3_lag_x * x382 + sl_j3_lag_y * x383 + sl_j3_lag_z * x384;
-    w[413] = x386;
-    let x387 = (-((r_j2_lag_frame_xx * x379 + r_j2_lag_frame_yx * x380
-        + r_j2_lag_frame_zx * x381))) + sl_j2_flap_x * x382 + sl_j2_flap_y * x383
-        + sl_j2_flap_z * x384;
-    w[414] = x387;
-    let x388 = r_seg_1_xz * x379 + r_seg_1_yz * x380 + cos_beta_1 * x381
-        + sl_j2_lag_x * x382 + sl_j2_lag_y * x383 + sl_j2_lag_z * x384;
-    w[415] = x388;
-    let x389 = (-((cos_zeta_1 * x379 + sin_zeta_1 * x380))) + sl_j1_flap_z * x384;
-    w[416] = x389;
-    let x390 = x381 + (-(a * x382));
-    w[417] = x390;
-    // j4_flap: joint force and mass-matrix column
-    let x391 = (-((r_j4_lag_frame_xx * x322 + r_j4_lag_frame_yx * x325
-        + r_j4_lag_frame_zx * x326))) + sl_j4_flap_z * hc_seg_4_y
-        - sl_j4_flap_y * hc_seg_4_z;
-    w[418] = x391;
-    let x392 = (-((r_j4_lag_frame_xx * x325 + r_j4_lag_frame_yx * x323
-        + r_j4_lag_frame_zx * x327))) + sl_j4_flap_x * hc_seg_4_z
-        - sl_j4_flap_z * hc_seg_4_x;
-    w[419] = x392;
-    let x393 = (-((r_j4_lag_frame_xx * x326 + r_j4_lag_frame_yx * x327
-        + r_j4_lag_frame_zx * x324))) + sl_j4_flap_y * hc_seg_4_x
-        - sl_j4_flap_x * hc_seg_4_y;
-    w[420] = x393;
-    let x394 = sl_j4_flap_x * k16 + r_j4_lag_frame_zx * hc_seg_4_y
-        - r_j4_lag_frame_yx * hc_seg_4_z;
-    w[421] = x394;
-    let x395 = sl_j4_flap_y * k16 + r_j4_lag_frame_xx * hc_seg_4_z
-        - r_j4_lag_frame_zx * hc_seg_4_x;
-    w[422] = x395;
-    let x396 = sl_j4_flap_z * k16 + r_j4_lag_frame_yx * hc_seg_4_x
-        - r_j4_lag_frame_xx * hc_seg_4_y;
-    w[423] = x396;
-    let x397 = r_seg_3_xz * x391 + r_seg_3_yz * x392 + r_seg_3_zz * x393
-        + sl_j4_lag_x * x394 + sl_j4_lag_y * x395 + sl_j4_lag_z * x396;
-    w[424] = x397;
-    let x398 = (-((r_j3_lag_frame_xx * x391 + r_j3_lag_frame_yx * x392
-        + r_j3_lag_frame_zx * x393))) + sl_j3_flap_x * x394 + sl_j3_flap_y * x395
-        + sl_j3_flap_z * x396;
-    w[425] = x398;
-    let x399 = r_seg_2_xz * x391 + r_seg_2_yz * x392 + r_seg_2_zz * x393
-        + sl_j3_lag_x * x394 + sl_j3_lag_y * x395 + sl_j3_lag_z * x396;
-    w[426] = x399;
-    let x400 = (-((r_j2_lag_frame_xx * x391 + r_j2_lag_frame_yx * x392
-        + r_j2_lag_frame_zx * x393))) + sl_j2_flap_x * x394 + sl_j2_flap_y * x395
-        + sl_j2_flap_z * x396;
-    w[427] = x400;
-    let x401 = r_seg_1_xz * x391 + r_seg_1_yz * x392 + cos_beta_1 * x393
-        + sl_j2_lag_x * x394 + sl_j2_lag_y * x395 + sl_j2_lag_z * x396;
-    w[428] = x401;
-    let x402 = (-((cos_zeta_1 * x391 + sin_zeta_1 * x392))) + sl_j1_flap_z * x396;
-    w[429] = x402;
-    let x403 = x393 + (-(a * x394));
-    w[430] = x403;
-    // j5_lag: joint force and mass-matrix column
-    let x404 = r_seg_4_xz * x316 + r_seg_4_yz * x319 + r_seg_4_zz * x320
-        + sl_j5_lag_z * hc_seg_5_y - sl_j5_lag_y * hc_seg_5_z;
-    w[431] = x404;
-    let x405 = r_seg_4_xz * x319 + r_seg_4_yz * x317 + r_seg_4_zz * x321
-        + sl_j5_lag_x * hc_seg_5_z - sl_j5_lag_z * hc_seg_5_x;
-    w[432] = x405;
-    let x406 = r_seg_4_xz * x320 + r_seg_4_yz * x321 + r_seg_4_zz * x318
-        + sl_j5_lag_y * hc_seg_5_x - sl_j5_lag_x * hc_seg_5_y;
-    w[433] = x406;
-    let x407 = sl_j5_lag_x * k15 + r_seg_4_yz * hc_seg_5_z - r_seg_4_zz * hc_seg_5_y;
-    w[434] = x407;
-    let x408 = sl_j5_lag_y * k15 + r_seg_4_zz * hc_seg_5_x - r_seg_4_xz * hc_seg_5_z;
-    w[435] = x408;
-    let x409 = sl_j5_lag_z * k15 + r_seg_4_xz * hc_seg_5_y - r_seg_4_yz * hc_seg_5_x;
-    w[436] = x409;
-    let x410 = (-((r_j4_lag_frame_xx * x404 + r_j4_lag_frame_yx * x405
-        + r_j4_lag_frame_zx * x406))) + sl_j4_flap_x * x407 + sl_j4_flap_y * x408
-        + sl_j4_flap_z * x409;
-    w[437] = x410;
-    let x411 = r_seg_3_xz * x404 + r_seg_3_yz * x405 + r_seg_3_zz * x406
-        + sl_j4_lag_x * x407 + sl_j4_lag_y * x408 + sl_j4_lag_z * x409;
-    w[438] = x411;
-    let x412 = (-((r_j3_lag_frame_xx * x404 + r_j3_lag_frame_yx * x405
-        + r_j3_lag_frame_zx * x406))) + sl_j3_flap_x * x407 + sl_j3_flap_y * x408
-        + sl_j3_flap_z * x409;
-    w[439] = x412;
-    let x413 = r_seg_2_xz * x404 + r_seg_2_yz * x405 + r_seg_2_zz * x406
-        + sl_j3_lag_x * x407 + sl_j3_lag_y * x408 + sl_j3_lag_z * x409;
-    w[440] = x413;
-    let x414 = (-((r_j2_lag_frame_xx * x404 + r_j2_lag_frame_yx * x405
-        + r_j2_lag_frame_zx * x406))) + sl_j2_flap_x * x407 + sl_j2_flap_y * x408
-        + sl_j2_flap_z * x409;
-    w[441] = x414;
-    let x415 = r_seg_1_xz * x404 + r_seg_1_yz * x405 + cos_beta_1 * x406
-        + sl_j2_lag_x * x407 + sl_j2_lag_y * x408 + sl_j2_lag_z * x409;
-    w[442] = x415;
-    let x416 = (-((cos_zeta_1 * x404 + sin_zeta_1 * x405))) + sl_j1_flap_z * x409;
-    w[443] = x416;
-    let x417 = x406 + (-(a * x407));
-    w[444] = x417;
-    // j5_flap: joint force and mass-matrix column
-    let x418 = (-((r_j5_lag_frame_xx * x316 + r_j5_lag_frame_yx * x319
-        + r_j5_lag_frame_zx * x320))) + sl_j5_flap_z * hc_seg_5_y
-        - sl_j5_flap_y * hc_seg_5_z;
-    w[445] = x418;
-    let x419 = (-((r_j5_lag_frame_xx * x319 + r_j5_lag_frame_yx * x317
-        + r_j5_lag_frame_zx * x321))) + sl_j5_flap_x * hc_seg_5_z
-        - sl_j5_flap_z * hc_seg_5_x;
-    w[446] = x419;
-    let x420 = (-((r_j5_lag_frame_xx * x320 + r_j5_lag_frame_yx * x321
-        + r_j5_lag_frame_zx * x318))) + sl_j5_flap_y * hc_seg_5_x
-        - sl_j5_flap_x * hc_seg_5_y;
-    w[447] = x420;
-    let x421 = sl_j5_flap_x * k15 + r_j5_lag_frame_zx * hc_seg_5_y
-        - r_j5_lag_frame_yx * hc_seg_5_z;
-    w[448] = x421;
-    let x422 = sl_j5_flap_y * k15 + r_j5_lag_frame_xx * hc_seg_5_z
-        - r_j5_lag_frame_zx * hc_seg_5_x;
-    w[449] = x422;
-    let x423 = sl_j5_flap_z * k15 + r_j5_lag_frame_yx * hc_seg_5_x
-        - r_j5_lag_frame_xx * hc_seg_5_y;
-    w[450] = x423;
-    let x424 = r_seg_4_xz * x418 + r_seg_4_yz * x419 + r_seg_4_zz * x420
-        + sl_j5_lag_x * x421 + sl_j5_lag_y * x422 + sl_j5_lag_z * x423;
-    w[451] = x424;
-    let x425 = (-((r_j4_lag_frame_xx * x418 + r_j4_lag_frame_yx * x419
-        + r_j4_lag_frame_zx * x420))) + sl_j4_flap_x * x421 + sl_j4_flap_y * x422
-        + sl_j4_flap_z * x423;
-    w[452] = x425;
-    let x426 = r_seg_3_xz * x418 + r_seg_3_yz * x419 + r_seg_3_zz * x420
-        + sl_j4_lag_x * x421 + sl_j4_lag_y * x422 + sl_j4_lag_z * x423;
-    w[453] = x426;
-    let x427 = (-((r_j3_lag_frame_xx * x418 + r_j3_lag_frame_yx * x419
-        + r_j3_lag_frame_zx * x420))) + sl_j3_flap_x * x421 + sl_j3_flap_y * x422
-        + sl_j3_flap_z * x423;
-    w[454] = x427;
-    let x428 = r_seg_2_xz * x418 + r_seg_2_yz * x419 + r_seg_2_zz * x420
-        + sl_j3_lag_x * x421 + sl_j3_lag_y * x422 + sl_j3_lag_z * x423;
-    w[455] = x428;
-    let x429 = (-((r_j2_lag_frame_xx * x418 + r_j2_lag_frame_yx * x419
-        + r_j2_lag_frame_zx * x420))) + sl_j2_flap_x * x421 + sl_j2_flap_y * x422
-        + sl_j2_flap_z * x423;
-    w[456] = x429;
-    let x430 = r_seg_1_xz * x418 + r_seg_1_yz * x419 + cos_beta_1 * x420
-        + sl_j2_lag_x * x421 + sl_j2_lag_y * x422 + sl_j2_lag_z * x423;
-    w[457] = x430;
-    let x431 = (-((cos_zeta_1 * x418 + sin_zeta_1 * x419))) + sl_j1_flap_z * x423;
-    w[458] = x431;
-    let x432 = x420 + (-(a * x421));
-    w[459] = x432;
-    // j6_lag: joint force and mass-matrix column
-    let x433 = r_seg_5_xz * x310 + r_seg_5_yz * x313 + r_seg_5_zz * x314
-        + sl_j6_lag_z * hc_seg_6_y - sl_j6_lag_y * hc_seg_6_z;
-    w[460] = x433;
-    let x434 = r_seg_5_xz * x313 + r_seg_5_yz * x311 + r_seg_5_zz * x315
-        + sl_j6_lag_x * hc_seg_6_z - sl_j6_lag_z * hc_seg_6_x;
-    w[461] = x434;
-    let x435 = r_seg_5_xz * x314 + r_seg_5_yz * x315 + r_seg_5_zz * x312
-        + sl_j6_lag_y * hc_seg_6_x - sl_j6_lag_x * hc_seg_6_y;
-    w[462] = x435;
-    let x436 = sl_j6_lag_x * k14 + r_seg_5_yz * hc_seg_6_z - r_seg_5_zz * hc_seg_6_y;
-    w[463] = x436;
-    let x437 = sl_j6_lag_y * k14 + r_seg_5_zz * hc_seg_6_x - r_seg_5_xz * hc_seg_6_z;
-    w[464] = x437;
-    let x438 = sl_j6_lag_z * k14 + r_seg_5_xz * hc_seg_6_y - r_seg_5_yz * hc_seg_6_x;
-    w[465] = x438;
-    let x439 = (-((r_j5_lag_frame_xx * x433 + r_j5_lag_frame_yx * x434
-        + r_j5_lag_frame_zx * x435))) + sl_j5_flap_x * x436 + sl_j5_flap_y * x437
-        + sl_j5_flap_z * x438;
-    w[466] = x439;
-    let x440 = r_seg_4_xz * x433 + r_seg_4_yz * x434 + r_seg_4_zz * x435
-        + sl_j5_lag_x * x436 + sl_j5_lag_y * x437 + sl_j5_lag_z * x438;
-    w[467] = x440;
-    let x441 = (-((r_j4_lag_frame_xx * x433 + r_j4_lag_frame_yx * x434
-        + r_j4_lag_frame_zx * x435))) + sl_j4_flap_x * x436 + sl_j4_flap_y * x437
-        + sl_j4_flap_z * x438;
-    w[468] = x441;
-    let x442 = r_seg_3_xz * x433 + r_seg_3_yz * x434 + r_seg_3_zz * x435
-        + sl_j4_lag_x * x436 + sl_j4_lag_y * x437 + sl_j4_lag_z * x438;
-    w[469] = x442;
-    let x443 = (-((r_j3_lag_frame_xx * x433 + r_j3_lag_frame_yx * x434
-        + r_j3_lag_frame_zx * x435))) + sl_j3_flap_x * x436 + sl_j3_flap_y * x437
-        + sl_j3_flap_z * x438;
-    w[470] = x443;
-    let x444 = r_seg_2_xz * x433 + r_seg_2_yz * x434 + r_seg_2_zz * x435
-        + sl_j3_lag_x * x436 + sl_j3_lag_y * x437 + sl_j3_lag_z * x438;
-    w[471] = x444;
-    let x445 = (-((r_j2_lag_frame_xx * x433 + r_j2_lag_frame_yx * x434
-        + r_j2_lag_frame_zx * x435))) + sl_j2_flap_x * x436 + sl_j2_flap_y * x437
-        + sl_j2_flap_z * x438;
-    w[472] = x445;
-    let x446 = r_seg_1_xz * x433 + r_seg_1_yz * x434 + cos_beta_1 * x435
-        + sl_j2_lag_x * x436 + sl_j2_lag_y * x437 + sl_j2_lag_z * x438;
-    w[473] = x446;
-    let x447 = (-((cos_zeta_1 * x433 + sin_zeta_1 * x434))) + sl_j1_flap_z * x438;
-    w[474] = x447;
-    let x448 = x435 + (-(a * x436));
-    w[475] = x448;
-    // j6_flap: joint force and mass-matrix column
-    let x449 = (-((r_j6_lag_frame_xx * x310 + r_j6_lag_frame_yx * x313
-        + r_j6_lag_frame_zx * x314))) + sl_j6_flap_z * hc_seg_6_y
-        - sl_j6_flap_y * hc_seg_6_z;
-    w[476] = x449;
-    let x450 = (-((r_j6_lag_frame_xx * x313 + r_j6_lag_frame_yx * x311
-        + r_j6_lag_frame_zx * x315))) + sl_j6_flap_x * hc_seg_6_z
-        - sl_j6_flap_z * hc_seg_6_x;
-    w[477] = x450;
-    let x451 = (-((r_j6_lag_frame_xx * x314 + r_j6_lag_frame_yx * x315
-        + r_j6_lag_frame_zx * x312))) + sl_j6_flap_y * hc_seg_6_x
-        - sl_j6_flap_x * hc_seg_6_y;
-    w[478] = x451;
-    let x452 = sl_j6_flap_x * k14 + r_j6_lag_frame_zx * hc_seg_6_y
-        - r_j6_lag_frame_yx * hc_seg_6_z;
-    w[479] = x452;
-    let x453 = sl_j6_flap_y * k14 + r_j6_lag_frame_xx * hc_seg_6_z
-        - r_j6_lag_frame_zx * hc_seg_6_x;
-    w[480] = x453;
-    let x454 = sl_j6_flap_z * k14 + r_j6_lag_frame_yx * hc_seg_6_x
-        - r_j6_lag_frame_xx * hc_seg_6_y;
-    w[481] = x454;
-    let x455 = r_seg_5_xz * x449 + r_seg_5_yz * x450 + r_seg_5_zz * x451
-        + sl_j6_lag_x * x452 + sl_j6_lag_y * x453 + sl_j6_lag_z * x454;
-    w[482] = x455;
-    let x456 = (-((r_j5_lag_frame_xx * x449 + r_j5_lag_frame_yx * x450
-        + r_j5_lag_frame_zx * x451))) + sl_j5_flap_x * x452 + sl_j5_flap_y * x453
-        + sl_j5_flap_z * x454;
-    w[483] = x456;
-    let x457 = r_seg_4_xz * x449 + r_seg_4_yz * x450 + r_seg_4_zz * x451
-        + sl_j5_lag_x * x452 + sl_j5_lag_y * x453 + sl_j5_lag_z * x454;
-    w[484] = x457;
-    let x458 = (-((r_j4_lag_frame_xx * x449 + r_j4_lag_frame_yx * x450
-        + r_j4_lag_frame_zx * x451))) + sl_j4_flap_x * x452 + sl_j4_flap_y * x453
-        + sl_j4_flap_z * x454;
-    w[485] = x458;
-    let x459 = r_seg_3_xz * x449 + r_seg_3_yz * x450 + r_seg_3_zz * x451
-        + sl_j4_lag_x * x452 + sl_j4_lag_y * x453 + sl_j4_lag_z * x454;
-    w[486] = x459;
-    let x460 = (-((r_j3_lag_frame_xx * x449 + r_j3_lag_frame_yx * x450
-        + r_j3_lag_frame_zx * x451))) + sl_j3_flap_x * x452 + sl_j3_flap_y * x453
-        + sl_j3_flap_z * x454;
-    w[487] = x460;
-    let x461 = r_seg_2_xz * x449 + r_seg_2_yz * x450 + r_seg_2_zz * x451
-        + sl_j3_lag_x * x452 + sl_j3_lag_y * x453 + sl_j3_lag_z * x454;
-    w[488] = x461;
-    let x462 = (-((r_j2_lag_frame_xx * x449 + r_j2_lag_frame_yx * x450
-        + r_j2_lag_frame_zx * x451))) + sl_j2_flap_x * x452 + sl_j2_flap_y * x453
-        + sl_j2_flap_z * x454;
-    w[489] = x462;
-    let x463 = r_seg_1_xz * x449 + r_seg_1_yz * x450 + cos_beta_1 * x451
-        + sl_j2_lag_x * x452 + sl_j2_lag_y * x453 + sl_j2_lag_z * x454;
-    w[490] = x463;
-    let x464 = (-((cos_zeta_1 * x449 + sin_zeta_1 * x450))) + sl_j1_flap_z * x454;
-    w[491] = x464;
-    let x465 = x451 + (-(a * x452));
-    w[492] = x465;
-    // j7_lag: joint force and mass-matrix column
-    let x466 = r_seg_6_xz * x304 + r_seg_6_yz * x307 + r_seg_6_zz * x308
-        + sl_j7_lag_z * hc_seg_7_y - sl_j7_lag_y * hc_seg_7_z;
-    w[493] = x466;
-    let x467 = r_seg_6_xz * x307 + r_seg_6_yz * x305 + r_seg_6_zz * x309
-        + sl_j7_lag_x * hc_seg_7_z - sl_j7_lag_z * hc_seg_7_x;
-    w[494] = x467;
-    let x468 = r_seg_6_xz * x308 + r_seg_6_yz * x309 + r_seg_6_zz * x306
-        + sl_j7_lag_y * hc_seg_7_x - sl_j7_lag_x * hc_seg_7_y;
-    w[495] = x468;
-    let x469 = sl_j7_lag_x * k13 + r_seg_6_yz * hc_seg_7_z - r_seg_6_zz * hc_seg_7_y;
-    w[496] = x469;
-    let x470 = sl_j7_lag_y * k13 + r_seg_6_zz * hc_seg_7_x - r_seg_6_xz * hc_seg_7_z;
-    w[497] = x470;
-    let x471 = sl_j7_lag_z * k13 + r_seg_6_xz * hc_seg_7_y - r_seg_6_yz * hc_seg_7_x;
-    w[498] = x471;
-    let x472 = (-((r_j6_lag_frame_xx * x466 + r_j6_lag_frame_yx * x467
-        + r_j6_lag_frame_zx * x468))) + sl_j6_flap_x * x469 + sl_j6_flap_y * x470
-        + sl_j6_flap_z * x471;
-    w[499] = x472;
-    let x473 = r_seg_5_xz * x466 + r_seg_5_yz * x467 + r_seg_5_zz * x468
-        + sl_j6_lag_x * x469 + sl_j6_lag_y * x470 + sl_j6_lag_z * x471;
-    w[500] = x473;
-    let x474 = (-((r_j5_lag_frame_xx * x466 + r_j5_lag_frame_yx * x467
-        + r_j5_lag_frame_zx * x468))) + sl_j5_flap_x * x469 + sl_j5_flap_y * x470
-        + sl_j5_flap_z * x471;
-    w[501] = x474;
-    let x475 = r_seg_4_xz * x466 + r_seg_4_yz * x467 + r_seg_4_zz * x468
-        + sl_j5_lag_x * x469 + sl_j5_lag_y * x470 + sl_j5_lag_z * x471;
-    w[502] = x475;
-    let x476 = (-((r_j4_lag_frame_xx * x466 + r_j4_lag_frame_yx * x467
-        + r_j4_lag_frame_zx * x468))) + sl_j4_flap_x * x469 + sl_j4_flap_y * x470
-        + sl_j4_flap_z * x471;
-    w[503] = x476;
-    let x477 = r_seg_3_xz * x466 + r_seg_3_yz * x467 + r_seg_3_zz * x468
-        + sl_j4_lag_x * x469 + sl_j4_lag_y * x470 + sl_j4_lag_z * x471;
-    w[504] = x477;
-    let x478 = (-((r_j3_lag_frame_xx * x466 + r_j3_lag_frame_yx * x467
-        + r_j3_lag_frame_zx * x468))) + sl_j3_flap_x * x469 + sl_j3_flap_y * x470
-        + sl_j3_flap_z * x471;
-    w[505] = x478;
-    let x479 = r_seg_2_xz * x466 + r_seg_2_yz * x467 + r_seg_2_zz * x468
-        + sl_j3_lag_x * x469 + sl_j3_lag_y * x470 + sl_j3_lag_z * x471;
-    w[506] = x479;
-    let x480 = (-((r_j2_lag_frame_xx * x466 + r_j2_lag_frame_yx * x467
-        + r_j2_lag_frame_zx * x468))) + sl_j2_flap_x * x469 + sl_j2_flap_y * x470
-        + sl_j2_flap_z * x471;
-    w[507] = x480;
-    let x481 = r_seg_1_xz * x466 + r_seg_1_yz * x467 + cos_beta_1 * x468
-        + sl_j2_lag_x * x469 + sl_j2_lag_y * x470 + sl_j2_lag_z * x471;
-    w[508] = x481;
-    let x482 = (-((cos_zeta_1 * x466 + sin_zeta_1 * x467))) + sl_j1_flap_z * x471;
-    w[509] = x482;
-    let x483 = x468 + (-(a * x469));
-    w[510] = x483;
-    // j7_flap: joint force and mass-matrix column
-    let x484 = (-((r_j7_lag_frame_xx * x304 + r_j7_lag_frame_yx * x307
-        + r_j7_lag_frame_zx * x308))) + sl_j7_flap_z * hc_seg_7_y
-        - sl_j7_flap_y * hc_seg_7_z;
-    w[511] = x484;
-    let x485 = (-((r_j7_lag_frame_xx * x307 + r_j7_lag_frame_yx * x305
-        + r_j7_lag_frame_zx * x309))) + sl_j7_flap_x * hc_seg_7_z
-        - sl_j7_flap_z * hc_seg_7_x;
-    w[512] = x485;
-    let x486 = (-((r_j7_lag_frame_xx * x308 + r_j7_lag_frame_yx * x309
-        + r_j7_lag_frame_zx * x306))) + sl_j7_flap_y * hc_seg_7_x
-        - sl_j7_flap_x * hc_seg_7_y;
-    w[513] = x486;
-    let x487 = sl_j7_flap_x * k13 + r_j7_lag_frame_zx * hc_seg_7_y
-        - r_j7_lag_frame_yx * hc_seg_7_z;
-    w[514] = x487;
-    let x488 = sl_j7_flap_y * k13 + r_j7_lag_frame_xx * hc_seg_7_z
-        - r_j7_lag_frame_zx * hc_seg_7_x;
-    w[515] = x488;
-    let x489 = sl_j7_flap_z * k13 + r_j7_lag_frame_yx * hc_seg_7_x
-        - r_j7_lag_frame_xx * hc_seg_7_y;
-    w[516] = x489;
-    let x490 = r_seg_6_xz * x484 + r_seg_6_yz * x485 + r_seg_6_zz * x486
-        + sl_j7_lag_x * x487 + sl_j7_lag_y * x488 + sl_j7_lag_z * x489;
-    w[517] = x490;
-    let x491 = (-((r_j6_lag_frame_xx * x484 + r_j6_lag_frame_yx * x485
-        + r_j6_lag_frame_zx * x486))) + sl_j6_flap_x * x487 + sl_j6_flap_y * x488
-        + sl_j6_flap_z * x489;
-    w[518] = x491;
-    let x492 = r_seg_5_xz * x484 + r_seg_5_yz * x485 + r_seg_5_zz * x486
-        + sl_j6_lag_x * x487 + sl_j6_lag_y * x488 + sl_j6_lag_z * x489;
-    w[519] = x492;
-    let x493 = (-((r_j5_lag_frame_xx * x484 + r_j5_lag_frame_yx * x485
-        + r_j5_lag_frame_zx * x486))) + sl_j5_flap_x * x487 + sl_j5_flap_y * x488
-        + sl_j5_flap_z * x489;
-    w[520] = x493;
-    let x494 = r_seg_4_xz * x484 + r_seg_4_yz * x485 + r_seg_4_zz * x486
-        + sl_j5_lag_x * x487 + sl_j5_lag_y * x488 + sl_j5_lag_z * x489;
-    w[521] = x494;
-    let x495 = (-((r_j4_lag_frame_xx * x484 + r_j4_lag_frame_yx * x485
-        + r_j4_lag_frame_zx * x486))) + sl_j4_flap_x * x487 + sl_j4_flap_y * x488
-        + sl_j4_flap_z * x489;
-    w[522] = x495;
-    let x496 = r_seg_3_xz * x484 + r_seg_3_yz * x485 + r_seg_3_zz * x486
-        + sl_j4_lag_x * x487 + sl_j4_lag_y * x488 + sl_j4_lag_z * x489;
-    w[523] = x496;
-    let x497 = (-((r_j3_lag_frame_xx * x484 + r_j3_lag_frame_yx * x485
-        + r_j3_lag_frame_zx * x486))) + sl_j3_flap_x * x487 + sl_j3_flap_y * x488
-        + sl_j3_flap_z * x489;
-    w[524] = x497;
-    let x498 = r_seg_2_xz * x484 + r_seg_2_yz * x485 + r_seg_2_zz * x486
-        + sl_j3_lag_x * x487 + sl_j3_lag_y * x488 + sl_j3_lag_z * x489;
-    w[525] = x498;
-    let x499 = (-((r_j2_lag_frame_xx * x484 + r_j2_lag_frame_yx * x485
-        + r_j2_lag_frame_zx * x486))) + sl_j2_flap_x * x487 + sl_j2_flap_y * x488
-        + sl_j2_flap_z * x489;
-    w[526] = x499;
-    let x500 = r_seg_1_xz * x484 + r_seg_1_yz * x485 + cos_beta_1 * x486
-        + sl_j2_lag_x * x487 + sl_j2_lag_y * x488 + sl_j2_lag_z * x489;
-    w[527] = x500;
-    let x501 = (-((cos_zeta_1 * x484 + sin_zeta_1 * x485))) + sl_j1_flap_z * x489;
-    w[528] = x501;
-    let x502 = x486 + (-(a * x487));
-    w[529] = x502;
-    // j8_lag: joint force and mass-matrix column
-    let x503 = r_seg_7_xz * x298 + r_seg_7_yz * x301 + r_seg_7_zz * x302
-        + sl_j8_lag_z * hc_seg_8_y - sl_j8_lag_y * hc_seg_8_z;
-    w[530] = x503;
-    let x504 = r_seg_7_xz * x301 + r_seg_7_yz * x299 + r_seg_7_zz * x303
-        + sl_j8_lag_x * hc_seg_8_z - sl_j8_lag_z * hc_seg_8_x;
-    w[531] = x504;
-    let x505 = r_seg_7_xz * x302 + r_seg_7_yz * x303 + r_seg_7_zz * x300
-        + sl_j8_lag_y * hc_seg_8_x - sl_j8_lag_x * hc_seg_8_y;
-    w[532] = x505;
-    let x506 = sl_j8_lag_x * k12 + r_seg_7_yz * hc_seg_8_z - r_seg_7_zz * hc_seg_8_y;
-    w[533] = x506;
-    let x507 = sl_j8_lag_y * k12 + r_seg_7_zz * hc_seg_8_x - r_seg_7_xz * hc_seg_8_z;
-    w[534] = x507;
-    let x508 = sl_j8_lag_z * k12 + r_seg_7_xz * hc_seg_8_y - r_seg_7_yz * hc_seg_8_x;
-    w[535] = x508;
-    let x509 = (-((r_j7_lag_frame_xx * x503 + r_j7_lag_frame_yx * x504
-        + r_j7_lag_frame_zx * x505))) + sl_j7_flap_x * x506 + sl_j7_flap_y * x507
-        + sl_j7_flap_z * x508;
-    w[536] = x509;
-    let x510 = r_seg_6_xz * x503 + r_seg_6_yz * x504 + r_seg_6_zz * x505
-        + sl_j7_lag_x * x506 + sl_j7_lag_y * x507 + sl_j7_lag_z * x508;
-    w[537] = x510;
-    let x511 = (-((r_j6_lag_frame_xx * x503 + r_j6_lag_frame_yx * x504
-        + r_j6_lag_frame_zx * x505))) + sl_j6_flap_x * x506 + sl_j6_flap_y * x507
-        + sl_j6_flap_z * x508;
-    w[538] = x511;
-    let x512 = r_seg_5_xz * x503 + r_seg_5_yz * x504 + r_seg_5_zz * x505
-        + sl_j6_lag_x * x506 + sl_j6_lag_y * x507 + sl_j6_lag_z * x508;
-    w[539] = x512;
-    let x513 = (-((r_j5_lag_frame_xx * x503 + r_j5_lag_frame_yx * x504
-        + r_j5_lag_frame_zx * x505))) + sl_j5_flap_x * x506 + sl_j5_flap_y * x507
-        + sl_j5_flap_z * x508;
-    w[540] = x513;
-    let x514 = r_seg_4_xz * x503 + r_seg_4_yz * x504 + r_seg_4_zz * x505
-        + sl_j5_lag_x * x506 + sl_j5_lag_y * x507 + sl_j5_lag_z * x508;
-    w[541] = x514;
-    let x515 = (-((r_j4_lag_frame_xx * x503 + r_j4_lag_frame_yx * x504
-        + r_j4_lag_frame_zx * x505))) + sl_j4_flap_x * x506 + sl_j4_flap_y * x507
-        + sl_j4_flap_z * x508;
-    w[542] = x515;
-    let x516 = r_seg_3_xz * x503 + r_seg_3_yz * x504 + r_seg_3_zz * x505
-        + sl_j4_lag_x * x506 + sl_j4_lag_y * x507 + sl_j4_lag_z * x508;
-    w[543] = x516;
-    let x517 = (-((r_j3_lag_frame_xx * x503 + r_j3_lag_frame_yx * x504
-        + r_j3_lag_frame_zx * x505))) + sl_j3_flap_x * x506 + sl_j3_flap_y * x507
-        + sl_j3_flap_z * x508;
-    w[544] = x517;
-    let x518 = r_seg_2_xz * x503 + r_seg_2_yz * x504 + r_seg_2_zz * x505
-        + sl_j3_lag_x * x506 + sl_j3_lag_y * x507 + sl_j3_lag_z * x508;
-    w[545] = x518;
-    let x519 = (-((r_j2_lag_frame_xx * x503 + r_j2_lag_frame_yx * x504
-        + r_j2_lag_frame_zx * x505))) + sl_j2_flap_x * x506 + sl_j2_flap_y * x507
-        + sl_j2_flap_z * x508;
-    w[546] = x519;
-    let x520 = r_seg_1_xz * x503 + r_seg_1_yz * x504 + cos_beta_1 * x505
-        + sl_j2_lag_x * x506 + sl_j2_lag_y * x507 + sl_j2_lag_z * x508;
-    w[547] = x520;
-    let x521 = (-((cos_zeta_1 * x503 + sin_zeta_1 * x504))) + sl_j1_flap_z * x508;
-    w[548] = x521;
-    let x522 = x505 + (-(a * x506));
-    w[549] = x522;
-    // j8_flap: joint force and mass-matrix column
-    let x523 = (-((r_j8_lag_frame_xx * x298 + r_j8_lag_frame_yx * x301
-        + r_j8_lag_frame_zx * x302))) + sl_j8_flap_z * hc_seg_8_y
-        - sl_j8_flap_y * hc_seg_8_z;
-    w[550] = x523;
-    let x524 = (-((r_j8_lag_frame_xx * x301 + r_j8_lag_frame_yx * x299
-        + r_j8_lag_frame_zx * x303))) + sl_j8_flap_x * hc_seg_8_z
-        - sl_j8_flap_z * hc_seg_8_x;
-    w[551] = x524;
-    let x525 = (-((r_j8_lag_frame_xx * x302 + r_j8_lag_frame_yx * x303
-        + r_j8_lag_frame_zx * x300))) + sl_j8_flap_y * hc_seg_8_x
-        - sl_j8_flap_x * hc_seg_8_y;
-    w[552] = x525;
-    let x526 = sl_j8_flap_x * k12 + r_j8_lag_frame_zx * hc_seg_8_y
-        - r_j8_lag_frame_yx * hc_seg_8_z;
-    w[553] = x526;
-    let x527 = sl_j8_flap_y * k12 + r_j8_lag_frame_xx * hc_seg_8_z
-        - r_j8_lag_frame_zx * hc_seg_8_x;
-    w[554] = x527;
-    let x528 = sl_j8_flap_z * k12 + r_j8_lag_frame_yx * hc_seg_8_x
-        - r_j8_lag_frame_xx * hc_seg_8_y;
-    w[555] = x528;
-    let x529 = r_seg_7_xz * x523 + r_seg_7_yz * x524 + r_seg_7_zz * x525
-        + sl_j8_lag_x * x526 + sl_j8_lag_y * x527 + sl_j8_lag_z * x528;
-    w[556] = x529;
-    let x530 = (-((r_j7_lag_frame_xx * x523 + r_j7_lag_frame_yx * x524
-        + r_j7_lag_frame_zx * x525))) + sl_j7_flap_x * x526 + sl_j7_flap_y * x527
-        + sl_j7_flap_z * x528;
-    w[557] = x530;
-    let x531 = r_seg_6_xz * x523 + r_seg_6_yz * x524 + r_seg_6_zz * x525
-        + sl_j7_lag_x * x526 + sl_j7_lag_y * x527 + sl_j7_lag_z * x528;
-    w[558] = x531;
-    let x532 = (-((r_j6_lag_frame_xx * x523 + r_j6_lag_frame_yx * x524
-        + r_j6_lag_frame_zx * x525))) + sl_j6_flap_x * x526 + sl_j6_flap_y * x527
-        + sl_j6_flap_z * x528;
-    w[559] = x532;
-    let x533 = r_seg_5_xz * x523 + r_seg_5_yz * x524 + r_seg_5_zz * x525
-        + sl_j6_lag_x * x526 + sl_j6_lag_y * x527 + sl_j6_lag_z * x528;
-    w[560] = x533;
-    let x534 = (-((r_j5_lag_frame_xx * x523 + r_j5_lag_frame_yx * x524
-        + r_j5_lag_frame_zx * x525))) + sl_j5_flap_x * x526 + sl_j5_flap_y * x527
-        + sl_j5_flap_z * x528;
-    w[561] = x534;
-    let x535 = r_seg_4_xz * x523 + r_seg_4_yz * x524 + r_seg_4_zz * x525
-        + sl_j5_lag_x * x526 + sl_j5_lag_y * x527 + sl_j5_lag_z * x528;
-    w[562] = x535;
-    let x536 = (-((r_j4_lag_frame_xx * x523 + r_j4_lag_frame_yx * x524
-        + r_j4_lag_frame_zx * x525))) + sl_j4_flap_x * x526 + sl_j4_flap_y * x527
-        + sl_j4_flap_z * x528;
-    w[563] = x536;
-    let x537 = r_seg_3_xz * x523 + r_seg_3_yz * x524 + r_seg_3_zz * x525
-        + sl_j4_lag_x * x526 + sl_j4_lag_y * x527 + sl_j4_lag_z * x528;
-    w[564] = x537;
-    let x538 = (-((r_j3_lag_frame_xx * x523 + r_j3_lag_frame_yx * x524
-        + r_j3_lag_frame_zx * x525))) + sl_j3_flap_x * x526 + sl_j3_flap_y * x527
-        + sl_j3_flap_z * x528;
-    w[565] = x538;
-    let x539 = r_seg_2_xz * x523 + r_seg_2_yz * x524 + r_seg_2_zz * x525
-        + sl_j3_lag_x * x526 + sl_j3_lag_y * x527 + sl_j3_lag_z * x528;
-    w[566] = x539;
-    let x540 = (-((r_j2_lag_frame_xx * x523 + r_j2_lag_frame_yx * x524
-        + r_j2_lag_frame_zx * x525))) + sl_j2_flap_x * x526 + sl_j2_flap_y * x527
-        + sl_j2_flap_z * x528;
-    w[567] = x540;
-    let x541 = r_seg_1_xz * x523 + r_seg_1_yz * x524 + cos_beta_1 * x525
-        + sl_j2_lag_x * x526 + sl_j2_lag_y * x527 + sl_j2_lag_z * x528;
-    w[568] = x541;
-    let x542 = (-((cos_zeta_1 * x523 + sin_zeta_1 * x524))) + sl_j1_flap_z * x528;
-    w[569] = x542;
-    let x543 = x525 + (-(a * x526));
-    w[570] = x543;
-    // j9_lag: joint force and mass-matrix column
-    let x544 = r_seg_8_xz * x292 + r_seg_8_yz * x295 + r_seg_8_zz * x296
-        + sl_j9_lag_z * hc_seg_9_y - sl_j9_lag_y * hc_seg_9_z;
-    w[571] = x544;
-    let x545 = r_seg_8_xz * x295 + r_seg_8_yz * x293 + r_seg_8_zz * x297
-        + sl_j9_lag_x * hc_seg_9_z - sl_j9_lag_z * hc_seg_9_x;
-    w[572] = x545;
-    let x546 = r_seg_8_xz * x296 + r_seg_8_yz * x297 + r_seg_8_zz * x294
-        + sl_j9_lag_y * hc_seg_9_x - sl_j9_lag_x * hc_seg_9_y;
-    w[573] = x546;
-    let x547 = sl_j9_lag_x * k11 + r_seg_8_yz * hc_seg_9_z - r_seg_8_zz * hc_seg_9_y;
-    w[574] = x547;
-    let x548 = sl_j9_lag_y * k11 + r_seg_8_zz * hc_seg_9_x - r_seg_8_xz * hc_seg_9_z;
-    w[575] = x548;
-    let x549 = sl_j9_lag_z * k11 + r_seg_8_xz * hc_seg_9_y - r_seg_8_yz * hc_seg_9_x;
-    w[576] = x549;
-    let x550 = (-((r_j8_lag_frame_xx * x544 + r_j8_lag_frame_yx * x545
-        + r_j8_lag_frame_zx * x546))) + sl_j8_flap_x * x547 + sl_j8_flap_y * x548
-        + sl_j8_flap_z * x549;
-    w[577] = x550;
-    let x551 = r_seg_7_xz * x544 + r_seg_7_yz * x545 + r_seg_7_zz * x546
-        + sl_j8_lag_x * x547 + sl_j8_lag_y * x548 + sl_j8_lag_z * x549;
-    w[578] = x551;
-    let x552 = (-((r_j7_lag_frame_xx * x544 + r_j7_lag_frame_yx * x545
-        + r_j7_lag_frame_zx * x546))) + sl_j7_flap_x * x547 + sl_j7_flap_y * x548
-        + sl_j7_flap_z * x549;
-    w[579] = x552;
-    let x553 = r_seg_6_xz * x544 + r_seg_6_yz * x545 + r_seg_6_zz * x546
-        + sl_j7_lag_x * x547 + sl_j7_lag_y * x548 + sl_j7_lag_z * x549;
-    w[580] = x553;
-    let x554 = (-((r_j6_lag_frame_xx * x544 + r_j6_lag_frame_yx * x545
-        + r_j6_lag_frame_zx * x546))) + sl_j6_flap_x * x547 + sl_j6_flap_y * x548
-        + sl_j6_flap_z * x549;
-    w[581] = x554;
-    let x555 = r_seg_5_xz * x544 + r_seg_5_yz * x545 + r_seg_5_zz * x546
-        + sl_j6_lag_x * x547 + sl_j6_lag_y * x548 + sl_j6_lag_z * x549;
-    w[582] = x555;
-    let x556 = (-((r_j5_lag_frame_xx * x544 + r_j5_lag_frame_yx * x545
-        + r_j5_lag_frame_zx * x546))) + sl_j5_flap_x * x547 + sl_j5_flap_y * x548
-        + sl_j5_flap_z * x549;
-    w[583] = x556;
-    let x557 = r_seg_4_xz * x544 + r_seg_4_yz * x545 + r_seg_4_zz * x546
-        + sl_j5_lag_x * x547 + sl_j5_lag_y * x548 + sl_j5_lag_z * x549;
-    w[584] = x557;
-    let x558 = (-((r_j4_lag_frame_xx * x544 + r_j4_lag_frame_yx * x545
-        + r_j4_lag_frame_zx * x546))) + sl_j4_flap_x * x547 + sl_j4_flap_y * x548
-        + sl_j4_flap_z * x549;
-    w[585] = x558;
-    let x559 = r_seg_3_xz * x544 + r_seg_3_yz * x545 + r_seg_3_zz * x546
-        + sl_j4_lag_x * x547 + sl_j4_lag_y * x548 + sl_j4_lag_z * x549;
-    w[586] = x559;
-    let x560 = (-((r_j3_lag_frame_xx * x544 + r_j3_lag_frame_yx * x545
-        + r_j3_lag_frame_zx * x546))) + sl_j3_flap_x * x547 + sl_j3_flap_y * x548
-        + sl_j3_flap_z * x549;
-    w[587] = x560;
-    let x561 = r_seg_2_xz * x544 + r_seg_2_yz * x545 + r_seg_2_zz * x546
-        + sl_j3_lag_x * x547 + sl_j3_lag_y * x548 + sl_j3_lag_z * x549;
-    w[588] = x561;
-    let x562 = (-((r_j2_lag_frame_xx * x544 + r_j2_lag_frame_yx * x545
-        + r_j2_lag_frame_zx * x546))) + sl_j2_flap_x * x547 + sl_j2_flap_y * x548
-        + sl_j2_flap_z * x549;
-    w[589] = x562;
-    let x563 = r_seg_1_xz * x544 + r_seg_1_yz * x545 + cos_beta_1 * x546
-        + sl_j2_lag_x * x547 + sl_j2_lag_y * x548 + sl_j2_lag_z * x549;
-    w[590] = x563;
-    let x564 = (-((cos_zeta_1 * x544 + sin_zeta_1 * x545))) + sl_j1_flap_z * x549;
-    w[591] = x564;
-    let x565 = x546 + (-(a * x547));
-    w[592] = x565;
-    // j9_flap: joint force and mass-matrix column
-    let x566 = (-((r_j9_lag_frame_xx * x292 + r_j9_lag_frame_yx * x295
-        + r_j9_lag_frame_zx * x296))) + sl_j9_flap_z * hc_seg_9_y
-        - sl_j9_flap_y * hc_seg_9_z;
-    w[593] = x566;
-    let x567 = (-((r_j9_lag_frame_xx * x295 + r_j9_lag_frame_yx * x293
-        + r_j9_lag_frame_zx * x297))) + sl_j9_flap_x * hc_seg_9_z
-        - sl_j9_flap_z * hc_seg_9_x;
-    w[594] = x567;
-    let x568 = (-((r_j9_lag_frame_xx * x296 + r_j9_lag_frame_yx * x297
-        + r_j9_lag_frame_zx * x294))) + sl_j9_flap_y * hc_seg_9_x
-        - sl_j9_flap_x * hc_seg_9_y;
-    w[595] = x568;
-    let x569 = sl_j9_flap_x * k11 + r_j9_lag_frame_zx * hc_seg_9_y
-        - r_j9_lag_frame_yx * hc_seg_9_z;
-    w[596] = x569;
-    let x570 = sl_j9_flap_y * k11 + r_j9_lag_frame_xx * hc_seg_9_z
-        - r_j9_lag_frame_zx * hc_seg_9_x;
-    w[597] = x570;
-    let x571 = sl_j9_flap_z * k11 + r_j9_lag_frame_yx * hc_seg_9_x
-        - r_j9_lag_frame_xx * hc_seg_9_y;
-    w[598] = x571;
-    let x572 = r_seg_8_xz * x566 + r_seg_8_yz * x567 + r_seg_8_zz * x568
-        + sl_j9_lag_x * x569 + sl_j9_lag_y * x570 + sl_j9_lag_z * x571;
-    w[599] = x572;
-    let x573 = (-((r_j8_lag_frame_xx * x566 + r_j8_lag_frame_yx * x567
-        + r_j8_lag_frame_zx * x568))) + sl_j8_flap_x * x569 + sl_j8_flap_y * x570
-        + sl_j8_flap_z * x571;
-    w[600] = x573;
-    let x574 = r_seg_7_xz * x566 + r_seg_7_yz * x567 + r_seg_7_zz * x568
-        + sl_j8_lag_x * x569 + sl_j8_lag_y * x570 + sl_j8_lag_z * x571;
-    w[601] = x574;
-    let x575 = (-((r_j7_lag_frame_xx * x566 + r_j7_lag_frame_yx * x567
-        + r_j7_lag_frame_zx * x568))) + sl_j7_flap_x * x569 + sl_j7_flap_y * x570
-        + sl_j7_flap_z * x571;
-    w[602] = x575;
-    let x576 = r_seg_6_xz * x566 + r_seg_6_yz * x567 + r_seg_6_zz * x568
-        + sl_j7_lag_x * x569 + sl_j7_lag_y * x570 + sl_j7_lag_z * x571;
-    w[603] = x576;
-    let x577 = (-((r_j6_lag_frame_xx * x566 + r_j6_lag_frame_yx * x567
-        + r_j6_lag_frame_zx * x568))) + sl_j6_flap_x * x569 + sl_j6_flap_y * x570
-        + sl_j6_flap_z * x571;
-    w[604] = x577;
-    let x578 = r_seg_5_xz * x566 + r_seg_5_yz * x567 + r_seg_5_zz * x568
-        + sl_j6_lag_x * x569 + sl_j6_lag_y * x570 + sl_j6_lag_z * x571;
-    w[605] = x578;
-    let x579 = (-((r_j5_lag_frame_xx * x566 + r_j5_lag_frame_yx * x567
-        + r_j5_lag_frame_zx * x568))) + sl_j5_flap_x * x569 + sl_j5_flap_y * x570
-        + sl_j5_flap_z * x571;
-    w[606] = x579;
-    let x580 = r_seg_4_xz * x566 + r_seg_4_yz * x567 + r_seg_4_zz * x568
-        + sl_j5_lag_x * x569 + sl_j5_lag_y * x570 + sl_j5_lag_z * x571;
-    w[607] = x580;
-    let x581 = (-((r_j4_lag_frame_xx * x566 + r_j4_lag_frame_yx * x567
-        + r_j4_lag_frame_zx * x568))) + sl_j4_flap_x * x569 + sl_j4_flap_y * x570
-        + sl_j4_flap_z * x571;
-    w[608] = x581;
-    let x582 = r_seg_3_xz * x566 + r_seg_3_yz * x567 + r_seg_3_zz * x568
-        + sl_j4_lag_x * x569 + sl_j4_lag_y * x570 + sl_j4_lag_z * x571;
-    w[609] = x582;
-    let x583 = (-((r_j3_lag_frame_xx * x566 + r_j3_lag_frame_yx * x567
-        + r_j3_lag_frame_zx * x568))) + sl_j3_flap_x * x569 + sl_j3_flap_y * x570
-        + sl_j3_flap_z * x571;
-    w[610] = x583;
-    let x584 = r_seg_2_xz * x566 + r_seg_2_yz * x567 + r_seg_2_zz * x568
-        + sl_j3_lag_x * x569 + sl_j3_lag_y * x570 + sl_j3_lag_z * x571;
-    w[611] = x584;
-    let x585 = (-((r_j2_lag_frame_xx * x566 + r_j2_lag_frame_yx * x567
-        + r_j2_lag_frame_zx * x568))) + sl_j2_flap_x * x569 + sl_j2_flap_y * x570
-        + sl_j2_flap_z * x571;
-    w[612] = x585;
-    let x586 = r_seg_1_xz * x566 + r_seg_1_yz * x567 + cos_beta_1 * x568
-        + sl_j2_lag_x * x569 + sl_j2_lag_y * x570 + sl_j2_lag_z * x571;
-    w[613] = x586;
-    let x587 = (-((cos_zeta_1 * x566 + sin_zeta_1 * x567))) + sl_j1_flap_z * x571;
-    w[614] = x587;
-    let x588 = x568 + (-(a * x569));
-    w[615] = x588;
-    // j10_lag: joint force and mass-matrix column
-    let x589 = r_seg_9_xz * x286 + r_seg_9_yz * x289 + r_seg_9_zz * x290
-        + sl_j10_lag_z * hc_seg_10_y - sl_j10_lag_y * hc_seg_10_z;
-    w[616] = x589;
-    let x590 = r_seg_9_xz * x289 + r_seg_9_yz * x287 + r_seg_9_zz * x291
-        + sl_j10_lag_x * hc_seg_10_z - sl_j10_lag_z * hc_seg_10_x;
-    w[617] = x590;
-    let x591 = r_seg_9_xz * x290 + r_seg_9_yz * x291 + r_seg_9_zz * x288
-        + sl_j10_lag_y * hc_seg_10_x - sl_j10_lag_x * hc_seg_10_y;
-    w[618] = x591;
-    let x592 = sl_j10_lag_x * k10 + r_seg_9_yz * hc_seg_10_z - r_seg_9_zz * hc_seg_10_y;
-    w[619] = x592;
-}
-/// Part 2 of 2 of [`mass_matrix_and_forces_with`].
-#[inline(never)]
-#[allow(non_snake_case, unused_variables, clippy::all)]
-fn mass_matrix_and_forces_with_part1(
-    constants_: &Constants,
-    _t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-    w: &mut [f64; 620],
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let p = &constants_.params;
-    let Params { Omega, L, a, g, c_joint, .. } = *p;
-    let zeta_1 = q[0];
-    let beta_1 = q[1];
-    let zeta_2 = q[2];
-    let beta_2 = q[3];
-    let zeta_3 = q[4];
-    let beta_3 = q[5];
-    let zeta_4 = q[6];
-    let beta_4 = q[7];
-    let zeta_5 = q[8];
-    let beta_5 = q[9];
-    let zeta_6 = q[10];
-    let beta_6 = q[11];
-    let zeta_7 = q[12];
-    let beta_7 = q[13];
-    let zeta_8 = q[14];
-    let beta_8 = q[15];
-    let zeta_9 = q[16];
-    let beta_9 = q[17];
-    let zeta_10 = q[18];
-    let beta_10 = q[19];
-    let zeta_11 = q[20];
-    let beta_11 = q[21];
-    let zeta_12 = q[22];
-    let beta_12 = q[23];
-    let zeta_13 = q[24];
-    let beta_13 = q[25];
-    let zeta_14 = q[26];
-    let beta_14 = q[27];
-    let zeta_15 = q[28];
-    let beta_15 = q[29];
-    let zeta_16 = q[30];
-    let beta_16 = q[31];
-    let zeta_1_dot = qd[0];
-    let beta_1_dot = qd[1];
-    let zeta_2_dot = qd[2];
-    let beta_2_dot = qd[3];
-    let zeta_3_dot = qd[4];
-    let beta_3_dot = qd[5];
-    let zeta_4_dot = qd[6];
-    let beta_4_dot = qd[7];
-    let zeta_5_dot = qd[8];
-    let beta_5_dot = qd[9];
-    let zeta_6_dot = qd[10];
-    let beta_6_dot = qd[11];
-    let zeta_7_dot = qd[12];
-    let beta_7_dot = qd[13];
-    let zeta_8_dot = qd[14];
-    let beta_8_dot = qd[15];
-    let zeta_9_dot = qd[16];
-    let beta_9_dot = qd[17];
-    let zeta_10_dot = qd[18];
-    let beta_10_dot = qd[19];
-    let zeta_11_dot = qd[20];
-    let beta_11_dot = qd[21];
-    let zeta_12_dot = qd[22];
-    let beta_12_dot = qd[23];
-    let zeta_13_dot = qd[24];
-    let beta_13_dot = qd[25];
-    let zeta_14_dot = qd[26];
-    let beta_14_dot = qd[27];
-    let zeta_15_dot = qd[28];
-    let beta_15_dot = qd[29];
-    let zeta_16_dot = qd[30];
-    let beta_16_dot = qd[31];
-    let k0 = constants_.k0;
-    let k1 = constants_.k1;
-    let k2 = constants_.k2;
-    let k3 = constants_.k3;
-    let k4 = constants_.k4;
-    let k5 = constants_.k5;
-    let k6 = constants_.k6;
-    let k7 = constants_.k7;
-    let k8 = constants_.k8;
-    let k9 = constants_.k9;
-    let k10 = constants_.k10;
-    let k11 = constants_.k11;
-    let k12 = constants_.k12;
-    let k13 = constants_.k13;
-    let k14 = constants_.k14;
-    let k15 = constants_.k15;
-    let k16 = constants_.k16;
-    let k17 = constants_.k17;
-    let k18 = constants_.k18;
-    let k19 = constants_.k19;
-    let k20 = constants_.k20;
-    let k21 = constants_.k21;
-    let k22 = constants_.k22;
-    let [cos_zeta_1, sin_zeta_1, v_j1_lag_frame_x, omega_j1_lag_frame_z,
-    a_j1_lag_frame_y, cos_beta_1, r_seg_1_xz, r_seg_1_yz, sl_j1_flap_z, omega_seg_1_x,
-    omega_seg_1_y, v_seg_1_z, alpha_seg_1_x, alpha_seg_1_y, a_seg_1_z, r_j2_lag_frame_xx,
-    r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y, sl_j2_lag_z,
-    r_seg_2_xz, r_seg_2_yz, r_seg_2_zz, sl_j2_flap_x, sl_j2_flap_y, sl_j2_flap_z,
-    r_j3_lag_frame_xx, r_j3_lag_frame_yx, r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y,
-    sl_j3_lag_z, r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_flap_x, sl_j3_flap_y,
-    sl_j3_flap_z, r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx, sl_j4_lag_x,
-    sl_j4_lag_y, sl_j4_lag_z, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz, sl_j4_flap_x,
-    sl_j4_flap_y, sl_j4_flap_z, r_j5_lag_frame_xx, r_j5_lag_frame_yx, r_j5_lag_frame_zx,
-    sl_j5_lag_x, sl_j5_lag_y, sl_j5_lag_z, r_seg_5_xz, r_seg_5_yz, r_seg_5_zz,
-    sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z, r_j6_lag_frame_xx, r_j6_lag_frame_yx,
-    r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y, sl_j6_lag_z, r_seg_6_xz, r_seg_6_yz,
-    r_seg_6_zz, sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z, r_j7_lag_frame_xx,
-    r_j7_lag_frame_yx, r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z,
-    r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z,
-    r_j8_lag_frame_xx, r_j8_lag_frame_yx, r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y,
-    sl_j8_lag_z, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz, sl_j8_flap_x, sl_j8_flap_y,
-    sl_j8_flap_z, r_j9_lag_frame_xx, r_j9_lag_frame_yx, r_j9_lag_frame_zx, sl_j9_lag_x,
-    sl_j9_lag_y, sl_j9_lag_z, r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_flap_x,
-    sl_j9_flap_y, sl_j9_flap_z, r_j10_lag_frame_xx, r_j10_lag_frame_yx,
-    r_j10_lag_frame_zx, sl_j10_lag_x, sl_j10_lag_y, sl_j10_lag_z, r_seg_10_xz,
-    r_seg_10_yz, r_seg_10_zz, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z,
-    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
-    sl_j11_lag_y, sl_j11_lag_z, r_seg_11_xz, r_seg_11_yz, r_seg_11_zz, sl_j11_flap_x,
-    sl_j11_flap_y, sl_j11_flap_z, r_j12_lag_frame_xx, r_j12_lag_frame_yx,
-    r_j12_lag_frame_zx, sl_j12_lag_x, sl_j12_lag_y, sl_j12_lag_z, r_seg_12_xz,
-    r_seg_12_yz, r_seg_12_zz, sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z,
-    r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x,
-    sl_j13_lag_y, sl_j13_lag_z, r_seg_13_xz, r_seg_13_yz, r_seg_13_zz, sl_j13_flap_x,
-    sl_j13_flap_y, sl_j13_flap_z, r_j14_lag_frame_xx, r_j14_lag_frame_yx,
-    r_j14_lag_frame_zx, sl_j14_lag_x, sl_j14_lag_y, sl_j14_lag_z, r_seg_14_xz,
-    r_seg_14_yz, r_seg_14_zz, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z,
-    r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx, sl_j15_lag_x,
-    sl_j15_lag_y, sl_j15_lag_z, r_seg_15_xz, r_seg_15_yz, r_seg_15_zz, sl_j15_flap_x,
-    sl_j15_flap_y, sl_j15_flap_z, r_j16_lag_frame_xx, r_j16_lag_frame_yx,
-    r_j16_lag_frame_zx, sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, sl_j16_flap_x,
-    sl_j16_flap_y, sl_j16_flap_z, h_seg_1_x, h_seg_1_y, h_seg_1_z, j_seg_1_xx,
-    j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz, j_seg_1_yz, x10, x11, x12, x13, x14,
-    x15, h_seg_16_x, h_seg_16_y, h_seg_16_z, j_seg_16_xx, j_seg_16_yy, j_seg_16_zz,
-    j_seg_16_xy, j_seg_16_xz, j_seg_16_yz, n_seg_16_x, n_seg_16_y, n_seg_16_z,
-    f_seg_16_x, f_seg_16_y, f_seg_16_z, hc_seg_15_x, hc_seg_15_y, hc_seg_15_z, x256,
-    x257, x258, x259, x260, x261, nc_seg_15_x, nc_seg_15_y, nc_seg_15_z, fc_seg_15_x,
-    fc_seg_15_y, fc_seg_15_z, hc_seg_14_x, hc_seg_14_y, hc_seg_14_z, x262, x263, x264,
-    x265, x266, x267, nc_seg_14_x, nc_seg_14_y, nc_seg_14_z, fc_seg_14_x, fc_seg_14_y,
-    fc_seg_14_z, hc_seg_13_x, hc_seg_13_y, hc_seg_13_z, x268, x269, x270, x271, x272,
-    x273, nc_seg_13_x, nc_seg_13_y, nc_seg_13_z, fc_seg_13_x, fc_seg_13_y, fc_seg_13_z,
-    hc_seg_12_x, hc_seg_12_y, hc_seg_12_z, x274, x275, x276, x277, x278, x279,
-    nc_seg_12_x, nc_seg_12_y, nc_seg_12_z, fc_seg_12_x, fc_seg_12_y, fc_seg_12_z,
-    hc_seg_11_x, hc_seg_11_y, hc_seg_11_z, x280, x281, x282, x283, x284, x285,
-    nc_seg_11_x, nc_seg_11_y, nc_seg_11_z, fc_seg_11_x, fc_seg_11_y, fc_seg_11_z,
-    hc_seg_10_x, hc_seg_10_y, hc_seg_10_z, x286, x287, x288, x289, x290, x291,
-    nc_seg_10_x, nc_seg_10_y, nc_seg_10_z, fc_seg_10_x, fc_seg_10_y, fc_seg_10_z,
-    nc_seg_9_x, nc_seg_9_y, nc_seg_9_z, fc_seg_9_x, fc_seg_9_y, fc_seg_9_z, nc_seg_8_x,
-    nc_seg_8_y, nc_seg_8_z, fc_seg_8_x, fc_seg_8_y, fc_seg_8_z, nc_seg_7_x, nc_seg_7_y,
-    nc_seg_7_z, fc_seg_7_x, fc_seg_7_y, fc_seg_7_z, nc_seg_6_x, nc_seg_6_y, nc_seg_6_z,
-    fc_seg_6_x, fc_seg_6_y, fc_seg_6_z, nc_seg_5_x, nc_seg_5_y, nc_seg_5_z, fc_seg_5_x,
-    fc_seg_5_y, fc_seg_5_z, nc_seg_4_x, nc_seg_4_y, nc_seg_4_z, fc_seg_4_x, fc_seg_4_y,
-    fc_seg_4_z, nc_seg_3_x, nc_seg_3_y, nc_seg_3_z, fc_seg_3_x, fc_seg_3_y, fc_seg_3_z,
-    hc_seg_2_x, hc_seg_2_z, x334, x335, x336, nc_seg_2_x, nc_seg_2_y, nc_seg_2_z,
-    fc_seg_2_x, fc_seg_2_y, fc_seg_2_z, hc_seg_1_x, hc_seg_1_y, x340, x341, x342, x343,
-    x344, x345, x346, x347, x348, x349, x350, x351, x352, x353, x354, x355, x356, x357,
-    x358, x359, x360, x361, x362, x363, x364, x365, x366, x367, x368, x369, x370, x371,
-    x372, x373, x374, x375, x376, x377, x378, x379, x380, x381, x382, x383, x384, x385,
-    x386, x387, x388, x389, x390, x391, x392, x393, x394, x395, x396, x397, x398, x399,
-    x400, x401, x402, x403, x404, x405, x406, x407, x408, x409, x410, x411, x412, x413,
-    x414, x415, x416, x417, x418, x419, x420, x421, x422, x423, x424, x425, x426, x427,
-    x428, x429, x430, x431, x432, x433, x434, x435, x436, x437, x438, x439, x440, x441,
-    x442, x443, x444, x445, x446, x447, x448, x449, x450, x451, x452, x453, x454, x455,
-    x456, x457, x458, x459, x460, x461, x462, x463, x464, x465, x466, x467, x468, x469,
-    x470, x471, x472, x473, x474, x475, x476, x477, x478, x479, x480, x481, x482, x483,
-    x484, x485, x486, x487, x488, x489, x490, x491, x492, x493, x494, x495, x496, x497,
-    x498, x499, x500, x501, x502, x503, x504, x505, x506, x507, x508, x509, x510, x511,
-    x512, x513, x514, x515, x516, x517, x518, x519, x520, x521, x522, x523, x524, x525,
-    x526, x527, x528, x529, x530, x531, x532, x533, x534, x535, x536, x537, x538, x539,
-    x540, x541, x542, x543, x544, x545, x546, x547, x548, x549, x550, x551, x552, x553,
-    x554, x555, x556, x557, x558, x559, x560, x561, x562, x563, x564, x565, x566, x567,
-    x568, x569, x570, x571, x572, x573, x574, x575, x576, x577, x578, x579, x580, x581,
-    x582, x583, x584, x585, x586, x587, x588, x589, x590, x591, x592] = [
-        w[0],
-        w[1],
-        w[2],
-        w[3],
-        w[4],
-        w[5],
-        w[6],
-        w[7],
-        w[8],
-        w[9],
-        w[10],
-        w[11],
-        w[12],
-        w[13],
-        w[14],
-        w[15],
-        w[16],
-        w[17],
-        w[18],
-        w[19],
-        w[20],
-        w[21],
-        w[22],
-        w[23],
-        w[24],
-        w[25],
-        w[26],
-        w[27],
-        w[28],
-        w[29],
-        w[30],
-        w[31],
-        w[32],
-        w[33],
-        w[34],
-        w[35],
-        w[36],
-        w[37],
-        w[38],
-        w[39],
-        w[40],
-        w[41],
-        w[42],
-        w[43],
-        w[44],
-        w[45],
-        w[46],
-        w[47],
-        w[48],
-        w[49],
-        w[50],
-        w[51],
-        w[52],
-        w[53],
-        w[54],
-        w[55],
-        w[56],
-        w[57],
-        w[58],
-        w[59],
-        w[60],
-        w[61],
-        w[62],
-        w[63],
-        w[64],
-        w[65],
-        w[66],
-        w[67],
-        w[68],
-        w[69],
-        w[70],
-        w[71],
-        w[72],
-        w[73],
-        w[74],
-        w[75],
-        w[76],
-        w[77],
-        w[78],
-        w[79],
-        w[80],
-        w[81],
-        w[82],
-        w[83],
-        w[84],
-        w[85],
-        w[86],
-        w[87],
-        w[88],
-        w[89],
-        w[90],
-        w[91],
-        w[92],
-        w[93],
-        w[94],
-        w[95],
-        w[96],
-        w[97],
-        w[98],
-        w[99],
-        w[100],
-        w[101],
-        w[102],
-        w[103],
-        w[104],
-        w[105],
-        w[106],
-        w[107],
-        w[108],
-        w[109],
-        w[110],
-        w[111],
-        w[112],
-        w[113],
-        w[114],
-        w[115],
-        w[116],
-        w[117],
-        w[118],
-        w[119],
-        w[120],
-        w[121],
-        w[122],
-        w[123],
-        w[124],
-        w[125],
-        w[126],
-        w[127],
-        w[128],
-        w[129],
-        w[130],
-        w[131],
-        w[132],
-        w[133],
-        w[134],
-        w[135],
-        w[136],
-        w[137],
-        w[138],
-        w[139],
-        w[140],
-        w[141],
-        w[142],
-        w[143],
-        w[144],
-        w[145],
-        w[146],
-        w[147],
-        w[148],
-        w[149],
-        w[150],
-        w[151],
-        w[152],
-        w[153],
-        w[154],
-        w[155],
-        w[156],
-        w[157],
-        w[158],
-        w[159],
-        w[160],
-        w[161],
-        w[162],
-        w[163],
-        w[164],
-        w[165],
-        w[166],
-        w[167],
-        w[168],
-        w[169],
-        w[170],
-        w[171],
-        w[172],
-        w[173],
-        w[174],
-        w[175],
-        w[176],
-        w[177],
-        w[178],
-        w[179],
-        w[180],
-        w[181],
-        w[182],
-        w[183],
-        w[184],
-        w[185],
-        w[186],
-        w[187],
-        w[188],
-        w[189],
-        w[190],
-        w[191],
-        w[192],
-        w[193],
-        w[194],
-        w[195],
-        w[196],
-        w[197],
-        w[198],
-        w[199],
-        w[200],
-        w[201],
-        w[202],
-        w[203],
-        w[204],
-        w[205],
-        w[206],
-        w[207],
-        w[208],
-        w[209],
-        w[210],
-        w[211],
-        w[212],
-        w[213],
-        w[214],
-        w[215],
-        w[216],
-        w[217],
-        w[218],
-        w[219],
-        w[220],
-        w[221],
-        w[222],
-        w[223],
-        w[224],
-        w[225],
-        w[226],
-        w[227],
-        w[228],
-        w[229],
-        w[230],
-        w[231],
-        w[232],
-        w[233],
-        w[234],
-        w[235],
-        w[236],
-        w[237],
-        w[238],
-        w[239],
-        w[240],
-        w[241],
-        w[242],
-        w[243],
-        w[244],
-        w[245],
-        w[246],
-        w[247],
-        w[248],
-        w[249],
-        w[250],
-        w[251],
-        w[252],
-        w[253],
-        w[254],
-        w[255],
-        w[256],
-        w[257],
-        w[258],
-        w[259],
-        w[260],
-        w[261],
-        w[262],
-        w[263],
-        w[264],
-        w[265],
-        w[266],
-        w[267],
-        w[268],
-        w[269],
-        w[270],
-        w[271],
-        w[272],
-        w[273],
-        w[274],
-        w[275],
-        w[276],
-        w[277],
-        w[278],
-        w[279],
-        w[280],
-        w[281],
-        w[282],
-        w[283],
-        w[284],
-        w[285],
-        w[286],
-        w[287],
-        w[288],
-        w[289],
-        w[290],
-        w[291],
-        w[292],
-        w[293],
-        w[294],
-        w[295],
-        w[296],
-        w[297],
-        w[298],
-        w[299],
-        w[300],
-        w[301],
-        w[302],
-        w[303],
-        w[304],
-        w[305],
-        w[306],
-        w[307],
-        w[308],
-        w[309],
-        w[310],
-        w[311],
-        w[312],
-        w[313],
-        w[314],
-        w[315],
-        w[316],
-        w[317],
-        w[318],
-        w[319],
-        w[320],
-        w[321],
-        w[322],
-        w[323],
-        w[324],
-        w[325],
-        w[326],
-        w[327],
-        w[328],
-        w[329],
-        w[330],
-        w[331],
-        w[332],
-        w[333],
-        w[334],
-        w[335],
-        w[336],
-        w[337],
-        w[338],
-        w[339],
-        w[340],
-        w[341],
-        w[342],
-        w[343],
-        w[344],
-        w[345],
-        w[346],
-        w[347],
-        w[348],
-        w[349],
-        w[350],
-        w[351],
-        w[352],
-        w[353],
-        w[354],
-        w[355],
-        w[356],
-        w[357],
-        w[358],
-        w[359],
-        w[360],
-        w[361],
-        w[362],
-        w[363],
-        w[364],
-        w[365],
-        w[366],
-        w[367],
-        w[368],
-        w[369],
-        w[370],
-        w[371],
-        w[372],
-        w[373],
-        w[374],
-        w[375],
-        w[376],
-        w[377],
-        w[378],
-        w[379],
-        w[380],
-        w[381],
-        w[382],
-        w[383],
-        w[384],
-        w[385],
-        w[386],
-        w[387],
-        w[388],
-        w[389],
-        w[390],
-        w[391],
-        w[392],
-        w[393],
-        w[394],
-        w[395],
-        w[396],
-        w[397],
-        w[398],
-        w[399],
-        w[400],
-        w[401],
-        w[402],
-        w[403],
-        w[404],
-        w[405],
-        w[406],
-        w[407],
-        w[408],
-        w[409],
-        w[410],
-        w[411],
-        w[412],
-        w[413],
-        w[414],
-        w[415],
-        w[416],
-        w[417],
-        w[418],
-        w[419],
-        w[420],
-        w[421],
-        w[422],
-        w[423],
-        w[424],
-        w[425],
-        w[426],
-        w[427],
-        w[428],
-        w[429],
-        w[430],
-        w[431],
-        w[432],
-        w[433],
-        w[434],
-        w[435],
-        w[436],
-        w[437],
-        w[438],
-        w[439],
-        w[440],
-        w[441],
-        w[442],
-        w[443],
-        w[444],
-        w[445],
-        w[446],
-        w[447],
-        w[448],
-        w[449],
-        w[450],
-        w[451],
-        w[452],
-        w[453],
-        w[454],
-        w[455],
-        w[456],
-        w[457],
-        w[458],
-        w[459],
-        w[460],
-        w[461],
-        w[462],
-        w[463],
-        w[464],
-        w[465],
-        w[466],
-        w[467],
-        w[468],
-        w[469],
-        w[470],
-        w[471],
-        w[472],
-        w[473],
-        w[474],
-        w[475],
-        w[476],
-        w[477],
-        w[478],
-        w[479],
-        w[480],
-        w[481],
-        w[482],
-        w[483],
-        w[484],
-        w[485],
-        w[486],
-        w[487],
-        w[488],
-        w[489],
-        w[490],
-        w[491],
-        w[492],
-        w[493],
-        w[494],
-        w[495],
-        w[496],
-        w[497],
-        w[498],
-        w[499],
-        w[500],
-        w[501],
-        w[502],
-        w[503],
-        w[504],
-        w[505],
-        w[506],
-        w[507],
-        w[508],
-        w[509],
-        w[510],
-        w[511],
-        w[512],
-        w[513],
-        w[514],
-        w[515],
-        w[516],
-        w[517],
-        w[518],
-        w[519],
-        w[520],
-        w[521],
-        w[522],
-        w[523],
-        w[524],
-        w[525],
-        w[526],
-        w[527],
-        w[528],
-        w[529],
-        w[530],
-        w[531],
-        w[532],
-        w[533],
-        w[534],
-        w[535],
-        w[536],
-        w[537],
-        w[538],
-        w[539],
-        w[540],
-        w[541],
-        w[542],
-        w[543],
-        w[544],
-        w[545],
-        w[546],
-        w[547],
-        w[548],
-        w[549],
-        w[550],
-        w[551],
-        w[552],
-        w[553],
-        w[554],
-        w[555],
-        w[556],
-        w[557],
-        w[558],
-        w[559],
-        w[560],
-        w[561],
-        w[562],
-        w[563],
-        w[564],
-        w[565],
-        w[566],
-        w[567],
-        w[568],
-        w[569],
-        w[570],
-        w[571],
-        w[572],
-        w[573],
-        w[574],
-        w[575],
-        w[576],
-        w[577],
-        w[578],
-        w[579],
-        w[580],
-        w[581],
-        w[582],
-        w[583],
-        w[584],
-        w[585],
-        w[586],
-        w[587],
-        w[588],
-        w[589],
-        w[590],
-        w[591],
-        w[592],
-        w[593],
-        w[594],
-        w[595],
-        w[596],
-        w[597],
-        w[598],
-        w[599],
-        w[600],
-        w[601],
-        w[602],
-        w[603],
-        w[604],
-        w[605],
-        w[606],
-        w[607],
-        w[608],
-        w[609],
-        w[610],
-        w[611],
-        w[612],
-        w[613],
-        w[614],
-        w[615],
-        w[616],
-        w[617],
-        w[618],
-        w[619],
-    ];
-    let x593 = sl_j10_lag_y * k10 + r_seg_9_zz * hc_seg_10_x - r_seg_9_xz * hc_seg_10_z;
-    let x594 = sl_j10_lag_z * k10 + r_seg_9_xz * hc_seg_10_y - r_seg_9_yz * hc_seg_10_x;
-    let x595 = (-((r_j9_lag_frame_xx * x589 + r_j9_lag_frame_yx * x590
-        + r_j9_lag_frame_zx * x591))) + sl_j9_flap_x * x592 + sl_j9_flap_y * x593
-        + sl_j9_flap_z * x594;
-    let x596 = r_seg_8_xz * x589 + r_seg_8_yz * x590 + r_seg_8_zz * x591
-        + sl_j9_lag_x * x592 + sl_j9_lag_y * x593 + sl_j9_lag_z * x594;
-    let x597 = (-((r_j8_lag_frame_xx * x589 + r_j8_lag_frame_yx * x590
-        + r_j8_lag_frame_zx * x591))) + sl_j8_flap_x * x592 + sl_j8_flap_y * x593
-        + sl_j8_flap_z * x594;
-    let x598 = r_seg_7_xz * x589 + r_seg_7_yz * x590 + r_seg_7_zz * x591
-        + sl_j8_lag_x * x592 + sl_j8_lag_y * x593 + sl_j8_lag_z * x594;
-    let x599 = (-((r_j7_lag_frame_xx * x589 + r_j7_lag_frame_yx * x590
-        + r_j7_lag_frame_zx * x591))) + sl_j7_flap_x * x592 + sl_j7_flap_y * x593
-        + sl_j7_flap_z * x594;
-    let x600 = r_seg_6_xz * x589 + r_seg_6_yz * x590 + r_seg_6_zz * x591
-        + sl_j7_lag_x * x592 + sl_j7_lag_y * x593 + sl_j7_lag_z * x594;
-    let x601 = (-((r_j6_lag_frame_xx * x589 + r_j6_lag_frame_yx * x590
-        + r_j6_lag_frame_zx * x591))) + sl_j6_flap_x * x592 + sl_j6_flap_y * x593
-        + sl_j6_flap_z * x594;
-    let x602 = r_seg_5_xz * x589 + r_seg_5_yz * x590 + r_seg_5_zz * x591
-        + sl_j6_lag_x * x592 + sl_j6_lag_y * x593 + sl_j6_lag_z * x594;
-    let x603 = (-((r_j5_lag_frame_xx * x589 + r_j5_lag_frame_yx * x590
-        + r_j5_lag_frame_zx * x591))) + sl_j5_flap_x * x592 + sl_j5_flap_y * x593
-        + sl_j5_flap_z * x594;
-    let x604 = r_seg_4_xz * x589 + r_seg_4_yz * x590 + r_seg_4_zz * x591
-        + sl_j5_lag_x * x592 + sl_j5_lag_y * x593 + sl_j5_lag_z * x594;
-    let x605 = (-((r_j4_lag_frame_xx * x589 + r_j4_lag_frame_yx * x590
-        + r_j4_lag_frame_zx * x591))) + sl_j4_flap_x * x592 + sl_j4_flap_y * x593
-        + sl_j4_flap_z * x594;
-    let x606 = r_seg_3_xz * x589 + r_seg_3_yz * x590 + r_seg_3_zz * x591
-        + sl_j4_lag_x * x592 + sl_j4_lag_y * x593 + sl_j4_lag_z * x594;
-    let x607 = (-((r_j3_lag_frame_xx * x589 + r_j3_lag_frame_yx * x590
-        + r_j3_lag_frame_zx * x591))) + sl_j3_flap_x * x592 + sl_j3_flap_y * x593
-        + sl_j3_flap_z * x594;
-    let x608 = r_seg_2_xz * x589 + r_seg_2_yz * x590 + r_seg_2_zz * x591
-        + sl_j3_lag_x * x592 + sl_j3_lag_y * x593 + sl_j3_lag_z * x594;
-    let x609 = (-((r_j2_lag_frame_xx * x589 + r_j2_lag_frame_yx * x590
-        + r_j2_lag_frame_zx * x591))) + sl_j2_flap_x * x592 + sl_j2_flap_y * x593
-        + sl_j2_flap_z * x594;
-    let x610 = r_seg_1_xz * x589 + r_seg_1_yz * x590 + cos_beta_1 * x591
-        + sl_j2_lag_x * x592 + sl_j2_lag_y * x593 + sl_j2_lag_z * x594;
-    let x611 = (-((cos_zeta_1 * x589 + sin_zeta_1 * x590))) + sl_j1_flap_z * x594;
-    let x612 = x591 + (-(a * x592));
-    // j10_flap: joint force and mass-matrix column
-    let x613 = (-((r_j10_lag_frame_xx * x286 + r_j10_lag_frame_yx * x289
-        + r_j10_lag_frame_zx * x290))) + sl_j10_flap_z * hc_seg_10_y
-        - sl_j10_flap_y * hc_seg_10_z;
-    let x614 = (-((r_j10_lag_frame_xx * x289 + r_j10_lag_frame_yx * x287
-        + r_j10_lag_frame_zx * x291))) + sl_j10_flap_x * hc_seg_10_z
-        - sl_j10_flap_z * hc_seg_10_x;
-    let x615 = (-((r_j10_lag_frame_xx * x290 + r_j10_lag_frame_yx * x291
-        + r_j10_lag_frame_zx * x288))) + sl_j10_flap_y * hc_seg_10_x
-        - sl_j10_flap_x * hc_seg_10_y;
-    let x616 = sl_j10_flap_x * k10 + r_j10_lag_frame_zx * hc_seg_10_y
-        - r_j10_lag_frame_yx * hc_seg_10_z;
-    let x617 = sl_j10_flap_y * k10 + r_j10_lag_frame_xx * hc_seg_10_z
-        - r_j10_lag_frame_zx * hc_seg_10_x;
-    let x618 = sl_j10_flap_z * k10 + r_j10_lag_frame_yx * hc_seg_10_x
-        - r_j10_lag_frame_xx * hc_seg_10_y;
-    let x619 = r_seg_9_xz * x613 + r_seg_9_yz * x614 + r_seg_9_zz * x615
-        + sl_j10_lag_x * x616 + sl_j10_lag_y * x617 + sl_j10_lag_z * x618;
-    let x620 = (-((r_j9_lag_frame_xx * x613 + r_j9_lag_frame_yx * x614
-        + r_j9_lag_frame_zx * x615))) + sl_j9_flap_x * x616 + sl_j9_flap_y * x617
-        + sl_j9_flap_z * x618;
-    let x621 = r_seg_8_xz * x613 + r_seg_8_yz * x614 + r_seg_8_zz * x615
-        + sl_j9_lag_x * x616 + sl_j9_lag_y * x617 + sl_j9_lag_z * x618;
-    let x622 = (-((r_j8_lag_frame_xx * x613 + r_j8_lag_frame_yx * x614
-        + r_j8_lag_frame_zx * x615))) + sl_j8_flap_x * x616 + sl_j8_flap_y * x617
-        + sl_j8_flap_z * x618;
-    let x623 = r_seg_7_xz * x613 + r_seg_7_yz * x614 + r_seg_7_zz * x615
-        + sl_j8_lag_x * x616 + sl_j8_lag_y * x617 + sl_j8_lag_z * x618;
-    let x624 = (-((r_j7_lag_frame_xx * x613 + r_j7_lag_frame_yx * x614
-        + r_j7_lag_frame_zx * x615))) + sl_j7_flap_x * x616 + sl_j7_flap_y * x617
-        + sl_j7_flap_z * x618;
-    let x625 = r_seg_6_xz * x613 + r_seg_6_yz * x614 + r_seg_6_zz * x615
-        + sl_j7_lag_x * x616 + sl_j7_lag_y * x617 + sl_j7_lag_z * x618;
-    let x626 = (-((r_j6_lag_frame_xx * x613 + r_j6_lag_frame_yx * x614
-        + r_j6_lag_frame_zx * x615))) + sl_j6_flap_x * x616 + sl_j6_flap_y * x617
-        + sl_j6_flap_z * x618;
-    let x627 = r_seg_5_xz * x613 + r_seg_5_yz * x614 + r_seg_5_zz * x615
-        + sl_j6_lag_x * x616 + sl_j6_lag_y * x617 + sl_j6_lag_z * x618;
-    let x628 = (-((r_j5_lag_frame_xx * x613 + r_j5_lag_frame_yx * x614
-        + r_j5_lag_frame_zx * x615))) + sl_j5_flap_x * x616 + sl_j5_flap_y * x617
-        + sl_j5_flap_z * x618;
-    let x629 = r_seg_4_xz * x613 + r_seg_4_yz * x614 + r_seg_4_zz * x615
-        + sl_j5_lag_x * x616 + sl_j5_lag_y * x617 + sl_j5_lag_z * x618;
-    let x630 = (-((r_j4_lag_frame_xx * x613 + r_j4_lag_frame_yx * x614
-        + r_j4_lag_frame_zx * x615))) + sl_j4_flap_x * x616 + sl_j4_flap_y * x617
-        + sl_j4_flap_z * x618;
-    let x631 = r_seg_3_xz * x613 + r_seg_3_yz * x614 + r_seg_3_zz * x615
-        + sl_j4_lag_x * x616 + sl_j4_lag_y * x617 + sl_j4_lag_z * x618;
-    let x632 = (-((r_j3_lag_frame_xx * x613 + r_j3_lag_frame_yx * x614
-        + r_j3_lag_frame_zx * x615))) + sl_j3_flap_x * x616 + sl_j3_flap_y * x617
-        + sl_j3_flap_z * x618;
-    let x633 = r_seg_2_xz * x613 + r_seg_2_yz * x614 + r_seg_2_zz * x615
-        + sl_j3_lag_x * x616 + sl_j3_lag_y * x617 + sl_j3_lag_z * x618;
-    let x634 = (-((r_j2_lag_frame_xx * x613 + r_j2_lag_frame_yx * x614
-        + r_j2_lag_frame_zx * x615))) + sl_j2_flap_x * x616 + sl_j2_flap_y * x617
-        + sl_j2_flap_z * x618;
-    let x635 = r_seg_1_xz * x613 + r_seg_1_yz * x614 + cos_beta_1 * x615
-        + sl_j2_lag_x * x616 + sl_j2_lag_y * x617 + sl_j2_lag_z * x618;
-    let x636 = (-((cos_zeta_1 * x613 + sin_zeta_1 * x614))) + sl_j1_flap_z * x618;
-    let x637 = x615 + (-(a * x616));
-    // j11_lag: joint force and mass-matrix column
-    let x638 = r_seg_10_xz * x280 + r_seg_10_yz * x283 + r_seg_10_zz * x284
-        + sl_j11_lag_z * hc_seg_11_y - sl_j11_lag_y * hc_seg_11_z;
-    let x639 = r_seg_10_xz * x283 + r_seg_10_yz * x281 + r_seg_10_zz * x285
-        + sl_j11_lag_x * hc_seg_11_z - sl_j11_lag_z * hc_seg_11_x;
-    let x640 = r_seg_10_xz * x284 + r_seg_10_yz * x285 + r_seg_10_zz * x282
-        + sl_j11_lag_y * hc_seg_11_x - sl_j11_lag_x * hc_seg_11_y;
-    let x641 = sl_j11_lag_x * k9 + r_seg_10_yz * hc_seg_11_z - r_seg_10_zz * hc_seg_11_y;
-    let x642 = sl_j11_lag_y * k9 + r_seg_10_zz * hc_seg_11_x - r_seg_10_xz * hc_seg_11_z;
-    let x643 = sl_j11_lag_z * k9 + r_seg_10_xz * hc_seg_11_y - r_seg_10_yz * hc_seg_11_x;
-    let x644 = (-((r_j10_lag_frame_xx * x638 + r_j10_lag_frame_yx * x639
-        + r_j10_lag_frame_zx * x640))) + sl_j10_flap_x * x641 + sl_j10_flap_y * x642
-        + sl_j10_flap_z * x643;
-    let x645 = r_seg_9_xz * x638 + r_seg_9_yz * x639 + r_seg_9_zz * x640
-        + sl_j10_lag_x * x641 + sl_j10_lag_y * x642 + sl_j10_lag_z * x643;
-    let x646 = (-((r_j9_lag_frame_xx * x638 + r_j9_lag_frame_yx * x639
-        + r_j9_lag_frame_zx * x640))) + sl_j9_flap_x * x641 + sl_j9_flap_y * x642
-        + sl_j9_flap_z * x643;
-    let x647 = r_seg_8_xz * x638 + r_seg_8_yz * x639 + r_seg_8_zz * x640
-        + sl_j9_lag_x * x641 + sl_j9_lag_y * x642 + sl_j9_lag_z * x643;
-    let x648 = (-((r_j8_lag_frame_xx * x638 + r_j8_lag_frame_yx * x639
-        + r_j8_lag_frame_zx * x640))) + sl_j8_flap_x * x641 + sl_j8_flap_y * x642
-        + sl_j8_flap_z * x643;
-    let x649 = r_seg_7_xz * x638 + r_seg_7_yz * x639 + r_seg_7_zz * x640
-        + sl_j8_lag_x * x641 + sl_j8_lag_y * x642 + sl_j8_lag_z * x643;
-    let x650 = (-((r_j7_lag_frame_xx * x638 + r_j7_lag_frame_yx * x639
-        + r_j7_lag_frame_zx * x640))) + sl_j7_flap_x * x641 + sl_j7_flap_y * x642
-        + sl_j7_flap_z * x643;
-    let x651 = r_seg_6_xz * x638 + r_seg_6_yz * x639 + r_seg_6_zz * x640
-        + sl_j7_lag_x * x641 + sl_j7_lag_y * x642 + sl_j7_lag_z * x643;
-    let x652 = (-((r_j6_lag_frame_xx * x638 + r_j6_lag_frame_yx * x639
-        + r_j6_lag_frame_zx * x640))) + sl_j6_flap_x * x641 + sl_j6_flap_y * x642
-        + sl_j6_flap_z * x643;
-    let x653 = r_seg_5_xz * x638 + r_seg_5_yz * x639 + r_seg_5_zz * x640
-        + sl_j6_lag_x * x641 + sl_j6_lag_y * x642 + sl_j6_lag_z * x643;
-    let x654 = (-((r_j5_lag_frame_xx * x638 + r_j5_lag_frame_yx * x639
-        + r_j5_lag_frame_zx * x640))) + sl_j5_flap_x * x641 + sl_j5_flap_y * x642
-        + sl_j5_flap_z * x643;
-    let x655 = r_seg_4_xz * x638 + r_seg_4_yz * x639 + r_seg_4_zz * x640
-        + sl_j5_lag_x * x641 + sl_j5_lag_y * x642 + sl_j5_lag_z * x643;
-    let x656 = (-((r_j4_lag_frame_xx * x638 + r_j4_lag_frame_yx * x639
-        + r_j4_lag_frame_zx * x640))) + sl_j4_flap_x * x641 + sl_j4_flap_y * x642
-        + sl_j4_flap_z * x643;
-    let x657 = r_seg_3_xz * x638 + r_seg_3_yz * x639 + r_seg_3_zz * x640
-        + sl_j4_lag_x * x641 + sl_j4_lag_y * x642 + sl_j4_lag_z * x643;
-    let x658 = (-((r_j3_lag_frame_xx * x638 + r_j3_lag_frame_yx * x639
-        + r_j3_lag_frame_zx * x640))) + sl_j3_flap_x * x641 + sl_j3_flap_y * x642
-        + sl_j3_flap_z * x643;
-    let x659 = r_seg_2_xz * x638 + r_seg_2_yz * x639 + r_seg_2_zz * x640
-        + sl_j3_lag_x * x641 + sl_j3_lag_y * x642 + sl_j3_lag_z * x643;
-    let x660 = (-((r_j2_lag_frame_xx * x638 + r_j2_lag_frame_yx * x639
-        + r_j2_lag_frame_zx * x640))) + sl_j2_flap_x * x641 + sl_j2_flap_y * x642
-        + sl_j2_flap_z * x643;
-    let x661 = r_seg_1_xz * x638 + r_seg_1_yz * x639 + cos_beta_1 * x640
-        + sl_j2_lag_x * x641 + sl_j2_lag_y * x642 + sl_j2_lag_z * x643;
-    let x662 = (-((cos_zeta_1 * x638 + sin_zeta_1 * x639))) + sl_j1_flap_z * x643;
-    let x663 = x640 + (-(a * x641));
-    // j11_flap: joint force and mass-matrix column
-    let x664 = (-((r_j11_lag_frame_xx * x280 + r_j11_lag_frame_yx * x283
-        + r_j11_lag_frame_zx * x284))) + sl_j11_flap_z * hc_seg_11_y
-        - sl_j11_flap_y * hc_seg_11_z;
-    let x665 = (-((r_j11_lag_frame_xx * x283 + r_j11_lag_frame_yx * x281
-        + r_j11_lag_frame_zx * x285))) + sl_j11_flap_x * hc_seg_11_z
-        - sl_j11_flap_z * hc_seg_11_x;
-    let x666 = (-((r_j11_lag_frame_xx * x284 + r_j11_lag_frame_yx * x285
-        + r_j11_lag_frame_zx * x282))) + sl_j11_flap_y * hc_seg_11_x
-        - sl_j11_flap_x * hc_seg_11_y;
-    let x667 = sl_j11_flap_x * k9 + r_j11_lag_frame_zx * hc_seg_11_y
-        - r_j11_lag_frame_yx * hc_seg_11_z;
-    let x668 = sl_j11_flap_y * k9 + r_j11_lag_frame_xx * hc_seg_11_z
-        - r_j11_lag_frame_zx * hc_seg_11_x;
-    let x669 = sl_j11_flap_z * k9 + r_j11_lag_frame_yx * hc_seg_11_x
-        - r_j11_lag_frame_xx * hc_seg_11_y;
-    let x670 = r_seg_10_xz * x664 + r_seg_10_yz * x665 + r_seg_10_zz * x666
-        + sl_j11_lag_x * x667 + sl_j11_lag_y * x668 + sl_j11_lag_z * x669;
-    let x671 = (-((r_j10_lag_frame_xx * x664 + r_j10_lag_frame_yx * x665
-        + r_j10_lag_frame_zx * x666))) + sl_j10_flap_x * x667 + sl_j10_flap_y * x668
-        + sl_j10_flap_z * x669;
-    let x672 = r_seg_9_xz * x664 + r_seg_9_yz * x665 + r_seg_9_zz * x666
-        + sl_j10_lag_x * x667 + sl_j10_lag_y * x668 + sl_j10_lag_z * x669;
-    let x673 = (-((r_j9_lag_frame_xx * x664 + r_j9_lag_frame_yx * x665
-        + r_j9_lag_frame_zx * x666))) + sl_j9_flap_x * x667 + sl_j9_flap_y * x668
-        + sl_j9_flap_z * x669;
-    let x674 = r_seg_8_xz * x664 + r_seg_8_yz * x665 + r_seg_8_zz * x666
-        + sl_j9_lag_x * x667 + sl_j9_lag_y * x668 + sl_j9_lag_z * x669;
-    let x675 = (-((r_j8_lag_frame_xx * x664 + r_j8_lag_frame_yx * x665
-        + r_j8_lag_frame_zx * x666))) + sl_j8_flap_x * x667 + sl_j8_flap_y * x668
-        + sl_j8_flap_z * x669;
-    let x676 = r_seg_7_xz * x664 + r_seg_7_yz * x665 + r_seg_7_zz * x666
-        + sl_j8_lag_x * x667 + sl_j8_lag_y * x668 + sl_j8_lag_z * x669;
-    let x677 = (-((r_j7_lag_frame_xx * x664 + r_j7_lag_frame_yx * x665
-        + r_j7_lag_frame_zx * x666))) + sl_j7_flap_x * x667 + sl_j7_flap_y * x668
-        + sl_j7_flap_z * x669;
-    let x678 = r_seg_6_xz * x664 + r_seg_6_yz * x665 + r_seg_6_zz * x666
-        + sl_j7_lag_x * x667 + sl_j7_lag_y * x668 + sl_j7_lag_z * x669;
-    let x679 = (-((r_j6_lag_frame_xx * x664 + r_j6_lag_frame_yx * x665
-        + r_j6_lag_frame_zx * x666))) + sl_j6_flap_x * x667 + sl_j6_flap_y * x668
-        + sl_j6_flap_z * x669;
-    let x680 = r_seg_5_xz * x664 + r_seg_5_yz * x665 + r_seg_5_zz * x666
-        + sl_j6_lag_x * x667 + sl_j6_lag_y * x668 + sl_j6_lag_z * x669;
-    let x681 = (-((r_j5_lag_frame_xx * x664 + r_j5_lag_frame_yx * x665
-        + r_j5_lag_frame_zx * x666))) + sl_j5_flap_x * x667 + sl_j5_flap_y * x668
-        + sl_j5_flap_z * x669;
-    let x682 = r_seg_4_xz * x664 + r_seg_4_yz * x665 + r_seg_4_zz * x666
-        + sl_j5_lag_x * x667 + sl_j5_lag_y * x668 + sl_j5_lag_z * x669;
-    let x683 = (-((r_j4_lag_frame_xx * x664 + r_j4_lag_frame_yx * x665
-        + r_j4_lag_frame_zx * x666))) + sl_j4_flap_x * x667 + sl_j4_flap_y * x668
-        + sl_j4_flap_z * x669;
-    let x684 = r_seg_3_xz * x664 + r_seg_3_yz * x665 + r_seg_3_zz * x666
-        + sl_j4_lag_x * x667 + sl_j4_lag_y * x668 + sl_j4_lag_z * x669;
-    let x685 = (-((r_j3_lag_frame_xx * x664 + r_j3_lag_frame_yx * x665
-        + r_j3_lag_frame_zx * x666))) + sl_j3_flap_x * x667 + sl_j3_flap_y * x668
-        + sl_j3_flap_z * x669;
-    let x686 = r_seg_2_xz * x664 + r_seg_2_yz * x665 + r_seg_2_zz * x666
-        + sl_j3_lag_x * x667 + sl_j3_lag_y * x668 + sl_j3_lag_z * x669;
-    let x687 = (-((r_j2_lag_frame_xx * x664 + r_j2_lag_frame_yx * x665
-        + r_j2_lag_frame_zx * x666))) + sl_j2_flap_x * x667 + sl_j2_flap_y * x668
-        + sl_j2_flap_z * x669;
-    let x688 = r_seg_1_xz * x664 + r_seg_1_yz * x665 + cos_beta_1 * x666
-        + sl_j2_lag_x * x667 + sl_j2_lag_y * x668 + sl_j2_lag_z * x669;
-    let x689 = (-((cos_zeta_1 * x664 + sin_zeta_1 * x665))) + sl_j1_flap_z * x669;
-    let x690 = x666 + (-(a * x667));
-    // j12_lag: joint force and mass-matrix column
-    let x691 = r_seg_11_xz * x274 + r_seg_11_yz * x277 + r_seg_11_zz * x278
-        + sl_j12_lag_z * hc_seg_12_y - sl_j12_lag_y * hc_seg_12_z;
-    let x692 = r_seg_11_xz * x277 + r_seg_11_yz * x275 + r_seg_11_zz * x279
-        + sl_j12_lag_x * hc_seg_12_z - sl_j12_lag_z * hc_seg_12_x;
-    let x693 = r_seg_11_xz * x278 + r_seg_11_yz * x279 + r_seg_11_zz * x276
-        + sl_j12_lag_y * hc_seg_12_x - sl_j12_lag_x * hc_seg_12_y;
-    let x694 = sl_j12_lag_x * k8 + r_seg_11_yz * hc_seg_12_z - r_seg_11_zz * hc_seg_12_y;
-    let x695 = sl_j12_lag_y * k8 + r_seg_11_zz * hc_seg_12_x - r_seg_11_xz * hc_seg_12_z;
-    let x696 = sl_j12_lag_z * k8 + r_seg_11_xz * hc_seg_12_y - r_seg_11_yz * hc_seg_12_x;
-    let x697 = (-((r_j11_lag_frame_xx * x691 + r_j11_lag_frame_yx * x692
-        + r_j11_lag_frame_zx * x693))) + sl_j11_flap_x * x694 + sl_j11_flap_y * x695
-        + sl_j11_flap_z * x696;
-    let x698 = r_seg_10_xz * x691 + r_seg_10_yz * x692 + r_seg_10_zz * x693
-        + sl_j11_lag_x * x694 + sl_j11_lag_y * x695 + sl_j11_lag_z * x696;
-    let x699 = (-((r_j10_lag_frame_xx * x691 + r_j10_lag_frame_yx * x692
-        + r_j10_lag_frame_zx * x693))) + sl_j10_flap_x * x694 + sl_j10_flap_y * x695
-        + sl_j10_flap_z * x696;
-    let x700 = r_seg_9_xz * x691 + r_seg_9_yz * x692 + r_seg_9_zz * x693
-        + sl_j10_lag_x * x694 + sl_j10_lag_y * x695 + sl_j10_lag_z * x696;
-    let x701 = (-((r_j9_lag_frame_xx * x691 + r_j9_lag_frame_yx * x692
-        + r_j9_lag_frame_zx * x693))) + sl_j9_flap_x * x694 + sl_j9_flap_y * x695
-        + sl_j9_flap_z * x696;
-    let x702 = r_seg_8_xz * x691 + r_seg_8_yz * x692 + r_seg_8_zz * x693
-        + sl_j9_lag_x * x694 + sl_j9_lag_y * x695 + sl_j9_lag_z * x696;
-    let x703 = (-((r_j8_lag_frame_xx * x691 + r_j8_lag_frame_yx * x692
-        + r_j8_lag_frame_zx * x693))) + sl_j8_flap_x * x694 + sl_j8_flap_y * x695
-        + sl_j8_flap_z * x696;
-    let x704 = r_seg_7_xz * x691 + r_seg_7_yz * x692 + r_seg_7_zz * x693
-        + sl_j8_lag_x * x694 + sl_j8_lag_y * x695 + sl_j8_lag_z * x696;
-    let x705 = (-((r_j7_lag_frame_xx * x691 + r_j7_lag_frame_yx * x692
-        + r_j7_lag_frame_zx * x693))) + sl_j7_flap_x * x694 + sl_j7_flap_y * x695
-        + sl_j7_flap_z * x696;
-    let x706 = r_seg_6_xz * x691 + r_seg_6_yz * x692 + r_seg_6_zz * x693
-        + sl_j7_lag_x * x694 + sl_j7_lag_y * x695 + sl_j7_lag_z * x696;
-    let x707 = (-((r_j6_lag_frame_xx * x691 + r_j6_lag_frame_yx * x692
-        + r_j6_lag_frame_zx * x693))) + sl_j6_flap_x * x694 + sl_j6_flap_y * x695
-        + sl_j6_flap_z * x696;
-    let x708 = r_seg_5_xz * x691 + r_seg_5_yz * x692 + r_seg_5_zz * x693
-        + sl_j6_lag_x * x694 + sl_j6_lag_y * x695 + sl_j6_lag_z * x696;
-    let x709 = (-((r_j5_lag_frame_xx * x691 + r_j5_lag_frame_yx * x692
-        + r_j5_lag_frame_zx * x693))) + sl_j5_flap_x * x694 + sl_j5_flap_y * x695
-        + sl_j5_flap_z * x696;
-    let x710 = r_seg_4_xz * x691 + r_seg_4_yz * x692 + r_seg_4_zz * x693
-        + sl_j5_lag_x * x694 + sl_j5_lag_y * x695 + sl_j5_lag_z * x696;
-    let x711 = (-((r_j4_lag_frame_xx * x691 + r_j4_lag_frame_yx * x692
-        + r_j4_lag_frame_zx * x693))) + sl_j4_flap_x * x694 + sl_j4_flap_y * x695
-        + sl_j4_flap_z * x696;
-    let x712 = r_seg_3_xz * x691 + r_seg_3_yz * x692 + r_seg_3_zz * x693
-        + sl_j4_lag_x * x694 + sl_j4_lag_y * x695 + sl_j4_lag_z * x696;
-    let x713 = (-((r_j3_lag_frame_xx * x691 + r_j3_lag_frame_yx * x692
-        + r_j3_lag_frame_zx * x693))) + sl_j3_flap_x * x694 + sl_j3_flap_y * x695
-        + sl_j3_flap_z * x696;
-    let x714 = r_seg_2_xz * x691 + r_seg_2_yz * x692 + r_seg_2_zz * x693
-        + sl_j3_lag_x * x694 + sl_j3_lag_y * x695 + sl_j3_lag_z * x696;
-    let x715 = (-((r_j2_lag_frame_xx * x691 + r_j2_lag_frame_yx * x692
-        + r_j2_lag_frame_zx * x693))) + sl_j2_flap_x * x694 + sl_j2_flap_y * x695
-        + sl_j2_flap_z * x696;
-    let x716 = r_seg_1_xz * x691 + r_seg_1_yz * x692 + cos_beta_1 * x693
-        + sl_j2_lag_x * x694 + sl_j2_lag_y * x695 + sl_j2_lag_z * x696;
-    let x717 = (-((cos_zeta_1 * x691 + sin_zeta_1 * x692))) + sl_j1_flap_z * x696;
-    let x718 = x693 + (-(a * x694));
-    // j12_flap: joint force and mass-matrix column
-    let x719 = (-((r_j12_lag_frame_xx * x274 + r_j12_lag_frame_yx * x277
-        + r_j12_lag_frame_zx * x278))) + sl_j12_flap_z * hc_seg_12_y
-        - sl_j12_flap_y * hc_seg_12_z;
-    let x720 = (-((r_j12_lag_frame_xx * x277 + r_j12_lag_frame_yx * x275
-        + r_j12_lag_frame_zx * x279))) + sl_j12_flap_x * hc_seg_12_z
-        - sl_j12_flap_z * hc_seg_12_x;
-    let x721 = (-((r_j12_lag_frame_xx * x278 + r_j12_lag_frame_yx * x279
-        + r_j12_lag_frame_zx * x276))) + sl_j12_flap_y * hc_seg_12_x
-        - sl_j12_flap_x * hc_seg_12_y;
-    let x722 = sl_j12_flap_x * k8 + r_j12_lag_frame_zx * hc_seg_12_y
-        - r_j12_lag_frame_yx * hc_seg_12_z;
-    let x723 = sl_j12_flap_y * k8 + r_j12_lag_frame_xx * hc_seg_12_z
-        - r_j12_lag_frame_zx * hc_seg_12_x;
-    let x724 = sl_j12_flap_z * k8 + r_j12_lag_frame_yx * hc_seg_12_x
-        - r_j12_lag_frame_xx * hc_seg_12_y;
-    let x725 = r_seg_11_xz * x719 + r_seg_11_yz * x720 + r_seg_11_zz * x721
-        + sl_j12_lag_x * x722 + sl_j12_lag_y * x723 + sl_j12_lag_z * x724;
-    let x726 = (-((r_j11_lag_frame_xx * x719 + r_j11_lag_frame_yx * x720
-        + r_j11_lag_frame_zx * x721))) + sl_j11_flap_x * x722 + sl_j11_flap_y * x723
-        + sl_j11_flap_z * x724;
-    let x727 = r_seg_10_xz * x719 + r_seg_10_yz * x720 + r_seg_10_zz * x721
-        + sl_j11_lag_x * x722 + sl_j11_lag_y * x723 + sl_j11_lag_z * x724;
-    let x728 = (-((r_j10_lag_frame_xx * x719 + r_j10_lag_frame_yx * x720
-        + r_j10_lag_frame_zx * x721))) + sl_j10_flap_x * x722 + sl_j10_flap_y * x723
-        + sl_j10_flap_z * x724;
-    let x729 = r_seg_9_xz * x719 + r_seg_9_yz * x720 + r_seg_9_zz * x721
-        + sl_j10_lag_x * x722 + sl_j10_lag_y * x723 + sl_j10_lag_z * x724;
-    let x730 = (-((r_j9_lag_frame_xx * x719 + r_j9_lag_frame_yx * x720
-        + r_j9_lag_frame_zx * x721))) + sl_j9_flap_x * x722 + sl_j9_flap_y * x723
-        + sl_j9_flap_z * x724;
-    let x731 = r_seg_8_xz * x719 + r_seg_8_yz * x720 + r_seg_8_zz * x721
-        + sl_j9_lag_x * x722 + sl_j9_lag_y * x723 + sl_j9_lag_z * x724;
-    let x732 = (-((r_j8_lag_frame_xx * x719 + r_j8_lag_frame_yx * x720
-        + r_j8_lag_frame_zx * x721))) + sl_j8_flap_x * x722 + sl_j8_flap_y * x723
-        + sl_j8_flap_z * x724;
-    let x733 = r_seg_7_xz * x719 + r_seg_7_yz * x720 + r_seg_7_zz * x721
-        + sl_j8_lag_x * x722 + sl_j8_lag_y * x723 + sl_j8_lag_z * x724;
-    let x734 = (-((r_j7_lag_frame_xx * x719 + r_j7_lag_frame_yx * x720
-        + r_j7_lag_frame_zx * x721))) + sl_j7_flap_x * x722 + sl_j7_flap_y * x723
-        + sl_j7_flap_z * x724;
-    let x735 = r_seg_6_xz * x719 + r_seg_6_yz * x720 + r_seg_6_zz * x721
-        + sl_j7_lag_x * x722 + sl_j7_lag_y * x723 + sl_j7_lag_z * x724;
-    let x736 = (-((r_j6_lag_frame_xx * x719 + r_j6_lag_frame_yx * x720
-        + r_j6_lag_frame_zx * x721))) + sl_j6_flap_x * x722 + sl_j6_flap_y * x723
-        + sl_j6_flap_z * x724;
-    let x737 = r_seg_5_xz * x719 + r_seg_5_yz * x720 + r_seg_5_zz * x721
-        + sl_j6_lag_x * x722 + sl_j6_lag_y * x723 + sl_j6_lag_z * x724;
-    let x738 = (-((r_j5_lag_frame_xx * x719 + r_j5_lag_frame_yx * x720
-        + r_j5_lag_frame_zx * x721))) + sl_j5_flap_x * x722 + sl_j5_flap_y * x723
-        + sl_j5_flap_z * x724;
-    let x739 = r_seg_4_xz * x719 + r_seg_4_yz * x720 + r_seg_4_zz * x721
-        + sl_j5_lag_x * x722 + sl_j5_lag_y * x723 + sl_j5_lag_z * x724;
-    let x740 = (-((r_j4_lag_frame_xx * x719 + r_j4_lag_frame_yx * x720
-        + r_j4_lag_frame_zx * x721))) + sl_j4_flap_x * x722 + sl_j4_flap_y * x723
-        + sl_j4_flap_z * x724;
-    let x741 = r_seg_3_xz * x719 + r_seg_3_yz * x720 + r_seg_3_zz * x721
-        + sl_j4_lag_x * x722 + sl_j4_lag_y * x723 + sl_j4_lag_z * x724;
-    let x742 = (-((r_j3_lag_frame_xx * x719 + r_j3_lag_frame_yx * x720
-        + r_j3_lag_frame_zx * x721))) + sl_j3_flap_x * x722 + sl_j3_flap_y * x723
-        + sl_j3_flap_z * x724;
-    let x743 = r_seg_2_xz * x719 + r_seg_2_yz * x720 + r_seg_2_zz * x721
-        + sl_j3_lag_x * x722 + sl_j3_lag_y * x723 + sl_j3_lag_z * x724;
-    let x744 = (-((r_j2_lag_frame_xx * x719 + r_j2_lag_frame_yx * x720
-        + r_j2_lag_frame_zx * x721))) + sl_j2_flap_x * x722 + sl_j2_flap_y * x723
-        + sl_j2_flap_z * x724;
-    let x745 = r_seg_1_xz * x719 + r_seg_1_yz * x720 + cos_beta_1 * x721
-        + sl_j2_lag_x * x722 + sl_j2_lag_y * x723 + sl_j2_lag_z * x724;
-    let x746 = (-((cos_zeta_1 * x719 + sin_zeta_1 * x720))) + sl_j1_flap_z * x724;
-    let x747 = x721 + (-(a * x722));
-    // j13_lag: joint force and mass-matrix column
-    let x748 = r_seg_12_xz * x268 + r_seg_12_yz * x271 + r_seg_12_zz * x272
-        + sl_j13_lag_z * hc_seg_13_y - sl_j13_lag_y * hc_seg_13_z;
-    let x749 = r_seg_12_xz * x271 + r_seg_12_yz * x269 + r_seg_12_zz * x273
-        + sl_j13_lag_x * hc_seg_13_z - sl_j13_lag_z * hc_seg_13_x;
-    let x750 = r_seg_12_xz * x272 + r_seg_12_yz * x273 + r_seg_12_zz * x270
-        + sl_j13_lag_y * hc_seg_13_x - sl_j13_lag_x * hc_seg_13_y;
-    let x751 = sl_j13_lag_x * k7 + r_seg_12_yz * hc_seg_13_z - r_seg_12_zz * hc_seg_13_y;
-    let x752 = sl_j13_lag_y * k7 + r_seg_12_zz * hc_seg_13_x - r_seg_12_xz * hc_seg_13_z;
-    let x753 = sl_j13_lag_z * k7 + r_seg_12_xz * hc_seg_13_y - r_seg_12_yz * hc_seg_13_x;
-    let x754 = (-((r_j12_lag_frame_xx * x748 + r_j12_lag_frame_yx * x749
-        + r_j12_lag_frame_zx * x750))) + sl_j12_flap_x * x751 + sl_j12_flap_y * x752
-        + sl_j12_flap_z * x753;
-    let x755 = r_seg_11_xz * x748 + r_seg_11_yz * x749 + r_seg_11_zz * x750
-        + sl_j12_lag_x * x751 + sl_j12_lag_y * x752 + sl_j12_lag_z * x753;
-    let x756 = (-((r_j11_lag_frame_xx * x748 + r_j11_lag_frame_yx * x749
-        + r_j11_lag_frame_zx * x750))) + sl_j11_flap_x * x751 + sl_j11_flap_y * x752
-        + sl_j11_flap_z * x753;
-    let x757 = r_seg_10_xz * x748 + r_seg_10_yz * x749 + r_seg_10_zz * x750
-        + sl_j11_lag_x * x751 + sl_j11_lag_y * x752 + sl_j11_lag_z * x753;
-    let x758 = (-((r_j10_lag_frame_xx * x748 + r_j10_lag_frame_yx * x749
-        + r_j10_lag_frame_zx * x750))) + sl_j10_flap_x * x751 + sl_j10_flap_y * x752
-        + sl_j10_flap_z * x753;
-    let x759 = r_seg_9_xz * x748 + r_seg_9_yz * x749 + r_seg_9_zz * x750
-        + sl_j10_lag_x * x751 + sl_j10_lag_y * x752 + sl_j10_lag_z * x753;
-    let x760 = (-((r_j9_lag_frame_xx * x748 + r_j9_lag_frame_yx * x749
-        + r_j9_lag_frame_zx * x750))) + sl_j9_flap_x * x751 + sl_j9_flap_y * x752
-        + sl_j9_flap_z * x753;
-    let x761 = r_seg_8_xz * x748 + r_seg_8_yz * x749 + r_seg_8_zz * x750
-        + sl_j9_lag_x * x751 + sl_j9_lag_y * x752 + sl_j9_lag_z * x753;
-    let x762 = (-((r_j8_lag_frame_xx * x748 + r_j8_lag_frame_yx * x749
-        + r_j8_lag_frame_zx * x750))) + sl_j8_flap_x * x751 + sl_j8_flap_y * x752
-        + sl_j8_flap_z * x753;
-    let x763 = r_seg_7_xz * x748 + r_seg_7_yz * x749 + r_seg_7_zz * x750
-        + sl_j8_lag_x * x751 + sl_j8_lag_y * x752 + sl_j8_lag_z * x753;
-    let x764 = (-((r_j7_lag_frame_xx * x748 + r_j7_lag_frame_yx * x749
-        + r_j7_lag_frame_zx * x750))) + sl_j7_flap_x * x751 + sl_j7_flap_y * x752
-        + sl_j7_flap_z * x753;
-    let x765 = r_seg_6_xz * x748 + r_seg_6_yz * x749 + r_seg_6_zz * x750
-        + sl_j7_lag_x * x751 + sl_j7_lag_y * x752 + sl_j7_lag_z * x753;
-    let x766 = (-((r_j6_lag_frame_xx * x748 + r_j6_lag_frame_yx * x749
-        + r_j6_lag_frame_zx * x750))) + sl_j6_flap_x * x751 + sl_j6_flap_y * x752
-        + sl_j6_flap_z * x753;
-    let x767 = r_seg_5_xz * x748 + r_seg_5_yz * x749 + r_seg_5_zz * x750
-        + sl_j6_lag_x * x751 + sl_j6_lag_y * x752 + sl_j6_lag_z * x753;
-    let x768 = (-((r_j5_lag_frame_xx * x748 + r_j5_lag_frame_yx * x749
-        + r_j5_lag_frame_zx * x750))) + sl_j5_flap_x * x751 + sl_j5_flap_y * x752
-        + sl_j5_flap_z * x753;
-    let x769 = r_seg_4_xz * x748 + r_seg_4_yz * x749 + r_seg_4_zz * x750
-        + sl_j5_lag_x * x751 + sl_j5_lag_y * x752 + sl_j5_lag_z * x753;
-    let x770 = (-((r_j4_lag_frame_xx * x748 + r_j4_lag_frame_yx * x749
-        + r_j4_lag_frame_zx * x750))) + sl_j4_flap_x * x751 + sl_j4_flap_y * x752
-        + sl_j4_flap_z * x753;
-    let x771 = r_seg_3_xz * x748 + r_seg_3_yz * x749 + r_seg_3_zz * x750
-        + sl_j4_lag_x * x751 + sl_j4_lag_y * x752 + sl_j4_lag_z * x753;
-    let x772 = (-((r_j3_lag_frame_xx * x748 + r_j3_lag_frame_yx * x749
-        + r_j3_lag_frame_zx * x750))) + sl_j3_flap_x * x751 + sl_j3_flap_y * x752
-        + sl_j3_flap_z * x753;
-    let x773 = r_seg_2_xz * x748 + r_seg_2_yz * x749 + r_seg_2_zz * x750
-        + sl_j3_lag_x * x751 + sl_j3_lag_y * x752 + sl_j3_lag_z * x753;
-    let x774 = (-((r_j2_lag_frame_xx * x748 + r_j2_lag_frame_yx * x749
-        + r_j2_lag_frame_zx * x750))) + sl_j2_flap_x * x751 + sl_j2_flap_y * x752
-        + sl_j2_flap_z * x753;
-    let x775 = r_seg_1_xz * x748 + r_seg_1_yz * x749 + cos_beta_1 * x750
-        + sl_j2_lag_x * x751 + sl_j2_lag_y * x752 + sl_j2_lag_z * x753;
-    let x776 = (-((cos_zeta_1 * x748 + sin_zeta_1 * x749))) + sl_j1_flap_z * x753;
-    let x777 = x750 + (-(a * x751));
-    // j13_flap: joint force and mass-matrix column
-    let x778 = (-((r_j13_lag_frame_xx * x268 + r_j13_lag_frame_yx * x271
-        + r_j13_lag_frame_zx * x272))) + sl_j13_flap_z * hc_seg_13_y
-        - sl_j13_flap_y * hc_seg_13_z;
-    let x779 = (-((r_j13_lag_frame_xx * x271 + r_j13_lag_frame_yx * x269
-        + r_j13_lag_frame_zx * x273))) + sl_j13_flap_x * hc_seg_13_z
-        - sl_j13_flap_z * hc_seg_13_x;
-    let x780 = (-((r_j13_lag_frame_xx * x272 + r_j13_lag_frame_yx * x273
-        + r_j13_lag_frame_zx * x270))) + sl_j13_flap_y * hc_seg_13_x
-        - sl_j13_flap_x * hc_seg_13_y;
-    let x781 = sl_j13_flap_x * k7 + r_j13_lag_frame_zx * hc_seg_13_y
-        - r_j13_lag_frame_yx * hc_seg_13_z;
-    let x782 = sl_j13_flap_y * k7 + r_j13_lag_frame_xx * hc_seg_13_z
-        - r_j13_lag_frame_zx * hc_seg_13_x;
-    let x783 = sl_j13_flap_z * k7 + r_j13_lag_frame_yx * hc_seg_13_x
-        - r_j13_lag_frame_xx * hc_seg_13_y;
-    let x784 = r_seg_12_xz * x778 + r_seg_12_yz * x779 + r_seg_12_zz * x780
-        + sl_j13_lag_x * x781 + sl_j13_lag_y * x782 + sl_j13_lag_z * x783;
-    let x785 = (-((r_j12_lag_frame_xx * x778 + r_j12_lag_frame_yx * x779
-        + r_j12_lag_frame_zx * x780))) + sl_j12_flap_x * x781 + sl_j12_flap_y * x782
-        + sl_j12_flap_z * x783;
-    let x786 = r_seg_11_xz * x778 + r_seg_11_yz * x779 + r_seg_11_zz * x780
-        + sl_j12_lag_x * x781 + sl_j12_lag_y * x782 + sl_j12_lag_z * x783;
-    let x787 = (-((r_j11_lag_frame_xx * x778 + r_j11_lag_frame_yx * x779
-        + r_j11_lag_frame_zx * x780))) + sl_j11_flap_x * x781 + sl_j11_flap_y * x782
-        + sl_j11_flap_z * x783;
-    let x788 = r_seg_10_xz * x778 + r_seg_10_yz * x779 + r_seg_10_zz * x780
-        + sl_j11_lag_x * x781 + sl_j11_lag_y * x782 + sl_j11_lag_z * x783;
-    let x789 = (-((r_j10_lag_frame_xx * x778 + r_j10_lag_frame_yx * x779
-        + r_j10_lag_frame_zx * x780))) + sl_j10_flap_x * x781 + sl_j10_flap_y * x782
-        + sl_j10_flap_z * x783;
-    let x790 = r_seg_9_xz * x778 + r_seg_9_yz * x779 + r_seg_9_zz * x780
-        + sl_j10_lag_x * x781 + sl_j10_lag_y * x782 + sl_j10_lag_z * x783;
-    let x791 = (-((r_j9_lag_frame_xx * x778 + r_j9_lag_frame_yx * x779
-        + r_j9_lag_frame_zx * x780))) + sl_j9_flap_x * x781 + sl_j9_flap_y * x782
-        + sl_j9_flap_z * x783;
-    let x792 = r_seg_8_xz * x778 + r_seg_8_yz * x779 + r_seg_8_zz * x780
-        + sl_j9_lag_x * x781 + sl_j9_lag_y * x782 + sl_j9_lag_z * x783;
-    let x793 = (-((r_j8_lag_frame_xx * x778 + r_j8_lag_frame_yx * x779
-        + r_j8_lag_frame_zx * x780))) + sl_j8_flap_x * x781 + sl_j8_flap_y * x782
-        + sl_j8_flap_z * x783;
-    let x794 = r_seg_7_xz * x778 + r_seg_7_yz * x779 + r_seg_7_zz * x780
-        + sl_j8_lag_x * x781 + sl_j8_lag_y * x782 + sl_j8_lag_z * x783;
-    let x795 = (-((r_j7_lag_frame_xx * x778 + r_j7_lag_frame_yx * x779
-        + r_j7_lag_frame_zx * x780))) + sl_j7_flap_x * x781 + sl_j7_flap_y * x782
-        + sl_j7_flap_z * x783;
-    let x796 = r_seg_6_xz * x778 + r_seg_6_yz * x779 + r_seg_6_zz * x780
-        + sl_j7_lag_x * x781 + sl_j7_lag_y * x782 + sl_j7_lag_z * x783;
-    let x797 = (-((r_j6_lag_frame_xx * x778 + r_j6_lag_frame_yx * x779
-        + r_j6_lag_frame_zx * x780))) + sl_j6_flap_x * x781 + sl_j6_flap_y * x782
-        + sl_j6_flap_z * x783;
-    let x798 = r_seg_5_xz * x778 + r_seg_5_yz * x779 + r_seg_5_zz * x780
-        + sl_j6_lag_x * x781 + sl_j6_lag_y * x782 + sl_j6_lag_z * x783;
-    let x799 = (-((r_j5_lag_frame_xx * x778 + r_j5_lag_frame_yx * x779
-        + r_j5_lag_frame_zx * x780))) + sl_j5_flap_x * x781 + sl_j5_flap_y * x782
-        + sl_j5_flap_z * x783;
-    let x800 = r_seg_4_xz * x778 + r_seg_4_yz * x779 + r_seg_4_zz * x780
-        + sl_j5_lag_x * x781 + sl_j5_lag_y * x782 + sl_j5_lag_z * x783;
-    let x801 = (-((r_j4_lag_frame_xx * x778 + r_j4_lag_frame_yx * x779
-        + r_j4_lag_frame_zx * x780))) + sl_j4_flap_x * x781 + sl_j4_flap_y * x782
-        + sl_j4_flap_z * x783;
-    let x802 = r_seg_3_xz * x778 + r_seg_3_yz * x779 + r_seg_3_zz * x780
-        + sl_j4_lag_x * x781 + sl_j4_lag_y * x782 + sl_j4_lag_z * x783;
-    let x803 = (-((r_j3_lag_frame_xx * x778 + r_j3_lag_frame_yx * x779
-        + r_j3_lag_frame_zx * x780))) + sl_j3_flap_x * x781 + sl_j3_flap_y * x782
-        + sl_j3_flap_z * x783;
-    let x804 = r_seg_2_xz * x778 + r_seg_2_yz * x779 + r_seg_2_zz * x780
-        + sl_j3_lag_x * x781 + sl_j3_lag_y * x782 + sl_j3_lag_z * x783;
-    let x805 = (-((r_j2_lag_frame_xx * x778 + r_j2_lag_frame_yx * x779
-        + r_j2_lag_frame_zx * x780))) + sl_j2_flap_x * x781 + sl_j2_flap_y * x782
-        + sl_j2_flap_z * x783;
-    let x806 = r_seg_1_xz * x778 + r_seg_1_yz * x779 + cos_beta_1 * x780
-        + sl_j2_lag_x * x781 + sl_j2_lag_y * x782 + sl_j2_lag_z * x783;
-    let x807 = (-((cos_zeta_1 * x778 + sin_zeta_1 * x779))) + sl_j1_flap_z * x783;
-    let x808 = x780 + (-(a * x781));
-    // j14_lag: joint force and mass-matrix column
-    let x809 = r_seg_13_xz * x262 + r_seg_13_yz * x265 + r_seg_13_zz * x266
-        + sl_j14_lag_z * hc_seg_14_y - sl_j14_lag_y * hc_seg_14_z;
-    let x810 = r_seg_13_xz * x265 + r_seg_13_yz * x263 + r_seg_13_zz * x267
-        + sl_j14_lag_x * hc_seg_14_z - sl_j14_lag_z * hc_seg_14_x;
-    let x811 = r_seg_13_xz * x266 + r_seg_13_yz * x267 + r_seg_13_zz * x264
-        + sl_j14_lag_y * hc_seg_14_x - sl_j14_lag_x * hc_seg_14_y;
-    let x812 = sl_j14_lag_x * k6 + r_seg_13_yz * hc_seg_14_z - r_seg_13_zz * hc_seg_14_y;
-    let x813 = sl_j14_lag_y * k6 + r_seg_13_zz * hc_seg_14_x - r_seg_13_xz * hc_seg_14_z;
-    let x814 = sl_j14_lag_z * k6 + r_seg_13_xz * hc_seg_14_y - r_seg_13_yz * hc_seg_14_x;
-    let x815 = (-((r_j13_lag_frame_xx * x809 + r_j13_lag_frame_yx * x810
-        + r_j13_lag_frame_zx * x811))) + sl_j13_flap_x * x812 + sl_j13_flap_y * x813
-        + sl_j13_flap_z * x814;
-    let x816 = r_seg_12_xz * x809 + r_seg_12_yz * x810 + r_seg_12_zz * x811
-        + sl_j13_lag_x * x812 + sl_j13_lag_y * x813 + sl_j13_lag_z * x814;
-    let x817 = (-((r_j12_lag_frame_xx * x809 + r_j12_lag_frame_yx * x810
-        + r_j12_lag_frame_zx * x811))) + sl_j12_flap_x * x812 + sl_j12_flap_y * x813
-        + sl_j12_flap_z * x814;
-    let x818 = r_seg_11_xz * x809 + r_seg_11_yz * x810 + r_seg_11_zz * x811
-        + sl_j12_lag_x * x812 + sl_j12_lag_y * x813 + sl_j12_lag_z * x814;
-    let x819 = (-((r_j11_lag_frame_xx * x809 + r_j11_lag_frame_yx * x810
-        + r_j11_lag_frame_zx * x811))) + sl_j11_flap_x * x812 + sl_j11_flap_y * x813
-        + sl_j11_flap_z * x814;
-    let x820 = r_seg_10_xz * x809 + r_seg_10_yz * x810 + r_seg_10_zz * x811
-        + sl_j11_lag_x * x812 + sl_j11_lag_y * x813 + sl_j11_lag_z * x814;
-    let x821 = (-((r_j10_lag_frame_xx * x809 + r_j10_lag_frame_yx * x810
-        + r_j10_lag_frame_zx * x811))) + sl_j10_flap_x * x812 + sl_j10_flap_y * x813
-        + sl_j10_flap_z * x814;
-    let x822 = r_seg_9_xz * x809 + r_seg_9_yz * x810 + r_seg_9_zz * x811
-        + sl_j10_lag_x * x812 + sl_j10_lag_y * x813 + sl_j10_lag_z * x814;
-    let x823 = (-((r_j9_lag_frame_xx * x809 + r_j9_lag_frame_yx * x810
-        + r_j9_lag_frame_zx * x811))) + sl_j9_flap_x * x812 + sl_j9_flap_y * x813
-        + sl_j9_flap_z * x814;
-    let x824 = r_seg_8_xz * x809 + r_seg_8_yz * x810 + r_seg_8_zz * x811
-        + sl_j9_lag_x * x812 + sl_j9_lag_y * x813 + sl_j9_lag_z * x814;
-    let x825 = (-((r_j8_lag_frame_xx * x809 + r_j8_lag_frame_yx * x810
-        + r_j8_lag_frame_zx * x811))) + sl_j8_flap_x * x812 + sl_j8_flap_y * x813
-        + sl_j8_flap_z * x814;
-    let x826 = r_seg_7_xz * x809 + r_seg_7_yz * x810 + r_seg_7_zz * x811
-        + sl_j8_lag_x * x812 + sl_j8_lag_y * x813 + sl_j8_lag_z * x814;
-    let x827 = (-((r_j7_lag_frame_xx * x809 + r_j7_lag_frame_yx * x810
-        + r_j7_lag_frame_zx * x811))) + sl_j7_flap_x * x812 + sl_j7_flap_y * x813
-        + sl_j7_flap_z * x814;
-    let x828 = r_seg_6_xz * x809 + r_seg_6_yz * x810 + r_seg_6_zz * x811
-        + sl_j7_lag_x * x812 + sl_j7_lag_y * x813 + sl_j7_lag_z * x814;
-    let x829 = (-((r_j6_lag_frame_xx * x809 + r_j6_lag_frame_yx * x810
-        + r_j6_lag_frame_zx * x811))) + sl_j6_flap_x * x812 + sl_j6_flap_y * x813
-        + sl_j6_flap_z * x814;
-    let x830 = r_seg_5_xz * x809 + r_seg_5_yz * x810 + r_seg_5_zz * x811
-        + sl_j6_lag_x * x812 + sl_j6_lag_y * x813 + sl_j6_lag_z * x814;
-    let x831 = (-((r_j5_lag_frame_xx * x809 + r_j5_lag_frame_yx * x810
-        + r_j5_lag_frame_zx * x811))) + sl_j5_flap_x * x812 + sl_j5_flap_y * x813
-        + sl_j5_flap_z * x814;
-    let x832 = r_seg_4_xz * x809 + r_seg_4_yz * x810 + r_seg_4_zz * x811
-        + sl_j5_lag_x * x812 + sl_j5_lag_y * x813 + sl_j5_lag_z * x814;
-    let x833 = (-((r_j4_lag_frame_xx * x809 + r_j4_lag_frame_yx * x810
-        + r_j4_lag_frame_zx * x811))) + sl_j4_flap_x * x812 + sl_j4_flap_y * x813
-        + sl_j4_flap_z * x814;
-    let x834 = r_seg_3_xz * x809 + r_seg_3_yz * x810 + r_seg_3_zz * x811
-        + sl_j4_lag_x * x812 + sl_j4_lag_y * x813 + sl_j4_lag_z * x814;
-    let x835 = (-((r_j3_lag_frame_xx * x809 + r_j3_lag_frame_yx * x810
-        + r_j3_lag_frame_zx * x811))) + sl_j3_flap_x * x812 + sl_j3_flap_y * x813
-        + sl_j3_flap_z * x814;
-    let x836 = r_seg_2_xz * x809 + r_seg_2_yz * x810 + r_seg_2_zz * x811
-        + sl_j3_lag_x * x812 + sl_j3_lag_y * x813 + sl_j3_lag_z * x814;
-    let x837 = (-((r_j2_lag_frame_xx * x809 + r_j2_lag_frame_yx * x810
-        + r_j2_lag_frame_zx * x811))) + sl_j2_flap_x * x812 + sl_j2_flap_y * x813
-        + sl_j2_flap_z * x814;
-    let x838 = r_seg_1_xz * x809 + r_seg_1_yz * x810 + cos_beta_1 * x811
-        + sl_j2_lag_x * x812 + sl_j2_lag_y * x813 + sl_j2_lag_z * x814;
-    let x839 = (-((cos_zeta_1 * x809 + sin_zeta_1 * x810))) + sl_j1_flap_z * x814;
-    let x840 = x811 + (-(a * x812));
-    // j14_flap: joint force and mass-matrix column
-    let x841 = (-((r_j14_lag_frame_xx * x262 + r_j14_lag_frame_yx * x265
-        + r_j14_lag_frame_zx * x266))) + sl_j14_flap_z * hc_seg_14_y
-        - sl_j14_flap_y * hc_seg_14_z;
-    let x842 = (-((r_j14_lag_frame_xx * x265 + r_j14_lag_frame_yx * x263
-        + r_j14_lag_frame_zx * x267))) + sl_j14_flap_x * hc_seg_14_z
-        - sl_j14_flap_z * hc_seg_14_x;
-    let x843 = (-((r_j14_lag_frame_xx * x266 + r_j14_lag_frame_yx * x267
-        + r_j14_lag_frame_zx * x264))) + sl_j14_flap_y * hc_seg_14_x
-        - sl_j14_flap_x * hc_seg_14_y;
-    let x844 = sl_j14_flap_x * k6 + r_j14_lag_frame_zx * hc_seg_14_y
-        - r_j14_lag_frame_yx * hc_seg_14_z;
-    let x845 = sl_j14_flap_y * k6 + r_j14_lag_frame_xx * hc_seg_14_z
-        - r_j14_lag_frame_zx * hc_seg_14_x;
-    let x846 = sl_j14_flap_z * k6 + r_j14_lag_frame_yx * hc_seg_14_x
-        - r_j14_lag_frame_xx * hc_seg_14_y;
-    let x847 = r_seg_13_xz * x841 + r_seg_13_yz * x842 + r_seg_13_zz * x843
-        + sl_j14_lag_x * x844 + sl_j14_lag_y * x845 + sl_j14_lag_z * x846;
-    let x848 = (-((r_j13_lag_frame_xx * x841 + r_j13_lag_frame_yx * x842
-        + r_j13_lag_frame_zx * x843))) + sl_j13_flap_x * x844 + sl_j13_flap_y * x845
-        + sl_j13_flap_z * x846;
-    let x849 = r_seg_12_xz * x841 + r_seg_12_yz * x842 + r_seg_12_zz * x843
-        + sl_j13_lag_x * x844 + sl_j13_lag_y * x845 + sl_j13_lag_z * x846;
-    let x850 = (-((r_j12_lag_frame_xx * x841 + r_j12_lag_frame_yx * x842
-        + r_j12_lag_frame_zx * x843))) + sl_j12_flap_x * x844 + sl_j12_flap_y * x845
-        + sl_j12_flap_z * x846;
-    let x851 = r_seg_11_xz * x841 + r_seg_11_yz * x842 + r_seg_11_zz * x843
-        + sl_j12_lag_x * x844 + sl_j12_lag_y * x845 + sl_j12_lag_z * x846;
-    let x852 = (-((r_j11_lag_frame_xx * x841 + r_j11_lag_frame_yx * x842
-        + r_j11_lag_frame_zx * x843))) + sl_j11_flap_x * x844 + sl_j11_flap_y * x845
-        + sl_j11_flap_z * x846;
-    let x853 = r_seg_10_xz * x841 + r_seg_10_yz * x842 + r_seg_10_zz * x843
-        + sl_j11_lag_x * x844 + sl_j11_lag_y * x845 + sl_j11_lag_z * x846;
-    let x854 = (-((r_j10_lag_frame_xx * x841 + r_j10_lag_frame_yx * x842
-        + r_j10_lag_frame_zx * x843))) + sl_j10_flap_x * x844 + sl_j10_flap_y * x845
-        + sl_j10_flap_z * x846;
-    let x855 = r_seg_9_xz * x841 + r_seg_9_yz * x842 + r_seg_9_zz * x843
-        + sl_j10_lag_x * x844 + sl_j10_lag_y * x845 + sl_j10_lag_z * x846;
-    let x856 = (-((r_j9_lag_frame_xx * x841 + r_j9_lag_frame_yx * x842
-        + r_j9_lag_frame_zx * x843))) + sl_j9_flap_x * x844 + sl_j9_flap_y * x845
-        + sl_j9_flap_z * x846;
-    let x857 = r_seg_8_xz * x841 + r_seg_8_yz * x842 + r_seg_8_zz * x843
-        + sl_j9_lag_x * x844 + sl_j9_lag_y * x845 + sl_j9_lag_z * x846;
-    let x858 = (-((r_j8_lag_frame_xx * x841 + r_j8_lag_frame_yx * x842
-        + r_j8_lag_frame_zx * x843))) + sl_j8_flap_x * x844 + sl_j8_flap_y * x845
-        + sl_j8_flap_z * x846;
-    let x859 = r_seg_7_xz * x841 + r_seg_7_yz * x842 + r_seg_7_zz * x843
-        + sl_j8_lag_x * x844 + sl_j8_lag_y * x845 + sl_j8_lag_z * x846;
-    let x860 = (-((r_j7_lag_frame_xx * x841 + r_j7_lag_frame_yx * x842
-        + r_j7_lag_frame_zx * x843))) + sl_j7_flap_x * x844 + sl_j7_flap_y * x845
-        + sl_j7_flap_z * x846;
-    let x861 = r_seg_6_xz * x841 + r_seg_6_yz * x842 + r_seg_6_zz * x843
-        + sl_j7_lag_x * x844 + sl_j7_lag_y * x845 + sl_j7_lag_z * x846;
-    let x862 = (-((r_j6_lag_frame_xx * x841 + r_j6_lag_frame_yx * x842
-        + r_j6_lag_frame_zx * x843))) + sl_j6_flap_x * x844 + sl_j6_flap_y * x845
-        + sl_j6_flap_z * x846;
-    let x863 = r_seg_5_xz * x841 + r_seg_5_yz * x842 + r_seg_5_zz * x843
-        + sl_j6_lag_x * x844 + sl_j6_lag_y * x845 + sl_j6_lag_z * x846;
-    let x864 = (-((r_j5_lag_frame_xx * x841 + r_j5_lag_frame_yx * x842
-        + r_j5_lag_frame_zx * x843))) + sl_j5_flap_x * x844 + sl_j5_flap_y * x845
-        + sl_j5_flap_z * x846;
-    let x865 = r_seg_4_xz * x841 + r_seg_4_yz * x842 + r_seg_4_zz * x843
-        + sl_j5_lag_x * x844 + sl_j5_lag_y * x845 + sl_j5_lag_z * x846;
-    let x866 = (-((r_j4_lag_frame_xx * x841 + r_j4_lag_frame_yx * x842
-        + r_j4_lag_frame_zx * x843))) + sl_j4_flap_x * x844 + sl_j4_flap_y * x845
-        + sl_j4_flap_z * x846;
-    let x867 = r_seg_3_xz * x841 + r_seg_3_yz * x842 + r_seg_3_zz * x843
-        + sl_j4_lag_x * x844 + sl_j4_lag_y * x845 + sl_j4_lag_z * x846;
-    let x868 = (-((r_j3_lag_frame_xx * x841 + r_j3_lag_frame_yx * x842
-        + r_j3_lag_frame_zx * x843))) + sl_j3_flap_x * x844 + sl_j3_flap_y * x845
-        + sl_j3_flap_z * x846;
-    let x869 = r_seg_2_xz * x841 + r_seg_2_yz * x842 + r_seg_2_zz * x843
-        + sl_j3_lag_x * x844 + sl_j3_lag_y * x845 + sl_j3_lag_z * x846;
-    let x870 = (-((r_j2_lag_frame_xx * x841 + r_j2_lag_frame_yx * x842
-        + r_j2_lag_frame_zx * x843))) + sl_j2_flap_x * x844 + sl_j2_flap_y * x845
-        + sl_j2_flap_z * x846;
-    let x871 = r_seg_1_xz * x841 + r_seg_1_yz * x842 + cos_beta_1 * x843
-        + sl_j2_lag_x * x844 + sl_j2_lag_y * x845 + sl_j2_lag_z * x846;
-    let x872 = (-((cos_zeta_1 * x841 + sin_zeta_1 * x842))) + sl_j1_flap_z * x846;
-    let x873 = x843 + (-(a * x844));
-    // j15_lag: joint force and mass-matrix column
-    let x874 = r_seg_14_xz * x256 + r_seg_14_yz * x259 + r_seg_14_zz * x260
-        + sl_j15_lag_z * hc_seg_15_y - sl_j15_lag_y * hc_seg_15_z;
-    let x875 = r_seg_14_xz * x259 + r_seg_14_yz * x257 + r_seg_14_zz * x261
-        + sl_j15_lag_x * hc_seg_15_z - sl_j15_lag_z * hc_seg_15_x;
-    let x876 = r_seg_14_xz * x260 + r_seg_14_yz * x261 + r_seg_14_zz * x258
-        + sl_j15_lag_y * hc_seg_15_x - sl_j15_lag_x * hc_seg_15_y;
-    let x877 = sl_j15_lag_x * k5 + r_seg_14_yz * hc_seg_15_z - r_seg_14_zz * hc_seg_15_y;
-    let x878 = sl_j15_lag_y * k5 + r_seg_14_zz * hc_seg_15_x - r_seg_14_xz * hc_seg_15_z;
-    let x879 = sl_j15_lag_z * k5 + r_seg_14_xz * hc_seg_15_y - r_seg_14_yz * hc_seg_15_x;
-    let x880 = (-((r_j14_lag_frame_xx * x874 + r_j14_lag_frame_yx * x875
-        + r_j14_lag_frame_zx * x876))) + sl_j14_flap_x * x877 + sl_j14_flap_y * x878
-        + sl_j14_flap_z * x879;
-    let x881 = r_seg_13_xz * x874 + r_seg_13_yz * x875 + r_seg_13_zz * x876
-        + sl_j14_lag_x * x877 + sl_j14_lag_y * x878 + sl_j14_lag_z * x879;
-    let x882 = (-((r_j13_lag_frame_xx * x874 + r_j13_lag_frame_yx * x875
-        + r_j13_lag_frame_zx * x876))) + sl_j13_flap_x * x877 + sl_j13_flap_y * x878
-        + sl_j13_flap_z * x879;
-    let x883 = r_seg_12_xz * x874 + r_seg_12_yz * x875 + r_seg_12_zz * x876
-        + sl_j13_lag_x * x877 + sl_j13_lag_y * x878 + sl_j13_lag_z * x879;
-    let x884 = (-((r_j12_lag_frame_xx * x874 + r_j12_lag_frame_yx * x875
-        + r_j12_lag_frame_zx * x876))) + sl_j12_flap_x * x877 + sl_j12_flap_y * x878
-        + sl_j12_flap_z * x879;
-    let x885 = r_seg_11_xz * x874 + r_seg_11_yz * x875 + r_seg_11_zz * x876
-        + sl_j12_lag_x * x877 + sl_j12_lag_y * x878 + sl_j12_lag_z * x879;
-    let x886 = (-((r_j11_lag_frame_xx * x874 + r_j11_lag_frame_yx * x875
-        + r_j11_lag_frame_zx * x876))) + sl_j11_flap_x * x877 + sl_j11_flap_y * x878
-        + sl_j11_flap_z * x879;
-    let x887 = r_seg_10_xz * x874 + r_seg_10_yz * x875 + r_seg_10_zz * x876
-        + sl_j11_lag_x * x877 + sl_j11_lag_y * x878 + sl_j11_lag_z * x879;
-    let x888 = (-((r_j10_lag_frame_xx * x874 + r_j10_lag_frame_yx * x875
-        + r_j10_lag_frame_zx * x876))) + sl_j10_flap_x * x877 + sl_j10_flap_y * x878
-        + sl_j10_flap_z * x879;
-    let x889 = r_seg_9_xz * x874 + r_seg_9_yz * x875 + r_seg_9_zz * x876
-        + sl_j10_lag_x * x877 + sl_j10_lag_y * x878 + sl_j10_lag_z * x879;
-    let x890 = (-((r_j9_lag_frame_xx * x874 + r_j9_lag_frame_yx * x875
-        + r_j9_lag_frame_zx * x876))) + sl_j9_flap_x * x877 + sl_j9_flap_y * x878
-        + sl_j9_flap_z * x879;
-    let x891 = r_seg_8_xz * x874 + r_seg_8_yz * x875 + r_seg_8_zz * x876
-        + sl_j9_lag_x * x877 + sl_j9_lag_y * x878 + sl_j9_lag_z * x879;
-    let x892 = (-((r_j8_lag_frame_xx * x874 + r_j8_lag_frame_yx * x875
-        + r_j8_lag_frame_zx * x876))) + sl_j8_flap_x * x877 + sl_j8_flap_y * x878
-        + sl_j8_flap_z * x879;
-    let x893 = r_seg_7_xz * x874 + r_seg_7_yz * x875 + r_seg_7_zz * x876
-        + sl_j8_lag_x * x877 + sl_j8_lag_y * x878 + sl_j8_lag_z * x879;
-    let x894 = (-((r_j7_lag_frame_xx * x874 + r_j7_lag_frame_yx * x875
-        + r_j7_lag_frame_zx * x876))) + sl_j7_flap_x * x877 + sl_j7_flap_y * x878
-        + sl_j7_flap_z * x879;
-    let x895 = r_seg_6_xz * x874 + r_seg_6_yz * x875 + r_seg_6_zz * x876
-        + sl_j7_lag_x * x877 + sl_j7_lag_y * x878 + sl_j7_lag_z * x879;
-    let x896 = (-((r_j6_lag_frame_xx * x874 + r_j6_lag_frame_yx * x875
-        + r_j6_lag_frame_zx * x876))) + sl_j6_flap_x * x877 + sl_j6_flap_y * x878
-        + sl_j6_flap_z * x879;
-    let x897 = r_seg_5_xz * x874 + r_seg_5_yz * x875 + r_seg_5_zz * x876
-        + sl_j6_lag_x * x877 + sl_j6_lag_y * x878 + sl_j6_lag_z * x879;
-    let x898 = (-((r_j5_lag_frame_xx * x874 + r_j5_lag_frame_yx * x875
-        + r_j5_lag_frame_zx * x876))) + sl_j5_flap_x * x877 + sl_j5_flap_y * x878
-        + sl_j5_flap_z * x879;
-    let x899 = r_seg_4_xz * x874 + r_seg_4_yz * x875 + r_seg_4_zz * x876
-        + sl_j5_lag_x * x877 + sl_j5_lag_y * x878 + sl_j5_lag_z * x879;
-    let x900 = (-((r_j4_lag_frame_xx * x874 + r_j4_lag_frame_yx * x875
-        + r_j4_lag_frame_zx * x876))) + sl_j4_flap_x * x877 + sl_j4_flap_y * x878
-        + sl_j4_flap_z * x879;
-    let x901 = r_seg_3_xz * x874 + r_seg_3_yz * x875 + r_seg_3_zz * x876
-        + sl_j4_lag_x * x877 + sl_j4_lag_y * x878 + sl_j4_lag_z * x879;
-    let x902 = (-((r_j3_lag_frame_xx * x874 + r_j3_lag_frame_yx * x875
-        + r_j3_lag_frame_zx * x876))) + sl_j3_flap_x * x877 + sl_j3_flap_y * x878
-        + sl_j3_flap_z * x879;
-    let x903 = r_seg_2_xz * x874 + r_seg_2_yz * x875 + r_seg_2_zz * x876
-        + sl_j3_lag_x * x877 + sl_j3_lag_y * x878 + sl_j3_lag_z * x879;
-    let x904 = (-((r_j2_lag_frame_xx * x874 + r_j2_lag_frame_yx * x875
-        + r_j2_lag_frame_zx * x876))) + sl_j2_flap_x * x877 + sl_j2_flap_y * x878
-        + sl_j2_flap_z * x879;
-    let x905 = r_seg_1_xz * x874 + r_seg_1_yz * x875 + cos_beta_1 * x876
-        + sl_j2_lag_x * x877 + sl_j2_lag_y * x878 + sl_j2_lag_z * x879;
-    let x906 = (-((cos_zeta_1 * x874 + sin_zeta_1 * x875))) + sl_j1_flap_z * x879;
-    let x907 = x876 + (-(a * x877));
-    // j15_flap: joint force and mass-matrix column
-    let x908 = (-((r_j15_lag_frame_xx * x256 + r_j15_lag_frame_yx * x259
-        + r_j15_lag_frame_zx * x260))) + sl_j15_flap_z * hc_seg_15_y
-        - sl_j15_flap_y * hc_seg_15_z;
-    let x909 = (-((r_j15_lag_frame_xx * x259 + r_j15_lag_frame_yx * x257
-        + r_j15_lag_frame_zx * x261))) + sl_j15_flap_x * hc_seg_15_z
-        - sl_j15_flap_z * hc_seg_15_x;
-    let x910 = (-((r_j15_lag_frame_xx * x260 + r_j15_lag_frame_yx * x261
-        + r_j15_lag_frame_zx * x258))) + sl_j15_flap_y * hc_seg_15_x
-        - sl_j15_flap_x * hc_seg_15_y;
-    let x911 = sl_j15_flap_x * k5 + r_j15_lag_frame_zx * hc_seg_15_y
-        - r_j15_lag_frame_yx * hc_seg_15_z;
-    let x912 = sl_j15_flap_y * k5 + r_j15_lag_frame_xx * hc_seg_15_z
-        - r_j15_lag_frame_zx * hc_seg_15_x;
-    let x913 = sl_j15_flap_z * k5 + r_j15_lag_frame_yx * hc_seg_15_x
-        - r_j15_lag_frame_xx * hc_seg_15_y;
-    let x914 = r_seg_14_xz * x908 + r_seg_14_yz * x909 + r_seg_14_zz * x910
-        + sl_j15_lag_x * x911 + sl_j15_lag_y * x912 + sl_j15_lag_z * x913;
-    let x915 = (-((r_j14_lag_frame_xx * x908 + r_j14_lag_frame_yx * x909
-        + r_j14_lag_frame_zx * x910))) + sl_j14_flap_x * x911 + sl_j14_flap_y * x912
-        + sl_j14_flap_z * x913;
-    let x916 = r_seg_13_xz * x908 + r_seg_13_yz * x909 + r_seg_13_zz * x910
-        + sl_j14_lag_x * x911 + sl_j14_lag_y * x912 + sl_j14_lag_z * x913;
-    let x917 = (-((r_j13_lag_frame_xx * x908 + r_j13_lag_frame_yx * x909
-        + r_j13_lag_frame_zx * x910))) + sl_j13_flap_x * x911 + sl_j13_flap_y * x912
-        + sl_j13_flap_z * x913;
-    let x918 = r_seg_12_xz * x908 + r_seg_12_yz * x909 + r_seg_12_zz * x910
-        + sl_j13_lag_x * x911 + sl_j13_lag_y * x912 + sl_j13_lag_z * x913;
-    let x919 = (-((r_j12_lag_frame_xx * x908 + r_j12_lag_frame_yx * x909
-        + r_j12_lag_frame_zx * x910))) + sl_j12_flap_x * x911 + sl_j12_flap_y * x912
-        + sl_j12_flap_z * x913;
-    let x920 = r_seg_11_xz * x908 + r_seg_11_yz * x909 + r_seg_11_zz * x910
-        + sl_j12_lag_x * x911 + sl_j12_lag_y * x912 + sl_j12_lag_z * x913;
-    let x921 = (-((r_j11_lag_frame_xx * x908 + r_j11_lag_frame_yx * x909
-        + r_j11_lag_frame_zx * x910))) + sl_j11_flap_x * x911 + sl_j11_flap_y * x912
-        + sl_j11_flap_z * x913;
-    let x922 = r_seg_10_xz * x908 + r_seg_10_yz * x909 + r_seg_10_zz * x910
-        + sl_j11_lag_x * x911 + sl_j11_lag_y * x912 + sl_j11_lag_z * x913;
-    let x923 = (-((r_j10_lag_frame_xx * x908 + r_j10_lag_frame_yx * x909
-        + r_j10_lag_frame_zx * x910))) + sl_j10_flap_x * x911 + sl_j10_flap_y * x912
-        + sl_j10_flap_z * x913;
-    let x924 = r_seg_9_xz * x908 + r_seg_9_yz * x909 + r_seg_9_zz * x910
-        + sl_j10_lag_x * x911 + sl_j10_lag_y * x912 + sl_j10_lag_z * x913;
-    let x925 = (-((r_j9_lag_frame_xx * x908 + r_j9_lag_frame_yx * x909
-        + r_j9_lag_frame_zx * x910))) + sl_j9_flap_x * x911 + sl_j9_flap_y * x912
-        + sl_j9_flap_z * x913;
-    let x926 = r_seg_8_xz * x908 + r_seg_8_yz * x909 + r_seg_8_zz * x910
-        + sl_j9_lag_x * x911 + sl_j9_lag_y * x912 + sl_j9_lag_z * x913;
-    let x927 = (-((r_j8_lag_frame_xx * x908 + r_j8_lag_frame_yx * x909
-        + r_j8_lag_frame_zx * x910))) + sl_j8_flap_x * x911 + sl_j8_flap_y * x912
-        + sl_j8_flap_z * x913;
-    let x928 = r_seg_7_xz * x908 + r_seg_7_yz * x909 + r_seg_7_zz * x910
-        + sl_j8_lag_x * x911 + sl_j8_lag_y * x912 + sl_j8_lag_z * x913;
-    let x929 = (-((r_j7_lag_frame_xx * x908 + r_j7_lag_frame_yx * x909
-        + r_j7_lag_frame_zx * x910))) + sl_j7_flap_x * x911 + sl_j7_flap_y * x912
-        + sl_j7_flap_z * x913;
-    let x930 = r_seg_6_xz * x908 + r_seg_6_yz * x909 + r_seg_6_zz * x910
-        + sl_j7_lag_x * x911 + sl_j7_lag_y * x912 + sl_j7_lag_z * x913;
-    let x931 = (-((r_j6_lag_frame_xx * x908 + r_j6_lag_frame_yx * x909
-        + r_j6_lag_frame_zx * x910))) + sl_j6_flap_x * x911 + sl_j6_flap_y * x912
-        + sl_j6_flap_z * x913;
-    let x932 = r_seg_5_xz * x908 + r_seg_5_yz * x909 + r_seg_5_zz * x910
-        + sl_j6_lag_x * x911 + sl_j6_lag_y * x912 + sl_j6_lag_z * x913;
-    let x933 = (-((r_j5_lag_frame_xx * x908 + r_j5_lag_frame_yx * x909
-        + r_j5_lag_frame_zx * x910))) + sl_j5_flap_x * x911 + sl_j5_flap_y * x912
-        + sl_j5_flap_z * x913;
-    let x934 = r_seg_4_xz * x908 + r_seg_4_yz * x909 + r_seg_4_zz * x910
-        + sl_j5_lag_x * x911 + sl_j5_lag_y * x912 + sl_j5_lag_z * x913;
-    let x935 = (-((r_j4_lag_frame_xx * x908 + r_j4_lag_frame_yx * x909
-        + r_j4_lag_frame_zx * x910))) + sl_j4_flap_x * x911 + sl_j4_flap_y * x912
-        + sl_j4_flap_z * x913;
-    let x936 = r_seg_3_xz * x908 + r_seg_3_yz * x909 + r_seg_3_zz * x910
-        + sl_j4_lag_x * x911 + sl_j4_lag_y * x912 + sl_j4_lag_z * x913;
-    let x937 = (-((r_j3_lag_frame_xx * x908 + r_j3_lag_frame_yx * x909
-        + r_j3_lag_frame_zx * x910))) + sl_j3_flap_x * x911 + sl_j3_flap_y * x912
-        + sl_j3_flap_z * x913;
-    let x938 = r_seg_2_xz * x908 + r_seg_2_yz * x909 + r_seg_2_zz * x910
-        + sl_j3_lag_x * x911 + sl_j3_lag_y * x912 + sl_j3_lag_z * x913;
-    let x939 = (-((r_j2_lag_frame_xx * x908 + r_j2_lag_frame_yx * x909
-        + r_j2_lag_frame_zx * x910))) + sl_j2_flap_x * x911 + sl_j2_flap_y * x912
-        + sl_j2_flap_z * x913;
-    let x940 = r_seg_1_xz * x908 + r_seg_1_yz * x909 + cos_beta_1 * x910
-        + sl_j2_lag_x * x911 + sl_j2_lag_y * x912 + sl_j2_lag_z * x913;
-    let x941 = (-((cos_zeta_1 * x908 + sin_zeta_1 * x909))) + sl_j1_flap_z * x913;
-    let x942 = x910 + (-(a * x911));
-    // j16_lag: joint force and mass-matrix column
-    let x943 = r_seg_15_xz * j_seg_16_xx + r_seg_15_yz * j_seg_16_xy
-        + r_seg_15_zz * j_seg_16_xz + sl_j16_lag_z * h_seg_16_y
-        - sl_j16_lag_y * h_seg_16_z;
-    let x944 = r_seg_15_xz * j_seg_16_xy + r_seg_15_yz * j_seg_16_yy
-        + r_seg_15_zz * j_seg_16_yz + sl_j16_lag_x * h_seg_16_z
-        - sl_j16_lag_z * h_seg_16_x;
-    let x945 = r_seg_15_xz * j_seg_16_xz + r_seg_15_yz * j_seg_16_yz
-        + r_seg_15_zz * j_seg_16_zz + sl_j16_lag_y * h_seg_16_x
-        - sl_j16_lag_x * h_seg_16_y;
-    let x946 = sl_j16_lag_x * k4 + r_seg_15_yz * h_seg_16_z - r_seg_15_zz * h_seg_16_y;
-    let x947 = sl_j16_lag_y * k4 + r_seg_15_zz * h_seg_16_x - r_seg_15_xz * h_seg_16_z;
-    let x948 = sl_j16_lag_z * k4 + r_seg_15_xz * h_seg_16_y - r_seg_15_yz * h_seg_16_x;
-    let x949 = (-((r_j15_lag_frame_xx * x943 + r_j15_lag_frame_yx * x944
-        + r_j15_lag_frame_zx * x945))) + sl_j15_flap_x * x946 + sl_j15_flap_y * x947
-        + sl_j15_flap_z * x948;
-    let x950 = r_seg_14_xz * x943 + r_seg_14_yz * x944 + r_seg_14_zz * x945
-        + sl_j15_lag_x * x946 + sl_j15_lag_y * x947 + sl_j15_lag_z * x948;
-    let x951 = (-((r_j14_lag_frame_xx * x943 + r_j14_lag_frame_yx * x944
-        + r_j14_lag_frame_zx * x945))) + sl_j14_flap_x * x946 + sl_j14_flap_y * x947
-        + sl_j14_flap_z * x948;
-    let x952 = r_seg_13_xz * x943 + r_seg_13_yz * x944 + r_seg_13_zz * x945
-        + sl_j14_lag_x * x946 + sl_j14_lag_y * x947 + sl_j14_lag_z * x948;
-    let x953 = (-((r_j13_lag_frame_xx * x943 + r_j13_lag_frame_yx * x944
-        + r_j13_lag_frame_zx * x945))) + sl_j13_flap_x * x946 + sl_j13_flap_y * x947
-        + sl_j13_flap_z * x948;
-    let x954 = r_seg_12_xz * x943 + r_seg_12_yz * x944 + r_seg_12_zz * x945
-        + sl_j13_lag_x * x946 + sl_j13_lag_y * x947 + sl_j13_lag_z * x948;
-    let x955 = (-((r_j12_lag_frame_xx * x943 + r_j12_lag_frame_yx * x944
-        + r_j12_lag_frame_zx * x945))) + sl_j12_flap_x * x946 + sl_j12_flap_y * x947
-        + sl_j12_flap_z * x948;
-    let x956 = r_seg_11_xz * x943 + r_seg_11_yz * x944 + r_seg_11_zz * x945
-        + sl_j12_lag_x * x946 + sl_j12_lag_y * x947 + sl_j12_lag_z * x948;
-    let x957 = (-((r_j11_lag_frame_xx * x943 + r_j11_lag_frame_yx * x944
-        + r_j11_lag_frame_zx * x945))) + sl_j11_flap_x * x946 + sl_j11_flap_y * x947
-        + sl_j11_flap_z * x948;
-    let x958 = r_seg_10_xz * x943 + r_seg_10_yz * x944 + r_seg_10_zz * x945
-        + sl_j11_lag_x * x946 + sl_j11_lag_y * x947 + sl_j11_lag_z * x948;
-    let x959 = (-((r_j10_lag_frame_xx * x943 + r_j10_lag_frame_yx * x944
-        + r_j10_lag_frame_zx * x945))) + sl_j10_flap_x * x946 + sl_j10_flap_y * x947
-        + sl_j10_flap_z * x948;
-    let x960 = r_seg_9_xz * x943 + r_seg_9_yz * x944 + r_seg_9_zz * x945
-        + sl_j10_lag_x * x946 + sl_j10_lag_y * x947 + sl_j10_lag_z * x948;
-    let x961 = (-((r_j9_lag_frame_xx * x943 + r_j9_lag_frame_yx * x944
-        + r_j9_lag_frame_zx * x945))) + sl_j9_flap_x * x946 + sl_j9_flap_y * x947
-        + sl_j9_flap_z * x948;
-    let x962 = r_seg_8_xz * x943 + r_seg_8_yz * x944 + r_seg_8_zz * x945
-        + sl_j9_lag_x * x946 + sl_j9_lag_y * x947 + sl_j9_lag_z * x948;
-    let x963 = (-((r_j8_lag_frame_xx * x943 + r_j8_lag_frame_yx * x944
-        + r_j8_lag_frame_zx * x945))) + sl_j8_flap_x * x946 + sl_j8_flap_y * x947
-        + sl_j8_flap_z * x948;
-    let x964 = r_seg_7_xz * x943 + r_seg_7_yz * x944 + r_seg_7_zz * x945
-        + sl_j8_lag_x * x946 + sl_j8_lag_y * x947 + sl_j8_lag_z * x948;
-    let x965 = (-((r_j7_lag_frame_xx * x943 + r_j7_lag_frame_yx * x944
-        + r_j7_lag_frame_zx * x945))) + sl_j7_flap_x * x946 + sl_j7_flap_y * x947
-        + sl_j7_flap_z * x948;
-    let x966 = r_seg_6_xz * x943 + r_seg_6_yz * x944 + r_seg_6_zz * x945
-        + sl_j7_lag_x * x946 + sl_j7_lag_y * x947 + sl_j7_lag_z * x948;
-    let x967 = (-((r_j6_lag_frame_xx * x943 + r_j6_lag_frame_yx * x944
-        + r_j6_lag_frame_zx * x945))) + sl_j6_flap_x * x946 + sl_j6_flap_y * x947
-        + sl_j6_flap_z * x948;
-    let x968 = r_seg_5_xz * x943 + r_seg_5_yz * x944 + r_seg_5_zz * x945
-        + sl_j6_lag_x * x946 + sl_j6_lag_y * x947 + sl_j6_lag_z * x948;
-    let x969 = (-((r_j5_lag_frame_xx * x943 + r_j5_lag_frame_yx * x944
-        + r_j5_lag_frame_zx * x945))) + sl_j5_flap_x * x946 + sl_j5_flap_y * x947
-        + sl_j5_flap_z * x948;
-    let x970 = r_seg_4_xz * x943 + r_seg_4_yz * x944 + r_seg_4_zz * x945
-        + sl_j5_lag_x * x946 + sl_j5_lag_y * x947 + sl_j5_lag_z * x948;
-    let x971 = (-((r_j4_lag_frame_xx * x943 + r_j4_lag_frame_yx * x944
-        + r_j4_lag_frame_zx * x945))) + sl_j4_flap_x * x946 + sl_j4_flap_y * x947
-        + sl_j4_flap_z * x948;
-    let x972 = r_seg_3_xz * x943 + r_seg_3_yz * x944 + r_seg_3_zz * x945
-        + sl_j4_lag_x * x946 + sl_j4_lag_y * x947 + sl_j4_lag_z * x948;
-    let x973 = (-((r_j3_lag_frame_xx * x943 + r_j3_lag_frame_yx * x944
-        + r_j3_lag_frame_zx * x945))) + sl_j3_flap_x * x946 + sl_j3_flap_y * x947
-        + sl_j3_flap_z * x948;
-    let x974 = r_seg_2_xz * x943 + r_seg_2_yz * x944 + r_seg_2_zz * x945
-        + sl_j3_lag_x * x946 + sl_j3_lag_y * x947 + sl_j3_lag_z * x948;
-    let x975 = (-((r_j2_lag_frame_xx * x943 + r_j2_lag_frame_yx * x944
-        + r_j2_lag_frame_zx * x945))) + sl_j2_flap_x * x946 + sl_j2_flap_y * x947
-        + sl_j2_flap_z * x948;
-    let x976 = r_seg_1_xz * x943 + r_seg_1_yz * x944 + cos_beta_1 * x945
-        + sl_j2_lag_x * x946 + sl_j2_lag_y * x947 + sl_j2_lag_z * x948;
-    let x977 = (-((cos_zeta_1 * x943 + sin_zeta_1 * x944))) + sl_j1_flap_z * x948;
-    let x978 = x945 + (-(a * x946));
-    // j16_flap: joint force and mass-matrix column
-    let x979 = (-((r_j16_lag_frame_xx * j_seg_16_xx + r_j16_lag_frame_yx * j_seg_16_xy
-        + r_j16_lag_frame_zx * j_seg_16_xz))) + sl_j16_flap_z * h_seg_16_y
-        - sl_j16_flap_y * h_seg_16_z;
-    let x980 = (-((r_j16_lag_frame_xx * j_seg_16_xy + r_j16_lag_frame_yx * j_seg_16_yy
-        + r_j16_lag_frame_zx * j_seg_16_yz))) + sl_j16_flap_x * h_seg_16_z
-        - sl_j16_flap_z * h_seg_16_x;
-    let x981 = (-((r_j16_lag_frame_xx * j_seg_16_xz + r_j16_lag_frame_yx * j_seg_16_yz
-        + r_j16_lag_frame_zx * j_seg_16_zz))) + sl_j16_flap_y * h_seg_16_x
-        - sl_j16_flap_x * h_seg_16_y;
-    let x982 = 0.0625 * sl_j16_flap_x * k2 + r_j16_lag_frame_zx * h_seg_16_y
-        - r_j16_lag_frame_yx * h_seg_16_z;
-    let x983 = 0.0625 * sl_j16_flap_y * k2 + r_j16_lag_frame_xx * h_seg_16_z
-        - r_j16_lag_frame_zx * h_seg_16_x;
-    let x984 = 0.0625 * sl_j16_flap_z * k2 + r_j16_lag_frame_yx * h_seg_16_x
-        - r_j16_lag_frame_xx * h_seg_16_y;
-    let x985 = r_seg_15_xz * x979 + r_seg_15_yz * x980 + r_seg_15_zz * x981
-        + sl_j16_lag_x * x982 + sl_j16_lag_y * x983 + sl_j16_lag_z * x984;
-    let x986 = (-((r_j15_lag_frame_xx * x979 + r_j15_lag_frame_yx * x980
-        + r_j15_lag_frame_zx * x981))) + sl_j15_flap_x * x982 + sl_j15_flap_y * x983
-        + sl_j15_flap_z * x984;
-    let x987 = r_seg_14_xz * x979 + r_seg_14_yz * x980 + r_seg_14_zz * x981
-        + sl_j15_lag_x * x982 + sl_j15_lag_y * x983 + sl_j15_lag_z * x984;
-    let x988 = (-((r_j14_lag_frame_xx * x979 + r_j14_lag_frame_yx * x980
-        + r_j14_lag_frame_zx * x981))) + sl_j14_flap_x * x982 + sl_j14_flap_y * x983
-        + sl_j14_flap_z * x984;
-    let x989 = r_seg_13_xz * x979 + r_seg_13_yz * x980 + r_seg_13_zz * x981
-        + sl_j14_lag_x * x982 + sl_j14_lag_y * x983 + sl_j14_lag_z * x984;
-    let x990 = (-((r_j13_lag_frame_xx * x979 + r_j13_lag_frame_yx * x980
-        + r_j13_lag_frame_zx * x981))) + sl_j13_flap_x * x982 + sl_j13_flap_y * x983
-        + sl_j13_flap_z * x984;
-    let x991 = r_seg_12_xz * x979 + r_seg_12_yz * x980 + r_seg_12_zz * x981
-        + sl_j13_lag_x * x982 + sl_j13_lag_y * x983 + sl_j13_lag_z * x984;
-    let x992 = (-((r_j12_lag_frame_xx * x979 + r_j12_lag_frame_yx * x980
-        + r_j12_lag_frame_zx * x981))) + sl_j12_flap_x * x982 + sl_j12_flap_y * x983
-        + sl_j12_flap_z * x984;
-    let x993 = r_seg_11_xz * x979 + r_seg_11_yz * x980 + r_seg_11_zz * x981
-        + sl_j12_lag_x * x982 + sl_j12_lag_y * x983 + sl_j12_lag_z * x984;
-    let x994 = (-((r_j11_lag_frame_xx * x979 + r_j11_lag_frame_yx * x980
-        + r_j11_lag_frame_zx * x981))) + sl_j11_flap_x * x982 + sl_j11_flap_y * x983
-        + sl_j11_flap_z * x984;
-    let x995 = r_seg_10_xz * x979 + r_seg_10_yz * x980 + r_seg_10_zz * x981
-        + sl_j11_lag_x * x982 + sl_j11_lag_y * x983 + sl_j11_lag_z * x984;
-    let x996 = (-((r_j10_lag_frame_xx * x979 + r_j10_lag_frame_yx * x980
-        + r_j10_lag_frame_zx * x981))) + sl_j10_flap_x * x982 + sl_j10_flap_y * x983
-        + sl_j10_flap_z * x984;
-    let x997 = r_seg_9_xz * x979 + r_seg_9_yz * x980 + r_seg_9_zz * x981
-        + sl_j10_lag_x * x982 + sl_j10_lag_y * x983 + sl_j10_lag_z * x984;
-    let x998 = (-((r_j9_lag_frame_xx * x979 + r_j9_lag_frame_yx * x980
-        + r_j9_lag_frame_zx * x981))) + sl_j9_flap_x * x982 + sl_j9_flap_y * x983
-        + sl_j9_flap_z * x984;
-    let x999 = r_seg_8_xz * x979 + r_seg_8_yz * x980 + r_seg_8_zz * x981
-        + sl_j9_lag_x * x982 + sl_j9_lag_y * x983 + sl_j9_lag_z * x984;
-    let x1000 = (-((r_j8_lag_frame_xx * x979 + r_j8_lag_frame_yx * x980
-        + r_j8_lag_frame_zx * x981))) + sl_j8_flap_x * x982 + sl_j8_flap_y * x983
-        + sl_j8_flap_z * x984;
-    let x1001 = r_seg_7_xz * x979 + r_seg_7_yz * x980 + r_seg_7_zz * x981
-        + sl_j8_lag_x * x982 + sl_j8_lag_y * x983 + sl_j8_lag_z * x984;
-    let x1002 = (-((r_j7_lag_frame_xx * x979 + r_j7_lag_frame_yx * x980
-        + r_j7_lag_frame_zx * x981))) + sl_j7_flap_x * x982 + sl_j7_flap_y * x983
-        + sl_j7_flap_z * x984;
-    let x1003 = r_seg_6_xz * x979 + r_seg_6_yz * x980 + r_seg_6_zz * x981
-        + sl_j7_lag_x * x982 + sl_j7_lag_y * x983 + sl_j7_lag_z * x984;
-    let x1004 = (-((r_j6_lag_frame_xx * x979 + r_j6_lag_frame_yx * x980
-        + r_j6_lag_frame_zx * x981))) + sl_j6_flap_x * x982 + sl_j6_flap_y * x983
-        + sl_j6_flap_z * x984;
-    let x1005 = r_seg_5_xz * x979 + r_seg_5_yz * x980 + r_seg_5_zz * x981
-        + sl_j6_lag_x * x982 + sl_j6_lag_y * x983 + sl_j6_lag_z * x984;
-    let x1006 = (-((r_j5_lag_frame_xx * x979 + r_j5_lag_frame_yx * x980
-        + r_j5_lag_frame_zx * x981))) + sl_j5_flap_x * x982 + sl_j5_flap_y * x983
-        + sl_j5_flap_z * x984;
-    let x1007 = r_seg_4_xz * x979 + r_seg_4_yz * x980 + r_seg_4_zz * x981
-        + sl_j5_lag_x * x982 + sl_j5_lag_y * x983 + sl_j5_lag_z * x984;
-    let x1008 = (-((r_j4_lag_frame_xx * x979 + r_j4_lag_frame_yx * x980
-        + r_j4_lag_frame_zx * x981))) + sl_j4_flap_x * x982 + sl_j4_flap_y * x983
-        + sl_j4_flap_z * x984;
-    let x1009 = r_seg_3_xz * x979 + r_seg_3_yz * x980 + r_seg_3_zz * x981
-        + sl_j4_lag_x * x982 + sl_j4_lag_y * x983 + sl_j4_lag_z * x984;
-    let x1010 = (-((r_j3_lag_frame_xx * x979 + r_j3_lag_frame_yx * x980
-        + r_j3_lag_frame_zx * x981))) + sl_j3_flap_x * x982 + sl_j3_flap_y * x983
-        + sl_j3_flap_z * x984;
-    let x1011 = r_seg_2_xz * x979 + r_seg_2_yz * x980 + r_seg_2_zz * x981
-        + sl_j3_lag_x * x982 + sl_j3_lag_y * x983 + sl_j3_lag_z * x984;
-    let x1012 = (-((r_j2_lag_frame_xx * x979 + r_j2_lag_frame_yx * x980
-        + r_j2_lag_frame_zx * x981))) + sl_j2_flap_x * x982 + sl_j2_flap_y * x983
-        + sl_j2_flap_z * x984;
-    let x1013 = r_seg_1_xz * x979 + r_seg_1_yz * x980 + cos_beta_1 * x981
-        + sl_j2_lag_x * x982 + sl_j2_lag_y * x983 + sl_j2_lag_z * x984;
-    let x1014 = (-((cos_zeta_1 * x979 + sin_zeta_1 * x980))) + sl_j1_flap_z * x984;
-    let x1015 = x981 + (-(a * x982));
+    let hc_seg_1_z = h_seg_1_z + hc_seg_2_z;
+    let x244 = sin_zeta_1 * x4 + r_seg_1_yz * x5 - x3 * h_seg_1_x + x241;
+    let x245 = cos_beta_1 * x5 - x2 * h_seg_1_x + x242;
+    let x246 = cos_beta_1 * x6 - x2 * h_seg_1_y + x243;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = j_seg_1_zz + x336 + a * hc_seg_1_y + (-(a * (k20 - hc_seg_1_y)));
-        m_[(1, 0)] = x341;
-        m_[(2, 0)] = x348;
-        m_[(3, 0)] = x357;
-        m_[(4, 0)] = x367;
-        m_[(5, 0)] = x378;
-        m_[(6, 0)] = x390;
-        m_[(7, 0)] = x403;
-        m_[(8, 0)] = x417;
-        m_[(9, 0)] = x432;
-        m_[(10, 0)] = x448;
-        m_[(11, 0)] = x465;
-        m_[(12, 0)] = x483;
-        m_[(13, 0)] = x502;
-        m_[(14, 0)] = x522;
-        m_[(15, 0)] = x543;
-        m_[(16, 0)] = x565;
-        m_[(17, 0)] = x588;
-        m_[(18, 0)] = x612;
-        m_[(19, 0)] = x637;
-        m_[(20, 0)] = x663;
-        m_[(21, 0)] = x690;
-        m_[(22, 0)] = x718;
-        m_[(23, 0)] = x747;
-        m_[(24, 0)] = x777;
-        m_[(25, 0)] = x808;
-        m_[(26, 0)] = x840;
-        m_[(27, 0)] = x873;
-        m_[(28, 0)] = x907;
-        m_[(29, 0)] = x942;
-        m_[(30, 0)] = x978;
-        m_[(31, 0)] = x1015;
-        m_[(0, 1)] = x341;
-        m_[(1, 1)] = (-((cos_zeta_1
-            * ((-((cos_zeta_1 * (j_seg_1_xx + x334) + sin_zeta_1 * x340)))
-                + sl_j1_flap_z * hc_seg_1_y)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = x245;
+        a_[0][1] = x246 + (-(a * hc_seg_1_z));
+        a_[0][2] = cos_beta_1 * 0.000020345052083333332 * cos_beta_1 * k3 + x7 + x9
+            + x240 + a * hc_seg_1_y;
+        a_[0][3] = k20 - hc_seg_1_y;
+        a_[0][4] = hc_seg_1_x;
+        a_[0][8] = 1.0;
+        a_[0][9] = k1;
+        a_[1][0] = (-((cos_zeta_1 * (cos_zeta_1 * x4 + r_seg_1_xz * x5 + x7 + x8 + x238)
+            + sin_zeta_1 * x244))) + sl_j1_flap_z * hc_seg_1_y;
+        a_[1][1] = (-((cos_zeta_1 * x244
             + sin_zeta_1
-                * ((-((cos_zeta_1 * x340 + sin_zeta_1 * (j_seg_1_yy + x335))))
-                    + (-(sl_j1_flap_z * hc_seg_1_x))))))
-            + sl_j1_flap_z
-                * (sl_j1_flap_z * k19 + sin_zeta_1 * hc_seg_1_x
-                    - cos_zeta_1 * hc_seg_1_y);
-        m_[(2, 1)] = x347;
-        m_[(3, 1)] = x356;
-        m_[(4, 1)] = x366;
-        m_[(5, 1)] = x377;
-        m_[(6, 1)] = x389;
-        m_[(7, 1)] = x402;
-        m_[(8, 1)] = x416;
-        m_[(9, 1)] = x431;
-        m_[(10, 1)] = x447;
-        m_[(11, 1)] = x464;
-        m_[(12, 1)] = x482;
-        m_[(13, 1)] = x501;
-        m_[(14, 1)] = x521;
-        m_[(15, 1)] = x542;
-        m_[(16, 1)] = x564;
-        m_[(17, 1)] = x587;
-        m_[(18, 1)] = x611;
-        m_[(19, 1)] = x636;
-        m_[(20, 1)] = x662;
-        m_[(21, 1)] = x689;
-        m_[(22, 1)] = x717;
-        m_[(23, 1)] = x746;
-        m_[(24, 1)] = x776;
-        m_[(25, 1)] = x807;
-        m_[(26, 1)] = x839;
-        m_[(27, 1)] = x872;
-        m_[(28, 1)] = x906;
-        m_[(29, 1)] = x941;
-        m_[(30, 1)] = x977;
-        m_[(31, 1)] = x1014;
-        m_[(0, 2)] = x348;
-        m_[(1, 2)] = x347;
-        m_[(2, 2)] = r_seg_1_xz * x342 + r_seg_1_yz * x343 + cos_beta_1 * x344
-            + sl_j2_lag_x * x345
-            + sl_j2_lag_y
-                * (sl_j2_lag_y * k18 + cos_beta_1 * hc_seg_2_x - r_seg_1_xz * hc_seg_2_z)
-            + sl_j2_lag_z * x346;
-        m_[(3, 2)] = x355;
-        m_[(4, 2)] = x365;
-        m_[(5, 2)] = x376;
-        m_[(6, 2)] = x388;
-        m_[(7, 2)] = x401;
-        m_[(8, 2)] = x415;
-        m_[(9, 2)] = x430;
-        m_[(10, 2)] = x446;
-        m_[(11, 2)] = x463;
-        m_[(12, 2)] = x481;
-        m_[(13, 2)] = x500;
-        m_[(14, 2)] = x520;
-        m_[(15, 2)] = x541;
-        m_[(16, 2)] = x563;
-        m_[(17, 2)] = x586;
-        m_[(18, 2)] = x610;
-        m_[(19, 2)] = x635;
-        m_[(20, 2)] = x661;
-        m_[(21, 2)] = x688;
-        m_[(22, 2)] = x716;
-        m_[(23, 2)] = x745;
-        m_[(24, 2)] = x775;
-        m_[(25, 2)] = x806;
-        m_[(26, 2)] = x838;
-        m_[(27, 2)] = x871;
-        m_[(28, 2)] = x905;
-        m_[(29, 2)] = x940;
-        m_[(30, 2)] = x976;
-        m_[(31, 2)] = x1013;
-        m_[(0, 3)] = x357;
-        m_[(1, 3)] = x356;
-        m_[(2, 3)] = x355;
-        m_[(3, 3)] = (-((r_j2_lag_frame_xx * x349 + r_j2_lag_frame_yx * x350
-            + r_j2_lag_frame_zx * x351))) + sl_j2_flap_x * x352 + sl_j2_flap_y * x353
-            + sl_j2_flap_z * x354;
-        m_[(4, 3)] = x364;
-        m_[(5, 3)] = x375;
-        m_[(6, 3)] = x387;
-        m_[(7, 3)] = x400;
-        m_[(8, 3)] = x414;
-        m_[(9, 3)] = x429;
-        m_[(10, 3)] = x445;
-        m_[(11, 3)] = x462;
-        m_[(12, 3)] = x480;
-        m_[(13, 3)] = x499;
-        m_[(14, 3)] = x519;
-        m_[(15, 3)] = x540;
-        m_[(16, 3)] = x562;
-        m_[(17, 3)] = x585;
-        m_[(18, 3)] = x609;
-        m_[(19, 3)] = x634;
-        m_[(20, 3)] = x660;
-        m_[(21, 3)] = x687;
-        m_[(22, 3)] = x715;
-        m_[(23, 3)] = x744;
-        m_[(24, 3)] = x774;
-        m_[(25, 3)] = x805;
-        m_[(26, 3)] = x837;
-        m_[(27, 3)] = x870;
-        m_[(28, 3)] = x904;
-        m_[(29, 3)] = x939;
-        m_[(30, 3)] = x975;
-        m_[(31, 3)] = x1012;
-        m_[(0, 4)] = x367;
-        m_[(1, 4)] = x366;
-        m_[(2, 4)] = x365;
-        m_[(3, 4)] = x364;
-        m_[(4, 4)] = r_seg_2_xz * x358 + r_seg_2_yz * x359 + r_seg_2_zz * x360
-            + sl_j3_lag_x * x361 + sl_j3_lag_y * x362 + sl_j3_lag_z * x363;
-        m_[(5, 4)] = x374;
-        m_[(6, 4)] = x386;
-        m_[(7, 4)] = x399;
-        m_[(8, 4)] = x413;
-        m_[(9, 4)] = x428;
-        m_[(10, 4)] = x444;
-        m_[(11, 4)] = x461;
-        m_[(12, 4)] = x479;
-        m_[(13, 4)] = x498;
-        m_[(14, 4)] = x518;
-        m_[(15, 4)] = x539;
-        m_[(16, 4)] = x561;
-        m_[(17, 4)] = x584;
-        m_[(18, 4)] = x608;
-        m_[(19, 4)] = x633;
-        m_[(20, 4)] = x659;
-        m_[(21, 4)] = x686;
-        m_[(22, 4)] = x714;
-        m_[(23, 4)] = x743;
-        m_[(24, 4)] = x773;
-        m_[(25, 4)] = x804;
-        m_[(26, 4)] = x836;
-        m_[(27, 4)] = x869;
-        m_[(28, 4)] = x903;
-        m_[(29, 4)] = x938;
-        m_[(30, 4)] = x974;
-        m_[(31, 4)] = x1011;
-        m_[(0, 5)] = x378;
-        m_[(1, 5)] = x377;
-        m_[(2, 5)] = x376;
-        m_[(3, 5)] = x375;
-        m_[(4, 5)] = x374;
-        m_[(5, 5)] = (-((r_j3_lag_frame_xx * x368 + r_j3_lag_frame_yx * x369
-            + r_j3_lag_frame_zx * x370))) + sl_j3_flap_x * x371 + sl_j3_flap_y * x372
-            + sl_j3_flap_z * x373;
-        m_[(6, 5)] = x385;
-        m_[(7, 5)] = x398;
-        m_[(8, 5)] = x412;
-        m_[(9, 5)] = x427;
-        m_[(10, 5)] = x443;
-        m_[(11, 5)] = x460;
-        m_[(12, 5)] = x478;
-        m_[(13, 5)] = x497;
-        m_[(14, 5)] = x517;
-        m_[(15, 5)] = x538;
-        m_[(16, 5)] = x560;
-        m_[(17, 5)] = x583;
-        m_[(18, 5)] = x607;
-        m_[(19, 5)] = x632;
-        m_[(20, 5)] = x658;
-        m_[(21, 5)] = x685;
-        m_[(22, 5)] = x713;
-        m_[(23, 5)] = x742;
-        m_[(24, 5)] = x772;
-        m_[(25, 5)] = x803;
-        m_[(26, 5)] = x835;
-        m_[(27, 5)] = x868;
-        m_[(28, 5)] = x902;
-        m_[(29, 5)] = x937;
-        m_[(30, 5)] = x973;
-        m_[(31, 5)] = x1010;
-        m_[(0, 6)] = x390;
-        m_[(1, 6)] = x389;
-        m_[(2, 6)] = x388;
-        m_[(3, 6)] = x387;
-        m_[(4, 6)] = x386;
-        m_[(5, 6)] = x385;
-        m_[(6, 6)] = r_seg_3_xz * x379 + r_seg_3_yz * x380 + r_seg_3_zz * x381
-            + sl_j4_lag_x * x382 + sl_j4_lag_y * x383 + sl_j4_lag_z * x384;
-        m_[(7, 6)] = x397;
-        m_[(8, 6)] = x411;
-        m_[(9, 6)] = x426;
-        m_[(10, 6)] = x442;
-        m_[(11, 6)] = x459;
-        m_[(12, 6)] = x477;
-        m_[(13, 6)] = x496;
-        m_[(14, 6)] = x516;
-        m_[(15, 6)] = x537;
-        m_[(16, 6)] = x559;
-        m_[(17, 6)] = x582;
-        m_[(18, 6)] = x606;
-        m_[(19, 6)] = x631;
-        m_[(20, 6)] = x657;
-        m_[(21, 6)] = x684;
-        m_[(22, 6)] = x712;
-        m_[(23, 6)] = x741;
-        m_[(24, 6)] = x771;
-        m_[(25, 6)] = x802;
-        m_[(26, 6)] = x834;
-        m_[(27, 6)] = x867;
-        m_[(28, 6)] = x901;
-        m_[(29, 6)] = x936;
-        m_[(30, 6)] = x972;
-        m_[(31, 6)] = x1009;
-        m_[(0, 7)] = x403;
-        m_[(1, 7)] = x402;
-        m_[(2, 7)] = x401;
-        m_[(3, 7)] = x400;
-        m_[(4, 7)] = x399;
-        m_[(5, 7)] = x398;
-        m_[(6, 7)] = x397;
-        m_[(7, 7)] = (-((r_j4_lag_frame_xx * x391 + r_j4_lag_frame_yx * x392
-            + r_j4_lag_frame_zx * x393))) + sl_j4_flap_x * x394 + sl_j4_flap_y * x395
-            + sl_j4_flap_z * x396;
-        m_[(8, 7)] = x410;
-        m_[(9, 7)] = x425;
-        m_[(10, 7)] = x441;
-        m_[(11, 7)] = x458;
-        m_[(12, 7)] = x476;
-        m_[(13, 7)] = x495;
-        m_[(14, 7)] = x515;
-        m_[(15, 7)] = x536;
-        m_[(16, 7)] = x558;
-        m_[(17, 7)] = x581;
-        m_[(18, 7)] = x605;
-        m_[(19, 7)] = x630;
-        m_[(20, 7)] = x656;
-        m_[(21, 7)] = x683;
-        m_[(22, 7)] = x711;
-        m_[(23, 7)] = x740;
-        m_[(24, 7)] = x770;
-        m_[(25, 7)] = x801;
-        m_[(26, 7)] = x833;
-        m_[(27, 7)] = x866;
-        m_[(28, 7)] = x900;
-        m_[(29, 7)] = x935;
-        m_[(30, 7)] = x971;
-        m_[(31, 7)] = x1008;
-        m_[(0, 8)] = x417;
-        m_[(1, 8)] = x416;
-        m_[(2, 8)] = x415;
-        m_[(3, 8)] = x414;
-        m_[(4, 8)] = x413;
-        m_[(5, 8)] = x412;
-        m_[(6, 8)] = x411;
-        m_[(7, 8)] = x410;
-        m_[(8, 8)] = r_seg_4_xz * x404 + r_seg_4_yz * x405 + r_seg_4_zz * x406
-            + sl_j5_lag_x * x407 + sl_j5_lag_y * x408 + sl_j5_lag_z * x409;
-        m_[(9, 8)] = x424;
-        m_[(10, 8)] = x440;
-        m_[(11, 8)] = x457;
-        m_[(12, 8)] = x475;
-        m_[(13, 8)] = x494;
-        m_[(14, 8)] = x514;
-        m_[(15, 8)] = x535;
-        m_[(16, 8)] = x557;
-        m_[(17, 8)] = x580;
-        m_[(18, 8)] = x604;
-        m_[(19, 8)] = x629;
-        m_[(20, 8)] = x655;
-        m_[(21, 8)] = x682;
-        m_[(22, 8)] = x710;
-        m_[(23, 8)] = x739;
-        m_[(24, 8)] = x769;
-        m_[(25, 8)] = x800;
-        m_[(26, 8)] = x832;
-        m_[(27, 8)] = x865;
-        m_[(28, 8)] = x899;
-        m_[(29, 8)] = x934;
-        m_[(30, 8)] = x970;
-        m_[(31, 8)] = x1007;
-        m_[(0, 9)] = x432;
-        m_[(1, 9)] = x431;
-        m_[(2, 9)] = x430;
-        m_[(3, 9)] = x429;
-        m_[(4, 9)] = x428;
-        m_[(5, 9)] = x427;
-        m_[(6, 9)] = x426;
-        m_[(7, 9)] = x425;
-        m_[(8, 9)] = x424;
-        m_[(9, 9)] = (-((r_j5_lag_frame_xx * x418 + r_j5_lag_frame_yx * x419
-            + r_j5_lag_frame_zx * x420))) + sl_j5_flap_x * x421 + sl_j5_flap_y * x422
-            + sl_j5_flap_z * x423;
-        m_[(10, 9)] = x439;
-        m_[(11, 9)] = x456;
-        m_[(12, 9)] = x474;
-        m_[(13, 9)] = x493;
-        m_[(14, 9)] = x513;
-        m_[(15, 9)] = x534;
-        m_[(16, 9)] = x556;
-        m_[(17, 9)] = x579;
-        m_[(18, 9)] = x603;
-        m_[(19, 9)] = x628;
-        m_[(20, 9)] = x654;
-        m_[(21, 9)] = x681;
-        m_[(22, 9)] = x709;
-        m_[(23, 9)] = x738;
-        m_[(24, 9)] = x768;
-        m_[(25, 9)] = x799;
-        m_[(26, 9)] = x831;
-        m_[(27, 9)] = x864;
-        m_[(28, 9)] = x898;
-        m_[(29, 9)] = x933;
-        m_[(30, 9)] = x969;
-        m_[(31, 9)] = x1006;
-        m_[(0, 10)] = x448;
-        m_[(1, 10)] = x447;
-        m_[(2, 10)] = x446;
-        m_[(3, 10)] = x445;
-        m_[(4, 10)] = x444;
-        m_[(5, 10)] = x443;
-        m_[(6, 10)] = x442;
-        m_[(7, 10)] = x441;
-        m_[(8, 10)] = x440;
-        m_[(9, 10)] = x439;
-        m_[(10, 10)] = r_seg_5_xz * x433 + r_seg_5_yz * x434 + r_seg_5_zz * x435
-            + sl_j6_lag_x * x436 + sl_j6_lag_y * x437 + sl_j6_lag_z * x438;
-        m_[(11, 10)] = x455;
-        m_[(12, 10)] = x473;
-        m_[(13, 10)] = x492;
-        m_[(14, 10)] = x512;
-        m_[(15, 10)] = x533;
-        m_[(16, 10)] = x555;
-        m_[(17, 10)] = x578;
-        m_[(18, 10)] = x602;
-        m_[(19, 10)] = x627;
-        m_[(20, 10)] = x653;
-        m_[(21, 10)] = x680;
-        m_[(22, 10)] = x708;
-        m_[(23, 10)] = x737;
-        m_[(24, 10)] = x767;
-        m_[(25, 10)] = x798;
-        m_[(26, 10)] = x830;
-        m_[(27, 10)] = x863;
-        m_[(28, 10)] = x897;
-        m_[(29, 10)] = x932;
-        m_[(30, 10)] = x968;
-        m_[(31, 10)] = x1005;
-        m_[(0, 11)] = x465;
-        m_[(1, 11)] = x464;
-        m_[(2, 11)] = x463;
-        m_[(3, 11)] = x462;
-        m_[(4, 11)] = x461;
-        m_[(5, 11)] = x460;
-        m_[(6, 11)] = x459;
-        m_[(7, 11)] = x458;
-        m_[(8, 11)] = x457;
-        m_[(9, 11)] = x456;
-        m_[(10, 11)] = x455;
-        m_[(11, 11)] = (-((r_j6_lag_frame_xx * x449 + r_j6_lag_frame_yx * x450
-            + r_j6_lag_frame_zx * x451))) + sl_j6_flap_x * x452 + sl_j6_flap_y * x453
-            + sl_j6_flap_z * x454;
-        m_[(12, 11)] = x472;
-        m_[(13, 11)] = x491;
-        m_[(14, 11)] = x511;
-        m_[(15, 11)] = x532;
-        m_[(16, 11)] = x554;
-        m_[(17, 11)] = x577;
-        m_[(18, 11)] = x601;
-        m_[(19, 11)] = x626;
-        m_[(20, 11)] = x652;
-        m_[(21, 11)] = x679;
-        m_[(22, 11)] = x707;
-        m_[(23, 11)] = x736;
-        m_[(24, 11)] = x766;
-        m_[(25, 11)] = x797;
-        m_[(26, 11)] = x829;
-        m_[(27, 11)] = x862;
-        m_[(28, 11)] = x896;
-        m_[(29, 11)] = x931;
-        m_[(30, 11)] = x967;
-        m_[(31, 11)] = x1004;
-        m_[(0, 12)] = x483;
-        m_[(1, 12)] = x482;
-        m_[(2, 12)] = x481;
-        m_[(3, 12)] = x480;
-        m_[(4, 12)] = x479;
-        m_[(5, 12)] = x478;
-        m_[(6, 12)] = x477;
-        m_[(7, 12)] = x476;
-        m_[(8, 12)] = x475;
-        m_[(9, 12)] = x474;
-        m_[(10, 12)] = x473;
-        m_[(11, 12)] = x472;
-        m_[(12, 12)] = r_seg_6_xz * x466 + r_seg_6_yz * x467 + r_seg_6_zz * x468
-            + sl_j7_lag_x * x469 + sl_j7_lag_y * x470 + sl_j7_lag_z * x471;
-        m_[(13, 12)] = x490;
-        m_[(14, 12)] = x510;
-        m_[(15, 12)] = x531;
-        m_[(16, 12)] = x553;
-        m_[(17, 12)] = x576;
-        m_[(18, 12)] = x600;
-        m_[(19, 12)] = x625;
-        m_[(20, 12)] = x651;
-        m_[(21, 12)] = x678;
-        m_[(22, 12)] = x706;
-        m_[(23, 12)] = x735;
-        m_[(24, 12)] = x765;
-        m_[(25, 12)] = x796;
-        m_[(26, 12)] = x828;
-        m_[(27, 12)] = x861;
-        m_[(28, 12)] = x895;
-        m_[(29, 12)] = x930;
-        m_[(30, 12)] = x966;
-        m_[(31, 12)] = x1003;
-        m_[(0, 13)] = x502;
-        m_[(1, 13)] = x501;
-        m_[(2, 13)] = x500;
-        m_[(3, 13)] = x499;
-        m_[(4, 13)] = x498;
-        m_[(5, 13)] = x497;
-        m_[(6, 13)] = x496;
-        m_[(7, 13)] = x495;
-        m_[(8, 13)] = x494;
-        m_[(9, 13)] = x493;
-        m_[(10, 13)] = x492;
-        m_[(11, 13)] = x491;
-        m_[(12, 13)] = x490;
-        m_[(13, 13)] = (-((r_j7_lag_frame_xx * x484 + r_j7_lag_frame_yx * x485
-            + r_j7_lag_frame_zx * x486))) + sl_j7_flap_x * x487 + sl_j7_flap_y * x488
-            + sl_j7_flap_z * x489;
-        m_[(14, 13)] = x509;
-        m_[(15, 13)] = x530;
-        m_[(16, 13)] = x552;
-        m_[(17, 13)] = x575;
-        m_[(18, 13)] = x599;
-        m_[(19, 13)] = x624;
-        m_[(20, 13)] = x650;
-        m_[(21, 13)] = x677;
-        m_[(22, 13)] = x705;
-        m_[(23, 13)] = x734;
-        m_[(24, 13)] = x764;
-        m_[(25, 13)] = x795;
-        m_[(26, 13)] = x827;
-        m_[(27, 13)] = x860;
-        m_[(28, 13)] = x894;
-        m_[(29, 13)] = x929;
-        m_[(30, 13)] = x965;
-        m_[(31, 13)] = x1002;
-        m_[(0, 14)] = x522;
-        m_[(1, 14)] = x521;
-        m_[(2, 14)] = x520;
-        m_[(3, 14)] = x519;
-        m_[(4, 14)] = x518;
-        m_[(5, 14)] = x517;
-        m_[(6, 14)] = x516;
-        m_[(7, 14)] = x515;
-        m_[(8, 14)] = x514;
-        m_[(9, 14)] = x513;
-        m_[(10, 14)] = x512;
-        m_[(11, 14)] = x511;
-        m_[(12, 14)] = x510;
-        m_[(13, 14)] = x509;
-        m_[(14, 14)] = r_seg_7_xz * x503 + r_seg_7_yz * x504 + r_seg_7_zz * x505
-            + sl_j8_lag_x * x506 + sl_j8_lag_y * x507 + sl_j8_lag_z * x508;
-        m_[(15, 14)] = x529;
-        m_[(16, 14)] = x551;
-        m_[(17, 14)] = x574;
-        m_[(18, 14)] = x598;
-        m_[(19, 14)] = x623;
-        m_[(20, 14)] = x649;
-        m_[(21, 14)] = x676;
-        m_[(22, 14)] = x704;
-        m_[(23, 14)] = x733;
-        m_[(24, 14)] = x763;
-        m_[(25, 14)] = x794;
-        m_[(26, 14)] = x826;
-        m_[(27, 14)] = x859;
-        m_[(28, 14)] = x893;
-        m_[(29, 14)] = x928;
-        m_[(30, 14)] = x964;
-        m_[(31, 14)] = x1001;
-        m_[(0, 15)] = x543;
-        m_[(1, 15)] = x542;
-        m_[(2, 15)] = x541;
-        m_[(3, 15)] = x540;
-        m_[(4, 15)] = x539;
-        m_[(5, 15)] = x538;
-        m_[(6, 15)] = x537;
-        m_[(7, 15)] = x536;
-        m_[(8, 15)] = x535;
-        m_[(9, 15)] = x534;
-        m_[(10, 15)] = x533;
-        m_[(11, 15)] = x532;
-        m_[(12, 15)] = x531;
-        m_[(13, 15)] = x530;
-        m_[(14, 15)] = x529;
-        m_[(15, 15)] = (-((r_j8_lag_frame_xx * x523 + r_j8_lag_frame_yx * x524
-            + r_j8_lag_frame_zx * x525))) + sl_j8_flap_x * x526 + sl_j8_flap_y * x527
-            + sl_j8_flap_z * x528;
-        m_[(16, 15)] = x550;
-        m_[(17, 15)] = x573;
-        m_[(18, 15)] = x597;
-        m_[(19, 15)] = x622;
-        m_[(20, 15)] = x648;
-        m_[(21, 15)] = x675;
-        m_[(22, 15)] = x703;
-        m_[(23, 15)] = x732;
-        m_[(24, 15)] = x762;
-        m_[(25, 15)] = x793;
-        m_[(26, 15)] = x825;
-        m_[(27, 15)] = x858;
-        m_[(28, 15)] = x892;
-        m_[(29, 15)] = x927;
-        m_[(30, 15)] = x963;
-        m_[(31, 15)] = x1000;
-        m_[(0, 16)] = x565;
-        m_[(1, 16)] = x564;
-        m_[(2, 16)] = x563;
-        m_[(3, 16)] = x562;
-        m_[(4, 16)] = x561;
-        m_[(5, 16)] = x560;
-        m_[(6, 16)] = x559;
-        m_[(7, 16)] = x558;
-        m_[(8, 16)] = x557;
-        m_[(9, 16)] = x556;
-        m_[(10, 16)] = x555;
-        m_[(11, 16)] = x554;
-        m_[(12, 16)] = x553;
-        m_[(13, 16)] = x552;
-        m_[(14, 16)] = x551;
-        m_[(15, 16)] = x550;
-        m_[(16, 16)] = r_seg_8_xz * x544 + r_seg_8_yz * x545 + r_seg_8_zz * x546
-            + sl_j9_lag_x * x547 + sl_j9_lag_y * x548 + sl_j9_lag_z * x549;
-        m_[(17, 16)] = x572;
-        m_[(18, 16)] = x596;
-        m_[(19, 16)] = x621;
-        m_[(20, 16)] = x647;
-        m_[(21, 16)] = x674;
-        m_[(22, 16)] = x702;
-        m_[(23, 16)] = x731;
-        m_[(24, 16)] = x761;
-        m_[(25, 16)] = x792;
-        m_[(26, 16)] = x824;
-        m_[(27, 16)] = x857;
-        m_[(28, 16)] = x891;
-        m_[(29, 16)] = x926;
-        m_[(30, 16)] = x962;
-        m_[(31, 16)] = x999;
-        m_[(0, 17)] = x588;
-        m_[(1, 17)] = x587;
-        m_[(2, 17)] = x586;
-        m_[(3, 17)] = x585;
-        m_[(4, 17)] = x584;
-        m_[(5, 17)] = x583;
-        m_[(6, 17)] = x582;
-        m_[(7, 17)] = x581;
-        m_[(8, 17)] = x580;
-        m_[(9, 17)] = x579;
-        m_[(10, 17)] = x578;
-        m_[(11, 17)] = x577;
-        m_[(12, 17)] = x576;
-        m_[(13, 17)] = x575;
-        m_[(14, 17)] = x574;
-        m_[(15, 17)] = x573;
-        m_[(16, 17)] = x572;
-        m_[(17, 17)] = (-((r_j9_lag_frame_xx * x566 + r_j9_lag_frame_yx * x567
-            + r_j9_lag_frame_zx * x568))) + sl_j9_flap_x * x569 + sl_j9_flap_y * x570
-            + sl_j9_flap_z * x571;
-        m_[(18, 17)] = x595;
-        m_[(19, 17)] = x620;
-        m_[(20, 17)] = x646;
-        m_[(21, 17)] = x673;
-        m_[(22, 17)] = x701;
-        m_[(23, 17)] = x730;
-        m_[(24, 17)] = x760;
-        m_[(25, 17)] = x791;
-        m_[(26, 17)] = x823;
-        m_[(27, 17)] = x856;
-        m_[(28, 17)] = x890;
-        m_[(29, 17)] = x925;
-        m_[(30, 17)] = x961;
-        m_[(31, 17)] = x998;
-        m_[(0, 18)] = x612;
-        m_[(1, 18)] = x611;
-        m_[(2, 18)] = x610;
-        m_[(3, 18)] = x609;
-        m_[(4, 18)] = x608;
-        m_[(5, 18)] = x607;
-        m_[(6, 18)] = x606;
-        m_[(7, 18)] = x605;
-        m_[(8, 18)] = x604;
-        m_[(9, 18)] = x603;
-        m_[(10, 18)] = x602;
-        m_[(11, 18)] = x601;
-        m_[(12, 18)] = x600;
-        m_[(13, 18)] = x599;
-        m_[(14, 18)] = x598;
-        m_[(15, 18)] = x597;
-        m_[(16, 18)] = x596;
-        m_[(17, 18)] = x595;
-        m_[(18, 18)] = r_seg_9_xz * x589 + r_seg_9_yz * x590 + r_seg_9_zz * x591
-            + sl_j10_lag_x * x592 + sl_j10_lag_y * x593 + sl_j10_lag_z * x594;
-        m_[(19, 18)] = x619;
-        m_[(20, 18)] = x645;
-        m_[(21, 18)] = x672;
-        m_[(22, 18)] = x700;
-        m_[(23, 18)] = x729;
-        m_[(24, 18)] = x759;
-        m_[(25, 18)] = x790;
-        m_[(26, 18)] = x822;
-        m_[(27, 18)] = x855;
-        m_[(28, 18)] = x889;
-        m_[(29, 18)] = x924;
-        m_[(30, 18)] = x960;
-        m_[(31, 18)] = x997;
-        m_[(0, 19)] = x637;
-        m_[(1, 19)] = x636;
-        m_[(2, 19)] = x635;
-        m_[(3, 19)] = x634;
-        m_[(4, 19)] = x633;
-        m_[(5, 19)] = x632;
-        m_[(6, 19)] = x631;
-        m_[(7, 19)] = x630;
-        m_[(8, 19)] = x629;
-        m_[(9, 19)] = x628;
-        m_[(10, 19)] = x627;
-        m_[(11, 19)] = x626;
-        m_[(12, 19)] = x625;
-        m_[(13, 19)] = x624;
-        m_[(14, 19)] = x623;
-        m_[(15, 19)] = x622;
-        m_[(16, 19)] = x621;
-        m_[(17, 19)] = x620;
-        m_[(18, 19)] = x619;
-        m_[(19, 19)] = (-((r_j10_lag_frame_xx * x613 + r_j10_lag_frame_yx * x614
-            + r_j10_lag_frame_zx * x615))) + sl_j10_flap_x * x616 + sl_j10_flap_y * x617
-            + sl_j10_flap_z * x618;
-        m_[(20, 19)] = x644;
-        m_[(21, 19)] = x671;
-        m_[(22, 19)] = x699;
-        m_[(23, 19)] = x728;
-        m_[(24, 19)] = x758;
-        m_[(25, 19)] = x789;
-        m_[(26, 19)] = x821;
-        m_[(27, 19)] = x854;
-        m_[(28, 19)] = x888;
-        m_[(29, 19)] = x923;
-        m_[(30, 19)] = x959;
-        m_[(31, 19)] = x996;
-        m_[(0, 20)] = x663;
-        m_[(1, 20)] = x662;
-        m_[(2, 20)] = x661;
-        m_[(3, 20)] = x660;
-        m_[(4, 20)] = x659;
-        m_[(5, 20)] = x658;
-        m_[(6, 20)] = x657;
-        m_[(7, 20)] = x656;
-        m_[(8, 20)] = x655;
-        m_[(9, 20)] = x654;
-        m_[(10, 20)] = x653;
-        m_[(11, 20)] = x652;
-        m_[(12, 20)] = x651;
-        m_[(13, 20)] = x650;
-        m_[(14, 20)] = x649;
-        m_[(15, 20)] = x648;
-        m_[(16, 20)] = x647;
-        m_[(17, 20)] = x646;
-        m_[(18, 20)] = x645;
-        m_[(19, 20)] = x644;
-        m_[(20, 20)] = r_seg_10_xz * x638 + r_seg_10_yz * x639 + r_seg_10_zz * x640
-            + sl_j11_lag_x * x641 + sl_j11_lag_y * x642 + sl_j11_lag_z * x643;
-        m_[(21, 20)] = x670;
-        m_[(22, 20)] = x698;
-        m_[(23, 20)] = x727;
-        m_[(24, 20)] = x757;
-        m_[(25, 20)] = x788;
-        m_[(26, 20)] = x820;
-        m_[(27, 20)] = x853;
-        m_[(28, 20)] = x887;
-        m_[(29, 20)] = x922;
-        m_[(30, 20)] = x958;
-        m_[(31, 20)] = x995;
-        m_[(0, 21)] = x690;
-        m_[(1, 21)] = x689;
-        m_[(2, 21)] = x688;
-        m_[(3, 21)] = x687;
-        m_[(4, 21)] = x686;
-        m_[(5, 21)] = x685;
-        m_[(6, 21)] = x684;
-        m_[(7, 21)] = x683;
-        m_[(8, 21)] = x682;
-        m_[(9, 21)] = x681;
-        m_[(10, 21)] = x680;
-        m_[(11, 21)] = x679;
-        m_[(12, 21)] = x678;
-        m_[(13, 21)] = x677;
-        m_[(14, 21)] = x676;
-        m_[(15, 21)] = x675;
-        m_[(16, 21)] = x674;
-        m_[(17, 21)] = x673;
-        m_[(18, 21)] = x672;
-        m_[(19, 21)] = x671;
-        m_[(20, 21)] = x670;
-        m_[(21, 21)] = (-((r_j11_lag_frame_xx * x664 + r_j11_lag_frame_yx * x665
-            + r_j11_lag_frame_zx * x666))) + sl_j11_flap_x * x667 + sl_j11_flap_y * x668
-            + sl_j11_flap_z * x669;
-        m_[(22, 21)] = x697;
-        m_[(23, 21)] = x726;
-        m_[(24, 21)] = x756;
-        m_[(25, 21)] = x787;
-        m_[(26, 21)] = x819;
-        m_[(27, 21)] = x852;
-        m_[(28, 21)] = x886;
-        m_[(29, 21)] = x921;
-        m_[(30, 21)] = x957;
-        m_[(31, 21)] = x994;
-        m_[(0, 22)] = x718;
-        m_[(1, 22)] = x717;
-        m_[(2, 22)] = x716;
-        m_[(3, 22)] = x715;
-        m_[(4, 22)] = x714;
-        m_[(5, 22)] = x713;
-        m_[(6, 22)] = x712;
-        m_[(7, 22)] = x711;
-        m_[(8, 22)] = x710;
-        m_[(9, 22)] = x709;
-        m_[(10, 22)] = x708;
-        m_[(11, 22)] = x707;
-        m_[(12, 22)] = x706;
-        m_[(13, 22)] = x705;
-        m_[(14, 22)] = x704;
-        m_[(15, 22)] = x703;
-        m_[(16, 22)] = x702;
-        m_[(17, 22)] = x701;
-        m_[(18, 22)] = x700;
-        m_[(19, 22)] = x699;
-        m_[(20, 22)] = x698;
-        m_[(21, 22)] = x697;
-        m_[(22, 22)] = r_seg_11_xz * x691 + r_seg_11_yz * x692 + r_seg_11_zz * x693
-            + sl_j12_lag_x * x694 + sl_j12_lag_y * x695 + sl_j12_lag_z * x696;
-        m_[(23, 22)] = x725;
-        m_[(24, 22)] = x755;
-        m_[(25, 22)] = x786;
-        m_[(26, 22)] = x818;
-        m_[(27, 22)] = x851;
-        m_[(28, 22)] = x885;
-        m_[(29, 22)] = x920;
-        m_[(30, 22)] = x956;
-        m_[(31, 22)] = x993;
-        m_[(0, 23)] = x747;
-        m_[(1, 23)] = x746;
-        m_[(2, 23)] = x745;
-        m_[(3, 23)] = x744;
-        m_[(4, 23)] = x743;
-        m_[(5, 23)] = x742;
-        m_[(6, 23)] = x741;
-        m_[(7, 23)] = x740;
-        m_[(8, 23)] = x739;
-        m_[(9, 23)] = x738;
-        m_[(10, 23)] = x737;
-        m_[(11, 23)] = x736;
-        m_[(12, 23)] = x735;
-        m_[(13, 23)] = x734;
-        m_[(14, 23)] = x733;
-        m_[(15, 23)] = x732;
-        m_[(16, 23)] = x731;
-        m_[(17, 23)] = x730;
-        m_[(18, 23)] = x729;
-        m_[(19, 23)] = x728;
-        m_[(20, 23)] = x727;
-        m_[(21, 23)] = x726;
-        m_[(22, 23)] = x725;
-        m_[(23, 23)] = (-((r_j12_lag_frame_xx * x719 + r_j12_lag_frame_yx * x720
-            + r_j12_lag_frame_zx * x721))) + sl_j12_flap_x * x722 + sl_j12_flap_y * x723
-            + sl_j12_flap_z * x724;
-        m_[(24, 23)] = x754;
-        m_[(25, 23)] = x785;
-        m_[(26, 23)] = x817;
-        m_[(27, 23)] = x850;
-        m_[(28, 23)] = x884;
-        m_[(29, 23)] = x919;
-        m_[(30, 23)] = x955;
-        m_[(31, 23)] = x992;
-        m_[(0, 24)] = x777;
-        m_[(1, 24)] = x776;
-        m_[(2, 24)] = x775;
-        m_[(3, 24)] = x774;
-        m_[(4, 24)] = x773;
-        m_[(5, 24)] = x772;
-        m_[(6, 24)] = x771;
-        m_[(7, 24)] = x770;
-        m_[(8, 24)] = x769;
-        m_[(9, 24)] = x768;
-        m_[(10, 24)] = x767;
-        m_[(11, 24)] = x766;
-        m_[(12, 24)] = x765;
-        m_[(13, 24)] = x764;
-        m_[(14, 24)] = x763;
-        m_[(15, 24)] = x762;
-        m_[(16, 24)] = x761;
-        m_[(17, 24)] = x760;
-        m_[(18, 24)] = x759;
-        m_[(19, 24)] = x758;
-        m_[(20, 24)] = x757;
-        m_[(21, 24)] = x756;
-        m_[(22, 24)] = x755;
-        m_[(23, 24)] = x754;
-        m_[(24, 24)] = r_seg_12_xz * x748 + r_seg_12_yz * x749 + r_seg_12_zz * x750
-            + sl_j13_lag_x * x751 + sl_j13_lag_y * x752 + sl_j13_lag_z * x753;
-        m_[(25, 24)] = x784;
-        m_[(26, 24)] = x816;
-        m_[(27, 24)] = x849;
-        m_[(28, 24)] = x883;
-        m_[(29, 24)] = x918;
-        m_[(30, 24)] = x954;
-        m_[(31, 24)] = x991;
-        m_[(0, 25)] = x808;
-        m_[(1, 25)] = x807;
-        m_[(2, 25)] = x806;
-        m_[(3, 25)] = x805;
-        m_[(4, 25)] = x804;
-        m_[(5, 25)] = x803;
-        m_[(6, 25)] = x802;
-        m_[(7, 25)] = x801;
-        m_[(8, 25)] = x800;
-        m_[(9, 25)] = x799;
-        m_[(10, 25)] = x798;
-        m_[(11, 25)] = x797;
-        m_[(12, 25)] = x796;
-        m_[(13, 25)] = x795;
-        m_[(14, 25)] = x794;
-        m_[(15, 25)] = x793;
-        m_[(16, 25)] = x792;
-        m_[(17, 25)] = x791;
-        m_[(18, 25)] = x790;
-        m_[(19, 25)] = x789;
-        m_[(20, 25)] = x788;
-        m_[(21, 25)] = x787;
-        m_[(22, 25)] = x786;
-        m_[(23, 25)] = x785;
-        m_[(24, 25)] = x784;
-        m_[(25, 25)] = (-((r_j13_lag_frame_xx * x778 + r_j13_lag_frame_yx * x779
-            + r_j13_lag_frame_zx * x780))) + sl_j13_flap_x * x781 + sl_j13_flap_y * x782
-            + sl_j13_flap_z * x783;
-        m_[(26, 25)] = x815;
-        m_[(27, 25)] = x848;
-        m_[(28, 25)] = x882;
-        m_[(29, 25)] = x917;
-        m_[(30, 25)] = x953;
-        m_[(31, 25)] = x990;
-        m_[(0, 26)] = x840;
-        m_[(1, 26)] = x839;
-        m_[(2, 26)] = x838;
-        m_[(3, 26)] = x837;
-        m_[(4, 26)] = x836;
-        m_[(5, 26)] = x835;
-        m_[(6, 26)] = x834;
-        m_[(7, 26)] = x833;
-        m_[(8, 26)] = x832;
-        m_[(9, 26)] = x831;
-        m_[(10, 26)] = x830;
-        m_[(11, 26)] = x829;
-        m_[(12, 26)] = x828;
-        m_[(13, 26)] = x827;
-        m_[(14, 26)] = x826;
-        m_[(15, 26)] = x825;
-        m_[(16, 26)] = x824;
-        m_[(17, 26)] = x823;
-        m_[(18, 26)] = x822;
-        m_[(19, 26)] = x821;
-        m_[(20, 26)] = x820;
-        m_[(21, 26)] = x819;
-        m_[(22, 26)] = x818;
-        m_[(23, 26)] = x817;
-        m_[(24, 26)] = x816;
-        m_[(25, 26)] = x815;
-        m_[(26, 26)] = r_seg_13_xz * x809 + r_seg_13_yz * x810 + r_seg_13_zz * x811
-            + sl_j14_lag_x * x812 + sl_j14_lag_y * x813 + sl_j14_lag_z * x814;
-        m_[(27, 26)] = x847;
-        m_[(28, 26)] = x881;
-        m_[(29, 26)] = x916;
-        m_[(30, 26)] = x952;
-        m_[(31, 26)] = x989;
-        m_[(0, 27)] = x873;
-        m_[(1, 27)] = x872;
-        m_[(2, 27)] = x871;
-        m_[(3, 27)] = x870;
-        m_[(4, 27)] = x869;
-        m_[(5, 27)] = x868;
-        m_[(6, 27)] = x867;
-        m_[(7, 27)] = x866;
-        m_[(8, 27)] = x865;
-        m_[(9, 27)] = x864;
-        m_[(10, 27)] = x863;
-        m_[(11, 27)] = x862;
-        m_[(12, 27)] = x861;
-        m_[(13, 27)] = x860;
-        m_[(14, 27)] = x859;
-        m_[(15, 27)] = x858;
-        m_[(16, 27)] = x857;
-        m_[(17, 27)] = x856;
-        m_[(18, 27)] = x855;
-        m_[(19, 27)] = x854;
-        m_[(20, 27)] = x853;
-        m_[(21, 27)] = x852;
-        m_[(22, 27)] = x851;
-        m_[(23, 27)] = x850;
-        m_[(24, 27)] = x849;
-        m_[(25, 27)] = x848;
-        m_[(26, 27)] = x847;
-        m_[(27, 27)] = (-((r_j14_lag_frame_xx * x841 + r_j14_lag_frame_yx * x842
-            + r_j14_lag_frame_zx * x843))) + sl_j14_flap_x * x844 + sl_j14_flap_y * x845
-            + sl_j14_flap_z * x846;
-        m_[(28, 27)] = x880;
-        m_[(29, 27)] = x915;
-        m_[(30, 27)] = x951;
-        m_[(31, 27)] = x988;
-        m_[(0, 28)] = x907;
-        m_[(1, 28)] = x906;
-        m_[(2, 28)] = x905;
-        m_[(3, 28)] = x904;
-        m_[(4, 28)] = x903;
-        m_[(5, 28)] = x902;
-        m_[(6, 28)] = x901;
-        m_[(7, 28)] = x900;
-        m_[(8, 28)] = x899;
-        m_[(9, 28)] = x898;
-        m_[(10, 28)] = x897;
-        m_[(11, 28)] = x896;
-        m_[(12, 28)] = x895;
-        m_[(13, 28)] = x894;
-        m_[(14, 28)] = x893;
-        m_[(15, 28)] = x892;
-        m_[(16, 28)] = x891;
-        m_[(17, 28)] = x890;
-        m_[(18, 28)] = x889;
-        m_[(19, 28)] = x888;
-        m_[(20, 28)] = x887;
-        m_[(21, 28)] = x886;
-        m_[(22, 28)] = x885;
-        m_[(23, 28)] = x884;
-        m_[(24, 28)] = x883;
-        m_[(25, 28)] = x882;
-        m_[(26, 28)] = x881;
-        m_[(27, 28)] = x880;
-        m_[(28, 28)] = r_seg_14_xz * x874 + r_seg_14_yz * x875 + r_seg_14_zz * x876
-            + sl_j15_lag_x * x877 + sl_j15_lag_y * x878 + sl_j15_lag_z * x879;
-        m_[(29, 28)] = x914;
-        m_[(30, 28)] = x950;
-        m_[(31, 28)] = x987;
-        m_[(0, 29)] = x942;
-        m_[(1, 29)] = x941;
-        m_[(2, 29)] = x940;
-        m_[(3, 29)] = x939;
-        m_[(4, 29)] = x938;
-        m_[(5, 29)] = x937;
-        m_[(6, 29)] = x936;
-        m_[(7, 29)] = x935;
-        m_[(8, 29)] = x934;
-        m_[(9, 29)] = x933;
-        m_[(10, 29)] = x932;
-        m_[(11, 29)] = x931;
-        m_[(12, 29)] = x930;
-        m_[(13, 29)] = x929;
-        m_[(14, 29)] = x928;
-        m_[(15, 29)] = x927;
-        m_[(16, 29)] = x926;
-        m_[(17, 29)] = x925;
-        m_[(18, 29)] = x924;
-        m_[(19, 29)] = x923;
-        m_[(20, 29)] = x922;
-        m_[(21, 29)] = x921;
-        m_[(22, 29)] = x920;
-        m_[(23, 29)] = x919;
-        m_[(24, 29)] = x918;
-        m_[(25, 29)] = x917;
-        m_[(26, 29)] = x916;
-        m_[(27, 29)] = x915;
-        m_[(28, 29)] = x914;
-        m_[(29, 29)] = (-((r_j15_lag_frame_xx * x908 + r_j15_lag_frame_yx * x909
-            + r_j15_lag_frame_zx * x910))) + sl_j15_flap_x * x911 + sl_j15_flap_y * x912
-            + sl_j15_flap_z * x913;
-        m_[(30, 29)] = x949;
-        m_[(31, 29)] = x986;
-        m_[(0, 30)] = x978;
-        m_[(1, 30)] = x977;
-        m_[(2, 30)] = x976;
-        m_[(3, 30)] = x975;
-        m_[(4, 30)] = x974;
-        m_[(5, 30)] = x973;
-        m_[(6, 30)] = x972;
-        m_[(7, 30)] = x971;
-        m_[(8, 30)] = x970;
-        m_[(9, 30)] = x969;
-        m_[(10, 30)] = x968;
-        m_[(11, 30)] = x967;
-        m_[(12, 30)] = x966;
-        m_[(13, 30)] = x965;
-        m_[(14, 30)] = x964;
-        m_[(15, 30)] = x963;
-        m_[(16, 30)] = x962;
-        m_[(17, 30)] = x961;
-        m_[(18, 30)] = x960;
-        m_[(19, 30)] = x959;
-        m_[(20, 30)] = x958;
-        m_[(21, 30)] = x957;
-        m_[(22, 30)] = x956;
-        m_[(23, 30)] = x955;
-        m_[(24, 30)] = x954;
-        m_[(25, 30)] = x953;
-        m_[(26, 30)] = x952;
-        m_[(27, 30)] = x951;
-        m_[(28, 30)] = x950;
-        m_[(29, 30)] = x949;
-        m_[(30, 30)] = r_seg_15_xz * x943 + r_seg_15_yz * x944 + r_seg_15_zz * x945
-            + sl_j16_lag_x * x946 + sl_j16_lag_y * x947 + sl_j16_lag_z * x948;
-        m_[(31, 30)] = x985;
-        m_[(0, 31)] = x1015;
-        m_[(1, 31)] = x1014;
-        m_[(2, 31)] = x1013;
-        m_[(3, 31)] = x1012;
-        m_[(4, 31)] = x1011;
-        m_[(5, 31)] = x1010;
-        m_[(6, 31)] = x1009;
-        m_[(7, 31)] = x1008;
-        m_[(8, 31)] = x1007;
-        m_[(9, 31)] = x1006;
-        m_[(10, 31)] = x1005;
-        m_[(11, 31)] = x1004;
-        m_[(12, 31)] = x1003;
-        m_[(13, 31)] = x1002;
-        m_[(14, 31)] = x1001;
-        m_[(15, 31)] = x1000;
-        m_[(16, 31)] = x999;
-        m_[(17, 31)] = x998;
-        m_[(18, 31)] = x997;
-        m_[(19, 31)] = x996;
-        m_[(20, 31)] = x995;
-        m_[(21, 31)] = x994;
-        m_[(22, 31)] = x993;
-        m_[(23, 31)] = x992;
-        m_[(24, 31)] = x991;
-        m_[(25, 31)] = x990;
-        m_[(26, 31)] = x989;
-        m_[(27, 31)] = x988;
-        m_[(28, 31)] = x987;
-        m_[(29, 31)] = x986;
-        m_[(30, 31)] = x985;
-        m_[(31, 31)] = (-((r_j16_lag_frame_xx * x979 + r_j16_lag_frame_yx * x980
-            + r_j16_lag_frame_zx * x981))) + sl_j16_flap_x * x982 + sl_j16_flap_y * x983
-            + sl_j16_flap_z * x984;
-        f_[0] = -((alpha_seg_1_x * j_seg_1_xz + alpha_seg_1_y * j_seg_1_yz
-            + a_j1_lag_frame_y * h_seg_1_x + omega_seg_1_x * x12 - omega_seg_1_y * x11
-            + v_j1_lag_frame_x * x10 + nc_seg_2_z
-            + (-(a
-                * (alpha_seg_1_y * h_seg_1_z + omega_seg_1_y * x15
-                    - omega_j1_lag_frame_z * x10 + fc_seg_2_x))) + 32.0 * zeta_1 * k22
-            + zeta_1_dot * c_joint));
-        f_[1] = -(((-((cos_zeta_1
-            * (alpha_seg_1_x * j_seg_1_xx + alpha_seg_1_y * j_seg_1_xy
-                + a_seg_1_z * h_seg_1_y - a_j1_lag_frame_y * h_seg_1_z
-                + omega_seg_1_y * x13 - omega_j1_lag_frame_z * x12 + (-(v_seg_1_z * x10))
-                + nc_seg_2_x)
-            + sin_zeta_1
-                * (alpha_seg_1_x * j_seg_1_xy + alpha_seg_1_y * j_seg_1_yy
-                    + (-(a_seg_1_z * h_seg_1_x)) + omega_j1_lag_frame_z * x11
-                    - omega_seg_1_x * x13 + v_seg_1_z * x14 - v_j1_lag_frame_x * x15
-                    + nc_seg_2_y))))
-            + sl_j1_flap_z
-                * (0.0625 * a_seg_1_z * k2 + alpha_seg_1_x * h_seg_1_y
-                    - alpha_seg_1_y * h_seg_1_x + omega_seg_1_x * x10
-                    - omega_seg_1_y * x14 + fc_seg_2_z) + 32.0 * beta_1 * k21
-            + beta_1_dot * c_joint));
-        f_[2] = -((r_seg_1_xz * nc_seg_2_x + r_seg_1_yz * nc_seg_2_y
-            + cos_beta_1 * nc_seg_2_z + sl_j2_lag_x * fc_seg_2_x
-            + sl_j2_lag_y * fc_seg_2_y + sl_j2_lag_z * fc_seg_2_z + 16.0 * zeta_2 * k22
-            + zeta_2_dot * c_joint));
-        f_[3] = -(((-((r_j2_lag_frame_xx * nc_seg_2_x + r_j2_lag_frame_yx * nc_seg_2_y
-            + r_j2_lag_frame_zx * nc_seg_2_z))) + sl_j2_flap_x * fc_seg_2_x
-            + sl_j2_flap_y * fc_seg_2_y + sl_j2_flap_z * fc_seg_2_z + 16.0 * beta_2 * k21
-            + beta_2_dot * c_joint));
-        f_[4] = -((r_seg_2_xz * nc_seg_3_x + r_seg_2_yz * nc_seg_3_y
-            + r_seg_2_zz * nc_seg_3_z + sl_j3_lag_x * fc_seg_3_x
-            + sl_j3_lag_y * fc_seg_3_y + sl_j3_lag_z * fc_seg_3_z + 16.0 * zeta_3 * k22
-            + zeta_3_dot * c_joint));
-        f_[5] = -(((-((r_j3_lag_frame_xx * nc_seg_3_x + r_j3_lag_frame_yx * nc_seg_3_y
-            + r_j3_lag_frame_zx * nc_seg_3_z))) + sl_j3_flap_x * fc_seg_3_x
-            + sl_j3_flap_y * fc_seg_3_y + sl_j3_flap_z * fc_seg_3_z + 16.0 * beta_3 * k21
-            + beta_3_dot * c_joint));
-        f_[6] = -((r_seg_3_xz * nc_seg_4_x + r_seg_3_yz * nc_seg_4_y
-            + r_seg_3_zz * nc_seg_4_z + sl_j4_lag_x * fc_seg_4_x
-            + sl_j4_lag_y * fc_seg_4_y + sl_j4_lag_z * fc_seg_4_z + 16.0 * zeta_4 * k22
-            + zeta_4_dot * c_joint));
-        f_[7] = -(((-((r_j4_lag_frame_xx * nc_seg_4_x + r_j4_lag_frame_yx * nc_seg_4_y
-            + r_j4_lag_frame_zx * nc_seg_4_z))) + sl_j4_flap_x * fc_seg_4_x
-            + sl_j4_flap_y * fc_seg_4_y + sl_j4_flap_z * fc_seg_4_z + 16.0 * beta_4 * k21
-            + beta_4_dot * c_joint));
-        f_[8] = -((r_seg_4_xz * nc_seg_5_x + r_seg_4_yz * nc_seg_5_y
-            + r_seg_4_zz * nc_seg_5_z + sl_j5_lag_x * fc_seg_5_x
-            + sl_j5_lag_y * fc_seg_5_y + sl_j5_lag_z * fc_seg_5_z + 16.0 * zeta_5 * k22
-            + zeta_5_dot * c_joint));
-        f_[9] = -(((-((r_j5_lag_frame_xx * nc_seg_5_x + r_j5_lag_frame_yx * nc_seg_5_y
-            + r_j5_lag_frame_zx * nc_seg_5_z))) + sl_j5_flap_x * fc_seg_5_x
-            + sl_j5_flap_y * fc_seg_5_y + sl_j5_flap_z * fc_seg_5_z + 16.0 * beta_5 * k21
-            + beta_5_dot * c_joint));
-        f_[10] = -((r_seg_5_xz * nc_seg_6_x + r_seg_5_yz * nc_seg_6_y
-            + r_seg_5_zz * nc_seg_6_z + sl_j6_lag_x * fc_seg_6_x
-            + sl_j6_lag_y * fc_seg_6_y + sl_j6_lag_z * fc_seg_6_z + 16.0 * zeta_6 * k22
-            + zeta_6_dot * c_joint));
-        f_[11] = -(((-((r_j6_lag_frame_xx * nc_seg_6_x + r_j6_lag_frame_yx * nc_seg_6_y
-            + r_j6_lag_frame_zx * nc_seg_6_z))) + sl_j6_flap_x * fc_seg_6_x
-            + sl_j6_flap_y * fc_seg_6_y + sl_j6_flap_z * fc_seg_6_z + 16.0 * beta_6 * k21
-            + beta_6_dot * c_joint));
-        f_[12] = -((r_seg_6_xz * nc_seg_7_x + r_seg_6_yz * nc_seg_7_y
-            + r_seg_6_zz * nc_seg_7_z + sl_j7_lag_x * fc_seg_7_x
-            + sl_j7_lag_y * fc_seg_7_y + sl_j7_lag_z * fc_seg_7_z + 16.0 * zeta_7 * k22
-            + zeta_7_dot * c_joint));
-        f_[13] = -(((-((r_j7_lag_frame_xx * nc_seg_7_x + r_j7_lag_frame_yx * nc_seg_7_y
-            + r_j7_lag_frame_zx * nc_seg_7_z))) + sl_j7_flap_x * fc_seg_7_x
-            + sl_j7_flap_y * fc_seg_7_y + sl_j7_flap_z * fc_seg_7_z + 16.0 * beta_7 * k21
-            + beta_7_dot * c_joint));
-        f_[14] = -((r_seg_7_xz * nc_seg_8_x + r_seg_7_yz * nc_seg_8_y
-            + r_seg_7_zz * nc_seg_8_z + sl_j8_lag_x * fc_seg_8_x
-            + sl_j8_lag_y * fc_seg_8_y + sl_j8_lag_z * fc_seg_8_z + 16.0 * zeta_8 * k22
-            + zeta_8_dot * c_joint));
-        f_[15] = -(((-((r_j8_lag_frame_xx * nc_seg_8_x + r_j8_lag_frame_yx * nc_seg_8_y
-            + r_j8_lag_frame_zx * nc_seg_8_z))) + sl_j8_flap_x * fc_seg_8_x
-            + sl_j8_flap_y * fc_seg_8_y + sl_j8_flap_z * fc_seg_8_z + 16.0 * beta_8 * k21
-            + beta_8_dot * c_joint));
-        f_[16] = -((r_seg_8_xz * nc_seg_9_x + r_seg_8_yz * nc_seg_9_y
-            + r_seg_8_zz * nc_seg_9_z + sl_j9_lag_x * fc_seg_9_x
-            + sl_j9_lag_y * fc_seg_9_y + sl_j9_lag_z * fc_seg_9_z + 16.0 * zeta_9 * k22
-            + zeta_9_dot * c_joint));
-        f_[17] = -(((-((r_j9_lag_frame_xx * nc_seg_9_x + r_j9_lag_frame_yx * nc_seg_9_y
-            + r_j9_lag_frame_zx * nc_seg_9_z))) + sl_j9_flap_x * fc_seg_9_x
-            + sl_j9_flap_y * fc_seg_9_y + sl_j9_flap_z * fc_seg_9_z + 16.0 * beta_9 * k21
-            + beta_9_dot * c_joint));
-        f_[18] = -((r_seg_9_xz * nc_seg_10_x + r_seg_9_yz * nc_seg_10_y
-            + r_seg_9_zz * nc_seg_10_z + sl_j10_lag_x * fc_seg_10_x
-            + sl_j10_lag_y * fc_seg_10_y + sl_j10_lag_z * fc_seg_10_z
-            + 16.0 * zeta_10 * k22 + zeta_10_dot * c_joint));
-        f_[19] = -(((-((r_j10_lag_frame_xx * nc_seg_10_x
-            + r_j10_lag_frame_yx * nc_seg_10_y + r_j10_lag_frame_zx * nc_seg_10_z)))
-            + sl_j10_flap_x * fc_seg_10_x + sl_j10_flap_y * fc_seg_10_y
-            + sl_j10_flap_z * fc_seg_10_z + 16.0 * beta_10 * k21
-            + beta_10_dot * c_joint));
-        f_[20] = -((r_seg_10_xz * nc_seg_11_x + r_seg_10_yz * nc_seg_11_y
-            + r_seg_10_zz * nc_seg_11_z + sl_j11_lag_x * fc_seg_11_x
-            + sl_j11_lag_y * fc_seg_11_y + sl_j11_lag_z * fc_seg_11_z
-            + 16.0 * zeta_11 * k22 + zeta_11_dot * c_joint));
-        f_[21] = -(((-((r_j11_lag_frame_xx * nc_seg_11_x
-            + r_j11_lag_frame_yx * nc_seg_11_y + r_j11_lag_frame_zx * nc_seg_11_z)))
-            + sl_j11_flap_x * fc_seg_11_x + sl_j11_flap_y * fc_seg_11_y
-            + sl_j11_flap_z * fc_seg_11_z + 16.0 * beta_11 * k21
-            + beta_11_dot * c_joint));
-        f_[22] = -((r_seg_11_xz * nc_seg_12_x + r_seg_11_yz * nc_seg_12_y
-            + r_seg_11_zz * nc_seg_12_z + sl_j12_lag_x * fc_seg_12_x
-            + sl_j12_lag_y * fc_seg_12_y + sl_j12_lag_z * fc_seg_12_z
-            + 16.0 * zeta_12 * k22 + zeta_12_dot * c_joint));
-        f_[23] = -(((-((r_j12_lag_frame_xx * nc_seg_12_x
-            + r_j12_lag_frame_yx * nc_seg_12_y + r_j12_lag_frame_zx * nc_seg_12_z)))
-            + sl_j12_flap_x * fc_seg_12_x + sl_j12_flap_y * fc_seg_12_y
-            + sl_j12_flap_z * fc_seg_12_z + 16.0 * beta_12 * k21
-            + beta_12_dot * c_joint));
-        f_[24] = -((r_seg_12_xz * nc_seg_13_x + r_seg_12_yz * nc_seg_13_y
-            + r_seg_12_zz * nc_seg_13_z + sl_j13_lag_x * fc_seg_13_x
-            + sl_j13_lag_y * fc_seg_13_y + sl_j13_lag_z * fc_seg_13_z
-            + 16.0 * zeta_13 * k22 + zeta_13_dot * c_joint));
-        f_[25] = -(((-((r_j13_lag_frame_xx * nc_seg_13_x
-            + r_j13_lag_frame_yx * nc_seg_13_y + r_j13_lag_frame_zx * nc_seg_13_z)))
-            + sl_j13_flap_x * fc_seg_13_x + sl_j13_flap_y * fc_seg_13_y
-            + sl_j13_flap_z * fc_seg_13_z + 16.0 * beta_13 * k21
-            + beta_13_dot * c_joint));
-        f_[26] = -((r_seg_13_xz * nc_seg_14_x + r_seg_13_yz * nc_seg_14_y
-            + r_seg_13_zz * nc_seg_14_z + sl_j14_lag_x * fc_seg_14_x
-            + sl_j14_lag_y * fc_seg_14_y + sl_j14_lag_z * fc_seg_14_z
-            + 16.0 * zeta_14 * k22 + zeta_14_dot * c_joint));
-        f_[27] = -(((-((r_j14_lag_frame_xx * nc_seg_14_x
-            + r_j14_lag_frame_yx * nc_seg_14_y + r_j14_lag_frame_zx * nc_seg_14_z)))
-            + sl_j14_flap_x * fc_seg_14_x + sl_j14_flap_y * fc_seg_14_y
-            + sl_j14_flap_z * fc_seg_14_z + 16.0 * beta_14 * k21
-            + beta_14_dot * c_joint));
-        f_[28] = -((r_seg_14_xz * nc_seg_15_x + r_seg_14_yz * nc_seg_15_y
-            + r_seg_14_zz * nc_seg_15_z + sl_j15_lag_x * fc_seg_15_x
-            + sl_j15_lag_y * fc_seg_15_y + sl_j15_lag_z * fc_seg_15_z
-            + 16.0 * zeta_15 * k22 + zeta_15_dot * c_joint));
-        f_[29] = -(((-((r_j15_lag_frame_xx * nc_seg_15_x
-            + r_j15_lag_frame_yx * nc_seg_15_y + r_j15_lag_frame_zx * nc_seg_15_z)))
-            + sl_j15_flap_x * fc_seg_15_x + sl_j15_flap_y * fc_seg_15_y
-            + sl_j15_flap_z * fc_seg_15_z + 16.0 * beta_15 * k21
-            + beta_15_dot * c_joint));
-        f_[30] = -((r_seg_15_xz * n_seg_16_x + r_seg_15_yz * n_seg_16_y
-            + r_seg_15_zz * n_seg_16_z + sl_j16_lag_x * f_seg_16_x
-            + sl_j16_lag_y * f_seg_16_y + sl_j16_lag_z * f_seg_16_z
-            + 16.0 * zeta_16 * k22 + zeta_16_dot * c_joint));
-        f_[31] = -(((-((r_j16_lag_frame_xx * n_seg_16_x + r_j16_lag_frame_yx * n_seg_16_y
-            + r_j16_lag_frame_zx * n_seg_16_z))) + sl_j16_flap_x * f_seg_16_x
-            + sl_j16_flap_y * f_seg_16_y + sl_j16_flap_z * f_seg_16_z
-            + 16.0 * beta_16 * k21 + beta_16_dot * c_joint));
-        (m_, f_)
+                * (sin_zeta_1 * 0.000020345052083333332 * sin_zeta_1 * k3
+                    + r_seg_1_yz * x6 + x8 + x9 + x239))))
+            + (-(sl_j1_flap_z * hc_seg_1_x));
+        a_[1][2] = -((cos_zeta_1 * x245 + sin_zeta_1 * x246));
+        a_[1][3] = -(sin_zeta_1 * hc_seg_1_z);
+        a_[1][4] = cos_zeta_1 * hc_seg_1_z;
+        a_[1][5] = sl_j1_flap_z * k19 + sin_zeta_1 * hc_seg_1_x
+            - cos_zeta_1 * hc_seg_1_y;
+        a_[1][6] = -(cos_zeta_1);
+        a_[1][7] = r_j1_lag_frame_xy;
+        a_[1][11] = sl_j1_flap_z;
+        a_[2][0] = r_seg_1_xz * x238 + r_seg_1_yz * x241 + cos_beta_1 * x242
+            + sl_j2_lag_z * hc_seg_2_y - sl_j2_lag_y * hc_seg_2_z;
+        a_[2][1] = r_seg_1_xz * x241 + r_seg_1_yz * x239 + cos_beta_1 * x243
+            + sl_j2_lag_x * hc_seg_2_z - sl_j2_lag_z * hc_seg_2_x;
+        a_[2][2] = r_seg_1_xz * x242 + r_seg_1_yz * x243 + cos_beta_1 * x240
+            + sl_j2_lag_y * hc_seg_2_x - sl_j2_lag_x * hc_seg_2_y;
+        a_[2][3] = sl_j2_lag_x * k18 + r_seg_1_yz * hc_seg_2_z - cos_beta_1 * hc_seg_2_y;
+        a_[2][4] = sl_j2_lag_y * k18 + cos_beta_1 * hc_seg_2_x - r_seg_1_xz * hc_seg_2_z;
+        a_[2][5] = sl_j2_lag_z * k18 + r_seg_1_xz * hc_seg_2_y - r_seg_1_yz * hc_seg_2_x;
+        a_[2][6] = r_seg_1_xz;
+        a_[2][7] = r_seg_1_yz;
+        a_[2][8] = cos_beta_1;
+        a_[2][9] = sl_j2_lag_x;
+        a_[2][10] = sl_j2_lag_y;
+        a_[2][11] = sl_j2_lag_z;
+        a_[3][0] = (-((r_j2_lag_frame_xx * x238 + r_j2_lag_frame_yx * x241
+            + r_j2_lag_frame_zx * x242))) + sl_j2_flap_z * hc_seg_2_y
+            - sl_j2_flap_y * hc_seg_2_z;
+        a_[3][1] = (-((r_j2_lag_frame_xx * x241 + r_j2_lag_frame_yx * x239
+            + r_j2_lag_frame_zx * x243))) + sl_j2_flap_x * hc_seg_2_z
+            - sl_j2_flap_z * hc_seg_2_x;
+        a_[3][2] = (-((r_j2_lag_frame_xx * x242 + r_j2_lag_frame_yx * x243
+            + r_j2_lag_frame_zx * x240))) + sl_j2_flap_y * hc_seg_2_x
+            - sl_j2_flap_x * hc_seg_2_y;
+        a_[3][3] = sl_j2_flap_x * k18 + r_j2_lag_frame_zx * hc_seg_2_y
+            - r_j2_lag_frame_yx * hc_seg_2_z;
+        a_[3][4] = sl_j2_flap_y * k18 + r_j2_lag_frame_xx * hc_seg_2_z
+            - r_j2_lag_frame_zx * hc_seg_2_x;
+        a_[3][5] = sl_j2_flap_z * k18 + r_j2_lag_frame_yx * hc_seg_2_x
+            - r_j2_lag_frame_xx * hc_seg_2_y;
+        a_[3][6] = -(r_j2_lag_frame_xx);
+        a_[3][7] = -(r_j2_lag_frame_yx);
+        a_[3][8] = -(r_j2_lag_frame_zx);
+        a_[3][9] = sl_j2_flap_x;
+        a_[3][10] = sl_j2_flap_y;
+        a_[3][11] = sl_j2_flap_z;
+        a_[4][0] = r_seg_2_xz * x232 + r_seg_2_yz * x235 + r_seg_2_zz * x236
+            + sl_j3_lag_z * hc_seg_3_y - sl_j3_lag_y * hc_seg_3_z;
+        a_[4][1] = r_seg_2_xz * x235 + r_seg_2_yz * x233 + r_seg_2_zz * x237
+            + sl_j3_lag_x * hc_seg_3_z - sl_j3_lag_z * hc_seg_3_x;
+        a_[4][2] = r_seg_2_xz * x236 + r_seg_2_yz * x237 + r_seg_2_zz * x234
+            + sl_j3_lag_y * hc_seg_3_x - sl_j3_lag_x * hc_seg_3_y;
+        a_[4][3] = sl_j3_lag_x * k17 + r_seg_2_yz * hc_seg_3_z - r_seg_2_zz * hc_seg_3_y;
+        a_[4][4] = sl_j3_lag_y * k17 + r_seg_2_zz * hc_seg_3_x - r_seg_2_xz * hc_seg_3_z;
+        a_[4][5] = sl_j3_lag_z * k17 + r_seg_2_xz * hc_seg_3_y - r_seg_2_yz * hc_seg_3_x;
+        a_[4][6] = r_seg_2_xz;
+        a_[4][7] = r_seg_2_yz;
+        a_[4][8] = r_seg_2_zz;
+        a_[4][9] = sl_j3_lag_x;
+        a_[4][10] = sl_j3_lag_y;
+        a_[4][11] = sl_j3_lag_z;
+        a_[5][0] = (-((r_j3_lag_frame_xx * x232 + r_j3_lag_frame_yx * x235
+            + r_j3_lag_frame_zx * x236))) + sl_j3_flap_z * hc_seg_3_y
+            - sl_j3_flap_y * hc_seg_3_z;
+        a_[5][1] = (-((r_j3_lag_frame_xx * x235 + r_j3_lag_frame_yx * x233
+            + r_j3_lag_frame_zx * x237))) + sl_j3_flap_x * hc_seg_3_z
+            - sl_j3_flap_z * hc_seg_3_x;
+        a_[5][2] = (-((r_j3_lag_frame_xx * x236 + r_j3_lag_frame_yx * x237
+            + r_j3_lag_frame_zx * x234))) + sl_j3_flap_y * hc_seg_3_x
+            - sl_j3_flap_x * hc_seg_3_y;
+        a_[5][3] = sl_j3_flap_x * k17 + r_j3_lag_frame_zx * hc_seg_3_y
+            - r_j3_lag_frame_yx * hc_seg_3_z;
+        a_[5][4] = sl_j3_flap_y * k17 + r_j3_lag_frame_xx * hc_seg_3_z
+            - r_j3_lag_frame_zx * hc_seg_3_x;
+        a_[5][5] = sl_j3_flap_z * k17 + r_j3_lag_frame_yx * hc_seg_3_x
+            - r_j3_lag_frame_xx * hc_seg_3_y;
+        a_[5][6] = -(r_j3_lag_frame_xx);
+        a_[5][7] = -(r_j3_lag_frame_yx);
+        a_[5][8] = -(r_j3_lag_frame_zx);
+        a_[5][9] = sl_j3_flap_x;
+        a_[5][10] = sl_j3_flap_y;
+        a_[5][11] = sl_j3_flap_z;
+        a_[6][0] = r_seg_3_xz * x226 + r_seg_3_yz * x229 + r_seg_3_zz * x230
+            + sl_j4_lag_z * hc_seg_4_y - sl_j4_lag_y * hc_seg_4_z;
+        a_[6][1] = r_seg_3_xz * x229 + r_seg_3_yz * x227 + r_seg_3_zz * x231
+            + sl_j4_lag_x * hc_seg_4_z - sl_j4_lag_z * hc_seg_4_x;
+        a_[6][2] = r_seg_3_xz * x230 + r_seg_3_yz * x231 + r_seg_3_zz * x228
+            + sl_j4_lag_y * hc_seg_4_x - sl_j4_lag_x * hc_seg_4_y;
+        a_[6][3] = sl_j4_lag_x * k16 + r_seg_3_yz * hc_seg_4_z - r_seg_3_zz * hc_seg_4_y;
+        a_[6][4] = sl_j4_lag_y * k16 + r_seg_3_zz * hc_seg_4_x - r_seg_3_xz * hc_seg_4_z;
+        a_[6][5] = sl_j4_lag_z * k16 + r_seg_3_xz * hc_seg_4_y - r_seg_3_yz * hc_seg_4_x;
+        a_[6][6] = r_seg_3_xz;
+        a_[6][7] = r_seg_3_yz;
+        a_[6][8] = r_seg_3_zz;
+        a_[6][9] = sl_j4_lag_x;
+        a_[6][10] = sl_j4_lag_y;
+        a_[6][11] = sl_j4_lag_z;
+        a_[7][0] = (-((r_j4_lag_frame_xx * x226 + r_j4_lag_frame_yx * x229
+            + r_j4_lag_frame_zx * x230))) + sl_j4_flap_z * hc_seg_4_y
+            - sl_j4_flap_y * hc_seg_4_z;
+        a_[7][1] = (-((r_j4_lag_frame_xx * x229 + r_j4_lag_frame_yx * x227
+            + r_j4_lag_frame_zx * x231))) + sl_j4_flap_x * hc_seg_4_z
+            - sl_j4_flap_z * hc_seg_4_x;
+        a_[7][2] = (-((r_j4_lag_frame_xx * x230 + r_j4_lag_frame_yx * x231
+            + r_j4_lag_frame_zx * x228))) + sl_j4_flap_y * hc_seg_4_x
+            - sl_j4_flap_x * hc_seg_4_y;
+        a_[7][3] = sl_j4_flap_x * k16 + r_j4_lag_frame_zx * hc_seg_4_y
+            - r_j4_lag_frame_yx * hc_seg_4_z;
+        a_[7][4] = sl_j4_flap_y * k16 + r_j4_lag_frame_xx * hc_seg_4_z
+            - r_j4_lag_frame_zx * hc_seg_4_x;
+        a_[7][5] = sl_j4_flap_z * k16 + r_j4_lag_frame_yx * hc_seg_4_x
+            - r_j4_lag_frame_xx * hc_seg_4_y;
+        a_[7][6] = -(r_j4_lag_frame_xx);
+        a_[7][7] = -(r_j4_lag_frame_yx);
+        a_[7][8] = -(r_j4_lag_frame_zx);
+        a_[7][9] = sl_j4_flap_x;
+        a_[7][10] = sl_j4_flap_y;
+        a_[7][11] = sl_j4_flap_z;
+        a_[8][0] = r_seg_4_xz * x220 + r_seg_4_yz * x223 + r_seg_4_zz * x224
+            + sl_j5_lag_z * hc_seg_5_y - sl_j5_lag_y * hc_seg_5_z;
+        a_[8][1] = r_seg_4_xz * x223 + r_seg_4_yz * x221 + r_seg_4_zz * x225
+            + sl_j5_lag_x * hc_seg_5_z - sl_j5_lag_z * hc_seg_5_x;
+        a_[8][2] = r_seg_4_xz * x224 + r_seg_4_yz * x225 + r_seg_4_zz * x222
+            + sl_j5_lag_y * hc_seg_5_x - sl_j5_lag_x * hc_seg_5_y;
+        a_[8][3] = sl_j5_lag_x * k15 + r_seg_4_yz * hc_seg_5_z - r_seg_4_zz * hc_seg_5_y;
+        a_[8][4] = sl_j5_lag_y * k15 + r_seg_4_zz * hc_seg_5_x - r_seg_4_xz * hc_seg_5_z;
+        a_[8][5] = sl_j5_lag_z * k15 + r_seg_4_xz * hc_seg_5_y - r_seg_4_yz * hc_seg_5_x;
+        a_[8][6] = r_seg_4_xz;
+        a_[8][7] = r_seg_4_yz;
+        a_[8][8] = r_seg_4_zz;
+        a_[8][9] = sl_j5_lag_x;
+        a_[8][10] = sl_j5_lag_y;
+        a_[8][11] = sl_j5_lag_z;
+        a_[9][0] = (-((r_j5_lag_frame_xx * x220 + r_j5_lag_frame_yx * x223
+            + r_j5_lag_frame_zx * x224))) + sl_j5_flap_z * hc_seg_5_y
+            - sl_j5_flap_y * hc_seg_5_z;
+        a_[9][1] = (-((r_j5_lag_frame_xx * x223 + r_j5_lag_frame_yx * x221
+            + r_j5_lag_frame_zx * x225))) + sl_j5_flap_x * hc_seg_5_z
+            - sl_j5_flap_z * hc_seg_5_x;
+        a_[9][2] = (-((r_j5_lag_frame_xx * x224 + r_j5_lag_frame_yx * x225
+            + r_j5_lag_frame_zx * x222))) + sl_j5_flap_y * hc_seg_5_x
+            - sl_j5_flap_x * hc_seg_5_y;
+        a_[9][3] = sl_j5_flap_x * k15 + r_j5_lag_frame_zx * hc_seg_5_y
+            - r_j5_lag_frame_yx * hc_seg_5_z;
+        a_[9][4] = sl_j5_flap_y * k15 + r_j5_lag_frame_xx * hc_seg_5_z
+            - r_j5_lag_frame_zx * hc_seg_5_x;
+        a_[9][5] = sl_j5_flap_z * k15 + r_j5_lag_frame_yx * hc_seg_5_x
+            - r_j5_lag_frame_xx * hc_seg_5_y;
+        a_[9][6] = -(r_j5_lag_frame_xx);
+        a_[9][7] = -(r_j5_lag_frame_yx);
+        a_[9][8] = -(r_j5_lag_frame_zx);
+        a_[9][9] = sl_j5_flap_x;
+        a_[9][10] = sl_j5_flap_y;
+        a_[9][11] = sl_j5_flap_z;
+        a_[10][0] = r_seg_5_xz * x214 + r_seg_5_yz * x217 + r_seg_5_zz * x218
+            + sl_j6_lag_z * hc_seg_6_y - sl_j6_lag_y * hc_seg_6_z;
+        a_[10][1] = r_seg_5_xz * x217 + r_seg_5_yz * x215 + r_seg_5_zz * x219
+            + sl_j6_lag_x * hc_seg_6_z - sl_j6_lag_z * hc_seg_6_x;
+        a_[10][2] = r_seg_5_xz * x218 + r_seg_5_yz * x219 + r_seg_5_zz * x216
+            + sl_j6_lag_y * hc_seg_6_x - sl_j6_lag_x * hc_seg_6_y;
+        a_[10][3] = sl_j6_lag_x * k14 + r_seg_5_yz * hc_seg_6_z
+            - r_seg_5_zz * hc_seg_6_y;
+        a_[10][4] = sl_j6_lag_y * k14 + r_seg_5_zz * hc_seg_6_x
+            - r_seg_5_xz * hc_seg_6_z;
+        a_[10][5] = sl_j6_lag_z * k14 + r_seg_5_xz * hc_seg_6_y
+            - r_seg_5_yz * hc_seg_6_x;
+        a_[10][6] = r_seg_5_xz;
+        a_[10][7] = r_seg_5_yz;
+        a_[10][8] = r_seg_5_zz;
+        a_[10][9] = sl_j6_lag_x;
+        a_[10][10] = sl_j6_lag_y;
+        a_[10][11] = sl_j6_lag_z;
+        a_[11][0] = (-((r_j6_lag_frame_xx * x214 + r_j6_lag_frame_yx * x217
+            + r_j6_lag_frame_zx * x218))) + sl_j6_flap_z * hc_seg_6_y
+            - sl_j6_flap_y * hc_seg_6_z;
+        a_[11][1] = (-((r_j6_lag_frame_xx * x217 + r_j6_lag_frame_yx * x215
+            + r_j6_lag_frame_zx * x219))) + sl_j6_flap_x * hc_seg_6_z
+            - sl_j6_flap_z * hc_seg_6_x;
+        a_[11][2] = (-((r_j6_lag_frame_xx * x218 + r_j6_lag_frame_yx * x219
+            + r_j6_lag_frame_zx * x216))) + sl_j6_flap_y * hc_seg_6_x
+            - sl_j6_flap_x * hc_seg_6_y;
+        a_[11][3] = sl_j6_flap_x * k14 + r_j6_lag_frame_zx * hc_seg_6_y
+            - r_j6_lag_frame_yx * hc_seg_6_z;
+        a_[11][4] = sl_j6_flap_y * k14 + r_j6_lag_frame_xx * hc_seg_6_z
+            - r_j6_lag_frame_zx * hc_seg_6_x;
+        a_[11][5] = sl_j6_flap_z * k14 + r_j6_lag_frame_yx * hc_seg_6_x
+            - r_j6_lag_frame_xx * hc_seg_6_y;
+        a_[11][6] = -(r_j6_lag_frame_xx);
+        a_[11][7] = -(r_j6_lag_frame_yx);
+        a_[11][8] = -(r_j6_lag_frame_zx);
+        a_[11][9] = sl_j6_flap_x;
+        a_[11][10] = sl_j6_flap_y;
+        a_[11][11] = sl_j6_flap_z;
+        a_[12][0] = r_seg_6_xz * x208 + r_seg_6_yz * x211 + r_seg_6_zz * x212
+            + sl_j7_lag_z * hc_seg_7_y - sl_j7_lag_y * hc_seg_7_z;
+        a_[12][1] = r_seg_6_xz * x211 + r_seg_6_yz * x209 + r_seg_6_zz * x213
+            + sl_j7_lag_x * hc_seg_7_z - sl_j7_lag_z * hc_seg_7_x;
+        a_[12][2] = r_seg_6_xz * x212 + r_seg_6_yz * x213 + r_seg_6_zz * x210
+            + sl_j7_lag_y * hc_seg_7_x - sl_j7_lag_x * hc_seg_7_y;
+        a_[12][3] = sl_j7_lag_x * k13 + r_seg_6_yz * hc_seg_7_z
+            - r_seg_6_zz * hc_seg_7_y;
+        a_[12][4] = sl_j7_lag_y * k13 + r_seg_6_zz * hc_seg_7_x
+            - r_seg_6_xz * hc_seg_7_z;
+        a_[12][5] = sl_j7_lag_z * k13 + r_seg_6_xz * hc_seg_7_y
+            - r_seg_6_yz * hc_seg_7_x;
+        a_[12][6] = r_seg_6_xz;
+        a_[12][7] = r_seg_6_yz;
+        a_[12][8] = r_seg_6_zz;
+        a_[12][9] = sl_j7_lag_x;
+        a_[12][10] = sl_j7_lag_y;
+        a_[12][11] = sl_j7_lag_z;
+        a_[13][0] = (-((r_j7_lag_frame_xx * x208 + r_j7_lag_frame_yx * x211
+            + r_j7_lag_frame_zx * x212))) + sl_j7_flap_z * hc_seg_7_y
+            - sl_j7_flap_y * hc_seg_7_z;
+        a_[13][1] = (-((r_j7_lag_frame_xx * x211 + r_j7_lag_frame_yx * x209
+            + r_j7_lag_frame_zx * x213))) + sl_j7_flap_x * hc_seg_7_z
+            - sl_j7_flap_z * hc_seg_7_x;
+        a_[13][2] = (-((r_j7_lag_frame_xx * x212 + r_j7_lag_frame_yx * x213
+            + r_j7_lag_frame_zx * x210))) + sl_j7_flap_y * hc_seg_7_x
+            - sl_j7_flap_x * hc_seg_7_y;
+        a_[13][3] = sl_j7_flap_x * k13 + r_j7_lag_frame_zx * hc_seg_7_y
+            - r_j7_lag_frame_yx * hc_seg_7_z;
+        a_[13][4] = sl_j7_flap_y * k13 + r_j7_lag_frame_xx * hc_seg_7_z
+            - r_j7_lag_frame_zx * hc_seg_7_x;
+        a_[13][5] = sl_j7_flap_z * k13 + r_j7_lag_frame_yx * hc_seg_7_x
+            - r_j7_lag_frame_xx * hc_seg_7_y;
+        a_[13][6] = -(r_j7_lag_frame_xx);
+        a_[13][7] = -(r_j7_lag_frame_yx);
+        a_[13][8] = -(r_j7_lag_frame_zx);
+        a_[13][9] = sl_j7_flap_x;
+        a_[13][10] = sl_j7_flap_y;
+        a_[13][11] = sl_j7_flap_z;
+        a_[14][0] = r_seg_7_xz * x202 + r_seg_7_yz * x205 + r_seg_7_zz * x206
+            + sl_j8_lag_z * hc_seg_8_y - sl_j8_lag_y * hc_seg_8_z;
+        a_[14][1] = r_seg_7_xz * x205 + r_seg_7_yz * x203 + r_seg_7_zz * x207
+            + sl_j8_lag_x * hc_seg_8_z - sl_j8_lag_z * hc_seg_8_x;
+        a_[14][2] = r_seg_7_xz * x206 + r_seg_7_yz * x207 + r_seg_7_zz * x204
+            + sl_j8_lag_y * hc_seg_8_x - sl_j8_lag_x * hc_seg_8_y;
+        a_[14][3] = sl_j8_lag_x * k12 + r_seg_7_yz * hc_seg_8_z
+            - r_seg_7_zz * hc_seg_8_y;
+        a_[14][4] = sl_j8_lag_y * k12 + r_seg_7_zz * hc_seg_8_x
+            - r_seg_7_xz * hc_seg_8_z;
+        a_[14][5] = sl_j8_lag_z * k12 + r_seg_7_xz * hc_seg_8_y
+            - r_seg_7_yz * hc_seg_8_x;
+        a_[14][6] = r_seg_7_xz;
+        a_[14][7] = r_seg_7_yz;
+        a_[14][8] = r_seg_7_zz;
+        a_[14][9] = sl_j8_lag_x;
+        a_[14][10] = sl_j8_lag_y;
+        a_[14][11] = sl_j8_lag_z;
+        a_[15][0] = (-((r_j8_lag_frame_xx * x202 + r_j8_lag_frame_yx * x205
+            + r_j8_lag_frame_zx * x206))) + sl_j8_flap_z * hc_seg_8_y
+            - sl_j8_flap_y * hc_seg_8_z;
+        a_[15][1] = (-((r_j8_lag_frame_xx * x205 + r_j8_lag_frame_yx * x203
+            + r_j8_lag_frame_zx * x207))) + sl_j8_flap_x * hc_seg_8_z
+            - sl_j8_flap_z * hc_seg_8_x;
+        a_[15][2] = (-((r_j8_lag_frame_xx * x206 + r_j8_lag_frame_yx * x207
+            + r_j8_lag_frame_zx * x204))) + sl_j8_flap_y * hc_seg_8_x
+            - sl_j8_flap_x * hc_seg_8_y;
+        a_[15][3] = sl_j8_flap_x * k12 + r_j8_lag_frame_zx * hc_seg_8_y
+            - r_j8_lag_frame_yx * hc_seg_8_z;
+        a_[15][4] = sl_j8_flap_y * k12 + r_j8_lag_frame_xx * hc_seg_8_z
+            - r_j8_lag_frame_zx * hc_seg_8_x;
+        a_[15][5] = sl_j8_flap_z * k12 + r_j8_lag_frame_yx * hc_seg_8_x
+            - r_j8_lag_frame_xx * hc_seg_8_y;
+        a_[15][6] = -(r_j8_lag_frame_xx);
+        a_[15][7] = -(r_j8_lag_frame_yx);
+        a_[15][8] = -(r_j8_lag_frame_zx);
+        a_[15][9] = sl_j8_flap_x;
+        a_[15][10] = sl_j8_flap_y;
+        a_[15][11] = sl_j8_flap_z;
+        a_[16][0] = r_seg_8_xz * x196 + r_seg_8_yz * x199 + r_seg_8_zz * x200
+            + sl_j9_lag_z * hc_seg_9_y - sl_j9_lag_y * hc_seg_9_z;
+        a_[16][1] = r_seg_8_xz * x199 + r_seg_8_yz * x197 + r_seg_8_zz * x201
+            + sl_j9_lag_x * hc_seg_9_z - sl_j9_lag_z * hc_seg_9_x;
+        a_[16][2] = r_seg_8_xz * x200 + r_seg_8_yz * x201 + r_seg_8_zz * x198
+            + sl_j9_lag_y * hc_seg_9_x - sl_j9_lag_x * hc_seg_9_y;
+        a_[16][3] = sl_j9_lag_x * k11 + r_seg_8_yz * hc_seg_9_z
+            - r_seg_8_zz * hc_seg_9_y;
+        a_[16][4] = sl_j9_lag_y * k11 + r_seg_8_zz * hc_seg_9_x
+            - r_seg_8_xz * hc_seg_9_z;
+        a_[16][5] = sl_j9_lag_z * k11 + r_seg_8_xz * hc_seg_9_y
+            - r_seg_8_yz * hc_seg_9_x;
+        a_[16][6] = r_seg_8_xz;
+        a_[16][7] = r_seg_8_yz;
+        a_[16][8] = r_seg_8_zz;
+        a_[16][9] = sl_j9_lag_x;
+        a_[16][10] = sl_j9_lag_y;
+        a_[16][11] = sl_j9_lag_z;
+        a_[17][0] = (-((r_j9_lag_frame_xx * x196 + r_j9_lag_frame_yx * x199
+            + r_j9_lag_frame_zx * x200))) + sl_j9_flap_z * hc_seg_9_y
+            - sl_j9_flap_y * hc_seg_9_z;
+        a_[17][1] = (-((r_j9_lag_frame_xx * x199 + r_j9_lag_frame_yx * x197
+            + r_j9_lag_frame_zx * x201))) + sl_j9_flap_x * hc_seg_9_z
+            - sl_j9_flap_z * hc_seg_9_x;
+        a_[17][2] = (-((r_j9_lag_frame_xx * x200 + r_j9_lag_frame_yx * x201
+            + r_j9_lag_frame_zx * x198))) + sl_j9_flap_y * hc_seg_9_x
+            - sl_j9_flap_x * hc_seg_9_y;
+        a_[17][3] = sl_j9_flap_x * k11 + r_j9_lag_frame_zx * hc_seg_9_y
+            - r_j9_lag_frame_yx * hc_seg_9_z;
+        a_[17][4] = sl_j9_flap_y * k11 + r_j9_lag_frame_xx * hc_seg_9_z
+            - r_j9_lag_frame_zx * hc_seg_9_x;
+        a_[17][5] = sl_j9_flap_z * k11 + r_j9_lag_frame_yx * hc_seg_9_x
+            - r_j9_lag_frame_xx * hc_seg_9_y;
+        a_[17][6] = -(r_j9_lag_frame_xx);
+        a_[17][7] = -(r_j9_lag_frame_yx);
+        a_[17][8] = -(r_j9_lag_frame_zx);
+        a_[17][9] = sl_j9_flap_x;
+        a_[17][10] = sl_j9_flap_y;
+        a_[17][11] = sl_j9_flap_z;
+        a_[18][0] = r_seg_9_xz * x190 + r_seg_9_yz * x193 + r_seg_9_zz * x194
+            + sl_j10_lag_z * hc_seg_10_y - sl_j10_lag_y * hc_seg_10_z;
+        a_[18][1] = r_seg_9_xz * x193 + r_seg_9_yz * x191 + r_seg_9_zz * x195
+            + sl_j10_lag_x * hc_seg_10_z - sl_j10_lag_z * hc_seg_10_x;
+        a_[18][2] = r_seg_9_xz * x194 + r_seg_9_yz * x195 + r_seg_9_zz * x192
+            + sl_j10_lag_y * hc_seg_10_x - sl_j10_lag_x * hc_seg_10_y;
+        a_[18][3] = sl_j10_lag_x * k10 + r_seg_9_yz * hc_seg_10_z
+            - r_seg_9_zz * hc_seg_10_y;
+        a_[18][4] = sl_j10_lag_y * k10 + r_seg_9_zz * hc_seg_10_x
+            - r_seg_9_xz * hc_seg_10_z;
+        a_[18][5] = sl_j10_lag_z * k10 + r_seg_9_xz * hc_seg_10_y
+            - r_seg_9_yz * hc_seg_10_x;
+        a_[18][6] = r_seg_9_xz;
+        a_[18][7] = r_seg_9_yz;
+        a_[18][8] = r_seg_9_zz;
+        a_[18][9] = sl_j10_lag_x;
+        a_[18][10] = sl_j10_lag_y;
+        a_[18][11] = sl_j10_lag_z;
+        a_[19][0] = (-((r_j10_lag_frame_xx * x190 + r_j10_lag_frame_yx * x193
+            + r_j10_lag_frame_zx * x194))) + sl_j10_flap_z * hc_seg_10_y
+            - sl_j10_flap_y * hc_seg_10_z;
+        a_[19][1] = (-((r_j10_lag_frame_xx * x193 + r_j10_lag_frame_yx * x191
+            + r_j10_lag_frame_zx * x195))) + sl_j10_flap_x * hc_seg_10_z
+            - sl_j10_flap_z * hc_seg_10_x;
+        a_[19][2] = (-((r_j10_lag_frame_xx * x194 + r_j10_lag_frame_yx * x195
+            + r_j10_lag_frame_zx * x192))) + sl_j10_flap_y * hc_seg_10_x
+            - sl_j10_flap_x * hc_seg_10_y;
+        a_[19][3] = sl_j10_flap_x * k10 + r_j10_lag_frame_zx * hc_seg_10_y
+            - r_j10_lag_frame_yx * hc_seg_10_z;
+        a_[19][4] = sl_j10_flap_y * k10 + r_j10_lag_frame_xx * hc_seg_10_z
+            - r_j10_lag_frame_zx * hc_seg_10_x;
+        a_[19][5] = sl_j10_flap_z * k10 + r_j10_lag_frame_yx * hc_seg_10_x
+            - r_j10_lag_frame_xx * hc_seg_10_y;
+        a_[19][6] = -(r_j10_lag_frame_xx);
+        a_[19][7] = -(r_j10_lag_frame_yx);
+        a_[19][8] = -(r_j10_lag_frame_zx);
+        a_[19][9] = sl_j10_flap_x;
+        a_[19][10] = sl_j10_flap_y;
+        a_[19][11] = sl_j10_flap_z;
+        a_[20][0] = r_seg_10_xz * x184 + r_seg_10_yz * x187 + r_seg_10_zz * x188
+            + sl_j11_lag_z * hc_seg_11_y - sl_j11_lag_y * hc_seg_11_z;
+        a_[20][1] = r_seg_10_xz * x187 + r_seg_10_yz * x185 + r_seg_10_zz * x189
+            + sl_j11_lag_x * hc_seg_11_z - sl_j11_lag_z * hc_seg_11_x;
+        a_[20][2] = r_seg_10_xz * x188 + r_seg_10_yz * x189 + r_seg_10_zz * x186
+            + sl_j11_lag_y * hc_seg_11_x - sl_j11_lag_x * hc_seg_11_y;
+        a_[20][3] = sl_j11_lag_x * k9 + r_seg_10_yz * hc_seg_11_z
+            - r_seg_10_zz * hc_seg_11_y;
+        a_[20][4] = sl_j11_lag_y * k9 + r_seg_10_zz * hc_seg_11_x
+            - r_seg_10_xz * hc_seg_11_z;
+        a_[20][5] = sl_j11_lag_z * k9 + r_seg_10_xz * hc_seg_11_y
+            - r_seg_10_yz * hc_seg_11_x;
+        a_[20][6] = r_seg_10_xz;
+        a_[20][7] = r_seg_10_yz;
+        a_[20][8] = r_seg_10_zz;
+        a_[20][9] = sl_j11_lag_x;
+        a_[20][10] = sl_j11_lag_y;
+        a_[20][11] = sl_j11_lag_z;
+        a_[21][0] = (-((r_j11_lag_frame_xx * x184 + r_j11_lag_frame_yx * x187
+            + r_j11_lag_frame_zx * x188))) + sl_j11_flap_z * hc_seg_11_y
+            - sl_j11_flap_y * hc_seg_11_z;
+        a_[21][1] = (-((r_j11_lag_frame_xx * x187 + r_j11_lag_frame_yx * x185
+            + r_j11_lag_frame_zx * x189))) + sl_j11_flap_x * hc_seg_11_z
+            - sl_j11_flap_z * hc_seg_11_x;
+        a_[21][2] = (-((r_j11_lag_frame_xx * x188 + r_j11_lag_frame_yx * x189
+            + r_j11_lag_frame_zx * x186))) + sl_j11_flap_y * hc_seg_11_x
+            - sl_j11_flap_x * hc_seg_11_y;
+        a_[21][3] = sl_j11_flap_x * k9 + r_j11_lag_frame_zx * hc_seg_11_y
+            - r_j11_lag_frame_yx * hc_seg_11_z;
+        a_[21][4] = sl_j11_flap_y * k9 + r_j11_lag_frame_xx * hc_seg_11_z
+            - r_j11_lag_frame_zx * hc_seg_11_x;
+        a_[21][5] = sl_j11_flap_z * k9 + r_j11_lag_frame_yx * hc_seg_11_x
+            - r_j11_lag_frame_xx * hc_seg_11_y;
+        a_[21][6] = -(r_j11_lag_frame_xx);
+        a_[21][7] = -(r_j11_lag_frame_yx);
+        a_[21][8] = -(r_j11_lag_frame_zx);
+        a_[21][9] = sl_j11_flap_x;
+        a_[21][10] = sl_j11_flap_y;
+        a_[21][11] = sl_j11_flap_z;
+        a_[22][0] = r_seg_11_xz * x178 + r_seg_11_yz * x181 + r_seg_11_zz * x182
+            + sl_j12_lag_z * hc_seg_12_y - sl_j12_lag_y * hc_seg_12_z;
+        a_[22][1] = r_seg_11_xz * x181 + r_seg_11_yz * x179 + r_seg_11_zz * x183
+            + sl_j12_lag_x * hc_seg_12_z - sl_j12_lag_z * hc_seg_12_x;
+        a_[22][2] = r_seg_11_xz * x182 + r_seg_11_yz * x183 + r_seg_11_zz * x180
+            + sl_j12_lag_y * hc_seg_12_x - sl_j12_lag_x * hc_seg_12_y;
+        a_[22][3] = sl_j12_lag_x * k8 + r_seg_11_yz * hc_seg_12_z
+            - r_seg_11_zz * hc_seg_12_y;
+        a_[22][4] = sl_j12_lag_y * k8 + r_seg_11_zz * hc_seg_12_x
+            - r_seg_11_xz * hc_seg_12_z;
+        a_[22][5] = sl_j12_lag_z * k8 + r_seg_11_xz * hc_seg_12_y
+            - r_seg_11_yz * hc_seg_12_x;
+        a_[22][6] = r_seg_11_xz;
+        a_[22][7] = r_seg_11_yz;
+        a_[22][8] = r_seg_11_zz;
+        a_[22][9] = sl_j12_lag_x;
+        a_[22][10] = sl_j12_lag_y;
+        a_[22][11] = sl_j12_lag_z;
+        a_[23][0] = (-((r_j12_lag_frame_xx * x178 + r_j12_lag_frame_yx * x181
+            + r_j12_lag_frame_zx * x182))) + sl_j12_flap_z * hc_seg_12_y
+            - sl_j12_flap_y * hc_seg_12_z;
+        a_[23][1] = (-((r_j12_lag_frame_xx * x181 + r_j12_lag_frame_yx * x179
+            + r_j12_lag_frame_zx * x183))) + sl_j12_flap_x * hc_seg_12_z
+            - sl_j12_flap_z * hc_seg_12_x;
+        a_[23][2] = (-((r_j12_lag_frame_xx * x182 + r_j12_lag_frame_yx * x183
+            + r_j12_lag_frame_zx * x180))) + sl_j12_flap_y * hc_seg_12_x
+            - sl_j12_flap_x * hc_seg_12_y;
+        a_[23][3] = sl_j12_flap_x * k8 + r_j12_lag_frame_zx * hc_seg_12_y
+            - r_j12_lag_frame_yx * hc_seg_12_z;
+        a_[23][4] = sl_j12_flap_y * k8 + r_j12_lag_frame_xx * hc_seg_12_z
+            - r_j12_lag_frame_zx * hc_seg_12_x;
+        a_[23][5] = sl_j12_flap_z * k8 + r_j12_lag_frame_yx * hc_seg_12_x
+            - r_j12_lag_frame_xx * hc_seg_12_y;
+        a_[23][6] = -(r_j12_lag_frame_xx);
+        a_[23][7] = -(r_j12_lag_frame_yx);
+        a_[23][8] = -(r_j12_lag_frame_zx);
+        a_[23][9] = sl_j12_flap_x;
+        a_[23][10] = sl_j12_flap_y;
+        a_[23][11] = sl_j12_flap_z;
+        a_[24][0] = r_seg_12_xz * x172 + r_seg_12_yz * x175 + r_seg_12_zz * x176
+            + sl_j13_lag_z * hc_seg_13_y - sl_j13_lag_y * hc_seg_13_z;
+        a_[24][1] = r_seg_12_xz * x175 + r_seg_12_yz * x173 + r_seg_12_zz * x177
+            + sl_j13_lag_x * hc_seg_13_z - sl_j13_lag_z * hc_seg_13_x;
+        a_[24][2] = r_seg_12_xz * x176 + r_seg_12_yz * x177 + r_seg_12_zz * x174
+            + sl_j13_lag_y * hc_seg_13_x - sl_j13_lag_x * hc_seg_13_y;
+        a_[24][3] = sl_j13_lag_x * k7 + r_seg_12_yz * hc_seg_13_z
+            - r_seg_12_zz * hc_seg_13_y;
+        a_[24][4] = sl_j13_lag_y * k7 + r_seg_12_zz * hc_seg_13_x
+            - r_seg_12_xz * hc_seg_13_z;
+        a_[24][5] = sl_j13_lag_z * k7 + r_seg_12_xz * hc_seg_13_y
+            - r_seg_12_yz * hc_seg_13_x;
+        a_[24][6] = r_seg_12_xz;
+        a_[24][7] = r_seg_12_yz;
+        a_[24][8] = r_seg_12_zz;
+        a_[24][9] = sl_j13_lag_x;
+        a_[24][10] = sl_j13_lag_y;
+        a_[24][11] = sl_j13_lag_z;
+        a_[25][0] = (-((r_j13_lag_frame_xx * x172 + r_j13_lag_frame_yx * x175
+            + r_j13_lag_frame_zx * x176))) + sl_j13_flap_z * hc_seg_13_y
+            - sl_j13_flap_y * hc_seg_13_z;
+        a_[25][1] = (-((r_j13_lag_frame_xx * x175 + r_j13_lag_frame_yx * x173
+            + r_j13_lag_frame_zx * x177))) + sl_j13_flap_x * hc_seg_13_z
+            - sl_j13_flap_z * hc_seg_13_x;
+        a_[25][2] = (-((r_j13_lag_frame_xx * x176 + r_j13_lag_frame_yx * x177
+            + r_j13_lag_frame_zx * x174))) + sl_j13_flap_y * hc_seg_13_x
+            - sl_j13_flap_x * hc_seg_13_y;
+        a_[25][3] = sl_j13_flap_x * k7 + r_j13_lag_frame_zx * hc_seg_13_y
+            - r_j13_lag_frame_yx * hc_seg_13_z;
+        a_[25][4] = sl_j13_flap_y * k7 + r_j13_lag_frame_xx * hc_seg_13_z
+            - r_j13_lag_frame_zx * hc_seg_13_x;
+        a_[25][5] = sl_j13_flap_z * k7 + r_j13_lag_frame_yx * hc_seg_13_x
+            - r_j13_lag_frame_xx * hc_seg_13_y;
+        a_[25][6] = -(r_j13_lag_frame_xx);
+        a_[25][7] = -(r_j13_lag_frame_yx);
+        a_[25][8] = -(r_j13_lag_frame_zx);
+        a_[25][9] = sl_j13_flap_x;
+        a_[25][10] = sl_j13_flap_y;
+        a_[25][11] = sl_j13_flap_z;
+        a_[26][0] = r_seg_13_xz * x166 + r_seg_13_yz * x169 + r_seg_13_zz * x170
+            + sl_j14_lag_z * hc_seg_14_y - sl_j14_lag_y * hc_seg_14_z;
+        a_[26][1] = r_seg_13_xz * x169 + r_seg_13_yz * x167 + r_seg_13_zz * x171
+            + sl_j14_lag_x * hc_seg_14_z - sl_j14_lag_z * hc_seg_14_x;
+        a_[26][2] = r_seg_13_xz * x170 + r_seg_13_yz * x171 + r_seg_13_zz * x168
+            + sl_j14_lag_y * hc_seg_14_x - sl_j14_lag_x * hc_seg_14_y;
+        a_[26][3] = sl_j14_lag_x * k6 + r_seg_13_yz * hc_seg_14_z
+            - r_seg_13_zz * hc_seg_14_y;
+        a_[26][4] = sl_j14_lag_y * k6 + r_seg_13_zz * hc_seg_14_x
+            - r_seg_13_xz * hc_seg_14_z;
+        a_[26][5] = sl_j14_lag_z * k6 + r_seg_13_xz * hc_seg_14_y
+            - r_seg_13_yz * hc_seg_14_x;
+        a_[26][6] = r_seg_13_xz;
+        a_[26][7] = r_seg_13_yz;
+        a_[26][8] = r_seg_13_zz;
+        a_[26][9] = sl_j14_lag_x;
+        a_[26][10] = sl_j14_lag_y;
+        a_[26][11] = sl_j14_lag_z;
+        a_[27][0] = (-((r_j14_lag_frame_xx * x166 + r_j14_lag_frame_yx * x169
+            + r_j14_lag_frame_zx * x170))) + sl_j14_flap_z * hc_seg_14_y
+            - sl_j14_flap_y * hc_seg_14_z;
+        a_[27][1] = (-((r_j14_lag_frame_xx * x169 + r_j14_lag_frame_yx * x167
+            + r_j14_lag_frame_zx * x171))) + sl_j14_flap_x * hc_seg_14_z
+            - sl_j14_flap_z * hc_seg_14_x;
+        a_[27][2] = (-((r_j14_lag_frame_xx * x170 + r_j14_lag_frame_yx * x171
+            + r_j14_lag_frame_zx * x168))) + sl_j14_flap_y * hc_seg_14_x
+            - sl_j14_flap_x * hc_seg_14_y;
+        a_[27][3] = sl_j14_flap_x * k6 + r_j14_lag_frame_zx * hc_seg_14_y
+            - r_j14_lag_frame_yx * hc_seg_14_z;
+        a_[27][4] = sl_j14_flap_y * k6 + r_j14_lag_frame_xx * hc_seg_14_z
+            - r_j14_lag_frame_zx * hc_seg_14_x;
+        a_[27][5] = sl_j14_flap_z * k6 + r_j14_lag_frame_yx * hc_seg_14_x
+            - r_j14_lag_frame_xx * hc_seg_14_y;
+        a_[27][6] = -(r_j14_lag_frame_xx);
+        a_[27][7] = -(r_j14_lag_frame_yx);
+        a_[27][8] = -(r_j14_lag_frame_zx);
+        a_[27][9] = sl_j14_flap_x;
+        a_[27][10] = sl_j14_flap_y;
+        a_[27][11] = sl_j14_flap_z;
+        a_[28][0] = r_seg_14_xz * x160 + r_seg_14_yz * x163 + r_seg_14_zz * x164
+            + sl_j15_lag_z * hc_seg_15_y - sl_j15_lag_y * hc_seg_15_z;
+        a_[28][1] = r_seg_14_xz * x163 + r_seg_14_yz * x161 + r_seg_14_zz * x165
+            + sl_j15_lag_x * hc_seg_15_z - sl_j15_lag_z * hc_seg_15_x;
+        a_[28][2] = r_seg_14_xz * x164 + r_seg_14_yz * x165 + r_seg_14_zz * x162
+            + sl_j15_lag_y * hc_seg_15_x - sl_j15_lag_x * hc_seg_15_y;
+        a_[28][3] = sl_j15_lag_x * k5 + r_seg_14_yz * hc_seg_15_z
+            - r_seg_14_zz * hc_seg_15_y;
+        a_[28][4] = sl_j15_lag_y * k5 + r_seg_14_zz * hc_seg_15_x
+            - r_seg_14_xz * hc_seg_15_z;
+        a_[28][5] = sl_j15_lag_z * k5 + r_seg_14_xz * hc_seg_15_y
+            - r_seg_14_yz * hc_seg_15_x;
+        a_[28][6] = r_seg_14_xz;
+        a_[28][7] = r_seg_14_yz;
+        a_[28][8] = r_seg_14_zz;
+        a_[28][9] = sl_j15_lag_x;
+        a_[28][10] = sl_j15_lag_y;
+        a_[28][11] = sl_j15_lag_z;
+        a_[29][0] = (-((r_j15_lag_frame_xx * x160 + r_j15_lag_frame_yx * x163
+            + r_j15_lag_frame_zx * x164))) + sl_j15_flap_z * hc_seg_15_y
+            - sl_j15_flap_y * hc_seg_15_z;
+        a_[29][1] = (-((r_j15_lag_frame_xx * x163 + r_j15_lag_frame_yx * x161
+            + r_j15_lag_frame_zx * x165))) + sl_j15_flap_x * hc_seg_15_z
+            - sl_j15_flap_z * hc_seg_15_x;
+        a_[29][2] = (-((r_j15_lag_frame_xx * x164 + r_j15_lag_frame_yx * x165
+            + r_j15_lag_frame_zx * x162))) + sl_j15_flap_y * hc_seg_15_x
+            - sl_j15_flap_x * hc_seg_15_y;
+        a_[29][3] = sl_j15_flap_x * k5 + r_j15_lag_frame_zx * hc_seg_15_y
+            - r_j15_lag_frame_yx * hc_seg_15_z;
+        a_[29][4] = sl_j15_flap_y * k5 + r_j15_lag_frame_xx * hc_seg_15_z
+            - r_j15_lag_frame_zx * hc_seg_15_x;
+        a_[29][5] = sl_j15_flap_z * k5 + r_j15_lag_frame_yx * hc_seg_15_x
+            - r_j15_lag_frame_xx * hc_seg_15_y;
+        a_[29][6] = -(r_j15_lag_frame_xx);
+        a_[29][7] = -(r_j15_lag_frame_yx);
+        a_[29][8] = -(r_j15_lag_frame_zx);
+        a_[29][9] = sl_j15_flap_x;
+        a_[29][10] = sl_j15_flap_y;
+        a_[29][11] = sl_j15_flap_z;
+        a_[30][0] = r_seg_15_xz * j_seg_16_xx + r_seg_15_yz * j_seg_16_xy
+            + r_seg_15_zz * j_seg_16_xz + sl_j16_lag_z * h_seg_16_y
+            - sl_j16_lag_y * h_seg_16_z;
+        a_[30][1] = r_seg_15_xz * j_seg_16_xy + r_seg_15_yz * j_seg_16_yy
+            + r_seg_15_zz * j_seg_16_yz + sl_j16_lag_x * h_seg_16_z
+            - sl_j16_lag_z * h_seg_16_x;
+        a_[30][2] = r_seg_15_xz * j_seg_16_xz + r_seg_15_yz * j_seg_16_yz
+            + r_seg_15_zz * j_seg_16_zz + sl_j16_lag_y * h_seg_16_x
+            - sl_j16_lag_x * h_seg_16_y;
+        a_[30][3] = sl_j16_lag_x * k4 + r_seg_15_yz * h_seg_16_z
+            - r_seg_15_zz * h_seg_16_y;
+        a_[30][4] = sl_j16_lag_y * k4 + r_seg_15_zz * h_seg_16_x
+            - r_seg_15_xz * h_seg_16_z;
+        a_[30][5] = sl_j16_lag_z * k4 + r_seg_15_xz * h_seg_16_y
+            - r_seg_15_yz * h_seg_16_x;
+        a_[30][6] = r_seg_15_xz;
+        a_[30][7] = r_seg_15_yz;
+        a_[30][8] = r_seg_15_zz;
+        a_[30][9] = sl_j16_lag_x;
+        a_[30][10] = sl_j16_lag_y;
+        a_[30][11] = sl_j16_lag_z;
+        a_[31][0] = (-((r_j16_lag_frame_xx * j_seg_16_xx
+            + r_j16_lag_frame_yx * j_seg_16_xy + r_j16_lag_frame_zx * j_seg_16_xz)))
+            + sl_j16_flap_z * h_seg_16_y - sl_j16_flap_y * h_seg_16_z;
+        a_[31][1] = (-((r_j16_lag_frame_xx * j_seg_16_xy
+            + r_j16_lag_frame_yx * j_seg_16_yy + r_j16_lag_frame_zx * j_seg_16_yz)))
+            + sl_j16_flap_x * h_seg_16_z - sl_j16_flap_z * h_seg_16_x;
+        a_[31][2] = (-((r_j16_lag_frame_xx * j_seg_16_xz
+            + r_j16_lag_frame_yx * j_seg_16_yz + r_j16_lag_frame_zx * j_seg_16_zz)))
+            + sl_j16_flap_y * h_seg_16_x - sl_j16_flap_x * h_seg_16_y;
+        a_[31][3] = 0.0625 * sl_j16_flap_x * k2 + r_j16_lag_frame_zx * h_seg_16_y
+            - r_j16_lag_frame_yx * h_seg_16_z;
+        a_[31][4] = 0.0625 * sl_j16_flap_y * k2 + r_j16_lag_frame_xx * h_seg_16_z
+            - r_j16_lag_frame_zx * h_seg_16_x;
+        a_[31][5] = 0.0625 * sl_j16_flap_z * k2 + r_j16_lag_frame_yx * h_seg_16_x
+            - r_j16_lag_frame_xx * h_seg_16_y;
+        a_[31][6] = -(r_j16_lag_frame_xx);
+        a_[31][7] = -(r_j16_lag_frame_yx);
+        a_[31][8] = -(r_j16_lag_frame_zx);
+        a_[31][9] = sl_j16_flap_x;
+        a_[31][10] = sl_j16_flap_y;
+        a_[31][11] = sl_j16_flap_z;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):

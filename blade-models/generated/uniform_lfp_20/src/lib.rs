@@ -441,7 +441,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(0),
         inflow: None,
     },
-    fingerprint: "fnv1a64:72065bb766ef2bed",
+    fingerprint: "fnv1a64:8ef0cf8f912fc139",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -1385,7 +1385,34 @@ impl Constants {
 }
 /// Mass matrix `M(t, q)` (kg m^2), symmetric positive definite.
 pub fn mass_matrix(p: &Params, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, &SVector::zeros()).0
+    mass_matrix_with(&Constants::new(p), t, q)
+}
+/// `M(t, q)` and `F(t, q, q')` together (evaluates [`Constants`] first).
+pub fn mass_matrix_and_forces(
+    p: &Params,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
+}
+/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
+/// `constants_`: [`mass_matrix_with`] and [`forces_generic`] (the integrators call
+/// [`acceleration_with`] instead; this is the dense solve's diagnosis).
+pub fn mass_matrix_and_forces_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    let (qa, qda): ([f64; N], [f64; N]) = (
+        std::array::from_fn(|i| q[i]),
+        std::array::from_fn(|i| qd[i]),
+    );
+    (
+        mass_matrix_with(constants_, _t, q),
+        SVector::<f64, N>::from_column_slice(&forces_generic(constants_, _t, &qa, &qda)),
+    )
 }
 /// Generalised forces `F(t, q, q')` (N m) in `M q'' = F + Q`: springs, dampers, gravity,
 /// centrifugal and Coriolis terms; the external force `Q` is not included.
@@ -1442,7 +1469,7 @@ pub fn energies(
     qd: &SVector<f64, N>,
 ) -> Energies {
     let constants = Constants::new(p);
-    let (m, _) = mass_matrix_and_forces_with(&constants, t, q, qd);
+    let m = mass_matrix_with(&constants, t, q);
     let [kinetic, potential, kinetic_prescribed] = energy_parts(&constants, t, q, qd);
     Energies {
         kinetic,
@@ -1450,43 +1477,82 @@ pub fn energies(
         jacobi: 0.5 * qd.dot(&(m * qd)) - kinetic_prescribed + potential,
     }
 }
-/// `M(t, q)` and `F(t, q, q')` together, sharing common subexpressions: the work of one
-/// right-side evaluation of an integrator (evaluates [`Constants`] first; integrators
-/// call [`mass_matrix_and_forces_with`] with constants kept from the last parameter change).
-pub fn mass_matrix_and_forces(
-    p: &Params,
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    mass_matrix_and_forces_with(&Constants::new(p), t, q, qd)
-}
-/// As `mass_matrix_and_forces`, with the parameter-only subexpressions read from
-/// `constants_` instead of recomputed: what `Model::acceleration` evaluates every step.
+/// By coordinate, the coordinate of the nearest ancestor joint that has one (`None` at a
+/// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
+/// on `j`'s.
+pub const MASS_PARENT: [Option<usize>; N] = [
+    None,
+    Some(0),
+    Some(1),
+    Some(2),
+    Some(3),
+    Some(4),
+    Some(5),
+    Some(6),
+    Some(7),
+    Some(8),
+    Some(9),
+    Some(10),
+    Some(11),
+    Some(12),
+    Some(13),
+    Some(14),
+    Some(15),
+    Some(16),
+    Some(17),
+    Some(18),
+    Some(19),
+    Some(20),
+    Some(21),
+    Some(22),
+    Some(23),
+    Some(24),
+    Some(25),
+    Some(26),
+    Some(27),
+    Some(28),
+    Some(29),
+    Some(30),
+    Some(31),
+    Some(32),
+    Some(33),
+    Some(34),
+    Some(35),
+    Some(36),
+    Some(37),
+    Some(38),
+    Some(39),
+    Some(40),
+    Some(41),
+    Some(42),
+    Some(43),
+    Some(44),
+    Some(45),
+    Some(46),
+    Some(47),
+    Some(48),
+    Some(49),
+    Some(50),
+    Some(51),
+    Some(52),
+    Some(53),
+    Some(54),
+    Some(55),
+    Some(56),
+    Some(57),
+    Some(58),
+];
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
+/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_and_forces_with(
+pub fn mass_matrix_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let mut w = [0.0; 2082];
-    mass_matrix_and_forces_with_part0(constants_, _t, q, qd, &mut w);
-    mass_matrix_and_forces_with_part1(constants_, _t, q, qd, &mut w);
-    mass_matrix_and_forces_with_part2(constants_, _t, q, qd, &mut w)
-}
-/// Part 1 of 3 of [`mass_matrix_and_forces_with`].
-#[inline(never)]
-#[allow(non_snake_case, unused_variables, clippy::all)]
-fn mass_matrix_and_forces_with_part0(
-    constants_: &Constants,
-    _t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-    w: &mut [f64; 2082],
-) {
+) -> SMatrix<f64, N, N> {
     let p = &constants_.params;
-    let Params { Omega, L, a, g, c_joint, .. } = *p;
+    let Params { L, a, .. } = *p;
     let zeta_1 = q[0];
     let beta_1 = q[1];
     let theta_1 = q[2];
@@ -1547,67 +1613,6 @@ fn mass_matrix_and_forces_with_part0(
     let zeta_20 = q[57];
     let beta_20 = q[58];
     let theta_20 = q[59];
-    let zeta_1_dot = qd[0];
-    let beta_1_dot = qd[1];
-    let theta_1_dot = qd[2];
-    let zeta_2_dot = qd[3];
-    let beta_2_dot = qd[4];
-    let theta_2_dot = qd[5];
-    let zeta_3_dot = qd[6];
-    let beta_3_dot = qd[7];
-    let theta_3_dot = qd[8];
-    let zeta_4_dot = qd[9];
-    let beta_4_dot = qd[10];
-    let theta_4_dot = qd[11];
-    let zeta_5_dot = qd[12];
-    let beta_5_dot = qd[13];
-    let theta_5_dot = qd[14];
-    let zeta_6_dot = qd[15];
-    let beta_6_dot = qd[16];
-    let theta_6_dot = qd[17];
-    let zeta_7_dot = qd[18];
-    let beta_7_dot = qd[19];
-    let theta_7_dot = qd[20];
-    let zeta_8_dot = qd[21];
-    let beta_8_dot = qd[22];
-    let theta_8_dot = qd[23];
-    let zeta_9_dot = qd[24];
-    let beta_9_dot = qd[25];
-    let theta_9_dot = qd[26];
-    let zeta_10_dot = qd[27];
-    let beta_10_dot = qd[28];
-    let theta_10_dot = qd[29];
-    let zeta_11_dot = qd[30];
-    let beta_11_dot = qd[31];
-    let theta_11_dot = qd[32];
-    let zeta_12_dot = qd[33];
-    let beta_12_dot = qd[34];
-    let theta_12_dot = qd[35];
-    let zeta_13_dot = qd[36];
-    let beta_13_dot = qd[37];
-    let theta_13_dot = qd[38];
-    let zeta_14_dot = qd[39];
-    let beta_14_dot = qd[40];
-    let theta_14_dot = qd[41];
-    let zeta_15_dot = qd[42];
-    let beta_15_dot = qd[43];
-    let theta_15_dot = qd[44];
-    let zeta_16_dot = qd[45];
-    let beta_16_dot = qd[46];
-    let theta_16_dot = qd[47];
-    let zeta_17_dot = qd[48];
-    let beta_17_dot = qd[49];
-    let theta_17_dot = qd[50];
-    let zeta_18_dot = qd[51];
-    let beta_18_dot = qd[52];
-    let theta_18_dot = qd[53];
-    let zeta_19_dot = qd[54];
-    let beta_19_dot = qd[55];
-    let theta_19_dot = qd[56];
-    let zeta_20_dot = qd[57];
-    let beta_20_dot = qd[58];
-    let theta_20_dot = qd[59];
-    let k0 = constants_.k0;
     let k1 = constants_.k1;
     let k2 = constants_.k2;
     let k3 = constants_.k3;
@@ -1634,3351 +1639,1024 @@ fn mass_matrix_and_forces_with_part0(
     let k24 = constants_.k24;
     let k25 = constants_.k25;
     let k26 = constants_.k26;
-    let k27 = constants_.k27;
-    let k28 = constants_.k28;
-    let k29 = constants_.k29;
     let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
-    w[1] = sin_zeta_1;
-    w[0] = cos_zeta_1;
     // j1_lag -> j1_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j1_lag_frame_xy = -(sin_zeta_1);
-    let v_j1_lag_frame_x = -(a * zeta_1_dot);
-    let omega_j1_lag_frame_z = zeta_1_dot + Omega;
     let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
     // j1_flap -> j1_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j1_flap_frame_xy = r_j1_lag_frame_xy * cos_beta_1;
-    w[2] = r_j1_flap_frame_xy;
     let r_j1_flap_frame_xz = r_j1_lag_frame_xy * sin_beta_1;
     let r_j1_flap_frame_yy = cos_zeta_1 * cos_beta_1;
-    w[3] = r_j1_flap_frame_yy;
     let r_j1_flap_frame_yz = cos_zeta_1 * sin_beta_1;
     let r_j1_flap_frame_zy = -(sin_beta_1);
-    w[4] = r_j1_flap_frame_zy;
     let sl_j1_flap_z = -(cos_zeta_1 * a);
-    w[5] = sl_j1_flap_z;
-    let omega_j1_flap_frame_x = -(cos_zeta_1 * beta_1_dot);
-    let omega_j1_flap_frame_y = -(sin_zeta_1 * beta_1_dot);
-    let v_j1_flap_frame_z = sl_j1_flap_z * beta_1_dot;
     let (sin_theta_1, cos_theta_1) = theta_1.sin_cos();
     // j1_pitch -> seg_1: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_1_xx = cos_zeta_1 * cos_theta_1 + r_j1_flap_frame_xz * sin_theta_1;
     let r_seg_1_xz = r_j1_flap_frame_xz * cos_theta_1 - cos_zeta_1 * sin_theta_1;
-    w[6] = r_seg_1_xz;
     let r_seg_1_yx = sin_zeta_1 * cos_theta_1 + r_j1_flap_frame_yz * sin_theta_1;
     let r_seg_1_yz = r_j1_flap_frame_yz * cos_theta_1 - sin_zeta_1 * sin_theta_1;
-    w[7] = r_seg_1_yz;
     let r_seg_1_zx = cos_beta_1 * sin_theta_1;
     let r_seg_1_zz = cos_beta_1 * cos_theta_1;
-    w[8] = r_seg_1_zz;
-    let sl_j1_pitch_x = a * r_j1_flap_frame_zy;
-    w[9] = sl_j1_pitch_x;
-    let sl_j1_pitch_z = -(a * r_j1_flap_frame_xy);
-    w[10] = sl_j1_pitch_z;
-    let omega_seg_1_x = omega_j1_flap_frame_x + (-(r_j1_flap_frame_xy * theta_1_dot));
-    w[11] = omega_seg_1_x;
-    let omega_seg_1_y = omega_j1_flap_frame_y + (-(r_j1_flap_frame_yy * theta_1_dot));
-    w[12] = omega_seg_1_y;
-    let omega_seg_1_z = omega_j1_lag_frame_z + (-(r_j1_flap_frame_zy * theta_1_dot));
-    w[13] = omega_seg_1_z;
-    let v_seg_1_x = v_j1_lag_frame_x + sl_j1_pitch_x * theta_1_dot;
-    w[14] = v_seg_1_x;
-    let v_seg_1_z = v_j1_flap_frame_z + sl_j1_pitch_z * theta_1_dot;
-    w[15] = v_seg_1_z;
-    let alpha_seg_1_z = theta_1_dot
-        * (r_j1_flap_frame_xy * omega_j1_flap_frame_y
-            - r_j1_flap_frame_yy * omega_j1_flap_frame_x);
-    w[16] = alpha_seg_1_z;
-    let a_seg_1_x = theta_1_dot
-        * (omega_j1_flap_frame_y * sl_j1_pitch_z
-            + r_j1_flap_frame_yy * v_j1_flap_frame_z);
-    w[17] = a_seg_1_x;
-    let alpha_seg_1_x = beta_1_dot * sin_zeta_1 * omega_j1_lag_frame_z
-        + theta_1_dot
-            * (omega_j1_lag_frame_z * r_j1_flap_frame_yy
-                - r_j1_flap_frame_zy * omega_j1_flap_frame_y);
-    w[18] = alpha_seg_1_x;
-    let alpha_seg_1_y = beta_1_dot * (-(cos_zeta_1 * omega_j1_lag_frame_z))
-        + theta_1_dot
-            * (r_j1_flap_frame_zy * omega_j1_flap_frame_x
-                - omega_j1_lag_frame_z * r_j1_flap_frame_xy);
-    w[19] = alpha_seg_1_y;
-    let a_seg_1_y = zeta_1_dot * k0
-        + theta_1_dot
-            * (omega_j1_lag_frame_z * sl_j1_pitch_x
-                - omega_j1_flap_frame_x * sl_j1_pitch_z
-                + v_j1_lag_frame_x * r_j1_flap_frame_zy
-                - r_j1_flap_frame_xy * v_j1_flap_frame_z);
-    w[20] = a_seg_1_y;
-    let a_seg_1_z = beta_1_dot * (-(sin_zeta_1 * v_j1_lag_frame_x)) + g
-        + theta_1_dot
-            * ((-(omega_j1_flap_frame_y * sl_j1_pitch_x))
-                + (-(v_j1_lag_frame_x * r_j1_flap_frame_yy)));
-    w[21] = a_seg_1_z;
+    let sl_j1_pitch_x = r_j1_flap_frame_zy * a;
+    let sl_j1_pitch_z = -(r_j1_flap_frame_xy * a);
     let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
     // j2_lag -> j2_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j2_lag_frame_xx = r_seg_1_xx * cos_zeta_2 + r_j1_flap_frame_xy * sin_zeta_2;
-    w[22] = r_j2_lag_frame_xx;
     let r_j2_lag_frame_xy = r_j1_flap_frame_xy * cos_zeta_2 - r_seg_1_xx * sin_zeta_2;
     let r_j2_lag_frame_yx = r_seg_1_yx * cos_zeta_2 + r_j1_flap_frame_yy * sin_zeta_2;
-    w[23] = r_j2_lag_frame_yx;
     let r_j2_lag_frame_yy = r_j1_flap_frame_yy * cos_zeta_2 - r_seg_1_yx * sin_zeta_2;
     let r_j2_lag_frame_zx = r_seg_1_zx * cos_zeta_2 + r_j1_flap_frame_zy * sin_zeta_2;
-    w[24] = r_j2_lag_frame_zx;
     let r_j2_lag_frame_zy = r_j1_flap_frame_zy * cos_zeta_2 - r_seg_1_zx * sin_zeta_2;
     let o_j2_lag_frame_x = -(0.05 * r_j1_flap_frame_xy * L);
     let o_j2_lag_frame_z = -(0.05 * r_j1_flap_frame_zy * L);
     let o_j2_lag_frame_y = (-(0.05 * r_j1_flap_frame_yy * L)) + k1;
     let sl_j2_lag_x = r_seg_1_zz * o_j2_lag_frame_y - r_seg_1_yz * o_j2_lag_frame_z;
-    w[25] = sl_j2_lag_x;
     let sl_j2_lag_y = r_seg_1_xz * o_j2_lag_frame_z - r_seg_1_zz * o_j2_lag_frame_x;
-    w[26] = sl_j2_lag_y;
     let sl_j2_lag_z = r_seg_1_yz * o_j2_lag_frame_x - r_seg_1_xz * o_j2_lag_frame_y;
-    w[27] = sl_j2_lag_z;
-    let v_j2_lag_frame_y = sl_j2_lag_y * zeta_2_dot;
-    let omega_j2_lag_frame_x = omega_seg_1_x + r_seg_1_xz * zeta_2_dot;
-    let omega_j2_lag_frame_y = omega_seg_1_y + r_seg_1_yz * zeta_2_dot;
-    let omega_j2_lag_frame_z = omega_seg_1_z + r_seg_1_zz * zeta_2_dot;
-    let v_j2_lag_frame_x = v_seg_1_x + sl_j2_lag_x * zeta_2_dot;
-    let v_j2_lag_frame_z = v_seg_1_z + sl_j2_lag_z * zeta_2_dot;
     let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
     // j2_flap -> j2_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j2_flap_frame_xy = r_j2_lag_frame_xy * cos_beta_2 - r_seg_1_xz * sin_beta_2;
-    w[28] = r_j2_flap_frame_xy;
     let r_j2_flap_frame_xz = r_j2_lag_frame_xy * sin_beta_2 + r_seg_1_xz * cos_beta_2;
     let r_j2_flap_frame_yy = r_j2_lag_frame_yy * cos_beta_2 - r_seg_1_yz * sin_beta_2;
-    w[29] = r_j2_flap_frame_yy;
     let r_j2_flap_frame_yz = r_j2_lag_frame_yy * sin_beta_2 + r_seg_1_yz * cos_beta_2;
     let r_j2_flap_frame_zy = r_j2_lag_frame_zy * cos_beta_2 - r_seg_1_zz * sin_beta_2;
-    w[30] = r_j2_flap_frame_zy;
     let r_j2_flap_frame_zz = r_j2_lag_frame_zy * sin_beta_2 + r_seg_1_zz * cos_beta_2;
     let sl_j2_flap_x = r_j2_lag_frame_yx * o_j2_lag_frame_z
         - r_j2_lag_frame_zx * o_j2_lag_frame_y;
-    w[31] = sl_j2_flap_x;
     let sl_j2_flap_y = r_j2_lag_frame_zx * o_j2_lag_frame_x
         - r_j2_lag_frame_xx * o_j2_lag_frame_z;
-    w[32] = sl_j2_flap_y;
     let sl_j2_flap_z = r_j2_lag_frame_xx * o_j2_lag_frame_y
         - r_j2_lag_frame_yx * o_j2_lag_frame_x;
-    w[33] = sl_j2_flap_z;
-    let omega_j2_flap_frame_x = omega_j2_lag_frame_x
-        + (-(r_j2_lag_frame_xx * beta_2_dot));
-    let omega_j2_flap_frame_y = omega_j2_lag_frame_y
-        + (-(r_j2_lag_frame_yx * beta_2_dot));
-    let omega_j2_flap_frame_z = omega_j2_lag_frame_z
-        + (-(r_j2_lag_frame_zx * beta_2_dot));
-    let v_j2_flap_frame_x = v_j2_lag_frame_x + sl_j2_flap_x * beta_2_dot;
-    let v_j2_flap_frame_y = v_j2_lag_frame_y + sl_j2_flap_y * beta_2_dot;
-    let v_j2_flap_frame_z = v_j2_lag_frame_z + sl_j2_flap_z * beta_2_dot;
     let (sin_theta_2, cos_theta_2) = theta_2.sin_cos();
     // j2_pitch -> seg_2: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_2_xx = r_j2_lag_frame_xx * cos_theta_2 + r_j2_flap_frame_xz * sin_theta_2;
     let r_seg_2_xz = r_j2_flap_frame_xz * cos_theta_2 - r_j2_lag_frame_xx * sin_theta_2;
-    w[34] = r_seg_2_xz;
     let r_seg_2_yx = r_j2_lag_frame_yx * cos_theta_2 + r_j2_flap_frame_yz * sin_theta_2;
     let r_seg_2_yz = r_j2_flap_frame_yz * cos_theta_2 - r_j2_lag_frame_yx * sin_theta_2;
-    w[35] = r_seg_2_yz;
     let r_seg_2_zx = r_j2_lag_frame_zx * cos_theta_2 + r_j2_flap_frame_zz * sin_theta_2;
     let r_seg_2_zz = r_j2_flap_frame_zz * cos_theta_2 - r_j2_lag_frame_zx * sin_theta_2;
-    w[36] = r_seg_2_zz;
     let sl_j2_pitch_x = o_j2_lag_frame_z * r_j2_flap_frame_yy
         - o_j2_lag_frame_y * r_j2_flap_frame_zy;
-    w[37] = sl_j2_pitch_x;
     let sl_j2_pitch_y = o_j2_lag_frame_x * r_j2_flap_frame_zy
         - o_j2_lag_frame_z * r_j2_flap_frame_xy;
-    w[38] = sl_j2_pitch_y;
     let sl_j2_pitch_z = o_j2_lag_frame_y * r_j2_flap_frame_xy
         - o_j2_lag_frame_x * r_j2_flap_frame_yy;
-    w[39] = sl_j2_pitch_z;
-    let omega_seg_2_x = omega_j2_flap_frame_x + (-(r_j2_flap_frame_xy * theta_2_dot));
-    w[40] = omega_seg_2_x;
-    let omega_seg_2_y = omega_j2_flap_frame_y + (-(r_j2_flap_frame_yy * theta_2_dot));
-    w[41] = omega_seg_2_y;
-    let omega_seg_2_z = omega_j2_flap_frame_z + (-(r_j2_flap_frame_zy * theta_2_dot));
-    w[42] = omega_seg_2_z;
-    let v_seg_2_x = v_j2_flap_frame_x + sl_j2_pitch_x * theta_2_dot;
-    w[43] = v_seg_2_x;
-    let v_seg_2_y = v_j2_flap_frame_y + sl_j2_pitch_y * theta_2_dot;
-    w[44] = v_seg_2_y;
-    let v_seg_2_z = v_j2_flap_frame_z + sl_j2_pitch_z * theta_2_dot;
-    w[45] = v_seg_2_z;
-    let alpha_seg_2_x = alpha_seg_1_x
-        + zeta_2_dot * (r_seg_1_zz * omega_seg_1_y - r_seg_1_yz * omega_seg_1_z)
-        + beta_2_dot
-            * (r_j2_lag_frame_yx * omega_j2_lag_frame_z
-                - r_j2_lag_frame_zx * omega_j2_lag_frame_y)
-        + theta_2_dot
-            * (r_j2_flap_frame_yy * omega_j2_flap_frame_z
-                - r_j2_flap_frame_zy * omega_j2_flap_frame_y);
-    w[46] = alpha_seg_2_x;
-    let alpha_seg_2_y = alpha_seg_1_y
-        + zeta_2_dot * (r_seg_1_xz * omega_seg_1_z - r_seg_1_zz * omega_seg_1_x)
-        + beta_2_dot
-            * (r_j2_lag_frame_zx * omega_j2_lag_frame_x
-                - r_j2_lag_frame_xx * omega_j2_lag_frame_z)
-        + theta_2_dot
-            * (r_j2_flap_frame_zy * omega_j2_flap_frame_x
-                - r_j2_flap_frame_xy * omega_j2_flap_frame_z);
-    w[47] = alpha_seg_2_y;
-    let alpha_seg_2_z = alpha_seg_1_z
-        + zeta_2_dot * (r_seg_1_yz * omega_seg_1_x - r_seg_1_xz * omega_seg_1_y)
-        + beta_2_dot
-            * (r_j2_lag_frame_xx * omega_j2_lag_frame_y
-                - r_j2_lag_frame_yx * omega_j2_lag_frame_x)
-        + theta_2_dot
-            * (r_j2_flap_frame_xy * omega_j2_flap_frame_y
-                - r_j2_flap_frame_yy * omega_j2_flap_frame_x);
-    w[48] = alpha_seg_2_z;
-    let a_seg_2_x = a_seg_1_x
-        + zeta_2_dot
-            * (omega_seg_1_y * sl_j2_lag_z - omega_seg_1_z * sl_j2_lag_y
-                + (-(r_seg_1_yz * v_seg_1_z)))
-        + beta_2_dot
-            * (omega_j2_lag_frame_y * sl_j2_flap_z - omega_j2_lag_frame_z * sl_j2_flap_y
-                + r_j2_lag_frame_yx * v_j2_lag_frame_z
-                - r_j2_lag_frame_zx * v_j2_lag_frame_y)
-        + theta_2_dot
-            * (omega_j2_flap_frame_y * sl_j2_pitch_z
-                - omega_j2_flap_frame_z * sl_j2_pitch_y
-                + r_j2_flap_frame_yy * v_j2_flap_frame_z
-                - r_j2_flap_frame_zy * v_j2_flap_frame_y);
-    w[49] = a_seg_2_x;
-    let a_seg_2_y = a_seg_1_y
-        + zeta_2_dot
-            * (omega_seg_1_z * sl_j2_lag_x - omega_seg_1_x * sl_j2_lag_z
-                + r_seg_1_xz * v_seg_1_z - r_seg_1_zz * v_seg_1_x)
-        + beta_2_dot
-            * (omega_j2_lag_frame_z * sl_j2_flap_x - omega_j2_lag_frame_x * sl_j2_flap_z
-                + r_j2_lag_frame_zx * v_j2_lag_frame_x
-                - r_j2_lag_frame_xx * v_j2_lag_frame_z)
-        + theta_2_dot
-            * (omega_j2_flap_frame_z * sl_j2_pitch_x
-                - omega_j2_flap_frame_x * sl_j2_pitch_z
-                + r_j2_flap_frame_zy * v_j2_flap_frame_x
-                - r_j2_flap_frame_xy * v_j2_flap_frame_z);
-    w[50] = a_seg_2_y;
-    let a_seg_2_z = a_seg_1_z
-        + zeta_2_dot
-            * (omega_seg_1_x * sl_j2_lag_y - omega_seg_1_y * sl_j2_lag_x
-                + r_seg_1_yz * v_seg_1_x)
-        + beta_2_dot
-            * (omega_j2_lag_frame_x * sl_j2_flap_y - omega_j2_lag_frame_y * sl_j2_flap_x
-                + r_j2_lag_frame_xx * v_j2_lag_frame_y
-                - r_j2_lag_frame_yx * v_j2_lag_frame_x)
-        + theta_2_dot
-            * (omega_j2_flap_frame_x * sl_j2_pitch_y
-                - omega_j2_flap_frame_y * sl_j2_pitch_x
-                + r_j2_flap_frame_xy * v_j2_flap_frame_y
-                - r_j2_flap_frame_yy * v_j2_flap_frame_x);
-    w[51] = a_seg_2_z;
     let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
     // j3_lag -> j3_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j3_lag_frame_xx = r_seg_2_xx * cos_zeta_3 + r_j2_flap_frame_xy * sin_zeta_3;
-    w[52] = r_j3_lag_frame_xx;
     let r_j3_lag_frame_xy = r_j2_flap_frame_xy * cos_zeta_3 - r_seg_2_xx * sin_zeta_3;
     let r_j3_lag_frame_yx = r_seg_2_yx * cos_zeta_3 + r_j2_flap_frame_yy * sin_zeta_3;
-    w[53] = r_j3_lag_frame_yx;
     let r_j3_lag_frame_yy = r_j2_flap_frame_yy * cos_zeta_3 - r_seg_2_yx * sin_zeta_3;
     let r_j3_lag_frame_zx = r_seg_2_zx * cos_zeta_3 + r_j2_flap_frame_zy * sin_zeta_3;
-    w[54] = r_j3_lag_frame_zx;
     let r_j3_lag_frame_zy = r_j2_flap_frame_zy * cos_zeta_3 - r_seg_2_zx * sin_zeta_3;
     let o_j3_lag_frame_x = o_j2_lag_frame_x + (-(0.05 * L * r_j2_flap_frame_xy));
     let o_j3_lag_frame_y = o_j2_lag_frame_y + (-(0.05 * L * r_j2_flap_frame_yy));
     let o_j3_lag_frame_z = o_j2_lag_frame_z + (-(0.05 * L * r_j2_flap_frame_zy));
     let sl_j3_lag_x = r_seg_2_zz * o_j3_lag_frame_y - r_seg_2_yz * o_j3_lag_frame_z;
-    w[55] = sl_j3_lag_x;
     let sl_j3_lag_y = r_seg_2_xz * o_j3_lag_frame_z - r_seg_2_zz * o_j3_lag_frame_x;
-    w[56] = sl_j3_lag_y;
     let sl_j3_lag_z = r_seg_2_yz * o_j3_lag_frame_x - r_seg_2_xz * o_j3_lag_frame_y;
-    w[57] = sl_j3_lag_z;
-    let omega_j3_lag_frame_x = omega_seg_2_x + r_seg_2_xz * zeta_3_dot;
-    let omega_j3_lag_frame_y = omega_seg_2_y + r_seg_2_yz * zeta_3_dot;
-    let omega_j3_lag_frame_z = omega_seg_2_z + r_seg_2_zz * zeta_3_dot;
-    let v_j3_lag_frame_x = v_seg_2_x + sl_j3_lag_x * zeta_3_dot;
-    let v_j3_lag_frame_y = v_seg_2_y + sl_j3_lag_y * zeta_3_dot;
-    let v_j3_lag_frame_z = v_seg_2_z + sl_j3_lag_z * zeta_3_dot;
     let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
     // j3_flap -> j3_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j3_flap_frame_xy = r_j3_lag_frame_xy * cos_beta_3 - r_seg_2_xz * sin_beta_3;
-    w[58] = r_j3_flap_frame_xy;
     let r_j3_flap_frame_xz = r_j3_lag_frame_xy * sin_beta_3 + r_seg_2_xz * cos_beta_3;
     let r_j3_flap_frame_yy = r_j3_lag_frame_yy * cos_beta_3 - r_seg_2_yz * sin_beta_3;
-    w[59] = r_j3_flap_frame_yy;
     let r_j3_flap_frame_yz = r_j3_lag_frame_yy * sin_beta_3 + r_seg_2_yz * cos_beta_3;
     let r_j3_flap_frame_zy = r_j3_lag_frame_zy * cos_beta_3 - r_seg_2_zz * sin_beta_3;
-    w[60] = r_j3_flap_frame_zy;
     let r_j3_flap_frame_zz = r_j3_lag_frame_zy * sin_beta_3 + r_seg_2_zz * cos_beta_3;
     let sl_j3_flap_x = r_j3_lag_frame_yx * o_j3_lag_frame_z
         - r_j3_lag_frame_zx * o_j3_lag_frame_y;
-    w[61] = sl_j3_flap_x;
     let sl_j3_flap_y = r_j3_lag_frame_zx * o_j3_lag_frame_x
         - r_j3_lag_frame_xx * o_j3_lag_frame_z;
-    w[62] = sl_j3_flap_y;
     let sl_j3_flap_z = r_j3_lag_frame_xx * o_j3_lag_frame_y
         - r_j3_lag_frame_yx * o_j3_lag_frame_x;
-    w[63] = sl_j3_flap_z;
-    let omega_j3_flap_frame_x = omega_j3_lag_frame_x
-        + (-(r_j3_lag_frame_xx * beta_3_dot));
-    let omega_j3_flap_frame_y = omega_j3_lag_frame_y
-        + (-(r_j3_lag_frame_yx * beta_3_dot));
-    let omega_j3_flap_frame_z = omega_j3_lag_frame_z
-        + (-(r_j3_lag_frame_zx * beta_3_dot));
-    let v_j3_flap_frame_x = v_j3_lag_frame_x + sl_j3_flap_x * beta_3_dot;
-    let v_j3_flap_frame_y = v_j3_lag_frame_y + sl_j3_flap_y * beta_3_dot;
-    let v_j3_flap_frame_z = v_j3_lag_frame_z + sl_j3_flap_z * beta_3_dot;
     let (sin_theta_3, cos_theta_3) = theta_3.sin_cos();
     // j3_pitch -> seg_3: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_3_xx = r_j3_lag_frame_xx * cos_theta_3 + r_j3_flap_frame_xz * sin_theta_3;
     let r_seg_3_xz = r_j3_flap_frame_xz * cos_theta_3 - r_j3_lag_frame_xx * sin_theta_3;
-    w[64] = r_seg_3_xz;
     let r_seg_3_yx = r_j3_lag_frame_yx * cos_theta_3 + r_j3_flap_frame_yz * sin_theta_3;
     let r_seg_3_yz = r_j3_flap_frame_yz * cos_theta_3 - r_j3_lag_frame_yx * sin_theta_3;
-    w[65] = r_seg_3_yz;
     let r_seg_3_zx = r_j3_lag_frame_zx * cos_theta_3 + r_j3_flap_frame_zz * sin_theta_3;
     let r_seg_3_zz = r_j3_flap_frame_zz * cos_theta_3 - r_j3_lag_frame_zx * sin_theta_3;
-    w[66] = r_seg_3_zz;
     let sl_j3_pitch_x = o_j3_lag_frame_z * r_j3_flap_frame_yy
         - o_j3_lag_frame_y * r_j3_flap_frame_zy;
-    w[67] = sl_j3_pitch_x;
     let sl_j3_pitch_y = o_j3_lag_frame_x * r_j3_flap_frame_zy
         - o_j3_lag_frame_z * r_j3_flap_frame_xy;
-    w[68] = sl_j3_pitch_y;
     let sl_j3_pitch_z = o_j3_lag_frame_y * r_j3_flap_frame_xy
         - o_j3_lag_frame_x * r_j3_flap_frame_yy;
-    w[69] = sl_j3_pitch_z;
-    let omega_seg_3_x = omega_j3_flap_frame_x + (-(r_j3_flap_frame_xy * theta_3_dot));
-    w[70] = omega_seg_3_x;
-    let omega_seg_3_y = omega_j3_flap_frame_y + (-(r_j3_flap_frame_yy * theta_3_dot));
-    w[71] = omega_seg_3_y;
-    let omega_seg_3_z = omega_j3_flap_frame_z + (-(r_j3_flap_frame_zy * theta_3_dot));
-    w[72] = omega_seg_3_z;
-    let v_seg_3_x = v_j3_flap_frame_x + sl_j3_pitch_x * theta_3_dot;
-    w[73] = v_seg_3_x;
-    let v_seg_3_y = v_j3_flap_frame_y + sl_j3_pitch_y * theta_3_dot;
-    w[74] = v_seg_3_y;
-    let v_seg_3_z = v_j3_flap_frame_z + sl_j3_pitch_z * theta_3_dot;
-    w[75] = v_seg_3_z;
-    let alpha_seg_3_x = alpha_seg_2_x
-        + zeta_3_dot * (r_seg_2_zz * omega_seg_2_y - r_seg_2_yz * omega_seg_2_z)
-        + beta_3_dot
-            * (r_j3_lag_frame_yx * omega_j3_lag_frame_z
-                - r_j3_lag_frame_zx * omega_j3_lag_frame_y)
-        + theta_3_dot
-            * (r_j3_flap_frame_yy * omega_j3_flap_frame_z
-                - r_j3_flap_frame_zy * omega_j3_flap_frame_y);
-    w[76] = alpha_seg_3_x;
-    let alpha_seg_3_y = alpha_seg_2_y
-        + zeta_3_dot * (r_seg_2_xz * omega_seg_2_z - r_seg_2_zz * omega_seg_2_x)
-        + beta_3_dot
-            * (r_j3_lag_frame_zx * omega_j3_lag_frame_x
-                - r_j3_lag_frame_xx * omega_j3_lag_frame_z)
-        + theta_3_dot
-            * (r_j3_flap_frame_zy * omega_j3_flap_frame_x
-                - r_j3_flap_frame_xy * omega_j3_flap_frame_z);
-    w[77] = alpha_seg_3_y;
-    let alpha_seg_3_z = alpha_seg_2_z
-        + zeta_3_dot * (r_seg_2_yz * omega_seg_2_x - r_seg_2_xz * omega_seg_2_y)
-        + beta_3_dot
-            * (r_j3_lag_frame_xx * omega_j3_lag_frame_y
-                - r_j3_lag_frame_yx * omega_j3_lag_frame_x)
-        + theta_3_dot
-            * (r_j3_flap_frame_xy * omega_j3_flap_frame_y
-                - r_j3_flap_frame_yy * omega_j3_flap_frame_x);
-    w[78] = alpha_seg_3_z;
-    let a_seg_3_x = a_seg_2_x
-        + zeta_3_dot
-            * (omega_seg_2_y * sl_j3_lag_z - omega_seg_2_z * sl_j3_lag_y
-                + r_seg_2_zz * v_seg_2_y - r_seg_2_yz * v_seg_2_z)
-        + beta_3_dot
-            * (omega_j3_lag_frame_y * sl_j3_flap_z - omega_j3_lag_frame_z * sl_j3_flap_y
-                + r_j3_lag_frame_yx * v_j3_lag_frame_z
-                - r_j3_lag_frame_zx * v_j3_lag_frame_y)
-        + theta_3_dot
-            * (omega_j3_flap_frame_y * sl_j3_pitch_z
-                - omega_j3_flap_frame_z * sl_j3_pitch_y
-                + r_j3_flap_frame_yy * v_j3_flap_frame_z
-                - r_j3_flap_frame_zy * v_j3_flap_frame_y);
-    w[79] = a_seg_3_x;
-    let a_seg_3_y = a_seg_2_y
-        + zeta_3_dot
-            * (omega_seg_2_z * sl_j3_lag_x - omega_seg_2_x * sl_j3_lag_z
-                + r_seg_2_xz * v_seg_2_z - r_seg_2_zz * v_seg_2_x)
-        + beta_3_dot
-            * (omega_j3_lag_frame_z * sl_j3_flap_x - omega_j3_lag_frame_x * sl_j3_flap_z
-                + r_j3_lag_frame_zx * v_j3_lag_frame_x
-                - r_j3_lag_frame_xx * v_j3_lag_frame_z)
-        + theta_3_dot
-            * (omega_j3_flap_frame_z * sl_j3_pitch_x
-                - omega_j3_flap_frame_x * sl_j3_pitch_z
-                + r_j3_flap_frame_zy * v_j3_flap_frame_x
-                - r_j3_flap_frame_xy * v_j3_flap_frame_z);
-    w[80] = a_seg_3_y;
-    let a_seg_3_z = a_seg_2_z
-        + zeta_3_dot
-            * (omega_seg_2_x * sl_j3_lag_y - omega_seg_2_y * sl_j3_lag_x
-                + r_seg_2_yz * v_seg_2_x - r_seg_2_xz * v_seg_2_y)
-        + beta_3_dot
-            * (omega_j3_lag_frame_x * sl_j3_flap_y - omega_j3_lag_frame_y * sl_j3_flap_x
-                + r_j3_lag_frame_xx * v_j3_lag_frame_y
-                - r_j3_lag_frame_yx * v_j3_lag_frame_x)
-        + theta_3_dot
-            * (omega_j3_flap_frame_x * sl_j3_pitch_y
-                - omega_j3_flap_frame_y * sl_j3_pitch_x
-                + r_j3_flap_frame_xy * v_j3_flap_frame_y
-                - r_j3_flap_frame_yy * v_j3_flap_frame_x);
-    w[81] = a_seg_3_z;
     let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
     // j4_lag -> j4_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j4_lag_frame_xx = r_seg_3_xx * cos_zeta_4 + r_j3_flap_frame_xy * sin_zeta_4;
-    w[82] = r_j4_lag_frame_xx;
     let r_j4_lag_frame_xy = r_j3_flap_frame_xy * cos_zeta_4 - r_seg_3_xx * sin_zeta_4;
     let r_j4_lag_frame_yx = r_seg_3_yx * cos_zeta_4 + r_j3_flap_frame_yy * sin_zeta_4;
-    w[83] = r_j4_lag_frame_yx;
     let r_j4_lag_frame_yy = r_j3_flap_frame_yy * cos_zeta_4 - r_seg_3_yx * sin_zeta_4;
     let r_j4_lag_frame_zx = r_seg_3_zx * cos_zeta_4 + r_j3_flap_frame_zy * sin_zeta_4;
-    w[84] = r_j4_lag_frame_zx;
     let r_j4_lag_frame_zy = r_j3_flap_frame_zy * cos_zeta_4 - r_seg_3_zx * sin_zeta_4;
     let o_j4_lag_frame_x = o_j3_lag_frame_x + (-(0.05 * L * r_j3_flap_frame_xy));
     let o_j4_lag_frame_y = o_j3_lag_frame_y + (-(0.05 * L * r_j3_flap_frame_yy));
     let o_j4_lag_frame_z = o_j3_lag_frame_z + (-(0.05 * L * r_j3_flap_frame_zy));
     let sl_j4_lag_x = r_seg_3_zz * o_j4_lag_frame_y - r_seg_3_yz * o_j4_lag_frame_z;
-    w[85] = sl_j4_lag_x;
     let sl_j4_lag_y = r_seg_3_xz * o_j4_lag_frame_z - r_seg_3_zz * o_j4_lag_frame_x;
-    w[86] = sl_j4_lag_y;
     let sl_j4_lag_z = r_seg_3_yz * o_j4_lag_frame_x - r_seg_3_xz * o_j4_lag_frame_y;
-    w[87] = sl_j4_lag_z;
-    let omega_j4_lag_frame_x = omega_seg_3_x + r_seg_3_xz * zeta_4_dot;
-    let omega_j4_lag_frame_y = omega_seg_3_y + r_seg_3_yz * zeta_4_dot;
-    let omega_j4_lag_frame_z = omega_seg_3_z + r_seg_3_zz * zeta_4_dot;
-    let v_j4_lag_frame_x = v_seg_3_x + sl_j4_lag_x * zeta_4_dot;
-    let v_j4_lag_frame_y = v_seg_3_y + sl_j4_lag_y * zeta_4_dot;
-    let v_j4_lag_frame_z = v_seg_3_z + sl_j4_lag_z * zeta_4_dot;
     let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
     // j4_flap -> j4_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j4_flap_frame_xy = r_j4_lag_frame_xy * cos_beta_4 - r_seg_3_xz * sin_beta_4;
-    w[88] = r_j4_flap_frame_xy;
     let r_j4_flap_frame_xz = r_j4_lag_frame_xy * sin_beta_4 + r_seg_3_xz * cos_beta_4;
     let r_j4_flap_frame_yy = r_j4_lag_frame_yy * cos_beta_4 - r_seg_3_yz * sin_beta_4;
-    w[89] = r_j4_flap_frame_yy;
     let r_j4_flap_frame_yz = r_j4_lag_frame_yy * sin_beta_4 + r_seg_3_yz * cos_beta_4;
     let r_j4_flap_frame_zy = r_j4_lag_frame_zy * cos_beta_4 - r_seg_3_zz * sin_beta_4;
-    w[90] = r_j4_flap_frame_zy;
     let r_j4_flap_frame_zz = r_j4_lag_frame_zy * sin_beta_4 + r_seg_3_zz * cos_beta_4;
     let sl_j4_flap_x = r_j4_lag_frame_yx * o_j4_lag_frame_z
         - r_j4_lag_frame_zx * o_j4_lag_frame_y;
-    w[91] = sl_j4_flap_x;
     let sl_j4_flap_y = r_j4_lag_frame_zx * o_j4_lag_frame_x
         - r_j4_lag_frame_xx * o_j4_lag_frame_z;
-    w[92] = sl_j4_flap_y;
     let sl_j4_flap_z = r_j4_lag_frame_xx * o_j4_lag_frame_y
         - r_j4_lag_frame_yx * o_j4_lag_frame_x;
-    w[93] = sl_j4_flap_z;
-    let omega_j4_flap_frame_x = omega_j4_lag_frame_x
-        + (-(r_j4_lag_frame_xx * beta_4_dot));
-    let omega_j4_flap_frame_y = omega_j4_lag_frame_y
-        + (-(r_j4_lag_frame_yx * beta_4_dot));
-    let omega_j4_flap_frame_z = omega_j4_lag_frame_z
-        + (-(r_j4_lag_frame_zx * beta_4_dot));
-    let v_j4_flap_frame_x = v_j4_lag_frame_x + sl_j4_flap_x * beta_4_dot;
-    let v_j4_flap_frame_y = v_j4_lag_frame_y + sl_j4_flap_y * beta_4_dot;
-    let v_j4_flap_frame_z = v_j4_lag_frame_z + sl_j4_flap_z * beta_4_dot;
     let (sin_theta_4, cos_theta_4) = theta_4.sin_cos();
     // j4_pitch -> seg_4: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_4_xx = r_j4_lag_frame_xx * cos_theta_4 + r_j4_flap_frame_xz * sin_theta_4;
     let r_seg_4_xz = r_j4_flap_frame_xz * cos_theta_4 - r_j4_lag_frame_xx * sin_theta_4;
-    w[94] = r_seg_4_xz;
     let r_seg_4_yx = r_j4_lag_frame_yx * cos_theta_4 + r_j4_flap_frame_yz * sin_theta_4;
     let r_seg_4_yz = r_j4_flap_frame_yz * cos_theta_4 - r_j4_lag_frame_yx * sin_theta_4;
-    w[95] = r_seg_4_yz;
     let r_seg_4_zx = r_j4_lag_frame_zx * cos_theta_4 + r_j4_flap_frame_zz * sin_theta_4;
     let r_seg_4_zz = r_j4_flap_frame_zz * cos_theta_4 - r_j4_lag_frame_zx * sin_theta_4;
-    w[96] = r_seg_4_zz;
     let sl_j4_pitch_x = o_j4_lag_frame_z * r_j4_flap_frame_yy
         - o_j4_lag_frame_y * r_j4_flap_frame_zy;
-    w[97] = sl_j4_pitch_x;
     let sl_j4_pitch_y = o_j4_lag_frame_x * r_j4_flap_frame_zy
         - o_j4_lag_frame_z * r_j4_flap_frame_xy;
-    w[98] = sl_j4_pitch_y;
     let sl_j4_pitch_z = o_j4_lag_frame_y * r_j4_flap_frame_xy
         - o_j4_lag_frame_x * r_j4_flap_frame_yy;
-    w[99] = sl_j4_pitch_z;
-    let omega_seg_4_x = omega_j4_flap_frame_x + (-(r_j4_flap_frame_xy * theta_4_dot));
-    w[100] = omega_seg_4_x;
-    let omega_seg_4_y = omega_j4_flap_frame_y + (-(r_j4_flap_frame_yy * theta_4_dot));
-    w[101] = omega_seg_4_y;
-    let omega_seg_4_z = omega_j4_flap_frame_z + (-(r_j4_flap_frame_zy * theta_4_dot));
-    w[102] = omega_seg_4_z;
-    let v_seg_4_x = v_j4_flap_frame_x + sl_j4_pitch_x * theta_4_dot;
-    w[103] = v_seg_4_x;
-    let v_seg_4_y = v_j4_flap_frame_y + sl_j4_pitch_y * theta_4_dot;
-    w[104] = v_seg_4_y;
-    let v_seg_4_z = v_j4_flap_frame_z + sl_j4_pitch_z * theta_4_dot;
-    w[105] = v_seg_4_z;
-    let alpha_seg_4_x = alpha_seg_3_x
-        + zeta_4_dot * (r_seg_3_zz * omega_seg_3_y - r_seg_3_yz * omega_seg_3_z)
-        + beta_4_dot
-            * (r_j4_lag_frame_yx * omega_j4_lag_frame_z
-                - r_j4_lag_frame_zx * omega_j4_lag_frame_y)
-        + theta_4_dot
-            * (r_j4_flap_frame_yy * omega_j4_flap_frame_z
-                - r_j4_flap_frame_zy * omega_j4_flap_frame_y);
-    w[106] = alpha_seg_4_x;
-    let alpha_seg_4_y = alpha_seg_3_y
-        + zeta_4_dot * (r_seg_3_xz * omega_seg_3_z - r_seg_3_zz * omega_seg_3_x)
-        + beta_4_dot
-            * (r_j4_lag_frame_zx * omega_j4_lag_frame_x
-                - r_j4_lag_frame_xx * omega_j4_lag_frame_z)
-        + theta_4_dot
-            * (r_j4_flap_frame_zy * omega_j4_flap_frame_x
-                - r_j4_flap_frame_xy * omega_j4_flap_frame_z);
-    w[107] = alpha_seg_4_y;
-    let alpha_seg_4_z = alpha_seg_3_z
-        + zeta_4_dot * (r_seg_3_yz * omega_seg_3_x - r_seg_3_xz * omega_seg_3_y)
-        + beta_4_dot
-            * (r_j4_lag_frame_xx * omega_j4_lag_frame_y
-                - r_j4_lag_frame_yx * omega_j4_lag_frame_x)
-        + theta_4_dot
-            * (r_j4_flap_frame_xy * omega_j4_flap_frame_y
-                - r_j4_flap_frame_yy * omega_j4_flap_frame_x);
-    w[108] = alpha_seg_4_z;
-    let a_seg_4_x = a_seg_3_x
-        + zeta_4_dot
-            * (omega_seg_3_y * sl_j4_lag_z - omega_seg_3_z * sl_j4_lag_y
-                + r_seg_3_zz * v_seg_3_y - r_seg_3_yz * v_seg_3_z)
-        + beta_4_dot
-            * (omega_j4_lag_frame_y * sl_j4_flap_z - omega_j4_lag_frame_z * sl_j4_flap_y
-                + r_j4_lag_frame_yx * v_j4_lag_frame_z
-                - r_j4_lag_frame_zx * v_j4_lag_frame_y)
-        + theta_4_dot
-            * (omega_j4_flap_frame_y * sl_j4_pitch_z
-                - omega_j4_flap_frame_z * sl_j4_pitch_y
-                + r_j4_flap_frame_yy * v_j4_flap_frame_z
-                - r_j4_flap_frame_zy * v_j4_flap_frame_y);
-    w[109] = a_seg_4_x;
-    let a_seg_4_y = a_seg_3_y
-        + zeta_4_dot
-            * (omega_seg_3_z * sl_j4_lag_x - omega_seg_3_x * sl_j4_lag_z
-                + r_seg_3_xz * v_seg_3_z - r_seg_3_zz * v_seg_3_x)
-        + beta_4_dot
-            * (omega_j4_lag_frame_z * sl_j4_flap_x - omega_j4_lag_frame_x * sl_j4_flap_z
-                + r_j4_lag_frame_zx * v_j4_lag_frame_x
-                - r_j4_lag_frame_xx * v_j4_lag_frame_z)
-        + theta_4_dot
-            * (omega_j4_flap_frame_z * sl_j4_pitch_x
-                - omega_j4_flap_frame_x * sl_j4_pitch_z
-                + r_j4_flap_frame_zy * v_j4_flap_frame_x
-                - r_j4_flap_frame_xy * v_j4_flap_frame_z);
-    w[110] = a_seg_4_y;
-    let a_seg_4_z = a_seg_3_z
-        + zeta_4_dot
-            * (omega_seg_3_x * sl_j4_lag_y - omega_seg_3_y * sl_j4_lag_x
-                + r_seg_3_yz * v_seg_3_x - r_seg_3_xz * v_seg_3_y)
-        + beta_4_dot
-            * (omega_j4_lag_frame_x * sl_j4_flap_y - omega_j4_lag_frame_y * sl_j4_flap_x
-                + r_j4_lag_frame_xx * v_j4_lag_frame_y
-                - r_j4_lag_frame_yx * v_j4_lag_frame_x)
-        + theta_4_dot
-            * (omega_j4_flap_frame_x * sl_j4_pitch_y
-                - omega_j4_flap_frame_y * sl_j4_pitch_x
-                + r_j4_flap_frame_xy * v_j4_flap_frame_y
-                - r_j4_flap_frame_yy * v_j4_flap_frame_x);
-    w[111] = a_seg_4_z;
     let (sin_zeta_5, cos_zeta_5) = zeta_5.sin_cos();
     // j5_lag -> j5_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j5_lag_frame_xx = r_seg_4_xx * cos_zeta_5 + r_j4_flap_frame_xy * sin_zeta_5;
-    w[112] = r_j5_lag_frame_xx;
     let r_j5_lag_frame_xy = r_j4_flap_frame_xy * cos_zeta_5 - r_seg_4_xx * sin_zeta_5;
     let r_j5_lag_frame_yx = r_seg_4_yx * cos_zeta_5 + r_j4_flap_frame_yy * sin_zeta_5;
-    w[113] = r_j5_lag_frame_yx;
     let r_j5_lag_frame_yy = r_j4_flap_frame_yy * cos_zeta_5 - r_seg_4_yx * sin_zeta_5;
     let r_j5_lag_frame_zx = r_seg_4_zx * cos_zeta_5 + r_j4_flap_frame_zy * sin_zeta_5;
-    w[114] = r_j5_lag_frame_zx;
     let r_j5_lag_frame_zy = r_j4_flap_frame_zy * cos_zeta_5 - r_seg_4_zx * sin_zeta_5;
     let o_j5_lag_frame_x = o_j4_lag_frame_x + (-(0.05 * L * r_j4_flap_frame_xy));
     let o_j5_lag_frame_y = o_j4_lag_frame_y + (-(0.05 * L * r_j4_flap_frame_yy));
     let o_j5_lag_frame_z = o_j4_lag_frame_z + (-(0.05 * L * r_j4_flap_frame_zy));
     let sl_j5_lag_x = r_seg_4_zz * o_j5_lag_frame_y - r_seg_4_yz * o_j5_lag_frame_z;
-    w[115] = sl_j5_lag_x;
     let sl_j5_lag_y = r_seg_4_xz * o_j5_lag_frame_z - r_seg_4_zz * o_j5_lag_frame_x;
-    w[116] = sl_j5_lag_y;
     let sl_j5_lag_z = r_seg_4_yz * o_j5_lag_frame_x - r_seg_4_xz * o_j5_lag_frame_y;
-    w[117] = sl_j5_lag_z;
-    let omega_j5_lag_frame_x = omega_seg_4_x + r_seg_4_xz * zeta_5_dot;
-    let omega_j5_lag_frame_y = omega_seg_4_y + r_seg_4_yz * zeta_5_dot;
-    let omega_j5_lag_frame_z = omega_seg_4_z + r_seg_4_zz * zeta_5_dot;
-    let v_j5_lag_frame_x = v_seg_4_x + sl_j5_lag_x * zeta_5_dot;
-    let v_j5_lag_frame_y = v_seg_4_y + sl_j5_lag_y * zeta_5_dot;
-    let v_j5_lag_frame_z = v_seg_4_z + sl_j5_lag_z * zeta_5_dot;
     let (sin_beta_5, cos_beta_5) = beta_5.sin_cos();
     // j5_flap -> j5_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j5_flap_frame_xy = r_j5_lag_frame_xy * cos_beta_5 - r_seg_4_xz * sin_beta_5;
-    w[118] = r_j5_flap_frame_xy;
     let r_j5_flap_frame_xz = r_j5_lag_frame_xy * sin_beta_5 + r_seg_4_xz * cos_beta_5;
     let r_j5_flap_frame_yy = r_j5_lag_frame_yy * cos_beta_5 - r_seg_4_yz * sin_beta_5;
-    w[119] = r_j5_flap_frame_yy;
     let r_j5_flap_frame_yz = r_j5_lag_frame_yy * sin_beta_5 + r_seg_4_yz * cos_beta_5;
     let r_j5_flap_frame_zy = r_j5_lag_frame_zy * cos_beta_5 - r_seg_4_zz * sin_beta_5;
-    w[120] = r_j5_flap_frame_zy;
     let r_j5_flap_frame_zz = r_j5_lag_frame_zy * sin_beta_5 + r_seg_4_zz * cos_beta_5;
     let sl_j5_flap_x = r_j5_lag_frame_yx * o_j5_lag_frame_z
         - r_j5_lag_frame_zx * o_j5_lag_frame_y;
-    w[121] = sl_j5_flap_x;
     let sl_j5_flap_y = r_j5_lag_frame_zx * o_j5_lag_frame_x
         - r_j5_lag_frame_xx * o_j5_lag_frame_z;
-    w[122] = sl_j5_flap_y;
     let sl_j5_flap_z = r_j5_lag_frame_xx * o_j5_lag_frame_y
         - r_j5_lag_frame_yx * o_j5_lag_frame_x;
-    w[123] = sl_j5_flap_z;
-    let omega_j5_flap_frame_x = omega_j5_lag_frame_x
-        + (-(r_j5_lag_frame_xx * beta_5_dot));
-    let omega_j5_flap_frame_y = omega_j5_lag_frame_y
-        + (-(r_j5_lag_frame_yx * beta_5_dot));
-    let omega_j5_flap_frame_z = omega_j5_lag_frame_z
-        + (-(r_j5_lag_frame_zx * beta_5_dot));
-    let v_j5_flap_frame_x = v_j5_lag_frame_x + sl_j5_flap_x * beta_5_dot;
-    let v_j5_flap_frame_y = v_j5_lag_frame_y + sl_j5_flap_y * beta_5_dot;
-    let v_j5_flap_frame_z = v_j5_lag_frame_z + sl_j5_flap_z * beta_5_dot;
     let (sin_theta_5, cos_theta_5) = theta_5.sin_cos();
     // j5_pitch -> seg_5: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_5_xx = r_j5_lag_frame_xx * cos_theta_5 + r_j5_flap_frame_xz * sin_theta_5;
     let r_seg_5_xz = r_j5_flap_frame_xz * cos_theta_5 - r_j5_lag_frame_xx * sin_theta_5;
-    w[124] = r_seg_5_xz;
     let r_seg_5_yx = r_j5_lag_frame_yx * cos_theta_5 + r_j5_flap_frame_yz * sin_theta_5;
     let r_seg_5_yz = r_j5_flap_frame_yz * cos_theta_5 - r_j5_lag_frame_yx * sin_theta_5;
-    w[125] = r_seg_5_yz;
     let r_seg_5_zx = r_j5_lag_frame_zx * cos_theta_5 + r_j5_flap_frame_zz * sin_theta_5;
     let r_seg_5_zz = r_j5_flap_frame_zz * cos_theta_5 - r_j5_lag_frame_zx * sin_theta_5;
-    w[126] = r_seg_5_zz;
     let sl_j5_pitch_x = o_j5_lag_frame_z * r_j5_flap_frame_yy
         - o_j5_lag_frame_y * r_j5_flap_frame_zy;
-    w[127] = sl_j5_pitch_x;
     let sl_j5_pitch_y = o_j5_lag_frame_x * r_j5_flap_frame_zy
         - o_j5_lag_frame_z * r_j5_flap_frame_xy;
-    w[128] = sl_j5_pitch_y;
     let sl_j5_pitch_z = o_j5_lag_frame_y * r_j5_flap_frame_xy
         - o_j5_lag_frame_x * r_j5_flap_frame_yy;
-    w[129] = sl_j5_pitch_z;
-    let omega_seg_5_x = omega_j5_flap_frame_x + (-(r_j5_flap_frame_xy * theta_5_dot));
-    w[130] = omega_seg_5_x;
-    let omega_seg_5_y = omega_j5_flap_frame_y + (-(r_j5_flap_frame_yy * theta_5_dot));
-    w[131] = omega_seg_5_y;
-    let omega_seg_5_z = omega_j5_flap_frame_z + (-(r_j5_flap_frame_zy * theta_5_dot));
-    w[132] = omega_seg_5_z;
-    let v_seg_5_x = v_j5_flap_frame_x + sl_j5_pitch_x * theta_5_dot;
-    w[133] = v_seg_5_x;
-    let v_seg_5_y = v_j5_flap_frame_y + sl_j5_pitch_y * theta_5_dot;
-    w[134] = v_seg_5_y;
-    let v_seg_5_z = v_j5_flap_frame_z + sl_j5_pitch_z * theta_5_dot;
-    w[135] = v_seg_5_z;
-    let alpha_seg_5_x = alpha_seg_4_x
-        + zeta_5_dot * (r_seg_4_zz * omega_seg_4_y - r_seg_4_yz * omega_seg_4_z)
-        + beta_5_dot
-            * (r_j5_lag_frame_yx * omega_j5_lag_frame_z
-                - r_j5_lag_frame_zx * omega_j5_lag_frame_y)
-        + theta_5_dot
-            * (r_j5_flap_frame_yy * omega_j5_flap_frame_z
-                - r_j5_flap_frame_zy * omega_j5_flap_frame_y);
-    w[136] = alpha_seg_5_x;
-    let alpha_seg_5_y = alpha_seg_4_y
-        + zeta_5_dot * (r_seg_4_xz * omega_seg_4_z - r_seg_4_zz * omega_seg_4_x)
-        + beta_5_dot
-            * (r_j5_lag_frame_zx * omega_j5_lag_frame_x
-                - r_j5_lag_frame_xx * omega_j5_lag_frame_z)
-        + theta_5_dot
-            * (r_j5_flap_frame_zy * omega_j5_flap_frame_x
-                - r_j5_flap_frame_xy * omega_j5_flap_frame_z);
-    w[137] = alpha_seg_5_y;
-    let alpha_seg_5_z = alpha_seg_4_z
-        + zeta_5_dot * (r_seg_4_yz * omega_seg_4_x - r_seg_4_xz * omega_seg_4_y)
-        + beta_5_dot
-            * (r_j5_lag_frame_xx * omega_j5_lag_frame_y
-                - r_j5_lag_frame_yx * omega_j5_lag_frame_x)
-        + theta_5_dot
-            * (r_j5_flap_frame_xy * omega_j5_flap_frame_y
-                - r_j5_flap_frame_yy * omega_j5_flap_frame_x);
-    w[138] = alpha_seg_5_z;
-    let a_seg_5_x = a_seg_4_x
-        + zeta_5_dot
-            * (omega_seg_4_y * sl_j5_lag_z - omega_seg_4_z * sl_j5_lag_y
-                + r_seg_4_zz * v_seg_4_y - r_seg_4_yz * v_seg_4_z)
-        + beta_5_dot
-            * (omega_j5_lag_frame_y * sl_j5_flap_z - omega_j5_lag_frame_z * sl_j5_flap_y
-                + r_j5_lag_frame_yx * v_j5_lag_frame_z
-                - r_j5_lag_frame_zx * v_j5_lag_frame_y)
-        + theta_5_dot
-            * (omega_j5_flap_frame_y * sl_j5_pitch_z
-                - omega_j5_flap_frame_z * sl_j5_pitch_y
-                + r_j5_flap_frame_yy * v_j5_flap_frame_z
-                - r_j5_flap_frame_zy * v_j5_flap_frame_y);
-    w[139] = a_seg_5_x;
-    let a_seg_5_y = a_seg_4_y
-        + zeta_5_dot
-            * (omega_seg_4_z * sl_j5_lag_x - omega_seg_4_x * sl_j5_lag_z
-                + r_seg_4_xz * v_seg_4_z - r_seg_4_zz * v_seg_4_x)
-        + beta_5_dot
-            * (omega_j5_lag_frame_z * sl_j5_flap_x - omega_j5_lag_frame_x * sl_j5_flap_z
-                + r_j5_lag_frame_zx * v_j5_lag_frame_x
-                - r_j5_lag_frame_xx * v_j5_lag_frame_z)
-        + theta_5_dot
-            * (omega_j5_flap_frame_z * sl_j5_pitch_x
-                - omega_j5_flap_frame_x * sl_j5_pitch_z
-                + r_j5_flap_frame_zy * v_j5_flap_frame_x
-                - r_j5_flap_frame_xy * v_j5_flap_frame_z);
-    w[140] = a_seg_5_y;
-    let a_seg_5_z = a_seg_4_z
-        + zeta_5_dot
-            * (omega_seg_4_x * sl_j5_lag_y - omega_seg_4_y * sl_j5_lag_x
-                + r_seg_4_yz * v_seg_4_x - r_seg_4_xz * v_seg_4_y)
-        + beta_5_dot
-            * (omega_j5_lag_frame_x * sl_j5_flap_y - omega_j5_lag_frame_y * sl_j5_flap_x
-                + r_j5_lag_frame_xx * v_j5_lag_frame_y
-                - r_j5_lag_frame_yx * v_j5_lag_frame_x)
-        + theta_5_dot
-            * (omega_j5_flap_frame_x * sl_j5_pitch_y
-                - omega_j5_flap_frame_y * sl_j5_pitch_x
-                + r_j5_flap_frame_xy * v_j5_flap_frame_y
-                - r_j5_flap_frame_yy * v_j5_flap_frame_x);
-    w[141] = a_seg_5_z;
     let (sin_zeta_6, cos_zeta_6) = zeta_6.sin_cos();
     // j6_lag -> j6_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j6_lag_frame_xx = r_seg_5_xx * cos_zeta_6 + r_j5_flap_frame_xy * sin_zeta_6;
-    w[142] = r_j6_lag_frame_xx;
     let r_j6_lag_frame_xy = r_j5_flap_frame_xy * cos_zeta_6 - r_seg_5_xx * sin_zeta_6;
     let r_j6_lag_frame_yx = r_seg_5_yx * cos_zeta_6 + r_j5_flap_frame_yy * sin_zeta_6;
-    w[143] = r_j6_lag_frame_yx;
     let r_j6_lag_frame_yy = r_j5_flap_frame_yy * cos_zeta_6 - r_seg_5_yx * sin_zeta_6;
     let r_j6_lag_frame_zx = r_seg_5_zx * cos_zeta_6 + r_j5_flap_frame_zy * sin_zeta_6;
-    w[144] = r_j6_lag_frame_zx;
     let r_j6_lag_frame_zy = r_j5_flap_frame_zy * cos_zeta_6 - r_seg_5_zx * sin_zeta_6;
     let o_j6_lag_frame_x = o_j5_lag_frame_x + (-(0.05 * L * r_j5_flap_frame_xy));
     let o_j6_lag_frame_y = o_j5_lag_frame_y + (-(0.05 * L * r_j5_flap_frame_yy));
     let o_j6_lag_frame_z = o_j5_lag_frame_z + (-(0.05 * L * r_j5_flap_frame_zy));
     let sl_j6_lag_x = r_seg_5_zz * o_j6_lag_frame_y - r_seg_5_yz * o_j6_lag_frame_z;
-    w[145] = sl_j6_lag_x;
     let sl_j6_lag_y = r_seg_5_xz * o_j6_lag_frame_z - r_seg_5_zz * o_j6_lag_frame_x;
-    w[146] = sl_j6_lag_y;
     let sl_j6_lag_z = r_seg_5_yz * o_j6_lag_frame_x - r_seg_5_xz * o_j6_lag_frame_y;
-    w[147] = sl_j6_lag_z;
-    let omega_j6_lag_frame_x = omega_seg_5_x + r_seg_5_xz * zeta_6_dot;
-    let omega_j6_lag_frame_y = omega_seg_5_y + r_seg_5_yz * zeta_6_dot;
-    let omega_j6_lag_frame_z = omega_seg_5_z + r_seg_5_zz * zeta_6_dot;
-    let v_j6_lag_frame_x = v_seg_5_x + sl_j6_lag_x * zeta_6_dot;
-    let v_j6_lag_frame_y = v_seg_5_y + sl_j6_lag_y * zeta_6_dot;
-    let v_j6_lag_frame_z = v_seg_5_z + sl_j6_lag_z * zeta_6_dot;
     let (sin_beta_6, cos_beta_6) = beta_6.sin_cos();
     // j6_flap -> j6_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j6_flap_frame_xy = r_j6_lag_frame_xy * cos_beta_6 - r_seg_5_xz * sin_beta_6;
-    w[148] = r_j6_flap_frame_xy;
     let r_j6_flap_frame_xz = r_j6_lag_frame_xy * sin_beta_6 + r_seg_5_xz * cos_beta_6;
     let r_j6_flap_frame_yy = r_j6_lag_frame_yy * cos_beta_6 - r_seg_5_yz * sin_beta_6;
-    w[149] = r_j6_flap_frame_yy;
     let r_j6_flap_frame_yz = r_j6_lag_frame_yy * sin_beta_6 + r_seg_5_yz * cos_beta_6;
     let r_j6_flap_frame_zy = r_j6_lag_frame_zy * cos_beta_6 - r_seg_5_zz * sin_beta_6;
-    w[150] = r_j6_flap_frame_zy;
     let r_j6_flap_frame_zz = r_j6_lag_frame_zy * sin_beta_6 + r_seg_5_zz * cos_beta_6;
     let sl_j6_flap_x = r_j6_lag_frame_yx * o_j6_lag_frame_z
         - r_j6_lag_frame_zx * o_j6_lag_frame_y;
-    w[151] = sl_j6_flap_x;
     let sl_j6_flap_y = r_j6_lag_frame_zx * o_j6_lag_frame_x
         - r_j6_lag_frame_xx * o_j6_lag_frame_z;
-    w[152] = sl_j6_flap_y;
     let sl_j6_flap_z = r_j6_lag_frame_xx * o_j6_lag_frame_y
         - r_j6_lag_frame_yx * o_j6_lag_frame_x;
-    w[153] = sl_j6_flap_z;
-    let omega_j6_flap_frame_x = omega_j6_lag_frame_x
-        + (-(r_j6_lag_frame_xx * beta_6_dot));
-    let omega_j6_flap_frame_y = omega_j6_lag_frame_y
-        + (-(r_j6_lag_frame_yx * beta_6_dot));
-    let omega_j6_flap_frame_z = omega_j6_lag_frame_z
-        + (-(r_j6_lag_frame_zx * beta_6_dot));
-    let v_j6_flap_frame_x = v_j6_lag_frame_x + sl_j6_flap_x * beta_6_dot;
-    let v_j6_flap_frame_y = v_j6_lag_frame_y + sl_j6_flap_y * beta_6_dot;
-    let v_j6_flap_frame_z = v_j6_lag_frame_z + sl_j6_flap_z * beta_6_dot;
     let (sin_theta_6, cos_theta_6) = theta_6.sin_cos();
     // j6_pitch -> seg_6: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_6_xx = r_j6_lag_frame_xx * cos_theta_6 + r_j6_flap_frame_xz * sin_theta_6;
     let r_seg_6_xz = r_j6_flap_frame_xz * cos_theta_6 - r_j6_lag_frame_xx * sin_theta_6;
-    w[154] = r_seg_6_xz;
     let r_seg_6_yx = r_j6_lag_frame_yx * cos_theta_6 + r_j6_flap_frame_yz * sin_theta_6;
     let r_seg_6_yz = r_j6_flap_frame_yz * cos_theta_6 - r_j6_lag_frame_yx * sin_theta_6;
-    w[155] = r_seg_6_yz;
     let r_seg_6_zx = r_j6_lag_frame_zx * cos_theta_6 + r_j6_flap_frame_zz * sin_theta_6;
     let r_seg_6_zz = r_j6_flap_frame_zz * cos_theta_6 - r_j6_lag_frame_zx * sin_theta_6;
-    w[156] = r_seg_6_zz;
     let sl_j6_pitch_x = o_j6_lag_frame_z * r_j6_flap_frame_yy
         - o_j6_lag_frame_y * r_j6_flap_frame_zy;
-    w[157] = sl_j6_pitch_x;
     let sl_j6_pitch_y = o_j6_lag_frame_x * r_j6_flap_frame_zy
         - o_j6_lag_frame_z * r_j6_flap_frame_xy;
-    w[158] = sl_j6_pitch_y;
     let sl_j6_pitch_z = o_j6_lag_frame_y * r_j6_flap_frame_xy
         - o_j6_lag_frame_x * r_j6_flap_frame_yy;
-    w[159] = sl_j6_pitch_z;
-    let omega_seg_6_x = omega_j6_flap_frame_x + (-(r_j6_flap_frame_xy * theta_6_dot));
-    w[160] = omega_seg_6_x;
-    let omega_seg_6_y = omega_j6_flap_frame_y + (-(r_j6_flap_frame_yy * theta_6_dot));
-    w[161] = omega_seg_6_y;
-    let omega_seg_6_z = omega_j6_flap_frame_z + (-(r_j6_flap_frame_zy * theta_6_dot));
-    w[162] = omega_seg_6_z;
-    let v_seg_6_x = v_j6_flap_frame_x + sl_j6_pitch_x * theta_6_dot;
-    w[163] = v_seg_6_x;
-    let v_seg_6_y = v_j6_flap_frame_y + sl_j6_pitch_y * theta_6_dot;
-    w[164] = v_seg_6_y;
-    let v_seg_6_z = v_j6_flap_frame_z + sl_j6_pitch_z * theta_6_dot;
-    w[165] = v_seg_6_z;
-    let alpha_seg_6_x = alpha_seg_5_x
-        + zeta_6_dot * (r_seg_5_zz * omega_seg_5_y - r_seg_5_yz * omega_seg_5_z)
-        + beta_6_dot
-            * (r_j6_lag_frame_yx * omega_j6_lag_frame_z
-                - r_j6_lag_frame_zx * omega_j6_lag_frame_y)
-        + theta_6_dot
-            * (r_j6_flap_frame_yy * omega_j6_flap_frame_z
-                - r_j6_flap_frame_zy * omega_j6_flap_frame_y);
-    w[166] = alpha_seg_6_x;
-    let alpha_seg_6_y = alpha_seg_5_y
-        + zeta_6_dot * (r_seg_5_xz * omega_seg_5_z - r_seg_5_zz * omega_seg_5_x)
-        + beta_6_dot
-            * (r_j6_lag_frame_zx * omega_j6_lag_frame_x
-                - r_j6_lag_frame_xx * omega_j6_lag_frame_z)
-        + theta_6_dot
-            * (r_j6_flap_frame_zy * omega_j6_flap_frame_x
-                - r_j6_flap_frame_xy * omega_j6_flap_frame_z);
-    w[167] = alpha_seg_6_y;
-    let alpha_seg_6_z = alpha_seg_5_z
-        + zeta_6_dot * (r_seg_5_yz * omega_seg_5_x - r_seg_5_xz * omega_seg_5_y)
-        + beta_6_dot
-            * (r_j6_lag_frame_xx * omega_j6_lag_frame_y
-                - r_j6_lag_frame_yx * omega_j6_lag_frame_x)
-        + theta_6_dot
-            * (r_j6_flap_frame_xy * omega_j6_flap_frame_y
-                - r_j6_flap_frame_yy * omega_j6_flap_frame_x);
-    w[168] = alpha_seg_6_z;
-    let a_seg_6_x = a_seg_5_x
-        + zeta_6_dot
-            * (omega_seg_5_y * sl_j6_lag_z - omega_seg_5_z * sl_j6_lag_y
-                + r_seg_5_zz * v_seg_5_y - r_seg_5_yz * v_seg_5_z)
-        + beta_6_dot
-            * (omega_j6_lag_frame_y * sl_j6_flap_z - omega_j6_lag_frame_z * sl_j6_flap_y
-                + r_j6_lag_frame_yx * v_j6_lag_frame_z
-                - r_j6_lag_frame_zx * v_j6_lag_frame_y)
-        + theta_6_dot
-            * (omega_j6_flap_frame_y * sl_j6_pitch_z
-                - omega_j6_flap_frame_z * sl_j6_pitch_y
-                + r_j6_flap_frame_yy * v_j6_flap_frame_z
-                - r_j6_flap_frame_zy * v_j6_flap_frame_y);
-    w[169] = a_seg_6_x;
-    let a_seg_6_y = a_seg_5_y
-        + zeta_6_dot
-            * (omega_seg_5_z * sl_j6_lag_x - omega_seg_5_x * sl_j6_lag_z
-                + r_seg_5_xz * v_seg_5_z - r_seg_5_zz * v_seg_5_x)
-        + beta_6_dot
-            * (omega_j6_lag_frame_z * sl_j6_flap_x - omega_j6_lag_frame_x * sl_j6_flap_z
-                + r_j6_lag_frame_zx * v_j6_lag_frame_x
-                - r_j6_lag_frame_xx * v_j6_lag_frame_z)
-        + theta_6_dot
-            * (omega_j6_flap_frame_z * sl_j6_pitch_x
-                - omega_j6_flap_frame_x * sl_j6_pitch_z
-                + r_j6_flap_frame_zy * v_j6_flap_frame_x
-                - r_j6_flap_frame_xy * v_j6_flap_frame_z);
-    w[170] = a_seg_6_y;
-    let a_seg_6_z = a_seg_5_z
-        + zeta_6_dot
-            * (omega_seg_5_x * sl_j6_lag_y - omega_seg_5_y * sl_j6_lag_x
-                + r_seg_5_yz * v_seg_5_x - r_seg_5_xz * v_seg_5_y)
-        + beta_6_dot
-            * (omega_j6_lag_frame_x * sl_j6_flap_y - omega_j6_lag_frame_y * sl_j6_flap_x
-                + r_j6_lag_frame_xx * v_j6_lag_frame_y
-                - r_j6_lag_frame_yx * v_j6_lag_frame_x)
-        + theta_6_dot
-            * (omega_j6_flap_frame_x * sl_j6_pitch_y
-                - omega_j6_flap_frame_y * sl_j6_pitch_x
-                + r_j6_flap_frame_xy * v_j6_flap_frame_y
-                - r_j6_flap_frame_yy * v_j6_flap_frame_x);
-    w[171] = a_seg_6_z;
     let (sin_zeta_7, cos_zeta_7) = zeta_7.sin_cos();
     // j7_lag -> j7_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j7_lag_frame_xx = r_seg_6_xx * cos_zeta_7 + r_j6_flap_frame_xy * sin_zeta_7;
-    w[172] = r_j7_lag_frame_xx;
     let r_j7_lag_frame_xy = r_j6_flap_frame_xy * cos_zeta_7 - r_seg_6_xx * sin_zeta_7;
     let r_j7_lag_frame_yx = r_seg_6_yx * cos_zeta_7 + r_j6_flap_frame_yy * sin_zeta_7;
-    w[173] = r_j7_lag_frame_yx;
     let r_j7_lag_frame_yy = r_j6_flap_frame_yy * cos_zeta_7 - r_seg_6_yx * sin_zeta_7;
     let r_j7_lag_frame_zx = r_seg_6_zx * cos_zeta_7 + r_j6_flap_frame_zy * sin_zeta_7;
-    w[174] = r_j7_lag_frame_zx;
     let r_j7_lag_frame_zy = r_j6_flap_frame_zy * cos_zeta_7 - r_seg_6_zx * sin_zeta_7;
     let o_j7_lag_frame_x = o_j6_lag_frame_x + (-(0.05 * L * r_j6_flap_frame_xy));
     let o_j7_lag_frame_y = o_j6_lag_frame_y + (-(0.05 * L * r_j6_flap_frame_yy));
     let o_j7_lag_frame_z = o_j6_lag_frame_z + (-(0.05 * L * r_j6_flap_frame_zy));
     let sl_j7_lag_x = r_seg_6_zz * o_j7_lag_frame_y - r_seg_6_yz * o_j7_lag_frame_z;
-    w[175] = sl_j7_lag_x;
     let sl_j7_lag_y = r_seg_6_xz * o_j7_lag_frame_z - r_seg_6_zz * o_j7_lag_frame_x;
-    w[176] = sl_j7_lag_y;
     let sl_j7_lag_z = r_seg_6_yz * o_j7_lag_frame_x - r_seg_6_xz * o_j7_lag_frame_y;
-    w[177] = sl_j7_lag_z;
-    let omega_j7_lag_frame_x = omega_seg_6_x + r_seg_6_xz * zeta_7_dot;
-    let omega_j7_lag_frame_y = omega_seg_6_y + r_seg_6_yz * zeta_7_dot;
-    let omega_j7_lag_frame_z = omega_seg_6_z + r_seg_6_zz * zeta_7_dot;
-    let v_j7_lag_frame_x = v_seg_6_x + sl_j7_lag_x * zeta_7_dot;
-    let v_j7_lag_frame_y = v_seg_6_y + sl_j7_lag_y * zeta_7_dot;
-    let v_j7_lag_frame_z = v_seg_6_z + sl_j7_lag_z * zeta_7_dot;
     let (sin_beta_7, cos_beta_7) = beta_7.sin_cos();
     // j7_flap -> j7_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j7_flap_frame_xy = r_j7_lag_frame_xy * cos_beta_7 - r_seg_6_xz * sin_beta_7;
-    w[178] = r_j7_flap_frame_xy;
     let r_j7_flap_frame_xz = r_j7_lag_frame_xy * sin_beta_7 + r_seg_6_xz * cos_beta_7;
     let r_j7_flap_frame_yy = r_j7_lag_frame_yy * cos_beta_7 - r_seg_6_yz * sin_beta_7;
-    w[179] = r_j7_flap_frame_yy;
     let r_j7_flap_frame_yz = r_j7_lag_frame_yy * sin_beta_7 + r_seg_6_yz * cos_beta_7;
     let r_j7_flap_frame_zy = r_j7_lag_frame_zy * cos_beta_7 - r_seg_6_zz * sin_beta_7;
-    w[180] = r_j7_flap_frame_zy;
     let r_j7_flap_frame_zz = r_j7_lag_frame_zy * sin_beta_7 + r_seg_6_zz * cos_beta_7;
     let sl_j7_flap_x = r_j7_lag_frame_yx * o_j7_lag_frame_z
         - r_j7_lag_frame_zx * o_j7_lag_frame_y;
-    w[181] = sl_j7_flap_x;
     let sl_j7_flap_y = r_j7_lag_frame_zx * o_j7_lag_frame_x
         - r_j7_lag_frame_xx * o_j7_lag_frame_z;
-    w[182] = sl_j7_flap_y;
     let sl_j7_flap_z = r_j7_lag_frame_xx * o_j7_lag_frame_y
         - r_j7_lag_frame_yx * o_j7_lag_frame_x;
-    w[183] = sl_j7_flap_z;
-    let omega_j7_flap_frame_x = omega_j7_lag_frame_x
-        + (-(r_j7_lag_frame_xx * beta_7_dot));
-    let omega_j7_flap_frame_y = omega_j7_lag_frame_y
-        + (-(r_j7_lag_frame_yx * beta_7_dot));
-    let omega_j7_flap_frame_z = omega_j7_lag_frame_z
-        + (-(r_j7_lag_frame_zx * beta_7_dot));
-    let v_j7_flap_frame_x = v_j7_lag_frame_x + sl_j7_flap_x * beta_7_dot;
-    let v_j7_flap_frame_y = v_j7_lag_frame_y + sl_j7_flap_y * beta_7_dot;
-    let v_j7_flap_frame_z = v_j7_lag_frame_z + sl_j7_flap_z * beta_7_dot;
     let (sin_theta_7, cos_theta_7) = theta_7.sin_cos();
     // j7_pitch -> seg_7: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_7_xx = r_j7_lag_frame_xx * cos_theta_7 + r_j7_flap_frame_xz * sin_theta_7;
     let r_seg_7_xz = r_j7_flap_frame_xz * cos_theta_7 - r_j7_lag_frame_xx * sin_theta_7;
-    w[184] = r_seg_7_xz;
     let r_seg_7_yx = r_j7_lag_frame_yx * cos_theta_7 + r_j7_flap_frame_yz * sin_theta_7;
     let r_seg_7_yz = r_j7_flap_frame_yz * cos_theta_7 - r_j7_lag_frame_yx * sin_theta_7;
-    w[185] = r_seg_7_yz;
     let r_seg_7_zx = r_j7_lag_frame_zx * cos_theta_7 + r_j7_flap_frame_zz * sin_theta_7;
     let r_seg_7_zz = r_j7_flap_frame_zz * cos_theta_7 - r_j7_lag_frame_zx * sin_theta_7;
-    w[186] = r_seg_7_zz;
     let sl_j7_pitch_x = o_j7_lag_frame_z * r_j7_flap_frame_yy
         - o_j7_lag_frame_y * r_j7_flap_frame_zy;
-    w[187] = sl_j7_pitch_x;
     let sl_j7_pitch_y = o_j7_lag_frame_x * r_j7_flap_frame_zy
         - o_j7_lag_frame_z * r_j7_flap_frame_xy;
-    w[188] = sl_j7_pitch_y;
     let sl_j7_pitch_z = o_j7_lag_frame_y * r_j7_flap_frame_xy
         - o_j7_lag_frame_x * r_j7_flap_frame_yy;
-    w[189] = sl_j7_pitch_z;
-    let omega_seg_7_x = omega_j7_flap_frame_x + (-(r_j7_flap_frame_xy * theta_7_dot));
-    w[190] = omega_seg_7_x;
-    let omega_seg_7_y = omega_j7_flap_frame_y + (-(r_j7_flap_frame_yy * theta_7_dot));
-    w[191] = omega_seg_7_y;
-    let omega_seg_7_z = omega_j7_flap_frame_z + (-(r_j7_flap_frame_zy * theta_7_dot));
-    w[192] = omega_seg_7_z;
-    let v_seg_7_x = v_j7_flap_frame_x + sl_j7_pitch_x * theta_7_dot;
-    w[193] = v_seg_7_x;
-    let v_seg_7_y = v_j7_flap_frame_y + sl_j7_pitch_y * theta_7_dot;
-    w[194] = v_seg_7_y;
-    let v_seg_7_z = v_j7_flap_frame_z + sl_j7_pitch_z * theta_7_dot;
-    w[195] = v_seg_7_z;
-    let alpha_seg_7_x = alpha_seg_6_x
-        + zeta_7_dot * (r_seg_6_zz * omega_seg_6_y - r_seg_6_yz * omega_seg_6_z)
-        + beta_7_dot
-            * (r_j7_lag_frame_yx * omega_j7_lag_frame_z
-                - r_j7_lag_frame_zx * omega_j7_lag_frame_y)
-        + theta_7_dot
-            * (r_j7_flap_frame_yy * omega_j7_flap_frame_z
-                - r_j7_flap_frame_zy * omega_j7_flap_frame_y);
-    w[196] = alpha_seg_7_x;
-    let alpha_seg_7_y = alpha_seg_6_y
-        + zeta_7_dot * (r_seg_6_xz * omega_seg_6_z - r_seg_6_zz * omega_seg_6_x)
-        + beta_7_dot
-            * (r_j7_lag_frame_zx * omega_j7_lag_frame_x
-                - r_j7_lag_frame_xx * omega_j7_lag_frame_z)
-        + theta_7_dot
-            * (r_j7_flap_frame_zy * omega_j7_flap_frame_x
-                - r_j7_flap_frame_xy * omega_j7_flap_frame_z);
-    w[197] = alpha_seg_7_y;
-    let alpha_seg_7_z = alpha_seg_6_z
-        + zeta_7_dot * (r_seg_6_yz * omega_seg_6_x - r_seg_6_xz * omega_seg_6_y)
-        + beta_7_dot
-            * (r_j7_lag_frame_xx * omega_j7_lag_frame_y
-                - r_j7_lag_frame_yx * omega_j7_lag_frame_x)
-        + theta_7_dot
-            * (r_j7_flap_frame_xy * omega_j7_flap_frame_y
-                - r_j7_flap_frame_yy * omega_j7_flap_frame_x);
-    w[198] = alpha_seg_7_z;
-    let a_seg_7_x = a_seg_6_x
-        + zeta_7_dot
-            * (omega_seg_6_y * sl_j7_lag_z - omega_seg_6_z * sl_j7_lag_y
-                + r_seg_6_zz * v_seg_6_y - r_seg_6_yz * v_seg_6_z)
-        + beta_7_dot
-            * (omega_j7_lag_frame_y * sl_j7_flap_z - omega_j7_lag_frame_z * sl_j7_flap_y
-                + r_j7_lag_frame_yx * v_j7_lag_frame_z
-                - r_j7_lag_frame_zx * v_j7_lag_frame_y)
-        + theta_7_dot
-            * (omega_j7_flap_frame_y * sl_j7_pitch_z
-                - omega_j7_flap_frame_z * sl_j7_pitch_y
-                + r_j7_flap_frame_yy * v_j7_flap_frame_z
-                - r_j7_flap_frame_zy * v_j7_flap_frame_y);
-    w[199] = a_seg_7_x;
-    let a_seg_7_y = a_seg_6_y
-        + zeta_7_dot
-            * (omega_seg_6_z * sl_j7_lag_x - omega_seg_6_x * sl_j7_lag_z
-                + r_seg_6_xz * v_seg_6_z - r_seg_6_zz * v_seg_6_x)
-        + beta_7_dot
-            * (omega_j7_lag_frame_z * sl_j7_flap_x - omega_j7_lag_frame_x * sl_j7_flap_z
-                + r_j7_lag_frame_zx * v_j7_lag_frame_x
-                - r_j7_lag_frame_xx * v_j7_lag_frame_z)
-        + theta_7_dot
-            * (omega_j7_flap_frame_z * sl_j7_pitch_x
-                - omega_j7_flap_frame_x * sl_j7_pitch_z
-                + r_j7_flap_frame_zy * v_j7_flap_frame_x
-                - r_j7_flap_frame_xy * v_j7_flap_frame_z);
-    w[200] = a_seg_7_y;
-    let a_seg_7_z = a_seg_6_z
-        + zeta_7_dot
-            * (omega_seg_6_x * sl_j7_lag_y - omega_seg_6_y * sl_j7_lag_x
-                + r_seg_6_yz * v_seg_6_x - r_seg_6_xz * v_seg_6_y)
-        + beta_7_dot
-            * (omega_j7_lag_frame_x * sl_j7_flap_y - omega_j7_lag_frame_y * sl_j7_flap_x
-                + r_j7_lag_frame_xx * v_j7_lag_frame_y
-                - r_j7_lag_frame_yx * v_j7_lag_frame_x)
-        + theta_7_dot
-            * (omega_j7_flap_frame_x * sl_j7_pitch_y
-                - omega_j7_flap_frame_y * sl_j7_pitch_x
-                + r_j7_flap_frame_xy * v_j7_flap_frame_y
-                - r_j7_flap_frame_yy * v_j7_flap_frame_x);
-    w[201] = a_seg_7_z;
     let (sin_zeta_8, cos_zeta_8) = zeta_8.sin_cos();
     // j8_lag -> j8_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j8_lag_frame_xx = r_seg_7_xx * cos_zeta_8 + r_j7_flap_frame_xy * sin_zeta_8;
-    w[202] = r_j8_lag_frame_xx;
     let r_j8_lag_frame_xy = r_j7_flap_frame_xy * cos_zeta_8 - r_seg_7_xx * sin_zeta_8;
     let r_j8_lag_frame_yx = r_seg_7_yx * cos_zeta_8 + r_j7_flap_frame_yy * sin_zeta_8;
-    w[203] = r_j8_lag_frame_yx;
     let r_j8_lag_frame_yy = r_j7_flap_frame_yy * cos_zeta_8 - r_seg_7_yx * sin_zeta_8;
     let r_j8_lag_frame_zx = r_seg_7_zx * cos_zeta_8 + r_j7_flap_frame_zy * sin_zeta_8;
-    w[204] = r_j8_lag_frame_zx;
     let r_j8_lag_frame_zy = r_j7_flap_frame_zy * cos_zeta_8 - r_seg_7_zx * sin_zeta_8;
     let o_j8_lag_frame_x = o_j7_lag_frame_x + (-(0.05 * L * r_j7_flap_frame_xy));
     let o_j8_lag_frame_y = o_j7_lag_frame_y + (-(0.05 * L * r_j7_flap_frame_yy));
     let o_j8_lag_frame_z = o_j7_lag_frame_z + (-(0.05 * L * r_j7_flap_frame_zy));
     let sl_j8_lag_x = r_seg_7_zz * o_j8_lag_frame_y - r_seg_7_yz * o_j8_lag_frame_z;
-    w[205] = sl_j8_lag_x;
     let sl_j8_lag_y = r_seg_7_xz * o_j8_lag_frame_z - r_seg_7_zz * o_j8_lag_frame_x;
-    w[206] = sl_j8_lag_y;
     let sl_j8_lag_z = r_seg_7_yz * o_j8_lag_frame_x - r_seg_7_xz * o_j8_lag_frame_y;
-    w[207] = sl_j8_lag_z;
-    let omega_j8_lag_frame_x = omega_seg_7_x + r_seg_7_xz * zeta_8_dot;
-    let omega_j8_lag_frame_y = omega_seg_7_y + r_seg_7_yz * zeta_8_dot;
-    let omega_j8_lag_frame_z = omega_seg_7_z + r_seg_7_zz * zeta_8_dot;
-    let v_j8_lag_frame_x = v_seg_7_x + sl_j8_lag_x * zeta_8_dot;
-    let v_j8_lag_frame_y = v_seg_7_y + sl_j8_lag_y * zeta_8_dot;
-    let v_j8_lag_frame_z = v_seg_7_z + sl_j8_lag_z * zeta_8_dot;
     let (sin_beta_8, cos_beta_8) = beta_8.sin_cos();
     // j8_flap -> j8_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j8_flap_frame_xy = r_j8_lag_frame_xy * cos_beta_8 - r_seg_7_xz * sin_beta_8;
-    w[208] = r_j8_flap_frame_xy;
     let r_j8_flap_frame_xz = r_j8_lag_frame_xy * sin_beta_8 + r_seg_7_xz * cos_beta_8;
     let r_j8_flap_frame_yy = r_j8_lag_frame_yy * cos_beta_8 - r_seg_7_yz * sin_beta_8;
-    w[209] = r_j8_flap_frame_yy;
     let r_j8_flap_frame_yz = r_j8_lag_frame_yy * sin_beta_8 + r_seg_7_yz * cos_beta_8;
     let r_j8_flap_frame_zy = r_j8_lag_frame_zy * cos_beta_8 - r_seg_7_zz * sin_beta_8;
-    w[210] = r_j8_flap_frame_zy;
     let r_j8_flap_frame_zz = r_j8_lag_frame_zy * sin_beta_8 + r_seg_7_zz * cos_beta_8;
     let sl_j8_flap_x = r_j8_lag_frame_yx * o_j8_lag_frame_z
         - r_j8_lag_frame_zx * o_j8_lag_frame_y;
-    w[211] = sl_j8_flap_x;
     let sl_j8_flap_y = r_j8_lag_frame_zx * o_j8_lag_frame_x
         - r_j8_lag_frame_xx * o_j8_lag_frame_z;
-    w[212] = sl_j8_flap_y;
     let sl_j8_flap_z = r_j8_lag_frame_xx * o_j8_lag_frame_y
         - r_j8_lag_frame_yx * o_j8_lag_frame_x;
-    w[213] = sl_j8_flap_z;
-    let omega_j8_flap_frame_x = omega_j8_lag_frame_x
-        + (-(r_j8_lag_frame_xx * beta_8_dot));
-    let omega_j8_flap_frame_y = omega_j8_lag_frame_y
-        + (-(r_j8_lag_frame_yx * beta_8_dot));
-    let omega_j8_flap_frame_z = omega_j8_lag_frame_z
-        + (-(r_j8_lag_frame_zx * beta_8_dot));
-    let v_j8_flap_frame_x = v_j8_lag_frame_x + sl_j8_flap_x * beta_8_dot;
-    let v_j8_flap_frame_y = v_j8_lag_frame_y + sl_j8_flap_y * beta_8_dot;
-    let v_j8_flap_frame_z = v_j8_lag_frame_z + sl_j8_flap_z * beta_8_dot;
     let (sin_theta_8, cos_theta_8) = theta_8.sin_cos();
     // j8_pitch -> seg_8: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_8_xx = r_j8_lag_frame_xx * cos_theta_8 + r_j8_flap_frame_xz * sin_theta_8;
     let r_seg_8_xz = r_j8_flap_frame_xz * cos_theta_8 - r_j8_lag_frame_xx * sin_theta_8;
-    w[214] = r_seg_8_xz;
     let r_seg_8_yx = r_j8_lag_frame_yx * cos_theta_8 + r_j8_flap_frame_yz * sin_theta_8;
     let r_seg_8_yz = r_j8_flap_frame_yz * cos_theta_8 - r_j8_lag_frame_yx * sin_theta_8;
-    w[215] = r_seg_8_yz;
     let r_seg_8_zx = r_j8_lag_frame_zx * cos_theta_8 + r_j8_flap_frame_zz * sin_theta_8;
     let r_seg_8_zz = r_j8_flap_frame_zz * cos_theta_8 - r_j8_lag_frame_zx * sin_theta_8;
-    w[216] = r_seg_8_zz;
     let sl_j8_pitch_x = o_j8_lag_frame_z * r_j8_flap_frame_yy
         - o_j8_lag_frame_y * r_j8_flap_frame_zy;
-    w[217] = sl_j8_pitch_x;
     let sl_j8_pitch_y = o_j8_lag_frame_x * r_j8_flap_frame_zy
         - o_j8_lag_frame_z * r_j8_flap_frame_xy;
-    w[218] = sl_j8_pitch_y;
     let sl_j8_pitch_z = o_j8_lag_frame_y * r_j8_flap_frame_xy
         - o_j8_lag_frame_x * r_j8_flap_frame_yy;
-    w[219] = sl_j8_pitch_z;
-    let omega_seg_8_x = omega_j8_flap_frame_x + (-(r_j8_flap_frame_xy * theta_8_dot));
-    w[220] = omega_seg_8_x;
-    let omega_seg_8_y = omega_j8_flap_frame_y + (-(r_j8_flap_frame_yy * theta_8_dot));
-    w[221] = omega_seg_8_y;
-    let omega_seg_8_z = omega_j8_flap_frame_z + (-(r_j8_flap_frame_zy * theta_8_dot));
-    w[222] = omega_seg_8_z;
-    let v_seg_8_x = v_j8_flap_frame_x + sl_j8_pitch_x * theta_8_dot;
-    w[223] = v_seg_8_x;
-    let v_seg_8_y = v_j8_flap_frame_y + sl_j8_pitch_y * theta_8_dot;
-    w[224] = v_seg_8_y;
-    let v_seg_8_z = v_j8_flap_frame_z + sl_j8_pitch_z * theta_8_dot;
-    w[225] = v_seg_8_z;
-    let alpha_seg_8_x = alpha_seg_7_x
-        + zeta_8_dot * (r_seg_7_zz * omega_seg_7_y - r_seg_7_yz * omega_seg_7_z)
-        + beta_8_dot
-            * (r_j8_lag_frame_yx * omega_j8_lag_frame_z
-                - r_j8_lag_frame_zx * omega_j8_lag_frame_y)
-        + theta_8_dot
-            * (r_j8_flap_frame_yy * omega_j8_flap_frame_z
-                - r_j8_flap_frame_zy * omega_j8_flap_frame_y);
-    w[226] = alpha_seg_8_x;
-    let alpha_seg_8_y = alpha_seg_7_y
-        + zeta_8_dot * (r_seg_7_xz * omega_seg_7_z - r_seg_7_zz * omega_seg_7_x)
-        + beta_8_dot
-            * (r_j8_lag_frame_zx * omega_j8_lag_frame_x
-                - r_j8_lag_frame_xx * omega_j8_lag_frame_z)
-        + theta_8_dot
-            * (r_j8_flap_frame_zy * omega_j8_flap_frame_x
-                - r_j8_flap_frame_xy * omega_j8_flap_frame_z);
-    w[227] = alpha_seg_8_y;
-    let alpha_seg_8_z = alpha_seg_7_z
-        + zeta_8_dot * (r_seg_7_yz * omega_seg_7_x - r_seg_7_xz * omega_seg_7_y)
-        + beta_8_dot
-            * (r_j8_lag_frame_xx * omega_j8_lag_frame_y
-                - r_j8_lag_frame_yx * omega_j8_lag_frame_x)
-        + theta_8_dot
-            * (r_j8_flap_frame_xy * omega_j8_flap_frame_y
-                - r_j8_flap_frame_yy * omega_j8_flap_frame_x);
-    w[228] = alpha_seg_8_z;
-    let a_seg_8_x = a_seg_7_x
-        + zeta_8_dot
-            * (omega_seg_7_y * sl_j8_lag_z - omega_seg_7_z * sl_j8_lag_y
-                + r_seg_7_zz * v_seg_7_y - r_seg_7_yz * v_seg_7_z)
-        + beta_8_dot
-            * (omega_j8_lag_frame_y * sl_j8_flap_z - omega_j8_lag_frame_z * sl_j8_flap_y
-                + r_j8_lag_frame_yx * v_j8_lag_frame_z
-                - r_j8_lag_frame_zx * v_j8_lag_frame_y)
-        + theta_8_dot
-            * (omega_j8_flap_frame_y * sl_j8_pitch_z
-                - omega_j8_flap_frame_z * sl_j8_pitch_y
-                + r_j8_flap_frame_yy * v_j8_flap_frame_z
-                - r_j8_flap_frame_zy * v_j8_flap_frame_y);
-    w[229] = a_seg_8_x;
-    let a_seg_8_y = a_seg_7_y
-        + zeta_8_dot
-            * (omega_seg_7_z * sl_j8_lag_x - omega_seg_7_x * sl_j8_lag_z
-                + r_seg_7_xz * v_seg_7_z - r_seg_7_zz * v_seg_7_x)
-        + beta_8_dot
-            * (omega_j8_lag_frame_z * sl_j8_flap_x - omega_j8_lag_frame_x * sl_j8_flap_z
-                + r_j8_lag_frame_zx * v_j8_lag_frame_x
-                - r_j8_lag_frame_xx * v_j8_lag_frame_z)
-        + theta_8_dot
-            * (omega_j8_flap_frame_z * sl_j8_pitch_x
-                - omega_j8_flap_frame_x * sl_j8_pitch_z
-                + r_j8_flap_frame_zy * v_j8_flap_frame_x
-                - r_j8_flap_frame_xy * v_j8_flap_frame_z);
-    w[230] = a_seg_8_y;
-    let a_seg_8_z = a_seg_7_z
-        + zeta_8_dot
-            * (omega_seg_7_x * sl_j8_lag_y - omega_seg_7_y * sl_j8_lag_x
-                + r_seg_7_yz * v_seg_7_x - r_seg_7_xz * v_seg_7_y)
-        + beta_8_dot
-            * (omega_j8_lag_frame_x * sl_j8_flap_y - omega_j8_lag_frame_y * sl_j8_flap_x
-                + r_j8_lag_frame_xx * v_j8_lag_frame_y
-                - r_j8_lag_frame_yx * v_j8_lag_frame_x)
-        + theta_8_dot
-            * (omega_j8_flap_frame_x * sl_j8_pitch_y
-                - omega_j8_flap_frame_y * sl_j8_pitch_x
-                + r_j8_flap_frame_xy * v_j8_flap_frame_y
-                - r_j8_flap_frame_yy * v_j8_flap_frame_x);
-    w[231] = a_seg_8_z;
     let (sin_zeta_9, cos_zeta_9) = zeta_9.sin_cos();
     // j9_lag -> j9_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j9_lag_frame_xx = r_seg_8_xx * cos_zeta_9 + r_j8_flap_frame_xy * sin_zeta_9;
-    w[232] = r_j9_lag_frame_xx;
     let r_j9_lag_frame_xy = r_j8_flap_frame_xy * cos_zeta_9 - r_seg_8_xx * sin_zeta_9;
     let r_j9_lag_frame_yx = r_seg_8_yx * cos_zeta_9 + r_j8_flap_frame_yy * sin_zeta_9;
-    w[233] = r_j9_lag_frame_yx;
     let r_j9_lag_frame_yy = r_j8_flap_frame_yy * cos_zeta_9 - r_seg_8_yx * sin_zeta_9;
     let r_j9_lag_frame_zx = r_seg_8_zx * cos_zeta_9 + r_j8_flap_frame_zy * sin_zeta_9;
-    w[234] = r_j9_lag_frame_zx;
     let r_j9_lag_frame_zy = r_j8_flap_frame_zy * cos_zeta_9 - r_seg_8_zx * sin_zeta_9;
     let o_j9_lag_frame_x = o_j8_lag_frame_x + (-(0.05 * L * r_j8_flap_frame_xy));
     let o_j9_lag_frame_y = o_j8_lag_frame_y + (-(0.05 * L * r_j8_flap_frame_yy));
     let o_j9_lag_frame_z = o_j8_lag_frame_z + (-(0.05 * L * r_j8_flap_frame_zy));
     let sl_j9_lag_x = r_seg_8_zz * o_j9_lag_frame_y - r_seg_8_yz * o_j9_lag_frame_z;
-    w[235] = sl_j9_lag_x;
     let sl_j9_lag_y = r_seg_8_xz * o_j9_lag_frame_z - r_seg_8_zz * o_j9_lag_frame_x;
-    w[236] = sl_j9_lag_y;
     let sl_j9_lag_z = r_seg_8_yz * o_j9_lag_frame_x - r_seg_8_xz * o_j9_lag_frame_y;
-    w[237] = sl_j9_lag_z;
-    let omega_j9_lag_frame_x = omega_seg_8_x + r_seg_8_xz * zeta_9_dot;
-    let omega_j9_lag_frame_y = omega_seg_8_y + r_seg_8_yz * zeta_9_dot;
-    let omega_j9_lag_frame_z = omega_seg_8_z + r_seg_8_zz * zeta_9_dot;
-    let v_j9_lag_frame_x = v_seg_8_x + sl_j9_lag_x * zeta_9_dot;
-    let v_j9_lag_frame_y = v_seg_8_y + sl_j9_lag_y * zeta_9_dot;
-    let v_j9_lag_frame_z = v_seg_8_z + sl_j9_lag_z * zeta_9_dot;
     let (sin_beta_9, cos_beta_9) = beta_9.sin_cos();
     // j9_flap -> j9_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j9_flap_frame_xy = r_j9_lag_frame_xy * cos_beta_9 - r_seg_8_xz * sin_beta_9;
-    w[238] = r_j9_flap_frame_xy;
     let r_j9_flap_frame_xz = r_j9_lag_frame_xy * sin_beta_9 + r_seg_8_xz * cos_beta_9;
     let r_j9_flap_frame_yy = r_j9_lag_frame_yy * cos_beta_9 - r_seg_8_yz * sin_beta_9;
-    w[239] = r_j9_flap_frame_yy;
     let r_j9_flap_frame_yz = r_j9_lag_frame_yy * sin_beta_9 + r_seg_8_yz * cos_beta_9;
     let r_j9_flap_frame_zy = r_j9_lag_frame_zy * cos_beta_9 - r_seg_8_zz * sin_beta_9;
-    w[240] = r_j9_flap_frame_zy;
     let r_j9_flap_frame_zz = r_j9_lag_frame_zy * sin_beta_9 + r_seg_8_zz * cos_beta_9;
     let sl_j9_flap_x = r_j9_lag_frame_yx * o_j9_lag_frame_z
         - r_j9_lag_frame_zx * o_j9_lag_frame_y;
-    w[241] = sl_j9_flap_x;
     let sl_j9_flap_y = r_j9_lag_frame_zx * o_j9_lag_frame_x
         - r_j9_lag_frame_xx * o_j9_lag_frame_z;
-    w[242] = sl_j9_flap_y;
     let sl_j9_flap_z = r_j9_lag_frame_xx * o_j9_lag_frame_y
         - r_j9_lag_frame_yx * o_j9_lag_frame_x;
-    w[243] = sl_j9_flap_z;
-    let omega_j9_flap_frame_x = omega_j9_lag_frame_x
-        + (-(r_j9_lag_frame_xx * beta_9_dot));
-    let omega_j9_flap_frame_y = omega_j9_lag_frame_y
-        + (-(r_j9_lag_frame_yx * beta_9_dot));
-    let omega_j9_flap_frame_z = omega_j9_lag_frame_z
-        + (-(r_j9_lag_frame_zx * beta_9_dot));
-    let v_j9_flap_frame_x = v_j9_lag_frame_x + sl_j9_flap_x * beta_9_dot;
-    let v_j9_flap_frame_y = v_j9_lag_frame_y + sl_j9_flap_y * beta_9_dot;
-    let v_j9_flap_frame_z = v_j9_lag_frame_z + sl_j9_flap_z * beta_9_dot;
     let (sin_theta_9, cos_theta_9) = theta_9.sin_cos();
     // j9_pitch -> seg_9: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_9_xx = r_j9_lag_frame_xx * cos_theta_9 + r_j9_flap_frame_xz * sin_theta_9;
     let r_seg_9_xz = r_j9_flap_frame_xz * cos_theta_9 - r_j9_lag_frame_xx * sin_theta_9;
-    w[244] = r_seg_9_xz;
     let r_seg_9_yx = r_j9_lag_frame_yx * cos_theta_9 + r_j9_flap_frame_yz * sin_theta_9;
     let r_seg_9_yz = r_j9_flap_frame_yz * cos_theta_9 - r_j9_lag_frame_yx * sin_theta_9;
-    w[245] = r_seg_9_yz;
     let r_seg_9_zx = r_j9_lag_frame_zx * cos_theta_9 + r_j9_flap_frame_zz * sin_theta_9;
     let r_seg_9_zz = r_j9_flap_frame_zz * cos_theta_9 - r_j9_lag_frame_zx * sin_theta_9;
-    w[246] = r_seg_9_zz;
     let sl_j9_pitch_x = o_j9_lag_frame_z * r_j9_flap_frame_yy
         - o_j9_lag_frame_y * r_j9_flap_frame_zy;
-    w[247] = sl_j9_pitch_x;
     let sl_j9_pitch_y = o_j9_lag_frame_x * r_j9_flap_frame_zy
         - o_j9_lag_frame_z * r_j9_flap_frame_xy;
-    w[248] = sl_j9_pitch_y;
     let sl_j9_pitch_z = o_j9_lag_frame_y * r_j9_flap_frame_xy
         - o_j9_lag_frame_x * r_j9_flap_frame_yy;
-    w[249] = sl_j9_pitch_z;
-    let omega_seg_9_x = omega_j9_flap_frame_x + (-(r_j9_flap_frame_xy * theta_9_dot));
-    w[250] = omega_seg_9_x;
-    let omega_seg_9_y = omega_j9_flap_frame_y + (-(r_j9_flap_frame_yy * theta_9_dot));
-    w[251] = omega_seg_9_y;
-    let omega_seg_9_z = omega_j9_flap_frame_z + (-(r_j9_flap_frame_zy * theta_9_dot));
-    w[252] = omega_seg_9_z;
-    let v_seg_9_x = v_j9_flap_frame_x + sl_j9_pitch_x * theta_9_dot;
-    w[253] = v_seg_9_x;
-    let v_seg_9_y = v_j9_flap_frame_y + sl_j9_pitch_y * theta_9_dot;
-    w[254] = v_seg_9_y;
-    let v_seg_9_z = v_j9_flap_frame_z + sl_j9_pitch_z * theta_9_dot;
-    w[255] = v_seg_9_z;
-    let alpha_seg_9_x = alpha_seg_8_x
-        + zeta_9_dot * (r_seg_8_zz * omega_seg_8_y - r_seg_8_yz * omega_seg_8_z)
-        + beta_9_dot
-            * (r_j9_lag_frame_yx * omega_j9_lag_frame_z
-                - r_j9_lag_frame_zx * omega_j9_lag_frame_y)
-        + theta_9_dot
-            * (r_j9_flap_frame_yy * omega_j9_flap_frame_z
-                - r_j9_flap_frame_zy * omega_j9_flap_frame_y);
-    w[256] = alpha_seg_9_x;
-    let alpha_seg_9_y = alpha_seg_8_y
-        + zeta_9_dot * (r_seg_8_xz * omega_seg_8_z - r_seg_8_zz * omega_seg_8_x)
-        + beta_9_dot
-            * (r_j9_lag_frame_zx * omega_j9_lag_frame_x
-                - r_j9_lag_frame_xx * omega_j9_lag_frame_z)
-        + theta_9_dot
-            * (r_j9_flap_frame_zy * omega_j9_flap_frame_x
-                - r_j9_flap_frame_xy * omega_j9_flap_frame_z);
-    w[257] = alpha_seg_9_y;
-    let alpha_seg_9_z = alpha_seg_8_z
-        + zeta_9_dot * (r_seg_8_yz * omega_seg_8_x - r_seg_8_xz * omega_seg_8_y)
-        + beta_9_dot
-            * (r_j9_lag_frame_xx * omega_j9_lag_frame_y
-                - r_j9_lag_frame_yx * omega_j9_lag_frame_x)
-        + theta_9_dot
-            * (r_j9_flap_frame_xy * omega_j9_flap_frame_y
-                - r_j9_flap_frame_yy * omega_j9_flap_frame_x);
-    w[258] = alpha_seg_9_z;
-    let a_seg_9_x = a_seg_8_x
-        + zeta_9_dot
-            * (omega_seg_8_y * sl_j9_lag_z - omega_seg_8_z * sl_j9_lag_y
-                + r_seg_8_zz * v_seg_8_y - r_seg_8_yz * v_seg_8_z)
-        + beta_9_dot
-            * (omega_j9_lag_frame_y * sl_j9_flap_z - omega_j9_lag_frame_z * sl_j9_flap_y
-                + r_j9_lag_frame_yx * v_j9_lag_frame_z
-                - r_j9_lag_frame_zx * v_j9_lag_frame_y)
-        + theta_9_dot
-            * (omega_j9_flap_frame_y * sl_j9_pitch_z
-                - omega_j9_flap_frame_z * sl_j9_pitch_y
-                + r_j9_flap_frame_yy * v_j9_flap_frame_z
-                - r_j9_flap_frame_zy * v_j9_flap_frame_y);
-    w[259] = a_seg_9_x;
-    let a_seg_9_y = a_seg_8_y
-        + zeta_9_dot
-            * (omega_seg_8_z * sl_j9_lag_x - omega_seg_8_x * sl_j9_lag_z
-                + r_seg_8_xz * v_seg_8_z - r_seg_8_zz * v_seg_8_x)
-        + beta_9_dot
-            * (omega_j9_lag_frame_z * sl_j9_flap_x - omega_j9_lag_frame_x * sl_j9_flap_z
-                + r_j9_lag_frame_zx * v_j9_lag_frame_x
-                - r_j9_lag_frame_xx * v_j9_lag_frame_z)
-        + theta_9_dot
-            * (omega_j9_flap_frame_z * sl_j9_pitch_x
-                - omega_j9_flap_frame_x * sl_j9_pitch_z
-                + r_j9_flap_frame_zy * v_j9_flap_frame_x
-                - r_j9_flap_frame_xy * v_j9_flap_frame_z);
-    w[260] = a_seg_9_y;
-    let a_seg_9_z = a_seg_8_z
-        + zeta_9_dot
-            * (omega_seg_8_x * sl_j9_lag_y - omega_seg_8_y * sl_j9_lag_x
-                + r_seg_8_yz * v_seg_8_x - r_seg_8_xz * v_seg_8_y)
-        + beta_9_dot
-            * (omega_j9_lag_frame_x * sl_j9_flap_y - omega_j9_lag_frame_y * sl_j9_flap_x
-                + r_j9_lag_frame_xx * v_j9_lag_frame_y
-                - r_j9_lag_frame_yx * v_j9_lag_frame_x)
-        + theta_9_dot
-            * (omega_j9_flap_frame_x * sl_j9_pitch_y
-                - omega_j9_flap_frame_y * sl_j9_pitch_x
-                + r_j9_flap_frame_xy * v_j9_flap_frame_y
-                - r_j9_flap_frame_yy * v_j9_flap_frame_x);
-    w[261] = a_seg_9_z;
     let (sin_zeta_10, cos_zeta_10) = zeta_10.sin_cos();
     // j10_lag -> j10_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j10_lag_frame_xx = r_seg_9_xx * cos_zeta_10 + r_j9_flap_frame_xy * sin_zeta_10;
-    w[262] = r_j10_lag_frame_xx;
     let r_j10_lag_frame_xy = r_j9_flap_frame_xy * cos_zeta_10 - r_seg_9_xx * sin_zeta_10;
     let r_j10_lag_frame_yx = r_seg_9_yx * cos_zeta_10 + r_j9_flap_frame_yy * sin_zeta_10;
-    w[263] = r_j10_lag_frame_yx;
     let r_j10_lag_frame_yy = r_j9_flap_frame_yy * cos_zeta_10 - r_seg_9_yx * sin_zeta_10;
     let r_j10_lag_frame_zx = r_seg_9_zx * cos_zeta_10 + r_j9_flap_frame_zy * sin_zeta_10;
-    w[264] = r_j10_lag_frame_zx;
     let r_j10_lag_frame_zy = r_j9_flap_frame_zy * cos_zeta_10 - r_seg_9_zx * sin_zeta_10;
     let o_j10_lag_frame_x = o_j9_lag_frame_x + (-(0.05 * L * r_j9_flap_frame_xy));
     let o_j10_lag_frame_y = o_j9_lag_frame_y + (-(0.05 * L * r_j9_flap_frame_yy));
     let o_j10_lag_frame_z = o_j9_lag_frame_z + (-(0.05 * L * r_j9_flap_frame_zy));
     let sl_j10_lag_x = r_seg_9_zz * o_j10_lag_frame_y - r_seg_9_yz * o_j10_lag_frame_z;
-    w[265] = sl_j10_lag_x;
     let sl_j10_lag_y = r_seg_9_xz * o_j10_lag_frame_z - r_seg_9_zz * o_j10_lag_frame_x;
-    w[266] = sl_j10_lag_y;
     let sl_j10_lag_z = r_seg_9_yz * o_j10_lag_frame_x - r_seg_9_xz * o_j10_lag_frame_y;
-    w[267] = sl_j10_lag_z;
-    let omega_j10_lag_frame_x = omega_seg_9_x + r_seg_9_xz * zeta_10_dot;
-    let omega_j10_lag_frame_y = omega_seg_9_y + r_seg_9_yz * zeta_10_dot;
-    let omega_j10_lag_frame_z = omega_seg_9_z + r_seg_9_zz * zeta_10_dot;
-    let v_j10_lag_frame_x = v_seg_9_x + sl_j10_lag_x * zeta_10_dot;
-    let v_j10_lag_frame_y = v_seg_9_y + sl_j10_lag_y * zeta_10_dot;
-    let v_j10_lag_frame_z = v_seg_9_z + sl_j10_lag_z * zeta_10_dot;
     let (sin_beta_10, cos_beta_10) = beta_10.sin_cos();
     // j10_flap -> j10_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j10_flap_frame_xy = r_j10_lag_frame_xy * cos_beta_10
         - r_seg_9_xz * sin_beta_10;
-    w[268] = r_j10_flap_frame_xy;
     let r_j10_flap_frame_xz = r_j10_lag_frame_xy * sin_beta_10
         + r_seg_9_xz * cos_beta_10;
     let r_j10_flap_frame_yy = r_j10_lag_frame_yy * cos_beta_10
         - r_seg_9_yz * sin_beta_10;
-    w[269] = r_j10_flap_frame_yy;
     let r_j10_flap_frame_yz = r_j10_lag_frame_yy * sin_beta_10
         + r_seg_9_yz * cos_beta_10;
     let r_j10_flap_frame_zy = r_j10_lag_frame_zy * cos_beta_10
         - r_seg_9_zz * sin_beta_10;
-    w[270] = r_j10_flap_frame_zy;
     let r_j10_flap_frame_zz = r_j10_lag_frame_zy * sin_beta_10
         + r_seg_9_zz * cos_beta_10;
     let sl_j10_flap_x = r_j10_lag_frame_yx * o_j10_lag_frame_z
         - r_j10_lag_frame_zx * o_j10_lag_frame_y;
-    w[271] = sl_j10_flap_x;
     let sl_j10_flap_y = r_j10_lag_frame_zx * o_j10_lag_frame_x
         - r_j10_lag_frame_xx * o_j10_lag_frame_z;
-    w[272] = sl_j10_flap_y;
     let sl_j10_flap_z = r_j10_lag_frame_xx * o_j10_lag_frame_y
         - r_j10_lag_frame_yx * o_j10_lag_frame_x;
-    w[273] = sl_j10_flap_z;
-    let omega_j10_flap_frame_x = omega_j10_lag_frame_x
-        + (-(r_j10_lag_frame_xx * beta_10_dot));
-    let omega_j10_flap_frame_y = omega_j10_lag_frame_y
-        + (-(r_j10_lag_frame_yx * beta_10_dot));
-    let omega_j10_flap_frame_z = omega_j10_lag_frame_z
-        + (-(r_j10_lag_frame_zx * beta_10_dot));
-    let v_j10_flap_frame_x = v_j10_lag_frame_x + sl_j10_flap_x * beta_10_dot;
-    let v_j10_flap_frame_y = v_j10_lag_frame_y + sl_j10_flap_y * beta_10_dot;
-    let v_j10_flap_frame_z = v_j10_lag_frame_z + sl_j10_flap_z * beta_10_dot;
     let (sin_theta_10, cos_theta_10) = theta_10.sin_cos();
     // j10_pitch -> seg_10: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_10_xx = r_j10_lag_frame_xx * cos_theta_10
         + r_j10_flap_frame_xz * sin_theta_10;
     let r_seg_10_xz = r_j10_flap_frame_xz * cos_theta_10
         - r_j10_lag_frame_xx * sin_theta_10;
-    w[274] = r_seg_10_xz;
     let r_seg_10_yx = r_j10_lag_frame_yx * cos_theta_10
         + r_j10_flap_frame_yz * sin_theta_10;
     let r_seg_10_yz = r_j10_flap_frame_yz * cos_theta_10
         - r_j10_lag_frame_yx * sin_theta_10;
-    w[275] = r_seg_10_yz;
     let r_seg_10_zx = r_j10_lag_frame_zx * cos_theta_10
         + r_j10_flap_frame_zz * sin_theta_10;
     let r_seg_10_zz = r_j10_flap_frame_zz * cos_theta_10
         - r_j10_lag_frame_zx * sin_theta_10;
-    w[276] = r_seg_10_zz;
     let sl_j10_pitch_x = o_j10_lag_frame_z * r_j10_flap_frame_yy
         - o_j10_lag_frame_y * r_j10_flap_frame_zy;
-    w[277] = sl_j10_pitch_x;
     let sl_j10_pitch_y = o_j10_lag_frame_x * r_j10_flap_frame_zy
         - o_j10_lag_frame_z * r_j10_flap_frame_xy;
-    w[278] = sl_j10_pitch_y;
     let sl_j10_pitch_z = o_j10_lag_frame_y * r_j10_flap_frame_xy
         - o_j10_lag_frame_x * r_j10_flap_frame_yy;
-    w[279] = sl_j10_pitch_z;
-    let omega_seg_10_x = omega_j10_flap_frame_x
-        + (-(r_j10_flap_frame_xy * theta_10_dot));
-    w[280] = omega_seg_10_x;
-    let omega_seg_10_y = omega_j10_flap_frame_y
-        + (-(r_j10_flap_frame_yy * theta_10_dot));
-    w[281] = omega_seg_10_y;
-    let omega_seg_10_z = omega_j10_flap_frame_z
-        + (-(r_j10_flap_frame_zy * theta_10_dot));
-    w[282] = omega_seg_10_z;
-    let v_seg_10_x = v_j10_flap_frame_x + sl_j10_pitch_x * theta_10_dot;
-    w[283] = v_seg_10_x;
-    let v_seg_10_y = v_j10_flap_frame_y + sl_j10_pitch_y * theta_10_dot;
-    w[284] = v_seg_10_y;
-    let v_seg_10_z = v_j10_flap_frame_z + sl_j10_pitch_z * theta_10_dot;
-    w[285] = v_seg_10_z;
-    let alpha_seg_10_x = alpha_seg_9_x
-        + zeta_10_dot * (r_seg_9_zz * omega_seg_9_y - r_seg_9_yz * omega_seg_9_z)
-        + beta_10_dot
-            * (r_j10_lag_frame_yx * omega_j10_lag_frame_z
-                - r_j10_lag_frame_zx * omega_j10_lag_frame_y)
-        + theta_10_dot
-            * (r_j10_flap_frame_yy * omega_j10_flap_frame_z
-                - r_j10_flap_frame_zy * omega_j10_flap_frame_y);
-    w[286] = alpha_seg_10_x;
-    let alpha_seg_10_y = alpha_seg_9_y
-        + zeta_10_dot * (r_seg_9_xz * omega_seg_9_z - r_seg_9_zz * omega_seg_9_x)
-        + beta_10_dot
-            * (r_j10_lag_frame_zx * omega_j10_lag_frame_x
-                - r_j10_lag_frame_xx * omega_j10_lag_frame_z)
-        + theta_10_dot
-            * (r_j10_flap_frame_zy * omega_j10_flap_frame_x
-                - r_j10_flap_frame_xy * omega_j10_flap_frame_z);
-    w[287] = alpha_seg_10_y;
-    let alpha_seg_10_z = alpha_seg_9_z
-        + zeta_10_dot * (r_seg_9_yz * omega_seg_9_x - r_seg_9_xz * omega_seg_9_y)
-        + beta_10_dot
-            * (r_j10_lag_frame_xx * omega_j10_lag_frame_y
-                - r_j10_lag_frame_yx * omega_j10_lag_frame_x)
-        + theta_10_dot
-            * (r_j10_flap_frame_xy * omega_j10_flap_frame_y
-                - r_j10_flap_frame_yy * omega_j10_flap_frame_x);
-    w[288] = alpha_seg_10_z;
-    let a_seg_10_x = a_seg_9_x
-        + zeta_10_dot
-            * (omega_seg_9_y * sl_j10_lag_z - omega_seg_9_z * sl_j10_lag_y
-                + r_seg_9_zz * v_seg_9_y - r_seg_9_yz * v_seg_9_z)
-        + beta_10_dot
-            * (omega_j10_lag_frame_y * sl_j10_flap_z
-                - omega_j10_lag_frame_z * sl_j10_flap_y
-                + r_j10_lag_frame_yx * v_j10_lag_frame_z
-                - r_j10_lag_frame_zx * v_j10_lag_frame_y)
-        + theta_10_dot
-            * (omega_j10_flap_frame_y * sl_j10_pitch_z
-                - omega_j10_flap_frame_z * sl_j10_pitch_y
-                + r_j10_flap_frame_yy * v_j10_flap_frame_z
-                - r_j10_flap_frame_zy * v_j10_flap_frame_y);
-    w[289] = a_seg_10_x;
-    let a_seg_10_y = a_seg_9_y
-        + zeta_10_dot
-            * (omega_seg_9_z * sl_j10_lag_x - omega_seg_9_x * sl_j10_lag_z
-                + r_seg_9_xz * v_seg_9_z - r_seg_9_zz * v_seg_9_x)
-        + beta_10_dot
-            * (omega_j10_lag_frame_z * sl_j10_flap_x
-                - omega_j10_lag_frame_x * sl_j10_flap_z
-                + r_j10_lag_frame_zx * v_j10_lag_frame_x
-                - r_j10_lag_frame_xx * v_j10_lag_frame_z)
-        + theta_10_dot
-            * (omega_j10_flap_frame_z * sl_j10_pitch_x
-                - omega_j10_flap_frame_x * sl_j10_pitch_z
-                + r_j10_flap_frame_zy * v_j10_flap_frame_x
-                - r_j10_flap_frame_xy * v_j10_flap_frame_z);
-    w[290] = a_seg_10_y;
-    let a_seg_10_z = a_seg_9_z
-        + zeta_10_dot
-            * (omega_seg_9_x * sl_j10_lag_y - omega_seg_9_y * sl_j10_lag_x
-                + r_seg_9_yz * v_seg_9_x - r_seg_9_xz * v_seg_9_y)
-        + beta_10_dot
-            * (omega_j10_lag_frame_x * sl_j10_flap_y
-                - omega_j10_lag_frame_y * sl_j10_flap_x
-                + r_j10_lag_frame_xx * v_j10_lag_frame_y
-                - r_j10_lag_frame_yx * v_j10_lag_frame_x)
-        + theta_10_dot
-            * (omega_j10_flap_frame_x * sl_j10_pitch_y
-                - omega_j10_flap_frame_y * sl_j10_pitch_x
-                + r_j10_flap_frame_xy * v_j10_flap_frame_y
-                - r_j10_flap_frame_yy * v_j10_flap_frame_x);
-    w[291] = a_seg_10_z;
     let (sin_zeta_11, cos_zeta_11) = zeta_11.sin_cos();
     // j11_lag -> j11_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j11_lag_frame_xx = r_seg_10_xx * cos_zeta_11
         + r_j10_flap_frame_xy * sin_zeta_11;
-    w[292] = r_j11_lag_frame_xx;
     let r_j11_lag_frame_xy = r_j10_flap_frame_xy * cos_zeta_11
         - r_seg_10_xx * sin_zeta_11;
     let r_j11_lag_frame_yx = r_seg_10_yx * cos_zeta_11
         + r_j10_flap_frame_yy * sin_zeta_11;
-    w[293] = r_j11_lag_frame_yx;
     let r_j11_lag_frame_yy = r_j10_flap_frame_yy * cos_zeta_11
         - r_seg_10_yx * sin_zeta_11;
     let r_j11_lag_frame_zx = r_seg_10_zx * cos_zeta_11
         + r_j10_flap_frame_zy * sin_zeta_11;
-    w[294] = r_j11_lag_frame_zx;
     let r_j11_lag_frame_zy = r_j10_flap_frame_zy * cos_zeta_11
         - r_seg_10_zx * sin_zeta_11;
     let o_j11_lag_frame_x = o_j10_lag_frame_x + (-(0.05 * L * r_j10_flap_frame_xy));
     let o_j11_lag_frame_y = o_j10_lag_frame_y + (-(0.05 * L * r_j10_flap_frame_yy));
     let o_j11_lag_frame_z = o_j10_lag_frame_z + (-(0.05 * L * r_j10_flap_frame_zy));
     let sl_j11_lag_x = r_seg_10_zz * o_j11_lag_frame_y - r_seg_10_yz * o_j11_lag_frame_z;
-    w[295] = sl_j11_lag_x;
     let sl_j11_lag_y = r_seg_10_xz * o_j11_lag_frame_z - r_seg_10_zz * o_j11_lag_frame_x;
-    w[296] = sl_j11_lag_y;
     let sl_j11_lag_z = r_seg_10_yz * o_j11_lag_frame_x - r_seg_10_xz * o_j11_lag_frame_y;
-    w[297] = sl_j11_lag_z;
-    let omega_j11_lag_frame_x = omega_seg_10_x + r_seg_10_xz * zeta_11_dot;
-    let omega_j11_lag_frame_y = omega_seg_10_y + r_seg_10_yz * zeta_11_dot;
-    let omega_j11_lag_frame_z = omega_seg_10_z + r_seg_10_zz * zeta_11_dot;
-    let v_j11_lag_frame_x = v_seg_10_x + sl_j11_lag_x * zeta_11_dot;
-    let v_j11_lag_frame_y = v_seg_10_y + sl_j11_lag_y * zeta_11_dot;
-    let v_j11_lag_frame_z = v_seg_10_z + sl_j11_lag_z * zeta_11_dot;
     let (sin_beta_11, cos_beta_11) = beta_11.sin_cos();
     // j11_flap -> j11_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j11_flap_frame_xy = r_j11_lag_frame_xy * cos_beta_11
         - r_seg_10_xz * sin_beta_11;
-    w[298] = r_j11_flap_frame_xy;
     let r_j11_flap_frame_xz = r_j11_lag_frame_xy * sin_beta_11
         + r_seg_10_xz * cos_beta_11;
     let r_j11_flap_frame_yy = r_j11_lag_frame_yy * cos_beta_11
         - r_seg_10_yz * sin_beta_11;
-    w[299] = r_j11_flap_frame_yy;
     let r_j11_flap_frame_yz = r_j11_lag_frame_yy * sin_beta_11
         + r_seg_10_yz * cos_beta_11;
     let r_j11_flap_frame_zy = r_j11_lag_frame_zy * cos_beta_11
         - r_seg_10_zz * sin_beta_11;
-    w[300] = r_j11_flap_frame_zy;
     let r_j11_flap_frame_zz = r_j11_lag_frame_zy * sin_beta_11
         + r_seg_10_zz * cos_beta_11;
     let sl_j11_flap_x = r_j11_lag_frame_yx * o_j11_lag_frame_z
         - r_j11_lag_frame_zx * o_j11_lag_frame_y;
-    w[301] = sl_j11_flap_x;
     let sl_j11_flap_y = r_j11_lag_frame_zx * o_j11_lag_frame_x
         - r_j11_lag_frame_xx * o_j11_lag_frame_z;
-    w[302] = sl_j11_flap_y;
     let sl_j11_flap_z = r_j11_lag_frame_xx * o_j11_lag_frame_y
         - r_j11_lag_frame_yx * o_j11_lag_frame_x;
-    w[303] = sl_j11_flap_z;
-    let omega_j11_flap_frame_x = omega_j11_lag_frame_x
-        + (-(r_j11_lag_frame_xx * beta_11_dot));
-    let omega_j11_flap_frame_y = omega_j11_lag_frame_y
-        + (-(r_j11_lag_frame_yx * beta_11_dot));
-    let omega_j11_flap_frame_z = omega_j11_lag_frame_z
-        + (-(r_j11_lag_frame_zx * beta_11_dot));
-    let v_j11_flap_frame_x = v_j11_lag_frame_x + sl_j11_flap_x * beta_11_dot;
-    let v_j11_flap_frame_y = v_j11_lag_frame_y + sl_j11_flap_y * beta_11_dot;
-    let v_j11_flap_frame_z = v_j11_lag_frame_z + sl_j11_flap_z * beta_11_dot;
     let (sin_theta_11, cos_theta_11) = theta_11.sin_cos();
     // j11_pitch -> seg_11: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_11_xx = r_j11_lag_frame_xx * cos_theta_11
         + r_j11_flap_frame_xz * sin_theta_11;
     let r_seg_11_xz = r_j11_flap_frame_xz * cos_theta_11
         - r_j11_lag_frame_xx * sin_theta_11;
-    w[304] = r_seg_11_xz;
     let r_seg_11_yx = r_j11_lag_frame_yx * cos_theta_11
         + r_j11_flap_frame_yz * sin_theta_11;
     let r_seg_11_yz = r_j11_flap_frame_yz * cos_theta_11
         - r_j11_lag_frame_yx * sin_theta_11;
-    w[305] = r_seg_11_yz;
     let r_seg_11_zx = r_j11_lag_frame_zx * cos_theta_11
         + r_j11_flap_frame_zz * sin_theta_11;
     let r_seg_11_zz = r_j11_flap_frame_zz * cos_theta_11
         - r_j11_lag_frame_zx * sin_theta_11;
-    w[306] = r_seg_11_zz;
     let sl_j11_pitch_x = o_j11_lag_frame_z * r_j11_flap_frame_yy
         - o_j11_lag_frame_y * r_j11_flap_frame_zy;
-    w[307] = sl_j11_pitch_x;
     let sl_j11_pitch_y = o_j11_lag_frame_x * r_j11_flap_frame_zy
         - o_j11_lag_frame_z * r_j11_flap_frame_xy;
-    w[308] = sl_j11_pitch_y;
     let sl_j11_pitch_z = o_j11_lag_frame_y * r_j11_flap_frame_xy
         - o_j11_lag_frame_x * r_j11_flap_frame_yy;
-    w[309] = sl_j11_pitch_z;
-    let omega_seg_11_x = omega_j11_flap_frame_x
-        + (-(r_j11_flap_frame_xy * theta_11_dot));
-    w[310] = omega_seg_11_x;
-    let omega_seg_11_y = omega_j11_flap_frame_y
-        + (-(r_j11_flap_frame_yy * theta_11_dot));
-    w[311] = omega_seg_11_y;
-    let omega_seg_11_z = omega_j11_flap_frame_z
-        + (-(r_j11_flap_frame_zy * theta_11_dot));
-    w[312] = omega_seg_11_z;
-    let v_seg_11_x = v_j11_flap_frame_x + sl_j11_pitch_x * theta_11_dot;
-    w[313] = v_seg_11_x;
-    let v_seg_11_y = v_j11_flap_frame_y + sl_j11_pitch_y * theta_11_dot;
-    w[314] = v_seg_11_y;
-    let v_seg_11_z = v_j11_flap_frame_z + sl_j11_pitch_z * theta_11_dot;
-    w[315] = v_seg_11_z;
-    let alpha_seg_11_x = alpha_seg_10_x
-        + zeta_11_dot * (r_seg_10_zz * omega_seg_10_y - r_seg_10_yz * omega_seg_10_z)
-        + beta_11_dot
-            * (r_j11_lag_frame_yx * omega_j11_lag_frame_z
-                - r_j11_lag_frame_zx * omega_j11_lag_frame_y)
-        + theta_11_dot
-            * (r_j11_flap_frame_yy * omega_j11_flap_frame_z
-                - r_j11_flap_frame_zy * omega_j11_flap_frame_y);
-    w[316] = alpha_seg_11_x;
-    let alpha_seg_11_y = alpha_seg_10_y
-        + zeta_11_dot * (r_seg_10_xz * omega_seg_10_z - r_seg_10_zz * omega_seg_10_x)
-        + beta_11_dot
-            * (r_j11_lag_frame_zx * omega_j11_lag_frame_x
-                - r_j11_lag_frame_xx * omega_j11_lag_frame_z)
-        + theta_11_dot
-            * (r_j11_flap_frame_zy * omega_j11_flap_frame_x
-                - r_j11_flap_frame_xy * omega_j11_flap_frame_z);
-    w[317] = alpha_seg_11_y;
-    let alpha_seg_11_z = alpha_seg_10_z
-        + zeta_11_dot * (r_seg_10_yz * omega_seg_10_x - r_seg_10_xz * omega_seg_10_y)
-        + beta_11_dot
-            * (r_j11_lag_frame_xx * omega_j11_lag_frame_y
-                - r_j11_lag_frame_yx * omega_j11_lag_frame_x)
-        + theta_11_dot
-            * (r_j11_flap_frame_xy * omega_j11_flap_frame_y
-                - r_j11_flap_frame_yy * omega_j11_flap_frame_x);
-    w[318] = alpha_seg_11_z;
-    let a_seg_11_x = a_seg_10_x
-        + zeta_11_dot
-            * (omega_seg_10_y * sl_j11_lag_z - omega_seg_10_z * sl_j11_lag_y
-                + r_seg_10_zz * v_seg_10_y - r_seg_10_yz * v_seg_10_z)
-        + beta_11_dot
-            * (omega_j11_lag_frame_y * sl_j11_flap_z
-                - omega_j11_lag_frame_z * sl_j11_flap_y
-                + r_j11_lag_frame_yx * v_j11_lag_frame_z
-                - r_j11_lag_frame_zx * v_j11_lag_frame_y)
-        + theta_11_dot
-            * (omega_j11_flap_frame_y * sl_j11_pitch_z
-                - omega_j11_flap_frame_z * sl_j11_pitch_y
-                + r_j11_flap_frame_yy * v_j11_flap_frame_z
-                - r_j11_flap_frame_zy * v_j11_flap_frame_y);
-    w[319] = a_seg_11_x;
-    let a_seg_11_y = a_seg_10_y
-        + zeta_11_dot
-            * (omega_seg_10_z * sl_j11_lag_x - omega_seg_10_x * sl_j11_lag_z
-                + r_seg_10_xz * v_seg_10_z - r_seg_10_zz * v_seg_10_x)
-        + beta_11_dot
-            * (omega_j11_lag_frame_z * sl_j11_flap_x
-                - omega_j11_lag_frame_x * sl_j11_flap_z
-                + r_j11_lag_frame_zx * v_j11_lag_frame_x
-                - r_j11_lag_frame_xx * v_j11_lag_frame_z)
-        + theta_11_dot
-            * (omega_j11_flap_frame_z * sl_j11_pitch_x
-                - omega_j11_flap_frame_x * sl_j11_pitch_z
-                + r_j11_flap_frame_zy * v_j11_flap_frame_x
-                - r_j11_flap_frame_xy * v_j11_flap_frame_z);
-    w[320] = a_seg_11_y;
-    let a_seg_11_z = a_seg_10_z
-        + zeta_11_dot
-            * (omega_seg_10_x * sl_j11_lag_y - omega_seg_10_y * sl_j11_lag_x
-                + r_seg_10_yz * v_seg_10_x - r_seg_10_xz * v_seg_10_y)
-        + beta_11_dot
-            * (omega_j11_lag_frame_x * sl_j11_flap_y
-                - omega_j11_lag_frame_y * sl_j11_flap_x
-                + r_j11_lag_frame_xx * v_j11_lag_frame_y
-                - r_j11_lag_frame_yx * v_j11_lag_frame_x)
-        + theta_11_dot
-            * (omega_j11_flap_frame_x * sl_j11_pitch_y
-                - omega_j11_flap_frame_y * sl_j11_pitch_x
-                + r_j11_flap_frame_xy * v_j11_flap_frame_y
-                - r_j11_flap_frame_yy * v_j11_flap_frame_x);
-    w[321] = a_seg_11_z;
     let (sin_zeta_12, cos_zeta_12) = zeta_12.sin_cos();
     // j12_lag -> j12_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j12_lag_frame_xx = r_seg_11_xx * cos_zeta_12
         + r_j11_flap_frame_xy * sin_zeta_12;
-    w[322] = r_j12_lag_frame_xx;
     let r_j12_lag_frame_xy = r_j11_flap_frame_xy * cos_zeta_12
         - r_seg_11_xx * sin_zeta_12;
     let r_j12_lag_frame_yx = r_seg_11_yx * cos_zeta_12
         + r_j11_flap_frame_yy * sin_zeta_12;
-    w[323] = r_j12_lag_frame_yx;
     let r_j12_lag_frame_yy = r_j11_flap_frame_yy * cos_zeta_12
         - r_seg_11_yx * sin_zeta_12;
     let r_j12_lag_frame_zx = r_seg_11_zx * cos_zeta_12
         + r_j11_flap_frame_zy * sin_zeta_12;
-    w[324] = r_j12_lag_frame_zx;
     let r_j12_lag_frame_zy = r_j11_flap_frame_zy * cos_zeta_12
         - r_seg_11_zx * sin_zeta_12;
     let o_j12_lag_frame_x = o_j11_lag_frame_x + (-(0.05 * L * r_j11_flap_frame_xy));
     let o_j12_lag_frame_y = o_j11_lag_frame_y + (-(0.05 * L * r_j11_flap_frame_yy));
     let o_j12_lag_frame_z = o_j11_lag_frame_z + (-(0.05 * L * r_j11_flap_frame_zy));
     let sl_j12_lag_x = r_seg_11_zz * o_j12_lag_frame_y - r_seg_11_yz * o_j12_lag_frame_z;
-    w[325] = sl_j12_lag_x;
     let sl_j12_lag_y = r_seg_11_xz * o_j12_lag_frame_z - r_seg_11_zz * o_j12_lag_frame_x;
-    w[326] = sl_j12_lag_y;
     let sl_j12_lag_z = r_seg_11_yz * o_j12_lag_frame_x - r_seg_11_xz * o_j12_lag_frame_y;
-    w[327] = sl_j12_lag_z;
-    let omega_j12_lag_frame_x = omega_seg_11_x + r_seg_11_xz * zeta_12_dot;
-    let omega_j12_lag_frame_y = omega_seg_11_y + r_seg_11_yz * zeta_12_dot;
-    let omega_j12_lag_frame_z = omega_seg_11_z + r_seg_11_zz * zeta_12_dot;
-    let v_j12_lag_frame_x = v_seg_11_x + sl_j12_lag_x * zeta_12_dot;
-    let v_j12_lag_frame_y = v_seg_11_y + sl_j12_lag_y * zeta_12_dot;
-    let v_j12_lag_frame_z = v_seg_11_z + sl_j12_lag_z * zeta_12_dot;
     let (sin_beta_12, cos_beta_12) = beta_12.sin_cos();
     // j12_flap -> j12_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j12_flap_frame_xy = r_j12_lag_frame_xy * cos_beta_12
         - r_seg_11_xz * sin_beta_12;
-    w[328] = r_j12_flap_frame_xy;
     let r_j12_flap_frame_xz = r_j12_lag_frame_xy * sin_beta_12
         + r_seg_11_xz * cos_beta_12;
     let r_j12_flap_frame_yy = r_j12_lag_frame_yy * cos_beta_12
         - r_seg_11_yz * sin_beta_12;
-    w[329] = r_j12_flap_frame_yy;
     let r_j12_flap_frame_yz = r_j12_lag_frame_yy * sin_beta_12
         + r_seg_11_yz * cos_beta_12;
     let r_j12_flap_frame_zy = r_j12_lag_frame_zy * cos_beta_12
         - r_seg_11_zz * sin_beta_12;
-    w[330] = r_j12_flap_frame_zy;
     let r_j12_flap_frame_zz = r_j12_lag_frame_zy * sin_beta_12
         + r_seg_11_zz * cos_beta_12;
     let sl_j12_flap_x = r_j12_lag_frame_yx * o_j12_lag_frame_z
         - r_j12_lag_frame_zx * o_j12_lag_frame_y;
-    w[331] = sl_j12_flap_x;
     let sl_j12_flap_y = r_j12_lag_frame_zx * o_j12_lag_frame_x
         - r_j12_lag_frame_xx * o_j12_lag_frame_z;
-    w[332] = sl_j12_flap_y;
     let sl_j12_flap_z = r_j12_lag_frame_xx * o_j12_lag_frame_y
         - r_j12_lag_frame_yx * o_j12_lag_frame_x;
-    w[333] = sl_j12_flap_z;
-    let omega_j12_flap_frame_x = omega_j12_lag_frame_x
-        + (-(r_j12_lag_frame_xx * beta_12_dot));
-    let omega_j12_flap_frame_y = omega_j12_lag_frame_y
-        + (-(r_j12_lag_frame_yx * beta_12_dot));
-    let omega_j12_flap_frame_z = omega_j12_lag_frame_z
-        + (-(r_j12_lag_frame_zx * beta_12_dot));
-    let v_j12_flap_frame_x = v_j12_lag_frame_x + sl_j12_flap_x * beta_12_dot;
-    let v_j12_flap_frame_y = v_j12_lag_frame_y + sl_j12_flap_y * beta_12_dot;
-    let v_j12_flap_frame_z = v_j12_lag_frame_z + sl_j12_flap_z * beta_12_dot;
     let (sin_theta_12, cos_theta_12) = theta_12.sin_cos();
     // j12_pitch -> seg_12: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_12_xx = r_j12_lag_frame_xx * cos_theta_12
         + r_j12_flap_frame_xz * sin_theta_12;
     let r_seg_12_xz = r_j12_flap_frame_xz * cos_theta_12
         - r_j12_lag_frame_xx * sin_theta_12;
-    w[334] = r_seg_12_xz;
     let r_seg_12_yx = r_j12_lag_frame_yx * cos_theta_12
         + r_j12_flap_frame_yz * sin_theta_12;
     let r_seg_12_yz = r_j12_flap_frame_yz * cos_theta_12
         - r_j12_lag_frame_yx * sin_theta_12;
-    w[335] = r_seg_12_yz;
     let r_seg_12_zx = r_j12_lag_frame_zx * cos_theta_12
         + r_j12_flap_frame_zz * sin_theta_12;
     let r_seg_12_zz = r_j12_flap_frame_zz * cos_theta_12
         - r_j12_lag_frame_zx * sin_theta_12;
-    w[336] = r_seg_12_zz;
     let sl_j12_pitch_x = o_j12_lag_frame_z * r_j12_flap_frame_yy
         - o_j12_lag_frame_y * r_j12_flap_frame_zy;
-    w[337] = sl_j12_pitch_x;
     let sl_j12_pitch_y = o_j12_lag_frame_x * r_j12_flap_frame_zy
         - o_j12_lag_frame_z * r_j12_flap_frame_xy;
-    w[338] = sl_j12_pitch_y;
     let sl_j12_pitch_z = o_j12_lag_frame_y * r_j12_flap_frame_xy
         - o_j12_lag_frame_x * r_j12_flap_frame_yy;
-    w[339] = sl_j12_pitch_z;
-    let omega_seg_12_x = omega_j12_flap_frame_x
-        + (-(r_j12_flap_frame_xy * theta_12_dot));
-    w[340] = omega_seg_12_x;
-    let omega_seg_12_y = omega_j12_flap_frame_y
-        + (-(r_j12_flap_frame_yy * theta_12_dot));
-    w[341] = omega_seg_12_y;
-    let omega_seg_12_z = omega_j12_flap_frame_z
-        + (-(r_j12_flap_frame_zy * theta_12_dot));
-    w[342] = omega_seg_12_z;
-    let v_seg_12_x = v_j12_flap_frame_x + sl_j12_pitch_x * theta_12_dot;
-    w[343] = v_seg_12_x;
-    let v_seg_12_y = v_j12_flap_frame_y + sl_j12_pitch_y * theta_12_dot;
-    w[344] = v_seg_12_y;
-    let v_seg_12_z = v_j12_flap_frame_z + sl_j12_pitch_z * theta_12_dot;
-    w[345] = v_seg_12_z;
-    let alpha_seg_12_x = alpha_seg_11_x
-        + zeta_12_dot * (r_seg_11_zz * omega_seg_11_y - r_seg_11_yz * omega_seg_11_z)
-        + beta_12_dot
-            * (r_j12_lag_frame_yx * omega_j12_lag_frame_z
-                - r_j12_lag_frame_zx * omega_j12_lag_frame_y)
-        + theta_12_dot
-            * (r_j12_flap_frame_yy * omega_j12_flap_frame_z
-                - r_j12_flap_frame_zy * omega_j12_flap_frame_y);
-    w[346] = alpha_seg_12_x;
-    let alpha_seg_12_y = alpha_seg_11_y
-        + zeta_12_dot * (r_seg_11_xz * omega_seg_11_z - r_seg_11_zz * omega_seg_11_x)
-        + beta_12_dot
-            * (r_j12_lag_frame_zx * omega_j12_lag_frame_x
-                - r_j12_lag_frame_xx * omega_j12_lag_frame_z)
-        + theta_12_dot
-            * (r_j12_flap_frame_zy * omega_j12_flap_frame_x
-                - r_j12_flap_frame_xy * omega_j12_flap_frame_z);
-    w[347] = alpha_seg_12_y;
-    let alpha_seg_12_z = alpha_seg_11_z
-        + zeta_12_dot * (r_seg_11_yz * omega_seg_11_x - r_seg_11_xz * omega_seg_11_y)
-        + beta_12_dot
-            * (r_j12_lag_frame_xx * omega_j12_lag_frame_y
-                - r_j12_lag_frame_yx * omega_j12_lag_frame_x)
-        + theta_12_dot
-            * (r_j12_flap_frame_xy * omega_j12_flap_frame_y
-                - r_j12_flap_frame_yy * omega_j12_flap_frame_x);
-    w[348] = alpha_seg_12_z;
-    let a_seg_12_x = a_seg_11_x
-        + zeta_12_dot
-            * (omega_seg_11_y * sl_j12_lag_z - omega_seg_11_z * sl_j12_lag_y
-                + r_seg_11_zz * v_seg_11_y - r_seg_11_yz * v_seg_11_z)
-        + beta_12_dot
-            * (omega_j12_lag_frame_y * sl_j12_flap_z
-                - omega_j12_lag_frame_z * sl_j12_flap_y
-                + r_j12_lag_frame_yx * v_j12_lag_frame_z
-                - r_j12_lag_frame_zx * v_j12_lag_frame_y)
-        + theta_12_dot
-            * (omega_j12_flap_frame_y * sl_j12_pitch_z
-                - omega_j12_flap_frame_z * sl_j12_pitch_y
-                + r_j12_flap_frame_yy * v_j12_flap_frame_z
-                - r_j12_flap_frame_zy * v_j12_flap_frame_y);
-    w[349] = a_seg_12_x;
-    let a_seg_12_y = a_seg_11_y
-        + zeta_12_dot
-            * (omega_seg_11_z * sl_j12_lag_x - omega_seg_11_x * sl_j12_lag_z
-                + r_seg_11_xz * v_seg_11_z - r_seg_11_zz * v_seg_11_x)
-        + beta_12_dot
-            * (omega_j12_lag_frame_z * sl_j12_flap_x
-                - omega_j12_lag_frame_x * sl_j12_flap_z
-                + r_j12_lag_frame_zx * v_j12_lag_frame_x
-                - r_j12_lag_frame_xx * v_j12_lag_frame_z)
-        + theta_12_dot
-            * (omega_j12_flap_frame_z * sl_j12_pitch_x
-                - omega_j12_flap_frame_x * sl_j12_pitch_z
-                + r_j12_flap_frame_zy * v_j12_flap_frame_x
-                - r_j12_flap_frame_xy * v_j12_flap_frame_z);
-    w[350] = a_seg_12_y;
-    let a_seg_12_z = a_seg_11_z
-        + zeta_12_dot
-            * (omega_seg_11_x * sl_j12_lag_y - omega_seg_11_y * sl_j12_lag_x
-                + r_seg_11_yz * v_seg_11_x - r_seg_11_xz * v_seg_11_y)
-        + beta_12_dot
-            * (omega_j12_lag_frame_x * sl_j12_flap_y
-                - omega_j12_lag_frame_y * sl_j12_flap_x
-                + r_j12_lag_frame_xx * v_j12_lag_frame_y
-                - r_j12_lag_frame_yx * v_j12_lag_frame_x)
-        + theta_12_dot
-            * (omega_j12_flap_frame_x * sl_j12_pitch_y
-                - omega_j12_flap_frame_y * sl_j12_pitch_x
-                + r_j12_flap_frame_xy * v_j12_flap_frame_y
-                - r_j12_flap_frame_yy * v_j12_flap_frame_x);
-    w[351] = a_seg_12_z;
     let (sin_zeta_13, cos_zeta_13) = zeta_13.sin_cos();
     // j13_lag -> j13_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j13_lag_frame_xx = r_seg_12_xx * cos_zeta_13
         + r_j12_flap_frame_xy * sin_zeta_13;
-    w[352] = r_j13_lag_frame_xx;
     let r_j13_lag_frame_xy = r_j12_flap_frame_xy * cos_zeta_13
         - r_seg_12_xx * sin_zeta_13;
     let r_j13_lag_frame_yx = r_seg_12_yx * cos_zeta_13
         + r_j12_flap_frame_yy * sin_zeta_13;
-    w[353] = r_j13_lag_frame_yx;
     let r_j13_lag_frame_yy = r_j12_flap_frame_yy * cos_zeta_13
         - r_seg_12_yx * sin_zeta_13;
     let r_j13_lag_frame_zx = r_seg_12_zx * cos_zeta_13
         + r_j12_flap_frame_zy * sin_zeta_13;
-    w[354] = r_j13_lag_frame_zx;
     let r_j13_lag_frame_zy = r_j12_flap_frame_zy * cos_zeta_13
         - r_seg_12_zx * sin_zeta_13;
     let o_j13_lag_frame_x = o_j12_lag_frame_x + (-(0.05 * L * r_j12_flap_frame_xy));
     let o_j13_lag_frame_y = o_j12_lag_frame_y + (-(0.05 * L * r_j12_flap_frame_yy));
     let o_j13_lag_frame_z = o_j12_lag_frame_z + (-(0.05 * L * r_j12_flap_frame_zy));
     let sl_j13_lag_x = r_seg_12_zz * o_j13_lag_frame_y - r_seg_12_yz * o_j13_lag_frame_z;
-    w[355] = sl_j13_lag_x;
     let sl_j13_lag_y = r_seg_12_xz * o_j13_lag_frame_z - r_seg_12_zz * o_j13_lag_frame_x;
-    w[356] = sl_j13_lag_y;
     let sl_j13_lag_z = r_seg_12_yz * o_j13_lag_frame_x - r_seg_12_xz * o_j13_lag_frame_y;
-    w[357] = sl_j13_lag_z;
-    let omega_j13_lag_frame_x = omega_seg_12_x + r_seg_12_xz * zeta_13_dot;
-    let omega_j13_lag_frame_y = omega_seg_12_y + r_seg_12_yz * zeta_13_dot;
-    let omega_j13_lag_frame_z = omega_seg_12_z + r_seg_12_zz * zeta_13_dot;
-    let v_j13_lag_frame_x = v_seg_12_x + sl_j13_lag_x * zeta_13_dot;
-    let v_j13_lag_frame_y = v_seg_12_y + sl_j13_lag_y * zeta_13_dot;
-    let v_j13_lag_frame_z = v_seg_12_z + sl_j13_lag_z * zeta_13_dot;
     let (sin_beta_13, cos_beta_13) = beta_13.sin_cos();
     // j13_flap -> j13_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j13_flap_frame_xy = r_j13_lag_frame_xy * cos_beta_13
         - r_seg_12_xz * sin_beta_13;
-    w[358] = r_j13_flap_frame_xy;
     let r_j13_flap_frame_xz = r_j13_lag_frame_xy * sin_beta_13
         + r_seg_12_xz * cos_beta_13;
     let r_j13_flap_frame_yy = r_j13_lag_frame_yy * cos_beta_13
         - r_seg_12_yz * sin_beta_13;
-    w[359] = r_j13_flap_frame_yy;
     let r_j13_flap_frame_yz = r_j13_lag_frame_yy * sin_beta_13
         + r_seg_12_yz * cos_beta_13;
     let r_j13_flap_frame_zy = r_j13_lag_frame_zy * cos_beta_13
         - r_seg_12_zz * sin_beta_13;
-    w[360] = r_j13_flap_frame_zy;
     let r_j13_flap_frame_zz = r_j13_lag_frame_zy * sin_beta_13
         + r_seg_12_zz * cos_beta_13;
     let sl_j13_flap_x = r_j13_lag_frame_yx * o_j13_lag_frame_z
         - r_j13_lag_frame_zx * o_j13_lag_frame_y;
-    w[361] = sl_j13_flap_x;
     let sl_j13_flap_y = r_j13_lag_frame_zx * o_j13_lag_frame_x
         - r_j13_lag_frame_xx * o_j13_lag_frame_z;
-    w[362] = sl_j13_flap_y;
     let sl_j13_flap_z = r_j13_lag_frame_xx * o_j13_lag_frame_y
         - r_j13_lag_frame_yx * o_j13_lag_frame_x;
-    w[363] = sl_j13_flap_z;
-    let omega_j13_flap_frame_x = omega_j13_lag_frame_x
-        + (-(r_j13_lag_frame_xx * beta_13_dot));
-    let omega_j13_flap_frame_y = omega_j13_lag_frame_y
-        + (-(r_j13_lag_frame_yx * beta_13_dot));
-    let omega_j13_flap_frame_z = omega_j13_lag_frame_z
-        + (-(r_j13_lag_frame_zx * beta_13_dot));
-    let v_j13_flap_frame_x = v_j13_lag_frame_x + sl_j13_flap_x * beta_13_dot;
-    let v_j13_flap_frame_y = v_j13_lag_frame_y + sl_j13_flap_y * beta_13_dot;
-    let v_j13_flap_frame_z = v_j13_lag_frame_z + sl_j13_flap_z * beta_13_dot;
     let (sin_theta_13, cos_theta_13) = theta_13.sin_cos();
     // j13_pitch -> seg_13: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_13_xx = r_j13_lag_frame_xx * cos_theta_13
         + r_j13_flap_frame_xz * sin_theta_13;
     let r_seg_13_xz = r_j13_flap_frame_xz * cos_theta_13
         - r_j13_lag_frame_xx * sin_theta_13;
-    w[364] = r_seg_13_xz;
     let r_seg_13_yx = r_j13_lag_frame_yx * cos_theta_13
         + r_j13_flap_frame_yz * sin_theta_13;
     let r_seg_13_yz = r_j13_flap_frame_yz * cos_theta_13
         - r_j13_lag_frame_yx * sin_theta_13;
-    w[365] = r_seg_13_yz;
     let r_seg_13_zx = r_j13_lag_frame_zx * cos_theta_13
         + r_j13_flap_frame_zz * sin_theta_13;
     let r_seg_13_zz = r_j13_flap_frame_zz * cos_theta_13
         - r_j13_lag_frame_zx * sin_theta_13;
-    w[366] = r_seg_13_zz;
     let sl_j13_pitch_x = o_j13_lag_frame_z * r_j13_flap_frame_yy
         - o_j13_lag_frame_y * r_j13_flap_frame_zy;
-    w[367] = sl_j13_pitch_x;
     let sl_j13_pitch_y = o_j13_lag_frame_x * r_j13_flap_frame_zy
         - o_j13_lag_frame_z * r_j13_flap_frame_xy;
-    w[368] = sl_j13_pitch_y;
     let sl_j13_pitch_z = o_j13_lag_frame_y * r_j13_flap_frame_xy
         - o_j13_lag_frame_x * r_j13_flap_frame_yy;
-    w[369] = sl_j13_pitch_z;
-    let omega_seg_13_x = omega_j13_flap_frame_x
-        + (-(r_j13_flap_frame_xy * theta_13_dot));
-    w[370] = omega_seg_13_x;
-    let omega_seg_13_y = omega_j13_flap_frame_y
-        + (-(r_j13_flap_frame_yy * theta_13_dot));
-    w[371] = omega_seg_13_y;
-    let omega_seg_13_z = omega_j13_flap_frame_z
-        + (-(r_j13_flap_frame_zy * theta_13_dot));
-    w[372] = omega_seg_13_z;
-    let v_seg_13_x = v_j13_flap_frame_x + sl_j13_pitch_x * theta_13_dot;
-    w[373] = v_seg_13_x;
-    let v_seg_13_y = v_j13_flap_frame_y + sl_j13_pitch_y * theta_13_dot;
-    w[374] = v_seg_13_y;
-    let v_seg_13_z = v_j13_flap_frame_z + sl_j13_pitch_z * theta_13_dot;
-    w[375] = v_seg_13_z;
-    let alpha_seg_13_x = alpha_seg_12_x
-        + zeta_13_dot * (r_seg_12_zz * omega_seg_12_y - r_seg_12_yz * omega_seg_12_z)
-        + beta_13_dot
-            * (r_j13_lag_frame_yx * omega_j13_lag_frame_z
-                - r_j13_lag_frame_zx * omega_j13_lag_frame_y)
-        + theta_13_dot
-            * (r_j13_flap_frame_yy * omega_j13_flap_frame_z
-                - r_j13_flap_frame_zy * omega_j13_flap_frame_y);
-    w[376] = alpha_seg_13_x;
-    let alpha_seg_13_y = alpha_seg_12_y
-        + zeta_13_dot * (r_seg_12_xz * omega_seg_12_z - r_seg_12_zz * omega_seg_12_x)
-        + beta_13_dot
-            * (r_j13_lag_frame_zx * omega_j13_lag_frame_x
-                - r_j13_lag_frame_xx * omega_j13_lag_frame_z)
-        + theta_13_dot
-            * (r_j13_flap_frame_zy * omega_j13_flap_frame_x
-                - r_j13_flap_frame_xy * omega_j13_flap_frame_z);
-    w[377] = alpha_seg_13_y;
-    let alpha_seg_13_z = alpha_seg_12_z
-        + zeta_13_dot * (r_seg_12_yz * omega_seg_12_x - r_seg_12_xz * omega_seg_12_y)
-        + beta_13_dot
-            * (r_j13_lag_frame_xx * omega_j13_lag_frame_y
-                - r_j13_lag_frame_yx * omega_j13_lag_frame_x)
-        + theta_13_dot
-            * (r_j13_flap_frame_xy * omega_j13_flap_frame_y
-                - r_j13_flap_frame_yy * omega_j13_flap_frame_x);
-    w[378] = alpha_seg_13_z;
-    let a_seg_13_x = a_seg_12_x
-        + zeta_13_dot
-            * (omega_seg_12_y * sl_j13_lag_z - omega_seg_12_z * sl_j13_lag_y
-                + r_seg_12_zz * v_seg_12_y - r_seg_12_yz * v_seg_12_z)
-        + beta_13_dot
-            * (omega_j13_lag_frame_y * sl_j13_flap_z
-                - omega_j13_lag_frame_z * sl_j13_flap_y
-                + r_j13_lag_frame_yx * v_j13_lag_frame_z
-                - r_j13_lag_frame_zx * v_j13_lag_frame_y)
-        + theta_13_dot
-            * (omega_j13_flap_frame_y * sl_j13_pitch_z
-                - omega_j13_flap_frame_z * sl_j13_pitch_y
-                + r_j13_flap_frame_yy * v_j13_flap_frame_z
-                - r_j13_flap_frame_zy * v_j13_flap_frame_y);
-    w[379] = a_seg_13_x;
-    let a_seg_13_y = a_seg_12_y
-        + zeta_13_dot
-            * (omega_seg_12_z * sl_j13_lag_x - omega_seg_12_x * sl_j13_lag_z
-                + r_seg_12_xz * v_seg_12_z - r_seg_12_zz * v_seg_12_x)
-        + beta_13_dot
-            * (omega_j13_lag_frame_z * sl_j13_flap_x
-                - omega_j13_lag_frame_x * sl_j13_flap_z
-                + r_j13_lag_frame_zx * v_j13_lag_frame_x
-                - r_j13_lag_frame_xx * v_j13_lag_frame_z)
-        + theta_13_dot
-            * (omega_j13_flap_frame_z * sl_j13_pitch_x
-                - omega_j13_flap_frame_x * sl_j13_pitch_z
-                + r_j13_flap_frame_zy * v_j13_flap_frame_x
-                - r_j13_flap_frame_xy * v_j13_flap_frame_z);
-    w[380] = a_seg_13_y;
-    let a_seg_13_z = a_seg_12_z
-        + zeta_13_dot
-            * (omega_seg_12_x * sl_j13_lag_y - omega_seg_12_y * sl_j13_lag_x
-                + r_seg_12_yz * v_seg_12_x - r_seg_12_xz * v_seg_12_y)
-        + beta_13_dot
-            * (omega_j13_lag_frame_x * sl_j13_flap_y
-                - omega_j13_lag_frame_y * sl_j13_flap_x
-                + r_j13_lag_frame_xx * v_j13_lag_frame_y
-                - r_j13_lag_frame_yx * v_j13_lag_frame_x)
-        + theta_13_dot
-            * (omega_j13_flap_frame_x * sl_j13_pitch_y
-                - omega_j13_flap_frame_y * sl_j13_pitch_x
-                + r_j13_flap_frame_xy * v_j13_flap_frame_y
-                - r_j13_flap_frame_yy * v_j13_flap_frame_x);
-    w[381] = a_seg_13_z;
     let (sin_zeta_14, cos_zeta_14) = zeta_14.sin_cos();
     // j14_lag -> j14_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j14_lag_frame_xx = r_seg_13_xx * cos_zeta_14
         + r_j13_flap_frame_xy * sin_zeta_14;
-    w[382] = r_j14_lag_frame_xx;
     let r_j14_lag_frame_xy = r_j13_flap_frame_xy * cos_zeta_14
         - r_seg_13_xx * sin_zeta_14;
     let r_j14_lag_frame_yx = r_seg_13_yx * cos_zeta_14
         + r_j13_flap_frame_yy * sin_zeta_14;
-    w[383] = r_j14_lag_frame_yx;
     let r_j14_lag_frame_yy = r_j13_flap_frame_yy * cos_zeta_14
         - r_seg_13_yx * sin_zeta_14;
     let r_j14_lag_frame_zx = r_seg_13_zx * cos_zeta_14
         + r_j13_flap_frame_zy * sin_zeta_14;
-    w[384] = r_j14_lag_frame_zx;
     let r_j14_lag_frame_zy = r_j13_flap_frame_zy * cos_zeta_14
         - r_seg_13_zx * sin_zeta_14;
     let o_j14_lag_frame_x = o_j13_lag_frame_x + (-(0.05 * L * r_j13_flap_frame_xy));
     let o_j14_lag_frame_y = o_j13_lag_frame_y + (-(0.05 * L * r_j13_flap_frame_yy));
     let o_j14_lag_frame_z = o_j13_lag_frame_z + (-(0.05 * L * r_j13_flap_frame_zy));
     let sl_j14_lag_x = r_seg_13_zz * o_j14_lag_frame_y - r_seg_13_yz * o_j14_lag_frame_z;
-    w[385] = sl_j14_lag_x;
     let sl_j14_lag_y = r_seg_13_xz * o_j14_lag_frame_z - r_seg_13_zz * o_j14_lag_frame_x;
-    w[386] = sl_j14_lag_y;
     let sl_j14_lag_z = r_seg_13_yz * o_j14_lag_frame_x - r_seg_13_xz * o_j14_lag_frame_y;
-    w[387] = sl_j14_lag_z;
-    let omega_j14_lag_frame_x = omega_seg_13_x + r_seg_13_xz * zeta_14_dot;
-    let omega_j14_lag_frame_y = omega_seg_13_y + r_seg_13_yz * zeta_14_dot;
-    let omega_j14_lag_frame_z = omega_seg_13_z + r_seg_13_zz * zeta_14_dot;
-    let v_j14_lag_frame_x = v_seg_13_x + sl_j14_lag_x * zeta_14_dot;
-    let v_j14_lag_frame_y = v_seg_13_y + sl_j14_lag_y * zeta_14_dot;
-    let v_j14_lag_frame_z = v_seg_13_z + sl_j14_lag_z * zeta_14_dot;
     let (sin_beta_14, cos_beta_14) = beta_14.sin_cos();
     // j14_flap -> j14_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j14_flap_frame_xy = r_j14_lag_frame_xy * cos_beta_14
         - r_seg_13_xz * sin_beta_14;
-    w[388] = r_j14_flap_frame_xy;
     let r_j14_flap_frame_xz = r_j14_lag_frame_xy * sin_beta_14
         + r_seg_13_xz * cos_beta_14;
     let r_j14_flap_frame_yy = r_j14_lag_frame_yy * cos_beta_14
         - r_seg_13_yz * sin_beta_14;
-    w[389] = r_j14_flap_frame_yy;
     let r_j14_flap_frame_yz = r_j14_lag_frame_yy * sin_beta_14
         + r_seg_13_yz * cos_beta_14;
     let r_j14_flap_frame_zy = r_j14_lag_frame_zy * cos_beta_14
         - r_seg_13_zz * sin_beta_14;
-    w[390] = r_j14_flap_frame_zy;
     let r_j14_flap_frame_zz = r_j14_lag_frame_zy * sin_beta_14
         + r_seg_13_zz * cos_beta_14;
     let sl_j14_flap_x = r_j14_lag_frame_yx * o_j14_lag_frame_z
         - r_j14_lag_frame_zx * o_j14_lag_frame_y;
-    w[391] = sl_j14_flap_x;
     let sl_j14_flap_y = r_j14_lag_frame_zx * o_j14_lag_frame_x
         - r_j14_lag_frame_xx * o_j14_lag_frame_z;
-    w[392] = sl_j14_flap_y;
     let sl_j14_flap_z = r_j14_lag_frame_xx * o_j14_lag_frame_y
         - r_j14_lag_frame_yx * o_j14_lag_frame_x;
-    w[393] = sl_j14_flap_z;
-    let omega_j14_flap_frame_x = omega_j14_lag_frame_x
-        + (-(r_j14_lag_frame_xx * beta_14_dot));
-    let omega_j14_flap_frame_y = omega_j14_lag_frame_y
-        + (-(r_j14_lag_frame_yx * beta_14_dot));
-    let omega_j14_flap_frame_z = omega_j14_lag_frame_z
-        + (-(r_j14_lag_frame_zx * beta_14_dot));
-    let v_j14_flap_frame_x = v_j14_lag_frame_x + sl_j14_flap_x * beta_14_dot;
-    let v_j14_flap_frame_y = v_j14_lag_frame_y + sl_j14_flap_y * beta_14_dot;
-    let v_j14_flap_frame_z = v_j14_lag_frame_z + sl_j14_flap_z * beta_14_dot;
     let (sin_theta_14, cos_theta_14) = theta_14.sin_cos();
     // j14_pitch -> seg_14: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_14_xx = r_j14_lag_frame_xx * cos_theta_14
         + r_j14_flap_frame_xz * sin_theta_14;
     let r_seg_14_xz = r_j14_flap_frame_xz * cos_theta_14
         - r_j14_lag_frame_xx * sin_theta_14;
-    w[394] = r_seg_14_xz;
     let r_seg_14_yx = r_j14_lag_frame_yx * cos_theta_14
         + r_j14_flap_frame_yz * sin_theta_14;
     let r_seg_14_yz = r_j14_flap_frame_yz * cos_theta_14
         - r_j14_lag_frame_yx * sin_theta_14;
-    w[395] = r_seg_14_yz;
     let r_seg_14_zx = r_j14_lag_frame_zx * cos_theta_14
         + r_j14_flap_frame_zz * sin_theta_14;
     let r_seg_14_zz = r_j14_flap_frame_zz * cos_theta_14
         - r_j14_lag_frame_zx * sin_theta_14;
-    w[396] = r_seg_14_zz;
     let sl_j14_pitch_x = o_j14_lag_frame_z * r_j14_flap_frame_yy
         - o_j14_lag_frame_y * r_j14_flap_frame_zy;
-    w[397] = sl_j14_pitch_x;
     let sl_j14_pitch_y = o_j14_lag_frame_x * r_j14_flap_frame_zy
         - o_j14_lag_frame_z * r_j14_flap_frame_xy;
-    w[398] = sl_j14_pitch_y;
     let sl_j14_pitch_z = o_j14_lag_frame_y * r_j14_flap_frame_xy
         - o_j14_lag_frame_x * r_j14_flap_frame_yy;
-    w[399] = sl_j14_pitch_z;
-    let omega_seg_14_x = omega_j14_flap_frame_x
-        + (-(r_j14_flap_frame_xy * theta_14_dot));
-    w[400] = omega_seg_14_x;
-    let omega_seg_14_y = omega_j14_flap_frame_y
-        + (-(r_j14_flap_frame_yy * theta_14_dot));
-    w[401] = omega_seg_14_y;
-    let omega_seg_14_z = omega_j14_flap_frame_z
-        + (-(r_j14_flap_frame_zy * theta_14_dot));
-    w[402] = omega_seg_14_z;
-    let v_seg_14_x = v_j14_flap_frame_x + sl_j14_pitch_x * theta_14_dot;
-    w[403] = v_seg_14_x;
-    let v_seg_14_y = v_j14_flap_frame_y + sl_j14_pitch_y * theta_14_dot;
-    w[404] = v_seg_14_y;
-    let v_seg_14_z = v_j14_flap_frame_z + sl_j14_pitch_z * theta_14_dot;
-    w[405] = v_seg_14_z;
-    let alpha_seg_14_x = alpha_seg_13_x
-        + zeta_14_dot * (r_seg_13_zz * omega_seg_13_y - r_seg_13_yz * omega_seg_13_z)
-        + beta_14_dot
-            * (r_j14_lag_frame_yx * omega_j14_lag_frame_z
-                - r_j14_lag_frame_zx * omega_j14_lag_frame_y)
-        + theta_14_dot
-            * (r_j14_flap_frame_yy * omega_j14_flap_frame_z
-                - r_j14_flap_frame_zy * omega_j14_flap_frame_y);
-    w[406] = alpha_seg_14_x;
-    let alpha_seg_14_y = alpha_seg_13_y
-        + zeta_14_dot * (r_seg_13_xz * omega_seg_13_z - r_seg_13_zz * omega_seg_13_x)
-        + beta_14_dot
-            * (r_j14_lag_frame_zx * omega_j14_lag_frame_x
-                - r_j14_lag_frame_xx * omega_j14_lag_frame_z)
-        + theta_14_dot
-            * (r_j14_flap_frame_zy * omega_j14_flap_frame_x
-                - r_j14_flap_frame_xy * omega_j14_flap_frame_z);
-    w[407] = alpha_seg_14_y;
-    let alpha_seg_14_z = alpha_seg_13_z
-        + zeta_14_dot * (r_seg_13_yz * omega_seg_13_x - r_seg_13_xz * omega_seg_13_y)
-        + beta_14_dot
-            * (r_j14_lag_frame_xx * omega_j14_lag_frame_y
-                - r_j14_lag_frame_yx * omega_j14_lag_frame_x)
-        + theta_14_dot
-            * (r_j14_flap_frame_xy * omega_j14_flap_frame_y
-                - r_j14_flap_frame_yy * omega_j14_flap_frame_x);
-    w[408] = alpha_seg_14_z;
-    let a_seg_14_x = a_seg_13_x
-        + zeta_14_dot
-            * (omega_seg_13_y * sl_j14_lag_z - omega_seg_13_z * sl_j14_lag_y
-                + r_seg_13_zz * v_seg_13_y - r_seg_13_yz * v_seg_13_z)
-        + beta_14_dot
-            * (omega_j14_lag_frame_y * sl_j14_flap_z
-                - omega_j14_lag_frame_z * sl_j14_flap_y
-                + r_j14_lag_frame_yx * v_j14_lag_frame_z
-                - r_j14_lag_frame_zx * v_j14_lag_frame_y)
-        + theta_14_dot
-            * (omega_j14_flap_frame_y * sl_j14_pitch_z
-                - omega_j14_flap_frame_z * sl_j14_pitch_y
-                + r_j14_flap_frame_yy * v_j14_flap_frame_z
-                - r_j14_flap_frame_zy * v_j14_flap_frame_y);
-    w[409] = a_seg_14_x;
-    let a_seg_14_y = a_seg_13_y
-        + zeta_14_dot
-            * (omega_seg_13_z * sl_j14_lag_x - omega_seg_13_x * sl_j14_lag_z
-                + r_seg_13_xz * v_seg_13_z - r_seg_13_zz * v_seg_13_x)
-        + beta_14_dot
-            * (omega_j14_lag_frame_z * sl_j14_flap_x
-                - omega_j14_lag_frame_x * sl_j14_flap_z
-                + r_j14_lag_frame_zx * v_j14_lag_frame_x
-                - r_j14_lag_frame_xx * v_j14_lag_frame_z)
-        + theta_14_dot
-            * (omega_j14_flap_frame_z * sl_j14_pitch_x
-                - omega_j14_flap_frame_x * sl_j14_pitch_z
-                + r_j14_flap_frame_zy * v_j14_flap_frame_x
-                - r_j14_flap_frame_xy * v_j14_flap_frame_z);
-    w[410] = a_seg_14_y;
-    let a_seg_14_z = a_seg_13_z
-        + zeta_14_dot
-            * (omega_seg_13_x * sl_j14_lag_y - omega_seg_13_y * sl_j14_lag_x
-                + r_seg_13_yz * v_seg_13_x - r_seg_13_xz * v_seg_13_y)
-        + beta_14_dot
-            * (omega_j14_lag_frame_x * sl_j14_flap_y
-                - omega_j14_lag_frame_y * sl_j14_flap_x
-                + r_j14_lag_frame_xx * v_j14_lag_frame_y
-                - r_j14_lag_frame_yx * v_j14_lag_frame_x)
-        + theta_14_dot
-            * (omega_j14_flap_frame_x * sl_j14_pitch_y
-                - omega_j14_flap_frame_y * sl_j14_pitch_x
-                + r_j14_flap_frame_xy * v_j14_flap_frame_y
-                - r_j14_flap_frame_yy * v_j14_flap_frame_x);
-    w[411] = a_seg_14_z;
     let (sin_zeta_15, cos_zeta_15) = zeta_15.sin_cos();
     // j15_lag -> j15_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j15_lag_frame_xx = r_seg_14_xx * cos_zeta_15
         + r_j14_flap_frame_xy * sin_zeta_15;
-    w[412] = r_j15_lag_frame_xx;
     let r_j15_lag_frame_xy = r_j14_flap_frame_xy * cos_zeta_15
         - r_seg_14_xx * sin_zeta_15;
     let r_j15_lag_frame_yx = r_seg_14_yx * cos_zeta_15
         + r_j14_flap_frame_yy * sin_zeta_15;
-    w[413] = r_j15_lag_frame_yx;
     let r_j15_lag_frame_yy = r_j14_flap_frame_yy * cos_zeta_15
         - r_seg_14_yx * sin_zeta_15;
     let r_j15_lag_frame_zx = r_seg_14_zx * cos_zeta_15
         + r_j14_flap_frame_zy * sin_zeta_15;
-    w[414] = r_j15_lag_frame_zx;
     let r_j15_lag_frame_zy = r_j14_flap_frame_zy * cos_zeta_15
         - r_seg_14_zx * sin_zeta_15;
     let o_j15_lag_frame_x = o_j14_lag_frame_x + (-(0.05 * L * r_j14_flap_frame_xy));
     let o_j15_lag_frame_y = o_j14_lag_frame_y + (-(0.05 * L * r_j14_flap_frame_yy));
     let o_j15_lag_frame_z = o_j14_lag_frame_z + (-(0.05 * L * r_j14_flap_frame_zy));
     let sl_j15_lag_x = r_seg_14_zz * o_j15_lag_frame_y - r_seg_14_yz * o_j15_lag_frame_z;
-    w[415] = sl_j15_lag_x;
     let sl_j15_lag_y = r_seg_14_xz * o_j15_lag_frame_z - r_seg_14_zz * o_j15_lag_frame_x;
-    w[416] = sl_j15_lag_y;
     let sl_j15_lag_z = r_seg_14_yz * o_j15_lag_frame_x - r_seg_14_xz * o_j15_lag_frame_y;
-    w[417] = sl_j15_lag_z;
-    let omega_j15_lag_frame_x = omega_seg_14_x + r_seg_14_xz * zeta_15_dot;
-    let omega_j15_lag_frame_y = omega_seg_14_y + r_seg_14_yz * zeta_15_dot;
-    let omega_j15_lag_frame_z = omega_seg_14_z + r_seg_14_zz * zeta_15_dot;
-    let v_j15_lag_frame_x = v_seg_14_x + sl_j15_lag_x * zeta_15_dot;
-    let v_j15_lag_frame_y = v_seg_14_y + sl_j15_lag_y * zeta_15_dot;
-    let v_j15_lag_frame_z = v_seg_14_z + sl_j15_lag_z * zeta_15_dot;
     let (sin_beta_15, cos_beta_15) = beta_15.sin_cos();
     // j15_flap -> j15_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j15_flap_frame_xy = r_j15_lag_frame_xy * cos_beta_15
         - r_seg_14_xz * sin_beta_15;
-    w[418] = r_j15_flap_frame_xy;
     let r_j15_flap_frame_xz = r_j15_lag_frame_xy * sin_beta_15
         + r_seg_14_xz * cos_beta_15;
     let r_j15_flap_frame_yy = r_j15_lag_frame_yy * cos_beta_15
         - r_seg_14_yz * sin_beta_15;
-    w[419] = r_j15_flap_frame_yy;
     let r_j15_flap_frame_yz = r_j15_lag_frame_yy * sin_beta_15
         + r_seg_14_yz * cos_beta_15;
     let r_j15_flap_frame_zy = r_j15_lag_frame_zy * cos_beta_15
         - r_seg_14_zz * sin_beta_15;
-    w[420] = r_j15_flap_frame_zy;
     let r_j15_flap_frame_zz = r_j15_lag_frame_zy * sin_beta_15
         + r_seg_14_zz * cos_beta_15;
     let sl_j15_flap_x = r_j15_lag_frame_yx * o_j15_lag_frame_z
         - r_j15_lag_frame_zx * o_j15_lag_frame_y;
-    w[421] = sl_j15_flap_x;
     let sl_j15_flap_y = r_j15_lag_frame_zx * o_j15_lag_frame_x
         - r_j15_lag_frame_xx * o_j15_lag_frame_z;
-    w[422] = sl_j15_flap_y;
     let sl_j15_flap_z = r_j15_lag_frame_xx * o_j15_lag_frame_y
         - r_j15_lag_frame_yx * o_j15_lag_frame_x;
-    w[423] = sl_j15_flap_z;
-    let omega_j15_flap_frame_x = omega_j15_lag_frame_x
-        + (-(r_j15_lag_frame_xx * beta_15_dot));
-    let omega_j15_flap_frame_y = omega_j15_lag_frame_y
-        + (-(r_j15_lag_frame_yx * beta_15_dot));
-    let omega_j15_flap_frame_z = omega_j15_lag_frame_z
-        + (-(r_j15_lag_frame_zx * beta_15_dot));
-    let v_j15_flap_frame_x = v_j15_lag_frame_x + sl_j15_flap_x * beta_15_dot;
-    let v_j15_flap_frame_y = v_j15_lag_frame_y + sl_j15_flap_y * beta_15_dot;
-    let v_j15_flap_frame_z = v_j15_lag_frame_z + sl_j15_flap_z * beta_15_dot;
     let (sin_theta_15, cos_theta_15) = theta_15.sin_cos();
     // j15_pitch -> seg_15: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_15_xx = r_j15_lag_frame_xx * cos_theta_15
         + r_j15_flap_frame_xz * sin_theta_15;
-    w[424] = r_seg_15_xx;
     let r_seg_15_xz = r_j15_flap_frame_xz * cos_theta_15
         - r_j15_lag_frame_xx * sin_theta_15;
-    w[425] = r_seg_15_xz;
     let r_seg_15_yx = r_j15_lag_frame_yx * cos_theta_15
         + r_j15_flap_frame_yz * sin_theta_15;
-    w[426] = r_seg_15_yx;
     let r_seg_15_yz = r_j15_flap_frame_yz * cos_theta_15
         - r_j15_lag_frame_yx * sin_theta_15;
-    w[427] = r_seg_15_yz;
     let r_seg_15_zx = r_j15_lag_frame_zx * cos_theta_15
         + r_j15_flap_frame_zz * sin_theta_15;
-    w[428] = r_seg_15_zx;
     let r_seg_15_zz = r_j15_flap_frame_zz * cos_theta_15
         - r_j15_lag_frame_zx * sin_theta_15;
-    w[429] = r_seg_15_zz;
     let sl_j15_pitch_x = o_j15_lag_frame_z * r_j15_flap_frame_yy
         - o_j15_lag_frame_y * r_j15_flap_frame_zy;
-    w[430] = sl_j15_pitch_x;
     let sl_j15_pitch_y = o_j15_lag_frame_x * r_j15_flap_frame_zy
         - o_j15_lag_frame_z * r_j15_flap_frame_xy;
-    w[431] = sl_j15_pitch_y;
     let sl_j15_pitch_z = o_j15_lag_frame_y * r_j15_flap_frame_xy
         - o_j15_lag_frame_x * r_j15_flap_frame_yy;
-    w[432] = sl_j15_pitch_z;
-    let omega_seg_15_x = omega_j15_flap_frame_x
-        + (-(r_j15_flap_frame_xy * theta_15_dot));
-    w[433] = omega_seg_15_x;
-    let omega_seg_15_y = omega_j15_flap_frame_y
-        + (-(r_j15_flap_frame_yy * theta_15_dot));
-    w[434] = omega_seg_15_y;
-    let omega_seg_15_z = omega_j15_flap_frame_z
-        + (-(r_j15_flap_frame_zy * theta_15_dot));
-    w[435] = omega_seg_15_z;
-    let v_seg_15_x = v_j15_flap_frame_x + sl_j15_pitch_x * theta_15_dot;
-    w[436] = v_seg_15_x;
-    let v_seg_15_y = v_j15_flap_frame_y + sl_j15_pitch_y * theta_15_dot;
-    w[437] = v_seg_15_y;
-    let v_seg_15_z = v_j15_flap_frame_z + sl_j15_pitch_z * theta_15_dot;
-    w[438] = v_seg_15_z;
-    let alpha_seg_15_x = alpha_seg_14_x
-        + zeta_15_dot * (r_seg_14_zz * omega_seg_14_y - r_seg_14_yz * omega_seg_14_z)
-        + beta_15_dot
-            * (r_j15_lag_frame_yx * omega_j15_lag_frame_z
-                - r_j15_lag_frame_zx * omega_j15_lag_frame_y)
-        + theta_15_dot
-            * (r_j15_flap_frame_yy * omega_j15_flap_frame_z
-                - r_j15_flap_frame_zy * omega_j15_flap_frame_y);
-    w[439] = alpha_seg_15_x;
-    let alpha_seg_15_y = alpha_seg_14_y
-        + zeta_15_dot * (r_seg_14_xz * omega_seg_14_z - r_seg_14_zz * omega_seg_14_x)
-        + beta_15_dot
-            * (r_j15_lag_frame_zx * omega_j15_lag_frame_x
-                - r_j15_lag_frame_xx * omega_j15_lag_frame_z)
-        + theta_15_dot
-            * (r_j15_flap_frame_zy * omega_j15_flap_frame_x
-                - r_j15_flap_frame_xy * omega_j15_flap_frame_z);
-    w[440] = alpha_seg_15_y;
-    let alpha_seg_15_z = alpha_seg_14_z
-        + zeta_15_dot * (r_seg_14_yz * omega_seg_14_x - r_seg_14_xz * omega_seg_14_y)
-        + beta_15_dot
-            * (r_j15_lag_frame_xx * omega_j15_lag_frame_y
-                - r_j15_lag_frame_yx * omega_j15_lag_frame_x)
-        + theta_15_dot
-            * (r_j15_flap_frame_xy * omega_j15_flap_frame_y
-                - r_j15_flap_frame_yy * omega_j15_flap_frame_x);
-    w[441] = alpha_seg_15_z;
-    let a_seg_15_x = a_seg_14_x
-        + zeta_15_dot
-            * (omega_seg_14_y * sl_j15_lag_z - omega_seg_14_z * sl_j15_lag_y
-                + r_seg_14_zz * v_seg_14_y - r_seg_14_yz * v_seg_14_z)
-        + beta_15_dot
-            * (omega_j15_lag_frame_y * sl_j15_flap_z
-                - omega_j15_lag_frame_z * sl_j15_flap_y
-                + r_j15_lag_frame_yx * v_j15_lag_frame_z
-                - r_j15_lag_frame_zx * v_j15_lag_frame_y)
-        + theta_15_dot
-            * (omega_j15_flap_frame_y * sl_j15_pitch_z
-                - omega_j15_flap_frame_z * sl_j15_pitch_y
-                + r_j15_flap_frame_yy * v_j15_flap_frame_z
-                - r_j15_flap_frame_zy * v_j15_flap_frame_y);
-    w[442] = a_seg_15_x;
-    let a_seg_15_y = a_seg_14_y
-        + zeta_15_dot
-            * (omega_seg_14_z * sl_j15_lag_x - omega_seg_14_x * sl_j15_lag_z
-                + r_seg_14_xz * v_seg_14_z - r_seg_14_zz * v_seg_14_x)
-        + beta_15_dot
-            * (omega_j15_lag_frame_z * sl_j15_flap_x
-                - omega_j15_lag_frame_x * sl_j15_flap_z
-                + r_j15_lag_frame_zx * v_j15_lag_frame_x
-                - r_j15_lag_frame_xx * v_j15_lag_frame_z)
-        + theta_15_dot
-            * (omega_j15_flap_frame_z * sl_j15_pitch_x
-                - omega_j15_flap_frame_x * sl_j15_pitch_z
-                + r_j15_flap_frame_zy * v_j15_flap_frame_x
-                - r_j15_flap_frame_xy * v_j15_flap_frame_z);
-    w[443] = a_seg_15_y;
-    let a_seg_15_z = a_seg_14_z
-        + zeta_15_dot
-            * (omega_seg_14_x * sl_j15_lag_y - omega_seg_14_y * sl_j15_lag_x
-                + r_seg_14_yz * v_seg_14_x - r_seg_14_xz * v_seg_14_y)
-        + beta_15_dot
-            * (omega_j15_lag_frame_x * sl_j15_flap_y
-                - omega_j15_lag_frame_y * sl_j15_flap_x
-                + r_j15_lag_frame_xx * v_j15_lag_frame_y
-                - r_j15_lag_frame_yx * v_j15_lag_frame_x)
-        + theta_15_dot
-            * (omega_j15_flap_frame_x * sl_j15_pitch_y
-                - omega_j15_flap_frame_y * sl_j15_pitch_x
-                + r_j15_flap_frame_xy * v_j15_flap_frame_y
-                - r_j15_flap_frame_yy * v_j15_flap_frame_x);
-    w[444] = a_seg_15_z;
     let (sin_zeta_16, cos_zeta_16) = zeta_16.sin_cos();
     // j16_lag -> j16_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j16_lag_frame_xx = r_seg_15_xx * cos_zeta_16
         + r_j15_flap_frame_xy * sin_zeta_16;
-    w[445] = r_j16_lag_frame_xx;
     let r_j16_lag_frame_xy = r_j15_flap_frame_xy * cos_zeta_16
         - r_seg_15_xx * sin_zeta_16;
     let r_j16_lag_frame_yx = r_seg_15_yx * cos_zeta_16
         + r_j15_flap_frame_yy * sin_zeta_16;
-    w[446] = r_j16_lag_frame_yx;
     let r_j16_lag_frame_yy = r_j15_flap_frame_yy * cos_zeta_16
         - r_seg_15_yx * sin_zeta_16;
     let r_j16_lag_frame_zx = r_seg_15_zx * cos_zeta_16
         + r_j15_flap_frame_zy * sin_zeta_16;
-    w[447] = r_j16_lag_frame_zx;
     let r_j16_lag_frame_zy = r_j15_flap_frame_zy * cos_zeta_16
         - r_seg_15_zx * sin_zeta_16;
     let o_j16_lag_frame_x = o_j15_lag_frame_x + (-(0.05 * L * r_j15_flap_frame_xy));
-    w[448] = o_j16_lag_frame_x;
     let o_j16_lag_frame_y = o_j15_lag_frame_y + (-(0.05 * L * r_j15_flap_frame_yy));
-    w[449] = o_j16_lag_frame_y;
     let o_j16_lag_frame_z = o_j15_lag_frame_z + (-(0.05 * L * r_j15_flap_frame_zy));
-    w[450] = o_j16_lag_frame_z;
     let sl_j16_lag_x = r_seg_15_zz * o_j16_lag_frame_y - r_seg_15_yz * o_j16_lag_frame_z;
-    w[451] = sl_j16_lag_x;
     let sl_j16_lag_y = r_seg_15_xz * o_j16_lag_frame_z - r_seg_15_zz * o_j16_lag_frame_x;
-    w[452] = sl_j16_lag_y;
     let sl_j16_lag_z = r_seg_15_yz * o_j16_lag_frame_x - r_seg_15_xz * o_j16_lag_frame_y;
-    w[453] = sl_j16_lag_z;
-    let omega_j16_lag_frame_x = omega_seg_15_x + r_seg_15_xz * zeta_16_dot;
-    let omega_j16_lag_frame_y = omega_seg_15_y + r_seg_15_yz * zeta_16_dot;
-    let omega_j16_lag_frame_z = omega_seg_15_z + r_seg_15_zz * zeta_16_dot;
-    let v_j16_lag_frame_x = v_seg_15_x + sl_j16_lag_x * zeta_16_dot;
-    let v_j16_lag_frame_y = v_seg_15_y + sl_j16_lag_y * zeta_16_dot;
-    let v_j16_lag_frame_z = v_seg_15_z + sl_j16_lag_z * zeta_16_dot;
     let (sin_beta_16, cos_beta_16) = beta_16.sin_cos();
     // j16_flap -> j16_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j16_flap_frame_xy = r_j16_lag_frame_xy * cos_beta_16
         - r_seg_15_xz * sin_beta_16;
-    w[454] = r_j16_flap_frame_xy;
     let r_j16_flap_frame_xz = r_j16_lag_frame_xy * sin_beta_16
         + r_seg_15_xz * cos_beta_16;
     let r_j16_flap_frame_yy = r_j16_lag_frame_yy * cos_beta_16
         - r_seg_15_yz * sin_beta_16;
-    w[455] = r_j16_flap_frame_yy;
     let r_j16_flap_frame_yz = r_j16_lag_frame_yy * sin_beta_16
         + r_seg_15_yz * cos_beta_16;
     let r_j16_flap_frame_zy = r_j16_lag_frame_zy * cos_beta_16
         - r_seg_15_zz * sin_beta_16;
-    w[456] = r_j16_flap_frame_zy;
     let r_j16_flap_frame_zz = r_j16_lag_frame_zy * sin_beta_16
         + r_seg_15_zz * cos_beta_16;
     let sl_j16_flap_x = r_j16_lag_frame_yx * o_j16_lag_frame_z
         - r_j16_lag_frame_zx * o_j16_lag_frame_y;
-    w[457] = sl_j16_flap_x;
     let sl_j16_flap_y = r_j16_lag_frame_zx * o_j16_lag_frame_x
         - r_j16_lag_frame_xx * o_j16_lag_frame_z;
-    w[458] = sl_j16_flap_y;
     let sl_j16_flap_z = r_j16_lag_frame_xx * o_j16_lag_frame_y
         - r_j16_lag_frame_yx * o_j16_lag_frame_x;
-    w[459] = sl_j16_flap_z;
-    let omega_j16_flap_frame_x = omega_j16_lag_frame_x
-        + (-(r_j16_lag_frame_xx * beta_16_dot));
-    let omega_j16_flap_frame_y = omega_j16_lag_frame_y
-        + (-(r_j16_lag_frame_yx * beta_16_dot));
-    let omega_j16_flap_frame_z = omega_j16_lag_frame_z
-        + (-(r_j16_lag_frame_zx * beta_16_dot));
-    let v_j16_flap_frame_x = v_j16_lag_frame_x + sl_j16_flap_x * beta_16_dot;
-    let v_j16_flap_frame_y = v_j16_lag_frame_y + sl_j16_flap_y * beta_16_dot;
-    let v_j16_flap_frame_z = v_j16_lag_frame_z + sl_j16_flap_z * beta_16_dot;
     let (sin_theta_16, cos_theta_16) = theta_16.sin_cos();
     // j16_pitch -> seg_16: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_16_xx = r_j16_lag_frame_xx * cos_theta_16
         + r_j16_flap_frame_xz * sin_theta_16;
-    w[460] = r_seg_16_xx;
     let r_seg_16_xz = r_j16_flap_frame_xz * cos_theta_16
         - r_j16_lag_frame_xx * sin_theta_16;
-    w[461] = r_seg_16_xz;
     let r_seg_16_yx = r_j16_lag_frame_yx * cos_theta_16
         + r_j16_flap_frame_yz * sin_theta_16;
-    w[462] = r_seg_16_yx;
     let r_seg_16_yz = r_j16_flap_frame_yz * cos_theta_16
         - r_j16_lag_frame_yx * sin_theta_16;
-    w[463] = r_seg_16_yz;
     let r_seg_16_zx = r_j16_lag_frame_zx * cos_theta_16
         + r_j16_flap_frame_zz * sin_theta_16;
-    w[464] = r_seg_16_zx;
     let r_seg_16_zz = r_j16_flap_frame_zz * cos_theta_16
         - r_j16_lag_frame_zx * sin_theta_16;
-    w[465] = r_seg_16_zz;
     let sl_j16_pitch_x = o_j16_lag_frame_z * r_j16_flap_frame_yy
         - o_j16_lag_frame_y * r_j16_flap_frame_zy;
-    w[466] = sl_j16_pitch_x;
     let sl_j16_pitch_y = o_j16_lag_frame_x * r_j16_flap_frame_zy
         - o_j16_lag_frame_z * r_j16_flap_frame_xy;
-    w[467] = sl_j16_pitch_y;
     let sl_j16_pitch_z = o_j16_lag_frame_y * r_j16_flap_frame_xy
         - o_j16_lag_frame_x * r_j16_flap_frame_yy;
-    w[468] = sl_j16_pitch_z;
-    let omega_seg_16_x = omega_j16_flap_frame_x
-        + (-(r_j16_flap_frame_xy * theta_16_dot));
-    w[469] = omega_seg_16_x;
-    let omega_seg_16_y = omega_j16_flap_frame_y
-        + (-(r_j16_flap_frame_yy * theta_16_dot));
-    w[470] = omega_seg_16_y;
-    let omega_seg_16_z = omega_j16_flap_frame_z
-        + (-(r_j16_flap_frame_zy * theta_16_dot));
-    w[471] = omega_seg_16_z;
-    let v_seg_16_x = v_j16_flap_frame_x + sl_j16_pitch_x * theta_16_dot;
-    w[472] = v_seg_16_x;
-    let v_seg_16_y = v_j16_flap_frame_y + sl_j16_pitch_y * theta_16_dot;
-    w[473] = v_seg_16_y;
-    let v_seg_16_z = v_j16_flap_frame_z + sl_j16_pitch_z * theta_16_dot;
-    w[474] = v_seg_16_z;
-    let alpha_seg_16_x = alpha_seg_15_x
-        + zeta_16_dot * (r_seg_15_zz * omega_seg_15_y - r_seg_15_yz * omega_seg_15_z)
-        + beta_16_dot
-            * (r_j16_lag_frame_yx * omega_j16_lag_frame_z
-                - r_j16_lag_frame_zx * omega_j16_lag_frame_y)
-        + theta_16_dot
-            * (r_j16_flap_frame_yy * omega_j16_flap_frame_z
-                - r_j16_flap_frame_zy * omega_j16_flap_frame_y);
-    w[475] = alpha_seg_16_x;
-    let alpha_seg_16_y = alpha_seg_15_y
-        + zeta_16_dot * (r_seg_15_xz * omega_seg_15_z - r_seg_15_zz * omega_seg_15_x)
-        + beta_16_dot
-            * (r_j16_lag_frame_zx * omega_j16_lag_frame_x
-                - r_j16_lag_frame_xx * omega_j16_lag_frame_z)
-        + theta_16_dot
-            * (r_j16_flap_frame_zy * omega_j16_flap_frame_x
-                - r_j16_flap_frame_xy * omega_j16_flap_frame_z);
-    w[476] = alpha_seg_16_y;
-    let alpha_seg_16_z = alpha_seg_15_z
-        + zeta_16_dot * (r_seg_15_yz * omega_seg_15_x - r_seg_15_xz * omega_seg_15_y)
-        + beta_16_dot
-            * (r_j16_lag_frame_xx * omega_j16_lag_frame_y
-                - r_j16_lag_frame_yx * omega_j16_lag_frame_x)
-        + theta_16_dot
-            * (r_j16_flap_frame_xy * omega_j16_flap_frame_y
-                - r_j16_flap_frame_yy * omega_j16_flap_frame_x);
-    w[477] = alpha_seg_16_z;
-    let a_seg_16_x = a_seg_15_x
-        + zeta_16_dot
-            * (omega_seg_15_y * sl_j16_lag_z - omega_seg_15_z * sl_j16_lag_y
-                + r_seg_15_zz * v_seg_15_y - r_seg_15_yz * v_seg_15_z)
-        + beta_16_dot
-            * (omega_j16_lag_frame_y * sl_j16_flap_z
-                - omega_j16_lag_frame_z * sl_j16_flap_y
-                + r_j16_lag_frame_yx * v_j16_lag_frame_z
-                - r_j16_lag_frame_zx * v_j16_lag_frame_y)
-        + theta_16_dot
-            * (omega_j16_flap_frame_y * sl_j16_pitch_z
-                - omega_j16_flap_frame_z * sl_j16_pitch_y
-                + r_j16_flap_frame_yy * v_j16_flap_frame_z
-                - r_j16_flap_frame_zy * v_j16_flap_frame_y);
-    w[478] = a_seg_16_x;
-    let a_seg_16_y = a_seg_15_y
-        + zeta_16_dot
-            * (omega_seg_15_z * sl_j16_lag_x - omega_seg_15_x * sl_j16_lag_z
-                + r_seg_15_xz * v_seg_15_z - r_seg_15_zz * v_seg_15_x)
-        + beta_16_dot
-            * (omega_j16_lag_frame_z * sl_j16_flap_x
-                - omega_j16_lag_frame_x * sl_j16_flap_z
-                + r_j16_lag_frame_zx * v_j16_lag_frame_x
-                - r_j16_lag_frame_xx * v_j16_lag_frame_z)
-        + theta_16_dot
-            * (omega_j16_flap_frame_z * sl_j16_pitch_x
-                - omega_j16_flap_frame_x * sl_j16_pitch_z
-                + r_j16_flap_frame_zy * v_j16_flap_frame_x
-                - r_j16_flap_frame_xy * v_j16_flap_frame_z);
-    w[479] = a_seg_16_y;
-    let a_seg_16_z = a_seg_15_z
-        + zeta_16_dot
-            * (omega_seg_15_x * sl_j16_lag_y - omega_seg_15_y * sl_j16_lag_x
-                + r_seg_15_yz * v_seg_15_x - r_seg_15_xz * v_seg_15_y)
-        + beta_16_dot
-            * (omega_j16_lag_frame_x * sl_j16_flap_y
-                - omega_j16_lag_frame_y * sl_j16_flap_x
-                + r_j16_lag_frame_xx * v_j16_lag_frame_y
-                - r_j16_lag_frame_yx * v_j16_lag_frame_x)
-        + theta_16_dot
-            * (omega_j16_flap_frame_x * sl_j16_pitch_y
-                - omega_j16_flap_frame_y * sl_j16_pitch_x
-                + r_j16_flap_frame_xy * v_j16_flap_frame_y
-                - r_j16_flap_frame_yy * v_j16_flap_frame_x);
-    w[480] = a_seg_16_z;
     let (sin_zeta_17, cos_zeta_17) = zeta_17.sin_cos();
     // j17_lag -> j17_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j17_lag_frame_xx = r_seg_16_xx * cos_zeta_17
         + r_j16_flap_frame_xy * sin_zeta_17;
-    w[481] = r_j17_lag_frame_xx;
     let r_j17_lag_frame_xy = r_j16_flap_frame_xy * cos_zeta_17
         - r_seg_16_xx * sin_zeta_17;
     let r_j17_lag_frame_yx = r_seg_16_yx * cos_zeta_17
         + r_j16_flap_frame_yy * sin_zeta_17;
-    w[482] = r_j17_lag_frame_yx;
     let r_j17_lag_frame_yy = r_j16_flap_frame_yy * cos_zeta_17
         - r_seg_16_yx * sin_zeta_17;
     let r_j17_lag_frame_zx = r_seg_16_zx * cos_zeta_17
         + r_j16_flap_frame_zy * sin_zeta_17;
-    w[483] = r_j17_lag_frame_zx;
     let r_j17_lag_frame_zy = r_j16_flap_frame_zy * cos_zeta_17
         - r_seg_16_zx * sin_zeta_17;
     let o_j17_lag_frame_x = o_j16_lag_frame_x + (-(0.05 * L * r_j16_flap_frame_xy));
-    w[484] = o_j17_lag_frame_x;
     let o_j17_lag_frame_y = o_j16_lag_frame_y + (-(0.05 * L * r_j16_flap_frame_yy));
-    w[485] = o_j17_lag_frame_y;
     let o_j17_lag_frame_z = o_j16_lag_frame_z + (-(0.05 * L * r_j16_flap_frame_zy));
-    w[486] = o_j17_lag_frame_z;
     let sl_j17_lag_x = r_seg_16_zz * o_j17_lag_frame_y - r_seg_16_yz * o_j17_lag_frame_z;
-    w[487] = sl_j17_lag_x;
     let sl_j17_lag_y = r_seg_16_xz * o_j17_lag_frame_z - r_seg_16_zz * o_j17_lag_frame_x;
-    w[488] = sl_j17_lag_y;
     let sl_j17_lag_z = r_seg_16_yz * o_j17_lag_frame_x - r_seg_16_xz * o_j17_lag_frame_y;
-    w[489] = sl_j17_lag_z;
-    let omega_j17_lag_frame_x = omega_seg_16_x + r_seg_16_xz * zeta_17_dot;
-    let omega_j17_lag_frame_y = omega_seg_16_y + r_seg_16_yz * zeta_17_dot;
-    let omega_j17_lag_frame_z = omega_seg_16_z + r_seg_16_zz * zeta_17_dot;
-    let v_j17_lag_frame_x = v_seg_16_x + sl_j17_lag_x * zeta_17_dot;
-    let v_j17_lag_frame_y = v_seg_16_y + sl_j17_lag_y * zeta_17_dot;
-    let v_j17_lag_frame_z = v_seg_16_z + sl_j17_lag_z * zeta_17_dot;
     let (sin_beta_17, cos_beta_17) = beta_17.sin_cos();
     // j17_flap -> j17_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j17_flap_frame_xy = r_j17_lag_frame_xy * cos_beta_17
         - r_seg_16_xz * sin_beta_17;
-    w[490] = r_j17_flap_frame_xy;
     let r_j17_flap_frame_xz = r_j17_lag_frame_xy * sin_beta_17
         + r_seg_16_xz * cos_beta_17;
     let r_j17_flap_frame_yy = r_j17_lag_frame_yy * cos_beta_17
         - r_seg_16_yz * sin_beta_17;
-    w[491] = r_j17_flap_frame_yy;
     let r_j17_flap_frame_yz = r_j17_lag_frame_yy * sin_beta_17
         + r_seg_16_yz * cos_beta_17;
     let r_j17_flap_frame_zy = r_j17_lag_frame_zy * cos_beta_17
         - r_seg_16_zz * sin_beta_17;
-    w[492] = r_j17_flap_frame_zy;
     let r_j17_flap_frame_zz = r_j17_lag_frame_zy * sin_beta_17
         + r_seg_16_zz * cos_beta_17;
     let sl_j17_flap_x = r_j17_lag_frame_yx * o_j17_lag_frame_z
         - r_j17_lag_frame_zx * o_j17_lag_frame_y;
-    w[493] = sl_j17_flap_x;
     let sl_j17_flap_y = r_j17_lag_frame_zx * o_j17_lag_frame_x
         - r_j17_lag_frame_xx * o_j17_lag_frame_z;
-    w[494] = sl_j17_flap_y;
     let sl_j17_flap_z = r_j17_lag_frame_xx * o_j17_lag_frame_y
         - r_j17_lag_frame_yx * o_j17_lag_frame_x;
-    w[495] = sl_j17_flap_z;
-    let omega_j17_flap_frame_x = omega_j17_lag_frame_x
-        + (-(r_j17_lag_frame_xx * beta_17_dot));
-    let omega_j17_flap_frame_y = omega_j17_lag_frame_y
-        + (-(r_j17_lag_frame_yx * beta_17_dot));
-    let omega_j17_flap_frame_z = omega_j17_lag_frame_z
-        + (-(r_j17_lag_frame_zx * beta_17_dot));
-    let v_j17_flap_frame_x = v_j17_lag_frame_x + sl_j17_flap_x * beta_17_dot;
-    let v_j17_flap_frame_y = v_j17_lag_frame_y + sl_j17_flap_y * beta_17_dot;
-    let v_j17_flap_frame_z = v_j17_lag_frame_z + sl_j17_flap_z * beta_17_dot;
     let (sin_theta_17, cos_theta_17) = theta_17.sin_cos();
     // j17_pitch -> seg_17: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_17_xx = r_j17_lag_frame_xx * cos_theta_17
         + r_j17_flap_frame_xz * sin_theta_17;
-    w[496] = r_seg_17_xx;
     let r_seg_17_xz = r_j17_flap_frame_xz * cos_theta_17
         - r_j17_lag_frame_xx * sin_theta_17;
-    w[497] = r_seg_17_xz;
     let r_seg_17_yx = r_j17_lag_frame_yx * cos_theta_17
         + r_j17_flap_frame_yz * sin_theta_17;
-    w[498] = r_seg_17_yx;
     let r_seg_17_yz = r_j17_flap_frame_yz * cos_theta_17
         - r_j17_lag_frame_yx * sin_theta_17;
-    w[499] = r_seg_17_yz;
     let r_seg_17_zx = r_j17_lag_frame_zx * cos_theta_17
         + r_j17_flap_frame_zz * sin_theta_17;
-    w[500] = r_seg_17_zx;
     let r_seg_17_zz = r_j17_flap_frame_zz * cos_theta_17
         - r_j17_lag_frame_zx * sin_theta_17;
-    w[501] = r_seg_17_zz;
     let sl_j17_pitch_x = o_j17_lag_frame_z * r_j17_flap_frame_yy
         - o_j17_lag_frame_y * r_j17_flap_frame_zy;
-    w[502] = sl_j17_pitch_x;
     let sl_j17_pitch_y = o_j17_lag_frame_x * r_j17_flap_frame_zy
         - o_j17_lag_frame_z * r_j17_flap_frame_xy;
-    w[503] = sl_j17_pitch_y;
     let sl_j17_pitch_z = o_j17_lag_frame_y * r_j17_flap_frame_xy
         - o_j17_lag_frame_x * r_j17_flap_frame_yy;
-    w[504] = sl_j17_pitch_z;
-    let omega_seg_17_x = omega_j17_flap_frame_x
-        + (-(r_j17_flap_frame_xy * theta_17_dot));
-    w[505] = omega_seg_17_x;
-    let omega_seg_17_y = omega_j17_flap_frame_y
-        + (-(r_j17_flap_frame_yy * theta_17_dot));
-    w[506] = omega_seg_17_y;
-    let omega_seg_17_z = omega_j17_flap_frame_z
-        + (-(r_j17_flap_frame_zy * theta_17_dot));
-    w[507] = omega_seg_17_z;
-    let v_seg_17_x = v_j17_flap_frame_x + sl_j17_pitch_x * theta_17_dot;
-    w[508] = v_seg_17_x;
-    let v_seg_17_y = v_j17_flap_frame_y + sl_j17_pitch_y * theta_17_dot;
-    w[509] = v_seg_17_y;
-    let v_seg_17_z = v_j17_flap_frame_z + sl_j17_pitch_z * theta_17_dot;
-    w[510] = v_seg_17_z;
-    let alpha_seg_17_x = alpha_seg_16_x
-        + zeta_17_dot * (r_seg_16_zz * omega_seg_16_y - r_seg_16_yz * omega_seg_16_z)
-        + beta_17_dot
-            * (r_j17_lag_frame_yx * omega_j17_lag_frame_z
-                - r_j17_lag_frame_zx * omega_j17_lag_frame_y)
-        + theta_17_dot
-            * (r_j17_flap_frame_yy * omega_j17_flap_frame_z
-                - r_j17_flap_frame_zy * omega_j17_flap_frame_y);
-    w[511] = alpha_seg_17_x;
-    let alpha_seg_17_y = alpha_seg_16_y
-        + zeta_17_dot * (r_seg_16_xz * omega_seg_16_z - r_seg_16_zz * omega_seg_16_x)
-        + beta_17_dot
-            * (r_j17_lag_frame_zx * omega_j17_lag_frame_x
-                - r_j17_lag_frame_xx * omega_j17_lag_frame_z)
-        + theta_17_dot
-            * (r_j17_flap_frame_zy * omega_j17_flap_frame_x
-                - r_j17_flap_frame_xy * omega_j17_flap_frame_z);
-    w[512] = alpha_seg_17_y;
-    let alpha_seg_17_z = alpha_seg_16_z
-        + zeta_17_dot * (r_seg_16_yz * omega_seg_16_x - r_seg_16_xz * omega_seg_16_y)
-        + beta_17_dot
-            * (r_j17_lag_frame_xx * omega_j17_lag_frame_y
-                - r_j17_lag_frame_yx * omega_j17_lag_frame_x)
-        + theta_17_dot
-            * (r_j17_flap_frame_xy * omega_j17_flap_frame_y
-                - r_j17_flap_frame_yy * omega_j17_flap_frame_x);
-    w[513] = alpha_seg_17_z;
-    let a_seg_17_x = a_seg_16_x
-        + zeta_17_dot
-            * (omega_seg_16_y * sl_j17_lag_z - omega_seg_16_z * sl_j17_lag_y
-                + r_seg_16_zz * v_seg_16_y - r_seg_16_yz * v_seg_16_z)
-        + beta_17_dot
-            * (omega_j17_lag_frame_y * sl_j17_flap_z
-                - omega_j17_lag_frame_z * sl_j17_flap_y
-                + r_j17_lag_frame_yx * v_j17_lag_frame_z
-                - r_j17_lag_frame_zx * v_j17_lag_frame_y)
-        + theta_17_dot
-            * (omega_j17_flap_frame_y * sl_j17_pitch_z
-                - omega_j17_flap_frame_z * sl_j17_pitch_y
-                + r_j17_flap_frame_yy * v_j17_flap_frame_z
-                - r_j17_flap_frame_zy * v_j17_flap_frame_y);
-    w[514] = a_seg_17_x;
-    let a_seg_17_y = a_seg_16_y
-        + zeta_17_dot
-            * (omega_seg_16_z * sl_j17_lag_x - omega_seg_16_x * sl_j17_lag_z
-                + r_seg_16_xz * v_seg_16_z - r_seg_16_zz * v_seg_16_x)
-        + beta_17_dot
-            * (omega_j17_lag_frame_z * sl_j17_flap_x
-                - omega_j17_lag_frame_x * sl_j17_flap_z
-                + r_j17_lag_frame_zx * v_j17_lag_frame_x
-                - r_j17_lag_frame_xx * v_j17_lag_frame_z)
-        + theta_17_dot
-            * (omega_j17_flap_frame_z * sl_j17_pitch_x
-                - omega_j17_flap_frame_x * sl_j17_pitch_z
-                + r_j17_flap_frame_zy * v_j17_flap_frame_x
-                - r_j17_flap_frame_xy * v_j17_flap_frame_z);
-    w[515] = a_seg_17_y;
-    let a_seg_17_z = a_seg_16_z
-        + zeta_17_dot
-            * (omega_seg_16_x * sl_j17_lag_y - omega_seg_16_y * sl_j17_lag_x
-                + r_seg_16_yz * v_seg_16_x - r_seg_16_xz * v_seg_16_y)
-        + beta_17_dot
-            * (omega_j17_lag_frame_x * sl_j17_flap_y
-                - omega_j17_lag_frame_y * sl_j17_flap_x
-                + r_j17_lag_frame_xx * v_j17_lag_frame_y
-                - r_j17_lag_frame_yx * v_j17_lag_frame_x)
-        + theta_17_dot
-            * (omega_j17_flap_frame_x * sl_j17_pitch_y
-                - omega_j17_flap_frame_y * sl_j17_pitch_x
-                + r_j17_flap_frame_xy * v_j17_flap_frame_y
-                - r_j17_flap_frame_yy * v_j17_flap_frame_x);
-    w[516] = a_seg_17_z;
     let (sin_zeta_18, cos_zeta_18) = zeta_18.sin_cos();
     // j18_lag -> j18_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j18_lag_frame_xx = r_seg_17_xx * cos_zeta_18
         + r_j17_flap_frame_xy * sin_zeta_18;
-    w[517] = r_j18_lag_frame_xx;
     let r_j18_lag_frame_xy = r_j17_flap_frame_xy * cos_zeta_18
         - r_seg_17_xx * sin_zeta_18;
     let r_j18_lag_frame_yx = r_seg_17_yx * cos_zeta_18
         + r_j17_flap_frame_yy * sin_zeta_18;
-    w[518] = r_j18_lag_frame_yx;
     let r_j18_lag_frame_yy = r_j17_flap_frame_yy * cos_zeta_18
         - r_seg_17_yx * sin_zeta_18;
     let r_j18_lag_frame_zx = r_seg_17_zx * cos_zeta_18
         + r_j17_flap_frame_zy * sin_zeta_18;
-    w[519] = r_j18_lag_frame_zx;
     let r_j18_lag_frame_zy = r_j17_flap_frame_zy * cos_zeta_18
         - r_seg_17_zx * sin_zeta_18;
     let o_j18_lag_frame_x = o_j17_lag_frame_x + (-(0.05 * L * r_j17_flap_frame_xy));
-    w[520] = o_j18_lag_frame_x;
     let o_j18_lag_frame_y = o_j17_lag_frame_y + (-(0.05 * L * r_j17_flap_frame_yy));
-    w[521] = o_j18_lag_frame_y;
     let o_j18_lag_frame_z = o_j17_lag_frame_z + (-(0.05 * L * r_j17_flap_frame_zy));
-    w[522] = o_j18_lag_frame_z;
     let sl_j18_lag_x = r_seg_17_zz * o_j18_lag_frame_y - r_seg_17_yz * o_j18_lag_frame_z;
-    w[523] = sl_j18_lag_x;
     let sl_j18_lag_y = r_seg_17_xz * o_j18_lag_frame_z - r_seg_17_zz * o_j18_lag_frame_x;
-    w[524] = sl_j18_lag_y;
     let sl_j18_lag_z = r_seg_17_yz * o_j18_lag_frame_x - r_seg_17_xz * o_j18_lag_frame_y;
-    w[525] = sl_j18_lag_z;
-    let omega_j18_lag_frame_x = omega_seg_17_x + r_seg_17_xz * zeta_18_dot;
-    let omega_j18_lag_frame_y = omega_seg_17_y + r_seg_17_yz * zeta_18_dot;
-    let omega_j18_lag_frame_z = omega_seg_17_z + r_seg_17_zz * zeta_18_dot;
-    let v_j18_lag_frame_x = v_seg_17_x + sl_j18_lag_x * zeta_18_dot;
-    let v_j18_lag_frame_y = v_seg_17_y + sl_j18_lag_y * zeta_18_dot;
-    let v_j18_lag_frame_z = v_seg_17_z + sl_j18_lag_z * zeta_18_dot;
     let (sin_beta_18, cos_beta_18) = beta_18.sin_cos();
     // j18_flap -> j18_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j18_flap_frame_xy = r_j18_lag_frame_xy * cos_beta_18
         - r_seg_17_xz * sin_beta_18;
-    w[526] = r_j18_flap_frame_xy;
     let r_j18_flap_frame_xz = r_j18_lag_frame_xy * sin_beta_18
         + r_seg_17_xz * cos_beta_18;
     let r_j18_flap_frame_yy = r_j18_lag_frame_yy * cos_beta_18
         - r_seg_17_yz * sin_beta_18;
-    w[527] = r_j18_flap_frame_yy;
     let r_j18_flap_frame_yz = r_j18_lag_frame_yy * sin_beta_18
         + r_seg_17_yz * cos_beta_18;
     let r_j18_flap_frame_zy = r_j18_lag_frame_zy * cos_beta_18
         - r_seg_17_zz * sin_beta_18;
-    w[528] = r_j18_flap_frame_zy;
     let r_j18_flap_frame_zz = r_j18_lag_frame_zy * sin_beta_18
         + r_seg_17_zz * cos_beta_18;
     let sl_j18_flap_x = r_j18_lag_frame_yx * o_j18_lag_frame_z
         - r_j18_lag_frame_zx * o_j18_lag_frame_y;
-    w[529] = sl_j18_flap_x;
     let sl_j18_flap_y = r_j18_lag_frame_zx * o_j18_lag_frame_x
         - r_j18_lag_frame_xx * o_j18_lag_frame_z;
-    w[530] = sl_j18_flap_y;
     let sl_j18_flap_z = r_j18_lag_frame_xx * o_j18_lag_frame_y
         - r_j18_lag_frame_yx * o_j18_lag_frame_x;
-    w[531] = sl_j18_flap_z;
-    let omega_j18_flap_frame_x = omega_j18_lag_frame_x
-        + (-(r_j18_lag_frame_xx * beta_18_dot));
-    let omega_j18_flap_frame_y = omega_j18_lag_frame_y
-        + (-(r_j18_lag_frame_yx * beta_18_dot));
-    let omega_j18_flap_frame_z = omega_j18_lag_frame_z
-        + (-(r_j18_lag_frame_zx * beta_18_dot));
-    let v_j18_flap_frame_x = v_j18_lag_frame_x + sl_j18_flap_x * beta_18_dot;
-    let v_j18_flap_frame_y = v_j18_lag_frame_y + sl_j18_flap_y * beta_18_dot;
-    let v_j18_flap_frame_z = v_j18_lag_frame_z + sl_j18_flap_z * beta_18_dot;
     let (sin_theta_18, cos_theta_18) = theta_18.sin_cos();
     // j18_pitch -> seg_18: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_18_xx = r_j18_lag_frame_xx * cos_theta_18
         + r_j18_flap_frame_xz * sin_theta_18;
-    w[532] = r_seg_18_xx;
     let r_seg_18_xz = r_j18_flap_frame_xz * cos_theta_18
         - r_j18_lag_frame_xx * sin_theta_18;
-    w[533] = r_seg_18_xz;
     let r_seg_18_yx = r_j18_lag_frame_yx * cos_theta_18
         + r_j18_flap_frame_yz * sin_theta_18;
-    w[534] = r_seg_18_yx;
     let r_seg_18_yz = r_j18_flap_frame_yz * cos_theta_18
         - r_j18_lag_frame_yx * sin_theta_18;
-    w[535] = r_seg_18_yz;
     let r_seg_18_zx = r_j18_lag_frame_zx * cos_theta_18
         + r_j18_flap_frame_zz * sin_theta_18;
-    w[536] = r_seg_18_zx;
     let r_seg_18_zz = r_j18_flap_frame_zz * cos_theta_18
         - r_j18_lag_frame_zx * sin_theta_18;
-    w[537] = r_seg_18_zz;
     let sl_j18_pitch_x = o_j18_lag_frame_z * r_j18_flap_frame_yy
         - o_j18_lag_frame_y * r_j18_flap_frame_zy;
-    w[538] = sl_j18_pitch_x;
     let sl_j18_pitch_y = o_j18_lag_frame_x * r_j18_flap_frame_zy
         - o_j18_lag_frame_z * r_j18_flap_frame_xy;
-    w[539] = sl_j18_pitch_y;
     let sl_j18_pitch_z = o_j18_lag_frame_y * r_j18_flap_frame_xy
         - o_j18_lag_frame_x * r_j18_flap_frame_yy;
-    w[540] = sl_j18_pitch_z;
-    let omega_seg_18_x = omega_j18_flap_frame_x
-        + (-(r_j18_flap_frame_xy * theta_18_dot));
-    w[541] = omega_seg_18_x;
-    let omega_seg_18_y = omega_j18_flap_frame_y
-        + (-(r_j18_flap_frame_yy * theta_18_dot));
-    w[542] = omega_seg_18_y;
-    let omega_seg_18_z = omega_j18_flap_frame_z
-        + (-(r_j18_flap_frame_zy * theta_18_dot));
-    w[543] = omega_seg_18_z;
-    let v_seg_18_x = v_j18_flap_frame_x + sl_j18_pitch_x * theta_18_dot;
-    w[544] = v_seg_18_x;
-    let v_seg_18_y = v_j18_flap_frame_y + sl_j18_pitch_y * theta_18_dot;
-    w[545] = v_seg_18_y;
-    let v_seg_18_z = v_j18_flap_frame_z + sl_j18_pitch_z * theta_18_dot;
-    w[546] = v_seg_18_z;
-    let alpha_seg_18_x = alpha_seg_17_x
-        + zeta_18_dot * (r_seg_17_zz * omega_seg_17_y - r_seg_17_yz * omega_seg_17_z)
-        + beta_18_dot
-            * (r_j18_lag_frame_yx * omega_j18_lag_frame_z
-                - r_j18_lag_frame_zx * omega_j18_lag_frame_y)
-        + theta_18_dot
-            * (r_j18_flap_frame_yy * omega_j18_flap_frame_z
-                - r_j18_flap_frame_zy * omega_j18_flap_frame_y);
-    w[547] = alpha_seg_18_x;
-    let alpha_seg_18_y = alpha_seg_17_y
-        + zeta_18_dot * (r_seg_17_xz * omega_seg_17_z - r_seg_17_zz * omega_seg_17_x)
-        + beta_18_dot
-            * (r_j18_lag_frame_zx * omega_j18_lag_frame_x
-                - r_j18_lag_frame_xx * omega_j18_lag_frame_z)
-        + theta_18_dot
-            * (r_j18_flap_frame_zy * omega_j18_flap_frame_x
-                - r_j18_flap_frame_xy * omega_j18_flap_frame_z);
-    w[548] = alpha_seg_18_y;
-    let alpha_seg_18_z = alpha_seg_17_z
-        + zeta_18_dot * (r_seg_17_yz * omega_seg_17_x - r_seg_17_xz * omega_seg_17_y)
-        + beta_18_dot
-            * (r_j18_lag_frame_xx * omega_j18_lag_frame_y
-                - r_j18_lag_frame_yx * omega_j18_lag_frame_x)
-        + theta_18_dot
-            * (r_j18_flap_frame_xy * omega_j18_flap_frame_y
-                - r_j18_flap_frame_yy * omega_j18_flap_frame_x);
-    w[549] = alpha_seg_18_z;
-    let a_seg_18_x = a_seg_17_x
-        + zeta_18_dot
-            * (omega_seg_17_y * sl_j18_lag_z - omega_seg_17_z * sl_j18_lag_y
-                + r_seg_17_zz * v_seg_17_y - r_seg_17_yz * v_seg_17_z)
-        + beta_18_dot
-            * (omega_j18_lag_frame_y * sl_j18_flap_z
-                - omega_j18_lag_frame_z * sl_j18_flap_y
-                + r_j18_lag_frame_yx * v_j18_lag_frame_z
-                - r_j18_lag_frame_zx * v_j18_lag_frame_y)
-        + theta_18_dot
-            * (omega_j18_flap_frame_y * sl_j18_pitch_z
-                - omega_j18_flap_frame_z * sl_j18_pitch_y
-                + r_j18_flap_frame_yy * v_j18_flap_frame_z
-                - r_j18_flap_frame_zy * v_j18_flap_frame_y);
-    w[550] = a_seg_18_x;
-    let a_seg_18_y = a_seg_17_y
-        + zeta_18_dot
-            * (omega_seg_17_z * sl_j18_lag_x - omega_seg_17_x * sl_j18_lag_z
-                + r_seg_17_xz * v_seg_17_z - r_seg_17_zz * v_seg_17_x)
-        + beta_18_dot
-            * (omega_j18_lag_frame_z * sl_j18_flap_x
-                - omega_j18_lag_frame_x * sl_j18_flap_z
-                + r_j18_lag_frame_zx * v_j18_lag_frame_x
-                - r_j18_lag_frame_xx * v_j18_lag_frame_z)
-        + theta_18_dot
-            * (omega_j18_flap_frame_z * sl_j18_pitch_x
-                - omega_j18_flap_frame_x * sl_j18_pitch_z
-                + r_j18_flap_frame_zy * v_j18_flap_frame_x
-                - r_j18_flap_frame_xy * v_j18_flap_frame_z);
-    w[551] = a_seg_18_y;
-    let a_seg_18_z = a_seg_17_z
-        + zeta_18_dot
-            * (omega_seg_17_x * sl_j18_lag_y - omega_seg_17_y * sl_j18_lag_x
-                + r_seg_17_yz * v_seg_17_x - r_seg_17_xz * v_seg_17_y)
-        + beta_18_dot
-            * (omega_j18_lag_frame_x * sl_j18_flap_y
-                - omega_j18_lag_frame_y * sl_j18_flap_x
-                + r_j18_lag_frame_xx * v_j18_lag_frame_y
-                - r_j18_lag_frame_yx * v_j18_lag_frame_x)
-        + theta_18_dot
-            * (omega_j18_flap_frame_x * sl_j18_pitch_y
-                - omega_j18_flap_frame_y * sl_j18_pitch_x
-                + r_j18_flap_frame_xy * v_j18_flap_frame_y
-                - r_j18_flap_frame_yy * v_j18_flap_frame_x);
-    w[552] = a_seg_18_z;
     let (sin_zeta_19, cos_zeta_19) = zeta_19.sin_cos();
     // j19_lag -> j19_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j19_lag_frame_xx = r_seg_18_xx * cos_zeta_19
         + r_j18_flap_frame_xy * sin_zeta_19;
-    w[553] = r_j19_lag_frame_xx;
     let r_j19_lag_frame_xy = r_j18_flap_frame_xy * cos_zeta_19
         - r_seg_18_xx * sin_zeta_19;
     let r_j19_lag_frame_yx = r_seg_18_yx * cos_zeta_19
         + r_j18_flap_frame_yy * sin_zeta_19;
-    w[554] = r_j19_lag_frame_yx;
     let r_j19_lag_frame_yy = r_j18_flap_frame_yy * cos_zeta_19
         - r_seg_18_yx * sin_zeta_19;
     let r_j19_lag_frame_zx = r_seg_18_zx * cos_zeta_19
         + r_j18_flap_frame_zy * sin_zeta_19;
-    w[555] = r_j19_lag_frame_zx;
     let r_j19_lag_frame_zy = r_j18_flap_frame_zy * cos_zeta_19
         - r_seg_18_zx * sin_zeta_19;
     let o_j19_lag_frame_x = o_j18_lag_frame_x + (-(0.05 * L * r_j18_flap_frame_xy));
-    w[556] = o_j19_lag_frame_x;
     let o_j19_lag_frame_y = o_j18_lag_frame_y + (-(0.05 * L * r_j18_flap_frame_yy));
-    w[557] = o_j19_lag_frame_y;
     let o_j19_lag_frame_z = o_j18_lag_frame_z + (-(0.05 * L * r_j18_flap_frame_zy));
-    w[558] = o_j19_lag_frame_z;
     let sl_j19_lag_x = r_seg_18_zz * o_j19_lag_frame_y - r_seg_18_yz * o_j19_lag_frame_z;
-    w[559] = sl_j19_lag_x;
     let sl_j19_lag_y = r_seg_18_xz * o_j19_lag_frame_z - r_seg_18_zz * o_j19_lag_frame_x;
-    w[560] = sl_j19_lag_y;
     let sl_j19_lag_z = r_seg_18_yz * o_j19_lag_frame_x - r_seg_18_xz * o_j19_lag_frame_y;
-    w[561] = sl_j19_lag_z;
-    let omega_j19_lag_frame_x = omega_seg_18_x + r_seg_18_xz * zeta_19_dot;
-    let omega_j19_lag_frame_y = omega_seg_18_y + r_seg_18_yz * zeta_19_dot;
-    let omega_j19_lag_frame_z = omega_seg_18_z + r_seg_18_zz * zeta_19_dot;
-    let v_j19_lag_frame_x = v_seg_18_x + sl_j19_lag_x * zeta_19_dot;
-    let v_j19_lag_frame_y = v_seg_18_y + sl_j19_lag_y * zeta_19_dot;
-    let v_j19_lag_frame_z = v_seg_18_z + sl_j19_lag_z * zeta_19_dot;
     let (sin_beta_19, cos_beta_19) = beta_19.sin_cos();
     // j19_flap -> j19_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j19_flap_frame_xy = r_j19_lag_frame_xy * cos_beta_19
         - r_seg_18_xz * sin_beta_19;
-    w[562] = r_j19_flap_frame_xy;
     let r_j19_flap_frame_xz = r_j19_lag_frame_xy * sin_beta_19
         + r_seg_18_xz * cos_beta_19;
     let r_j19_flap_frame_yy = r_j19_lag_frame_yy * cos_beta_19
         - r_seg_18_yz * sin_beta_19;
-    w[563] = r_j19_flap_frame_yy;
     let r_j19_flap_frame_yz = r_j19_lag_frame_yy * sin_beta_19
         + r_seg_18_yz * cos_beta_19;
     let r_j19_flap_frame_zy = r_j19_lag_frame_zy * cos_beta_19
         - r_seg_18_zz * sin_beta_19;
-    w[564] = r_j19_flap_frame_zy;
     let r_j19_flap_frame_zz = r_j19_lag_frame_zy * sin_beta_19
         + r_seg_18_zz * cos_beta_19;
     let sl_j19_flap_x = r_j19_lag_frame_yx * o_j19_lag_frame_z
         - r_j19_lag_frame_zx * o_j19_lag_frame_y;
-    w[565] = sl_j19_flap_x;
     let sl_j19_flap_y = r_j19_lag_frame_zx * o_j19_lag_frame_x
         - r_j19_lag_frame_xx * o_j19_lag_frame_z;
-    w[566] = sl_j19_flap_y;
     let sl_j19_flap_z = r_j19_lag_frame_xx * o_j19_lag_frame_y
         - r_j19_lag_frame_yx * o_j19_lag_frame_x;
-    w[567] = sl_j19_flap_z;
-    let omega_j19_flap_frame_x = omega_j19_lag_frame_x
-        + (-(r_j19_lag_frame_xx * beta_19_dot));
-    let omega_j19_flap_frame_y = omega_j19_lag_frame_y
-        + (-(r_j19_lag_frame_yx * beta_19_dot));
-    let omega_j19_flap_frame_z = omega_j19_lag_frame_z
-        + (-(r_j19_lag_frame_zx * beta_19_dot));
-    let v_j19_flap_frame_x = v_j19_lag_frame_x + sl_j19_flap_x * beta_19_dot;
-    let v_j19_flap_frame_y = v_j19_lag_frame_y + sl_j19_flap_y * beta_19_dot;
-    let v_j19_flap_frame_z = v_j19_lag_frame_z + sl_j19_flap_z * beta_19_dot;
     let (sin_theta_19, cos_theta_19) = theta_19.sin_cos();
     // j19_pitch -> seg_19: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_19_xx = r_j19_lag_frame_xx * cos_theta_19
         + r_j19_flap_frame_xz * sin_theta_19;
-    w[568] = r_seg_19_xx;
     let r_seg_19_xz = r_j19_flap_frame_xz * cos_theta_19
         - r_j19_lag_frame_xx * sin_theta_19;
-    w[569] = r_seg_19_xz;
     let r_seg_19_yx = r_j19_lag_frame_yx * cos_theta_19
         + r_j19_flap_frame_yz * sin_theta_19;
-    w[570] = r_seg_19_yx;
     let r_seg_19_yz = r_j19_flap_frame_yz * cos_theta_19
         - r_j19_lag_frame_yx * sin_theta_19;
-    w[571] = r_seg_19_yz;
     let r_seg_19_zx = r_j19_lag_frame_zx * cos_theta_19
         + r_j19_flap_frame_zz * sin_theta_19;
-    w[572] = r_seg_19_zx;
     let r_seg_19_zz = r_j19_flap_frame_zz * cos_theta_19
         - r_j19_lag_frame_zx * sin_theta_19;
-    w[573] = r_seg_19_zz;
     let sl_j19_pitch_x = o_j19_lag_frame_z * r_j19_flap_frame_yy
         - o_j19_lag_frame_y * r_j19_flap_frame_zy;
-    w[574] = sl_j19_pitch_x;
     let sl_j19_pitch_y = o_j19_lag_frame_x * r_j19_flap_frame_zy
         - o_j19_lag_frame_z * r_j19_flap_frame_xy;
-    w[575] = sl_j19_pitch_y;
     let sl_j19_pitch_z = o_j19_lag_frame_y * r_j19_flap_frame_xy
         - o_j19_lag_frame_x * r_j19_flap_frame_yy;
-    w[576] = sl_j19_pitch_z;
-    let omega_seg_19_x = omega_j19_flap_frame_x
-        + (-(r_j19_flap_frame_xy * theta_19_dot));
-    w[577] = omega_seg_19_x;
-    let omega_seg_19_y = omega_j19_flap_frame_y
-        + (-(r_j19_flap_frame_yy * theta_19_dot));
-    w[578] = omega_seg_19_y;
-    let omega_seg_19_z = omega_j19_flap_frame_z
-        + (-(r_j19_flap_frame_zy * theta_19_dot));
-    w[579] = omega_seg_19_z;
-    let v_seg_19_x = v_j19_flap_frame_x + sl_j19_pitch_x * theta_19_dot;
-    w[580] = v_seg_19_x;
-    let v_seg_19_y = v_j19_flap_frame_y + sl_j19_pitch_y * theta_19_dot;
-    w[581] = v_seg_19_y;
-    let v_seg_19_z = v_j19_flap_frame_z + sl_j19_pitch_z * theta_19_dot;
-    w[582] = v_seg_19_z;
-    let alpha_seg_19_x = alpha_seg_18_x
-        + zeta_19_dot * (r_seg_18_zz * omega_seg_18_y - r_seg_18_yz * omega_seg_18_z)
-        + beta_19_dot
-            * (r_j19_lag_frame_yx * omega_j19_lag_frame_z
-                - r_j19_lag_frame_zx * omega_j19_lag_frame_y)
-        + theta_19_dot
-            * (r_j19_flap_frame_yy * omega_j19_flap_frame_z
-                - r_j19_flap_frame_zy * omega_j19_flap_frame_y);
-    w[583] = alpha_seg_19_x;
-    let alpha_seg_19_y = alpha_seg_18_y
-        + zeta_19_dot * (r_seg_18_xz * omega_seg_18_z - r_seg_18_zz * omega_seg_18_x)
-        + beta_19_dot
-            * (r_j19_lag_frame_zx * omega_j19_lag_frame_x
-                - r_j19_lag_frame_xx * omega_j19_lag_frame_z)
-        + theta_19_dot
-            * (r_j19_flap_frame_zy * omega_j19_flap_frame_x
-                - r_j19_flap_frame_xy * omega_j19_flap_frame_z);
-    w[584] = alpha_seg_19_y;
-    let alpha_seg_19_z = alpha_seg_18_z
-        + zeta_19_dot * (r_seg_18_yz * omega_seg_18_x - r_seg_18_xz * omega_seg_18_y)
-        + beta_19_dot
-            * (r_j19_lag_frame_xx * omega_j19_lag_frame_y
-                - r_j19_lag_frame_yx * omega_j19_lag_frame_x)
-        + theta_19_dot
-            * (r_j19_flap_frame_xy * omega_j19_flap_frame_y
-                - r_j19_flap_frame_yy * omega_j19_flap_frame_x);
-    w[585] = alpha_seg_19_z;
-    let a_seg_19_x = a_seg_18_x
-        + zeta_19_dot
-            * (omega_seg_18_y * sl_j19_lag_z - omega_seg_18_z * sl_j19_lag_y
-                + r_seg_18_zz * v_seg_18_y - r_seg_18_yz * v_seg_18_z)
-        + beta_19_dot
-            * (omega_j19_lag_frame_y * sl_j19_flap_z
-                - omega_j19_lag_frame_z * sl_j19_flap_y
-                + r_j19_lag_frame_yx * v_j19_lag_frame_z
-                - r_j19_lag_frame_zx * v_j19_lag_frame_y)
-        + theta_19_dot
-            * (omega_j19_flap_frame_y * sl_j19_pitch_z
-                - omega_j19_flap_frame_z * sl_j19_pitch_y
-                + r_j19_flap_frame_yy * v_j19_flap_frame_z
-                - r_j19_flap_frame_zy * v_j19_flap_frame_y);
-    w[586] = a_seg_19_x;
-    let a_seg_19_y = a_seg_18_y
-        + zeta_19_dot
-            * (omega_seg_18_z * sl_j19_lag_x - omega_seg_18_x * sl_j19_lag_z
-                + r_seg_18_xz * v_seg_18_z - r_seg_18_zz * v_seg_18_x)
-        + beta_19_dot
-            * (omega_j19_lag_frame_z * sl_j19_flap_x
-                - omega_j19_lag_frame_x * sl_j19_flap_z
-                + r_j19_lag_frame_zx * v_j19_lag_frame_x
-                - r_j19_lag_frame_xx * v_j19_lag_frame_z)
-        + theta_19_dot
-            * (omega_j19_flap_frame_z * sl_j19_pitch_x
-                - omega_j19_flap_frame_x * sl_j19_pitch_z
-                + r_j19_flap_frame_zy * v_j19_flap_frame_x
-                - r_j19_flap_frame_xy * v_j19_flap_frame_z);
-    w[587] = a_seg_19_y;
-    let a_seg_19_z = a_seg_18_z
-        + zeta_19_dot
-            * (omega_seg_18_x * sl_j19_lag_y - omega_seg_18_y * sl_j19_lag_x
-                + r_seg_18_yz * v_seg_18_x - r_seg_18_xz * v_seg_18_y)
-        + beta_19_dot
-            * (omega_j19_lag_frame_x * sl_j19_flap_y
-                - omega_j19_lag_frame_y * sl_j19_flap_x
-                + r_j19_lag_frame_xx * v_j19_lag_frame_y
-                - r_j19_lag_frame_yx * v_j19_lag_frame_x)
-        + theta_19_dot
-            * (omega_j19_flap_frame_x * sl_j19_pitch_y
-                - omega_j19_flap_frame_y * sl_j19_pitch_x
-                + r_j19_flap_frame_xy * v_j19_flap_frame_y
-                - r_j19_flap_frame_yy * v_j19_flap_frame_x);
-    w[588] = a_seg_19_z;
     let (sin_zeta_20, cos_zeta_20) = zeta_20.sin_cos();
     // j20_lag -> j20_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j20_lag_frame_xx = r_seg_19_xx * cos_zeta_20
         + r_j19_flap_frame_xy * sin_zeta_20;
-    w[589] = r_j20_lag_frame_xx;
     let r_j20_lag_frame_xy = r_j19_flap_frame_xy * cos_zeta_20
         - r_seg_19_xx * sin_zeta_20;
     let r_j20_lag_frame_yx = r_seg_19_yx * cos_zeta_20
         + r_j19_flap_frame_yy * sin_zeta_20;
-    w[590] = r_j20_lag_frame_yx;
     let r_j20_lag_frame_yy = r_j19_flap_frame_yy * cos_zeta_20
         - r_seg_19_yx * sin_zeta_20;
     let r_j20_lag_frame_zx = r_seg_19_zx * cos_zeta_20
         + r_j19_flap_frame_zy * sin_zeta_20;
-    w[591] = r_j20_lag_frame_zx;
     let r_j20_lag_frame_zy = r_j19_flap_frame_zy * cos_zeta_20
         - r_seg_19_zx * sin_zeta_20;
     let o_j20_lag_frame_x = o_j19_lag_frame_x + (-(0.05 * L * r_j19_flap_frame_xy));
-    w[592] = o_j20_lag_frame_x;
     let o_j20_lag_frame_y = o_j19_lag_frame_y + (-(0.05 * L * r_j19_flap_frame_yy));
-    w[593] = o_j20_lag_frame_y;
     let o_j20_lag_frame_z = o_j19_lag_frame_z + (-(0.05 * L * r_j19_flap_frame_zy));
-    w[594] = o_j20_lag_frame_z;
     let sl_j20_lag_x = r_seg_19_zz * o_j20_lag_frame_y - r_seg_19_yz * o_j20_lag_frame_z;
-    w[595] = sl_j20_lag_x;
     let sl_j20_lag_y = r_seg_19_xz * o_j20_lag_frame_z - r_seg_19_zz * o_j20_lag_frame_x;
-    w[596] = sl_j20_lag_y;
     let sl_j20_lag_z = r_seg_19_yz * o_j20_lag_frame_x - r_seg_19_xz * o_j20_lag_frame_y;
-    w[597] = sl_j20_lag_z;
-    let omega_j20_lag_frame_x = omega_seg_19_x + r_seg_19_xz * zeta_20_dot;
-    let omega_j20_lag_frame_y = omega_seg_19_y + r_seg_19_yz * zeta_20_dot;
-    let omega_j20_lag_frame_z = omega_seg_19_z + r_seg_19_zz * zeta_20_dot;
-    let v_j20_lag_frame_x = v_seg_19_x + sl_j20_lag_x * zeta_20_dot;
-    let v_j20_lag_frame_y = v_seg_19_y + sl_j20_lag_y * zeta_20_dot;
-    let v_j20_lag_frame_z = v_seg_19_z + sl_j20_lag_z * zeta_20_dot;
     let (sin_beta_20, cos_beta_20) = beta_20.sin_cos();
     // j20_flap -> j20_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j20_flap_frame_xy = r_j20_lag_frame_xy * cos_beta_20
         - r_seg_19_xz * sin_beta_20;
-    w[598] = r_j20_flap_frame_xy;
     let r_j20_flap_frame_xz = r_j20_lag_frame_xy * sin_beta_20
         + r_seg_19_xz * cos_beta_20;
     let r_j20_flap_frame_yy = r_j20_lag_frame_yy * cos_beta_20
         - r_seg_19_yz * sin_beta_20;
-    w[599] = r_j20_flap_frame_yy;
     let r_j20_flap_frame_yz = r_j20_lag_frame_yy * sin_beta_20
         + r_seg_19_yz * cos_beta_20;
     let r_j20_flap_frame_zy = r_j20_lag_frame_zy * cos_beta_20
         - r_seg_19_zz * sin_beta_20;
-    w[600] = r_j20_flap_frame_zy;
     let r_j20_flap_frame_zz = r_j20_lag_frame_zy * sin_beta_20
         + r_seg_19_zz * cos_beta_20;
     let sl_j20_flap_x = r_j20_lag_frame_yx * o_j20_lag_frame_z
         - r_j20_lag_frame_zx * o_j20_lag_frame_y;
-    w[601] = sl_j20_flap_x;
     let sl_j20_flap_y = r_j20_lag_frame_zx * o_j20_lag_frame_x
         - r_j20_lag_frame_xx * o_j20_lag_frame_z;
-    w[602] = sl_j20_flap_y;
     let sl_j20_flap_z = r_j20_lag_frame_xx * o_j20_lag_frame_y
         - r_j20_lag_frame_yx * o_j20_lag_frame_x;
-    w[603] = sl_j20_flap_z;
-    let omega_j20_flap_frame_x = omega_j20_lag_frame_x
-        + (-(r_j20_lag_frame_xx * beta_20_dot));
-    let omega_j20_flap_frame_y = omega_j20_lag_frame_y
-        + (-(r_j20_lag_frame_yx * beta_20_dot));
-    let omega_j20_flap_frame_z = omega_j20_lag_frame_z
-        + (-(r_j20_lag_frame_zx * beta_20_dot));
-    let v_j20_flap_frame_x = v_j20_lag_frame_x + sl_j20_flap_x * beta_20_dot;
-    let v_j20_flap_frame_y = v_j20_lag_frame_y + sl_j20_flap_y * beta_20_dot;
-    let v_j20_flap_frame_z = v_j20_lag_frame_z + sl_j20_flap_z * beta_20_dot;
     let (sin_theta_20, cos_theta_20) = theta_20.sin_cos();
     // j20_pitch -> seg_20: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_20_xx = r_j20_lag_frame_xx * cos_theta_20
         + r_j20_flap_frame_xz * sin_theta_20;
-    w[604] = r_seg_20_xx;
     let r_seg_20_xz = r_j20_flap_frame_xz * cos_theta_20
         - r_j20_lag_frame_xx * sin_theta_20;
-    w[605] = r_seg_20_xz;
     let r_seg_20_yx = r_j20_lag_frame_yx * cos_theta_20
         + r_j20_flap_frame_yz * sin_theta_20;
-    w[606] = r_seg_20_yx;
     let r_seg_20_yz = r_j20_flap_frame_yz * cos_theta_20
         - r_j20_lag_frame_yx * sin_theta_20;
-    w[607] = r_seg_20_yz;
     let r_seg_20_zx = r_j20_lag_frame_zx * cos_theta_20
         + r_j20_flap_frame_zz * sin_theta_20;
-    w[608] = r_seg_20_zx;
     let r_seg_20_zz = r_j20_flap_frame_zz * cos_theta_20
         - r_j20_lag_frame_zx * sin_theta_20;
-    w[609] = r_seg_20_zz;
     let sl_j20_pitch_x = o_j20_lag_frame_z * r_j20_flap_frame_yy
         - o_j20_lag_frame_y * r_j20_flap_frame_zy;
-    w[610] = sl_j20_pitch_x;
     let sl_j20_pitch_y = o_j20_lag_frame_x * r_j20_flap_frame_zy
         - o_j20_lag_frame_z * r_j20_flap_frame_xy;
-    w[611] = sl_j20_pitch_y;
     let sl_j20_pitch_z = o_j20_lag_frame_y * r_j20_flap_frame_xy
         - o_j20_lag_frame_x * r_j20_flap_frame_yy;
-    w[612] = sl_j20_pitch_z;
-    let omega_seg_20_x = omega_j20_flap_frame_x
-        + (-(r_j20_flap_frame_xy * theta_20_dot));
-    w[613] = omega_seg_20_x;
-    let omega_seg_20_y = omega_j20_flap_frame_y
-        + (-(r_j20_flap_frame_yy * theta_20_dot));
-    w[614] = omega_seg_20_y;
-    let omega_seg_20_z = omega_j20_flap_frame_z
-        + (-(r_j20_flap_frame_zy * theta_20_dot));
-    w[615] = omega_seg_20_z;
-    let v_seg_20_x = v_j20_flap_frame_x + sl_j20_pitch_x * theta_20_dot;
-    w[616] = v_seg_20_x;
-    let v_seg_20_y = v_j20_flap_frame_y + sl_j20_pitch_y * theta_20_dot;
-    w[617] = v_seg_20_y;
-    let v_seg_20_z = v_j20_flap_frame_z + sl_j20_pitch_z * theta_20_dot;
-    w[618] = v_seg_20_z;
-    let alpha_seg_20_x = alpha_seg_19_x
-        + zeta_20_dot * (r_seg_19_zz * omega_seg_19_y - r_seg_19_yz * omega_seg_19_z)
-        + beta_20_dot
-            * (r_j20_lag_frame_yx * omega_j20_lag_frame_z
-                - r_j20_lag_frame_zx * omega_j20_lag_frame_y)
-        + theta_20_dot
-            * (r_j20_flap_frame_yy * omega_j20_flap_frame_z
-                - r_j20_flap_frame_zy * omega_j20_flap_frame_y);
-    w[619] = alpha_seg_20_x;
-    let alpha_seg_20_y = alpha_seg_19_y
-        + zeta_20_dot * (r_seg_19_xz * omega_seg_19_z - r_seg_19_zz * omega_seg_19_x)
-        + beta_20_dot
-            * (r_j20_lag_frame_zx * omega_j20_lag_frame_x
-                - r_j20_lag_frame_xx * omega_j20_lag_frame_z)
-        + theta_20_dot
-            * (r_j20_flap_frame_zy * omega_j20_flap_frame_x
-                - r_j20_flap_frame_xy * omega_j20_flap_frame_z);
-    w[620] = alpha_seg_20_y;
-    let alpha_seg_20_z = alpha_seg_19_z
-        + zeta_20_dot * (r_seg_19_yz * omega_seg_19_x - r_seg_19_xz * omega_seg_19_y)
-        + beta_20_dot
-            * (r_j20_lag_frame_xx * omega_j20_lag_frame_y
-                - r_j20_lag_frame_yx * omega_j20_lag_frame_x)
-        + theta_20_dot
-            * (r_j20_flap_frame_xy * omega_j20_flap_frame_y
-                - r_j20_flap_frame_yy * omega_j20_flap_frame_x);
-    w[621] = alpha_seg_20_z;
-    let a_seg_20_x = a_seg_19_x
-        + zeta_20_dot
-            * (omega_seg_19_y * sl_j20_lag_z - omega_seg_19_z * sl_j20_lag_y
-                + r_seg_19_zz * v_seg_19_y - r_seg_19_yz * v_seg_19_z)
-        + beta_20_dot
-            * (omega_j20_lag_frame_y * sl_j20_flap_z
-                - omega_j20_lag_frame_z * sl_j20_flap_y
-                + r_j20_lag_frame_yx * v_j20_lag_frame_z
-                - r_j20_lag_frame_zx * v_j20_lag_frame_y)
-        + theta_20_dot
-            * (omega_j20_flap_frame_y * sl_j20_pitch_z
-                - omega_j20_flap_frame_z * sl_j20_pitch_y
-                + r_j20_flap_frame_yy * v_j20_flap_frame_z
-                - r_j20_flap_frame_zy * v_j20_flap_frame_y);
-    w[622] = a_seg_20_x;
-    let a_seg_20_y = a_seg_19_y
-        + zeta_20_dot
-            * (omega_seg_19_z * sl_j20_lag_x - omega_seg_19_x * sl_j20_lag_z
-                + r_seg_19_xz * v_seg_19_z - r_seg_19_zz * v_seg_19_x)
-        + beta_20_dot
-            * (omega_j20_lag_frame_z * sl_j20_flap_x
-                - omega_j20_lag_frame_x * sl_j20_flap_z
-                + r_j20_lag_frame_zx * v_j20_lag_frame_x
-                - r_j20_lag_frame_xx * v_j20_lag_frame_z)
-        + theta_20_dot
-            * (omega_j20_flap_frame_z * sl_j20_pitch_x
-                - omega_j20_flap_frame_x * sl_j20_pitch_z
-                + r_j20_flap_frame_zy * v_j20_flap_frame_x
-                - r_j20_flap_frame_xy * v_j20_flap_frame_z);
-    w[623] = a_seg_20_y;
-    let a_seg_20_z = a_seg_19_z
-        + zeta_20_dot
-            * (omega_seg_19_x * sl_j20_lag_y - omega_seg_19_y * sl_j20_lag_x
-                + r_seg_19_yz * v_seg_19_x - r_seg_19_xz * v_seg_19_y)
-        + beta_20_dot
-            * (omega_j20_lag_frame_x * sl_j20_flap_y
-                - omega_j20_lag_frame_y * sl_j20_flap_x
-                + r_j20_lag_frame_xx * v_j20_lag_frame_y
-                - r_j20_lag_frame_yx * v_j20_lag_frame_x)
-        + theta_20_dot
-            * (omega_j20_flap_frame_x * sl_j20_pitch_y
-                - omega_j20_flap_frame_y * sl_j20_pitch_x
-                + r_j20_flap_frame_xy * v_j20_flap_frame_y
-                - r_j20_flap_frame_yy * v_j20_flap_frame_x);
-    w[624] = a_seg_20_z;
     // seg_1: inertia, forces, energy
     let x1 = -(0.025 * r_j1_flap_frame_xy * L);
     let x2 = -(0.025 * r_j1_flap_frame_zy * L);
     let x3 = k1 + (-(0.025 * r_j1_flap_frame_yy * L));
     let h_seg_1_x = 0.05 * x1 * k2;
-    w[625] = h_seg_1_x;
     let h_seg_1_y = 0.05 * x3 * k2;
-    w[626] = h_seg_1_y;
     let h_seg_1_z = 0.05 * x2 * k2;
-    w[627] = h_seg_1_z;
     let x4 = 0.000010416666666666666 * r_seg_1_xx * k3;
     let x5 = 0.05 * r_j1_flap_frame_xy * k4;
     let x6 = r_seg_1_xz * k5;
@@ -4987,15272 +2665,1820 @@ fn mass_matrix_and_forces_with_part0(
     let x9 = r_seg_1_yz * k5;
     let x10 = x3 * h_seg_1_y;
     let x11 = x2 * h_seg_1_z;
-    let j_seg_1_xx = r_seg_1_xx * x4 + r_j1_flap_frame_xy * x5 + r_seg_1_xz * x6 + x10
-        + x11;
-    w[628] = j_seg_1_xx;
     let x12 = x1 * h_seg_1_x;
-    let j_seg_1_yy = r_seg_1_yx * x7 + r_j1_flap_frame_yy * x8 + r_seg_1_yz * x9 + x11
-        + x12;
-    w[629] = j_seg_1_yy;
-    let j_seg_1_zz = r_seg_1_zx * 0.000010416666666666666 * r_seg_1_zx * k3
-        + r_j1_flap_frame_zy * 0.05 * r_j1_flap_frame_zy * k4
-        + r_seg_1_zz * r_seg_1_zz * k5 + x10 + x12;
-    w[630] = j_seg_1_zz;
-    let j_seg_1_xy = r_seg_1_yx * x4 + r_j1_flap_frame_yy * x5 + r_seg_1_yz * x6
-        - x3 * h_seg_1_x;
-    w[631] = j_seg_1_xy;
-    let j_seg_1_xz = r_seg_1_zx * x4 + r_j1_flap_frame_zy * x5 + r_seg_1_zz * x6
-        - x2 * h_seg_1_x;
-    w[632] = j_seg_1_xz;
-    let j_seg_1_yz = r_seg_1_zx * x7 + r_j1_flap_frame_zy * x8 + r_seg_1_zz * x9
-        - x2 * h_seg_1_y;
-    w[633] = j_seg_1_yz;
-    let x13 = omega_seg_1_z * h_seg_1_x - omega_seg_1_x * h_seg_1_z;
-    w[634] = x13;
-    let x14 = omega_seg_1_x * j_seg_1_xx + omega_seg_1_y * j_seg_1_xy
-        + omega_seg_1_z * j_seg_1_xz + v_seg_1_z * h_seg_1_y;
-    w[635] = x14;
-    let x15 = omega_seg_1_x * j_seg_1_xy + omega_seg_1_y * j_seg_1_yy
-        + omega_seg_1_z * j_seg_1_yz + v_seg_1_x * h_seg_1_z - v_seg_1_z * h_seg_1_x;
-    w[636] = x15;
-    let x16 = omega_seg_1_x * j_seg_1_xz + omega_seg_1_y * j_seg_1_yz
-        + omega_seg_1_z * j_seg_1_zz + (-(v_seg_1_x * h_seg_1_y));
-    w[637] = x16;
-    let x17 = 0.05 * v_seg_1_x * k2 + omega_seg_1_y * h_seg_1_z
-        - omega_seg_1_z * h_seg_1_y;
-    w[638] = x17;
-    let x18 = 0.05 * v_seg_1_z * k2 + omega_seg_1_x * h_seg_1_y
-        - omega_seg_1_y * h_seg_1_x;
-    w[639] = x18;
     // seg_2: inertia, forces, energy
-    let x19 = o_j2_lag_frame_x + (-(0.025 * L * r_j2_flap_frame_xy));
-    let x20 = o_j2_lag_frame_y + (-(0.025 * L * r_j2_flap_frame_yy));
-    let x21 = o_j2_lag_frame_z + (-(0.025 * L * r_j2_flap_frame_zy));
-    let h_seg_2_x = 0.05 * k2 * x19;
-    w[640] = h_seg_2_x;
-    let h_seg_2_y = 0.05 * k2 * x20;
-    w[641] = h_seg_2_y;
-    let h_seg_2_z = 0.05 * k2 * x21;
-    w[642] = h_seg_2_z;
-    let x22 = 0.000010416666666666666 * r_seg_2_xx * k3;
-    let x23 = 0.05 * r_j2_flap_frame_xy * k4;
-    let x24 = r_seg_2_xz * k5;
-    let x25 = 0.000010416666666666666 * r_seg_2_yx * k3;
-    let x26 = 0.05 * r_j2_flap_frame_yy * k4;
-    let x27 = r_seg_2_yz * k5;
-    let x28 = x20 * h_seg_2_y;
-    let x29 = x21 * h_seg_2_z;
-    let j_seg_2_xx = r_seg_2_xx * x22 + r_j2_flap_frame_xy * x23 + r_seg_2_xz * x24 + x28
-        + x29;
-    w[643] = j_seg_2_xx;
-    let x30 = x19 * h_seg_2_x;
-    let j_seg_2_yy = r_seg_2_yx * x25 + r_j2_flap_frame_yy * x26 + r_seg_2_yz * x27 + x29
-        + x30;
-    w[644] = j_seg_2_yy;
-    let j_seg_2_zz = r_seg_2_zx * 0.000010416666666666666 * r_seg_2_zx * k3
-        + r_j2_flap_frame_zy * 0.05 * r_j2_flap_frame_zy * k4
-        + r_seg_2_zz * r_seg_2_zz * k5 + x28 + x30;
-    w[645] = j_seg_2_zz;
-    let j_seg_2_xy = r_seg_2_yx * x22 + r_j2_flap_frame_yy * x23 + r_seg_2_yz * x24
-        - x20 * h_seg_2_x;
-    w[646] = j_seg_2_xy;
-    let j_seg_2_xz = r_seg_2_zx * x22 + r_j2_flap_frame_zy * x23 + r_seg_2_zz * x24
-        - x21 * h_seg_2_x;
-    w[647] = j_seg_2_xz;
-    let j_seg_2_yz = r_seg_2_zx * x25 + r_j2_flap_frame_zy * x26 + r_seg_2_zz * x27
-        - x21 * h_seg_2_y;
-    w[648] = j_seg_2_yz;
-    let x31 = omega_seg_2_x * j_seg_2_xx + omega_seg_2_y * j_seg_2_xy
-        + omega_seg_2_z * j_seg_2_xz + v_seg_2_z * h_seg_2_y - v_seg_2_y * h_seg_2_z;
-    w[649] = x31;
-    let x32 = omega_seg_2_x * j_seg_2_xy + omega_seg_2_y * j_seg_2_yy
-        + omega_seg_2_z * j_seg_2_yz + v_seg_2_x * h_seg_2_z - v_seg_2_z * h_seg_2_x;
-    w[650] = x32;
-    let x33 = omega_seg_2_x * j_seg_2_xz + omega_seg_2_y * j_seg_2_yz
-        + omega_seg_2_z * j_seg_2_zz + v_seg_2_y * h_seg_2_x - v_seg_2_x * h_seg_2_y;
-    w[651] = x33;
-    let x34 = 0.05 * v_seg_2_x * k2 + omega_seg_2_y * h_seg_2_z
-        - omega_seg_2_z * h_seg_2_y;
-    w[652] = x34;
-    let x35 = 0.05 * v_seg_2_y * k2 + omega_seg_2_z * h_seg_2_x
-        - omega_seg_2_x * h_seg_2_z;
-    w[653] = x35;
-    let x36 = 0.05 * v_seg_2_z * k2 + omega_seg_2_x * h_seg_2_y
-        - omega_seg_2_y * h_seg_2_x;
-    w[654] = x36;
+    let x13 = o_j2_lag_frame_x + (-(0.025 * L * r_j2_flap_frame_xy));
+    let x14 = o_j2_lag_frame_y + (-(0.025 * L * r_j2_flap_frame_yy));
+    let x15 = o_j2_lag_frame_z + (-(0.025 * L * r_j2_flap_frame_zy));
+    let h_seg_2_x = 0.05 * k2 * x13;
+    let h_seg_2_y = 0.05 * k2 * x14;
+    let h_seg_2_z = 0.05 * k2 * x15;
+    let x16 = 0.000010416666666666666 * r_seg_2_xx * k3;
+    let x17 = 0.05 * r_j2_flap_frame_xy * k4;
+    let x18 = r_seg_2_xz * k5;
+    let x19 = 0.000010416666666666666 * r_seg_2_yx * k3;
+    let x20 = 0.05 * r_j2_flap_frame_yy * k4;
+    let x21 = r_seg_2_yz * k5;
+    let x22 = x14 * h_seg_2_y;
+    let x23 = x15 * h_seg_2_z;
+    let x24 = x13 * h_seg_2_x;
     // seg_3: inertia, forces, energy
-    let x37 = o_j3_lag_frame_x + (-(0.025 * L * r_j3_flap_frame_xy));
-    let x38 = o_j3_lag_frame_y + (-(0.025 * L * r_j3_flap_frame_yy));
-    let x39 = o_j3_lag_frame_z + (-(0.025 * L * r_j3_flap_frame_zy));
-    let h_seg_3_x = 0.05 * k2 * x37;
-    w[655] = h_seg_3_x;
-    let h_seg_3_y = 0.05 * k2 * x38;
-    w[656] = h_seg_3_y;
-    let h_seg_3_z = 0.05 * k2 * x39;
-    w[657] = h_seg_3_z;
-    let x40 = 0.000010416666666666666 * r_seg_3_xx * k3;
-    let x41 = 0.05 * r_j3_flap_frame_xy * k4;
-    let x42 = r_seg_3_xz * k5;
-    let x43 = 0.000010416666666666666 * r_seg_3_yx * k3;
-    let x44 = 0.05 * r_j3_flap_frame_yy * k4;
-    let x45 = r_seg_3_yz * k5;
-    let x46 = x38 * h_seg_3_y;
-    let x47 = x39 * h_seg_3_z;
-    let j_seg_3_xx = r_seg_3_xx * x40 + r_j3_flap_frame_xy * x41 + r_seg_3_xz * x42 + x46
-        + x47;
-    w[658] = j_seg_3_xx;
-    let x48 = x37 * h_seg_3_x;
-    let j_seg_3_yy = r_seg_3_yx * x43 + r_j3_flap_frame_yy * x44 + r_seg_3_yz * x45 + x47
-        + x48;
-    w[659] = j_seg_3_yy;
-    let j_seg_3_zz = r_seg_3_zx * 0.000010416666666666666 * r_seg_3_zx * k3
-        + r_j3_flap_frame_zy * 0.05 * r_j3_flap_frame_zy * k4
-        + r_seg_3_zz * r_seg_3_zz * k5 + x46 + x48;
-    w[660] = j_seg_3_zz;
-    let j_seg_3_xy = r_seg_3_yx * x40 + r_j3_flap_frame_yy * x41 + r_seg_3_yz * x42
-        - x38 * h_seg_3_x;
-    w[661] = j_seg_3_xy;
-    let j_seg_3_xz = r_seg_3_zx * x40 + r_j3_flap_frame_zy * x41 + r_seg_3_zz * x42
-        - x39 * h_seg_3_x;
-    w[662] = j_seg_3_xz;
-    let j_seg_3_yz = r_seg_3_zx * x43 + r_j3_flap_frame_zy * x44 + r_seg_3_zz * x45
-        - x39 * h_seg_3_y;
-    w[663] = j_seg_3_yz;
-    let x49 = omega_seg_3_x * j_seg_3_xx + omega_seg_3_y * j_seg_3_xy
-        + omega_seg_3_z * j_seg_3_xz + v_seg_3_z * h_seg_3_y - v_seg_3_y * h_seg_3_z;
-    w[664] = x49;
-    let x50 = omega_seg_3_x * j_seg_3_xy + omega_seg_3_y * j_seg_3_yy
-        + omega_seg_3_z * j_seg_3_yz + v_seg_3_x * h_seg_3_z - v_seg_3_z * h_seg_3_x;
-    w[665] = x50;
-    let x51 = omega_seg_3_x * j_seg_3_xz + omega_seg_3_y * j_seg_3_yz
-        + omega_seg_3_z * j_seg_3_zz + v_seg_3_y * h_seg_3_x - v_seg_3_x * h_seg_3_y;
-    w[666] = x51;
-    let x52 = 0.05 * v_seg_3_x * k2 + omega_seg_3_y * h_seg_3_z
-        - omega_seg_3_z * h_seg_3_y;
-    w[667] = x52;
-    let x53 = 0.05 * v_seg_3_y * k2 + omega_seg_3_z * h_seg_3_x
-        - omega_seg_3_x * h_seg_3_z;
-    w[668] = x53;
-    let x54 = 0.05 * v_seg_3_z * k2 + omega_seg_3_x * h_seg_3_y
-        - omega_seg_3_y * h_seg_3_x;
-    w[669] = x54;
+    let x25 = o_j3_lag_frame_x + (-(0.025 * L * r_j3_flap_frame_xy));
+    let x26 = o_j3_lag_frame_y + (-(0.025 * L * r_j3_flap_frame_yy));
+    let x27 = o_j3_lag_frame_z + (-(0.025 * L * r_j3_flap_frame_zy));
+    let h_seg_3_x = 0.05 * k2 * x25;
+    let h_seg_3_y = 0.05 * k2 * x26;
+    let h_seg_3_z = 0.05 * k2 * x27;
+    let x28 = 0.000010416666666666666 * r_seg_3_xx * k3;
+    let x29 = 0.05 * r_j3_flap_frame_xy * k4;
+    let x30 = r_seg_3_xz * k5;
+    let x31 = 0.000010416666666666666 * r_seg_3_yx * k3;
+    let x32 = 0.05 * r_j3_flap_frame_yy * k4;
+    let x33 = r_seg_3_yz * k5;
+    let x34 = x26 * h_seg_3_y;
+    let x35 = x27 * h_seg_3_z;
+    let x36 = x25 * h_seg_3_x;
     // seg_4: inertia, forces, energy
-    let x55 = o_j4_lag_frame_x + (-(0.025 * L * r_j4_flap_frame_xy));
-    let x56 = o_j4_lag_frame_y + (-(0.025 * L * r_j4_flap_frame_yy));
-    let x57 = o_j4_lag_frame_z + (-(0.025 * L * r_j4_flap_frame_zy));
-    let h_seg_4_x = 0.05 * k2 * x55;
-    w[670] = h_seg_4_x;
-    let h_seg_4_y = 0.05 * k2 * x56;
-    w[671] = h_seg_4_y;
-    let h_seg_4_z = 0.05 * k2 * x57;
-    w[672] = h_seg_4_z;
-    let x58 = 0.000010416666666666666 * r_seg_4_xx * k3;
-    let x59 = 0.05 * r_j4_flap_frame_xy * k4;
-    let x60 = r_seg_4_xz * k5;
-    let x61 = 0.000010416666666666666 * r_seg_4_yx * k3;
-    let x62 = 0.05 * r_j4_flap_frame_yy * k4;
-    let x63 = r_seg_4_yz * k5;
-    let x64 = x56 * h_seg_4_y;
-    let x65 = x57 * h_seg_4_z;
-    let j_seg_4_xx = r_seg_4_xx * x58 + r_j4_flap_frame_xy * x59 + r_seg_4_xz * x60 + x64
-        + x65;
-    w[673] = j_seg_4_xx;
-    let x66 = x55 * h_seg_4_x;
-    let j_seg_4_yy = r_seg_4_yx * x61 + r_j4_flap_frame_yy * x62 + r_seg_4_yz * x63 + x65
-        + x66;
-    w[674] = j_seg_4_yy;
-    let j_seg_4_zz = r_seg_4_zx * 0.000010416666666666666 * r_seg_4_zx * k3
-        + r_j4_flap_frame_zy * 0.05 * r_j4_flap_frame_zy * k4
-        + r_seg_4_zz * r_seg_4_zz * k5 + x64 + x66;
-    w[675] = j_seg_4_zz;
-    let j_seg_4_xy = r_seg_4_yx * x58 + r_j4_flap_frame_yy * x59 + r_seg_4_yz * x60
-        - x56 * h_seg_4_x;
-    w[676] = j_seg_4_xy;
-    let j_seg_4_xz = r_seg_4_zx * x58 + r_j4_flap_frame_zy * x59 + r_seg_4_zz * x60
-        - x57 * h_seg_4_x;
-    w[677] = j_seg_4_xz;
-    let j_seg_4_yz = r_seg_4_zx * x61 + r_j4_flap_frame_zy * x62 + r_seg_4_zz * x63
-        - x57 * h_seg_4_y;
-    w[678] = j_seg_4_yz;
-    let x67 = omega_seg_4_x * j_seg_4_xx + omega_seg_4_y * j_seg_4_xy
-        + omega_seg_4_z * j_seg_4_xz + v_seg_4_z * h_seg_4_y - v_seg_4_y * h_seg_4_z;
-    w[679] = x67;
-    let x68 = omega_seg_4_x * j_seg_4_xy + omega_seg_4_y * j_seg_4_yy
-        + omega_seg_4_z * j_seg_4_yz + v_seg_4_x * h_seg_4_z - v_seg_4_z * h_seg_4_x;
-    w[680] = x68;
-    let x69 = omega_seg_4_x * j_seg_4_xz + omega_seg_4_y * j_seg_4_yz
-        + omega_seg_4_z * j_seg_4_zz + v_seg_4_y * h_seg_4_x - v_seg_4_x * h_seg_4_y;
-    w[681] = x69;
-    let x70 = 0.05 * v_seg_4_x * k2 + omega_seg_4_y * h_seg_4_z
-        - omega_seg_4_z * h_seg_4_y;
-    w[682] = x70;
-    let x71 = 0.05 * v_seg_4_y * k2 + omega_seg_4_z * h_seg_4_x
-        - omega_seg_4_x * h_seg_4_z;
-    w[683] = x71;
-    let x72 = 0.05 * v_seg_4_z * k2 + omega_seg_4_x * h_seg_4_y
-        - omega_seg_4_y * h_seg_4_x;
-    w[684] = x72;
+    let x37 = o_j4_lag_frame_x + (-(0.025 * L * r_j4_flap_frame_xy));
+    let x38 = o_j4_lag_frame_y + (-(0.025 * L * r_j4_flap_frame_yy));
+    let x39 = o_j4_lag_frame_z + (-(0.025 * L * r_j4_flap_frame_zy));
+    let h_seg_4_x = 0.05 * k2 * x37;
+    let h_seg_4_y = 0.05 * k2 * x38;
+    let h_seg_4_z = 0.05 * k2 * x39;
+    let x40 = 0.000010416666666666666 * r_seg_4_xx * k3;
+    let x41 = 0.05 * r_j4_flap_frame_xy * k4;
+    let x42 = r_seg_4_xz * k5;
+    let x43 = 0.000010416666666666666 * r_seg_4_yx * k3;
+    let x44 = 0.05 * r_j4_flap_frame_yy * k4;
+    let x45 = r_seg_4_yz * k5;
+    let x46 = x38 * h_seg_4_y;
+    let x47 = x39 * h_seg_4_z;
+    let x48 = x37 * h_seg_4_x;
     // seg_5: inertia, forces, energy
-    let x73 = o_j5_lag_frame_x + (-(0.025 * L * r_j5_flap_frame_xy));
-    let x74 = o_j5_lag_frame_y + (-(0.025 * L * r_j5_flap_frame_yy));
-    let x75 = o_j5_lag_frame_z + (-(0.025 * L * r_j5_flap_frame_zy));
-    let h_seg_5_x = 0.05 * k2 * x73;
-    w[685] = h_seg_5_x;
-    let h_seg_5_y = 0.05 * k2 * x74;
-    w[686] = h_seg_5_y;
-    let h_seg_5_z = 0.05 * k2 * x75;
-    w[687] = h_seg_5_z;
-    let x76 = 0.000010416666666666666 * r_seg_5_xx * k3;
-    let x77 = 0.05 * r_j5_flap_frame_xy * k4;
-    let x78 = r_seg_5_xz * k5;
-    let x79 = 0.000010416666666666666 * r_seg_5_yx * k3;
-    let x80 = 0.05 * r_j5_flap_frame_yy * k4;
-    let x81 = r_seg_5_yz * k5;
-    let x82 = x74 * h_seg_5_y;
-    let x83 = x75 * h_seg_5_z;
-    let j_seg_5_xx = r_seg_5_xx * x76 + r_j5_flap_frame_xy * x77 + r_seg_5_xz * x78 + x82
-        + x83;
-    w[688] = j_seg_5_xx;
-    let x84 = x73 * h_seg_5_x;
-    let j_seg_5_yy = r_seg_5_yx * x79 + r_j5_flap_frame_yy * x80 + r_seg_5_yz * x81 + x83
-        + x84;
-    w[689] = j_seg_5_yy;
-    let j_seg_5_zz = r_seg_5_zx * 0.000010416666666666666 * r_seg_5_zx * k3
-        + r_j5_flap_frame_zy * 0.05 * r_j5_flap_frame_zy * k4
-        + r_seg_5_zz * r_seg_5_zz * k5 + x82 + x84;
-    w[690] = j_seg_5_zz;
-    let j_seg_5_xy = r_seg_5_yx * x76 + r_j5_flap_frame_yy * x77 + r_seg_5_yz * x78
-        - x74 * h_seg_5_x;
-    w[691] = j_seg_5_xy;
-    let j_seg_5_xz = r_seg_5_zx * x76 + r_j5_flap_frame_zy * x77 + r_seg_5_zz * x78
-        - x75 * h_seg_5_x;
-    w[692] = j_seg_5_xz;
-    let j_seg_5_yz = r_seg_5_zx * x79 + r_j5_flap_frame_zy * x80 + r_seg_5_zz * x81
-        - x75 * h_seg_5_y;
-    w[693] = j_seg_5_yz;
-    let x85 = omega_seg_5_x * j_seg_5_xx + omega_seg_5_y * j_seg_5_xy
-        + omega_seg_5_z * j_seg_5_xz + v_seg_5_z * h_seg_5_y - v_seg_5_y * h_seg_5_z;
-    w[694] = x85;
-    let x86 = omega_seg_5_x * j_seg_5_xy + omega_seg_5_y * j_seg_5_yy
-        + omega_seg_5_z * j_seg_5_yz + v_seg_5_x * h_seg_5_z - v_seg_5_z * h_seg_5_x;
-    w[695] = x86;
-    let x87 = omega_seg_5_x * j_seg_5_xz + omega_seg_5_y * j_seg_5_yz
-        + omega_seg_5_z * j_seg_5_zz + v_seg_5_y * h_seg_5_x - v_seg_5_x * h_seg_5_y;
-    w[696] = x87;
-    let x88 = 0.05 * v_seg_5_x * k2 + omega_seg_5_y * h_seg_5_z
-        - omega_seg_5_z * h_seg_5_y;
-    w[697] = x88;
-    let x89 = 0.05 * v_seg_5_y * k2 + omega_seg_5_z * h_seg_5_x
-        - omega_seg_5_x * h_seg_5_z;
-    w[698] = x89;
-    let x90 = 0.05 * v_seg_5_z * k2 + omega_seg_5_x * h_seg_5_y
-        - omega_seg_5_y * h_seg_5_x;
-    w[699] = x90;
+    let x49 = o_j5_lag_frame_x + (-(0.025 * L * r_j5_flap_frame_xy));
+    let x50 = o_j5_lag_frame_y + (-(0.025 * L * r_j5_flap_frame_yy));
+    let x51 = o_j5_lag_frame_z + (-(0.025 * L * r_j5_flap_frame_zy));
+    let h_seg_5_x = 0.05 * k2 * x49;
+    let h_seg_5_y = 0.05 * k2 * x50;
+    let h_seg_5_z = 0.05 * k2 * x51;
+    let x52 = 0.000010416666666666666 * r_seg_5_xx * k3;
+    let x53 = 0.05 * r_j5_flap_frame_xy * k4;
+    let x54 = r_seg_5_xz * k5;
+    let x55 = 0.000010416666666666666 * r_seg_5_yx * k3;
+    let x56 = 0.05 * r_j5_flap_frame_yy * k4;
+    let x57 = r_seg_5_yz * k5;
+    let x58 = x50 * h_seg_5_y;
+    let x59 = x51 * h_seg_5_z;
+    let x60 = x49 * h_seg_5_x;
     // seg_6: inertia, forces, energy
-    let x91 = o_j6_lag_frame_x + (-(0.025 * L * r_j6_flap_frame_xy));
-    let x92 = o_j6_lag_frame_y + (-(0.025 * L * r_j6_flap_frame_yy));
-    let x93 = o_j6_lag_frame_z + (-(0.025 * L * r_j6_flap_frame_zy));
-    let h_seg_6_x = 0.05 * k2 * x91;
-    w[700] = h_seg_6_x;
-    let h_seg_6_y = 0.05 * k2 * x92;
-    w[701] = h_seg_6_y;
-    let h_seg_6_z = 0.05 * k2 * x93;
-    w[702] = h_seg_6_z;
-    let x94 = 0.000010416666666666666 * r_seg_6_xx * k3;
-    let x95 = 0.05 * r_j6_flap_frame_xy * k4;
-    let x96 = r_seg_6_xz * k5;
-    let x97 = 0.000010416666666666666 * r_seg_6_yx * k3;
-    let x98 = 0.05 * r_j6_flap_frame_yy * k4;
-    let x99 = r_seg_6_yz * k5;
-    let x100 = x92 * h_seg_6_y;
-    let x101 = x93 * h_seg_6_z;
-    let j_seg_6_xx = r_seg_6_xx * x94 + r_j6_flap_frame_xy * x95 + r_seg_6_xz * x96
-        + x100 + x101;
-    w[703] = j_seg_6_xx;
-    let x102 = x91 * h_seg_6_x;
-    let j_seg_6_yy = r_seg_6_yx * x97 + r_j6_flap_frame_yy * x98 + r_seg_6_yz * x99
-        + x101 + x102;
-    w[704] = j_seg_6_yy;
-    let j_seg_6_zz = r_seg_6_zx * 0.000010416666666666666 * r_seg_6_zx * k3
-        + r_j6_flap_frame_zy * 0.05 * r_j6_flap_frame_zy * k4
-        + r_seg_6_zz * r_seg_6_zz * k5 + x100 + x102;
-    w[705] = j_seg_6_zz;
-    let j_seg_6_xy = r_seg_6_yx * x94 + r_j6_flap_frame_yy * x95 + r_seg_6_yz * x96
-        - x92 * h_seg_6_x;
-    w[706] = j_seg_6_xy;
-    let j_seg_6_xz = r_seg_6_zx * x94 + r_j6_flap_frame_zy * x95 + r_seg_6_zz * x96
-        - x93 * h_seg_6_x;
-    w[707] = j_seg_6_xz;
-    let j_seg_6_yz = r_seg_6_zx * x97 + r_j6_flap_frame_zy * x98 + r_seg_6_zz * x99
-        - x93 * h_seg_6_y;
-    w[708] = j_seg_6_yz;
-    let x103 = omega_seg_6_x * j_seg_6_xx + omega_seg_6_y * j_seg_6_xy
-        + omega_seg_6_z * j_seg_6_xz + v_seg_6_z * h_seg_6_y - v_seg_6_y * h_seg_6_z;
-    w[709] = x103;
-    let x104 = omega_seg_6_x * j_seg_6_xy + omega_seg_6_y * j_seg_6_yy
-        + omega_seg_6_z * j_seg_6_yz + v_seg_6_x * h_seg_6_z - v_seg_6_z * h_seg_6_x;
-    w[710] = x104;
-    let x105 = omega_seg_6_x * j_seg_6_xz + omega_seg_6_y * j_seg_6_yz
-        + omega_seg_6_z * j_seg_6_zz + v_seg_6_y * h_seg_6_x - v_seg_6_x * h_seg_6_y;
-    w[711] = x105;
-    let x106 = 0.05 * v_seg_6_x * k2 + omega_seg_6_y * h_seg_6_z
-        - omega_seg_6_z * h_seg_6_y;
-    w[712] = x106;
-    let x107 = 0.05 * v_seg_6_y * k2 + omega_seg_6_z * h_seg_6_x
-        - omega_seg_6_x * h_seg_6_z;
-    w[713] = x107;
-    let x108 = 0.05 * v_seg_6_z * k2 + omega_seg_6_x * h_seg_6_y
-        - omega_seg_6_y * h_seg_6_x;
-    w[714] = x108;
+    let x61 = o_j6_lag_frame_x + (-(0.025 * L * r_j6_flap_frame_xy));
+    let x62 = o_j6_lag_frame_y + (-(0.025 * L * r_j6_flap_frame_yy));
+    let x63 = o_j6_lag_frame_z + (-(0.025 * L * r_j6_flap_frame_zy));
+    let h_seg_6_x = 0.05 * k2 * x61;
+    let h_seg_6_y = 0.05 * k2 * x62;
+    let h_seg_6_z = 0.05 * k2 * x63;
+    let x64 = 0.000010416666666666666 * r_seg_6_xx * k3;
+    let x65 = 0.05 * r_j6_flap_frame_xy * k4;
+    let x66 = r_seg_6_xz * k5;
+    let x67 = 0.000010416666666666666 * r_seg_6_yx * k3;
+    let x68 = 0.05 * r_j6_flap_frame_yy * k4;
+    let x69 = r_seg_6_yz * k5;
+    let x70 = x62 * h_seg_6_y;
+    let x71 = x63 * h_seg_6_z;
+    let x72 = x61 * h_seg_6_x;
     // seg_7: inertia, forces, energy
-    let x109 = o_j7_lag_frame_x + (-(0.025 * L * r_j7_flap_frame_xy));
-    let x110 = o_j7_lag_frame_y + (-(0.025 * L * r_j7_flap_frame_yy));
-    let x111 = o_j7_lag_frame_z + (-(0.025 * L * r_j7_flap_frame_zy));
-    let h_seg_7_x = 0.05 * k2 * x109;
-    w[715] = h_seg_7_x;
-    let h_seg_7_y = 0.05 * k2 * x110;
-    w[716] = h_seg_7_y;
-    let h_seg_7_z = 0.05 * k2 * x111;
-    w[717] = h_seg_7_z;
-    let x112 = 0.000010416666666666666 * r_seg_7_xx * k3;
-    let x113 = 0.05 * r_j7_flap_frame_xy * k4;
-    let x114 = r_seg_7_xz * k5;
-    let x115 = 0.000010416666666666666 * r_seg_7_yx * k3;
-    let x116 = 0.05 * r_j7_flap_frame_yy * k4;
-    let x117 = r_seg_7_yz * k5;
-    let x118 = x110 * h_seg_7_y;
-    let x119 = x111 * h_seg_7_z;
-    let j_seg_7_xx = r_seg_7_xx * x112 + r_j7_flap_frame_xy * x113 + r_seg_7_xz * x114
-        + x118 + x119;
-    w[718] = j_seg_7_xx;
-    let x120 = x109 * h_seg_7_x;
-    let j_seg_7_yy = r_seg_7_yx * x115 + r_j7_flap_frame_yy * x116 + r_seg_7_yz * x117
-        + x119 + x120;
-    w[719] = j_seg_7_yy;
-    let j_seg_7_zz = r_seg_7_zx * 0.000010416666666666666 * r_seg_7_zx * k3
-        + r_j7_flap_frame_zy * 0.05 * r_j7_flap_frame_zy * k4
-        + r_seg_7_zz * r_seg_7_zz * k5 + x118 + x120;
-    w[720] = j_seg_7_zz;
-    let j_seg_7_xy = r_seg_7_yx * x112 + r_j7_flap_frame_yy * x113 + r_seg_7_yz * x114
-        - x110 * h_seg_7_x;
-    w[721] = j_seg_7_xy;
-    let j_seg_7_xz = r_seg_7_zx * x112 + r_j7_flap_frame_zy * x113 + r_seg_7_zz * x114
-        - x111 * h_seg_7_x;
-    w[722] = j_seg_7_xz;
-    let j_seg_7_yz = r_seg_7_zx * x115 + r_j7_flap_frame_zy * x116 + r_seg_7_zz * x117
-        - x111 * h_seg_7_y;
-    w[723] = j_seg_7_yz;
-    let x121 = omega_seg_7_x * j_seg_7_xx + omega_seg_7_y * j_seg_7_xy
-        + omega_seg_7_z * j_seg_7_xz + v_seg_7_z * h_seg_7_y - v_seg_7_y * h_seg_7_z;
-    w[724] = x121;
-    let x122 = omega_seg_7_x * j_seg_7_xy + omega_seg_7_y * j_seg_7_yy
-        + omega_seg_7_z * j_seg_7_yz + v_seg_7_x * h_seg_7_z - v_seg_7_z * h_seg_7_x;
-    w[725] = x122;
-    let x123 = omega_seg_7_x * j_seg_7_xz + omega_seg_7_y * j_seg_7_yz
-        + omega_seg_7_z * j_seg_7_zz + v_seg_7_y * h_seg_7_x - v_seg_7_x * h_seg_7_y;
-    w[726] = x123;
-    let x124 = 0.05 * v_seg_7_x * k2 + omega_seg_7_y * h_seg_7_z
-        - omega_seg_7_z * h_seg_7_y;
-    w[727] = x124;
-    let x125 = 0.05 * v_seg_7_y * k2 + omega_seg_7_z * h_seg_7_x
-        - omega_seg_7_x * h_seg_7_z;
-    w[728] = x125;
-    let x126 = 0.05 * v_seg_7_z * k2 + omega_seg_7_x * h_seg_7_y
-        - omega_seg_7_y * h_seg_7_x;
-    w[729] = x126;
+    let x73 = o_j7_lag_frame_x + (-(0.025 * L * r_j7_flap_frame_xy));
+    let x74 = o_j7_lag_frame_y + (-(0.025 * L * r_j7_flap_frame_yy));
+    let x75 = o_j7_lag_frame_z + (-(0.025 * L * r_j7_flap_frame_zy));
+    let h_seg_7_x = 0.05 * k2 * x73;
+    let h_seg_7_y = 0.05 * k2 * x74;
+    let h_seg_7_z = 0.05 * k2 * x75;
+    let x76 = 0.000010416666666666666 * r_seg_7_xx * k3;
+    let x77 = 0.05 * r_j7_flap_frame_xy * k4;
+    let x78 = r_seg_7_xz * k5;
+    let x79 = 0.000010416666666666666 * r_seg_7_yx * k3;
+    let x80 = 0.05 * r_j7_flap_frame_yy * k4;
+    let x81 = r_seg_7_yz * k5;
+    let x82 = x74 * h_seg_7_y;
+    let x83 = x75 * h_seg_7_z;
+    let x84 = x73 * h_seg_7_x;
     // seg_8: inertia, forces, energy
-    let x127 = o_j8_lag_frame_x + (-(0.025 * L * r_j8_flap_frame_xy));
-    let x128 = o_j8_lag_frame_y + (-(0.025 * L * r_j8_flap_frame_yy));
-    let x129 = o_j8_lag_frame_z + (-(0.025 * L * r_j8_flap_frame_zy));
-    let h_seg_8_x = 0.05 * k2 * x127;
-    w[730] = h_seg_8_x;
-    let h_seg_8_y = 0.05 * k2 * x128;
-    w[731] = h_seg_8_y;
-    let h_seg_8_z = 0.05 * k2 * x129;
-    w[732] = h_seg_8_z;
-    let x130 = 0.000010416666666666666 * r_seg_8_xx * k3;
-    let x131 = 0.05 * r_j8_flap_frame_xy * k4;
-    let x132 = r_seg_8_xz * k5;
-    let x133 = 0.000010416666666666666 * r_seg_8_yx * k3;
-    let x134 = 0.05 * r_j8_flap_frame_yy * k4;
-    let x135 = r_seg_8_yz * k5;
-    let x136 = x128 * h_seg_8_y;
-    let x137 = x129 * h_seg_8_z;
-    let j_seg_8_xx = r_seg_8_xx * x130 + r_j8_flap_frame_xy * x131 + r_seg_8_xz * x132
-        + x136 + x137;
-    w[733] = j_seg_8_xx;
-    let x138 = x127 * h_seg_8_x;
-    let j_seg_8_yy = r_seg_8_yx * x133 + r_j8_flap_frame_yy * x134 + r_seg_8_yz * x135
-        + x137 + x138;
-    w[734] = j_seg_8_yy;
-    let j_seg_8_zz = r_seg_8_zx * 0.000010416666666666666 * r_seg_8_zx * k3
-        + r_j8_flap_frame_zy * 0.05 * r_j8_flap_frame_zy * k4
-        + r_seg_8_zz * r_seg_8_zz * k5 + x136 + x138;
-    w[735] = j_seg_8_zz;
-    let j_seg_8_xy = r_seg_8_yx * x130 + r_j8_flap_frame_yy * x131 + r_seg_8_yz * x132
-        - x128 * h_seg_8_x;
-    w[736] = j_seg_8_xy;
-    let j_seg_8_xz = r_seg_8_zx * x130 + r_j8_flap_frame_zy * x131 + r_seg_8_zz * x132
-        - x129 * h_seg_8_x;
-    w[737] = j_seg_8_xz;
-    let j_seg_8_yz = r_seg_8_zx * x133 + r_j8_flap_frame_zy * x134 + r_seg_8_zz * x135
-        - x129 * h_seg_8_y;
-    w[738] = j_seg_8_yz;
-    let x139 = omega_seg_8_x * j_seg_8_xx + omega_seg_8_y * j_seg_8_xy
-        + omega_seg_8_z * j_seg_8_xz + v_seg_8_z * h_seg_8_y - v_seg_8_y * h_seg_8_z;
-    w[739] = x139;
-    let x140 = omega_seg_8_x * j_seg_8_xy + omega_seg_8_y * j_seg_8_yy
-        + omega_seg_8_z * j_seg_8_yz + v_seg_8_x * h_seg_8_z - v_seg_8_z * h_seg_8_x;
-    w[740] = x140;
-    let x141 = omega_seg_8_x * j_seg_8_xz + omega_seg_8_y * j_seg_8_yz
-        + omega_seg_8_z * j_seg_8_zz + v_seg_8_y * h_seg_8_x - v_seg_8_x * h_seg_8_y;
-    w[741] = x141;
-    let x142 = 0.05 * v_seg_8_x * k2 + omega_seg_8_y * h_seg_8_z
-        - omega_seg_8_z * h_seg_8_y;
-    w[742] = x142;
-    let x143 = 0.05 * v_seg_8_y * k2 + omega_seg_8_z * h_seg_8_x
-        - omega_seg_8_x * h_seg_8_z;
-    w[743] = x143;
-    let x144 = 0.05 * v_seg_8_z * k2 + omega_seg_8_x * h_seg_8_y
-        - omega_seg_8_y * h_seg_8_x;
-    w[744] = x144;
+    let x85 = o_j8_lag_frame_x + (-(0.025 * L * r_j8_flap_frame_xy));
+    let x86 = o_j8_lag_frame_y + (-(0.025 * L * r_j8_flap_frame_yy));
+    let x87 = o_j8_lag_frame_z + (-(0.025 * L * r_j8_flap_frame_zy));
+    let h_seg_8_x = 0.05 * k2 * x85;
+    let h_seg_8_y = 0.05 * k2 * x86;
+    let h_seg_8_z = 0.05 * k2 * x87;
+    let x88 = 0.000010416666666666666 * r_seg_8_xx * k3;
+    let x89 = 0.05 * r_j8_flap_frame_xy * k4;
+    let x90 = r_seg_8_xz * k5;
+    let x91 = 0.000010416666666666666 * r_seg_8_yx * k3;
+    let x92 = 0.05 * r_j8_flap_frame_yy * k4;
+    let x93 = r_seg_8_yz * k5;
+    let x94 = x86 * h_seg_8_y;
+    let x95 = x87 * h_seg_8_z;
+    let x96 = x85 * h_seg_8_x;
     // seg_9: inertia, forces, energy
-    let x145 = o_j9_lag_frame_x + (-(0.025 * L * r_j9_flap_frame_xy));
-    let x146 = o_j9_lag_frame_y + (-(0.025 * L * r_j9_flap_frame_yy));
-    let x147 = o_j9_lag_frame_z + (-(0.025 * L * r_j9_flap_frame_zy));
-    let h_seg_9_x = 0.05 * k2 * x145;
-    w[745] = h_seg_9_x;
-    let h_seg_9_y = 0.05 * k2 * x146;
-    w[746] = h_seg_9_y;
-    let h_seg_9_z = 0.05 * k2 * x147;
-    w[747] = h_seg_9_z;
-    let x148 = 0.000010416666666666666 * r_seg_9_xx * k3;
-    let x149 = 0.05 * r_j9_flap_frame_xy * k4;
-    let x150 = r_seg_9_xz * k5;
-    let x151 = 0.000010416666666666666 * r_seg_9_yx * k3;
-    let x152 = 0.05 * r_j9_flap_frame_yy * k4;
-    let x153 = r_seg_9_yz * k5;
-    let x154 = x146 * h_seg_9_y;
-    let x155 = x147 * h_seg_9_z;
-    let j_seg_9_xx = r_seg_9_xx * x148 + r_j9_flap_frame_xy * x149 + r_seg_9_xz * x150
-        + x154 + x155;
-    w[748] = j_seg_9_xx;
-    let x156 = x145 * h_seg_9_x;
-    let j_seg_9_yy = r_seg_9_yx * x151 + r_j9_flap_frame_yy * x152 + r_seg_9_yz * x153
-        + x155 + x156;
-    w[749] = j_seg_9_yy;
-    let j_seg_9_zz = r_seg_9_zx * 0.000010416666666666666 * r_seg_9_zx * k3
-        + r_j9_flap_frame_zy * 0.05 * r_j9_flap_frame_zy * k4
-        + r_seg_9_zz * r_seg_9_zz * k5 + x154 + x156;
-    w[750] = j_seg_9_zz;
-    let j_seg_9_xy = r_seg_9_yx * x148 + r_j9_flap_frame_yy * x149 + r_seg_9_yz * x150
-        - x146 * h_seg_9_x;
-    w[751] = j_seg_9_xy;
-    let j_seg_9_xz = r_seg_9_zx * x148 + r_j9_flap_frame_zy * x149 + r_seg_9_zz * x150
-        - x147 * h_seg_9_x;
-    w[752] = j_seg_9_xz;
-    let j_seg_9_yz = r_seg_9_zx * x151 + r_j9_flap_frame_zy * x152 + r_seg_9_zz * x153
-        - x147 * h_seg_9_y;
-    w[753] = j_seg_9_yz;
-    let x157 = omega_seg_9_x * j_seg_9_xx + omega_seg_9_y * j_seg_9_xy
-        + omega_seg_9_z * j_seg_9_xz + v_seg_9_z * h_seg_9_y - v_seg_9_y * h_seg_9_z;
-    w[754] = x157;
-    let x158 = omega_seg_9_x * j_seg_9_xy + omega_seg_9_y * j_seg_9_yy
-        + omega_seg_9_z * j_seg_9_yz + v_seg_9_x * h_seg_9_z - v_seg_9_z * h_seg_9_x;
-    w[755] = x158;
-    let x159 = omega_seg_9_x * j_seg_9_xz + omega_seg_9_y * j_seg_9_yz
-        + omega_seg_9_z * j_seg_9_zz + v_seg_9_y * h_seg_9_x - v_seg_9_x * h_seg_9_y;
-    w[756] = x159;
-    let x160 = 0.05 * v_seg_9_x * k2 + omega_seg_9_y * h_seg_9_z
-        - omega_seg_9_z * h_seg_9_y;
-    w[757] = x160;
-    let x161 = 0.05 * v_seg_9_y * k2 + omega_seg_9_z * h_seg_9_x
-        - omega_seg_9_x * h_seg_9_z;
-    w[758] = x161;
-    let x162 = 0.05 * v_seg_9_z * k2 + omega_seg_9_x * h_seg_9_y
-        - omega_seg_9_y * h_seg_9_x;
-    w[759] = x162;
+    let x97 = o_j9_lag_frame_x + (-(0.025 * L * r_j9_flap_frame_xy));
+    let x98 = o_j9_lag_frame_y + (-(0.025 * L * r_j9_flap_frame_yy));
+    let x99 = o_j9_lag_frame_z + (-(0.025 * L * r_j9_flap_frame_zy));
+    let h_seg_9_x = 0.05 * k2 * x97;
+    let h_seg_9_y = 0.05 * k2 * x98;
+    let h_seg_9_z = 0.05 * k2 * x99;
+    let x100 = 0.000010416666666666666 * r_seg_9_xx * k3;
+    let x101 = 0.05 * r_j9_flap_frame_xy * k4;
+    let x102 = r_seg_9_xz * k5;
+    let x103 = 0.000010416666666666666 * r_seg_9_yx * k3;
+    let x104 = 0.05 * r_j9_flap_frame_yy * k4;
+    let x105 = r_seg_9_yz * k5;
+    let x106 = x98 * h_seg_9_y;
+    let x107 = x99 * h_seg_9_z;
+    let x108 = x97 * h_seg_9_x;
     // seg_10: inertia, forces, energy
-    let x163 = o_j10_lag_frame_x + (-(0.025 * L * r_j10_flap_frame_xy));
-    let x164 = o_j10_lag_frame_y + (-(0.025 * L * r_j10_flap_frame_yy));
-    let x165 = o_j10_lag_frame_z + (-(0.025 * L * r_j10_flap_frame_zy));
-    let h_seg_10_x = 0.05 * k2 * x163;
-    w[760] = h_seg_10_x;
-    let h_seg_10_y = 0.05 * k2 * x164;
-    w[761] = h_seg_10_y;
-    let h_seg_10_z = 0.05 * k2 * x165;
-    w[762] = h_seg_10_z;
-    let x166 = 0.000010416666666666666 * r_seg_10_xx * k3;
-    let x167 = 0.05 * r_j10_flap_frame_xy * k4;
-    let x168 = r_seg_10_xz * k5;
-    let x169 = 0.000010416666666666666 * r_seg_10_yx * k3;
-    let x170 = 0.05 * r_j10_flap_frame_yy * k4;
-    let x171 = r_seg_10_yz * k5;
-    let x172 = x164 * h_seg_10_y;
-    let x173 = x165 * h_seg_10_z;
-    let j_seg_10_xx = r_seg_10_xx * x166 + r_j10_flap_frame_xy * x167
-        + r_seg_10_xz * x168 + x172 + x173;
-    w[763] = j_seg_10_xx;
-    let x174 = x163 * h_seg_10_x;
-    let j_seg_10_yy = r_seg_10_yx * x169 + r_j10_flap_frame_yy * x170
-        + r_seg_10_yz * x171 + x173 + x174;
-    w[764] = j_seg_10_yy;
-    let j_seg_10_zz = r_seg_10_zx * 0.000010416666666666666 * r_seg_10_zx * k3
-        + r_j10_flap_frame_zy * 0.05 * r_j10_flap_frame_zy * k4
-        + r_seg_10_zz * r_seg_10_zz * k5 + x172 + x174;
-    w[765] = j_seg_10_zz;
-    let j_seg_10_xy = r_seg_10_yx * x166 + r_j10_flap_frame_yy * x167
-        + r_seg_10_yz * x168 - x164 * h_seg_10_x;
-    w[766] = j_seg_10_xy;
-    let j_seg_10_xz = r_seg_10_zx * x166 + r_j10_flap_frame_zy * x167
-        + r_seg_10_zz * x168 - x165 * h_seg_10_x;
-    w[767] = j_seg_10_xz;
-    let j_seg_10_yz = r_seg_10_zx * x169 + r_j10_flap_frame_zy * x170
-        + r_seg_10_zz * x171 - x165 * h_seg_10_y;
-    w[768] = j_seg_10_yz;
-    let x175 = omega_seg_10_x * j_seg_10_xx + omega_seg_10_y * j_seg_10_xy
-        + omega_seg_10_z * j_seg_10_xz + v_seg_10_z * h_seg_10_y
-        - v_seg_10_y * h_seg_10_z;
-    w[769] = x175;
-    let x176 = omega_seg_10_x * j_seg_10_xy + omega_seg_10_y * j_seg_10_yy
-        + omega_seg_10_z * j_seg_10_yz + v_seg_10_x * h_seg_10_z
-        - v_seg_10_z * h_seg_10_x;
-    w[770] = x176;
-    let x177 = omega_seg_10_x * j_seg_10_xz + omega_seg_10_y * j_seg_10_yz
-        + omega_seg_10_z * j_seg_10_zz + v_seg_10_y * h_seg_10_x
-        - v_seg_10_x * h_seg_10_y;
-    w[771] = x177;
-    let x178 = 0.05 * v_seg_10_x * k2 + omega_seg_10_y * h_seg_10_z
-        - omega_seg_10_z * h_seg_10_y;
-    w[772] = x178;
-    let x179 = 0.05 * v_seg_10_y * k2 + omega_seg_10_z * h_seg_10_x
-        - omega_seg_10_x * h_seg_10_z;
-    w[773] = x179;
-    let x180 = 0.05 * v_seg_10_z * k2 + omega_seg_10_x * h_seg_10_y
-        - omega_seg_10_y * h_seg_10_x;
-    w[774] = x180;
+    let x109 = o_j10_lag_frame_x + (-(0.025 * L * r_j10_flap_frame_xy));
+    let x110 = o_j10_lag_frame_y + (-(0.025 * L * r_j10_flap_frame_yy));
+    let x111 = o_j10_lag_frame_z + (-(0.025 * L * r_j10_flap_frame_zy));
+    let h_seg_10_x = 0.05 * k2 * x109;
+    let h_seg_10_y = 0.05 * k2 * x110;
+    let h_seg_10_z = 0.05 * k2 * x111;
+    let x112 = 0.000010416666666666666 * r_seg_10_xx * k3;
+    let x113 = 0.05 * r_j10_flap_frame_xy * k4;
+    let x114 = r_seg_10_xz * k5;
+    let x115 = 0.000010416666666666666 * r_seg_10_yx * k3;
+    let x116 = 0.05 * r_j10_flap_frame_yy * k4;
+    let x117 = r_seg_10_yz * k5;
+    let x118 = x110 * h_seg_10_y;
+    let x119 = x111 * h_seg_10_z;
+    let x120 = x109 * h_seg_10_x;
     // seg_11: inertia, forces, energy
-    let x181 = o_j11_lag_frame_x + (-(0.025 * L * r_j11_flap_frame_xy));
-    let x182 = o_j11_lag_frame_y + (-(0.025 * L * r_j11_flap_frame_yy));
-    let x183 = o_j11_lag_frame_z + (-(0.025 * L * r_j11_flap_frame_zy));
-    let h_seg_11_x = 0.05 * k2 * x181;
-    w[775] = h_seg_11_x;
-    let h_seg_11_y = 0.05 * k2 * x182;
-    w[776] = h_seg_11_y;
-    let h_seg_11_z = 0.05 * k2 * x183;
-    w[777] = h_seg_11_z;
-    let x184 = 0.000010416666666666666 * r_seg_11_xx * k3;
-    let x185 = 0.05 * r_j11_flap_frame_xy * k4;
-    let x186 = r_seg_11_xz * k5;
-    let x187 = 0.000010416666666666666 * r_seg_11_yx * k3;
-    let x188 = 0.05 * r_j11_flap_frame_yy * k4;
-    let x189 = r_seg_11_yz * k5;
-    let x190 = x182 * h_seg_11_y;
-    let x191 = x183 * h_seg_11_z;
-    let j_seg_11_xx = r_seg_11_xx * x184 + r_j11_flap_frame_xy * x185
-        + r_seg_11_xz * x186 + x190 + x191;
-    w[778] = j_seg_11_xx;
-    let x192 = x181 * h_seg_11_x;
-    let j_seg_11_yy = r_seg_11_yx * x187 + r_j11_flap_frame_yy * x188
-        + r_seg_11_yz * x189 + x191 + x192;
-    w[779] = j_seg_11_yy;
-    let j_seg_11_zz = r_seg_11_zx * 0.000010416666666666666 * r_seg_11_zx * k3
-        + r_j11_flap_frame_zy * 0.05 * r_j11_flap_frame_zy * k4
-        + r_seg_11_zz * r_seg_11_zz * k5 + x190 + x192;
-    w[780] = j_seg_11_zz;
-    let j_seg_11_xy = r_seg_11_yx * x184 + r_j11_flap_frame_yy * x185
-        + r_seg_11_yz * x186 - x182 * h_seg_11_x;
-    w[781] = j_seg_11_xy;
-    let j_seg_11_xz = r_seg_11_zx * x184 + r_j11_flap_frame_zy * x185
-        + r_seg_11_zz * x186 - x183 * h_seg_11_x;
-    w[782] = j_seg_11_xz;
-    let j_seg_11_yz = r_seg_11_zx * x187 + r_j11_flap_frame_zy * x188
-        + r_seg_11_zz * x189 - x183 * h_seg_11_y;
-    w[783] = j_seg_11_yz;
-    let x193 = omega_seg_11_x * j_seg_11_xx + omega_seg_11_y * j_seg_11_xy
-        + omega_seg_11_z * j_seg_11_xz + v_seg_11_z * h_seg_11_y
-        - v_seg_11_y * h_seg_11_z;
-    w[784] = x193;
-    let x194 = omega_seg_11_x * j_seg_11_xy + omega_seg_11_y * j_seg_11_yy
-        + omega_seg_11_z * j_seg_11_yz + v_seg_11_x * h_seg_11_z
-        - v_seg_11_z * h_seg_11_x;
-    w[785] = x194;
-    let x195 = omega_seg_11_x * j_seg_11_xz + omega_seg_11_y * j_seg_11_yz
-        + omega_seg_11_z * j_seg_11_zz + v_seg_11_y * h_seg_11_x
-        - v_seg_11_x * h_seg_11_y;
-    w[786] = x195;
-    let x196 = 0.05 * v_seg_11_x * k2 + omega_seg_11_y * h_seg_11_z
-        - omega_seg_11_z * h_seg_11_y;
-    w[787] = x196;
-    let x197 = 0.05 * v_seg_11_y * k2 + omega_seg_11_z * h_seg_11_x
-        - omega_seg_11_x * h_seg_11_z;
-    w[788] = x197;
-    let x198 = 0.05 * v_seg_11_z * k2 + omega_seg_11_x * h_seg_11_y
-        - omega_seg_11_y * h_seg_11_x;
-    w[789] = x198;
+    let x121 = o_j11_lag_frame_x + (-(0.025 * L * r_j11_flap_frame_xy));
+    let x122 = o_j11_lag_frame_y + (-(0.025 * L * r_j11_flap_frame_yy));
+    let x123 = o_j11_lag_frame_z + (-(0.025 * L * r_j11_flap_frame_zy));
+    let h_seg_11_x = 0.05 * k2 * x121;
+    let h_seg_11_y = 0.05 * k2 * x122;
+    let h_seg_11_z = 0.05 * k2 * x123;
+    let x124 = 0.000010416666666666666 * r_seg_11_xx * k3;
+    let x125 = 0.05 * r_j11_flap_frame_xy * k4;
+    let x126 = r_seg_11_xz * k5;
+    let x127 = 0.000010416666666666666 * r_seg_11_yx * k3;
+    let x128 = 0.05 * r_j11_flap_frame_yy * k4;
+    let x129 = r_seg_11_yz * k5;
+    let x130 = x122 * h_seg_11_y;
+    let x131 = x123 * h_seg_11_z;
+    let x132 = x121 * h_seg_11_x;
     // seg_12: inertia, forces, energy
-    let x199 = o_j12_lag_frame_x + (-(0.025 * L * r_j12_flap_frame_xy));
-    let x200 = o_j12_lag_frame_y + (-(0.025 * L * r_j12_flap_frame_yy));
-    let x201 = o_j12_lag_frame_z + (-(0.025 * L * r_j12_flap_frame_zy));
-    let h_seg_12_x = 0.05 * k2 * x199;
-    w[790] = h_seg_12_x;
-    let h_seg_12_y = 0.05 * k2 * x200;
-    w[791] = h_seg_12_y;
-    let h_seg_12_z = 0.05 * k2 * x201;
-    w[792] = h_seg_12_z;
-    let x202 = 0.000010416666666666666 * r_seg_12_xx * k3;
-    let x203 = 0.05 * r_j12_flap_frame_xy * k4;
-    let x204 = r_seg_12_xz * k5;
-    let x205 = 0.000010416666666666666 * r_seg_12_yx * k3;
-    let x206 = 0.05 * r_j12_flap_frame_yy * k4;
-    let x207 = r_seg_12_yz * k5;
-    let x208 = x200 * h_seg_12_y;
-    let x209 = x201 * h_seg_12_z;
-    let j_seg_12_xx = r_seg_12_xx * x202 + r_j12_flap_frame_xy * x203
-        + r_seg_12_xz * x204 + x208 + x209;
-    w[793] = j_seg_12_xx;
-    let x210 = x199 * h_seg_12_x;
-    let j_seg_12_yy = r_seg_12_yx * x205 + r_j12_flap_frame_yy * x206
-        + r_seg_12_yz * x207 + x209 + x210;
-    w[794] = j_seg_12_yy;
-    let j_seg_12_zz = r_seg_12_zx * 0.000010416666666666666 * r_seg_12_zx * k3
-        + r_j12_flap_frame_zy * 0.05 * r_j12_flap_frame_zy * k4
-        + r_seg_12_zz * r_seg_12_zz * k5 + x208 + x210;
-    w[795] = j_seg_12_zz;
-    let j_seg_12_xy = r_seg_12_yx * x202 + r_j12_flap_frame_yy * x203
-        + r_seg_12_yz * x204 - x200 * h_seg_12_x;
-    w[796] = j_seg_12_xy;
-    let j_seg_12_xz = r_seg_12_zx * x202 + r_j12_flap_frame_zy * x203
-        + r_seg_12_zz * x204 - x201 * h_seg_12_x;
-    w[797] = j_seg_12_xz;
-    let j_seg_12_yz = r_seg_12_zx * x205 + r_j12_flap_frame_zy * x206
-        + r_seg_12_zz * x207 - x201 * h_seg_12_y;
-    w[798] = j_seg_12_yz;
-    let x211 = omega_seg_12_x * j_seg_12_xx + omega_seg_12_y * j_seg_12_xy
-        + omega_seg_12_z * j_seg_12_xz + v_seg_12_z * h_seg_12_y
-        - v_seg_12_y * h_seg_12_z;
-    w[799] = x211;
-    let x212 = omega_seg_12_x * j_seg_12_xy + omega_seg_12_y * j_seg_12_yy
-        + omega_seg_12_z * j_seg_12_yz + v_seg_12_x * h_seg_12_z
-        - v_seg_12_z * h_seg_12_x;
-    w[800] = x212;
-    let x213 = omega_seg_12_x * j_seg_12_xz + omega_seg_12_y * j_seg_12_yz
-        + omega_seg_12_z * j_seg_12_zz + v_seg_12_y * h_seg_12_x
-        - v_seg_12_x * h_seg_12_y;
-    w[801] = x213;
-    let x214 = 0.05 * v_seg_12_x * k2 + omega_seg_12_y * h_seg_12_z
-        - omega_seg_12_z * h_seg_12_y;
-    w[802] = x214;
-    let x215 = 0.05 * v_seg_12_y * k2 + omega_seg_12_z * h_seg_12_x
-        - omega_seg_12_x * h_seg_12_z;
-    w[803] = x215;
-    let x216 = 0.05 * v_seg_12_z * k2 + omega_seg_12_x * h_seg_12_y
-        - omega_seg_12_y * h_seg_12_x;
-    w[804] = x216;
+    let x133 = o_j12_lag_frame_x + (-(0.025 * L * r_j12_flap_frame_xy));
+    let x134 = o_j12_lag_frame_y + (-(0.025 * L * r_j12_flap_frame_yy));
+    let x135 = o_j12_lag_frame_z + (-(0.025 * L * r_j12_flap_frame_zy));
+    let h_seg_12_x = 0.05 * k2 * x133;
+    let h_seg_12_y = 0.05 * k2 * x134;
+    let h_seg_12_z = 0.05 * k2 * x135;
+    let x136 = 0.000010416666666666666 * r_seg_12_xx * k3;
+    let x137 = 0.05 * r_j12_flap_frame_xy * k4;
+    let x138 = r_seg_12_xz * k5;
+    let x139 = 0.000010416666666666666 * r_seg_12_yx * k3;
+    let x140 = 0.05 * r_j12_flap_frame_yy * k4;
+    let x141 = r_seg_12_yz * k5;
+    let x142 = x134 * h_seg_12_y;
+    let x143 = x135 * h_seg_12_z;
+    let x144 = x133 * h_seg_12_x;
     // seg_13: inertia, forces, energy
-    let x217 = o_j13_lag_frame_x + (-(0.025 * L * r_j13_flap_frame_xy));
-    let x218 = o_j13_lag_frame_y + (-(0.025 * L * r_j13_flap_frame_yy));
-    let x219 = o_j13_lag_frame_z + (-(0.025 * L * r_j13_flap_frame_zy));
-    let h_seg_13_x = 0.05 * k2 * x217;
-    w[805] = h_seg_13_x;
-    let h_seg_13_y = 0.05 * k2 * x218;
-    w[806] = h_seg_13_y;
-    let h_seg_13_z = 0.05 * k2 * x219;
-    w[807] = h_seg_13_z;
-    let x220 = 0.000010416666666666666 * r_seg_13_xx * k3;
-    let x221 = 0.05 * r_j13_flap_frame_xy * k4;
-    let x222 = r_seg_13_xz * k5;
-    let x223 = 0.000010416666666666666 * r_seg_13_yx * k3;
-    let x224 = 0.05 * r_j13_flap_frame_yy * k4;
-    let x225 = r_seg_13_yz * k5;
-    let x226 = x218 * h_seg_13_y;
-    let x227 = x219 * h_seg_13_z;
-    let j_seg_13_xx = r_seg_13_xx * x220 + r_j13_flap_frame_xy * x221
-        + r_seg_13_xz * x222 + x226 + x227;
-    w[808] = j_seg_13_xx;
-    let x228 = x217 * h_seg_13_x;
-    let j_seg_13_yy = r_seg_13_yx * x223 + r_j13_flap_frame_yy * x224
-        + r_seg_13_yz * x225 + x227 + x228;
-    w[809] = j_seg_13_yy;
-    let j_seg_13_zz = r_seg_13_zx * 0.000010416666666666666 * r_seg_13_zx * k3
-        + r_j13_flap_frame_zy * 0.05 * r_j13_flap_frame_zy * k4
-        + r_seg_13_zz * r_seg_13_zz * k5 + x226 + x228;
-    w[810] = j_seg_13_zz;
-    let j_seg_13_xy = r_seg_13_yx * x220 + r_j13_flap_frame_yy * x221
-        + r_seg_13_yz * x222 - x218 * h_seg_13_x;
-    w[811] = j_seg_13_xy;
-    let j_seg_13_xz = r_seg_13_zx * x220 + r_j13_flap_frame_zy * x221
-        + r_seg_13_zz * x222 - x219 * h_seg_13_x;
-    w[812] = j_seg_13_xz;
-    let j_seg_13_yz = r_seg_13_zx * x223 + r_j13_flap_frame_zy * x224
-        + r_seg_13_zz * x225 - x219 * h_seg_13_y;
-    w[813] = j_seg_13_yz;
-    let x229 = omega_seg_13_x * j_seg_13_xx + omega_seg_13_y * j_seg_13_xy
-        + omega_seg_13_z * j_seg_13_xz + v_seg_13_z * h_seg_13_y
-        - v_seg_13_y * h_seg_13_z;
-    w[814] = x229;
-    let x230 = omega_seg_13_x * j_seg_13_xy + omega_seg_13_y * j_seg_13_yy
-        + omega_seg_13_z * j_seg_13_yz + v_seg_13_x * h_seg_13_z
-        - v_seg_13_z * h_seg_13_x;
-    w[815] = x230;
-    let x231 = omega_seg_13_x * j_seg_13_xz + omega_seg_13_y * j_seg_13_yz
-        + omega_seg_13_z * j_seg_13_zz + v_seg_13_y * h_seg_13_x
-        - v_seg_13_x * h_seg_13_y;
-    w[816] = x231;
-    let x232 = 0.05 * v_seg_13_x * k2 + omega_seg_13_y * h_seg_13_z
-        - omega_seg_13_z * h_seg_13_y;
-    w[817] = x232;
-    let x233 = 0.05 * v_seg_13_y * k2 + omega_seg_13_z * h_seg_13_x
-        - omega_seg_13_x * h_seg_13_z;
-    w[818] = x233;
-    let x234 = 0.05 * v_seg_13_z * k2 + omega_seg_13_x * h_seg_13_y
-        - omega_seg_13_y * h_seg_13_x;
-    w[819] = x234;
+    let x145 = o_j13_lag_frame_x + (-(0.025 * L * r_j13_flap_frame_xy));
+    let x146 = o_j13_lag_frame_y + (-(0.025 * L * r_j13_flap_frame_yy));
+    let x147 = o_j13_lag_frame_z + (-(0.025 * L * r_j13_flap_frame_zy));
+    let h_seg_13_x = 0.05 * k2 * x145;
+    let h_seg_13_y = 0.05 * k2 * x146;
+    let h_seg_13_z = 0.05 * k2 * x147;
+    let x148 = 0.000010416666666666666 * r_seg_13_xx * k3;
+    let x149 = 0.05 * r_j13_flap_frame_xy * k4;
+    let x150 = r_seg_13_xz * k5;
+    let x151 = 0.000010416666666666666 * r_seg_13_yx * k3;
+    let x152 = 0.05 * r_j13_flap_frame_yy * k4;
+    let x153 = r_seg_13_yz * k5;
+    let x154 = x146 * h_seg_13_y;
+    let x155 = x147 * h_seg_13_z;
+    let x156 = x145 * h_seg_13_x;
     // seg_14: inertia, forces, energy
-    let x235 = o_j14_lag_frame_x + (-(0.025 * L * r_j14_flap_frame_xy));
-    let x236 = o_j14_lag_frame_y + (-(0.025 * L * r_j14_flap_frame_yy));
-    let x237 = o_j14_lag_frame_z + (-(0.025 * L * r_j14_flap_frame_zy));
-    let h_seg_14_x = 0.05 * k2 * x235;
-    w[820] = h_seg_14_x;
-    let h_seg_14_y = 0.05 * k2 * x236;
-    w[821] = h_seg_14_y;
-    let h_seg_14_z = 0.05 * k2 * x237;
-    w[822] = h_seg_14_z;
-    let x238 = 0.000010416666666666666 * r_seg_14_xx * k3;
-    let x239 = 0.05 * r_j14_flap_frame_xy * k4;
-    let x240 = r_seg_14_xz * k5;
-    let x241 = 0.000010416666666666666 * r_seg_14_yx * k3;
-    let x242 = 0.05 * r_j14_flap_frame_yy * k4;
-    let x243 = r_seg_14_yz * k5;
-    let x244 = x236 * h_seg_14_y;
-    let x245 = x237 * h_seg_14_z;
-    let j_seg_14_xx = r_seg_14_xx * x238 + r_j14_flap_frame_xy * x239
-        + r_seg_14_xz * x240 + x244 + x245;
-    w[823] = j_seg_14_xx;
-    let x246 = x235 * h_seg_14_x;
-    let j_seg_14_yy = r_seg_14_yx * x241 + r_j14_flap_frame_yy * x242
-        + r_seg_14_yz * x243 + x245 + x246;
-    w[824] = j_seg_14_yy;
-    let j_seg_14_zz = r_seg_14_zx * 0.000010416666666666666 * r_seg_14_zx * k3
-        + r_j14_flap_frame_zy * 0.05 * r_j14_flap_frame_zy * k4
-        + r_seg_14_zz * r_seg_14_zz * k5 + x244 + x246;
-    w[825] = j_seg_14_zz;
-    let j_seg_14_xy = r_seg_14_yx * x238 + r_j14_flap_frame_yy * x239
-        + r_seg_14_yz * x240 - x236 * h_seg_14_x;
-    w[826] = j_seg_14_xy;
-    let j_seg_14_xz = r_seg_14_zx * x238 + r_j14_flap_frame_zy * x239
-        + r_seg_14_zz * x240 - x237 * h_seg_14_x;
-    w[827] = j_seg_14_xz;
-    let j_seg_14_yz = r_seg_14_zx * x241 + r_j14_flap_frame_zy * x242
-        + r_seg_14_zz * x243 - x237 * h_seg_14_y;
-    w[828] = j_seg_14_yz;
-    let x247 = omega_seg_14_x * j_seg_14_xx + omega_seg_14_y * j_seg_14_xy
-        + omega_seg_14_z * j_seg_14_xz + v_seg_14_z * h_seg_14_y
-        - v_seg_14_y * h_seg_14_z;
-    w[829] = x247;
-    let x248 = omega_seg_14_x * j_seg_14_xy + omega_seg_14_y * j_seg_14_yy
-        + omega_seg_14_z * j_seg_14_yz + v_seg_14_x * h_seg_14_z
-        - v_seg_14_z * h_seg_14_x;
-    w[830] = x248;
-    let x249 = omega_seg_14_x * j_seg_14_xz + omega_seg_14_y * j_seg_14_yz
-        + omega_seg_14_z * j_seg_14_zz + v_seg_14_y * h_seg_14_x
-        - v_seg_14_x * h_seg_14_y;
-    w[831] = x249;
-    let x250 = 0.05 * v_seg_14_x * k2 + omega_seg_14_y * h_seg_14_z
-        - omega_seg_14_z * h_seg_14_y;
-    w[832] = x250;
-    let x251 = 0.05 * v_seg_14_y * k2 + omega_seg_14_z * h_seg_14_x
-        - omega_seg_14_x * h_seg_14_z;
-    w[833] = x251;
-    let x252 = 0.05 * v_seg_14_z * k2 + omega_seg_14_x * h_seg_14_y
-        - omega_seg_14_y * h_seg_14_x;
-    w[834] = x252;
+    let x157 = o_j14_lag_frame_x + (-(0.025 * L * r_j14_flap_frame_xy));
+    let x158 = o_j14_lag_frame_y + (-(0.025 * L * r_j14_flap_frame_yy));
+    let x159 = o_j14_lag_frame_z + (-(0.025 * L * r_j14_flap_frame_zy));
+    let h_seg_14_x = 0.05 * k2 * x157;
+    let h_seg_14_y = 0.05 * k2 * x158;
+    let h_seg_14_z = 0.05 * k2 * x159;
+    let x160 = 0.000010416666666666666 * r_seg_14_xx * k3;
+    let x161 = 0.05 * r_j14_flap_frame_xy * k4;
+    let x162 = r_seg_14_xz * k5;
+    let x163 = 0.000010416666666666666 * r_seg_14_yx * k3;
+    let x164 = 0.05 * r_j14_flap_frame_yy * k4;
+    let x165 = r_seg_14_yz * k5;
+    let x166 = x158 * h_seg_14_y;
+    let x167 = x159 * h_seg_14_z;
+    let x168 = x157 * h_seg_14_x;
     // seg_15: inertia, forces, energy
-    let x253 = o_j15_lag_frame_x + (-(0.025 * L * r_j15_flap_frame_xy));
-    w[835] = x253;
-    let x254 = o_j15_lag_frame_y + (-(0.025 * L * r_j15_flap_frame_yy));
-    w[836] = x254;
-    let x255 = o_j15_lag_frame_z + (-(0.025 * L * r_j15_flap_frame_zy));
-    w[837] = x255;
-    let h_seg_15_x = 0.05 * k2 * x253;
-    w[838] = h_seg_15_x;
-    let h_seg_15_y = 0.05 * k2 * x254;
-    w[839] = h_seg_15_y;
-}
-/// Part 2 of 3 of [`mass_matrix_and_forces_with`].
-#[inline(never)]
-#[allow(non_snake_case, unused_variables, clippy::all)]
-fn mass_matrix_and_forces_with_part1(
-    constants_: &Constants,
-    _t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-    w: &mut [f64; 2082],
-) {
-    let p = &constants_.params;
-    let Params { Omega, L, a, g, c_joint, .. } = *p;
-    let zeta_1 = q[0];
-    let beta_1 = q[1];
-    let theta_1 = q[2];
-    let zeta_2 = q[3];
-    let beta_2 = q[4];
-    let theta_2 = q[5];
-    let zeta_3 = q[6];
-    let beta_3 = q[7];
-    let theta_3 = q[8];
-    let zeta_4 = q[9];
-    let beta_4 = q[10];
-    let theta_4 = q[11];
-    let zeta_5 = q[12];
-    let beta_5 = q[13];
-    let theta_5 = q[14];
-    let zeta_6 = q[15];
-    let beta_6 = q[16];
-    let theta_6 = q[17];
-    let zeta_7 = q[18];
-    let beta_7 = q[19];
-    let theta_7 = q[20];
-    let zeta_8 = q[21];
-    let beta_8 = q[22];
-    let theta_8 = q[23];
-    let zeta_9 = q[24];
-    let beta_9 = q[25];
-    let theta_9 = q[26];
-    let zeta_10 = q[27];
-    let beta_10 = q[28];
-    let theta_10 = q[29];
-    let zeta_11 = q[30];
-    let beta_11 = q[31];
-    let theta_11 = q[32];
-    let zeta_12 = q[33];
-    let beta_12 = q[34];
-    let theta_12 = q[35];
-    let zeta_13 = q[36];
-    let beta_13 = q[37];
-    let theta_13 = q[38];
-    let zeta_14 = q[39];
-    let beta_14 = q[40];
-    let theta_14 = q[41];
-    let zeta_15 = q[42];
-    let beta_15 = q[43];
-    let theta_15 = q[44];
-    let zeta_16 = q[45];
-    let beta_16 = q[46];
-    let theta_16 = q[47];
-    let zeta_17 = q[48];
-    let beta_17 = q[49];
-    let theta_17 = q[50];
-    let zeta_18 = q[51];
-    let beta_18 = q[52];
-    let theta_18 = q[53];
-    let zeta_19 = q[54];
-    let beta_19 = q[55];
-    let theta_19 = q[56];
-    let zeta_20 = q[57];
-    let beta_20 = q[58];
-    let theta_20 = q[59];
-    let zeta_1_dot = qd[0];
-    let beta_1_dot = qd[1];
-    let theta_1_dot = qd[2];
-    let zeta_2_dot = qd[3];
-    let beta_2_dot = qd[4];
-    let theta_2_dot = qd[5];
-    let zeta_3_dot = qd[6];
-    let beta_3_dot = qd[7];
-    let theta_3_dot = qd[8];
-    let zeta_4_dot = qd[9];
-    let beta_4_dot = qd[10];
-    let theta_4_dot = qd[11];
-    let zeta_5_dot = qd[12];
-    let beta_5_dot = qd[13];
-    let theta_5_dot = qd[14];
-    let zeta_6_dot = qd[15];
-    let beta_6_dot = qd[16];
-    let theta_6_dot = qd[17];
-    let zeta_7_dot = qd[18];
-    let beta_7_dot = qd[19];
-    let theta_7_dot = qd[20];
-    let zeta_8_dot = qd[21];
-    let beta_8_dot = qd[22];
-    let theta_8_dot = qd[23];
-    let zeta_9_dot = qd[24];
-    let beta_9_dot = qd[25];
-    let theta_9_dot = qd[26];
-    let zeta_10_dot = qd[27];
-    let beta_10_dot = qd[28];
-    let theta_10_dot = qd[29];
-    let zeta_11_dot = qd[30];
-    let beta_11_dot = qd[31];
-    let theta_11_dot = qd[32];
-    let zeta_12_dot = qd[33];
-    let beta_12_dot = qd[34];
-    let theta_12_dot = qd[35];
-    let zeta_13_dot = qd[36];
-    let beta_13_dot = qd[37];
-    let theta_13_dot = qd[38];
-    let zeta_14_dot = qd[39];
-    let beta_14_dot = qd[40];
-    let theta_14_dot = qd[41];
-    let zeta_15_dot = qd[42];
-    let beta_15_dot = qd[43];
-    let theta_15_dot = qd[44];
-    let zeta_16_dot = qd[45];
-    let beta_16_dot = qd[46];
-    let theta_16_dot = qd[47];
-    let zeta_17_dot = qd[48];
-    let beta_17_dot = qd[49];
-    let theta_17_dot = qd[50];
-    let zeta_18_dot = qd[51];
-    let beta_18_dot = qd[52];
-    let theta_18_dot = qd[53];
-    let zeta_19_dot = qd[54];
-    let beta_19_dot = qd[55];
-    let theta_19_dot = qd[56];
-    let zeta_20_dot = qd[57];
-    let beta_20_dot = qd[58];
-    let theta_20_dot = qd[59];
-    let k0 = constants_.k0;
-    let k1 = constants_.k1;
-    let k2 = constants_.k2;
-    let k3 = constants_.k3;
-    let k4 = constants_.k4;
-    let k5 = constants_.k5;
-    let k6 = constants_.k6;
-    let k7 = constants_.k7;
-    let k8 = constants_.k8;
-    let k9 = constants_.k9;
-    let k10 = constants_.k10;
-    let k11 = constants_.k11;
-    let k12 = constants_.k12;
-    let k13 = constants_.k13;
-    let k14 = constants_.k14;
-    let k15 = constants_.k15;
-    let k16 = constants_.k16;
-    let k17 = constants_.k17;
-    let k18 = constants_.k18;
-    let k19 = constants_.k19;
-    let k20 = constants_.k20;
-    let k21 = constants_.k21;
-    let k22 = constants_.k22;
-    let k23 = constants_.k23;
-    let k24 = constants_.k24;
-    let k25 = constants_.k25;
-    let k26 = constants_.k26;
-    let k27 = constants_.k27;
-    let k28 = constants_.k28;
-    let k29 = constants_.k29;
-    let [cos_zeta_1, sin_zeta_1, r_j1_flap_frame_xy, r_j1_flap_frame_yy,
-    r_j1_flap_frame_zy, sl_j1_flap_z, r_seg_1_xz, r_seg_1_yz, r_seg_1_zz, sl_j1_pitch_x,
-    sl_j1_pitch_z, omega_seg_1_x, omega_seg_1_y, omega_seg_1_z, v_seg_1_x, v_seg_1_z,
-    alpha_seg_1_z, a_seg_1_x, alpha_seg_1_x, alpha_seg_1_y, a_seg_1_y, a_seg_1_z,
-    r_j2_lag_frame_xx, r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y,
-    sl_j2_lag_z, r_j2_flap_frame_xy, r_j2_flap_frame_yy, r_j2_flap_frame_zy,
-    sl_j2_flap_x, sl_j2_flap_y, sl_j2_flap_z, r_seg_2_xz, r_seg_2_yz, r_seg_2_zz,
-    sl_j2_pitch_x, sl_j2_pitch_y, sl_j2_pitch_z, omega_seg_2_x, omega_seg_2_y,
-    omega_seg_2_z, v_seg_2_x, v_seg_2_y, v_seg_2_z, alpha_seg_2_x, alpha_seg_2_y,
-    alpha_seg_2_z, a_seg_2_x, a_seg_2_y, a_seg_2_z, r_j3_lag_frame_xx, r_j3_lag_frame_yx,
-    r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y, sl_j3_lag_z, r_j3_flap_frame_xy,
-    r_j3_flap_frame_yy, r_j3_flap_frame_zy, sl_j3_flap_x, sl_j3_flap_y, sl_j3_flap_z,
-    r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_pitch_x, sl_j3_pitch_y, sl_j3_pitch_z,
-    omega_seg_3_x, omega_seg_3_y, omega_seg_3_z, v_seg_3_x, v_seg_3_y, v_seg_3_z,
-    alpha_seg_3_x, alpha_seg_3_y, alpha_seg_3_z, a_seg_3_x, a_seg_3_y, a_seg_3_z,
-    r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx, sl_j4_lag_x, sl_j4_lag_y,
-    sl_j4_lag_z, r_j4_flap_frame_xy, r_j4_flap_frame_yy, r_j4_flap_frame_zy,
-    sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz,
-    sl_j4_pitch_x, sl_j4_pitch_y, sl_j4_pitch_z, omega_seg_4_x, omega_seg_4_y,
-    omega_seg_4_z, v_seg_4_x, v_seg_4_y, v_seg_4_z, alpha_seg_4_x, alpha_seg_4_y,
-    alpha_seg_4_z, a_seg_4_x, a_seg_4_y, a_seg_4_z, r_j5_lag_frame_xx, r_j5_lag_frame_yx,
-    r_j5_lag_frame_zx, sl_j5_lag_x, sl_j5_lag_y, sl_j5_lag_z, r_j5_flap_frame_xy,
-    r_j5_flap_frame_yy, r_j5_flap_frame_zy, sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z,
-    r_seg_5_xz, r_seg_5_yz, r_seg_5_zz, sl_j5_pitch_x, sl_j5_pitch_y, sl_j5_pitch_z,
-    omega_seg_5_x, omega_seg_5_y, omega_seg_5_z, v_seg_5_x, v_seg_5_y, v_seg_5_z,
-    alpha_seg_5_x, alpha_seg_5_y, alpha_seg_5_z, a_seg_5_x, a_seg_5_y, a_seg_5_z,
-    r_j6_lag_frame_xx, r_j6_lag_frame_yx, r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y,
-    sl_j6_lag_z, r_j6_flap_frame_xy, r_j6_flap_frame_yy, r_j6_flap_frame_zy,
-    sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz,
-    sl_j6_pitch_x, sl_j6_pitch_y, sl_j6_pitch_z, omega_seg_6_x, omega_seg_6_y,
-    omega_seg_6_z, v_seg_6_x, v_seg_6_y, v_seg_6_z, alpha_seg_6_x, alpha_seg_6_y,
-    alpha_seg_6_z, a_seg_6_x, a_seg_6_y, a_seg_6_z, r_j7_lag_frame_xx, r_j7_lag_frame_yx,
-    r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z, r_j7_flap_frame_xy,
-    r_j7_flap_frame_yy, r_j7_flap_frame_zy, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z,
-    r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_pitch_x, sl_j7_pitch_y, sl_j7_pitch_z,
-    omega_seg_7_x, omega_seg_7_y, omega_seg_7_z, v_seg_7_x, v_seg_7_y, v_seg_7_z,
-    alpha_seg_7_x, alpha_seg_7_y, alpha_seg_7_z, a_seg_7_x, a_seg_7_y, a_seg_7_z,
-    r_j8_lag_frame_xx, r_j8_lag_frame_yx, r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y,
-    sl_j8_lag_z, r_j8_flap_frame_xy, r_j8_flap_frame_yy, r_j8_flap_frame_zy,
-    sl_j8_flap_x, sl_j8_flap_y, sl_j8_flap_z, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz,
-    sl_j8_pitch_x, sl_j8_pitch_y, sl_j8_pitch_z, omega_seg_8_x, omega_seg_8_y,
-    omega_seg_8_z, v_seg_8_x, v_seg_8_y, v_seg_8_z, alpha_seg_8_x, alpha_seg_8_y,
-    alpha_seg_8_z, a_seg_8_x, a_seg_8_y, a_seg_8_z, r_j9_lag_frame_xx, r_j9_lag_frame_yx,
-    r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, r_j9_flap_frame_xy,
-    r_j9_flap_frame_yy, r_j9_flap_frame_zy, sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z,
-    r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z,
-    omega_seg_9_x, omega_seg_9_y, omega_seg_9_z, v_seg_9_x, v_seg_9_y, v_seg_9_z,
-    alpha_seg_9_x, alpha_seg_9_y, alpha_seg_9_z, a_seg_9_x, a_seg_9_y, a_seg_9_z,
-    r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx, sl_j10_lag_x,
-    sl_j10_lag_y, sl_j10_lag_z, r_j10_flap_frame_xy, r_j10_flap_frame_yy,
-    r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z, r_seg_10_xz,
-    r_seg_10_yz, r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z,
-    omega_seg_10_x, omega_seg_10_y, omega_seg_10_z, v_seg_10_x, v_seg_10_y, v_seg_10_z,
-    alpha_seg_10_x, alpha_seg_10_y, alpha_seg_10_z, a_seg_10_x, a_seg_10_y, a_seg_10_z,
-    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
-    sl_j11_lag_y, sl_j11_lag_z, r_j11_flap_frame_xy, r_j11_flap_frame_yy,
-    r_j11_flap_frame_zy, sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z, r_seg_11_xz,
-    r_seg_11_yz, r_seg_11_zz, sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z,
-    omega_seg_11_x, omega_seg_11_y, omega_seg_11_z, v_seg_11_x, v_seg_11_y, v_seg_11_z,
-    alpha_seg_11_x, alpha_seg_11_y, alpha_seg_11_z, a_seg_11_x, a_seg_11_y, a_seg_11_z,
-    r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx, sl_j12_lag_x,
-    sl_j12_lag_y, sl_j12_lag_z, r_j12_flap_frame_xy, r_j12_flap_frame_yy,
-    r_j12_flap_frame_zy, sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, r_seg_12_xz,
-    r_seg_12_yz, r_seg_12_zz, sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z,
-    omega_seg_12_x, omega_seg_12_y, omega_seg_12_z, v_seg_12_x, v_seg_12_y, v_seg_12_z,
-    alpha_seg_12_x, alpha_seg_12_y, alpha_seg_12_z, a_seg_12_x, a_seg_12_y, a_seg_12_z,
-    r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x,
-    sl_j13_lag_y, sl_j13_lag_z, r_j13_flap_frame_xy, r_j13_flap_frame_yy,
-    r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, r_seg_13_xz,
-    r_seg_13_yz, r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z,
-    omega_seg_13_x, omega_seg_13_y, omega_seg_13_z, v_seg_13_x, v_seg_13_y, v_seg_13_z,
-    alpha_seg_13_x, alpha_seg_13_y, alpha_seg_13_z, a_seg_13_x, a_seg_13_y, a_seg_13_z,
-    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
-    sl_j14_lag_y, sl_j14_lag_z, r_j14_flap_frame_xy, r_j14_flap_frame_yy,
-    r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z, sl_j14_pitch_y,
-    sl_j14_pitch_z, omega_seg_14_x, omega_seg_14_y, omega_seg_14_z, v_seg_14_x,
-    v_seg_14_y, v_seg_14_z, alpha_seg_14_x, alpha_seg_14_y, alpha_seg_14_z, a_seg_14_x,
-    a_seg_14_y, a_seg_14_z, r_j15_flap_frame_xy, r_j15_flap_frame_yy,
-    r_j15_flap_frame_zy, r_seg_15_xx, r_seg_15_xz, r_seg_15_yx, r_seg_15_yz, r_seg_15_zx,
-    r_seg_15_zz, omega_seg_15_x, omega_seg_15_y, omega_seg_15_z, v_seg_15_x, v_seg_15_y,
-    v_seg_15_z, alpha_seg_15_x, alpha_seg_15_y, alpha_seg_15_z, a_seg_15_x, a_seg_15_y,
-    a_seg_15_z, o_j16_lag_frame_x, o_j16_lag_frame_y, o_j16_lag_frame_z,
-    r_j16_flap_frame_xy, r_j16_flap_frame_yy, r_j16_flap_frame_zy, r_seg_16_xx,
-    r_seg_16_xz, r_seg_16_yx, r_seg_16_yz, r_seg_16_zx, r_seg_16_zz, omega_seg_16_x,
-    omega_seg_16_y, omega_seg_16_z, v_seg_16_x, v_seg_16_y, v_seg_16_z, alpha_seg_16_x,
-    alpha_seg_16_y, alpha_seg_16_z, a_seg_16_x, a_seg_16_y, a_seg_16_z,
-    o_j17_lag_frame_x, o_j17_lag_frame_y, o_j17_lag_frame_z, r_j17_flap_frame_xy,
-    r_j17_flap_frame_yy, r_j17_flap_frame_zy, r_seg_17_xx, r_seg_17_xz, r_seg_17_yx,
-    r_seg_17_yz, r_seg_17_zx, r_seg_17_zz, omega_seg_17_x, omega_seg_17_y,
-    omega_seg_17_z, v_seg_17_x, v_seg_17_y, v_seg_17_z, alpha_seg_17_x, alpha_seg_17_y,
-    alpha_seg_17_z, a_seg_17_x, a_seg_17_y, a_seg_17_z, o_j18_lag_frame_x,
-    o_j18_lag_frame_y, o_j18_lag_frame_z, r_j18_flap_frame_xy, r_j18_flap_frame_yy,
-    r_j18_flap_frame_zy, r_seg_18_xx, r_seg_18_xz, r_seg_18_yx, r_seg_18_yz, r_seg_18_zx,
-    r_seg_18_zz, omega_seg_18_x, omega_seg_18_y, omega_seg_18_z, v_seg_18_x, v_seg_18_y,
-    v_seg_18_z, alpha_seg_18_x, alpha_seg_18_y, alpha_seg_18_z, a_seg_18_x, a_seg_18_y,
-    a_seg_18_z, o_j19_lag_frame_x, o_j19_lag_frame_y, o_j19_lag_frame_z,
-    r_j19_flap_frame_xy, r_j19_flap_frame_yy, r_j19_flap_frame_zy, r_seg_19_xx,
-    r_seg_19_xz, r_seg_19_yx, r_seg_19_yz, r_seg_19_zx, r_seg_19_zz, omega_seg_19_x,
-    omega_seg_19_y, omega_seg_19_z, v_seg_19_x, v_seg_19_y, v_seg_19_z, alpha_seg_19_x,
-    alpha_seg_19_y, alpha_seg_19_z, a_seg_19_x, a_seg_19_y, a_seg_19_z,
-    o_j20_lag_frame_x, o_j20_lag_frame_y, o_j20_lag_frame_z, r_j20_flap_frame_xy,
-    r_j20_flap_frame_yy, r_j20_flap_frame_zy, r_seg_20_xx, r_seg_20_xz, r_seg_20_yx,
-    r_seg_20_yz, r_seg_20_zx, r_seg_20_zz, omega_seg_20_x, omega_seg_20_y,
-    omega_seg_20_z, v_seg_20_x, v_seg_20_y, v_seg_20_z, alpha_seg_20_x, alpha_seg_20_y,
-    alpha_seg_20_z, a_seg_20_x, a_seg_20_y, a_seg_20_z, h_seg_1_x, h_seg_1_y, h_seg_1_z,
-    j_seg_1_xx, j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz, j_seg_1_yz, x13, x14,
-    x15, x16, x17, x18, h_seg_2_x, h_seg_2_y, h_seg_2_z, j_seg_2_xx, j_seg_2_yy,
-    j_seg_2_zz, j_seg_2_xy, j_seg_2_xz, j_seg_2_yz, x31, x32, x33, x34, x35, x36,
-    h_seg_3_x, h_seg_3_y, h_seg_3_z, j_seg_3_xx, j_seg_3_yy, j_seg_3_zz, j_seg_3_xy,
-    j_seg_3_xz, j_seg_3_yz, x49, x50, x51, x52, x53, x54, h_seg_4_x, h_seg_4_y,
-    h_seg_4_z, j_seg_4_xx, j_seg_4_yy, j_seg_4_zz, j_seg_4_xy, j_seg_4_xz, j_seg_4_yz,
-    x67, x68, x69, x70, x71, x72, h_seg_5_x, h_seg_5_y, h_seg_5_z, j_seg_5_xx,
-    j_seg_5_yy, j_seg_5_zz, j_seg_5_xy, j_seg_5_xz, j_seg_5_yz, x85, x86, x87, x88, x89,
-    x90, h_seg_6_x, h_seg_6_y, h_seg_6_z, j_seg_6_xx, j_seg_6_yy, j_seg_6_zz, j_seg_6_xy,
-    j_seg_6_xz, j_seg_6_yz, x103, x104, x105, x106, x107, x108, h_seg_7_x, h_seg_7_y,
-    h_seg_7_z, j_seg_7_xx, j_seg_7_yy, j_seg_7_zz, j_seg_7_xy, j_seg_7_xz, j_seg_7_yz,
-    x121, x122, x123, x124, x125, x126, h_seg_8_x, h_seg_8_y, h_seg_8_z, j_seg_8_xx,
-    j_seg_8_yy, j_seg_8_zz, j_seg_8_xy, j_seg_8_xz, j_seg_8_yz, x139, x140, x141, x142,
-    x143, x144, h_seg_9_x, h_seg_9_y, h_seg_9_z, j_seg_9_xx, j_seg_9_yy, j_seg_9_zz,
-    j_seg_9_xy, j_seg_9_xz, j_seg_9_yz, x157, x158, x159, x160, x161, x162, h_seg_10_x,
-    h_seg_10_y, h_seg_10_z, j_seg_10_xx, j_seg_10_yy, j_seg_10_zz, j_seg_10_xy,
-    j_seg_10_xz, j_seg_10_yz, x175, x176, x177, x178, x179, x180, h_seg_11_x, h_seg_11_y,
-    h_seg_11_z, j_seg_11_xx, j_seg_11_yy, j_seg_11_zz, j_seg_11_xy, j_seg_11_xz,
-    j_seg_11_yz, x193, x194, x195, x196, x197, x198, h_seg_12_x, h_seg_12_y, h_seg_12_z,
-    j_seg_12_xx, j_seg_12_yy, j_seg_12_zz, j_seg_12_xy, j_seg_12_xz, j_seg_12_yz, x211,
-    x212, x213, x214, x215, x216, h_seg_13_x, h_seg_13_y, h_seg_13_z, j_seg_13_xx,
-    j_seg_13_yy, j_seg_13_zz, j_seg_13_xy, j_seg_13_xz, j_seg_13_yz, x229, x230, x231,
-    x232, x233, x234, h_seg_14_x, h_seg_14_y, h_seg_14_z, j_seg_14_xx, j_seg_14_yy,
-    j_seg_14_zz, j_seg_14_xy, j_seg_14_xz, j_seg_14_yz, x247, x248, x249, x250, x251,
-    x252, x253, x254, x255, h_seg_15_x, h_seg_15_y] = [
-        w[0],
-        w[1],
-        w[2],
-        w[3],
-        w[4],
-        w[5],
-        w[6],
-        w[7],
-        w[8],
-        w[9],
-        w[10],
-        w[11],
-        w[12],
-        w[13],
-        w[14],
-        w[15],
-        w[16],
-        w[17],
-        w[18],
-        w[19],
-        w[20],
-        w[21],
-        w[22],
-        w[23],
-        w[24],
-        w[25],
-        w[26],
-        w[27],
-        w[28],
-        w[29],
-        w[30],
-        w[31],
-        w[32],
-        w[33],
-        w[34],
-        w[35],
-        w[36],
-        w[37],
-        w[38],
-        w[39],
-        w[40],
-        w[41],
-        w[42],
-        w[43],
-        w[44],
-        w[45],
-        w[46],
-        w[47],
-        w[48],
-        w[49],
-        w[50],
-        w[51],
-        w[52],
-        w[53],
-        w[54],
-        w[55],
-        w[56],
-        w[57],
-        w[58],
-        w[59],
-        w[60],
-        w[61],
-        w[62],
-        w[63],
-        w[64],
-        w[65],
-        w[66],
-        w[67],
-        w[68],
-        w[69],
-        w[70],
-        w[71],
-        w[72],
-        w[73],
-        w[74],
-        w[75],
-        w[76],
-        w[77],
-        w[78],
-        w[79],
-        w[80],
-        w[81],
-        w[82],
-        w[83],
-        w[84],
-        w[85],
-        w[86],
-        w[87],
-        w[88],
-        w[89],
-        w[90],
-        w[91],
-        w[92],
-        w[93],
-        w[94],
-        w[95],
-        w[96],
-        w[97],
-        w[98],
-        w[99],
-        w[100],
-        w[101],
-        w[102],
-        w[103],
-        w[104],
-        w[105],
-        w[106],
-        w[107],
-        w[108],
-        w[109],
-        w[110],
-        w[111],
-        w[112],
-        w[113],
-        w[114],
-        w[115],
-        w[116],
-        w[117],
-        w[118],
-        w[119],
-        w[120],
-        w[121],
-        w[122],
-        w[123],
-        w[124],
-        w[125],
-        w[126],
-        w[127],
-        w[128],
-        w[129],
-        w[130],
-        w[131],
-        w[132],
-        w[133],
-        w[134],
-        w[135],
-        w[136],
-        w[137],
-        w[138],
-        w[139],
-        w[140],
-        w[141],
-        w[142],
-        w[143],
-        w[144],
-        w[145],
-        w[146],
-        w[147],
-        w[148],
-        w[149],
-        w[150],
-        w[151],
-        w[152],
-        w[153],
-        w[154],
-        w[155],
-        w[156],
-        w[157],
-        w[158],
-        w[159],
-        w[160],
-        w[161],
-        w[162],
-        w[163],
-        w[164],
-        w[165],
-        w[166],
-        w[167],
-        w[168],
-        w[169],
-        w[170],
-        w[171],
-        w[172],
-        w[173],
-        w[174],
-        w[175],
-        w[176],
-        w[177],
-        w[178],
-        w[179],
-        w[180],
-        w[181],
-        w[182],
-        w[183],
-        w[184],
-        w[185],
-        w[186],
-        w[187],
-        w[188],
-        w[189],
-        w[190],
-        w[191],
-        w[192],
-        w[193],
-        w[194],
-        w[195],
-        w[196],
-        w[197],
-        w[198],
-        w[199],
-        w[200],
-        w[201],
-        w[202],
-        w[203],
-        w[204],
-        w[205],
-        w[206],
-        w[207],
-        w[208],
-        w[209],
-        w[210],
-        w[211],
-        w[212],
-        w[213],
-        w[214],
-        w[215],
-        w[216],
-        w[217],
-        w[218],
-        w[219],
-        w[220],
-        w[221],
-        w[222],
-        w[223],
-        w[224],
-        w[225],
-        w[226],
-        w[227],
-        w[228],
-        w[229],
-        w[230],
-        w[231],
-        w[232],
-        w[233],
-        w[234],
-        w[235],
-        w[236],
-        w[237],
-        w[238],
-        w[239],
-        w[240],
-        w[241],
-        w[242],
-        w[243],
-        w[244],
-        w[245],
-        w[246],
-        w[247],
-        w[248],
-        w[249],
-        w[250],
-        w[251],
-        w[252],
-        w[253],
-        w[254],
-        w[255],
-        w[256],
-        w[257],
-        w[258],
-        w[259],
-        w[260],
-        w[261],
-        w[262],
-        w[263],
-        w[264],
-        w[265],
-        w[266],
-        w[267],
-        w[268],
-        w[269],
-        w[270],
-        w[271],
-        w[272],
-        w[273],
-        w[274],
-        w[275],
-        w[276],
-        w[277],
-        w[278],
-        w[279],
-        w[280],
-        w[281],
-        w[282],
-        w[283],
-        w[284],
-        w[285],
-        w[286],
-        w[287],
-        w[288],
-        w[289],
-        w[290],
-        w[291],
-        w[292],
-        w[293],
-        w[294],
-        w[295],
-        w[296],
-        w[297],
-        w[298],
-        w[299],
-        w[300],
-        w[301],
-        w[302],
-        w[303],
-        w[304],
-        w[305],
-        w[306],
-        w[307],
-        w[308],
-        w[309],
-        w[310],
-        w[311],
-        w[312],
-        w[313],
-        w[314],
-        w[315],
-        w[316],
-        w[317],
-        w[318],
-        w[319],
-        w[320],
-        w[321],
-        w[322],
-        w[323],
-        w[324],
-        w[325],
-        w[326],
-        w[327],
-        w[328],
-        w[329],
-        w[330],
-        w[331],
-        w[332],
-        w[333],
-        w[334],
-        w[335],
-        w[336],
-        w[337],
-        w[338],
-        w[339],
-        w[340],
-        w[341],
-        w[342],
-        w[343],
-        w[344],
-        w[345],
-        w[346],
-        w[347],
-        w[348],
-        w[349],
-        w[350],
-        w[351],
-        w[352],
-        w[353],
-        w[354],
-        w[355],
-        w[356],
-        w[357],
-        w[358],
-        w[359],
-        w[360],
-        w[361],
-        w[362],
-        w[363],
-        w[364],
-        w[365],
-        w[366],
-        w[367],
-        w[368],
-        w[369],
-        w[370],
-        w[371],
-        w[372],
-        w[373],
-        w[374],
-        w[375],
-        w[376],
-        w[377],
-        w[378],
-        w[379],
-        w[380],
-        w[381],
-        w[382],
-        w[383],
-        w[384],
-        w[385],
-        w[386],
-        w[387],
-        w[388],
-        w[389],
-        w[390],
-        w[391],
-        w[392],
-        w[393],
-        w[398],
-        w[399],
-        w[400],
-        w[401],
-        w[402],
-        w[403],
-        w[404],
-        w[405],
-        w[406],
-        w[407],
-        w[408],
-        w[409],
-        w[410],
-        w[411],
-        w[418],
-        w[419],
-        w[420],
-        w[424],
-        w[425],
-        w[426],
-        w[427],
-        w[428],
-        w[429],
-        w[433],
-        w[434],
-        w[435],
-        w[436],
-        w[437],
-        w[438],
-        w[439],
-        w[440],
-        w[441],
-        w[442],
-        w[443],
-        w[444],
-        w[448],
-        w[449],
-        w[450],
-        w[454],
-        w[455],
-        w[456],
-        w[460],
-        w[461],
-        w[462],
-        w[463],
-        w[464],
-        w[465],
-        w[469],
-        w[470],
-        w[471],
-        w[472],
-        w[473],
-        w[474],
-        w[475],
-        w[476],
-        w[477],
-        w[478],
-        w[479],
-        w[480],
-        w[484],
-        w[485],
-        w[486],
-        w[490],
-        w[491],
-        w[492],
-        w[496],
-        w[497],
-        w[498],
-        w[499],
-        w[500],
-        w[501],
-        w[505],
-        w[506],
-        w[507],
-        w[508],
-        w[509],
-        w[510],
-        w[511],
-        w[512],
-        w[513],
-        w[514],
-        w[515],
-        w[516],
-        w[520],
-        w[521],
-        w[522],
-        w[526],
-        w[527],
-        w[528],
-        w[532],
-        w[533],
-        w[534],
-        w[535],
-        w[536],
-        w[537],
-        w[541],
-        w[542],
-        w[543],
-        w[544],
-        w[545],
-        w[546],
-        w[547],
-        w[548],
-        w[549],
-        w[550],
-        w[551],
-        w[552],
-        w[556],
-        w[557],
-        w[558],
-        w[562],
-        w[563],
-        w[564],
-        w[568],
-        w[569],
-        w[570],
-        w[571],
-        w[572],
-        w[573],
-        w[577],
-        w[578],
-        w[579],
-        w[580],
-        w[581],
-        w[582],
-        w[583],
-        w[584],
-        w[585],
-        w[586],
-        w[587],
-        w[588],
-        w[592],
-        w[593],
-        w[594],
-        w[598],
-        w[599],
-        w[600],
-        w[604],
-        w[605],
-        w[606],
-        w[607],
-        w[608],
-        w[609],
-        w[613],
-        w[614],
-        w[615],
-        w[616],
-        w[617],
-        w[618],
-        w[619],
-        w[620],
-        w[621],
-        w[622],
-        w[623],
-        w[624],
-        w[625],
-        w[626],
-        w[627],
-        w[628],
-        w[629],
-        w[630],
-        w[631],
-        w[632],
-        w[633],
-        w[634],
-        w[635],
-        w[636],
-        w[637],
-        w[638],
-        w[639],
-        w[640],
-        w[641],
-        w[642],
-        w[643],
-        w[644],
-        w[645],
-        w[646],
-        w[647],
-        w[648],
-        w[649],
-        w[650],
-        w[651],
-        w[652],
-        w[653],
-        w[654],
-        w[655],
-        w[656],
-        w[657],
-        w[658],
-        w[659],
-        w[660],
-        w[661],
-        w[662],
-        w[663],
-        w[664],
-        w[665],
-        w[666],
-        w[667],
-        w[668],
-        w[669],
-        w[670],
-        w[671],
-        w[672],
-        w[673],
-        w[674],
-        w[675],
-        w[676],
-        w[677],
-        w[678],
-        w[679],
-        w[680],
-        w[681],
-        w[682],
-        w[683],
-        w[684],
-        w[685],
-        w[686],
-        w[687],
-        w[688],
-        w[689],
-        w[690],
-        w[691],
-        w[692],
-        w[693],
-        w[694],
-        w[695],
-        w[696],
-        w[697],
-        w[698],
-        w[699],
-        w[700],
-        w[701],
-        w[702],
-        w[703],
-        w[704],
-        w[705],
-        w[706],
-        w[707],
-        w[708],
-        w[709],
-        w[710],
-        w[711],
-        w[712],
-        w[713],
-        w[714],
-        w[715],
-        w[716],
-        w[717],
-        w[718],
-        w[719],
-        w[720],
-        w[721],
-        w[722],
-        w[723],
-        w[724],
-        w[725],
-        w[726],
-        w[727],
-        w[728],
-        w[729],
-        w[730],
-        w[731],
-        w[732],
-        w[733],
-        w[734],
-        w[735],
-        w[736],
-        w[737],
-        w[738],
-        w[739],
-        w[740],
-        w[741],
-        w[742],
-        w[743],
-        w[744],
-        w[745],
-        w[746],
-        w[747],
-        w[748],
-        w[749],
-        w[750],
-        w[751],
-        w[752],
-        w[753],
-        w[754],
-        w[755],
-        w[756],
-        w[757],
-        w[758],
-        w[759],
-        w[760],
-        w[761],
-        w[762],
-        w[763],
-        w[764],
-        w[765],
-        w[766],
-        w[767],
-        w[768],
-        w[769],
-        w[770],
-        w[771],
-        w[772],
-        w[773],
-        w[774],
-        w[775],
-        w[776],
-        w[777],
-        w[778],
-        w[779],
-        w[780],
-        w[781],
-        w[782],
-        w[783],
-        w[784],
-        w[785],
-        w[786],
-        w[787],
-        w[788],
-        w[789],
-        w[790],
-        w[791],
-        w[792],
-        w[793],
-        w[794],
-        w[795],
-        w[796],
-        w[797],
-        w[798],
-        w[799],
-        w[800],
-        w[801],
-        w[802],
-        w[803],
-        w[804],
-        w[805],
-        w[806],
-        w[807],
-        w[808],
-        w[809],
-        w[810],
-        w[811],
-        w[812],
-        w[813],
-        w[814],
-        w[815],
-        w[816],
-        w[817],
-        w[818],
-        w[819],
-        w[820],
-        w[821],
-        w[822],
-        w[823],
-        w[824],
-        w[825],
-        w[826],
-        w[827],
-        w[828],
-        w[829],
-        w[830],
-        w[831],
-        w[832],
-        w[833],
-        w[834],
-        w[835],
-        w[836],
-        w[837],
-        w[838],
-        w[839],
-    ];
-    let h_seg_15_z = 0.05 * k2 * x255;
-    let x256 = 0.000010416666666666666 * r_seg_15_xx * k3;
-    let x257 = 0.05 * r_j15_flap_frame_xy * k4;
-    let x258 = r_seg_15_xz * k5;
-    let x259 = 0.000010416666666666666 * r_seg_15_yx * k3;
-    let x260 = 0.05 * r_j15_flap_frame_yy * k4;
-    let x261 = r_seg_15_yz * k5;
-    let x262 = x254 * h_seg_15_y;
-    let x263 = x255 * h_seg_15_z;
-    let j_seg_15_xx = r_seg_15_xx * x256 + r_j15_flap_frame_xy * x257
-        + r_seg_15_xz * x258 + x262 + x263;
-    let x264 = x253 * h_seg_15_x;
-    let j_seg_15_yy = r_seg_15_yx * x259 + r_j15_flap_frame_yy * x260
-        + r_seg_15_yz * x261 + x263 + x264;
-    let j_seg_15_zz = r_seg_15_zx * 0.000010416666666666666 * r_seg_15_zx * k3
-        + r_j15_flap_frame_zy * 0.05 * r_j15_flap_frame_zy * k4
-        + r_seg_15_zz * r_seg_15_zz * k5 + x262 + x264;
-    let j_seg_15_xy = r_seg_15_yx * x256 + r_j15_flap_frame_yy * x257
-        + r_seg_15_yz * x258 - x254 * h_seg_15_x;
-    let j_seg_15_xz = r_seg_15_zx * x256 + r_j15_flap_frame_zy * x257
-        + r_seg_15_zz * x258 - x255 * h_seg_15_x;
-    let j_seg_15_yz = r_seg_15_zx * x259 + r_j15_flap_frame_zy * x260
-        + r_seg_15_zz * x261 - x255 * h_seg_15_y;
-    let x265 = omega_seg_15_x * j_seg_15_xx + omega_seg_15_y * j_seg_15_xy
-        + omega_seg_15_z * j_seg_15_xz + v_seg_15_z * h_seg_15_y
-        - v_seg_15_y * h_seg_15_z;
-    let x266 = omega_seg_15_x * j_seg_15_xy + omega_seg_15_y * j_seg_15_yy
-        + omega_seg_15_z * j_seg_15_yz + v_seg_15_x * h_seg_15_z
-        - v_seg_15_z * h_seg_15_x;
-    let x267 = omega_seg_15_x * j_seg_15_xz + omega_seg_15_y * j_seg_15_yz
-        + omega_seg_15_z * j_seg_15_zz + v_seg_15_y * h_seg_15_x
-        - v_seg_15_x * h_seg_15_y;
-    let x268 = 0.05 * v_seg_15_x * k2 + omega_seg_15_y * h_seg_15_z
-        - omega_seg_15_z * h_seg_15_y;
-    let x269 = 0.05 * v_seg_15_y * k2 + omega_seg_15_z * h_seg_15_x
-        - omega_seg_15_x * h_seg_15_z;
-    let x270 = 0.05 * v_seg_15_z * k2 + omega_seg_15_x * h_seg_15_y
-        - omega_seg_15_y * h_seg_15_x;
+    let x169 = o_j15_lag_frame_x + (-(0.025 * L * r_j15_flap_frame_xy));
+    let x170 = o_j15_lag_frame_y + (-(0.025 * L * r_j15_flap_frame_yy));
+    let x171 = o_j15_lag_frame_z + (-(0.025 * L * r_j15_flap_frame_zy));
+    let h_seg_15_x = 0.05 * k2 * x169;
+    let h_seg_15_y = 0.05 * k2 * x170;
+    let h_seg_15_z = 0.05 * k2 * x171;
+    let x172 = 0.000010416666666666666 * r_seg_15_xx * k3;
+    let x173 = 0.05 * r_j15_flap_frame_xy * k4;
+    let x174 = r_seg_15_xz * k5;
+    let x175 = 0.000010416666666666666 * r_seg_15_yx * k3;
+    let x176 = 0.05 * r_j15_flap_frame_yy * k4;
+    let x177 = r_seg_15_yz * k5;
+    let x178 = x170 * h_seg_15_y;
+    let x179 = x171 * h_seg_15_z;
+    let x180 = x169 * h_seg_15_x;
     // seg_16: inertia, forces, energy
-    let x271 = o_j16_lag_frame_x + (-(0.025 * L * r_j16_flap_frame_xy));
-    let x272 = o_j16_lag_frame_y + (-(0.025 * L * r_j16_flap_frame_yy));
-    let x273 = o_j16_lag_frame_z + (-(0.025 * L * r_j16_flap_frame_zy));
-    let h_seg_16_x = 0.05 * k2 * x271;
-    let h_seg_16_y = 0.05 * k2 * x272;
-    let h_seg_16_z = 0.05 * k2 * x273;
-    let x274 = 0.000010416666666666666 * r_seg_16_xx * k3;
-    let x275 = 0.05 * r_j16_flap_frame_xy * k4;
-    let x276 = r_seg_16_xz * k5;
-    let x277 = 0.000010416666666666666 * r_seg_16_yx * k3;
-    let x278 = 0.05 * r_j16_flap_frame_yy * k4;
-    let x279 = r_seg_16_yz * k5;
-    let x280 = x272 * h_seg_16_y;
-    let x281 = x273 * h_seg_16_z;
-    let j_seg_16_xx = r_seg_16_xx * x274 + r_j16_flap_frame_xy * x275
-        + r_seg_16_xz * x276 + x280 + x281;
-    let x282 = x271 * h_seg_16_x;
-    let j_seg_16_yy = r_seg_16_yx * x277 + r_j16_flap_frame_yy * x278
-        + r_seg_16_yz * x279 + x281 + x282;
-    let j_seg_16_zz = r_seg_16_zx * 0.000010416666666666666 * r_seg_16_zx * k3
-        + r_j16_flap_frame_zy * 0.05 * r_j16_flap_frame_zy * k4
-        + r_seg_16_zz * r_seg_16_zz * k5 + x280 + x282;
-    let j_seg_16_xy = r_seg_16_yx * x274 + r_j16_flap_frame_yy * x275
-        + r_seg_16_yz * x276 - x272 * h_seg_16_x;
-    let j_seg_16_xz = r_seg_16_zx * x274 + r_j16_flap_frame_zy * x275
-        + r_seg_16_zz * x276 - x273 * h_seg_16_x;
-    let j_seg_16_yz = r_seg_16_zx * x277 + r_j16_flap_frame_zy * x278
-        + r_seg_16_zz * x279 - x273 * h_seg_16_y;
-    let x283 = omega_seg_16_x * j_seg_16_xx + omega_seg_16_y * j_seg_16_xy
-        + omega_seg_16_z * j_seg_16_xz + v_seg_16_z * h_seg_16_y
-        - v_seg_16_y * h_seg_16_z;
-    let x284 = omega_seg_16_x * j_seg_16_xy + omega_seg_16_y * j_seg_16_yy
-        + omega_seg_16_z * j_seg_16_yz + v_seg_16_x * h_seg_16_z
-        - v_seg_16_z * h_seg_16_x;
-    let x285 = omega_seg_16_x * j_seg_16_xz + omega_seg_16_y * j_seg_16_yz
-        + omega_seg_16_z * j_seg_16_zz + v_seg_16_y * h_seg_16_x
-        - v_seg_16_x * h_seg_16_y;
-    let x286 = 0.05 * v_seg_16_x * k2 + omega_seg_16_y * h_seg_16_z
-        - omega_seg_16_z * h_seg_16_y;
-    let x287 = 0.05 * v_seg_16_y * k2 + omega_seg_16_z * h_seg_16_x
-        - omega_seg_16_x * h_seg_16_z;
-    let x288 = 0.05 * v_seg_16_z * k2 + omega_seg_16_x * h_seg_16_y
-        - omega_seg_16_y * h_seg_16_x;
+    let x181 = o_j16_lag_frame_x + (-(0.025 * L * r_j16_flap_frame_xy));
+    let x182 = o_j16_lag_frame_y + (-(0.025 * L * r_j16_flap_frame_yy));
+    let x183 = o_j16_lag_frame_z + (-(0.025 * L * r_j16_flap_frame_zy));
+    let h_seg_16_x = 0.05 * k2 * x181;
+    let h_seg_16_y = 0.05 * k2 * x182;
+    let h_seg_16_z = 0.05 * k2 * x183;
+    let x184 = 0.000010416666666666666 * r_seg_16_xx * k3;
+    let x185 = 0.05 * r_j16_flap_frame_xy * k4;
+    let x186 = r_seg_16_xz * k5;
+    let x187 = 0.000010416666666666666 * r_seg_16_yx * k3;
+    let x188 = 0.05 * r_j16_flap_frame_yy * k4;
+    let x189 = r_seg_16_yz * k5;
+    let x190 = x182 * h_seg_16_y;
+    let x191 = x183 * h_seg_16_z;
+    let x192 = x181 * h_seg_16_x;
     // seg_17: inertia, forces, energy
-    let x289 = o_j17_lag_frame_x + (-(0.025 * L * r_j17_flap_frame_xy));
-    let x290 = o_j17_lag_frame_y + (-(0.025 * L * r_j17_flap_frame_yy));
-    let x291 = o_j17_lag_frame_z + (-(0.025 * L * r_j17_flap_frame_zy));
-    let h_seg_17_x = 0.05 * k2 * x289;
-    let h_seg_17_y = 0.05 * k2 * x290;
-    let h_seg_17_z = 0.05 * k2 * x291;
-    let x292 = 0.000010416666666666666 * r_seg_17_xx * k3;
-    let x293 = 0.05 * r_j17_flap_frame_xy * k4;
-    let x294 = r_seg_17_xz * k5;
-    let x295 = 0.000010416666666666666 * r_seg_17_yx * k3;
-    let x296 = 0.05 * r_j17_flap_frame_yy * k4;
-    let x297 = r_seg_17_yz * k5;
-    let x298 = x290 * h_seg_17_y;
-    let x299 = x291 * h_seg_17_z;
-    let j_seg_17_xx = r_seg_17_xx * x292 + r_j17_flap_frame_xy * x293
-        + r_seg_17_xz * x294 + x298 + x299;
-    let x300 = x289 * h_seg_17_x;
-    let j_seg_17_yy = r_seg_17_yx * x295 + r_j17_flap_frame_yy * x296
-        + r_seg_17_yz * x297 + x299 + x300;
-    let j_seg_17_zz = r_seg_17_zx * 0.000010416666666666666 * r_seg_17_zx * k3
-        + r_j17_flap_frame_zy * 0.05 * r_j17_flap_frame_zy * k4
-        + r_seg_17_zz * r_seg_17_zz * k5 + x298 + x300;
-    let j_seg_17_xy = r_seg_17_yx * x292 + r_j17_flap_frame_yy * x293
-        + r_seg_17_yz * x294 - x290 * h_seg_17_x;
-    let j_seg_17_xz = r_seg_17_zx * x292 + r_j17_flap_frame_zy * x293
-        + r_seg_17_zz * x294 - x291 * h_seg_17_x;
-    let j_seg_17_yz = r_seg_17_zx * x295 + r_j17_flap_frame_zy * x296
-        + r_seg_17_zz * x297 - x291 * h_seg_17_y;
-    let x301 = omega_seg_17_x * j_seg_17_xx + omega_seg_17_y * j_seg_17_xy
-        + omega_seg_17_z * j_seg_17_xz + v_seg_17_z * h_seg_17_y
-        - v_seg_17_y * h_seg_17_z;
-    let x302 = omega_seg_17_x * j_seg_17_xy + omega_seg_17_y * j_seg_17_yy
-        + omega_seg_17_z * j_seg_17_yz + v_seg_17_x * h_seg_17_z
-        - v_seg_17_z * h_seg_17_x;
-    let x303 = omega_seg_17_x * j_seg_17_xz + omega_seg_17_y * j_seg_17_yz
-        + omega_seg_17_z * j_seg_17_zz + v_seg_17_y * h_seg_17_x
-        - v_seg_17_x * h_seg_17_y;
-    let x304 = 0.05 * v_seg_17_x * k2 + omega_seg_17_y * h_seg_17_z
-        - omega_seg_17_z * h_seg_17_y;
-    let x305 = 0.05 * v_seg_17_y * k2 + omega_seg_17_z * h_seg_17_x
-        - omega_seg_17_x * h_seg_17_z;
-    let x306 = 0.05 * v_seg_17_z * k2 + omega_seg_17_x * h_seg_17_y
-        - omega_seg_17_y * h_seg_17_x;
+    let x193 = o_j17_lag_frame_x + (-(0.025 * L * r_j17_flap_frame_xy));
+    let x194 = o_j17_lag_frame_y + (-(0.025 * L * r_j17_flap_frame_yy));
+    let x195 = o_j17_lag_frame_z + (-(0.025 * L * r_j17_flap_frame_zy));
+    let h_seg_17_x = 0.05 * k2 * x193;
+    let h_seg_17_y = 0.05 * k2 * x194;
+    let h_seg_17_z = 0.05 * k2 * x195;
+    let x196 = 0.000010416666666666666 * r_seg_17_xx * k3;
+    let x197 = 0.05 * r_j17_flap_frame_xy * k4;
+    let x198 = r_seg_17_xz * k5;
+    let x199 = 0.000010416666666666666 * r_seg_17_yx * k3;
+    let x200 = 0.05 * r_j17_flap_frame_yy * k4;
+    let x201 = r_seg_17_yz * k5;
+    let x202 = x194 * h_seg_17_y;
+    let x203 = x195 * h_seg_17_z;
+    let x204 = x193 * h_seg_17_x;
     // seg_18: inertia, forces, energy
-    let x307 = o_j18_lag_frame_x + (-(0.025 * L * r_j18_flap_frame_xy));
-    let x308 = o_j18_lag_frame_y + (-(0.025 * L * r_j18_flap_frame_yy));
-    let x309 = o_j18_lag_frame_z + (-(0.025 * L * r_j18_flap_frame_zy));
-    let h_seg_18_x = 0.05 * k2 * x307;
-    let h_seg_18_y = 0.05 * k2 * x308;
-    let h_seg_18_z = 0.05 * k2 * x309;
-    let x310 = 0.000010416666666666666 * r_seg_18_xx * k3;
-    let x311 = 0.05 * r_j18_flap_frame_xy * k4;
-    let x312 = r_seg_18_xz * k5;
-    let x313 = 0.000010416666666666666 * r_seg_18_yx * k3;
-    let x314 = 0.05 * r_j18_flap_frame_yy * k4;
-    let x315 = r_seg_18_yz * k5;
-    let x316 = x308 * h_seg_18_y;
-    let x317 = x309 * h_seg_18_z;
-    let j_seg_18_xx = r_seg_18_xx * x310 + r_j18_flap_frame_xy * x311
-        + r_seg_18_xz * x312 + x316 + x317;
-    let x318 = x307 * h_seg_18_x;
-    let j_seg_18_yy = r_seg_18_yx * x313 + r_j18_flap_frame_yy * x314
-        + r_seg_18_yz * x315 + x317 + x318;
-    let j_seg_18_zz = r_seg_18_zx * 0.000010416666666666666 * r_seg_18_zx * k3
-        + r_j18_flap_frame_zy * 0.05 * r_j18_flap_frame_zy * k4
-        + r_seg_18_zz * r_seg_18_zz * k5 + x316 + x318;
-    let j_seg_18_xy = r_seg_18_yx * x310 + r_j18_flap_frame_yy * x311
-        + r_seg_18_yz * x312 - x308 * h_seg_18_x;
-    let j_seg_18_xz = r_seg_18_zx * x310 + r_j18_flap_frame_zy * x311
-        + r_seg_18_zz * x312 - x309 * h_seg_18_x;
-    let j_seg_18_yz = r_seg_18_zx * x313 + r_j18_flap_frame_zy * x314
-        + r_seg_18_zz * x315 - x309 * h_seg_18_y;
-    let x319 = omega_seg_18_x * j_seg_18_xx + omega_seg_18_y * j_seg_18_xy
-        + omega_seg_18_z * j_seg_18_xz + v_seg_18_z * h_seg_18_y
-        - v_seg_18_y * h_seg_18_z;
-    let x320 = omega_seg_18_x * j_seg_18_xy + omega_seg_18_y * j_seg_18_yy
-        + omega_seg_18_z * j_seg_18_yz + v_seg_18_x * h_seg_18_z
-        - v_seg_18_z * h_seg_18_x;
-    let x321 = omega_seg_18_x * j_seg_18_xz + omega_seg_18_y * j_seg_18_yz
-        + omega_seg_18_z * j_seg_18_zz + v_seg_18_y * h_seg_18_x
-        - v_seg_18_x * h_seg_18_y;
-    let x322 = 0.05 * v_seg_18_x * k2 + omega_seg_18_y * h_seg_18_z
-        - omega_seg_18_z * h_seg_18_y;
-    let x323 = 0.05 * v_seg_18_y * k2 + omega_seg_18_z * h_seg_18_x
-        - omega_seg_18_x * h_seg_18_z;
-    let x324 = 0.05 * v_seg_18_z * k2 + omega_seg_18_x * h_seg_18_y
-        - omega_seg_18_y * h_seg_18_x;
+    let x205 = o_j18_lag_frame_x + (-(0.025 * L * r_j18_flap_frame_xy));
+    let x206 = o_j18_lag_frame_y + (-(0.025 * L * r_j18_flap_frame_yy));
+    let x207 = o_j18_lag_frame_z + (-(0.025 * L * r_j18_flap_frame_zy));
+    let h_seg_18_x = 0.05 * k2 * x205;
+    let h_seg_18_y = 0.05 * k2 * x206;
+    let h_seg_18_z = 0.05 * k2 * x207;
+    let x208 = 0.000010416666666666666 * r_seg_18_xx * k3;
+    let x209 = 0.05 * r_j18_flap_frame_xy * k4;
+    let x210 = r_seg_18_xz * k5;
+    let x211 = 0.000010416666666666666 * r_seg_18_yx * k3;
+    let x212 = 0.05 * r_j18_flap_frame_yy * k4;
+    let x213 = r_seg_18_yz * k5;
+    let x214 = x206 * h_seg_18_y;
+    let x215 = x207 * h_seg_18_z;
+    let x216 = x205 * h_seg_18_x;
     // seg_19: inertia, forces, energy
-    let x325 = o_j19_lag_frame_x + (-(0.025 * L * r_j19_flap_frame_xy));
-    let x326 = o_j19_lag_frame_y + (-(0.025 * L * r_j19_flap_frame_yy));
-    let x327 = o_j19_lag_frame_z + (-(0.025 * L * r_j19_flap_frame_zy));
-    let h_seg_19_x = 0.05 * k2 * x325;
-    let h_seg_19_y = 0.05 * k2 * x326;
-    let h_seg_19_z = 0.05 * k2 * x327;
-    let x328 = 0.000010416666666666666 * r_seg_19_xx * k3;
-    let x329 = 0.05 * r_j19_flap_frame_xy * k4;
-    let x330 = r_seg_19_xz * k5;
-    let x331 = 0.000010416666666666666 * r_seg_19_yx * k3;
-    let x332 = 0.05 * r_j19_flap_frame_yy * k4;
-    let x333 = r_seg_19_yz * k5;
-    let x334 = x326 * h_seg_19_y;
-    let x335 = x327 * h_seg_19_z;
-    let j_seg_19_xx = r_seg_19_xx * x328 + r_j19_flap_frame_xy * x329
-        + r_seg_19_xz * x330 + x334 + x335;
-    let x336 = x325 * h_seg_19_x;
-    let j_seg_19_yy = r_seg_19_yx * x331 + r_j19_flap_frame_yy * x332
-        + r_seg_19_yz * x333 + x335 + x336;
-    let j_seg_19_zz = r_seg_19_zx * 0.000010416666666666666 * r_seg_19_zx * k3
-        + r_j19_flap_frame_zy * 0.05 * r_j19_flap_frame_zy * k4
-        + r_seg_19_zz * r_seg_19_zz * k5 + x334 + x336;
-    let j_seg_19_xy = r_seg_19_yx * x328 + r_j19_flap_frame_yy * x329
-        + r_seg_19_yz * x330 - x326 * h_seg_19_x;
-    let j_seg_19_xz = r_seg_19_zx * x328 + r_j19_flap_frame_zy * x329
-        + r_seg_19_zz * x330 - x327 * h_seg_19_x;
-    let j_seg_19_yz = r_seg_19_zx * x331 + r_j19_flap_frame_zy * x332
-        + r_seg_19_zz * x333 - x327 * h_seg_19_y;
-    let x337 = omega_seg_19_x * j_seg_19_xx + omega_seg_19_y * j_seg_19_xy
-        + omega_seg_19_z * j_seg_19_xz + v_seg_19_z * h_seg_19_y
-        - v_seg_19_y * h_seg_19_z;
-    let x338 = omega_seg_19_x * j_seg_19_xy + omega_seg_19_y * j_seg_19_yy
-        + omega_seg_19_z * j_seg_19_yz + v_seg_19_x * h_seg_19_z
-        - v_seg_19_z * h_seg_19_x;
-    let x339 = omega_seg_19_x * j_seg_19_xz + omega_seg_19_y * j_seg_19_yz
-        + omega_seg_19_z * j_seg_19_zz + v_seg_19_y * h_seg_19_x
-        - v_seg_19_x * h_seg_19_y;
-    let x340 = 0.05 * v_seg_19_x * k2 + omega_seg_19_y * h_seg_19_z
-        - omega_seg_19_z * h_seg_19_y;
-    let x341 = 0.05 * v_seg_19_y * k2 + omega_seg_19_z * h_seg_19_x
-        - omega_seg_19_x * h_seg_19_z;
-    let x342 = 0.05 * v_seg_19_z * k2 + omega_seg_19_x * h_seg_19_y
-        - omega_seg_19_y * h_seg_19_x;
+    let x217 = o_j19_lag_frame_x + (-(0.025 * L * r_j19_flap_frame_xy));
+    let x218 = o_j19_lag_frame_y + (-(0.025 * L * r_j19_flap_frame_yy));
+    let x219 = o_j19_lag_frame_z + (-(0.025 * L * r_j19_flap_frame_zy));
+    let h_seg_19_x = 0.05 * k2 * x217;
+    let h_seg_19_y = 0.05 * k2 * x218;
+    let h_seg_19_z = 0.05 * k2 * x219;
+    let x220 = 0.000010416666666666666 * r_seg_19_xx * k3;
+    let x221 = 0.05 * r_j19_flap_frame_xy * k4;
+    let x222 = r_seg_19_xz * k5;
+    let x223 = 0.000010416666666666666 * r_seg_19_yx * k3;
+    let x224 = 0.05 * r_j19_flap_frame_yy * k4;
+    let x225 = r_seg_19_yz * k5;
+    let x226 = x218 * h_seg_19_y;
+    let x227 = x219 * h_seg_19_z;
+    let x228 = x217 * h_seg_19_x;
     // seg_20: inertia, forces, energy
-    let x343 = o_j20_lag_frame_x + (-(0.025 * L * r_j20_flap_frame_xy));
-    let x344 = o_j20_lag_frame_y + (-(0.025 * L * r_j20_flap_frame_yy));
-    let x345 = o_j20_lag_frame_z + (-(0.025 * L * r_j20_flap_frame_zy));
-    let h_seg_20_x = 0.05 * k2 * x343;
-    w[840] = h_seg_20_x;
-    let h_seg_20_y = 0.05 * k2 * x344;
-    w[841] = h_seg_20_y;
-    let h_seg_20_z = 0.05 * k2 * x345;
-    w[842] = h_seg_20_z;
-    let x346 = 0.000010416666666666666 * r_seg_20_xx * k3;
-    let x347 = 0.05 * r_j20_flap_frame_xy * k4;
-    let x348 = r_seg_20_xz * k5;
-    let x349 = 0.000010416666666666666 * r_seg_20_yx * k3;
-    let x350 = 0.05 * r_j20_flap_frame_yy * k4;
-    let x351 = r_seg_20_yz * k5;
-    let x352 = x344 * h_seg_20_y;
-    let x353 = x345 * h_seg_20_z;
-    let j_seg_20_xx = r_seg_20_xx * x346 + r_j20_flap_frame_xy * x347
-        + r_seg_20_xz * x348 + x352 + x353;
-    w[843] = j_seg_20_xx;
-    let x354 = x343 * h_seg_20_x;
-    let j_seg_20_yy = r_seg_20_yx * x349 + r_j20_flap_frame_yy * x350
-        + r_seg_20_yz * x351 + x353 + x354;
-    w[844] = j_seg_20_yy;
+    let x229 = o_j20_lag_frame_x + (-(0.025 * L * r_j20_flap_frame_xy));
+    let x230 = o_j20_lag_frame_y + (-(0.025 * L * r_j20_flap_frame_yy));
+    let x231 = o_j20_lag_frame_z + (-(0.025 * L * r_j20_flap_frame_zy));
+    let h_seg_20_x = 0.05 * k2 * x229;
+    let h_seg_20_y = 0.05 * k2 * x230;
+    let h_seg_20_z = 0.05 * k2 * x231;
+    let x232 = 0.000010416666666666666 * r_seg_20_xx * k3;
+    let x233 = 0.05 * r_j20_flap_frame_xy * k4;
+    let x234 = r_seg_20_xz * k5;
+    let x235 = 0.000010416666666666666 * r_seg_20_yx * k3;
+    let x236 = 0.05 * r_j20_flap_frame_yy * k4;
+    let x237 = r_seg_20_yz * k5;
+    let x238 = x230 * h_seg_20_y;
+    let x239 = x231 * h_seg_20_z;
+    let j_seg_20_xx = r_seg_20_xx * x232 + r_j20_flap_frame_xy * x233
+        + r_seg_20_xz * x234 + x238 + x239;
+    let x240 = x229 * h_seg_20_x;
+    let j_seg_20_yy = r_seg_20_yx * x235 + r_j20_flap_frame_yy * x236
+        + r_seg_20_yz * x237 + x239 + x240;
     let j_seg_20_zz = r_seg_20_zx * 0.000010416666666666666 * r_seg_20_zx * k3
         + r_j20_flap_frame_zy * 0.05 * r_j20_flap_frame_zy * k4
-        + r_seg_20_zz * r_seg_20_zz * k5 + x352 + x354;
-    w[845] = j_seg_20_zz;
-    let j_seg_20_xy = r_seg_20_yx * x346 + r_j20_flap_frame_yy * x347
-        + r_seg_20_yz * x348 - x344 * h_seg_20_x;
-    w[846] = j_seg_20_xy;
-    let j_seg_20_xz = r_seg_20_zx * x346 + r_j20_flap_frame_zy * x347
-        + r_seg_20_zz * x348 - x345 * h_seg_20_x;
-    w[847] = j_seg_20_xz;
-    let j_seg_20_yz = r_seg_20_zx * x349 + r_j20_flap_frame_zy * x350
-        + r_seg_20_zz * x351 - x345 * h_seg_20_y;
-    w[848] = j_seg_20_yz;
-    let x355 = omega_seg_20_x * j_seg_20_xx + omega_seg_20_y * j_seg_20_xy
-        + omega_seg_20_z * j_seg_20_xz + v_seg_20_z * h_seg_20_y
-        - v_seg_20_y * h_seg_20_z;
-    let x356 = omega_seg_20_x * j_seg_20_xy + omega_seg_20_y * j_seg_20_yy
-        + omega_seg_20_z * j_seg_20_yz + v_seg_20_x * h_seg_20_z
-        - v_seg_20_z * h_seg_20_x;
-    let x357 = omega_seg_20_x * j_seg_20_xz + omega_seg_20_y * j_seg_20_yz
-        + omega_seg_20_z * j_seg_20_zz + v_seg_20_y * h_seg_20_x
-        - v_seg_20_x * h_seg_20_y;
-    let x358 = 0.05 * v_seg_20_x * k2 + omega_seg_20_y * h_seg_20_z
-        - omega_seg_20_z * h_seg_20_y;
-    let x359 = 0.05 * v_seg_20_y * k2 + omega_seg_20_z * h_seg_20_x
-        - omega_seg_20_x * h_seg_20_z;
-    let x360 = 0.05 * v_seg_20_z * k2 + omega_seg_20_x * h_seg_20_y
-        - omega_seg_20_y * h_seg_20_x;
-    let n_seg_20_x = alpha_seg_20_x * j_seg_20_xx + alpha_seg_20_y * j_seg_20_xy
-        + alpha_seg_20_z * j_seg_20_xz + a_seg_20_z * h_seg_20_y
-        - a_seg_20_y * h_seg_20_z + omega_seg_20_y * x357 - omega_seg_20_z * x356
-        + v_seg_20_y * x360 - v_seg_20_z * x359;
-    w[849] = n_seg_20_x;
-    let n_seg_20_y = alpha_seg_20_x * j_seg_20_xy + alpha_seg_20_y * j_seg_20_yy
-        + alpha_seg_20_z * j_seg_20_yz + a_seg_20_x * h_seg_20_z
-        - a_seg_20_z * h_seg_20_x + omega_seg_20_z * x355 - omega_seg_20_x * x357
-        + v_seg_20_z * x358 - v_seg_20_x * x360;
-    w[850] = n_seg_20_y;
-    let n_seg_20_z = alpha_seg_20_x * j_seg_20_xz + alpha_seg_20_y * j_seg_20_yz
-        + alpha_seg_20_z * j_seg_20_zz + a_seg_20_y * h_seg_20_x
-        - a_seg_20_x * h_seg_20_y + omega_seg_20_x * x356 - omega_seg_20_y * x355
-        + v_seg_20_x * x359 - v_seg_20_y * x358;
-    w[851] = n_seg_20_z;
-    let f_seg_20_x = 0.05 * a_seg_20_x * k2 + alpha_seg_20_y * h_seg_20_z
-        - alpha_seg_20_z * h_seg_20_y + omega_seg_20_y * x360 - omega_seg_20_z * x359;
-    w[852] = f_seg_20_x;
-    let f_seg_20_y = 0.05 * a_seg_20_y * k2 + alpha_seg_20_z * h_seg_20_x
-        - alpha_seg_20_x * h_seg_20_z + omega_seg_20_z * x358 - omega_seg_20_x * x360;
-    w[853] = f_seg_20_y;
-    let f_seg_20_z = 0.05 * a_seg_20_z * k2 + alpha_seg_20_x * h_seg_20_y
-        - alpha_seg_20_y * h_seg_20_x + omega_seg_20_x * x359 - omega_seg_20_y * x358;
-    w[854] = f_seg_20_z;
+        + r_seg_20_zz * r_seg_20_zz * k5 + x238 + x240;
+    let j_seg_20_xy = r_seg_20_yx * x232 + r_j20_flap_frame_yy * x233
+        + r_seg_20_yz * x234 - x230 * h_seg_20_x;
+    let j_seg_20_xz = r_seg_20_zx * x232 + r_j20_flap_frame_zy * x233
+        + r_seg_20_zz * x234 - x231 * h_seg_20_x;
+    let j_seg_20_yz = r_seg_20_zx * x235 + r_j20_flap_frame_zy * x236
+        + r_seg_20_zz * x237 - x231 * h_seg_20_y;
     // seg_19: composite inertia and force (adding j20_lag_frame)
     let hc_seg_19_x = h_seg_19_x + h_seg_20_x;
-    w[855] = hc_seg_19_x;
     let hc_seg_19_y = h_seg_19_y + h_seg_20_y;
-    w[856] = hc_seg_19_y;
     let hc_seg_19_z = h_seg_19_z + h_seg_20_z;
-    w[857] = hc_seg_19_z;
-    let x361 = j_seg_19_xx + j_seg_20_xx;
-    w[858] = x361;
-    let x362 = j_seg_19_yy + j_seg_20_yy;
-    w[859] = x362;
-    let x363 = j_seg_19_zz + j_seg_20_zz;
-    w[860] = x363;
-    let x364 = j_seg_19_xy + j_seg_20_xy;
-    w[861] = x364;
-    let x365 = j_seg_19_xz + j_seg_20_xz;
-    w[862] = x365;
-    let x366 = j_seg_19_yz + j_seg_20_yz;
-    w[863] = x366;
-    let nc_seg_19_x = alpha_seg_19_x * j_seg_19_xx + alpha_seg_19_y * j_seg_19_xy
-        + alpha_seg_19_z * j_seg_19_xz + a_seg_19_z * h_seg_19_y
-        - a_seg_19_y * h_seg_19_z + omega_seg_19_y * x339 - omega_seg_19_z * x338
-        + v_seg_19_y * x342 - v_seg_19_z * x341 + n_seg_20_x;
-    w[864] = nc_seg_19_x;
-    let nc_seg_19_y = alpha_seg_19_x * j_seg_19_xy + alpha_seg_19_y * j_seg_19_yy
-        + alpha_seg_19_z * j_seg_19_yz + a_seg_19_x * h_seg_19_z
-        - a_seg_19_z * h_seg_19_x + omega_seg_19_z * x337 - omega_seg_19_x * x339
-        + v_seg_19_z * x340 - v_seg_19_x * x342 + n_seg_20_y;
-    w[865] = nc_seg_19_y;
-    let nc_seg_19_z = alpha_seg_19_x * j_seg_19_xz + alpha_seg_19_y * j_seg_19_yz
-        + alpha_seg_19_z * j_seg_19_zz + a_seg_19_y * h_seg_19_x
-        - a_seg_19_x * h_seg_19_y + omega_seg_19_x * x338 - omega_seg_19_y * x337
-        + v_seg_19_x * x341 - v_seg_19_y * x340 + n_seg_20_z;
-    w[866] = nc_seg_19_z;
-    let fc_seg_19_x = 0.05 * a_seg_19_x * k2 + alpha_seg_19_y * h_seg_19_z
-        - alpha_seg_19_z * h_seg_19_y + omega_seg_19_y * x342 - omega_seg_19_z * x341
-        + f_seg_20_x;
-    w[867] = fc_seg_19_x;
-    let fc_seg_19_y = 0.05 * a_seg_19_y * k2 + alpha_seg_19_z * h_seg_19_x
-        - alpha_seg_19_x * h_seg_19_z + omega_seg_19_z * x340 - omega_seg_19_x * x342
-        + f_seg_20_y;
-    w[868] = fc_seg_19_y;
-    let fc_seg_19_z = 0.05 * a_seg_19_z * k2 + alpha_seg_19_x * h_seg_19_y
-        - alpha_seg_19_y * h_seg_19_x + omega_seg_19_x * x341 - omega_seg_19_y * x340
-        + f_seg_20_z;
-    w[869] = fc_seg_19_z;
+    let x241 = r_seg_19_xx * x220 + r_j19_flap_frame_xy * x221 + r_seg_19_xz * x222
+        + x226 + x227 + j_seg_20_xx;
+    let x242 = r_seg_19_yx * x223 + r_j19_flap_frame_yy * x224 + r_seg_19_yz * x225
+        + x227 + x228 + j_seg_20_yy;
+    let x243 = r_seg_19_zx * 0.000010416666666666666 * r_seg_19_zx * k3
+        + r_j19_flap_frame_zy * 0.05 * r_j19_flap_frame_zy * k4
+        + r_seg_19_zz * r_seg_19_zz * k5 + x226 + x228 + j_seg_20_zz;
+    let x244 = r_seg_19_yx * x220 + r_j19_flap_frame_yy * x221 + r_seg_19_yz * x222
+        - x218 * h_seg_19_x + j_seg_20_xy;
+    let x245 = r_seg_19_zx * x220 + r_j19_flap_frame_zy * x221 + r_seg_19_zz * x222
+        - x219 * h_seg_19_x + j_seg_20_xz;
+    let x246 = r_seg_19_zx * x223 + r_j19_flap_frame_zy * x224 + r_seg_19_zz * x225
+        - x219 * h_seg_19_y + j_seg_20_yz;
     // seg_18: composite inertia and force (adding j19_lag_frame)
     let hc_seg_18_x = h_seg_18_x + hc_seg_19_x;
-    w[870] = hc_seg_18_x;
     let hc_seg_18_y = h_seg_18_y + hc_seg_19_y;
-    w[871] = hc_seg_18_y;
     let hc_seg_18_z = h_seg_18_z + hc_seg_19_z;
-    w[872] = hc_seg_18_z;
-    let x367 = j_seg_18_xx + x361;
-    w[873] = x367;
-    let x368 = j_seg_18_yy + x362;
-    w[874] = x368;
-    let x369 = j_seg_18_zz + x363;
-    w[875] = x369;
-    let x370 = j_seg_18_xy + x364;
-    w[876] = x370;
-    let x371 = j_seg_18_xz + x365;
-    w[877] = x371;
-    let x372 = j_seg_18_yz + x366;
-    w[878] = x372;
-    let nc_seg_18_x = alpha_seg_18_x * j_seg_18_xx + alpha_seg_18_y * j_seg_18_xy
-        + alpha_seg_18_z * j_seg_18_xz + a_seg_18_z * h_seg_18_y
-        - a_seg_18_y * h_seg_18_z + omega_seg_18_y * x321 - omega_seg_18_z * x320
-        + v_seg_18_y * x324 - v_seg_18_z * x323 + nc_seg_19_x;
-    w[879] = nc_seg_18_x;
-    let nc_seg_18_y = alpha_seg_18_x * j_seg_18_xy + alpha_seg_18_y * j_seg_18_yy
-        + alpha_seg_18_z * j_seg_18_yz + a_seg_18_x * h_seg_18_z
-        - a_seg_18_z * h_seg_18_x + omega_seg_18_z * x319 - omega_seg_18_x * x321
-        + v_seg_18_z * x322 - v_seg_18_x * x324 + nc_seg_19_y;
-    w[880] = nc_seg_18_y;
-    let nc_seg_18_z = alpha_seg_18_x * j_seg_18_xz + alpha_seg_18_y * j_seg_18_yz
-        + alpha_seg_18_z * j_seg_18_zz + a_seg_18_y * h_seg_18_x
-        - a_seg_18_x * h_seg_18_y + omega_seg_18_x * x320 - omega_seg_18_y * x319
-        + v_seg_18_x * x323 - v_seg_18_y * x322 + nc_seg_19_z;
-    w[881] = nc_seg_18_z;
-    let fc_seg_18_x = 0.05 * a_seg_18_x * k2 + alpha_seg_18_y * h_seg_18_z
-        - alpha_seg_18_z * h_seg_18_y + omega_seg_18_y * x324 - omega_seg_18_z * x323
-        + fc_seg_19_x;
-    w[882] = fc_seg_18_x;
-    let fc_seg_18_y = 0.05 * a_seg_18_y * k2 + alpha_seg_18_z * h_seg_18_x
-        - alpha_seg_18_x * h_seg_18_z + omega_seg_18_z * x322 - omega_seg_18_x * x324
-        + fc_seg_19_y;
-    w[883] = fc_seg_18_y;
-    let fc_seg_18_z = 0.05 * a_seg_18_z * k2 + alpha_seg_18_x * h_seg_18_y
-        - alpha_seg_18_y * h_seg_18_x + omega_seg_18_x * x323 - omega_seg_18_y * x322
-        + fc_seg_19_z;
-    w[884] = fc_seg_18_z;
+    let x247 = r_seg_18_xx * x208 + r_j18_flap_frame_xy * x209 + r_seg_18_xz * x210
+        + x214 + x215 + x241;
+    let x248 = r_seg_18_yx * x211 + r_j18_flap_frame_yy * x212 + r_seg_18_yz * x213
+        + x215 + x216 + x242;
+    let x249 = r_seg_18_zx * 0.000010416666666666666 * r_seg_18_zx * k3
+        + r_j18_flap_frame_zy * 0.05 * r_j18_flap_frame_zy * k4
+        + r_seg_18_zz * r_seg_18_zz * k5 + x214 + x216 + x243;
+    let x250 = r_seg_18_yx * x208 + r_j18_flap_frame_yy * x209 + r_seg_18_yz * x210
+        - x206 * h_seg_18_x + x244;
+    let x251 = r_seg_18_zx * x208 + r_j18_flap_frame_zy * x209 + r_seg_18_zz * x210
+        - x207 * h_seg_18_x + x245;
+    let x252 = r_seg_18_zx * x211 + r_j18_flap_frame_zy * x212 + r_seg_18_zz * x213
+        - x207 * h_seg_18_y + x246;
     // seg_17: composite inertia and force (adding j18_lag_frame)
     let hc_seg_17_x = h_seg_17_x + hc_seg_18_x;
-    w[885] = hc_seg_17_x;
     let hc_seg_17_y = h_seg_17_y + hc_seg_18_y;
-    w[886] = hc_seg_17_y;
     let hc_seg_17_z = h_seg_17_z + hc_seg_18_z;
-    w[887] = hc_seg_17_z;
-    let x373 = j_seg_17_xx + x367;
-    w[888] = x373;
-    let x374 = j_seg_17_yy + x368;
-    w[889] = x374;
-    let x375 = j_seg_17_zz + x369;
-    w[890] = x375;
-    let x376 = j_seg_17_xy + x370;
-    w[891] = x376;
-    let x377 = j_seg_17_xz + x371;
-    w[892] = x377;
-    let x378 = j_seg_17_yz + x372;
-    w[893] = x378;
-    let nc_seg_17_x = alpha_seg_17_x * j_seg_17_xx + alpha_seg_17_y * j_seg_17_xy
-        + alpha_seg_17_z * j_seg_17_xz + a_seg_17_z * h_seg_17_y
-        - a_seg_17_y * h_seg_17_z + omega_seg_17_y * x303 - omega_seg_17_z * x302
-        + v_seg_17_y * x306 - v_seg_17_z * x305 + nc_seg_18_x;
-    w[894] = nc_seg_17_x;
-    let nc_seg_17_y = alpha_seg_17_x * j_seg_17_xy + alpha_seg_17_y * j_seg_17_yy
-        + alpha_seg_17_z * j_seg_17_yz + a_seg_17_x * h_seg_17_z
-        - a_seg_17_z * h_seg_17_x + omega_seg_17_z * x301 - omega_seg_17_x * x303
-        + v_seg_17_z * x304 - v_seg_17_x * x306 + nc_seg_18_y;
-    w[895] = nc_seg_17_y;
-    let nc_seg_17_z = alpha_seg_17_x * j_seg_17_xz + alpha_seg_17_y * j_seg_17_yz
-        + alpha_seg_17_z * j_seg_17_zz + a_seg_17_y * h_seg_17_x
-        - a_seg_17_x * h_seg_17_y + omega_seg_17_x * x302 - omega_seg_17_y * x301
-        + v_seg_17_x * x305 - v_seg_17_y * x304 + nc_seg_18_z;
-    w[896] = nc_seg_17_z;
-    let fc_seg_17_x = 0.05 * a_seg_17_x * k2 + alpha_seg_17_y * h_seg_17_z
-        - alpha_seg_17_z * h_seg_17_y + omega_seg_17_y * x306 - omega_seg_17_z * x305
-        + fc_seg_18_x;
-    w[897] = fc_seg_17_x;
-    let fc_seg_17_y = 0.05 * a_seg_17_y * k2 + alpha_seg_17_z * h_seg_17_x
-        - alpha_seg_17_x * h_seg_17_z + omega_seg_17_z * x304 - omega_seg_17_x * x306
-        + fc_seg_18_y;
-    w[898] = fc_seg_17_y;
-    let fc_seg_17_z = 0.05 * a_seg_17_z * k2 + alpha_seg_17_x * h_seg_17_y
-        - alpha_seg_17_y * h_seg_17_x + omega_seg_17_x * x305 - omega_seg_17_y * x304
-        + fc_seg_18_z;
-    w[899] = fc_seg_17_z;
+    let x253 = r_seg_17_xx * x196 + r_j17_flap_frame_xy * x197 + r_seg_17_xz * x198
+        + x202 + x203 + x247;
+    let x254 = r_seg_17_yx * x199 + r_j17_flap_frame_yy * x200 + r_seg_17_yz * x201
+        + x203 + x204 + x248;
+    let x255 = r_seg_17_zx * 0.000010416666666666666 * r_seg_17_zx * k3
+        + r_j17_flap_frame_zy * 0.05 * r_j17_flap_frame_zy * k4
+        + r_seg_17_zz * r_seg_17_zz * k5 + x202 + x204 + x249;
+    let x256 = r_seg_17_yx * x196 + r_j17_flap_frame_yy * x197 + r_seg_17_yz * x198
+        - x194 * h_seg_17_x + x250;
+    let x257 = r_seg_17_zx * x196 + r_j17_flap_frame_zy * x197 + r_seg_17_zz * x198
+        - x195 * h_seg_17_x + x251;
+    let x258 = r_seg_17_zx * x199 + r_j17_flap_frame_zy * x200 + r_seg_17_zz * x201
+        - x195 * h_seg_17_y + x252;
     // seg_16: composite inertia and force (adding j17_lag_frame)
     let hc_seg_16_x = h_seg_16_x + hc_seg_17_x;
-    w[900] = hc_seg_16_x;
     let hc_seg_16_y = h_seg_16_y + hc_seg_17_y;
-    w[901] = hc_seg_16_y;
     let hc_seg_16_z = h_seg_16_z + hc_seg_17_z;
-    w[902] = hc_seg_16_z;
-    let x379 = j_seg_16_xx + x373;
-    w[903] = x379;
-    let x380 = j_seg_16_yy + x374;
-    w[904] = x380;
-    let x381 = j_seg_16_zz + x375;
-    w[905] = x381;
-    let x382 = j_seg_16_xy + x376;
-    w[906] = x382;
-    let x383 = j_seg_16_xz + x377;
-    w[907] = x383;
-    let x384 = j_seg_16_yz + x378;
-    w[908] = x384;
-    let nc_seg_16_x = alpha_seg_16_x * j_seg_16_xx + alpha_seg_16_y * j_seg_16_xy
-        + alpha_seg_16_z * j_seg_16_xz + a_seg_16_z * h_seg_16_y
-        - a_seg_16_y * h_seg_16_z + omega_seg_16_y * x285 - omega_seg_16_z * x284
-        + v_seg_16_y * x288 - v_seg_16_z * x287 + nc_seg_17_x;
-    w[909] = nc_seg_16_x;
-    let nc_seg_16_y = alpha_seg_16_x * j_seg_16_xy + alpha_seg_16_y * j_seg_16_yy
-        + alpha_seg_16_z * j_seg_16_yz + a_seg_16_x * h_seg_16_z
-        - a_seg_16_z * h_seg_16_x + omega_seg_16_z * x283 - omega_seg_16_x * x285
-        + v_seg_16_z * x286 - v_seg_16_x * x288 + nc_seg_17_y;
-    w[910] = nc_seg_16_y;
-    let nc_seg_16_z = alpha_seg_16_x * j_seg_16_xz + alpha_seg_16_y * j_seg_16_yz
-        + alpha_seg_16_z * j_seg_16_zz + a_seg_16_y * h_seg_16_x
-        - a_seg_16_x * h_seg_16_y + omega_seg_16_x * x284 - omega_seg_16_y * x283
-        + v_seg_16_x * x287 - v_seg_16_y * x286 + nc_seg_17_z;
-    w[911] = nc_seg_16_z;
-    let fc_seg_16_x = 0.05 * a_seg_16_x * k2 + alpha_seg_16_y * h_seg_16_z
-        - alpha_seg_16_z * h_seg_16_y + omega_seg_16_y * x288 - omega_seg_16_z * x287
-        + fc_seg_17_x;
-    w[912] = fc_seg_16_x;
-    let fc_seg_16_y = 0.05 * a_seg_16_y * k2 + alpha_seg_16_z * h_seg_16_x
-        - alpha_seg_16_x * h_seg_16_z + omega_seg_16_z * x286 - omega_seg_16_x * x288
-        + fc_seg_17_y;
-    w[913] = fc_seg_16_y;
-    let fc_seg_16_z = 0.05 * a_seg_16_z * k2 + alpha_seg_16_x * h_seg_16_y
-        - alpha_seg_16_y * h_seg_16_x + omega_seg_16_x * x287 - omega_seg_16_y * x286
-        + fc_seg_17_z;
-    w[914] = fc_seg_16_z;
+    let x259 = r_seg_16_xx * x184 + r_j16_flap_frame_xy * x185 + r_seg_16_xz * x186
+        + x190 + x191 + x253;
+    let x260 = r_seg_16_yx * x187 + r_j16_flap_frame_yy * x188 + r_seg_16_yz * x189
+        + x191 + x192 + x254;
+    let x261 = r_seg_16_zx * 0.000010416666666666666 * r_seg_16_zx * k3
+        + r_j16_flap_frame_zy * 0.05 * r_j16_flap_frame_zy * k4
+        + r_seg_16_zz * r_seg_16_zz * k5 + x190 + x192 + x255;
+    let x262 = r_seg_16_yx * x184 + r_j16_flap_frame_yy * x185 + r_seg_16_yz * x186
+        - x182 * h_seg_16_x + x256;
+    let x263 = r_seg_16_zx * x184 + r_j16_flap_frame_zy * x185 + r_seg_16_zz * x186
+        - x183 * h_seg_16_x + x257;
+    let x264 = r_seg_16_zx * x187 + r_j16_flap_frame_zy * x188 + r_seg_16_zz * x189
+        - x183 * h_seg_16_y + x258;
     // seg_15: composite inertia and force (adding j16_lag_frame)
     let hc_seg_15_x = h_seg_15_x + hc_seg_16_x;
-    w[915] = hc_seg_15_x;
     let hc_seg_15_y = h_seg_15_y + hc_seg_16_y;
-    w[916] = hc_seg_15_y;
     let hc_seg_15_z = h_seg_15_z + hc_seg_16_z;
-    w[917] = hc_seg_15_z;
-    let x385 = j_seg_15_xx + x379;
-    w[918] = x385;
-    let x386 = j_seg_15_yy + x380;
-    w[919] = x386;
-    let x387 = j_seg_15_zz + x381;
-    w[920] = x387;
-    let x388 = j_seg_15_xy + x382;
-    w[921] = x388;
-    let x389 = j_seg_15_xz + x383;
-    w[922] = x389;
-    let x390 = j_seg_15_yz + x384;
-    w[923] = x390;
-    let nc_seg_15_x = alpha_seg_15_x * j_seg_15_xx + alpha_seg_15_y * j_seg_15_xy
-        + alpha_seg_15_z * j_seg_15_xz + a_seg_15_z * h_seg_15_y
-        - a_seg_15_y * h_seg_15_z + omega_seg_15_y * x267 - omega_seg_15_z * x266
-        + v_seg_15_y * x270 - v_seg_15_z * x269 + nc_seg_16_x;
-    w[924] = nc_seg_15_x;
-    let nc_seg_15_y = alpha_seg_15_x * j_seg_15_xy + alpha_seg_15_y * j_seg_15_yy
-        + alpha_seg_15_z * j_seg_15_yz + a_seg_15_x * h_seg_15_z
-        - a_seg_15_z * h_seg_15_x + omega_seg_15_z * x265 - omega_seg_15_x * x267
-        + v_seg_15_z * x268 - v_seg_15_x * x270 + nc_seg_16_y;
-    w[925] = nc_seg_15_y;
-    let nc_seg_15_z = alpha_seg_15_x * j_seg_15_xz + alpha_seg_15_y * j_seg_15_yz
-        + alpha_seg_15_z * j_seg_15_zz + a_seg_15_y * h_seg_15_x
-        - a_seg_15_x * h_seg_15_y + omega_seg_15_x * x266 - omega_seg_15_y * x265
-        + v_seg_15_x * x269 - v_seg_15_y * x268 + nc_seg_16_z;
-    w[926] = nc_seg_15_z;
-    let fc_seg_15_x = 0.05 * a_seg_15_x * k2 + alpha_seg_15_y * h_seg_15_z
-        - alpha_seg_15_z * h_seg_15_y + omega_seg_15_y * x270 - omega_seg_15_z * x269
-        + fc_seg_16_x;
-    w[927] = fc_seg_15_x;
-    let fc_seg_15_y = 0.05 * a_seg_15_y * k2 + alpha_seg_15_z * h_seg_15_x
-        - alpha_seg_15_x * h_seg_15_z + omega_seg_15_z * x268 - omega_seg_15_x * x270
-        + fc_seg_16_y;
-    w[928] = fc_seg_15_y;
-    let fc_seg_15_z = 0.05 * a_seg_15_z * k2 + alpha_seg_15_x * h_seg_15_y
-        - alpha_seg_15_y * h_seg_15_x + omega_seg_15_x * x269 - omega_seg_15_y * x268
-        + fc_seg_16_z;
-    w[929] = fc_seg_15_z;
+    let x265 = r_seg_15_xx * x172 + r_j15_flap_frame_xy * x173 + r_seg_15_xz * x174
+        + x178 + x179 + x259;
+    let x266 = r_seg_15_yx * x175 + r_j15_flap_frame_yy * x176 + r_seg_15_yz * x177
+        + x179 + x180 + x260;
+    let x267 = r_seg_15_zx * 0.000010416666666666666 * r_seg_15_zx * k3
+        + r_j15_flap_frame_zy * 0.05 * r_j15_flap_frame_zy * k4
+        + r_seg_15_zz * r_seg_15_zz * k5 + x178 + x180 + x261;
+    let x268 = r_seg_15_yx * x172 + r_j15_flap_frame_yy * x173 + r_seg_15_yz * x174
+        - x170 * h_seg_15_x + x262;
+    let x269 = r_seg_15_zx * x172 + r_j15_flap_frame_zy * x173 + r_seg_15_zz * x174
+        - x171 * h_seg_15_x + x263;
+    let x270 = r_seg_15_zx * x175 + r_j15_flap_frame_zy * x176 + r_seg_15_zz * x177
+        - x171 * h_seg_15_y + x264;
     // seg_14: composite inertia and force (adding j15_lag_frame)
     let hc_seg_14_x = h_seg_14_x + hc_seg_15_x;
-    w[930] = hc_seg_14_x;
     let hc_seg_14_y = h_seg_14_y + hc_seg_15_y;
-    w[931] = hc_seg_14_y;
     let hc_seg_14_z = h_seg_14_z + hc_seg_15_z;
-    w[932] = hc_seg_14_z;
-    let x391 = j_seg_14_xx + x385;
-    let x392 = j_seg_14_yy + x386;
-    w[933] = x392;
-    let x393 = j_seg_14_zz + x387;
-    w[934] = x393;
-    let x394 = j_seg_14_xy + x388;
-    w[935] = x394;
-    let x395 = j_seg_14_xz + x389;
-    w[936] = x395;
-    let x396 = j_seg_14_yz + x390;
-    w[937] = x396;
-    let nc_seg_14_x = alpha_seg_14_x * j_seg_14_xx + alpha_seg_14_y * j_seg_14_xy
-        + alpha_seg_14_z * j_seg_14_xz + a_seg_14_z * h_seg_14_y
-        - a_seg_14_y * h_seg_14_z + omega_seg_14_y * x249 - omega_seg_14_z * x248
-        + v_seg_14_y * x252 - v_seg_14_z * x251 + nc_seg_15_x;
-    w[938] = nc_seg_14_x;
-    let nc_seg_14_y = alpha_seg_14_x * j_seg_14_xy + alpha_seg_14_y * j_seg_14_yy
-        + alpha_seg_14_z * j_seg_14_yz + a_seg_14_x * h_seg_14_z
-        - a_seg_14_z * h_seg_14_x + omega_seg_14_z * x247 - omega_seg_14_x * x249
-        + v_seg_14_z * x250 - v_seg_14_x * x252 + nc_seg_15_y;
-    w[939] = nc_seg_14_y;
-    let nc_seg_14_z = alpha_seg_14_x * j_seg_14_xz + alpha_seg_14_y * j_seg_14_yz
-        + alpha_seg_14_z * j_seg_14_zz + a_seg_14_y * h_seg_14_x
-        - a_seg_14_x * h_seg_14_y + omega_seg_14_x * x248 - omega_seg_14_y * x247
-        + v_seg_14_x * x251 - v_seg_14_y * x250 + nc_seg_15_z;
-    w[940] = nc_seg_14_z;
-    let fc_seg_14_x = 0.05 * a_seg_14_x * k2 + alpha_seg_14_y * h_seg_14_z
-        - alpha_seg_14_z * h_seg_14_y + omega_seg_14_y * x252 - omega_seg_14_z * x251
-        + fc_seg_15_x;
-    w[941] = fc_seg_14_x;
-    let fc_seg_14_y = 0.05 * a_seg_14_y * k2 + alpha_seg_14_z * h_seg_14_x
-        - alpha_seg_14_x * h_seg_14_z + omega_seg_14_z * x250 - omega_seg_14_x * x252
-        + fc_seg_15_y;
-    w[942] = fc_seg_14_y;
-    let fc_seg_14_z = 0.05 * a_seg_14_z * k2 + alpha_seg_14_x * h_seg_14_y
-        - alpha_seg_14_y * h_seg_14_x + omega_seg_14_x * x251 - omega_seg_14_y * x250
-        + fc_seg_15_z;
-    w[943] = fc_seg_14_z;
+    let x271 = r_seg_14_xx * x160 + r_j14_flap_frame_xy * x161 + r_seg_14_xz * x162
+        + x166 + x167 + x265;
+    let x272 = r_seg_14_yx * x163 + r_j14_flap_frame_yy * x164 + r_seg_14_yz * x165
+        + x167 + x168 + x266;
+    let x273 = r_seg_14_zx * 0.000010416666666666666 * r_seg_14_zx * k3
+        + r_j14_flap_frame_zy * 0.05 * r_j14_flap_frame_zy * k4
+        + r_seg_14_zz * r_seg_14_zz * k5 + x166 + x168 + x267;
+    let x274 = r_seg_14_yx * x160 + r_j14_flap_frame_yy * x161 + r_seg_14_yz * x162
+        - x158 * h_seg_14_x + x268;
+    let x275 = r_seg_14_zx * x160 + r_j14_flap_frame_zy * x161 + r_seg_14_zz * x162
+        - x159 * h_seg_14_x + x269;
+    let x276 = r_seg_14_zx * x163 + r_j14_flap_frame_zy * x164 + r_seg_14_zz * x165
+        - x159 * h_seg_14_y + x270;
     // seg_13: composite inertia and force (adding j14_lag_frame)
     let hc_seg_13_x = h_seg_13_x + hc_seg_14_x;
     let hc_seg_13_y = h_seg_13_y + hc_seg_14_y;
     let hc_seg_13_z = h_seg_13_z + hc_seg_14_z;
-    let x397 = j_seg_13_xx + x391;
-    let x398 = j_seg_13_yy + x392;
-    let x399 = j_seg_13_zz + x393;
-    let x400 = j_seg_13_xy + x394;
-    let x401 = j_seg_13_xz + x395;
-    let x402 = j_seg_13_yz + x396;
-    let nc_seg_13_x = alpha_seg_13_x * j_seg_13_xx + alpha_seg_13_y * j_seg_13_xy
-        + alpha_seg_13_z * j_seg_13_xz + a_seg_13_z * h_seg_13_y
-        - a_seg_13_y * h_seg_13_z + omega_seg_13_y * x231 - omega_seg_13_z * x230
-        + v_seg_13_y * x234 - v_seg_13_z * x233 + nc_seg_14_x;
-    w[944] = nc_seg_13_x;
-    let nc_seg_13_y = alpha_seg_13_x * j_seg_13_xy + alpha_seg_13_y * j_seg_13_yy
-        + alpha_seg_13_z * j_seg_13_yz + a_seg_13_x * h_seg_13_z
-        - a_seg_13_z * h_seg_13_x + omega_seg_13_z * x229 - omega_seg_13_x * x231
-        + v_seg_13_z * x232 - v_seg_13_x * x234 + nc_seg_14_y;
-    w[945] = nc_seg_13_y;
-    let nc_seg_13_z = alpha_seg_13_x * j_seg_13_xz + alpha_seg_13_y * j_seg_13_yz
-        + alpha_seg_13_z * j_seg_13_zz + a_seg_13_y * h_seg_13_x
-        - a_seg_13_x * h_seg_13_y + omega_seg_13_x * x230 - omega_seg_13_y * x229
-        + v_seg_13_x * x233 - v_seg_13_y * x232 + nc_seg_14_z;
-    w[946] = nc_seg_13_z;
-    let fc_seg_13_x = 0.05 * a_seg_13_x * k2 + alpha_seg_13_y * h_seg_13_z
-        - alpha_seg_13_z * h_seg_13_y + omega_seg_13_y * x234 - omega_seg_13_z * x233
-        + fc_seg_14_x;
-    w[947] = fc_seg_13_x;
-    let fc_seg_13_y = 0.05 * a_seg_13_y * k2 + alpha_seg_13_z * h_seg_13_x
-        - alpha_seg_13_x * h_seg_13_z + omega_seg_13_z * x232 - omega_seg_13_x * x234
-        + fc_seg_14_y;
-    w[948] = fc_seg_13_y;
-    let fc_seg_13_z = 0.05 * a_seg_13_z * k2 + alpha_seg_13_x * h_seg_13_y
-        - alpha_seg_13_y * h_seg_13_x + omega_seg_13_x * x233 - omega_seg_13_y * x232
-        + fc_seg_14_z;
-    w[949] = fc_seg_13_z;
+    let x277 = r_seg_13_xx * x148 + r_j13_flap_frame_xy * x149 + r_seg_13_xz * x150
+        + x154 + x155 + x271;
+    let x278 = r_seg_13_yx * x151 + r_j13_flap_frame_yy * x152 + r_seg_13_yz * x153
+        + x155 + x156 + x272;
+    let x279 = r_seg_13_zx * 0.000010416666666666666 * r_seg_13_zx * k3
+        + r_j13_flap_frame_zy * 0.05 * r_j13_flap_frame_zy * k4
+        + r_seg_13_zz * r_seg_13_zz * k5 + x154 + x156 + x273;
+    let x280 = r_seg_13_yx * x148 + r_j13_flap_frame_yy * x149 + r_seg_13_yz * x150
+        - x146 * h_seg_13_x + x274;
+    let x281 = r_seg_13_zx * x148 + r_j13_flap_frame_zy * x149 + r_seg_13_zz * x150
+        - x147 * h_seg_13_x + x275;
+    let x282 = r_seg_13_zx * x151 + r_j13_flap_frame_zy * x152 + r_seg_13_zz * x153
+        - x147 * h_seg_13_y + x276;
     // seg_12: composite inertia and force (adding j13_lag_frame)
     let hc_seg_12_x = h_seg_12_x + hc_seg_13_x;
     let hc_seg_12_y = h_seg_12_y + hc_seg_13_y;
     let hc_seg_12_z = h_seg_12_z + hc_seg_13_z;
-    let x403 = j_seg_12_xx + x397;
-    let x404 = j_seg_12_yy + x398;
-    let x405 = j_seg_12_zz + x399;
-    let x406 = j_seg_12_xy + x400;
-    let x407 = j_seg_12_xz + x401;
-    let x408 = j_seg_12_yz + x402;
-    let nc_seg_12_x = alpha_seg_12_x * j_seg_12_xx + alpha_seg_12_y * j_seg_12_xy
-        + alpha_seg_12_z * j_seg_12_xz + a_seg_12_z * h_seg_12_y
-        - a_seg_12_y * h_seg_12_z + omega_seg_12_y * x213 - omega_seg_12_z * x212
-        + v_seg_12_y * x216 - v_seg_12_z * x215 + nc_seg_13_x;
-    w[950] = nc_seg_12_x;
-    let nc_seg_12_y = alpha_seg_12_x * j_seg_12_xy + alpha_seg_12_y * j_seg_12_yy
-        + alpha_seg_12_z * j_seg_12_yz + a_seg_12_x * h_seg_12_z
-        - a_seg_12_z * h_seg_12_x + omega_seg_12_z * x211 - omega_seg_12_x * x213
-        + v_seg_12_z * x214 - v_seg_12_x * x216 + nc_seg_13_y;
-    w[951] = nc_seg_12_y;
-    let nc_seg_12_z = alpha_seg_12_x * j_seg_12_xz + alpha_seg_12_y * j_seg_12_yz
-        + alpha_seg_12_z * j_seg_12_zz + a_seg_12_y * h_seg_12_x
-        - a_seg_12_x * h_seg_12_y + omega_seg_12_x * x212 - omega_seg_12_y * x211
-        + v_seg_12_x * x215 - v_seg_12_y * x214 + nc_seg_13_z;
-    w[952] = nc_seg_12_z;
-    let fc_seg_12_x = 0.05 * a_seg_12_x * k2 + alpha_seg_12_y * h_seg_12_z
-        - alpha_seg_12_z * h_seg_12_y + omega_seg_12_y * x216 - omega_seg_12_z * x215
-        + fc_seg_13_x;
-    w[953] = fc_seg_12_x;
-    let fc_seg_12_y = 0.05 * a_seg_12_y * k2 + alpha_seg_12_z * h_seg_12_x
-        - alpha_seg_12_x * h_seg_12_z + omega_seg_12_z * x214 - omega_seg_12_x * x216
-        + fc_seg_13_y;
-    w[954] = fc_seg_12_y;
-    let fc_seg_12_z = 0.05 * a_seg_12_z * k2 + alpha_seg_12_x * h_seg_12_y
-        - alpha_seg_12_y * h_seg_12_x + omega_seg_12_x * x215 - omega_seg_12_y * x214
-        + fc_seg_13_z;
-    w[955] = fc_seg_12_z;
+    let x283 = r_seg_12_xx * x136 + r_j12_flap_frame_xy * x137 + r_seg_12_xz * x138
+        + x142 + x143 + x277;
+    let x284 = r_seg_12_yx * x139 + r_j12_flap_frame_yy * x140 + r_seg_12_yz * x141
+        + x143 + x144 + x278;
+    let x285 = r_seg_12_zx * 0.000010416666666666666 * r_seg_12_zx * k3
+        + r_j12_flap_frame_zy * 0.05 * r_j12_flap_frame_zy * k4
+        + r_seg_12_zz * r_seg_12_zz * k5 + x142 + x144 + x279;
+    let x286 = r_seg_12_yx * x136 + r_j12_flap_frame_yy * x137 + r_seg_12_yz * x138
+        - x134 * h_seg_12_x + x280;
+    let x287 = r_seg_12_zx * x136 + r_j12_flap_frame_zy * x137 + r_seg_12_zz * x138
+        - x135 * h_seg_12_x + x281;
+    let x288 = r_seg_12_zx * x139 + r_j12_flap_frame_zy * x140 + r_seg_12_zz * x141
+        - x135 * h_seg_12_y + x282;
     // seg_11: composite inertia and force (adding j12_lag_frame)
     let hc_seg_11_x = h_seg_11_x + hc_seg_12_x;
     let hc_seg_11_y = h_seg_11_y + hc_seg_12_y;
     let hc_seg_11_z = h_seg_11_z + hc_seg_12_z;
-    let x409 = j_seg_11_xx + x403;
-    let x410 = j_seg_11_yy + x404;
-    let x411 = j_seg_11_zz + x405;
-    let x412 = j_seg_11_xy + x406;
-    let x413 = j_seg_11_xz + x407;
-    let x414 = j_seg_11_yz + x408;
-    let nc_seg_11_x = alpha_seg_11_x * j_seg_11_xx + alpha_seg_11_y * j_seg_11_xy
-        + alpha_seg_11_z * j_seg_11_xz + a_seg_11_z * h_seg_11_y
-        - a_seg_11_y * h_seg_11_z + omega_seg_11_y * x195 - omega_seg_11_z * x194
-        + v_seg_11_y * x198 - v_seg_11_z * x197 + nc_seg_12_x;
-    w[956] = nc_seg_11_x;
-    let nc_seg_11_y = alpha_seg_11_x * j_seg_11_xy + alpha_seg_11_y * j_seg_11_yy
-        + alpha_seg_11_z * j_seg_11_yz + a_seg_11_x * h_seg_11_z
-        - a_seg_11_z * h_seg_11_x + omega_seg_11_z * x193 - omega_seg_11_x * x195
-        + v_seg_11_z * x196 - v_seg_11_x * x198 + nc_seg_12_y;
-    w[957] = nc_seg_11_y;
-    let nc_seg_11_z = alpha_seg_11_x * j_seg_11_xz + alpha_seg_11_y * j_seg_11_yz
-        + alpha_seg_11_z * j_seg_11_zz + a_seg_11_y * h_seg_11_x
-        - a_seg_11_x * h_seg_11_y + omega_seg_11_x * x194 - omega_seg_11_y * x193
-        + v_seg_11_x * x197 - v_seg_11_y * x196 + nc_seg_12_z;
-    w[958] = nc_seg_11_z;
-    let fc_seg_11_x = 0.05 * a_seg_11_x * k2 + alpha_seg_11_y * h_seg_11_z
-        - alpha_seg_11_z * h_seg_11_y + omega_seg_11_y * x198 - omega_seg_11_z * x197
-        + fc_seg_12_x;
-    w[959] = fc_seg_11_x;
-    let fc_seg_11_y = 0.05 * a_seg_11_y * k2 + alpha_seg_11_z * h_seg_11_x
-        - alpha_seg_11_x * h_seg_11_z + omega_seg_11_z * x196 - omega_seg_11_x * x198
-        + fc_seg_12_y;
-    w[960] = fc_seg_11_y;
-    let fc_seg_11_z = 0.05 * a_seg_11_z * k2 + alpha_seg_11_x * h_seg_11_y
-        - alpha_seg_11_y * h_seg_11_x + omega_seg_11_x * x197 - omega_seg_11_y * x196
-        + fc_seg_12_z;
-    w[961] = fc_seg_11_z;
+    let x289 = r_seg_11_xx * x124 + r_j11_flap_frame_xy * x125 + r_seg_11_xz * x126
+        + x130 + x131 + x283;
+    let x290 = r_seg_11_yx * x127 + r_j11_flap_frame_yy * x128 + r_seg_11_yz * x129
+        + x131 + x132 + x284;
+    let x291 = r_seg_11_zx * 0.000010416666666666666 * r_seg_11_zx * k3
+        + r_j11_flap_frame_zy * 0.05 * r_j11_flap_frame_zy * k4
+        + r_seg_11_zz * r_seg_11_zz * k5 + x130 + x132 + x285;
+    let x292 = r_seg_11_yx * x124 + r_j11_flap_frame_yy * x125 + r_seg_11_yz * x126
+        - x122 * h_seg_11_x + x286;
+    let x293 = r_seg_11_zx * x124 + r_j11_flap_frame_zy * x125 + r_seg_11_zz * x126
+        - x123 * h_seg_11_x + x287;
+    let x294 = r_seg_11_zx * x127 + r_j11_flap_frame_zy * x128 + r_seg_11_zz * x129
+        - x123 * h_seg_11_y + x288;
     // seg_10: composite inertia and force (adding j11_lag_frame)
     let hc_seg_10_x = h_seg_10_x + hc_seg_11_x;
     let hc_seg_10_y = h_seg_10_y + hc_seg_11_y;
     let hc_seg_10_z = h_seg_10_z + hc_seg_11_z;
-    let x415 = j_seg_10_xx + x409;
-    let x416 = j_seg_10_yy + x410;
-    let x417 = j_seg_10_zz + x411;
-    let x418 = j_seg_10_xy + x412;
-    let x419 = j_seg_10_xz + x413;
-    let x420 = j_seg_10_yz + x414;
-    let nc_seg_10_x = alpha_seg_10_x * j_seg_10_xx + alpha_seg_10_y * j_seg_10_xy
-        + alpha_seg_10_z * j_seg_10_xz + a_seg_10_z * h_seg_10_y
-        - a_seg_10_y * h_seg_10_z + omega_seg_10_y * x177 - omega_seg_10_z * x176
-        + v_seg_10_y * x180 - v_seg_10_z * x179 + nc_seg_11_x;
-    w[962] = nc_seg_10_x;
-    let nc_seg_10_y = alpha_seg_10_x * j_seg_10_xy + alpha_seg_10_y * j_seg_10_yy
-        + alpha_seg_10_z * j_seg_10_yz + a_seg_10_x * h_seg_10_z
-        - a_seg_10_z * h_seg_10_x + omega_seg_10_z * x175 - omega_seg_10_x * x177
-        + v_seg_10_z * x178 - v_seg_10_x * x180 + nc_seg_11_y;
-    w[963] = nc_seg_10_y;
-    let nc_seg_10_z = alpha_seg_10_x * j_seg_10_xz + alpha_seg_10_y * j_seg_10_yz
-        + alpha_seg_10_z * j_seg_10_zz + a_seg_10_y * h_seg_10_x
-        - a_seg_10_x * h_seg_10_y + omega_seg_10_x * x176 - omega_seg_10_y * x175
-        + v_seg_10_x * x179 - v_seg_10_y * x178 + nc_seg_11_z;
-    w[964] = nc_seg_10_z;
-    let fc_seg_10_x = 0.05 * a_seg_10_x * k2 + alpha_seg_10_y * h_seg_10_z
-        - alpha_seg_10_z * h_seg_10_y + omega_seg_10_y * x180 - omega_seg_10_z * x179
-        + fc_seg_11_x;
-    w[965] = fc_seg_10_x;
-    let fc_seg_10_y = 0.05 * a_seg_10_y * k2 + alpha_seg_10_z * h_seg_10_x
-        - alpha_seg_10_x * h_seg_10_z + omega_seg_10_z * x178 - omega_seg_10_x * x180
-        + fc_seg_11_y;
-    w[966] = fc_seg_10_y;
-    let fc_seg_10_z = 0.05 * a_seg_10_z * k2 + alpha_seg_10_x * h_seg_10_y
-        - alpha_seg_10_y * h_seg_10_x + omega_seg_10_x * x179 - omega_seg_10_y * x178
-        + fc_seg_11_z;
-    w[967] = fc_seg_10_z;
+    let x295 = r_seg_10_xx * x112 + r_j10_flap_frame_xy * x113 + r_seg_10_xz * x114
+        + x118 + x119 + x289;
+    let x296 = r_seg_10_yx * x115 + r_j10_flap_frame_yy * x116 + r_seg_10_yz * x117
+        + x119 + x120 + x290;
+    let x297 = r_seg_10_zx * 0.000010416666666666666 * r_seg_10_zx * k3
+        + r_j10_flap_frame_zy * 0.05 * r_j10_flap_frame_zy * k4
+        + r_seg_10_zz * r_seg_10_zz * k5 + x118 + x120 + x291;
+    let x298 = r_seg_10_yx * x112 + r_j10_flap_frame_yy * x113 + r_seg_10_yz * x114
+        - x110 * h_seg_10_x + x292;
+    let x299 = r_seg_10_zx * x112 + r_j10_flap_frame_zy * x113 + r_seg_10_zz * x114
+        - x111 * h_seg_10_x + x293;
+    let x300 = r_seg_10_zx * x115 + r_j10_flap_frame_zy * x116 + r_seg_10_zz * x117
+        - x111 * h_seg_10_y + x294;
     // seg_9: composite inertia and force (adding j10_lag_frame)
     let hc_seg_9_x = h_seg_9_x + hc_seg_10_x;
     let hc_seg_9_y = h_seg_9_y + hc_seg_10_y;
     let hc_seg_9_z = h_seg_9_z + hc_seg_10_z;
-    let x421 = j_seg_9_xx + x415;
-    let x422 = j_seg_9_yy + x416;
-    let x423 = j_seg_9_zz + x417;
-    let x424 = j_seg_9_xy + x418;
-    let x425 = j_seg_9_xz + x419;
-    let x426 = j_seg_9_yz + x420;
-    let nc_seg_9_x = alpha_seg_9_x * j_seg_9_xx + alpha_seg_9_y * j_seg_9_xy
-        + alpha_seg_9_z * j_seg_9_xz + a_seg_9_z * h_seg_9_y - a_seg_9_y * h_seg_9_z
-        + omega_seg_9_y * x159 - omega_seg_9_z * x158 + v_seg_9_y * x162
-        - v_seg_9_z * x161 + nc_seg_10_x;
-    w[968] = nc_seg_9_x;
-    let nc_seg_9_y = alpha_seg_9_x * j_seg_9_xy + alpha_seg_9_y * j_seg_9_yy
-        + alpha_seg_9_z * j_seg_9_yz + a_seg_9_x * h_seg_9_z - a_seg_9_z * h_seg_9_x
-        + omega_seg_9_z * x157 - omega_seg_9_x * x159 + v_seg_9_z * x160
-        - v_seg_9_x * x162 + nc_seg_10_y;
-    w[969] = nc_seg_9_y;
-    let nc_seg_9_z = alpha_seg_9_x * j_seg_9_xz + alpha_seg_9_y * j_seg_9_yz
-        + alpha_seg_9_z * j_seg_9_zz + a_seg_9_y * h_seg_9_x - a_seg_9_x * h_seg_9_y
-        + omega_seg_9_x * x158 - omega_seg_9_y * x157 + v_seg_9_x * x161
-        - v_seg_9_y * x160 + nc_seg_10_z;
-    w[970] = nc_seg_9_z;
-    let fc_seg_9_x = 0.05 * a_seg_9_x * k2 + alpha_seg_9_y * h_seg_9_z
-        - alpha_seg_9_z * h_seg_9_y + omega_seg_9_y * x162 - omega_seg_9_z * x161
-        + fc_seg_10_x;
-    w[971] = fc_seg_9_x;
-    let fc_seg_9_y = 0.05 * a_seg_9_y * k2 + alpha_seg_9_z * h_seg_9_x
-        - alpha_seg_9_x * h_seg_9_z + omega_seg_9_z * x160 - omega_seg_9_x * x162
-        + fc_seg_10_y;
-    w[972] = fc_seg_9_y;
-    let fc_seg_9_z = 0.05 * a_seg_9_z * k2 + alpha_seg_9_x * h_seg_9_y
-        - alpha_seg_9_y * h_seg_9_x + omega_seg_9_x * x161 - omega_seg_9_y * x160
-        + fc_seg_10_z;
-    w[973] = fc_seg_9_z;
+    let x301 = r_seg_9_xx * x100 + r_j9_flap_frame_xy * x101 + r_seg_9_xz * x102 + x106
+        + x107 + x295;
+    let x302 = r_seg_9_yx * x103 + r_j9_flap_frame_yy * x104 + r_seg_9_yz * x105 + x107
+        + x108 + x296;
+    let x303 = r_seg_9_zx * 0.000010416666666666666 * r_seg_9_zx * k3
+        + r_j9_flap_frame_zy * 0.05 * r_j9_flap_frame_zy * k4
+        + r_seg_9_zz * r_seg_9_zz * k5 + x106 + x108 + x297;
+    let x304 = r_seg_9_yx * x100 + r_j9_flap_frame_yy * x101 + r_seg_9_yz * x102
+        - x98 * h_seg_9_x + x298;
+    let x305 = r_seg_9_zx * x100 + r_j9_flap_frame_zy * x101 + r_seg_9_zz * x102
+        - x99 * h_seg_9_x + x299;
+    let x306 = r_seg_9_zx * x103 + r_j9_flap_frame_zy * x104 + r_seg_9_zz * x105
+        - x99 * h_seg_9_y + x300;
     // seg_8: composite inertia and force (adding j9_lag_frame)
     let hc_seg_8_x = h_seg_8_x + hc_seg_9_x;
     let hc_seg_8_y = h_seg_8_y + hc_seg_9_y;
     let hc_seg_8_z = h_seg_8_z + hc_seg_9_z;
-    let x427 = j_seg_8_xx + x421;
-    let x428 = j_seg_8_yy + x422;
-    let x429 = j_seg_8_zz + x423;
-    let x430 = j_seg_8_xy + x424;
-    let x431 = j_seg_8_xz + x425;
-    let x432 = j_seg_8_yz + x426;
-    let nc_seg_8_x = alpha_seg_8_x * j_seg_8_xx + alpha_seg_8_y * j_seg_8_xy
-        + alpha_seg_8_z * j_seg_8_xz + a_seg_8_z * h_seg_8_y - a_seg_8_y * h_seg_8_z
-        + omega_seg_8_y * x141 - omega_seg_8_z * x140 + v_seg_8_y * x144
-        - v_seg_8_z * x143 + nc_seg_9_x;
-    w[974] = nc_seg_8_x;
-    let nc_seg_8_y = alpha_seg_8_x * j_seg_8_xy + alpha_seg_8_y * j_seg_8_yy
-        + alpha_seg_8_z * j_seg_8_yz + a_seg_8_x * h_seg_8_z - a_seg_8_z * h_seg_8_x
-        + omega_seg_8_z * x139 - omega_seg_8_x * x141 + v_seg_8_z * x142
-        - v_seg_8_x * x144 + nc_seg_9_y;
-    w[975] = nc_seg_8_y;
-    let nc_seg_8_z = alpha_seg_8_x * j_seg_8_xz + alpha_seg_8_y * j_seg_8_yz
-        + alpha_seg_8_z * j_seg_8_zz + a_seg_8_y * h_seg_8_x - a_seg_8_x * h_seg_8_y
-        + omega_seg_8_x * x140 - omega_seg_8_y * x139 + v_seg_8_x * x143
-        - v_seg_8_y * x142 + nc_seg_9_z;
-    w[976] = nc_seg_8_z;
-    let fc_seg_8_x = 0.05 * a_seg_8_x * k2 + alpha_seg_8_y * h_seg_8_z
-        - alpha_seg_8_z * h_seg_8_y + omega_seg_8_y * x144 - omega_seg_8_z * x143
-        + fc_seg_9_x;
-    w[977] = fc_seg_8_x;
-    let fc_seg_8_y = 0.05 * a_seg_8_y * k2 + alpha_seg_8_z * h_seg_8_x
-        - alpha_seg_8_x * h_seg_8_z + omega_seg_8_z * x142 - omega_seg_8_x * x144
-        + fc_seg_9_y;
-    w[978] = fc_seg_8_y;
-    let fc_seg_8_z = 0.05 * a_seg_8_z * k2 + alpha_seg_8_x * h_seg_8_y
-        - alpha_seg_8_y * h_seg_8_x + omega_seg_8_x * x143 - omega_seg_8_y * x142
-        + fc_seg_9_z;
-    w[979] = fc_seg_8_z;
+    let x307 = r_seg_8_xx * x88 + r_j8_flap_frame_xy * x89 + r_seg_8_xz * x90 + x94 + x95
+        + x301;
+    let x308 = r_seg_8_yx * x91 + r_j8_flap_frame_yy * x92 + r_seg_8_yz * x93 + x95 + x96
+        + x302;
+    let x309 = r_seg_8_zx * 0.000010416666666666666 * r_seg_8_zx * k3
+        + r_j8_flap_frame_zy * 0.05 * r_j8_flap_frame_zy * k4
+        + r_seg_8_zz * r_seg_8_zz * k5 + x94 + x96 + x303;
+    let x310 = r_seg_8_yx * x88 + r_j8_flap_frame_yy * x89 + r_seg_8_yz * x90
+        - x86 * h_seg_8_x + x304;
+    let x311 = r_seg_8_zx * x88 + r_j8_flap_frame_zy * x89 + r_seg_8_zz * x90
+        - x87 * h_seg_8_x + x305;
+    let x312 = r_seg_8_zx * x91 + r_j8_flap_frame_zy * x92 + r_seg_8_zz * x93
+        - x87 * h_seg_8_y + x306;
     // seg_7: composite inertia and force (adding j8_lag_frame)
     let hc_seg_7_x = h_seg_7_x + hc_seg_8_x;
     let hc_seg_7_y = h_seg_7_y + hc_seg_8_y;
     let hc_seg_7_z = h_seg_7_z + hc_seg_8_z;
-    let x433 = j_seg_7_xx + x427;
-    let x434 = j_seg_7_yy + x428;
-    let x435 = j_seg_7_zz + x429;
-    let x436 = j_seg_7_xy + x430;
-    let x437 = j_seg_7_xz + x431;
-    let x438 = j_seg_7_yz + x432;
-    let nc_seg_7_x = alpha_seg_7_x * j_seg_7_xx + alpha_seg_7_y * j_seg_7_xy
-        + alpha_seg_7_z * j_seg_7_xz + a_seg_7_z * h_seg_7_y - a_seg_7_y * h_seg_7_z
-        + omega_seg_7_y * x123 - omega_seg_7_z * x122 + v_seg_7_y * x126
-        - v_seg_7_z * x125 + nc_seg_8_x;
-    w[980] = nc_seg_7_x;
-    let nc_seg_7_y = alpha_seg_7_x * j_seg_7_xy + alpha_seg_7_y * j_seg_7_yy
-        + alpha_seg_7_z * j_seg_7_yz + a_seg_7_x * h_seg_7_z - a_seg_7_z * h_seg_7_x
-        + omega_seg_7_z * x121 - omega_seg_7_x * x123 + v_seg_7_z * x124
-        - v_seg_7_x * x126 + nc_seg_8_y;
-    w[981] = nc_seg_7_y;
-    let nc_seg_7_z = alpha_seg_7_x * j_seg_7_xz + alpha_seg_7_y * j_seg_7_yz
-        + alpha_seg_7_z * j_seg_7_zz + a_seg_7_y * h_seg_7_x - a_seg_7_x * h_seg_7_y
-        + omega_seg_7_x * x122 - omega_seg_7_y * x121 + v_seg_7_x * x125
-        - v_seg_7_y * x124 + nc_seg_8_z;
-    w[982] = nc_seg_7_z;
-    let fc_seg_7_x = 0.05 * a_seg_7_x * k2 + alpha_seg_7_y * h_seg_7_z
-        - alpha_seg_7_z * h_seg_7_y + omega_seg_7_y * x126 - omega_seg_7_z * x125
-        + fc_seg_8_x;
-    w[983] = fc_seg_7_x;
-    let fc_seg_7_y = 0.05 * a_seg_7_y * k2 + alpha_seg_7_z * h_seg_7_x
-        - alpha_seg_7_x * h_seg_7_z + omega_seg_7_z * x124 - omega_seg_7_x * x126
-        + fc_seg_8_y;
-    w[984] = fc_seg_7_y;
-    let fc_seg_7_z = 0.05 * a_seg_7_z * k2 + alpha_seg_7_x * h_seg_7_y
-        - alpha_seg_7_y * h_seg_7_x + omega_seg_7_x * x125 - omega_seg_7_y * x124
-        + fc_seg_8_z;
-    w[985] = fc_seg_7_z;
+    let x313 = r_seg_7_xx * x76 + r_j7_flap_frame_xy * x77 + r_seg_7_xz * x78 + x82 + x83
+        + x307;
+    let x314 = r_seg_7_yx * x79 + r_j7_flap_frame_yy * x80 + r_seg_7_yz * x81 + x83 + x84
+        + x308;
+    let x315 = r_seg_7_zx * 0.000010416666666666666 * r_seg_7_zx * k3
+        + r_j7_flap_frame_zy * 0.05 * r_j7_flap_frame_zy * k4
+        + r_seg_7_zz * r_seg_7_zz * k5 + x82 + x84 + x309;
+    let x316 = r_seg_7_yx * x76 + r_j7_flap_frame_yy * x77 + r_seg_7_yz * x78
+        - x74 * h_seg_7_x + x310;
+    let x317 = r_seg_7_zx * x76 + r_j7_flap_frame_zy * x77 + r_seg_7_zz * x78
+        - x75 * h_seg_7_x + x311;
+    let x318 = r_seg_7_zx * x79 + r_j7_flap_frame_zy * x80 + r_seg_7_zz * x81
+        - x75 * h_seg_7_y + x312;
     // seg_6: composite inertia and force (adding j7_lag_frame)
     let hc_seg_6_x = h_seg_6_x + hc_seg_7_x;
     let hc_seg_6_y = h_seg_6_y + hc_seg_7_y;
     let hc_seg_6_z = h_seg_6_z + hc_seg_7_z;
-    let x439 = j_seg_6_xx + x433;
-    let x440 = j_seg_6_yy + x434;
-    let x441 = j_seg_6_zz + x435;
-    let x442 = j_seg_6_xy + x436;
-    let x443 = j_seg_6_xz + x437;
-    let x444 = j_seg_6_yz + x438;
-    let nc_seg_6_x = alpha_seg_6_x * j_seg_6_xx + alpha_seg_6_y * j_seg_6_xy
-        + alpha_seg_6_z * j_seg_6_xz + a_seg_6_z * h_seg_6_y - a_seg_6_y * h_seg_6_z
-        + omega_seg_6_y * x105 - omega_seg_6_z * x104 + v_seg_6_y * x108
-        - v_seg_6_z * x107 + nc_seg_7_x;
-    w[986] = nc_seg_6_x;
-    let nc_seg_6_y = alpha_seg_6_x * j_seg_6_xy + alpha_seg_6_y * j_seg_6_yy
-        + alpha_seg_6_z * j_seg_6_yz + a_seg_6_x * h_seg_6_z - a_seg_6_z * h_seg_6_x
-        + omega_seg_6_z * x103 - omega_seg_6_x * x105 + v_seg_6_z * x106
-        - v_seg_6_x * x108 + nc_seg_7_y;
-    w[987] = nc_seg_6_y;
-    let nc_seg_6_z = alpha_seg_6_x * j_seg_6_xz + alpha_seg_6_y * j_seg_6_yz
-        + alpha_seg_6_z * j_seg_6_zz + a_seg_6_y * h_seg_6_x - a_seg_6_x * h_seg_6_y
-        + omega_seg_6_x * x104 - omega_seg_6_y * x103 + v_seg_6_x * x107
-        - v_seg_6_y * x106 + nc_seg_7_z;
-    w[988] = nc_seg_6_z;
-    let fc_seg_6_x = 0.05 * a_seg_6_x * k2 + alpha_seg_6_y * h_seg_6_z
-        - alpha_seg_6_z * h_seg_6_y + omega_seg_6_y * x108 - omega_seg_6_z * x107
-        + fc_seg_7_x;
-    w[989] = fc_seg_6_x;
-    let fc_seg_6_y = 0.05 * a_seg_6_y * k2 + alpha_seg_6_z * h_seg_6_x
-        - alpha_seg_6_x * h_seg_6_z + omega_seg_6_z * x106 - omega_seg_6_x * x108
-        + fc_seg_7_y;
-    w[990] = fc_seg_6_y;
-    let fc_seg_6_z = 0.05 * a_seg_6_z * k2 + alpha_seg_6_x * h_seg_6_y
-        - alpha_seg_6_y * h_seg_6_x + omega_seg_6_x * x107 - omega_seg_6_y * x106
-        + fc_seg_7_z;
-    w[991] = fc_seg_6_z;
+    let x319 = r_seg_6_xx * x64 + r_j6_flap_frame_xy * x65 + r_seg_6_xz * x66 + x70 + x71
+        + x313;
+    let x320 = r_seg_6_yx * x67 + r_j6_flap_frame_yy * x68 + r_seg_6_yz * x69 + x71 + x72
+        + x314;
+    let x321 = r_seg_6_zx * 0.000010416666666666666 * r_seg_6_zx * k3
+        + r_j6_flap_frame_zy * 0.05 * r_j6_flap_frame_zy * k4
+        + r_seg_6_zz * r_seg_6_zz * k5 + x70 + x72 + x315;
+    let x322 = r_seg_6_yx * x64 + r_j6_flap_frame_yy * x65 + r_seg_6_yz * x66
+        - x62 * h_seg_6_x + x316;
+    let x323 = r_seg_6_zx * x64 + r_j6_flap_frame_zy * x65 + r_seg_6_zz * x66
+        - x63 * h_seg_6_x + x317;
+    let x324 = r_seg_6_zx * x67 + r_j6_flap_frame_zy * x68 + r_seg_6_zz * x69
+        - x63 * h_seg_6_y + x318;
     // seg_5: composite inertia and force (adding j6_lag_frame)
     let hc_seg_5_x = h_seg_5_x + hc_seg_6_x;
     let hc_seg_5_y = h_seg_5_y + hc_seg_6_y;
     let hc_seg_5_z = h_seg_5_z + hc_seg_6_z;
-    let x445 = j_seg_5_xx + x439;
-    let x446 = j_seg_5_yy + x440;
-    let x447 = j_seg_5_zz + x441;
-    let x448 = j_seg_5_xy + x442;
-    let x449 = j_seg_5_xz + x443;
-    let x450 = j_seg_5_yz + x444;
-    let nc_seg_5_x = alpha_seg_5_x * j_seg_5_xx + alpha_seg_5_y * j_seg_5_xy
-        + alpha_seg_5_z * j_seg_5_xz + a_seg_5_z * h_seg_5_y - a_seg_5_y * h_seg_5_z
-        + omega_seg_5_y * x87 - omega_seg_5_z * x86 + v_seg_5_y * x90 - v_seg_5_z * x89
-        + nc_seg_6_x;
-    w[992] = nc_seg_5_x;
-    let nc_seg_5_y = alpha_seg_5_x * j_seg_5_xy + alpha_seg_5_y * j_seg_5_yy
-        + alpha_seg_5_z * j_seg_5_yz + a_seg_5_x * h_seg_5_z - a_seg_5_z * h_seg_5_x
-        + omega_seg_5_z * x85 - omega_seg_5_x * x87 + v_seg_5_z * x88 - v_seg_5_x * x90
-        + nc_seg_6_y;
-    w[993] = nc_seg_5_y;
-    let nc_seg_5_z = alpha_seg_5_x * j_seg_5_xz + alpha_seg_5_y * j_seg_5_yz
-        + alpha_seg_5_z * j_seg_5_zz + a_seg_5_y * h_seg_5_x - a_seg_5_x * h_seg_5_y
-        + omega_seg_5_x * x86 - omega_seg_5_y * x85 + v_seg_5_x * x89 - v_seg_5_y * x88
-        + nc_seg_6_z;
-    w[994] = nc_seg_5_z;
-    let fc_seg_5_x = 0.05 * a_seg_5_x * k2 + alpha_seg_5_y * h_seg_5_z
-        - alpha_seg_5_z * h_seg_5_y + omega_seg_5_y * x90 - omega_seg_5_z * x89
-        + fc_seg_6_x;
-    w[995] = fc_seg_5_x;
-    let fc_seg_5_y = 0.05 * a_seg_5_y * k2 + alpha_seg_5_z * h_seg_5_x
-        - alpha_seg_5_x * h_seg_5_z + omega_seg_5_z * x88 - omega_seg_5_x * x90
-        + fc_seg_6_y;
-    w[996] = fc_seg_5_y;
-    let fc_seg_5_z = 0.05 * a_seg_5_z * k2 + alpha_seg_5_x * h_seg_5_y
-        - alpha_seg_5_y * h_seg_5_x + omega_seg_5_x * x89 - omega_seg_5_y * x88
-        + fc_seg_6_z;
-    w[997] = fc_seg_5_z;
+    let x325 = r_seg_5_xx * x52 + r_j5_flap_frame_xy * x53 + r_seg_5_xz * x54 + x58 + x59
+        + x319;
+    let x326 = r_seg_5_yx * x55 + r_j5_flap_frame_yy * x56 + r_seg_5_yz * x57 + x59 + x60
+        + x320;
+    let x327 = r_seg_5_zx * 0.000010416666666666666 * r_seg_5_zx * k3
+        + r_j5_flap_frame_zy * 0.05 * r_j5_flap_frame_zy * k4
+        + r_seg_5_zz * r_seg_5_zz * k5 + x58 + x60 + x321;
+    let x328 = r_seg_5_yx * x52 + r_j5_flap_frame_yy * x53 + r_seg_5_yz * x54
+        - x50 * h_seg_5_x + x322;
+    let x329 = r_seg_5_zx * x52 + r_j5_flap_frame_zy * x53 + r_seg_5_zz * x54
+        - x51 * h_seg_5_x + x323;
+    let x330 = r_seg_5_zx * x55 + r_j5_flap_frame_zy * x56 + r_seg_5_zz * x57
+        - x51 * h_seg_5_y + x324;
     // seg_4: composite inertia and force (adding j5_lag_frame)
     let hc_seg_4_x = h_seg_4_x + hc_seg_5_x;
     let hc_seg_4_y = h_seg_4_y + hc_seg_5_y;
     let hc_seg_4_z = h_seg_4_z + hc_seg_5_z;
-    let x451 = j_seg_4_xx + x445;
-    let x452 = j_seg_4_yy + x446;
-    let x453 = j_seg_4_zz + x447;
-    let x454 = j_seg_4_xy + x448;
-    let x455 = j_seg_4_xz + x449;
-    let x456 = j_seg_4_yz + x450;
-    let nc_seg_4_x = alpha_seg_4_x * j_seg_4_xx + alpha_seg_4_y * j_seg_4_xy
-        + alpha_seg_4_z * j_seg_4_xz + a_seg_4_z * h_seg_4_y - a_seg_4_y * h_seg_4_z
-        + omega_seg_4_y * x69 - omega_seg_4_z * x68 + v_seg_4_y * x72 - v_seg_4_z * x71
-        + nc_seg_5_x;
-    w[998] = nc_seg_4_x;
-    let nc_seg_4_y = alpha_seg_4_x * j_seg_4_xy + alpha_seg_4_y * j_seg_4_yy
-        + alpha_seg_4_z * j_seg_4_yz + a_seg_4_x * h_seg_4_z - a_seg_4_z * h_seg_4_x
-        + omega_seg_4_z * x67 - omega_seg_4_x * x69 + v_seg_4_z * x70 - v_seg_4_x * x72
-        + nc_seg_5_y;
-    w[999] = nc_seg_4_y;
-    let nc_seg_4_z = alpha_seg_4_x * j_seg_4_xz + alpha_seg_4_y * j_seg_4_yz
-        + alpha_seg_4_z * j_seg_4_zz + a_seg_4_y * h_seg_4_x - a_seg_4_x * h_seg_4_y
-        + omega_seg_4_x * x68 - omega_seg_4_y * x67 + v_seg_4_x * x71 - v_seg_4_y * x70
-        + nc_seg_5_z;
-    w[1000] = nc_seg_4_z;
-    let fc_seg_4_x = 0.05 * a_seg_4_x * k2 + alpha_seg_4_y * h_seg_4_z
-        - alpha_seg_4_z * h_seg_4_y + omega_seg_4_y * x72 - omega_seg_4_z * x71
-        + fc_seg_5_x;
-    w[1001] = fc_seg_4_x;
-    let fc_seg_4_y = 0.05 * a_seg_4_y * k2 + alpha_seg_4_z * h_seg_4_x
-        - alpha_seg_4_x * h_seg_4_z + omega_seg_4_z * x70 - omega_seg_4_x * x72
-        + fc_seg_5_y;
-    w[1002] = fc_seg_4_y;
-    let fc_seg_4_z = 0.05 * a_seg_4_z * k2 + alpha_seg_4_x * h_seg_4_y
-        - alpha_seg_4_y * h_seg_4_x + omega_seg_4_x * x71 - omega_seg_4_y * x70
-        + fc_seg_5_z;
-    w[1003] = fc_seg_4_z;
+    let x331 = r_seg_4_xx * x40 + r_j4_flap_frame_xy * x41 + r_seg_4_xz * x42 + x46 + x47
+        + x325;
+    let x332 = r_seg_4_yx * x43 + r_j4_flap_frame_yy * x44 + r_seg_4_yz * x45 + x47 + x48
+        + x326;
+    let x333 = r_seg_4_zx * 0.000010416666666666666 * r_seg_4_zx * k3
+        + r_j4_flap_frame_zy * 0.05 * r_j4_flap_frame_zy * k4
+        + r_seg_4_zz * r_seg_4_zz * k5 + x46 + x48 + x327;
+    let x334 = r_seg_4_yx * x40 + r_j4_flap_frame_yy * x41 + r_seg_4_yz * x42
+        - x38 * h_seg_4_x + x328;
+    let x335 = r_seg_4_zx * x40 + r_j4_flap_frame_zy * x41 + r_seg_4_zz * x42
+        - x39 * h_seg_4_x + x329;
+    let x336 = r_seg_4_zx * x43 + r_j4_flap_frame_zy * x44 + r_seg_4_zz * x45
+        - x39 * h_seg_4_y + x330;
     // seg_3: composite inertia and force (adding j4_lag_frame)
     let hc_seg_3_x = h_seg_3_x + hc_seg_4_x;
     let hc_seg_3_y = h_seg_3_y + hc_seg_4_y;
     let hc_seg_3_z = h_seg_3_z + hc_seg_4_z;
-    let x457 = j_seg_3_xx + x451;
-    let x458 = j_seg_3_yy + x452;
-    let x459 = j_seg_3_zz + x453;
-    let x460 = j_seg_3_xy + x454;
-    let x461 = j_seg_3_xz + x455;
-    let x462 = j_seg_3_yz + x456;
-    let nc_seg_3_x = alpha_seg_3_x * j_seg_3_xx + alpha_seg_3_y * j_seg_3_xy
-        + alpha_seg_3_z * j_seg_3_xz + a_seg_3_z * h_seg_3_y - a_seg_3_y * h_seg_3_z
-        + omega_seg_3_y * x51 - omega_seg_3_z * x50 + v_seg_3_y * x54 - v_seg_3_z * x53
-        + nc_seg_4_x;
-    w[1004] = nc_seg_3_x;
-    let nc_seg_3_y = alpha_seg_3_x * j_seg_3_xy + alpha_seg_3_y * j_seg_3_yy
-        + alpha_seg_3_z * j_seg_3_yz + a_seg_3_x * h_seg_3_z - a_seg_3_z * h_seg_3_x
-        + omega_seg_3_z * x49 - omega_seg_3_x * x51 + v_seg_3_z * x52 - v_seg_3_x * x54
-        + nc_seg_4_y;
-    w[1005] = nc_seg_3_y;
-    let nc_seg_3_z = alpha_seg_3_x * j_seg_3_xz + alpha_seg_3_y * j_seg_3_yz
-        + alpha_seg_3_z * j_seg_3_zz + a_seg_3_y * h_seg_3_x - a_seg_3_x * h_seg_3_y
-        + omega_seg_3_x * x50 - omega_seg_3_y * x49 + v_seg_3_x * x53 - v_seg_3_y * x52
-        + nc_seg_4_z;
-    w[1006] = nc_seg_3_z;
-    let fc_seg_3_x = 0.05 * a_seg_3_x * k2 + alpha_seg_3_y * h_seg_3_z
-        - alpha_seg_3_z * h_seg_3_y + omega_seg_3_y * x54 - omega_seg_3_z * x53
-        + fc_seg_4_x;
-    w[1007] = fc_seg_3_x;
-    let fc_seg_3_y = 0.05 * a_seg_3_y * k2 + alpha_seg_3_z * h_seg_3_x
-        - alpha_seg_3_x * h_seg_3_z + omega_seg_3_z * x52 - omega_seg_3_x * x54
-        + fc_seg_4_y;
-    w[1008] = fc_seg_3_y;
-    let fc_seg_3_z = 0.05 * a_seg_3_z * k2 + alpha_seg_3_x * h_seg_3_y
-        - alpha_seg_3_y * h_seg_3_x + omega_seg_3_x * x53 - omega_seg_3_y * x52
-        + fc_seg_4_z;
-    w[1009] = fc_seg_3_z;
+    let x337 = r_seg_3_xx * x28 + r_j3_flap_frame_xy * x29 + r_seg_3_xz * x30 + x34 + x35
+        + x331;
+    let x338 = r_seg_3_yx * x31 + r_j3_flap_frame_yy * x32 + r_seg_3_yz * x33 + x35 + x36
+        + x332;
+    let x339 = r_seg_3_zx * 0.000010416666666666666 * r_seg_3_zx * k3
+        + r_j3_flap_frame_zy * 0.05 * r_j3_flap_frame_zy * k4
+        + r_seg_3_zz * r_seg_3_zz * k5 + x34 + x36 + x333;
+    let x340 = r_seg_3_yx * x28 + r_j3_flap_frame_yy * x29 + r_seg_3_yz * x30
+        - x26 * h_seg_3_x + x334;
+    let x341 = r_seg_3_zx * x28 + r_j3_flap_frame_zy * x29 + r_seg_3_zz * x30
+        - x27 * h_seg_3_x + x335;
+    let x342 = r_seg_3_zx * x31 + r_j3_flap_frame_zy * x32 + r_seg_3_zz * x33
+        - x27 * h_seg_3_y + x336;
     // seg_2: composite inertia and force (adding j3_lag_frame)
     let hc_seg_2_x = h_seg_2_x + hc_seg_3_x;
-    w[1010] = hc_seg_2_x;
     let hc_seg_2_y = h_seg_2_y + hc_seg_3_y;
     let hc_seg_2_z = h_seg_2_z + hc_seg_3_z;
-    w[1011] = hc_seg_2_z;
-    let x463 = j_seg_2_xx + x457;
-    let x464 = j_seg_2_yy + x458;
-    let x465 = j_seg_2_zz + x459;
-    let x466 = j_seg_2_xy + x460;
-    let x467 = j_seg_2_xz + x461;
-    let x468 = j_seg_2_yz + x462;
-    let nc_seg_2_x = alpha_seg_2_x * j_seg_2_xx + alpha_seg_2_y * j_seg_2_xy
-        + alpha_seg_2_z * j_seg_2_xz + a_seg_2_z * h_seg_2_y - a_seg_2_y * h_seg_2_z
-        + omega_seg_2_y * x33 - omega_seg_2_z * x32 + v_seg_2_y * x36 - v_seg_2_z * x35
-        + nc_seg_3_x;
-    w[1012] = nc_seg_2_x;
-    let nc_seg_2_y = alpha_seg_2_x * j_seg_2_xy + alpha_seg_2_y * j_seg_2_yy
-        + alpha_seg_2_z * j_seg_2_yz + a_seg_2_x * h_seg_2_z - a_seg_2_z * h_seg_2_x
-        + omega_seg_2_z * x31 - omega_seg_2_x * x33 + v_seg_2_z * x34 - v_seg_2_x * x36
-        + nc_seg_3_y;
-    w[1013] = nc_seg_2_y;
-    let nc_seg_2_z = alpha_seg_2_x * j_seg_2_xz + alpha_seg_2_y * j_seg_2_yz
-        + alpha_seg_2_z * j_seg_2_zz + a_seg_2_y * h_seg_2_x - a_seg_2_x * h_seg_2_y
-        + omega_seg_2_x * x32 - omega_seg_2_y * x31 + v_seg_2_x * x35 - v_seg_2_y * x34
-        + nc_seg_3_z;
-    w[1014] = nc_seg_2_z;
-    let fc_seg_2_x = 0.05 * a_seg_2_x * k2 + alpha_seg_2_y * h_seg_2_z
-        - alpha_seg_2_z * h_seg_2_y + omega_seg_2_y * x36 - omega_seg_2_z * x35
-        + fc_seg_3_x;
-    w[1015] = fc_seg_2_x;
-    let fc_seg_2_y = 0.05 * a_seg_2_y * k2 + alpha_seg_2_z * h_seg_2_x
-        - alpha_seg_2_x * h_seg_2_z + omega_seg_2_z * x34 - omega_seg_2_x * x36
-        + fc_seg_3_y;
-    w[1016] = fc_seg_2_y;
-    let fc_seg_2_z = 0.05 * a_seg_2_z * k2 + alpha_seg_2_x * h_seg_2_y
-        - alpha_seg_2_y * h_seg_2_x + omega_seg_2_x * x35 - omega_seg_2_y * x34
-        + fc_seg_3_z;
-    w[1017] = fc_seg_2_z;
+    let x343 = r_seg_2_xx * x16 + r_j2_flap_frame_xy * x17 + r_seg_2_xz * x18 + x22 + x23
+        + x337;
+    let x344 = r_seg_2_yx * x19 + r_j2_flap_frame_yy * x20 + r_seg_2_yz * x21 + x23 + x24
+        + x338;
+    let x345 = r_seg_2_zx * 0.000010416666666666666 * r_seg_2_zx * k3
+        + r_j2_flap_frame_zy * 0.05 * r_j2_flap_frame_zy * k4
+        + r_seg_2_zz * r_seg_2_zz * k5 + x22 + x24 + x339;
+    let x346 = r_seg_2_yx * x16 + r_j2_flap_frame_yy * x17 + r_seg_2_yz * x18
+        - x14 * h_seg_2_x + x340;
+    let x347 = r_seg_2_zx * x16 + r_j2_flap_frame_zy * x17 + r_seg_2_zz * x18
+        - x15 * h_seg_2_x + x341;
+    let x348 = r_seg_2_zx * x19 + r_j2_flap_frame_zy * x20 + r_seg_2_zz * x21
+        - x15 * h_seg_2_y + x342;
     // seg_1: composite inertia and force (adding j2_lag_frame)
     let hc_seg_1_x = h_seg_1_x + hc_seg_2_x;
-    w[1018] = hc_seg_1_x;
     let hc_seg_1_y = h_seg_1_y + hc_seg_2_y;
-    w[1019] = hc_seg_1_y;
     let hc_seg_1_z = h_seg_1_z + hc_seg_2_z;
-    let x469 = j_seg_1_xx + x463;
-    w[1020] = x469;
-    let x470 = j_seg_1_yy + x464;
-    w[1021] = x470;
-    let x471 = j_seg_1_zz + x465;
-    w[1022] = x471;
-    let x472 = j_seg_1_xy + x466;
-    w[1023] = x472;
-    let x473 = j_seg_1_xz + x467;
-    let x474 = j_seg_1_yz + x468;
-    let nc_seg_1_x = alpha_seg_1_x * j_seg_1_xx + alpha_seg_1_y * j_seg_1_xy
-        + alpha_seg_1_z * j_seg_1_xz + a_seg_1_z * h_seg_1_y - a_seg_1_y * h_seg_1_z
-        + omega_seg_1_y * x16 - omega_seg_1_z * x15 + (-(v_seg_1_z * x13)) + nc_seg_2_x;
-    w[1024] = nc_seg_1_x;
-    let nc_seg_1_y = alpha_seg_1_x * j_seg_1_xy + alpha_seg_1_y * j_seg_1_yy
-        + alpha_seg_1_z * j_seg_1_yz + a_seg_1_x * h_seg_1_z - a_seg_1_z * h_seg_1_x
-        + omega_seg_1_z * x14 - omega_seg_1_x * x16 + v_seg_1_z * x17 - v_seg_1_x * x18
-        + nc_seg_2_y;
-    w[1025] = nc_seg_1_y;
-    let nc_seg_1_z = alpha_seg_1_x * j_seg_1_xz + alpha_seg_1_y * j_seg_1_yz
-        + alpha_seg_1_z * j_seg_1_zz + a_seg_1_y * h_seg_1_x - a_seg_1_x * h_seg_1_y
-        + omega_seg_1_x * x15 - omega_seg_1_y * x14 + v_seg_1_x * x13 + nc_seg_2_z;
-    w[1026] = nc_seg_1_z;
-    let fc_seg_1_x = 0.05 * a_seg_1_x * k2 + alpha_seg_1_y * h_seg_1_z
-        - alpha_seg_1_z * h_seg_1_y + omega_seg_1_y * x18 - omega_seg_1_z * x13
-        + fc_seg_2_x;
-    w[1027] = fc_seg_1_x;
-    let fc_seg_1_z = 0.05 * a_seg_1_z * k2 + alpha_seg_1_x * h_seg_1_y
-        - alpha_seg_1_y * h_seg_1_x + omega_seg_1_x * x13 - omega_seg_1_y * x17
-        + fc_seg_2_z;
-    w[1028] = fc_seg_1_z;
-    // j1_flap: joint force and mass-matrix column
-    let x475 = (-((cos_zeta_1 * x473 + sin_zeta_1 * x474)))
-        + (-(a * (-(sin_zeta_1 * hc_seg_1_z))));
-    w[1029] = x475;
-    // j1_pitch: joint force and mass-matrix column
-    let x476 = (-((r_j1_flap_frame_xy * x469 + r_j1_flap_frame_yy * x472
-        + r_j1_flap_frame_zy * x473))) + sl_j1_pitch_z * hc_seg_1_y;
-    w[1030] = x476;
-    let x477 = (-((r_j1_flap_frame_xy * x472 + r_j1_flap_frame_yy * x470
-        + r_j1_flap_frame_zy * x474))) + sl_j1_pitch_x * hc_seg_1_z
-        - sl_j1_pitch_z * hc_seg_1_x;
-    w[1031] = x477;
-    let x478 = (-((r_j1_flap_frame_xy * x473 + r_j1_flap_frame_yy * x474
-        + r_j1_flap_frame_zy * x471))) + (-(sl_j1_pitch_x * hc_seg_1_y));
-    w[1032] = x478;
-    let x479 = sl_j1_pitch_x * k25 + r_j1_flap_frame_zy * hc_seg_1_y
-        - r_j1_flap_frame_yy * hc_seg_1_z;
-    w[1033] = x479;
-    let x480 = sl_j1_pitch_z * k25 + r_j1_flap_frame_yy * hc_seg_1_x
-        - r_j1_flap_frame_xy * hc_seg_1_y;
-    w[1034] = x480;
-    let x481 = (-((cos_zeta_1 * x476 + sin_zeta_1 * x477))) + sl_j1_flap_z * x480;
-    w[1035] = x481;
-    let x482 = x478 + (-(a * x479));
-    w[1036] = x482;
-    // j2_lag: joint force and mass-matrix column
-    let x483 = r_seg_1_xz * x463 + r_seg_1_yz * x466 + r_seg_1_zz * x467
-        + sl_j2_lag_z * hc_seg_2_y - sl_j2_lag_y * hc_seg_2_z;
-    w[1037] = x483;
-    let x484 = r_seg_1_xz * x466 + r_seg_1_yz * x464 + r_seg_1_zz * x468
-        + sl_j2_lag_x * hc_seg_2_z - sl_j2_lag_z * hc_seg_2_x;
-    w[1038] = x484;
-    let x485 = r_seg_1_xz * x467 + r_seg_1_yz * x468 + r_seg_1_zz * x465
-        + sl_j2_lag_y * hc_seg_2_x - sl_j2_lag_x * hc_seg_2_y;
-    w[1039] = x485;
-    let x486 = sl_j2_lag_x * k24 + r_seg_1_yz * hc_seg_2_z - r_seg_1_zz * hc_seg_2_y;
-    w[1040] = x486;
-    let x487 = sl_j2_lag_z * k24 + r_seg_1_xz * hc_seg_2_y - r_seg_1_yz * hc_seg_2_x;
-    w[1041] = x487;
-    let x488 = (-((r_j1_flap_frame_xy * x483 + r_j1_flap_frame_yy * x484
-        + r_j1_flap_frame_zy * x485))) + sl_j1_pitch_x * x486 + sl_j1_pitch_z * x487;
-    w[1042] = x488;
-    let x489 = (-((cos_zeta_1 * x483 + sin_zeta_1 * x484))) + sl_j1_flap_z * x487;
-    w[1043] = x489;
-    let x490 = x485 + (-(a * x486));
-    w[1044] = x490;
-    // j2_flap: joint force and mass-matrix column
-    let x491 = (-((r_j2_lag_frame_xx * x463 + r_j2_lag_frame_yx * x466
-        + r_j2_lag_frame_zx * x467))) + sl_j2_flap_z * hc_seg_2_y
-        - sl_j2_flap_y * hc_seg_2_z;
-    w[1045] = x491;
-    let x492 = (-((r_j2_lag_frame_xx * x466 + r_j2_lag_frame_yx * x464
-        + r_j2_lag_frame_zx * x468))) + sl_j2_flap_x * hc_seg_2_z
-        - sl_j2_flap_z * hc_seg_2_x;
-    w[1046] = x492;
-    let x493 = (-((r_j2_lag_frame_xx * x467 + r_j2_lag_frame_yx * x468
-        + r_j2_lag_frame_zx * x465))) + sl_j2_flap_y * hc_seg_2_x
-        - sl_j2_flap_x * hc_seg_2_y;
-    w[1047] = x493;
-    let x494 = sl_j2_flap_x * k24 + r_j2_lag_frame_zx * hc_seg_2_y
-        - r_j2_lag_frame_yx * hc_seg_2_z;
-    w[1048] = x494;
-    let x495 = sl_j2_flap_y * k24 + r_j2_lag_frame_xx * hc_seg_2_z
-        - r_j2_lag_frame_zx * hc_seg_2_x;
-    w[1049] = x495;
-    let x496 = sl_j2_flap_z * k24 + r_j2_lag_frame_yx * hc_seg_2_x
-        - r_j2_lag_frame_xx * hc_seg_2_y;
-    w[1050] = x496;
-    let x497 = r_seg_1_xz * x491 + r_seg_1_yz * x492 + r_seg_1_zz * x493
-        + sl_j2_lag_x * x494 + sl_j2_lag_y * x495 + sl_j2_lag_z * x496;
-    w[1051] = x497;
-    let x498 = (-((r_j1_flap_frame_xy * x491 + r_j1_flap_frame_yy * x492
-        + r_j1_flap_frame_zy * x493))) + sl_j1_pitch_x * x494 + sl_j1_pitch_z * x496;
-    w[1052] = x498;
-    let x499 = (-((cos_zeta_1 * x491 + sin_zeta_1 * x492))) + sl_j1_flap_z * x496;
-    w[1053] = x499;
-    let x500 = x493 + (-(a * x494));
-    w[1054] = x500;
-    // j2_pitch: joint force and mass-matrix column
-    let x501 = (-((r_j2_flap_frame_xy * x463 + r_j2_flap_frame_yy * x466
-        + r_j2_flap_frame_zy * x467))) + sl_j2_pitch_z * hc_seg_2_y
-        - sl_j2_pitch_y * hc_seg_2_z;
-    w[1055] = x501;
-    let x502 = (-((r_j2_flap_frame_xy * x466 + r_j2_flap_frame_yy * x464
-        + r_j2_flap_frame_zy * x468))) + sl_j2_pitch_x * hc_seg_2_z
-        - sl_j2_pitch_z * hc_seg_2_x;
-    w[1056] = x502;
-    let x503 = (-((r_j2_flap_frame_xy * x467 + r_j2_flap_frame_yy * x468
-        + r_j2_flap_frame_zy * x465))) + sl_j2_pitch_y * hc_seg_2_x
-        - sl_j2_pitch_x * hc_seg_2_y;
-    w[1057] = x503;
-    let x504 = sl_j2_pitch_x * k24 + r_j2_flap_frame_zy * hc_seg_2_y
-        - r_j2_flap_frame_yy * hc_seg_2_z;
-    w[1058] = x504;
-    let x505 = sl_j2_pitch_y * k24 + r_j2_flap_frame_xy * hc_seg_2_z
-        - r_j2_flap_frame_zy * hc_seg_2_x;
-    w[1059] = x505;
-    let x506 = sl_j2_pitch_z * k24 + r_j2_flap_frame_yy * hc_seg_2_x
-        - r_j2_flap_frame_xy * hc_seg_2_y;
-    w[1060] = x506;
-    let x507 = (-((r_j2_lag_frame_xx * x501 + r_j2_lag_frame_yx * x502
-        + r_j2_lag_frame_zx * x503))) + sl_j2_flap_x * x504 + sl_j2_flap_y * x505
-        + sl_j2_flap_z * x506;
-    w[1061] = x507;
-    let x508 = r_seg_1_xz * x501 + r_seg_1_yz * x502 + r_seg_1_zz * x503
-        + sl_j2_lag_x * x504 + sl_j2_lag_y * x505 + sl_j2_lag_z * x506;
-    w[1062] = x508;
-    let x509 = (-((r_j1_flap_frame_xy * x501 + r_j1_flap_frame_yy * x502
-        + r_j1_flap_frame_zy * x503))) + sl_j1_pitch_x * x504 + sl_j1_pitch_z * x506;
-    w[1063] = x509;
-    let x510 = (-((cos_zeta_1 * x501 + sin_zeta_1 * x502))) + sl_j1_flap_z * x506;
-    w[1064] = x510;
-    let x511 = x503 + (-(a * x504));
-    w[1065] = x511;
-    // j3_lag: joint force and mass-matrix column
-    let x512 = r_seg_2_xz * x457 + r_seg_2_yz * x460 + r_seg_2_zz * x461
-        + sl_j3_lag_z * hc_seg_3_y - sl_j3_lag_y * hc_seg_3_z;
-    w[1066] = x512;
-    let x513 = r_seg_2_xz * x460 + r_seg_2_yz * x458 + r_seg_2_zz * x462
-        + sl_j3_lag_x * hc_seg_3_z - sl_j3_lag_z * hc_seg_3_x;
-    w[1067] = x513;
-    let x514 = r_seg_2_xz * x461 + r_seg_2_yz * x462 + r_seg_2_zz * x459
-        + sl_j3_lag_y * hc_seg_3_x - sl_j3_lag_x * hc_seg_3_y;
-    w[1068] = x514;
-    let x515 = sl_j3_lag_x * k23 + r_seg_2_yz * hc_seg_3_z - r_seg_2_zz * hc_seg_3_y;
-    w[1069] = x515;
-    let x516 = sl_j3_lag_y * k23 + r_seg_2_zz * hc_seg_3_x - r_seg_2_xz * hc_seg_3_z;
-    w[1070] = x516;
-    let x517 = sl_j3_lag_z * k23 + r_seg_2_xz * hc_seg_3_y - r_seg_2_yz * hc_seg_3_x;
-    w[1071] = x517;
-    let x518 = (-((r_j2_flap_frame_xy * x512 + r_j2_flap_frame_yy * x513
-        + r_j2_flap_frame_zy * x514))) + sl_j2_pitch_x * x515 + sl_j2_pitch_y * x516
-        + sl_j2_pitch_z * x517;
-    w[1072] = x518;
-    let x519 = (-((r_j2_lag_frame_xx * x512 + r_j2_lag_frame_yx * x513
-        + r_j2_lag_frame_zx * x514))) + sl_j2_flap_x * x515 + sl_j2_flap_y * x516
-        + sl_j2_flap_z * x517;
-    w[1073] = x519;
-    let x520 = r_seg_1_xz * x512 + r_seg_1_yz * x513 + r_seg_1_zz * x514
-        + sl_j2_lag_x * x515 + sl_j2_lag_y * x516 + sl_j2_lag_z * x517;
-    w[1074] = x520;
-    let x521 = (-((r_j1_flap_frame_xy * x512 + r_j1_flap_frame_yy * x513
-        + r_j1_flap_frame_zy * x514))) + sl_j1_pitch_x * x515 + sl_j1_pitch_z * x517;
-    w[1075] = x521;
-    let x522 = (-((cos_zeta_1 * x512 + sin_zeta_1 * x513))) + sl_j1_flap_z * x517;
-    w[1076] = x522;
-    let x523 = x514 + (-(a * x515));
-    w[1077] = x523;
-    // j3_flap: joint force and mass-matrix column
-    let x524 = (-((r_j3_lag_frame_xx * x457 + r_j3_lag_frame_yx * x460
-        + r_j3_lag_frame_zx * x461))) + sl_j3_flap_z * hc_seg_3_y
-        - sl_j3_flap_y * hc_seg_3_z;
-    w[1078] = x524;
-    let x525 = (-((r_j3_lag_frame_xx * x460 + r_j3_lag_frame_yx * x458
-        + r_j3_lag_frame_zx * x462))) + sl_j3_flap_x * hc_seg_3_z
-        - sl_j3_flap_z * hc_seg_3_x;
-    w[1079] = x525;
-    let x526 = (-((r_j3_lag_frame_xx * x461 + r_j3_lag_frame_yx * x462
-        + r_j3_lag_frame_zx * x459))) + sl_j3_flap_y * hc_seg_3_x
-        - sl_j3_flap_x * hc_seg_3_y;
-    w[1080] = x526;
-    let x527 = sl_j3_flap_x * k23 + r_j3_lag_frame_zx * hc_seg_3_y
-        - r_j3_lag_frame_yx * hc_seg_3_z;
-    w[1081] = x527;
-    let x528 = sl_j3_flap_y * k23 + r_j3_lag_frame_xx * hc_seg_3_z
-        - r_j3_lag_frame_zx * hc_seg_3_x;
-    w[1082] = x528;
-    let x529 = sl_j3_flap_z * k23 + r_j3_lag_frame_yx * hc_seg_3_x
-        - r_j3_lag_frame_xx * hc_seg_3_y;
-    w[1083] = x529;
-    let x530 = r_seg_2_xz * x524 + r_seg_2_yz * x525 + r_seg_2_zz * x526
-        + sl_j3_lag_x * x527 + sl_j3_lag_y * x528 + sl_j3_lag_z * x529;
-    w[1084] = x530;
-    let x531 = (-((r_j2_flap_frame_xy * x524 + r_j2_flap_frame_yy * x525
-        + r_j2_flap_frame_zy * x526))) + sl_j2_pitch_x * x527 + sl_j2_pitch_y * x528
-        + sl_j2_pitch_z * x529;
-    w[1085] = x531;
-    let x532 = (-((r_j2_lag_frame_xx * x524 + r_j2_lag_frame_yx * x525
-        + r_j2_lag_frame_zx * x526))) + sl_j2_flap_x * x527 + sl_j2_flap_y * x528
-        + sl_j2_flap_z * x529;
-    w[1086] = x532;
-    let x533 = r_seg_1_xz * x524 + r_seg_1_yz * x525 + r_seg_1_zz * x526
-        + sl_j2_lag_x * x527 + sl_j2_lag_y * x528 + sl_j2_lag_z * x529;
-    w[1087] = x533;
-    let x534 = (-((r_j1_flap_frame_xy * x524 + r_j1_flap_frame_yy * x525
-        + r_j1_flap_frame_zy * x526))) + sl_j1_pitch_x * x527 + sl_j1_pitch_z * x529;
-    w[1088] = x534;
-    let x535 = (-((cos_zeta_1 * x524 + sin_zeta_1 * x525))) + sl_j1_flap_z * x529;
-    w[1089] = x535;
-    let x536 = x526 + (-(a * x527));
-    w[1090] = x536;
-    // j3_pitch: joint force and mass-matrix column
-    let x537 = (-((r_j3_flap_frame_xy * x457 + r_j3_flap_frame_yy * x460
-        + r_j3_flap_frame_zy * x461))) + sl_j3_pitch_z * hc_seg_3_y
-        - sl_j3_pitch_y * hc_seg_3_z;
-    w[1091] = x537;
-    let x538 = (-((r_j3_flap_frame_xy * x460 + r_j3_flap_frame_yy * x458
-        + r_j3_flap_frame_zy * x462))) + sl_j3_pitch_x * hc_seg_3_z
-        - sl_j3_pitch_z * hc_seg_3_x;
-    w[1092] = x538;
-    let x539 = (-((r_j3_flap_frame_xy * x461 + r_j3_flap_frame_yy * x462
-        + r_j3_flap_frame_zy * x459))) + sl_j3_pitch_y * hc_seg_3_x
-        - sl_j3_pitch_x * hc_seg_3_y;
-    w[1093] = x539;
-    let x540 = sl_j3_pitch_x * k23 + r_j3_flap_frame_zy * hc_seg_3_y
-        - r_j3_flap_frame_yy * hc_seg_3_z;
-    w[1094] = x540;
-    let x541 = sl_j3_pitch_y * k23 + r_j3_flap_frame_xy * hc_seg_3_z
-        - r_j3_flap_frame_zy * hc_seg_3_x;
-    w[1095] = x541;
-    let x542 = sl_j3_pitch_z * k23 + r_j3_flap_frame_yy * hc_seg_3_x
-        - r_j3_flap_frame_xy * hc_seg_3_y;
-    w[1096] = x542;
-    let x543 = (-((r_j3_lag_frame_xx * x537 + r_j3_lag_frame_yx * x538
-        + r_j3_lag_frame_zx * x539))) + sl_j3_flap_x * x540 + sl_j3_flap_y * x541
-        + sl_j3_flap_z * x542;
-    w[1097] = x543;
-    let x544 = r_seg_2_xz * x537 + r_seg_2_yz * x538 + r_seg_2_zz * x539
-        + sl_j3_lag_x * x540 + sl_j3_lag_y * x541 + sl_j3_lag_z * x542;
-    w[1098] = x544;
-    let x545 = (-((r_j2_flap_frame_xy * x537 + r_j2_flap_frame_yy * x538
-        + r_j2_flap_frame_zy * x539))) + sl_j2_pitch_x * x540 + sl_j2_pitch_y * x541
-        + sl_j2_pitch_z * x542;
-    w[1099] = x545;
-    let x546 = (-((r_j2_lag_frame_xx * x537 + r_j2_lag_frame_yx * x538
-        + r_j2_lag_frame_zx * x539))) + sl_j2_flap_x * x540 + sl_j2_flap_y * x541
-        + sl_j2_flap_z * x542;
-    w[1100] = x546;
-    let x547 = r_seg_1_xz * x537 + r_seg_1_yz * x538 + r_seg_1_zz * x539
-        + sl_j2_lag_x * x540 + sl_j2_lag_y * x541 + sl_j2_lag_z * x542;
-    w[1101] = x547;
-    let x548 = (-((r_j1_flap_frame_xy * x537 + r_j1_flap_frame_yy * x538
-        + r_j1_flap_frame_zy * x539))) + sl_j1_pitch_x * x540 + sl_j1_pitch_z * x542;
-    w[1102] = x548;
-    let x549 = (-((cos_zeta_1 * x537 + sin_zeta_1 * x538))) + sl_j1_flap_z * x542;
-    w[1103] = x549;
-    let x550 = x539 + (-(a * x540));
-    w[1104] = x550;
-    // j4_lag: joint force and mass-matrix column
-    let x551 = r_seg_3_xz * x451 + r_seg_3_yz * x454 + r_seg_3_zz * x455
-        + sl_j4_lag_z * hc_seg_4_y - sl_j4_lag_y * hc_seg_4_z;
-    w[1105] = x551;
-    let x552 = r_seg_3_xz * x454 + r_seg_3_yz * x452 + r_seg_3_zz * x456
-        + sl_j4_lag_x * hc_seg_4_z - sl_j4_lag_z * hc_seg_4_x;
-    w[1106] = x552;
-    let x553 = r_seg_3_xz * x455 + r_seg_3_yz * x456 + r_seg_3_zz * x453
-        + sl_j4_lag_y * hc_seg_4_x - sl_j4_lag_x * hc_seg_4_y;
-    w[1107] = x553;
-    let x554 = sl_j4_lag_x * k22 + r_seg_3_yz * hc_seg_4_z - r_seg_3_zz * hc_seg_4_y;
-    w[1108] = x554;
-    let x555 = sl_j4_lag_y * k22 + r_seg_3_zz * hc_seg_4_x - r_seg_3_xz * hc_seg_4_z;
-    w[1109] = x555;
-    let x556 = sl_j4_lag_z * k22 + r_seg_3_xz * hc_seg_4_y - r_seg_3_yz * hc_seg_4_x;
-    w[1110] = x556;
-    let x557 = (-((r_j3_flap_frame_xy * x551 + r_j3_flap_frame_yy * x552
-        + r_j3_flap_frame_zy * x553))) + sl_j3_pitch_x * x554 + sl_j3_pitch_y * x555
-        + sl_j3_pitch_z * x556;
-    w[1111] = x557;
-    let x558 = (-((r_j3_lag_frame_xx * x551 + r_j3_lag_frame_yx * x552
-        + r_j3_lag_frame_zx * x553))) + sl_j3_flap_x * x554 + sl_j3_flap_y * x555
-        + sl_j3_flap_z * x556;
-    w[1112] = x558;
-    let x559 = r_seg_2_xz * x551 + r_seg_2_yz * x552 + r_seg_2_zz * x553
-        + sl_j3_lag_x * x554 + sl_j3_lag_y * x555 + sl_j3_lag_z * x556;
-    w[1113] = x559;
-    let x560 = (-((r_j2_flap_frame_xy * x551 + r_j2_flap_frame_yy * x552
-        + r_j2_flap_frame_zy * x553))) + sl_j2_pitch_x * x554 + sl_j2_pitch_y * x555
-        + sl_j2_pitch_z * x556;
-    w[1114] = x560;
-    let x561 = (-((r_j2_lag_frame_xx * x551 + r_j2_lag_frame_yx * x552
-        + r_j2_lag_frame_zx * x553))) + sl_j2_flap_x * x554 + sl_j2_flap_y * x555
-        + sl_j2_flap_z * x556;
-    w[1115] = x561;
-    let x562 = r_seg_1_xz * x551 + r_seg_1_yz * x552 + r_seg_1_zz * x553
-        + sl_j2_lag_x * x554 + sl_j2_lag_y * x555 + sl_j2_lag_z * x556;
-    w[1116] = x562;
-    let x563 = (-((r_j1_flap_frame_xy * x551 + r_j1_flap_frame_yy * x552
-        + r_j1_flap_frame_zy * x553))) + sl_j1_pitch_x * x554 + sl_j1_pitch_z * x556;
-    w[1117] = x563;
-    let x564 = (-((cos_zeta_1 * x551 + sin_zeta_1 * x552))) + sl_j1_flap_z * x556;
-    w[1118] = x564;
-    let x565 = x553 + (-(a * x554));
-    w[1119] = x565;
-    // j4_flap: joint force and mass-matrix column
-    let x566 = (-((r_j4_lag_frame_xx * x451 + r_j4_lag_frame_yx * x454
-        + r_j4_lag_frame_zx * x455))) + sl_j4_flap_z * hc_seg_4_y
-        - sl_j4_flap_y * hc_seg_4_z;
-    w[1120] = x566;
-    let x567 = (-((r_j4_lag_frame_xx * x454 + r_j4_lag_frame_yx * x452
-        + r_j4_lag_frame_zx * x456))) + sl_j4_flap_x * hc_seg_4_z
-        - sl_j4_flap_z * hc_seg_4_x;
-    w[1121] = x567;
-    let x568 = (-((r_j4_lag_frame_xx * x455 + r_j4_lag_frame_yx * x456
-        + r_j4_lag_frame_zx * x453))) + sl_j4_flap_y * hc_seg_4_x
-        - sl_j4_flap_x * hc_seg_4_y;
-    w[1122] = x568;
-    let x569 = sl_j4_flap_x * k22 + r_j4_lag_frame_zx * hc_seg_4_y
-        - r_j4_lag_frame_yx * hc_seg_4_z;
-    w[1123] = x569;
-    let x570 = sl_j4_flap_y * k22 + r_j4_lag_frame_xx * hc_seg_4_z
-        - r_j4_lag_frame_zx * hc_seg_4_x;
-    w[1124] = x570;
-    let x571 = sl_j4_flap_z * k22 + r_j4_lag_frame_yx * hc_seg_4_x
-        - r_j4_lag_frame_xx * hc_seg_4_y;
-    w[1125] = x571;
-    let x572 = r_seg_3_xz * x566 + r_seg_3_yz * x567 + r_seg_3_zz * x568
-        + sl_j4_lag_x * x569 + sl_j4_lag_y * x570 + sl_j4_lag_z * x571;
-    w[1126] = x572;
-    let x573 = (-((r_j3_flap_frame_xy * x566 + r_j3_flap_frame_yy * x567
-        + r_j3_flap_frame_zy * x568))) + sl_j3_pitch_x * x569 + sl_j3_pitch_y * x570
-        + sl_j3_pitch_z * x571;
-    w[1127] = x573;
-    let x574 = (-((r_j3_lag_frame_xx * x566 + r_j3_lag_frame_yx * x567
-        + r_j3_lag_frame_zx * x568))) + sl_j3_flap_x * x569 + sl_j3_flap_y * x570
-        + sl_j3_flap_z * x571;
-    w[1128] = x574;
-    let x575 = r_seg_2_xz * x566 + r_seg_2_yz * x567 + r_seg_2_zz * x568
-        + sl_j3_lag_x * x569 + sl_j3_lag_y * x570 + sl_j3_lag_z * x571;
-    w[1129] = x575;
-    let x576 = (-((r_j2_flap_frame_xy * x566 + r_j2_flap_frame_yy * x567
-        + r_j2_flap_frame_zy * x568))) + sl_j2_pitch_x * x569 + sl_j2_pitch_y * x570
-        + sl_j2_pitch_z * x571;
-    w[1130] = x576;
-    let x577 = (-((r_j2_lag_frame_xx * x566 + r_j2_lag_frame_yx * x567
-        + r_j2_lag_frame_zx * x568))) + sl_j2_flap_x * x569 + sl_j2_flap_y * x570
-        + sl_j2_flap_z * x571;
-    w[1131] = x577;
-    let x578 = r_seg_1_xz * x566 + r_seg_1_yz * x567 + r_seg_1_zz * x568
-        + sl_j2_lag_x * x569 + sl_j2_lag_y * x570 + sl_j2_lag_z * x571;
-    w[1132] = x578;
-    let x579 = (-((r_j1_flap_frame_xy * x566 + r_j1_flap_frame_yy * x567
-        + r_j1_flap_frame_zy * x568))) + sl_j1_pitch_x * x569 + sl_j1_pitch_z * x571;
-    w[1133] = x579;
-    let x580 = (-((cos_zeta_1 * x566 + sin_zeta_1 * x567))) + sl_j1_flap_z * x571;
-    w[1134] = x580;
-    let x581 = x568 + (-(a * x569));
-    w[1135] = x581;
-    // j4_pitch: joint force and mass-matrix column
-    let x582 = (-((r_j4_flap_frame_xy * x451 + r_j4_flap_frame_yy * x454
-        + r_j4_flap_frame_zy * x455))) + sl_j4_pitch_z * hc_seg_4_y
-        - sl_j4_pitch_y * hc_seg_4_z;
-    w[1136] = x582;
-    let x583 = (-((r_j4_flap_frame_xy * x454 + r_j4_flap_frame_yy * x452
-        + r_j4_flap_frame_zy * x456))) + sl_j4_pitch_x * hc_seg_4_z
-        - sl_j4_pitch_z * hc_seg_4_x;
-    w[1137] = x583;
-    let x584 = (-((r_j4_flap_frame_xy * x455 + r_j4_flap_frame_yy * x456
-        + r_j4_flap_frame_zy * x453))) + sl_j4_pitch_y * hc_seg_4_x
-        - sl_j4_pitch_x * hc_seg_4_y;
-    w[1138] = x584;
-    let x585 = sl_j4_pitch_x * k22 + r_j4_flap_frame_zy * hc_seg_4_y
-        - r_j4_flap_frame_yy * hc_seg_4_z;
-    w[1139] = x585;
-    let x586 = sl_j4_pitch_y * k22 + r_j4_flap_frame_xy * hc_seg_4_z
-        - r_j4_flap_frame_zy * hc_seg_4_x;
-    w[1140] = x586;
-    let x587 = sl_j4_pitch_z * k22 + r_j4_flap_frame_yy * hc_seg_4_x
-        - r_j4_flap_frame_xy * hc_seg_4_y;
-    w[1141] = x587;
-    let x588 = (-((r_j4_lag_frame_xx * x582 + r_j4_lag_frame_yx * x583
-        + r_j4_lag_frame_zx * x584))) + sl_j4_flap_x * x585 + sl_j4_flap_y * x586
-        + sl_j4_flap_z * x587;
-    w[1142] = x588;
-    let x589 = r_seg_3_xz * x582 + r_seg_3_yz * x583 + r_seg_3_zz * x584
-        + sl_j4_lag_x * x585 + sl_j4_lag_y * x586 + sl_j4_lag_z * x587;
-    w[1143] = x589;
-    let x590 = (-((r_j3_flap_frame_xy * x582 + r_j3_flap_frame_yy * x583
-        + r_j3_flap_frame_zy * x584))) + sl_j3_pitch_x * x585 + sl_j3_pitch_y * x586
-        + sl_j3_pitch_z * x587;
-    w[1144] = x590;
-    let x591 = (-((r_j3_lag_frame_xx * x582 + r_j3_lag_frame_yx * x583
-        + r_j3_lag_frame_zx * x584))) + sl_j3_flap_x * x585 + sl_j3_flap_y * x586
-        + sl_j3_flap_z * x587;
-    w[1145] = x591;
-    let x592 = r_seg_2_xz * x582 + r_seg_2_yz * x583 + r_seg_2_zz * x584
-        + sl_j3_lag_x * x585 + sl_j3_lag_y * x586 + sl_j3_lag_z * x587;
-    w[1146] = x592;
-    let x593 = (-((r_j2_flap_frame_xy * x582 + r_j2_flap_frame_yy * x583
-        + r_j2_flap_frame_zy * x584))) + sl_j2_pitch_x * x585 + sl_j2_pitch_y * x586
-        + sl_j2_pitch_z * x587;
-    w[1147] = x593;
-    let x594 = (-((r_j2_lag_frame_xx * x582 + r_j2_lag_frame_yx * x583
-        + r_j2_lag_frame_zx * x584))) + sl_j2_flap_x * x585 + sl_j2_flap_y * x586
-        + sl_j2_flap_z * x587;
-    w[1148] = x594;
-    let x595 = r_seg_1_xz * x582 + r_seg_1_yz * x583 + r_seg_1_zz * x584
-        + sl_j2_lag_x * x585 + sl_j2_lag_y * x586 + sl_j2_lag_z * x587;
-    w[1149] = x595;
-    let x596 = (-((r_j1_flap_frame_xy * x582 + r_j1_flap_frame_yy * x583
-        + r_j1_flap_frame_zy * x584))) + sl_j1_pitch_x * x585 + sl_j1_pitch_z * x587;
-    w[1150] = x596;
-    let x597 = (-((cos_zeta_1 * x582 + sin_zeta_1 * x583))) + sl_j1_flap_z * x587;
-    w[1151] = x597;
-    let x598 = x584 + (-(a * x585));
-    w[1152] = x598;
-    // j5_lag: joint force and mass-matrix column
-    let x599 = r_seg_4_xz * x445 + r_seg_4_yz * x448 + r_seg_4_zz * x449
-        + sl_j5_lag_z * hc_seg_5_y - sl_j5_lag_y * hc_seg_5_z;
-    w[1153] = x599;
-    let x600 = r_seg_4_xz * x448 + r_seg_4_yz * x446 + r_seg_4_zz * x450
-        + sl_j5_lag_x * hc_seg_5_z - sl_j5_lag_z * hc_seg_5_x;
-    w[1154] = x600;
-    let x601 = r_seg_4_xz * x449 + r_seg_4_yz * x450 + r_seg_4_zz * x447
-        + sl_j5_lag_y * hc_seg_5_x - sl_j5_lag_x * hc_seg_5_y;
-    w[1155] = x601;
-    let x602 = sl_j5_lag_x * k21 + r_seg_4_yz * hc_seg_5_z - r_seg_4_zz * hc_seg_5_y;
-    w[1156] = x602;
-    let x603 = sl_j5_lag_y * k21 + r_seg_4_zz * hc_seg_5_x - r_seg_4_xz * hc_seg_5_z;
-    w[1157] = x603;
-    let x604 = sl_j5_lag_z * k21 + r_seg_4_xz * hc_seg_5_y - r_seg_4_yz * hc_seg_5_x;
-    w[1158] = x604;
-    let x605 = (-((r_j4_flap_frame_xy * x599 + r_j4_flap_frame_yy * x600
-        + r_j4_flap_frame_zy * x601))) + sl_j4_pitch_x * x602 + sl_j4_pitch_y * x603
-        + sl_j4_pitch_z * x604;
-    w[1159] = x605;
-    let x606 = (-((r_j4_lag_frame_xx * x599 + r_j4_lag_frame_yx * x600
-        + r_j4_lag_frame_zx * x601))) + sl_j4_flap_x * x602 + sl_j4_flap_y * x603
-        + sl_j4_flap_z * x604;
-    w[1160] = x606;
-    let x607 = r_seg_3_xz * x599 + r_seg_3_yz * x600 + r_seg_3_zz * x601
-        + sl_j4_lag_x * x602 + sl_j4_lag_y * x603 + sl_j4_lag_z * x604;
-    w[1161] = x607;
-    let x608 = (-((r_j3_flap_frame_xy * x599 + r_j3_flap_frame_yy * x600
-        + r_j3_flap_frame_zy * x601))) + sl_j3_pitch_x * x602 + sl_j3_pitch_y * x603
-        + sl_j3_pitch_z * x604;
-    w[1162] = x608;
-    let x609 = (-((r_j3_lag_frame_xx * x599 + r_j3_lag_frame_yx * x600
-        + r_j3_lag_frame_zx * x601))) + sl_j3_flap_x * x602 + sl_j3_flap_y * x603
-        + sl_j3_flap_z * x604;
-    w[1163] = x609;
-    let x610 = r_seg_2_xz * x599 + r_seg_2_yz * x600 + r_seg_2_zz * x601
-        + sl_j3_lag_x * x602 + sl_j3_lag_y * x603 + sl_j3_lag_z * x604;
-    w[1164] = x610;
-    let x611 = (-((r_j2_flap_frame_xy * x599 + r_j2_flap_frame_yy * x600
-        + r_j2_flap_frame_zy * x601))) + sl_j2_pitch_x * x602 + sl_j2_pitch_y * x603
-        + sl_j2_pitch_z * x604;
-    w[1165] = x611;
-    let x612 = (-((r_j2_lag_frame_xx * x599 + r_j2_lag_frame_yx * x600
-        + r_j2_lag_frame_zx * x601))) + sl_j2_flap_x * x602 + sl_j2_flap_y * x603
-        + sl_j2_flap_z * x604;
-    w[1166] = x612;
-    let x613 = r_seg_1_xz * x599 + r_seg_1_yz * x600 + r_seg_1_zz * x601
-        + sl_j2_lag_x * x602 + sl_j2_lag_y * x603 + sl_j2_lag_z * x604;
-    w[1167] = x613;
-    let x614 = (-((r_j1_flap_frame_xy * x599 + r_j1_flap_frame_yy * x600
-        + r_j1_flap_frame_zy * x601))) + sl_j1_pitch_x * x602 + sl_j1_pitch_z * x604;
-    w[1168] = x614;
-    let x615 = (-((cos_zeta_1 * x599 + sin_zeta_1 * x600))) + sl_j1_flap_z * x604;
-    w[1169] = x615;
-    let x616 = x601 + (-(a * x602));
-    w[1170] = x616;
-    // j5_flap: joint force and mass-matrix column
-    let x617 = (-((r_j5_lag_frame_xx * x445 + r_j5_lag_frame_yx * x448
-        + r_j5_lag_frame_zx * x449))) + sl_j5_flap_z * hc_seg_5_y
-        - sl_j5_flap_y * hc_seg_5_z;
-    w[1171] = x617;
-    let x618 = (-((r_j5_lag_frame_xx * x448 + r_j5_lag_frame_yx * x446
-        + r_j5_lag_frame_zx * x450))) + sl_j5_flap_x * hc_seg_5_z
-        - sl_j5_flap_z * hc_seg_5_x;
-    w[1172] = x618;
-    let x619 = (-((r_j5_lag_frame_xx * x449 + r_j5_lag_frame_yx * x450
-        + r_j5_lag_frame_zx * x447))) + sl_j5_flap_y * hc_seg_5_x
-        - sl_j5_flap_x * hc_seg_5_y;
-    w[1173] = x619;
-    let x620 = sl_j5_flap_x * k21 + r_j5_lag_frame_zx * hc_seg_5_y
-        - r_j5_lag_frame_yx * hc_seg_5_z;
-    w[1174] = x620;
-    let x621 = sl_j5_flap_y * k21 + r_j5_lag_frame_xx * hc_seg_5_z
-        - r_j5_lag_frame_zx * hc_seg_5_x;
-    w[1175] = x621;
-    let x622 = sl_j5_flap_z * k21 + r_j5_lag_frame_yx * hc_seg_5_x
-        - r_j5_lag_frame_xx * hc_seg_5_y;
-    w[1176] = x622;
-    let x623 = r_seg_4_xz * x617 + r_seg_4_yz * x618 + r_seg_4_zz * x619
-        + sl_j5_lag_x * x620 + sl_j5_lag_y * x621 + sl_j5_lag_z * x622;
-    w[1177] = x623;
-    let x624 = (-((r_j4_flap_frame_xy * x617 + r_j4_flap_frame_yy * x618
-        + r_j4_flap_frame_zy * x619))) + sl_j4_pitch_x * x620 + sl_j4_pitch_y * x621
-        + sl_j4_pitch_z * x622;
-    w[1178] = x624;
-    let x625 = (-((r_j4_lag_frame_xx * x617 + r_j4_lag_frame_yx * x618
-        + r_j4_lag_frame_zx * x619))) + sl_j4_flap_x * x620 + sl_j4_flap_y * x621
-        + sl_j4_flap_z * x622;
-    w[1179] = x625;
-    let x626 = r_seg_3_xz * x617 + r_seg_3_yz * x618 + r_seg_3_zz * x619
-        + sl_j4_lag_x * x620 + sl_j4_lag_y * x621 + sl_j4_lag_z * x622;
-    w[1180] = x626;
-    let x627 = (-((r_j3_flap_frame_xy * x617 + r_j3_flap_frame_yy * x618
-        + r_j3_flap_frame_zy * x619))) + sl_j3_pitch_x * x620 + sl_j3_pitch_y * x621
-        + sl_j3_pitch_z * x622;
-    w[1181] = x627;
-    let x628 = (-((r_j3_lag_frame_xx * x617 + r_j3_lag_frame_yx * x618
-        + r_j3_lag_frame_zx * x619))) + sl_j3_flap_x * x620 + sl_j3_flap_y * x621
-        + sl_j3_flap_z * x622;
-    w[1182] = x628;
-    let x629 = r_seg_2_xz * x617 + r_seg_2_yz * x618 + r_seg_2_zz * x619
-        + sl_j3_lag_x * x620 + sl_j3_lag_y * x621 + sl_j3_lag_z * x622;
-    w[1183] = x629;
-    let x630 = (-((r_j2_flap_frame_xy * x617 + r_j2_flap_frame_yy * x618
-        + r_j2_flap_frame_zy * x619))) + sl_j2_pitch_x * x620 + sl_j2_pitch_y * x621
-        + sl_j2_pitch_z * x622;
-    w[1184] = x630;
-    let x631 = (-((r_j2_lag_frame_xx * x617 + r_j2_lag_frame_yx * x618
-        + r_j2_lag_frame_zx * x619))) + sl_j2_flap_x * x620 + sl_j2_flap_y * x621
-        + sl_j2_flap_z * x622;
-    w[1185] = x631;
-    let x632 = r_seg_1_xz * x617 + r_seg_1_yz * x618 + r_seg_1_zz * x619
-        + sl_j2_lag_x * x620 + sl_j2_lag_y * x621 + sl_j2_lag_z * x622;
-    w[1186] = x632;
-    let x633 = (-((r_j1_flap_frame_xy * x617 + r_j1_flap_frame_yy * x618
-        + r_j1_flap_frame_zy * x619))) + sl_j1_pitch_x * x620 + sl_j1_pitch_z * x622;
-    w[1187] = x633;
-    let x634 = (-((cos_zeta_1 * x617 + sin_zeta_1 * x618))) + sl_j1_flap_z * x622;
-    w[1188] = x634;
-    let x635 = x619 + (-(a * x620));
-    w[1189] = x635;
-    // j5_pitch: joint force and mass-matrix column
-    let x636 = (-((r_j5_flap_frame_xy * x445 + r_j5_flap_frame_yy * x448
-        + r_j5_flap_frame_zy * x449))) + sl_j5_pitch_z * hc_seg_5_y
-        - sl_j5_pitch_y * hc_seg_5_z;
-    w[1190] = x636;
-    let x637 = (-((r_j5_flap_frame_xy * x448 + r_j5_flap_frame_yy * x446
-        + r_j5_flap_frame_zy * x450))) + sl_j5_pitch_x * hc_seg_5_z
-        - sl_j5_pitch_z * hc_seg_5_x;
-    w[1191] = x637;
-    let x638 = (-((r_j5_flap_frame_xy * x449 + r_j5_flap_frame_yy * x450
-        + r_j5_flap_frame_zy * x447))) + sl_j5_pitch_y * hc_seg_5_x
-        - sl_j5_pitch_x * hc_seg_5_y;
-    w[1192] = x638;
-    let x639 = sl_j5_pitch_x * k21 + r_j5_flap_frame_zy * hc_seg_5_y
-        - r_j5_flap_frame_yy * hc_seg_5_z;
-    w[1193] = x639;
-    let x640 = sl_j5_pitch_y * k21 + r_j5_flap_frame_xy * hc_seg_5_z
-        - r_j5_flap_frame_zy * hc_seg_5_x;
-    w[1194] = x640;
-    let x641 = sl_j5_pitch_z * k21 + r_j5_flap_frame_yy * hc_seg_5_x
-        - r_j5_flap_frame_xy * hc_seg_5_y;
-    w[1195] = x641;
-    let x642 = (-((r_j5_lag_frame_xx * x636 + r_j5_lag_frame_yx * x637
-        + r_j5_lag_frame_zx * x638))) + sl_j5_flap_x * x639 + sl_j5_flap_y * x640
-        + sl_j5_flap_z * x641;
-    w[1196] = x642;
-    let x643 = r_seg_4_xz * x636 + r_seg_4_yz * x637 + r_seg_4_zz * x638
-        + sl_j5_lag_x * x639 + sl_j5_lag_y * x640 + sl_j5_lag_z * x641;
-    w[1197] = x643;
-    let x644 = (-((r_j4_flap_frame_xy * x636 + r_j4_flap_frame_yy * x637
-        + r_j4_flap_frame_zy * x638))) + sl_j4_pitch_x * x639 + sl_j4_pitch_y * x640
-        + sl_j4_pitch_z * x641;
-    w[1198] = x644;
-    let x645 = (-((r_j4_lag_frame_xx * x636 + r_j4_lag_frame_yx * x637
-        + r_j4_lag_frame_zx * x638))) + sl_j4_flap_x * x639 + sl_j4_flap_y * x640
-        + sl_j4_flap_z * x641;
-    w[1199] = x645;
-    let x646 = r_seg_3_xz * x636 + r_seg_3_yz * x637 + r_seg_3_zz * x638
-        + sl_j4_lag_x * x639 + sl_j4_lag_y * x640 + sl_j4_lag_z * x641;
-    w[1200] = x646;
-    let x647 = (-((r_j3_flap_frame_xy * x636 + r_j3_flap_frame_yy * x637
-        + r_j3_flap_frame_zy * x638))) + sl_j3_pitch_x * x639 + sl_j3_pitch_y * x640
-        + sl_j3_pitch_z * x641;
-    w[1201] = x647;
-    let x648 = (-((r_j3_lag_frame_xx * x636 + r_j3_lag_frame_yx * x637
-        + r_j3_lag_frame_zx * x638))) + sl_j3_flap_x * x639 + sl_j3_flap_y * x640
-        + sl_j3_flap_z * x641;
-    w[1202] = x648;
-    let x649 = r_seg_2_xz * x636 + r_seg_2_yz * x637 + r_seg_2_zz * x638
-        + sl_j3_lag_x * x639 + sl_j3_lag_y * x640 + sl_j3_lag_z * x641;
-    w[1203] = x649;
-    let x650 = (-((r_j2_flap_frame_xy * x636 + r_j2_flap_frame_yy * x637
-        + r_j2_flap_frame_zy * x638))) + sl_j2_pitch_x * x639 + sl_j2_pitch_y * x640
-        + sl_j2_pitch_z * x641;
-    w[1204] = x650;
-    let x651 = (-((r_j2_lag_frame_xx * x636 + r_j2_lag_frame_yx * x637
-        + r_j2_lag_frame_zx * x638))) + sl_j2_flap_x * x639 + sl_j2_flap_y * x640
-        + sl_j2_flap_z * x641;
-    w[1205] = x651;
-    let x652 = r_seg_1_xz * x636 + r_seg_1_yz * x637 + r_seg_1_zz * x638
-        + sl_j2_lag_x * x639 + sl_j2_lag_y * x640 + sl_j2_lag_z * x641;
-    w[1206] = x652;
-    let x653 = (-((r_j1_flap_frame_xy * x636 + r_j1_flap_frame_yy * x637
-        + r_j1_flap_frame_zy * x638))) + sl_j1_pitch_x * x639 + sl_j1_pitch_z * x641;
-    w[1207] = x653;
-    let x654 = (-((cos_zeta_1 * x636 + sin_zeta_1 * x637))) + sl_j1_flap_z * x641;
-    w[1208] = x654;
-    let x655 = x638 + (-(a * x639));
-    w[1209] = x655;
-    // j6_lag: joint force and mass-matrix column
-    let x656 = r_seg_5_xz * x439 + r_seg_5_yz * x442 + r_seg_5_zz * x443
-        + sl_j6_lag_z * hc_seg_6_y - sl_j6_lag_y * hc_seg_6_z;
-    w[1210] = x656;
-    let x657 = r_seg_5_xz * x442 + r_seg_5_yz * x440 + r_seg_5_zz * x444
-        + sl_j6_lag_x * hc_seg_6_z - sl_j6_lag_z * hc_seg_6_x;
-    w[1211] = x657;
-    let x658 = r_seg_5_xz * x443 + r_seg_5_yz * x444 + r_seg_5_zz * x441
-        + sl_j6_lag_y * hc_seg_6_x - sl_j6_lag_x * hc_seg_6_y;
-    w[1212] = x658;
-    let x659 = sl_j6_lag_x * k20 + r_seg_5_yz * hc_seg_6_z - r_seg_5_zz * hc_seg_6_y;
-    w[1213] = x659;
-    let x660 = sl_j6_lag_y * k20 + r_seg_5_zz * hc_seg_6_x - r_seg_5_xz * hc_seg_6_z;
-    w[1214] = x660;
-    let x661 = sl_j6_lag_z * k20 + r_seg_5_xz * hc_seg_6_y - r_seg_5_yz * hc_seg_6_x;
-    w[1215] = x661;
-    let x662 = (-((r_j5_flap_frame_xy * x656 + r_j5_flap_frame_yy * x657
-        + r_j5_flap_frame_zy * x658))) + sl_j5_pitch_x * x659 + sl_j5_pitch_y * x660
-        + sl_j5_pitch_z * x661;
-    w[1216] = x662;
-    let x663 = (-((r_j5_lag_frame_xx * x656 + r_j5_lag_frame_yx * x657
-        + r_j5_lag_frame_zx * x658))) + sl_j5_flap_x * x659 + sl_j5_flap_y * x660
-        + sl_j5_flap_z * x661;
-    w[1217] = x663;
-    let x664 = r_seg_4_xz * x656 + r_seg_4_yz * x657 + r_seg_4_zz * x658
-        + sl_j5_lag_x * x659 + sl_j5_lag_y * x660 + sl_j5_lag_z * x661;
-    w[1218] = x664;
-    let x665 = (-((r_j4_flap_frame_xy * x656 + r_j4_flap_frame_yy * x657
-        + r_j4_flap_frame_zy * x658))) + sl_j4_pitch_x * x659 + sl_j4_pitch_y * x660
-        + sl_j4_pitch_z * x661;
-    w[1219] = x665;
-    let x666 = (-((r_j4_lag_frame_xx * x656 + r_j4_lag_frame_yx * x657
-        + r_j4_lag_frame_zx * x658))) + sl_j4_flap_x * x659 + sl_j4_flap_y * x660
-        + sl_j4_flap_z * x661;
-    w[1220] = x666;
-    let x667 = r_seg_3_xz * x656 + r_seg_3_yz * x657 + r_seg_3_zz * x658
-        + sl_j4_lag_x * x659 + sl_j4_lag_y * x660 + sl_j4_lag_z * x661;
-    w[1221] = x667;
-    let x668 = (-((r_j3_flap_frame_xy * x656 + r_j3_flap_frame_yy * x657
-        + r_j3_flap_frame_zy * x658))) + sl_j3_pitch_x * x659 + sl_j3_pitch_y * x660
-        + sl_j3_pitch_z * x661;
-    w[1222] = x668;
-    let x669 = (-((r_j3_lag_frame_xx * x656 + r_j3_lag_frame_yx * x657
-        + r_j3_lag_frame_zx * x658))) + sl_j3_flap_x * x659 + sl_j3_flap_y * x660
-        + sl_j3_flap_z * x661;
-    w[1223] = x669;
-    let x670 = r_seg_2_xz * x656 + r_seg_2_yz * x657 + r_seg_2_zz * x658
-        + sl_j3_lag_x * x659 + sl_j3_lag_y * x660 + sl_j3_lag_z * x661;
-    w[1224] = x670;
-    let x671 = (-((r_j2_flap_frame_xy * x656 + r_j2_flap_frame_yy * x657
-        + r_j2_flap_frame_zy * x658))) + sl_j2_pitch_x * x659 + sl_j2_pitch_y * x660
-        + sl_j2_pitch_z * x661;
-    w[1225] = x671;
-    let x672 = (-((r_j2_lag_frame_xx * x656 + r_j2_lag_frame_yx * x657
-        + r_j2_lag_frame_zx * x658))) + sl_j2_flap_x * x659 + sl_j2_flap_y * x660
-        + sl_j2_flap_z * x661;
-    w[1226] = x672;
-    let x673 = r_seg_1_xz * x656 + r_seg_1_yz * x657 + r_seg_1_zz * x658
-        + sl_j2_lag_x * x659 + sl_j2_lag_y * x660 + sl_j2_lag_z * x661;
-    w[1227] = x673;
-    let x674 = (-((r_j1_flap_frame_xy * x656 + r_j1_flap_frame_yy * x657
-        + r_j1_flap_frame_zy * x658))) + sl_j1_pitch_x * x659 + sl_j1_pitch_z * x661;
-    w[1228] = x674;
-    let x675 = (-((cos_zeta_1 * x656 + sin_zeta_1 * x657))) + sl_j1_flap_z * x661;
-    w[1229] = x675;
-    let x676 = x658 + (-(a * x659));
-    w[1230] = x676;
-    // j6_flap: joint force and mass-matrix column
-    let x677 = (-((r_j6_lag_frame_xx * x439 + r_j6_lag_frame_yx * x442
-        + r_j6_lag_frame_zx * x443))) + sl_j6_flap_z * hc_seg_6_y
-        - sl_j6_flap_y * hc_seg_6_z;
-    w[1231] = x677;
-    let x678 = (-((r_j6_lag_frame_xx * x442 + r_j6_lag_frame_yx * x440
-        + r_j6_lag_frame_zx * x444))) + sl_j6_flap_x * hc_seg_6_z
-        - sl_j6_flap_z * hc_seg_6_x;
-    w[1232] = x678;
-    let x679 = (-((r_j6_lag_frame_xx * x443 + r_j6_lag_frame_yx * x444
-        + r_j6_lag_frame_zx * x441))) + sl_j6_flap_y * hc_seg_6_x
-        - sl_j6_flap_x * hc_seg_6_y;
-    w[1233] = x679;
-    let x680 = sl_j6_flap_x * k20 + r_j6_lag_frame_zx * hc_seg_6_y
-        - r_j6_lag_frame_yx * hc_seg_6_z;
-    w[1234] = x680;
-    let x681 = sl_j6_flap_y * k20 + r_j6_lag_frame_xx * hc_seg_6_z
-        - r_j6_lag_frame_zx * hc_seg_6_x;
-    w[1235] = x681;
-    let x682 = sl_j6_flap_z * k20 + r_j6_lag_frame_yx * hc_seg_6_x
-        - r_j6_lag_frame_xx * hc_seg_6_y;
-    w[1236] = x682;
-    let x683 = r_seg_5_xz * x677 + r_seg_5_yz * x678 + r_seg_5_zz * x679
-        + sl_j6_lag_x * x680 + sl_j6_lag_y * x681 + sl_j6_lag_z * x682;
-    w[1237] = x683;
-    let x684 = (-((r_j5_flap_frame_xy * x677 + r_j5_flap_frame_yy * x678
-        + r_j5_flap_frame_zy * x679))) + sl_j5_pitch_x * x680 + sl_j5_pitch_y * x681
-        + sl_j5_pitch_z * x682;
-    w[1238] = x684;
-    let x685 = (-((r_j5_lag_frame_xx * x677 + r_j5_lag_frame_yx * x678
-        + r_j5_lag_frame_zx * x679))) + sl_j5_flap_x * x680 + sl_j5_flap_y * x681
-        + sl_j5_flap_z * x682;
-    w[1239] = x685;
-    let x686 = r_seg_4_xz * x677 + r_seg_4_yz * x678 + r_seg_4_zz * x679
-        + sl_j5_lag_x * x680 + sl_j5_lag_y * x681 + sl_j5_lag_z * x682;
-    w[1240] = x686;
-    let x687 = (-((r_j4_flap_frame_xy * x677 + r_j4_flap_frame_yy * x678
-        + r_j4_flap_frame_zy * x679))) + sl_j4_pitch_x * x680 + sl_j4_pitch_y * x681
-        + sl_j4_pitch_z * x682;
-    w[1241] = x687;
-    let x688 = (-((r_j4_lag_frame_xx * x677 + r_j4_lag_frame_yx * x678
-        + r_j4_lag_frame_zx * x679))) + sl_j4_flap_x * x680 + sl_j4_flap_y * x681
-        + sl_j4_flap_z * x682;
-    w[1242] = x688;
-    let x689 = r_seg_3_xz * x677 + r_seg_3_yz * x678 + r_seg_3_zz * x679
-        + sl_j4_lag_x * x680 + sl_j4_lag_y * x681 + sl_j4_lag_z * x682;
-    w[1243] = x689;
-    let x690 = (-((r_j3_flap_frame_xy * x677 + r_j3_flap_frame_yy * x678
-        + r_j3_flap_frame_zy * x679))) + sl_j3_pitch_x * x680 + sl_j3_pitch_y * x681
-        + sl_j3_pitch_z * x682;
-    w[1244] = x690;
-    let x691 = (-((r_j3_lag_frame_xx * x677 + r_j3_lag_frame_yx * x678
-        + r_j3_lag_frame_zx * x679))) + sl_j3_flap_x * x680 + sl_j3_flap_y * x681
-        + sl_j3_flap_z * x682;
-    w[1245] = x691;
-    let x692 = r_seg_2_xz * x677 + r_seg_2_yz * x678 + r_seg_2_zz * x679
-        + sl_j3_lag_x * x680 + sl_j3_lag_y * x681 + sl_j3_lag_z * x682;
-    w[1246] = x692;
-    let x693 = (-((r_j2_flap_frame_xy * x677 + r_j2_flap_frame_yy * x678
-        + r_j2_flap_frame_zy * x679))) + sl_j2_pitch_x * x680 + sl_j2_pitch_y * x681
-        + sl_j2_pitch_z * x682;
-    w[1247] = x693;
-    let x694 = (-((r_j2_lag_frame_xx * x677 + r_j2_lag_frame_yx * x678
-        + r_j2_lag_frame_zx * x679))) + sl_j2_flap_x * x680 + sl_j2_flap_y * x681
-        + sl_j2_flap_z * x682;
-    w[1248] = x694;
-    let x695 = r_seg_1_xz * x677 + r_seg_1_yz * x678 + r_seg_1_zz * x679
-        + sl_j2_lag_x * x680 + sl_j2_lag_y * x681 + sl_j2_lag_z * x682;
-    w[1249] = x695;
-    let x696 = (-((r_j1_flap_frame_xy * x677 + r_j1_flap_frame_yy * x678
-        + r_j1_flap_frame_zy * x679))) + sl_j1_pitch_x * x680 + sl_j1_pitch_z * x682;
-    w[1250] = x696;
-    let x697 = (-((cos_zeta_1 * x677 + sin_zeta_1 * x678))) + sl_j1_flap_z * x682;
-    w[1251] = x697;
-    let x698 = x679 + (-(a * x680));
-    w[1252] = x698;
-    // j6_pitch: joint force and mass-matrix column
-    let x699 = (-((r_j6_flap_frame_xy * x439 + r_j6_flap_frame_yy * x442
-        + r_j6_flap_frame_zy * x443))) + sl_j6_pitch_z * hc_seg_6_y
-        - sl_j6_pitch_y * hc_seg_6_z;
-    w[1253] = x699;
-    let x700 = (-((r_j6_flap_frame_xy * x442 + r_j6_flap_frame_yy * x440
-        + r_j6_flap_frame_zy * x444))) + sl_j6_pitch_x * hc_seg_6_z
-        - sl_j6_pitch_z * hc_seg_6_x;
-    w[1254] = x700;
-    let x701 = (-((r_j6_flap_frame_xy * x443 + r_j6_flap_frame_yy * x444
-        + r_j6_flap_frame_zy * x441))) + sl_j6_pitch_y * hc_seg_6_x
-        - sl_j6_pitch_x * hc_seg_6_y;
-    w[1255] = x701;
-    let x702 = sl_j6_pitch_x * k20 + r_j6_flap_frame_zy * hc_seg_6_y
-        - r_j6_flap_frame_yy * hc_seg_6_z;
-    w[1256] = x702;
-    let x703 = sl_j6_pitch_y * k20 + r_j6_flap_frame_xy * hc_seg_6_z
-        - r_j6_flap_frame_zy * hc_seg_6_x;
-    w[1257] = x703;
-    let x704 = sl_j6_pitch_z * k20 + r_j6_flap_frame_yy * hc_seg_6_x
-        - r_j6_flap_frame_xy * hc_seg_6_y;
-    w[1258] = x704;
-    let x705 = (-((r_j6_lag_frame_xx * x699 + r_j6_lag_frame_yx * x700
-        + r_j6_lag_frame_zx * x701))) + sl_j6_flap_x * x702 + sl_j6_flap_y * x703
-        + sl_j6_flap_z * x704;
-    w[1259] = x705;
-    let x706 = r_seg_5_xz * x699 + r_seg_5_yz * x700 + r_seg_5_zz * x701
-        + sl_j6_lag_x * x702 + sl_j6_lag_y * x703 + sl_j6_lag_z * x704;
-    w[1260] = x706;
-    let x707 = (-((r_j5_flap_frame_xy * x699 + r_j5_flap_frame_yy * x700
-        + r_j5_flap_frame_zy * x701))) + sl_j5_pitch_x * x702 + sl_j5_pitch_y * x703
-        + sl_j5_pitch_z * x704;
-    w[1261] = x707;
-    let x708 = (-((r_j5_lag_frame_xx * x699 + r_j5_lag_frame_yx * x700
-        + r_j5_lag_frame_zx * x701))) + sl_j5_flap_x * x702 + sl_j5_flap_y * x703
-        + sl_j5_flap_z * x704;
-    w[1262] = x708;
-    let x709 = r_seg_4_xz * x699 + r_seg_4_yz * x700 + r_seg_4_zz * x701
-        + sl_j5_lag_x * x702 + sl_j5_lag_y * x703 + sl_j5_lag_z * x704;
-    w[1263] = x709;
-    let x710 = (-((r_j4_flap_frame_xy * x699 + r_j4_flap_frame_yy * x700
-        + r_j4_flap_frame_zy * x701))) + sl_j4_pitch_x * x702 + sl_j4_pitch_y * x703
-        + sl_j4_pitch_z * x704;
-    w[1264] = x710;
-    let x711 = (-((r_j4_lag_frame_xx * x699 + r_j4_lag_frame_yx * x700
-        + r_j4_lag_frame_zx * x701))) + sl_j4_flap_x * x702 + sl_j4_flap_y * x703
-        + sl_j4_flap_z * x704;
-    w[1265] = x711;
-    let x712 = r_seg_3_xz * x699 + r_seg_3_yz * x700 + r_seg_3_zz * x701
-        + sl_j4_lag_x * x702 + sl_j4_lag_y * x703 + sl_j4_lag_z * x704;
-    w[1266] = x712;
-    let x713 = (-((r_j3_flap_frame_xy * x699 + r_j3_flap_frame_yy * x700
-        + r_j3_flap_frame_zy * x701))) + sl_j3_pitch_x * x702 + sl_j3_pitch_y * x703
-        + sl_j3_pitch_z * x704;
-    w[1267] = x713;
-    let x714 = (-((r_j3_lag_frame_xx * x699 + r_j3_lag_frame_yx * x700
-        + r_j3_lag_frame_zx * x701))) + sl_j3_flap_x * x702 + sl_j3_flap_y * x703
-        + sl_j3_flap_z * x704;
-    w[1268] = x714;
-    let x715 = r_seg_2_xz * x699 + r_seg_2_yz * x700 + r_seg_2_zz * x701
-        + sl_j3_lag_x * x702 + sl_j3_lag_y * x703 + sl_j3_lag_z * x704;
-    w[1269] = x715;
-    let x716 = (-((r_j2_flap_frame_xy * x699 + r_j2_flap_frame_yy * x700
-        + r_j2_flap_frame_zy * x701))) + sl_j2_pitch_x * x702 + sl_j2_pitch_y * x703
-        + sl_j2_pitch_z * x704;
-    w[1270] = x716;
-    let x717 = (-((r_j2_lag_frame_xx * x699 + r_j2_lag_frame_yx * x700
-        + r_j2_lag_frame_zx * x701))) + sl_j2_flap_x * x702 + sl_j2_flap_y * x703
-        + sl_j2_flap_z * x704;
-    w[1271] = x717;
-    let x718 = r_seg_1_xz * x699 + r_seg_1_yz * x700 + r_seg_1_zz * x701
-        + sl_j2_lag_x * x702 + sl_j2_lag_y * x703 + sl_j2_lag_z * x704;
-    w[1272] = x718;
-    let x719 = (-((r_j1_flap_frame_xy * x699 + r_j1_flap_frame_yy * x700
-        + r_j1_flap_frame_zy * x701))) + sl_j1_pitch_x * x702 + sl_j1_pitch_z * x704;
-    w[1273] = x719;
-    let x720 = (-((cos_zeta_1 * x699 + sin_zeta_1 * x700))) + sl_j1_flap_z * x704;
-    w[1274] = x720;
-    let x721 = x701 + (-(a * x702));
-    w[1275] = x721;
-    // j7_lag: joint force and mass-matrix column
-    let x722 = r_seg_6_xz * x433 + r_seg_6_yz * x436 + r_seg_6_zz * x437
-        + sl_j7_lag_z * hc_seg_7_y - sl_j7_lag_y * hc_seg_7_z;
-    w[1276] = x722;
-    let x723 = r_seg_6_xz * x436 + r_seg_6_yz * x434 + r_seg_6_zz * x438
-        + sl_j7_lag_x * hc_seg_7_z - sl_j7_lag_z * hc_seg_7_x;
-    w[1277] = x723;
-    let x724 = r_seg_6_xz * x437 + r_seg_6_yz * x438 + r_seg_6_zz * x435
-        + sl_j7_lag_y * hc_seg_7_x - sl_j7_lag_x * hc_seg_7_y;
-    w[1278] = x724;
-    let x725 = sl_j7_lag_x * k19 + r_seg_6_yz * hc_seg_7_z - r_seg_6_zz * hc_seg_7_y;
-    w[1279] = x725;
-    let x726 = sl_j7_lag_y * k19 + r_seg_6_zz * hc_seg_7_x - r_seg_6_xz * hc_seg_7_z;
-    w[1280] = x726;
-    let x727 = sl_j7_lag_z * k19 + r_seg_6_xz * hc_seg_7_y - r_seg_6_yz * hc_seg_7_x;
-    w[1281] = x727;
-    let x728 = (-((r_j6_flap_frame_xy * x722 + r_j6_flap_frame_yy * x723
-        + r_j6_flap_frame_zy * x724))) + sl_j6_pitch_x * x725 + sl_j6_pitch_y * x726
-        + sl_j6_pitch_z * x727;
-    w[1282] = x728;
-    let x729 = (-((r_j6_lag_frame_xx * x722 + r_j6_lag_frame_yx * x723
-        + r_j6_lag_frame_zx * x724))) + sl_j6_flap_x * x725 + sl_j6_flap_y * x726
-        + sl_j6_flap_z * x727;
-    w[1283] = x729;
-    let x730 = r_seg_5_xz * x722 + r_seg_5_yz * x723 + r_seg_5_zz * x724
-        + sl_j6_lag_x * x725 + sl_j6_lag_y * x726 + sl_j6_lag_z * x727;
-    w[1284] = x730;
-    let x731 = (-((r_j5_flap_frame_xy * x722 + r_j5_flap_frame_yy * x723
-        + r_j5_flap_frame_zy * x724))) + sl_j5_pitch_x * x725 + sl_j5_pitch_y * x726
-        + sl_j5_pitch_z * x727;
-    w[1285] = x731;
-    let x732 = (-((r_j5_lag_frame_xx * x722 + r_j5_lag_frame_yx * x723
-        + r_j5_lag_frame_zx * x724))) + sl_j5_flap_x * x725 + sl_j5_flap_y * x726
-        + sl_j5_flap_z * x727;
-    w[1286] = x732;
-    let x733 = r_seg_4_xz * x722 + r_seg_4_yz * x723 + r_seg_4_zz * x724
-        + sl_j5_lag_x * x725 + sl_j5_lag_y * x726 + sl_j5_lag_z * x727;
-    w[1287] = x733;
-    let x734 = (-((r_j4_flap_frame_xy * x722 + r_j4_flap_frame_yy * x723
-        + r_j4_flap_frame_zy * x724))) + sl_j4_pitch_x * x725 + sl_j4_pitch_y * x726
-        + sl_j4_pitch_z * x727;
-    w[1288] = x734;
-    let x735 = (-((r_j4_lag_frame_xx * x722 + r_j4_lag_frame_yx * x723
-        + r_j4_lag_frame_zx * x724))) + sl_j4_flap_x * x725 + sl_j4_flap_y * x726
-        + sl_j4_flap_z * x727;
-    w[1289] = x735;
-    let x736 = r_seg_3_xz * x722 + r_seg_3_yz * x723 + r_seg_3_zz * x724
-        + sl_j4_lag_x * x725 + sl_j4_lag_y * x726 + sl_j4_lag_z * x727;
-    w[1290] = x736;
-    let x737 = (-((r_j3_flap_frame_xy * x722 + r_j3_flap_frame_yy * x723
-        + r_j3_flap_frame_zy * x724))) + sl_j3_pitch_x * x725 + sl_j3_pitch_y * x726
-        + sl_j3_pitch_z * x727;
-    w[1291] = x737;
-    let x738 = (-((r_j3_lag_frame_xx * x722 + r_j3_lag_frame_yx * x723
-        + r_j3_lag_frame_zx * x724))) + sl_j3_flap_x * x725 + sl_j3_flap_y * x726
-        + sl_j3_flap_z * x727;
-    w[1292] = x738;
-    let x739 = r_seg_2_xz * x722 + r_seg_2_yz * x723 + r_seg_2_zz * x724
-        + sl_j3_lag_x * x725 + sl_j3_lag_y * x726 + sl_j3_lag_z * x727;
-    w[1293] = x739;
-    let x740 = (-((r_j2_flap_frame_xy * x722 + r_j2_flap_frame_yy * x723
-        + r_j2_flap_frame_zy * x724))) + sl_j2_pitch_x * x725 + sl_j2_pitch_y * x726
-        + sl_j2_pitch_z * x727;
-    w[1294] = x740;
-    let x741 = (-((r_j2_lag_frame_xx * x722 + r_j2_lag_frame_yx * x723
-        + r_j2_lag_frame_zx * x724))) + sl_j2_flap_x * x725 + sl_j2_flap_y * x726
-        + sl_j2_flap_z * x727;
-    w[1295] = x741;
-    let x742 = r_seg_1_xz * x722 + r_seg_1_yz * x723 + r_seg_1_zz * x724
-        + sl_j2_lag_x * x725 + sl_j2_lag_y * x726 + sl_j2_lag_z * x727;
-    w[1296] = x742;
-    let x743 = (-((r_j1_flap_frame_xy * x722 + r_j1_flap_frame_yy * x723
-        + r_j1_flap_frame_zy * x724))) + sl_j1_pitch_x * x725 + sl_j1_pitch_z * x727;
-    w[1297] = x743;
-    let x744 = (-((cos_zeta_1 * x722 + sin_zeta_1 * x723))) + sl_j1_flap_z * x727;
-    w[1298] = x744;
-    let x745 = x724 + (-(a * x725));
-    w[1299] = x745;
-    // j7_flap: joint force and mass-matrix column
-    let x746 = (-((r_j7_lag_frame_xx * x433 + r_j7_lag_frame_yx * x436
-        + r_j7_lag_frame_zx * x437))) + sl_j7_flap_z * hc_seg_7_y
-        - sl_j7_flap_y * hc_seg_7_z;
-    w[1300] = x746;
-    let x747 = (-((r_j7_lag_frame_xx * x436 + r_j7_lag_frame_yx * x434
-        + r_j7_lag_frame_zx * x438))) + sl_j7_flap_x * hc_seg_7_z
-        - sl_j7_flap_z * hc_seg_7_x;
-    w[1301] = x747;
-    let x748 = (-((r_j7_lag_frame_xx * x437 + r_j7_lag_frame_yx * x438
-        + r_j7_lag_frame_zx * x435))) + sl_j7_flap_y * hc_seg_7_x
-        - sl_j7_flap_x * hc_seg_7_y;
-    w[1302] = x748;
-    let x749 = sl_j7_flap_x * k19 + r_j7_lag_frame_zx * hc_seg_7_y
-        - r_j7_lag_frame_yx * hc_seg_7_z;
-    w[1303] = x749;
-    let x750 = sl_j7_flap_y * k19 + r_j7_lag_frame_xx * hc_seg_7_z
-        - r_j7_lag_frame_zx * hc_seg_7_x;
-    w[1304] = x750;
-    let x751 = sl_j7_flap_z * k19 + r_j7_lag_frame_yx * hc_seg_7_x
-        - r_j7_lag_frame_xx * hc_seg_7_y;
-    w[1305] = x751;
-    let x752 = r_seg_6_xz * x746 + r_seg_6_yz * x747 + r_seg_6_zz * x748
-        + sl_j7_lag_x * x749 + sl_j7_lag_y * x750 + sl_j7_lag_z * x751;
-    w[1306] = x752;
-    let x753 = (-((r_j6_flap_frame_xy * x746 + r_j6_flap_frame_yy * x747
-        + r_j6_flap_frame_zy * x748))) + sl_j6_pitch_x * x749 + sl_j6_pitch_y * x750
-        + sl_j6_pitch_z * x751;
-    w[1307] = x753;
-    let x754 = (-((r_j6_lag_frame_xx * x746 + r_j6_lag_frame_yx * x747
-        + r_j6_lag_frame_zx * x748))) + sl_j6_flap_x * x749 + sl_j6_flap_y * x750
-        + sl_j6_flap_z * x751;
-    w[1308] = x754;
-    let x755 = r_seg_5_xz * x746 + r_seg_5_yz * x747 + r_seg_5_zz * x748
-        + sl_j6_lag_x * x749 + sl_j6_lag_y * x750 + sl_j6_lag_z * x751;
-    w[1309] = x755;
-    let x756 = (-((r_j5_flap_frame_xy * x746 + r_j5_flap_frame_yy * x747
-        + r_j5_flap_frame_zy * x748))) + sl_j5_pitch_x * x749 + sl_j5_pitch_y * x750
-        + sl_j5_pitch_z * x751;
-    w[1310] = x756;
-    let x757 = (-((r_j5_lag_frame_xx * x746 + r_j5_lag_frame_yx * x747
-        + r_j5_lag_frame_zx * x748))) + sl_j5_flap_x * x749 + sl_j5_flap_y * x750
-        + sl_j5_flap_z * x751;
-    w[1311] = x757;
-    let x758 = r_seg_4_xz * x746 + r_seg_4_yz * x747 + r_seg_4_zz * x748
-        + sl_j5_lag_x * x749 + sl_j5_lag_y * x750 + sl_j5_lag_z * x751;
-    w[1312] = x758;
-    let x759 = (-((r_j4_flap_frame_xy * x746 + r_j4_flap_frame_yy * x747
-        + r_j4_flap_frame_zy * x748))) + sl_j4_pitch_x * x749 + sl_j4_pitch_y * x750
-        + sl_j4_pitch_z * x751;
-    w[1313] = x759;
-    let x760 = (-((r_j4_lag_frame_xx * x746 + r_j4_lag_frame_yx * x747
-        + r_j4_lag_frame_zx * x748))) + sl_j4_flap_x * x749 + sl_j4_flap_y * x750
-        + sl_j4_flap_z * x751;
-    w[1314] = x760;
-    let x761 = r_seg_3_xz * x746 + r_seg_3_yz * x747 + r_seg_3_zz * x748
-        + sl_j4_lag_x * x749 + sl_j4_lag_y * x750 + sl_j4_lag_z * x751;
-    w[1315] = x761;
-    let x762 = (-((r_j3_flap_frame_xy * x746 + r_j3_flap_frame_yy * x747
-        + r_j3_flap_frame_zy * x748))) + sl_j3_pitch_x * x749 + sl_j3_pitch_y * x750
-        + sl_j3_pitch_z * x751;
-    w[1316] = x762;
-    let x763 = (-((r_j3_lag_frame_xx * x746 + r_j3_lag_frame_yx * x747
-        + r_j3_lag_frame_zx * x748))) + sl_j3_flap_x * x749 + sl_j3_flap_y * x750
-        + sl_j3_flap_z * x751;
-    w[1317] = x763;
-    let x764 = r_seg_2_xz * x746 + r_seg_2_yz * x747 + r_seg_2_zz * x748
-        + sl_j3_lag_x * x749 + sl_j3_lag_y * x750 + sl_j3_lag_z * x751;
-    w[1318] = x764;
-    let x765 = (-((r_j2_flap_frame_xy * x746 + r_j2_flap_frame_yy * x747
-        + r_j2_flap_frame_zy * x748))) + sl_j2_pitch_x * x749 + sl_j2_pitch_y * x750
-        + sl_j2_pitch_z * x751;
-    w[1319] = x765;
-    let x766 = (-((r_j2_lag_frame_xx * x746 + r_j2_lag_frame_yx * x747
-        + r_j2_lag_frame_zx * x748))) + sl_j2_flap_x * x749 + sl_j2_flap_y * x750
-        + sl_j2_flap_z * x751;
-    w[1320] = x766;
-    let x767 = r_seg_1_xz * x746 + r_seg_1_yz * x747 + r_seg_1_zz * x748
-        + sl_j2_lag_x * x749 + sl_j2_lag_y * x750 + sl_j2_lag_z * x751;
-    w[1321] = x767;
-    let x768 = (-((r_j1_flap_frame_xy * x746 + r_j1_flap_frame_yy * x747
-        + r_j1_flap_frame_zy * x748))) + sl_j1_pitch_x * x749 + sl_j1_pitch_z * x751;
-    w[1322] = x768;
-    let x769 = (-((cos_zeta_1 * x746 + sin_zeta_1 * x747))) + sl_j1_flap_z * x751;
-    w[1323] = x769;
-    let x770 = x748 + (-(a * x749));
-    w[1324] = x770;
-    // j7_pitch: joint force and mass-matrix column
-    let x771 = (-((r_j7_flap_frame_xy * x433 + r_j7_flap_frame_yy * x436
-        + r_j7_flap_frame_zy * x437))) + sl_j7_pitch_z * hc_seg_7_y
-        - sl_j7_pitch_y * hc_seg_7_z;
-    w[1325] = x771;
-    let x772 = (-((r_j7_flap_frame_xy * x436 + r_j7_flap_frame_yy * x434
-        + r_j7_flap_frame_zy * x438))) + sl_j7_pitch_x * hc_seg_7_z
-        - sl_j7_pitch_z * hc_seg_7_x;
-    w[1326] = x772;
-    let x773 = (-((r_j7_flap_frame_xy * x437 + r_j7_flap_frame_yy * x438
-        + r_j7_flap_frame_zy * x435))) + sl_j7_pitch_y * hc_seg_7_x
-        - sl_j7_pitch_x * hc_seg_7_y;
-    w[1327] = x773;
-    let x774 = sl_j7_pitch_x * k19 + r_j7_flap_frame_zy * hc_seg_7_y
-        - r_j7_flap_frame_yy * hc_seg_7_z;
-    w[1328] = x774;
-    let x775 = sl_j7_pitch_y * k19 + r_j7_flap_frame_xy * hc_seg_7_z
-        - r_j7_flap_frame_zy * hc_seg_7_x;
-    w[1329] = x775;
-    let x776 = sl_j7_pitch_z * k19 + r_j7_flap_frame_yy * hc_seg_7_x
-        - r_j7_flap_frame_xy * hc_seg_7_y;
-    w[1330] = x776;
-    let x777 = (-((r_j7_lag_frame_xx * x771 + r_j7_lag_frame_yx * x772
-        + r_j7_lag_frame_zx * x773))) + sl_j7_flap_x * x774 + sl_j7_flap_y * x775
-        + sl_j7_flap_z * x776;
-    w[1331] = x777;
-    let x778 = r_seg_6_xz * x771 + r_seg_6_yz * x772 + r_seg_6_zz * x773
-        + sl_j7_lag_x * x774 + sl_j7_lag_y * x775 + sl_j7_lag_z * x776;
-    w[1332] = x778;
-    let x779 = (-((r_j6_flap_frame_xy * x771 + r_j6_flap_frame_yy * x772
-        + r_j6_flap_frame_zy * x773))) + sl_j6_pitch_x * x774 + sl_j6_pitch_y * x775
-        + sl_j6_pitch_z * x776;
-    w[1333] = x779;
-    let x780 = (-((r_j6_lag_frame_xx * x771 + r_j6_lag_frame_yx * x772
-        + r_j6_lag_frame_zx * x773))) + sl_j6_flap_x * x774 + sl_j6_flap_y * x775
-        + sl_j6_flap_z * x776;
-    w[1334] = x780;
-    let x781 = r_seg_5_xz * x771 + r_seg_5_yz * x772 + r_seg_5_zz * x773
-        + sl_j6_lag_x * x774 + sl_j6_lag_y * x775 + sl_j6_lag_z * x776;
-    w[1335] = x781;
-    let x782 = (-((r_j5_flap_frame_xy * x771 + r_j5_flap_frame_yy * x772
-        + r_j5_flap_frame_zy * x773))) + sl_j5_pitch_x * x774 + sl_j5_pitch_y * x775
-        + sl_j5_pitch_z * x776;
-    w[1336] = x782;
-    let x783 = (-((r_j5_lag_frame_xx * x771 + r_j5_lag_frame_yx * x772
-        + r_j5_lag_frame_zx * x773))) + sl_j5_flap_x * x774 + sl_j5_flap_y * x775
-        + sl_j5_flap_z * x776;
-    w[1337] = x783;
-    let x784 = r_seg_4_xz * x771 + r_seg_4_yz * x772 + r_seg_4_zz * x773
-        + sl_j5_lag_x * x774 + sl_j5_lag_y * x775 + sl_j5_lag_z * x776;
-    w[1338] = x784;
-    let x785 = (-((r_j4_flap_frame_xy * x771 + r_j4_flap_frame_yy * x772
-        + r_j4_flap_frame_zy * x773))) + sl_j4_pitch_x * x774 + sl_j4_pitch_y * x775
-        + sl_j4_pitch_z * x776;
-    w[1339] = x785;
-    let x786 = (-((r_j4_lag_frame_xx * x771 + r_j4_lag_frame_yx * x772
-        + r_j4_lag_frame_zx * x773))) + sl_j4_flap_x * x774 + sl_j4_flap_y * x775
-        + sl_j4_flap_z * x776;
-    w[1340] = x786;
-    let x787 = r_seg_3_xz * x771 + r_seg_3_yz * x772 + r_seg_3_zz * x773
-        + sl_j4_lag_x * x774 + sl_j4_lag_y * x775 + sl_j4_lag_z * x776;
-    w[1341] = x787;
-    let x788 = (-((r_j3_flap_frame_xy * x771 + r_j3_flap_frame_yy * x772
-        + r_j3_flap_frame_zy * x773))) + sl_j3_pitch_x * x774 + sl_j3_pitch_y * x775
-        + sl_j3_pitch_z * x776;
-    w[1342] = x788;
-    let x789 = (-((r_j3_lag_frame_xx * x771 + r_j3_lag_frame_yx * x772
-        + r_j3_lag_frame_zx * x773))) + sl_j3_flap_x * x774 + sl_j3_flap_y * x775
-        + sl_j3_flap_z * x776;
-    w[1343] = x789;
-    let x790 = r_seg_2_xz * x771 + r_seg_2_yz * x772 + r_seg_2_zz * x773
-        + sl_j3_lag_x * x774 + sl_j3_lag_y * x775 + sl_j3_lag_z * x776;
-    w[1344] = x790;
-    let x791 = (-((r_j2_flap_frame_xy * x771 + r_j2_flap_frame_yy * x772
-        + r_j2_flap_frame_zy * x773))) + sl_j2_pitch_x * x774 + sl_j2_pitch_y * x775
-        + sl_j2_pitch_z * x776;
-    w[1345] = x791;
-    let x792 = (-((r_j2_lag_frame_xx * x771 + r_j2_lag_frame_yx * x772
-        + r_j2_lag_frame_zx * x773))) + sl_j2_flap_x * x774 + sl_j2_flap_y * x775
-        + sl_j2_flap_z * x776;
-    w[1346] = x792;
-    let x793 = r_seg_1_xz * x771 + r_seg_1_yz * x772 + r_seg_1_zz * x773
-        + sl_j2_lag_x * x774 + sl_j2_lag_y * x775 + sl_j2_lag_z * x776;
-    w[1347] = x793;
-    let x794 = (-((r_j1_flap_frame_xy * x771 + r_j1_flap_frame_yy * x772
-        + r_j1_flap_frame_zy * x773))) + sl_j1_pitch_x * x774 + sl_j1_pitch_z * x776;
-    w[1348] = x794;
-    let x795 = (-((cos_zeta_1 * x771 + sin_zeta_1 * x772))) + sl_j1_flap_z * x776;
-    w[1349] = x795;
-    let x796 = x773 + (-(a * x774));
-    w[1350] = x796;
-    // j8_lag: joint force and mass-matrix column
-    let x797 = r_seg_7_xz * x427 + r_seg_7_yz * x430 + r_seg_7_zz * x431
-        + sl_j8_lag_z * hc_seg_8_y - sl_j8_lag_y * hc_seg_8_z;
-    w[1351] = x797;
-    let x798 = r_seg_7_xz * x430 + r_seg_7_yz * x428 + r_seg_7_zz * x432
-        + sl_j8_lag_x * hc_seg_8_z - sl_j8_lag_z * hc_seg_8_x;
-    w[1352] = x798;
-    let x799 = r_seg_7_xz * x431 + r_seg_7_yz * x432 + r_seg_7_zz * x429
-        + sl_j8_lag_y * hc_seg_8_x - sl_j8_lag_x * hc_seg_8_y;
-    w[1353] = x799;
-    let x800 = sl_j8_lag_x * k18 + r_seg_7_yz * hc_seg_8_z - r_seg_7_zz * hc_seg_8_y;
-    w[1354] = x800;
-    let x801 = sl_j8_lag_y * k18 + r_seg_7_zz * hc_seg_8_x - r_seg_7_xz * hc_seg_8_z;
-    w[1355] = x801;
-    let x802 = sl_j8_lag_z * k18 + r_seg_7_xz * hc_seg_8_y - r_seg_7_yz * hc_seg_8_x;
-    w[1356] = x802;
-    let x803 = (-((r_j7_flap_frame_xy * x797 + r_j7_flap_frame_yy * x798
-        + r_j7_flap_frame_zy * x799))) + sl_j7_pitch_x * x800 + sl_j7_pitch_y * x801
-        + sl_j7_pitch_z * x802;
-    w[1357] = x803;
-    let x804 = (-((r_j7_lag_frame_xx * x797 + r_j7_lag_frame_yx * x798
-        + r_j7_lag_frame_zx * x799))) + sl_j7_flap_x * x800 + sl_j7_flap_y * x801
-        + sl_j7_flap_z * x802;
-    w[1358] = x804;
-    let x805 = r_seg_6_xz * x797 + r_seg_6_yz * x798 + r_seg_6_zz * x799
-        + sl_j7_lag_x * x800 + sl_j7_lag_y * x801 + sl_j7_lag_z * x802;
-    w[1359] = x805;
-    let x806 = (-((r_j6_flap_frame_xy * x797 + r_j6_flap_frame_yy * x798
-        + r_j6_flap_frame_zy * x799))) + sl_j6_pitch_x * x800 + sl_j6_pitch_y * x801
-        + sl_j6_pitch_z * x802;
-    w[1360] = x806;
-    let x807 = (-((r_j6_lag_frame_xx * x797 + r_j6_lag_frame_yx * x798
-        + r_j6_lag_frame_zx * x799))) + sl_j6_flap_x * x800 + sl_j6_flap_y * x801
-        + sl_j6_flap_z * x802;
-    w[1361] = x807;
-    let x808 = r_seg_5_xz * x797 + r_seg_5_yz * x798 + r_seg_5_zz * x799
-        + sl_j6_lag_x * x800 + sl_j6_lag_y * x801 + sl_j6_lag_z * x802;
-    w[1362] = x808;
-    let x809 = (-((r_j5_flap_frame_xy * x797 + r_j5_flap_frame_yy * x798
-        + r_j5_flap_frame_zy * x799))) + sl_j5_pitch_x * x800 + sl_j5_pitch_y * x801
-        + sl_j5_pitch_z * x802;
-    w[1363] = x809;
-    let x810 = (-((r_j5_lag_frame_xx * x797 + r_j5_lag_frame_yx * x798
-        + r_j5_lag_frame_zx * x799))) + sl_j5_flap_x * x800 + sl_j5_flap_y * x801
-        + sl_j5_flap_z * x802;
-    w[1364] = x810;
-    let x811 = r_seg_4_xz * x797 + r_seg_4_yz * x798 + r_seg_4_zz * x799
-        + sl_j5_lag_x * x800 + sl_j5_lag_y * x801 + sl_j5_lag_z * x802;
-    w[1365] = x811;
-    let x812 = (-((r_j4_flap_frame_xy * x797 + r_j4_flap_frame_yy * x798
-        + r_j4_flap_frame_zy * x799))) + sl_j4_pitch_x * x800 + sl_j4_pitch_y * x801
-        + sl_j4_pitch_z * x802;
-    w[1366] = x812;
-    let x813 = (-((r_j4_lag_frame_xx * x797 + r_j4_lag_frame_yx * x798
-        + r_j4_lag_frame_zx * x799))) + sl_j4_flap_x * x800 + sl_j4_flap_y * x801
-        + sl_j4_flap_z * x802;
-    w[1367] = x813;
-    let x814 = r_seg_3_xz * x797 + r_seg_3_yz * x798 + r_seg_3_zz * x799
-        + sl_j4_lag_x * x800 + sl_j4_lag_y * x801 + sl_j4_lag_z * x802;
-    w[1368] = x814;
-    let x815 = (-((r_j3_flap_frame_xy * x797 + r_j3_flap_frame_yy * x798
-        + r_j3_flap_frame_zy * x799))) + sl_j3_pitch_x * x800 + sl_j3_pitch_y * x801
-        + sl_j3_pitch_z * x802;
-    w[1369] = x815;
-    let x816 = (-((r_j3_lag_frame_xx * x797 + r_j3_lag_frame_yx * x798
-        + r_j3_lag_frame_zx * x799))) + sl_j3_flap_x * x800 + sl_j3_flap_y * x801
-        + sl_j3_flap_z * x802;
-    w[1370] = x816;
-    let x817 = r_seg_2_xz * x797 + r_seg_2_yz * x798 + r_seg_2_zz * x799
-        + sl_j3_lag_x * x800 + sl_j3_lag_y * x801 + sl_j3_lag_z * x802;
-    w[1371] = x817;
-    let x818 = (-((r_j2_flap_frame_xy * x797 + r_j2_flap_frame_yy * x798
-        + r_j2_flap_frame_zy * x799))) + sl_j2_pitch_x * x800 + sl_j2_pitch_y * x801
-        + sl_j2_pitch_z * x802;
-    w[1372] = x818;
-    let x819 = (-((r_j2_lag_frame_xx * x797 + r_j2_lag_frame_yx * x798
-        + r_j2_lag_frame_zx * x799))) + sl_j2_flap_x * x800 + sl_j2_flap_y * x801
-        + sl_j2_flap_z * x802;
-    w[1373] = x819;
-    let x820 = r_seg_1_xz * x797 + r_seg_1_yz * x798 + r_seg_1_zz * x799
-        + sl_j2_lag_x * x800 + sl_j2_lag_y * x801 + sl_j2_lag_z * x802;
-    w[1374] = x820;
-    let x821 = (-((r_j1_flap_frame_xy * x797 + r_j1_flap_frame_yy * x798
-        + r_j1_flap_frame_zy * x799))) + sl_j1_pitch_x * x800 + sl_j1_pitch_z * x802;
-    w[1375] = x821;
-    let x822 = (-((cos_zeta_1 * x797 + sin_zeta_1 * x798))) + sl_j1_flap_z * x802;
-    w[1376] = x822;
-    let x823 = x799 + (-(a * x800));
-    w[1377] = x823;
-    // j8_flap: joint force and mass-matrix column
-    let x824 = (-((r_j8_lag_frame_xx * x427 + r_j8_lag_frame_yx * x430
-        + r_j8_lag_frame_zx * x431))) + sl_j8_flap_z * hc_seg_8_y
-        - sl_j8_flap_y * hc_seg_8_z;
-    w[1378] = x824;
-    let x825 = (-((r_j8_lag_frame_xx * x430 + r_j8_lag_frame_yx * x428
-        + r_j8_lag_frame_zx * x432))) + sl_j8_flap_x * hc_seg_8_z
-        - sl_j8_flap_z * hc_seg_8_x;
-    w[1379] = x825;
-    let x826 = (-((r_j8_lag_frame_xx * x431 + r_j8_lag_frame_yx * x432
-        + r_j8_lag_frame_zx * x429))) + sl_j8_flap_y * hc_seg_8_x
-        - sl_j8_flap_x * hc_seg_8_y;
-    w[1380] = x826;
-    let x827 = sl_j8_flap_x * k18 + r_j8_lag_frame_zx * hc_seg_8_y
-        - r_j8_lag_frame_yx * hc_seg_8_z;
-    w[1381] = x827;
-    let x828 = sl_j8_flap_y * k18 + r_j8_lag_frame_xx * hc_seg_8_z
-        - r_j8_lag_frame_zx * hc_seg_8_x;
-    w[1382] = x828;
-    let x829 = sl_j8_flap_z * k18 + r_j8_lag_frame_yx * hc_seg_8_x
-        - r_j8_lag_frame_xx * hc_seg_8_y;
-    w[1383] = x829;
-    let x830 = r_seg_7_xz * x824 + r_seg_7_yz * x825 + r_seg_7_zz * x826
-        + sl_j8_lag_x * x827 + sl_j8_lag_y * x828 + sl_j8_lag_z * x829;
-    w[1384] = x830;
-    let x831 = (-((r_j7_flap_frame_xy * x824 + r_j7_flap_frame_yy * x825
-        + r_j7_flap_frame_zy * x826))) + sl_j7_pitch_x * x827 + sl_j7_pitch_y * x828
-        + sl_j7_pitch_z * x829;
-    w[1385] = x831;
-    let x832 = (-((r_j7_lag_frame_xx * x824 + r_j7_lag_frame_yx * x825
-        + r_j7_lag_frame_zx * x826))) + sl_j7_flap_x * x827 + sl_j7_flap_y * x828
-        + sl_j7_flap_z * x829;
-    w[1386] = x832;
-    let x833 = r_seg_6_xz * x824 + r_seg_6_yz * x825 + r_seg_6_zz * x826
-        + sl_j7_lag_x * x827 + sl_j7_lag_y * x828 + sl_j7_lag_z * x829;
-    w[1387] = x833;
-    let x834 = (-((r_j6_flap_frame_xy * x824 + r_j6_flap_frame_yy * x825
-        + r_j6_flap_frame_zy * x826))) + sl_j6_pitch_x * x827 + sl_j6_pitch_y * x828
-        + sl_j6_pitch_z * x829;
-    w[1388] = x834;
-    let x835 = (-((r_j6_lag_frame_xx * x824 + r_j6_lag_frame_yx * x825
-        + r_j6_lag_frame_zx * x826))) + sl_j6_flap_x * x827 + sl_j6_flap_y * x828
-        + sl_j6_flap_z * x829;
-    w[1389] = x835;
-    let x836 = r_seg_5_xz * x824 + r_seg_5_yz * x825 + r_seg_5_zz * x826
-        + sl_j6_lag_x * x827 + sl_j6_lag_y * x828 + sl_j6_lag_z * x829;
-    w[1390] = x836;
-    let x837 = (-((r_j5_flap_frame_xy * x824 + r_j5_flap_frame_yy * x825
-        + r_j5_flap_frame_zy * x826))) + sl_j5_pitch_x * x827 + sl_j5_pitch_y * x828
-        + sl_j5_pitch_z * x829;
-    w[1391] = x837;
-    let x838 = (-((r_j5_lag_frame_xx * x824 + r_j5_lag_frame_yx * x825
-        + r_j5_lag_frame_zx * x826))) + sl_j5_flap_x * x827 + sl_j5_flap_y * x828
-        + sl_j5_flap_z * x829;
-    w[1392] = x838;
-    let x839 = r_seg_4_xz * x824 + r_seg_4_yz * x825 + r_seg_4_zz * x826
-        + sl_j5_lag_x * x827 + sl_j5_lag_y * x828 + sl_j5_lag_z * x829;
-    w[1393] = x839;
-    let x840 = (-((r_j4_flap_frame_xy * x824 + r_j4_flap_frame_yy * x825
-        + r_j4_flap_frame_zy * x826))) + sl_j4_pitch_x * x827 + sl_j4_pitch_y * x828
-        + sl_j4_pitch_z * x829;
-    w[1394] = x840;
-    let x841 = (-((r_j4_lag_frame_xx * x824 + r_j4_lag_frame_yx * x825
-        + r_j4_lag_frame_zx * x826))) + sl_j4_flap_x * x827 + sl_j4_flap_y * x828
-        + sl_j4_flap_z * x829;
-    w[1395] = x841;
-    let x842 = r_seg_3_xz * x824 + r_seg_3_yz * x825 + r_seg_3_zz * x826
-        + sl_j4_lag_x * x827 + sl_j4_lag_y * x828 + sl_j4_lag_z * x829;
-    w[1396] = x842;
-    let x843 = (-((r_j3_flap_frame_xy * x824 + r_j3_flap_frame_yy * x825
-        + r_j3_flap_frame_zy * x826))) + sl_j3_pitch_x * x827 + sl_j3_pitch_y * x828
-        + sl_j3_pitch_z * x829;
-    w[1397] = x843;
-    let x844 = (-((r_j3_lag_frame_xx * x824 + r_j3_lag_frame_yx * x825
-        + r_j3_lag_frame_zx * x826))) + sl_j3_flap_x * x827 + sl_j3_flap_y * x828
-        + sl_j3_flap_z * x829;
-    w[1398] = x844;
-    let x845 = r_seg_2_xz * x824 + r_seg_2_yz * x825 + r_seg_2_zz * x826
-        + sl_j3_lag_x * x827 + sl_j3_lag_y * x828 + sl_j3_lag_z * x829;
-    w[1399] = x845;
-    let x846 = (-((r_j2_flap_frame_xy * x824 + r_j2_flap_frame_yy * x825
-        + r_j2_flap_frame_zy * x826))) + sl_j2_pitch_x * x827 + sl_j2_pitch_y * x828
-        + sl_j2_pitch_z * x829;
-    w[1400] = x846;
-    let x847 = (-((r_j2_lag_frame_xx * x824 + r_j2_lag_frame_yx * x825
-        + r_j2_lag_frame_zx * x826))) + sl_j2_flap_x * x827 + sl_j2_flap_y * x828
-        + sl_j2_flap_z * x829;
-    w[1401] = x847;
-    let x848 = r_seg_1_xz * x824 + r_seg_1_yz * x825 + r_seg_1_zz * x826
-        + sl_j2_lag_x * x827 + sl_j2_lag_y * x828 + sl_j2_lag_z * x829;
-    w[1402] = x848;
-    let x849 = (-((r_j1_flap_frame_xy * x824 + r_j1_flap_frame_yy * x825
-        + r_j1_flap_frame_zy * x826))) + sl_j1_pitch_x * x827 + sl_j1_pitch_z * x829;
-    w[1403] = x849;
-    let x850 = (-((cos_zeta_1 * x824 + sin_zeta_1 * x825))) + sl_j1_flap_z * x829;
-    w[1404] = x850;
-    let x851 = x826 + (-(a * x827));
-    w[1405] = x851;
-    // j8_pitch: joint force and mass-matrix column
-    let x852 = (-((r_j8_flap_frame_xy * x427 + r_j8_flap_frame_yy * x430
-        + r_j8_flap_frame_zy * x431))) + sl_j8_pitch_z * hc_seg_8_y
-        - sl_j8_pitch_y * hc_seg_8_z;
-    w[1406] = x852;
-    let x853 = (-((r_j8_flap_frame_xy * x430 + r_j8_flap_frame_yy * x428
-        + r_j8_flap_frame_zy * x432))) + sl_j8_pitch_x * hc_seg_8_z
-        - sl_j8_pitch_z * hc_seg_8_x;
-    w[1407] = x853;
-    let x854 = (-((r_j8_flap_frame_xy * x431 + r_j8_flap_frame_yy * x432
-        + r_j8_flap_frame_zy * x429))) + sl_j8_pitch_y * hc_seg_8_x
-        - sl_j8_pitch_x * hc_seg_8_y;
-    w[1408] = x854;
-    let x855 = sl_j8_pitch_x * k18 + r_j8_flap_frame_zy * hc_seg_8_y
-        - r_j8_flap_frame_yy * hc_seg_8_z;
-    w[1409] = x855;
-    let x856 = sl_j8_pitch_y * k18 + r_j8_flap_frame_xy * hc_seg_8_z
-        - r_j8_flap_frame_zy * hc_seg_8_x;
-    w[1410] = x856;
-    let x857 = sl_j8_pitch_z * k18 + r_j8_flap_frame_yy * hc_seg_8_x
-        - r_j8_flap_frame_xy * hc_seg_8_y;
-    w[1411] = x857;
-    let x858 = (-((r_j8_lag_frame_xx * x852 + r_j8_lag_frame_yx * x853
-        + r_j8_lag_frame_zx * x854))) + sl_j8_flap_x * x855 + sl_j8_flap_y * x856
-        + sl_j8_flap_z * x857;
-    w[1412] = x858;
-    let x859 = r_seg_7_xz * x852 + r_seg_7_yz * x853 + r_seg_7_zz * x854
-        + sl_j8_lag_x * x855 + sl_j8_lag_y * x856 + sl_j8_lag_z * x857;
-    w[1413] = x859;
-    let x860 = (-((r_j7_flap_frame_xy * x852 + r_j7_flap_frame_yy * x853
-        + r_j7_flap_frame_zy * x854))) + sl_j7_pitch_x * x855 + sl_j7_pitch_y * x856
-        + sl_j7_pitch_z * x857;
-    w[1414] = x860;
-    let x861 = (-((r_j7_lag_frame_xx * x852 + r_j7_lag_frame_yx * x853
-        + r_j7_lag_frame_zx * x854))) + sl_j7_flap_x * x855 + sl_j7_flap_y * x856
-        + sl_j7_flap_z * x857;
-    w[1415] = x861;
-    let x862 = r_seg_6_xz * x852 + r_seg_6_yz * x853 + r_seg_6_zz * x854
-        + sl_j7_lag_x * x855 + sl_j7_lag_y * x856 + sl_j7_lag_z * x857;
-    w[1416] = x862;
-    let x863 = (-((r_j6_flap_frame_xy * x852 + r_j6_flap_frame_yy * x853
-        + r_j6_flap_frame_zy * x854))) + sl_j6_pitch_x * x855 + sl_j6_pitch_y * x856
-        + sl_j6_pitch_z * x857;
-    w[1417] = x863;
-    let x864 = (-((r_j6_lag_frame_xx * x852 + r_j6_lag_frame_yx * x853
-        + r_j6_lag_frame_zx * x854))) + sl_j6_flap_x * x855 + sl_j6_flap_y * x856
-        + sl_j6_flap_z * x857;
-    w[1418] = x864;
-    let x865 = r_seg_5_xz * x852 + r_seg_5_yz * x853 + r_seg_5_zz * x854
-        + sl_j6_lag_x * x855 + sl_j6_lag_y * x856 + sl_j6_lag_z * x857;
-    w[1419] = x865;
-    let x866 = (-((r_j5_flap_frame_xy * x852 + r_j5_flap_frame_yy * x853
-        + r_j5_flap_frame_zy * x854))) + sl_j5_pitch_x * x855 + sl_j5_pitch_y * x856
-        + sl_j5_pitch_z * x857;
-    w[1420] = x866;
-    let x867 = (-((r_j5_lag_frame_xx * x852 + r_j5_lag_frame_yx * x853
-        + r_j5_lag_frame_zx * x854))) + sl_j5_flap_x * x855 + sl_j5_flap_y * x856
-        + sl_j5_flap_z * x857;
-    w[1421] = x867;
-    let x868 = r_seg_4_xz * x852 + r_seg_4_yz * x853 + r_seg_4_zz * x854
-        + sl_j5_lag_x * x855 + sl_j5_lag_y * x856 + sl_j5_lag_z * x857;
-    w[1422] = x868;
-    let x869 = (-((r_j4_flap_frame_xy * x852 + r_j4_flap_frame_yy * x853
-        + r_j4_flap_frame_zy * x854))) + sl_j4_pitch_x * x855 + sl_j4_pitch_y * x856
-        + sl_j4_pitch_z * x857;
-    w[1423] = x869;
-    let x870 = (-((r_j4_lag_frame_xx * x852 + r_j4_lag_frame_yx * x853
-        + r_j4_lag_frame_zx * x854))) + sl_j4_flap_x * x855 + sl_j4_flap_y * x856
-        + sl_j4_flap_z * x857;
-    w[1424] = x870;
-    let x871 = r_seg_3_xz * x852 + r_seg_3_yz * x853 + r_seg_3_zz * x854
-        + sl_j4_lag_x * x855 + sl_j4_lag_y * x856 + sl_j4_lag_z * x857;
-    w[1425] = x871;
-    let x872 = (-((r_j3_flap_frame_xy * x852 + r_j3_flap_frame_yy * x853
-        + r_j3_flap_frame_zy * x854))) + sl_j3_pitch_x * x855 + sl_j3_pitch_y * x856
-        + sl_j3_pitch_z * x857;
-    w[1426] = x872;
-    let x873 = (-((r_j3_lag_frame_xx * x852 + r_j3_lag_frame_yx * x853
-        + r_j3_lag_frame_zx * x854))) + sl_j3_flap_x * x855 + sl_j3_flap_y * x856
-        + sl_j3_flap_z * x857;
-    w[1427] = x873;
-    let x874 = r_seg_2_xz * x852 + r_seg_2_yz * x853 + r_seg_2_zz * x854
-        + sl_j3_lag_x * x855 + sl_j3_lag_y * x856 + sl_j3_lag_z * x857;
-    w[1428] = x874;
-    let x875 = (-((r_j2_flap_frame_xy * x852 + r_j2_flap_frame_yy * x853
-        + r_j2_flap_frame_zy * x854))) + sl_j2_pitch_x * x855 + sl_j2_pitch_y * x856
-        + sl_j2_pitch_z * x857;
-    w[1429] = x875;
-    let x876 = (-((r_j2_lag_frame_xx * x852 + r_j2_lag_frame_yx * x853
-        + r_j2_lag_frame_zx * x854))) + sl_j2_flap_x * x855 + sl_j2_flap_y * x856
-        + sl_j2_flap_z * x857;
-    w[1430] = x876;
-    let x877 = r_seg_1_xz * x852 + r_seg_1_yz * x853 + r_seg_1_zz * x854
-        + sl_j2_lag_x * x855 + sl_j2_lag_y * x856 + sl_j2_lag_z * x857;
-    w[1431] = x877;
-    let x878 = (-((r_j1_flap_frame_xy * x852 + r_j1_flap_frame_yy * x853
-        + r_j1_flap_frame_zy * x854))) + sl_j1_pitch_x * x855 + sl_j1_pitch_z * x857;
-    w[1432] = x878;
-    let x879 = (-((cos_zeta_1 * x852 + sin_zeta_1 * x853))) + sl_j1_flap_z * x857;
-    w[1433] = x879;
-    let x880 = x854 + (-(a * x855));
-    w[1434] = x880;
-    // j9_lag: joint force and mass-matrix column
-    let x881 = r_seg_8_xz * x421 + r_seg_8_yz * x424 + r_seg_8_zz * x425
-        + sl_j9_lag_z * hc_seg_9_y - sl_j9_lag_y * hc_seg_9_z;
-    w[1435] = x881;
-    let x882 = r_seg_8_xz * x424 + r_seg_8_yz * x422 + r_seg_8_zz * x426
-        + sl_j9_lag_x * hc_seg_9_z - sl_j9_lag_z * hc_seg_9_x;
-    w[1436] = x882;
-    let x883 = r_seg_8_xz * x425 + r_seg_8_yz * x426 + r_seg_8_zz * x423
-        + sl_j9_lag_y * hc_seg_9_x - sl_j9_lag_x * hc_seg_9_y;
-    w[1437] = x883;
-    let x884 = sl_j9_lag_x * k17 + r_seg_8_yz * hc_seg_9_z - r_seg_8_zz * hc_seg_9_y;
-    w[1438] = x884;
-    let x885 = sl_j9_lag_y * k17 + r_seg_8_zz * hc_seg_9_x - r_seg_8_xz * hc_seg_9_z;
-    w[1439] = x885;
-    let x886 = sl_j9_lag_z * k17 + r_seg_8_xz * hc_seg_9_y - r_seg_8_yz * hc_seg_9_x;
-    w[1440] = x886;
-    let x887 = (-((r_j8_flap_frame_xy * x881 + r_j8_flap_frame_yy * x882
-        + r_j8_flap_frame_zy * x883))) + sl_j8_pitch_x * x884 + sl_j8_pitch_y * x885
-        + sl_j8_pitch_z * x886;
-    w[1441] = x887;
-    let x888 = (-((r_j8_lag_frame_xx * x881 + r_j8_lag_frame_yx * x882
-        + r_j8_lag_frame_zx * x883))) + sl_j8_flap_x * x884 + sl_j8_flap_y * x885
-        + sl_j8_flap_z * x886;
-    w[1442] = x888;
-    let x889 = r_seg_7_xz * x881 + r_seg_7_yz * x882 + r_seg_7_zz * x883
-        + sl_j8_lag_x * x884 + sl_j8_lag_y * x885 + sl_j8_lag_z * x886;
-    w[1443] = x889;
-    let x890 = (-((r_j7_flap_frame_xy * x881 + r_j7_flap_frame_yy * x882
-        + r_j7_flap_frame_zy * x883))) + sl_j7_pitch_x * x884 + sl_j7_pitch_y * x885
-        + sl_j7_pitch_z * x886;
-    w[1444] = x890;
-    let x891 = (-((r_j7_lag_frame_xx * x881 + r_j7_lag_frame_yx * x882
-        + r_j7_lag_frame_zx * x883))) + sl_j7_flap_x * x884 + sl_j7_flap_y * x885
-        + sl_j7_flap_z * x886;
-    w[1445] = x891;
-    let x892 = r_seg_6_xz * x881 + r_seg_6_yz * x882 + r_seg_6_zz * x883
-        + sl_j7_lag_x * x884 + sl_j7_lag_y * x885 + sl_j7_lag_z * x886;
-    w[1446] = x892;
-    let x893 = (-((r_j6_flap_frame_xy * x881 + r_j6_flap_frame_yy * x882
-        + r_j6_flap_frame_zy * x883))) + sl_j6_pitch_x * x884 + sl_j6_pitch_y * x885
-        + sl_j6_pitch_z * x886;
-    w[1447] = x893;
-    let x894 = (-((r_j6_lag_frame_xx * x881 + r_j6_lag_frame_yx * x882
-        + r_j6_lag_frame_zx * x883))) + sl_j6_flap_x * x884 + sl_j6_flap_y * x885
-        + sl_j6_flap_z * x886;
-    w[1448] = x894;
-    let x895 = r_seg_5_xz * x881 + r_seg_5_yz * x882 + r_seg_5_zz * x883
-        + sl_j6_lag_x * x884 + sl_j6_lag_y * x885 + sl_j6_lag_z * x886;
-    w[1449] = x895;
-    let x896 = (-((r_j5_flap_frame_xy * x881 + r_j5_flap_frame_yy * x882
-        + r_j5_flap_frame_zy * x883))) + sl_j5_pitch_x * x884 + sl_j5_pitch_y * x885
-        + sl_j5_pitch_z * x886;
-    w[1450] = x896;
-    let x897 = (-((r_j5_lag_frame_xx * x881 + r_j5_lag_frame_yx * x882
-        + r_j5_lag_frame_zx * x883))) + sl_j5_flap_x * x884 + sl_j5_flap_y * x885
-        + sl_j5_flap_z * x886;
-    w[1451] = x897;
-    let x898 = r_seg_4_xz * x881 + r_seg_4_yz * x882 + r_seg_4_zz * x883
-        + sl_j5_lag_x * x884 + sl_j5_lag_y * x885 + sl_j5_lag_z * x886;
-    w[1452] = x898;
-    let x899 = (-((r_j4_flap_frame_xy * x881 + r_j4_flap_frame_yy * x882
-        + r_j4_flap_frame_zy * x883))) + sl_j4_pitch_x * x884 + sl_j4_pitch_y * x885
-        + sl_j4_pitch_z * x886;
-    w[1453] = x899;
-    let x900 = (-((r_j4_lag_frame_xx * x881 + r_j4_lag_frame_yx * x882
-        + r_j4_lag_frame_zx * x883))) + sl_j4_flap_x * x884 + sl_j4_flap_y * x885
-        + sl_j4_flap_z * x886;
-    w[1454] = x900;
-    let x901 = r_seg_3_xz * x881 + r_seg_3_yz * x882 + r_seg_3_zz * x883
-        + sl_j4_lag_x * x884 + sl_j4_lag_y * x885 + sl_j4_lag_z * x886;
-    w[1455] = x901;
-    let x902 = (-((r_j3_flap_frame_xy * x881 + r_j3_flap_frame_yy * x882
-        + r_j3_flap_frame_zy * x883))) + sl_j3_pitch_x * x884 + sl_j3_pitch_y * x885
-        + sl_j3_pitch_z * x886;
-    w[1456] = x902;
-    let x903 = (-((r_j3_lag_frame_xx * x881 + r_j3_lag_frame_yx * x882
-        + r_j3_lag_frame_zx * x883))) + sl_j3_flap_x * x884 + sl_j3_flap_y * x885
-        + sl_j3_flap_z * x886;
-    w[1457] = x903;
-    let x904 = r_seg_2_xz * x881 + r_seg_2_yz * x882 + r_seg_2_zz * x883
-        + sl_j3_lag_x * x884 + sl_j3_lag_y * x885 + sl_j3_lag_z * x886;
-    w[1458] = x904;
-    let x905 = (-((r_j2_flap_frame_xy * x881 + r_j2_flap_frame_yy * x882
-        + r_j2_flap_frame_zy * x883))) + sl_j2_pitch_x * x884 + sl_j2_pitch_y * x885
-        + sl_j2_pitch_z * x886;
-    w[1459] = x905;
-    let x906 = (-((r_j2_lag_frame_xx * x881 + r_j2_lag_frame_yx * x882
-        + r_j2_lag_frame_zx * x883))) + sl_j2_flap_x * x884 + sl_j2_flap_y * x885
-        + sl_j2_flap_z * x886;
-    w[1460] = x906;
-    let x907 = r_seg_1_xz * x881 + r_seg_1_yz * x882 + r_seg_1_zz * x883
-        + sl_j2_lag_x * x884 + sl_j2_lag_y * x885 + sl_j2_lag_z * x886;
-    w[1461] = x907;
-    let x908 = (-((r_j1_flap_frame_xy * x881 + r_j1_flap_frame_yy * x882
-        + r_j1_flap_frame_zy * x883))) + sl_j1_pitch_x * x884 + sl_j1_pitch_z * x886;
-    w[1462] = x908;
-    let x909 = (-((cos_zeta_1 * x881 + sin_zeta_1 * x882))) + sl_j1_flap_z * x886;
-    w[1463] = x909;
-    let x910 = x883 + (-(a * x884));
-    w[1464] = x910;
-    // j9_flap: joint force and mass-matrix column
-    let x911 = (-((r_j9_lag_frame_xx * x421 + r_j9_lag_frame_yx * x424
-        + r_j9_lag_frame_zx * x425))) + sl_j9_flap_z * hc_seg_9_y
-        - sl_j9_flap_y * hc_seg_9_z;
-    w[1465] = x911;
-    let x912 = (-((r_j9_lag_frame_xx * x424 + r_j9_lag_frame_yx * x422
-        + r_j9_lag_frame_zx * x426))) + sl_j9_flap_x * hc_seg_9_z
-        - sl_j9_flap_z * hc_seg_9_x;
-    w[1466] = x912;
-    let x913 = (-((r_j9_lag_frame_xx * x425 + r_j9_lag_frame_yx * x426
-        + r_j9_lag_frame_zx * x423))) + sl_j9_flap_y * hc_seg_9_x
-        - sl_j9_flap_x * hc_seg_9_y;
-    w[1467] = x913;
-    let x914 = sl_j9_flap_x * k17 + r_j9_lag_frame_zx * hc_seg_9_y
-        - r_j9_lag_frame_yx * hc_seg_9_z;
-    w[1468] = x914;
-    let x915 = sl_j9_flap_y * k17 + r_j9_lag_frame_xx * hc_seg_9_z
-        - r_j9_lag_frame_zx * hc_seg_9_x;
-    w[1469] = x915;
-    let x916 = sl_j9_flap_z * k17 + r_j9_lag_frame_yx * hc_seg_9_x
-        - r_j9_lag_frame_xx * hc_seg_9_y;
-    w[1470] = x916;
-    let x917 = r_seg_8_xz * x911 + r_seg_8_yz * x912 + r_seg_8_zz * x913
-        + sl_j9_lag_x * x914 + sl_j9_lag_y * x915 + sl_j9_lag_z * x916;
-    w[1471] = x917;
-    let x918 = (-((r_j8_flap_frame_xy * x911 + r_j8_flap_frame_yy * x912
-        + r_j8_flap_frame_zy * x913))) + sl_j8_pitch_x * x914 + sl_j8_pitch_y * x915
-        + sl_j8_pitch_z * x916;
-    w[1472] = x918;
-    let x919 = (-((r_j8_lag_frame_xx * x911 + r_j8_lag_frame_yx * x912
-        + r_j8_lag_frame_zx * x913))) + sl_j8_flap_x * x914 + sl_j8_flap_y * x915
-        + sl_j8_flap_z * x916;
-    w[1473] = x919;
-    let x920 = r_seg_7_xz * x911 + r_seg_7_yz * x912 + r_seg_7_zz * x913
-        + sl_j8_lag_x * x914 + sl_j8_lag_y * x915 + sl_j8_lag_z * x916;
-    w[1474] = x920;
-    let x921 = (-((r_j7_flap_frame_xy * x911 + r_j7_flap_frame_yy * x912
-        + r_j7_flap_frame_zy * x913))) + sl_j7_pitch_x * x914 + sl_j7_pitch_y * x915
-        + sl_j7_pitch_z * x916;
-    w[1475] = x921;
-    let x922 = (-((r_j7_lag_frame_xx * x911 + r_j7_lag_frame_yx * x912
-        + r_j7_lag_frame_zx * x913))) + sl_j7_flap_x * x914 + sl_j7_flap_y * x915
-        + sl_j7_flap_z * x916;
-    w[1476] = x922;
-    let x923 = r_seg_6_xz * x911 + r_seg_6_yz * x912 + r_seg_6_zz * x913
-        + sl_j7_lag_x * x914 + sl_j7_lag_y * x915 + sl_j7_lag_z * x916;
-    w[1477] = x923;
-    let x924 = (-((r_j6_flap_frame_xy * x911 + r_j6_flap_frame_yy * x912
-        + r_j6_flap_frame_zy * x913))) + sl_j6_pitch_x * x914 + sl_j6_pitch_y * x915
-        + sl_j6_pitch_z * x916;
-    w[1478] = x924;
-    let x925 = (-((r_j6_lag_frame_xx * x911 + r_j6_lag_frame_yx * x912
-        + r_j6_lag_frame_zx * x913))) + sl_j6_flap_x * x914 + sl_j6_flap_y * x915
-        + sl_j6_flap_z * x916;
-    w[1479] = x925;
-    let x926 = r_seg_5_xz * x911 + r_seg_5_yz * x912 + r_seg_5_zz * x913
-        + sl_j6_lag_x * x914 + sl_j6_lag_y * x915 + sl_j6_lag_z * x916;
-    w[1480] = x926;
-    let x927 = (-((r_j5_flap_frame_xy * x911 + r_j5_flap_frame_yy * x912
-        + r_j5_flap_frame_zy * x913))) + sl_j5_pitch_x * x914 + sl_j5_pitch_y * x915
-        + sl_j5_pitch_z * x916;
-    w[1481] = x927;
-    let x928 = (-((r_j5_lag_frame_xx * x911 + r_j5_lag_frame_yx * x912
-        + r_j5_lag_frame_zx * x913))) + sl_j5_flap_x * x914 + sl_j5_flap_y * x915
-        + sl_j5_flap_z * x916;
-    w[1482] = x928;
-    let x929 = r_seg_4_xz * x911 + r_seg_4_yz * x912 + r_seg_4_zz * x913
-        + sl_j5_lag_x * x914 + sl_j5_lag_y * x915 + sl_j5_lag_z * x916;
-    w[1483] = x929;
-    let x930 = (-((r_j4_flap_frame_xy * x911 + r_j4_flap_frame_yy * x912
-        + r_j4_flap_frame_zy * x913))) + sl_j4_pitch_x * x914 + sl_j4_pitch_y * x915
-        + sl_j4_pitch_z * x916;
-    w[1484] = x930;
-    let x931 = (-((r_j4_lag_frame_xx * x911 + r_j4_lag_frame_yx * x912
-        + r_j4_lag_frame_zx * x913))) + sl_j4_flap_x * x914 + sl_j4_flap_y * x915
-        + sl_j4_flap_z * x916;
-    w[1485] = x931;
-    let x932 = r_seg_3_xz * x911 + r_seg_3_yz * x912 + r_seg_3_zz * x913
-        + sl_j4_lag_x * x914 + sl_j4_lag_y * x915 + sl_j4_lag_z * x916;
-    w[1486] = x932;
-    let x933 = (-((r_j3_flap_frame_xy * x911 + r_j3_flap_frame_yy * x912
-        + r_j3_flap_frame_zy * x913))) + sl_j3_pitch_x * x914 + sl_j3_pitch_y * x915
-        + sl_j3_pitch_z * x916;
-    w[1487] = x933;
-    let x934 = (-((r_j3_lag_frame_xx * x911 + r_j3_lag_frame_yx * x912
-        + r_j3_lag_frame_zx * x913))) + sl_j3_flap_x * x914 + sl_j3_flap_y * x915
-        + sl_j3_flap_z * x916;
-    w[1488] = x934;
-    let x935 = r_seg_2_xz * x911 + r_seg_2_yz * x912 + r_seg_2_zz * x913
-        + sl_j3_lag_x * x914 + sl_j3_lag_y * x915 + sl_j3_lag_z * x916;
-    w[1489] = x935;
-    let x936 = (-((r_j2_flap_frame_xy * x911 + r_j2_flap_frame_yy * x912
-        + r_j2_flap_frame_zy * x913))) + sl_j2_pitch_x * x914 + sl_j2_pitch_y * x915
-        + sl_j2_pitch_z * x916;
-    w[1490] = x936;
-    let x937 = (-((r_j2_lag_frame_xx * x911 + r_j2_lag_frame_yx * x912
-        + r_j2_lag_frame_zx * x913))) + sl_j2_flap_x * x914 + sl_j2_flap_y * x915
-        + sl_j2_flap_z * x916;
-    w[1491] = x937;
-    let x938 = r_seg_1_xz * x911 + r_seg_1_yz * x912 + r_seg_1_zz * x913
-        + sl_j2_lag_x * x914 + sl_j2_lag_y * x915 + sl_j2_lag_z * x916;
-    w[1492] = x938;
-    let x939 = (-((r_j1_flap_frame_xy * x911 + r_j1_flap_frame_yy * x912
-        + r_j1_flap_frame_zy * x913))) + sl_j1_pitch_x * x914 + sl_j1_pitch_z * x916;
-    w[1493] = x939;
-    let x940 = (-((cos_zeta_1 * x911 + sin_zeta_1 * x912))) + sl_j1_flap_z * x916;
-    w[1494] = x940;
-    let x941 = x913 + (-(a * x914));
-    w[1495] = x941;
-    // j9_pitch: joint force and mass-matrix column
-    let x942 = (-((r_j9_flap_frame_xy * x421 + r_j9_flap_frame_yy * x424
-        + r_j9_flap_frame_zy * x425))) + sl_j9_pitch_z * hc_seg_9_y
-        - sl_j9_pitch_y * hc_seg_9_z;
-    w[1496] = x942;
-    let x943 = (-((r_j9_flap_frame_xy * x424 + r_j9_flap_frame_yy * x422
-        + r_j9_flap_frame_zy * x426))) + sl_j9_pitch_x * hc_seg_9_z
-        - sl_j9_pitch_z * hc_seg_9_x;
-    w[1497] = x943;
-    let x944 = (-((r_j9_flap_frame_xy * x425 + r_j9_flap_frame_yy * x426
-        + r_j9_flap_frame_zy * x423))) + sl_j9_pitch_y * hc_seg_9_x
-        - sl_j9_pitch_x * hc_seg_9_y;
-    w[1498] = x944;
-    let x945 = sl_j9_pitch_x * k17 + r_j9_flap_frame_zy * hc_seg_9_y
-        - r_j9_flap_frame_yy * hc_seg_9_z;
-    w[1499] = x945;
-    let x946 = sl_j9_pitch_y * k17 + r_j9_flap_frame_xy * hc_seg_9_z
-        - r_j9_flap_frame_zy * hc_seg_9_x;
-    w[1500] = x946;
-    let x947 = sl_j9_pitch_z * k17 + r_j9_flap_frame_yy * hc_seg_9_x
-        - r_j9_flap_frame_xy * hc_seg_9_y;
-    w[1501] = x947;
-    let x948 = (-((r_j9_lag_frame_xx * x942 + r_j9_lag_frame_yx * x943
-        + r_j9_lag_frame_zx * x944))) + sl_j9_flap_x * x945 + sl_j9_flap_y * x946
-        + sl_j9_flap_z * x947;
-    w[1502] = x948;
-    let x949 = r_seg_8_xz * x942 + r_seg_8_yz * x943 + r_seg_8_zz * x944
-        + sl_j9_lag_x * x945 + sl_j9_lag_y * x946 + sl_j9_lag_z * x947;
-    w[1503] = x949;
-    let x950 = (-((r_j8_flap_frame_xy * x942 + r_j8_flap_frame_yy * x943
-        + r_j8_flap_frame_zy * x944))) + sl_j8_pitch_x * x945 + sl_j8_pitch_y * x946
-        + sl_j8_pitch_z * x947;
-    w[1504] = x950;
-    let x951 = (-((r_j8_lag_frame_xx * x942 + r_j8_lag_frame_yx * x943
-        + r_j8_lag_frame_zx * x944))) + sl_j8_flap_x * x945 + sl_j8_flap_y * x946
-        + sl_j8_flap_z * x947;
-    w[1505] = x951;
-    let x952 = r_seg_7_xz * x942 + r_seg_7_yz * x943 + r_seg_7_zz * x944
-        + sl_j8_lag_x * x945 + sl_j8_lag_y * x946 + sl_j8_lag_z * x947;
-    w[1506] = x952;
-    let x953 = (-((r_j7_flap_frame_xy * x942 + r_j7_flap_frame_yy * x943
-        + r_j7_flap_frame_zy * x944))) + sl_j7_pitch_x * x945 + sl_j7_pitch_y * x946
-        + sl_j7_pitch_z * x947;
-    w[1507] = x953;
-    let x954 = (-((r_j7_lag_frame_xx * x942 + r_j7_lag_frame_yx * x943
-        + r_j7_lag_frame_zx * x944))) + sl_j7_flap_x * x945 + sl_j7_flap_y * x946
-        + sl_j7_flap_z * x947;
-    w[1508] = x954;
-    let x955 = r_seg_6_xz * x942 + r_seg_6_yz * x943 + r_seg_6_zz * x944
-        + sl_j7_lag_x * x945 + sl_j7_lag_y * x946 + sl_j7_lag_z * x947;
-    w[1509] = x955;
-    let x956 = (-((r_j6_flap_frame_xy * x942 + r_j6_flap_frame_yy * x943
-        + r_j6_flap_frame_zy * x944))) + sl_j6_pitch_x * x945 + sl_j6_pitch_y * x946
-        + sl_j6_pitch_z * x947;
-    w[1510] = x956;
-    let x957 = (-((r_j6_lag_frame_xx * x942 + r_j6_lag_frame_yx * x943
-        + r_j6_lag_frame_zx * x944))) + sl_j6_flap_x * x945 + sl_j6_flap_y * x946
-        + sl_j6_flap_z * x947;
-    w[1511] = x957;
-    let x958 = r_seg_5_xz * x942 + r_seg_5_yz * x943 + r_seg_5_zz * x944
-        + sl_j6_lag_x * x945 + sl_j6_lag_y * x946 + sl_j6_lag_z * x947;
-    w[1512] = x958;
-    let x959 = (-((r_j5_flap_frame_xy * x942 + r_j5_flap_frame_yy * x943
-        + r_j5_flap_frame_zy * x944))) + sl_j5_pitch_x * x945 + sl_j5_pitch_y * x946
-        + sl_j5_pitch_z * x947;
-    w[1513] = x959;
-    let x960 = (-((r_j5_lag_frame_xx * x942 + r_j5_lag_frame_yx * x943
-        + r_j5_lag_frame_zx * x944))) + sl_j5_flap_x * x945 + sl_j5_flap_y * x946
-        + sl_j5_flap_z * x947;
-    w[1514] = x960;
-    let x961 = r_seg_4_xz * x942 + r_seg_4_yz * x943 + r_seg_4_zz * x944
-        + sl_j5_lag_x * x945 + sl_j5_lag_y * x946 + sl_j5_lag_z * x947;
-    w[1515] = x961;
-    let x962 = (-((r_j4_flap_frame_xy * x942 + r_j4_flap_frame_yy * x943
-        + r_j4_flap_frame_zy * x944))) + sl_j4_pitch_x * x945 + sl_j4_pitch_y * x946
-        + sl_j4_pitch_z * x947;
-    w[1516] = x962;
-    let x963 = (-((r_j4_lag_frame_xx * x942 + r_j4_lag_frame_yx * x943
-        + r_j4_lag_frame_zx * x944))) + sl_j4_flap_x * x945 + sl_j4_flap_y * x946
-        + sl_j4_flap_z * x947;
-    w[1517] = x963;
-    let x964 = r_seg_3_xz * x942 + r_seg_3_yz * x943 + r_seg_3_zz * x944
-        + sl_j4_lag_x * x945 + sl_j4_lag_y * x946 + sl_j4_lag_z * x947;
-    w[1518] = x964;
-    let x965 = (-((r_j3_flap_frame_xy * x942 + r_j3_flap_frame_yy * x943
-        + r_j3_flap_frame_zy * x944))) + sl_j3_pitch_x * x945 + sl_j3_pitch_y * x946
-        + sl_j3_pitch_z * x947;
-    w[1519] = x965;
-    let x966 = (-((r_j3_lag_frame_xx * x942 + r_j3_lag_frame_yx * x943
-        + r_j3_lag_frame_zx * x944))) + sl_j3_flap_x * x945 + sl_j3_flap_y * x946
-        + sl_j3_flap_z * x947;
-    w[1520] = x966;
-    let x967 = r_seg_2_xz * x942 + r_seg_2_yz * x943 + r_seg_2_zz * x944
-        + sl_j3_lag_x * x945 + sl_j3_lag_y * x946 + sl_j3_lag_z * x947;
-    w[1521] = x967;
-    let x968 = (-((r_j2_flap_frame_xy * x942 + r_j2_flap_frame_yy * x943
-        + r_j2_flap_frame_zy * x944))) + sl_j2_pitch_x * x945 + sl_j2_pitch_y * x946
-        + sl_j2_pitch_z * x947;
-    w[1522] = x968;
-    let x969 = (-((r_j2_lag_frame_xx * x942 + r_j2_lag_frame_yx * x943
-        + r_j2_lag_frame_zx * x944))) + sl_j2_flap_x * x945 + sl_j2_flap_y * x946
-        + sl_j2_flap_z * x947;
-    w[1523] = x969;
-    let x970 = r_seg_1_xz * x942 + r_seg_1_yz * x943 + r_seg_1_zz * x944
-        + sl_j2_lag_x * x945 + sl_j2_lag_y * x946 + sl_j2_lag_z * x947;
-    w[1524] = x970;
-    let x971 = (-((r_j1_flap_frame_xy * x942 + r_j1_flap_frame_yy * x943
-        + r_j1_flap_frame_zy * x944))) + sl_j1_pitch_x * x945 + sl_j1_pitch_z * x947;
-    w[1525] = x971;
-    let x972 = (-((cos_zeta_1 * x942 + sin_zeta_1 * x943))) + sl_j1_flap_z * x947;
-    w[1526] = x972;
-    let x973 = x944 + (-(a * x945));
-    w[1527] = x973;
-    // j10_lag: joint force and mass-matrix column
-    let x974 = r_seg_9_xz * x415 + r_seg_9_yz * x418 + r_seg_9_zz * x419
-        + sl_j10_lag_z * hc_seg_10_y - sl_j10_lag_y * hc_seg_10_z;
-    w[1528] = x974;
-    let x975 = r_seg_9_xz * x418 + r_seg_9_yz * x416 + r_seg_9_zz * x420
-        + sl_j10_lag_x * hc_seg_10_z - sl_j10_lag_z * hc_seg_10_x;
-    w[1529] = x975;
-    let x976 = r_seg_9_xz * x419 + r_seg_9_yz * x420 + r_seg_9_zz * x417
-        + sl_j10_lag_y * hc_seg_10_x - sl_j10_lag_x * hc_seg_10_y;
-    w[1530] = x976;
-    let x977 = sl_j10_lag_x * k16 + r_seg_9_yz * hc_seg_10_z - r_seg_9_zz * hc_seg_10_y;
-    w[1531] = x977;
-    let x978 = sl_j10_lag_y * k16 + r_seg_9_zz * hc_seg_10_x - r_seg_9_xz * hc_seg_10_z;
-    w[1532] = x978;
-    let x979 = sl_j10_lag_z * k16 + r_seg_9_xz * hc_seg_10_y - r_seg_9_yz * hc_seg_10_x;
-    w[1533] = x979;
-    let x980 = (-((r_j9_flap_frame_xy * x974 + r_j9_flap_frame_yy * x975
-        + r_j9_flap_frame_zy * x976))) + sl_j9_pitch_x * x977 + sl_j9_pitch_y * x978
-        + sl_j9_pitch_z * x979;
-    w[1534] = x980;
-    let x981 = (-((r_j9_lag_frame_xx * x974 + r_j9_lag_frame_yx * x975
-        + r_j9_lag_frame_zx * x976))) + sl_j9_flap_x * x977 + sl_j9_flap_y * x978
-        + sl_j9_flap_z * x979;
-    w[1535] = x981;
-    let x982 = r_seg_8_xz * x974 + r_seg_8_yz * x975 + r_seg_8_zz * x976
-        + sl_j9_lag_x * x977 + sl_j9_lag_y * x978 + sl_j9_lag_z * x979;
-    w[1536] = x982;
-    let x983 = (-((r_j8_flap_frame_xy * x974 + r_j8_flap_frame_yy * x975
-        + r_j8_flap_frame_zy * x976))) + sl_j8_pitch_x * x977 + sl_j8_pitch_y * x978
-        + sl_j8_pitch_z * x979;
-    w[1537] = x983;
-    let x984 = (-((r_j8_lag_frame_xx * x974 + r_j8_lag_frame_yx * x975
-        + r_j8_lag_frame_zx * x976))) + sl_j8_flap_x * x977 + sl_j8_flap_y * x978
-        + sl_j8_flap_z * x979;
-    w[1538] = x984;
-    let x985 = r_seg_7_xz * x974 + r_seg_7_yz * x975 + r_seg_7_zz * x976
-        + sl_j8_lag_x * x977 + sl_j8_lag_y * x978 + sl_j8_lag_z * x979;
-    w[1539] = x985;
-    let x986 = (-((r_j7_flap_frame_xy * x974 + r_j7_flap_frame_yy * x975
-        + r_j7_flap_frame_zy * x976))) + sl_j7_pitch_x * x977 + sl_j7_pitch_y * x978
-        + sl_j7_pitch_z * x979;
-    w[1540] = x986;
-    let x987 = (-((r_j7_lag_frame_xx * x974 + r_j7_lag_frame_yx * x975
-        + r_j7_lag_frame_zx * x976))) + sl_j7_flap_x * x977 + sl_j7_flap_y * x978
-        + sl_j7_flap_z * x979;
-    w[1541] = x987;
-    let x988 = r_seg_6_xz * x974 + r_seg_6_yz * x975 + r_seg_6_zz * x976
-        + sl_j7_lag_x * x977 + sl_j7_lag_y * x978 + sl_j7_lag_z * x979;
-    w[1542] = x988;
-    let x989 = (-((r_j6_flap_frame_xy * x974 + r_j6_flap_frame_yy * x975
-        + r_j6_flap_frame_zy * x976))) + sl_j6_pitch_x * x977 + sl_j6_pitch_y * x978
-        + sl_j6_pitch_z * x979;
-    w[1543] = x989;
-    let x990 = (-((r_j6_lag_frame_xx * x974 + r_j6_lag_frame_yx * x975
-        + r_j6_lag_frame_zx * x976))) + sl_j6_flap_x * x977 + sl_j6_flap_y * x978
-        + sl_j6_flap_z * x979;
-    w[1544] = x990;
-    let x991 = r_seg_5_xz * x974 + r_seg_5_yz * x975 + r_seg_5_zz * x976
-        + sl_j6_lag_x * x977 + sl_j6_lag_y * x978 + sl_j6_lag_z * x979;
-    w[1545] = x991;
-    let x992 = (-((r_j5_flap_frame_xy * x974 + r_j5_flap_frame_yy * x975
-        + r_j5_flap_frame_zy * x976))) + sl_j5_pitch_x * x977 + sl_j5_pitch_y * x978
-        + sl_j5_pitch_z * x979;
-    w[1546] = x992;
-    let x993 = (-((r_j5_lag_frame_xx * x974 + r_j5_lag_frame_yx * x975
-        + r_j5_lag_frame_zx * x976))) + sl_j5_flap_x * x977 + sl_j5_flap_y * x978
-        + sl_j5_flap_z * x979;
-    w[1547] = x993;
-    let x994 = r_seg_4_xz * x974 + r_seg_4_yz * x975 + r_seg_4_zz * x976
-        + sl_j5_lag_x * x977 + sl_j5_lag_y * x978 + sl_j5_lag_z * x979;
-    w[1548] = x994;
-    let x995 = (-((r_j4_flap_frame_xy * x974 + r_j4_flap_frame_yy * x975
-        + r_j4_flap_frame_zy * x976))) + sl_j4_pitch_x * x977 + sl_j4_pitch_y * x978
-        + sl_j4_pitch_z * x979;
-    w[1549] = x995;
-    let x996 = (-((r_j4_lag_frame_xx * x974 + r_j4_lag_frame_yx * x975
-        + r_j4_lag_frame_zx * x976))) + sl_j4_flap_x * x977 + sl_j4_flap_y * x978
-        + sl_j4_flap_z * x979;
-    w[1550] = x996;
-    let x997 = r_seg_3_xz * x974 + r_seg_3_yz * x975 + r_seg_3_zz * x976
-        + sl_j4_lag_x * x977 + sl_j4_lag_y * x978 + sl_j4_lag_z * x979;
-    w[1551] = x997;
-    let x998 = (-((r_j3_flap_frame_xy * x974 + r_j3_flap_frame_yy * x975
-        + r_j3_flap_frame_zy * x976))) + sl_j3_pitch_x * x977 + sl_j3_pitch_y * x978
-        + sl_j3_pitch_z * x979;
-    w[1552] = x998;
-    let x999 = (-((r_j3_lag_frame_xx * x974 + r_j3_lag_frame_yx * x975
-        + r_j3_lag_frame_zx * x976))) + sl_j3_flap_x * x977 + sl_j3_flap_y * x978
-        + sl_j3_flap_z * x979;
-    w[1553] = x999;
-    let x1000 = r_seg_2_xz * x974 + r_seg_2_yz * x975 + r_seg_2_zz * x976
-        + sl_j3_lag_x * x977 + sl_j3_lag_y * x978 + sl_j3_lag_z * x979;
-    w[1554] = x1000;
-    let x1001 = (-((r_j2_flap_frame_xy * x974 + r_j2_flap_frame_yy * x975
-        + r_j2_flap_frame_zy * x976))) + sl_j2_pitch_x * x977 + sl_j2_pitch_y * x978
-        + sl_j2_pitch_z * x979;
-    w[1555] = x1001;
-    let x1002 = (-((r_j2_lag_frame_xx * x974 + r_j2_lag_frame_yx * x975
-        + r_j2_lag_frame_zx * x976))) + sl_j2_flap_x * x977 + sl_j2_flap_y * x978
-        + sl_j2_flap_z * x979;
-    w[1556] = x1002;
-    let x1003 = r_seg_1_xz * x974 + r_seg_1_yz * x975 + r_seg_1_zz * x976
-        + sl_j2_lag_x * x977 + sl_j2_lag_y * x978 + sl_j2_lag_z * x979;
-    w[1557] = x1003;
-    let x1004 = (-((r_j1_flap_frame_xy * x974 + r_j1_flap_frame_yy * x975
-        + r_j1_flap_frame_zy * x976))) + sl_j1_pitch_x * x977 + sl_j1_pitch_z * x979;
-    w[1558] = x1004;
-    let x1005 = (-((cos_zeta_1 * x974 + sin_zeta_1 * x975))) + sl_j1_flap_z * x979;
-    w[1559] = x1005;
-    let x1006 = x976 + (-(a * x977));
-    w[1560] = x1006;
-    // j10_flap: joint force and mass-matrix column
-    let x1007 = (-((r_j10_lag_frame_xx * x415 + r_j10_lag_frame_yx * x418
-        + r_j10_lag_frame_zx * x419))) + sl_j10_flap_z * hc_seg_10_y
-        - sl_j10_flap_y * hc_seg_10_z;
-    w[1561] = x1007;
-    let x1008 = (-((r_j10_lag_frame_xx * x418 + r_j10_lag_frame_yx * x416
-        + r_j10_lag_frame_zx * x420))) + sl_j10_flap_x * hc_seg_10_z
-        - sl_j10_flap_z * hc_seg_10_x;
-    w[1562] = x1008;
-    let x1009 = (-((r_j10_lag_frame_xx * x419 + r_j10_lag_frame_yx * x420
-        + r_j10_lag_frame_zx * x417))) + sl_j10_flap_y * hc_seg_10_x
-        - sl_j10_flap_x * hc_seg_10_y;
-    w[1563] = x1009;
-    let x1010 = sl_j10_flap_x * k16 + r_j10_lag_frame_zx * hc_seg_10_y
-        - r_j10_lag_frame_yx * hc_seg_10_z;
-    w[1564] = x1010;
-    let x1011 = sl_j10_flap_y * k16 + r_j10_lag_frame_xx * hc_seg_10_z
-        - r_j10_lag_frame_zx * hc_seg_10_x;
-    w[1565] = x1011;
-    let x1012 = sl_j10_flap_z * k16 + r_j10_lag_frame_yx * hc_seg_10_x
-        - r_j10_lag_frame_xx * hc_seg_10_y;
-    w[1566] = x1012;
-    let x1013 = r_seg_9_xz * x1007 + r_seg_9_yz * x1008 + r_seg_9_zz * x1009
-        + sl_j10_lag_x * x1010 + sl_j10_lag_y * x1011 + sl_j10_lag_z * x1012;
-    w[1567] = x1013;
-    let x1014 = (-((r_j9_flap_frame_xy * x1007 + r_j9_flap_frame_yy * x1008
-        + r_j9_flap_frame_zy * x1009))) + sl_j9_pitch_x * x1010 + sl_j9_pitch_y * x1011
-        + sl_j9_pitch_z * x1012;
-    w[1568] = x1014;
-    let x1015 = (-((r_j9_lag_frame_xx * x1007 + r_j9_lag_frame_yx * x1008
-        + r_j9_lag_frame_zx * x1009))) + sl_j9_flap_x * x1010 + sl_j9_flap_y * x1011
-        + sl_j9_flap_z * x1012;
-    w[1569] = x1015;
-    let x1016 = r_seg_8_xz * x1007 + r_seg_8_yz * x1008 + r_seg_8_zz * x1009
-        + sl_j9_lag_x * x1010 + sl_j9_lag_y * x1011 + sl_j9_lag_z * x1012;
-    w[1570] = x1016;
-    let x1017 = (-((r_j8_flap_frame_xy * x1007 + r_j8_flap_frame_yy * x1008
-        + r_j8_flap_frame_zy * x1009))) + sl_j8_pitch_x * x1010 + sl_j8_pitch_y * x1011
-        + sl_j8_pitch_z * x1012;
-    w[1571] = x1017;
-    let x1018 = (-((r_j8_lag_frame_xx * x1007 + r_j8_lag_frame_yx * x1008
-        + r_j8_lag_frame_zx * x1009))) + sl_j8_flap_x * x1010 + sl_j8_flap_y * x1011
-        + sl_j8_flap_z * x1012;
-    w[1572] = x1018;
-    let x1019 = r_seg_7_xz * x1007 + r_seg_7_yz * x1008 + r_seg_7_zz * x1009
-        + sl_j8_lag_x * x1010 + sl_j8_lag_y * x1011 + sl_j8_lag_z * x1012;
-    w[1573] = x1019;
-    let x1020 = (-((r_j7_flap_frame_xy * x1007 + r_j7_flap_frame_yy * x1008
-        + r_j7_flap_frame_zy * x1009))) + sl_j7_pitch_x * x1010 + sl_j7_pitch_y * x1011
-        + sl_j7_pitch_z * x1012;
-    w[1574] = x1020;
-    let x1021 = (-((r_j7_lag_frame_xx * x1007 + r_j7_lag_frame_yx * x1008
-        + r_j7_lag_frame_zx * x1009))) + sl_j7_flap_x * x1010 + sl_j7_flap_y * x1011
-        + sl_j7_flap_z * x1012;
-    w[1575] = x1021;
-    let x1022 = r_seg_6_xz * x1007 + r_seg_6_yz * x1008 + r_seg_6_zz * x1009
-        + sl_j7_lag_x * x1010 + sl_j7_lag_y * x1011 + sl_j7_lag_z * x1012;
-    w[1576] = x1022;
-    let x1023 = (-((r_j6_flap_frame_xy * x1007 + r_j6_flap_frame_yy * x1008
-        + r_j6_flap_frame_zy * x1009))) + sl_j6_pitch_x * x1010 + sl_j6_pitch_y * x1011
-        + sl_j6_pitch_z * x1012;
-    w[1577] = x1023;
-    let x1024 = (-((r_j6_lag_frame_xx * x1007 + r_j6_lag_frame_yx * x1008
-        + r_j6_lag_frame_zx * x1009))) + sl_j6_flap_x * x1010 + sl_j6_flap_y * x1011
-        + sl_j6_flap_z * x1012;
-    w[1578] = x1024;
-    let x1025 = r_seg_5_xz * x1007 + r_seg_5_yz * x1008 + r_seg_5_zz * x1009
-        + sl_j6_lag_x * x1010 + sl_j6_lag_y * x1011 + sl_j6_lag_z * x1012;
-    w[1579] = x1025;
-    let x1026 = (-((r_j5_flap_frame_xy * x1007 + r_j5_flap_frame_yy * x1008
-        + r_j5_flap_frame_zy * x1009))) + sl_j5_pitch_x * x1010 + sl_j5_pitch_y * x1011
-        + sl_j5_pitch_z * x1012;
-    w[1580] = x1026;
-    let x1027 = (-((r_j5_lag_frame_xx * x1007 + r_j5_lag_frame_yx * x1008
-        + r_j5_lag_frame_zx * x1009))) + sl_j5_flap_x * x1010 + sl_j5_flap_y * x1011
-        + sl_j5_flap_z * x1012;
-    w[1581] = x1027;
-    let x1028 = r_seg_4_xz * x1007 + r_seg_4_yz * x1008 + r_seg_4_zz * x1009
-        + sl_j5_lag_x * x1010 + sl_j5_lag_y * x1011 + sl_j5_lag_z * x1012;
-    w[1582] = x1028;
-    let x1029 = (-((r_j4_flap_frame_xy * x1007 + r_j4_flap_frame_yy * x1008
-        + r_j4_flap_frame_zy * x1009))) + sl_j4_pitch_x * x1010 + sl_j4_pitch_y * x1011
-        + sl_j4_pitch_z * x1012;
-    w[1583] = x1029;
-    let x1030 = (-((r_j4_lag_frame_xx * x1007 + r_j4_lag_frame_yx * x1008
-        + r_j4_lag_frame_zx * x1009))) + sl_j4_flap_x * x1010 + sl_j4_flap_y * x1011
-        + sl_j4_flap_z * x1012;
-    w[1584] = x1030;
-    let x1031 = r_seg_3_xz * x1007 + r_seg_3_yz * x1008 + r_seg_3_zz * x1009
-        + sl_j4_lag_x * x1010 + sl_j4_lag_y * x1011 + sl_j4_lag_z * x1012;
-    w[1585] = x1031;
-    let x1032 = (-((r_j3_flap_frame_xy * x1007 + r_j3_flap_frame_yy * x1008
-        + r_j3_flap_frame_zy * x1009))) + sl_j3_pitch_x * x1010 + sl_j3_pitch_y * x1011
-        + sl_j3_pitch_z * x1012;
-    w[1586] = x1032;
-    let x1033 = (-((r_j3_lag_frame_xx * x1007 + r_j3_lag_frame_yx * x1008
-        + r_j3_lag_frame_zx * x1009))) + sl_j3_flap_x * x1010 + sl_j3_flap_y * x1011
-        + sl_j3_flap_z * x1012;
-    w[1587] = x1033;
-    let x1034 = r_seg_2_xz * x1007 + r_seg_2_yz * x1008 + r_seg_2_zz * x1009
-        + sl_j3_lag_x * x1010 + sl_j3_lag_y * x1011 + sl_j3_lag_z * x1012;
-    w[1588] = x1034;
-    let x1035 = (-((r_j2_flap_frame_xy * x1007 + r_j2_flap_frame_yy * x1008
-        + r_j2_flap_frame_zy * x1009))) + sl_j2_pitch_x * x1010 + sl_j2_pitch_y * x1011
-        + sl_j2_pitch_z * x1012;
-    w[1589] = x1035;
-    let x1036 = (-((r_j2_lag_frame_xx * x1007 + r_j2_lag_frame_yx * x1008
-        + r_j2_lag_frame_zx * x1009))) + sl_j2_flap_x * x1010 + sl_j2_flap_y * x1011
-        + sl_j2_flap_z * x1012;
-    w[1590] = x1036;
-    let x1037 = r_seg_1_xz * x1007 + r_seg_1_yz * x1008 + r_seg_1_zz * x1009
-        + sl_j2_lag_x * x1010 + sl_j2_lag_y * x1011 + sl_j2_lag_z * x1012;
-    w[1591] = x1037;
-    let x1038 = (-((r_j1_flap_frame_xy * x1007 + r_j1_flap_frame_yy * x1008
-        + r_j1_flap_frame_zy * x1009))) + sl_j1_pitch_x * x1010 + sl_j1_pitch_z * x1012;
-    w[1592] = x1038;
-    let x1039 = (-((cos_zeta_1 * x1007 + sin_zeta_1 * x1008))) + sl_j1_flap_z * x1012;
-    w[1593] = x1039;
-    let x1040 = x1009 + (-(a * x1010));
-    w[1594] = x1040;
-    // j10_pitch: joint force and mass-matrix column
-    let x1041 = (-((r_j10_flap_frame_xy * x415 + r_j10_flap_frame_yy * x418
-        + r_j10_flap_frame_zy * x419))) + sl_j10_pitch_z * hc_seg_10_y
-        - sl_j10_pitch_y * hc_seg_10_z;
-    w[1595] = x1041;
-    let x1042 = (-((r_j10_flap_frame_xy * x418 + r_j10_flap_frame_yy * x416
-        + r_j10_flap_frame_zy * x420))) + sl_j10_pitch_x * hc_seg_10_z
-        - sl_j10_pitch_z * hc_seg_10_x;
-    w[1596] = x1042;
-    let x1043 = (-((r_j10_flap_frame_xy * x419 + r_j10_flap_frame_yy * x420
-        + r_j10_flap_frame_zy * x417))) + sl_j10_pitch_y * hc_seg_10_x
-        - sl_j10_pitch_x * hc_seg_10_y;
-    w[1597] = x1043;
-    let x1044 = sl_j10_pitch_x * k16 + r_j10_flap_frame_zy * hc_seg_10_y
-        - r_j10_flap_frame_yy * hc_seg_10_z;
-    w[1598] = x1044;
-    let x1045 = sl_j10_pitch_y * k16 + r_j10_flap_frame_xy * hc_seg_10_z
-        - r_j10_flap_frame_zy * hc_seg_10_x;
-    w[1599] = x1045;
-    let x1046 = sl_j10_pitch_z * k16 + r_j10_flap_frame_yy * hc_seg_10_x
-        - r_j10_flap_frame_xy * hc_seg_10_y;
-    w[1600] = x1046;
-    let x1047 = (-((r_j10_lag_frame_xx * x1041 + r_j10_lag_frame_yx * x1042
-        + r_j10_lag_frame_zx * x1043))) + sl_j10_flap_x * x1044 + sl_j10_flap_y * x1045
-        + sl_j10_flap_z * x1046;
-    w[1601] = x1047;
-    let x1048 = r_seg_9_xz * x1041 + r_seg_9_yz * x1042 + r_seg_9_zz * x1043
-        + sl_j10_lag_x * x1044 + sl_j10_lag_y * x1045 + sl_j10_lag_z * x1046;
-    w[1602] = x1048;
-    let x1049 = (-((r_j9_flap_frame_xy * x1041 + r_j9_flap_frame_yy * x1042
-        + r_j9_flap_frame_zy * x1043))) + sl_j9_pitch_x * x1044 + sl_j9_pitch_y * x1045
-        + sl_j9_pitch_z * x1046;
-    w[1603] = x1049;
-    let x1050 = (-((r_j9_lag_frame_xx * x1041 + r_j9_lag_frame_yx * x1042
-        + r_j9_lag_frame_zx * x1043))) + sl_j9_flap_x * x1044 + sl_j9_flap_y * x1045
-        + sl_j9_flap_z * x1046;
-    w[1604] = x1050;
-    let x1051 = r_seg_8_xz * x1041 + r_seg_8_yz * x1042 + r_seg_8_zz * x1043
-        + sl_j9_lag_x * x1044 + sl_j9_lag_y * x1045 + sl_j9_lag_z * x1046;
-    w[1605] = x1051;
-    let x1052 = (-((r_j8_flap_frame_xy * x1041 + r_j8_flap_frame_yy * x1042
-        + r_j8_flap_frame_zy * x1043))) + sl_j8_pitch_x * x1044 + sl_j8_pitch_y * x1045
-        + sl_j8_pitch_z * x1046;
-    w[1606] = x1052;
-    let x1053 = (-((r_j8_lag_frame_xx * x1041 + r_j8_lag_frame_yx * x1042
-        + r_j8_lag_frame_zx * x1043))) + sl_j8_flap_x * x1044 + sl_j8_flap_y * x1045
-        + sl_j8_flap_z * x1046;
-    w[1607] = x1053;
-    let x1054 = r_seg_7_xz * x1041 + r_seg_7_yz * x1042 + r_seg_7_zz * x1043
-        + sl_j8_lag_x * x1044 + sl_j8_lag_y * x1045 + sl_j8_lag_z * x1046;
-    w[1608] = x1054;
-    let x1055 = (-((r_j7_flap_frame_xy * x1041 + r_j7_flap_frame_yy * x1042
-        + r_j7_flap_frame_zy * x1043))) + sl_j7_pitch_x * x1044 + sl_j7_pitch_y * x1045
-        + sl_j7_pitch_z * x1046;
-    w[1609] = x1055;
-    let x1056 = (-((r_j7_lag_frame_xx * x1041 + r_j7_lag_frame_yx * x1042
-        + r_j7_lag_frame_zx * x1043))) + sl_j7_flap_x * x1044 + sl_j7_flap_y * x1045
-        + sl_j7_flap_z * x1046;
-    w[1610] = x1056;
-    let x1057 = r_seg_6_xz * x1041 + r_seg_6_yz * x1042 + r_seg_6_zz * x1043
-        + sl_j7_lag_x * x1044 + sl_j7_lag_y * x1045 + sl_j7_lag_z * x1046;
-    w[1611] = x1057;
-    let x1058 = (-((r_j6_flap_frame_xy * x1041 + r_j6_flap_frame_yy * x1042
-        + r_j6_flap_frame_zy * x1043))) + sl_j6_pitch_x * x1044 + sl_j6_pitch_y * x1045
-        + sl_j6_pitch_z * x1046;
-    w[1612] = x1058;
-    let x1059 = (-((r_j6_lag_frame_xx * x1041 + r_j6_lag_frame_yx * x1042
-        + r_j6_lag_frame_zx * x1043))) + sl_j6_flap_x * x1044 + sl_j6_flap_y * x1045
-        + sl_j6_flap_z * x1046;
-    w[1613] = x1059;
-    let x1060 = r_seg_5_xz * x1041 + r_seg_5_yz * x1042 + r_seg_5_zz * x1043
-        + sl_j6_lag_x * x1044 + sl_j6_lag_y * x1045 + sl_j6_lag_z * x1046;
-    w[1614] = x1060;
-    let x1061 = (-((r_j5_flap_frame_xy * x1041 + r_j5_flap_frame_yy * x1042
-        + r_j5_flap_frame_zy * x1043))) + sl_j5_pitch_x * x1044 + sl_j5_pitch_y * x1045
-        + sl_j5_pitch_z * x1046;
-    w[1615] = x1061;
-    let x1062 = (-((r_j5_lag_frame_xx * x1041 + r_j5_lag_frame_yx * x1042
-        + r_j5_lag_frame_zx * x1043))) + sl_j5_flap_x * x1044 + sl_j5_flap_y * x1045
-        + sl_j5_flap_z * x1046;
-    w[1616] = x1062;
-    let x1063 = r_seg_4_xz * x1041 + r_seg_4_yz * x1042 + r_seg_4_zz * x1043
-        + sl_j5_lag_x * x1044 + sl_j5_lag_y * x1045 + sl_j5_lag_z * x1046;
-    w[1617] = x1063;
-    let x1064 = (-((r_j4_flap_frame_xy * x1041 + r_j4_flap_frame_yy * x1042
-        + r_j4_flap_frame_zy * x1043))) + sl_j4_pitch_x * x1044 + sl_j4_pitch_y * x1045
-        + sl_j4_pitch_z * x1046;
-    w[1618] = x1064;
-    let x1065 = (-((r_j4_lag_frame_xx * x1041 + r_j4_lag_frame_yx * x1042
-        + r_j4_lag_frame_zx * x1043))) + sl_j4_flap_x * x1044 + sl_j4_flap_y * x1045
-        + sl_j4_flap_z * x1046;
-    w[1619] = x1065;
-    let x1066 = r_seg_3_xz * x1041 + r_seg_3_yz * x1042 + r_seg_3_zz * x1043
-        + sl_j4_lag_x * x1044 + sl_j4_lag_y * x1045 + sl_j4_lag_z * x1046;
-    w[1620] = x1066;
-    let x1067 = (-((r_j3_flap_frame_xy * x1041 + r_j3_flap_frame_yy * x1042
-        + r_j3_flap_frame_zy * x1043))) + sl_j3_pitch_x * x1044 + sl_j3_pitch_y * x1045
-        + sl_j3_pitch_z * x1046;
-    w[1621] = x1067;
-    let x1068 = (-((r_j3_lag_frame_xx * x1041 + r_j3_lag_frame_yx * x1042
-        + r_j3_lag_frame_zx * x1043))) + sl_j3_flap_x * x1044 + sl_j3_flap_y * x1045
-        + sl_j3_flap_z * x1046;
-    w[1622] = x1068;
-    let x1069 = r_seg_2_xz * x1041 + r_seg_2_yz * x1042 + r_seg_2_zz * x1043
-        + sl_j3_lag_x * x1044 + sl_j3_lag_y * x1045 + sl_j3_lag_z * x1046;
-    w[1623] = x1069;
-    let x1070 = (-((r_j2_flap_frame_xy * x1041 + r_j2_flap_frame_yy * x1042
-        + r_j2_flap_frame_zy * x1043))) + sl_j2_pitch_x * x1044 + sl_j2_pitch_y * x1045
-        + sl_j2_pitch_z * x1046;
-    w[1624] = x1070;
-    let x1071 = (-((r_j2_lag_frame_xx * x1041 + r_j2_lag_frame_yx * x1042
-        + r_j2_lag_frame_zx * x1043))) + sl_j2_flap_x * x1044 + sl_j2_flap_y * x1045
-        + sl_j2_flap_z * x1046;
-    w[1625] = x1071;
-    let x1072 = r_seg_1_xz * x1041 + r_seg_1_yz * x1042 + r_seg_1_zz * x1043
-        + sl_j2_lag_x * x1044 + sl_j2_lag_y * x1045 + sl_j2_lag_z * x1046;
-    w[1626] = x1072;
-    let x1073 = (-((r_j1_flap_frame_xy * x1041 + r_j1_flap_frame_yy * x1042
-        + r_j1_flap_frame_zy * x1043))) + sl_j1_pitch_x * x1044 + sl_j1_pitch_z * x1046;
-    w[1627] = x1073;
-    let x1074 = (-((cos_zeta_1 * x1041 + sin_zeta_1 * x1042))) + sl_j1_flap_z * x1046;
-    w[1628] = x1074;
-    let x1075 = x1043 + (-(a * x1044));
-    w[1629] = x1075;
-    // j11_lag: joint force and mass-matrix column
-    let x1076 = r_seg_10_xz * x409 + r_seg_10_yz * x412 + r_seg_10_zz * x413
-        + sl_j11_lag_z * hc_seg_11_y - sl_j11_lag_y * hc_seg_11_z;
-    w[1630] = x1076;
-    let x1077 = r_seg_10_xz * x412 + r_seg_10_yz * x410 + r_seg_10_zz * x414
-        + sl_j11_lag_x * hc_seg_11_z - sl_j11_lag_z * hc_seg_11_x;
-    w[1631] = x1077;
-    let x1078 = r_seg_10_xz * x413 + r_seg_10_yz * x414 + r_seg_10_zz * x411
-        + sl_j11_lag_y * hc_seg_11_x - sl_j11_lag_x * hc_seg_11_y;
-    w[1632] = x1078;
-    let x1079 = sl_j11_lag_x * k15 + r_seg_10_yz * hc_seg_11_z
-        - r_seg_10_zz * hc_seg_11_y;
-    w[1633] = x1079;
-    let x1080 = sl_j11_lag_y * k15 + r_seg_10_zz * hc_seg_11_x
-        - r_seg_10_xz * hc_seg_11_z;
-    w[1634] = x1080;
-    let x1081 = sl_j11_lag_z * k15 + r_seg_10_xz * hc_seg_11_y
-        - r_seg_10_yz * hc_seg_11_x;
-    w[1635] = x1081;
-    let x1082 = (-((r_j10_flap_frame_xy * x1076 + r_j10_flap_frame_yy * x1077
-        + r_j10_flap_frame_zy * x1078))) + sl_j10_pitch_x * x1079
-        + sl_j10_pitch_y * x1080 + sl_j10_pitch_z * x1081;
-    w[1636] = x1082;
-    let x1083 = (-((r_j10_lag_frame_xx * x1076 + r_j10_lag_frame_yx * x1077
-        + r_j10_lag_frame_zx * x1078))) + sl_j10_flap_x * x1079 + sl_j10_flap_y * x1080
-        + sl_j10_flap_z * x1081;
-    w[1637] = x1083;
-    let x1084 = r_seg_9_xz * x1076 + r_seg_9_yz * x1077 + r_seg_9_zz * x1078
-        + sl_j10_lag_x * x1079 + sl_j10_lag_y * x1080 + sl_j10_lag_z * x1081;
-    w[1638] = x1084;
-    let x1085 = (-((r_j9_flap_frame_xy * x1076 + r_j9_flap_frame_yy * x1077
-        + r_j9_flap_frame_zy * x1078))) + sl_j9_pitch_x * x1079 + sl_j9_pitch_y * x1080
-        + sl_j9_pitch_z * x1081;
-    w[1639] = x1085;
-    let x1086 = (-((r_j9_lag_frame_xx * x1076 + r_j9_lag_frame_yx * x1077
-        + r_j9_lag_frame_zx * x1078))) + sl_j9_flap_x * x1079 + sl_j9_flap_y * x1080
-        + sl_j9_flap_z * x1081;
-    w[1640] = x1086;
-    let x1087 = r_seg_8_xz * x1076 + r_seg_8_yz * x1077 + r_seg_8_zz * x1078
-        + sl_j9_lag_x * x1079 + sl_j9_lag_y * x1080 + sl_j9_lag_z * x1081;
-    w[1641] = x1087;
-    let x1088 = (-((r_j8_flap_frame_xy * x1076 + r_j8_flap_frame_yy * x1077
-        + r_j8_flap_frame_zy * x1078))) + sl_j8_pitch_x * x1079 + sl_j8_pitch_y * x1080
-        + sl_j8_pitch_z * x1081;
-    w[1642] = x1088;
-    let x1089 = (-((r_j8_lag_frame_xx * x1076 + r_j8_lag_frame_yx * x1077
-        + r_j8_lag_frame_zx * x1078))) + sl_j8_flap_x * x1079 + sl_j8_flap_y * x1080
-        + sl_j8_flap_z * x1081;
-    w[1643] = x1089;
-    let x1090 = r_seg_7_xz * x1076 + r_seg_7_yz * x1077 + r_seg_7_zz * x1078
-        + sl_j8_lag_x * x1079 + sl_j8_lag_y * x1080 + sl_j8_lag_z * x1081;
-    w[1644] = x1090;
-    let x1091 = (-((r_j7_flap_frame_xy * x1076 + r_j7_flap_frame_yy * x1077
-        + r_j7_flap_frame_zy * x1078))) + sl_j7_pitch_x * x1079 + sl_j7_pitch_y * x1080
-        + sl_j7_pitch_z * x1081;
-    w[1645] = x1091;
-    let x1092 = (-((r_j7_lag_frame_xx * x1076 + r_j7_lag_frame_yx * x1077
-        + r_j7_lag_frame_zx * x1078))) + sl_j7_flap_x * x1079 + sl_j7_flap_y * x1080
-        + sl_j7_flap_z * x1081;
-    w[1646] = x1092;
-    let x1093 = r_seg_6_xz * x1076 + r_seg_6_yz * x1077 + r_seg_6_zz * x1078
-        + sl_j7_lag_x * x1079 + sl_j7_lag_y * x1080 + sl_j7_lag_z * x1081;
-    w[1647] = x1093;
-    let x1094 = (-((r_j6_flap_frame_xy * x1076 + r_j6_flap_frame_yy * x1077
-        + r_j6_flap_frame_zy * x1078))) + sl_j6_pitch_x * x1079 + sl_j6_pitch_y * x1080
-        + sl_j6_pitch_z * x1081;
-    w[1648] = x1094;
-    let x1095 = (-((r_j6_lag_frame_xx * x1076 + r_j6_lag_frame_yx * x1077
-        + r_j6_lag_frame_zx * x1078))) + sl_j6_flap_x * x1079 + sl_j6_flap_y * x1080
-        + sl_j6_flap_z * x1081;
-    w[1649] = x1095;
-    let x1096 = r_seg_5_xz * x1076 + r_seg_5_yz * x1077 + r_seg_5_zz * x1078
-        + sl_j6_lag_x * x1079 + sl_j6_lag_y * x1080 + sl_j6_lag_z * x1081;
-    w[1650] = x1096;
-    let x1097 = (-((r_j5_flap_frame_xy * x1076 + r_j5_flap_frame_yy * x1077
-        + r_j5_flap_frame_zy * x1078))) + sl_j5_pitch_x * x1079 + sl_j5_pitch_y * x1080
-        + sl_j5_pitch_z * x1081;
-    w[1651] = x1097;
-    let x1098 = (-((r_j5_lag_frame_xx * x1076 + r_j5_lag_frame_yx * x1077
-        + r_j5_lag_frame_zx * x1078))) + sl_j5_flap_x * x1079 + sl_j5_flap_y * x1080
-        + sl_j5_flap_z * x1081;
-    w[1652] = x1098;
-    let x1099 = r_seg_4_xz * x1076 + r_seg_4_yz * x1077 + r_seg_4_zz * x1078
-        + sl_j5_lag_x * x1079 + sl_j5_lag_y * x1080 + sl_j5_lag_z * x1081;
-    w[1653] = x1099;
-    let x1100 = (-((r_j4_flap_frame_xy * x1076 + r_j4_flap_frame_yy * x1077
-        + r_j4_flap_frame_zy * x1078))) + sl_j4_pitch_x * x1079 + sl_j4_pitch_y * x1080
-        + sl_j4_pitch_z * x1081;
-    w[1654] = x1100;
-    let x1101 = (-((r_j4_lag_frame_xx * x1076 + r_j4_lag_frame_yx * x1077
-        + r_j4_lag_frame_zx * x1078))) + sl_j4_flap_x * x1079 + sl_j4_flap_y * x1080
-        + sl_j4_flap_z * x1081;
-    w[1655] = x1101;
-    let x1102 = r_seg_3_xz * x1076 + r_seg_3_yz * x1077 + r_seg_3_zz * x1078
-        + sl_j4_lag_x * x1079 + sl_j4_lag_y * x1080 + sl_j4_lag_z * x1081;
-    w[1656] = x1102;
-    let x1103 = (-((r_j3_flap_frame_xy * x1076 + r_j3_flap_frame_yy * x1077
-        + r_j3_flap_frame_zy * x1078))) + sl_j3_pitch_x * x1079 + sl_j3_pitch_y * x1080
-        + sl_j3_pitch_z * x1081;
-    w[1657] = x1103;
-    let x1104 = (-((r_j3_lag_frame_xx * x1076 + r_j3_lag_frame_yx * x1077
-        + r_j3_lag_frame_zx * x1078))) + sl_j3_flap_x * x1079 + sl_j3_flap_y * x1080
-        + sl_j3_flap_z * x1081;
-    w[1658] = x1104;
-    let x1105 = r_seg_2_xz * x1076 + r_seg_2_yz * x1077 + r_seg_2_zz * x1078
-        + sl_j3_lag_x * x1079 + sl_j3_lag_y * x1080 + sl_j3_lag_z * x1081;
-    w[1659] = x1105;
-    let x1106 = (-((r_j2_flap_frame_xy * x1076 + r_j2_flap_frame_yy * x1077
-        + r_j2_flap_frame_zy * x1078))) + sl_j2_pitch_x * x1079 + sl_j2_pitch_y * x1080
-        + sl_j2_pitch_z * x1081;
-    w[1660] = x1106;
-    let x1107 = (-((r_j2_lag_frame_xx * x1076 + r_j2_lag_frame_yx * x1077
-        + r_j2_lag_frame_zx * x1078))) + sl_j2_flap_x * x1079 + sl_j2_flap_y * x1080
-        + sl_j2_flap_z * x1081;
-    w[1661] = x1107;
-    let x1108 = r_seg_1_xz * x1076 + r_seg_1_yz * x1077 + r_seg_1_zz * x1078
-        + sl_j2_lag_x * x1079 + sl_j2_lag_y * x1080 + sl_j2_lag_z * x1081;
-    w[1662] = x1108;
-    let x1109 = (-((r_j1_flap_frame_xy * x1076 + r_j1_flap_frame_yy * x1077
-        + r_j1_flap_frame_zy * x1078))) + sl_j1_pitch_x * x1079 + sl_j1_pitch_z * x1081;
-    w[1663] = x1109;
-    let x1110 = (-((cos_zeta_1 * x1076 + sin_zeta_1 * x1077))) + sl_j1_flap_z * x1081;
-    w[1664] = x1110;
-    let x1111 = x1078 + (-(a * x1079));
-    w[1665] = x1111;
-    // j11_flap: joint force and mass-matrix column
-    let x1112 = (-((r_j11_lag_frame_xx * x409 + r_j11_lag_frame_yx * x412
-        + r_j11_lag_frame_zx * x413))) + sl_j11_flap_z * hc_seg_11_y
-        - sl_j11_flap_y * hc_seg_11_z;
-    w[1666] = x1112;
-    let x1113 = (-((r_j11_lag_frame_xx * x412 + r_j11_lag_frame_yx * x410
-        + r_j11_lag_frame_zx * x414))) + sl_j11_flap_x * hc_seg_11_z
-        - sl_j11_flap_z * hc_seg_11_x;
-    w[1667] = x1113;
-    let x1114 = (-((r_j11_lag_frame_xx * x413 + r_j11_lag_frame_yx * x414
-        + r_j11_lag_frame_zx * x411))) + sl_j11_flap_y * hc_seg_11_x
-        - sl_j11_flap_x * hc_seg_11_y;
-    w[1668] = x1114;
-    let x1115 = sl_j11_flap_x * k15 + r_j11_lag_frame_zx * hc_seg_11_y
-        - r_j11_lag_frame_yx * hc_seg_11_z;
-    w[1669] = x1115;
-    let x1116 = sl_j11_flap_y * k15 + r_j11_lag_frame_xx * hc_seg_11_z
-        - r_j11_lag_frame_zx * hc_seg_11_x;
-    w[1670] = x1116;
-    let x1117 = sl_j11_flap_z * k15 + r_j11_lag_frame_yx * hc_seg_11_x
-        - r_j11_lag_frame_xx * hc_seg_11_y;
-    w[1671] = x1117;
-    let x1118 = r_seg_10_xz * x1112 + r_seg_10_yz * x1113 + r_seg_10_zz * x1114
-        + sl_j11_lag_x * x1115 + sl_j11_lag_y * x1116 + sl_j11_lag_z * x1117;
-    w[1672] = x1118;
-    let x1119 = (-((r_j10_flap_frame_xy * x1112 + r_j10_flap_frame_yy * x1113
-        + r_j10_flap_frame_zy * x1114))) + sl_j10_pitch_x * x1115
-        + sl_j10_pitch_y * x1116 + sl_j10_pitch_z * x1117;
-    w[1673] = x1119;
-    let x1120 = (-((r_j10_lag_frame_xx * x1112 + r_j10_lag_frame_yx * x1113
-        + r_j10_lag_frame_zx * x1114))) + sl_j10_flap_x * x1115 + sl_j10_flap_y * x1116
-        + sl_j10_flap_z * x1117;
-    w[1674] = x1120;
-    let x1121 = r_seg_9_xz * x1112 + r_seg_9_yz * x1113 + r_seg_9_zz * x1114
-        + sl_j10_lag_x * x1115 + sl_j10_lag_y * x1116 + sl_j10_lag_z * x1117;
-    w[1675] = x1121;
-    let x1122 = (-((r_j9_flap_frame_xy * x1112 + r_j9_flap_frame_yy * x1113
-        + r_j9_flap_frame_zy * x1114))) + sl_j9_pitch_x * x1115 + sl_j9_pitch_y * x1116
-        + sl_j9_pitch_z * x1117;
-    w[1676] = x1122;
-    let x1123 = (-((r_j9_lag_frame_xx * x1112 + r_j9_lag_frame_yx * x1113
-        + r_j9_lag_frame_zx * x1114))) + sl_j9_flap_x * x1115 + sl_j9_flap_y * x1116
-        + sl_j9_flap_z * x1117;
-    w[1677] = x1123;
-    let x1124 = r_seg_8_xz * x1112 + r_seg_8_yz * x1113 + r_seg_8_zz * x1114
-        + sl_j9_lag_x * x1115 + sl_j9_lag_y * x1116 + sl_j9_lag_z * x1117;
-    w[1678] = x1124;
-    let x1125 = (-((r_j8_flap_frame_xy * x1112 + r_j8_flap_frame_yy * x1113
-        + r_j8_flap_frame_zy * x1114))) + sl_j8_pitch_x * x1115 + sl_j8_pitch_y * x1116
-        + sl_j8_pitch_z * x1117;
-    w[1679] = x1125;
-    let x1126 = (-((r_j8_lag_frame_xx * x1112 + r_j8_lag_frame_yx * x1113
-        + r_j8_lag_frame_zx * x1114))) + sl_j8_flap_x * x1115 + sl_j8_flap_y * x1116
-        + sl_j8_flap_z * x1117;
-    w[1680] = x1126;
-    let x1127 = r_seg_7_xz * x1112 + r_seg_7_yz * x1113 + r_seg_7_zz * x1114
-        + sl_j8_lag_x * x1115 + sl_j8_lag_y * x1116 + sl_j8_lag_z * x1117;
-    w[1681] = x1127;
-    let x1128 = (-((r_j7_flap_frame_xy * x1112 + r_j7_flap_frame_yy * x1113
-        + r_j7_flap_frame_zy * x1114))) + sl_j7_pitch_x * x1115 + sl_j7_pitch_y * x1116
-        + sl_j7_pitch_z * x1117;
-    w[1682] = x1128;
-    let x1129 = (-((r_j7_lag_frame_xx * x1112 + r_j7_lag_frame_yx * x1113
-        + r_j7_lag_frame_zx * x1114))) + sl_j7_flap_x * x1115 + sl_j7_flap_y * x1116
-        + sl_j7_flap_z * x1117;
-    w[1683] = x1129;
-    let x1130 = r_seg_6_xz * x1112 + r_seg_6_yz * x1113 + r_seg_6_zz * x1114
-        + sl_j7_lag_x * x1115 + sl_j7_lag_y * x1116 + sl_j7_lag_z * x1117;
-    w[1684] = x1130;
-    let x1131 = (-((r_j6_flap_frame_xy * x1112 + r_j6_flap_frame_yy * x1113
-        + r_j6_flap_frame_zy * x1114))) + sl_j6_pitch_x * x1115 + sl_j6_pitch_y * x1116
-        + sl_j6_pitch_z * x1117;
-    w[1685] = x1131;
-    let x1132 = (-((r_j6_lag_frame_xx * x1112 + r_j6_lag_frame_yx * x1113
-        + r_j6_lag_frame_zx * x1114))) + sl_j6_flap_x * x1115 + sl_j6_flap_y * x1116
-        + sl_j6_flap_z * x1117;
-    w[1686] = x1132;
-    let x1133 = r_seg_5_xz * x1112 + r_seg_5_yz * x1113 + r_seg_5_zz * x1114
-        + sl_j6_lag_x * x1115 + sl_j6_lag_y * x1116 + sl_j6_lag_z * x1117;
-    w[1687] = x1133;
-    let x1134 = (-((r_j5_flap_frame_xy * x1112 + r_j5_flap_frame_yy * x1113
-        + r_j5_flap_frame_zy * x1114))) + sl_j5_pitch_x * x1115 + sl_j5_pitch_y * x1116
-        + sl_j5_pitch_z * x1117;
-    w[1688] = x1134;
-    let x1135 = (-((r_j5_lag_frame_xx * x1112 + r_j5_lag_frame_yx * x1113
-        + r_j5_lag_frame_zx * x1114))) + sl_j5_flap_x * x1115 + sl_j5_flap_y * x1116
-        + sl_j5_flap_z * x1117;
-    w[1689] = x1135;
-    let x1136 = r_seg_4_xz * x1112 + r_seg_4_yz * x1113 + r_seg_4_zz * x1114
-        + sl_j5_lag_x * x1115 + sl_j5_lag_y * x1116 + sl_j5_lag_z * x1117;
-    w[1690] = x1136;
-    let x1137 = (-((r_j4_flap_frame_xy * x1112 + r_j4_flap_frame_yy * x1113
-        + r_j4_flap_frame_zy * x1114))) + sl_j4_pitch_x * x1115 + sl_j4_pitch_y * x1116
-        + sl_j4_pitch_z * x1117;
-    w[1691] = x1137;
-    let x1138 = (-((r_j4_lag_frame_xx * x1112 + r_j4_lag_frame_yx * x1113
-        + r_j4_lag_frame_zx * x1114))) + sl_j4_flap_x * x1115 + sl_j4_flap_y * x1116
-        + sl_j4_flap_z * x1117;
-    w[1692] = x1138;
-    let x1139 = r_seg_3_xz * x1112 + r_seg_3_yz * x1113 + r_seg_3_zz * x1114
-        + sl_j4_lag_x * x1115 + sl_j4_lag_y * x1116 + sl_j4_lag_z * x1117;
-    w[1693] = x1139;
-    let x1140 = (-((r_j3_flap_frame_xy * x1112 + r_j3_flap_frame_yy * x1113
-        + r_j3_flap_frame_zy * x1114))) + sl_j3_pitch_x * x1115 + sl_j3_pitch_y * x1116
-        + sl_j3_pitch_z * x1117;
-    w[1694] = x1140;
-    let x1141 = (-((r_j3_lag_frame_xx * x1112 + r_j3_lag_frame_yx * x1113
-        + r_j3_lag_frame_zx * x1114))) + sl_j3_flap_x * x1115 + sl_j3_flap_y * x1116
-        + sl_j3_flap_z * x1117;
-    w[1695] = x1141;
-    let x1142 = r_seg_2_xz * x1112 + r_seg_2_yz * x1113 + r_seg_2_zz * x1114
-        + sl_j3_lag_x * x1115 + sl_j3_lag_y * x1116 + sl_j3_lag_z * x1117;
-    w[1696] = x1142;
-    let x1143 = (-((r_j2_flap_frame_xy * x1112 + r_j2_flap_frame_yy * x1113
-        + r_j2_flap_frame_zy * x1114))) + sl_j2_pitch_x * x1115 + sl_j2_pitch_y * x1116
-        + sl_j2_pitch_z * x1117;
-    w[1697] = x1143;
-    let x1144 = (-((r_j2_lag_frame_xx * x1112 + r_j2_lag_frame_yx * x1113
-        + r_j2_lag_frame_zx * x1114))) + sl_j2_flap_x * x1115 + sl_j2_flap_y * x1116
-        + sl_j2_flap_z * x1117;
-    w[1698] = x1144;
-    let x1145 = r_seg_1_xz * x1112 + r_seg_1_yz * x1113 + r_seg_1_zz * x1114
-        + sl_j2_lag_x * x1115 + sl_j2_lag_y * x1116 + sl_j2_lag_z * x1117;
-    w[1699] = x1145;
-    let x1146 = (-((r_j1_flap_frame_xy * x1112 + r_j1_flap_frame_yy * x1113
-        + r_j1_flap_frame_zy * x1114))) + sl_j1_pitch_x * x1115 + sl_j1_pitch_z * x1117;
-    w[1700] = x1146;
-    let x1147 = (-((cos_zeta_1 * x1112 + sin_zeta_1 * x1113))) + sl_j1_flap_z * x1117;
-    w[1701] = x1147;
-    let x1148 = x1114 + (-(a * x1115));
-    w[1702] = x1148;
-    // j11_pitch: joint force and mass-matrix column
-    let x1149 = (-((r_j11_flap_frame_xy * x409 + r_j11_flap_frame_yy * x412
-        + r_j11_flap_frame_zy * x413))) + sl_j11_pitch_z * hc_seg_11_y
-        - sl_j11_pitch_y * hc_seg_11_z;
-    w[1703] = x1149;
-    let x1150 = (-((r_j11_flap_frame_xy * x412 + r_j11_flap_frame_yy * x410
-        + r_j11_flap_frame_zy * x414))) + sl_j11_pitch_x * hc_seg_11_z
-        - sl_j11_pitch_z * hc_seg_11_x;
-    w[1704] = x1150;
-    let x1151 = (-((r_j11_flap_frame_xy * x413 + r_j11_flap_frame_yy * x414
-        + r_j11_flap_frame_zy * x411))) + sl_j11_pitch_y * hc_seg_11_x
-        - sl_j11_pitch_x * hc_seg_11_y;
-    w[1705] = x1151;
-    let x1152 = sl_j11_pitch_x * k15 + r_j11_flap_frame_zy * hc_seg_11_y
-        - r_j11_flap_frame_yy * hc_seg_11_z;
-    w[1706] = x1152;
-    let x1153 = sl_j11_pitch_y * k15 + r_j11_flap_frame_xy * hc_seg_11_z
-        - r_j11_flap_frame_zy * hc_seg_11_x;
-    w[1707] = x1153;
-    let x1154 = sl_j11_pitch_z * k15 + r_j11_flap_frame_yy * hc_seg_11_x
-        - r_j11_flap_frame_xy * hc_seg_11_y;
-    w[1708] = x1154;
-    let x1155 = (-((r_j11_lag_frame_xx * x1149 + r_j11_lag_frame_yx * x1150
-        + r_j11_lag_frame_zx * x1151))) + sl_j11_flap_x * x1152 + sl_j11_flap_y * x1153
-        + sl_j11_flap_z * x1154;
-    w[1709] = x1155;
-    let x1156 = r_seg_10_xz * x1149 + r_seg_10_yz * x1150 + r_seg_10_zz * x1151
-        + sl_j11_lag_x * x1152 + sl_j11_lag_y * x1153 + sl_j11_lag_z * x1154;
-    w[1710] = x1156;
-    let x1157 = (-((r_j10_flap_frame_xy * x1149 + r_j10_flap_frame_yy * x1150
-        + r_j10_flap_frame_zy * x1151))) + sl_j10_pitch_x * x1152
-        + sl_j10_pitch_y * x1153 + sl_j10_pitch_z * x1154;
-    w[1711] = x1157;
-    let x1158 = (-((r_j10_lag_frame_xx * x1149 + r_j10_lag_frame_yx * x1150
-        + r_j10_lag_frame_zx * x1151))) + sl_j10_flap_x * x1152 + sl_j10_flap_y * x1153
-        + sl_j10_flap_z * x1154;
-    w[1712] = x1158;
-    let x1159 = r_seg_9_xz * x1149 + r_seg_9_yz * x1150 + r_seg_9_zz * x1151
-        + sl_j10_lag_x * x1152 + sl_j10_lag_y * x1153 + sl_j10_lag_z * x1154;
-    w[1713] = x1159;
-    let x1160 = (-((r_j9_flap_frame_xy * x1149 + r_j9_flap_frame_yy * x1150
-        + r_j9_flap_frame_zy * x1151))) + sl_j9_pitch_x * x1152 + sl_j9_pitch_y * x1153
-        + sl_j9_pitch_z * x1154;
-    w[1714] = x1160;
-    let x1161 = (-((r_j9_lag_frame_xx * x1149 + r_j9_lag_frame_yx * x1150
-        + r_j9_lag_frame_zx * x1151))) + sl_j9_flap_x * x1152 + sl_j9_flap_y * x1153
-        + sl_j9_flap_z * x1154;
-    w[1715] = x1161;
-    let x1162 = r_seg_8_xz * x1149 + r_seg_8_yz * x1150 + r_seg_8_zz * x1151
-        + sl_j9_lag_x * x1152 + sl_j9_lag_y * x1153 + sl_j9_lag_z * x1154;
-    w[1716] = x1162;
-    let x1163 = (-((r_j8_flap_frame_xy * x1149 + r_j8_flap_frame_yy * x1150
-        + r_j8_flap_frame_zy * x1151))) + sl_j8_pitch_x * x1152 + sl_j8_pitch_y * x1153
-        + sl_j8_pitch_z * x1154;
-    w[1717] = x1163;
-    let x1164 = (-((r_j8_lag_frame_xx * x1149 + r_j8_lag_frame_yx * x1150
-        + r_j8_lag_frame_zx * x1151))) + sl_j8_flap_x * x1152 + sl_j8_flap_y * x1153
-        + sl_j8_flap_z * x1154;
-    w[1718] = x1164;
-    let x1165 = r_seg_7_xz * x1149 + r_seg_7_yz * x1150 + r_seg_7_zz * x1151
-        + sl_j8_lag_x * x1152 + sl_j8_lag_y * x1153 + sl_j8_lag_z * x1154;
-    w[1719] = x1165;
-    let x1166 = (-((r_j7_flap_frame_xy * x1149 + r_j7_flap_frame_yy * x1150
-        + r_j7_flap_frame_zy * x1151))) + sl_j7_pitch_x * x1152 + sl_j7_pitch_y * x1153
-        + sl_j7_pitch_z * x1154;
-    w[1720] = x1166;
-    let x1167 = (-((r_j7_lag_frame_xx * x1149 + r_j7_lag_frame_yx * x1150
-        + r_j7_lag_frame_zx * x1151))) + sl_j7_flap_x * x1152 + sl_j7_flap_y * x1153
-        + sl_j7_flap_z * x1154;
-    w[1721] = x1167;
-    let x1168 = r_seg_6_xz * x1149 + r_seg_6_yz * x1150 + r_seg_6_zz * x1151
-        + sl_j7_lag_x * x1152 + sl_j7_lag_y * x1153 + sl_j7_lag_z * x1154;
-    w[1722] = x1168;
-    let x1169 = (-((r_j6_flap_frame_xy * x1149 + r_j6_flap_frame_yy * x1150
-        + r_j6_flap_frame_zy * x1151))) + sl_j6_pitch_x * x1152 + sl_j6_pitch_y * x1153
-        + sl_j6_pitch_z * x1154;
-    w[1723] = x1169;
-    let x1170 = (-((r_j6_lag_frame_xx * x1149 + r_j6_lag_frame_yx * x1150
-        + r_j6_lag_frame_zx * x1151))) + sl_j6_flap_x * x1152 + sl_j6_flap_y * x1153
-        + sl_j6_flap_z * x1154;
-    w[1724] = x1170;
-    let x1171 = r_seg_5_xz * x1149 + r_seg_5_yz * x1150 + r_seg_5_zz * x1151
-        + sl_j6_lag_x * x1152 + sl_j6_lag_y * x1153 + sl_j6_lag_z * x1154;
-    w[1725] = x1171;
-    let x1172 = (-((r_j5_flap_frame_xy * x1149 + r_j5_flap_frame_yy * x1150
-        + r_j5_flap_frame_zy * x1151))) + sl_j5_pitch_x * x1152 + sl_j5_pitch_y * x1153
-        + sl_j5_pitch_z * x1154;
-    w[1726] = x1172;
-    let x1173 = (-((r_j5_lag_frame_xx * x1149 + r_j5_lag_frame_yx * x1150
-        + r_j5_lag_frame_zx * x1151))) + sl_j5_flap_x * x1152 + sl_j5_flap_y * x1153
-        + sl_j5_flap_z * x1154;
-    w[1727] = x1173;
-    let x1174 = r_seg_4_xz * x1149 + r_seg_4_yz * x1150 + r_seg_4_zz * x1151
-        + sl_j5_lag_x * x1152 + sl_j5_lag_y * x1153 + sl_j5_lag_z * x1154;
-    w[1728] = x1174;
-    let x1175 = (-((r_j4_flap_frame_xy * x1149 + r_j4_flap_frame_yy * x1150
-        + r_j4_flap_frame_zy * x1151))) + sl_j4_pitch_x * x1152 + sl_j4_pitch_y * x1153
-        + sl_j4_pitch_z * x1154;
-    w[1729] = x1175;
-    let x1176 = (-((r_j4_lag_frame_xx * x1149 + r_j4_lag_frame_yx * x1150
-        + r_j4_lag_frame_zx * x1151))) + sl_j4_flap_x * x1152 + sl_j4_flap_y * x1153
-        + sl_j4_flap_z * x1154;
-    w[1730] = x1176;
-    let x1177 = r_seg_3_xz * x1149 + r_seg_3_yz * x1150 + r_seg_3_zz * x1151
-        + sl_j4_lag_x * x1152 + sl_j4_lag_y * x1153 + sl_j4_lag_z * x1154;
-    w[1731] = x1177;
-    let x1178 = (-((r_j3_flap_frame_xy * x1149 + r_j3_flap_frame_yy * x1150
-        + r_j3_flap_frame_zy * x1151))) + sl_j3_pitch_x * x1152 + sl_j3_pitch_y * x1153
-        + sl_j3_pitch_z * x1154;
-    w[1732] = x1178;
-    let x1179 = (-((r_j3_lag_frame_xx * x1149 + r_j3_lag_frame_yx * x1150
-        + r_j3_lag_frame_zx * x1151))) + sl_j3_flap_x * x1152 + sl_j3_flap_y * x1153
-        + sl_j3_flap_z * x1154;
-    w[1733] = x1179;
-    let x1180 = r_seg_2_xz * x1149 + r_seg_2_yz * x1150 + r_seg_2_zz * x1151
-        + sl_j3_lag_x * x1152 + sl_j3_lag_y * x1153 + sl_j3_lag_z * x1154;
-    w[1734] = x1180;
-    let x1181 = (-((r_j2_flap_frame_xy * x1149 + r_j2_flap_frame_yy * x1150
-        + r_j2_flap_frame_zy * x1151))) + sl_j2_pitch_x * x1152 + sl_j2_pitch_y * x1153
-        + sl_j2_pitch_z * x1154;
-    w[1735] = x1181;
-    let x1182 = (-((r_j2_lag_frame_xx * x1149 + r_j2_lag_frame_yx * x1150
-        + r_j2_lag_frame_zx * x1151))) + sl_j2_flap_x * x1152 + sl_j2_flap_y * x1153
-        + sl_j2_flap_z * x1154;
-    w[1736] = x1182;
-    let x1183 = r_seg_1_xz * x1149 + r_seg_1_yz * x1150 + r_seg_1_zz * x1151
-        + sl_j2_lag_x * x1152 + sl_j2_lag_y * x1153 + sl_j2_lag_z * x1154;
-    w[1737] = x1183;
-    let x1184 = (-((r_j1_flap_frame_xy * x1149 + r_j1_flap_frame_yy * x1150
-        + r_j1_flap_frame_zy * x1151))) + sl_j1_pitch_x * x1152 + sl_j1_pitch_z * x1154;
-    w[1738] = x1184;
-    let x1185 = (-((cos_zeta_1 * x1149 + sin_zeta_1 * x1150))) + sl_j1_flap_z * x1154;
-    w[1739] = x1185;
-    let x1186 = x1151 + (-(a * x1152));
-    w[1740] = x1186;
-    // j12_lag: joint force and mass-matrix column
-    let x1187 = r_seg_11_xz * x403 + r_seg_11_yz * x406 + r_seg_11_zz * x407
-        + sl_j12_lag_z * hc_seg_12_y - sl_j12_lag_y * hc_seg_12_z;
-    w[1741] = x1187;
-    let x1188 = r_seg_11_xz * x406 + r_seg_11_yz * x404 + r_seg_11_zz * x408
-        + sl_j12_lag_x * hc_seg_12_z - sl_j12_lag_z * hc_seg_12_x;
-    w[1742] = x1188;
-    let x1189 = r_seg_11_xz * x407 + r_seg_11_yz * x408 + r_seg_11_zz * x405
-        + sl_j12_lag_y * hc_seg_12_x - sl_j12_lag_x * hc_seg_12_y;
-    w[1743] = x1189;
-    let x1190 = sl_j12_lag_x * k14 + r_seg_11_yz * hc_seg_12_z
-        - r_seg_11_zz * hc_seg_12_y;
-    w[1744] = x1190;
-    let x1191 = sl_j12_lag_y * k14 + r_seg_11_zz * hc_seg_12_x
-        - r_seg_11_xz * hc_seg_12_z;
-    w[1745] = x1191;
-    let x1192 = sl_j12_lag_z * k14 + r_seg_11_xz * hc_seg_12_y
-        - r_seg_11_yz * hc_seg_12_x;
-    w[1746] = x1192;
-    let x1193 = (-((r_j11_flap_frame_xy * x1187 + r_j11_flap_frame_yy * x1188
-        + r_j11_flap_frame_zy * x1189))) + sl_j11_pitch_x * x1190
-        + sl_j11_pitch_y * x1191 + sl_j11_pitch_z * x1192;
-    w[1747] = x1193;
-    let x1194 = (-((r_j11_lag_frame_xx * x1187 + r_j11_lag_frame_yx * x1188
-        + r_j11_lag_frame_zx * x1189))) + sl_j11_flap_x * x1190 + sl_j11_flap_y * x1191
-        + sl_j11_flap_z * x1192;
-    w[1748] = x1194;
-    let x1195 = r_seg_10_xz * x1187 + r_seg_10_yz * x1188 + r_seg_10_zz * x1189
-        + sl_j11_lag_x * x1190 + sl_j11_lag_y * x1191 + sl_j11_lag_z * x1192;
-    w[1749] = x1195;
-    let x1196 = (-((r_j10_flap_frame_xy * x1187 + r_j10_flap_frame_yy * x1188
-        + r_j10_flap_frame_zy * x1189))) + sl_j10_pitch_x * x1190
-        + sl_j10_pitch_y * x1191 + sl_j10_pitch_z * x1192;
-    w[1750] = x1196;
-    let x1197 = (-((r_j10_lag_frame_xx * x1187 + r_j10_lag_frame_yx * x1188
-        + r_j10_lag_frame_zx * x1189))) + sl_j10_flap_x * x1190 + sl_j10_flap_y * x1191
-        + sl_j10_flap_z * x1192;
-    w[1751] = x1197;
-    let x1198 = r_seg_9_xz * x1187 + r_seg_9_yz * x1188 + r_seg_9_zz * x1189
-        + sl_j10_lag_x * x1190 + sl_j10_lag_y * x1191 + sl_j10_lag_z * x1192;
-    w[1752] = x1198;
-    let x1199 = (-((r_j9_flap_frame_xy * x1187 + r_j9_flap_frame_yy * x1188
-        + r_j9_flap_frame_zy * x1189))) + sl_j9_pitch_x * x1190 + sl_j9_pitch_y * x1191
-        + sl_j9_pitch_z * x1192;
-    w[1753] = x1199;
-    let x1200 = (-((r_j9_lag_frame_xx * x1187 + r_j9_lag_frame_yx * x1188
-        + r_j9_lag_frame_zx * x1189))) + sl_j9_flap_x * x1190 + sl_j9_flap_y * x1191
-        + sl_j9_flap_z * x1192;
-    w[1754] = x1200;
-    let x1201 = r_seg_8_xz * x1187 + r_seg_8_yz * x1188 + r_seg_8_zz * x1189
-        + sl_j9_lag_x * x1190 + sl_j9_lag_y * x1191 + sl_j9_lag_z * x1192;
-    w[1755] = x1201;
-    let x1202 = (-((r_j8_flap_frame_xy * x1187 + r_j8_flap_frame_yy * x1188
-        + r_j8_flap_frame_zy * x1189))) + sl_j8_pitch_x * x1190 + sl_j8_pitch_y * x1191
-        + sl_j8_pitch_z * x1192;
-    w[1756] = x1202;
-    let x1203 = (-((r_j8_lag_frame_xx * x1187 + r_j8_lag_frame_yx * x1188
-        + r_j8_lag_frame_zx * x1189))) + sl_j8_flap_x * x1190 + sl_j8_flap_y * x1191
-        + sl_j8_flap_z * x1192;
-    w[1757] = x1203;
-    let x1204 = r_seg_7_xz * x1187 + r_seg_7_yz * x1188 + r_seg_7_zz * x1189
-        + sl_j8_lag_x * x1190 + sl_j8_lag_y * x1191 + sl_j8_lag_z * x1192;
-    w[1758] = x1204;
-    let x1205 = (-((r_j7_flap_frame_xy * x1187 + r_j7_flap_frame_yy * x1188
-        + r_j7_flap_frame_zy * x1189))) + sl_j7_pitch_x * x1190 + sl_j7_pitch_y * x1191
-        + sl_j7_pitch_z * x1192;
-    w[1759] = x1205;
-    let x1206 = (-((r_j7_lag_frame_xx * x1187 + r_j7_lag_frame_yx * x1188
-        + r_j7_lag_frame_zx * x1189))) + sl_j7_flap_x * x1190 + sl_j7_flap_y * x1191
-        + sl_j7_flap_z * x1192;
-    w[1760] = x1206;
-    let x1207 = r_seg_6_xz * x1187 + r_seg_6_yz * x1188 + r_seg_6_zz * x1189
-        + sl_j7_lag_x * x1190 + sl_j7_lag_y * x1191 + sl_j7_lag_z * x1192;
-    w[1761] = x1207;
-    let x1208 = (-((r_j6_flap_frame_xy * x1187 + r_j6_flap_frame_yy * x1188
-        + r_j6_flap_frame_zy * x1189))) + sl_j6_pitch_x * x1190 + sl_j6_pitch_y * x1191
-        + sl_j6_pitch_z * x1192;
-    w[1762] = x1208;
-    let x1209 = (-((r_j6_lag_frame_xx * x1187 + r_j6_lag_frame_yx * x1188
-        + r_j6_lag_frame_zx * x1189))) + sl_j6_flap_x * x1190 + sl_j6_flap_y * x1191
-        + sl_j6_flap_z * x1192;
-    w[1763] = x1209;
-    let x1210 = r_seg_5_xz * x1187 + r_seg_5_yz * x1188 + r_seg_5_zz * x1189
-        + sl_j6_lag_x * x1190 + sl_j6_lag_y * x1191 + sl_j6_lag_z * x1192;
-    w[1764] = x1210;
-    let x1211 = (-((r_j5_flap_frame_xy * x1187 + r_j5_flap_frame_yy * x1188
-        + r_j5_flap_frame_zy * x1189))) + sl_j5_pitch_x * x1190 + sl_j5_pitch_y * x1191
-        + sl_j5_pitch_z * x1192;
-    w[1765] = x1211;
-    let x1212 = (-((r_j5_lag_frame_xx * x1187 + r_j5_lag_frame_yx * x1188
-        + r_j5_lag_frame_zx * x1189))) + sl_j5_flap_x * x1190 + sl_j5_flap_y * x1191
-        + sl_j5_flap_z * x1192;
-    w[1766] = x1212;
-    let x1213 = r_seg_4_xz * x1187 + r_seg_4_yz * x1188 + r_seg_4_zz * x1189
-        + sl_j5_lag_x * x1190 + sl_j5_lag_y * x1191 + sl_j5_lag_z * x1192;
-    w[1767] = x1213;
-    let x1214 = (-((r_j4_flap_frame_xy * x1187 + r_j4_flap_frame_yy * x1188
-        + r_j4_flap_frame_zy * x1189))) + sl_j4_pitch_x * x1190 + sl_j4_pitch_y * x1191
-        + sl_j4_pitch_z * x1192;
-    w[1768] = x1214;
-    let x1215 = (-((r_j4_lag_frame_xx * x1187 + r_j4_lag_frame_yx * x1188
-        + r_j4_lag_frame_zx * x1189))) + sl_j4_flap_x * x1190 + sl_j4_flap_y * x1191
-        + sl_j4_flap_z * x1192;
-    w[1769] = x1215;
-    let x1216 = r_seg_3_xz * x1187 + r_seg_3_yz * x1188 + r_seg_3_zz * x1189
-        + sl_j4_lag_x * x1190 + sl_j4_lag_y * x1191 + sl_j4_lag_z * x1192;
-    w[1770] = x1216;
-    let x1217 = (-((r_j3_flap_frame_xy * x1187 + r_j3_flap_frame_yy * x1188
-        + r_j3_flap_frame_zy * x1189))) + sl_j3_pitch_x * x1190 + sl_j3_pitch_y * x1191
-        + sl_j3_pitch_z * x1192;
-    w[1771] = x1217;
-    let x1218 = (-((r_j3_lag_frame_xx * x1187 + r_j3_lag_frame_yx * x1188
-        + r_j3_lag_frame_zx * x1189))) + sl_j3_flap_x * x1190 + sl_j3_flap_y * x1191
-        + sl_j3_flap_z * x1192;
-    w[1772] = x1218;
-    let x1219 = r_seg_2_xz * x1187 + r_seg_2_yz * x1188 + r_seg_2_zz * x1189
-        + sl_j3_lag_x * x1190 + sl_j3_lag_y * x1191 + sl_j3_lag_z * x1192;
-    w[1773] = x1219;
-    let x1220 = (-((r_j2_flap_frame_xy * x1187 + r_j2_flap_frame_yy * x1188
-        + r_j2_flap_frame_zy * x1189))) + sl_j2_pitch_x * x1190 + sl_j2_pitch_y * x1191
-        + sl_j2_pitch_z * x1192;
-    w[1774] = x1220;
-    let x1221 = (-((r_j2_lag_frame_xx * x1187 + r_j2_lag_frame_yx * x1188
-        + r_j2_lag_frame_zx * x1189))) + sl_j2_flap_x * x1190 + sl_j2_flap_y * x1191
-        + sl_j2_flap_z * x1192;
-    w[1775] = x1221;
-    let x1222 = r_seg_1_xz * x1187 + r_seg_1_yz * x1188 + r_seg_1_zz * x1189
-        + sl_j2_lag_x * x1190 + sl_j2_lag_y * x1191 + sl_j2_lag_z * x1192;
-    w[1776] = x1222;
-    let x1223 = (-((r_j1_flap_frame_xy * x1187 + r_j1_flap_frame_yy * x1188
-        + r_j1_flap_frame_zy * x1189))) + sl_j1_pitch_x * x1190 + sl_j1_pitch_z * x1192;
-    w[1777] = x1223;
-    let x1224 = (-((cos_zeta_1 * x1187 + sin_zeta_1 * x1188))) + sl_j1_flap_z * x1192;
-    w[1778] = x1224;
-    let x1225 = x1189 + (-(a * x1190));
-    w[1779] = x1225;
-    // j12_flap: joint force and mass-matrix column
-    let x1226 = (-((r_j12_lag_frame_xx * x403 + r_j12_lag_frame_yx * x406
-        + r_j12_lag_frame_zx * x407))) + sl_j12_flap_z * hc_seg_12_y
-        - sl_j12_flap_y * hc_seg_12_z;
-    w[1780] = x1226;
-    let x1227 = (-((r_j12_lag_frame_xx * x406 + r_j12_lag_frame_yx * x404
-        + r_j12_lag_frame_zx * x408))) + sl_j12_flap_x * hc_seg_12_z
-        - sl_j12_flap_z * hc_seg_12_x;
-    w[1781] = x1227;
-    let x1228 = (-((r_j12_lag_frame_xx * x407 + r_j12_lag_frame_yx * x408
-        + r_j12_lag_frame_zx * x405))) + sl_j12_flap_y * hc_seg_12_x
-        - sl_j12_flap_x * hc_seg_12_y;
-    w[1782] = x1228;
-    let x1229 = sl_j12_flap_x * k14 + r_j12_lag_frame_zx * hc_seg_12_y
-        - r_j12_lag_frame_yx * hc_seg_12_z;
-    w[1783] = x1229;
-    let x1230 = sl_j12_flap_y * k14 + r_j12_lag_frame_xx * hc_seg_12_z
-        - r_j12_lag_frame_zx * hc_seg_12_x;
-    w[1784] = x1230;
-    let x1231 = sl_j12_flap_z * k14 + r_j12_lag_frame_yx * hc_seg_12_x
-        - r_j12_lag_frame_xx * hc_seg_12_y;
-    w[1785] = x1231;
-    let x1232 = r_seg_11_xz * x1226 + r_seg_11_yz * x1227 + r_seg_11_zz * x1228
-        + sl_j12_lag_x * x1229 + sl_j12_lag_y * x1230 + sl_j12_lag_z * x1231;
-    w[1786] = x1232;
-    let x1233 = (-((r_j11_flap_frame_xy * x1226 + r_j11_flap_frame_yy * x1227
-        + r_j11_flap_frame_zy * x1228))) + sl_j11_pitch_x * x1229
-        + sl_j11_pitch_y * x1230 + sl_j11_pitch_z * x1231;
-    w[1787] = x1233;
-    let x1234 = (-((r_j11_lag_frame_xx * x1226 + r_j11_lag_frame_yx * x1227
-        + r_j11_lag_frame_zx * x1228))) + sl_j11_flap_x * x1229 + sl_j11_flap_y * x1230
-        + sl_j11_flap_z * x1231;
-    w[1788] = x1234;
-    let x1235 = r_seg_10_xz * x1226 + r_seg_10_yz * x1227 + r_seg_10_zz * x1228
-        + sl_j11_lag_x * x1229 + sl_j11_lag_y * x1230 + sl_j11_lag_z * x1231;
-    w[1789] = x1235;
-    let x1236 = (-((r_j10_flap_frame_xy * x1226 + r_j10_flap_frame_yy * x1227
-        + r_j10_flap_frame_zy * x1228))) + sl_j10_pitch_x * x1229
-        + sl_j10_pitch_y * x1230 + sl_j10_pitch_z * x1231;
-    w[1790] = x1236;
-    let x1237 = (-((r_j10_lag_frame_xx * x1226 + r_j10_lag_frame_yx * x1227
-        + r_j10_lag_frame_zx * x1228))) + sl_j10_flap_x * x1229 + sl_j10_flap_y * x1230
-        + sl_j10_flap_z * x1231;
-    w[1791] = x1237;
-    let x1238 = r_seg_9_xz * x1226 + r_seg_9_yz * x1227 + r_seg_9_zz * x1228
-        + sl_j10_lag_x * x1229 + sl_j10_lag_y * x1230 + sl_j10_lag_z * x1231;
-    w[1792] = x1238;
-    let x1239 = (-((r_j9_flap_frame_xy * x1226 + r_j9_flap_frame_yy * x1227
-        + r_j9_flap_frame_zy * x1228))) + sl_j9_pitch_x * x1229 + sl_j9_pitch_y * x1230
-        + sl_j9_pitch_z * x1231;
-    w[1793] = x1239;
-    let x1240 = (-((r_j9_lag_frame_xx * x1226 + r_j9_lag_frame_yx * x1227
-        + r_j9_lag_frame_zx * x1228))) + sl_j9_flap_x * x1229 + sl_j9_flap_y * x1230
-        + sl_j9_flap_z * x1231;
-    w[1794] = x1240;
-    let x1241 = r_seg_8_xz * x1226 + r_seg_8_yz * x1227 + r_seg_8_zz * x1228
-        + sl_j9_lag_x * x1229 + sl_j9_lag_y * x1230 + sl_j9_lag_z * x1231;
-    w[1795] = x1241;
-    let x1242 = (-((r_j8_flap_frame_xy * x1226 + r_j8_flap_frame_yy * x1227
-        + r_j8_flap_frame_zy * x1228))) + sl_j8_pitch_x * x1229 + sl_j8_pitch_y * x1230
-        + sl_j8_pitch_z * x1231;
-    w[1796] = x1242;
-    let x1243 = (-((r_j8_lag_frame_xx * x1226 + r_j8_lag_frame_yx * x1227
-        + r_j8_lag_frame_zx * x1228))) + sl_j8_flap_x * x1229 + sl_j8_flap_y * x1230
-        + sl_j8_flap_z * x1231;
-    w[1797] = x1243;
-    let x1244 = r_seg_7_xz * x1226 + r_seg_7_yz * x1227 + r_seg_7_zz * x1228
-        + sl_j8_lag_x * x1229 + sl_j8_lag_y * x1230 + sl_j8_lag_z * x1231;
-    w[1798] = x1244;
-    let x1245 = (-((r_j7_flap_frame_xy * x1226 + r_j7_flap_frame_yy * x1227
-        + r_j7_flap_frame_zy * x1228))) + sl_j7_pitch_x * x1229 + sl_j7_pitch_y * x1230
-        + sl_j7_pitch_z * x1231;
-    w[1799] = x1245;
-    let x1246 = (-((r_j7_lag_frame_xx * x1226 + r_j7_lag_frame_yx * x1227
-        + r_j7_lag_frame_zx * x1228))) + sl_j7_flap_x * x1229 + sl_j7_flap_y * x1230
-        + sl_j7_flap_z * x1231;
-    w[1800] = x1246;
-    let x1247 = r_seg_6_xz * x1226 + r_seg_6_yz * x1227 + r_seg_6_zz * x1228
-        + sl_j7_lag_x * x1229 + sl_j7_lag_y * x1230 + sl_j7_lag_z * x1231;
-    w[1801] = x1247;
-    let x1248 = (-((r_j6_flap_frame_xy * x1226 + r_j6_flap_frame_yy * x1227
-        + r_j6_flap_frame_zy * x1228))) + sl_j6_pitch_x * x1229 + sl_j6_pitch_y * x1230
-        + sl_j6_pitch_z * x1231;
-    w[1802] = x1248;
-    let x1249 = (-((r_j6_lag_frame_xx * x1226 + r_j6_lag_frame_yx * x1227
-        + r_j6_lag_frame_zx * x1228))) + sl_j6_flap_x * x1229 + sl_j6_flap_y * x1230
-        + sl_j6_flap_z * x1231;
-    w[1803] = x1249;
-    let x1250 = r_seg_5_xz * x1226 + r_seg_5_yz * x1227 + r_seg_5_zz * x1228
-        + sl_j6_lag_x * x1229 + sl_j6_lag_y * x1230 + sl_j6_lag_z * x1231;
-    w[1804] = x1250;
-    let x1251 = (-((r_j5_flap_frame_xy * x1226 + r_j5_flap_frame_yy * x1227
-        + r_j5_flap_frame_zy * x1228))) + sl_j5_pitch_x * x1229 + sl_j5_pitch_y * x1230
-        + sl_j5_pitch_z * x1231;
-    w[1805] = x1251;
-    let x1252 = (-((r_j5_lag_frame_xx * x1226 + r_j5_lag_frame_yx * x1227
-        + r_j5_lag_frame_zx * x1228))) + sl_j5_flap_x * x1229 + sl_j5_flap_y * x1230
-        + sl_j5_flap_z * x1231;
-    w[1806] = x1252;
-    let x1253 = r_seg_4_xz * x1226 + r_seg_4_yz * x1227 + r_seg_4_zz * x1228
-        + sl_j5_lag_x * x1229 + sl_j5_lag_y * x1230 + sl_j5_lag_z * x1231;
-    w[1807] = x1253;
-    let x1254 = (-((r_j4_flap_frame_xy * x1226 + r_j4_flap_frame_yy * x1227
-        + r_j4_flap_frame_zy * x1228))) + sl_j4_pitch_x * x1229 + sl_j4_pitch_y * x1230
-        + sl_j4_pitch_z * x1231;
-    w[1808] = x1254;
-    let x1255 = (-((r_j4_lag_frame_xx * x1226 + r_j4_lag_frame_yx * x1227
-        + r_j4_lag_frame_zx * x1228))) + sl_j4_flap_x * x1229 + sl_j4_flap_y * x1230
-        + sl_j4_flap_z * x1231;
-    w[1809] = x1255;
-    let x1256 = r_seg_3_xz * x1226 + r_seg_3_yz * x1227 + r_seg_3_zz * x1228
-        + sl_j4_lag_x * x1229 + sl_j4_lag_y * x1230 + sl_j4_lag_z * x1231;
-    w[1810] = x1256;
-    let x1257 = (-((r_j3_flap_frame_xy * x1226 + r_j3_flap_frame_yy * x1227
-        + r_j3_flap_frame_zy * x1228))) + sl_j3_pitch_x * x1229 + sl_j3_pitch_y * x1230
-        + sl_j3_pitch_z * x1231;
-    w[1811] = x1257;
-    let x1258 = (-((r_j3_lag_frame_xx * x1226 + r_j3_lag_frame_yx * x1227
-        + r_j3_lag_frame_zx * x1228))) + sl_j3_flap_x * x1229 + sl_j3_flap_y * x1230
-        + sl_j3_flap_z * x1231;
-    w[1812] = x1258;
-    let x1259 = r_seg_2_xz * x1226 + r_seg_2_yz * x1227 + r_seg_2_zz * x1228
-        + sl_j3_lag_x * x1229 + sl_j3_lag_y * x1230 + sl_j3_lag_z * x1231;
-    w[1813] = x1259;
-    let x1260 = (-((r_j2_flap_frame_xy * x1226 + r_j2_flap_frame_yy * x1227
-        + r_j2_flap_frame_zy * x1228))) + sl_j2_pitch_x * x1229 + sl_j2_pitch_y * x1230
-        + sl_j2_pitch_z * x1231;
-    w[1814] = x1260;
-    let x1261 = (-((r_j2_lag_frame_xx * x1226 + r_j2_lag_frame_yx * x1227
-        + r_j2_lag_frame_zx * x1228))) + sl_j2_flap_x * x1229 + sl_j2_flap_y * x1230
-        + sl_j2_flap_z * x1231;
-    w[1815] = x1261;
-    let x1262 = r_seg_1_xz * x1226 + r_seg_1_yz * x1227 + r_seg_1_zz * x1228
-        + sl_j2_lag_x * x1229 + sl_j2_lag_y * x1230 + sl_j2_lag_z * x1231;
-    w[1816] = x1262;
-    let x1263 = (-((r_j1_flap_frame_xy * x1226 + r_j1_flap_frame_yy * x1227
-        + r_j1_flap_frame_zy * x1228))) + sl_j1_pitch_x * x1229 + sl_j1_pitch_z * x1231;
-    w[1817] = x1263;
-    let x1264 = (-((cos_zeta_1 * x1226 + sin_zeta_1 * x1227))) + sl_j1_flap_z * x1231;
-    w[1818] = x1264;
-    let x1265 = x1228 + (-(a * x1229));
-    w[1819] = x1265;
-    // j12_pitch: joint force and mass-matrix column
-    let x1266 = (-((r_j12_flap_frame_xy * x403 + r_j12_flap_frame_yy * x406
-        + r_j12_flap_frame_zy * x407))) + sl_j12_pitch_z * hc_seg_12_y
-        - sl_j12_pitch_y * hc_seg_12_z;
-    w[1820] = x1266;
-    let x1267 = (-((r_j12_flap_frame_xy * x406 + r_j12_flap_frame_yy * x404
-        + r_j12_flap_frame_zy * x408))) + sl_j12_pitch_x * hc_seg_12_z
-        - sl_j12_pitch_z * hc_seg_12_x;
-    w[1821] = x1267;
-    let x1268 = (-((r_j12_flap_frame_xy * x407 + r_j12_flap_frame_yy * x408
-        + r_j12_flap_frame_zy * x405))) + sl_j12_pitch_y * hc_seg_12_x
-        - sl_j12_pitch_x * hc_seg_12_y;
-    w[1822] = x1268;
-    let x1269 = sl_j12_pitch_x * k14 + r_j12_flap_frame_zy * hc_seg_12_y
-        - r_j12_flap_frame_yy * hc_seg_12_z;
-    w[1823] = x1269;
-    let x1270 = sl_j12_pitch_y * k14 + r_j12_flap_frame_xy * hc_seg_12_z
-        - r_j12_flap_frame_zy * hc_seg_12_x;
-    w[1824] = x1270;
-    let x1271 = sl_j12_pitch_z * k14 + r_j12_flap_frame_yy * hc_seg_12_x
-        - r_j12_flap_frame_xy * hc_seg_12_y;
-    w[1825] = x1271;
-    let x1272 = (-((r_j12_lag_frame_xx * x1266 + r_j12_lag_frame_yx * x1267
-        + r_j12_lag_frame_zx * x1268))) + sl_j12_flap_x * x1269 + sl_j12_flap_y * x1270
-        + sl_j12_flap_z * x1271;
-    w[1826] = x1272;
-    let x1273 = r_seg_11_xz * x1266 + r_seg_11_yz * x1267 + r_seg_11_zz * x1268
-        + sl_j12_lag_x * x1269 + sl_j12_lag_y * x1270 + sl_j12_lag_z * x1271;
-    w[1827] = x1273;
-    let x1274 = (-((r_j11_flap_frame_xy * x1266 + r_j11_flap_frame_yy * x1267
-        + r_j11_flap_frame_zy * x1268))) + sl_j11_pitch_x * x1269
-        + sl_j11_pitch_y * x1270 + sl_j11_pitch_z * x1271;
-    w[1828] = x1274;
-    let x1275 = (-((r_j11_lag_frame_xx * x1266 + r_j11_lag_frame_yx * x1267
-        + r_j11_lag_frame_zx * x1268))) + sl_j11_flap_x * x1269 + sl_j11_flap_y * x1270
-        + sl_j11_flap_z * x1271;
-    w[1829] = x1275;
-    let x1276 = r_seg_10_xz * x1266 + r_seg_10_yz * x1267 + r_seg_10_zz * x1268
-        + sl_j11_lag_x * x1269 + sl_j11_lag_y * x1270 + sl_j11_lag_z * x1271;
-    w[1830] = x1276;
-    let x1277 = (-((r_j10_flap_frame_xy * x1266 + r_j10_flap_frame_yy * x1267
-        + r_j10_flap_frame_zy * x1268))) + sl_j10_pitch_x * x1269
-        + sl_j10_pitch_y * x1270 + sl_j10_pitch_z * x1271;
-    w[1831] = x1277;
-    let x1278 = (-((r_j10_lag_frame_xx * x1266 + r_j10_lag_frame_yx * x1267
-        + r_j10_lag_frame_zx * x1268))) + sl_j10_flap_x * x1269 + sl_j10_flap_y * x1270
-        + sl_j10_flap_z * x1271;
-    w[1832] = x1278;
-    let x1279 = r_seg_9_xz * x1266 + r_seg_9_yz * x1267 + r_seg_9_zz * x1268
-        + sl_j10_lag_x * x1269 + sl_j10_lag_y * x1270 + sl_j10_lag_z * x1271;
-    w[1833] = x1279;
-    let x1280 = (-((r_j9_flap_frame_xy * x1266 + r_j9_flap_frame_yy * x1267
-        + r_j9_flap_frame_zy * x1268))) + sl_j9_pitch_x * x1269 + sl_j9_pitch_y * x1270
-        + sl_j9_pitch_z * x1271;
-    w[1834] = x1280;
-    let x1281 = (-((r_j9_lag_frame_xx * x1266 + r_j9_lag_frame_yx * x1267
-        + r_j9_lag_frame_zx * x1268))) + sl_j9_flap_x * x1269 + sl_j9_flap_y * x1270
-        + sl_j9_flap_z * x1271;
-    w[1835] = x1281;
-    let x1282 = r_seg_8_xz * x1266 + r_seg_8_yz * x1267 + r_seg_8_zz * x1268
-        + sl_j9_lag_x * x1269 + sl_j9_lag_y * x1270 + sl_j9_lag_z * x1271;
-    w[1836] = x1282;
-    let x1283 = (-((r_j8_flap_frame_xy * x1266 + r_j8_flap_frame_yy * x1267
-        + r_j8_flap_frame_zy * x1268))) + sl_j8_pitch_x * x1269 + sl_j8_pitch_y * x1270
-        + sl_j8_pitch_z * x1271;
-    w[1837] = x1283;
-    let x1284 = (-((r_j8_lag_frame_xx * x1266 + r_j8_lag_frame_yx * x1267
-        + r_j8_lag_frame_zx * x1268))) + sl_j8_flap_x * x1269 + sl_j8_flap_y * x1270
-        + sl_j8_flap_z * x1271;
-    w[1838] = x1284;
-    let x1285 = r_seg_7_xz * x1266 + r_seg_7_yz * x1267 + r_seg_7_zz * x1268
-        + sl_j8_lag_x * x1269 + sl_j8_lag_y * x1270 + sl_j8_lag_z * x1271;
-    w[1839] = x1285;
-    let x1286 = (-((r_j7_flap_frame_xy * x1266 + r_j7_flap_frame_yy * x1267
-        + r_j7_flap_frame_zy * x1268))) + sl_j7_pitch_x * x1269 + sl_j7_pitch_y * x1270
-        + sl_j7_pitch_z * x1271;
-    w[1840] = x1286;
-    let x1287 = (-((r_j7_lag_frame_xx * x1266 + r_j7_lag_frame_yx * x1267
-        + r_j7_lag_frame_zx * x1268))) + sl_j7_flap_x * x1269 + sl_j7_flap_y * x1270
-        + sl_j7_flap_z * x1271;
-    w[1841] = x1287;
-    let x1288 = r_seg_6_xz * x1266 + r_seg_6_yz * x1267 + r_seg_6_zz * x1268
-        + sl_j7_lag_x * x1269 + sl_j7_lag_y * x1270 + sl_j7_lag_z * x1271;
-    w[1842] = x1288;
-    let x1289 = (-((r_j6_flap_frame_xy * x1266 + r_j6_flap_frame_yy * x1267
-        + r_j6_flap_frame_zy * x1268))) + sl_j6_pitch_x * x1269 + sl_j6_pitch_y * x1270
-        + sl_j6_pitch_z * x1271;
-    w[1843] = x1289;
-    let x1290 = (-((r_j6_lag_frame_xx * x1266 + r_j6_lag_frame_yx * x1267
-        + r_j6_lag_frame_zx * x1268))) + sl_j6_flap_x * x1269 + sl_j6_flap_y * x1270
-        + sl_j6_flap_z * x1271;
-    w[1844] = x1290;
-    let x1291 = r_seg_5_xz * x1266 + r_seg_5_yz * x1267 + r_seg_5_zz * x1268
-        + sl_j6_lag_x * x1269 + sl_j6_lag_y * x1270 + sl_j6_lag_z * x1271;
-    w[1845] = x1291;
-    let x1292 = (-((r_j5_flap_frame_xy * x1266 + r_j5_flap_frame_yy * x1267
-        + r_j5_flap_frame_zy * x1268))) + sl_j5_pitch_x * x1269 + sl_j5_pitch_y * x1270
-        + sl_j5_pitch_z * x1271;
-    w[1846] = x1292;
-    let x1293 = (-((r_j5_lag_frame_xx * x1266 + r_j5_lag_frame_yx * x1267
-        + r_j5_lag_frame_zx * x1268))) + sl_j5_flap_x * x1269 + sl_j5_flap_y * x1270
-        + sl_j5_flap_z * x1271;
-    w[1847] = x1293;
-    let x1294 = r_seg_4_xz * x1266 + r_seg_4_yz * x1267 + r_seg_4_zz * x1268
-        + sl_j5_lag_x * x1269 + sl_j5_lag_y * x1270 + sl_j5_lag_z * x1271;
-    w[1848] = x1294;
-    let x1295 = (-((r_j4_flap_frame_xy * x1266 + r_j4_flap_frame_yy * x1267
-        + r_j4_flap_frame_zy * x1268))) + sl_j4_pitch_x * x1269 + sl_j4_pitch_y * x1270
-        + sl_j4_pitch_z * x1271;
-    w[1849] = x1295;
-    let x1296 = (-((r_j4_lag_frame_xx * x1266 + r_j4_lag_frame_yx * x1267
-        + r_j4_lag_frame_zx * x1268))) + sl_j4_flap_x * x1269 + sl_j4_flap_y * x1270
-        + sl_j4_flap_z * x1271;
-    w[1850] = x1296;
-    let x1297 = r_seg_3_xz * x1266 + r_seg_3_yz * x1267 + r_seg_3_zz * x1268
-        + sl_j4_lag_x * x1269 + sl_j4_lag_y * x1270 + sl_j4_lag_z * x1271;
-    w[1851] = x1297;
-    let x1298 = (-((r_j3_flap_frame_xy * x1266 + r_j3_flap_frame_yy * x1267
-        + r_j3_flap_frame_zy * x1268))) + sl_j3_pitch_x * x1269 + sl_j3_pitch_y * x1270
-        + sl_j3_pitch_z * x1271;
-    w[1852] = x1298;
-    let x1299 = (-((r_j3_lag_frame_xx * x1266 + r_j3_lag_frame_yx * x1267
-        + r_j3_lag_frame_zx * x1268))) + sl_j3_flap_x * x1269 + sl_j3_flap_y * x1270
-        + sl_j3_flap_z * x1271;
-    w[1853] = x1299;
-    let x1300 = r_seg_2_xz * x1266 + r_seg_2_yz * x1267 + r_seg_2_zz * x1268
-        + sl_j3_lag_x * x1269 + sl_j3_lag_y * x1270 + sl_j3_lag_z * x1271;
-    w[1854] = x1300;
-    let x1301 = (-((r_j2_flap_frame_xy * x1266 + r_j2_flap_frame_yy * x1267
-        + r_j2_flap_frame_zy * x1268))) + sl_j2_pitch_x * x1269 + sl_j2_pitch_y * x1270
-        + sl_j2_pitch_z * x1271;
-    w[1855] = x1301;
-    let x1302 = (-((r_j2_lag_frame_xx * x1266 + r_j2_lag_frame_yx * x1267
-        + r_j2_lag_frame_zx * x1268))) + sl_j2_flap_x * x1269 + sl_j2_flap_y * x1270
-        + sl_j2_flap_z * x1271;
-    w[1856] = x1302;
-    let x1303 = r_seg_1_xz * x1266 + r_seg_1_yz * x1267 + r_seg_1_zz * x1268
-        + sl_j2_lag_x * x1269 + sl_j2_lag_y * x1270 + sl_j2_lag_z * x1271;
-    w[1857] = x1303;
-    let x1304 = (-((r_j1_flap_frame_xy * x1266 + r_j1_flap_frame_yy * x1267
-        + r_j1_flap_frame_zy * x1268))) + sl_j1_pitch_x * x1269 + sl_j1_pitch_z * x1271;
-    w[1858] = x1304;
-    let x1305 = (-((cos_zeta_1 * x1266 + sin_zeta_1 * x1267))) + sl_j1_flap_z * x1271;
-    w[1859] = x1305;
-    let x1306 = x1268 + (-(a * x1269));
-    w[1860] = x1306;
-    // j13_lag: joint force and mass-matrix column
-    let x1307 = r_seg_12_xz * x397 + r_seg_12_yz * x400 + r_seg_12_zz * x401
-        + sl_j13_lag_z * hc_seg_13_y - sl_j13_lag_y * hc_seg_13_z;
-    w[1861] = x1307;
-    let x1308 = r_seg_12_xz * x400 + r_seg_12_yz * x398 + r_seg_12_zz * x402
-        + sl_j13_lag_x * hc_seg_13_z - sl_j13_lag_z * hc_seg_13_x;
-    w[1862] = x1308;
-    let x1309 = r_seg_12_xz * x401 + r_seg_12_yz * x402 + r_seg_12_zz * x399
-        + sl_j13_lag_y * hc_seg_13_x - sl_j13_lag_x * hc_seg_13_y;
-    w[1863] = x1309;
-    let x1310 = sl_j13_lag_x * k13 + r_seg_12_yz * hc_seg_13_z
-        - r_seg_12_zz * hc_seg_13_y;
-    w[1864] = x1310;
-    let x1311 = sl_j13_lag_y * k13 + r_seg_12_zz * hc_seg_13_x
-        - r_seg_12_xz * hc_seg_13_z;
-    w[1865] = x1311;
-    let x1312 = sl_j13_lag_z * k13 + r_seg_12_xz * hc_seg_13_y
-        - r_seg_12_yz * hc_seg_13_x;
-    w[1866] = x1312;
-    let x1313 = (-((r_j12_flap_frame_xy * x1307 + r_j12_flap_frame_yy * x1308
-        + r_j12_flap_frame_zy * x1309))) + sl_j12_pitch_x * x1310
-        + sl_j12_pitch_y * x1311 + sl_j12_pitch_z * x1312;
-    w[1867] = x1313;
-    let x1314 = (-((r_j12_lag_frame_xx * x1307 + r_j12_lag_frame_yx * x1308
-        + r_j12_lag_frame_zx * x1309))) + sl_j12_flap_x * x1310 + sl_j12_flap_y * x1311
-        + sl_j12_flap_z * x1312;
-    w[1868] = x1314;
-    let x1315 = r_seg_11_xz * x1307 + r_seg_11_yz * x1308 + r_seg_11_zz * x1309
-        + sl_j12_lag_x * x1310 + sl_j12_lag_y * x1311 + sl_j12_lag_z * x1312;
-    w[1869] = x1315;
-    let x1316 = (-((r_j11_flap_frame_xy * x1307 + r_j11_flap_frame_yy * x1308
-        + r_j11_flap_frame_zy * x1309))) + sl_j11_pitch_x * x1310
-        + sl_j11_pitch_y * x1311 + sl_j11_pitch_z * x1312;
-    w[1870] = x1316;
-    let x1317 = (-((r_j11_lag_frame_xx * x1307 + r_j11_lag_frame_yx * x1308
-        + r_j11_lag_frame_zx * x1309))) + sl_j11_flap_x * x1310 + sl_j11_flap_y * x1311
-        + sl_j11_flap_z * x1312;
-    w[1871] = x1317;
-    let x1318 = r_seg_10_xz * x1307 + r_seg_10_yz * x1308 + r_seg_10_zz * x1309
-        + sl_j11_lag_x * x1310 + sl_j11_lag_y * x1311 + sl_j11_lag_z * x1312;
-    w[1872] = x1318;
-    let x1319 = (-((r_j10_flap_frame_xy * x1307 + r_j10_flap_frame_yy * x1308
-        + r_j10_flap_frame_zy * x1309))) + sl_j10_pitch_x * x1310
-        + sl_j10_pitch_y * x1311 + sl_j10_pitch_z * x1312;
-    w[1873] = x1319;
-    let x1320 = (-((r_j10_lag_frame_xx * x1307 + r_j10_lag_frame_yx * x1308
-        + r_j10_lag_frame_zx * x1309))) + sl_j10_flap_x * x1310 + sl_j10_flap_y * x1311
-        + sl_j10_flap_z * x1312;
-    w[1874] = x1320;
-    let x1321 = r_seg_9_xz * x1307 + r_seg_9_yz * x1308 + r_seg_9_zz * x1309
-        + sl_j10_lag_x * x1310 + sl_j10_lag_y * x1311 + sl_j10_lag_z * x1312;
-    w[1875] = x1321;
-    let x1322 = (-((r_j9_flap_frame_xy * x1307 + r_j9_flap_frame_yy * x1308
-        + r_j9_flap_frame_zy * x1309))) + sl_j9_pitch_x * x1310 + sl_j9_pitch_y * x1311
-        + sl_j9_pitch_z * x1312;
-    w[1876] = x1322;
-    let x1323 = (-((r_j9_lag_frame_xx * x1307 + r_j9_lag_frame_yx * x1308
-        + r_j9_lag_frame_zx * x1309))) + sl_j9_flap_x * x1310 + sl_j9_flap_y * x1311
-        + sl_j9_flap_z * x1312;
-    w[1877] = x1323;
-    let x1324 = r_seg_8_xz * x1307 + r_seg_8_yz * x1308 + r_seg_8_zz * x1309
-        + sl_j9_lag_x * x1310 + sl_j9_lag_y * x1311 + sl_j9_lag_z * x1312;
-    w[1878] = x1324;
-    let x1325 = (-((r_j8_flap_frame_xy * x1307 + r_j8_flap_frame_yy * x1308
-        + r_j8_flap_frame_zy * x1309))) + sl_j8_pitch_x * x1310 + sl_j8_pitch_y * x1311
-        + sl_j8_pitch_z * x1312;
-    w[1879] = x1325;
-    let x1326 = (-((r_j8_lag_frame_xx * x1307 + r_j8_lag_frame_yx * x1308
-        + r_j8_lag_frame_zx * x1309))) + sl_j8_flap_x * x1310 + sl_j8_flap_y * x1311
-        + sl_j8_flap_z * x1312;
-    w[1880] = x1326;
-    let x1327 = r_seg_7_xz * x1307 + r_seg_7_yz * x1308 + r_seg_7_zz * x1309
-        + sl_j8_lag_x * x1310 + sl_j8_lag_y * x1311 + sl_j8_lag_z * x1312;
-    w[1881] = x1327;
-    let x1328 = (-((r_j7_flap_frame_xy * x1307 + r_j7_flap_frame_yy * x1308
-        + r_j7_flap_frame_zy * x1309))) + sl_j7_pitch_x * x1310 + sl_j7_pitch_y * x1311
-        + sl_j7_pitch_z * x1312;
-    w[1882] = x1328;
-    let x1329 = (-((r_j7_lag_frame_xx * x1307 + r_j7_lag_frame_yx * x1308
-        + r_j7_lag_frame_zx * x1309))) + sl_j7_flap_x * x1310 + sl_j7_flap_y * x1311
-        + sl_j7_flap_z * x1312;
-    w[1883] = x1329;
-    let x1330 = r_seg_6_xz * x1307 + r_seg_6_yz * x1308 + r_seg_6_zz * x1309
-        + sl_j7_lag_x * x1310 + sl_j7_lag_y * x1311 + sl_j7_lag_z * x1312;
-    w[1884] = x1330;
-    let x1331 = (-((r_j6_flap_frame_xy * x1307 + r_j6_flap_frame_yy * x1308
-        + r_j6_flap_frame_zy * x1309))) + sl_j6_pitch_x * x1310 + sl_j6_pitch_y * x1311
-        + sl_j6_pitch_z * x1312;
-    w[1885] = x1331;
-    let x1332 = (-((r_j6_lag_frame_xx * x1307 + r_j6_lag_frame_yx * x1308
-        + r_j6_lag_frame_zx * x1309))) + sl_j6_flap_x * x1310 + sl_j6_flap_y * x1311
-        + sl_j6_flap_z * x1312;
-    w[1886] = x1332;
-    let x1333 = r_seg_5_xz * x1307 + r_seg_5_yz * x1308 + r_seg_5_zz * x1309
-        + sl_j6_lag_x * x1310 + sl_j6_lag_y * x1311 + sl_j6_lag_z * x1312;
-    w[1887] = x1333;
-    let x1334 = (-((r_j5_flap_frame_xy * x1307 + r_j5_flap_frame_yy * x1308
-        + r_j5_flap_frame_zy * x1309))) + sl_j5_pitch_x * x1310 + sl_j5_pitch_y * x1311
-        + sl_j5_pitch_z * x1312;
-    w[1888] = x1334;
-    let x1335 = (-((r_j5_lag_frame_xx * x1307 + r_j5_lag_frame_yx * x1308
-        + r_j5_lag_frame_zx * x1309))) + sl_j5_flap_x * x1310 + sl_j5_flap_y * x1311
-        + sl_j5_flap_z * x1312;
-    w[1889] = x1335;
-    let x1336 = r_seg_4_xz * x1307 + r_seg_4_yz * x1308 + r_seg_4_zz * x1309
-        + sl_j5_lag_x * x1310 + sl_j5_lag_y * x1311 + sl_j5_lag_z * x1312;
-    w[1890] = x1336;
-    let x1337 = (-((r_j4_flap_frame_xy * x1307 + r_j4_flap_frame_yy * x1308
-        + r_j4_flap_frame_zy * x1309))) + sl_j4_pitch_x * x1310 + sl_j4_pitch_y * x1311
-        + sl_j4_pitch_z * x1312;
-    w[1891] = x1337;
-    let x1338 = (-((r_j4_lag_frame_xx * x1307 + r_j4_lag_frame_yx * x1308
-        + r_j4_lag_frame_zx * x1309))) + sl_j4_flap_x * x1310 + sl_j4_flap_y * x1311
-        + sl_j4_flap_z * x1312;
-    w[1892] = x1338;
-    let x1339 = r_seg_3_xz * x1307 + r_seg_3_yz * x1308 + r_seg_3_zz * x1309
-        + sl_j4_lag_x * x1310 + sl_j4_lag_y * x1311 + sl_j4_lag_z * x1312;
-    w[1893] = x1339;
-    let x1340 = (-((r_j3_flap_frame_xy * x1307 + r_j3_flap_frame_yy * x1308
-        + r_j3_flap_frame_zy * x1309))) + sl_j3_pitch_x * x1310 + sl_j3_pitch_y * x1311
-        + sl_j3_pitch_z * x1312;
-    w[1894] = x1340;
-    let x1341 = (-((r_j3_lag_frame_xx * x1307 + r_j3_lag_frame_yx * x1308
-        + r_j3_lag_frame_zx * x1309))) + sl_j3_flap_x * x1310 + sl_j3_flap_y * x1311
-        + sl_j3_flap_z * x1312;
-    w[1895] = x1341;
-    let x1342 = r_seg_2_xz * x1307 + r_seg_2_yz * x1308 + r_seg_2_zz * x1309
-        + sl_j3_lag_x * x1310 + sl_j3_lag_y * x1311 + sl_j3_lag_z * x1312;
-    w[1896] = x1342;
-    let x1343 = (-((r_j2_flap_frame_xy * x1307 + r_j2_flap_frame_yy * x1308
-        + r_j2_flap_frame_zy * x1309))) + sl_j2_pitch_x * x1310 + sl_j2_pitch_y * x1311
-        + sl_j2_pitch_z * x1312;
-    w[1897] = x1343;
-    let x1344 = (-((r_j2_lag_frame_xx * x1307 + r_j2_lag_frame_yx * x1308
-        + r_j2_lag_frame_zx * x1309))) + sl_j2_flap_x * x1310 + sl_j2_flap_y * x1311
-        + sl_j2_flap_z * x1312;
-    w[1898] = x1344;
-    let x1345 = r_seg_1_xz * x1307 + r_seg_1_yz * x1308 + r_seg_1_zz * x1309
-        + sl_j2_lag_x * x1310 + sl_j2_lag_y * x1311 + sl_j2_lag_z * x1312;
-    w[1899] = x1345;
-    let x1346 = (-((r_j1_flap_frame_xy * x1307 + r_j1_flap_frame_yy * x1308
-        + r_j1_flap_frame_zy * x1309))) + sl_j1_pitch_x * x1310 + sl_j1_pitch_z * x1312;
-    w[1900] = x1346;
-    let x1347 = (-((cos_zeta_1 * x1307 + sin_zeta_1 * x1308))) + sl_j1_flap_z * x1312;
-    w[1901] = x1347;
-    let x1348 = x1309 + (-(a * x1310));
-    w[1902] = x1348;
-    // j13_flap: joint force and mass-matrix column
-    let x1349 = (-((r_j13_lag_frame_xx * x397 + r_j13_lag_frame_yx * x400
-        + r_j13_lag_frame_zx * x401))) + sl_j13_flap_z * hc_seg_13_y
-        - sl_j13_flap_y * hc_seg_13_z;
-    w[1903] = x1349;
-    let x1350 = (-((r_j13_lag_frame_xx * x400 + r_j13_lag_frame_yx * x398
-        + r_j13_lag_frame_zx * x402))) + sl_j13_flap_x * hc_seg_13_z
-        - sl_j13_flap_z * hc_seg_13_x;
-    w[1904] = x1350;
-    let x1351 = (-((r_j13_lag_frame_xx * x401 + r_j13_lag_frame_yx * x402
-        + r_j13_lag_frame_zx * x399))) + sl_j13_flap_y * hc_seg_13_x
-        - sl_j13_flap_x * hc_seg_13_y;
-    w[1905] = x1351;
-    let x1352 = sl_j13_flap_x * k13 + r_j13_lag_frame_zx * hc_seg_13_y
-        - r_j13_lag_frame_yx * hc_seg_13_z;
-    w[1906] = x1352;
-    let x1353 = sl_j13_flap_y * k13 + r_j13_lag_frame_xx * hc_seg_13_z
-        - r_j13_lag_frame_zx * hc_seg_13_x;
-    w[1907] = x1353;
-    let x1354 = sl_j13_flap_z * k13 + r_j13_lag_frame_yx * hc_seg_13_x
-        - r_j13_lag_frame_xx * hc_seg_13_y;
-    w[1908] = x1354;
-    let x1355 = r_seg_12_xz * x1349 + r_seg_12_yz * x1350 + r_seg_12_zz * x1351
-        + sl_j13_lag_x * x1352 + sl_j13_lag_y * x1353 + sl_j13_lag_z * x1354;
-    w[1909] = x1355;
-    let x1356 = (-((r_j12_flap_frame_xy * x1349 + r_j12_flap_frame_yy * x1350
-        + r_j12_flap_frame_zy * x1351))) + sl_j12_pitch_x * x1352
-        + sl_j12_pitch_y * x1353 + sl_j12_pitch_z * x1354;
-    w[1910] = x1356;
-    let x1357 = (-((r_j12_lag_frame_xx * x1349 + r_j12_lag_frame_yx * x1350
-        + r_j12_lag_frame_zx * x1351))) + sl_j12_flap_x * x1352 + sl_j12_flap_y * x1353
-        + sl_j12_flap_z * x1354;
-    w[1911] = x1357;
-    let x1358 = r_seg_11_xz * x1349 + r_seg_11_yz * x1350 + r_seg_11_zz * x1351
-        + sl_j12_lag_x * x1352 + sl_j12_lag_y * x1353 + sl_j12_lag_z * x1354;
-    w[1912] = x1358;
-    let x1359 = (-((r_j11_flap_frame_xy * x1349 + r_j11_flap_frame_yy * x1350
-        + r_j11_flap_frame_zy * x1351))) + sl_j11_pitch_x * x1352
-        + sl_j11_pitch_y * x1353 + sl_j11_pitch_z * x1354;
-    w[1913] = x1359;
-    let x1360 = (-((r_j11_lag_frame_xx * x1349 + r_j11_lag_frame_yx * x1350
-        + r_j11_lag_frame_zx * x1351))) + sl_j11_flap_x * x1352 + sl_j11_flap_y * x1353
-        + sl_j11_flap_z * x1354;
-    w[1914] = x1360;
-    let x1361 = r_seg_10_xz * x1349 + r_seg_10_yz * x1350 + r_seg_10_zz * x1351
-        + sl_j11_lag_x * x1352 + sl_j11_lag_y * x1353 + sl_j11_lag_z * x1354;
-    w[1915] = x1361;
-    let x1362 = (-((r_j10_flap_frame_xy * x1349 + r_j10_flap_frame_yy * x1350
-        + r_j10_flap_frame_zy * x1351))) + sl_j10_pitch_x * x1352
-        + sl_j10_pitch_y * x1353 + sl_j10_pitch_z * x1354;
-    w[1916] = x1362;
-    let x1363 = (-((r_j10_lag_frame_xx * x1349 + r_j10_lag_frame_yx * x1350
-        + r_j10_lag_frame_zx * x1351))) + sl_j10_flap_x * x1352 + sl_j10_flap_y * x1353
-        + sl_j10_flap_z * x1354;
-    w[1917] = x1363;
-    let x1364 = r_seg_9_xz * x1349 + r_seg_9_yz * x1350 + r_seg_9_zz * x1351
-        + sl_j10_lag_x * x1352 + sl_j10_lag_y * x1353 + sl_j10_lag_z * x1354;
-    w[1918] = x1364;
-    let x1365 = (-((r_j9_flap_frame_xy * x1349 + r_j9_flap_frame_yy * x1350
-        + r_j9_flap_frame_zy * x1351))) + sl_j9_pitch_x * x1352 + sl_j9_pitch_y * x1353
-        + sl_j9_pitch_z * x1354;
-    w[1919] = x1365;
-    let x1366 = (-((r_j9_lag_frame_xx * x1349 + r_j9_lag_frame_yx * x1350
-        + r_j9_lag_frame_zx * x1351))) + sl_j9_flap_x * x1352 + sl_j9_flap_y * x1353
-        + sl_j9_flap_z * x1354;
-    w[1920] = x1366;
-    let x1367 = r_seg_8_xz * x1349 + r_seg_8_yz * x1350 + r_seg_8_zz * x1351
-        + sl_j9_lag_x * x1352 + sl_j9_lag_y * x1353 + sl_j9_lag_z * x1354;
-    w[1921] = x1367;
-    let x1368 = (-((r_j8_flap_frame_xy * x1349 + r_j8_flap_frame_yy * x1350
-        + r_j8_flap_frame_zy * x1351))) + sl_j8_pitch_x * x1352 + sl_j8_pitch_y * x1353
-        + sl_j8_pitch_z * x1354;
-    w[1922] = x1368;
-    let x1369 = (-((r_j8_lag_frame_xx * x1349 + r_j8_lag_frame_yx * x1350
-        + r_j8_lag_frame_zx * x1351))) + sl_j8_flap_x * x1352 + sl_j8_flap_y * x1353
-        + sl_j8_flap_z * x1354;
-    w[1923] = x1369;
-    let x1370 = r_seg_7_xz * x1349 + r_seg_7_yz * x1350 + r_seg_7_zz * x1351
-        + sl_j8_lag_x * x1352 + sl_j8_lag_y * x1353 + sl_j8_lag_z * x1354;
-    w[1924] = x1370;
-    let x1371 = (-((r_j7_flap_frame_xy * x1349 + r_j7_flap_frame_yy * x1350
-        + r_j7_flap_frame_zy * x1351))) + sl_j7_pitch_x * x1352 + sl_j7_pitch_y * x1353
-        + sl_j7_pitch_z * x1354;
-    w[1925] = x1371;
-    let x1372 = (-((r_j7_lag_frame_xx * x1349 + r_j7_lag_frame_yx * x1350
-        + r_j7_lag_frame_zx * x1351))) + sl_j7_flap_x * x1352 + sl_j7_flap_y * x1353
-        + sl_j7_flap_z * x1354;
-    w[1926] = x1372;
-    let x1373 = r_seg_6_xz * x1349 + r_seg_6_yz * x1350 + r_seg_6_zz * x1351
-        + sl_j7_lag_x * x1352 + sl_j7_lag_y * x1353 + sl_j7_lag_z * x1354;
-    w[1927] = x1373;
-    let x1374 = (-((r_j6_flap_frame_xy * x1349 + r_j6_flap_frame_yy * x1350
-        + r_j6_flap_frame_zy * x1351))) + sl_j6_pitch_x * x1352 + sl_j6_pitch_y * x1353
-        + sl_j6_pitch_z * x1354;
-    w[1928] = x1374;
-    let x1375 = (-((r_j6_lag_frame_xx * x1349 + r_j6_lag_frame_yx * x1350
-        + r_j6_lag_frame_zx * x1351))) + sl_j6_flap_x * x1352 + sl_j6_flap_y * x1353
-        + sl_j6_flap_z * x1354;
-    w[1929] = x1375;
-    let x1376 = r_seg_5_xz * x1349 + r_seg_5_yz * x1350 + r_seg_5_zz * x1351
-        + sl_j6_lag_x * x1352 + sl_j6_lag_y * x1353 + sl_j6_lag_z * x1354;
-    w[1930] = x1376;
-    let x1377 = (-((r_j5_flap_frame_xy * x1349 + r_j5_flap_frame_yy * x1350
-        + r_j5_flap_frame_zy * x1351))) + sl_j5_pitch_x * x1352 + sl_j5_pitch_y * x1353
-        + sl_j5_pitch_z * x1354;
-    w[1931] = x1377;
-    let x1378 = (-((r_j5_lag_frame_xx * x1349 + r_j5_lag_frame_yx * x1350
-        + r_j5_lag_frame_zx * x1351))) + sl_j5_flap_x * x1352 + sl_j5_flap_y * x1353
-        + sl_j5_flap_z * x1354;
-    w[1932] = x1378;
-    let x1379 = r_seg_4_xz * x1349 + r_seg_4_yz * x1350 + r_seg_4_zz * x1351
-        + sl_j5_lag_x * x1352 + sl_j5_lag_y * x1353 + sl_j5_lag_z * x1354;
-    w[1933] = x1379;
-    let x1380 = (-((r_j4_flap_frame_xy * x1349 + r_j4_flap_frame_yy * x1350
-        + r_j4_flap_frame_zy * x1351))) + sl_j4_pitch_x * x1352 + sl_j4_pitch_y * x1353
-        + sl_j4_pitch_z * x1354;
-    w[1934] = x1380;
-    let x1381 = (-((r_j4_lag_frame_xx * x1349 + r_j4_lag_frame_yx * x1350
-        + r_j4_lag_frame_zx * x1351))) + sl_j4_flap_x * x1352 + sl_j4_flap_y * x1353
-        + sl_j4_flap_z * x1354;
-    w[1935] = x1381;
-    let x1382 = r_seg_3_xz * x1349 + r_seg_3_yz * x1350 + r_seg_3_zz * x1351
-        + sl_j4_lag_x * x1352 + sl_j4_lag_y * x1353 + sl_j4_lag_z * x1354;
-    w[1936] = x1382;
-    let x1383 = (-((r_j3_flap_frame_xy * x1349 + r_j3_flap_frame_yy * x1350
-        + r_j3_flap_frame_zy * x1351))) + sl_j3_pitch_x * x1352 + sl_j3_pitch_y * x1353
-        + sl_j3_pitch_z * x1354;
-    w[1937] = x1383;
-    let x1384 = (-((r_j3_lag_frame_xx * x1349 + r_j3_lag_frame_yx * x1350
-        + r_j3_lag_frame_zx * x1351))) + sl_j3_flap_x * x1352 + sl_j3_flap_y * x1353
-        + sl_j3_flap_z * x1354;
-    w[1938] = x1384;
-    let x1385 = r_seg_2_xz * x1349 + r_seg_2_yz * x1350 + r_seg_2_zz * x1351
-        + sl_j3_lag_x * x1352 + sl_j3_lag_y * x1353 + sl_j3_lag_z * x1354;
-    w[1939] = x1385;
-    let x1386 = (-((r_j2_flap_frame_xy * x1349 + r_j2_flap_frame_yy * x1350
-        + r_j2_flap_frame_zy * x1351))) + sl_j2_pitch_x * x1352 + sl_j2_pitch_y * x1353
-        + sl_j2_pitch_z * x1354;
-    w[1940] = x1386;
-    let x1387 = (-((r_j2_lag_frame_xx * x1349 + r_j2_lag_frame_yx * x1350
-        + r_j2_lag_frame_zx * x1351))) + sl_j2_flap_x * x1352 + sl_j2_flap_y * x1353
-        + sl_j2_flap_z * x1354;
-    w[1941] = x1387;
-    let x1388 = r_seg_1_xz * x1349 + r_seg_1_yz * x1350 + r_seg_1_zz * x1351
-        + sl_j2_lag_x * x1352 + sl_j2_lag_y * x1353 + sl_j2_lag_z * x1354;
-    w[1942] = x1388;
-    let x1389 = (-((r_j1_flap_frame_xy * x1349 + r_j1_flap_frame_yy * x1350
-        + r_j1_flap_frame_zy * x1351))) + sl_j1_pitch_x * x1352 + sl_j1_pitch_z * x1354;
-    w[1943] = x1389;
-    let x1390 = (-((cos_zeta_1 * x1349 + sin_zeta_1 * x1350))) + sl_j1_flap_z * x1354;
-    w[1944] = x1390;
-    let x1391 = x1351 + (-(a * x1352));
-    w[1945] = x1391;
-    // j13_pitch: joint force and mass-matrix column
-    let x1392 = (-((r_j13_flap_frame_xy * x397 + r_j13_flap_frame_yy * x400
-        + r_j13_flap_frame_zy * x401))) + sl_j13_pitch_z * hc_seg_13_y
-        - sl_j13_pitch_y * hc_seg_13_z;
-    w[1946] = x1392;
-    let x1393 = (-((r_j13_flap_frame_xy * x400 + r_j13_flap_frame_yy * x398
-        + r_j13_flap_frame_zy * x402))) + sl_j13_pitch_x * hc_seg_13_z
-        - sl_j13_pitch_z * hc_seg_13_x;
-    w[1947] = x1393;
-    let x1394 = (-((r_j13_flap_frame_xy * x401 + r_j13_flap_frame_yy * x402
-        + r_j13_flap_frame_zy * x399))) + sl_j13_pitch_y * hc_seg_13_x
-        - sl_j13_pitch_x * hc_seg_13_y;
-    w[1948] = x1394;
-    let x1395 = sl_j13_pitch_x * k13 + r_j13_flap_frame_zy * hc_seg_13_y
-        - r_j13_flap_frame_yy * hc_seg_13_z;
-    w[1949] = x1395;
-    let x1396 = sl_j13_pitch_y * k13 + r_j13_flap_frame_xy * hc_seg_13_z
-        - r_j13_flap_frame_zy * hc_seg_13_x;
-    w[1950] = x1396;
-    let x1397 = sl_j13_pitch_z * k13 + r_j13_flap_frame_yy * hc_seg_13_x
-        - r_j13_flap_frame_xy * hc_seg_13_y;
-    w[1951] = x1397;
-    let x1398 = (-((r_j13_lag_frame_xx * x1392 + r_j13_lag_frame_yx * x1393
-        + r_j13_lag_frame_zx * x1394))) + sl_j13_flap_x * x1395 + sl_j13_flap_y * x1396
-        + sl_j13_flap_z * x1397;
-    w[1952] = x1398;
-    let x1399 = r_seg_12_xz * x1392 + r_seg_12_yz * x1393 + r_seg_12_zz * x1394
-        + sl_j13_lag_x * x1395 + sl_j13_lag_y * x1396 + sl_j13_lag_z * x1397;
-    w[1953] = x1399;
-    let x1400 = (-((r_j12_flap_frame_xy * x1392 + r_j12_flap_frame_yy * x1393
-        + r_j12_flap_frame_zy * x1394))) + sl_j12_pitch_x * x1395
-        + sl_j12_pitch_y * x1396 + sl_j12_pitch_z * x1397;
-    w[1954] = x1400;
-    let x1401 = (-((r_j12_lag_frame_xx * x1392 + r_j12_lag_frame_yx * x1393
-        + r_j12_lag_frame_zx * x1394))) + sl_j12_flap_x * x1395 + sl_j12_flap_y * x1396
-        + sl_j12_flap_z * x1397;
-    w[1955] = x1401;
-    let x1402 = r_seg_11_xz * x1392 + r_seg_11_yz * x1393 + r_seg_11_zz * x1394
-        + sl_j12_lag_x * x1395 + sl_j12_lag_y * x1396 + sl_j12_lag_z * x1397;
-    w[1956] = x1402;
-    let x1403 = (-((r_j11_flap_frame_xy * x1392 + r_j11_flap_frame_yy * x1393
-        + r_j11_flap_frame_zy * x1394))) + sl_j11_pitch_x * x1395
-        + sl_j11_pitch_y * x1396 + sl_j11_pitch_z * x1397;
-    w[1957] = x1403;
-    let x1404 = (-((r_j11_lag_frame_xx * x1392 + r_j11_lag_frame_yx * x1393
-        + r_j11_lag_frame_zx * x1394))) + sl_j11_flap_x * x1395 + sl_j11_flap_y * x1396
-        + sl_j11_flap_z * x1397;
-    w[1958] = x1404;
-    let x1405 = r_seg_10_xz * x1392 + r_seg_10_yz * x1393 + r_seg_10_zz * x1394
-        + sl_j11_lag_x * x1395 + sl_j11_lag_y * x1396 + sl_j11_lag_z * x1397;
-    w[1959] = x1405;
-    let x1406 = (-((r_j10_flap_frame_xy * x1392 + r_j10_flap_frame_yy * x1393
-        + r_j10_flap_frame_zy * x1394))) + sl_j10_pitch_x * x1395
-        + sl_j10_pitch_y * x1396 + sl_j10_pitch_z * x1397;
-    w[1960] = x1406;
-    let x1407 = (-((r_j10_lag_frame_xx * x1392 + r_j10_lag_frame_yx * x1393
-        + r_j10_lag_frame_zx * x1394))) + sl_j10_flap_x * x1395 + sl_j10_flap_y * x1396
-        + sl_j10_flap_z * x1397;
-    w[1961] = x1407;
-    let x1408 = r_seg_9_xz * x1392 + r_seg_9_yz * x1393 + r_seg_9_zz * x1394
-        + sl_j10_lag_x * x1395 + sl_j10_lag_y * x1396 + sl_j10_lag_z * x1397;
-    w[1962] = x1408;
-    let x1409 = (-((r_j9_flap_frame_xy * x1392 + r_j9_flap_frame_yy * x1393
-        + r_j9_flap_frame_zy * x1394))) + sl_j9_pitch_x * x1395 + sl_j9_pitch_y * x1396
-        + sl_j9_pitch_z * x1397;
-    w[1963] = x1409;
-    let x1410 = (-((r_j9_lag_frame_xx * x1392 + r_j9_lag_frame_yx * x1393
-        + r_j9_lag_frame_zx * x1394))) + sl_j9_flap_x * x1395 + sl_j9_flap_y * x1396
-        + sl_j9_flap_z * x1397;
-    w[1964] = x1410;
-    let x1411 = r_seg_8_xz * x1392 + r_seg_8_yz * x1393 + r_seg_8_zz * x1394
-        + sl_j9_lag_x * x1395 + sl_j9_lag_y * x1396 + sl_j9_lag_z * x1397;
-    w[1965] = x1411;
-    let x1412 = (-((r_j8_flap_frame_xy * x1392 + r_j8_flap_frame_yy * x1393
-        + r_j8_flap_frame_zy * x1394))) + sl_j8_pitch_x * x1395 + sl_j8_pitch_y * x1396
-        + sl_j8_pitch_z * x1397;
-    w[1966] = x1412;
-    let x1413 = (-((r_j8_lag_frame_xx * x1392 + r_j8_lag_frame_yx * x1393
-        + r_j8_lag_frame_zx * x1394))) + sl_j8_flap_x * x1395 + sl_j8_flap_y * x1396
-        + sl_j8_flap_z * x1397;
-    w[1967] = x1413;
-    let x1414 = r_seg_7_xz * x1392 + r_seg_7_yz * x1393 + r_seg_7_zz * x1394
-        + sl_j8_lag_x * x1395 + sl_j8_lag_y * x1396 + sl_j8_lag_z * x1397;
-    w[1968] = x1414;
-    let x1415 = (-((r_j7_flap_frame_xy * x1392 + r_j7_flap_frame_yy * x1393
-        + r_j7_flap_frame_zy * x1394))) + sl_j7_pitch_x * x1395 + sl_j7_pitch_y * x1396
-        + sl_j7_pitch_z * x1397;
-    w[1969] = x1415;
-    let x1416 = (-((r_j7_lag_frame_xx * x1392 + r_j7_lag_frame_yx * x1393
-        + r_j7_lag_frame_zx * x1394))) + sl_j7_flap_x * x1395 + sl_j7_flap_y * x1396
-        + sl_j7_flap_z * x1397;
-    w[1970] = x1416;
-    let x1417 = r_seg_6_xz * x1392 + r_seg_6_yz * x1393 + r_seg_6_zz * x1394
-        + sl_j7_lag_x * x1395 + sl_j7_lag_y * x1396 + sl_j7_lag_z * x1397;
-    w[1971] = x1417;
-    let x1418 = (-((r_j6_flap_frame_xy * x1392 + r_j6_flap_frame_yy * x1393
-        + r_j6_flap_frame_zy * x1394))) + sl_j6_pitch_x * x1395 + sl_j6_pitch_y * x1396
-        + sl_j6_pitch_z * x1397;
-    w[1972] = x1418;
-    let x1419 = (-((r_j6_lag_frame_xx * x1392 + r_j6_lag_frame_yx * x1393
-        + r_j6_lag_frame_zx * x1394))) + sl_j6_flap_x * x1395 + sl_j6_flap_y * x1396
-        + sl_j6_flap_z * x1397;
-    w[1973] = x1419;
-    let x1420 = r_seg_5_xz * x1392 + r_seg_5_yz * x1393 + r_seg_5_zz * x1394
-        + sl_j6_lag_x * x1395 + sl_j6_lag_y * x1396 + sl_j6_lag_z * x1397;
-    w[1974] = x1420;
-    let x1421 = (-((r_j5_flap_frame_xy * x1392 + r_j5_flap_frame_yy * x1393
-        + r_j5_flap_frame_zy * x1394))) + sl_j5_pitch_x * x1395 + sl_j5_pitch_y * x1396
-        + sl_j5_pitch_z * x1397;
-    w[1975] = x1421;
-    let x1422 = (-((r_j5_lag_frame_xx * x1392 + r_j5_lag_frame_yx * x1393
-        + r_j5_lag_frame_zx * x1394))) + sl_j5_flap_x * x1395 + sl_j5_flap_y * x1396
-        + sl_j5_flap_z * x1397;
-    w[1976] = x1422;
-    let x1423 = r_seg_4_xz * x1392 + r_seg_4_yz * x1393 + r_seg_4_zz * x1394
-        + sl_j5_lag_x * x1395 + sl_j5_lag_y * x1396 + sl_j5_lag_z * x1397;
-    w[1977] = x1423;
-    let x1424 = (-((r_j4_flap_frame_xy * x1392 + r_j4_flap_frame_yy * x1393
-        + r_j4_flap_frame_zy * x1394))) + sl_j4_pitch_x * x1395 + sl_j4_pitch_y * x1396
-        + sl_j4_pitch_z * x1397;
-    w[1978] = x1424;
-    let x1425 = (-((r_j4_lag_frame_xx * x1392 + r_j4_lag_frame_yx * x1393
-        + r_j4_lag_frame_zx * x1394))) + sl_j4_flap_x * x1395 + sl_j4_flap_y * x1396
-        + sl_j4_flap_z * x1397;
-    w[1979] = x1425;
-    let x1426 = r_seg_3_xz * x1392 + r_seg_3_yz * x1393 + r_seg_3_zz * x1394
-        + sl_j4_lag_x * x1395 + sl_j4_lag_y * x1396 + sl_j4_lag_z * x1397;
-    w[1980] = x1426;
-    let x1427 = (-((r_j3_flap_frame_xy * x1392 + r_j3_flap_frame_yy * x1393
-        + r_j3_flap_frame_zy * x1394))) + sl_j3_pitch_x * x1395 + sl_j3_pitch_y * x1396
-        + sl_j3_pitch_z * x1397;
-    w[1981] = x1427;
-    let x1428 = (-((r_j3_lag_frame_xx * x1392 + r_j3_lag_frame_yx * x1393
-        + r_j3_lag_frame_zx * x1394))) + sl_j3_flap_x * x1395 + sl_j3_flap_y * x1396
-        + sl_j3_flap_z * x1397;
-    w[1982] = x1428;
-    let x1429 = r_seg_2_xz * x1392 + r_seg_2_yz * x1393 + r_seg_2_zz * x1394
-        + sl_j3_lag_x * x1395 + sl_j3_lag_y * x1396 + sl_j3_lag_z * x1397;
-    w[1983] = x1429;
-    let x1430 = (-((r_j2_flap_frame_xy * x1392 + r_j2_flap_frame_yy * x1393
-        + r_j2_flap_frame_zy * x1394))) + sl_j2_pitch_x * x1395 + sl_j2_pitch_y * x1396
-        + sl_j2_pitch_z * x1397;
-    w[1984] = x1430;
-    let x1431 = (-((r_j2_lag_frame_xx * x1392 + r_j2_lag_frame_yx * x1393
-        + r_j2_lag_frame_zx * x1394))) + sl_j2_flap_x * x1395 + sl_j2_flap_y * x1396
-        + sl_j2_flap_z * x1397;
-    w[1985] = x1431;
-    let x1432 = r_seg_1_xz * x1392 + r_seg_1_yz * x1393 + r_seg_1_zz * x1394
-        + sl_j2_lag_x * x1395 + sl_j2_lag_y * x1396 + sl_j2_lag_z * x1397;
-    w[1986] = x1432;
-    let x1433 = (-((r_j1_flap_frame_xy * x1392 + r_j1_flap_frame_yy * x1393
-        + r_j1_flap_frame_zy * x1394))) + sl_j1_pitch_x * x1395 + sl_j1_pitch_z * x1397;
-    w[1987] = x1433;
-    let x1434 = (-((cos_zeta_1 * x1392 + sin_zeta_1 * x1393))) + sl_j1_flap_z * x1397;
-    w[1988] = x1434;
-    let x1435 = x1394 + (-(a * x1395));
-    w[1989] = x1435;
-    // j14_lag: joint force and mass-matrix column
-    let x1436 = r_seg_13_xz * x391 + r_seg_13_yz * x394 + r_seg_13_zz * x395
-        + sl_j14_lag_z * hc_seg_14_y - sl_j14_lag_y * hc_seg_14_z;
-    w[1990] = x1436;
-    let x1437 = r_seg_13_xz * x394 + r_seg_13_yz * x392 + r_seg_13_zz * x396
-        + sl_j14_lag_x * hc_seg_14_z - sl_j14_lag_z * hc_seg_14_x;
-    w[1991] = x1437;
-    let x1438 = r_seg_13_xz * x395 + r_seg_13_yz * x396 + r_seg_13_zz * x393
-        + sl_j14_lag_y * hc_seg_14_x - sl_j14_lag_x * hc_seg_14_y;
-    w[1992] = x1438;
-    let x1439 = sl_j14_lag_x * k12 + r_seg_13_yz * hc_seg_14_z
-        - r_seg_13_zz * hc_seg_14_y;
-    w[1993] = x1439;
-    let x1440 = sl_j14_lag_y * k12 + r_seg_13_zz * hc_seg_14_x
-        - r_seg_13_xz * hc_seg_14_z;
-    w[1994] = x1440;
-    let x1441 = sl_j14_lag_z * k12 + r_seg_13_xz * hc_seg_14_y
-        - r_seg_13_yz * hc_seg_14_x;
-    w[1995] = x1441;
-    let x1442 = (-((r_j13_flap_frame_xy * x1436 + r_j13_flap_frame_yy * x1437
-        + r_j13_flap_frame_zy * x1438))) + sl_j13_pitch_x * x1439
-        + sl_j13_pitch_y * x1440 + sl_j13_pitch_z * x1441;
-    w[1996] = x1442;
-    let x1443 = (-((r_j13_lag_frame_xx * x1436 + r_j13_lag_frame_yx * x1437
-        + r_j13_lag_frame_zx * x1438))) + sl_j13_flap_x * x1439 + sl_j13_flap_y * x1440
-        + sl_j13_flap_z * x1441;
-    w[1997] = x1443;
-    let x1444 = r_seg_12_xz * x1436 + r_seg_12_yz * x1437 + r_seg_12_zz * x1438
-        + sl_j13_lag_x * x1439 + sl_j13_lag_y * x1440 + sl_j13_lag_z * x1441;
-    w[1998] = x1444;
-    let x1445 = (-((r_j12_flap_frame_xy * x1436 + r_j12_flap_frame_yy * x1437
-        + r_j12_flap_frame_zy * x1438))) + sl_j12_pitch_x * x1439
-        + sl_j12_pitch_y * x1440 + sl_j12_pitch_z * x1441;
-    w[1999] = x1445;
-    let x1446 = (-((r_j12_lag_frame_xx * x1436 + r_j12_lag_frame_yx * x1437
-        + r_j12_lag_frame_zx * x1438))) + sl_j12_flap_x * x1439 + sl_j12_flap_y * x1440
-        + sl_j12_flap_z * x1441;
-    w[2000] = x1446;
-    let x1447 = r_seg_11_xz * x1436 + r_seg_11_yz * x1437 + r_seg_11_zz * x1438
-        + sl_j12_lag_x * x1439 + sl_j12_lag_y * x1440 + sl_j12_lag_z * x1441;
-    w[2001] = x1447;
-    let x1448 = (-((r_j11_flap_frame_xy * x1436 + r_j11_flap_frame_yy * x1437
-        + r_j11_flap_frame_zy * x1438))) + sl_j11_pitch_x * x1439
-        + sl_j11_pitch_y * x1440 + sl_j11_pitch_z * x1441;
-    w[2002] = x1448;
-    let x1449 = (-((r_j11_lag_frame_xx * x1436 + r_j11_lag_frame_yx * x1437
-        + r_j11_lag_frame_zx * x1438))) + sl_j11_flap_x * x1439 + sl_j11_flap_y * x1440
-        + sl_j11_flap_z * x1441;
-    w[2003] = x1449;
-    let x1450 = r_seg_10_xz * x1436 + r_seg_10_yz * x1437 + r_seg_10_zz * x1438
-        + sl_j11_lag_x * x1439 + sl_j11_lag_y * x1440 + sl_j11_lag_z * x1441;
-    w[2004] = x1450;
-    let x1451 = (-((r_j10_flap_frame_xy * x1436 + r_j10_flap_frame_yy * x1437
-        + r_j10_flap_frame_zy * x1438))) + sl_j10_pitch_x * x1439
-        + sl_j10_pitch_y * x1440 + sl_j10_pitch_z * x1441;
-    w[2005] = x1451;
-    let x1452 = (-((r_j10_lag_frame_xx * x1436 + r_j10_lag_frame_yx * x1437
-        + r_j10_lag_frame_zx * x1438))) + sl_j10_flap_x * x1439 + sl_j10_flap_y * x1440
-        + sl_j10_flap_z * x1441;
-    w[2006] = x1452;
-    let x1453 = r_seg_9_xz * x1436 + r_seg_9_yz * x1437 + r_seg_9_zz * x1438
-        + sl_j10_lag_x * x1439 + sl_j10_lag_y * x1440 + sl_j10_lag_z * x1441;
-    w[2007] = x1453;
-    let x1454 = (-((r_j9_flap_frame_xy * x1436 + r_j9_flap_frame_yy * x1437
-        + r_j9_flap_frame_zy * x1438))) + sl_j9_pitch_x * x1439 + sl_j9_pitch_y * x1440
-        + sl_j9_pitch_z * x1441;
-    w[2008] = x1454;
-    let x1455 = (-((r_j9_lag_frame_xx * x1436 + r_j9_lag_frame_yx * x1437
-        + r_j9_lag_frame_zx * x1438))) + sl_j9_flap_x * x1439 + sl_j9_flap_y * x1440
-        + sl_j9_flap_z * x1441;
-    w[2009] = x1455;
-    let x1456 = r_seg_8_xz * x1436 + r_seg_8_yz * x1437 + r_seg_8_zz * x1438
-        + sl_j9_lag_x * x1439 + sl_j9_lag_y * x1440 + sl_j9_lag_z * x1441;
-    w[2010] = x1456;
-    let x1457 = (-((r_j8_flap_frame_xy * x1436 + r_j8_flap_frame_yy * x1437
-        + r_j8_flap_frame_zy * x1438))) + sl_j8_pitch_x * x1439 + sl_j8_pitch_y * x1440
-        + sl_j8_pitch_z * x1441;
-    w[2011] = x1457;
-    let x1458 = (-((r_j8_lag_frame_xx * x1436 + r_j8_lag_frame_yx * x1437
-        + r_j8_lag_frame_zx * x1438))) + sl_j8_flap_x * x1439 + sl_j8_flap_y * x1440
-        + sl_j8_flap_z * x1441;
-    w[2012] = x1458;
-    let x1459 = r_seg_7_xz * x1436 + r_seg_7_yz * x1437 + r_seg_7_zz * x1438
-        + sl_j8_lag_x * x1439 + sl_j8_lag_y * x1440 + sl_j8_lag_z * x1441;
-    w[2013] = x1459;
-    let x1460 = (-((r_j7_flap_frame_xy * x1436 + r_j7_flap_frame_yy * x1437
-        + r_j7_flap_frame_zy * x1438))) + sl_j7_pitch_x * x1439 + sl_j7_pitch_y * x1440
-        + sl_j7_pitch_z * x1441;
-    w[2014] = x1460;
-    let x1461 = (-((r_j7_lag_frame_xx * x1436 + r_j7_lag_frame_yx * x1437
-        + r_j7_lag_frame_zx * x1438))) + sl_j7_flap_x * x1439 + sl_j7_flap_y * x1440
-        + sl_j7_flap_z * x1441;
-    w[2015] = x1461;
-    let x1462 = r_seg_6_xz * x1436 + r_seg_6_yz * x1437 + r_seg_6_zz * x1438
-        + sl_j7_lag_x * x1439 + sl_j7_lag_y * x1440 + sl_j7_lag_z * x1441;
-    w[2016] = x1462;
-    let x1463 = (-((r_j6_flap_frame_xy * x1436 + r_j6_flap_frame_yy * x1437
-        + r_j6_flap_frame_zy * x1438))) + sl_j6_pitch_x * x1439 + sl_j6_pitch_y * x1440
-        + sl_j6_pitch_z * x1441;
-    w[2017] = x1463;
-    let x1464 = (-((r_j6_lag_frame_xx * x1436 + r_j6_lag_frame_yx * x1437
-        + r_j6_lag_frame_zx * x1438))) + sl_j6_flap_x * x1439 + sl_j6_flap_y * x1440
-        + sl_j6_flap_z * x1441;
-    w[2018] = x1464;
-    let x1465 = r_seg_5_xz * x1436 + r_seg_5_yz * x1437 + r_seg_5_zz * x1438
-        + sl_j6_lag_x * x1439 + sl_j6_lag_y * x1440 + sl_j6_lag_z * x1441;
-    w[2019] = x1465;
-    let x1466 = (-((r_j5_flap_frame_xy * x1436 + r_j5_flap_frame_yy * x1437
-        + r_j5_flap_frame_zy * x1438))) + sl_j5_pitch_x * x1439 + sl_j5_pitch_y * x1440
-        + sl_j5_pitch_z * x1441;
-    w[2020] = x1466;
-    let x1467 = (-((r_j5_lag_frame_xx * x1436 + r_j5_lag_frame_yx * x1437
-        + r_j5_lag_frame_zx * x1438))) + sl_j5_flap_x * x1439 + sl_j5_flap_y * x1440
-        + sl_j5_flap_z * x1441;
-    w[2021] = x1467;
-    let x1468 = r_seg_4_xz * x1436 + r_seg_4_yz * x1437 + r_seg_4_zz * x1438
-        + sl_j5_lag_x * x1439 + sl_j5_lag_y * x1440 + sl_j5_lag_z * x1441;
-    w[2022] = x1468;
-    let x1469 = (-((r_j4_flap_frame_xy * x1436 + r_j4_flap_frame_yy * x1437
-        + r_j4_flap_frame_zy * x1438))) + sl_j4_pitch_x * x1439 + sl_j4_pitch_y * x1440
-        + sl_j4_pitch_z * x1441;
-    w[2023] = x1469;
-    let x1470 = (-((r_j4_lag_frame_xx * x1436 + r_j4_lag_frame_yx * x1437
-        + r_j4_lag_frame_zx * x1438))) + sl_j4_flap_x * x1439 + sl_j4_flap_y * x1440
-        + sl_j4_flap_z * x1441;
-    w[2024] = x1470;
-    let x1471 = r_seg_3_xz * x1436 + r_seg_3_yz * x1437 + r_seg_3_zz * x1438
-        + sl_j4_lag_x * x1439 + sl_j4_lag_y * x1440 + sl_j4_lag_z * x1441;
-    w[2025] = x1471;
-    let x1472 = (-((r_j3_flap_frame_xy * x1436 + r_j3_flap_frame_yy * x1437
-        + r_j3_flap_frame_zy * x1438))) + sl_j3_pitch_x * x1439 + sl_j3_pitch_y * x1440
-        + sl_j3_pitch_z * x1441;
-    w[2026] = x1472;
-    let x1473 = (-((r_j3_lag_frame_xx * x1436 + r_j3_lag_frame_yx * x1437
-        + r_j3_lag_frame_zx * x1438))) + sl_j3_flap_x * x1439 + sl_j3_flap_y * x1440
-        + sl_j3_flap_z * x1441;
-    w[2027] = x1473;
-    let x1474 = r_seg_2_xz * x1436 + r_seg_2_yz * x1437 + r_seg_2_zz * x1438
-        + sl_j3_lag_x * x1439 + sl_j3_lag_y * x1440 + sl_j3_lag_z * x1441;
-    w[2028] = x1474;
-    let x1475 = (-((r_j2_flap_frame_xy * x1436 + r_j2_flap_frame_yy * x1437
-        + r_j2_flap_frame_zy * x1438))) + sl_j2_pitch_x * x1439 + sl_j2_pitch_y * x1440
-        + sl_j2_pitch_z * x1441;
-    w[2029] = x1475;
-    let x1476 = (-((r_j2_lag_frame_xx * x1436 + r_j2_lag_frame_yx * x1437
-        + r_j2_lag_frame_zx * x1438))) + sl_j2_flap_x * x1439 + sl_j2_flap_y * x1440
-        + sl_j2_flap_z * x1441;
-    w[2030] = x1476;
-    let x1477 = r_seg_1_xz * x1436 + r_seg_1_yz * x1437 + r_seg_1_zz * x1438
-        + sl_j2_lag_x * x1439 + sl_j2_lag_y * x1440 + sl_j2_lag_z * x1441;
-    w[2031] = x1477;
-    let x1478 = (-((r_j1_flap_frame_xy * x1436 + r_j1_flap_frame_yy * x1437
-        + r_j1_flap_frame_zy * x1438))) + sl_j1_pitch_x * x1439 + sl_j1_pitch_z * x1441;
-    w[2032] = x1478;
-    let x1479 = (-((cos_zeta_1 * x1436 + sin_zeta_1 * x1437))) + sl_j1_flap_z * x1441;
-    w[2033] = x1479;
-    let x1480 = x1438 + (-(a * x1439));
-    w[2034] = x1480;
-    // j14_flap: joint force and mass-matrix column
-    let x1481 = (-((r_j14_lag_frame_xx * x391 + r_j14_lag_frame_yx * x394
-        + r_j14_lag_frame_zx * x395))) + sl_j14_flap_z * hc_seg_14_y
-        - sl_j14_flap_y * hc_seg_14_z;
-    w[2035] = x1481;
-    let x1482 = (-((r_j14_lag_frame_xx * x394 + r_j14_lag_frame_yx * x392
-        + r_j14_lag_frame_zx * x396))) + sl_j14_flap_x * hc_seg_14_z
-        - sl_j14_flap_z * hc_seg_14_x;
-    w[2036] = x1482;
-    let x1483 = (-((r_j14_lag_frame_xx * x395 + r_j14_lag_frame_yx * x396
-        + r_j14_lag_frame_zx * x393))) + sl_j14_flap_y * hc_seg_14_x
-        - sl_j14_flap_x * hc_seg_14_y;
-    w[2037] = x1483;
-    let x1484 = sl_j14_flap_x * k12 + r_j14_lag_frame_zx * hc_seg_14_y
-        - r_j14_lag_frame_yx * hc_seg_14_z;
-    w[2038] = x1484;
-    let x1485 = sl_j14_flap_y * k12 + r_j14_lag_frame_xx * hc_seg_14_z
-        - r_j14_lag_frame_zx * hc_seg_14_x;
-    w[2039] = x1485;
-    let x1486 = sl_j14_flap_z * k12 + r_j14_lag_frame_yx * hc_seg_14_x
-        - r_j14_lag_frame_xx * hc_seg_14_y;
-    w[2040] = x1486;
-    let x1487 = r_seg_13_xz * x1481 + r_seg_13_yz * x1482 + r_seg_13_zz * x1483
-        + sl_j14_lag_x * x1484 + sl_j14_lag_y * x1485 + sl_j14_lag_z * x1486;
-    w[2041] = x1487;
-    let x1488 = (-((r_j13_flap_frame_xy * x1481 + r_j13_flap_frame_yy * x1482
-        + r_j13_flap_frame_zy * x1483))) + sl_j13_pitch_x * x1484
-        + sl_j13_pitch_y * x1485 + sl_j13_pitch_z * x1486;
-    w[2042] = x1488;
-    let x1489 = (-((r_j13_lag_frame_xx * x1481 + r_j13_lag_frame_yx * x1482
-        + r_j13_lag_frame_zx * x1483))) + sl_j13_flap_x * x1484 + sl_j13_flap_y * x1485
-        + sl_j13_flap_z * x1486;
-    w[2043] = x1489;
-    let x1490 = r_seg_12_xz * x1481 + r_seg_12_yz * x1482 + r_seg_12_zz * x1483
-        + sl_j13_lag_x * x1484 + sl_j13_lag_y * x1485 + sl_j13_lag_z * x1486;
-    w[2044] = x1490;
-    let x1491 = (-((r_j12_flap_frame_xy * x1481 + r_j12_flap_frame_yy * x1482
-        + r_j12_flap_frame_zy * x1483))) + sl_j12_pitch_x * x1484
-        + sl_j12_pitch_y * x1485 + sl_j12_pitch_z * x1486;
-    w[2045] = x1491;
-    let x1492 = (-((r_j12_lag_frame_xx * x1481 + r_j12_lag_frame_yx * x1482
-        + r_j12_lag_frame_zx * x1483))) + sl_j12_flap_x * x1484 + sl_j12_flap_y * x1485
-        + sl_j12_flap_z * x1486;
-    w[2046] = x1492;
-    let x1493 = r_seg_11_xz * x1481 + r_seg_11_yz * x1482 + r_seg_11_zz * x1483
-        + sl_j12_lag_x * x1484 + sl_j12_lag_y * x1485 + sl_j12_lag_z * x1486;
-    w[2047] = x1493;
-    let x1494 = (-((r_j11_flap_frame_xy * x1481 + r_j11_flap_frame_yy * x1482
-        + r_j11_flap_frame_zy * x1483))) + sl_j11_pitch_x * x1484
-        + sl_j11_pitch_y * x1485 + sl_j11_pitch_z * x1486;
-    w[2048] = x1494;
-    let x1495 = (-((r_j11_lag_frame_xx * x1481 + r_j11_lag_frame_yx * x1482
-        + r_j11_lag_frame_zx * x1483))) + sl_j11_flap_x * x1484 + sl_j11_flap_y * x1485
-        + sl_j11_flap_z * x1486;
-    w[2049] = x1495;
-    let x1496 = r_seg_10_xz * x1481 + r_seg_10_yz * x1482 + r_seg_10_zz * x1483
-        + sl_j11_lag_x * x1484 + sl_j11_lag_y * x1485 + sl_j11_lag_z * x1486;
-    w[2050] = x1496;
-    let x1497 = (-((r_j10_flap_frame_xy * x1481 + r_j10_flap_frame_yy * x1482
-        + r_j10_flap_frame_zy * x1483))) + sl_j10_pitch_x * x1484
-        + sl_j10_pitch_y * x1485 + sl_j10_pitch_z * x1486;
-    w[2051] = x1497;
-    let x1498 = (-((r_j10_lag_frame_xx * x1481 + r_j10_lag_frame_yx * x1482
-        + r_j10_lag_frame_zx * x1483))) + sl_j10_flap_x * x1484 + sl_j10_flap_y * x1485
-        + sl_j10_flap_z * x1486;
-    w[2052] = x1498;
-    let x1499 = r_seg_9_xz * x1481 + r_seg_9_yz * x1482 + r_seg_9_zz * x1483
-        + sl_j10_lag_x * x1484 + sl_j10_lag_y * x1485 + sl_j10_lag_z * x1486;
-    w[2053] = x1499;
-    let x1500 = (-((r_j9_flap_frame_xy * x1481 + r_j9_flap_frame_yy * x1482
-        + r_j9_flap_frame_zy * x1483))) + sl_j9_pitch_x * x1484 + sl_j9_pitch_y * x1485
-        + sl_j9_pitch_z * x1486;
-    w[2054] = x1500;
-    let x1501 = (-((r_j9_lag_frame_xx * x1481 + r_j9_lag_frame_yx * x1482
-        + r_j9_lag_frame_zx * x1483))) + sl_j9_flap_x * x1484 + sl_j9_flap_y * x1485
-        + sl_j9_flap_z * x1486;
-    w[2055] = x1501;
-    let x1502 = r_seg_8_xz * x1481 + r_seg_8_yz * x1482 + r_seg_8_zz * x1483
-        + sl_j9_lag_x * x1484 + sl_j9_lag_y * x1485 + sl_j9_lag_z * x1486;
-    w[2056] = x1502;
-    let x1503 = (-((r_j8_flap_frame_xy * x1481 + r_j8_flap_frame_yy * x1482
-        + r_j8_flap_frame_zy * x1483))) + sl_j8_pitch_x * x1484 + sl_j8_pitch_y * x1485
-        + sl_j8_pitch_z * x1486;
-    w[2057] = x1503;
-    let x1504 = (-((r_j8_lag_frame_xx * x1481 + r_j8_lag_frame_yx * x1482
-        + r_j8_lag_frame_zx * x1483))) + sl_j8_flap_x * x1484 + sl_j8_flap_y * x1485
-        + sl_j8_flap_z * x1486;
-    w[2058] = x1504;
-    let x1505 = r_seg_7_xz * x1481 + r_seg_7_yz * x1482 + r_seg_7_zz * x1483
-        + sl_j8_lag_x * x1484 + sl_j8_lag_y * x1485 + sl_j8_lag_z * x1486;
-    w[2059] = x1505;
-    let x1506 = (-((r_j7_flap_frame_xy * x1481 + r_j7_flap_frame_yy * x1482
-        + r_j7_flap_frame_zy * x1483))) + sl_j7_pitch_x * x1484 + sl_j7_pitch_y * x1485
-        + sl_j7_pitch_z * x1486;
-    w[2060] = x1506;
-    let x1507 = (-((r_j7_lag_frame_xx * x1481 + r_j7_lag_frame_yx * x1482
-        + r_j7_lag_frame_zx * x1483))) + sl_j7_flap_x * x1484 + sl_j7_flap_y * x1485
-        + sl_j7_flap_z * x1486;
-    w[2061] = x1507;
-    let x1508 = r_seg_6_xz * x1481 + r_seg_6_yz * x1482 + r_seg_6_zz * x1483
-        + sl_j7_lag_x * x1484 + sl_j7_lag_y * x1485 + sl_j7_lag_z * x1486;
-    w[2062] = x1508;
-    let x1509 = (-((r_j6_flap_frame_xy * x1481 + r_j6_flap_frame_yy * x1482
-        + r_j6_flap_frame_zy * x1483))) + sl_j6_pitch_x * x1484 + sl_j6_pitch_y * x1485
-        + sl_j6_pitch_z * x1486;
-    w[2063] = x1509;
-    let x1510 = (-((r_j6_lag_frame_xx * x1481 + r_j6_lag_frame_yx * x1482
-        + r_j6_lag_frame_zx * x1483))) + sl_j6_flap_x * x1484 + sl_j6_flap_y * x1485
-        + sl_j6_flap_z * x1486;
-    w[2064] = x1510;
-    let x1511 = r_seg_5_xz * x1481 + r_seg_5_yz * x1482 + r_seg_5_zz * x1483
-        + sl_j6_lag_x * x1484 + sl_j6_lag_y * x1485 + sl_j6_lag_z * x1486;
-    w[2065] = x1511;
-    let x1512 = (-((r_j5_flap_frame_xy * x1481 + r_j5_flap_frame_yy * x1482
-        + r_j5_flap_frame_zy * x1483))) + sl_j5_pitch_x * x1484 + sl_j5_pitch_y * x1485
-        + sl_j5_pitch_z * x1486;
-    w[2066] = x1512;
-    let x1513 = (-((r_j5_lag_frame_xx * x1481 + r_j5_lag_frame_yx * x1482
-        + r_j5_lag_frame_zx * x1483))) + sl_j5_flap_x * x1484 + sl_j5_flap_y * x1485
-        + sl_j5_flap_z * x1486;
-    w[2067] = x1513;
-    let x1514 = r_seg_4_xz * x1481 + r_seg_4_yz * x1482 + r_seg_4_zz * x1483
-        + sl_j5_lag_x * x1484 + sl_j5_lag_y * x1485 + sl_j5_lag_z * x1486;
-    w[2068] = x1514;
-    let x1515 = (-((r_j4_flap_frame_xy * x1481 + r_j4_flap_frame_yy * x1482
-        + r_j4_flap_frame_zy * x1483))) + sl_j4_pitch_x * x1484 + sl_j4_pitch_y * x1485
-        + sl_j4_pitch_z * x1486;
-    w[2069] = x1515;
-    let x1516 = (-((r_j4_lag_frame_xx * x1481 + r_j4_lag_frame_yx * x1482
-        + r_j4_lag_frame_zx * x1483))) + sl_j4_flap_x * x1484 + sl_j4_flap_y * x1485
-        + sl_j4_flap_z * x1486;
-    w[2070] = x1516;
-    let x1517 = r_seg_3_xz * x1481 + r_seg_3_yz * x1482 + r_seg_3_zz * x1483
-        + sl_j4_lag_x * x1484 + sl_j4_lag_y * x1485 + sl_j4_lag_z * x1486;
-    w[2071] = x1517;
-    let x1518 = (-((r_j3_flap_frame_xy * x1481 + r_j3_flap_frame_yy * x1482
-        + r_j3_flap_frame_zy * x1483))) + sl_j3_pitch_x * x1484 + sl_j3_pitch_y * x1485
-        + sl_j3_pitch_z * x1486;
-    w[2072] = x1518;
-    let x1519 = (-((r_j3_lag_frame_xx * x1481 + r_j3_lag_frame_yx * x1482
-        + r_j3_lag_frame_zx * x1483))) + sl_j3_flap_x * x1484 + sl_j3_flap_y * x1485
-        + sl_j3_flap_z * x1486;
-    w[2073] = x1519;
-    let x1520 = r_seg_2_xz * x1481 + r_seg_2_yz * x1482 + r_seg_2_zz * x1483
-        + sl_j3_lag_x * x1484 + sl_j3_lag_y * x1485 + sl_j3_lag_z * x1486;
-    w[2074] = x1520;
-    let x1521 = (-((r_j2_flap_frame_xy * x1481 + r_j2_flap_frame_yy * x1482
-        + r_j2_flap_frame_zy * x1483))) + sl_j2_pitch_x * x1484 + sl_j2_pitch_y * x1485
-        + sl_j2_pitch_z * x1486;
-    w[2075] = x1521;
-    let x1522 = (-((r_j2_lag_frame_xx * x1481 + r_j2_lag_frame_yx * x1482
-        + r_j2_lag_frame_zx * x1483))) + sl_j2_flap_x * x1484 + sl_j2_flap_y * x1485
-        + sl_j2_flap_z * x1486;
-    w[2076] = x1522;
-    let x1523 = r_seg_1_xz * x1481 + r_seg_1_yz * x1482 + r_seg_1_zz * x1483
-        + sl_j2_lag_x * x1484 + sl_j2_lag_y * x1485 + sl_j2_lag_z * x1486;
-    w[2077] = x1523;
-    let x1524 = (-((r_j1_flap_frame_xy * x1481 + r_j1_flap_frame_yy * x1482
-        + r_j1_flap_frame_zy * x1483))) + sl_j1_pitch_x * x1484 + sl_j1_pitch_z * x1486;
-    w[2078] = x1524;
-    let x1525 = (-((cos_zeta_1 * x1481 + sin_zeta_1 * x1482))) + sl_j1_flap_z * x1486;
-    w[2079] = x1525;
-    let x1526 = x1483 + (-(a * x1484));
-    w[2080] = x1526;
-    // j14_pitch: joint force and mass-matrix column
-    let x1527 = (-((r_j14_flap_frame_xy * x391 + r_j14_flap_frame_yy * x394
-        + r_j14_flap_frame_zy * x395))) + sl_j14_pitch_z * hc_seg_14_y
-        - sl_j14_pitch_y * hc_seg_14_z;
-    w[2081] = x1527;
-}
-/// Part 3 of 3 of [`mass_matrix_and_forces_with`].
-#[inline(never)]
-#[allow(non_snake_case, unused_variables, clippy::all)]
-fn mass_matrix_and_forces_with_part2(
-    constants_: &Constants,
-    _t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-    w: &mut [f64; 2082],
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let p = &constants_.params;
-    let Params { Omega, L, a, g, c_joint, .. } = *p;
-    let zeta_1 = q[0];
-    let beta_1 = q[1];
-    let theta_1 = q[2];
-    let zeta_2 = q[3];
-    let beta_2 = q[4];
-    let theta_2 = q[5];
-    let zeta_3 = q[6];
-    let beta_3 = q[7];
-    let theta_3 = q[8];
-    let zeta_4 = q[9];
-    let beta_4 = q[10];
-    let theta_4 = q[11];
-    let zeta_5 = q[12];
-    let beta_5 = q[13];
-    let theta_5 = q[14];
-    let zeta_6 = q[15];
-    let beta_6 = q[16];
-    let theta_6 = q[17];
-    let zeta_7 = q[18];
-    let beta_7 = q[19];
-    let theta_7 = q[20];
-    let zeta_8 = q[21];
-    let beta_8 = q[22];
-    let theta_8 = q[23];
-    let zeta_9 = q[24];
-    let beta_9 = q[25];
-    let theta_9 = q[26];
-    let zeta_10 = q[27];
-    let beta_10 = q[28];
-    let theta_10 = q[29];
-    let zeta_11 = q[30];
-    let beta_11 = q[31];
-    let theta_11 = q[32];
-    let zeta_12 = q[33];
-    let beta_12 = q[34];
-    let theta_12 = q[35];
-    let zeta_13 = q[36];
-    let beta_13 = q[37];
-    let theta_13 = q[38];
-    let zeta_14 = q[39];
-    let beta_14 = q[40];
-    let theta_14 = q[41];
-    let zeta_15 = q[42];
-    let beta_15 = q[43];
-    let theta_15 = q[44];
-    let zeta_16 = q[45];
-    let beta_16 = q[46];
-    let theta_16 = q[47];
-    let zeta_17 = q[48];
-    let beta_17 = q[49];
-    let theta_17 = q[50];
-    let zeta_18 = q[51];
-    let beta_18 = q[52];
-    let theta_18 = q[53];
-    let zeta_19 = q[54];
-    let beta_19 = q[55];
-    let theta_19 = q[56];
-    let zeta_20 = q[57];
-    let beta_20 = q[58];
-    let theta_20 = q[59];
-    let zeta_1_dot = qd[0];
-    let beta_1_dot = qd[1];
-    let theta_1_dot = qd[2];
-    let zeta_2_dot = qd[3];
-    let beta_2_dot = qd[4];
-    let theta_2_dot = qd[5];
-    let zeta_3_dot = qd[6];
-    let beta_3_dot = qd[7];
-    let theta_3_dot = qd[8];
-    let zeta_4_dot = qd[9];
-    let beta_4_dot = qd[10];
-    let theta_4_dot = qd[11];
-    let zeta_5_dot = qd[12];
-    let beta_5_dot = qd[13];
-    let theta_5_dot = qd[14];
-    let zeta_6_dot = qd[15];
-    let beta_6_dot = qd[16];
-    let theta_6_dot = qd[17];
-    let zeta_7_dot = qd[18];
-    let beta_7_dot = qd[19];
-    let theta_7_dot = qd[20];
-    let zeta_8_dot = qd[21];
-    let beta_8_dot = qd[22];
-    let theta_8_dot = qd[23];
-    let zeta_9_dot = qd[24];
-    let beta_9_dot = qd[25];
-    let theta_9_dot = qd[26];
-    let zeta_10_dot = qd[27];
-    let beta_10_dot = qd[28];
-    let theta_10_dot = qd[29];
-    let zeta_11_dot = qd[30];
-    let beta_11_dot = qd[31];
-    let theta_11_dot = qd[32];
-    let zeta_12_dot = qd[33];
-    let beta_12_dot = qd[34];
-    let theta_12_dot = qd[35];
-    let zeta_13_dot = qd[36];
-    let beta_13_dot = qd[37];
-    let theta_13_dot = qd[38];
-    let zeta_14_dot = qd[39];
-    let beta_14_dot = qd[40];
-    let theta_14_dot = qd[41];
-    let zeta_15_dot = qd[42];
-    let beta_15_dot = qd[43];
-    let theta_15_dot = qd[44];
-    let zeta_16_dot = qd[45];
-    let beta_16_dot = qd[46];
-    let theta_16_dot = qd[47];
-    let zeta_17_dot = qd[48];
-    let beta_17_dot = qd[49];
-    let theta_17_dot = qd[50];
-    let zeta_18_dot = qd[51];
-    let beta_18_dot = qd[52];
-    let theta_18_dot = qd[53];
-    let zeta_19_dot = qd[54];
-    let beta_19_dot = qd[55];
-    let theta_19_dot = qd[56];
-    let zeta_20_dot = qd[57];
-    let beta_20_dot = qd[58];
-    let theta_20_dot = qd[59];
-    let k0 = constants_.k0;
-    let k1 = constants_.k1;
-    let k2 = constants_.k2;
-    let k3 = constants_.k3;
-    let k4 = constants_.k4;
-    let k5 = constants_.k5;
-    let k6 = constants_.k6;
-    let k7 = constants_.k7;
-    let k8 = constants_.k8;
-    let k9 = constants_.k9;
-    let k10 = constants_.k10;
-    let k11 = constants_.k11;
-    let k12 = constants_.k12;
-    let k13 = constants_.k13;
-    let k14 = constants_.k14;
-    let k15 = constants_.k15;
-    let k16 = constants_.k16;
-    let k17 = constants_.k17;
-    let k18 = constants_.k18;
-    let k19 = constants_.k19;
-    let k20 = constants_.k20;
-    let k21 = constants_.k21;
-    let k22 = constants_.k22;
-    let k23 = constants_.k23;
-    let k24 = constants_.k24;
-    let k25 = constants_.k25;
-    let k26 = constants_.k26;
-    let k27 = constants_.k27;
-    let k28 = constants_.k28;
-    let k29 = constants_.k29;
-    let [cos_zeta_1, sin_zeta_1, r_j1_flap_frame_xy, r_j1_flap_frame_yy,
-    r_j1_flap_frame_zy, sl_j1_flap_z, r_seg_1_xz, r_seg_1_yz, r_seg_1_zz, sl_j1_pitch_x,
-    sl_j1_pitch_z, r_j2_lag_frame_xx, r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x,
-    sl_j2_lag_y, sl_j2_lag_z, r_j2_flap_frame_xy, r_j2_flap_frame_yy, r_j2_flap_frame_zy,
-    sl_j2_flap_x, sl_j2_flap_y, sl_j2_flap_z, r_seg_2_xz, r_seg_2_yz, r_seg_2_zz,
-    sl_j2_pitch_x, sl_j2_pitch_y, sl_j2_pitch_z, r_j3_lag_frame_xx, r_j3_lag_frame_yx,
-    r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y, sl_j3_lag_z, r_j3_flap_frame_xy,
-    r_j3_flap_frame_yy, r_j3_flap_frame_zy, sl_j3_flap_x, sl_j3_flap_y, sl_j3_flap_z,
-    r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_pitch_x, sl_j3_pitch_y, sl_j3_pitch_z,
-    r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx, sl_j4_lag_x, sl_j4_lag_y,
-    sl_j4_lag_z, r_j4_flap_frame_xy, r_j4_flap_frame_yy, r_j4_flap_frame_zy,
-    sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz,
-    sl_j4_pitch_x, sl_j4_pitch_y, sl_j4_pitch_z, r_j5_lag_frame_xx, r_j5_lag_frame_yx,
-    r_j5_lag_frame_zx, sl_j5_lag_x, sl_j5_lag_y, sl_j5_lag_z, r_j5_flap_frame_xy,
-    r_j5_flap_frame_yy, r_j5_flap_frame_zy, sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z,
-    r_seg_5_xz, r_seg_5_yz, r_seg_5_zz, sl_j5_pitch_x, sl_j5_pitch_y, sl_j5_pitch_z,
-    r_j6_lag_frame_xx, r_j6_lag_frame_yx, r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y,
-    sl_j6_lag_z, r_j6_flap_frame_xy, r_j6_flap_frame_yy, r_j6_flap_frame_zy,
-    sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz,
-    sl_j6_pitch_x, sl_j6_pitch_y, sl_j6_pitch_z, r_j7_lag_frame_xx, r_j7_lag_frame_yx,
-    r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z, r_j7_flap_frame_xy,
-    r_j7_flap_frame_yy, r_j7_flap_frame_zy, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z,
-    r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_pitch_x, sl_j7_pitch_y, sl_j7_pitch_z,
-    r_j8_lag_frame_xx, r_j8_lag_frame_yx, r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y,
-    sl_j8_lag_z, r_j8_flap_frame_xy, r_j8_flap_frame_yy, r_j8_flap_frame_zy,
-    sl_j8_flap_x, sl_j8_flap_y, sl_j8_flap_z, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz,
-    sl_j8_pitch_x, sl_j8_pitch_y, sl_j8_pitch_z, r_j9_lag_frame_xx, r_j9_lag_frame_yx,
-    r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, r_j9_flap_frame_xy,
-    r_j9_flap_frame_yy, r_j9_flap_frame_zy, sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z,
-    r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z,
-    r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx, sl_j10_lag_x,
-    sl_j10_lag_y, sl_j10_lag_z, r_j10_flap_frame_xy, r_j10_flap_frame_yy,
-    r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z, r_seg_10_xz,
-    r_seg_10_yz, r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z,
-    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
-    sl_j11_lag_y, sl_j11_lag_z, r_j11_flap_frame_xy, r_j11_flap_frame_yy,
-    r_j11_flap_frame_zy, sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z, r_seg_11_xz,
-    r_seg_11_yz, r_seg_11_zz, sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z,
-    r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx, sl_j12_lag_x,
-    sl_j12_lag_y, sl_j12_lag_z, r_j12_flap_frame_xy, r_j12_flap_frame_yy,
-    r_j12_flap_frame_zy, sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, r_seg_12_xz,
-    r_seg_12_yz, r_seg_12_zz, sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z,
-    r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x,
-    sl_j13_lag_y, sl_j13_lag_z, r_j13_flap_frame_xy, r_j13_flap_frame_yy,
-    r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, r_seg_13_xz,
-    r_seg_13_yz, r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z,
-    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
-    sl_j14_lag_y, sl_j14_lag_z, r_j14_flap_frame_xy, r_j14_flap_frame_yy,
-    r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z, r_seg_14_xz,
-    r_seg_14_yz, r_seg_14_zz, sl_j14_pitch_x, sl_j14_pitch_y, sl_j14_pitch_z,
-    r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx, sl_j15_lag_x,
-    sl_j15_lag_y, sl_j15_lag_z, r_j15_flap_frame_xy, r_j15_flap_frame_yy,
-    r_j15_flap_frame_zy, sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z, r_seg_15_xz,
-    r_seg_15_yz, r_seg_15_zz, sl_j15_pitch_x, sl_j15_pitch_y, sl_j15_pitch_z,
-    r_j16_lag_frame_xx, r_j16_lag_frame_yx, r_j16_lag_frame_zx, sl_j16_lag_x,
-    sl_j16_lag_y, sl_j16_lag_z, r_j16_flap_frame_xy, r_j16_flap_frame_yy,
-    r_j16_flap_frame_zy, sl_j16_flap_x, sl_j16_flap_y, sl_j16_flap_z, r_seg_16_xz,
-    r_seg_16_yz, r_seg_16_zz, sl_j16_pitch_x, sl_j16_pitch_y, sl_j16_pitch_z,
-    r_j17_lag_frame_xx, r_j17_lag_frame_yx, r_j17_lag_frame_zx, sl_j17_lag_x,
-    sl_j17_lag_y, sl_j17_lag_z, r_j17_flap_frame_xy, r_j17_flap_frame_yy,
-    r_j17_flap_frame_zy, sl_j17_flap_x, sl_j17_flap_y, sl_j17_flap_z, r_seg_17_xz,
-    r_seg_17_yz, r_seg_17_zz, sl_j17_pitch_x, sl_j17_pitch_y, sl_j17_pitch_z,
-    r_j18_lag_frame_xx, r_j18_lag_frame_yx, r_j18_lag_frame_zx, sl_j18_lag_x,
-    sl_j18_lag_y, sl_j18_lag_z, r_j18_flap_frame_xy, r_j18_flap_frame_yy,
-    r_j18_flap_frame_zy, sl_j18_flap_x, sl_j18_flap_y, sl_j18_flap_z, r_seg_18_xz,
-    r_seg_18_yz, r_seg_18_zz, sl_j18_pitch_x, sl_j18_pitch_y, sl_j18_pitch_z,
-    r_j19_lag_frame_xx, r_j19_lag_frame_yx, r_j19_lag_frame_zx, sl_j19_lag_x,
-    sl_j19_lag_y, sl_j19_lag_z, r_j19_flap_frame_xy, r_j19_flap_frame_yy,
-    r_j19_flap_frame_zy, sl_j19_flap_x, sl_j19_flap_y, sl_j19_flap_z, r_seg_19_xz,
-    r_seg_19_yz, r_seg_19_zz, sl_j19_pitch_x, sl_j19_pitch_y, sl_j19_pitch_z,
-    r_j20_lag_frame_xx, r_j20_lag_frame_yx, r_j20_lag_frame_zx, sl_j20_lag_x,
-    sl_j20_lag_y, sl_j20_lag_z, r_j20_flap_frame_xy, r_j20_flap_frame_yy,
-    r_j20_flap_frame_zy, sl_j20_flap_x, sl_j20_flap_y, sl_j20_flap_z, sl_j20_pitch_x,
-    sl_j20_pitch_y, sl_j20_pitch_z, h_seg_20_x, h_seg_20_y, h_seg_20_z, j_seg_20_xx,
-    j_seg_20_yy, j_seg_20_zz, j_seg_20_xy, j_seg_20_xz, j_seg_20_yz, n_seg_20_x,
-    n_seg_20_y, n_seg_20_z, f_seg_20_x, f_seg_20_y, f_seg_20_z, hc_seg_19_x, hc_seg_19_y,
-    hc_seg_19_z, x361, x362, x363, x364, x365, x366, nc_seg_19_x, nc_seg_19_y,
-    nc_seg_19_z, fc_seg_19_x, fc_seg_19_y, fc_seg_19_z, hc_seg_18_x, hc_seg_18_y,
-    hc_seg_18_z, x367, x368, x369, x370, x371, x372, nc_seg_18_x, nc_seg_18_y,
-    nc_seg_18_z, fc_seg_18_x, fc_seg_18_y, fc_seg_18_z, hc_seg_17_x, hc_seg_17_y,
-    hc_seg_17_z, x373, x374, x375, x376, x377, x378, nc_seg_17_x, nc_seg_17_y,
-    nc_seg_17_z, fc_seg_17_x, fc_seg_17_y, fc_seg_17_z, hc_seg_16_x, hc_seg_16_y,
-    hc_seg_16_z, x379, x380, x381, x382, x383, x384, nc_seg_16_x, nc_seg_16_y,
-    nc_seg_16_z, fc_seg_16_x, fc_seg_16_y, fc_seg_16_z, hc_seg_15_x, hc_seg_15_y,
-    hc_seg_15_z, x385, x386, x387, x388, x389, x390, nc_seg_15_x, nc_seg_15_y,
-    nc_seg_15_z, fc_seg_15_x, fc_seg_15_y, fc_seg_15_z, hc_seg_14_x, hc_seg_14_y,
-    hc_seg_14_z, x392, x393, x394, x395, x396, nc_seg_14_x, nc_seg_14_y, nc_seg_14_z,
-    fc_seg_14_x, fc_seg_14_y, fc_seg_14_z, nc_seg_13_x, nc_seg_13_y, nc_seg_13_z,
-    fc_seg_13_x, fc_seg_13_y, fc_seg_13_z, nc_seg_12_x, nc_seg_12_y, nc_seg_12_z,
-    fc_seg_12_x, fc_seg_12_y, fc_seg_12_z, nc_seg_11_x, nc_seg_11_y, nc_seg_11_z,
-    fc_seg_11_x, fc_seg_11_y, fc_seg_11_z, nc_seg_10_x, nc_seg_10_y, nc_seg_10_z,
-    fc_seg_10_x, fc_seg_10_y, fc_seg_10_z, nc_seg_9_x, nc_seg_9_y, nc_seg_9_z,
-    fc_seg_9_x, fc_seg_9_y, fc_seg_9_z, nc_seg_8_x, nc_seg_8_y, nc_seg_8_z, fc_seg_8_x,
-    fc_seg_8_y, fc_seg_8_z, nc_seg_7_x, nc_seg_7_y, nc_seg_7_z, fc_seg_7_x, fc_seg_7_y,
-    fc_seg_7_z, nc_seg_6_x, nc_seg_6_y, nc_seg_6_z, fc_seg_6_x, fc_seg_6_y, fc_seg_6_z,
-    nc_seg_5_x, nc_seg_5_y, nc_seg_5_z, fc_seg_5_x, fc_seg_5_y, fc_seg_5_z, nc_seg_4_x,
-    nc_seg_4_y, nc_seg_4_z, fc_seg_4_x, fc_seg_4_y, fc_seg_4_z, nc_seg_3_x, nc_seg_3_y,
-    nc_seg_3_z, fc_seg_3_x, fc_seg_3_y, fc_seg_3_z, hc_seg_2_x, hc_seg_2_z, nc_seg_2_x,
-    nc_seg_2_y, nc_seg_2_z, fc_seg_2_x, fc_seg_2_y, fc_seg_2_z, hc_seg_1_x, hc_seg_1_y,
-    x469, x470, x471, x472, nc_seg_1_x, nc_seg_1_y, nc_seg_1_z, fc_seg_1_x, fc_seg_1_z,
-    x475, x476, x477, x478, x479, x480, x481, x482, x483, x484, x485, x486, x487, x488,
-    x489, x490, x491, x492, x493, x494, x495, x496, x497, x498, x499, x500, x501, x502,
-    x503, x504, x505, x506, x507, x508, x509, x510, x511, x512, x513, x514, x515, x516,
-    x517, x518, x519, x520, x521, x522, x523, x524, x525, x526, x527, x528, x529, x530,
-    x531, x532, x533, x534, x535, x536, x537, x538, x539, x540, x541, x542, x543, x544,
-    x545, x546, x547, x548, x549, x550, x551, x552, x553, x554, x555, x556, x557, x558,
-    x559, x560, x561, x562, x563, x564, x565, x566, x567, x568, x569, x570, x571, x572,
-    x573, x574, x575, x576, x577, x578, x579, x580, x581, x582, x583, x584, x585, x586,
-    x587, x588, x589, x590, x591, x592, x593, x594, x595, x596, x597, x598, x599, x600,
-    x601, x602, x603, x604, x605, x606, x607, x608, x609, x610, x611, x612, x613, x614,
-    x615, x616, x617, x618, x619, x620, x621, x622, x623, x624, x625, x626, x627, x628,
-    x629, x630, x631, x632, x633, x634, x635, x636, x637, x638, x639, x640, x641, x642,
-    x643, x644, x645, x646, x647, x648, x649, x650, x651, x652, x653, x654, x655, x656,
-    x657, x658, x659, x660, x661, x662, x663, x664, x665, x666, x667, x668, x669, x670,
-    x671, x672, x673, x674, x675, x676, x677, x678, x679, x680, x681, x682, x683, x684,
-    x685, x686, x687, x688, x689, x690, x691, x692, x693, x694, x695, x696, x697, x698,
-    x699, x700, x701, x702, x703, x704, x705, x706, x707, x708, x709, x710, x711, x712,
-    x713, x714, x715, x716, x717, x718, x719, x720, x721, x722, x723, x724, x725, x726,
-    x727, x728, x729, x730, x731, x732, x733, x734, x735, x736, x737, x738, x739, x740,
-    x741, x742, x743, x744, x745, x746, x747, x748, x749, x750, x751, x752, x753, x754,
-    x755, x756, x757, x758, x759, x760, x761, x762, x763, x764, x765, x766, x767, x768,
-    x769, x770, x771, x772, x773, x774, x775, x776, x777, x778, x779, x780, x781, x782,
-    x783, x784, x785, x786, x787, x788, x789, x790, x791, x792, x793, x794, x795, x796,
-    x797, x798, x799, x800, x801, x802, x803, x804, x805, x806, x807, x808, x809, x810,
-    x811, x812, x813, x814, x815, x816, x817, x818, x819, x820, x821, x822, x823, x824,
-    x825, x826, x827, x828, x829, x830, x831, x832, x833, x834, x835, x836, x837, x838,
-    x839, x840, x841, x842, x843, x844, x845, x846, x847, x848, x849, x850, x851, x852,
-    x853, x854, x855, x856, x857, x858, x859, x860, x861, x862, x863, x864, x865, x866,
-    x867, x868, x869, x870, x871, x872, x873, x874, x875, x876, x877, x878, x879, x880,
-    x881, x882, x883, x884, x885, x886, x887, x888, x889, x890, x891, x892, x893, x894,
-    x895, x896, x897, x898, x899, x900, x901, x902, x903, x904, x905, x906, x907, x908,
-    x909, x910, x911, x912, x913, x914, x915, x916, x917, x918, x919, x920, x921, x922,
-    x923, x924, x925, x926, x927, x928, x929, x930, x931, x932, x933, x934, x935, x936,
-    x937, x938, x939, x940, x941, x942, x943, x944, x945, x946, x947, x948, x949, x950,
-    x951, x952, x953, x954, x955, x956, x957, x958, x959, x960, x961, x962, x963, x964,
-    x965, x966, x967, x968, x969, x970, x971, x972, x973, x974, x975, x976, x977, x978,
-    x979, x980, x981, x982, x983, x984, x985, x986, x987, x988, x989, x990, x991, x992,
-    x993, x994, x995, x996, x997, x998, x999, x1000, x1001, x1002, x1003, x1004, x1005,
-    x1006, x1007, x1008, x1009, x1010, x1011, x1012, x1013, x1014, x1015, x1016, x1017,
-    x1018, x1019, x1020, x1021, x1022, x1023, x1024, x1025, x1026, x1027, x1028, x1029,
-    x1030, x1031, x1032, x1033, x1034, x1035, x1036, x1037, x1038, x1039, x1040, x1041,
-    x1042, x1043, x1044, x1045, x1046, x1047, x1048, x1049, x1050, x1051, x1052, x1053,
-    x1054, x1055, x1056, x1057, x1058, x1059, x1060, x1061, x1062, x1063, x1064, x1065,
-    x1066, x1067, x1068, x1069, x1070, x1071, x1072, x1073, x1074, x1075, x1076, x1077,
-    x1078, x1079, x1080, x1081, x1082, x1083, x1084, x1085, x1086, x1087, x1088, x1089,
-    x1090, x1091, x1092, x1093, x1094, x1095, x1096, x1097, x1098, x1099, x1100, x1101,
-    x1102, x1103, x1104, x1105, x1106, x1107, x1108, x1109, x1110, x1111, x1112, x1113,
-    x1114, x1115, x1116, x1117, x1118, x1119, x1120, x1121, x1122, x1123, x1124, x1125,
-    x1126, x1127, x1128, x1129, x1130, x1131, x1132, x1133, x1134, x1135, x1136, x1137,
-    x1138, x1139, x1140, x1141, x1142, x1143, x1144, x1145, x1146, x1147, x1148, x1149,
-    x1150, x1151, x1152, x1153, x1154, x1155, x1156, x1157, x1158, x1159, x1160, x1161,
-    x1162, x1163, x1164, x1165, x1166, x1167, x1168, x1169, x1170, x1171, x1172, x1173,
-    x1174, x1175, x1176, x1177, x1178, x1179, x1180, x1181, x1182, x1183, x1184, x1185,
-    x1186, x1187, x1188, x1189, x1190, x1191, x1192, x1193, x1194, x1195, x1196, x1197,
-    x1198, x1199, x1200, x1201, x1202, x1203, x1204, x1205, x1206, x1207, x1208, x1209,
-    x1210, x1211, x1212, x1213, x1214, x1215, x1216, x1217, x1218, x1219, x1220, x1221,
-    x1222, x1223, x1224, x1225, x1226, x1227, x1228, x1229, x1230, x1231, x1232, x1233,
-    x1234, x1235, x1236, x1237, x1238, x1239, x1240, x1241, x1242, x1243, x1244, x1245,
-    x1246, x1247, x1248, x1249, x1250, x1251, x1252, x1253, x1254, x1255, x1256, x1257,
-    x1258, x1259, x1260, x1261, x1262, x1263, x1264, x1265, x1266, x1267, x1268, x1269,
-    x1270, x1271, x1272, x1273, x1274, x1275, x1276, x1277, x1278, x1279, x1280, x1281,
-    x1282, x1283, x1284, x1285, x1286, x1287, x1288, x1289, x1290, x1291, x1292, x1293,
-    x1294, x1295, x1296, x1297, x1298, x1299, x1300, x1301, x1302, x1303, x1304, x1305,
-    x1306, x1307, x1308, x1309, x1310, x1311, x1312, x1313, x1314, x1315, x1316, x1317,
-    x1318, x1319, x1320, x1321, x1322, x1323, x1324, x1325, x1326, x1327, x1328, x1329,
-    x1330, x1331, x1332, x1333, x1334, x1335, x1336, x1337, x1338, x1339, x1340, x1341,
-    x1342, x1343, x1344, x1345, x1346, x1347, x1348, x1349, x1350, x1351, x1352, x1353,
-    x1354, x1355, x1356, x1357, x1358, x1359, x1360, x1361, x1362, x1363, x1364, x1365,
-    x1366, x1367, x1368, x1369, x1370, x1371, x1372, x1373, x1374, x1375, x1376, x1377,
-    x1378, x1379, x1380, x1381, x1382, x1383, x1384, x1385, x1386, x1387, x1388, x1389,
-    x1390, x1391, x1392, x1393, x1394, x1395, x1396, x1397, x1398, x1399, x1400, x1401,
-    x1402, x1403, x1404, x1405, x1406, x1407, x1408, x1409, x1410, x1411, x1412, x1413,
-    x1414, x1415, x1416, x1417, x1418, x1419, x1420, x1421, x1422, x1423, x1424, x1425,
-    x1426, x1427, x1428, x1429, x1430, x1431, x1432, x1433, x1434, x1435, x1436, x1437,
-    x1438, x1439, x1440, x1441, x1442, x1443, x1444, x1445, x1446, x1447, x1448, x1449,
-    x1450, x1451, x1452, x1453, x1454, x1455, x1456, x1457, x1458, x1459, x1460, x1461,
-    x1462, x1463, x1464, x1465, x1466, x1467, x1468, x1469, x1470, x1471, x1472, x1473,
-    x1474, x1475, x1476, x1477, x1478, x1479, x1480, x1481, x1482, x1483, x1484, x1485,
-    x1486, x1487, x1488, x1489, x1490, x1491, x1492, x1493, x1494, x1495, x1496, x1497,
-    x1498, x1499, x1500, x1501, x1502, x1503, x1504, x1505, x1506, x1507, x1508, x1509,
-    x1510, x1511, x1512, x1513, x1514, x1515, x1516, x1517, x1518, x1519, x1520, x1521,
-    x1522, x1523, x1524, x1525, x1526, x1527] = [
-        w[0],
-        w[1],
-        w[2],
-        w[3],
-        w[4],
-        w[5],
-        w[6],
-        w[7],
-        w[8],
-        w[9],
-        w[10],
-        w[22],
-        w[23],
-        w[24],
-        w[25],
-        w[26],
-        w[27],
-        w[28],
-        w[29],
-        w[30],
-        w[31],
-        w[32],
-        w[33],
-        w[34],
-        w[35],
-        w[36],
-        w[37],
-        w[38],
-        w[39],
-        w[52],
-        w[53],
-        w[54],
-        w[55],
-        w[56],
-        w[57],
-        w[58],
-        w[59],
-        w[60],
-        w[61],
-        w[62],
-        w[63],
-        w[64],
-        w[65],
-        w[66],
-        w[67],
-        w[68],
-        w[69],
-        w[82],
-        w[83],
-        w[84],
-        w[85],
-        w[86],
-        w[87],
-        w[88],
-        w[89],
-        w[90],
-        w[91],
-        w[92],
-        w[93],
-        w[94],
-        w[95],
-        w[96],
-        w[97],
-        w[98],
-        w[99],
-        w[112],
-        w[113],
-        w[114],
-        w[115],
-        w[116],
-        w[117],
-        w[118],
-        w[119],
-        w[120],
-        w[121],
-        w[122],
-        w[123],
-        w[124],
-        w[125],
-        w[126],
-        w[127],
-        w[128],
-        w[129],
-        w[142],
-        w[143],
-        w[144],
-        w[145],
-        w[146],
-        w[147],
-        w[148],
-        w[149],
-        w[150],
-        w[151],
-        w[152],
-        w[153],
-        w[154],
-        w[155],
-        w[156],
-        w[157],
-        w[158],
-        w[159],
-        w[172],
-        w[173],
-        w[174],
-        w[175],
-        w[176],
-        w[177],
-        w[178],
-        w[179],
-        w[180],
-        w[181],
-        w[182],
-        w[183],
-        w[184],
-        w[185],
-        w[186],
-        w[187],
-        w[188],
-        w[189],
-        w[202],
-        w[203],
-        w[204],
-        w[205],
-        w[206],
-        w[207],
-        w[208],
-        w[209],
-        w[210],
-        w[211],
-        w[212],
-        w[213],
-        w[214],
-        w[215],
-        w[216],
-        w[217],
-        w[218],
-        w[219],
-        w[232],
-        w[233],
-        w[234],
-        w[235],
-        w[236],
-        w[237],
-        w[238],
-        w[239],
-        w[240],
-        w[241],
-        w[242],
-        w[243],
-        w[244],
-        w[245],
-        w[246],
-        w[247],
-        w[248],
-        w[249],
-        w[262],
-        w[263],
-        w[264],
-        w[265],
-        w[266],
-        w[267],
-        w[268],
-        w[269],
-        w[270],
-        w[271],
-        w[272],
-        w[273],
-        w[274],
-        w[275],
-        w[276],
-        w[277],
-        w[278],
-        w[279],
-        w[292],
-        w[293],
-        w[294],
-        w[295],
-        w[296],
-        w[297],
-        w[298],
-        w[299],
-        w[300],
-        w[301],
-        w[302],
-        w[303],
-        w[304],
-        w[305],
-        w[306],
-        w[307],
-        w[308],
-        w[309],
-        w[322],
-        w[323],
-        w[324],
-        w[325],
-        w[326],
-        w[327],
-        w[328],
-        w[329],
-        w[330],
-        w[331],
-        w[332],
-        w[333],
-        w[334],
-        w[335],
-        w[336],
-        w[337],
-        w[338],
-        w[339],
-        w[352],
-        w[353],
-        w[354],
-        w[355],
-        w[356],
-        w[357],
-        w[358],
-        w[359],
-        w[360],
-        w[361],
-        w[362],
-        w[363],
-        w[364],
-        w[365],
-        w[366],
-        w[367],
-        w[368],
-        w[369],
-        w[382],
-        w[383],
-        w[384],
-        w[385],
-        w[386],
-        w[387],
-        w[388],
-        w[389],
-        w[390],
-        w[391],
-        w[392],
-        w[393],
-        w[394],
-        w[395],
-        w[396],
-        w[397],
-        w[398],
-        w[399],
-        w[412],
-        w[413],
-        w[414],
-        w[415],
-        w[416],
-        w[417],
-        w[418],
-        w[419],
-        w[420],
-        w[421],
-        w[422],
-        w[423],
-        w[425],
-        w[427],
-        w[429],
-        w[430],
-        w[431],
-        w[432],
-        w[445],
-        w[446],
-        w[447],
-        w[451],
-        w[452],
-        w[453],
-        w[454],
-        w[455],
-        w[456],
-        w[457],
-        w[458],
-        w[459],
-        w[461],
-        w[463],
-        w[465],
-        w[466],
-        w[467],
-        w[468],
-        w[481],
-        w[482],
-        w[483],
-        w[487],
-        w[488],
-        w[489],
-        w[490],
-        w[491],
-        w[492],
-        w[493],
-        w[494],
-        w[495],
-        w[497],
-        w[499],
-        w[501],
-        w[502],
-        w[503],
-        w[504],
-        w[517],
-        w[518],
-        w[519],
-        w[523],
-        w[524],
-        w[525],
-        w[526],
-        w[527],
-        w[528],
-        w[529],
-        w[530],
-        w[531],
-        w[533],
-        w[535],
-        w[537],
-        w[538],
-        w[539],
-        w[540],
-        w[553],
-        w[554],
-        w[555],
-        w[559],
-        w[560],
-        w[561],
-        w[562],
-        w[563],
-        w[564],
-        w[565],
-        w[566],
-        w[567],
-        w[569],
-        w[571],
-        w[573],
-        w[574],
-        w[575],
-        w[576],
-        w[589],
-        w[590],
-        w[591],
-        w[595],
-        w[596],
-        w[597],
-        w[598],
-        w[599],
-        w[600],
-        w[601],
-        w[602],
-        w[603],
-        w[610],
-        w[611],
-        w[612],
-        w[840],
-        w[841],
-        w[842],
-        w[843],
-        w[844],
-        w[845],
-        w[846],
-        w[847],
-        w[848],
-        w[849],
-        w[850],
-        w[851],
-        w[852],
-        w[853],
-        w[854],
-        w[855],
-        w[856],
-        w[857],
-        w[858],
-        w[859],
-        w[860],
-        w[861],
-        w[862],
-        w[863],
-        w[864],
-        w[865],
-        w[866],
-        w[867],
-        w[868],
-        w[869],
-        w[870],
-        w[871],
-        w[872],
-        w[873],
-        w[874],
-        w[875],
-        w[876],
-        w[877],
-        w[878],
-        w[879],
-        w[880],
-        w[881],
-        w[882],
-        w[883],
-        w[884],
-        w[885],
-        w[886],
-        w[887],
-        w[888],
-        w[889],
-        w[890],
-        w[891],
-        w[892],
-        w[893],
-        w[894],
-        w[895],
-        w[896],
-        w[897],
-        w[898],
-        w[899],
-        w[900],
-        w[901],
-        w[902],
-        w[903],
-        w[904],
-        w[905],
-        w[906],
-        w[907],
-        w[908],
-        w[909],
-        w[910],
-        w[911],
-        w[912],
-        w[913],
-        w[914],
-        w[915],
-        w[916],
-        w[917],
-        w[918],
-        w[919],
-        w[920],
-        w[921],
-        w[922],
-        w[923],
-        w[924],
-        w[925],
-        w[926],
-        w[927],
-        w[928],
-        w[929],
-        w[930],
-        w[931],
-        w[932],
-        w[933],
-        w[934],
-        w[935],
-        w[936],
-        w[937],
-        w[938],
-        w[939],
-        w[940],
-        w[941],
-        w[942],
-        w[943],
-        w[944],
-        w[945],
-        w[946],
-        w[947],
-        w[948],
-        w[949],
-        w[950],
-        w[951],
-        w[952],
-        w[953],
-        w[954],
-        w[955],
-        w[956],
-        w[957],
-        w[958],
-        w[959],
-        w[960],
-        w[961],
-        w[962],
-        w[963],
-        w[964],
-        w[965],
-        w[966],
-        w[967],
-        w[968],
-        w[969],
-        w[970],
-        w[971],
-        w[972],
-        w[973],
-        w[974],
-        w[975],
-        w[976],
-        w[977],
-        w[978],
-        w[979],
-        w[980],
-        w[981],
-        w[982],
-        w[983],
-        w[984],
-        w[985],
-        w[986],
-        w[987],
-        w[988],
-        w[989],
-        w[990],
-        w[991],
-        w[992],
-        w[993],
-        w[994],
-        w[995],
-        w[996],
-        w[997],
-        w[998],
-        w[999],
-        w[1000],
-        w[1001],
-        w[1002],
-        w[1003],
-        w[1004],
-        w[1005],
-        w[1006],
-        w[1007],
-        w[1008],
-        w[1009],
-        w[1010],
-        w[1011],
-        w[1012],
-        w[1013],
-        w[1014],
-        w[1015],
-        w[1016],
-        w[1017],
-        w[1018],
-        w[1019],
-        w[1020],
-        w[1021],
-        w[1022],
-        w[1023],
-        w[1024],
-        w[1025],
-        w[1026],
-        w[1027],
-        w[1028],
-        w[1029],
-        w[1030],
-        w[1031],
-        w[1032],
-        w[1033],
-        w[1034],
-        w[1035],
-        w[1036],
-        w[1037],
-        w[1038],
-        w[1039],
-        w[1040],
-        w[1041],
-        w[1042],
-        w[1043],
-        w[1044],
-        w[1045],
-        w[1046],
-        w[1047],
-        w[1048],
-        w[1049],
-        w[1050],
-        w[1051],
-        w[1052],
-        w[1053],
-        w[1054],
-        w[1055],
-        w[1056],
-        w[1057],
-        w[1058],
-        w[1059],
-        w[1060],
-        w[1061],
-        w[1062],
-        w[1063],
-        w[1064],
-        w[1065],
-        w[1066],
-        w[1067],
-        w[1068],
-        w[1069],
-        w[1070],
-        w[1071],
-        w[1072],
-        w[1073],
-        w[1074],
-        w[1075],
-        w[1076],
-        w[1077],
-        w[1078],
-        w[1079],
-        w[1080],
-        w[1081],
-        w[1082],
-        w[1083],
-        w[1084],
-        w[1085],
-        w[1086],
-        w[1087],
-        w[1088],
-        w[1089],
-        w[1090],
-        w[1091],
-        w[1092],
-        w[1093],
-        w[1094],
-        w[1095],
-        w[1096],
-        w[1097],
-        w[1098],
-        w[1099],
-        w[1100],
-        w[1101],
-        w[1102],
-        w[1103],
-        w[1104],
-        w[1105],
-        w[1106],
-        w[1107],
-        w[1108],
-        w[1109],
-        w[1110],
-        w[1111],
-        w[1112],
-        w[1113],
-        w[1114],
-        w[1115],
-        w[1116],
-        w[1117],
-        w[1118],
-        w[1119],
-        w[1120],
-        w[1121],
-        w[1122],
-        w[1123],
-        w[1124],
-        w[1125],
-        w[1126],
-        w[1127],
-        w[1128],
-        w[1129],
-        w[1130],
-        w[1131],
-        w[1132],
-        w[1133],
-        w[1134],
-        w[1135],
-        w[1136],
-        w[1137],
-        w[1138],
-        w[1139],
-        w[1140],
-        w[1141],
-        w[1142],
-        w[1143],
-        w[1144],
-        w[1145],
-        w[1146],
-        w[1147],
-        w[1148],
-        w[1149],
-        w[1150],
-        w[1151],
-        w[1152],
-        w[1153],
-        w[1154],
-        w[1155],
-        w[1156],
-        w[1157],
-        w[1158],
-        w[1159],
-        w[1160],
-        w[1161],
-        w[1162],
-        w[1163],
-        w[1164],
-        w[1165],
-        w[1166],
-        w[1167],
-        w[1168],
-        w[1169],
-        w[1170],
-        w[1171],
-        w[1172],
-        w[1173],
-        w[1174],
-        w[1175],
-        w[1176],
-        w[1177],
-        w[1178],
-        w[1179],
-        w[1180],
-        w[1181],
-        w[1182],
-        w[1183],
-        w[1184],
-        w[1185],
-        w[1186],
-        w[1187],
-        w[1188],
-        w[1189],
-        w[1190],
-        w[1191],
-        w[1192],
-        w[1193],
-        w[1194],
-        w[1195],
-        w[1196],
-        w[1197],
-        w[1198],
-        w[1199],
-        w[1200],
-        w[1201],
-        w[1202],
-        w[1203],
-        w[1204],
-        w[1205],
-        w[1206],
-        w[1207],
-        w[1208],
-        w[1209],
-        w[1210],
-        w[1211],
-        w[1212],
-        w[1213],
-        w[1214],
-        w[1215],
-        w[1216],
-        w[1217],
-        w[1218],
-        w[1219],
-        w[1220],
-        w[1221],
-        w[1222],
-        w[1223],
-        w[1224],
-        w[1225],
-        w[1226],
-        w[1227],
-        w[1228],
-        w[1229],
-        w[1230],
-        w[1231],
-        w[1232],
-        w[1233],
-        w[1234],
-        w[1235],
-        w[1236],
-        w[1237],
-        w[1238],
-        w[1239],
-        w[1240],
-        w[1241],
-        w[1242],
-        w[1243],
-        w[1244],
-        w[1245],
-        w[1246],
-        w[1247],
-        w[1248],
-        w[1249],
-        w[1250],
-        w[1251],
-        w[1252],
-        w[1253],
-        w[1254],
-        w[1255],
-        w[1256],
-        w[1257],
-        w[1258],
-        w[1259],
-        w[1260],
-        w[1261],
-        w[1262],
-        w[1263],
-        w[1264],
-        w[1265],
-        w[1266],
-        w[1267],
-        w[1268],
-        w[1269],
-        w[1270],
-        w[1271],
-        w[1272],
-        w[1273],
-        w[1274],
-        w[1275],
-        w[1276],
-        w[1277],
-        w[1278],
-        w[1279],
-        w[1280],
-        w[1281],
-        w[1282],
-        w[1283],
-        w[1284],
-        w[1285],
-        w[1286],
-        w[1287],
-        w[1288],
-        w[1289],
-        w[1290],
-        w[1291],
-        w[1292],
-        w[1293],
-        w[1294],
-        w[1295],
-        w[1296],
-        w[1297],
-        w[1298],
-        w[1299],
-        w[1300],
-        w[1301],
-        w[1302],
-        w[1303],
-        w[1304],
-        w[1305],
-        w[1306],
-        w[1307],
-        w[1308],
-        w[1309],
-        w[1310],
-        w[1311],
-        w[1312],
-        w[1313],
-        w[1314],
-        w[1315],
-        w[1316],
-        w[1317],
-        w[1318],
-        w[1319],
-        w[1320],
-        w[1321],
-        w[1322],
-        w[1323],
-        w[1324],
-        w[1325],
-        w[1326],
-        w[1327],
-        w[1328],
-        w[1329],
-        w[1330],
-        w[1331],
-        w[1332],
-        w[1333],
-        w[1334],
-        w[1335],
-        w[1336],
-        w[1337],
-        w[1338],
-        w[1339],
-        w[1340],
-        w[1341],
-        w[1342],
-        w[1343],
-        w[1344],
-        w[1345],
-        w[1346],
-        w[1347],
-        w[1348],
-        w[1349],
-        w[1350],
-        w[1351],
-        w[1352],
-        w[1353],
-        w[1354],
-        w[1355],
-        w[1356],
-        w[1357],
-        w[1358],
-        w[1359],
-        w[1360],
-        w[1361],
-        w[1362],
-        w[1363],
-        w[1364],
-        w[1365],
-        w[1366],
-        w[1367],
-        w[1368],
-        w[1369],
-        w[1370],
-        w[1371],
-        w[1372],
-        w[1373],
-        w[1374],
-        w[1375],
-        w[1376],
-        w[1377],
-        w[1378],
-        w[1379],
-        w[1380],
-        w[1381],
-        w[1382],
-        w[1383],
-        w[1384],
-        w[1385],
-        w[1386],
-        w[1387],
-        w[1388],
-        w[1389],
-        w[1390],
-        w[1391],
-        w[1392],
-        w[1393],
-        w[1394],
-        w[1395],
-        w[1396],
-        w[1397],
-        w[1398],
-        w[1399],
-        w[1400],
-        w[1401],
-        w[1402],
-        w[1403],
-        w[1404],
-        w[1405],
-        w[1406],
-        w[1407],
-        w[1408],
-        w[1409],
-        w[1410],
-        w[1411],
-        w[1412],
-        w[1413],
-        w[1414],
-        w[1415],
-        w[1416],
-        w[1417],
-        w[1418],
-        w[1419],
-        w[1420],
-        w[1421],
-        w[1422],
-        w[1423],
-        w[1424],
-        w[1425],
-        w[1426],
-        w[1427],
-        w[1428],
-        w[1429],
-        w[1430],
-        w[1431],
-        w[1432],
-        w[1433],
-        w[1434],
-        w[1435],
-        w[1436],
-        w[1437],
-        w[1438],
-        w[1439],
-        w[1440],
-        w[1441],
-        w[1442],
-        w[1443],
-        w[1444],
-        w[1445],
-        w[1446],
-        w[1447],
-        w[1448],
-        w[1449],
-        w[1450],
-        w[1451],
-        w[1452],
-        w[1453],
-        w[1454],
-        w[1455],
-        w[1456],
-        w[1457],
-        w[1458],
-        w[1459],
-        w[1460],
-        w[1461],
-        w[1462],
-        w[1463],
-        w[1464],
-        w[1465],
-        w[1466],
-        w[1467],
-        w[1468],
-        w[1469],
-        w[1470],
-        w[1471],
-        w[1472],
-        w[1473],
-        w[1474],
-        w[1475],
-        w[1476],
-        w[1477],
-        w[1478],
-        w[1479],
-        w[1480],
-        w[1481],
-        w[1482],
-        w[1483],
-        w[1484],
-        w[1485],
-        w[1486],
-        w[1487],
-        w[1488],
-        w[1489],
-        w[1490],
-        w[1491],
-        w[1492],
-        w[1493],
-        w[1494],
-        w[1495],
-        w[1496],
-        w[1497],
-        w[1498],
-        w[1499],
-        w[1500],
-        w[1501],
-        w[1502],
-        w[1503],
-        w[1504],
-        w[1505],
-        w[1506],
-        w[1507],
-        w[1508],
-        w[1509],
-        w[1510],
-        w[1511],
-        w[1512],
-        w[1513],
-        w[1514],
-        w[1515],
-        w[1516],
-        w[1517],
-        w[1518],
-        w[1519],
-        w[1520],
-        w[1521],
-        w[1522],
-        w[1523],
-        w[1524],
-        w[1525],
-        w[1526],
-        w[1527],
-        w[1528],
-        w[1529],
-        w[1530],
-        w[1531],
-        w[1532],
-        w[1533],
-        w[1534],
-        w[1535],
-        w[1536],
-        w[1537],
-        w[1538],
-        w[1539],
-        w[1540],
-        w[1541],
-        w[1542],
-        w[1543],
-        w[1544],
-        w[1545],
-        w[1546],
-        w[1547],
-        w[1548],
-        w[1549],
-        w[1550],
-        w[1551],
-        w[1552],
-        w[1553],
-        w[1554],
-        w[1555],
-        w[1556],
-        w[1557],
-        w[1558],
-        w[1559],
-        w[1560],
-        w[1561],
-        w[1562],
-        w[1563],
-        w[1564],
-        w[1565],
-        w[1566],
-        w[1567],
-        w[1568],
-        w[1569],
-        w[1570],
-        w[1571],
-        w[1572],
-        w[1573],
-        w[1574],
-        w[1575],
-        w[1576],
-        w[1577],
-        w[1578],
-        w[1579],
-        w[1580],
-        w[1581],
-        w[1582],
-        w[1583],
-        w[1584],
-        w[1585],
-        w[1586],
-        w[1587],
-        w[1588],
-        w[1589],
-        w[1590],
-        w[1591],
-        w[1592],
-        w[1593],
-        w[1594],
-        w[1595],
-        w[1596],
-        w[1597],
-        w[1598],
-        w[1599],
-        w[1600],
-        w[1601],
-        w[1602],
-        w[1603],
-        w[1604],
-        w[1605],
-        w[1606],
-        w[1607],
-        w[1608],
-        w[1609],
-        w[1610],
-        w[1611],
-        w[1612],
-        w[1613],
-        w[1614],
-        w[1615],
-        w[1616],
-        w[1617],
-        w[1618],
-        w[1619],
-        w[1620],
-        w[1621],
-        w[1622],
-        w[1623],
-        w[1624],
-        w[1625],
-        w[1626],
-        w[1627],
-        w[1628],
-        w[1629],
-        w[1630],
-        w[1631],
-        w[1632],
-        w[1633],
-        w[1634],
-        w[1635],
-        w[1636],
-        w[1637],
-        w[1638],
-        w[1639],
-        w[1640],
-        w[1641],
-        w[1642],
-        w[1643],
-        w[1644],
-        w[1645],
-        w[1646],
-        w[1647],
-        w[1648],
-        w[1649],
-        w[1650],
-        w[1651],
-        w[1652],
-        w[1653],
-        w[1654],
-        w[1655],
-        w[1656],
-        w[1657],
-        w[1658],
-        w[1659],
-        w[1660],
-        w[1661],
-        w[1662],
-        w[1663],
-        w[1664],
-        w[1665],
-        w[1666],
-        w[1667],
-        w[1668],
-        w[1669],
-        w[1670],
-        w[1671],
-        w[1672],
-        w[1673],
-        w[1674],
-        w[1675],
-        w[1676],
-        w[1677],
-        w[1678],
-        w[1679],
-        w[1680],
-        w[1681],
-        w[1682],
-        w[1683],
-        w[1684],
-        w[1685],
-        w[1686],
-        w[1687],
-        w[1688],
-        w[1689],
-        w[1690],
-        w[1691],
-        w[1692],
-        w[1693],
-        w[1694],
-        w[1695],
-        w[1696],
-        w[1697],
-        w[1698],
-        w[1699],
-        w[1700],
-        w[1701],
-        w[1702],
-        w[1703],
-        w[1704],
-        w[1705],
-        w[1706],
-        w[1707],
-        w[1708],
-        w[1709],
-        w[1710],
-        w[1711],
-        w[1712],
-        w[1713],
-        w[1714],
-        w[1715],
-        w[1716],
-        w[1717],
-        w[1718],
-        w[1719],
-        w[1720],
-        w[1721],
-        w[1722],
-        w[1723],
-        w[1724],
-        w[1725],
-        w[1726],
-        w[1727],
-        w[1728],
-        w[1729],
-        w[1730],
-        w[1731],
-        w[1732],
-        w[1733],
-        w[1734],
-        w[1735],
-        w[1736],
-        w[1737],
-        w[1738],
-        w[1739],
-        w[1740],
-        w[1741],
-        w[1742],
-        w[1743],
-        w[1744],
-        w[1745],
-        w[1746],
-        w[1747],
-        w[1748],
-        w[1749],
-        w[1750],
-        w[1751],
-        w[1752],
-        w[1753],
-        w[1754],
-        w[1755],
-        w[1756],
-        w[1757],
-        w[1758],
-        w[1759],
-        w[1760],
-        w[1761],
-        w[1762],
-        w[1763],
-        w[1764],
-        w[1765],
-        w[1766],
-        w[1767],
-        w[1768],
-        w[1769],
-        w[1770],
-        w[1771],
-        w[1772],
-        w[1773],
-        w[1774],
-        w[1775],
-        w[1776],
-        w[1777],
-        w[1778],
-        w[1779],
-        w[1780],
-        w[1781],
-        w[1782],
-        w[1783],
-        w[1784],
-        w[1785],
-        w[1786],
-        w[1787],
-        w[1788],
-        w[1789],
-        w[1790],
-        w[1791],
-        w[1792],
-        w[1793],
-        w[1794],
-        w[1795],
-        w[1796],
-        w[1797],
-        w[1798],
-        w[1799],
-        w[1800],
-        w[1801],
-        w[1802],
-        w[1803],
-        w[1804],
-        w[1805],
-        w[1806],
-        w[1807],
-        w[1808],
-        w[1809],
-        w[1810],
-        w[1811],
-        w[1812],
-        w[1813],
-        w[1814],
-        w[1815],
-        w[1816],
-        w[1817],
-        w[1818],
-        w[1819],
-        w[1820],
-        w[1821],
-        w[1822],
-        w[1823],
-        w[1824],
-        w[1825],
-        w[1826],
-        w[1827],
-        w[1828],
-        w[1829],
-        w[1830],
-        w[1831],
-        w[1832],
-        w[1833],
-        w[1834],
-        w[1835],
-        w[1836],
-        w[1837],
-        w[1838],
-        w[1839],
-        w[1840],
-        w[1841],
-        w[1842],
-        w[1843],
-        w[1844],
-        w[1845],
-        w[1846],
-        w[1847],
-        w[1848],
-        w[1849],
-        w[1850],
-        w[1851],
-        w[1852],
-        w[1853],
-        w[1854],
-        w[1855],
-        w[1856],
-        w[1857],
-        w[1858],
-        w[1859],
-        w[1860],
-        w[1861],
-        w[1862],
-        w[1863],
-        w[1864],
-        w[1865],
-        w[1866],
-        w[1867],
-        w[1868],
-        w[1869],
-        w[1870],
-        w[1871],
-        w[1872],
-        w[1873],
-        w[1874],
-        w[1875],
-        w[1876],
-        w[1877],
-        w[1878],
-        w[1879],
-        w[1880],
-        w[1881],
-        w[1882],
-        w[1883],
-        w[1884],
-        w[1885],
-        w[1886],
-        w[1887],
-        w[1888],
-        w[1889],
-        w[1890],
-        w[1891],
-        w[1892],
-        w[1893],
-        w[1894],
-        w[1895],
-        w[1896],
-        w[1897],
-        w[1898],
-        w[1899],
-        w[1900],
-        w[1901],
-        w[1902],
-        w[1903],
-        w[1904],
-        w[1905],
-        w[1906],
-        w[1907],
-        w[1908],
-        w[1909],
-        w[1910],
-        w[1911],
-        w[1912],
-        w[1913],
-        w[1914],
-        w[1915],
-        w[1916],
-        w[1917],
-        w[1918],
-        w[1919],
-        w[1920],
-        w[1921],
-        w[1922],
-        w[1923],
-        w[1924],
-        w[1925],
-        w[1926],
-        w[1927],
-        w[1928],
-        w[1929],
-        w[1930],
-        w[1931],
-        w[1932],
-        w[1933],
-        w[1934],
-        w[1935],
-        w[1936],
-        w[1937],
-        w[1938],
-        w[1939],
-        w[1940],
-        w[1941],
-        w[1942],
-        w[1943],
-        w[1944],
-        w[1945],
-        w[1946],
-        w[1947],
-        w[1948],
-        w[1949],
-        w[1950],
-        w[1951],
-        w[1952],
-        w[1953],
-        w[1954],
-        w[1955],
-        w[1956],
-        w[1957],
-        w[1958],
-        w[1959],
-        w[1960],
-        w[1961],
-        w[1962],
-        w[1963],
-        w[1964],
-        w[1965],
-        w[1966],
-        w[1967],
-        w[1968],
-        w[1969],
-        w[1970],
-        w[1971],
-        w[1972],
-        w[1973],
-        w[1974],
-        w[1975],
-        w[1976],
-        w[1977],
-        w[1978],
-        w[1979],
-        w[1980],
-        w[1981],
-        w[1982],
-        w[1983],
-        w[1984],
-        w[1985],
-        w[1986],
-        w[1987],
-        w[1988],
-        w[1989],
-        w[1990],
-        w[1991],
-        w[1992],
-        w[1993],
-        w[1994],
-        w[1995],
-        w[1996],
-        w[1997],
-        w[1998],
-        w[1999],
-        w[2000],
-        w[2001],
-        w[2002],
-        w[2003],
-        w[2004],
-        w[2005],
-        w[2006],
-        w[2007],
-        w[2008],
-        w[2009],
-        w[2010],
-        w[2011],
-        w[2012],
-        w[2013],
-        w[2014],
-        w[2015],
-        w[2016],
-        w[2017],
-        w[2018],
-        w[2019],
-        w[2020],
-        w[2021],
-        w[2022],
-        w[2023],
-        w[2024],
-        w[2025],
-        w[2026],
-        w[2027],
-        w[2028],
-        w[2029],
-        w[2030],
-        w[2031],
-        w[2032],
-        w[2033],
-        w[2034],
-        w[2035],
-        w[2036],
-        w[2037],
-        w[2038],
-        w[2039],
-        w[2040],
-        w[2041],
-        w[2042],
-        w[2043],
-        w[2044],
-        w[2045],
-        w[2046],
-        w[2047],
-        w[2048],
-        w[2049],
-        w[2050],
-        w[2051],
-        w[2052],
-        w[2053],
-        w[2054],
-        w[2055],
-        w[2056],
-        w[2057],
-        w[2058],
-        w[2059],
-        w[2060],
-        w[2061],
-        w[2062],
-        w[2063],
-        w[2064],
-        w[2065],
-        w[2066],
-        w[2067],
-        w[2068],
-        w[2069],
-        w[2070],
-        w[2071],
-        w[2072],
-        w[2073],
-        w[2074],
-        w[2075],
-        w[2076],
-        w[2077],
-        w[2078],
-        w[2079],
-        w[2080],
-        w[2081],
-    ];
-    let x1528 = (-((r_j14_flap_frame_xy * x394 + r_j14_flap_frame_yy * x392
-        + r_j14_flap_frame_zy * x396))) + sl_j14_pitch_x * hc_seg_14_z
-        - sl_j14_pitch_z * hc_seg_14_x;
-    let x1529 = (-((r_j14_flap_frame_xy * x395 + r_j14_flap_frame_yy * x396
-        + r_j14_flap_frame_zy * x393))) + sl_j14_pitch_y * hc_seg_14_x
-        - sl_j14_pitch_x * hc_seg_14_y;
-    let x1530 = sl_j14_pitch_x * k12 + r_j14_flap_frame_zy * hc_seg_14_y
-        - r_j14_flap_frame_yy * hc_seg_14_z;
-    let x1531 = sl_j14_pitch_y * k12 + r_j14_flap_frame_xy * hc_seg_14_z
-        - r_j14_flap_frame_zy * hc_seg_14_x;
-    let x1532 = sl_j14_pitch_z * k12 + r_j14_flap_frame_yy * hc_seg_14_x
-        - r_j14_flap_frame_xy * hc_seg_14_y;
-    let x1533 = (-((r_j14_lag_frame_xx * x1527 + r_j14_lag_frame_yx * x1528
-        + r_j14_lag_frame_zx * x1529))) + sl_j14_flap_x * x1530 + sl_j14_flap_y * x1531
-        + sl_j14_flap_z * x1532;
-    let x1534 = r_seg_13_xz * x1527 + r_seg_13_yz * x1528 + r_seg_13_zz * x1529
-        + sl_j14_lag_x * x1530 + sl_j14_lag_y * x1531 + sl_j14_lag_z * x1532;
-    let x1535 = (-((r_j13_flap_frame_xy * x1527 + r_j13_flap_frame_yy * x1528
-        + r_j13_flap_frame_zy * x1529))) + sl_j13_pitch_x * x1530
-        + sl_j13_pitch_y * x1531 + sl_j13_pitch_z * x1532;
-    let x1536 = (-((r_j13_lag_frame_xx * x1527 + r_j13_lag_frame_yx * x1528
-        + r_j13_lag_frame_zx * x1529))) + sl_j13_flap_x * x1530 + sl_j13_flap_y * x1531
-        + sl_j13_flap_z * x1532;
-    let x1537 = r_seg_12_xz * x1527 + r_seg_12_yz * x1528 + r_seg_12_zz * x1529
-        + sl_j13_lag_x * x1530 + sl_j13_lag_y * x1531 + sl_j13_lag_z * x1532;
-    let x1538 = (-((r_j12_flap_frame_xy * x1527 + r_j12_flap_frame_yy * x1528
-        + r_j12_flap_frame_zy * x1529))) + sl_j12_pitch_x * x1530
-        + sl_j12_pitch_y * x1531 + sl_j12_pitch_z * x1532;
-    let x1539 = (-((r_j12_lag_frame_xx * x1527 + r_j12_lag_frame_yx * x1528
-        + r_j12_lag_frame_zx * x1529))) + sl_j12_flap_x * x1530 + sl_j12_flap_y * x1531
-        + sl_j12_flap_z * x1532;
-    let x1540 = r_seg_11_xz * x1527 + r_seg_11_yz * x1528 + r_seg_11_zz * x1529
-        + sl_j12_lag_x * x1530 + sl_j12_lag_y * x1531 + sl_j12_lag_z * x1532;
-    let x1541 = (-((r_j11_flap_frame_xy * x1527 + r_j11_flap_frame_yy * x1528
-        + r_j11_flap_frame_zy * x1529))) + sl_j11_pitch_x * x1530
-        + sl_j11_pitch_y * x1531 + sl_j11_pitch_z * x1532;
-    let x1542 = (-((r_j11_lag_frame_xx * x1527 + r_j11_lag_frame_yx * x1528
-        + r_j11_lag_frame_zx * x1529))) + sl_j11_flap_x * x1530 + sl_j11_flap_y * x1531
-        + sl_j11_flap_z * x1532;
-    let x1543 = r_seg_10_xz * x1527 + r_seg_10_yz * x1528 + r_seg_10_zz * x1529
-        + sl_j11_lag_x * x1530 + sl_j11_lag_y * x1531 + sl_j11_lag_z * x1532;
-    let x1544 = (-((r_j10_flap_frame_xy * x1527 + r_j10_flap_frame_yy * x1528
-        + r_j10_flap_frame_zy * x1529))) + sl_j10_pitch_x * x1530
-        + sl_j10_pitch_y * x1531 + sl_j10_pitch_z * x1532;
-    let x1545 = (-((r_j10_lag_frame_xx * x1527 + r_j10_lag_frame_yx * x1528
-        + r_j10_lag_frame_zx * x1529))) + sl_j10_flap_x * x1530 + sl_j10_flap_y * x1531
-        + sl_j10_flap_z * x1532;
-    let x1546 = r_seg_9_xz * x1527 + r_seg_9_yz * x1528 + r_seg_9_zz * x1529
-        + sl_j10_lag_x * x1530 + sl_j10_lag_y * x1531 + sl_j10_lag_z * x1532;
-    let x1547 = (-((r_j9_flap_frame_xy * x1527 + r_j9_flap_frame_yy * x1528
-        + r_j9_flap_frame_zy * x1529))) + sl_j9_pitch_x * x1530 + sl_j9_pitch_y * x1531
-        + sl_j9_pitch_z * x1532;
-    let x1548 = (-((r_j9_lag_frame_xx * x1527 + r_j9_lag_frame_yx * x1528
-        + r_j9_lag_frame_zx * x1529))) + sl_j9_flap_x * x1530 + sl_j9_flap_y * x1531
-        + sl_j9_flap_z * x1532;
-    let x1549 = r_seg_8_xz * x1527 + r_seg_8_yz * x1528 + r_seg_8_zz * x1529
-        + sl_j9_lag_x * x1530 + sl_j9_lag_y * x1531 + sl_j9_lag_z * x1532;
-    let x1550 = (-((r_j8_flap_frame_xy * x1527 + r_j8_flap_frame_yy * x1528
-        + r_j8_flap_frame_zy * x1529))) + sl_j8_pitch_x * x1530 + sl_j8_pitch_y * x1531
-        + sl_j8_pitch_z * x1532;
-    let x1551 = (-((r_j8_lag_frame_xx * x1527 + r_j8_lag_frame_yx * x1528
-        + r_j8_lag_frame_zx * x1529))) + sl_j8_flap_x * x1530 + sl_j8_flap_y * x1531
-        + sl_j8_flap_z * x1532;
-    let x1552 = r_seg_7_xz * x1527 + r_seg_7_yz * x1528 + r_seg_7_zz * x1529
-        + sl_j8_lag_x * x1530 + sl_j8_lag_y * x1531 + sl_j8_lag_z * x1532;
-    let x1553 = (-((r_j7_flap_frame_xy * x1527 + r_j7_flap_frame_yy * x1528
-        + r_j7_flap_frame_zy * x1529))) + sl_j7_pitch_x * x1530 + sl_j7_pitch_y * x1531
-        + sl_j7_pitch_z * x1532;
-    let x1554 = (-((r_j7_lag_frame_xx * x1527 + r_j7_lag_frame_yx * x1528
-        + r_j7_lag_frame_zx * x1529))) + sl_j7_flap_x * x1530 + sl_j7_flap_y * x1531
-        + sl_j7_flap_z * x1532;
-    let x1555 = r_seg_6_xz * x1527 + r_seg_6_yz * x1528 + r_seg_6_zz * x1529
-        + sl_j7_lag_x * x1530 + sl_j7_lag_y * x1531 + sl_j7_lag_z * x1532;
-    let x1556 = (-((r_j6_flap_frame_xy * x1527 + r_j6_flap_frame_yy * x1528
-        + r_j6_flap_frame_zy * x1529))) + sl_j6_pitch_x * x1530 + sl_j6_pitch_y * x1531
-        + sl_j6_pitch_z * x1532;
-    let x1557 = (-((r_j6_lag_frame_xx * x1527 + r_j6_lag_frame_yx * x1528
-        + r_j6_lag_frame_zx * x1529))) + sl_j6_flap_x * x1530 + sl_j6_flap_y * x1531
-        + sl_j6_flap_z * x1532;
-    let x1558 = r_seg_5_xz * x1527 + r_seg_5_yz * x1528 + r_seg_5_zz * x1529
-        + sl_j6_lag_x * x1530 + sl_j6_lag_y * x1531 + sl_j6_lag_z * x1532;
-    let x1559 = (-((r_j5_flap_frame_xy * x1527 + r_j5_flap_frame_yy * x1528
-        + r_j5_flap_frame_zy * x1529))) + sl_j5_pitch_x * x1530 + sl_j5_pitch_y * x1531
-        + sl_j5_pitch_z * x1532;
-    let x1560 = (-((r_j5_lag_frame_xx * x1527 + r_j5_lag_frame_yx * x1528
-        + r_j5_lag_frame_zx * x1529))) + sl_j5_flap_x * x1530 + sl_j5_flap_y * x1531
-        + sl_j5_flap_z * x1532;
-    let x1561 = r_seg_4_xz * x1527 + r_seg_4_yz * x1528 + r_seg_4_zz * x1529
-        + sl_j5_lag_x * x1530 + sl_j5_lag_y * x1531 + sl_j5_lag_z * x1532;
-    let x1562 = (-((r_j4_flap_frame_xy * x1527 + r_j4_flap_frame_yy * x1528
-        + r_j4_flap_frame_zy * x1529))) + sl_j4_pitch_x * x1530 + sl_j4_pitch_y * x1531
-        + sl_j4_pitch_z * x1532;
-    let x1563 = (-((r_j4_lag_frame_xx * x1527 + r_j4_lag_frame_yx * x1528
-        + r_j4_lag_frame_zx * x1529))) + sl_j4_flap_x * x1530 + sl_j4_flap_y * x1531
-        + sl_j4_flap_z * x1532;
-    let x1564 = r_seg_3_xz * x1527 + r_seg_3_yz * x1528 + r_seg_3_zz * x1529
-        + sl_j4_lag_x * x1530 + sl_j4_lag_y * x1531 + sl_j4_lag_z * x1532;
-    let x1565 = (-((r_j3_flap_frame_xy * x1527 + r_j3_flap_frame_yy * x1528
-        + r_j3_flap_frame_zy * x1529))) + sl_j3_pitch_x * x1530 + sl_j3_pitch_y * x1531
-        + sl_j3_pitch_z * x1532;
-    let x1566 = (-((r_j3_lag_frame_xx * x1527 + r_j3_lag_frame_yx * x1528
-        + r_j3_lag_frame_zx * x1529))) + sl_j3_flap_x * x1530 + sl_j3_flap_y * x1531
-        + sl_j3_flap_z * x1532;
-    let x1567 = r_seg_2_xz * x1527 + r_seg_2_yz * x1528 + r_seg_2_zz * x1529
-        + sl_j3_lag_x * x1530 + sl_j3_lag_y * x1531 + sl_j3_lag_z * x1532;
-    let x1568 = (-((r_j2_flap_frame_xy * x1527 + r_j2_flap_frame_yy * x1528
-        + r_j2_flap_frame_zy * x1529))) + sl_j2_pitch_x * x1530 + sl_j2_pitch_y * x1531
-        + sl_j2_pitch_z * x1532;
-    let x1569 = (-((r_j2_lag_frame_xx * x1527 + r_j2_lag_frame_yx * x1528
-        + r_j2_lag_frame_zx * x1529))) + sl_j2_flap_x * x1530 + sl_j2_flap_y * x1531
-        + sl_j2_flap_z * x1532;
-    let x1570 = r_seg_1_xz * x1527 + r_seg_1_yz * x1528 + r_seg_1_zz * x1529
-        + sl_j2_lag_x * x1530 + sl_j2_lag_y * x1531 + sl_j2_lag_z * x1532;
-    let x1571 = (-((r_j1_flap_frame_xy * x1527 + r_j1_flap_frame_yy * x1528
-        + r_j1_flap_frame_zy * x1529))) + sl_j1_pitch_x * x1530 + sl_j1_pitch_z * x1532;
-    let x1572 = (-((cos_zeta_1 * x1527 + sin_zeta_1 * x1528))) + sl_j1_flap_z * x1532;
-    let x1573 = x1529 + (-(a * x1530));
-    // j15_lag: joint force and mass-matrix column
-    let x1574 = r_seg_14_xz * x385 + r_seg_14_yz * x388 + r_seg_14_zz * x389
-        + sl_j15_lag_z * hc_seg_15_y - sl_j15_lag_y * hc_seg_15_z;
-    let x1575 = r_seg_14_xz * x388 + r_seg_14_yz * x386 + r_seg_14_zz * x390
-        + sl_j15_lag_x * hc_seg_15_z - sl_j15_lag_z * hc_seg_15_x;
-    let x1576 = r_seg_14_xz * x389 + r_seg_14_yz * x390 + r_seg_14_zz * x387
-        + sl_j15_lag_y * hc_seg_15_x - sl_j15_lag_x * hc_seg_15_y;
-    let x1577 = sl_j15_lag_x * k11 + r_seg_14_yz * hc_seg_15_z
-        - r_seg_14_zz * hc_seg_15_y;
-    let x1578 = sl_j15_lag_y * k11 + r_seg_14_zz * hc_seg_15_x
-        - r_seg_14_xz * hc_seg_15_z;
-    let x1579 = sl_j15_lag_z * k11 + r_seg_14_xz * hc_seg_15_y
-        - r_seg_14_yz * hc_seg_15_x;
-    let x1580 = (-((r_j14_flap_frame_xy * x1574 + r_j14_flap_frame_yy * x1575
-        + r_j14_flap_frame_zy * x1576))) + sl_j14_pitch_x * x1577
-        + sl_j14_pitch_y * x1578 + sl_j14_pitch_z * x1579;
-    let x1581 = (-((r_j14_lag_frame_xx * x1574 + r_j14_lag_frame_yx * x1575
-        + r_j14_lag_frame_zx * x1576))) + sl_j14_flap_x * x1577 + sl_j14_flap_y * x1578
-        + sl_j14_flap_z * x1579;
-    let x1582 = r_seg_13_xz * x1574 + r_seg_13_yz * x1575 + r_seg_13_zz * x1576
-        + sl_j14_lag_x * x1577 + sl_j14_lag_y * x1578 + sl_j14_lag_z * x1579;
-    let x1583 = (-((r_j13_flap_frame_xy * x1574 + r_j13_flap_frame_yy * x1575
-        + r_j13_flap_frame_zy * x1576))) + sl_j13_pitch_x * x1577
-        + sl_j13_pitch_y * x1578 + sl_j13_pitch_z * x1579;
-    let x1584 = (-((r_j13_lag_frame_xx * x1574 + r_j13_lag_frame_yx * x1575
-        + r_j13_lag_frame_zx * x1576))) + sl_j13_flap_x * x1577 + sl_j13_flap_y * x1578
-        + sl_j13_flap_z * x1579;
-    let x1585 = r_seg_12_xz * x1574 + r_seg_12_yz * x1575 + r_seg_12_zz * x1576
-        + sl_j13_lag_x * x1577 + sl_j13_lag_y * x1578 + sl_j13_lag_z * x1579;
-    let x1586 = (-((r_j12_flap_frame_xy * x1574 + r_j12_flap_frame_yy * x1575
-        + r_j12_flap_frame_zy * x1576))) + sl_j12_pitch_x * x1577
-        + sl_j12_pitch_y * x1578 + sl_j12_pitch_z * x1579;
-    let x1587 = (-((r_j12_lag_frame_xx * x1574 + r_j12_lag_frame_yx * x1575
-        + r_j12_lag_frame_zx * x1576))) + sl_j12_flap_x * x1577 + sl_j12_flap_y * x1578
-        + sl_j12_flap_z * x1579;
-    let x1588 = r_seg_11_xz * x1574 + r_seg_11_yz * x1575 + r_seg_11_zz * x1576
-        + sl_j12_lag_x * x1577 + sl_j12_lag_y * x1578 + sl_j12_lag_z * x1579;
-    let x1589 = (-((r_j11_flap_frame_xy * x1574 + r_j11_flap_frame_yy * x1575
-        + r_j11_flap_frame_zy * x1576))) + sl_j11_pitch_x * x1577
-        + sl_j11_pitch_y * x1578 + sl_j11_pitch_z * x1579;
-    let x1590 = (-((r_j11_lag_frame_xx * x1574 + r_j11_lag_frame_yx * x1575
-        + r_j11_lag_frame_zx * x1576))) + sl_j11_flap_x * x1577 + sl_j11_flap_y * x1578
-        + sl_j11_flap_z * x1579;
-    let x1591 = r_seg_10_xz * x1574 + r_seg_10_yz * x1575 + r_seg_10_zz * x1576
-        + sl_j11_lag_x * x1577 + sl_j11_lag_y * x1578 + sl_j11_lag_z * x1579;
-    let x1592 = (-((r_j10_flap_frame_xy * x1574 + r_j10_flap_frame_yy * x1575
-        + r_j10_flap_frame_zy * x1576))) + sl_j10_pitch_x * x1577
-        + sl_j10_pitch_y * x1578 + sl_j10_pitch_z * x1579;
-    let x1593 = (-((r_j10_lag_frame_xx * x1574 + r_j10_lag_frame_yx * x1575
-        + r_j10_lag_frame_zx * x1576))) + sl_j10_flap_x * x1577 + sl_j10_flap_y * x1578
-        + sl_j10_flap_z * x1579;
-    let x1594 = r_seg_9_xz * x1574 + r_seg_9_yz * x1575 + r_seg_9_zz * x1576
-        + sl_j10_lag_x * x1577 + sl_j10_lag_y * x1578 + sl_j10_lag_z * x1579;
-    let x1595 = (-((r_j9_flap_frame_xy * x1574 + r_j9_flap_frame_yy * x1575
-        + r_j9_flap_frame_zy * x1576))) + sl_j9_pitch_x * x1577 + sl_j9_pitch_y * x1578
-        + sl_j9_pitch_z * x1579;
-    let x1596 = (-((r_j9_lag_frame_xx * x1574 + r_j9_lag_frame_yx * x1575
-        + r_j9_lag_frame_zx * x1576))) + sl_j9_flap_x * x1577 + sl_j9_flap_y * x1578
-        + sl_j9_flap_z * x1579;
-    let x1597 = r_seg_8_xz * x1574 + r_seg_8_yz * x1575 + r_seg_8_zz * x1576
-        + sl_j9_lag_x * x1577 + sl_j9_lag_y * x1578 + sl_j9_lag_z * x1579;
-    let x1598 = (-((r_j8_flap_frame_xy * x1574 + r_j8_flap_frame_yy * x1575
-        + r_j8_flap_frame_zy * x1576))) + sl_j8_pitch_x * x1577 + sl_j8_pitch_y * x1578
-        + sl_j8_pitch_z * x1579;
-    let x1599 = (-((r_j8_lag_frame_xx * x1574 + r_j8_lag_frame_yx * x1575
-        + r_j8_lag_frame_zx * x1576))) + sl_j8_flap_x * x1577 + sl_j8_flap_y * x1578
-        + sl_j8_flap_z * x1579;
-    let x1600 = r_seg_7_xz * x1574 + r_seg_7_yz * x1575 + r_seg_7_zz * x1576
-        + sl_j8_lag_x * x1577 + sl_j8_lag_y * x1578 + sl_j8_lag_z * x1579;
-    let x1601 = (-((r_j7_flap_frame_xy * x1574 + r_j7_flap_frame_yy * x1575
-        + r_j7_flap_frame_zy * x1576))) + sl_j7_pitch_x * x1577 + sl_j7_pitch_y * x1578
-        + sl_j7_pitch_z * x1579;
-    let x1602 = (-((r_j7_lag_frame_xx * x1574 + r_j7_lag_frame_yx * x1575
-        + r_j7_lag_frame_zx * x1576))) + sl_j7_flap_x * x1577 + sl_j7_flap_y * x1578
-        + sl_j7_flap_z * x1579;
-    let x1603 = r_seg_6_xz * x1574 + r_seg_6_yz * x1575 + r_seg_6_zz * x1576
-        + sl_j7_lag_x * x1577 + sl_j7_lag_y * x1578 + sl_j7_lag_z * x1579;
-    let x1604 = (-((r_j6_flap_frame_xy * x1574 + r_j6_flap_frame_yy * x1575
-        + r_j6_flap_frame_zy * x1576))) + sl_j6_pitch_x * x1577 + sl_j6_pitch_y * x1578
-        + sl_j6_pitch_z * x1579;
-    let x1605 = (-((r_j6_lag_frame_xx * x1574 + r_j6_lag_frame_yx * x1575
-        + r_j6_lag_frame_zx * x1576))) + sl_j6_flap_x * x1577 + sl_j6_flap_y * x1578
-        + sl_j6_flap_z * x1579;
-    let x1606 = r_seg_5_xz * x1574 + r_seg_5_yz * x1575 + r_seg_5_zz * x1576
-        + sl_j6_lag_x * x1577 + sl_j6_lag_y * x1578 + sl_j6_lag_z * x1579;
-    let x1607 = (-((r_j5_flap_frame_xy * x1574 + r_j5_flap_frame_yy * x1575
-        + r_j5_flap_frame_zy * x1576))) + sl_j5_pitch_x * x1577 + sl_j5_pitch_y * x1578
-        + sl_j5_pitch_z * x1579;
-    let x1608 = (-((r_j5_lag_frame_xx * x1574 + r_j5_lag_frame_yx * x1575
-        + r_j5_lag_frame_zx * x1576))) + sl_j5_flap_x * x1577 + sl_j5_flap_y * x1578
-        + sl_j5_flap_z * x1579;
-    let x1609 = r_seg_4_xz * x1574 + r_seg_4_yz * x1575 + r_seg_4_zz * x1576
-        + sl_j5_lag_x * x1577 + sl_j5_lag_y * x1578 + sl_j5_lag_z * x1579;
-    let x1610 = (-((r_j4_flap_frame_xy * x1574 + r_j4_flap_frame_yy * x1575
-        + r_j4_flap_frame_zy * x1576))) + sl_j4_pitch_x * x1577 + sl_j4_pitch_y * x1578
-        + sl_j4_pitch_z * x1579;
-    let x1611 = (-((r_j4_lag_frame_xx * x1574 + r_j4_lag_frame_yx * x1575
-        + r_j4_lag_frame_zx * x1576))) + sl_j4_flap_x * x1577 + sl_j4_flap_y * x1578
-        + sl_j4_flap_z * x1579;
-    let x1612 = r_seg_3_xz * x1574 + r_seg_3_yz * x1575 + r_seg_3_zz * x1576
-        + sl_j4_lag_x * x1577 + sl_j4_lag_y * x1578 + sl_j4_lag_z * x1579;
-    let x1613 = (-((r_j3_flap_frame_xy * x1574 + r_j3_flap_frame_yy * x1575
-        + r_j3_flap_frame_zy * x1576))) + sl_j3_pitch_x * x1577 + sl_j3_pitch_y * x1578
-        + sl_j3_pitch_z * x1579;
-    let x1614 = (-((r_j3_lag_frame_xx * x1574 + r_j3_lag_frame_yx * x1575
-        + r_j3_lag_frame_zx * x1576))) + sl_j3_flap_x * x1577 + sl_j3_flap_y * x1578
-        + sl_j3_flap_z * x1579;
-    let x1615 = r_seg_2_xz * x1574 + r_seg_2_yz * x1575 + r_seg_2_zz * x1576
-        + sl_j3_lag_x * x1577 + sl_j3_lag_y * x1578 + sl_j3_lag_z * x1579;
-    let x1616 = (-((r_j2_flap_frame_xy * x1574 + r_j2_flap_frame_yy * x1575
-        + r_j2_flap_frame_zy * x1576))) + sl_j2_pitch_x * x1577 + sl_j2_pitch_y * x1578
-        + sl_j2_pitch_z * x1579;
-    let x1617 = (-((r_j2_lag_frame_xx * x1574 + r_j2_lag_frame_yx * x1575
-        + r_j2_lag_frame_zx * x1576))) + sl_j2_flap_x * x1577 + sl_j2_flap_y * x1578
-        + sl_j2_flap_z * x1579;
-    let x1618 = r_seg_1_xz * x1574 + r_seg_1_yz * x1575 + r_seg_1_zz * x1576
-        + sl_j2_lag_x * x1577 + sl_j2_lag_y * x1578 + sl_j2_lag_z * x1579;
-    let x1619 = (-((r_j1_flap_frame_xy * x1574 + r_j1_flap_frame_yy * x1575
-        + r_j1_flap_frame_zy * x1576))) + sl_j1_pitch_x * x1577 + sl_j1_pitch_z * x1579;
-    let x1620 = (-((cos_zeta_1 * x1574 + sin_zeta_1 * x1575))) + sl_j1_flap_z * x1579;
-    let x1621 = x1576 + (-(a * x1577));
-    // j15_flap: joint force and mass-matrix column
-    let x1622 = (-((r_j15_lag_frame_xx * x385 + r_j15_lag_frame_yx * x388
-        + r_j15_lag_frame_zx * x389))) + sl_j15_flap_z * hc_seg_15_y
-        - sl_j15_flap_y * hc_seg_15_z;
-    let x1623 = (-((r_j15_lag_frame_xx * x388 + r_j15_lag_frame_yx * x386
-        + r_j15_lag_frame_zx * x390))) + sl_j15_flap_x * hc_seg_15_z
-        - sl_j15_flap_z * hc_seg_15_x;
-    let x1624 = (-((r_j15_lag_frame_xx * x389 + r_j15_lag_frame_yx * x390
-        + r_j15_lag_frame_zx * x387))) + sl_j15_flap_y * hc_seg_15_x
-        - sl_j15_flap_x * hc_seg_15_y;
-    let x1625 = sl_j15_flap_x * k11 + r_j15_lag_frame_zx * hc_seg_15_y
-        - r_j15_lag_frame_yx * hc_seg_15_z;
-    let x1626 = sl_j15_flap_y * k11 + r_j15_lag_frame_xx * hc_seg_15_z
-        - r_j15_lag_frame_zx * hc_seg_15_x;
-    let x1627 = sl_j15_flap_z * k11 + r_j15_lag_frame_yx * hc_seg_15_x
-        - r_j15_lag_frame_xx * hc_seg_15_y;
-    let x1628 = r_seg_14_xz * x1622 + r_seg_14_yz * x1623 + r_seg_14_zz * x1624
-        + sl_j15_lag_x * x1625 + sl_j15_lag_y * x1626 + sl_j15_lag_z * x1627;
-    let x1629 = (-((r_j14_flap_frame_xy * x1622 + r_j14_flap_frame_yy * x1623
-        + r_j14_flap_frame_zy * x1624))) + sl_j14_pitch_x * x1625
-        + sl_j14_pitch_y * x1626 + sl_j14_pitch_z * x1627;
-    let x1630 = (-((r_j14_lag_frame_xx * x1622 + r_j14_lag_frame_yx * x1623
-        + r_j14_lag_frame_zx * x1624))) + sl_j14_flap_x * x1625 + sl_j14_flap_y * x1626
-        + sl_j14_flap_z * x1627;
-    let x1631 = r_seg_13_xz * x1622 + r_seg_13_yz * x1623 + r_seg_13_zz * x1624
-        + sl_j14_lag_x * x1625 + sl_j14_lag_y * x1626 + sl_j14_lag_z * x1627;
-    let x1632 = (-((r_j13_flap_frame_xy * x1622 + r_j13_flap_frame_yy * x1623
-        + r_j13_flap_frame_zy * x1624))) + sl_j13_pitch_x * x1625
-        + sl_j13_pitch_y * x1626 + sl_j13_pitch_z * x1627;
-    let x1633 = (-((r_j13_lag_frame_xx * x1622 + r_j13_lag_frame_yx * x1623
-        + r_j13_lag_frame_zx * x1624))) + sl_j13_flap_x * x1625 + sl_j13_flap_y * x1626
-        + sl_j13_flap_z * x1627;
-    let x1634 = r_seg_12_xz * x1622 + r_seg_12_yz * x1623 + r_seg_12_zz * x1624
-        + sl_j13_lag_x * x1625 + sl_j13_lag_y * x1626 + sl_j13_lag_z * x1627;
-    let x1635 = (-((r_j12_flap_frame_xy * x1622 + r_j12_flap_frame_yy * x1623
-        + r_j12_flap_frame_zy * x1624))) + sl_j12_pitch_x * x1625
-        + sl_j12_pitch_y * x1626 + sl_j12_pitch_z * x1627;
-    let x1636 = (-((r_j12_lag_frame_xx * x1622 + r_j12_lag_frame_yx * x1623
-        + r_j12_lag_frame_zx * x1624))) + sl_j12_flap_x * x1625 + sl_j12_flap_y * x1626
-        + sl_j12_flap_z * x1627;
-    let x1637 = r_seg_11_xz * x1622 + r_seg_11_yz * x1623 + r_seg_11_zz * x1624
-        + sl_j12_lag_x * x1625 + sl_j12_lag_y * x1626 + sl_j12_lag_z * x1627;
-    let x1638 = (-((r_j11_flap_frame_xy * x1622 + r_j11_flap_frame_yy * x1623
-        + r_j11_flap_frame_zy * x1624))) + sl_j11_pitch_x * x1625
-        + sl_j11_pitch_y * x1626 + sl_j11_pitch_z * x1627;
-    let x1639 = (-((r_j11_lag_frame_xx * x1622 + r_j11_lag_frame_yx * x1623
-        + r_j11_lag_frame_zx * x1624))) + sl_j11_flap_x * x1625 + sl_j11_flap_y * x1626
-        + sl_j11_flap_z * x1627;
-    let x1640 = r_seg_10_xz * x1622 + r_seg_10_yz * x1623 + r_seg_10_zz * x1624
-        + sl_j11_lag_x * x1625 + sl_j11_lag_y * x1626 + sl_j11_lag_z * x1627;
-    let x1641 = (-((r_j10_flap_frame_xy * x1622 + r_j10_flap_frame_yy * x1623
-        + r_j10_flap_frame_zy * x1624))) + sl_j10_pitch_x * x1625
-        + sl_j10_pitch_y * x1626 + sl_j10_pitch_z * x1627;
-    let x1642 = (-((r_j10_lag_frame_xx * x1622 + r_j10_lag_frame_yx * x1623
-        + r_j10_lag_frame_zx * x1624))) + sl_j10_flap_x * x1625 + sl_j10_flap_y * x1626
-        + sl_j10_flap_z * x1627;
-    let x1643 = r_seg_9_xz * x1622 + r_seg_9_yz * x1623 + r_seg_9_zz * x1624
-        + sl_j10_lag_x * x1625 + sl_j10_lag_y * x1626 + sl_j10_lag_z * x1627;
-    let x1644 = (-((r_j9_flap_frame_xy * x1622 + r_j9_flap_frame_yy * x1623
-        + r_j9_flap_frame_zy * x1624))) + sl_j9_pitch_x * x1625 + sl_j9_pitch_y * x1626
-        + sl_j9_pitch_z * x1627;
-    let x1645 = (-((r_j9_lag_frame_xx * x1622 + r_j9_lag_frame_yx * x1623
-        + r_j9_lag_frame_zx * x1624))) + sl_j9_flap_x * x1625 + sl_j9_flap_y * x1626
-        + sl_j9_flap_z * x1627;
-    let x1646 = r_seg_8_xz * x1622 + r_seg_8_yz * x1623 + r_seg_8_zz * x1624
-        + sl_j9_lag_x * x1625 + sl_j9_lag_y * x1626 + sl_j9_lag_z * x1627;
-    let x1647 = (-((r_j8_flap_frame_xy * x1622 + r_j8_flap_frame_yy * x1623
-        + r_j8_flap_frame_zy * x1624))) + sl_j8_pitch_x * x1625 + sl_j8_pitch_y * x1626
-        + sl_j8_pitch_z * x1627;
-    let x1648 = (-((r_j8_lag_frame_xx * x1622 + r_j8_lag_frame_yx * x1623
-        + r_j8_lag_frame_zx * x1624))) + sl_j8_flap_x * x1625 + sl_j8_flap_y * x1626
-        + sl_j8_flap_z * x1627;
-    let x1649 = r_seg_7_xz * x1622 + r_seg_7_yz * x1623 + r_seg_7_zz * x1624
-        + sl_j8_lag_x * x1625 + sl_j8_lag_y * x1626 + sl_j8_lag_z * x1627;
-    let x1650 = (-((r_j7_flap_frame_xy * x1622 + r_j7_flap_frame_yy * x1623
-        + r_j7_flap_frame_zy * x1624))) + sl_j7_pitch_x * x1625 + sl_j7_pitch_y * x1626
-        + sl_j7_pitch_z * x1627;
-    let x1651 = (-((r_j7_lag_frame_xx * x1622 + r_j7_lag_frame_yx * x1623
-        + r_j7_lag_frame_zx * x1624))) + sl_j7_flap_x * x1625 + sl_j7_flap_y * x1626
-        + sl_j7_flap_z * x1627;
-    let x1652 = r_seg_6_xz * x1622 + r_seg_6_yz * x1623 + r_seg_6_zz * x1624
-        + sl_j7_lag_x * x1625 + sl_j7_lag_y * x1626 + sl_j7_lag_z * x1627;
-    let x1653 = (-((r_j6_flap_frame_xy * x1622 + r_j6_flap_frame_yy * x1623
-        + r_j6_flap_frame_zy * x1624))) + sl_j6_pitch_x * x1625 + sl_j6_pitch_y * x1626
-        + sl_j6_pitch_z * x1627;
-    let x1654 = (-((r_j6_lag_frame_xx * x1622 + r_j6_lag_frame_yx * x1623
-        + r_j6_lag_frame_zx * x1624))) + sl_j6_flap_x * x1625 + sl_j6_flap_y * x1626
-        + sl_j6_flap_z * x1627;
-    let x1655 = r_seg_5_xz * x1622 + r_seg_5_yz * x1623 + r_seg_5_zz * x1624
-        + sl_j6_lag_x * x1625 + sl_j6_lag_y * x1626 + sl_j6_lag_z * x1627;
-    let x1656 = (-((r_j5_flap_frame_xy * x1622 + r_j5_flap_frame_yy * x1623
-        + r_j5_flap_frame_zy * x1624))) + sl_j5_pitch_x * x1625 + sl_j5_pitch_y * x1626
-        + sl_j5_pitch_z * x1627;
-    let x1657 = (-((r_j5_lag_frame_xx * x1622 + r_j5_lag_frame_yx * x1623
-        + r_j5_lag_frame_zx * x1624))) + sl_j5_flap_x * x1625 + sl_j5_flap_y * x1626
-        + sl_j5_flap_z * x1627;
-    let x1658 = r_seg_4_xz * x1622 + r_seg_4_yz * x1623 + r_seg_4_zz * x1624
-        + sl_j5_lag_x * x1625 + sl_j5_lag_y * x1626 + sl_j5_lag_z * x1627;
-    let x1659 = (-((r_j4_flap_frame_xy * x1622 + r_j4_flap_frame_yy * x1623
-        + r_j4_flap_frame_zy * x1624))) + sl_j4_pitch_x * x1625 + sl_j4_pitch_y * x1626
-        + sl_j4_pitch_z * x1627;
-    let x1660 = (-((r_j4_lag_frame_xx * x1622 + r_j4_lag_frame_yx * x1623
-        + r_j4_lag_frame_zx * x1624))) + sl_j4_flap_x * x1625 + sl_j4_flap_y * x1626
-        + sl_j4_flap_z * x1627;
-    let x1661 = r_seg_3_xz * x1622 + r_seg_3_yz * x1623 + r_seg_3_zz * x1624
-        + sl_j4_lag_x * x1625 + sl_j4_lag_y * x1626 + sl_j4_lag_z * x1627;
-    let x1662 = (-((r_j3_flap_frame_xy * x1622 + r_j3_flap_frame_yy * x1623
-        + r_j3_flap_frame_zy * x1624))) + sl_j3_pitch_x * x1625 + sl_j3_pitch_y * x1626
-        + sl_j3_pitch_z * x1627;
-    let x1663 = (-((r_j3_lag_frame_xx * x1622 + r_j3_lag_frame_yx * x1623
-        + r_j3_lag_frame_zx * x1624))) + sl_j3_flap_x * x1625 + sl_j3_flap_y * x1626
-        + sl_j3_flap_z * x1627;
-    let x1664 = r_seg_2_xz * x1622 + r_seg_2_yz * x1623 + r_seg_2_zz * x1624
-        + sl_j3_lag_x * x1625 + sl_j3_lag_y * x1626 + sl_j3_lag_z * x1627;
-    let x1665 = (-((r_j2_flap_frame_xy * x1622 + r_j2_flap_frame_yy * x1623
-        + r_j2_flap_frame_zy * x1624))) + sl_j2_pitch_x * x1625 + sl_j2_pitch_y * x1626
-        + sl_j2_pitch_z * x1627;
-    let x1666 = (-((r_j2_lag_frame_xx * x1622 + r_j2_lag_frame_yx * x1623
-        + r_j2_lag_frame_zx * x1624))) + sl_j2_flap_x * x1625 + sl_j2_flap_y * x1626
-        + sl_j2_flap_z * x1627;
-    let x1667 = r_seg_1_xz * x1622 + r_seg_1_yz * x1623 + r_seg_1_zz * x1624
-        + sl_j2_lag_x * x1625 + sl_j2_lag_y * x1626 + sl_j2_lag_z * x1627;
-    let x1668 = (-((r_j1_flap_frame_xy * x1622 + r_j1_flap_frame_yy * x1623
-        + r_j1_flap_frame_zy * x1624))) + sl_j1_pitch_x * x1625 + sl_j1_pitch_z * x1627;
-    let x1669 = (-((cos_zeta_1 * x1622 + sin_zeta_1 * x1623))) + sl_j1_flap_z * x1627;
-    let x1670 = x1624 + (-(a * x1625));
-    // j15_pitch: joint force and mass-matrix column
-    let x1671 = (-((r_j15_flap_frame_xy * x385 + r_j15_flap_frame_yy * x388
-        + r_j15_flap_frame_zy * x389))) + sl_j15_pitch_z * hc_seg_15_y
-        - sl_j15_pitch_y * hc_seg_15_z;
-    let x1672 = (-((r_j15_flap_frame_xy * x388 + r_j15_flap_frame_yy * x386
-        + r_j15_flap_frame_zy * x390))) + sl_j15_pitch_x * hc_seg_15_z
-        - sl_j15_pitch_z * hc_seg_15_x;
-    let x1673 = (-((r_j15_flap_frame_xy * x389 + r_j15_flap_frame_yy * x390
-        + r_j15_flap_frame_zy * x387))) + sl_j15_pitch_y * hc_seg_15_x
-        - sl_j15_pitch_x * hc_seg_15_y;
-    let x1674 = sl_j15_pitch_x * k11 + r_j15_flap_frame_zy * hc_seg_15_y
-        - r_j15_flap_frame_yy * hc_seg_15_z;
-    let x1675 = sl_j15_pitch_y * k11 + r_j15_flap_frame_xy * hc_seg_15_z
-        - r_j15_flap_frame_zy * hc_seg_15_x;
-    let x1676 = sl_j15_pitch_z * k11 + r_j15_flap_frame_yy * hc_seg_15_x
-        - r_j15_flap_frame_xy * hc_seg_15_y;
-    let x1677 = (-((r_j15_lag_frame_xx * x1671 + r_j15_lag_frame_yx * x1672
-        + r_j15_lag_frame_zx * x1673))) + sl_j15_flap_x * x1674 + sl_j15_flap_y * x1675
-        + sl_j15_flap_z * x1676;
-    let x1678 = r_seg_14_xz * x1671 + r_seg_14_yz * x1672 + r_seg_14_zz * x1673
-        + sl_j15_lag_x * x1674 + sl_j15_lag_y * x1675 + sl_j15_lag_z * x1676;
-    let x1679 = (-((r_j14_flap_frame_xy * x1671 + r_j14_flap_frame_yy * x1672
-        + r_j14_flap_frame_zy * x1673))) + sl_j14_pitch_x * x1674
-        + sl_j14_pitch_y * x1675 + sl_j14_pitch_z * x1676;
-    let x1680 = (-((r_j14_lag_frame_xx * x1671 + r_j14_lag_frame_yx * x1672
-        + r_j14_lag_frame_zx * x1673))) + sl_j14_flap_x * x1674 + sl_j14_flap_y * x1675
-        + sl_j14_flap_z * x1676;
-    let x1681 = r_seg_13_xz * x1671 + r_seg_13_yz * x1672 + r_seg_13_zz * x1673
-        + sl_j14_lag_x * x1674 + sl_j14_lag_y * x1675 + sl_j14_lag_z * x1676;
-    let x1682 = (-((r_j13_flap_frame_xy * x1671 + r_j13_flap_frame_yy * x1672
-        + r_j13_flap_frame_zy * x1673))) + sl_j13_pitch_x * x1674
-        + sl_j13_pitch_y * x1675 + sl_j13_pitch_z * x1676;
-    let x1683 = (-((r_j13_lag_frame_xx * x1671 + r_j13_lag_frame_yx * x1672
-        + r_j13_lag_frame_zx * x1673))) + sl_j13_flap_x * x1674 + sl_j13_flap_y * x1675
-        + sl_j13_flap_z * x1676;
-    let x1684 = r_seg_12_xz * x1671 + r_seg_12_yz * x1672 + r_seg_12_zz * x1673
-        + sl_j13_lag_x * x1674 + sl_j13_lag_y * x1675 + sl_j13_lag_z * x1676;
-    let x1685 = (-((r_j12_flap_frame_xy * x1671 + r_j12_flap_frame_yy * x1672
-        + r_j12_flap_frame_zy * x1673))) + sl_j12_pitch_x * x1674
-        + sl_j12_pitch_y * x1675 + sl_j12_pitch_z * x1676;
-    let x1686 = (-((r_j12_lag_frame_xx * x1671 + r_j12_lag_frame_yx * x1672
-        + r_j12_lag_frame_zx * x1673))) + sl_j12_flap_x * x1674 + sl_j12_flap_y * x1675
-        + sl_j12_flap_z * x1676;
-    let x1687 = r_seg_11_xz * x1671 + r_seg_11_yz * x1672 + r_seg_11_zz * x1673
-        + sl_j12_lag_x * x1674 + sl_j12_lag_y * x1675 + sl_j12_lag_z * x1676;
-    let x1688 = (-((r_j11_flap_frame_xy * x1671 + r_j11_flap_frame_yy * x1672
-        + r_j11_flap_frame_zy * x1673))) + sl_j11_pitch_x * x1674
-        + sl_j11_pitch_y * x1675 + sl_j11_pitch_z * x1676;
-    let x1689 = (-((r_j11_lag_frame_xx * x1671 + r_j11_lag_frame_yx * x1672
-        + r_j11_lag_frame_zx * x1673))) + sl_j11_flap_x * x1674 + sl_j11_flap_y * x1675
-        + sl_j11_flap_z * x1676;
-    let x1690 = r_seg_10_xz * x1671 + r_seg_10_yz * x1672 + r_seg_10_zz * x1673
-        + sl_j11_lag_x * x1674 + sl_j11_lag_y * x1675 + sl_j11_lag_z * x1676;
-    let x1691 = (-((r_j10_flap_frame_xy * x1671 + r_j10_flap_frame_yy * x1672
-        + r_j10_flap_frame_zy * x1673))) + sl_j10_pitch_x * x1674
-        + sl_j10_pitch_y * x1675 + sl_j10_pitch_z * x1676;
-    let x1692 = (-((r_j10_lag_frame_xx * x1671 + r_j10_lag_frame_yx * x1672
-        + r_j10_lag_frame_zx * x1673))) + sl_j10_flap_x * x1674 + sl_j10_flap_y * x1675
-        + sl_j10_flap_z * x1676;
-    let x1693 = r_seg_9_xz * x1671 + r_seg_9_yz * x1672 + r_seg_9_zz * x1673
-        + sl_j10_lag_x * x1674 + sl_j10_lag_y * x1675 + sl_j10_lag_z * x1676;
-    let x1694 = (-((r_j9_flap_frame_xy * x1671 + r_j9_flap_frame_yy * x1672
-        + r_j9_flap_frame_zy * x1673))) + sl_j9_pitch_x * x1674 + sl_j9_pitch_y * x1675
-        + sl_j9_pitch_z * x1676;
-    let x1695 = (-((r_j9_lag_frame_xx * x1671 + r_j9_lag_frame_yx * x1672
-        + r_j9_lag_frame_zx * x1673))) + sl_j9_flap_x * x1674 + sl_j9_flap_y * x1675
-        + sl_j9_flap_z * x1676;
-    let x1696 = r_seg_8_xz * x1671 + r_seg_8_yz * x1672 + r_seg_8_zz * x1673
-        + sl_j9_lag_x * x1674 + sl_j9_lag_y * x1675 + sl_j9_lag_z * x1676;
-    let x1697 = (-((r_j8_flap_frame_xy * x1671 + r_j8_flap_frame_yy * x1672
-        + r_j8_flap_frame_zy * x1673))) + sl_j8_pitch_x * x1674 + sl_j8_pitch_y * x1675
-        + sl_j8_pitch_z * x1676;
-    let x1698 = (-((r_j8_lag_frame_xx * x1671 + r_j8_lag_frame_yx * x1672
-        + r_j8_lag_frame_zx * x1673))) + sl_j8_flap_x * x1674 + sl_j8_flap_y * x1675
-        + sl_j8_flap_z * x1676;
-    let x1699 = r_seg_7_xz * x1671 + r_seg_7_yz * x1672 + r_seg_7_zz * x1673
-        + sl_j8_lag_x * x1674 + sl_j8_lag_y * x1675 + sl_j8_lag_z * x1676;
-    let x1700 = (-((r_j7_flap_frame_xy * x1671 + r_j7_flap_frame_yy * x1672
-        + r_j7_flap_frame_zy * x1673))) + sl_j7_pitch_x * x1674 + sl_j7_pitch_y * x1675
-        + sl_j7_pitch_z * x1676;
-    let x1701 = (-((r_j7_lag_frame_xx * x1671 + r_j7_lag_frame_yx * x1672
-        + r_j7_lag_frame_zx * x1673))) + sl_j7_flap_x * x1674 + sl_j7_flap_y * x1675
-        + sl_j7_flap_z * x1676;
-    let x1702 = r_seg_6_xz * x1671 + r_seg_6_yz * x1672 + r_seg_6_zz * x1673
-        + sl_j7_lag_x * x1674 + sl_j7_lag_y * x1675 + sl_j7_lag_z * x1676;
-    let x1703 = (-((r_j6_flap_frame_xy * x1671 + r_j6_flap_frame_yy * x1672
-        + r_j6_flap_frame_zy * x1673))) + sl_j6_pitch_x * x1674 + sl_j6_pitch_y * x1675
-        + sl_j6_pitch_z * x1676;
-    let x1704 = (-((r_j6_lag_frame_xx * x1671 + r_j6_lag_frame_yx * x1672
-        + r_j6_lag_frame_zx * x1673))) + sl_j6_flap_x * x1674 + sl_j6_flap_y * x1675
-        + sl_j6_flap_z * x1676;
-    let x1705 = r_seg_5_xz * x1671 + r_seg_5_yz * x1672 + r_seg_5_zz * x1673
-        + sl_j6_lag_x * x1674 + sl_j6_lag_y * x1675 + sl_j6_lag_z * x1676;
-    let x1706 = (-((r_j5_flap_frame_xy * x1671 + r_j5_flap_frame_yy * x1672
-        + r_j5_flap_frame_zy * x1673))) + sl_j5_pitch_x * x1674 + sl_j5_pitch_y * x1675
-        + sl_j5_pitch_z * x1676;
-    let x1707 = (-((r_j5_lag_frame_xx * x1671 + r_j5_lag_frame_yx * x1672
-        + r_j5_lag_frame_zx * x1673))) + sl_j5_flap_x * x1674 + sl_j5_flap_y * x1675
-        + sl_j5_flap_z * x1676;
-    let x1708 = r_seg_4_xz * x1671 + r_seg_4_yz * x1672 + r_seg_4_zz * x1673
-        + sl_j5_lag_x * x1674 + sl_j5_lag_y * x1675 + sl_j5_lag_z * x1676;
-    let x1709 = (-((r_j4_flap_frame_xy * x1671 + r_j4_flap_frame_yy * x1672
-        + r_j4_flap_frame_zy * x1673))) + sl_j4_pitch_x * x1674 + sl_j4_pitch_y * x1675
-        + sl_j4_pitch_z * x1676;
-    let x1710 = (-((r_j4_lag_frame_xx * x1671 + r_j4_lag_frame_yx * x1672
-        + r_j4_lag_frame_zx * x1673))) + sl_j4_flap_x * x1674 + sl_j4_flap_y * x1675
-        + sl_j4_flap_z * x1676;
-    let x1711 = r_seg_3_xz * x1671 + r_seg_3_yz * x1672 + r_seg_3_zz * x1673
-        + sl_j4_lag_x * x1674 + sl_j4_lag_y * x1675 + sl_j4_lag_z * x1676;
-    let x1712 = (-((r_j3_flap_frame_xy * x1671 + r_j3_flap_frame_yy * x1672
-        + r_j3_flap_frame_zy * x1673))) + sl_j3_pitch_x * x1674 + sl_j3_pitch_y * x1675
-        + sl_j3_pitch_z * x1676;
-    let x1713 = (-((r_j3_lag_frame_xx * x1671 + r_j3_lag_frame_yx * x1672
-        + r_j3_lag_frame_zx * x1673))) + sl_j3_flap_x * x1674 + sl_j3_flap_y * x1675
-        + sl_j3_flap_z * x1676;
-    let x1714 = r_seg_2_xz * x1671 + r_seg_2_yz * x1672 + r_seg_2_zz * x1673
-        + sl_j3_lag_x * x1674 + sl_j3_lag_y * x1675 + sl_j3_lag_z * x1676;
-    let x1715 = (-((r_j2_flap_frame_xy * x1671 + r_j2_flap_frame_yy * x1672
-        + r_j2_flap_frame_zy * x1673))) + sl_j2_pitch_x * x1674 + sl_j2_pitch_y * x1675
-        + sl_j2_pitch_z * x1676;
-    let x1716 = (-((r_j2_lag_frame_xx * x1671 + r_j2_lag_frame_yx * x1672
-        + r_j2_lag_frame_zx * x1673))) + sl_j2_flap_x * x1674 + sl_j2_flap_y * x1675
-        + sl_j2_flap_z * x1676;
-    let x1717 = r_seg_1_xz * x1671 + r_seg_1_yz * x1672 + r_seg_1_zz * x1673
-        + sl_j2_lag_x * x1674 + sl_j2_lag_y * x1675 + sl_j2_lag_z * x1676;
-    let x1718 = (-((r_j1_flap_frame_xy * x1671 + r_j1_flap_frame_yy * x1672
-        + r_j1_flap_frame_zy * x1673))) + sl_j1_pitch_x * x1674 + sl_j1_pitch_z * x1676;
-    let x1719 = (-((cos_zeta_1 * x1671 + sin_zeta_1 * x1672))) + sl_j1_flap_z * x1676;
-    let x1720 = x1673 + (-(a * x1674));
-    // j16_lag: joint force and mass-matrix column
-    let x1721 = r_seg_15_xz * x379 + r_seg_15_yz * x382 + r_seg_15_zz * x383
-        + sl_j16_lag_z * hc_seg_16_y - sl_j16_lag_y * hc_seg_16_z;
-    let x1722 = r_seg_15_xz * x382 + r_seg_15_yz * x380 + r_seg_15_zz * x384
-        + sl_j16_lag_x * hc_seg_16_z - sl_j16_lag_z * hc_seg_16_x;
-    let x1723 = r_seg_15_xz * x383 + r_seg_15_yz * x384 + r_seg_15_zz * x381
-        + sl_j16_lag_y * hc_seg_16_x - sl_j16_lag_x * hc_seg_16_y;
-    let x1724 = sl_j16_lag_x * k10 + r_seg_15_yz * hc_seg_16_z
-        - r_seg_15_zz * hc_seg_16_y;
-    let x1725 = sl_j16_lag_y * k10 + r_seg_15_zz * hc_seg_16_x
-        - r_seg_15_xz * hc_seg_16_z;
-    let x1726 = sl_j16_lag_z * k10 + r_seg_15_xz * hc_seg_16_y
-        - r_seg_15_yz * hc_seg_16_x;
-    let x1727 = (-((r_j15_flap_frame_xy * x1721 + r_j15_flap_frame_yy * x1722
-        + r_j15_flap_frame_zy * x1723))) + sl_j15_pitch_x * x1724
-        + sl_j15_pitch_y * x1725 + sl_j15_pitch_z * x1726;
-    let x1728 = (-((r_j15_lag_frame_xx * x1721 + r_j15_lag_frame_yx * x1722
-        + r_j15_lag_frame_zx * x1723))) + sl_j15_flap_x * x1724 + sl_j15_flap_y * x1725
-        + sl_j15_flap_z * x1726;
-    let x1729 = r_seg_14_xz * x1721 + r_seg_14_yz * x1722 + r_seg_14_zz * x1723
-        + sl_j15_lag_x * x1724 + sl_j15_lag_y * x1725 + sl_j15_lag_z * x1726;
-    let x1730 = (-((r_j14_flap_frame_xy * x1721 + r_j14_flap_frame_yy * x1722
-        + r_j14_flap_frame_zy * x1723))) + sl_j14_pitch_x * x1724
-        + sl_j14_pitch_y * x1725 + sl_j14_pitch_z * x1726;
-    let x1731 = (-((r_j14_lag_frame_xx * x1721 + r_j14_lag_frame_yx * x1722
-        + r_j14_lag_frame_zx * x1723))) + sl_j14_flap_x * x1724 + sl_j14_flap_y * x1725
-        + sl_j14_flap_z * x1726;
-    let x1732 = r_seg_13_xz * x1721 + r_seg_13_yz * x1722 + r_seg_13_zz * x1723
-        + sl_j14_lag_x * x1724 + sl_j14_lag_y * x1725 + sl_j14_lag_z * x1726;
-    let x1733 = (-((r_j13_flap_frame_xy * x1721 + r_j13_flap_frame_yy * x1722
-        + r_j13_flap_frame_zy * x1723))) + sl_j13_pitch_x * x1724
-        + sl_j13_pitch_y * x1725 + sl_j13_pitch_z * x1726;
-    let x1734 = (-((r_j13_lag_frame_xx * x1721 + r_j13_lag_frame_yx * x1722
-        + r_j13_lag_frame_zx * x1723))) + sl_j13_flap_x * x1724 + sl_j13_flap_y * x1725
-        + sl_j13_flap_z * x1726;
-    let x1735 = r_seg_12_xz * x1721 + r_seg_12_yz * x1722 + r_seg_12_zz * x1723
-        + sl_j13_lag_x * x1724 + sl_j13_lag_y * x1725 + sl_j13_lag_z * x1726;
-    let x1736 = (-((r_j12_flap_frame_xy * x1721 + r_j12_flap_frame_yy * x1722
-        + r_j12_flap_frame_zy * x1723))) + sl_j12_pitch_x * x1724
-        + sl_j12_pitch_y * x1725 + sl_j12_pitch_z * x1726;
-    let x1737 = (-((r_j12_lag_frame_xx * x1721 + r_j12_lag_frame_yx * x1722
-        + r_j12_lag_frame_zx * x1723))) + sl_j12_flap_x * x1724 + sl_j12_flap_y * x1725
-        + sl_j12_flap_z * x1726;
-    let x1738 = r_seg_11_xz * x1721 + r_seg_11_yz * x1722 + r_seg_11_zz * x1723
-        + sl_j12_lag_x * x1724 + sl_j12_lag_y * x1725 + sl_j12_lag_z * x1726;
-    let x1739 = (-((r_j11_flap_frame_xy * x1721 + r_j11_flap_frame_yy * x1722
-        + r_j11_flap_frame_zy * x1723))) + sl_j11_pitch_x * x1724
-        + sl_j11_pitch_y * x1725 + sl_j11_pitch_z * x1726;
-    let x1740 = (-((r_j11_lag_frame_xx * x1721 + r_j11_lag_frame_yx * x1722
-        + r_j11_lag_frame_zx * x1723))) + sl_j11_flap_x * x1724 + sl_j11_flap_y * x1725
-        + sl_j11_flap_z * x1726;
-    let x1741 = r_seg_10_xz * x1721 + r_seg_10_yz * x1722 + r_seg_10_zz * x1723
-        + sl_j11_lag_x * x1724 + sl_j11_lag_y * x1725 + sl_j11_lag_z * x1726;
-    let x1742 = (-((r_j10_flap_frame_xy * x1721 + r_j10_flap_frame_yy * x1722
-        + r_j10_flap_frame_zy * x1723))) + sl_j10_pitch_x * x1724
-        + sl_j10_pitch_y * x1725 + sl_j10_pitch_z * x1726;
-    let x1743 = (-((r_j10_lag_frame_xx * x1721 + r_j10_lag_frame_yx * x1722
-        + r_j10_lag_frame_zx * x1723))) + sl_j10_flap_x * x1724 + sl_j10_flap_y * x1725
-        + sl_j10_flap_z * x1726;
-    let x1744 = r_seg_9_xz * x1721 + r_seg_9_yz * x1722 + r_seg_9_zz * x1723
-        + sl_j10_lag_x * x1724 + sl_j10_lag_y * x1725 + sl_j10_lag_z * x1726;
-    let x1745 = (-((r_j9_flap_frame_xy * x1721 + r_j9_flap_frame_yy * x1722
-        + r_j9_flap_frame_zy * x1723))) + sl_j9_pitch_x * x1724 + sl_j9_pitch_y * x1725
-        + sl_j9_pitch_z * x1726;
-    let x1746 = (-((r_j9_lag_frame_xx * x1721 + r_j9_lag_frame_yx * x1722
-        + r_j9_lag_frame_zx * x1723))) + sl_j9_flap_x * x1724 + sl_j9_flap_y * x1725
-        + sl_j9_flap_z * x1726;
-    let x1747 = r_seg_8_xz * x1721 + r_seg_8_yz * x1722 + r_seg_8_zz * x1723
-        + sl_j9_lag_x * x1724 + sl_j9_lag_y * x1725 + sl_j9_lag_z * x1726;
-    let x1748 = (-((r_j8_flap_frame_xy * x1721 + r_j8_flap_frame_yy * x1722
-        + r_j8_flap_frame_zy * x1723))) + sl_j8_pitch_x * x1724 + sl_j8_pitch_y * x1725
-        + sl_j8_pitch_z * x1726;
-    let x1749 = (-((r_j8_lag_frame_xx * x1721 + r_j8_lag_frame_yx * x1722
-        + r_j8_lag_frame_zx * x1723))) + sl_j8_flap_x * x1724 + sl_j8_flap_y * x1725
-        + sl_j8_flap_z * x1726;
-    let x1750 = r_seg_7_xz * x1721 + r_seg_7_yz * x1722 + r_seg_7_zz * x1723
-        + sl_j8_lag_x * x1724 + sl_j8_lag_y * x1725 + sl_j8_lag_z * x1726;
-    let x1751 = (-((r_j7_flap_frame_xy * x1721 + r_j7_flap_frame_yy * x1722
-        + r_j7_flap_frame_zy * x1723))) + sl_j7_pitch_x * x1724 + sl_j7_pitch_y * x1725
-        + sl_j7_pitch_z * x1726;
-    let x1752 = (-((r_j7_lag_frame_xx * x1721 + r_j7_lag_frame_yx * x1722
-        + r_j7_lag_frame_zx * x1723))) + sl_j7_flap_x * x1724 + sl_j7_flap_y * x1725
-        + sl_j7_flap_z * x1726;
-    let x1753 = r_seg_6_xz * x1721 + r_seg_6_yz * x1722 + r_seg_6_zz * x1723
-        + sl_j7_lag_x * x1724 + sl_j7_lag_y * x1725 + sl_j7_lag_z * x1726;
-    let x1754 = (-((r_j6_flap_frame_xy * x1721 + r_j6_flap_frame_yy * x1722
-        + r_j6_flap_frame_zy * x1723))) + sl_j6_pitch_x * x1724 + sl_j6_pitch_y * x1725
-        + sl_j6_pitch_z * x1726;
-    let x1755 = (-((r_j6_lag_frame_xx * x1721 + r_j6_lag_frame_yx * x1722
-        + r_j6_lag_frame_zx * x1723))) + sl_j6_flap_x * x1724 + sl_j6_flap_y * x1725
-        + sl_j6_flap_z * x1726;
-    let x1756 = r_seg_5_xz * x1721 + r_seg_5_yz * x1722 + r_seg_5_zz * x1723
-        + sl_j6_lag_x * x1724 + sl_j6_lag_y * x1725 + sl_j6_lag_z * x1726;
-    let x1757 = (-((r_j5_flap_frame_xy * x1721 + r_j5_flap_frame_yy * x1722
-        + r_j5_flap_frame_zy * x1723))) + sl_j5_pitch_x * x1724 + sl_j5_pitch_y * x1725
-        + sl_j5_pitch_z * x1726;
-    let x1758 = (-((r_j5_lag_frame_xx * x1721 + r_j5_lag_frame_yx * x1722
-        + r_j5_lag_frame_zx * x1723))) + sl_j5_flap_x * x1724 + sl_j5_flap_y * x1725
-        + sl_j5_flap_z * x1726;
-    let x1759 = r_seg_4_xz * x1721 + r_seg_4_yz * x1722 + r_seg_4_zz * x1723
-        + sl_j5_lag_x * x1724 + sl_j5_lag_y * x1725 + sl_j5_lag_z * x1726;
-    let x1760 = (-((r_j4_flap_frame_xy * x1721 + r_j4_flap_frame_yy * x1722
-        + r_j4_flap_frame_zy * x1723))) + sl_j4_pitch_x * x1724 + sl_j4_pitch_y * x1725
-        + sl_j4_pitch_z * x1726;
-    let x1761 = (-((r_j4_lag_frame_xx * x1721 + r_j4_lag_frame_yx * x1722
-        + r_j4_lag_frame_zx * x1723))) + sl_j4_flap_x * x1724 + sl_j4_flap_y * x1725
-        + sl_j4_flap_z * x1726;
-    let x1762 = r_seg_3_xz * x1721 + r_seg_3_yz * x1722 + r_seg_3_zz * x1723
-        + sl_j4_lag_x * x1724 + sl_j4_lag_y * x1725 + sl_j4_lag_z * x1726;
-    let x1763 = (-((r_j3_flap_frame_xy * x1721 + r_j3_flap_frame_yy * x1722
-        + r_j3_flap_frame_zy * x1723))) + sl_j3_pitch_x * x1724 + sl_j3_pitch_y * x1725
-        + sl_j3_pitch_z * x1726;
-    let x1764 = (-((r_j3_lag_frame_xx * x1721 + r_j3_lag_frame_yx * x1722
-        + r_j3_lag_frame_zx * x1723))) + sl_j3_flap_x * x1724 + sl_j3_flap_y * x1725
-        + sl_j3_flap_z * x1726;
-    let x1765 = r_seg_2_xz * x1721 + r_seg_2_yz * x1722 + r_seg_2_zz * x1723
-        + sl_j3_lag_x * x1724 + sl_j3_lag_y * x1725 + sl_j3_lag_z * x1726;
-    let x1766 = (-((r_j2_flap_frame_xy * x1721 + r_j2_flap_frame_yy * x1722
-        + r_j2_flap_frame_zy * x1723))) + sl_j2_pitch_x * x1724 + sl_j2_pitch_y * x1725
-        + sl_j2_pitch_z * x1726;
-    let x1767 = (-((r_j2_lag_frame_xx * x1721 + r_j2_lag_frame_yx * x1722
-        + r_j2_lag_frame_zx * x1723))) + sl_j2_flap_x * x1724 + sl_j2_flap_y * x1725
-        + sl_j2_flap_z * x1726;
-    let x1768 = r_seg_1_xz * x1721 + r_seg_1_yz * x1722 + r_seg_1_zz * x1723
-        + sl_j2_lag_x * x1724 + sl_j2_lag_y * x1725 + sl_j2_lag_z * x1726;
-    let x1769 = (-((r_j1_flap_frame_xy * x1721 + r_j1_flap_frame_yy * x1722
-        + r_j1_flap_frame_zy * x1723))) + sl_j1_pitch_x * x1724 + sl_j1_pitch_z * x1726;
-    let x1770 = (-((cos_zeta_1 * x1721 + sin_zeta_1 * x1722))) + sl_j1_flap_z * x1726;
-    let x1771 = x1723 + (-(a * x1724));
-    // j16_flap: joint force and mass-matrix column
-    let x1772 = (-((r_j16_lag_frame_xx * x379 + r_j16_lag_frame_yx * x382
-        + r_j16_lag_frame_zx * x383))) + sl_j16_flap_z * hc_seg_16_y
-        - sl_j16_flap_y * hc_seg_16_z;
-    let x1773 = (-((r_j16_lag_frame_xx * x382 + r_j16_lag_frame_yx * x380
-        + r_j16_lag_frame_zx * x384))) + sl_j16_flap_x * hc_seg_16_z
-        - sl_j16_flap_z * hc_seg_16_x;
-    let x1774 = (-((r_j16_lag_frame_xx * x383 + r_j16_lag_frame_yx * x384
-        + r_j16_lag_frame_zx * x381))) + sl_j16_flap_y * hc_seg_16_x
-        - sl_j16_flap_x * hc_seg_16_y;
-    let x1775 = sl_j16_flap_x * k10 + r_j16_lag_frame_zx * hc_seg_16_y
-        - r_j16_lag_frame_yx * hc_seg_16_z;
-    let x1776 = sl_j16_flap_y * k10 + r_j16_lag_frame_xx * hc_seg_16_z
-        - r_j16_lag_frame_zx * hc_seg_16_x;
-    let x1777 = sl_j16_flap_z * k10 + r_j16_lag_frame_yx * hc_seg_16_x
-        - r_j16_lag_frame_xx * hc_seg_16_y;
-    let x1778 = r_seg_15_xz * x1772 + r_seg_15_yz * x1773 + r_seg_15_zz * x1774
-        + sl_j16_lag_x * x1775 + sl_j16_lag_y * x1776 + sl_j16_lag_z * x1777;
-    let x1779 = (-((r_j15_flap_frame_xy * x1772 + r_j15_flap_frame_yy * x1773
-        + r_j15_flap_frame_zy * x1774))) + sl_j15_pitch_x * x1775
-        + sl_j15_pitch_y * x1776 + sl_j15_pitch_z * x1777;
-    let x1780 = (-((r_j15_lag_frame_xx * x1772 + r_j15_lag_frame_yx * x1773
-        + r_j15_lag_frame_zx * x1774))) + sl_j15_flap_x * x1775 + sl_j15_flap_y * x1776
-        + sl_j15_flap_z * x1777;
-    let x1781 = r_seg_14_xz * x1772 + r_seg_14_yz * x1773 + r_seg_14_zz * x1774
-        + sl_j15_lag_x * x1775 + sl_j15_lag_y * x1776 + sl_j15_lag_z * x1777;
-    let x1782 = (-((r_j14_flap_frame_xy * x1772 + r_j14_flap_frame_yy * x1773
-        + r_j14_flap_frame_zy * x1774))) + sl_j14_pitch_x * x1775
-        + sl_j14_pitch_y * x1776 + sl_j14_pitch_z * x1777;
-    let x1783 = (-((r_j14_lag_frame_xx * x1772 + r_j14_lag_frame_yx * x1773
-        + r_j14_lag_frame_zx * x1774))) + sl_j14_flap_x * x1775 + sl_j14_flap_y * x1776
-        + sl_j14_flap_z * x1777;
-    let x1784 = r_seg_13_xz * x1772 + r_seg_13_yz * x1773 + r_seg_13_zz * x1774
-        + sl_j14_lag_x * x1775 + sl_j14_lag_y * x1776 + sl_j14_lag_z * x1777;
-    let x1785 = (-((r_j13_flap_frame_xy * x1772 + r_j13_flap_frame_yy * x1773
-        + r_j13_flap_frame_zy * x1774))) + sl_j13_pitch_x * x1775
-        + sl_j13_pitch_y * x1776 + sl_j13_pitch_z * x1777;
-    let x1786 = (-((r_j13_lag_frame_xx * x1772 + r_j13_lag_frame_yx * x1773
-        + r_j13_lag_frame_zx * x1774))) + sl_j13_flap_x * x1775 + sl_j13_flap_y * x1776
-        + sl_j13_flap_z * x1777;
-    let x1787 = r_seg_12_xz * x1772 + r_seg_12_yz * x1773 + r_seg_12_zz * x1774
-        + sl_j13_lag_x * x1775 + sl_j13_lag_y * x1776 + sl_j13_lag_z * x1777;
-    let x1788 = (-((r_j12_flap_frame_xy * x1772 + r_j12_flap_frame_yy * x1773
-        + r_j12_flap_frame_zy * x1774))) + sl_j12_pitch_x * x1775
-        + sl_j12_pitch_y * x1776 + sl_j12_pitch_z * x1777;
-    let x1789 = (-((r_j12_lag_frame_xx * x1772 + r_j12_lag_frame_yx * x1773
-        + r_j12_lag_frame_zx * x1774))) + sl_j12_flap_x * x1775 + sl_j12_flap_y * x1776
-        + sl_j12_flap_z * x1777;
-    let x1790 = r_seg_11_xz * x1772 + r_seg_11_yz * x1773 + r_seg_11_zz * x1774
-        + sl_j12_lag_x * x1775 + sl_j12_lag_y * x1776 + sl_j12_lag_z * x1777;
-    let x1791 = (-((r_j11_flap_frame_xy * x1772 + r_j11_flap_frame_yy * x1773
-        + r_j11_flap_frame_zy * x1774))) + sl_j11_pitch_x * x1775
-        + sl_j11_pitch_y * x1776 + sl_j11_pitch_z * x1777;
-    let x1792 = (-((r_j11_lag_frame_xx * x1772 + r_j11_lag_frame_yx * x1773
-        + r_j11_lag_frame_zx * x1774))) + sl_j11_flap_x * x1775 + sl_j11_flap_y * x1776
-        + sl_j11_flap_z * x1777;
-    let x1793 = r_seg_10_xz * x1772 + r_seg_10_yz * x1773 + r_seg_10_zz * x1774
-        + sl_j11_lag_x * x1775 + sl_j11_lag_y * x1776 + sl_j11_lag_z * x1777;
-    let x1794 = (-((r_j10_flap_frame_xy * x1772 + r_j10_flap_frame_yy * x1773
-        + r_j10_flap_frame_zy * x1774))) + sl_j10_pitch_x * x1775
-        + sl_j10_pitch_y * x1776 + sl_j10_pitch_z * x1777;
-    let x1795 = (-((r_j10_lag_frame_xx * x1772 + r_j10_lag_frame_yx * x1773
-        + r_j10_lag_frame_zx * x1774))) + sl_j10_flap_x * x1775 + sl_j10_flap_y * x1776
-        + sl_j10_flap_z * x1777;
-    let x1796 = r_seg_9_xz * x1772 + r_seg_9_yz * x1773 + r_seg_9_zz * x1774
-        + sl_j10_lag_x * x1775 + sl_j10_lag_y * x1776 + sl_j10_lag_z * x1777;
-    let x1797 = (-((r_j9_flap_frame_xy * x1772 + r_j9_flap_frame_yy * x1773
-        + r_j9_flap_frame_zy * x1774))) + sl_j9_pitch_x * x1775 + sl_j9_pitch_y * x1776
-        + sl_j9_pitch_z * x1777;
-    let x1798 = (-((r_j9_lag_frame_xx * x1772 + r_j9_lag_frame_yx * x1773
-        + r_j9_lag_frame_zx * x1774))) + sl_j9_flap_x * x1775 + sl_j9_flap_y * x1776
-        + sl_j9_flap_z * x1777;
-    let x1799 = r_seg_8_xz * x1772 + r_seg_8_yz * x1773 + r_seg_8_zz * x1774
-        + sl_j9_lag_x * x1775 + sl_j9_lag_y * x1776 + sl_j9_lag_z * x1777;
-    let x1800 = (-((r_j8_flap_frame_xy * x1772 + r_j8_flap_frame_yy * x1773
-        + r_j8_flap_frame_zy * x1774))) + sl_j8_pitch_x * x1775 + sl_j8_pitch_y * x1776
-        + sl_j8_pitch_z * x1777;
-    let x1801 = (-((r_j8_lag_frame_xx * x1772 + r_j8_lag_frame_yx * x1773
-        + r_j8_lag_frame_zx * x1774))) + sl_j8_flap_x * x1775 + sl_j8_flap_y * x1776
-        + sl_j8_flap_z * x1777;
-    let x1802 = r_seg_7_xz * x1772 + r_seg_7_yz * x1773 + r_seg_7_zz * x1774
-        + sl_j8_lag_x * x1775 + sl_j8_lag_y * x1776 + sl_j8_lag_z * x1777;
-    let x1803 = (-((r_j7_flap_frame_xy * x1772 + r_j7_flap_frame_yy * x1773
-        + r_j7_flap_frame_zy * x1774))) + sl_j7_pitch_x * x1775 + sl_j7_pitch_y * x1776
-        + sl_j7_pitch_z * x1777;
-    let x1804 = (-((r_j7_lag_frame_xx * x1772 + r_j7_lag_frame_yx * x1773
-        + r_j7_lag_frame_zx * x1774))) + sl_j7_flap_x * x1775 + sl_j7_flap_y * x1776
-        + sl_j7_flap_z * x1777;
-    let x1805 = r_seg_6_xz * x1772 + r_seg_6_yz * x1773 + r_seg_6_zz * x1774
-        + sl_j7_lag_x * x1775 + sl_j7_lag_y * x1776 + sl_j7_lag_z * x1777;
-    let x1806 = (-((r_j6_flap_frame_xy * x1772 + r_j6_flap_frame_yy * x1773
-        + r_j6_flap_frame_zy * x1774))) + sl_j6_pitch_x * x1775 + sl_j6_pitch_y * x1776
-        + sl_j6_pitch_z * x1777;
-    let x1807 = (-((r_j6_lag_frame_xx * x1772 + r_j6_lag_frame_yx * x1773
-        + r_j6_lag_frame_zx * x1774))) + sl_j6_flap_x * x1775 + sl_j6_flap_y * x1776
-        + sl_j6_flap_z * x1777;
-    let x1808 = r_seg_5_xz * x1772 + r_seg_5_yz * x1773 + r_seg_5_zz * x1774
-        + sl_j6_lag_x * x1775 + sl_j6_lag_y * x1776 + sl_j6_lag_z * x1777;
-    let x1809 = (-((r_j5_flap_frame_xy * x1772 + r_j5_flap_frame_yy * x1773
-        + r_j5_flap_frame_zy * x1774))) + sl_j5_pitch_x * x1775 + sl_j5_pitch_y * x1776
-        + sl_j5_pitch_z * x1777;
-    let x1810 = (-((r_j5_lag_frame_xx * x1772 + r_j5_lag_frame_yx * x1773
-        + r_j5_lag_frame_zx * x1774))) + sl_j5_flap_x * x1775 + sl_j5_flap_y * x1776
-        + sl_j5_flap_z * x1777;
-    let x1811 = r_seg_4_xz * x1772 + r_seg_4_yz * x1773 + r_seg_4_zz * x1774
-        + sl_j5_lag_x * x1775 + sl_j5_lag_y * x1776 + sl_j5_lag_z * x1777;
-    let x1812 = (-((r_j4_flap_frame_xy * x1772 + r_j4_flap_frame_yy * x1773
-        + r_j4_flap_frame_zy * x1774))) + sl_j4_pitch_x * x1775 + sl_j4_pitch_y * x1776
-        + sl_j4_pitch_z * x1777;
-    let x1813 = (-((r_j4_lag_frame_xx * x1772 + r_j4_lag_frame_yx * x1773
-        + r_j4_lag_frame_zx * x1774))) + sl_j4_flap_x * x1775 + sl_j4_flap_y * x1776
-        + sl_j4_flap_z * x1777;
-    let x1814 = r_seg_3_xz * x1772 + r_seg_3_yz * x1773 + r_seg_3_zz * x1774
-        + sl_j4_lag_x * x1775 + sl_j4_lag_y * x1776 + sl_j4_lag_z * x1777;
-    let x1815 = (-((r_j3_flap_frame_xy * x1772 + r_j3_flap_frame_yy * x1773
-        + r_j3_flap_frame_zy * x1774))) + sl_j3_pitch_x * x1775 + sl_j3_pitch_y * x1776
-        + sl_j3_pitch_z * x1777;
-    let x1816 = (-((r_j3_lag_frame_xx * x1772 + r_j3_lag_frame_yx * x1773
-        + r_j3_lag_frame_zx * x1774))) + sl_j3_flap_x * x1775 + sl_j3_flap_y * x1776
-        + sl_j3_flap_z * x1777;
-    let x1817 = r_seg_2_xz * x1772 + r_seg_2_yz * x1773 + r_seg_2_zz * x1774
-        + sl_j3_lag_x * x1775 + sl_j3_lag_y * x1776 + sl_j3_lag_z * x1777;
-    let x1818 = (-((r_j2_flap_frame_xy * x1772 + r_j2_flap_frame_yy * x1773
-        + r_j2_flap_frame_zy * x1774))) + sl_j2_pitch_x * x1775 + sl_j2_pitch_y * x1776
-        + sl_j2_pitch_z * x1777;
-    let x1819 = (-((r_j2_lag_frame_xx * x1772 + r_j2_lag_frame_yx * x1773
-        + r_j2_lag_frame_zx * x1774))) + sl_j2_flap_x * x1775 + sl_j2_flap_y * x1776
-        + sl_j2_flap_z * x1777;
-    let x1820 = r_seg_1_xz * x1772 + r_seg_1_yz * x1773 + r_seg_1_zz * x1774
-        + sl_j2_lag_x * x1775 + sl_j2_lag_y * x1776 + sl_j2_lag_z * x1777;
-    let x1821 = (-((r_j1_flap_frame_xy * x1772 + r_j1_flap_frame_yy * x1773
-        + r_j1_flap_frame_zy * x1774))) + sl_j1_pitch_x * x1775 + sl_j1_pitch_z * x1777;
-    let x1822 = (-((cos_zeta_1 * x1772 + sin_zeta_1 * x1773))) + sl_j1_flap_z * x1777;
-    let x1823 = x1774 + (-(a * x1775));
-    // j16_pitch: joint force and mass-matrix column
-    let x1824 = (-((r_j16_flap_frame_xy * x379 + r_j16_flap_frame_yy * x382
-        + r_j16_flap_frame_zy * x383))) + sl_j16_pitch_z * hc_seg_16_y
-        - sl_j16_pitch_y * hc_seg_16_z;
-    let x1825 = (-((r_j16_flap_frame_xy * x382 + r_j16_flap_frame_yy * x380
-        + r_j16_flap_frame_zy * x384))) + sl_j16_pitch_x * hc_seg_16_z
-        - sl_j16_pitch_z * hc_seg_16_x;
-    let x1826 = (-((r_j16_flap_frame_xy * x383 + r_j16_flap_frame_yy * x384
-        + r_j16_flap_frame_zy * x381))) + sl_j16_pitch_y * hc_seg_16_x
-        - sl_j16_pitch_x * hc_seg_16_y;
-    let x1827 = sl_j16_pitch_x * k10 + r_j16_flap_frame_zy * hc_seg_16_y
-        - r_j16_flap_frame_yy * hc_seg_16_z;
-    let x1828 = sl_j16_pitch_y * k10 + r_j16_flap_frame_xy * hc_seg_16_z
-        - r_j16_flap_frame_zy * hc_seg_16_x;
-    let x1829 = sl_j16_pitch_z * k10 + r_j16_flap_frame_yy * hc_seg_16_x
-        - r_j16_flap_frame_xy * hc_seg_16_y;
-    let x1830 = (-((r_j16_lag_frame_xx * x1824 + r_j16_lag_frame_yx * x1825
-        + r_j16_lag_frame_zx * x1826))) + sl_j16_flap_x * x1827 + sl_j16_flap_y * x1828
-        + sl_j16_flap_z * x1829;
-    let x1831 = r_seg_15_xz * x1824 + r_seg_15_yz * x1825 + r_seg_15_zz * x1826
-        + sl_j16_lag_x * x1827 + sl_j16_lag_y * x1828 + sl_j16_lag_z * x1829;
-    let x1832 = (-((r_j15_flap_frame_xy * x1824 + r_j15_flap_frame_yy * x1825
-        + r_j15_flap_frame_zy * x1826))) + sl_j15_pitch_x * x1827
-        + sl_j15_pitch_y * x1828 + sl_j15_pitch_z * x1829;
-    let x1833 = (-((r_j15_lag_frame_xx * x1824 + r_j15_lag_frame_yx * x1825
-        + r_j15_lag_frame_zx * x1826))) + sl_j15_flap_x * x1827 + sl_j15_flap_y * x1828
-        + sl_j15_flap_z * x1829;
-    let x1834 = r_seg_14_xz * x1824 + r_seg_14_yz * x1825 + r_seg_14_zz * x1826
-        + sl_j15_lag_x * x1827 + sl_j15_lag_y * x1828 + sl_j15_lag_z * x1829;
-    let x1835 = (-((r_j14_flap_frame_xy * x1824 + r_j14_flap_frame_yy * x1825
-        + r_j14_flap_frame_zy * x1826))) + sl_j14_pitch_x * x1827
-        + sl_j14_pitch_y * x1828 + sl_j14_pitch_z * x1829;
-    let x1836 = (-((r_j14_lag_frame_xx * x1824 + r_j14_lag_frame_yx * x1825
-        + r_j14_lag_frame_zx * x1826))) + sl_j14_flap_x * x1827 + sl_j14_flap_y * x1828
-        + sl_j14_flap_z * x1829;
-    let x1837 = r_seg_13_xz * x1824 + r_seg_13_yz * x1825 + r_seg_13_zz * x1826
-        + sl_j14_lag_x * x1827 + sl_j14_lag_y * x1828 + sl_j14_lag_z * x1829;
-    let x1838 = (-((r_j13_flap_frame_xy * x1824 + r_j13_flap_frame_yy * x1825
-        + r_j13_flap_frame_zy * x1826))) + sl_j13_pitch_x * x1827
-        + sl_j13_pitch_y * x1828 + sl_j13_pitch_z * x1829;
-    let x1839 = (-((r_j13_lag_frame_xx * x1824 + r_j13_lag_frame_yx * x1825
-        + r_j13_lag_frame_zx * x1826))) + sl_j13_flap_x * x1827 + sl_j13_flap_y * x1828
-        + sl_j13_flap_z * x1829;
-    let x1840 = r_seg_12_xz * x1824 + r_seg_12_yz * x1825 + r_seg_12_zz * x1826
-        + sl_j13_lag_x * x1827 + sl_j13_lag_y * x1828 + sl_j13_lag_z * x1829;
-    let x1841 = (-((r_j12_flap_frame_xy * x1824 + r_j12_flap_frame_yy * x1825
-        + r_j12_flap_frame_zy * x1826))) + sl_j12_pitch_x * x1827
-        + sl_j12_pitch_y * x1828 + sl_j12_pitch_z * x1829;
-    let x1842 = (-((r_j12_lag_frame_xx * x1824 + r_j12_lag_frame_yx * x1825
-        + r_j12_lag_frame_zx * x1826))) + sl_j12_flap_x * x1827 + sl_j12_flap_y * x1828
-        + sl_j12_flap_z * x1829;
-    let x1843 = r_seg_11_xz * x1824 + r_seg_11_yz * x1825 + r_seg_11_zz * x1826
-        + sl_j12_lag_x * x1827 + sl_j12_lag_y * x1828 + sl_j12_lag_z * x1829;
-    let x1844 = (-((r_j11_flap_frame_xy * x1824 + r_j11_flap_frame_yy * x1825
-        + r_j11_flap_frame_zy * x1826))) + sl_j11_pitch_x * x1827
-        + sl_j11_pitch_y * x1828 + sl_j11_pitch_z * x1829;
-    let x1845 = (-((r_j11_lag_frame_xx * x1824 + r_j11_lag_frame_yx * x1825
-        + r_j11_lag_frame_zx * x1826))) + sl_j11_flap_x * x1827 + sl_j11_flap_y * x1828
-        + sl_j11_flap_z * x1829;
-    let x1846 = r_seg_10_xz * x1824 + r_seg_10_yz * x1825 + r_seg_10_zz * x1826
-        + sl_j11_lag_x * x1827 + sl_j11_lag_y * x1828 + sl_j11_lag_z * x1829;
-    let x1847 = (-((r_j10_flap_frame_xy * x1824 + r_j10_flap_frame_yy * x1825
-        + r_j10_flap_frame_zy * x1826))) + sl_j10_pitch_x * x1827
-        + sl_j10_pitch_y * x1828 + sl_j10_pitch_z * x1829;
-    let x1848 = (-((r_j10_lag_frame_xx * x1824 + r_j10_lag_frame_yx * x1825
-        + r_j10_lag_frame_zx * x1826))) + sl_j10_flap_x * x1827 + sl_j10_flap_y * x1828
-        + sl_j10_flap_z * x1829;
-    let x1849 = r_seg_9_xz * x1824 + r_seg_9_yz * x1825 + r_seg_9_zz * x1826
-        + sl_j10_lag_x * x1827 + sl_j10_lag_y * x1828 + sl_j10_lag_z * x1829;
-    let x1850 = (-((r_j9_flap_frame_xy * x1824 + r_j9_flap_frame_yy * x1825
-        + r_j9_flap_frame_zy * x1826))) + sl_j9_pitch_x * x1827 + sl_j9_pitch_y * x1828
-        + sl_j9_pitch_z * x1829;
-    let x1851 = (-((r_j9_lag_frame_xx * x1824 + r_j9_lag_frame_yx * x1825
-        + r_j9_lag_frame_zx * x1826))) + sl_j9_flap_x * x1827 + sl_j9_flap_y * x1828
-        + sl_j9_flap_z * x1829;
-    let x1852 = r_seg_8_xz * x1824 + r_seg_8_yz * x1825 + r_seg_8_zz * x1826
-        + sl_j9_lag_x * x1827 + sl_j9_lag_y * x1828 + sl_j9_lag_z * x1829;
-    let x1853 = (-((r_j8_flap_frame_xy * x1824 + r_j8_flap_frame_yy * x1825
-        + r_j8_flap_frame_zy * x1826))) + sl_j8_pitch_x * x1827 + sl_j8_pitch_y * x1828
-        + sl_j8_pitch_z * x1829;
-    let x1854 = (-((r_j8_lag_frame_xx * x1824 + r_j8_lag_frame_yx * x1825
-        + r_j8_lag_frame_zx * x1826))) + sl_j8_flap_x * x1827 + sl_j8_flap_y * x1828
-        + sl_j8_flap_z * x1829;
-    let x1855 = r_seg_7_xz * x1824 + r_seg_7_yz * x1825 + r_seg_7_zz * x1826
-        + sl_j8_lag_x * x1827 + sl_j8_lag_y * x1828 + sl_j8_lag_z * x1829;
-    let x1856 = (-((r_j7_flap_frame_xy * x1824 + r_j7_flap_frame_yy * x1825
-        + r_j7_flap_frame_zy * x1826))) + sl_j7_pitch_x * x1827 + sl_j7_pitch_y * x1828
-        + sl_j7_pitch_z * x1829;
-    let x1857 = (-((r_j7_lag_frame_xx * x1824 + r_j7_lag_frame_yx * x1825
-        + r_j7_lag_frame_zx * x1826))) + sl_j7_flap_x * x1827 + sl_j7_flap_y * x1828
-        + sl_j7_flap_z * x1829;
-    let x1858 = r_seg_6_xz * x1824 + r_seg_6_yz * x1825 + r_seg_6_zz * x1826
-        + sl_j7_lag_x * x1827 + sl_j7_lag_y * x1828 + sl_j7_lag_z * x1829;
-    let x1859 = (-((r_j6_flap_frame_xy * x1824 + r_j6_flap_frame_yy * x1825
-        + r_j6_flap_frame_zy * x1826))) + sl_j6_pitch_x * x1827 + sl_j6_pitch_y * x1828
-        + sl_j6_pitch_z * x1829;
-    let x1860 = (-((r_j6_lag_frame_xx * x1824 + r_j6_lag_frame_yx * x1825
-        + r_j6_lag_frame_zx * x1826))) + sl_j6_flap_x * x1827 + sl_j6_flap_y * x1828
-        + sl_j6_flap_z * x1829;
-    let x1861 = r_seg_5_xz * x1824 + r_seg_5_yz * x1825 + r_seg_5_zz * x1826
-        + sl_j6_lag_x * x1827 + sl_j6_lag_y * x1828 + sl_j6_lag_z * x1829;
-    let x1862 = (-((r_j5_flap_frame_xy * x1824 + r_j5_flap_frame_yy * x1825
-        + r_j5_flap_frame_zy * x1826))) + sl_j5_pitch_x * x1827 + sl_j5_pitch_y * x1828
-        + sl_j5_pitch_z * x1829;
-    let x1863 = (-((r_j5_lag_frame_xx * x1824 + r_j5_lag_frame_yx * x1825
-        + r_j5_lag_frame_zx * x1826))) + sl_j5_flap_x * x1827 + sl_j5_flap_y * x1828
-        + sl_j5_flap_z * x1829;
-    let x1864 = r_seg_4_xz * x1824 + r_seg_4_yz * x1825 + r_seg_4_zz * x1826
-        + sl_j5_lag_x * x1827 + sl_j5_lag_y * x1828 + sl_j5_lag_z * x1829;
-    let x1865 = (-((r_j4_flap_frame_xy * x1824 + r_j4_flap_frame_yy * x1825
-        + r_j4_flap_frame_zy * x1826))) + sl_j4_pitch_x * x1827 + sl_j4_pitch_y * x1828
-        + sl_j4_pitch_z * x1829;
-    let x1866 = (-((r_j4_lag_frame_xx * x1824 + r_j4_lag_frame_yx * x1825
-        + r_j4_lag_frame_zx * x1826))) + sl_j4_flap_x * x1827 + sl_j4_flap_y * x1828
-        + sl_j4_flap_z * x1829;
-    let x1867 = r_seg_3_xz * x1824 + r_seg_3_yz * x1825 + r_seg_3_zz * x1826
-        + sl_j4_lag_x * x1827 + sl_j4_lag_y * x1828 + sl_j4_lag_z * x1829;
-    let x1868 = (-((r_j3_flap_frame_xy * x1824 + r_j3_flap_frame_yy * x1825
-        + r_j3_flap_frame_zy * x1826))) + sl_j3_pitch_x * x1827 + sl_j3_pitch_y * x1828
-        + sl_j3_pitch_z * x1829;
-    let x1869 = (-((r_j3_lag_frame_xx * x1824 + r_j3_lag_frame_yx * x1825
-        + r_j3_lag_frame_zx * x1826))) + sl_j3_flap_x * x1827 + sl_j3_flap_y * x1828
-        + sl_j3_flap_z * x1829;
-    let x1870 = r_seg_2_xz * x1824 + r_seg_2_yz * x1825 + r_seg_2_zz * x1826
-        + sl_j3_lag_x * x1827 + sl_j3_lag_y * x1828 + sl_j3_lag_z * x1829;
-    let x1871 = (-((r_j2_flap_frame_xy * x1824 + r_j2_flap_frame_yy * x1825
-        + r_j2_flap_frame_zy * x1826))) + sl_j2_pitch_x * x1827 + sl_j2_pitch_y * x1828
-        + sl_j2_pitch_z * x1829;
-    let x1872 = (-((r_j2_lag_frame_xx * x1824 + r_j2_lag_frame_yx * x1825
-        + r_j2_lag_frame_zx * x1826))) + sl_j2_flap_x * x1827 + sl_j2_flap_y * x1828
-        + sl_j2_flap_z * x1829;
-    let x1873 = r_seg_1_xz * x1824 + r_seg_1_yz * x1825 + r_seg_1_zz * x1826
-        + sl_j2_lag_x * x1827 + sl_j2_lag_y * x1828 + sl_j2_lag_z * x1829;
-    let x1874 = (-((r_j1_flap_frame_xy * x1824 + r_j1_flap_frame_yy * x1825
-        + r_j1_flap_frame_zy * x1826))) + sl_j1_pitch_x * x1827 + sl_j1_pitch_z * x1829;
-    let x1875 = (-((cos_zeta_1 * x1824 + sin_zeta_1 * x1825))) + sl_j1_flap_z * x1829;
-    let x1876 = x1826 + (-(a * x1827));
-    // j17_lag: joint force and mass-matrix column
-    let x1877 = r_seg_16_xz * x373 + r_seg_16_yz * x376 + r_seg_16_zz * x377
-        + sl_j17_lag_z * hc_seg_17_y - sl_j17_lag_y * hc_seg_17_z;
-    let x1878 = r_seg_16_xz * x376 + r_seg_16_yz * x374 + r_seg_16_zz * x378
-        + sl_j17_lag_x * hc_seg_17_z - sl_j17_lag_z * hc_seg_17_x;
-    let x1879 = r_seg_16_xz * x377 + r_seg_16_yz * x378 + r_seg_16_zz * x375
-        + sl_j17_lag_y * hc_seg_17_x - sl_j17_lag_x * hc_seg_17_y;
-    let x1880 = sl_j17_lag_x * k9 + r_seg_16_yz * hc_seg_17_z
-        - r_seg_16_zz * hc_seg_17_y;
-    let x1881 = sl_j17_lag_y * k9 + r_seg_16_zz * hc_seg_17_x
-        - r_seg_16_xz * hc_seg_17_z;
-    let x1882 = sl_j17_lag_z * k9 + r_seg_16_xz * hc_seg_17_y
-        - r_seg_16_yz * hc_seg_17_x;
-    let x1883 = (-((r_j16_flap_frame_xy * x1877 + r_j16_flap_frame_yy * x1878
-        + r_j16_flap_frame_zy * x1879))) + sl_j16_pitch_x * x1880
-        + sl_j16_pitch_y * x1881 + sl_j16_pitch_z * x1882;
-    let x1884 = (-((r_j16_lag_frame_xx * x1877 + r_j16_lag_frame_yx * x1878
-        + r_j16_lag_frame_zx * x1879))) + sl_j16_flap_x * x1880 + sl_j16_flap_y * x1881
-        + sl_j16_flap_z * x1882;
-    let x1885 = r_seg_15_xz * x1877 + r_seg_15_yz * x1878 + r_seg_15_zz * x1879
-        + sl_j16_lag_x * x1880 + sl_j16_lag_y * x1881 + sl_j16_lag_z * x1882;
-    let x1886 = (-((r_j15_flap_frame_xy * x1877 + r_j15_flap_frame_yy * x1878
-        + r_j15_flap_frame_zy * x1879))) + sl_j15_pitch_x * x1880
-        + sl_j15_pitch_y * x1881 + sl_j15_pitch_z * x1882;
-    let x1887 = (-((r_j15_lag_frame_xx * x1877 + r_j15_lag_frame_yx * x1878
-        + r_j15_lag_frame_zx * x1879))) + sl_j15_flap_x * x1880 + sl_j15_flap_y * x1881
-        + sl_j15_flap_z * x1882;
-    let x1888 = r_seg_14_xz * x1877 + r_seg_14_yz * x1878 + r_seg_14_zz * x1879
-        + sl_j15_lag_x * x1880 + sl_j15_lag_y * x1881 + sl_j15_lag_z * x1882;
-    let x1889 = (-((r_j14_flap_frame_xy * x1877 + r_j14_flap_frame_yy * x1878
-        + r_j14_flap_frame_zy * x1879))) + sl_j14_pitch_x * x1880
-        + sl_j14_pitch_y * x1881 + sl_j14_pitch_z * x1882;
-    let x1890 = (-((r_j14_lag_frame_xx * x1877 + r_j14_lag_frame_yx * x1878
-        + r_j14_lag_frame_zx * x1879))) + sl_j14_flap_x * x1880 + sl_j14_flap_y * x1881
-        + sl_j14_flap_z * x1882;
-    let x1891 = r_seg_13_xz * x1877 + r_seg_13_yz * x1878 + r_seg_13_zz * x1879
-        + sl_j14_lag_x * x1880 + sl_j14_lag_y * x1881 + sl_j14_lag_z * x1882;
-    let x1892 = (-((r_j13_flap_frame_xy * x1877 + r_j13_flap_frame_yy * x1878
-        + r_j13_flap_frame_zy * x1879))) + sl_j13_pitch_x * x1880
-        + sl_j13_pitch_y * x1881 + sl_j13_pitch_z * x1882;
-    let x1893 = (-((r_j13_lag_frame_xx * x1877 + r_j13_lag_frame_yx * x1878
-        + r_j13_lag_frame_zx * x1879))) + sl_j13_flap_x * x1880 + sl_j13_flap_y * x1881
-        + sl_j13_flap_z * x1882;
-    let x1894 = r_seg_12_xz * x1877 + r_seg_12_yz * x1878 + r_seg_12_zz * x1879
-        + sl_j13_lag_x * x1880 + sl_j13_lag_y * x1881 + sl_j13_lag_z * x1882;
-    let x1895 = (-((r_j12_flap_frame_xy * x1877 + r_j12_flap_frame_yy * x1878
-        + r_j12_flap_frame_zy * x1879))) + sl_j12_pitch_x * x1880
-        + sl_j12_pitch_y * x1881 + sl_j12_pitch_z * x1882;
-    let x1896 = (-((r_j12_lag_frame_xx * x1877 + r_j12_lag_frame_yx * x1878
-        + r_j12_lag_frame_zx * x1879))) + sl_j12_flap_x * x1880 + sl_j12_flap_y * x1881
-        + sl_j12_flap_z * x1882;
-    let x1897 = r_seg_11_xz * x1877 + r_seg_11_yz * x1878 + r_seg_11_zz * x1879
-        + sl_j12_lag_x * x1880 + sl_j12_lag_y * x1881 + sl_j12_lag_z * x1882;
-    let x1898 = (-((r_j11_flap_frame_xy * x1877 + r_j11_flap_frame_yy * x1878
-        + r_j11_flap_frame_zy * x1879))) + sl_j11_pitch_x * x1880
-        + sl_j11_pitch_y * x1881 + sl_j11_pitch_z * x1882;
-    let x1899 = (-((r_j11_lag_frame_xx * x1877 + r_j11_lag_frame_yx * x1878
-        + r_j11_lag_frame_zx * x1879))) + sl_j11_flap_x * x1880 + sl_j11_flap_y * x1881
-        + sl_j11_flap_z * x1882;
-    let x1900 = r_seg_10_xz * x1877 + r_seg_10_yz * x1878 + r_seg_10_zz * x1879
-        + sl_j11_lag_x * x1880 + sl_j11_lag_y * x1881 + sl_j11_lag_z * x1882;
-    let x1901 = (-((r_j10_flap_frame_xy * x1877 + r_j10_flap_frame_yy * x1878
-        + r_j10_flap_frame_zy * x1879))) + sl_j10_pitch_x * x1880
-        + sl_j10_pitch_y * x1881 + sl_j10_pitch_z * x1882;
-    let x1902 = (-((r_j10_lag_frame_xx * x1877 + r_j10_lag_frame_yx * x1878
-        + r_j10_lag_frame_zx * x1879))) + sl_j10_flap_x * x1880 + sl_j10_flap_y * x1881
-        + sl_j10_flap_z * x1882;
-    let x1903 = r_seg_9_xz * x1877 + r_seg_9_yz * x1878 + r_seg_9_zz * x1879
-        + sl_j10_lag_x * x1880 + sl_j10_lag_y * x1881 + sl_j10_lag_z * x1882;
-    let x1904 = (-((r_j9_flap_frame_xy * x1877 + r_j9_flap_frame_yy * x1878
-        + r_j9_flap_frame_zy * x1879))) + sl_j9_pitch_x * x1880 + sl_j9_pitch_y * x1881
-        + sl_j9_pitch_z * x1882;
-    let x1905 = (-((r_j9_lag_frame_xx * x1877 + r_j9_lag_frame_yx * x1878
-        + r_j9_lag_frame_zx * x1879))) + sl_j9_flap_x * x1880 + sl_j9_flap_y * x1881
-        + sl_j9_flap_z * x1882;
-    let x1906 = r_seg_8_xz * x1877 + r_seg_8_yz * x1878 + r_seg_8_zz * x1879
-        + sl_j9_lag_x * x1880 + sl_j9_lag_y * x1881 + sl_j9_lag_z * x1882;
-    let x1907 = (-((r_j8_flap_frame_xy * x1877 + r_j8_flap_frame_yy * x1878
-        + r_j8_flap_frame_zy * x1879))) + sl_j8_pitch_x * x1880 + sl_j8_pitch_y * x1881
-        + sl_j8_pitch_z * x1882;
-    let x1908 = (-((r_j8_lag_frame_xx * x1877 + r_j8_lag_frame_yx * x1878
-        + r_j8_lag_frame_zx * x1879))) + sl_j8_flap_x * x1880 + sl_j8_flap_y * x1881
-        + sl_j8_flap_z * x1882;
-    let x1909 = r_seg_7_xz * x1877 + r_seg_7_yz * x1878 + r_seg_7_zz * x1879
-        + sl_j8_lag_x * x1880 + sl_j8_lag_y * x1881 + sl_j8_lag_z * x1882;
-    let x1910 = (-((r_j7_flap_frame_xy * x1877 + r_j7_flap_frame_yy * x1878
-        + r_j7_flap_frame_zy * x1879))) + sl_j7_pitch_x * x1880 + sl_j7_pitch_y * x1881
-        + sl_j7_pitch_z * x1882;
-    let x1911 = (-((r_j7_lag_frame_xx * x1877 + r_j7_lag_frame_yx * x1878
-        + r_j7_lag_frame_zx * x1879))) + sl_j7_flap_x * x1880 + sl_j7_flap_y * x1881
-        + sl_j7_flap_z * x1882;
-    let x1912 = r_seg_6_xz * x1877 + r_seg_6_yz * x1878 + r_seg_6_zz * x1879
-        + sl_j7_lag_x * x1880 + sl_j7_lag_y * x1881 + sl_j7_lag_z * x1882;
-    let x1913 = (-((r_j6_flap_frame_xy * x1877 + r_j6_flap_frame_yy * x1878
-        + r_j6_flap_frame_zy * x1879))) + sl_j6_pitch_x * x1880 + sl_j6_pitch_y * x1881
-        + sl_j6_pitch_z * x1882;
-    let x1914 = (-((r_j6_lag_frame_xx * x1877 + r_j6_lag_frame_yx * x1878
-        + r_j6_lag_frame_zx * x1879))) + sl_j6_flap_x * x1880 + sl_j6_flap_y * x1881
-        + sl_j6_flap_z * x1882;
-    let x1915 = r_seg_5_xz * x1877 + r_seg_5_yz * x1878 + r_seg_5_zz * x1879
-        + sl_j6_lag_x * x1880 + sl_j6_lag_y * x1881 + sl_j6_lag_z * x1882;
-    let x1916 = (-((r_j5_flap_frame_xy * x1877 + r_j5_flap_frame_yy * x1878
-        + r_j5_flap_frame_zy * x1879))) + sl_j5_pitch_x * x1880 + sl_j5_pitch_y * x1881
-        + sl_j5_pitch_z * x1882;
-    let x1917 = (-((r_j5_lag_frame_xx * x1877 + r_j5_lag_frame_yx * x1878
-        + r_j5_lag_frame_zx * x1879))) + sl_j5_flap_x * x1880 + sl_j5_flap_y * x1881
-        + sl_j5_flap_z * x1882;
-    let x1918 = r_seg_4_xz * x1877 + r_seg_4_yz * x1878 + r_seg_4_zz * x1879
-        + sl_j5_lag_x * x1880 + sl_j5_lag_y * x1881 + sl_j5_lag_z * x1882;
-    let x1919 = (-((r_j4_flap_frame_xy * x1877 + r_j4_flap_frame_yy * x1878
-        + r_j4_flap_frame_zy * x1879))) + sl_j4_pitch_x * x1880 + sl_j4_pitch_y * x1881
-        + sl_j4_pitch_z * x1882;
-    let x1920 = (-((r_j4_lag_frame_xx * x1877 + r_j4_lag_frame_yx * x1878
-        + r_j4_lag_frame_zx * x1879))) + sl_j4_flap_x * x1880 + sl_j4_flap_y * x1881
-        + sl_j4_flap_z * x1882;
-    let x1921 = r_seg_3_xz * x1877 + r_seg_3_yz * x1878 + r_seg_3_zz * x1879
-        + sl_j4_lag_x * x1880 + sl_j4_lag_y * x1881 + sl_j4_lag_z * x1882;
-    let x1922 = (-((r_j3_flap_frame_xy * x1877 + r_j3_flap_frame_yy * x1878
-        + r_j3_flap_frame_zy * x1879))) + sl_j3_pitch_x * x1880 + sl_j3_pitch_y * x1881
-        + sl_j3_pitch_z * x1882;
-    let x1923 = (-((r_j3_lag_frame_xx * x1877 + r_j3_lag_frame_yx * x1878
-        + r_j3_lag_frame_zx * x1879))) + sl_j3_flap_x * x1880 + sl_j3_flap_y * x1881
-        + sl_j3_flap_z * x1882;
-    let x1924 = r_seg_2_xz * x1877 + r_seg_2_yz * x1878 + r_seg_2_zz * x1879
-        + sl_j3_lag_x * x1880 + sl_j3_lag_y * x1881 + sl_j3_lag_z * x1882;
-    let x1925 = (-((r_j2_flap_frame_xy * x1877 + r_j2_flap_frame_yy * x1878
-        + r_j2_flap_frame_zy * x1879))) + sl_j2_pitch_x * x1880 + sl_j2_pitch_y * x1881
-        + sl_j2_pitch_z * x1882;
-    let x1926 = (-((r_j2_lag_frame_xx * x1877 + r_j2_lag_frame_yx * x1878
-        + r_j2_lag_frame_zx * x1879))) + sl_j2_flap_x * x1880 + sl_j2_flap_y * x1881
-        + sl_j2_flap_z * x1882;
-    let x1927 = r_seg_1_xz * x1877 + r_seg_1_yz * x1878 + r_seg_1_zz * x1879
-        + sl_j2_lag_x * x1880 + sl_j2_lag_y * x1881 + sl_j2_lag_z * x1882;
-    let x1928 = (-((r_j1_flap_frame_xy * x1877 + r_j1_flap_frame_yy * x1878
-        + r_j1_flap_frame_zy * x1879))) + sl_j1_pitch_x * x1880 + sl_j1_pitch_z * x1882;
-    let x1929 = (-((cos_zeta_1 * x1877 + sin_zeta_1 * x1878))) + sl_j1_flap_z * x1882;
-    let x1930 = x1879 + (-(a * x1880));
-    // j17_flap: joint force and mass-matrix column
-    let x1931 = (-((r_j17_lag_frame_xx * x373 + r_j17_lag_frame_yx * x376
-        + r_j17_lag_frame_zx * x377))) + sl_j17_flap_z * hc_seg_17_y
-        - sl_j17_flap_y * hc_seg_17_z;
-    let x1932 = (-((r_j17_lag_frame_xx * x376 + r_j17_lag_frame_yx * x374
-        + r_j17_lag_frame_zx * x378))) + sl_j17_flap_x * hc_seg_17_z
-        - sl_j17_flap_z * hc_seg_17_x;
-    let x1933 = (-((r_j17_lag_frame_xx * x377 + r_j17_lag_frame_yx * x378
-        + r_j17_lag_frame_zx * x375))) + sl_j17_flap_y * hc_seg_17_x
-        - sl_j17_flap_x * hc_seg_17_y;
-    let x1934 = sl_j17_flap_x * k9 + r_j17_lag_frame_zx * hc_seg_17_y
-        - r_j17_lag_frame_yx * hc_seg_17_z;
-    let x1935 = sl_j17_flap_y * k9 + r_j17_lag_frame_xx * hc_seg_17_z
-        - r_j17_lag_frame_zx * hc_seg_17_x;
-    let x1936 = sl_j17_flap_z * k9 + r_j17_lag_frame_yx * hc_seg_17_x
-        - r_j17_lag_frame_xx * hc_seg_17_y;
-    let x1937 = r_seg_16_xz * x1931 + r_seg_16_yz * x1932 + r_seg_16_zz * x1933
-        + sl_j17_lag_x * x1934 + sl_j17_lag_y * x1935 + sl_j17_lag_z * x1936;
-    let x1938 = (-((r_j16_flap_frame_xy * x1931 + r_j16_flap_frame_yy * x1932
-        + r_j16_flap_frame_zy * x1933))) + sl_j16_pitch_x * x1934
-        + sl_j16_pitch_y * x1935 + sl_j16_pitch_z * x1936;
-    let x1939 = (-((r_j16_lag_frame_xx * x1931 + r_j16_lag_frame_yx * x1932
-        + r_j16_lag_frame_zx * x1933))) + sl_j16_flap_x * x1934 + sl_j16_flap_y * x1935
-        + sl_j16_flap_z * x1936;
-    let x1940 = r_seg_15_xz * x1931 + r_seg_15_yz * x1932 + r_seg_15_zz * x1933
-        + sl_j16_lag_x * x1934 + sl_j16_lag_y * x1935 + sl_j16_lag_z * x1936;
-    let x1941 = (-((r_j15_flap_frame_xy * x1931 + r_j15_flap_frame_yy * x1932
-        + r_j15_flap_frame_zy * x1933))) + sl_j15_pitch_x * x1934
-        + sl_j15_pitch_y * x1935 + sl_j15_pitch_z * x1936;
-    let x1942 = (-((r_j15_lag_frame_xx * x1931 + r_j15_lag_frame_yx * x1932
-        + r_j15_lag_frame_zx * x1933))) + sl_j15_flap_x * x1934 + sl_j15_flap_y * x1935
-        + sl_j15_flap_z * x1936;
-    let x1943 = r_seg_14_xz * x1931 + r_seg_14_yz * x1932 + r_seg_14_zz * x1933
-        + sl_j15_lag_x * x1934 + sl_j15_lag_y * x1935 + sl_j15_lag_z * x1936;
-    let x1944 = (-((r_j14_flap_frame_xy * x1931 + r_j14_flap_frame_yy * x1932
-        + r_j14_flap_frame_zy * x1933))) + sl_j14_pitch_x * x1934
-        + sl_j14_pitch_y * x1935 + sl_j14_pitch_z * x1936;
-    let x1945 = (-((r_j14_lag_frame_xx * x1931 + r_j14_lag_frame_yx * x1932
-        + r_j14_lag_frame_zx * x1933))) + sl_j14_flap_x * x1934 + sl_j14_flap_y * x1935
-        + sl_j14_flap_z * x1936;
-    let x1946 = r_seg_13_xz * x1931 + r_seg_13_yz * x1932 + r_seg_13_zz * x1933
-        + sl_j14_lag_x * x1934 + sl_j14_lag_y * x1935 + sl_j14_lag_z * x1936;
-    let x1947 = (-((r_j13_flap_frame_xy * x1931 + r_j13_flap_frame_yy * x1932
-        + r_j13_flap_frame_zy * x1933))) + sl_j13_pitch_x * x1934
-        + sl_j13_pitch_y * x1935 + sl_j13_pitch_z * x1936;
-    let x1948 = (-((r_j13_lag_frame_xx * x1931 + r_j13_lag_frame_yx * x1932
-        + r_j13_lag_frame_zx * x1933))) + sl_j13_flap_x * x1934 + sl_j13_flap_y * x1935
-        + sl_j13_flap_z * x1936;
-    let x1949 = r_seg_12_xz * x1931 + r_seg_12_yz * x1932 + r_seg_12_zz * x1933
-        + sl_j13_lag_x * x1934 + sl_j13_lag_y * x1935 + sl_j13_lag_z * x1936;
-    let x1950 = (-((r_j12_flap_frame_xy * x1931 + r_j12_flap_frame_yy * x1932
-        + r_j12_flap_frame_zy * x1933))) + sl_j12_pitch_x * x1934
-        + sl_j12_pitch_y * x1935 + sl_j12_pitch_z * x1936;
-    let x1951 = (-((r_j12_lag_frame_xx * x1931 + r_j12_lag_frame_yx * x1932
-        + r_j12_lag_frame_zx * x1933))) + sl_j12_flap_x * x1934 + sl_j12_flap_y * x1935
-        + sl_j12_flap_z * x1936;
-    let x1952 = r_seg_11_xz * x1931 + r_seg_11_yz * x1932 + r_seg_11_zz * x1933
-        + sl_j12_lag_x * x1934 + sl_j12_lag_y * x1935 + sl_j12_lag_z * x1936;
-    let x1953 = (-((r_j11_flap_frame_xy * x1931 + r_j11_flap_frame_yy * x1932
-        + r_j11_flap_frame_zy * x1933))) + sl_j11_pitch_x * x1934
-        + sl_j11_pitch_y * x1935 + sl_j11_pitch_z * x1936;
-    let x1954 = (-((r_j11_lag_frame_xx * x1931 + r_j11_lag_frame_yx * x1932
-        + r_j11_lag_frame_zx * x1933))) + sl_j11_flap_x * x1934 + sl_j11_flap_y * x1935
-        + sl_j11_flap_z * x1936;
-    let x1955 = r_seg_10_xz * x1931 + r_seg_10_yz * x1932 + r_seg_10_zz * x1933
-        + sl_j11_lag_x * x1934 + sl_j11_lag_y * x1935 + sl_j11_lag_z * x1936;
-    let x1956 = (-((r_j10_flap_frame_xy * x1931 + r_j10_flap_frame_yy * x1932
-        + r_j10_flap_frame_zy * x1933))) + sl_j10_pitch_x * x1934
-        + sl_j10_pitch_y * x1935 + sl_j10_pitch_z * x1936;
-    let x1957 = (-((r_j10_lag_frame_xx * x1931 + r_j10_lag_frame_yx * x1932
-        + r_j10_lag_frame_zx * x1933))) + sl_j10_flap_x * x1934 + sl_j10_flap_y * x1935
-        + sl_j10_flap_z * x1936;
-    let x1958 = r_seg_9_xz * x1931 + r_seg_9_yz * x1932 + r_seg_9_zz * x1933
-        + sl_j10_lag_x * x1934 + sl_j10_lag_y * x1935 + sl_j10_lag_z * x1936;
-    let x1959 = (-((r_j9_flap_frame_xy * x1931 + r_j9_flap_frame_yy * x1932
-        + r_j9_flap_frame_zy * x1933))) + sl_j9_pitch_x * x1934 + sl_j9_pitch_y * x1935
-        + sl_j9_pitch_z * x1936;
-    let x1960 = (-((r_j9_lag_frame_xx * x1931 + r_j9_lag_frame_yx * x1932
-        + r_j9_lag_frame_zx * x1933))) + sl_j9_flap_x * x1934 + sl_j9_flap_y * x1935
-        + sl_j9_flap_z * x1936;
-    let x1961 = r_seg_8_xz * x1931 + r_seg_8_yz * x1932 + r_seg_8_zz * x1933
-        + sl_j9_lag_x * x1934 + sl_j9_lag_y * x1935 + sl_j9_lag_z * x1936;
-    let x1962 = (-((r_j8_flap_frame_xy * x1931 + r_j8_flap_frame_yy * x1932
-        + r_j8_flap_frame_zy * x1933))) + sl_j8_pitch_x * x1934 + sl_j8_pitch_y * x1935
-        + sl_j8_pitch_z * x1936;
-    let x1963 = (-((r_j8_lag_frame_xx * x1931 + r_j8_lag_frame_yx * x1932
-        + r_j8_lag_frame_zx * x1933))) + sl_j8_flap_x * x1934 + sl_j8_flap_y * x1935
-        + sl_j8_flap_z * x1936;
-    let x1964 = r_seg_7_xz * x1931 + r_seg_7_yz * x1932 + r_seg_7_zz * x1933
-        + sl_j8_lag_x * x1934 + sl_j8_lag_y * x1935 + sl_j8_lag_z * x1936;
-    let x1965 = (-((r_j7_flap_frame_xy * x1931 + r_j7_flap_frame_yy * x1932
-        + r_j7_flap_frame_zy * x1933))) + sl_j7_pitch_x * x1934 + sl_j7_pitch_y * x1935
-        + sl_j7_pitch_z * x1936;
-    let x1966 = (-((r_j7_lag_frame_xx * x1931 + r_j7_lag_frame_yx * x1932
-        + r_j7_lag_frame_zx * x1933))) + sl_j7_flap_x * x1934 + sl_j7_flap_y * x1935
-        + sl_j7_flap_z * x1936;
-    let x1967 = r_seg_6_xz * x1931 + r_seg_6_yz * x1932 + r_seg_6_zz * x1933
-        + sl_j7_lag_x * x1934 + sl_j7_lag_y * x1935 + sl_j7_lag_z * x1936;
-    let x1968 = (-((r_j6_flap_frame_xy * x1931 + r_j6_flap_frame_yy * x1932
-        + r_j6_flap_frame_zy * x1933))) + sl_j6_pitch_x * x1934 + sl_j6_pitch_y * x1935
-        + sl_j6_pitch_z * x1936;
-    let x1969 = (-((r_j6_lag_frame_xx * x1931 + r_j6_lag_frame_yx * x1932
-        + r_j6_lag_frame_zx * x1933))) + sl_j6_flap_x * x1934 + sl_j6_flap_y * x1935
-        + sl_j6_flap_z * x1936;
-    let x1970 = r_seg_5_xz * x1931 + r_seg_5_yz * x1932 + r_seg_5_zz * x1933
-        + sl_j6_lag_x * x1934 + sl_j6_lag_y * x1935 + sl_j6_lag_z * x1936;
-    let x1971 = (-((r_j5_flap_frame_xy * x1931 + r_j5_flap_frame_yy * x1932
-        + r_j5_flap_frame_zy * x1933))) + sl_j5_pitch_x * x1934 + sl_j5_pitch_y * x1935
-        + sl_j5_pitch_z * x1936;
-    let x1972 = (-((r_j5_lag_frame_xx * x1931 + r_j5_lag_frame_yx * x1932
-        + r_j5_lag_frame_zx * x1933))) + sl_j5_flap_x * x1934 + sl_j5_flap_y * x1935
-        + sl_j5_flap_z * x1936;
-    let x1973 = r_seg_4_xz * x1931 + r_seg_4_yz * x1932 + r_seg_4_zz * x1933
-        + sl_j5_lag_x * x1934 + sl_j5_lag_y * x1935 + sl_j5_lag_z * x1936;
-    let x1974 = (-((r_j4_flap_frame_xy * x1931 + r_j4_flap_frame_yy * x1932
-        + r_j4_flap_frame_zy * x1933))) + sl_j4_pitch_x * x1934 + sl_j4_pitch_y * x1935
-        + sl_j4_pitch_z * x1936;
-    let x1975 = (-((r_j4_lag_frame_xx * x1931 + r_j4_lag_frame_yx * x1932
-        + r_j4_lag_frame_zx * x1933))) + sl_j4_flap_x * x1934 + sl_j4_flap_y * x1935
-        + sl_j4_flap_z * x1936;
-    let x1976 = r_seg_3_xz * x1931 + r_seg_3_yz * x1932 + r_seg_3_zz * x1933
-        + sl_j4_lag_x * x1934 + sl_j4_lag_y * x1935 + sl_j4_lag_z * x1936;
-    let x1977 = (-((r_j3_flap_frame_xy * x1931 + r_j3_flap_frame_yy * x1932
-        + r_j3_flap_frame_zy * x1933))) + sl_j3_pitch_x * x1934 + sl_j3_pitch_y * x1935
-        + sl_j3_pitch_z * x1936;
-    let x1978 = (-((r_j3_lag_frame_xx * x1931 + r_j3_lag_frame_yx * x1932
-        + r_j3_lag_frame_zx * x1933))) + sl_j3_flap_x * x1934 + sl_j3_flap_y * x1935
-        + sl_j3_flap_z * x1936;
-    let x1979 = r_seg_2_xz * x1931 + r_seg_2_yz * x1932 + r_seg_2_zz * x1933
-        + sl_j3_lag_x * x1934 + sl_j3_lag_y * x1935 + sl_j3_lag_z * x1936;
-    let x1980 = (-((r_j2_flap_frame_xy * x1931 + r_j2_flap_frame_yy * x1932
-        + r_j2_flap_frame_zy * x1933))) + sl_j2_pitch_x * x1934 + sl_j2_pitch_y * x1935
-        + sl_j2_pitch_z * x1936;
-    let x1981 = (-((r_j2_lag_frame_xx * x1931 + r_j2_lag_frame_yx * x1932
-        + r_j2_lag_frame_zx * x1933))) + sl_j2_flap_x * x1934 + sl_j2_flap_y * x1935
-        + sl_j2_flap_z * x1936;
-    let x1982 = r_seg_1_xz * x1931 + r_seg_1_yz * x1932 + r_seg_1_zz * x1933
-        + sl_j2_lag_x * x1934 + sl_j2_lag_y * x1935 + sl_j2_lag_z * x1936;
-    let x1983 = (-((r_j1_flap_frame_xy * x1931 + r_j1_flap_frame_yy * x1932
-        + r_j1_flap_frame_zy * x1933))) + sl_j1_pitch_x * x1934 + sl_j1_pitch_z * x1936;
-    let x1984 = (-((cos_zeta_1 * x1931 + sin_zeta_1 * x1932))) + sl_j1_flap_z * x1936;
-    let x1985 = x1933 + (-(a * x1934));
-    // j17_pitch: joint force and mass-matrix column
-    let x1986 = (-((r_j17_flap_frame_xy * x373 + r_j17_flap_frame_yy * x376
-        + r_j17_flap_frame_zy * x377))) + sl_j17_pitch_z * hc_seg_17_y
-        - sl_j17_pitch_y * hc_seg_17_z;
-    let x1987 = (-((r_j17_flap_frame_xy * x376 + r_j17_flap_frame_yy * x374
-        + r_j17_flap_frame_zy * x378))) + sl_j17_pitch_x * hc_seg_17_z
-        - sl_j17_pitch_z * hc_seg_17_x;
-    let x1988 = (-((r_j17_flap_frame_xy * x377 + r_j17_flap_frame_yy * x378
-        + r_j17_flap_frame_zy * x375))) + sl_j17_pitch_y * hc_seg_17_x
-        - sl_j17_pitch_x * hc_seg_17_y;
-    let x1989 = sl_j17_pitch_x * k9 + r_j17_flap_frame_zy * hc_seg_17_y
-        - r_j17_flap_frame_yy * hc_seg_17_z;
-    let x1990 = sl_j17_pitch_y * k9 + r_j17_flap_frame_xy * hc_seg_17_z
-        - r_j17_flap_frame_zy * hc_seg_17_x;
-    let x1991 = sl_j17_pitch_z * k9 + r_j17_flap_frame_yy * hc_seg_17_x
-        - r_j17_flap_frame_xy * hc_seg_17_y;
-    let x1992 = (-((r_j17_lag_frame_xx * x1986 + r_j17_lag_frame_yx * x1987
-        + r_j17_lag_frame_zx * x1988))) + sl_j17_flap_x * x1989 + sl_j17_flap_y * x1990
-        + sl_j17_flap_z * x1991;
-    let x1993 = r_seg_16_xz * x1986 + r_seg_16_yz * x1987 + r_seg_16_zz * x1988
-        + sl_j17_lag_x * x1989 + sl_j17_lag_y * x1990 + sl_j17_lag_z * x1991;
-    let x1994 = (-((r_j16_flap_frame_xy * x1986 + r_j16_flap_frame_yy * x1987
-        + r_j16_flap_frame_zy * x1988))) + sl_j16_pitch_x * x1989
-        + sl_j16_pitch_y * x1990 + sl_j16_pitch_z * x1991;
-    let x1995 = (-((r_j16_lag_frame_xx * x1986 + r_j16_lag_frame_yx * x1987
-        + r_j16_lag_frame_zx * x1988))) + sl_j16_flap_x * x1989 + sl_j16_flap_y * x1990
-        + sl_j16_flap_z * x1991;
-    let x1996 = r_seg_15_xz * x1986 + r_seg_15_yz * x1987 + r_seg_15_zz * x1988
-        + sl_j16_lag_x * x1989 + sl_j16_lag_y * x1990 + sl_j16_lag_z * x1991;
-    let x1997 = (-((r_j15_flap_frame_xy * x1986 + r_j15_flap_frame_yy * x1987
-        + r_j15_flap_frame_zy * x1988))) + sl_j15_pitch_x * x1989
-        + sl_j15_pitch_y * x1990 + sl_j15_pitch_z * x1991;
-    let x1998 = (-((r_j15_lag_frame_xx * x1986 + r_j15_lag_frame_yx * x1987
-        + r_j15_lag_frame_zx * x1988))) + sl_j15_flap_x * x1989 + sl_j15_flap_y * x1990
-        + sl_j15_flap_z * x1991;
-    let x1999 = r_seg_14_xz * x1986 + r_seg_14_yz * x1987 + r_seg_14_zz * x1988
-        + sl_j15_lag_x * x1989 + sl_j15_lag_y * x1990 + sl_j15_lag_z * x1991;
-    let x2000 = (-((r_j14_flap_frame_xy * x1986 + r_j14_flap_frame_yy * x1987
-        + r_j14_flap_frame_zy * x1988))) + sl_j14_pitch_x * x1989
-        + sl_j14_pitch_y * x1990 + sl_j14_pitch_z * x1991;
-    let x2001 = (-((r_j14_lag_frame_xx * x1986 + r_j14_lag_frame_yx * x1987
-        + r_j14_lag_frame_zx * x1988))) + sl_j14_flap_x * x1989 + sl_j14_flap_y * x1990
-        + sl_j14_flap_z * x1991;
-    let x2002 = r_seg_13_xz * x1986 + r_seg_13_yz * x1987 + r_seg_13_zz * x1988
-        + sl_j14_lag_x * x1989 + sl_j14_lag_y * x1990 + sl_j14_lag_z * x1991;
-    let x2003 = (-((r_j13_flap_frame_xy * x1986 + r_j13_flap_frame_yy * x1987
-        + r_j13_flap_frame_zy * x1988))) + sl_j13_pitch_x * x1989
-        + sl_j13_pitch_y * x1990 + sl_j13_pitch_z * x1991;
-    let x2004 = (-((r_j13_lag_frame_xx * x1986 + r_j13_lag_frame_yx * x1987
-        + r_j13_lag_frame_zx * x1988))) + sl_j13_flap_x * x1989 + sl_j13_flap_y * x1990
-        + sl_j13_flap_z * x1991;
-    let x2005 = r_seg_12_xz * x1986 + r_seg_12_yz * x1987 + r_seg_12_zz * x1988
-        + sl_j13_lag_x * x1989 + sl_j13_lag_y * x1990 + sl_j13_lag_z * x1991;
-    let x2006 = (-((r_j12_flap_frame_xy * x1986 + r_j12_flap_frame_yy * x1987
-        + r_j12_flap_frame_zy * x1988))) + sl_j12_pitch_x * x1989
-        + sl_j12_pitch_y * x1990 + sl_j12_pitch_z * x1991;
-    let x2007 = (-((r_j12_lag_frame_xx * x1986 + r_j12_lag_frame_yx * x1987
-        + r_j12_lag_frame_zx * x1988))) + sl_j12_flap_x * x1989 + sl_j12_flap_y * x1990
-        + sl_j12_flap_z * x1991;
-    let x2008 = r_seg_11_xz * x1986 + r_seg_11_yz * x1987 + r_seg_11_zz * x1988
-        + sl_j12_lag_x * x1989 + sl_j12_lag_y * x1990 + sl_j12_lag_z * x1991;
-    let x2009 = (-((r_j11_flap_frame_xy * x1986 + r_j11_flap_frame_yy * x1987
-        + r_j11_flap_frame_zy * x1988))) + sl_j11_pitch_x * x1989
-        + sl_j11_pitch_y * x1990 + sl_j11_pitch_z * x1991;
-    let x2010 = (-((r_j11_lag_frame_xx * x1986 + r_j11_lag_frame_yx * x1987
-        + r_j11_lag_frame_zx * x1988))) + sl_j11_flap_x * x1989 + sl_j11_flap_y * x1990
-        + sl_j11_flap_z * x1991;
-    let x2011 = r_seg_10_xz * x1986 + r_seg_10_yz * x1987 + r_seg_10_zz * x1988
-        + sl_j11_lag_x * x1989 + sl_j11_lag_y * x1990 + sl_j11_lag_z * x1991;
-    let x2012 = (-((r_j10_flap_frame_xy * x1986 + r_j10_flap_frame_yy * x1987
-        + r_j10_flap_frame_zy * x1988))) + sl_j10_pitch_x * x1989
-        + sl_j10_pitch_y * x1990 + sl_j10_pitch_z * x1991;
-    let x2013 = (-((r_j10_lag_frame_xx * x1986 + r_j10_lag_frame_yx * x1987
-        + r_j10_lag_frame_zx * x1988))) + sl_j10_flap_x * x1989 + sl_j10_flap_y * x1990
-        + sl_j10_flap_z * x1991;
-    let x2014 = r_seg_9_xz * x1986 + r_seg_9_yz * x1987 + r_seg_9_zz * x1988
-        + sl_j10_lag_x * x1989 + sl_j10_lag_y * x1990 + sl_j10_lag_z * x1991;
-    let x2015 = (-((r_j9_flap_frame_xy * x1986 + r_j9_flap_frame_yy * x1987
-        + r_j9_flap_frame_zy * x1988))) + sl_j9_pitch_x * x1989 + sl_j9_pitch_y * x1990
-        + sl_j9_pitch_z * x1991;
-    let x2016 = (-((r_j9_lag_frame_xx * x1986 + r_j9_lag_frame_yx * x1987
-        + r_j9_lag_frame_zx * x1988))) + sl_j9_flap_x * x1989 + sl_j9_flap_y * x1990
-        + sl_j9_flap_z * x1991;
-    let x2017 = r_seg_8_xz * x1986 + r_seg_8_yz * x1987 + r_seg_8_zz * x1988
-        + sl_j9_lag_x * x1989 + sl_j9_lag_y * x1990 + sl_j9_lag_z * x1991;
-    let x2018 = (-((r_j8_flap_frame_xy * x1986 + r_j8_flap_frame_yy * x1987
-        + r_j8_flap_frame_zy * x1988))) + sl_j8_pitch_x * x1989 + sl_j8_pitch_y * x1990
-        + sl_j8_pitch_z * x1991;
-    let x2019 = (-((r_j8_lag_frame_xx * x1986 + r_j8_lag_frame_yx * x1987
-        + r_j8_lag_frame_zx * x1988))) + sl_j8_flap_x * x1989 + sl_j8_flap_y * x1990
-        + sl_j8_flap_z * x1991;
-    let x2020 = r_seg_7_xz * x1986 + r_seg_7_yz * x1987 + r_seg_7_zz * x1988
-        + sl_j8_lag_x * x1989 + sl_j8_lag_y * x1990 + sl_j8_lag_z * x1991;
-    let x2021 = (-((r_j7_flap_frame_xy * x1986 + r_j7_flap_frame_yy * x1987
-        + r_j7_flap_frame_zy * x1988))) + sl_j7_pitch_x * x1989 + sl_j7_pitch_y * x1990
-        + sl_j7_pitch_z * x1991;
-    let x2022 = (-((r_j7_lag_frame_xx * x1986 + r_j7_lag_frame_yx * x1987
-        + r_j7_lag_frame_zx * x1988))) + sl_j7_flap_x * x1989 + sl_j7_flap_y * x1990
-        + sl_j7_flap_z * x1991;
-    let x2023 = r_seg_6_xz * x1986 + r_seg_6_yz * x1987 + r_seg_6_zz * x1988
-        + sl_j7_lag_x * x1989 + sl_j7_lag_y * x1990 + sl_j7_lag_z * x1991;
-    let x2024 = (-((r_j6_flap_frame_xy * x1986 + r_j6_flap_frame_yy * x1987
-        + r_j6_flap_frame_zy * x1988))) + sl_j6_pitch_x * x1989 + sl_j6_pitch_y * x1990
-        + sl_j6_pitch_z * x1991;
-    let x2025 = (-((r_j6_lag_frame_xx * x1986 + r_j6_lag_frame_yx * x1987
-        + r_j6_lag_frame_zx * x1988))) + sl_j6_flap_x * x1989 + sl_j6_flap_y * x1990
-        + sl_j6_flap_z * x1991;
-    let x2026 = r_seg_5_xz * x1986 + r_seg_5_yz * x1987 + r_seg_5_zz * x1988
-        + sl_j6_lag_x * x1989 + sl_j6_lag_y * x1990 + sl_j6_lag_z * x1991;
-    let x2027 = (-((r_j5_flap_frame_xy * x1986 + r_j5_flap_frame_yy * x1987
-        + r_j5_flap_frame_zy * x1988))) + sl_j5_pitch_x * x1989 + sl_j5_pitch_y * x1990
-        + sl_j5_pitch_z * x1991;
-    let x2028 = (-((r_j5_lag_frame_xx * x1986 + r_j5_lag_frame_yx * x1987
-        + r_j5_lag_frame_zx * x1988))) + sl_j5_flap_x * x1989 + sl_j5_flap_y * x1990
-        + sl_j5_flap_z * x1991;
-    let x2029 = r_seg_4_xz * x1986 + r_seg_4_yz * x1987 + r_seg_4_zz * x1988
-        + sl_j5_lag_x * x1989 + sl_j5_lag_y * x1990 + sl_j5_lag_z * x1991;
-    let x2030 = (-((r_j4_flap_frame_xy * x1986 + r_j4_flap_frame_yy * x1987
-        + r_j4_flap_frame_zy * x1988))) + sl_j4_pitch_x * x1989 + sl_j4_pitch_y * x1990
-        + sl_j4_pitch_z * x1991;
-    let x2031 = (-((r_j4_lag_frame_xx * x1986 + r_j4_lag_frame_yx * x1987
-        + r_j4_lag_frame_zx * x1988))) + sl_j4_flap_x * x1989 + sl_j4_flap_y * x1990
-        + sl_j4_flap_z * x1991;
-    let x2032 = r_seg_3_xz * x1986 + r_seg_3_yz * x1987 + r_seg_3_zz * x1988
-        + sl_j4_lag_x * x1989 + sl_j4_lag_y * x1990 + sl_j4_lag_z * x1991;
-    let x2033 = (-((r_j3_flap_frame_xy * x1986 + r_j3_flap_frame_yy * x1987
-        + r_j3_flap_frame_zy * x1988))) + sl_j3_pitch_x * x1989 + sl_j3_pitch_y * x1990
-        + sl_j3_pitch_z * x1991;
-    let x2034 = (-((r_j3_lag_frame_xx * x1986 + r_j3_lag_frame_yx * x1987
-        + r_j3_lag_frame_zx * x1988))) + sl_j3_flap_x * x1989 + sl_j3_flap_y * x1990
-        + sl_j3_flap_z * x1991;
-    let x2035 = r_seg_2_xz * x1986 + r_seg_2_yz * x1987 + r_seg_2_zz * x1988
-        + sl_j3_lag_x * x1989 + sl_j3_lag_y * x1990 + sl_j3_lag_z * x1991;
-    let x2036 = (-((r_j2_flap_frame_xy * x1986 + r_j2_flap_frame_yy * x1987
-        + r_j2_flap_frame_zy * x1988))) + sl_j2_pitch_x * x1989 + sl_j2_pitch_y * x1990
-        + sl_j2_pitch_z * x1991;
-    let x2037 = (-((r_j2_lag_frame_xx * x1986 + r_j2_lag_frame_yx * x1987
-        + r_j2_lag_frame_zx * x1988))) + sl_j2_flap_x * x1989 + sl_j2_flap_y * x1990
-        + sl_j2_flap_z * x1991;
-    let x2038 = r_seg_1_xz * x1986 + r_seg_1_yz * x1987 + r_seg_1_zz * x1988
-        + sl_j2_lag_x * x1989 + sl_j2_lag_y * x1990 + sl_j2_lag_z * x1991;
-    let x2039 = (-((r_j1_flap_frame_xy * x1986 + r_j1_flap_frame_yy * x1987
-        + r_j1_flap_frame_zy * x1988))) + sl_j1_pitch_x * x1989 + sl_j1_pitch_z * x1991;
-    let x2040 = (-((cos_zeta_1 * x1986 + sin_zeta_1 * x1987))) + sl_j1_flap_z * x1991;
-    let x2041 = x1988 + (-(a * x1989));
-    // j18_lag: joint force and mass-matrix column
-    let x2042 = r_seg_17_xz * x367 + r_seg_17_yz * x370 + r_seg_17_zz * x371
-        + sl_j18_lag_z * hc_seg_18_y - sl_j18_lag_y * hc_seg_18_z;
-    let x2043 = r_seg_17_xz * x370 + r_seg_17_yz * x368 + r_seg_17_zz * x372
-        + sl_j18_lag_x * hc_seg_18_z - sl_j18_lag_z * hc_seg_18_x;
-    let x2044 = r_seg_17_xz * x371 + r_seg_17_yz * x372 + r_seg_17_zz * x369
-        + sl_j18_lag_y * hc_seg_18_x - sl_j18_lag_x * hc_seg_18_y;
-    let x2045 = sl_j18_lag_x * k8 + r_seg_17_yz * hc_seg_18_z
-        - r_seg_17_zz * hc_seg_18_y;
-    let x2046 = sl_j18_lag_y * k8 + r_seg_17_zz * hc_seg_18_x
-        - r_seg_17_xz * hc_seg_18_z;
-    let x2047 = sl_j18_lag_z * k8 + r_seg_17_xz * hc_seg_18_y
-        - r_seg_17_yz * hc_seg_18_x;
-    let x2048 = (-((r_j17_flap_frame_xy * x2042 + r_j17_flap_frame_yy * x2043
-        + r_j17_flap_frame_zy * x2044))) + sl_j17_pitch_x * x2045
-        + sl_j17_pitch_y * x2046 + sl_j17_pitch_z * x2047;
-    let x2049 = (-((r_j17_lag_frame_xx * x2042 + r_j17_lag_frame_yx * x2043
-        + r_j17_lag_frame_zx * x2044))) + sl_j17_flap_x * x2045 + sl_j17_flap_y * x2046
-        + sl_j17_flap_z * x2047;
-    let x2050 = r_seg_16_xz * x2042 + r_seg_16_yz * x2043 + r_seg_16_zz * x2044
-        + sl_j17_lag_x * x2045 + sl_j17_lag_y * x2046 + sl_j17_lag_z * x2047;
-    let x2051 = (-((r_j16_flap_frame_xy * x2042 + r_j16_flap_frame_yy * x2043
-        + r_j16_flap_frame_zy * x2044))) + sl_j16_pitch_x * x2045
-        + sl_j16_pitch_y * x2046 + sl_j16_pitch_z * x2047;
-    let x2052 = (-((r_j16_lag_frame_xx * x2042 + r_j16_lag_frame_yx * x2043
-        + r_j16_lag_frame_zx * x2044))) + sl_j16_flap_x * x2045 + sl_j16_flap_y * x2046
-        + sl_j16_flap_z * x2047;
-    let x2053 = r_seg_15_xz * x2042 + r_seg_15_yz * x2043 + r_seg_15_zz * x2044
-        + sl_j16_lag_x * x2045 + sl_j16_lag_y * x2046 + sl_j16_lag_z * x2047;
-    let x2054 = (-((r_j15_flap_frame_xy * x2042 + r_j15_flap_frame_yy * x2043
-        + r_j15_flap_frame_zy * x2044))) + sl_j15_pitch_x * x2045
-        + sl_j15_pitch_y * x2046 + sl_j15_pitch_z * x2047;
-    let x2055 = (-((r_j15_lag_frame_xx * x2042 + r_j15_lag_frame_yx * x2043
-        + r_j15_lag_frame_zx * x2044))) + sl_j15_flap_x * x2045 + sl_j15_flap_y * x2046
-        + sl_j15_flap_z * x2047;
-    let x2056 = r_seg_14_xz * x2042 + r_seg_14_yz * x2043 + r_seg_14_zz * x2044
-        + sl_j15_lag_x * x2045 + sl_j15_lag_y * x2046 + sl_j15_lag_z * x2047;
-    let x2057 = (-((r_j14_flap_frame_xy * x2042 + r_j14_flap_frame_yy * x2043
-        + r_j14_flap_frame_zy * x2044))) + sl_j14_pitch_x * x2045
-        + sl_j14_pitch_y * x2046 + sl_j14_pitch_z * x2047;
-    let x2058 = (-((r_j14_lag_frame_xx * x2042 + r_j14_lag_frame_yx * x2043
-        + r_j14_lag_frame_zx * x2044))) + sl_j14_flap_x * x2045 + sl_j14_flap_y * x2046
-        + sl_j14_flap_z * x2047;
-    let x2059 = r_seg_13_xz * x2042 + r_seg_13_yz * x2043 + r_seg_13_zz * x2044
-        + sl_j14_lag_x * x2045 + sl_j14_lag_y * x2046 + sl_j14_lag_z * x2047;
-    let x2060 = (-((r_j13_flap_frame_xy * x2042 + r_j13_flap_frame_yy * x2043
-        + r_j13_flap_frame_zy * x2044))) + sl_j13_pitch_x * x2045
-        + sl_j13_pitch_y * x2046 + sl_j13_pitch_z * x2047;
-    let x2061 = (-((r_j13_lag_frame_xx * x2042 + r_j13_lag_frame_yx * x2043
-        + r_j13_lag_frame_zx * x2044))) + sl_j13_flap_x * x2045 + sl_j13_flap_y * x2046
-        + sl_j13_flap_z * x2047;
-    let x2062 = r_seg_12_xz * x2042 + r_seg_12_yz * x2043 + r_seg_12_zz * x2044
-        + sl_j13_lag_x * x2045 + sl_j13_lag_y * x2046 + sl_j13_lag_z * x2047;
-    let x2063 = (-((r_j12_flap_frame_xy * x2042 + r_j12_flap_frame_yy * x2043
-        + r_j12_flap_frame_zy * x2044))) + sl_j12_pitch_x * x2045
-        + sl_j12_pitch_y * x2046 + sl_j12_pitch_z * x2047;
-    let x2064 = (-((r_j12_lag_frame_xx * x2042 + r_j12_lag_frame_yx * x2043
-        + r_j12_lag_frame_zx * x2044))) + sl_j12_flap_x * x2045 + sl_j12_flap_y * x2046
-        + sl_j12_flap_z * x2047;
-    let x2065 = r_seg_11_xz * x2042 + r_seg_11_yz * x2043 + r_seg_11_zz * x2044
-        + sl_j12_lag_x * x2045 + sl_j12_lag_y * x2046 + sl_j12_lag_z * x2047;
-    let x2066 = (-((r_j11_flap_frame_xy * x2042 + r_j11_flap_frame_yy * x2043
-        + r_j11_flap_frame_zy * x2044))) + sl_j11_pitch_x * x2045
-        + sl_j11_pitch_y * x2046 + sl_j11_pitch_z * x2047;
-    let x2067 = (-((r_j11_lag_frame_xx * x2042 + r_j11_lag_frame_yx * x2043
-        + r_j11_lag_frame_zx * x2044))) + sl_j11_flap_x * x2045 + sl_j11_flap_y * x2046
-        + sl_j11_flap_z * x2047;
-    let x2068 = r_seg_10_xz * x2042 + r_seg_10_yz * x2043 + r_seg_10_zz * x2044
-        + sl_j11_lag_x * x2045 + sl_j11_lag_y * x2046 + sl_j11_lag_z * x2047;
-    let x2069 = (-((r_j10_flap_frame_xy * x2042 + r_j10_flap_frame_yy * x2043
-        + r_j10_flap_frame_zy * x2044))) + sl_j10_pitch_x * x2045
-        + sl_j10_pitch_y * x2046 + sl_j10_pitch_z * x2047;
-    let x2070 = (-((r_j10_lag_frame_xx * x2042 + r_j10_lag_frame_yx * x2043
-        + r_j10_lag_frame_zx * x2044))) + sl_j10_flap_x * x2045 + sl_j10_flap_y * x2046
-        + sl_j10_flap_z * x2047;
-    let x2071 = r_seg_9_xz * x2042 + r_seg_9_yz * x2043 + r_seg_9_zz * x2044
-        + sl_j10_lag_x * x2045 + sl_j10_lag_y * x2046 + sl_j10_lag_z * x2047;
-    let x2072 = (-((r_j9_flap_frame_xy * x2042 + r_j9_flap_frame_yy * x2043
-        + r_j9_flap_frame_zy * x2044))) + sl_j9_pitch_x * x2045 + sl_j9_pitch_y * x2046
-        + sl_j9_pitch_z * x2047;
-    let x2073 = (-((r_j9_lag_frame_xx * x2042 + r_j9_lag_frame_yx * x2043
-        + r_j9_lag_frame_zx * x2044))) + sl_j9_flap_x * x2045 + sl_j9_flap_y * x2046
-        + sl_j9_flap_z * x2047;
-    let x2074 = r_seg_8_xz * x2042 + r_seg_8_yz * x2043 + r_seg_8_zz * x2044
-        + sl_j9_lag_x * x2045 + sl_j9_lag_y * x2046 + sl_j9_lag_z * x2047;
-    let x2075 = (-((r_j8_flap_frame_xy * x2042 + r_j8_flap_frame_yy * x2043
-        + r_j8_flap_frame_zy * x2044))) + sl_j8_pitch_x * x2045 + sl_j8_pitch_y * x2046
-        + sl_j8_pitch_z * x2047;
-    let x2076 = (-((r_j8_lag_frame_xx * x2042 + r_j8_lag_frame_yx * x2043
-        + r_j8_lag_frame_zx * x2044))) + sl_j8_flap_x * x2045 + sl_j8_flap_y * x2046
-        + sl_j8_flap_z * x2047;
-    let x2077 = r_seg_7_xz * x2042 + r_seg_7_yz * x2043 + r_seg_7_zz * x2044
-        + sl_j8_lag_x * x2045 + sl_j8_lag_y * x2046 + sl_j8_lag_z * x2047;
-    let x2078 = (-((r_j7_flap_frame_xy * x2042 + r_j7_flap_frame_yy * x2043
-        + r_j7_flap_frame_zy * x2044))) + sl_j7_pitch_x * x2045 + sl_j7_pitch_y * x2046
-        + sl_j7_pitch_z * x2047;
-    let x2079 = (-((r_j7_lag_frame_xx * x2042 + r_j7_lag_frame_yx * x2043
-        + r_j7_lag_frame_zx * x2044))) + sl_j7_flap_x * x2045 + sl_j7_flap_y * x2046
-        + sl_j7_flap_z * x2047;
-    let x2080 = r_seg_6_xz * x2042 + r_seg_6_yz * x2043 + r_seg_6_zz * x2044
-        + sl_j7_lag_x * x2045 + sl_j7_lag_y * x2046 + sl_j7_lag_z * x2047;
-    let x2081 = (-((r_j6_flap_frame_xy * x2042 + r_j6_flap_frame_yy * x2043
-        + r_j6_flap_frame_zy * x2044))) + sl_j6_pitch_x * x2045 + sl_j6_pitch_y * x2046
-        + sl_j6_pitch_z * x2047;
-    let x2082 = (-((r_j6_lag_frame_xx * x2042 + r_j6_lag_frame_yx * x2043
-        + r_j6_lag_frame_zx * x2044))) + sl_j6_flap_x * x2045 + sl_j6_flap_y * x2046
-        + sl_j6_flap_z * x2047;
-    let x2083 = r_seg_5_xz * x2042 + r_seg_5_yz * x2043 + r_seg_5_zz * x2044
-        + sl_j6_lag_x * x2045 + sl_j6_lag_y * x2046 + sl_j6_lag_z * x2047;
-    let x2084 = (-((r_j5_flap_frame_xy * x2042 + r_j5_flap_frame_yy * x2043
-        + r_j5_flap_frame_zy * x2044))) + sl_j5_pitch_x * x2045 + sl_j5_pitch_y * x2046
-        + sl_j5_pitch_z * x2047;
-    let x2085 = (-((r_j5_lag_frame_xx * x2042 + r_j5_lag_frame_yx * x2043
-        + r_j5_lag_frame_zx * x2044))) + sl_j5_flap_x * x2045 + sl_j5_flap_y * x2046
-        + sl_j5_flap_z * x2047;
-    let x2086 = r_seg_4_xz * x2042 + r_seg_4_yz * x2043 + r_seg_4_zz * x2044
-        + sl_j5_lag_x * x2045 + sl_j5_lag_y * x2046 + sl_j5_lag_z * x2047;
-    let x2087 = (-((r_j4_flap_frame_xy * x2042 + r_j4_flap_frame_yy * x2043
-        + r_j4_flap_frame_zy * x2044))) + sl_j4_pitch_x * x2045 + sl_j4_pitch_y * x2046
-        + sl_j4_pitch_z * x2047;
-    let x2088 = (-((r_j4_lag_frame_xx * x2042 + r_j4_lag_frame_yx * x2043
-        + r_j4_lag_frame_zx * x2044))) + sl_j4_flap_x * x2045 + sl_j4_flap_y * x2046
-        + sl_j4_flap_z * x2047;
-    let x2089 = r_seg_3_xz * x2042 + r_seg_3_yz * x2043 + r_seg_3_zz * x2044
-        + sl_j4_lag_x * x2045 + sl_j4_lag_y * x2046 + sl_j4_lag_z * x2047;
-    let x2090 = (-((r_j3_flap_frame_xy * x2042 + r_j3_flap_frame_yy * x2043
-        + r_j3_flap_frame_zy * x2044))) + sl_j3_pitch_x * x2045 + sl_j3_pitch_y * x2046
-        + sl_j3_pitch_z * x2047;
-    let x2091 = (-((r_j3_lag_frame_xx * x2042 + r_j3_lag_frame_yx * x2043
-        + r_j3_lag_frame_zx * x2044))) + sl_j3_flap_x * x2045 + sl_j3_flap_y * x2046
-        + sl_j3_flap_z * x2047;
-    let x2092 = r_seg_2_xz * x2042 + r_seg_2_yz * x2043 + r_seg_2_zz * x2044
-        + sl_j3_lag_x * x2045 + sl_j3_lag_y * x2046 + sl_j3_lag_z * x2047;
-    let x2093 = (-((r_j2_flap_frame_xy * x2042 + r_j2_flap_frame_yy * x2043
-        + r_j2_flap_frame_zy * x2044))) + sl_j2_pitch_x * x2045 + sl_j2_pitch_y * x2046
-        + sl_j2_pitch_z * x2047;
-    let x2094 = (-((r_j2_lag_frame_xx * x2042 + r_j2_lag_frame_yx * x2043
-        + r_j2_lag_frame_zx * x2044))) + sl_j2_flap_x * x2045 + sl_j2_flap_y * x2046
-        + sl_j2_flap_z * x2047;
-    let x2095 = r_seg_1_xz * x2042 + r_seg_1_yz * x2043 + r_seg_1_zz * x2044
-        + sl_j2_lag_x * x2045 + sl_j2_lag_y * x2046 + sl_j2_lag_z * x2047;
-    let x2096 = (-((r_j1_flap_frame_xy * x2042 + r_j1_flap_frame_yy * x2043
-        + r_j1_flap_frame_zy * x2044))) + sl_j1_pitch_x * x2045 + sl_j1_pitch_z * x2047;
-    let x2097 = (-((cos_zeta_1 * x2042 + sin_zeta_1 * x2043))) + sl_j1_flap_z * x2047;
-    let x2098 = x2044 + (-(a * x2045));
-    // j18_flap: joint force and mass-matrix column
-    let x2099 = (-((r_j18_lag_frame_xx * x367 + r_j18_lag_frame_yx * x370
-        + r_j18_lag_frame_zx * x371))) + sl_j18_flap_z * hc_seg_18_y
-        - sl_j18_flap_y * hc_seg_18_z;
-    let x2100 = (-((r_j18_lag_frame_xx * x370 + r_j18_lag_frame_yx * x368
-        + r_j18_lag_frame_zx * x372))) + sl_j18_flap_x * hc_seg_18_z
-        - sl_j18_flap_z * hc_seg_18_x;
-    let x2101 = (-((r_j18_lag_frame_xx * x371 + r_j18_lag_frame_yx * x372
-        + r_j18_lag_frame_zx * x369))) + sl_j18_flap_y * hc_seg_18_x
-        - sl_j18_flap_x * hc_seg_18_y;
-    let x2102 = sl_j18_flap_x * k8 + r_j18_lag_frame_zx * hc_seg_18_y
-        - r_j18_lag_frame_yx * hc_seg_18_z;
-    let x2103 = sl_j18_flap_y * k8 + r_j18_lag_frame_xx * hc_seg_18_z
-        - r_j18_lag_frame_zx * hc_seg_18_x;
-    let x2104 = sl_j18_flap_z * k8 + r_j18_lag_frame_yx * hc_seg_18_x
-        - r_j18_lag_frame_xx * hc_seg_18_y;
-    let x2105 = r_seg_17_xz * x2099 + r_seg_17_yz * x2100 + r_seg_17_zz * x2101
-        + sl_j18_lag_x * x2102 + sl_j18_lag_y * x2103 + sl_j18_lag_z * x2104;
-    let x2106 = (-((r_j17_flap_frame_xy * x2099 + r_j17_flap_frame_yy * x2100
-        + r_j17_flap_frame_zy * x2101))) + sl_j17_pitch_x * x2102
-        + sl_j17_pitch_y * x2103 + sl_j17_pitch_z * x2104;
-    let x2107 = (-((r_j17_lag_frame_xx * x2099 + r_j17_lag_frame_yx * x2100
-        + r_j17_lag_frame_zx * x2101))) + sl_j17_flap_x * x2102 + sl_j17_flap_y * x2103
-        + sl_j17_flap_z * x2104;
-    let x2108 = r_seg_16_xz * x2099 + r_seg_16_yz * x2100 + r_seg_16_zz * x2101
-        + sl_j17_lag_x * x2102 + sl_j17_lag_y * x2103 + sl_j17_lag_z * x2104;
-    let x2109 = (-((r_j16_flap_frame_xy * x2099 + r_j16_flap_frame_yy * x2100
-        + r_j16_flap_frame_zy * x2101))) + sl_j16_pitch_x * x2102
-        + sl_j16_pitch_y * x2103 + sl_j16_pitch_z * x2104;
-    let x2110 = (-((r_j16_lag_frame_xx * x2099 + r_j16_lag_frame_yx * x2100
-        + r_j16_lag_frame_zx * x2101))) + sl_j16_flap_x * x2102 + sl_j16_flap_y * x2103
-        + sl_j16_flap_z * x2104;
-    let x2111 = r_seg_15_xz * x2099 + r_seg_15_yz * x2100 + r_seg_15_zz * x2101
-        + sl_j16_lag_x * x2102 + sl_j16_lag_y * x2103 + sl_j16_lag_z * x2104;
-    let x2112 = (-((r_j15_flap_frame_xy * x2099 + r_j15_flap_frame_yy * x2100
-        + r_j15_flap_frame_zy * x2101))) + sl_j15_pitch_x * x2102
-        + sl_j15_pitch_y * x2103 + sl_j15_pitch_z * x2104;
-    let x2113 = (-((r_j15_lag_frame_xx * x2099 + r_j15_lag_frame_yx * x2100
-        + r_j15_lag_frame_zx * x2101))) + sl_j15_flap_x * x2102 + sl_j15_flap_y * x2103
-        + sl_j15_flap_z * x2104;
-    let x2114 = r_seg_14_xz * x2099 + r_seg_14_yz * x2100 + r_seg_14_zz * x2101
-        + sl_j15_lag_x * x2102 + sl_j15_lag_y * x2103 + sl_j15_lag_z * x2104;
-    let x2115 = (-((r_j14_flap_frame_xy * x2099 + r_j14_flap_frame_yy * x2100
-        + r_j14_flap_frame_zy * x2101))) + sl_j14_pitch_x * x2102
-        + sl_j14_pitch_y * x2103 + sl_j14_pitch_z * x2104;
-    let x2116 = (-((r_j14_lag_frame_xx * x2099 + r_j14_lag_frame_yx * x2100
-        + r_j14_lag_frame_zx * x2101))) + sl_j14_flap_x * x2102 + sl_j14_flap_y * x2103
-        + sl_j14_flap_z * x2104;
-    let x2117 = r_seg_13_xz * x2099 + r_seg_13_yz * x2100 + r_seg_13_zz * x2101
-        + sl_j14_lag_x * x2102 + sl_j14_lag_y * x2103 + sl_j14_lag_z * x2104;
-    let x2118 = (-((r_j13_flap_frame_xy * x2099 + r_j13_flap_frame_yy * x2100
-        + r_j13_flap_frame_zy * x2101))) + sl_j13_pitch_x * x2102
-        + sl_j13_pitch_y * x2103 + sl_j13_pitch_z * x2104;
-    let x2119 = (-((r_j13_lag_frame_xx * x2099 + r_j13_lag_frame_yx * x2100
-        + r_j13_lag_frame_zx * x2101))) + sl_j13_flap_x * x2102 + sl_j13_flap_y * x2103
-        + sl_j13_flap_z * x2104;
-    let x2120 = r_seg_12_xz * x2099 + r_seg_12_yz * x2100 + r_seg_12_zz * x2101
-        + sl_j13_lag_x * x2102 + sl_j13_lag_y * x2103 + sl_j13_lag_z * x2104;
-    let x2121 = (-((r_j12_flap_frame_xy * x2099 + r_j12_flap_frame_yy * x2100
-        + r_j12_flap_frame_zy * x2101))) + sl_j12_pitch_x * x2102
-        + sl_j12_pitch_y * x2103 + sl_j12_pitch_z * x2104;
-    let x2122 = (-((r_j12_lag_frame_xx * x2099 + r_j12_lag_frame_yx * x2100
-        + r_j12_lag_frame_zx * x2101))) + sl_j12_flap_x * x2102 + sl_j12_flap_y * x2103
-        + sl_j12_flap_z * x2104;
-    let x2123 = r_seg_11_xz * x2099 + r_seg_11_yz * x2100 + r_seg_11_zz * x2101
-        + sl_j12_lag_x * x2102 + sl_j12_lag_y * x2103 + sl_j12_lag_z * x2104;
-    let x2124 = (-((r_j11_flap_frame_xy * x2099 + r_j11_flap_frame_yy * x2100
-        + r_j11_flap_frame_zy * x2101))) + sl_j11_pitch_x * x2102
-        + sl_j11_pitch_y * x2103 + sl_j11_pitch_z * x2104;
-    let x2125 = (-((r_j11_lag_frame_xx * x2099 + r_j11_lag_frame_yx * x2100
-        + r_j11_lag_frame_zx * x2101))) + sl_j11_flap_x * x2102 + sl_j11_flap_y * x2103
-        + sl_j11_flap_z * x2104;
-    let x2126 = r_seg_10_xz * x2099 + r_seg_10_yz * x2100 + r_seg_10_zz * x2101
-        + sl_j11_lag_x * x2102 + sl_j11_lag_y * x2103 + sl_j11_lag_z * x2104;
-    let x2127 = (-((r_j10_flap_frame_xy * x2099 + r_j10_flap_frame_yy * x2100
-        + r_j10_flap_frame_zy * x2101))) + sl_j10_pitch_x * x2102
-        + sl_j10_pitch_y * x2103 + sl_j10_pitch_z * x2104;
-    let x2128 = (-((r_j10_lag_frame_xx * x2099 + r_j10_lag_frame_yx * x2100
-        + r_j10_lag_frame_zx * x2101))) + sl_j10_flap_x * x2102 + sl_j10_flap_y * x2103
-        + sl_j10_flap_z * x2104;
-    let x2129 = r_seg_9_xz * x2099 + r_seg_9_yz * x2100 + r_seg_9_zz * x2101
-        + sl_j10_lag_x * x2102 + sl_j10_lag_y * x2103 + sl_j10_lag_z * x2104;
-    let x2130 = (-((r_j9_flap_frame_xy * x2099 + r_j9_flap_frame_yy * x2100
-        + r_j9_flap_frame_zy * x2101))) + sl_j9_pitch_x * x2102 + sl_j9_pitch_y * x2103
-        + sl_j9_pitch_z * x2104;
-    let x2131 = (-((r_j9_lag_frame_xx * x2099 + r_j9_lag_frame_yx * x2100
-        + r_j9_lag_frame_zx * x2101))) + sl_j9_flap_x * x2102 + sl_j9_flap_y * x2103
-        + sl_j9_flap_z * x2104;
-    let x2132 = r_seg_8_xz * x2099 + r_seg_8_yz * x2100 + r_seg_8_zz * x2101
-        + sl_j9_lag_x * x2102 + sl_j9_lag_y * x2103 + sl_j9_lag_z * x2104;
-    let x2133 = (-((r_j8_flap_frame_xy * x2099 + r_j8_flap_frame_yy * x2100
-        + r_j8_flap_frame_zy * x2101))) + sl_j8_pitch_x * x2102 + sl_j8_pitch_y * x2103
-        + sl_j8_pitch_z * x2104;
-    let x2134 = (-((r_j8_lag_frame_xx * x2099 + r_j8_lag_frame_yx * x2100
-        + r_j8_lag_frame_zx * x2101))) + sl_j8_flap_x * x2102 + sl_j8_flap_y * x2103
-        + sl_j8_flap_z * x2104;
-    let x2135 = r_seg_7_xz * x2099 + r_seg_7_yz * x2100 + r_seg_7_zz * x2101
-        + sl_j8_lag_x * x2102 + sl_j8_lag_y * x2103 + sl_j8_lag_z * x2104;
-    let x2136 = (-((r_j7_flap_frame_xy * x2099 + r_j7_flap_frame_yy * x2100
-        + r_j7_flap_frame_zy * x2101))) + sl_j7_pitch_x * x2102 + sl_j7_pitch_y * x2103
-        + sl_j7_pitch_z * x2104;
-    let x2137 = (-((r_j7_lag_frame_xx * x2099 + r_j7_lag_frame_yx * x2100
-        + r_j7_lag_frame_zx * x2101))) + sl_j7_flap_x * x2102 + sl_j7_flap_y * x2103
-        + sl_j7_flap_z * x2104;
-    let x2138 = r_seg_6_xz * x2099 + r_seg_6_yz * x2100 + r_seg_6_zz * x2101
-        + sl_j7_lag_x * x2102 + sl_j7_lag_y * x2103 + sl_j7_lag_z * x2104;
-    let x2139 = (-((r_j6_flap_frame_xy * x2099 + r_j6_flap_frame_yy * x2100
-        + r_j6_flap_frame_zy * x2101))) + sl_j6_pitch_x * x2102 + sl_j6_pitch_y * x2103
-        + sl_j6_pitch_z * x2104;
-    let x2140 = (-((r_j6_lag_frame_xx * x2099 + r_j6_lag_frame_yx * x2100
-        + r_j6_lag_frame_zx * x2101))) + sl_j6_flap_x * x2102 + sl_j6_flap_y * x2103
-        + sl_j6_flap_z * x2104;
-    let x2141 = r_seg_5_xz * x2099 + r_seg_5_yz * x2100 + r_seg_5_zz * x2101
-        + sl_j6_lag_x * x2102 + sl_j6_lag_y * x2103 + sl_j6_lag_z * x2104;
-    let x2142 = (-((r_j5_flap_frame_xy * x2099 + r_j5_flap_frame_yy * x2100
-        + r_j5_flap_frame_zy * x2101))) + sl_j5_pitch_x * x2102 + sl_j5_pitch_y * x2103
-        + sl_j5_pitch_z * x2104;
-    let x2143 = (-((r_j5_lag_frame_xx * x2099 + r_j5_lag_frame_yx * x2100
-        + r_j5_lag_frame_zx * x2101))) + sl_j5_flap_x * x2102 + sl_j5_flap_y * x2103
-        + sl_j5_flap_z * x2104;
-    let x2144 = r_seg_4_xz * x2099 + r_seg_4_yz * x2100 + r_seg_4_zz * x2101
-        + sl_j5_lag_x * x2102 + sl_j5_lag_y * x2103 + sl_j5_lag_z * x2104;
-    let x2145 = (-((r_j4_flap_frame_xy * x2099 + r_j4_flap_frame_yy * x2100
-        + r_j4_flap_frame_zy * x2101))) + sl_j4_pitch_x * x2102 + sl_j4_pitch_y * x2103
-        + sl_j4_pitch_z * x2104;
-    let x2146 = (-((r_j4_lag_frame_xx * x2099 + r_j4_lag_frame_yx * x2100
-        + r_j4_lag_frame_zx * x2101))) + sl_j4_flap_x * x2102 + sl_j4_flap_y * x2103
-        + sl_j4_flap_z * x2104;
-    let x2147 = r_seg_3_xz * x2099 + r_seg_3_yz * x2100 + r_seg_3_zz * x2101
-        + sl_j4_lag_x * x2102 + sl_j4_lag_y * x2103 + sl_j4_lag_z * x2104;
-    let x2148 = (-((r_j3_flap_frame_xy * x2099 + r_j3_flap_frame_yy * x2100
-        + r_j3_flap_frame_zy * x2101))) + sl_j3_pitch_x * x2102 + sl_j3_pitch_y * x2103
-        + sl_j3_pitch_z * x2104;
-    let x2149 = (-((r_j3_lag_frame_xx * x2099 + r_j3_lag_frame_yx * x2100
-        + r_j3_lag_frame_zx * x2101))) + sl_j3_flap_x * x2102 + sl_j3_flap_y * x2103
-        + sl_j3_flap_z * x2104;
-    let x2150 = r_seg_2_xz * x2099 + r_seg_2_yz * x2100 + r_seg_2_zz * x2101
-        + sl_j3_lag_x * x2102 + sl_j3_lag_y * x2103 + sl_j3_lag_z * x2104;
-    let x2151 = (-((r_j2_flap_frame_xy * x2099 + r_j2_flap_frame_yy * x2100
-        + r_j2_flap_frame_zy * x2101))) + sl_j2_pitch_x * x2102 + sl_j2_pitch_y * x2103
-        + sl_j2_pitch_z * x2104;
-    let x2152 = (-((r_j2_lag_frame_xx * x2099 + r_j2_lag_frame_yx * x2100
-        + r_j2_lag_frame_zx * x2101))) + sl_j2_flap_x * x2102 + sl_j2_flap_y * x2103
-        + sl_j2_flap_z * x2104;
-    let x2153 = r_seg_1_xz * x2099 + r_seg_1_yz * x2100 + r_seg_1_zz * x2101
-        + sl_j2_lag_x * x2102 + sl_j2_lag_y * x2103 + sl_j2_lag_z * x2104;
-    let x2154 = (-((r_j1_flap_frame_xy * x2099 + r_j1_flap_frame_yy * x2100
-        + r_j1_flap_frame_zy * x2101))) + sl_j1_pitch_x * x2102 + sl_j1_pitch_z * x2104;
-    let x2155 = (-((cos_zeta_1 * x2099 + sin_zeta_1 * x2100))) + sl_j1_flap_z * x2104;
-    let x2156 = x2101 + (-(a * x2102));
-    // j18_pitch: joint force and mass-matrix column
-    let x2157 = (-((r_j18_flap_frame_xy * x367 + r_j18_flap_frame_yy * x370
-        + r_j18_flap_frame_zy * x371))) + sl_j18_pitch_z * hc_seg_18_y
-        - sl_j18_pitch_y * hc_seg_18_z;
-    let x2158 = (-((r_j18_flap_frame_xy * x370 + r_j18_flap_frame_yy * x368
-        + r_j18_flap_frame_zy * x372))) + sl_j18_pitch_x * hc_seg_18_z
-        - sl_j18_pitch_z * hc_seg_18_x;
-    let x2159 = (-((r_j18_flap_frame_xy * x371 + r_j18_flap_frame_yy * x372
-        + r_j18_flap_frame_zy * x369))) + sl_j18_pitch_y * hc_seg_18_x
-        - sl_j18_pitch_x * hc_seg_18_y;
-    let x2160 = sl_j18_pitch_x * k8 + r_j18_flap_frame_zy * hc_seg_18_y
-        - r_j18_flap_frame_yy * hc_seg_18_z;
-    let x2161 = sl_j18_pitch_y * k8 + r_j18_flap_frame_xy * hc_seg_18_z
-        - r_j18_flap_frame_zy * hc_seg_18_x;
-    let x2162 = sl_j18_pitch_z * k8 + r_j18_flap_frame_yy * hc_seg_18_x
-        - r_j18_flap_frame_xy * hc_seg_18_y;
-    let x2163 = (-((r_j18_lag_frame_xx * x2157 + r_j18_lag_frame_yx * x2158
-        + r_j18_lag_frame_zx * x2159))) + sl_j18_flap_x * x2160 + sl_j18_flap_y * x2161
-        + sl_j18_flap_z * x2162;
-    let x2164 = r_seg_17_xz * x2157 + r_seg_17_yz * x2158 + r_seg_17_zz * x2159
-        + sl_j18_lag_x * x2160 + sl_j18_lag_y * x2161 + sl_j18_lag_z * x2162;
-    let x2165 = (-((r_j17_flap_frame_xy * x2157 + r_j17_flap_frame_yy * x2158
-        + r_j17_flap_frame_zy * x2159))) + sl_j17_pitch_x * x2160
-        + sl_j17_pitch_y * x2161 + sl_j17_pitch_z * x2162;
-    let x2166 = (-((r_j17_lag_frame_xx * x2157 + r_j17_lag_frame_yx * x2158
-        + r_j17_lag_frame_zx * x2159))) + sl_j17_flap_x * x2160 + sl_j17_flap_y * x2161
-        + sl_j17_flap_z * x2162;
-    let x2167 = r_seg_16_xz * x2157 + r_seg_16_yz * x2158 + r_seg_16_zz * x2159
-        + sl_j17_lag_x * x2160 + sl_j17_lag_y * x2161 + sl_j17_lag_z * x2162;
-    let x2168 = (-((r_j16_flap_frame_xy * x2157 + r_j16_flap_frame_yy * x2158
-        + r_j16_flap_frame_zy * x2159))) + sl_j16_pitch_x * x2160
-        + sl_j16_pitch_y * x2161 + sl_j16_pitch_z * x2162;
-    let x2169 = (-((r_j16_lag_frame_xx * x2157 + r_j16_lag_frame_yx * x2158
-        + r_j16_lag_frame_zx * x2159))) + sl_j16_flap_x * x2160 + sl_j16_flap_y * x2161
-        + sl_j16_flap_z * x2162;
-    let x2170 = r_seg_15_xz * x2157 + r_seg_15_yz * x2158 + r_seg_15_zz * x2159
-        + sl_j16_lag_x * x2160 + sl_j16_lag_y * x2161 + sl_j16_lag_z * x2162;
-    let x2171 = (-((r_j15_flap_frame_xy * x2157 + r_j15_flap_frame_yy * x2158
-        + r_j15_flap_frame_zy * x2159))) + sl_j15_pitch_x * x2160
-        + sl_j15_pitch_y * x2161 + sl_j15_pitch_z * x2162;
-    let x2172 = (-((r_j15_lag_frame_xx * x2157 + r_j15_lag_frame_yx * x2158
-        + r_j15_lag_frame_zx * x2159))) + sl_j15_flap_x * x2160 + sl_j15_flap_y * x2161
-        + sl_j15_flap_z * x2162;
-    let x2173 = r_seg_14_xz * x2157 + r_seg_14_yz * x2158 + r_seg_14_zz * x2159
-        + sl_j15_lag_x * x2160 + sl_j15_lag_y * x2161 + sl_j15_lag_z * x2162;
-    let x2174 = (-((r_j14_flap_frame_xy * x2157 + r_j14_flap_frame_yy * x2158
-        + r_j14_flap_frame_zy * x2159))) + sl_j14_pitch_x * x2160
-        + sl_j14_pitch_y * x2161 + sl_j14_pitch_z * x2162;
-    let x2175 = (-((r_j14_lag_frame_xx * x2157 + r_j14_lag_frame_yx * x2158
-        + r_j14_lag_frame_zx * x2159))) + sl_j14_flap_x * x2160 + sl_j14_flap_y * x2161
-        + sl_j14_flap_z * x2162;
-    let x2176 = r_seg_13_xz * x2157 + r_seg_13_yz * x2158 + r_seg_13_zz * x2159
-        + sl_j14_lag_x * x2160 + sl_j14_lag_y * x2161 + sl_j14_lag_z * x2162;
-    let x2177 = (-((r_j13_flap_frame_xy * x2157 + r_j13_flap_frame_yy * x2158
-        + r_j13_flap_frame_zy * x2159))) + sl_j13_pitch_x * x2160
-        + sl_j13_pitch_y * x2161 + sl_j13_pitch_z * x2162;
-    let x2178 = (-((r_j13_lag_frame_xx * x2157 + r_j13_lag_frame_yx * x2158
-        + r_j13_lag_frame_zx * x2159))) + sl_j13_flap_x * x2160 + sl_j13_flap_y * x2161
-        + sl_j13_flap_z * x2162;
-    let x2179 = r_seg_12_xz * x2157 + r_seg_12_yz * x2158 + r_seg_12_zz * x2159
-        + sl_j13_lag_x * x2160 + sl_j13_lag_y * x2161 + sl_j13_lag_z * x2162;
-    let x2180 = (-((r_j12_flap_frame_xy * x2157 + r_j12_flap_frame_yy * x2158
-        + r_j12_flap_frame_zy * x2159))) + sl_j12_pitch_x * x2160
-        + sl_j12_pitch_y * x2161 + sl_j12_pitch_z * x2162;
-    let x2181 = (-((r_j12_lag_frame_xx * x2157 + r_j12_lag_frame_yx * x2158
-        + r_j12_lag_frame_zx * x2159))) + sl_j12_flap_x * x2160 + sl_j12_flap_y * x2161
-        + sl_j12_flap_z * x2162;
-    let x2182 = r_seg_11_xz * x2157 + r_seg_11_yz * x2158 + r_seg_11_zz * x2159
-        + sl_j12_lag_x * x2160 + sl_j12_lag_y * x2161 + sl_j12_lag_z * x2162;
-    let x2183 = (-((r_j11_flap_frame_xy * x2157 + r_j11_flap_frame_yy * x2158
-        + r_j11_flap_frame_zy * x2159))) + sl_j11_pitch_x * x2160
-        + sl_j11_pitch_y * x2161 + sl_j11_pitch_z * x2162;
-    let x2184 = (-((r_j11_lag_frame_xx * x2157 + r_j11_lag_frame_yx * x2158
-        + r_j11_lag_frame_zx * x2159))) + sl_j11_flap_x * x2160 + sl_j11_flap_y * x2161
-        + sl_j11_flap_z * x2162;
-    let x2185 = r_seg_10_xz * x2157 + r_seg_10_yz * x2158 + r_seg_10_zz * x2159
-        + sl_j11_lag_x * x2160 + sl_j11_lag_y * x2161 + sl_j11_lag_z * x2162;
-    let x2186 = (-((r_j10_flap_frame_xy * x2157 + r_j10_flap_frame_yy * x2158
-        + r_j10_flap_frame_zy * x2159))) + sl_j10_pitch_x * x2160
-        + sl_j10_pitch_y * x2161 + sl_j10_pitch_z * x2162;
-    let x2187 = (-((r_j10_lag_frame_xx * x2157 + r_j10_lag_frame_yx * x2158
-        + r_j10_lag_frame_zx * x2159))) + sl_j10_flap_x * x2160 + sl_j10_flap_y * x2161
-        + sl_j10_flap_z * x2162;
-    let x2188 = r_seg_9_xz * x2157 + r_seg_9_yz * x2158 + r_seg_9_zz * x2159
-        + sl_j10_lag_x * x2160 + sl_j10_lag_y * x2161 + sl_j10_lag_z * x2162;
-    let x2189 = (-((r_j9_flap_frame_xy * x2157 + r_j9_flap_frame_yy * x2158
-        + r_j9_flap_frame_zy * x2159))) + sl_j9_pitch_x * x2160 + sl_j9_pitch_y * x2161
-        + sl_j9_pitch_z * x2162;
-    let x2190 = (-((r_j9_lag_frame_xx * x2157 + r_j9_lag_frame_yx * x2158
-        + r_j9_lag_frame_zx * x2159))) + sl_j9_flap_x * x2160 + sl_j9_flap_y * x2161
-        + sl_j9_flap_z * x2162;
-    let x2191 = r_seg_8_xz * x2157 + r_seg_8_yz * x2158 + r_seg_8_zz * x2159
-        + sl_j9_lag_x * x2160 + sl_j9_lag_y * x2161 + sl_j9_lag_z * x2162;
-    let x2192 = (-((r_j8_flap_frame_xy * x2157 + r_j8_flap_frame_yy * x2158
-        + r_j8_flap_frame_zy * x2159))) + sl_j8_pitch_x * x2160 + sl_j8_pitch_y * x2161
-        + sl_j8_pitch_z * x2162;
-    let x2193 = (-((r_j8_lag_frame_xx * x2157 + r_j8_lag_frame_yx * x2158
-        + r_j8_lag_frame_zx * x2159))) + sl_j8_flap_x * x2160 + sl_j8_flap_y * x2161
-        + sl_j8_flap_z * x2162;
-    let x2194 = r_seg_7_xz * x2157 + r_seg_7_yz * x2158 + r_seg_7_zz * x2159
-        + sl_j8_lag_x * x2160 + sl_j8_lag_y * x2161 + sl_j8_lag_z * x2162;
-    let x2195 = (-((r_j7_flap_frame_xy * x2157 + r_j7_flap_frame_yy * x2158
-        + r_j7_flap_frame_zy * x2159))) + sl_j7_pitch_x * x2160 + sl_j7_pitch_y * x2161
-        + sl_j7_pitch_z * x2162;
-    let x2196 = (-((r_j7_lag_frame_xx * x2157 + r_j7_lag_frame_yx * x2158
-        + r_j7_lag_frame_zx * x2159))) + sl_j7_flap_x * x2160 + sl_j7_flap_y * x2161
-        + sl_j7_flap_z * x2162;
-    let x2197 = r_seg_6_xz * x2157 + r_seg_6_yz * x2158 + r_seg_6_zz * x2159
-        + sl_j7_lag_x * x2160 + sl_j7_lag_y * x2161 + sl_j7_lag_z * x2162;
-    let x2198 = (-((r_j6_flap_frame_xy * x2157 + r_j6_flap_frame_yy * x2158
-        + r_j6_flap_frame_zy * x2159))) + sl_j6_pitch_x * x2160 + sl_j6_pitch_y * x2161
-        + sl_j6_pitch_z * x2162;
-    let x2199 = (-((r_j6_lag_frame_xx * x2157 + r_j6_lag_frame_yx * x2158
-        + r_j6_lag_frame_zx * x2159))) + sl_j6_flap_x * x2160 + sl_j6_flap_y * x2161
-        + sl_j6_flap_z * x2162;
-    let x2200 = r_seg_5_xz * x2157 + r_seg_5_yz * x2158 + r_seg_5_zz * x2159
-        + sl_j6_lag_x * x2160 + sl_j6_lag_y * x2161 + sl_j6_lag_z * x2162;
-    let x2201 = (-((r_j5_flap_frame_xy * x2157 + r_j5_flap_frame_yy * x2158
-        + r_j5_flap_frame_zy * x2159))) + sl_j5_pitch_x * x2160 + sl_j5_pitch_y * x2161
-        + sl_j5_pitch_z * x2162;
-    let x2202 = (-((r_j5_lag_frame_xx * x2157 + r_j5_lag_frame_yx * x2158
-        + r_j5_lag_frame_zx * x2159))) + sl_j5_flap_x * x2160 + sl_j5_flap_y * x2161
-        + sl_j5_flap_z * x2162;
-    let x2203 = r_seg_4_xz * x2157 + r_seg_4_yz * x2158 + r_seg_4_zz * x2159
-        + sl_j5_lag_x * x2160 + sl_j5_lag_y * x2161 + sl_j5_lag_z * x2162;
-    let x2204 = (-((r_j4_flap_frame_xy * x2157 + r_j4_flap_frame_yy * x2158
-        + r_j4_flap_frame_zy * x2159))) + sl_j4_pitch_x * x2160 + sl_j4_pitch_y * x2161
-        + sl_j4_pitch_z * x2162;
-    let x2205 = (-((r_j4_lag_frame_xx * x2157 + r_j4_lag_frame_yx * x2158
-        + r_j4_lag_frame_zx * x2159))) + sl_j4_flap_x * x2160 + sl_j4_flap_y * x2161
-        + sl_j4_flap_z * x2162;
-    let x2206 = r_seg_3_xz * x2157 + r_seg_3_yz * x2158 + r_seg_3_zz * x2159
-        + sl_j4_lag_x * x2160 + sl_j4_lag_y * x2161 + sl_j4_lag_z * x2162;
-    let x2207 = (-((r_j3_flap_frame_xy * x2157 + r_j3_flap_frame_yy * x2158
-        + r_j3_flap_frame_zy * x2159))) + sl_j3_pitch_x * x2160 + sl_j3_pitch_y * x2161
-        + sl_j3_pitch_z * x2162;
-    let x2208 = (-((r_j3_lag_frame_xx * x2157 + r_j3_lag_frame_yx * x2158
-        + r_j3_lag_frame_zx * x2159))) + sl_j3_flap_x * x2160 + sl_j3_flap_y * x2161
-        + sl_j3_flap_z * x2162;
-    let x2209 = r_seg_2_xz * x2157 + r_seg_2_yz * x2158 + r_seg_2_zz * x2159
-        + sl_j3_lag_x * x2160 + sl_j3_lag_y * x2161 + sl_j3_lag_z * x2162;
-    let x2210 = (-((r_j2_flap_frame_xy * x2157 + r_j2_flap_frame_yy * x2158
-        + r_j2_flap_frame_zy * x2159))) + sl_j2_pitch_x * x2160 + sl_j2_pitch_y * x2161
-        + sl_j2_pitch_z * x2162;
-    let x2211 = (-((r_j2_lag_frame_xx * x2157 + r_j2_lag_frame_yx * x2158
-        + r_j2_lag_frame_zx * x2159))) + sl_j2_flap_x * x2160 + sl_j2_flap_y * x2161
-        + sl_j2_flap_z * x2162;
-    let x2212 = r_seg_1_xz * x2157 + r_seg_1_yz * x2158 + r_seg_1_zz * x2159
-        + sl_j2_lag_x * x2160 + sl_j2_lag_y * x2161 + sl_j2_lag_z * x2162;
-    let x2213 = (-((r_j1_flap_frame_xy * x2157 + r_j1_flap_frame_yy * x2158
-        + r_j1_flap_frame_zy * x2159))) + sl_j1_pitch_x * x2160 + sl_j1_pitch_z * x2162;
-    let x2214 = (-((cos_zeta_1 * x2157 + sin_zeta_1 * x2158))) + sl_j1_flap_z * x2162;
-    let x2215 = x2159 + (-(a * x2160));
-    // j19_lag: joint force and mass-matrix column
-    let x2216 = r_seg_18_xz * x361 + r_seg_18_yz * x364 + r_seg_18_zz * x365
-        + sl_j19_lag_z * hc_seg_19_y - sl_j19_lag_y * hc_seg_19_z;
-    let x2217 = r_seg_18_xz * x364 + r_seg_18_yz * x362 + r_seg_18_zz * x366
-        + sl_j19_lag_x * hc_seg_19_z - sl_j19_lag_z * hc_seg_19_x;
-    let x2218 = r_seg_18_xz * x365 + r_seg_18_yz * x366 + r_seg_18_zz * x363
-        + sl_j19_lag_y * hc_seg_19_x - sl_j19_lag_x * hc_seg_19_y;
-    let x2219 = sl_j19_lag_x * k7 + r_seg_18_yz * hc_seg_19_z
-        - r_seg_18_zz * hc_seg_19_y;
-    let x2220 = sl_j19_lag_y * k7 + r_seg_18_zz * hc_seg_19_x
-        - r_seg_18_xz * hc_seg_19_z;
-    let x2221 = sl_j19_lag_z * k7 + r_seg_18_xz * hc_seg_19_y
-        - r_seg_18_yz * hc_seg_19_x;
-    let x2222 = (-((r_j18_flap_frame_xy * x2216 + r_j18_flap_frame_yy * x2217
-        + r_j18_flap_frame_zy * x2218))) + sl_j18_pitch_x * x2219
-        + sl_j18_pitch_y * x2220 + sl_j18_pitch_z * x2221;
-    let x2223 = (-((r_j18_lag_frame_xx * x2216 + r_j18_lag_frame_yx * x2217
-        + r_j18_lag_frame_zx * x2218))) + sl_j18_flap_x * x2219 + sl_j18_flap_y * x2220
-        + sl_j18_flap_z * x2221;
-    let x2224 = r_seg_17_xz * x2216 + r_seg_17_yz * x2217 + r_seg_17_zz * x2218
-        + sl_j18_lag_x * x2219 + sl_j18_lag_y * x2220 + sl_j18_lag_z * x2221;
-    let x2225 = (-((r_j17_flap_frame_xy * x2216 + r_j17_flap_frame_yy * x2217
-        + r_j17_flap_frame_zy * x2218))) + sl_j17_pitch_x * x2219
-        + sl_j17_pitch_y * x2220 + sl_j17_pitch_z * x2221;
-    let x2226 = (-((r_j17_lag_frame_xx * x2216 + r_j17_lag_frame_yx * x2217
-        + r_j17_lag_frame_zx * x2218))) + sl_j17_flap_x * x2219 + sl_j17_flap_y * x2220
-        + sl_j17_flap_z * x2221;
-    let x2227 = r_seg_16_xz * x2216 + r_seg_16_yz * x2217 + r_seg_16_zz * x2218
-        + sl_j17_lag_x * x2219 + sl_j17_lag_y * x2220 + sl_j17_lag_z * x2221;
-    let x2228 = (-((r_j16_flap_frame_xy * x2216 + r_j16_flap_frame_yy * x2217
-        + r_j16_flap_frame_zy * x2218))) + sl_j16_pitch_x * x2219
-        + sl_j16_pitch_y * x2220 + sl_j16_pitch_z * x2221;
-    let x2229 = (-((r_j16_lag_frame_xx * x2216 + r_j16_lag_frame_yx * x2217
-        + r_j16_lag_frame_zx * x2218))) + sl_j16_flap_x * x2219 + sl_j16_flap_y * x2220
-        + sl_j16_flap_z * x2221;
-    let x2230 = r_seg_15_xz * x2216 + r_seg_15_yz * x2217 + r_seg_15_zz * x2218
-        + sl_j16_lag_x * x2219 + sl_j16_lag_y * x2220 + sl_j16_lag_z * x2221;
-    let x2231 = (-((r_j15_flap_frame_xy * x2216 + r_j15_flap_frame_yy * x2217
-        + r_j15_flap_frame_zy * x2218))) + sl_j15_pitch_x * x2219
-        + sl_j15_pitch_y * x2220 + sl_j15_pitch_z * x2221;
-    let x2232 = (-((r_j15_lag_frame_xx * x2216 + r_j15_lag_frame_yx * x2217
-        + r_j15_lag_frame_zx * x2218))) + sl_j15_flap_x * x2219 + sl_j15_flap_y * x2220
-        + sl_j15_flap_z * x2221;
-    let x2233 = r_seg_14_xz * x2216 + r_seg_14_yz * x2217 + r_seg_14_zz * x2218
-        + sl_j15_lag_x * x2219 + sl_j15_lag_y * x2220 + sl_j15_lag_z * x2221;
-    let x2234 = (-((r_j14_flap_frame_xy * x2216 + r_j14_flap_frame_yy * x2217
-        + r_j14_flap_frame_zy * x2218))) + sl_j14_pitch_x * x2219
-        + sl_j14_pitch_y * x2220 + sl_j14_pitch_z * x2221;
-    let x2235 = (-((r_j14_lag_frame_xx * x2216 + r_j14_lag_frame_yx * x2217
-        + r_j14_lag_frame_zx * x2218))) + sl_j14_flap_x * x2219 + sl_j14_flap_y * x2220
-        + sl_j14_flap_z * x2221;
-    let x2236 = r_seg_13_xz * x2216 + r_seg_13_yz * x2217 + r_seg_13_zz * x2218
-        + sl_j14_lag_x * x2219 + sl_j14_lag_y * x2220 + sl_j14_lag_z * x2221;
-    let x2237 = (-((r_j13_flap_frame_xy * x2216 + r_j13_flap_frame_yy * x2217
-        + r_j13_flap_frame_zy * x2218))) + sl_j13_pitch_x * x2219
-        + sl_j13_pitch_y * x2220 + sl_j13_pitch_z * x2221;
-    let x2238 = (-((r_j13_lag_frame_xx * x2216 + r_j13_lag_frame_yx * x2217
-        + r_j13_lag_frame_zx * x2218))) + sl_j13_flap_x * x2219 + sl_j13_flap_y * x2220
-        + sl_j13_flap_z * x2221;
-    let x2239 = r_seg_12_xz * x2216 + r_seg_12_yz * x2217 + r_seg_12_zz * x2218
-        + sl_j13_lag_x * x2219 + sl_j13_lag_y * x2220 + sl_j13_lag_z * x2221;
-    let x2240 = (-((r_j12_flap_frame_xy * x2216 + r_j12_flap_frame_yy * x2217
-        + r_j12_flap_frame_zy * x2218))) + sl_j12_pitch_x * x2219
-        + sl_j12_pitch_y * x2220 + sl_j12_pitch_z * x2221;
-    let x2241 = (-((r_j12_lag_frame_xx * x2216 + r_j12_lag_frame_yx * x2217
-        + r_j12_lag_frame_zx * x2218))) + sl_j12_flap_x * x2219 + sl_j12_flap_y * x2220
-        + sl_j12_flap_z * x2221;
-    let x2242 = r_seg_11_xz * x2216 + r_seg_11_yz * x2217 + r_seg_11_zz * x2218
-        + sl_j12_lag_x * x2219 + sl_j12_lag_y * x2220 + sl_j12_lag_z * x2221;
-    let x2243 = (-((r_j11_flap_frame_xy * x2216 + r_j11_flap_frame_yy * x2217
-        + r_j11_flap_frame_zy * x2218))) + sl_j11_pitch_x * x2219
-        + sl_j11_pitch_y * x2220 + sl_j11_pitch_z * x2221;
-    let x2244 = (-((r_j11_lag_frame_xx * x2216 + r_j11_lag_frame_yx * x2217
-        + r_j11_lag_frame_zx * x2218))) + sl_j11_flap_x * x2219 + sl_j11_flap_y * x2220
-        + sl_j11_flap_z * x2221;
-    let x2245 = r_seg_10_xz * x2216 + r_seg_10_yz * x2217 + r_seg_10_zz * x2218
-        + sl_j11_lag_x * x2219 + sl_j11_lag_y * x2220 + sl_j11_lag_z * x2221;
-    let x2246 = (-((r_j10_flap_frame_xy * x2216 + r_j10_flap_frame_yy * x2217
-        + r_j10_flap_frame_zy * x2218))) + sl_j10_pitch_x * x2219
-        + sl_j10_pitch_y * x2220 + sl_j10_pitch_z * x2221;
-    let x2247 = (-((r_j10_lag_frame_xx * x2216 + r_j10_lag_frame_yx * x2217
-        + r_j10_lag_frame_zx * x2218))) + sl_j10_flap_x * x2219 + sl_j10_flap_y * x2220
-        + sl_j10_flap_z * x2221;
-    let x2248 = r_seg_9_xz * x2216 + r_seg_9_yz * x2217 + r_seg_9_zz * x2218
-        + sl_j10_lag_x * x2219 + sl_j10_lag_y * x2220 + sl_j10_lag_z * x2221;
-    let x2249 = (-((r_j9_flap_frame_xy * x2216 + r_j9_flap_frame_yy * x2217
-        + r_j9_flap_frame_zy * x2218))) + sl_j9_pitch_x * x2219 + sl_j9_pitch_y * x2220
-        + sl_j9_pitch_z * x2221;
-    let x2250 = (-((r_j9_lag_frame_xx * x2216 + r_j9_lag_frame_yx * x2217
-        + r_j9_lag_frame_zx * x2218))) + sl_j9_flap_x * x2219 + sl_j9_flap_y * x2220
-        + sl_j9_flap_z * x2221;
-    let x2251 = r_seg_8_xz * x2216 + r_seg_8_yz * x2217 + r_seg_8_zz * x2218
-        + sl_j9_lag_x * x2219 + sl_j9_lag_y * x2220 + sl_j9_lag_z * x2221;
-    let x2252 = (-((r_j8_flap_frame_xy * x2216 + r_j8_flap_frame_yy * x2217
-        + r_j8_flap_frame_zy * x2218))) + sl_j8_pitch_x * x2219 + sl_j8_pitch_y * x2220
-        + sl_j8_pitch_z * x2221;
-    let x2253 = (-((r_j8_lag_frame_xx * x2216 + r_j8_lag_frame_yx * x2217
-        + r_j8_lag_frame_zx * x2218))) + sl_j8_flap_x * x2219 + sl_j8_flap_y * x2220
-        + sl_j8_flap_z * x2221;
-    let x2254 = r_seg_7_xz * x2216 + r_seg_7_yz * x2217 + r_seg_7_zz * x2218
-        + sl_j8_lag_x * x2219 + sl_j8_lag_y * x2220 + sl_j8_lag_z * x2221;
-    let x2255 = (-((r_j7_flap_frame_xy * x2216 + r_j7_flap_frame_yy * x2217
-        + r_j7_flap_frame_zy * x2218))) + sl_j7_pitch_x * x2219 + sl_j7_pitch_y * x2220
-        + sl_j7_pitch_z * x2221;
-    let x2256 = (-((r_j7_lag_frame_xx * x2216 + r_j7_lag_frame_yx * x2217
-        + r_j7_lag_frame_zx * x2218))) + sl_j7_flap_x * x2219 + sl_j7_flap_y * x2220
-        + sl_j7_flap_z * x2221;
-    let x2257 = r_seg_6_xz * x2216 + r_seg_6_yz * x2217 + r_seg_6_zz * x2218
-        + sl_j7_lag_x * x2219 + sl_j7_lag_y * x2220 + sl_j7_lag_z * x2221;
-    let x2258 = (-((r_j6_flap_frame_xy * x2216 + r_j6_flap_frame_yy * x2217
-        + r_j6_flap_frame_zy * x2218))) + sl_j6_pitch_x * x2219 + sl_j6_pitch_y * x2220
-        + sl_j6_pitch_z * x2221;
-    let x2259 = (-((r_j6_lag_frame_xx * x2216 + r_j6_lag_frame_yx * x2217
-        + r_j6_lag_frame_zx * x2218))) + sl_j6_flap_x * x2219 + sl_j6_flap_y * x2220
-        + sl_j6_flap_z * x2221;
-    let x2260 = r_seg_5_xz * x2216 + r_seg_5_yz * x2217 + r_seg_5_zz * x2218
-        + sl_j6_lag_x * x2219 + sl_j6_lag_y * x2220 + sl_j6_lag_z * x2221;
-    let x2261 = (-((r_j5_flap_frame_xy * x2216 + r_j5_flap_frame_yy * x2217
-        + r_j5_flap_frame_zy * x2218))) + sl_j5_pitch_x * x2219 + sl_j5_pitch_y * x2220
-        + sl_j5_pitch_z * x2221;
-    let x2262 = (-((r_j5_lag_frame_xx * x2216 + r_j5_lag_frame_yx * x2217
-        + r_j5_lag_frame_zx * x2218))) + sl_j5_flap_x * x2219 + sl_j5_flap_y * x2220
-        + sl_j5_flap_z * x2221;
-    let x2263 = r_seg_4_xz * x2216 + r_seg_4_yz * x2217 + r_seg_4_zz * x2218
-        + sl_j5_lag_x * x2219 + sl_j5_lag_y * x2220 + sl_j5_lag_z * x2221;
-    let x2264 = (-((r_j4_flap_frame_xy * x2216 + r_j4_flap_frame_yy * x2217
-        + r_j4_flap_frame_zy * x2218))) + sl_j4_pitch_x * x2219 + sl_j4_pitch_y * x2220
-        + sl_j4_pitch_z * x2221;
-    let x2265 = (-((r_j4_lag_frame_xx * x2216 + r_j4_lag_frame_yx * x2217
-        + r_j4_lag_frame_zx * x2218))) + sl_j4_flap_x * x2219 + sl_j4_flap_y * x2220
-        + sl_j4_flap_z * x2221;
-    let x2266 = r_seg_3_xz * x2216 + r_seg_3_yz * x2217 + r_seg_3_zz * x2218
-        + sl_j4_lag_x * x2219 + sl_j4_lag_y * x2220 + sl_j4_lag_z * x2221;
-    let x2267 = (-((r_j3_flap_frame_xy * x2216 + r_j3_flap_frame_yy * x2217
-        + r_j3_flap_frame_zy * x2218))) + sl_j3_pitch_x * x2219 + sl_j3_pitch_y * x2220
-        + sl_j3_pitch_z * x2221;
-    let x2268 = (-((r_j3_lag_frame_xx * x2216 + r_j3_lag_frame_yx * x2217
-        + r_j3_lag_frame_zx * x2218))) + sl_j3_flap_x * x2219 + sl_j3_flap_y * x2220
-        + sl_j3_flap_z * x2221;
-    let x2269 = r_seg_2_xz * x2216 + r_seg_2_yz * x2217 + r_seg_2_zz * x2218
-        + sl_j3_lag_x * x2219 + sl_j3_lag_y * x2220 + sl_j3_lag_z * x2221;
-    let x2270 = (-((r_j2_flap_frame_xy * x2216 + r_j2_flap_frame_yy * x2217
-        + r_j2_flap_frame_zy * x2218))) + sl_j2_pitch_x * x2219 + sl_j2_pitch_y * x2220
-        + sl_j2_pitch_z * x2221;
-    let x2271 = (-((r_j2_lag_frame_xx * x2216 + r_j2_lag_frame_yx * x2217
-        + r_j2_lag_frame_zx * x2218))) + sl_j2_flap_x * x2219 + sl_j2_flap_y * x2220
-        + sl_j2_flap_z * x2221;
-    let x2272 = r_seg_1_xz * x2216 + r_seg_1_yz * x2217 + r_seg_1_zz * x2218
-        + sl_j2_lag_x * x2219 + sl_j2_lag_y * x2220 + sl_j2_lag_z * x2221;
-    let x2273 = (-((r_j1_flap_frame_xy * x2216 + r_j1_flap_frame_yy * x2217
-        + r_j1_flap_frame_zy * x2218))) + sl_j1_pitch_x * x2219 + sl_j1_pitch_z * x2221;
-    let x2274 = (-((cos_zeta_1 * x2216 + sin_zeta_1 * x2217))) + sl_j1_flap_z * x2221;
-    let x2275 = x2218 + (-(a * x2219));
-    // j19_flap: joint force and mass-matrix column
-    let x2276 = (-((r_j19_lag_frame_xx * x361 + r_j19_lag_frame_yx * x364
-        + r_j19_lag_frame_zx * x365))) + sl_j19_flap_z * hc_seg_19_y
-        - sl_j19_flap_y * hc_seg_19_z;
-    let x2277 = (-((r_j19_lag_frame_xx * x364 + r_j19_lag_frame_yx * x362
-        + r_j19_lag_frame_zx * x366))) + sl_j19_flap_x * hc_seg_19_z
-        - sl_j19_flap_z * hc_seg_19_x;
-    let x2278 = (-((r_j19_lag_frame_xx * x365 + r_j19_lag_frame_yx * x366
-        + r_j19_lag_frame_zx * x363))) + sl_j19_flap_y * hc_seg_19_x
-        - sl_j19_flap_x * hc_seg_19_y;
-    let x2279 = sl_j19_flap_x * k7 + r_j19_lag_frame_zx * hc_seg_19_y
-        - r_j19_lag_frame_yx * hc_seg_19_z;
-    let x2280 = sl_j19_flap_y * k7 + r_j19_lag_frame_xx * hc_seg_19_z
-        - r_j19_lag_frame_zx * hc_seg_19_x;
-    let x2281 = sl_j19_flap_z * k7 + r_j19_lag_frame_yx * hc_seg_19_x
-        - r_j19_lag_frame_xx * hc_seg_19_y;
-    let x2282 = r_seg_18_xz * x2276 + r_seg_18_yz * x2277 + r_seg_18_zz * x2278
-        + sl_j19_lag_x * x2279 + sl_j19_lag_y * x2280 + sl_j19_lag_z * x2281;
-    let x2283 = (-((r_j18_flap_frame_xy * x2276 + r_j18_flap_frame_yy * x2277
-        + r_j18_flap_frame_zy * x2278))) + sl_j18_pitch_x * x2279
-        + sl_j18_pitch_y * x2280 + sl_j18_pitch_z * x2281;
-    let x2284 = (-((r_j18_lag_frame_xx * x2276 + r_j18_lag_frame_yx * x2277
-        + r_j18_lag_frame_zx * x2278))) + sl_j18_flap_x * x2279 + sl_j18_flap_y * x2280
-        + sl_j18_flap_z * x2281;
-    let x2285 = r_seg_17_xz * x2276 + r_seg_17_yz * x2277 + r_seg_17_zz * x2278
-        + sl_j18_lag_x * x2279 + sl_j18_lag_y * x2280 + sl_j18_lag_z * x2281;
-    let x2286 = (-((r_j17_flap_frame_xy * x2276 + r_j17_flap_frame_yy * x2277
-        + r_j17_flap_frame_zy * x2278))) + sl_j17_pitch_x * x2279
-        + sl_j17_pitch_y * x2280 + sl_j17_pitch_z * x2281;
-    let x2287 = (-((r_j17_lag_frame_xx * x2276 + r_j17_lag_frame_yx * x2277
-        + r_j17_lag_frame_zx * x2278))) + sl_j17_flap_x * x2279 + sl_j17_flap_y * x2280
-        + sl_j17_flap_z * x2281;
-    let x2288 = r_seg_16_xz * x2276 + r_seg_16_yz * x2277 + r_seg_16_zz * x2278
-        + sl_j17_lag_x * x2279 + sl_j17_lag_y * x2280 + sl_j17_lag_z * x2281;
-    let x2289 = (-((r_j16_flap_frame_xy * x2276 + r_j16_flap_frame_yy * x2277
-        + r_j16_flap_frame_zy * x2278))) + sl_j16_pitch_x * x2279
-        + sl_j16_pitch_y * x2280 + sl_j16_pitch_z * x2281;
-    let x2290 = (-((r_j16_lag_frame_xx * x2276 + r_j16_lag_frame_yx * x2277
-        + r_j16_lag_frame_zx * x2278))) + sl_j16_flap_x * x2279 + sl_j16_flap_y * x2280
-        + sl_j16_flap_z * x2281;
-    let x2291 = r_seg_15_xz * x2276 + r_seg_15_yz * x2277 + r_seg_15_zz * x2278
-        + sl_j16_lag_x * x2279 + sl_j16_lag_y * x2280 + sl_j16_lag_z * x2281;
-    let x2292 = (-((r_j15_flap_frame_xy * x2276 + r_j15_flap_frame_yy * x2277
-        + r_j15_flap_frame_zy * x2278))) + sl_j15_pitch_x * x2279
-        + sl_j15_pitch_y * x2280 + sl_j15_pitch_z * x2281;
-    let x2293 = (-((r_j15_lag_frame_xx * x2276 + r_j15_lag_frame_yx * x2277
-        + r_j15_lag_frame_zx * x2278))) + sl_j15_flap_x * x2279 + sl_j15_flap_y * x2280
-        + sl_j15_flap_z * x2281;
-    let x2294 = r_seg_14_xz * x2276 + r_seg_14_yz * x2277 + r_seg_14_zz * x2278
-        + sl_j15_lag_x * x2279 + sl_j15_lag_y * x2280 + sl_j15_lag_z * x2281;
-    let x2295 = (-((r_j14_flap_frame_xy * x2276 + r_j14_flap_frame_yy * x2277
-        + r_j14_flap_frame_zy * x2278))) + sl_j14_pitch_x * x2279
-        + sl_j14_pitch_y * x2280 + sl_j14_pitch_z * x2281;
-    let x2296 = (-((r_j14_lag_frame_xx * x2276 + r_j14_lag_frame_yx * x2277
-        + r_j14_lag_frame_zx * x2278))) + sl_j14_flap_x * x2279 + sl_j14_flap_y * x2280
-        + sl_j14_flap_z * x2281;
-    let x2297 = r_seg_13_xz * x2276 + r_seg_13_yz * x2277 + r_seg_13_zz * x2278
-        + sl_j14_lag_x * x2279 + sl_j14_lag_y * x2280 + sl_j14_lag_z * x2281;
-    let x2298 = (-((r_j13_flap_frame_xy * x2276 + r_j13_flap_frame_yy * x2277
-        + r_j13_flap_frame_zy * x2278))) + sl_j13_pitch_x * x2279
-        + sl_j13_pitch_y * x2280 + sl_j13_pitch_z * x2281;
-    let x2299 = (-((r_j13_lag_frame_xx * x2276 + r_j13_lag_frame_yx * x2277
-        + r_j13_lag_frame_zx * x2278))) + sl_j13_flap_x * x2279 + sl_j13_flap_y * x2280
-        + sl_j13_flap_z * x2281;
-    let x2300 = r_seg_12_xz * x2276 + r_seg_12_yz * x2277 + r_seg_12_zz * x2278
-        + sl_j13_lag_x * x2279 + sl_j13_lag_y * x2280 + sl_j13_lag_z * x2281;
-    let x2301 = (-((r_j12_flap_frame_xy * x2276 + r_j12_flap_frame_yy * x2277
-        + r_j12_flap_frame_zy * x2278))) + sl_j12_pitch_x * x2279
-        + sl_j12_pitch_y * x2280 + sl_j12_pitch_z * x2281;
-    let x2302 = (-((r_j12_lag_frame_xx * x2276 + r_j12_lag_frame_yx * x2277
-        + r_j12_lag_frame_zx * x2278))) + sl_j12_flap_x * x2279 + sl_j12_flap_y * x2280
-        + sl_j12_flap_z * x2281;
-    let x2303 = r_seg_11_xz * x2276 + r_seg_11_yz * x2277 + r_seg_11_zz * x2278
-        + sl_j12_lag_x * x2279 + sl_j12_lag_y * x2280 + sl_j12_lag_z * x2281;
-    let x2304 = (-((r_j11_flap_frame_xy * x2276 + r_j11_flap_frame_yy * x2277
-        + r_j11_flap_frame_zy * x2278))) + sl_j11_pitch_x * x2279
-        + sl_j11_pitch_y * x2280 + sl_j11_pitch_z * x2281;
-    let x2305 = (-((r_j11_lag_frame_xx * x2276 + r_j11_lag_frame_yx * x2277
-        + r_j11_lag_frame_zx * x2278))) + sl_j11_flap_x * x2279 + sl_j11_flap_y * x2280
-        + sl_j11_flap_z * x2281;
-    let x2306 = r_seg_10_xz * x2276 + r_seg_10_yz * x2277 + r_seg_10_zz * x2278
-        + sl_j11_lag_x * x2279 + sl_j11_lag_y * x2280 + sl_j11_lag_z * x2281;
-    let x2307 = (-((r_j10_flap_frame_xy * x2276 + r_j10_flap_frame_yy * x2277
-        + r_j10_flap_frame_zy * x2278))) + sl_j10_pitch_x * x2279
-        + sl_j10_pitch_y * x2280 + sl_j10_pitch_z * x2281;
-    let x2308 = (-((r_j10_lag_frame_xx * x2276 + r_j10_lag_frame_yx * x2277
-        + r_j10_lag_frame_zx * x2278))) + sl_j10_flap_x * x2279 + sl_j10_flap_y * x2280
-        + sl_j10_flap_z * x2281;
-    let x2309 = r_seg_9_xz * x2276 + r_seg_9_yz * x2277 + r_seg_9_zz * x2278
-        + sl_j10_lag_x * x2279 + sl_j10_lag_y * x2280 + sl_j10_lag_z * x2281;
-    let x2310 = (-((r_j9_flap_frame_xy * x2276 + r_j9_flap_frame_yy * x2277
-        + r_j9_flap_frame_zy * x2278))) + sl_j9_pitch_x * x2279 + sl_j9_pitch_y * x2280
-        + sl_j9_pitch_z * x2281;
-    let x2311 = (-((r_j9_lag_frame_xx * x2276 + r_j9_lag_frame_yx * x2277
-        + r_j9_lag_frame_zx * x2278))) + sl_j9_flap_x * x2279 + sl_j9_flap_y * x2280
-        + sl_j9_flap_z * x2281;
-    let x2312 = r_seg_8_xz * x2276 + r_seg_8_yz * x2277 + r_seg_8_zz * x2278
-        + sl_j9_lag_x * x2279 + sl_j9_lag_y * x2280 + sl_j9_lag_z * x2281;
-    let x2313 = (-((r_j8_flap_frame_xy * x2276 + r_j8_flap_frame_yy * x2277
-        + r_j8_flap_frame_zy * x2278))) + sl_j8_pitch_x * x2279 + sl_j8_pitch_y * x2280
-        + sl_j8_pitch_z * x2281;
-    let x2314 = (-((r_j8_lag_frame_xx * x2276 + r_j8_lag_frame_yx * x2277
-        + r_j8_lag_frame_zx * x2278))) + sl_j8_flap_x * x2279 + sl_j8_flap_y * x2280
-        + sl_j8_flap_z * x2281;
-    let x2315 = r_seg_7_xz * x2276 + r_seg_7_yz * x2277 + r_seg_7_zz * x2278
-        + sl_j8_lag_x * x2279 + sl_j8_lag_y * x2280 + sl_j8_lag_z * x2281;
-    let x2316 = (-((r_j7_flap_frame_xy * x2276 + r_j7_flap_frame_yy * x2277
-        + r_j7_flap_frame_zy * x2278))) + sl_j7_pitch_x * x2279 + sl_j7_pitch_y * x2280
-        + sl_j7_pitch_z * x2281;
-    let x2317 = (-((r_j7_lag_frame_xx * x2276 + r_j7_lag_frame_yx * x2277
-        + r_j7_lag_frame_zx * x2278))) + sl_j7_flap_x * x2279 + sl_j7_flap_y * x2280
-        + sl_j7_flap_z * x2281;
-    let x2318 = r_seg_6_xz * x2276 + r_seg_6_yz * x2277 + r_seg_6_zz * x2278
-        + sl_j7_lag_x * x2279 + sl_j7_lag_y * x2280 + sl_j7_lag_z * x2281;
-    let x2319 = (-((r_j6_flap_frame_xy * x2276 + r_j6_flap_frame_yy * x2277
-        + r_j6_flap_frame_zy * x2278))) + sl_j6_pitch_x * x2279 + sl_j6_pitch_y * x2280
-        + sl_j6_pitch_z * x2281;
-    let x2320 = (-((r_j6_lag_frame_xx * x2276 + r_j6_lag_frame_yx * x2277
-        + r_j6_lag_frame_zx * x2278))) + sl_j6_flap_x * x2279 + sl_j6_flap_y * x2280
-        + sl_j6_flap_z * x2281;
-    let x2321 = r_seg_5_xz * x2276 + r_seg_5_yz * x2277 + r_seg_5_zz * x2278
-        + sl_j6_lag_x * x2279 + sl_j6_lag_y * x2280 + sl_j6_lag_z * x2281;
-    let x2322 = (-((r_j5_flap_frame_xy * x2276 + r_j5_flap_frame_yy * x2277
-        + r_j5_flap_frame_zy * x2278))) + sl_j5_pitch_x * x2279 + sl_j5_pitch_y * x2280
-        + sl_j5_pitch_z * x2281;
-    let x2323 = (-((r_j5_lag_frame_xx * x2276 + r_j5_lag_frame_yx * x2277
-        + r_j5_lag_frame_zx * x2278))) + sl_j5_flap_x * x2279 + sl_j5_flap_y * x2280
-        + sl_j5_flap_z * x2281;
-    let x2324 = r_seg_4_xz * x2276 + r_seg_4_yz * x2277 + r_seg_4_zz * x2278
-        + sl_j5_lag_x * x2279 + sl_j5_lag_y * x2280 + sl_j5_lag_z * x2281;
-    let x2325 = (-((r_j4_flap_frame_xy * x2276 + r_j4_flap_frame_yy * x2277
-        + r_j4_flap_frame_zy * x2278))) + sl_j4_pitch_x * x2279 + sl_j4_pitch_y * x2280
-        + sl_j4_pitch_z * x2281;
-    let x2326 = (-((r_j4_lag_frame_xx * x2276 + r_j4_lag_frame_yx * x2277
-        + r_j4_lag_frame_zx * x2278))) + sl_j4_flap_x * x2279 + sl_j4_flap_y * x2280
-        + sl_j4_flap_z * x2281;
-    let x2327 = r_seg_3_xz * x2276 + r_seg_3_yz * x2277 + r_seg_3_zz * x2278
-        + sl_j4_lag_x * x2279 + sl_j4_lag_y * x2280 + sl_j4_lag_z * x2281;
-    let x2328 = (-((r_j3_flap_frame_xy * x2276 + r_j3_flap_frame_yy * x2277
-        + r_j3_flap_frame_zy * x2278))) + sl_j3_pitch_x * x2279 + sl_j3_pitch_y * x2280
-        + sl_j3_pitch_z * x2281;
-    let x2329 = (-((r_j3_lag_frame_xx * x2276 + r_j3_lag_frame_yx * x2277
-        + r_j3_lag_frame_zx * x2278))) + sl_j3_flap_x * x2279 + sl_j3_flap_y * x2280
-        + sl_j3_flap_z * x2281;
-    let x2330 = r_seg_2_xz * x2276 + r_seg_2_yz * x2277 + r_seg_2_zz * x2278
-        + sl_j3_lag_x * x2279 + sl_j3_lag_y * x2280 + sl_j3_lag_z * x2281;
-    let x2331 = (-((r_j2_flap_frame_xy * x2276 + r_j2_flap_frame_yy * x2277
-        + r_j2_flap_frame_zy * x2278))) + sl_j2_pitch_x * x2279 + sl_j2_pitch_y * x2280
-        + sl_j2_pitch_z * x2281;
-    let x2332 = (-((r_j2_lag_frame_xx * x2276 + r_j2_lag_frame_yx * x2277
-        + r_j2_lag_frame_zx * x2278))) + sl_j2_flap_x * x2279 + sl_j2_flap_y * x2280
-        + sl_j2_flap_z * x2281;
-    let x2333 = r_seg_1_xz * x2276 + r_seg_1_yz * x2277 + r_seg_1_zz * x2278
-        + sl_j2_lag_x * x2279 + sl_j2_lag_y * x2280 + sl_j2_lag_z * x2281;
-    let x2334 = (-((r_j1_flap_frame_xy * x2276 + r_j1_flap_frame_yy * x2277
-        + r_j1_flap_frame_zy * x2278))) + sl_j1_pitch_x * x2279 + sl_j1_pitch_z * x2281;
-    let x2335 = (-((cos_zeta_1 * x2276 + sin_zeta_1 * x2277))) + sl_j1_flap_z * x2281;
-    let x2336 = x2278 + (-(a * x2279));
-    // j19_pitch: joint force and mass-matrix column
-    let x2337 = (-((r_j19_flap_frame_xy * x361 + r_j19_flap_frame_yy * x364
-        + r_j19_flap_frame_zy * x365))) + sl_j19_pitch_z * hc_seg_19_y
-        - sl_j19_pitch_y * hc_seg_19_z;
-    let x2338 = (-((r_j19_flap_frame_xy * x364 + r_j19_flap_frame_yy * x362
-        + r_j19_flap_frame_zy * x366))) + sl_j19_pitch_x * hc_seg_19_z
-        - sl_j19_pitch_z * hc_seg_19_x;
-    let x2339 = (-((r_j19_flap_frame_xy * x365 + r_j19_flap_frame_yy * x366
-        + r_j19_flap_frame_zy * x363))) + sl_j19_pitch_y * hc_seg_19_x
-        - sl_j19_pitch_x * hc_seg_19_y;
-    let x2340 = sl_j19_pitch_x * k7 + r_j19_flap_frame_zy * hc_seg_19_y
-        - r_j19_flap_frame_yy * hc_seg_19_z;
-    let x2341 = sl_j19_pitch_y * k7 + r_j19_flap_frame_xy * hc_seg_19_z
-        - r_j19_flap_frame_zy * hc_seg_19_x;
-    let x2342 = sl_j19_pitch_z * k7 + r_j19_flap_frame_yy * hc_seg_19_x
-        - r_j19_flap_frame_xy * hc_seg_19_y;
-    let x2343 = (-((r_j19_lag_frame_xx * x2337 + r_j19_lag_frame_yx * x2338
-        + r_j19_lag_frame_zx * x2339))) + sl_j19_flap_x * x2340 + sl_j19_flap_y * x2341
-        + sl_j19_flap_z * x2342;
-    let x2344 = r_seg_18_xz * x2337 + r_seg_18_yz * x2338 + r_seg_18_zz * x2339
-        + sl_j19_lag_x * x2340 + sl_j19_lag_y * x2341 + sl_j19_lag_z * x2342;
-    let x2345 = (-((r_j18_flap_frame_xy * x2337 + r_j18_flap_frame_yy * x2338
-        + r_j18_flap_frame_zy * x2339))) + sl_j18_pitch_x * x2340
-        + sl_j18_pitch_y * x2341 + sl_j18_pitch_z * x2342;
-    let x2346 = (-((r_j18_lag_frame_xx * x2337 + r_j18_lag_frame_yx * x2338
-        + r_j18_lag_frame_zx * x2339))) + sl_j18_flap_x * x2340 + sl_j18_flap_y * x2341
-        + sl_j18_flap_z * x2342;
-    let x2347 = r_seg_17_xz * x2337 + r_seg_17_yz * x2338 + r_seg_17_zz * x2339
-        + sl_j18_lag_x * x2340 + sl_j18_lag_y * x2341 + sl_j18_lag_z * x2342;
-    let x2348 = (-((r_j17_flap_frame_xy * x2337 + r_j17_flap_frame_yy * x2338
-        + r_j17_flap_frame_zy * x2339))) + sl_j17_pitch_x * x2340
-        + sl_j17_pitch_y * x2341 + sl_j17_pitch_z * x2342;
-    let x2349 = (-((r_j17_lag_frame_xx * x2337 + r_j17_lag_frame_yx * x2338
-        + r_j17_lag_frame_zx * x2339))) + sl_j17_flap_x * x2340 + sl_j17_flap_y * x2341
-        + sl_j17_flap_z * x2342;
-    let x2350 = r_seg_16_xz * x2337 + r_seg_16_yz * x2338 + r_seg_16_zz * x2339
-        + sl_j17_lag_x * x2340 + sl_j17_lag_y * x2341 + sl_j17_lag_z * x2342;
-    let x2351 = (-((r_j16_flap_frame_xy * x2337 + r_j16_flap_frame_yy * x2338
-        + r_j16_flap_frame_zy * x2339))) + sl_j16_pitch_x * x2340
-        + sl_j16_pitch_y * x2341 + sl_j16_pitch_z * x2342;
-    let x2352 = (-((r_j16_lag_frame_xx * x2337 + r_j16_lag_frame_yx * x2338
-        + r_j16_lag_frame_zx * x2339))) + sl_j16_flap_x * x2340 + sl_j16_flap_y * x2341
-        + sl_j16_flap_z * x2342;
-    let x2353 = r_seg_15_xz * x2337 + r_seg_15_yz * x2338 + r_seg_15_zz * x2339
-        + sl_j16_lag_x * x2340 + sl_j16_lag_y * x2341 + sl_j16_lag_z * x2342;
-    let x2354 = (-((r_j15_flap_frame_xy * x2337 + r_j15_flap_frame_yy * x2338
-        + r_j15_flap_frame_zy * x2339))) + sl_j15_pitch_x * x2340
-        + sl_j15_pitch_y * x2341 + sl_j15_pitch_z * x2342;
-    let x2355 = (-((r_j15_lag_frame_xx * x2337 + r_j15_lag_frame_yx * x2338
-        + r_j15_lag_frame_zx * x2339))) + sl_j15_flap_x * x2340 + sl_j15_flap_y * x2341
-        + sl_j15_flap_z * x2342;
-    let x2356 = r_seg_14_xz * x2337 + r_seg_14_yz * x2338 + r_seg_14_zz * x2339
-        + sl_j15_lag_x * x2340 + sl_j15_lag_y * x2341 + sl_j15_lag_z * x2342;
-    let x2357 = (-((r_j14_flap_frame_xy * x2337 + r_j14_flap_frame_yy * x2338
-        + r_j14_flap_frame_zy * x2339))) + sl_j14_pitch_x * x2340
-        + sl_j14_pitch_y * x2341 + sl_j14_pitch_z * x2342;
-    let x2358 = (-((r_j14_lag_frame_xx * x2337 + r_j14_lag_frame_yx * x2338
-        + r_j14_lag_frame_zx * x2339))) + sl_j14_flap_x * x2340 + sl_j14_flap_y * x2341
-        + sl_j14_flap_z * x2342;
-    let x2359 = r_seg_13_xz * x2337 + r_seg_13_yz * x2338 + r_seg_13_zz * x2339
-        + sl_j14_lag_x * x2340 + sl_j14_lag_y * x2341 + sl_j14_lag_z * x2342;
-    let x2360 = (-((r_j13_flap_frame_xy * x2337 + r_j13_flap_frame_yy * x2338
-        + r_j13_flap_frame_zy * x2339))) + sl_j13_pitch_x * x2340
-        + sl_j13_pitch_y * x2341 + sl_j13_pitch_z * x2342;
-    let x2361 = (-((r_j13_lag_frame_xx * x2337 + r_j13_lag_frame_yx * x2338
-        + r_j13_lag_frame_zx * x2339))) + sl_j13_flap_x * x2340 + sl_j13_flap_y * x2341
-        + sl_j13_flap_z * x2342;
-    let x2362 = r_seg_12_xz * x2337 + r_seg_12_yz * x2338 + r_seg_12_zz * x2339
-        + sl_j13_lag_x * x2340 + sl_j13_lag_y * x2341 + sl_j13_lag_z * x2342;
-    let x2363 = (-((r_j12_flap_frame_xy * x2337 + r_j12_flap_frame_yy * x2338
-        + r_j12_flap_frame_zy * x2339))) + sl_j12_pitch_x * x2340
-        + sl_j12_pitch_y * x2341 + sl_j12_pitch_z * x2342;
-    let x2364 = (-((r_j12_lag_frame_xx * x2337 + r_j12_lag_frame_yx * x2338
-        + r_j12_lag_frame_zx * x2339))) + sl_j12_flap_x * x2340 + sl_j12_flap_y * x2341
-        + sl_j12_flap_z * x2342;
-    let x2365 = r_seg_11_xz * x2337 + r_seg_11_yz * x2338 + r_seg_11_zz * x2339
-        + sl_j12_lag_x * x2340 + sl_j12_lag_y * x2341 + sl_j12_lag_z * x2342;
-    let x2366 = (-((r_j11_flap_frame_xy * x2337 + r_j11_flap_frame_yy * x2338
-        + r_j11_flap_frame_zy * x2339))) + sl_j11_pitch_x * x2340
-        + sl_j11_pitch_y * x2341 + sl_j11_pitch_z * x2342;
-    let x2367 = (-((r_j11_lag_frame_xx * x2337 + r_j11_lag_frame_yx * x2338
-        + r_j11_lag_frame_zx * x2339))) + sl_j11_flap_x * x2340 + sl_j11_flap_y * x2341
-        + sl_j11_flap_z * x2342;
-    let x2368 = r_seg_10_xz * x2337 + r_seg_10_yz * x2338 + r_seg_10_zz * x2339
-        + sl_j11_lag_x * x2340 + sl_j11_lag_y * x2341 + sl_j11_lag_z * x2342;
-    let x2369 = (-((r_j10_flap_frame_xy * x2337 + r_j10_flap_frame_yy * x2338
-        + r_j10_flap_frame_zy * x2339))) + sl_j10_pitch_x * x2340
-        + sl_j10_pitch_y * x2341 + sl_j10_pitch_z * x2342;
-    let x2370 = (-((r_j10_lag_frame_xx * x2337 + r_j10_lag_frame_yx * x2338
-        + r_j10_lag_frame_zx * x2339))) + sl_j10_flap_x * x2340 + sl_j10_flap_y * x2341
-        + sl_j10_flap_z * x2342;
-    let x2371 = r_seg_9_xz * x2337 + r_seg_9_yz * x2338 + r_seg_9_zz * x2339
-        + sl_j10_lag_x * x2340 + sl_j10_lag_y * x2341 + sl_j10_lag_z * x2342;
-    let x2372 = (-((r_j9_flap_frame_xy * x2337 + r_j9_flap_frame_yy * x2338
-        + r_j9_flap_frame_zy * x2339))) + sl_j9_pitch_x * x2340 + sl_j9_pitch_y * x2341
-        + sl_j9_pitch_z * x2342;
-    let x2373 = (-((r_j9_lag_frame_xx * x2337 + r_j9_lag_frame_yx * x2338
-        + r_j9_lag_frame_zx * x2339))) + sl_j9_flap_x * x2340 + sl_j9_flap_y * x2341
-        + sl_j9_flap_z * x2342;
-    let x2374 = r_seg_8_xz * x2337 + r_seg_8_yz * x2338 + r_seg_8_zz * x2339
-        + sl_j9_lag_x * x2340 + sl_j9_lag_y * x2341 + sl_j9_lag_z * x2342;
-    let x2375 = (-((r_j8_flap_frame_xy * x2337 + r_j8_flap_frame_yy * x2338
-        + r_j8_flap_frame_zy * x2339))) + sl_j8_pitch_x * x2340 + sl_j8_pitch_y * x2341
-        + sl_j8_pitch_z * x2342;
-    let x2376 = (-((r_j8_lag_frame_xx * x2337 + r_j8_lag_frame_yx * x2338
-        + r_j8_lag_frame_zx * x2339))) + sl_j8_flap_x * x2340 + sl_j8_flap_y * x2341
-        + sl_j8_flap_z * x2342;
-    let x2377 = r_seg_7_xz * x2337 + r_seg_7_yz * x2338 + r_seg_7_zz * x2339
-        + sl_j8_lag_x * x2340 + sl_j8_lag_y * x2341 + sl_j8_lag_z * x2342;
-    let x2378 = (-((r_j7_flap_frame_xy * x2337 + r_j7_flap_frame_yy * x2338
-        + r_j7_flap_frame_zy * x2339))) + sl_j7_pitch_x * x2340 + sl_j7_pitch_y * x2341
-        + sl_j7_pitch_z * x2342;
-    let x2379 = (-((r_j7_lag_frame_xx * x2337 + r_j7_lag_frame_yx * x2338
-        + r_j7_lag_frame_zx * x2339))) + sl_j7_flap_x * x2340 + sl_j7_flap_y * x2341
-        + sl_j7_flap_z * x2342;
-    let x2380 = r_seg_6_xz * x2337 + r_seg_6_yz * x2338 + r_seg_6_zz * x2339
-        + sl_j7_lag_x * x2340 + sl_j7_lag_y * x2341 + sl_j7_lag_z * x2342;
-    let x2381 = (-((r_j6_flap_frame_xy * x2337 + r_j6_flap_frame_yy * x2338
-        + r_j6_flap_frame_zy * x2339))) + sl_j6_pitch_x * x2340 + sl_j6_pitch_y * x2341
-        + sl_j6_pitch_z * x2342;
-    let x2382 = (-((r_j6_lag_frame_xx * x2337 + r_j6_lag_frame_yx * x2338
-        + r_j6_lag_frame_zx * x2339))) + sl_j6_flap_x * x2340 + sl_j6_flap_y * x2341
-        + sl_j6_flap_z * x2342;
-    let x2383 = r_seg_5_xz * x2337 + r_seg_5_yz * x2338 + r_seg_5_zz * x2339
-        + sl_j6_lag_x * x2340 + sl_j6_lag_y * x2341 + sl_j6_lag_z * x2342;
-    let x2384 = (-((r_j5_flap_frame_xy * x2337 + r_j5_flap_frame_yy * x2338
-        + r_j5_flap_frame_zy * x2339))) + sl_j5_pitch_x * x2340 + sl_j5_pitch_y * x2341
-        + sl_j5_pitch_z * x2342;
-    let x2385 = (-((r_j5_lag_frame_xx * x2337 + r_j5_lag_frame_yx * x2338
-        + r_j5_lag_frame_zx * x2339))) + sl_j5_flap_x * x2340 + sl_j5_flap_y * x2341
-        + sl_j5_flap_z * x2342;
-    let x2386 = r_seg_4_xz * x2337 + r_seg_4_yz * x2338 + r_seg_4_zz * x2339
-        + sl_j5_lag_x * x2340 + sl_j5_lag_y * x2341 + sl_j5_lag_z * x2342;
-    let x2387 = (-((r_j4_flap_frame_xy * x2337 + r_j4_flap_frame_yy * x2338
-        + r_j4_flap_frame_zy * x2339))) + sl_j4_pitch_x * x2340 + sl_j4_pitch_y * x2341
-        + sl_j4_pitch_z * x2342;
-    let x2388 = (-((r_j4_lag_frame_xx * x2337 + r_j4_lag_frame_yx * x2338
-        + r_j4_lag_frame_zx * x2339))) + sl_j4_flap_x * x2340 + sl_j4_flap_y * x2341
-        + sl_j4_flap_z * x2342;
-    let x2389 = r_seg_3_xz * x2337 + r_seg_3_yz * x2338 + r_seg_3_zz * x2339
-        + sl_j4_lag_x * x2340 + sl_j4_lag_y * x2341 + sl_j4_lag_z * x2342;
-    let x2390 = (-((r_j3_flap_frame_xy * x2337 + r_j3_flap_frame_yy * x2338
-        + r_j3_flap_frame_zy * x2339))) + sl_j3_pitch_x * x2340 + sl_j3_pitch_y * x2341
-        + sl_j3_pitch_z * x2342;
-    let x2391 = (-((r_j3_lag_frame_xx * x2337 + r_j3_lag_frame_yx * x2338
-        + r_j3_lag_frame_zx * x2339))) + sl_j3_flap_x * x2340 + sl_j3_flap_y * x2341
-        + sl_j3_flap_z * x2342;
-    let x2392 = r_seg_2_xz * x2337 + r_seg_2_yz * x2338 + r_seg_2_zz * x2339
-        + sl_j3_lag_x * x2340 + sl_j3_lag_y * x2341 + sl_j3_lag_z * x2342;
-    let x2393 = (-((r_j2_flap_frame_xy * x2337 + r_j2_flap_frame_yy * x2338
-        + r_j2_flap_frame_zy * x2339))) + sl_j2_pitch_x * x2340 + sl_j2_pitch_y * x2341
-        + sl_j2_pitch_z * x2342;
-    let x2394 = (-((r_j2_lag_frame_xx * x2337 + r_j2_lag_frame_yx * x2338
-        + r_j2_lag_frame_zx * x2339))) + sl_j2_flap_x * x2340 + sl_j2_flap_y * x2341
-        + sl_j2_flap_z * x2342;
-    let x2395 = r_seg_1_xz * x2337 + r_seg_1_yz * x2338 + r_seg_1_zz * x2339
-        + sl_j2_lag_x * x2340 + sl_j2_lag_y * x2341 + sl_j2_lag_z * x2342;
-    let x2396 = (-((r_j1_flap_frame_xy * x2337 + r_j1_flap_frame_yy * x2338
-        + r_j1_flap_frame_zy * x2339))) + sl_j1_pitch_x * x2340 + sl_j1_pitch_z * x2342;
-    let x2397 = (-((cos_zeta_1 * x2337 + sin_zeta_1 * x2338))) + sl_j1_flap_z * x2342;
-    let x2398 = x2339 + (-(a * x2340));
-    // j20_lag: joint force and mass-matrix column
-    let x2399 = r_seg_19_xz * j_seg_20_xx + r_seg_19_yz * j_seg_20_xy
-        + r_seg_19_zz * j_seg_20_xz + sl_j20_lag_z * h_seg_20_y
-        - sl_j20_lag_y * h_seg_20_z;
-    let x2400 = r_seg_19_xz * j_seg_20_xy + r_seg_19_yz * j_seg_20_yy
-        + r_seg_19_zz * j_seg_20_yz + sl_j20_lag_x * h_seg_20_z
-        - sl_j20_lag_z * h_seg_20_x;
-    let x2401 = r_seg_19_xz * j_seg_20_xz + r_seg_19_yz * j_seg_20_yz
-        + r_seg_19_zz * j_seg_20_zz + sl_j20_lag_y * h_seg_20_x
-        - sl_j20_lag_x * h_seg_20_y;
-    let x2402 = sl_j20_lag_x * k6 + r_seg_19_yz * h_seg_20_z - r_seg_19_zz * h_seg_20_y;
-    let x2403 = sl_j20_lag_y * k6 + r_seg_19_zz * h_seg_20_x - r_seg_19_xz * h_seg_20_z;
-    let x2404 = sl_j20_lag_z * k6 + r_seg_19_xz * h_seg_20_y - r_seg_19_yz * h_seg_20_x;
-    let x2405 = (-((r_j19_flap_frame_xy * x2399 + r_j19_flap_frame_yy * x2400
-        + r_j19_flap_frame_zy * x2401))) + sl_j19_pitch_x * x2402
-        + sl_j19_pitch_y * x2403 + sl_j19_pitch_z * x2404;
-    let x2406 = (-((r_j19_lag_frame_xx * x2399 + r_j19_lag_frame_yx * x2400
-        + r_j19_lag_frame_zx * x2401))) + sl_j19_flap_x * x2402 + sl_j19_flap_y * x2403
-        + sl_j19_flap_z * x2404;
-    let x2407 = r_seg_18_xz * x2399 + r_seg_18_yz * x2400 + r_seg_18_zz * x2401
-        + sl_j19_lag_x * x2402 + sl_j19_lag_y * x2403 + sl_j19_lag_z * x2404;
-    let x2408 = (-((r_j18_flap_frame_xy * x2399 + r_j18_flap_frame_yy * x2400
-        + r_j18_flap_frame_zy * x2401))) + sl_j18_pitch_x * x2402
-        + sl_j18_pitch_y * x2403 + sl_j18_pitch_z * x2404;
-    let x2409 = (-((r_j18_lag_frame_xx * x2399 + r_j18_lag_frame_yx * x2400
-        + r_j18_lag_frame_zx * x2401))) + sl_j18_flap_x * x2402 + sl_j18_flap_y * x2403
-        + sl_j18_flap_z * x2404;
-    let x2410 = r_seg_17_xz * x2399 + r_seg_17_yz * x2400 + r_seg_17_zz * x2401
-        + sl_j18_lag_x * x2402 + sl_j18_lag_y * x2403 + sl_j18_lag_z * x2404;
-    let x2411 = (-((r_j17_flap_frame_xy * x2399 + r_j17_flap_frame_yy * x2400
-        + r_j17_flap_frame_zy * x2401))) + sl_j17_pitch_x * x2402
-        + sl_j17_pitch_y * x2403 + sl_j17_pitch_z * x2404;
-    let x2412 = (-((r_j17_lag_frame_xx * x2399 + r_j17_lag_frame_yx * x2400
-        + r_j17_lag_frame_zx * x2401))) + sl_j17_flap_x * x2402 + sl_j17_flap_y * x2403
-        + sl_j17_flap_z * x2404;
-    let x2413 = r_seg_16_xz * x2399 + r_seg_16_yz * x2400 + r_seg_16_zz * x2401
-        + sl_j17_lag_x * x2402 + sl_j17_lag_y * x2403 + sl_j17_lag_z * x2404;
-    let x2414 = (-((r_j16_flap_frame_xy * x2399 + r_j16_flap_frame_yy * x2400
-        + r_j16_flap_frame_zy * x2401))) + sl_j16_pitch_x * x2402
-        + sl_j16_pitch_y * x2403 + sl_j16_pitch_z * x2404;
-    let x2415 = (-((r_j16_lag_frame_xx * x2399 + r_j16_lag_frame_yx * x2400
-        + r_j16_lag_frame_zx * x2401))) + sl_j16_flap_x * x2402 + sl_j16_flap_y * x2403
-        + sl_j16_flap_z * x2404;
-    let x2416 = r_seg_15_xz * x2399 + r_seg_15_yz * x2400 + r_seg_15_zz * x2401
-        + sl_j16_lag_x * x2402 + sl_j16_lag_y * x2403 + sl_j16_lag_z * x2404;
-    let x2417 = (-((r_j15_flap_frame_xy * x2399 + r_j15_flap_frame_yy * x2400
-        + r_j15_flap_frame_zy * x2401))) + sl_j15_pitch_x * x2402
-        + sl_j15_pitch_y * x2403 + sl_j15_pitch_z * x2404;
-    let x2418 = (-((r_j15_lag_frame_xx * x2399 + r_j15_lag_frame_yx * x2400
-        + r_j15_lag_frame_zx * x2401))) + sl_j15_flap_x * x2402 + sl_j15_flap_y * x2403
-        + sl_j15_flap_z * x2404;
-    let x2419 = r_seg_14_xz * x2399 + r_seg_14_yz * x2400 + r_seg_14_zz * x2401
-        + sl_j15_lag_x * x2402 + sl_j15_lag_y * x2403 + sl_j15_lag_z * x2404;
-    let x2420 = (-((r_j14_flap_frame_xy * x2399 + r_j14_flap_frame_yy * x2400
-        + r_j14_flap_frame_zy * x2401))) + sl_j14_pitch_x * x2402
-        + sl_j14_pitch_y * x2403 + sl_j14_pitch_z * x2404;
-    let x2421 = (-((r_j14_lag_frame_xx * x2399 + r_j14_lag_frame_yx * x2400
-        + r_j14_lag_frame_zx * x2401))) + sl_j14_flap_x * x2402 + sl_j14_flap_y * x2403
-        + sl_j14_flap_z * x2404;
-    let x2422 = r_seg_13_xz * x2399 + r_seg_13_yz * x2400 + r_seg_13_zz * x2401
-        + sl_j14_lag_x * x2402 + sl_j14_lag_y * x2403 + sl_j14_lag_z * x2404;
-    let x2423 = (-((r_j13_flap_frame_xy * x2399 + r_j13_flap_frame_yy * x2400
-        + r_j13_flap_frame_zy * x2401))) + sl_j13_pitch_x * x2402
-        + sl_j13_pitch_y * x2403 + sl_j13_pitch_z * x2404;
-    let x2424 = (-((r_j13_lag_frame_xx * x2399 + r_j13_lag_frame_yx * x2400
-        + r_j13_lag_frame_zx * x2401))) + sl_j13_flap_x * x2402 + sl_j13_flap_y * x2403
-        + sl_j13_flap_z * x2404;
-    let x2425 = r_seg_12_xz * x2399 + r_seg_12_yz * x2400 + r_seg_12_zz * x2401
-        + sl_j13_lag_x * x2402 + sl_j13_lag_y * x2403 + sl_j13_lag_z * x2404;
-    let x2426 = (-((r_j12_flap_frame_xy * x2399 + r_j12_flap_frame_yy * x2400
-        + r_j12_flap_frame_zy * x2401))) + sl_j12_pitch_x * x2402
-        + sl_j12_pitch_y * x2403 + sl_j12_pitch_z * x2404;
-    let x2427 = (-((r_j12_lag_frame_xx * x2399 + r_j12_lag_frame_yx * x2400
-        + r_j12_lag_frame_zx * x2401))) + sl_j12_flap_x * x2402 + sl_j12_flap_y * x2403
-        + sl_j12_flap_z * x2404;
-    let x2428 = r_seg_11_xz * x2399 + r_seg_11_yz * x2400 + r_seg_11_zz * x2401
-        + sl_j12_lag_x * x2402 + sl_j12_lag_y * x2403 + sl_j12_lag_z * x2404;
-    let x2429 = (-((r_j11_flap_frame_xy * x2399 + r_j11_flap_frame_yy * x2400
-        + r_j11_flap_frame_zy * x2401))) + sl_j11_pitch_x * x2402
-        + sl_j11_pitch_y * x2403 + sl_j11_pitch_z * x2404;
-    let x2430 = (-((r_j11_lag_frame_xx * x2399 + r_j11_lag_frame_yx * x2400
-        + r_j11_lag_frame_zx * x2401))) + sl_j11_flap_x * x2402 + sl_j11_flap_y * x2403
-        + sl_j11_flap_z * x2404;
-    let x2431 = r_seg_10_xz * x2399 + r_seg_10_yz * x2400 + r_seg_10_zz * x2401
-        + sl_j11_lag_x * x2402 + sl_j11_lag_y * x2403 + sl_j11_lag_z * x2404;
-    let x2432 = (-((r_j10_flap_frame_xy * x2399 + r_j10_flap_frame_yy * x2400
-        + r_j10_flap_frame_zy * x2401))) + sl_j10_pitch_x * x2402
-        + sl_j10_pitch_y * x2403 + sl_j10_pitch_z * x2404;
-    let x2433 = (-((r_j10_lag_frame_xx * x2399 + r_j10_lag_frame_yx * x2400
-        + r_j10_lag_frame_zx * x2401))) + sl_j10_flap_x * x2402 + sl_j10_flap_y * x2403
-        + sl_j10_flap_z * x2404;
-    let x2434 = r_seg_9_xz * x2399 + r_seg_9_yz * x2400 + r_seg_9_zz * x2401
-        + sl_j10_lag_x * x2402 + sl_j10_lag_y * x2403 + sl_j10_lag_z * x2404;
-    let x2435 = (-((r_j9_flap_frame_xy * x2399 + r_j9_flap_frame_yy * x2400
-        + r_j9_flap_frame_zy * x2401))) + sl_j9_pitch_x * x2402 + sl_j9_pitch_y * x2403
-        + sl_j9_pitch_z * x2404;
-    let x2436 = (-((r_j9_lag_frame_xx * x2399 + r_j9_lag_frame_yx * x2400
-        + r_j9_lag_frame_zx * x2401))) + sl_j9_flap_x * x2402 + sl_j9_flap_y * x2403
-        + sl_j9_flap_z * x2404;
-    let x2437 = r_seg_8_xz * x2399 + r_seg_8_yz * x2400 + r_seg_8_zz * x2401
-        + sl_j9_lag_x * x2402 + sl_j9_lag_y * x2403 + sl_j9_lag_z * x2404;
-    let x2438 = (-((r_j8_flap_frame_xy * x2399 + r_j8_flap_frame_yy * x2400
-        + r_j8_flap_frame_zy * x2401))) + sl_j8_pitch_x * x2402 + sl_j8_pitch_y * x2403
-        + sl_j8_pitch_z * x2404;
-    let x2439 = (-((r_j8_lag_frame_xx * x2399 + r_j8_lag_frame_yx * x2400
-        + r_j8_lag_frame_zx * x2401))) + sl_j8_flap_x * x2402 + sl_j8_flap_y * x2403
-        + sl_j8_flap_z * x2404;
-    let x2440 = r_seg_7_xz * x2399 + r_seg_7_yz * x2400 + r_seg_7_zz * x2401
-        + sl_j8_lag_x * x2402 + sl_j8_lag_y * x2403 + sl_j8_lag_z * x2404;
-    let x2441 = (-((r_j7_flap_frame_xy * x2399 + r_j7_flap_frame_yy * x2400
-        + r_j7_flap_frame_zy * x2401))) + sl_j7_pitch_x * x2402 + sl_j7_pitch_y * x2403
-        + sl_j7_pitch_z * x2404;
-    let x2442 = (-((r_j7_lag_frame_xx * x2399 + r_j7_lag_frame_yx * x2400
-        + r_j7_lag_frame_zx * x2401))) + sl_j7_flap_x * x2402 + sl_j7_flap_y * x2403
-        + sl_j7_flap_z * x2404;
-    let x2443 = r_seg_6_xz * x2399 + r_seg_6_yz * x2400 + r_seg_6_zz * x2401
-        + sl_j7_lag_x * x2402 + sl_j7_lag_y * x2403 + sl_j7_lag_z * x2404;
-    let x2444 = (-((r_j6_flap_frame_xy * x2399 + r_j6_flap_frame_yy * x2400
-        + r_j6_flap_frame_zy * x2401))) + sl_j6_pitch_x * x2402 + sl_j6_pitch_y * x2403
-        + sl_j6_pitch_z * x2404;
-    let x2445 = (-((r_j6_lag_frame_xx * x2399 + r_j6_lag_frame_yx * x2400
-        + r_j6_lag_frame_zx * x2401))) + sl_j6_flap_x * x2402 + sl_j6_flap_y * x2403
-        + sl_j6_flap_z * x2404;
-    let x2446 = r_seg_5_xz * x2399 + r_seg_5_yz * x2400 + r_seg_5_zz * x2401
-        + sl_j6_lag_x * x2402 + sl_j6_lag_y * x2403 + sl_j6_lag_z * x2404;
-    let x2447 = (-((r_j5_flap_frame_xy * x2399 + r_j5_flap_frame_yy * x2400
-        + r_j5_flap_frame_zy * x2401))) + sl_j5_pitch_x * x2402 + sl_j5_pitch_y * x2403
-        + sl_j5_pitch_z * x2404;
-    let x2448 = (-((r_j5_lag_frame_xx * x2399 + r_j5_lag_frame_yx * x2400
-        + r_j5_lag_frame_zx * x2401))) + sl_j5_flap_x * x2402 + sl_j5_flap_y * x2403
-        + sl_j5_flap_z * x2404;
-    let x2449 = r_seg_4_xz * x2399 + r_seg_4_yz * x2400 + r_seg_4_zz * x2401
-        + sl_j5_lag_x * x2402 + sl_j5_lag_y * x2403 + sl_j5_lag_z * x2404;
-    let x2450 = (-((r_j4_flap_frame_xy * x2399 + r_j4_flap_frame_yy * x2400
-        + r_j4_flap_frame_zy * x2401))) + sl_j4_pitch_x * x2402 + sl_j4_pitch_y * x2403
-        + sl_j4_pitch_z * x2404;
-    let x2451 = (-((r_j4_lag_frame_xx * x2399 + r_j4_lag_frame_yx * x2400
-        + r_j4_lag_frame_zx * x2401))) + sl_j4_flap_x * x2402 + sl_j4_flap_y * x2403
-        + sl_j4_flap_z * x2404;
-    let x2452 = r_seg_3_xz * x2399 + r_seg_3_yz * x2400 + r_seg_3_zz * x2401
-        + sl_j4_lag_x * x2402 + sl_j4_lag_y * x2403 + sl_j4_lag_z * x2404;
-    let x2453 = (-((r_j3_flap_frame_xy * x2399 + r_j3_flap_frame_yy * x2400
-        + r_j3_flap_frame_zy * x2401))) + sl_j3_pitch_x * x2402 + sl_j3_pitch_y * x2403
-        + sl_j3_pitch_z * x2404;
-    let x2454 = (-((r_j3_lag_frame_xx * x2399 + r_j3_lag_frame_yx * x2400
-        + r_j3_lag_frame_zx * x2401))) + sl_j3_flap_x * x2402 + sl_j3_flap_y * x2403
-        + sl_j3_flap_z * x2404;
-    let x2455 = r_seg_2_xz * x2399 + r_seg_2_yz * x2400 + r_seg_2_zz * x2401
-        + sl_j3_lag_x * x2402 + sl_j3_lag_y * x2403 + sl_j3_lag_z * x2404;
-    let x2456 = (-((r_j2_flap_frame_xy * x2399 + r_j2_flap_frame_yy * x2400
-        + r_j2_flap_frame_zy * x2401))) + sl_j2_pitch_x * x2402 + sl_j2_pitch_y * x2403
-        + sl_j2_pitch_z * x2404;
-    let x2457 = (-((r_j2_lag_frame_xx * x2399 + r_j2_lag_frame_yx * x2400
-        + r_j2_lag_frame_zx * x2401))) + sl_j2_flap_x * x2402 + sl_j2_flap_y * x2403
-        + sl_j2_flap_z * x2404;
-    let x2458 = r_seg_1_xz * x2399 + r_seg_1_yz * x2400 + r_seg_1_zz * x2401
-        + sl_j2_lag_x * x2402 + sl_j2_lag_y * x2403 + sl_j2_lag_z * x2404;
-    let x2459 = (-((r_j1_flap_frame_xy * x2399 + r_j1_flap_frame_yy * x2400
-        + r_j1_flap_frame_zy * x2401))) + sl_j1_pitch_x * x2402 + sl_j1_pitch_z * x2404;
-    let x2460 = (-((cos_zeta_1 * x2399 + sin_zeta_1 * x2400))) + sl_j1_flap_z * x2404;
-    let x2461 = x2401 + (-(a * x2402));
-    // j20_flap: joint force and mass-matrix column
-    let x2462 = (-((r_j20_lag_frame_xx * j_seg_20_xx + r_j20_lag_frame_yx * j_seg_20_xy
-        + r_j20_lag_frame_zx * j_seg_20_xz))) + sl_j20_flap_z * h_seg_20_y
-        - sl_j20_flap_y * h_seg_20_z;
-    let x2463 = (-((r_j20_lag_frame_xx * j_seg_20_xy + r_j20_lag_frame_yx * j_seg_20_yy
-        + r_j20_lag_frame_zx * j_seg_20_yz))) + sl_j20_flap_x * h_seg_20_z
-        - sl_j20_flap_z * h_seg_20_x;
-    let x2464 = (-((r_j20_lag_frame_xx * j_seg_20_xz + r_j20_lag_frame_yx * j_seg_20_yz
-        + r_j20_lag_frame_zx * j_seg_20_zz))) + sl_j20_flap_y * h_seg_20_x
-        - sl_j20_flap_x * h_seg_20_y;
-    let x2465 = sl_j20_flap_x * k6 + r_j20_lag_frame_zx * h_seg_20_y
-        - r_j20_lag_frame_yx * h_seg_20_z;
-    let x2466 = sl_j20_flap_y * k6 + r_j20_lag_frame_xx * h_seg_20_z
-        - r_j20_lag_frame_zx * h_seg_20_x;
-    let x2467 = sl_j20_flap_z * k6 + r_j20_lag_frame_yx * h_seg_20_x
-        - r_j20_lag_frame_xx * h_seg_20_y;
-    let x2468 = r_seg_19_xz * x2462 + r_seg_19_yz * x2463 + r_seg_19_zz * x2464
-        + sl_j20_lag_x * x2465 + sl_j20_lag_y * x2466 + sl_j20_lag_z * x2467;
-    let x2469 = (-((r_j19_flap_frame_xy * x2462 + r_j19_flap_frame_yy * x2463
-        + r_j19_flap_frame_zy * x2464))) + sl_j19_pitch_x * x2465
-        + sl_j19_pitch_y * x2466 + sl_j19_pitch_z * x2467;
-    let x2470 = (-((r_j19_lag_frame_xx * x2462 + r_j19_lag_frame_yx * x2463
-        + r_j19_lag_frame_zx * x2464))) + sl_j19_flap_x * x2465 + sl_j19_flap_y * x2466
-        + sl_j19_flap_z * x2467;
-    let x2471 = r_seg_18_xz * x2462 + r_seg_18_yz * x2463 + r_seg_18_zz * x2464
-        + sl_j19_lag_x * x2465 + sl_j19_lag_y * x2466 + sl_j19_lag_z * x2467;
-    let x2472 = (-((r_j18_flap_frame_xy * x2462 + r_j18_flap_frame_yy * x2463
-        + r_j18_flap_frame_zy * x2464))) + sl_j18_pitch_x * x2465
-        + sl_j18_pitch_y * x2466 + sl_j18_pitch_z * x2467;
-    let x2473 = (-((r_j18_lag_frame_xx * x2462 + r_j18_lag_frame_yx * x2463
-        + r_j18_lag_frame_zx * x2464))) + sl_j18_flap_x * x2465 + sl_j18_flap_y * x2466
-        + sl_j18_flap_z * x2467;
-    let x2474 = r_seg_17_xz * x2462 + r_seg_17_yz * x2463 + r_seg_17_zz * x2464
-        + sl_j18_lag_x * x2465 + sl_j18_lag_y * x2466 + sl_j18_lag_z * x2467;
-    let x2475 = (-((r_j17_flap_frame_xy * x2462 + r_j17_flap_frame_yy * x2463
-        + r_j17_flap_frame_zy * x2464))) + sl_j17_pitch_x * x2465
-        + sl_j17_pitch_y * x2466 + sl_j17_pitch_z * x2467;
-    let x2476 = (-((r_j17_lag_frame_xx * x2462 + r_j17_lag_frame_yx * x2463
-        + r_j17_lag_frame_zx * x2464))) + sl_j17_flap_x * x2465 + sl_j17_flap_y * x2466
-        + sl_j17_flap_z * x2467;
-    let x2477 = r_seg_16_xz * x2462 + r_seg_16_yz * x2463 + r_seg_16_zz * x2464
-        + sl_j17_lag_x * x2465 + sl_j17_lag_y * x2466 + sl_j17_lag_z * x2467;
-    let x2478 = (-((r_j16_flap_frame_xy * x2462 + r_j16_flap_frame_yy * x2463
-        + r_j16_flap_frame_zy * x2464))) + sl_j16_pitch_x * x2465
-        + sl_j16_pitch_y * x2466 + sl_j16_pitch_z * x2467;
-    let x2479 = (-((r_j16_lag_frame_xx * x2462 + r_j16_lag_frame_yx * x2463
-        + r_j16_lag_frame_zx * x2464))) + sl_j16_flap_x * x2465 + sl_j16_flap_y * x2466
-        + sl_j16_flap_z * x2467;
-    let x2480 = r_seg_15_xz * x2462 + r_seg_15_yz * x2463 + r_seg_15_zz * x2464
-        + sl_j16_lag_x * x2465 + sl_j16_lag_y * x2466 + sl_j16_lag_z * x2467;
-    let x2481 = (-((r_j15_flap_frame_xy * x2462 + r_j15_flap_frame_yy * x2463
-        + r_j15_flap_frame_zy * x2464))) + sl_j15_pitch_x * x2465
-        + sl_j15_pitch_y * x2466 + sl_j15_pitch_z * x2467;
-    let x2482 = (-((r_j15_lag_frame_xx * x2462 + r_j15_lag_frame_yx * x2463
-        + r_j15_lag_frame_zx * x2464))) + sl_j15_flap_x * x2465 + sl_j15_flap_y * x2466
-        + sl_j15_flap_z * x2467;
-    let x2483 = r_seg_14_xz * x2462 + r_seg_14_yz * x2463 + r_seg_14_zz * x2464
-        + sl_j15_lag_x * x2465 + sl_j15_lag_y * x2466 + sl_j15_lag_z * x2467;
-    let x2484 = (-((r_j14_flap_frame_xy * x2462 + r_j14_flap_frame_yy * x2463
-        + r_j14_flap_frame_zy * x2464))) + sl_j14_pitch_x * x2465
-        + sl_j14_pitch_y * x2466 + sl_j14_pitch_z * x2467;
-    let x2485 = (-((r_j14_lag_frame_xx * x2462 + r_j14_lag_frame_yx * x2463
-        + r_j14_lag_frame_zx * x2464))) + sl_j14_flap_x * x2465 + sl_j14_flap_y * x2466
-        + sl_j14_flap_z * x2467;
-    let x2486 = r_seg_13_xz * x2462 + r_seg_13_yz * x2463 + r_seg_13_zz * x2464
-        + sl_j14_lag_x * x2465 + sl_j14_lag_y * x2466 + sl_j14_lag_z * x2467;
-    let x2487 = (-((r_j13_flap_frame_xy * x2462 + r_j13_flap_frame_yy * x2463
-        + r_j13_flap_frame_zy * x2464))) + sl_j13_pitch_x * x2465
-        + sl_j13_pitch_y * x2466 + sl_j13_pitch_z * x2467;
-    let x2488 = (-((r_j13_lag_frame_xx * x2462 + r_j13_lag_frame_yx * x2463
-        + r_j13_lag_frame_zx * x2464))) + sl_j13_flap_x * x2465 + sl_j13_flap_y * x2466
-        + sl_j13_flap_z * x2467;
-    let x2489 = r_seg_12_xz * x2462 + r_seg_12_yz * x2463 + r_seg_12_zz * x2464
-        + sl_j13_lag_x * x2465 + sl_j13_lag_y * x2466 + sl_j13_lag_z * x2467;
-    let x2490 = (-((r_j12_flap_frame_xy * x2462 + r_j12_flap_frame_yy * x2463
-        + r_j12_flap_frame_zy * x2464))) + sl_j12_pitch_x * x2465
-        + sl_j12_pitch_y * x2466 + sl_j12_pitch_z * x2467;
-    let x2491 = (-((r_j12_lag_frame_xx * x2462 + r_j12_lag_frame_yx * x2463
-        + r_j12_lag_frame_zx * x2464))) + sl_j12_flap_x * x2465 + sl_j12_flap_y * x2466
-        + sl_j12_flap_z * x2467;
-    let x2492 = r_seg_11_xz * x2462 + r_seg_11_yz * x2463 + r_seg_11_zz * x2464
-        + sl_j12_lag_x * x2465 + sl_j12_lag_y * x2466 + sl_j12_lag_z * x2467;
-    let x2493 = (-((r_j11_flap_frame_xy * x2462 + r_j11_flap_frame_yy * x2463
-        + r_j11_flap_frame_zy * x2464))) + sl_j11_pitch_x * x2465
-        + sl_j11_pitch_y * x2466 + sl_j11_pitch_z * x2467;
-    let x2494 = (-((r_j11_lag_frame_xx * x2462 + r_j11_lag_frame_yx * x2463
-        + r_j11_lag_frame_zx * x2464))) + sl_j11_flap_x * x2465 + sl_j11_flap_y * x2466
-        + sl_j11_flap_z * x2467;
-    let x2495 = r_seg_10_xz * x2462 + r_seg_10_yz * x2463 + r_seg_10_zz * x2464
-        + sl_j11_lag_x * x2465 + sl_j11_lag_y * x2466 + sl_j11_lag_z * x2467;
-    let x2496 = (-((r_j10_flap_frame_xy * x2462 + r_j10_flap_frame_yy * x2463
-        + r_j10_flap_frame_zy * x2464))) + sl_j10_pitch_x * x2465
-        + sl_j10_pitch_y * x2466 + sl_j10_pitch_z * x2467;
-    let x2497 = (-((r_j10_lag_frame_xx * x2462 + r_j10_lag_frame_yx * x2463
-        + r_j10_lag_frame_zx * x2464))) + sl_j10_flap_x * x2465 + sl_j10_flap_y * x2466
-        + sl_j10_flap_z * x2467;
-    let x2498 = r_seg_9_xz * x2462 + r_seg_9_yz * x2463 + r_seg_9_zz * x2464
-        + sl_j10_lag_x * x2465 + sl_j10_lag_y * x2466 + sl_j10_lag_z * x2467;
-    let x2499 = (-((r_j9_flap_frame_xy * x2462 + r_j9_flap_frame_yy * x2463
-        + r_j9_flap_frame_zy * x2464))) + sl_j9_pitch_x * x2465 + sl_j9_pitch_y * x2466
-        + sl_j9_pitch_z * x2467;
-    let x2500 = (-((r_j9_lag_frame_xx * x2462 + r_j9_lag_frame_yx * x2463
-        + r_j9_lag_frame_zx * x2464))) + sl_j9_flap_x * x2465 + sl_j9_flap_y * x2466
-        + sl_j9_flap_z * x2467;
-    let x2501 = r_seg_8_xz * x2462 + r_seg_8_yz * x2463 + r_seg_8_zz * x2464
-        + sl_j9_lag_x * x2465 + sl_j9_lag_y * x2466 + sl_j9_lag_z * x2467;
-    let x2502 = (-((r_j8_flap_frame_xy * x2462 + r_j8_flap_frame_yy * x2463
-        + r_j8_flap_frame_zy * x2464))) + sl_j8_pitch_x * x2465 + sl_j8_pitch_y * x2466
-        + sl_j8_pitch_z * x2467;
-    let x2503 = (-((r_j8_lag_frame_xx * x2462 + r_j8_lag_frame_yx * x2463
-        + r_j8_lag_frame_zx * x2464))) + sl_j8_flap_x * x2465 + sl_j8_flap_y * x2466
-        + sl_j8_flap_z * x2467;
-    let x2504 = r_seg_7_xz * x2462 + r_seg_7_yz * x2463 + r_seg_7_zz * x2464
-        + sl_j8_lag_x * x2465 + sl_j8_lag_y * x2466 + sl_j8_lag_z * x2467;
-    let x2505 = (-((r_j7_flap_frame_xy * x2462 + r_j7_flap_frame_yy * x2463
-        + r_j7_flap_frame_zy * x2464))) + sl_j7_pitch_x * x2465 + sl_j7_pitch_y * x2466
-        + sl_j7_pitch_z * x2467;
-    let x2506 = (-((r_j7_lag_frame_xx * x2462 + r_j7_lag_frame_yx * x2463
-        + r_j7_lag_frame_zx * x2464))) + sl_j7_flap_x * x2465 + sl_j7_flap_y * x2466
-        + sl_j7_flap_z * x2467;
-    let x2507 = r_seg_6_xz * x2462 + r_seg_6_yz * x2463 + r_seg_6_zz * x2464
-        + sl_j7_lag_x * x2465 + sl_j7_lag_y * x2466 + sl_j7_lag_z * x2467;
-    let x2508 = (-((r_j6_flap_frame_xy * x2462 + r_j6_flap_frame_yy * x2463
-        + r_j6_flap_frame_zy * x2464))) + sl_j6_pitch_x * x2465 + sl_j6_pitch_y * x2466
-        + sl_j6_pitch_z * x2467;
-    let x2509 = (-((r_j6_lag_frame_xx * x2462 + r_j6_lag_frame_yx * x2463
-        + r_j6_lag_frame_zx * x2464))) + sl_j6_flap_x * x2465 + sl_j6_flap_y * x2466
-        + sl_j6_flap_z * x2467;
-    let x2510 = r_seg_5_xz * x2462 + r_seg_5_yz * x2463 + r_seg_5_zz * x2464
-        + sl_j6_lag_x * x2465 + sl_j6_lag_y * x2466 + sl_j6_lag_z * x2467;
-    let x2511 = (-((r_j5_flap_frame_xy * x2462 + r_j5_flap_frame_yy * x2463
-        + r_j5_flap_frame_zy * x2464))) + sl_j5_pitch_x * x2465 + sl_j5_pitch_y * x2466
-        + sl_j5_pitch_z * x2467;
-    let x2512 = (-((r_j5_lag_frame_xx * x2462 + r_j5_lag_frame_yx * x2463
-        + r_j5_lag_frame_zx * x2464))) + sl_j5_flap_x * x2465 + sl_j5_flap_y * x2466
-        + sl_j5_flap_z * x2467;
-    let x2513 = r_seg_4_xz * x2462 + r_seg_4_yz * x2463 + r_seg_4_zz * x2464
-        + sl_j5_lag_x * x2465 + sl_j5_lag_y * x2466 + sl_j5_lag_z * x2467;
-    let x2514 = (-((r_j4_flap_frame_xy * x2462 + r_j4_flap_frame_yy * x2463
-        + r_j4_flap_frame_zy * x2464))) + sl_j4_pitch_x * x2465 + sl_j4_pitch_y * x2466
-        + sl_j4_pitch_z * x2467;
-    let x2515 = (-((r_j4_lag_frame_xx * x2462 + r_j4_lag_frame_yx * x2463
-        + r_j4_lag_frame_zx * x2464))) + sl_j4_flap_x * x2465 + sl_j4_flap_y * x2466
-        + sl_j4_flap_z * x2467;
-    let x2516 = r_seg_3_xz * x2462 + r_seg_3_yz * x2463 + r_seg_3_zz * x2464
-        + sl_j4_lag_x * x2465 + sl_j4_lag_y * x2466 + sl_j4_lag_z * x2467;
-    let x2517 = (-((r_j3_flap_frame_xy * x2462 + r_j3_flap_frame_yy * x2463
-        + r_j3_flap_frame_zy * x2464))) + sl_j3_pitch_x * x2465 + sl_j3_pitch_y * x2466
-        + sl_j3_pitch_z * x2467;
-    let x2518 = (-((r_j3_lag_frame_xx * x2462 + r_j3_lag_frame_yx * x2463
-        + r_j3_lag_frame_zx * x2464))) + sl_j3_flap_x * x2465 + sl_j3_flap_y * x2466
-        + sl_j3_flap_z * x2467;
-    let x2519 = r_seg_2_xz * x2462 + r_seg_2_yz * x2463 + r_seg_2_zz * x2464
-        + sl_j3_lag_x * x2465 + sl_j3_lag_y * x2466 + sl_j3_lag_z * x2467;
-    let x2520 = (-((r_j2_flap_frame_xy * x2462 + r_j2_flap_frame_yy * x2463
-        + r_j2_flap_frame_zy * x2464))) + sl_j2_pitch_x * x2465 + sl_j2_pitch_y * x2466
-        + sl_j2_pitch_z * x2467;
-    let x2521 = (-((r_j2_lag_frame_xx * x2462 + r_j2_lag_frame_yx * x2463
-        + r_j2_lag_frame_zx * x2464))) + sl_j2_flap_x * x2465 + sl_j2_flap_y * x2466
-        + sl_j2_flap_z * x2467;
-    let x2522 = r_seg_1_xz * x2462 + r_seg_1_yz * x2463 + r_seg_1_zz * x2464
-        + sl_j2_lag_x * x2465 + sl_j2_lag_y * x2466 + sl_j2_lag_z * x2467;
-    let x2523 = (-((r_j1_flap_frame_xy * x2462 + r_j1_flap_frame_yy * x2463
-        + r_j1_flap_frame_zy * x2464))) + sl_j1_pitch_x * x2465 + sl_j1_pitch_z * x2467;
-    let x2524 = (-((cos_zeta_1 * x2462 + sin_zeta_1 * x2463))) + sl_j1_flap_z * x2467;
-    let x2525 = x2464 + (-(a * x2465));
-    // j20_pitch: joint force and mass-matrix column
-    let x2526 = (-((r_j20_flap_frame_xy * j_seg_20_xx + r_j20_flap_frame_yy * j_seg_20_xy
-        + r_j20_flap_frame_zy * j_seg_20_xz))) + sl_j20_pitch_z * h_seg_20_y
-        - sl_j20_pitch_y * h_seg_20_z;
-    let x2527 = (-((r_j20_flap_frame_xy * j_seg_20_xy + r_j20_flap_frame_yy * j_seg_20_yy
-        + r_j20_flap_frame_zy * j_seg_20_yz))) + sl_j20_pitch_x * h_seg_20_z
-        - sl_j20_pitch_z * h_seg_20_x;
-    let x2528 = (-((r_j20_flap_frame_xy * j_seg_20_xz + r_j20_flap_frame_yy * j_seg_20_yz
-        + r_j20_flap_frame_zy * j_seg_20_zz))) + sl_j20_pitch_y * h_seg_20_x
-        - sl_j20_pitch_x * h_seg_20_y;
-    let x2529 = 0.05 * sl_j20_pitch_x * k2 + r_j20_flap_frame_zy * h_seg_20_y
-        - r_j20_flap_frame_yy * h_seg_20_z;
-    let x2530 = 0.05 * sl_j20_pitch_y * k2 + r_j20_flap_frame_xy * h_seg_20_z
-        - r_j20_flap_frame_zy * h_seg_20_x;
-    let x2531 = 0.05 * sl_j20_pitch_z * k2 + r_j20_flap_frame_yy * h_seg_20_x
-        - r_j20_flap_frame_xy * h_seg_20_y;
-    let x2532 = (-((r_j20_lag_frame_xx * x2526 + r_j20_lag_frame_yx * x2527
-        + r_j20_lag_frame_zx * x2528))) + sl_j20_flap_x * x2529 + sl_j20_flap_y * x2530
-        + sl_j20_flap_z * x2531;
-    let x2533 = r_seg_19_xz * x2526 + r_seg_19_yz * x2527 + r_seg_19_zz * x2528
-        + sl_j20_lag_x * x2529 + sl_j20_lag_y * x2530 + sl_j20_lag_z * x2531;
-    let x2534 = (-((r_j19_flap_frame_xy * x2526 + r_j19_flap_frame_yy * x2527
-        + r_j19_flap_frame_zy * x2528))) + sl_j19_pitch_x * x2529
-        + sl_j19_pitch_y * x2530 + sl_j19_pitch_z * x2531;
-    let x2535 = (-((r_j19_lag_frame_xx * x2526 + r_j19_lag_frame_yx * x2527
-        + r_j19_lag_frame_zx * x2528))) + sl_j19_flap_x * x2529 + sl_j19_flap_y * x2530
-        + sl_j19_flap_z * x2531;
-    let x2536 = r_seg_18_xz * x2526 + r_seg_18_yz * x2527 + r_seg_18_zz * x2528
-        + sl_j19_lag_x * x2529 + sl_j19_lag_y * x2530 + sl_j19_lag_z * x2531;
-    let x2537 = (-((r_j18_flap_frame_xy * x2526 + r_j18_flap_frame_yy * x2527
-        + r_j18_flap_frame_zy * x2528))) + sl_j18_pitch_x * x2529
-        + sl_j18_pitch_y * x2530 + sl_j18_pitch_z * x2531;
-    let x2538 = (-((r_j18_lag_frame_xx * x2526 + r_j18_lag_frame_yx * x2527
-        + r_j18_lag_frame_zx * x2528))) + sl_j18_flap_x * x2529 + sl_j18_flap_y * x2530
-        + sl_j18_flap_z * x2531;
-    let x2539 = r_seg_17_xz * x2526 + r_seg_17_yz * x2527 + r_seg_17_zz * x2528
-        + sl_j18_lag_x * x2529 + sl_j18_lag_y * x2530 + sl_j18_lag_z * x2531;
-    let x2540 = (-((r_j17_flap_frame_xy * x2526 + r_j17_flap_frame_yy * x2527
-        + r_j17_flap_frame_zy * x2528))) + sl_j17_pitch_x * x2529
-        + sl_j17_pitch_y * x2530 + sl_j17_pitch_z * x2531;
-    let x2541 = (-((r_j17_lag_frame_xx * x2526 + r_j17_lag_frame_yx * x2527
-        + r_j17_lag_frame_zx * x2528))) + sl_j17_flap_x * x2529 + sl_j17_flap_y * x2530
-        + sl_j17_flap_z * x2531;
-    let x2542 = r_seg_16_xz * x2526 + r_seg_16_yz * x2527 + r_seg_16_zz * x2528
-        + sl_j17_lag_x * x2529 + sl_j17_lag_y * x2530 + sl_j17_lag_z * x2531;
-    let x2543 = (-((r_j16_flap_frame_xy * x2526 + r_j16_flap_frame_yy * x2527
-        + r_j16_flap_frame_zy * x2528))) + sl_j16_pitch_x * x2529
-        + sl_j16_pitch_y * x2530 + sl_j16_pitch_z * x2531;
-    let x2544 = (-((r_j16_lag_frame_xx * x2526 + r_j16_lag_frame_yx * x2527
-        + r_j16_lag_frame_zx * x2528))) + sl_j16_flap_x * x2529 + sl_j16_flap_y * x2530
-        + sl_j16_flap_z * x2531;
-    let x2545 = r_seg_15_xz * x2526 + r_seg_15_yz * x2527 + r_seg_15_zz * x2528
-        + sl_j16_lag_x * x2529 + sl_j16_lag_y * x2530 + sl_j16_lag_z * x2531;
-    let x2546 = (-((r_j15_flap_frame_xy * x2526 + r_j15_flap_frame_yy * x2527
-        + r_j15_flap_frame_zy * x2528))) + sl_j15_pitch_x * x2529
-        + sl_j15_pitch_y * x2530 + sl_j15_pitch_z * x2531;
-    let x2547 = (-((r_j15_lag_frame_xx * x2526 + r_j15_lag_frame_yx * x2527
-        + r_j15_lag_frame_zx * x2528))) + sl_j15_flap_x * x2529 + sl_j15_flap_y * x2530
-        + sl_j15_flap_z * x2531;
-    let x2548 = r_seg_14_xz * x2526 + r_seg_14_yz * x2527 + r_seg_14_zz * x2528
-        + sl_j15_lag_x * x2529 + sl_j15_lag_y * x2530 + sl_j15_lag_z * x2531;
-    let x2549 = (-((r_j14_flap_frame_xy * x2526 + r_j14_flap_frame_yy * x2527
-        + r_j14_flap_frame_zy * x2528))) + sl_j14_pitch_x * x2529
-        + sl_j14_pitch_y * x2530 + sl_j14_pitch_z * x2531;
-    let x2550 = (-((r_j14_lag_frame_xx * x2526 + r_j14_lag_frame_yx * x2527
-        + r_j14_lag_frame_zx * x2528))) + sl_j14_flap_x * x2529 + sl_j14_flap_y * x2530
-        + sl_j14_flap_z * x2531;
-    let x2551 = r_seg_13_xz * x2526 + r_seg_13_yz * x2527 + r_seg_13_zz * x2528
-        + sl_j14_lag_x * x2529 + sl_j14_lag_y * x2530 + sl_j14_lag_z * x2531;
-    let x2552 = (-((r_j13_flap_frame_xy * x2526 + r_j13_flap_frame_yy * x2527
-        + r_j13_flap_frame_zy * x2528))) + sl_j13_pitch_x * x2529
-        + sl_j13_pitch_y * x2530 + sl_j13_pitch_z * x2531;
-    let x2553 = (-((r_j13_lag_frame_xx * x2526 + r_j13_lag_frame_yx * x2527
-        + r_j13_lag_frame_zx * x2528))) + sl_j13_flap_x * x2529 + sl_j13_flap_y * x2530
-        + sl_j13_flap_z * x2531;
-    let x2554 = r_seg_12_xz * x2526 + r_seg_12_yz * x2527 + r_seg_12_zz * x2528
-        + sl_j13_lag_x * x2529 + sl_j13_lag_y * x2530 + sl_j13_lag_z * x2531;
-    let x2555 = (-((r_j12_flap_frame_xy * x2526 + r_j12_flap_frame_yy * x2527
-        + r_j12_flap_frame_zy * x2528))) + sl_j12_pitch_x * x2529
-        + sl_j12_pitch_y * x2530 + sl_j12_pitch_z * x2531;
-    let x2556 = (-((r_j12_lag_frame_xx * x2526 + r_j12_lag_frame_yx * x2527
-        + r_j12_lag_frame_zx * x2528))) + sl_j12_flap_x * x2529 + sl_j12_flap_y * x2530
-        + sl_j12_flap_z * x2531;
-    let x2557 = r_seg_11_xz * x2526 + r_seg_11_yz * x2527 + r_seg_11_zz * x2528
-        + sl_j12_lag_x * x2529 + sl_j12_lag_y * x2530 + sl_j12_lag_z * x2531;
-    let x2558 = (-((r_j11_flap_frame_xy * x2526 + r_j11_flap_frame_yy * x2527
-        + r_j11_flap_frame_zy * x2528))) + sl_j11_pitch_x * x2529
-        + sl_j11_pitch_y * x2530 + sl_j11_pitch_z * x2531;
-    let x2559 = (-((r_j11_lag_frame_xx * x2526 + r_j11_lag_frame_yx * x2527
-        + r_j11_lag_frame_zx * x2528))) + sl_j11_flap_x * x2529 + sl_j11_flap_y * x2530
-        + sl_j11_flap_z * x2531;
-    let x2560 = r_seg_10_xz * x2526 + r_seg_10_yz * x2527 + r_seg_10_zz * x2528
-        + sl_j11_lag_x * x2529 + sl_j11_lag_y * x2530 + sl_j11_lag_z * x2531;
-    let x2561 = (-((r_j10_flap_frame_xy * x2526 + r_j10_flap_frame_yy * x2527
-        + r_j10_flap_frame_zy * x2528))) + sl_j10_pitch_x * x2529
-        + sl_j10_pitch_y * x2530 + sl_j10_pitch_z * x2531;
-    let x2562 = (-((r_j10_lag_frame_xx * x2526 + r_j10_lag_frame_yx * x2527
-        + r_j10_lag_frame_zx * x2528))) + sl_j10_flap_x * x2529 + sl_j10_flap_y * x2530
-        + sl_j10_flap_z * x2531;
-    let x2563 = r_seg_9_xz * x2526 + r_seg_9_yz * x2527 + r_seg_9_zz * x2528
-        + sl_j10_lag_x * x2529 + sl_j10_lag_y * x2530 + sl_j10_lag_z * x2531;
-    let x2564 = (-((r_j9_flap_frame_xy * x2526 + r_j9_flap_frame_yy * x2527
-        + r_j9_flap_frame_zy * x2528))) + sl_j9_pitch_x * x2529 + sl_j9_pitch_y * x2530
-        + sl_j9_pitch_z * x2531;
-    let x2565 = (-((r_j9_lag_frame_xx * x2526 + r_j9_lag_frame_yx * x2527
-        + r_j9_lag_frame_zx * x2528))) + sl_j9_flap_x * x2529 + sl_j9_flap_y * x2530
-        + sl_j9_flap_z * x2531;
-    let x2566 = r_seg_8_xz * x2526 + r_seg_8_yz * x2527 + r_seg_8_zz * x2528
-        + sl_j9_lag_x * x2529 + sl_j9_lag_y * x2530 + sl_j9_lag_z * x2531;
-    let x2567 = (-((r_j8_flap_frame_xy * x2526 + r_j8_flap_frame_yy * x2527
-        + r_j8_flap_frame_zy * x2528))) + sl_j8_pitch_x * x2529 + sl_j8_pitch_y * x2530
-        + sl_j8_pitch_z * x2531;
-    let x2568 = (-((r_j8_lag_frame_xx * x2526 + r_j8_lag_frame_yx * x2527
-        + r_j8_lag_frame_zx * x2528))) + sl_j8_flap_x * x2529 + sl_j8_flap_y * x2530
-        + sl_j8_flap_z * x2531;
-    let x2569 = r_seg_7_xz * x2526 + r_seg_7_yz * x2527 + r_seg_7_zz * x2528
-        + sl_j8_lag_x * x2529 + sl_j8_lag_y * x2530 + sl_j8_lag_z * x2531;
-    let x2570 = (-((r_j7_flap_frame_xy * x2526 + r_j7_flap_frame_yy * x2527
-        + r_j7_flap_frame_zy * x2528))) + sl_j7_pitch_x * x2529 + sl_j7_pitch_y * x2530
-        + sl_j7_pitch_z * x2531;
-    let x2571 = (-((r_j7_lag_frame_xx * x2526 + r_j7_lag_frame_yx * x2527
-        + r_j7_lag_frame_zx * x2528))) + sl_j7_flap_x * x2529 + sl_j7_flap_y * x2530
-        + sl_j7_flap_z * x2531;
-    let x2572 = r_seg_6_xz * x2526 + r_seg_6_yz * x2527 + r_seg_6_zz * x2528
-        + sl_j7_lag_x * x2529 + sl_j7_lag_y * x2530 + sl_j7_lag_z * x2531;
-    let x2573 = (-((r_j6_flap_frame_xy * x2526 + r_j6_flap_frame_yy * x2527
-        + r_j6_flap_frame_zy * x2528))) + sl_j6_pitch_x * x2529 + sl_j6_pitch_y * x2530
-        + sl_j6_pitch_z * x2531;
-    let x2574 = (-((r_j6_lag_frame_xx * x2526 + r_j6_lag_frame_yx * x2527
-        + r_j6_lag_frame_zx * x2528))) + sl_j6_flap_x * x2529 + sl_j6_flap_y * x2530
-        + sl_j6_flap_z * x2531;
-    let x2575 = r_seg_5_xz * x2526 + r_seg_5_yz * x2527 + r_seg_5_zz * x2528
-        + sl_j6_lag_x * x2529 + sl_j6_lag_y * x2530 + sl_j6_lag_z * x2531;
-    let x2576 = (-((r_j5_flap_frame_xy * x2526 + r_j5_flap_frame_yy * x2527
-        + r_j5_flap_frame_zy * x2528))) + sl_j5_pitch_x * x2529 + sl_j5_pitch_y * x2530
-        + sl_j5_pitch_z * x2531;
-    let x2577 = (-((r_j5_lag_frame_xx * x2526 + r_j5_lag_frame_yx * x2527
-        + r_j5_lag_frame_zx * x2528))) + sl_j5_flap_x * x2529 + sl_j5_flap_y * x2530
-        + sl_j5_flap_z * x2531;
-    let x2578 = r_seg_4_xz * x2526 + r_seg_4_yz * x2527 + r_seg_4_zz * x2528
-        + sl_j5_lag_x * x2529 + sl_j5_lag_y * x2530 + sl_j5_lag_z * x2531;
-    let x2579 = (-((r_j4_flap_frame_xy * x2526 + r_j4_flap_frame_yy * x2527
-        + r_j4_flap_frame_zy * x2528))) + sl_j4_pitch_x * x2529 + sl_j4_pitch_y * x2530
-        + sl_j4_pitch_z * x2531;
-    let x2580 = (-((r_j4_lag_frame_xx * x2526 + r_j4_lag_frame_yx * x2527
-        + r_j4_lag_frame_zx * x2528))) + sl_j4_flap_x * x2529 + sl_j4_flap_y * x2530
-        + sl_j4_flap_z * x2531;
-    let x2581 = r_seg_3_xz * x2526 + r_seg_3_yz * x2527 + r_seg_3_zz * x2528
-        + sl_j4_lag_x * x2529 + sl_j4_lag_y * x2530 + sl_j4_lag_z * x2531;
-    let x2582 = (-((r_j3_flap_frame_xy * x2526 + r_j3_flap_frame_yy * x2527
-        + r_j3_flap_frame_zy * x2528))) + sl_j3_pitch_x * x2529 + sl_j3_pitch_y * x2530
-        + sl_j3_pitch_z * x2531;
-    let x2583 = (-((r_j3_lag_frame_xx * x2526 + r_j3_lag_frame_yx * x2527
-        + r_j3_lag_frame_zx * x2528))) + sl_j3_flap_x * x2529 + sl_j3_flap_y * x2530
-        + sl_j3_flap_z * x2531;
-    let x2584 = r_seg_2_xz * x2526 + r_seg_2_yz * x2527 + r_seg_2_zz * x2528
-        + sl_j3_lag_x * x2529 + sl_j3_lag_y * x2530 + sl_j3_lag_z * x2531;
-    let x2585 = (-((r_j2_flap_frame_xy * x2526 + r_j2_flap_frame_yy * x2527
-        + r_j2_flap_frame_zy * x2528))) + sl_j2_pitch_x * x2529 + sl_j2_pitch_y * x2530
-        + sl_j2_pitch_z * x2531;
-    let x2586 = (-((r_j2_lag_frame_xx * x2526 + r_j2_lag_frame_yx * x2527
-        + r_j2_lag_frame_zx * x2528))) + sl_j2_flap_x * x2529 + sl_j2_flap_y * x2530
-        + sl_j2_flap_z * x2531;
-    let x2587 = r_seg_1_xz * x2526 + r_seg_1_yz * x2527 + r_seg_1_zz * x2528
-        + sl_j2_lag_x * x2529 + sl_j2_lag_y * x2530 + sl_j2_lag_z * x2531;
-    let x2588 = (-((r_j1_flap_frame_xy * x2526 + r_j1_flap_frame_yy * x2527
-        + r_j1_flap_frame_zy * x2528))) + sl_j1_pitch_x * x2529 + sl_j1_pitch_z * x2531;
-    let x2589 = (-((cos_zeta_1 * x2526 + sin_zeta_1 * x2527))) + sl_j1_flap_z * x2531;
-    let x2590 = x2528 + (-(a * x2529));
-    let x2591 = k29 - k28 - k27;
-    let x2592 = 20.0 * theta_1 * x2591 - 10.0 * zeta_1 * beta_1 * k27;
-    let x2593 = 4.0 * k28;
-    let x2594 = theta_1 * theta_1;
-    let x2595 = 4.0 * k29;
-    let x2596 = 4.0 * k27;
-    let x2597 = 10.0 * theta_2 * x2591 - 5.0 * zeta_2 * beta_2 * k27;
-    let x2598 = theta_2 * theta_2;
-    let x2599 = 10.0 * theta_3 * x2591 - 5.0 * zeta_3 * beta_3 * k27;
-    let x2600 = theta_3 * theta_3;
-    let x2601 = 10.0 * theta_4 * x2591 - 5.0 * zeta_4 * beta_4 * k27;
-    let x2602 = theta_4 * theta_4;
-    let x2603 = 10.0 * theta_5 * x2591 - 5.0 * zeta_5 * beta_5 * k27;
-    let x2604 = theta_5 * theta_5;
-    let x2605 = 10.0 * theta_6 * x2591 - 5.0 * zeta_6 * beta_6 * k27;
-    let x2606 = theta_6 * theta_6;
-    let x2607 = 10.0 * theta_7 * x2591 - 5.0 * zeta_7 * beta_7 * k27;
-    let x2608 = theta_7 * theta_7;
-    let x2609 = 10.0 * theta_8 * x2591 - 5.0 * zeta_8 * beta_8 * k27;
-    let x2610 = theta_8 * theta_8;
-    let x2611 = 10.0 * theta_9 * x2591 - 5.0 * zeta_9 * beta_9 * k27;
-    let x2612 = theta_9 * theta_9;
-    let x2613 = 10.0 * theta_10 * x2591 - 5.0 * zeta_10 * beta_10 * k27;
-    let x2614 = theta_10 * theta_10;
-    let x2615 = 10.0 * theta_11 * x2591 - 5.0 * zeta_11 * beta_11 * k27;
-    let x2616 = theta_11 * theta_11;
-    let x2617 = 10.0 * theta_12 * x2591 - 5.0 * zeta_12 * beta_12 * k27;
-    let x2618 = theta_12 * theta_12;
-    let x2619 = 10.0 * theta_13 * x2591 - 5.0 * zeta_13 * beta_13 * k27;
-    let x2620 = theta_13 * theta_13;
-    let x2621 = 10.0 * theta_14 * x2591 - 5.0 * zeta_14 * beta_14 * k27;
-    let x2622 = theta_14 * theta_14;
-    let x2623 = 10.0 * theta_15 * x2591 - 5.0 * zeta_15 * beta_15 * k27;
-    let x2624 = theta_15 * theta_15;
-    let x2625 = 10.0 * theta_16 * x2591 - 5.0 * zeta_16 * beta_16 * k27;
-    let x2626 = theta_16 * theta_16;
-    let x2627 = 10.0 * theta_17 * x2591 - 5.0 * zeta_17 * beta_17 * k27;
-    let x2628 = theta_17 * theta_17;
-    let x2629 = 10.0 * theta_18 * x2591 - 5.0 * zeta_18 * beta_18 * k27;
-    let x2630 = theta_18 * theta_18;
-    let x2631 = 10.0 * theta_19 * x2591 - 5.0 * zeta_19 * beta_19 * k27;
-    let x2632 = theta_19 * theta_19;
-    let x2633 = 10.0 * theta_20 * x2591 - 5.0 * zeta_20 * beta_20 * k27;
-    let x2634 = theta_20 * theta_20;
+    let x349 = r_seg_1_xx * x4 + r_j1_flap_frame_xy * x5 + r_seg_1_xz * x6 + x10 + x11
+        + x343;
+    let x350 = r_seg_1_yx * x7 + r_j1_flap_frame_yy * x8 + r_seg_1_yz * x9 + x11 + x12
+        + x344;
+    let x351 = r_seg_1_zx * 0.000010416666666666666 * r_seg_1_zx * k3
+        + r_j1_flap_frame_zy * 0.05 * r_j1_flap_frame_zy * k4
+        + r_seg_1_zz * r_seg_1_zz * k5 + x10 + x12 + x345;
+    let x352 = r_seg_1_yx * x4 + r_j1_flap_frame_yy * x5 + r_seg_1_yz * x6
+        - x3 * h_seg_1_x + x346;
+    let x353 = r_seg_1_zx * x4 + r_j1_flap_frame_zy * x5 + r_seg_1_zz * x6
+        - x2 * h_seg_1_x + x347;
+    let x354 = r_seg_1_zx * x7 + r_j1_flap_frame_zy * x8 + r_seg_1_zz * x9
+        - x2 * h_seg_1_y + x348;
     {
-        let mut m_ = SMatrix::<f64, N, N>::zeros();
-        let mut f_ = SVector::<f64, N>::zeros();
-        m_[(0, 0)] = x471 + a * hc_seg_1_y + (-(a * (k26 - hc_seg_1_y)));
-        m_[(1, 0)] = x475;
-        m_[(2, 0)] = x482;
-        m_[(3, 0)] = x490;
-        m_[(4, 0)] = x500;
-        m_[(5, 0)] = x511;
-        m_[(6, 0)] = x523;
-        m_[(7, 0)] = x536;
-        m_[(8, 0)] = x550;
-        m_[(9, 0)] = x565;
-        m_[(10, 0)] = x581;
-        m_[(11, 0)] = x598;
-        m_[(12, 0)] = x616;
-        m_[(13, 0)] = x635;
-        m_[(14, 0)] = x655;
-        m_[(15, 0)] = x676;
-        m_[(16, 0)] = x698;
-        m_[(17, 0)] = x721;
-        m_[(18, 0)] = x745;
-        m_[(19, 0)] = x770;
-        m_[(20, 0)] = x796;
-        m_[(21, 0)] = x823;
-        m_[(22, 0)] = x851;
-        m_[(23, 0)] = x880;
-        m_[(24, 0)] = x910;
-        m_[(25, 0)] = x941;
-        m_[(26, 0)] = x973;
-        m_[(27, 0)] = x1006;
-        m_[(28, 0)] = x1040;
-        m_[(29, 0)] = x1075;
-        m_[(30, 0)] = x1111;
-        m_[(31, 0)] = x1148;
-        m_[(32, 0)] = x1186;
-        m_[(33, 0)] = x1225;
-        m_[(34, 0)] = x1265;
-        m_[(35, 0)] = x1306;
-        m_[(36, 0)] = x1348;
-        m_[(37, 0)] = x1391;
-        m_[(38, 0)] = x1435;
-        m_[(39, 0)] = x1480;
-        m_[(40, 0)] = x1526;
-        m_[(41, 0)] = x1573;
-        m_[(42, 0)] = x1621;
-        m_[(43, 0)] = x1670;
-        m_[(44, 0)] = x1720;
-        m_[(45, 0)] = x1771;
-        m_[(46, 0)] = x1823;
-        m_[(47, 0)] = x1876;
-        m_[(48, 0)] = x1930;
-        m_[(49, 0)] = x1985;
-        m_[(50, 0)] = x2041;
-        m_[(51, 0)] = x2098;
-        m_[(52, 0)] = x2156;
-        m_[(53, 0)] = x2215;
-        m_[(54, 0)] = x2275;
-        m_[(55, 0)] = x2336;
-        m_[(56, 0)] = x2398;
-        m_[(57, 0)] = x2461;
-        m_[(58, 0)] = x2525;
-        m_[(59, 0)] = x2590;
-        m_[(0, 1)] = x475;
-        m_[(1, 1)] = (-((cos_zeta_1
-            * ((-((cos_zeta_1 * x469 + sin_zeta_1 * x472))) + sl_j1_flap_z * hc_seg_1_y)
-            + sin_zeta_1
-                * ((-((cos_zeta_1 * x472 + sin_zeta_1 * x470)))
-                    + (-(sl_j1_flap_z * hc_seg_1_x))))))
-            + sl_j1_flap_z
-                * (sl_j1_flap_z * k25 + sin_zeta_1 * hc_seg_1_x
-                    - cos_zeta_1 * hc_seg_1_y);
-        m_[(2, 1)] = x481;
-        m_[(3, 1)] = x489;
-        m_[(4, 1)] = x499;
-        m_[(5, 1)] = x510;
-        m_[(6, 1)] = x522;
-        m_[(7, 1)] = x535;
-        m_[(8, 1)] = x549;
-        m_[(9, 1)] = x564;
-        m_[(10, 1)] = x580;
-        m_[(11, 1)] = x597;
-        m_[(12, 1)] = x615;
-        m_[(13, 1)] = x634;
-        m_[(14, 1)] = x654;
-        m_[(15, 1)] = x675;
-        m_[(16, 1)] = x697;
-        m_[(17, 1)] = x720;
-        m_[(18, 1)] = x744;
-        m_[(19, 1)] = x769;
-        m_[(20, 1)] = x795;
-        m_[(21, 1)] = x822;
-        m_[(22, 1)] = x850;
-        m_[(23, 1)] = x879;
-        m_[(24, 1)] = x909;
-        m_[(25, 1)] = x940;
-        m_[(26, 1)] = x972;
-        m_[(27, 1)] = x1005;
-        m_[(28, 1)] = x1039;
-        m_[(29, 1)] = x1074;
-        m_[(30, 1)] = x1110;
-        m_[(31, 1)] = x1147;
-        m_[(32, 1)] = x1185;
-        m_[(33, 1)] = x1224;
-        m_[(34, 1)] = x1264;
-        m_[(35, 1)] = x1305;
-        m_[(36, 1)] = x1347;
-        m_[(37, 1)] = x1390;
-        m_[(38, 1)] = x1434;
-        m_[(39, 1)] = x1479;
-        m_[(40, 1)] = x1525;
-        m_[(41, 1)] = x1572;
-        m_[(42, 1)] = x1620;
-        m_[(43, 1)] = x1669;
-        m_[(44, 1)] = x1719;
-        m_[(45, 1)] = x1770;
-        m_[(46, 1)] = x1822;
-        m_[(47, 1)] = x1875;
-        m_[(48, 1)] = x1929;
-        m_[(49, 1)] = x1984;
-        m_[(50, 1)] = x2040;
-        m_[(51, 1)] = x2097;
-        m_[(52, 1)] = x2155;
-        m_[(53, 1)] = x2214;
-        m_[(54, 1)] = x2274;
-        m_[(55, 1)] = x2335;
-        m_[(56, 1)] = x2397;
-        m_[(57, 1)] = x2460;
-        m_[(58, 1)] = x2524;
-        m_[(59, 1)] = x2589;
-        m_[(0, 2)] = x482;
-        m_[(1, 2)] = x481;
-        m_[(2, 2)] = (-((r_j1_flap_frame_xy * x476 + r_j1_flap_frame_yy * x477
-            + r_j1_flap_frame_zy * x478))) + sl_j1_pitch_x * x479 + sl_j1_pitch_z * x480;
-        m_[(3, 2)] = x488;
-        m_[(4, 2)] = x498;
-        m_[(5, 2)] = x509;
-        m_[(6, 2)] = x521;
-        m_[(7, 2)] = x534;
-        m_[(8, 2)] = x548;
-        m_[(9, 2)] = x563;
-        m_[(10, 2)] = x579;
-        m_[(11, 2)] = x596;
-        m_[(12, 2)] = x614;
-        m_[(13, 2)] = x633;
-        m_[(14, 2)] = x653;
-        m_[(15, 2)] = x674;
-        m_[(16, 2)] = x696;
-        m_[(17, 2)] = x719;
-        m_[(18, 2)] = x743;
-        m_[(19, 2)] = x768;
-        m_[(20, 2)] = x794;
-        m_[(21, 2)] = x821;
-        m_[(22, 2)] = x849;
-        m_[(23, 2)] = x878;
-        m_[(24, 2)] = x908;
-        m_[(25, 2)] = x939;
-        m_[(26, 2)] = x971;
-        m_[(27, 2)] = x1004;
-        m_[(28, 2)] = x1038;
-        m_[(29, 2)] = x1073;
-        m_[(30, 2)] = x1109;
-        m_[(31, 2)] = x1146;
-        m_[(32, 2)] = x1184;
-        m_[(33, 2)] = x1223;
-        m_[(34, 2)] = x1263;
-        m_[(35, 2)] = x1304;
-        m_[(36, 2)] = x1346;
-        m_[(37, 2)] = x1389;
-        m_[(38, 2)] = x1433;
-        m_[(39, 2)] = x1478;
-        m_[(40, 2)] = x1524;
-        m_[(41, 2)] = x1571;
-        m_[(42, 2)] = x1619;
-        m_[(43, 2)] = x1668;
-        m_[(44, 2)] = x1718;
-        m_[(45, 2)] = x1769;
-        m_[(46, 2)] = x1821;
-        m_[(47, 2)] = x1874;
-        m_[(48, 2)] = x1928;
-        m_[(49, 2)] = x1983;
-        m_[(50, 2)] = x2039;
-        m_[(51, 2)] = x2096;
-        m_[(52, 2)] = x2154;
-        m_[(53, 2)] = x2213;
-        m_[(54, 2)] = x2273;
-        m_[(55, 2)] = x2334;
-        m_[(56, 2)] = x2396;
-        m_[(57, 2)] = x2459;
-        m_[(58, 2)] = x2523;
-        m_[(59, 2)] = x2588;
-        m_[(0, 3)] = x490;
-        m_[(1, 3)] = x489;
-        m_[(2, 3)] = x488;
-        m_[(3, 3)] = r_seg_1_xz * x483 + r_seg_1_yz * x484 + r_seg_1_zz * x485
-            + sl_j2_lag_x * x486
-            + sl_j2_lag_y
-                * (sl_j2_lag_y * k24 + r_seg_1_zz * hc_seg_2_x - r_seg_1_xz * hc_seg_2_z)
-            + sl_j2_lag_z * x487;
-        m_[(4, 3)] = x497;
-        m_[(5, 3)] = x508;
-        m_[(6, 3)] = x520;
-        m_[(7, 3)] = x533;
-        m_[(8, 3)] = x547;
-        m_[(9, 3)] = x562;
-        m_[(10, 3)] = x578;
-        m_[(11, 3)] = x595;
-        m_[(12, 3)] = x613;
-        m_[(13, 3)] = x632;
-        m_[(14, 3)] = x652;
-        m_[(15, 3)] = x673;
-        m_[(16, 3)] = x695;
-        m_[(17, 3)] = x718;
-        m_[(18, 3)] = x742;
-        m_[(19, 3)] = x767;
-        m_[(20, 3)] = x793;
-        m_[(21, 3)] = x820;
-        m_[(22, 3)] = x848;
-        m_[(23, 3)] = x877;
-        m_[(24, 3)] = x907;
-        m_[(25, 3)] = x938;
-        m_[(26, 3)] = x970;
-        m_[(27, 3)] = x1003;
-        m_[(28, 3)] = x1037;
-        m_[(29, 3)] = x1072;
-        m_[(30, 3)] = x1108;
-        m_[(31, 3)] = x1145;
-        m_[(32, 3)] = x1183;
-        m_[(33, 3)] = x1222;
-        m_[(34, 3)] = x1262;
-        m_[(35, 3)] = x1303;
-        m_[(36, 3)] = x1345;
-        m_[(37, 3)] = x1388;
-        m_[(38, 3)] = x1432;
-        m_[(39, 3)] = x1477;
-        m_[(40, 3)] = x1523;
-        m_[(41, 3)] = x1570;
-        m_[(42, 3)] = x1618;
-        m_[(43, 3)] = x1667;
-        m_[(44, 3)] = x1717;
-        m_[(45, 3)] = x1768;
-        m_[(46, 3)] = x1820;
-        m_[(47, 3)] = x1873;
-        m_[(48, 3)] = x1927;
-        m_[(49, 3)] = x1982;
-        m_[(50, 3)] = x2038;
-        m_[(51, 3)] = x2095;
-        m_[(52, 3)] = x2153;
-        m_[(53, 3)] = x2212;
-        m_[(54, 3)] = x2272;
-        m_[(55, 3)] = x2333;
-        m_[(56, 3)] = x2395;
-        m_[(57, 3)] = x2458;
-        m_[(58, 3)] = x2522;
-        m_[(59, 3)] = x2587;
-        m_[(0, 4)] = x500;
-        m_[(1, 4)] = x499;
-        m_[(2, 4)] = x498;
-        m_[(3, 4)] = x497;
-        m_[(4, 4)] = (-((r_j2_lag_frame_xx * x491 + r_j2_lag_frame_yx * x492
-            + r_j2_lag_frame_zx * x493))) + sl_j2_flap_x * x494 + sl_j2_flap_y * x495
-            + sl_j2_flap_z * x496;
-        m_[(5, 4)] = x507;
-        m_[(6, 4)] = x519;
-        m_[(7, 4)] = x532;
-        m_[(8, 4)] = x546;
-        m_[(9, 4)] = x561;
-        m_[(10, 4)] = x577;
-        m_[(11, 4)] = x594;
-        m_[(12, 4)] = x612;
-        m_[(13, 4)] = x631;
-        m_[(14, 4)] = x651;
-        m_[(15, 4)] = x672;
-        m_[(16, 4)] = x694;
-        m_[(17, 4)] = x717;
-        m_[(18, 4)] = x741;
-        m_[(19, 4)] = x766;
-        m_[(20, 4)] = x792;
-        m_[(21, 4)] = x819;
-        m_[(22, 4)] = x847;
-        m_[(23, 4)] = x876;
-        m_[(24, 4)] = x906;
-        m_[(25, 4)] = x937;
-        m_[(26, 4)] = x969;
-        m_[(27, 4)] = x1002;
-        m_[(28, 4)] = x1036;
-        m_[(29, 4)] = x1071;
-        m_[(30, 4)] = x1107;
-        m_[(31, 4)] = x1144;
-        m_[(32, 4)] = x1182;
-        m_[(33, 4)] = x1221;
-        m_[(34, 4)] = x1261;
-        m_[(35, 4)] = x1302;
-        m_[(36, 4)] = x1344;
-        m_[(37, 4)] = x1387;
-        m_[(38, 4)] = x1431;
-        m_[(39, 4)] = x1476;
-        m_[(40, 4)] = x1522;
-        m_[(41, 4)] = x1569;
-        m_[(42, 4)] = x1617;
-        m_[(43, 4)] = x1666;
-        m_[(44, 4)] = x1716;
-        m_[(45, 4)] = x1767;
-        m_[(46, 4)] = x1819;
-        m_[(47, 4)] = x1872;
-        m_[(48, 4)] = x1926;
-        m_[(49, 4)] = x1981;
-        m_[(50, 4)] = x2037;
-        m_[(51, 4)] = x2094;
-        m_[(52, 4)] = x2152;
-        m_[(53, 4)] = x2211;
-        m_[(54, 4)] = x2271;
-        m_[(55, 4)] = x2332;
-        m_[(56, 4)] = x2394;
-        m_[(57, 4)] = x2457;
-        m_[(58, 4)] = x2521;
-        m_[(59, 4)] = x2586;
-        m_[(0, 5)] = x511;
-        m_[(1, 5)] = x510;
-        m_[(2, 5)] = x509;
-        m_[(3, 5)] = x508;
-        m_[(4, 5)] = x507;
-        m_[(5, 5)] = (-((r_j2_flap_frame_xy * x501 + r_j2_flap_frame_yy * x502
-            + r_j2_flap_frame_zy * x503))) + sl_j2_pitch_x * x504 + sl_j2_pitch_y * x505
-            + sl_j2_pitch_z * x506;
-        m_[(6, 5)] = x518;
-        m_[(7, 5)] = x531;
-        m_[(8, 5)] = x545;
-        m_[(9, 5)] = x560;
-        m_[(10, 5)] = x576;
-        m_[(11, 5)] = x593;
-        m_[(12, 5)] = x611;
-        m_[(13, 5)] = x630;
-        m_[(14, 5)] = x650;
-        m_[(15, 5)] = x671;
-        m_[(16, 5)] = x693;
-        m_[(17, 5)] = x716;
-        m_[(18, 5)] = x740;
-        m_[(19, 5)] = x765;
-        m_[(20, 5)] = x791;
-        m_[(21, 5)] = x818;
-        m_[(22, 5)] = x846;
-        m_[(23, 5)] = x875;
-        m_[(24, 5)] = x905;
-        m_[(25, 5)] = x936;
-        m_[(26, 5)] = x968;
-        m_[(27, 5)] = x1001;
-        m_[(28, 5)] = x1035;
-        m_[(29, 5)] = x1070;
-        m_[(30, 5)] = x1106;
-        m_[(31, 5)] = x1143;
-        m_[(32, 5)] = x1181;
-        m_[(33, 5)] = x1220;
-        m_[(34, 5)] = x1260;
-        m_[(35, 5)] = x1301;
-        m_[(36, 5)] = x1343;
-        m_[(37, 5)] = x1386;
-        m_[(38, 5)] = x1430;
-        m_[(39, 5)] = x1475;
-        m_[(40, 5)] = x1521;
-        m_[(41, 5)] = x1568;
-        m_[(42, 5)] = x1616;
-        m_[(43, 5)] = x1665;
-        m_[(44, 5)] = x1715;
-        m_[(45, 5)] = x1766;
-        m_[(46, 5)] = x1818;
-        m_[(47, 5)] = x1871;
-        m_[(48, 5)] = x1925;
-        m_[(49, 5)] = x1980;
-        m_[(50, 5)] = x2036;
-        m_[(51, 5)] = x2093;
-        m_[(52, 5)] = x2151;
-        m_[(53, 5)] = x2210;
-        m_[(54, 5)] = x2270;
-        m_[(55, 5)] = x2331;
-        m_[(56, 5)] = x2393;
-        m_[(57, 5)] = x2456;
-        m_[(58, 5)] = x2520;
-        m_[(59, 5)] = x2585;
-        m_[(0, 6)] = x523;
-        m_[(1, 6)] = x522;
-        m_[(2, 6)] = x521;
-        m_[(3, 6)] = x520;
-        m_[(4, 6)] = x519;
-        m_[(5, 6)] = x518;
-        m_[(6, 6)] = r_seg_2_xz * x512 + r_seg_2_yz * x513 + r_seg_2_zz * x514
-            + sl_j3_lag_x * x515 + sl_j3_lag_y * x516 + sl_j3_lag_z * x517;
-        m_[(7, 6)] = x530;
-        m_[(8, 6)] = x544;
-        m_[(9, 6)] = x559;
-        m_[(10, 6)] = x575;
-        m_[(11, 6)] = x592;
-        m_[(12, 6)] = x610;
-        m_[(13, 6)] = x629;
-        m_[(14, 6)] = x649;
-        m_[(15, 6)] = x670;
-        m_[(16, 6)] = x692;
-        m_[(17, 6)] = x715;
-        m_[(18, 6)] = x739;
-        m_[(19, 6)] = x764;
-        m_[(20, 6)] = x790;
-        m_[(21, 6)] = x817;
-        m_[(22, 6)] = x845;
-        m_[(23, 6)] = x874;
-        m_[(24, 6)] = x904;
-        m_[(25, 6)] = x935;
-        m_[(26, 6)] = x967;
-        m_[(27, 6)] = x1000;
-        m_[(28, 6)] = x1034;
-        m_[(29, 6)] = x1069;
-        m_[(30, 6)] = x1105;
-        m_[(31, 6)] = x1142;
-        m_[(32, 6)] = x1180;
-        m_[(33, 6)] = x1219;
-        m_[(34, 6)] = x1259;
-        m_[(35, 6)] = x1300;
-        m_[(36, 6)] = x1342;
-        m_[(37, 6)] = x1385;
-        m_[(38, 6)] = x1429;
-        m_[(39, 6)] = x1474;
-        m_[(40, 6)] = x1520;
-        m_[(41, 6)] = x1567;
-        m_[(42, 6)] = x1615;
-        m_[(43, 6)] = x1664;
-        m_[(44, 6)] = x1714;
-        m_[(45, 6)] = x1765;
-        m_[(46, 6)] = x1817;
-        m_[(47, 6)] = x1870;
-        m_[(48, 6)] = x1924;
-        m_[(49, 6)] = x1979;
-        m_[(50, 6)] = x2035;
-        m_[(51, 6)] = x2092;
-        m_[(52, 6)] = x2150;
-        m_[(53, 6)] = x2209;
-        m_[(54, 6)] = x2269;
-        m_[(55, 6)] = x2330;
-        m_[(56, 6)] = x2392;
-        m_[(57, 6)] = x2455;
-        m_[(58, 6)] = x2519;
-        m_[(59, 6)] = x2584;
-        m_[(0, 7)] = x536;
-        m_[(1, 7)] = x535;
-        m_[(2, 7)] = x534;
-        m_[(3, 7)] = x533;
-        m_[(4, 7)] = x532;
-        m_[(5, 7)] = x531;
-        m_[(6, 7)] = x530;
-        m_[(7, 7)] = (-((r_j3_lag_frame_xx * x524 + r_j3_lag_frame_yx * x525
-            + r_j3_lag_frame_zx * x526))) + sl_j3_flap_x * x527 + sl_j3_flap_y * x528
-            + sl_j3_flap_z * x529;
-        m_[(8, 7)] = x543;
-        m_[(9, 7)] = x558;
-        m_[(10, 7)] = x574;
-        m_[(11, 7)] = x591;
-        m_[(12, 7)] = x609;
-        m_[(13, 7)] = x628;
-        m_[(14, 7)] = x648;
-        m_[(15, 7)] = x669;
-        m_[(16, 7)] = x691;
-        m_[(17, 7)] = x714;
-        m_[(18, 7)] = x738;
-        m_[(19, 7)] = x763;
-        m_[(20, 7)] = x789;
-        m_[(21, 7)] = x816;
-        m_[(22, 7)] = x844;
-        m_[(23, 7)] = x873;
-        m_[(24, 7)] = x903;
-        m_[(25, 7)] = x934;
-        m_[(26, 7)] = x966;
-        m_[(27, 7)] = x999;
-        m_[(28, 7)] = x1033;
-        m_[(29, 7)] = x1068;
-        m_[(30, 7)] = x1104;
-        m_[(31, 7)] = x1141;
-        m_[(32, 7)] = x1179;
-        m_[(33, 7)] = x1218;
-        m_[(34, 7)] = x1258;
-        m_[(35, 7)] = x1299;
-        m_[(36, 7)] = x1341;
-        m_[(37, 7)] = x1384;
-        m_[(38, 7)] = x1428;
-        m_[(39, 7)] = x1473;
-        m_[(40, 7)] = x1519;
-        m_[(41, 7)] = x1566;
-        m_[(42, 7)] = x1614;
-        m_[(43, 7)] = x1663;
-        m_[(44, 7)] = x1713;
-        m_[(45, 7)] = x1764;
-        m_[(46, 7)] = x1816;
-        m_[(47, 7)] = x1869;
-        m_[(48, 7)] = x1923;
-        m_[(49, 7)] = x1978;
-        m_[(50, 7)] = x2034;
-        m_[(51, 7)] = x2091;
-        m_[(52, 7)] = x2149;
-        m_[(53, 7)] = x2208;
-        m_[(54, 7)] = x2268;
-        m_[(55, 7)] = x2329;
-        m_[(56, 7)] = x2391;
-        m_[(57, 7)] = x2454;
-        m_[(58, 7)] = x2518;
-        m_[(59, 7)] = x2583;
-        m_[(0, 8)] = x550;
-        m_[(1, 8)] = x549;
-        m_[(2, 8)] = x548;
-        m_[(3, 8)] = x547;
-        m_[(4, 8)] = x546;
-        m_[(5, 8)] = x545;
-        m_[(6, 8)] = x544;
-        m_[(7, 8)] = x543;
-        m_[(8, 8)] = (-((r_j3_flap_frame_xy * x537 + r_j3_flap_frame_yy * x538
-            + r_j3_flap_frame_zy * x539))) + sl_j3_pitch_x * x540 + sl_j3_pitch_y * x541
-            + sl_j3_pitch_z * x542;
-        m_[(9, 8)] = x557;
-        m_[(10, 8)] = x573;
-        m_[(11, 8)] = x590;
-        m_[(12, 8)] = x608;
-        m_[(13, 8)] = x627;
-        m_[(14, 8)] = x647;
-        m_[(15, 8)] = x668;
-        m_[(16, 8)] = x690;
-        m_[(17, 8)] = x713;
-        m_[(18, 8)] = x737;
-        m_[(19, 8)] = x762;
-        m_[(20, 8)] = x788;
-        m_[(21, 8)] = x815;
-        m_[(22, 8)] = x843;
-        m_[(23, 8)] = x872;
-        m_[(24, 8)] = x902;
-        m_[(25, 8)] = x933;
-        m_[(26, 8)] = x965;
-        m_[(27, 8)] = x998;
-        m_[(28, 8)] = x1032;
-        m_[(29, 8)] = x1067;
-        m_[(30, 8)] = x1103;
-        m_[(31, 8)] = x1140;
-        m_[(32, 8)] = x1178;
-        m_[(33, 8)] = x1217;
-        m_[(34, 8)] = x1257;
-        m_[(35, 8)] = x1298;
-        m_[(36, 8)] = x1340;
-        m_[(37, 8)] = x1383;
-        m_[(38, 8)] = x1427;
-        m_[(39, 8)] = x1472;
-        m_[(40, 8)] = x1518;
-        m_[(41, 8)] = x1565;
-        m_[(42, 8)] = x1613;
-        m_[(43, 8)] = x1662;
-        m_[(44, 8)] = x1712;
-        m_[(45, 8)] = x1763;
-        m_[(46, 8)] = x1815;
-        m_[(47, 8)] = x1868;
-        m_[(48, 8)] = x1922;
-        m_[(49, 8)] = x1977;
-        m_[(50, 8)] = x2033;
-        m_[(51, 8)] = x2090;
-        m_[(52, 8)] = x2148;
-        m_[(53, 8)] = x2207;
-        m_[(54, 8)] = x2267;
-        m_[(55, 8)] = x2328;
-        m_[(56, 8)] = x2390;
-        m_[(57, 8)] = x2453;
-        m_[(58, 8)] = x2517;
-        m_[(59, 8)] = x2582;
-        m_[(0, 9)] = x565;
-        m_[(1, 9)] = x564;
-        m_[(2, 9)] = x563;
-        m_[(3, 9)] = x562;
-        m_[(4, 9)] = x561;
-        m_[(5, 9)] = x560;
-        m_[(6, 9)] = x559;
-        m_[(7, 9)] = x558;
-        m_[(8, 9)] = x557;
-        m_[(9, 9)] = r_seg_3_xz * x551 + r_seg_3_yz * x552 + r_seg_3_zz * x553
-            + sl_j4_lag_x * x554 + sl_j4_lag_y * x555 + sl_j4_lag_z * x556;
-        m_[(10, 9)] = x572;
-        m_[(11, 9)] = x589;
-        m_[(12, 9)] = x607;
-        m_[(13, 9)] = x626;
-        m_[(14, 9)] = x646;
-        m_[(15, 9)] = x667;
-        m_[(16, 9)] = x689;
-        m_[(17, 9)] = x712;
-        m_[(18, 9)] = x736;
-        m_[(19, 9)] = x761;
-        m_[(20, 9)] = x787;
-        m_[(21, 9)] = x814;
-        m_[(22, 9)] = x842;
-        m_[(23, 9)] = x871;
-        m_[(24, 9)] = x901;
-        m_[(25, 9)] = x932;
-        m_[(26, 9)] = x964;
-        m_[(27, 9)] = x997;
-        m_[(28, 9)] = x1031;
-        m_[(29, 9)] = x1066;
-        m_[(30, 9)] = x1102;
-        m_[(31, 9)] = x1139;
-        m_[(32, 9)] = x1177;
-        m_[(33, 9)] = x1216;
-        m_[(34, 9)] = x1256;
-        m_[(35, 9)] = x1297;
-        m_[(36, 9)] = x1339;
-        m_[(37, 9)] = x1382;
-        m_[(38, 9)] = x1426;
-        m_[(39, 9)] = x1471;
-        m_[(40, 9)] = x1517;
-        m_[(41, 9)] = x1564;
-        m_[(42, 9)] = x1612;
-        m_[(43, 9)] = x1661;
-        m_[(44, 9)] = x1711;
-        m_[(45, 9)] = x1762;
-        m_[(46, 9)] = x1814;
-        m_[(47, 9)] = x1867;
-        m_[(48, 9)] = x1921;
-        m_[(49, 9)] = x1976;
-        m_[(50, 9)] = x2032;
-        m_[(51, 9)] = x2089;
-        m_[(52, 9)] = x2147;
-        m_[(53, 9)] = x2206;
-        m_[(54, 9)] = x2266;
-        m_[(55, 9)] = x2327;
-        m_[(56, 9)] = x2389;
-        m_[(57, 9)] = x2452;
-        m_[(58, 9)] = x2516;
-        m_[(59, 9)] = x2581;
-        m_[(0, 10)] = x581;
-        m_[(1, 10)] = x580;
-        m_[(2, 10)] = x579;
-        m_[(3, 10)] = x578;
-        m_[(4, 10)] = x577;
-        m_[(5, 10)] = x576;
-        m_[(6, 10)] = x575;
-        m_[(7, 10)] = x574;
-        m_[(8, 10)] = x573;
-        m_[(9, 10)] = x572;
-        m_[(10, 10)] = (-((r_j4_lag_frame_xx * x566 + r_j4_lag_frame_yx * x567
-            + r_j4_lag_frame_zx * x568))) + sl_j4_flap_x * x569 + sl_j4_flap_y * x570
-            + sl_j4_flap_z * x571;
-        m_[(11, 10)] = x588;
-        m_[(12, 10)] = x606;
-        m_[(13, 10)] = x625;
-        m_[(14, 10)] = x645;
-        m_[(15, 10)] = x666;
-        m_[(16, 10)] = x688;
-        m_[(17, 10)] = x711;
-        m_[(18, 10)] = x735;
-        m_[(19, 10)] = x760;
-        m_[(20, 10)] = x786;
-        m_[(21, 10)] = x813;
-        m_[(22, 10)] = x841;
-        m_[(23, 10)] = x870;
-        m_[(24, 10)] = x900;
-        m_[(25, 10)] = x931;
-        m_[(26, 10)] = x963;
-        m_[(27, 10)] = x996;
-        m_[(28, 10)] = x1030;
-        m_[(29, 10)] = x1065;
-        m_[(30, 10)] = x1101;
-        m_[(31, 10)] = x1138;
-        m_[(32, 10)] = x1176;
-        m_[(33, 10)] = x1215;
-        m_[(34, 10)] = x1255;
-        m_[(35, 10)] = x1296;
-        m_[(36, 10)] = x1338;
-        m_[(37, 10)] = x1381;
-        m_[(38, 10)] = x1425;
-        m_[(39, 10)] = x1470;
-        m_[(40, 10)] = x1516;
-        m_[(41, 10)] = x1563;
-        m_[(42, 10)] = x1611;
-        m_[(43, 10)] = x1660;
-        m_[(44, 10)] = x1710;
-        m_[(45, 10)] = x1761;
-        m_[(46, 10)] = x1813;
-        m_[(47, 10)] = x1866;
-        m_[(48, 10)] = x1920;
-        m_[(49, 10)] = x1975;
-        m_[(50, 10)] = x2031;
-        m_[(51, 10)] = x2088;
-        m_[(52, 10)] = x2146;
-        m_[(53, 10)] = x2205;
-        m_[(54, 10)] = x2265;
-        m_[(55, 10)] = x2326;
-        m_[(56, 10)] = x2388;
-        m_[(57, 10)] = x2451;
-        m_[(58, 10)] = x2515;
-        m_[(59, 10)] = x2580;
-        m_[(0, 11)] = x598;
-        m_[(1, 11)] = x597;
-        m_[(2, 11)] = x596;
-        m_[(3, 11)] = x595;
-        m_[(4, 11)] = x594;
-        m_[(5, 11)] = x593;
-        m_[(6, 11)] = x592;
-        m_[(7, 11)] = x591;
-        m_[(8, 11)] = x590;
-        m_[(9, 11)] = x589;
-        m_[(10, 11)] = x588;
-        m_[(11, 11)] = (-((r_j4_flap_frame_xy * x582 + r_j4_flap_frame_yy * x583
-            + r_j4_flap_frame_zy * x584))) + sl_j4_pitch_x * x585 + sl_j4_pitch_y * x586
-            + sl_j4_pitch_z * x587;
-        m_[(12, 11)] = x605;
-        m_[(13, 11)] = x624;
-        m_[(14, 11)] = x644;
-        m_[(15, 11)] = x665;
-        m_[(16, 11)] = x687;
-        m_[(17, 11)] = x710;
-        m_[(18, 11)] = x734;
-        m_[(19, 11)] = x759;
-        m_[(20, 11)] = x785;
-        m_[(21, 11)] = x812;
-        m_[(22, 11)] = x840;
-        m_[(23, 11)] = x869;
-        m_[(24, 11)] = x899;
-        m_[(25, 11)] = x930;
-        m_[(26, 11)] = x962;
-        m_[(27, 11)] = x995;
-        m_[(28, 11)] = x1029;
-        m_[(29, 11)] = x1064;
-        m_[(30, 11)] = x1100;
-        m_[(31, 11)] = x1137;
-        m_[(32, 11)] = x1175;
-        m_[(33, 11)] = x1214;
-        m_[(34, 11)] = x1254;
-        m_[(35, 11)] = x1295;
-        m_[(36, 11)] = x1337;
-        m_[(37, 11)] = x1380;
-        m_[(38, 11)] = x1424;
-        m_[(39, 11)] = x1469;
-        m_[(40, 11)] = x1515;
-        m_[(41, 11)] = x1562;
-        m_[(42, 11)] = x1610;
-        m_[(43, 11)] = x1659;
-        m_[(44, 11)] = x1709;
-        m_[(45, 11)] = x1760;
-        m_[(46, 11)] = x1812;
-        m_[(47, 11)] = x1865;
-        m_[(48, 11)] = x1919;
-        m_[(49, 11)] = x1974;
-        m_[(50, 11)] = x2030;
-        m_[(51, 11)] = x2087;
-        m_[(52, 11)] = x2145;
-        m_[(53, 11)] = x2204;
-        m_[(54, 11)] = x2264;
-        m_[(55, 11)] = x2325;
-        m_[(56, 11)] = x2387;
-        m_[(57, 11)] = x2450;
-        m_[(58, 11)] = x2514;
-        m_[(59, 11)] = x2579;
-        m_[(0, 12)] = x616;
-        m_[(1, 12)] = x615;
-        m_[(2, 12)] = x614;
-        m_[(3, 12)] = x613;
-        m_[(4, 12)] = x612;
-        m_[(5, 12)] = x611;
-        m_[(6, 12)] = x610;
-        m_[(7, 12)] = x609;
-        m_[(8, 12)] = x608;
-        m_[(9, 12)] = x607;
-        m_[(10, 12)] = x606;
-        m_[(11, 12)] = x605;
-        m_[(12, 12)] = r_seg_4_xz * x599 + r_seg_4_yz * x600 + r_seg_4_zz * x601
-            + sl_j5_lag_x * x602 + sl_j5_lag_y * x603 + sl_j5_lag_z * x604;
-        m_[(13, 12)] = x623;
-        m_[(14, 12)] = x643;
-        m_[(15, 12)] = x664;
-        m_[(16, 12)] = x686;
-        m_[(17, 12)] = x709;
-        m_[(18, 12)] = x733;
-        m_[(19, 12)] = x758;
-        m_[(20, 12)] = x784;
-        m_[(21, 12)] = x811;
-        m_[(22, 12)] = x839;
-        m_[(23, 12)] = x868;
-        m_[(24, 12)] = x898;
-        m_[(25, 12)] = x929;
-        m_[(26, 12)] = x961;
-        m_[(27, 12)] = x994;
-        m_[(28, 12)] = x1028;
-        m_[(29, 12)] = x1063;
-        m_[(30, 12)] = x1099;
-        m_[(31, 12)] = x1136;
-        m_[(32, 12)] = x1174;
-        m_[(33, 12)] = x1213;
-        m_[(34, 12)] = x1253;
-        m_[(35, 12)] = x1294;
-        m_[(36, 12)] = x1336;
-        m_[(37, 12)] = x1379;
-        m_[(38, 12)] = x1423;
-        m_[(39, 12)] = x1468;
-        m_[(40, 12)] = x1514;
-        m_[(41, 12)] = x1561;
-        m_[(42, 12)] = x1609;
-        m_[(43, 12)] = x1658;
-        m_[(44, 12)] = x1708;
-        m_[(45, 12)] = x1759;
-        m_[(46, 12)] = x1811;
-        m_[(47, 12)] = x1864;
-        m_[(48, 12)] = x1918;
-        m_[(49, 12)] = x1973;
-        m_[(50, 12)] = x2029;
-        m_[(51, 12)] = x2086;
-        m_[(52, 12)] = x2144;
-        m_[(53, 12)] = x2203;
-        m_[(54, 12)] = x2263;
-        m_[(55, 12)] = x2324;
-        m_[(56, 12)] = x2386;
-        m_[(57, 12)] = x2449;
-        m_[(58, 12)] = x2513;
-        m_[(59, 12)] = x2578;
-        m_[(0, 13)] = x635;
-        m_[(1, 13)] = x634;
-        m_[(2, 13)] = x633;
-        m_[(3, 13)] = x632;
-        m_[(4, 13)] = x631;
-        m_[(5, 13)] = x630;
-        m_[(6, 13)] = x629;
-        m_[(7, 13)] = x628;
-        m_[(8, 13)] = x627;
-        m_[(9, 13)] = x626;
-        m_[(10, 13)] = x625;
-        m_[(11, 13)] = x624;
-        m_[(12, 13)] = x623;
-        m_[(13, 13)] = (-((r_j5_lag_frame_xx * x617 + r_j5_lag_frame_yx * x618
-            + r_j5_lag_frame_zx * x619))) + sl_j5_flap_x * x620 + sl_j5_flap_y * x621
-            + sl_j5_flap_z * x622;
-        m_[(14, 13)] = x642;
-        m_[(15, 13)] = x663;
-        m_[(16, 13)] = x685;
-        m_[(17, 13)] = x708;
-        m_[(18, 13)] = x732;
-        m_[(19, 13)] = x757;
-        m_[(20, 13)] = x783;
-        m_[(21, 13)] = x810;
-        m_[(22, 13)] = x838;
-        m_[(23, 13)] = x867;
-        m_[(24, 13)] = x897;
-        m_[(25, 13)] = x928;
-        m_[(26, 13)] = x960;
-        m_[(27, 13)] = x993;
-        m_[(28, 13)] = x1027;
-        m_[(29, 13)] = x1062;
-        m_[(30, 13)] = x1098;
-        m_[(31, 13)] = x1135;
-        m_[(32, 13)] = x1173;
-        m_[(33, 13)] = x1212;
-        m_[(34, 13)] = x1252;
-        m_[(35, 13)] = x1293;
-        m_[(36, 13)] = x1335;
-        m_[(37, 13)] = x1378;
-        m_[(38, 13)] = x1422;
-        m_[(39, 13)] = x1467;
-        m_[(40, 13)] = x1513;
-        m_[(41, 13)] = x1560;
-        m_[(42, 13)] = x1608;
-        m_[(43, 13)] = x1657;
-        m_[(44, 13)] = x1707;
-        m_[(45, 13)] = x1758;
-        m_[(46, 13)] = x1810;
-        m_[(47, 13)] = x1863;
-        m_[(48, 13)] = x1917;
-        m_[(49, 13)] = x1972;
-        m_[(50, 13)] = x2028;
-        m_[(51, 13)] = x2085;
-        m_[(52, 13)] = x2143;
-        m_[(53, 13)] = x2202;
-        m_[(54, 13)] = x2262;
-        m_[(55, 13)] = x2323;
-        m_[(56, 13)] = x2385;
-        m_[(57, 13)] = x2448;
-        m_[(58, 13)] = x2512;
-        m_[(59, 13)] = x2577;
-        m_[(0, 14)] = x655;
-        m_[(1, 14)] = x654;
-        m_[(2, 14)] = x653;
-        m_[(3, 14)] = x652;
-        m_[(4, 14)] = x651;
-        m_[(5, 14)] = x650;
-        m_[(6, 14)] = x649;
-        m_[(7, 14)] = x648;
-        m_[(8, 14)] = x647;
-        m_[(9, 14)] = x646;
-        m_[(10, 14)] = x645;
-        m_[(11, 14)] = x644;
-        m_[(12, 14)] = x643;
-        m_[(13, 14)] = x642;
-        m_[(14, 14)] = (-((r_j5_flap_frame_xy * x636 + r_j5_flap_frame_yy * x637
-            + r_j5_flap_frame_zy * x638))) + sl_j5_pitch_x * x639 + sl_j5_pitch_y * x640
-            + sl_j5_pitch_z * x641;
-        m_[(15, 14)] = x662;
-        m_[(16, 14)] = x684;
-        m_[(17, 14)] = x707;
-        m_[(18, 14)] = x731;
-        m_[(19, 14)] = x756;
-        m_[(20, 14)] = x782;
-        m_[(21, 14)] = x809;
-        m_[(22, 14)] = x837;
-        m_[(23, 14)] = x866;
-        m_[(24, 14)] = x896;
-        m_[(25, 14)] = x927;
-        m_[(26, 14)] = x959;
-        m_[(27, 14)] = x992;
-        m_[(28, 14)] = x1026;
-        m_[(29, 14)] = x1061;
-        m_[(30, 14)] = x1097;
-        m_[(31, 14)] = x1134;
-        m_[(32, 14)] = x1172;
-        m_[(33, 14)] = x1211;
-        m_[(34, 14)] = x1251;
-        m_[(35, 14)] = x1292;
-        m_[(36, 14)] = x1334;
-        m_[(37, 14)] = x1377;
-        m_[(38, 14)] = x1421;
-        m_[(39, 14)] = x1466;
-        m_[(40, 14)] = x1512;
-        m_[(41, 14)] = x1559;
-        m_[(42, 14)] = x1607;
-        m_[(43, 14)] = x1656;
-        m_[(44, 14)] = x1706;
-        m_[(45, 14)] = x1757;
-        m_[(46, 14)] = x1809;
-        m_[(47, 14)] = x1862;
-        m_[(48, 14)] = x1916;
-        m_[(49, 14)] = x1971;
-        m_[(50, 14)] = x2027;
-        m_[(51, 14)] = x2084;
-        m_[(52, 14)] = x2142;
-        m_[(53, 14)] = x2201;
-        m_[(54, 14)] = x2261;
-        m_[(55, 14)] = x2322;
-        m_[(56, 14)] = x2384;
-        m_[(57, 14)] = x2447;
-        m_[(58, 14)] = x2511;
-        m_[(59, 14)] = x2576;
-        m_[(0, 15)] = x676;
-        m_[(1, 15)] = x675;
-        m_[(2, 15)] = x674;
-        m_[(3, 15)] = x673;
-        m_[(4, 15)] = x672;
-        m_[(5, 15)] = x671;
-        m_[(6, 15)] = x670;
-        m_[(7, 15)] = x669;
-        m_[(8, 15)] = x668;
-        m_[(9, 15)] = x667;
-        m_[(10, 15)] = x666;
-        m_[(11, 15)] = x665;
-        m_[(12, 15)] = x664;
-        m_[(13, 15)] = x663;
-        m_[(14, 15)] = x662;
-        m_[(15, 15)] = r_seg_5_xz * x656 + r_seg_5_yz * x657 + r_seg_5_zz * x658
-            + sl_j6_lag_x * x659 + sl_j6_lag_y * x660 + sl_j6_lag_z * x661;
-        m_[(16, 15)] = x683;
-        m_[(17, 15)] = x706;
-        m_[(18, 15)] = x730;
-        m_[(19, 15)] = x755;
-        m_[(20, 15)] = x781;
-        m_[(21, 15)] = x808;
-        m_[(22, 15)] = x836;
-        m_[(23, 15)] = x865;
-        m_[(24, 15)] = x895;
-        m_[(25, 15)] = x926;
-        m_[(26, 15)] = x958;
-        m_[(27, 15)] = x991;
-        m_[(28, 15)] = x1025;
-        m_[(29, 15)] = x1060;
-        m_[(30, 15)] = x1096;
-        m_[(31, 15)] = x1133;
-        m_[(32, 15)] = x1171;
-        m_[(33, 15)] = x1210;
-        m_[(34, 15)] = x1250;
-        m_[(35, 15)] = x1291;
-        m_[(36, 15)] = x1333;
-        m_[(37, 15)] = x1376;
-        m_[(38, 15)] = x1420;
-        m_[(39, 15)] = x1465;
-        m_[(40, 15)] = x1511;
-        m_[(41, 15)] = x1558;
-        m_[(42, 15)] = x1606;
-        m_[(43, 15)] = x1655;
-        m_[(44, 15)] = x1705;
-        m_[(45, 15)] = x1756;
-        m_[(46, 15)] = x1808;
-        m_[(47, 15)] = x1861;
-        m_[(48, 15)] = x1915;
-        m_[(49, 15)] = x1970;
-        m_[(50, 15)] = x2026;
-        m_[(51, 15)] = x2083;
-        m_[(52, 15)] = x2141;
-        m_[(53, 15)] = x2200;
-        m_[(54, 15)] = x2260;
-        m_[(55, 15)] = x2321;
-        m_[(56, 15)] = x2383;
-        m_[(57, 15)] = x2446;
-        m_[(58, 15)] = x2510;
-        m_[(59, 15)] = x2575;
-        m_[(0, 16)] = x698;
-        m_[(1, 16)] = x697;
-        m_[(2, 16)] = x696;
-        m_[(3, 16)] = x695;
-        m_[(4, 16)] = x694;
-        m_[(5, 16)] = x693;
-        m_[(6, 16)] = x692;
-        m_[(7, 16)] = x691;
-        m_[(8, 16)] = x690;
-        m_[(9, 16)] = x689;
-        m_[(10, 16)] = x688;
-        m_[(11, 16)] = x687;
-        m_[(12, 16)] = x686;
-        m_[(13, 16)] = x685;
-        m_[(14, 16)] = x684;
-        m_[(15, 16)] = x683;
-        m_[(16, 16)] = (-((r_j6_lag_frame_xx * x677 + r_j6_lag_frame_yx * x678
-            + r_j6_lag_frame_zx * x679))) + sl_j6_flap_x * x680 + sl_j6_flap_y * x681
-            + sl_j6_flap_z * x682;
-        m_[(17, 16)] = x705;
-        m_[(18, 16)] = x729;
-        m_[(19, 16)] = x754;
-        m_[(20, 16)] = x780;
-        m_[(21, 16)] = x807;
-        m_[(22, 16)] = x835;
-        m_[(23, 16)] = x864;
-        m_[(24, 16)] = x894;
-        m_[(25, 16)] = x925;
-        m_[(26, 16)] = x957;
-        m_[(27, 16)] = x990;
-        m_[(28, 16)] = x1024;
-        m_[(29, 16)] = x1059;
-        m_[(30, 16)] = x1095;
-        m_[(31, 16)] = x1132;
-        m_[(32, 16)] = x1170;
-        m_[(33, 16)] = x1209;
-        m_[(34, 16)] = x1249;
-        m_[(35, 16)] = x1290;
-        m_[(36, 16)] = x1332;
-        m_[(37, 16)] = x1375;
-        m_[(38, 16)] = x1419;
-        m_[(39, 16)] = x1464;
-        m_[(40, 16)] = x1510;
-        m_[(41, 16)] = x1557;
-        m_[(42, 16)] = x1605;
-        m_[(43, 16)] = x1654;
-        m_[(44, 16)] = x1704;
-        m_[(45, 16)] = x1755;
-        m_[(46, 16)] = x1807;
-        m_[(47, 16)] = x1860;
-        m_[(48, 16)] = x1914;
-        m_[(49, 16)] = x1969;
-        m_[(50, 16)] = x2025;
-        m_[(51, 16)] = x2082;
-        m_[(52, 16)] = x2140;
-        m_[(53, 16)] = x2199;
-        m_[(54, 16)] = x2259;
-        m_[(55, 16)] = x2320;
-        m_[(56, 16)] = x2382;
-        m_[(57, 16)] = x2445;
-        m_[(58, 16)] = x2509;
-        m_[(59, 16)] = x2574;
-        m_[(0, 17)] = x721;
-        m_[(1, 17)] = x720;
-        m_[(2, 17)] = x719;
-        m_[(3, 17)] = x718;
-        m_[(4, 17)] = x717;
-        m_[(5, 17)] = x716;
-        m_[(6, 17)] = x715;
-        m_[(7, 17)] = x714;
-        m_[(8, 17)] = x713;
-        m_[(9, 17)] = x712;
-        m_[(10, 17)] = x711;
-        m_[(11, 17)] = x710;
-        m_[(12, 17)] = x709;
-        m_[(13, 17)] = x708;
-        m_[(14, 17)] = x707;
-        m_[(15, 17)] = x706;
-        m_[(16, 17)] = x705;
-        m_[(17, 17)] = (-((r_j6_flap_frame_xy * x699 + r_j6_flap_frame_yy * x700
-            + r_j6_flap_frame_zy * x701))) + sl_j6_pitch_x * x702 + sl_j6_pitch_y * x703
-            + sl_j6_pitch_z * x704;
-        m_[(18, 17)] = x728;
-        m_[(19, 17)] = x753;
-        m_[(20, 17)] = x779;
-        m_[(21, 17)] = x806;
-        m_[(22, 17)] = x834;
-        m_[(23, 17)] = x863;
-        m_[(24, 17)] = x893;
-        m_[(25, 17)] = x924;
-        m_[(26, 17)] = x956;
-        m_[(27, 17)] = x989;
-        m_[(28, 17)] = x1023;
-        m_[(29, 17)] = x1058;
-        m_[(30, 17)] = x1094;
-        m_[(31, 17)] = x1131;
-        m_[(32, 17)] = x1169;
-        m_[(33, 17)] = x1208;
-        m_[(34, 17)] = x1248;
-        m_[(35, 17)] = x1289;
-        m_[(36, 17)] = x1331;
-        m_[(37, 17)] = x1374;
-        m_[(38, 17)] = x1418;
-        m_[(39, 17)] = x1463;
-        m_[(40, 17)] = x1509;
-        m_[(41, 17)] = x1556;
-        m_[(42, 17)] = x1604;
-        m_[(43, 17)] = x1653;
-        m_[(44, 17)] = x1703;
-        m_[(45, 17)] = x1754;
-        m_[(46, 17)] = x1806;
-        m_[(47, 17)] = x1859;
-        m_[(48, 17)] = x1913;
-        m_[(49, 17)] = x1968;
-        m_[(50, 17)] = x2024;
-        m_[(51, 17)] = x2081;
-        m_[(52, 17)] = x2139;
-        m_[(53, 17)] = x2198;
-        m_[(54, 17)] = x2258;
-        m_[(55, 17)] = x2319;
-        m_[(56, 17)] = x2381;
-        m_[(57, 17)] = x2444;
-        m_[(58, 17)] = x2508;
-        m_[(59, 17)] = x2573;
-        m_[(0, 18)] = x745;
-        m_[(1, 18)] = x744;
-        m_[(2, 18)] = x743;
-        m_[(3, 18)] = x742;
-        m_[(4, 18)] = x741;
-        m_[(5, 18)] = x740;
-        m_[(6, 18)] = x739;
-        m_[(7, 18)] = x738;
-        m_[(8, 18)] = x737;
-        m_[(9, 18)] = x736;
-        m_[(10, 18)] = x735;
-        m_[(11, 18)] = x734;
-        m_[(12, 18)] = x733;
-        m_[(13, 18)] = x732;
-        m_[(14, 18)] = x731;
-        m_[(15, 18)] = x730;
-        m_[(16, 18)] = x729;
-        m_[(17, 18)] = x728;
-        m_[(18, 18)] = r_seg_6_xz * x722 + r_seg_6_yz * x723 + r_seg_6_zz * x724
-            + sl_j7_lag_x * x725 + sl_j7_lag_y * x726 + sl_j7_lag_z * x727;
-        m_[(19, 18)] = x752;
-        m_[(20, 18)] = x778;
-        m_[(21, 18)] = x805;
-        m_[(22, 18)] = x833;
-        m_[(23, 18)] = x862;
-        m_[(24, 18)] = x892;
-        m_[(25, 18)] = x923;
-        m_[(26, 18)] = x955;
-        m_[(27, 18)] = x988;
-        m_[(28, 18)] = x1022;
-        m_[(29, 18)] = x1057;
-        m_[(30, 18)] = x1093;
-        m_[(31, 18)] = x1130;
-        m_[(32, 18)] = x1168;
-        m_[(33, 18)] = x1207;
-        m_[(34, 18)] = x1247;
-        m_[(35, 18)] = x1288;
-        m_[(36, 18)] = x1330;
-        m_[(37, 18)] = x1373;
-        m_[(38, 18)] = x1417;
-        m_[(39, 18)] = x1462;
-        m_[(40, 18)] = x1508;
-        m_[(41, 18)] = x1555;
-        m_[(42, 18)] = x1603;
-        m_[(43, 18)] = x1652;
-        m_[(44, 18)] = x1702;
-        m_[(45, 18)] = x1753;
-        m_[(46, 18)] = x1805;
-        m_[(47, 18)] = x1858;
-        m_[(48, 18)] = x1912;
-        m_[(49, 18)] = x1967;
-        m_[(50, 18)] = x2023;
-        m_[(51, 18)] = x2080;
-        m_[(52, 18)] = x2138;
-        m_[(53, 18)] = x2197;
-        m_[(54, 18)] = x2257;
-        m_[(55, 18)] = x2318;
-        m_[(56, 18)] = x2380;
-        m_[(57, 18)] = x2443;
-        m_[(58, 18)] = x2507;
-        m_[(59, 18)] = x2572;
-        m_[(0, 19)] = x770;
-        m_[(1, 19)] = x769;
-        m_[(2, 19)] = x768;
-        m_[(3, 19)] = x767;
-        m_[(4, 19)] = x766;
-        m_[(5, 19)] = x765;
-        m_[(6, 19)] = x764;
-        m_[(7, 19)] = x763;
-        m_[(8, 19)] = x762;
-        m_[(9, 19)] = x761;
-        m_[(10, 19)] = x760;
-        m_[(11, 19)] = x759;
-        m_[(12, 19)] = x758;
-        m_[(13, 19)] = x757;
-        m_[(14, 19)] = x756;
-        m_[(15, 19)] = x755;
-        m_[(16, 19)] = x754;
-        m_[(17, 19)] = x753;
-        m_[(18, 19)] = x752;
-        m_[(19, 19)] = (-((r_j7_lag_frame_xx * x746 + r_j7_lag_frame_yx * x747
-            + r_j7_lag_frame_zx * x748))) + sl_j7_flap_x * x749 + sl_j7_flap_y * x750
-            + sl_j7_flap_z * x751;
-        m_[(20, 19)] = x777;
-        m_[(21, 19)] = x804;
-        m_[(22, 19)] = x832;
-        m_[(23, 19)] = x861;
-        m_[(24, 19)] = x891;
-        m_[(25, 19)] = x922;
-        m_[(26, 19)] = x954;
-        m_[(27, 19)] = x987;
-        m_[(28, 19)] = x1021;
-        m_[(29, 19)] = x1056;
-        m_[(30, 19)] = x1092;
-        m_[(31, 19)] = x1129;
-        m_[(32, 19)] = x1167;
-        m_[(33, 19)] = x1206;
-        m_[(34, 19)] = x1246;
-        m_[(35, 19)] = x1287;
-        m_[(36, 19)] = x1329;
-        m_[(37, 19)] = x1372;
-        m_[(38, 19)] = x1416;
-        m_[(39, 19)] = x1461;
-        m_[(40, 19)] = x1507;
-        m_[(41, 19)] = x1554;
-        m_[(42, 19)] = x1602;
-        m_[(43, 19)] = x1651;
-        m_[(44, 19)] = x1701;
-        m_[(45, 19)] = x1752;
-        m_[(46, 19)] = x1804;
-        m_[(47, 19)] = x1857;
-        m_[(48, 19)] = x1911;
-        m_[(49, 19)] = x1966;
-        m_[(50, 19)] = x2022;
-        m_[(51, 19)] = x2079;
-        m_[(52, 19)] = x2137;
-        m_[(53, 19)] = x2196;
-        m_[(54, 19)] = x2256;
-        m_[(55, 19)] = x2317;
-        m_[(56, 19)] = x2379;
-        m_[(57, 19)] = x2442;
-        m_[(58, 19)] = x2506;
-        m_[(59, 19)] = x2571;
-        m_[(0, 20)] = x796;
-        m_[(1, 20)] = x795;
-        m_[(2, 20)] = x794;
-        m_[(3, 20)] = x793;
-        m_[(4, 20)] = x792;
-        m_[(5, 20)] = x791;
-        m_[(6, 20)] = x790;
-        m_[(7, 20)] = x789;
-        m_[(8, 20)] = x788;
-        m_[(9, 20)] = x787;
-        m_[(10, 20)] = x786;
-        m_[(11, 20)] = x785;
-        m_[(12, 20)] = x784;
-        m_[(13, 20)] = x783;
-        m_[(14, 20)] = x782;
-        m_[(15, 20)] = x781;
-        m_[(16, 20)] = x780;
-        m_[(17, 20)] = x779;
-        m_[(18, 20)] = x778;
-        m_[(19, 20)] = x777;
-        m_[(20, 20)] = (-((r_j7_flap_frame_xy * x771 + r_j7_flap_frame_yy * x772
-            + r_j7_flap_frame_zy * x773))) + sl_j7_pitch_x * x774 + sl_j7_pitch_y * x775
-            + sl_j7_pitch_z * x776;
-        m_[(21, 20)] = x803;
-        m_[(22, 20)] = x831;
-        m_[(23, 20)] = x860;
-        m_[(24, 20)] = x890;
-        m_[(25, 20)] = x921;
-        m_[(26, 20)] = x953;
-        m_[(27, 20)] = x986;
-        m_[(28, 20)] = x1020;
-        m_[(29, 20)] = x1055;
-        m_[(30, 20)] = x1091;
-        m_[(31, 20)] = x1128;
-        m_[(32, 20)] = x1166;
-        m_[(33, 20)] = x1205;
-        m_[(34, 20)] = x1245;
-        m_[(35, 20)] = x1286;
-        m_[(36, 20)] = x1328;
-        m_[(37, 20)] = x1371;
-        m_[(38, 20)] = x1415;
-        m_[(39, 20)] = x1460;
-        m_[(40, 20)] = x1506;
-        m_[(41, 20)] = x1553;
-        m_[(42, 20)] = x1601;
-        m_[(43, 20)] = x1650;
-        m_[(44, 20)] = x1700;
-        m_[(45, 20)] = x1751;
-        m_[(46, 20)] = x1803;
-        m_[(47, 20)] = x1856;
-        m_[(48, 20)] = x1910;
-        m_[(49, 20)] = x1965;
-        m_[(50, 20)] = x2021;
-        m_[(51, 20)] = x2078;
-        m_[(52, 20)] = x2136;
-        m_[(53, 20)] = x2195;
-        m_[(54, 20)] = x2255;
-        m_[(55, 20)] = x2316;
-        m_[(56, 20)] = x2378;
-        m_[(57, 20)] = x2441;
-        m_[(58, 20)] = x2505;
-        m_[(59, 20)] = x2570;
-        m_[(0, 21)] = x823;
-        m_[(1, 21)] = x822;
-        m_[(2, 21)] = x821;
-        m_[(3, 21)] = x820;
-        m_[(4, 21)] = x819;
-        m_[(5, 21)] = x818;
-        m_[(6, 21)] = x817;
-        m_[(7, 21)] = x816;
-        m_[(8, 21)] = x815;
-        m_[(9, 21)] = x814;
-        m_[(10, 21)] = x813;
-        m_[(11, 21)] = x812;
-        m_[(12, 21)] = x811;
-        m_[(13, 21)] = x810;
-        m_[(14, 21)] = x809;
-        m_[(15, 21)] = x808;
-        m_[(16, 21)] = x807;
-        m_[(17, 21)] = x806;
-        m_[(18, 21)] = x805;
-        m_[(19, 21)] = x804;
-        m_[(20, 21)] = x803;
-        m_[(21, 21)] = r_seg_7_xz * x797 + r_seg_7_yz * x798 + r_seg_7_zz * x799
-            + sl_j8_lag_x * x800 + sl_j8_lag_y * x801 + sl_j8_lag_z * x802;
-        m_[(22, 21)] = x830;
-        m_[(23, 21)] = x859;
-        m_[(24, 21)] = x889;
-        m_[(25, 21)] = x920;
-        m_[(26, 21)] = x952;
-        m_[(27, 21)] = x985;
-        m_[(28, 21)] = x1019;
-        m_[(29, 21)] = x1054;
-        m_[(30, 21)] = x1090;
-        m_[(31, 21)] = x1127;
-        m_[(32, 21)] = x1165;
-        m_[(33, 21)] = x1204;
-        m_[(34, 21)] = x1244;
-        m_[(35, 21)] = x1285;
-        m_[(36, 21)] = x1327;
-        m_[(37, 21)] = x1370;
-        m_[(38, 21)] = x1414;
-        m_[(39, 21)] = x1459;
-        m_[(40, 21)] = x1505;
-        m_[(41, 21)] = x1552;
-        m_[(42, 21)] = x1600;
-        m_[(43, 21)] = x1649;
-        m_[(44, 21)] = x1699;
-        m_[(45, 21)] = x1750;
-        m_[(46, 21)] = x1802;
-        m_[(47, 21)] = x1855;
-        m_[(48, 21)] = x1909;
-        m_[(49, 21)] = x1964;
-        m_[(50, 21)] = x2020;
-        m_[(51, 21)] = x2077;
-        m_[(52, 21)] = x2135;
-        m_[(53, 21)] = x2194;
-        m_[(54, 21)] = x2254;
-        m_[(55, 21)] = x2315;
-        m_[(56, 21)] = x2377;
-        m_[(57, 21)] = x2440;
-        m_[(58, 21)] = x2504;
-        m_[(59, 21)] = x2569;
-        m_[(0, 22)] = x851;
-        m_[(1, 22)] = x850;
-        m_[(2, 22)] = x849;
-        m_[(3, 22)] = x848;
-        m_[(4, 22)] = x847;
-        m_[(5, 22)] = x846;
-        m_[(6, 22)] = x845;
-        m_[(7, 22)] = x844;
-        m_[(8, 22)] = x843;
-        m_[(9, 22)] = x842;
-        m_[(10, 22)] = x841;
-        m_[(11, 22)] = x840;
-        m_[(12, 22)] = x839;
-        m_[(13, 22)] = x838;
-        m_[(14, 22)] = x837;
-        m_[(15, 22)] = x836;
-        m_[(16, 22)] = x835;
-        m_[(17, 22)] = x834;
-        m_[(18, 22)] = x833;
-        m_[(19, 22)] = x832;
-        m_[(20, 22)] = x831;
-        m_[(21, 22)] = x830;
-        m_[(22, 22)] = (-((r_j8_lag_frame_xx * x824 + r_j8_lag_frame_yx * x825
-            + r_j8_lag_frame_zx * x826))) + sl_j8_flap_x * x827 + sl_j8_flap_y * x828
-            + sl_j8_flap_z * x829;
-        m_[(23, 22)] = x858;
-        m_[(24, 22)] = x888;
-        m_[(25, 22)] = x919;
-        m_[(26, 22)] = x951;
-        m_[(27, 22)] = x984;
-        m_[(28, 22)] = x1018;
-        m_[(29, 22)] = x1053;
-        m_[(30, 22)] = x1089;
-        m_[(31, 22)] = x1126;
-        m_[(32, 22)] = x1164;
-        m_[(33, 22)] = x1203;
-        m_[(34, 22)] = x1243;
-        m_[(35, 22)] = x1284;
-        m_[(36, 22)] = x1326;
-        m_[(37, 22)] = x1369;
-        m_[(38, 22)] = x1413;
-        m_[(39, 22)] = x1458;
-        m_[(40, 22)] = x1504;
-        m_[(41, 22)] = x1551;
-        m_[(42, 22)] = x1599;
-        m_[(43, 22)] = x1648;
-        m_[(44, 22)] = x1698;
-        m_[(45, 22)] = x1749;
-        m_[(46, 22)] = x1801;
-        m_[(47, 22)] = x1854;
-        m_[(48, 22)] = x1908;
-        m_[(49, 22)] = x1963;
-        m_[(50, 22)] = x2019;
-        m_[(51, 22)] = x2076;
-        m_[(52, 22)] = x2134;
-        m_[(53, 22)] = x2193;
-        m_[(54, 22)] = x2253;
-        m_[(55, 22)] = x2314;
-        m_[(56, 22)] = x2376;
-        m_[(57, 22)] = x2439;
-        m_[(58, 22)] = x2503;
-        m_[(59, 22)] = x2568;
-        m_[(0, 23)] = x880;
-        m_[(1, 23)] = x879;
-        m_[(2, 23)] = x878;
-        m_[(3, 23)] = x877;
-        m_[(4, 23)] = x876;
-        m_[(5, 23)] = x875;
-        m_[(6, 23)] = x874;
-        m_[(7, 23)] = x873;
-        m_[(8, 23)] = x872;
-        m_[(9, 23)] = x871;
-        m_[(10, 23)] = x870;
-        m_[(11, 23)] = x869;
-        m_[(12, 23)] = x868;
-        m_[(13, 23)] = x867;
-        m_[(14, 23)] = x866;
-        m_[(15, 23)] = x865;
-        m_[(16, 23)] = x864;
-        m_[(17, 23)] = x863;
-        m_[(18, 23)] = x862;
-        m_[(19, 23)] = x861;
-        m_[(20, 23)] = x860;
-        m_[(21, 23)] = x859;
-        m_[(22, 23)] = x858;
-        m_[(23, 23)] = (-((r_j8_flap_frame_xy * x852 + r_j8_flap_frame_yy * x853
-            + r_j8_flap_frame_zy * x854))) + sl_j8_pitch_x * x855 + sl_j8_pitch_y * x856
-            + sl_j8_pitch_z * x857;
-        m_[(24, 23)] = x887;
-        m_[(25, 23)] = x918;
-        m_[(26, 23)] = x950;
-        m_[(27, 23)] = x983;
-        m_[(28, 23)] = x1017;
-        m_[(29, 23)] = x1052;
-        m_[(30, 23)] = x1088;
-        m_[(31, 23)] = x1125;
-        m_[(32, 23)] = x1163;
-        m_[(33, 23)] = x1202;
-        m_[(34, 23)] = x1242;
-        m_[(35, 23)] = x1283;
-        m_[(36, 23)] = x1325;
-        m_[(37, 23)] = x1368;
-        m_[(38, 23)] = x1412;
-        m_[(39, 23)] = x1457;
-        m_[(40, 23)] = x1503;
-        m_[(41, 23)] = x1550;
-        m_[(42, 23)] = x1598;
-        m_[(43, 23)] = x1647;
-        m_[(44, 23)] = x1697;
-        m_[(45, 23)] = x1748;
-        m_[(46, 23)] = x1800;
-        m_[(47, 23)] = x1853;
-        m_[(48, 23)] = x1907;
-        m_[(49, 23)] = x1962;
-        m_[(50, 23)] = x2018;
-        m_[(51, 23)] = x2075;
-        m_[(52, 23)] = x2133;
-        m_[(53, 23)] = x2192;
-        m_[(54, 23)] = x2252;
-        m_[(55, 23)] = x2313;
-        m_[(56, 23)] = x2375;
-        m_[(57, 23)] = x2438;
-        m_[(58, 23)] = x2502;
-        m_[(59, 23)] = x2567;
-        m_[(0, 24)] = x910;
-        m_[(1, 24)] = x909;
-        m_[(2, 24)] = x908;
-        m_[(3, 24)] = x907;
-        m_[(4, 24)] = x906;
-        m_[(5, 24)] = x905;
-        m_[(6, 24)] = x904;
-        m_[(7, 24)] = x903;
-        m_[(8, 24)] = x902;
-        m_[(9, 24)] = x901;
-        m_[(10, 24)] = x900;
-        m_[(11, 24)] = x899;
-        m_[(12, 24)] = x898;
-        m_[(13, 24)] = x897;
-        m_[(14, 24)] = x896;
-        m_[(15, 24)] = x895;
-        m_[(16, 24)] = x894;
-        m_[(17, 24)] = x893;
-        m_[(18, 24)] = x892;
-        m_[(19, 24)] = x891;
-        m_[(20, 24)] = x890;
-        m_[(21, 24)] = x889;
-        m_[(22, 24)] = x888;
-        m_[(23, 24)] = x887;
-        m_[(24, 24)] = r_seg_8_xz * x881 + r_seg_8_yz * x882 + r_seg_8_zz * x883
-            + sl_j9_lag_x * x884 + sl_j9_lag_y * x885 + sl_j9_lag_z * x886;
-        m_[(25, 24)] = x917;
-        m_[(26, 24)] = x949;
-        m_[(27, 24)] = x982;
-        m_[(28, 24)] = x1016;
-        m_[(29, 24)] = x1051;
-        m_[(30, 24)] = x1087;
-        m_[(31, 24)] = x1124;
-        m_[(32, 24)] = x1162;
-        m_[(33, 24)] = x1201;
-        m_[(34, 24)] = x1241;
-        m_[(35, 24)] = x1282;
-        m_[(36, 24)] = x1324;
-        m_[(37, 24)] = x1367;
-        m_[(38, 24)] = x1411;
-        m_[(39, 24)] = x1456;
-        m_[(40, 24)] = x1502;
-        m_[(41, 24)] = x1549;
-        m_[(42, 24)] = x1597;
-        m_[(43, 24)] = x1646;
-        m_[(44, 24)] = x1696;
-        m_[(45, 24)] = x1747;
-        m_[(46, 24)] = x1799;
-        m_[(47, 24)] = x1852;
-        m_[(48, 24)] = x1906;
-        m_[(49, 24)] = x1961;
-        m_[(50, 24)] = x2017;
-        m_[(51, 24)] = x2074;
-        m_[(52, 24)] = x2132;
-        m_[(53, 24)] = x2191;
-        m_[(54, 24)] = x2251;
-        m_[(55, 24)] = x2312;
-        m_[(56, 24)] = x2374;
-        m_[(57, 24)] = x2437;
-        m_[(58, 24)] = x2501;
-        m_[(59, 24)] = x2566;
-        m_[(0, 25)] = x941;
-        m_[(1, 25)] = x940;
-        m_[(2, 25)] = x939;
-        m_[(3, 25)] = x938;
-        m_[(4, 25)] = x937;
-        m_[(5, 25)] = x936;
-        m_[(6, 25)] = x935;
-        m_[(7, 25)] = x934;
-        m_[(8, 25)] = x933;
-        m_[(9, 25)] = x932;
-        m_[(10, 25)] = x931;
-        m_[(11, 25)] = x930;
-        m_[(12, 25)] = x929;
-        m_[(13, 25)] = x928;
-        m_[(14, 25)] = x927;
-        m_[(15, 25)] = x926;
-        m_[(16, 25)] = x925;
-        m_[(17, 25)] = x924;
-        m_[(18, 25)] = x923;
-        m_[(19, 25)] = x922;
-        m_[(20, 25)] = x921;
-        m_[(21, 25)] = x920;
-        m_[(22, 25)] = x919;
-        m_[(23, 25)] = x918;
-        m_[(24, 25)] = x917;
-        m_[(25, 25)] = (-((r_j9_lag_frame_xx * x911 + r_j9_lag_frame_yx * x912
-            + r_j9_lag_frame_zx * x913))) + sl_j9_flap_x * x914 + sl_j9_flap_y * x915
-            + sl_j9_flap_z * x916;
-        m_[(26, 25)] = x948;
-        m_[(27, 25)] = x981;
-        m_[(28, 25)] = x1015;
-        m_[(29, 25)] = x1050;
-        m_[(30, 25)] = x1086;
-        m_[(31, 25)] = x1123;
-        m_[(32, 25)] = x1161;
-        m_[(33, 25)] = x1200;
-        m_[(34, 25)] = x1240;
-        m_[(35, 25)] = x1281;
-        m_[(36, 25)] = x1323;
-        m_[(37, 25)] = x1366;
-        m_[(38, 25)] = x1410;
-        m_[(39, 25)] = x1455;
-        m_[(40, 25)] = x1501;
-        m_[(41, 25)] = x1548;
-        m_[(42, 25)] = x1596;
-        m_[(43, 25)] = x1645;
-        m_[(44, 25)] = x1695;
-        m_[(45, 25)] = x1746;
-        m_[(46, 25)] = x1798;
-        m_[(47, 25)] = x1851;
-        m_[(48, 25)] = x1905;
-        m_[(49, 25)] = x1960;
-        m_[(50, 25)] = x2016;
-        m_[(51, 25)] = x2073;
-        m_[(52, 25)] = x2131;
-        m_[(53, 25)] = x2190;
-        m_[(54, 25)] = x2250;
-        m_[(55, 25)] = x2311;
-        m_[(56, 25)] = x2373;
-        m_[(57, 25)] = x2436;
-        m_[(58, 25)] = x2500;
-        m_[(59, 25)] = x2565;
-        m_[(0, 26)] = x973;
-        m_[(1, 26)] = x972;
-        m_[(2, 26)] = x971;
-        m_[(3, 26)] = x970;
-        m_[(4, 26)] = x969;
-        m_[(5, 26)] = x968;
-        m_[(6, 26)] = x967;
-        m_[(7, 26)] = x966;
-        m_[(8, 26)] = x965;
-        m_[(9, 26)] = x964;
-        m_[(10, 26)] = x963;
-        m_[(11, 26)] = x962;
-        m_[(12, 26)] = x961;
-        m_[(13, 26)] = x960;
-        m_[(14, 26)] = x959;
-        m_[(15, 26)] = x958;
-        m_[(16, 26)] = x957;
-        m_[(17, 26)] = x956;
-        m_[(18, 26)] = x955;
-        m_[(19, 26)] = x954;
-        m_[(20, 26)] = x953;
-        m_[(21, 26)] = x952;
-        m_[(22, 26)] = x951;
-        m_[(23, 26)] = x950;
-        m_[(24, 26)] = x949;
-        m_[(25, 26)] = x948;
-        m_[(26, 26)] = (-((r_j9_flap_frame_xy * x942 + r_j9_flap_frame_yy * x943
-            + r_j9_flap_frame_zy * x944))) + sl_j9_pitch_x * x945 + sl_j9_pitch_y * x946
-            + sl_j9_pitch_z * x947;
-        m_[(27, 26)] = x980;
-        m_[(28, 26)] = x1014;
-        m_[(29, 26)] = x1049;
-        m_[(30, 26)] = x1085;
-        m_[(31, 26)] = x1122;
-        m_[(32, 26)] = x1160;
-        m_[(33, 26)] = x1199;
-        m_[(34, 26)] = x1239;
-        m_[(35, 26)] = x1280;
-        m_[(36, 26)] = x1322;
-        m_[(37, 26)] = x1365;
-        m_[(38, 26)] = x1409;
-        m_[(39, 26)] = x1454;
-        m_[(40, 26)] = x1500;
-        m_[(41, 26)] = x1547;
-        m_[(42, 26)] = x1595;
-        m_[(43, 26)] = x1644;
-        m_[(44, 26)] = x1694;
-        m_[(45, 26)] = x1745;
-        m_[(46, 26)] = x1797;
-        m_[(47, 26)] = x1850;
-        m_[(48, 26)] = x1904;
-        m_[(49, 26)] = x1959;
-        m_[(50, 26)] = x2015;
-        m_[(51, 26)] = x2072;
-        m_[(52, 26)] = x2130;
-        m_[(53, 26)] = x2189;
-        m_[(54, 26)] = x2249;
-        m_[(55, 26)] = x2310;
-        m_[(56, 26)] = x2372;
-        m_[(57, 26)] = x2435;
-        m_[(58, 26)] = x2499;
-        m_[(59, 26)] = x2564;
-        m_[(0, 27)] = x1006;
-        m_[(1, 27)] = x1005;
-        m_[(2, 27)] = x1004;
-        m_[(3, 27)] = x1003;
-        m_[(4, 27)] = x1002;
-        m_[(5, 27)] = x1001;
-        m_[(6, 27)] = x1000;
-        m_[(7, 27)] = x999;
-        m_[(8, 27)] = x998;
-        m_[(9, 27)] = x997;
-        m_[(10, 27)] = x996;
-        m_[(11, 27)] = x995;
-        m_[(12, 27)] = x994;
-        m_[(13, 27)] = x993;
-        m_[(14, 27)] = x992;
-        m_[(15, 27)] = x991;
-        m_[(16, 27)] = x990;
-        m_[(17, 27)] = x989;
-        m_[(18, 27)] = x988;
-        m_[(19, 27)] = x987;
-        m_[(20, 27)] = x986;
-        m_[(21, 27)] = x985;
-        m_[(22, 27)] = x984;
-        m_[(23, 27)] = x983;
-        m_[(24, 27)] = x982;
-        m_[(25, 27)] = x981;
-        m_[(26, 27)] = x980;
-        m_[(27, 27)] = r_seg_9_xz * x974 + r_seg_9_yz * x975 + r_seg_9_zz * x976
-            + sl_j10_lag_x * x977 + sl_j10_lag_y * x978 + sl_j10_lag_z * x979;
-        m_[(28, 27)] = x1013;
-        m_[(29, 27)] = x1048;
-        m_[(30, 27)] = x1084;
-        m_[(31, 27)] = x1121;
-        m_[(32, 27)] = x1159;
-        m_[(33, 27)] = x1198;
-        m_[(34, 27)] = x1238;
-        m_[(35, 27)] = x1279;
-        m_[(36, 27)] = x1321;
-        m_[(37, 27)] = x1364;
-        m_[(38, 27)] = x1408;
-        m_[(39, 27)] = x1453;
-        m_[(40, 27)] = x1499;
-        m_[(41, 27)] = x1546;
-        m_[(42, 27)] = x1594;
-        m_[(43, 27)] = x1643;
-        m_[(44, 27)] = x1693;
-        m_[(45, 27)] = x1744;
-        m_[(46, 27)] = x1796;
-        m_[(47, 27)] = x1849;
-        m_[(48, 27)] = x1903;
-        m_[(49, 27)] = x1958;
-        m_[(50, 27)] = x2014;
-        m_[(51, 27)] = x2071;
-        m_[(52, 27)] = x2129;
-        m_[(53, 27)] = x2188;
-        m_[(54, 27)] = x2248;
-        m_[(55, 27)] = x2309;
-        m_[(56, 27)] = x2371;
-        m_[(57, 27)] = x2434;
-        m_[(58, 27)] = x2498;
-        m_[(59, 27)] = x2563;
-        m_[(0, 28)] = x1040;
-        m_[(1, 28)] = x1039;
-        m_[(2, 28)] = x1038;
-        m_[(3, 28)] = x1037;
-        m_[(4, 28)] = x1036;
-        m_[(5, 28)] = x1035;
-        m_[(6, 28)] = x1034;
-        m_[(7, 28)] = x1033;
-        m_[(8, 28)] = x1032;
-        m_[(9, 28)] = x1031;
-        m_[(10, 28)] = x1030;
-        m_[(11, 28)] = x1029;
-        m_[(12, 28)] = x1028;
-        m_[(13, 28)] = x1027;
-        m_[(14, 28)] = x1026;
-        m_[(15, 28)] = x1025;
-        m_[(16, 28)] = x1024;
-        m_[(17, 28)] = x1023;
-        m_[(18, 28)] = x1022;
-        m_[(19, 28)] = x1021;
-        m_[(20, 28)] = x1020;
-        m_[(21, 28)] = x1019;
-        m_[(22, 28)] = x1018;
-        m_[(23, 28)] = x1017;
-        m_[(24, 28)] = x1016;
-        m_[(25, 28)] = x1015;
-        m_[(26, 28)] = x1014;
-        m_[(27, 28)] = x1013;
-        m_[(28, 28)] = (-((r_j10_lag_frame_xx * x1007 + r_j10_lag_frame_yx * x1008
-            + r_j10_lag_frame_zx * x1009))) + sl_j10_flap_x * x1010
-            + sl_j10_flap_y * x1011 + sl_j10_flap_z * x1012;
-        m_[(29, 28)] = x1047;
-        m_[(30, 28)] = x1083;
-        m_[(31, 28)] = x1120;
-        m_[(32, 28)] = x1158;
-        m_[(33, 28)] = x1197;
-        m_[(34, 28)] = x1237;
-        m_[(35, 28)] = x1278;
-        m_[(36, 28)] = x1320;
-        m_[(37, 28)] = x1363;
-        m_[(38, 28)] = x1407;
-        m_[(39, 28)] = x1452;
-        m_[(40, 28)] = x1498;
-        m_[(41, 28)] = x1545;
-        m_[(42, 28)] = x1593;
-        m_[(43, 28)] = x1642;
-        m_[(44, 28)] = x1692;
-        m_[(45, 28)] = x1743;
-        m_[(46, 28)] = x1795;
-        m_[(47, 28)] = x1848;
-        m_[(48, 28)] = x1902;
-        m_[(49, 28)] = x1957;
-        m_[(50, 28)] = x2013;
-        m_[(51, 28)] = x2070;
-        m_[(52, 28)] = x2128;
-        m_[(53, 28)] = x2187;
-        m_[(54, 28)] = x2247;
-        m_[(55, 28)] = x2308;
-        m_[(56, 28)] = x2370;
-        m_[(57, 28)] = x2433;
-        m_[(58, 28)] = x2497;
-        m_[(59, 28)] = x2562;
-        m_[(0, 29)] = x1075;
-        m_[(1, 29)] = x1074;
-        m_[(2, 29)] = x1073;
-        m_[(3, 29)] = x1072;
-        m_[(4, 29)] = x1071;
-        m_[(5, 29)] = x1070;
-        m_[(6, 29)] = x1069;
-        m_[(7, 29)] = x1068;
-        m_[(8, 29)] = x1067;
-        m_[(9, 29)] = x1066;
-        m_[(10, 29)] = x1065;
-        m_[(11, 29)] = x1064;
-        m_[(12, 29)] = x1063;
-        m_[(13, 29)] = x1062;
-        m_[(14, 29)] = x1061;
-        m_[(15, 29)] = x1060;
-        m_[(16, 29)] = x1059;
-        m_[(17, 29)] = x1058;
-        m_[(18, 29)] = x1057;
-        m_[(19, 29)] = x1056;
-        m_[(20, 29)] = x1055;
-        m_[(21, 29)] = x1054;
-        m_[(22, 29)] = x1053;
-        m_[(23, 29)] = x1052;
-        m_[(24, 29)] = x1051;
-        m_[(25, 29)] = x1050;
-        m_[(26, 29)] = x1049;
-        m_[(27, 29)] = x1048;
-        m_[(28, 29)] = x1047;
-        m_[(29, 29)] = (-((r_j10_flap_frame_xy * x1041 + r_j10_flap_frame_yy * x1042
-            + r_j10_flap_frame_zy * x1043))) + sl_j10_pitch_x * x1044
-            + sl_j10_pitch_y * x1045 + sl_j10_pitch_z * x1046;
-        m_[(30, 29)] = x1082;
-        m_[(31, 29)] = x1119;
-        m_[(32, 29)] = x1157;
-        m_[(33, 29)] = x1196;
-        m_[(34, 29)] = x1236;
-        m_[(35, 29)] = x1277;
-        m_[(36, 29)] = x1319;
-        m_[(37, 29)] = x1362;
-        m_[(38, 29)] = x1406;
-        m_[(39, 29)] = x1451;
-        m_[(40, 29)] = x1497;
-        m_[(41, 29)] = x1544;
-        m_[(42, 29)] = x1592;
-        m_[(43, 29)] = x1641;
-        m_[(44, 29)] = x1691;
-        m_[(45, 29)] = x1742;
-        m_[(46, 29)] = x1794;
-        m_[(47, 29)] = x1847;
-        m_[(48, 29)] = x1901;
-        m_[(49, 29)] = x1956;
-        m_[(50, 29)] = x2012;
-        m_[(51, 29)] = x2069;
-        m_[(52, 29)] = x2127;
-        m_[(53, 29)] = x2186;
-        m_[(54, 29)] = x2246;
-        m_[(55, 29)] = x2307;
-        m_[(56, 29)] = x2369;
-        m_[(57, 29)] = x2432;
-        m_[(58, 29)] = x2496;
-        m_[(59, 29)] = x2561;
-        m_[(0, 30)] = x1111;
-        m_[(1, 30)] = x1110;
-        m_[(2, 30)] = x1109;
-        m_[(3, 30)] = x1108;
-        m_[(4, 30)] = x1107;
-        m_[(5, 30)] = x1106;
-        m_[(6, 30)] = x1105;
-        m_[(7, 30)] = x1104;
-        m_[(8, 30)] = x1103;
-        m_[(9, 30)] = x1102;
-        m_[(10, 30)] = x1101;
-        m_[(11, 30)] = x1100;
-        m_[(12, 30)] = x1099;
-        m_[(13, 30)] = x1098;
-        m_[(14, 30)] = x1097;
-        m_[(15, 30)] = x1096;
-        m_[(16, 30)] = x1095;
-        m_[(17, 30)] = x1094;
-        m_[(18, 30)] = x1093;
-        m_[(19, 30)] = x1092;
-        m_[(20, 30)] = x1091;
-        m_[(21, 30)] = x1090;
-        m_[(22, 30)] = x1089;
-        m_[(23, 30)] = x1088;
-        m_[(24, 30)] = x1087;
-        m_[(25, 30)] = x1086;
-        m_[(26, 30)] = x1085;
-        m_[(27, 30)] = x1084;
-        m_[(28, 30)] = x1083;
-        m_[(29, 30)] = x1082;
-        m_[(30, 30)] = r_seg_10_xz * x1076 + r_seg_10_yz * x1077 + r_seg_10_zz * x1078
-            + sl_j11_lag_x * x1079 + sl_j11_lag_y * x1080 + sl_j11_lag_z * x1081;
-        m_[(31, 30)] = x1118;
-        m_[(32, 30)] = x1156;
-        m_[(33, 30)] = x1195;
-        m_[(34, 30)] = x1235;
-        m_[(35, 30)] = x1276;
-        m_[(36, 30)] = x1318;
-        m_[(37, 30)] = x1361;
-        m_[(38, 30)] = x1405;
-        m_[(39, 30)] = x1450;
-        m_[(40, 30)] = x1496;
-        m_[(41, 30)] = x1543;
-        m_[(42, 30)] = x1591;
-        m_[(43, 30)] = x1640;
-        m_[(44, 30)] = x1690;
-        m_[(45, 30)] = x1741;
-        m_[(46, 30)] = x1793;
-        m_[(47, 30)] = x1846;
-        m_[(48, 30)] = x1900;
-        m_[(49, 30)] = x1955;
-        m_[(50, 30)] = x2011;
-        m_[(51, 30)] = x2068;
-        m_[(52, 30)] = x2126;
-        m_[(53, 30)] = x2185;
-        m_[(54, 30)] = x2245;
-        m_[(55, 30)] = x2306;
-        m_[(56, 30)] = x2368;
-        m_[(57, 30)] = x2431;
-        m_[(58, 30)] = x2495;
-        m_[(59, 30)] = x2560;
-        m_[(0, 31)] = x1148;
-        m_[(1, 31)] = x1147;
-        m_[(2, 31)] = x1146;
-        m_[(3, 31)] = x1145;
-        m_[(4, 31)] = x1144;
-        m_[(5, 31)] = x1143;
-        m_[(6, 31)] = x1142;
-        m_[(7, 31)] = x1141;
-        m_[(8, 31)] = x1140;
-        m_[(9, 31)] = x1139;
-        m_[(10, 31)] = x1138;
-        m_[(11, 31)] = x1137;
-        m_[(12, 31)] = x1136;
-        m_[(13, 31)] = x1135;
-        m_[(14, 31)] = x1134;
-        m_[(15, 31)] = x1133;
-        m_[(16, 31)] = x1132;
-        m_[(17, 31)] = x1131;
-        m_[(18, 31)] = x1130;
-        m_[(19, 31)] = x1129;
-        m_[(20, 31)] = x1128;
-        m_[(21, 31)] = x1127;
-        m_[(22, 31)] = x1126;
-        m_[(23, 31)] = x1125;
-        m_[(24, 31)] = x1124;
-        m_[(25, 31)] = x1123;
-        m_[(26, 31)] = x1122;
-        m_[(27, 31)] = x1121;
-        m_[(28, 31)] = x1120;
-        m_[(29, 31)] = x1119;
-        m_[(30, 31)] = x1118;
-        m_[(31, 31)] = (-((r_j11_lag_frame_xx * x1112 + r_j11_lag_frame_yx * x1113
-            + r_j11_lag_frame_zx * x1114))) + sl_j11_flap_x * x1115
-            + sl_j11_flap_y * x1116 + sl_j11_flap_z * x1117;
-        m_[(32, 31)] = x1155;
-        m_[(33, 31)] = x1194;
-        m_[(34, 31)] = x1234;
-        m_[(35, 31)] = x1275;
-        m_[(36, 31)] = x1317;
-        m_[(37, 31)] = x1360;
-        m_[(38, 31)] = x1404;
-        m_[(39, 31)] = x1449;
-        m_[(40, 31)] = x1495;
-        m_[(41, 31)] = x1542;
-        m_[(42, 31)] = x1590;
-        m_[(43, 31)] = x1639;
-        m_[(44, 31)] = x1689;
-        m_[(45, 31)] = x1740;
-        m_[(46, 31)] = x1792;
-        m_[(47, 31)] = x1845;
-        m_[(48, 31)] = x1899;
-        m_[(49, 31)] = x1954;
-        m_[(50, 31)] = x2010;
-        m_[(51, 31)] = x2067;
-        m_[(52, 31)] = x2125;
-        m_[(53, 31)] = x2184;
-        m_[(54, 31)] = x2244;
-        m_[(55, 31)] = x2305;
-        m_[(56, 31)] = x2367;
-        m_[(57, 31)] = x2430;
-        m_[(58, 31)] = x2494;
-        m_[(59, 31)] = x2559;
-        m_[(0, 32)] = x1186;
-        m_[(1, 32)] = x1185;
-        m_[(2, 32)] = x1184;
-        m_[(3, 32)] = x1183;
-        m_[(4, 32)] = x1182;
-        m_[(5, 32)] = x1181;
-        m_[(6, 32)] = x1180;
-        m_[(7, 32)] = x1179;
-        m_[(8, 32)] = x1178;
-        m_[(9, 32)] = x1177;
-        m_[(10, 32)] = x1176;
-        m_[(11, 32)] = x1175;
-        m_[(12, 32)] = x1174;
-        m_[(13, 32)] = x1173;
-        m_[(14, 32)] = x1172;
-        m_[(15, 32)] = x1171;
-        m_[(16, 32)] = x1170;
-        m_[(17, 32)] = x1169;
-        m_[(18, 32)] = x1168;
-        m_[(19, 32)] = x1167;
-        m_[(20, 32)] = x1166;
-        m_[(21, 32)] = x1165;
-        m_[(22, 32)] = x1164;
-        m_[(23, 32)] = x1163;
-        m_[(24, 32)] = x1162;
-        m_[(25, 32)] = x1161;
-        m_[(26, 32)] = x1160;
-        m_[(27, 32)] = x1159;
-        m_[(28, 32)] = x1158;
-        m_[(29, 32)] = x1157;
-        m_[(30, 32)] = x1156;
-        m_[(31, 32)] = x1155;
-        m_[(32, 32)] = (-((r_j11_flap_frame_xy * x1149 + r_j11_flap_frame_yy * x1150
-            + r_j11_flap_frame_zy * x1151))) + sl_j11_pitch_x * x1152
-            + sl_j11_pitch_y * x1153 + sl_j11_pitch_z * x1154;
-        m_[(33, 32)] = x1193;
-        m_[(34, 32)] = x1233;
-        m_[(35, 32)] = x1274;
-        m_[(36, 32)] = x1316;
-        m_[(37, 32)] = x1359;
-        m_[(38, 32)] = x1403;
-        m_[(39, 32)] = x1448;
-        m_[(40, 32)] = x1494;
-        m_[(41, 32)] = x1541;
-        m_[(42, 32)] = x1589;
-        m_[(43, 32)] = x1638;
-        m_[(44, 32)] = x1688;
-        m_[(45, 32)] = x1739;
-        m_[(46, 32)] = x1791;
-        m_[(47, 32)] = x1844;
-        m_[(48, 32)] = x1898;
-        m_[(49, 32)] = x1953;
-        m_[(50, 32)] = x2009;
-        m_[(51, 32)] = x2066;
-        m_[(52, 32)] = x2124;
-        m_[(53, 32)] = x2183;
-        m_[(54, 32)] = x2243;
-        m_[(55, 32)] = x2304;
-        m_[(56, 32)] = x2366;
-        m_[(57, 32)] = x2429;
-        m_[(58, 32)] = x2493;
-        m_[(59, 32)] = x2558;
-        m_[(0, 33)] = x1225;
-        m_[(1, 33)] = x1224;
-        m_[(2, 33)] = x1223;
-        m_[(3, 33)] = x1222;
-        m_[(4, 33)] = x1221;
-        m_[(5, 33)] = x1220;
-        m_[(6, 33)] = x1219;
-        m_[(7, 33)] = x1218;
-        m_[(8, 33)] = x1217;
-        m_[(9, 33)] = x1216;
-        m_[(10, 33)] = x1215;
-        m_[(11, 33)] = x1214;
-        m_[(12, 33)] = x1213;
-        m_[(13, 33)] = x1212;
-        m_[(14, 33)] = x1211;
-        m_[(15, 33)] = x1210;
-        m_[(16, 33)] = x1209;
-        m_[(17, 33)] = x1208;
-        m_[(18, 33)] = x1207;
-        m_[(19, 33)] = x1206;
-        m_[(20, 33)] = x1205;
-        m_[(21, 33)] = x1204;
-        m_[(22, 33)] = x1203;
-        m_[(23, 33)] = x1202;
-        m_[(24, 33)] = x1201;
-        m_[(25, 33)] = x1200;
-        m_[(26, 33)] = x1199;
-        m_[(27, 33)] = x1198;
-        m_[(28, 33)] = x1197;
-        m_[(29, 33)] = x1196;
-        m_[(30, 33)] = x1195;
-        m_[(31, 33)] = x1194;
-        m_[(32, 33)] = x1193;
-        m_[(33, 33)] = r_seg_11_xz * x1187 + r_seg_11_yz * x1188 + r_seg_11_zz * x1189
-            + sl_j12_lag_x * x1190 + sl_j12_lag_y * x1191 + sl_j12_lag_z * x1192;
-        m_[(34, 33)] = x1232;
-        m_[(35, 33)] = x1273;
-        m_[(36, 33)] = x1315;
-        m_[(37, 33)] = x1358;
-        m_[(38, 33)] = x1402;
-        m_[(39, 33)] = x1447;
-        m_[(40, 33)] = x1493;
-        m_[(41, 33)] = x1540;
-        m_[(42, 33)] = x1588;
-        m_[(43, 33)] = x1637;
-        m_[(44, 33)] = x1687;
-        m_[(45, 33)] = x1738;
-        m_[(46, 33)] = x1790;
-        m_[(47, 33)] = x1843;
-        m_[(48, 33)] = x1897;
-        m_[(49, 33)] = x1952;
-        m_[(50, 33)] = x2008;
-        m_[(51, 33)] = x2065;
-        m_[(52, 33)] = x2123;
-        m_[(53, 33)] = x2182;
-        m_[(54, 33)] = x2242;
-        m_[(55, 33)] = x2303;
-        m_[(56, 33)] = x2365;
-        m_[(57, 33)] = x2428;
-        m_[(58, 33)] = x2492;
-        m_[(59, 33)] = x2557;
-        m_[(0, 34)] = x1265;
-        m_[(1, 34)] = x1264;
-        m_[(2, 34)] = x1263;
-        m_[(3, 34)] = x1262;
-        m_[(4, 34)] = x1261;
-        m_[(5, 34)] = x1260;
-        m_[(6, 34)] = x1259;
-        m_[(7, 34)] = x1258;
-        m_[(8, 34)] = x1257;
-        m_[(9, 34)] = x1256;
-        m_[(10, 34)] = x1255;
-        m_[(11, 34)] = x1254;
-        m_[(12, 34)] = x1253;
-        m_[(13, 34)] = x1252;
-        m_[(14, 34)] = x1251;
-        m_[(15, 34)] = x1250;
-        m_[(16, 34)] = x1249;
-        m_[(17, 34)] = x1248;
-        m_[(18, 34)] = x1247;
-        m_[(19, 34)] = x1246;
-        m_[(20, 34)] = x1245;
-        m_[(21, 34)] = x1244;
-        m_[(22, 34)] = x1243;
-        m_[(23, 34)] = x1242;
-        m_[(24, 34)] = x1241;
-        m_[(25, 34)] = x1240;
-        m_[(26, 34)] = x1239;
-        m_[(27, 34)] = x1238;
-        m_[(28, 34)] = x1237;
-        m_[(29, 34)] = x1236;
-        m_[(30, 34)] = x1235;
-        m_[(31, 34)] = x1234;
-        m_[(32, 34)] = x1233;
-        m_[(33, 34)] = x1232;
-        m_[(34, 34)] = (-((r_j12_lag_frame_xx * x1226 + r_j12_lag_frame_yx * x1227
-            + r_j12_lag_frame_zx * x1228))) + sl_j12_flap_x * x1229
-            + sl_j12_flap_y * x1230 + sl_j12_flap_z * x1231;
-        m_[(35, 34)] = x1272;
-        m_[(36, 34)] = x1314;
-        m_[(37, 34)] = x1357;
-        m_[(38, 34)] = x1401;
-        m_[(39, 34)] = x1446;
-        m_[(40, 34)] = x1492;
-        m_[(41, 34)] = x1539;
-        m_[(42, 34)] = x1587;
-        m_[(43, 34)] = x1636;
-        m_[(44, 34)] = x1686;
-        m_[(45, 34)] = x1737;
-        m_[(46, 34)] = x1789;
-        m_[(47, 34)] = x1842;
-        m_[(48, 34)] = x1896;
-        m_[(49, 34)] = x1951;
-        m_[(50, 34)] = x2007;
-        m_[(51, 34)] = x2064;
-        m_[(52, 34)] = x2122;
-        m_[(53, 34)] = x2181;
-        m_[(54, 34)] = x2241;
-        m_[(55, 34)] = x2302;
-        m_[(56, 34)] = x2364;
-        m_[(57, 34)] = x2427;
-        m_[(58, 34)] = x2491;
-        m_[(59, 34)] = x2556;
-        m_[(0, 35)] = x1306;
-        m_[(1, 35)] = x1305;
-        m_[(2, 35)] = x1304;
-        m_[(3, 35)] = x1303;
-        m_[(4, 35)] = x1302;
-        m_[(5, 35)] = x1301;
-        m_[(6, 35)] = x1300;
-        m_[(7, 35)] = x1299;
-        m_[(8, 35)] = x1298;
-        m_[(9, 35)] = x1297;
-        m_[(10, 35)] = x1296;
-        m_[(11, 35)] = x1295;
-        m_[(12, 35)] = x1294;
-        m_[(13, 35)] = x1293;
-        m_[(14, 35)] = x1292;
-        m_[(15, 35)] = x1291;
-        m_[(16, 35)] = x1290;
-        m_[(17, 35)] = x1289;
-        m_[(18, 35)] = x1288;
-        m_[(19, 35)] = x1287;
-        m_[(20, 35)] = x1286;
-        m_[(21, 35)] = x1285;
-        m_[(22, 35)] = x1284;
-        m_[(23, 35)] = x1283;
-        m_[(24, 35)] = x1282;
-        m_[(25, 35)] = x1281;
-        m_[(26, 35)] = x1280;
-        m_[(27, 35)] = x1279;
-        m_[(28, 35)] = x1278;
-        m_[(29, 35)] = x1277;
-        m_[(30, 35)] = x1276;
-        m_[(31, 35)] = x1275;
-        m_[(32, 35)] = x1274;
-        m_[(33, 35)] = x1273;
-        m_[(34, 35)] = x1272;
-        m_[(35, 35)] = (-((r_j12_flap_frame_xy * x1266 + r_j12_flap_frame_yy * x1267
-            + r_j12_flap_frame_zy * x1268))) + sl_j12_pitch_x * x1269
-            + sl_j12_pitch_y * x1270 + sl_j12_pitch_z * x1271;
-        m_[(36, 35)] = x1313;
-        m_[(37, 35)] = x1356;
-        m_[(38, 35)] = x1400;
-        m_[(39, 35)] = x1445;
-        m_[(40, 35)] = x1491;
-        m_[(41, 35)] = x1538;
-        m_[(42, 35)] = x1586;
-        m_[(43, 35)] = x1635;
-        m_[(44, 35)] = x1685;
-        m_[(45, 35)] = x1736;
-        m_[(46, 35)] = x1788;
-        m_[(47, 35)] = x1841;
-        m_[(48, 35)] = x1895;
-        m_[(49, 35)] = x1950;
-        m_[(50, 35)] = x2006;
-        m_[(51, 35)] = x2063;
-        m_[(52, 35)] = x2121;
-        m_[(53, 35)] = x2180;
-        m_[(54, 35)] = x2240;
-        m_[(55, 35)] = x2301;
-        m_[(56, 35)] = x2363;
-        m_[(57, 35)] = x2426;
-        m_[(58, 35)] = x2490;
-        m_[(59, 35)] = x2555;
-        m_[(0, 36)] = x1348;
-        m_[(1, 36)] = x1347;
-        m_[(2, 36)] = x1346;
-        m_[(3, 36)] = x1345;
-        m_[(4, 36)] = x1344;
-        m_[(5, 36)] = x1343;
-        m_[(6, 36)] = x1342;
-        m_[(7, 36)] = x1341;
-        m_[(8, 36)] = x1340;
-        m_[(9, 36)] = x1339;
-        m_[(10, 36)] = x1338;
-        m_[(11, 36)] = x1337;
-        m_[(12, 36)] = x1336;
-        m_[(13, 36)] = x1335;
-        m_[(14, 36)] = x1334;
-        m_[(15, 36)] = x1333;
-        m_[(16, 36)] = x1332;
-        m_[(17, 36)] = x1331;
-        m_[(18, 36)] = x1330;
-        m_[(19, 36)] = x1329;
-        m_[(20, 36)] = x1328;
-        m_[(21, 36)] = x1327;
-        m_[(22, 36)] = x1326;
-        m_[(23, 36)] = x1325;
-        m_[(24, 36)] = x1324;
-        m_[(25, 36)] = x1323;
-        m_[(26, 36)] = x1322;
-        m_[(27, 36)] = x1321;
-        m_[(28, 36)] = x1320;
-        m_[(29, 36)] = x1319;
-        m_[(30, 36)] = x1318;
-        m_[(31, 36)] = x1317;
-        m_[(32, 36)] = x1316;
-        m_[(33, 36)] = x1315;
-        m_[(34, 36)] = x1314;
-        m_[(35, 36)] = x1313;
-        m_[(36, 36)] = r_seg_12_xz * x1307 + r_seg_12_yz * x1308 + r_seg_12_zz * x1309
-            + sl_j13_lag_x * x1310 + sl_j13_lag_y * x1311 + sl_j13_lag_z * x1312;
-        m_[(37, 36)] = x1355;
-        m_[(38, 36)] = x1399;
-        m_[(39, 36)] = x1444;
-        m_[(40, 36)] = x1490;
-        m_[(41, 36)] = x1537;
-        m_[(42, 36)] = x1585;
-        m_[(43, 36)] = x1634;
-        m_[(44, 36)] = x1684;
-        m_[(45, 36)] = x1735;
-        m_[(46, 36)] = x1787;
-        m_[(47, 36)] = x1840;
-        m_[(48, 36)] = x1894;
-        m_[(49, 36)] = x1949;
-        m_[(50, 36)] = x2005;
-        m_[(51, 36)] = x2062;
-        m_[(52, 36)] = x2120;
-        m_[(53, 36)] = x2179;
-        m_[(54, 36)] = x2239;
-        m_[(55, 36)] = x2300;
-        m_[(56, 36)] = x2362;
-        m_[(57, 36)] = x2425;
-        m_[(58, 36)] = x2489;
-        m_[(59, 36)] = x2554;
-        m_[(0, 37)] = x1391;
-        m_[(1, 37)] = x1390;
-        m_[(2, 37)] = x1389;
-        m_[(3, 37)] = x1388;
-        m_[(4, 37)] = x1387;
-        m_[(5, 37)] = x1386;
-        m_[(6, 37)] = x1385;
-        m_[(7, 37)] = x1384;
-        m_[(8, 37)] = x1383;
-        m_[(9, 37)] = x1382;
-        m_[(10, 37)] = x1381;
-        m_[(11, 37)] = x1380;
-        m_[(12, 37)] = x1379;
-        m_[(13, 37)] = x1378;
-        m_[(14, 37)] = x1377;
-        m_[(15, 37)] = x1376;
-        m_[(16, 37)] = x1375;
-        m_[(17, 37)] = x1374;
-        m_[(18, 37)] = x1373;
-        m_[(19, 37)] = x1372;
-        m_[(20, 37)] = x1371;
-        m_[(21, 37)] = x1370;
-        m_[(22, 37)] = x1369;
-        m_[(23, 37)] = x1368;
-        m_[(24, 37)] = x1367;
-        m_[(25, 37)] = x1366;
-        m_[(26, 37)] = x1365;
-        m_[(27, 37)] = x1364;
-        m_[(28, 37)] = x1363;
-        m_[(29, 37)] = x1362;
-        m_[(30, 37)] = x1361;
-        m_[(31, 37)] = x1360;
-        m_[(32, 37)] = x1359;
-        m_[(33, 37)] = x1358;
-        m_[(34, 37)] = x1357;
-        m_[(35, 37)] = x1356;
-        m_[(36, 37)] = x1355;
-        m_[(37, 37)] = (-((r_j13_lag_frame_xx * x1349 + r_j13_lag_frame_yx * x1350
-            + r_j13_lag_frame_zx * x1351))) + sl_j13_flap_x * x1352
-            + sl_j13_flap_y * x1353 + sl_j13_flap_z * x1354;
-        m_[(38, 37)] = x1398;
-        m_[(39, 37)] = x1443;
-        m_[(40, 37)] = x1489;
-        m_[(41, 37)] = x1536;
-        m_[(42, 37)] = x1584;
-        m_[(43, 37)] = x1633;
-        m_[(44, 37)] = x1683;
-        m_[(45, 37)] = x1734;
-        m_[(46, 37)] = x1786;
-        m_[(47, 37)] = x1839;
-        m_[(48, 37)] = x1893;
-        m_[(49, 37)] = x1948;
-        m_[(50, 37)] = x2004;
-        m_[(51, 37)] = x2061;
-        m_[(52, 37)] = x2119;
-        m_[(53, 37)] = x2178;
-        m_[(54, 37)] = x2238;
-        m_[(55, 37)] = x2299;
-        m_[(56, 37)] = x2361;
-        m_[(57, 37)] = x2424;
-        m_[(58, 37)] = x2488;
-        m_[(59, 37)] = x2553;
-        m_[(0, 38)] = x1435;
-        m_[(1, 38)] = x1434;
-        m_[(2, 38)] = x1433;
-        m_[(3, 38)] = x1432;
-        m_[(4, 38)] = x1431;
-        m_[(5, 38)] = x1430;
-        m_[(6, 38)] = x1429;
-        m_[(7, 38)] = x1428;
-        m_[(8, 38)] = x1427;
-        m_[(9, 38)] = x1426;
-        m_[(10, 38)] = x1425;
-        m_[(11, 38)] = x1424;
-        m_[(12, 38)] = x1423;
-        m_[(13, 38)] = x1422;
-        m_[(14, 38)] = x1421;
-        m_[(15, 38)] = x1420;
-        m_[(16, 38)] = x1419;
-        m_[(17, 38)] = x1418;
-        m_[(18, 38)] = x1417;
-        m_[(19, 38)] = x1416;
-        m_[(20, 38)] = x1415;
-        m_[(21, 38)] = x1414;
-        m_[(22, 38)] = x1413;
-        m_[(23, 38)] = x1412;
-        m_[(24, 38)] = x1411;
-        m_[(25, 38)] = x1410;
-        m_[(26, 38)] = x1409;
-        m_[(27, 38)] = x1408;
-        m_[(28, 38)] = x1407;
-        m_[(29, 38)] = x1406;
-        m_[(30, 38)] = x1405;
-        m_[(31, 38)] = x1404;
-        m_[(32, 38)] = x1403;
-        m_[(33, 38)] = x1402;
-        m_[(34, 38)] = x1401;
-        m_[(35, 38)] = x1400;
-        m_[(36, 38)] = x1399;
-        m_[(37, 38)] = x1398;
-        m_[(38, 38)] = (-((r_j13_flap_frame_xy * x1392 + r_j13_flap_frame_yy * x1393
-            + r_j13_flap_frame_zy * x1394))) + sl_j13_pitch_x * x1395
-            + sl_j13_pitch_y * x1396 + sl_j13_pitch_z * x1397;
-        m_[(39, 38)] = x1442;
-        m_[(40, 38)] = x1488;
-        m_[(41, 38)] = x1535;
-        m_[(42, 38)] = x1583;
-        m_[(43, 38)] = x1632;
-        m_[(44, 38)] = x1682;
-        m_[(45, 38)] = x1733;
-        m_[(46, 38)] = x1785;
-        m_[(47, 38)] = x1838;
-        m_[(48, 38)] = x1892;
-        m_[(49, 38)] = x1947;
-        m_[(50, 38)] = x2003;
-        m_[(51, 38)] = x2060;
-        m_[(52, 38)] = x2118;
-        m_[(53, 38)] = x2177;
-        m_[(54, 38)] = x2237;
-        m_[(55, 38)] = x2298;
-        m_[(56, 38)] = x2360;
-        m_[(57, 38)] = x2423;
-        m_[(58, 38)] = x2487;
-        m_[(59, 38)] = x2552;
-        m_[(0, 39)] = x1480;
-        m_[(1, 39)] = x1479;
-        m_[(2, 39)] = x1478;
-        m_[(3, 39)] = x1477;
-        m_[(4, 39)] = x1476;
-        m_[(5, 39)] = x1475;
-        m_[(6, 39)] = x1474;
-        m_[(7, 39)] = x1473;
-        m_[(8, 39)] = x1472;
-        m_[(9, 39)] = x1471;
-        m_[(10, 39)] = x1470;
-        m_[(11, 39)] = x1469;
-        m_[(12, 39)] = x1468;
-        m_[(13, 39)] = x1467;
-        m_[(14, 39)] = x1466;
-        m_[(15, 39)] = x1465;
-        m_[(16, 39)] = x1464;
-        m_[(17, 39)] = x1463;
-        m_[(18, 39)] = x1462;
-        m_[(19, 39)] = x1461;
-        m_[(20, 39)] = x1460;
-        m_[(21, 39)] = x1459;
-        m_[(22, 39)] = x1458;
-        m_[(23, 39)] = x1457;
-        m_[(24, 39)] = x1456;
-        m_[(25, 39)] = x1455;
-        m_[(26, 39)] = x1454;
-        m_[(27, 39)] = x1453;
-        m_[(28, 39)] = x1452;
-        m_[(29, 39)] = x1451;
-        m_[(30, 39)] = x1450;
-        m_[(31, 39)] = x1449;
-        m_[(32, 39)] = x1448;
-        m_[(33, 39)] = x1447;
-        m_[(34, 39)] = x1446;
-        m_[(35, 39)] = x1445;
-        m_[(36, 39)] = x1444;
-        m_[(37, 39)] = x1443;
-        m_[(38, 39)] = x1442;
-        m_[(39, 39)] = r_seg_13_xz * x1436 + r_seg_13_yz * x1437 + r_seg_13_zz * x1438
-            + sl_j14_lag_x * x1439 + sl_j14_lag_y * x1440 + sl_j14_lag_z * x1441;
-        m_[(40, 39)] = x1487;
-        m_[(41, 39)] = x1534;
-        m_[(42, 39)] = x1582;
-        m_[(43, 39)] = x1631;
-        m_[(44, 39)] = x1681;
-        m_[(45, 39)] = x1732;
-        m_[(46, 39)] = x1784;
-        m_[(47, 39)] = x1837;
-        m_[(48, 39)] = x1891;
-        m_[(49, 39)] = x1946;
-        m_[(50, 39)] = x2002;
-        m_[(51, 39)] = x2059;
-        m_[(52, 39)] = x2117;
-        m_[(53, 39)] = x2176;
-        m_[(54, 39)] = x2236;
-        m_[(55, 39)] = x2297;
-        m_[(56, 39)] = x2359;
-        m_[(57, 39)] = x2422;
-        m_[(58, 39)] = x2486;
-        m_[(59, 39)] = x2551;
-        m_[(0, 40)] = x1526;
-        m_[(1, 40)] = x1525;
-        m_[(2, 40)] = x1524;
-        m_[(3, 40)] = x1523;
-        m_[(4, 40)] = x1522;
-        m_[(5, 40)] = x1521;
-        m_[(6, 40)] = x1520;
-        m_[(7, 40)] = x1519;
-        m_[(8, 40)] = x1518;
-        m_[(9, 40)] = x1517;
-        m_[(10, 40)] = x1516;
-        m_[(11, 40)] = x1515;
-        m_[(12, 40)] = x1514;
-        m_[(13, 40)] = x1513;
-        m_[(14, 40)] = x1512;
-        m_[(15, 40)] = x1511;
-        m_[(16, 40)] = x1510;
-        m_[(17, 40)] = x1509;
-        m_[(18, 40)] = x1508;
-        m_[(19, 40)] = x1507;
-        m_[(20, 40)] = x1506;
-        m_[(21, 40)] = x1505;
-        m_[(22, 40)] = x1504;
-        m_[(23, 40)] = x1503;
-        m_[(24, 40)] = x1502;
-        m_[(25, 40)] = x1501;
-        m_[(26, 40)] = x1500;
-        m_[(27, 40)] = x1499;
-        m_[(28, 40)] = x1498;
-        m_[(29, 40)] = x1497;
-        m_[(30, 40)] = x1496;
-        m_[(31, 40)] = x1495;
-        m_[(32, 40)] = x1494;
-        m_[(33, 40)] = x1493;
-        m_[(34, 40)] = x1492;
-        m_[(35, 40)] = x1491;
-        m_[(36, 40)] = x1490;
-        m_[(37, 40)] = x1489;
-        m_[(38, 40)] = x1488;
-        m_[(39, 40)] = x1487;
-        m_[(40, 40)] = (-((r_j14_lag_frame_xx * x1481 + r_j14_lag_frame_yx * x1482
-            + r_j14_lag_frame_zx * x1483))) + sl_j14_flap_x * x1484
-            + sl_j14_flap_y * x1485 + sl_j14_flap_z * x1486;
-        m_[(41, 40)] = x1533;
-        m_[(42, 40)] = x1581;
-        m_[(43, 40)] = x1630;
-        m_[(44, 40)] = x1680;
-        m_[(45, 40)] = x1731;
-        m_[(46, 40)] = x1783;
-        m_[(47, 40)] = x1836;
-        m_[(48, 40)] = x1890;
-        m_[(49, 40)] = x1945;
-        m_[(50, 40)] = x2001;
-        m_[(51, 40)] = x2058;
-        m_[(52, 40)] = x2116;
-        m_[(53, 40)] = x2175;
-        m_[(54, 40)] = x2235;
-        m_[(55, 40)] = x2296;
-        m_[(56, 40)] = x2358;
-        m_[(57, 40)] = x2421;
-        m_[(58, 40)] = x2485;
-        m_[(59, 40)] = x2550;
-        m_[(0, 41)] = x1573;
-        m_[(1, 41)] = x1572;
-        m_[(2, 41)] = x1571;
-        m_[(3, 41)] = x1570;
-        m_[(4, 41)] = x1569;
-        m_[(5, 41)] = x1568;
-        m_[(6, 41)] = x1567;
-        m_[(7, 41)] = x1566;
-        m_[(8, 41)] = x1565;
-        m_[(9, 41)] = x1564;
-        m_[(10, 41)] = x1563;
-        m_[(11, 41)] = x1562;
-        m_[(12, 41)] = x1561;
-        m_[(13, 41)] = x1560;
-        m_[(14, 41)] = x1559;
-        m_[(15, 41)] = x1558;
-        m_[(16, 41)] = x1557;
-        m_[(17, 41)] = x1556;
-        m_[(18, 41)] = x1555;
-        m_[(19, 41)] = x1554;
-        m_[(20, 41)] = x1553;
-        m_[(21, 41)] = x1552;
-        m_[(22, 41)] = x1551;
-        m_[(23, 41)] = x1550;
-        m_[(24, 41)] = x1549;
-        m_[(25, 41)] = x1548;
-        m_[(26, 41)] = x1547;
-        m_[(27, 41)] = x1546;
-        m_[(28, 41)] = x1545;
-        m_[(29, 41)] = x1544;
-        m_[(30, 41)] = x1543;
-        m_[(31, 41)] = x1542;
-        m_[(32, 41)] = x1541;
-        m_[(33, 41)] = x1540;
-        m_[(34, 41)] = x1539;
-        m_[(35, 41)] = x1538;
-        m_[(36, 41)] = x1537;
-        m_[(37, 41)] = x1536;
-        m_[(38, 41)] = x1535;
-        m_[(39, 41)] = x1534;
-        m_[(40, 41)] = x1533;
-        m_[(41, 41)] = (-((r_j14_flap_frame_xy * x1527 + r_j14_flap_frame_yy * x1528
-            + r_j14_flap_frame_zy * x1529))) + sl_j14_pitch_x * x1530
-            + sl_j14_pitch_y * x1531 + sl_j14_pitch_z * x1532;
-        m_[(42, 41)] = x1580;
-        m_[(43, 41)] = x1629;
-        m_[(44, 41)] = x1679;
-        m_[(45, 41)] = x1730;
-        m_[(46, 41)] = x1782;
-        m_[(47, 41)] = x1835;
-        m_[(48, 41)] = x1889;
-        m_[(49, 41)] = x1944;
-        m_[(50, 41)] = x2000;
-        m_[(51, 41)] = x2057;
-        m_[(52, 41)] = x2115;
-        m_[(53, 41)] = x2174;
-        m_[(54, 41)] = x2234;
-        m_[(55, 41)] = x2295;
-        m_[(56, 41)] = x2357;
-        m_[(57, 41)] = x2420;
-        m_[(58, 41)] = x2484;
-        m_[(59, 41)] = x2549;
-        m_[(0, 42)] = x1621;
-        m_[(1, 42)] = x1620;
-        m_[(2, 42)] = x1619;
-        m_[(3, 42)] = x1618;
-        m_[(4, 42)] = x1617;
-        m_[(5, 42)] = x1616;
-        m_[(6, 42)] = x1615;
-        m_[(7, 42)] = x1614;
-        m_[(8, 42)] = x1613;
-        m_[(9, 42)] = x1612;
-        m_[(10, 42)] = x1611;
-        m_[(11, 42)] = x1610;
-        m_[(12, 42)] = x1609;
-        m_[(13, 42)] = x1608;
-        m_[(14, 42)] = x1607;
-        m_[(15, 42)] = x1606;
-        m_[(16, 42)] = x1605;
-        m_[(17, 42)] = x1604;
-        m_[(18, 42)] = x1603;
-        m_[(19, 42)] = x1602;
-        m_[(20, 42)] = x1601;
-        m_[(21, 42)] = x1600;
-        m_[(22, 42)] = x1599;
-        m_[(23, 42)] = x1598;
-        m_[(24, 42)] = x1597;
-        m_[(25, 42)] = x1596;
-        m_[(26, 42)] = x1595;
-        m_[(27, 42)] = x1594;
-        m_[(28, 42)] = x1593;
-        m_[(29, 42)] = x1592;
-        m_[(30, 42)] = x1591;
-        m_[(31, 42)] = x1590;
-        m_[(32, 42)] = x1589;
-        m_[(33, 42)] = x1588;
-        m_[(34, 42)] = x1587;
-        m_[(35, 42)] = x1586;
-        m_[(36, 42)] = x1585;
-        m_[(37, 42)] = x1584;
-        m_[(38, 42)] = x1583;
-        m_[(39, 42)] = x1582;
-        m_[(40, 42)] = x1581;
-        m_[(41, 42)] = x1580;
-        m_[(42, 42)] = r_seg_14_xz * x1574 + r_seg_14_yz * x1575 + r_seg_14_zz * x1576
-            + sl_j15_lag_x * x1577 + sl_j15_lag_y * x1578 + sl_j15_lag_z * x1579;
-        m_[(43, 42)] = x1628;
-        m_[(44, 42)] = x1678;
-        m_[(45, 42)] = x1729;
-        m_[(46, 42)] = x1781;
-        m_[(47, 42)] = x1834;
-        m_[(48, 42)] = x1888;
-        m_[(49, 42)] = x1943;
-        m_[(50, 42)] = x1999;
-        m_[(51, 42)] = x2056;
-        m_[(52, 42)] = x2114;
-        m_[(53, 42)] = x2173;
-        m_[(54, 42)] = x2233;
-        m_[(55, 42)] = x2294;
-        m_[(56, 42)] = x2356;
-        m_[(57, 42)] = x2419;
-        m_[(58, 42)] = x2483;
-        m_[(59, 42)] = x2548;
-        m_[(0, 43)] = x1670;
-        m_[(1, 43)] = x1669;
-        m_[(2, 43)] = x1668;
-        m_[(3, 43)] = x1667;
-        m_[(4, 43)] = x1666;
-        m_[(5, 43)] = x1665;
-        m_[(6, 43)] = x1664;
-        m_[(7, 43)] = x1663;
-        m_[(8, 43)] = x1662;
-        m_[(9, 43)] = x1661;
-        m_[(10, 43)] = x1660;
-        m_[(11, 43)] = x1659;
-        m_[(12, 43)] = x1658;
-        m_[(13, 43)] = x1657;
-        m_[(14, 43)] = x1656;
-        m_[(15, 43)] = x1655;
-        m_[(16, 43)] = x1654;
-        m_[(17, 43)] = x1653;
-        m_[(18, 43)] = x1652;
-        m_[(19, 43)] = x1651;
-        m_[(20, 43)] = x1650;
-        m_[(21, 43)] = x1649;
-        m_[(22, 43)] = x1648;
-        m_[(23, 43)] = x1647;
-        m_[(24, 43)] = x1646;
-        m_[(25, 43)] = x1645;
-        m_[(26, 43)] = x1644;
-        m_[(27, 43)] = x1643;
-        m_[(28, 43)] = x1642;
-        m_[(29, 43)] = x1641;
-        m_[(30, 43)] = x1640;
-        m_[(31, 43)] = x1639;
-        m_[(32, 43)] = x1638;
-        m_[(33, 43)] = x1637;
-        m_[(34, 43)] = x1636;
-        m_[(35, 43)] = x1635;
-        m_[(36, 43)] = x1634;
-        m_[(37, 43)] = x1633;
-        m_[(38, 43)] = x1632;
-        m_[(39, 43)] = x1631;
-        m_[(40, 43)] = x1630;
-        m_[(41, 43)] = x1629;
-        m_[(42, 43)] = x1628;
-        m_[(43, 43)] = (-((r_j15_lag_frame_xx * x1622 + r_j15_lag_frame_yx * x1623
-            + r_j15_lag_frame_zx * x1624))) + sl_j15_flap_x * x1625
-            + sl_j15_flap_y * x1626 + sl_j15_flap_z * x1627;
-        m_[(44, 43)] = x1677;
-        m_[(45, 43)] = x1728;
-        m_[(46, 43)] = x1780;
-        m_[(47, 43)] = x1833;
-        m_[(48, 43)] = x1887;
-        m_[(49, 43)] = x1942;
-        m_[(50, 43)] = x1998;
-        m_[(51, 43)] = x2055;
-        m_[(52, 43)] = x2113;
-        m_[(53, 43)] = x2172;
-        m_[(54, 43)] = x2232;
-        m_[(55, 43)] = x2293;
-        m_[(56, 43)] = x2355;
-        m_[(57, 43)] = x2418;
-        m_[(58, 43)] = x2482;
-        m_[(59, 43)] = x2547;
-        m_[(0, 44)] = x1720;
-        m_[(1, 44)] = x1719;
-        m_[(2, 44)] = x1718;
-        m_[(3, 44)] = x1717;
-        m_[(4, 44)] = x1716;
-        m_[(5, 44)] = x1715;
-        m_[(6, 44)] = x1714;
-        m_[(7, 44)] = x1713;
-        m_[(8, 44)] = x1712;
-        m_[(9, 44)] = x1711;
-        m_[(10, 44)] = x1710;
-        m_[(11, 44)] = x1709;
-        m_[(12, 44)] = x1708;
-        m_[(13, 44)] = x1707;
-        m_[(14, 44)] = x1706;
-        m_[(15, 44)] = x1705;
-        m_[(16, 44)] = x1704;
-        m_[(17, 44)] = x1703;
-        m_[(18, 44)] = x1702;
-        m_[(19, 44)] = x1701;
-        m_[(20, 44)] = x1700;
-        m_[(21, 44)] = x1699;
-        m_[(22, 44)] = x1698;
-        m_[(23, 44)] = x1697;
-        m_[(24, 44)] = x1696;
-        m_[(25, 44)] = x1695;
-        m_[(26, 44)] = x1694;
-        m_[(27, 44)] = x1693;
-        m_[(28, 44)] = x1692;
-        m_[(29, 44)] = x1691;
-        m_[(30, 44)] = x1690;
-        m_[(31, 44)] = x1689;
-        m_[(32, 44)] = x1688;
-        m_[(33, 44)] = x1687;
-        m_[(34, 44)] = x1686;
-        m_[(35, 44)] = x1685;
-        m_[(36, 44)] = x1684;
-        m_[(37, 44)] = x1683;
-        m_[(38, 44)] = x1682;
-        m_[(39, 44)] = x1681;
-        m_[(40, 44)] = x1680;
-        m_[(41, 44)] = x1679;
-        m_[(42, 44)] = x1678;
-        m_[(43, 44)] = x1677;
-        m_[(44, 44)] = (-((r_j15_flap_frame_xy * x1671 + r_j15_flap_frame_yy * x1672
-            + r_j15_flap_frame_zy * x1673))) + sl_j15_pitch_x * x1674
-            + sl_j15_pitch_y * x1675 + sl_j15_pitch_z * x1676;
-        m_[(45, 44)] = x1727;
-        m_[(46, 44)] = x1779;
-        m_[(47, 44)] = x1832;
-        m_[(48, 44)] = x1886;
-        m_[(49, 44)] = x1941;
-        m_[(50, 44)] = x1997;
-        m_[(51, 44)] = x2054;
-        m_[(52, 44)] = x2112;
-        m_[(53, 44)] = x2171;
-        m_[(54, 44)] = x2231;
-        m_[(55, 44)] = x2292;
-        m_[(56, 44)] = x2354;
-        m_[(57, 44)] = x2417;
-        m_[(58, 44)] = x2481;
-        m_[(59, 44)] = x2546;
-        m_[(0, 45)] = x1771;
-        m_[(1, 45)] = x1770;
-        m_[(2, 45)] = x1769;
-        m_[(3, 45)] = x1768;
-        m_[(4, 45)] = x1767;
-        m_[(5, 45)] = x1766;
-        m_[(6, 45)] = x1765;
-        m_[(7, 45)] = x1764;
-        m_[(8, 45)] = x1763;
-        m_[(9, 45)] = x1762;
-        m_[(10, 45)] = x1761;
-        m_[(11, 45)] = x1760;
-        m_[(12, 45)] = x1759;
-        m_[(13, 45)] = x1758;
-        m_[(14, 45)] = x1757;
-        m_[(15, 45)] = x1756;
-        m_[(16, 45)] = x1755;
-        m_[(17, 45)] = x1754;
-        m_[(18, 45)] = x1753;
-        m_[(19, 45)] = x1752;
-        m_[(20, 45)] = x1751;
-        m_[(21, 45)] = x1750;
-        m_[(22, 45)] = x1749;
-        m_[(23, 45)] = x1748;
-        m_[(24, 45)] = x1747;
-        m_[(25, 45)] = x1746;
-        m_[(26, 45)] = x1745;
-        m_[(27, 45)] = x1744;
-        m_[(28, 45)] = x1743;
-        m_[(29, 45)] = x1742;
-        m_[(30, 45)] = x1741;
-        m_[(31, 45)] = x1740;
-        m_[(32, 45)] = x1739;
-        m_[(33, 45)] = x1738;
-        m_[(34, 45)] = x1737;
-        m_[(35, 45)] = x1736;
-        m_[(36, 45)] = x1735;
-        m_[(37, 45)] = x1734;
-        m_[(38, 45)] = x1733;
-        m_[(39, 45)] = x1732;
-        m_[(40, 45)] = x1731;
-        m_[(41, 45)] = x1730;
-        m_[(42, 45)] = x1729;
-        m_[(43, 45)] = x1728;
-        m_[(44, 45)] = x1727;
-        m_[(45, 45)] = r_seg_15_xz * x1721 + r_seg_15_yz * x1722 + r_seg_15_zz * x1723
-            + sl_j16_lag_x * x1724 + sl_j16_lag_y * x1725 + sl_j16_lag_z * x1726;
-        m_[(46, 45)] = x1778;
-        m_[(47, 45)] = x1831;
-        m_[(48, 45)] = x1885;
-        m_[(49, 45)] = x1940;
-        m_[(50, 45)] = x1996;
-        m_[(51, 45)] = x2053;
-        m_[(52, 45)] = x2111;
-        m_[(53, 45)] = x2170;
-        m_[(54, 45)] = x2230;
-        m_[(55, 45)] = x2291;
-        m_[(56, 45)] = x2353;
-        m_[(57, 45)] = x2416;
-        m_[(58, 45)] = x2480;
-        m_[(59, 45)] = x2545;
-        m_[(0, 46)] = x1823;
-        m_[(1, 46)] = x1822;
-        m_[(2, 46)] = x1821;
-        m_[(3, 46)] = x1820;
-        m_[(4, 46)] = x1819;
-        m_[(5, 46)] = x1818;
-        m_[(6, 46)] = x1817;
-        m_[(7, 46)] = x1816;
-        m_[(8, 46)] = x1815;
-        m_[(9, 46)] = x1814;
-        m_[(10, 46)] = x1813;
-        m_[(11, 46)] = x1812;
-        m_[(12, 46)] = x1811;
-        m_[(13, 46)] = x1810;
-        m_[(14, 46)] = x1809;
-        m_[(15, 46)] = x1808;
-        m_[(16, 46)] = x1807;
-        m_[(17, 46)] = x1806;
-        m_[(18, 46)] = x1805;
-        m_[(19, 46)] = x1804;
-        m_[(20, 46)] = x1803;
-        m_[(21, 46)] = x1802;
-        m_[(22, 46)] = x1801;
-        m_[(23, 46)] = x1800;
-        m_[(24, 46)] = x1799;
-        m_[(25, 46)] = x1798;
-        m_[(26, 46)] = x1797;
-        m_[(27, 46)] = x1796;
-        m_[(28, 46)] = x1795;
-        m_[(29, 46)] = x1794;
-        m_[(30, 46)] = x1793;
-        m_[(31, 46)] = x1792;
-        m_[(32, 46)] = x1791;
-        m_[(33, 46)] = x1790;
-        m_[(34, 46)] = x1789;
-        m_[(35, 46)] = x1788;
-        m_[(36, 46)] = x1787;
-        m_[(37, 46)] = x1786;
-        m_[(38, 46)] = x1785;
-        m_[(39, 46)] = x1784;
-        m_[(40, 46)] = x1783;
-        m_[(41, 46)] = x1782;
-        m_[(42, 46)] = x1781;
-        m_[(43, 46)] = x1780;
-        m_[(44, 46)] = x1779;
-        m_[(45, 46)] = x1778;
-        m_[(46, 46)] = (-((r_j16_lag_frame_xx * x1772 + r_j16_lag_frame_yx * x1773
-            + r_j16_lag_frame_zx * x1774))) + sl_j16_flap_x * x1775
-            + sl_j16_flap_y * x1776 + sl_j16_flap_z * x1777;
-        m_[(47, 46)] = x1830;
-        m_[(48, 46)] = x1884;
-        m_[(49, 46)] = x1939;
-        m_[(50, 46)] = x1995;
-        m_[(51, 46)] = x2052;
-        m_[(52, 46)] = x2110;
-        m_[(53, 46)] = x2169;
-        m_[(54, 46)] = x2229;
-        m_[(55, 46)] = x2290;
-        m_[(56, 46)] = x2352;
-        m_[(57, 46)] = x2415;
-        m_[(58, 46)] = x2479;
-        m_[(59, 46)] = x2544;
-        m_[(0, 47)] = x1876;
-        m_[(1, 47)] = x1875;
-        m_[(2, 47)] = x1874;
-        m_[(3, 47)] = x1873;
-        m_[(4, 47)] = x1872;
-        m_[(5, 47)] = x1871;
-        m_[(6, 47)] = x1870;
-        m_[(7, 47)] = x1869;
-        m_[(8, 47)] = x1868;
-        m_[(9, 47)] = x1867;
-        m_[(10, 47)] = x1866;
-        m_[(11, 47)] = x1865;
-        m_[(12, 47)] = x1864;
-        m_[(13, 47)] = x1863;
-        m_[(14, 47)] = x1862;
-        m_[(15, 47)] = x1861;
-        m_[(16, 47)] = x1860;
-        m_[(17, 47)] = x1859;
-        m_[(18, 47)] = x1858;
-        m_[(19, 47)] = x1857;
-        m_[(20, 47)] = x1856;
-        m_[(21, 47)] = x1855;
-        m_[(22, 47)] = x1854;
-        m_[(23, 47)] = x1853;
-        m_[(24, 47)] = x1852;
-        m_[(25, 47)] = x1851;
-        m_[(26, 47)] = x1850;
-        m_[(27, 47)] = x1849;
-        m_[(28, 47)] = x1848;
-        m_[(29, 47)] = x1847;
-        m_[(30, 47)] = x1846;
-        m_[(31, 47)] = x1845;
-        m_[(32, 47)] = x1844;
-        m_[(33, 47)] = x1843;
-        m_[(34, 47)] = x1842;
-        m_[(35, 47)] = x1841;
-        m_[(36, 47)] = x1840;
-        m_[(37, 47)] = x1839;
-        m_[(38, 47)] = x1838;
-        m_[(39, 47)] = x1837;
-        m_[(40, 47)] = x1836;
-        m_[(41, 47)] = x1835;
-        m_[(42, 47)] = x1834;
-        m_[(43, 47)] = x1833;
-        m_[(44, 47)] = x1832;
-        m_[(45, 47)] = x1831;
-        m_[(46, 47)] = x1830;
-        m_[(47, 47)] = (-((r_j16_flap_frame_xy * x1824 + r_j16_flap_frame_yy * x1825
-            + r_j16_flap_frame_zy * x1826))) + sl_j16_pitch_x * x1827
-            + sl_j16_pitch_y * x1828 + sl_j16_pitch_z * x1829;
-        m_[(48, 47)] = x1883;
-        m_[(49, 47)] = x1938;
-        m_[(50, 47)] = x1994;
-        m_[(51, 47)] = x2051;
-        m_[(52, 47)] = x2109;
-        m_[(53, 47)] = x2168;
-        m_[(54, 47)] = x2228;
-        m_[(55, 47)] = x2289;
-        m_[(56, 47)] = x2351;
-        m_[(57, 47)] = x2414;
-        m_[(58, 47)] = x2478;
-        m_[(59, 47)] = x2543;
-        m_[(0, 48)] = x1930;
-        m_[(1, 48)] = x1929;
-        m_[(2, 48)] = x1928;
-        m_[(3, 48)] = x1927;
-        m_[(4, 48)] = x1926;
-        m_[(5, 48)] = x1925;
-        m_[(6, 48)] = x1924;
-        m_[(7, 48)] = x1923;
-        m_[(8, 48)] = x1922;
-        m_[(9, 48)] = x1921;
-        m_[(10, 48)] = x1920;
-        m_[(11, 48)] = x1919;
-        m_[(12, 48)] = x1918;
-        m_[(13, 48)] = x1917;
-        m_[(14, 48)] = x1916;
-        m_[(15, 48)] = x1915;
-        m_[(16, 48)] = x1914;
-        m_[(17, 48)] = x1913;
-        m_[(18, 48)] = x1912;
-        m_[(19, 48)] = x1911;
-        m_[(20, 48)] = x1910;
-        m_[(21, 48)] = x1909;
-        m_[(22, 48)] = x1908;
-        m_[(23, 48)] = x1907;
-        m_[(24, 48)] = x1906;
-        m_[(25, 48)] = x1905;
-        m_[(26, 48)] = x1904;
-        m_[(27, 48)] = x1903;
-        m_[(28, 48)] = x1902;
-        m_[(29, 48)] = x1901;
-        m_[(30, 48)] = x1900;
-        m_[(31, 48)] = x1899;
-        m_[(32, 48)] = x1898;
-        m_[(33, 48)] = x1897;
-        m_[(34, 48)] = x1896;
-        m_[(35, 48)] = x1895;
-        m_[(36, 48)] = x1894;
-        m_[(37, 48)] = x1893;
-        m_[(38, 48)] = x1892;
-        m_[(39, 48)] = x1891;
-        m_[(40, 48)] = x1890;
-        m_[(41, 48)] = x1889;
-        m_[(42, 48)] = x1888;
-        m_[(43, 48)] = x1887;
-        m_[(44, 48)] = x1886;
-        m_[(45, 48)] = x1885;
-        m_[(46, 48)] = x1884;
-        m_[(47, 48)] = x1883;
-        m_[(48, 48)] = r_seg_16_xz * x1877 + r_seg_16_yz * x1878 + r_seg_16_zz * x1879
-            + sl_j17_lag_x * x1880 + sl_j17_lag_y * x1881 + sl_j17_lag_z * x1882;
-        m_[(49, 48)] = x1937;
-        m_[(50, 48)] = x1993;
-        m_[(51, 48)] = x2050;
-        m_[(52, 48)] = x2108;
-        m_[(53, 48)] = x2167;
-        m_[(54, 48)] = x2227;
-        m_[(55, 48)] = x2288;
-        m_[(56, 48)] = x2350;
-        m_[(57, 48)] = x2413;
-        m_[(58, 48)] = x2477;
-        m_[(59, 48)] = x2542;
-        m_[(0, 49)] = x1985;
-        m_[(1, 49)] = x1984;
-        m_[(2, 49)] = x1983;
-        m_[(3, 49)] = x1982;
-        m_[(4, 49)] = x1981;
-        m_[(5, 49)] = x1980;
-        m_[(6, 49)] = x1979;
-        m_[(7, 49)] = x1978;
-        m_[(8, 49)] = x1977;
-        m_[(9, 49)] = x1976;
-        m_[(10, 49)] = x1975;
-        m_[(11, 49)] = x1974;
-        m_[(12, 49)] = x1973;
-        m_[(13, 49)] = x1972;
-        m_[(14, 49)] = x1971;
-        m_[(15, 49)] = x1970;
-        m_[(16, 49)] = x1969;
-        m_[(17, 49)] = x1968;
-        m_[(18, 49)] = x1967;
-        m_[(19, 49)] = x1966;
-        m_[(20, 49)] = x1965;
-        m_[(21, 49)] = x1964;
-        m_[(22, 49)] = x1963;
-        m_[(23, 49)] = x1962;
-        m_[(24, 49)] = x1961;
-        m_[(25, 49)] = x1960;
-        m_[(26, 49)] = x1959;
-        m_[(27, 49)] = x1958;
-        m_[(28, 49)] = x1957;
-        m_[(29, 49)] = x1956;
-        m_[(30, 49)] = x1955;
-        m_[(31, 49)] = x1954;
-        m_[(32, 49)] = x1953;
-        m_[(33, 49)] = x1952;
-        m_[(34, 49)] = x1951;
-        m_[(35, 49)] = x1950;
-        m_[(36, 49)] = x1949;
-        m_[(37, 49)] = x1948;
-        m_[(38, 49)] = x1947;
-        m_[(39, 49)] = x1946;
-        m_[(40, 49)] = x1945;
-        m_[(41, 49)] = x1944;
-        m_[(42, 49)] = x1943;
-        m_[(43, 49)] = x1942;
-        m_[(44, 49)] = x1941;
-        m_[(45, 49)] = x1940;
-        m_[(46, 49)] = x1939;
-        m_[(47, 49)] = x1938;
-        m_[(48, 49)] = x1937;
-        m_[(49, 49)] = (-((r_j17_lag_frame_xx * x1931 + r_j17_lag_frame_yx * x1932
-            + r_j17_lag_frame_zx * x1933))) + sl_j17_flap_x * x1934
-            + sl_j17_flap_y * x1935 + sl_j17_flap_z * x1936;
-        m_[(50, 49)] = x1992;
-        m_[(51, 49)] = x2049;
-        m_[(52, 49)] = x2107;
-        m_[(53, 49)] = x2166;
-        m_[(54, 49)] = x2226;
-        m_[(55, 49)] = x2287;
-        m_[(56, 49)] = x2349;
-        m_[(57, 49)] = x2412;
-        m_[(58, 49)] = x2476;
-        m_[(59, 49)] = x2541;
-        m_[(0, 50)] = x2041;
-        m_[(1, 50)] = x2040;
-        m_[(2, 50)] = x2039;
-        m_[(3, 50)] = x2038;
-        m_[(4, 50)] = x2037;
-        m_[(5, 50)] = x2036;
-        m_[(6, 50)] = x2035;
-        m_[(7, 50)] = x2034;
-        m_[(8, 50)] = x2033;
-        m_[(9, 50)] = x2032;
-        m_[(10, 50)] = x2031;
-        m_[(11, 50)] = x2030;
-        m_[(12, 50)] = x2029;
-        m_[(13, 50)] = x2028;
-        m_[(14, 50)] = x2027;
-        m_[(15, 50)] = x2026;
-        m_[(16, 50)] = x2025;
-        m_[(17, 50)] = x2024;
-        m_[(18, 50)] = x2023;
-        m_[(19, 50)] = x2022;
-        m_[(20, 50)] = x2021;
-        m_[(21, 50)] = x2020;
-        m_[(22, 50)] = x2019;
-        m_[(23, 50)] = x2018;
-        m_[(24, 50)] = x2017;
-        m_[(25, 50)] = x2016;
-        m_[(26, 50)] = x2015;
-        m_[(27, 50)] = x2014;
-        m_[(28, 50)] = x2013;
-        m_[(29, 50)] = x2012;
-        m_[(30, 50)] = x2011;
-        m_[(31, 50)] = x2010;
-        m_[(32, 50)] = x2009;
-        m_[(33, 50)] = x2008;
-        m_[(34, 50)] = x2007;
-        m_[(35, 50)] = x2006;
-        m_[(36, 50)] = x2005;
-        m_[(37, 50)] = x2004;
-        m_[(38, 50)] = x2003;
-        m_[(39, 50)] = x2002;
-        m_[(40, 50)] = x2001;
-        m_[(41, 50)] = x2000;
-        m_[(42, 50)] = x1999;
-        m_[(43, 50)] = x1998;
-        m_[(44, 50)] = x1997;
-        m_[(45, 50)] = x1996;
-        m_[(46, 50)] = x1995;
-        m_[(47, 50)] = x1994;
-        m_[(48, 50)] = x1993;
-        m_[(49, 50)] = x1992;
-        m_[(50, 50)] = (-((r_j17_flap_frame_xy * x1986 + r_j17_flap_frame_yy * x1987
-            + r_j17_flap_frame_zy * x1988))) + sl_j17_pitch_x * x1989
-            + sl_j17_pitch_y * x1990 + sl_j17_pitch_z * x1991;
-        m_[(51, 50)] = x2048;
-        m_[(52, 50)] = x2106;
-        m_[(53, 50)] = x2165;
-        m_[(54, 50)] = x2225;
-        m_[(55, 50)] = x2286;
-        m_[(56, 50)] = x2348;
-        m_[(57, 50)] = x2411;
-        m_[(58, 50)] = x2475;
-        m_[(59, 50)] = x2540;
-        m_[(0, 51)] = x2098;
-        m_[(1, 51)] = x2097;
-        m_[(2, 51)] = x2096;
-        m_[(3, 51)] = x2095;
-        m_[(4, 51)] = x2094;
-        m_[(5, 51)] = x2093;
-        m_[(6, 51)] = x2092;
-        m_[(7, 51)] = x2091;
-        m_[(8, 51)] = x2090;
-        m_[(9, 51)] = x2089;
-        m_[(10, 51)] = x2088;
-        m_[(11, 51)] = x2087;
-        m_[(12, 51)] = x2086;
-        m_[(13, 51)] = x2085;
-        m_[(14, 51)] = x2084;
-        m_[(15, 51)] = x2083;
-        m_[(16, 51)] = x2082;
-        m_[(17, 51)] = x2081;
-        m_[(18, 51)] = x2080;
-        m_[(19, 51)] = x2079;
-        m_[(20, 51)] = x2078;
-        m_[(21, 51)] = x2077;
-        m_[(22, 51)] = x2076;
-        m_[(23, 51)] = x2075;
-        m_[(24, 51)] = x2074;
-        m_[(25, 51)] = x2073;
-        m_[(26, 51)] = x2072;
-        m_[(27, 51)] = x2071;
-        m_[(28, 51)] = x2070;
-        m_[(29, 51)] = x2069;
-        m_[(30, 51)] = x2068;
-        m_[(31, 51)] = x2067;
-        m_[(32, 51)] = x2066;
-        m_[(33, 51)] = x2065;
-        m_[(34, 51)] = x2064;
-        m_[(35, 51)] = x2063;
-        m_[(36, 51)] = x2062;
-        m_[(37, 51)] = x2061;
-        m_[(38, 51)] = x2060;
-        m_[(39, 51)] = x2059;
-        m_[(40, 51)] = x2058;
-        m_[(41, 51)] = x2057;
-        m_[(42, 51)] = x2056;
-        m_[(43, 51)] = x2055;
-        m_[(44, 51)] = x2054;
-        m_[(45, 51)] = x2053;
-        m_[(46, 51)] = x2052;
-        m_[(47, 51)] = x2051;
-        m_[(48, 51)] = x2050;
-        m_[(49, 51)] = x2049;
-        m_[(50, 51)] = x2048;
-        m_[(51, 51)] = r_seg_17_xz * x2042 + r_seg_17_yz * x2043 + r_seg_17_zz * x2044
-            + sl_j18_lag_x * x2045 + sl_j18_lag_y * x2046 + sl_j18_lag_z * x2047;
-        m_[(52, 51)] = x2105;
-        m_[(53, 51)] = x2164;
-        m_[(54, 51)] = x2224;
-        m_[(55, 51)] = x2285;
-        m_[(56, 51)] = x2347;
-        m_[(57, 51)] = x2410;
-        m_[(58, 51)] = x2474;
-        m_[(59, 51)] = x2539;
-        m_[(0, 52)] = x2156;
-        m_[(1, 52)] = x2155;
-        m_[(2, 52)] = x2154;
-        m_[(3, 52)] = x2153;
-        m_[(4, 52)] = x2152;
-        m_[(5, 52)] = x2151;
-        m_[(6, 52)] = x2150;
-        m_[(7, 52)] = x2149;
-        m_[(8, 52)] = x2148;
-        m_[(9, 52)] = x2147;
-        m_[(10, 52)] = x2146;
-        m_[(11, 52)] = x2145;
-        m_[(12, 52)] = x2144;
-        m_[(13, 52)] = x2143;
-        m_[(14, 52)] = x2142;
-        m_[(15, 52)] = x2141;
-        m_[(16, 52)] = x2140;
-        m_[(17, 52)] = x2139;
-        m_[(18, 52)] = x2138;
-        m_[(19, 52)] = x2137;
-        m_[(20, 52)] = x2136;
-        m_[(21, 52)] = x2135;
-        m_[(22, 52)] = x2134;
-        m_[(23, 52)] = x2133;
-        m_[(24, 52)] = x2132;
-        m_[(25, 52)] = x2131;
-        m_[(26, 52)] = x2130;
-        m_[(27, 52)] = x2129;
-        m_[(28, 52)] = x2128;
-        m_[(29, 52)] = x2127;
-        m_[(30, 52)] = x2126;
-        m_[(31, 52)] = x2125;
-        m_[(32, 52)] = x2124;
-        m_[(33, 52)] = x2123;
-        m_[(34, 52)] = x2122;
-        m_[(35, 52)] = x2121;
-        m_[(36, 52)] = x2120;
-        m_[(37, 52)] = x2119;
-        m_[(38, 52)] = x2118;
-        m_[(39, 52)] = x2117;
-        m_[(40, 52)] = x2116;
-        m_[(41, 52)] = x2115;
-        m_[(42, 52)] = x2114;
-        m_[(43, 52)] = x2113;
-        m_[(44, 52)] = x2112;
-        m_[(45, 52)] = x2111;
-        m_[(46, 52)] = x2110;
-        m_[(47, 52)] = x2109;
-        m_[(48, 52)] = x2108;
-        m_[(49, 52)] = x2107;
-        m_[(50, 52)] = x2106;
-        m_[(51, 52)] = x2105;
-        m_[(52, 52)] = (-((r_j18_lag_frame_xx * x2099 + r_j18_lag_frame_yx * x2100
-            + r_j18_lag_frame_zx * x2101))) + sl_j18_flap_x * x2102
-            + sl_j18_flap_y * x2103 + sl_j18_flap_z * x2104;
-        m_[(53, 52)] = x2163;
-        m_[(54, 52)] = x2223;
-        m_[(55, 52)] = x2284;
-        m_[(56, 52)] = x2346;
-        m_[(57, 52)] = x2409;
-        m_[(58, 52)] = x2473;
-        m_[(59, 52)] = x2538;
-        m_[(0, 53)] = x2215;
-        m_[(1, 53)] = x2214;
-        m_[(2, 53)] = x2213;
-        m_[(3, 53)] = x2212;
-        m_[(4, 53)] = x2211;
-        m_[(5, 53)] = x2210;
-        m_[(6, 53)] = x2209;
-        m_[(7, 53)] = x2208;
-        m_[(8, 53)] = x2207;
-        m_[(9, 53)] = x2206;
-        m_[(10, 53)] = x2205;
-        m_[(11, 53)] = x2204;
-        m_[(12, 53)] = x2203;
-        m_[(13, 53)] = x2202;
-        m_[(14, 53)] = x2201;
-        m_[(15, 53)] = x2200;
-        m_[(16, 53)] = x2199;
-        m_[(17, 53)] = x2198;
-        m_[(18, 53)] = x2197;
-        m_[(19, 53)] = x2196;
-        m_[(20, 53)] = x2195;
-        m_[(21, 53)] = x2194;
-        m_[(22, 53)] = x2193;
-        m_[(23, 53)] = x2192;
-        m_[(24, 53)] = x2191;
-        m_[(25, 53)] = x2190;
-        m_[(26, 53)] = x2189;
-        m_[(27, 53)] = x2188;
-        m_[(28, 53)] = x2187;
-        m_[(29, 53)] = x2186;
-        m_[(30, 53)] = x2185;
-        m_[(31, 53)] = x2184;
-        m_[(32, 53)] = x2183;
-        m_[(33, 53)] = x2182;
-        m_[(34, 53)] = x2181;
-        m_[(35, 53)] = x2180;
-        m_[(36, 53)] = x2179;
-        m_[(37, 53)] = x2178;
-        m_[(38, 53)] = x2177;
-        m_[(39, 53)] = x2176;
-        m_[(40, 53)] = x2175;
-        m_[(41, 53)] = x2174;
-        m_[(42, 53)] = x2173;
-        m_[(43, 53)] = x2172;
-        m_[(44, 53)] = x2171;
-        m_[(45, 53)] = x2170;
-        m_[(46, 53)] = x2169;
-        m_[(47, 53)] = x2168;
-        m_[(48, 53)] = x2167;
-        m_[(49, 53)] = x2166;
-        m_[(50, 53)] = x2165;
-        m_[(51, 53)] = x2164;
-        m_[(52, 53)] = x2163;
-        m_[(53, 53)] = (-((r_j18_flap_frame_xy * x2157 + r_j18_flap_frame_yy * x2158
-            + r_j18_flap_frame_zy * x2159))) + sl_j18_pitch_x * x2160
-            + sl_j18_pitch_y * x2161 + sl_j18_pitch_z * x2162;
-        m_[(54, 53)] = x2222;
-        m_[(55, 53)] = x2283;
-        m_[(56, 53)] = x2345;
-        m_[(57, 53)] = x2408;
-        m_[(58, 53)] = x2472;
-        m_[(59, 53)] = x2537;
-        m_[(0, 54)] = x2275;
-        m_[(1, 54)] = x2274;
-        m_[(2, 54)] = x2273;
-        m_[(3, 54)] = x2272;
-        m_[(4, 54)] = x2271;
-        m_[(5, 54)] = x2270;
-        m_[(6, 54)] = x2269;
-        m_[(7, 54)] = x2268;
-        m_[(8, 54)] = x2267;
-        m_[(9, 54)] = x2266;
-        m_[(10, 54)] = x2265;
-        m_[(11, 54)] = x2264;
-        m_[(12, 54)] = x2263;
-        m_[(13, 54)] = x2262;
-        m_[(14, 54)] = x2261;
-        m_[(15, 54)] = x2260;
-        m_[(16, 54)] = x2259;
-        m_[(17, 54)] = x2258;
-        m_[(18, 54)] = x2257;
-        m_[(19, 54)] = x2256;
-        m_[(20, 54)] = x2255;
-        m_[(21, 54)] = x2254;
-        m_[(22, 54)] = x2253;
-        m_[(23, 54)] = x2252;
-        m_[(24, 54)] = x2251;
-        m_[(25, 54)] = x2250;
-        m_[(26, 54)] = x2249;
-        m_[(27, 54)] = x2248;
-        m_[(28, 54)] = x2247;
-        m_[(29, 54)] = x2246;
-        m_[(30, 54)] = x2245;
-        m_[(31, 54)] = x2244;
-        m_[(32, 54)] = x2243;
-        m_[(33, 54)] = x2242;
-        m_[(34, 54)] = x2241;
-        m_[(35, 54)] = x2240;
-        m_[(36, 54)] = x2239;
-        m_[(37, 54)] = x2238;
-        m_[(38, 54)] = x2237;
-        m_[(39, 54)] = x2236;
-        m_[(40, 54)] = x2235;
-        m_[(41, 54)] = x2234;
-        m_[(42, 54)] = x2233;
-        m_[(43, 54)] = x2232;
-        m_[(44, 54)] = x2231;
-        m_[(45, 54)] = x2230;
-        m_[(46, 54)] = x2229;
-        m_[(47, 54)] = x2228;
-        m_[(48, 54)] = x2227;
-        m_[(49, 54)] = x2226;
-        m_[(50, 54)] = x2225;
-        m_[(51, 54)] = x2224;
-        m_[(52, 54)] = x2223;
-        m_[(53, 54)] = x2222;
-        m_[(54, 54)] = r_seg_18_xz * x2216 + r_seg_18_yz * x2217 + r_seg_18_zz * x2218
-            + sl_j19_lag_x * x2219 + sl_j19_lag_y * x2220 + sl_j19_lag_z * x2221;
-        m_[(55, 54)] = x2282;
-        m_[(56, 54)] = x2344;
-        m_[(57, 54)] = x2407;
-        m_[(58, 54)] = x2471;
-        m_[(59, 54)] = x2536;
-        m_[(0, 55)] = x2336;
-        m_[(1, 55)] = x2335;
-        m_[(2, 55)] = x2334;
-        m_[(3, 55)] = x2333;
-        m_[(4, 55)] = x2332;
-        m_[(5, 55)] = x2331;
-        m_[(6, 55)] = x2330;
-        m_[(7, 55)] = x2329;
-        m_[(8, 55)] = x2328;
-        m_[(9, 55)] = x2327;
-        m_[(10, 55)] = x2326;
-        m_[(11, 55)] = x2325;
-        m_[(12, 55)] = x2324;
-        m_[(13, 55)] = x2323;
-        m_[(14, 55)] = x2322;
-        m_[(15, 55)] = x2321;
-        m_[(16, 55)] = x2320;
-        m_[(17, 55)] = x2319;
-        m_[(18, 55)] = x2318;
-        m_[(19, 55)] = x2317;
-        m_[(20, 55)] = x2316;
-        m_[(21, 55)] = x2315;
-        m_[(22, 55)] = x2314;
-        m_[(23, 55)] = x2313;
-        m_[(24, 55)] = x2312;
-        m_[(25, 55)] = x2311;
-        m_[(26, 55)] = x2310;
-        m_[(27, 55)] = x2309;
-        m_[(28, 55)] = x2308;
-        m_[(29, 55)] = x2307;
-        m_[(30, 55)] = x2306;
-        m_[(31, 55)] = x2305;
-        m_[(32, 55)] = x2304;
-        m_[(33, 55)] = x2303;
-        m_[(34, 55)] = x2302;
-        m_[(35, 55)] = x2301;
-        m_[(36, 55)] = x2300;
-        m_[(37, 55)] = x2299;
-        m_[(38, 55)] = x2298;
-        m_[(39, 55)] = x2297;
-        m_[(40, 55)] = x2296;
-        m_[(41, 55)] = x2295;
-        m_[(42, 55)] = x2294;
-        m_[(43, 55)] = x2293;
-        m_[(44, 55)] = x2292;
-        m_[(45, 55)] = x2291;
-        m_[(46, 55)] = x2290;
-        m_[(47, 55)] = x2289;
-        m_[(48, 55)] = x2288;
-        m_[(49, 55)] = x2287;
-        m_[(50, 55)] = x2286;
-        m_[(51, 55)] = x2285;
-        m_[(52, 55)] = x2284;
-        m_[(53, 55)] = x2283;
-        m_[(54, 55)] = x2282;
-        m_[(55, 55)] = (-((r_j19_lag_frame_xx * x2276 + r_j19_lag_frame_yx * x2277
-            + r_j19_lag_frame_zx * x2278))) + sl_j19_flap_x * x2279
-            + sl_j19_flap_y * x2280 + sl_j19_flap_z * x2281;
-        m_[(56, 55)] = x2343;
-        m_[(57, 55)] = x2406;
-        m_[(58, 55)] = x2470;
-        m_[(59, 55)] = x2535;
-        m_[(0, 56)] = x2398;
-        m_[(1, 56)] = x2397;
-        m_[(2, 56)] = x2396;
-        m_[(3, 56)] = x2395;
-        m_[(4, 56)] = x2394;
-        m_[(5, 56)] = x2393;
-        m_[(6, 56)] = x2392;
-        m_[(7, 56)] = x2391;
-        m_[(8, 56)] = x2390;
-        m_[(9, 56)] = x2389;
-        m_[(10, 56)] = x2388;
-        m_[(11, 56)] = x2387;
-        m_[(12, 56)] = x2386;
-        m_[(13, 56)] = x2385;
-        m_[(14, 56)] = x2384;
-        m_[(15, 56)] = x2383;
-        m_[(16, 56)] = x2382;
-        m_[(17, 56)] = x2381;
-        m_[(18, 56)] = x2380;
-        m_[(19, 56)] = x2379;
-        m_[(20, 56)] = x2378;
-        m_[(21, 56)] = x2377;
-        m_[(22, 56)] = x2376;
-        m_[(23, 56)] = x2375;
-        m_[(24, 56)] = x2374;
-        m_[(25, 56)] = x2373;
-        m_[(26, 56)] = x2372;
-        m_[(27, 56)] = x2371;
-        m_[(28, 56)] = x2370;
-        m_[(29, 56)] = x2369;
-        m_[(30, 56)] = x2368;
-        m_[(31, 56)] = x2367;
-        m_[(32, 56)] = x2366;
-        m_[(33, 56)] = x2365;
-        m_[(34, 56)] = x2364;
-        m_[(35, 56)] = x2363;
-        m_[(36, 56)] = x2362;
-        m_[(37, 56)] = x2361;
-        m_[(38, 56)] = x2360;
-        m_[(39, 56)] = x2359;
-        m_[(40, 56)] = x2358;
-        m_[(41, 56)] = x2357;
-        m_[(42, 56)] = x2356;
-        m_[(43, 56)] = x2355;
-        m_[(44, 56)] = x2354;
-        m_[(45, 56)] = x2353;
-        m_[(46, 56)] = x2352;
-        m_[(47, 56)] = x2351;
-        m_[(48, 56)] = x2350;
-        m_[(49, 56)] = x2349;
-        m_[(50, 56)] = x2348;
-        m_[(51, 56)] = x2347;
-        m_[(52, 56)] = x2346;
-        m_[(53, 56)] = x2345;
-        m_[(54, 56)] = x2344;
-        m_[(55, 56)] = x2343;
-        m_[(56, 56)] = (-((r_j19_flap_frame_xy * x2337 + r_j19_flap_frame_yy * x2338
-            + r_j19_flap_frame_zy * x2339))) + sl_j19_pitch_x * x2340
-            + sl_j19_pitch_y * x2341 + sl_j19_pitch_z * x2342;
-        m_[(57, 56)] = x2405;
-        m_[(58, 56)] = x2469;
-        m_[(59, 56)] = x2534;
-        m_[(0, 57)] = x2461;
-        m_[(1, 57)] = x2460;
-        m_[(2, 57)] = x2459;
-        m_[(3, 57)] = x2458;
-        m_[(4, 57)] = x2457;
-        m_[(5, 57)] = x2456;
-        m_[(6, 57)] = x2455;
-        m_[(7, 57)] = x2454;
-        m_[(8, 57)] = x2453;
-        m_[(9, 57)] = x2452;
-        m_[(10, 57)] = x2451;
-        m_[(11, 57)] = x2450;
-        m_[(12, 57)] = x2449;
-        m_[(13, 57)] = x2448;
-        m_[(14, 57)] = x2447;
-        m_[(15, 57)] = x2446;
-        m_[(16, 57)] = x2445;
-        m_[(17, 57)] = x2444;
-        m_[(18, 57)] = x2443;
-        m_[(19, 57)] = x2442;
-        m_[(20, 57)] = x2441;
-        m_[(21, 57)] = x2440;
-        m_[(22, 57)] = x2439;
-        m_[(23, 57)] = x2438;
-        m_[(24, 57)] = x2437;
-        m_[(25, 57)] = x2436;
-        m_[(26, 57)] = x2435;
-        m_[(27, 57)] = x2434;
-        m_[(28, 57)] = x2433;
-        m_[(29, 57)] = x2432;
-        m_[(30, 57)] = x2431;
-        m_[(31, 57)] = x2430;
-        m_[(32, 57)] = x2429;
-        m_[(33, 57)] = x2428;
-        m_[(34, 57)] = x2427;
-        m_[(35, 57)] = x2426;
-        m_[(36, 57)] = x2425;
-        m_[(37, 57)] = x2424;
-        m_[(38, 57)] = x2423;
-        m_[(39, 57)] = x2422;
-        m_[(40, 57)] = x2421;
-        m_[(41, 57)] = x2420;
-        m_[(42, 57)] = x2419;
-        m_[(43, 57)] = x2418;
-        m_[(44, 57)] = x2417;
-        m_[(45, 57)] = x2416;
-        m_[(46, 57)] = x2415;
-        m_[(47, 57)] = x2414;
-        m_[(48, 57)] = x2413;
-        m_[(49, 57)] = x2412;
-        m_[(50, 57)] = x2411;
-        m_[(51, 57)] = x2410;
-        m_[(52, 57)] = x2409;
-        m_[(53, 57)] = x2408;
-        m_[(54, 57)] = x2407;
-        m_[(55, 57)] = x2406;
-        m_[(56, 57)] = x2405;
-        m_[(57, 57)] = r_seg_19_xz * x2399 + r_seg_19_yz * x2400 + r_seg_19_zz * x2401
-            + sl_j20_lag_x * x2402 + sl_j20_lag_y * x2403 + sl_j20_lag_z * x2404;
-        m_[(58, 57)] = x2468;
-        m_[(59, 57)] = x2533;
-        m_[(0, 58)] = x2525;
-        m_[(1, 58)] = x2524;
-        m_[(2, 58)] = x2523;
-        m_[(3, 58)] = x2522;
-        m_[(4, 58)] = x2521;
-        m_[(5, 58)] = x2520;
-        m_[(6, 58)] = x2519;
-        m_[(7, 58)] = x2518;
-        m_[(8, 58)] = x2517;
-        m_[(9, 58)] = x2516;
-        m_[(10, 58)] = x2515;
-        m_[(11, 58)] = x2514;
-        m_[(12, 58)] = x2513;
-        m_[(13, 58)] = x2512;
-        m_[(14, 58)] = x2511;
-        m_[(15, 58)] = x2510;
-        m_[(16, 58)] = x2509;
-        m_[(17, 58)] = x2508;
-        m_[(18, 58)] = x2507;
-        m_[(19, 58)] = x2506;
-        m_[(20, 58)] = x2505;
-        m_[(21, 58)] = x2504;
-        m_[(22, 58)] = x2503;
-        m_[(23, 58)] = x2502;
-        m_[(24, 58)] = x2501;
-        m_[(25, 58)] = x2500;
-        m_[(26, 58)] = x2499;
-        m_[(27, 58)] = x2498;
-        m_[(28, 58)] = x2497;
-        m_[(29, 58)] = x2496;
-        m_[(30, 58)] = x2495;
-        m_[(31, 58)] = x2494;
-        m_[(32, 58)] = x2493;
-        m_[(33, 58)] = x2492;
-        m_[(34, 58)] = x2491;
-        m_[(35, 58)] = x2490;
-        m_[(36, 58)] = x2489;
-        m_[(37, 58)] = x2488;
-        m_[(38, 58)] = x2487;
-        m_[(39, 58)] = x2486;
-        m_[(40, 58)] = x2485;
-        m_[(41, 58)] = x2484;
-        m_[(42, 58)] = x2483;
-        m_[(43, 58)] = x2482;
-        m_[(44, 58)] = x2481;
-        m_[(45, 58)] = x2480;
-        m_[(46, 58)] = x2479;
-        m_[(47, 58)] = x2478;
-        m_[(48, 58)] = x2477;
-        m_[(49, 58)] = x2476;
-        m_[(50, 58)] = x2475;
-        m_[(51, 58)] = x2474;
-        m_[(52, 58)] = x2473;
-        m_[(53, 58)] = x2472;
-        m_[(54, 58)] = x2471;
-        m_[(55, 58)] = x2470;
-        m_[(56, 58)] = x2469;
-        m_[(57, 58)] = x2468;
-        m_[(58, 58)] = (-((r_j20_lag_frame_xx * x2462 + r_j20_lag_frame_yx * x2463
-            + r_j20_lag_frame_zx * x2464))) + sl_j20_flap_x * x2465
-            + sl_j20_flap_y * x2466 + sl_j20_flap_z * x2467;
-        m_[(59, 58)] = x2532;
-        m_[(0, 59)] = x2590;
-        m_[(1, 59)] = x2589;
-        m_[(2, 59)] = x2588;
-        m_[(3, 59)] = x2587;
-        m_[(4, 59)] = x2586;
-        m_[(5, 59)] = x2585;
-        m_[(6, 59)] = x2584;
-        m_[(7, 59)] = x2583;
-        m_[(8, 59)] = x2582;
-        m_[(9, 59)] = x2581;
-        m_[(10, 59)] = x2580;
-        m_[(11, 59)] = x2579;
-        m_[(12, 59)] = x2578;
-        m_[(13, 59)] = x2577;
-        m_[(14, 59)] = x2576;
-        m_[(15, 59)] = x2575;
-        m_[(16, 59)] = x2574;
-        m_[(17, 59)] = x2573;
-        m_[(18, 59)] = x2572;
-        m_[(19, 59)] = x2571;
-        m_[(20, 59)] = x2570;
-        m_[(21, 59)] = x2569;
-        m_[(22, 59)] = x2568;
-        m_[(23, 59)] = x2567;
-        m_[(24, 59)] = x2566;
-        m_[(25, 59)] = x2565;
-        m_[(26, 59)] = x2564;
-        m_[(27, 59)] = x2563;
-        m_[(28, 59)] = x2562;
-        m_[(29, 59)] = x2561;
-        m_[(30, 59)] = x2560;
-        m_[(31, 59)] = x2559;
-        m_[(32, 59)] = x2558;
-        m_[(33, 59)] = x2557;
-        m_[(34, 59)] = x2556;
-        m_[(35, 59)] = x2555;
-        m_[(36, 59)] = x2554;
-        m_[(37, 59)] = x2553;
-        m_[(38, 59)] = x2552;
-        m_[(39, 59)] = x2551;
-        m_[(40, 59)] = x2550;
-        m_[(41, 59)] = x2549;
-        m_[(42, 59)] = x2548;
-        m_[(43, 59)] = x2547;
-        m_[(44, 59)] = x2546;
-        m_[(45, 59)] = x2545;
-        m_[(46, 59)] = x2544;
-        m_[(47, 59)] = x2543;
-        m_[(48, 59)] = x2542;
-        m_[(49, 59)] = x2541;
-        m_[(50, 59)] = x2540;
-        m_[(51, 59)] = x2539;
-        m_[(52, 59)] = x2538;
-        m_[(53, 59)] = x2537;
-        m_[(54, 59)] = x2536;
-        m_[(55, 59)] = x2535;
-        m_[(56, 59)] = x2534;
-        m_[(57, 59)] = x2533;
-        m_[(58, 59)] = x2532;
-        m_[(59, 59)] = (-((r_j20_flap_frame_xy * x2526 + r_j20_flap_frame_yy * x2527
-            + r_j20_flap_frame_zy * x2528))) + sl_j20_pitch_x * x2529
-            + sl_j20_pitch_y * x2530 + sl_j20_pitch_z * x2531;
-        f_[0] = beta_1 * x2592 - 10.0 * zeta_1 * (x2593 + k29 * x2594)
-            - (nc_seg_1_z + (-(a * fc_seg_1_x)) + zeta_1_dot * c_joint);
-        f_[1] = zeta_1 * x2592 - 10.0 * beta_1 * (x2595 + k28 * x2594)
-            - ((-((cos_zeta_1 * nc_seg_1_x + sin_zeta_1 * nc_seg_1_y)))
-                + sl_j1_flap_z * fc_seg_1_z + beta_1_dot * c_joint);
-        f_[2] = zeta_1 * (20.0 * beta_1 * x2591 - 10.0 * zeta_1 * theta_1 * k29)
-            - 10.0 * theta_1 * (x2596 + k28 * beta_1 * beta_1)
-            - ((-((r_j1_flap_frame_xy * nc_seg_1_x + r_j1_flap_frame_yy * nc_seg_1_y
-                + r_j1_flap_frame_zy * nc_seg_1_z))) + sl_j1_pitch_x * fc_seg_1_x
-                + sl_j1_pitch_z * fc_seg_1_z + theta_1_dot * c_joint);
-        f_[3] = beta_2 * x2597 - 5.0 * zeta_2 * (x2593 + k29 * x2598)
-            - (r_seg_1_xz * nc_seg_2_x + r_seg_1_yz * nc_seg_2_y
-                + r_seg_1_zz * nc_seg_2_z + sl_j2_lag_x * fc_seg_2_x
-                + sl_j2_lag_y * fc_seg_2_y + sl_j2_lag_z * fc_seg_2_z
-                + zeta_2_dot * c_joint);
-        f_[4] = zeta_2 * x2597 - 5.0 * beta_2 * (x2595 + k28 * x2598)
-            - ((-((r_j2_lag_frame_xx * nc_seg_2_x + r_j2_lag_frame_yx * nc_seg_2_y
-                + r_j2_lag_frame_zx * nc_seg_2_z))) + sl_j2_flap_x * fc_seg_2_x
-                + sl_j2_flap_y * fc_seg_2_y + sl_j2_flap_z * fc_seg_2_z
-                + beta_2_dot * c_joint);
-        f_[5] = zeta_2 * (10.0 * beta_2 * x2591 - 5.0 * zeta_2 * theta_2 * k29)
-            - 5.0 * theta_2 * (x2596 + k28 * beta_2 * beta_2)
-            - ((-((r_j2_flap_frame_xy * nc_seg_2_x + r_j2_flap_frame_yy * nc_seg_2_y
-                + r_j2_flap_frame_zy * nc_seg_2_z))) + sl_j2_pitch_x * fc_seg_2_x
-                + sl_j2_pitch_y * fc_seg_2_y + sl_j2_pitch_z * fc_seg_2_z
-                + theta_2_dot * c_joint);
-        f_[6] = beta_3 * x2599 - 5.0 * zeta_3 * (x2593 + k29 * x2600)
-            - (r_seg_2_xz * nc_seg_3_x + r_seg_2_yz * nc_seg_3_y
-                + r_seg_2_zz * nc_seg_3_z + sl_j3_lag_x * fc_seg_3_x
-                + sl_j3_lag_y * fc_seg_3_y + sl_j3_lag_z * fc_seg_3_z
-                + zeta_3_dot * c_joint);
-        f_[7] = zeta_3 * x2599 - 5.0 * beta_3 * (x2595 + k28 * x2600)
-            - ((-((r_j3_lag_frame_xx * nc_seg_3_x + r_j3_lag_frame_yx * nc_seg_3_y
-                + r_j3_lag_frame_zx * nc_seg_3_z))) + sl_j3_flap_x * fc_seg_3_x
-                + sl_j3_flap_y * fc_seg_3_y + sl_j3_flap_z * fc_seg_3_z
-                + beta_3_dot * c_joint);
-        f_[8] = zeta_3 * (10.0 * beta_3 * x2591 - 5.0 * zeta_3 * theta_3 * k29)
-            - 5.0 * theta_3 * (x2596 + k28 * beta_3 * beta_3)
-            - ((-((r_j3_flap_frame_xy * nc_seg_3_x + r_j3_flap_frame_yy * nc_seg_3_y
-                + r_j3_flap_frame_zy * nc_seg_3_z))) + sl_j3_pitch_x * fc_seg_3_x
-                + sl_j3_pitch_y * fc_seg_3_y + sl_j3_pitch_z * fc_seg_3_z
-                + theta_3_dot * c_joint);
-        f_[9] = beta_4 * x2601 - 5.0 * zeta_4 * (x2593 + k29 * x2602)
-            - (r_seg_3_xz * nc_seg_4_x + r_seg_3_yz * nc_seg_4_y
-                + r_seg_3_zz * nc_seg_4_z + sl_j4_lag_x * fc_seg_4_x
-                + sl_j4_lag_y * fc_seg_4_y + sl_j4_lag_z * fc_seg_4_z
-                + zeta_4_dot * c_joint);
-        f_[10] = zeta_4 * x2601 - 5.0 * beta_4 * (x2595 + k28 * x2602)
-            - ((-((r_j4_lag_frame_xx * nc_seg_4_x + r_j4_lag_frame_yx * nc_seg_4_y
-                + r_j4_lag_frame_zx * nc_seg_4_z))) + sl_j4_flap_x * fc_seg_4_x
-                + sl_j4_flap_y * fc_seg_4_y + sl_j4_flap_z * fc_seg_4_z
-                + beta_4_dot * c_joint);
-        f_[11] = zeta_4 * (10.0 * beta_4 * x2591 - 5.0 * zeta_4 * theta_4 * k29)
-            - 5.0 * theta_4 * (x2596 + k28 * beta_4 * beta_4)
-            - ((-((r_j4_flap_frame_xy * nc_seg_4_x + r_j4_flap_frame_yy * nc_seg_4_y
-                + r_j4_flap_frame_zy * nc_seg_4_z))) + sl_j4_pitch_x * fc_seg_4_x
-                + sl_j4_pitch_y * fc_seg_4_y + sl_j4_pitch_z * fc_seg_4_z
-                + theta_4_dot * c_joint);
-        f_[12] = beta_5 * x2603 - 5.0 * zeta_5 * (x2593 + k29 * x2604)
-            - (r_seg_4_xz * nc_seg_5_x + r_seg_4_yz * nc_seg_5_y
-                + r_seg_4_zz * nc_seg_5_z + sl_j5_lag_x * fc_seg_5_x
-                + sl_j5_lag_y * fc_seg_5_y + sl_j5_lag_z * fc_seg_5_z
-                + zeta_5_dot * c_joint);
-        f_[13] = zeta_5 * x2603 - 5.0 * beta_5 * (x2595 + k28 * x2604)
-            - ((-((r_j5_lag_frame_xx * nc_seg_5_x + r_j5_lag_frame_yx * nc_seg_5_y
-                + r_j5_lag_frame_zx * nc_seg_5_z))) + sl_j5_flap_x * fc_seg_5_x
-                + sl_j5_flap_y * fc_seg_5_y + sl_j5_flap_z * fc_seg_5_z
-                + beta_5_dot * c_joint);
-        f_[14] = zeta_5 * (10.0 * beta_5 * x2591 - 5.0 * zeta_5 * theta_5 * k29)
-            - 5.0 * theta_5 * (x2596 + k28 * beta_5 * beta_5)
-            - ((-((r_j5_flap_frame_xy * nc_seg_5_x + r_j5_flap_frame_yy * nc_seg_5_y
-                + r_j5_flap_frame_zy * nc_seg_5_z))) + sl_j5_pitch_x * fc_seg_5_x
-                + sl_j5_pitch_y * fc_seg_5_y + sl_j5_pitch_z * fc_seg_5_z
-                + theta_5_dot * c_joint);
-        f_[15] = beta_6 * x2605 - 5.0 * zeta_6 * (x2593 + k29 * x2606)
-            - (r_seg_5_xz * nc_seg_6_x + r_seg_5_yz * nc_seg_6_y
-                + r_seg_5_zz * nc_seg_6_z + sl_j6_lag_x * fc_seg_6_x
-                + sl_j6_lag_y * fc_seg_6_y + sl_j6_lag_z * fc_seg_6_z
-                + zeta_6_dot * c_joint);
-        f_[16] = zeta_6 * x2605 - 5.0 * beta_6 * (x2595 + k28 * x2606)
-            - ((-((r_j6_lag_frame_xx * nc_seg_6_x + r_j6_lag_frame_yx * nc_seg_6_y
-                + r_j6_lag_frame_zx * nc_seg_6_z))) + sl_j6_flap_x * fc_seg_6_x
-                + sl_j6_flap_y * fc_seg_6_y + sl_j6_flap_z * fc_seg_6_z
-                + beta_6_dot * c_joint);
-        f_[17] = zeta_6 * (10.0 * beta_6 * x2591 - 5.0 * zeta_6 * theta_6 * k29)
-            - 5.0 * theta_6 * (x2596 + k28 * beta_6 * beta_6)
-            - ((-((r_j6_flap_frame_xy * nc_seg_6_x + r_j6_flap_frame_yy * nc_seg_6_y
-                + r_j6_flap_frame_zy * nc_seg_6_z))) + sl_j6_pitch_x * fc_seg_6_x
-                + sl_j6_pitch_y * fc_seg_6_y + sl_j6_pitch_z * fc_seg_6_z
-                + theta_6_dot * c_joint);
-        f_[18] = beta_7 * x2607 - 5.0 * zeta_7 * (x2593 + k29 * x2608)
-            - (r_seg_6_xz * nc_seg_7_x + r_seg_6_yz * nc_seg_7_y
-                + r_seg_6_zz * nc_seg_7_z + sl_j7_lag_x * fc_seg_7_x
-                + sl_j7_lag_y * fc_seg_7_y + sl_j7_lag_z * fc_seg_7_z
-                + zeta_7_dot * c_joint);
-        f_[19] = zeta_7 * x2607 - 5.0 * beta_7 * (x2595 + k28 * x2608)
-            - ((-((r_j7_lag_frame_xx * nc_seg_7_x + r_j7_lag_frame_yx * nc_seg_7_y
-                + r_j7_lag_frame_zx * nc_seg_7_z))) + sl_j7_flap_x * fc_seg_7_x
-                + sl_j7_flap_y * fc_seg_7_y + sl_j7_flap_z * fc_seg_7_z
-                + beta_7_dot * c_joint);
-        f_[20] = zeta_7 * (10.0 * beta_7 * x2591 - 5.0 * zeta_7 * theta_7 * k29)
-            - 5.0 * theta_7 * (x2596 + k28 * beta_7 * beta_7)
-            - ((-((r_j7_flap_frame_xy * nc_seg_7_x + r_j7_flap_frame_yy * nc_seg_7_y
-                + r_j7_flap_frame_zy * nc_seg_7_z))) + sl_j7_pitch_x * fc_seg_7_x
-                + sl_j7_pitch_y * fc_seg_7_y + sl_j7_pitch_z * fc_seg_7_z
-                + theta_7_dot * c_joint);
-        f_[21] = beta_8 * x2609 - 5.0 * zeta_8 * (x2593 + k29 * x2610)
-            - (r_seg_7_xz * nc_seg_8_x + r_seg_7_yz * nc_seg_8_y
-                + r_seg_7_zz * nc_seg_8_z + sl_j8_lag_x * fc_seg_8_x
-                + sl_j8_lag_y * fc_seg_8_y + sl_j8_lag_z * fc_seg_8_z
-                + zeta_8_dot * c_joint);
-        f_[22] = zeta_8 * x2609 - 5.0 * beta_8 * (x2595 + k28 * x2610)
-            - ((-((r_j8_lag_frame_xx * nc_seg_8_x + r_j8_lag_frame_yx * nc_seg_8_y
-                + r_j8_lag_frame_zx * nc_seg_8_z))) + sl_j8_flap_x * fc_seg_8_x
-                + sl_j8_flap_y * fc_seg_8_y + sl_j8_flap_z * fc_seg_8_z
-                + beta_8_dot * c_joint);
-        f_[23] = zeta_8 * (10.0 * beta_8 * x2591 - 5.0 * zeta_8 * theta_8 * k29)
-            - 5.0 * theta_8 * (x2596 + k28 * beta_8 * beta_8)
-            - ((-((r_j8_flap_frame_xy * nc_seg_8_x + r_j8_flap_frame_yy * nc_seg_8_y
-                + r_j8_flap_frame_zy * nc_seg_8_z))) + sl_j8_pitch_x * fc_seg_8_x
-                + sl_j8_pitch_y * fc_seg_8_y + sl_j8_pitch_z * fc_seg_8_z
-                + theta_8_dot * c_joint);
-        f_[24] = beta_9 * x2611 - 5.0 * zeta_9 * (x2593 + k29 * x2612)
-            - (r_seg_8_xz * nc_seg_9_x + r_seg_8_yz * nc_seg_9_y
-                + r_seg_8_zz * nc_seg_9_z + sl_j9_lag_x * fc_seg_9_x
-                + sl_j9_lag_y * fc_seg_9_y + sl_j9_lag_z * fc_seg_9_z
-                + zeta_9_dot * c_joint);
-        f_[25] = zeta_9 * x2611 - 5.0 * beta_9 * (x2595 + k28 * x2612)
-            - ((-((r_j9_lag_frame_xx * nc_seg_9_x + r_j9_lag_frame_yx * nc_seg_9_y
-                + r_j9_lag_frame_zx * nc_seg_9_z))) + sl_j9_flap_x * fc_seg_9_x
-                + sl_j9_flap_y * fc_seg_9_y + sl_j9_flap_z * fc_seg_9_z
-                + beta_9_dot * c_joint);
-        f_[26] = zeta_9 * (10.0 * beta_9 * x2591 - 5.0 * zeta_9 * theta_9 * k29)
-            - 5.0 * theta_9 * (x2596 + k28 * beta_9 * beta_9)
-            - ((-((r_j9_flap_frame_xy * nc_seg_9_x + r_j9_flap_frame_yy * nc_seg_9_y
-                + r_j9_flap_frame_zy * nc_seg_9_z))) + sl_j9_pitch_x * fc_seg_9_x
-                + sl_j9_pitch_y * fc_seg_9_y + sl_j9_pitch_z * fc_seg_9_z
-                + theta_9_dot * c_joint);
-        f_[27] = beta_10 * x2613 - 5.0 * zeta_10 * (x2593 + k29 * x2614)
-            - (r_seg_9_xz * nc_seg_10_x + r_seg_9_yz * nc_seg_10_y
-                + r_seg_9_zz * nc_seg_10_z + sl_j10_lag_x * fc_seg_10_x
-                + sl_j10_lag_y * fc_seg_10_y + sl_j10_lag_z * fc_seg_10_z
-                + zeta_10_dot * c_joint);
-        f_[28] = zeta_10 * x2613 - 5.0 * beta_10 * (x2595 + k28 * x2614)
-            - ((-((r_j10_lag_frame_xx * nc_seg_10_x + r_j10_lag_frame_yx * nc_seg_10_y
-                + r_j10_lag_frame_zx * nc_seg_10_z))) + sl_j10_flap_x * fc_seg_10_x
-                + sl_j10_flap_y * fc_seg_10_y + sl_j10_flap_z * fc_seg_10_z
-                + beta_10_dot * c_joint);
-        f_[29] = zeta_10 * (10.0 * beta_10 * x2591 - 5.0 * zeta_10 * theta_10 * k29)
-            - 5.0 * theta_10 * (x2596 + k28 * beta_10 * beta_10)
-            - ((-((r_j10_flap_frame_xy * nc_seg_10_x + r_j10_flap_frame_yy * nc_seg_10_y
-                + r_j10_flap_frame_zy * nc_seg_10_z))) + sl_j10_pitch_x * fc_seg_10_x
-                + sl_j10_pitch_y * fc_seg_10_y + sl_j10_pitch_z * fc_seg_10_z
-                + theta_10_dot * c_joint);
-        f_[30] = beta_11 * x2615 - 5.0 * zeta_11 * (x2593 + k29 * x2616)
-            - (r_seg_10_xz * nc_seg_11_x + r_seg_10_yz * nc_seg_11_y
-                + r_seg_10_zz * nc_seg_11_z + sl_j11_lag_x * fc_seg_11_x
-                + sl_j11_lag_y * fc_seg_11_y + sl_j11_lag_z * fc_seg_11_z
-                + zeta_11_dot * c_joint);
-        f_[31] = zeta_11 * x2615 - 5.0 * beta_11 * (x2595 + k28 * x2616)
-            - ((-((r_j11_lag_frame_xx * nc_seg_11_x + r_j11_lag_frame_yx * nc_seg_11_y
-                + r_j11_lag_frame_zx * nc_seg_11_z))) + sl_j11_flap_x * fc_seg_11_x
-                + sl_j11_flap_y * fc_seg_11_y + sl_j11_flap_z * fc_seg_11_z
-                + beta_11_dot * c_joint);
-        f_[32] = zeta_11 * (10.0 * beta_11 * x2591 - 5.0 * zeta_11 * theta_11 * k29)
-            - 5.0 * theta_11 * (x2596 + k28 * beta_11 * beta_11)
-            - ((-((r_j11_flap_frame_xy * nc_seg_11_x + r_j11_flap_frame_yy * nc_seg_11_y
-                + r_j11_flap_frame_zy * nc_seg_11_z))) + sl_j11_pitch_x * fc_seg_11_x
-                + sl_j11_pitch_y * fc_seg_11_y + sl_j11_pitch_z * fc_seg_11_z
-                + theta_11_dot * c_joint);
-        f_[33] = beta_12 * x2617 - 5.0 * zeta_12 * (x2593 + k29 * x2618)
-            - (r_seg_11_xz * nc_seg_12_x + r_seg_11_yz * nc_seg_12_y
-                + r_seg_11_zz * nc_seg_12_z + sl_j12_lag_x * fc_seg_12_x
-                + sl_j12_lag_y * fc_seg_12_y + sl_j12_lag_z * fc_seg_12_z
-                + zeta_12_dot * c_joint);
-        f_[34] = zeta_12 * x2617 - 5.0 * beta_12 * (x2595 + k28 * x2618)
-            - ((-((r_j12_lag_frame_xx * nc_seg_12_x + r_j12_lag_frame_yx * nc_seg_12_y
-                + r_j12_lag_frame_zx * nc_seg_12_z))) + sl_j12_flap_x * fc_seg_12_x
-                + sl_j12_flap_y * fc_seg_12_y + sl_j12_flap_z * fc_seg_12_z
-                + beta_12_dot * c_joint);
-        f_[35] = zeta_12 * (10.0 * beta_12 * x2591 - 5.0 * zeta_12 * theta_12 * k29)
-            - 5.0 * theta_12 * (x2596 + k28 * beta_12 * beta_12)
-            - ((-((r_j12_flap_frame_xy * nc_seg_12_x + r_j12_flap_frame_yy * nc_seg_12_y
-                + r_j12_flap_frame_zy * nc_seg_12_z))) + sl_j12_pitch_x * fc_seg_12_x
-                + sl_j12_pitch_y * fc_seg_12_y + sl_j12_pitch_z * fc_seg_12_z
-                + theta_12_dot * c_joint);
-        f_[36] = beta_13 * x2619 - 5.0 * zeta_13 * (x2593 + k29 * x2620)
-            - (r_seg_12_xz * nc_seg_13_x + r_seg_12_yz * nc_seg_13_y
-                + r_seg_12_zz * nc_seg_13_z + sl_j13_lag_x * fc_seg_13_x
-                + sl_j13_lag_y * fc_seg_13_y + sl_j13_lag_z * fc_seg_13_z
-                + zeta_13_dot * c_joint);
-        f_[37] = zeta_13 * x2619 - 5.0 * beta_13 * (x2595 + k28 * x2620)
-            - ((-((r_j13_lag_frame_xx * nc_seg_13_x + r_j13_lag_frame_yx * nc_seg_13_y
-                + r_j13_lag_frame_zx * nc_seg_13_z))) + sl_j13_flap_x * fc_seg_13_x
-                + sl_j13_flap_y * fc_seg_13_y + sl_j13_flap_z * fc_seg_13_z
-                + beta_13_dot * c_joint);
-        f_[38] = zeta_13 * (10.0 * beta_13 * x2591 - 5.0 * zeta_13 * theta_13 * k29)
-            - 5.0 * theta_13 * (x2596 + k28 * beta_13 * beta_13)
-            - ((-((r_j13_flap_frame_xy * nc_seg_13_x + r_j13_flap_frame_yy * nc_seg_13_y
-                + r_j13_flap_frame_zy * nc_seg_13_z))) + sl_j13_pitch_x * fc_seg_13_x
-                + sl_j13_pitch_y * fc_seg_13_y + sl_j13_pitch_z * fc_seg_13_z
-                + theta_13_dot * c_joint);
-        f_[39] = beta_14 * x2621 - 5.0 * zeta_14 * (x2593 + k29 * x2622)
-            - (r_seg_13_xz * nc_seg_14_x + r_seg_13_yz * nc_seg_14_y
-                + r_seg_13_zz * nc_seg_14_z + sl_j14_lag_x * fc_seg_14_x
-                + sl_j14_lag_y * fc_seg_14_y + sl_j14_lag_z * fc_seg_14_z
-                + zeta_14_dot * c_joint);
-        f_[40] = zeta_14 * x2621 - 5.0 * beta_14 * (x2595 + k28 * x2622)
-            - ((-((r_j14_lag_frame_xx * nc_seg_14_x + r_j14_lag_frame_yx * nc_seg_14_y
-                + r_j14_lag_frame_zx * nc_seg_14_z))) + sl_j14_flap_x * fc_seg_14_x
-                + sl_j14_flap_y * fc_seg_14_y + sl_j14_flap_z * fc_seg_14_z
-                + beta_14_dot * c_joint);
-        f_[41] = zeta_14 * (10.0 * beta_14 * x2591 - 5.0 * zeta_14 * theta_14 * k29)
-            - 5.0 * theta_14 * (x2596 + k28 * beta_14 * beta_14)
-            - ((-((r_j14_flap_frame_xy * nc_seg_14_x + r_j14_flap_frame_yy * nc_seg_14_y
-                + r_j14_flap_frame_zy * nc_seg_14_z))) + sl_j14_pitch_x * fc_seg_14_x
-                + sl_j14_pitch_y * fc_seg_14_y + sl_j14_pitch_z * fc_seg_14_z
-                + theta_14_dot * c_joint);
-        f_[42] = beta_15 * x2623 - 5.0 * zeta_15 * (x2593 + k29 * x2624)
-            - (r_seg_14_xz * nc_seg_15_x + r_seg_14_yz * nc_seg_15_y
-                + r_seg_14_zz * nc_seg_15_z + sl_j15_lag_x * fc_seg_15_x
-                + sl_j15_lag_y * fc_seg_15_y + sl_j15_lag_z * fc_seg_15_z
-                + zeta_15_dot * c_joint);
-        f_[43] = zeta_15 * x2623 - 5.0 * beta_15 * (x2595 + k28 * x2624)
-            - ((-((r_j15_lag_frame_xx * nc_seg_15_x + r_j15_lag_frame_yx * nc_seg_15_y
-                + r_j15_lag_frame_zx * nc_seg_15_z))) + sl_j15_flap_x * fc_seg_15_x
-                + sl_j15_flap_y * fc_seg_15_y + sl_j15_flap_z * fc_seg_15_z
-                + beta_15_dot * c_joint);
-        f_[44] = zeta_15 * (10.0 * beta_15 * x2591 - 5.0 * zeta_15 * theta_15 * k29)
-            - 5.0 * theta_15 * (x2596 + k28 * beta_15 * beta_15)
-            - ((-((r_j15_flap_frame_xy * nc_seg_15_x + r_j15_flap_frame_yy * nc_seg_15_y
-                + r_j15_flap_frame_zy * nc_seg_15_z))) + sl_j15_pitch_x * fc_seg_15_x
-                + sl_j15_pitch_y * fc_seg_15_y + sl_j15_pitch_z * fc_seg_15_z
-                + theta_15_dot * c_joint);
-        f_[45] = beta_16 * x2625 - 5.0 * zeta_16 * (x2593 + k29 * x2626)
-            - (r_seg_15_xz * nc_seg_16_x + r_seg_15_yz * nc_seg_16_y
-                + r_seg_15_zz * nc_seg_16_z + sl_j16_lag_x * fc_seg_16_x
-                + sl_j16_lag_y * fc_seg_16_y + sl_j16_lag_z * fc_seg_16_z
-                + zeta_16_dot * c_joint);
-        f_[46] = zeta_16 * x2625 - 5.0 * beta_16 * (x2595 + k28 * x2626)
-            - ((-((r_j16_lag_frame_xx * nc_seg_16_x + r_j16_lag_frame_yx * nc_seg_16_y
-                + r_j16_lag_frame_zx * nc_seg_16_z))) + sl_j16_flap_x * fc_seg_16_x
-                + sl_j16_flap_y * fc_seg_16_y + sl_j16_flap_z * fc_seg_16_z
-                + beta_16_dot * c_joint);
-        f_[47] = zeta_16 * (10.0 * beta_16 * x2591 - 5.0 * zeta_16 * theta_16 * k29)
-            - 5.0 * theta_16 * (x2596 + k28 * beta_16 * beta_16)
-            - ((-((r_j16_flap_frame_xy * nc_seg_16_x + r_j16_flap_frame_yy * nc_seg_16_y
-                + r_j16_flap_frame_zy * nc_seg_16_z))) + sl_j16_pitch_x * fc_seg_16_x
-                + sl_j16_pitch_y * fc_seg_16_y + sl_j16_pitch_z * fc_seg_16_z
-                + theta_16_dot * c_joint);
-        f_[48] = beta_17 * x2627 - 5.0 * zeta_17 * (x2593 + k29 * x2628)
-            - (r_seg_16_xz * nc_seg_17_x + r_seg_16_yz * nc_seg_17_y
-                + r_seg_16_zz * nc_seg_17_z + sl_j17_lag_x * fc_seg_17_x
-                + sl_j17_lag_y * fc_seg_17_y + sl_j17_lag_z * fc_seg_17_z
-                + zeta_17_dot * c_joint);
-        f_[49] = zeta_17 * x2627 - 5.0 * beta_17 * (x2595 + k28 * x2628)
-            - ((-((r_j17_lag_frame_xx * nc_seg_17_x + r_j17_lag_frame_yx * nc_seg_17_y
-                + r_j17_lag_frame_zx * nc_seg_17_z))) + sl_j17_flap_x * fc_seg_17_x
-                + sl_j17_flap_y * fc_seg_17_y + sl_j17_flap_z * fc_seg_17_z
-                + beta_17_dot * c_joint);
-        f_[50] = zeta_17 * (10.0 * beta_17 * x2591 - 5.0 * zeta_17 * theta_17 * k29)
-            - 5.0 * theta_17 * (x2596 + k28 * beta_17 * beta_17)
-            - ((-((r_j17_flap_frame_xy * nc_seg_17_x + r_j17_flap_frame_yy * nc_seg_17_y
-                + r_j17_flap_frame_zy * nc_seg_17_z))) + sl_j17_pitch_x * fc_seg_17_x
-                + sl_j17_pitch_y * fc_seg_17_y + sl_j17_pitch_z * fc_seg_17_z
-                + theta_17_dot * c_joint);
-        f_[51] = beta_18 * x2629 - 5.0 * zeta_18 * (x2593 + k29 * x2630)
-            - (r_seg_17_xz * nc_seg_18_x + r_seg_17_yz * nc_seg_18_y
-                + r_seg_17_zz * nc_seg_18_z + sl_j18_lag_x * fc_seg_18_x
-                + sl_j18_lag_y * fc_seg_18_y + sl_j18_lag_z * fc_seg_18_z
-                + zeta_18_dot * c_joint);
-        f_[52] = zeta_18 * x2629 - 5.0 * beta_18 * (x2595 + k28 * x2630)
-            - ((-((r_j18_lag_frame_xx * nc_seg_18_x + r_j18_lag_frame_yx * nc_seg_18_y
-                + r_j18_lag_frame_zx * nc_seg_18_z))) + sl_j18_flap_x * fc_seg_18_x
-                + sl_j18_flap_y * fc_seg_18_y + sl_j18_flap_z * fc_seg_18_z
-                + beta_18_dot * c_joint);
-        f_[53] = zeta_18 * (10.0 * beta_18 * x2591 - 5.0 * zeta_18 * theta_18 * k29)
-            - 5.0 * theta_18 * (x2596 + k28 * beta_18 * beta_18)
-            - ((-((r_j18_flap_frame_xy * nc_seg_18_x + r_j18_flap_frame_yy * nc_seg_18_y
-                + r_j18_flap_frame_zy * nc_seg_18_z))) + sl_j18_pitch_x * fc_seg_18_x
-                + sl_j18_pitch_y * fc_seg_18_y + sl_j18_pitch_z * fc_seg_18_z
-                + theta_18_dot * c_joint);
-        f_[54] = beta_19 * x2631 - 5.0 * zeta_19 * (x2593 + k29 * x2632)
-            - (r_seg_18_xz * nc_seg_19_x + r_seg_18_yz * nc_seg_19_y
-                + r_seg_18_zz * nc_seg_19_z + sl_j19_lag_x * fc_seg_19_x
-                + sl_j19_lag_y * fc_seg_19_y + sl_j19_lag_z * fc_seg_19_z
-                + zeta_19_dot * c_joint);
-        f_[55] = zeta_19 * x2631 - 5.0 * beta_19 * (x2595 + k28 * x2632)
-            - ((-((r_j19_lag_frame_xx * nc_seg_19_x + r_j19_lag_frame_yx * nc_seg_19_y
-                + r_j19_lag_frame_zx * nc_seg_19_z))) + sl_j19_flap_x * fc_seg_19_x
-                + sl_j19_flap_y * fc_seg_19_y + sl_j19_flap_z * fc_seg_19_z
-                + beta_19_dot * c_joint);
-        f_[56] = zeta_19 * (10.0 * beta_19 * x2591 - 5.0 * zeta_19 * theta_19 * k29)
-            - 5.0 * theta_19 * (x2596 + k28 * beta_19 * beta_19)
-            - ((-((r_j19_flap_frame_xy * nc_seg_19_x + r_j19_flap_frame_yy * nc_seg_19_y
-                + r_j19_flap_frame_zy * nc_seg_19_z))) + sl_j19_pitch_x * fc_seg_19_x
-                + sl_j19_pitch_y * fc_seg_19_y + sl_j19_pitch_z * fc_seg_19_z
-                + theta_19_dot * c_joint);
-        f_[57] = beta_20 * x2633 - 5.0 * zeta_20 * (x2593 + k29 * x2634)
-            - (r_seg_19_xz * n_seg_20_x + r_seg_19_yz * n_seg_20_y
-                + r_seg_19_zz * n_seg_20_z + sl_j20_lag_x * f_seg_20_x
-                + sl_j20_lag_y * f_seg_20_y + sl_j20_lag_z * f_seg_20_z
-                + zeta_20_dot * c_joint);
-        f_[58] = zeta_20 * x2633 - 5.0 * beta_20 * (x2595 + k28 * x2634)
-            - ((-((r_j20_lag_frame_xx * n_seg_20_x + r_j20_lag_frame_yx * n_seg_20_y
-                + r_j20_lag_frame_zx * n_seg_20_z))) + sl_j20_flap_x * f_seg_20_x
-                + sl_j20_flap_y * f_seg_20_y + sl_j20_flap_z * f_seg_20_z
-                + beta_20_dot * c_joint);
-        f_[59] = zeta_20 * (10.0 * beta_20 * x2591 - 5.0 * zeta_20 * theta_20 * k29)
-            - 5.0 * theta_20 * (x2596 + k28 * beta_20 * beta_20)
-            - ((-((r_j20_flap_frame_xy * n_seg_20_x + r_j20_flap_frame_yy * n_seg_20_y
-                + r_j20_flap_frame_zy * n_seg_20_z))) + sl_j20_pitch_x * f_seg_20_x
-                + sl_j20_pitch_y * f_seg_20_y + sl_j20_pitch_z * f_seg_20_z
-                + theta_20_dot * c_joint);
-        (m_, f_)
+        let mut a_ = [[0.0f64; 12]; N];
+        a_[0][0] = x353;
+        a_[0][1] = x354 + (-(a * hc_seg_1_z));
+        a_[0][2] = x351 + a * hc_seg_1_y;
+        a_[0][3] = k26 - hc_seg_1_y;
+        a_[0][4] = hc_seg_1_x;
+        a_[0][8] = 1.0;
+        a_[0][9] = k1;
+        a_[1][0] = (-((cos_zeta_1 * x349 + sin_zeta_1 * x352)))
+            + sl_j1_flap_z * hc_seg_1_y;
+        a_[1][1] = (-((cos_zeta_1 * x352 + sin_zeta_1 * x350)))
+            + (-(sl_j1_flap_z * hc_seg_1_x));
+        a_[1][2] = -((cos_zeta_1 * x353 + sin_zeta_1 * x354));
+        a_[1][3] = -(sin_zeta_1 * hc_seg_1_z);
+        a_[1][4] = cos_zeta_1 * hc_seg_1_z;
+        a_[1][5] = sl_j1_flap_z * k25 + sin_zeta_1 * hc_seg_1_x
+            - cos_zeta_1 * hc_seg_1_y;
+        a_[1][6] = -(cos_zeta_1);
+        a_[1][7] = r_j1_lag_frame_xy;
+        a_[1][11] = sl_j1_flap_z;
+        a_[2][0] = (-((r_j1_flap_frame_xy * x349 + r_j1_flap_frame_yy * x352
+            + r_j1_flap_frame_zy * x353))) + sl_j1_pitch_z * hc_seg_1_y;
+        a_[2][1] = (-((r_j1_flap_frame_xy * x352 + r_j1_flap_frame_yy * x350
+            + r_j1_flap_frame_zy * x354))) + sl_j1_pitch_x * hc_seg_1_z
+            - sl_j1_pitch_z * hc_seg_1_x;
+        a_[2][2] = (-((r_j1_flap_frame_xy * x353 + r_j1_flap_frame_yy * x354
+            + r_j1_flap_frame_zy * x351))) + (-(sl_j1_pitch_x * hc_seg_1_y));
+        a_[2][3] = sl_j1_pitch_x * k25 + r_j1_flap_frame_zy * hc_seg_1_y
+            - r_j1_flap_frame_yy * hc_seg_1_z;
+        a_[2][4] = r_j1_flap_frame_xy * hc_seg_1_z - r_j1_flap_frame_zy * hc_seg_1_x;
+        a_[2][5] = sl_j1_pitch_z * k25 + r_j1_flap_frame_yy * hc_seg_1_x
+            - r_j1_flap_frame_xy * hc_seg_1_y;
+        a_[2][6] = -(r_j1_flap_frame_xy);
+        a_[2][7] = -(r_j1_flap_frame_yy);
+        a_[2][8] = -(r_j1_flap_frame_zy);
+        a_[2][9] = sl_j1_pitch_x;
+        a_[2][11] = sl_j1_pitch_z;
+        a_[3][0] = r_seg_1_xz * x343 + r_seg_1_yz * x346 + r_seg_1_zz * x347
+            + sl_j2_lag_z * hc_seg_2_y - sl_j2_lag_y * hc_seg_2_z;
+        a_[3][1] = r_seg_1_xz * x346 + r_seg_1_yz * x344 + r_seg_1_zz * x348
+            + sl_j2_lag_x * hc_seg_2_z - sl_j2_lag_z * hc_seg_2_x;
+        a_[3][2] = r_seg_1_xz * x347 + r_seg_1_yz * x348 + r_seg_1_zz * x345
+            + sl_j2_lag_y * hc_seg_2_x - sl_j2_lag_x * hc_seg_2_y;
+        a_[3][3] = sl_j2_lag_x * k24 + r_seg_1_yz * hc_seg_2_z - r_seg_1_zz * hc_seg_2_y;
+        a_[3][4] = sl_j2_lag_y * k24 + r_seg_1_zz * hc_seg_2_x - r_seg_1_xz * hc_seg_2_z;
+        a_[3][5] = sl_j2_lag_z * k24 + r_seg_1_xz * hc_seg_2_y - r_seg_1_yz * hc_seg_2_x;
+        a_[3][6] = r_seg_1_xz;
+        a_[3][7] = r_seg_1_yz;
+        a_[3][8] = r_seg_1_zz;
+        a_[3][9] = sl_j2_lag_x;
+        a_[3][10] = sl_j2_lag_y;
+        a_[3][11] = sl_j2_lag_z;
+        a_[4][0] = (-((r_j2_lag_frame_xx * x343 + r_j2_lag_frame_yx * x346
+            + r_j2_lag_frame_zx * x347))) + sl_j2_flap_z * hc_seg_2_y
+            - sl_j2_flap_y * hc_seg_2_z;
+        a_[4][1] = (-((r_j2_lag_frame_xx * x346 + r_j2_lag_frame_yx * x344
+            + r_j2_lag_frame_zx * x348))) + sl_j2_flap_x * hc_seg_2_z
+            - sl_j2_flap_z * hc_seg_2_x;
+        a_[4][2] = (-((r_j2_lag_frame_xx * x347 + r_j2_lag_frame_yx * x348
+            + r_j2_lag_frame_zx * x345))) + sl_j2_flap_y * hc_seg_2_x
+            - sl_j2_flap_x * hc_seg_2_y;
+        a_[4][3] = sl_j2_flap_x * k24 + r_j2_lag_frame_zx * hc_seg_2_y
+            - r_j2_lag_frame_yx * hc_seg_2_z;
+        a_[4][4] = sl_j2_flap_y * k24 + r_j2_lag_frame_xx * hc_seg_2_z
+            - r_j2_lag_frame_zx * hc_seg_2_x;
+        a_[4][5] = sl_j2_flap_z * k24 + r_j2_lag_frame_yx * hc_seg_2_x
+            - r_j2_lag_frame_xx * hc_seg_2_y;
+        a_[4][6] = -(r_j2_lag_frame_xx);
+        a_[4][7] = -(r_j2_lag_frame_yx);
+        a_[4][8] = -(r_j2_lag_frame_zx);
+        a_[4][9] = sl_j2_flap_x;
+        a_[4][10] = sl_j2_flap_y;
+        a_[4][11] = sl_j2_flap_z;
+        a_[5][0] = (-((r_j2_flap_frame_xy * x343 + r_j2_flap_frame_yy * x346
+            + r_j2_flap_frame_zy * x347))) + sl_j2_pitch_z * hc_seg_2_y
+            - sl_j2_pitch_y * hc_seg_2_z;
+        a_[5][1] = (-((r_j2_flap_frame_xy * x346 + r_j2_flap_frame_yy * x344
+            + r_j2_flap_frame_zy * x348))) + sl_j2_pitch_x * hc_seg_2_z
+            - sl_j2_pitch_z * hc_seg_2_x;
+        a_[5][2] = (-((r_j2_flap_frame_xy * x347 + r_j2_flap_frame_yy * x348
+            + r_j2_flap_frame_zy * x345))) + sl_j2_pitch_y * hc_seg_2_x
+            - sl_j2_pitch_x * hc_seg_2_y;
+        a_[5][3] = sl_j2_pitch_x * k24 + r_j2_flap_frame_zy * hc_seg_2_y
+            - r_j2_flap_frame_yy * hc_seg_2_z;
+        a_[5][4] = sl_j2_pitch_y * k24 + r_j2_flap_frame_xy * hc_seg_2_z
+            - r_j2_flap_frame_zy * hc_seg_2_x;
+        a_[5][5] = sl_j2_pitch_z * k24 + r_j2_flap_frame_yy * hc_seg_2_x
+            - r_j2_flap_frame_xy * hc_seg_2_y;
+        a_[5][6] = -(r_j2_flap_frame_xy);
+        a_[5][7] = -(r_j2_flap_frame_yy);
+        a_[5][8] = -(r_j2_flap_frame_zy);
+        a_[5][9] = sl_j2_pitch_x;
+        a_[5][10] = sl_j2_pitch_y;
+        a_[5][11] = sl_j2_pitch_z;
+        a_[6][0] = r_seg_2_xz * x337 + r_seg_2_yz * x340 + r_seg_2_zz * x341
+            + sl_j3_lag_z * hc_seg_3_y - sl_j3_lag_y * hc_seg_3_z;
+        a_[6][1] = r_seg_2_xz * x340 + r_seg_2_yz * x338 + r_seg_2_zz * x342
+            + sl_j3_lag_x * hc_seg_3_z - sl_j3_lag_z * hc_seg_3_x;
+        a_[6][2] = r_seg_2_xz * x341 + r_seg_2_yz * x342 + r_seg_2_zz * x339
+            + sl_j3_lag_y * hc_seg_3_x - sl_j3_lag_x * hc_seg_3_y;
+        a_[6][3] = sl_j3_lag_x * k23 + r_seg_2_yz * hc_seg_3_z - r_seg_2_zz * hc_seg_3_y;
+        a_[6][4] = sl_j3_lag_y * k23 + r_seg_2_zz * hc_seg_3_x - r_seg_2_xz * hc_seg_3_z;
+        a_[6][5] = sl_j3_lag_z * k23 + r_seg_2_xz * hc_seg_3_y - r_seg_2_yz * hc_seg_3_x;
+        a_[6][6] = r_seg_2_xz;
+        a_[6][7] = r_seg_2_yz;
+        a_[6][8] = r_seg_2_zz;
+        a_[6][9] = sl_j3_lag_x;
+        a_[6][10] = sl_j3_lag_y;
+        a_[6][11] = sl_j3_lag_z;
+        a_[7][0] = (-((r_j3_lag_frame_xx * x337 + r_j3_lag_frame_yx * x340
+            + r_j3_lag_frame_zx * x341))) + sl_j3_flap_z * hc_seg_3_y
+            - sl_j3_flap_y * hc_seg_3_z;
+        a_[7][1] = (-((r_j3_lag_frame_xx * x340 + r_j3_lag_frame_yx * x338
+            + r_j3_lag_frame_zx * x342))) + sl_j3_flap_x * hc_seg_3_z
+            - sl_j3_flap_z * hc_seg_3_x;
+        a_[7][2] = (-((r_j3_lag_frame_xx * x341 + r_j3_lag_frame_yx * x342
+            + r_j3_lag_frame_zx * x339))) + sl_j3_flap_y * hc_seg_3_x
+            - sl_j3_flap_x * hc_seg_3_y;
+        a_[7][3] = sl_j3_flap_x * k23 + r_j3_lag_frame_zx * hc_seg_3_y
+            - r_j3_lag_frame_yx * hc_seg_3_z;
+        a_[7][4] = sl_j3_flap_y * k23 + r_j3_lag_frame_xx * hc_seg_3_z
+            - r_j3_lag_frame_zx * hc_seg_3_x;
+        a_[7][5] = sl_j3_flap_z * k23 + r_j3_lag_frame_yx * hc_seg_3_x
+            - r_j3_lag_frame_xx * hc_seg_3_y;
+        a_[7][6] = -(r_j3_lag_frame_xx);
+        a_[7][7] = -(r_j3_lag_frame_yx);
+        a_[7][8] = -(r_j3_lag_frame_zx);
+        a_[7][9] = sl_j3_flap_x;
+        a_[7][10] = sl_j3_flap_y;
+        a_[7][11] = sl_j3_flap_z;
+        a_[8][0] = (-((r_j3_flap_frame_xy * x337 + r_j3_flap_frame_yy * x340
+            + r_j3_flap_frame_zy * x341))) + sl_j3_pitch_z * hc_seg_3_y
+            - sl_j3_pitch_y * hc_seg_3_z;
+        a_[8][1] = (-((r_j3_flap_frame_xy * x340 + r_j3_flap_frame_yy * x338
+            + r_j3_flap_frame_zy * x342))) + sl_j3_pitch_x * hc_seg_3_z
+            - sl_j3_pitch_z * hc_seg_3_x;
+        a_[8][2] = (-((r_j3_flap_frame_xy * x341 + r_j3_flap_frame_yy * x342
+            + r_j3_flap_frame_zy * x339))) + sl_j3_pitch_y * hc_seg_3_x
+            - sl_j3_pitch_x * hc_seg_3_y;
+        a_[8][3] = sl_j3_pitch_x * k23 + r_j3_flap_frame_zy * hc_seg_3_y
+            - r_j3_flap_frame_yy * hc_seg_3_z;
+        a_[8][4] = sl_j3_pitch_y * k23 + r_j3_flap_frame_xy * hc_seg_3_z
+            - r_j3_flap_frame_zy * hc_seg_3_x;
+        a_[8][5] = sl_j3_pitch_z * k23 + r_j3_flap_frame_yy * hc_seg_3_x
+            - r_j3_flap_frame_xy * hc_seg_3_y;
+        a_[8][6] = -(r_j3_flap_frame_xy);
+        a_[8][7] = -(r_j3_flap_frame_yy);
+        a_[8][8] = -(r_j3_flap_frame_zy);
+        a_[8][9] = sl_j3_pitch_x;
+        a_[8][10] = sl_j3_pitch_y;
+        a_[8][11] = sl_j3_pitch_z;
+        a_[9][0] = r_seg_3_xz * x331 + r_seg_3_yz * x334 + r_seg_3_zz * x335
+            + sl_j4_lag_z * hc_seg_4_y - sl_j4_lag_y * hc_seg_4_z;
+        a_[9][1] = r_seg_3_xz * x334 + r_seg_3_yz * x332 + r_seg_3_zz * x336
+            + sl_j4_lag_x * hc_seg_4_z - sl_j4_lag_z * hc_seg_4_x;
+        a_[9][2] = r_seg_3_xz * x335 + r_seg_3_yz * x336 + r_seg_3_zz * x333
+            + sl_j4_lag_y * hc_seg_4_x - sl_j4_lag_x * hc_seg_4_y;
+        a_[9][3] = sl_j4_lag_x * k22 + r_seg_3_yz * hc_seg_4_z - r_seg_3_zz * hc_seg_4_y;
+        a_[9][4] = sl_j4_lag_y * k22 + r_seg_3_zz * hc_seg_4_x - r_seg_3_xz * hc_seg_4_z;
+        a_[9][5] = sl_j4_lag_z * k22 + r_seg_3_xz * hc_seg_4_y - r_seg_3_yz * hc_seg_4_x;
+        a_[9][6] = r_seg_3_xz;
+        a_[9][7] = r_seg_3_yz;
+        a_[9][8] = r_seg_3_zz;
+        a_[9][9] = sl_j4_lag_x;
+        a_[9][10] = sl_j4_lag_y;
+        a_[9][11] = sl_j4_lag_z;
+        a_[10][0] = (-((r_j4_lag_frame_xx * x331 + r_j4_lag_frame_yx * x334
+            + r_j4_lag_frame_zx * x335))) + sl_j4_flap_z * hc_seg_4_y
+            - sl_j4_flap_y * hc_seg_4_z;
+        a_[10][1] = (-((r_j4_lag_frame_xx * x334 + r_j4_lag_frame_yx * x332
+            + r_j4_lag_frame_zx * x336))) + sl_j4_flap_x * hc_seg_4_z
+            - sl_j4_flap_z * hc_seg_4_x;
+        a_[10][2] = (-((r_j4_lag_frame_xx * x335 + r_j4_lag_frame_yx * x336
+            + r_j4_lag_frame_zx * x333))) + sl_j4_flap_y * hc_seg_4_x
+            - sl_j4_flap_x * hc_seg_4_y;
+        a_[10][3] = sl_j4_flap_x * k22 + r_j4_lag_frame_zx * hc_seg_4_y
+            - r_j4_lag_frame_yx * hc_seg_4_z;
+        a_[10][4] = sl_j4_flap_y * k22 + r_j4_lag_frame_xx * hc_seg_4_z
+            - r_j4_lag_frame_zx * hc_seg_4_x;
+        a_[10][5] = sl_j4_flap_z * k22 + r_j4_lag_frame_yx * hc_seg_4_x
+            - r_j4_lag_frame_xx * hc_seg_4_y;
+        a_[10][6] = -(r_j4_lag_frame_xx);
+        a_[10][7] = -(r_j4_lag_frame_yx);
+        a_[10][8] = -(r_j4_lag_frame_zx);
+        a_[10][9] = sl_j4_flap_x;
+        a_[10][10] = sl_j4_flap_y;
+        a_[10][11] = sl_j4_flap_z;
+        a_[11][0] = (-((r_j4_flap_frame_xy * x331 + r_j4_flap_frame_yy * x334
+            + r_j4_flap_frame_zy * x335))) + sl_j4_pitch_z * hc_seg_4_y
+            - sl_j4_pitch_y * hc_seg_4_z;
+        a_[11][1] = (-((r_j4_flap_frame_xy * x334 + r_j4_flap_frame_yy * x332
+            + r_j4_flap_frame_zy * x336))) + sl_j4_pitch_x * hc_seg_4_z
+            - sl_j4_pitch_z * hc_seg_4_x;
+        a_[11][2] = (-((r_j4_flap_frame_xy * x335 + r_j4_flap_frame_yy * x336
+            + r_j4_flap_frame_zy * x333))) + sl_j4_pitch_y * hc_seg_4_x
+            - sl_j4_pitch_x * hc_seg_4_y;
+        a_[11][3] = sl_j4_pitch_x * k22 + r_j4_flap_frame_zy * hc_seg_4_y
+            - r_j4_flap_frame_yy * hc_seg_4_z;
+        a_[11][4] = sl_j4_pitch_y * k22 + r_j4_flap_frame_xy * hc_seg_4_z
+            - r_j4_flap_frame_zy * hc_seg_4_x;
+        a_[11][5] = sl_j4_pitch_z * k22 + r_j4_flap_frame_yy * hc_seg_4_x
+            - r_j4_flap_frame_xy * hc_seg_4_y;
+        a_[11][6] = -(r_j4_flap_frame_xy);
+        a_[11][7] = -(r_j4_flap_frame_yy);
+        a_[11][8] = -(r_j4_flap_frame_zy);
+        a_[11][9] = sl_j4_pitch_x;
+        a_[11][10] = sl_j4_pitch_y;
+        a_[11][11] = sl_j4_pitch_z;
+        a_[12][0] = r_seg_4_xz * x325 + r_seg_4_yz * x328 + r_seg_4_zz * x329
+            + sl_j5_lag_z * hc_seg_5_y - sl_j5_lag_y * hc_seg_5_z;
+        a_[12][1] = r_seg_4_xz * x328 + r_seg_4_yz * x326 + r_seg_4_zz * x330
+            + sl_j5_lag_x * hc_seg_5_z - sl_j5_lag_z * hc_seg_5_x;
+        a_[12][2] = r_seg_4_xz * x329 + r_seg_4_yz * x330 + r_seg_4_zz * x327
+            + sl_j5_lag_y * hc_seg_5_x - sl_j5_lag_x * hc_seg_5_y;
+        a_[12][3] = sl_j5_lag_x * k21 + r_seg_4_yz * hc_seg_5_z
+            - r_seg_4_zz * hc_seg_5_y;
+        a_[12][4] = sl_j5_lag_y * k21 + r_seg_4_zz * hc_seg_5_x
+            - r_seg_4_xz * hc_seg_5_z;
+        a_[12][5] = sl_j5_lag_z * k21 + r_seg_4_xz * hc_seg_5_y
+            - r_seg_4_yz * hc_seg_5_x;
+        a_[12][6] = r_seg_4_xz;
+        a_[12][7] = r_seg_4_yz;
+        a_[12][8] = r_seg_4_zz;
+        a_[12][9] = sl_j5_lag_x;
+        a_[12][10] = sl_j5_lag_y;
+        a_[12][11] = sl_j5_lag_z;
+        a_[13][0] = (-((r_j5_lag_frame_xx * x325 + r_j5_lag_frame_yx * x328
+            + r_j5_lag_frame_zx * x329))) + sl_j5_flap_z * hc_seg_5_y
+            - sl_j5_flap_y * hc_seg_5_z;
+        a_[13][1] = (-((r_j5_lag_frame_xx * x328 + r_j5_lag_frame_yx * x326
+            + r_j5_lag_frame_zx * x330))) + sl_j5_flap_x * hc_seg_5_z
+            - sl_j5_flap_z * hc_seg_5_x;
+        a_[13][2] = (-((r_j5_lag_frame_xx * x329 + r_j5_lag_frame_yx * x330
+            + r_j5_lag_frame_zx * x327))) + sl_j5_flap_y * hc_seg_5_x
+            - sl_j5_flap_x * hc_seg_5_y;
+        a_[13][3] = sl_j5_flap_x * k21 + r_j5_lag_frame_zx * hc_seg_5_y
+            - r_j5_lag_frame_yx * hc_seg_5_z;
+        a_[13][4] = sl_j5_flap_y * k21 + r_j5_lag_frame_xx * hc_seg_5_z
+            - r_j5_lag_frame_zx * hc_seg_5_x;
+        a_[13][5] = sl_j5_flap_z * k21 + r_j5_lag_frame_yx * hc_seg_5_x
+            - r_j5_lag_frame_xx * hc_seg_5_y;
+        a_[13][6] = -(r_j5_lag_frame_xx);
+        a_[13][7] = -(r_j5_lag_frame_yx);
+        a_[13][8] = -(r_j5_lag_frame_zx);
+        a_[13][9] = sl_j5_flap_x;
+        a_[13][10] = sl_j5_flap_y;
+        a_[13][11] = sl_j5_flap_z;
+        a_[14][0] = (-((r_j5_flap_frame_xy * x325 + r_j5_flap_frame_yy * x328
+            + r_j5_flap_frame_zy * x329))) + sl_j5_pitch_z * hc_seg_5_y
+            - sl_j5_pitch_y * hc_seg_5_z;
+        a_[14][1] = (-((r_j5_flap_frame_xy * x328 + r_j5_flap_frame_yy * x326
+            + r_j5_flap_frame_zy * x330))) + sl_j5_pitch_x * hc_seg_5_z
+            - sl_j5_pitch_z * hc_seg_5_x;
+        a_[14][2] = (-((r_j5_flap_frame_xy * x329 + r_j5_flap_frame_yy * x330
+            + r_j5_flap_frame_zy * x327))) + sl_j5_pitch_y * hc_seg_5_x
+            - sl_j5_pitch_x * hc_seg_5_y;
+        a_[14][3] = sl_j5_pitch_x * k21 + r_j5_flap_frame_zy * hc_seg_5_y
+            - r_j5_flap_frame_yy * hc_seg_5_z;
+        a_[14][4] = sl_j5_pitch_y * k21 + r_j5_flap_frame_xy * hc_seg_5_z
+            - r_j5_flap_frame_zy * hc_seg_5_x;
+        a_[14][5] = sl_j5_pitch_z * k21 + r_j5_flap_frame_yy * hc_seg_5_x
+            - r_j5_flap_frame_xy * hc_seg_5_y;
+        a_[14][6] = -(r_j5_flap_frame_xy);
+        a_[14][7] = -(r_j5_flap_frame_yy);
+        a_[14][8] = -(r_j5_flap_frame_zy);
+        a_[14][9] = sl_j5_pitch_x;
+        a_[14][10] = sl_j5_pitch_y;
+        a_[14][11] = sl_j5_pitch_z;
+        a_[15][0] = r_seg_5_xz * x319 + r_seg_5_yz * x322 + r_seg_5_zz * x323
+            + sl_j6_lag_z * hc_seg_6_y - sl_j6_lag_y * hc_seg_6_z;
+        a_[15][1] = r_seg_5_xz * x322 + r_seg_5_yz * x320 + r_seg_5_zz * x324
+            + sl_j6_lag_x * hc_seg_6_z - sl_j6_lag_z * hc_seg_6_x;
+        a_[15][2] = r_seg_5_xz * x323 + r_seg_5_yz * x324 + r_seg_5_zz * x321
+            + sl_j6_lag_y * hc_seg_6_x - sl_j6_lag_x * hc_seg_6_y;
+        a_[15][3] = sl_j6_lag_x * k20 + r_seg_5_yz * hc_seg_6_z
+            - r_seg_5_zz * hc_seg_6_y;
+        a_[15][4] = sl_j6_lag_y * k20 + r_seg_5_zz * hc_seg_6_x
+            - r_seg_5_xz * hc_seg_6_z;
+        a_[15][5] = sl_j6_lag_z * k20 + r_seg_5_xz * hc_seg_6_y
+            - r_seg_5_yz * hc_seg_6_x;
+        a_[15][6] = r_seg_5_xz;
+        a_[15][7] = r_seg_5_yz;
+        a_[15][8] = r_seg_5_zz;
+        a_[15][9] = sl_j6_lag_x;
+        a_[15][10] = sl_j6_lag_y;
+        a_[15][11] = sl_j6_lag_z;
+        a_[16][0] = (-((r_j6_lag_frame_xx * x319 + r_j6_lag_frame_yx * x322
+            + r_j6_lag_frame_zx * x323))) + sl_j6_flap_z * hc_seg_6_y
+            - sl_j6_flap_y * hc_seg_6_z;
+        a_[16][1] = (-((r_j6_lag_frame_xx * x322 + r_j6_lag_frame_yx * x320
+            + r_j6_lag_frame_zx * x324))) + sl_j6_flap_x * hc_seg_6_z
+            - sl_j6_flap_z * hc_seg_6_x;
+        a_[16][2] = (-((r_j6_lag_frame_xx * x323 + r_j6_lag_frame_yx * x324
+            + r_j6_lag_frame_zx * x321))) + sl_j6_flap_y * hc_seg_6_x
+            - sl_j6_flap_x * hc_seg_6_y;
+        a_[16][3] = sl_j6_flap_x * k20 + r_j6_lag_frame_zx * hc_seg_6_y
+            - r_j6_lag_frame_yx * hc_seg_6_z;
+        a_[16][4] = sl_j6_flap_y * k20 + r_j6_lag_frame_xx * hc_seg_6_z
+            - r_j6_lag_frame_zx * hc_seg_6_x;
+        a_[16][5] = sl_j6_flap_z * k20 + r_j6_lag_frame_yx * hc_seg_6_x
+            - r_j6_lag_frame_xx * hc_seg_6_y;
+        a_[16][6] = -(r_j6_lag_frame_xx);
+        a_[16][7] = -(r_j6_lag_frame_yx);
+        a_[16][8] = -(r_j6_lag_frame_zx);
+        a_[16][9] = sl_j6_flap_x;
+        a_[16][10] = sl_j6_flap_y;
+        a_[16][11] = sl_j6_flap_z;
+        a_[17][0] = (-((r_j6_flap_frame_xy * x319 + r_j6_flap_frame_yy * x322
+            + r_j6_flap_frame_zy * x323))) + sl_j6_pitch_z * hc_seg_6_y
+            - sl_j6_pitch_y * hc_seg_6_z;
+        a_[17][1] = (-((r_j6_flap_frame_xy * x322 + r_j6_flap_frame_yy * x320
+            + r_j6_flap_frame_zy * x324))) + sl_j6_pitch_x * hc_seg_6_z
+            - sl_j6_pitch_z * hc_seg_6_x;
+        a_[17][2] = (-((r_j6_flap_frame_xy * x323 + r_j6_flap_frame_yy * x324
+            + r_j6_flap_frame_zy * x321))) + sl_j6_pitch_y * hc_seg_6_x
+            - sl_j6_pitch_x * hc_seg_6_y;
+        a_[17][3] = sl_j6_pitch_x * k20 + r_j6_flap_frame_zy * hc_seg_6_y
+            - r_j6_flap_frame_yy * hc_seg_6_z;
+        a_[17][4] = sl_j6_pitch_y * k20 + r_j6_flap_frame_xy * hc_seg_6_z
+            - r_j6_flap_frame_zy * hc_seg_6_x;
+        a_[17][5] = sl_j6_pitch_z * k20 + r_j6_flap_frame_yy * hc_seg_6_x
+            - r_j6_flap_frame_xy * hc_seg_6_y;
+        a_[17][6] = -(r_j6_flap_frame_xy);
+        a_[17][7] = -(r_j6_flap_frame_yy);
+        a_[17][8] = -(r_j6_flap_frame_zy);
+        a_[17][9] = sl_j6_pitch_x;
+        a_[17][10] = sl_j6_pitch_y;
+        a_[17][11] = sl_j6_pitch_z;
+        a_[18][0] = r_seg_6_xz * x313 + r_seg_6_yz * x316 + r_seg_6_zz * x317
+            + sl_j7_lag_z * hc_seg_7_y - sl_j7_lag_y * hc_seg_7_z;
+        a_[18][1] = r_seg_6_xz * x316 + r_seg_6_yz * x314 + r_seg_6_zz * x318
+            + sl_j7_lag_x * hc_seg_7_z - sl_j7_lag_z * hc_seg_7_x;
+        a_[18][2] = r_seg_6_xz * x317 + r_seg_6_yz * x318 + r_seg_6_zz * x315
+            + sl_j7_lag_y * hc_seg_7_x - sl_j7_lag_x * hc_seg_7_y;
+        a_[18][3] = sl_j7_lag_x * k19 + r_seg_6_yz * hc_seg_7_z
+            - r_seg_6_zz * hc_seg_7_y;
+        a_[18][4] = sl_j7_lag_y * k19 + r_seg_6_zz * hc_seg_7_x
+            - r_seg_6_xz * hc_seg_7_z;
+        a_[18][5] = sl_j7_lag_z * k19 + r_seg_6_xz * hc_seg_7_y
+            - r_seg_6_yz * hc_seg_7_x;
+        a_[18][6] = r_seg_6_xz;
+        a_[18][7] = r_seg_6_yz;
+        a_[18][8] = r_seg_6_zz;
+        a_[18][9] = sl_j7_lag_x;
+        a_[18][10] = sl_j7_lag_y;
+        a_[18][11] = sl_j7_lag_z;
+        a_[19][0] = (-((r_j7_lag_frame_xx * x313 + r_j7_lag_frame_yx * x316
+            + r_j7_lag_frame_zx * x317))) + sl_j7_flap_z * hc_seg_7_y
+            - sl_j7_flap_y * hc_seg_7_z;
+        a_[19][1] = (-((r_j7_lag_frame_xx * x316 + r_j7_lag_frame_yx * x314
+            + r_j7_lag_frame_zx * x318))) + sl_j7_flap_x * hc_seg_7_z
+            - sl_j7_flap_z * hc_seg_7_x;
+        a_[19][2] = (-((r_j7_lag_frame_xx * x317 + r_j7_lag_frame_yx * x318
+            + r_j7_lag_frame_zx * x315))) + sl_j7_flap_y * hc_seg_7_x
+            - sl_j7_flap_x * hc_seg_7_y;
+        a_[19][3] = sl_j7_flap_x * k19 + r_j7_lag_frame_zx * hc_seg_7_y
+            - r_j7_lag_frame_yx * hc_seg_7_z;
+        a_[19][4] = sl_j7_flap_y * k19 + r_j7_lag_frame_xx * hc_seg_7_z
+            - r_j7_lag_frame_zx * hc_seg_7_x;
+        a_[19][5] = sl_j7_flap_z * k19 + r_j7_lag_frame_yx * hc_seg_7_x
+            - r_j7_lag_frame_xx * hc_seg_7_y;
+        a_[19][6] = -(r_j7_lag_frame_xx);
+        a_[19][7] = -(r_j7_lag_frame_yx);
+        a_[19][8] = -(r_j7_lag_frame_zx);
+        a_[19][9] = sl_j7_flap_x;
+        a_[19][10] = sl_j7_flap_y;
+        a_[19][11] = sl_j7_flap_z;
+        a_[20][0] = (-((r_j7_flap_frame_xy * x313 + r_j7_flap_frame_yy * x316
+            + r_j7_flap_frame_zy * x317))) + sl_j7_pitch_z * hc_seg_7_y
+            - sl_j7_pitch_y * hc_seg_7_z;
+        a_[20][1] = (-((r_j7_flap_frame_xy * x316 + r_j7_flap_frame_yy * x314
+            + r_j7_flap_frame_zy * x318))) + sl_j7_pitch_x * hc_seg_7_z
+            - sl_j7_pitch_z * hc_seg_7_x;
+        a_[20][2] = (-((r_j7_flap_frame_xy * x317 + r_j7_flap_frame_yy * x318
+            + r_j7_flap_frame_zy * x315))) + sl_j7_pitch_y * hc_seg_7_x
+            - sl_j7_pitch_x * hc_seg_7_y;
+        a_[20][3] = sl_j7_pitch_x * k19 + r_j7_flap_frame_zy * hc_seg_7_y
+            - r_j7_flap_frame_yy * hc_seg_7_z;
+        a_[20][4] = sl_j7_pitch_y * k19 + r_j7_flap_frame_xy * hc_seg_7_z
+            - r_j7_flap_frame_zy * hc_seg_7_x;
+        a_[20][5] = sl_j7_pitch_z * k19 + r_j7_flap_frame_yy * hc_seg_7_x
+            - r_j7_flap_frame_xy * hc_seg_7_y;
+        a_[20][6] = -(r_j7_flap_frame_xy);
+        a_[20][7] = -(r_j7_flap_frame_yy);
+        a_[20][8] = -(r_j7_flap_frame_zy);
+        a_[20][9] = sl_j7_pitch_x;
+        a_[20][10] = sl_j7_pitch_y;
+        a_[20][11] = sl_j7_pitch_z;
+        a_[21][0] = r_seg_7_xz * x307 + r_seg_7_yz * x310 + r_seg_7_zz * x311
+            + sl_j8_lag_z * hc_seg_8_y - sl_j8_lag_y * hc_seg_8_z;
+        a_[21][1] = r_seg_7_xz * x310 + r_seg_7_yz * x308 + r_seg_7_zz * x312
+            + sl_j8_lag_x * hc_seg_8_z - sl_j8_lag_z * hc_seg_8_x;
+        a_[21][2] = r_seg_7_xz * x311 + r_seg_7_yz * x312 + r_seg_7_zz * x309
+            + sl_j8_lag_y * hc_seg_8_x - sl_j8_lag_x * hc_seg_8_y;
+        a_[21][3] = sl_j8_lag_x * k18 + r_seg_7_yz * hc_seg_8_z
+            - r_seg_7_zz * hc_seg_8_y;
+        a_[21][4] = sl_j8_lag_y * k18 + r_seg_7_zz * hc_seg_8_x
+            - r_seg_7_xz * hc_seg_8_z;
+        a_[21][5] = sl_j8_lag_z * k18 + r_seg_7_xz * hc_seg_8_y
+            - r_seg_7_yz * hc_seg_8_x;
+        a_[21][6] = r_seg_7_xz;
+        a_[21][7] = r_seg_7_yz;
+        a_[21][8] = r_seg_7_zz;
+        a_[21][9] = sl_j8_lag_x;
+        a_[21][10] = sl_j8_lag_y;
+        a_[21][11] = sl_j8_lag_z;
+        a_[22][0] = (-((r_j8_lag_frame_xx * x307 + r_j8_lag_frame_yx * x310
+            + r_j8_lag_frame_zx * x311))) + sl_j8_flap_z * hc_seg_8_y
+            - sl_j8_flap_y * hc_seg_8_z;
+        a_[22][1] = (-((r_j8_lag_frame_xx * x310 + r_j8_lag_frame_yx * x308
+            + r_j8_lag_frame_zx * x312))) + sl_j8_flap_x * hc_seg_8_z
+            - sl_j8_flap_z * hc_seg_8_x;
+        a_[22][2] = (-((r_j8_lag_frame_xx * x311 + r_j8_lag_frame_yx * x312
+            + r_j8_lag_frame_zx * x309))) + sl_j8_flap_y * hc_seg_8_x
+            - sl_j8_flap_x * hc_seg_8_y;
+        a_[22][3] = sl_j8_flap_x * k18 + r_j8_lag_frame_zx * hc_seg_8_y
+            - r_j8_lag_frame_yx * hc_seg_8_z;
+        a_[22][4] = sl_j8_flap_y * k18 + r_j8_lag_frame_xx * hc_seg_8_z
+            - r_j8_lag_frame_zx * hc_seg_8_x;
+        a_[22][5] = sl_j8_flap_z * k18 + r_j8_lag_frame_yx * hc_seg_8_x
+            - r_j8_lag_frame_xx * hc_seg_8_y;
+        a_[22][6] = -(r_j8_lag_frame_xx);
+        a_[22][7] = -(r_j8_lag_frame_yx);
+        a_[22][8] = -(r_j8_lag_frame_zx);
+        a_[22][9] = sl_j8_flap_x;
+        a_[22][10] = sl_j8_flap_y;
+        a_[22][11] = sl_j8_flap_z;
+        a_[23][0] = (-((r_j8_flap_frame_xy * x307 + r_j8_flap_frame_yy * x310
+            + r_j8_flap_frame_zy * x311))) + sl_j8_pitch_z * hc_seg_8_y
+            - sl_j8_pitch_y * hc_seg_8_z;
+        a_[23][1] = (-((r_j8_flap_frame_xy * x310 + r_j8_flap_frame_yy * x308
+            + r_j8_flap_frame_zy * x312))) + sl_j8_pitch_x * hc_seg_8_z
+            - sl_j8_pitch_z * hc_seg_8_x;
+        a_[23][2] = (-((r_j8_flap_frame_xy * x311 + r_j8_flap_frame_yy * x312
+            + r_j8_flap_frame_zy * x309))) + sl_j8_pitch_y * hc_seg_8_x
+            - sl_j8_pitch_x * hc_seg_8_y;
+        a_[23][3] = sl_j8_pitch_x * k18 + r_j8_flap_frame_zy * hc_seg_8_y
+            - r_j8_flap_frame_yy * hc_seg_8_z;
+        a_[23][4] = sl_j8_pitch_y * k18 + r_j8_flap_frame_xy * hc_seg_8_z
+            - r_j8_flap_frame_zy * hc_seg_8_x;
+        a_[23][5] = sl_j8_pitch_z * k18 + r_j8_flap_frame_yy * hc_seg_8_x
+            - r_j8_flap_frame_xy * hc_seg_8_y;
+        a_[23][6] = -(r_j8_flap_frame_xy);
+        a_[23][7] = -(r_j8_flap_frame_yy);
+        a_[23][8] = -(r_j8_flap_frame_zy);
+        a_[23][9] = sl_j8_pitch_x;
+        a_[23][10] = sl_j8_pitch_y;
+        a_[23][11] = sl_j8_pitch_z;
+        a_[24][0] = r_seg_8_xz * x301 + r_seg_8_yz * x304 + r_seg_8_zz * x305
+            + sl_j9_lag_z * hc_seg_9_y - sl_j9_lag_y * hc_seg_9_z;
+        a_[24][1] = r_seg_8_xz * x304 + r_seg_8_yz * x302 + r_seg_8_zz * x306
+            + sl_j9_lag_x * hc_seg_9_z - sl_j9_lag_z * hc_seg_9_x;
+        a_[24][2] = r_seg_8_xz * x305 + r_seg_8_yz * x306 + r_seg_8_zz * x303
+            + sl_j9_lag_y * hc_seg_9_x - sl_j9_lag_x * hc_seg_9_y;
+        a_[24][3] = sl_j9_lag_x * k17 + r_seg_8_yz * hc_seg_9_z
+            - r_seg_8_zz * hc_seg_9_y;
+        a_[24][4] = sl_j9_lag_y * k17 + r_seg_8_zz * hc_seg_9_x
+            - r_seg_8_xz * hc_seg_9_z;
+        a_[24][5] = sl_j9_lag_z * k17 + r_seg_8_xz * hc_seg_9_y
+            - r_seg_8_yz * hc_seg_9_x;
+        a_[24][6] = r_seg_8_xz;
+        a_[24][7] = r_seg_8_yz;
+        a_[24][8] = r_seg_8_zz;
+        a_[24][9] = sl_j9_lag_x;
+        a_[24][10] = sl_j9_lag_y;
+        a_[24][11] = sl_j9_lag_z;
+        a_[25][0] = (-((r_j9_lag_frame_xx * x301 + r_j9_lag_frame_yx * x304
+            + r_j9_lag_frame_zx * x305))) + sl_j9_flap_z * hc_seg_9_y
+            - sl_j9_flap_y * hc_seg_9_z;
+        a_[25][1] = (-((r_j9_lag_frame_xx * x304 + r_j9_lag_frame_yx * x302
+            + r_j9_lag_frame_zx * x306))) + sl_j9_flap_x * hc_seg_9_z
+            - sl_j9_flap_z * hc_seg_9_x;
+        a_[25][2] = (-((r_j9_lag_frame_xx * x305 + r_j9_lag_frame_yx * x306
+            + r_j9_lag_frame_zx * x303))) + sl_j9_flap_y * hc_seg_9_x
+            - sl_j9_flap_x * hc_seg_9_y;
+        a_[25][3] = sl_j9_flap_x * k17 + r_j9_lag_frame_zx * hc_seg_9_y
+            - r_j9_lag_frame_yx * hc_seg_9_z;
+        a_[25][4] = sl_j9_flap_y * k17 + r_j9_lag_frame_xx * hc_seg_9_z
+            - r_j9_lag_frame_zx * hc_seg_9_x;
+        a_[25][5] = sl_j9_flap_z * k17 + r_j9_lag_frame_yx * hc_seg_9_x
+            - r_j9_lag_frame_xx * hc_seg_9_y;
+        a_[25][6] = -(r_j9_lag_frame_xx);
+        a_[25][7] = -(r_j9_lag_frame_yx);
+        a_[25][8] = -(r_j9_lag_frame_zx);
+        a_[25][9] = sl_j9_flap_x;
+        a_[25][10] = sl_j9_flap_y;
+        a_[25][11] = sl_j9_flap_z;
+        a_[26][0] = (-((r_j9_flap_frame_xy * x301 + r_j9_flap_frame_yy * x304
+            + r_j9_flap_frame_zy * x305))) + sl_j9_pitch_z * hc_seg_9_y
+            - sl_j9_pitch_y * hc_seg_9_z;
+        a_[26][1] = (-((r_j9_flap_frame_xy * x304 + r_j9_flap_frame_yy * x302
+            + r_j9_flap_frame_zy * x306))) + sl_j9_pitch_x * hc_seg_9_z
+            - sl_j9_pitch_z * hc_seg_9_x;
+        a_[26][2] = (-((r_j9_flap_frame_xy * x305 + r_j9_flap_frame_yy * x306
+            + r_j9_flap_frame_zy * x303))) + sl_j9_pitch_y * hc_seg_9_x
+            - sl_j9_pitch_x * hc_seg_9_y;
+        a_[26][3] = sl_j9_pitch_x * k17 + r_j9_flap_frame_zy * hc_seg_9_y
+            - r_j9_flap_frame_yy * hc_seg_9_z;
+        a_[26][4] = sl_j9_pitch_y * k17 + r_j9_flap_frame_xy * hc_seg_9_z
+            - r_j9_flap_frame_zy * hc_seg_9_x;
+        a_[26][5] = sl_j9_pitch_z * k17 + r_j9_flap_frame_yy * hc_seg_9_x
+            - r_j9_flap_frame_xy * hc_seg_9_y;
+        a_[26][6] = -(r_j9_flap_frame_xy);
+        a_[26][7] = -(r_j9_flap_frame_yy);
+        a_[26][8] = -(r_j9_flap_frame_zy);
+        a_[26][9] = sl_j9_pitch_x;
+        a_[26][10] = sl_j9_pitch_y;
+        a_[26][11] = sl_j9_pitch_z;
+        a_[27][0] = r_seg_9_xz * x295 + r_seg_9_yz * x298 + r_seg_9_zz * x299
+            + sl_j10_lag_z * hc_seg_10_y - sl_j10_lag_y * hc_seg_10_z;
+        a_[27][1] = r_seg_9_xz * x298 + r_seg_9_yz * x296 + r_seg_9_zz * x300
+            + sl_j10_lag_x * hc_seg_10_z - sl_j10_lag_z * hc_seg_10_x;
+        a_[27][2] = r_seg_9_xz * x299 + r_seg_9_yz * x300 + r_seg_9_zz * x297
+            + sl_j10_lag_y * hc_seg_10_x - sl_j10_lag_x * hc_seg_10_y;
+        a_[27][3] = sl_j10_lag_x * k16 + r_seg_9_yz * hc_seg_10_z
+            - r_seg_9_zz * hc_seg_10_y;
+        a_[27][4] = sl_j10_lag_y * k16 + r_seg_9_zz * hc_seg_10_x
+            - r_seg_9_xz * hc_seg_10_z;
+        a_[27][5] = sl_j10_lag_z * k16 + r_seg_9_xz * hc_seg_10_y
+            - r_seg_9_yz * hc_seg_10_x;
+        a_[27][6] = r_seg_9_xz;
+        a_[27][7] = r_seg_9_yz;
+        a_[27][8] = r_seg_9_zz;
+        a_[27][9] = sl_j10_lag_x;
+        a_[27][10] = sl_j10_lag_y;
+        a_[27][11] = sl_j10_lag_z;
+        a_[28][0] = (-((r_j10_lag_frame_xx * x295 + r_j10_lag_frame_yx * x298
+            + r_j10_lag_frame_zx * x299))) + sl_j10_flap_z * hc_seg_10_y
+            - sl_j10_flap_y * hc_seg_10_z;
+        a_[28][1] = (-((r_j10_lag_frame_xx * x298 + r_j10_lag_frame_yx * x296
+            + r_j10_lag_frame_zx * x300))) + sl_j10_flap_x * hc_seg_10_z
+            - sl_j10_flap_z * hc_seg_10_x;
+        a_[28][2] = (-((r_j10_lag_frame_xx * x299 + r_j10_lag_frame_yx * x300
+            + r_j10_lag_frame_zx * x297))) + sl_j10_flap_y * hc_seg_10_x
+            - sl_j10_flap_x * hc_seg_10_y;
+        a_[28][3] = sl_j10_flap_x * k16 + r_j10_lag_frame_zx * hc_seg_10_y
+            - r_j10_lag_frame_yx * hc_seg_10_z;
+        a_[28][4] = sl_j10_flap_y * k16 + r_j10_lag_frame_xx * hc_seg_10_z
+            - r_j10_lag_frame_zx * hc_seg_10_x;
+        a_[28][5] = sl_j10_flap_z * k16 + r_j10_lag_frame_yx * hc_seg_10_x
+            - r_j10_lag_frame_xx * hc_seg_10_y;
+        a_[28][6] = -(r_j10_lag_frame_xx);
+        a_[28][7] = -(r_j10_lag_frame_yx);
+        a_[28][8] = -(r_j10_lag_frame_zx);
+        a_[28][9] = sl_j10_flap_x;
+        a_[28][10] = sl_j10_flap_y;
+        a_[28][11] = sl_j10_flap_z;
+        a_[29][0] = (-((r_j10_flap_frame_xy * x295 + r_j10_flap_frame_yy * x298
+            + r_j10_flap_frame_zy * x299))) + sl_j10_pitch_z * hc_seg_10_y
+            - sl_j10_pitch_y * hc_seg_10_z;
+        a_[29][1] = (-((r_j10_flap_frame_xy * x298 + r_j10_flap_frame_yy * x296
+            + r_j10_flap_frame_zy * x300))) + sl_j10_pitch_x * hc_seg_10_z
+            - sl_j10_pitch_z * hc_seg_10_x;
+        a_[29][2] = (-((r_j10_flap_frame_xy * x299 + r_j10_flap_frame_yy * x300
+            + r_j10_flap_frame_zy * x297))) + sl_j10_pitch_y * hc_seg_10_x
+            - sl_j10_pitch_x * hc_seg_10_y;
+        a_[29][3] = sl_j10_pitch_x * k16 + r_j10_flap_frame_zy * hc_seg_10_y
+            - r_j10_flap_frame_yy * hc_seg_10_z;
+        a_[29][4] = sl_j10_pitch_y * k16 + r_j10_flap_frame_xy * hc_seg_10_z
+            - r_j10_flap_frame_zy * hc_seg_10_x;
+        a_[29][5] = sl_j10_pitch_z * k16 + r_j10_flap_frame_yy * hc_seg_10_x
+            - r_j10_flap_frame_xy * hc_seg_10_y;
+        a_[29][6] = -(r_j10_flap_frame_xy);
+        a_[29][7] = -(r_j10_flap_frame_yy);
+        a_[29][8] = -(r_j10_flap_frame_zy);
+        a_[29][9] = sl_j10_pitch_x;
+        a_[29][10] = sl_j10_pitch_y;
+        a_[29][11] = sl_j10_pitch_z;
+        a_[30][0] = r_seg_10_xz * x289 + r_seg_10_yz * x292 + r_seg_10_zz * x293
+            + sl_j11_lag_z * hc_seg_11_y - sl_j11_lag_y * hc_seg_11_z;
+        a_[30][1] = r_seg_10_xz * x292 + r_seg_10_yz * x290 + r_seg_10_zz * x294
+            + sl_j11_lag_x * hc_seg_11_z - sl_j11_lag_z * hc_seg_11_x;
+        a_[30][2] = r_seg_10_xz * x293 + r_seg_10_yz * x294 + r_seg_10_zz * x291
+            + sl_j11_lag_y * hc_seg_11_x - sl_j11_lag_x * hc_seg_11_y;
+        a_[30][3] = sl_j11_lag_x * k15 + r_seg_10_yz * hc_seg_11_z
+            - r_seg_10_zz * hc_seg_11_y;
+        a_[30][4] = sl_j11_lag_y * k15 + r_seg_10_zz * hc_seg_11_x
+            - r_seg_10_xz * hc_seg_11_z;
+        a_[30][5] = sl_j11_lag_z * k15 + r_seg_10_xz * hc_seg_11_y
+            - r_seg_10_yz * hc_seg_11_x;
+        a_[30][6] = r_seg_10_xz;
+        a_[30][7] = r_seg_10_yz;
+        a_[30][8] = r_seg_10_zz;
+        a_[30][9] = sl_j11_lag_x;
+        a_[30][10] = sl_j11_lag_y;
+        a_[30][11] = sl_j11_lag_z;
+        a_[31][0] = (-((r_j11_lag_frame_xx * x289 + r_j11_lag_frame_yx * x292
+            + r_j11_lag_frame_zx * x293))) + sl_j11_flap_z * hc_seg_11_y
+            - sl_j11_flap_y * hc_seg_11_z;
+        a_[31][1] = (-((r_j11_lag_frame_xx * x292 + r_j11_lag_frame_yx * x290
+            + r_j11_lag_frame_zx * x294))) + sl_j11_flap_x * hc_seg_11_z
+            - sl_j11_flap_z * hc_seg_11_x;
+        a_[31][2] = (-((r_j11_lag_frame_xx * x293 + r_j11_lag_frame_yx * x294
+            + r_j11_lag_frame_zx * x291))) + sl_j11_flap_y * hc_seg_11_x
+            - sl_j11_flap_x * hc_seg_11_y;
+        a_[31][3] = sl_j11_flap_x * k15 + r_j11_lag_frame_zx * hc_seg_11_y
+            - r_j11_lag_frame_yx * hc_seg_11_z;
+        a_[31][4] = sl_j11_flap_y * k15 + r_j11_lag_frame_xx * hc_seg_11_z
+            - r_j11_lag_frame_zx * hc_seg_11_x;
+        a_[31][5] = sl_j11_flap_z * k15 + r_j11_lag_frame_yx * hc_seg_11_x
+            - r_j11_lag_frame_xx * hc_seg_11_y;
+        a_[31][6] = -(r_j11_lag_frame_xx);
+        a_[31][7] = -(r_j11_lag_frame_yx);
+        a_[31][8] = -(r_j11_lag_frame_zx);
+        a_[31][9] = sl_j11_flap_x;
+        a_[31][10] = sl_j11_flap_y;
+        a_[31][11] = sl_j11_flap_z;
+        a_[32][0] = (-((r_j11_flap_frame_xy * x289 + r_j11_flap_frame_yy * x292
+            + r_j11_flap_frame_zy * x293))) + sl_j11_pitch_z * hc_seg_11_y
+            - sl_j11_pitch_y * hc_seg_11_z;
+        a_[32][1] = (-((r_j11_flap_frame_xy * x292 + r_j11_flap_frame_yy * x290
+            + r_j11_flap_frame_zy * x294))) + sl_j11_pitch_x * hc_seg_11_z
+            - sl_j11_pitch_z * hc_seg_11_x;
+        a_[32][2] = (-((r_j11_flap_frame_xy * x293 + r_j11_flap_frame_yy * x294
+            + r_j11_flap_frame_zy * x291))) + sl_j11_pitch_y * hc_seg_11_x
+            - sl_j11_pitch_x * hc_seg_11_y;
+        a_[32][3] = sl_j11_pitch_x * k15 + r_j11_flap_frame_zy * hc_seg_11_y
+            - r_j11_flap_frame_yy * hc_seg_11_z;
+        a_[32][4] = sl_j11_pitch_y * k15 + r_j11_flap_frame_xy * hc_seg_11_z
+            - r_j11_flap_frame_zy * hc_seg_11_x;
+        a_[32][5] = sl_j11_pitch_z * k15 + r_j11_flap_frame_yy * hc_seg_11_x
+            - r_j11_flap_frame_xy * hc_seg_11_y;
+        a_[32][6] = -(r_j11_flap_frame_xy);
+        a_[32][7] = -(r_j11_flap_frame_yy);
+        a_[32][8] = -(r_j11_flap_frame_zy);
+        a_[32][9] = sl_j11_pitch_x;
+        a_[32][10] = sl_j11_pitch_y;
+        a_[32][11] = sl_j11_pitch_z;
+        a_[33][0] = r_seg_11_xz * x283 + r_seg_11_yz * x286 + r_seg_11_zz * x287
+            + sl_j12_lag_z * hc_seg_12_y - sl_j12_lag_y * hc_seg_12_z;
+        a_[33][1] = r_seg_11_xz * x286 + r_seg_11_yz * x284 + r_seg_11_zz * x288
+            + sl_j12_lag_x * hc_seg_12_z - sl_j12_lag_z * hc_seg_12_x;
+        a_[33][2] = r_seg_11_xz * x287 + r_seg_11_yz * x288 + r_seg_11_zz * x285
+            + sl_j12_lag_y * hc_seg_12_x - sl_j12_lag_x * hc_seg_12_y;
+        a_[33][3] = sl_j12_lag_x * k14 + r_seg_11_yz * hc_seg_12_z
+            - r_seg_11_zz * hc_seg_12_y;
+        a_[33][4] = sl_j12_lag_y * k14 + r_seg_11_zz * hc_seg_12_x
+            - r_seg_11_xz * hc_seg_12_z;
+        a_[33][5] = sl_j12_lag_z * k14 + r_seg_11_xz * hc_seg_12_y
+            - r_seg_11_yz * hc_seg_12_x;
+        a_[33][6] = r_seg_11_xz;
+        a_[33][7] = r_seg_11_yz;
+        a_[33][8] = r_seg_11_zz;
+        a_[33][9] = sl_j12_lag_x;
+        a_[33][10] = sl_j12_lag_y;
+        a_[33][11] = sl_j12_lag_z;
+        a_[34][0] = (-((r_j12_lag_frame_xx * x283 + r_j12_lag_frame_yx * x286
+            + r_j12_lag_frame_zx * x287))) + sl_j12_flap_z * hc_seg_12_y
+            - sl_j12_flap_y * hc_seg_12_z;
+        a_[34][1] = (-((r_j12_lag_frame_xx * x286 + r_j12_lag_frame_yx * x284
+            + r_j12_lag_frame_zx * x288))) + sl_j12_flap_x * hc_seg_12_z
+            - sl_j12_flap_z * hc_seg_12_x;
+        a_[34][2] = (-((r_j12_lag_frame_xx * x287 + r_j12_lag_frame_yx * x288
+            + r_j12_lag_frame_zx * x285))) + sl_j12_flap_y * hc_seg_12_x
+            - sl_j12_flap_x * hc_seg_12_y;
+        a_[34][3] = sl_j12_flap_x * k14 + r_j12_lag_frame_zx * hc_seg_12_y
+            - r_j12_lag_frame_yx * hc_seg_12_z;
+        a_[34][4] = sl_j12_flap_y * k14 + r_j12_lag_frame_xx * hc_seg_12_z
+            - r_j12_lag_frame_zx * hc_seg_12_x;
+        a_[34][5] = sl_j12_flap_z * k14 + r_j12_lag_frame_yx * hc_seg_12_x
+            - r_j12_lag_frame_xx * hc_seg_12_y;
+        a_[34][6] = -(r_j12_lag_frame_xx);
+        a_[34][7] = -(r_j12_lag_frame_yx);
+        a_[34][8] = -(r_j12_lag_frame_zx);
+        a_[34][9] = sl_j12_flap_x;
+        a_[34][10] = sl_j12_flap_y;
+        a_[34][11] = sl_j12_flap_z;
+        a_[35][0] = (-((r_j12_flap_frame_xy * x283 + r_j12_flap_frame_yy * x286
+            + r_j12_flap_frame_zy * x287))) + sl_j12_pitch_z * hc_seg_12_y
+            - sl_j12_pitch_y * hc_seg_12_z;
+        a_[35][1] = (-((r_j12_flap_frame_xy * x286 + r_j12_flap_frame_yy * x284
+            + r_j12_flap_frame_zy * x288))) + sl_j12_pitch_x * hc_seg_12_z
+            - sl_j12_pitch_z * hc_seg_12_x;
+        a_[35][2] = (-((r_j12_flap_frame_xy * x287 + r_j12_flap_frame_yy * x288
+            + r_j12_flap_frame_zy * x285))) + sl_j12_pitch_y * hc_seg_12_x
+            - sl_j12_pitch_x * hc_seg_12_y;
+        a_[35][3] = sl_j12_pitch_x * k14 + r_j12_flap_frame_zy * hc_seg_12_y
+            - r_j12_flap_frame_yy * hc_seg_12_z;
+        a_[35][4] = sl_j12_pitch_y * k14 + r_j12_flap_frame_xy * hc_seg_12_z
+            - r_j12_flap_frame_zy * hc_seg_12_x;
+        a_[35][5] = sl_j12_pitch_z * k14 + r_j12_flap_frame_yy * hc_seg_12_x
+            - r_j12_flap_frame_xy * hc_seg_12_y;
+        a_[35][6] = -(r_j12_flap_frame_xy);
+        a_[35][7] = -(r_j12_flap_frame_yy);
+        a_[35][8] = -(r_j12_flap_frame_zy);
+        a_[35][9] = sl_j12_pitch_x;
+        a_[35][10] = sl_j12_pitch_y;
+        a_[35][11] = sl_j12_pitch_z;
+        a_[36][0] = r_seg_12_xz * x277 + r_seg_12_yz * x280 + r_seg_12_zz * x281
+            + sl_j13_lag_z * hc_seg_13_y - sl_j13_lag_y * hc_seg_13_z;
+        a_[36][1] = r_seg_12_xz * x280 + r_seg_12_yz * x278 + r_seg_12_zz * x282
+            + sl_j13_lag_x * hc_seg_13_z - sl_j13_lag_z * hc_seg_13_x;
+        a_[36][2] = r_seg_12_xz * x281 + r_seg_12_yz * x282 + r_seg_12_zz * x279
+            + sl_j13_lag_y * hc_seg_13_x - sl_j13_lag_x * hc_seg_13_y;
+        a_[36][3] = sl_j13_lag_x * k13 + r_seg_12_yz * hc_seg_13_z
+            - r_seg_12_zz * hc_seg_13_y;
+        a_[36][4] = sl_j13_lag_y * k13 + r_seg_12_zz * hc_seg_13_x
+            - r_seg_12_xz * hc_seg_13_z;
+        a_[36][5] = sl_j13_lag_z * k13 + r_seg_12_xz * hc_seg_13_y
+            - r_seg_12_yz * hc_seg_13_x;
+        a_[36][6] = r_seg_12_xz;
+        a_[36][7] = r_seg_12_yz;
+        a_[36][8] = r_seg_12_zz;
+        a_[36][9] = sl_j13_lag_x;
+        a_[36][10] = sl_j13_lag_y;
+        a_[36][11] = sl_j13_lag_z;
+        a_[37][0] = (-((r_j13_lag_frame_xx * x277 + r_j13_lag_frame_yx * x280
+            + r_j13_lag_frame_zx * x281))) + sl_j13_flap_z * hc_seg_13_y
+            - sl_j13_flap_y * hc_seg_13_z;
+        a_[37][1] = (-((r_j13_lag_frame_xx * x280 + r_j13_lag_frame_yx * x278
+            + r_j13_lag_frame_zx * x282))) + sl_j13_flap_x * hc_seg_13_z
+            - sl_j13_flap_z * hc_seg_13_x;
+        a_[37][2] = (-((r_j13_lag_frame_xx * x281 + r_j13_lag_frame_yx * x282
+            + r_j13_lag_frame_zx * x279))) + sl_j13_flap_y * hc_seg_13_x
+            - sl_j13_flap_x * hc_seg_13_y;
+        a_[37][3] = sl_j13_flap_x * k13 + r_j13_lag_frame_zx * hc_seg_13_y
+            - r_j13_lag_frame_yx * hc_seg_13_z;
+        a_[37][4] = sl_j13_flap_y * k13 + r_j13_lag_frame_xx * hc_seg_13_z
+            - r_j13_lag_frame_zx * hc_seg_13_x;
+        a_[37][5] = sl_j13_flap_z * k13 + r_j13_lag_frame_yx * hc_seg_13_x
+            - r_j13_lag_frame_xx * hc_seg_13_y;
+        a_[37][6] = -(r_j13_lag_frame_xx);
+        a_[37][7] = -(r_j13_lag_frame_yx);
+        a_[37][8] = -(r_j13_lag_frame_zx);
+        a_[37][9] = sl_j13_flap_x;
+        a_[37][10] = sl_j13_flap_y;
+        a_[37][11] = sl_j13_flap_z;
+        a_[38][0] = (-((r_j13_flap_frame_xy * x277 + r_j13_flap_frame_yy * x280
+            + r_j13_flap_frame_zy * x281))) + sl_j13_pitch_z * hc_seg_13_y
+            - sl_j13_pitch_y * hc_seg_13_z;
+        a_[38][1] = (-((r_j13_flap_frame_xy * x280 + r_j13_flap_frame_yy * x278
+            + r_j13_flap_frame_zy * x282))) + sl_j13_pitch_x * hc_seg_13_z
+            - sl_j13_pitch_z * hc_seg_13_x;
+        a_[38][2] = (-((r_j13_flap_frame_xy * x281 + r_j13_flap_frame_yy * x282
+            + r_j13_flap_frame_zy * x279))) + sl_j13_pitch_y * hc_seg_13_x
+            - sl_j13_pitch_x * hc_seg_13_y;
+        a_[38][3] = sl_j13_pitch_x * k13 + r_j13_flap_frame_zy * hc_seg_13_y
+            - r_j13_flap_frame_yy * hc_seg_13_z;
+        a_[38][4] = sl_j13_pitch_y * k13 + r_j13_flap_frame_xy * hc_seg_13_z
+            - r_j13_flap_frame_zy * hc_seg_13_x;
+        a_[38][5] = sl_j13_pitch_z * k13 + r_j13_flap_frame_yy * hc_seg_13_x
+            - r_j13_flap_frame_xy * hc_seg_13_y;
+        a_[38][6] = -(r_j13_flap_frame_xy);
+        a_[38][7] = -(r_j13_flap_frame_yy);
+        a_[38][8] = -(r_j13_flap_frame_zy);
+        a_[38][9] = sl_j13_pitch_x;
+        a_[38][10] = sl_j13_pitch_y;
+        a_[38][11] = sl_j13_pitch_z;
+        a_[39][0] = r_seg_13_xz * x271 + r_seg_13_yz * x274 + r_seg_13_zz * x275
+            + sl_j14_lag_z * hc_seg_14_y - sl_j14_lag_y * hc_seg_14_z;
+        a_[39][1] = r_seg_13_xz * x274 + r_seg_13_yz * x272 + r_seg_13_zz * x276
+            + sl_j14_lag_x * hc_seg_14_z - sl_j14_lag_z * hc_seg_14_x;
+        a_[39][2] = r_seg_13_xz * x275 + r_seg_13_yz * x276 + r_seg_13_zz * x273
+            + sl_j14_lag_y * hc_seg_14_x - sl_j14_lag_x * hc_seg_14_y;
+        a_[39][3] = sl_j14_lag_x * k12 + r_seg_13_yz * hc_seg_14_z
+            - r_seg_13_zz * hc_seg_14_y;
+        a_[39][4] = sl_j14_lag_y * k12 + r_seg_13_zz * hc_seg_14_x
+            - r_seg_13_xz * hc_seg_14_z;
+        a_[39][5] = sl_j14_lag_z * k12 + r_seg_13_xz * hc_seg_14_y
+            - r_seg_13_yz * hc_seg_14_x;
+        a_[39][6] = r_seg_13_xz;
+        a_[39][7] = r_seg_13_yz;
+        a_[39][8] = r_seg_13_zz;
+        a_[39][9] = sl_j14_lag_x;
+        a_[39][10] = sl_j14_lag_y;
+        a_[39][11] = sl_j14_lag_z;
+        a_[40][0] = (-((r_j14_lag_frame_xx * x271 + r_j14_lag_frame_yx * x274
+            + r_j14_lag_frame_zx * x275))) + sl_j14_flap_z * hc_seg_14_y
+            - sl_j14_flap_y * hc_seg_14_z;
+        a_[40][1] = (-((r_j14_lag_frame_xx * x274 + r_j14_lag_frame_yx * x272
+            + r_j14_lag_frame_zx * x276))) + sl_j14_flap_x * hc_seg_14_z
+            - sl_j14_flap_z * hc_seg_14_x;
+        a_[40][2] = (-((r_j14_lag_frame_xx * x275 + r_j14_lag_frame_yx * x276
+            + r_j14_lag_frame_zx * x273))) + sl_j14_flap_y * hc_seg_14_x
+            - sl_j14_flap_x * hc_seg_14_y;
+        a_[40][3] = sl_j14_flap_x * k12 + r_j14_lag_frame_zx * hc_seg_14_y
+            - r_j14_lag_frame_yx * hc_seg_14_z;
+        a_[40][4] = sl_j14_flap_y * k12 + r_j14_lag_frame_xx * hc_seg_14_z
+            - r_j14_lag_frame_zx * hc_seg_14_x;
+        a_[40][5] = sl_j14_flap_z * k12 + r_j14_lag_frame_yx * hc_seg_14_x
+            - r_j14_lag_frame_xx * hc_seg_14_y;
+        a_[40][6] = -(r_j14_lag_frame_xx);
+        a_[40][7] = -(r_j14_lag_frame_yx);
+        a_[40][8] = -(r_j14_lag_frame_zx);
+        a_[40][9] = sl_j14_flap_x;
+        a_[40][10] = sl_j14_flap_y;
+        a_[40][11] = sl_j14_flap_z;
+        a_[41][0] = (-((r_j14_flap_frame_xy * x271 + r_j14_flap_frame_yy * x274
+            + r_j14_flap_frame_zy * x275))) + sl_j14_pitch_z * hc_seg_14_y
+            - sl_j14_pitch_y * hc_seg_14_z;
+        a_[41][1] = (-((r_j14_flap_frame_xy * x274 + r_j14_flap_frame_yy * x272
+            + r_j14_flap_frame_zy * x276))) + sl_j14_pitch_x * hc_seg_14_z
+            - sl_j14_pitch_z * hc_seg_14_x;
+        a_[41][2] = (-((r_j14_flap_frame_xy * x275 + r_j14_flap_frame_yy * x276
+            + r_j14_flap_frame_zy * x273))) + sl_j14_pitch_y * hc_seg_14_x
+            - sl_j14_pitch_x * hc_seg_14_y;
+        a_[41][3] = sl_j14_pitch_x * k12 + r_j14_flap_frame_zy * hc_seg_14_y
+            - r_j14_flap_frame_yy * hc_seg_14_z;
+        a_[41][4] = sl_j14_pitch_y * k12 + r_j14_flap_frame_xy * hc_seg_14_z
+            - r_j14_flap_frame_zy * hc_seg_14_x;
+        a_[41][5] = sl_j14_pitch_z * k12 + r_j14_flap_frame_yy * hc_seg_14_x
+            - r_j14_flap_frame_xy * hc_seg_14_y;
+        a_[41][6] = -(r_j14_flap_frame_xy);
+        a_[41][7] = -(r_j14_flap_frame_yy);
+        a_[41][8] = -(r_j14_flap_frame_zy);
+        a_[41][9] = sl_j14_pitch_x;
+        a_[41][10] = sl_j14_pitch_y;
+        a_[41][11] = sl_j14_pitch_z;
+        a_[42][0] = r_seg_14_xz * x265 + r_seg_14_yz * x268 + r_seg_14_zz * x269
+            + sl_j15_lag_z * hc_seg_15_y - sl_j15_lag_y * hc_seg_15_z;
+        a_[42][1] = r_seg_14_xz * x268 + r_seg_14_yz * x266 + r_seg_14_zz * x270
+            + sl_j15_lag_x * hc_seg_15_z - sl_j15_lag_z * hc_seg_15_x;
+        a_[42][2] = r_seg_14_xz * x269 + r_seg_14_yz * x270 + r_seg_14_zz * x267
+            + sl_j15_lag_y * hc_seg_15_x - sl_j15_lag_x * hc_seg_15_y;
+        a_[42][3] = sl_j15_lag_x * k11 + r_seg_14_yz * hc_seg_15_z
+            - r_seg_14_zz * hc_seg_15_y;
+        a_[42][4] = sl_j15_lag_y * k11 + r_seg_14_zz * hc_seg_15_x
+            - r_seg_14_xz * hc_seg_15_z;
+        a_[42][5] = sl_j15_lag_z * k11 + r_seg_14_xz * hc_seg_15_y
+            - r_seg_14_yz * hc_seg_15_x;
+        a_[42][6] = r_seg_14_xz;
+        a_[42][7] = r_seg_14_yz;
+        a_[42][8] = r_seg_14_zz;
+        a_[42][9] = sl_j15_lag_x;
+        a_[42][10] = sl_j15_lag_y;
+        a_[42][11] = sl_j15_lag_z;
+        a_[43][0] = (-((r_j15_lag_frame_xx * x265 + r_j15_lag_frame_yx * x268
+            + r_j15_lag_frame_zx * x269))) + sl_j15_flap_z * hc_seg_15_y
+            - sl_j15_flap_y * hc_seg_15_z;
+        a_[43][1] = (-((r_j15_lag_frame_xx * x268 + r_j15_lag_frame_yx * x266
+            + r_j15_lag_frame_zx * x270))) + sl_j15_flap_x * hc_seg_15_z
+            - sl_j15_flap_z * hc_seg_15_x;
+        a_[43][2] = (-((r_j15_lag_frame_xx * x269 + r_j15_lag_frame_yx * x270
+            + r_j15_lag_frame_zx * x267))) + sl_j15_flap_y * hc_seg_15_x
+            - sl_j15_flap_x * hc_seg_15_y;
+        a_[43][3] = sl_j15_flap_x * k11 + r_j15_lag_frame_zx * hc_seg_15_y
+            - r_j15_lag_frame_yx * hc_seg_15_z;
+        a_[43][4] = sl_j15_flap_y * k11 + r_j15_lag_frame_xx * hc_seg_15_z
+            - r_j15_lag_frame_zx * hc_seg_15_x;
+        a_[43][5] = sl_j15_flap_z * k11 + r_j15_lag_frame_yx * hc_seg_15_x
+            - r_j15_lag_frame_xx * hc_seg_15_y;
+        a_[43][6] = -(r_j15_lag_frame_xx);
+        a_[43][7] = -(r_j15_lag_frame_yx);
+        a_[43][8] = -(r_j15_lag_frame_zx);
+        a_[43][9] = sl_j15_flap_x;
+        a_[43][10] = sl_j15_flap_y;
+        a_[43][11] = sl_j15_flap_z;
+        a_[44][0] = (-((r_j15_flap_frame_xy * x265 + r_j15_flap_frame_yy * x268
+            + r_j15_flap_frame_zy * x269))) + sl_j15_pitch_z * hc_seg_15_y
+            - sl_j15_pitch_y * hc_seg_15_z;
+        a_[44][1] = (-((r_j15_flap_frame_xy * x268 + r_j15_flap_frame_yy * x266
+            + r_j15_flap_frame_zy * x270))) + sl_j15_pitch_x * hc_seg_15_z
+            - sl_j15_pitch_z * hc_seg_15_x;
+        a_[44][2] = (-((r_j15_flap_frame_xy * x269 + r_j15_flap_frame_yy * x270
+            + r_j15_flap_frame_zy * x267))) + sl_j15_pitch_y * hc_seg_15_x
+            - sl_j15_pitch_x * hc_seg_15_y;
+        a_[44][3] = sl_j15_pitch_x * k11 + r_j15_flap_frame_zy * hc_seg_15_y
+            - r_j15_flap_frame_yy * hc_seg_15_z;
+        a_[44][4] = sl_j15_pitch_y * k11 + r_j15_flap_frame_xy * hc_seg_15_z
+            - r_j15_flap_frame_zy * hc_seg_15_x;
+        a_[44][5] = sl_j15_pitch_z * k11 + r_j15_flap_frame_yy * hc_seg_15_x
+            - r_j15_flap_frame_xy * hc_seg_15_y;
+        a_[44][6] = -(r_j15_flap_frame_xy);
+        a_[44][7] = -(r_j15_flap_frame_yy);
+        a_[44][8] = -(r_j15_flap_frame_zy);
+        a_[44][9] = sl_j15_pitch_x;
+        a_[44][10] = sl_j15_pitch_y;
+        a_[44][11] = sl_j15_pitch_z;
+        a_[45][0] = r_seg_15_xz * x259 + r_seg_15_yz * x262 + r_seg_15_zz * x263
+            + sl_j16_lag_z * hc_seg_16_y - sl_j16_lag_y * hc_seg_16_z;
+        a_[45][1] = r_seg_15_xz * x262 + r_seg_15_yz * x260 + r_seg_15_zz * x264
+            + sl_j16_lag_x * hc_seg_16_z - sl_j16_lag_z * hc_seg_16_x;
+        a_[45][2] = r_seg_15_xz * x263 + r_seg_15_yz * x264 + r_seg_15_zz * x261
+            + sl_j16_lag_y * hc_seg_16_x - sl_j16_lag_x * hc_seg_16_y;
+        a_[45][3] = sl_j16_lag_x * k10 + r_seg_15_yz * hc_seg_16_z
+            - r_seg_15_zz * hc_seg_16_y;
+        a_[45][4] = sl_j16_lag_y * k10 + r_seg_15_zz * hc_seg_16_x
+            - r_seg_15_xz * hc_seg_16_z;
+        a_[45][5] = sl_j16_lag_z * k10 + r_seg_15_xz * hc_seg_16_y
+            - r_seg_15_yz * hc_seg_16_x;
+        a_[45][6] = r_seg_15_xz;
+        a_[45][7] = r_seg_15_yz;
+        a_[45][8] = r_seg_15_zz;
+        a_[45][9] = sl_j16_lag_x;
+        a_[45][10] = sl_j16_lag_y;
+        a_[45][11] = sl_j16_lag_z;
+        a_[46][0] = (-((r_j16_lag_frame_xx * x259 + r_j16_lag_frame_yx * x262
+            + r_j16_lag_frame_zx * x263))) + sl_j16_flap_z * hc_seg_16_y
+            - sl_j16_flap_y * hc_seg_16_z;
+        a_[46][1] = (-((r_j16_lag_frame_xx * x262 + r_j16_lag_frame_yx * x260
+            + r_j16_lag_frame_zx * x264))) + sl_j16_flap_x * hc_seg_16_z
+            - sl_j16_flap_z * hc_seg_16_x;
+        a_[46][2] = (-((r_j16_lag_frame_xx * x263 + r_j16_lag_frame_yx * x264
+            + r_j16_lag_frame_zx * x261))) + sl_j16_flap_y * hc_seg_16_x
+            - sl_j16_flap_x * hc_seg_16_y;
+        a_[46][3] = sl_j16_flap_x * k10 + r_j16_lag_frame_zx * hc_seg_16_y
+            - r_j16_lag_frame_yx * hc_seg_16_z;
+        a_[46][4] = sl_j16_flap_y * k10 + r_j16_lag_frame_xx * hc_seg_16_z
+            - r_j16_lag_frame_zx * hc_seg_16_x;
+        a_[46][5] = sl_j16_flap_z * k10 + r_j16_lag_frame_yx * hc_seg_16_x
+            - r_j16_lag_frame_xx * hc_seg_16_y;
+        a_[46][6] = -(r_j16_lag_frame_xx);
+        a_[46][7] = -(r_j16_lag_frame_yx);
+        a_[46][8] = -(r_j16_lag_frame_zx);
+        a_[46][9] = sl_j16_flap_x;
+        a_[46][10] = sl_j16_flap_y;
+        a_[46][11] = sl_j16_flap_z;
+        a_[47][0] = (-((r_j16_flap_frame_xy * x259 + r_j16_flap_frame_yy * x262
+            + r_j16_flap_frame_zy * x263))) + sl_j16_pitch_z * hc_seg_16_y
+            - sl_j16_pitch_y * hc_seg_16_z;
+        a_[47][1] = (-((r_j16_flap_frame_xy * x262 + r_j16_flap_frame_yy * x260
+            + r_j16_flap_frame_zy * x264))) + sl_j16_pitch_x * hc_seg_16_z
+            - sl_j16_pitch_z * hc_seg_16_x;
+        a_[47][2] = (-((r_j16_flap_frame_xy * x263 + r_j16_flap_frame_yy * x264
+            + r_j16_flap_frame_zy * x261))) + sl_j16_pitch_y * hc_seg_16_x
+            - sl_j16_pitch_x * hc_seg_16_y;
+        a_[47][3] = sl_j16_pitch_x * k10 + r_j16_flap_frame_zy * hc_seg_16_y
+            - r_j16_flap_frame_yy * hc_seg_16_z;
+        a_[47][4] = sl_j16_pitch_y * k10 + r_j16_flap_frame_xy * hc_seg_16_z
+            - r_j16_flap_frame_zy * hc_seg_16_x;
+        a_[47][5] = sl_j16_pitch_z * k10 + r_j16_flap_frame_yy * hc_seg_16_x
+            - r_j16_flap_frame_xy * hc_seg_16_y;
+        a_[47][6] = -(r_j16_flap_frame_xy);
+        a_[47][7] = -(r_j16_flap_frame_yy);
+        a_[47][8] = -(r_j16_flap_frame_zy);
+        a_[47][9] = sl_j16_pitch_x;
+        a_[47][10] = sl_j16_pitch_y;
+        a_[47][11] = sl_j16_pitch_z;
+        a_[48][0] = r_seg_16_xz * x253 + r_seg_16_yz * x256 + r_seg_16_zz * x257
+            + sl_j17_lag_z * hc_seg_17_y - sl_j17_lag_y * hc_seg_17_z;
+        a_[48][1] = r_seg_16_xz * x256 + r_seg_16_yz * x254 + r_seg_16_zz * x258
+            + sl_j17_lag_x * hc_seg_17_z - sl_j17_lag_z * hc_seg_17_x;
+        a_[48][2] = r_seg_16_xz * x257 + r_seg_16_yz * x258 + r_seg_16_zz * x255
+            + sl_j17_lag_y * hc_seg_17_x - sl_j17_lag_x * hc_seg_17_y;
+        a_[48][3] = sl_j17_lag_x * k9 + r_seg_16_yz * hc_seg_17_z
+            - r_seg_16_zz * hc_seg_17_y;
+        a_[48][4] = sl_j17_lag_y * k9 + r_seg_16_zz * hc_seg_17_x
+            - r_seg_16_xz * hc_seg_17_z;
+        a_[48][5] = sl_j17_lag_z * k9 + r_seg_16_xz * hc_seg_17_y
+            - r_seg_16_yz * hc_seg_17_x;
+        a_[48][6] = r_seg_16_xz;
+        a_[48][7] = r_seg_16_yz;
+        a_[48][8] = r_seg_16_zz;
+        a_[48][9] = sl_j17_lag_x;
+        a_[48][10] = sl_j17_lag_y;
+        a_[48][11] = sl_j17_lag_z;
+        a_[49][0] = (-((r_j17_lag_frame_xx * x253 + r_j17_lag_frame_yx * x256
+            + r_j17_lag_frame_zx * x257))) + sl_j17_flap_z * hc_seg_17_y
+            - sl_j17_flap_y * hc_seg_17_z;
+        a_[49][1] = (-((r_j17_lag_frame_xx * x256 + r_j17_lag_frame_yx * x254
+            + r_j17_lag_frame_zx * x258))) + sl_j17_flap_x * hc_seg_17_z
+            - sl_j17_flap_z * hc_seg_17_x;
+        a_[49][2] = (-((r_j17_lag_frame_xx * x257 + r_j17_lag_frame_yx * x258
+            + r_j17_lag_frame_zx * x255))) + sl_j17_flap_y * hc_seg_17_x
+            - sl_j17_flap_x * hc_seg_17_y;
+        a_[49][3] = sl_j17_flap_x * k9 + r_j17_lag_frame_zx * hc_seg_17_y
+            - r_j17_lag_frame_yx * hc_seg_17_z;
+        a_[49][4] = sl_j17_flap_y * k9 + r_j17_lag_frame_xx * hc_seg_17_z
+            - r_j17_lag_frame_zx * hc_seg_17_x;
+        a_[49][5] = sl_j17_flap_z * k9 + r_j17_lag_frame_yx * hc_seg_17_x
+            - r_j17_lag_frame_xx * hc_seg_17_y;
+        a_[49][6] = -(r_j17_lag_frame_xx);
+        a_[49][7] = -(r_j17_lag_frame_yx);
+        a_[49][8] = -(r_j17_lag_frame_zx);
+        a_[49][9] = sl_j17_flap_x;
+        a_[49][10] = sl_j17_flap_y;
+        a_[49][11] = sl_j17_flap_z;
+        a_[50][0] = (-((r_j17_flap_frame_xy * x253 + r_j17_flap_frame_yy * x256
+            + r_j17_flap_frame_zy * x257))) + sl_j17_pitch_z * hc_seg_17_y
+            - sl_j17_pitch_y * hc_seg_17_z;
+        a_[50][1] = (-((r_j17_flap_frame_xy * x256 + r_j17_flap_frame_yy * x254
+            + r_j17_flap_frame_zy * x258))) + sl_j17_pitch_x * hc_seg_17_z
+            - sl_j17_pitch_z * hc_seg_17_x;
+        a_[50][2] = (-((r_j17_flap_frame_xy * x257 + r_j17_flap_frame_yy * x258
+            + r_j17_flap_frame_zy * x255))) + sl_j17_pitch_y * hc_seg_17_x
+            - sl_j17_pitch_x * hc_seg_17_y;
+        a_[50][3] = sl_j17_pitch_x * k9 + r_j17_flap_frame_zy * hc_seg_17_y
+            - r_j17_flap_frame_yy * hc_seg_17_z;
+        a_[50][4] = sl_j17_pitch_y * k9 + r_j17_flap_frame_xy * hc_seg_17_z
+            - r_j17_flap_frame_zy * hc_seg_17_x;
+        a_[50][5] = sl_j17_pitch_z * k9 + r_j17_flap_frame_yy * hc_seg_17_x
+            - r_j17_flap_frame_xy * hc_seg_17_y;
+        a_[50][6] = -(r_j17_flap_frame_xy);
+        a_[50][7] = -(r_j17_flap_frame_yy);
+        a_[50][8] = -(r_j17_flap_frame_zy);
+        a_[50][9] = sl_j17_pitch_x;
+        a_[50][10] = sl_j17_pitch_y;
+        a_[50][11] = sl_j17_pitch_z;
+        a_[51][0] = r_seg_17_xz * x247 + r_seg_17_yz * x250 + r_seg_17_zz * x251
+            + sl_j18_lag_z * hc_seg_18_y - sl_j18_lag_y * hc_seg_18_z;
+        a_[51][1] = r_seg_17_xz * x250 + r_seg_17_yz * x248 + r_seg_17_zz * x252
+            + sl_j18_lag_x * hc_seg_18_z - sl_j18_lag_z * hc_seg_18_x;
+        a_[51][2] = r_seg_17_xz * x251 + r_seg_17_yz * x252 + r_seg_17_zz * x249
+            + sl_j18_lag_y * hc_seg_18_x - sl_j18_lag_x * hc_seg_18_y;
+        a_[51][3] = sl_j18_lag_x * k8 + r_seg_17_yz * hc_seg_18_z
+            - r_seg_17_zz * hc_seg_18_y;
+        a_[51][4] = sl_j18_lag_y * k8 + r_seg_17_zz * hc_seg_18_x
+            - r_seg_17_xz * hc_seg_18_z;
+        a_[51][5] = sl_j18_lag_z * k8 + r_seg_17_xz * hc_seg_18_y
+            - r_seg_17_yz * hc_seg_18_x;
+        a_[51][6] = r_seg_17_xz;
+        a_[51][7] = r_seg_17_yz;
+        a_[51][8] = r_seg_17_zz;
+        a_[51][9] = sl_j18_lag_x;
+        a_[51][10] = sl_j18_lag_y;
+        a_[51][11] = sl_j18_lag_z;
+        a_[52][0] = (-((r_j18_lag_frame_xx * x247 + r_j18_lag_frame_yx * x250
+            + r_j18_lag_frame_zx * x251))) + sl_j18_flap_z * hc_seg_18_y
+            - sl_j18_flap_y * hc_seg_18_z;
+        a_[52][1] = (-((r_j18_lag_frame_xx * x250 + r_j18_lag_frame_yx * x248
+            + r_j18_lag_frame_zx * x252))) + sl_j18_flap_x * hc_seg_18_z
+            - sl_j18_flap_z * hc_seg_18_x;
+        a_[52][2] = (-((r_j18_lag_frame_xx * x251 + r_j18_lag_frame_yx * x252
+            + r_j18_lag_frame_zx * x249))) + sl_j18_flap_y * hc_seg_18_x
+            - sl_j18_flap_x * hc_seg_18_y;
+        a_[52][3] = sl_j18_flap_x * k8 + r_j18_lag_frame_zx * hc_seg_18_y
+            - r_j18_lag_frame_yx * hc_seg_18_z;
+        a_[52][4] = sl_j18_flap_y * k8 + r_j18_lag_frame_xx * hc_seg_18_z
+            - r_j18_lag_frame_zx * hc_seg_18_x;
+        a_[52][5] = sl_j18_flap_z * k8 + r_j18_lag_frame_yx * hc_seg_18_x
+            - r_j18_lag_frame_xx * hc_seg_18_y;
+        a_[52][6] = -(r_j18_lag_frame_xx);
+        a_[52][7] = -(r_j18_lag_frame_yx);
+        a_[52][8] = -(r_j18_lag_frame_zx);
+        a_[52][9] = sl_j18_flap_x;
+        a_[52][10] = sl_j18_flap_y;
+        a_[52][11] = sl_j18_flap_z;
+        a_[53][0] = (-((r_j18_flap_frame_xy * x247 + r_j18_flap_frame_yy * x250
+            + r_j18_flap_frame_zy * x251))) + sl_j18_pitch_z * hc_seg_18_y
+            - sl_j18_pitch_y * hc_seg_18_z;
+        a_[53][1] = (-((r_j18_flap_frame_xy * x250 + r_j18_flap_frame_yy * x248
+            + r_j18_flap_frame_zy * x252))) + sl_j18_pitch_x * hc_seg_18_z
+            - sl_j18_pitch_z * hc_seg_18_x;
+        a_[53][2] = (-((r_j18_flap_frame_xy * x251 + r_j18_flap_frame_yy * x252
+            + r_j18_flap_frame_zy * x249))) + sl_j18_pitch_y * hc_seg_18_x
+            - sl_j18_pitch_x * hc_seg_18_y;
+        a_[53][3] = sl_j18_pitch_x * k8 + r_j18_flap_frame_zy * hc_seg_18_y
+            - r_j18_flap_frame_yy * hc_seg_18_z;
+        a_[53][4] = sl_j18_pitch_y * k8 + r_j18_flap_frame_xy * hc_seg_18_z
+            - r_j18_flap_frame_zy * hc_seg_18_x;
+        a_[53][5] = sl_j18_pitch_z * k8 + r_j18_flap_frame_yy * hc_seg_18_x
+            - r_j18_flap_frame_xy * hc_seg_18_y;
+        a_[53][6] = -(r_j18_flap_frame_xy);
+        a_[53][7] = -(r_j18_flap_frame_yy);
+        a_[53][8] = -(r_j18_flap_frame_zy);
+        a_[53][9] = sl_j18_pitch_x;
+        a_[53][10] = sl_j18_pitch_y;
+        a_[53][11] = sl_j18_pitch_z;
+        a_[54][0] = r_seg_18_xz * x241 + r_seg_18_yz * x244 + r_seg_18_zz * x245
+            + sl_j19_lag_z * hc_seg_19_y - sl_j19_lag_y * hc_seg_19_z;
+        a_[54][1] = r_seg_18_xz * x244 + r_seg_18_yz * x242 + r_seg_18_zz * x246
+            + sl_j19_lag_x * hc_seg_19_z - sl_j19_lag_z * hc_seg_19_x;
+        a_[54][2] = r_seg_18_xz * x245 + r_seg_18_yz * x246 + r_seg_18_zz * x243
+            + sl_j19_lag_y * hc_seg_19_x - sl_j19_lag_x * hc_seg_19_y;
+        a_[54][3] = sl_j19_lag_x * k7 + r_seg_18_yz * hc_seg_19_z
+            - r_seg_18_zz * hc_seg_19_y;
+        a_[54][4] = sl_j19_lag_y * k7 + r_seg_18_zz * hc_seg_19_x
+            - r_seg_18_xz * hc_seg_19_z;
+        a_[54][5] = sl_j19_lag_z * k7 + r_seg_18_xz * hc_seg_19_y
+            - r_seg_18_yz * hc_seg_19_x;
+        a_[54][6] = r_seg_18_xz;
+        a_[54][7] = r_seg_18_yz;
+        a_[54][8] = r_seg_18_zz;
+        a_[54][9] = sl_j19_lag_x;
+        a_[54][10] = sl_j19_lag_y;
+        a_[54][11] = sl_j19_lag_z;
+        a_[55][0] = (-((r_j19_lag_frame_xx * x241 + r_j19_lag_frame_yx * x244
+            + r_j19_lag_frame_zx * x245))) + sl_j19_flap_z * hc_seg_19_y
+            - sl_j19_flap_y * hc_seg_19_z;
+        a_[55][1] = (-((r_j19_lag_frame_xx * x244 + r_j19_lag_frame_yx * x242
+            + r_j19_lag_frame_zx * x246))) + sl_j19_flap_x * hc_seg_19_z
+            - sl_j19_flap_z * hc_seg_19_x;
+        a_[55][2] = (-((r_j19_lag_frame_xx * x245 + r_j19_lag_frame_yx * x246
+            + r_j19_lag_frame_zx * x243))) + sl_j19_flap_y * hc_seg_19_x
+            - sl_j19_flap_x * hc_seg_19_y;
+        a_[55][3] = sl_j19_flap_x * k7 + r_j19_lag_frame_zx * hc_seg_19_y
+            - r_j19_lag_frame_yx * hc_seg_19_z;
+        a_[55][4] = sl_j19_flap_y * k7 + r_j19_lag_frame_xx * hc_seg_19_z
+            - r_j19_lag_frame_zx * hc_seg_19_x;
+        a_[55][5] = sl_j19_flap_z * k7 + r_j19_lag_frame_yx * hc_seg_19_x
+            - r_j19_lag_frame_xx * hc_seg_19_y;
+        a_[55][6] = -(r_j19_lag_frame_xx);
+        a_[55][7] = -(r_j19_lag_frame_yx);
+        a_[55][8] = -(r_j19_lag_frame_zx);
+        a_[55][9] = sl_j19_flap_x;
+        a_[55][10] = sl_j19_flap_y;
+        a_[55][11] = sl_j19_flap_z;
+        a_[56][0] = (-((r_j19_flap_frame_xy * x241 + r_j19_flap_frame_yy * x244
+            + r_j19_flap_frame_zy * x245))) + sl_j19_pitch_z * hc_seg_19_y
+            - sl_j19_pitch_y * hc_seg_19_z;
+        a_[56][1] = (-((r_j19_flap_frame_xy * x244 + r_j19_flap_frame_yy * x242
+            + r_j19_flap_frame_zy * x246))) + sl_j19_pitch_x * hc_seg_19_z
+            - sl_j19_pitch_z * hc_seg_19_x;
+        a_[56][2] = (-((r_j19_flap_frame_xy * x245 + r_j19_flap_frame_yy * x246
+            + r_j19_flap_frame_zy * x243))) + sl_j19_pitch_y * hc_seg_19_x
+            - sl_j19_pitch_x * hc_seg_19_y;
+        a_[56][3] = sl_j19_pitch_x * k7 + r_j19_flap_frame_zy * hc_seg_19_y
+            - r_j19_flap_frame_yy * hc_seg_19_z;
+        a_[56][4] = sl_j19_pitch_y * k7 + r_j19_flap_frame_xy * hc_seg_19_z
+            - r_j19_flap_frame_zy * hc_seg_19_x;
+        a_[56][5] = sl_j19_pitch_z * k7 + r_j19_flap_frame_yy * hc_seg_19_x
+            - r_j19_flap_frame_xy * hc_seg_19_y;
+        a_[56][6] = -(r_j19_flap_frame_xy);
+        a_[56][7] = -(r_j19_flap_frame_yy);
+        a_[56][8] = -(r_j19_flap_frame_zy);
+        a_[56][9] = sl_j19_pitch_x;
+        a_[56][10] = sl_j19_pitch_y;
+        a_[56][11] = sl_j19_pitch_z;
+        a_[57][0] = r_seg_19_xz * j_seg_20_xx + r_seg_19_yz * j_seg_20_xy
+            + r_seg_19_zz * j_seg_20_xz + sl_j20_lag_z * h_seg_20_y
+            - sl_j20_lag_y * h_seg_20_z;
+        a_[57][1] = r_seg_19_xz * j_seg_20_xy + r_seg_19_yz * j_seg_20_yy
+            + r_seg_19_zz * j_seg_20_yz + sl_j20_lag_x * h_seg_20_z
+            - sl_j20_lag_z * h_seg_20_x;
+        a_[57][2] = r_seg_19_xz * j_seg_20_xz + r_seg_19_yz * j_seg_20_yz
+            + r_seg_19_zz * j_seg_20_zz + sl_j20_lag_y * h_seg_20_x
+            - sl_j20_lag_x * h_seg_20_y;
+        a_[57][3] = sl_j20_lag_x * k6 + r_seg_19_yz * h_seg_20_z
+            - r_seg_19_zz * h_seg_20_y;
+        a_[57][4] = sl_j20_lag_y * k6 + r_seg_19_zz * h_seg_20_x
+            - r_seg_19_xz * h_seg_20_z;
+        a_[57][5] = sl_j20_lag_z * k6 + r_seg_19_xz * h_seg_20_y
+            - r_seg_19_yz * h_seg_20_x;
+        a_[57][6] = r_seg_19_xz;
+        a_[57][7] = r_seg_19_yz;
+        a_[57][8] = r_seg_19_zz;
+        a_[57][9] = sl_j20_lag_x;
+        a_[57][10] = sl_j20_lag_y;
+        a_[57][11] = sl_j20_lag_z;
+        a_[58][0] = (-((r_j20_lag_frame_xx * j_seg_20_xx
+            + r_j20_lag_frame_yx * j_seg_20_xy + r_j20_lag_frame_zx * j_seg_20_xz)))
+            + sl_j20_flap_z * h_seg_20_y - sl_j20_flap_y * h_seg_20_z;
+        a_[58][1] = (-((r_j20_lag_frame_xx * j_seg_20_xy
+            + r_j20_lag_frame_yx * j_seg_20_yy + r_j20_lag_frame_zx * j_seg_20_yz)))
+            + sl_j20_flap_x * h_seg_20_z - sl_j20_flap_z * h_seg_20_x;
+        a_[58][2] = (-((r_j20_lag_frame_xx * j_seg_20_xz
+            + r_j20_lag_frame_yx * j_seg_20_yz + r_j20_lag_frame_zx * j_seg_20_zz)))
+            + sl_j20_flap_y * h_seg_20_x - sl_j20_flap_x * h_seg_20_y;
+        a_[58][3] = sl_j20_flap_x * k6 + r_j20_lag_frame_zx * h_seg_20_y
+            - r_j20_lag_frame_yx * h_seg_20_z;
+        a_[58][4] = sl_j20_flap_y * k6 + r_j20_lag_frame_xx * h_seg_20_z
+            - r_j20_lag_frame_zx * h_seg_20_x;
+        a_[58][5] = sl_j20_flap_z * k6 + r_j20_lag_frame_yx * h_seg_20_x
+            - r_j20_lag_frame_xx * h_seg_20_y;
+        a_[58][6] = -(r_j20_lag_frame_xx);
+        a_[58][7] = -(r_j20_lag_frame_yx);
+        a_[58][8] = -(r_j20_lag_frame_zx);
+        a_[58][9] = sl_j20_flap_x;
+        a_[58][10] = sl_j20_flap_y;
+        a_[58][11] = sl_j20_flap_z;
+        a_[59][0] = (-((r_j20_flap_frame_xy * j_seg_20_xx
+            + r_j20_flap_frame_yy * j_seg_20_xy + r_j20_flap_frame_zy * j_seg_20_xz)))
+            + sl_j20_pitch_z * h_seg_20_y - sl_j20_pitch_y * h_seg_20_z;
+        a_[59][1] = (-((r_j20_flap_frame_xy * j_seg_20_xy
+            + r_j20_flap_frame_yy * j_seg_20_yy + r_j20_flap_frame_zy * j_seg_20_yz)))
+            + sl_j20_pitch_x * h_seg_20_z - sl_j20_pitch_z * h_seg_20_x;
+        a_[59][2] = (-((r_j20_flap_frame_xy * j_seg_20_xz
+            + r_j20_flap_frame_yy * j_seg_20_yz + r_j20_flap_frame_zy * j_seg_20_zz)))
+            + sl_j20_pitch_y * h_seg_20_x - sl_j20_pitch_x * h_seg_20_y;
+        a_[59][3] = 0.05 * sl_j20_pitch_x * k2 + r_j20_flap_frame_zy * h_seg_20_y
+            - r_j20_flap_frame_yy * h_seg_20_z;
+        a_[59][4] = 0.05 * sl_j20_pitch_y * k2 + r_j20_flap_frame_xy * h_seg_20_z
+            - r_j20_flap_frame_zy * h_seg_20_x;
+        a_[59][5] = 0.05 * sl_j20_pitch_z * k2 + r_j20_flap_frame_yy * h_seg_20_x
+            - r_j20_flap_frame_xy * h_seg_20_y;
+        a_[59][6] = -(r_j20_flap_frame_xy);
+        a_[59][7] = -(r_j20_flap_frame_yy);
+        a_[59][8] = -(r_j20_flap_frame_zy);
+        a_[59][9] = sl_j20_pitch_x;
+        a_[59][10] = sl_j20_pitch_y;
+        a_[59][11] = sl_j20_pitch_z;
+        blade_core::mass::assemble(&MASS_PARENT, &a_)
     }
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
