@@ -40,7 +40,8 @@ fn project_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace root").to_owned()
 }
 
-/// Generated code above this size is compiled at opt-level 2 in the release profile.
+/// Generated code above this size is compiled at opt-level 2 without debug information in the
+/// release profile.
 const LARGE_MODEL_BYTES: usize = 1_000_000;
 
 fn main() -> ExitCode {
@@ -95,7 +96,7 @@ fn derive(model: Option<&str>, check: bool) -> anyhow::Result<ExitCode> {
         let package = codegen::emit::crate_name(&r.name);
         if !manifest.contains(&format!("[profile.release.package.{package}]")) {
             eprintln!(
-                "note: `{}` is {:.1} MB of Rust; its release build takes about half the time at opt-level 2 (for about a quarter more per acceleration): add\n  [profile.release.package.{package}]\n  opt-level = 2\nto Cargo.toml",
+                "note: `{}` is {:.1} MB of Rust; its release build takes about half the time at opt-level 2 (for about a quarter more per acceleration), and without debug information it avoids a stack overflow of rustc on the largest models: add\n  [profile.release.package.{package}]\n  opt-level = 2\n  debug = false\nto Cargo.toml",
                 r.name,
                 r.bytes as f64 / 1e6
             );
