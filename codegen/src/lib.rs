@@ -82,10 +82,7 @@ pub fn derive_by(description: Description, path: Derivation) -> Result<ir::Deriv
 /// `mass_matrix_and_forces_with`, for a recursive model `mass_matrix_with` with
 /// its assembly plus `forces_generic`) with a transcendental call counted as ten.
 pub fn step_cost(l: &lower::Lowered) -> usize {
-    let mut c = l.step.counts.after;
-    if let Some(r) = &l.recursive {
-        c += r.forces.counts.after;
-    }
+    let c = l.right_side_counts().after;
     c.arithmetic() + 10 * c.calls
 }
 
@@ -240,14 +237,7 @@ pub fn generate_model(layout: &Layout, d: Description) -> Result<(Vec<GeneratedF
         name: derived.header.name.clone(),
         dof: derived.dof(),
         counts: lowered.counts,
-        step_counts: {
-            let mut c = lowered.step.counts;
-            if let Some(r) = &lowered.recursive {
-                c.before += r.forces.counts.before;
-                c.after += r.forces.counts.after;
-            }
-            c
-        },
+        step_counts: lowered.right_side_counts(),
         acceleration_counts: lowered.recursive.as_ref().filter(|r| r.articulated).map(|r| r.accelerations.counts),
         derivation_seconds: total,
         emission_seconds,

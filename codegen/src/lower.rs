@@ -87,15 +87,6 @@ pub struct RecursivePrograms {
     pub mass_parent: Vec<Option<usize>>,
 }
 
-impl RecursivePrograms {
-    /// The nonzero entries of `M` on and below the diagonal: one per coordinate and ancestor.
-    pub fn mass_entries(&self) -> usize {
-        (0..self.mass_parent.len())
-            .map(|i| std::iter::successors(Some(i), |&j| self.mass_parent[j]).count())
-            .sum()
-    }
-}
-
 /// A derived model, lowered to the programs the emitter prints.
 #[derive(Debug, Clone)]
 pub struct Lowered {
@@ -124,6 +115,17 @@ pub struct Lowered {
 }
 
 impl Lowered {
+    /// Operation counts of `M` and `F`: the closed form's fused step, or a recursive model's
+    /// `mass_matrix_with` (with its assembly) and `forces_generic`.
+    pub fn right_side_counts(&self) -> Counts {
+        let mut c = self.step.counts;
+        if let Some(r) = &self.recursive {
+            c.before += r.forces.counts.before;
+            c.after += r.forces.counts.after;
+        }
+        c
+    }
+
     /// The lowered function of a kind.
     pub fn function(&self, kind: Function) -> &LoweredFunction {
         &self.functions.iter().find(|(k, _)| *k == kind).expect("every kind is lowered").1

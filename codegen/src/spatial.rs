@@ -477,17 +477,12 @@ pub fn recursive(local: &Local) -> Outputs {
             6..9 => sk.ang[c - 6].clone(),
             _ => sk.lin[c - 9].clone(),
         });
-        let mut up = local.joints[k].parent;
-        while let Some(a) = up {
-            if let (Some(ia), Some(_)) = (local.joints[a].coordinate, &subspace[a]) {
-                mass_parent[i] = Some(ia);
-                break;
-            }
-            up = local.joints[a].parent;
-        }
         let mut j = Some(k);
         while let Some(a) = j {
             if let (Some(ia), Some(sa)) = (local.joints[a].coordinate, &subspace[a]) {
+                if a != k && mass_parent[i].is_none() {
+                    mass_parent[i] = Some(ia);
+                }
                 let e = sv_dot(&mut g, &fk, sa);
                 mass_matrix[i + dof * ia] = e.clone();
                 mass_matrix[ia + dof * i] = e;
