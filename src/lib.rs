@@ -14,6 +14,7 @@ pub mod beam;
 pub mod case;
 
 pub mod excitation;
+pub mod hold;
 pub mod modal;
 pub mod motion;
 pub mod ode;

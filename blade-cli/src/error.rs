@@ -63,6 +63,10 @@ pub fn flag(field: Field) -> Option<&'static str> {
         Field::Segments => "--segments",
         Field::Richardson => "--richardson",
         Field::Azimuths => "--azimuths",
+        Field::Hold => "--hold",
+        Field::Controls => "--controls",
+        Field::Targets => "--thrust/--thrust-coefficient/--flapping/--load",
+        Field::LoadHarmonics => "--harmonics",
     })
 }
 

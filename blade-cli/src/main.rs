@@ -13,7 +13,7 @@ mod stdio;
 
 use std::process::ExitCode;
 
-use blade::request::{CampbellRequest, LineariseRequest, ModesRequest, PeriodicRequest, StabilityRequest};
+use blade::request::{CampbellRequest, LineariseRequest, LoadsRequest, ModesRequest, PeriodicRequest, StabilityRequest, TrimRequest};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::error::CliError;
@@ -43,6 +43,8 @@ fn command() -> clap::Command {
         ("linearise", LineariseRequest::DEFAULT_MODEL),
         ("periodic", PeriodicRequest::DEFAULT_MODEL),
         ("stability", StabilityRequest::DEFAULT_MODEL),
+        ("trim", TrimRequest::DEFAULT_MODEL),
+        ("loads", LoadsRequest::DEFAULT_MODEL),
     ];
     defaults.into_iter().fold(Cli::command(), |cmd, (name, model)| cmd.mut_subcommand(name, |c| c.mut_arg("model", |a| a.default_value(model))))
 }

@@ -3,6 +3,7 @@
 use blade_core::{ModelEntry, Registry};
 pub use blade_model_articulated_blade as articulated_blade;
 pub use blade_model_articulated_blade_aero as articulated_blade_aero;
+pub use blade_model_articulated_rotor_aero as articulated_rotor_aero;
 pub use blade_model_flap_blade_aero as flap_blade_aero;
 pub use blade_model_flap_chain_3 as flap_chain_3;
 pub use blade_model_flap_flap as flap_flap;
@@ -36,6 +37,10 @@ pub static REGISTRY: Registry = Registry::new(
         ModelEntry {
             info: &articulated_blade_aero::INFO,
             new: articulated_blade_aero::boxed,
+        },
+        ModelEntry {
+            info: &articulated_rotor_aero::INFO,
+            new: articulated_rotor_aero::boxed,
         },
         ModelEntry {
             info: &flap_blade_aero::INFO,
@@ -135,6 +140,7 @@ pub static REGISTRY: Registry = Registry::new(
 pub static MODEL_NAMES: &[&str] = &[
     "articulated_blade",
     "articulated_blade_aero",
+    "articulated_rotor_aero",
     "flap_blade_aero",
     "flap_chain_3",
     "flap_flap",

@@ -35,7 +35,7 @@ from .results import Campbell, LinearModel, Modes, Result, Simulation, Stability
 __version__ = _blade.__version__
 #: The library's defaults: each analysis' model, ``per_rev`` and ``harmonics``.
 DEFAULTS: Dict[str, Any] = dict(_blade._defaults())
-__all__ = ["Model", "models", "simulate", "modes", "campbell", "stability", "periodic", "linearise", "DEFAULTS", "__version__", "Modes", "Campbell", "Stability", "Simulation", "LinearModel", "Result"]
+__all__ = ["Model", "models", "simulate", "modes", "campbell", "stability", "periodic", "linearise", "trim", "loads", "DEFAULTS", "__version__", "Modes", "Campbell", "Stability", "Simulation", "LinearModel", "Result"]
 
 
 def models() -> List[Dict[str, Any]]:
@@ -173,6 +173,48 @@ def periodic(model: Optional[_ModelArg] = None, *, param: Optional[str] = None, 
     model as set or against ``param`` over ``values`` (SI); the content of ``periodic.json``.
     ``inflow="momentum"`` finds the inflow by momentum theory at each configuration."""
     return _json.loads(_blade._periodic(_model(model, params, "periodic"), param, values, inflow, harmonics))
+
+
+def _load_arrays(loads: Optional[Dict[str, Any]]) -> Optional[Dict[str, Any]]:
+    if loads is not None:
+        loads["time"] = _np.array(loads["time"], dtype=float)
+        loads["values"] = {k: _np.array(v, dtype=float) for k, v in loads["values"].items()}
+    return loads
+
+
+def trim(
+    model: Optional[_ModelArg] = None,
+    *,
+    controls: Sequence[str],
+    thrust: Optional[float] = None,
+    thrust_coefficient: Optional[float] = None,
+    flapping: Optional[Dict[str, Any]] = None,
+    loads: Optional[Dict[str, float]] = None,
+    inflow: Optional[str] = None,
+    hold: Optional[Sequence[str]] = None,
+    **params: Any,
+) -> Dict[str, Any]:
+    """``blade trim``: the ``controls`` (parameters, e.g. ``["theta_0", "theta_1c", "theta_1s"]``)
+    at which the steady state meets the targets: ``thrust`` (N) or ``thrust_coefficient``,
+    ``flapping={"beta": (b1c, b1s)}`` (``{"beta": 0}`` for zero first-harmonic flapping; a rotor's
+    template coordinate gives the tip-path plane), ``loads={"phi_h": 0}`` (mean reactions of held
+    coordinates); ``inflow="momentum"`` adds the inflow as an unknown. A rotor on a moving hub has
+    its hub held (``hold`` names other coordinates). The content of ``trim.json``, with the hub
+    loads' ``time`` and ``values`` as NumPy arrays."""
+    flaps = []
+    for name, value in (flapping or {}).items():
+        c, s = (0.0, 0.0) if _np.isscalar(value) and float(value) == 0.0 else tuple(float(v) for v in value)
+        flaps.append((name, c, s))
+    out = _json.loads(_blade._trim(_model(model, params, "trim"), list(controls), thrust, thrust_coefficient, flaps, list((loads or {}).items()), inflow, list(hold) if hold is not None else None))
+    out["loads"] = _load_arrays(out.get("loads"))
+    return out
+
+
+def loads(model: Optional[_ModelArg] = None, *, harmonics: Optional[int] = None, inflow: Optional[str] = None, hold: Optional[Sequence[str]] = None, **params: Any) -> Dict[str, Any]:
+    """``blade loads``: the forces and moments the rotor puts on its held hub along its steady state
+    (``time``, ``values[load]`` over one revolution as NumPy arrays, ``harmonics[load]`` in
+    ``psi = Omega t``); the content of ``loads.json``."""
+    return _load_arrays(_json.loads(_blade._loads(_model(model, params, "loads"), harmonics, inflow, list(hold) if hold is not None else None)))
 
 
 def linearise(model: Optional[_ModelArg] = None, **params: Any) -> LinearModel:

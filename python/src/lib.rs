@@ -15,7 +15,7 @@ use std::time::Duration;
 
 use blade::modal::report::{campbell_json, modes_json, state_space_json};
 use blade::request::{
-    AnalysisError, BladeSpec, CampbellRequest, Field, LineariseRequest, ModelSpec, ModesRequest, ParamSweep, ParamValue, PeriodicRequest, Request, RequestError, Setting, SimulateRequest, Speeds, StabilityRequest, Values,
+    AnalysisError, BladeSpec, CampbellRequest, Field, LineariseRequest, LoadsRequest, ModelSpec, ModesRequest, ParamSweep, ParamValue, PeriodicRequest, Request, RequestError, Setting, SimulateRequest, Speeds, StabilityRequest, TrimRequest, Values,
 };
 use blade::run::RunStatus;
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayMethods, PyUntypedArrayMethods};
@@ -68,6 +68,10 @@ fn argument(field: Field) -> Option<&'static str> {
         Field::Segments => "segments",
         Field::Richardson => "richardson",
         Field::Azimuths => "azimuths",
+        Field::Hold => "hold",
+        Field::Controls => "controls",
+        Field::Targets => "targets",
+        Field::LoadHarmonics => "harmonics",
     })
 }
 
@@ -190,7 +194,7 @@ impl Model {
     /// The request form of this model: its name and every parameter's current value (exact).
     fn spec(&self) -> ModelSpec {
         let info = self.inner.info();
-        ModelSpec { name: info.name.to_owned(), set: info.parameters.iter().zip(self.inner.params()).map(|(p, v)| Setting::number(p.name, v)).collect(), blade: self.blade.clone() }
+        ModelSpec { name: info.name.to_owned(), set: info.parameters.iter().zip(self.inner.params()).map(|(p, v)| Setting::number(p.name, v)).collect(), blade: self.blade.clone(), hold: Vec::new() }
     }
 
     fn matrix<'py>(&self, py: Python<'py>, column_major: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -215,7 +219,7 @@ impl Model {
     #[pyo3(signature = (name = None, *, blade = None, segments = None, **params))]
     fn new(name: Option<&str>, blade: Option<std::path::PathBuf>, segments: Option<u32>, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let (spec, blade) = match (name, blade) {
-            (Some(name), None) => (ModelSpec { name: name.to_owned(), set: settings(params)?, blade: None }, None),
+            (Some(name), None) => (ModelSpec { name: name.to_owned(), set: settings(params)?, blade: None, hold: Vec::new() }, None),
             (None, Some(file)) => {
                 let b = BladeSpec { file, segments };
                 (ModelSpec::of_blade(b.clone(), settings(params)?), Some(b))
@@ -487,6 +491,34 @@ fn _linearise(model: &Model) -> PyResult<String> {
     Ok(state_space_json(&ss, linearise.model()).to_string())
 }
 
+/// `blade trim`: the JSON of `trim.json`. `flapping` maps a coordinate to its wanted
+/// `(beta_1c, beta_1s)`, `loads` a held coordinate to its wanted mean reaction.
+#[pyfunction]
+#[pyo3(signature = (model, controls, thrust = None, thrust_coefficient = None, flapping = None, loads = None, inflow = None, hold = None))]
+#[allow(clippy::too_many_arguments)]
+fn _trim(py: Python<'_>, model: &Model, controls: Vec<String>, thrust: Option<f64>, thrust_coefficient: Option<f64>, flapping: Option<Vec<(String, f64, f64)>>, loads: Option<Vec<(String, f64)>>, inflow: Option<&str>, hold: Option<Vec<String>>) -> PyResult<String> {
+    use blade::stability::trim::Target;
+    let mut targets = Vec::new();
+    targets.extend(thrust.map(Target::Thrust));
+    targets.extend(thrust_coefficient.map(Target::ThrustCoefficient));
+    targets.extend(flapping.unwrap_or_default().into_iter().map(|(coordinate, cos, sin)| Target::Flapping { coordinate, cos, sin }));
+    targets.extend(loads.unwrap_or_default().into_iter().map(|(coordinate, value)| Target::Load { coordinate, value }));
+    let request = TrimRequest { model: ModelSpec { hold: hold.unwrap_or_default(), ..model.spec() }, controls, targets, inflow: parsed(inflow, Field::Inflow)?.unwrap_or_default() };
+    let trim = request.validate(registry()).map_err(refused)?;
+    let t = analysed(interruptible(py, |cancel| trim.run(Some(cancel)))?)?;
+    Ok(blade::stability::trim::trim_json(&t, blade_core::Model::info(trim.model())).to_string())
+}
+
+/// `blade loads`: the JSON of `loads.json`.
+#[pyfunction]
+#[pyo3(signature = (model, harmonics = None, inflow = None, hold = None))]
+fn _loads(py: Python<'_>, model: &Model, harmonics: Option<i64>, inflow: Option<&str>, hold: Option<Vec<String>>) -> PyResult<String> {
+    let request = LoadsRequest { model: ModelSpec { hold: hold.unwrap_or_default(), ..model.spec() }, harmonics: harmonics.unwrap_or(LoadsRequest::DEFAULT_HARMONICS), inflow: parsed(inflow, Field::Inflow)?.unwrap_or_default() };
+    let loads = request.validate(registry()).map_err(refused)?;
+    let l = analysed(interruptible(py, |cancel| loads.run(Some(cancel)))?)?;
+    Ok(blade::stability::loads::loads_json(&l, blade_core::Model::info(loads.model()).name).to_string())
+}
+
 /// The library's defaults, for the docstrings and stubs (one place defines each).
 #[pyfunction]
 fn _defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -497,6 +529,9 @@ fn _defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("stability_model", StabilityRequest::DEFAULT_MODEL)?;
     d.set_item("periodic_model", PeriodicRequest::DEFAULT_MODEL)?;
     d.set_item("linearise_model", LineariseRequest::DEFAULT_MODEL)?;
+    d.set_item("trim_model", TrimRequest::DEFAULT_MODEL)?;
+    d.set_item("loads_model", LoadsRequest::DEFAULT_MODEL)?;
+    d.set_item("load_harmonics", LoadsRequest::DEFAULT_HARMONICS)?;
     d.set_item("per_rev", CampbellRequest::DEFAULT_PER_REV)?;
     d.set_item("harmonics", PeriodicRequest::DEFAULT_HARMONICS)?;
     Ok(d)
@@ -515,6 +550,8 @@ fn _blade(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_stability, m)?)?;
     m.add_function(wrap_pyfunction!(_linearise, m)?)?;
     m.add_function(wrap_pyfunction!(_periodic, m)?)?;
+    m.add_function(wrap_pyfunction!(_trim, m)?)?;
+    m.add_function(wrap_pyfunction!(_loads, m)?)?;
     m.add_function(wrap_pyfunction!(_defaults, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,7 +1,8 @@
 //! Typed analysis requests: what a user asks of the runtime, as data.
 //!
 //! Each analysis has one request type ([`SimulateRequest`], [`SweepRequest`], [`ModesRequest`],
-//! [`CampbellRequest`], [`StabilityRequest`], [`PeriodicRequest`], [`LineariseRequest`]) that the
+//! [`CampbellRequest`], [`StabilityRequest`], [`PeriodicRequest`], [`LineariseRequest`], [`TrimRequest`],
+//! [`LoadsRequest`]) that the
 //! command line (`blade-cli`) builds from its flags and the Python package from its keyword
 //! arguments. A request is plain, serialisable data (a shard manifest stores the request it was
 //! computed from, and `blade merge` validates it again); [`Request::validate`] turns it into the
@@ -17,26 +18,32 @@
 pub mod blade;
 pub mod campbell;
 pub mod linearise;
+pub mod loads;
 pub mod modes;
 pub mod periodic;
 pub mod simulate;
 pub mod stability;
 pub mod sweep;
+pub mod trim;
 
 use std::fmt;
 use std::str::FromStr;
 
 use blade_core::{Model, Num, Registry};
+
+use crate::hold::Held;
 use serde::{Deserialize, Serialize};
 
 pub use blade::{BladeSpec, DiscretisedBlade};
 pub use campbell::{CampbellAnalysis, CampbellRequest};
 pub use linearise::{LineariseAnalysis, LineariseRequest};
+pub use loads::{LoadsAnalysis, LoadsRequest};
 pub use modes::{ModesAnalysis, ModesOutput, ModesRequest};
 pub use periodic::{PeriodicAnalysis, PeriodicOutput, PeriodicRequest};
 pub use simulate::SimulateRequest;
 pub use stability::{StabilityAnalysis, StabilityRequest};
 pub use sweep::SweepRequest;
+pub use trim::{TrimAnalysis, TrimRequest};
 
 /// A request that validates into the analysis it describes.
 pub trait Request: Serialize + for<'de> Deserialize<'de> {
@@ -99,6 +106,14 @@ pub enum Field {
     Richardson,
     /// The azimuths of a rotor's linearisation.
     Azimuths,
+    /// The coordinates held at zero.
+    Hold,
+    /// The controls of a trim.
+    Controls,
+    /// The targets of a trim.
+    Targets,
+    /// The harmonics of the hub loads.
+    LoadHarmonics,
 }
 
 /// A request that cannot be analysed: what is wrong, and where.
@@ -170,12 +185,16 @@ pub struct ModelSpec {
     /// A blade file discretised at run time in place of the registry's model `name`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub blade: Option<BladeSpec>,
+    /// Coordinates held at zero (a support that does not move, [`crate::hold::Held`]); `hub`
+    /// names every fixed-frame coordinate of a rotor.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub hold: Vec<String>,
 }
 
 impl ModelSpec {
     /// The model with its defaults.
     pub fn named(name: impl Into<String>) -> Self {
-        ModelSpec { name: name.into(), set: Vec::new(), blade: None }
+        ModelSpec { name: name.into(), set: Vec::new(), blade: None, hold: Vec::new() }
     }
 
     /// The model with these overrides, checked for physical sense ([`check_physics`]).
@@ -187,12 +206,37 @@ impl ModelSpec {
         let mut model = self.build_unchecked(registry)?;
         apply(model.as_mut(), &self.set)?;
         check_physics(model.as_ref())?;
-        Ok(model)
+        self.held(model)
+    }
+
+    /// The model with its overrides and the coordinates [`ModelSpec::hold`] holds, or, when it
+    /// holds none and `hub` is set, every fixed-frame coordinate of a rotor (what `blade trim`
+    /// and `blade loads` do: a rotor's hub loads are its held hub's reactions).
+    ///
+    /// # Errors
+    /// As [`ModelSpec::build`]; an unknown or repeated held coordinate ([`Field::Hold`]).
+    pub fn build_held(&self, registry: &Registry, hub: bool) -> Result<Held, RequestError> {
+        let mut model = self.build_unchecked(registry)?;
+        apply(model.as_mut(), &self.set)?;
+        check_physics(model.as_ref())?;
+        let names = if self.hold.is_empty() && hub && model.info().rotor.is_some_and(|r| !r.fixed.is_empty()) { vec!["hub".to_owned()] } else { self.hold.clone() };
+        let names = hold_names(model.info(), &names)?;
+        Held::new(model, &names).map_err(|e| RequestError::new(Field::Hold, e))
+    }
+
+    fn held(&self, model: Box<dyn Model>) -> Result<Box<dyn Model>, RequestError> {
+        if self.hold.is_empty() {
+            return Ok(model);
+        }
+        let names = hold_names(model.info(), &self.hold)?;
+        let held = Held::new(model, &names).map_err(|e| RequestError::new(Field::Hold, e))?;
+        check_physics(&held)?;
+        Ok(Box::new(held))
     }
 
     /// The model of a blade file: [`ModelSpec::blade`] with these overrides.
     pub fn of_blade(blade: BladeSpec, set: Vec<Setting>) -> Self {
-        ModelSpec { name: String::new(), set, blade: Some(blade) }
+        ModelSpec { name: String::new(), set, blade: Some(blade), hold: Vec::new() }
     }
 
     /// The model with its overrides and its segments multiplied by `refine` (a blade file only;
@@ -207,7 +251,7 @@ impl ModelSpec {
         };
         apply(model.as_mut(), &self.set)?;
         check_physics(model.as_ref())?;
-        Ok(model)
+        self.held(model)
     }
 
     fn build_unchecked(&self, registry: &Registry) -> Result<Box<dyn Model>, RequestError> {
@@ -216,6 +260,27 @@ impl ModelSpec {
             None => registry.model(&self.name).map_err(|e| RequestError::new(Field::Model, e)),
         }
     }
+}
+
+/// The held coordinates' names with `hub` written out as a rotor's fixed-frame coordinates (unless
+/// the model has a coordinate named `hub`).
+///
+/// # Errors
+/// [`Field::Hold`]: `hub` for a model that is not a rotor on a moving hub.
+fn hold_names(info: &blade_core::ModelInfo, names: &[String]) -> Result<Vec<String>, RequestError> {
+    let mut out = Vec::new();
+    for n in names {
+        if n.trim() == "hub" && info.coordinate_index("hub").is_none() {
+            let fixed = info.rotor.map(|r| r.fixed).unwrap_or_default();
+            if fixed.is_empty() {
+                return Err(RequestError::new(Field::Hold, format!("`hub` holds a rotor's fixed-frame coordinates, and model `{}` has none; name the coordinates to hold", info.name)));
+            }
+            out.extend(fixed.iter().map(|&i| info.coordinates[i].name.to_owned()));
+        } else {
+            out.push(n.trim().to_owned());
+        }
+    }
+    Ok(out)
 }
 
 /// Applies overrides in order.
@@ -532,6 +597,13 @@ fn refuse_rotor(model: &dyn Model) -> Result<(), RequestError> {
 fn rotor_speed(model: &dyn Model, what: &str) -> Result<usize, RequestError> {
     let info = model.info();
     info.roles.rotor_speed.ok_or_else(|| RequestError::new(Field::Model, format!("model `{}` names no rotor-speed parameter ([model] rotor_speed), so it has no {what}", info.name)))
+}
+
+/// The rotor-speed parameter, refused when the model names none or its value is not positive.
+fn positive_rotor_speed(model: &dyn Model, what: &str) -> Result<usize, RequestError> {
+    let speed = rotor_speed(model, what)?;
+    positive_speeds(&[model.params()[speed]], Field::Set).map_err(|e| RequestError::new(Field::Set, format!("the rotor speed `{}`: {}", model.info().parameters[speed].name, e.message)))?;
+    Ok(speed)
 }
 
 /// Refuses momentum inflow for a model without `[aerodynamics.momentum]`.

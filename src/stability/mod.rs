@@ -20,12 +20,14 @@
 pub mod azimuths;
 pub mod floquet;
 pub mod inflow;
+pub mod loads;
 pub mod mbc;
 pub mod orbit;
 pub mod periodic;
 pub mod report;
 pub mod rotor_modes;
 pub mod steady;
+pub mod trim;
 
 use blade_core::Model;
 use nalgebra::Complex;

@@ -297,6 +297,17 @@ pub fn sample(model: &dyn Model, orbit: &Orbit, samples: usize, options: &Shooti
     Ok(sol.iter().take(samples).map(|(t, x)| (t, x.to_vec())).collect())
 }
 
+/// The state after one period `2 pi/omega` from `x0` (no variational equations).
+///
+/// # Errors
+/// [`OrbitError::Integration`].
+pub fn flow(model: &dyn Model, x0: &[f64], omega: f64, options: &ShootingOptions) -> Result<Vec<f64>, OrbitError> {
+    let n = model.info().dof();
+    let system = FnSystem::new(2 * n, |t: f64, x: &[f64], dx: &mut [f64]| state_rate(model, t, x, dx));
+    let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, &[0.0, 2.0 * std::f64::consts::PI / omega], x0).map_err(|f| OrbitError::Integration(f.to_string()))?;
+    sol.iter().last().map(|(_, x)| x.to_vec()).ok_or_else(|| OrbitError::Integration("no output".into()))
+}
+
 /// The harmonics of the orbit's coordinates: `q_i(t) = c0 + sum_k (c_k cos(k psi) + s_k sin(k psi))`,
 /// `psi = Omega t`, from `samples` equally spaced instants of one period (a discrete Fourier sum,
 /// exact for harmonics below `samples/2`). `out[i]` is `[c0, c1, s1, c2, s2, ...]` up to `harmonics`.

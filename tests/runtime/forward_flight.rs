@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, Matrix2, Vector2};
 
 /// 8-point Gauss-Legendre nodes and weights on [-1, 1] (Abramowitz and Stegun, table 25.4, as printed).
 #[allow(clippy::excessive_precision)]
-const GAUSS8: [(f64, f64); 4] = [
+pub(crate) const GAUSS8: [(f64, f64); 4] = [
     (0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
     (0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
     (0.796_666_477_413_626_7, 0.222_381_034_453_374_5),

@@ -6,6 +6,7 @@
 mod beam_convergence;
 mod code_map;
 mod forward_flight;
+mod loads;
 mod modal;
 mod naming;
 mod ode_closed_forms;
@@ -15,3 +16,4 @@ mod spectrum_synthetic;
 mod stability;
 mod state_space;
 mod trees;
+mod trim;

@@ -14,6 +14,7 @@
 mod campbell;
 mod chain;
 mod linearise;
+mod loads;
 mod merge;
 mod models;
 mod modes;
@@ -24,6 +25,7 @@ mod shard;
 mod simulate;
 mod stability;
 mod sweep;
+mod trim;
 
 use blade::request::{BladeSpec, ModelSpec, Setting, Speeds};
 use std::path::PathBuf;
@@ -58,6 +60,10 @@ pub enum Command {
     Chain(chain::Args),
     /// The state-space model (A, B, C, D) at the equilibrium, as JSON or NumPy .npz.
     Linearise(linearise::Args),
+    /// Trim a rotor: the controls (collective, cyclic) for a thrust, zero flapping or hub moments, with the trimmed state's stability and hub loads.
+    Trim(trim::Args),
+    /// Hub loads along the steady state: the forces and moments a rotor puts on its held hub, their time histories and harmonics.
+    Loads(loads::Args),
     /// Join the shards of a sweep or an analysis (`--shard K/N`) into the files of one unsharded run.
     Merge(merge::Args),
 }
@@ -76,6 +82,8 @@ pub fn run(command: Command, registry: &Registry) -> Result<String, CliError> {
         Command::Stability(a) => stability::run(a, registry),
         Command::Chain(a) => chain::run(a),
         Command::Linearise(a) => linearise::run(a, registry),
+        Command::Trim(a) => trim::run(a, registry),
+        Command::Loads(a) => loads::run(a, registry),
         Command::Merge(a) => merge::run(a, registry),
     }
 }
@@ -96,14 +104,18 @@ pub struct ModelArgs {
     /// Parameter override `name=value[unit]`, repeatable (`--set kb=2900 --set gamma=-45deg`).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<Setting>,
+    /// Coordinates held at zero, comma-separated (a support that does not move; `hub`: a rotor's
+    /// fixed-frame coordinates). `blade trim` and `blade loads` hold a rotor's hub without it.
+    #[arg(long, value_name = "COORDINATES", value_delimiter = ',')]
+    pub hold: Vec<String>,
 }
 
 impl ModelArgs {
     /// The model, or `default` without `--model`.
     pub fn spec(&self, default: &str) -> ModelSpec {
         match &self.blade {
-            Some(file) => ModelSpec::of_blade(BladeSpec { file: file.clone(), segments: self.segments }, self.set.clone()),
-            None => ModelSpec { name: self.model.clone().unwrap_or_else(|| default.to_owned()), set: self.set.clone(), blade: None },
+            Some(file) => ModelSpec { hold: self.hold.clone(), ..ModelSpec::of_blade(BladeSpec { file: file.clone(), segments: self.segments }, self.set.clone()) },
+            None => ModelSpec { name: self.model.clone().unwrap_or_else(|| default.to_owned()), set: self.set.clone(), blade: None, hold: self.hold.clone() },
         }
     }
 }

@@ -77,7 +77,7 @@ struct Output {
 
 /// Runs `blade rhs`.
 pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
-    let model = ModelSpec { name: args.model.clone(), set: args.set.clone(), blade: None }.build(registry)?;
+    let model = ModelSpec { name: args.model.clone(), set: args.set.clone(), blade: None, hold: Vec::new() }.build(registry)?;
     let path = args.states.display().to_string();
     let text = std::fs::read_to_string(&args.states).with_context(|| format!("cannot read states file `{path}`")).map_err(input)?;
     let states: Vec<State> = serde_json::from_str(&text)

@@ -14,3 +14,4 @@ mod run_failures;
 mod shard_cli;
 mod simulate_cli;
 mod sweep_cli;
+mod trim_cli;

@@ -46,6 +46,14 @@ fn range(info: &ModelInfo, index: usize) -> (f64, f64) {
 fn scaled(info: &ModelInfo, index: usize) -> (f64, f64) {
     let p = &info.parameters[index];
     let d = p.default;
+    // A per-blade factor of a mass or inertia (`m_b_factor_1`) scales it like the mass itself: a
+    // blade cannot lose its mass (a factor of a damper may be 0, a failed damper).
+    if let Some((base, _)) = p.name.split_once("_factor_")
+        && let Some(b) = info.parameters.iter().find(|q| q.name == base)
+        && matches!(b.unit, "kg" | "kg m" | "kg m^2" | "kg/m")
+    {
+        return (0.5 * d, 2.0 * d);
+    }
     match p.unit {
         // Zero defaults (a hub radius, a rotor speed or damping switched off in the
         // non-dimensional unit blade) get a small physical range of their own.
