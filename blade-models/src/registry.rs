@@ -5,6 +5,7 @@ pub use blade_model_articulated_blade as articulated_blade;
 pub use blade_model_articulated_blade_aero as articulated_blade_aero;
 pub use blade_model_articulated_rotor_aero as articulated_rotor_aero;
 pub use blade_model_flap_blade_aero as flap_blade_aero;
+pub use blade_model_flap_blade_root_loads as flap_blade_root_loads;
 pub use blade_model_flap_chain_3 as flap_chain_3;
 pub use blade_model_flap_flap as flap_flap;
 pub use blade_model_flap_flap_chain as flap_flap_chain;
@@ -45,6 +46,10 @@ pub static REGISTRY: Registry = Registry::new(
         ModelEntry {
             info: &flap_blade_aero::INFO,
             new: flap_blade_aero::boxed,
+        },
+        ModelEntry {
+            info: &flap_blade_root_loads::INFO,
+            new: flap_blade_root_loads::boxed,
         },
         ModelEntry {
             info: &flap_chain_3::INFO,
@@ -142,6 +147,7 @@ pub static MODEL_NAMES: &[&str] = &[
     "articulated_blade_aero",
     "articulated_rotor_aero",
     "flap_blade_aero",
+    "flap_blade_root_loads",
     "flap_chain_3",
     "flap_flap",
     "flap_flap_chain",

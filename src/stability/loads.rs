@@ -212,7 +212,7 @@ pub fn stage_loads(loads: &HubLoads, model: &str, dir: &std::path::Path, set: &m
         if of.is_empty() {
             continue;
         }
-        let mut plot = Plot::new(format!("{model}: hub {what} over one revolution (mean removed)"), "azimuth psi [deg]", format!("load - mean [{unit}]"));
+        let mut plot = Plot::new(format!("{model}: support {what} over one revolution (mean removed)"), "azimuth psi [deg]", format!("load - mean [{unit}]"));
         for l in of {
             let y: Vec<f64> = loads.values.iter().map(|v| v[l] - loads.harmonics[l][0]).collect();
             plot = plot.with_series(Series::from_xy(format!("{} (mean {:.4e})", loads.names[l], loads.harmonics[l][0]), &psi, &y, SeriesStyle::Line));
@@ -227,7 +227,7 @@ pub fn stage_loads(loads: &HubLoads, model: &str, dir: &std::path::Path, set: &m
 pub fn loads_text(loads: &HubLoads, model: &str) -> String {
     use std::fmt::Write as _;
     let h = loads.harmonics.first().map_or(0, |h| (h.len() - 1) / 2);
-    let mut out = format!("{model}: hub loads at Omega = {} rad/s (the rotor's loads on the held coordinates; amplitudes per rev)\n", blade_core::Num(loads.omega));
+    let mut out = format!("{model}: loads on the held coordinates at Omega = {} rad/s (what the model puts on its support: a rotor's hub loads; amplitudes per rev)\n", blade_core::Num(loads.omega));
     let mut head = format!("  {:<10} {:>5} {:>13}", "load", "unit", "mean");
     for k in 1..=h.min(8) {
         let _ = write!(head, " {:>11}", format!("{k}/rev"));

@@ -208,3 +208,109 @@ fn loads_need_a_held_coordinate_and_the_resolution() {
     let e = Held::new(m.boxed_clone(), &["x_h".to_owned(), "x_h".to_owned()]).unwrap_err().to_string();
     assert!(e.contains("held twice"), "{e}");
 }
+
+const ROOT: [&str; 5] = ["u_r", "u_l", "u_z", "phi_r", "psi_r"];
+
+fn root_loads(sets: &[(&str, f64)]) -> (HubLoads, Held) {
+    let mut m = blade_models::find("flap_blade_root_loads").unwrap();
+    for (n, v) in sets {
+        m.set_param(n, *v).unwrap();
+    }
+    let held = Held::new(m, &ROOT.map(String::from)).unwrap();
+    (loads(&held), held)
+}
+
+/// Hover: the blade's root loads at its hinge by hand. In vacuum the radial shear is the
+/// centrifugal force `m_b Omega^2 (e_h + L/2)` and nothing else loads the root; in air, with the
+/// coning `beta` of `flap_blade_aero` and the strip theory written out above, the radial shear is
+/// `m_b Omega^2 (e_h + L/2 cos(beta)) - sin(beta) int f_n`, the lead shear `int f_l`, the vertical
+/// shear `cos(beta) int f_n` (the thrust), the moment about the span axis `-sin(beta) int s f_l`
+/// and the lag moment `cos(beta) int s f_l`.
+#[test]
+fn a_blades_root_shear_is_its_centrifugal_force_and_its_air_loads() {
+    let (m, omega, r, e) = (100.0, 27.0, 8.18, 0.3);
+    let (vacuum, _) = root_loads(&[("gamma_lock", 0.0), ("e_h", e)]);
+    let centrifugal = m * omega * omega * (e + (r - e) / 2.0);
+    assert!((vacuum.harmonics[0][0] - centrifugal).abs() < 1e-9 * centrifugal, "{} vs {centrifugal}", vacuum.harmonics[0][0]);
+    for l in 1..5 {
+        assert!(vacuum.harmonics[l][0].abs() < 1e-9 * centrifugal, "{}: {}", vacuum.names[l], vacuum.harmonics[l][0]);
+    }
+    let sets = [("e_h", e), ("cd0", 0.01), ("theta_0", 0.12), ("lambda_i", 0.05), ("mu", 0.0)];
+    let (air, held) = root_loads(&sets);
+    let (beta, thrust) = blade_hover(&sets);
+    assert!((held_beta(&held) - beta).abs() < 1e-10, "the coning of the two models");
+    let p = Rotor { gamma: 8.0, m, r, e, a: 5.73, c: 0.53, cd0: 0.01, cutout: 0.2, lambda: 0.05, omega };
+    let s = strip_all(beta, 0.12, &p);
+    let (sb, cb) = beta.sin_cos();
+    let expected = [m * omega * omega * (e + (r - e) / 2.0 * cb) - sb * s[0], s[1], cb * s[0], -sb * s[2], cb * s[2]];
+    println!("root loads {:?} by hand {expected:?} (thrust {thrust})", air.harmonics.iter().map(|h| h[0]).collect::<Vec<_>>());
+    assert!((expected[2] - thrust).abs() < 1e-9 * thrust);
+    for l in 0..5 {
+        let scale = if l < 3 { centrifugal } else { centrifugal * r };
+        assert!((air.harmonics[l][0] - expected[l]).abs() < 1e-9 * scale, "{}: {} vs {}", air.names[l], air.harmonics[l][0], expected[l]);
+    }
+}
+
+fn held_beta(held: &Held) -> f64 {
+    match steady(held) {
+        Steady::Equilibrium(e) => e.q[0],
+        Steady::Orbit(_) => panic!("hover"),
+    }
+}
+
+/// `[int f_n, int f_l, int s f_l]` of the hover strip theory of [`strip`] (Simpson, exact).
+fn strip_all(beta: f64, theta: f64, p: &Rotor) -> [f64; 3] {
+    let rho = p.gamma * p.m * (p.r - p.e).powi(2) / (3.0 * p.a * p.c * p.r.powi(4));
+    let (a, b) = (rho * p.c * p.a / 2.0, rho * p.c * p.cd0 / 2.0);
+    let (from, to) = (p.cutout * p.r - p.e, p.r - p.e);
+    let v = p.lambda * p.omega * p.r;
+    let n = 2000;
+    let mut out = [0.0; 3];
+    for k in 0..=n {
+        let s = from + (to - from) * k as f64 / n as f64;
+        let w = (to - from) / n as f64 / 3.0 * if k == 0 || k == n { 1.0 } else if k % 2 == 1 { 4.0 } else { 2.0 };
+        let (uc, un) = (p.omega * (p.e + s * beta.cos()), -v * beta.cos());
+        let (fnorm, flead) = (a * uc * (theta * uc + un), a * un * (theta * uc + un) - b * uc * uc);
+        out[0] += w * fnorm;
+        out[1] += w * flead;
+        out[2] += w * s * flead;
+    }
+    out
+}
+
+/// Forward flight: the hub loads of the four-bladed `articulated_rotor_aero` are one blade's root
+/// loads (`flap_blade_root_loads`, a separately derived model) turned into the hub axes at each
+/// blade's azimuth and summed: `F = f_r e_r + f_l e_l + f_z z`,
+/// `M = e_h e_r x F + m_r e_r + m_z z`, `e_r = (cos psi, sin psi, 0)`, `e_l = (-sin psi, cos psi, 0)`.
+#[test]
+fn the_hub_loads_are_the_blades_root_loads_summed() {
+    let sets = [("mu", 0.2), ("lambda_i", 0.02), ("theta_0", 0.2), ("theta_1s", -0.04), ("theta_1c", 0.01), ("theta_tw", -0.1), ("e_h", 0.3), ("cd0", 0.01), ("cutout", 0.2)];
+    let (blade, _) = root_loads(&sets);
+    let hub = loads(&rotor(&sets));
+    let n = hub.time.len();
+    assert_eq!(blade.time.len(), n);
+    let e = 0.3;
+    let mut worst: f64 = 0.0;
+    for s in 0..n {
+        let mut sum = [0.0; 6];
+        for k in 0..4 {
+            let j = (s + k * n / 4) % n;
+            let psi = 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+            let (sp, cp) = psi.sin_cos();
+            let f = &blade.values[j];
+            let (fr, fl, fz, mr, mz) = (f[0], f[1], f[2], f[3], f[4]);
+            sum[0] += fr * cp - fl * sp;
+            sum[1] += fr * sp + fl * cp;
+            sum[2] += fz;
+            sum[3] += e * fz * sp + mr * cp;
+            sum[4] += -e * fz * cp + mr * sp;
+            sum[5] += e * fl + mz;
+        }
+        for l in 0..6 {
+            let scale = hub.harmonics[2][0] * if l < 3 { 1.0 } else { 8.18 };
+            worst = worst.max((sum[l] - hub.values[s][l]).abs() / scale);
+        }
+    }
+    println!("hub loads against the summed root loads: {worst:.2e} of the thrust (times R for moments)");
+    assert!(worst < 1e-9, "{worst:e}");
+}
