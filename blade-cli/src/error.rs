@@ -65,7 +65,7 @@ pub fn flag(field: Field) -> Option<&'static str> {
         Field::Azimuths => "--azimuths",
         Field::Hold => "--hold",
         Field::Controls => "--controls",
-        Field::Targets => "--thrust/--thrust-coefficient/--flapping/--load",
+        Field::Targets => "--thrust/--thrust-coefficient/--flapping/--load/--weight",
         Field::LoadHarmonics => "--harmonics",
     })
 }

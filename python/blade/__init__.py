@@ -190,6 +190,9 @@ def trim(
     thrust_coefficient: Optional[float] = None,
     flapping: Optional[Dict[str, Any]] = None,
     loads: Optional[Dict[str, float]] = None,
+    weight: Optional[float] = None,
+    drag: Optional[float] = None,
+    tilt: Optional[str] = None,
     inflow: Optional[str] = None,
     hold: Optional[Sequence[str]] = None,
     **params: Any,
@@ -198,14 +201,20 @@ def trim(
     at which the steady state meets the targets: ``thrust`` (N) or ``thrust_coefficient``,
     ``flapping={"beta": (b1c, b1s)}`` (``{"beta": 0}`` for zero first-harmonic flapping; a rotor's
     template coordinate gives the tip-path plane), ``loads={"phi_h": 0}`` (mean reactions of held
-    coordinates); ``inflow="momentum"`` adds the inflow as an unknown. A rotor on a moving hub has
+    coordinates), ``weight``, ``drag`` and ``tilt`` (free flight: the rotor's force balancing the
+    weight and the drag in the wind axes, ``tilt`` the shaft angle-of-attack parameter, usually a
+    control); ``inflow="momentum"`` adds the inflow as an unknown. A rotor on a moving hub has
     its hub held (``hold`` names other coordinates). The content of ``trim.json``, with the hub
     loads' ``time`` and ``values`` as NumPy arrays."""
     flaps = []
     for name, value in (flapping or {}).items():
         c, s = (0.0, 0.0) if _np.isscalar(value) and float(value) == 0.0 else tuple(float(v) for v in value)
         flaps.append((name, c, s))
-    out = _json.loads(_blade._trim(_model(model, params, "trim"), list(controls), thrust, thrust_coefficient, flaps, list((loads or {}).items()), inflow, list(hold) if hold is not None else None))
+    given = [weight is not None, drag is not None, tilt is not None]
+    if any(given) and not all(given):
+        raise ValueError("weight, drag and tilt: give all three for a propulsive trim")
+    propulsive = (float(weight), float(drag), str(tilt)) if all(given) else None
+    out = _json.loads(_blade._trim(_model(model, params, "trim"), list(controls), thrust, thrust_coefficient, flaps, list((loads or {}).items()), propulsive, inflow, list(hold) if hold is not None else None))
     out["loads"] = _load_arrays(out.get("loads"))
     return out
 

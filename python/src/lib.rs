@@ -494,15 +494,16 @@ fn _linearise(model: &Model) -> PyResult<String> {
 /// `blade trim`: the JSON of `trim.json`. `flapping` maps a coordinate to its wanted
 /// `(beta_1c, beta_1s)`, `loads` a held coordinate to its wanted mean reaction.
 #[pyfunction]
-#[pyo3(signature = (model, controls, thrust = None, thrust_coefficient = None, flapping = None, loads = None, inflow = None, hold = None))]
+#[pyo3(signature = (model, controls, thrust = None, thrust_coefficient = None, flapping = None, loads = None, propulsive = None, inflow = None, hold = None))]
 #[allow(clippy::too_many_arguments)]
-fn _trim(py: Python<'_>, model: &Model, controls: Vec<String>, thrust: Option<f64>, thrust_coefficient: Option<f64>, flapping: Option<Vec<(String, f64, f64)>>, loads: Option<Vec<(String, f64)>>, inflow: Option<&str>, hold: Option<Vec<String>>) -> PyResult<String> {
+fn _trim(py: Python<'_>, model: &Model, controls: Vec<String>, thrust: Option<f64>, thrust_coefficient: Option<f64>, flapping: Option<Vec<(String, f64, f64)>>, loads: Option<Vec<(String, f64)>>, propulsive: Option<(f64, f64, String)>, inflow: Option<&str>, hold: Option<Vec<String>>) -> PyResult<String> {
     use blade::stability::trim::Target;
     let mut targets = Vec::new();
     targets.extend(thrust.map(Target::Thrust));
     targets.extend(thrust_coefficient.map(Target::ThrustCoefficient));
     targets.extend(flapping.unwrap_or_default().into_iter().map(|(coordinate, cos, sin)| Target::Flapping { coordinate, cos, sin }));
     targets.extend(loads.unwrap_or_default().into_iter().map(|(coordinate, value)| Target::Load { coordinate, value }));
+    targets.extend(propulsive.map(|(weight, drag, tilt)| Target::Propulsive { weight, drag, tilt }));
     let request = TrimRequest { model: ModelSpec { hold: hold.unwrap_or_default(), ..model.spec() }, controls, targets, inflow: parsed(inflow, Field::Inflow)?.unwrap_or_default() };
     let trim = request.validate(registry()).map_err(refused)?;
     let t = analysed(interruptible(py, |cancel| trim.run(Some(cancel)))?)?;

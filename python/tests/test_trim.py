@@ -77,3 +77,22 @@ def test_cli_trim_and_loads_write_what_python_returns(tmp_path):
     py = blade.loads(mu=0.2, theta_1s=-0.05)
     assert cli["harmonics"] == py["harmonics"]
     assert "4/rev" in r.stdout
+
+
+def test_propulsive_trim_balances_weight_and_drag_and_its_power():
+    """Free flight: collective, cyclics and the shaft's angle of attack for a weight and a drag with
+    the tip-path plane perpendicular to the shaft. Without profile drag the shaft power is the
+    classical induced plus parasite power, ``P = T v_i + D V`` (the energy method; the section force
+    does no work on the air but its drag, `docs/validation.md`)."""
+    weight, drag, mu = 60e3, 3e3, 0.15
+    out = blade.trim(controls=CONTROLS + ["alpha_s"], weight=weight, drag=drag, tilt="alpha_s", flapping={"beta": 0}, inflow="momentum", mu=mu, cd0=0.0)
+    u, h = out["unknowns"], out["loads"]["harmonics"]
+    alpha, big_h, thrust = u["alpha_s"], h["x_h"]["0"], h["z_h"]["0"]
+    assert alpha < 0  # tilted forward to propel
+    assert abs(thrust * np.cos(alpha) - big_h * np.sin(alpha) - weight) < 1e-8 * weight
+    assert abs(-(big_h * np.cos(alpha) + thrust * np.sin(alpha)) - drag) < 1e-8 * weight
+    omega, radius = 27.0, 8.18
+    power = -omega * h["psi_h"]["0"]
+    induced = thrust * u["lambda_i"] * omega * radius
+    parasite = drag * mu * omega * radius
+    assert abs(power - induced - parasite) < 1e-9 * power, (power, induced, parasite)

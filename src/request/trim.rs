@@ -74,6 +74,7 @@ impl Request for TrimRequest {
                 Target::ThrustCoefficient(v) => (!(v.is_finite() && *v > 0.0)).then(|| format!("the thrust coefficient must be positive, got {v}")),
                 Target::Flapping { cos, sin, .. } => (!(cos.is_finite() && sin.is_finite())).then(|| format!("the flapping must be finite, got {cos}, {sin}")),
                 Target::Load { value, .. } => (!value.is_finite()).then(|| format!("the load must be finite, got {value}")),
+                Target::Propulsive { weight, drag, .. } => (!(weight.is_finite() && *weight > 0.0 && drag.is_finite() && *drag >= 0.0)).then(|| format!("the weight must be positive and the drag not negative, got {weight} and {drag} N")),
             };
             if let Some(m) = bad {
                 return Err(RequestError::new(Field::Targets, m));

@@ -12,6 +12,8 @@
 //!   plane's tilt; zero in the wind-tunnel trim);
 //! * **hub loads**: the mean reaction of a held coordinate ([`crate::hold::Held`],
 //!   [`super::loads`]): zero hub moments, a given H-force;
+//! * **free flight** ([`Target::Propulsive`]): the rotor's mean force balancing a weight and a drag
+//!   in the wind axes, the shaft's angle of attack a control (the propulsive trim);
 //! * with `Inflow::Momentum`, Glauert's momentum balance `T_momentum(v) = T`.
 //!
 //! Every evaluation finds the steady state at the current unknowns (the equilibrium in hover, the
@@ -58,13 +60,26 @@ pub enum Target {
         /// Its mean reaction wanted.
         value: f64,
     },
+    /// Free flight (level, steady): the rotor's mean force balances the weight and the drag in the
+    /// wind axes. The hub axes are the textbook's (x aft, z up the shaft, the rotor flying along
+    /// -x), turned nose up by the shaft angle of attack `tilt` (a parameter, rad) against the
+    /// flight path; with `H`, `T` the mean reactions of the held supports along x and z, the two
+    /// equations are `T cos(tilt) - H sin(tilt) = weight` and `-(H cos(tilt) + T sin(tilt)) = drag`.
+    Propulsive {
+        /// The weight the rotor carries (N).
+        weight: f64,
+        /// The drag it overcomes (N), along the flight path.
+        drag: f64,
+        /// The shaft angle-of-attack parameter (usually one of the controls).
+        tilt: String,
+    },
 }
 
 impl Target {
     /// How many equations this target adds.
     pub fn equations(&self) -> usize {
         match self {
-            Target::Flapping { .. } => 2,
+            Target::Flapping { .. } | Target::Propulsive { .. } => 2,
             _ => 1,
         }
     }
@@ -190,6 +205,10 @@ enum Equation {
     Coefficient(f64),
     Flap(Flap, bool, f64, String),
     Load(usize, f64, String),
+    /// `(x, z, tilt, weight)`: the lift in the wind axes.
+    Lift(usize, usize, usize, f64),
+    /// `(x, z, tilt, drag)`: the propulsive force in the wind axes.
+    Propulsion(usize, usize, usize, f64),
     Momentum,
 }
 
@@ -248,6 +267,21 @@ fn problem(held: &Held, controls: &[usize], targets: &[Target], inflow: Inflow) 
                 })?;
                 equations.push(Equation::Load(at, *value, format!("{coordinate} load")));
             }
+            Target::Propulsive { .. } => {}
+        }
+    }
+    for t in targets {
+        if let Target::Propulsive { weight, drag, tilt } = t {
+            let full = held.full().info();
+            let tilt = info.parameter_index(tilt).ok_or_else(|| TrimError::Target(format!("model `{}` has no parameter `{tilt}` for the shaft's angle of attack{}", info.name, blade_schema::did_you_mean(blade_core::closest(tilt, info.parameters.iter().map(|p| p.name))))))?;
+            let support = |axis: &str| {
+                held.held().iter().position(|&h| full.joints.iter().any(|j| j.kind == "prismatic" && j.axis == axis && j.motion == full.coordinates[h].name))
+            };
+            let (Some(x), Some(z)) = (support("x"), support("z")) else {
+                return Err(TrimError::Target(format!("a propulsive trim needs the rotor's held supports along x and z (the H-force and the thrust), and model `{}` holds none along {}", info.name, if support("x").is_none() { "x" } else { "z" })));
+            };
+            equations.push(Equation::Lift(x, z, tilt, *weight));
+            equations.push(Equation::Propulsion(x, z, tilt, *drag));
         }
     }
     if inflow == Inflow::Momentum {
@@ -316,8 +350,9 @@ fn evaluate(held: &Held, problem: &Problem, start: &Start<'_>, scale: f64, optio
         let r = (a.disc_area / std::f64::consts::PI).sqrt();
         thrust / (a.density * a.disc_area * (omega * r).powi(2))
     });
-    let needs_loads = problem.equations.iter().any(|e| matches!(e, Equation::Load(..)));
+    let needs_loads = problem.equations.iter().any(|e| matches!(e, Equation::Load(..) | Equation::Lift(..) | Equation::Propulsion(..)));
     let loads: Vec<Vec<f64>> = if needs_loads { at.iter().map(|(t, x)| held.reactions(*t, &x[..n], &x[n..], &zero).map_err(|e| e.to_string())).collect::<Result<_, _>>()? } else { Vec::new() };
+    let mean = |l: usize| loads.iter().map(|x| x[l]).sum::<f64>() / loads.len() as f64;
     let mut residuals = Vec::new();
     let mut achieved = Vec::new();
     for e in &problem.equations {
@@ -349,8 +384,18 @@ fn evaluate(held: &Held, problem: &Problem, start: &Start<'_>, scale: f64, optio
                 (b, b - v)
             }
             Equation::Load(l, v, _) => {
-                let mean = loads.iter().map(|x| x[*l]).sum::<f64>() / loads.len() as f64;
-                (mean, (mean - v) / scale)
+                let m = mean(*l);
+                (m, (m - v) / scale)
+            }
+            Equation::Lift(x, z, tilt, w) => {
+                let (h, t, a) = (mean(*x), mean(*z), held.params()[*tilt]);
+                let lift = t * a.cos() - h * a.sin();
+                (lift, (lift - w) / scale)
+            }
+            Equation::Propulsion(x, z, tilt, d) => {
+                let (h, t, a) = (mean(*x), mean(*z), held.params()[*tilt]);
+                let propulsion = -(h * a.cos() + t * a.sin());
+                (propulsion, (propulsion - d) / scale)
             }
             Equation::Momentum => {
                 let m = rest.map_or(f64::NAN, |a| momentum_thrust(&a));
@@ -370,7 +415,7 @@ fn norm(r: &[f64]) -> f64 {
 /// The scaled residuals of an evaluation at another force scale.
 fn rescale(e: &mut Evaluation, problem: &Problem, from: f64, to: f64) {
     for (r, eq) in e.residuals.iter_mut().zip(&problem.equations) {
-        if matches!(eq, Equation::Thrust(_) | Equation::Load(..) | Equation::Momentum) {
+        if matches!(eq, Equation::Thrust(_) | Equation::Load(..) | Equation::Lift(..) | Equation::Propulsion(..) | Equation::Momentum) {
             *r *= from / to;
         }
     }
@@ -397,6 +442,7 @@ pub fn trim(held: &mut Held, controls: &[usize], targets: &[Target], inflow: Inf
     let mut current = evaluate(held, &problem, &Start::Cold, 1.0, options).map_err(|m| steady_error(held, &u, m))?;
     let scale = targets.iter().find_map(|t| match t {
         Target::Thrust(v) => Some(v.abs()),
+        Target::Propulsive { weight, .. } => Some(weight.abs()),
         Target::ThrustCoefficient(v) => current.coefficient.map(|c| (current.thrust / c * v).abs()),
         _ => None,
     }).unwrap_or(current.thrust.abs()).max(1.0);
@@ -499,13 +545,15 @@ fn equation_name(e: &Equation) -> String {
         Equation::Thrust(_) => "thrust".to_owned(),
         Equation::Coefficient(_) => "C_T".to_owned(),
         Equation::Flap(_, _, _, n) | Equation::Load(_, _, n) => n.clone(),
+        Equation::Lift(..) => "lift (wind axes)".to_owned(),
+        Equation::Propulsion(..) => "propulsive force".to_owned(),
         Equation::Momentum => "momentum thrust".to_owned(),
     }
 }
 
 fn equation_unit(e: &Equation, held: &Held) -> &'static str {
     match e {
-        Equation::Thrust(_) | Equation::Momentum => "N",
+        Equation::Thrust(_) | Equation::Momentum | Equation::Lift(..) | Equation::Propulsion(..) => "N",
         Equation::Coefficient(_) => "1",
         Equation::Flap(..) => "rad",
         Equation::Load(l, ..) => super::loads::reaction_unit(held.full().info().coordinates[held.held()[*l]].unit),
@@ -514,7 +562,7 @@ fn equation_unit(e: &Equation, held: &Held) -> &'static str {
 
 fn equation_wanted(e: &Equation, thrust: f64) -> f64 {
     match e {
-        Equation::Thrust(v) | Equation::Coefficient(v) | Equation::Flap(_, _, v, _) | Equation::Load(_, v, _) => *v,
+        Equation::Thrust(v) | Equation::Coefficient(v) | Equation::Flap(_, _, v, _) | Equation::Load(_, v, _) | Equation::Lift(_, _, _, v) | Equation::Propulsion(_, _, _, v) => *v,
         Equation::Momentum => thrust,
     }
 }

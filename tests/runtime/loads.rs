@@ -245,9 +245,9 @@ fn a_blades_root_shear_is_its_centrifugal_force_and_its_air_loads() {
     let expected = [m * omega * omega * (e + (r - e) / 2.0 * cb) - sb * s[0], s[1], cb * s[0], -sb * s[2], cb * s[2]];
     println!("root loads {:?} by hand {expected:?} (thrust {thrust})", air.harmonics.iter().map(|h| h[0]).collect::<Vec<_>>());
     assert!((expected[2] - thrust).abs() < 1e-9 * thrust);
-    for l in 0..5 {
+    for (l, want) in expected.iter().enumerate() {
         let scale = if l < 3 { centrifugal } else { centrifugal * r };
-        assert!((air.harmonics[l][0] - expected[l]).abs() < 1e-9 * scale, "{}: {} vs {}", air.names[l], air.harmonics[l][0], expected[l]);
+        assert!((air.harmonics[l][0] - want).abs() < 1e-9 * scale, "{}: {} vs {want}", air.names[l], air.harmonics[l][0]);
     }
 }
 
@@ -306,11 +306,32 @@ fn the_hub_loads_are_the_blades_root_loads_summed() {
             sum[4] += -e * fz * cp + mr * sp;
             sum[5] += e * fl + mz;
         }
-        for l in 0..6 {
+        for (l, total) in sum.iter().enumerate() {
             let scale = hub.harmonics[2][0] * if l < 3 { 1.0 } else { 8.18 };
-            worst = worst.max((sum[l] - hub.values[s][l]).abs() / scale);
+            worst = worst.max((total - hub.values[s][l]).abs() / scale);
         }
     }
     println!("hub loads against the summed root loads: {worst:.2e} of the thrust (times R for moments)");
     assert!(worst < 1e-9, "{worst:e}");
+}
+
+/// Energy: the small-angle strip theory's section force does the work `f . w = B |u_c|^3` per span
+/// on the air moving past it at `w` (the lift terms cancel exactly), zero without profile drag; so
+/// the mean shaft power is the rotor force's work on the uniform air stream,
+/// `-Omega mean(Q_hub) = T v - H V` (`v` the inflow down through the disc, `V` the flight speed
+/// along -x, `H` the mean aft force, `T` the mean thrust), in hover and forward flight with cyclic
+/// pitch and flapping. Below the sections' reverse-flow circle (`mu` < cutout) the loads are smooth
+/// in `psi` and the 120-instant means exact; at `mu = 0.4` the reverse flow makes them only C^1 and
+/// the means agree to the sampling's 3e-6.
+#[test]
+fn the_shaft_power_is_the_rotor_forces_work_on_the_air() {
+    for (mu, bound) in [(0.0, 1e-9), (0.1, 1e-9), (0.19, 1e-9), (0.4, 1e-5)] {
+        let (lambda, omega, r) = (0.03, 27.0, 8.18);
+        let l = loads(&rotor(&[("mu", mu), ("cd0", 0.0), ("lambda_i", lambda), ("theta_0", 0.15), ("theta_1s", -0.05), ("theta_1c", 0.01), ("theta_tw", -0.1)]));
+        let (h, t, q) = (l.harmonics[0][0], l.harmonics[2][0], l.harmonics[5][0]);
+        let power = -omega * q;
+        let work = t * lambda * omega * r - h * mu * omega * r;
+        println!("mu {mu}: shaft power {power:.6} W, T v - H V {work:.6} W");
+        assert!(power > 0.0 && (power - work).abs() < bound * power, "mu {mu}: {power} vs {work}");
+    }
 }

@@ -71,6 +71,17 @@ pub struct Args {
     /// (`--load phi_h=0 --load theta_h=0`: zero hub moments).
     #[arg(long, allow_negative_numbers = true)]
     pub load: Vec<Load>,
+    /// Target (free flight, with `--drag` and `--tilt`): the weight the rotor carries (N), balanced
+    /// with the drag in the wind axes; two equations.
+    #[arg(long, requires_all = ["drag", "tilt"], allow_negative_numbers = true)]
+    pub weight: Option<f64>,
+    /// The drag along the flight path (N) of a propulsive trim.
+    #[arg(long, requires = "weight", allow_negative_numbers = true)]
+    pub drag: Option<f64>,
+    /// The parameter of the shaft's angle of attack (nose up, rad) of a propulsive trim, usually
+    /// one of the controls (`alpha_s`).
+    #[arg(long, requires = "weight")]
+    pub tilt: Option<String>,
     /// `as-set` or `momentum` (the inflow parameter becomes one more unknown, balanced by momentum
     /// theory).
     #[arg(long, default_value_t)]
@@ -87,6 +98,9 @@ pub fn run(args: Args, registry: &Registry) -> Result<String, CliError> {
     targets.extend(args.thrust_coefficient.map(Target::ThrustCoefficient));
     targets.extend(args.flapping.iter().map(|f| Target::Flapping { coordinate: f.0.clone(), cos: f.1, sin: f.2 }));
     targets.extend(args.load.iter().map(|l| Target::Load { coordinate: l.0.clone(), value: l.1 }));
+    if let (Some(weight), Some(drag), Some(tilt)) = (args.weight, args.drag, &args.tilt) {
+        targets.push(Target::Propulsive { weight, drag, tilt: tilt.clone() });
+    }
     let request = TrimRequest { model: args.model.spec(TrimRequest::DEFAULT_MODEL), controls: args.controls.clone(), targets, inflow: args.inflow };
     let validated = request.validate(registry)?;
     let out = OutputDir::open(&args.out, &command_line()).map_err(runtime)?;

@@ -163,13 +163,19 @@ pub static INFO: ModelInfo = ModelInfo {
         Parameter {
             name: "lambda_i",
             unit: "1",
-            meaning: "uniform inflow ratio through the disc, v/(Omega R), down",
+            meaning: "induced inflow ratio through the disc, v_i/(Omega R), down (the free stream's part through the disc is added: mu sin(alpha_s) up)",
             default: 0.05,
         },
         Parameter {
             name: "mu",
             unit: "1",
-            meaning: "advance ratio V/(Omega R): the hub flies along -x (the wind blows along +x, aft)",
+            meaning: "flight speed over the tip speed V/(Omega R): the rotor flies along -x (the wind blows aft); in the hub plane mu cos(alpha_s)",
+            default: 0.0,
+        },
+        Parameter {
+            name: "alpha_s",
+            unit: "rad",
+            meaning: "shaft (hub-plane) angle of attack: the hub turned nose up against the flight path; negative for a rotor tilted forward to propel",
             default: 0.0,
         },
         Parameter {
@@ -249,7 +255,7 @@ pub static INFO: ModelInfo = ModelInfo {
         rotor_speed: Some(5),
         inflow: Some(14),
     },
-    fingerprint: "fnv1a64:c8da6c959f735234",
+    fingerprint: "fnv1a64:4625247d59c40088",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -436,7 +442,7 @@ pub static INFO: ModelInfo = ModelInfo {
         blade_coordinate_names: &["beta"],
         per_blade: &["m_b", "theta_0"],
     }),
-    description: "# A four-bladed articulated rotor of rigid flapping blades with blade-element aerodynamics on a hub held by six\n# support joints (`articulated_rotor_aero`): the rotor of the textbook's trim and hub-load relations (Johnson,\n# Rotorcraft Aeromechanics, ch. 5 and 6; Bramwell, Helicopter Dynamics, ch. 3), for `blade trim` and\n# `blade loads`. Each blade is `flap_blade_aero`'s blade (uniform from the flap hinge at e_h to the tip, the\n# sections from the cutout, linear twist, cyclic pitch, Lock number), copied onto four azimuths.\n#\n# The hub's six coordinates (x_h, y_h, z_h translations, phi_h roll about x, theta_h pitch about y, psi_h yaw\n# about z) are the support: the analyses hold them at zero (`--hold x_h,y_h,z_h,phi_h,theta_h,psi_h`, what\n# `blade trim` and `blade loads` do by default for this model), and their reactions are the hub loads, the\n# forces and moments the rotor puts on the shaft (docs/user-guide.md, \"Trim and hub loads\"). With the hub free\n# (springs k_h, k_r on the support) the model is a rotor on a soft mount; the hub's mass and inertia keep its\n# mass matrix positive definite and do not enter the held rotor's loads.\n#\n# Axes: the ground frame is the textbook's hub frame, x aft (downstream: the rotor flies along -x), y toward\n# the advancing side, z up along the shaft; the rotor turns about +z and blade k's azimuth is\n# psi_k = Omega t + 2 pi (k - 1)/4, psi = 0 aft, so theta_1c, theta_1s, beta_1c, beta_1s have their textbook\n# signs (beta_1c < 0: the disc tilts back). Data: a full-scale rotor of the UH-60A's size (R 8.18 m, chord\n# 0.53 m, 100 kg blades), the Lock number 8 setting the density as in flap_blade_aero.\n\n[model]\nname = \"articulated_rotor_aero\"\nsummary = \"Four-bladed articulated rotor (rigid flapping blades, blade-element aerodynamics) on a six-axis support whose reactions are the hub loads\"\nreference = \"Johnson, Rotorcraft Aeromechanics (2013), ch. 5-6; Bramwell, Helicopter Dynamics (2001), ch. 3; blade as flap_blade_aero\"\n\n[[coordinates]]\nname = \"x_h\"\nlabel = \"hub displacement aft (x)\"\nunit = \"m\"\nforcible = true\n\n[[coordinates]]\nname = \"y_h\"\nlabel = \"hub displacement toward the advancing side (y)\"\nunit = \"m\"\nforcible = true\n\n[[coordinates]]\nname = \"z_h\"\nlabel = \"hub displacement up (z)\"\nunit = \"m\"\nforcible = true\n\n[[coordinates]]\nname = \"phi_h\"\nlabel = \"hub roll about x\"\nforcible = true\n\n[[coordinates]]\nname = \"theta_h\"\nlabel = \"hub pitch about y\"\nforcible = true\n\n[[coordinates]]\nname = \"psi_h\"\nlabel = \"hub yaw about the shaft (z)\"\nforcible = true\n\n[[parameters]]\nname = \"R\"\ndefault = 8.18\nunit = \"m\"\nmeaning = \"rotor radius, rotor axis to the blade tip\"\n\n[[parameters]]\nname = \"e_h\"\ndefault = 0.3\nunit = \"m\"\nmeaning = \"flap hinge offset from the rotor axis\"\n\n[[parameters]]\nname = \"cutout\"\ndefault = 0.2\nunit = \"1\"\nmeaning = \"root cutout r/R where the aerodynamic section starts (at least e_h/R)\"\n\n[[parameters]]\nname = \"chord\"\ndefault = 0.53\nunit = \"m\"\nmeaning = \"blade chord\"\n\n[[parameters]]\nname = \"m_b\"\ndefault = 100.0\nunit = \"kg\"\nmeaning = \"blade mass, uniform from the hinge to the tip\"\n\n[[parameters]]\nname = \"Omega\"\ndefault = 27.0\nunit = \"rad/s\"\nmeaning = \"rotor speed, about +z\"\n\n[[parameters]]\nname = \"k_beta\"\ndefault = 0.0\nunit = \"N m/rad\"\nmeaning = \"flap hinge spring\"\n\n[[parameters]]\nname = \"gamma_lock\"\ndefault = 8.0\nunit = \"1\"\nmeaning = \"Lock number rho a chord R^4/I_b, I_b = m_b (R - e_h)^2/3: sets the air density\"\n\n[[parameters]]\nname = \"a\"\ndefault = 5.73\nunit = \"1/rad\"\nmeaning = \"lift-curve slope\"\n\n[[parameters]]\nname = \"cd0\"\ndefault = 0.01\nunit = \"1\"\nmeaning = \"profile-drag coefficient\"\n\n[[parameters]]\nname = \"theta_0\"\ndefault = 0.1\nunit = \"rad\"\nmeaning = \"collective pitch at the rotor axis (r = 0)\"\n\n[[parameters]]\nname = \"theta_tw\"\ndefault = 0.0\nunit = \"rad\"\nmeaning = \"linear twist, root to tip: the pitch changes by theta_tw r/R\"\n\n[[parameters]]\nname = \"theta_1c\"\ndefault = 0.0\nunit = \"rad\"\nmeaning = \"lateral cyclic pitch, times cos(psi)\"\n\n[[parameters]]\nname = \"theta_1s\"\ndefault = 0.0\nunit = \"rad\"\nmeaning = \"longitudinal cyclic pitch, times sin(psi)\"\n\n[[parameters]]\nname = \"lambda_i\"\ndefault = 0.05\nunit = \"1\"\nmeaning = \"uniform inflow ratio through the disc, v/(Omega R), down\"\n\n[[parameters]]\nname = \"mu\"\ndefault = 0.0\nunit = \"1\"\nmeaning = \"advance ratio V/(Omega R): the hub flies along -x (the wind blows along +x, aft)\"\n\n[[parameters]]\nname = \"m_hub\"\ndefault = 200.0\nunit = \"kg\"\nmeaning = \"hub mass (the support's own; no part of the rotor's loads)\"\n\n[[parameters]]\nname = \"I_hub\"\ndefault = 50.0\nunit = \"kg m^2\"\nmeaning = \"hub moment of inertia about each axis\"\n\n[[parameters]]\nname = \"k_h\"\ndefault = 1.0e7\nunit = \"N/m\"\nmeaning = \"support stiffness in x, y and z (when the hub is not held)\"\n\n[[parameters]]\nname = \"k_r\"\ndefault = 1.0e7\nunit = \"N m/rad\"\nmeaning = \"support stiffness in roll, pitch and yaw (when the hub is not held)\"\n\n[[bodies]]\nname = \"carriage_x\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"carriage_y\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"carriage_z\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"roll_frame\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"pitch_frame\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"hub\"\nmass = \"m_hub\"\ninertia = [\"I_hub\", \"I_hub\", \"I_hub\"]\nnote = \"the hub: the rotor turns on it\"\n\n[[joints]]\nname = \"support_x\"\nparent = \"ground\"\nchild = \"carriage_x\"\ntype = \"prismatic\"\naxis = \"x\"\ncoordinate = \"x_h\"\nspring = { stiffness = \"k_h\" }\n\n[[joints]]\nname = \"support_y\"\nparent = \"carriage_x\"\nchild = \"carriage_y\"\ntype = \"prismatic\"\naxis = \"y\"\ncoordinate = \"y_h\"\nspring = { stiffness = \"k_h\" }\n\n[[joints]]\nname = \"support_z\"\nparent = \"carriage_y\"\nchild = \"carriage_z\"\ntype = \"prismatic\"\naxis = \"z\"\ncoordinate = \"z_h\"\nspring = { stiffness = \"k_h\" }\n\n[[joints]]\nname = \"support_roll\"\nparent = \"carriage_z\"\nchild = \"roll_frame\"\ntype = \"revolute\"\naxis = \"x\"\ncoordinate = \"phi_h\"\nspring = { stiffness = \"k_r\" }\n\n[[joints]]\nname = \"support_pitch\"\nparent = \"roll_frame\"\nchild = \"pitch_frame\"\ntype = \"revolute\"\naxis = \"y\"\ncoordinate = \"theta_h\"\nspring = { stiffness = \"k_r\" }\n\n[[joints]]\nname = \"support_yaw\"\nparent = \"pitch_frame\"\nchild = \"hub\"\ntype = \"revolute\"\naxis = \"z\"\ncoordinate = \"psi_h\"\nspring = { stiffness = \"k_r\" }\n\n[rotor]\nblades = 4\nspeed = \"Omega\"\nhub = \"hub\"\nper_blade = [\"m_b\", \"theta_0\"]\n\n[[rotor.blade.coordinates]]\nname = \"beta\"\nlabel = \"flap angle, up positive\"\nforcible = true\n\n# The blade along +x of its azimuth frame, the flap hinge at e_h; flap up turns +x toward +z (about -y).\n[[rotor.blade.bodies]]\nname = \"blade\"\nmass = \"m_b\"\ncom = [\"(R - e_h)/2\", 0, 0]\ninertia = [\"m_b*chord^2/12\", \"m_b*(R - e_h)^2/12\", \"m_b*((R - e_h)^2 + chord^2)/12\"]\nnote = \"uniform flat blade from the hinge to the tip\"\n\n[[rotor.blade.joints]]\nname = \"flap_hinge\"\nparent = \"azimuth\"\nchild = \"blade\"\ntype = \"revolute\"\naxis = \"-y\"\ncoordinate = \"beta\"\noffset = [\"e_h\", 0, 0]\nspring = { stiffness = \"k_beta\" }\n\n[aerodynamics]\ndensity = \"gamma_lock*m_b*(R - e_h)^2/(3*a*chord*R^4)\"\ninflow = \"lambda_i*Omega*R\"\nforward = \"mu*Omega*R\"\nheading = \"-x\"\npoints = 8\n\n# `--inflow momentum`: lambda_i from the mean thrust of the four blades (the sections are all of them) on the\n# disc of radius R.\n[aerodynamics.momentum]\nparameter = \"lambda_i\"\nradius = \"R\"\n\n# On the blade template: the span along +x from the hinge, the leading edge +y (the blade moves toward +y), the\n# normal x cross y = +z; the span position s is from the hinge, r = e_h + s.\n[[aerodynamics.sections]]\nbody = \"blade\"\nspan_axis = \"x\"\nleading_edge = \"y\"\nfrom = \"cutout*R - e_h\"\nto = \"R - e_h\"\nchord = \"chord\"\nlift_slope = \"a\"\ndrag = \"cd0\"\npitch = \"theta_0 + theta_tw*e_h/R\"\ntwist = \"theta_tw/R\"\ncyclic_cos = \"theta_1c\"\ncyclic_sin = \"theta_1s\"\n",
+    description: "# A four-bladed articulated rotor of rigid flapping blades with blade-element aerodynamics on a hub held by six\n# support joints (`articulated_rotor_aero`): the rotor of the textbook's trim and hub-load relations (Johnson,\n# Rotorcraft Aeromechanics, ch. 5 and 6; Bramwell, Helicopter Dynamics, ch. 3), for `blade trim` and\n# `blade loads`. Each blade is `flap_blade_aero`'s blade (uniform from the flap hinge at e_h to the tip, the\n# sections from the cutout, linear twist, cyclic pitch, Lock number), copied onto four azimuths.\n#\n# The hub's six coordinates (x_h, y_h, z_h translations, phi_h roll about x, theta_h pitch about y, psi_h yaw\n# about z) are the support: the analyses hold them at zero (`--hold x_h,y_h,z_h,phi_h,theta_h,psi_h`, what\n# `blade trim` and `blade loads` do by default for this model), and their reactions are the hub loads, the\n# forces and moments the rotor puts on the shaft (docs/user-guide.md, \"Trim and hub loads\"). With the hub free\n# (springs k_h, k_r on the support) the model is a rotor on a soft mount; the hub's mass and inertia keep its\n# mass matrix positive definite and do not enter the held rotor's loads.\n#\n# Axes: the ground frame is the textbook's hub frame, x aft (downstream: the rotor flies along -x), y toward\n# the advancing side, z up along the shaft; the rotor turns about +z and blade k's azimuth is\n# psi_k = Omega t + 2 pi (k - 1)/4, psi = 0 aft, so theta_1c, theta_1s, beta_1c, beta_1s have their textbook\n# signs (beta_1c < 0: the disc tilts back). Data: a full-scale rotor of the UH-60A's size (R 8.18 m, chord\n# 0.53 m, 100 kg blades), the Lock number 8 setting the density as in flap_blade_aero.\n\n[model]\nname = \"articulated_rotor_aero\"\nsummary = \"Four-bladed articulated rotor (rigid flapping blades, blade-element aerodynamics) on a six-axis support whose reactions are the hub loads\"\nreference = \"Johnson, Rotorcraft Aeromechanics (2013), ch. 5-6; Bramwell, Helicopter Dynamics (2001), ch. 3; blade as flap_blade_aero\"\n\n[[coordinates]]\nname = \"x_h\"\nlabel = \"hub displacement aft (x)\"\nunit = \"m\"\nforcible = true\n\n[[coordinates]]\nname = \"y_h\"\nlabel = \"hub displacement toward the advancing side (y)\"\nunit = \"m\"\nforcible = true\n\n[[coordinates]]\nname = \"z_h\"\nlabel = \"hub displacement up (z)\"\nunit = \"m\"\nforcible = true\n\n[[coordinates]]\nname = \"phi_h\"\nlabel = \"hub roll about x\"\nforcible = true\n\n[[coordinates]]\nname = \"theta_h\"\nlabel = \"hub pitch about y\"\nforcible = true\n\n[[coordinates]]\nname = \"psi_h\"\nlabel = \"hub yaw about the shaft (z)\"\nforcible = true\n\n[[parameters]]\nname = \"R\"\ndefault = 8.18\nunit = \"m\"\nmeaning = \"rotor radius, rotor axis to the blade tip\"\n\n[[parameters]]\nname = \"e_h\"\ndefault = 0.3\nunit = \"m\"\nmeaning = \"flap hinge offset from the rotor axis\"\n\n[[parameters]]\nname = \"cutout\"\ndefault = 0.2\nunit = \"1\"\nmeaning = \"root cutout r/R where the aerodynamic section starts (at least e_h/R)\"\n\n[[parameters]]\nname = \"chord\"\ndefault = 0.53\nunit = \"m\"\nmeaning = \"blade chord\"\n\n[[parameters]]\nname = \"m_b\"\ndefault = 100.0\nunit = \"kg\"\nmeaning = \"blade mass, uniform from the hinge to the tip\"\n\n[[parameters]]\nname = \"Omega\"\ndefault = 27.0\nunit = \"rad/s\"\nmeaning = \"rotor speed, about +z\"\n\n[[parameters]]\nname = \"k_beta\"\ndefault = 0.0\nunit = \"N m/rad\"\nmeaning = \"flap hinge spring\"\n\n[[parameters]]\nname = \"gamma_lock\"\ndefault = 8.0\nunit = \"1\"\nmeaning = \"Lock number rho a chord R^4/I_b, I_b = m_b (R - e_h)^2/3: sets the air density\"\n\n[[parameters]]\nname = \"a\"\ndefault = 5.73\nunit = \"1/rad\"\nmeaning = \"lift-curve slope\"\n\n[[parameters]]\nname = \"cd0\"\ndefault = 0.01\nunit = \"1\"\nmeaning = \"profile-drag coefficient\"\n\n[[parameters]]\nname = \"theta_0\"\ndefault = 0.1\nunit = \"rad\"\nmeaning = \"collective pitch at the rotor axis (r = 0)\"\n\n[[parameters]]\nname = \"theta_tw\"\ndefault = 0.0\nunit = \"rad\"\nmeaning = \"linear twist, root to tip: the pitch changes by theta_tw r/R\"\n\n[[parameters]]\nname = \"theta_1c\"\ndefault = 0.0\nunit = \"rad\"\nmeaning = \"lateral cyclic pitch, times cos(psi)\"\n\n[[parameters]]\nname = \"theta_1s\"\ndefault = 0.0\nunit = \"rad\"\nmeaning = \"longitudinal cyclic pitch, times sin(psi)\"\n\n[[parameters]]\nname = \"lambda_i\"\ndefault = 0.05\nunit = \"1\"\nmeaning = \"induced inflow ratio through the disc, v_i/(Omega R), down (the free stream's part through the disc is added: mu sin(alpha_s) up)\"\n\n[[parameters]]\nname = \"mu\"\ndefault = 0.0\nunit = \"1\"\nmeaning = \"flight speed over the tip speed V/(Omega R): the rotor flies along -x (the wind blows aft); in the hub plane mu cos(alpha_s)\"\n\n[[parameters]]\nname = \"alpha_s\"\ndefault = 0.0\nunit = \"rad\"\nmeaning = \"shaft (hub-plane) angle of attack: the hub turned nose up against the flight path; negative for a rotor tilted forward to propel\"\n\n[[parameters]]\nname = \"m_hub\"\ndefault = 200.0\nunit = \"kg\"\nmeaning = \"hub mass (the support's own; no part of the rotor's loads)\"\n\n[[parameters]]\nname = \"I_hub\"\ndefault = 50.0\nunit = \"kg m^2\"\nmeaning = \"hub moment of inertia about each axis\"\n\n[[parameters]]\nname = \"k_h\"\ndefault = 1.0e7\nunit = \"N/m\"\nmeaning = \"support stiffness in x, y and z (when the hub is not held)\"\n\n[[parameters]]\nname = \"k_r\"\ndefault = 1.0e7\nunit = \"N m/rad\"\nmeaning = \"support stiffness in roll, pitch and yaw (when the hub is not held)\"\n\n[[bodies]]\nname = \"carriage_x\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"carriage_y\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"carriage_z\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"roll_frame\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"pitch_frame\"\nnote = \"massless\"\n\n[[bodies]]\nname = \"hub\"\nmass = \"m_hub\"\ninertia = [\"I_hub\", \"I_hub\", \"I_hub\"]\nnote = \"the hub: the rotor turns on it\"\n\n[[joints]]\nname = \"support_x\"\nparent = \"ground\"\nchild = \"carriage_x\"\ntype = \"prismatic\"\naxis = \"x\"\ncoordinate = \"x_h\"\nspring = { stiffness = \"k_h\" }\n\n[[joints]]\nname = \"support_y\"\nparent = \"carriage_x\"\nchild = \"carriage_y\"\ntype = \"prismatic\"\naxis = \"y\"\ncoordinate = \"y_h\"\nspring = { stiffness = \"k_h\" }\n\n[[joints]]\nname = \"support_z\"\nparent = \"carriage_y\"\nchild = \"carriage_z\"\ntype = \"prismatic\"\naxis = \"z\"\ncoordinate = \"z_h\"\nspring = { stiffness = \"k_h\" }\n\n[[joints]]\nname = \"support_roll\"\nparent = \"carriage_z\"\nchild = \"roll_frame\"\ntype = \"revolute\"\naxis = \"x\"\ncoordinate = \"phi_h\"\nspring = { stiffness = \"k_r\" }\n\n[[joints]]\nname = \"support_pitch\"\nparent = \"roll_frame\"\nchild = \"pitch_frame\"\ntype = \"revolute\"\naxis = \"y\"\ncoordinate = \"theta_h\"\nspring = { stiffness = \"k_r\" }\n\n[[joints]]\nname = \"support_yaw\"\nparent = \"pitch_frame\"\nchild = \"hub\"\ntype = \"revolute\"\naxis = \"z\"\ncoordinate = \"psi_h\"\nspring = { stiffness = \"k_r\" }\n\n[rotor]\nblades = 4\nspeed = \"Omega\"\nhub = \"hub\"\nper_blade = [\"m_b\", \"theta_0\"]\n\n[[rotor.blade.coordinates]]\nname = \"beta\"\nlabel = \"flap angle, up positive\"\nforcible = true\n\n# The blade along +x of its azimuth frame, the flap hinge at e_h; flap up turns +x toward +z (about -y).\n[[rotor.blade.bodies]]\nname = \"blade\"\nmass = \"m_b\"\ncom = [\"(R - e_h)/2\", 0, 0]\ninertia = [\"m_b*chord^2/12\", \"m_b*(R - e_h)^2/12\", \"m_b*((R - e_h)^2 + chord^2)/12\"]\nnote = \"uniform flat blade from the hinge to the tip\"\n\n[[rotor.blade.joints]]\nname = \"flap_hinge\"\nparent = \"azimuth\"\nchild = \"blade\"\ntype = \"revolute\"\naxis = \"-y\"\ncoordinate = \"beta\"\noffset = [\"e_h\", 0, 0]\nspring = { stiffness = \"k_beta\" }\n\n# The air in the hub axes: the flight speed V = mu Omega R along the flight path, which the hub plane meets at\n# alpha_s (V cos(alpha_s) aft in the plane, V sin(alpha_s) up through the disc), and the induced inflow\n# lambda_i Omega R down through the disc.\n[aerodynamics]\ndensity = \"gamma_lock*m_b*(R - e_h)^2/(3*a*chord*R^4)\"\ninflow = \"lambda_i*Omega*R - mu*Omega*R*sin(alpha_s)\"\nforward = \"mu*Omega*R*cos(alpha_s)\"\nheading = \"-x\"\npoints = 8\n\n# `--inflow momentum`: lambda_i, the induced inflow, from the mean thrust of the four blades (the sections are\n# all of them) on the disc of radius R, with the free stream's axial part V sin(alpha_s) up through the disc as\n# the climb.\n[aerodynamics.momentum]\nparameter = \"lambda_i\"\nradius = \"R\"\nclimb = \"-mu*Omega*R*sin(alpha_s)\"\n\n# On the blade template: the span along +x from the hinge, the leading edge +y (the blade moves toward +y), the\n# normal x cross y = +z; the span position s is from the hinge, r = e_h + s.\n[[aerodynamics.sections]]\nbody = \"blade\"\nspan_axis = \"x\"\nleading_edge = \"y\"\nfrom = \"cutout*R - e_h\"\nto = \"R - e_h\"\nchord = \"chord\"\nlift_slope = \"a\"\ndrag = \"cd0\"\npitch = \"theta_0 + theta_tw*e_h/R\"\ntwist = \"theta_tw/R\"\ncyclic_cos = \"theta_1c\"\ncyclic_sin = \"theta_1s\"\n",
     discretisation: None,
 };
 /// Parameters (SI units, angles in rad). `Default` gives the description's defaults.
@@ -471,10 +477,12 @@ pub struct Params {
     pub theta_1c: f64,
     /// Longitudinal cyclic pitch, times sin(psi) (rad).
     pub theta_1s: f64,
-    /// Uniform inflow ratio through the disc, v/(Omega R), down (1).
+    /// Induced inflow ratio through the disc, v_i/(Omega R), down (the free stream's part through the disc is added: mu sin(alpha_s) up) (1).
     pub lambda_i: f64,
-    /// Advance ratio V/(Omega R): the hub flies along -x (the wind blows along +x, aft) (1).
+    /// Flight speed over the tip speed V/(Omega R): the rotor flies along -x (the wind blows aft); in the hub plane mu cos(alpha_s) (1).
     pub mu: f64,
+    /// Shaft (hub-plane) angle of attack: the hub turned nose up against the flight path; negative for a rotor tilted forward to propel (rad).
+    pub alpha_s: f64,
     /// Hub mass (the support's own; no part of the rotor's loads) (kg).
     pub m_hub: f64,
     /// Hub moment of inertia about each axis (kg m^2).
@@ -519,6 +527,7 @@ impl Default for Params {
             theta_1s: 0.0,
             lambda_i: 0.05,
             mu: 0.0,
+            alpha_s: 0.0,
             m_hub: 200.0,
             I_hub: 50.0,
             k_h: 10000000.0,
@@ -540,9 +549,9 @@ impl Params {
         vec![
             self.R, self.e_h, self.cutout, self.chord, self.m_b, self.Omega, self.k_beta,
             self.gamma_lock, self.a, self.cd0, self.theta_0, self.theta_tw, self
-            .theta_1c, self.theta_1s, self.lambda_i, self.mu, self.m_hub, self.I_hub,
-            self.k_h, self.k_r, self.m_b_factor_1, self.theta_0_factor_1, self
-            .m_b_factor_2, self.theta_0_factor_2, self.m_b_factor_3, self
+            .theta_1c, self.theta_1s, self.lambda_i, self.mu, self.alpha_s, self.m_hub,
+            self.I_hub, self.k_h, self.k_r, self.m_b_factor_1, self.theta_0_factor_1,
+            self.m_b_factor_2, self.theta_0_factor_2, self.m_b_factor_3, self
             .theta_0_factor_3, self.m_b_factor_4, self.theta_0_factor_4
         ]
     }
@@ -565,18 +574,19 @@ impl Params {
             13 => self.theta_1s = value,
             14 => self.lambda_i = value,
             15 => self.mu = value,
-            16 => self.m_hub = value,
-            17 => self.I_hub = value,
-            18 => self.k_h = value,
-            19 => self.k_r = value,
-            20 => self.m_b_factor_1 = value,
-            21 => self.theta_0_factor_1 = value,
-            22 => self.m_b_factor_2 = value,
-            23 => self.theta_0_factor_2 = value,
-            24 => self.m_b_factor_3 = value,
-            25 => self.theta_0_factor_3 = value,
-            26 => self.m_b_factor_4 = value,
-            27 => self.theta_0_factor_4 = value,
+            16 => self.alpha_s = value,
+            17 => self.m_hub = value,
+            18 => self.I_hub = value,
+            19 => self.k_h = value,
+            20 => self.k_r = value,
+            21 => self.m_b_factor_1 = value,
+            22 => self.theta_0_factor_1 = value,
+            23 => self.m_b_factor_2 = value,
+            24 => self.theta_0_factor_2 = value,
+            25 => self.m_b_factor_3 = value,
+            26 => self.theta_0_factor_3 = value,
+            27 => self.m_b_factor_4 = value,
+            28 => self.theta_0_factor_4 = value,
             _ => {}
         }
     }
@@ -587,9 +597,9 @@ impl Params {
 pub struct Constants {
     /// The parameter values.
     pub params: Params,
-    /// `R*Omega*mu`
+    /// `R*Omega*mu*cos(alpha_s)`
     pub k0: f64,
-    /// `-R*Omega*lambda_i`
+    /// `-R*Omega*lambda_i + R*Omega*mu*sin(alpha_s)`
     pub k1: f64,
     /// `-e_h + (397101435024637/20000000000000000)*R + (19602898564975363/20000000000000000)*R*cutout`
     pub k2: f64,
@@ -737,8 +747,10 @@ pub struct Constants {
     pub k73: f64,
     /// `pi*R^2`
     pub k74: f64,
-    /// `R*Omega*lambda_i`
+    /// `-R*Omega*mu*sin(alpha_s)`
     pub k75: f64,
+    /// `-R*Omega*mu*sin(alpha_s) + R*Omega*lambda_i`
+    pub k76: f64,
 }
 impl Constants {
     /// Evaluates the constants of a parameter set.
@@ -758,6 +770,7 @@ impl Constants {
             theta_tw,
             lambda_i,
             mu,
+            alpha_s,
             m_hub,
             m_b_factor_1,
             theta_0_factor_1,
@@ -769,140 +782,143 @@ impl Constants {
             theta_0_factor_4,
             ..
         } = *p;
-        let x1 = 0.00000000000000005 * R
+        let (sin_alpha_s, cos_alpha_s) = alpha_s.sin_cos();
+        let x1 = mu * sin_alpha_s;
+        let x2 = 0.00000000000000005 * R
             * (397101435024637.0 + 19602898564975364.0 * cutout) - e_h;
-        let x2 = 1.0 / R;
-        let x3 = e_h * x2;
-        let x4 = theta_tw * (x3 + x1 * x2);
-        let x5 = theta_0 * theta_0_factor_1;
-        let x6 = 1.0 - cutout;
-        let x7 = R.powi(-3);
-        let x8 = R.powi(-4);
-        let x9 = 1.0 / (R * R);
-        let x10 = 0.16666666666666666 * e_h * (e_h * x8 - 2.0 * x7)
-            + 0.16666666666666666 * x9;
-        let x11 = m_b * gamma_lock * x10;
-        let x12 = 1.0 / a;
-        let x13 = 0.0000000000000002 * R
+        let x3 = 1.0 / R;
+        let x4 = e_h * x3;
+        let x5 = theta_tw * (x4 + x2 * x3);
+        let x6 = theta_0 * theta_0_factor_1;
+        let x7 = 1.0 - cutout;
+        let x8 = R.powi(-3);
+        let x9 = R.powi(-4);
+        let x10 = 1.0 / (R * R);
+        let x11 = 0.16666666666666666 * e_h * (e_h * x9 - 2.0 * x8)
+            + 0.16666666666666666 * x10;
+        let x12 = m_b * gamma_lock * x11;
+        let x13 = 1.0 / a;
+        let x14 = 0.0000000000000002 * R
             * (508333806465933.0 + 4491666193534067.0 * cutout) - e_h;
-        let x14 = theta_tw * (x3 + x2 * x13);
-        let x15 = 0.0000000000000005 * R
+        let x15 = theta_tw * (x4 + x3 * x14);
+        let x16 = 0.0000000000000005 * R
             * (474467590083671.0 + 1525532409916329.0 * cutout) - e_h;
-        let x16 = theta_tw * (x3 + x2 * x15);
-        let x17 = 0.00000000000000001 * R
+        let x17 = theta_tw * (x4 + x3 * x16);
+        let x18 = 0.00000000000000001 * R
             * (40828267875217510.0 + 59171732124782490.0 * cutout) - e_h;
-        let x18 = theta_tw * (x3 + x2 * x17);
-        let x19 = 0.00000000000000001 * R
+        let x19 = theta_tw * (x4 + x3 * x18);
+        let x20 = 0.00000000000000001 * R
             * (40828267875217510.0 * cutout + 59171732124782490.0) - e_h;
-        let x20 = theta_tw * (x3 + x2 * x19);
-        let x21 = 0.0000000000000005 * R
+        let x21 = theta_tw * (x4 + x3 * x20);
+        let x22 = 0.0000000000000005 * R
             * (474467590083671.0 * cutout + 1525532409916329.0) - e_h;
-        let x22 = theta_tw * (x3 + x2 * x21);
-        let x23 = 0.0000000000000002 * R
+        let x23 = theta_tw * (x4 + x3 * x22);
+        let x24 = 0.0000000000000002 * R
             * (508333806465933.0 * cutout + 4491666193534067.0) - e_h;
-        let x24 = theta_tw * (x3 + x2 * x23);
-        let x25 = 0.00000000000000005 * R
+        let x25 = theta_tw * (x4 + x3 * x24);
+        let x26 = 0.00000000000000005 * R
             * (397101435024637.0 * cutout + 19602898564975364.0) - e_h;
-        let x26 = theta_tw * (x3 + x2 * x25);
-        let x27 = theta_0 * theta_0_factor_2;
-        let x28 = theta_0 * theta_0_factor_3;
-        let x29 = theta_0 * theta_0_factor_4;
-        let x30 = m_b * m_b_factor_1;
-        let x31 = chord * chord;
-        let x32 = 0.08333333333333333 * R * (R - 2.0 * e_h);
-        let x33 = e_h * e_h;
-        let x34 = x32 + 0.08333333333333333 * x33;
-        let x35 = x32 + 0.08333333333333333 * (x31 + x33);
-        let x36 = m_b * m_b_factor_2;
-        let x37 = m_b * m_b_factor_3;
-        let x38 = m_b * m_b_factor_4;
-        let x39 = x38 + m_hub;
-        let x40 = x37 + x39;
-        let x41 = x36 + x40;
-        let x42 = 1.0 / chord;
+        let x27 = theta_tw * (x4 + x3 * x26);
+        let x28 = theta_0 * theta_0_factor_2;
+        let x29 = theta_0 * theta_0_factor_3;
+        let x30 = theta_0 * theta_0_factor_4;
+        let x31 = m_b * m_b_factor_1;
+        let x32 = chord * chord;
+        let x33 = 0.08333333333333333 * R * (R - 2.0 * e_h);
+        let x34 = e_h * e_h;
+        let x35 = x33 + 0.08333333333333333 * x34;
+        let x36 = x33 + 0.08333333333333333 * (x32 + x34);
+        let x37 = m_b * m_b_factor_2;
+        let x38 = m_b * m_b_factor_3;
+        let x39 = m_b * m_b_factor_4;
+        let x40 = x39 + m_hub;
+        let x41 = x38 + x40;
+        let x42 = x37 + x41;
+        let x43 = 1.0 / chord;
         Self {
             params: *p,
-            k0: R * Omega * mu,
-            k1: -(R * Omega * lambda_i),
-            k2: x1,
-            k3: x4 + x5,
-            k4: 0.0506142681451884 * R * x6 * m_b * gamma_lock * x10,
-            k5: x11,
+            k0: R * Omega * mu * cos_alpha_s,
+            k1: R * Omega * (x1 - lambda_i),
+            k2: x2,
+            k3: x5 + x6,
+            k4: 0.0506142681451884 * R * x7 * m_b * gamma_lock * x11,
+            k5: x12,
             k6: m_b * gamma_lock * cd0
-                * (0.16666666666666666 * e_h * (e_h * x8 * x12 - 2.0 * x7 * x12)
-                    + 0.16666666666666666 * x9 * x12),
-            k7: 0.0506142681451884 * R * x6,
-            k8: x13,
-            k9: x5 + x14,
-            k10: 0.11119051722668723 * R * x6 * x11,
-            k11: 0.11119051722668723 * R * x6,
-            k12: x15,
-            k13: x5 + x16,
-            k14: 0.1568533229389437 * R * x6 * x11,
-            k15: 0.1568533229389437 * R * x6,
-            k16: x17,
-            k17: x5 + x18,
-            k18: 0.181341891689181 * R * x6 * x11,
-            k19: 0.181341891689181 * R * x6,
-            k20: x19,
-            k21: x5 + x20,
-            k22: x21,
-            k23: x5 + x22,
-            k24: x23,
-            k25: x5 + x24,
-            k26: x25,
-            k27: x5 + x26,
-            k28: x4 + x27,
-            k29: x14 + x27,
-            k30: x16 + x27,
-            k31: x18 + x27,
-            k32: x20 + x27,
-            k33: x22 + x27,
-            k34: x24 + x27,
-            k35: x26 + x27,
-            k36: x4 + x28,
-            k37: x14 + x28,
-            k38: x16 + x28,
-            k39: x18 + x28,
-            k40: x20 + x28,
-            k41: x22 + x28,
-            k42: x24 + x28,
-            k43: x26 + x28,
-            k44: x4 + x29,
-            k45: x14 + x29,
-            k46: x16 + x29,
-            k47: x18 + x29,
-            k48: x20 + x29,
-            k49: x22 + x29,
-            k50: x24 + x29,
-            k51: x26 + x29,
+                * (0.16666666666666666 * e_h * (e_h * x9 * x13 - 2.0 * x8 * x13)
+                    + 0.16666666666666666 * x10 * x13),
+            k7: 0.0506142681451884 * R * x7,
+            k8: x14,
+            k9: x6 + x15,
+            k10: 0.11119051722668723 * R * x7 * x12,
+            k11: 0.11119051722668723 * R * x7,
+            k12: x16,
+            k13: x6 + x17,
+            k14: 0.1568533229389437 * R * x7 * x12,
+            k15: 0.1568533229389437 * R * x7,
+            k16: x18,
+            k17: x6 + x19,
+            k18: 0.181341891689181 * R * x7 * x12,
+            k19: 0.181341891689181 * R * x7,
+            k20: x20,
+            k21: x6 + x21,
+            k22: x22,
+            k23: x6 + x23,
+            k24: x24,
+            k25: x6 + x25,
+            k26: x26,
+            k27: x6 + x27,
+            k28: x5 + x28,
+            k29: x15 + x28,
+            k30: x17 + x28,
+            k31: x19 + x28,
+            k32: x21 + x28,
+            k33: x23 + x28,
+            k34: x25 + x28,
+            k35: x27 + x28,
+            k36: x5 + x29,
+            k37: x15 + x29,
+            k38: x17 + x29,
+            k39: x19 + x29,
+            k40: x21 + x29,
+            k41: x23 + x29,
+            k42: x25 + x29,
+            k43: x27 + x29,
+            k44: x5 + x30,
+            k45: x15 + x30,
+            k46: x17 + x30,
+            k47: x19 + x30,
+            k48: x21 + x30,
+            k49: x23 + x30,
+            k50: x25 + x30,
+            k51: x27 + x30,
             k52: 0.5 * (R - e_h),
-            k53: x30,
-            k54: m_b * m_b_factor_1 * x31,
-            k55: m_b * m_b_factor_1 * x34,
-            k56: m_b * m_b_factor_1 * x35,
-            k57: x36,
-            k58: m_b * x31 * m_b_factor_2,
-            k59: m_b * x34 * m_b_factor_2,
-            k60: m_b * x35 * m_b_factor_2,
-            k61: x37,
-            k62: m_b * x31 * m_b_factor_3,
-            k63: m_b * x34 * m_b_factor_3,
-            k64: m_b * x35 * m_b_factor_3,
-            k65: x38,
-            k66: m_b * x31 * m_b_factor_4,
-            k67: m_b * x34 * m_b_factor_4,
-            k68: m_b * x35 * m_b_factor_4,
-            k69: x39,
-            k70: x40,
-            k71: x41,
-            k72: x30 + x41,
+            k53: x31,
+            k54: m_b * m_b_factor_1 * x32,
+            k55: m_b * m_b_factor_1 * x35,
+            k56: m_b * m_b_factor_1 * x36,
+            k57: x37,
+            k58: m_b * x32 * m_b_factor_2,
+            k59: m_b * x35 * m_b_factor_2,
+            k60: m_b * x36 * m_b_factor_2,
+            k61: x38,
+            k62: m_b * x32 * m_b_factor_3,
+            k63: m_b * x35 * m_b_factor_3,
+            k64: m_b * x36 * m_b_factor_3,
+            k65: x39,
+            k66: m_b * x32 * m_b_factor_4,
+            k67: m_b * x35 * m_b_factor_4,
+            k68: m_b * x36 * m_b_factor_4,
+            k69: x40,
+            k70: x41,
+            k71: x42,
+            k72: x31 + x42,
             k73: m_b * gamma_lock
                 * (0.3333333333333333 * e_h
-                    * (e_h * x8 * x12 * x42 - 2.0 * x7 * x12 * x42)
-                    + 0.3333333333333333 * x9 * x12 * x42),
+                    * (e_h * x9 * x13 * x43 - 2.0 * x8 * x13 * x43)
+                    + 0.3333333333333333 * x10 * x13 * x43),
             k74: ::core::f64::consts::PI * R * R,
-            k75: R * Omega * lambda_i,
+            k75: -(R * Omega * mu * sin_alpha_s),
+            k76: R * Omega * (lambda_i - x1),
         }
     }
 }
@@ -4591,6 +4607,7 @@ pub fn aerodynamics_with(
     let k73 = constants_.k73;
     let k74 = constants_.k74;
     let k75 = constants_.k75;
+    let k76 = constants_.k76;
     let (sin_phi_h, cos_phi_h) = phi_h.sin_cos();
     // support_roll -> roll_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_roll_frame_yz = -(sin_phi_h);
@@ -5016,9 +5033,9 @@ pub fn aerodynamics_with(
         k73,
         k74,
         1.0,
-        0.0,
-        k0,
         k75,
+        k0,
+        k76,
     ]
 }
 /// The `articulated_rotor_aero` model with its parameters (and their precomputed [`Constants`]).
