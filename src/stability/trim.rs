@@ -148,6 +148,16 @@ pub enum TrimError {
         /// The tolerance.
         tolerance: f64,
     },
+    /// The Jacobian of the targets in the controls is singular.
+    #[error("the trim stopped after {iterations} iterations at {best}: the targets do not change with the controls there (a singular Jacobian: a control that moves no target, or targets out of the rotor's reach); residuals {residuals}")]
+    Singular {
+        /// Iterations taken.
+        iterations: usize,
+        /// The unknowns, `name = value`.
+        best: String,
+        /// The scaled residuals there.
+        residuals: String,
+    },
     /// The trimmed state's Floquet analysis or loads failed.
     #[error("the trimmed state could not be analysed: {0}")]
     Analysis(String),
@@ -408,6 +418,10 @@ fn evaluate(held: &Held, problem: &Problem, start: &Start<'_>, scale: f64, optio
     Ok(Evaluation { residuals, achieved, thrust, coefficient, steady })
 }
 
+fn residuals_text(problem: &Problem, r: &[f64]) -> String {
+    problem.equations.iter().map(equation_name).zip(r).map(|(n, r)| format!("{n} = {r:.3e}")).collect::<Vec<_>>().join(", ")
+}
+
 fn norm(r: &[f64]) -> f64 {
     r.iter().fold(0.0, |m: f64, x| if x.is_nan() { f64::INFINITY } else { m.max(x.abs()) })
 }
@@ -466,13 +480,7 @@ pub fn trim(held: &mut Held, controls: &[usize], targets: &[Target], inflow: Inf
         }
         if iterations == options.max_iterations {
             set(held, &best.0);
-            let names: Vec<String> = problem.equations.iter().map(equation_name).collect();
-            return Err(TrimError::NotConverged {
-                iterations,
-                best: unknowns_text(held, &problem.unknowns, &best.0),
-                residuals: names.iter().zip(&best.1).map(|(n, r)| format!("{n} = {r:.3e}")).collect::<Vec<_>>().join(", "),
-                tolerance: options.tolerance,
-            });
+            return Err(TrimError::NotConverged { iterations, best: unknowns_text(held, &problem.unknowns, &best.0), residuals: residuals_text(&problem, &best.1), tolerance: options.tolerance });
         }
         iterations += 1;
         let base = match &current.steady {
@@ -506,7 +514,7 @@ pub fn trim(held: &mut Held, controls: &[usize], targets: &[Target], inflow: Inf
         let rhs = DVector::from_iterator(k, current.residuals.iter().map(|r| -r));
         let Some(delta) = jac.clone().lu().solve(&rhs) else {
             set(held, &best.0);
-            return Err(TrimError::NotConverged { iterations, best: unknowns_text(held, &problem.unknowns, &best.0), residuals: "a singular Jacobian (a control that moves no target)".to_owned(), tolerance: options.tolerance });
+            return Err(TrimError::Singular { iterations, best: unknowns_text(held, &problem.unknowns, &best.0), residuals: residuals_text(&problem, &best.1) });
         };
         let mut factor = 1.0;
         loop {
