@@ -22,6 +22,7 @@ use blade_core::Model;
 use super::orbit::{sample, ShootingOptions};
 use super::Steady;
 use crate::hold::Held;
+use crate::modal::state_space::force_unit;
 
 /// Settings of the hub loads. Defaults: 120 instants per revolution, harmonics up to 12/rev.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,7 +52,7 @@ pub struct HubLoads {
     /// The held coordinates whose reactions these are (`x_h`, ..., `psi_h`).
     pub names: Vec<&'static str>,
     /// Their units (`N` along a prismatic joint, `N m` about a revolute one).
-    pub units: Vec<&'static str>,
+    pub units: Vec<String>,
     /// The instants (s), from 0 over one revolution (the last left out).
     pub time: Vec<f64>,
     /// `values[s][l]`: load `l` at instant `s`.
@@ -89,15 +90,6 @@ pub enum LoadsError {
     /// The steady state could not be sampled or the accelerations solved.
     #[error("the hub loads could not be evaluated: {0}")]
     Evaluation(String),
-}
-
-/// The unit of the reaction along a coordinate of unit `unit`.
-pub fn reaction_unit(unit: &str) -> &'static str {
-    match unit {
-        "m" => "N",
-        "rad" => "N m",
-        _ => "N (per unit of the coordinate)",
-    }
 }
 
 /// The states of the steady state at `samples` instants of one revolution.
@@ -158,7 +150,7 @@ pub fn hub_loads(held: &Held, steady: &Steady, omega: f64, options: &LoadOptions
     }
     let full = held.full().info();
     let names: Vec<&'static str> = held.held().iter().map(|&i| full.coordinates[i].name).collect();
-    let units = held.held().iter().map(|&i| reaction_unit(full.coordinates[i].unit)).collect();
+    let units = held.held().iter().map(|&i| force_unit(full.coordinates[i].unit)).collect();
     let harmonics = (0..names.len()).map(|l| fourier(&values.iter().map(|v| v[l]).collect::<Vec<_>>(), options.harmonics)).collect();
     Ok(HubLoads { omega, names, units, time: at.iter().map(|(t, _)| *t).collect(), values, harmonics, thrust: aero.then(|| thrust / at.len() as f64) })
 }
@@ -197,11 +189,11 @@ pub fn stage_loads(loads: &HubLoads, model: &str, dir: &std::path::Path, set: &m
     let psi: Vec<f64> = loads.time.iter().map(|t| (loads.omega * t).to_degrees()).collect();
     let mut cols = vec![Column::num("t", "s", loads.time.clone()), Column::num("psi", "deg", psi.clone())];
     for (l, (n, u)) in loads.names.iter().zip(&loads.units).enumerate() {
-        cols.push(Column::num(*n, *u, loads.values.iter().map(|v| v[l]).collect()));
+        cols.push(Column::num(*n, u.as_str(), loads.values.iter().map(|v| v[l]).collect()));
     }
     set.push(Table::new(cols).stage_csv(&dir.join("loads.csv"))?);
     let labels = harmonic_labels(loads.harmonics.first().map_or(0, |h| (h.len() - 1) / 2));
-    let mut cols = vec![Column::text("load", loads.names.iter().map(|n| (*n).to_owned()).collect()), Column::text("unit", loads.units.iter().map(|u| (*u).to_owned()).collect())];
+    let mut cols = vec![Column::text("load", loads.names.iter().map(|n| (*n).to_owned()).collect()), Column::text("unit", loads.units.clone())];
     for (k, label) in labels.iter().enumerate() {
         cols.push(Column::num(format!("h_{label}"), "", loads.harmonics.iter().map(|h| h[k]).collect()));
     }

@@ -315,21 +315,5 @@ pub fn harmonics(model: &dyn Model, orbit: &Orbit, harmonics: usize, samples: us
     let n = model.info().dof();
     let samples = samples.max(2 * harmonics + 2);
     let states: Vec<Vec<f64>> = sample(model, orbit, samples, options)?.into_iter().map(|(_, x)| x).collect();
-    Ok((0..n)
-        .map(|i| {
-            let mut c = Vec::with_capacity(2 * harmonics + 1);
-            c.push(states[..samples].iter().map(|x| x[i]).sum::<f64>() / samples as f64);
-            for k in 1..=harmonics {
-                let (mut a, mut b) = (0.0, 0.0);
-                for (s, x) in states[..samples].iter().enumerate() {
-                    let psi = 2.0 * std::f64::consts::PI * (k * s) as f64 / samples as f64;
-                    a += x[i] * psi.cos();
-                    b += x[i] * psi.sin();
-                }
-                c.push(2.0 * a / samples as f64);
-                c.push(2.0 * b / samples as f64);
-            }
-            c
-        })
-        .collect())
+    Ok((0..n).map(|i| super::loads::fourier(&states[..samples].iter().map(|x| x[i]).collect::<Vec<f64>>(), harmonics)).collect())
 }

@@ -98,10 +98,7 @@ pub fn response(model: &dyn Model, options: &ResponseOptions) -> Result<Response
     Ok(Response { value: None, omega, periodic, iterations, harmonics, modes: f.modes, inflow })
 }
 
-/// The harmonic labels `0`, `1c`, `1s`, `2c`, ...
-fn labels(harmonics: usize) -> Vec<String> {
-    std::iter::once("0".to_owned()).chain((1..=harmonics).flat_map(|k| [format!("{k}c"), format!("{k}s")])).collect()
-}
+use super::loads::harmonic_labels as labels;
 
 /// What `blade periodic` prints.
 pub fn response_text(points: &[Result<Response, StabilityError>], info: &ModelInfo, parameter: Option<&str>, harmonics: usize) -> String {

@@ -169,7 +169,7 @@ pub struct Achieved {
     /// `thrust`, `C_T`, `beta_1c`, `x_h load`, `momentum balance`.
     pub name: String,
     /// Unit of the values.
-    pub unit: &'static str,
+    pub unit: String,
     /// Wanted.
     pub wanted: f64,
     /// Reached.
@@ -559,12 +559,12 @@ fn equation_name(e: &Equation) -> String {
     }
 }
 
-fn equation_unit(e: &Equation, held: &Held) -> &'static str {
+fn equation_unit(e: &Equation, held: &Held) -> String {
     match e {
-        Equation::Thrust(_) | Equation::Momentum | Equation::Lift(..) | Equation::Propulsion(..) => "N",
-        Equation::Coefficient(_) => "1",
-        Equation::Flap(..) => "rad",
-        Equation::Load(l, ..) => super::loads::reaction_unit(held.full().info().coordinates[held.held()[*l]].unit),
+        Equation::Thrust(_) | Equation::Momentum | Equation::Lift(..) | Equation::Propulsion(..) => "N".to_owned(),
+        Equation::Coefficient(_) => "1".to_owned(),
+        Equation::Flap(..) => "rad".to_owned(),
+        Equation::Load(l, ..) => crate::modal::state_space::force_unit(held.full().info().coordinates[held.held()[*l]].unit),
     }
 }
 
