@@ -3,7 +3,8 @@
 //! wind-tunnel trim in forward flight (collective and both cyclics for a thrust coefficient and a
 //! tip-path plane perpendicular to the shaft, momentum inflow, and with the Pitt–Peters inflow states of
 //! `articulated_rotor_inflow`) against the 0.5 s target, and the
-//! hub loads of the trimmed orbit against the 50 ms target.
+//! hub loads of the trimmed orbit against the 50 ms target. The forward-flight trims run at
+//! `mu = 0.2` and above the onset of reverse flow on the inboard sections.
 //!
 //! Run with `cargo bench --bench trim`.
 
@@ -38,20 +39,26 @@ fn bench_trim(c: &mut Criterion) {
     g.sample_size(10);
     let controls: Vec<usize> = ["theta_0", "theta_1c", "theta_1s"].iter().map(|n| rotor(0.0).info().parameter_index(n).expect("control")).collect();
     let wind_tunnel = [Target::ThrustCoefficient(0.006), Target::Flapping { coordinate: "beta".into(), cos: 0.0, sin: 0.0 }];
-    g.bench_function("articulated_rotor_aero/wind_tunnel_mu_0.2_momentum", |b| {
-        b.iter(|| {
-            let mut m = rotor(0.2);
-            black_box(trim(&mut m, &controls, &wind_tunnel, Inflow::Momentum, &TrimOptions::default()).expect("trims"))
-        })
-    });
+    for mu in [0.2, 0.3] {
+        g.bench_function(format!("articulated_rotor_aero/wind_tunnel_mu_{mu}_momentum"), |b| {
+            b.iter(|| {
+                let mut m = rotor(mu);
+                black_box(trim(&mut m, &controls, &wind_tunnel, Inflow::Momentum, &TrimOptions::default()).expect("trims"))
+            })
+        });
+    }
     // The target's own case: the same trim with the Pitt–Peters inflow states.
     let pp_controls: Vec<usize> = ["theta_0", "theta_1c", "theta_1s"].iter().map(|n| rotor_of("articulated_rotor_inflow", 0.0).info().parameter_index(n).expect("control")).collect();
-    g.bench_function("articulated_rotor_inflow/wind_tunnel_mu_0.2_pitt_peters", |b| {
-        b.iter(|| {
-            let mut m = rotor_of("articulated_rotor_inflow", 0.2);
-            black_box(trim(&mut m, &pp_controls, &wind_tunnel, Inflow::AsSet, &TrimOptions::default()).expect("trims"))
-        })
-    });
+    // Above mu = 0.2 the inboard sections meet reverse flow: the integrations end their steps at
+    // the sections' switching functions.
+    for mu in [0.2, 0.3, 0.4] {
+        g.bench_function(format!("articulated_rotor_inflow/wind_tunnel_mu_{mu}_pitt_peters"), |b| {
+            b.iter(|| {
+                let mut m = rotor_of("articulated_rotor_inflow", mu);
+                black_box(trim(&mut m, &pp_controls, &wind_tunnel, Inflow::AsSet, &TrimOptions::default()).expect("trims"))
+            })
+        });
+    }
     g.bench_function("articulated_rotor_aero/hover_momentum", |b| {
         b.iter(|| {
             let mut m = rotor(0.0);

@@ -241,6 +241,14 @@ impl Model for Held {
         self.full.aerodynamics(t, &self.expand(q), &self.expand(qd))
     }
 
+    fn switching_count(&self) -> usize {
+        self.full.switching_count()
+    }
+
+    fn switching(&self, t: f64, q: &[f64], qd: &[f64], g: &mut [f64]) {
+        self.full.switching(t, &self.expand(q), &self.expand(qd), g);
+    }
+
     fn acceleration(&self, t: f64, q: &[f64], qd: &[f64], qext: &[f64], qdd: &mut [f64]) -> Result<(), ModelError> {
         let nf = self.free.len();
         let mut m = vec![0.0; nf * nf];

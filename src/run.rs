@@ -527,7 +527,7 @@ pub fn summary_json(result: &RunResult, case: &Case) -> serde_json::Value {
         "time": { "start": case.time.start, "end": case.time.end, "samples": case.time.samples },
         "result": result.status,
         "samples_computed": result.solution.len(),
-        "stats": { "steps": result.solution.stats.steps, "rejected": result.solution.stats.rejected, "rhs_evals": result.solution.stats.rhs_evals },
+        "stats": { "steps": result.solution.stats.steps, "rejected": result.solution.stats.rejected, "rhs_evals": result.solution.stats.rhs_evals, "switches": result.solution.stats.switches },
         "modes": result.modes,
         "spectra": analyses,
     })

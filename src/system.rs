@@ -84,6 +84,16 @@ impl OdeSystem for ModelSystem<'_> {
             .acceleration(t, q, qd, qext, dqd)
             .map_err(|e| RhsError::new(format!("model `{}`: {e}", self.model.info().name)))
     }
+
+    fn switching_count(&self) -> usize {
+        self.model.switching_count()
+    }
+
+    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) -> Result<(), RhsError> {
+        let (q, qd) = x.split_at(self.dof);
+        self.model.switching(t, q, qd, g);
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -394,6 +394,21 @@ pub trait Model: Send + Sync + fmt::Debug {
         None
     }
 
+    /// The number of switching functions ([`Model::switching`]); 0 (the default) for a model
+    /// whose forces are smooth.
+    fn switching_count(&self) -> usize {
+        0
+    }
+
+    /// The switching functions `g_k(t, q, q')` at `(t, q, q')` into `g` (`switching_count()`
+    /// values): where one changes sign the forces have a kink or a jump (for a model with
+    /// `[aerodynamics]` sections in the small-angle form, the chordwise velocity `u_c` of a
+    /// quadrature point through zero, reverse flow), and the integrators end a step there
+    /// rather than step across it. Nothing for a model whose forces are smooth.
+    fn switching(&self, t: f64, q: &[f64], qd: &[f64], g: &mut [f64]) {
+        let _ = (t, q, qd, g);
+    }
+
     /// Accelerations `q''` solving `M q'' = F + Q` by Cholesky factorisation.
     ///
     /// `qext` is the external generalised force `Q` (N m). Returns
@@ -470,6 +485,15 @@ macro_rules! impl_model {
                 let (q, qd) = ($crate::nalgebra::SVector::<f64, N>::from_column_slice(q), $crate::nalgebra::SVector::<f64, N>::from_column_slice(qd));
                 let [thrust, density, disc_area, blades, climb, forward, inflow, moment_d, moment_s] = aerodynamics_with(&self.constants, t, &q, &qd);
                 Some($crate::AeroState { thrust, density, disc_area, blades, climb, forward, inflow, moments: [moment_d, moment_s] })
+            }
+
+            fn switching_count(&self) -> usize {
+                SWITCHES
+            }
+
+            fn switching(&self, t: f64, q: &[f64], qd: &[f64], g: &mut [f64]) {
+                let (q, qd) = ($crate::nalgebra::SVector::<f64, N>::from_column_slice(q), $crate::nalgebra::SVector::<f64, N>::from_column_slice(qd));
+                g.copy_from_slice(&switching_with(&self.constants, t, &q, &qd));
             }
         }
     };

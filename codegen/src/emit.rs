@@ -723,6 +723,7 @@ pub fn emit_model(l: &Lowered) -> Result<String, CodegenError> {
             emit_energy_parts(l),
             emit_acceleration(l),
             emit_aerodynamics(l),
+            emit_switching(l),
             emit_model_type(m, l.recursive.as_ref().is_some_and(|r| r.articulated), l.recursive.as_ref().is_some_and(|r| r.aerodynamics.is_some())),
         ];
         let tokens: TokenStream = items.into_iter().collect();
@@ -1385,6 +1386,24 @@ fn emit_aerodynamics(l: &Lowered) -> TokenStream {
         #[allow(non_snake_case, clippy::all)]
     };
     emit_f64_parts(l, f, "aerodynamics_with", quote!([f64; #k]), head)
+}
+
+/// `SWITCHES` and `switching_with`: the switching functions of a model with sections.
+fn emit_switching(l: &Lowered) -> TokenStream {
+    let Some(f) = l.recursive.as_ref().and_then(|r| r.switching.as_ref()) else { return TokenStream::new() };
+    let k = f.program.outputs.len();
+    let head = quote! {
+        /// The switching functions: the chordwise velocity `u_c` (m/s) of every quadrature point
+        /// whose load has a kink or a jump where `u_c` changes sign (reverse flow), in section and
+        /// point order. The integrators end a step where one changes sign.
+        #[allow(non_snake_case, clippy::all)]
+    };
+    let parts = emit_f64_parts(l, f, "switching_with", quote!([f64; #k]), head);
+    quote! {
+        /// The number of switching functions ([`switching_with`]).
+        pub const SWITCHES: usize = #k;
+        #parts
+    }
 }
 
 /// `energy_parts`: `[T, V, T0]`, reading the constants.

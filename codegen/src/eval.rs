@@ -31,6 +31,8 @@ pub struct Values {
     pub accelerations: Option<Vec<f64>>,
     /// With sections: the thrust and momentum theory's operating values (`spatial::AERO_OUTPUTS`).
     pub aerodynamics: Option<Vec<f64>>,
+    /// With sections: the switching functions (the chordwise velocities `u_c`, m/s).
+    pub switching: Option<Vec<f64>>,
 }
 
 /// The value of an expression in any scalar type.
@@ -112,9 +114,10 @@ pub fn evaluate(m: &DerivedModel, params: &[f64], t: f64, q: &[f64], qd: &[f64])
                 energies: [e[0], e[1], e[2]],
                 accelerations: None,
                 aerodynamics: None,
+                switching: None,
             }
         }
-        Form::Recursive { intermediates, energy_parts, accelerations, aerodynamics, .. } => {
+        Form::Recursive { intermediates, energy_parts, accelerations, aerodynamics, switching, .. } => {
             let leaf = |l: Leaf| match l {
                 Leaf::Time => t,
                 Leaf::Param(i) => params[i],
@@ -153,6 +156,7 @@ pub fn evaluate(m: &DerivedModel, params: &[f64], t: f64, q: &[f64], qd: &[f64])
                 energies: [parts[0], parts[1], 0.5 * two_t2 - parts[2] + parts[1]],
                 accelerations: Some(eval_all::<f64>(intermediates, accelerations, &leaf)),
                 aerodynamics: aerodynamics.as_ref().map(|a| eval_all::<f64>(intermediates, a, &leaf)),
+                switching: switching.as_ref().map(|a| eval_all::<f64>(intermediates, a, &leaf)),
                 mass_matrix,
                 forces,
             }

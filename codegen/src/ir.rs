@@ -319,6 +319,9 @@ pub enum Form {
         /// With aerodynamic sections: the thrust and the operating values of momentum theory
         /// (`crate::spatial::AERO_OUTPUTS`).
         aerodynamics: Option<Vec<Expr>>,
+        /// With aerodynamic sections: the switching functions, the chordwise velocities `u_c`
+        /// of the quadrature points whose loads have a kink or a jump at `u_c = 0` (reverse flow).
+        switching: Option<Vec<Expr>>,
         /// What the emitted code calls the intermediates, and the blocks they belong to.
         labels: Labels,
     },

@@ -78,6 +78,9 @@ pub struct RecursivePrograms {
     pub accelerations: LoweredFunction,
     /// `aerodynamics_with`: the thrust and momentum theory's operating values, with sections.
     pub aerodynamics: Option<LoweredFunction>,
+    /// `switching_with`: the switching functions (the chordwise velocities `u_c` of the
+    /// quadrature points whose loads are not smooth at `u_c = 0`), with sections.
+    pub switching: Option<LoweredFunction>,
     /// Whether `Model::acceleration` uses the articulated-body algorithm rather
     /// than `M`, `F` and a Cholesky solve: always, for a recursive model (measured
     /// faster from three coordinates on, `docs/performance.md`, "Trees").
@@ -134,8 +137,8 @@ impl Lowered {
 
 /// Lowers a derived model.
 pub fn lower(m: &DerivedModel) -> Lowered {
-    if let crate::ir::Form::Recursive { intermediates, mass_factors, mass_parent, energy_parts, accelerations, aerodynamics, .. } = &m.form {
-        return lower_recursive(m, intermediates, mass_factors, mass_parent, energy_parts, accelerations, aerodynamics.as_deref());
+    if let crate::ir::Form::Recursive { intermediates, mass_factors, mass_parent, energy_parts, accelerations, aerodynamics, switching, .. } = &m.form {
+        return lower_recursive(m, intermediates, mass_factors, mass_parent, energy_parts, accelerations, aerodynamics.as_deref(), switching.as_deref());
     }
     let mut counts = Counts::default();
     let functions: Vec<(Function, LoweredFunction)> = Function::ALL
@@ -179,16 +182,19 @@ pub fn lower(m: &DerivedModel) -> Lowered {
 /// is `mass_matrix_with`: the factors `I^c_i S_i` and `S_i` of every coordinate, which the
 /// emitted code assembles into `M` over the ancestor chains (`blade_core::mass`); `F` is
 /// `forces_generic` alone (the integrators use the articulated-body accelerations).
-fn lower_recursive(m: &DerivedModel, defs: &[Expr], factors: &[[Expr; 12]], mass_parent: &[Option<usize>], energy_parts: &[Expr; 3], accelerations: &[Expr], aerodynamics: Option<&[Expr]>) -> Lowered {
+#[allow(clippy::too_many_arguments)]
+fn lower_recursive(m: &DerivedModel, defs: &[Expr], factors: &[[Expr; 12]], mass_parent: &[Option<usize>], energy_parts: &[Expr; 3], accelerations: &[Expr], aerodynamics: Option<&[Expr]>, switching: Option<&[Expr]>) -> Lowered {
     let n = m.dof();
     let flat: Vec<Expr> = factors.iter().flatten().cloned().collect();
-    let all: Vec<Expr> = flat.iter().chain(&m.forces).chain(energy_parts.iter()).chain(accelerations).chain(aerodynamics.unwrap_or_default()).cloned().collect();
+    let all: Vec<Expr> = flat.iter().chain(&m.forces).chain(energy_parts.iter()).chain(accelerations).chain(aerodynamics.unwrap_or_default()).chain(switching.unwrap_or_default()).cloned().collect();
     let (defs_h, all_h, hoisted) = crate::hoist::hoist_with(defs, &all);
     let (mass, rest) = all_h.split_at(12 * n);
     let (f, rest) = rest.split_at(n);
     let (parts, rest) = rest.split_at(3);
-    let (acc, aero) = rest.split_at(accelerations.len());
+    let (acc, rest) = rest.split_at(accelerations.len());
+    let (aero, switches) = rest.split_at(aerodynamics.map_or(0, <[Expr]>::len));
     let aerodynamics = aerodynamics.map(|_| LoweredFunction::build_with(&defs_h, aero));
+    let switching = switching.map(|_| LoweredFunction::build_with(&defs_h, switches));
     let mut step = LoweredFunction::build_with(&defs_h, mass);
     let forces = LoweredFunction::build_with(&defs_h, f);
     let energy = LoweredFunction::build_with(&defs_h, parts);
@@ -211,7 +217,7 @@ fn lower_recursive(m: &DerivedModel, defs: &[Expr], factors: &[[Expr; 12]], mass
     let mut lowered = Lowered {
         model: m.clone(),
         functions: Vec::new(),
-        recursive: Some(RecursivePrograms { forces, energy_parts: energy, accelerations, aerodynamics, articulated, mass_parent: mass_parent.to_vec() }),
+        recursive: Some(RecursivePrograms { forces, energy_parts: energy, accelerations, aerodynamics, switching, articulated, mass_parent: mass_parent.to_vec() }),
         constants,
         constants_new,
         step,
@@ -269,6 +275,9 @@ fn fingerprint(l: &Lowered) -> String {
         }
         if let Some(a) = &r.aerodynamics {
             program("aerodynamics_with", a);
+        }
+        if let Some(s) = &r.switching {
+            program("switching_with", s);
         }
     }
     if let Some(c) = &l.compound_offsets {

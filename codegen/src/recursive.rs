@@ -252,7 +252,7 @@ pub(crate) fn derive(desc: &Description) -> Result<DerivedModel, CodegenError> {
         time_dependent: false,
         mass_matrix: out.mass_matrix,
         forces: out.forces,
-        form: Form::Recursive { intermediates: out.intermediates, mass_factors: out.mass_factors, mass_parent: out.mass_parent, energy_parts: [out.kinetic, out.potential, out.kinetic_prescribed], accelerations: out.accelerations, aerodynamics: out.aerodynamics, labels: out.labels },
+        form: Form::Recursive { intermediates: out.intermediates, mass_factors: out.mass_factors, mass_parent: out.mass_parent, energy_parts: [out.kinetic, out.potential, out.kinetic_prescribed], accelerations: out.accelerations, aerodynamics: out.aerodynamics, switching: out.switching, labels: out.labels },
         compound: None,
         derivation_seconds: 0.0,
     };

@@ -185,6 +185,10 @@ struct AeroLoads {
     inflow_forces: Vec<(usize, Expr)>,
     /// The induced inflow `Omega R lambda_0` (m/s, down), zero without Pitt–Peters.
     induced: Expr,
+    /// The chordwise velocity `u_c` of every quadrature point whose load has a kink or a jump
+    /// where `u_c` changes sign (`|u_c|`, `sgn(u_c)`: the small-angle form and the section
+    /// moment), in section and point order: the model's switching functions.
+    switching: Vec<Expr>,
 }
 
 /// `EPS^2` as a fraction, `EPS = 1e-10` m/s: the full-angle form's `U = sqrt(u_c^2 + u_n^2 + EPS^2)`
@@ -247,6 +251,9 @@ pub struct Outputs {
     pub accelerations: Vec<Expr>,
     /// With sections: [`AERO_OUTPUTS`] values, the aerodynamic thrust first.
     pub aerodynamics: Option<Vec<Expr>>,
+    /// With sections: the switching functions, the chordwise velocity `u_c` (m/s) of each
+    /// quadrature point whose load is not smooth where `u_c` changes sign.
+    pub switching: Option<Vec<Expr>>,
     /// What the emitted code calls the intermediates.
     pub labels: crate::ir::Labels,
 }
@@ -607,7 +614,8 @@ pub fn recursive(local: &Local) -> Outputs {
         out.extend(loads.moments.iter().cloned());
         out
     });
-    Outputs { intermediates: g.defs, mass_matrix, mass_factors, mass_parent, forces, kinetic, potential, kinetic_prescribed, accelerations, aerodynamics, labels: g.labels }
+    let switching = local.aero.as_ref().map(|_| loads.switching.clone());
+    Outputs { intermediates: g.defs, mass_matrix, mass_factors, mass_parent, forces, kinetic, potential, kinetic_prescribed, accelerations, aerodynamics, switching, labels: g.labels }
 }
 
 /// The aerodynamic spatial force `(moment about the origin, force)` on each body with sections
@@ -626,7 +634,7 @@ pub fn recursive(local: &Local) -> Outputs {
 /// moment `C u_c |u_c|` (`C = rho c^2 c_m/2`) about the span axis, nose up.
 fn aerodynamic_forces(g: &mut Graph, local: &Local, rot: &[M3], origin: &[V3], vel: &[Sv]) -> AeroLoads {
     let mut out: Vec<Option<Sv>> = vec![None; local.joints.len()];
-    let Some(aero) = &local.aero else { return AeroLoads { forces: out, thrust: zero(), moments: [zero(), zero()], inflow_forces: Vec::new(), induced: zero() } };
+    let Some(aero) = &local.aero else { return AeroLoads { forces: out, thrust: zero(), moments: [zero(), zero()], inflow_forces: Vec::new(), induced: zero(), switching: Vec::new() } };
     let mut thrust = Vec::new();
     let call = |g: &mut Graph, c: Call, x: &Expr| g.bind(Expr::Call(c, Box::new(x.clone())));
     // Pitt–Peters: the disc's axes (the hub's) and the inflow states.
@@ -648,6 +656,7 @@ fn aerodynamic_forces(g: &mut Graph, local: &Local, rot: &[M3], origin: &[V3], v
         (z, dd, ss, origin[h].clone(), lambda)
     });
     let mut disc_thrust = Vec::new();
+    let mut switching = Vec::new();
     let mut disc_moments: [Vec<Expr>; 2] = [Vec::new(), Vec::new()];
     for s in &aero.sections {
         let k = s.body;
@@ -772,6 +781,9 @@ fn aerodynamic_forces(g: &mut Graph, local: &Local, rot: &[M3], origin: &[V3], v
             };
             let fnorm = g.bind(fnorm);
             let fl = g.bind(fl);
+            if aero.form == AeroForm::SmallAngle || !is_zero(&s.moment) {
+                switching.push(uc.clone());
+            }
             if !is_zero(&s.moment) {
                 // The section moment about the span axis, nose up, with the lift's sign rule.
                 let abs_uc = call(g, Call::Abs, &uc);
@@ -828,7 +840,7 @@ fn aerodynamic_forces(g: &mut Graph, local: &Local, rot: &[M3], origin: &[V3], v
     let [md, ms] = disc_moments;
     let (md, ms) = (g.add(md), g.add(ms));
     let moments = [g.bind(md), g.bind(ms)];
-    let Some(pp) = &aero.pitt_peters else { return AeroLoads { forces: out, thrust, moments, inflow_forces: Vec::new(), induced: zero() } };
+    let Some(pp) = &aero.pitt_peters else { return AeroLoads { forces: out, thrust, moments, inflow_forces: Vec::new(), induced: zero(), switching } };
     g.block("Pitt–Peters inflow: the states' equations".to_owned());
     let tz = g.add(disc_thrust);
     let tz = g.bind(tz);
@@ -893,7 +905,7 @@ fn aerodynamic_forces(g: &mut Graph, local: &Local, rot: &[M3], origin: &[V3], v
         inflow_forces.push((c, f));
     }
     let induced = g.mul2(&l0, &pp.tip_speed);
-    AeroLoads { forces: out, thrust, moments, inflow_forces, induced }
+    AeroLoads { forces: out, thrust, moments, inflow_forces, induced, switching }
 }
 
 /// `a b` in the graph (a helper for nested products in argument lists).

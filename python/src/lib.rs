@@ -387,7 +387,7 @@ fn _simulate<'py>(
         "model": case.model.info().name,
         "status": match &result.status { RunStatus::Complete => "complete".to_owned(), RunStatus::Partial(e) => format!("partial: {e}") },
         "samples_computed": sol.len(),
-        "stats": { "rhs_evals": sol.stats.rhs_evals, "steps": sol.stats.steps, "rejected": sol.stats.rejected },
+        "stats": { "rhs_evals": sol.stats.rhs_evals, "steps": sol.stats.steps, "rejected": sol.stats.rejected, "switches": sol.stats.switches },
         "modes": result.modes,
         "peaks_hz": result.analyses.iter().map(|a| serde_json::json!({ "coordinate": a.coordinate, "peaks": a.peaks.iter().map(|p| p.frequency_hz).collect::<Vec<_>>() })).collect::<Vec<_>>(),
         "dt": result.dt,

@@ -187,6 +187,16 @@ impl<'a, S: OdeSystem + ?Sized> Rhs<'a, S> {
         if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) { Err(IntegrationError::Cancelled { t }) } else { Ok(()) }
     }
 
+    /// The system's number of switching functions.
+    pub(crate) fn switching_count(&self) -> usize {
+        self.sys.switching_count()
+    }
+
+    /// Evaluates the switching functions `g(t, x)`.
+    pub(crate) fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) -> Result<(), IntegrationError> {
+        self.sys.switching(t, x, g).map_err(|error| IntegrationError::Rhs { t, state: x.to_vec(), error })
+    }
+
     /// Evaluates `dx = f(t, x)`.
     #[inline]
     pub(crate) fn eval(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), IntegrationError> {

@@ -16,6 +16,12 @@ use super::{IntegrationError, Integrator, OdeSystem, Options, Stats};
 /// Index of the FSAL stage (derivative at the accepted step end).
 const FSAL: usize = DOP853_STAGES;
 
+/// How far short of a switching function's crossing a cut step ends, and the longest Euler step
+/// across one, as fractions of the attempt's step: small enough that the Euler step's error
+/// `(gap h)^2 |x''|/2` is below rounding, large enough that no stage of the cut step, whose
+/// states are only approximations, lands on the far side.
+const CROSSING_GAP: f64 = 1e-9;
+
 /// Hairer's DOP853 (Dormand–Prince 8(5,3)) with its controller.
 ///
 /// Defaults ([`Integrator::default_options`] and Hairer's controller constants):
@@ -159,6 +165,15 @@ impl Stepper for Dop853Method {
             (None, None) => posneg * w.hinit(rhs, t, posneg, hmax, opts.rtol, &p.atol)?,
         };
 
+        // Switching functions (adaptive steps only): their values at `t`, and the step the
+        // controller chose before a step was cut at a crossing, to resume with after it.
+        let mut sw = Crossings::new(if fixed.is_some() { 0 } else { rhs.switching_count() });
+        if sw.count > 0 {
+            rhs.switching(t, &w.y, &mut sw.start)?;
+        }
+        let mut resume: Option<f64> = None;
+        let mut cut = false;
+
         let expo1 = 1.0 / 8.0 - self.beta * 0.2;
         let (facc1, facc2) = (1.0 / self.fac1, 1.0 / self.fac2);
         let mut facold = 1e-4f64;
@@ -193,13 +208,16 @@ impl Stepper for Dop853Method {
                     h = t_new - t;
                 }
                 None => {
-                    if (t + 1.01 * h - tf) * posneg > 0.0 {
+                    // A step cut at a crossing ends there unless that is (to rounding) `tf`.
+                    let reach = if cut { 1.0 } else { 1.01 };
+                    if (t + reach * h - tf) * posneg >= 0.0 {
                         h = tf - t;
                         last = true;
                     }
                     t_new = if last { tf } else { t + h };
                 }
             }
+            let this_cut = std::mem::take(&mut cut);
             attempts += 1;
 
             w.step(rhs, t, h)?;
@@ -220,6 +238,48 @@ impl Stepper for Dop853Method {
                 err = f64::INFINITY;
             }
 
+            // A switching function that changes sign inside the attempt: the step is cut to end
+            // just short of the first crossing, found on the attempt's dense output, so that no
+            // stage sees the far side; the next attempt, which starts within `gap` of the
+            // crossing, crosses it by an explicit Euler step of that length (exact to
+            // `O(gap^2)`), and goes on from the far side's derivative. A crossing within
+            // rounding of the attempt's end is left to the error control.
+            let mut fsal_done = false;
+            let mut dense_done = false;
+            if sw.count > 0 && finite {
+                rhs.switching(t_new, &w.y_new, &mut sw.end)?;
+                if sw.crosses() {
+                    rhs.eval(t_new, &w.y_new, &mut w.k[FSAL * n..(FSAL + 1) * n])?;
+                    fsal_done = true;
+                    if all_finite(w.stage(FSAL)) {
+                        w.prepare_dense(rhs, t, h)?;
+                        dense_done = true;
+                        let tol = 64.0 * f64::EPSILON * (t.abs() + h.abs());
+                        let gap = CROSSING_GAP * h.abs() + 2.0 * tol;
+                        let (near, far) = sw.locate(rhs, t, h, tol, &w.cont, &mut w.y_stage)?;
+                        if near * h.abs() <= gap {
+                            let dt = far * h + posneg * tol;
+                            if ((t + dt) - tf) * posneg < 0.0 {
+                                for i in 0..n {
+                                    w.y[i] += dt * w.k[i];
+                                }
+                                t += dt;
+                                rhs.eval(t, &w.y, &mut w.k[..n])?;
+                                rhs.switching(t, &w.y, &mut sw.start)?;
+                                stats.switches += 1;
+                                continue;
+                            }
+                        } else if (1.0 - far) * h.abs() > tol {
+                            stats.rejected += 1;
+                            resume.get_or_insert(h);
+                            h = near * h - posneg * 0.5 * CROSSING_GAP * h.abs();
+                            cut = true;
+                            continue;
+                        }
+                    }
+                }
+            }
+
             let fac11 = err.powf(expo1);
             let fac = (fac11 / facold.powf(self.beta) / self.safety)
                 .min(facc1)
@@ -228,7 +288,9 @@ impl Stepper for Dop853Method {
 
             if err <= 1.0 {
                 facold = err.max(1e-4);
-                rhs.eval(t_new, &w.y_new, &mut w.k[FSAL * n..(FSAL + 1) * n])?;
+                if !fsal_done {
+                    rhs.eval(t_new, &w.y_new, &mut w.k[FSAL * n..(FSAL + 1) * n])?;
+                }
                 if !all_finite(w.stage(FSAL)) {
                     return Err(IntegrationError::NonFiniteState {
                         t: t_new,
@@ -236,7 +298,10 @@ impl Stepper for Dop853Method {
                     });
                 }
                 stats.steps += 1;
-                if sink.wants_interior(t_new) {
+                if sw.count > 0 {
+                    std::mem::swap(&mut sw.start, &mut sw.end);
+                }
+                if !dense_done && sink.wants_interior(t_new) {
                     w.prepare_dense(rhs, t, h)?;
                 }
                 let cont = &w.cont;
@@ -245,6 +310,10 @@ impl Stepper for Dop853Method {
                 })?;
                 if last {
                     return Ok(());
+                }
+                // Past a crossing, at least the step the controller chose before the cut.
+                if let (true, Some(before)) = (this_cut, resume.take()) {
+                    h_new = posneg * h_new.abs().max(before.abs());
                 }
                 if h_new.abs() > hmax {
                     h_new = posneg * hmax;
@@ -265,6 +334,95 @@ impl Stepper for Dop853Method {
     }
 }
 
+
+/// The switching functions of one integration ([`OdeSystem::switching`]): their values at the
+/// step's start and at the attempt's end, and the bracket of the root search.
+struct Crossings {
+    count: usize,
+    /// At the start of the step.
+    start: Vec<f64>,
+    /// At the end of the attempt.
+    end: Vec<f64>,
+    /// The bracket's near end (no crossing since the start) and far end, and a trial point.
+    near: Vec<f64>,
+    far: Vec<f64>,
+    trial: Vec<f64>,
+}
+
+/// The side of a switching function: `g > 0` against `g <= 0`.
+fn side(g: f64) -> bool {
+    g > 0.0
+}
+
+impl Crossings {
+    fn new(count: usize) -> Self {
+        let v = || vec![0.0; count];
+        Self { count, start: v(), end: v(), near: v(), far: v(), trial: v() }
+    }
+
+    /// Whether a function changes side between the start and the attempt's end.
+    fn crosses(&self) -> bool {
+        self.start.iter().zip(&self.end).any(|(&a, &b)| side(a) != side(b))
+    }
+
+    /// Where in the attempt `t -> t + h` (as fractions of `h`) its first crossing is: by the
+    /// Illinois variant of regula falsi on the dense output (`cont`), the earliest of the
+    /// crossing functions' secant estimates each iteration, until the bracket is narrower than
+    /// `tol` (time units): the bracket `(near, far)`, no function changed side at `near`, one
+    /// has at `far`.
+    fn locate<S: OdeSystem + ?Sized>(&mut self, rhs: &mut Rhs<'_, S>, t: f64, h: f64, tol: f64, cont: &[f64], scratch: &mut [f64]) -> Result<(f64, f64), IntegrationError> {
+        let (mut a, mut b) = (0.0f64, 1.0f64);
+        self.near.copy_from_slice(&self.start);
+        self.far.copy_from_slice(&self.end);
+        // Illinois: the weight of the end kept twice in a row is halved in the secant.
+        let (mut w_near, mut w_far) = (1.0f64, 1.0f64);
+        let mut kept_near = 0u32;
+        let mut kept_far = 0u32;
+        for _ in 0..200 {
+            if (b - a) * h.abs() <= tol {
+                break;
+            }
+            let mut s = b;
+            for (&ga, &gb) in self.near.iter().zip(&self.far) {
+                if side(ga) != side(gb) {
+                    let (ga, gb) = (w_near * ga, w_far * gb);
+                    let est = a + (b - a) * ga / (ga - gb);
+                    if est.is_finite() {
+                        s = s.min(est);
+                    }
+                }
+            }
+            // Inside the bracket, and not within rounding of either end.
+            let margin = 0.25 * tol / h.abs();
+            if !(s > a + margin && s < b - margin) {
+                s = 0.5 * (a + b);
+            }
+            dop853_interpolate(s, cont, scratch);
+            rhs.switching(t + s * h, scratch, &mut self.trial)?;
+            let crossed = self.near.iter().zip(&self.trial).any(|(&ga, &gs)| side(ga) != side(gs));
+            if crossed {
+                b = s;
+                std::mem::swap(&mut self.far, &mut self.trial);
+                kept_near += 1;
+                kept_far = 0;
+                w_far = 1.0;
+                if kept_near >= 2 {
+                    w_near *= 0.5;
+                }
+            } else {
+                a = s;
+                std::mem::swap(&mut self.near, &mut self.trial);
+                kept_far += 1;
+                kept_near = 0;
+                w_near = 1.0;
+                if kept_far >= 2 {
+                    w_far *= 0.5;
+                }
+            }
+        }
+        Ok((a, b))
+    }
+}
 
 /// Stage buffers of one integration, allocated once.
 struct Work {
@@ -505,6 +663,86 @@ mod tests {
             }
         );
         assert_eq!(sol.len(), 1 + 2 * s.steps);
+    }
+
+    /// `x'' = -sgn(x)` from `x = 1` at rest: parabolas joined where `x` changes sign (a jump of
+    /// the acceleration), period `4 sqrt 2`, `x = 0` at `sqrt 2` and `3 sqrt 2` with `|x'| = sqrt 2`.
+    fn bang_bang(switching: bool) -> impl OdeSystem {
+        let f = FnSystem::new(2, |_t, y: &[f64], dy: &mut [f64]| -> Result<(), RhsError> {
+            dy[0] = y[1];
+            dy[1] = -y[0].signum() * f64::from(u8::from(y[0] != 0.0));
+            Ok(())
+        });
+        crate::ode::Switched::new(f, usize::from(switching), |_t, y: &[f64], g: &mut [f64]| {
+            g[0] = y[0];
+            Ok(())
+        })
+    }
+
+    #[test]
+    fn steps_end_at_the_crossings_of_the_switching_functions() {
+        let period = 4.0 * std::f64::consts::SQRT_2;
+        let tspan: Vec<f64> = (0..=8).map(|k| period * k as f64 / 8.0).collect();
+        let solve = |switching: bool| Dop853::new().rtol(1e-12).atol(1e-14).solve(&bang_bang(switching), &tspan, &[1.0, 0.0]).unwrap();
+        // The exact solution at the output times: eighths of the period.
+        let exact = |t: f64| -> [f64; 2] {
+            let r = std::f64::consts::SQRT_2;
+            let tau = t.rem_euclid(period);
+            if tau <= r {
+                [1.0 - tau * tau / 2.0, -tau]
+            } else if tau <= 3.0 * r {
+                let s = tau - 2.0 * r;
+                [-1.0 + s * s / 2.0, s]
+            } else {
+                let s = tau - 4.0 * r;
+                [1.0 - s * s / 2.0, -s]
+            }
+        };
+        let worst = |sol: &crate::ode::Solution| sol.iter().map(|(t, y)| {
+            let e = exact(t);
+            (y[0] - e[0]).abs().max((y[1] - e[1]).abs())
+        }).fold(0.0f64, f64::max);
+        let with = solve(true);
+        let without = solve(false);
+        println!("with switching: {} (error {:e}); without: {} (error {:e})", with.stats, worst(&with), without.stats, worst(&without));
+        // Both crossings found, each costing the attempt that stepped across.
+        assert_eq!(with.stats.switches, 2, "{}", with.stats);
+        assert!(worst(&with) < 1e-12, "error {:e} with switching", worst(&with));
+        // Without, the error control forces its way through each jump by many rejected attempts
+        // and ends less accurate.
+        assert!(without.stats.rejected > 5 * with.stats.rejected.max(1), "{} against {}", without.stats, with.stats);
+        assert!(worst(&without) > 10.0 * worst(&with), "{:e} against {:e}", worst(&without), worst(&with));
+        // Backwards from the end of the period, the same crossings and the start again.
+        let back = Dop853::new().rtol(1e-12).atol(1e-14).solve(&bang_bang(true), &[period, 0.0], &[1.0, 0.0]).unwrap();
+        assert_eq!(back.stats.switches, 2);
+        let y0 = back.last_state().unwrap();
+        assert!((y0[0] - 1.0).abs() < 1e-12 && y0[1].abs() < 1e-12, "{y0:?}");
+    }
+
+    #[test]
+    fn a_kink_in_time_is_stepped_to() {
+        // y' = |cos t|: kinks at pi/2 and 3 pi/2, y(2 pi) = 4.
+        let f = FnSystem::new(1, |t: f64, _y: &[f64], dy: &mut [f64]| -> Result<(), RhsError> {
+            dy[0] = t.cos().abs();
+            Ok(())
+        });
+        let sys = crate::ode::Switched::new(f, 1, |t: f64, _y: &[f64], g: &mut [f64]| {
+            g[0] = t.cos();
+            Ok(())
+        });
+        let tau = 2.0 * std::f64::consts::PI;
+        let sol = Dop853::new().rtol(1e-13).atol(1e-14).solve(&sys, &[0.0, tau], &[0.0]).unwrap();
+        assert_eq!(sol.stats.switches, 2);
+        assert!((sol.last_state().unwrap()[0] - 4.0).abs() < 1e-13, "{}", sol.last_state().unwrap()[0]);
+        let plain = Dop853::new().rtol(1e-13).atol(1e-14).solve(&f_abs_cos(), &[0.0, tau], &[0.0]).unwrap();
+        assert!(plain.stats.rejected > sol.stats.rejected, "{} against {}", plain.stats, sol.stats);
+    }
+
+    fn f_abs_cos() -> impl OdeSystem {
+        FnSystem::new(1, |t: f64, _y: &[f64], dy: &mut [f64]| -> Result<(), RhsError> {
+            dy[0] = t.cos().abs();
+            Ok(())
+        })
     }
 
     #[test]

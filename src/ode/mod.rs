@@ -87,6 +87,23 @@ pub trait OdeSystem {
     /// `x` and `dx` both have length [`dim`](OdeSystem::dim); every entry
     /// of `dx` must be written.
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RhsError>;
+
+    /// Number of switching functions ([`OdeSystem::switching`]); 0 (the default) for a smooth
+    /// right side.
+    fn switching_count(&self) -> usize {
+        0
+    }
+
+    /// Writes the switching functions `g_k(t, x)` into `g` ([`switching_count`](OdeSystem::switching_count)
+    /// values). Where one changes sign `f` has a kink or a jump; [`Dop853`] ends a step at
+    /// each such crossing (a step just past it) instead of stepping across, where the error
+    /// estimate would force it through many rejected attempts and the order of the method is
+    /// lost. The crossings are found by the sign of `g` at the ends of each step attempt
+    /// (`g > 0` against `g <= 0`): two crossings of one function inside one step go unseen.
+    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) -> Result<(), RhsError> {
+        let _ = (t, x, g);
+        Ok(())
+    }
 }
 
 impl<S: OdeSystem + ?Sized> OdeSystem for &S {
@@ -95,6 +112,55 @@ impl<S: OdeSystem + ?Sized> OdeSystem for &S {
     }
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RhsError> {
         (**self).rhs(t, x, dx)
+    }
+    fn switching_count(&self) -> usize {
+        (**self).switching_count()
+    }
+    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) -> Result<(), RhsError> {
+        (**self).switching(t, x, g)
+    }
+}
+
+/// A system with switching functions: the right side of `system` and `count` switching
+/// functions `g(t, x, out)` ([`OdeSystem::switching`]).
+#[derive(Clone)]
+pub struct Switched<S, G> {
+    system: S,
+    count: usize,
+    g: G,
+}
+
+impl<S: OdeSystem, G> Switched<S, G>
+where
+    G: Fn(f64, &[f64], &mut [f64]) -> Result<(), RhsError>,
+{
+    /// `system` with the `count` switching functions written by `g`.
+    pub fn new(system: S, count: usize, g: G) -> Self {
+        Self { system, count, g }
+    }
+}
+
+impl<S: OdeSystem, G> OdeSystem for Switched<S, G>
+where
+    G: Fn(f64, &[f64], &mut [f64]) -> Result<(), RhsError>,
+{
+    fn dim(&self) -> usize {
+        self.system.dim()
+    }
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RhsError> {
+        self.system.rhs(t, x, dx)
+    }
+    fn switching_count(&self) -> usize {
+        self.count
+    }
+    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) -> Result<(), RhsError> {
+        (self.g)(t, x, g)
+    }
+}
+
+impl<S: fmt::Debug, G> fmt::Debug for Switched<S, G> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Switched").field("system", &self.system).field("count", &self.count).finish_non_exhaustive()
     }
 }
 
@@ -160,6 +226,10 @@ pub struct Stats {
     /// Calls of [`OdeSystem::rhs`], including the one at `t0`, step-size
     /// selection and dense-output stages.
     pub rhs_evals: usize,
+    /// Steps ended at a sign change of a switching function ([`OdeSystem::switching`]);
+    /// each also counts one rejected attempt (the attempt that stepped across).
+    #[serde(default)]
+    pub switches: usize,
 }
 
 impl fmt::Display for Stats {
@@ -168,7 +238,11 @@ impl fmt::Display for Stats {
             f,
             "{} accepted steps, {} rejected, {} rhs evaluations",
             self.steps, self.rejected, self.rhs_evals
-        )
+        )?;
+        if self.switches > 0 {
+            write!(f, ", {} switching crossings", self.switches)?;
+        }
+        Ok(())
     }
 }
 
@@ -416,6 +490,7 @@ mod tests {
             steps: 3,
             rejected: 1,
             rhs_evals: 25,
+            switches: 0,
         };
         assert_eq!(
             s.to_string(),

@@ -40,6 +40,7 @@ use rayon::prelude::*;
 use super::mbc::{MbcCoordinate, Transform};
 use super::rotor_modes::{name_modes, plain_coordinates, RotorMode};
 use super::orbit::{spectral_radius, state_jacobian, state_rate};
+use crate::ode::Switched;
 use super::steady::{Periodic, PeriodicError, Steady};
 use crate::ode::{Dop853, FnSystem, RhsError};
 
@@ -169,6 +170,16 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
                     *d = (0..dim).map(|j| a[(i, j)] * xc[j]).sum();
                 }
             }
+            Ok(())
+        });
+        // About an orbit, the steps end at the crossings of the model's switching functions of
+        // the orbit's state (reverse flow): `A(t)` jumps there and `Phi` has a kink. Where the
+        // forces themselves jump (the small-angle lift's `sgn(u_c)` in-plane term, on a blade
+        // whose lag or pitch it drives) `Phi` would also need the saltation matrix of the
+        // crossing, which is not applied.
+        let n_switch = if lead > 0 { p.model.switching_count() } else { 0 };
+        let system = Switched::new(system, n_switch, |t: f64, y: &[f64], g: &mut [f64]| {
+            p.model.switching(t, &y[..n], &y[n..2 * n], g);
             Ok(())
         });
         let mut x0 = orbit.clone().unwrap_or_default();

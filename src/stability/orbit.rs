@@ -29,7 +29,7 @@ use blade_core::Model;
 use nalgebra::{DMatrix, DVector};
 
 use crate::modal::{equilibrium, NewtonOptions};
-use crate::ode::{Dop853, FnSystem, RhsError};
+use crate::ode::{Dop853, FnSystem, OdeSystem, RhsError, Switched};
 
 /// Relative step of the central difference of the mass matrix in [`state_jacobian`].
 pub const MASS_STEP: f64 = 6e-6;
@@ -193,6 +193,24 @@ pub fn state_jacobian(model: &dyn Model, t: f64, x: &[f64]) -> Result<DMatrix<f6
     Ok(out)
 }
 
+/// `system`, whose state leads with the model's `[q, q']`, with the model's switching functions
+/// of that state ([`Model::switching`]: the sections' chordwise velocities, whose sign changes
+/// are the kinks of reverse flow), so that the integrator ends its steps at their crossings.
+pub fn with_switching<'a, S: OdeSystem>(model: &'a dyn Model, system: S) -> Switched<S, StateSwitching<'a>> {
+    let n = model.info().dof();
+    Switched::new(
+        system,
+        model.switching_count(),
+        Box::new(move |t: f64, x: &[f64], g: &mut [f64]| {
+            model.switching(t, &x[..n], &x[n..2 * n], g);
+            Ok(())
+        }),
+    )
+}
+
+/// The switching functions of a model's state `[q, q', ...]` ([`with_switching`]).
+pub type StateSwitching<'a> = Box<dyn Fn(f64, &[f64], &mut [f64]) -> Result<(), RhsError> + 'a>;
+
 /// An estimate of the largest `|lambda|` of `a` (the fastest mode, rad/s) by 40 steps of the
 /// power iteration from a fixed start: within a small factor, which is all the bound on the
 /// period needs, and `O(n^2)` where the eigenvalues would be `O(n^3)`.
@@ -230,6 +248,7 @@ pub fn integrate_with_variations(model: &dyn Model, x0: &[f64], tspan: &[f64], o
         }
         Ok(())
     });
+    let system = with_switching(model, system);
     let mut y0 = x0.to_vec();
     y0.extend((0..dim * dim).map(|k| if k % (dim + 1) == 0 { 1.0 } else { 0.0 }));
     let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, tspan, &y0).map_err(|f| OrbitError::Integration(f.to_string()))?;
@@ -388,7 +407,7 @@ pub fn sample(model: &dyn Model, orbit: &Orbit, samples: usize, options: &Shooti
     let n = model.info().dof();
     let period = orbit.period();
     let tspan: Vec<f64> = (0..=samples).map(|s| period * s as f64 / samples as f64).collect();
-    let system = FnSystem::new(2 * n, |t: f64, x: &[f64], dx: &mut [f64]| state_rate(model, t, x, dx));
+    let system = with_switching(model, FnSystem::new(2 * n, |t: f64, x: &[f64], dx: &mut [f64]| state_rate(model, t, x, dx)));
     let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, &tspan, &orbit.x0).map_err(|f| OrbitError::Integration(f.to_string()))?;
     Ok(sol.iter().take(samples).map(|(t, x)| (t, x.to_vec())).collect())
 }
@@ -399,7 +418,7 @@ pub fn sample(model: &dyn Model, orbit: &Orbit, samples: usize, options: &Shooti
 /// [`OrbitError::Integration`].
 pub fn flow(model: &dyn Model, x0: &[f64], omega: f64, options: &ShootingOptions) -> Result<Vec<f64>, OrbitError> {
     let n = model.info().dof();
-    let system = FnSystem::new(2 * n, |t: f64, x: &[f64], dx: &mut [f64]| state_rate(model, t, x, dx));
+    let system = with_switching(model, FnSystem::new(2 * n, |t: f64, x: &[f64], dx: &mut [f64]| state_rate(model, t, x, dx)));
     let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, &[0.0, 2.0 * std::f64::consts::PI / omega], x0).map_err(|f| OrbitError::Integration(f.to_string()))?;
     sol.iter().last().map(|(_, x)| x.to_vec()).ok_or_else(|| OrbitError::Integration("no output".into()))
 }

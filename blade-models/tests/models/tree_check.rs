@@ -515,6 +515,28 @@ fn aero_forces<D: DualNum<f64> + Copy, const N: usize>(tr: &Tree, t: D, q: &[D; 
     out
 }
 
+/// The chordwise velocity `u_c` of every quadrature point, sections then points in order: what
+/// the generated switching functions must equal (the loads of the small-angle form have their
+/// kinks and jumps where it changes sign).
+fn aero_switching<const N: usize>(tr: &Tree, t: f64, q: &[f64; N], qd: &[f64; N]) -> Vec<f64> {
+    let mut out = Vec::new();
+    let Some(aero) = &tr.aero else { return out };
+    let qg: [G<f64, N>; N] = std::array::from_fn(|i| seeded(q[i], i));
+    let (rot, origin) = kinematics(tr, lift::<f64, N>(t), &qg, &qd.map(lift::<f64, N>));
+    let air = [0.0, -aero.forward, -aero.inflow];
+    for s in &aero.sections {
+        let k = s.body;
+        let l = apply(&rot[k], s.leading);
+        for (x, _) in blade_schema::aero::gauss_legendre(s.points) {
+            let r = s.from + (s.to - s.from) * (x + 1.0) / 2.0;
+            let along = apply(&rot[k], s.span.map(|c| c * r));
+            let pos: [Dual<G<f64, N>, f64>; 3] = std::array::from_fn(|c| origin[k][c] + along[c] + l[c] * s.ac);
+            out.push(-(0..3).map(|c| (air[c] - pos[c].eps.re) * l[c].re.re).sum::<f64>());
+        }
+    }
+    out
+}
+
 type G<D, const N: usize> = DualVec<D, f64, Const<N>>;
 
 fn seeded<D: DualNum<f64> + Copy, const N: usize>(x: D, i: usize) -> G<D, N> {
@@ -598,6 +620,7 @@ fn tree_check<const N: usize>(name: &str, cases: usize) {
     let mut model = find(name).unwrap();
     assert_eq!(model.info().dof(), N);
     let mut worst = [0.0f64; 4];
+    let mut worst_switching = 0.0f64;
     for _ in 0..cases {
         randomise(model.as_mut(), &mut rng);
         let tr = tree_of(name, model.as_ref());
@@ -625,12 +648,20 @@ fn tree_check<const N: usize>(name: &str, cases: usize) {
         let h = (0..N).map(|i| qd[i] * pd[i].re).sum::<f64>() - (k - v);
         let f_scale = f_ref.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let errs = [rel_err(&m, &m_ref, 0.0), rel_err(&f, &f_ref, 0.0), rel_err(&jv, &jv_ref, f_scale), rel_err(&[e.kinetic, e.potential, e.jacobi], &[k, v, h], 0.0)];
+        // The switching functions: every point's chordwise velocity (the small-angle form).
+        let g_ref = aero_switching(&tr, t, &q, &qd);
+        assert_eq!(model.switching_count(), g_ref.len(), "{name}: one switching function per quadrature point");
+        let mut g = vec![0.0; g_ref.len()];
+        model.switching(t, &q, &qd, &mut g);
+        let g_err = rel_err(&g, &g_ref, 0.0);
+        assert!(g_err < TOL, "{name}: the switching functions differ from the sections' u_c by {g_err:e}");
+        worst_switching = worst_switching.max(g_err);
         for (w, (err, what)) in worst.iter_mut().zip(errs.iter().zip(["M", "F", "dF/dq v + dF/dq' v'", "energies (T, V, h)"])) {
             *w = w.max(*err);
             assert!(*err < TOL, "{name}: {what} differs from the AD reference by {err:e} at t = {t}, q = {q:?}, q' = {qd:?}");
         }
     }
-    println!("{name}: worst relative errors vs AD (M, F, J v, energies) {worst:?}");
+    println!("{name}: worst relative errors vs AD (M, F, J v, energies) {worst:?}, switching functions {worst_switching:e}");
 }
 
 /// The nested dual numbers of the larger trees are big stack values: run on a thread with room.

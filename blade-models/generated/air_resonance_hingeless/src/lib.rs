@@ -257,7 +257,7 @@ pub static INFO: ModelInfo = ModelInfo {
         inflow: None,
         inflow_states: Some([8, 9, 10]),
     },
-    fingerprint: "fnv1a64:f83a8daabaf2db6d",
+    fingerprint: "fnv1a64:aca6299f47d3171e",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -4684,6 +4684,310 @@ pub fn aerodynamics_with(
         x5 * x62 + x6 * x63 + x65 * x122 + x66 * x123 + x125 * x182 + x126 * x183,
         o_flap_frame_1_y * x62 + r_blade_1_yx * x63 + o_flap_frame_2_y * x122
             + r_blade_2_yx * x123 + o_flap_frame_3_y * x182 + r_blade_3_yx * x183,
+    ]
+}
+/// The number of switching functions ([`switching_with`]).
+pub const SWITCHES: usize = 24usize;
+/// The switching functions: the chordwise velocity `u_c` (m/s) of every quadrature point
+/// whose load has a kink or a jump where `u_c` changes sign (reverse flow), in section and
+/// point order. The integrators end a step where one changes sign.
+#[allow(non_snake_case, clippy::all)]
+pub fn switching_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> [f64; 24usize] {
+    let p = &constants_.params;
+    let Params { e_h, Omega, h, .. } = *p;
+    let theta_b = q[1];
+    let beta_1 = q[2];
+    let zeta_1 = q[3];
+    let beta_2 = q[4];
+    let zeta_2 = q[5];
+    let beta_3 = q[6];
+    let zeta_3 = q[7];
+    let inflow_0 = q[8];
+    let inflow_c = q[9];
+    let inflow_s = q[10];
+    let phi_b_dot = qd[0];
+    let theta_b_dot = qd[1];
+    let beta_1_dot = qd[2];
+    let zeta_1_dot = qd[3];
+    let beta_2_dot = qd[4];
+    let zeta_2_dot = qd[5];
+    let beta_3_dot = qd[6];
+    let zeta_3_dot = qd[7];
+    let inflow_0_dot = qd[8];
+    let inflow_c_dot = qd[9];
+    let inflow_s_dot = qd[10];
+    let k0 = constants_.k0;
+    let k1 = constants_.k1;
+    let k2 = constants_.k2;
+    let k3 = constants_.k3;
+    let k4 = constants_.k4;
+    let k10 = constants_.k10;
+    let k13 = constants_.k13;
+    let k16 = constants_.k16;
+    let k19 = constants_.k19;
+    let k20 = constants_.k20;
+    let k21 = constants_.k21;
+    let k22 = constants_.k22;
+    let (sin_theta_b, cos_theta_b) = theta_b.sin_cos();
+    // gimbal_pitch -> body: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_body_zx = -(sin_theta_b);
+    // mast -> hub: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_hub_x = sin_theta_b * h;
+    let o_hub_z = cos_theta_b * h;
+    let x1 = t * Omega;
+    let (sin_x9, cos_x9) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xx = cos_theta_b * cos_x9;
+    let r_azimuth_1_xy = -(cos_theta_b * sin_x9);
+    let r_azimuth_1_zx = r_body_zx * cos_x9;
+    let r_azimuth_1_zy = -(r_body_zx * sin_x9);
+    let omega_azimuth_1_z = cos_theta_b * Omega;
+    let v_azimuth_1_y = Omega * (sin_theta_b * o_hub_z - cos_theta_b * o_hub_x);
+    let omega_azimuth_1_x = sin_theta_b * Omega + phi_b_dot;
+    let x2 = 0.0000000000000001
+        * (20943951023931950.0 + 10000000000000000.0 * t * Omega);
+    let (sin_x28, cos_x28) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xx = cos_theta_b * cos_x28;
+    let r_azimuth_2_xy = -(cos_theta_b * sin_x28);
+    let r_azimuth_2_zx = r_body_zx * cos_x28;
+    let r_azimuth_2_zy = -(r_body_zx * sin_x28);
+    let x3 = 0.0000000000000005 * (8377580409572781.0 + 2000000000000000.0 * t * Omega);
+    let (sin_x38, cos_x38) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xx = cos_theta_b * cos_x38;
+    let r_azimuth_3_xy = -(cos_theta_b * sin_x38);
+    let r_azimuth_3_zx = r_body_zx * cos_x38;
+    let r_azimuth_3_zy = -(r_body_zx * sin_x38);
+    let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
+    // flap_flexure_1 -> flap_frame_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_1_xx = r_azimuth_1_xx * cos_beta_1 + sin_theta_b * sin_beta_1;
+    let r_flap_frame_1_xz = sin_theta_b * cos_beta_1 - r_azimuth_1_xx * sin_beta_1;
+    let r_flap_frame_1_yx = sin_x9 * cos_beta_1;
+    let r_flap_frame_1_yz = -(sin_x9 * sin_beta_1);
+    let r_flap_frame_1_zx = r_azimuth_1_zx * cos_beta_1 + cos_theta_b * sin_beta_1;
+    let r_flap_frame_1_zz = cos_theta_b * cos_beta_1 - r_azimuth_1_zx * sin_beta_1;
+    let o_flap_frame_1_y = sin_x9 * e_h;
+    let o_flap_frame_1_x = o_hub_x + r_azimuth_1_xx * e_h;
+    let o_flap_frame_1_z = o_hub_z + r_azimuth_1_zx * e_h;
+    let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
+    // flap_flexure_2 -> flap_frame_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_2_xx = r_azimuth_2_xx * cos_beta_2 + sin_theta_b * sin_beta_2;
+    let r_flap_frame_2_xz = sin_theta_b * cos_beta_2 - r_azimuth_2_xx * sin_beta_2;
+    let r_flap_frame_2_yx = sin_x28 * cos_beta_2;
+    let r_flap_frame_2_yz = -(sin_x28 * sin_beta_2);
+    let r_flap_frame_2_zx = r_azimuth_2_zx * cos_beta_2 + cos_theta_b * sin_beta_2;
+    let r_flap_frame_2_zz = cos_theta_b * cos_beta_2 - r_azimuth_2_zx * sin_beta_2;
+    let o_flap_frame_2_y = sin_x28 * e_h;
+    let o_flap_frame_2_x = o_hub_x + r_azimuth_2_xx * e_h;
+    let o_flap_frame_2_z = o_hub_z + r_azimuth_2_zx * e_h;
+    let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
+    // flap_flexure_3 -> flap_frame_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_3_xx = r_azimuth_3_xx * cos_beta_3 + sin_theta_b * sin_beta_3;
+    let r_flap_frame_3_xz = sin_theta_b * cos_beta_3 - r_azimuth_3_xx * sin_beta_3;
+    let r_flap_frame_3_yx = sin_x38 * cos_beta_3;
+    let r_flap_frame_3_yz = -(sin_x38 * sin_beta_3);
+    let r_flap_frame_3_zx = r_azimuth_3_zx * cos_beta_3 + cos_theta_b * sin_beta_3;
+    let r_flap_frame_3_zz = cos_theta_b * cos_beta_3 - r_azimuth_3_zx * sin_beta_3;
+    let o_flap_frame_3_y = sin_x38 * e_h;
+    let o_flap_frame_3_x = o_hub_x + r_azimuth_3_xx * e_h;
+    let o_flap_frame_3_z = o_hub_z + r_azimuth_3_zx * e_h;
+    let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
+    // lag_flexure_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xx = r_flap_frame_1_xx * cos_zeta_1 + r_azimuth_1_xy * sin_zeta_1;
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - r_flap_frame_1_xx * sin_zeta_1;
+    let r_blade_1_yx = r_flap_frame_1_yx * cos_zeta_1 + cos_x9 * sin_zeta_1;
+    let r_blade_1_yy = cos_x9 * cos_zeta_1 - r_flap_frame_1_yx * sin_zeta_1;
+    let r_blade_1_zx = r_flap_frame_1_zx * cos_zeta_1 + r_azimuth_1_zy * sin_zeta_1;
+    let r_blade_1_zy = r_azimuth_1_zy * cos_zeta_1 - r_flap_frame_1_zx * sin_zeta_1;
+    let omega_blade_1_x = omega_azimuth_1_x + (-(r_azimuth_1_xy * beta_1_dot))
+        + r_flap_frame_1_xz * zeta_1_dot;
+    let omega_blade_1_y = (-(cos_x9 * beta_1_dot)) + theta_b_dot
+        + r_flap_frame_1_yz * zeta_1_dot;
+    let omega_blade_1_z = omega_azimuth_1_z + (-(r_azimuth_1_zy * beta_1_dot))
+        + r_flap_frame_1_zz * zeta_1_dot;
+    let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
+    // lag_flexure_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xx = r_flap_frame_2_xx * cos_zeta_2 + r_azimuth_2_xy * sin_zeta_2;
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - r_flap_frame_2_xx * sin_zeta_2;
+    let r_blade_2_yx = r_flap_frame_2_yx * cos_zeta_2 + cos_x28 * sin_zeta_2;
+    let r_blade_2_yy = cos_x28 * cos_zeta_2 - r_flap_frame_2_yx * sin_zeta_2;
+    let r_blade_2_zx = r_flap_frame_2_zx * cos_zeta_2 + r_azimuth_2_zy * sin_zeta_2;
+    let r_blade_2_zy = r_azimuth_2_zy * cos_zeta_2 - r_flap_frame_2_zx * sin_zeta_2;
+    let omega_blade_2_x = omega_azimuth_1_x + (-(r_azimuth_2_xy * beta_2_dot))
+        + r_flap_frame_2_xz * zeta_2_dot;
+    let omega_blade_2_y = theta_b_dot + (-(cos_x28 * beta_2_dot))
+        + r_flap_frame_2_yz * zeta_2_dot;
+    let omega_blade_2_z = omega_azimuth_1_z + (-(r_azimuth_2_zy * beta_2_dot))
+        + r_flap_frame_2_zz * zeta_2_dot;
+    let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
+    // lag_flexure_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xx = r_flap_frame_3_xx * cos_zeta_3 + r_azimuth_3_xy * sin_zeta_3;
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - r_flap_frame_3_xx * sin_zeta_3;
+    let r_blade_3_yx = r_flap_frame_3_yx * cos_zeta_3 + cos_x38 * sin_zeta_3;
+    let r_blade_3_yy = cos_x38 * cos_zeta_3 - r_flap_frame_3_yx * sin_zeta_3;
+    let r_blade_3_zx = r_flap_frame_3_zx * cos_zeta_3 + r_azimuth_3_zy * sin_zeta_3;
+    let r_blade_3_zy = r_azimuth_3_zy * cos_zeta_3 - r_flap_frame_3_zx * sin_zeta_3;
+    let omega_blade_3_x = omega_azimuth_1_x + (-(r_azimuth_3_xy * beta_3_dot))
+        + r_flap_frame_3_xz * zeta_3_dot;
+    let omega_blade_3_y = theta_b_dot + (-(cos_x38 * beta_3_dot))
+        + r_flap_frame_3_yz * zeta_3_dot;
+    let omega_blade_3_z = omega_azimuth_1_z + (-(r_azimuth_3_zy * beta_3_dot))
+        + r_flap_frame_3_zz * zeta_3_dot;
+    // Pitt–Peters inflow: the disc's axes and the inflow states
+    let lambda_0 = 0.5 * (2.0 * inflow_0 + inflow_0_dot * k0);
+    let lambda_c = 0.5 * (2.0 * inflow_c + k0 * inflow_c_dot);
+    let lambda_s = 0.5 * (2.0 * inflow_s + k0 * inflow_s_dot);
+    // blade_1: aerodynamic section
+    let x4 = k2
+        * (lambda_0
+            + k1
+                * (lambda_c
+                    * (cos_theta_b * (o_flap_frame_1_x - o_hub_x)
+                        + r_body_zx * (o_flap_frame_1_z - o_hub_z))
+                    + o_flap_frame_1_y * lambda_s));
+    let x5 = r_blade_1_xy
+        * (-(((cos_x9 * o_flap_frame_1_z - r_azimuth_1_zy * o_flap_frame_1_y)
+            * beta_1_dot
+            + (r_flap_frame_1_zz * o_flap_frame_1_y
+                - r_flap_frame_1_yz * o_flap_frame_1_z) * zeta_1_dot
+            + o_flap_frame_1_z * omega_blade_1_y - o_flap_frame_1_y * omega_blade_1_z
+            + sin_theta_b * x4)))
+        + r_blade_1_zy
+            * (-(((r_azimuth_1_xy * o_flap_frame_1_y - cos_x9 * o_flap_frame_1_x)
+                * beta_1_dot
+                + (r_flap_frame_1_yz * o_flap_frame_1_x
+                    - r_flap_frame_1_xz * o_flap_frame_1_y) * zeta_1_dot
+                + o_flap_frame_1_y * omega_blade_1_x - o_flap_frame_1_x * omega_blade_1_y
+                + cos_theta_b * x4)))
+        - r_blade_1_yy
+            * (v_azimuth_1_y
+                + (r_azimuth_1_zy * o_flap_frame_1_x - r_azimuth_1_xy * o_flap_frame_1_z)
+                    * beta_1_dot
+                + (r_flap_frame_1_xz * o_flap_frame_1_z
+                    - r_flap_frame_1_zz * o_flap_frame_1_x) * zeta_1_dot
+                + o_flap_frame_1_x * omega_blade_1_z
+                - o_flap_frame_1_z * omega_blade_1_x);
+    let x6 = r_blade_1_xy
+        * (r_blade_1_zx * omega_blade_1_y - r_blade_1_yx * omega_blade_1_z)
+        + r_blade_1_yy
+            * (r_blade_1_xx * omega_blade_1_z - r_blade_1_zx * omega_blade_1_x)
+        + r_blade_1_zy
+            * (r_blade_1_yx * omega_blade_1_x - r_blade_1_xx * omega_blade_1_y)
+        + k3
+            * (lambda_c * (cos_theta_b * r_blade_1_xx + r_body_zx * r_blade_1_zx)
+                + r_blade_1_yx * lambda_s)
+            * (sin_theta_b * r_blade_1_xy + cos_theta_b * r_blade_1_zy);
+    // blade_2: aerodynamic section
+    let x7 = k2
+        * (lambda_0
+            + k1
+                * (lambda_c
+                    * (cos_theta_b * (o_flap_frame_2_x - o_hub_x)
+                        + r_body_zx * (o_flap_frame_2_z - o_hub_z))
+                    + o_flap_frame_2_y * lambda_s));
+    let x8 = r_blade_2_xy
+        * (-(((cos_x28 * o_flap_frame_2_z - r_azimuth_2_zy * o_flap_frame_2_y)
+            * beta_2_dot
+            + (r_flap_frame_2_zz * o_flap_frame_2_y
+                - r_flap_frame_2_yz * o_flap_frame_2_z) * zeta_2_dot
+            + o_flap_frame_2_z * omega_blade_2_y - o_flap_frame_2_y * omega_blade_2_z
+            + sin_theta_b * x7)))
+        + r_blade_2_zy
+            * (-(((r_azimuth_2_xy * o_flap_frame_2_y - cos_x28 * o_flap_frame_2_x)
+                * beta_2_dot
+                + (r_flap_frame_2_yz * o_flap_frame_2_x
+                    - r_flap_frame_2_xz * o_flap_frame_2_y) * zeta_2_dot
+                + o_flap_frame_2_y * omega_blade_2_x - o_flap_frame_2_x * omega_blade_2_y
+                + cos_theta_b * x7)))
+        - r_blade_2_yy
+            * (v_azimuth_1_y
+                + (r_azimuth_2_zy * o_flap_frame_2_x - r_azimuth_2_xy * o_flap_frame_2_z)
+                    * beta_2_dot
+                + (r_flap_frame_2_xz * o_flap_frame_2_z
+                    - r_flap_frame_2_zz * o_flap_frame_2_x) * zeta_2_dot
+                + o_flap_frame_2_x * omega_blade_2_z
+                - o_flap_frame_2_z * omega_blade_2_x);
+    let x9 = r_blade_2_xy
+        * (r_blade_2_zx * omega_blade_2_y - r_blade_2_yx * omega_blade_2_z)
+        + r_blade_2_yy
+            * (r_blade_2_xx * omega_blade_2_z - r_blade_2_zx * omega_blade_2_x)
+        + r_blade_2_zy
+            * (r_blade_2_yx * omega_blade_2_x - r_blade_2_xx * omega_blade_2_y)
+        + k3
+            * (lambda_c * (cos_theta_b * r_blade_2_xx + r_body_zx * r_blade_2_zx)
+                + r_blade_2_yx * lambda_s)
+            * (sin_theta_b * r_blade_2_xy + cos_theta_b * r_blade_2_zy);
+    // blade_3: aerodynamic section
+    let x10 = k2
+        * (lambda_0
+            + k1
+                * (lambda_c
+                    * (cos_theta_b * (o_flap_frame_3_x - o_hub_x)
+                        + r_body_zx * (o_flap_frame_3_z - o_hub_z))
+                    + o_flap_frame_3_y * lambda_s));
+    let x11 = r_blade_3_xy
+        * (-(((cos_x38 * o_flap_frame_3_z - r_azimuth_3_zy * o_flap_frame_3_y)
+            * beta_3_dot
+            + (r_flap_frame_3_zz * o_flap_frame_3_y
+                - r_flap_frame_3_yz * o_flap_frame_3_z) * zeta_3_dot
+            + o_flap_frame_3_z * omega_blade_3_y - o_flap_frame_3_y * omega_blade_3_z
+            + sin_theta_b * x10)))
+        + r_blade_3_zy
+            * (-(((r_azimuth_3_xy * o_flap_frame_3_y - cos_x38 * o_flap_frame_3_x)
+                * beta_3_dot
+                + (r_flap_frame_3_yz * o_flap_frame_3_x
+                    - r_flap_frame_3_xz * o_flap_frame_3_y) * zeta_3_dot
+                + o_flap_frame_3_y * omega_blade_3_x - o_flap_frame_3_x * omega_blade_3_y
+                + cos_theta_b * x10)))
+        - r_blade_3_yy
+            * (v_azimuth_1_y
+                + (r_azimuth_3_zy * o_flap_frame_3_x - r_azimuth_3_xy * o_flap_frame_3_z)
+                    * beta_3_dot
+                + (r_flap_frame_3_xz * o_flap_frame_3_z
+                    - r_flap_frame_3_zz * o_flap_frame_3_x) * zeta_3_dot
+                + o_flap_frame_3_x * omega_blade_3_z
+                - o_flap_frame_3_z * omega_blade_3_x);
+    let x12 = r_blade_3_xy
+        * (r_blade_3_zx * omega_blade_3_y - r_blade_3_yx * omega_blade_3_z)
+        + r_blade_3_yy
+            * (r_blade_3_xx * omega_blade_3_z - r_blade_3_zx * omega_blade_3_x)
+        + r_blade_3_zy
+            * (r_blade_3_yx * omega_blade_3_x - r_blade_3_xx * omega_blade_3_y)
+        + k3
+            * (lambda_c * (cos_theta_b * r_blade_3_xx + r_body_zx * r_blade_3_zx)
+                + r_blade_3_yx * lambda_s)
+            * (sin_theta_b * r_blade_3_xy + cos_theta_b * r_blade_3_zy);
+    [
+        x6 * k4 - x5,
+        x6 * k10 - x5,
+        x6 * k13 - x5,
+        x6 * k16 - x5,
+        x6 * k19 - x5,
+        x6 * k20 - x5,
+        x6 * k21 - x5,
+        x6 * k22 - x5,
+        k4 * x9 - x8,
+        k10 * x9 - x8,
+        k13 * x9 - x8,
+        k16 * x9 - x8,
+        k19 * x9 - x8,
+        k20 * x9 - x8,
+        k21 * x9 - x8,
+        k22 * x9 - x8,
+        k4 * x12 - x11,
+        k10 * x12 - x11,
+        k13 * x12 - x11,
+        k16 * x12 - x11,
+        k19 * x12 - x11,
+        k20 * x12 - x11,
+        k21 * x12 - x11,
+        k22 * x12 - x11,
     ]
 }
 /// The `air_resonance_hingeless` model with its parameters (and their precomputed [`Constants`]).

@@ -167,7 +167,7 @@ pub static INFO: ModelInfo = ModelInfo {
         inflow: Some(14),
         inflow_states: None,
     },
-    fingerprint: "fnv1a64:54e9707cd7bd91f2",
+    fingerprint: "fnv1a64:5109c6ac58511089",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -1571,6 +1571,85 @@ pub fn aerodynamics_with(
         k32,
         0.0,
         0.0,
+    ]
+}
+/// The number of switching functions ([`switching_with`]).
+pub const SWITCHES: usize = 8usize;
+/// The switching functions: the chordwise velocity `u_c` (m/s) of every quadrature point
+/// whose load has a kink or a jump where `u_c` changes sign (reverse flow), in section and
+/// point order. The integrators end a step where one changes sign.
+#[allow(non_snake_case, clippy::all)]
+pub fn switching_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> [f64; 8usize] {
+    let p = &constants_.params;
+    let Params { e_h, Omega, theta_0, x_ac, .. } = *p;
+    let beta = q[0];
+    let zeta = q[1];
+    let theta = q[2];
+    let beta_dot = qd[0];
+    let zeta_dot = qd[1];
+    let theta_dot = qd[2];
+    let k0 = constants_.k0;
+    let k1 = constants_.k1;
+    let k2 = constants_.k2;
+    let k3 = constants_.k3;
+    let k8 = constants_.k8;
+    let k11 = constants_.k11;
+    let k14 = constants_.k14;
+    let k17 = constants_.k17;
+    let k18 = constants_.k18;
+    let k19 = constants_.k19;
+    let k20 = constants_.k20;
+    let (sin_beta, cos_beta) = beta.sin_cos();
+    // flap_hinge -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
+    let (sin_zeta, cos_zeta) = zeta.sin_cos();
+    // lag_hinge -> lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_lag_frame_xy = -(sin_zeta);
+    let r_lag_frame_yy = cos_beta * cos_zeta;
+    let r_lag_frame_zy = r_flap_frame_zy * cos_zeta;
+    let x1 = theta + theta_0;
+    let (sin_theta_0_theta, cos_theta_0_theta) = x1.sin_cos();
+    // pitch_bearing -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xx = cos_zeta * cos_theta_0_theta;
+    let r_blade_yx = cos_beta * sin_zeta * cos_theta_0_theta
+        + sin_beta * sin_theta_0_theta;
+    let r_blade_zx = r_flap_frame_zy * sin_zeta * cos_theta_0_theta
+        + cos_beta * sin_theta_0_theta;
+    let omega_blade_x = (-(r_lag_frame_xy * theta_dot)) - beta_dot;
+    let omega_blade_y = sin_beta * zeta_dot + (-(r_lag_frame_yy * theta_dot));
+    let omega_blade_z = cos_beta * zeta_dot + Omega + (-(r_lag_frame_zy * theta_dot));
+    // blade: aerodynamic section
+    let x2 = r_blade_xx * x_ac;
+    let x3 = r_blade_zx * x_ac;
+    let x4 = r_blade_yx * x_ac + k0;
+    let x5 = Omega * t;
+    let (sin_x70, cos_x70) = x5.sin_cos();
+    let x6 = r_blade_xx
+        * (-(((-(cos_beta * e_h)) * zeta_dot + e_h * r_lag_frame_zy * theta_dot
+            + omega_blade_y * x3 - omega_blade_z * x4 + k1 * sin_x70)))
+        + r_blade_yx * (-((omega_blade_z * x2 - omega_blade_x * x3 + k1 * cos_x70)))
+        + r_blade_zx
+            * (k2
+                - ((-(e_h * beta_dot)) + (-(e_h * r_lag_frame_xy)) * theta_dot
+                    + omega_blade_x * x4 - omega_blade_y * x2));
+    let x7 = r_blade_xx
+        * (r_lag_frame_yy * omega_blade_z - r_lag_frame_zy * omega_blade_y)
+        + r_blade_yx * (r_lag_frame_zy * omega_blade_x - r_lag_frame_xy * omega_blade_z)
+        + r_blade_zx * (r_lag_frame_xy * omega_blade_y - r_lag_frame_yy * omega_blade_x);
+    [
+        x7 * k3 - x6,
+        x7 * k8 - x6,
+        x7 * k11 - x6,
+        x7 * k14 - x6,
+        x7 * k17 - x6,
+        x7 * k18 - x6,
+        x7 * k19 - x6,
+        x7 * k20 - x6,
     ]
 }
 /// The `articulated_blade_aero` model with its parameters (and their precomputed [`Constants`]).

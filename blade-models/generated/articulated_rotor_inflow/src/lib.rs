@@ -269,7 +269,7 @@ pub static INFO: ModelInfo = ModelInfo {
         inflow: None,
         inflow_states: Some([10, 11, 12]),
     },
-    fingerprint: "fnv1a64:9958031f31332371",
+    fingerprint: "fnv1a64:065d5a9178ab99a7",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -5525,6 +5525,374 @@ pub fn aerodynamics_with(
             + x209 * x271 + x211 * x272,
         x9 * x70 + x11 * x71 + x76 * x137 + x78 * x138 + x143 * x204 + x145 * x205
             + x210 * x271 + x212 * x272,
+    ]
+}
+/// The number of switching functions ([`switching_with`]).
+pub const SWITCHES: usize = 32usize;
+/// The switching functions: the chordwise velocity `u_c` (m/s) of every quadrature point
+/// whose load has a kink or a jump where `u_c` changes sign (reverse flow), in section and
+/// point order. The integrators end a step where one changes sign.
+#[allow(non_snake_case, clippy::all)]
+pub fn switching_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> [f64; 32usize] {
+    let p = &constants_.params;
+    let Params { e_h, Omega, .. } = *p;
+    let x_h = q[0];
+    let y_h = q[1];
+    let z_h = q[2];
+    let phi_h = q[3];
+    let theta_h = q[4];
+    let psi_h = q[5];
+    let beta_1 = q[6];
+    let beta_2 = q[7];
+    let beta_3 = q[8];
+    let beta_4 = q[9];
+    let inflow_0 = q[10];
+    let inflow_c = q[11];
+    let inflow_s = q[12];
+    let x_h_dot = qd[0];
+    let y_h_dot = qd[1];
+    let z_h_dot = qd[2];
+    let phi_h_dot = qd[3];
+    let theta_h_dot = qd[4];
+    let psi_h_dot = qd[5];
+    let beta_1_dot = qd[6];
+    let beta_2_dot = qd[7];
+    let beta_3_dot = qd[8];
+    let beta_4_dot = qd[9];
+    let inflow_0_dot = qd[10];
+    let inflow_c_dot = qd[11];
+    let inflow_s_dot = qd[12];
+    let k0 = constants_.k0;
+    let k1 = constants_.k1;
+    let k2 = constants_.k2;
+    let k3 = constants_.k3;
+    let k4 = constants_.k4;
+    let k5 = constants_.k5;
+    let k6 = constants_.k6;
+    let k12 = constants_.k12;
+    let k16 = constants_.k16;
+    let k20 = constants_.k20;
+    let k24 = constants_.k24;
+    let k26 = constants_.k26;
+    let k28 = constants_.k28;
+    let k30 = constants_.k30;
+    let (sin_phi_h, cos_phi_h) = phi_h.sin_cos();
+    // support_roll -> roll_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_roll_frame_yz = -(sin_phi_h);
+    let (sin_theta_h, cos_theta_h) = theta_h.sin_cos();
+    // support_pitch -> pitch_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_pitch_frame_yx = -(r_roll_frame_yz * sin_theta_h);
+    let r_pitch_frame_yz = r_roll_frame_yz * cos_theta_h;
+    let r_pitch_frame_zx = -(cos_phi_h * sin_theta_h);
+    let r_pitch_frame_zz = cos_phi_h * cos_theta_h;
+    let (sin_psi_h, cos_psi_h) = psi_h.sin_cos();
+    // support_yaw -> hub: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_hub_xx = cos_theta_h * cos_psi_h;
+    let r_hub_xy = -(cos_theta_h * sin_psi_h);
+    let r_hub_yx = r_pitch_frame_yx * cos_psi_h + cos_phi_h * sin_psi_h;
+    let r_hub_yy = cos_phi_h * cos_psi_h - r_pitch_frame_yx * sin_psi_h;
+    let r_hub_zx = r_pitch_frame_zx * cos_psi_h + sin_phi_h * sin_psi_h;
+    let r_hub_zy = sin_phi_h * cos_psi_h - r_pitch_frame_zx * sin_psi_h;
+    let sl_support_yaw_x = y_h * r_pitch_frame_zz - z_h * r_pitch_frame_yz;
+    let sl_support_yaw_y = z_h * sin_theta_h - r_pitch_frame_zz * x_h;
+    let sl_support_yaw_z = r_pitch_frame_yz * x_h - y_h * sin_theta_h;
+    let x1 = t * Omega;
+    let (sin_x83, cos_x83) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xx = r_hub_xx * cos_x83 + r_hub_xy * sin_x83;
+    let r_azimuth_1_xy = r_hub_xy * cos_x83 - r_hub_xx * sin_x83;
+    let r_azimuth_1_yx = r_hub_yx * cos_x83 + r_hub_yy * sin_x83;
+    let r_azimuth_1_yy = r_hub_yy * cos_x83 - r_hub_yx * sin_x83;
+    let r_azimuth_1_zx = r_hub_zx * cos_x83 + r_hub_zy * sin_x83;
+    let r_azimuth_1_zy = r_hub_zy * cos_x83 - r_hub_zx * sin_x83;
+    let omega_azimuth_1_x = phi_h_dot + sin_theta_h * psi_h_dot + sin_theta_h * Omega;
+    let omega_azimuth_1_y = cos_phi_h * theta_h_dot + r_pitch_frame_yz * psi_h_dot
+        + r_pitch_frame_yz * Omega;
+    let omega_azimuth_1_z = sin_phi_h * theta_h_dot + r_pitch_frame_zz * psi_h_dot
+        + r_pitch_frame_zz * Omega;
+    let v_azimuth_1_x = (sin_phi_h * y_h - cos_phi_h * z_h) * theta_h_dot + x_h_dot
+        + sl_support_yaw_x * psi_h_dot + sl_support_yaw_x * Omega;
+    let v_azimuth_1_y = z_h * phi_h_dot + y_h_dot + (-(sin_phi_h * x_h)) * theta_h_dot
+        + sl_support_yaw_y * psi_h_dot + sl_support_yaw_y * Omega;
+    let v_azimuth_1_z = (-(phi_h_dot * y_h)) + z_h_dot + cos_phi_h * x_h * theta_h_dot
+        + sl_support_yaw_z * psi_h_dot + sl_support_yaw_z * Omega;
+    let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x122, cos_x122) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xx = r_hub_xx * cos_x122 + r_hub_xy * sin_x122;
+    let r_azimuth_2_xy = r_hub_xy * cos_x122 - r_hub_xx * sin_x122;
+    let r_azimuth_2_yx = r_hub_yx * cos_x122 + r_hub_yy * sin_x122;
+    let r_azimuth_2_yy = r_hub_yy * cos_x122 - r_hub_yx * sin_x122;
+    let r_azimuth_2_zx = r_hub_zx * cos_x122 + r_hub_zy * sin_x122;
+    let r_azimuth_2_zy = r_hub_zy * cos_x122 - r_hub_zx * sin_x122;
+    let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x149, cos_x149) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xx = r_hub_xx * cos_x149 + r_hub_xy * sin_x149;
+    let r_azimuth_3_xy = r_hub_xy * cos_x149 - r_hub_xx * sin_x149;
+    let r_azimuth_3_yx = r_hub_yx * cos_x149 + r_hub_yy * sin_x149;
+    let r_azimuth_3_yy = r_hub_yy * cos_x149 - r_hub_yx * sin_x149;
+    let r_azimuth_3_zx = r_hub_zx * cos_x149 + r_hub_zy * sin_x149;
+    let r_azimuth_3_zy = r_hub_zy * cos_x149 - r_hub_zx * sin_x149;
+    let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x176, cos_x176) = x4.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xx = r_hub_xx * cos_x176 + r_hub_xy * sin_x176;
+    let r_azimuth_4_xy = r_hub_xy * cos_x176 - r_hub_xx * sin_x176;
+    let r_azimuth_4_yx = r_hub_yx * cos_x176 + r_hub_yy * sin_x176;
+    let r_azimuth_4_yy = r_hub_yy * cos_x176 - r_hub_yx * sin_x176;
+    let r_azimuth_4_zx = r_hub_zx * cos_x176 + r_hub_zy * sin_x176;
+    let r_azimuth_4_zy = r_hub_zy * cos_x176 - r_hub_zx * sin_x176;
+    let (sin_beta_1, cos_beta_1) = beta_1.sin_cos();
+    // flap_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xx = r_azimuth_1_xx * cos_beta_1 + sin_theta_h * sin_beta_1;
+    let r_blade_1_yx = r_azimuth_1_yx * cos_beta_1 + r_pitch_frame_yz * sin_beta_1;
+    let r_blade_1_zx = r_azimuth_1_zx * cos_beta_1 + r_pitch_frame_zz * sin_beta_1;
+    let o_blade_1_x = x_h + r_azimuth_1_xx * e_h;
+    let o_blade_1_y = y_h + r_azimuth_1_yx * e_h;
+    let o_blade_1_z = z_h + r_azimuth_1_zx * e_h;
+    let omega_blade_1_x = omega_azimuth_1_x + (-(r_azimuth_1_xy * beta_1_dot));
+    let omega_blade_1_y = omega_azimuth_1_y + (-(r_azimuth_1_yy * beta_1_dot));
+    let omega_blade_1_z = omega_azimuth_1_z + (-(r_azimuth_1_zy * beta_1_dot));
+    let (sin_beta_2, cos_beta_2) = beta_2.sin_cos();
+    // flap_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xx = r_azimuth_2_xx * cos_beta_2 + sin_theta_h * sin_beta_2;
+    let r_blade_2_yx = r_azimuth_2_yx * cos_beta_2 + r_pitch_frame_yz * sin_beta_2;
+    let r_blade_2_zx = r_azimuth_2_zx * cos_beta_2 + r_pitch_frame_zz * sin_beta_2;
+    let o_blade_2_x = x_h + r_azimuth_2_xx * e_h;
+    let o_blade_2_y = y_h + r_azimuth_2_yx * e_h;
+    let o_blade_2_z = z_h + r_azimuth_2_zx * e_h;
+    let omega_blade_2_x = omega_azimuth_1_x + (-(r_azimuth_2_xy * beta_2_dot));
+    let omega_blade_2_y = omega_azimuth_1_y + (-(r_azimuth_2_yy * beta_2_dot));
+    let omega_blade_2_z = omega_azimuth_1_z + (-(r_azimuth_2_zy * beta_2_dot));
+    let (sin_beta_3, cos_beta_3) = beta_3.sin_cos();
+    // flap_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xx = r_azimuth_3_xx * cos_beta_3 + sin_theta_h * sin_beta_3;
+    let r_blade_3_yx = r_azimuth_3_yx * cos_beta_3 + r_pitch_frame_yz * sin_beta_3;
+    let r_blade_3_zx = r_azimuth_3_zx * cos_beta_3 + r_pitch_frame_zz * sin_beta_3;
+    let o_blade_3_x = x_h + r_azimuth_3_xx * e_h;
+    let o_blade_3_y = y_h + r_azimuth_3_yx * e_h;
+    let o_blade_3_z = z_h + r_azimuth_3_zx * e_h;
+    let omega_blade_3_x = omega_azimuth_1_x + (-(r_azimuth_3_xy * beta_3_dot));
+    let omega_blade_3_y = omega_azimuth_1_y + (-(r_azimuth_3_yy * beta_3_dot));
+    let omega_blade_3_z = omega_azimuth_1_z + (-(r_azimuth_3_zy * beta_3_dot));
+    let (sin_beta_4, cos_beta_4) = beta_4.sin_cos();
+    // flap_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xx = r_azimuth_4_xx * cos_beta_4 + sin_theta_h * sin_beta_4;
+    let r_blade_4_yx = r_azimuth_4_yx * cos_beta_4 + r_pitch_frame_yz * sin_beta_4;
+    let r_blade_4_zx = r_azimuth_4_zx * cos_beta_4 + r_pitch_frame_zz * sin_beta_4;
+    let o_blade_4_x = x_h + r_azimuth_4_xx * e_h;
+    let o_blade_4_y = y_h + r_azimuth_4_yx * e_h;
+    let o_blade_4_z = z_h + r_azimuth_4_zx * e_h;
+    let omega_blade_4_x = omega_azimuth_1_x + (-(r_azimuth_4_xy * beta_4_dot));
+    let omega_blade_4_y = omega_azimuth_1_y + (-(r_azimuth_4_yy * beta_4_dot));
+    let omega_blade_4_z = omega_azimuth_1_z + (-(r_azimuth_4_zy * beta_4_dot));
+    // Pitt–Peters inflow: the disc's axes and the inflow states
+    let lambda_0 = 0.5 * (2.0 * inflow_0 + inflow_0_dot * k0);
+    let lambda_c = 0.5 * (2.0 * inflow_c + k0 * inflow_c_dot);
+    let lambda_s = 0.5 * (2.0 * inflow_s + k0 * inflow_s_dot);
+    // blade_1: aerodynamic section
+    let x5 = o_blade_1_x - x_h;
+    let x6 = o_blade_1_y - y_h;
+    let x7 = o_blade_1_z - z_h;
+    let x8 = k2
+        * (lambda_0
+            + k1
+                * (lambda_c * (r_hub_xx * x5 + r_hub_yx * x6 + r_hub_zx * x7)
+                    + lambda_s * (r_hub_xy * x5 + r_hub_yy * x6 + r_hub_zy * x7)));
+    let x9 = r_azimuth_1_xy
+        * (k4
+            - (v_azimuth_1_x
+                + (r_azimuth_1_yy * o_blade_1_z - r_azimuth_1_zy * o_blade_1_y)
+                    * beta_1_dot + o_blade_1_z * omega_blade_1_y
+                - o_blade_1_y * omega_blade_1_z) - sin_theta_h * x8)
+        + r_azimuth_1_yy
+            * (-((v_azimuth_1_y
+                + (r_azimuth_1_zy * o_blade_1_x - r_azimuth_1_xy * o_blade_1_z)
+                    * beta_1_dot + o_blade_1_x * omega_blade_1_z
+                - o_blade_1_z * omega_blade_1_x + r_pitch_frame_yz * x8)))
+        + r_azimuth_1_zy
+            * (k5
+                - (v_azimuth_1_z
+                    + (r_azimuth_1_xy * o_blade_1_y - r_azimuth_1_yy * o_blade_1_x)
+                        * beta_1_dot + o_blade_1_y * omega_blade_1_x
+                    - o_blade_1_x * omega_blade_1_y) - r_pitch_frame_zz * x8);
+    let x10 = r_azimuth_1_xy
+        * (r_blade_1_zx * omega_blade_1_y - r_blade_1_yx * omega_blade_1_z)
+        + r_azimuth_1_yy
+            * (r_blade_1_xx * omega_blade_1_z - r_blade_1_zx * omega_blade_1_x)
+        + r_azimuth_1_zy
+            * (r_blade_1_yx * omega_blade_1_x - r_blade_1_xx * omega_blade_1_y)
+        + k3
+            * (lambda_c
+                * (r_hub_xx * r_blade_1_xx + r_hub_yx * r_blade_1_yx
+                    + r_hub_zx * r_blade_1_zx)
+                + lambda_s
+                    * (r_hub_xy * r_blade_1_xx + r_hub_yy * r_blade_1_yx
+                        + r_hub_zy * r_blade_1_zx))
+            * (sin_theta_h * r_azimuth_1_xy + r_pitch_frame_yz * r_azimuth_1_yy
+                + r_pitch_frame_zz * r_azimuth_1_zy);
+    // blade_2: aerodynamic section
+    let x11 = o_blade_2_x - x_h;
+    let x12 = o_blade_2_y - y_h;
+    let x13 = o_blade_2_z - z_h;
+    let x14 = k2
+        * (lambda_0
+            + k1
+                * (lambda_c * (r_hub_xx * x11 + r_hub_yx * x12 + r_hub_zx * x13)
+                    + lambda_s * (r_hub_xy * x11 + r_hub_yy * x12 + r_hub_zy * x13)));
+    let x15 = r_azimuth_2_xy
+        * (k4
+            - (v_azimuth_1_x
+                + (r_azimuth_2_yy * o_blade_2_z - r_azimuth_2_zy * o_blade_2_y)
+                    * beta_2_dot + o_blade_2_z * omega_blade_2_y
+                - o_blade_2_y * omega_blade_2_z) - sin_theta_h * x14)
+        + r_azimuth_2_yy
+            * (-((v_azimuth_1_y
+                + (r_azimuth_2_zy * o_blade_2_x - r_azimuth_2_xy * o_blade_2_z)
+                    * beta_2_dot + o_blade_2_x * omega_blade_2_z
+                - o_blade_2_z * omega_blade_2_x + r_pitch_frame_yz * x14)))
+        + r_azimuth_2_zy
+            * (k5
+                - (v_azimuth_1_z
+                    + (r_azimuth_2_xy * o_blade_2_y - r_azimuth_2_yy * o_blade_2_x)
+                        * beta_2_dot + o_blade_2_y * omega_blade_2_x
+                    - o_blade_2_x * omega_blade_2_y) - r_pitch_frame_zz * x14);
+    let x16 = r_azimuth_2_xy
+        * (r_blade_2_zx * omega_blade_2_y - r_blade_2_yx * omega_blade_2_z)
+        + r_azimuth_2_yy
+            * (r_blade_2_xx * omega_blade_2_z - r_blade_2_zx * omega_blade_2_x)
+        + r_azimuth_2_zy
+            * (r_blade_2_yx * omega_blade_2_x - r_blade_2_xx * omega_blade_2_y)
+        + k3
+            * (lambda_c
+                * (r_hub_xx * r_blade_2_xx + r_hub_yx * r_blade_2_yx
+                    + r_hub_zx * r_blade_2_zx)
+                + lambda_s
+                    * (r_hub_xy * r_blade_2_xx + r_hub_yy * r_blade_2_yx
+                        + r_hub_zy * r_blade_2_zx))
+            * (sin_theta_h * r_azimuth_2_xy + r_pitch_frame_yz * r_azimuth_2_yy
+                + r_pitch_frame_zz * r_azimuth_2_zy);
+    // blade_3: aerodynamic section
+    let x17 = o_blade_3_x - x_h;
+    let x18 = o_blade_3_y - y_h;
+    let x19 = o_blade_3_z - z_h;
+    let x20 = k2
+        * (lambda_0
+            + k1
+                * (lambda_c * (r_hub_xx * x17 + r_hub_yx * x18 + r_hub_zx * x19)
+                    + lambda_s * (r_hub_xy * x17 + r_hub_yy * x18 + r_hub_zy * x19)));
+    let x21 = r_azimuth_3_xy
+        * (k4
+            - (v_azimuth_1_x
+                + (r_azimuth_3_yy * o_blade_3_z - r_azimuth_3_zy * o_blade_3_y)
+                    * beta_3_dot + o_blade_3_z * omega_blade_3_y
+                - o_blade_3_y * omega_blade_3_z) - sin_theta_h * x20)
+        + r_azimuth_3_yy
+            * (-((v_azimuth_1_y
+                + (r_azimuth_3_zy * o_blade_3_x - r_azimuth_3_xy * o_blade_3_z)
+                    * beta_3_dot + o_blade_3_x * omega_blade_3_z
+                - o_blade_3_z * omega_blade_3_x + r_pitch_frame_yz * x20)))
+        + r_azimuth_3_zy
+            * (k5
+                - (v_azimuth_1_z
+                    + (r_azimuth_3_xy * o_blade_3_y - r_azimuth_3_yy * o_blade_3_x)
+                        * beta_3_dot + o_blade_3_y * omega_blade_3_x
+                    - o_blade_3_x * omega_blade_3_y) - r_pitch_frame_zz * x20);
+    let x22 = r_azimuth_3_xy
+        * (r_blade_3_zx * omega_blade_3_y - r_blade_3_yx * omega_blade_3_z)
+        + r_azimuth_3_yy
+            * (r_blade_3_xx * omega_blade_3_z - r_blade_3_zx * omega_blade_3_x)
+        + r_azimuth_3_zy
+            * (r_blade_3_yx * omega_blade_3_x - r_blade_3_xx * omega_blade_3_y)
+        + k3
+            * (lambda_c
+                * (r_hub_xx * r_blade_3_xx + r_hub_yx * r_blade_3_yx
+                    + r_hub_zx * r_blade_3_zx)
+                + lambda_s
+                    * (r_hub_xy * r_blade_3_xx + r_hub_yy * r_blade_3_yx
+                        + r_hub_zy * r_blade_3_zx))
+            * (sin_theta_h * r_azimuth_3_xy + r_pitch_frame_yz * r_azimuth_3_yy
+                + r_pitch_frame_zz * r_azimuth_3_zy);
+    // blade_4: aerodynamic section
+    let x23 = o_blade_4_x - x_h;
+    let x24 = o_blade_4_y - y_h;
+    let x25 = o_blade_4_z - z_h;
+    let x26 = k2
+        * (lambda_0
+            + k1
+                * (lambda_c * (r_hub_xx * x23 + r_hub_yx * x24 + r_hub_zx * x25)
+                    + lambda_s * (r_hub_xy * x23 + r_hub_yy * x24 + r_hub_zy * x25)));
+    let x27 = r_azimuth_4_xy
+        * (k4
+            - (v_azimuth_1_x
+                + (r_azimuth_4_yy * o_blade_4_z - r_azimuth_4_zy * o_blade_4_y)
+                    * beta_4_dot + o_blade_4_z * omega_blade_4_y
+                - o_blade_4_y * omega_blade_4_z) - sin_theta_h * x26)
+        + r_azimuth_4_yy
+            * (-((v_azimuth_1_y
+                + (r_azimuth_4_zy * o_blade_4_x - r_azimuth_4_xy * o_blade_4_z)
+                    * beta_4_dot + o_blade_4_x * omega_blade_4_z
+                - o_blade_4_z * omega_blade_4_x + r_pitch_frame_yz * x26)))
+        + r_azimuth_4_zy
+            * (k5
+                - (v_azimuth_1_z
+                    + (r_azimuth_4_xy * o_blade_4_y - r_azimuth_4_yy * o_blade_4_x)
+                        * beta_4_dot + o_blade_4_y * omega_blade_4_x
+                    - o_blade_4_x * omega_blade_4_y) - r_pitch_frame_zz * x26);
+    let x28 = r_azimuth_4_xy
+        * (r_blade_4_zx * omega_blade_4_y - r_blade_4_yx * omega_blade_4_z)
+        + r_azimuth_4_yy
+            * (r_blade_4_xx * omega_blade_4_z - r_blade_4_zx * omega_blade_4_x)
+        + r_azimuth_4_zy
+            * (r_blade_4_yx * omega_blade_4_x - r_blade_4_xx * omega_blade_4_y)
+        + k3
+            * (lambda_c
+                * (r_hub_xx * r_blade_4_xx + r_hub_yx * r_blade_4_yx
+                    + r_hub_zx * r_blade_4_zx)
+                + lambda_s
+                    * (r_hub_xy * r_blade_4_xx + r_hub_yy * r_blade_4_yx
+                        + r_hub_zy * r_blade_4_zx))
+            * (sin_theta_h * r_azimuth_4_xy + r_pitch_frame_yz * r_azimuth_4_yy
+                + r_pitch_frame_zz * r_azimuth_4_zy);
+    [
+        x10 * k6 - x9,
+        x10 * k12 - x9,
+        x10 * k16 - x9,
+        x10 * k20 - x9,
+        x10 * k24 - x9,
+        x10 * k26 - x9,
+        x10 * k28 - x9,
+        x10 * k30 - x9,
+        k6 * x16 - x15,
+        k12 * x16 - x15,
+        k16 * x16 - x15,
+        k20 * x16 - x15,
+        k24 * x16 - x15,
+        k26 * x16 - x15,
+        k28 * x16 - x15,
+        k30 * x16 - x15,
+        k6 * x22 - x21,
+        k12 * x22 - x21,
+        k16 * x22 - x21,
+        k20 * x22 - x21,
+        k24 * x22 - x21,
+        k26 * x22 - x21,
+        k28 * x22 - x21,
+        k30 * x22 - x21,
+        k6 * x28 - x27,
+        k12 * x28 - x27,
+        k16 * x28 - x27,
+        k20 * x28 - x27,
+        k24 * x28 - x27,
+        k26 * x28 - x27,
+        k28 * x28 - x27,
+        k30 * x28 - x27,
     ]
 }
 /// The `articulated_rotor_inflow` model with its parameters (and their precomputed [`Constants`]).

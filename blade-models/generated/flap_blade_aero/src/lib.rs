@@ -131,7 +131,7 @@ pub static INFO: ModelInfo = ModelInfo {
         inflow: Some(14),
         inflow_states: None,
     },
-    fingerprint: "fnv1a64:4e311f6c1376767b",
+    fingerprint: "fnv1a64:6e5e5e41188de555",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -909,6 +909,48 @@ pub fn aerodynamics_with(
         k38,
         0.0,
         0.0,
+    ]
+}
+/// The number of switching functions ([`switching_with`]).
+pub const SWITCHES: usize = 8usize;
+/// The switching functions: the chordwise velocity `u_c` (m/s) of every quadrature point
+/// whose load has a kink or a jump where `u_c` changes sign (reverse flow), in section and
+/// point order. The integrators end a step where one changes sign.
+#[allow(non_snake_case, clippy::all)]
+pub fn switching_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    _qd: &SVector<f64, N>,
+) -> [f64; 8usize] {
+    let p = &constants_.params;
+    let Params { Omega, .. } = *p;
+    let beta = q[0];
+    let k1 = constants_.k1;
+    let k2 = constants_.k2;
+    let k4 = constants_.k4;
+    let k10 = constants_.k10;
+    let k14 = constants_.k14;
+    let k18 = constants_.k18;
+    let k22 = constants_.k22;
+    let k24 = constants_.k24;
+    let k26 = constants_.k26;
+    let k28 = constants_.k28;
+    // flap_hinge -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let cos_beta = beta.cos();
+    let sin_x5 = (t * Omega).sin();
+    // blade: aerodynamic section
+    let x1 = k2 - k1 * sin_x5;
+    let x2 = cos_beta * Omega;
+    [
+        x2 * k4 - x1,
+        x2 * k10 - x1,
+        x2 * k14 - x1,
+        x2 * k18 - x1,
+        x2 * k22 - x1,
+        x2 * k24 - x1,
+        x2 * k26 - x1,
+        x2 * k28 - x1,
     ]
 }
 /// The `flap_blade_aero` model with its parameters (and their precomputed [`Constants`]).

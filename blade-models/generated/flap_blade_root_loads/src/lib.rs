@@ -173,7 +173,7 @@ pub static INFO: ModelInfo = ModelInfo {
         inflow: Some(14),
         inflow_states: None,
     },
-    fingerprint: "fnv1a64:d886d6a38989a30b",
+    fingerprint: "fnv1a64:6d072a88a5543096",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -1786,6 +1786,91 @@ pub fn aerodynamics_with(
         k36,
         0.0,
         0.0,
+    ]
+}
+/// The number of switching functions ([`switching_with`]).
+pub const SWITCHES: usize = 8usize;
+/// The switching functions: the chordwise velocity `u_c` (m/s) of every quadrature point
+/// whose load has a kink or a jump where `u_c` changes sign (reverse flow), in section and
+/// point order. The integrators end a step where one changes sign.
+#[allow(non_snake_case, clippy::all)]
+pub fn switching_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> [f64; 8usize] {
+    let p = &constants_.params;
+    let Params { Omega, .. } = *p;
+    let u_r = q[0];
+    let u_l = q[1];
+    let u_z = q[2];
+    let phi_r = q[3];
+    let psi_r = q[4];
+    let beta = q[5];
+    let u_r_dot = qd[0];
+    let u_l_dot = qd[1];
+    let u_z_dot = qd[2];
+    let phi_r_dot = qd[3];
+    let psi_r_dot = qd[4];
+    let beta_dot = qd[5];
+    let k0 = constants_.k0;
+    let k1 = constants_.k1;
+    let k2 = constants_.k2;
+    let k3 = constants_.k3;
+    let k9 = constants_.k9;
+    let k13 = constants_.k13;
+    let k17 = constants_.k17;
+    let k21 = constants_.k21;
+    let k23 = constants_.k23;
+    let k25 = constants_.k25;
+    let k27 = constants_.k27;
+    // root_radial -> support_r: kinematics (rotation, origin, axis, velocity, acceleration)
+    let o_support_r_y = k0 - u_r;
+    let (sin_phi_r, cos_phi_r) = phi_r.sin_cos();
+    // root_torsion -> support_phi: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_support_phi_xz = -(sin_phi_r);
+    let (sin_psi_r, cos_psi_r) = psi_r.sin_cos();
+    // root_lag -> root: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_root_xx = cos_phi_r * cos_psi_r;
+    let r_root_zx = sin_phi_r * cos_psi_r;
+    let (sin_beta, cos_beta) = beta.sin_cos();
+    // flap_hinge -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xy = (-(cos_phi_r * sin_psi_r)) * cos_beta - r_support_phi_xz * sin_beta;
+    let r_blade_yy = cos_psi_r * cos_beta;
+    let r_blade_zy = (-(sin_phi_r * sin_psi_r)) * cos_beta - cos_phi_r * sin_beta;
+    let omega_blade_x = r_support_phi_xz * psi_r_dot + (-(r_root_xx * beta_dot));
+    let omega_blade_y = (-(sin_psi_r * beta_dot)) - phi_r_dot;
+    let omega_blade_z = cos_phi_r * psi_r_dot + Omega + (-(r_root_zx * beta_dot));
+    let x1 = Omega * t;
+    let (sin_x98, cos_x98) = x1.sin_cos();
+    // blade: aerodynamic section
+    let x2 = r_root_xx
+        * (-((u_z * phi_r_dot + u_l_dot + o_support_r_y * cos_phi_r * psi_r_dot
+            + (u_z * sin_psi_r - o_support_r_y * r_root_zx) * beta_dot
+            + u_z * omega_blade_y - o_support_r_y * omega_blade_z + k1 * sin_x98)))
+        + sin_psi_r
+            * (-(((r_support_phi_xz * u_z - cos_phi_r * u_l) * psi_r_dot - u_r_dot
+                + (u_l * r_root_zx - u_z * r_root_xx) * beta_dot + u_l * omega_blade_z
+                - u_z * omega_blade_x + k1 * cos_x98)))
+        + r_root_zx
+            * (k2
+                - ((-(phi_r_dot * u_l)) + u_z_dot
+                    + (-(o_support_r_y * r_support_phi_xz)) * psi_r_dot
+                    + (o_support_r_y * r_root_xx - u_l * sin_psi_r) * beta_dot
+                    + o_support_r_y * omega_blade_x - u_l * omega_blade_y));
+    let x3 = r_root_xx * (r_blade_yy * omega_blade_z - r_blade_zy * omega_blade_y)
+        + sin_psi_r * (r_blade_zy * omega_blade_x - r_blade_xy * omega_blade_z)
+        + r_root_zx * (r_blade_xy * omega_blade_y - r_blade_yy * omega_blade_x);
+    [
+        x3 * k3 - x2,
+        x3 * k9 - x2,
+        x3 * k13 - x2,
+        x3 * k17 - x2,
+        x3 * k21 - x2,
+        x3 * k23 - x2,
+        x3 * k25 - x2,
+        x3 * k27 - x2,
     ]
 }
 /// The `flap_blade_root_loads` model with its parameters (and their precomputed [`Constants`]).

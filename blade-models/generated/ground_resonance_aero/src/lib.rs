@@ -209,7 +209,7 @@ pub static INFO: ModelInfo = ModelInfo {
         inflow: Some(19),
         inflow_states: None,
     },
-    fingerprint: "fnv1a64:4de0efd9c8dddf4e",
+    fingerprint: "fnv1a64:1287ce0074ec2fa9",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -2073,6 +2073,178 @@ pub fn aerodynamics_with(
         k19,
         0.0,
         0.0,
+    ]
+}
+/// The number of switching functions ([`switching_with`]).
+pub const SWITCHES: usize = 32usize;
+/// The switching functions: the chordwise velocity `u_c` (m/s) of every quadrature point
+/// whose load has a kink or a jump where `u_c` changes sign (reverse flow), in section and
+/// point order. The integrators end a step where one changes sign.
+#[allow(non_snake_case, clippy::all)]
+pub fn switching_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> [f64; 32usize] {
+    let p = &constants_.params;
+    let Params { Omega, e_h, L_b, .. } = *p;
+    let x_h = q[0];
+    let y_h = q[1];
+    let zeta_1 = q[2];
+    let zeta_2 = q[3];
+    let zeta_3 = q[4];
+    let zeta_4 = q[5];
+    let x_h_dot = qd[0];
+    let y_h_dot = qd[1];
+    let zeta_1_dot = qd[2];
+    let zeta_2_dot = qd[3];
+    let zeta_3_dot = qd[4];
+    let zeta_4_dot = qd[5];
+    let k0 = constants_.k0;
+    let x1 = t * Omega;
+    let (sin_x2, cos_x2) = x1.sin_cos();
+    // spin_1 -> azimuth_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_1_xy = -(sin_x2);
+    let v_azimuth_1_x = Omega * y_h + x_h_dot;
+    let v_azimuth_1_y = (-(Omega * x_h)) + y_h_dot;
+    let x2 = 0.0000000000000002 * (7853981633974483.0 + 5000000000000000.0 * t * Omega);
+    let (sin_x17, cos_x17) = x2.sin_cos();
+    // spin_2 -> azimuth_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_2_xy = -(sin_x17);
+    let x3 = 0.000000000000001 * (3141592653589793.0 + 1000000000000000.0 * t * Omega);
+    let (sin_x24, cos_x24) = x3.sin_cos();
+    // spin_3 -> azimuth_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_3_xy = -(sin_x24);
+    let x4 = 0.00000000000001 * (471238898038469.0 + 100000000000000.0 * t * Omega);
+    let (sin_x31, cos_x31) = x4.sin_cos();
+    // spin_4 -> azimuth_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_azimuth_4_xy = -(sin_x31);
+    let (sin_zeta_1, cos_zeta_1) = zeta_1.sin_cos();
+    let x5 = cos_x2 * cos_zeta_1;
+    let x6 = cos_x2 * sin_zeta_1;
+    // lag_hinge_1 -> blade_1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_1_xy = r_azimuth_1_xy * cos_zeta_1 - x6;
+    let r_blade_1_yy = x5 - sin_x2 * sin_zeta_1;
+    let o_blade_1_x = x_h + cos_x2 * e_h;
+    let o_blade_1_y = y_h + sin_x2 * e_h;
+    let omega_blade_1_z = Omega + zeta_1_dot;
+    let (sin_zeta_2, cos_zeta_2) = zeta_2.sin_cos();
+    let x7 = cos_x17 * cos_zeta_2;
+    let x8 = cos_x17 * sin_zeta_2;
+    // lag_hinge_2 -> blade_2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_2_xy = r_azimuth_2_xy * cos_zeta_2 - x8;
+    let r_blade_2_yy = x7 - sin_x17 * sin_zeta_2;
+    let o_blade_2_x = x_h + cos_x17 * e_h;
+    let o_blade_2_y = y_h + sin_x17 * e_h;
+    let omega_blade_2_z = Omega + zeta_2_dot;
+    let (sin_zeta_3, cos_zeta_3) = zeta_3.sin_cos();
+    let x9 = cos_x24 * cos_zeta_3;
+    let x10 = cos_x24 * sin_zeta_3;
+    // lag_hinge_3 -> blade_3: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_3_xy = r_azimuth_3_xy * cos_zeta_3 - x10;
+    let r_blade_3_yy = x9 - sin_x24 * sin_zeta_3;
+    let o_blade_3_x = x_h + cos_x24 * e_h;
+    let o_blade_3_y = y_h + sin_x24 * e_h;
+    let omega_blade_3_z = Omega + zeta_3_dot;
+    let (sin_zeta_4, cos_zeta_4) = zeta_4.sin_cos();
+    let x11 = cos_x31 * cos_zeta_4;
+    let x12 = cos_x31 * sin_zeta_4;
+    // lag_hinge_4 -> blade_4: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_4_xy = r_azimuth_4_xy * cos_zeta_4 - x12;
+    let r_blade_4_yy = x11 - sin_x31 * sin_zeta_4;
+    let o_blade_4_x = x_h + cos_x31 * e_h;
+    let o_blade_4_y = y_h + sin_x31 * e_h;
+    let omega_blade_4_z = Omega + zeta_4_dot;
+    // blade_1: aerodynamic section
+    let x13 = r_blade_1_yy
+        * (k0
+            - (v_azimuth_1_y + (-(o_blade_1_x * zeta_1_dot))
+                + o_blade_1_x * omega_blade_1_z))
+        - r_blade_1_xy
+            * (v_azimuth_1_x + o_blade_1_y * zeta_1_dot
+                + (-(o_blade_1_y * omega_blade_1_z)));
+    let x14 = r_blade_1_xy * (-((x6 + sin_x2 * cos_zeta_1) * omega_blade_1_z))
+        + r_blade_1_yy * (x5 + r_azimuth_1_xy * sin_zeta_1) * omega_blade_1_z;
+    let x15 = 20000000000000000.0 * x13;
+    let x16 = 5000000000000000.0 * x13;
+    let x17 = 2000000000000000.0 * x13;
+    let x18 = 100000000000000000.0 * x13;
+    // blade_2: aerodynamic section
+    let x19 = r_blade_2_yy
+        * (k0
+            - (v_azimuth_1_y + (-(o_blade_2_x * zeta_2_dot))
+                + o_blade_2_x * omega_blade_2_z))
+        - r_blade_2_xy
+            * (v_azimuth_1_x + o_blade_2_y * zeta_2_dot
+                + (-(o_blade_2_y * omega_blade_2_z)));
+    let x20 = r_blade_2_xy * (-((x8 + sin_x17 * cos_zeta_2) * omega_blade_2_z))
+        + r_blade_2_yy * (x7 + r_azimuth_2_xy * sin_zeta_2) * omega_blade_2_z;
+    let x21 = 20000000000000000.0 * x19;
+    let x22 = 5000000000000000.0 * x19;
+    let x23 = 2000000000000000.0 * x19;
+    let x24 = 100000000000000000.0 * x19;
+    // blade_3: aerodynamic section
+    let x25 = r_blade_3_yy
+        * (k0
+            - (v_azimuth_1_y + (-(o_blade_3_x * zeta_3_dot))
+                + o_blade_3_x * omega_blade_3_z))
+        - r_blade_3_xy
+            * (v_azimuth_1_x + o_blade_3_y * zeta_3_dot
+                + (-(o_blade_3_y * omega_blade_3_z)));
+    let x26 = r_blade_3_xy * (-((x10 + sin_x24 * cos_zeta_3) * omega_blade_3_z))
+        + r_blade_3_yy * (x9 + r_azimuth_3_xy * sin_zeta_3) * omega_blade_3_z;
+    let x27 = 20000000000000000.0 * x25;
+    let x28 = 5000000000000000.0 * x25;
+    let x29 = 2000000000000000.0 * x25;
+    let x30 = 100000000000000000.0 * x25;
+    // blade_4: aerodynamic section
+    let x31 = r_blade_4_yy
+        * (k0
+            - (v_azimuth_1_y + (-(o_blade_4_x * zeta_4_dot))
+                + o_blade_4_x * omega_blade_4_z))
+        - r_blade_4_xy
+            * (v_azimuth_1_x + o_blade_4_y * zeta_4_dot
+                + (-(o_blade_4_y * omega_blade_4_z)));
+    let x32 = r_blade_4_xy * (-((x12 + sin_x31 * cos_zeta_4) * omega_blade_4_z))
+        + r_blade_4_yy * (x11 + r_azimuth_4_xy * sin_zeta_4) * omega_blade_4_z;
+    let x33 = 20000000000000000.0 * x31;
+    let x34 = 5000000000000000.0 * x31;
+    let x35 = 2000000000000000.0 * x31;
+    let x36 = 100000000000000000.0 * x31;
+    [
+        0.00000000000000005 * (397101435024637.0 * x14 * L_b - x15),
+        0.0000000000000002 * (508333806465933.0 * x14 * L_b - x16),
+        0.0000000000000005 * (474467590083671.0 * x14 * L_b - x17),
+        0.00000000000000001 * (40828267875217510.0 * x14 * L_b - x18),
+        0.00000000000000001 * (59171732124782490.0 * x14 * L_b - x18),
+        0.0000000000000005 * (1525532409916329.0 * x14 * L_b - x17),
+        0.0000000000000002 * (4491666193534067.0 * x14 * L_b - x16),
+        0.00000000000000005 * (19602898564975364.0 * x14 * L_b - x15),
+        0.00000000000000005 * (397101435024637.0 * L_b * x20 - x21),
+        0.0000000000000002 * (508333806465933.0 * L_b * x20 - x22),
+        0.0000000000000005 * (474467590083671.0 * L_b * x20 - x23),
+        0.00000000000000001 * (40828267875217510.0 * L_b * x20 - x24),
+        0.00000000000000001 * (59171732124782490.0 * L_b * x20 - x24),
+        0.0000000000000005 * (1525532409916329.0 * L_b * x20 - x23),
+        0.0000000000000002 * (4491666193534067.0 * L_b * x20 - x22),
+        0.00000000000000005 * (19602898564975364.0 * L_b * x20 - x21),
+        0.00000000000000005 * (397101435024637.0 * L_b * x26 - x27),
+        0.0000000000000002 * (508333806465933.0 * L_b * x26 - x28),
+        0.0000000000000005 * (474467590083671.0 * L_b * x26 - x29),
+        0.00000000000000001 * (40828267875217510.0 * L_b * x26 - x30),
+        0.00000000000000001 * (59171732124782490.0 * L_b * x26 - x30),
+        0.0000000000000005 * (1525532409916329.0 * L_b * x26 - x29),
+        0.0000000000000002 * (4491666193534067.0 * L_b * x26 - x28),
+        0.00000000000000005 * (19602898564975364.0 * L_b * x26 - x27),
+        0.00000000000000005 * (397101435024637.0 * L_b * x32 - x33),
+        0.0000000000000002 * (508333806465933.0 * L_b * x32 - x34),
+        0.0000000000000005 * (474467590083671.0 * L_b * x32 - x35),
+        0.00000000000000001 * (40828267875217510.0 * L_b * x32 - x36),
+        0.00000000000000001 * (59171732124782490.0 * L_b * x32 - x36),
+        0.0000000000000005 * (1525532409916329.0 * L_b * x32 - x35),
+        0.0000000000000002 * (4491666193534067.0 * L_b * x32 - x34),
+        0.00000000000000005 * (19602898564975364.0 * L_b * x32 - x33),
     ]
 }
 /// The `ground_resonance_aero` model with its parameters (and their precomputed [`Constants`]).

@@ -125,7 +125,7 @@ pub static INFO: ModelInfo = ModelInfo {
         inflow: Some(13),
         inflow_states: None,
     },
-    fingerprint: "fnv1a64:a819e9dd3ce2793e",
+    fingerprint: "fnv1a64:664ef29fb7348357",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -1314,6 +1314,61 @@ pub fn aerodynamics_with(
         k46,
         0.0,
         0.0,
+    ]
+}
+/// The number of switching functions ([`switching_with`]).
+pub const SWITCHES: usize = 8usize;
+/// The switching functions: the chordwise velocity `u_c` (m/s) of every quadrature point
+/// whose load has a kink or a jump where `u_c` changes sign (reverse flow), in section and
+/// point order. The integrators end a step where one changes sign.
+#[allow(non_snake_case, clippy::all)]
+pub fn switching_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> [f64; 8usize] {
+    let p = &constants_.params;
+    let Params { e_h, Omega, .. } = *p;
+    let beta = q[0];
+    let zeta = q[1];
+    let beta_dot = qd[0];
+    let zeta_dot = qd[1];
+    let k0 = constants_.k0;
+    let k1 = constants_.k1;
+    let k6 = constants_.k6;
+    let k9 = constants_.k9;
+    let k12 = constants_.k12;
+    let k15 = constants_.k15;
+    let k16 = constants_.k16;
+    let k17 = constants_.k17;
+    let k18 = constants_.k18;
+    let (sin_beta, cos_beta) = beta.sin_cos();
+    // flap_flexure -> flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_flap_frame_zy = -(sin_beta);
+    let (sin_zeta, cos_zeta) = zeta.sin_cos();
+    // lag_flexure -> blade: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_blade_xy = -(sin_zeta);
+    let r_blade_yy = cos_beta * cos_zeta;
+    let r_blade_zx = r_flap_frame_zy * sin_zeta;
+    let r_blade_zy = r_flap_frame_zy * cos_zeta;
+    let omega_blade_y = sin_beta * zeta_dot;
+    let omega_blade_z = cos_beta * zeta_dot + Omega;
+    // blade: aerodynamic section
+    let x1 = r_blade_zx * (k0 - ((-(e_h * beta_dot)) + e_h * beta_dot))
+        - cos_zeta * ((-(cos_beta * e_h)) * zeta_dot + e_h * omega_blade_z);
+    let x2 = cos_zeta * (r_blade_yy * omega_blade_z - r_blade_zy * omega_blade_y)
+        + cos_beta * sin_zeta * (-((r_blade_xy * omega_blade_z + beta_dot * r_blade_zy)))
+        + r_blade_zx * (beta_dot * r_blade_yy + r_blade_xy * omega_blade_y);
+    [
+        x2 * k1 - x1,
+        x2 * k6 - x1,
+        x2 * k9 - x1,
+        x2 * k12 - x1,
+        x2 * k15 - x1,
+        x2 * k16 - x1,
+        x2 * k17 - x1,
+        x2 * k18 - x1,
     ]
 }
 /// The `hingeless_blade_flap_lag` model with its parameters (and their precomputed [`Constants`]).

@@ -167,7 +167,7 @@ pub static INFO: ModelInfo = ModelInfo {
         inflow: Some(21),
         inflow_states: None,
     },
-    fingerprint: "fnv1a64:7ae8f34c61b6014e",
+    fingerprint: "fnv1a64:7caff119e596b81d",
     derivation: blade_core::Derivation::Recursive,
     bodies: &[
         blade_core::BodyInfo {
@@ -1467,6 +1467,82 @@ pub fn aerodynamics_with(
         k24,
         0.0,
         0.0,
+    ]
+}
+/// The number of switching functions ([`switching_with`]).
+pub const SWITCHES: usize = 16usize;
+/// The switching functions: the chordwise velocity `u_c` (m/s) of every quadrature point
+/// whose load has a kink or a jump where `u_c` changes sign (reverse flow), in section and
+/// point order. The integrators end a step where one changes sign.
+#[allow(non_snake_case, clippy::all)]
+pub fn switching_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> [f64; 16usize] {
+    let p = &constants_.params;
+    let Params { a, B, c, Omega, zeta_0, beta_0, .. } = *p;
+    let zeta = q[0];
+    let beta = q[1];
+    let zeta_dot = qd[0];
+    let beta_dot = qd[1];
+    let k1 = constants_.k1;
+    let k2 = constants_.k2;
+    let k3 = constants_.k3;
+    let x1 = zeta + zeta_0;
+    let (sin_zeta_0_zeta, cos_zeta_0_zeta) = x1.sin_cos();
+    // lag_hinge -> seg1: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg1_xy = -(sin_zeta_0_zeta);
+    let v_seg1_x = -(a * zeta_dot);
+    let omega_seg1_z = zeta_dot + Omega;
+    let x2 = cos_zeta_0_zeta * k1;
+    // flap_hinge -> seg2: kinematics (rotation, origin, axis, velocity, acceleration)
+    let r_seg2_xx = x2 + r_seg1_xy * k2;
+    let x3 = beta + beta_0;
+    let (sin_beta_0_beta, cos_beta_0_beta) = x3.sin_cos();
+    let x4 = cos_zeta_0_zeta * k2;
+    let r_seg2_yx = x4 + sin_zeta_0_zeta * k1;
+    let r_seg2_zy = -(sin_beta_0_beta);
+    // seg1: aerodynamic section
+    let x5 = -(cos_zeta_0_zeta * (v_seg1_x + a * omega_seg1_z));
+    let x6 = cos_zeta_0_zeta * cos_zeta_0_zeta * omega_seg1_z
+        + sin_zeta_0_zeta * (-(r_seg1_xy * omega_seg1_z));
+    let x7 = 20000000000000000.0 * x5;
+    let x8 = 5000000000000000.0 * x5;
+    let x9 = 2000000000000000.0 * x5;
+    let x10 = 100000000000000000.0 * x5;
+    // seg2: aerodynamic section
+    let x11 = -((r_seg2_xx
+        * (v_seg1_x + (-(omega_seg1_z * ((-(cos_zeta_0_zeta * B)) + k3))))
+        + r_seg2_yx * omega_seg1_z * (-(r_seg1_xy * B))));
+    let x12 = r_seg2_xx
+        * (omega_seg1_z * cos_beta_0_beta * (x2 - sin_zeta_0_zeta * k2)
+            - r_seg2_zy * (-(r_seg2_yx)) * beta_dot)
+        + r_seg2_yx
+            * (r_seg2_zy * (-(r_seg2_xx)) * beta_dot
+                - omega_seg1_z * cos_beta_0_beta * (r_seg1_xy * k1 - x4));
+    let x13 = 20000000000000000.0 * x11;
+    let x14 = 5000000000000000.0 * x11;
+    let x15 = 2000000000000000.0 * x11;
+    let x16 = 100000000000000000.0 * x11;
+    [
+        0.00000000000000005 * (397101435024637.0 * B * x6 - x7),
+        0.0000000000000002 * (508333806465933.0 * B * x6 - x8),
+        0.0000000000000005 * (474467590083671.0 * B * x6 - x9),
+        0.00000000000000001 * (40828267875217510.0 * B * x6 - x10),
+        0.00000000000000001 * (59171732124782490.0 * B * x6 - x10),
+        0.0000000000000005 * (1525532409916329.0 * B * x6 - x9),
+        0.0000000000000002 * (4491666193534067.0 * B * x6 - x8),
+        0.00000000000000005 * (19602898564975364.0 * B * x6 - x7),
+        0.00000000000000005 * (397101435024637.0 * x12 * c - x13),
+        0.0000000000000002 * (508333806465933.0 * x12 * c - x14),
+        0.0000000000000005 * (474467590083671.0 * x12 * c - x15),
+        0.00000000000000001 * (40828267875217510.0 * x12 * c - x16),
+        0.00000000000000001 * (59171732124782490.0 * x12 * c - x16),
+        0.0000000000000005 * (1525532409916329.0 * x12 * c - x15),
+        0.0000000000000002 * (4491666193534067.0 * x12 * c - x14),
+        0.00000000000000005 * (19602898564975364.0 * x12 * c - x13),
     ]
 }
 /// The `lag_flap_aero` model with its parameters (and their precomputed [`Constants`]).
