@@ -21,6 +21,22 @@
 //! `ln|rho|/T` without ambiguity (what decides stability) and the imaginary part
 //! `arg(rho)/T + m Omega` for an unknown integer `m`.
 //!
+//! **A rotor of identical blades** ([`Symmetry::Auto`], the default). With `Nb` equally
+//! spaced blades whose per-blade factors are equal, shifting time by one pitch `tau = T/Nb`
+//! moves every blade onto the next one's azimuth and leaves the fixed frame (hub, airframe,
+//! inflow states, free stream) as it was: `A(t + tau) = P A(t) P^T` with `P` the permutation
+//! that gives blade `k` the coordinates of the blade at `phase_k + 2 pi/Nb`, and about an orbit
+//! `x*(t + tau) = P x*(t)`. Then `Phi(t + tau) = P Phi(t) P^T Phi(tau)`, so
+//! `Phi(t + k tau) = P^k Phi(t) B^k` with `B = P^T Phi(tau)`, and the monodromy is `B^Nb`: one
+//! pitch is integrated instead of the period (Nb times fewer steps), with
+//! `ceil(samples/Nb)` instants in it for the harmonic content. This is the symmetry D. A. Peters
+//! uses in "Fast Floquet theory and trim for multi-bladed rotorcraft" (JAHS 39(4), 1994); the
+//! relations above are derived here from `Psi(t) = P^T Phi(t + tau) Phi(tau)^-1 P`, which
+//! solves `Psi' = A Psi` with `Psi(0) = I`. Before the shortcut is used, the steady state and
+//! `A` are checked to repeat after `tau` with the blades permuted (to `1e-8`); a dissimilar
+//! blade, unequal spacing or anything else that breaks the symmetry integrates the whole
+//! period ([`Floquet::blade_symmetry`] says which was done).
+//!
 //! **Resolving `m`.** With the principal exponent `eta_0` and eigenvector `v`,
 //! `x(t) = Phi(t) v = e^{eta_0 t} p(t)` with `p` periodic; `p`'s Fourier
 //! coefficients `c_m` (from `Phi` at [`FloquetOptions::samples`] instants) say
@@ -64,12 +80,27 @@ pub struct FloquetOptions {
     /// grows with them (at a near-zero rotor speed without bound), so a period longer than this
     /// is refused before anything is integrated ([`FloquetError::PeriodTooLong`]).
     pub max_cycles: f64,
+    /// Whether the monodromy of a rotor with identical, equally spaced blades is taken from one
+    /// `Nb`-th of the period and the blade permutation ([`Symmetry`]).
+    pub symmetry: Symmetry,
 }
 
 impl Default for FloquetOptions {
     fn default() -> Self {
-        FloquetOptions { rtol: 1e-12, atol: 1e-14, samples: 64, max_steps: 1_000_000, column_groups: 2, max_cycles: 1000.0 }
+        FloquetOptions { rtol: 1e-12, atol: 1e-14, samples: 64, max_steps: 1_000_000, column_groups: 2, max_cycles: 1000.0, symmetry: Symmetry::Auto }
     }
+}
+
+/// The rotor's `Nb`-fold symmetry in the Floquet analysis (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Symmetry {
+    /// Used when the model is a rotor of equally spaced blades with equal per-blade factors
+    /// and the linearisation is found symmetric after `T/Nb` (the default); otherwise the
+    /// whole period is integrated.
+    #[default]
+    Auto,
+    /// Always the whole period.
+    Off,
 }
 
 /// Why the Floquet analysis failed.
@@ -120,6 +151,87 @@ pub struct Floquet {
     pub modes: Vec<RotorMode>,
     /// The period (s).
     pub period: f64,
+    /// Whether the monodromy came from one `Nb`-th of the period and the blade permutation
+    /// ([`Symmetry::Auto`] on a symmetric rotor).
+    pub blade_symmetry: bool,
+}
+
+/// The state permutation `sigma` of a rotor's time shift by `T/Nb` (`(P x)_i = x_{sigma(i)}`:
+/// blade `k`'s coordinates take those of the blade one pitch ahead, `phase_k + 2 pi/Nb`; the
+/// fixed-frame coordinates stay), when the blades are equally spaced and their per-blade
+/// factors equal; `None` otherwise.
+fn blade_permutation(p: &Periodic<'_>) -> Option<(usize, Vec<usize>)> {
+    let info = p.model.info();
+    let rotor = info.rotor?;
+    let nb = rotor.blades;
+    if nb < 2 || rotor.phases.len() != nb || rotor.blade_coordinates.len() != nb {
+        return None;
+    }
+    let params = p.model.params();
+    for name in rotor.per_blade {
+        let factor = |k: usize| info.parameter_index(&format!("{name}_factor_{k}")).map(|i| params[i]);
+        let first = factor(1)?;
+        if (2..=nb).any(|k| factor(k) != Some(first)) {
+            return None;
+        }
+    }
+    let pitch = std::f64::consts::TAU / nb as f64;
+    let ahead: Vec<usize> = (0..nb)
+        .map(|k| {
+            let target = rotor.phases[k] + pitch;
+            (0..nb).find(|&j| {
+                let d = (rotor.phases[j] - target).rem_euclid(std::f64::consts::TAU);
+                d.min(std::f64::consts::TAU - d) < 1e-9
+            })
+        })
+        .collect::<Option<_>>()?;
+    let n = info.dof();
+    let mut sigma: Vec<usize> = (0..n).collect();
+    for (k, coords) in rotor.blade_coordinates.iter().enumerate() {
+        let to = rotor.blade_coordinates[ahead[k]];
+        if to.len() != coords.len() {
+            return None;
+        }
+        for (&i, &j) in coords.iter().zip(to.iter()) {
+            sigma[i] = j;
+        }
+    }
+    Some((nb, sigma.iter().copied().chain(sigma.iter().map(|&j| j + n)).collect()))
+}
+
+/// Whether the linearisation repeats after `tau` with the blades permuted: the steady state
+/// `x*(tau) = P x*(0)` and `A(tau) = P A(0) P^T`, to `1e-8` (relative).
+fn is_symmetric(p: &Periodic<'_>, sigma: &[usize], tau: f64, end: &[f64]) -> bool {
+    let permute = |x: &[f64]| -> Vec<f64> { sigma.iter().map(|&j| x[j]).collect() };
+    let close = |a: &[f64], b: &[f64]| {
+        let scale = 1.0 + a.iter().chain(b).fold(0.0f64, |m, v| m.max(v.abs()));
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-8 * scale)
+    };
+    let (a0, at) = match &p.steady {
+        Steady::Orbit(o) => {
+            if !close(end, &permute(&o.x0)) {
+                return false;
+            }
+            match (state_jacobian(p.model, 0.0, &o.x0), state_jacobian(p.model, tau, end)) {
+                (Ok(a0), Ok(at)) => (a0, at),
+                _ => return false,
+            }
+        }
+        Steady::Equilibrium(_) => {
+            let x = p.initial_state();
+            if !close(&x, &permute(&x)) {
+                return false;
+            }
+            match (p.state_matrix(0.0), p.state_matrix(tau)) {
+                (Ok(a0), Ok(at)) => (a0, at),
+                _ => return false,
+            }
+        }
+    };
+    let dim = sigma.len();
+    let rotated = DMatrix::from_fn(dim, dim, |i, j| a0[(sigma[i], sigma[j])]);
+    let scale = a0.amax().max(at.amax());
+    (at - rotated).amax() <= 1e-8 * scale
 }
 
 /// Runs the Floquet analysis of `p`.
@@ -139,7 +251,6 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
         return Err(FloquetError::PeriodTooLong { omega: p.omega, period, cycles, hz: fastest / (2.0 * std::f64::consts::PI), limit: options.max_cycles, slowest: fastest / options.max_cycles });
     }
     let samples = options.samples.max(8);
-    let tspan: Vec<f64> = (0..=samples).map(|s| period * s as f64 / samples as f64).collect();
     // The columns of Phi are split into `column_groups` groups; each group is one system of
     // `dim * width` states sharing one evaluation of A(t) per right side (the generated mass matrix and
     // Jacobians cost far more than the product A X), and the groups run in parallel.
@@ -153,7 +264,9 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
         Steady::Equilibrium(_) => None,
     };
     let lead = if orbit.is_some() { dim } else { 0 };
-    let integrate = |cols: &std::ops::Range<usize>| -> Result<Vec<Vec<Vec<f64>>>, FloquetError> {
+    // Per column of a group, the column at each instant of `tspan`; and the orbit's state at the last.
+    type Group = (Vec<Vec<Vec<f64>>>, Vec<f64>);
+    let integrate = |cols: &std::ops::Range<usize>, tspan: &[f64]| -> Result<Group, FloquetError> {
         let w = cols.len();
         let system = FnSystem::new(lead + dim * w, |t: f64, y: &[f64], dy: &mut [f64]| -> Result<(), RhsError> {
             let (xs, x) = y.split_at(lead);
@@ -187,13 +300,65 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
         for (c, col) in cols.clone().enumerate() {
             x0[lead + c * dim + col] = 1.0;
         }
-        let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, &tspan, &x0).map_err(|f| FloquetError::Integration { column: cols.start, message: f.to_string() })?;
-        Ok((0..w).map(|c| sol.iter().map(|(_, x)| x[lead + c * dim..lead + (c + 1) * dim].to_vec()).collect()).collect())
+        let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, tspan, &x0).map_err(|f| FloquetError::Integration { column: cols.start, message: f.to_string() })?;
+        let end = sol.last_state().map(|x| x[..lead].to_vec()).unwrap_or_default();
+        Ok(((0..w).map(|c| sol.iter().map(|(_, x)| x[lead + c * dim..lead + (c + 1) * dim].to_vec()).collect()).collect(), end))
     };
-    // Phi(t_s) for every sample, column by column.
-    let columns: Vec<Vec<Vec<f64>>> = column_groups.par_iter().map(integrate).collect::<Result<Vec<_>, FloquetError>>()?.into_iter().flatten().collect();
-    let phi_at = |s: usize| DMatrix::from_fn(dim, dim, |i, j| columns[j][s][i]);
-    let monodromy = phi_at(samples);
+    // Phi(t_s) at the instants `tspan`, and the orbit's state at the last.
+    let run = |tspan: &[f64]| -> Result<(Vec<DMatrix<f64>>, Vec<f64>), FloquetError> {
+        let parts = column_groups.par_iter().map(|c| integrate(c, tspan)).collect::<Result<Vec<_>, FloquetError>>()?;
+        let end = parts[0].1.clone();
+        let columns: Vec<Vec<Vec<f64>>> = parts.into_iter().flat_map(|(c, _)| c).collect();
+        Ok(((0..tspan.len()).map(|s| DMatrix::from_fn(dim, dim, |i, j| columns[j][s][i])).collect(), end))
+    };
+    // A rotor of identical blades: Phi over one pitch `tau = T/Nb` and the blade permutation P
+    // (`x*(t + tau) = P x*(t)`, `A(t + tau) = P A(t) P^T`) give the rest of the period,
+    // `Phi(t + k tau) = P^k Phi(t) B^k` with `B = P^T Phi(tau)`, and the monodromy `B^Nb`.
+    let symmetric = match options.symmetry {
+        Symmetry::Auto => blade_permutation(p),
+        Symmetry::Off => None,
+    };
+    let mut found = None;
+    if let Some((nb, sigma)) = symmetric {
+        let per_pitch = samples.div_ceil(nb);
+        let tau = period / nb as f64;
+        let pitch: Vec<f64> = (0..=per_pitch).map(|s| tau * s as f64 / per_pitch as f64).collect();
+        let (phis, end) = run(&pitch)?;
+        if is_symmetric(p, &sigma, tau, &end) {
+            let permute_rows = |m: &DMatrix<f64>| DMatrix::from_fn(dim, dim, |i, j| m[(sigma[i], j)]);
+            // B = P^T Phi(tau): (P^T M)_i = M_{sigma^-1(i)}.
+            let mut inverse = vec![0; dim];
+            for (i, &j) in sigma.iter().enumerate() {
+                inverse[j] = i;
+            }
+            let b = DMatrix::from_fn(dim, dim, |i, j| phis[per_pitch][(inverse[i], j)]);
+            let mut all = Vec::with_capacity(nb * per_pitch);
+            let mut bk = DMatrix::<f64>::identity(dim, dim);
+            for k in 0..nb {
+                for phi in &phis[..per_pitch] {
+                    let mut m = phi * &bk;
+                    for _ in 0..k {
+                        m = permute_rows(&m);
+                    }
+                    all.push(m);
+                }
+                bk = &bk * &b;
+            }
+            let total = nb * per_pitch;
+            let times: Vec<f64> = (0..total).map(|s| period * s as f64 / total as f64).collect();
+            found = Some((all, bk, times, true));
+        }
+    }
+    let (phis, monodromy, tspan, blade_symmetry) = match found {
+        Some(f) => f,
+        None => {
+            let tspan: Vec<f64> = (0..=samples).map(|s| period * s as f64 / samples as f64).collect();
+            let (mut phis, _) = run(&tspan)?;
+            let monodromy = phis.pop().expect("the period's end");
+            (phis, monodromy, tspan, false)
+        }
+    };
+    let samples = phis.len();
     let lambdas = super::rotor_modes::eigenvalues(&monodromy).ok_or(FloquetError::Eigen)?;
     // Multiblade coordinates for the harmonic content, when the model is a rotor.
     let info = p.model.info();
@@ -217,7 +382,6 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
             None => (0..n).map(|i| m[(i, i)]).collect(),
         }
     };
-    let phis: Vec<DMatrix<f64>> = (0..samples).map(phi_at).collect();
     let mc: DMatrix<Complex<f64>> = monodromy.map(|x| Complex::new(x, 0.0));
     let scale = monodromy.amax().max(1.0);
     let mut pairs = Vec::new();
@@ -266,5 +430,5 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
     }
     let namer = super::rotor_modes::BladeNamer::of(p);
     let modes = name_modes(pairs, &weights, &coordinates, p.omega, namer.as_ref());
-    Ok(Floquet { monodromy, multipliers, modes, period })
+    Ok(Floquet { monodromy, multipliers, modes, period, blade_symmetry })
 }
