@@ -100,6 +100,7 @@ pub trait OdeSystem {
     /// estimate would force it through many rejected attempts and the order of the method is
     /// lost. The crossings are found by the sign of `g` at the ends of each step attempt
     /// (`g > 0` against `g <= 0`): two crossings of one function inside one step go unseen.
+    /// [`Ode45`], which reproduces MATLAB's steps, ignores them.
     fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) -> Result<(), RhsError> {
         let _ = (t, x, g);
         Ok(())
