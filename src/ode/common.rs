@@ -197,6 +197,11 @@ impl<'a, S: OdeSystem + ?Sized> Rhs<'a, S> {
         self.sys.switching(t, x, g).map_err(|error| IntegrationError::Rhs { t, state: x.to_vec(), error })
     }
 
+    /// The system's update at the crossing of switching function `k` ([`OdeSystem::cross`]).
+    pub(crate) fn cross(&self, t: f64, x: &mut [f64], k: usize, before: &[f64], after: &[f64]) -> Result<bool, IntegrationError> {
+        self.sys.cross(t, x, k, before, after).map_err(|error| IntegrationError::Rhs { t, state: x.to_vec(), error })
+    }
+
     /// Evaluates `dx = f(t, x)`.
     #[inline]
     pub(crate) fn eval(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), IntegrationError> {

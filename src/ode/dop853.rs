@@ -167,7 +167,7 @@ impl Stepper for Dop853Method {
 
         // Switching functions (adaptive steps only): their values at `t`, and the step the
         // controller chose before a step was cut at a crossing, to resume with after it.
-        let mut sw = Crossings::new(if fixed.is_some() { 0 } else { rhs.switching_count() });
+        let mut sw = Crossings::new(if fixed.is_some() { 0 } else { rhs.switching_count() }, n);
         if sw.count > 0 {
             rhs.switching(t, &w.y, &mut sw.start)?;
         }
@@ -242,8 +242,8 @@ impl Stepper for Dop853Method {
             // just short of the first crossing, found on the attempt's dense output, so that no
             // stage sees the far side; the next attempt, which starts within `gap` of the
             // crossing, crosses it by an explicit Euler step of that length (exact to
-            // `O(gap^2)`), and goes on from the far side's derivative. A crossing within
-            // rounding of the attempt's end is left to the error control.
+            // `O(gap^2)`), tells the system ([`OdeSystem::cross`]), and goes on from the far
+            // side's derivative.
             let mut fsal_done = false;
             let mut dense_done = false;
             if sw.count > 0 && finite {
@@ -264,12 +264,24 @@ impl Stepper for Dop853Method {
                                     w.y[i] += dt * w.k[i];
                                 }
                                 t += dt;
+                                // The derivative on the near side, then on the far side.
+                                sw.before.copy_from_slice(&w.k[..n]);
                                 rhs.eval(t, &w.y, &mut w.k[..n])?;
-                                rhs.switching(t, &w.y, &mut sw.start)?;
+                                rhs.switching(t, &w.y, &mut sw.end)?;
+                                let mut changed = false;
+                                for k in 0..sw.count {
+                                    if side(sw.start[k]) != side(sw.end[k]) {
+                                        changed |= rhs.cross(t, &mut w.y, k, &sw.before, &w.k[..n])?;
+                                    }
+                                }
+                                if changed {
+                                    rhs.eval(t, &w.y, &mut w.k[..n])?;
+                                }
+                                std::mem::swap(&mut sw.start, &mut sw.end);
                                 stats.switches += 1;
                                 continue;
                             }
-                        } else if (1.0 - far) * h.abs() > tol {
+                        } else {
                             stats.rejected += 1;
                             resume.get_or_insert(h);
                             h = near * h - posneg * 0.5 * CROSSING_GAP * h.abs();
@@ -347,6 +359,8 @@ struct Crossings {
     near: Vec<f64>,
     far: Vec<f64>,
     trial: Vec<f64>,
+    /// The right side just before a crossing.
+    before: Vec<f64>,
 }
 
 /// The side of a switching function: `g > 0` against `g <= 0`.
@@ -355,9 +369,9 @@ fn side(g: f64) -> bool {
 }
 
 impl Crossings {
-    fn new(count: usize) -> Self {
+    fn new(count: usize, dim: usize) -> Self {
         let v = || vec![0.0; count];
-        Self { count, start: v(), end: v(), near: v(), far: v(), trial: v() }
+        Self { count, start: v(), end: v(), near: v(), far: v(), trial: v(), before: vec![0.0; if count > 0 { dim } else { 0 }] }
     }
 
     /// Whether a function changes side between the start and the attempt's end.

@@ -105,6 +105,15 @@ pub trait OdeSystem {
         let _ = (t, x, g);
         Ok(())
     }
+
+    /// Called by [`Dop853`] once it has crossed the sign change of switching function `k` at
+    /// `(t, x)`, with the right sides just before (`before`) and just after (`after`) it: a
+    /// system may update its state there (variational equations apply the crossing's saltation
+    /// matrix to their columns). Returns whether `x` changed. The default does nothing.
+    fn cross(&self, t: f64, x: &mut [f64], k: usize, before: &[f64], after: &[f64]) -> Result<bool, RhsError> {
+        let _ = (t, x, k, before, after);
+        Ok(false)
+    }
 }
 
 impl<S: OdeSystem + ?Sized> OdeSystem for &S {
@@ -119,6 +128,9 @@ impl<S: OdeSystem + ?Sized> OdeSystem for &S {
     }
     fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) -> Result<(), RhsError> {
         (**self).switching(t, x, g)
+    }
+    fn cross(&self, t: f64, x: &mut [f64], k: usize, before: &[f64], after: &[f64]) -> Result<bool, RhsError> {
+        (**self).cross(t, x, k, before, after)
     }
 }
 

@@ -55,10 +55,9 @@ use rayon::prelude::*;
 
 use super::mbc::{MbcCoordinate, Transform};
 use super::rotor_modes::{name_modes, plain_coordinates, RotorMode};
-use super::orbit::{spectral_radius, state_jacobian, state_rate};
-use crate::ode::Switched;
+use super::orbit::{spectral_radius, state_jacobian, Variational};
 use super::steady::{Periodic, PeriodicError, Steady};
-use crate::ode::{Dop853, FnSystem, RhsError};
+use crate::ode::{Dop853, FnSystem, OdeSystem, RhsError};
 
 /// Settings of the monodromy integration. Defaults: `rtol = 1e-12`, `atol = 1e-14`,
 /// 64 samples per period for the harmonic content, at most 10^6 steps per column, the
@@ -268,39 +267,30 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
     type Group = (Vec<Vec<Vec<f64>>>, Vec<f64>);
     let integrate = |cols: &std::ops::Range<usize>, tspan: &[f64]| -> Result<Group, FloquetError> {
         let w = cols.len();
-        let system = FnSystem::new(lead + dim * w, |t: f64, y: &[f64], dy: &mut [f64]| -> Result<(), RhsError> {
-            let (xs, x) = y.split_at(lead);
-            let (dxs, dx) = dy.split_at_mut(lead);
-            let a = if lead > 0 {
-                state_rate(p.model, t, xs, dxs)?;
-                state_jacobian(p.model, t, xs)?
-            } else {
-                p.state_matrix(t).map_err(|e| RhsError::new(e.to_string()))?
-            };
-            for c in 0..w {
-                let (xc, dc) = (&x[c * dim..(c + 1) * dim], &mut dx[c * dim..(c + 1) * dim]);
-                for (i, d) in dc.iter_mut().enumerate() {
-                    *d = (0..dim).map(|j| a[(i, j)] * xc[j]).sum();
+        // About an orbit, the orbit and the columns as one variational system (its steps end at
+        // the crossings of the model's switching functions, reverse flow's kinks and jumps, and
+        // the columns cross a jump with its saltation matrix); about an equilibrium, `A(t)` of
+        // the linearisation.
+        let system: Box<dyn OdeSystem + Sync + '_> = if lead > 0 {
+            Box::new(Variational::new(p.model, w))
+        } else {
+            Box::new(FnSystem::new(dim * w, move |t: f64, x: &[f64], dx: &mut [f64]| -> Result<(), RhsError> {
+                let a = p.state_matrix(t).map_err(|e| RhsError::new(e.to_string()))?;
+                for c in 0..w {
+                    let (xc, dc) = (&x[c * dim..(c + 1) * dim], &mut dx[c * dim..(c + 1) * dim]);
+                    for (i, d) in dc.iter_mut().enumerate() {
+                        *d = (0..dim).map(|j| a[(i, j)] * xc[j]).sum();
+                    }
                 }
-            }
-            Ok(())
-        });
-        // About an orbit, the steps end at the crossings of the model's switching functions of
-        // the orbit's state (reverse flow): `A(t)` jumps there and `Phi` has a kink. Where the
-        // forces themselves jump (the small-angle lift's `sgn(u_c)` in-plane term, on a blade
-        // whose lag or pitch it drives) `Phi` would also need the saltation matrix of the
-        // crossing, which is not applied.
-        let n_switch = if lead > 0 { p.model.switching_count() } else { 0 };
-        let system = Switched::new(system, n_switch, |t: f64, y: &[f64], g: &mut [f64]| {
-            p.model.switching(t, &y[..n], &y[n..2 * n], g);
-            Ok(())
-        });
+                Ok(())
+            }))
+        };
         let mut x0 = orbit.clone().unwrap_or_default();
         x0.resize(lead + dim * w, 0.0);
         for (c, col) in cols.clone().enumerate() {
             x0[lead + c * dim + col] = 1.0;
         }
-        let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, tspan, &x0).map_err(|f| FloquetError::Integration { column: cols.start, message: f.to_string() })?;
+        let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&*system, tspan, &x0).map_err(|f| FloquetError::Integration { column: cols.start, message: f.to_string() })?;
         let end = sol.last_state().map(|x| x[..lead].to_vec()).unwrap_or_default();
         Ok(((0..w).map(|c| sol.iter().map(|(_, x)| x[lead + c * dim..lead + (c + 1) * dim].to_vec()).collect()).collect(), end))
     };

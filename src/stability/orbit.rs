@@ -231,24 +231,105 @@ pub fn spectral_radius(a: &DMatrix<f64>) -> f64 {
     (log_growth / steps as f64).exp()
 }
 
-/// `x(t)` and `Phi(t)` over one period from `x0` at the instants `tspan`: each entry is the state
-/// followed by `Phi` column-major.
-pub fn integrate_with_variations(model: &dyn Model, x0: &[f64], tspan: &[f64], options: &ShootingOptions) -> Result<Vec<Vec<f64>>, OrbitError> {
-    let dim = x0.len();
-    let system = FnSystem::new(dim + dim * dim, |t: f64, y: &[f64], dy: &mut [f64]| -> Result<(), RhsError> {
+/// A model's state `x = [q, q']` (`dim` values) followed by `width` columns of its variational
+/// equations `Phi' = A(t) Phi`, `A = df/dx` at `x` ([`state_jacobian`]), as one system: one
+/// evaluation of `A` per right side for all the columns. Its switching functions are the model's
+/// of `x`; where one changes sign and the forces jump (`f+ != f-`), the columns cross with the
+/// saltation matrix `S = I + (f+ - f-) n^T / (n . f- + g_t)` (`n = dg/dx`, `g_t = dg/dt`, by
+/// central differences of the switching function): the perturbed trajectories cross the
+/// surface `g = 0` earlier or later, and the jump of `f` acts on them for that time. Where `f`
+/// is continuous (a kink only) `S = I` to rounding.
+pub struct Variational<'a> {
+    model: &'a dyn Model,
+    dim: usize,
+    width: usize,
+}
+
+impl<'a> Variational<'a> {
+    /// The state of `model` and `width` columns.
+    pub fn new(model: &'a dyn Model, width: usize) -> Self {
+        Variational { model, dim: 2 * model.info().dof(), width }
+    }
+}
+
+impl OdeSystem for Variational<'_> {
+    fn dim(&self) -> usize {
+        self.dim * (1 + self.width)
+    }
+
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        let dim = self.dim;
         let (x, phi) = y.split_at(dim);
         let (dx, dphi) = dy.split_at_mut(dim);
-        state_rate(model, t, x, dx)?;
-        let a = state_jacobian(model, t, x)?;
-        for c in 0..dim {
+        state_rate(self.model, t, x, dx)?;
+        let a = state_jacobian(self.model, t, x)?;
+        for c in 0..self.width {
             let (col, dcol) = (&phi[c * dim..(c + 1) * dim], &mut dphi[c * dim..(c + 1) * dim]);
             for (i, d) in dcol.iter_mut().enumerate() {
                 *d = (0..dim).map(|j| a[(i, j)] * col[j]).sum();
             }
         }
         Ok(())
-    });
-    let system = with_switching(model, system);
+    }
+
+    fn switching_count(&self) -> usize {
+        self.model.switching_count()
+    }
+
+    fn switching(&self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), RhsError> {
+        let n = self.dim / 2;
+        self.model.switching(t, &y[..n], &y[n..2 * n], g);
+        Ok(())
+    }
+
+    fn cross(&self, t: f64, y: &mut [f64], k: usize, before: &[f64], after: &[f64]) -> Result<bool, RhsError> {
+        let (dim, n) = (self.dim, self.dim / 2);
+        let jump: Vec<f64> = (0..dim).map(|i| after[i] - before[i]).collect();
+        let scale = before[..dim].iter().chain(&after[..dim]).fold(0.0f64, |m, v| m.max(v.abs()));
+        if jump.iter().all(|d| d.abs() <= 1e-12 * scale) {
+            return Ok(false);
+        }
+        let mut g = vec![0.0; self.model.switching_count()];
+        let mut at = |t: f64, x: &[f64]| -> f64 {
+            self.model.switching(t, &x[..n], &x[n..], &mut g);
+            g[k]
+        };
+        let mut x = y[..dim].to_vec();
+        let mut normal = vec![0.0; dim];
+        for j in 0..dim {
+            let h = 1e-7 * (1.0 + x[j].abs());
+            let keep = x[j];
+            x[j] = keep + h;
+            let up = at(t, &x);
+            x[j] = keep - h;
+            let down = at(t, &x);
+            x[j] = keep;
+            normal[j] = (up - down) / (2.0 * h);
+        }
+        let h = 1e-7 * (1.0 + t.abs());
+        let rate = (at(t + h, &x) - at(t - h, &x)) / (2.0 * h);
+        let crossing = normal.iter().zip(&before[..dim]).map(|(a, b)| a * b).sum::<f64>() + rate;
+        let size = normal.iter().zip(&before[..dim]).fold(rate.abs(), |m, (a, b)| m.max((a * b).abs()));
+        if crossing.is_nan() || crossing.abs() <= 1e-9 * size {
+            // A grazing crossing: the saltation is unbounded; leave the columns.
+            return Ok(false);
+        }
+        for c in 0..self.width {
+            let col = &mut y[dim + c * dim..dim + (c + 1) * dim];
+            let along = normal.iter().zip(col.iter()).map(|(a, b)| a * b).sum::<f64>() / crossing;
+            for (v, d) in col.iter_mut().zip(&jump) {
+                *v += d * along;
+            }
+        }
+        Ok(true)
+    }
+}
+
+/// `x(t)` and `Phi(t)` over one period from `x0` at the instants `tspan`: each entry is the state
+/// followed by `Phi` column-major.
+pub fn integrate_with_variations(model: &dyn Model, x0: &[f64], tspan: &[f64], options: &ShootingOptions) -> Result<Vec<Vec<f64>>, OrbitError> {
+    let dim = x0.len();
+    let system = Variational::new(model, dim);
     let mut y0 = x0.to_vec();
     y0.extend((0..dim * dim).map(|k| if k % (dim + 1) == 0 { 1.0 } else { 0.0 }));
     let sol = Dop853::new().rtol(options.rtol).atol(options.atol).max_steps(options.max_steps).solve(&system, tspan, &y0).map_err(|f| OrbitError::Integration(f.to_string()))?;

@@ -395,3 +395,42 @@ fn first_harmonic_flapping_with_hinge_offset_by_harmonic_balance() {
         }
     }
 }
+
+/// The articulated blade (flap, lag and pitch; `articulated_blade_aero`) in reverse flow: the
+/// small-angle lift's in-plane term `sgn(u_c) u_n (theta u_c + u_n)` jumps where a section point's
+/// `u_c` changes sign, and drives the lag and pitch coordinates. The fundamental matrix of the
+/// variational equations over one revolution (what the shooting and the Floquet analysis
+/// integrate) against central differences of the flow (which integrates only the state, through
+/// each crossing). Measured on the periodic orbits: without the crossings' saltation matrices the
+/// monodromy differs by 2.4e-4 (`mu = 0.4`) and 3.5e-2 (`mu = 0.8`) of its size, with them by
+/// 2e-8 (the differences' own error). The test starts from the blade at rest (no orbit needed:
+/// the saltation belongs to every trajectory): 1.3e-7 of 6.5 with it, 1.8e-2 without.
+#[test]
+fn the_variational_equations_cross_the_jumps_of_reverse_flow_with_their_saltation_matrices() {
+    let options = ShootingOptions::default();
+    let mut m = blade_models::find("articulated_blade_aero").unwrap();
+    m.set_param("mu", 0.6).unwrap();
+    assert!(m.switching_count() > 0);
+    let omega = m.param(m.info().rotor_speed().unwrap().name).unwrap();
+    let dim = 2 * m.info().dof();
+    let x0 = vec![0.0; dim];
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let end = blade::stability::orbit::integrate_with_variations(m.as_ref(), &x0, &[0.0, period], &options).unwrap().pop().unwrap();
+    let phi = DMatrix::from_column_slice(dim, dim, &end[dim..]);
+    let mut differences = DMatrix::<f64>::zeros(dim, dim);
+    for j in 0..dim {
+        let h = 1e-5;
+        let shifted = |s: f64| {
+            let mut x = x0.clone();
+            x[j] += s;
+            blade::stability::orbit::flow(m.as_ref(), &x, omega, &options).unwrap()
+        };
+        let (up, down) = (shifted(h), shifted(-h));
+        for i in 0..dim {
+            differences[(i, j)] = (up[i] - down[i]) / (2.0 * h);
+        }
+    }
+    let (d, scale) = ((&phi - &differences).amax(), differences.amax());
+    eprintln!("articulated_blade_aero, mu 0.6, from rest: Phi(T) against the differences of the flow: {d:.3e} of {scale:.3e}");
+    assert!(d <= 1e-6 * scale, "Phi(T) differs from the flow's differences by {d:.3e} (of {scale:.3e})");
+}
