@@ -239,8 +239,10 @@ pub struct Stats {
     /// Calls of [`OdeSystem::rhs`], including the one at `t0`, step-size
     /// selection and dense-output stages.
     pub rhs_evals: usize,
-    /// Steps ended at a sign change of a switching function ([`OdeSystem::switching`]);
-    /// each also counts one rejected attempt (the attempt that stepped across).
+    /// Sign changes of a switching function crossed ([`OdeSystem::switching`]). Each costs the
+    /// attempt that stepped across it (counted in `rejected`) and the attempt that found it at its
+    /// start and gave way to the Euler step across (not counted in `rejected`; its evaluations
+    /// are in `rhs_evals`).
     #[serde(default)]
     pub switches: usize,
 }
