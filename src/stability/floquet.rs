@@ -55,7 +55,7 @@ use rayon::prelude::*;
 
 use super::mbc::{MbcCoordinate, Transform};
 use super::rotor_modes::{name_modes, plain_coordinates, RotorMode};
-use super::orbit::{spectral_radius, state_jacobian, Variational};
+use super::orbit::{columns_rate, spectral_radius, state_jacobian, Variational};
 use super::steady::{Periodic, PeriodicError, Steady};
 use crate::ode::{Dop853, FnSystem, OdeSystem, RhsError};
 
@@ -275,13 +275,7 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
             Box::new(Variational::new(p.model, w))
         } else {
             Box::new(FnSystem::new(dim * w, move |t: f64, x: &[f64], dx: &mut [f64]| -> Result<(), RhsError> {
-                let a = p.state_matrix(t).map_err(|e| RhsError::new(e.to_string()))?;
-                for c in 0..w {
-                    let (xc, dc) = (&x[c * dim..(c + 1) * dim], &mut dx[c * dim..(c + 1) * dim]);
-                    for (i, d) in dc.iter_mut().enumerate() {
-                        *d = (0..dim).map(|j| a[(i, j)] * xc[j]).sum();
-                    }
-                }
+                columns_rate(&p.state_matrix(t).map_err(|e| RhsError::new(e.to_string()))?, x, dx);
                 Ok(())
             }))
         };
@@ -315,7 +309,6 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
         let pitch: Vec<f64> = (0..=per_pitch).map(|s| tau * s as f64 / per_pitch as f64).collect();
         let (phis, end) = run(&pitch)?;
         if is_symmetric(p, &sigma, tau, &end) {
-            let permute_rows = |m: &DMatrix<f64>| DMatrix::from_fn(dim, dim, |i, j| m[(sigma[i], j)]);
             // B = P^T Phi(tau): (P^T M)_i = M_{sigma^-1(i)}.
             let mut inverse = vec![0; dim];
             for (i, &j) in sigma.iter().enumerate() {
@@ -324,15 +317,15 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
             let b = DMatrix::from_fn(dim, dim, |i, j| phis[per_pitch][(inverse[i], j)]);
             let mut all = Vec::with_capacity(nb * per_pitch);
             let mut bk = DMatrix::<f64>::identity(dim, dim);
-            for k in 0..nb {
+            // The rows of P^k: (P^k M)_i = M_{sigma^k(i)}.
+            let mut rows: Vec<usize> = (0..dim).collect();
+            for _ in 0..nb {
                 for phi in &phis[..per_pitch] {
-                    let mut m = phi * &bk;
-                    for _ in 0..k {
-                        m = permute_rows(&m);
-                    }
-                    all.push(m);
+                    let m = phi * &bk;
+                    all.push(DMatrix::from_fn(dim, dim, |i, j| m[(rows[i], j)]));
                 }
                 bk = &bk * &b;
+                rows = rows.iter().map(|&r| sigma[r]).collect();
             }
             let total = nb * per_pitch;
             let times: Vec<f64> = (0..total).map(|s| period * s as f64 / total as f64).collect();

@@ -262,13 +262,7 @@ impl OdeSystem for Variational<'_> {
         let (x, phi) = y.split_at(dim);
         let (dx, dphi) = dy.split_at_mut(dim);
         state_rate(self.model, t, x, dx)?;
-        let a = state_jacobian(self.model, t, x)?;
-        for c in 0..self.width {
-            let (col, dcol) = (&phi[c * dim..(c + 1) * dim], &mut dphi[c * dim..(c + 1) * dim]);
-            for (i, d) in dcol.iter_mut().enumerate() {
-                *d = (0..dim).map(|j| a[(i, j)] * col[j]).sum();
-            }
-        }
+        columns_rate(&state_jacobian(self.model, t, x)?, phi, dphi);
         Ok(())
     }
 
@@ -322,6 +316,17 @@ impl OdeSystem for Variational<'_> {
             }
         }
         Ok(true)
+    }
+}
+
+/// `dX = A X` for the columns of `X` stored one after another in `x` (`A` is `dim x dim`; `x` and
+/// `dx` hold whole columns).
+pub(crate) fn columns_rate(a: &DMatrix<f64>, x: &[f64], dx: &mut [f64]) {
+    let dim = a.nrows();
+    for (col, dcol) in x.chunks_exact(dim).zip(dx.chunks_exact_mut(dim)) {
+        for (i, d) in dcol.iter_mut().enumerate() {
+            *d = (0..dim).map(|j| a[(i, j)] * col[j]).sum();
+        }
     }
 }
 
