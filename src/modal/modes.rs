@@ -90,6 +90,10 @@ pub struct Mode {
     /// The deflection along the span (scaled as [`super::naming::name_all`] says); not stored.
     #[serde(skip)]
     pub span: Option<SpanShape>,
+    /// The blade (from 1) of a rotor on a fixed hub whose mode this is: the blades decouple there,
+    /// and each blade's modes are found and named from its own block ([`modal_analysis`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blade: Option<usize>,
 }
 
 /// A number of JSON, where `null` stands for NaN (JSON has no NaN; serde_json writes it as `null`).
@@ -128,6 +132,8 @@ pub fn restore_mode(v: &serde_json::Value, info: &'static blade_core::ModelInfo)
         dominant: usize,
         #[serde(flatten)]
         naming: Option<ModeName>,
+        #[serde(default)]
+        blade: Option<usize>,
     }
     let m: Stored = serde_json::from_value(v.clone()).map_err(|e| format!("not a stored mode: {e}"))?;
     let dominant_name = info.coordinates.get(m.dominant).ok_or_else(|| format!("a stored mode's dominant coordinate {} is not one of `{}`'s", m.dominant, info.name))?.name;
@@ -144,6 +150,7 @@ pub fn restore_mode(v: &serde_json::Value, info: &'static blade_core::ModelInfo)
         dominant_name,
         naming: m.naming,
         span: None,
+        blade: m.blade,
     })
 }
 
@@ -204,8 +211,9 @@ pub enum ModalError {
     /// its message.
     #[error("{0}")]
     Stored(String),
-    /// The model is a rotor in the inertial frame: its linearisation has periodic coefficients.
-    #[error("model `{model}` is a rotor whose equations are periodic in time (blades turning on a hub); modes at a frozen instant mean nothing: analyse its stability against rotor speed instead (`blade stability --model {model}`, or `blade.stability` in Python)")]
+    /// The model is a rotor in the inertial frame with fixed-frame coordinates free (a moving hub,
+    /// inflow states): its linearisation has periodic coefficients.
+    #[error("model `{model}` is a rotor whose equations are periodic in time (blades turning on a moving hub or with inflow states); modes at a frozen instant mean nothing: analyse its stability against rotor speed instead (`blade stability --model {model}`, or `blade.stability` in Python), or hold the hub for the blades' modes on a fixed hub (`--hold hub`)")]
     Periodic {
         /// The model.
         model: String,
@@ -237,7 +245,7 @@ fn matrix(n: usize, fill: impl FnOnce(&mut [f64])) -> DMatrix<f64> {
 
 /// Finds the equilibrium and linearises there.
 pub fn linearise(model: &dyn Model, options: &NewtonOptions) -> Result<Linearisation, ModalError> {
-    if model.info().rotor.is_some() {
+    if is_periodic_rotor(model.info()) {
         return Err(ModalError::Periodic { model: model.info().name.to_owned() });
     }
     let eq = equilibrium(model, options)?;
@@ -259,14 +267,108 @@ pub fn linearise(model: &dyn Model, options: &NewtonOptions) -> Result<Linearisa
     Ok(Linearisation { equilibrium: eq, mass, damping, stiffness })
 }
 
+/// Whether `info` is a rotor whose equations are periodic in time: one with a fixed-frame
+/// coordinate (a hub that moves, a Pitt–Peters inflow state) beside its turning blades. On a fixed
+/// hub (every fixed-frame coordinate held, [`crate::hold::Held`], or none at all) each blade's
+/// equations are those of the blade alone in its own turning frame: constant in hover, and the
+/// steady check of [`linearise`] refuses what forward flight or cyclic pitch make periodic.
+pub fn is_periodic_rotor(info: &blade_core::ModelInfo) -> bool {
+    info.rotor.is_some_and(|r| !r.fixed.is_empty())
+}
+
 /// Equilibrium, linearisation and modes of a model at its current parameters.
+///
+/// A rotor on a fixed hub is analysed blade by blade: its blades do not couple (checked: every
+/// entry of `M`, `C` and `K` between two blades vanishes to `1e-12` of the matrix's largest), so
+/// its modes are `Nb` copies of each blade's, any multiblade combination of a set (collective,
+/// cyclic, differential) a mode at the same frequency. Each blade's block is solved and named by
+/// itself (`1F blade 2`, [`Mode::blade`]); from the whole matrix the eigensolver would return
+/// arbitrary mixtures of the degenerate copies, which no name describes.
 pub fn modal_analysis(model: &dyn Model, options: &NewtonOptions) -> Result<ModalAnalysis, ModalError> {
     let linear = linearise(model, options)?;
-    let mut modes = modes_of(&linear, model.info().coordinates.iter().map(|c| c.name).collect())?;
+    let names: Vec<&'static str> = model.info().coordinates.iter().map(|c| c.name).collect();
+    if let Some(blocks) = blade_blocks(model.info(), &linear) {
+        let modes = blade_modes(model, options.t, &linear, &names, &blocks)?;
+        return Ok(ModalAnalysis { linear, modes });
+    }
+    let mut modes = modes_of(&linear, names)?;
     if let Some(kin) = Kinematics::of(model, None) {
         name_all(&kin, options.t, &linear.equilibrium.q, &mut modes);
     }
     Ok(ModalAnalysis { linear, modes })
+}
+
+/// The coordinates of each blade of a rotor on a fixed hub whose blades do not couple in
+/// `linear`; `None` for any other model (then analysed whole).
+fn blade_blocks(info: &blade_core::ModelInfo, linear: &Linearisation) -> Option<Vec<Vec<usize>>> {
+    let rotor = info.rotor?;
+    let n = info.dof();
+    if rotor.blades < 2 || !rotor.fixed.is_empty() {
+        return None;
+    }
+    let blocks: Vec<Vec<usize>> = rotor.blade_coordinates.iter().map(|b| b.to_vec()).collect();
+    let mut owner = vec![usize::MAX; n];
+    for (k, b) in blocks.iter().enumerate() {
+        for &i in b {
+            if i >= n || owner[i] != usize::MAX {
+                return None;
+            }
+            owner[i] = k;
+        }
+    }
+    if owner.contains(&usize::MAX) {
+        return None;
+    }
+    let decoupled = |x: &DMatrix<f64>| {
+        let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        (0..n).all(|j| (0..n).all(|i| owner[i] == owner[j] || x[(i, j)].abs() <= 1e-12 * scale))
+    };
+    (decoupled(&linear.mass) && decoupled(&linear.damping) && decoupled(&linear.stiffness)).then_some(blocks)
+}
+
+/// The modes of each blade's block of `linear`, shapes in the whole model's coordinates, named
+/// from the blade's own bodies; sorted by frequency (to nine digits), then blade.
+fn blade_modes(model: &dyn Model, t: f64, linear: &Linearisation, names: &[&'static str], blocks: &[Vec<usize>]) -> Result<Vec<Mode>, ModalError> {
+    let n = names.len();
+    let mut all = Vec::with_capacity(n);
+    for (k, block) in blocks.iter().enumerate() {
+        let pick = |x: &DMatrix<f64>| DMatrix::from_fn(block.len(), block.len(), |i, j| x[(block[i], block[j])]);
+        let equilibrium = Equilibrium { q: block.iter().map(|&i| linear.equilibrium.q[i]).collect(), ..linear.equilibrium.clone() };
+        let sub = Linearisation { equilibrium, mass: pick(&linear.mass), damping: pick(&linear.damping), stiffness: pick(&linear.stiffness) };
+        let mut modes = modes_of(&sub, block.iter().map(|&i| names[i]).collect()).map_err(|e| match e {
+            ModalError::MassNotPositiveDefinite { .. } => ModalError::MassNotPositiveDefinite { q: linear.equilibrium.q.clone() },
+            e => e,
+        })?;
+        let widen = |v: &[f64]| {
+            let mut out = vec![0.0; n];
+            if v.len() == block.len() {
+                for (&i, x) in block.iter().zip(v) {
+                    out[i] = *x;
+                }
+            }
+            out
+        };
+        for m in &mut modes {
+            m.shape = widen(&m.shape);
+            m.undamped_shape = if m.undamped_shape.is_empty() { Vec::new() } else { widen(&m.undamped_shape) };
+            m.dominant = block[m.dominant];
+            m.dominant_name = names[m.dominant];
+            m.blade = Some(k + 1);
+        }
+        if let Some(kin) = Kinematics::of(model, Some(block)) {
+            name_all(&kin, t, &linear.equilibrium.q, &mut modes);
+        }
+        for m in &mut modes {
+            if let Some(naming) = &mut m.naming {
+                naming.name = format!("{} blade {}", naming.name, k + 1);
+                naming.label = format!("{} blade {}", naming.label, k + 1);
+            }
+        }
+        all.extend(modes);
+    }
+    let key = |m: &Mode| format!("{:.8e}", m.natural_hz).parse::<f64>().unwrap_or(m.natural_hz);
+    all.sort_by(|x, y| key(x).total_cmp(&key(y)).then(x.blade.cmp(&y.blade)));
+    Ok(all)
 }
 
 fn normalise_real(v: &[f64]) -> (Vec<f64>, usize) {
@@ -357,6 +459,7 @@ pub fn modes_of(lin: &Linearisation, names: Vec<&'static str>) -> Result<Vec<Mod
                 dominant_name: names.get(dominant).copied().unwrap_or(""),
                 naming: None,
                 span: None,
+                blade: None,
             }
         })
         .collect();

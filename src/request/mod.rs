@@ -597,12 +597,13 @@ pub fn none_analysed<T, E: fmt::Display>(points: &[Result<T, E>], what: &'static
     Some(AnalysisError::NothingAnalysed { what, first })
 }
 
-/// A rotor's equations are periodic: refused by the analyses of one frozen instant (`modes`,
-/// `campbell`, `linearise`).
+/// A rotor's equations are periodic while a fixed-frame coordinate is free: refused by the
+/// analyses of one frozen instant (`modes`, `campbell`, `linearise`). On a fixed hub (`--hold hub`)
+/// they are not ([`crate::modal::modes::is_periodic_rotor`]).
 fn refuse_rotor(model: &dyn Model) -> Result<(), RequestError> {
-    match model.info().rotor {
-        Some(_) => Err(RequestError::new(Field::Model, crate::modal::ModalError::Periodic { model: model.info().name.to_owned() })),
-        None => Ok(()),
+    match crate::modal::modes::is_periodic_rotor(model.info()) {
+        true => Err(RequestError::new(Field::Model, crate::modal::ModalError::Periodic { model: model.info().name.to_owned() })),
+        false => Ok(()),
     }
 }
 

@@ -159,7 +159,7 @@ pub struct Floquet {
 /// blade `k`'s coordinates take those of the blade one pitch ahead, `phase_k + 2 pi/Nb`; the
 /// fixed-frame coordinates stay), when the blades are equally spaced and their per-blade
 /// factors equal; `None` otherwise.
-fn blade_permutation(p: &Periodic<'_>) -> Option<(usize, Vec<usize>)> {
+pub(crate) fn blade_permutation(p: &Periodic<'_>) -> Option<(usize, Vec<usize>)> {
     let info = p.model.info();
     let rotor = info.rotor?;
     let nb = rotor.blades;
@@ -342,7 +342,8 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
         }
     };
     let samples = phis.len();
-    let lambdas = super::rotor_modes::eigenvalues(&monodromy).ok_or(FloquetError::Eigen)?;
+    let eig = super::rotor_modes::eigen(&monodromy).ok_or(FloquetError::Eigen)?;
+    let lambdas = eig.values.clone();
     // Multiblade coordinates for the harmonic content, when the model is a rotor.
     let info = p.model.info();
     let names: Vec<&str> = info.coordinates.iter().map(|c| c.name).collect();
@@ -365,11 +366,10 @@ pub fn floquet(p: &Periodic<'_>, options: &FloquetOptions) -> Result<Floquet, Fl
             None => (0..n).map(|i| m[(i, i)]).collect(),
         }
     };
-    let mc: DMatrix<Complex<f64>> = monodromy.map(|x| Complex::new(x, 0.0));
     let scale = monodromy.amax().max(1.0);
     let mut pairs = Vec::new();
     let multipliers: Vec<Complex<f64>> = lambdas;
-    let vectors = super::rotor_modes::eigenvectors(&mc, &multipliers, dim, 1e-8 * scale);
+    let vectors = super::rotor_modes::eigenvectors(&monodromy, &eig, &multipliers, 1e-8 * scale);
     for (rho, v) in multipliers.iter().zip(vectors) {
         let eta0 = Complex::new(rho.norm().ln(), rho.arg()) / period;
         // z(t_s) e^{-eta0 t_s}: periodic; its harmonics c_m, m = -samples/2 .. samples/2.

@@ -33,7 +33,7 @@
 use blade_core::RotorInfo;
 use nalgebra::DMatrix;
 
-use super::steady::{state_matrix, Periodic, PeriodicError};
+use super::steady::{state_matrix, Coefficients, Periodic, PeriodicError};
 
 /// Instants of one period at which the transformed system is formed.
 pub const MBC_SAMPLES: usize = 16;
@@ -203,11 +203,29 @@ impl Mbc {
         let transform = Transform::new(rotor, &names, info.roles.inflow_states);
         let n = names.len();
         let period = p.period();
+        // Identical, equally spaced blades: the coefficients one pitch `T/Nb` on are those at `t`
+        // with the blades permuted, so only the samples of the first pitch are evaluated (checked
+        // at `T/Nb` against the permuted `t = 0`; [`pitch_symmetry`]).
+        let symmetry = pitch_symmetry(p, MBC_SAMPLES);
+        let per_pitch = symmetry.as_ref().map_or(MBC_SAMPLES, |(nb, _, _)| MBC_SAMPLES / nb);
+        let mut first: Vec<Coefficients> = Vec::with_capacity(per_pitch);
         let mut samples = Vec::with_capacity(MBC_SAMPLES);
         for s in 0..MBC_SAMPLES {
             let t = period * s as f64 / MBC_SAMPLES as f64;
             let [t1, t2, t3] = transform.matrices(p.omega * t);
-            let c = p.at(t);
+            let c = match &symmetry {
+                Some((_, _, powers)) if s >= per_pitch => permuted(&first[s % per_pitch], &powers[s / per_pitch]),
+                _ => {
+                    let c = match (&symmetry, s) {
+                        (Some((_, c0, _)), 0) => c0.clone(),
+                        _ => p.at(t),
+                    };
+                    if symmetry.is_some() {
+                        first.push(c.clone());
+                    }
+                    c
+                }
+            };
             let w = p.omega;
             let mz = t1.transpose() * &c.mass * &t1;
             let cz = t1.transpose() * (&c.damping * &t1 + &c.mass * &t2 * (2.0 * w));
@@ -226,4 +244,45 @@ impl Mbc {
         debug_assert_eq!(state.nrows(), 2 * n);
         Ok(Mbc { transform, mass, damping, stiffness, state, residual })
     }
+}
+
+/// `c` with the blades moved on `k` pitches: entry `(i, j)` is `c`'s `(sigma_k(i), sigma_k(j))`.
+fn permuted(c: &Coefficients, sigma_k: &[usize]) -> Coefficients {
+    let n = sigma_k.len();
+    let p = |x: &DMatrix<f64>| DMatrix::from_fn(n, n, |i, j| x[(sigma_k[i], sigma_k[j])]);
+    Coefficients { mass: p(&c.mass), damping: p(&c.damping), stiffness: p(&c.stiffness) }
+}
+
+/// The blade symmetry of an equilibrium `p` sampled at `samples` instants over the period: `Nb`,
+/// the coefficients at `t = 0` and the coordinate maps `sigma^k` (`k = 0 .. Nb-1`) of `k`
+/// pitches, when the blades are identical and equally spaced (the permutation of
+/// [`super::floquet::blade_permutation`]), `Nb` divides `samples`, the equilibrium is the same
+/// on every blade and the coefficients at `T/Nb` are those at `0` permuted, to `1e-8` of their
+/// largest entry (D. A. Peters, *Fast Floquet theory and trim for multi-bladed rotorcraft*,
+/// JAHS 39(4), 1994: `A(t + T/Nb) = P A(t) P^T`); `None` otherwise (every sample evaluated).
+fn pitch_symmetry(p: &Periodic<'_>, samples: usize) -> Option<(usize, Coefficients, Vec<Vec<usize>>)> {
+    let (nb, sigma) = super::floquet::blade_permutation(p)?;
+    if nb < 2 || !samples.is_multiple_of(nb) {
+        return None;
+    }
+    let n = p.dof();
+    let sigma: Vec<usize> = sigma[..n].to_vec();
+    let x = p.initial_state();
+    let scale = 1.0 + x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if (0..n).any(|i| (x[i] - x[sigma[i]]).abs() > 1e-8 * scale || (x[n + i] - x[n + sigma[i]]).abs() > 1e-8 * scale) {
+        return None;
+    }
+    let c0 = p.at(0.0);
+    let ctau = p.at(p.period() / nb as f64);
+    let moved = permuted(&c0, &sigma);
+    let close = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b).amax() <= 1e-8 * a.amax().max(b.amax());
+    if !(close(&ctau.mass, &moved.mass) && close(&ctau.damping, &moved.damping) && close(&ctau.stiffness, &moved.stiffness)) {
+        return None;
+    }
+    let mut powers: Vec<Vec<usize>> = vec![(0..n).collect()];
+    for k in 1..nb {
+        let last = &powers[k - 1];
+        powers.push((0..n).map(|i| last[sigma[i]]).collect());
+    }
+    Some((nb, c0, powers))
 }

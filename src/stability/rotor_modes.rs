@@ -164,16 +164,16 @@ pub fn name_modes(pairs: Vec<Eigenpair>, mass_diagonal: &[f64], coordinates: &[M
 /// One eigenvalue per mode (`Im >= 0`; real ones once per pair as they come) with the
 /// coordinate part of its eigenvector, from a first-order matrix of `2n` states.
 pub fn eigenpairs(a: &DMatrix<f64>, n: usize) -> Option<Vec<Eigenpair>> {
-    let lambdas = eigenvalues(a)?;
+    let eig = eigen(a)?;
     let scale = a.amax().max(1.0);
     // The conjugate of each complex pair is the same mode; real eigenvalues all count.
-    let kept: Vec<Complex<f64>> = lambdas
+    let kept: Vec<Complex<f64>> = eig
+        .values
         .iter()
         .filter(|l| l.im >= -1e-12 * scale)
         .map(|l| if l.im.abs() <= 1e-12 * scale { Complex::new(l.re, 0.0) } else { *l })
         .collect();
-    let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
-    let vectors = eigenvectors(&ac, &kept, 2 * n, 1e-8 * scale);
+    let vectors = eigenvectors(a, &eig, &kept, 1e-8 * scale);
     Some(
         kept.into_iter()
             .zip(vectors)
@@ -191,46 +191,103 @@ pub fn eigenpairs(a: &DMatrix<f64>, n: usize) -> Option<Vec<Eigenpair>> {
     )
 }
 
-/// The eigenvalues of a real square matrix by faer's QR algorithm ([`blade_linalg::eigen`]);
-/// `None` when they are not finite or the iteration fails. (nalgebra's `complex_eigenvalues`
-/// iterates without a bound and does not return on some matrices with repeated eigenvalues.)
-pub fn eigenvalues(a: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+/// The eigenvalues and unit right eigenvectors of a real square matrix by faer's QR algorithm
+/// ([`blade_linalg::eigen`]); `None` when they are not finite or the iteration fails. (nalgebra's
+/// `complex_eigenvalues` iterates without a bound and does not return on some matrices with
+/// repeated eigenvalues.)
+pub fn eigen(a: &DMatrix<f64>) -> Option<Eigen> {
     let e = blade_linalg::eigen(a.nrows(), a.as_slice())?;
-    Some(e.values.into_iter().map(|(re, im)| Complex::new(re, im)).collect())
+    let c = |(re, im): (f64, f64)| Complex::new(re, im);
+    Some(Eigen { values: e.values.into_iter().map(c).collect(), vectors: e.vectors.into_iter().map(|v| v.into_iter().map(c).collect()).collect() })
 }
 
-/// Eigenvectors of `a` (`dim x dim`) for the eigenvalues `lambdas`: the right singular vectors
-/// of the smallest singular values of `a - lambda I`. An eigenvalue that appears `r` times
-/// (within `tolerance`; the collective and differential lag modes of an isotropic rotor are
-/// one such pair) gets the `r` smallest, combined into the basis of that null space that is
-/// the unit vector at each of `r` pivot coordinates (chosen greedily among the first `dim/2`,
-/// the coordinate part, by the largest remaining norm): decoupled degenerate modes come out
-/// pure rather than as arbitrary mixtures.
-pub fn eigenvectors(a: &DMatrix<Complex<f64>>, lambdas: &[Complex<f64>], dim: usize, tolerance: f64) -> Vec<Vec<Complex<f64>>> {
+/// The eigenvalues of a real square matrix ([`eigen`]).
+pub fn eigenvalues(a: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    eigen(a).map(|e| e.values)
+}
+
+/// A real matrix's eigenvalues and unit right eigenvectors (complex), in the solver's order.
+#[derive(Debug, Clone)]
+pub struct Eigen {
+    /// Eigenvalues.
+    pub values: Vec<Complex<f64>>,
+    /// `vectors[k]` belongs to `values[k]`.
+    pub vectors: Vec<Vec<Complex<f64>>>,
+}
+
+/// Eigenvectors of `a` (`dim x dim`, decomposed as `eig`) for the eigenvalues `lambdas` (each one
+/// of `eig.values`, or its real part). An eigenvalue that appears once has the solver's vector. One
+/// that appears `r` times (within `tolerance`; the collective and differential lag modes of an
+/// isotropic rotor are one such pair) gets a basis of its eigenspace, combined into the basis that
+/// is the unit vector at each of `r` pivot coordinates (chosen greedily among the first `dim/2`,
+/// the coordinate part, by the largest remaining norm): decoupled degenerate modes come out pure
+/// rather than as arbitrary mixtures. The eigenspace is the solver's `r` vectors, orthonormalised;
+/// where they are not independent (a defective or nearly defective cluster: a vector within
+/// `1e-6` of the span of the others) it is the right singular vectors of the `r` smallest singular
+/// values of `a - lambda I` instead, an `O(dim^3)` decomposition per cluster.
+pub fn eigenvectors(a: &DMatrix<f64>, eig: &Eigen, lambdas: &[Complex<f64>], tolerance: f64) -> Vec<Vec<Complex<f64>>> {
+    let dim = a.nrows();
     let mut out: Vec<Option<Vec<Complex<f64>>>> = vec![None; lambdas.len()];
+    let mut taken = vec![false; eig.values.len()];
     for i in 0..lambdas.len() {
         if out[i].is_some() {
             continue;
         }
         let same: Vec<usize> = (i..lambdas.len()).filter(|&j| out[j].is_none() && (lambdas[j] - lambdas[i]).norm() <= tolerance).collect();
-        let shifted = a - DMatrix::<Complex<f64>>::identity(dim, dim) * lambdas[i];
-        let svd = shifted.svd(false, true);
-        let Some(v_t) = svd.v_t else {
-            for j in same {
-                out[j] = Some(vec![Complex::new(0.0, 0.0); dim]);
-            }
-            continue;
-        };
-        let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-        order.sort_by(|x, y| svd.singular_values[*x].total_cmp(&svd.singular_values[*y]));
         let r = same.len();
-        let basis: Vec<Vec<Complex<f64>>> = order[..r.min(order.len())].iter().map(|&k| (0..dim).map(|c| v_t[(k, c)].conj()).collect()).collect();
+        // The solver's vector of each: its eigenvalue nearest `lambdas[j]` not yet taken.
+        let mut basis: Vec<Vec<Complex<f64>>> = Vec::with_capacity(r);
+        for &j in &same {
+            let nearest = (0..eig.values.len()).filter(|&k| !taken[k]).min_by(|&x, &y| (eig.values[x] - lambdas[j]).norm().total_cmp(&(eig.values[y] - lambdas[j]).norm()));
+            if let Some(k) = nearest.filter(|&k| (eig.values[k] - lambdas[j]).norm() <= tolerance.max(1e-12)) {
+                taken[k] = true;
+                basis.push(eig.vectors[k].clone());
+            }
+        }
+        let basis = if basis.len() == r && (r == 1 || orthonormalise(&mut basis)) { basis } else { null_space(a, lambdas[i], r) };
         let basis = if r > 1 { pure_basis(basis, dim / 2) } else { basis };
         for (j, v) in same.into_iter().zip(basis) {
             out[j] = Some(v);
         }
     }
     out.into_iter().map(|v| v.unwrap_or_default()).collect()
+}
+
+/// Modified Gram-Schmidt on `b` in place; `false` when a vector is within `1e-6` (relative) of the
+/// span of the ones before it.
+fn orthonormalise(b: &mut [Vec<Complex<f64>>]) -> bool {
+    for p in 0..b.len() {
+        let before = b[p].iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        for q in 0..p {
+            let d: Complex<f64> = b[q].iter().zip(&b[p]).map(|(u, v)| u.conj() * v).sum();
+            let (head, tail) = b.split_at_mut(p);
+            for (x, u) in tail[0].iter_mut().zip(&head[q]) {
+                *x -= d * u;
+            }
+        }
+        let after = b[p].iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        if after.is_nan() || after <= 1e-6 * before {
+            return false;
+        }
+        for x in &mut b[p] {
+            *x /= after;
+        }
+    }
+    true
+}
+
+/// The right singular vectors of the `r` smallest singular values of `a - lambda I` (the null
+/// space of a defective or nearly defective cluster).
+fn null_space(a: &DMatrix<f64>, lambda: Complex<f64>, r: usize) -> Vec<Vec<Complex<f64>>> {
+    let dim = a.nrows();
+    let shifted = a.map(|x| Complex::new(x, 0.0)) - DMatrix::<Complex<f64>>::identity(dim, dim) * lambda;
+    let svd = shifted.svd(false, true);
+    let Some(v_t) = svd.v_t else {
+        return vec![vec![Complex::new(0.0, 0.0); dim]; r];
+    };
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|x, y| svd.singular_values[*x].total_cmp(&svd.singular_values[*y]));
+    order[..r.min(order.len())].iter().map(|&k| (0..dim).map(|c| v_t[(k, c)].conj()).collect()).collect()
 }
 
 /// Recombines a basis of `r` vectors so that vector `p` is 1 at pivot coordinate `c_p` and 0 at

@@ -6,6 +6,7 @@
 mod air_resonance;
 mod beam_convergence;
 mod code_map;
+mod fixed_hub;
 mod floquet_symmetry;
 mod forward_flight;
 mod inflow;
