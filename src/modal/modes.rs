@@ -213,10 +213,13 @@ pub enum ModalError {
     Stored(String),
     /// The model is a rotor in the inertial frame with fixed-frame coordinates free (a moving hub,
     /// inflow states): its linearisation has periodic coefficients.
-    #[error("model `{model}` is a rotor whose equations are periodic in time (blades turning on a moving hub or with inflow states); modes at a frozen instant mean nothing: analyse its stability against rotor speed instead (`blade stability --model {model}`, or `blade.stability` in Python), or hold the hub for the blades' modes on a fixed hub (`--hold hub`)")]
+    #[error("model `{model}` is a rotor whose equations are periodic in time ({}); modes at a frozen instant mean nothing: analyse its stability against rotor speed instead (`blade stability --model {model}`, or `blade.stability` in Python){}", periodic_why(.inflow_only), periodic_hint(.inflow_only))]
     Periodic {
         /// The model.
         model: String,
+        /// Whether the only free fixed-frame coordinates are inflow states (the hub is held or
+        /// there is none): holding the hub would not help.
+        inflow_only: bool,
     },
     /// The equilibrium found at `t = 0` does not hold over a revolution (forward flight, cyclic
     /// pitch): the steady state is a periodic orbit.
@@ -229,6 +232,16 @@ pub enum ModalError {
         /// Where.
         t: f64,
     },
+}
+
+/// Why a rotor's equations are periodic ([`ModalError::Periodic`]).
+fn periodic_why(inflow_only: &bool) -> &'static str {
+    if *inflow_only { "its Pitt–Peters inflow states couple the turning blades even on a fixed hub" } else { "blades turning on a moving hub" }
+}
+
+/// What to do about it besides `blade stability`.
+fn periodic_hint(inflow_only: &bool) -> &'static str {
+    if *inflow_only { "" } else { ", or hold the hub for the blades' modes on a fixed hub (`--hold hub`)" }
 }
 
 impl From<EquilibriumError> for ModalError {
@@ -246,7 +259,7 @@ fn matrix(n: usize, fill: impl FnOnce(&mut [f64])) -> DMatrix<f64> {
 /// Finds the equilibrium and linearises there.
 pub fn linearise(model: &dyn Model, options: &NewtonOptions) -> Result<Linearisation, ModalError> {
     if is_periodic_rotor(model.info()) {
-        return Err(ModalError::Periodic { model: model.info().name.to_owned() });
+        return Err(ModalError::periodic(model.info()));
     }
     let eq = equilibrium(model, options)?;
     let info = model.info();
@@ -274,6 +287,14 @@ pub fn linearise(model: &dyn Model, options: &NewtonOptions) -> Result<Linearisa
 /// steady check of [`linearise`] refuses what forward flight or cyclic pitch make periodic.
 pub fn is_periodic_rotor(info: &blade_core::ModelInfo) -> bool {
     info.rotor.is_some_and(|r| !r.fixed.is_empty())
+}
+
+impl ModalError {
+    /// The refusal of a rotor whose equations are periodic ([`is_periodic_rotor`]).
+    pub fn periodic(info: &blade_core::ModelInfo) -> ModalError {
+        let inflow_only = info.rotor.is_some_and(|r| r.fixed.iter().all(|&i| info.roles.is_inflow_state(i)));
+        ModalError::Periodic { model: info.name.to_owned(), inflow_only }
+    }
 }
 
 /// Equilibrium, linearisation and modes of a model at its current parameters.

@@ -602,7 +602,7 @@ pub fn none_analysed<T, E: fmt::Display>(points: &[Result<T, E>], what: &'static
 /// they are not ([`crate::modal::modes::is_periodic_rotor`]).
 fn refuse_rotor(model: &dyn Model) -> Result<(), RequestError> {
     match crate::modal::modes::is_periodic_rotor(model.info()) {
-        true => Err(RequestError::new(Field::Model, crate::modal::ModalError::Periodic { model: model.info().name.to_owned() })),
+        true => Err(RequestError::new(Field::Model, crate::modal::ModalError::periodic(model.info()))),
         false => Ok(()),
     }
 }

@@ -76,5 +76,5 @@ fn a_rotor_whose_hub_moves_is_refused_with_the_way_to_hold_it() {
     assert!(e.contains("--hold hub") && e.contains("blade stability"), "{e}");
     // Pitt–Peters inflow states cannot be held: the rotor stays periodic.
     let e = ModesRequest::of(held_hub(ModelSpec::named("articulated_rotor_inflow"))).validate(&REGISTRY).unwrap_err().to_string();
-    assert!(e.contains("periodic"), "{e}");
+    assert!(e.contains("periodic") && e.contains("inflow states") && !e.contains("--hold hub"), "{e}");
 }
