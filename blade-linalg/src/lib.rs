@@ -155,7 +155,23 @@ pub fn symmetric_eigen(n: usize, column_major: &[f64]) -> Option<(Vec<f64>, Vec<
 
 #[cfg(test)]
 mod tests {
-    use super::{balance, eigen, symmetric_eigen};
+    use super::{balance, eigen, symmetric_eigen, Complex, Eigen};
+
+    /// `A v = lambda v` for every pair of `e`, each component to `1e-12 scale(lambda)`.
+    fn assert_pairs_hold(n: usize, a: &[f64], e: &Eigen, scale: impl Fn(Complex) -> f64) {
+        for (l, v) in e.values.iter().zip(&e.vectors) {
+            let tol = 1e-12 * scale(*l);
+            for i in 0..n {
+                let (mut re, mut im) = (0.0, 0.0);
+                for j in 0..n {
+                    re += a[i + n * j] * v[j].0;
+                    im += a[i + n * j] * v[j].1;
+                }
+                let (lr, li) = (l.0 * v[i].0 - l.1 * v[i].1, l.0 * v[i].1 + l.1 * v[i].0);
+                assert!((re - lr).abs() < tol && (im - li).abs() < tol, "{l:?}");
+            }
+        }
+    }
 
     #[test]
     fn symmetric_pairs_are_orthonormal_and_ascending() {
@@ -177,17 +193,7 @@ mod tests {
         let a = [0.0, -2.0, 0.1, 0.0, 1.0, -0.3, 0.0, 0.2, 0.5, 0.0, -1.0, 3.0, 0.0, 0.4, -2.0, 0.1];
         let e = eigen(n, &a).expect("converges");
         assert_eq!(e.values.len(), n);
-        for (l, v) in e.values.iter().zip(&e.vectors) {
-            for i in 0..n {
-                let (mut re, mut im) = (0.0, 0.0);
-                for j in 0..n {
-                    re += a[i + n * j] * v[j].0;
-                    im += a[i + n * j] * v[j].1;
-                }
-                let (lr, li) = (l.0 * v[i].0 - l.1 * v[i].1, l.0 * v[i].1 + l.1 * v[i].0);
-                assert!((re - lr).abs() < 1e-12 && (im - li).abs() < 1e-12, "{l:?}");
-            }
-        }
+        assert_pairs_hold(n, &a, &e, |_| 1.0);
         let trace: f64 = e.values.iter().map(|l| l.0).sum();
         assert!((trace - (0.0 - 0.3 - 1.0 + 0.1)).abs() < 1e-12);
     }
@@ -219,18 +225,7 @@ mod tests {
             }
         }
         let e = eigen(n, &a).expect("converges");
-        for (l, v) in e.values.iter().zip(&e.vectors) {
-            let scale = (l.0 * l.0 + l.1 * l.1).sqrt().max(1.0);
-            for i in 0..n {
-                let (mut re, mut im) = (0.0, 0.0);
-                for j in 0..n {
-                    re += a[i + n * j] * v[j].0;
-                    im += a[i + n * j] * v[j].1;
-                }
-                let (lr, li) = (l.0 * v[i].0 - l.1 * v[i].1, l.0 * v[i].1 + l.1 * v[i].0);
-                assert!((re - lr).abs() < 1e-12 * scale && (im - li).abs() < 1e-12 * scale, "{l:?}");
-            }
-        }
+        assert_pairs_hold(n, &a, &e, |l| (l.0 * l.0 + l.1 * l.1).sqrt().max(1.0));
         let mut w: Vec<f64> = e.values.iter().filter(|l| l.1 > 0.0).map(|l| (l.0 * l.0 + l.1 * l.1).sqrt()).collect();
         w.sort_by(f64::total_cmp);
         for (w, k) in w.iter().zip(k) {

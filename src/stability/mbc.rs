@@ -206,25 +206,21 @@ impl Mbc {
         // Identical, equally spaced blades: the coefficients one pitch `T/Nb` on are those at `t`
         // with the blades permuted, so only the samples of the first pitch are evaluated (checked
         // at `T/Nb` against the permuted `t = 0`; [`pitch_symmetry`]).
-        let symmetry = pitch_symmetry(p, MBC_SAMPLES);
-        let per_pitch = symmetry.as_ref().map_or(MBC_SAMPLES, |(nb, _, _)| MBC_SAMPLES / nb);
-        let mut first: Vec<Coefficients> = Vec::with_capacity(per_pitch);
+        let (per_pitch, powers, mut c0) = match pitch_symmetry(p, MBC_SAMPLES) {
+            Some((nb, c0, powers)) => (MBC_SAMPLES / nb, powers, Some(c0)),
+            None => (MBC_SAMPLES, Vec::new(), None),
+        };
+        let first: Vec<Coefficients> = (0..per_pitch).map(|s| c0.take().unwrap_or_else(|| p.at(period * s as f64 / MBC_SAMPLES as f64))).collect();
         let mut samples = Vec::with_capacity(MBC_SAMPLES);
         for s in 0..MBC_SAMPLES {
             let t = period * s as f64 / MBC_SAMPLES as f64;
             let [t1, t2, t3] = transform.matrices(p.omega * t);
-            let c = match &symmetry {
-                Some((_, _, powers)) if s >= per_pitch => permuted(&first[s % per_pitch], &powers[s / per_pitch]),
-                _ => {
-                    let c = match (&symmetry, s) {
-                        (Some((_, c0, _)), 0) => c0.clone(),
-                        _ => p.at(t),
-                    };
-                    if symmetry.is_some() {
-                        first.push(c.clone());
-                    }
-                    c
-                }
+            let moved;
+            let c = if s < per_pitch {
+                &first[s]
+            } else {
+                moved = permuted(&first[s % per_pitch], &powers[s / per_pitch]);
+                &moved
             };
             let w = p.omega;
             let mz = t1.transpose() * &c.mass * &t1;
