@@ -32,7 +32,7 @@ mod solve;
 pub use blade_schema::{closest, Fixed, Num};
 pub use registry::{ModelEntry, Registry, UnknownModel};
 pub use dual::Scalar;
-pub use solve::solve_spd;
+pub use solve::{solve_spd, solve_spd_dyn};
 
 /// Re-exported for the generated crates (`impl_model!` uses it).
 #[doc(hidden)]
@@ -478,7 +478,7 @@ pub fn unknown_parameter(info: &'static ModelInfo, name: &str) -> ModelError {
 macro_rules! impl_model {
     ($ty:ident, articulated, aerodynamic) => {
         impl $crate::Model for $ty {
-            $crate::impl_model!(@methods);
+            $crate::impl_model!(@common);
             $crate::impl_model!(@articulated);
 
             fn aerodynamics(&self, t: f64, q: &[f64], qd: &[f64]) -> Option<$crate::AeroState> {
@@ -499,11 +499,42 @@ macro_rules! impl_model {
     };
     ($ty:ident, articulated) => {
         impl $crate::Model for $ty {
-            $crate::impl_model!(@methods);
+            $crate::impl_model!(@common);
             $crate::impl_model!(@articulated);
         }
     };
     (@articulated) => {
+            // Every method on slices and arrays of `N`: no `N x N` matrix passes by value, so a
+            // model of hundreds of coordinates runs on a thread's 2 MB stack unoptimised too.
+            fn mass_matrix(&self, t: f64, q: &[f64], m: &mut [f64]) {
+                let q = $crate::nalgebra::SVector::<f64, N>::from_column_slice(q);
+                $crate::mass::assemble_into(&MASS_PARENT, &mass_factors_with(&self.constants, t, &q), m);
+            }
+
+            fn forces(&self, t: f64, q: &[f64], qd: &[f64], f: &mut [f64]) {
+                let (q, qd): ([f64; N], [f64; N]) = (::std::array::from_fn(|i| q[i]), ::std::array::from_fn(|i| qd[i]));
+                f.copy_from_slice(&forces_generic(&self.constants, t, &q, &qd));
+            }
+
+            fn forces_jacobian_q(&self, t: f64, q: &[f64], qd: &[f64], j: &mut [f64]) {
+                let columns: Vec<usize> = (0..N).collect();
+                $crate::dual::jacobian_columns::<N>(q, qd, $crate::dual::Wrt::Q, &columns, j, |q, qd| forces_generic(&self.constants, t, q, qd));
+            }
+
+            fn forces_jacobian_qdot(&self, t: f64, q: &[f64], qd: &[f64], j: &mut [f64]) {
+                let columns: Vec<usize> = (0..N).collect();
+                $crate::dual::jacobian_columns::<N>(q, qd, $crate::dual::Wrt::Qd, &columns, j, |q, qd| forces_generic(&self.constants, t, q, qd));
+            }
+
+            fn energies(&self, t: f64, q: &[f64], qd: &[f64]) -> $crate::Energies {
+                let mut m = vec![0.0; N * N];
+                self.mass_matrix(t, q, &mut m);
+                let (qv, qdv) = ($crate::nalgebra::SVector::<f64, N>::from_column_slice(q), $crate::nalgebra::SVector::<f64, N>::from_column_slice(qd));
+                let [kinetic, potential, kinetic_prescribed] = energy_parts(&self.constants, t, &qv, &qdv);
+                let quadratic: f64 = (0..N).map(|c| qd[c] * (0..N).map(|r| m[c * N + r] * qd[r]).sum::<f64>()).sum();
+                $crate::Energies { kinetic, potential, jacobi: 0.5 * quadratic - kinetic_prescribed + potential }
+            }
+
             fn forces_jacobian_columns(&self, t: f64, q: &[f64], qd: &[f64], wrt: $crate::dual::Wrt, columns: &[usize], j: &mut [f64]) {
                 $crate::dual::jacobian_columns::<N>(q, qd, wrt, columns, j, |q, qd| forces_generic(&self.constants, t, q, qd));
             }
@@ -519,13 +550,29 @@ macro_rules! impl_model {
                     qdd.copy_from_slice(x.as_slice());
                     return Ok(());
                 }
-                // The dense solve, to diagnose a result that is not finite.
-                $crate::impl_model!(@dense self, t, q, qd, qext, qdd)
+                // The dense solve on the heap, to diagnose a result that is not finite.
+                let (mut m, mut f) = (vec![0.0; N * N], vec![0.0; N]);
+                $crate::Model::mass_matrix(self, t, q, &mut m);
+                $crate::Model::forces(self, t, q, qd, &mut f);
+                if !(f.iter().all(|x| x.is_finite()) && m.iter().all(|x| x.is_finite())) {
+                    return Err($crate::ModelError::NonFinite { t, q: q.to_vec(), qd: qd.to_vec() });
+                }
+                for (fi, ei) in f.iter_mut().zip(qext) {
+                    *fi += ei;
+                }
+                match $crate::solve_spd_dyn(&m, &f) {
+                    Some(x) => {
+                        qdd.copy_from_slice(&x);
+                        Ok(())
+                    }
+                    None => Err($crate::ModelError::MassNotPositiveDefinite { t, q: q.to_vec() }),
+                }
             }
     };
     ($ty:ident) => {
         impl $crate::Model for $ty {
-            $crate::impl_model!(@methods);
+            $crate::impl_model!(@common);
+            $crate::impl_model!(@closed);
 
             fn acceleration(&self, t: f64, q: &[f64], qd: &[f64], qext: &[f64], qdd: &mut [f64]) -> Result<(), $crate::ModelError> {
                 $crate::impl_model!(@dense self, t, q, qd, qext, qdd)
@@ -546,7 +593,7 @@ macro_rules! impl_model {
             None => Err($crate::ModelError::MassNotPositiveDefinite { t: $t, q: q.as_slice().to_vec() }),
         }
     }};
-    (@methods) => {
+    (@common) => {
             fn info(&self) -> &'static $crate::ModelInfo {
                 &INFO
             }
@@ -565,6 +612,8 @@ macro_rules! impl_model {
                 Box::new(self.clone())
             }
 
+    };
+    (@closed) => {
             fn mass_matrix(&self, t: f64, q: &[f64], m: &mut [f64]) {
                 let q = $crate::nalgebra::SVector::<f64, N>::from_column_slice(q);
                 m.copy_from_slice(mass_matrix(&self.constants.params, t, &q).as_slice());

@@ -18,7 +18,21 @@ use nalgebra::SMatrix;
 /// a root). Symmetric by construction.
 pub fn assemble<const N: usize>(parent: &[Option<usize>; N], factors: &[[f64; 12]; N]) -> SMatrix<f64, N, N> {
     let mut m = SMatrix::<f64, N, N>::zeros();
-    for i in 0..N {
+    assemble_into(parent, factors, m.as_mut_slice());
+    m
+}
+
+/// As [`assemble`], column-major into `m` (`N * N` with `N = parent.len()`, overwritten):
+/// what the `Model` methods of a large model call, whose `N x N` matrix is too large to pass
+/// by value on a thread's stack (468 kB at 242 coordinates).
+///
+/// # Panics
+/// When `factors` or `m` does not have the length `parent` implies (a programming error).
+pub fn assemble_into(parent: &[Option<usize>], factors: &[[f64; 12]], m: &mut [f64]) {
+    let n = parent.len();
+    assert!(factors.len() == n && m.len() == n * n, "assemble_into: {} factors and {} entries for {n} coordinates", factors.len(), m.len());
+    m.fill(0.0);
+    for i in 0..n {
         let force = &factors[i];
         let mut j = Some(i);
         while let Some(a) = j {
@@ -27,12 +41,11 @@ pub fn assemble<const N: usize>(parent: &[Option<usize>; N], factors: &[[f64; 12
             for c in 0..6 {
                 e += force[c] * s[6 + c];
             }
-            m[(i, a)] = e;
-            m[(a, i)] = e;
+            m[a * n + i] = e;
+            m[i * n + a] = e;
             j = parent[a];
         }
     }
-    m
 }
 
 #[cfg(test)]

@@ -48,6 +48,48 @@ pub fn solve_spd<const N: usize>(m: SMatrix<f64, N, N>, rhs: SVector<f64, N>) ->
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
+/// As [`solve_spd`], for a matrix on the heap: `m` column-major (`n * n`, `n = rhs.len()`),
+/// only its lower triangle read. What a large model's dense solve calls, whose `N x N`
+/// factor does not fit a thread's stack. `None` when `m` is not positive definite.
+///
+/// # Panics
+/// When `m.len() != rhs.len()^2` (a programming error).
+pub fn solve_spd_dyn(m: &[f64], rhs: &[f64]) -> Option<Vec<f64>> {
+    let n = rhs.len();
+    assert_eq!(m.len(), n * n, "solve_spd_dyn: {} entries for {n} unknowns", m.len());
+    // The rows of L, contiguous: row i holds L[i][..=i].
+    let mut l = vec![0.0f64; n * (n + 1) / 2];
+    let row = |i: usize| i * (i + 1) / 2;
+    for j in 0..n {
+        let (rj, lj) = (row(j), j);
+        let d = m[j * n + j] - dot(&l[rj..rj + lj], &l[rj..rj + lj]);
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        let djj = d.sqrt();
+        l[rj + j] = djj;
+        for i in j + 1..n {
+            let ri = row(i);
+            let s = m[j * n + i] - dot(&l[ri..ri + j], &l[rj..rj + j]);
+            l[ri + j] = s / djj;
+        }
+    }
+    let mut y = vec![0.0f64; n];
+    for i in 0..n {
+        let ri = row(i);
+        y[i] = (rhs[i] - dot(&l[ri..ri + i], &y[..i])) / l[ri + i];
+    }
+    let mut x = vec![0.0f64; n];
+    for i in (0..n).rev() {
+        let mut s = y[i];
+        for k in i + 1..n {
+            s -= l[row(k) + i] * x[k];
+        }
+        x[i] = s / l[row(i) + i];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
 /// `sum a_k b_k` over four partial sums (exact in the order `((s0 + s1) + (s2 + s3)) + tail`).
 #[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -91,6 +133,21 @@ mod tests {
         let ours = solve_spd(m, b).unwrap();
         let theirs = m.cholesky().unwrap().solve(&b);
         assert!((ours - theirs).norm() < 1e-11 * theirs.norm(), "{}", (ours - theirs).norm());
+    }
+
+    #[test]
+    fn the_heap_solve_is_the_static_one() {
+        use nalgebra::{SMatrix, SVector};
+        let a = SMatrix::<f64, 23, 23>::from_fn(|i, j| ((i * 5 + j * 11) % 13) as f64 / 13.0 - 0.5);
+        let m = a * a.transpose() + SMatrix::<f64, 23, 23>::identity();
+        let b = SVector::<f64, 23>::from_fn(|i, _| (i as f64).cos());
+        let theirs = m.cholesky().unwrap().solve(&b);
+        let ours = solve_spd_dyn(m.as_slice(), b.as_slice()).unwrap();
+        let err = ours.iter().zip(theirs.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-12 * theirs.norm(), "{err}");
+        let mut indefinite = m;
+        indefinite[(7, 7)] = -1.0;
+        assert!(solve_spd_dyn(indefinite.as_slice(), b.as_slice()).is_none());
     }
 
     #[test]

@@ -22,6 +22,9 @@ struct Writer<'a> {
     parameters: Vec<RawParameter>,
     /// The blade is uniform and plain: values are expressions of the blade's parameters.
     symbolic: bool,
+    /// The parameters of the hinges' dampers (`c_zeta_1`): on a rotor, one factor per blade
+    /// each (`rotor.per_blade`), for a blade whose damper differs or has failed.
+    hinge_dampers: Vec<String>,
 }
 
 fn text(s: impl Into<String>) -> Scalar {
@@ -207,7 +210,11 @@ fn joints_of(w: &mut Writer, g: &Group, parent: &str, child: &str, n: usize, pot
         let c = if d.holding == Holding::Elastic { (w.p.joint_damping > 0.0 || w.symbolic).then(|| "c_joint".to_owned()) } else { None };
         let c = match c {
             Some(c) => Some(c),
-            None if d.damper > 0.0 => Some(w.number(&format!("c_{}", d.coordinate), d.damper, d.damper, "N m s/rad", &format!("damper of the hinge `{}`", d.coordinate))),
+            None if d.damper > 0.0 => {
+                let name = w.number(&format!("c_{}", d.coordinate), d.damper, d.damper, "N m s/rad", &format!("damper of the hinge `{}`", d.coordinate));
+                w.hinge_dampers.push(name.clone());
+                Some(name)
+            }
             None => None,
         };
         j.damper = c.map(|c| sp(text(c)));
@@ -301,7 +308,7 @@ fn blade_parts(w: &mut Writer, d: &Discretisation, root_parent: &str) -> (Vec<Ra
 pub fn description(p: &BladeProperties, d: &Discretisation) -> RawDescription {
     let n = d.segments.len();
     let symbolic = p.is_plain() && p.is_uniform() && p.root == crate::properties::Root::Clamped && p.masses.is_empty() && !p.hinges.axial && p.air_density.is_none() && p.rotor.is_none();
-    let mut w = Writer { p, parameters: Vec::new(), symbolic };
+    let mut w = Writer { p, parameters: Vec::new(), symbolic, hinge_dampers: Vec::new() };
     w.param("Omega", p.rotor_speed, "rad/s", "rotor speed");
     if symbolic {
         w.param("L", p.length, "m", "blade length, root to tip");
@@ -409,7 +416,7 @@ pub fn description(p: &BladeProperties, d: &Discretisation) -> RawDescription {
                 speed: sp("Omega".into()),
                 phase: None,
                 hub: (parent != blade_schema::GROUND).then(|| sp(parent.clone())),
-                per_blade: Vec::new(),
+                per_blade: w.hinge_dampers.iter().map(|name| sp(name.clone())).collect(),
                 blade: RawRotorBlade { coordinates, bodies, joints, potentials, chain: None },
             });
             if raw.bodies.is_empty() {

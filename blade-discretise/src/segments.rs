@@ -170,6 +170,15 @@ pub fn stations(p: &BladeProperties) -> Result<Vec<f64>, PropertyError> {
     hard.sort_by(f64::total_cmp);
     hard.dedup();
     if p.segments == 0 {
+        // A rigid blade: one body from each hinge to the next and from the last to the tip. A
+        // kink away from a hinge would have to bend a body, and bodies are cut only at joints.
+        if let Some(k) = p.kinks.iter().find(|k| k.at > start && k.at < p.length && !p.root_hinges.iter().any(|h| h.at == k.at)) {
+            let pieces = hard.len() - 1;
+            return Err(PropertyError::new(
+                "segments",
+                format!("a rigid blade (0 segments) has no joint at the kink at {} m, and its bodies are straight between joints; give at least {pieces} segments (with stiff joints for a rigid blade)", k.at),
+            ));
+        }
         return Ok(hard);
     }
     let pieces = hard.len() - 1;

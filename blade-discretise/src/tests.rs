@@ -146,6 +146,14 @@ fn hinges_and_point_masses_of_the_papers_blade() {
 }
 
 #[test]
+fn a_rigid_blade_with_a_kink_away_from_its_hinges_is_refused_naming_segments() {
+    let p = props(&format!("{}[[hinge]]\ntype = \"flap\"\nat = 0.0\n[[kink]]\nat = 1.3\nsweep = \"30 deg\"\n", UNIFORM.replace("segments = 8", "segments = 0")));
+    let e = discretise(&p).unwrap_err();
+    assert_eq!(e.field, "segments");
+    assert!(e.message.contains("kink at 1.3 m") && e.message.contains("give at least 2 segments"), "{e}");
+}
+
+#[test]
 fn errors_name_their_fields() {
     let e = parse_blade_file("length = 1\n[[span]]\nr = 0\nmas_per_length = 1\n", "b.toml", Path::new(".")).unwrap_err();
     assert_eq!(e.position, Some((4, 1)));

@@ -26,6 +26,7 @@ pub use blade_model_lag_flap_chain as lag_flap_chain;
 pub use blade_model_lag_flap_flap as lag_flap_flap;
 pub use blade_model_paper_rotor_lag_flap as paper_rotor_lag_flap;
 pub use blade_model_representative_lfp_30 as representative_lfp_30;
+pub use blade_model_representative_rotor_20 as representative_rotor_20;
 pub use blade_model_tapered_flap_8 as tapered_flap_8;
 pub use blade_model_uniform_flap_16 as uniform_flap_16;
 pub use blade_model_uniform_flap_4 as uniform_flap_4;
@@ -136,6 +137,10 @@ pub static REGISTRY: Registry = Registry::new(
             new: representative_lfp_30::boxed,
         },
         ModelEntry {
+            info: &representative_rotor_20::INFO,
+            new: representative_rotor_20::boxed,
+        },
+        ModelEntry {
             info: &tapered_flap_8::INFO,
             new: tapered_flap_8::boxed,
         },
@@ -188,6 +193,7 @@ pub static MODEL_NAMES: &[&str] = &[
     "lag_flap_flap",
     "paper_rotor_lag_flap",
     "representative_lfp_30",
+    "representative_rotor_20",
     "tapered_flap_8",
     "uniform_flap_16",
     "uniform_flap_4",

@@ -218,6 +218,9 @@ struct Body {
     reads: Vec<Vec<Id>>,
     /// The bound nodes the outputs read.
     output_reads: Vec<Id>,
+    /// For each statement, the arithmetic operations it performs (its inlined operands' too):
+    /// what [`chunked`] sizes the parts by.
+    operations: Vec<usize>,
     /// The name of every bound node.
     bound: HashMap<Id, TokenStream>,
 }
@@ -242,6 +245,28 @@ fn reads_of(p: &Program, roots: &[Id], bound: &HashMap<Id, TokenStream>) -> Vec<
     out
 }
 
+/// The arithmetic operations evaluating `roots` performs: every node on the way to the bound
+/// nodes and leaves (unbound operands are inlined, each read once), a sum or product of `k`
+/// operands as `k - 1` (a product's coefficient as one more), a power or call as one.
+fn operations_of(p: &Program, roots: &[Id], bound: &HashMap<Id, TokenStream>) -> usize {
+    let mut count = 0;
+    let mut stack: Vec<Id> = roots.to_vec();
+    let mut seen = std::collections::HashSet::new();
+    while let Some(id) = stack.pop() {
+        if !seen.insert(id) || bound.contains_key(&id) {
+            continue;
+        }
+        count += match &p.nodes[id] {
+            Node::Num(_) | Node::Pi | Node::Leaf(_) => 0,
+            Node::Sum(ts) => ts.len().saturating_sub(1).max(1),
+            Node::Product(c, fs) => fs.len().saturating_sub(1) + usize::from(*c != Rational::ONE),
+            Node::Pow(..) | Node::PowF(..) | Node::Call(..) => 1,
+        };
+        stack.extend(p.operands(id));
+    }
+    count
+}
+
 fn body(p: &Program, names: &mut Names) -> Body {
     body_as(p, names, Scalar::F64)
 }
@@ -264,6 +289,7 @@ fn body_as(p: &Program, names: &mut Names, scalar: Scalar) -> Body {
     let mut stmts = Vec::new();
     let mut defines = Vec::new();
     let mut reads = Vec::new();
+    let mut operations = Vec::new();
     let mut temp = 0usize;
     let paired: HashMap<Id, Id> = pairs.iter().flat_map(|(&a, &(s, c))| [(s, a), (c, a)]).collect();
     // Intermediates named after their bodies and joints, a comment before each run of a block.
@@ -289,6 +315,7 @@ fn body_as(p: &Program, names: &mut Names, scalar: Scalar) -> Body {
             let (sn, cn) = (format_ident!("{}", names.fresh(&format!("sin_{base}"))), format_ident!("{}", names.fresh(&format!("cos_{base}"))));
             let a = expr_tokens(p, arg, &bound, names, Ctx::Receiver, scalar);
             stmts.push(quote! { let (#sn, #cn) = #a.sin_cos(); });
+            operations.push(1 + operations_of(p, &[arg], &bound));
             reads.push(reads_of(p, &[arg], &bound));
             defines.push(vec![s, c]);
             bound.insert(s, quote!(#sn));
@@ -328,20 +355,43 @@ fn body_as(p: &Program, names: &mut Names, scalar: Scalar) -> Body {
             }
             _ => stmts.push(quote! { let #ident = #value; }),
         }
+        operations.push(operations_of(p, &[id], &bound));
         reads.push(reads_of(p, &p.operands(id), &bound));
         defines.push(vec![id]);
         bound.insert(id, quote!(#ident));
     }
     let outputs = p.outputs.iter().map(|&o| expr_tokens(p, o, &bound, names, Ctx::Top, scalar)).collect();
     let output_reads = reads_of(p, &p.outputs, &bound);
-    Body { stmts, outputs, defines, reads, output_reads, bound }
+    Body { stmts, outputs, defines, reads, output_reads, operations, bound }
 }
 
-/// Statements per emitted function: longer bodies are split into parts (see
-/// [`chunked`]), because LLVM's optimiser is superlinear in the size of a
-/// basic block (and overflows its stack on the 10,000-statement body of a
-/// 60-coordinate model).
+/// The size of an emitted function, in arithmetic operations ([`operations_of`]): longer
+/// bodies are split into parts (see [`chunked`]), because LLVM's optimiser is superlinear in
+/// the size of a basic block (it overflowed its stack on the 10,000-statement body of a
+/// 60-coordinate model, and rustc died on a part of 72,000 lines of a 242-coordinate rotor
+/// when the parts were cut by statements, whose sizes differ a hundredfold).
+const MAX_OPERATIONS: usize = 6000;
+
+/// The most statements of one part, however cheap: every `let` is a stack slot and a lexical
+/// scope of its own in an unoptimised build.
 const MAX_STATEMENTS: usize = 1500;
+
+/// The parts of a body: consecutive statements, a part closed where the next statement would
+/// take it past [`MAX_OPERATIONS`] or [`MAX_STATEMENTS`] (a statement larger than the limit is a
+/// part of its own). The outputs are evaluated in the last part.
+fn parts_of(operations: &[usize]) -> Vec<std::ops::Range<usize>> {
+    let mut parts = Vec::new();
+    let (mut start, mut size) = (0, 0);
+    for (i, &ops) in operations.iter().enumerate() {
+        if i > start && (size + ops > MAX_OPERATIONS || i - start == MAX_STATEMENTS) {
+            parts.push(start..i);
+            (start, size) = (i, 0);
+        }
+        size += ops;
+    }
+    parts.push(start..operations.len());
+    parts
+}
 
 /// A function whose body may be split into parts.
 struct Chunked<'a> {
@@ -369,7 +419,8 @@ struct Chunked<'a> {
 fn chunked(spec: &Chunked, b: &Body, finish: impl Fn(&[TokenStream]) -> TokenStream) -> TokenStream {
     let Chunked { generics, args, pass, ret, work, prelude, head, .. } = spec;
     let stmts = &b.stmts;
-    if stmts.len() <= MAX_STATEMENTS {
+    let parts = parts_of(&b.operations);
+    if parts.len() == 1 {
         let value = finish(&b.outputs);
         let name = format_ident!("{}", spec.name);
         return quote! {
@@ -381,8 +432,8 @@ fn chunked(spec: &Chunked, b: &Body, finish: impl Fn(&[TokenStream]) -> TokenStr
             }
         };
     }
-    let parts: Vec<std::ops::Range<usize>> = (0..stmts.len()).step_by(MAX_STATEMENTS).map(|a| a..(a + MAX_STATEMENTS).min(stmts.len())).collect();
-    let part_of_stmt = |i: usize| i / MAX_STATEMENTS;
+    let part_of: Vec<usize> = parts.iter().enumerate().flat_map(|(k, r)| r.clone().map(move |_| k)).collect();
+    let part_of_stmt = |i: usize| part_of[i];
     // Where each bound node is defined, and the last part that reads it.
     let mut defined_in: HashMap<Id, usize> = HashMap::new();
     for (i, ids) in b.defines.iter().enumerate() {
@@ -1209,17 +1260,19 @@ fn emit_mass_step(l: &Lowered) -> TokenStream {
     prelude.extend(binds);
     let c = arg("constants_", f.reads(|l| matches!(l, Leaf::Const(_) | Leaf::Param(_))));
     let spec = Chunked {
-        name: "mass_matrix_with",
+        name: "mass_factors_with",
         generics: TokenStream::new(),
         args: quote!(#c: &Constants, #t: f64, #q: &SVector<f64, N>),
         pass: quote!(#c, #t, #q),
-        ret: quote!(SMatrix<f64, N, N>),
+        ret: quote!([[f64; 12]; N]),
         work: quote!(f64),
         prelude,
         head: quote! {
-            /// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
-            /// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
-            /// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
+            /// The factors of [`mass_matrix_with`], with the parameter-only subexpressions read
+            /// from `constants_`: by coordinate `i` the composite inertia times the motion
+            /// subspace, `I^c_i S_i`, and `S_i` (`[n, f, s, u]`), which
+            /// `blade_core::mass::assemble` turns into `M_ij = (I^c_i S_i) . S_j` over
+            /// [`MASS_PARENT`].
             #[allow(non_snake_case, clippy::all)]
         },
     };
@@ -1245,10 +1298,20 @@ fn emit_mass_step(l: &Lowered) -> TokenStream {
         quote!({
             let mut a_ = [[0.0f64; 12]; N];
             #(#entries)*
-            blade_core::mass::assemble(&MASS_PARENT, &a_)
+            a_
         })
     });
-    quote! { #table #function }
+    quote! {
+        #table
+        #function
+
+        /// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+        /// [`mass_factors_with`] assembled over [`MASS_PARENT`]. By value: the `Model` methods
+        /// assemble into a slice instead (`blade_core::mass::assemble_into`).
+        pub fn mass_matrix_with(#c: &Constants, #t: f64, #q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+            blade_core::mass::assemble(&MASS_PARENT, &mass_factors_with(#c, #t, #q))
+        }
+    }
 }
 
 /// The evaluation functions of a recursive model, built on the step, the
@@ -1544,4 +1607,24 @@ pub fn emit_registry(models: &[String]) -> Result<String, CodegenError> {
     };
     let header = "//! Generated by `cargo xtask derive` from `blade-models/models/`; do not edit by hand.\n//! The model crates and the registry tables.\n";
     Ok(format!("{header}{}", format_file("registry", tokens)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Parts close before the operation limit, at the statement limit, and give a statement
+    /// larger than the limit a part of its own; every statement is in exactly one part, in order.
+    #[test]
+    fn parts_are_sized_by_operations_and_statements() {
+        let ops = [4000, 1500, 1000, MAX_OPERATIONS + 10, 3];
+        let parts = parts_of(&ops);
+        assert_eq!(parts, vec![0..2, 2..3, 3..4, 4..5]);
+        let cheap = vec![1; 2 * MAX_STATEMENTS + 1];
+        assert_eq!(parts_of(&cheap), vec![0..MAX_STATEMENTS, MAX_STATEMENTS..2 * MAX_STATEMENTS, 2 * MAX_STATEMENTS..2 * MAX_STATEMENTS + 1]);
+        assert_eq!(parts_of(&[]), vec![0..0]);
+        for part in parts_of(&[700; 100]) {
+            assert!(part.len() * 700 <= MAX_OPERATIONS && !part.is_empty());
+        }
+    }
 }

@@ -78,3 +78,27 @@ fn a_rotor_whose_hub_moves_is_refused_with_the_way_to_hold_it() {
     let e = ModesRequest::of(held_hub(ModelSpec::named("articulated_rotor_inflow"))).validate(&REGISTRY).unwrap_err().to_string();
     assert!(e.contains("periodic") && e.contains("inflow states") && !e.contains("--hold hub"), "{e}");
 }
+
+#[test]
+fn a_blade_file_rotor_has_a_damper_factor_per_blade_and_the_dissimilar_blade_is_the_single_blade_with_that_damper() {
+    // `blade chain` of a rotor gives every hinge damper one factor per blade (`rotor.per_blade`):
+    // blade 3's lag damper at a quarter of the others' makes blade 3's modes those of the single
+    // blade with `c_zeta_1` a quarter of its default, and leaves the other blades' as they were.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("blade-models/blades");
+    let set = |name: &str, v: f64| Setting { name: name.to_owned(), value: ParamValue::Number(v) };
+    let blade = |file: &str, set: Vec<Setting>| ModelSpec::of_blade(BladeSpec { file: dir.join(file), segments: Some(3) }, set);
+    let (damper, factor) = (6000.0, 0.25);
+    let single = modes_of(blade("representative_articulated.toml", vec![]));
+    let weak = modes_of(blade("representative_articulated.toml", vec![set("c_zeta_1", factor * damper)]));
+    assert!((weak[0].damping_ratio / single[0].damping_ratio - factor).abs() < 0.05, "the lag damper is c_zeta_1 = {damper}");
+    let rotor = modes_of(held_hub(blade("representative_rotor.toml", vec![set("c_zeta_1_factor_3", factor)])));
+    for k in 1..=4 {
+        let expected = if k == 3 { &weak } else { &single };
+        let of_blade: Vec<&blade::modal::Mode> = rotor.iter().filter(|m| m.blade == Some(k)).collect();
+        assert_eq!(of_blade.len(), expected.len());
+        for (r, s) in of_blade.iter().zip(expected) {
+            assert!((r.natural_hz - s.natural_hz).abs() <= 1e-8 * s.natural_hz, "blade {k} {}: {} Hz against {}", s.name(), r.natural_hz, s.natural_hz);
+            assert!((r.damping_ratio - s.damping_ratio).abs() <= 1e-8 * s.damping_ratio.abs().max(1e-6), "blade {k} {}: damping ratio {} against {}", s.name(), r.damping_ratio, s.damping_ratio);
+        }
+    }
+}

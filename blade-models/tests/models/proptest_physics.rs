@@ -28,6 +28,14 @@ use proptest::test_runner::{Config, RngAlgorithm, RngSeed, TestRunner};
 
 const CASES: u32 = 512;
 
+/// The cases of one model: [`CASES`] up to 64 coordinates, fewer above, in proportion to the
+/// cost of one case (the `N x N` Jacobians by `N` dual-number passes, `N^2`), and never fewer
+/// than 24: the 242-coordinate rotor's 512 cases took nine minutes of the unoptimised test build.
+fn cases(info: &ModelInfo) -> u32 {
+    let n = info.dof().max(64) as u64;
+    ((u64::from(CASES) * 64 * 64 / (n * n)) as u32).max(24)
+}
+
 fn config(cases: u32) -> Config {
     Config {
         cases,
@@ -171,7 +179,7 @@ fn every_model_is_finite_and_consistent_in_the_physical_range() {
     let mut failures = Vec::new();
     let mut checked = 0;
     for info in blade_models::models() {
-        let mut runner = TestRunner::new(config(CASES));
+        let mut runner = TestRunner::new(config(cases(info)));
         if let Err(e) = runner.run(&case(info), |c| check(info, &c)) {
             failures.push(format!("model `{}`: {e}", info.name));
         }
@@ -211,7 +219,7 @@ fn value_strategy() -> impl Strategy<Value = f64> {
 fn set_param_refuses_unknown_names_and_non_finite_values() {
     let mut failures = Vec::new();
     for info in blade_models::models() {
-        let mut runner = TestRunner::new(config(CASES));
+        let mut runner = TestRunner::new(config(cases(info)));
         let strategy = prop::collection::vec((name_strategy(info), value_strategy()), 1..8);
         let result = runner.run(&strategy, |calls| {
             let mut model = blade_models::find(info.name).expect("registered model");

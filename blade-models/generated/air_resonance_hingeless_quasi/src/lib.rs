@@ -1016,15 +1016,17 @@ pub const MASS_PARENT: [Option<usize>; N] = [
     Some(1),
     Some(6),
 ];
-/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
-/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
-/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
+/// The factors of [`mass_matrix_with`], with the parameter-only subexpressions read
+/// from `constants_`: by coordinate `i` the composite inertia times the motion
+/// subspace, `I^c_i S_i`, and `S_i` (`[n, f, s, u]`), which
+/// `blade_core::mass::assemble` turns into `M_ij = (I^c_i S_i) . S_j` over
+/// [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_with(
+pub fn mass_factors_with(
     constants_: &Constants,
     t: f64,
     q: &SVector<f64, N>,
-) -> SMatrix<f64, N, N> {
+) -> [[f64; 12]; N] {
     let p = &constants_.params;
     let Params { e_h, m_b, Omega, h, I_xx, I_yy, I_zz, .. } = *p;
     let theta_b = q[1];
@@ -1368,8 +1370,18 @@ pub fn mass_matrix_with(
         a_[7][9] = sl_lag_flexure_3_x;
         a_[7][10] = sl_lag_flexure_3_y;
         a_[7][11] = sl_lag_flexure_3_z;
-        blade_core::mass::assemble(&MASS_PARENT, &a_)
+        a_
     }
+}
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// [`mass_factors_with`] assembled over [`MASS_PARENT`]. By value: the `Model` methods
+/// assemble into a slice instead (`blade_core::mass::assemble_into`).
+pub fn mass_matrix_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+) -> SMatrix<f64, N, N> {
+    blade_core::mass::assemble(&MASS_PARENT, &mass_factors_with(constants_, t, q))
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

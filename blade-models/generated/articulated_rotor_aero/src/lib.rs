@@ -1034,15 +1034,17 @@ pub const MASS_PARENT: [Option<usize>; N] = [
     Some(5),
     Some(5),
 ];
-/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
-/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
-/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
+/// The factors of [`mass_matrix_with`], with the parameter-only subexpressions read
+/// from `constants_`: by coordinate `i` the composite inertia times the motion
+/// subspace, `I^c_i S_i`, and `S_i` (`[n, f, s, u]`), which
+/// `blade_core::mass::assemble` turns into `M_ij = (I^c_i S_i) . S_j` over
+/// [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_with(
+pub fn mass_factors_with(
     constants_: &Constants,
     t: f64,
     q: &SVector<f64, N>,
-) -> SMatrix<f64, N, N> {
+) -> [[f64; 12]; N] {
     let p = &constants_.params;
     let Params { e_h, Omega, m_hub, I_hub, .. } = *p;
     let x_h = q[0];
@@ -1473,8 +1475,18 @@ pub fn mass_matrix_with(
         a_[9][9] = sl_flap_hinge_4_x;
         a_[9][10] = sl_flap_hinge_4_y;
         a_[9][11] = sl_flap_hinge_4_z;
-        blade_core::mass::assemble(&MASS_PARENT, &a_)
+        a_
     }
+}
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// [`mass_factors_with`] assembled over [`MASS_PARENT`]. By value: the `Model` methods
+/// assemble into a slice instead (`blade_core::mass::assemble_into`).
+pub fn mass_matrix_with(
+    constants_: &Constants,
+    t: f64,
+    q: &SVector<f64, N>,
+) -> SMatrix<f64, N, N> {
+    blade_core::mass::assemble(&MASS_PARENT, &mass_factors_with(constants_, t, q))
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

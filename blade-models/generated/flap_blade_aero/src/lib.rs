@@ -544,15 +544,17 @@ pub fn energies(
 /// root): `M_ij` is nonzero only where `j` is on the chain `i`, `MASS_PARENT[i]`, ... or `i`
 /// on `j`'s.
 pub const MASS_PARENT: [Option<usize>; N] = [None];
-/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
-/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
-/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
+/// The factors of [`mass_matrix_with`], with the parameter-only subexpressions read
+/// from `constants_`: by coordinate `i` the composite inertia times the motion
+/// subspace, `I^c_i S_i`, and `S_i` (`[n, f, s, u]`), which
+/// `blade_core::mass::assemble` turns into `M_ij = (I^c_i S_i) . S_j` over
+/// [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_with(
+pub fn mass_factors_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-) -> SMatrix<f64, N, N> {
+) -> [[f64; 12]; N] {
     let p = &constants_.params;
     let Params { e_h, m_b, .. } = *p;
     let beta = q[0];
@@ -573,8 +575,18 @@ pub fn mass_matrix_with(
         a_[0][5] = k35 - h_blade_y;
         a_[0][6] = -1.0;
         a_[0][11] = k31;
-        blade_core::mass::assemble(&MASS_PARENT, &a_)
+        a_
     }
+}
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// [`mass_factors_with`] assembled over [`MASS_PARENT`]. By value: the `Model` methods
+/// assemble into a slice instead (`blade_core::mass::assemble_into`).
+pub fn mass_matrix_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+) -> SMatrix<f64, N, N> {
+    blade_core::mass::assemble(&MASS_PARENT, &mass_factors_with(constants_, _t, q))
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.

@@ -968,15 +968,17 @@ pub const MASS_PARENT: [Option<usize>; N] = [
     Some(29),
     Some(30),
 ];
-/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
-/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
-/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
+/// The factors of [`mass_matrix_with`], with the parameter-only subexpressions read
+/// from `constants_`: by coordinate `i` the composite inertia times the motion
+/// subspace, `I^c_i S_i`, and `S_i` (`[n, f, s, u]`), which
+/// `blade_core::mass::assemble` turns into `M_ij = (I^c_i S_i) . S_j` over
+/// [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_with(
+pub fn mass_factors_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-) -> SMatrix<f64, N, N> {
+) -> [[f64; 12]; N] {
     let p = &constants_.params;
     let Params { L, a, .. } = *p;
     let zeta_1 = q[0];
@@ -2499,8 +2501,18 @@ pub fn mass_matrix_with(
         a_[31][9] = sl_j16_flap_x;
         a_[31][10] = sl_j16_flap_y;
         a_[31][11] = sl_j16_flap_z;
-        blade_core::mass::assemble(&MASS_PARENT, &a_)
+        a_
     }
+}
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// [`mass_factors_with`] assembled over [`MASS_PARENT`]. By value: the `Model` methods
+/// assemble into a slice instead (`blade_core::mass::assemble_into`).
+pub fn mass_matrix_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+) -> SMatrix<f64, N, N> {
+    blade_core::mass::assemble(&MASS_PARENT, &mass_factors_with(constants_, _t, q))
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.
@@ -6301,11 +6313,12 @@ pub fn acceleration_with(
     qd: &SVector<f64, N>,
     qext: &SVector<f64, N>,
 ) -> SVector<f64, N> {
-    let mut w = [0.0; 692];
+    let mut w = [0.0; 907];
     acceleration_with_part0(constants_, _t, q, qd, qext, &mut w);
-    acceleration_with_part1(constants_, _t, q, qd, qext, &mut w)
+    acceleration_with_part1(constants_, _t, q, qd, qext, &mut w);
+    acceleration_with_part2(constants_, _t, q, qd, qext, &mut w)
 }
-/// Part 1 of 2 of [`acceleration_with`].
+/// Part 1 of 3 of [`acceleration_with`].
 #[inline(never)]
 #[allow(non_snake_case, unused_variables, clippy::all)]
 fn acceleration_with_part0(
@@ -6314,7 +6327,7 @@ fn acceleration_with_part0(
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     qext: &SVector<f64, N>,
-    w: &mut [f64; 692],
+    w: &mut [f64; 907],
 ) {
     let p = &constants_.params;
     let Params { Omega, L, a, g, c_joint, .. } = *p;
@@ -7576,64 +7589,70 @@ fn acceleration_with_part0(
         - r_j12_lag_frame_yx * o_j12_lag_frame_x;
     w[334] = sl_j12_flap_z;
     let omega_seg_12_x = omega_j12_lag_frame_x + (-(r_j12_lag_frame_xx * beta_12_dot));
+    w[335] = omega_seg_12_x;
     let omega_seg_12_y = omega_j12_lag_frame_y + (-(r_j12_lag_frame_yx * beta_12_dot));
+    w[336] = omega_seg_12_y;
     let omega_seg_12_z = omega_j12_lag_frame_z + (-(r_j12_lag_frame_zx * beta_12_dot));
+    w[337] = omega_seg_12_z;
     let v_seg_12_x = v_j12_lag_frame_x + sl_j12_flap_x * beta_12_dot;
+    w[338] = v_seg_12_x;
     let v_seg_12_y = v_j12_lag_frame_y + sl_j12_flap_y * beta_12_dot;
+    w[339] = v_seg_12_y;
     let v_seg_12_z = v_j12_lag_frame_z + sl_j12_flap_z * beta_12_dot;
+    w[340] = v_seg_12_z;
     let x126 = beta_12_dot
         * (r_j12_lag_frame_yx * omega_j12_lag_frame_z
             - r_j12_lag_frame_zx * omega_j12_lag_frame_y);
-    w[335] = x126;
+    w[341] = x126;
     let x127 = beta_12_dot
         * (r_j12_lag_frame_zx * omega_j12_lag_frame_x
             - r_j12_lag_frame_xx * omega_j12_lag_frame_z);
-    w[336] = x127;
+    w[342] = x127;
     let x128 = beta_12_dot
         * (r_j12_lag_frame_xx * omega_j12_lag_frame_y
             - r_j12_lag_frame_yx * omega_j12_lag_frame_x);
-    w[337] = x128;
+    w[343] = x128;
     let x129 = beta_12_dot
         * (omega_j12_lag_frame_y * sl_j12_flap_z - omega_j12_lag_frame_z * sl_j12_flap_y
             + r_j12_lag_frame_yx * v_j12_lag_frame_z
             - r_j12_lag_frame_zx * v_j12_lag_frame_y);
-    w[338] = x129;
+    w[344] = x129;
     let x130 = beta_12_dot
         * (omega_j12_lag_frame_z * sl_j12_flap_x - omega_j12_lag_frame_x * sl_j12_flap_z
             + r_j12_lag_frame_zx * v_j12_lag_frame_x
             - r_j12_lag_frame_xx * v_j12_lag_frame_z);
-    w[339] = x130;
+    w[345] = x130;
     let x131 = beta_12_dot
         * (omega_j12_lag_frame_x * sl_j12_flap_y - omega_j12_lag_frame_y * sl_j12_flap_x
             + r_j12_lag_frame_xx * v_j12_lag_frame_y
             - r_j12_lag_frame_yx * v_j12_lag_frame_x);
-    w[340] = x131;
+    w[346] = x131;
     let (sin_zeta_13, cos_zeta_13) = zeta_13.sin_cos();
     // j13_lag -> j13_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j13_lag_frame_xx = r_j12_lag_frame_xx * cos_zeta_13
         + r_seg_12_xy * sin_zeta_13;
-    w[341] = r_j13_lag_frame_xx;
+    w[347] = r_j13_lag_frame_xx;
     let r_j13_lag_frame_xy = r_seg_12_xy * cos_zeta_13
         - r_j12_lag_frame_xx * sin_zeta_13;
     let r_j13_lag_frame_yx = r_j12_lag_frame_yx * cos_zeta_13
         + r_seg_12_yy * sin_zeta_13;
-    w[342] = r_j13_lag_frame_yx;
+    w[348] = r_j13_lag_frame_yx;
     let r_j13_lag_frame_yy = r_seg_12_yy * cos_zeta_13
         - r_j12_lag_frame_yx * sin_zeta_13;
     let r_j13_lag_frame_zx = r_j12_lag_frame_zx * cos_zeta_13
         + r_seg_12_zy * sin_zeta_13;
-    w[343] = r_j13_lag_frame_zx;
+    w[349] = r_j13_lag_frame_zx;
     let r_j13_lag_frame_zy = r_seg_12_zy * cos_zeta_13
         - r_j12_lag_frame_zx * sin_zeta_13;
     let o_j13_lag_frame_x = o_j12_lag_frame_x + (-(0.0625 * L * r_seg_12_xy));
     let o_j13_lag_frame_y = o_j12_lag_frame_y + (-(0.0625 * L * r_seg_12_yy));
     let o_j13_lag_frame_z = o_j12_lag_frame_z + (-(0.0625 * L * r_seg_12_zy));
     let sl_j13_lag_x = r_seg_12_zz * o_j13_lag_frame_y - r_seg_12_yz * o_j13_lag_frame_z;
-    w[344] = sl_j13_lag_x;
+    w[350] = sl_j13_lag_x;
     let sl_j13_lag_y = r_seg_12_xz * o_j13_lag_frame_z - r_seg_12_zz * o_j13_lag_frame_x;
-    w[345] = sl_j13_lag_y;
+    w[351] = sl_j13_lag_y;
     let sl_j13_lag_z = r_seg_12_yz * o_j13_lag_frame_x - r_seg_12_xz * o_j13_lag_frame_y;
-    w[346] = sl_j13_lag_z;
+    w[352] = sl_j13_lag_z;
     let omega_j13_lag_frame_x = omega_seg_12_x + r_seg_12_xz * zeta_13_dot;
     let omega_j13_lag_frame_y = omega_seg_12_y + r_seg_12_yz * zeta_13_dot;
     let omega_j13_lag_frame_z = omega_seg_12_z + r_seg_12_zz * zeta_13_dot;
@@ -7642,45 +7661,45 @@ fn acceleration_with_part0(
     let v_j13_lag_frame_z = v_seg_12_z + sl_j13_lag_z * zeta_13_dot;
     let x132 = zeta_13_dot
         * (r_seg_12_zz * omega_seg_12_y - r_seg_12_yz * omega_seg_12_z);
-    w[347] = x132;
+    w[353] = x132;
     let x133 = zeta_13_dot
         * (r_seg_12_xz * omega_seg_12_z - r_seg_12_zz * omega_seg_12_x);
-    w[348] = x133;
+    w[354] = x133;
     let x134 = zeta_13_dot
         * (r_seg_12_yz * omega_seg_12_x - r_seg_12_xz * omega_seg_12_y);
-    w[349] = x134;
+    w[355] = x134;
     let x135 = zeta_13_dot
         * (omega_seg_12_y * sl_j13_lag_z - omega_seg_12_z * sl_j13_lag_y
             + r_seg_12_zz * v_seg_12_y - r_seg_12_yz * v_seg_12_z);
-    w[350] = x135;
+    w[356] = x135;
     let x136 = zeta_13_dot
         * (omega_seg_12_z * sl_j13_lag_x - omega_seg_12_x * sl_j13_lag_z
             + r_seg_12_xz * v_seg_12_z - r_seg_12_zz * v_seg_12_x);
-    w[351] = x136;
+    w[357] = x136;
     let x137 = zeta_13_dot
         * (omega_seg_12_x * sl_j13_lag_y - omega_seg_12_y * sl_j13_lag_x
             + r_seg_12_yz * v_seg_12_x - r_seg_12_xz * v_seg_12_y);
-    w[352] = x137;
+    w[358] = x137;
     let (sin_beta_13, cos_beta_13) = beta_13.sin_cos();
     // j13_flap -> seg_13: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_13_xy = r_j13_lag_frame_xy * cos_beta_13 - r_seg_12_xz * sin_beta_13;
     let r_seg_13_xz = r_j13_lag_frame_xy * sin_beta_13 + r_seg_12_xz * cos_beta_13;
-    w[353] = r_seg_13_xz;
+    w[359] = r_seg_13_xz;
     let r_seg_13_yy = r_j13_lag_frame_yy * cos_beta_13 - r_seg_12_yz * sin_beta_13;
     let r_seg_13_yz = r_j13_lag_frame_yy * sin_beta_13 + r_seg_12_yz * cos_beta_13;
-    w[354] = r_seg_13_yz;
+    w[360] = r_seg_13_yz;
     let r_seg_13_zy = r_j13_lag_frame_zy * cos_beta_13 - r_seg_12_zz * sin_beta_13;
     let r_seg_13_zz = r_j13_lag_frame_zy * sin_beta_13 + r_seg_12_zz * cos_beta_13;
-    w[355] = r_seg_13_zz;
+    w[361] = r_seg_13_zz;
     let sl_j13_flap_x = r_j13_lag_frame_yx * o_j13_lag_frame_z
         - r_j13_lag_frame_zx * o_j13_lag_frame_y;
-    w[356] = sl_j13_flap_x;
+    w[362] = sl_j13_flap_x;
     let sl_j13_flap_y = r_j13_lag_frame_zx * o_j13_lag_frame_x
         - r_j13_lag_frame_xx * o_j13_lag_frame_z;
-    w[357] = sl_j13_flap_y;
+    w[363] = sl_j13_flap_y;
     let sl_j13_flap_z = r_j13_lag_frame_xx * o_j13_lag_frame_y
         - r_j13_lag_frame_yx * o_j13_lag_frame_x;
-    w[358] = sl_j13_flap_z;
+    w[364] = sl_j13_flap_z;
     let omega_seg_13_x = omega_j13_lag_frame_x + (-(r_j13_lag_frame_xx * beta_13_dot));
     let omega_seg_13_y = omega_j13_lag_frame_y + (-(r_j13_lag_frame_yx * beta_13_dot));
     let omega_seg_13_z = omega_j13_lag_frame_z + (-(r_j13_lag_frame_zx * beta_13_dot));
@@ -7690,56 +7709,56 @@ fn acceleration_with_part0(
     let x138 = beta_13_dot
         * (r_j13_lag_frame_yx * omega_j13_lag_frame_z
             - r_j13_lag_frame_zx * omega_j13_lag_frame_y);
-    w[359] = x138;
+    w[365] = x138;
     let x139 = beta_13_dot
         * (r_j13_lag_frame_zx * omega_j13_lag_frame_x
             - r_j13_lag_frame_xx * omega_j13_lag_frame_z);
-    w[360] = x139;
+    w[366] = x139;
     let x140 = beta_13_dot
         * (r_j13_lag_frame_xx * omega_j13_lag_frame_y
             - r_j13_lag_frame_yx * omega_j13_lag_frame_x);
-    w[361] = x140;
+    w[367] = x140;
     let x141 = beta_13_dot
         * (omega_j13_lag_frame_y * sl_j13_flap_z - omega_j13_lag_frame_z * sl_j13_flap_y
             + r_j13_lag_frame_yx * v_j13_lag_frame_z
             - r_j13_lag_frame_zx * v_j13_lag_frame_y);
-    w[362] = x141;
+    w[368] = x141;
     let x142 = beta_13_dot
         * (omega_j13_lag_frame_z * sl_j13_flap_x - omega_j13_lag_frame_x * sl_j13_flap_z
             + r_j13_lag_frame_zx * v_j13_lag_frame_x
             - r_j13_lag_frame_xx * v_j13_lag_frame_z);
-    w[363] = x142;
+    w[369] = x142;
     let x143 = beta_13_dot
         * (omega_j13_lag_frame_x * sl_j13_flap_y - omega_j13_lag_frame_y * sl_j13_flap_x
             + r_j13_lag_frame_xx * v_j13_lag_frame_y
             - r_j13_lag_frame_yx * v_j13_lag_frame_x);
-    w[364] = x143;
+    w[370] = x143;
     let (sin_zeta_14, cos_zeta_14) = zeta_14.sin_cos();
     // j14_lag -> j14_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j14_lag_frame_xx = r_j13_lag_frame_xx * cos_zeta_14
         + r_seg_13_xy * sin_zeta_14;
-    w[365] = r_j14_lag_frame_xx;
+    w[371] = r_j14_lag_frame_xx;
     let r_j14_lag_frame_xy = r_seg_13_xy * cos_zeta_14
         - r_j13_lag_frame_xx * sin_zeta_14;
     let r_j14_lag_frame_yx = r_j13_lag_frame_yx * cos_zeta_14
         + r_seg_13_yy * sin_zeta_14;
-    w[366] = r_j14_lag_frame_yx;
+    w[372] = r_j14_lag_frame_yx;
     let r_j14_lag_frame_yy = r_seg_13_yy * cos_zeta_14
         - r_j13_lag_frame_yx * sin_zeta_14;
     let r_j14_lag_frame_zx = r_j13_lag_frame_zx * cos_zeta_14
         + r_seg_13_zy * sin_zeta_14;
-    w[367] = r_j14_lag_frame_zx;
+    w[373] = r_j14_lag_frame_zx;
     let r_j14_lag_frame_zy = r_seg_13_zy * cos_zeta_14
         - r_j13_lag_frame_zx * sin_zeta_14;
     let o_j14_lag_frame_x = o_j13_lag_frame_x + (-(0.0625 * L * r_seg_13_xy));
     let o_j14_lag_frame_y = o_j13_lag_frame_y + (-(0.0625 * L * r_seg_13_yy));
     let o_j14_lag_frame_z = o_j13_lag_frame_z + (-(0.0625 * L * r_seg_13_zy));
     let sl_j14_lag_x = r_seg_13_zz * o_j14_lag_frame_y - r_seg_13_yz * o_j14_lag_frame_z;
-    w[368] = sl_j14_lag_x;
+    w[374] = sl_j14_lag_x;
     let sl_j14_lag_y = r_seg_13_xz * o_j14_lag_frame_z - r_seg_13_zz * o_j14_lag_frame_x;
-    w[369] = sl_j14_lag_y;
+    w[375] = sl_j14_lag_y;
     let sl_j14_lag_z = r_seg_13_yz * o_j14_lag_frame_x - r_seg_13_xz * o_j14_lag_frame_y;
-    w[370] = sl_j14_lag_z;
+    w[376] = sl_j14_lag_z;
     let omega_j14_lag_frame_x = omega_seg_13_x + r_seg_13_xz * zeta_14_dot;
     let omega_j14_lag_frame_y = omega_seg_13_y + r_seg_13_yz * zeta_14_dot;
     let omega_j14_lag_frame_z = omega_seg_13_z + r_seg_13_zz * zeta_14_dot;
@@ -7748,45 +7767,45 @@ fn acceleration_with_part0(
     let v_j14_lag_frame_z = v_seg_13_z + sl_j14_lag_z * zeta_14_dot;
     let x144 = zeta_14_dot
         * (r_seg_13_zz * omega_seg_13_y - r_seg_13_yz * omega_seg_13_z);
-    w[371] = x144;
+    w[377] = x144;
     let x145 = zeta_14_dot
         * (r_seg_13_xz * omega_seg_13_z - r_seg_13_zz * omega_seg_13_x);
-    w[372] = x145;
+    w[378] = x145;
     let x146 = zeta_14_dot
         * (r_seg_13_yz * omega_seg_13_x - r_seg_13_xz * omega_seg_13_y);
-    w[373] = x146;
+    w[379] = x146;
     let x147 = zeta_14_dot
         * (omega_seg_13_y * sl_j14_lag_z - omega_seg_13_z * sl_j14_lag_y
             + r_seg_13_zz * v_seg_13_y - r_seg_13_yz * v_seg_13_z);
-    w[374] = x147;
+    w[380] = x147;
     let x148 = zeta_14_dot
         * (omega_seg_13_z * sl_j14_lag_x - omega_seg_13_x * sl_j14_lag_z
             + r_seg_13_xz * v_seg_13_z - r_seg_13_zz * v_seg_13_x);
-    w[375] = x148;
+    w[381] = x148;
     let x149 = zeta_14_dot
         * (omega_seg_13_x * sl_j14_lag_y - omega_seg_13_y * sl_j14_lag_x
             + r_seg_13_yz * v_seg_13_x - r_seg_13_xz * v_seg_13_y);
-    w[376] = x149;
+    w[382] = x149;
     let (sin_beta_14, cos_beta_14) = beta_14.sin_cos();
     // j14_flap -> seg_14: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_14_xy = r_j14_lag_frame_xy * cos_beta_14 - r_seg_13_xz * sin_beta_14;
     let r_seg_14_xz = r_j14_lag_frame_xy * sin_beta_14 + r_seg_13_xz * cos_beta_14;
-    w[377] = r_seg_14_xz;
+    w[383] = r_seg_14_xz;
     let r_seg_14_yy = r_j14_lag_frame_yy * cos_beta_14 - r_seg_13_yz * sin_beta_14;
     let r_seg_14_yz = r_j14_lag_frame_yy * sin_beta_14 + r_seg_13_yz * cos_beta_14;
-    w[378] = r_seg_14_yz;
+    w[384] = r_seg_14_yz;
     let r_seg_14_zy = r_j14_lag_frame_zy * cos_beta_14 - r_seg_13_zz * sin_beta_14;
     let r_seg_14_zz = r_j14_lag_frame_zy * sin_beta_14 + r_seg_13_zz * cos_beta_14;
-    w[379] = r_seg_14_zz;
+    w[385] = r_seg_14_zz;
     let sl_j14_flap_x = r_j14_lag_frame_yx * o_j14_lag_frame_z
         - r_j14_lag_frame_zx * o_j14_lag_frame_y;
-    w[380] = sl_j14_flap_x;
+    w[386] = sl_j14_flap_x;
     let sl_j14_flap_y = r_j14_lag_frame_zx * o_j14_lag_frame_x
         - r_j14_lag_frame_xx * o_j14_lag_frame_z;
-    w[381] = sl_j14_flap_y;
+    w[387] = sl_j14_flap_y;
     let sl_j14_flap_z = r_j14_lag_frame_xx * o_j14_lag_frame_y
         - r_j14_lag_frame_yx * o_j14_lag_frame_x;
-    w[382] = sl_j14_flap_z;
+    w[388] = sl_j14_flap_z;
     let omega_seg_14_x = omega_j14_lag_frame_x + (-(r_j14_lag_frame_xx * beta_14_dot));
     let omega_seg_14_y = omega_j14_lag_frame_y + (-(r_j14_lag_frame_yx * beta_14_dot));
     let omega_seg_14_z = omega_j14_lag_frame_z + (-(r_j14_lag_frame_zx * beta_14_dot));
@@ -7796,56 +7815,56 @@ fn acceleration_with_part0(
     let x150 = beta_14_dot
         * (r_j14_lag_frame_yx * omega_j14_lag_frame_z
             - r_j14_lag_frame_zx * omega_j14_lag_frame_y);
-    w[383] = x150;
+    w[389] = x150;
     let x151 = beta_14_dot
         * (r_j14_lag_frame_zx * omega_j14_lag_frame_x
             - r_j14_lag_frame_xx * omega_j14_lag_frame_z);
-    w[384] = x151;
+    w[390] = x151;
     let x152 = beta_14_dot
         * (r_j14_lag_frame_xx * omega_j14_lag_frame_y
             - r_j14_lag_frame_yx * omega_j14_lag_frame_x);
-    w[385] = x152;
+    w[391] = x152;
     let x153 = beta_14_dot
         * (omega_j14_lag_frame_y * sl_j14_flap_z - omega_j14_lag_frame_z * sl_j14_flap_y
             + r_j14_lag_frame_yx * v_j14_lag_frame_z
             - r_j14_lag_frame_zx * v_j14_lag_frame_y);
-    w[386] = x153;
+    w[392] = x153;
     let x154 = beta_14_dot
         * (omega_j14_lag_frame_z * sl_j14_flap_x - omega_j14_lag_frame_x * sl_j14_flap_z
             + r_j14_lag_frame_zx * v_j14_lag_frame_x
             - r_j14_lag_frame_xx * v_j14_lag_frame_z);
-    w[387] = x154;
+    w[393] = x154;
     let x155 = beta_14_dot
         * (omega_j14_lag_frame_x * sl_j14_flap_y - omega_j14_lag_frame_y * sl_j14_flap_x
             + r_j14_lag_frame_xx * v_j14_lag_frame_y
             - r_j14_lag_frame_yx * v_j14_lag_frame_x);
-    w[388] = x155;
+    w[394] = x155;
     let (sin_zeta_15, cos_zeta_15) = zeta_15.sin_cos();
     // j15_lag -> j15_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j15_lag_frame_xx = r_j14_lag_frame_xx * cos_zeta_15
         + r_seg_14_xy * sin_zeta_15;
-    w[389] = r_j15_lag_frame_xx;
+    w[395] = r_j15_lag_frame_xx;
     let r_j15_lag_frame_xy = r_seg_14_xy * cos_zeta_15
         - r_j14_lag_frame_xx * sin_zeta_15;
     let r_j15_lag_frame_yx = r_j14_lag_frame_yx * cos_zeta_15
         + r_seg_14_yy * sin_zeta_15;
-    w[390] = r_j15_lag_frame_yx;
+    w[396] = r_j15_lag_frame_yx;
     let r_j15_lag_frame_yy = r_seg_14_yy * cos_zeta_15
         - r_j14_lag_frame_yx * sin_zeta_15;
     let r_j15_lag_frame_zx = r_j14_lag_frame_zx * cos_zeta_15
         + r_seg_14_zy * sin_zeta_15;
-    w[391] = r_j15_lag_frame_zx;
+    w[397] = r_j15_lag_frame_zx;
     let r_j15_lag_frame_zy = r_seg_14_zy * cos_zeta_15
         - r_j14_lag_frame_zx * sin_zeta_15;
     let o_j15_lag_frame_x = o_j14_lag_frame_x + (-(0.0625 * L * r_seg_14_xy));
     let o_j15_lag_frame_y = o_j14_lag_frame_y + (-(0.0625 * L * r_seg_14_yy));
     let o_j15_lag_frame_z = o_j14_lag_frame_z + (-(0.0625 * L * r_seg_14_zy));
     let sl_j15_lag_x = r_seg_14_zz * o_j15_lag_frame_y - r_seg_14_yz * o_j15_lag_frame_z;
-    w[392] = sl_j15_lag_x;
+    w[398] = sl_j15_lag_x;
     let sl_j15_lag_y = r_seg_14_xz * o_j15_lag_frame_z - r_seg_14_zz * o_j15_lag_frame_x;
-    w[393] = sl_j15_lag_y;
+    w[399] = sl_j15_lag_y;
     let sl_j15_lag_z = r_seg_14_yz * o_j15_lag_frame_x - r_seg_14_xz * o_j15_lag_frame_y;
-    w[394] = sl_j15_lag_z;
+    w[400] = sl_j15_lag_z;
     let omega_j15_lag_frame_x = omega_seg_14_x + r_seg_14_xz * zeta_15_dot;
     let omega_j15_lag_frame_y = omega_seg_14_y + r_seg_14_yz * zeta_15_dot;
     let omega_j15_lag_frame_z = omega_seg_14_z + r_seg_14_zz * zeta_15_dot;
@@ -7854,45 +7873,45 @@ fn acceleration_with_part0(
     let v_j15_lag_frame_z = v_seg_14_z + sl_j15_lag_z * zeta_15_dot;
     let x156 = zeta_15_dot
         * (r_seg_14_zz * omega_seg_14_y - r_seg_14_yz * omega_seg_14_z);
-    w[395] = x156;
+    w[401] = x156;
     let x157 = zeta_15_dot
         * (r_seg_14_xz * omega_seg_14_z - r_seg_14_zz * omega_seg_14_x);
-    w[396] = x157;
+    w[402] = x157;
     let x158 = zeta_15_dot
         * (r_seg_14_yz * omega_seg_14_x - r_seg_14_xz * omega_seg_14_y);
-    w[397] = x158;
+    w[403] = x158;
     let x159 = zeta_15_dot
         * (omega_seg_14_y * sl_j15_lag_z - omega_seg_14_z * sl_j15_lag_y
             + r_seg_14_zz * v_seg_14_y - r_seg_14_yz * v_seg_14_z);
-    w[398] = x159;
+    w[404] = x159;
     let x160 = zeta_15_dot
         * (omega_seg_14_z * sl_j15_lag_x - omega_seg_14_x * sl_j15_lag_z
             + r_seg_14_xz * v_seg_14_z - r_seg_14_zz * v_seg_14_x);
-    w[399] = x160;
+    w[405] = x160;
     let x161 = zeta_15_dot
         * (omega_seg_14_x * sl_j15_lag_y - omega_seg_14_y * sl_j15_lag_x
             + r_seg_14_yz * v_seg_14_x - r_seg_14_xz * v_seg_14_y);
-    w[400] = x161;
+    w[406] = x161;
     let (sin_beta_15, cos_beta_15) = beta_15.sin_cos();
     // j15_flap -> seg_15: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_15_xy = r_j15_lag_frame_xy * cos_beta_15 - r_seg_14_xz * sin_beta_15;
     let r_seg_15_xz = r_j15_lag_frame_xy * sin_beta_15 + r_seg_14_xz * cos_beta_15;
-    w[401] = r_seg_15_xz;
+    w[407] = r_seg_15_xz;
     let r_seg_15_yy = r_j15_lag_frame_yy * cos_beta_15 - r_seg_14_yz * sin_beta_15;
     let r_seg_15_yz = r_j15_lag_frame_yy * sin_beta_15 + r_seg_14_yz * cos_beta_15;
-    w[402] = r_seg_15_yz;
+    w[408] = r_seg_15_yz;
     let r_seg_15_zy = r_j15_lag_frame_zy * cos_beta_15 - r_seg_14_zz * sin_beta_15;
     let r_seg_15_zz = r_j15_lag_frame_zy * sin_beta_15 + r_seg_14_zz * cos_beta_15;
-    w[403] = r_seg_15_zz;
+    w[409] = r_seg_15_zz;
     let sl_j15_flap_x = r_j15_lag_frame_yx * o_j15_lag_frame_z
         - r_j15_lag_frame_zx * o_j15_lag_frame_y;
-    w[404] = sl_j15_flap_x;
+    w[410] = sl_j15_flap_x;
     let sl_j15_flap_y = r_j15_lag_frame_zx * o_j15_lag_frame_x
         - r_j15_lag_frame_xx * o_j15_lag_frame_z;
-    w[405] = sl_j15_flap_y;
+    w[411] = sl_j15_flap_y;
     let sl_j15_flap_z = r_j15_lag_frame_xx * o_j15_lag_frame_y
         - r_j15_lag_frame_yx * o_j15_lag_frame_x;
-    w[406] = sl_j15_flap_z;
+    w[412] = sl_j15_flap_z;
     let omega_seg_15_x = omega_j15_lag_frame_x + (-(r_j15_lag_frame_xx * beta_15_dot));
     let omega_seg_15_y = omega_j15_lag_frame_y + (-(r_j15_lag_frame_yx * beta_15_dot));
     let omega_seg_15_z = omega_j15_lag_frame_z + (-(r_j15_lag_frame_zx * beta_15_dot));
@@ -7902,30 +7921,30 @@ fn acceleration_with_part0(
     let x162 = beta_15_dot
         * (r_j15_lag_frame_yx * omega_j15_lag_frame_z
             - r_j15_lag_frame_zx * omega_j15_lag_frame_y);
-    w[407] = x162;
+    w[413] = x162;
     let x163 = beta_15_dot
         * (r_j15_lag_frame_zx * omega_j15_lag_frame_x
             - r_j15_lag_frame_xx * omega_j15_lag_frame_z);
-    w[408] = x163;
+    w[414] = x163;
     let x164 = beta_15_dot
         * (r_j15_lag_frame_xx * omega_j15_lag_frame_y
             - r_j15_lag_frame_yx * omega_j15_lag_frame_x);
-    w[409] = x164;
+    w[415] = x164;
     let x165 = beta_15_dot
         * (omega_j15_lag_frame_y * sl_j15_flap_z - omega_j15_lag_frame_z * sl_j15_flap_y
             + r_j15_lag_frame_yx * v_j15_lag_frame_z
             - r_j15_lag_frame_zx * v_j15_lag_frame_y);
-    w[410] = x165;
+    w[416] = x165;
     let x166 = beta_15_dot
         * (omega_j15_lag_frame_z * sl_j15_flap_x - omega_j15_lag_frame_x * sl_j15_flap_z
             + r_j15_lag_frame_zx * v_j15_lag_frame_x
             - r_j15_lag_frame_xx * v_j15_lag_frame_z);
-    w[411] = x166;
+    w[417] = x166;
     let x167 = beta_15_dot
         * (omega_j15_lag_frame_x * sl_j15_flap_y - omega_j15_lag_frame_y * sl_j15_flap_x
             + r_j15_lag_frame_xx * v_j15_lag_frame_y
             - r_j15_lag_frame_yx * v_j15_lag_frame_x);
-    w[412] = x167;
+    w[418] = x167;
     let (sin_zeta_16, cos_zeta_16) = zeta_16.sin_cos();
     // j16_lag -> j16_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j16_lag_frame_xx = r_j15_lag_frame_xx * cos_zeta_16
@@ -7944,11 +7963,11 @@ fn acceleration_with_part0(
     let o_j16_lag_frame_y = o_j15_lag_frame_y + (-(0.0625 * L * r_seg_15_yy));
     let o_j16_lag_frame_z = o_j15_lag_frame_z + (-(0.0625 * L * r_seg_15_zy));
     let sl_j16_lag_x = r_seg_15_zz * o_j16_lag_frame_y - r_seg_15_yz * o_j16_lag_frame_z;
-    w[413] = sl_j16_lag_x;
+    w[419] = sl_j16_lag_x;
     let sl_j16_lag_y = r_seg_15_xz * o_j16_lag_frame_z - r_seg_15_zz * o_j16_lag_frame_x;
-    w[414] = sl_j16_lag_y;
+    w[420] = sl_j16_lag_y;
     let sl_j16_lag_z = r_seg_15_yz * o_j16_lag_frame_x - r_seg_15_xz * o_j16_lag_frame_y;
-    w[415] = sl_j16_lag_z;
+    w[421] = sl_j16_lag_z;
     let omega_j16_lag_frame_x = omega_seg_15_x + r_seg_15_xz * zeta_16_dot;
     let omega_j16_lag_frame_y = omega_seg_15_y + r_seg_15_yz * zeta_16_dot;
     let omega_j16_lag_frame_z = omega_seg_15_z + r_seg_15_zz * zeta_16_dot;
@@ -7957,25 +7976,25 @@ fn acceleration_with_part0(
     let v_j16_lag_frame_z = v_seg_15_z + sl_j16_lag_z * zeta_16_dot;
     let x168 = zeta_16_dot
         * (r_seg_15_zz * omega_seg_15_y - r_seg_15_yz * omega_seg_15_z);
-    w[416] = x168;
+    w[422] = x168;
     let x169 = zeta_16_dot
         * (r_seg_15_xz * omega_seg_15_z - r_seg_15_zz * omega_seg_15_x);
-    w[417] = x169;
+    w[423] = x169;
     let x170 = zeta_16_dot
         * (r_seg_15_yz * omega_seg_15_x - r_seg_15_xz * omega_seg_15_y);
-    w[418] = x170;
+    w[424] = x170;
     let x171 = zeta_16_dot
         * (omega_seg_15_y * sl_j16_lag_z - omega_seg_15_z * sl_j16_lag_y
             + r_seg_15_zz * v_seg_15_y - r_seg_15_yz * v_seg_15_z);
-    w[419] = x171;
+    w[425] = x171;
     let x172 = zeta_16_dot
         * (omega_seg_15_z * sl_j16_lag_x - omega_seg_15_x * sl_j16_lag_z
             + r_seg_15_xz * v_seg_15_z - r_seg_15_zz * v_seg_15_x);
-    w[420] = x172;
+    w[426] = x172;
     let x173 = zeta_16_dot
         * (omega_seg_15_x * sl_j16_lag_y - omega_seg_15_y * sl_j16_lag_x
             + r_seg_15_yz * v_seg_15_x - r_seg_15_xz * v_seg_15_y);
-    w[421] = x173;
+    w[427] = x173;
     let (sin_beta_16, cos_beta_16) = beta_16.sin_cos();
     // j16_flap -> seg_16: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_16_xz = r_j16_lag_frame_xy * sin_beta_16 + r_seg_15_xz * cos_beta_16;
@@ -7996,88 +8015,88 @@ fn acceleration_with_part0(
     let x174 = beta_16_dot
         * (r_j16_lag_frame_yx * omega_j16_lag_frame_z
             - r_j16_lag_frame_zx * omega_j16_lag_frame_y);
-    w[422] = x174;
+    w[428] = x174;
     let x175 = beta_16_dot
         * (r_j16_lag_frame_zx * omega_j16_lag_frame_x
             - r_j16_lag_frame_xx * omega_j16_lag_frame_z);
-    w[423] = x175;
+    w[429] = x175;
     let x176 = beta_16_dot
         * (r_j16_lag_frame_xx * omega_j16_lag_frame_y
             - r_j16_lag_frame_yx * omega_j16_lag_frame_x);
-    w[424] = x176;
+    w[430] = x176;
     let x177 = beta_16_dot
         * (omega_j16_lag_frame_y * sl_j16_flap_z - omega_j16_lag_frame_z * sl_j16_flap_y
             + r_j16_lag_frame_yx * v_j16_lag_frame_z
             - r_j16_lag_frame_zx * v_j16_lag_frame_y);
-    w[425] = x177;
+    w[431] = x177;
     let x178 = beta_16_dot
         * (omega_j16_lag_frame_z * sl_j16_flap_x - omega_j16_lag_frame_x * sl_j16_flap_z
             + r_j16_lag_frame_zx * v_j16_lag_frame_x
             - r_j16_lag_frame_xx * v_j16_lag_frame_z);
-    w[426] = x178;
+    w[432] = x178;
     let x179 = beta_16_dot
         * (omega_j16_lag_frame_x * sl_j16_flap_y - omega_j16_lag_frame_y * sl_j16_flap_x
             + r_j16_lag_frame_xx * v_j16_lag_frame_y
             - r_j16_lag_frame_yx * v_j16_lag_frame_x);
-    w[427] = x179;
+    w[433] = x179;
     // seg_1: inertia, forces, energy
     let x180 = -(0.03125 * r_seg_1_xy * L);
     let x181 = -(0.03125 * r_seg_1_zy * L);
     let x182 = k1 + (-(0.03125 * r_seg_1_yy * L));
     let h_seg_1_x = 0.0625 * x180 * k2;
-    w[428] = h_seg_1_x;
+    w[434] = h_seg_1_x;
     let h_seg_1_y = 0.0625 * x182 * k2;
-    w[429] = h_seg_1_y;
+    w[435] = h_seg_1_y;
     let h_seg_1_z = 0.0625 * x181 * k2;
-    w[430] = h_seg_1_z;
+    w[436] = h_seg_1_z;
     let x183 = 0.000020345052083333332 * cos_zeta_1 * k3;
     let x184 = 0.000020345052083333332 * r_seg_1_xz * k3;
     let x185 = 0.000020345052083333332 * r_seg_1_yz * k3;
     let x186 = x182 * h_seg_1_y;
     let x187 = x181 * h_seg_1_z;
     let j_seg_1_xx = cos_zeta_1 * x183 + r_seg_1_xz * x184 + x186 + x187;
-    w[431] = j_seg_1_xx;
+    w[437] = j_seg_1_xx;
     let x188 = x180 * h_seg_1_x;
     let j_seg_1_yy = sin_zeta_1 * 0.000020345052083333332 * sin_zeta_1 * k3
         + r_seg_1_yz * x185 + x187 + x188;
-    w[432] = j_seg_1_yy;
+    w[438] = j_seg_1_yy;
     let j_seg_1_zz = cos_beta_1 * 0.000020345052083333332 * cos_beta_1 * k3 + x186
         + x188;
-    w[433] = j_seg_1_zz;
+    w[439] = j_seg_1_zz;
     let j_seg_1_xy = sin_zeta_1 * x183 + r_seg_1_yz * x184 - x182 * h_seg_1_x;
-    w[434] = j_seg_1_xy;
+    w[440] = j_seg_1_xy;
     let j_seg_1_xz = cos_beta_1 * x184 - x181 * h_seg_1_x;
-    w[435] = j_seg_1_xz;
+    w[441] = j_seg_1_xz;
     let j_seg_1_yz = cos_beta_1 * x185 - x181 * h_seg_1_y;
-    w[436] = j_seg_1_yz;
+    w[442] = j_seg_1_yz;
     let x189 = omega_j1_lag_frame_z * h_seg_1_x - omega_seg_1_x * h_seg_1_z;
-    w[437] = x189;
+    w[443] = x189;
     let x190 = omega_seg_1_x * j_seg_1_xx + omega_seg_1_y * j_seg_1_xy
         + omega_j1_lag_frame_z * j_seg_1_xz + v_seg_1_z * h_seg_1_y;
-    w[438] = x190;
+    w[444] = x190;
     let x191 = omega_seg_1_x * j_seg_1_xy + omega_seg_1_y * j_seg_1_yy
         + omega_j1_lag_frame_z * j_seg_1_yz + v_j1_lag_frame_x * h_seg_1_z
         - v_seg_1_z * h_seg_1_x;
-    w[439] = x191;
+    w[445] = x191;
     let x192 = omega_seg_1_x * j_seg_1_xz + omega_seg_1_y * j_seg_1_yz
         + omega_j1_lag_frame_z * j_seg_1_zz + (-(v_j1_lag_frame_x * h_seg_1_y));
-    w[440] = x192;
+    w[446] = x192;
     let x193 = 0.0625 * v_j1_lag_frame_x * k2 + omega_seg_1_y * h_seg_1_z
         - omega_j1_lag_frame_z * h_seg_1_y;
-    w[441] = x193;
+    w[447] = x193;
     let x194 = 0.0625 * v_seg_1_z * k2 + omega_seg_1_x * h_seg_1_y
         - omega_seg_1_y * h_seg_1_x;
-    w[442] = x194;
+    w[448] = x194;
     // seg_2: inertia, forces, energy
     let x195 = o_j2_lag_frame_x + (-(0.03125 * L * r_seg_2_xy));
     let x196 = o_j2_lag_frame_y + (-(0.03125 * L * r_seg_2_yy));
     let x197 = o_j2_lag_frame_z + (-(0.03125 * L * r_seg_2_zy));
     let h_seg_2_x = 0.0625 * k2 * x195;
-    w[443] = h_seg_2_x;
+    w[449] = h_seg_2_x;
     let h_seg_2_y = 0.0625 * k2 * x196;
-    w[444] = h_seg_2_y;
+    w[450] = h_seg_2_y;
     let h_seg_2_z = 0.0625 * k2 * x197;
-    w[445] = h_seg_2_z;
+    w[451] = h_seg_2_z;
     let x198 = 0.000020345052083333332 * r_j2_lag_frame_xx * k3;
     let x199 = 0.000020345052083333332 * r_seg_2_xz * k3;
     let x200 = 0.000020345052083333332 * r_j2_lag_frame_yx * k3;
@@ -8085,47 +8104,47 @@ fn acceleration_with_part0(
     let x202 = x196 * h_seg_2_y;
     let x203 = x197 * h_seg_2_z;
     let j_seg_2_xx = r_j2_lag_frame_xx * x198 + r_seg_2_xz * x199 + x202 + x203;
-    w[446] = j_seg_2_xx;
+    w[452] = j_seg_2_xx;
     let x204 = x195 * h_seg_2_x;
     let j_seg_2_yy = r_j2_lag_frame_yx * x200 + r_seg_2_yz * x201 + x203 + x204;
-    w[447] = j_seg_2_yy;
+    w[453] = j_seg_2_yy;
     let j_seg_2_zz = r_j2_lag_frame_zx * 0.000020345052083333332 * r_j2_lag_frame_zx * k3
         + r_seg_2_zz * 0.000020345052083333332 * r_seg_2_zz * k3 + x202 + x204;
-    w[448] = j_seg_2_zz;
+    w[454] = j_seg_2_zz;
     let j_seg_2_xy = r_j2_lag_frame_yx * x198 + r_seg_2_yz * x199 - x196 * h_seg_2_x;
-    w[449] = j_seg_2_xy;
+    w[455] = j_seg_2_xy;
     let j_seg_2_xz = r_j2_lag_frame_zx * x198 + r_seg_2_zz * x199 - x197 * h_seg_2_x;
-    w[450] = j_seg_2_xz;
+    w[456] = j_seg_2_xz;
     let j_seg_2_yz = r_j2_lag_frame_zx * x200 + r_seg_2_zz * x201 - x197 * h_seg_2_y;
-    w[451] = j_seg_2_yz;
+    w[457] = j_seg_2_yz;
     let x205 = omega_seg_2_x * j_seg_2_xx + omega_seg_2_y * j_seg_2_xy
         + omega_seg_2_z * j_seg_2_xz + v_seg_2_z * h_seg_2_y - v_seg_2_y * h_seg_2_z;
-    w[452] = x205;
+    w[458] = x205;
     let x206 = omega_seg_2_x * j_seg_2_xy + omega_seg_2_y * j_seg_2_yy
         + omega_seg_2_z * j_seg_2_yz + v_seg_2_x * h_seg_2_z - v_seg_2_z * h_seg_2_x;
-    w[453] = x206;
+    w[459] = x206;
     let x207 = omega_seg_2_x * j_seg_2_xz + omega_seg_2_y * j_seg_2_yz
         + omega_seg_2_z * j_seg_2_zz + v_seg_2_y * h_seg_2_x - v_seg_2_x * h_seg_2_y;
-    w[454] = x207;
+    w[460] = x207;
     let x208 = 0.0625 * v_seg_2_x * k2 + omega_seg_2_y * h_seg_2_z
         - omega_seg_2_z * h_seg_2_y;
-    w[455] = x208;
+    w[461] = x208;
     let x209 = 0.0625 * v_seg_2_y * k2 + omega_seg_2_z * h_seg_2_x
         - omega_seg_2_x * h_seg_2_z;
-    w[456] = x209;
+    w[462] = x209;
     let x210 = 0.0625 * v_seg_2_z * k2 + omega_seg_2_x * h_seg_2_y
         - omega_seg_2_y * h_seg_2_x;
-    w[457] = x210;
+    w[463] = x210;
     // seg_3: inertia, forces, energy
     let x211 = o_j3_lag_frame_x + (-(0.03125 * L * r_seg_3_xy));
     let x212 = o_j3_lag_frame_y + (-(0.03125 * L * r_seg_3_yy));
     let x213 = o_j3_lag_frame_z + (-(0.03125 * L * r_seg_3_zy));
     let h_seg_3_x = 0.0625 * k2 * x211;
-    w[458] = h_seg_3_x;
+    w[464] = h_seg_3_x;
     let h_seg_3_y = 0.0625 * k2 * x212;
-    w[459] = h_seg_3_y;
+    w[465] = h_seg_3_y;
     let h_seg_3_z = 0.0625 * k2 * x213;
-    w[460] = h_seg_3_z;
+    w[466] = h_seg_3_z;
     let x214 = 0.000020345052083333332 * r_j3_lag_frame_xx * k3;
     let x215 = 0.000020345052083333332 * r_seg_3_xz * k3;
     let x216 = 0.000020345052083333332 * r_j3_lag_frame_yx * k3;
@@ -8133,47 +8152,47 @@ fn acceleration_with_part0(
     let x218 = x212 * h_seg_3_y;
     let x219 = x213 * h_seg_3_z;
     let j_seg_3_xx = r_j3_lag_frame_xx * x214 + r_seg_3_xz * x215 + x218 + x219;
-    w[461] = j_seg_3_xx;
+    w[467] = j_seg_3_xx;
     let x220 = x211 * h_seg_3_x;
     let j_seg_3_yy = r_j3_lag_frame_yx * x216 + r_seg_3_yz * x217 + x219 + x220;
-    w[462] = j_seg_3_yy;
+    w[468] = j_seg_3_yy;
     let j_seg_3_zz = r_j3_lag_frame_zx * 0.000020345052083333332 * r_j3_lag_frame_zx * k3
         + r_seg_3_zz * 0.000020345052083333332 * r_seg_3_zz * k3 + x218 + x220;
-    w[463] = j_seg_3_zz;
+    w[469] = j_seg_3_zz;
     let j_seg_3_xy = r_j3_lag_frame_yx * x214 + r_seg_3_yz * x215 - x212 * h_seg_3_x;
-    w[464] = j_seg_3_xy;
+    w[470] = j_seg_3_xy;
     let j_seg_3_xz = r_j3_lag_frame_zx * x214 + r_seg_3_zz * x215 - x213 * h_seg_3_x;
-    w[465] = j_seg_3_xz;
+    w[471] = j_seg_3_xz;
     let j_seg_3_yz = r_j3_lag_frame_zx * x216 + r_seg_3_zz * x217 - x213 * h_seg_3_y;
-    w[466] = j_seg_3_yz;
+    w[472] = j_seg_3_yz;
     let x221 = omega_seg_3_x * j_seg_3_xx + omega_seg_3_y * j_seg_3_xy
         + omega_seg_3_z * j_seg_3_xz + v_seg_3_z * h_seg_3_y - v_seg_3_y * h_seg_3_z;
-    w[467] = x221;
+    w[473] = x221;
     let x222 = omega_seg_3_x * j_seg_3_xy + omega_seg_3_y * j_seg_3_yy
         + omega_seg_3_z * j_seg_3_yz + v_seg_3_x * h_seg_3_z - v_seg_3_z * h_seg_3_x;
-    w[468] = x222;
+    w[474] = x222;
     let x223 = omega_seg_3_x * j_seg_3_xz + omega_seg_3_y * j_seg_3_yz
         + omega_seg_3_z * j_seg_3_zz + v_seg_3_y * h_seg_3_x - v_seg_3_x * h_seg_3_y;
-    w[469] = x223;
+    w[475] = x223;
     let x224 = 0.0625 * v_seg_3_x * k2 + omega_seg_3_y * h_seg_3_z
         - omega_seg_3_z * h_seg_3_y;
-    w[470] = x224;
+    w[476] = x224;
     let x225 = 0.0625 * v_seg_3_y * k2 + omega_seg_3_z * h_seg_3_x
         - omega_seg_3_x * h_seg_3_z;
-    w[471] = x225;
+    w[477] = x225;
     let x226 = 0.0625 * v_seg_3_z * k2 + omega_seg_3_x * h_seg_3_y
         - omega_seg_3_y * h_seg_3_x;
-    w[472] = x226;
+    w[478] = x226;
     // seg_4: inertia, forces, energy
     let x227 = o_j4_lag_frame_x + (-(0.03125 * L * r_seg_4_xy));
     let x228 = o_j4_lag_frame_y + (-(0.03125 * L * r_seg_4_yy));
     let x229 = o_j4_lag_frame_z + (-(0.03125 * L * r_seg_4_zy));
     let h_seg_4_x = 0.0625 * k2 * x227;
-    w[473] = h_seg_4_x;
+    w[479] = h_seg_4_x;
     let h_seg_4_y = 0.0625 * k2 * x228;
-    w[474] = h_seg_4_y;
+    w[480] = h_seg_4_y;
     let h_seg_4_z = 0.0625 * k2 * x229;
-    w[475] = h_seg_4_z;
+    w[481] = h_seg_4_z;
     let x230 = 0.000020345052083333332 * r_j4_lag_frame_xx * k3;
     let x231 = 0.000020345052083333332 * r_seg_4_xz * k3;
     let x232 = 0.000020345052083333332 * r_j4_lag_frame_yx * k3;
@@ -8181,47 +8200,47 @@ fn acceleration_with_part0(
     let x234 = x228 * h_seg_4_y;
     let x235 = x229 * h_seg_4_z;
     let j_seg_4_xx = r_j4_lag_frame_xx * x230 + r_seg_4_xz * x231 + x234 + x235;
-    w[476] = j_seg_4_xx;
+    w[482] = j_seg_4_xx;
     let x236 = x227 * h_seg_4_x;
     let j_seg_4_yy = r_j4_lag_frame_yx * x232 + r_seg_4_yz * x233 + x235 + x236;
-    w[477] = j_seg_4_yy;
+    w[483] = j_seg_4_yy;
     let j_seg_4_zz = r_j4_lag_frame_zx * 0.000020345052083333332 * r_j4_lag_frame_zx * k3
         + r_seg_4_zz * 0.000020345052083333332 * r_seg_4_zz * k3 + x234 + x236;
-    w[478] = j_seg_4_zz;
+    w[484] = j_seg_4_zz;
     let j_seg_4_xy = r_j4_lag_frame_yx * x230 + r_seg_4_yz * x231 - x228 * h_seg_4_x;
-    w[479] = j_seg_4_xy;
+    w[485] = j_seg_4_xy;
     let j_seg_4_xz = r_j4_lag_frame_zx * x230 + r_seg_4_zz * x231 - x229 * h_seg_4_x;
-    w[480] = j_seg_4_xz;
+    w[486] = j_seg_4_xz;
     let j_seg_4_yz = r_j4_lag_frame_zx * x232 + r_seg_4_zz * x233 - x229 * h_seg_4_y;
-    w[481] = j_seg_4_yz;
+    w[487] = j_seg_4_yz;
     let x237 = omega_seg_4_x * j_seg_4_xx + omega_seg_4_y * j_seg_4_xy
         + omega_seg_4_z * j_seg_4_xz + v_seg_4_z * h_seg_4_y - v_seg_4_y * h_seg_4_z;
-    w[482] = x237;
+    w[488] = x237;
     let x238 = omega_seg_4_x * j_seg_4_xy + omega_seg_4_y * j_seg_4_yy
         + omega_seg_4_z * j_seg_4_yz + v_seg_4_x * h_seg_4_z - v_seg_4_z * h_seg_4_x;
-    w[483] = x238;
+    w[489] = x238;
     let x239 = omega_seg_4_x * j_seg_4_xz + omega_seg_4_y * j_seg_4_yz
         + omega_seg_4_z * j_seg_4_zz + v_seg_4_y * h_seg_4_x - v_seg_4_x * h_seg_4_y;
-    w[484] = x239;
+    w[490] = x239;
     let x240 = 0.0625 * v_seg_4_x * k2 + omega_seg_4_y * h_seg_4_z
         - omega_seg_4_z * h_seg_4_y;
-    w[485] = x240;
+    w[491] = x240;
     let x241 = 0.0625 * v_seg_4_y * k2 + omega_seg_4_z * h_seg_4_x
         - omega_seg_4_x * h_seg_4_z;
-    w[486] = x241;
+    w[492] = x241;
     let x242 = 0.0625 * v_seg_4_z * k2 + omega_seg_4_x * h_seg_4_y
         - omega_seg_4_y * h_seg_4_x;
-    w[487] = x242;
+    w[493] = x242;
     // seg_5: inertia, forces, energy
     let x243 = o_j5_lag_frame_x + (-(0.03125 * L * r_seg_5_xy));
     let x244 = o_j5_lag_frame_y + (-(0.03125 * L * r_seg_5_yy));
     let x245 = o_j5_lag_frame_z + (-(0.03125 * L * r_seg_5_zy));
     let h_seg_5_x = 0.0625 * k2 * x243;
-    w[488] = h_seg_5_x;
+    w[494] = h_seg_5_x;
     let h_seg_5_y = 0.0625 * k2 * x244;
-    w[489] = h_seg_5_y;
+    w[495] = h_seg_5_y;
     let h_seg_5_z = 0.0625 * k2 * x245;
-    w[490] = h_seg_5_z;
+    w[496] = h_seg_5_z;
     let x246 = 0.000020345052083333332 * r_j5_lag_frame_xx * k3;
     let x247 = 0.000020345052083333332 * r_seg_5_xz * k3;
     let x248 = 0.000020345052083333332 * r_j5_lag_frame_yx * k3;
@@ -8229,47 +8248,47 @@ fn acceleration_with_part0(
     let x250 = x244 * h_seg_5_y;
     let x251 = x245 * h_seg_5_z;
     let j_seg_5_xx = r_j5_lag_frame_xx * x246 + r_seg_5_xz * x247 + x250 + x251;
-    w[491] = j_seg_5_xx;
+    w[497] = j_seg_5_xx;
     let x252 = x243 * h_seg_5_x;
     let j_seg_5_yy = r_j5_lag_frame_yx * x248 + r_seg_5_yz * x249 + x251 + x252;
-    w[492] = j_seg_5_yy;
+    w[498] = j_seg_5_yy;
     let j_seg_5_zz = r_j5_lag_frame_zx * 0.000020345052083333332 * r_j5_lag_frame_zx * k3
         + r_seg_5_zz * 0.000020345052083333332 * r_seg_5_zz * k3 + x250 + x252;
-    w[493] = j_seg_5_zz;
+    w[499] = j_seg_5_zz;
     let j_seg_5_xy = r_j5_lag_frame_yx * x246 + r_seg_5_yz * x247 - x244 * h_seg_5_x;
-    w[494] = j_seg_5_xy;
+    w[500] = j_seg_5_xy;
     let j_seg_5_xz = r_j5_lag_frame_zx * x246 + r_seg_5_zz * x247 - x245 * h_seg_5_x;
-    w[495] = j_seg_5_xz;
+    w[501] = j_seg_5_xz;
     let j_seg_5_yz = r_j5_lag_frame_zx * x248 + r_seg_5_zz * x249 - x245 * h_seg_5_y;
-    w[496] = j_seg_5_yz;
+    w[502] = j_seg_5_yz;
     let x253 = omega_seg_5_x * j_seg_5_xx + omega_seg_5_y * j_seg_5_xy
         + omega_seg_5_z * j_seg_5_xz + v_seg_5_z * h_seg_5_y - v_seg_5_y * h_seg_5_z;
-    w[497] = x253;
+    w[503] = x253;
     let x254 = omega_seg_5_x * j_seg_5_xy + omega_seg_5_y * j_seg_5_yy
         + omega_seg_5_z * j_seg_5_yz + v_seg_5_x * h_seg_5_z - v_seg_5_z * h_seg_5_x;
-    w[498] = x254;
+    w[504] = x254;
     let x255 = omega_seg_5_x * j_seg_5_xz + omega_seg_5_y * j_seg_5_yz
         + omega_seg_5_z * j_seg_5_zz + v_seg_5_y * h_seg_5_x - v_seg_5_x * h_seg_5_y;
-    w[499] = x255;
+    w[505] = x255;
     let x256 = 0.0625 * v_seg_5_x * k2 + omega_seg_5_y * h_seg_5_z
         - omega_seg_5_z * h_seg_5_y;
-    w[500] = x256;
+    w[506] = x256;
     let x257 = 0.0625 * v_seg_5_y * k2 + omega_seg_5_z * h_seg_5_x
         - omega_seg_5_x * h_seg_5_z;
-    w[501] = x257;
+    w[507] = x257;
     let x258 = 0.0625 * v_seg_5_z * k2 + omega_seg_5_x * h_seg_5_y
         - omega_seg_5_y * h_seg_5_x;
-    w[502] = x258;
+    w[508] = x258;
     // seg_6: inertia, forces, energy
     let x259 = o_j6_lag_frame_x + (-(0.03125 * L * r_seg_6_xy));
     let x260 = o_j6_lag_frame_y + (-(0.03125 * L * r_seg_6_yy));
     let x261 = o_j6_lag_frame_z + (-(0.03125 * L * r_seg_6_zy));
     let h_seg_6_x = 0.0625 * k2 * x259;
-    w[503] = h_seg_6_x;
+    w[509] = h_seg_6_x;
     let h_seg_6_y = 0.0625 * k2 * x260;
-    w[504] = h_seg_6_y;
+    w[510] = h_seg_6_y;
     let h_seg_6_z = 0.0625 * k2 * x261;
-    w[505] = h_seg_6_z;
+    w[511] = h_seg_6_z;
     let x262 = 0.000020345052083333332 * r_j6_lag_frame_xx * k3;
     let x263 = 0.000020345052083333332 * r_seg_6_xz * k3;
     let x264 = 0.000020345052083333332 * r_j6_lag_frame_yx * k3;
@@ -8277,47 +8296,47 @@ fn acceleration_with_part0(
     let x266 = x260 * h_seg_6_y;
     let x267 = x261 * h_seg_6_z;
     let j_seg_6_xx = r_j6_lag_frame_xx * x262 + r_seg_6_xz * x263 + x266 + x267;
-    w[506] = j_seg_6_xx;
+    w[512] = j_seg_6_xx;
     let x268 = x259 * h_seg_6_x;
     let j_seg_6_yy = r_j6_lag_frame_yx * x264 + r_seg_6_yz * x265 + x267 + x268;
-    w[507] = j_seg_6_yy;
+    w[513] = j_seg_6_yy;
     let j_seg_6_zz = r_j6_lag_frame_zx * 0.000020345052083333332 * r_j6_lag_frame_zx * k3
         + r_seg_6_zz * 0.000020345052083333332 * r_seg_6_zz * k3 + x266 + x268;
-    w[508] = j_seg_6_zz;
+    w[514] = j_seg_6_zz;
     let j_seg_6_xy = r_j6_lag_frame_yx * x262 + r_seg_6_yz * x263 - x260 * h_seg_6_x;
-    w[509] = j_seg_6_xy;
+    w[515] = j_seg_6_xy;
     let j_seg_6_xz = r_j6_lag_frame_zx * x262 + r_seg_6_zz * x263 - x261 * h_seg_6_x;
-    w[510] = j_seg_6_xz;
+    w[516] = j_seg_6_xz;
     let j_seg_6_yz = r_j6_lag_frame_zx * x264 + r_seg_6_zz * x265 - x261 * h_seg_6_y;
-    w[511] = j_seg_6_yz;
+    w[517] = j_seg_6_yz;
     let x269 = omega_seg_6_x * j_seg_6_xx + omega_seg_6_y * j_seg_6_xy
         + omega_seg_6_z * j_seg_6_xz + v_seg_6_z * h_seg_6_y - v_seg_6_y * h_seg_6_z;
-    w[512] = x269;
+    w[518] = x269;
     let x270 = omega_seg_6_x * j_seg_6_xy + omega_seg_6_y * j_seg_6_yy
         + omega_seg_6_z * j_seg_6_yz + v_seg_6_x * h_seg_6_z - v_seg_6_z * h_seg_6_x;
-    w[513] = x270;
+    w[519] = x270;
     let x271 = omega_seg_6_x * j_seg_6_xz + omega_seg_6_y * j_seg_6_yz
         + omega_seg_6_z * j_seg_6_zz + v_seg_6_y * h_seg_6_x - v_seg_6_x * h_seg_6_y;
-    w[514] = x271;
+    w[520] = x271;
     let x272 = 0.0625 * v_seg_6_x * k2 + omega_seg_6_y * h_seg_6_z
         - omega_seg_6_z * h_seg_6_y;
-    w[515] = x272;
+    w[521] = x272;
     let x273 = 0.0625 * v_seg_6_y * k2 + omega_seg_6_z * h_seg_6_x
         - omega_seg_6_x * h_seg_6_z;
-    w[516] = x273;
+    w[522] = x273;
     let x274 = 0.0625 * v_seg_6_z * k2 + omega_seg_6_x * h_seg_6_y
         - omega_seg_6_y * h_seg_6_x;
-    w[517] = x274;
+    w[523] = x274;
     // seg_7: inertia, forces, energy
     let x275 = o_j7_lag_frame_x + (-(0.03125 * L * r_seg_7_xy));
     let x276 = o_j7_lag_frame_y + (-(0.03125 * L * r_seg_7_yy));
     let x277 = o_j7_lag_frame_z + (-(0.03125 * L * r_seg_7_zy));
     let h_seg_7_x = 0.0625 * k2 * x275;
-    w[518] = h_seg_7_x;
+    w[524] = h_seg_7_x;
     let h_seg_7_y = 0.0625 * k2 * x276;
-    w[519] = h_seg_7_y;
+    w[525] = h_seg_7_y;
     let h_seg_7_z = 0.0625 * k2 * x277;
-    w[520] = h_seg_7_z;
+    w[526] = h_seg_7_z;
     let x278 = 0.000020345052083333332 * r_j7_lag_frame_xx * k3;
     let x279 = 0.000020345052083333332 * r_seg_7_xz * k3;
     let x280 = 0.000020345052083333332 * r_j7_lag_frame_yx * k3;
@@ -8325,47 +8344,47 @@ fn acceleration_with_part0(
     let x282 = x276 * h_seg_7_y;
     let x283 = x277 * h_seg_7_z;
     let j_seg_7_xx = r_j7_lag_frame_xx * x278 + r_seg_7_xz * x279 + x282 + x283;
-    w[521] = j_seg_7_xx;
+    w[527] = j_seg_7_xx;
     let x284 = x275 * h_seg_7_x;
     let j_seg_7_yy = r_j7_lag_frame_yx * x280 + r_seg_7_yz * x281 + x283 + x284;
-    w[522] = j_seg_7_yy;
+    w[528] = j_seg_7_yy;
     let j_seg_7_zz = r_j7_lag_frame_zx * 0.000020345052083333332 * r_j7_lag_frame_zx * k3
         + r_seg_7_zz * 0.000020345052083333332 * r_seg_7_zz * k3 + x282 + x284;
-    w[523] = j_seg_7_zz;
+    w[529] = j_seg_7_zz;
     let j_seg_7_xy = r_j7_lag_frame_yx * x278 + r_seg_7_yz * x279 - x276 * h_seg_7_x;
-    w[524] = j_seg_7_xy;
+    w[530] = j_seg_7_xy;
     let j_seg_7_xz = r_j7_lag_frame_zx * x278 + r_seg_7_zz * x279 - x277 * h_seg_7_x;
-    w[525] = j_seg_7_xz;
+    w[531] = j_seg_7_xz;
     let j_seg_7_yz = r_j7_lag_frame_zx * x280 + r_seg_7_zz * x281 - x277 * h_seg_7_y;
-    w[526] = j_seg_7_yz;
+    w[532] = j_seg_7_yz;
     let x285 = omega_seg_7_x * j_seg_7_xx + omega_seg_7_y * j_seg_7_xy
         + omega_seg_7_z * j_seg_7_xz + v_seg_7_z * h_seg_7_y - v_seg_7_y * h_seg_7_z;
-    w[527] = x285;
+    w[533] = x285;
     let x286 = omega_seg_7_x * j_seg_7_xy + omega_seg_7_y * j_seg_7_yy
         + omega_seg_7_z * j_seg_7_yz + v_seg_7_x * h_seg_7_z - v_seg_7_z * h_seg_7_x;
-    w[528] = x286;
+    w[534] = x286;
     let x287 = omega_seg_7_x * j_seg_7_xz + omega_seg_7_y * j_seg_7_yz
         + omega_seg_7_z * j_seg_7_zz + v_seg_7_y * h_seg_7_x - v_seg_7_x * h_seg_7_y;
-    w[529] = x287;
+    w[535] = x287;
     let x288 = 0.0625 * v_seg_7_x * k2 + omega_seg_7_y * h_seg_7_z
         - omega_seg_7_z * h_seg_7_y;
-    w[530] = x288;
+    w[536] = x288;
     let x289 = 0.0625 * v_seg_7_y * k2 + omega_seg_7_z * h_seg_7_x
         - omega_seg_7_x * h_seg_7_z;
-    w[531] = x289;
+    w[537] = x289;
     let x290 = 0.0625 * v_seg_7_z * k2 + omega_seg_7_x * h_seg_7_y
         - omega_seg_7_y * h_seg_7_x;
-    w[532] = x290;
+    w[538] = x290;
     // seg_8: inertia, forces, energy
     let x291 = o_j8_lag_frame_x + (-(0.03125 * L * r_seg_8_xy));
     let x292 = o_j8_lag_frame_y + (-(0.03125 * L * r_seg_8_yy));
     let x293 = o_j8_lag_frame_z + (-(0.03125 * L * r_seg_8_zy));
     let h_seg_8_x = 0.0625 * k2 * x291;
-    w[533] = h_seg_8_x;
+    w[539] = h_seg_8_x;
     let h_seg_8_y = 0.0625 * k2 * x292;
-    w[534] = h_seg_8_y;
+    w[540] = h_seg_8_y;
     let h_seg_8_z = 0.0625 * k2 * x293;
-    w[535] = h_seg_8_z;
+    w[541] = h_seg_8_z;
     let x294 = 0.000020345052083333332 * r_j8_lag_frame_xx * k3;
     let x295 = 0.000020345052083333332 * r_seg_8_xz * k3;
     let x296 = 0.000020345052083333332 * r_j8_lag_frame_yx * k3;
@@ -8373,47 +8392,47 @@ fn acceleration_with_part0(
     let x298 = x292 * h_seg_8_y;
     let x299 = x293 * h_seg_8_z;
     let j_seg_8_xx = r_j8_lag_frame_xx * x294 + r_seg_8_xz * x295 + x298 + x299;
-    w[536] = j_seg_8_xx;
+    w[542] = j_seg_8_xx;
     let x300 = x291 * h_seg_8_x;
     let j_seg_8_yy = r_j8_lag_frame_yx * x296 + r_seg_8_yz * x297 + x299 + x300;
-    w[537] = j_seg_8_yy;
+    w[543] = j_seg_8_yy;
     let j_seg_8_zz = r_j8_lag_frame_zx * 0.000020345052083333332 * r_j8_lag_frame_zx * k3
         + r_seg_8_zz * 0.000020345052083333332 * r_seg_8_zz * k3 + x298 + x300;
-    w[538] = j_seg_8_zz;
+    w[544] = j_seg_8_zz;
     let j_seg_8_xy = r_j8_lag_frame_yx * x294 + r_seg_8_yz * x295 - x292 * h_seg_8_x;
-    w[539] = j_seg_8_xy;
+    w[545] = j_seg_8_xy;
     let j_seg_8_xz = r_j8_lag_frame_zx * x294 + r_seg_8_zz * x295 - x293 * h_seg_8_x;
-    w[540] = j_seg_8_xz;
+    w[546] = j_seg_8_xz;
     let j_seg_8_yz = r_j8_lag_frame_zx * x296 + r_seg_8_zz * x297 - x293 * h_seg_8_y;
-    w[541] = j_seg_8_yz;
+    w[547] = j_seg_8_yz;
     let x301 = omega_seg_8_x * j_seg_8_xx + omega_seg_8_y * j_seg_8_xy
         + omega_seg_8_z * j_seg_8_xz + v_seg_8_z * h_seg_8_y - v_seg_8_y * h_seg_8_z;
-    w[542] = x301;
+    w[548] = x301;
     let x302 = omega_seg_8_x * j_seg_8_xy + omega_seg_8_y * j_seg_8_yy
         + omega_seg_8_z * j_seg_8_yz + v_seg_8_x * h_seg_8_z - v_seg_8_z * h_seg_8_x;
-    w[543] = x302;
+    w[549] = x302;
     let x303 = omega_seg_8_x * j_seg_8_xz + omega_seg_8_y * j_seg_8_yz
         + omega_seg_8_z * j_seg_8_zz + v_seg_8_y * h_seg_8_x - v_seg_8_x * h_seg_8_y;
-    w[544] = x303;
+    w[550] = x303;
     let x304 = 0.0625 * v_seg_8_x * k2 + omega_seg_8_y * h_seg_8_z
         - omega_seg_8_z * h_seg_8_y;
-    w[545] = x304;
+    w[551] = x304;
     let x305 = 0.0625 * v_seg_8_y * k2 + omega_seg_8_z * h_seg_8_x
         - omega_seg_8_x * h_seg_8_z;
-    w[546] = x305;
+    w[552] = x305;
     let x306 = 0.0625 * v_seg_8_z * k2 + omega_seg_8_x * h_seg_8_y
         - omega_seg_8_y * h_seg_8_x;
-    w[547] = x306;
+    w[553] = x306;
     // seg_9: inertia, forces, energy
     let x307 = o_j9_lag_frame_x + (-(0.03125 * L * r_seg_9_xy));
     let x308 = o_j9_lag_frame_y + (-(0.03125 * L * r_seg_9_yy));
     let x309 = o_j9_lag_frame_z + (-(0.03125 * L * r_seg_9_zy));
     let h_seg_9_x = 0.0625 * k2 * x307;
-    w[548] = h_seg_9_x;
+    w[554] = h_seg_9_x;
     let h_seg_9_y = 0.0625 * k2 * x308;
-    w[549] = h_seg_9_y;
+    w[555] = h_seg_9_y;
     let h_seg_9_z = 0.0625 * k2 * x309;
-    w[550] = h_seg_9_z;
+    w[556] = h_seg_9_z;
     let x310 = 0.000020345052083333332 * r_j9_lag_frame_xx * k3;
     let x311 = 0.000020345052083333332 * r_seg_9_xz * k3;
     let x312 = 0.000020345052083333332 * r_j9_lag_frame_yx * k3;
@@ -8421,47 +8440,47 @@ fn acceleration_with_part0(
     let x314 = x308 * h_seg_9_y;
     let x315 = x309 * h_seg_9_z;
     let j_seg_9_xx = r_j9_lag_frame_xx * x310 + r_seg_9_xz * x311 + x314 + x315;
-    w[551] = j_seg_9_xx;
+    w[557] = j_seg_9_xx;
     let x316 = x307 * h_seg_9_x;
     let j_seg_9_yy = r_j9_lag_frame_yx * x312 + r_seg_9_yz * x313 + x315 + x316;
-    w[552] = j_seg_9_yy;
+    w[558] = j_seg_9_yy;
     let j_seg_9_zz = r_j9_lag_frame_zx * 0.000020345052083333332 * r_j9_lag_frame_zx * k3
         + r_seg_9_zz * 0.000020345052083333332 * r_seg_9_zz * k3 + x314 + x316;
-    w[553] = j_seg_9_zz;
+    w[559] = j_seg_9_zz;
     let j_seg_9_xy = r_j9_lag_frame_yx * x310 + r_seg_9_yz * x311 - x308 * h_seg_9_x;
-    w[554] = j_seg_9_xy;
+    w[560] = j_seg_9_xy;
     let j_seg_9_xz = r_j9_lag_frame_zx * x310 + r_seg_9_zz * x311 - x309 * h_seg_9_x;
-    w[555] = j_seg_9_xz;
+    w[561] = j_seg_9_xz;
     let j_seg_9_yz = r_j9_lag_frame_zx * x312 + r_seg_9_zz * x313 - x309 * h_seg_9_y;
-    w[556] = j_seg_9_yz;
+    w[562] = j_seg_9_yz;
     let x317 = omega_seg_9_x * j_seg_9_xx + omega_seg_9_y * j_seg_9_xy
         + omega_seg_9_z * j_seg_9_xz + v_seg_9_z * h_seg_9_y - v_seg_9_y * h_seg_9_z;
-    w[557] = x317;
+    w[563] = x317;
     let x318 = omega_seg_9_x * j_seg_9_xy + omega_seg_9_y * j_seg_9_yy
         + omega_seg_9_z * j_seg_9_yz + v_seg_9_x * h_seg_9_z - v_seg_9_z * h_seg_9_x;
-    w[558] = x318;
+    w[564] = x318;
     let x319 = omega_seg_9_x * j_seg_9_xz + omega_seg_9_y * j_seg_9_yz
         + omega_seg_9_z * j_seg_9_zz + v_seg_9_y * h_seg_9_x - v_seg_9_x * h_seg_9_y;
-    w[559] = x319;
+    w[565] = x319;
     let x320 = 0.0625 * v_seg_9_x * k2 + omega_seg_9_y * h_seg_9_z
         - omega_seg_9_z * h_seg_9_y;
-    w[560] = x320;
+    w[566] = x320;
     let x321 = 0.0625 * v_seg_9_y * k2 + omega_seg_9_z * h_seg_9_x
         - omega_seg_9_x * h_seg_9_z;
-    w[561] = x321;
+    w[567] = x321;
     let x322 = 0.0625 * v_seg_9_z * k2 + omega_seg_9_x * h_seg_9_y
         - omega_seg_9_y * h_seg_9_x;
-    w[562] = x322;
+    w[568] = x322;
     // seg_10: inertia, forces, energy
     let x323 = o_j10_lag_frame_x + (-(0.03125 * L * r_seg_10_xy));
     let x324 = o_j10_lag_frame_y + (-(0.03125 * L * r_seg_10_yy));
     let x325 = o_j10_lag_frame_z + (-(0.03125 * L * r_seg_10_zy));
     let h_seg_10_x = 0.0625 * k2 * x323;
-    w[563] = h_seg_10_x;
+    w[569] = h_seg_10_x;
     let h_seg_10_y = 0.0625 * k2 * x324;
-    w[564] = h_seg_10_y;
+    w[570] = h_seg_10_y;
     let h_seg_10_z = 0.0625 * k2 * x325;
-    w[565] = h_seg_10_z;
+    w[571] = h_seg_10_z;
     let x326 = 0.000020345052083333332 * r_j10_lag_frame_xx * k3;
     let x327 = 0.000020345052083333332 * r_seg_10_xz * k3;
     let x328 = 0.000020345052083333332 * r_j10_lag_frame_yx * k3;
@@ -8469,50 +8488,50 @@ fn acceleration_with_part0(
     let x330 = x324 * h_seg_10_y;
     let x331 = x325 * h_seg_10_z;
     let j_seg_10_xx = r_j10_lag_frame_xx * x326 + r_seg_10_xz * x327 + x330 + x331;
-    w[566] = j_seg_10_xx;
+    w[572] = j_seg_10_xx;
     let x332 = x323 * h_seg_10_x;
     let j_seg_10_yy = r_j10_lag_frame_yx * x328 + r_seg_10_yz * x329 + x331 + x332;
-    w[567] = j_seg_10_yy;
+    w[573] = j_seg_10_yy;
     let j_seg_10_zz = r_j10_lag_frame_zx * 0.000020345052083333332 * r_j10_lag_frame_zx
         * k3 + r_seg_10_zz * 0.000020345052083333332 * r_seg_10_zz * k3 + x330 + x332;
-    w[568] = j_seg_10_zz;
+    w[574] = j_seg_10_zz;
     let j_seg_10_xy = r_j10_lag_frame_yx * x326 + r_seg_10_yz * x327 - x324 * h_seg_10_x;
-    w[569] = j_seg_10_xy;
+    w[575] = j_seg_10_xy;
     let j_seg_10_xz = r_j10_lag_frame_zx * x326 + r_seg_10_zz * x327 - x325 * h_seg_10_x;
-    w[570] = j_seg_10_xz;
+    w[576] = j_seg_10_xz;
     let j_seg_10_yz = r_j10_lag_frame_zx * x328 + r_seg_10_zz * x329 - x325 * h_seg_10_y;
-    w[571] = j_seg_10_yz;
+    w[577] = j_seg_10_yz;
     let x333 = omega_seg_10_x * j_seg_10_xx + omega_seg_10_y * j_seg_10_xy
         + omega_seg_10_z * j_seg_10_xz + v_seg_10_z * h_seg_10_y
         - v_seg_10_y * h_seg_10_z;
-    w[572] = x333;
+    w[578] = x333;
     let x334 = omega_seg_10_x * j_seg_10_xy + omega_seg_10_y * j_seg_10_yy
         + omega_seg_10_z * j_seg_10_yz + v_seg_10_x * h_seg_10_z
         - v_seg_10_z * h_seg_10_x;
-    w[573] = x334;
+    w[579] = x334;
     let x335 = omega_seg_10_x * j_seg_10_xz + omega_seg_10_y * j_seg_10_yz
         + omega_seg_10_z * j_seg_10_zz + v_seg_10_y * h_seg_10_x
         - v_seg_10_x * h_seg_10_y;
-    w[574] = x335;
+    w[580] = x335;
     let x336 = 0.0625 * v_seg_10_x * k2 + omega_seg_10_y * h_seg_10_z
         - omega_seg_10_z * h_seg_10_y;
-    w[575] = x336;
+    w[581] = x336;
     let x337 = 0.0625 * v_seg_10_y * k2 + omega_seg_10_z * h_seg_10_x
         - omega_seg_10_x * h_seg_10_z;
-    w[576] = x337;
+    w[582] = x337;
     let x338 = 0.0625 * v_seg_10_z * k2 + omega_seg_10_x * h_seg_10_y
         - omega_seg_10_y * h_seg_10_x;
-    w[577] = x338;
+    w[583] = x338;
     // seg_11: inertia, forces, energy
     let x339 = o_j11_lag_frame_x + (-(0.03125 * L * r_seg_11_xy));
     let x340 = o_j11_lag_frame_y + (-(0.03125 * L * r_seg_11_yy));
     let x341 = o_j11_lag_frame_z + (-(0.03125 * L * r_seg_11_zy));
     let h_seg_11_x = 0.0625 * k2 * x339;
-    w[578] = h_seg_11_x;
+    w[584] = h_seg_11_x;
     let h_seg_11_y = 0.0625 * k2 * x340;
-    w[579] = h_seg_11_y;
+    w[585] = h_seg_11_y;
     let h_seg_11_z = 0.0625 * k2 * x341;
-    w[580] = h_seg_11_z;
+    w[586] = h_seg_11_z;
     let x342 = 0.000020345052083333332 * r_j11_lag_frame_xx * k3;
     let x343 = 0.000020345052083333332 * r_seg_11_xz * k3;
     let x344 = 0.000020345052083333332 * r_j11_lag_frame_yx * k3;
@@ -8520,47 +8539,50 @@ fn acceleration_with_part0(
     let x346 = x340 * h_seg_11_y;
     let x347 = x341 * h_seg_11_z;
     let j_seg_11_xx = r_j11_lag_frame_xx * x342 + r_seg_11_xz * x343 + x346 + x347;
-    w[581] = j_seg_11_xx;
+    w[587] = j_seg_11_xx;
     let x348 = x339 * h_seg_11_x;
     let j_seg_11_yy = r_j11_lag_frame_yx * x344 + r_seg_11_yz * x345 + x347 + x348;
-    w[582] = j_seg_11_yy;
+    w[588] = j_seg_11_yy;
     let j_seg_11_zz = r_j11_lag_frame_zx * 0.000020345052083333332 * r_j11_lag_frame_zx
         * k3 + r_seg_11_zz * 0.000020345052083333332 * r_seg_11_zz * k3 + x346 + x348;
-    w[583] = j_seg_11_zz;
+    w[589] = j_seg_11_zz;
     let j_seg_11_xy = r_j11_lag_frame_yx * x342 + r_seg_11_yz * x343 - x340 * h_seg_11_x;
-    w[584] = j_seg_11_xy;
+    w[590] = j_seg_11_xy;
     let j_seg_11_xz = r_j11_lag_frame_zx * x342 + r_seg_11_zz * x343 - x341 * h_seg_11_x;
-    w[585] = j_seg_11_xz;
+    w[591] = j_seg_11_xz;
     let j_seg_11_yz = r_j11_lag_frame_zx * x344 + r_seg_11_zz * x345 - x341 * h_seg_11_y;
-    w[586] = j_seg_11_yz;
+    w[592] = j_seg_11_yz;
     let x349 = omega_seg_11_x * j_seg_11_xx + omega_seg_11_y * j_seg_11_xy
         + omega_seg_11_z * j_seg_11_xz + v_seg_11_z * h_seg_11_y
         - v_seg_11_y * h_seg_11_z;
-    w[587] = x349;
+    w[593] = x349;
     let x350 = omega_seg_11_x * j_seg_11_xy + omega_seg_11_y * j_seg_11_yy
         + omega_seg_11_z * j_seg_11_yz + v_seg_11_x * h_seg_11_z
         - v_seg_11_z * h_seg_11_x;
-    w[588] = x350;
+    w[594] = x350;
     let x351 = omega_seg_11_x * j_seg_11_xz + omega_seg_11_y * j_seg_11_yz
         + omega_seg_11_z * j_seg_11_zz + v_seg_11_y * h_seg_11_x
         - v_seg_11_x * h_seg_11_y;
-    w[589] = x351;
+    w[595] = x351;
     let x352 = 0.0625 * v_seg_11_x * k2 + omega_seg_11_y * h_seg_11_z
         - omega_seg_11_z * h_seg_11_y;
-    w[590] = x352;
+    w[596] = x352;
     let x353 = 0.0625 * v_seg_11_y * k2 + omega_seg_11_z * h_seg_11_x
         - omega_seg_11_x * h_seg_11_z;
-    w[591] = x353;
+    w[597] = x353;
     let x354 = 0.0625 * v_seg_11_z * k2 + omega_seg_11_x * h_seg_11_y
         - omega_seg_11_y * h_seg_11_x;
-    w[592] = x354;
+    w[598] = x354;
     // seg_12: inertia, forces, energy
     let x355 = o_j12_lag_frame_x + (-(0.03125 * L * r_seg_12_xy));
     let x356 = o_j12_lag_frame_y + (-(0.03125 * L * r_seg_12_yy));
     let x357 = o_j12_lag_frame_z + (-(0.03125 * L * r_seg_12_zy));
     let h_seg_12_x = 0.0625 * k2 * x355;
+    w[599] = h_seg_12_x;
     let h_seg_12_y = 0.0625 * k2 * x356;
+    w[600] = h_seg_12_y;
     let h_seg_12_z = 0.0625 * k2 * x357;
+    w[601] = h_seg_12_z;
     let x358 = 0.000020345052083333332 * r_j12_lag_frame_xx * k3;
     let x359 = 0.000020345052083333332 * r_seg_12_xz * k3;
     let x360 = 0.000020345052083333332 * r_j12_lag_frame_yx * k3;
@@ -8568,28 +8590,40 @@ fn acceleration_with_part0(
     let x362 = x356 * h_seg_12_y;
     let x363 = x357 * h_seg_12_z;
     let j_seg_12_xx = r_j12_lag_frame_xx * x358 + r_seg_12_xz * x359 + x362 + x363;
+    w[602] = j_seg_12_xx;
     let x364 = x355 * h_seg_12_x;
     let j_seg_12_yy = r_j12_lag_frame_yx * x360 + r_seg_12_yz * x361 + x363 + x364;
+    w[603] = j_seg_12_yy;
     let j_seg_12_zz = r_j12_lag_frame_zx * 0.000020345052083333332 * r_j12_lag_frame_zx
         * k3 + r_seg_12_zz * 0.000020345052083333332 * r_seg_12_zz * k3 + x362 + x364;
+    w[604] = j_seg_12_zz;
     let j_seg_12_xy = r_j12_lag_frame_yx * x358 + r_seg_12_yz * x359 - x356 * h_seg_12_x;
+    w[605] = j_seg_12_xy;
     let j_seg_12_xz = r_j12_lag_frame_zx * x358 + r_seg_12_zz * x359 - x357 * h_seg_12_x;
+    w[606] = j_seg_12_xz;
     let j_seg_12_yz = r_j12_lag_frame_zx * x360 + r_seg_12_zz * x361 - x357 * h_seg_12_y;
+    w[607] = j_seg_12_yz;
     let x365 = omega_seg_12_x * j_seg_12_xx + omega_seg_12_y * j_seg_12_xy
         + omega_seg_12_z * j_seg_12_xz + v_seg_12_z * h_seg_12_y
         - v_seg_12_y * h_seg_12_z;
+    w[608] = x365;
     let x366 = omega_seg_12_x * j_seg_12_xy + omega_seg_12_y * j_seg_12_yy
         + omega_seg_12_z * j_seg_12_yz + v_seg_12_x * h_seg_12_z
         - v_seg_12_z * h_seg_12_x;
+    w[609] = x366;
     let x367 = omega_seg_12_x * j_seg_12_xz + omega_seg_12_y * j_seg_12_yz
         + omega_seg_12_z * j_seg_12_zz + v_seg_12_y * h_seg_12_x
         - v_seg_12_x * h_seg_12_y;
+    w[610] = x367;
     let x368 = 0.0625 * v_seg_12_x * k2 + omega_seg_12_y * h_seg_12_z
         - omega_seg_12_z * h_seg_12_y;
+    w[611] = x368;
     let x369 = 0.0625 * v_seg_12_y * k2 + omega_seg_12_z * h_seg_12_x
         - omega_seg_12_x * h_seg_12_z;
+    w[612] = x369;
     let x370 = 0.0625 * v_seg_12_z * k2 + omega_seg_12_x * h_seg_12_y
         - omega_seg_12_y * h_seg_12_x;
+    w[613] = x370;
     // seg_13: inertia, forces, energy
     let x371 = o_j13_lag_frame_x + (-(0.03125 * L * r_seg_13_xy));
     let x372 = o_j13_lag_frame_y + (-(0.03125 * L * r_seg_13_yy));
@@ -8753,37 +8787,37 @@ fn acceleration_with_part0(
     let x441 = sl_j16_flap_z * h_seg_16_y - r_j16_lag_frame_xx * j_seg_16_xx
         - r_j16_lag_frame_yx * j_seg_16_xy - r_j16_lag_frame_zx * j_seg_16_xz
         - sl_j16_flap_y * h_seg_16_z;
-    w[593] = x441;
+    w[614] = x441;
     let x442 = sl_j16_flap_x * h_seg_16_z - r_j16_lag_frame_xx * j_seg_16_xy
         - r_j16_lag_frame_yx * j_seg_16_yy - r_j16_lag_frame_zx * j_seg_16_yz
         - sl_j16_flap_z * h_seg_16_x;
-    w[594] = x442;
+    w[615] = x442;
     let x443 = sl_j16_flap_y * h_seg_16_x - r_j16_lag_frame_xx * j_seg_16_xz
         - r_j16_lag_frame_yx * j_seg_16_yz - r_j16_lag_frame_zx * j_seg_16_zz
         - sl_j16_flap_x * h_seg_16_y;
-    w[595] = x443;
+    w[616] = x443;
     let x444 = 0.0625
         * (16.0 * r_j16_lag_frame_zx * h_seg_16_y + sl_j16_flap_x * k2
             - 16.0 * r_j16_lag_frame_yx * h_seg_16_z);
-    w[596] = x444;
+    w[617] = x444;
     let x445 = 0.0625
         * (16.0 * r_j16_lag_frame_xx * h_seg_16_z + sl_j16_flap_y * k2
             - 16.0 * r_j16_lag_frame_zx * h_seg_16_x);
-    w[597] = x445;
+    w[618] = x445;
     let x446 = 0.0625
         * (16.0 * r_j16_lag_frame_yx * h_seg_16_x + sl_j16_flap_z * k2
             - 16.0 * r_j16_lag_frame_xx * h_seg_16_y);
-    w[598] = x446;
+    w[619] = x446;
     let inv_d_j16_flap = 1.0
         / ((-((r_j16_lag_frame_xx * x441 + r_j16_lag_frame_yx * x442
             + r_j16_lag_frame_zx * x443))) + sl_j16_flap_x * x444 + sl_j16_flap_y * x445
             + sl_j16_flap_z * x446);
-    w[599] = inv_d_j16_flap;
+    w[620] = inv_d_j16_flap;
     let u_j16_flap = Q_beta_16
         - ((-((r_j16_lag_frame_xx * x435 + r_j16_lag_frame_yx * x436
             + r_j16_lag_frame_zx * x437))) + sl_j16_flap_x * x438 + sl_j16_flap_y * x439
             + sl_j16_flap_z * x440) - 16.0 * beta_16 * k21 - beta_16_dot * c_joint;
-    w[600] = u_j16_flap;
+    w[621] = u_j16_flap;
     let x447 = j_seg_16_xx - inv_d_j16_flap * x441 * x441;
     let x448 = j_seg_16_xy - x441 * x442 * inv_d_j16_flap;
     let x449 = j_seg_16_xz - x441 * x443 * inv_d_j16_flap;
@@ -8821,31 +8855,31 @@ fn acceleration_with_part0(
     // j16_lag -> j16_lag_frame: articulated inertia and bias force
     let x475 = r_seg_15_xz * x447 + r_seg_15_yz * x448 + r_seg_15_zz * x449
         + sl_j16_lag_x * x450 + sl_j16_lag_y * x451 + sl_j16_lag_z * x452;
-    w[601] = x475;
+    w[622] = x475;
     let x476 = r_seg_15_xz * x448 + r_seg_15_yz * x453 + r_seg_15_zz * x454
         + sl_j16_lag_x * x455 + sl_j16_lag_y * x456 + sl_j16_lag_z * x457;
-    w[602] = x476;
+    w[623] = x476;
     let x477 = r_seg_15_xz * x449 + r_seg_15_yz * x454 + r_seg_15_zz * x458
         + sl_j16_lag_x * x459 + sl_j16_lag_y * x460 + sl_j16_lag_z * x461;
-    w[603] = x477;
+    w[624] = x477;
     let x478 = r_seg_15_xz * x450 + r_seg_15_yz * x455 + r_seg_15_zz * x459
         + sl_j16_lag_x * x462 + sl_j16_lag_y * x463 + sl_j16_lag_z * x464;
-    w[604] = x478;
+    w[625] = x478;
     let x479 = r_seg_15_xz * x451 + r_seg_15_yz * x456 + r_seg_15_zz * x460
         + sl_j16_lag_x * x463 + sl_j16_lag_y * x465 + sl_j16_lag_z * x466;
-    w[605] = x479;
+    w[626] = x479;
     let x480 = r_seg_15_xz * x452 + r_seg_15_yz * x457 + r_seg_15_zz * x461
         + sl_j16_lag_x * x464 + sl_j16_lag_y * x466 + sl_j16_lag_z * x467;
-    w[606] = x480;
+    w[627] = x480;
     let inv_d_j16_lag = 1.0
         / (r_seg_15_xz * x475 + r_seg_15_yz * x476 + r_seg_15_zz * x477
             + sl_j16_lag_x * x478 + sl_j16_lag_y * x479 + sl_j16_lag_z * x480);
-    w[607] = inv_d_j16_lag;
+    w[628] = inv_d_j16_lag;
     let u_j16_lag = Q_zeta_16
         - (r_seg_15_xz * x469 + r_seg_15_yz * x470 + r_seg_15_zz * x471
             + sl_j16_lag_x * x472 + sl_j16_lag_y * x473 + sl_j16_lag_z * x474)
         - 16.0 * zeta_16 * k22 - zeta_16_dot * c_joint;
-    w[608] = u_j16_lag;
+    w[629] = u_j16_lag;
     let x481 = x447 - inv_d_j16_lag * x475 * x475;
     let x482 = x448 - x475 * x476 * inv_d_j16_lag;
     let x483 = x449 - x475 * x477 * inv_d_j16_lag;
@@ -8905,37 +8939,37 @@ fn acceleration_with_part0(
     let x524 = sl_j15_flap_x * x484 + sl_j15_flap_y * x506 + sl_j15_flap_z * x507
         - r_j15_lag_frame_xx * x503 - r_j15_lag_frame_yx * x504
         - r_j15_lag_frame_zx * x505;
-    w[609] = x524;
+    w[630] = x524;
     let x525 = sl_j15_flap_x * x510 + sl_j15_flap_y * x490 + sl_j15_flap_z * x511
         - r_j15_lag_frame_xx * x504 - r_j15_lag_frame_yx * x508
         - r_j15_lag_frame_zx * x509;
-    w[610] = x525;
+    w[631] = x525;
     let x526 = sl_j15_flap_x * x513 + sl_j15_flap_y * x514 + sl_j15_flap_z * x495
         - r_j15_lag_frame_xx * x505 - r_j15_lag_frame_yx * x509
         - r_j15_lag_frame_zx * x512;
-    w[611] = x526;
+    w[632] = x526;
     let x527 = sl_j15_flap_x * x515 + sl_j15_flap_y * x497 + sl_j15_flap_z * x498
         - r_j15_lag_frame_xx * x484 - r_j15_lag_frame_yx * x510
         - r_j15_lag_frame_zx * x513;
-    w[612] = x527;
+    w[633] = x527;
     let x528 = sl_j15_flap_x * x497 + sl_j15_flap_y * x516 + sl_j15_flap_z * x500
         - r_j15_lag_frame_xx * x506 - r_j15_lag_frame_yx * x490
         - r_j15_lag_frame_zx * x514;
-    w[613] = x528;
+    w[634] = x528;
     let x529 = sl_j15_flap_x * x498 + sl_j15_flap_y * x500 + sl_j15_flap_z * x517
         - r_j15_lag_frame_xx * x507 - r_j15_lag_frame_yx * x511
         - r_j15_lag_frame_zx * x495;
-    w[614] = x529;
+    w[635] = x529;
     let inv_d_j15_flap = 1.0
         / ((-((r_j15_lag_frame_xx * x524 + r_j15_lag_frame_yx * x525
             + r_j15_lag_frame_zx * x526))) + sl_j15_flap_x * x527 + sl_j15_flap_y * x528
             + sl_j15_flap_z * x529);
-    w[615] = inv_d_j15_flap;
+    w[636] = inv_d_j15_flap;
     let u_j15_flap = Q_beta_15
         - ((-((r_j15_lag_frame_xx * x518 + r_j15_lag_frame_yx * x519
             + r_j15_lag_frame_zx * x520))) + sl_j15_flap_x * x521 + sl_j15_flap_y * x522
             + sl_j15_flap_z * x523) - 16.0 * beta_15 * k21 - beta_15_dot * c_joint;
-    w[616] = u_j15_flap;
+    w[637] = u_j15_flap;
     let x530 = x503 - inv_d_j15_flap * x524 * x524;
     let x531 = x504 - x524 * x525 * inv_d_j15_flap;
     let x532 = x505 - x524 * x526 * inv_d_j15_flap;
@@ -8973,31 +9007,31 @@ fn acceleration_with_part0(
     // j15_lag -> j15_lag_frame: articulated inertia and bias force
     let x558 = r_seg_14_xz * x530 + r_seg_14_yz * x531 + r_seg_14_zz * x532
         + sl_j15_lag_x * x533 + sl_j15_lag_y * x534 + sl_j15_lag_z * x535;
-    w[617] = x558;
+    w[638] = x558;
     let x559 = r_seg_14_xz * x531 + r_seg_14_yz * x536 + r_seg_14_zz * x537
         + sl_j15_lag_x * x538 + sl_j15_lag_y * x539 + sl_j15_lag_z * x540;
-    w[618] = x559;
+    w[639] = x559;
     let x560 = r_seg_14_xz * x532 + r_seg_14_yz * x537 + r_seg_14_zz * x541
         + sl_j15_lag_x * x542 + sl_j15_lag_y * x543 + sl_j15_lag_z * x544;
-    w[619] = x560;
+    w[640] = x560;
     let x561 = r_seg_14_xz * x533 + r_seg_14_yz * x538 + r_seg_14_zz * x542
         + sl_j15_lag_x * x545 + sl_j15_lag_y * x546 + sl_j15_lag_z * x547;
-    w[620] = x561;
+    w[641] = x561;
     let x562 = r_seg_14_xz * x534 + r_seg_14_yz * x539 + r_seg_14_zz * x543
         + sl_j15_lag_x * x546 + sl_j15_lag_y * x548 + sl_j15_lag_z * x549;
-    w[621] = x562;
+    w[642] = x562;
     let x563 = r_seg_14_xz * x535 + r_seg_14_yz * x540 + r_seg_14_zz * x544
         + sl_j15_lag_x * x547 + sl_j15_lag_y * x549 + sl_j15_lag_z * x550;
-    w[622] = x563;
+    w[643] = x563;
     let inv_d_j15_lag = 1.0
         / (r_seg_14_xz * x558 + r_seg_14_yz * x559 + r_seg_14_zz * x560
             + sl_j15_lag_x * x561 + sl_j15_lag_y * x562 + sl_j15_lag_z * x563);
-    w[623] = inv_d_j15_lag;
+    w[644] = inv_d_j15_lag;
     let u_j15_lag = Q_zeta_15
         - (r_seg_14_xz * x552 + r_seg_14_yz * x553 + r_seg_14_zz * x554
             + sl_j15_lag_x * x555 + sl_j15_lag_y * x556 + sl_j15_lag_z * x557)
         - 16.0 * zeta_15 * k22 - zeta_15_dot * c_joint;
-    w[624] = u_j15_lag;
+    w[645] = u_j15_lag;
     let x564 = x530 - inv_d_j15_lag * x558 * x558;
     let x565 = x531 - x558 * x559 * inv_d_j15_lag;
     let x566 = x532 - x558 * x560 * inv_d_j15_lag;
@@ -9057,37 +9091,37 @@ fn acceleration_with_part0(
     let x607 = sl_j14_flap_x * x567 + sl_j14_flap_y * x589 + sl_j14_flap_z * x590
         - r_j14_lag_frame_xx * x586 - r_j14_lag_frame_yx * x587
         - r_j14_lag_frame_zx * x588;
-    w[625] = x607;
+    w[646] = x607;
     let x608 = sl_j14_flap_x * x593 + sl_j14_flap_y * x573 + sl_j14_flap_z * x594
         - r_j14_lag_frame_xx * x587 - r_j14_lag_frame_yx * x591
         - r_j14_lag_frame_zx * x592;
-    w[626] = x608;
+    w[647] = x608;
     let x609 = sl_j14_flap_x * x596 + sl_j14_flap_y * x597 + sl_j14_flap_z * x578
         - r_j14_lag_frame_xx * x588 - r_j14_lag_frame_yx * x592
         - r_j14_lag_frame_zx * x595;
-    w[627] = x609;
+    w[648] = x609;
     let x610 = sl_j14_flap_x * x598 + sl_j14_flap_y * x580 + sl_j14_flap_z * x581
         - r_j14_lag_frame_xx * x567 - r_j14_lag_frame_yx * x593
         - r_j14_lag_frame_zx * x596;
-    w[628] = x610;
+    w[649] = x610;
     let x611 = sl_j14_flap_x * x580 + sl_j14_flap_y * x599 + sl_j14_flap_z * x583
         - r_j14_lag_frame_xx * x589 - r_j14_lag_frame_yx * x573
         - r_j14_lag_frame_zx * x597;
-    w[629] = x611;
+    w[650] = x611;
     let x612 = sl_j14_flap_x * x581 + sl_j14_flap_y * x583 + sl_j14_flap_z * x600
         - r_j14_lag_frame_xx * x590 - r_j14_lag_frame_yx * x594
         - r_j14_lag_frame_zx * x578;
-    w[630] = x612;
+    w[651] = x612;
     let inv_d_j14_flap = 1.0
         / ((-((r_j14_lag_frame_xx * x607 + r_j14_lag_frame_yx * x608
             + r_j14_lag_frame_zx * x609))) + sl_j14_flap_x * x610 + sl_j14_flap_y * x611
             + sl_j14_flap_z * x612);
-    w[631] = inv_d_j14_flap;
+    w[652] = inv_d_j14_flap;
     let u_j14_flap = Q_beta_14
         - ((-((r_j14_lag_frame_xx * x601 + r_j14_lag_frame_yx * x602
             + r_j14_lag_frame_zx * x603))) + sl_j14_flap_x * x604 + sl_j14_flap_y * x605
             + sl_j14_flap_z * x606) - 16.0 * beta_14 * k21 - beta_14_dot * c_joint;
-    w[632] = u_j14_flap;
+    w[653] = u_j14_flap;
     let x613 = x586 - inv_d_j14_flap * x607 * x607;
     let x614 = x587 - x607 * x608 * inv_d_j14_flap;
     let x615 = x588 - x607 * x609 * inv_d_j14_flap;
@@ -9125,31 +9159,31 @@ fn acceleration_with_part0(
     // j14_lag -> j14_lag_frame: articulated inertia and bias force
     let x641 = r_seg_13_xz * x613 + r_seg_13_yz * x614 + r_seg_13_zz * x615
         + sl_j14_lag_x * x616 + sl_j14_lag_y * x617 + sl_j14_lag_z * x618;
-    w[633] = x641;
+    w[654] = x641;
     let x642 = r_seg_13_xz * x614 + r_seg_13_yz * x619 + r_seg_13_zz * x620
         + sl_j14_lag_x * x621 + sl_j14_lag_y * x622 + sl_j14_lag_z * x623;
-    w[634] = x642;
+    w[655] = x642;
     let x643 = r_seg_13_xz * x615 + r_seg_13_yz * x620 + r_seg_13_zz * x624
         + sl_j14_lag_x * x625 + sl_j14_lag_y * x626 + sl_j14_lag_z * x627;
-    w[635] = x643;
+    w[656] = x643;
     let x644 = r_seg_13_xz * x616 + r_seg_13_yz * x621 + r_seg_13_zz * x625
         + sl_j14_lag_x * x628 + sl_j14_lag_y * x629 + sl_j14_lag_z * x630;
-    w[636] = x644;
+    w[657] = x644;
     let x645 = r_seg_13_xz * x617 + r_seg_13_yz * x622 + r_seg_13_zz * x626
         + sl_j14_lag_x * x629 + sl_j14_lag_y * x631 + sl_j14_lag_z * x632;
-    w[637] = x645;
+    w[658] = x645;
     let x646 = r_seg_13_xz * x618 + r_seg_13_yz * x623 + r_seg_13_zz * x627
         + sl_j14_lag_x * x630 + sl_j14_lag_y * x632 + sl_j14_lag_z * x633;
-    w[638] = x646;
+    w[659] = x646;
     let inv_d_j14_lag = 1.0
         / (r_seg_13_xz * x641 + r_seg_13_yz * x642 + r_seg_13_zz * x643
             + sl_j14_lag_x * x644 + sl_j14_lag_y * x645 + sl_j14_lag_z * x646);
-    w[639] = inv_d_j14_lag;
+    w[660] = inv_d_j14_lag;
     let u_j14_lag = Q_zeta_14
         - (r_seg_13_xz * x635 + r_seg_13_yz * x636 + r_seg_13_zz * x637
             + sl_j14_lag_x * x638 + sl_j14_lag_y * x639 + sl_j14_lag_z * x640)
         - 16.0 * zeta_14 * k22 - zeta_14_dot * c_joint;
-    w[640] = u_j14_lag;
+    w[661] = u_j14_lag;
     let x647 = x613 - inv_d_j14_lag * x641 * x641;
     let x648 = x614 - x641 * x642 * inv_d_j14_lag;
     let x649 = x615 - x641 * x643 * inv_d_j14_lag;
@@ -9202,242 +9236,104 @@ fn acceleration_with_part0(
     let x688 = omega_seg_13_z * x384 - omega_seg_13_x * x386 + x645 * x668 + x639
         + x144 * x651 + x145 * x656 + x146 * x660 + x147 * x663 + x148 * x665
         + x149 * x666;
+    w[662] = x688;
     let x689 = omega_seg_13_x * x385 - omega_seg_13_y * x384 + x646 * x668 + x640
         + x144 * x652 + x145 * x657 + x146 * x661 + x147 * x664 + x148 * x666
         + x149 * x667;
+    w[663] = x689;
     // j13_flap -> seg_13: articulated inertia and bias force
     let x690 = sl_j13_flap_x * x650 + sl_j13_flap_y * x672 + sl_j13_flap_z * x673
         - r_j13_lag_frame_xx * x669 - r_j13_lag_frame_yx * x670
         - r_j13_lag_frame_zx * x671;
-    w[641] = x690;
+    w[664] = x690;
     let x691 = sl_j13_flap_x * x676 + sl_j13_flap_y * x656 + sl_j13_flap_z * x677
         - r_j13_lag_frame_xx * x670 - r_j13_lag_frame_yx * x674
         - r_j13_lag_frame_zx * x675;
-    w[642] = x691;
+    w[665] = x691;
     let x692 = sl_j13_flap_x * x679 + sl_j13_flap_y * x680 + sl_j13_flap_z * x661
         - r_j13_lag_frame_xx * x671 - r_j13_lag_frame_yx * x675
         - r_j13_lag_frame_zx * x678;
-    w[643] = x692;
+    w[666] = x692;
     let x693 = sl_j13_flap_x * x681 + sl_j13_flap_y * x663 + sl_j13_flap_z * x664
         - r_j13_lag_frame_xx * x650 - r_j13_lag_frame_yx * x676
         - r_j13_lag_frame_zx * x679;
-    w[644] = x693;
+    w[667] = x693;
     let x694 = sl_j13_flap_x * x663 + sl_j13_flap_y * x682 + sl_j13_flap_z * x666
         - r_j13_lag_frame_xx * x672 - r_j13_lag_frame_yx * x656
         - r_j13_lag_frame_zx * x680;
-    w[645] = x694;
+    w[668] = x694;
     let x695 = sl_j13_flap_x * x664 + sl_j13_flap_y * x666 + sl_j13_flap_z * x683
         - r_j13_lag_frame_xx * x673 - r_j13_lag_frame_yx * x677
         - r_j13_lag_frame_zx * x661;
-    w[646] = x695;
+    w[669] = x695;
     let inv_d_j13_flap = 1.0
         / ((-((r_j13_lag_frame_xx * x690 + r_j13_lag_frame_yx * x691
             + r_j13_lag_frame_zx * x692))) + sl_j13_flap_x * x693 + sl_j13_flap_y * x694
             + sl_j13_flap_z * x695);
-    w[647] = inv_d_j13_flap;
+    w[670] = inv_d_j13_flap;
     let u_j13_flap = Q_beta_13
         - ((-((r_j13_lag_frame_xx * x684 + r_j13_lag_frame_yx * x685
             + r_j13_lag_frame_zx * x686))) + sl_j13_flap_x * x687 + sl_j13_flap_y * x688
             + sl_j13_flap_z * x689) - 16.0 * beta_13 * k21 - beta_13_dot * c_joint;
-    w[648] = u_j13_flap;
+    w[671] = u_j13_flap;
     let x696 = x669 - inv_d_j13_flap * x690 * x690;
+    w[672] = x696;
     let x697 = x670 - x690 * x691 * inv_d_j13_flap;
+    w[673] = x697;
     let x698 = x671 - x690 * x692 * inv_d_j13_flap;
+    w[674] = x698;
     let x699 = x650 - x690 * x693 * inv_d_j13_flap;
+    w[675] = x699;
     let x700 = x672 - x690 * x694 * inv_d_j13_flap;
+    w[676] = x700;
     let x701 = x673 - x690 * x695 * inv_d_j13_flap;
+    w[677] = x701;
     let x702 = x674 - inv_d_j13_flap * x691 * x691;
+    w[678] = x702;
     let x703 = x675 - x691 * x692 * inv_d_j13_flap;
+    w[679] = x703;
     let x704 = x676 - x691 * x693 * inv_d_j13_flap;
+    w[680] = x704;
     let x705 = x656 - x691 * x694 * inv_d_j13_flap;
+    w[681] = x705;
     let x706 = x677 - x691 * x695 * inv_d_j13_flap;
+    w[682] = x706;
     let x707 = x678 - inv_d_j13_flap * x692 * x692;
+    w[683] = x707;
     let x708 = x679 - x692 * x693 * inv_d_j13_flap;
+    w[684] = x708;
     let x709 = x680 - x692 * x694 * inv_d_j13_flap;
+    w[685] = x709;
     let x710 = x661 - x692 * x695 * inv_d_j13_flap;
+    w[686] = x710;
     let x711 = x681 - inv_d_j13_flap * x693 * x693;
+    w[687] = x711;
     let x712 = x663 - x693 * x694 * inv_d_j13_flap;
+    w[688] = x712;
     let x713 = x664 - x693 * x695 * inv_d_j13_flap;
+    w[689] = x713;
     let x714 = x682 - inv_d_j13_flap * x694 * x694;
+    w[690] = x714;
     let x715 = x666 - x694 * x695 * inv_d_j13_flap;
+    w[691] = x715;
     let x716 = x683 - inv_d_j13_flap * x695 * x695;
+    w[692] = x716;
     let x717 = inv_d_j13_flap * u_j13_flap;
+    w[693] = x717;
     let x718 = x690 * x717 + x684 + x138 * x696 + x139 * x697 + x140 * x698 + x141 * x699
         + x142 * x700 + x143 * x701;
+    w[694] = x718;
     let x719 = x691 * x717 + x685 + x138 * x697 + x139 * x702 + x140 * x703 + x141 * x704
         + x142 * x705 + x143 * x706;
+    w[695] = x719;
     let x720 = x692 * x717 + x686 + x138 * x698 + x139 * x703 + x140 * x707 + x141 * x708
         + x142 * x709 + x143 * x710;
+    w[696] = x720;
     let x721 = x693 * x717 + x687 + x138 * x699 + x139 * x704 + x140 * x708 + x141 * x711
         + x142 * x712 + x143 * x713;
-    let x722 = x694 * x717 + x688 + x138 * x700 + x139 * x705 + x140 * x709 + x141 * x712
-        + x142 * x714 + x143 * x715;
-    let x723 = x695 * x717 + x689 + x138 * x701 + x139 * x706 + x140 * x710 + x141 * x713
-        + x142 * x715 + x143 * x716;
-    // j13_lag -> j13_lag_frame: articulated inertia and bias force
-    let x724 = r_seg_12_xz * x696 + r_seg_12_yz * x697 + r_seg_12_zz * x698
-        + sl_j13_lag_x * x699 + sl_j13_lag_y * x700 + sl_j13_lag_z * x701;
-    w[649] = x724;
-    let x725 = r_seg_12_xz * x697 + r_seg_12_yz * x702 + r_seg_12_zz * x703
-        + sl_j13_lag_x * x704 + sl_j13_lag_y * x705 + sl_j13_lag_z * x706;
-    w[650] = x725;
-    let x726 = r_seg_12_xz * x698 + r_seg_12_yz * x703 + r_seg_12_zz * x707
-        + sl_j13_lag_x * x708 + sl_j13_lag_y * x709 + sl_j13_lag_z * x710;
-    w[651] = x726;
-    let x727 = r_seg_12_xz * x699 + r_seg_12_yz * x704 + r_seg_12_zz * x708
-        + sl_j13_lag_x * x711 + sl_j13_lag_y * x712 + sl_j13_lag_z * x713;
-    w[652] = x727;
-    let x728 = r_seg_12_xz * x700 + r_seg_12_yz * x705 + r_seg_12_zz * x709
-        + sl_j13_lag_x * x712 + sl_j13_lag_y * x714 + sl_j13_lag_z * x715;
-    w[653] = x728;
-    let x729 = r_seg_12_xz * x701 + r_seg_12_yz * x706 + r_seg_12_zz * x710
-        + sl_j13_lag_x * x713 + sl_j13_lag_y * x715 + sl_j13_lag_z * x716;
-    w[654] = x729;
-    let inv_d_j13_lag = 1.0
-        / (r_seg_12_xz * x724 + r_seg_12_yz * x725 + r_seg_12_zz * x726
-            + sl_j13_lag_x * x727 + sl_j13_lag_y * x728 + sl_j13_lag_z * x729);
-    w[655] = inv_d_j13_lag;
-    let u_j13_lag = Q_zeta_13
-        - (r_seg_12_xz * x718 + r_seg_12_yz * x719 + r_seg_12_zz * x720
-            + sl_j13_lag_x * x721 + sl_j13_lag_y * x722 + sl_j13_lag_z * x723)
-        - 16.0 * zeta_13 * k22 - zeta_13_dot * c_joint;
-    w[656] = u_j13_lag;
-    let x730 = x696 - inv_d_j13_lag * x724 * x724;
-    let x731 = x697 - x724 * x725 * inv_d_j13_lag;
-    let x732 = x698 - x724 * x726 * inv_d_j13_lag;
-    let x733 = x699 - x724 * x727 * inv_d_j13_lag;
-    let x734 = x700 - x724 * x728 * inv_d_j13_lag;
-    let x735 = x701 - x724 * x729 * inv_d_j13_lag;
-    let x736 = x702 - inv_d_j13_lag * x725 * x725;
-    let x737 = x703 - x725 * x726 * inv_d_j13_lag;
-    let x738 = x704 - x725 * x727 * inv_d_j13_lag;
-    let x739 = x705 - x725 * x728 * inv_d_j13_lag;
-    let x740 = x706 - x725 * x729 * inv_d_j13_lag;
-    let x741 = x707 - inv_d_j13_lag * x726 * x726;
-    let x742 = x708 - x726 * x727 * inv_d_j13_lag;
-    let x743 = x709 - x726 * x728 * inv_d_j13_lag;
-    let x744 = x710 - x726 * x729 * inv_d_j13_lag;
-    let x745 = x711 - inv_d_j13_lag * x727 * x727;
-    let x746 = x712 - x727 * x728 * inv_d_j13_lag;
-    let x747 = x713 - x727 * x729 * inv_d_j13_lag;
-    w[657] = x747;
-    let x748 = x714 - inv_d_j13_lag * x728 * x728;
-    let x749 = x715 - x728 * x729 * inv_d_j13_lag;
-    w[658] = x749;
-    let x750 = x716 - inv_d_j13_lag * x729 * x729;
-    let x751 = inv_d_j13_lag * u_j13_lag;
-    let x752 = j_seg_12_xx + x730;
-    let x753 = j_seg_12_xy + x731;
-    let x754 = j_seg_12_xz + x732;
-    let x755 = x734 - h_seg_12_z;
-    let x756 = h_seg_12_y + x735;
-    let x757 = j_seg_12_yy + x736;
-    let x758 = j_seg_12_yz + x737;
-    let x759 = h_seg_12_z + x738;
-    let x760 = x740 - h_seg_12_x;
-    let x761 = j_seg_12_zz + x741;
-    let x762 = x742 - h_seg_12_y;
-    let x763 = h_seg_12_x + x743;
-    let x764 = k4 + x745;
-    let x765 = k4 + x748;
-    w[659] = x765;
-    let x766 = k4 + x750;
-    w[660] = x766;
-    let x767 = omega_seg_12_y * x367 - omega_seg_12_z * x366 + v_seg_12_y * x370
-        - v_seg_12_z * x369 + x724 * x751 + x718 + x132 * x730 + x133 * x731
-        + x134 * x732 + x135 * x733 + x136 * x734 + x137 * x735;
-    w[661] = x767;
-    let x768 = omega_seg_12_z * x365 - omega_seg_12_x * x367 + v_seg_12_z * x368
-        - v_seg_12_x * x370 + x725 * x751 + x719 + x132 * x731 + x133 * x736
-        + x134 * x737 + x135 * x738 + x136 * x739 + x137 * x740;
-    w[662] = x768;
-    let x769 = omega_seg_12_x * x366 - omega_seg_12_y * x365 + v_seg_12_x * x369
-        - v_seg_12_y * x368 + x726 * x751 + x720 + x132 * x732 + x133 * x737
-        + x134 * x741 + x135 * x742 + x136 * x743 + x137 * x744;
-    w[663] = x769;
-    let x770 = omega_seg_12_y * x370 - omega_seg_12_z * x369 + x727 * x751 + x721
-        + x132 * x733 + x133 * x738 + x134 * x742 + x135 * x745 + x136 * x746
-        + x137 * x747;
-    w[664] = x770;
-    let x771 = omega_seg_12_z * x368 - omega_seg_12_x * x370 + x728 * x751 + x722
-        + x132 * x734 + x133 * x739 + x134 * x743 + x135 * x746 + x136 * x748
-        + x137 * x749;
-    w[665] = x771;
-    let x772 = omega_seg_12_x * x369 - omega_seg_12_y * x368 + x729 * x751 + x723
-        + x132 * x735 + x133 * x740 + x134 * x744 + x135 * x747 + x136 * x749
-        + x137 * x750;
-    w[666] = x772;
-    // j12_flap -> seg_12: articulated inertia and bias force
-    let x773 = sl_j12_flap_x * x733 + sl_j12_flap_y * x755 + sl_j12_flap_z * x756
-        - r_j12_lag_frame_xx * x752 - r_j12_lag_frame_yx * x753
-        - r_j12_lag_frame_zx * x754;
-    w[667] = x773;
-    let x774 = sl_j12_flap_x * x759 + sl_j12_flap_y * x739 + sl_j12_flap_z * x760
-        - r_j12_lag_frame_xx * x753 - r_j12_lag_frame_yx * x757
-        - r_j12_lag_frame_zx * x758;
-    w[668] = x774;
-    let x775 = sl_j12_flap_x * x762 + sl_j12_flap_y * x763 + sl_j12_flap_z * x744
-        - r_j12_lag_frame_xx * x754 - r_j12_lag_frame_yx * x758
-        - r_j12_lag_frame_zx * x761;
-    w[669] = x775;
-    let x776 = sl_j12_flap_x * x764 + sl_j12_flap_y * x746 + sl_j12_flap_z * x747
-        - r_j12_lag_frame_xx * x733 - r_j12_lag_frame_yx * x759
-        - r_j12_lag_frame_zx * x762;
-    w[670] = x776;
-    let x777 = sl_j12_flap_x * x746 + sl_j12_flap_y * x765 + sl_j12_flap_z * x749
-        - r_j12_lag_frame_xx * x755 - r_j12_lag_frame_yx * x739
-        - r_j12_lag_frame_zx * x763;
-    w[671] = x777;
-    let x778 = sl_j12_flap_x * x747 + sl_j12_flap_y * x749 + sl_j12_flap_z * x766
-        - r_j12_lag_frame_xx * x756 - r_j12_lag_frame_yx * x760
-        - r_j12_lag_frame_zx * x744;
-    w[672] = x778;
-    let inv_d_j12_flap = 1.0
-        / ((-((r_j12_lag_frame_xx * x773 + r_j12_lag_frame_yx * x774
-            + r_j12_lag_frame_zx * x775))) + sl_j12_flap_x * x776 + sl_j12_flap_y * x777
-            + sl_j12_flap_z * x778);
-    w[673] = inv_d_j12_flap;
-    let u_j12_flap = Q_beta_12
-        - ((-((r_j12_lag_frame_xx * x767 + r_j12_lag_frame_yx * x768
-            + r_j12_lag_frame_zx * x769))) + sl_j12_flap_x * x770 + sl_j12_flap_y * x771
-            + sl_j12_flap_z * x772) - 16.0 * beta_12 * k21 - beta_12_dot * c_joint;
-    w[674] = u_j12_flap;
-    let x779 = x752 - inv_d_j12_flap * x773 * x773;
-    w[675] = x779;
-    let x780 = x753 - x773 * x774 * inv_d_j12_flap;
-    w[676] = x780;
-    let x781 = x754 - x773 * x775 * inv_d_j12_flap;
-    w[677] = x781;
-    let x782 = x733 - x773 * x776 * inv_d_j12_flap;
-    w[678] = x782;
-    let x783 = x755 - x773 * x777 * inv_d_j12_flap;
-    w[679] = x783;
-    let x784 = x756 - x773 * x778 * inv_d_j12_flap;
-    w[680] = x784;
-    let x785 = x757 - inv_d_j12_flap * x774 * x774;
-    w[681] = x785;
-    let x786 = x758 - x774 * x775 * inv_d_j12_flap;
-    w[682] = x786;
-    let x787 = x759 - x774 * x776 * inv_d_j12_flap;
-    w[683] = x787;
-    let x788 = x739 - x774 * x777 * inv_d_j12_flap;
-    w[684] = x788;
-    let x789 = x760 - x774 * x778 * inv_d_j12_flap;
-    w[685] = x789;
-    let x790 = x761 - inv_d_j12_flap * x775 * x775;
-    w[686] = x790;
-    let x791 = x762 - x775 * x776 * inv_d_j12_flap;
-    w[687] = x791;
-    let x792 = x763 - x775 * x777 * inv_d_j12_flap;
-    w[688] = x792;
-    let x793 = x744 - x775 * x778 * inv_d_j12_flap;
-    w[689] = x793;
-    let x794 = x764 - inv_d_j12_flap * x776 * x776;
-    w[690] = x794;
-    let x795 = x746 - x776 * x777 * inv_d_j12_flap;
-    w[691] = x795;
+    w[697] = x721;
 }
-/// Part 2 of 2 of [`acceleration_with`].
+/// Part 2 of 3 of [`acceleration_with`].
 #[inline(never)]
 #[allow(non_snake_case, unused_variables, clippy::all)]
 fn acceleration_with_part1(
@@ -9446,8 +9342,8 @@ fn acceleration_with_part1(
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     qext: &SVector<f64, N>,
-    w: &mut [f64; 692],
-) -> SVector<f64, N> {
+    w: &mut [f64; 907],
+) {
     let p = &constants_.params;
     let Params { Omega, L, a, g, c_joint, .. } = *p;
     let zeta_1 = q[0];
@@ -9553,24 +9449,21 @@ fn acceleration_with_part1(
     let Q_beta_15 = qext[29];
     let Q_zeta_16 = qext[30];
     let Q_beta_16 = qext[31];
-    let [cos_zeta_1, sin_zeta_1, v_j1_lag_frame_x, omega_j1_lag_frame_z,
-    a_j1_lag_frame_y, cos_beta_1, r_seg_1_xz, r_seg_1_yz, sl_j1_flap_z, omega_seg_1_x,
-    omega_seg_1_y, v_seg_1_z, alpha_seg_1_x, alpha_seg_1_y, x1, a_seg_1_z,
-    r_j2_lag_frame_xx, r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y,
-    sl_j2_lag_z, x2, x3, alpha_j2_lag_frame_z, a_j2_lag_frame_x, x4, x5,
-    a_j2_lag_frame_y, r_seg_2_xz, r_seg_2_yz, r_seg_2_zz, sl_j2_flap_x, sl_j2_flap_y,
-    sl_j2_flap_z, omega_seg_2_x, omega_seg_2_y, omega_seg_2_z, v_seg_2_x, v_seg_2_y,
-    v_seg_2_z, x6, x7, x8, x9, x10, x11, r_j3_lag_frame_xx, r_j3_lag_frame_yx,
-    r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y, sl_j3_lag_z, x12, x13, x14, x15, x16,
-    x17, r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_flap_x, sl_j3_flap_y, sl_j3_flap_z,
-    omega_seg_3_x, omega_seg_3_y, omega_seg_3_z, v_seg_3_x, v_seg_3_y, v_seg_3_z, x18,
-    x19, x20, x21, x22, x23, r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx,
-    sl_j4_lag_x, sl_j4_lag_y, sl_j4_lag_z, x24, x25, x26, x27, x28, x29, r_seg_4_xz,
-    r_seg_4_yz, r_seg_4_zz, sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z, omega_seg_4_x,
-    omega_seg_4_y, omega_seg_4_z, v_seg_4_x, v_seg_4_y, v_seg_4_z, x30, x31, x32, x33,
-    x34, x35, r_j5_lag_frame_xx, r_j5_lag_frame_yx, r_j5_lag_frame_zx, sl_j5_lag_x,
-    sl_j5_lag_y, sl_j5_lag_z, x36, x37, x38, x39, x40, x41, r_seg_5_xz, r_seg_5_yz,
-    r_seg_5_zz, sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z, omega_seg_5_x, omega_seg_5_y,
+    let [cos_beta_1, r_seg_1_xz, r_seg_1_yz, r_j2_lag_frame_xx, r_j2_lag_frame_yx,
+    r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y, sl_j2_lag_z, r_seg_2_xz, r_seg_2_yz,
+    r_seg_2_zz, sl_j2_flap_x, sl_j2_flap_y, sl_j2_flap_z, omega_seg_2_x, omega_seg_2_y,
+    omega_seg_2_z, v_seg_2_x, v_seg_2_y, v_seg_2_z, x6, x7, x8, x9, x10, x11,
+    r_j3_lag_frame_xx, r_j3_lag_frame_yx, r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y,
+    sl_j3_lag_z, x12, x13, x14, x15, x16, x17, r_seg_3_xz, r_seg_3_yz, r_seg_3_zz,
+    sl_j3_flap_x, sl_j3_flap_y, sl_j3_flap_z, omega_seg_3_x, omega_seg_3_y,
+    omega_seg_3_z, v_seg_3_x, v_seg_3_y, v_seg_3_z, x18, x19, x20, x21, x22, x23,
+    r_j4_lag_frame_xx, r_j4_lag_frame_yx, r_j4_lag_frame_zx, sl_j4_lag_x, sl_j4_lag_y,
+    sl_j4_lag_z, x24, x25, x26, x27, x28, x29, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz,
+    sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z, omega_seg_4_x, omega_seg_4_y,
+    omega_seg_4_z, v_seg_4_x, v_seg_4_y, v_seg_4_z, x30, x31, x32, x33, x34, x35,
+    r_j5_lag_frame_xx, r_j5_lag_frame_yx, r_j5_lag_frame_zx, sl_j5_lag_x, sl_j5_lag_y,
+    sl_j5_lag_z, x36, x37, x38, x39, x40, x41, r_seg_5_xz, r_seg_5_yz, r_seg_5_zz,
+    sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z, omega_seg_5_x, omega_seg_5_y,
     omega_seg_5_z, v_seg_5_x, v_seg_5_y, v_seg_5_z, x42, x43, x44, x45, x46, x47,
     r_j6_lag_frame_xx, r_j6_lag_frame_yx, r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y,
     sl_j6_lag_z, x48, x49, x50, x51, x52, x53, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz,
@@ -9599,75 +9492,41 @@ fn acceleration_with_part1(
     x114, x115, x116, x117, x118, x119, r_j12_lag_frame_xx, r_j12_lag_frame_yx,
     r_j12_lag_frame_zx, sl_j12_lag_x, sl_j12_lag_y, sl_j12_lag_z, x120, x121, x122, x123,
     x124, x125, r_seg_12_xz, r_seg_12_yz, r_seg_12_zz, sl_j12_flap_x, sl_j12_flap_y,
-    sl_j12_flap_z, x126, x127, x128, x129, x130, x131, r_j13_lag_frame_xx,
-    r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x, sl_j13_lag_y, sl_j13_lag_z,
-    x132, x133, x134, x135, x136, x137, r_seg_13_xz, r_seg_13_yz, r_seg_13_zz,
-    sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, x138, x139, x140, x141, x142, x143,
-    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
-    sl_j14_lag_y, sl_j14_lag_z, x144, x145, x146, x147, x148, x149, r_seg_14_xz,
-    r_seg_14_yz, r_seg_14_zz, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z, x150, x151,
-    x152, x153, x154, x155, r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx,
-    sl_j15_lag_x, sl_j15_lag_y, sl_j15_lag_z, x156, x157, x158, x159, x160, x161,
-    r_seg_15_xz, r_seg_15_yz, r_seg_15_zz, sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z,
-    x162, x163, x164, x165, x166, x167, sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, x168,
-    x169, x170, x171, x172, x173, x174, x175, x176, x177, x178, x179, h_seg_1_x,
-    h_seg_1_y, h_seg_1_z, j_seg_1_xx, j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz,
-    j_seg_1_yz, x189, x190, x191, x192, x193, x194, h_seg_2_x, h_seg_2_y, h_seg_2_z,
-    j_seg_2_xx, j_seg_2_yy, j_seg_2_zz, j_seg_2_xy, j_seg_2_xz, j_seg_2_yz, x205, x206,
-    x207, x208, x209, x210, h_seg_3_x, h_seg_3_y, h_seg_3_z, j_seg_3_xx, j_seg_3_yy,
-    j_seg_3_zz, j_seg_3_xy, j_seg_3_xz, j_seg_3_yz, x221, x222, x223, x224, x225, x226,
-    h_seg_4_x, h_seg_4_y, h_seg_4_z, j_seg_4_xx, j_seg_4_yy, j_seg_4_zz, j_seg_4_xy,
-    j_seg_4_xz, j_seg_4_yz, x237, x238, x239, x240, x241, x242, h_seg_5_x, h_seg_5_y,
-    h_seg_5_z, j_seg_5_xx, j_seg_5_yy, j_seg_5_zz, j_seg_5_xy, j_seg_5_xz, j_seg_5_yz,
-    x253, x254, x255, x256, x257, x258, h_seg_6_x, h_seg_6_y, h_seg_6_z, j_seg_6_xx,
-    j_seg_6_yy, j_seg_6_zz, j_seg_6_xy, j_seg_6_xz, j_seg_6_yz, x269, x270, x271, x272,
-    x273, x274, h_seg_7_x, h_seg_7_y, h_seg_7_z, j_seg_7_xx, j_seg_7_yy, j_seg_7_zz,
-    j_seg_7_xy, j_seg_7_xz, j_seg_7_yz, x285, x286, x287, x288, x289, x290, h_seg_8_x,
-    h_seg_8_y, h_seg_8_z, j_seg_8_xx, j_seg_8_yy, j_seg_8_zz, j_seg_8_xy, j_seg_8_xz,
-    j_seg_8_yz, x301, x302, x303, x304, x305, x306, h_seg_9_x, h_seg_9_y, h_seg_9_z,
-    j_seg_9_xx, j_seg_9_yy, j_seg_9_zz, j_seg_9_xy, j_seg_9_xz, j_seg_9_yz, x317, x318,
-    x319, x320, x321, x322, h_seg_10_x, h_seg_10_y, h_seg_10_z, j_seg_10_xx, j_seg_10_yy,
-    j_seg_10_zz, j_seg_10_xy, j_seg_10_xz, j_seg_10_yz, x333, x334, x335, x336, x337,
-    x338, h_seg_11_x, h_seg_11_y, h_seg_11_z, j_seg_11_xx, j_seg_11_yy, j_seg_11_zz,
-    j_seg_11_xy, j_seg_11_xz, j_seg_11_yz, x349, x350, x351, x352, x353, x354, x441,
-    x442, x443, x444, x445, x446, inv_d_j16_flap, u_j16_flap, x475, x476, x477, x478,
-    x479, x480, inv_d_j16_lag, u_j16_lag, x524, x525, x526, x527, x528, x529,
-    inv_d_j15_flap, u_j15_flap, x558, x559, x560, x561, x562, x563, inv_d_j15_lag,
-    u_j15_lag, x607, x608, x609, x610, x611, x612, inv_d_j14_flap, u_j14_flap, x641,
-    x642, x643, x644, x645, x646, inv_d_j14_lag, u_j14_lag, x690, x691, x692, x693, x694,
-    x695, inv_d_j13_flap, u_j13_flap, x724, x725, x726, x727, x728, x729, inv_d_j13_lag,
-    u_j13_lag, x747, x749, x765, x766, x767, x768, x769, x770, x771, x772, x773, x774,
-    x775, x776, x777, x778, inv_d_j12_flap, u_j12_flap, x779, x780, x781, x782, x783,
-    x784, x785, x786, x787, x788, x789, x790, x791, x792, x793, x794, x795] = [
-        w[0],
-        w[1],
-        w[2],
-        w[3],
-        w[4],
+    sl_j12_flap_z, omega_seg_12_x, omega_seg_12_y, omega_seg_12_z, v_seg_12_x,
+    v_seg_12_y, v_seg_12_z, x126, x127, x128, x129, x130, x131, sl_j13_lag_x,
+    sl_j13_lag_y, sl_j13_lag_z, x132, x133, x134, x135, x136, x137, x138, x139, x140,
+    x141, x142, x143, h_seg_2_x, h_seg_2_y, h_seg_2_z, j_seg_2_xx, j_seg_2_yy,
+    j_seg_2_zz, j_seg_2_xy, j_seg_2_xz, j_seg_2_yz, x205, x206, x207, x208, x209, x210,
+    h_seg_3_x, h_seg_3_y, h_seg_3_z, j_seg_3_xx, j_seg_3_yy, j_seg_3_zz, j_seg_3_xy,
+    j_seg_3_xz, j_seg_3_yz, x221, x222, x223, x224, x225, x226, h_seg_4_x, h_seg_4_y,
+    h_seg_4_z, j_seg_4_xx, j_seg_4_yy, j_seg_4_zz, j_seg_4_xy, j_seg_4_xz, j_seg_4_yz,
+    x237, x238, x239, x240, x241, x242, h_seg_5_x, h_seg_5_y, h_seg_5_z, j_seg_5_xx,
+    j_seg_5_yy, j_seg_5_zz, j_seg_5_xy, j_seg_5_xz, j_seg_5_yz, x253, x254, x255, x256,
+    x257, x258, h_seg_6_x, h_seg_6_y, h_seg_6_z, j_seg_6_xx, j_seg_6_yy, j_seg_6_zz,
+    j_seg_6_xy, j_seg_6_xz, j_seg_6_yz, x269, x270, x271, x272, x273, x274, h_seg_7_x,
+    h_seg_7_y, h_seg_7_z, j_seg_7_xx, j_seg_7_yy, j_seg_7_zz, j_seg_7_xy, j_seg_7_xz,
+    j_seg_7_yz, x285, x286, x287, x288, x289, x290, h_seg_8_x, h_seg_8_y, h_seg_8_z,
+    j_seg_8_xx, j_seg_8_yy, j_seg_8_zz, j_seg_8_xy, j_seg_8_xz, j_seg_8_yz, x301, x302,
+    x303, x304, x305, x306, h_seg_9_x, h_seg_9_y, h_seg_9_z, j_seg_9_xx, j_seg_9_yy,
+    j_seg_9_zz, j_seg_9_xy, j_seg_9_xz, j_seg_9_yz, x317, x318, x319, x320, x321, x322,
+    h_seg_10_x, h_seg_10_y, h_seg_10_z, j_seg_10_xx, j_seg_10_yy, j_seg_10_zz,
+    j_seg_10_xy, j_seg_10_xz, j_seg_10_yz, x333, x334, x335, x336, x337, x338,
+    h_seg_11_x, h_seg_11_y, h_seg_11_z, j_seg_11_xx, j_seg_11_yy, j_seg_11_zz,
+    j_seg_11_xy, j_seg_11_xz, j_seg_11_yz, x349, x350, x351, x352, x353, x354,
+    h_seg_12_x, h_seg_12_y, h_seg_12_z, j_seg_12_xx, j_seg_12_yy, j_seg_12_zz,
+    j_seg_12_xy, j_seg_12_xz, j_seg_12_yz, x365, x366, x367, x368, x369, x370, x688,
+    x689, x694, x695, x696, x697, x698, x699, x700, x701, x702, x703, x704, x705, x706,
+    x707, x708, x709, x710, x711, x712, x713, x714, x715, x716, x717, x718, x719, x720,
+    x721] = [
         w[5],
         w[6],
         w[7],
-        w[8],
-        w[9],
-        w[10],
-        w[11],
-        w[12],
-        w[13],
-        w[14],
-        w[15],
         w[16],
         w[17],
         w[18],
         w[19],
         w[20],
         w[21],
-        w[22],
-        w[23],
-        w[24],
-        w[25],
-        w[26],
-        w[27],
-        w[28],
         w[29],
         w[30],
         w[31],
@@ -9986,9 +9845,6 @@ fn acceleration_with_part1(
         w[344],
         w[345],
         w[346],
-        w[347],
-        w[348],
-        w[349],
         w[350],
         w[351],
         w[352],
@@ -9998,96 +9854,12 @@ fn acceleration_with_part1(
         w[356],
         w[357],
         w[358],
-        w[359],
-        w[360],
-        w[361],
-        w[362],
-        w[363],
-        w[364],
         w[365],
         w[366],
         w[367],
         w[368],
         w[369],
         w[370],
-        w[371],
-        w[372],
-        w[373],
-        w[374],
-        w[375],
-        w[376],
-        w[377],
-        w[378],
-        w[379],
-        w[380],
-        w[381],
-        w[382],
-        w[383],
-        w[384],
-        w[385],
-        w[386],
-        w[387],
-        w[388],
-        w[389],
-        w[390],
-        w[391],
-        w[392],
-        w[393],
-        w[394],
-        w[395],
-        w[396],
-        w[397],
-        w[398],
-        w[399],
-        w[400],
-        w[401],
-        w[402],
-        w[403],
-        w[404],
-        w[405],
-        w[406],
-        w[407],
-        w[408],
-        w[409],
-        w[410],
-        w[411],
-        w[412],
-        w[413],
-        w[414],
-        w[415],
-        w[416],
-        w[417],
-        w[418],
-        w[419],
-        w[420],
-        w[421],
-        w[422],
-        w[423],
-        w[424],
-        w[425],
-        w[426],
-        w[427],
-        w[428],
-        w[429],
-        w[430],
-        w[431],
-        w[432],
-        w[433],
-        w[434],
-        w[435],
-        w[436],
-        w[437],
-        w[438],
-        w[439],
-        w[440],
-        w[441],
-        w[442],
-        w[443],
-        w[444],
-        w[445],
-        w[446],
-        w[447],
-        w[448],
         w[449],
         w[450],
         w[451],
@@ -10253,64 +10025,10 @@ fn acceleration_with_part1(
         w[611],
         w[612],
         w[613],
-        w[614],
-        w[615],
-        w[616],
-        w[617],
-        w[618],
-        w[619],
-        w[620],
-        w[621],
-        w[622],
-        w[623],
-        w[624],
-        w[625],
-        w[626],
-        w[627],
-        w[628],
-        w[629],
-        w[630],
-        w[631],
-        w[632],
-        w[633],
-        w[634],
-        w[635],
-        w[636],
-        w[637],
-        w[638],
-        w[639],
-        w[640],
-        w[641],
-        w[642],
-        w[643],
-        w[644],
-        w[645],
-        w[646],
-        w[647],
-        w[648],
-        w[649],
-        w[650],
-        w[651],
-        w[652],
-        w[653],
-        w[654],
-        w[655],
-        w[656],
-        w[657],
-        w[658],
-        w[659],
-        w[660],
-        w[661],
         w[662],
         w[663],
-        w[664],
-        w[665],
-        w[666],
-        w[667],
         w[668],
         w[669],
-        w[670],
-        w[671],
         w[672],
         w[673],
         w[674],
@@ -10331,7 +10049,152 @@ fn acceleration_with_part1(
         w[689],
         w[690],
         w[691],
+        w[692],
+        w[693],
+        w[694],
+        w[695],
+        w[696],
+        w[697],
     ];
+    let x722 = x694 * x717 + x688 + x138 * x700 + x139 * x705 + x140 * x709 + x141 * x712
+        + x142 * x714 + x143 * x715;
+    let x723 = x695 * x717 + x689 + x138 * x701 + x139 * x706 + x140 * x710 + x141 * x713
+        + x142 * x715 + x143 * x716;
+    // j13_lag -> j13_lag_frame: articulated inertia and bias force
+    let x724 = r_seg_12_xz * x696 + r_seg_12_yz * x697 + r_seg_12_zz * x698
+        + sl_j13_lag_x * x699 + sl_j13_lag_y * x700 + sl_j13_lag_z * x701;
+    w[698] = x724;
+    let x725 = r_seg_12_xz * x697 + r_seg_12_yz * x702 + r_seg_12_zz * x703
+        + sl_j13_lag_x * x704 + sl_j13_lag_y * x705 + sl_j13_lag_z * x706;
+    w[699] = x725;
+    let x726 = r_seg_12_xz * x698 + r_seg_12_yz * x703 + r_seg_12_zz * x707
+        + sl_j13_lag_x * x708 + sl_j13_lag_y * x709 + sl_j13_lag_z * x710;
+    w[700] = x726;
+    let x727 = r_seg_12_xz * x699 + r_seg_12_yz * x704 + r_seg_12_zz * x708
+        + sl_j13_lag_x * x711 + sl_j13_lag_y * x712 + sl_j13_lag_z * x713;
+    w[701] = x727;
+    let x728 = r_seg_12_xz * x700 + r_seg_12_yz * x705 + r_seg_12_zz * x709
+        + sl_j13_lag_x * x712 + sl_j13_lag_y * x714 + sl_j13_lag_z * x715;
+    w[702] = x728;
+    let x729 = r_seg_12_xz * x701 + r_seg_12_yz * x706 + r_seg_12_zz * x710
+        + sl_j13_lag_x * x713 + sl_j13_lag_y * x715 + sl_j13_lag_z * x716;
+    w[703] = x729;
+    let inv_d_j13_lag = 1.0
+        / (r_seg_12_xz * x724 + r_seg_12_yz * x725 + r_seg_12_zz * x726
+            + sl_j13_lag_x * x727 + sl_j13_lag_y * x728 + sl_j13_lag_z * x729);
+    w[704] = inv_d_j13_lag;
+    let u_j13_lag = Q_zeta_13
+        - (r_seg_12_xz * x718 + r_seg_12_yz * x719 + r_seg_12_zz * x720
+            + sl_j13_lag_x * x721 + sl_j13_lag_y * x722 + sl_j13_lag_z * x723)
+        - 16.0 * zeta_13 * k22 - zeta_13_dot * c_joint;
+    w[705] = u_j13_lag;
+    let x730 = x696 - inv_d_j13_lag * x724 * x724;
+    let x731 = x697 - x724 * x725 * inv_d_j13_lag;
+    let x732 = x698 - x724 * x726 * inv_d_j13_lag;
+    let x733 = x699 - x724 * x727 * inv_d_j13_lag;
+    let x734 = x700 - x724 * x728 * inv_d_j13_lag;
+    let x735 = x701 - x724 * x729 * inv_d_j13_lag;
+    let x736 = x702 - inv_d_j13_lag * x725 * x725;
+    let x737 = x703 - x725 * x726 * inv_d_j13_lag;
+    let x738 = x704 - x725 * x727 * inv_d_j13_lag;
+    let x739 = x705 - x725 * x728 * inv_d_j13_lag;
+    let x740 = x706 - x725 * x729 * inv_d_j13_lag;
+    let x741 = x707 - inv_d_j13_lag * x726 * x726;
+    let x742 = x708 - x726 * x727 * inv_d_j13_lag;
+    let x743 = x709 - x726 * x728 * inv_d_j13_lag;
+    let x744 = x710 - x726 * x729 * inv_d_j13_lag;
+    let x745 = x711 - inv_d_j13_lag * x727 * x727;
+    let x746 = x712 - x727 * x728 * inv_d_j13_lag;
+    let x747 = x713 - x727 * x729 * inv_d_j13_lag;
+    let x748 = x714 - inv_d_j13_lag * x728 * x728;
+    let x749 = x715 - x728 * x729 * inv_d_j13_lag;
+    let x750 = x716 - inv_d_j13_lag * x729 * x729;
+    let x751 = inv_d_j13_lag * u_j13_lag;
+    let x752 = j_seg_12_xx + x730;
+    let x753 = j_seg_12_xy + x731;
+    let x754 = j_seg_12_xz + x732;
+    let x755 = x734 - h_seg_12_z;
+    let x756 = h_seg_12_y + x735;
+    let x757 = j_seg_12_yy + x736;
+    let x758 = j_seg_12_yz + x737;
+    let x759 = h_seg_12_z + x738;
+    let x760 = x740 - h_seg_12_x;
+    let x761 = j_seg_12_zz + x741;
+    let x762 = x742 - h_seg_12_y;
+    let x763 = h_seg_12_x + x743;
+    let x764 = k4 + x745;
+    let x765 = k4 + x748;
+    let x766 = k4 + x750;
+    let x767 = omega_seg_12_y * x367 - omega_seg_12_z * x366 + v_seg_12_y * x370
+        - v_seg_12_z * x369 + x724 * x751 + x718 + x132 * x730 + x133 * x731
+        + x134 * x732 + x135 * x733 + x136 * x734 + x137 * x735;
+    let x768 = omega_seg_12_z * x365 - omega_seg_12_x * x367 + v_seg_12_z * x368
+        - v_seg_12_x * x370 + x725 * x751 + x719 + x132 * x731 + x133 * x736
+        + x134 * x737 + x135 * x738 + x136 * x739 + x137 * x740;
+    let x769 = omega_seg_12_x * x366 - omega_seg_12_y * x365 + v_seg_12_x * x369
+        - v_seg_12_y * x368 + x726 * x751 + x720 + x132 * x732 + x133 * x737
+        + x134 * x741 + x135 * x742 + x136 * x743 + x137 * x744;
+    let x770 = omega_seg_12_y * x370 - omega_seg_12_z * x369 + x727 * x751 + x721
+        + x132 * x733 + x133 * x738 + x134 * x742 + x135 * x745 + x136 * x746
+        + x137 * x747;
+    let x771 = omega_seg_12_z * x368 - omega_seg_12_x * x370 + x728 * x751 + x722
+        + x132 * x734 + x133 * x739 + x134 * x743 + x135 * x746 + x136 * x748
+        + x137 * x749;
+    let x772 = omega_seg_12_x * x369 - omega_seg_12_y * x368 + x729 * x751 + x723
+        + x132 * x735 + x133 * x740 + x134 * x744 + x135 * x747 + x136 * x749
+        + x137 * x750;
+    // j12_flap -> seg_12: articulated inertia and bias force
+    let x773 = sl_j12_flap_x * x733 + sl_j12_flap_y * x755 + sl_j12_flap_z * x756
+        - r_j12_lag_frame_xx * x752 - r_j12_lag_frame_yx * x753
+        - r_j12_lag_frame_zx * x754;
+    w[706] = x773;
+    let x774 = sl_j12_flap_x * x759 + sl_j12_flap_y * x739 + sl_j12_flap_z * x760
+        - r_j12_lag_frame_xx * x753 - r_j12_lag_frame_yx * x757
+        - r_j12_lag_frame_zx * x758;
+    w[707] = x774;
+    let x775 = sl_j12_flap_x * x762 + sl_j12_flap_y * x763 + sl_j12_flap_z * x744
+        - r_j12_lag_frame_xx * x754 - r_j12_lag_frame_yx * x758
+        - r_j12_lag_frame_zx * x761;
+    w[708] = x775;
+    let x776 = sl_j12_flap_x * x764 + sl_j12_flap_y * x746 + sl_j12_flap_z * x747
+        - r_j12_lag_frame_xx * x733 - r_j12_lag_frame_yx * x759
+        - r_j12_lag_frame_zx * x762;
+    w[709] = x776;
+    let x777 = sl_j12_flap_x * x746 + sl_j12_flap_y * x765 + sl_j12_flap_z * x749
+        - r_j12_lag_frame_xx * x755 - r_j12_lag_frame_yx * x739
+        - r_j12_lag_frame_zx * x763;
+    w[710] = x777;
+    let x778 = sl_j12_flap_x * x747 + sl_j12_flap_y * x749 + sl_j12_flap_z * x766
+        - r_j12_lag_frame_xx * x756 - r_j12_lag_frame_yx * x760
+        - r_j12_lag_frame_zx * x744;
+    w[711] = x778;
+    let inv_d_j12_flap = 1.0
+        / ((-((r_j12_lag_frame_xx * x773 + r_j12_lag_frame_yx * x774
+            + r_j12_lag_frame_zx * x775))) + sl_j12_flap_x * x776 + sl_j12_flap_y * x777
+            + sl_j12_flap_z * x778);
+    w[712] = inv_d_j12_flap;
+    let u_j12_flap = Q_beta_12
+        - ((-((r_j12_lag_frame_xx * x767 + r_j12_lag_frame_yx * x768
+            + r_j12_lag_frame_zx * x769))) + sl_j12_flap_x * x770 + sl_j12_flap_y * x771
+            + sl_j12_flap_z * x772) - 16.0 * beta_12 * k21 - beta_12_dot * c_joint;
+    w[713] = u_j12_flap;
+    let x779 = x752 - inv_d_j12_flap * x773 * x773;
+    let x780 = x753 - x773 * x774 * inv_d_j12_flap;
+    let x781 = x754 - x773 * x775 * inv_d_j12_flap;
+    let x782 = x733 - x773 * x776 * inv_d_j12_flap;
+    let x783 = x755 - x773 * x777 * inv_d_j12_flap;
+    let x784 = x756 - x773 * x778 * inv_d_j12_flap;
+    let x785 = x757 - inv_d_j12_flap * x774 * x774;
+    let x786 = x758 - x774 * x775 * inv_d_j12_flap;
+    let x787 = x759 - x774 * x776 * inv_d_j12_flap;
+    let x788 = x739 - x774 * x777 * inv_d_j12_flap;
+    let x789 = x760 - x774 * x778 * inv_d_j12_flap;
+    let x790 = x761 - inv_d_j12_flap * x775 * x775;
+    let x791 = x762 - x775 * x776 * inv_d_j12_flap;
+    let x792 = x763 - x775 * x777 * inv_d_j12_flap;
+    let x793 = x744 - x775 * x778 * inv_d_j12_flap;
+    let x794 = x764 - inv_d_j12_flap * x776 * x776;
+    let x795 = x746 - x776 * x777 * inv_d_j12_flap;
     let x796 = x747 - x776 * x778 * inv_d_j12_flap;
     let x797 = x765 - inv_d_j12_flap * x777 * x777;
     let x798 = x749 - x777 * x778 * inv_d_j12_flap;
@@ -10352,23 +10215,31 @@ fn acceleration_with_part1(
     // j12_lag -> j12_lag_frame: articulated inertia and bias force
     let x807 = r_seg_11_xz * x779 + r_seg_11_yz * x780 + r_seg_11_zz * x781
         + sl_j12_lag_x * x782 + sl_j12_lag_y * x783 + sl_j12_lag_z * x784;
+    w[714] = x807;
     let x808 = r_seg_11_xz * x780 + r_seg_11_yz * x785 + r_seg_11_zz * x786
         + sl_j12_lag_x * x787 + sl_j12_lag_y * x788 + sl_j12_lag_z * x789;
+    w[715] = x808;
     let x809 = r_seg_11_xz * x781 + r_seg_11_yz * x786 + r_seg_11_zz * x790
         + sl_j12_lag_x * x791 + sl_j12_lag_y * x792 + sl_j12_lag_z * x793;
+    w[716] = x809;
     let x810 = r_seg_11_xz * x782 + r_seg_11_yz * x787 + r_seg_11_zz * x791
         + sl_j12_lag_x * x794 + sl_j12_lag_y * x795 + sl_j12_lag_z * x796;
+    w[717] = x810;
     let x811 = r_seg_11_xz * x783 + r_seg_11_yz * x788 + r_seg_11_zz * x792
         + sl_j12_lag_x * x795 + sl_j12_lag_y * x797 + sl_j12_lag_z * x798;
+    w[718] = x811;
     let x812 = r_seg_11_xz * x784 + r_seg_11_yz * x789 + r_seg_11_zz * x793
         + sl_j12_lag_x * x796 + sl_j12_lag_y * x798 + sl_j12_lag_z * x799;
+    w[719] = x812;
     let inv_d_j12_lag = 1.0
         / (r_seg_11_xz * x807 + r_seg_11_yz * x808 + r_seg_11_zz * x809
             + sl_j12_lag_x * x810 + sl_j12_lag_y * x811 + sl_j12_lag_z * x812);
+    w[720] = inv_d_j12_lag;
     let u_j12_lag = Q_zeta_12
         - (r_seg_11_xz * x801 + r_seg_11_yz * x802 + r_seg_11_zz * x803
             + sl_j12_lag_x * x804 + sl_j12_lag_y * x805 + sl_j12_lag_z * x806)
         - 16.0 * zeta_12 * k22 - zeta_12_dot * c_joint;
+    w[721] = u_j12_lag;
     let x813 = x779 - inv_d_j12_lag * x807 * x807;
     let x814 = x780 - x807 * x808 * inv_d_j12_lag;
     let x815 = x781 - x807 * x809 * inv_d_j12_lag;
@@ -10428,29 +10299,37 @@ fn acceleration_with_part1(
     let x856 = sl_j11_flap_x * x816 + sl_j11_flap_y * x838 + sl_j11_flap_z * x839
         - r_j11_lag_frame_xx * x835 - r_j11_lag_frame_yx * x836
         - r_j11_lag_frame_zx * x837;
+    w[722] = x856;
     let x857 = sl_j11_flap_x * x842 + sl_j11_flap_y * x822 + sl_j11_flap_z * x843
         - r_j11_lag_frame_xx * x836 - r_j11_lag_frame_yx * x840
         - r_j11_lag_frame_zx * x841;
+    w[723] = x857;
     let x858 = sl_j11_flap_x * x845 + sl_j11_flap_y * x846 + sl_j11_flap_z * x827
         - r_j11_lag_frame_xx * x837 - r_j11_lag_frame_yx * x841
         - r_j11_lag_frame_zx * x844;
+    w[724] = x858;
     let x859 = sl_j11_flap_x * x847 + sl_j11_flap_y * x829 + sl_j11_flap_z * x830
         - r_j11_lag_frame_xx * x816 - r_j11_lag_frame_yx * x842
         - r_j11_lag_frame_zx * x845;
+    w[725] = x859;
     let x860 = sl_j11_flap_x * x829 + sl_j11_flap_y * x848 + sl_j11_flap_z * x832
         - r_j11_lag_frame_xx * x838 - r_j11_lag_frame_yx * x822
         - r_j11_lag_frame_zx * x846;
+    w[726] = x860;
     let x861 = sl_j11_flap_x * x830 + sl_j11_flap_y * x832 + sl_j11_flap_z * x849
         - r_j11_lag_frame_xx * x839 - r_j11_lag_frame_yx * x843
         - r_j11_lag_frame_zx * x827;
+    w[727] = x861;
     let inv_d_j11_flap = 1.0
         / ((-((r_j11_lag_frame_xx * x856 + r_j11_lag_frame_yx * x857
             + r_j11_lag_frame_zx * x858))) + sl_j11_flap_x * x859 + sl_j11_flap_y * x860
             + sl_j11_flap_z * x861);
+    w[728] = inv_d_j11_flap;
     let u_j11_flap = Q_beta_11
         - ((-((r_j11_lag_frame_xx * x850 + r_j11_lag_frame_yx * x851
             + r_j11_lag_frame_zx * x852))) + sl_j11_flap_x * x853 + sl_j11_flap_y * x854
             + sl_j11_flap_z * x855) - 16.0 * beta_11 * k21 - beta_11_dot * c_joint;
+    w[729] = u_j11_flap;
     let x862 = x835 - inv_d_j11_flap * x856 * x856;
     let x863 = x836 - x856 * x857 * inv_d_j11_flap;
     let x864 = x837 - x856 * x858 * inv_d_j11_flap;
@@ -10488,23 +10367,31 @@ fn acceleration_with_part1(
     // j11_lag -> j11_lag_frame: articulated inertia and bias force
     let x890 = r_seg_10_xz * x862 + r_seg_10_yz * x863 + r_seg_10_zz * x864
         + sl_j11_lag_x * x865 + sl_j11_lag_y * x866 + sl_j11_lag_z * x867;
+    w[730] = x890;
     let x891 = r_seg_10_xz * x863 + r_seg_10_yz * x868 + r_seg_10_zz * x869
         + sl_j11_lag_x * x870 + sl_j11_lag_y * x871 + sl_j11_lag_z * x872;
+    w[731] = x891;
     let x892 = r_seg_10_xz * x864 + r_seg_10_yz * x869 + r_seg_10_zz * x873
         + sl_j11_lag_x * x874 + sl_j11_lag_y * x875 + sl_j11_lag_z * x876;
+    w[732] = x892;
     let x893 = r_seg_10_xz * x865 + r_seg_10_yz * x870 + r_seg_10_zz * x874
         + sl_j11_lag_x * x877 + sl_j11_lag_y * x878 + sl_j11_lag_z * x879;
+    w[733] = x893;
     let x894 = r_seg_10_xz * x866 + r_seg_10_yz * x871 + r_seg_10_zz * x875
         + sl_j11_lag_x * x878 + sl_j11_lag_y * x880 + sl_j11_lag_z * x881;
+    w[734] = x894;
     let x895 = r_seg_10_xz * x867 + r_seg_10_yz * x872 + r_seg_10_zz * x876
         + sl_j11_lag_x * x879 + sl_j11_lag_y * x881 + sl_j11_lag_z * x882;
+    w[735] = x895;
     let inv_d_j11_lag = 1.0
         / (r_seg_10_xz * x890 + r_seg_10_yz * x891 + r_seg_10_zz * x892
             + sl_j11_lag_x * x893 + sl_j11_lag_y * x894 + sl_j11_lag_z * x895);
+    w[736] = inv_d_j11_lag;
     let u_j11_lag = Q_zeta_11
         - (r_seg_10_xz * x884 + r_seg_10_yz * x885 + r_seg_10_zz * x886
             + sl_j11_lag_x * x887 + sl_j11_lag_y * x888 + sl_j11_lag_z * x889)
         - 16.0 * zeta_11 * k22 - zeta_11_dot * c_joint;
+    w[737] = u_j11_lag;
     let x896 = x862 - inv_d_j11_lag * x890 * x890;
     let x897 = x863 - x890 * x891 * inv_d_j11_lag;
     let x898 = x864 - x890 * x892 * inv_d_j11_lag;
@@ -10564,29 +10451,37 @@ fn acceleration_with_part1(
     let x939 = sl_j10_flap_x * x899 + sl_j10_flap_y * x921 + sl_j10_flap_z * x922
         - r_j10_lag_frame_xx * x918 - r_j10_lag_frame_yx * x919
         - r_j10_lag_frame_zx * x920;
+    w[738] = x939;
     let x940 = sl_j10_flap_x * x925 + sl_j10_flap_y * x905 + sl_j10_flap_z * x926
         - r_j10_lag_frame_xx * x919 - r_j10_lag_frame_yx * x923
         - r_j10_lag_frame_zx * x924;
+    w[739] = x940;
     let x941 = sl_j10_flap_x * x928 + sl_j10_flap_y * x929 + sl_j10_flap_z * x910
         - r_j10_lag_frame_xx * x920 - r_j10_lag_frame_yx * x924
         - r_j10_lag_frame_zx * x927;
+    w[740] = x941;
     let x942 = sl_j10_flap_x * x930 + sl_j10_flap_y * x912 + sl_j10_flap_z * x913
         - r_j10_lag_frame_xx * x899 - r_j10_lag_frame_yx * x925
         - r_j10_lag_frame_zx * x928;
+    w[741] = x942;
     let x943 = sl_j10_flap_x * x912 + sl_j10_flap_y * x931 + sl_j10_flap_z * x915
         - r_j10_lag_frame_xx * x921 - r_j10_lag_frame_yx * x905
         - r_j10_lag_frame_zx * x929;
+    w[742] = x943;
     let x944 = sl_j10_flap_x * x913 + sl_j10_flap_y * x915 + sl_j10_flap_z * x932
         - r_j10_lag_frame_xx * x922 - r_j10_lag_frame_yx * x926
         - r_j10_lag_frame_zx * x910;
+    w[743] = x944;
     let inv_d_j10_flap = 1.0
         / ((-((r_j10_lag_frame_xx * x939 + r_j10_lag_frame_yx * x940
             + r_j10_lag_frame_zx * x941))) + sl_j10_flap_x * x942 + sl_j10_flap_y * x943
             + sl_j10_flap_z * x944);
+    w[744] = inv_d_j10_flap;
     let u_j10_flap = Q_beta_10
         - ((-((r_j10_lag_frame_xx * x933 + r_j10_lag_frame_yx * x934
             + r_j10_lag_frame_zx * x935))) + sl_j10_flap_x * x936 + sl_j10_flap_y * x937
             + sl_j10_flap_z * x938) - 16.0 * beta_10 * k21 - beta_10_dot * c_joint;
+    w[745] = u_j10_flap;
     let x945 = x918 - inv_d_j10_flap * x939 * x939;
     let x946 = x919 - x939 * x940 * inv_d_j10_flap;
     let x947 = x920 - x939 * x941 * inv_d_j10_flap;
@@ -10624,23 +10519,31 @@ fn acceleration_with_part1(
     // j10_lag -> j10_lag_frame: articulated inertia and bias force
     let x973 = r_seg_9_xz * x945 + r_seg_9_yz * x946 + r_seg_9_zz * x947
         + sl_j10_lag_x * x948 + sl_j10_lag_y * x949 + sl_j10_lag_z * x950;
+    w[746] = x973;
     let x974 = r_seg_9_xz * x946 + r_seg_9_yz * x951 + r_seg_9_zz * x952
         + sl_j10_lag_x * x953 + sl_j10_lag_y * x954 + sl_j10_lag_z * x955;
+    w[747] = x974;
     let x975 = r_seg_9_xz * x947 + r_seg_9_yz * x952 + r_seg_9_zz * x956
         + sl_j10_lag_x * x957 + sl_j10_lag_y * x958 + sl_j10_lag_z * x959;
+    w[748] = x975;
     let x976 = r_seg_9_xz * x948 + r_seg_9_yz * x953 + r_seg_9_zz * x957
         + sl_j10_lag_x * x960 + sl_j10_lag_y * x961 + sl_j10_lag_z * x962;
+    w[749] = x976;
     let x977 = r_seg_9_xz * x949 + r_seg_9_yz * x954 + r_seg_9_zz * x958
         + sl_j10_lag_x * x961 + sl_j10_lag_y * x963 + sl_j10_lag_z * x964;
+    w[750] = x977;
     let x978 = r_seg_9_xz * x950 + r_seg_9_yz * x955 + r_seg_9_zz * x959
         + sl_j10_lag_x * x962 + sl_j10_lag_y * x964 + sl_j10_lag_z * x965;
+    w[751] = x978;
     let inv_d_j10_lag = 1.0
         / (r_seg_9_xz * x973 + r_seg_9_yz * x974 + r_seg_9_zz * x975
             + sl_j10_lag_x * x976 + sl_j10_lag_y * x977 + sl_j10_lag_z * x978);
+    w[752] = inv_d_j10_lag;
     let u_j10_lag = Q_zeta_10
         - (r_seg_9_xz * x967 + r_seg_9_yz * x968 + r_seg_9_zz * x969
             + sl_j10_lag_x * x970 + sl_j10_lag_y * x971 + sl_j10_lag_z * x972)
         - 16.0 * zeta_10 * k22 - zeta_10_dot * c_joint;
+    w[753] = u_j10_lag;
     let x979 = x945 - inv_d_j10_lag * x973 * x973;
     let x980 = x946 - x973 * x974 * inv_d_j10_lag;
     let x981 = x947 - x973 * x975 * inv_d_j10_lag;
@@ -10697,29 +10600,37 @@ fn acceleration_with_part1(
     let x1022 = sl_j9_flap_x * x982 + sl_j9_flap_y * x1004 + sl_j9_flap_z * x1005
         - r_j9_lag_frame_xx * x1001 - r_j9_lag_frame_yx * x1002
         - r_j9_lag_frame_zx * x1003;
+    w[754] = x1022;
     let x1023 = sl_j9_flap_x * x1008 + sl_j9_flap_y * x988 + sl_j9_flap_z * x1009
         - r_j9_lag_frame_xx * x1002 - r_j9_lag_frame_yx * x1006
         - r_j9_lag_frame_zx * x1007;
+    w[755] = x1023;
     let x1024 = sl_j9_flap_x * x1011 + sl_j9_flap_y * x1012 + sl_j9_flap_z * x993
         - r_j9_lag_frame_xx * x1003 - r_j9_lag_frame_yx * x1007
         - r_j9_lag_frame_zx * x1010;
+    w[756] = x1024;
     let x1025 = sl_j9_flap_x * x1013 + sl_j9_flap_y * x995 + sl_j9_flap_z * x996
         - r_j9_lag_frame_xx * x982 - r_j9_lag_frame_yx * x1008
         - r_j9_lag_frame_zx * x1011;
+    w[757] = x1025;
     let x1026 = sl_j9_flap_x * x995 + sl_j9_flap_y * x1014 + sl_j9_flap_z * x998
         - r_j9_lag_frame_xx * x1004 - r_j9_lag_frame_yx * x988
         - r_j9_lag_frame_zx * x1012;
+    w[758] = x1026;
     let x1027 = sl_j9_flap_x * x996 + sl_j9_flap_y * x998 + sl_j9_flap_z * x1015
         - r_j9_lag_frame_xx * x1005 - r_j9_lag_frame_yx * x1009
         - r_j9_lag_frame_zx * x993;
+    w[759] = x1027;
     let inv_d_j9_flap = 1.0
         / ((-((r_j9_lag_frame_xx * x1022 + r_j9_lag_frame_yx * x1023
             + r_j9_lag_frame_zx * x1024))) + sl_j9_flap_x * x1025 + sl_j9_flap_y * x1026
             + sl_j9_flap_z * x1027);
+    w[760] = inv_d_j9_flap;
     let u_j9_flap = Q_beta_9
         - ((-((r_j9_lag_frame_xx * x1016 + r_j9_lag_frame_yx * x1017
             + r_j9_lag_frame_zx * x1018))) + sl_j9_flap_x * x1019 + sl_j9_flap_y * x1020
             + sl_j9_flap_z * x1021) - 16.0 * beta_9 * k21 - beta_9_dot * c_joint;
+    w[761] = u_j9_flap;
     let x1028 = x1001 - inv_d_j9_flap * x1022 * x1022;
     let x1029 = x1002 - x1022 * x1023 * inv_d_j9_flap;
     let x1030 = x1003 - x1022 * x1024 * inv_d_j9_flap;
@@ -10757,23 +10668,31 @@ fn acceleration_with_part1(
     // j9_lag -> j9_lag_frame: articulated inertia and bias force
     let x1056 = r_seg_8_xz * x1028 + r_seg_8_yz * x1029 + r_seg_8_zz * x1030
         + sl_j9_lag_x * x1031 + sl_j9_lag_y * x1032 + sl_j9_lag_z * x1033;
+    w[762] = x1056;
     let x1057 = r_seg_8_xz * x1029 + r_seg_8_yz * x1034 + r_seg_8_zz * x1035
         + sl_j9_lag_x * x1036 + sl_j9_lag_y * x1037 + sl_j9_lag_z * x1038;
+    w[763] = x1057;
     let x1058 = r_seg_8_xz * x1030 + r_seg_8_yz * x1035 + r_seg_8_zz * x1039
         + sl_j9_lag_x * x1040 + sl_j9_lag_y * x1041 + sl_j9_lag_z * x1042;
+    w[764] = x1058;
     let x1059 = r_seg_8_xz * x1031 + r_seg_8_yz * x1036 + r_seg_8_zz * x1040
         + sl_j9_lag_x * x1043 + sl_j9_lag_y * x1044 + sl_j9_lag_z * x1045;
+    w[765] = x1059;
     let x1060 = r_seg_8_xz * x1032 + r_seg_8_yz * x1037 + r_seg_8_zz * x1041
         + sl_j9_lag_x * x1044 + sl_j9_lag_y * x1046 + sl_j9_lag_z * x1047;
+    w[766] = x1060;
     let x1061 = r_seg_8_xz * x1033 + r_seg_8_yz * x1038 + r_seg_8_zz * x1042
         + sl_j9_lag_x * x1045 + sl_j9_lag_y * x1047 + sl_j9_lag_z * x1048;
+    w[767] = x1061;
     let inv_d_j9_lag = 1.0
         / (r_seg_8_xz * x1056 + r_seg_8_yz * x1057 + r_seg_8_zz * x1058
             + sl_j9_lag_x * x1059 + sl_j9_lag_y * x1060 + sl_j9_lag_z * x1061);
+    w[768] = inv_d_j9_lag;
     let u_j9_lag = Q_zeta_9
         - (r_seg_8_xz * x1050 + r_seg_8_yz * x1051 + r_seg_8_zz * x1052
             + sl_j9_lag_x * x1053 + sl_j9_lag_y * x1054 + sl_j9_lag_z * x1055)
         - 16.0 * zeta_9 * k22 - zeta_9_dot * c_joint;
+    w[769] = u_j9_lag;
     let x1062 = x1028 - inv_d_j9_lag * x1056 * x1056;
     let x1063 = x1029 - x1056 * x1057 * inv_d_j9_lag;
     let x1064 = x1030 - x1056 * x1058 * inv_d_j9_lag;
@@ -10833,29 +10752,37 @@ fn acceleration_with_part1(
     let x1105 = sl_j8_flap_x * x1065 + sl_j8_flap_y * x1087 + sl_j8_flap_z * x1088
         - r_j8_lag_frame_xx * x1084 - r_j8_lag_frame_yx * x1085
         - r_j8_lag_frame_zx * x1086;
+    w[770] = x1105;
     let x1106 = sl_j8_flap_x * x1091 + sl_j8_flap_y * x1071 + sl_j8_flap_z * x1092
         - r_j8_lag_frame_xx * x1085 - r_j8_lag_frame_yx * x1089
         - r_j8_lag_frame_zx * x1090;
+    w[771] = x1106;
     let x1107 = sl_j8_flap_x * x1094 + sl_j8_flap_y * x1095 + sl_j8_flap_z * x1076
         - r_j8_lag_frame_xx * x1086 - r_j8_lag_frame_yx * x1090
         - r_j8_lag_frame_zx * x1093;
+    w[772] = x1107;
     let x1108 = sl_j8_flap_x * x1096 + sl_j8_flap_y * x1078 + sl_j8_flap_z * x1079
         - r_j8_lag_frame_xx * x1065 - r_j8_lag_frame_yx * x1091
         - r_j8_lag_frame_zx * x1094;
+    w[773] = x1108;
     let x1109 = sl_j8_flap_x * x1078 + sl_j8_flap_y * x1097 + sl_j8_flap_z * x1081
         - r_j8_lag_frame_xx * x1087 - r_j8_lag_frame_yx * x1071
         - r_j8_lag_frame_zx * x1095;
+    w[774] = x1109;
     let x1110 = sl_j8_flap_x * x1079 + sl_j8_flap_y * x1081 + sl_j8_flap_z * x1098
         - r_j8_lag_frame_xx * x1088 - r_j8_lag_frame_yx * x1092
         - r_j8_lag_frame_zx * x1076;
+    w[775] = x1110;
     let inv_d_j8_flap = 1.0
         / ((-((r_j8_lag_frame_xx * x1105 + r_j8_lag_frame_yx * x1106
             + r_j8_lag_frame_zx * x1107))) + sl_j8_flap_x * x1108 + sl_j8_flap_y * x1109
             + sl_j8_flap_z * x1110);
+    w[776] = inv_d_j8_flap;
     let u_j8_flap = Q_beta_8
         - ((-((r_j8_lag_frame_xx * x1099 + r_j8_lag_frame_yx * x1100
             + r_j8_lag_frame_zx * x1101))) + sl_j8_flap_x * x1102 + sl_j8_flap_y * x1103
             + sl_j8_flap_z * x1104) - 16.0 * beta_8 * k21 - beta_8_dot * c_joint;
+    w[777] = u_j8_flap;
     let x1111 = x1084 - inv_d_j8_flap * x1105 * x1105;
     let x1112 = x1085 - x1105 * x1106 * inv_d_j8_flap;
     let x1113 = x1086 - x1105 * x1107 * inv_d_j8_flap;
@@ -10893,23 +10820,31 @@ fn acceleration_with_part1(
     // j8_lag -> j8_lag_frame: articulated inertia and bias force
     let x1139 = r_seg_7_xz * x1111 + r_seg_7_yz * x1112 + r_seg_7_zz * x1113
         + sl_j8_lag_x * x1114 + sl_j8_lag_y * x1115 + sl_j8_lag_z * x1116;
+    w[778] = x1139;
     let x1140 = r_seg_7_xz * x1112 + r_seg_7_yz * x1117 + r_seg_7_zz * x1118
         + sl_j8_lag_x * x1119 + sl_j8_lag_y * x1120 + sl_j8_lag_z * x1121;
+    w[779] = x1140;
     let x1141 = r_seg_7_xz * x1113 + r_seg_7_yz * x1118 + r_seg_7_zz * x1122
         + sl_j8_lag_x * x1123 + sl_j8_lag_y * x1124 + sl_j8_lag_z * x1125;
+    w[780] = x1141;
     let x1142 = r_seg_7_xz * x1114 + r_seg_7_yz * x1119 + r_seg_7_zz * x1123
         + sl_j8_lag_x * x1126 + sl_j8_lag_y * x1127 + sl_j8_lag_z * x1128;
+    w[781] = x1142;
     let x1143 = r_seg_7_xz * x1115 + r_seg_7_yz * x1120 + r_seg_7_zz * x1124
         + sl_j8_lag_x * x1127 + sl_j8_lag_y * x1129 + sl_j8_lag_z * x1130;
+    w[782] = x1143;
     let x1144 = r_seg_7_xz * x1116 + r_seg_7_yz * x1121 + r_seg_7_zz * x1125
         + sl_j8_lag_x * x1128 + sl_j8_lag_y * x1130 + sl_j8_lag_z * x1131;
+    w[783] = x1144;
     let inv_d_j8_lag = 1.0
         / (r_seg_7_xz * x1139 + r_seg_7_yz * x1140 + r_seg_7_zz * x1141
             + sl_j8_lag_x * x1142 + sl_j8_lag_y * x1143 + sl_j8_lag_z * x1144);
+    w[784] = inv_d_j8_lag;
     let u_j8_lag = Q_zeta_8
         - (r_seg_7_xz * x1133 + r_seg_7_yz * x1134 + r_seg_7_zz * x1135
             + sl_j8_lag_x * x1136 + sl_j8_lag_y * x1137 + sl_j8_lag_z * x1138)
         - 16.0 * zeta_8 * k22 - zeta_8_dot * c_joint;
+    w[785] = u_j8_lag;
     let x1145 = x1111 - inv_d_j8_lag * x1139 * x1139;
     let x1146 = x1112 - x1139 * x1140 * inv_d_j8_lag;
     let x1147 = x1113 - x1139 * x1141 * inv_d_j8_lag;
@@ -10969,29 +10904,37 @@ fn acceleration_with_part1(
     let x1188 = sl_j7_flap_x * x1148 + sl_j7_flap_y * x1170 + sl_j7_flap_z * x1171
         - r_j7_lag_frame_xx * x1167 - r_j7_lag_frame_yx * x1168
         - r_j7_lag_frame_zx * x1169;
+    w[786] = x1188;
     let x1189 = sl_j7_flap_x * x1174 + sl_j7_flap_y * x1154 + sl_j7_flap_z * x1175
         - r_j7_lag_frame_xx * x1168 - r_j7_lag_frame_yx * x1172
         - r_j7_lag_frame_zx * x1173;
+    w[787] = x1189;
     let x1190 = sl_j7_flap_x * x1177 + sl_j7_flap_y * x1178 + sl_j7_flap_z * x1159
         - r_j7_lag_frame_xx * x1169 - r_j7_lag_frame_yx * x1173
         - r_j7_lag_frame_zx * x1176;
+    w[788] = x1190;
     let x1191 = sl_j7_flap_x * x1179 + sl_j7_flap_y * x1161 + sl_j7_flap_z * x1162
         - r_j7_lag_frame_xx * x1148 - r_j7_lag_frame_yx * x1174
         - r_j7_lag_frame_zx * x1177;
+    w[789] = x1191;
     let x1192 = sl_j7_flap_x * x1161 + sl_j7_flap_y * x1180 + sl_j7_flap_z * x1164
         - r_j7_lag_frame_xx * x1170 - r_j7_lag_frame_yx * x1154
         - r_j7_lag_frame_zx * x1178;
+    w[790] = x1192;
     let x1193 = sl_j7_flap_x * x1162 + sl_j7_flap_y * x1164 + sl_j7_flap_z * x1181
         - r_j7_lag_frame_xx * x1171 - r_j7_lag_frame_yx * x1175
         - r_j7_lag_frame_zx * x1159;
+    w[791] = x1193;
     let inv_d_j7_flap = 1.0
         / ((-((r_j7_lag_frame_xx * x1188 + r_j7_lag_frame_yx * x1189
             + r_j7_lag_frame_zx * x1190))) + sl_j7_flap_x * x1191 + sl_j7_flap_y * x1192
             + sl_j7_flap_z * x1193);
+    w[792] = inv_d_j7_flap;
     let u_j7_flap = Q_beta_7
         - ((-((r_j7_lag_frame_xx * x1182 + r_j7_lag_frame_yx * x1183
             + r_j7_lag_frame_zx * x1184))) + sl_j7_flap_x * x1185 + sl_j7_flap_y * x1186
             + sl_j7_flap_z * x1187) - 16.0 * beta_7 * k21 - beta_7_dot * c_joint;
+    w[793] = u_j7_flap;
     let x1194 = x1167 - inv_d_j7_flap * x1188 * x1188;
     let x1195 = x1168 - x1188 * x1189 * inv_d_j7_flap;
     let x1196 = x1169 - x1188 * x1190 * inv_d_j7_flap;
@@ -11029,23 +10972,31 @@ fn acceleration_with_part1(
     // j7_lag -> j7_lag_frame: articulated inertia and bias force
     let x1222 = r_seg_6_xz * x1194 + r_seg_6_yz * x1195 + r_seg_6_zz * x1196
         + sl_j7_lag_x * x1197 + sl_j7_lag_y * x1198 + sl_j7_lag_z * x1199;
+    w[794] = x1222;
     let x1223 = r_seg_6_xz * x1195 + r_seg_6_yz * x1200 + r_seg_6_zz * x1201
         + sl_j7_lag_x * x1202 + sl_j7_lag_y * x1203 + sl_j7_lag_z * x1204;
+    w[795] = x1223;
     let x1224 = r_seg_6_xz * x1196 + r_seg_6_yz * x1201 + r_seg_6_zz * x1205
         + sl_j7_lag_x * x1206 + sl_j7_lag_y * x1207 + sl_j7_lag_z * x1208;
+    w[796] = x1224;
     let x1225 = r_seg_6_xz * x1197 + r_seg_6_yz * x1202 + r_seg_6_zz * x1206
         + sl_j7_lag_x * x1209 + sl_j7_lag_y * x1210 + sl_j7_lag_z * x1211;
+    w[797] = x1225;
     let x1226 = r_seg_6_xz * x1198 + r_seg_6_yz * x1203 + r_seg_6_zz * x1207
         + sl_j7_lag_x * x1210 + sl_j7_lag_y * x1212 + sl_j7_lag_z * x1213;
+    w[798] = x1226;
     let x1227 = r_seg_6_xz * x1199 + r_seg_6_yz * x1204 + r_seg_6_zz * x1208
         + sl_j7_lag_x * x1211 + sl_j7_lag_y * x1213 + sl_j7_lag_z * x1214;
+    w[799] = x1227;
     let inv_d_j7_lag = 1.0
         / (r_seg_6_xz * x1222 + r_seg_6_yz * x1223 + r_seg_6_zz * x1224
             + sl_j7_lag_x * x1225 + sl_j7_lag_y * x1226 + sl_j7_lag_z * x1227);
+    w[800] = inv_d_j7_lag;
     let u_j7_lag = Q_zeta_7
         - (r_seg_6_xz * x1216 + r_seg_6_yz * x1217 + r_seg_6_zz * x1218
             + sl_j7_lag_x * x1219 + sl_j7_lag_y * x1220 + sl_j7_lag_z * x1221)
         - 16.0 * zeta_7 * k22 - zeta_7_dot * c_joint;
+    w[801] = u_j7_lag;
     let x1228 = x1194 - inv_d_j7_lag * x1222 * x1222;
     let x1229 = x1195 - x1222 * x1223 * inv_d_j7_lag;
     let x1230 = x1196 - x1222 * x1224 * inv_d_j7_lag;
@@ -11105,29 +11056,37 @@ fn acceleration_with_part1(
     let x1271 = sl_j6_flap_x * x1231 + sl_j6_flap_y * x1253 + sl_j6_flap_z * x1254
         - r_j6_lag_frame_xx * x1250 - r_j6_lag_frame_yx * x1251
         - r_j6_lag_frame_zx * x1252;
+    w[802] = x1271;
     let x1272 = sl_j6_flap_x * x1257 + sl_j6_flap_y * x1237 + sl_j6_flap_z * x1258
         - r_j6_lag_frame_xx * x1251 - r_j6_lag_frame_yx * x1255
         - r_j6_lag_frame_zx * x1256;
+    w[803] = x1272;
     let x1273 = sl_j6_flap_x * x1260 + sl_j6_flap_y * x1261 + sl_j6_flap_z * x1242
         - r_j6_lag_frame_xx * x1252 - r_j6_lag_frame_yx * x1256
         - r_j6_lag_frame_zx * x1259;
+    w[804] = x1273;
     let x1274 = sl_j6_flap_x * x1262 + sl_j6_flap_y * x1244 + sl_j6_flap_z * x1245
         - r_j6_lag_frame_xx * x1231 - r_j6_lag_frame_yx * x1257
         - r_j6_lag_frame_zx * x1260;
+    w[805] = x1274;
     let x1275 = sl_j6_flap_x * x1244 + sl_j6_flap_y * x1263 + sl_j6_flap_z * x1247
         - r_j6_lag_frame_xx * x1253 - r_j6_lag_frame_yx * x1237
         - r_j6_lag_frame_zx * x1261;
+    w[806] = x1275;
     let x1276 = sl_j6_flap_x * x1245 + sl_j6_flap_y * x1247 + sl_j6_flap_z * x1264
         - r_j6_lag_frame_xx * x1254 - r_j6_lag_frame_yx * x1258
         - r_j6_lag_frame_zx * x1242;
+    w[807] = x1276;
     let inv_d_j6_flap = 1.0
         / ((-((r_j6_lag_frame_xx * x1271 + r_j6_lag_frame_yx * x1272
             + r_j6_lag_frame_zx * x1273))) + sl_j6_flap_x * x1274 + sl_j6_flap_y * x1275
             + sl_j6_flap_z * x1276);
+    w[808] = inv_d_j6_flap;
     let u_j6_flap = Q_beta_6
         - ((-((r_j6_lag_frame_xx * x1265 + r_j6_lag_frame_yx * x1266
             + r_j6_lag_frame_zx * x1267))) + sl_j6_flap_x * x1268 + sl_j6_flap_y * x1269
             + sl_j6_flap_z * x1270) - 16.0 * beta_6 * k21 - beta_6_dot * c_joint;
+    w[809] = u_j6_flap;
     let x1277 = x1250 - inv_d_j6_flap * x1271 * x1271;
     let x1278 = x1251 - x1271 * x1272 * inv_d_j6_flap;
     let x1279 = x1252 - x1271 * x1273 * inv_d_j6_flap;
@@ -11165,23 +11124,31 @@ fn acceleration_with_part1(
     // j6_lag -> j6_lag_frame: articulated inertia and bias force
     let x1305 = r_seg_5_xz * x1277 + r_seg_5_yz * x1278 + r_seg_5_zz * x1279
         + sl_j6_lag_x * x1280 + sl_j6_lag_y * x1281 + sl_j6_lag_z * x1282;
+    w[810] = x1305;
     let x1306 = r_seg_5_xz * x1278 + r_seg_5_yz * x1283 + r_seg_5_zz * x1284
         + sl_j6_lag_x * x1285 + sl_j6_lag_y * x1286 + sl_j6_lag_z * x1287;
+    w[811] = x1306;
     let x1307 = r_seg_5_xz * x1279 + r_seg_5_yz * x1284 + r_seg_5_zz * x1288
         + sl_j6_lag_x * x1289 + sl_j6_lag_y * x1290 + sl_j6_lag_z * x1291;
+    w[812] = x1307;
     let x1308 = r_seg_5_xz * x1280 + r_seg_5_yz * x1285 + r_seg_5_zz * x1289
         + sl_j6_lag_x * x1292 + sl_j6_lag_y * x1293 + sl_j6_lag_z * x1294;
+    w[813] = x1308;
     let x1309 = r_seg_5_xz * x1281 + r_seg_5_yz * x1286 + r_seg_5_zz * x1290
         + sl_j6_lag_x * x1293 + sl_j6_lag_y * x1295 + sl_j6_lag_z * x1296;
+    w[814] = x1309;
     let x1310 = r_seg_5_xz * x1282 + r_seg_5_yz * x1287 + r_seg_5_zz * x1291
         + sl_j6_lag_x * x1294 + sl_j6_lag_y * x1296 + sl_j6_lag_z * x1297;
+    w[815] = x1310;
     let inv_d_j6_lag = 1.0
         / (r_seg_5_xz * x1305 + r_seg_5_yz * x1306 + r_seg_5_zz * x1307
             + sl_j6_lag_x * x1308 + sl_j6_lag_y * x1309 + sl_j6_lag_z * x1310);
+    w[816] = inv_d_j6_lag;
     let u_j6_lag = Q_zeta_6
         - (r_seg_5_xz * x1299 + r_seg_5_yz * x1300 + r_seg_5_zz * x1301
             + sl_j6_lag_x * x1302 + sl_j6_lag_y * x1303 + sl_j6_lag_z * x1304)
         - 16.0 * zeta_6 * k22 - zeta_6_dot * c_joint;
+    w[817] = u_j6_lag;
     let x1311 = x1277 - inv_d_j6_lag * x1305 * x1305;
     let x1312 = x1278 - x1305 * x1306 * inv_d_j6_lag;
     let x1313 = x1279 - x1305 * x1307 * inv_d_j6_lag;
@@ -11241,29 +11208,37 @@ fn acceleration_with_part1(
     let x1354 = sl_j5_flap_x * x1314 + sl_j5_flap_y * x1336 + sl_j5_flap_z * x1337
         - r_j5_lag_frame_xx * x1333 - r_j5_lag_frame_yx * x1334
         - r_j5_lag_frame_zx * x1335;
+    w[818] = x1354;
     let x1355 = sl_j5_flap_x * x1340 + sl_j5_flap_y * x1320 + sl_j5_flap_z * x1341
         - r_j5_lag_frame_xx * x1334 - r_j5_lag_frame_yx * x1338
         - r_j5_lag_frame_zx * x1339;
+    w[819] = x1355;
     let x1356 = sl_j5_flap_x * x1343 + sl_j5_flap_y * x1344 + sl_j5_flap_z * x1325
         - r_j5_lag_frame_xx * x1335 - r_j5_lag_frame_yx * x1339
         - r_j5_lag_frame_zx * x1342;
+    w[820] = x1356;
     let x1357 = sl_j5_flap_x * x1345 + sl_j5_flap_y * x1327 + sl_j5_flap_z * x1328
         - r_j5_lag_frame_xx * x1314 - r_j5_lag_frame_yx * x1340
         - r_j5_lag_frame_zx * x1343;
+    w[821] = x1357;
     let x1358 = sl_j5_flap_x * x1327 + sl_j5_flap_y * x1346 + sl_j5_flap_z * x1330
         - r_j5_lag_frame_xx * x1336 - r_j5_lag_frame_yx * x1320
         - r_j5_lag_frame_zx * x1344;
+    w[822] = x1358;
     let x1359 = sl_j5_flap_x * x1328 + sl_j5_flap_y * x1330 + sl_j5_flap_z * x1347
         - r_j5_lag_frame_xx * x1337 - r_j5_lag_frame_yx * x1341
         - r_j5_lag_frame_zx * x1325;
+    w[823] = x1359;
     let inv_d_j5_flap = 1.0
         / ((-((r_j5_lag_frame_xx * x1354 + r_j5_lag_frame_yx * x1355
             + r_j5_lag_frame_zx * x1356))) + sl_j5_flap_x * x1357 + sl_j5_flap_y * x1358
             + sl_j5_flap_z * x1359);
+    w[824] = inv_d_j5_flap;
     let u_j5_flap = Q_beta_5
         - ((-((r_j5_lag_frame_xx * x1348 + r_j5_lag_frame_yx * x1349
             + r_j5_lag_frame_zx * x1350))) + sl_j5_flap_x * x1351 + sl_j5_flap_y * x1352
             + sl_j5_flap_z * x1353) - 16.0 * beta_5 * k21 - beta_5_dot * c_joint;
+    w[825] = u_j5_flap;
     let x1360 = x1333 - inv_d_j5_flap * x1354 * x1354;
     let x1361 = x1334 - x1354 * x1355 * inv_d_j5_flap;
     let x1362 = x1335 - x1354 * x1356 * inv_d_j5_flap;
@@ -11301,23 +11276,31 @@ fn acceleration_with_part1(
     // j5_lag -> j5_lag_frame: articulated inertia and bias force
     let x1388 = r_seg_4_xz * x1360 + r_seg_4_yz * x1361 + r_seg_4_zz * x1362
         + sl_j5_lag_x * x1363 + sl_j5_lag_y * x1364 + sl_j5_lag_z * x1365;
+    w[826] = x1388;
     let x1389 = r_seg_4_xz * x1361 + r_seg_4_yz * x1366 + r_seg_4_zz * x1367
         + sl_j5_lag_x * x1368 + sl_j5_lag_y * x1369 + sl_j5_lag_z * x1370;
+    w[827] = x1389;
     let x1390 = r_seg_4_xz * x1362 + r_seg_4_yz * x1367 + r_seg_4_zz * x1371
         + sl_j5_lag_x * x1372 + sl_j5_lag_y * x1373 + sl_j5_lag_z * x1374;
+    w[828] = x1390;
     let x1391 = r_seg_4_xz * x1363 + r_seg_4_yz * x1368 + r_seg_4_zz * x1372
         + sl_j5_lag_x * x1375 + sl_j5_lag_y * x1376 + sl_j5_lag_z * x1377;
+    w[829] = x1391;
     let x1392 = r_seg_4_xz * x1364 + r_seg_4_yz * x1369 + r_seg_4_zz * x1373
         + sl_j5_lag_x * x1376 + sl_j5_lag_y * x1378 + sl_j5_lag_z * x1379;
+    w[830] = x1392;
     let x1393 = r_seg_4_xz * x1365 + r_seg_4_yz * x1370 + r_seg_4_zz * x1374
         + sl_j5_lag_x * x1377 + sl_j5_lag_y * x1379 + sl_j5_lag_z * x1380;
+    w[831] = x1393;
     let inv_d_j5_lag = 1.0
         / (r_seg_4_xz * x1388 + r_seg_4_yz * x1389 + r_seg_4_zz * x1390
             + sl_j5_lag_x * x1391 + sl_j5_lag_y * x1392 + sl_j5_lag_z * x1393);
+    w[832] = inv_d_j5_lag;
     let u_j5_lag = Q_zeta_5
         - (r_seg_4_xz * x1382 + r_seg_4_yz * x1383 + r_seg_4_zz * x1384
             + sl_j5_lag_x * x1385 + sl_j5_lag_y * x1386 + sl_j5_lag_z * x1387)
         - 16.0 * zeta_5 * k22 - zeta_5_dot * c_joint;
+    w[833] = u_j5_lag;
     let x1394 = x1360 - inv_d_j5_lag * x1388 * x1388;
     let x1395 = x1361 - x1388 * x1389 * inv_d_j5_lag;
     let x1396 = x1362 - x1388 * x1390 * inv_d_j5_lag;
@@ -11377,29 +11360,37 @@ fn acceleration_with_part1(
     let x1437 = sl_j4_flap_x * x1397 + sl_j4_flap_y * x1419 + sl_j4_flap_z * x1420
         - r_j4_lag_frame_xx * x1416 - r_j4_lag_frame_yx * x1417
         - r_j4_lag_frame_zx * x1418;
+    w[834] = x1437;
     let x1438 = sl_j4_flap_x * x1423 + sl_j4_flap_y * x1403 + sl_j4_flap_z * x1424
         - r_j4_lag_frame_xx * x1417 - r_j4_lag_frame_yx * x1421
         - r_j4_lag_frame_zx * x1422;
+    w[835] = x1438;
     let x1439 = sl_j4_flap_x * x1426 + sl_j4_flap_y * x1427 + sl_j4_flap_z * x1408
         - r_j4_lag_frame_xx * x1418 - r_j4_lag_frame_yx * x1422
         - r_j4_lag_frame_zx * x1425;
+    w[836] = x1439;
     let x1440 = sl_j4_flap_x * x1428 + sl_j4_flap_y * x1410 + sl_j4_flap_z * x1411
         - r_j4_lag_frame_xx * x1397 - r_j4_lag_frame_yx * x1423
         - r_j4_lag_frame_zx * x1426;
+    w[837] = x1440;
     let x1441 = sl_j4_flap_x * x1410 + sl_j4_flap_y * x1429 + sl_j4_flap_z * x1413
         - r_j4_lag_frame_xx * x1419 - r_j4_lag_frame_yx * x1403
         - r_j4_lag_frame_zx * x1427;
+    w[838] = x1441;
     let x1442 = sl_j4_flap_x * x1411 + sl_j4_flap_y * x1413 + sl_j4_flap_z * x1430
         - r_j4_lag_frame_xx * x1420 - r_j4_lag_frame_yx * x1424
         - r_j4_lag_frame_zx * x1408;
+    w[839] = x1442;
     let inv_d_j4_flap = 1.0
         / ((-((r_j4_lag_frame_xx * x1437 + r_j4_lag_frame_yx * x1438
             + r_j4_lag_frame_zx * x1439))) + sl_j4_flap_x * x1440 + sl_j4_flap_y * x1441
             + sl_j4_flap_z * x1442);
+    w[840] = inv_d_j4_flap;
     let u_j4_flap = Q_beta_4
         - ((-((r_j4_lag_frame_xx * x1431 + r_j4_lag_frame_yx * x1432
             + r_j4_lag_frame_zx * x1433))) + sl_j4_flap_x * x1434 + sl_j4_flap_y * x1435
             + sl_j4_flap_z * x1436) - 16.0 * beta_4 * k21 - beta_4_dot * c_joint;
+    w[841] = u_j4_flap;
     let x1443 = x1416 - inv_d_j4_flap * x1437 * x1437;
     let x1444 = x1417 - x1437 * x1438 * inv_d_j4_flap;
     let x1445 = x1418 - x1437 * x1439 * inv_d_j4_flap;
@@ -11437,23 +11428,31 @@ fn acceleration_with_part1(
     // j4_lag -> j4_lag_frame: articulated inertia and bias force
     let x1471 = r_seg_3_xz * x1443 + r_seg_3_yz * x1444 + r_seg_3_zz * x1445
         + sl_j4_lag_x * x1446 + sl_j4_lag_y * x1447 + sl_j4_lag_z * x1448;
+    w[842] = x1471;
     let x1472 = r_seg_3_xz * x1444 + r_seg_3_yz * x1449 + r_seg_3_zz * x1450
         + sl_j4_lag_x * x1451 + sl_j4_lag_y * x1452 + sl_j4_lag_z * x1453;
+    w[843] = x1472;
     let x1473 = r_seg_3_xz * x1445 + r_seg_3_yz * x1450 + r_seg_3_zz * x1454
         + sl_j4_lag_x * x1455 + sl_j4_lag_y * x1456 + sl_j4_lag_z * x1457;
+    w[844] = x1473;
     let x1474 = r_seg_3_xz * x1446 + r_seg_3_yz * x1451 + r_seg_3_zz * x1455
         + sl_j4_lag_x * x1458 + sl_j4_lag_y * x1459 + sl_j4_lag_z * x1460;
+    w[845] = x1474;
     let x1475 = r_seg_3_xz * x1447 + r_seg_3_yz * x1452 + r_seg_3_zz * x1456
         + sl_j4_lag_x * x1459 + sl_j4_lag_y * x1461 + sl_j4_lag_z * x1462;
+    w[846] = x1475;
     let x1476 = r_seg_3_xz * x1448 + r_seg_3_yz * x1453 + r_seg_3_zz * x1457
         + sl_j4_lag_x * x1460 + sl_j4_lag_y * x1462 + sl_j4_lag_z * x1463;
+    w[847] = x1476;
     let inv_d_j4_lag = 1.0
         / (r_seg_3_xz * x1471 + r_seg_3_yz * x1472 + r_seg_3_zz * x1473
             + sl_j4_lag_x * x1474 + sl_j4_lag_y * x1475 + sl_j4_lag_z * x1476);
+    w[848] = inv_d_j4_lag;
     let u_j4_lag = Q_zeta_4
         - (r_seg_3_xz * x1465 + r_seg_3_yz * x1466 + r_seg_3_zz * x1467
             + sl_j4_lag_x * x1468 + sl_j4_lag_y * x1469 + sl_j4_lag_z * x1470)
         - 16.0 * zeta_4 * k22 - zeta_4_dot * c_joint;
+    w[849] = u_j4_lag;
     let x1477 = x1443 - inv_d_j4_lag * x1471 * x1471;
     let x1478 = x1444 - x1471 * x1472 * inv_d_j4_lag;
     let x1479 = x1445 - x1471 * x1473 * inv_d_j4_lag;
@@ -11513,29 +11512,37 @@ fn acceleration_with_part1(
     let x1520 = sl_j3_flap_x * x1480 + sl_j3_flap_y * x1502 + sl_j3_flap_z * x1503
         - r_j3_lag_frame_xx * x1499 - r_j3_lag_frame_yx * x1500
         - r_j3_lag_frame_zx * x1501;
+    w[850] = x1520;
     let x1521 = sl_j3_flap_x * x1506 + sl_j3_flap_y * x1486 + sl_j3_flap_z * x1507
         - r_j3_lag_frame_xx * x1500 - r_j3_lag_frame_yx * x1504
         - r_j3_lag_frame_zx * x1505;
+    w[851] = x1521;
     let x1522 = sl_j3_flap_x * x1509 + sl_j3_flap_y * x1510 + sl_j3_flap_z * x1491
         - r_j3_lag_frame_xx * x1501 - r_j3_lag_frame_yx * x1505
         - r_j3_lag_frame_zx * x1508;
+    w[852] = x1522;
     let x1523 = sl_j3_flap_x * x1511 + sl_j3_flap_y * x1493 + sl_j3_flap_z * x1494
         - r_j3_lag_frame_xx * x1480 - r_j3_lag_frame_yx * x1506
         - r_j3_lag_frame_zx * x1509;
+    w[853] = x1523;
     let x1524 = sl_j3_flap_x * x1493 + sl_j3_flap_y * x1512 + sl_j3_flap_z * x1496
         - r_j3_lag_frame_xx * x1502 - r_j3_lag_frame_yx * x1486
         - r_j3_lag_frame_zx * x1510;
+    w[854] = x1524;
     let x1525 = sl_j3_flap_x * x1494 + sl_j3_flap_y * x1496 + sl_j3_flap_z * x1513
         - r_j3_lag_frame_xx * x1503 - r_j3_lag_frame_yx * x1507
         - r_j3_lag_frame_zx * x1491;
+    w[855] = x1525;
     let inv_d_j3_flap = 1.0
         / ((-((r_j3_lag_frame_xx * x1520 + r_j3_lag_frame_yx * x1521
             + r_j3_lag_frame_zx * x1522))) + sl_j3_flap_x * x1523 + sl_j3_flap_y * x1524
             + sl_j3_flap_z * x1525);
+    w[856] = inv_d_j3_flap;
     let u_j3_flap = Q_beta_3
         - ((-((r_j3_lag_frame_xx * x1514 + r_j3_lag_frame_yx * x1515
             + r_j3_lag_frame_zx * x1516))) + sl_j3_flap_x * x1517 + sl_j3_flap_y * x1518
             + sl_j3_flap_z * x1519) - 16.0 * beta_3 * k21 - beta_3_dot * c_joint;
+    w[857] = u_j3_flap;
     let x1526 = x1499 - inv_d_j3_flap * x1520 * x1520;
     let x1527 = x1500 - x1520 * x1521 * inv_d_j3_flap;
     let x1528 = x1501 - x1520 * x1522 * inv_d_j3_flap;
@@ -11573,23 +11580,31 @@ fn acceleration_with_part1(
     // j3_lag -> j3_lag_frame: articulated inertia and bias force
     let x1554 = r_seg_2_xz * x1526 + r_seg_2_yz * x1527 + r_seg_2_zz * x1528
         + sl_j3_lag_x * x1529 + sl_j3_lag_y * x1530 + sl_j3_lag_z * x1531;
+    w[858] = x1554;
     let x1555 = r_seg_2_xz * x1527 + r_seg_2_yz * x1532 + r_seg_2_zz * x1533
         + sl_j3_lag_x * x1534 + sl_j3_lag_y * x1535 + sl_j3_lag_z * x1536;
+    w[859] = x1555;
     let x1556 = r_seg_2_xz * x1528 + r_seg_2_yz * x1533 + r_seg_2_zz * x1537
         + sl_j3_lag_x * x1538 + sl_j3_lag_y * x1539 + sl_j3_lag_z * x1540;
+    w[860] = x1556;
     let x1557 = r_seg_2_xz * x1529 + r_seg_2_yz * x1534 + r_seg_2_zz * x1538
         + sl_j3_lag_x * x1541 + sl_j3_lag_y * x1542 + sl_j3_lag_z * x1543;
+    w[861] = x1557;
     let x1558 = r_seg_2_xz * x1530 + r_seg_2_yz * x1535 + r_seg_2_zz * x1539
         + sl_j3_lag_x * x1542 + sl_j3_lag_y * x1544 + sl_j3_lag_z * x1545;
+    w[862] = x1558;
     let x1559 = r_seg_2_xz * x1531 + r_seg_2_yz * x1536 + r_seg_2_zz * x1540
         + sl_j3_lag_x * x1543 + sl_j3_lag_y * x1545 + sl_j3_lag_z * x1546;
+    w[863] = x1559;
     let inv_d_j3_lag = 1.0
         / (r_seg_2_xz * x1554 + r_seg_2_yz * x1555 + r_seg_2_zz * x1556
             + sl_j3_lag_x * x1557 + sl_j3_lag_y * x1558 + sl_j3_lag_z * x1559);
+    w[864] = inv_d_j3_lag;
     let u_j3_lag = Q_zeta_3
         - (r_seg_2_xz * x1548 + r_seg_2_yz * x1549 + r_seg_2_zz * x1550
             + sl_j3_lag_x * x1551 + sl_j3_lag_y * x1552 + sl_j3_lag_z * x1553)
         - 16.0 * zeta_3 * k22 - zeta_3_dot * c_joint;
+    w[865] = u_j3_lag;
     let x1560 = x1526 - inv_d_j3_lag * x1554 * x1554;
     let x1561 = x1527 - x1554 * x1555 * inv_d_j3_lag;
     let x1562 = x1528 - x1554 * x1556 * inv_d_j3_lag;
@@ -11642,6 +11657,7 @@ fn acceleration_with_part1(
     let x1601 = omega_seg_2_z * x208 - omega_seg_2_x * x210 + x1558 * x1581 + x1552
         + x12 * x1564 + x13 * x1569 + x14 * x1573 + x15 * x1576 + x16 * x1578
         + x17 * x1579;
+    w[866] = x1601;
     let x1602 = omega_seg_2_x * x209 - omega_seg_2_y * x208 + x1559 * x1581 + x1553
         + x12 * x1565 + x13 * x1570 + x14 * x1574 + x15 * x1577 + x16 * x1579
         + x17 * x1580;
@@ -11649,72 +11665,955 @@ fn acceleration_with_part1(
     let x1603 = sl_j2_flap_x * x1563 + sl_j2_flap_y * x1585 + sl_j2_flap_z * x1586
         - r_j2_lag_frame_xx * x1582 - r_j2_lag_frame_yx * x1583
         - r_j2_lag_frame_zx * x1584;
+    w[867] = x1603;
     let x1604 = sl_j2_flap_x * x1589 + sl_j2_flap_y * x1569 + sl_j2_flap_z * x1590
         - r_j2_lag_frame_xx * x1583 - r_j2_lag_frame_yx * x1587
         - r_j2_lag_frame_zx * x1588;
+    w[868] = x1604;
     let x1605 = sl_j2_flap_x * x1592 + sl_j2_flap_y * x1593 + sl_j2_flap_z * x1574
         - r_j2_lag_frame_xx * x1584 - r_j2_lag_frame_yx * x1588
         - r_j2_lag_frame_zx * x1591;
+    w[869] = x1605;
     let x1606 = sl_j2_flap_x * x1594 + sl_j2_flap_y * x1576 + sl_j2_flap_z * x1577
         - r_j2_lag_frame_xx * x1563 - r_j2_lag_frame_yx * x1589
         - r_j2_lag_frame_zx * x1592;
+    w[870] = x1606;
     let x1607 = sl_j2_flap_x * x1576 + sl_j2_flap_y * x1595 + sl_j2_flap_z * x1579
         - r_j2_lag_frame_xx * x1585 - r_j2_lag_frame_yx * x1569
         - r_j2_lag_frame_zx * x1593;
+    w[871] = x1607;
     let x1608 = sl_j2_flap_x * x1577 + sl_j2_flap_y * x1579 + sl_j2_flap_z * x1596
         - r_j2_lag_frame_xx * x1586 - r_j2_lag_frame_yx * x1590
         - r_j2_lag_frame_zx * x1574;
+    w[872] = x1608;
     let inv_d_j2_flap = 1.0
         / ((-((r_j2_lag_frame_xx * x1603 + r_j2_lag_frame_yx * x1604
             + r_j2_lag_frame_zx * x1605))) + sl_j2_flap_x * x1606 + sl_j2_flap_y * x1607
             + sl_j2_flap_z * x1608);
+    w[873] = inv_d_j2_flap;
     let u_j2_flap = Q_beta_2
         - ((-((r_j2_lag_frame_xx * x1597 + r_j2_lag_frame_yx * x1598
             + r_j2_lag_frame_zx * x1599))) + sl_j2_flap_x * x1600 + sl_j2_flap_y * x1601
             + sl_j2_flap_z * x1602) - 16.0 * beta_2 * k21 - beta_2_dot * c_joint;
+    w[874] = u_j2_flap;
     let x1609 = x1582 - inv_d_j2_flap * x1603 * x1603;
+    w[875] = x1609;
     let x1610 = x1583 - x1603 * x1604 * inv_d_j2_flap;
+    w[876] = x1610;
     let x1611 = x1584 - x1603 * x1605 * inv_d_j2_flap;
+    w[877] = x1611;
     let x1612 = x1563 - x1603 * x1606 * inv_d_j2_flap;
+    w[878] = x1612;
     let x1613 = x1585 - x1603 * x1607 * inv_d_j2_flap;
+    w[879] = x1613;
     let x1614 = x1586 - x1603 * x1608 * inv_d_j2_flap;
+    w[880] = x1614;
     let x1615 = x1587 - inv_d_j2_flap * x1604 * x1604;
+    w[881] = x1615;
     let x1616 = x1588 - x1604 * x1605 * inv_d_j2_flap;
+    w[882] = x1616;
     let x1617 = x1589 - x1604 * x1606 * inv_d_j2_flap;
+    w[883] = x1617;
     let x1618 = x1569 - x1604 * x1607 * inv_d_j2_flap;
+    w[884] = x1618;
     let x1619 = x1590 - x1604 * x1608 * inv_d_j2_flap;
+    w[885] = x1619;
     let x1620 = x1591 - inv_d_j2_flap * x1605 * x1605;
+    w[886] = x1620;
     let x1621 = x1592 - x1605 * x1606 * inv_d_j2_flap;
+    w[887] = x1621;
     let x1622 = x1593 - x1605 * x1607 * inv_d_j2_flap;
+    w[888] = x1622;
     let x1623 = x1574 - x1605 * x1608 * inv_d_j2_flap;
+    w[889] = x1623;
     let x1624 = x1594 - inv_d_j2_flap * x1606 * x1606;
+    w[890] = x1624;
     let x1625 = x1576 - x1606 * x1607 * inv_d_j2_flap;
+    w[891] = x1625;
     let x1626 = x1577 - x1606 * x1608 * inv_d_j2_flap;
+    w[892] = x1626;
     let x1627 = x1595 - inv_d_j2_flap * x1607 * x1607;
+    w[893] = x1627;
     let x1628 = x1579 - x1607 * x1608 * inv_d_j2_flap;
+    w[894] = x1628;
     let x1629 = x1596 - inv_d_j2_flap * x1608 * x1608;
+    w[895] = x1629;
     let x1630 = inv_d_j2_flap * u_j2_flap;
+    w[896] = x1630;
     let x1631 = x1603 * x1630 + x1597 + x6 * x1609 + x7 * x1610 + x8 * x1611 + x9 * x1612
         + x10 * x1613 + x11 * x1614;
+    w[897] = x1631;
     let x1632 = x1604 * x1630 + x1598 + x6 * x1610 + x7 * x1615 + x8 * x1616 + x9 * x1617
         + x10 * x1618 + x11 * x1619;
+    w[898] = x1632;
     let x1633 = x1605 * x1630 + x1599 + x6 * x1611 + x7 * x1616 + x8 * x1620 + x9 * x1621
         + x10 * x1622 + x11 * x1623;
+    w[899] = x1633;
     let x1634 = x1606 * x1630 + x1600 + x6 * x1612 + x7 * x1617 + x8 * x1621 + x9 * x1624
         + x10 * x1625 + x11 * x1626;
+    w[900] = x1634;
     let x1635 = x1608 * x1630 + x1602 + x6 * x1614 + x7 * x1619 + x8 * x1623 + x9 * x1626
         + x10 * x1628 + x11 * x1629;
+    w[901] = x1635;
     // j2_lag -> j2_lag_frame: articulated inertia and bias force
     let x1636 = r_seg_1_xz * x1609 + r_seg_1_yz * x1610 + cos_beta_1 * x1611
         + sl_j2_lag_x * x1612 + sl_j2_lag_y * x1613 + sl_j2_lag_z * x1614;
+    w[902] = x1636;
     let x1637 = r_seg_1_xz * x1610 + r_seg_1_yz * x1615 + cos_beta_1 * x1616
         + sl_j2_lag_x * x1617 + sl_j2_lag_y * x1618 + sl_j2_lag_z * x1619;
+    w[903] = x1637;
     let x1638 = r_seg_1_xz * x1611 + r_seg_1_yz * x1616 + cos_beta_1 * x1620
         + sl_j2_lag_x * x1621 + sl_j2_lag_y * x1622 + sl_j2_lag_z * x1623;
+    w[904] = x1638;
     let x1639 = r_seg_1_xz * x1612 + r_seg_1_yz * x1617 + cos_beta_1 * x1621
         + sl_j2_lag_x * x1624 + sl_j2_lag_y * x1625 + sl_j2_lag_z * x1626;
+    w[905] = x1639;
     let x1640 = r_seg_1_xz * x1613 + r_seg_1_yz * x1618 + cos_beta_1 * x1622
         + sl_j2_lag_x * x1625 + sl_j2_lag_y * x1627 + sl_j2_lag_z * x1628;
+    w[906] = x1640;
+}
+/// Part 3 of 3 of [`acceleration_with`].
+#[inline(never)]
+#[allow(non_snake_case, unused_variables, clippy::all)]
+fn acceleration_with_part2(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    qext: &SVector<f64, N>,
+    w: &mut [f64; 907],
+) -> SVector<f64, N> {
+    let p = &constants_.params;
+    let Params { Omega, L, a, g, c_joint, .. } = *p;
+    let zeta_1 = q[0];
+    let beta_1 = q[1];
+    let zeta_2 = q[2];
+    let beta_2 = q[3];
+    let zeta_3 = q[4];
+    let beta_3 = q[5];
+    let zeta_4 = q[6];
+    let beta_4 = q[7];
+    let zeta_5 = q[8];
+    let beta_5 = q[9];
+    let zeta_6 = q[10];
+    let beta_6 = q[11];
+    let zeta_7 = q[12];
+    let beta_7 = q[13];
+    let zeta_8 = q[14];
+    let beta_8 = q[15];
+    let zeta_9 = q[16];
+    let beta_9 = q[17];
+    let zeta_10 = q[18];
+    let beta_10 = q[19];
+    let zeta_11 = q[20];
+    let beta_11 = q[21];
+    let zeta_12 = q[22];
+    let beta_12 = q[23];
+    let zeta_13 = q[24];
+    let beta_13 = q[25];
+    let zeta_14 = q[26];
+    let beta_14 = q[27];
+    let zeta_15 = q[28];
+    let beta_15 = q[29];
+    let zeta_16 = q[30];
+    let beta_16 = q[31];
+    let zeta_1_dot = qd[0];
+    let beta_1_dot = qd[1];
+    let zeta_2_dot = qd[2];
+    let beta_2_dot = qd[3];
+    let zeta_3_dot = qd[4];
+    let beta_3_dot = qd[5];
+    let zeta_4_dot = qd[6];
+    let beta_4_dot = qd[7];
+    let zeta_5_dot = qd[8];
+    let beta_5_dot = qd[9];
+    let zeta_6_dot = qd[10];
+    let beta_6_dot = qd[11];
+    let zeta_7_dot = qd[12];
+    let beta_7_dot = qd[13];
+    let zeta_8_dot = qd[14];
+    let beta_8_dot = qd[15];
+    let zeta_9_dot = qd[16];
+    let beta_9_dot = qd[17];
+    let zeta_10_dot = qd[18];
+    let beta_10_dot = qd[19];
+    let zeta_11_dot = qd[20];
+    let beta_11_dot = qd[21];
+    let zeta_12_dot = qd[22];
+    let beta_12_dot = qd[23];
+    let zeta_13_dot = qd[24];
+    let beta_13_dot = qd[25];
+    let zeta_14_dot = qd[26];
+    let beta_14_dot = qd[27];
+    let zeta_15_dot = qd[28];
+    let beta_15_dot = qd[29];
+    let zeta_16_dot = qd[30];
+    let beta_16_dot = qd[31];
+    let k0 = constants_.k0;
+    let k1 = constants_.k1;
+    let k2 = constants_.k2;
+    let k3 = constants_.k3;
+    let k4 = constants_.k4;
+    let k21 = constants_.k21;
+    let k22 = constants_.k22;
+    let Q_zeta_1 = qext[0];
+    let Q_beta_1 = qext[1];
+    let Q_zeta_2 = qext[2];
+    let Q_beta_2 = qext[3];
+    let Q_zeta_3 = qext[4];
+    let Q_beta_3 = qext[5];
+    let Q_zeta_4 = qext[6];
+    let Q_beta_4 = qext[7];
+    let Q_zeta_5 = qext[8];
+    let Q_beta_5 = qext[9];
+    let Q_zeta_6 = qext[10];
+    let Q_beta_6 = qext[11];
+    let Q_zeta_7 = qext[12];
+    let Q_beta_7 = qext[13];
+    let Q_zeta_8 = qext[14];
+    let Q_beta_8 = qext[15];
+    let Q_zeta_9 = qext[16];
+    let Q_beta_9 = qext[17];
+    let Q_zeta_10 = qext[18];
+    let Q_beta_10 = qext[19];
+    let Q_zeta_11 = qext[20];
+    let Q_beta_11 = qext[21];
+    let Q_zeta_12 = qext[22];
+    let Q_beta_12 = qext[23];
+    let Q_zeta_13 = qext[24];
+    let Q_beta_13 = qext[25];
+    let Q_zeta_14 = qext[26];
+    let Q_beta_14 = qext[27];
+    let Q_zeta_15 = qext[28];
+    let Q_beta_15 = qext[29];
+    let Q_zeta_16 = qext[30];
+    let Q_beta_16 = qext[31];
+    let [cos_zeta_1, sin_zeta_1, v_j1_lag_frame_x, omega_j1_lag_frame_z,
+    a_j1_lag_frame_y, cos_beta_1, r_seg_1_xz, r_seg_1_yz, sl_j1_flap_z, omega_seg_1_x,
+    omega_seg_1_y, v_seg_1_z, alpha_seg_1_x, alpha_seg_1_y, x1, a_seg_1_z,
+    r_j2_lag_frame_xx, r_j2_lag_frame_yx, r_j2_lag_frame_zx, sl_j2_lag_x, sl_j2_lag_y,
+    sl_j2_lag_z, x2, x3, alpha_j2_lag_frame_z, a_j2_lag_frame_x, x4, x5,
+    a_j2_lag_frame_y, r_seg_2_xz, r_seg_2_yz, r_seg_2_zz, sl_j2_flap_x, sl_j2_flap_y,
+    sl_j2_flap_z, x6, x7, x8, x9, x10, x11, r_j3_lag_frame_xx, r_j3_lag_frame_yx,
+    r_j3_lag_frame_zx, sl_j3_lag_x, sl_j3_lag_y, sl_j3_lag_z, x12, x13, x14, x15, x16,
+    x17, r_seg_3_xz, r_seg_3_yz, r_seg_3_zz, sl_j3_flap_x, sl_j3_flap_y, sl_j3_flap_z,
+    x18, x19, x20, x21, x22, x23, r_j4_lag_frame_xx, r_j4_lag_frame_yx,
+    r_j4_lag_frame_zx, sl_j4_lag_x, sl_j4_lag_y, sl_j4_lag_z, x24, x25, x26, x27, x28,
+    x29, r_seg_4_xz, r_seg_4_yz, r_seg_4_zz, sl_j4_flap_x, sl_j4_flap_y, sl_j4_flap_z,
+    x30, x31, x32, x33, x34, x35, r_j5_lag_frame_xx, r_j5_lag_frame_yx,
+    r_j5_lag_frame_zx, sl_j5_lag_x, sl_j5_lag_y, sl_j5_lag_z, x36, x37, x38, x39, x40,
+    x41, r_seg_5_xz, r_seg_5_yz, r_seg_5_zz, sl_j5_flap_x, sl_j5_flap_y, sl_j5_flap_z,
+    x42, x43, x44, x45, x46, x47, r_j6_lag_frame_xx, r_j6_lag_frame_yx,
+    r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y, sl_j6_lag_z, x48, x49, x50, x51, x52,
+    x53, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz, sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z,
+    x54, x55, x56, x57, x58, x59, r_j7_lag_frame_xx, r_j7_lag_frame_yx,
+    r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z, x60, x61, x62, x63, x64,
+    x65, r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z,
+    x66, x67, x68, x69, x70, x71, r_j8_lag_frame_xx, r_j8_lag_frame_yx,
+    r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y, sl_j8_lag_z, x72, x73, x74, x75, x76,
+    x77, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz, sl_j8_flap_x, sl_j8_flap_y, sl_j8_flap_z,
+    x78, x79, x80, x81, x82, x83, r_j9_lag_frame_xx, r_j9_lag_frame_yx,
+    r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, x84, x85, x86, x87, x88,
+    x89, r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z,
+    x90, x91, x92, x93, x94, x95, r_j10_lag_frame_xx, r_j10_lag_frame_yx,
+    r_j10_lag_frame_zx, sl_j10_lag_x, sl_j10_lag_y, sl_j10_lag_z, x96, x97, x98, x99,
+    x100, x101, r_seg_10_xz, r_seg_10_yz, r_seg_10_zz, sl_j10_flap_x, sl_j10_flap_y,
+    sl_j10_flap_z, x102, x103, x104, x105, x106, x107, r_j11_lag_frame_xx,
+    r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x, sl_j11_lag_y, sl_j11_lag_z,
+    x108, x109, x110, x111, x112, x113, r_seg_11_xz, r_seg_11_yz, r_seg_11_zz,
+    sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z, x114, x115, x116, x117, x118, x119,
+    r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx, sl_j12_lag_x,
+    sl_j12_lag_y, sl_j12_lag_z, x120, x121, x122, x123, x124, x125, r_seg_12_xz,
+    r_seg_12_yz, r_seg_12_zz, sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, x126, x127,
+    x128, x129, x130, x131, r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx,
+    sl_j13_lag_x, sl_j13_lag_y, sl_j13_lag_z, x132, x133, x134, x135, x136, x137,
+    r_seg_13_xz, r_seg_13_yz, r_seg_13_zz, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z,
+    x138, x139, x140, x141, x142, x143, r_j14_lag_frame_xx, r_j14_lag_frame_yx,
+    r_j14_lag_frame_zx, sl_j14_lag_x, sl_j14_lag_y, sl_j14_lag_z, x144, x145, x146, x147,
+    x148, x149, r_seg_14_xz, r_seg_14_yz, r_seg_14_zz, sl_j14_flap_x, sl_j14_flap_y,
+    sl_j14_flap_z, x150, x151, x152, x153, x154, x155, r_j15_lag_frame_xx,
+    r_j15_lag_frame_yx, r_j15_lag_frame_zx, sl_j15_lag_x, sl_j15_lag_y, sl_j15_lag_z,
+    x156, x157, x158, x159, x160, x161, r_seg_15_xz, r_seg_15_yz, r_seg_15_zz,
+    sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z, x162, x163, x164, x165, x166, x167,
+    sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, x168, x169, x170, x171, x172, x173, x174,
+    x175, x176, x177, x178, x179, h_seg_1_x, h_seg_1_y, h_seg_1_z, j_seg_1_xx,
+    j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz, j_seg_1_yz, x189, x190, x191, x192,
+    x193, x194, x441, x442, x443, x444, x445, x446, inv_d_j16_flap, u_j16_flap, x475,
+    x476, x477, x478, x479, x480, inv_d_j16_lag, u_j16_lag, x524, x525, x526, x527, x528,
+    x529, inv_d_j15_flap, u_j15_flap, x558, x559, x560, x561, x562, x563, inv_d_j15_lag,
+    u_j15_lag, x607, x608, x609, x610, x611, x612, inv_d_j14_flap, u_j14_flap, x641,
+    x642, x643, x644, x645, x646, inv_d_j14_lag, u_j14_lag, x690, x691, x692, x693, x694,
+    x695, inv_d_j13_flap, u_j13_flap, x724, x725, x726, x727, x728, x729, inv_d_j13_lag,
+    u_j13_lag, x773, x774, x775, x776, x777, x778, inv_d_j12_flap, u_j12_flap, x807,
+    x808, x809, x810, x811, x812, inv_d_j12_lag, u_j12_lag, x856, x857, x858, x859, x860,
+    x861, inv_d_j11_flap, u_j11_flap, x890, x891, x892, x893, x894, x895, inv_d_j11_lag,
+    u_j11_lag, x939, x940, x941, x942, x943, x944, inv_d_j10_flap, u_j10_flap, x973,
+    x974, x975, x976, x977, x978, inv_d_j10_lag, u_j10_lag, x1022, x1023, x1024, x1025,
+    x1026, x1027, inv_d_j9_flap, u_j9_flap, x1056, x1057, x1058, x1059, x1060, x1061,
+    inv_d_j9_lag, u_j9_lag, x1105, x1106, x1107, x1108, x1109, x1110, inv_d_j8_flap,
+    u_j8_flap, x1139, x1140, x1141, x1142, x1143, x1144, inv_d_j8_lag, u_j8_lag, x1188,
+    x1189, x1190, x1191, x1192, x1193, inv_d_j7_flap, u_j7_flap, x1222, x1223, x1224,
+    x1225, x1226, x1227, inv_d_j7_lag, u_j7_lag, x1271, x1272, x1273, x1274, x1275,
+    x1276, inv_d_j6_flap, u_j6_flap, x1305, x1306, x1307, x1308, x1309, x1310,
+    inv_d_j6_lag, u_j6_lag, x1354, x1355, x1356, x1357, x1358, x1359, inv_d_j5_flap,
+    u_j5_flap, x1388, x1389, x1390, x1391, x1392, x1393, inv_d_j5_lag, u_j5_lag, x1437,
+    x1438, x1439, x1440, x1441, x1442, inv_d_j4_flap, u_j4_flap, x1471, x1472, x1473,
+    x1474, x1475, x1476, inv_d_j4_lag, u_j4_lag, x1520, x1521, x1522, x1523, x1524,
+    x1525, inv_d_j3_flap, u_j3_flap, x1554, x1555, x1556, x1557, x1558, x1559,
+    inv_d_j3_lag, u_j3_lag, x1601, x1603, x1604, x1605, x1606, x1607, x1608,
+    inv_d_j2_flap, u_j2_flap, x1609, x1610, x1611, x1612, x1613, x1614, x1615, x1616,
+    x1617, x1618, x1619, x1620, x1621, x1622, x1623, x1624, x1625, x1626, x1627, x1628,
+    x1629, x1630, x1631, x1632, x1633, x1634, x1635, x1636, x1637, x1638, x1639, x1640,
+    ] = [
+        w[0],
+        w[1],
+        w[2],
+        w[3],
+        w[4],
+        w[5],
+        w[6],
+        w[7],
+        w[8],
+        w[9],
+        w[10],
+        w[11],
+        w[12],
+        w[13],
+        w[14],
+        w[15],
+        w[16],
+        w[17],
+        w[18],
+        w[19],
+        w[20],
+        w[21],
+        w[22],
+        w[23],
+        w[24],
+        w[25],
+        w[26],
+        w[27],
+        w[28],
+        w[29],
+        w[30],
+        w[31],
+        w[32],
+        w[33],
+        w[34],
+        w[41],
+        w[42],
+        w[43],
+        w[44],
+        w[45],
+        w[46],
+        w[47],
+        w[48],
+        w[49],
+        w[50],
+        w[51],
+        w[52],
+        w[53],
+        w[54],
+        w[55],
+        w[56],
+        w[57],
+        w[58],
+        w[59],
+        w[60],
+        w[61],
+        w[62],
+        w[63],
+        w[64],
+        w[71],
+        w[72],
+        w[73],
+        w[74],
+        w[75],
+        w[76],
+        w[77],
+        w[78],
+        w[79],
+        w[80],
+        w[81],
+        w[82],
+        w[83],
+        w[84],
+        w[85],
+        w[86],
+        w[87],
+        w[88],
+        w[89],
+        w[90],
+        w[91],
+        w[92],
+        w[93],
+        w[94],
+        w[101],
+        w[102],
+        w[103],
+        w[104],
+        w[105],
+        w[106],
+        w[107],
+        w[108],
+        w[109],
+        w[110],
+        w[111],
+        w[112],
+        w[113],
+        w[114],
+        w[115],
+        w[116],
+        w[117],
+        w[118],
+        w[119],
+        w[120],
+        w[121],
+        w[122],
+        w[123],
+        w[124],
+        w[131],
+        w[132],
+        w[133],
+        w[134],
+        w[135],
+        w[136],
+        w[137],
+        w[138],
+        w[139],
+        w[140],
+        w[141],
+        w[142],
+        w[143],
+        w[144],
+        w[145],
+        w[146],
+        w[147],
+        w[148],
+        w[149],
+        w[150],
+        w[151],
+        w[152],
+        w[153],
+        w[154],
+        w[161],
+        w[162],
+        w[163],
+        w[164],
+        w[165],
+        w[166],
+        w[167],
+        w[168],
+        w[169],
+        w[170],
+        w[171],
+        w[172],
+        w[173],
+        w[174],
+        w[175],
+        w[176],
+        w[177],
+        w[178],
+        w[179],
+        w[180],
+        w[181],
+        w[182],
+        w[183],
+        w[184],
+        w[191],
+        w[192],
+        w[193],
+        w[194],
+        w[195],
+        w[196],
+        w[197],
+        w[198],
+        w[199],
+        w[200],
+        w[201],
+        w[202],
+        w[203],
+        w[204],
+        w[205],
+        w[206],
+        w[207],
+        w[208],
+        w[209],
+        w[210],
+        w[211],
+        w[212],
+        w[213],
+        w[214],
+        w[221],
+        w[222],
+        w[223],
+        w[224],
+        w[225],
+        w[226],
+        w[227],
+        w[228],
+        w[229],
+        w[230],
+        w[231],
+        w[232],
+        w[233],
+        w[234],
+        w[235],
+        w[236],
+        w[237],
+        w[238],
+        w[239],
+        w[240],
+        w[241],
+        w[242],
+        w[243],
+        w[244],
+        w[251],
+        w[252],
+        w[253],
+        w[254],
+        w[255],
+        w[256],
+        w[257],
+        w[258],
+        w[259],
+        w[260],
+        w[261],
+        w[262],
+        w[263],
+        w[264],
+        w[265],
+        w[266],
+        w[267],
+        w[268],
+        w[269],
+        w[270],
+        w[271],
+        w[272],
+        w[273],
+        w[274],
+        w[281],
+        w[282],
+        w[283],
+        w[284],
+        w[285],
+        w[286],
+        w[287],
+        w[288],
+        w[289],
+        w[290],
+        w[291],
+        w[292],
+        w[293],
+        w[294],
+        w[295],
+        w[296],
+        w[297],
+        w[298],
+        w[299],
+        w[300],
+        w[301],
+        w[302],
+        w[303],
+        w[304],
+        w[311],
+        w[312],
+        w[313],
+        w[314],
+        w[315],
+        w[316],
+        w[317],
+        w[318],
+        w[319],
+        w[320],
+        w[321],
+        w[322],
+        w[323],
+        w[324],
+        w[325],
+        w[326],
+        w[327],
+        w[328],
+        w[329],
+        w[330],
+        w[331],
+        w[332],
+        w[333],
+        w[334],
+        w[341],
+        w[342],
+        w[343],
+        w[344],
+        w[345],
+        w[346],
+        w[347],
+        w[348],
+        w[349],
+        w[350],
+        w[351],
+        w[352],
+        w[353],
+        w[354],
+        w[355],
+        w[356],
+        w[357],
+        w[358],
+        w[359],
+        w[360],
+        w[361],
+        w[362],
+        w[363],
+        w[364],
+        w[365],
+        w[366],
+        w[367],
+        w[368],
+        w[369],
+        w[370],
+        w[371],
+        w[372],
+        w[373],
+        w[374],
+        w[375],
+        w[376],
+        w[377],
+        w[378],
+        w[379],
+        w[380],
+        w[381],
+        w[382],
+        w[383],
+        w[384],
+        w[385],
+        w[386],
+        w[387],
+        w[388],
+        w[389],
+        w[390],
+        w[391],
+        w[392],
+        w[393],
+        w[394],
+        w[395],
+        w[396],
+        w[397],
+        w[398],
+        w[399],
+        w[400],
+        w[401],
+        w[402],
+        w[403],
+        w[404],
+        w[405],
+        w[406],
+        w[407],
+        w[408],
+        w[409],
+        w[410],
+        w[411],
+        w[412],
+        w[413],
+        w[414],
+        w[415],
+        w[416],
+        w[417],
+        w[418],
+        w[419],
+        w[420],
+        w[421],
+        w[422],
+        w[423],
+        w[424],
+        w[425],
+        w[426],
+        w[427],
+        w[428],
+        w[429],
+        w[430],
+        w[431],
+        w[432],
+        w[433],
+        w[434],
+        w[435],
+        w[436],
+        w[437],
+        w[438],
+        w[439],
+        w[440],
+        w[441],
+        w[442],
+        w[443],
+        w[444],
+        w[445],
+        w[446],
+        w[447],
+        w[448],
+        w[614],
+        w[615],
+        w[616],
+        w[617],
+        w[618],
+        w[619],
+        w[620],
+        w[621],
+        w[622],
+        w[623],
+        w[624],
+        w[625],
+        w[626],
+        w[627],
+        w[628],
+        w[629],
+        w[630],
+        w[631],
+        w[632],
+        w[633],
+        w[634],
+        w[635],
+        w[636],
+        w[637],
+        w[638],
+        w[639],
+        w[640],
+        w[641],
+        w[642],
+        w[643],
+        w[644],
+        w[645],
+        w[646],
+        w[647],
+        w[648],
+        w[649],
+        w[650],
+        w[651],
+        w[652],
+        w[653],
+        w[654],
+        w[655],
+        w[656],
+        w[657],
+        w[658],
+        w[659],
+        w[660],
+        w[661],
+        w[664],
+        w[665],
+        w[666],
+        w[667],
+        w[668],
+        w[669],
+        w[670],
+        w[671],
+        w[698],
+        w[699],
+        w[700],
+        w[701],
+        w[702],
+        w[703],
+        w[704],
+        w[705],
+        w[706],
+        w[707],
+        w[708],
+        w[709],
+        w[710],
+        w[711],
+        w[712],
+        w[713],
+        w[714],
+        w[715],
+        w[716],
+        w[717],
+        w[718],
+        w[719],
+        w[720],
+        w[721],
+        w[722],
+        w[723],
+        w[724],
+        w[725],
+        w[726],
+        w[727],
+        w[728],
+        w[729],
+        w[730],
+        w[731],
+        w[732],
+        w[733],
+        w[734],
+        w[735],
+        w[736],
+        w[737],
+        w[738],
+        w[739],
+        w[740],
+        w[741],
+        w[742],
+        w[743],
+        w[744],
+        w[745],
+        w[746],
+        w[747],
+        w[748],
+        w[749],
+        w[750],
+        w[751],
+        w[752],
+        w[753],
+        w[754],
+        w[755],
+        w[756],
+        w[757],
+        w[758],
+        w[759],
+        w[760],
+        w[761],
+        w[762],
+        w[763],
+        w[764],
+        w[765],
+        w[766],
+        w[767],
+        w[768],
+        w[769],
+        w[770],
+        w[771],
+        w[772],
+        w[773],
+        w[774],
+        w[775],
+        w[776],
+        w[777],
+        w[778],
+        w[779],
+        w[780],
+        w[781],
+        w[782],
+        w[783],
+        w[784],
+        w[785],
+        w[786],
+        w[787],
+        w[788],
+        w[789],
+        w[790],
+        w[791],
+        w[792],
+        w[793],
+        w[794],
+        w[795],
+        w[796],
+        w[797],
+        w[798],
+        w[799],
+        w[800],
+        w[801],
+        w[802],
+        w[803],
+        w[804],
+        w[805],
+        w[806],
+        w[807],
+        w[808],
+        w[809],
+        w[810],
+        w[811],
+        w[812],
+        w[813],
+        w[814],
+        w[815],
+        w[816],
+        w[817],
+        w[818],
+        w[819],
+        w[820],
+        w[821],
+        w[822],
+        w[823],
+        w[824],
+        w[825],
+        w[826],
+        w[827],
+        w[828],
+        w[829],
+        w[830],
+        w[831],
+        w[832],
+        w[833],
+        w[834],
+        w[835],
+        w[836],
+        w[837],
+        w[838],
+        w[839],
+        w[840],
+        w[841],
+        w[842],
+        w[843],
+        w[844],
+        w[845],
+        w[846],
+        w[847],
+        w[848],
+        w[849],
+        w[850],
+        w[851],
+        w[852],
+        w[853],
+        w[854],
+        w[855],
+        w[856],
+        w[857],
+        w[858],
+        w[859],
+        w[860],
+        w[861],
+        w[862],
+        w[863],
+        w[864],
+        w[865],
+        w[866],
+        w[867],
+        w[868],
+        w[869],
+        w[870],
+        w[871],
+        w[872],
+        w[873],
+        w[874],
+        w[875],
+        w[876],
+        w[877],
+        w[878],
+        w[879],
+        w[880],
+        w[881],
+        w[882],
+        w[883],
+        w[884],
+        w[885],
+        w[886],
+        w[887],
+        w[888],
+        w[889],
+        w[890],
+        w[891],
+        w[892],
+        w[893],
+        w[894],
+        w[895],
+        w[896],
+        w[897],
+        w[898],
+        w[899],
+        w[900],
+        w[901],
+        w[902],
+        w[903],
+        w[904],
+        w[905],
+        w[906],
+    ];
     let x1641 = r_seg_1_xz * x1614 + r_seg_1_yz * x1619 + cos_beta_1 * x1623
         + sl_j2_lag_x * x1626 + sl_j2_lag_y * x1628 + sl_j2_lag_z * x1629;
     let inv_d_j2_lag = 1.0

@@ -1545,15 +1545,17 @@ pub const MASS_PARENT: [Option<usize>; N] = [
     Some(57),
     Some(58),
 ];
-/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
-/// by coordinate `i` the composite inertia times the motion subspace, `I^c_i S_i`, and
-/// `S_i`, assembled into `M_ij = (I^c_i S_i) . S_j` over [`MASS_PARENT`].
+/// The factors of [`mass_matrix_with`], with the parameter-only subexpressions read
+/// from `constants_`: by coordinate `i` the composite inertia times the motion
+/// subspace, `I^c_i S_i`, and `S_i` (`[n, f, s, u]`), which
+/// `blade_core::mass::assemble` turns into `M_ij = (I^c_i S_i) . S_j` over
+/// [`MASS_PARENT`].
 #[allow(non_snake_case, clippy::all)]
-pub fn mass_matrix_with(
+pub fn mass_factors_with(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
-) -> SMatrix<f64, N, N> {
+) -> [[f64; 12]; N] {
     let p = &constants_.params;
     let Params { L, a, .. } = *p;
     let zeta_1 = q[0];
@@ -4481,8 +4483,18 @@ pub fn mass_matrix_with(
         a_[59][9] = sl_j20_pitch_x;
         a_[59][10] = sl_j20_pitch_y;
         a_[59][11] = sl_j20_pitch_z;
-        blade_core::mass::assemble(&MASS_PARENT, &a_)
+        a_
     }
+}
+/// As [`mass_matrix`], with the parameter-only subexpressions read from `constants_`:
+/// [`mass_factors_with`] assembled over [`MASS_PARENT`]. By value: the `Model` methods
+/// assemble into a slice instead (`blade_core::mass::assemble_into`).
+pub fn mass_matrix_with(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+) -> SMatrix<f64, N, N> {
+    blade_core::mass::assemble(&MASS_PARENT, &mass_factors_with(constants_, _t, q))
 }
 /// `F(t, q, q')` in any scalar type (`f64`, or dual numbers for the exact Jacobians):
 /// Newton-Euler over the tree with `q'' = 0`, plus springs and dampers.
@@ -4493,7 +4505,7 @@ pub fn forces_generic<S: blade_core::Scalar>(
     q: &[S; N],
     qd: &[S; N],
 ) -> [S; N] {
-    let mut w = [S::from(0.0); 840];
+    let mut w = [S::from(0.0); 784];
     forces_generic_part0(constants_, _t, q, qd, &mut w);
     forces_generic_part1(constants_, _t, q, qd, &mut w)
 }
@@ -4505,7 +4517,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     _t: f64,
     q: &[S; N],
     qd: &[S; N],
-    w: &mut [S; 840],
+    w: &mut [S; 784],
 ) {
     let Omega = S::from(constants_.params.Omega);
     let L = S::from(constants_.params.L);
@@ -5822,14 +5834,17 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     w[234] = r_j9_lag_frame_zx;
     let r_j9_lag_frame_zy = r_j8_flap_frame_zy * cos_zeta_9 - r_seg_8_zx * sin_zeta_9;
     let o_j9_lag_frame_x = o_j8_lag_frame_x + (-(L * r_j8_flap_frame_xy * 0.05));
+    w[235] = o_j9_lag_frame_x;
     let o_j9_lag_frame_y = o_j8_lag_frame_y + (-(L * r_j8_flap_frame_yy * 0.05));
+    w[236] = o_j9_lag_frame_y;
     let o_j9_lag_frame_z = o_j8_lag_frame_z + (-(L * r_j8_flap_frame_zy * 0.05));
+    w[237] = o_j9_lag_frame_z;
     let sl_j9_lag_x = r_seg_8_zz * o_j9_lag_frame_y - r_seg_8_yz * o_j9_lag_frame_z;
-    w[235] = sl_j9_lag_x;
+    w[238] = sl_j9_lag_x;
     let sl_j9_lag_y = r_seg_8_xz * o_j9_lag_frame_z - r_seg_8_zz * o_j9_lag_frame_x;
-    w[236] = sl_j9_lag_y;
+    w[239] = sl_j9_lag_y;
     let sl_j9_lag_z = r_seg_8_yz * o_j9_lag_frame_x - r_seg_8_xz * o_j9_lag_frame_y;
-    w[237] = sl_j9_lag_z;
+    w[240] = sl_j9_lag_z;
     let omega_j9_lag_frame_x = omega_seg_8_x + r_seg_8_xz * zeta_9_dot;
     let omega_j9_lag_frame_y = omega_seg_8_y + r_seg_8_yz * zeta_9_dot;
     let omega_j9_lag_frame_z = omega_seg_8_z + r_seg_8_zz * zeta_9_dot;
@@ -5839,23 +5854,23 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let (sin_beta_9, cos_beta_9) = beta_9.sin_cos();
     // j9_flap -> j9_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j9_flap_frame_xy = r_j9_lag_frame_xy * cos_beta_9 - r_seg_8_xz * sin_beta_9;
-    w[238] = r_j9_flap_frame_xy;
+    w[241] = r_j9_flap_frame_xy;
     let r_j9_flap_frame_xz = r_j9_lag_frame_xy * sin_beta_9 + r_seg_8_xz * cos_beta_9;
     let r_j9_flap_frame_yy = r_j9_lag_frame_yy * cos_beta_9 - r_seg_8_yz * sin_beta_9;
-    w[239] = r_j9_flap_frame_yy;
+    w[242] = r_j9_flap_frame_yy;
     let r_j9_flap_frame_yz = r_j9_lag_frame_yy * sin_beta_9 + r_seg_8_yz * cos_beta_9;
     let r_j9_flap_frame_zy = r_j9_lag_frame_zy * cos_beta_9 - r_seg_8_zz * sin_beta_9;
-    w[240] = r_j9_flap_frame_zy;
+    w[243] = r_j9_flap_frame_zy;
     let r_j9_flap_frame_zz = r_j9_lag_frame_zy * sin_beta_9 + r_seg_8_zz * cos_beta_9;
     let sl_j9_flap_x = r_j9_lag_frame_yx * o_j9_lag_frame_z
         - r_j9_lag_frame_zx * o_j9_lag_frame_y;
-    w[241] = sl_j9_flap_x;
+    w[244] = sl_j9_flap_x;
     let sl_j9_flap_y = r_j9_lag_frame_zx * o_j9_lag_frame_x
         - r_j9_lag_frame_xx * o_j9_lag_frame_z;
-    w[242] = sl_j9_flap_y;
+    w[245] = sl_j9_flap_y;
     let sl_j9_flap_z = r_j9_lag_frame_xx * o_j9_lag_frame_y
         - r_j9_lag_frame_yx * o_j9_lag_frame_x;
-    w[243] = sl_j9_flap_z;
+    w[246] = sl_j9_flap_z;
     let omega_j9_flap_frame_x = omega_j9_lag_frame_x
         + (-(r_j9_lag_frame_xx * beta_9_dot));
     let omega_j9_flap_frame_y = omega_j9_lag_frame_y
@@ -5868,35 +5883,38 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let (sin_theta_9, cos_theta_9) = theta_9.sin_cos();
     // j9_pitch -> seg_9: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_9_xx = r_j9_lag_frame_xx * cos_theta_9 + r_j9_flap_frame_xz * sin_theta_9;
+    w[247] = r_seg_9_xx;
     let r_seg_9_xz = r_j9_flap_frame_xz * cos_theta_9 - r_j9_lag_frame_xx * sin_theta_9;
-    w[244] = r_seg_9_xz;
+    w[248] = r_seg_9_xz;
     let r_seg_9_yx = r_j9_lag_frame_yx * cos_theta_9 + r_j9_flap_frame_yz * sin_theta_9;
+    w[249] = r_seg_9_yx;
     let r_seg_9_yz = r_j9_flap_frame_yz * cos_theta_9 - r_j9_lag_frame_yx * sin_theta_9;
-    w[245] = r_seg_9_yz;
+    w[250] = r_seg_9_yz;
     let r_seg_9_zx = r_j9_lag_frame_zx * cos_theta_9 + r_j9_flap_frame_zz * sin_theta_9;
+    w[251] = r_seg_9_zx;
     let r_seg_9_zz = r_j9_flap_frame_zz * cos_theta_9 - r_j9_lag_frame_zx * sin_theta_9;
-    w[246] = r_seg_9_zz;
+    w[252] = r_seg_9_zz;
     let sl_j9_pitch_x = o_j9_lag_frame_z * r_j9_flap_frame_yy
         - o_j9_lag_frame_y * r_j9_flap_frame_zy;
-    w[247] = sl_j9_pitch_x;
+    w[253] = sl_j9_pitch_x;
     let sl_j9_pitch_y = o_j9_lag_frame_x * r_j9_flap_frame_zy
         - o_j9_lag_frame_z * r_j9_flap_frame_xy;
-    w[248] = sl_j9_pitch_y;
+    w[254] = sl_j9_pitch_y;
     let sl_j9_pitch_z = o_j9_lag_frame_y * r_j9_flap_frame_xy
         - o_j9_lag_frame_x * r_j9_flap_frame_yy;
-    w[249] = sl_j9_pitch_z;
+    w[255] = sl_j9_pitch_z;
     let omega_seg_9_x = omega_j9_flap_frame_x + (-(r_j9_flap_frame_xy * theta_9_dot));
-    w[250] = omega_seg_9_x;
+    w[256] = omega_seg_9_x;
     let omega_seg_9_y = omega_j9_flap_frame_y + (-(r_j9_flap_frame_yy * theta_9_dot));
-    w[251] = omega_seg_9_y;
+    w[257] = omega_seg_9_y;
     let omega_seg_9_z = omega_j9_flap_frame_z + (-(r_j9_flap_frame_zy * theta_9_dot));
-    w[252] = omega_seg_9_z;
+    w[258] = omega_seg_9_z;
     let v_seg_9_x = v_j9_flap_frame_x + sl_j9_pitch_x * theta_9_dot;
-    w[253] = v_seg_9_x;
+    w[259] = v_seg_9_x;
     let v_seg_9_y = v_j9_flap_frame_y + sl_j9_pitch_y * theta_9_dot;
-    w[254] = v_seg_9_y;
+    w[260] = v_seg_9_y;
     let v_seg_9_z = v_j9_flap_frame_z + sl_j9_pitch_z * theta_9_dot;
-    w[255] = v_seg_9_z;
+    w[261] = v_seg_9_z;
     let alpha_seg_9_x = alpha_seg_8_x
         + zeta_9_dot * (r_seg_8_zz * omega_seg_8_y - r_seg_8_yz * omega_seg_8_z)
         + beta_9_dot
@@ -5905,7 +5923,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_9_dot
             * (r_j9_flap_frame_yy * omega_j9_flap_frame_z
                 - r_j9_flap_frame_zy * omega_j9_flap_frame_y);
-    w[256] = alpha_seg_9_x;
+    w[262] = alpha_seg_9_x;
     let alpha_seg_9_y = alpha_seg_8_y
         + zeta_9_dot * (r_seg_8_xz * omega_seg_8_z - r_seg_8_zz * omega_seg_8_x)
         + beta_9_dot
@@ -5914,7 +5932,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_9_dot
             * (r_j9_flap_frame_zy * omega_j9_flap_frame_x
                 - r_j9_flap_frame_xy * omega_j9_flap_frame_z);
-    w[257] = alpha_seg_9_y;
+    w[263] = alpha_seg_9_y;
     let alpha_seg_9_z = alpha_seg_8_z
         + zeta_9_dot * (r_seg_8_yz * omega_seg_8_x - r_seg_8_xz * omega_seg_8_y)
         + beta_9_dot
@@ -5923,7 +5941,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_9_dot
             * (r_j9_flap_frame_xy * omega_j9_flap_frame_y
                 - r_j9_flap_frame_yy * omega_j9_flap_frame_x);
-    w[258] = alpha_seg_9_z;
+    w[264] = alpha_seg_9_z;
     let a_seg_9_x = a_seg_8_x
         + zeta_9_dot
             * (omega_seg_8_y * sl_j9_lag_z - omega_seg_8_z * sl_j9_lag_y
@@ -5937,7 +5955,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j9_flap_frame_z * sl_j9_pitch_y
                 + r_j9_flap_frame_yy * v_j9_flap_frame_z
                 - r_j9_flap_frame_zy * v_j9_flap_frame_y);
-    w[259] = a_seg_9_x;
+    w[265] = a_seg_9_x;
     let a_seg_9_y = a_seg_8_y
         + zeta_9_dot
             * (omega_seg_8_z * sl_j9_lag_x - omega_seg_8_x * sl_j9_lag_z
@@ -5951,7 +5969,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j9_flap_frame_x * sl_j9_pitch_z
                 + r_j9_flap_frame_zy * v_j9_flap_frame_x
                 - r_j9_flap_frame_xy * v_j9_flap_frame_z);
-    w[260] = a_seg_9_y;
+    w[266] = a_seg_9_y;
     let a_seg_9_z = a_seg_8_z
         + zeta_9_dot
             * (omega_seg_8_x * sl_j9_lag_y - omega_seg_8_y * sl_j9_lag_x
@@ -5965,27 +5983,30 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j9_flap_frame_y * sl_j9_pitch_x
                 + r_j9_flap_frame_xy * v_j9_flap_frame_y
                 - r_j9_flap_frame_yy * v_j9_flap_frame_x);
-    w[261] = a_seg_9_z;
+    w[267] = a_seg_9_z;
     let (sin_zeta_10, cos_zeta_10) = zeta_10.sin_cos();
     // j10_lag -> j10_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j10_lag_frame_xx = r_seg_9_xx * cos_zeta_10 + r_j9_flap_frame_xy * sin_zeta_10;
-    w[262] = r_j10_lag_frame_xx;
+    w[268] = r_j10_lag_frame_xx;
     let r_j10_lag_frame_xy = r_j9_flap_frame_xy * cos_zeta_10 - r_seg_9_xx * sin_zeta_10;
     let r_j10_lag_frame_yx = r_seg_9_yx * cos_zeta_10 + r_j9_flap_frame_yy * sin_zeta_10;
-    w[263] = r_j10_lag_frame_yx;
+    w[269] = r_j10_lag_frame_yx;
     let r_j10_lag_frame_yy = r_j9_flap_frame_yy * cos_zeta_10 - r_seg_9_yx * sin_zeta_10;
     let r_j10_lag_frame_zx = r_seg_9_zx * cos_zeta_10 + r_j9_flap_frame_zy * sin_zeta_10;
-    w[264] = r_j10_lag_frame_zx;
+    w[270] = r_j10_lag_frame_zx;
     let r_j10_lag_frame_zy = r_j9_flap_frame_zy * cos_zeta_10 - r_seg_9_zx * sin_zeta_10;
     let o_j10_lag_frame_x = o_j9_lag_frame_x + (-(L * r_j9_flap_frame_xy * 0.05));
+    w[271] = o_j10_lag_frame_x;
     let o_j10_lag_frame_y = o_j9_lag_frame_y + (-(L * r_j9_flap_frame_yy * 0.05));
+    w[272] = o_j10_lag_frame_y;
     let o_j10_lag_frame_z = o_j9_lag_frame_z + (-(L * r_j9_flap_frame_zy * 0.05));
+    w[273] = o_j10_lag_frame_z;
     let sl_j10_lag_x = r_seg_9_zz * o_j10_lag_frame_y - r_seg_9_yz * o_j10_lag_frame_z;
-    w[265] = sl_j10_lag_x;
+    w[274] = sl_j10_lag_x;
     let sl_j10_lag_y = r_seg_9_xz * o_j10_lag_frame_z - r_seg_9_zz * o_j10_lag_frame_x;
-    w[266] = sl_j10_lag_y;
+    w[275] = sl_j10_lag_y;
     let sl_j10_lag_z = r_seg_9_yz * o_j10_lag_frame_x - r_seg_9_xz * o_j10_lag_frame_y;
-    w[267] = sl_j10_lag_z;
+    w[276] = sl_j10_lag_z;
     let omega_j10_lag_frame_x = omega_seg_9_x + r_seg_9_xz * zeta_10_dot;
     let omega_j10_lag_frame_y = omega_seg_9_y + r_seg_9_yz * zeta_10_dot;
     let omega_j10_lag_frame_z = omega_seg_9_z + r_seg_9_zz * zeta_10_dot;
@@ -5996,28 +6017,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j10_flap -> j10_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j10_flap_frame_xy = r_j10_lag_frame_xy * cos_beta_10
         - r_seg_9_xz * sin_beta_10;
-    w[268] = r_j10_flap_frame_xy;
+    w[277] = r_j10_flap_frame_xy;
     let r_j10_flap_frame_xz = r_j10_lag_frame_xy * sin_beta_10
         + r_seg_9_xz * cos_beta_10;
     let r_j10_flap_frame_yy = r_j10_lag_frame_yy * cos_beta_10
         - r_seg_9_yz * sin_beta_10;
-    w[269] = r_j10_flap_frame_yy;
+    w[278] = r_j10_flap_frame_yy;
     let r_j10_flap_frame_yz = r_j10_lag_frame_yy * sin_beta_10
         + r_seg_9_yz * cos_beta_10;
     let r_j10_flap_frame_zy = r_j10_lag_frame_zy * cos_beta_10
         - r_seg_9_zz * sin_beta_10;
-    w[270] = r_j10_flap_frame_zy;
+    w[279] = r_j10_flap_frame_zy;
     let r_j10_flap_frame_zz = r_j10_lag_frame_zy * sin_beta_10
         + r_seg_9_zz * cos_beta_10;
     let sl_j10_flap_x = r_j10_lag_frame_yx * o_j10_lag_frame_z
         - r_j10_lag_frame_zx * o_j10_lag_frame_y;
-    w[271] = sl_j10_flap_x;
+    w[280] = sl_j10_flap_x;
     let sl_j10_flap_y = r_j10_lag_frame_zx * o_j10_lag_frame_x
         - r_j10_lag_frame_xx * o_j10_lag_frame_z;
-    w[272] = sl_j10_flap_y;
+    w[281] = sl_j10_flap_y;
     let sl_j10_flap_z = r_j10_lag_frame_xx * o_j10_lag_frame_y
         - r_j10_lag_frame_yx * o_j10_lag_frame_x;
-    w[273] = sl_j10_flap_z;
+    w[282] = sl_j10_flap_z;
     let omega_j10_flap_frame_x = omega_j10_lag_frame_x
         + (-(r_j10_lag_frame_xx * beta_10_dot));
     let omega_j10_flap_frame_y = omega_j10_lag_frame_y
@@ -6031,43 +6052,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j10_pitch -> seg_10: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_10_xx = r_j10_lag_frame_xx * cos_theta_10
         + r_j10_flap_frame_xz * sin_theta_10;
+    w[283] = r_seg_10_xx;
     let r_seg_10_xz = r_j10_flap_frame_xz * cos_theta_10
         - r_j10_lag_frame_xx * sin_theta_10;
-    w[274] = r_seg_10_xz;
+    w[284] = r_seg_10_xz;
     let r_seg_10_yx = r_j10_lag_frame_yx * cos_theta_10
         + r_j10_flap_frame_yz * sin_theta_10;
+    w[285] = r_seg_10_yx;
     let r_seg_10_yz = r_j10_flap_frame_yz * cos_theta_10
         - r_j10_lag_frame_yx * sin_theta_10;
-    w[275] = r_seg_10_yz;
+    w[286] = r_seg_10_yz;
     let r_seg_10_zx = r_j10_lag_frame_zx * cos_theta_10
         + r_j10_flap_frame_zz * sin_theta_10;
+    w[287] = r_seg_10_zx;
     let r_seg_10_zz = r_j10_flap_frame_zz * cos_theta_10
         - r_j10_lag_frame_zx * sin_theta_10;
-    w[276] = r_seg_10_zz;
+    w[288] = r_seg_10_zz;
     let sl_j10_pitch_x = o_j10_lag_frame_z * r_j10_flap_frame_yy
         - o_j10_lag_frame_y * r_j10_flap_frame_zy;
-    w[277] = sl_j10_pitch_x;
+    w[289] = sl_j10_pitch_x;
     let sl_j10_pitch_y = o_j10_lag_frame_x * r_j10_flap_frame_zy
         - o_j10_lag_frame_z * r_j10_flap_frame_xy;
-    w[278] = sl_j10_pitch_y;
+    w[290] = sl_j10_pitch_y;
     let sl_j10_pitch_z = o_j10_lag_frame_y * r_j10_flap_frame_xy
         - o_j10_lag_frame_x * r_j10_flap_frame_yy;
-    w[279] = sl_j10_pitch_z;
+    w[291] = sl_j10_pitch_z;
     let omega_seg_10_x = omega_j10_flap_frame_x
         + (-(r_j10_flap_frame_xy * theta_10_dot));
-    w[280] = omega_seg_10_x;
+    w[292] = omega_seg_10_x;
     let omega_seg_10_y = omega_j10_flap_frame_y
         + (-(r_j10_flap_frame_yy * theta_10_dot));
-    w[281] = omega_seg_10_y;
+    w[293] = omega_seg_10_y;
     let omega_seg_10_z = omega_j10_flap_frame_z
         + (-(r_j10_flap_frame_zy * theta_10_dot));
-    w[282] = omega_seg_10_z;
+    w[294] = omega_seg_10_z;
     let v_seg_10_x = v_j10_flap_frame_x + sl_j10_pitch_x * theta_10_dot;
-    w[283] = v_seg_10_x;
+    w[295] = v_seg_10_x;
     let v_seg_10_y = v_j10_flap_frame_y + sl_j10_pitch_y * theta_10_dot;
-    w[284] = v_seg_10_y;
+    w[296] = v_seg_10_y;
     let v_seg_10_z = v_j10_flap_frame_z + sl_j10_pitch_z * theta_10_dot;
-    w[285] = v_seg_10_z;
+    w[297] = v_seg_10_z;
     let alpha_seg_10_x = alpha_seg_9_x
         + zeta_10_dot * (r_seg_9_zz * omega_seg_9_y - r_seg_9_yz * omega_seg_9_z)
         + beta_10_dot
@@ -6076,7 +6100,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_10_dot
             * (r_j10_flap_frame_yy * omega_j10_flap_frame_z
                 - r_j10_flap_frame_zy * omega_j10_flap_frame_y);
-    w[286] = alpha_seg_10_x;
+    w[298] = alpha_seg_10_x;
     let alpha_seg_10_y = alpha_seg_9_y
         + zeta_10_dot * (r_seg_9_xz * omega_seg_9_z - r_seg_9_zz * omega_seg_9_x)
         + beta_10_dot
@@ -6085,7 +6109,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_10_dot
             * (r_j10_flap_frame_zy * omega_j10_flap_frame_x
                 - r_j10_flap_frame_xy * omega_j10_flap_frame_z);
-    w[287] = alpha_seg_10_y;
+    w[299] = alpha_seg_10_y;
     let alpha_seg_10_z = alpha_seg_9_z
         + zeta_10_dot * (r_seg_9_yz * omega_seg_9_x - r_seg_9_xz * omega_seg_9_y)
         + beta_10_dot
@@ -6094,7 +6118,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_10_dot
             * (r_j10_flap_frame_xy * omega_j10_flap_frame_y
                 - r_j10_flap_frame_yy * omega_j10_flap_frame_x);
-    w[288] = alpha_seg_10_z;
+    w[300] = alpha_seg_10_z;
     let a_seg_10_x = a_seg_9_x
         + zeta_10_dot
             * (omega_seg_9_y * sl_j10_lag_z - omega_seg_9_z * sl_j10_lag_y
@@ -6109,7 +6133,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j10_flap_frame_z * sl_j10_pitch_y
                 + r_j10_flap_frame_yy * v_j10_flap_frame_z
                 - r_j10_flap_frame_zy * v_j10_flap_frame_y);
-    w[289] = a_seg_10_x;
+    w[301] = a_seg_10_x;
     let a_seg_10_y = a_seg_9_y
         + zeta_10_dot
             * (omega_seg_9_z * sl_j10_lag_x - omega_seg_9_x * sl_j10_lag_z
@@ -6124,7 +6148,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j10_flap_frame_x * sl_j10_pitch_z
                 + r_j10_flap_frame_zy * v_j10_flap_frame_x
                 - r_j10_flap_frame_xy * v_j10_flap_frame_z);
-    w[290] = a_seg_10_y;
+    w[302] = a_seg_10_y;
     let a_seg_10_z = a_seg_9_z
         + zeta_10_dot
             * (omega_seg_9_x * sl_j10_lag_y - omega_seg_9_y * sl_j10_lag_x
@@ -6139,33 +6163,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j10_flap_frame_y * sl_j10_pitch_x
                 + r_j10_flap_frame_xy * v_j10_flap_frame_y
                 - r_j10_flap_frame_yy * v_j10_flap_frame_x);
-    w[291] = a_seg_10_z;
+    w[303] = a_seg_10_z;
     let (sin_zeta_11, cos_zeta_11) = zeta_11.sin_cos();
     // j11_lag -> j11_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j11_lag_frame_xx = r_seg_10_xx * cos_zeta_11
         + r_j10_flap_frame_xy * sin_zeta_11;
-    w[292] = r_j11_lag_frame_xx;
+    w[304] = r_j11_lag_frame_xx;
     let r_j11_lag_frame_xy = r_j10_flap_frame_xy * cos_zeta_11
         - r_seg_10_xx * sin_zeta_11;
     let r_j11_lag_frame_yx = r_seg_10_yx * cos_zeta_11
         + r_j10_flap_frame_yy * sin_zeta_11;
-    w[293] = r_j11_lag_frame_yx;
+    w[305] = r_j11_lag_frame_yx;
     let r_j11_lag_frame_yy = r_j10_flap_frame_yy * cos_zeta_11
         - r_seg_10_yx * sin_zeta_11;
     let r_j11_lag_frame_zx = r_seg_10_zx * cos_zeta_11
         + r_j10_flap_frame_zy * sin_zeta_11;
-    w[294] = r_j11_lag_frame_zx;
+    w[306] = r_j11_lag_frame_zx;
     let r_j11_lag_frame_zy = r_j10_flap_frame_zy * cos_zeta_11
         - r_seg_10_zx * sin_zeta_11;
     let o_j11_lag_frame_x = o_j10_lag_frame_x + (-(L * r_j10_flap_frame_xy * 0.05));
+    w[307] = o_j11_lag_frame_x;
     let o_j11_lag_frame_y = o_j10_lag_frame_y + (-(L * r_j10_flap_frame_yy * 0.05));
+    w[308] = o_j11_lag_frame_y;
     let o_j11_lag_frame_z = o_j10_lag_frame_z + (-(L * r_j10_flap_frame_zy * 0.05));
+    w[309] = o_j11_lag_frame_z;
     let sl_j11_lag_x = r_seg_10_zz * o_j11_lag_frame_y - r_seg_10_yz * o_j11_lag_frame_z;
-    w[295] = sl_j11_lag_x;
+    w[310] = sl_j11_lag_x;
     let sl_j11_lag_y = r_seg_10_xz * o_j11_lag_frame_z - r_seg_10_zz * o_j11_lag_frame_x;
-    w[296] = sl_j11_lag_y;
+    w[311] = sl_j11_lag_y;
     let sl_j11_lag_z = r_seg_10_yz * o_j11_lag_frame_x - r_seg_10_xz * o_j11_lag_frame_y;
-    w[297] = sl_j11_lag_z;
+    w[312] = sl_j11_lag_z;
     let omega_j11_lag_frame_x = omega_seg_10_x + r_seg_10_xz * zeta_11_dot;
     let omega_j11_lag_frame_y = omega_seg_10_y + r_seg_10_yz * zeta_11_dot;
     let omega_j11_lag_frame_z = omega_seg_10_z + r_seg_10_zz * zeta_11_dot;
@@ -6176,28 +6203,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j11_flap -> j11_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j11_flap_frame_xy = r_j11_lag_frame_xy * cos_beta_11
         - r_seg_10_xz * sin_beta_11;
-    w[298] = r_j11_flap_frame_xy;
+    w[313] = r_j11_flap_frame_xy;
     let r_j11_flap_frame_xz = r_j11_lag_frame_xy * sin_beta_11
         + r_seg_10_xz * cos_beta_11;
     let r_j11_flap_frame_yy = r_j11_lag_frame_yy * cos_beta_11
         - r_seg_10_yz * sin_beta_11;
-    w[299] = r_j11_flap_frame_yy;
+    w[314] = r_j11_flap_frame_yy;
     let r_j11_flap_frame_yz = r_j11_lag_frame_yy * sin_beta_11
         + r_seg_10_yz * cos_beta_11;
     let r_j11_flap_frame_zy = r_j11_lag_frame_zy * cos_beta_11
         - r_seg_10_zz * sin_beta_11;
-    w[300] = r_j11_flap_frame_zy;
+    w[315] = r_j11_flap_frame_zy;
     let r_j11_flap_frame_zz = r_j11_lag_frame_zy * sin_beta_11
         + r_seg_10_zz * cos_beta_11;
     let sl_j11_flap_x = r_j11_lag_frame_yx * o_j11_lag_frame_z
         - r_j11_lag_frame_zx * o_j11_lag_frame_y;
-    w[301] = sl_j11_flap_x;
+    w[316] = sl_j11_flap_x;
     let sl_j11_flap_y = r_j11_lag_frame_zx * o_j11_lag_frame_x
         - r_j11_lag_frame_xx * o_j11_lag_frame_z;
-    w[302] = sl_j11_flap_y;
+    w[317] = sl_j11_flap_y;
     let sl_j11_flap_z = r_j11_lag_frame_xx * o_j11_lag_frame_y
         - r_j11_lag_frame_yx * o_j11_lag_frame_x;
-    w[303] = sl_j11_flap_z;
+    w[318] = sl_j11_flap_z;
     let omega_j11_flap_frame_x = omega_j11_lag_frame_x
         + (-(r_j11_lag_frame_xx * beta_11_dot));
     let omega_j11_flap_frame_y = omega_j11_lag_frame_y
@@ -6211,43 +6238,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j11_pitch -> seg_11: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_11_xx = r_j11_lag_frame_xx * cos_theta_11
         + r_j11_flap_frame_xz * sin_theta_11;
+    w[319] = r_seg_11_xx;
     let r_seg_11_xz = r_j11_flap_frame_xz * cos_theta_11
         - r_j11_lag_frame_xx * sin_theta_11;
-    w[304] = r_seg_11_xz;
+    w[320] = r_seg_11_xz;
     let r_seg_11_yx = r_j11_lag_frame_yx * cos_theta_11
         + r_j11_flap_frame_yz * sin_theta_11;
+    w[321] = r_seg_11_yx;
     let r_seg_11_yz = r_j11_flap_frame_yz * cos_theta_11
         - r_j11_lag_frame_yx * sin_theta_11;
-    w[305] = r_seg_11_yz;
+    w[322] = r_seg_11_yz;
     let r_seg_11_zx = r_j11_lag_frame_zx * cos_theta_11
         + r_j11_flap_frame_zz * sin_theta_11;
+    w[323] = r_seg_11_zx;
     let r_seg_11_zz = r_j11_flap_frame_zz * cos_theta_11
         - r_j11_lag_frame_zx * sin_theta_11;
-    w[306] = r_seg_11_zz;
+    w[324] = r_seg_11_zz;
     let sl_j11_pitch_x = o_j11_lag_frame_z * r_j11_flap_frame_yy
         - o_j11_lag_frame_y * r_j11_flap_frame_zy;
-    w[307] = sl_j11_pitch_x;
+    w[325] = sl_j11_pitch_x;
     let sl_j11_pitch_y = o_j11_lag_frame_x * r_j11_flap_frame_zy
         - o_j11_lag_frame_z * r_j11_flap_frame_xy;
-    w[308] = sl_j11_pitch_y;
+    w[326] = sl_j11_pitch_y;
     let sl_j11_pitch_z = o_j11_lag_frame_y * r_j11_flap_frame_xy
         - o_j11_lag_frame_x * r_j11_flap_frame_yy;
-    w[309] = sl_j11_pitch_z;
+    w[327] = sl_j11_pitch_z;
     let omega_seg_11_x = omega_j11_flap_frame_x
         + (-(r_j11_flap_frame_xy * theta_11_dot));
-    w[310] = omega_seg_11_x;
+    w[328] = omega_seg_11_x;
     let omega_seg_11_y = omega_j11_flap_frame_y
         + (-(r_j11_flap_frame_yy * theta_11_dot));
-    w[311] = omega_seg_11_y;
+    w[329] = omega_seg_11_y;
     let omega_seg_11_z = omega_j11_flap_frame_z
         + (-(r_j11_flap_frame_zy * theta_11_dot));
-    w[312] = omega_seg_11_z;
+    w[330] = omega_seg_11_z;
     let v_seg_11_x = v_j11_flap_frame_x + sl_j11_pitch_x * theta_11_dot;
-    w[313] = v_seg_11_x;
+    w[331] = v_seg_11_x;
     let v_seg_11_y = v_j11_flap_frame_y + sl_j11_pitch_y * theta_11_dot;
-    w[314] = v_seg_11_y;
+    w[332] = v_seg_11_y;
     let v_seg_11_z = v_j11_flap_frame_z + sl_j11_pitch_z * theta_11_dot;
-    w[315] = v_seg_11_z;
+    w[333] = v_seg_11_z;
     let alpha_seg_11_x = alpha_seg_10_x
         + zeta_11_dot * (r_seg_10_zz * omega_seg_10_y - r_seg_10_yz * omega_seg_10_z)
         + beta_11_dot
@@ -6256,7 +6286,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_11_dot
             * (r_j11_flap_frame_yy * omega_j11_flap_frame_z
                 - r_j11_flap_frame_zy * omega_j11_flap_frame_y);
-    w[316] = alpha_seg_11_x;
+    w[334] = alpha_seg_11_x;
     let alpha_seg_11_y = alpha_seg_10_y
         + zeta_11_dot * (r_seg_10_xz * omega_seg_10_z - r_seg_10_zz * omega_seg_10_x)
         + beta_11_dot
@@ -6265,7 +6295,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_11_dot
             * (r_j11_flap_frame_zy * omega_j11_flap_frame_x
                 - r_j11_flap_frame_xy * omega_j11_flap_frame_z);
-    w[317] = alpha_seg_11_y;
+    w[335] = alpha_seg_11_y;
     let alpha_seg_11_z = alpha_seg_10_z
         + zeta_11_dot * (r_seg_10_yz * omega_seg_10_x - r_seg_10_xz * omega_seg_10_y)
         + beta_11_dot
@@ -6274,7 +6304,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_11_dot
             * (r_j11_flap_frame_xy * omega_j11_flap_frame_y
                 - r_j11_flap_frame_yy * omega_j11_flap_frame_x);
-    w[318] = alpha_seg_11_z;
+    w[336] = alpha_seg_11_z;
     let a_seg_11_x = a_seg_10_x
         + zeta_11_dot
             * (omega_seg_10_y * sl_j11_lag_z - omega_seg_10_z * sl_j11_lag_y
@@ -6289,7 +6319,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j11_flap_frame_z * sl_j11_pitch_y
                 + r_j11_flap_frame_yy * v_j11_flap_frame_z
                 - r_j11_flap_frame_zy * v_j11_flap_frame_y);
-    w[319] = a_seg_11_x;
+    w[337] = a_seg_11_x;
     let a_seg_11_y = a_seg_10_y
         + zeta_11_dot
             * (omega_seg_10_z * sl_j11_lag_x - omega_seg_10_x * sl_j11_lag_z
@@ -6304,7 +6334,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j11_flap_frame_x * sl_j11_pitch_z
                 + r_j11_flap_frame_zy * v_j11_flap_frame_x
                 - r_j11_flap_frame_xy * v_j11_flap_frame_z);
-    w[320] = a_seg_11_y;
+    w[338] = a_seg_11_y;
     let a_seg_11_z = a_seg_10_z
         + zeta_11_dot
             * (omega_seg_10_x * sl_j11_lag_y - omega_seg_10_y * sl_j11_lag_x
@@ -6319,33 +6349,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j11_flap_frame_y * sl_j11_pitch_x
                 + r_j11_flap_frame_xy * v_j11_flap_frame_y
                 - r_j11_flap_frame_yy * v_j11_flap_frame_x);
-    w[321] = a_seg_11_z;
+    w[339] = a_seg_11_z;
     let (sin_zeta_12, cos_zeta_12) = zeta_12.sin_cos();
     // j12_lag -> j12_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j12_lag_frame_xx = r_seg_11_xx * cos_zeta_12
         + r_j11_flap_frame_xy * sin_zeta_12;
-    w[322] = r_j12_lag_frame_xx;
+    w[340] = r_j12_lag_frame_xx;
     let r_j12_lag_frame_xy = r_j11_flap_frame_xy * cos_zeta_12
         - r_seg_11_xx * sin_zeta_12;
     let r_j12_lag_frame_yx = r_seg_11_yx * cos_zeta_12
         + r_j11_flap_frame_yy * sin_zeta_12;
-    w[323] = r_j12_lag_frame_yx;
+    w[341] = r_j12_lag_frame_yx;
     let r_j12_lag_frame_yy = r_j11_flap_frame_yy * cos_zeta_12
         - r_seg_11_yx * sin_zeta_12;
     let r_j12_lag_frame_zx = r_seg_11_zx * cos_zeta_12
         + r_j11_flap_frame_zy * sin_zeta_12;
-    w[324] = r_j12_lag_frame_zx;
+    w[342] = r_j12_lag_frame_zx;
     let r_j12_lag_frame_zy = r_j11_flap_frame_zy * cos_zeta_12
         - r_seg_11_zx * sin_zeta_12;
     let o_j12_lag_frame_x = o_j11_lag_frame_x + (-(L * r_j11_flap_frame_xy * 0.05));
+    w[343] = o_j12_lag_frame_x;
     let o_j12_lag_frame_y = o_j11_lag_frame_y + (-(L * r_j11_flap_frame_yy * 0.05));
+    w[344] = o_j12_lag_frame_y;
     let o_j12_lag_frame_z = o_j11_lag_frame_z + (-(L * r_j11_flap_frame_zy * 0.05));
+    w[345] = o_j12_lag_frame_z;
     let sl_j12_lag_x = r_seg_11_zz * o_j12_lag_frame_y - r_seg_11_yz * o_j12_lag_frame_z;
-    w[325] = sl_j12_lag_x;
+    w[346] = sl_j12_lag_x;
     let sl_j12_lag_y = r_seg_11_xz * o_j12_lag_frame_z - r_seg_11_zz * o_j12_lag_frame_x;
-    w[326] = sl_j12_lag_y;
+    w[347] = sl_j12_lag_y;
     let sl_j12_lag_z = r_seg_11_yz * o_j12_lag_frame_x - r_seg_11_xz * o_j12_lag_frame_y;
-    w[327] = sl_j12_lag_z;
+    w[348] = sl_j12_lag_z;
     let omega_j12_lag_frame_x = omega_seg_11_x + r_seg_11_xz * zeta_12_dot;
     let omega_j12_lag_frame_y = omega_seg_11_y + r_seg_11_yz * zeta_12_dot;
     let omega_j12_lag_frame_z = omega_seg_11_z + r_seg_11_zz * zeta_12_dot;
@@ -6356,28 +6389,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j12_flap -> j12_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j12_flap_frame_xy = r_j12_lag_frame_xy * cos_beta_12
         - r_seg_11_xz * sin_beta_12;
-    w[328] = r_j12_flap_frame_xy;
+    w[349] = r_j12_flap_frame_xy;
     let r_j12_flap_frame_xz = r_j12_lag_frame_xy * sin_beta_12
         + r_seg_11_xz * cos_beta_12;
     let r_j12_flap_frame_yy = r_j12_lag_frame_yy * cos_beta_12
         - r_seg_11_yz * sin_beta_12;
-    w[329] = r_j12_flap_frame_yy;
+    w[350] = r_j12_flap_frame_yy;
     let r_j12_flap_frame_yz = r_j12_lag_frame_yy * sin_beta_12
         + r_seg_11_yz * cos_beta_12;
     let r_j12_flap_frame_zy = r_j12_lag_frame_zy * cos_beta_12
         - r_seg_11_zz * sin_beta_12;
-    w[330] = r_j12_flap_frame_zy;
+    w[351] = r_j12_flap_frame_zy;
     let r_j12_flap_frame_zz = r_j12_lag_frame_zy * sin_beta_12
         + r_seg_11_zz * cos_beta_12;
     let sl_j12_flap_x = r_j12_lag_frame_yx * o_j12_lag_frame_z
         - r_j12_lag_frame_zx * o_j12_lag_frame_y;
-    w[331] = sl_j12_flap_x;
+    w[352] = sl_j12_flap_x;
     let sl_j12_flap_y = r_j12_lag_frame_zx * o_j12_lag_frame_x
         - r_j12_lag_frame_xx * o_j12_lag_frame_z;
-    w[332] = sl_j12_flap_y;
+    w[353] = sl_j12_flap_y;
     let sl_j12_flap_z = r_j12_lag_frame_xx * o_j12_lag_frame_y
         - r_j12_lag_frame_yx * o_j12_lag_frame_x;
-    w[333] = sl_j12_flap_z;
+    w[354] = sl_j12_flap_z;
     let omega_j12_flap_frame_x = omega_j12_lag_frame_x
         + (-(r_j12_lag_frame_xx * beta_12_dot));
     let omega_j12_flap_frame_y = omega_j12_lag_frame_y
@@ -6391,43 +6424,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j12_pitch -> seg_12: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_12_xx = r_j12_lag_frame_xx * cos_theta_12
         + r_j12_flap_frame_xz * sin_theta_12;
+    w[355] = r_seg_12_xx;
     let r_seg_12_xz = r_j12_flap_frame_xz * cos_theta_12
         - r_j12_lag_frame_xx * sin_theta_12;
-    w[334] = r_seg_12_xz;
+    w[356] = r_seg_12_xz;
     let r_seg_12_yx = r_j12_lag_frame_yx * cos_theta_12
         + r_j12_flap_frame_yz * sin_theta_12;
+    w[357] = r_seg_12_yx;
     let r_seg_12_yz = r_j12_flap_frame_yz * cos_theta_12
         - r_j12_lag_frame_yx * sin_theta_12;
-    w[335] = r_seg_12_yz;
+    w[358] = r_seg_12_yz;
     let r_seg_12_zx = r_j12_lag_frame_zx * cos_theta_12
         + r_j12_flap_frame_zz * sin_theta_12;
+    w[359] = r_seg_12_zx;
     let r_seg_12_zz = r_j12_flap_frame_zz * cos_theta_12
         - r_j12_lag_frame_zx * sin_theta_12;
-    w[336] = r_seg_12_zz;
+    w[360] = r_seg_12_zz;
     let sl_j12_pitch_x = o_j12_lag_frame_z * r_j12_flap_frame_yy
         - o_j12_lag_frame_y * r_j12_flap_frame_zy;
-    w[337] = sl_j12_pitch_x;
+    w[361] = sl_j12_pitch_x;
     let sl_j12_pitch_y = o_j12_lag_frame_x * r_j12_flap_frame_zy
         - o_j12_lag_frame_z * r_j12_flap_frame_xy;
-    w[338] = sl_j12_pitch_y;
+    w[362] = sl_j12_pitch_y;
     let sl_j12_pitch_z = o_j12_lag_frame_y * r_j12_flap_frame_xy
         - o_j12_lag_frame_x * r_j12_flap_frame_yy;
-    w[339] = sl_j12_pitch_z;
+    w[363] = sl_j12_pitch_z;
     let omega_seg_12_x = omega_j12_flap_frame_x
         + (-(r_j12_flap_frame_xy * theta_12_dot));
-    w[340] = omega_seg_12_x;
+    w[364] = omega_seg_12_x;
     let omega_seg_12_y = omega_j12_flap_frame_y
         + (-(r_j12_flap_frame_yy * theta_12_dot));
-    w[341] = omega_seg_12_y;
+    w[365] = omega_seg_12_y;
     let omega_seg_12_z = omega_j12_flap_frame_z
         + (-(r_j12_flap_frame_zy * theta_12_dot));
-    w[342] = omega_seg_12_z;
+    w[366] = omega_seg_12_z;
     let v_seg_12_x = v_j12_flap_frame_x + sl_j12_pitch_x * theta_12_dot;
-    w[343] = v_seg_12_x;
+    w[367] = v_seg_12_x;
     let v_seg_12_y = v_j12_flap_frame_y + sl_j12_pitch_y * theta_12_dot;
-    w[344] = v_seg_12_y;
+    w[368] = v_seg_12_y;
     let v_seg_12_z = v_j12_flap_frame_z + sl_j12_pitch_z * theta_12_dot;
-    w[345] = v_seg_12_z;
+    w[369] = v_seg_12_z;
     let alpha_seg_12_x = alpha_seg_11_x
         + zeta_12_dot * (r_seg_11_zz * omega_seg_11_y - r_seg_11_yz * omega_seg_11_z)
         + beta_12_dot
@@ -6436,7 +6472,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_12_dot
             * (r_j12_flap_frame_yy * omega_j12_flap_frame_z
                 - r_j12_flap_frame_zy * omega_j12_flap_frame_y);
-    w[346] = alpha_seg_12_x;
+    w[370] = alpha_seg_12_x;
     let alpha_seg_12_y = alpha_seg_11_y
         + zeta_12_dot * (r_seg_11_xz * omega_seg_11_z - r_seg_11_zz * omega_seg_11_x)
         + beta_12_dot
@@ -6445,7 +6481,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_12_dot
             * (r_j12_flap_frame_zy * omega_j12_flap_frame_x
                 - r_j12_flap_frame_xy * omega_j12_flap_frame_z);
-    w[347] = alpha_seg_12_y;
+    w[371] = alpha_seg_12_y;
     let alpha_seg_12_z = alpha_seg_11_z
         + zeta_12_dot * (r_seg_11_yz * omega_seg_11_x - r_seg_11_xz * omega_seg_11_y)
         + beta_12_dot
@@ -6454,7 +6490,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_12_dot
             * (r_j12_flap_frame_xy * omega_j12_flap_frame_y
                 - r_j12_flap_frame_yy * omega_j12_flap_frame_x);
-    w[348] = alpha_seg_12_z;
+    w[372] = alpha_seg_12_z;
     let a_seg_12_x = a_seg_11_x
         + zeta_12_dot
             * (omega_seg_11_y * sl_j12_lag_z - omega_seg_11_z * sl_j12_lag_y
@@ -6469,7 +6505,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j12_flap_frame_z * sl_j12_pitch_y
                 + r_j12_flap_frame_yy * v_j12_flap_frame_z
                 - r_j12_flap_frame_zy * v_j12_flap_frame_y);
-    w[349] = a_seg_12_x;
+    w[373] = a_seg_12_x;
     let a_seg_12_y = a_seg_11_y
         + zeta_12_dot
             * (omega_seg_11_z * sl_j12_lag_x - omega_seg_11_x * sl_j12_lag_z
@@ -6484,7 +6520,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j12_flap_frame_x * sl_j12_pitch_z
                 + r_j12_flap_frame_zy * v_j12_flap_frame_x
                 - r_j12_flap_frame_xy * v_j12_flap_frame_z);
-    w[350] = a_seg_12_y;
+    w[374] = a_seg_12_y;
     let a_seg_12_z = a_seg_11_z
         + zeta_12_dot
             * (omega_seg_11_x * sl_j12_lag_y - omega_seg_11_y * sl_j12_lag_x
@@ -6499,33 +6535,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j12_flap_frame_y * sl_j12_pitch_x
                 + r_j12_flap_frame_xy * v_j12_flap_frame_y
                 - r_j12_flap_frame_yy * v_j12_flap_frame_x);
-    w[351] = a_seg_12_z;
+    w[375] = a_seg_12_z;
     let (sin_zeta_13, cos_zeta_13) = zeta_13.sin_cos();
     // j13_lag -> j13_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j13_lag_frame_xx = r_seg_12_xx * cos_zeta_13
         + r_j12_flap_frame_xy * sin_zeta_13;
-    w[352] = r_j13_lag_frame_xx;
+    w[376] = r_j13_lag_frame_xx;
     let r_j13_lag_frame_xy = r_j12_flap_frame_xy * cos_zeta_13
         - r_seg_12_xx * sin_zeta_13;
     let r_j13_lag_frame_yx = r_seg_12_yx * cos_zeta_13
         + r_j12_flap_frame_yy * sin_zeta_13;
-    w[353] = r_j13_lag_frame_yx;
+    w[377] = r_j13_lag_frame_yx;
     let r_j13_lag_frame_yy = r_j12_flap_frame_yy * cos_zeta_13
         - r_seg_12_yx * sin_zeta_13;
     let r_j13_lag_frame_zx = r_seg_12_zx * cos_zeta_13
         + r_j12_flap_frame_zy * sin_zeta_13;
-    w[354] = r_j13_lag_frame_zx;
+    w[378] = r_j13_lag_frame_zx;
     let r_j13_lag_frame_zy = r_j12_flap_frame_zy * cos_zeta_13
         - r_seg_12_zx * sin_zeta_13;
     let o_j13_lag_frame_x = o_j12_lag_frame_x + (-(L * r_j12_flap_frame_xy * 0.05));
+    w[379] = o_j13_lag_frame_x;
     let o_j13_lag_frame_y = o_j12_lag_frame_y + (-(L * r_j12_flap_frame_yy * 0.05));
+    w[380] = o_j13_lag_frame_y;
     let o_j13_lag_frame_z = o_j12_lag_frame_z + (-(L * r_j12_flap_frame_zy * 0.05));
+    w[381] = o_j13_lag_frame_z;
     let sl_j13_lag_x = r_seg_12_zz * o_j13_lag_frame_y - r_seg_12_yz * o_j13_lag_frame_z;
-    w[355] = sl_j13_lag_x;
+    w[382] = sl_j13_lag_x;
     let sl_j13_lag_y = r_seg_12_xz * o_j13_lag_frame_z - r_seg_12_zz * o_j13_lag_frame_x;
-    w[356] = sl_j13_lag_y;
+    w[383] = sl_j13_lag_y;
     let sl_j13_lag_z = r_seg_12_yz * o_j13_lag_frame_x - r_seg_12_xz * o_j13_lag_frame_y;
-    w[357] = sl_j13_lag_z;
+    w[384] = sl_j13_lag_z;
     let omega_j13_lag_frame_x = omega_seg_12_x + r_seg_12_xz * zeta_13_dot;
     let omega_j13_lag_frame_y = omega_seg_12_y + r_seg_12_yz * zeta_13_dot;
     let omega_j13_lag_frame_z = omega_seg_12_z + r_seg_12_zz * zeta_13_dot;
@@ -6536,28 +6575,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j13_flap -> j13_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j13_flap_frame_xy = r_j13_lag_frame_xy * cos_beta_13
         - r_seg_12_xz * sin_beta_13;
-    w[358] = r_j13_flap_frame_xy;
+    w[385] = r_j13_flap_frame_xy;
     let r_j13_flap_frame_xz = r_j13_lag_frame_xy * sin_beta_13
         + r_seg_12_xz * cos_beta_13;
     let r_j13_flap_frame_yy = r_j13_lag_frame_yy * cos_beta_13
         - r_seg_12_yz * sin_beta_13;
-    w[359] = r_j13_flap_frame_yy;
+    w[386] = r_j13_flap_frame_yy;
     let r_j13_flap_frame_yz = r_j13_lag_frame_yy * sin_beta_13
         + r_seg_12_yz * cos_beta_13;
     let r_j13_flap_frame_zy = r_j13_lag_frame_zy * cos_beta_13
         - r_seg_12_zz * sin_beta_13;
-    w[360] = r_j13_flap_frame_zy;
+    w[387] = r_j13_flap_frame_zy;
     let r_j13_flap_frame_zz = r_j13_lag_frame_zy * sin_beta_13
         + r_seg_12_zz * cos_beta_13;
     let sl_j13_flap_x = r_j13_lag_frame_yx * o_j13_lag_frame_z
         - r_j13_lag_frame_zx * o_j13_lag_frame_y;
-    w[361] = sl_j13_flap_x;
+    w[388] = sl_j13_flap_x;
     let sl_j13_flap_y = r_j13_lag_frame_zx * o_j13_lag_frame_x
         - r_j13_lag_frame_xx * o_j13_lag_frame_z;
-    w[362] = sl_j13_flap_y;
+    w[389] = sl_j13_flap_y;
     let sl_j13_flap_z = r_j13_lag_frame_xx * o_j13_lag_frame_y
         - r_j13_lag_frame_yx * o_j13_lag_frame_x;
-    w[363] = sl_j13_flap_z;
+    w[390] = sl_j13_flap_z;
     let omega_j13_flap_frame_x = omega_j13_lag_frame_x
         + (-(r_j13_lag_frame_xx * beta_13_dot));
     let omega_j13_flap_frame_y = omega_j13_lag_frame_y
@@ -6571,43 +6610,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j13_pitch -> seg_13: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_13_xx = r_j13_lag_frame_xx * cos_theta_13
         + r_j13_flap_frame_xz * sin_theta_13;
+    w[391] = r_seg_13_xx;
     let r_seg_13_xz = r_j13_flap_frame_xz * cos_theta_13
         - r_j13_lag_frame_xx * sin_theta_13;
-    w[364] = r_seg_13_xz;
+    w[392] = r_seg_13_xz;
     let r_seg_13_yx = r_j13_lag_frame_yx * cos_theta_13
         + r_j13_flap_frame_yz * sin_theta_13;
+    w[393] = r_seg_13_yx;
     let r_seg_13_yz = r_j13_flap_frame_yz * cos_theta_13
         - r_j13_lag_frame_yx * sin_theta_13;
-    w[365] = r_seg_13_yz;
+    w[394] = r_seg_13_yz;
     let r_seg_13_zx = r_j13_lag_frame_zx * cos_theta_13
         + r_j13_flap_frame_zz * sin_theta_13;
+    w[395] = r_seg_13_zx;
     let r_seg_13_zz = r_j13_flap_frame_zz * cos_theta_13
         - r_j13_lag_frame_zx * sin_theta_13;
-    w[366] = r_seg_13_zz;
+    w[396] = r_seg_13_zz;
     let sl_j13_pitch_x = o_j13_lag_frame_z * r_j13_flap_frame_yy
         - o_j13_lag_frame_y * r_j13_flap_frame_zy;
-    w[367] = sl_j13_pitch_x;
+    w[397] = sl_j13_pitch_x;
     let sl_j13_pitch_y = o_j13_lag_frame_x * r_j13_flap_frame_zy
         - o_j13_lag_frame_z * r_j13_flap_frame_xy;
-    w[368] = sl_j13_pitch_y;
+    w[398] = sl_j13_pitch_y;
     let sl_j13_pitch_z = o_j13_lag_frame_y * r_j13_flap_frame_xy
         - o_j13_lag_frame_x * r_j13_flap_frame_yy;
-    w[369] = sl_j13_pitch_z;
+    w[399] = sl_j13_pitch_z;
     let omega_seg_13_x = omega_j13_flap_frame_x
         + (-(r_j13_flap_frame_xy * theta_13_dot));
-    w[370] = omega_seg_13_x;
+    w[400] = omega_seg_13_x;
     let omega_seg_13_y = omega_j13_flap_frame_y
         + (-(r_j13_flap_frame_yy * theta_13_dot));
-    w[371] = omega_seg_13_y;
+    w[401] = omega_seg_13_y;
     let omega_seg_13_z = omega_j13_flap_frame_z
         + (-(r_j13_flap_frame_zy * theta_13_dot));
-    w[372] = omega_seg_13_z;
+    w[402] = omega_seg_13_z;
     let v_seg_13_x = v_j13_flap_frame_x + sl_j13_pitch_x * theta_13_dot;
-    w[373] = v_seg_13_x;
+    w[403] = v_seg_13_x;
     let v_seg_13_y = v_j13_flap_frame_y + sl_j13_pitch_y * theta_13_dot;
-    w[374] = v_seg_13_y;
+    w[404] = v_seg_13_y;
     let v_seg_13_z = v_j13_flap_frame_z + sl_j13_pitch_z * theta_13_dot;
-    w[375] = v_seg_13_z;
+    w[405] = v_seg_13_z;
     let alpha_seg_13_x = alpha_seg_12_x
         + zeta_13_dot * (r_seg_12_zz * omega_seg_12_y - r_seg_12_yz * omega_seg_12_z)
         + beta_13_dot
@@ -6616,7 +6658,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_13_dot
             * (r_j13_flap_frame_yy * omega_j13_flap_frame_z
                 - r_j13_flap_frame_zy * omega_j13_flap_frame_y);
-    w[376] = alpha_seg_13_x;
+    w[406] = alpha_seg_13_x;
     let alpha_seg_13_y = alpha_seg_12_y
         + zeta_13_dot * (r_seg_12_xz * omega_seg_12_z - r_seg_12_zz * omega_seg_12_x)
         + beta_13_dot
@@ -6625,7 +6667,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_13_dot
             * (r_j13_flap_frame_zy * omega_j13_flap_frame_x
                 - r_j13_flap_frame_xy * omega_j13_flap_frame_z);
-    w[377] = alpha_seg_13_y;
+    w[407] = alpha_seg_13_y;
     let alpha_seg_13_z = alpha_seg_12_z
         + zeta_13_dot * (r_seg_12_yz * omega_seg_12_x - r_seg_12_xz * omega_seg_12_y)
         + beta_13_dot
@@ -6634,7 +6676,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_13_dot
             * (r_j13_flap_frame_xy * omega_j13_flap_frame_y
                 - r_j13_flap_frame_yy * omega_j13_flap_frame_x);
-    w[378] = alpha_seg_13_z;
+    w[408] = alpha_seg_13_z;
     let a_seg_13_x = a_seg_12_x
         + zeta_13_dot
             * (omega_seg_12_y * sl_j13_lag_z - omega_seg_12_z * sl_j13_lag_y
@@ -6649,7 +6691,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j13_flap_frame_z * sl_j13_pitch_y
                 + r_j13_flap_frame_yy * v_j13_flap_frame_z
                 - r_j13_flap_frame_zy * v_j13_flap_frame_y);
-    w[379] = a_seg_13_x;
+    w[409] = a_seg_13_x;
     let a_seg_13_y = a_seg_12_y
         + zeta_13_dot
             * (omega_seg_12_z * sl_j13_lag_x - omega_seg_12_x * sl_j13_lag_z
@@ -6664,7 +6706,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j13_flap_frame_x * sl_j13_pitch_z
                 + r_j13_flap_frame_zy * v_j13_flap_frame_x
                 - r_j13_flap_frame_xy * v_j13_flap_frame_z);
-    w[380] = a_seg_13_y;
+    w[410] = a_seg_13_y;
     let a_seg_13_z = a_seg_12_z
         + zeta_13_dot
             * (omega_seg_12_x * sl_j13_lag_y - omega_seg_12_y * sl_j13_lag_x
@@ -6679,33 +6721,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j13_flap_frame_y * sl_j13_pitch_x
                 + r_j13_flap_frame_xy * v_j13_flap_frame_y
                 - r_j13_flap_frame_yy * v_j13_flap_frame_x);
-    w[381] = a_seg_13_z;
+    w[411] = a_seg_13_z;
     let (sin_zeta_14, cos_zeta_14) = zeta_14.sin_cos();
     // j14_lag -> j14_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j14_lag_frame_xx = r_seg_13_xx * cos_zeta_14
         + r_j13_flap_frame_xy * sin_zeta_14;
-    w[382] = r_j14_lag_frame_xx;
+    w[412] = r_j14_lag_frame_xx;
     let r_j14_lag_frame_xy = r_j13_flap_frame_xy * cos_zeta_14
         - r_seg_13_xx * sin_zeta_14;
     let r_j14_lag_frame_yx = r_seg_13_yx * cos_zeta_14
         + r_j13_flap_frame_yy * sin_zeta_14;
-    w[383] = r_j14_lag_frame_yx;
+    w[413] = r_j14_lag_frame_yx;
     let r_j14_lag_frame_yy = r_j13_flap_frame_yy * cos_zeta_14
         - r_seg_13_yx * sin_zeta_14;
     let r_j14_lag_frame_zx = r_seg_13_zx * cos_zeta_14
         + r_j13_flap_frame_zy * sin_zeta_14;
-    w[384] = r_j14_lag_frame_zx;
+    w[414] = r_j14_lag_frame_zx;
     let r_j14_lag_frame_zy = r_j13_flap_frame_zy * cos_zeta_14
         - r_seg_13_zx * sin_zeta_14;
     let o_j14_lag_frame_x = o_j13_lag_frame_x + (-(L * r_j13_flap_frame_xy * 0.05));
+    w[415] = o_j14_lag_frame_x;
     let o_j14_lag_frame_y = o_j13_lag_frame_y + (-(L * r_j13_flap_frame_yy * 0.05));
+    w[416] = o_j14_lag_frame_y;
     let o_j14_lag_frame_z = o_j13_lag_frame_z + (-(L * r_j13_flap_frame_zy * 0.05));
+    w[417] = o_j14_lag_frame_z;
     let sl_j14_lag_x = r_seg_13_zz * o_j14_lag_frame_y - r_seg_13_yz * o_j14_lag_frame_z;
-    w[385] = sl_j14_lag_x;
+    w[418] = sl_j14_lag_x;
     let sl_j14_lag_y = r_seg_13_xz * o_j14_lag_frame_z - r_seg_13_zz * o_j14_lag_frame_x;
-    w[386] = sl_j14_lag_y;
+    w[419] = sl_j14_lag_y;
     let sl_j14_lag_z = r_seg_13_yz * o_j14_lag_frame_x - r_seg_13_xz * o_j14_lag_frame_y;
-    w[387] = sl_j14_lag_z;
+    w[420] = sl_j14_lag_z;
     let omega_j14_lag_frame_x = omega_seg_13_x + r_seg_13_xz * zeta_14_dot;
     let omega_j14_lag_frame_y = omega_seg_13_y + r_seg_13_yz * zeta_14_dot;
     let omega_j14_lag_frame_z = omega_seg_13_z + r_seg_13_zz * zeta_14_dot;
@@ -6716,28 +6761,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j14_flap -> j14_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j14_flap_frame_xy = r_j14_lag_frame_xy * cos_beta_14
         - r_seg_13_xz * sin_beta_14;
-    w[388] = r_j14_flap_frame_xy;
+    w[421] = r_j14_flap_frame_xy;
     let r_j14_flap_frame_xz = r_j14_lag_frame_xy * sin_beta_14
         + r_seg_13_xz * cos_beta_14;
     let r_j14_flap_frame_yy = r_j14_lag_frame_yy * cos_beta_14
         - r_seg_13_yz * sin_beta_14;
-    w[389] = r_j14_flap_frame_yy;
+    w[422] = r_j14_flap_frame_yy;
     let r_j14_flap_frame_yz = r_j14_lag_frame_yy * sin_beta_14
         + r_seg_13_yz * cos_beta_14;
     let r_j14_flap_frame_zy = r_j14_lag_frame_zy * cos_beta_14
         - r_seg_13_zz * sin_beta_14;
-    w[390] = r_j14_flap_frame_zy;
+    w[423] = r_j14_flap_frame_zy;
     let r_j14_flap_frame_zz = r_j14_lag_frame_zy * sin_beta_14
         + r_seg_13_zz * cos_beta_14;
     let sl_j14_flap_x = r_j14_lag_frame_yx * o_j14_lag_frame_z
         - r_j14_lag_frame_zx * o_j14_lag_frame_y;
-    w[391] = sl_j14_flap_x;
+    w[424] = sl_j14_flap_x;
     let sl_j14_flap_y = r_j14_lag_frame_zx * o_j14_lag_frame_x
         - r_j14_lag_frame_xx * o_j14_lag_frame_z;
-    w[392] = sl_j14_flap_y;
+    w[425] = sl_j14_flap_y;
     let sl_j14_flap_z = r_j14_lag_frame_xx * o_j14_lag_frame_y
         - r_j14_lag_frame_yx * o_j14_lag_frame_x;
-    w[393] = sl_j14_flap_z;
+    w[426] = sl_j14_flap_z;
     let omega_j14_flap_frame_x = omega_j14_lag_frame_x
         + (-(r_j14_lag_frame_xx * beta_14_dot));
     let omega_j14_flap_frame_y = omega_j14_lag_frame_y
@@ -6751,43 +6796,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j14_pitch -> seg_14: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_14_xx = r_j14_lag_frame_xx * cos_theta_14
         + r_j14_flap_frame_xz * sin_theta_14;
+    w[427] = r_seg_14_xx;
     let r_seg_14_xz = r_j14_flap_frame_xz * cos_theta_14
         - r_j14_lag_frame_xx * sin_theta_14;
-    w[394] = r_seg_14_xz;
+    w[428] = r_seg_14_xz;
     let r_seg_14_yx = r_j14_lag_frame_yx * cos_theta_14
         + r_j14_flap_frame_yz * sin_theta_14;
+    w[429] = r_seg_14_yx;
     let r_seg_14_yz = r_j14_flap_frame_yz * cos_theta_14
         - r_j14_lag_frame_yx * sin_theta_14;
-    w[395] = r_seg_14_yz;
+    w[430] = r_seg_14_yz;
     let r_seg_14_zx = r_j14_lag_frame_zx * cos_theta_14
         + r_j14_flap_frame_zz * sin_theta_14;
+    w[431] = r_seg_14_zx;
     let r_seg_14_zz = r_j14_flap_frame_zz * cos_theta_14
         - r_j14_lag_frame_zx * sin_theta_14;
-    w[396] = r_seg_14_zz;
+    w[432] = r_seg_14_zz;
     let sl_j14_pitch_x = o_j14_lag_frame_z * r_j14_flap_frame_yy
         - o_j14_lag_frame_y * r_j14_flap_frame_zy;
-    w[397] = sl_j14_pitch_x;
+    w[433] = sl_j14_pitch_x;
     let sl_j14_pitch_y = o_j14_lag_frame_x * r_j14_flap_frame_zy
         - o_j14_lag_frame_z * r_j14_flap_frame_xy;
-    w[398] = sl_j14_pitch_y;
+    w[434] = sl_j14_pitch_y;
     let sl_j14_pitch_z = o_j14_lag_frame_y * r_j14_flap_frame_xy
         - o_j14_lag_frame_x * r_j14_flap_frame_yy;
-    w[399] = sl_j14_pitch_z;
+    w[435] = sl_j14_pitch_z;
     let omega_seg_14_x = omega_j14_flap_frame_x
         + (-(r_j14_flap_frame_xy * theta_14_dot));
-    w[400] = omega_seg_14_x;
+    w[436] = omega_seg_14_x;
     let omega_seg_14_y = omega_j14_flap_frame_y
         + (-(r_j14_flap_frame_yy * theta_14_dot));
-    w[401] = omega_seg_14_y;
+    w[437] = omega_seg_14_y;
     let omega_seg_14_z = omega_j14_flap_frame_z
         + (-(r_j14_flap_frame_zy * theta_14_dot));
-    w[402] = omega_seg_14_z;
+    w[438] = omega_seg_14_z;
     let v_seg_14_x = v_j14_flap_frame_x + sl_j14_pitch_x * theta_14_dot;
-    w[403] = v_seg_14_x;
+    w[439] = v_seg_14_x;
     let v_seg_14_y = v_j14_flap_frame_y + sl_j14_pitch_y * theta_14_dot;
-    w[404] = v_seg_14_y;
+    w[440] = v_seg_14_y;
     let v_seg_14_z = v_j14_flap_frame_z + sl_j14_pitch_z * theta_14_dot;
-    w[405] = v_seg_14_z;
+    w[441] = v_seg_14_z;
     let alpha_seg_14_x = alpha_seg_13_x
         + zeta_14_dot * (r_seg_13_zz * omega_seg_13_y - r_seg_13_yz * omega_seg_13_z)
         + beta_14_dot
@@ -6796,7 +6844,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_14_dot
             * (r_j14_flap_frame_yy * omega_j14_flap_frame_z
                 - r_j14_flap_frame_zy * omega_j14_flap_frame_y);
-    w[406] = alpha_seg_14_x;
+    w[442] = alpha_seg_14_x;
     let alpha_seg_14_y = alpha_seg_13_y
         + zeta_14_dot * (r_seg_13_xz * omega_seg_13_z - r_seg_13_zz * omega_seg_13_x)
         + beta_14_dot
@@ -6805,7 +6853,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_14_dot
             * (r_j14_flap_frame_zy * omega_j14_flap_frame_x
                 - r_j14_flap_frame_xy * omega_j14_flap_frame_z);
-    w[407] = alpha_seg_14_y;
+    w[443] = alpha_seg_14_y;
     let alpha_seg_14_z = alpha_seg_13_z
         + zeta_14_dot * (r_seg_13_yz * omega_seg_13_x - r_seg_13_xz * omega_seg_13_y)
         + beta_14_dot
@@ -6814,7 +6862,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_14_dot
             * (r_j14_flap_frame_xy * omega_j14_flap_frame_y
                 - r_j14_flap_frame_yy * omega_j14_flap_frame_x);
-    w[408] = alpha_seg_14_z;
+    w[444] = alpha_seg_14_z;
     let a_seg_14_x = a_seg_13_x
         + zeta_14_dot
             * (omega_seg_13_y * sl_j14_lag_z - omega_seg_13_z * sl_j14_lag_y
@@ -6829,7 +6877,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j14_flap_frame_z * sl_j14_pitch_y
                 + r_j14_flap_frame_yy * v_j14_flap_frame_z
                 - r_j14_flap_frame_zy * v_j14_flap_frame_y);
-    w[409] = a_seg_14_x;
+    w[445] = a_seg_14_x;
     let a_seg_14_y = a_seg_13_y
         + zeta_14_dot
             * (omega_seg_13_z * sl_j14_lag_x - omega_seg_13_x * sl_j14_lag_z
@@ -6844,7 +6892,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j14_flap_frame_x * sl_j14_pitch_z
                 + r_j14_flap_frame_zy * v_j14_flap_frame_x
                 - r_j14_flap_frame_xy * v_j14_flap_frame_z);
-    w[410] = a_seg_14_y;
+    w[446] = a_seg_14_y;
     let a_seg_14_z = a_seg_13_z
         + zeta_14_dot
             * (omega_seg_13_x * sl_j14_lag_y - omega_seg_13_y * sl_j14_lag_x
@@ -6859,33 +6907,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j14_flap_frame_y * sl_j14_pitch_x
                 + r_j14_flap_frame_xy * v_j14_flap_frame_y
                 - r_j14_flap_frame_yy * v_j14_flap_frame_x);
-    w[411] = a_seg_14_z;
+    w[447] = a_seg_14_z;
     let (sin_zeta_15, cos_zeta_15) = zeta_15.sin_cos();
     // j15_lag -> j15_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j15_lag_frame_xx = r_seg_14_xx * cos_zeta_15
         + r_j14_flap_frame_xy * sin_zeta_15;
-    w[412] = r_j15_lag_frame_xx;
+    w[448] = r_j15_lag_frame_xx;
     let r_j15_lag_frame_xy = r_j14_flap_frame_xy * cos_zeta_15
         - r_seg_14_xx * sin_zeta_15;
     let r_j15_lag_frame_yx = r_seg_14_yx * cos_zeta_15
         + r_j14_flap_frame_yy * sin_zeta_15;
-    w[413] = r_j15_lag_frame_yx;
+    w[449] = r_j15_lag_frame_yx;
     let r_j15_lag_frame_yy = r_j14_flap_frame_yy * cos_zeta_15
         - r_seg_14_yx * sin_zeta_15;
     let r_j15_lag_frame_zx = r_seg_14_zx * cos_zeta_15
         + r_j14_flap_frame_zy * sin_zeta_15;
-    w[414] = r_j15_lag_frame_zx;
+    w[450] = r_j15_lag_frame_zx;
     let r_j15_lag_frame_zy = r_j14_flap_frame_zy * cos_zeta_15
         - r_seg_14_zx * sin_zeta_15;
     let o_j15_lag_frame_x = o_j14_lag_frame_x + (-(L * r_j14_flap_frame_xy * 0.05));
+    w[451] = o_j15_lag_frame_x;
     let o_j15_lag_frame_y = o_j14_lag_frame_y + (-(L * r_j14_flap_frame_yy * 0.05));
+    w[452] = o_j15_lag_frame_y;
     let o_j15_lag_frame_z = o_j14_lag_frame_z + (-(L * r_j14_flap_frame_zy * 0.05));
+    w[453] = o_j15_lag_frame_z;
     let sl_j15_lag_x = r_seg_14_zz * o_j15_lag_frame_y - r_seg_14_yz * o_j15_lag_frame_z;
-    w[415] = sl_j15_lag_x;
+    w[454] = sl_j15_lag_x;
     let sl_j15_lag_y = r_seg_14_xz * o_j15_lag_frame_z - r_seg_14_zz * o_j15_lag_frame_x;
-    w[416] = sl_j15_lag_y;
+    w[455] = sl_j15_lag_y;
     let sl_j15_lag_z = r_seg_14_yz * o_j15_lag_frame_x - r_seg_14_xz * o_j15_lag_frame_y;
-    w[417] = sl_j15_lag_z;
+    w[456] = sl_j15_lag_z;
     let omega_j15_lag_frame_x = omega_seg_14_x + r_seg_14_xz * zeta_15_dot;
     let omega_j15_lag_frame_y = omega_seg_14_y + r_seg_14_yz * zeta_15_dot;
     let omega_j15_lag_frame_z = omega_seg_14_z + r_seg_14_zz * zeta_15_dot;
@@ -6896,28 +6947,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j15_flap -> j15_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j15_flap_frame_xy = r_j15_lag_frame_xy * cos_beta_15
         - r_seg_14_xz * sin_beta_15;
-    w[418] = r_j15_flap_frame_xy;
+    w[457] = r_j15_flap_frame_xy;
     let r_j15_flap_frame_xz = r_j15_lag_frame_xy * sin_beta_15
         + r_seg_14_xz * cos_beta_15;
     let r_j15_flap_frame_yy = r_j15_lag_frame_yy * cos_beta_15
         - r_seg_14_yz * sin_beta_15;
-    w[419] = r_j15_flap_frame_yy;
+    w[458] = r_j15_flap_frame_yy;
     let r_j15_flap_frame_yz = r_j15_lag_frame_yy * sin_beta_15
         + r_seg_14_yz * cos_beta_15;
     let r_j15_flap_frame_zy = r_j15_lag_frame_zy * cos_beta_15
         - r_seg_14_zz * sin_beta_15;
-    w[420] = r_j15_flap_frame_zy;
+    w[459] = r_j15_flap_frame_zy;
     let r_j15_flap_frame_zz = r_j15_lag_frame_zy * sin_beta_15
         + r_seg_14_zz * cos_beta_15;
     let sl_j15_flap_x = r_j15_lag_frame_yx * o_j15_lag_frame_z
         - r_j15_lag_frame_zx * o_j15_lag_frame_y;
-    w[421] = sl_j15_flap_x;
+    w[460] = sl_j15_flap_x;
     let sl_j15_flap_y = r_j15_lag_frame_zx * o_j15_lag_frame_x
         - r_j15_lag_frame_xx * o_j15_lag_frame_z;
-    w[422] = sl_j15_flap_y;
+    w[461] = sl_j15_flap_y;
     let sl_j15_flap_z = r_j15_lag_frame_xx * o_j15_lag_frame_y
         - r_j15_lag_frame_yx * o_j15_lag_frame_x;
-    w[423] = sl_j15_flap_z;
+    w[462] = sl_j15_flap_z;
     let omega_j15_flap_frame_x = omega_j15_lag_frame_x
         + (-(r_j15_lag_frame_xx * beta_15_dot));
     let omega_j15_flap_frame_y = omega_j15_lag_frame_y
@@ -6931,46 +6982,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j15_pitch -> seg_15: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_15_xx = r_j15_lag_frame_xx * cos_theta_15
         + r_j15_flap_frame_xz * sin_theta_15;
-    w[424] = r_seg_15_xx;
+    w[463] = r_seg_15_xx;
     let r_seg_15_xz = r_j15_flap_frame_xz * cos_theta_15
         - r_j15_lag_frame_xx * sin_theta_15;
-    w[425] = r_seg_15_xz;
+    w[464] = r_seg_15_xz;
     let r_seg_15_yx = r_j15_lag_frame_yx * cos_theta_15
         + r_j15_flap_frame_yz * sin_theta_15;
-    w[426] = r_seg_15_yx;
+    w[465] = r_seg_15_yx;
     let r_seg_15_yz = r_j15_flap_frame_yz * cos_theta_15
         - r_j15_lag_frame_yx * sin_theta_15;
-    w[427] = r_seg_15_yz;
+    w[466] = r_seg_15_yz;
     let r_seg_15_zx = r_j15_lag_frame_zx * cos_theta_15
         + r_j15_flap_frame_zz * sin_theta_15;
-    w[428] = r_seg_15_zx;
+    w[467] = r_seg_15_zx;
     let r_seg_15_zz = r_j15_flap_frame_zz * cos_theta_15
         - r_j15_lag_frame_zx * sin_theta_15;
-    w[429] = r_seg_15_zz;
+    w[468] = r_seg_15_zz;
     let sl_j15_pitch_x = o_j15_lag_frame_z * r_j15_flap_frame_yy
         - o_j15_lag_frame_y * r_j15_flap_frame_zy;
-    w[430] = sl_j15_pitch_x;
+    w[469] = sl_j15_pitch_x;
     let sl_j15_pitch_y = o_j15_lag_frame_x * r_j15_flap_frame_zy
         - o_j15_lag_frame_z * r_j15_flap_frame_xy;
-    w[431] = sl_j15_pitch_y;
+    w[470] = sl_j15_pitch_y;
     let sl_j15_pitch_z = o_j15_lag_frame_y * r_j15_flap_frame_xy
         - o_j15_lag_frame_x * r_j15_flap_frame_yy;
-    w[432] = sl_j15_pitch_z;
+    w[471] = sl_j15_pitch_z;
     let omega_seg_15_x = omega_j15_flap_frame_x
         + (-(r_j15_flap_frame_xy * theta_15_dot));
-    w[433] = omega_seg_15_x;
+    w[472] = omega_seg_15_x;
     let omega_seg_15_y = omega_j15_flap_frame_y
         + (-(r_j15_flap_frame_yy * theta_15_dot));
-    w[434] = omega_seg_15_y;
+    w[473] = omega_seg_15_y;
     let omega_seg_15_z = omega_j15_flap_frame_z
         + (-(r_j15_flap_frame_zy * theta_15_dot));
-    w[435] = omega_seg_15_z;
+    w[474] = omega_seg_15_z;
     let v_seg_15_x = v_j15_flap_frame_x + sl_j15_pitch_x * theta_15_dot;
-    w[436] = v_seg_15_x;
+    w[475] = v_seg_15_x;
     let v_seg_15_y = v_j15_flap_frame_y + sl_j15_pitch_y * theta_15_dot;
-    w[437] = v_seg_15_y;
+    w[476] = v_seg_15_y;
     let v_seg_15_z = v_j15_flap_frame_z + sl_j15_pitch_z * theta_15_dot;
-    w[438] = v_seg_15_z;
+    w[477] = v_seg_15_z;
     let alpha_seg_15_x = alpha_seg_14_x
         + zeta_15_dot * (r_seg_14_zz * omega_seg_14_y - r_seg_14_yz * omega_seg_14_z)
         + beta_15_dot
@@ -6979,7 +7030,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_15_dot
             * (r_j15_flap_frame_yy * omega_j15_flap_frame_z
                 - r_j15_flap_frame_zy * omega_j15_flap_frame_y);
-    w[439] = alpha_seg_15_x;
+    w[478] = alpha_seg_15_x;
     let alpha_seg_15_y = alpha_seg_14_y
         + zeta_15_dot * (r_seg_14_xz * omega_seg_14_z - r_seg_14_zz * omega_seg_14_x)
         + beta_15_dot
@@ -6988,7 +7039,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_15_dot
             * (r_j15_flap_frame_zy * omega_j15_flap_frame_x
                 - r_j15_flap_frame_xy * omega_j15_flap_frame_z);
-    w[440] = alpha_seg_15_y;
+    w[479] = alpha_seg_15_y;
     let alpha_seg_15_z = alpha_seg_14_z
         + zeta_15_dot * (r_seg_14_yz * omega_seg_14_x - r_seg_14_xz * omega_seg_14_y)
         + beta_15_dot
@@ -6997,7 +7048,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_15_dot
             * (r_j15_flap_frame_xy * omega_j15_flap_frame_y
                 - r_j15_flap_frame_yy * omega_j15_flap_frame_x);
-    w[441] = alpha_seg_15_z;
+    w[480] = alpha_seg_15_z;
     let a_seg_15_x = a_seg_14_x
         + zeta_15_dot
             * (omega_seg_14_y * sl_j15_lag_z - omega_seg_14_z * sl_j15_lag_y
@@ -7012,7 +7063,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j15_flap_frame_z * sl_j15_pitch_y
                 + r_j15_flap_frame_yy * v_j15_flap_frame_z
                 - r_j15_flap_frame_zy * v_j15_flap_frame_y);
-    w[442] = a_seg_15_x;
+    w[481] = a_seg_15_x;
     let a_seg_15_y = a_seg_14_y
         + zeta_15_dot
             * (omega_seg_14_z * sl_j15_lag_x - omega_seg_14_x * sl_j15_lag_z
@@ -7027,7 +7078,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j15_flap_frame_x * sl_j15_pitch_z
                 + r_j15_flap_frame_zy * v_j15_flap_frame_x
                 - r_j15_flap_frame_xy * v_j15_flap_frame_z);
-    w[443] = a_seg_15_y;
+    w[482] = a_seg_15_y;
     let a_seg_15_z = a_seg_14_z
         + zeta_15_dot
             * (omega_seg_14_x * sl_j15_lag_y - omega_seg_14_y * sl_j15_lag_x
@@ -7042,36 +7093,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j15_flap_frame_y * sl_j15_pitch_x
                 + r_j15_flap_frame_xy * v_j15_flap_frame_y
                 - r_j15_flap_frame_yy * v_j15_flap_frame_x);
-    w[444] = a_seg_15_z;
+    w[483] = a_seg_15_z;
     let (sin_zeta_16, cos_zeta_16) = zeta_16.sin_cos();
     // j16_lag -> j16_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j16_lag_frame_xx = r_seg_15_xx * cos_zeta_16
         + r_j15_flap_frame_xy * sin_zeta_16;
-    w[445] = r_j16_lag_frame_xx;
+    w[484] = r_j16_lag_frame_xx;
     let r_j16_lag_frame_xy = r_j15_flap_frame_xy * cos_zeta_16
         - r_seg_15_xx * sin_zeta_16;
     let r_j16_lag_frame_yx = r_seg_15_yx * cos_zeta_16
         + r_j15_flap_frame_yy * sin_zeta_16;
-    w[446] = r_j16_lag_frame_yx;
+    w[485] = r_j16_lag_frame_yx;
     let r_j16_lag_frame_yy = r_j15_flap_frame_yy * cos_zeta_16
         - r_seg_15_yx * sin_zeta_16;
     let r_j16_lag_frame_zx = r_seg_15_zx * cos_zeta_16
         + r_j15_flap_frame_zy * sin_zeta_16;
-    w[447] = r_j16_lag_frame_zx;
+    w[486] = r_j16_lag_frame_zx;
     let r_j16_lag_frame_zy = r_j15_flap_frame_zy * cos_zeta_16
         - r_seg_15_zx * sin_zeta_16;
     let o_j16_lag_frame_x = o_j15_lag_frame_x + (-(L * r_j15_flap_frame_xy * 0.05));
-    w[448] = o_j16_lag_frame_x;
+    w[487] = o_j16_lag_frame_x;
     let o_j16_lag_frame_y = o_j15_lag_frame_y + (-(L * r_j15_flap_frame_yy * 0.05));
-    w[449] = o_j16_lag_frame_y;
+    w[488] = o_j16_lag_frame_y;
     let o_j16_lag_frame_z = o_j15_lag_frame_z + (-(L * r_j15_flap_frame_zy * 0.05));
-    w[450] = o_j16_lag_frame_z;
+    w[489] = o_j16_lag_frame_z;
     let sl_j16_lag_x = r_seg_15_zz * o_j16_lag_frame_y - r_seg_15_yz * o_j16_lag_frame_z;
-    w[451] = sl_j16_lag_x;
+    w[490] = sl_j16_lag_x;
     let sl_j16_lag_y = r_seg_15_xz * o_j16_lag_frame_z - r_seg_15_zz * o_j16_lag_frame_x;
-    w[452] = sl_j16_lag_y;
+    w[491] = sl_j16_lag_y;
     let sl_j16_lag_z = r_seg_15_yz * o_j16_lag_frame_x - r_seg_15_xz * o_j16_lag_frame_y;
-    w[453] = sl_j16_lag_z;
+    w[492] = sl_j16_lag_z;
     let omega_j16_lag_frame_x = omega_seg_15_x + r_seg_15_xz * zeta_16_dot;
     let omega_j16_lag_frame_y = omega_seg_15_y + r_seg_15_yz * zeta_16_dot;
     let omega_j16_lag_frame_z = omega_seg_15_z + r_seg_15_zz * zeta_16_dot;
@@ -7082,28 +7133,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j16_flap -> j16_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j16_flap_frame_xy = r_j16_lag_frame_xy * cos_beta_16
         - r_seg_15_xz * sin_beta_16;
-    w[454] = r_j16_flap_frame_xy;
+    w[493] = r_j16_flap_frame_xy;
     let r_j16_flap_frame_xz = r_j16_lag_frame_xy * sin_beta_16
         + r_seg_15_xz * cos_beta_16;
     let r_j16_flap_frame_yy = r_j16_lag_frame_yy * cos_beta_16
         - r_seg_15_yz * sin_beta_16;
-    w[455] = r_j16_flap_frame_yy;
+    w[494] = r_j16_flap_frame_yy;
     let r_j16_flap_frame_yz = r_j16_lag_frame_yy * sin_beta_16
         + r_seg_15_yz * cos_beta_16;
     let r_j16_flap_frame_zy = r_j16_lag_frame_zy * cos_beta_16
         - r_seg_15_zz * sin_beta_16;
-    w[456] = r_j16_flap_frame_zy;
+    w[495] = r_j16_flap_frame_zy;
     let r_j16_flap_frame_zz = r_j16_lag_frame_zy * sin_beta_16
         + r_seg_15_zz * cos_beta_16;
     let sl_j16_flap_x = r_j16_lag_frame_yx * o_j16_lag_frame_z
         - r_j16_lag_frame_zx * o_j16_lag_frame_y;
-    w[457] = sl_j16_flap_x;
+    w[496] = sl_j16_flap_x;
     let sl_j16_flap_y = r_j16_lag_frame_zx * o_j16_lag_frame_x
         - r_j16_lag_frame_xx * o_j16_lag_frame_z;
-    w[458] = sl_j16_flap_y;
+    w[497] = sl_j16_flap_y;
     let sl_j16_flap_z = r_j16_lag_frame_xx * o_j16_lag_frame_y
         - r_j16_lag_frame_yx * o_j16_lag_frame_x;
-    w[459] = sl_j16_flap_z;
+    w[498] = sl_j16_flap_z;
     let omega_j16_flap_frame_x = omega_j16_lag_frame_x
         + (-(r_j16_lag_frame_xx * beta_16_dot));
     let omega_j16_flap_frame_y = omega_j16_lag_frame_y
@@ -7117,46 +7168,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j16_pitch -> seg_16: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_16_xx = r_j16_lag_frame_xx * cos_theta_16
         + r_j16_flap_frame_xz * sin_theta_16;
-    w[460] = r_seg_16_xx;
+    w[499] = r_seg_16_xx;
     let r_seg_16_xz = r_j16_flap_frame_xz * cos_theta_16
         - r_j16_lag_frame_xx * sin_theta_16;
-    w[461] = r_seg_16_xz;
+    w[500] = r_seg_16_xz;
     let r_seg_16_yx = r_j16_lag_frame_yx * cos_theta_16
         + r_j16_flap_frame_yz * sin_theta_16;
-    w[462] = r_seg_16_yx;
+    w[501] = r_seg_16_yx;
     let r_seg_16_yz = r_j16_flap_frame_yz * cos_theta_16
         - r_j16_lag_frame_yx * sin_theta_16;
-    w[463] = r_seg_16_yz;
+    w[502] = r_seg_16_yz;
     let r_seg_16_zx = r_j16_lag_frame_zx * cos_theta_16
         + r_j16_flap_frame_zz * sin_theta_16;
-    w[464] = r_seg_16_zx;
+    w[503] = r_seg_16_zx;
     let r_seg_16_zz = r_j16_flap_frame_zz * cos_theta_16
         - r_j16_lag_frame_zx * sin_theta_16;
-    w[465] = r_seg_16_zz;
+    w[504] = r_seg_16_zz;
     let sl_j16_pitch_x = o_j16_lag_frame_z * r_j16_flap_frame_yy
         - o_j16_lag_frame_y * r_j16_flap_frame_zy;
-    w[466] = sl_j16_pitch_x;
+    w[505] = sl_j16_pitch_x;
     let sl_j16_pitch_y = o_j16_lag_frame_x * r_j16_flap_frame_zy
         - o_j16_lag_frame_z * r_j16_flap_frame_xy;
-    w[467] = sl_j16_pitch_y;
+    w[506] = sl_j16_pitch_y;
     let sl_j16_pitch_z = o_j16_lag_frame_y * r_j16_flap_frame_xy
         - o_j16_lag_frame_x * r_j16_flap_frame_yy;
-    w[468] = sl_j16_pitch_z;
+    w[507] = sl_j16_pitch_z;
     let omega_seg_16_x = omega_j16_flap_frame_x
         + (-(r_j16_flap_frame_xy * theta_16_dot));
-    w[469] = omega_seg_16_x;
+    w[508] = omega_seg_16_x;
     let omega_seg_16_y = omega_j16_flap_frame_y
         + (-(r_j16_flap_frame_yy * theta_16_dot));
-    w[470] = omega_seg_16_y;
+    w[509] = omega_seg_16_y;
     let omega_seg_16_z = omega_j16_flap_frame_z
         + (-(r_j16_flap_frame_zy * theta_16_dot));
-    w[471] = omega_seg_16_z;
+    w[510] = omega_seg_16_z;
     let v_seg_16_x = v_j16_flap_frame_x + sl_j16_pitch_x * theta_16_dot;
-    w[472] = v_seg_16_x;
+    w[511] = v_seg_16_x;
     let v_seg_16_y = v_j16_flap_frame_y + sl_j16_pitch_y * theta_16_dot;
-    w[473] = v_seg_16_y;
+    w[512] = v_seg_16_y;
     let v_seg_16_z = v_j16_flap_frame_z + sl_j16_pitch_z * theta_16_dot;
-    w[474] = v_seg_16_z;
+    w[513] = v_seg_16_z;
     let alpha_seg_16_x = alpha_seg_15_x
         + zeta_16_dot * (r_seg_15_zz * omega_seg_15_y - r_seg_15_yz * omega_seg_15_z)
         + beta_16_dot
@@ -7165,7 +7216,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_16_dot
             * (r_j16_flap_frame_yy * omega_j16_flap_frame_z
                 - r_j16_flap_frame_zy * omega_j16_flap_frame_y);
-    w[475] = alpha_seg_16_x;
+    w[514] = alpha_seg_16_x;
     let alpha_seg_16_y = alpha_seg_15_y
         + zeta_16_dot * (r_seg_15_xz * omega_seg_15_z - r_seg_15_zz * omega_seg_15_x)
         + beta_16_dot
@@ -7174,7 +7225,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_16_dot
             * (r_j16_flap_frame_zy * omega_j16_flap_frame_x
                 - r_j16_flap_frame_xy * omega_j16_flap_frame_z);
-    w[476] = alpha_seg_16_y;
+    w[515] = alpha_seg_16_y;
     let alpha_seg_16_z = alpha_seg_15_z
         + zeta_16_dot * (r_seg_15_yz * omega_seg_15_x - r_seg_15_xz * omega_seg_15_y)
         + beta_16_dot
@@ -7183,7 +7234,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_16_dot
             * (r_j16_flap_frame_xy * omega_j16_flap_frame_y
                 - r_j16_flap_frame_yy * omega_j16_flap_frame_x);
-    w[477] = alpha_seg_16_z;
+    w[516] = alpha_seg_16_z;
     let a_seg_16_x = a_seg_15_x
         + zeta_16_dot
             * (omega_seg_15_y * sl_j16_lag_z - omega_seg_15_z * sl_j16_lag_y
@@ -7198,7 +7249,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j16_flap_frame_z * sl_j16_pitch_y
                 + r_j16_flap_frame_yy * v_j16_flap_frame_z
                 - r_j16_flap_frame_zy * v_j16_flap_frame_y);
-    w[478] = a_seg_16_x;
+    w[517] = a_seg_16_x;
     let a_seg_16_y = a_seg_15_y
         + zeta_16_dot
             * (omega_seg_15_z * sl_j16_lag_x - omega_seg_15_x * sl_j16_lag_z
@@ -7213,7 +7264,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j16_flap_frame_x * sl_j16_pitch_z
                 + r_j16_flap_frame_zy * v_j16_flap_frame_x
                 - r_j16_flap_frame_xy * v_j16_flap_frame_z);
-    w[479] = a_seg_16_y;
+    w[518] = a_seg_16_y;
     let a_seg_16_z = a_seg_15_z
         + zeta_16_dot
             * (omega_seg_15_x * sl_j16_lag_y - omega_seg_15_y * sl_j16_lag_x
@@ -7228,36 +7279,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j16_flap_frame_y * sl_j16_pitch_x
                 + r_j16_flap_frame_xy * v_j16_flap_frame_y
                 - r_j16_flap_frame_yy * v_j16_flap_frame_x);
-    w[480] = a_seg_16_z;
+    w[519] = a_seg_16_z;
     let (sin_zeta_17, cos_zeta_17) = zeta_17.sin_cos();
     // j17_lag -> j17_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j17_lag_frame_xx = r_seg_16_xx * cos_zeta_17
         + r_j16_flap_frame_xy * sin_zeta_17;
-    w[481] = r_j17_lag_frame_xx;
+    w[520] = r_j17_lag_frame_xx;
     let r_j17_lag_frame_xy = r_j16_flap_frame_xy * cos_zeta_17
         - r_seg_16_xx * sin_zeta_17;
     let r_j17_lag_frame_yx = r_seg_16_yx * cos_zeta_17
         + r_j16_flap_frame_yy * sin_zeta_17;
-    w[482] = r_j17_lag_frame_yx;
+    w[521] = r_j17_lag_frame_yx;
     let r_j17_lag_frame_yy = r_j16_flap_frame_yy * cos_zeta_17
         - r_seg_16_yx * sin_zeta_17;
     let r_j17_lag_frame_zx = r_seg_16_zx * cos_zeta_17
         + r_j16_flap_frame_zy * sin_zeta_17;
-    w[483] = r_j17_lag_frame_zx;
+    w[522] = r_j17_lag_frame_zx;
     let r_j17_lag_frame_zy = r_j16_flap_frame_zy * cos_zeta_17
         - r_seg_16_zx * sin_zeta_17;
     let o_j17_lag_frame_x = o_j16_lag_frame_x + (-(L * r_j16_flap_frame_xy * 0.05));
-    w[484] = o_j17_lag_frame_x;
+    w[523] = o_j17_lag_frame_x;
     let o_j17_lag_frame_y = o_j16_lag_frame_y + (-(L * r_j16_flap_frame_yy * 0.05));
-    w[485] = o_j17_lag_frame_y;
+    w[524] = o_j17_lag_frame_y;
     let o_j17_lag_frame_z = o_j16_lag_frame_z + (-(L * r_j16_flap_frame_zy * 0.05));
-    w[486] = o_j17_lag_frame_z;
+    w[525] = o_j17_lag_frame_z;
     let sl_j17_lag_x = r_seg_16_zz * o_j17_lag_frame_y - r_seg_16_yz * o_j17_lag_frame_z;
-    w[487] = sl_j17_lag_x;
+    w[526] = sl_j17_lag_x;
     let sl_j17_lag_y = r_seg_16_xz * o_j17_lag_frame_z - r_seg_16_zz * o_j17_lag_frame_x;
-    w[488] = sl_j17_lag_y;
+    w[527] = sl_j17_lag_y;
     let sl_j17_lag_z = r_seg_16_yz * o_j17_lag_frame_x - r_seg_16_xz * o_j17_lag_frame_y;
-    w[489] = sl_j17_lag_z;
+    w[528] = sl_j17_lag_z;
     let omega_j17_lag_frame_x = omega_seg_16_x + r_seg_16_xz * zeta_17_dot;
     let omega_j17_lag_frame_y = omega_seg_16_y + r_seg_16_yz * zeta_17_dot;
     let omega_j17_lag_frame_z = omega_seg_16_z + r_seg_16_zz * zeta_17_dot;
@@ -7268,28 +7319,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j17_flap -> j17_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j17_flap_frame_xy = r_j17_lag_frame_xy * cos_beta_17
         - r_seg_16_xz * sin_beta_17;
-    w[490] = r_j17_flap_frame_xy;
+    w[529] = r_j17_flap_frame_xy;
     let r_j17_flap_frame_xz = r_j17_lag_frame_xy * sin_beta_17
         + r_seg_16_xz * cos_beta_17;
     let r_j17_flap_frame_yy = r_j17_lag_frame_yy * cos_beta_17
         - r_seg_16_yz * sin_beta_17;
-    w[491] = r_j17_flap_frame_yy;
+    w[530] = r_j17_flap_frame_yy;
     let r_j17_flap_frame_yz = r_j17_lag_frame_yy * sin_beta_17
         + r_seg_16_yz * cos_beta_17;
     let r_j17_flap_frame_zy = r_j17_lag_frame_zy * cos_beta_17
         - r_seg_16_zz * sin_beta_17;
-    w[492] = r_j17_flap_frame_zy;
+    w[531] = r_j17_flap_frame_zy;
     let r_j17_flap_frame_zz = r_j17_lag_frame_zy * sin_beta_17
         + r_seg_16_zz * cos_beta_17;
     let sl_j17_flap_x = r_j17_lag_frame_yx * o_j17_lag_frame_z
         - r_j17_lag_frame_zx * o_j17_lag_frame_y;
-    w[493] = sl_j17_flap_x;
+    w[532] = sl_j17_flap_x;
     let sl_j17_flap_y = r_j17_lag_frame_zx * o_j17_lag_frame_x
         - r_j17_lag_frame_xx * o_j17_lag_frame_z;
-    w[494] = sl_j17_flap_y;
+    w[533] = sl_j17_flap_y;
     let sl_j17_flap_z = r_j17_lag_frame_xx * o_j17_lag_frame_y
         - r_j17_lag_frame_yx * o_j17_lag_frame_x;
-    w[495] = sl_j17_flap_z;
+    w[534] = sl_j17_flap_z;
     let omega_j17_flap_frame_x = omega_j17_lag_frame_x
         + (-(r_j17_lag_frame_xx * beta_17_dot));
     let omega_j17_flap_frame_y = omega_j17_lag_frame_y
@@ -7303,46 +7354,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j17_pitch -> seg_17: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_17_xx = r_j17_lag_frame_xx * cos_theta_17
         + r_j17_flap_frame_xz * sin_theta_17;
-    w[496] = r_seg_17_xx;
+    w[535] = r_seg_17_xx;
     let r_seg_17_xz = r_j17_flap_frame_xz * cos_theta_17
         - r_j17_lag_frame_xx * sin_theta_17;
-    w[497] = r_seg_17_xz;
+    w[536] = r_seg_17_xz;
     let r_seg_17_yx = r_j17_lag_frame_yx * cos_theta_17
         + r_j17_flap_frame_yz * sin_theta_17;
-    w[498] = r_seg_17_yx;
+    w[537] = r_seg_17_yx;
     let r_seg_17_yz = r_j17_flap_frame_yz * cos_theta_17
         - r_j17_lag_frame_yx * sin_theta_17;
-    w[499] = r_seg_17_yz;
+    w[538] = r_seg_17_yz;
     let r_seg_17_zx = r_j17_lag_frame_zx * cos_theta_17
         + r_j17_flap_frame_zz * sin_theta_17;
-    w[500] = r_seg_17_zx;
+    w[539] = r_seg_17_zx;
     let r_seg_17_zz = r_j17_flap_frame_zz * cos_theta_17
         - r_j17_lag_frame_zx * sin_theta_17;
-    w[501] = r_seg_17_zz;
+    w[540] = r_seg_17_zz;
     let sl_j17_pitch_x = o_j17_lag_frame_z * r_j17_flap_frame_yy
         - o_j17_lag_frame_y * r_j17_flap_frame_zy;
-    w[502] = sl_j17_pitch_x;
+    w[541] = sl_j17_pitch_x;
     let sl_j17_pitch_y = o_j17_lag_frame_x * r_j17_flap_frame_zy
         - o_j17_lag_frame_z * r_j17_flap_frame_xy;
-    w[503] = sl_j17_pitch_y;
+    w[542] = sl_j17_pitch_y;
     let sl_j17_pitch_z = o_j17_lag_frame_y * r_j17_flap_frame_xy
         - o_j17_lag_frame_x * r_j17_flap_frame_yy;
-    w[504] = sl_j17_pitch_z;
+    w[543] = sl_j17_pitch_z;
     let omega_seg_17_x = omega_j17_flap_frame_x
         + (-(r_j17_flap_frame_xy * theta_17_dot));
-    w[505] = omega_seg_17_x;
+    w[544] = omega_seg_17_x;
     let omega_seg_17_y = omega_j17_flap_frame_y
         + (-(r_j17_flap_frame_yy * theta_17_dot));
-    w[506] = omega_seg_17_y;
+    w[545] = omega_seg_17_y;
     let omega_seg_17_z = omega_j17_flap_frame_z
         + (-(r_j17_flap_frame_zy * theta_17_dot));
-    w[507] = omega_seg_17_z;
+    w[546] = omega_seg_17_z;
     let v_seg_17_x = v_j17_flap_frame_x + sl_j17_pitch_x * theta_17_dot;
-    w[508] = v_seg_17_x;
+    w[547] = v_seg_17_x;
     let v_seg_17_y = v_j17_flap_frame_y + sl_j17_pitch_y * theta_17_dot;
-    w[509] = v_seg_17_y;
+    w[548] = v_seg_17_y;
     let v_seg_17_z = v_j17_flap_frame_z + sl_j17_pitch_z * theta_17_dot;
-    w[510] = v_seg_17_z;
+    w[549] = v_seg_17_z;
     let alpha_seg_17_x = alpha_seg_16_x
         + zeta_17_dot * (r_seg_16_zz * omega_seg_16_y - r_seg_16_yz * omega_seg_16_z)
         + beta_17_dot
@@ -7351,7 +7402,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_17_dot
             * (r_j17_flap_frame_yy * omega_j17_flap_frame_z
                 - r_j17_flap_frame_zy * omega_j17_flap_frame_y);
-    w[511] = alpha_seg_17_x;
+    w[550] = alpha_seg_17_x;
     let alpha_seg_17_y = alpha_seg_16_y
         + zeta_17_dot * (r_seg_16_xz * omega_seg_16_z - r_seg_16_zz * omega_seg_16_x)
         + beta_17_dot
@@ -7360,7 +7411,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_17_dot
             * (r_j17_flap_frame_zy * omega_j17_flap_frame_x
                 - r_j17_flap_frame_xy * omega_j17_flap_frame_z);
-    w[512] = alpha_seg_17_y;
+    w[551] = alpha_seg_17_y;
     let alpha_seg_17_z = alpha_seg_16_z
         + zeta_17_dot * (r_seg_16_yz * omega_seg_16_x - r_seg_16_xz * omega_seg_16_y)
         + beta_17_dot
@@ -7369,7 +7420,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_17_dot
             * (r_j17_flap_frame_xy * omega_j17_flap_frame_y
                 - r_j17_flap_frame_yy * omega_j17_flap_frame_x);
-    w[513] = alpha_seg_17_z;
+    w[552] = alpha_seg_17_z;
     let a_seg_17_x = a_seg_16_x
         + zeta_17_dot
             * (omega_seg_16_y * sl_j17_lag_z - omega_seg_16_z * sl_j17_lag_y
@@ -7384,7 +7435,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j17_flap_frame_z * sl_j17_pitch_y
                 + r_j17_flap_frame_yy * v_j17_flap_frame_z
                 - r_j17_flap_frame_zy * v_j17_flap_frame_y);
-    w[514] = a_seg_17_x;
+    w[553] = a_seg_17_x;
     let a_seg_17_y = a_seg_16_y
         + zeta_17_dot
             * (omega_seg_16_z * sl_j17_lag_x - omega_seg_16_x * sl_j17_lag_z
@@ -7399,7 +7450,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j17_flap_frame_x * sl_j17_pitch_z
                 + r_j17_flap_frame_zy * v_j17_flap_frame_x
                 - r_j17_flap_frame_xy * v_j17_flap_frame_z);
-    w[515] = a_seg_17_y;
+    w[554] = a_seg_17_y;
     let a_seg_17_z = a_seg_16_z
         + zeta_17_dot
             * (omega_seg_16_x * sl_j17_lag_y - omega_seg_16_y * sl_j17_lag_x
@@ -7414,36 +7465,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j17_flap_frame_y * sl_j17_pitch_x
                 + r_j17_flap_frame_xy * v_j17_flap_frame_y
                 - r_j17_flap_frame_yy * v_j17_flap_frame_x);
-    w[516] = a_seg_17_z;
+    w[555] = a_seg_17_z;
     let (sin_zeta_18, cos_zeta_18) = zeta_18.sin_cos();
     // j18_lag -> j18_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j18_lag_frame_xx = r_seg_17_xx * cos_zeta_18
         + r_j17_flap_frame_xy * sin_zeta_18;
-    w[517] = r_j18_lag_frame_xx;
+    w[556] = r_j18_lag_frame_xx;
     let r_j18_lag_frame_xy = r_j17_flap_frame_xy * cos_zeta_18
         - r_seg_17_xx * sin_zeta_18;
     let r_j18_lag_frame_yx = r_seg_17_yx * cos_zeta_18
         + r_j17_flap_frame_yy * sin_zeta_18;
-    w[518] = r_j18_lag_frame_yx;
+    w[557] = r_j18_lag_frame_yx;
     let r_j18_lag_frame_yy = r_j17_flap_frame_yy * cos_zeta_18
         - r_seg_17_yx * sin_zeta_18;
     let r_j18_lag_frame_zx = r_seg_17_zx * cos_zeta_18
         + r_j17_flap_frame_zy * sin_zeta_18;
-    w[519] = r_j18_lag_frame_zx;
+    w[558] = r_j18_lag_frame_zx;
     let r_j18_lag_frame_zy = r_j17_flap_frame_zy * cos_zeta_18
         - r_seg_17_zx * sin_zeta_18;
     let o_j18_lag_frame_x = o_j17_lag_frame_x + (-(L * r_j17_flap_frame_xy * 0.05));
-    w[520] = o_j18_lag_frame_x;
+    w[559] = o_j18_lag_frame_x;
     let o_j18_lag_frame_y = o_j17_lag_frame_y + (-(L * r_j17_flap_frame_yy * 0.05));
-    w[521] = o_j18_lag_frame_y;
+    w[560] = o_j18_lag_frame_y;
     let o_j18_lag_frame_z = o_j17_lag_frame_z + (-(L * r_j17_flap_frame_zy * 0.05));
-    w[522] = o_j18_lag_frame_z;
+    w[561] = o_j18_lag_frame_z;
     let sl_j18_lag_x = r_seg_17_zz * o_j18_lag_frame_y - r_seg_17_yz * o_j18_lag_frame_z;
-    w[523] = sl_j18_lag_x;
+    w[562] = sl_j18_lag_x;
     let sl_j18_lag_y = r_seg_17_xz * o_j18_lag_frame_z - r_seg_17_zz * o_j18_lag_frame_x;
-    w[524] = sl_j18_lag_y;
+    w[563] = sl_j18_lag_y;
     let sl_j18_lag_z = r_seg_17_yz * o_j18_lag_frame_x - r_seg_17_xz * o_j18_lag_frame_y;
-    w[525] = sl_j18_lag_z;
+    w[564] = sl_j18_lag_z;
     let omega_j18_lag_frame_x = omega_seg_17_x + r_seg_17_xz * zeta_18_dot;
     let omega_j18_lag_frame_y = omega_seg_17_y + r_seg_17_yz * zeta_18_dot;
     let omega_j18_lag_frame_z = omega_seg_17_z + r_seg_17_zz * zeta_18_dot;
@@ -7454,28 +7505,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j18_flap -> j18_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j18_flap_frame_xy = r_j18_lag_frame_xy * cos_beta_18
         - r_seg_17_xz * sin_beta_18;
-    w[526] = r_j18_flap_frame_xy;
+    w[565] = r_j18_flap_frame_xy;
     let r_j18_flap_frame_xz = r_j18_lag_frame_xy * sin_beta_18
         + r_seg_17_xz * cos_beta_18;
     let r_j18_flap_frame_yy = r_j18_lag_frame_yy * cos_beta_18
         - r_seg_17_yz * sin_beta_18;
-    w[527] = r_j18_flap_frame_yy;
+    w[566] = r_j18_flap_frame_yy;
     let r_j18_flap_frame_yz = r_j18_lag_frame_yy * sin_beta_18
         + r_seg_17_yz * cos_beta_18;
     let r_j18_flap_frame_zy = r_j18_lag_frame_zy * cos_beta_18
         - r_seg_17_zz * sin_beta_18;
-    w[528] = r_j18_flap_frame_zy;
+    w[567] = r_j18_flap_frame_zy;
     let r_j18_flap_frame_zz = r_j18_lag_frame_zy * sin_beta_18
         + r_seg_17_zz * cos_beta_18;
     let sl_j18_flap_x = r_j18_lag_frame_yx * o_j18_lag_frame_z
         - r_j18_lag_frame_zx * o_j18_lag_frame_y;
-    w[529] = sl_j18_flap_x;
+    w[568] = sl_j18_flap_x;
     let sl_j18_flap_y = r_j18_lag_frame_zx * o_j18_lag_frame_x
         - r_j18_lag_frame_xx * o_j18_lag_frame_z;
-    w[530] = sl_j18_flap_y;
+    w[569] = sl_j18_flap_y;
     let sl_j18_flap_z = r_j18_lag_frame_xx * o_j18_lag_frame_y
         - r_j18_lag_frame_yx * o_j18_lag_frame_x;
-    w[531] = sl_j18_flap_z;
+    w[570] = sl_j18_flap_z;
     let omega_j18_flap_frame_x = omega_j18_lag_frame_x
         + (-(r_j18_lag_frame_xx * beta_18_dot));
     let omega_j18_flap_frame_y = omega_j18_lag_frame_y
@@ -7489,46 +7540,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j18_pitch -> seg_18: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_18_xx = r_j18_lag_frame_xx * cos_theta_18
         + r_j18_flap_frame_xz * sin_theta_18;
-    w[532] = r_seg_18_xx;
+    w[571] = r_seg_18_xx;
     let r_seg_18_xz = r_j18_flap_frame_xz * cos_theta_18
         - r_j18_lag_frame_xx * sin_theta_18;
-    w[533] = r_seg_18_xz;
+    w[572] = r_seg_18_xz;
     let r_seg_18_yx = r_j18_lag_frame_yx * cos_theta_18
         + r_j18_flap_frame_yz * sin_theta_18;
-    w[534] = r_seg_18_yx;
+    w[573] = r_seg_18_yx;
     let r_seg_18_yz = r_j18_flap_frame_yz * cos_theta_18
         - r_j18_lag_frame_yx * sin_theta_18;
-    w[535] = r_seg_18_yz;
+    w[574] = r_seg_18_yz;
     let r_seg_18_zx = r_j18_lag_frame_zx * cos_theta_18
         + r_j18_flap_frame_zz * sin_theta_18;
-    w[536] = r_seg_18_zx;
+    w[575] = r_seg_18_zx;
     let r_seg_18_zz = r_j18_flap_frame_zz * cos_theta_18
         - r_j18_lag_frame_zx * sin_theta_18;
-    w[537] = r_seg_18_zz;
+    w[576] = r_seg_18_zz;
     let sl_j18_pitch_x = o_j18_lag_frame_z * r_j18_flap_frame_yy
         - o_j18_lag_frame_y * r_j18_flap_frame_zy;
-    w[538] = sl_j18_pitch_x;
+    w[577] = sl_j18_pitch_x;
     let sl_j18_pitch_y = o_j18_lag_frame_x * r_j18_flap_frame_zy
         - o_j18_lag_frame_z * r_j18_flap_frame_xy;
-    w[539] = sl_j18_pitch_y;
+    w[578] = sl_j18_pitch_y;
     let sl_j18_pitch_z = o_j18_lag_frame_y * r_j18_flap_frame_xy
         - o_j18_lag_frame_x * r_j18_flap_frame_yy;
-    w[540] = sl_j18_pitch_z;
+    w[579] = sl_j18_pitch_z;
     let omega_seg_18_x = omega_j18_flap_frame_x
         + (-(r_j18_flap_frame_xy * theta_18_dot));
-    w[541] = omega_seg_18_x;
+    w[580] = omega_seg_18_x;
     let omega_seg_18_y = omega_j18_flap_frame_y
         + (-(r_j18_flap_frame_yy * theta_18_dot));
-    w[542] = omega_seg_18_y;
+    w[581] = omega_seg_18_y;
     let omega_seg_18_z = omega_j18_flap_frame_z
         + (-(r_j18_flap_frame_zy * theta_18_dot));
-    w[543] = omega_seg_18_z;
+    w[582] = omega_seg_18_z;
     let v_seg_18_x = v_j18_flap_frame_x + sl_j18_pitch_x * theta_18_dot;
-    w[544] = v_seg_18_x;
+    w[583] = v_seg_18_x;
     let v_seg_18_y = v_j18_flap_frame_y + sl_j18_pitch_y * theta_18_dot;
-    w[545] = v_seg_18_y;
+    w[584] = v_seg_18_y;
     let v_seg_18_z = v_j18_flap_frame_z + sl_j18_pitch_z * theta_18_dot;
-    w[546] = v_seg_18_z;
+    w[585] = v_seg_18_z;
     let alpha_seg_18_x = alpha_seg_17_x
         + zeta_18_dot * (r_seg_17_zz * omega_seg_17_y - r_seg_17_yz * omega_seg_17_z)
         + beta_18_dot
@@ -7537,7 +7588,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_18_dot
             * (r_j18_flap_frame_yy * omega_j18_flap_frame_z
                 - r_j18_flap_frame_zy * omega_j18_flap_frame_y);
-    w[547] = alpha_seg_18_x;
+    w[586] = alpha_seg_18_x;
     let alpha_seg_18_y = alpha_seg_17_y
         + zeta_18_dot * (r_seg_17_xz * omega_seg_17_z - r_seg_17_zz * omega_seg_17_x)
         + beta_18_dot
@@ -7546,7 +7597,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_18_dot
             * (r_j18_flap_frame_zy * omega_j18_flap_frame_x
                 - r_j18_flap_frame_xy * omega_j18_flap_frame_z);
-    w[548] = alpha_seg_18_y;
+    w[587] = alpha_seg_18_y;
     let alpha_seg_18_z = alpha_seg_17_z
         + zeta_18_dot * (r_seg_17_yz * omega_seg_17_x - r_seg_17_xz * omega_seg_17_y)
         + beta_18_dot
@@ -7555,7 +7606,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_18_dot
             * (r_j18_flap_frame_xy * omega_j18_flap_frame_y
                 - r_j18_flap_frame_yy * omega_j18_flap_frame_x);
-    w[549] = alpha_seg_18_z;
+    w[588] = alpha_seg_18_z;
     let a_seg_18_x = a_seg_17_x
         + zeta_18_dot
             * (omega_seg_17_y * sl_j18_lag_z - omega_seg_17_z * sl_j18_lag_y
@@ -7570,7 +7621,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j18_flap_frame_z * sl_j18_pitch_y
                 + r_j18_flap_frame_yy * v_j18_flap_frame_z
                 - r_j18_flap_frame_zy * v_j18_flap_frame_y);
-    w[550] = a_seg_18_x;
+    w[589] = a_seg_18_x;
     let a_seg_18_y = a_seg_17_y
         + zeta_18_dot
             * (omega_seg_17_z * sl_j18_lag_x - omega_seg_17_x * sl_j18_lag_z
@@ -7585,7 +7636,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j18_flap_frame_x * sl_j18_pitch_z
                 + r_j18_flap_frame_zy * v_j18_flap_frame_x
                 - r_j18_flap_frame_xy * v_j18_flap_frame_z);
-    w[551] = a_seg_18_y;
+    w[590] = a_seg_18_y;
     let a_seg_18_z = a_seg_17_z
         + zeta_18_dot
             * (omega_seg_17_x * sl_j18_lag_y - omega_seg_17_y * sl_j18_lag_x
@@ -7600,36 +7651,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j18_flap_frame_y * sl_j18_pitch_x
                 + r_j18_flap_frame_xy * v_j18_flap_frame_y
                 - r_j18_flap_frame_yy * v_j18_flap_frame_x);
-    w[552] = a_seg_18_z;
+    w[591] = a_seg_18_z;
     let (sin_zeta_19, cos_zeta_19) = zeta_19.sin_cos();
     // j19_lag -> j19_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j19_lag_frame_xx = r_seg_18_xx * cos_zeta_19
         + r_j18_flap_frame_xy * sin_zeta_19;
-    w[553] = r_j19_lag_frame_xx;
+    w[592] = r_j19_lag_frame_xx;
     let r_j19_lag_frame_xy = r_j18_flap_frame_xy * cos_zeta_19
         - r_seg_18_xx * sin_zeta_19;
     let r_j19_lag_frame_yx = r_seg_18_yx * cos_zeta_19
         + r_j18_flap_frame_yy * sin_zeta_19;
-    w[554] = r_j19_lag_frame_yx;
+    w[593] = r_j19_lag_frame_yx;
     let r_j19_lag_frame_yy = r_j18_flap_frame_yy * cos_zeta_19
         - r_seg_18_yx * sin_zeta_19;
     let r_j19_lag_frame_zx = r_seg_18_zx * cos_zeta_19
         + r_j18_flap_frame_zy * sin_zeta_19;
-    w[555] = r_j19_lag_frame_zx;
+    w[594] = r_j19_lag_frame_zx;
     let r_j19_lag_frame_zy = r_j18_flap_frame_zy * cos_zeta_19
         - r_seg_18_zx * sin_zeta_19;
     let o_j19_lag_frame_x = o_j18_lag_frame_x + (-(L * r_j18_flap_frame_xy * 0.05));
-    w[556] = o_j19_lag_frame_x;
+    w[595] = o_j19_lag_frame_x;
     let o_j19_lag_frame_y = o_j18_lag_frame_y + (-(L * r_j18_flap_frame_yy * 0.05));
-    w[557] = o_j19_lag_frame_y;
+    w[596] = o_j19_lag_frame_y;
     let o_j19_lag_frame_z = o_j18_lag_frame_z + (-(L * r_j18_flap_frame_zy * 0.05));
-    w[558] = o_j19_lag_frame_z;
+    w[597] = o_j19_lag_frame_z;
     let sl_j19_lag_x = r_seg_18_zz * o_j19_lag_frame_y - r_seg_18_yz * o_j19_lag_frame_z;
-    w[559] = sl_j19_lag_x;
+    w[598] = sl_j19_lag_x;
     let sl_j19_lag_y = r_seg_18_xz * o_j19_lag_frame_z - r_seg_18_zz * o_j19_lag_frame_x;
-    w[560] = sl_j19_lag_y;
+    w[599] = sl_j19_lag_y;
     let sl_j19_lag_z = r_seg_18_yz * o_j19_lag_frame_x - r_seg_18_xz * o_j19_lag_frame_y;
-    w[561] = sl_j19_lag_z;
+    w[600] = sl_j19_lag_z;
     let omega_j19_lag_frame_x = omega_seg_18_x + r_seg_18_xz * zeta_19_dot;
     let omega_j19_lag_frame_y = omega_seg_18_y + r_seg_18_yz * zeta_19_dot;
     let omega_j19_lag_frame_z = omega_seg_18_z + r_seg_18_zz * zeta_19_dot;
@@ -7640,28 +7691,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j19_flap -> j19_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j19_flap_frame_xy = r_j19_lag_frame_xy * cos_beta_19
         - r_seg_18_xz * sin_beta_19;
-    w[562] = r_j19_flap_frame_xy;
+    w[601] = r_j19_flap_frame_xy;
     let r_j19_flap_frame_xz = r_j19_lag_frame_xy * sin_beta_19
         + r_seg_18_xz * cos_beta_19;
     let r_j19_flap_frame_yy = r_j19_lag_frame_yy * cos_beta_19
         - r_seg_18_yz * sin_beta_19;
-    w[563] = r_j19_flap_frame_yy;
+    w[602] = r_j19_flap_frame_yy;
     let r_j19_flap_frame_yz = r_j19_lag_frame_yy * sin_beta_19
         + r_seg_18_yz * cos_beta_19;
     let r_j19_flap_frame_zy = r_j19_lag_frame_zy * cos_beta_19
         - r_seg_18_zz * sin_beta_19;
-    w[564] = r_j19_flap_frame_zy;
+    w[603] = r_j19_flap_frame_zy;
     let r_j19_flap_frame_zz = r_j19_lag_frame_zy * sin_beta_19
         + r_seg_18_zz * cos_beta_19;
     let sl_j19_flap_x = r_j19_lag_frame_yx * o_j19_lag_frame_z
         - r_j19_lag_frame_zx * o_j19_lag_frame_y;
-    w[565] = sl_j19_flap_x;
+    w[604] = sl_j19_flap_x;
     let sl_j19_flap_y = r_j19_lag_frame_zx * o_j19_lag_frame_x
         - r_j19_lag_frame_xx * o_j19_lag_frame_z;
-    w[566] = sl_j19_flap_y;
+    w[605] = sl_j19_flap_y;
     let sl_j19_flap_z = r_j19_lag_frame_xx * o_j19_lag_frame_y
         - r_j19_lag_frame_yx * o_j19_lag_frame_x;
-    w[567] = sl_j19_flap_z;
+    w[606] = sl_j19_flap_z;
     let omega_j19_flap_frame_x = omega_j19_lag_frame_x
         + (-(r_j19_lag_frame_xx * beta_19_dot));
     let omega_j19_flap_frame_y = omega_j19_lag_frame_y
@@ -7675,46 +7726,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j19_pitch -> seg_19: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_19_xx = r_j19_lag_frame_xx * cos_theta_19
         + r_j19_flap_frame_xz * sin_theta_19;
-    w[568] = r_seg_19_xx;
+    w[607] = r_seg_19_xx;
     let r_seg_19_xz = r_j19_flap_frame_xz * cos_theta_19
         - r_j19_lag_frame_xx * sin_theta_19;
-    w[569] = r_seg_19_xz;
+    w[608] = r_seg_19_xz;
     let r_seg_19_yx = r_j19_lag_frame_yx * cos_theta_19
         + r_j19_flap_frame_yz * sin_theta_19;
-    w[570] = r_seg_19_yx;
+    w[609] = r_seg_19_yx;
     let r_seg_19_yz = r_j19_flap_frame_yz * cos_theta_19
         - r_j19_lag_frame_yx * sin_theta_19;
-    w[571] = r_seg_19_yz;
+    w[610] = r_seg_19_yz;
     let r_seg_19_zx = r_j19_lag_frame_zx * cos_theta_19
         + r_j19_flap_frame_zz * sin_theta_19;
-    w[572] = r_seg_19_zx;
+    w[611] = r_seg_19_zx;
     let r_seg_19_zz = r_j19_flap_frame_zz * cos_theta_19
         - r_j19_lag_frame_zx * sin_theta_19;
-    w[573] = r_seg_19_zz;
+    w[612] = r_seg_19_zz;
     let sl_j19_pitch_x = o_j19_lag_frame_z * r_j19_flap_frame_yy
         - o_j19_lag_frame_y * r_j19_flap_frame_zy;
-    w[574] = sl_j19_pitch_x;
+    w[613] = sl_j19_pitch_x;
     let sl_j19_pitch_y = o_j19_lag_frame_x * r_j19_flap_frame_zy
         - o_j19_lag_frame_z * r_j19_flap_frame_xy;
-    w[575] = sl_j19_pitch_y;
+    w[614] = sl_j19_pitch_y;
     let sl_j19_pitch_z = o_j19_lag_frame_y * r_j19_flap_frame_xy
         - o_j19_lag_frame_x * r_j19_flap_frame_yy;
-    w[576] = sl_j19_pitch_z;
+    w[615] = sl_j19_pitch_z;
     let omega_seg_19_x = omega_j19_flap_frame_x
         + (-(r_j19_flap_frame_xy * theta_19_dot));
-    w[577] = omega_seg_19_x;
+    w[616] = omega_seg_19_x;
     let omega_seg_19_y = omega_j19_flap_frame_y
         + (-(r_j19_flap_frame_yy * theta_19_dot));
-    w[578] = omega_seg_19_y;
+    w[617] = omega_seg_19_y;
     let omega_seg_19_z = omega_j19_flap_frame_z
         + (-(r_j19_flap_frame_zy * theta_19_dot));
-    w[579] = omega_seg_19_z;
+    w[618] = omega_seg_19_z;
     let v_seg_19_x = v_j19_flap_frame_x + sl_j19_pitch_x * theta_19_dot;
-    w[580] = v_seg_19_x;
+    w[619] = v_seg_19_x;
     let v_seg_19_y = v_j19_flap_frame_y + sl_j19_pitch_y * theta_19_dot;
-    w[581] = v_seg_19_y;
+    w[620] = v_seg_19_y;
     let v_seg_19_z = v_j19_flap_frame_z + sl_j19_pitch_z * theta_19_dot;
-    w[582] = v_seg_19_z;
+    w[621] = v_seg_19_z;
     let alpha_seg_19_x = alpha_seg_18_x
         + zeta_19_dot * (r_seg_18_zz * omega_seg_18_y - r_seg_18_yz * omega_seg_18_z)
         + beta_19_dot
@@ -7723,7 +7774,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_19_dot
             * (r_j19_flap_frame_yy * omega_j19_flap_frame_z
                 - r_j19_flap_frame_zy * omega_j19_flap_frame_y);
-    w[583] = alpha_seg_19_x;
+    w[622] = alpha_seg_19_x;
     let alpha_seg_19_y = alpha_seg_18_y
         + zeta_19_dot * (r_seg_18_xz * omega_seg_18_z - r_seg_18_zz * omega_seg_18_x)
         + beta_19_dot
@@ -7732,7 +7783,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_19_dot
             * (r_j19_flap_frame_zy * omega_j19_flap_frame_x
                 - r_j19_flap_frame_xy * omega_j19_flap_frame_z);
-    w[584] = alpha_seg_19_y;
+    w[623] = alpha_seg_19_y;
     let alpha_seg_19_z = alpha_seg_18_z
         + zeta_19_dot * (r_seg_18_yz * omega_seg_18_x - r_seg_18_xz * omega_seg_18_y)
         + beta_19_dot
@@ -7741,7 +7792,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_19_dot
             * (r_j19_flap_frame_xy * omega_j19_flap_frame_y
                 - r_j19_flap_frame_yy * omega_j19_flap_frame_x);
-    w[585] = alpha_seg_19_z;
+    w[624] = alpha_seg_19_z;
     let a_seg_19_x = a_seg_18_x
         + zeta_19_dot
             * (omega_seg_18_y * sl_j19_lag_z - omega_seg_18_z * sl_j19_lag_y
@@ -7756,7 +7807,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j19_flap_frame_z * sl_j19_pitch_y
                 + r_j19_flap_frame_yy * v_j19_flap_frame_z
                 - r_j19_flap_frame_zy * v_j19_flap_frame_y);
-    w[586] = a_seg_19_x;
+    w[625] = a_seg_19_x;
     let a_seg_19_y = a_seg_18_y
         + zeta_19_dot
             * (omega_seg_18_z * sl_j19_lag_x - omega_seg_18_x * sl_j19_lag_z
@@ -7771,7 +7822,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j19_flap_frame_x * sl_j19_pitch_z
                 + r_j19_flap_frame_zy * v_j19_flap_frame_x
                 - r_j19_flap_frame_xy * v_j19_flap_frame_z);
-    w[587] = a_seg_19_y;
+    w[626] = a_seg_19_y;
     let a_seg_19_z = a_seg_18_z
         + zeta_19_dot
             * (omega_seg_18_x * sl_j19_lag_y - omega_seg_18_y * sl_j19_lag_x
@@ -7786,36 +7837,36 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j19_flap_frame_y * sl_j19_pitch_x
                 + r_j19_flap_frame_xy * v_j19_flap_frame_y
                 - r_j19_flap_frame_yy * v_j19_flap_frame_x);
-    w[588] = a_seg_19_z;
+    w[627] = a_seg_19_z;
     let (sin_zeta_20, cos_zeta_20) = zeta_20.sin_cos();
     // j20_lag -> j20_lag_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j20_lag_frame_xx = r_seg_19_xx * cos_zeta_20
         + r_j19_flap_frame_xy * sin_zeta_20;
-    w[589] = r_j20_lag_frame_xx;
+    w[628] = r_j20_lag_frame_xx;
     let r_j20_lag_frame_xy = r_j19_flap_frame_xy * cos_zeta_20
         - r_seg_19_xx * sin_zeta_20;
     let r_j20_lag_frame_yx = r_seg_19_yx * cos_zeta_20
         + r_j19_flap_frame_yy * sin_zeta_20;
-    w[590] = r_j20_lag_frame_yx;
+    w[629] = r_j20_lag_frame_yx;
     let r_j20_lag_frame_yy = r_j19_flap_frame_yy * cos_zeta_20
         - r_seg_19_yx * sin_zeta_20;
     let r_j20_lag_frame_zx = r_seg_19_zx * cos_zeta_20
         + r_j19_flap_frame_zy * sin_zeta_20;
-    w[591] = r_j20_lag_frame_zx;
+    w[630] = r_j20_lag_frame_zx;
     let r_j20_lag_frame_zy = r_j19_flap_frame_zy * cos_zeta_20
         - r_seg_19_zx * sin_zeta_20;
     let o_j20_lag_frame_x = o_j19_lag_frame_x + (-(L * r_j19_flap_frame_xy * 0.05));
-    w[592] = o_j20_lag_frame_x;
+    w[631] = o_j20_lag_frame_x;
     let o_j20_lag_frame_y = o_j19_lag_frame_y + (-(L * r_j19_flap_frame_yy * 0.05));
-    w[593] = o_j20_lag_frame_y;
+    w[632] = o_j20_lag_frame_y;
     let o_j20_lag_frame_z = o_j19_lag_frame_z + (-(L * r_j19_flap_frame_zy * 0.05));
-    w[594] = o_j20_lag_frame_z;
+    w[633] = o_j20_lag_frame_z;
     let sl_j20_lag_x = r_seg_19_zz * o_j20_lag_frame_y - r_seg_19_yz * o_j20_lag_frame_z;
-    w[595] = sl_j20_lag_x;
+    w[634] = sl_j20_lag_x;
     let sl_j20_lag_y = r_seg_19_xz * o_j20_lag_frame_z - r_seg_19_zz * o_j20_lag_frame_x;
-    w[596] = sl_j20_lag_y;
+    w[635] = sl_j20_lag_y;
     let sl_j20_lag_z = r_seg_19_yz * o_j20_lag_frame_x - r_seg_19_xz * o_j20_lag_frame_y;
-    w[597] = sl_j20_lag_z;
+    w[636] = sl_j20_lag_z;
     let omega_j20_lag_frame_x = omega_seg_19_x + r_seg_19_xz * zeta_20_dot;
     let omega_j20_lag_frame_y = omega_seg_19_y + r_seg_19_yz * zeta_20_dot;
     let omega_j20_lag_frame_z = omega_seg_19_z + r_seg_19_zz * zeta_20_dot;
@@ -7826,28 +7877,28 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j20_flap -> j20_flap_frame: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_j20_flap_frame_xy = r_j20_lag_frame_xy * cos_beta_20
         - r_seg_19_xz * sin_beta_20;
-    w[598] = r_j20_flap_frame_xy;
+    w[637] = r_j20_flap_frame_xy;
     let r_j20_flap_frame_xz = r_j20_lag_frame_xy * sin_beta_20
         + r_seg_19_xz * cos_beta_20;
     let r_j20_flap_frame_yy = r_j20_lag_frame_yy * cos_beta_20
         - r_seg_19_yz * sin_beta_20;
-    w[599] = r_j20_flap_frame_yy;
+    w[638] = r_j20_flap_frame_yy;
     let r_j20_flap_frame_yz = r_j20_lag_frame_yy * sin_beta_20
         + r_seg_19_yz * cos_beta_20;
     let r_j20_flap_frame_zy = r_j20_lag_frame_zy * cos_beta_20
         - r_seg_19_zz * sin_beta_20;
-    w[600] = r_j20_flap_frame_zy;
+    w[639] = r_j20_flap_frame_zy;
     let r_j20_flap_frame_zz = r_j20_lag_frame_zy * sin_beta_20
         + r_seg_19_zz * cos_beta_20;
     let sl_j20_flap_x = r_j20_lag_frame_yx * o_j20_lag_frame_z
         - r_j20_lag_frame_zx * o_j20_lag_frame_y;
-    w[601] = sl_j20_flap_x;
+    w[640] = sl_j20_flap_x;
     let sl_j20_flap_y = r_j20_lag_frame_zx * o_j20_lag_frame_x
         - r_j20_lag_frame_xx * o_j20_lag_frame_z;
-    w[602] = sl_j20_flap_y;
+    w[641] = sl_j20_flap_y;
     let sl_j20_flap_z = r_j20_lag_frame_xx * o_j20_lag_frame_y
         - r_j20_lag_frame_yx * o_j20_lag_frame_x;
-    w[603] = sl_j20_flap_z;
+    w[642] = sl_j20_flap_z;
     let omega_j20_flap_frame_x = omega_j20_lag_frame_x
         + (-(r_j20_lag_frame_xx * beta_20_dot));
     let omega_j20_flap_frame_y = omega_j20_lag_frame_y
@@ -7861,46 +7912,46 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     // j20_pitch -> seg_20: kinematics (rotation, origin, axis, velocity, acceleration)
     let r_seg_20_xx = r_j20_lag_frame_xx * cos_theta_20
         + r_j20_flap_frame_xz * sin_theta_20;
-    w[604] = r_seg_20_xx;
+    w[643] = r_seg_20_xx;
     let r_seg_20_xz = r_j20_flap_frame_xz * cos_theta_20
         - r_j20_lag_frame_xx * sin_theta_20;
-    w[605] = r_seg_20_xz;
+    w[644] = r_seg_20_xz;
     let r_seg_20_yx = r_j20_lag_frame_yx * cos_theta_20
         + r_j20_flap_frame_yz * sin_theta_20;
-    w[606] = r_seg_20_yx;
+    w[645] = r_seg_20_yx;
     let r_seg_20_yz = r_j20_flap_frame_yz * cos_theta_20
         - r_j20_lag_frame_yx * sin_theta_20;
-    w[607] = r_seg_20_yz;
+    w[646] = r_seg_20_yz;
     let r_seg_20_zx = r_j20_lag_frame_zx * cos_theta_20
         + r_j20_flap_frame_zz * sin_theta_20;
-    w[608] = r_seg_20_zx;
+    w[647] = r_seg_20_zx;
     let r_seg_20_zz = r_j20_flap_frame_zz * cos_theta_20
         - r_j20_lag_frame_zx * sin_theta_20;
-    w[609] = r_seg_20_zz;
+    w[648] = r_seg_20_zz;
     let sl_j20_pitch_x = o_j20_lag_frame_z * r_j20_flap_frame_yy
         - o_j20_lag_frame_y * r_j20_flap_frame_zy;
-    w[610] = sl_j20_pitch_x;
+    w[649] = sl_j20_pitch_x;
     let sl_j20_pitch_y = o_j20_lag_frame_x * r_j20_flap_frame_zy
         - o_j20_lag_frame_z * r_j20_flap_frame_xy;
-    w[611] = sl_j20_pitch_y;
+    w[650] = sl_j20_pitch_y;
     let sl_j20_pitch_z = o_j20_lag_frame_y * r_j20_flap_frame_xy
         - o_j20_lag_frame_x * r_j20_flap_frame_yy;
-    w[612] = sl_j20_pitch_z;
+    w[651] = sl_j20_pitch_z;
     let omega_seg_20_x = omega_j20_flap_frame_x
         + (-(r_j20_flap_frame_xy * theta_20_dot));
-    w[613] = omega_seg_20_x;
+    w[652] = omega_seg_20_x;
     let omega_seg_20_y = omega_j20_flap_frame_y
         + (-(r_j20_flap_frame_yy * theta_20_dot));
-    w[614] = omega_seg_20_y;
+    w[653] = omega_seg_20_y;
     let omega_seg_20_z = omega_j20_flap_frame_z
         + (-(r_j20_flap_frame_zy * theta_20_dot));
-    w[615] = omega_seg_20_z;
+    w[654] = omega_seg_20_z;
     let v_seg_20_x = v_j20_flap_frame_x + sl_j20_pitch_x * theta_20_dot;
-    w[616] = v_seg_20_x;
+    w[655] = v_seg_20_x;
     let v_seg_20_y = v_j20_flap_frame_y + sl_j20_pitch_y * theta_20_dot;
-    w[617] = v_seg_20_y;
+    w[656] = v_seg_20_y;
     let v_seg_20_z = v_j20_flap_frame_z + sl_j20_pitch_z * theta_20_dot;
-    w[618] = v_seg_20_z;
+    w[657] = v_seg_20_z;
     let alpha_seg_20_x = alpha_seg_19_x
         + zeta_20_dot * (r_seg_19_zz * omega_seg_19_y - r_seg_19_yz * omega_seg_19_z)
         + beta_20_dot
@@ -7909,7 +7960,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_20_dot
             * (r_j20_flap_frame_yy * omega_j20_flap_frame_z
                 - r_j20_flap_frame_zy * omega_j20_flap_frame_y);
-    w[619] = alpha_seg_20_x;
+    w[658] = alpha_seg_20_x;
     let alpha_seg_20_y = alpha_seg_19_y
         + zeta_20_dot * (r_seg_19_xz * omega_seg_19_z - r_seg_19_zz * omega_seg_19_x)
         + beta_20_dot
@@ -7918,7 +7969,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_20_dot
             * (r_j20_flap_frame_zy * omega_j20_flap_frame_x
                 - r_j20_flap_frame_xy * omega_j20_flap_frame_z);
-    w[620] = alpha_seg_20_y;
+    w[659] = alpha_seg_20_y;
     let alpha_seg_20_z = alpha_seg_19_z
         + zeta_20_dot * (r_seg_19_yz * omega_seg_19_x - r_seg_19_xz * omega_seg_19_y)
         + beta_20_dot
@@ -7927,7 +7978,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
         + theta_20_dot
             * (r_j20_flap_frame_xy * omega_j20_flap_frame_y
                 - r_j20_flap_frame_yy * omega_j20_flap_frame_x);
-    w[621] = alpha_seg_20_z;
+    w[660] = alpha_seg_20_z;
     let a_seg_20_x = a_seg_19_x
         + zeta_20_dot
             * (omega_seg_19_y * sl_j20_lag_z - omega_seg_19_z * sl_j20_lag_y
@@ -7942,7 +7993,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j20_flap_frame_z * sl_j20_pitch_y
                 + r_j20_flap_frame_yy * v_j20_flap_frame_z
                 - r_j20_flap_frame_zy * v_j20_flap_frame_y);
-    w[622] = a_seg_20_x;
+    w[661] = a_seg_20_x;
     let a_seg_20_y = a_seg_19_y
         + zeta_20_dot
             * (omega_seg_19_z * sl_j20_lag_x - omega_seg_19_x * sl_j20_lag_z
@@ -7957,7 +8008,7 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j20_flap_frame_x * sl_j20_pitch_z
                 + r_j20_flap_frame_zy * v_j20_flap_frame_x
                 - r_j20_flap_frame_xy * v_j20_flap_frame_z);
-    w[623] = a_seg_20_y;
+    w[662] = a_seg_20_y;
     let a_seg_20_z = a_seg_19_z
         + zeta_20_dot
             * (omega_seg_19_x * sl_j20_lag_y - omega_seg_19_y * sl_j20_lag_x
@@ -7972,17 +8023,17 @@ fn forces_generic_part0<S: blade_core::Scalar>(
                 - omega_j20_flap_frame_y * sl_j20_pitch_x
                 + r_j20_flap_frame_xy * v_j20_flap_frame_y
                 - r_j20_flap_frame_yy * v_j20_flap_frame_x);
-    w[624] = a_seg_20_z;
+    w[663] = a_seg_20_z;
     // seg_1: inertia, forces, energy
     let x1 = -(r_j1_flap_frame_xy * L * 0.025);
     let x2 = -(r_j1_flap_frame_zy * L * 0.025);
     let x3 = k1 + (-(r_j1_flap_frame_yy * L * 0.025));
     let h_seg_1_x = x1 * k2 * 0.05;
-    w[625] = h_seg_1_x;
+    w[664] = h_seg_1_x;
     let h_seg_1_y = x3 * k2 * 0.05;
-    w[626] = h_seg_1_y;
+    w[665] = h_seg_1_y;
     let h_seg_1_z = x2 * k2 * 0.05;
-    w[627] = h_seg_1_z;
+    w[666] = h_seg_1_z;
     let x4 = r_seg_1_xx * k3 * 0.000010416666666666666;
     let x5 = r_j1_flap_frame_xy * k4 * 0.05;
     let x6 = r_seg_1_xz * k5;
@@ -7993,51 +8044,51 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let x11 = x2 * h_seg_1_z;
     let j_seg_1_xx = r_seg_1_xx * x4 + r_j1_flap_frame_xy * x5 + r_seg_1_xz * x6 + x10
         + x11;
-    w[628] = j_seg_1_xx;
+    w[667] = j_seg_1_xx;
     let x12 = x1 * h_seg_1_x;
     let j_seg_1_yy = r_seg_1_yx * x7 + r_j1_flap_frame_yy * x8 + r_seg_1_yz * x9 + x11
         + x12;
-    w[629] = j_seg_1_yy;
+    w[668] = j_seg_1_yy;
     let j_seg_1_zz = r_seg_1_zx * r_seg_1_zx * k3 * 0.000010416666666666666
         + r_j1_flap_frame_zy * r_j1_flap_frame_zy * k4 * 0.05
         + r_seg_1_zz * r_seg_1_zz * k5 + x10 + x12;
-    w[630] = j_seg_1_zz;
+    w[669] = j_seg_1_zz;
     let j_seg_1_xy = r_seg_1_yx * x4 + r_j1_flap_frame_yy * x5 + r_seg_1_yz * x6
         - x3 * h_seg_1_x;
-    w[631] = j_seg_1_xy;
+    w[670] = j_seg_1_xy;
     let j_seg_1_xz = r_seg_1_zx * x4 + r_j1_flap_frame_zy * x5 + r_seg_1_zz * x6
         - x2 * h_seg_1_x;
-    w[632] = j_seg_1_xz;
+    w[671] = j_seg_1_xz;
     let j_seg_1_yz = r_seg_1_zx * x7 + r_j1_flap_frame_zy * x8 + r_seg_1_zz * x9
         - x2 * h_seg_1_y;
-    w[633] = j_seg_1_yz;
+    w[672] = j_seg_1_yz;
     let x13 = omega_seg_1_z * h_seg_1_x - omega_seg_1_x * h_seg_1_z;
-    w[634] = x13;
+    w[673] = x13;
     let x14 = omega_seg_1_x * j_seg_1_xx + omega_seg_1_y * j_seg_1_xy
         + omega_seg_1_z * j_seg_1_xz + v_seg_1_z * h_seg_1_y;
-    w[635] = x14;
+    w[674] = x14;
     let x15 = omega_seg_1_x * j_seg_1_xy + omega_seg_1_y * j_seg_1_yy
         + omega_seg_1_z * j_seg_1_yz + v_seg_1_x * h_seg_1_z - v_seg_1_z * h_seg_1_x;
-    w[636] = x15;
+    w[675] = x15;
     let x16 = omega_seg_1_x * j_seg_1_xz + omega_seg_1_y * j_seg_1_yz
         + omega_seg_1_z * j_seg_1_zz + (-(v_seg_1_x * h_seg_1_y));
-    w[637] = x16;
+    w[676] = x16;
     let x17 = v_seg_1_x * k2 * 0.05 + omega_seg_1_y * h_seg_1_z
         - omega_seg_1_z * h_seg_1_y;
-    w[638] = x17;
+    w[677] = x17;
     let x18 = v_seg_1_z * k2 * 0.05 + omega_seg_1_x * h_seg_1_y
         - omega_seg_1_y * h_seg_1_x;
-    w[639] = x18;
+    w[678] = x18;
     // seg_2: inertia, forces, energy
     let x19 = o_j2_lag_frame_x + (-(L * r_j2_flap_frame_xy * 0.025));
     let x20 = o_j2_lag_frame_y + (-(L * r_j2_flap_frame_yy * 0.025));
     let x21 = o_j2_lag_frame_z + (-(L * r_j2_flap_frame_zy * 0.025));
     let h_seg_2_x = k2 * x19 * 0.05;
-    w[640] = h_seg_2_x;
+    w[679] = h_seg_2_x;
     let h_seg_2_y = k2 * x20 * 0.05;
-    w[641] = h_seg_2_y;
+    w[680] = h_seg_2_y;
     let h_seg_2_z = k2 * x21 * 0.05;
-    w[642] = h_seg_2_z;
+    w[681] = h_seg_2_z;
     let x22 = r_seg_2_xx * k3 * 0.000010416666666666666;
     let x23 = r_j2_flap_frame_xy * k4 * 0.05;
     let x24 = r_seg_2_xz * k5;
@@ -8048,52 +8099,52 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let x29 = x21 * h_seg_2_z;
     let j_seg_2_xx = r_seg_2_xx * x22 + r_j2_flap_frame_xy * x23 + r_seg_2_xz * x24 + x28
         + x29;
-    w[643] = j_seg_2_xx;
+    w[682] = j_seg_2_xx;
     let x30 = x19 * h_seg_2_x;
     let j_seg_2_yy = r_seg_2_yx * x25 + r_j2_flap_frame_yy * x26 + r_seg_2_yz * x27 + x29
         + x30;
-    w[644] = j_seg_2_yy;
+    w[683] = j_seg_2_yy;
     let j_seg_2_zz = r_seg_2_zx * r_seg_2_zx * k3 * 0.000010416666666666666
         + r_j2_flap_frame_zy * r_j2_flap_frame_zy * k4 * 0.05
         + r_seg_2_zz * r_seg_2_zz * k5 + x28 + x30;
-    w[645] = j_seg_2_zz;
+    w[684] = j_seg_2_zz;
     let j_seg_2_xy = r_seg_2_yx * x22 + r_j2_flap_frame_yy * x23 + r_seg_2_yz * x24
         - x20 * h_seg_2_x;
-    w[646] = j_seg_2_xy;
+    w[685] = j_seg_2_xy;
     let j_seg_2_xz = r_seg_2_zx * x22 + r_j2_flap_frame_zy * x23 + r_seg_2_zz * x24
         - x21 * h_seg_2_x;
-    w[647] = j_seg_2_xz;
+    w[686] = j_seg_2_xz;
     let j_seg_2_yz = r_seg_2_zx * x25 + r_j2_flap_frame_zy * x26 + r_seg_2_zz * x27
         - x21 * h_seg_2_y;
-    w[648] = j_seg_2_yz;
+    w[687] = j_seg_2_yz;
     let x31 = omega_seg_2_x * j_seg_2_xx + omega_seg_2_y * j_seg_2_xy
         + omega_seg_2_z * j_seg_2_xz + v_seg_2_z * h_seg_2_y - v_seg_2_y * h_seg_2_z;
-    w[649] = x31;
+    w[688] = x31;
     let x32 = omega_seg_2_x * j_seg_2_xy + omega_seg_2_y * j_seg_2_yy
         + omega_seg_2_z * j_seg_2_yz + v_seg_2_x * h_seg_2_z - v_seg_2_z * h_seg_2_x;
-    w[650] = x32;
+    w[689] = x32;
     let x33 = omega_seg_2_x * j_seg_2_xz + omega_seg_2_y * j_seg_2_yz
         + omega_seg_2_z * j_seg_2_zz + v_seg_2_y * h_seg_2_x - v_seg_2_x * h_seg_2_y;
-    w[651] = x33;
+    w[690] = x33;
     let x34 = v_seg_2_x * k2 * 0.05 + omega_seg_2_y * h_seg_2_z
         - omega_seg_2_z * h_seg_2_y;
-    w[652] = x34;
+    w[691] = x34;
     let x35 = v_seg_2_y * k2 * 0.05 + omega_seg_2_z * h_seg_2_x
         - omega_seg_2_x * h_seg_2_z;
-    w[653] = x35;
+    w[692] = x35;
     let x36 = v_seg_2_z * k2 * 0.05 + omega_seg_2_x * h_seg_2_y
         - omega_seg_2_y * h_seg_2_x;
-    w[654] = x36;
+    w[693] = x36;
     // seg_3: inertia, forces, energy
     let x37 = o_j3_lag_frame_x + (-(L * r_j3_flap_frame_xy * 0.025));
     let x38 = o_j3_lag_frame_y + (-(L * r_j3_flap_frame_yy * 0.025));
     let x39 = o_j3_lag_frame_z + (-(L * r_j3_flap_frame_zy * 0.025));
     let h_seg_3_x = k2 * x37 * 0.05;
-    w[655] = h_seg_3_x;
+    w[694] = h_seg_3_x;
     let h_seg_3_y = k2 * x38 * 0.05;
-    w[656] = h_seg_3_y;
+    w[695] = h_seg_3_y;
     let h_seg_3_z = k2 * x39 * 0.05;
-    w[657] = h_seg_3_z;
+    w[696] = h_seg_3_z;
     let x40 = r_seg_3_xx * k3 * 0.000010416666666666666;
     let x41 = r_j3_flap_frame_xy * k4 * 0.05;
     let x42 = r_seg_3_xz * k5;
@@ -8104,52 +8155,52 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let x47 = x39 * h_seg_3_z;
     let j_seg_3_xx = r_seg_3_xx * x40 + r_j3_flap_frame_xy * x41 + r_seg_3_xz * x42 + x46
         + x47;
-    w[658] = j_seg_3_xx;
+    w[697] = j_seg_3_xx;
     let x48 = x37 * h_seg_3_x;
     let j_seg_3_yy = r_seg_3_yx * x43 + r_j3_flap_frame_yy * x44 + r_seg_3_yz * x45 + x47
         + x48;
-    w[659] = j_seg_3_yy;
+    w[698] = j_seg_3_yy;
     let j_seg_3_zz = r_seg_3_zx * r_seg_3_zx * k3 * 0.000010416666666666666
         + r_j3_flap_frame_zy * r_j3_flap_frame_zy * k4 * 0.05
         + r_seg_3_zz * r_seg_3_zz * k5 + x46 + x48;
-    w[660] = j_seg_3_zz;
+    w[699] = j_seg_3_zz;
     let j_seg_3_xy = r_seg_3_yx * x40 + r_j3_flap_frame_yy * x41 + r_seg_3_yz * x42
         - x38 * h_seg_3_x;
-    w[661] = j_seg_3_xy;
+    w[700] = j_seg_3_xy;
     let j_seg_3_xz = r_seg_3_zx * x40 + r_j3_flap_frame_zy * x41 + r_seg_3_zz * x42
         - x39 * h_seg_3_x;
-    w[662] = j_seg_3_xz;
+    w[701] = j_seg_3_xz;
     let j_seg_3_yz = r_seg_3_zx * x43 + r_j3_flap_frame_zy * x44 + r_seg_3_zz * x45
         - x39 * h_seg_3_y;
-    w[663] = j_seg_3_yz;
+    w[702] = j_seg_3_yz;
     let x49 = omega_seg_3_x * j_seg_3_xx + omega_seg_3_y * j_seg_3_xy
         + omega_seg_3_z * j_seg_3_xz + v_seg_3_z * h_seg_3_y - v_seg_3_y * h_seg_3_z;
-    w[664] = x49;
+    w[703] = x49;
     let x50 = omega_seg_3_x * j_seg_3_xy + omega_seg_3_y * j_seg_3_yy
         + omega_seg_3_z * j_seg_3_yz + v_seg_3_x * h_seg_3_z - v_seg_3_z * h_seg_3_x;
-    w[665] = x50;
+    w[704] = x50;
     let x51 = omega_seg_3_x * j_seg_3_xz + omega_seg_3_y * j_seg_3_yz
         + omega_seg_3_z * j_seg_3_zz + v_seg_3_y * h_seg_3_x - v_seg_3_x * h_seg_3_y;
-    w[666] = x51;
+    w[705] = x51;
     let x52 = v_seg_3_x * k2 * 0.05 + omega_seg_3_y * h_seg_3_z
         - omega_seg_3_z * h_seg_3_y;
-    w[667] = x52;
+    w[706] = x52;
     let x53 = v_seg_3_y * k2 * 0.05 + omega_seg_3_z * h_seg_3_x
         - omega_seg_3_x * h_seg_3_z;
-    w[668] = x53;
+    w[707] = x53;
     let x54 = v_seg_3_z * k2 * 0.05 + omega_seg_3_x * h_seg_3_y
         - omega_seg_3_y * h_seg_3_x;
-    w[669] = x54;
+    w[708] = x54;
     // seg_4: inertia, forces, energy
     let x55 = o_j4_lag_frame_x + (-(L * r_j4_flap_frame_xy * 0.025));
     let x56 = o_j4_lag_frame_y + (-(L * r_j4_flap_frame_yy * 0.025));
     let x57 = o_j4_lag_frame_z + (-(L * r_j4_flap_frame_zy * 0.025));
     let h_seg_4_x = k2 * x55 * 0.05;
-    w[670] = h_seg_4_x;
+    w[709] = h_seg_4_x;
     let h_seg_4_y = k2 * x56 * 0.05;
-    w[671] = h_seg_4_y;
+    w[710] = h_seg_4_y;
     let h_seg_4_z = k2 * x57 * 0.05;
-    w[672] = h_seg_4_z;
+    w[711] = h_seg_4_z;
     let x58 = r_seg_4_xx * k3 * 0.000010416666666666666;
     let x59 = r_j4_flap_frame_xy * k4 * 0.05;
     let x60 = r_seg_4_xz * k5;
@@ -8160,52 +8211,52 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let x65 = x57 * h_seg_4_z;
     let j_seg_4_xx = r_seg_4_xx * x58 + r_j4_flap_frame_xy * x59 + r_seg_4_xz * x60 + x64
         + x65;
-    w[673] = j_seg_4_xx;
+    w[712] = j_seg_4_xx;
     let x66 = x55 * h_seg_4_x;
     let j_seg_4_yy = r_seg_4_yx * x61 + r_j4_flap_frame_yy * x62 + r_seg_4_yz * x63 + x65
         + x66;
-    w[674] = j_seg_4_yy;
+    w[713] = j_seg_4_yy;
     let j_seg_4_zz = r_seg_4_zx * r_seg_4_zx * k3 * 0.000010416666666666666
         + r_j4_flap_frame_zy * r_j4_flap_frame_zy * k4 * 0.05
         + r_seg_4_zz * r_seg_4_zz * k5 + x64 + x66;
-    w[675] = j_seg_4_zz;
+    w[714] = j_seg_4_zz;
     let j_seg_4_xy = r_seg_4_yx * x58 + r_j4_flap_frame_yy * x59 + r_seg_4_yz * x60
         - x56 * h_seg_4_x;
-    w[676] = j_seg_4_xy;
+    w[715] = j_seg_4_xy;
     let j_seg_4_xz = r_seg_4_zx * x58 + r_j4_flap_frame_zy * x59 + r_seg_4_zz * x60
         - x57 * h_seg_4_x;
-    w[677] = j_seg_4_xz;
+    w[716] = j_seg_4_xz;
     let j_seg_4_yz = r_seg_4_zx * x61 + r_j4_flap_frame_zy * x62 + r_seg_4_zz * x63
         - x57 * h_seg_4_y;
-    w[678] = j_seg_4_yz;
+    w[717] = j_seg_4_yz;
     let x67 = omega_seg_4_x * j_seg_4_xx + omega_seg_4_y * j_seg_4_xy
         + omega_seg_4_z * j_seg_4_xz + v_seg_4_z * h_seg_4_y - v_seg_4_y * h_seg_4_z;
-    w[679] = x67;
+    w[718] = x67;
     let x68 = omega_seg_4_x * j_seg_4_xy + omega_seg_4_y * j_seg_4_yy
         + omega_seg_4_z * j_seg_4_yz + v_seg_4_x * h_seg_4_z - v_seg_4_z * h_seg_4_x;
-    w[680] = x68;
+    w[719] = x68;
     let x69 = omega_seg_4_x * j_seg_4_xz + omega_seg_4_y * j_seg_4_yz
         + omega_seg_4_z * j_seg_4_zz + v_seg_4_y * h_seg_4_x - v_seg_4_x * h_seg_4_y;
-    w[681] = x69;
+    w[720] = x69;
     let x70 = v_seg_4_x * k2 * 0.05 + omega_seg_4_y * h_seg_4_z
         - omega_seg_4_z * h_seg_4_y;
-    w[682] = x70;
+    w[721] = x70;
     let x71 = v_seg_4_y * k2 * 0.05 + omega_seg_4_z * h_seg_4_x
         - omega_seg_4_x * h_seg_4_z;
-    w[683] = x71;
+    w[722] = x71;
     let x72 = v_seg_4_z * k2 * 0.05 + omega_seg_4_x * h_seg_4_y
         - omega_seg_4_y * h_seg_4_x;
-    w[684] = x72;
+    w[723] = x72;
     // seg_5: inertia, forces, energy
     let x73 = o_j5_lag_frame_x + (-(L * r_j5_flap_frame_xy * 0.025));
     let x74 = o_j5_lag_frame_y + (-(L * r_j5_flap_frame_yy * 0.025));
     let x75 = o_j5_lag_frame_z + (-(L * r_j5_flap_frame_zy * 0.025));
     let h_seg_5_x = k2 * x73 * 0.05;
-    w[685] = h_seg_5_x;
+    w[724] = h_seg_5_x;
     let h_seg_5_y = k2 * x74 * 0.05;
-    w[686] = h_seg_5_y;
+    w[725] = h_seg_5_y;
     let h_seg_5_z = k2 * x75 * 0.05;
-    w[687] = h_seg_5_z;
+    w[726] = h_seg_5_z;
     let x76 = r_seg_5_xx * k3 * 0.000010416666666666666;
     let x77 = r_j5_flap_frame_xy * k4 * 0.05;
     let x78 = r_seg_5_xz * k5;
@@ -8216,52 +8267,52 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let x83 = x75 * h_seg_5_z;
     let j_seg_5_xx = r_seg_5_xx * x76 + r_j5_flap_frame_xy * x77 + r_seg_5_xz * x78 + x82
         + x83;
-    w[688] = j_seg_5_xx;
+    w[727] = j_seg_5_xx;
     let x84 = x73 * h_seg_5_x;
     let j_seg_5_yy = r_seg_5_yx * x79 + r_j5_flap_frame_yy * x80 + r_seg_5_yz * x81 + x83
         + x84;
-    w[689] = j_seg_5_yy;
+    w[728] = j_seg_5_yy;
     let j_seg_5_zz = r_seg_5_zx * r_seg_5_zx * k3 * 0.000010416666666666666
         + r_j5_flap_frame_zy * r_j5_flap_frame_zy * k4 * 0.05
         + r_seg_5_zz * r_seg_5_zz * k5 + x82 + x84;
-    w[690] = j_seg_5_zz;
+    w[729] = j_seg_5_zz;
     let j_seg_5_xy = r_seg_5_yx * x76 + r_j5_flap_frame_yy * x77 + r_seg_5_yz * x78
         - x74 * h_seg_5_x;
-    w[691] = j_seg_5_xy;
+    w[730] = j_seg_5_xy;
     let j_seg_5_xz = r_seg_5_zx * x76 + r_j5_flap_frame_zy * x77 + r_seg_5_zz * x78
         - x75 * h_seg_5_x;
-    w[692] = j_seg_5_xz;
+    w[731] = j_seg_5_xz;
     let j_seg_5_yz = r_seg_5_zx * x79 + r_j5_flap_frame_zy * x80 + r_seg_5_zz * x81
         - x75 * h_seg_5_y;
-    w[693] = j_seg_5_yz;
+    w[732] = j_seg_5_yz;
     let x85 = omega_seg_5_x * j_seg_5_xx + omega_seg_5_y * j_seg_5_xy
         + omega_seg_5_z * j_seg_5_xz + v_seg_5_z * h_seg_5_y - v_seg_5_y * h_seg_5_z;
-    w[694] = x85;
+    w[733] = x85;
     let x86 = omega_seg_5_x * j_seg_5_xy + omega_seg_5_y * j_seg_5_yy
         + omega_seg_5_z * j_seg_5_yz + v_seg_5_x * h_seg_5_z - v_seg_5_z * h_seg_5_x;
-    w[695] = x86;
+    w[734] = x86;
     let x87 = omega_seg_5_x * j_seg_5_xz + omega_seg_5_y * j_seg_5_yz
         + omega_seg_5_z * j_seg_5_zz + v_seg_5_y * h_seg_5_x - v_seg_5_x * h_seg_5_y;
-    w[696] = x87;
+    w[735] = x87;
     let x88 = v_seg_5_x * k2 * 0.05 + omega_seg_5_y * h_seg_5_z
         - omega_seg_5_z * h_seg_5_y;
-    w[697] = x88;
+    w[736] = x88;
     let x89 = v_seg_5_y * k2 * 0.05 + omega_seg_5_z * h_seg_5_x
         - omega_seg_5_x * h_seg_5_z;
-    w[698] = x89;
+    w[737] = x89;
     let x90 = v_seg_5_z * k2 * 0.05 + omega_seg_5_x * h_seg_5_y
         - omega_seg_5_y * h_seg_5_x;
-    w[699] = x90;
+    w[738] = x90;
     // seg_6: inertia, forces, energy
     let x91 = o_j6_lag_frame_x + (-(L * r_j6_flap_frame_xy * 0.025));
     let x92 = o_j6_lag_frame_y + (-(L * r_j6_flap_frame_yy * 0.025));
     let x93 = o_j6_lag_frame_z + (-(L * r_j6_flap_frame_zy * 0.025));
     let h_seg_6_x = k2 * x91 * 0.05;
-    w[700] = h_seg_6_x;
+    w[739] = h_seg_6_x;
     let h_seg_6_y = k2 * x92 * 0.05;
-    w[701] = h_seg_6_y;
+    w[740] = h_seg_6_y;
     let h_seg_6_z = k2 * x93 * 0.05;
-    w[702] = h_seg_6_z;
+    w[741] = h_seg_6_z;
     let x94 = r_seg_6_xx * k3 * 0.000010416666666666666;
     let x95 = r_j6_flap_frame_xy * k4 * 0.05;
     let x96 = r_seg_6_xz * k5;
@@ -8272,52 +8323,52 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let x101 = x93 * h_seg_6_z;
     let j_seg_6_xx = r_seg_6_xx * x94 + r_j6_flap_frame_xy * x95 + r_seg_6_xz * x96
         + x100 + x101;
-    w[703] = j_seg_6_xx;
+    w[742] = j_seg_6_xx;
     let x102 = x91 * h_seg_6_x;
     let j_seg_6_yy = r_seg_6_yx * x97 + r_j6_flap_frame_yy * x98 + r_seg_6_yz * x99
         + x101 + x102;
-    w[704] = j_seg_6_yy;
+    w[743] = j_seg_6_yy;
     let j_seg_6_zz = r_seg_6_zx * r_seg_6_zx * k3 * 0.000010416666666666666
         + r_j6_flap_frame_zy * r_j6_flap_frame_zy * k4 * 0.05
         + r_seg_6_zz * r_seg_6_zz * k5 + x100 + x102;
-    w[705] = j_seg_6_zz;
+    w[744] = j_seg_6_zz;
     let j_seg_6_xy = r_seg_6_yx * x94 + r_j6_flap_frame_yy * x95 + r_seg_6_yz * x96
         - x92 * h_seg_6_x;
-    w[706] = j_seg_6_xy;
+    w[745] = j_seg_6_xy;
     let j_seg_6_xz = r_seg_6_zx * x94 + r_j6_flap_frame_zy * x95 + r_seg_6_zz * x96
         - x93 * h_seg_6_x;
-    w[707] = j_seg_6_xz;
+    w[746] = j_seg_6_xz;
     let j_seg_6_yz = r_seg_6_zx * x97 + r_j6_flap_frame_zy * x98 + r_seg_6_zz * x99
         - x93 * h_seg_6_y;
-    w[708] = j_seg_6_yz;
+    w[747] = j_seg_6_yz;
     let x103 = omega_seg_6_x * j_seg_6_xx + omega_seg_6_y * j_seg_6_xy
         + omega_seg_6_z * j_seg_6_xz + v_seg_6_z * h_seg_6_y - v_seg_6_y * h_seg_6_z;
-    w[709] = x103;
+    w[748] = x103;
     let x104 = omega_seg_6_x * j_seg_6_xy + omega_seg_6_y * j_seg_6_yy
         + omega_seg_6_z * j_seg_6_yz + v_seg_6_x * h_seg_6_z - v_seg_6_z * h_seg_6_x;
-    w[710] = x104;
+    w[749] = x104;
     let x105 = omega_seg_6_x * j_seg_6_xz + omega_seg_6_y * j_seg_6_yz
         + omega_seg_6_z * j_seg_6_zz + v_seg_6_y * h_seg_6_x - v_seg_6_x * h_seg_6_y;
-    w[711] = x105;
+    w[750] = x105;
     let x106 = v_seg_6_x * k2 * 0.05 + omega_seg_6_y * h_seg_6_z
         - omega_seg_6_z * h_seg_6_y;
-    w[712] = x106;
+    w[751] = x106;
     let x107 = v_seg_6_y * k2 * 0.05 + omega_seg_6_z * h_seg_6_x
         - omega_seg_6_x * h_seg_6_z;
-    w[713] = x107;
+    w[752] = x107;
     let x108 = v_seg_6_z * k2 * 0.05 + omega_seg_6_x * h_seg_6_y
         - omega_seg_6_y * h_seg_6_x;
-    w[714] = x108;
+    w[753] = x108;
     // seg_7: inertia, forces, energy
     let x109 = o_j7_lag_frame_x + (-(L * r_j7_flap_frame_xy * 0.025));
     let x110 = o_j7_lag_frame_y + (-(L * r_j7_flap_frame_yy * 0.025));
     let x111 = o_j7_lag_frame_z + (-(L * r_j7_flap_frame_zy * 0.025));
     let h_seg_7_x = k2 * x109 * 0.05;
-    w[715] = h_seg_7_x;
+    w[754] = h_seg_7_x;
     let h_seg_7_y = k2 * x110 * 0.05;
-    w[716] = h_seg_7_y;
+    w[755] = h_seg_7_y;
     let h_seg_7_z = k2 * x111 * 0.05;
-    w[717] = h_seg_7_z;
+    w[756] = h_seg_7_z;
     let x112 = r_seg_7_xx * k3 * 0.000010416666666666666;
     let x113 = r_j7_flap_frame_xy * k4 * 0.05;
     let x114 = r_seg_7_xz * k5;
@@ -8328,52 +8379,52 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let x119 = x111 * h_seg_7_z;
     let j_seg_7_xx = r_seg_7_xx * x112 + r_j7_flap_frame_xy * x113 + r_seg_7_xz * x114
         + x118 + x119;
-    w[718] = j_seg_7_xx;
+    w[757] = j_seg_7_xx;
     let x120 = x109 * h_seg_7_x;
     let j_seg_7_yy = r_seg_7_yx * x115 + r_j7_flap_frame_yy * x116 + r_seg_7_yz * x117
         + x119 + x120;
-    w[719] = j_seg_7_yy;
+    w[758] = j_seg_7_yy;
     let j_seg_7_zz = r_seg_7_zx * r_seg_7_zx * k3 * 0.000010416666666666666
         + r_j7_flap_frame_zy * r_j7_flap_frame_zy * k4 * 0.05
         + r_seg_7_zz * r_seg_7_zz * k5 + x118 + x120;
-    w[720] = j_seg_7_zz;
+    w[759] = j_seg_7_zz;
     let j_seg_7_xy = r_seg_7_yx * x112 + r_j7_flap_frame_yy * x113 + r_seg_7_yz * x114
         - x110 * h_seg_7_x;
-    w[721] = j_seg_7_xy;
+    w[760] = j_seg_7_xy;
     let j_seg_7_xz = r_seg_7_zx * x112 + r_j7_flap_frame_zy * x113 + r_seg_7_zz * x114
         - x111 * h_seg_7_x;
-    w[722] = j_seg_7_xz;
+    w[761] = j_seg_7_xz;
     let j_seg_7_yz = r_seg_7_zx * x115 + r_j7_flap_frame_zy * x116 + r_seg_7_zz * x117
         - x111 * h_seg_7_y;
-    w[723] = j_seg_7_yz;
+    w[762] = j_seg_7_yz;
     let x121 = omega_seg_7_x * j_seg_7_xx + omega_seg_7_y * j_seg_7_xy
         + omega_seg_7_z * j_seg_7_xz + v_seg_7_z * h_seg_7_y - v_seg_7_y * h_seg_7_z;
-    w[724] = x121;
+    w[763] = x121;
     let x122 = omega_seg_7_x * j_seg_7_xy + omega_seg_7_y * j_seg_7_yy
         + omega_seg_7_z * j_seg_7_yz + v_seg_7_x * h_seg_7_z - v_seg_7_z * h_seg_7_x;
-    w[725] = x122;
+    w[764] = x122;
     let x123 = omega_seg_7_x * j_seg_7_xz + omega_seg_7_y * j_seg_7_yz
         + omega_seg_7_z * j_seg_7_zz + v_seg_7_y * h_seg_7_x - v_seg_7_x * h_seg_7_y;
-    w[726] = x123;
+    w[765] = x123;
     let x124 = v_seg_7_x * k2 * 0.05 + omega_seg_7_y * h_seg_7_z
         - omega_seg_7_z * h_seg_7_y;
-    w[727] = x124;
+    w[766] = x124;
     let x125 = v_seg_7_y * k2 * 0.05 + omega_seg_7_z * h_seg_7_x
         - omega_seg_7_x * h_seg_7_z;
-    w[728] = x125;
+    w[767] = x125;
     let x126 = v_seg_7_z * k2 * 0.05 + omega_seg_7_x * h_seg_7_y
         - omega_seg_7_y * h_seg_7_x;
-    w[729] = x126;
+    w[768] = x126;
     // seg_8: inertia, forces, energy
     let x127 = o_j8_lag_frame_x + (-(L * r_j8_flap_frame_xy * 0.025));
     let x128 = o_j8_lag_frame_y + (-(L * r_j8_flap_frame_yy * 0.025));
     let x129 = o_j8_lag_frame_z + (-(L * r_j8_flap_frame_zy * 0.025));
     let h_seg_8_x = k2 * x127 * 0.05;
-    w[730] = h_seg_8_x;
+    w[769] = h_seg_8_x;
     let h_seg_8_y = k2 * x128 * 0.05;
-    w[731] = h_seg_8_y;
+    w[770] = h_seg_8_y;
     let h_seg_8_z = k2 * x129 * 0.05;
-    w[732] = h_seg_8_z;
+    w[771] = h_seg_8_z;
     let x130 = r_seg_8_xx * k3 * 0.000010416666666666666;
     let x131 = r_j8_flap_frame_xy * k4 * 0.05;
     let x132 = r_seg_8_xz * k5;
@@ -8384,404 +8435,42 @@ fn forces_generic_part0<S: blade_core::Scalar>(
     let x137 = x129 * h_seg_8_z;
     let j_seg_8_xx = r_seg_8_xx * x130 + r_j8_flap_frame_xy * x131 + r_seg_8_xz * x132
         + x136 + x137;
-    w[733] = j_seg_8_xx;
+    w[772] = j_seg_8_xx;
     let x138 = x127 * h_seg_8_x;
     let j_seg_8_yy = r_seg_8_yx * x133 + r_j8_flap_frame_yy * x134 + r_seg_8_yz * x135
         + x137 + x138;
-    w[734] = j_seg_8_yy;
+    w[773] = j_seg_8_yy;
     let j_seg_8_zz = r_seg_8_zx * r_seg_8_zx * k3 * 0.000010416666666666666
         + r_j8_flap_frame_zy * r_j8_flap_frame_zy * k4 * 0.05
         + r_seg_8_zz * r_seg_8_zz * k5 + x136 + x138;
-    w[735] = j_seg_8_zz;
+    w[774] = j_seg_8_zz;
     let j_seg_8_xy = r_seg_8_yx * x130 + r_j8_flap_frame_yy * x131 + r_seg_8_yz * x132
         - x128 * h_seg_8_x;
-    w[736] = j_seg_8_xy;
+    w[775] = j_seg_8_xy;
     let j_seg_8_xz = r_seg_8_zx * x130 + r_j8_flap_frame_zy * x131 + r_seg_8_zz * x132
         - x129 * h_seg_8_x;
-    w[737] = j_seg_8_xz;
+    w[776] = j_seg_8_xz;
     let j_seg_8_yz = r_seg_8_zx * x133 + r_j8_flap_frame_zy * x134 + r_seg_8_zz * x135
         - x129 * h_seg_8_y;
-    w[738] = j_seg_8_yz;
+    w[777] = j_seg_8_yz;
     let x139 = omega_seg_8_x * j_seg_8_xx + omega_seg_8_y * j_seg_8_xy
         + omega_seg_8_z * j_seg_8_xz + v_seg_8_z * h_seg_8_y - v_seg_8_y * h_seg_8_z;
-    w[739] = x139;
+    w[778] = x139;
     let x140 = omega_seg_8_x * j_seg_8_xy + omega_seg_8_y * j_seg_8_yy
         + omega_seg_8_z * j_seg_8_yz + v_seg_8_x * h_seg_8_z - v_seg_8_z * h_seg_8_x;
-    w[740] = x140;
+    w[779] = x140;
     let x141 = omega_seg_8_x * j_seg_8_xz + omega_seg_8_y * j_seg_8_yz
         + omega_seg_8_z * j_seg_8_zz + v_seg_8_y * h_seg_8_x - v_seg_8_x * h_seg_8_y;
-    w[741] = x141;
+    w[780] = x141;
     let x142 = v_seg_8_x * k2 * 0.05 + omega_seg_8_y * h_seg_8_z
         - omega_seg_8_z * h_seg_8_y;
-    w[742] = x142;
+    w[781] = x142;
     let x143 = v_seg_8_y * k2 * 0.05 + omega_seg_8_z * h_seg_8_x
         - omega_seg_8_x * h_seg_8_z;
-    w[743] = x143;
+    w[782] = x143;
     let x144 = v_seg_8_z * k2 * 0.05 + omega_seg_8_x * h_seg_8_y
         - omega_seg_8_y * h_seg_8_x;
-    w[744] = x144;
-    // seg_9: inertia, forces, energy
-    let x145 = o_j9_lag_frame_x + (-(L * r_j9_flap_frame_xy * 0.025));
-    let x146 = o_j9_lag_frame_y + (-(L * r_j9_flap_frame_yy * 0.025));
-    let x147 = o_j9_lag_frame_z + (-(L * r_j9_flap_frame_zy * 0.025));
-    let h_seg_9_x = k2 * x145 * 0.05;
-    w[745] = h_seg_9_x;
-    let h_seg_9_y = k2 * x146 * 0.05;
-    w[746] = h_seg_9_y;
-    let h_seg_9_z = k2 * x147 * 0.05;
-    w[747] = h_seg_9_z;
-    let x148 = r_seg_9_xx * k3 * 0.000010416666666666666;
-    let x149 = r_j9_flap_frame_xy * k4 * 0.05;
-    let x150 = r_seg_9_xz * k5;
-    let x151 = r_seg_9_yx * k3 * 0.000010416666666666666;
-    let x152 = r_j9_flap_frame_yy * k4 * 0.05;
-    let x153 = r_seg_9_yz * k5;
-    let x154 = x146 * h_seg_9_y;
-    let x155 = x147 * h_seg_9_z;
-    let j_seg_9_xx = r_seg_9_xx * x148 + r_j9_flap_frame_xy * x149 + r_seg_9_xz * x150
-        + x154 + x155;
-    w[748] = j_seg_9_xx;
-    let x156 = x145 * h_seg_9_x;
-    let j_seg_9_yy = r_seg_9_yx * x151 + r_j9_flap_frame_yy * x152 + r_seg_9_yz * x153
-        + x155 + x156;
-    w[749] = j_seg_9_yy;
-    let j_seg_9_zz = r_seg_9_zx * r_seg_9_zx * k3 * 0.000010416666666666666
-        + r_j9_flap_frame_zy * r_j9_flap_frame_zy * k4 * 0.05
-        + r_seg_9_zz * r_seg_9_zz * k5 + x154 + x156;
-    w[750] = j_seg_9_zz;
-    let j_seg_9_xy = r_seg_9_yx * x148 + r_j9_flap_frame_yy * x149 + r_seg_9_yz * x150
-        - x146 * h_seg_9_x;
-    w[751] = j_seg_9_xy;
-    let j_seg_9_xz = r_seg_9_zx * x148 + r_j9_flap_frame_zy * x149 + r_seg_9_zz * x150
-        - x147 * h_seg_9_x;
-    w[752] = j_seg_9_xz;
-    let j_seg_9_yz = r_seg_9_zx * x151 + r_j9_flap_frame_zy * x152 + r_seg_9_zz * x153
-        - x147 * h_seg_9_y;
-    w[753] = j_seg_9_yz;
-    let x157 = omega_seg_9_x * j_seg_9_xx + omega_seg_9_y * j_seg_9_xy
-        + omega_seg_9_z * j_seg_9_xz + v_seg_9_z * h_seg_9_y - v_seg_9_y * h_seg_9_z;
-    w[754] = x157;
-    let x158 = omega_seg_9_x * j_seg_9_xy + omega_seg_9_y * j_seg_9_yy
-        + omega_seg_9_z * j_seg_9_yz + v_seg_9_x * h_seg_9_z - v_seg_9_z * h_seg_9_x;
-    w[755] = x158;
-    let x159 = omega_seg_9_x * j_seg_9_xz + omega_seg_9_y * j_seg_9_yz
-        + omega_seg_9_z * j_seg_9_zz + v_seg_9_y * h_seg_9_x - v_seg_9_x * h_seg_9_y;
-    w[756] = x159;
-    let x160 = v_seg_9_x * k2 * 0.05 + omega_seg_9_y * h_seg_9_z
-        - omega_seg_9_z * h_seg_9_y;
-    w[757] = x160;
-    let x161 = v_seg_9_y * k2 * 0.05 + omega_seg_9_z * h_seg_9_x
-        - omega_seg_9_x * h_seg_9_z;
-    w[758] = x161;
-    let x162 = v_seg_9_z * k2 * 0.05 + omega_seg_9_x * h_seg_9_y
-        - omega_seg_9_y * h_seg_9_x;
-    w[759] = x162;
-    // seg_10: inertia, forces, energy
-    let x163 = o_j10_lag_frame_x + (-(L * r_j10_flap_frame_xy * 0.025));
-    let x164 = o_j10_lag_frame_y + (-(L * r_j10_flap_frame_yy * 0.025));
-    let x165 = o_j10_lag_frame_z + (-(L * r_j10_flap_frame_zy * 0.025));
-    let h_seg_10_x = k2 * x163 * 0.05;
-    w[760] = h_seg_10_x;
-    let h_seg_10_y = k2 * x164 * 0.05;
-    w[761] = h_seg_10_y;
-    let h_seg_10_z = k2 * x165 * 0.05;
-    w[762] = h_seg_10_z;
-    let x166 = r_seg_10_xx * k3 * 0.000010416666666666666;
-    let x167 = r_j10_flap_frame_xy * k4 * 0.05;
-    let x168 = r_seg_10_xz * k5;
-    let x169 = r_seg_10_yx * k3 * 0.000010416666666666666;
-    let x170 = r_j10_flap_frame_yy * k4 * 0.05;
-    let x171 = r_seg_10_yz * k5;
-    let x172 = x164 * h_seg_10_y;
-    let x173 = x165 * h_seg_10_z;
-    let j_seg_10_xx = r_seg_10_xx * x166 + r_j10_flap_frame_xy * x167
-        + r_seg_10_xz * x168 + x172 + x173;
-    w[763] = j_seg_10_xx;
-    let x174 = x163 * h_seg_10_x;
-    let j_seg_10_yy = r_seg_10_yx * x169 + r_j10_flap_frame_yy * x170
-        + r_seg_10_yz * x171 + x173 + x174;
-    w[764] = j_seg_10_yy;
-    let j_seg_10_zz = r_seg_10_zx * r_seg_10_zx * k3 * 0.000010416666666666666
-        + r_j10_flap_frame_zy * r_j10_flap_frame_zy * k4 * 0.05
-        + r_seg_10_zz * r_seg_10_zz * k5 + x172 + x174;
-    w[765] = j_seg_10_zz;
-    let j_seg_10_xy = r_seg_10_yx * x166 + r_j10_flap_frame_yy * x167
-        + r_seg_10_yz * x168 - x164 * h_seg_10_x;
-    w[766] = j_seg_10_xy;
-    let j_seg_10_xz = r_seg_10_zx * x166 + r_j10_flap_frame_zy * x167
-        + r_seg_10_zz * x168 - x165 * h_seg_10_x;
-    w[767] = j_seg_10_xz;
-    let j_seg_10_yz = r_seg_10_zx * x169 + r_j10_flap_frame_zy * x170
-        + r_seg_10_zz * x171 - x165 * h_seg_10_y;
-    w[768] = j_seg_10_yz;
-    let x175 = omega_seg_10_x * j_seg_10_xx + omega_seg_10_y * j_seg_10_xy
-        + omega_seg_10_z * j_seg_10_xz + v_seg_10_z * h_seg_10_y
-        - v_seg_10_y * h_seg_10_z;
-    w[769] = x175;
-    let x176 = omega_seg_10_x * j_seg_10_xy + omega_seg_10_y * j_seg_10_yy
-        + omega_seg_10_z * j_seg_10_yz + v_seg_10_x * h_seg_10_z
-        - v_seg_10_z * h_seg_10_x;
-    w[770] = x176;
-    let x177 = omega_seg_10_x * j_seg_10_xz + omega_seg_10_y * j_seg_10_yz
-        + omega_seg_10_z * j_seg_10_zz + v_seg_10_y * h_seg_10_x
-        - v_seg_10_x * h_seg_10_y;
-    w[771] = x177;
-    let x178 = v_seg_10_x * k2 * 0.05 + omega_seg_10_y * h_seg_10_z
-        - omega_seg_10_z * h_seg_10_y;
-    w[772] = x178;
-    let x179 = v_seg_10_y * k2 * 0.05 + omega_seg_10_z * h_seg_10_x
-        - omega_seg_10_x * h_seg_10_z;
-    w[773] = x179;
-    let x180 = v_seg_10_z * k2 * 0.05 + omega_seg_10_x * h_seg_10_y
-        - omega_seg_10_y * h_seg_10_x;
-    w[774] = x180;
-    // seg_11: inertia, forces, energy
-    let x181 = o_j11_lag_frame_x + (-(L * r_j11_flap_frame_xy * 0.025));
-    let x182 = o_j11_lag_frame_y + (-(L * r_j11_flap_frame_yy * 0.025));
-    let x183 = o_j11_lag_frame_z + (-(L * r_j11_flap_frame_zy * 0.025));
-    let h_seg_11_x = k2 * x181 * 0.05;
-    w[775] = h_seg_11_x;
-    let h_seg_11_y = k2 * x182 * 0.05;
-    w[776] = h_seg_11_y;
-    let h_seg_11_z = k2 * x183 * 0.05;
-    w[777] = h_seg_11_z;
-    let x184 = r_seg_11_xx * k3 * 0.000010416666666666666;
-    let x185 = r_j11_flap_frame_xy * k4 * 0.05;
-    let x186 = r_seg_11_xz * k5;
-    let x187 = r_seg_11_yx * k3 * 0.000010416666666666666;
-    let x188 = r_j11_flap_frame_yy * k4 * 0.05;
-    let x189 = r_seg_11_yz * k5;
-    let x190 = x182 * h_seg_11_y;
-    let x191 = x183 * h_seg_11_z;
-    let j_seg_11_xx = r_seg_11_xx * x184 + r_j11_flap_frame_xy * x185
-        + r_seg_11_xz * x186 + x190 + x191;
-    w[778] = j_seg_11_xx;
-    let x192 = x181 * h_seg_11_x;
-    let j_seg_11_yy = r_seg_11_yx * x187 + r_j11_flap_frame_yy * x188
-        + r_seg_11_yz * x189 + x191 + x192;
-    w[779] = j_seg_11_yy;
-    let j_seg_11_zz = r_seg_11_zx * r_seg_11_zx * k3 * 0.000010416666666666666
-        + r_j11_flap_frame_zy * r_j11_flap_frame_zy * k4 * 0.05
-        + r_seg_11_zz * r_seg_11_zz * k5 + x190 + x192;
-    w[780] = j_seg_11_zz;
-    let j_seg_11_xy = r_seg_11_yx * x184 + r_j11_flap_frame_yy * x185
-        + r_seg_11_yz * x186 - x182 * h_seg_11_x;
-    w[781] = j_seg_11_xy;
-    let j_seg_11_xz = r_seg_11_zx * x184 + r_j11_flap_frame_zy * x185
-        + r_seg_11_zz * x186 - x183 * h_seg_11_x;
-    w[782] = j_seg_11_xz;
-    let j_seg_11_yz = r_seg_11_zx * x187 + r_j11_flap_frame_zy * x188
-        + r_seg_11_zz * x189 - x183 * h_seg_11_y;
-    w[783] = j_seg_11_yz;
-    let x193 = omega_seg_11_x * j_seg_11_xx + omega_seg_11_y * j_seg_11_xy
-        + omega_seg_11_z * j_seg_11_xz + v_seg_11_z * h_seg_11_y
-        - v_seg_11_y * h_seg_11_z;
-    w[784] = x193;
-    let x194 = omega_seg_11_x * j_seg_11_xy + omega_seg_11_y * j_seg_11_yy
-        + omega_seg_11_z * j_seg_11_yz + v_seg_11_x * h_seg_11_z
-        - v_seg_11_z * h_seg_11_x;
-    w[785] = x194;
-    let x195 = omega_seg_11_x * j_seg_11_xz + omega_seg_11_y * j_seg_11_yz
-        + omega_seg_11_z * j_seg_11_zz + v_seg_11_y * h_seg_11_x
-        - v_seg_11_x * h_seg_11_y;
-    w[786] = x195;
-    let x196 = v_seg_11_x * k2 * 0.05 + omega_seg_11_y * h_seg_11_z
-        - omega_seg_11_z * h_seg_11_y;
-    w[787] = x196;
-    let x197 = v_seg_11_y * k2 * 0.05 + omega_seg_11_z * h_seg_11_x
-        - omega_seg_11_x * h_seg_11_z;
-    w[788] = x197;
-    let x198 = v_seg_11_z * k2 * 0.05 + omega_seg_11_x * h_seg_11_y
-        - omega_seg_11_y * h_seg_11_x;
-    w[789] = x198;
-    // seg_12: inertia, forces, energy
-    let x199 = o_j12_lag_frame_x + (-(L * r_j12_flap_frame_xy * 0.025));
-    let x200 = o_j12_lag_frame_y + (-(L * r_j12_flap_frame_yy * 0.025));
-    let x201 = o_j12_lag_frame_z + (-(L * r_j12_flap_frame_zy * 0.025));
-    let h_seg_12_x = k2 * x199 * 0.05;
-    w[790] = h_seg_12_x;
-    let h_seg_12_y = k2 * x200 * 0.05;
-    w[791] = h_seg_12_y;
-    let h_seg_12_z = k2 * x201 * 0.05;
-    w[792] = h_seg_12_z;
-    let x202 = r_seg_12_xx * k3 * 0.000010416666666666666;
-    let x203 = r_j12_flap_frame_xy * k4 * 0.05;
-    let x204 = r_seg_12_xz * k5;
-    let x205 = r_seg_12_yx * k3 * 0.000010416666666666666;
-    let x206 = r_j12_flap_frame_yy * k4 * 0.05;
-    let x207 = r_seg_12_yz * k5;
-    let x208 = x200 * h_seg_12_y;
-    let x209 = x201 * h_seg_12_z;
-    let j_seg_12_xx = r_seg_12_xx * x202 + r_j12_flap_frame_xy * x203
-        + r_seg_12_xz * x204 + x208 + x209;
-    w[793] = j_seg_12_xx;
-    let x210 = x199 * h_seg_12_x;
-    let j_seg_12_yy = r_seg_12_yx * x205 + r_j12_flap_frame_yy * x206
-        + r_seg_12_yz * x207 + x209 + x210;
-    w[794] = j_seg_12_yy;
-    let j_seg_12_zz = r_seg_12_zx * r_seg_12_zx * k3 * 0.000010416666666666666
-        + r_j12_flap_frame_zy * r_j12_flap_frame_zy * k4 * 0.05
-        + r_seg_12_zz * r_seg_12_zz * k5 + x208 + x210;
-    w[795] = j_seg_12_zz;
-    let j_seg_12_xy = r_seg_12_yx * x202 + r_j12_flap_frame_yy * x203
-        + r_seg_12_yz * x204 - x200 * h_seg_12_x;
-    w[796] = j_seg_12_xy;
-    let j_seg_12_xz = r_seg_12_zx * x202 + r_j12_flap_frame_zy * x203
-        + r_seg_12_zz * x204 - x201 * h_seg_12_x;
-    w[797] = j_seg_12_xz;
-    let j_seg_12_yz = r_seg_12_zx * x205 + r_j12_flap_frame_zy * x206
-        + r_seg_12_zz * x207 - x201 * h_seg_12_y;
-    w[798] = j_seg_12_yz;
-    let x211 = omega_seg_12_x * j_seg_12_xx + omega_seg_12_y * j_seg_12_xy
-        + omega_seg_12_z * j_seg_12_xz + v_seg_12_z * h_seg_12_y
-        - v_seg_12_y * h_seg_12_z;
-    w[799] = x211;
-    let x212 = omega_seg_12_x * j_seg_12_xy + omega_seg_12_y * j_seg_12_yy
-        + omega_seg_12_z * j_seg_12_yz + v_seg_12_x * h_seg_12_z
-        - v_seg_12_z * h_seg_12_x;
-    w[800] = x212;
-    let x213 = omega_seg_12_x * j_seg_12_xz + omega_seg_12_y * j_seg_12_yz
-        + omega_seg_12_z * j_seg_12_zz + v_seg_12_y * h_seg_12_x
-        - v_seg_12_x * h_seg_12_y;
-    w[801] = x213;
-    let x214 = v_seg_12_x * k2 * 0.05 + omega_seg_12_y * h_seg_12_z
-        - omega_seg_12_z * h_seg_12_y;
-    w[802] = x214;
-    let x215 = v_seg_12_y * k2 * 0.05 + omega_seg_12_z * h_seg_12_x
-        - omega_seg_12_x * h_seg_12_z;
-    w[803] = x215;
-    let x216 = v_seg_12_z * k2 * 0.05 + omega_seg_12_x * h_seg_12_y
-        - omega_seg_12_y * h_seg_12_x;
-    w[804] = x216;
-    // seg_13: inertia, forces, energy
-    let x217 = o_j13_lag_frame_x + (-(L * r_j13_flap_frame_xy * 0.025));
-    let x218 = o_j13_lag_frame_y + (-(L * r_j13_flap_frame_yy * 0.025));
-    let x219 = o_j13_lag_frame_z + (-(L * r_j13_flap_frame_zy * 0.025));
-    let h_seg_13_x = k2 * x217 * 0.05;
-    w[805] = h_seg_13_x;
-    let h_seg_13_y = k2 * x218 * 0.05;
-    w[806] = h_seg_13_y;
-    let h_seg_13_z = k2 * x219 * 0.05;
-    w[807] = h_seg_13_z;
-    let x220 = r_seg_13_xx * k3 * 0.000010416666666666666;
-    let x221 = r_j13_flap_frame_xy * k4 * 0.05;
-    let x222 = r_seg_13_xz * k5;
-    let x223 = r_seg_13_yx * k3 * 0.000010416666666666666;
-    let x224 = r_j13_flap_frame_yy * k4 * 0.05;
-    let x225 = r_seg_13_yz * k5;
-    let x226 = x218 * h_seg_13_y;
-    let x227 = x219 * h_seg_13_z;
-    let j_seg_13_xx = r_seg_13_xx * x220 + r_j13_flap_frame_xy * x221
-        + r_seg_13_xz * x222 + x226 + x227;
-    w[808] = j_seg_13_xx;
-    let x228 = x217 * h_seg_13_x;
-    let j_seg_13_yy = r_seg_13_yx * x223 + r_j13_flap_frame_yy * x224
-        + r_seg_13_yz * x225 + x227 + x228;
-    w[809] = j_seg_13_yy;
-    let j_seg_13_zz = r_seg_13_zx * r_seg_13_zx * k3 * 0.000010416666666666666
-        + r_j13_flap_frame_zy * r_j13_flap_frame_zy * k4 * 0.05
-        + r_seg_13_zz * r_seg_13_zz * k5 + x226 + x228;
-    w[810] = j_seg_13_zz;
-    let j_seg_13_xy = r_seg_13_yx * x220 + r_j13_flap_frame_yy * x221
-        + r_seg_13_yz * x222 - x218 * h_seg_13_x;
-    w[811] = j_seg_13_xy;
-    let j_seg_13_xz = r_seg_13_zx * x220 + r_j13_flap_frame_zy * x221
-        + r_seg_13_zz * x222 - x219 * h_seg_13_x;
-    w[812] = j_seg_13_xz;
-    let j_seg_13_yz = r_seg_13_zx * x223 + r_j13_flap_frame_zy * x224
-        + r_seg_13_zz * x225 - x219 * h_seg_13_y;
-    w[813] = j_seg_13_yz;
-    let x229 = omega_seg_13_x * j_seg_13_xx + omega_seg_13_y * j_seg_13_xy
-        + omega_seg_13_z * j_seg_13_xz + v_seg_13_z * h_seg_13_y
-        - v_seg_13_y * h_seg_13_z;
-    w[814] = x229;
-    let x230 = omega_seg_13_x * j_seg_13_xy + omega_seg_13_y * j_seg_13_yy
-        + omega_seg_13_z * j_seg_13_yz + v_seg_13_x * h_seg_13_z
-        - v_seg_13_z * h_seg_13_x;
-    w[815] = x230;
-    let x231 = omega_seg_13_x * j_seg_13_xz + omega_seg_13_y * j_seg_13_yz
-        + omega_seg_13_z * j_seg_13_zz + v_seg_13_y * h_seg_13_x
-        - v_seg_13_x * h_seg_13_y;
-    w[816] = x231;
-    let x232 = v_seg_13_x * k2 * 0.05 + omega_seg_13_y * h_seg_13_z
-        - omega_seg_13_z * h_seg_13_y;
-    w[817] = x232;
-    let x233 = v_seg_13_y * k2 * 0.05 + omega_seg_13_z * h_seg_13_x
-        - omega_seg_13_x * h_seg_13_z;
-    w[818] = x233;
-    let x234 = v_seg_13_z * k2 * 0.05 + omega_seg_13_x * h_seg_13_y
-        - omega_seg_13_y * h_seg_13_x;
-    w[819] = x234;
-    // seg_14: inertia, forces, energy
-    let x235 = o_j14_lag_frame_x + (-(L * r_j14_flap_frame_xy * 0.025));
-    let x236 = o_j14_lag_frame_y + (-(L * r_j14_flap_frame_yy * 0.025));
-    let x237 = o_j14_lag_frame_z + (-(L * r_j14_flap_frame_zy * 0.025));
-    let h_seg_14_x = k2 * x235 * 0.05;
-    w[820] = h_seg_14_x;
-    let h_seg_14_y = k2 * x236 * 0.05;
-    w[821] = h_seg_14_y;
-    let h_seg_14_z = k2 * x237 * 0.05;
-    w[822] = h_seg_14_z;
-    let x238 = r_seg_14_xx * k3 * 0.000010416666666666666;
-    let x239 = r_j14_flap_frame_xy * k4 * 0.05;
-    let x240 = r_seg_14_xz * k5;
-    let x241 = r_seg_14_yx * k3 * 0.000010416666666666666;
-    let x242 = r_j14_flap_frame_yy * k4 * 0.05;
-    let x243 = r_seg_14_yz * k5;
-    let x244 = x236 * h_seg_14_y;
-    let x245 = x237 * h_seg_14_z;
-    let j_seg_14_xx = r_seg_14_xx * x238 + r_j14_flap_frame_xy * x239
-        + r_seg_14_xz * x240 + x244 + x245;
-    w[823] = j_seg_14_xx;
-    let x246 = x235 * h_seg_14_x;
-    let j_seg_14_yy = r_seg_14_yx * x241 + r_j14_flap_frame_yy * x242
-        + r_seg_14_yz * x243 + x245 + x246;
-    w[824] = j_seg_14_yy;
-    let j_seg_14_zz = r_seg_14_zx * r_seg_14_zx * k3 * 0.000010416666666666666
-        + r_j14_flap_frame_zy * r_j14_flap_frame_zy * k4 * 0.05
-        + r_seg_14_zz * r_seg_14_zz * k5 + x244 + x246;
-    w[825] = j_seg_14_zz;
-    let j_seg_14_xy = r_seg_14_yx * x238 + r_j14_flap_frame_yy * x239
-        + r_seg_14_yz * x240 - x236 * h_seg_14_x;
-    w[826] = j_seg_14_xy;
-    let j_seg_14_xz = r_seg_14_zx * x238 + r_j14_flap_frame_zy * x239
-        + r_seg_14_zz * x240 - x237 * h_seg_14_x;
-    w[827] = j_seg_14_xz;
-    let j_seg_14_yz = r_seg_14_zx * x241 + r_j14_flap_frame_zy * x242
-        + r_seg_14_zz * x243 - x237 * h_seg_14_y;
-    w[828] = j_seg_14_yz;
-    let x247 = omega_seg_14_x * j_seg_14_xx + omega_seg_14_y * j_seg_14_xy
-        + omega_seg_14_z * j_seg_14_xz + v_seg_14_z * h_seg_14_y
-        - v_seg_14_y * h_seg_14_z;
-    w[829] = x247;
-    let x248 = omega_seg_14_x * j_seg_14_xy + omega_seg_14_y * j_seg_14_yy
-        + omega_seg_14_z * j_seg_14_yz + v_seg_14_x * h_seg_14_z
-        - v_seg_14_z * h_seg_14_x;
-    w[830] = x248;
-    let x249 = omega_seg_14_x * j_seg_14_xz + omega_seg_14_y * j_seg_14_yz
-        + omega_seg_14_z * j_seg_14_zz + v_seg_14_y * h_seg_14_x
-        - v_seg_14_x * h_seg_14_y;
-    w[831] = x249;
-    let x250 = v_seg_14_x * k2 * 0.05 + omega_seg_14_y * h_seg_14_z
-        - omega_seg_14_z * h_seg_14_y;
-    w[832] = x250;
-    let x251 = v_seg_14_y * k2 * 0.05 + omega_seg_14_z * h_seg_14_x
-        - omega_seg_14_x * h_seg_14_z;
-    w[833] = x251;
-    let x252 = v_seg_14_z * k2 * 0.05 + omega_seg_14_x * h_seg_14_y
-        - omega_seg_14_y * h_seg_14_x;
-    w[834] = x252;
-    // seg_15: inertia, forces, energy
-    let x253 = o_j15_lag_frame_x + (-(L * r_j15_flap_frame_xy * 0.025));
-    w[835] = x253;
-    let x254 = o_j15_lag_frame_y + (-(L * r_j15_flap_frame_yy * 0.025));
-    w[836] = x254;
-    let x255 = o_j15_lag_frame_z + (-(L * r_j15_flap_frame_zy * 0.025));
-    w[837] = x255;
-    let h_seg_15_x = k2 * x253 * 0.05;
-    w[838] = h_seg_15_x;
-    let h_seg_15_y = k2 * x254 * 0.05;
-    w[839] = h_seg_15_y;
+    w[783] = x144;
 }
 /// Part 2 of 2 of [`forces_generic`].
 #[inline(never)]
@@ -8791,7 +8480,7 @@ fn forces_generic_part1<S: blade_core::Scalar>(
     _t: f64,
     q: &[S; N],
     qd: &[S; N],
-    w: &mut [S; 840],
+    w: &mut [S; 784],
 ) -> [S; N] {
     let Omega = S::from(constants_.params.Omega);
     let L = S::from(constants_.params.L);
@@ -8970,108 +8659,103 @@ fn forces_generic_part1<S: blade_core::Scalar>(
     sl_j8_pitch_x, sl_j8_pitch_y, sl_j8_pitch_z, omega_seg_8_x, omega_seg_8_y,
     omega_seg_8_z, v_seg_8_x, v_seg_8_y, v_seg_8_z, alpha_seg_8_x, alpha_seg_8_y,
     alpha_seg_8_z, a_seg_8_x, a_seg_8_y, a_seg_8_z, r_j9_lag_frame_xx, r_j9_lag_frame_yx,
-    r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, r_j9_flap_frame_xy,
-    r_j9_flap_frame_yy, r_j9_flap_frame_zy, sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z,
-    r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z,
+    r_j9_lag_frame_zx, o_j9_lag_frame_x, o_j9_lag_frame_y, o_j9_lag_frame_z, sl_j9_lag_x,
+    sl_j9_lag_y, sl_j9_lag_z, r_j9_flap_frame_xy, r_j9_flap_frame_yy, r_j9_flap_frame_zy,
+    sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z, r_seg_9_xx, r_seg_9_xz, r_seg_9_yx,
+    r_seg_9_yz, r_seg_9_zx, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z,
     omega_seg_9_x, omega_seg_9_y, omega_seg_9_z, v_seg_9_x, v_seg_9_y, v_seg_9_z,
     alpha_seg_9_x, alpha_seg_9_y, alpha_seg_9_z, a_seg_9_x, a_seg_9_y, a_seg_9_z,
-    r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx, sl_j10_lag_x,
-    sl_j10_lag_y, sl_j10_lag_z, r_j10_flap_frame_xy, r_j10_flap_frame_yy,
-    r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z, r_seg_10_xz,
-    r_seg_10_yz, r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z,
+    r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx, o_j10_lag_frame_x,
+    o_j10_lag_frame_y, o_j10_lag_frame_z, sl_j10_lag_x, sl_j10_lag_y, sl_j10_lag_z,
+    r_j10_flap_frame_xy, r_j10_flap_frame_yy, r_j10_flap_frame_zy, sl_j10_flap_x,
+    sl_j10_flap_y, sl_j10_flap_z, r_seg_10_xx, r_seg_10_xz, r_seg_10_yx, r_seg_10_yz,
+    r_seg_10_zx, r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z,
     omega_seg_10_x, omega_seg_10_y, omega_seg_10_z, v_seg_10_x, v_seg_10_y, v_seg_10_z,
     alpha_seg_10_x, alpha_seg_10_y, alpha_seg_10_z, a_seg_10_x, a_seg_10_y, a_seg_10_z,
-    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
-    sl_j11_lag_y, sl_j11_lag_z, r_j11_flap_frame_xy, r_j11_flap_frame_yy,
-    r_j11_flap_frame_zy, sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z, r_seg_11_xz,
-    r_seg_11_yz, r_seg_11_zz, sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z,
+    r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, o_j11_lag_frame_x,
+    o_j11_lag_frame_y, o_j11_lag_frame_z, sl_j11_lag_x, sl_j11_lag_y, sl_j11_lag_z,
+    r_j11_flap_frame_xy, r_j11_flap_frame_yy, r_j11_flap_frame_zy, sl_j11_flap_x,
+    sl_j11_flap_y, sl_j11_flap_z, r_seg_11_xx, r_seg_11_xz, r_seg_11_yx, r_seg_11_yz,
+    r_seg_11_zx, r_seg_11_zz, sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z,
     omega_seg_11_x, omega_seg_11_y, omega_seg_11_z, v_seg_11_x, v_seg_11_y, v_seg_11_z,
     alpha_seg_11_x, alpha_seg_11_y, alpha_seg_11_z, a_seg_11_x, a_seg_11_y, a_seg_11_z,
-    r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx, sl_j12_lag_x,
-    sl_j12_lag_y, sl_j12_lag_z, r_j12_flap_frame_xy, r_j12_flap_frame_yy,
-    r_j12_flap_frame_zy, sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, r_seg_12_xz,
-    r_seg_12_yz, r_seg_12_zz, sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z,
+    r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx, o_j12_lag_frame_x,
+    o_j12_lag_frame_y, o_j12_lag_frame_z, sl_j12_lag_x, sl_j12_lag_y, sl_j12_lag_z,
+    r_j12_flap_frame_xy, r_j12_flap_frame_yy, r_j12_flap_frame_zy, sl_j12_flap_x,
+    sl_j12_flap_y, sl_j12_flap_z, r_seg_12_xx, r_seg_12_xz, r_seg_12_yx, r_seg_12_yz,
+    r_seg_12_zx, r_seg_12_zz, sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z,
     omega_seg_12_x, omega_seg_12_y, omega_seg_12_z, v_seg_12_x, v_seg_12_y, v_seg_12_z,
     alpha_seg_12_x, alpha_seg_12_y, alpha_seg_12_z, a_seg_12_x, a_seg_12_y, a_seg_12_z,
-    r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x,
-    sl_j13_lag_y, sl_j13_lag_z, r_j13_flap_frame_xy, r_j13_flap_frame_yy,
-    r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, r_seg_13_xz,
-    r_seg_13_yz, r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z,
+    r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, o_j13_lag_frame_x,
+    o_j13_lag_frame_y, o_j13_lag_frame_z, sl_j13_lag_x, sl_j13_lag_y, sl_j13_lag_z,
+    r_j13_flap_frame_xy, r_j13_flap_frame_yy, r_j13_flap_frame_zy, sl_j13_flap_x,
+    sl_j13_flap_y, sl_j13_flap_z, r_seg_13_xx, r_seg_13_xz, r_seg_13_yx, r_seg_13_yz,
+    r_seg_13_zx, r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z,
     omega_seg_13_x, omega_seg_13_y, omega_seg_13_z, v_seg_13_x, v_seg_13_y, v_seg_13_z,
     alpha_seg_13_x, alpha_seg_13_y, alpha_seg_13_z, a_seg_13_x, a_seg_13_y, a_seg_13_z,
-    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
-    sl_j14_lag_y, sl_j14_lag_z, r_j14_flap_frame_xy, r_j14_flap_frame_yy,
-    r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y, sl_j14_flap_z, r_seg_14_xz,
-    r_seg_14_yz, r_seg_14_zz, sl_j14_pitch_x, sl_j14_pitch_y, sl_j14_pitch_z,
+    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, o_j14_lag_frame_x,
+    o_j14_lag_frame_y, o_j14_lag_frame_z, sl_j14_lag_x, sl_j14_lag_y, sl_j14_lag_z,
+    r_j14_flap_frame_xy, r_j14_flap_frame_yy, r_j14_flap_frame_zy, sl_j14_flap_x,
+    sl_j14_flap_y, sl_j14_flap_z, r_seg_14_xx, r_seg_14_xz, r_seg_14_yx, r_seg_14_yz,
+    r_seg_14_zx, r_seg_14_zz, sl_j14_pitch_x, sl_j14_pitch_y, sl_j14_pitch_z,
     omega_seg_14_x, omega_seg_14_y, omega_seg_14_z, v_seg_14_x, v_seg_14_y, v_seg_14_z,
     alpha_seg_14_x, alpha_seg_14_y, alpha_seg_14_z, a_seg_14_x, a_seg_14_y, a_seg_14_z,
-    r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx, sl_j15_lag_x,
-    sl_j15_lag_y, sl_j15_lag_z, r_j15_flap_frame_xy, r_j15_flap_frame_yy,
-    r_j15_flap_frame_zy, sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z, r_seg_15_xx,
-    r_seg_15_xz, r_seg_15_yx, r_seg_15_yz, r_seg_15_zx, r_seg_15_zz, sl_j15_pitch_x,
-    sl_j15_pitch_y, sl_j15_pitch_z, omega_seg_15_x, omega_seg_15_y, omega_seg_15_z,
-    v_seg_15_x, v_seg_15_y, v_seg_15_z, alpha_seg_15_x, alpha_seg_15_y, alpha_seg_15_z,
-    a_seg_15_x, a_seg_15_y, a_seg_15_z, r_j16_lag_frame_xx, r_j16_lag_frame_yx,
-    r_j16_lag_frame_zx, o_j16_lag_frame_x, o_j16_lag_frame_y, o_j16_lag_frame_z,
-    sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, r_j16_flap_frame_xy, r_j16_flap_frame_yy,
-    r_j16_flap_frame_zy, sl_j16_flap_x, sl_j16_flap_y, sl_j16_flap_z, r_seg_16_xx,
-    r_seg_16_xz, r_seg_16_yx, r_seg_16_yz, r_seg_16_zx, r_seg_16_zz, sl_j16_pitch_x,
-    sl_j16_pitch_y, sl_j16_pitch_z, omega_seg_16_x, omega_seg_16_y, omega_seg_16_z,
-    v_seg_16_x, v_seg_16_y, v_seg_16_z, alpha_seg_16_x, alpha_seg_16_y, alpha_seg_16_z,
-    a_seg_16_x, a_seg_16_y, a_seg_16_z, r_j17_lag_frame_xx, r_j17_lag_frame_yx,
-    r_j17_lag_frame_zx, o_j17_lag_frame_x, o_j17_lag_frame_y, o_j17_lag_frame_z,
-    sl_j17_lag_x, sl_j17_lag_y, sl_j17_lag_z, r_j17_flap_frame_xy, r_j17_flap_frame_yy,
-    r_j17_flap_frame_zy, sl_j17_flap_x, sl_j17_flap_y, sl_j17_flap_z, r_seg_17_xx,
-    r_seg_17_xz, r_seg_17_yx, r_seg_17_yz, r_seg_17_zx, r_seg_17_zz, sl_j17_pitch_x,
-    sl_j17_pitch_y, sl_j17_pitch_z, omega_seg_17_x, omega_seg_17_y, omega_seg_17_z,
-    v_seg_17_x, v_seg_17_y, v_seg_17_z, alpha_seg_17_x, alpha_seg_17_y, alpha_seg_17_z,
-    a_seg_17_x, a_seg_17_y, a_seg_17_z, r_j18_lag_frame_xx, r_j18_lag_frame_yx,
-    r_j18_lag_frame_zx, o_j18_lag_frame_x, o_j18_lag_frame_y, o_j18_lag_frame_z,
-    sl_j18_lag_x, sl_j18_lag_y, sl_j18_lag_z, r_j18_flap_frame_xy, r_j18_flap_frame_yy,
-    r_j18_flap_frame_zy, sl_j18_flap_x, sl_j18_flap_y, sl_j18_flap_z, r_seg_18_xx,
-    r_seg_18_xz, r_seg_18_yx, r_seg_18_yz, r_seg_18_zx, r_seg_18_zz, sl_j18_pitch_x,
-    sl_j18_pitch_y, sl_j18_pitch_z, omega_seg_18_x, omega_seg_18_y, omega_seg_18_z,
-    v_seg_18_x, v_seg_18_y, v_seg_18_z, alpha_seg_18_x, alpha_seg_18_y, alpha_seg_18_z,
-    a_seg_18_x, a_seg_18_y, a_seg_18_z, r_j19_lag_frame_xx, r_j19_lag_frame_yx,
-    r_j19_lag_frame_zx, o_j19_lag_frame_x, o_j19_lag_frame_y, o_j19_lag_frame_z,
-    sl_j19_lag_x, sl_j19_lag_y, sl_j19_lag_z, r_j19_flap_frame_xy, r_j19_flap_frame_yy,
-    r_j19_flap_frame_zy, sl_j19_flap_x, sl_j19_flap_y, sl_j19_flap_z, r_seg_19_xx,
-    r_seg_19_xz, r_seg_19_yx, r_seg_19_yz, r_seg_19_zx, r_seg_19_zz, sl_j19_pitch_x,
-    sl_j19_pitch_y, sl_j19_pitch_z, omega_seg_19_x, omega_seg_19_y, omega_seg_19_z,
-    v_seg_19_x, v_seg_19_y, v_seg_19_z, alpha_seg_19_x, alpha_seg_19_y, alpha_seg_19_z,
-    a_seg_19_x, a_seg_19_y, a_seg_19_z, r_j20_lag_frame_xx, r_j20_lag_frame_yx,
-    r_j20_lag_frame_zx, o_j20_lag_frame_x, o_j20_lag_frame_y, o_j20_lag_frame_z,
-    sl_j20_lag_x, sl_j20_lag_y, sl_j20_lag_z, r_j20_flap_frame_xy, r_j20_flap_frame_yy,
-    r_j20_flap_frame_zy, sl_j20_flap_x, sl_j20_flap_y, sl_j20_flap_z, r_seg_20_xx,
-    r_seg_20_xz, r_seg_20_yx, r_seg_20_yz, r_seg_20_zx, r_seg_20_zz, sl_j20_pitch_x,
-    sl_j20_pitch_y, sl_j20_pitch_z, omega_seg_20_x, omega_seg_20_y, omega_seg_20_z,
-    v_seg_20_x, v_seg_20_y, v_seg_20_z, alpha_seg_20_x, alpha_seg_20_y, alpha_seg_20_z,
-    a_seg_20_x, a_seg_20_y, a_seg_20_z, h_seg_1_x, h_seg_1_y, h_seg_1_z, j_seg_1_xx,
-    j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz, j_seg_1_yz, x13, x14, x15, x16, x17,
-    x18, h_seg_2_x, h_seg_2_y, h_seg_2_z, j_seg_2_xx, j_seg_2_yy, j_seg_2_zz, j_seg_2_xy,
-    j_seg_2_xz, j_seg_2_yz, x31, x32, x33, x34, x35, x36, h_seg_3_x, h_seg_3_y,
-    h_seg_3_z, j_seg_3_xx, j_seg_3_yy, j_seg_3_zz, j_seg_3_xy, j_seg_3_xz, j_seg_3_yz,
-    x49, x50, x51, x52, x53, x54, h_seg_4_x, h_seg_4_y, h_seg_4_z, j_seg_4_xx,
-    j_seg_4_yy, j_seg_4_zz, j_seg_4_xy, j_seg_4_xz, j_seg_4_yz, x67, x68, x69, x70, x71,
-    x72, h_seg_5_x, h_seg_5_y, h_seg_5_z, j_seg_5_xx, j_seg_5_yy, j_seg_5_zz, j_seg_5_xy,
-    j_seg_5_xz, j_seg_5_yz, x85, x86, x87, x88, x89, x90, h_seg_6_x, h_seg_6_y,
-    h_seg_6_z, j_seg_6_xx, j_seg_6_yy, j_seg_6_zz, j_seg_6_xy, j_seg_6_xz, j_seg_6_yz,
-    x103, x104, x105, x106, x107, x108, h_seg_7_x, h_seg_7_y, h_seg_7_z, j_seg_7_xx,
-    j_seg_7_yy, j_seg_7_zz, j_seg_7_xy, j_seg_7_xz, j_seg_7_yz, x121, x122, x123, x124,
-    x125, x126, h_seg_8_x, h_seg_8_y, h_seg_8_z, j_seg_8_xx, j_seg_8_yy, j_seg_8_zz,
-    j_seg_8_xy, j_seg_8_xz, j_seg_8_yz, x139, x140, x141, x142, x143, x144, h_seg_9_x,
-    h_seg_9_y, h_seg_9_z, j_seg_9_xx, j_seg_9_yy, j_seg_9_zz, j_seg_9_xy, j_seg_9_xz,
-    j_seg_9_yz, x157, x158, x159, x160, x161, x162, h_seg_10_x, h_seg_10_y, h_seg_10_z,
-    j_seg_10_xx, j_seg_10_yy, j_seg_10_zz, j_seg_10_xy, j_seg_10_xz, j_seg_10_yz, x175,
-    x176, x177, x178, x179, x180, h_seg_11_x, h_seg_11_y, h_seg_11_z, j_seg_11_xx,
-    j_seg_11_yy, j_seg_11_zz, j_seg_11_xy, j_seg_11_xz, j_seg_11_yz, x193, x194, x195,
-    x196, x197, x198, h_seg_12_x, h_seg_12_y, h_seg_12_z, j_seg_12_xx, j_seg_12_yy,
-    j_seg_12_zz, j_seg_12_xy, j_seg_12_xz, j_seg_12_yz, x211, x212, x213, x214, x215,
-    x216, h_seg_13_x, h_seg_13_y, h_seg_13_z, j_seg_13_xx, j_seg_13_yy, j_seg_13_zz,
-    j_seg_13_xy, j_seg_13_xz, j_seg_13_yz, x229, x230, x231, x232, x233, x234,
-    h_seg_14_x, h_seg_14_y, h_seg_14_z, j_seg_14_xx, j_seg_14_yy, j_seg_14_zz,
-    j_seg_14_xy, j_seg_14_xz, j_seg_14_yz, x247, x248, x249, x250, x251, x252, x253,
-    x254, x255, h_seg_15_x, h_seg_15_y] = [
+    r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx, o_j15_lag_frame_x,
+    o_j15_lag_frame_y, o_j15_lag_frame_z, sl_j15_lag_x, sl_j15_lag_y, sl_j15_lag_z,
+    r_j15_flap_frame_xy, r_j15_flap_frame_yy, r_j15_flap_frame_zy, sl_j15_flap_x,
+    sl_j15_flap_y, sl_j15_flap_z, r_seg_15_xx, r_seg_15_xz, r_seg_15_yx, r_seg_15_yz,
+    r_seg_15_zx, r_seg_15_zz, sl_j15_pitch_x, sl_j15_pitch_y, sl_j15_pitch_z,
+    omega_seg_15_x, omega_seg_15_y, omega_seg_15_z, v_seg_15_x, v_seg_15_y, v_seg_15_z,
+    alpha_seg_15_x, alpha_seg_15_y, alpha_seg_15_z, a_seg_15_x, a_seg_15_y, a_seg_15_z,
+    r_j16_lag_frame_xx, r_j16_lag_frame_yx, r_j16_lag_frame_zx, o_j16_lag_frame_x,
+    o_j16_lag_frame_y, o_j16_lag_frame_z, sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z,
+    r_j16_flap_frame_xy, r_j16_flap_frame_yy, r_j16_flap_frame_zy, sl_j16_flap_x,
+    sl_j16_flap_y, sl_j16_flap_z, r_seg_16_xx, r_seg_16_xz, r_seg_16_yx, r_seg_16_yz,
+    r_seg_16_zx, r_seg_16_zz, sl_j16_pitch_x, sl_j16_pitch_y, sl_j16_pitch_z,
+    omega_seg_16_x, omega_seg_16_y, omega_seg_16_z, v_seg_16_x, v_seg_16_y, v_seg_16_z,
+    alpha_seg_16_x, alpha_seg_16_y, alpha_seg_16_z, a_seg_16_x, a_seg_16_y, a_seg_16_z,
+    r_j17_lag_frame_xx, r_j17_lag_frame_yx, r_j17_lag_frame_zx, o_j17_lag_frame_x,
+    o_j17_lag_frame_y, o_j17_lag_frame_z, sl_j17_lag_x, sl_j17_lag_y, sl_j17_lag_z,
+    r_j17_flap_frame_xy, r_j17_flap_frame_yy, r_j17_flap_frame_zy, sl_j17_flap_x,
+    sl_j17_flap_y, sl_j17_flap_z, r_seg_17_xx, r_seg_17_xz, r_seg_17_yx, r_seg_17_yz,
+    r_seg_17_zx, r_seg_17_zz, sl_j17_pitch_x, sl_j17_pitch_y, sl_j17_pitch_z,
+    omega_seg_17_x, omega_seg_17_y, omega_seg_17_z, v_seg_17_x, v_seg_17_y, v_seg_17_z,
+    alpha_seg_17_x, alpha_seg_17_y, alpha_seg_17_z, a_seg_17_x, a_seg_17_y, a_seg_17_z,
+    r_j18_lag_frame_xx, r_j18_lag_frame_yx, r_j18_lag_frame_zx, o_j18_lag_frame_x,
+    o_j18_lag_frame_y, o_j18_lag_frame_z, sl_j18_lag_x, sl_j18_lag_y, sl_j18_lag_z,
+    r_j18_flap_frame_xy, r_j18_flap_frame_yy, r_j18_flap_frame_zy, sl_j18_flap_x,
+    sl_j18_flap_y, sl_j18_flap_z, r_seg_18_xx, r_seg_18_xz, r_seg_18_yx, r_seg_18_yz,
+    r_seg_18_zx, r_seg_18_zz, sl_j18_pitch_x, sl_j18_pitch_y, sl_j18_pitch_z,
+    omega_seg_18_x, omega_seg_18_y, omega_seg_18_z, v_seg_18_x, v_seg_18_y, v_seg_18_z,
+    alpha_seg_18_x, alpha_seg_18_y, alpha_seg_18_z, a_seg_18_x, a_seg_18_y, a_seg_18_z,
+    r_j19_lag_frame_xx, r_j19_lag_frame_yx, r_j19_lag_frame_zx, o_j19_lag_frame_x,
+    o_j19_lag_frame_y, o_j19_lag_frame_z, sl_j19_lag_x, sl_j19_lag_y, sl_j19_lag_z,
+    r_j19_flap_frame_xy, r_j19_flap_frame_yy, r_j19_flap_frame_zy, sl_j19_flap_x,
+    sl_j19_flap_y, sl_j19_flap_z, r_seg_19_xx, r_seg_19_xz, r_seg_19_yx, r_seg_19_yz,
+    r_seg_19_zx, r_seg_19_zz, sl_j19_pitch_x, sl_j19_pitch_y, sl_j19_pitch_z,
+    omega_seg_19_x, omega_seg_19_y, omega_seg_19_z, v_seg_19_x, v_seg_19_y, v_seg_19_z,
+    alpha_seg_19_x, alpha_seg_19_y, alpha_seg_19_z, a_seg_19_x, a_seg_19_y, a_seg_19_z,
+    r_j20_lag_frame_xx, r_j20_lag_frame_yx, r_j20_lag_frame_zx, o_j20_lag_frame_x,
+    o_j20_lag_frame_y, o_j20_lag_frame_z, sl_j20_lag_x, sl_j20_lag_y, sl_j20_lag_z,
+    r_j20_flap_frame_xy, r_j20_flap_frame_yy, r_j20_flap_frame_zy, sl_j20_flap_x,
+    sl_j20_flap_y, sl_j20_flap_z, r_seg_20_xx, r_seg_20_xz, r_seg_20_yx, r_seg_20_yz,
+    r_seg_20_zx, r_seg_20_zz, sl_j20_pitch_x, sl_j20_pitch_y, sl_j20_pitch_z,
+    omega_seg_20_x, omega_seg_20_y, omega_seg_20_z, v_seg_20_x, v_seg_20_y, v_seg_20_z,
+    alpha_seg_20_x, alpha_seg_20_y, alpha_seg_20_z, a_seg_20_x, a_seg_20_y, a_seg_20_z,
+    h_seg_1_x, h_seg_1_y, h_seg_1_z, j_seg_1_xx, j_seg_1_yy, j_seg_1_zz, j_seg_1_xy,
+    j_seg_1_xz, j_seg_1_yz, x13, x14, x15, x16, x17, x18, h_seg_2_x, h_seg_2_y,
+    h_seg_2_z, j_seg_2_xx, j_seg_2_yy, j_seg_2_zz, j_seg_2_xy, j_seg_2_xz, j_seg_2_yz,
+    x31, x32, x33, x34, x35, x36, h_seg_3_x, h_seg_3_y, h_seg_3_z, j_seg_3_xx,
+    j_seg_3_yy, j_seg_3_zz, j_seg_3_xy, j_seg_3_xz, j_seg_3_yz, x49, x50, x51, x52, x53,
+    x54, h_seg_4_x, h_seg_4_y, h_seg_4_z, j_seg_4_xx, j_seg_4_yy, j_seg_4_zz, j_seg_4_xy,
+    j_seg_4_xz, j_seg_4_yz, x67, x68, x69, x70, x71, x72, h_seg_5_x, h_seg_5_y,
+    h_seg_5_z, j_seg_5_xx, j_seg_5_yy, j_seg_5_zz, j_seg_5_xy, j_seg_5_xz, j_seg_5_yz,
+    x85, x86, x87, x88, x89, x90, h_seg_6_x, h_seg_6_y, h_seg_6_z, j_seg_6_xx,
+    j_seg_6_yy, j_seg_6_zz, j_seg_6_xy, j_seg_6_xz, j_seg_6_yz, x103, x104, x105, x106,
+    x107, x108, h_seg_7_x, h_seg_7_y, h_seg_7_z, j_seg_7_xx, j_seg_7_yy, j_seg_7_zz,
+    j_seg_7_xy, j_seg_7_xz, j_seg_7_yz, x121, x122, x123, x124, x125, x126, h_seg_8_x,
+    h_seg_8_y, h_seg_8_z, j_seg_8_xx, j_seg_8_yy, j_seg_8_zz, j_seg_8_xy, j_seg_8_xz,
+    j_seg_8_yz, x139, x140, x141, x142, x143, x144] = [
         w[0],
         w[1],
         w[2],
@@ -9856,63 +9540,274 @@ fn forces_generic_part1<S: blade_core::Scalar>(
         w[781],
         w[782],
         w[783],
-        w[784],
-        w[785],
-        w[786],
-        w[787],
-        w[788],
-        w[789],
-        w[790],
-        w[791],
-        w[792],
-        w[793],
-        w[794],
-        w[795],
-        w[796],
-        w[797],
-        w[798],
-        w[799],
-        w[800],
-        w[801],
-        w[802],
-        w[803],
-        w[804],
-        w[805],
-        w[806],
-        w[807],
-        w[808],
-        w[809],
-        w[810],
-        w[811],
-        w[812],
-        w[813],
-        w[814],
-        w[815],
-        w[816],
-        w[817],
-        w[818],
-        w[819],
-        w[820],
-        w[821],
-        w[822],
-        w[823],
-        w[824],
-        w[825],
-        w[826],
-        w[827],
-        w[828],
-        w[829],
-        w[830],
-        w[831],
-        w[832],
-        w[833],
-        w[834],
-        w[835],
-        w[836],
-        w[837],
-        w[838],
-        w[839],
     ];
+    // seg_9: inertia, forces, energy
+    let x145 = o_j9_lag_frame_x + (-(L * r_j9_flap_frame_xy * 0.025));
+    let x146 = o_j9_lag_frame_y + (-(L * r_j9_flap_frame_yy * 0.025));
+    let x147 = o_j9_lag_frame_z + (-(L * r_j9_flap_frame_zy * 0.025));
+    let h_seg_9_x = k2 * x145 * 0.05;
+    let h_seg_9_y = k2 * x146 * 0.05;
+    let h_seg_9_z = k2 * x147 * 0.05;
+    let x148 = r_seg_9_xx * k3 * 0.000010416666666666666;
+    let x149 = r_j9_flap_frame_xy * k4 * 0.05;
+    let x150 = r_seg_9_xz * k5;
+    let x151 = r_seg_9_yx * k3 * 0.000010416666666666666;
+    let x152 = r_j9_flap_frame_yy * k4 * 0.05;
+    let x153 = r_seg_9_yz * k5;
+    let x154 = x146 * h_seg_9_y;
+    let x155 = x147 * h_seg_9_z;
+    let j_seg_9_xx = r_seg_9_xx * x148 + r_j9_flap_frame_xy * x149 + r_seg_9_xz * x150
+        + x154 + x155;
+    let x156 = x145 * h_seg_9_x;
+    let j_seg_9_yy = r_seg_9_yx * x151 + r_j9_flap_frame_yy * x152 + r_seg_9_yz * x153
+        + x155 + x156;
+    let j_seg_9_zz = r_seg_9_zx * r_seg_9_zx * k3 * 0.000010416666666666666
+        + r_j9_flap_frame_zy * r_j9_flap_frame_zy * k4 * 0.05
+        + r_seg_9_zz * r_seg_9_zz * k5 + x154 + x156;
+    let j_seg_9_xy = r_seg_9_yx * x148 + r_j9_flap_frame_yy * x149 + r_seg_9_yz * x150
+        - x146 * h_seg_9_x;
+    let j_seg_9_xz = r_seg_9_zx * x148 + r_j9_flap_frame_zy * x149 + r_seg_9_zz * x150
+        - x147 * h_seg_9_x;
+    let j_seg_9_yz = r_seg_9_zx * x151 + r_j9_flap_frame_zy * x152 + r_seg_9_zz * x153
+        - x147 * h_seg_9_y;
+    let x157 = omega_seg_9_x * j_seg_9_xx + omega_seg_9_y * j_seg_9_xy
+        + omega_seg_9_z * j_seg_9_xz + v_seg_9_z * h_seg_9_y - v_seg_9_y * h_seg_9_z;
+    let x158 = omega_seg_9_x * j_seg_9_xy + omega_seg_9_y * j_seg_9_yy
+        + omega_seg_9_z * j_seg_9_yz + v_seg_9_x * h_seg_9_z - v_seg_9_z * h_seg_9_x;
+    let x159 = omega_seg_9_x * j_seg_9_xz + omega_seg_9_y * j_seg_9_yz
+        + omega_seg_9_z * j_seg_9_zz + v_seg_9_y * h_seg_9_x - v_seg_9_x * h_seg_9_y;
+    let x160 = v_seg_9_x * k2 * 0.05 + omega_seg_9_y * h_seg_9_z
+        - omega_seg_9_z * h_seg_9_y;
+    let x161 = v_seg_9_y * k2 * 0.05 + omega_seg_9_z * h_seg_9_x
+        - omega_seg_9_x * h_seg_9_z;
+    let x162 = v_seg_9_z * k2 * 0.05 + omega_seg_9_x * h_seg_9_y
+        - omega_seg_9_y * h_seg_9_x;
+    // seg_10: inertia, forces, energy
+    let x163 = o_j10_lag_frame_x + (-(L * r_j10_flap_frame_xy * 0.025));
+    let x164 = o_j10_lag_frame_y + (-(L * r_j10_flap_frame_yy * 0.025));
+    let x165 = o_j10_lag_frame_z + (-(L * r_j10_flap_frame_zy * 0.025));
+    let h_seg_10_x = k2 * x163 * 0.05;
+    let h_seg_10_y = k2 * x164 * 0.05;
+    let h_seg_10_z = k2 * x165 * 0.05;
+    let x166 = r_seg_10_xx * k3 * 0.000010416666666666666;
+    let x167 = r_j10_flap_frame_xy * k4 * 0.05;
+    let x168 = r_seg_10_xz * k5;
+    let x169 = r_seg_10_yx * k3 * 0.000010416666666666666;
+    let x170 = r_j10_flap_frame_yy * k4 * 0.05;
+    let x171 = r_seg_10_yz * k5;
+    let x172 = x164 * h_seg_10_y;
+    let x173 = x165 * h_seg_10_z;
+    let j_seg_10_xx = r_seg_10_xx * x166 + r_j10_flap_frame_xy * x167
+        + r_seg_10_xz * x168 + x172 + x173;
+    let x174 = x163 * h_seg_10_x;
+    let j_seg_10_yy = r_seg_10_yx * x169 + r_j10_flap_frame_yy * x170
+        + r_seg_10_yz * x171 + x173 + x174;
+    let j_seg_10_zz = r_seg_10_zx * r_seg_10_zx * k3 * 0.000010416666666666666
+        + r_j10_flap_frame_zy * r_j10_flap_frame_zy * k4 * 0.05
+        + r_seg_10_zz * r_seg_10_zz * k5 + x172 + x174;
+    let j_seg_10_xy = r_seg_10_yx * x166 + r_j10_flap_frame_yy * x167
+        + r_seg_10_yz * x168 - x164 * h_seg_10_x;
+    let j_seg_10_xz = r_seg_10_zx * x166 + r_j10_flap_frame_zy * x167
+        + r_seg_10_zz * x168 - x165 * h_seg_10_x;
+    let j_seg_10_yz = r_seg_10_zx * x169 + r_j10_flap_frame_zy * x170
+        + r_seg_10_zz * x171 - x165 * h_seg_10_y;
+    let x175 = omega_seg_10_x * j_seg_10_xx + omega_seg_10_y * j_seg_10_xy
+        + omega_seg_10_z * j_seg_10_xz + v_seg_10_z * h_seg_10_y
+        - v_seg_10_y * h_seg_10_z;
+    let x176 = omega_seg_10_x * j_seg_10_xy + omega_seg_10_y * j_seg_10_yy
+        + omega_seg_10_z * j_seg_10_yz + v_seg_10_x * h_seg_10_z
+        - v_seg_10_z * h_seg_10_x;
+    let x177 = omega_seg_10_x * j_seg_10_xz + omega_seg_10_y * j_seg_10_yz
+        + omega_seg_10_z * j_seg_10_zz + v_seg_10_y * h_seg_10_x
+        - v_seg_10_x * h_seg_10_y;
+    let x178 = v_seg_10_x * k2 * 0.05 + omega_seg_10_y * h_seg_10_z
+        - omega_seg_10_z * h_seg_10_y;
+    let x179 = v_seg_10_y * k2 * 0.05 + omega_seg_10_z * h_seg_10_x
+        - omega_seg_10_x * h_seg_10_z;
+    let x180 = v_seg_10_z * k2 * 0.05 + omega_seg_10_x * h_seg_10_y
+        - omega_seg_10_y * h_seg_10_x;
+    // seg_11: inertia, forces, energy
+    let x181 = o_j11_lag_frame_x + (-(L * r_j11_flap_frame_xy * 0.025));
+    let x182 = o_j11_lag_frame_y + (-(L * r_j11_flap_frame_yy * 0.025));
+    let x183 = o_j11_lag_frame_z + (-(L * r_j11_flap_frame_zy * 0.025));
+    let h_seg_11_x = k2 * x181 * 0.05;
+    let h_seg_11_y = k2 * x182 * 0.05;
+    let h_seg_11_z = k2 * x183 * 0.05;
+    let x184 = r_seg_11_xx * k3 * 0.000010416666666666666;
+    let x185 = r_j11_flap_frame_xy * k4 * 0.05;
+    let x186 = r_seg_11_xz * k5;
+    let x187 = r_seg_11_yx * k3 * 0.000010416666666666666;
+    let x188 = r_j11_flap_frame_yy * k4 * 0.05;
+    let x189 = r_seg_11_yz * k5;
+    let x190 = x182 * h_seg_11_y;
+    let x191 = x183 * h_seg_11_z;
+    let j_seg_11_xx = r_seg_11_xx * x184 + r_j11_flap_frame_xy * x185
+        + r_seg_11_xz * x186 + x190 + x191;
+    let x192 = x181 * h_seg_11_x;
+    let j_seg_11_yy = r_seg_11_yx * x187 + r_j11_flap_frame_yy * x188
+        + r_seg_11_yz * x189 + x191 + x192;
+    let j_seg_11_zz = r_seg_11_zx * r_seg_11_zx * k3 * 0.000010416666666666666
+        + r_j11_flap_frame_zy * r_j11_flap_frame_zy * k4 * 0.05
+        + r_seg_11_zz * r_seg_11_zz * k5 + x190 + x192;
+    let j_seg_11_xy = r_seg_11_yx * x184 + r_j11_flap_frame_yy * x185
+        + r_seg_11_yz * x186 - x182 * h_seg_11_x;
+    let j_seg_11_xz = r_seg_11_zx * x184 + r_j11_flap_frame_zy * x185
+        + r_seg_11_zz * x186 - x183 * h_seg_11_x;
+    let j_seg_11_yz = r_seg_11_zx * x187 + r_j11_flap_frame_zy * x188
+        + r_seg_11_zz * x189 - x183 * h_seg_11_y;
+    let x193 = omega_seg_11_x * j_seg_11_xx + omega_seg_11_y * j_seg_11_xy
+        + omega_seg_11_z * j_seg_11_xz + v_seg_11_z * h_seg_11_y
+        - v_seg_11_y * h_seg_11_z;
+    let x194 = omega_seg_11_x * j_seg_11_xy + omega_seg_11_y * j_seg_11_yy
+        + omega_seg_11_z * j_seg_11_yz + v_seg_11_x * h_seg_11_z
+        - v_seg_11_z * h_seg_11_x;
+    let x195 = omega_seg_11_x * j_seg_11_xz + omega_seg_11_y * j_seg_11_yz
+        + omega_seg_11_z * j_seg_11_zz + v_seg_11_y * h_seg_11_x
+        - v_seg_11_x * h_seg_11_y;
+    let x196 = v_seg_11_x * k2 * 0.05 + omega_seg_11_y * h_seg_11_z
+        - omega_seg_11_z * h_seg_11_y;
+    let x197 = v_seg_11_y * k2 * 0.05 + omega_seg_11_z * h_seg_11_x
+        - omega_seg_11_x * h_seg_11_z;
+    let x198 = v_seg_11_z * k2 * 0.05 + omega_seg_11_x * h_seg_11_y
+        - omega_seg_11_y * h_seg_11_x;
+    // seg_12: inertia, forces, energy
+    let x199 = o_j12_lag_frame_x + (-(L * r_j12_flap_frame_xy * 0.025));
+    let x200 = o_j12_lag_frame_y + (-(L * r_j12_flap_frame_yy * 0.025));
+    let x201 = o_j12_lag_frame_z + (-(L * r_j12_flap_frame_zy * 0.025));
+    let h_seg_12_x = k2 * x199 * 0.05;
+    let h_seg_12_y = k2 * x200 * 0.05;
+    let h_seg_12_z = k2 * x201 * 0.05;
+    let x202 = r_seg_12_xx * k3 * 0.000010416666666666666;
+    let x203 = r_j12_flap_frame_xy * k4 * 0.05;
+    let x204 = r_seg_12_xz * k5;
+    let x205 = r_seg_12_yx * k3 * 0.000010416666666666666;
+    let x206 = r_j12_flap_frame_yy * k4 * 0.05;
+    let x207 = r_seg_12_yz * k5;
+    let x208 = x200 * h_seg_12_y;
+    let x209 = x201 * h_seg_12_z;
+    let j_seg_12_xx = r_seg_12_xx * x202 + r_j12_flap_frame_xy * x203
+        + r_seg_12_xz * x204 + x208 + x209;
+    let x210 = x199 * h_seg_12_x;
+    let j_seg_12_yy = r_seg_12_yx * x205 + r_j12_flap_frame_yy * x206
+        + r_seg_12_yz * x207 + x209 + x210;
+    let j_seg_12_zz = r_seg_12_zx * r_seg_12_zx * k3 * 0.000010416666666666666
+        + r_j12_flap_frame_zy * r_j12_flap_frame_zy * k4 * 0.05
+        + r_seg_12_zz * r_seg_12_zz * k5 + x208 + x210;
+    let j_seg_12_xy = r_seg_12_yx * x202 + r_j12_flap_frame_yy * x203
+        + r_seg_12_yz * x204 - x200 * h_seg_12_x;
+    let j_seg_12_xz = r_seg_12_zx * x202 + r_j12_flap_frame_zy * x203
+        + r_seg_12_zz * x204 - x201 * h_seg_12_x;
+    let j_seg_12_yz = r_seg_12_zx * x205 + r_j12_flap_frame_zy * x206
+        + r_seg_12_zz * x207 - x201 * h_seg_12_y;
+    let x211 = omega_seg_12_x * j_seg_12_xx + omega_seg_12_y * j_seg_12_xy
+        + omega_seg_12_z * j_seg_12_xz + v_seg_12_z * h_seg_12_y
+        - v_seg_12_y * h_seg_12_z;
+    let x212 = omega_seg_12_x * j_seg_12_xy + omega_seg_12_y * j_seg_12_yy
+        + omega_seg_12_z * j_seg_12_yz + v_seg_12_x * h_seg_12_z
+        - v_seg_12_z * h_seg_12_x;
+    let x213 = omega_seg_12_x * j_seg_12_xz + omega_seg_12_y * j_seg_12_yz
+        + omega_seg_12_z * j_seg_12_zz + v_seg_12_y * h_seg_12_x
+        - v_seg_12_x * h_seg_12_y;
+    let x214 = v_seg_12_x * k2 * 0.05 + omega_seg_12_y * h_seg_12_z
+        - omega_seg_12_z * h_seg_12_y;
+    let x215 = v_seg_12_y * k2 * 0.05 + omega_seg_12_z * h_seg_12_x
+        - omega_seg_12_x * h_seg_12_z;
+    let x216 = v_seg_12_z * k2 * 0.05 + omega_seg_12_x * h_seg_12_y
+        - omega_seg_12_y * h_seg_12_x;
+    // seg_13: inertia, forces, energy
+    let x217 = o_j13_lag_frame_x + (-(L * r_j13_flap_frame_xy * 0.025));
+    let x218 = o_j13_lag_frame_y + (-(L * r_j13_flap_frame_yy * 0.025));
+    let x219 = o_j13_lag_frame_z + (-(L * r_j13_flap_frame_zy * 0.025));
+    let h_seg_13_x = k2 * x217 * 0.05;
+    let h_seg_13_y = k2 * x218 * 0.05;
+    let h_seg_13_z = k2 * x219 * 0.05;
+    let x220 = r_seg_13_xx * k3 * 0.000010416666666666666;
+    let x221 = r_j13_flap_frame_xy * k4 * 0.05;
+    let x222 = r_seg_13_xz * k5;
+    let x223 = r_seg_13_yx * k3 * 0.000010416666666666666;
+    let x224 = r_j13_flap_frame_yy * k4 * 0.05;
+    let x225 = r_seg_13_yz * k5;
+    let x226 = x218 * h_seg_13_y;
+    let x227 = x219 * h_seg_13_z;
+    let j_seg_13_xx = r_seg_13_xx * x220 + r_j13_flap_frame_xy * x221
+        + r_seg_13_xz * x222 + x226 + x227;
+    let x228 = x217 * h_seg_13_x;
+    let j_seg_13_yy = r_seg_13_yx * x223 + r_j13_flap_frame_yy * x224
+        + r_seg_13_yz * x225 + x227 + x228;
+    let j_seg_13_zz = r_seg_13_zx * r_seg_13_zx * k3 * 0.000010416666666666666
+        + r_j13_flap_frame_zy * r_j13_flap_frame_zy * k4 * 0.05
+        + r_seg_13_zz * r_seg_13_zz * k5 + x226 + x228;
+    let j_seg_13_xy = r_seg_13_yx * x220 + r_j13_flap_frame_yy * x221
+        + r_seg_13_yz * x222 - x218 * h_seg_13_x;
+    let j_seg_13_xz = r_seg_13_zx * x220 + r_j13_flap_frame_zy * x221
+        + r_seg_13_zz * x222 - x219 * h_seg_13_x;
+    let j_seg_13_yz = r_seg_13_zx * x223 + r_j13_flap_frame_zy * x224
+        + r_seg_13_zz * x225 - x219 * h_seg_13_y;
+    let x229 = omega_seg_13_x * j_seg_13_xx + omega_seg_13_y * j_seg_13_xy
+        + omega_seg_13_z * j_seg_13_xz + v_seg_13_z * h_seg_13_y
+        - v_seg_13_y * h_seg_13_z;
+    let x230 = omega_seg_13_x * j_seg_13_xy + omega_seg_13_y * j_seg_13_yy
+        + omega_seg_13_z * j_seg_13_yz + v_seg_13_x * h_seg_13_z
+        - v_seg_13_z * h_seg_13_x;
+    let x231 = omega_seg_13_x * j_seg_13_xz + omega_seg_13_y * j_seg_13_yz
+        + omega_seg_13_z * j_seg_13_zz + v_seg_13_y * h_seg_13_x
+        - v_seg_13_x * h_seg_13_y;
+    let x232 = v_seg_13_x * k2 * 0.05 + omega_seg_13_y * h_seg_13_z
+        - omega_seg_13_z * h_seg_13_y;
+    let x233 = v_seg_13_y * k2 * 0.05 + omega_seg_13_z * h_seg_13_x
+        - omega_seg_13_x * h_seg_13_z;
+    let x234 = v_seg_13_z * k2 * 0.05 + omega_seg_13_x * h_seg_13_y
+        - omega_seg_13_y * h_seg_13_x;
+    // seg_14: inertia, forces, energy
+    let x235 = o_j14_lag_frame_x + (-(L * r_j14_flap_frame_xy * 0.025));
+    let x236 = o_j14_lag_frame_y + (-(L * r_j14_flap_frame_yy * 0.025));
+    let x237 = o_j14_lag_frame_z + (-(L * r_j14_flap_frame_zy * 0.025));
+    let h_seg_14_x = k2 * x235 * 0.05;
+    let h_seg_14_y = k2 * x236 * 0.05;
+    let h_seg_14_z = k2 * x237 * 0.05;
+    let x238 = r_seg_14_xx * k3 * 0.000010416666666666666;
+    let x239 = r_j14_flap_frame_xy * k4 * 0.05;
+    let x240 = r_seg_14_xz * k5;
+    let x241 = r_seg_14_yx * k3 * 0.000010416666666666666;
+    let x242 = r_j14_flap_frame_yy * k4 * 0.05;
+    let x243 = r_seg_14_yz * k5;
+    let x244 = x236 * h_seg_14_y;
+    let x245 = x237 * h_seg_14_z;
+    let j_seg_14_xx = r_seg_14_xx * x238 + r_j14_flap_frame_xy * x239
+        + r_seg_14_xz * x240 + x244 + x245;
+    let x246 = x235 * h_seg_14_x;
+    let j_seg_14_yy = r_seg_14_yx * x241 + r_j14_flap_frame_yy * x242
+        + r_seg_14_yz * x243 + x245 + x246;
+    let j_seg_14_zz = r_seg_14_zx * r_seg_14_zx * k3 * 0.000010416666666666666
+        + r_j14_flap_frame_zy * r_j14_flap_frame_zy * k4 * 0.05
+        + r_seg_14_zz * r_seg_14_zz * k5 + x244 + x246;
+    let j_seg_14_xy = r_seg_14_yx * x238 + r_j14_flap_frame_yy * x239
+        + r_seg_14_yz * x240 - x236 * h_seg_14_x;
+    let j_seg_14_xz = r_seg_14_zx * x238 + r_j14_flap_frame_zy * x239
+        + r_seg_14_zz * x240 - x237 * h_seg_14_x;
+    let j_seg_14_yz = r_seg_14_zx * x241 + r_j14_flap_frame_zy * x242
+        + r_seg_14_zz * x243 - x237 * h_seg_14_y;
+    let x247 = omega_seg_14_x * j_seg_14_xx + omega_seg_14_y * j_seg_14_xy
+        + omega_seg_14_z * j_seg_14_xz + v_seg_14_z * h_seg_14_y
+        - v_seg_14_y * h_seg_14_z;
+    let x248 = omega_seg_14_x * j_seg_14_xy + omega_seg_14_y * j_seg_14_yy
+        + omega_seg_14_z * j_seg_14_yz + v_seg_14_x * h_seg_14_z
+        - v_seg_14_z * h_seg_14_x;
+    let x249 = omega_seg_14_x * j_seg_14_xz + omega_seg_14_y * j_seg_14_yz
+        + omega_seg_14_z * j_seg_14_zz + v_seg_14_y * h_seg_14_x
+        - v_seg_14_x * h_seg_14_y;
+    let x250 = v_seg_14_x * k2 * 0.05 + omega_seg_14_y * h_seg_14_z
+        - omega_seg_14_z * h_seg_14_y;
+    let x251 = v_seg_14_y * k2 * 0.05 + omega_seg_14_z * h_seg_14_x
+        - omega_seg_14_x * h_seg_14_z;
+    let x252 = v_seg_14_z * k2 * 0.05 + omega_seg_14_x * h_seg_14_y
+        - omega_seg_14_y * h_seg_14_x;
+    // seg_15: inertia, forces, energy
+    let x253 = o_j15_lag_frame_x + (-(L * r_j15_flap_frame_xy * 0.025));
+    let x254 = o_j15_lag_frame_y + (-(L * r_j15_flap_frame_yy * 0.025));
+    let x255 = o_j15_lag_frame_z + (-(L * r_j15_flap_frame_zy * 0.025));
+    let h_seg_15_x = k2 * x253 * 0.05;
+    let h_seg_15_y = k2 * x254 * 0.05;
     let h_seg_15_z = k2 * x255 * 0.05;
     let x256 = r_seg_15_xx * k3 * 0.000010416666666666666;
     let x257 = r_j15_flap_frame_xy * k4 * 0.05;
@@ -13509,13 +13404,14 @@ pub fn acceleration_with(
     qd: &SVector<f64, N>,
     qext: &SVector<f64, N>,
 ) -> SVector<f64, N> {
-    let mut w = [0.0; 1410];
+    let mut w = [0.0; 1576];
     acceleration_with_part0(constants_, _t, q, qd, qext, &mut w);
     acceleration_with_part1(constants_, _t, q, qd, qext, &mut w);
     acceleration_with_part2(constants_, _t, q, qd, qext, &mut w);
-    acceleration_with_part3(constants_, _t, q, qd, qext, &mut w)
+    acceleration_with_part3(constants_, _t, q, qd, qext, &mut w);
+    acceleration_with_part4(constants_, _t, q, qd, qext, &mut w)
 }
-/// Part 1 of 4 of [`acceleration_with`].
+/// Part 1 of 5 of [`acceleration_with`].
 #[inline(never)]
 #[allow(non_snake_case, unused_variables, clippy::all)]
 fn acceleration_with_part0(
@@ -13524,7 +13420,7 @@ fn acceleration_with_part0(
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     qext: &SVector<f64, N>,
-    w: &mut [f64; 1410],
+    w: &mut [f64; 1576],
 ) {
     let p = &constants_.params;
     let Params { Omega, L, a, g, c_joint, .. } = *p;
@@ -17507,7 +17403,7 @@ fn acceleration_with_part0(
     let x447 = x439 * h_seg_6_y;
     w[1001] = x447;
 }
-/// Part 2 of 4 of [`acceleration_with`].
+/// Part 2 of 5 of [`acceleration_with`].
 #[inline(never)]
 #[allow(non_snake_case, unused_variables, clippy::all)]
 fn acceleration_with_part1(
@@ -17516,7 +17412,7 @@ fn acceleration_with_part1(
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     qext: &SVector<f64, N>,
-    w: &mut [f64; 1410],
+    w: &mut [f64; 1576],
 ) {
     let p = &constants_.params;
     let Params { Omega, L, a, g, c_joint, .. } = *p;
@@ -17730,73 +17626,60 @@ fn acceleration_with_part1(
     o_j11_lag_frame_y, o_j11_lag_frame_z, r_j11_flap_frame_xy, r_j11_flap_frame_yy,
     r_j11_flap_frame_zy, r_seg_11_xx, r_seg_11_xz, r_seg_11_yx, r_seg_11_yz, r_seg_11_zx,
     r_seg_11_zz, omega_seg_11_x, omega_seg_11_y, omega_seg_11_z, v_seg_11_x, v_seg_11_y,
-    v_seg_11_z, r_j12_lag_frame_xx, r_j12_lag_frame_yx, r_j12_lag_frame_zx,
-    o_j12_lag_frame_x, o_j12_lag_frame_y, o_j12_lag_frame_z, sl_j12_lag_x, sl_j12_lag_y,
-    sl_j12_lag_z, r_j12_flap_frame_xy, r_j12_flap_frame_yy, r_j12_flap_frame_zy,
-    sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, x192, x193, x194, x195, x196, x197,
-    r_seg_12_xx, r_seg_12_xz, r_seg_12_yx, r_seg_12_yz, r_seg_12_zx, r_seg_12_zz,
-    sl_j12_pitch_x, sl_j12_pitch_y, sl_j12_pitch_z, omega_seg_12_x, omega_seg_12_y,
-    omega_seg_12_z, v_seg_12_x, v_seg_12_y, v_seg_12_z, x198, x199, x200, x201, x202,
-    x203, r_j13_lag_frame_xx, r_j13_lag_frame_yx, r_j13_lag_frame_zx, o_j13_lag_frame_x,
-    o_j13_lag_frame_y, o_j13_lag_frame_z, sl_j13_lag_x, sl_j13_lag_y, sl_j13_lag_z, x204,
-    x205, x206, x207, x208, x209, r_j13_flap_frame_xy, r_j13_flap_frame_yy,
-    r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, x210, x211, x212,
-    x213, x214, x215, r_seg_13_xx, r_seg_13_xz, r_seg_13_yx, r_seg_13_yz, r_seg_13_zx,
-    r_seg_13_zz, sl_j13_pitch_x, sl_j13_pitch_y, sl_j13_pitch_z, omega_seg_13_x,
-    omega_seg_13_y, omega_seg_13_z, v_seg_13_x, v_seg_13_y, v_seg_13_z, x216, x217, x218,
-    x219, x220, x221, r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx,
-    o_j14_lag_frame_x, o_j14_lag_frame_y, o_j14_lag_frame_z, sl_j14_lag_x, sl_j14_lag_y,
-    sl_j14_lag_z, x222, x223, x224, x225, x226, x227, r_j14_flap_frame_xy,
-    r_j14_flap_frame_yy, r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y,
-    sl_j14_flap_z, x228, x229, x230, x231, x232, x233, r_seg_14_xx, r_seg_14_xz,
-    r_seg_14_yx, r_seg_14_yz, r_seg_14_zx, r_seg_14_zz, sl_j14_pitch_x, sl_j14_pitch_y,
-    sl_j14_pitch_z, omega_seg_14_x, omega_seg_14_y, omega_seg_14_z, v_seg_14_x,
-    v_seg_14_y, v_seg_14_z, x234, x235, x236, x237, x238, x239, r_j15_lag_frame_xx,
-    r_j15_lag_frame_yx, r_j15_lag_frame_zx, o_j15_lag_frame_x, o_j15_lag_frame_y,
-    o_j15_lag_frame_z, sl_j15_lag_x, sl_j15_lag_y, sl_j15_lag_z, x240, x241, x242, x243,
-    x244, x245, r_j15_flap_frame_xy, r_j15_flap_frame_yy, r_j15_flap_frame_zy,
-    sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z, x246, x247, x248, x249, x250, x251,
-    r_seg_15_xx, r_seg_15_xz, r_seg_15_yx, r_seg_15_yz, r_seg_15_zx, r_seg_15_zz,
-    sl_j15_pitch_x, sl_j15_pitch_y, sl_j15_pitch_z, omega_seg_15_x, omega_seg_15_y,
-    omega_seg_15_z, v_seg_15_x, v_seg_15_y, v_seg_15_z, x252, x253, x254, x255, x256,
-    x257, r_j16_lag_frame_xx, r_j16_lag_frame_yx, r_j16_lag_frame_zx, o_j16_lag_frame_x,
-    o_j16_lag_frame_y, o_j16_lag_frame_z, sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, x258,
-    x259, x260, x261, x262, x263, r_j16_flap_frame_xy, r_j16_flap_frame_yy,
-    r_j16_flap_frame_zy, sl_j16_flap_x, sl_j16_flap_y, sl_j16_flap_z, x264, x265, x266,
-    x267, x268, x269, r_seg_16_xx, r_seg_16_xz, r_seg_16_yx, r_seg_16_yz, r_seg_16_zx,
-    r_seg_16_zz, sl_j16_pitch_x, sl_j16_pitch_y, sl_j16_pitch_z, omega_seg_16_x,
-    omega_seg_16_y, omega_seg_16_z, v_seg_16_x, v_seg_16_y, v_seg_16_z, x270, x271, x272,
-    x273, x274, x275, r_j17_lag_frame_xx, r_j17_lag_frame_yx, r_j17_lag_frame_zx,
-    o_j17_lag_frame_x, o_j17_lag_frame_y, o_j17_lag_frame_z, sl_j17_lag_x, sl_j17_lag_y,
-    sl_j17_lag_z, x276, x277, x278, x279, x280, x281, r_j17_flap_frame_xy,
-    r_j17_flap_frame_yy, r_j17_flap_frame_zy, sl_j17_flap_x, sl_j17_flap_y,
-    sl_j17_flap_z, x282, x283, x284, x285, x286, x287, r_seg_17_xx, r_seg_17_xz,
-    r_seg_17_yx, r_seg_17_yz, r_seg_17_zx, r_seg_17_zz, sl_j17_pitch_x, sl_j17_pitch_y,
-    sl_j17_pitch_z, omega_seg_17_x, omega_seg_17_y, omega_seg_17_z, v_seg_17_x,
-    v_seg_17_y, v_seg_17_z, x288, x289, x290, x291, x292, x293, r_j18_lag_frame_xx,
-    r_j18_lag_frame_yx, r_j18_lag_frame_zx, o_j18_lag_frame_x, o_j18_lag_frame_y,
-    o_j18_lag_frame_z, sl_j18_lag_x, sl_j18_lag_y, sl_j18_lag_z, x294, x295, x296, x297,
-    x298, x299, r_j18_flap_frame_xy, r_j18_flap_frame_yy, r_j18_flap_frame_zy,
-    sl_j18_flap_x, sl_j18_flap_y, sl_j18_flap_z, x300, x301, x302, x303, x304, x305,
-    r_seg_18_xx, r_seg_18_xz, r_seg_18_yx, r_seg_18_yz, r_seg_18_zx, r_seg_18_zz,
-    sl_j18_pitch_x, sl_j18_pitch_y, sl_j18_pitch_z, omega_seg_18_x, omega_seg_18_y,
-    omega_seg_18_z, v_seg_18_x, v_seg_18_y, v_seg_18_z, x306, x307, x308, x309, x310,
-    x311, r_j19_lag_frame_xx, r_j19_lag_frame_yx, r_j19_lag_frame_zx, o_j19_lag_frame_x,
-    o_j19_lag_frame_y, o_j19_lag_frame_z, sl_j19_lag_x, sl_j19_lag_y, sl_j19_lag_z, x312,
-    x313, x314, x315, x316, x317, r_j19_flap_frame_xy, r_j19_flap_frame_yy,
-    r_j19_flap_frame_zy, sl_j19_flap_x, sl_j19_flap_y, sl_j19_flap_z, x318, x319, x320,
-    x321, x322, x323, r_seg_19_xx, r_seg_19_xz, r_seg_19_yx, r_seg_19_yz, r_seg_19_zx,
-    r_seg_19_zz, sl_j19_pitch_x, sl_j19_pitch_y, sl_j19_pitch_z, omega_seg_19_x,
-    omega_seg_19_y, omega_seg_19_z, v_seg_19_x, v_seg_19_y, v_seg_19_z, x324, x325, x326,
-    x327, x328, x329, r_j20_lag_frame_xx, r_j20_lag_frame_yx, r_j20_lag_frame_zx,
-    o_j20_lag_frame_x, o_j20_lag_frame_y, o_j20_lag_frame_z, sl_j20_lag_x, sl_j20_lag_y,
-    sl_j20_lag_z, x330, x331, x332, x333, x334, x335, r_j20_flap_frame_xy,
-    r_j20_flap_frame_yy, r_j20_flap_frame_zy, sl_j20_flap_x, sl_j20_flap_y,
-    sl_j20_flap_z, x336, x337, x338, x339, x340, x341, r_seg_20_xx, r_seg_20_xz,
-    r_seg_20_yx, r_seg_20_yz, r_seg_20_zx, r_seg_20_zz, sl_j20_pitch_x, sl_j20_pitch_y,
-    sl_j20_pitch_z, omega_seg_20_x, omega_seg_20_y, omega_seg_20_z, v_seg_20_x,
-    v_seg_20_y, v_seg_20_z, x342, x343, x344, x345, x346, x347, x438, x439, x440,
-    h_seg_6_x, h_seg_6_y, h_seg_6_z, x441, x442, x443, x444, x445, x446, x447] = [
+    v_seg_11_z, o_j12_lag_frame_x, o_j12_lag_frame_y, o_j12_lag_frame_z,
+    r_j12_flap_frame_xy, r_j12_flap_frame_yy, r_j12_flap_frame_zy, r_seg_12_xx,
+    r_seg_12_xz, r_seg_12_yx, r_seg_12_yz, r_seg_12_zx, r_seg_12_zz, omega_seg_12_x,
+    omega_seg_12_y, omega_seg_12_z, v_seg_12_x, v_seg_12_y, v_seg_12_z,
+    o_j13_lag_frame_x, o_j13_lag_frame_y, o_j13_lag_frame_z, r_j13_flap_frame_xy,
+    r_j13_flap_frame_yy, r_j13_flap_frame_zy, r_seg_13_xx, r_seg_13_xz, r_seg_13_yx,
+    r_seg_13_yz, r_seg_13_zx, r_seg_13_zz, omega_seg_13_x, omega_seg_13_y,
+    omega_seg_13_z, v_seg_13_x, v_seg_13_y, v_seg_13_z, o_j14_lag_frame_x,
+    o_j14_lag_frame_y, o_j14_lag_frame_z, r_j14_flap_frame_xy, r_j14_flap_frame_yy,
+    r_j14_flap_frame_zy, r_seg_14_xx, r_seg_14_xz, r_seg_14_yx, r_seg_14_yz, r_seg_14_zx,
+    r_seg_14_zz, omega_seg_14_x, omega_seg_14_y, omega_seg_14_z, v_seg_14_x, v_seg_14_y,
+    v_seg_14_z, o_j15_lag_frame_x, o_j15_lag_frame_y, o_j15_lag_frame_z,
+    r_j15_flap_frame_xy, r_j15_flap_frame_yy, r_j15_flap_frame_zy, r_seg_15_xx,
+    r_seg_15_xz, r_seg_15_yx, r_seg_15_yz, r_seg_15_zx, r_seg_15_zz, sl_j15_pitch_x,
+    sl_j15_pitch_y, sl_j15_pitch_z, omega_seg_15_x, omega_seg_15_y, omega_seg_15_z,
+    v_seg_15_x, v_seg_15_y, v_seg_15_z, r_j16_lag_frame_xx, r_j16_lag_frame_yx,
+    r_j16_lag_frame_zx, o_j16_lag_frame_x, o_j16_lag_frame_y, o_j16_lag_frame_z,
+    sl_j16_lag_x, sl_j16_lag_y, sl_j16_lag_z, x258, x259, x260, x261, x262, x263,
+    r_j16_flap_frame_xy, r_j16_flap_frame_yy, r_j16_flap_frame_zy, sl_j16_flap_x,
+    sl_j16_flap_y, sl_j16_flap_z, x264, x265, x266, x267, x268, x269, r_seg_16_xx,
+    r_seg_16_xz, r_seg_16_yx, r_seg_16_yz, r_seg_16_zx, r_seg_16_zz, sl_j16_pitch_x,
+    sl_j16_pitch_y, sl_j16_pitch_z, omega_seg_16_x, omega_seg_16_y, omega_seg_16_z,
+    v_seg_16_x, v_seg_16_y, v_seg_16_z, x270, x271, x272, x273, x274, x275,
+    r_j17_lag_frame_xx, r_j17_lag_frame_yx, r_j17_lag_frame_zx, o_j17_lag_frame_x,
+    o_j17_lag_frame_y, o_j17_lag_frame_z, sl_j17_lag_x, sl_j17_lag_y, sl_j17_lag_z, x276,
+    x277, x278, x279, x280, x281, r_j17_flap_frame_xy, r_j17_flap_frame_yy,
+    r_j17_flap_frame_zy, sl_j17_flap_x, sl_j17_flap_y, sl_j17_flap_z, x282, x283, x284,
+    x285, x286, x287, r_seg_17_xx, r_seg_17_xz, r_seg_17_yx, r_seg_17_yz, r_seg_17_zx,
+    r_seg_17_zz, sl_j17_pitch_x, sl_j17_pitch_y, sl_j17_pitch_z, omega_seg_17_x,
+    omega_seg_17_y, omega_seg_17_z, v_seg_17_x, v_seg_17_y, v_seg_17_z, x288, x289, x290,
+    x291, x292, x293, r_j18_lag_frame_xx, r_j18_lag_frame_yx, r_j18_lag_frame_zx,
+    o_j18_lag_frame_x, o_j18_lag_frame_y, o_j18_lag_frame_z, sl_j18_lag_x, sl_j18_lag_y,
+    sl_j18_lag_z, x294, x295, x296, x297, x298, x299, r_j18_flap_frame_xy,
+    r_j18_flap_frame_yy, r_j18_flap_frame_zy, sl_j18_flap_x, sl_j18_flap_y,
+    sl_j18_flap_z, x300, x301, x302, x303, x304, x305, r_seg_18_xx, r_seg_18_xz,
+    r_seg_18_yx, r_seg_18_yz, r_seg_18_zx, r_seg_18_zz, sl_j18_pitch_x, sl_j18_pitch_y,
+    sl_j18_pitch_z, omega_seg_18_x, omega_seg_18_y, omega_seg_18_z, v_seg_18_x,
+    v_seg_18_y, v_seg_18_z, x306, x307, x308, x309, x310, x311, r_j19_lag_frame_xx,
+    r_j19_lag_frame_yx, r_j19_lag_frame_zx, o_j19_lag_frame_x, o_j19_lag_frame_y,
+    o_j19_lag_frame_z, sl_j19_lag_x, sl_j19_lag_y, sl_j19_lag_z, x312, x313, x314, x315,
+    x316, x317, r_j19_flap_frame_xy, r_j19_flap_frame_yy, r_j19_flap_frame_zy,
+    sl_j19_flap_x, sl_j19_flap_y, sl_j19_flap_z, x318, x319, x320, x321, x322, x323,
+    r_seg_19_xx, r_seg_19_xz, r_seg_19_yx, r_seg_19_yz, r_seg_19_zx, r_seg_19_zz,
+    sl_j19_pitch_x, sl_j19_pitch_y, sl_j19_pitch_z, omega_seg_19_x, omega_seg_19_y,
+    omega_seg_19_z, v_seg_19_x, v_seg_19_y, v_seg_19_z, x324, x325, x326, x327, x328,
+    x329, r_j20_lag_frame_xx, r_j20_lag_frame_yx, r_j20_lag_frame_zx, o_j20_lag_frame_x,
+    o_j20_lag_frame_y, o_j20_lag_frame_z, sl_j20_lag_x, sl_j20_lag_y, sl_j20_lag_z, x330,
+    x331, x332, x333, x334, x335, r_j20_flap_frame_xy, r_j20_flap_frame_yy,
+    r_j20_flap_frame_zy, sl_j20_flap_x, sl_j20_flap_y, sl_j20_flap_z, x336, x337, x338,
+    x339, x340, x341, r_seg_20_xx, r_seg_20_xz, r_seg_20_yx, r_seg_20_yz, r_seg_20_zx,
+    r_seg_20_zz, sl_j20_pitch_x, sl_j20_pitch_y, sl_j20_pitch_z, omega_seg_20_x,
+    omega_seg_20_y, omega_seg_20_z, v_seg_20_x, v_seg_20_y, v_seg_20_z, x342, x343, x344,
+    x345, x346, x347, x438, x439, x440, h_seg_6_x, h_seg_6_y, h_seg_6_z, x441, x442,
+    x443, x444, x445, x446, x447] = [
         w[209],
         w[210],
         w[211],
@@ -17902,171 +17785,66 @@ fn acceleration_with_part1(
         w[473],
         w[474],
         w[475],
-        w[482],
-        w[483],
-        w[484],
         w[485],
         w[486],
         w[487],
-        w[488],
-        w[489],
-        w[490],
         w[497],
         w[498],
         w[499],
-        w[500],
-        w[501],
-        w[502],
-        w[503],
-        w[504],
-        w[505],
-        w[506],
-        w[507],
-        w[508],
         w[509],
         w[510],
         w[511],
         w[512],
         w[513],
         w[514],
-        w[515],
-        w[516],
-        w[517],
         w[518],
         w[519],
         w[520],
         w[521],
         w[522],
         w[523],
-        w[524],
-        w[525],
-        w[526],
-        w[527],
-        w[528],
-        w[529],
-        w[530],
-        w[531],
-        w[532],
         w[533],
         w[534],
         w[535],
-        w[536],
-        w[537],
-        w[538],
-        w[539],
-        w[540],
-        w[541],
-        w[542],
-        w[543],
-        w[544],
         w[545],
         w[546],
         w[547],
-        w[548],
-        w[549],
-        w[550],
-        w[551],
-        w[552],
-        w[553],
-        w[554],
-        w[555],
-        w[556],
         w[557],
         w[558],
         w[559],
         w[560],
         w[561],
         w[562],
-        w[563],
-        w[564],
-        w[565],
         w[566],
         w[567],
         w[568],
         w[569],
         w[570],
         w[571],
-        w[572],
-        w[573],
-        w[574],
-        w[575],
-        w[576],
-        w[577],
-        w[578],
-        w[579],
-        w[580],
         w[581],
         w[582],
         w[583],
-        w[584],
-        w[585],
-        w[586],
-        w[587],
-        w[588],
-        w[589],
-        w[590],
-        w[591],
-        w[592],
         w[593],
         w[594],
         w[595],
-        w[596],
-        w[597],
-        w[598],
-        w[599],
-        w[600],
-        w[601],
-        w[602],
-        w[603],
-        w[604],
         w[605],
         w[606],
         w[607],
         w[608],
         w[609],
         w[610],
-        w[611],
-        w[612],
-        w[613],
         w[614],
         w[615],
         w[616],
         w[617],
         w[618],
         w[619],
-        w[620],
-        w[621],
-        w[622],
-        w[623],
-        w[624],
-        w[625],
-        w[626],
-        w[627],
-        w[628],
         w[629],
         w[630],
         w[631],
-        w[632],
-        w[633],
-        w[634],
-        w[635],
-        w[636],
-        w[637],
-        w[638],
-        w[639],
-        w[640],
         w[641],
         w[642],
         w[643],
-        w[644],
-        w[645],
-        w[646],
-        w[647],
-        w[648],
-        w[649],
-        w[650],
-        w[651],
-        w[652],
         w[653],
         w[654],
         w[655],
@@ -18082,12 +17860,6 @@ fn acceleration_with_part1(
         w[665],
         w[666],
         w[667],
-        w[668],
-        w[669],
-        w[670],
-        w[671],
-        w[672],
-        w[673],
         w[674],
         w[675],
         w[676],
@@ -18672,8 +18444,11 @@ fn acceleration_with_part1(
     let x547 = o_j12_lag_frame_y + (-(0.025 * L * r_j12_flap_frame_yy));
     let x548 = o_j12_lag_frame_z + (-(0.025 * L * r_j12_flap_frame_zy));
     let h_seg_12_x = 0.05 * k2 * x546;
+    w[1089] = h_seg_12_x;
     let h_seg_12_y = 0.05 * k2 * x547;
+    w[1090] = h_seg_12_y;
     let h_seg_12_z = 0.05 * k2 * x548;
+    w[1091] = h_seg_12_z;
     let x549 = 0.000010416666666666666 * r_seg_12_xx * k3;
     let x550 = 0.05 * r_j12_flap_frame_xy * k4;
     let x551 = r_seg_12_xz * k5;
@@ -18684,40 +18459,55 @@ fn acceleration_with_part1(
     let x556 = x548 * h_seg_12_z;
     let j_seg_12_xx = r_seg_12_xx * x549 + r_j12_flap_frame_xy * x550
         + r_seg_12_xz * x551 + x555 + x556;
+    w[1092] = j_seg_12_xx;
     let x557 = x546 * h_seg_12_x;
     let j_seg_12_yy = r_seg_12_yx * x552 + r_j12_flap_frame_yy * x553
         + r_seg_12_yz * x554 + x556 + x557;
+    w[1093] = j_seg_12_yy;
     let j_seg_12_zz = r_seg_12_zx * 0.000010416666666666666 * r_seg_12_zx * k3
         + r_j12_flap_frame_zy * 0.05 * r_j12_flap_frame_zy * k4
         + r_seg_12_zz * r_seg_12_zz * k5 + x555 + x557;
+    w[1094] = j_seg_12_zz;
     let j_seg_12_xy = r_seg_12_yx * x549 + r_j12_flap_frame_yy * x550
         + r_seg_12_yz * x551 - x547 * h_seg_12_x;
+    w[1095] = j_seg_12_xy;
     let j_seg_12_xz = r_seg_12_zx * x549 + r_j12_flap_frame_zy * x550
         + r_seg_12_zz * x551 - x548 * h_seg_12_x;
+    w[1096] = j_seg_12_xz;
     let j_seg_12_yz = r_seg_12_zx * x552 + r_j12_flap_frame_zy * x553
         + r_seg_12_zz * x554 - x548 * h_seg_12_y;
+    w[1097] = j_seg_12_yz;
     let x558 = omega_seg_12_x * j_seg_12_xx + omega_seg_12_y * j_seg_12_xy
         + omega_seg_12_z * j_seg_12_xz + v_seg_12_z * h_seg_12_y
         - v_seg_12_y * h_seg_12_z;
+    w[1098] = x558;
     let x559 = omega_seg_12_x * j_seg_12_xy + omega_seg_12_y * j_seg_12_yy
         + omega_seg_12_z * j_seg_12_yz + v_seg_12_x * h_seg_12_z
         - v_seg_12_z * h_seg_12_x;
+    w[1099] = x559;
     let x560 = omega_seg_12_x * j_seg_12_xz + omega_seg_12_y * j_seg_12_yz
         + omega_seg_12_z * j_seg_12_zz + v_seg_12_y * h_seg_12_x
         - v_seg_12_x * h_seg_12_y;
+    w[1100] = x560;
     let x561 = 0.05 * v_seg_12_x * k2 + omega_seg_12_y * h_seg_12_z
         - omega_seg_12_z * h_seg_12_y;
+    w[1101] = x561;
     let x562 = 0.05 * v_seg_12_y * k2 + omega_seg_12_z * h_seg_12_x
         - omega_seg_12_x * h_seg_12_z;
+    w[1102] = x562;
     let x563 = 0.05 * v_seg_12_z * k2 + omega_seg_12_x * h_seg_12_y
         - omega_seg_12_y * h_seg_12_x;
+    w[1103] = x563;
     // seg_13: inertia, forces, energy
     let x564 = o_j13_lag_frame_x + (-(0.025 * L * r_j13_flap_frame_xy));
     let x565 = o_j13_lag_frame_y + (-(0.025 * L * r_j13_flap_frame_yy));
     let x566 = o_j13_lag_frame_z + (-(0.025 * L * r_j13_flap_frame_zy));
     let h_seg_13_x = 0.05 * k2 * x564;
+    w[1104] = h_seg_13_x;
     let h_seg_13_y = 0.05 * k2 * x565;
+    w[1105] = h_seg_13_y;
     let h_seg_13_z = 0.05 * k2 * x566;
+    w[1106] = h_seg_13_z;
     let x567 = 0.000010416666666666666 * r_seg_13_xx * k3;
     let x568 = 0.05 * r_j13_flap_frame_xy * k4;
     let x569 = r_seg_13_xz * k5;
@@ -18728,40 +18518,55 @@ fn acceleration_with_part1(
     let x574 = x566 * h_seg_13_z;
     let j_seg_13_xx = r_seg_13_xx * x567 + r_j13_flap_frame_xy * x568
         + r_seg_13_xz * x569 + x573 + x574;
+    w[1107] = j_seg_13_xx;
     let x575 = x564 * h_seg_13_x;
     let j_seg_13_yy = r_seg_13_yx * x570 + r_j13_flap_frame_yy * x571
         + r_seg_13_yz * x572 + x574 + x575;
+    w[1108] = j_seg_13_yy;
     let j_seg_13_zz = r_seg_13_zx * 0.000010416666666666666 * r_seg_13_zx * k3
         + r_j13_flap_frame_zy * 0.05 * r_j13_flap_frame_zy * k4
         + r_seg_13_zz * r_seg_13_zz * k5 + x573 + x575;
+    w[1109] = j_seg_13_zz;
     let j_seg_13_xy = r_seg_13_yx * x567 + r_j13_flap_frame_yy * x568
         + r_seg_13_yz * x569 - x565 * h_seg_13_x;
+    w[1110] = j_seg_13_xy;
     let j_seg_13_xz = r_seg_13_zx * x567 + r_j13_flap_frame_zy * x568
         + r_seg_13_zz * x569 - x566 * h_seg_13_x;
+    w[1111] = j_seg_13_xz;
     let j_seg_13_yz = r_seg_13_zx * x570 + r_j13_flap_frame_zy * x571
         + r_seg_13_zz * x572 - x566 * h_seg_13_y;
+    w[1112] = j_seg_13_yz;
     let x576 = omega_seg_13_x * j_seg_13_xx + omega_seg_13_y * j_seg_13_xy
         + omega_seg_13_z * j_seg_13_xz + v_seg_13_z * h_seg_13_y
         - v_seg_13_y * h_seg_13_z;
+    w[1113] = x576;
     let x577 = omega_seg_13_x * j_seg_13_xy + omega_seg_13_y * j_seg_13_yy
         + omega_seg_13_z * j_seg_13_yz + v_seg_13_x * h_seg_13_z
         - v_seg_13_z * h_seg_13_x;
+    w[1114] = x577;
     let x578 = omega_seg_13_x * j_seg_13_xz + omega_seg_13_y * j_seg_13_yz
         + omega_seg_13_z * j_seg_13_zz + v_seg_13_y * h_seg_13_x
         - v_seg_13_x * h_seg_13_y;
+    w[1115] = x578;
     let x579 = 0.05 * v_seg_13_x * k2 + omega_seg_13_y * h_seg_13_z
         - omega_seg_13_z * h_seg_13_y;
+    w[1116] = x579;
     let x580 = 0.05 * v_seg_13_y * k2 + omega_seg_13_z * h_seg_13_x
         - omega_seg_13_x * h_seg_13_z;
+    w[1117] = x580;
     let x581 = 0.05 * v_seg_13_z * k2 + omega_seg_13_x * h_seg_13_y
         - omega_seg_13_y * h_seg_13_x;
+    w[1118] = x581;
     // seg_14: inertia, forces, energy
     let x582 = o_j14_lag_frame_x + (-(0.025 * L * r_j14_flap_frame_xy));
     let x583 = o_j14_lag_frame_y + (-(0.025 * L * r_j14_flap_frame_yy));
     let x584 = o_j14_lag_frame_z + (-(0.025 * L * r_j14_flap_frame_zy));
     let h_seg_14_x = 0.05 * k2 * x582;
+    w[1119] = h_seg_14_x;
     let h_seg_14_y = 0.05 * k2 * x583;
+    w[1120] = h_seg_14_y;
     let h_seg_14_z = 0.05 * k2 * x584;
+    w[1121] = h_seg_14_z;
     let x585 = 0.000010416666666666666 * r_seg_14_xx * k3;
     let x586 = 0.05 * r_j14_flap_frame_xy * k4;
     let x587 = r_seg_14_xz * k5;
@@ -18772,33 +18577,45 @@ fn acceleration_with_part1(
     let x592 = x584 * h_seg_14_z;
     let j_seg_14_xx = r_seg_14_xx * x585 + r_j14_flap_frame_xy * x586
         + r_seg_14_xz * x587 + x591 + x592;
+    w[1122] = j_seg_14_xx;
     let x593 = x582 * h_seg_14_x;
     let j_seg_14_yy = r_seg_14_yx * x588 + r_j14_flap_frame_yy * x589
         + r_seg_14_yz * x590 + x592 + x593;
+    w[1123] = j_seg_14_yy;
     let j_seg_14_zz = r_seg_14_zx * 0.000010416666666666666 * r_seg_14_zx * k3
         + r_j14_flap_frame_zy * 0.05 * r_j14_flap_frame_zy * k4
         + r_seg_14_zz * r_seg_14_zz * k5 + x591 + x593;
+    w[1124] = j_seg_14_zz;
     let j_seg_14_xy = r_seg_14_yx * x585 + r_j14_flap_frame_yy * x586
         + r_seg_14_yz * x587 - x583 * h_seg_14_x;
+    w[1125] = j_seg_14_xy;
     let j_seg_14_xz = r_seg_14_zx * x585 + r_j14_flap_frame_zy * x586
         + r_seg_14_zz * x587 - x584 * h_seg_14_x;
+    w[1126] = j_seg_14_xz;
     let j_seg_14_yz = r_seg_14_zx * x588 + r_j14_flap_frame_zy * x589
         + r_seg_14_zz * x590 - x584 * h_seg_14_y;
+    w[1127] = j_seg_14_yz;
     let x594 = omega_seg_14_x * j_seg_14_xx + omega_seg_14_y * j_seg_14_xy
         + omega_seg_14_z * j_seg_14_xz + v_seg_14_z * h_seg_14_y
         - v_seg_14_y * h_seg_14_z;
+    w[1128] = x594;
     let x595 = omega_seg_14_x * j_seg_14_xy + omega_seg_14_y * j_seg_14_yy
         + omega_seg_14_z * j_seg_14_yz + v_seg_14_x * h_seg_14_z
         - v_seg_14_z * h_seg_14_x;
+    w[1129] = x595;
     let x596 = omega_seg_14_x * j_seg_14_xz + omega_seg_14_y * j_seg_14_yz
         + omega_seg_14_z * j_seg_14_zz + v_seg_14_y * h_seg_14_x
         - v_seg_14_x * h_seg_14_y;
+    w[1130] = x596;
     let x597 = 0.05 * v_seg_14_x * k2 + omega_seg_14_y * h_seg_14_z
         - omega_seg_14_z * h_seg_14_y;
+    w[1131] = x597;
     let x598 = 0.05 * v_seg_14_y * k2 + omega_seg_14_z * h_seg_14_x
         - omega_seg_14_x * h_seg_14_z;
+    w[1132] = x598;
     let x599 = 0.05 * v_seg_14_z * k2 + omega_seg_14_x * h_seg_14_y
         - omega_seg_14_y * h_seg_14_x;
+    w[1133] = x599;
     // seg_15: inertia, forces, energy
     let x600 = o_j15_lag_frame_x + (-(0.025 * L * r_j15_flap_frame_xy));
     let x601 = o_j15_lag_frame_y + (-(0.025 * L * r_j15_flap_frame_yy));
@@ -19076,43 +18893,43 @@ fn acceleration_with_part1(
     let x714 = sl_j20_pitch_z * h_seg_20_y - r_j20_flap_frame_xy * j_seg_20_xx
         - r_j20_flap_frame_yy * j_seg_20_xy - r_j20_flap_frame_zy * j_seg_20_xz
         - sl_j20_pitch_y * h_seg_20_z;
-    w[1089] = x714;
+    w[1134] = x714;
     let x715 = sl_j20_pitch_x * h_seg_20_z - r_j20_flap_frame_xy * j_seg_20_xy
         - r_j20_flap_frame_yy * j_seg_20_yy - r_j20_flap_frame_zy * j_seg_20_yz
         - sl_j20_pitch_z * h_seg_20_x;
-    w[1090] = x715;
+    w[1135] = x715;
     let x716 = sl_j20_pitch_y * h_seg_20_x - r_j20_flap_frame_xy * j_seg_20_xz
         - r_j20_flap_frame_yy * j_seg_20_yz - r_j20_flap_frame_zy * j_seg_20_zz
         - sl_j20_pitch_x * h_seg_20_y;
-    w[1091] = x716;
+    w[1136] = x716;
     let x717 = 0.05
         * (20.0 * r_j20_flap_frame_zy * h_seg_20_y + sl_j20_pitch_x * k2
             - 20.0 * r_j20_flap_frame_yy * h_seg_20_z);
-    w[1092] = x717;
+    w[1137] = x717;
     let x718 = 0.05
         * (20.0 * r_j20_flap_frame_xy * h_seg_20_z + sl_j20_pitch_y * k2
             - 20.0 * r_j20_flap_frame_zy * h_seg_20_x);
-    w[1093] = x718;
+    w[1138] = x718;
     let x719 = 0.05
         * (20.0 * r_j20_flap_frame_yy * h_seg_20_x + sl_j20_pitch_z * k2
             - 20.0 * r_j20_flap_frame_xy * h_seg_20_y);
-    w[1094] = x719;
+    w[1139] = x719;
     let inv_d_j20_pitch = 1.0
         / ((-((r_j20_flap_frame_xy * x714 + r_j20_flap_frame_yy * x715
             + r_j20_flap_frame_zy * x716))) + sl_j20_pitch_x * x717
             + sl_j20_pitch_y * x718 + sl_j20_pitch_z * x719);
-    w[1095] = inv_d_j20_pitch;
+    w[1140] = inv_d_j20_pitch;
     let x720 = k29 - k28 - k27;
-    w[1096] = x720;
+    w[1141] = x720;
     let x721 = 4.0 * k27;
-    w[1097] = x721;
+    w[1142] = x721;
     let u_j20_pitch = zeta_20 * (10.0 * beta_20 * x720 - 5.0 * zeta_20 * theta_20 * k29)
         + Q_theta_20
         - ((-((r_j20_flap_frame_xy * x708 + r_j20_flap_frame_yy * x709
             + r_j20_flap_frame_zy * x710))) + sl_j20_pitch_x * x711
             + sl_j20_pitch_y * x712 + sl_j20_pitch_z * x713)
         - 5.0 * theta_20 * (x721 + k28 * beta_20 * beta_20) - theta_20_dot * c_joint;
-    w[1098] = u_j20_pitch;
+    w[1143] = u_j20_pitch;
     let x722 = j_seg_20_xx - inv_d_j20_pitch * x714 * x714;
     let x723 = j_seg_20_xy - x714 * x715 * inv_d_j20_pitch;
     let x724 = j_seg_20_xz - x714 * x716 * inv_d_j20_pitch;
@@ -19151,42 +18968,42 @@ fn acceleration_with_part1(
     let x750 = sl_j20_flap_x * x725 + sl_j20_flap_y * x726 + sl_j20_flap_z * x727
         - r_j20_lag_frame_xx * x722 - r_j20_lag_frame_yx * x723
         - r_j20_lag_frame_zx * x724;
-    w[1099] = x750;
+    w[1144] = x750;
     let x751 = sl_j20_flap_x * x730 + sl_j20_flap_y * x731 + sl_j20_flap_z * x732
         - r_j20_lag_frame_xx * x723 - r_j20_lag_frame_yx * x728
         - r_j20_lag_frame_zx * x729;
-    w[1100] = x751;
+    w[1145] = x751;
     let x752 = sl_j20_flap_x * x734 + sl_j20_flap_y * x735 + sl_j20_flap_z * x736
         - r_j20_lag_frame_xx * x724 - r_j20_lag_frame_yx * x729
         - r_j20_lag_frame_zx * x733;
-    w[1101] = x752;
+    w[1146] = x752;
     let x753 = sl_j20_flap_x * x737 + sl_j20_flap_y * x738 + sl_j20_flap_z * x739
         - r_j20_lag_frame_xx * x725 - r_j20_lag_frame_yx * x730
         - r_j20_lag_frame_zx * x734;
-    w[1102] = x753;
+    w[1147] = x753;
     let x754 = sl_j20_flap_x * x738 + sl_j20_flap_y * x740 + sl_j20_flap_z * x741
         - r_j20_lag_frame_xx * x726 - r_j20_lag_frame_yx * x731
         - r_j20_lag_frame_zx * x735;
-    w[1103] = x754;
+    w[1148] = x754;
     let x755 = sl_j20_flap_x * x739 + sl_j20_flap_y * x741 + sl_j20_flap_z * x742
         - r_j20_lag_frame_xx * x727 - r_j20_lag_frame_yx * x732
         - r_j20_lag_frame_zx * x736;
-    w[1104] = x755;
+    w[1149] = x755;
     let inv_d_j20_flap = 1.0
         / ((-((r_j20_lag_frame_xx * x750 + r_j20_lag_frame_yx * x751
             + r_j20_lag_frame_zx * x752))) + sl_j20_flap_x * x753 + sl_j20_flap_y * x754
             + sl_j20_flap_z * x755);
-    w[1105] = inv_d_j20_flap;
+    w[1150] = inv_d_j20_flap;
     let x756 = 10.0 * theta_20 * x720 - 5.0 * zeta_20 * beta_20 * k27;
     let x757 = 4.0 * k29;
-    w[1106] = x757;
+    w[1151] = x757;
     let x758 = theta_20 * theta_20;
     let u_j20_flap = zeta_20 * x756 + Q_beta_20
         - ((-((r_j20_lag_frame_xx * x744 + r_j20_lag_frame_yx * x745
             + r_j20_lag_frame_zx * x746))) + sl_j20_flap_x * x747 + sl_j20_flap_y * x748
             + sl_j20_flap_z * x749) - 5.0 * beta_20 * (x757 + k28 * x758)
         - beta_20_dot * c_joint;
-    w[1107] = u_j20_flap;
+    w[1152] = u_j20_flap;
     let x759 = x722 - inv_d_j20_flap * x750 * x750;
     let x760 = x723 - x750 * x751 * inv_d_j20_flap;
     let x761 = x724 - x750 * x752 * inv_d_j20_flap;
@@ -19224,33 +19041,33 @@ fn acceleration_with_part1(
     // j20_lag -> j20_lag_frame: articulated inertia and bias force
     let x787 = r_seg_19_xz * x759 + r_seg_19_yz * x760 + r_seg_19_zz * x761
         + sl_j20_lag_x * x762 + sl_j20_lag_y * x763 + sl_j20_lag_z * x764;
-    w[1108] = x787;
+    w[1153] = x787;
     let x788 = r_seg_19_xz * x760 + r_seg_19_yz * x765 + r_seg_19_zz * x766
         + sl_j20_lag_x * x767 + sl_j20_lag_y * x768 + sl_j20_lag_z * x769;
-    w[1109] = x788;
+    w[1154] = x788;
     let x789 = r_seg_19_xz * x761 + r_seg_19_yz * x766 + r_seg_19_zz * x770
         + sl_j20_lag_x * x771 + sl_j20_lag_y * x772 + sl_j20_lag_z * x773;
-    w[1110] = x789;
+    w[1155] = x789;
     let x790 = r_seg_19_xz * x762 + r_seg_19_yz * x767 + r_seg_19_zz * x771
         + sl_j20_lag_x * x774 + sl_j20_lag_y * x775 + sl_j20_lag_z * x776;
-    w[1111] = x790;
+    w[1156] = x790;
     let x791 = r_seg_19_xz * x763 + r_seg_19_yz * x768 + r_seg_19_zz * x772
         + sl_j20_lag_x * x775 + sl_j20_lag_y * x777 + sl_j20_lag_z * x778;
-    w[1112] = x791;
+    w[1157] = x791;
     let x792 = r_seg_19_xz * x764 + r_seg_19_yz * x769 + r_seg_19_zz * x773
         + sl_j20_lag_x * x776 + sl_j20_lag_y * x778 + sl_j20_lag_z * x779;
-    w[1113] = x792;
+    w[1158] = x792;
     let inv_d_j20_lag = 1.0
         / (r_seg_19_xz * x787 + r_seg_19_yz * x788 + r_seg_19_zz * x789
             + sl_j20_lag_x * x790 + sl_j20_lag_y * x791 + sl_j20_lag_z * x792);
-    w[1114] = inv_d_j20_lag;
+    w[1159] = inv_d_j20_lag;
     let x793 = 4.0 * k28;
-    w[1115] = x793;
+    w[1160] = x793;
     let u_j20_lag = beta_20 * x756 + Q_zeta_20
         - (r_seg_19_xz * x781 + r_seg_19_yz * x782 + r_seg_19_zz * x783
             + sl_j20_lag_x * x784 + sl_j20_lag_y * x785 + sl_j20_lag_z * x786)
         - 5.0 * zeta_20 * (x793 + k29 * x758) - zeta_20_dot * c_joint;
-    w[1116] = u_j20_lag;
+    w[1161] = u_j20_lag;
     let x794 = x759 - inv_d_j20_lag * x787 * x787;
     let x795 = x760 - x787 * x788 * inv_d_j20_lag;
     let x796 = x761 - x787 * x789 * inv_d_j20_lag;
@@ -19310,39 +19127,39 @@ fn acceleration_with_part1(
     let x837 = sl_j19_pitch_x * x797 + sl_j19_pitch_y * x819 + sl_j19_pitch_z * x820
         - r_j19_flap_frame_xy * x816 - r_j19_flap_frame_yy * x817
         - r_j19_flap_frame_zy * x818;
-    w[1117] = x837;
+    w[1162] = x837;
     let x838 = sl_j19_pitch_x * x823 + sl_j19_pitch_y * x803 + sl_j19_pitch_z * x824
         - r_j19_flap_frame_xy * x817 - r_j19_flap_frame_yy * x821
         - r_j19_flap_frame_zy * x822;
-    w[1118] = x838;
+    w[1163] = x838;
     let x839 = sl_j19_pitch_x * x826 + sl_j19_pitch_y * x827 + sl_j19_pitch_z * x808
         - r_j19_flap_frame_xy * x818 - r_j19_flap_frame_yy * x822
         - r_j19_flap_frame_zy * x825;
-    w[1119] = x839;
+    w[1164] = x839;
     let x840 = sl_j19_pitch_x * x828 + sl_j19_pitch_y * x810 + sl_j19_pitch_z * x811
         - r_j19_flap_frame_xy * x797 - r_j19_flap_frame_yy * x823
         - r_j19_flap_frame_zy * x826;
-    w[1120] = x840;
+    w[1165] = x840;
     let x841 = sl_j19_pitch_x * x810 + sl_j19_pitch_y * x829 + sl_j19_pitch_z * x813
         - r_j19_flap_frame_xy * x819 - r_j19_flap_frame_yy * x803
         - r_j19_flap_frame_zy * x827;
-    w[1121] = x841;
+    w[1166] = x841;
     let x842 = sl_j19_pitch_x * x811 + sl_j19_pitch_y * x813 + sl_j19_pitch_z * x830
         - r_j19_flap_frame_xy * x820 - r_j19_flap_frame_yy * x824
         - r_j19_flap_frame_zy * x808;
-    w[1122] = x842;
+    w[1167] = x842;
     let inv_d_j19_pitch = 1.0
         / ((-((r_j19_flap_frame_xy * x837 + r_j19_flap_frame_yy * x838
             + r_j19_flap_frame_zy * x839))) + sl_j19_pitch_x * x840
             + sl_j19_pitch_y * x841 + sl_j19_pitch_z * x842);
-    w[1123] = inv_d_j19_pitch;
+    w[1168] = inv_d_j19_pitch;
     let u_j19_pitch = zeta_19 * (10.0 * beta_19 * x720 - 5.0 * zeta_19 * theta_19 * k29)
         + Q_theta_19
         - ((-((r_j19_flap_frame_xy * x831 + r_j19_flap_frame_yy * x832
             + r_j19_flap_frame_zy * x833))) + sl_j19_pitch_x * x834
             + sl_j19_pitch_y * x835 + sl_j19_pitch_z * x836)
         - 5.0 * theta_19 * (x721 + k28 * beta_19 * beta_19) - theta_19_dot * c_joint;
-    w[1124] = u_j19_pitch;
+    w[1169] = u_j19_pitch;
     let x843 = x816 - inv_d_j19_pitch * x837 * x837;
     let x844 = x817 - x837 * x838 * inv_d_j19_pitch;
     let x845 = x818 - x837 * x839 * inv_d_j19_pitch;
@@ -19381,32 +19198,32 @@ fn acceleration_with_part1(
     let x871 = sl_j19_flap_x * x846 + sl_j19_flap_y * x847 + sl_j19_flap_z * x848
         - r_j19_lag_frame_xx * x843 - r_j19_lag_frame_yx * x844
         - r_j19_lag_frame_zx * x845;
-    w[1125] = x871;
+    w[1170] = x871;
     let x872 = sl_j19_flap_x * x851 + sl_j19_flap_y * x852 + sl_j19_flap_z * x853
         - r_j19_lag_frame_xx * x844 - r_j19_lag_frame_yx * x849
         - r_j19_lag_frame_zx * x850;
-    w[1126] = x872;
+    w[1171] = x872;
     let x873 = sl_j19_flap_x * x855 + sl_j19_flap_y * x856 + sl_j19_flap_z * x857
         - r_j19_lag_frame_xx * x845 - r_j19_lag_frame_yx * x850
         - r_j19_lag_frame_zx * x854;
-    w[1127] = x873;
+    w[1172] = x873;
     let x874 = sl_j19_flap_x * x858 + sl_j19_flap_y * x859 + sl_j19_flap_z * x860
         - r_j19_lag_frame_xx * x846 - r_j19_lag_frame_yx * x851
         - r_j19_lag_frame_zx * x855;
-    w[1128] = x874;
+    w[1173] = x874;
     let x875 = sl_j19_flap_x * x859 + sl_j19_flap_y * x861 + sl_j19_flap_z * x862
         - r_j19_lag_frame_xx * x847 - r_j19_lag_frame_yx * x852
         - r_j19_lag_frame_zx * x856;
-    w[1129] = x875;
+    w[1174] = x875;
     let x876 = sl_j19_flap_x * x860 + sl_j19_flap_y * x862 + sl_j19_flap_z * x863
         - r_j19_lag_frame_xx * x848 - r_j19_lag_frame_yx * x853
         - r_j19_lag_frame_zx * x857;
-    w[1130] = x876;
+    w[1175] = x876;
     let inv_d_j19_flap = 1.0
         / ((-((r_j19_lag_frame_xx * x871 + r_j19_lag_frame_yx * x872
             + r_j19_lag_frame_zx * x873))) + sl_j19_flap_x * x874 + sl_j19_flap_y * x875
             + sl_j19_flap_z * x876);
-    w[1131] = inv_d_j19_flap;
+    w[1176] = inv_d_j19_flap;
     let x877 = 10.0 * theta_19 * x720 - 5.0 * zeta_19 * beta_19 * k27;
     let x878 = theta_19 * theta_19;
     let u_j19_flap = zeta_19 * x877 + Q_beta_19
@@ -19414,7 +19231,7 @@ fn acceleration_with_part1(
             + r_j19_lag_frame_zx * x867))) + sl_j19_flap_x * x868 + sl_j19_flap_y * x869
             + sl_j19_flap_z * x870) - 5.0 * beta_19 * (x757 + k28 * x878)
         - beta_19_dot * c_joint;
-    w[1132] = u_j19_flap;
+    w[1177] = u_j19_flap;
     let x879 = x843 - inv_d_j19_flap * x871 * x871;
     let x880 = x844 - x871 * x872 * inv_d_j19_flap;
     let x881 = x845 - x871 * x873 * inv_d_j19_flap;
@@ -19452,31 +19269,31 @@ fn acceleration_with_part1(
     // j19_lag -> j19_lag_frame: articulated inertia and bias force
     let x907 = r_seg_18_xz * x879 + r_seg_18_yz * x880 + r_seg_18_zz * x881
         + sl_j19_lag_x * x882 + sl_j19_lag_y * x883 + sl_j19_lag_z * x884;
-    w[1133] = x907;
+    w[1178] = x907;
     let x908 = r_seg_18_xz * x880 + r_seg_18_yz * x885 + r_seg_18_zz * x886
         + sl_j19_lag_x * x887 + sl_j19_lag_y * x888 + sl_j19_lag_z * x889;
-    w[1134] = x908;
+    w[1179] = x908;
     let x909 = r_seg_18_xz * x881 + r_seg_18_yz * x886 + r_seg_18_zz * x890
         + sl_j19_lag_x * x891 + sl_j19_lag_y * x892 + sl_j19_lag_z * x893;
-    w[1135] = x909;
+    w[1180] = x909;
     let x910 = r_seg_18_xz * x882 + r_seg_18_yz * x887 + r_seg_18_zz * x891
         + sl_j19_lag_x * x894 + sl_j19_lag_y * x895 + sl_j19_lag_z * x896;
-    w[1136] = x910;
+    w[1181] = x910;
     let x911 = r_seg_18_xz * x883 + r_seg_18_yz * x888 + r_seg_18_zz * x892
         + sl_j19_lag_x * x895 + sl_j19_lag_y * x897 + sl_j19_lag_z * x898;
-    w[1137] = x911;
+    w[1182] = x911;
     let x912 = r_seg_18_xz * x884 + r_seg_18_yz * x889 + r_seg_18_zz * x893
         + sl_j19_lag_x * x896 + sl_j19_lag_y * x898 + sl_j19_lag_z * x899;
-    w[1138] = x912;
+    w[1183] = x912;
     let inv_d_j19_lag = 1.0
         / (r_seg_18_xz * x907 + r_seg_18_yz * x908 + r_seg_18_zz * x909
             + sl_j19_lag_x * x910 + sl_j19_lag_y * x911 + sl_j19_lag_z * x912);
-    w[1139] = inv_d_j19_lag;
+    w[1184] = inv_d_j19_lag;
     let u_j19_lag = beta_19 * x877 + Q_zeta_19
         - (r_seg_18_xz * x901 + r_seg_18_yz * x902 + r_seg_18_zz * x903
             + sl_j19_lag_x * x904 + sl_j19_lag_y * x905 + sl_j19_lag_z * x906)
         - 5.0 * zeta_19 * (x793 + k29 * x878) - zeta_19_dot * c_joint;
-    w[1140] = u_j19_lag;
+    w[1185] = u_j19_lag;
     let x913 = x879 - inv_d_j19_lag * x907 * x907;
     let x914 = x880 - x907 * x908 * inv_d_j19_lag;
     let x915 = x881 - x907 * x909 * inv_d_j19_lag;
@@ -19536,39 +19353,39 @@ fn acceleration_with_part1(
     let x956 = sl_j18_pitch_x * x916 + sl_j18_pitch_y * x938 + sl_j18_pitch_z * x939
         - r_j18_flap_frame_xy * x935 - r_j18_flap_frame_yy * x936
         - r_j18_flap_frame_zy * x937;
-    w[1141] = x956;
+    w[1186] = x956;
     let x957 = sl_j18_pitch_x * x942 + sl_j18_pitch_y * x922 + sl_j18_pitch_z * x943
         - r_j18_flap_frame_xy * x936 - r_j18_flap_frame_yy * x940
         - r_j18_flap_frame_zy * x941;
-    w[1142] = x957;
+    w[1187] = x957;
     let x958 = sl_j18_pitch_x * x945 + sl_j18_pitch_y * x946 + sl_j18_pitch_z * x927
         - r_j18_flap_frame_xy * x937 - r_j18_flap_frame_yy * x941
         - r_j18_flap_frame_zy * x944;
-    w[1143] = x958;
+    w[1188] = x958;
     let x959 = sl_j18_pitch_x * x947 + sl_j18_pitch_y * x929 + sl_j18_pitch_z * x930
         - r_j18_flap_frame_xy * x916 - r_j18_flap_frame_yy * x942
         - r_j18_flap_frame_zy * x945;
-    w[1144] = x959;
+    w[1189] = x959;
     let x960 = sl_j18_pitch_x * x929 + sl_j18_pitch_y * x948 + sl_j18_pitch_z * x932
         - r_j18_flap_frame_xy * x938 - r_j18_flap_frame_yy * x922
         - r_j18_flap_frame_zy * x946;
-    w[1145] = x960;
+    w[1190] = x960;
     let x961 = sl_j18_pitch_x * x930 + sl_j18_pitch_y * x932 + sl_j18_pitch_z * x949
         - r_j18_flap_frame_xy * x939 - r_j18_flap_frame_yy * x943
         - r_j18_flap_frame_zy * x927;
-    w[1146] = x961;
+    w[1191] = x961;
     let inv_d_j18_pitch = 1.0
         / ((-((r_j18_flap_frame_xy * x956 + r_j18_flap_frame_yy * x957
             + r_j18_flap_frame_zy * x958))) + sl_j18_pitch_x * x959
             + sl_j18_pitch_y * x960 + sl_j18_pitch_z * x961);
-    w[1147] = inv_d_j18_pitch;
+    w[1192] = inv_d_j18_pitch;
     let u_j18_pitch = zeta_18 * (10.0 * beta_18 * x720 - 5.0 * zeta_18 * theta_18 * k29)
         + Q_theta_18
         - ((-((r_j18_flap_frame_xy * x950 + r_j18_flap_frame_yy * x951
             + r_j18_flap_frame_zy * x952))) + sl_j18_pitch_x * x953
             + sl_j18_pitch_y * x954 + sl_j18_pitch_z * x955)
         - 5.0 * theta_18 * (x721 + k28 * beta_18 * beta_18) - theta_18_dot * c_joint;
-    w[1148] = u_j18_pitch;
+    w[1193] = u_j18_pitch;
     let x962 = x935 - inv_d_j18_pitch * x956 * x956;
     let x963 = x936 - x956 * x957 * inv_d_j18_pitch;
     let x964 = x937 - x956 * x958 * inv_d_j18_pitch;
@@ -19607,32 +19424,32 @@ fn acceleration_with_part1(
     let x990 = sl_j18_flap_x * x965 + sl_j18_flap_y * x966 + sl_j18_flap_z * x967
         - r_j18_lag_frame_xx * x962 - r_j18_lag_frame_yx * x963
         - r_j18_lag_frame_zx * x964;
-    w[1149] = x990;
+    w[1194] = x990;
     let x991 = sl_j18_flap_x * x970 + sl_j18_flap_y * x971 + sl_j18_flap_z * x972
         - r_j18_lag_frame_xx * x963 - r_j18_lag_frame_yx * x968
         - r_j18_lag_frame_zx * x969;
-    w[1150] = x991;
+    w[1195] = x991;
     let x992 = sl_j18_flap_x * x974 + sl_j18_flap_y * x975 + sl_j18_flap_z * x976
         - r_j18_lag_frame_xx * x964 - r_j18_lag_frame_yx * x969
         - r_j18_lag_frame_zx * x973;
-    w[1151] = x992;
+    w[1196] = x992;
     let x993 = sl_j18_flap_x * x977 + sl_j18_flap_y * x978 + sl_j18_flap_z * x979
         - r_j18_lag_frame_xx * x965 - r_j18_lag_frame_yx * x970
         - r_j18_lag_frame_zx * x974;
-    w[1152] = x993;
+    w[1197] = x993;
     let x994 = sl_j18_flap_x * x978 + sl_j18_flap_y * x980 + sl_j18_flap_z * x981
         - r_j18_lag_frame_xx * x966 - r_j18_lag_frame_yx * x971
         - r_j18_lag_frame_zx * x975;
-    w[1153] = x994;
+    w[1198] = x994;
     let x995 = sl_j18_flap_x * x979 + sl_j18_flap_y * x981 + sl_j18_flap_z * x982
         - r_j18_lag_frame_xx * x967 - r_j18_lag_frame_yx * x972
         - r_j18_lag_frame_zx * x976;
-    w[1154] = x995;
+    w[1199] = x995;
     let inv_d_j18_flap = 1.0
         / ((-((r_j18_lag_frame_xx * x990 + r_j18_lag_frame_yx * x991
             + r_j18_lag_frame_zx * x992))) + sl_j18_flap_x * x993 + sl_j18_flap_y * x994
             + sl_j18_flap_z * x995);
-    w[1155] = inv_d_j18_flap;
+    w[1200] = inv_d_j18_flap;
     let x996 = 10.0 * theta_18 * x720 - 5.0 * zeta_18 * beta_18 * k27;
     let x997 = theta_18 * theta_18;
     let u_j18_flap = zeta_18 * x996 + Q_beta_18
@@ -19640,7 +19457,7 @@ fn acceleration_with_part1(
             + r_j18_lag_frame_zx * x986))) + sl_j18_flap_x * x987 + sl_j18_flap_y * x988
             + sl_j18_flap_z * x989) - 5.0 * beta_18 * (x757 + k28 * x997)
         - beta_18_dot * c_joint;
-    w[1156] = u_j18_flap;
+    w[1201] = u_j18_flap;
     let x998 = x962 - inv_d_j18_flap * x990 * x990;
     let x999 = x963 - x990 * x991 * inv_d_j18_flap;
     let x1000 = x964 - x990 * x992 * inv_d_j18_flap;
@@ -19678,31 +19495,31 @@ fn acceleration_with_part1(
     // j18_lag -> j18_lag_frame: articulated inertia and bias force
     let x1026 = r_seg_17_xz * x998 + r_seg_17_yz * x999 + r_seg_17_zz * x1000
         + sl_j18_lag_x * x1001 + sl_j18_lag_y * x1002 + sl_j18_lag_z * x1003;
-    w[1157] = x1026;
+    w[1202] = x1026;
     let x1027 = r_seg_17_xz * x999 + r_seg_17_yz * x1004 + r_seg_17_zz * x1005
         + sl_j18_lag_x * x1006 + sl_j18_lag_y * x1007 + sl_j18_lag_z * x1008;
-    w[1158] = x1027;
+    w[1203] = x1027;
     let x1028 = r_seg_17_xz * x1000 + r_seg_17_yz * x1005 + r_seg_17_zz * x1009
         + sl_j18_lag_x * x1010 + sl_j18_lag_y * x1011 + sl_j18_lag_z * x1012;
-    w[1159] = x1028;
+    w[1204] = x1028;
     let x1029 = r_seg_17_xz * x1001 + r_seg_17_yz * x1006 + r_seg_17_zz * x1010
         + sl_j18_lag_x * x1013 + sl_j18_lag_y * x1014 + sl_j18_lag_z * x1015;
-    w[1160] = x1029;
+    w[1205] = x1029;
     let x1030 = r_seg_17_xz * x1002 + r_seg_17_yz * x1007 + r_seg_17_zz * x1011
         + sl_j18_lag_x * x1014 + sl_j18_lag_y * x1016 + sl_j18_lag_z * x1017;
-    w[1161] = x1030;
+    w[1206] = x1030;
     let x1031 = r_seg_17_xz * x1003 + r_seg_17_yz * x1008 + r_seg_17_zz * x1012
         + sl_j18_lag_x * x1015 + sl_j18_lag_y * x1017 + sl_j18_lag_z * x1018;
-    w[1162] = x1031;
+    w[1207] = x1031;
     let inv_d_j18_lag = 1.0
         / (r_seg_17_xz * x1026 + r_seg_17_yz * x1027 + r_seg_17_zz * x1028
             + sl_j18_lag_x * x1029 + sl_j18_lag_y * x1030 + sl_j18_lag_z * x1031);
-    w[1163] = inv_d_j18_lag;
+    w[1208] = inv_d_j18_lag;
     let u_j18_lag = beta_18 * x996 + Q_zeta_18
         - (r_seg_17_xz * x1020 + r_seg_17_yz * x1021 + r_seg_17_zz * x1022
             + sl_j18_lag_x * x1023 + sl_j18_lag_y * x1024 + sl_j18_lag_z * x1025)
         - 5.0 * zeta_18 * (x793 + k29 * x997) - zeta_18_dot * c_joint;
-    w[1164] = u_j18_lag;
+    w[1209] = u_j18_lag;
     let x1032 = x998 - inv_d_j18_lag * x1026 * x1026;
     let x1033 = x999 - x1026 * x1027 * inv_d_j18_lag;
     let x1034 = x1000 - x1026 * x1028 * inv_d_j18_lag;
@@ -19762,39 +19579,39 @@ fn acceleration_with_part1(
     let x1075 = sl_j17_pitch_x * x1035 + sl_j17_pitch_y * x1057 + sl_j17_pitch_z * x1058
         - r_j17_flap_frame_xy * x1054 - r_j17_flap_frame_yy * x1055
         - r_j17_flap_frame_zy * x1056;
-    w[1165] = x1075;
+    w[1210] = x1075;
     let x1076 = sl_j17_pitch_x * x1061 + sl_j17_pitch_y * x1041 + sl_j17_pitch_z * x1062
         - r_j17_flap_frame_xy * x1055 - r_j17_flap_frame_yy * x1059
         - r_j17_flap_frame_zy * x1060;
-    w[1166] = x1076;
+    w[1211] = x1076;
     let x1077 = sl_j17_pitch_x * x1064 + sl_j17_pitch_y * x1065 + sl_j17_pitch_z * x1046
         - r_j17_flap_frame_xy * x1056 - r_j17_flap_frame_yy * x1060
         - r_j17_flap_frame_zy * x1063;
-    w[1167] = x1077;
+    w[1212] = x1077;
     let x1078 = sl_j17_pitch_x * x1066 + sl_j17_pitch_y * x1048 + sl_j17_pitch_z * x1049
         - r_j17_flap_frame_xy * x1035 - r_j17_flap_frame_yy * x1061
         - r_j17_flap_frame_zy * x1064;
-    w[1168] = x1078;
+    w[1213] = x1078;
     let x1079 = sl_j17_pitch_x * x1048 + sl_j17_pitch_y * x1067 + sl_j17_pitch_z * x1051
         - r_j17_flap_frame_xy * x1057 - r_j17_flap_frame_yy * x1041
         - r_j17_flap_frame_zy * x1065;
-    w[1169] = x1079;
+    w[1214] = x1079;
     let x1080 = sl_j17_pitch_x * x1049 + sl_j17_pitch_y * x1051 + sl_j17_pitch_z * x1068
         - r_j17_flap_frame_xy * x1058 - r_j17_flap_frame_yy * x1062
         - r_j17_flap_frame_zy * x1046;
-    w[1170] = x1080;
+    w[1215] = x1080;
     let inv_d_j17_pitch = 1.0
         / ((-((r_j17_flap_frame_xy * x1075 + r_j17_flap_frame_yy * x1076
             + r_j17_flap_frame_zy * x1077))) + sl_j17_pitch_x * x1078
             + sl_j17_pitch_y * x1079 + sl_j17_pitch_z * x1080);
-    w[1171] = inv_d_j17_pitch;
+    w[1216] = inv_d_j17_pitch;
     let u_j17_pitch = zeta_17 * (10.0 * beta_17 * x720 - 5.0 * zeta_17 * theta_17 * k29)
         + Q_theta_17
         - ((-((r_j17_flap_frame_xy * x1069 + r_j17_flap_frame_yy * x1070
             + r_j17_flap_frame_zy * x1071))) + sl_j17_pitch_x * x1072
             + sl_j17_pitch_y * x1073 + sl_j17_pitch_z * x1074)
         - 5.0 * theta_17 * (x721 + k28 * beta_17 * beta_17) - theta_17_dot * c_joint;
-    w[1172] = u_j17_pitch;
+    w[1217] = u_j17_pitch;
     let x1081 = x1054 - inv_d_j17_pitch * x1075 * x1075;
     let x1082 = x1055 - x1075 * x1076 * inv_d_j17_pitch;
     let x1083 = x1056 - x1075 * x1077 * inv_d_j17_pitch;
@@ -19833,32 +19650,32 @@ fn acceleration_with_part1(
     let x1109 = sl_j17_flap_x * x1084 + sl_j17_flap_y * x1085 + sl_j17_flap_z * x1086
         - r_j17_lag_frame_xx * x1081 - r_j17_lag_frame_yx * x1082
         - r_j17_lag_frame_zx * x1083;
-    w[1173] = x1109;
+    w[1218] = x1109;
     let x1110 = sl_j17_flap_x * x1089 + sl_j17_flap_y * x1090 + sl_j17_flap_z * x1091
         - r_j17_lag_frame_xx * x1082 - r_j17_lag_frame_yx * x1087
         - r_j17_lag_frame_zx * x1088;
-    w[1174] = x1110;
+    w[1219] = x1110;
     let x1111 = sl_j17_flap_x * x1093 + sl_j17_flap_y * x1094 + sl_j17_flap_z * x1095
         - r_j17_lag_frame_xx * x1083 - r_j17_lag_frame_yx * x1088
         - r_j17_lag_frame_zx * x1092;
-    w[1175] = x1111;
+    w[1220] = x1111;
     let x1112 = sl_j17_flap_x * x1096 + sl_j17_flap_y * x1097 + sl_j17_flap_z * x1098
         - r_j17_lag_frame_xx * x1084 - r_j17_lag_frame_yx * x1089
         - r_j17_lag_frame_zx * x1093;
-    w[1176] = x1112;
+    w[1221] = x1112;
     let x1113 = sl_j17_flap_x * x1097 + sl_j17_flap_y * x1099 + sl_j17_flap_z * x1100
         - r_j17_lag_frame_xx * x1085 - r_j17_lag_frame_yx * x1090
         - r_j17_lag_frame_zx * x1094;
-    w[1177] = x1113;
+    w[1222] = x1113;
     let x1114 = sl_j17_flap_x * x1098 + sl_j17_flap_y * x1100 + sl_j17_flap_z * x1101
         - r_j17_lag_frame_xx * x1086 - r_j17_lag_frame_yx * x1091
         - r_j17_lag_frame_zx * x1095;
-    w[1178] = x1114;
+    w[1223] = x1114;
     let inv_d_j17_flap = 1.0
         / ((-((r_j17_lag_frame_xx * x1109 + r_j17_lag_frame_yx * x1110
             + r_j17_lag_frame_zx * x1111))) + sl_j17_flap_x * x1112
             + sl_j17_flap_y * x1113 + sl_j17_flap_z * x1114);
-    w[1179] = inv_d_j17_flap;
+    w[1224] = inv_d_j17_flap;
     let x1115 = 10.0 * theta_17 * x720 - 5.0 * zeta_17 * beta_17 * k27;
     let x1116 = theta_17 * theta_17;
     let u_j17_flap = zeta_17 * x1115 + Q_beta_17
@@ -19866,7 +19683,7 @@ fn acceleration_with_part1(
             + r_j17_lag_frame_zx * x1105))) + sl_j17_flap_x * x1106
             + sl_j17_flap_y * x1107 + sl_j17_flap_z * x1108)
         - 5.0 * beta_17 * (x757 + k28 * x1116) - beta_17_dot * c_joint;
-    w[1180] = u_j17_flap;
+    w[1225] = u_j17_flap;
     let x1117 = x1081 - inv_d_j17_flap * x1109 * x1109;
     let x1118 = x1082 - x1109 * x1110 * inv_d_j17_flap;
     let x1119 = x1083 - x1109 * x1111 * inv_d_j17_flap;
@@ -19904,31 +19721,31 @@ fn acceleration_with_part1(
     // j17_lag -> j17_lag_frame: articulated inertia and bias force
     let x1145 = r_seg_16_xz * x1117 + r_seg_16_yz * x1118 + r_seg_16_zz * x1119
         + sl_j17_lag_x * x1120 + sl_j17_lag_y * x1121 + sl_j17_lag_z * x1122;
-    w[1181] = x1145;
+    w[1226] = x1145;
     let x1146 = r_seg_16_xz * x1118 + r_seg_16_yz * x1123 + r_seg_16_zz * x1124
         + sl_j17_lag_x * x1125 + sl_j17_lag_y * x1126 + sl_j17_lag_z * x1127;
-    w[1182] = x1146;
+    w[1227] = x1146;
     let x1147 = r_seg_16_xz * x1119 + r_seg_16_yz * x1124 + r_seg_16_zz * x1128
         + sl_j17_lag_x * x1129 + sl_j17_lag_y * x1130 + sl_j17_lag_z * x1131;
-    w[1183] = x1147;
+    w[1228] = x1147;
     let x1148 = r_seg_16_xz * x1120 + r_seg_16_yz * x1125 + r_seg_16_zz * x1129
         + sl_j17_lag_x * x1132 + sl_j17_lag_y * x1133 + sl_j17_lag_z * x1134;
-    w[1184] = x1148;
+    w[1229] = x1148;
     let x1149 = r_seg_16_xz * x1121 + r_seg_16_yz * x1126 + r_seg_16_zz * x1130
         + sl_j17_lag_x * x1133 + sl_j17_lag_y * x1135 + sl_j17_lag_z * x1136;
-    w[1185] = x1149;
+    w[1230] = x1149;
     let x1150 = r_seg_16_xz * x1122 + r_seg_16_yz * x1127 + r_seg_16_zz * x1131
         + sl_j17_lag_x * x1134 + sl_j17_lag_y * x1136 + sl_j17_lag_z * x1137;
-    w[1186] = x1150;
+    w[1231] = x1150;
     let inv_d_j17_lag = 1.0
         / (r_seg_16_xz * x1145 + r_seg_16_yz * x1146 + r_seg_16_zz * x1147
             + sl_j17_lag_x * x1148 + sl_j17_lag_y * x1149 + sl_j17_lag_z * x1150);
-    w[1187] = inv_d_j17_lag;
+    w[1232] = inv_d_j17_lag;
     let u_j17_lag = beta_17 * x1115 + Q_zeta_17
         - (r_seg_16_xz * x1139 + r_seg_16_yz * x1140 + r_seg_16_zz * x1141
             + sl_j17_lag_x * x1142 + sl_j17_lag_y * x1143 + sl_j17_lag_z * x1144)
         - 5.0 * zeta_17 * (x793 + k29 * x1116) - zeta_17_dot * c_joint;
-    w[1188] = u_j17_lag;
+    w[1233] = u_j17_lag;
     let x1151 = x1117 - inv_d_j17_lag * x1145 * x1145;
     let x1152 = x1118 - x1145 * x1146 * inv_d_j17_lag;
     let x1153 = x1119 - x1145 * x1147 * inv_d_j17_lag;
@@ -19988,39 +19805,39 @@ fn acceleration_with_part1(
     let x1194 = sl_j16_pitch_x * x1154 + sl_j16_pitch_y * x1176 + sl_j16_pitch_z * x1177
         - r_j16_flap_frame_xy * x1173 - r_j16_flap_frame_yy * x1174
         - r_j16_flap_frame_zy * x1175;
-    w[1189] = x1194;
+    w[1234] = x1194;
     let x1195 = sl_j16_pitch_x * x1180 + sl_j16_pitch_y * x1160 + sl_j16_pitch_z * x1181
         - r_j16_flap_frame_xy * x1174 - r_j16_flap_frame_yy * x1178
         - r_j16_flap_frame_zy * x1179;
-    w[1190] = x1195;
+    w[1235] = x1195;
     let x1196 = sl_j16_pitch_x * x1183 + sl_j16_pitch_y * x1184 + sl_j16_pitch_z * x1165
         - r_j16_flap_frame_xy * x1175 - r_j16_flap_frame_yy * x1179
         - r_j16_flap_frame_zy * x1182;
-    w[1191] = x1196;
+    w[1236] = x1196;
     let x1197 = sl_j16_pitch_x * x1185 + sl_j16_pitch_y * x1167 + sl_j16_pitch_z * x1168
         - r_j16_flap_frame_xy * x1154 - r_j16_flap_frame_yy * x1180
         - r_j16_flap_frame_zy * x1183;
-    w[1192] = x1197;
+    w[1237] = x1197;
     let x1198 = sl_j16_pitch_x * x1167 + sl_j16_pitch_y * x1186 + sl_j16_pitch_z * x1170
         - r_j16_flap_frame_xy * x1176 - r_j16_flap_frame_yy * x1160
         - r_j16_flap_frame_zy * x1184;
-    w[1193] = x1198;
+    w[1238] = x1198;
     let x1199 = sl_j16_pitch_x * x1168 + sl_j16_pitch_y * x1170 + sl_j16_pitch_z * x1187
         - r_j16_flap_frame_xy * x1177 - r_j16_flap_frame_yy * x1181
         - r_j16_flap_frame_zy * x1165;
-    w[1194] = x1199;
+    w[1239] = x1199;
     let inv_d_j16_pitch = 1.0
         / ((-((r_j16_flap_frame_xy * x1194 + r_j16_flap_frame_yy * x1195
             + r_j16_flap_frame_zy * x1196))) + sl_j16_pitch_x * x1197
             + sl_j16_pitch_y * x1198 + sl_j16_pitch_z * x1199);
-    w[1195] = inv_d_j16_pitch;
+    w[1240] = inv_d_j16_pitch;
     let u_j16_pitch = zeta_16 * (10.0 * beta_16 * x720 - 5.0 * zeta_16 * theta_16 * k29)
         + Q_theta_16
         - ((-((r_j16_flap_frame_xy * x1188 + r_j16_flap_frame_yy * x1189
             + r_j16_flap_frame_zy * x1190))) + sl_j16_pitch_x * x1191
             + sl_j16_pitch_y * x1192 + sl_j16_pitch_z * x1193)
         - 5.0 * theta_16 * (x721 + k28 * beta_16 * beta_16) - theta_16_dot * c_joint;
-    w[1196] = u_j16_pitch;
+    w[1241] = u_j16_pitch;
     let x1200 = x1173 - inv_d_j16_pitch * x1194 * x1194;
     let x1201 = x1174 - x1194 * x1195 * inv_d_j16_pitch;
     let x1202 = x1175 - x1194 * x1196 * inv_d_j16_pitch;
@@ -20059,32 +19876,32 @@ fn acceleration_with_part1(
     let x1228 = sl_j16_flap_x * x1203 + sl_j16_flap_y * x1204 + sl_j16_flap_z * x1205
         - r_j16_lag_frame_xx * x1200 - r_j16_lag_frame_yx * x1201
         - r_j16_lag_frame_zx * x1202;
-    w[1197] = x1228;
+    w[1242] = x1228;
     let x1229 = sl_j16_flap_x * x1208 + sl_j16_flap_y * x1209 + sl_j16_flap_z * x1210
         - r_j16_lag_frame_xx * x1201 - r_j16_lag_frame_yx * x1206
         - r_j16_lag_frame_zx * x1207;
-    w[1198] = x1229;
+    w[1243] = x1229;
     let x1230 = sl_j16_flap_x * x1212 + sl_j16_flap_y * x1213 + sl_j16_flap_z * x1214
         - r_j16_lag_frame_xx * x1202 - r_j16_lag_frame_yx * x1207
         - r_j16_lag_frame_zx * x1211;
-    w[1199] = x1230;
+    w[1244] = x1230;
     let x1231 = sl_j16_flap_x * x1215 + sl_j16_flap_y * x1216 + sl_j16_flap_z * x1217
         - r_j16_lag_frame_xx * x1203 - r_j16_lag_frame_yx * x1208
         - r_j16_lag_frame_zx * x1212;
-    w[1200] = x1231;
+    w[1245] = x1231;
     let x1232 = sl_j16_flap_x * x1216 + sl_j16_flap_y * x1218 + sl_j16_flap_z * x1219
         - r_j16_lag_frame_xx * x1204 - r_j16_lag_frame_yx * x1209
         - r_j16_lag_frame_zx * x1213;
-    w[1201] = x1232;
+    w[1246] = x1232;
     let x1233 = sl_j16_flap_x * x1217 + sl_j16_flap_y * x1219 + sl_j16_flap_z * x1220
         - r_j16_lag_frame_xx * x1205 - r_j16_lag_frame_yx * x1210
         - r_j16_lag_frame_zx * x1214;
-    w[1202] = x1233;
+    w[1247] = x1233;
     let inv_d_j16_flap = 1.0
         / ((-((r_j16_lag_frame_xx * x1228 + r_j16_lag_frame_yx * x1229
             + r_j16_lag_frame_zx * x1230))) + sl_j16_flap_x * x1231
             + sl_j16_flap_y * x1232 + sl_j16_flap_z * x1233);
-    w[1203] = inv_d_j16_flap;
+    w[1248] = inv_d_j16_flap;
     let x1234 = 10.0 * theta_16 * x720 - 5.0 * zeta_16 * beta_16 * k27;
     let x1235 = theta_16 * theta_16;
     let u_j16_flap = zeta_16 * x1234 + Q_beta_16
@@ -20092,7 +19909,7 @@ fn acceleration_with_part1(
             + r_j16_lag_frame_zx * x1224))) + sl_j16_flap_x * x1225
             + sl_j16_flap_y * x1226 + sl_j16_flap_z * x1227)
         - 5.0 * beta_16 * (x757 + k28 * x1235) - beta_16_dot * c_joint;
-    w[1204] = u_j16_flap;
+    w[1249] = u_j16_flap;
     let x1236 = x1200 - inv_d_j16_flap * x1228 * x1228;
     let x1237 = x1201 - x1228 * x1229 * inv_d_j16_flap;
     let x1238 = x1202 - x1228 * x1230 * inv_d_j16_flap;
@@ -20130,31 +19947,31 @@ fn acceleration_with_part1(
     // j16_lag -> j16_lag_frame: articulated inertia and bias force
     let x1264 = r_seg_15_xz * x1236 + r_seg_15_yz * x1237 + r_seg_15_zz * x1238
         + sl_j16_lag_x * x1239 + sl_j16_lag_y * x1240 + sl_j16_lag_z * x1241;
-    w[1205] = x1264;
+    w[1250] = x1264;
     let x1265 = r_seg_15_xz * x1237 + r_seg_15_yz * x1242 + r_seg_15_zz * x1243
         + sl_j16_lag_x * x1244 + sl_j16_lag_y * x1245 + sl_j16_lag_z * x1246;
-    w[1206] = x1265;
+    w[1251] = x1265;
     let x1266 = r_seg_15_xz * x1238 + r_seg_15_yz * x1243 + r_seg_15_zz * x1247
         + sl_j16_lag_x * x1248 + sl_j16_lag_y * x1249 + sl_j16_lag_z * x1250;
-    w[1207] = x1266;
+    w[1252] = x1266;
     let x1267 = r_seg_15_xz * x1239 + r_seg_15_yz * x1244 + r_seg_15_zz * x1248
         + sl_j16_lag_x * x1251 + sl_j16_lag_y * x1252 + sl_j16_lag_z * x1253;
-    w[1208] = x1267;
+    w[1253] = x1267;
     let x1268 = r_seg_15_xz * x1240 + r_seg_15_yz * x1245 + r_seg_15_zz * x1249
         + sl_j16_lag_x * x1252 + sl_j16_lag_y * x1254 + sl_j16_lag_z * x1255;
-    w[1209] = x1268;
+    w[1254] = x1268;
     let x1269 = r_seg_15_xz * x1241 + r_seg_15_yz * x1246 + r_seg_15_zz * x1250
         + sl_j16_lag_x * x1253 + sl_j16_lag_y * x1255 + sl_j16_lag_z * x1256;
-    w[1210] = x1269;
+    w[1255] = x1269;
     let inv_d_j16_lag = 1.0
         / (r_seg_15_xz * x1264 + r_seg_15_yz * x1265 + r_seg_15_zz * x1266
             + sl_j16_lag_x * x1267 + sl_j16_lag_y * x1268 + sl_j16_lag_z * x1269);
-    w[1211] = inv_d_j16_lag;
+    w[1256] = inv_d_j16_lag;
     let u_j16_lag = beta_16 * x1234 + Q_zeta_16
         - (r_seg_15_xz * x1258 + r_seg_15_yz * x1259 + r_seg_15_zz * x1260
             + sl_j16_lag_x * x1261 + sl_j16_lag_y * x1262 + sl_j16_lag_z * x1263)
         - 5.0 * zeta_16 * (x793 + k29 * x1235) - zeta_16_dot * c_joint;
-    w[1212] = u_j16_lag;
+    w[1257] = u_j16_lag;
     let x1270 = x1236 - inv_d_j16_lag * x1264 * x1264;
     let x1271 = x1237 - x1264 * x1265 * inv_d_j16_lag;
     let x1272 = x1238 - x1264 * x1266 * inv_d_j16_lag;
@@ -20172,9 +19989,12 @@ fn acceleration_with_part1(
     let x1284 = x1250 - x1266 * x1269 * inv_d_j16_lag;
     let x1285 = x1251 - inv_d_j16_lag * x1267 * x1267;
     let x1286 = x1252 - x1267 * x1268 * inv_d_j16_lag;
+    w[1258] = x1286;
     let x1287 = x1253 - x1267 * x1269 * inv_d_j16_lag;
+    w[1259] = x1287;
     let x1288 = x1254 - inv_d_j16_lag * x1268 * x1268;
     let x1289 = x1255 - x1268 * x1269 * inv_d_j16_lag;
+    w[1260] = x1289;
     let x1290 = x1256 - inv_d_j16_lag * x1269 * x1269;
     let x1291 = inv_d_j16_lag * u_j16_lag;
     let x1292 = j_seg_15_xx + x1270;
@@ -20190,78 +20010,825 @@ fn acceleration_with_part1(
     let x1302 = x1282 - h_seg_15_y;
     let x1303 = h_seg_15_x + x1283;
     let x1304 = k6 + x1285;
+    w[1261] = x1304;
     let x1305 = k6 + x1288;
+    w[1262] = x1305;
     let x1306 = k6 + x1290;
+    w[1263] = x1306;
     let x1307 = omega_seg_15_y * x614 - omega_seg_15_z * x613 + v_seg_15_y * x617
         - v_seg_15_z * x616 + x1264 * x1291 + x1258 + x258 * x1270 + x259 * x1271
         + x260 * x1272 + x261 * x1273 + x262 * x1274 + x263 * x1275;
+    w[1264] = x1307;
     let x1308 = omega_seg_15_z * x612 - omega_seg_15_x * x614 + v_seg_15_z * x615
         - v_seg_15_x * x617 + x1265 * x1291 + x1259 + x258 * x1271 + x259 * x1276
         + x260 * x1277 + x261 * x1278 + x262 * x1279 + x263 * x1280;
+    w[1265] = x1308;
     let x1309 = omega_seg_15_x * x613 - omega_seg_15_y * x612 + v_seg_15_x * x616
         - v_seg_15_y * x615 + x1266 * x1291 + x1260 + x258 * x1272 + x259 * x1277
         + x260 * x1281 + x261 * x1282 + x262 * x1283 + x263 * x1284;
+    w[1266] = x1309;
     let x1310 = omega_seg_15_y * x617 - omega_seg_15_z * x616 + x1267 * x1291 + x1261
         + x258 * x1273 + x259 * x1278 + x260 * x1282 + x261 * x1285 + x262 * x1286
         + x263 * x1287;
+    w[1267] = x1310;
     let x1311 = omega_seg_15_z * x615 - omega_seg_15_x * x617 + x1268 * x1291 + x1262
         + x258 * x1274 + x259 * x1279 + x260 * x1283 + x261 * x1286 + x262 * x1288
         + x263 * x1289;
+    w[1268] = x1311;
     let x1312 = omega_seg_15_x * x616 - omega_seg_15_y * x615 + x1269 * x1291 + x1263
         + x258 * x1275 + x259 * x1280 + x260 * x1284 + x261 * x1287 + x262 * x1289
         + x263 * x1290;
+    w[1269] = x1312;
     // j15_pitch -> seg_15: articulated inertia and bias force
     let x1313 = sl_j15_pitch_x * x1273 + sl_j15_pitch_y * x1295 + sl_j15_pitch_z * x1296
         - r_j15_flap_frame_xy * x1292 - r_j15_flap_frame_yy * x1293
         - r_j15_flap_frame_zy * x1294;
-    w[1213] = x1313;
+    w[1270] = x1313;
     let x1314 = sl_j15_pitch_x * x1299 + sl_j15_pitch_y * x1279 + sl_j15_pitch_z * x1300
         - r_j15_flap_frame_xy * x1293 - r_j15_flap_frame_yy * x1297
         - r_j15_flap_frame_zy * x1298;
-    w[1214] = x1314;
+    w[1271] = x1314;
     let x1315 = sl_j15_pitch_x * x1302 + sl_j15_pitch_y * x1303 + sl_j15_pitch_z * x1284
         - r_j15_flap_frame_xy * x1294 - r_j15_flap_frame_yy * x1298
         - r_j15_flap_frame_zy * x1301;
-    w[1215] = x1315;
+    w[1272] = x1315;
     let x1316 = sl_j15_pitch_x * x1304 + sl_j15_pitch_y * x1286 + sl_j15_pitch_z * x1287
         - r_j15_flap_frame_xy * x1273 - r_j15_flap_frame_yy * x1299
         - r_j15_flap_frame_zy * x1302;
-    w[1216] = x1316;
+    w[1273] = x1316;
     let x1317 = sl_j15_pitch_x * x1286 + sl_j15_pitch_y * x1305 + sl_j15_pitch_z * x1289
         - r_j15_flap_frame_xy * x1295 - r_j15_flap_frame_yy * x1279
         - r_j15_flap_frame_zy * x1303;
-    w[1217] = x1317;
+    w[1274] = x1317;
     let x1318 = sl_j15_pitch_x * x1287 + sl_j15_pitch_y * x1289 + sl_j15_pitch_z * x1306
         - r_j15_flap_frame_xy * x1296 - r_j15_flap_frame_yy * x1300
         - r_j15_flap_frame_zy * x1284;
-    w[1218] = x1318;
+    w[1275] = x1318;
     let inv_d_j15_pitch = 1.0
         / ((-((r_j15_flap_frame_xy * x1313 + r_j15_flap_frame_yy * x1314
             + r_j15_flap_frame_zy * x1315))) + sl_j15_pitch_x * x1316
             + sl_j15_pitch_y * x1317 + sl_j15_pitch_z * x1318);
-    w[1219] = inv_d_j15_pitch;
+    w[1276] = inv_d_j15_pitch;
     let u_j15_pitch = zeta_15 * (10.0 * beta_15 * x720 - 5.0 * zeta_15 * theta_15 * k29)
         + Q_theta_15
         - ((-((r_j15_flap_frame_xy * x1307 + r_j15_flap_frame_yy * x1308
             + r_j15_flap_frame_zy * x1309))) + sl_j15_pitch_x * x1310
             + sl_j15_pitch_y * x1311 + sl_j15_pitch_z * x1312)
         - 5.0 * theta_15 * (x721 + k28 * beta_15 * beta_15) - theta_15_dot * c_joint;
-    w[1220] = u_j15_pitch;
+    w[1277] = u_j15_pitch;
     let x1319 = x1292 - inv_d_j15_pitch * x1313 * x1313;
+    w[1278] = x1319;
     let x1320 = x1293 - x1313 * x1314 * inv_d_j15_pitch;
+    w[1279] = x1320;
     let x1321 = x1294 - x1313 * x1315 * inv_d_j15_pitch;
+    w[1280] = x1321;
     let x1322 = x1273 - x1313 * x1316 * inv_d_j15_pitch;
+    w[1281] = x1322;
     let x1323 = x1295 - x1313 * x1317 * inv_d_j15_pitch;
+    w[1282] = x1323;
     let x1324 = x1296 - x1313 * x1318 * inv_d_j15_pitch;
+    w[1283] = x1324;
     let x1325 = x1297 - inv_d_j15_pitch * x1314 * x1314;
+    w[1284] = x1325;
     let x1326 = x1298 - x1314 * x1315 * inv_d_j15_pitch;
+    w[1285] = x1326;
     let x1327 = x1299 - x1314 * x1316 * inv_d_j15_pitch;
+    w[1286] = x1327;
     let x1328 = x1279 - x1314 * x1317 * inv_d_j15_pitch;
+    w[1287] = x1328;
     let x1329 = x1300 - x1314 * x1318 * inv_d_j15_pitch;
+    w[1288] = x1329;
     let x1330 = x1301 - inv_d_j15_pitch * x1315 * x1315;
+    w[1289] = x1330;
     let x1331 = x1302 - x1315 * x1316 * inv_d_j15_pitch;
+    w[1290] = x1331;
     let x1332 = x1303 - x1315 * x1317 * inv_d_j15_pitch;
+    w[1291] = x1332;
     let x1333 = x1284 - x1315 * x1318 * inv_d_j15_pitch;
+    w[1292] = x1333;
+}
+/// Part 3 of 5 of [`acceleration_with`].
+#[inline(never)]
+#[allow(non_snake_case, unused_variables, clippy::all)]
+fn acceleration_with_part2(
+    constants_: &Constants,
+    _t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    qext: &SVector<f64, N>,
+    w: &mut [f64; 1576],
+) {
+    let p = &constants_.params;
+    let Params { Omega, L, a, g, c_joint, .. } = *p;
+    let zeta_1 = q[0];
+    let beta_1 = q[1];
+    let theta_1 = q[2];
+    let zeta_2 = q[3];
+    let beta_2 = q[4];
+    let theta_2 = q[5];
+    let zeta_3 = q[6];
+    let beta_3 = q[7];
+    let theta_3 = q[8];
+    let zeta_4 = q[9];
+    let beta_4 = q[10];
+    let theta_4 = q[11];
+    let zeta_5 = q[12];
+    let beta_5 = q[13];
+    let theta_5 = q[14];
+    let zeta_6 = q[15];
+    let beta_6 = q[16];
+    let theta_6 = q[17];
+    let zeta_7 = q[18];
+    let beta_7 = q[19];
+    let theta_7 = q[20];
+    let zeta_8 = q[21];
+    let beta_8 = q[22];
+    let theta_8 = q[23];
+    let zeta_9 = q[24];
+    let beta_9 = q[25];
+    let theta_9 = q[26];
+    let zeta_10 = q[27];
+    let beta_10 = q[28];
+    let theta_10 = q[29];
+    let zeta_11 = q[30];
+    let beta_11 = q[31];
+    let theta_11 = q[32];
+    let zeta_12 = q[33];
+    let beta_12 = q[34];
+    let theta_12 = q[35];
+    let zeta_13 = q[36];
+    let beta_13 = q[37];
+    let theta_13 = q[38];
+    let zeta_14 = q[39];
+    let beta_14 = q[40];
+    let theta_14 = q[41];
+    let zeta_15 = q[42];
+    let beta_15 = q[43];
+    let theta_15 = q[44];
+    let zeta_16 = q[45];
+    let beta_16 = q[46];
+    let theta_16 = q[47];
+    let zeta_17 = q[48];
+    let beta_17 = q[49];
+    let theta_17 = q[50];
+    let zeta_18 = q[51];
+    let beta_18 = q[52];
+    let theta_18 = q[53];
+    let zeta_19 = q[54];
+    let beta_19 = q[55];
+    let theta_19 = q[56];
+    let zeta_20 = q[57];
+    let beta_20 = q[58];
+    let theta_20 = q[59];
+    let zeta_1_dot = qd[0];
+    let beta_1_dot = qd[1];
+    let theta_1_dot = qd[2];
+    let zeta_2_dot = qd[3];
+    let beta_2_dot = qd[4];
+    let theta_2_dot = qd[5];
+    let zeta_3_dot = qd[6];
+    let beta_3_dot = qd[7];
+    let theta_3_dot = qd[8];
+    let zeta_4_dot = qd[9];
+    let beta_4_dot = qd[10];
+    let theta_4_dot = qd[11];
+    let zeta_5_dot = qd[12];
+    let beta_5_dot = qd[13];
+    let theta_5_dot = qd[14];
+    let zeta_6_dot = qd[15];
+    let beta_6_dot = qd[16];
+    let theta_6_dot = qd[17];
+    let zeta_7_dot = qd[18];
+    let beta_7_dot = qd[19];
+    let theta_7_dot = qd[20];
+    let zeta_8_dot = qd[21];
+    let beta_8_dot = qd[22];
+    let theta_8_dot = qd[23];
+    let zeta_9_dot = qd[24];
+    let beta_9_dot = qd[25];
+    let theta_9_dot = qd[26];
+    let zeta_10_dot = qd[27];
+    let beta_10_dot = qd[28];
+    let theta_10_dot = qd[29];
+    let zeta_11_dot = qd[30];
+    let beta_11_dot = qd[31];
+    let theta_11_dot = qd[32];
+    let zeta_12_dot = qd[33];
+    let beta_12_dot = qd[34];
+    let theta_12_dot = qd[35];
+    let zeta_13_dot = qd[36];
+    let beta_13_dot = qd[37];
+    let theta_13_dot = qd[38];
+    let zeta_14_dot = qd[39];
+    let beta_14_dot = qd[40];
+    let theta_14_dot = qd[41];
+    let zeta_15_dot = qd[42];
+    let beta_15_dot = qd[43];
+    let theta_15_dot = qd[44];
+    let zeta_16_dot = qd[45];
+    let beta_16_dot = qd[46];
+    let theta_16_dot = qd[47];
+    let zeta_17_dot = qd[48];
+    let beta_17_dot = qd[49];
+    let theta_17_dot = qd[50];
+    let zeta_18_dot = qd[51];
+    let beta_18_dot = qd[52];
+    let theta_18_dot = qd[53];
+    let zeta_19_dot = qd[54];
+    let beta_19_dot = qd[55];
+    let theta_19_dot = qd[56];
+    let zeta_20_dot = qd[57];
+    let beta_20_dot = qd[58];
+    let theta_20_dot = qd[59];
+    let k0 = constants_.k0;
+    let k1 = constants_.k1;
+    let k2 = constants_.k2;
+    let k3 = constants_.k3;
+    let k4 = constants_.k4;
+    let k5 = constants_.k5;
+    let k6 = constants_.k6;
+    let k27 = constants_.k27;
+    let k28 = constants_.k28;
+    let k29 = constants_.k29;
+    let Q_zeta_1 = qext[0];
+    let Q_beta_1 = qext[1];
+    let Q_theta_1 = qext[2];
+    let Q_zeta_2 = qext[3];
+    let Q_beta_2 = qext[4];
+    let Q_theta_2 = qext[5];
+    let Q_zeta_3 = qext[6];
+    let Q_beta_3 = qext[7];
+    let Q_theta_3 = qext[8];
+    let Q_zeta_4 = qext[9];
+    let Q_beta_4 = qext[10];
+    let Q_theta_4 = qext[11];
+    let Q_zeta_5 = qext[12];
+    let Q_beta_5 = qext[13];
+    let Q_theta_5 = qext[14];
+    let Q_zeta_6 = qext[15];
+    let Q_beta_6 = qext[16];
+    let Q_theta_6 = qext[17];
+    let Q_zeta_7 = qext[18];
+    let Q_beta_7 = qext[19];
+    let Q_theta_7 = qext[20];
+    let Q_zeta_8 = qext[21];
+    let Q_beta_8 = qext[22];
+    let Q_theta_8 = qext[23];
+    let Q_zeta_9 = qext[24];
+    let Q_beta_9 = qext[25];
+    let Q_theta_9 = qext[26];
+    let Q_zeta_10 = qext[27];
+    let Q_beta_10 = qext[28];
+    let Q_theta_10 = qext[29];
+    let Q_zeta_11 = qext[30];
+    let Q_beta_11 = qext[31];
+    let Q_theta_11 = qext[32];
+    let Q_zeta_12 = qext[33];
+    let Q_beta_12 = qext[34];
+    let Q_theta_12 = qext[35];
+    let Q_zeta_13 = qext[36];
+    let Q_beta_13 = qext[37];
+    let Q_theta_13 = qext[38];
+    let Q_zeta_14 = qext[39];
+    let Q_beta_14 = qext[40];
+    let Q_theta_14 = qext[41];
+    let Q_zeta_15 = qext[42];
+    let Q_beta_15 = qext[43];
+    let Q_theta_15 = qext[44];
+    let Q_zeta_16 = qext[45];
+    let Q_beta_16 = qext[46];
+    let Q_theta_16 = qext[47];
+    let Q_zeta_17 = qext[48];
+    let Q_beta_17 = qext[49];
+    let Q_theta_17 = qext[50];
+    let Q_zeta_18 = qext[51];
+    let Q_beta_18 = qext[52];
+    let Q_theta_18 = qext[53];
+    let Q_zeta_19 = qext[54];
+    let Q_beta_19 = qext[55];
+    let Q_theta_19 = qext[56];
+    let Q_zeta_20 = qext[57];
+    let Q_beta_20 = qext[58];
+    let Q_theta_20 = qext[59];
+    let [r_j8_lag_frame_xx, r_j8_lag_frame_yx, r_j8_lag_frame_zx, r_j8_flap_frame_xy,
+    r_j8_flap_frame_yy, r_j8_flap_frame_zy, sl_j8_flap_x, sl_j8_flap_y, sl_j8_flap_z,
+    x120, x121, x122, x123, x124, x125, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz,
+    sl_j8_pitch_x, sl_j8_pitch_y, sl_j8_pitch_z, omega_seg_8_x, omega_seg_8_y,
+    omega_seg_8_z, v_seg_8_x, v_seg_8_y, v_seg_8_z, x126, x127, x128, x129, x130, x131,
+    r_j9_lag_frame_xx, r_j9_lag_frame_yx, r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y,
+    sl_j9_lag_z, x132, x133, x134, x135, x136, x137, r_j9_flap_frame_xy,
+    r_j9_flap_frame_yy, r_j9_flap_frame_zy, sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z,
+    x138, x139, x140, x141, x142, x143, r_seg_9_xz, r_seg_9_yz, r_seg_9_zz,
+    sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z, omega_seg_9_x, omega_seg_9_y,
+    omega_seg_9_z, v_seg_9_x, v_seg_9_y, v_seg_9_z, x144, x145, x146, x147, x148, x149,
+    r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx, sl_j10_lag_x,
+    sl_j10_lag_y, sl_j10_lag_z, x150, x151, x152, x153, x154, x155, r_j10_flap_frame_xy,
+    r_j10_flap_frame_yy, r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y,
+    sl_j10_flap_z, x156, x157, x158, x159, x160, x161, r_seg_10_xz, r_seg_10_yz,
+    r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z, omega_seg_10_x,
+    omega_seg_10_y, omega_seg_10_z, v_seg_10_x, v_seg_10_y, v_seg_10_z, x162, x163, x164,
+    x165, x166, x167, r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx,
+    sl_j11_lag_x, sl_j11_lag_y, sl_j11_lag_z, x168, x169, x170, x171, x172, x173,
+    r_j11_flap_frame_xy, r_j11_flap_frame_yy, r_j11_flap_frame_zy, sl_j11_flap_x,
+    sl_j11_flap_y, sl_j11_flap_z, x174, x175, x176, x177, x178, x179, r_seg_11_xz,
+    r_seg_11_yz, r_seg_11_zz, sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z,
+    omega_seg_11_x, omega_seg_11_y, omega_seg_11_z, v_seg_11_x, v_seg_11_y, v_seg_11_z,
+    x180, x181, x182, x183, x184, x185, r_j12_lag_frame_xx, r_j12_lag_frame_yx,
+    r_j12_lag_frame_zx, sl_j12_lag_x, sl_j12_lag_y, sl_j12_lag_z, x186, x187, x188, x189,
+    x190, x191, r_j12_flap_frame_xy, r_j12_flap_frame_yy, r_j12_flap_frame_zy,
+    sl_j12_flap_x, sl_j12_flap_y, sl_j12_flap_z, x192, x193, x194, x195, x196, x197,
+    r_seg_12_xz, r_seg_12_yz, r_seg_12_zz, sl_j12_pitch_x, sl_j12_pitch_y,
+    sl_j12_pitch_z, omega_seg_12_x, omega_seg_12_y, omega_seg_12_z, v_seg_12_x,
+    v_seg_12_y, v_seg_12_z, x198, x199, x200, x201, x202, x203, r_j13_lag_frame_xx,
+    r_j13_lag_frame_yx, r_j13_lag_frame_zx, sl_j13_lag_x, sl_j13_lag_y, sl_j13_lag_z,
+    x204, x205, x206, x207, x208, x209, r_j13_flap_frame_xy, r_j13_flap_frame_yy,
+    r_j13_flap_frame_zy, sl_j13_flap_x, sl_j13_flap_y, sl_j13_flap_z, x210, x211, x212,
+    x213, x214, x215, r_seg_13_xz, r_seg_13_yz, r_seg_13_zz, sl_j13_pitch_x,
+    sl_j13_pitch_y, sl_j13_pitch_z, omega_seg_13_x, omega_seg_13_y, omega_seg_13_z,
+    v_seg_13_x, v_seg_13_y, v_seg_13_z, x216, x217, x218, x219, x220, x221,
+    r_j14_lag_frame_xx, r_j14_lag_frame_yx, r_j14_lag_frame_zx, sl_j14_lag_x,
+    sl_j14_lag_y, sl_j14_lag_z, x222, x223, x224, x225, x226, x227, r_j14_flap_frame_xy,
+    r_j14_flap_frame_yy, r_j14_flap_frame_zy, sl_j14_flap_x, sl_j14_flap_y,
+    sl_j14_flap_z, x228, x229, x230, x231, x232, x233, r_seg_14_xz, r_seg_14_yz,
+    r_seg_14_zz, sl_j14_pitch_x, sl_j14_pitch_y, sl_j14_pitch_z, omega_seg_14_x,
+    omega_seg_14_y, omega_seg_14_z, v_seg_14_x, v_seg_14_y, v_seg_14_z, x234, x235, x236,
+    x237, x238, x239, r_j15_lag_frame_xx, r_j15_lag_frame_yx, r_j15_lag_frame_zx,
+    sl_j15_lag_x, sl_j15_lag_y, sl_j15_lag_z, x240, x241, x242, x243, x244, x245,
+    sl_j15_flap_x, sl_j15_flap_y, sl_j15_flap_z, x246, x247, x248, x249, x250, x251,
+    x252, x253, x254, x255, x256, x257, h_seg_8_x, h_seg_8_y, h_seg_8_z, j_seg_8_xx,
+    j_seg_8_yy, j_seg_8_zz, j_seg_8_xy, j_seg_8_xz, j_seg_8_yz, x486, x487, x488, x489,
+    x490, x491, h_seg_9_x, h_seg_9_y, h_seg_9_z, j_seg_9_xx, j_seg_9_yy, j_seg_9_zz,
+    j_seg_9_xy, j_seg_9_xz, j_seg_9_yz, x504, x505, x506, x507, x508, x509, h_seg_10_x,
+    h_seg_10_y, h_seg_10_z, j_seg_10_xx, j_seg_10_yy, j_seg_10_zz, j_seg_10_xy,
+    j_seg_10_xz, j_seg_10_yz, x522, x523, x524, x525, x526, x527, h_seg_11_x, h_seg_11_y,
+    h_seg_11_z, j_seg_11_xx, j_seg_11_yy, j_seg_11_zz, j_seg_11_xy, j_seg_11_xz,
+    j_seg_11_yz, x540, x541, x542, x543, x544, x545, h_seg_12_x, h_seg_12_y, h_seg_12_z,
+    j_seg_12_xx, j_seg_12_yy, j_seg_12_zz, j_seg_12_xy, j_seg_12_xz, j_seg_12_yz, x558,
+    x559, x560, x561, x562, x563, h_seg_13_x, h_seg_13_y, h_seg_13_z, j_seg_13_xx,
+    j_seg_13_yy, j_seg_13_zz, j_seg_13_xy, j_seg_13_xz, j_seg_13_yz, x576, x577, x578,
+    x579, x580, x581, h_seg_14_x, h_seg_14_y, h_seg_14_z, j_seg_14_xx, j_seg_14_yy,
+    j_seg_14_zz, j_seg_14_xy, j_seg_14_xz, j_seg_14_yz, x594, x595, x596, x597, x598,
+    x599, x720, x721, x757, x793, x1286, x1287, x1289, x1304, x1305, x1306, x1307, x1308,
+    x1309, x1310, x1311, x1312, x1313, x1314, x1315, x1316, x1317, x1318,
+    inv_d_j15_pitch, u_j15_pitch, x1319, x1320, x1321, x1322, x1323, x1324, x1325, x1326,
+    x1327, x1328, x1329, x1330, x1331, x1332, x1333] = [
+        w[290],
+        w[291],
+        w[292],
+        w[305],
+        w[306],
+        w[307],
+        w[308],
+        w[309],
+        w[310],
+        w[311],
+        w[312],
+        w[313],
+        w[314],
+        w[315],
+        w[316],
+        w[318],
+        w[320],
+        w[322],
+        w[323],
+        w[324],
+        w[325],
+        w[326],
+        w[327],
+        w[328],
+        w[329],
+        w[330],
+        w[331],
+        w[332],
+        w[333],
+        w[334],
+        w[335],
+        w[336],
+        w[337],
+        w[338],
+        w[339],
+        w[340],
+        w[344],
+        w[345],
+        w[346],
+        w[347],
+        w[348],
+        w[349],
+        w[350],
+        w[351],
+        w[352],
+        w[353],
+        w[354],
+        w[355],
+        w[356],
+        w[357],
+        w[358],
+        w[359],
+        w[360],
+        w[361],
+        w[362],
+        w[363],
+        w[364],
+        w[366],
+        w[368],
+        w[370],
+        w[371],
+        w[372],
+        w[373],
+        w[374],
+        w[375],
+        w[376],
+        w[377],
+        w[378],
+        w[379],
+        w[380],
+        w[381],
+        w[382],
+        w[383],
+        w[384],
+        w[385],
+        w[386],
+        w[387],
+        w[388],
+        w[392],
+        w[393],
+        w[394],
+        w[395],
+        w[396],
+        w[397],
+        w[398],
+        w[399],
+        w[400],
+        w[401],
+        w[402],
+        w[403],
+        w[404],
+        w[405],
+        w[406],
+        w[407],
+        w[408],
+        w[409],
+        w[410],
+        w[411],
+        w[412],
+        w[414],
+        w[416],
+        w[418],
+        w[419],
+        w[420],
+        w[421],
+        w[422],
+        w[423],
+        w[424],
+        w[425],
+        w[426],
+        w[427],
+        w[428],
+        w[429],
+        w[430],
+        w[431],
+        w[432],
+        w[433],
+        w[434],
+        w[435],
+        w[436],
+        w[440],
+        w[441],
+        w[442],
+        w[443],
+        w[444],
+        w[445],
+        w[446],
+        w[447],
+        w[448],
+        w[449],
+        w[450],
+        w[451],
+        w[452],
+        w[453],
+        w[454],
+        w[455],
+        w[456],
+        w[457],
+        w[458],
+        w[459],
+        w[460],
+        w[462],
+        w[464],
+        w[466],
+        w[467],
+        w[468],
+        w[469],
+        w[470],
+        w[471],
+        w[472],
+        w[473],
+        w[474],
+        w[475],
+        w[476],
+        w[477],
+        w[478],
+        w[479],
+        w[480],
+        w[481],
+        w[482],
+        w[483],
+        w[484],
+        w[488],
+        w[489],
+        w[490],
+        w[491],
+        w[492],
+        w[493],
+        w[494],
+        w[495],
+        w[496],
+        w[497],
+        w[498],
+        w[499],
+        w[500],
+        w[501],
+        w[502],
+        w[503],
+        w[504],
+        w[505],
+        w[506],
+        w[507],
+        w[508],
+        w[510],
+        w[512],
+        w[514],
+        w[515],
+        w[516],
+        w[517],
+        w[518],
+        w[519],
+        w[520],
+        w[521],
+        w[522],
+        w[523],
+        w[524],
+        w[525],
+        w[526],
+        w[527],
+        w[528],
+        w[529],
+        w[530],
+        w[531],
+        w[532],
+        w[536],
+        w[537],
+        w[538],
+        w[539],
+        w[540],
+        w[541],
+        w[542],
+        w[543],
+        w[544],
+        w[545],
+        w[546],
+        w[547],
+        w[548],
+        w[549],
+        w[550],
+        w[551],
+        w[552],
+        w[553],
+        w[554],
+        w[555],
+        w[556],
+        w[558],
+        w[560],
+        w[562],
+        w[563],
+        w[564],
+        w[565],
+        w[566],
+        w[567],
+        w[568],
+        w[569],
+        w[570],
+        w[571],
+        w[572],
+        w[573],
+        w[574],
+        w[575],
+        w[576],
+        w[577],
+        w[578],
+        w[579],
+        w[580],
+        w[584],
+        w[585],
+        w[586],
+        w[587],
+        w[588],
+        w[589],
+        w[590],
+        w[591],
+        w[592],
+        w[593],
+        w[594],
+        w[595],
+        w[596],
+        w[597],
+        w[598],
+        w[599],
+        w[600],
+        w[601],
+        w[602],
+        w[603],
+        w[604],
+        w[606],
+        w[608],
+        w[610],
+        w[611],
+        w[612],
+        w[613],
+        w[614],
+        w[615],
+        w[616],
+        w[617],
+        w[618],
+        w[619],
+        w[620],
+        w[621],
+        w[622],
+        w[623],
+        w[624],
+        w[625],
+        w[626],
+        w[627],
+        w[628],
+        w[632],
+        w[633],
+        w[634],
+        w[635],
+        w[636],
+        w[637],
+        w[638],
+        w[639],
+        w[640],
+        w[644],
+        w[645],
+        w[646],
+        w[647],
+        w[648],
+        w[649],
+        w[650],
+        w[651],
+        w[652],
+        w[668],
+        w[669],
+        w[670],
+        w[671],
+        w[672],
+        w[673],
+        w[1029],
+        w[1030],
+        w[1031],
+        w[1032],
+        w[1033],
+        w[1034],
+        w[1035],
+        w[1036],
+        w[1037],
+        w[1038],
+        w[1039],
+        w[1040],
+        w[1041],
+        w[1042],
+        w[1043],
+        w[1044],
+        w[1045],
+        w[1046],
+        w[1047],
+        w[1048],
+        w[1049],
+        w[1050],
+        w[1051],
+        w[1052],
+        w[1053],
+        w[1054],
+        w[1055],
+        w[1056],
+        w[1057],
+        w[1058],
+        w[1059],
+        w[1060],
+        w[1061],
+        w[1062],
+        w[1063],
+        w[1064],
+        w[1065],
+        w[1066],
+        w[1067],
+        w[1068],
+        w[1069],
+        w[1070],
+        w[1071],
+        w[1072],
+        w[1073],
+        w[1074],
+        w[1075],
+        w[1076],
+        w[1077],
+        w[1078],
+        w[1079],
+        w[1080],
+        w[1081],
+        w[1082],
+        w[1083],
+        w[1084],
+        w[1085],
+        w[1086],
+        w[1087],
+        w[1088],
+        w[1089],
+        w[1090],
+        w[1091],
+        w[1092],
+        w[1093],
+        w[1094],
+        w[1095],
+        w[1096],
+        w[1097],
+        w[1098],
+        w[1099],
+        w[1100],
+        w[1101],
+        w[1102],
+        w[1103],
+        w[1104],
+        w[1105],
+        w[1106],
+        w[1107],
+        w[1108],
+        w[1109],
+        w[1110],
+        w[1111],
+        w[1112],
+        w[1113],
+        w[1114],
+        w[1115],
+        w[1116],
+        w[1117],
+        w[1118],
+        w[1119],
+        w[1120],
+        w[1121],
+        w[1122],
+        w[1123],
+        w[1124],
+        w[1125],
+        w[1126],
+        w[1127],
+        w[1128],
+        w[1129],
+        w[1130],
+        w[1131],
+        w[1132],
+        w[1133],
+        w[1141],
+        w[1142],
+        w[1151],
+        w[1160],
+        w[1258],
+        w[1259],
+        w[1260],
+        w[1261],
+        w[1262],
+        w[1263],
+        w[1264],
+        w[1265],
+        w[1266],
+        w[1267],
+        w[1268],
+        w[1269],
+        w[1270],
+        w[1271],
+        w[1272],
+        w[1273],
+        w[1274],
+        w[1275],
+        w[1276],
+        w[1277],
+        w[1278],
+        w[1279],
+        w[1280],
+        w[1281],
+        w[1282],
+        w[1283],
+        w[1284],
+        w[1285],
+        w[1286],
+        w[1287],
+        w[1288],
+        w[1289],
+        w[1290],
+        w[1291],
+        w[1292],
+    ];
     let x1334 = x1304 - inv_d_j15_pitch * x1316 * x1316;
     let x1335 = x1286 - x1316 * x1317 * inv_d_j15_pitch;
     let x1336 = x1287 - x1316 * x1318 * inv_d_j15_pitch;
@@ -20285,32 +20852,32 @@ fn acceleration_with_part1(
     let x1347 = sl_j15_flap_x * x1322 + sl_j15_flap_y * x1323 + sl_j15_flap_z * x1324
         - r_j15_lag_frame_xx * x1319 - r_j15_lag_frame_yx * x1320
         - r_j15_lag_frame_zx * x1321;
-    w[1221] = x1347;
+    w[1293] = x1347;
     let x1348 = sl_j15_flap_x * x1327 + sl_j15_flap_y * x1328 + sl_j15_flap_z * x1329
         - r_j15_lag_frame_xx * x1320 - r_j15_lag_frame_yx * x1325
         - r_j15_lag_frame_zx * x1326;
-    w[1222] = x1348;
+    w[1294] = x1348;
     let x1349 = sl_j15_flap_x * x1331 + sl_j15_flap_y * x1332 + sl_j15_flap_z * x1333
         - r_j15_lag_frame_xx * x1321 - r_j15_lag_frame_yx * x1326
         - r_j15_lag_frame_zx * x1330;
-    w[1223] = x1349;
+    w[1295] = x1349;
     let x1350 = sl_j15_flap_x * x1334 + sl_j15_flap_y * x1335 + sl_j15_flap_z * x1336
         - r_j15_lag_frame_xx * x1322 - r_j15_lag_frame_yx * x1327
         - r_j15_lag_frame_zx * x1331;
-    w[1224] = x1350;
+    w[1296] = x1350;
     let x1351 = sl_j15_flap_x * x1335 + sl_j15_flap_y * x1337 + sl_j15_flap_z * x1338
         - r_j15_lag_frame_xx * x1323 - r_j15_lag_frame_yx * x1328
         - r_j15_lag_frame_zx * x1332;
-    w[1225] = x1351;
+    w[1297] = x1351;
     let x1352 = sl_j15_flap_x * x1336 + sl_j15_flap_y * x1338 + sl_j15_flap_z * x1339
         - r_j15_lag_frame_xx * x1324 - r_j15_lag_frame_yx * x1329
         - r_j15_lag_frame_zx * x1333;
-    w[1226] = x1352;
+    w[1298] = x1352;
     let inv_d_j15_flap = 1.0
         / ((-((r_j15_lag_frame_xx * x1347 + r_j15_lag_frame_yx * x1348
             + r_j15_lag_frame_zx * x1349))) + sl_j15_flap_x * x1350
             + sl_j15_flap_y * x1351 + sl_j15_flap_z * x1352);
-    w[1227] = inv_d_j15_flap;
+    w[1299] = inv_d_j15_flap;
     let x1353 = 10.0 * theta_15 * x720 - 5.0 * zeta_15 * beta_15 * k27;
     let x1354 = theta_15 * theta_15;
     let u_j15_flap = zeta_15 * x1353 + Q_beta_15
@@ -20318,7 +20885,7 @@ fn acceleration_with_part1(
             + r_j15_lag_frame_zx * x1343))) + sl_j15_flap_x * x1344
             + sl_j15_flap_y * x1345 + sl_j15_flap_z * x1346)
         - 5.0 * beta_15 * (x757 + k28 * x1354) - beta_15_dot * c_joint;
-    w[1228] = u_j15_flap;
+    w[1300] = u_j15_flap;
     let x1355 = x1319 - inv_d_j15_flap * x1347 * x1347;
     let x1356 = x1320 - x1347 * x1348 * inv_d_j15_flap;
     let x1357 = x1321 - x1347 * x1349 * inv_d_j15_flap;
@@ -20356,31 +20923,31 @@ fn acceleration_with_part1(
     // j15_lag -> j15_lag_frame: articulated inertia and bias force
     let x1383 = r_seg_14_xz * x1355 + r_seg_14_yz * x1356 + r_seg_14_zz * x1357
         + sl_j15_lag_x * x1358 + sl_j15_lag_y * x1359 + sl_j15_lag_z * x1360;
-    w[1229] = x1383;
+    w[1301] = x1383;
     let x1384 = r_seg_14_xz * x1356 + r_seg_14_yz * x1361 + r_seg_14_zz * x1362
         + sl_j15_lag_x * x1363 + sl_j15_lag_y * x1364 + sl_j15_lag_z * x1365;
-    w[1230] = x1384;
+    w[1302] = x1384;
     let x1385 = r_seg_14_xz * x1357 + r_seg_14_yz * x1362 + r_seg_14_zz * x1366
         + sl_j15_lag_x * x1367 + sl_j15_lag_y * x1368 + sl_j15_lag_z * x1369;
-    w[1231] = x1385;
+    w[1303] = x1385;
     let x1386 = r_seg_14_xz * x1358 + r_seg_14_yz * x1363 + r_seg_14_zz * x1367
         + sl_j15_lag_x * x1370 + sl_j15_lag_y * x1371 + sl_j15_lag_z * x1372;
-    w[1232] = x1386;
+    w[1304] = x1386;
     let x1387 = r_seg_14_xz * x1359 + r_seg_14_yz * x1364 + r_seg_14_zz * x1368
         + sl_j15_lag_x * x1371 + sl_j15_lag_y * x1373 + sl_j15_lag_z * x1374;
-    w[1233] = x1387;
+    w[1305] = x1387;
     let x1388 = r_seg_14_xz * x1360 + r_seg_14_yz * x1365 + r_seg_14_zz * x1369
         + sl_j15_lag_x * x1372 + sl_j15_lag_y * x1374 + sl_j15_lag_z * x1375;
-    w[1234] = x1388;
+    w[1306] = x1388;
     let inv_d_j15_lag = 1.0
         / (r_seg_14_xz * x1383 + r_seg_14_yz * x1384 + r_seg_14_zz * x1385
             + sl_j15_lag_x * x1386 + sl_j15_lag_y * x1387 + sl_j15_lag_z * x1388);
-    w[1235] = inv_d_j15_lag;
+    w[1307] = inv_d_j15_lag;
     let u_j15_lag = beta_15 * x1353 + Q_zeta_15
         - (r_seg_14_xz * x1377 + r_seg_14_yz * x1378 + r_seg_14_zz * x1379
             + sl_j15_lag_x * x1380 + sl_j15_lag_y * x1381 + sl_j15_lag_z * x1382)
         - 5.0 * zeta_15 * (x793 + k29 * x1354) - zeta_15_dot * c_joint;
-    w[1236] = u_j15_lag;
+    w[1308] = u_j15_lag;
     let x1389 = x1355 - inv_d_j15_lag * x1383 * x1383;
     let x1390 = x1356 - x1383 * x1384 * inv_d_j15_lag;
     let x1391 = x1357 - x1383 * x1385 * inv_d_j15_lag;
@@ -20440,39 +21007,39 @@ fn acceleration_with_part1(
     let x1432 = sl_j14_pitch_x * x1392 + sl_j14_pitch_y * x1414 + sl_j14_pitch_z * x1415
         - r_j14_flap_frame_xy * x1411 - r_j14_flap_frame_yy * x1412
         - r_j14_flap_frame_zy * x1413;
-    w[1237] = x1432;
+    w[1309] = x1432;
     let x1433 = sl_j14_pitch_x * x1418 + sl_j14_pitch_y * x1398 + sl_j14_pitch_z * x1419
         - r_j14_flap_frame_xy * x1412 - r_j14_flap_frame_yy * x1416
         - r_j14_flap_frame_zy * x1417;
-    w[1238] = x1433;
+    w[1310] = x1433;
     let x1434 = sl_j14_pitch_x * x1421 + sl_j14_pitch_y * x1422 + sl_j14_pitch_z * x1403
         - r_j14_flap_frame_xy * x1413 - r_j14_flap_frame_yy * x1417
         - r_j14_flap_frame_zy * x1420;
-    w[1239] = x1434;
+    w[1311] = x1434;
     let x1435 = sl_j14_pitch_x * x1423 + sl_j14_pitch_y * x1405 + sl_j14_pitch_z * x1406
         - r_j14_flap_frame_xy * x1392 - r_j14_flap_frame_yy * x1418
         - r_j14_flap_frame_zy * x1421;
-    w[1240] = x1435;
+    w[1312] = x1435;
     let x1436 = sl_j14_pitch_x * x1405 + sl_j14_pitch_y * x1424 + sl_j14_pitch_z * x1408
         - r_j14_flap_frame_xy * x1414 - r_j14_flap_frame_yy * x1398
         - r_j14_flap_frame_zy * x1422;
-    w[1241] = x1436;
+    w[1313] = x1436;
     let x1437 = sl_j14_pitch_x * x1406 + sl_j14_pitch_y * x1408 + sl_j14_pitch_z * x1425
         - r_j14_flap_frame_xy * x1415 - r_j14_flap_frame_yy * x1419
         - r_j14_flap_frame_zy * x1403;
-    w[1242] = x1437;
+    w[1314] = x1437;
     let inv_d_j14_pitch = 1.0
         / ((-((r_j14_flap_frame_xy * x1432 + r_j14_flap_frame_yy * x1433
             + r_j14_flap_frame_zy * x1434))) + sl_j14_pitch_x * x1435
             + sl_j14_pitch_y * x1436 + sl_j14_pitch_z * x1437);
-    w[1243] = inv_d_j14_pitch;
+    w[1315] = inv_d_j14_pitch;
     let u_j14_pitch = zeta_14 * (10.0 * beta_14 * x720 - 5.0 * zeta_14 * theta_14 * k29)
         + Q_theta_14
         - ((-((r_j14_flap_frame_xy * x1426 + r_j14_flap_frame_yy * x1427
             + r_j14_flap_frame_zy * x1428))) + sl_j14_pitch_x * x1429
             + sl_j14_pitch_y * x1430 + sl_j14_pitch_z * x1431)
         - 5.0 * theta_14 * (x721 + k28 * beta_14 * beta_14) - theta_14_dot * c_joint;
-    w[1244] = u_j14_pitch;
+    w[1316] = u_j14_pitch;
     let x1438 = x1411 - inv_d_j14_pitch * x1432 * x1432;
     let x1439 = x1412 - x1432 * x1433 * inv_d_j14_pitch;
     let x1440 = x1413 - x1432 * x1434 * inv_d_j14_pitch;
@@ -20511,32 +21078,32 @@ fn acceleration_with_part1(
     let x1466 = sl_j14_flap_x * x1441 + sl_j14_flap_y * x1442 + sl_j14_flap_z * x1443
         - r_j14_lag_frame_xx * x1438 - r_j14_lag_frame_yx * x1439
         - r_j14_lag_frame_zx * x1440;
-    w[1245] = x1466;
+    w[1317] = x1466;
     let x1467 = sl_j14_flap_x * x1446 + sl_j14_flap_y * x1447 + sl_j14_flap_z * x1448
         - r_j14_lag_frame_xx * x1439 - r_j14_lag_frame_yx * x1444
         - r_j14_lag_frame_zx * x1445;
-    w[1246] = x1467;
+    w[1318] = x1467;
     let x1468 = sl_j14_flap_x * x1450 + sl_j14_flap_y * x1451 + sl_j14_flap_z * x1452
         - r_j14_lag_frame_xx * x1440 - r_j14_lag_frame_yx * x1445
         - r_j14_lag_frame_zx * x1449;
-    w[1247] = x1468;
+    w[1319] = x1468;
     let x1469 = sl_j14_flap_x * x1453 + sl_j14_flap_y * x1454 + sl_j14_flap_z * x1455
         - r_j14_lag_frame_xx * x1441 - r_j14_lag_frame_yx * x1446
         - r_j14_lag_frame_zx * x1450;
-    w[1248] = x1469;
+    w[1320] = x1469;
     let x1470 = sl_j14_flap_x * x1454 + sl_j14_flap_y * x1456 + sl_j14_flap_z * x1457
         - r_j14_lag_frame_xx * x1442 - r_j14_lag_frame_yx * x1447
         - r_j14_lag_frame_zx * x1451;
-    w[1249] = x1470;
+    w[1321] = x1470;
     let x1471 = sl_j14_flap_x * x1455 + sl_j14_flap_y * x1457 + sl_j14_flap_z * x1458
         - r_j14_lag_frame_xx * x1443 - r_j14_lag_frame_yx * x1448
         - r_j14_lag_frame_zx * x1452;
-    w[1250] = x1471;
+    w[1322] = x1471;
     let inv_d_j14_flap = 1.0
         / ((-((r_j14_lag_frame_xx * x1466 + r_j14_lag_frame_yx * x1467
             + r_j14_lag_frame_zx * x1468))) + sl_j14_flap_x * x1469
             + sl_j14_flap_y * x1470 + sl_j14_flap_z * x1471);
-    w[1251] = inv_d_j14_flap;
+    w[1323] = inv_d_j14_flap;
     let x1472 = 10.0 * theta_14 * x720 - 5.0 * zeta_14 * beta_14 * k27;
     let x1473 = theta_14 * theta_14;
     let u_j14_flap = zeta_14 * x1472 + Q_beta_14
@@ -20544,7 +21111,7 @@ fn acceleration_with_part1(
             + r_j14_lag_frame_zx * x1462))) + sl_j14_flap_x * x1463
             + sl_j14_flap_y * x1464 + sl_j14_flap_z * x1465)
         - 5.0 * beta_14 * (x757 + k28 * x1473) - beta_14_dot * c_joint;
-    w[1252] = u_j14_flap;
+    w[1324] = u_j14_flap;
     let x1474 = x1438 - inv_d_j14_flap * x1466 * x1466;
     let x1475 = x1439 - x1466 * x1467 * inv_d_j14_flap;
     let x1476 = x1440 - x1466 * x1468 * inv_d_j14_flap;
@@ -20582,31 +21149,31 @@ fn acceleration_with_part1(
     // j14_lag -> j14_lag_frame: articulated inertia and bias force
     let x1502 = r_seg_13_xz * x1474 + r_seg_13_yz * x1475 + r_seg_13_zz * x1476
         + sl_j14_lag_x * x1477 + sl_j14_lag_y * x1478 + sl_j14_lag_z * x1479;
-    w[1253] = x1502;
+    w[1325] = x1502;
     let x1503 = r_seg_13_xz * x1475 + r_seg_13_yz * x1480 + r_seg_13_zz * x1481
         + sl_j14_lag_x * x1482 + sl_j14_lag_y * x1483 + sl_j14_lag_z * x1484;
-    w[1254] = x1503;
+    w[1326] = x1503;
     let x1504 = r_seg_13_xz * x1476 + r_seg_13_yz * x1481 + r_seg_13_zz * x1485
         + sl_j14_lag_x * x1486 + sl_j14_lag_y * x1487 + sl_j14_lag_z * x1488;
-    w[1255] = x1504;
+    w[1327] = x1504;
     let x1505 = r_seg_13_xz * x1477 + r_seg_13_yz * x1482 + r_seg_13_zz * x1486
         + sl_j14_lag_x * x1489 + sl_j14_lag_y * x1490 + sl_j14_lag_z * x1491;
-    w[1256] = x1505;
+    w[1328] = x1505;
     let x1506 = r_seg_13_xz * x1478 + r_seg_13_yz * x1483 + r_seg_13_zz * x1487
         + sl_j14_lag_x * x1490 + sl_j14_lag_y * x1492 + sl_j14_lag_z * x1493;
-    w[1257] = x1506;
+    w[1329] = x1506;
     let x1507 = r_seg_13_xz * x1479 + r_seg_13_yz * x1484 + r_seg_13_zz * x1488
         + sl_j14_lag_x * x1491 + sl_j14_lag_y * x1493 + sl_j14_lag_z * x1494;
-    w[1258] = x1507;
+    w[1330] = x1507;
     let inv_d_j14_lag = 1.0
         / (r_seg_13_xz * x1502 + r_seg_13_yz * x1503 + r_seg_13_zz * x1504
             + sl_j14_lag_x * x1505 + sl_j14_lag_y * x1506 + sl_j14_lag_z * x1507);
-    w[1259] = inv_d_j14_lag;
+    w[1331] = inv_d_j14_lag;
     let u_j14_lag = beta_14 * x1472 + Q_zeta_14
         - (r_seg_13_xz * x1496 + r_seg_13_yz * x1497 + r_seg_13_zz * x1498
             + sl_j14_lag_x * x1499 + sl_j14_lag_y * x1500 + sl_j14_lag_z * x1501)
         - 5.0 * zeta_14 * (x793 + k29 * x1473) - zeta_14_dot * c_joint;
-    w[1260] = u_j14_lag;
+    w[1332] = u_j14_lag;
     let x1508 = x1474 - inv_d_j14_lag * x1502 * x1502;
     let x1509 = x1475 - x1502 * x1503 * inv_d_j14_lag;
     let x1510 = x1476 - x1502 * x1504 * inv_d_j14_lag;
@@ -20666,39 +21233,39 @@ fn acceleration_with_part1(
     let x1551 = sl_j13_pitch_x * x1511 + sl_j13_pitch_y * x1533 + sl_j13_pitch_z * x1534
         - r_j13_flap_frame_xy * x1530 - r_j13_flap_frame_yy * x1531
         - r_j13_flap_frame_zy * x1532;
-    w[1261] = x1551;
+    w[1333] = x1551;
     let x1552 = sl_j13_pitch_x * x1537 + sl_j13_pitch_y * x1517 + sl_j13_pitch_z * x1538
         - r_j13_flap_frame_xy * x1531 - r_j13_flap_frame_yy * x1535
         - r_j13_flap_frame_zy * x1536;
-    w[1262] = x1552;
+    w[1334] = x1552;
     let x1553 = sl_j13_pitch_x * x1540 + sl_j13_pitch_y * x1541 + sl_j13_pitch_z * x1522
         - r_j13_flap_frame_xy * x1532 - r_j13_flap_frame_yy * x1536
         - r_j13_flap_frame_zy * x1539;
-    w[1263] = x1553;
+    w[1335] = x1553;
     let x1554 = sl_j13_pitch_x * x1542 + sl_j13_pitch_y * x1524 + sl_j13_pitch_z * x1525
         - r_j13_flap_frame_xy * x1511 - r_j13_flap_frame_yy * x1537
         - r_j13_flap_frame_zy * x1540;
-    w[1264] = x1554;
+    w[1336] = x1554;
     let x1555 = sl_j13_pitch_x * x1524 + sl_j13_pitch_y * x1543 + sl_j13_pitch_z * x1527
         - r_j13_flap_frame_xy * x1533 - r_j13_flap_frame_yy * x1517
         - r_j13_flap_frame_zy * x1541;
-    w[1265] = x1555;
+    w[1337] = x1555;
     let x1556 = sl_j13_pitch_x * x1525 + sl_j13_pitch_y * x1527 + sl_j13_pitch_z * x1544
         - r_j13_flap_frame_xy * x1534 - r_j13_flap_frame_yy * x1538
         - r_j13_flap_frame_zy * x1522;
-    w[1266] = x1556;
+    w[1338] = x1556;
     let inv_d_j13_pitch = 1.0
         / ((-((r_j13_flap_frame_xy * x1551 + r_j13_flap_frame_yy * x1552
             + r_j13_flap_frame_zy * x1553))) + sl_j13_pitch_x * x1554
             + sl_j13_pitch_y * x1555 + sl_j13_pitch_z * x1556);
-    w[1267] = inv_d_j13_pitch;
+    w[1339] = inv_d_j13_pitch;
     let u_j13_pitch = zeta_13 * (10.0 * beta_13 * x720 - 5.0 * zeta_13 * theta_13 * k29)
         + Q_theta_13
         - ((-((r_j13_flap_frame_xy * x1545 + r_j13_flap_frame_yy * x1546
             + r_j13_flap_frame_zy * x1547))) + sl_j13_pitch_x * x1548
             + sl_j13_pitch_y * x1549 + sl_j13_pitch_z * x1550)
         - 5.0 * theta_13 * (x721 + k28 * beta_13 * beta_13) - theta_13_dot * c_joint;
-    w[1268] = u_j13_pitch;
+    w[1340] = u_j13_pitch;
     let x1557 = x1530 - inv_d_j13_pitch * x1551 * x1551;
     let x1558 = x1531 - x1551 * x1552 * inv_d_j13_pitch;
     let x1559 = x1532 - x1551 * x1553 * inv_d_j13_pitch;
@@ -20737,32 +21304,32 @@ fn acceleration_with_part1(
     let x1585 = sl_j13_flap_x * x1560 + sl_j13_flap_y * x1561 + sl_j13_flap_z * x1562
         - r_j13_lag_frame_xx * x1557 - r_j13_lag_frame_yx * x1558
         - r_j13_lag_frame_zx * x1559;
-    w[1269] = x1585;
+    w[1341] = x1585;
     let x1586 = sl_j13_flap_x * x1565 + sl_j13_flap_y * x1566 + sl_j13_flap_z * x1567
         - r_j13_lag_frame_xx * x1558 - r_j13_lag_frame_yx * x1563
         - r_j13_lag_frame_zx * x1564;
-    w[1270] = x1586;
+    w[1342] = x1586;
     let x1587 = sl_j13_flap_x * x1569 + sl_j13_flap_y * x1570 + sl_j13_flap_z * x1571
         - r_j13_lag_frame_xx * x1559 - r_j13_lag_frame_yx * x1564
         - r_j13_lag_frame_zx * x1568;
-    w[1271] = x1587;
+    w[1343] = x1587;
     let x1588 = sl_j13_flap_x * x1572 + sl_j13_flap_y * x1573 + sl_j13_flap_z * x1574
         - r_j13_lag_frame_xx * x1560 - r_j13_lag_frame_yx * x1565
         - r_j13_lag_frame_zx * x1569;
-    w[1272] = x1588;
+    w[1344] = x1588;
     let x1589 = sl_j13_flap_x * x1573 + sl_j13_flap_y * x1575 + sl_j13_flap_z * x1576
         - r_j13_lag_frame_xx * x1561 - r_j13_lag_frame_yx * x1566
         - r_j13_lag_frame_zx * x1570;
-    w[1273] = x1589;
+    w[1345] = x1589;
     let x1590 = sl_j13_flap_x * x1574 + sl_j13_flap_y * x1576 + sl_j13_flap_z * x1577
         - r_j13_lag_frame_xx * x1562 - r_j13_lag_frame_yx * x1567
         - r_j13_lag_frame_zx * x1571;
-    w[1274] = x1590;
+    w[1346] = x1590;
     let inv_d_j13_flap = 1.0
         / ((-((r_j13_lag_frame_xx * x1585 + r_j13_lag_frame_yx * x1586
             + r_j13_lag_frame_zx * x1587))) + sl_j13_flap_x * x1588
             + sl_j13_flap_y * x1589 + sl_j13_flap_z * x1590);
-    w[1275] = inv_d_j13_flap;
+    w[1347] = inv_d_j13_flap;
     let x1591 = 10.0 * theta_13 * x720 - 5.0 * zeta_13 * beta_13 * k27;
     let x1592 = theta_13 * theta_13;
     let u_j13_flap = zeta_13 * x1591 + Q_beta_13
@@ -20770,7 +21337,7 @@ fn acceleration_with_part1(
             + r_j13_lag_frame_zx * x1581))) + sl_j13_flap_x * x1582
             + sl_j13_flap_y * x1583 + sl_j13_flap_z * x1584)
         - 5.0 * beta_13 * (x757 + k28 * x1592) - beta_13_dot * c_joint;
-    w[1276] = u_j13_flap;
+    w[1348] = u_j13_flap;
     let x1593 = x1557 - inv_d_j13_flap * x1585 * x1585;
     let x1594 = x1558 - x1585 * x1586 * inv_d_j13_flap;
     let x1595 = x1559 - x1585 * x1587 * inv_d_j13_flap;
@@ -20808,31 +21375,31 @@ fn acceleration_with_part1(
     // j13_lag -> j13_lag_frame: articulated inertia and bias force
     let x1621 = r_seg_12_xz * x1593 + r_seg_12_yz * x1594 + r_seg_12_zz * x1595
         + sl_j13_lag_x * x1596 + sl_j13_lag_y * x1597 + sl_j13_lag_z * x1598;
-    w[1277] = x1621;
+    w[1349] = x1621;
     let x1622 = r_seg_12_xz * x1594 + r_seg_12_yz * x1599 + r_seg_12_zz * x1600
         + sl_j13_lag_x * x1601 + sl_j13_lag_y * x1602 + sl_j13_lag_z * x1603;
-    w[1278] = x1622;
+    w[1350] = x1622;
     let x1623 = r_seg_12_xz * x1595 + r_seg_12_yz * x1600 + r_seg_12_zz * x1604
         + sl_j13_lag_x * x1605 + sl_j13_lag_y * x1606 + sl_j13_lag_z * x1607;
-    w[1279] = x1623;
+    w[1351] = x1623;
     let x1624 = r_seg_12_xz * x1596 + r_seg_12_yz * x1601 + r_seg_12_zz * x1605
         + sl_j13_lag_x * x1608 + sl_j13_lag_y * x1609 + sl_j13_lag_z * x1610;
-    w[1280] = x1624;
+    w[1352] = x1624;
     let x1625 = r_seg_12_xz * x1597 + r_seg_12_yz * x1602 + r_seg_12_zz * x1606
         + sl_j13_lag_x * x1609 + sl_j13_lag_y * x1611 + sl_j13_lag_z * x1612;
-    w[1281] = x1625;
+    w[1353] = x1625;
     let x1626 = r_seg_12_xz * x1598 + r_seg_12_yz * x1603 + r_seg_12_zz * x1607
         + sl_j13_lag_x * x1610 + sl_j13_lag_y * x1612 + sl_j13_lag_z * x1613;
-    w[1282] = x1626;
+    w[1354] = x1626;
     let inv_d_j13_lag = 1.0
         / (r_seg_12_xz * x1621 + r_seg_12_yz * x1622 + r_seg_12_zz * x1623
             + sl_j13_lag_x * x1624 + sl_j13_lag_y * x1625 + sl_j13_lag_z * x1626);
-    w[1283] = inv_d_j13_lag;
+    w[1355] = inv_d_j13_lag;
     let u_j13_lag = beta_13 * x1591 + Q_zeta_13
         - (r_seg_12_xz * x1615 + r_seg_12_yz * x1616 + r_seg_12_zz * x1617
             + sl_j13_lag_x * x1618 + sl_j13_lag_y * x1619 + sl_j13_lag_z * x1620)
         - 5.0 * zeta_13 * (x793 + k29 * x1592) - zeta_13_dot * c_joint;
-    w[1284] = u_j13_lag;
+    w[1356] = u_j13_lag;
     let x1627 = x1593 - inv_d_j13_lag * x1621 * x1621;
     let x1628 = x1594 - x1621 * x1622 * inv_d_j13_lag;
     let x1629 = x1595 - x1621 * x1623 * inv_d_j13_lag;
@@ -20892,39 +21459,39 @@ fn acceleration_with_part1(
     let x1670 = sl_j12_pitch_x * x1630 + sl_j12_pitch_y * x1652 + sl_j12_pitch_z * x1653
         - r_j12_flap_frame_xy * x1649 - r_j12_flap_frame_yy * x1650
         - r_j12_flap_frame_zy * x1651;
-    w[1285] = x1670;
+    w[1357] = x1670;
     let x1671 = sl_j12_pitch_x * x1656 + sl_j12_pitch_y * x1636 + sl_j12_pitch_z * x1657
         - r_j12_flap_frame_xy * x1650 - r_j12_flap_frame_yy * x1654
         - r_j12_flap_frame_zy * x1655;
-    w[1286] = x1671;
+    w[1358] = x1671;
     let x1672 = sl_j12_pitch_x * x1659 + sl_j12_pitch_y * x1660 + sl_j12_pitch_z * x1641
         - r_j12_flap_frame_xy * x1651 - r_j12_flap_frame_yy * x1655
         - r_j12_flap_frame_zy * x1658;
-    w[1287] = x1672;
+    w[1359] = x1672;
     let x1673 = sl_j12_pitch_x * x1661 + sl_j12_pitch_y * x1643 + sl_j12_pitch_z * x1644
         - r_j12_flap_frame_xy * x1630 - r_j12_flap_frame_yy * x1656
         - r_j12_flap_frame_zy * x1659;
-    w[1288] = x1673;
+    w[1360] = x1673;
     let x1674 = sl_j12_pitch_x * x1643 + sl_j12_pitch_y * x1662 + sl_j12_pitch_z * x1646
         - r_j12_flap_frame_xy * x1652 - r_j12_flap_frame_yy * x1636
         - r_j12_flap_frame_zy * x1660;
-    w[1289] = x1674;
+    w[1361] = x1674;
     let x1675 = sl_j12_pitch_x * x1644 + sl_j12_pitch_y * x1646 + sl_j12_pitch_z * x1663
         - r_j12_flap_frame_xy * x1653 - r_j12_flap_frame_yy * x1657
         - r_j12_flap_frame_zy * x1641;
-    w[1290] = x1675;
+    w[1362] = x1675;
     let inv_d_j12_pitch = 1.0
         / ((-((r_j12_flap_frame_xy * x1670 + r_j12_flap_frame_yy * x1671
             + r_j12_flap_frame_zy * x1672))) + sl_j12_pitch_x * x1673
             + sl_j12_pitch_y * x1674 + sl_j12_pitch_z * x1675);
-    w[1291] = inv_d_j12_pitch;
+    w[1363] = inv_d_j12_pitch;
     let u_j12_pitch = zeta_12 * (10.0 * beta_12 * x720 - 5.0 * zeta_12 * theta_12 * k29)
         + Q_theta_12
         - ((-((r_j12_flap_frame_xy * x1664 + r_j12_flap_frame_yy * x1665
             + r_j12_flap_frame_zy * x1666))) + sl_j12_pitch_x * x1667
             + sl_j12_pitch_y * x1668 + sl_j12_pitch_z * x1669)
         - 5.0 * theta_12 * (x721 + k28 * beta_12 * beta_12) - theta_12_dot * c_joint;
-    w[1292] = u_j12_pitch;
+    w[1364] = u_j12_pitch;
     let x1676 = x1649 - inv_d_j12_pitch * x1670 * x1670;
     let x1677 = x1650 - x1670 * x1671 * inv_d_j12_pitch;
     let x1678 = x1651 - x1670 * x1672 * inv_d_j12_pitch;
@@ -20963,32 +21530,32 @@ fn acceleration_with_part1(
     let x1704 = sl_j12_flap_x * x1679 + sl_j12_flap_y * x1680 + sl_j12_flap_z * x1681
         - r_j12_lag_frame_xx * x1676 - r_j12_lag_frame_yx * x1677
         - r_j12_lag_frame_zx * x1678;
-    w[1293] = x1704;
+    w[1365] = x1704;
     let x1705 = sl_j12_flap_x * x1684 + sl_j12_flap_y * x1685 + sl_j12_flap_z * x1686
         - r_j12_lag_frame_xx * x1677 - r_j12_lag_frame_yx * x1682
         - r_j12_lag_frame_zx * x1683;
-    w[1294] = x1705;
+    w[1366] = x1705;
     let x1706 = sl_j12_flap_x * x1688 + sl_j12_flap_y * x1689 + sl_j12_flap_z * x1690
         - r_j12_lag_frame_xx * x1678 - r_j12_lag_frame_yx * x1683
         - r_j12_lag_frame_zx * x1687;
-    w[1295] = x1706;
+    w[1367] = x1706;
     let x1707 = sl_j12_flap_x * x1691 + sl_j12_flap_y * x1692 + sl_j12_flap_z * x1693
         - r_j12_lag_frame_xx * x1679 - r_j12_lag_frame_yx * x1684
         - r_j12_lag_frame_zx * x1688;
-    w[1296] = x1707;
+    w[1368] = x1707;
     let x1708 = sl_j12_flap_x * x1692 + sl_j12_flap_y * x1694 + sl_j12_flap_z * x1695
         - r_j12_lag_frame_xx * x1680 - r_j12_lag_frame_yx * x1685
         - r_j12_lag_frame_zx * x1689;
-    w[1297] = x1708;
+    w[1369] = x1708;
     let x1709 = sl_j12_flap_x * x1693 + sl_j12_flap_y * x1695 + sl_j12_flap_z * x1696
         - r_j12_lag_frame_xx * x1681 - r_j12_lag_frame_yx * x1686
         - r_j12_lag_frame_zx * x1690;
-    w[1298] = x1709;
+    w[1370] = x1709;
     let inv_d_j12_flap = 1.0
         / ((-((r_j12_lag_frame_xx * x1704 + r_j12_lag_frame_yx * x1705
             + r_j12_lag_frame_zx * x1706))) + sl_j12_flap_x * x1707
             + sl_j12_flap_y * x1708 + sl_j12_flap_z * x1709);
-    w[1299] = inv_d_j12_flap;
+    w[1371] = inv_d_j12_flap;
     let x1710 = 10.0 * theta_12 * x720 - 5.0 * zeta_12 * beta_12 * k27;
     let x1711 = theta_12 * theta_12;
     let u_j12_flap = zeta_12 * x1710 + Q_beta_12
@@ -20996,7 +21563,7 @@ fn acceleration_with_part1(
             + r_j12_lag_frame_zx * x1700))) + sl_j12_flap_x * x1701
             + sl_j12_flap_y * x1702 + sl_j12_flap_z * x1703)
         - 5.0 * beta_12 * (x757 + k28 * x1711) - beta_12_dot * c_joint;
-    w[1300] = u_j12_flap;
+    w[1372] = u_j12_flap;
     let x1712 = x1676 - inv_d_j12_flap * x1704 * x1704;
     let x1713 = x1677 - x1704 * x1705 * inv_d_j12_flap;
     let x1714 = x1678 - x1704 * x1706 * inv_d_j12_flap;
@@ -21014,105 +21581,962 @@ fn acceleration_with_part1(
     let x1726 = x1690 - x1706 * x1709 * inv_d_j12_flap;
     let x1727 = x1691 - inv_d_j12_flap * x1707 * x1707;
     let x1728 = x1692 - x1707 * x1708 * inv_d_j12_flap;
-    w[1301] = x1728;
     let x1729 = x1693 - x1707 * x1709 * inv_d_j12_flap;
-    w[1302] = x1729;
     let x1730 = x1694 - inv_d_j12_flap * x1708 * x1708;
-    w[1303] = x1730;
     let x1731 = x1695 - x1708 * x1709 * inv_d_j12_flap;
-    w[1304] = x1731;
     let x1732 = x1696 - inv_d_j12_flap * x1709 * x1709;
-    w[1305] = x1732;
     let x1733 = inv_d_j12_flap * u_j12_flap;
     let x1734 = x1704 * x1733 + x1698 + x192 * x1712 + x193 * x1713 + x194 * x1714
         + x195 * x1715 + x196 * x1716 + x197 * x1717;
-    w[1306] = x1734;
     let x1735 = x1705 * x1733 + x1699 + x192 * x1713 + x193 * x1718 + x194 * x1719
         + x195 * x1720 + x196 * x1721 + x197 * x1722;
-    w[1307] = x1735;
     let x1736 = x1706 * x1733 + x1700 + x192 * x1714 + x193 * x1719 + x194 * x1723
         + x195 * x1724 + x196 * x1725 + x197 * x1726;
-    w[1308] = x1736;
     let x1737 = x1707 * x1733 + x1701 + x192 * x1715 + x193 * x1720 + x194 * x1724
         + x195 * x1727 + x196 * x1728 + x197 * x1729;
-    w[1309] = x1737;
     let x1738 = x1708 * x1733 + x1702 + x192 * x1716 + x193 * x1721 + x194 * x1725
         + x195 * x1728 + x196 * x1730 + x197 * x1731;
-    w[1310] = x1738;
     let x1739 = x1709 * x1733 + x1703 + x192 * x1717 + x193 * x1722 + x194 * x1726
         + x195 * x1729 + x196 * x1731 + x197 * x1732;
-    w[1311] = x1739;
     // j12_lag -> j12_lag_frame: articulated inertia and bias force
     let x1740 = r_seg_11_xz * x1712 + r_seg_11_yz * x1713 + r_seg_11_zz * x1714
         + sl_j12_lag_x * x1715 + sl_j12_lag_y * x1716 + sl_j12_lag_z * x1717;
-    w[1312] = x1740;
+    w[1373] = x1740;
     let x1741 = r_seg_11_xz * x1713 + r_seg_11_yz * x1718 + r_seg_11_zz * x1719
         + sl_j12_lag_x * x1720 + sl_j12_lag_y * x1721 + sl_j12_lag_z * x1722;
-    w[1313] = x1741;
+    w[1374] = x1741;
     let x1742 = r_seg_11_xz * x1714 + r_seg_11_yz * x1719 + r_seg_11_zz * x1723
         + sl_j12_lag_x * x1724 + sl_j12_lag_y * x1725 + sl_j12_lag_z * x1726;
-    w[1314] = x1742;
+    w[1375] = x1742;
     let x1743 = r_seg_11_xz * x1715 + r_seg_11_yz * x1720 + r_seg_11_zz * x1724
         + sl_j12_lag_x * x1727 + sl_j12_lag_y * x1728 + sl_j12_lag_z * x1729;
-    w[1315] = x1743;
+    w[1376] = x1743;
     let x1744 = r_seg_11_xz * x1716 + r_seg_11_yz * x1721 + r_seg_11_zz * x1725
         + sl_j12_lag_x * x1728 + sl_j12_lag_y * x1730 + sl_j12_lag_z * x1731;
-    w[1316] = x1744;
+    w[1377] = x1744;
     let x1745 = r_seg_11_xz * x1717 + r_seg_11_yz * x1722 + r_seg_11_zz * x1726
         + sl_j12_lag_x * x1729 + sl_j12_lag_y * x1731 + sl_j12_lag_z * x1732;
-    w[1317] = x1745;
+    w[1378] = x1745;
     let inv_d_j12_lag = 1.0
         / (r_seg_11_xz * x1740 + r_seg_11_yz * x1741 + r_seg_11_zz * x1742
             + sl_j12_lag_x * x1743 + sl_j12_lag_y * x1744 + sl_j12_lag_z * x1745);
-    w[1318] = inv_d_j12_lag;
+    w[1379] = inv_d_j12_lag;
     let u_j12_lag = beta_12 * x1710 + Q_zeta_12
         - (r_seg_11_xz * x1734 + r_seg_11_yz * x1735 + r_seg_11_zz * x1736
             + sl_j12_lag_x * x1737 + sl_j12_lag_y * x1738 + sl_j12_lag_z * x1739)
         - 5.0 * zeta_12 * (x793 + k29 * x1711) - zeta_12_dot * c_joint;
-    w[1319] = u_j12_lag;
+    w[1380] = u_j12_lag;
     let x1746 = x1712 - inv_d_j12_lag * x1740 * x1740;
-    w[1320] = x1746;
     let x1747 = x1713 - x1740 * x1741 * inv_d_j12_lag;
-    w[1321] = x1747;
     let x1748 = x1714 - x1740 * x1742 * inv_d_j12_lag;
-    w[1322] = x1748;
     let x1749 = x1715 - x1740 * x1743 * inv_d_j12_lag;
-    w[1323] = x1749;
     let x1750 = x1716 - x1740 * x1744 * inv_d_j12_lag;
-    w[1324] = x1750;
     let x1751 = x1717 - x1740 * x1745 * inv_d_j12_lag;
-    w[1325] = x1751;
     let x1752 = x1718 - inv_d_j12_lag * x1741 * x1741;
-    w[1326] = x1752;
     let x1753 = x1719 - x1741 * x1742 * inv_d_j12_lag;
-    w[1327] = x1753;
     let x1754 = x1720 - x1741 * x1743 * inv_d_j12_lag;
-    w[1328] = x1754;
     let x1755 = x1721 - x1741 * x1744 * inv_d_j12_lag;
-    w[1329] = x1755;
     let x1756 = x1722 - x1741 * x1745 * inv_d_j12_lag;
-    w[1330] = x1756;
     let x1757 = x1723 - inv_d_j12_lag * x1742 * x1742;
-    w[1331] = x1757;
     let x1758 = x1724 - x1742 * x1743 * inv_d_j12_lag;
-    w[1332] = x1758;
     let x1759 = x1725 - x1742 * x1744 * inv_d_j12_lag;
-    w[1333] = x1759;
     let x1760 = x1726 - x1742 * x1745 * inv_d_j12_lag;
-    w[1334] = x1760;
     let x1761 = x1727 - inv_d_j12_lag * x1743 * x1743;
-    w[1335] = x1761;
+    let x1762 = x1728 - x1743 * x1744 * inv_d_j12_lag;
+    let x1763 = x1729 - x1743 * x1745 * inv_d_j12_lag;
+    let x1764 = x1730 - inv_d_j12_lag * x1744 * x1744;
+    let x1765 = x1731 - x1744 * x1745 * inv_d_j12_lag;
+    let x1766 = x1732 - inv_d_j12_lag * x1745 * x1745;
+    let x1767 = inv_d_j12_lag * u_j12_lag;
+    let x1768 = j_seg_11_xx + x1746;
+    let x1769 = j_seg_11_xy + x1747;
+    let x1770 = j_seg_11_xz + x1748;
+    let x1771 = x1750 - h_seg_11_z;
+    let x1772 = h_seg_11_y + x1751;
+    let x1773 = j_seg_11_yy + x1752;
+    let x1774 = j_seg_11_yz + x1753;
+    let x1775 = h_seg_11_z + x1754;
+    let x1776 = x1756 - h_seg_11_x;
+    let x1777 = j_seg_11_zz + x1757;
+    let x1778 = x1758 - h_seg_11_y;
+    let x1779 = h_seg_11_x + x1759;
+    let x1780 = k6 + x1761;
+    let x1781 = k6 + x1764;
+    let x1782 = k6 + x1766;
+    let x1783 = omega_seg_11_y * x542 - omega_seg_11_z * x541 + v_seg_11_y * x545
+        - v_seg_11_z * x544 + x1740 * x1767 + x1734 + x186 * x1746 + x187 * x1747
+        + x188 * x1748 + x189 * x1749 + x190 * x1750 + x191 * x1751;
+    let x1784 = omega_seg_11_z * x540 - omega_seg_11_x * x542 + v_seg_11_z * x543
+        - v_seg_11_x * x545 + x1741 * x1767 + x1735 + x186 * x1747 + x187 * x1752
+        + x188 * x1753 + x189 * x1754 + x190 * x1755 + x191 * x1756;
+    let x1785 = omega_seg_11_x * x541 - omega_seg_11_y * x540 + v_seg_11_x * x544
+        - v_seg_11_y * x543 + x1742 * x1767 + x1736 + x186 * x1748 + x187 * x1753
+        + x188 * x1757 + x189 * x1758 + x190 * x1759 + x191 * x1760;
+    let x1786 = omega_seg_11_y * x545 - omega_seg_11_z * x544 + x1743 * x1767 + x1737
+        + x186 * x1749 + x187 * x1754 + x188 * x1758 + x189 * x1761 + x190 * x1762
+        + x191 * x1763;
+    let x1787 = omega_seg_11_z * x543 - omega_seg_11_x * x545 + x1744 * x1767 + x1738
+        + x186 * x1750 + x187 * x1755 + x188 * x1759 + x189 * x1762 + x190 * x1764
+        + x191 * x1765;
+    let x1788 = omega_seg_11_x * x544 - omega_seg_11_y * x543 + x1745 * x1767 + x1739
+        + x186 * x1751 + x187 * x1756 + x188 * x1760 + x189 * x1763 + x190 * x1765
+        + x191 * x1766;
+    // j11_pitch -> seg_11: articulated inertia and bias force
+    let x1789 = sl_j11_pitch_x * x1749 + sl_j11_pitch_y * x1771 + sl_j11_pitch_z * x1772
+        - r_j11_flap_frame_xy * x1768 - r_j11_flap_frame_yy * x1769
+        - r_j11_flap_frame_zy * x1770;
+    w[1381] = x1789;
+    let x1790 = sl_j11_pitch_x * x1775 + sl_j11_pitch_y * x1755 + sl_j11_pitch_z * x1776
+        - r_j11_flap_frame_xy * x1769 - r_j11_flap_frame_yy * x1773
+        - r_j11_flap_frame_zy * x1774;
+    w[1382] = x1790;
+    let x1791 = sl_j11_pitch_x * x1778 + sl_j11_pitch_y * x1779 + sl_j11_pitch_z * x1760
+        - r_j11_flap_frame_xy * x1770 - r_j11_flap_frame_yy * x1774
+        - r_j11_flap_frame_zy * x1777;
+    w[1383] = x1791;
+    let x1792 = sl_j11_pitch_x * x1780 + sl_j11_pitch_y * x1762 + sl_j11_pitch_z * x1763
+        - r_j11_flap_frame_xy * x1749 - r_j11_flap_frame_yy * x1775
+        - r_j11_flap_frame_zy * x1778;
+    w[1384] = x1792;
+    let x1793 = sl_j11_pitch_x * x1762 + sl_j11_pitch_y * x1781 + sl_j11_pitch_z * x1765
+        - r_j11_flap_frame_xy * x1771 - r_j11_flap_frame_yy * x1755
+        - r_j11_flap_frame_zy * x1779;
+    w[1385] = x1793;
+    let x1794 = sl_j11_pitch_x * x1763 + sl_j11_pitch_y * x1765 + sl_j11_pitch_z * x1782
+        - r_j11_flap_frame_xy * x1772 - r_j11_flap_frame_yy * x1776
+        - r_j11_flap_frame_zy * x1760;
+    w[1386] = x1794;
+    let inv_d_j11_pitch = 1.0
+        / ((-((r_j11_flap_frame_xy * x1789 + r_j11_flap_frame_yy * x1790
+            + r_j11_flap_frame_zy * x1791))) + sl_j11_pitch_x * x1792
+            + sl_j11_pitch_y * x1793 + sl_j11_pitch_z * x1794);
+    w[1387] = inv_d_j11_pitch;
+    let u_j11_pitch = zeta_11 * (10.0 * beta_11 * x720 - 5.0 * zeta_11 * theta_11 * k29)
+        + Q_theta_11
+        - ((-((r_j11_flap_frame_xy * x1783 + r_j11_flap_frame_yy * x1784
+            + r_j11_flap_frame_zy * x1785))) + sl_j11_pitch_x * x1786
+            + sl_j11_pitch_y * x1787 + sl_j11_pitch_z * x1788)
+        - 5.0 * theta_11 * (x721 + k28 * beta_11 * beta_11) - theta_11_dot * c_joint;
+    w[1388] = u_j11_pitch;
+    let x1795 = x1768 - inv_d_j11_pitch * x1789 * x1789;
+    let x1796 = x1769 - x1789 * x1790 * inv_d_j11_pitch;
+    let x1797 = x1770 - x1789 * x1791 * inv_d_j11_pitch;
+    let x1798 = x1749 - x1789 * x1792 * inv_d_j11_pitch;
+    let x1799 = x1771 - x1789 * x1793 * inv_d_j11_pitch;
+    let x1800 = x1772 - x1789 * x1794 * inv_d_j11_pitch;
+    let x1801 = x1773 - inv_d_j11_pitch * x1790 * x1790;
+    let x1802 = x1774 - x1790 * x1791 * inv_d_j11_pitch;
+    let x1803 = x1775 - x1790 * x1792 * inv_d_j11_pitch;
+    let x1804 = x1755 - x1790 * x1793 * inv_d_j11_pitch;
+    let x1805 = x1776 - x1790 * x1794 * inv_d_j11_pitch;
+    let x1806 = x1777 - inv_d_j11_pitch * x1791 * x1791;
+    let x1807 = x1778 - x1791 * x1792 * inv_d_j11_pitch;
+    let x1808 = x1779 - x1791 * x1793 * inv_d_j11_pitch;
+    let x1809 = x1760 - x1791 * x1794 * inv_d_j11_pitch;
+    let x1810 = x1780 - inv_d_j11_pitch * x1792 * x1792;
+    let x1811 = x1762 - x1792 * x1793 * inv_d_j11_pitch;
+    let x1812 = x1763 - x1792 * x1794 * inv_d_j11_pitch;
+    let x1813 = x1781 - inv_d_j11_pitch * x1793 * x1793;
+    let x1814 = x1765 - x1793 * x1794 * inv_d_j11_pitch;
+    let x1815 = x1782 - inv_d_j11_pitch * x1794 * x1794;
+    let x1816 = inv_d_j11_pitch * u_j11_pitch;
+    let x1817 = x1789 * x1816 + x1783 + x180 * x1795 + x181 * x1796 + x182 * x1797
+        + x183 * x1798 + x184 * x1799 + x185 * x1800;
+    let x1818 = x1790 * x1816 + x1784 + x180 * x1796 + x181 * x1801 + x182 * x1802
+        + x183 * x1803 + x184 * x1804 + x185 * x1805;
+    let x1819 = x1791 * x1816 + x1785 + x180 * x1797 + x181 * x1802 + x182 * x1806
+        + x183 * x1807 + x184 * x1808 + x185 * x1809;
+    let x1820 = x1792 * x1816 + x1786 + x180 * x1798 + x181 * x1803 + x182 * x1807
+        + x183 * x1810 + x184 * x1811 + x185 * x1812;
+    let x1821 = x1793 * x1816 + x1787 + x180 * x1799 + x181 * x1804 + x182 * x1808
+        + x183 * x1811 + x184 * x1813 + x185 * x1814;
+    let x1822 = x1794 * x1816 + x1788 + x180 * x1800 + x181 * x1805 + x182 * x1809
+        + x183 * x1812 + x184 * x1814 + x185 * x1815;
+    // j11_flap -> j11_flap_frame: articulated inertia and bias force
+    let x1823 = sl_j11_flap_x * x1798 + sl_j11_flap_y * x1799 + sl_j11_flap_z * x1800
+        - r_j11_lag_frame_xx * x1795 - r_j11_lag_frame_yx * x1796
+        - r_j11_lag_frame_zx * x1797;
+    w[1389] = x1823;
+    let x1824 = sl_j11_flap_x * x1803 + sl_j11_flap_y * x1804 + sl_j11_flap_z * x1805
+        - r_j11_lag_frame_xx * x1796 - r_j11_lag_frame_yx * x1801
+        - r_j11_lag_frame_zx * x1802;
+    w[1390] = x1824;
+    let x1825 = sl_j11_flap_x * x1807 + sl_j11_flap_y * x1808 + sl_j11_flap_z * x1809
+        - r_j11_lag_frame_xx * x1797 - r_j11_lag_frame_yx * x1802
+        - r_j11_lag_frame_zx * x1806;
+    w[1391] = x1825;
+    let x1826 = sl_j11_flap_x * x1810 + sl_j11_flap_y * x1811 + sl_j11_flap_z * x1812
+        - r_j11_lag_frame_xx * x1798 - r_j11_lag_frame_yx * x1803
+        - r_j11_lag_frame_zx * x1807;
+    w[1392] = x1826;
+    let x1827 = sl_j11_flap_x * x1811 + sl_j11_flap_y * x1813 + sl_j11_flap_z * x1814
+        - r_j11_lag_frame_xx * x1799 - r_j11_lag_frame_yx * x1804
+        - r_j11_lag_frame_zx * x1808;
+    w[1393] = x1827;
+    let x1828 = sl_j11_flap_x * x1812 + sl_j11_flap_y * x1814 + sl_j11_flap_z * x1815
+        - r_j11_lag_frame_xx * x1800 - r_j11_lag_frame_yx * x1805
+        - r_j11_lag_frame_zx * x1809;
+    w[1394] = x1828;
+    let inv_d_j11_flap = 1.0
+        / ((-((r_j11_lag_frame_xx * x1823 + r_j11_lag_frame_yx * x1824
+            + r_j11_lag_frame_zx * x1825))) + sl_j11_flap_x * x1826
+            + sl_j11_flap_y * x1827 + sl_j11_flap_z * x1828);
+    w[1395] = inv_d_j11_flap;
+    let x1829 = 10.0 * theta_11 * x720 - 5.0 * zeta_11 * beta_11 * k27;
+    let x1830 = theta_11 * theta_11;
+    let u_j11_flap = zeta_11 * x1829 + Q_beta_11
+        - ((-((r_j11_lag_frame_xx * x1817 + r_j11_lag_frame_yx * x1818
+            + r_j11_lag_frame_zx * x1819))) + sl_j11_flap_x * x1820
+            + sl_j11_flap_y * x1821 + sl_j11_flap_z * x1822)
+        - 5.0 * beta_11 * (x757 + k28 * x1830) - beta_11_dot * c_joint;
+    w[1396] = u_j11_flap;
+    let x1831 = x1795 - inv_d_j11_flap * x1823 * x1823;
+    let x1832 = x1796 - x1823 * x1824 * inv_d_j11_flap;
+    let x1833 = x1797 - x1823 * x1825 * inv_d_j11_flap;
+    let x1834 = x1798 - x1823 * x1826 * inv_d_j11_flap;
+    let x1835 = x1799 - x1823 * x1827 * inv_d_j11_flap;
+    let x1836 = x1800 - x1823 * x1828 * inv_d_j11_flap;
+    let x1837 = x1801 - inv_d_j11_flap * x1824 * x1824;
+    let x1838 = x1802 - x1824 * x1825 * inv_d_j11_flap;
+    let x1839 = x1803 - x1824 * x1826 * inv_d_j11_flap;
+    let x1840 = x1804 - x1824 * x1827 * inv_d_j11_flap;
+    let x1841 = x1805 - x1824 * x1828 * inv_d_j11_flap;
+    let x1842 = x1806 - inv_d_j11_flap * x1825 * x1825;
+    let x1843 = x1807 - x1825 * x1826 * inv_d_j11_flap;
+    let x1844 = x1808 - x1825 * x1827 * inv_d_j11_flap;
+    let x1845 = x1809 - x1825 * x1828 * inv_d_j11_flap;
+    let x1846 = x1810 - inv_d_j11_flap * x1826 * x1826;
+    let x1847 = x1811 - x1826 * x1827 * inv_d_j11_flap;
+    let x1848 = x1812 - x1826 * x1828 * inv_d_j11_flap;
+    let x1849 = x1813 - inv_d_j11_flap * x1827 * x1827;
+    let x1850 = x1814 - x1827 * x1828 * inv_d_j11_flap;
+    let x1851 = x1815 - inv_d_j11_flap * x1828 * x1828;
+    let x1852 = inv_d_j11_flap * u_j11_flap;
+    let x1853 = x1823 * x1852 + x1817 + x174 * x1831 + x175 * x1832 + x176 * x1833
+        + x177 * x1834 + x178 * x1835 + x179 * x1836;
+    let x1854 = x1824 * x1852 + x1818 + x174 * x1832 + x175 * x1837 + x176 * x1838
+        + x177 * x1839 + x178 * x1840 + x179 * x1841;
+    let x1855 = x1825 * x1852 + x1819 + x174 * x1833 + x175 * x1838 + x176 * x1842
+        + x177 * x1843 + x178 * x1844 + x179 * x1845;
+    let x1856 = x1826 * x1852 + x1820 + x174 * x1834 + x175 * x1839 + x176 * x1843
+        + x177 * x1846 + x178 * x1847 + x179 * x1848;
+    let x1857 = x1827 * x1852 + x1821 + x174 * x1835 + x175 * x1840 + x176 * x1844
+        + x177 * x1847 + x178 * x1849 + x179 * x1850;
+    let x1858 = x1828 * x1852 + x1822 + x174 * x1836 + x175 * x1841 + x176 * x1845
+        + x177 * x1848 + x178 * x1850 + x179 * x1851;
+    // j11_lag -> j11_lag_frame: articulated inertia and bias force
+    let x1859 = r_seg_10_xz * x1831 + r_seg_10_yz * x1832 + r_seg_10_zz * x1833
+        + sl_j11_lag_x * x1834 + sl_j11_lag_y * x1835 + sl_j11_lag_z * x1836;
+    w[1397] = x1859;
+    let x1860 = r_seg_10_xz * x1832 + r_seg_10_yz * x1837 + r_seg_10_zz * x1838
+        + sl_j11_lag_x * x1839 + sl_j11_lag_y * x1840 + sl_j11_lag_z * x1841;
+    w[1398] = x1860;
+    let x1861 = r_seg_10_xz * x1833 + r_seg_10_yz * x1838 + r_seg_10_zz * x1842
+        + sl_j11_lag_x * x1843 + sl_j11_lag_y * x1844 + sl_j11_lag_z * x1845;
+    w[1399] = x1861;
+    let x1862 = r_seg_10_xz * x1834 + r_seg_10_yz * x1839 + r_seg_10_zz * x1843
+        + sl_j11_lag_x * x1846 + sl_j11_lag_y * x1847 + sl_j11_lag_z * x1848;
+    w[1400] = x1862;
+    let x1863 = r_seg_10_xz * x1835 + r_seg_10_yz * x1840 + r_seg_10_zz * x1844
+        + sl_j11_lag_x * x1847 + sl_j11_lag_y * x1849 + sl_j11_lag_z * x1850;
+    w[1401] = x1863;
+    let x1864 = r_seg_10_xz * x1836 + r_seg_10_yz * x1841 + r_seg_10_zz * x1845
+        + sl_j11_lag_x * x1848 + sl_j11_lag_y * x1850 + sl_j11_lag_z * x1851;
+    w[1402] = x1864;
+    let inv_d_j11_lag = 1.0
+        / (r_seg_10_xz * x1859 + r_seg_10_yz * x1860 + r_seg_10_zz * x1861
+            + sl_j11_lag_x * x1862 + sl_j11_lag_y * x1863 + sl_j11_lag_z * x1864);
+    w[1403] = inv_d_j11_lag;
+    let u_j11_lag = beta_11 * x1829 + Q_zeta_11
+        - (r_seg_10_xz * x1853 + r_seg_10_yz * x1854 + r_seg_10_zz * x1855
+            + sl_j11_lag_x * x1856 + sl_j11_lag_y * x1857 + sl_j11_lag_z * x1858)
+        - 5.0 * zeta_11 * (x793 + k29 * x1830) - zeta_11_dot * c_joint;
+    w[1404] = u_j11_lag;
+    let x1865 = x1831 - inv_d_j11_lag * x1859 * x1859;
+    let x1866 = x1832 - x1859 * x1860 * inv_d_j11_lag;
+    let x1867 = x1833 - x1859 * x1861 * inv_d_j11_lag;
+    let x1868 = x1834 - x1859 * x1862 * inv_d_j11_lag;
+    let x1869 = x1835 - x1859 * x1863 * inv_d_j11_lag;
+    let x1870 = x1836 - x1859 * x1864 * inv_d_j11_lag;
+    let x1871 = x1837 - inv_d_j11_lag * x1860 * x1860;
+    let x1872 = x1838 - x1860 * x1861 * inv_d_j11_lag;
+    let x1873 = x1839 - x1860 * x1862 * inv_d_j11_lag;
+    let x1874 = x1840 - x1860 * x1863 * inv_d_j11_lag;
+    let x1875 = x1841 - x1860 * x1864 * inv_d_j11_lag;
+    let x1876 = x1842 - inv_d_j11_lag * x1861 * x1861;
+    let x1877 = x1843 - x1861 * x1862 * inv_d_j11_lag;
+    let x1878 = x1844 - x1861 * x1863 * inv_d_j11_lag;
+    let x1879 = x1845 - x1861 * x1864 * inv_d_j11_lag;
+    let x1880 = x1846 - inv_d_j11_lag * x1862 * x1862;
+    let x1881 = x1847 - x1862 * x1863 * inv_d_j11_lag;
+    let x1882 = x1848 - x1862 * x1864 * inv_d_j11_lag;
+    let x1883 = x1849 - inv_d_j11_lag * x1863 * x1863;
+    let x1884 = x1850 - x1863 * x1864 * inv_d_j11_lag;
+    let x1885 = x1851 - inv_d_j11_lag * x1864 * x1864;
+    let x1886 = inv_d_j11_lag * u_j11_lag;
+    let x1887 = j_seg_10_xx + x1865;
+    let x1888 = j_seg_10_xy + x1866;
+    let x1889 = j_seg_10_xz + x1867;
+    let x1890 = x1869 - h_seg_10_z;
+    let x1891 = h_seg_10_y + x1870;
+    let x1892 = j_seg_10_yy + x1871;
+    let x1893 = j_seg_10_yz + x1872;
+    let x1894 = h_seg_10_z + x1873;
+    let x1895 = x1875 - h_seg_10_x;
+    let x1896 = j_seg_10_zz + x1876;
+    let x1897 = x1877 - h_seg_10_y;
+    let x1898 = h_seg_10_x + x1878;
+    let x1899 = k6 + x1880;
+    let x1900 = k6 + x1883;
+    let x1901 = k6 + x1885;
+    let x1902 = omega_seg_10_y * x524 - omega_seg_10_z * x523 + v_seg_10_y * x527
+        - v_seg_10_z * x526 + x1859 * x1886 + x1853 + x168 * x1865 + x169 * x1866
+        + x170 * x1867 + x171 * x1868 + x172 * x1869 + x173 * x1870;
+    let x1903 = omega_seg_10_z * x522 - omega_seg_10_x * x524 + v_seg_10_z * x525
+        - v_seg_10_x * x527 + x1860 * x1886 + x1854 + x168 * x1866 + x169 * x1871
+        + x170 * x1872 + x171 * x1873 + x172 * x1874 + x173 * x1875;
+    let x1904 = omega_seg_10_x * x523 - omega_seg_10_y * x522 + v_seg_10_x * x526
+        - v_seg_10_y * x525 + x1861 * x1886 + x1855 + x168 * x1867 + x169 * x1872
+        + x170 * x1876 + x171 * x1877 + x172 * x1878 + x173 * x1879;
+    let x1905 = omega_seg_10_y * x527 - omega_seg_10_z * x526 + x1862 * x1886 + x1856
+        + x168 * x1868 + x169 * x1873 + x170 * x1877 + x171 * x1880 + x172 * x1881
+        + x173 * x1882;
+    let x1906 = omega_seg_10_z * x525 - omega_seg_10_x * x527 + x1863 * x1886 + x1857
+        + x168 * x1869 + x169 * x1874 + x170 * x1878 + x171 * x1881 + x172 * x1883
+        + x173 * x1884;
+    let x1907 = omega_seg_10_x * x526 - omega_seg_10_y * x525 + x1864 * x1886 + x1858
+        + x168 * x1870 + x169 * x1875 + x170 * x1879 + x171 * x1882 + x172 * x1884
+        + x173 * x1885;
+    // j10_pitch -> seg_10: articulated inertia and bias force
+    let x1908 = sl_j10_pitch_x * x1868 + sl_j10_pitch_y * x1890 + sl_j10_pitch_z * x1891
+        - r_j10_flap_frame_xy * x1887 - r_j10_flap_frame_yy * x1888
+        - r_j10_flap_frame_zy * x1889;
+    w[1405] = x1908;
+    let x1909 = sl_j10_pitch_x * x1894 + sl_j10_pitch_y * x1874 + sl_j10_pitch_z * x1895
+        - r_j10_flap_frame_xy * x1888 - r_j10_flap_frame_yy * x1892
+        - r_j10_flap_frame_zy * x1893;
+    w[1406] = x1909;
+    let x1910 = sl_j10_pitch_x * x1897 + sl_j10_pitch_y * x1898 + sl_j10_pitch_z * x1879
+        - r_j10_flap_frame_xy * x1889 - r_j10_flap_frame_yy * x1893
+        - r_j10_flap_frame_zy * x1896;
+    w[1407] = x1910;
+    let x1911 = sl_j10_pitch_x * x1899 + sl_j10_pitch_y * x1881 + sl_j10_pitch_z * x1882
+        - r_j10_flap_frame_xy * x1868 - r_j10_flap_frame_yy * x1894
+        - r_j10_flap_frame_zy * x1897;
+    w[1408] = x1911;
+    let x1912 = sl_j10_pitch_x * x1881 + sl_j10_pitch_y * x1900 + sl_j10_pitch_z * x1884
+        - r_j10_flap_frame_xy * x1890 - r_j10_flap_frame_yy * x1874
+        - r_j10_flap_frame_zy * x1898;
+    w[1409] = x1912;
+    let x1913 = sl_j10_pitch_x * x1882 + sl_j10_pitch_y * x1884 + sl_j10_pitch_z * x1901
+        - r_j10_flap_frame_xy * x1891 - r_j10_flap_frame_yy * x1895
+        - r_j10_flap_frame_zy * x1879;
+    w[1410] = x1913;
+    let inv_d_j10_pitch = 1.0
+        / ((-((r_j10_flap_frame_xy * x1908 + r_j10_flap_frame_yy * x1909
+            + r_j10_flap_frame_zy * x1910))) + sl_j10_pitch_x * x1911
+            + sl_j10_pitch_y * x1912 + sl_j10_pitch_z * x1913);
+    w[1411] = inv_d_j10_pitch;
+    let u_j10_pitch = zeta_10 * (10.0 * beta_10 * x720 - 5.0 * zeta_10 * theta_10 * k29)
+        + Q_theta_10
+        - ((-((r_j10_flap_frame_xy * x1902 + r_j10_flap_frame_yy * x1903
+            + r_j10_flap_frame_zy * x1904))) + sl_j10_pitch_x * x1905
+            + sl_j10_pitch_y * x1906 + sl_j10_pitch_z * x1907)
+        - 5.0 * theta_10 * (x721 + k28 * beta_10 * beta_10) - theta_10_dot * c_joint;
+    w[1412] = u_j10_pitch;
+    let x1914 = x1887 - inv_d_j10_pitch * x1908 * x1908;
+    let x1915 = x1888 - x1908 * x1909 * inv_d_j10_pitch;
+    let x1916 = x1889 - x1908 * x1910 * inv_d_j10_pitch;
+    let x1917 = x1868 - x1908 * x1911 * inv_d_j10_pitch;
+    let x1918 = x1890 - x1908 * x1912 * inv_d_j10_pitch;
+    let x1919 = x1891 - x1908 * x1913 * inv_d_j10_pitch;
+    let x1920 = x1892 - inv_d_j10_pitch * x1909 * x1909;
+    let x1921 = x1893 - x1909 * x1910 * inv_d_j10_pitch;
+    let x1922 = x1894 - x1909 * x1911 * inv_d_j10_pitch;
+    let x1923 = x1874 - x1909 * x1912 * inv_d_j10_pitch;
+    let x1924 = x1895 - x1909 * x1913 * inv_d_j10_pitch;
+    let x1925 = x1896 - inv_d_j10_pitch * x1910 * x1910;
+    let x1926 = x1897 - x1910 * x1911 * inv_d_j10_pitch;
+    let x1927 = x1898 - x1910 * x1912 * inv_d_j10_pitch;
+    let x1928 = x1879 - x1910 * x1913 * inv_d_j10_pitch;
+    let x1929 = x1899 - inv_d_j10_pitch * x1911 * x1911;
+    let x1930 = x1881 - x1911 * x1912 * inv_d_j10_pitch;
+    let x1931 = x1882 - x1911 * x1913 * inv_d_j10_pitch;
+    let x1932 = x1900 - inv_d_j10_pitch * x1912 * x1912;
+    let x1933 = x1884 - x1912 * x1913 * inv_d_j10_pitch;
+    let x1934 = x1901 - inv_d_j10_pitch * x1913 * x1913;
+    let x1935 = inv_d_j10_pitch * u_j10_pitch;
+    let x1936 = x1908 * x1935 + x1902 + x162 * x1914 + x163 * x1915 + x164 * x1916
+        + x165 * x1917 + x166 * x1918 + x167 * x1919;
+    let x1937 = x1909 * x1935 + x1903 + x162 * x1915 + x163 * x1920 + x164 * x1921
+        + x165 * x1922 + x166 * x1923 + x167 * x1924;
+    let x1938 = x1910 * x1935 + x1904 + x162 * x1916 + x163 * x1921 + x164 * x1925
+        + x165 * x1926 + x166 * x1927 + x167 * x1928;
+    let x1939 = x1911 * x1935 + x1905 + x162 * x1917 + x163 * x1922 + x164 * x1926
+        + x165 * x1929 + x166 * x1930 + x167 * x1931;
+    let x1940 = x1912 * x1935 + x1906 + x162 * x1918 + x163 * x1923 + x164 * x1927
+        + x165 * x1930 + x166 * x1932 + x167 * x1933;
+    let x1941 = x1913 * x1935 + x1907 + x162 * x1919 + x163 * x1924 + x164 * x1928
+        + x165 * x1931 + x166 * x1933 + x167 * x1934;
+    // j10_flap -> j10_flap_frame: articulated inertia and bias force
+    let x1942 = sl_j10_flap_x * x1917 + sl_j10_flap_y * x1918 + sl_j10_flap_z * x1919
+        - r_j10_lag_frame_xx * x1914 - r_j10_lag_frame_yx * x1915
+        - r_j10_lag_frame_zx * x1916;
+    w[1413] = x1942;
+    let x1943 = sl_j10_flap_x * x1922 + sl_j10_flap_y * x1923 + sl_j10_flap_z * x1924
+        - r_j10_lag_frame_xx * x1915 - r_j10_lag_frame_yx * x1920
+        - r_j10_lag_frame_zx * x1921;
+    w[1414] = x1943;
+    let x1944 = sl_j10_flap_x * x1926 + sl_j10_flap_y * x1927 + sl_j10_flap_z * x1928
+        - r_j10_lag_frame_xx * x1916 - r_j10_lag_frame_yx * x1921
+        - r_j10_lag_frame_zx * x1925;
+    w[1415] = x1944;
+    let x1945 = sl_j10_flap_x * x1929 + sl_j10_flap_y * x1930 + sl_j10_flap_z * x1931
+        - r_j10_lag_frame_xx * x1917 - r_j10_lag_frame_yx * x1922
+        - r_j10_lag_frame_zx * x1926;
+    w[1416] = x1945;
+    let x1946 = sl_j10_flap_x * x1930 + sl_j10_flap_y * x1932 + sl_j10_flap_z * x1933
+        - r_j10_lag_frame_xx * x1918 - r_j10_lag_frame_yx * x1923
+        - r_j10_lag_frame_zx * x1927;
+    w[1417] = x1946;
+    let x1947 = sl_j10_flap_x * x1931 + sl_j10_flap_y * x1933 + sl_j10_flap_z * x1934
+        - r_j10_lag_frame_xx * x1919 - r_j10_lag_frame_yx * x1924
+        - r_j10_lag_frame_zx * x1928;
+    w[1418] = x1947;
+    let inv_d_j10_flap = 1.0
+        / ((-((r_j10_lag_frame_xx * x1942 + r_j10_lag_frame_yx * x1943
+            + r_j10_lag_frame_zx * x1944))) + sl_j10_flap_x * x1945
+            + sl_j10_flap_y * x1946 + sl_j10_flap_z * x1947);
+    w[1419] = inv_d_j10_flap;
+    let x1948 = 10.0 * theta_10 * x720 - 5.0 * zeta_10 * beta_10 * k27;
+    let x1949 = theta_10 * theta_10;
+    let u_j10_flap = zeta_10 * x1948 + Q_beta_10
+        - ((-((r_j10_lag_frame_xx * x1936 + r_j10_lag_frame_yx * x1937
+            + r_j10_lag_frame_zx * x1938))) + sl_j10_flap_x * x1939
+            + sl_j10_flap_y * x1940 + sl_j10_flap_z * x1941)
+        - 5.0 * beta_10 * (x757 + k28 * x1949) - beta_10_dot * c_joint;
+    w[1420] = u_j10_flap;
+    let x1950 = x1914 - inv_d_j10_flap * x1942 * x1942;
+    let x1951 = x1915 - x1942 * x1943 * inv_d_j10_flap;
+    let x1952 = x1916 - x1942 * x1944 * inv_d_j10_flap;
+    let x1953 = x1917 - x1942 * x1945 * inv_d_j10_flap;
+    let x1954 = x1918 - x1942 * x1946 * inv_d_j10_flap;
+    let x1955 = x1919 - x1942 * x1947 * inv_d_j10_flap;
+    let x1956 = x1920 - inv_d_j10_flap * x1943 * x1943;
+    let x1957 = x1921 - x1943 * x1944 * inv_d_j10_flap;
+    let x1958 = x1922 - x1943 * x1945 * inv_d_j10_flap;
+    let x1959 = x1923 - x1943 * x1946 * inv_d_j10_flap;
+    let x1960 = x1924 - x1943 * x1947 * inv_d_j10_flap;
+    let x1961 = x1925 - inv_d_j10_flap * x1944 * x1944;
+    let x1962 = x1926 - x1944 * x1945 * inv_d_j10_flap;
+    let x1963 = x1927 - x1944 * x1946 * inv_d_j10_flap;
+    let x1964 = x1928 - x1944 * x1947 * inv_d_j10_flap;
+    let x1965 = x1929 - inv_d_j10_flap * x1945 * x1945;
+    let x1966 = x1930 - x1945 * x1946 * inv_d_j10_flap;
+    let x1967 = x1931 - x1945 * x1947 * inv_d_j10_flap;
+    let x1968 = x1932 - inv_d_j10_flap * x1946 * x1946;
+    let x1969 = x1933 - x1946 * x1947 * inv_d_j10_flap;
+    let x1970 = x1934 - inv_d_j10_flap * x1947 * x1947;
+    let x1971 = inv_d_j10_flap * u_j10_flap;
+    let x1972 = x1942 * x1971 + x1936 + x156 * x1950 + x157 * x1951 + x158 * x1952
+        + x159 * x1953 + x160 * x1954 + x161 * x1955;
+    let x1973 = x1943 * x1971 + x1937 + x156 * x1951 + x157 * x1956 + x158 * x1957
+        + x159 * x1958 + x160 * x1959 + x161 * x1960;
+    let x1974 = x1944 * x1971 + x1938 + x156 * x1952 + x157 * x1957 + x158 * x1961
+        + x159 * x1962 + x160 * x1963 + x161 * x1964;
+    let x1975 = x1945 * x1971 + x1939 + x156 * x1953 + x157 * x1958 + x158 * x1962
+        + x159 * x1965 + x160 * x1966 + x161 * x1967;
+    let x1976 = x1946 * x1971 + x1940 + x156 * x1954 + x157 * x1959 + x158 * x1963
+        + x159 * x1966 + x160 * x1968 + x161 * x1969;
+    let x1977 = x1947 * x1971 + x1941 + x156 * x1955 + x157 * x1960 + x158 * x1964
+        + x159 * x1967 + x160 * x1969 + x161 * x1970;
+    // j10_lag -> j10_lag_frame: articulated inertia and bias force
+    let x1978 = r_seg_9_xz * x1950 + r_seg_9_yz * x1951 + r_seg_9_zz * x1952
+        + sl_j10_lag_x * x1953 + sl_j10_lag_y * x1954 + sl_j10_lag_z * x1955;
+    w[1421] = x1978;
+    let x1979 = r_seg_9_xz * x1951 + r_seg_9_yz * x1956 + r_seg_9_zz * x1957
+        + sl_j10_lag_x * x1958 + sl_j10_lag_y * x1959 + sl_j10_lag_z * x1960;
+    w[1422] = x1979;
+    let x1980 = r_seg_9_xz * x1952 + r_seg_9_yz * x1957 + r_seg_9_zz * x1961
+        + sl_j10_lag_x * x1962 + sl_j10_lag_y * x1963 + sl_j10_lag_z * x1964;
+    w[1423] = x1980;
+    let x1981 = r_seg_9_xz * x1953 + r_seg_9_yz * x1958 + r_seg_9_zz * x1962
+        + sl_j10_lag_x * x1965 + sl_j10_lag_y * x1966 + sl_j10_lag_z * x1967;
+    w[1424] = x1981;
+    let x1982 = r_seg_9_xz * x1954 + r_seg_9_yz * x1959 + r_seg_9_zz * x1963
+        + sl_j10_lag_x * x1966 + sl_j10_lag_y * x1968 + sl_j10_lag_z * x1969;
+    w[1425] = x1982;
+    let x1983 = r_seg_9_xz * x1955 + r_seg_9_yz * x1960 + r_seg_9_zz * x1964
+        + sl_j10_lag_x * x1967 + sl_j10_lag_y * x1969 + sl_j10_lag_z * x1970;
+    w[1426] = x1983;
+    let inv_d_j10_lag = 1.0
+        / (r_seg_9_xz * x1978 + r_seg_9_yz * x1979 + r_seg_9_zz * x1980
+            + sl_j10_lag_x * x1981 + sl_j10_lag_y * x1982 + sl_j10_lag_z * x1983);
+    w[1427] = inv_d_j10_lag;
+    let u_j10_lag = beta_10 * x1948 + Q_zeta_10
+        - (r_seg_9_xz * x1972 + r_seg_9_yz * x1973 + r_seg_9_zz * x1974
+            + sl_j10_lag_x * x1975 + sl_j10_lag_y * x1976 + sl_j10_lag_z * x1977)
+        - 5.0 * zeta_10 * (x793 + k29 * x1949) - zeta_10_dot * c_joint;
+    w[1428] = u_j10_lag;
+    let x1984 = x1950 - inv_d_j10_lag * x1978 * x1978;
+    let x1985 = x1951 - x1978 * x1979 * inv_d_j10_lag;
+    let x1986 = x1952 - x1978 * x1980 * inv_d_j10_lag;
+    let x1987 = x1953 - x1978 * x1981 * inv_d_j10_lag;
+    let x1988 = x1954 - x1978 * x1982 * inv_d_j10_lag;
+    let x1989 = x1955 - x1978 * x1983 * inv_d_j10_lag;
+    let x1990 = x1956 - inv_d_j10_lag * x1979 * x1979;
+    let x1991 = x1957 - x1979 * x1980 * inv_d_j10_lag;
+    let x1992 = x1958 - x1979 * x1981 * inv_d_j10_lag;
+    let x1993 = x1959 - x1979 * x1982 * inv_d_j10_lag;
+    let x1994 = x1960 - x1979 * x1983 * inv_d_j10_lag;
+    let x1995 = x1961 - inv_d_j10_lag * x1980 * x1980;
+    let x1996 = x1962 - x1980 * x1981 * inv_d_j10_lag;
+    let x1997 = x1963 - x1980 * x1982 * inv_d_j10_lag;
+    let x1998 = x1964 - x1980 * x1983 * inv_d_j10_lag;
+    let x1999 = x1965 - inv_d_j10_lag * x1981 * x1981;
+    let x2000 = x1966 - x1981 * x1982 * inv_d_j10_lag;
+    let x2001 = x1967 - x1981 * x1983 * inv_d_j10_lag;
+    let x2002 = x1968 - inv_d_j10_lag * x1982 * x1982;
+    let x2003 = x1969 - x1982 * x1983 * inv_d_j10_lag;
+    let x2004 = x1970 - inv_d_j10_lag * x1983 * x1983;
+    let x2005 = inv_d_j10_lag * u_j10_lag;
+    let x2006 = j_seg_9_xx + x1984;
+    let x2007 = j_seg_9_xy + x1985;
+    let x2008 = j_seg_9_xz + x1986;
+    let x2009 = x1988 - h_seg_9_z;
+    let x2010 = h_seg_9_y + x1989;
+    let x2011 = j_seg_9_yy + x1990;
+    let x2012 = j_seg_9_yz + x1991;
+    let x2013 = h_seg_9_z + x1992;
+    let x2014 = x1994 - h_seg_9_x;
+    let x2015 = j_seg_9_zz + x1995;
+    let x2016 = x1996 - h_seg_9_y;
+    let x2017 = h_seg_9_x + x1997;
+    let x2018 = k6 + x1999;
+    let x2019 = k6 + x2002;
+    let x2020 = k6 + x2004;
+    let x2021 = omega_seg_9_y * x506 - omega_seg_9_z * x505 + v_seg_9_y * x509
+        - v_seg_9_z * x508 + x1978 * x2005 + x1972 + x150 * x1984 + x151 * x1985
+        + x152 * x1986 + x153 * x1987 + x154 * x1988 + x155 * x1989;
+    let x2022 = omega_seg_9_z * x504 - omega_seg_9_x * x506 + v_seg_9_z * x507
+        - v_seg_9_x * x509 + x1979 * x2005 + x1973 + x150 * x1985 + x151 * x1990
+        + x152 * x1991 + x153 * x1992 + x154 * x1993 + x155 * x1994;
+    let x2023 = omega_seg_9_x * x505 - omega_seg_9_y * x504 + v_seg_9_x * x508
+        - v_seg_9_y * x507 + x1980 * x2005 + x1974 + x150 * x1986 + x151 * x1991
+        + x152 * x1995 + x153 * x1996 + x154 * x1997 + x155 * x1998;
+    let x2024 = omega_seg_9_y * x509 - omega_seg_9_z * x508 + x1981 * x2005 + x1975
+        + x150 * x1987 + x151 * x1992 + x152 * x1996 + x153 * x1999 + x154 * x2000
+        + x155 * x2001;
+    let x2025 = omega_seg_9_z * x507 - omega_seg_9_x * x509 + x1982 * x2005 + x1976
+        + x150 * x1988 + x151 * x1993 + x152 * x1997 + x153 * x2000 + x154 * x2002
+        + x155 * x2003;
+    let x2026 = omega_seg_9_x * x508 - omega_seg_9_y * x507 + x1983 * x2005 + x1977
+        + x150 * x1989 + x151 * x1994 + x152 * x1998 + x153 * x2001 + x154 * x2003
+        + x155 * x2004;
+    // j9_pitch -> seg_9: articulated inertia and bias force
+    let x2027 = sl_j9_pitch_x * x1987 + sl_j9_pitch_y * x2009 + sl_j9_pitch_z * x2010
+        - r_j9_flap_frame_xy * x2006 - r_j9_flap_frame_yy * x2007
+        - r_j9_flap_frame_zy * x2008;
+    w[1429] = x2027;
+    let x2028 = sl_j9_pitch_x * x2013 + sl_j9_pitch_y * x1993 + sl_j9_pitch_z * x2014
+        - r_j9_flap_frame_xy * x2007 - r_j9_flap_frame_yy * x2011
+        - r_j9_flap_frame_zy * x2012;
+    w[1430] = x2028;
+    let x2029 = sl_j9_pitch_x * x2016 + sl_j9_pitch_y * x2017 + sl_j9_pitch_z * x1998
+        - r_j9_flap_frame_xy * x2008 - r_j9_flap_frame_yy * x2012
+        - r_j9_flap_frame_zy * x2015;
+    w[1431] = x2029;
+    let x2030 = sl_j9_pitch_x * x2018 + sl_j9_pitch_y * x2000 + sl_j9_pitch_z * x2001
+        - r_j9_flap_frame_xy * x1987 - r_j9_flap_frame_yy * x2013
+        - r_j9_flap_frame_zy * x2016;
+    w[1432] = x2030;
+    let x2031 = sl_j9_pitch_x * x2000 + sl_j9_pitch_y * x2019 + sl_j9_pitch_z * x2003
+        - r_j9_flap_frame_xy * x2009 - r_j9_flap_frame_yy * x1993
+        - r_j9_flap_frame_zy * x2017;
+    w[1433] = x2031;
+    let x2032 = sl_j9_pitch_x * x2001 + sl_j9_pitch_y * x2003 + sl_j9_pitch_z * x2020
+        - r_j9_flap_frame_xy * x2010 - r_j9_flap_frame_yy * x2014
+        - r_j9_flap_frame_zy * x1998;
+    w[1434] = x2032;
+    let inv_d_j9_pitch = 1.0
+        / ((-((r_j9_flap_frame_xy * x2027 + r_j9_flap_frame_yy * x2028
+            + r_j9_flap_frame_zy * x2029))) + sl_j9_pitch_x * x2030
+            + sl_j9_pitch_y * x2031 + sl_j9_pitch_z * x2032);
+    w[1435] = inv_d_j9_pitch;
+    let u_j9_pitch = zeta_9 * (10.0 * beta_9 * x720 - 5.0 * zeta_9 * theta_9 * k29)
+        + Q_theta_9
+        - ((-((r_j9_flap_frame_xy * x2021 + r_j9_flap_frame_yy * x2022
+            + r_j9_flap_frame_zy * x2023))) + sl_j9_pitch_x * x2024
+            + sl_j9_pitch_y * x2025 + sl_j9_pitch_z * x2026)
+        - 5.0 * theta_9 * (x721 + k28 * beta_9 * beta_9) - theta_9_dot * c_joint;
+    w[1436] = u_j9_pitch;
+    let x2033 = x2006 - inv_d_j9_pitch * x2027 * x2027;
+    let x2034 = x2007 - x2027 * x2028 * inv_d_j9_pitch;
+    let x2035 = x2008 - x2027 * x2029 * inv_d_j9_pitch;
+    let x2036 = x1987 - x2027 * x2030 * inv_d_j9_pitch;
+    let x2037 = x2009 - x2027 * x2031 * inv_d_j9_pitch;
+    let x2038 = x2010 - x2027 * x2032 * inv_d_j9_pitch;
+    let x2039 = x2011 - inv_d_j9_pitch * x2028 * x2028;
+    let x2040 = x2012 - x2028 * x2029 * inv_d_j9_pitch;
+    let x2041 = x2013 - x2028 * x2030 * inv_d_j9_pitch;
+    let x2042 = x1993 - x2028 * x2031 * inv_d_j9_pitch;
+    let x2043 = x2014 - x2028 * x2032 * inv_d_j9_pitch;
+    let x2044 = x2015 - inv_d_j9_pitch * x2029 * x2029;
+    let x2045 = x2016 - x2029 * x2030 * inv_d_j9_pitch;
+    let x2046 = x2017 - x2029 * x2031 * inv_d_j9_pitch;
+    let x2047 = x1998 - x2029 * x2032 * inv_d_j9_pitch;
+    let x2048 = x2018 - inv_d_j9_pitch * x2030 * x2030;
+    let x2049 = x2000 - x2030 * x2031 * inv_d_j9_pitch;
+    let x2050 = x2001 - x2030 * x2032 * inv_d_j9_pitch;
+    let x2051 = x2019 - inv_d_j9_pitch * x2031 * x2031;
+    let x2052 = x2003 - x2031 * x2032 * inv_d_j9_pitch;
+    let x2053 = x2020 - inv_d_j9_pitch * x2032 * x2032;
+    let x2054 = inv_d_j9_pitch * u_j9_pitch;
+    let x2055 = x2027 * x2054 + x2021 + x144 * x2033 + x145 * x2034 + x146 * x2035
+        + x147 * x2036 + x148 * x2037 + x149 * x2038;
+    let x2056 = x2028 * x2054 + x2022 + x144 * x2034 + x145 * x2039 + x146 * x2040
+        + x147 * x2041 + x148 * x2042 + x149 * x2043;
+    let x2057 = x2029 * x2054 + x2023 + x144 * x2035 + x145 * x2040 + x146 * x2044
+        + x147 * x2045 + x148 * x2046 + x149 * x2047;
+    let x2058 = x2030 * x2054 + x2024 + x144 * x2036 + x145 * x2041 + x146 * x2045
+        + x147 * x2048 + x148 * x2049 + x149 * x2050;
+    let x2059 = x2031 * x2054 + x2025 + x144 * x2037 + x145 * x2042 + x146 * x2046
+        + x147 * x2049 + x148 * x2051 + x149 * x2052;
+    let x2060 = x2032 * x2054 + x2026 + x144 * x2038 + x145 * x2043 + x146 * x2047
+        + x147 * x2050 + x148 * x2052 + x149 * x2053;
+    // j9_flap -> j9_flap_frame: articulated inertia and bias force
+    let x2061 = sl_j9_flap_x * x2036 + sl_j9_flap_y * x2037 + sl_j9_flap_z * x2038
+        - r_j9_lag_frame_xx * x2033 - r_j9_lag_frame_yx * x2034
+        - r_j9_lag_frame_zx * x2035;
+    w[1437] = x2061;
+    let x2062 = sl_j9_flap_x * x2041 + sl_j9_flap_y * x2042 + sl_j9_flap_z * x2043
+        - r_j9_lag_frame_xx * x2034 - r_j9_lag_frame_yx * x2039
+        - r_j9_lag_frame_zx * x2040;
+    w[1438] = x2062;
+    let x2063 = sl_j9_flap_x * x2045 + sl_j9_flap_y * x2046 + sl_j9_flap_z * x2047
+        - r_j9_lag_frame_xx * x2035 - r_j9_lag_frame_yx * x2040
+        - r_j9_lag_frame_zx * x2044;
+    w[1439] = x2063;
+    let x2064 = sl_j9_flap_x * x2048 + sl_j9_flap_y * x2049 + sl_j9_flap_z * x2050
+        - r_j9_lag_frame_xx * x2036 - r_j9_lag_frame_yx * x2041
+        - r_j9_lag_frame_zx * x2045;
+    w[1440] = x2064;
+    let x2065 = sl_j9_flap_x * x2049 + sl_j9_flap_y * x2051 + sl_j9_flap_z * x2052
+        - r_j9_lag_frame_xx * x2037 - r_j9_lag_frame_yx * x2042
+        - r_j9_lag_frame_zx * x2046;
+    w[1441] = x2065;
+    let x2066 = sl_j9_flap_x * x2050 + sl_j9_flap_y * x2052 + sl_j9_flap_z * x2053
+        - r_j9_lag_frame_xx * x2038 - r_j9_lag_frame_yx * x2043
+        - r_j9_lag_frame_zx * x2047;
+    w[1442] = x2066;
+    let inv_d_j9_flap = 1.0
+        / ((-((r_j9_lag_frame_xx * x2061 + r_j9_lag_frame_yx * x2062
+            + r_j9_lag_frame_zx * x2063))) + sl_j9_flap_x * x2064 + sl_j9_flap_y * x2065
+            + sl_j9_flap_z * x2066);
+    w[1443] = inv_d_j9_flap;
+    let x2067 = 10.0 * theta_9 * x720 - 5.0 * zeta_9 * beta_9 * k27;
+    let x2068 = theta_9 * theta_9;
+    let u_j9_flap = zeta_9 * x2067 + Q_beta_9
+        - ((-((r_j9_lag_frame_xx * x2055 + r_j9_lag_frame_yx * x2056
+            + r_j9_lag_frame_zx * x2057))) + sl_j9_flap_x * x2058 + sl_j9_flap_y * x2059
+            + sl_j9_flap_z * x2060) - 5.0 * beta_9 * (x757 + k28 * x2068)
+        - beta_9_dot * c_joint;
+    w[1444] = u_j9_flap;
+    let x2069 = x2033 - inv_d_j9_flap * x2061 * x2061;
+    let x2070 = x2034 - x2061 * x2062 * inv_d_j9_flap;
+    let x2071 = x2035 - x2061 * x2063 * inv_d_j9_flap;
+    let x2072 = x2036 - x2061 * x2064 * inv_d_j9_flap;
+    let x2073 = x2037 - x2061 * x2065 * inv_d_j9_flap;
+    let x2074 = x2038 - x2061 * x2066 * inv_d_j9_flap;
+    let x2075 = x2039 - inv_d_j9_flap * x2062 * x2062;
+    let x2076 = x2040 - x2062 * x2063 * inv_d_j9_flap;
+    let x2077 = x2041 - x2062 * x2064 * inv_d_j9_flap;
+    let x2078 = x2042 - x2062 * x2065 * inv_d_j9_flap;
+    let x2079 = x2043 - x2062 * x2066 * inv_d_j9_flap;
+    let x2080 = x2044 - inv_d_j9_flap * x2063 * x2063;
+    let x2081 = x2045 - x2063 * x2064 * inv_d_j9_flap;
+    let x2082 = x2046 - x2063 * x2065 * inv_d_j9_flap;
+    let x2083 = x2047 - x2063 * x2066 * inv_d_j9_flap;
+    let x2084 = x2048 - inv_d_j9_flap * x2064 * x2064;
+    let x2085 = x2049 - x2064 * x2065 * inv_d_j9_flap;
+    let x2086 = x2050 - x2064 * x2066 * inv_d_j9_flap;
+    let x2087 = x2051 - inv_d_j9_flap * x2065 * x2065;
+    let x2088 = x2052 - x2065 * x2066 * inv_d_j9_flap;
+    let x2089 = x2053 - inv_d_j9_flap * x2066 * x2066;
+    let x2090 = inv_d_j9_flap * u_j9_flap;
+    let x2091 = x2061 * x2090 + x2055 + x138 * x2069 + x139 * x2070 + x140 * x2071
+        + x141 * x2072 + x142 * x2073 + x143 * x2074;
+    let x2092 = x2062 * x2090 + x2056 + x138 * x2070 + x139 * x2075 + x140 * x2076
+        + x141 * x2077 + x142 * x2078 + x143 * x2079;
+    let x2093 = x2063 * x2090 + x2057 + x138 * x2071 + x139 * x2076 + x140 * x2080
+        + x141 * x2081 + x142 * x2082 + x143 * x2083;
+    let x2094 = x2064 * x2090 + x2058 + x138 * x2072 + x139 * x2077 + x140 * x2081
+        + x141 * x2084 + x142 * x2085 + x143 * x2086;
+    let x2095 = x2065 * x2090 + x2059 + x138 * x2073 + x139 * x2078 + x140 * x2082
+        + x141 * x2085 + x142 * x2087 + x143 * x2088;
+    let x2096 = x2066 * x2090 + x2060 + x138 * x2074 + x139 * x2079 + x140 * x2083
+        + x141 * x2086 + x142 * x2088 + x143 * x2089;
+    // j9_lag -> j9_lag_frame: articulated inertia and bias force
+    let x2097 = r_seg_8_xz * x2069 + r_seg_8_yz * x2070 + r_seg_8_zz * x2071
+        + sl_j9_lag_x * x2072 + sl_j9_lag_y * x2073 + sl_j9_lag_z * x2074;
+    w[1445] = x2097;
+    let x2098 = r_seg_8_xz * x2070 + r_seg_8_yz * x2075 + r_seg_8_zz * x2076
+        + sl_j9_lag_x * x2077 + sl_j9_lag_y * x2078 + sl_j9_lag_z * x2079;
+    w[1446] = x2098;
+    let x2099 = r_seg_8_xz * x2071 + r_seg_8_yz * x2076 + r_seg_8_zz * x2080
+        + sl_j9_lag_x * x2081 + sl_j9_lag_y * x2082 + sl_j9_lag_z * x2083;
+    w[1447] = x2099;
+    let x2100 = r_seg_8_xz * x2072 + r_seg_8_yz * x2077 + r_seg_8_zz * x2081
+        + sl_j9_lag_x * x2084 + sl_j9_lag_y * x2085 + sl_j9_lag_z * x2086;
+    w[1448] = x2100;
+    let x2101 = r_seg_8_xz * x2073 + r_seg_8_yz * x2078 + r_seg_8_zz * x2082
+        + sl_j9_lag_x * x2085 + sl_j9_lag_y * x2087 + sl_j9_lag_z * x2088;
+    w[1449] = x2101;
+    let x2102 = r_seg_8_xz * x2074 + r_seg_8_yz * x2079 + r_seg_8_zz * x2083
+        + sl_j9_lag_x * x2086 + sl_j9_lag_y * x2088 + sl_j9_lag_z * x2089;
+    w[1450] = x2102;
+    let inv_d_j9_lag = 1.0
+        / (r_seg_8_xz * x2097 + r_seg_8_yz * x2098 + r_seg_8_zz * x2099
+            + sl_j9_lag_x * x2100 + sl_j9_lag_y * x2101 + sl_j9_lag_z * x2102);
+    w[1451] = inv_d_j9_lag;
+    let u_j9_lag = beta_9 * x2067 + Q_zeta_9
+        - (r_seg_8_xz * x2091 + r_seg_8_yz * x2092 + r_seg_8_zz * x2093
+            + sl_j9_lag_x * x2094 + sl_j9_lag_y * x2095 + sl_j9_lag_z * x2096)
+        - 5.0 * zeta_9 * (x793 + k29 * x2068) - zeta_9_dot * c_joint;
+    w[1452] = u_j9_lag;
+    let x2103 = x2069 - inv_d_j9_lag * x2097 * x2097;
+    let x2104 = x2070 - x2097 * x2098 * inv_d_j9_lag;
+    let x2105 = x2071 - x2097 * x2099 * inv_d_j9_lag;
+    let x2106 = x2072 - x2097 * x2100 * inv_d_j9_lag;
+    let x2107 = x2073 - x2097 * x2101 * inv_d_j9_lag;
+    let x2108 = x2074 - x2097 * x2102 * inv_d_j9_lag;
+    let x2109 = x2075 - inv_d_j9_lag * x2098 * x2098;
+    let x2110 = x2076 - x2098 * x2099 * inv_d_j9_lag;
+    let x2111 = x2077 - x2098 * x2100 * inv_d_j9_lag;
+    let x2112 = x2078 - x2098 * x2101 * inv_d_j9_lag;
+    let x2113 = x2079 - x2098 * x2102 * inv_d_j9_lag;
+    let x2114 = x2080 - inv_d_j9_lag * x2099 * x2099;
+    let x2115 = x2081 - x2099 * x2100 * inv_d_j9_lag;
+    let x2116 = x2082 - x2099 * x2101 * inv_d_j9_lag;
+    let x2117 = x2083 - x2099 * x2102 * inv_d_j9_lag;
+    let x2118 = x2084 - inv_d_j9_lag * x2100 * x2100;
+    let x2119 = x2085 - x2100 * x2101 * inv_d_j9_lag;
+    let x2120 = x2086 - x2100 * x2102 * inv_d_j9_lag;
+    let x2121 = x2087 - inv_d_j9_lag * x2101 * x2101;
+    let x2122 = x2088 - x2101 * x2102 * inv_d_j9_lag;
+    let x2123 = x2089 - inv_d_j9_lag * x2102 * x2102;
+    let x2124 = inv_d_j9_lag * u_j9_lag;
+    let x2125 = j_seg_8_xx + x2103;
+    let x2126 = j_seg_8_xy + x2104;
+    let x2127 = j_seg_8_xz + x2105;
+    let x2128 = x2107 - h_seg_8_z;
+    let x2129 = h_seg_8_y + x2108;
+    let x2130 = j_seg_8_yy + x2109;
+    let x2131 = j_seg_8_yz + x2110;
+    let x2132 = h_seg_8_z + x2111;
+    let x2133 = x2113 - h_seg_8_x;
+    let x2134 = j_seg_8_zz + x2114;
+    let x2135 = x2115 - h_seg_8_y;
+    let x2136 = h_seg_8_x + x2116;
+    let x2137 = k6 + x2118;
+    let x2138 = k6 + x2121;
+    let x2139 = k6 + x2123;
+    let x2140 = omega_seg_8_y * x488 - omega_seg_8_z * x487 + v_seg_8_y * x491
+        - v_seg_8_z * x490 + x2097 * x2124 + x2091 + x132 * x2103 + x133 * x2104
+        + x134 * x2105 + x135 * x2106 + x136 * x2107 + x137 * x2108;
+    let x2141 = omega_seg_8_z * x486 - omega_seg_8_x * x488 + v_seg_8_z * x489
+        - v_seg_8_x * x491 + x2098 * x2124 + x2092 + x132 * x2104 + x133 * x2109
+        + x134 * x2110 + x135 * x2111 + x136 * x2112 + x137 * x2113;
+    let x2142 = omega_seg_8_x * x487 - omega_seg_8_y * x486 + v_seg_8_x * x490
+        - v_seg_8_y * x489 + x2099 * x2124 + x2093 + x132 * x2105 + x133 * x2110
+        + x134 * x2114 + x135 * x2115 + x136 * x2116 + x137 * x2117;
+    let x2143 = omega_seg_8_y * x491 - omega_seg_8_z * x490 + x2100 * x2124 + x2094
+        + x132 * x2106 + x133 * x2111 + x134 * x2115 + x135 * x2118 + x136 * x2119
+        + x137 * x2120;
+    let x2144 = omega_seg_8_z * x489 - omega_seg_8_x * x491 + x2101 * x2124 + x2095
+        + x132 * x2107 + x133 * x2112 + x134 * x2116 + x135 * x2119 + x136 * x2121
+        + x137 * x2122;
+    let x2145 = omega_seg_8_x * x490 - omega_seg_8_y * x489 + x2102 * x2124 + x2096
+        + x132 * x2108 + x133 * x2113 + x134 * x2117 + x135 * x2120 + x136 * x2122
+        + x137 * x2123;
+    // j8_pitch -> seg_8: articulated inertia and bias force
+    let x2146 = sl_j8_pitch_x * x2106 + sl_j8_pitch_y * x2128 + sl_j8_pitch_z * x2129
+        - r_j8_flap_frame_xy * x2125 - r_j8_flap_frame_yy * x2126
+        - r_j8_flap_frame_zy * x2127;
+    w[1453] = x2146;
+    let x2147 = sl_j8_pitch_x * x2132 + sl_j8_pitch_y * x2112 + sl_j8_pitch_z * x2133
+        - r_j8_flap_frame_xy * x2126 - r_j8_flap_frame_yy * x2130
+        - r_j8_flap_frame_zy * x2131;
+    w[1454] = x2147;
+    let x2148 = sl_j8_pitch_x * x2135 + sl_j8_pitch_y * x2136 + sl_j8_pitch_z * x2117
+        - r_j8_flap_frame_xy * x2127 - r_j8_flap_frame_yy * x2131
+        - r_j8_flap_frame_zy * x2134;
+    w[1455] = x2148;
+    let x2149 = sl_j8_pitch_x * x2137 + sl_j8_pitch_y * x2119 + sl_j8_pitch_z * x2120
+        - r_j8_flap_frame_xy * x2106 - r_j8_flap_frame_yy * x2132
+        - r_j8_flap_frame_zy * x2135;
+    w[1456] = x2149;
+    let x2150 = sl_j8_pitch_x * x2119 + sl_j8_pitch_y * x2138 + sl_j8_pitch_z * x2122
+        - r_j8_flap_frame_xy * x2128 - r_j8_flap_frame_yy * x2112
+        - r_j8_flap_frame_zy * x2136;
+    w[1457] = x2150;
+    let x2151 = sl_j8_pitch_x * x2120 + sl_j8_pitch_y * x2122 + sl_j8_pitch_z * x2139
+        - r_j8_flap_frame_xy * x2129 - r_j8_flap_frame_yy * x2133
+        - r_j8_flap_frame_zy * x2117;
+    w[1458] = x2151;
+    let inv_d_j8_pitch = 1.0
+        / ((-((r_j8_flap_frame_xy * x2146 + r_j8_flap_frame_yy * x2147
+            + r_j8_flap_frame_zy * x2148))) + sl_j8_pitch_x * x2149
+            + sl_j8_pitch_y * x2150 + sl_j8_pitch_z * x2151);
+    w[1459] = inv_d_j8_pitch;
+    let u_j8_pitch = zeta_8 * (10.0 * beta_8 * x720 - 5.0 * zeta_8 * theta_8 * k29)
+        + Q_theta_8
+        - ((-((r_j8_flap_frame_xy * x2140 + r_j8_flap_frame_yy * x2141
+            + r_j8_flap_frame_zy * x2142))) + sl_j8_pitch_x * x2143
+            + sl_j8_pitch_y * x2144 + sl_j8_pitch_z * x2145)
+        - 5.0 * theta_8 * (x721 + k28 * beta_8 * beta_8) - theta_8_dot * c_joint;
+    w[1460] = u_j8_pitch;
+    let x2152 = x2125 - inv_d_j8_pitch * x2146 * x2146;
+    let x2153 = x2126 - x2146 * x2147 * inv_d_j8_pitch;
+    let x2154 = x2127 - x2146 * x2148 * inv_d_j8_pitch;
+    let x2155 = x2106 - x2146 * x2149 * inv_d_j8_pitch;
+    let x2156 = x2128 - x2146 * x2150 * inv_d_j8_pitch;
+    let x2157 = x2129 - x2146 * x2151 * inv_d_j8_pitch;
+    let x2158 = x2130 - inv_d_j8_pitch * x2147 * x2147;
+    let x2159 = x2131 - x2147 * x2148 * inv_d_j8_pitch;
+    let x2160 = x2132 - x2147 * x2149 * inv_d_j8_pitch;
+    let x2161 = x2112 - x2147 * x2150 * inv_d_j8_pitch;
+    let x2162 = x2133 - x2147 * x2151 * inv_d_j8_pitch;
+    let x2163 = x2134 - inv_d_j8_pitch * x2148 * x2148;
+    let x2164 = x2135 - x2148 * x2149 * inv_d_j8_pitch;
+    let x2165 = x2136 - x2148 * x2150 * inv_d_j8_pitch;
+    let x2166 = x2117 - x2148 * x2151 * inv_d_j8_pitch;
+    let x2167 = x2137 - inv_d_j8_pitch * x2149 * x2149;
+    let x2168 = x2119 - x2149 * x2150 * inv_d_j8_pitch;
+    let x2169 = x2120 - x2149 * x2151 * inv_d_j8_pitch;
+    let x2170 = x2138 - inv_d_j8_pitch * x2150 * x2150;
+    let x2171 = x2122 - x2150 * x2151 * inv_d_j8_pitch;
+    let x2172 = x2139 - inv_d_j8_pitch * x2151 * x2151;
+    let x2173 = inv_d_j8_pitch * u_j8_pitch;
+    let x2174 = x2146 * x2173 + x2140 + x126 * x2152 + x127 * x2153 + x128 * x2154
+        + x129 * x2155 + x130 * x2156 + x131 * x2157;
+    let x2175 = x2147 * x2173 + x2141 + x126 * x2153 + x127 * x2158 + x128 * x2159
+        + x129 * x2160 + x130 * x2161 + x131 * x2162;
+    let x2176 = x2148 * x2173 + x2142 + x126 * x2154 + x127 * x2159 + x128 * x2163
+        + x129 * x2164 + x130 * x2165 + x131 * x2166;
+    let x2177 = x2149 * x2173 + x2143 + x126 * x2155 + x127 * x2160 + x128 * x2164
+        + x129 * x2167 + x130 * x2168 + x131 * x2169;
+    w[1461] = x2177;
+    let x2178 = x2150 * x2173 + x2144 + x126 * x2156 + x127 * x2161 + x128 * x2165
+        + x129 * x2168 + x130 * x2170 + x131 * x2171;
+    w[1462] = x2178;
+    let x2179 = x2151 * x2173 + x2145 + x126 * x2157 + x127 * x2162 + x128 * x2166
+        + x129 * x2169 + x130 * x2171 + x131 * x2172;
+    w[1463] = x2179;
+    // j8_flap -> j8_flap_frame: articulated inertia and bias force
+    let x2180 = sl_j8_flap_x * x2155 + sl_j8_flap_y * x2156 + sl_j8_flap_z * x2157
+        - r_j8_lag_frame_xx * x2152 - r_j8_lag_frame_yx * x2153
+        - r_j8_lag_frame_zx * x2154;
+    w[1464] = x2180;
+    let x2181 = sl_j8_flap_x * x2160 + sl_j8_flap_y * x2161 + sl_j8_flap_z * x2162
+        - r_j8_lag_frame_xx * x2153 - r_j8_lag_frame_yx * x2158
+        - r_j8_lag_frame_zx * x2159;
+    w[1465] = x2181;
+    let x2182 = sl_j8_flap_x * x2164 + sl_j8_flap_y * x2165 + sl_j8_flap_z * x2166
+        - r_j8_lag_frame_xx * x2154 - r_j8_lag_frame_yx * x2159
+        - r_j8_lag_frame_zx * x2163;
+    w[1466] = x2182;
+    let x2183 = sl_j8_flap_x * x2167 + sl_j8_flap_y * x2168 + sl_j8_flap_z * x2169
+        - r_j8_lag_frame_xx * x2155 - r_j8_lag_frame_yx * x2160
+        - r_j8_lag_frame_zx * x2164;
+    w[1467] = x2183;
+    let x2184 = sl_j8_flap_x * x2168 + sl_j8_flap_y * x2170 + sl_j8_flap_z * x2171
+        - r_j8_lag_frame_xx * x2156 - r_j8_lag_frame_yx * x2161
+        - r_j8_lag_frame_zx * x2165;
+    w[1468] = x2184;
+    let x2185 = sl_j8_flap_x * x2169 + sl_j8_flap_y * x2171 + sl_j8_flap_z * x2172
+        - r_j8_lag_frame_xx * x2157 - r_j8_lag_frame_yx * x2162
+        - r_j8_lag_frame_zx * x2166;
+    w[1469] = x2185;
+    let inv_d_j8_flap = 1.0
+        / ((-((r_j8_lag_frame_xx * x2180 + r_j8_lag_frame_yx * x2181
+            + r_j8_lag_frame_zx * x2182))) + sl_j8_flap_x * x2183 + sl_j8_flap_y * x2184
+            + sl_j8_flap_z * x2185);
+    w[1470] = inv_d_j8_flap;
+    let x2186 = 10.0 * theta_8 * x720 - 5.0 * zeta_8 * beta_8 * k27;
+    w[1471] = x2186;
+    let x2187 = theta_8 * theta_8;
+    w[1472] = x2187;
+    let u_j8_flap = zeta_8 * x2186 + Q_beta_8
+        - ((-((r_j8_lag_frame_xx * x2174 + r_j8_lag_frame_yx * x2175
+            + r_j8_lag_frame_zx * x2176))) + sl_j8_flap_x * x2177 + sl_j8_flap_y * x2178
+            + sl_j8_flap_z * x2179) - 5.0 * beta_8 * (x757 + k28 * x2187)
+        - beta_8_dot * c_joint;
+    w[1473] = u_j8_flap;
+    let x2188 = x2152 - inv_d_j8_flap * x2180 * x2180;
+    w[1474] = x2188;
+    let x2189 = x2153 - x2180 * x2181 * inv_d_j8_flap;
+    w[1475] = x2189;
+    let x2190 = x2154 - x2180 * x2182 * inv_d_j8_flap;
+    w[1476] = x2190;
+    let x2191 = x2155 - x2180 * x2183 * inv_d_j8_flap;
+    w[1477] = x2191;
+    let x2192 = x2156 - x2180 * x2184 * inv_d_j8_flap;
+    w[1478] = x2192;
+    let x2193 = x2157 - x2180 * x2185 * inv_d_j8_flap;
+    w[1479] = x2193;
+    let x2194 = x2158 - inv_d_j8_flap * x2181 * x2181;
+    w[1480] = x2194;
+    let x2195 = x2159 - x2181 * x2182 * inv_d_j8_flap;
+    w[1481] = x2195;
+    let x2196 = x2160 - x2181 * x2183 * inv_d_j8_flap;
+    w[1482] = x2196;
+    let x2197 = x2161 - x2181 * x2184 * inv_d_j8_flap;
+    w[1483] = x2197;
+    let x2198 = x2162 - x2181 * x2185 * inv_d_j8_flap;
+    w[1484] = x2198;
+    let x2199 = x2163 - inv_d_j8_flap * x2182 * x2182;
+    w[1485] = x2199;
+    let x2200 = x2164 - x2182 * x2183 * inv_d_j8_flap;
+    w[1486] = x2200;
+    let x2201 = x2165 - x2182 * x2184 * inv_d_j8_flap;
+    w[1487] = x2201;
+    let x2202 = x2166 - x2182 * x2185 * inv_d_j8_flap;
+    w[1488] = x2202;
+    let x2203 = x2167 - inv_d_j8_flap * x2183 * x2183;
+    w[1489] = x2203;
+    let x2204 = x2168 - x2183 * x2184 * inv_d_j8_flap;
+    w[1490] = x2204;
+    let x2205 = x2169 - x2183 * x2185 * inv_d_j8_flap;
+    w[1491] = x2205;
+    let x2206 = x2170 - inv_d_j8_flap * x2184 * x2184;
+    w[1492] = x2206;
+    let x2207 = x2171 - x2184 * x2185 * inv_d_j8_flap;
+    w[1493] = x2207;
+    let x2208 = x2172 - inv_d_j8_flap * x2185 * x2185;
+    w[1494] = x2208;
+    let x2209 = inv_d_j8_flap * u_j8_flap;
+    w[1495] = x2209;
+    let x2210 = x2180 * x2209 + x2174 + x120 * x2188 + x121 * x2189 + x122 * x2190
+        + x123 * x2191 + x124 * x2192 + x125 * x2193;
+    w[1496] = x2210;
+    let x2211 = x2181 * x2209 + x2175 + x120 * x2189 + x121 * x2194 + x122 * x2195
+        + x123 * x2196 + x124 * x2197 + x125 * x2198;
+    w[1497] = x2211;
+    let x2212 = x2182 * x2209 + x2176 + x120 * x2190 + x121 * x2195 + x122 * x2199
+        + x123 * x2200 + x124 * x2201 + x125 * x2202;
+    w[1498] = x2212;
 }
-/// Part 3 of 4 of [`acceleration_with`].
+/// Part 4 of 5 of [`acceleration_with`].
 #[inline(never)]
 #[allow(non_snake_case, unused_variables, clippy::all)]
-fn acceleration_with_part2(
+fn acceleration_with_part3(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     qext: &SVector<f64, N>,
-    w: &mut [f64; 1410],
+    w: &mut [f64; 1576],
 ) {
     let p = &constants_.params;
     let Params { Omega, L, a, g, c_joint, .. } = *p;
@@ -21344,54 +22768,23 @@ fn acceleration_with_part2(
     r_j7_flap_frame_zy, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z, x102, x103, x104, x105,
     x106, x107, r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_pitch_x, sl_j7_pitch_y,
     sl_j7_pitch_z, omega_seg_7_x, omega_seg_7_y, omega_seg_7_z, v_seg_7_x, v_seg_7_y,
-    v_seg_7_z, x108, x109, x110, x111, x112, x113, r_j8_lag_frame_xx, r_j8_lag_frame_yx,
-    r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y, sl_j8_lag_z, x114, x115, x116, x117,
-    x118, x119, r_j8_flap_frame_xy, r_j8_flap_frame_yy, r_j8_flap_frame_zy, sl_j8_flap_x,
-    sl_j8_flap_y, sl_j8_flap_z, x120, x121, x122, x123, x124, x125, r_seg_8_xz,
-    r_seg_8_yz, r_seg_8_zz, sl_j8_pitch_x, sl_j8_pitch_y, sl_j8_pitch_z, omega_seg_8_x,
-    omega_seg_8_y, omega_seg_8_z, v_seg_8_x, v_seg_8_y, v_seg_8_z, x126, x127, x128,
-    x129, x130, x131, r_j9_lag_frame_xx, r_j9_lag_frame_yx, r_j9_lag_frame_zx,
-    sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, x132, x133, x134, x135, x136, x137,
-    r_j9_flap_frame_xy, r_j9_flap_frame_yy, r_j9_flap_frame_zy, sl_j9_flap_x,
-    sl_j9_flap_y, sl_j9_flap_z, x138, x139, x140, x141, x142, x143, r_seg_9_xz,
-    r_seg_9_yz, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y, sl_j9_pitch_z, omega_seg_9_x,
-    omega_seg_9_y, omega_seg_9_z, v_seg_9_x, v_seg_9_y, v_seg_9_z, x144, x145, x146,
-    x147, x148, x149, r_j10_lag_frame_xx, r_j10_lag_frame_yx, r_j10_lag_frame_zx,
-    sl_j10_lag_x, sl_j10_lag_y, sl_j10_lag_z, x150, x151, x152, x153, x154, x155,
-    r_j10_flap_frame_xy, r_j10_flap_frame_yy, r_j10_flap_frame_zy, sl_j10_flap_x,
-    sl_j10_flap_y, sl_j10_flap_z, x156, x157, x158, x159, x160, x161, r_seg_10_xz,
-    r_seg_10_yz, r_seg_10_zz, sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z,
-    omega_seg_10_x, omega_seg_10_y, omega_seg_10_z, v_seg_10_x, v_seg_10_y, v_seg_10_z,
-    x162, x163, x164, x165, x166, x167, r_j11_lag_frame_xx, r_j11_lag_frame_yx,
-    r_j11_lag_frame_zx, sl_j11_lag_x, sl_j11_lag_y, sl_j11_lag_z, x168, x169, x170, x171,
-    x172, x173, r_j11_flap_frame_xy, r_j11_flap_frame_yy, r_j11_flap_frame_zy,
-    sl_j11_flap_x, sl_j11_flap_y, sl_j11_flap_z, x174, x175, x176, x177, x178, x179,
-    sl_j11_pitch_x, sl_j11_pitch_y, sl_j11_pitch_z, omega_seg_11_x, omega_seg_11_y,
-    omega_seg_11_z, v_seg_11_x, v_seg_11_y, v_seg_11_z, x180, x181, x182, x183, x184,
-    x185, x186, x187, x188, x189, x190, x191, h_seg_1_x, h_seg_1_y, h_seg_1_z,
-    j_seg_1_xx, j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz, j_seg_1_yz, x360, x361,
-    x362, x363, x364, x365, h_seg_2_x, h_seg_2_y, h_seg_2_z, j_seg_2_xx, j_seg_2_yy,
-    j_seg_2_zz, j_seg_2_xy, j_seg_2_xz, j_seg_2_yz, x378, x379, x380, x381, x382, x383,
-    h_seg_3_x, h_seg_3_y, h_seg_3_z, j_seg_3_xx, j_seg_3_yy, j_seg_3_zz, j_seg_3_xy,
-    j_seg_3_xz, j_seg_3_yz, x396, x397, x398, x399, x400, x401, h_seg_4_x, h_seg_4_y,
-    h_seg_4_z, j_seg_4_xx, j_seg_4_yy, j_seg_4_zz, j_seg_4_xy, j_seg_4_xz, j_seg_4_yz,
-    x414, x415, x416, x417, x418, x419, h_seg_5_x, h_seg_5_y, h_seg_5_z, j_seg_5_xx,
-    j_seg_5_yy, j_seg_5_zz, j_seg_5_xy, j_seg_5_xz, j_seg_5_yz, x432, x433, x434, x435,
-    x436, x437, h_seg_6_x, h_seg_6_y, h_seg_6_z, j_seg_6_xx, j_seg_6_yy, j_seg_6_zz,
-    j_seg_6_xy, j_seg_6_xz, j_seg_6_yz, x450, x451, x452, x453, x454, x455, h_seg_7_x,
-    h_seg_7_y, h_seg_7_z, j_seg_7_xx, j_seg_7_yy, j_seg_7_zz, j_seg_7_xy, j_seg_7_xz,
-    j_seg_7_yz, x468, x469, x470, x471, x472, x473, h_seg_8_x, h_seg_8_y, h_seg_8_z,
-    j_seg_8_xx, j_seg_8_yy, j_seg_8_zz, j_seg_8_xy, j_seg_8_xz, j_seg_8_yz, x486, x487,
-    x488, x489, x490, x491, h_seg_9_x, h_seg_9_y, h_seg_9_z, j_seg_9_xx, j_seg_9_yy,
-    j_seg_9_zz, j_seg_9_xy, j_seg_9_xz, j_seg_9_yz, x504, x505, x506, x507, x508, x509,
-    h_seg_10_x, h_seg_10_y, h_seg_10_z, j_seg_10_xx, j_seg_10_yy, j_seg_10_zz,
-    j_seg_10_xy, j_seg_10_xz, j_seg_10_yz, x522, x523, x524, x525, x526, x527,
-    h_seg_11_x, h_seg_11_y, h_seg_11_z, j_seg_11_xx, j_seg_11_yy, j_seg_11_zz,
-    j_seg_11_xy, j_seg_11_xz, j_seg_11_yz, x540, x541, x542, x543, x544, x545, x720,
-    x721, x757, x793, x1728, x1729, x1730, x1731, x1732, x1734, x1735, x1736, x1737,
-    x1738, x1739, x1740, x1741, x1742, x1743, x1744, x1745, inv_d_j12_lag, u_j12_lag,
-    x1746, x1747, x1748, x1749, x1750, x1751, x1752, x1753, x1754, x1755, x1756, x1757,
-    x1758, x1759, x1760, x1761] = [
+    v_seg_7_z, x108, x109, x110, x111, x112, x113, sl_j8_lag_x, sl_j8_lag_y, sl_j8_lag_z,
+    x114, x115, x116, x117, x118, x119, x120, x121, x122, x123, x124, x125, h_seg_1_x,
+    h_seg_1_y, h_seg_1_z, j_seg_1_xx, j_seg_1_yy, j_seg_1_zz, j_seg_1_xy, j_seg_1_xz,
+    j_seg_1_yz, x360, x361, x362, x363, x364, x365, h_seg_2_x, h_seg_2_y, h_seg_2_z,
+    j_seg_2_xx, j_seg_2_yy, j_seg_2_zz, j_seg_2_xy, j_seg_2_xz, j_seg_2_yz, x378, x379,
+    x380, x381, x382, x383, h_seg_3_x, h_seg_3_y, h_seg_3_z, j_seg_3_xx, j_seg_3_yy,
+    j_seg_3_zz, j_seg_3_xy, j_seg_3_xz, j_seg_3_yz, x396, x397, x398, x399, x400, x401,
+    h_seg_4_x, h_seg_4_y, h_seg_4_z, j_seg_4_xx, j_seg_4_yy, j_seg_4_zz, j_seg_4_xy,
+    j_seg_4_xz, j_seg_4_yz, x414, x415, x416, x417, x418, x419, h_seg_5_x, h_seg_5_y,
+    h_seg_5_z, j_seg_5_xx, j_seg_5_yy, j_seg_5_zz, j_seg_5_xy, j_seg_5_xz, j_seg_5_yz,
+    x432, x433, x434, x435, x436, x437, h_seg_6_x, h_seg_6_y, h_seg_6_z, j_seg_6_xx,
+    j_seg_6_yy, j_seg_6_zz, j_seg_6_xy, j_seg_6_xz, j_seg_6_yz, x450, x451, x452, x453,
+    x454, x455, h_seg_7_x, h_seg_7_y, h_seg_7_z, j_seg_7_xx, j_seg_7_yy, j_seg_7_zz,
+    j_seg_7_xy, j_seg_7_xz, j_seg_7_yz, x468, x469, x470, x471, x472, x473, x720, x721,
+    x757, x793, x2177, x2178, x2179, x2183, x2184, x2185, x2186, x2187, x2188, x2189,
+    x2190, x2191, x2192, x2193, x2194, x2195, x2196, x2197, x2198, x2199, x2200, x2201,
+    x2202, x2203, x2204, x2205, x2206, x2207, x2208, x2209, x2210, x2211, x2212] = [
         w[0],
         w[1],
         w[2],
@@ -21673,9 +23066,6 @@ fn acceleration_with_part2(
         w[287],
         w[288],
         w[289],
-        w[290],
-        w[291],
-        w[292],
         w[296],
         w[297],
         w[298],
@@ -21685,165 +23075,12 @@ fn acceleration_with_part2(
         w[302],
         w[303],
         w[304],
-        w[305],
-        w[306],
-        w[307],
-        w[308],
-        w[309],
-        w[310],
         w[311],
         w[312],
         w[313],
         w[314],
         w[315],
         w[316],
-        w[318],
-        w[320],
-        w[322],
-        w[323],
-        w[324],
-        w[325],
-        w[326],
-        w[327],
-        w[328],
-        w[329],
-        w[330],
-        w[331],
-        w[332],
-        w[333],
-        w[334],
-        w[335],
-        w[336],
-        w[337],
-        w[338],
-        w[339],
-        w[340],
-        w[344],
-        w[345],
-        w[346],
-        w[347],
-        w[348],
-        w[349],
-        w[350],
-        w[351],
-        w[352],
-        w[353],
-        w[354],
-        w[355],
-        w[356],
-        w[357],
-        w[358],
-        w[359],
-        w[360],
-        w[361],
-        w[362],
-        w[363],
-        w[364],
-        w[366],
-        w[368],
-        w[370],
-        w[371],
-        w[372],
-        w[373],
-        w[374],
-        w[375],
-        w[376],
-        w[377],
-        w[378],
-        w[379],
-        w[380],
-        w[381],
-        w[382],
-        w[383],
-        w[384],
-        w[385],
-        w[386],
-        w[387],
-        w[388],
-        w[392],
-        w[393],
-        w[394],
-        w[395],
-        w[396],
-        w[397],
-        w[398],
-        w[399],
-        w[400],
-        w[401],
-        w[402],
-        w[403],
-        w[404],
-        w[405],
-        w[406],
-        w[407],
-        w[408],
-        w[409],
-        w[410],
-        w[411],
-        w[412],
-        w[414],
-        w[416],
-        w[418],
-        w[419],
-        w[420],
-        w[421],
-        w[422],
-        w[423],
-        w[424],
-        w[425],
-        w[426],
-        w[427],
-        w[428],
-        w[429],
-        w[430],
-        w[431],
-        w[432],
-        w[433],
-        w[434],
-        w[435],
-        w[436],
-        w[440],
-        w[441],
-        w[442],
-        w[443],
-        w[444],
-        w[445],
-        w[446],
-        w[447],
-        w[448],
-        w[449],
-        w[450],
-        w[451],
-        w[452],
-        w[453],
-        w[454],
-        w[455],
-        w[456],
-        w[457],
-        w[458],
-        w[459],
-        w[460],
-        w[467],
-        w[468],
-        w[469],
-        w[470],
-        w[471],
-        w[472],
-        w[473],
-        w[474],
-        w[475],
-        w[476],
-        w[477],
-        w[478],
-        w[479],
-        w[480],
-        w[481],
-        w[491],
-        w[492],
-        w[493],
-        w[494],
-        w[495],
-        w[496],
         w[914],
         w[915],
         w[916],
@@ -21949,912 +23186,44 @@ fn acceleration_with_part2(
         w[1026],
         w[1027],
         w[1028],
-        w[1029],
-        w[1030],
-        w[1031],
-        w[1032],
-        w[1033],
-        w[1034],
-        w[1035],
-        w[1036],
-        w[1037],
-        w[1038],
-        w[1039],
-        w[1040],
-        w[1041],
-        w[1042],
-        w[1043],
-        w[1044],
-        w[1045],
-        w[1046],
-        w[1047],
-        w[1048],
-        w[1049],
-        w[1050],
-        w[1051],
-        w[1052],
-        w[1053],
-        w[1054],
-        w[1055],
-        w[1056],
-        w[1057],
-        w[1058],
-        w[1059],
-        w[1060],
-        w[1061],
-        w[1062],
-        w[1063],
-        w[1064],
-        w[1065],
-        w[1066],
-        w[1067],
-        w[1068],
-        w[1069],
-        w[1070],
-        w[1071],
-        w[1072],
-        w[1073],
-        w[1074],
-        w[1075],
-        w[1076],
-        w[1077],
-        w[1078],
-        w[1079],
-        w[1080],
-        w[1081],
-        w[1082],
-        w[1083],
-        w[1084],
-        w[1085],
-        w[1086],
-        w[1087],
-        w[1088],
-        w[1096],
-        w[1097],
-        w[1106],
-        w[1115],
-        w[1301],
-        w[1302],
-        w[1303],
-        w[1304],
-        w[1305],
-        w[1306],
-        w[1307],
-        w[1308],
-        w[1309],
-        w[1310],
-        w[1311],
-        w[1312],
-        w[1313],
-        w[1314],
-        w[1315],
-        w[1316],
-        w[1317],
-        w[1318],
-        w[1319],
-        w[1320],
-        w[1321],
-        w[1322],
-        w[1323],
-        w[1324],
-        w[1325],
-        w[1326],
-        w[1327],
-        w[1328],
-        w[1329],
-        w[1330],
-        w[1331],
-        w[1332],
-        w[1333],
-        w[1334],
-        w[1335],
+        w[1141],
+        w[1142],
+        w[1151],
+        w[1160],
+        w[1461],
+        w[1462],
+        w[1463],
+        w[1467],
+        w[1468],
+        w[1469],
+        w[1471],
+        w[1472],
+        w[1474],
+        w[1475],
+        w[1476],
+        w[1477],
+        w[1478],
+        w[1479],
+        w[1480],
+        w[1481],
+        w[1482],
+        w[1483],
+        w[1484],
+        w[1485],
+        w[1486],
+        w[1487],
+        w[1488],
+        w[1489],
+        w[1490],
+        w[1491],
+        w[1492],
+        w[1493],
+        w[1494],
+        w[1495],
+        w[1496],
+        w[1497],
+        w[1498],
     ];
-    let x1762 = x1728 - x1743 * x1744 * inv_d_j12_lag;
-    let x1763 = x1729 - x1743 * x1745 * inv_d_j12_lag;
-    let x1764 = x1730 - inv_d_j12_lag * x1744 * x1744;
-    let x1765 = x1731 - x1744 * x1745 * inv_d_j12_lag;
-    let x1766 = x1732 - inv_d_j12_lag * x1745 * x1745;
-    let x1767 = inv_d_j12_lag * u_j12_lag;
-    let x1768 = j_seg_11_xx + x1746;
-    let x1769 = j_seg_11_xy + x1747;
-    let x1770 = j_seg_11_xz + x1748;
-    let x1771 = x1750 - h_seg_11_z;
-    let x1772 = h_seg_11_y + x1751;
-    let x1773 = j_seg_11_yy + x1752;
-    let x1774 = j_seg_11_yz + x1753;
-    let x1775 = h_seg_11_z + x1754;
-    let x1776 = x1756 - h_seg_11_x;
-    let x1777 = j_seg_11_zz + x1757;
-    let x1778 = x1758 - h_seg_11_y;
-    let x1779 = h_seg_11_x + x1759;
-    let x1780 = k6 + x1761;
-    let x1781 = k6 + x1764;
-    let x1782 = k6 + x1766;
-    let x1783 = omega_seg_11_y * x542 - omega_seg_11_z * x541 + v_seg_11_y * x545
-        - v_seg_11_z * x544 + x1740 * x1767 + x1734 + x186 * x1746 + x187 * x1747
-        + x188 * x1748 + x189 * x1749 + x190 * x1750 + x191 * x1751;
-    let x1784 = omega_seg_11_z * x540 - omega_seg_11_x * x542 + v_seg_11_z * x543
-        - v_seg_11_x * x545 + x1741 * x1767 + x1735 + x186 * x1747 + x187 * x1752
-        + x188 * x1753 + x189 * x1754 + x190 * x1755 + x191 * x1756;
-    let x1785 = omega_seg_11_x * x541 - omega_seg_11_y * x540 + v_seg_11_x * x544
-        - v_seg_11_y * x543 + x1742 * x1767 + x1736 + x186 * x1748 + x187 * x1753
-        + x188 * x1757 + x189 * x1758 + x190 * x1759 + x191 * x1760;
-    let x1786 = omega_seg_11_y * x545 - omega_seg_11_z * x544 + x1743 * x1767 + x1737
-        + x186 * x1749 + x187 * x1754 + x188 * x1758 + x189 * x1761 + x190 * x1762
-        + x191 * x1763;
-    let x1787 = omega_seg_11_z * x543 - omega_seg_11_x * x545 + x1744 * x1767 + x1738
-        + x186 * x1750 + x187 * x1755 + x188 * x1759 + x189 * x1762 + x190 * x1764
-        + x191 * x1765;
-    let x1788 = omega_seg_11_x * x544 - omega_seg_11_y * x543 + x1745 * x1767 + x1739
-        + x186 * x1751 + x187 * x1756 + x188 * x1760 + x189 * x1763 + x190 * x1765
-        + x191 * x1766;
-    // j11_pitch -> seg_11: articulated inertia and bias force
-    let x1789 = sl_j11_pitch_x * x1749 + sl_j11_pitch_y * x1771 + sl_j11_pitch_z * x1772
-        - r_j11_flap_frame_xy * x1768 - r_j11_flap_frame_yy * x1769
-        - r_j11_flap_frame_zy * x1770;
-    w[1336] = x1789;
-    let x1790 = sl_j11_pitch_x * x1775 + sl_j11_pitch_y * x1755 + sl_j11_pitch_z * x1776
-        - r_j11_flap_frame_xy * x1769 - r_j11_flap_frame_yy * x1773
-        - r_j11_flap_frame_zy * x1774;
-    w[1337] = x1790;
-    let x1791 = sl_j11_pitch_x * x1778 + sl_j11_pitch_y * x1779 + sl_j11_pitch_z * x1760
-        - r_j11_flap_frame_xy * x1770 - r_j11_flap_frame_yy * x1774
-        - r_j11_flap_frame_zy * x1777;
-    w[1338] = x1791;
-    let x1792 = sl_j11_pitch_x * x1780 + sl_j11_pitch_y * x1762 + sl_j11_pitch_z * x1763
-        - r_j11_flap_frame_xy * x1749 - r_j11_flap_frame_yy * x1775
-        - r_j11_flap_frame_zy * x1778;
-    w[1339] = x1792;
-    let x1793 = sl_j11_pitch_x * x1762 + sl_j11_pitch_y * x1781 + sl_j11_pitch_z * x1765
-        - r_j11_flap_frame_xy * x1771 - r_j11_flap_frame_yy * x1755
-        - r_j11_flap_frame_zy * x1779;
-    w[1340] = x1793;
-    let x1794 = sl_j11_pitch_x * x1763 + sl_j11_pitch_y * x1765 + sl_j11_pitch_z * x1782
-        - r_j11_flap_frame_xy * x1772 - r_j11_flap_frame_yy * x1776
-        - r_j11_flap_frame_zy * x1760;
-    w[1341] = x1794;
-    let inv_d_j11_pitch = 1.0
-        / ((-((r_j11_flap_frame_xy * x1789 + r_j11_flap_frame_yy * x1790
-            + r_j11_flap_frame_zy * x1791))) + sl_j11_pitch_x * x1792
-            + sl_j11_pitch_y * x1793 + sl_j11_pitch_z * x1794);
-    w[1342] = inv_d_j11_pitch;
-    let u_j11_pitch = zeta_11 * (10.0 * beta_11 * x720 - 5.0 * zeta_11 * theta_11 * k29)
-        + Q_theta_11
-        - ((-((r_j11_flap_frame_xy * x1783 + r_j11_flap_frame_yy * x1784
-            + r_j11_flap_frame_zy * x1785))) + sl_j11_pitch_x * x1786
-            + sl_j11_pitch_y * x1787 + sl_j11_pitch_z * x1788)
-        - 5.0 * theta_11 * (x721 + k28 * beta_11 * beta_11) - theta_11_dot * c_joint;
-    w[1343] = u_j11_pitch;
-    let x1795 = x1768 - inv_d_j11_pitch * x1789 * x1789;
-    let x1796 = x1769 - x1789 * x1790 * inv_d_j11_pitch;
-    let x1797 = x1770 - x1789 * x1791 * inv_d_j11_pitch;
-    let x1798 = x1749 - x1789 * x1792 * inv_d_j11_pitch;
-    let x1799 = x1771 - x1789 * x1793 * inv_d_j11_pitch;
-    let x1800 = x1772 - x1789 * x1794 * inv_d_j11_pitch;
-    let x1801 = x1773 - inv_d_j11_pitch * x1790 * x1790;
-    let x1802 = x1774 - x1790 * x1791 * inv_d_j11_pitch;
-    let x1803 = x1775 - x1790 * x1792 * inv_d_j11_pitch;
-    let x1804 = x1755 - x1790 * x1793 * inv_d_j11_pitch;
-    let x1805 = x1776 - x1790 * x1794 * inv_d_j11_pitch;
-    let x1806 = x1777 - inv_d_j11_pitch * x1791 * x1791;
-    let x1807 = x1778 - x1791 * x1792 * inv_d_j11_pitch;
-    let x1808 = x1779 - x1791 * x1793 * inv_d_j11_pitch;
-    let x1809 = x1760 - x1791 * x1794 * inv_d_j11_pitch;
-    let x1810 = x1780 - inv_d_j11_pitch * x1792 * x1792;
-    let x1811 = x1762 - x1792 * x1793 * inv_d_j11_pitch;
-    let x1812 = x1763 - x1792 * x1794 * inv_d_j11_pitch;
-    let x1813 = x1781 - inv_d_j11_pitch * x1793 * x1793;
-    let x1814 = x1765 - x1793 * x1794 * inv_d_j11_pitch;
-    let x1815 = x1782 - inv_d_j11_pitch * x1794 * x1794;
-    let x1816 = inv_d_j11_pitch * u_j11_pitch;
-    let x1817 = x1789 * x1816 + x1783 + x180 * x1795 + x181 * x1796 + x182 * x1797
-        + x183 * x1798 + x184 * x1799 + x185 * x1800;
-    let x1818 = x1790 * x1816 + x1784 + x180 * x1796 + x181 * x1801 + x182 * x1802
-        + x183 * x1803 + x184 * x1804 + x185 * x1805;
-    let x1819 = x1791 * x1816 + x1785 + x180 * x1797 + x181 * x1802 + x182 * x1806
-        + x183 * x1807 + x184 * x1808 + x185 * x1809;
-    let x1820 = x1792 * x1816 + x1786 + x180 * x1798 + x181 * x1803 + x182 * x1807
-        + x183 * x1810 + x184 * x1811 + x185 * x1812;
-    let x1821 = x1793 * x1816 + x1787 + x180 * x1799 + x181 * x1804 + x182 * x1808
-        + x183 * x1811 + x184 * x1813 + x185 * x1814;
-    let x1822 = x1794 * x1816 + x1788 + x180 * x1800 + x181 * x1805 + x182 * x1809
-        + x183 * x1812 + x184 * x1814 + x185 * x1815;
-    // j11_flap -> j11_flap_frame: articulated inertia and bias force
-    let x1823 = sl_j11_flap_x * x1798 + sl_j11_flap_y * x1799 + sl_j11_flap_z * x1800
-        - r_j11_lag_frame_xx * x1795 - r_j11_lag_frame_yx * x1796
-        - r_j11_lag_frame_zx * x1797;
-    w[1344] = x1823;
-    let x1824 = sl_j11_flap_x * x1803 + sl_j11_flap_y * x1804 + sl_j11_flap_z * x1805
-        - r_j11_lag_frame_xx * x1796 - r_j11_lag_frame_yx * x1801
-        - r_j11_lag_frame_zx * x1802;
-    w[1345] = x1824;
-    let x1825 = sl_j11_flap_x * x1807 + sl_j11_flap_y * x1808 + sl_j11_flap_z * x1809
-        - r_j11_lag_frame_xx * x1797 - r_j11_lag_frame_yx * x1802
-        - r_j11_lag_frame_zx * x1806;
-    w[1346] = x1825;
-    let x1826 = sl_j11_flap_x * x1810 + sl_j11_flap_y * x1811 + sl_j11_flap_z * x1812
-        - r_j11_lag_frame_xx * x1798 - r_j11_lag_frame_yx * x1803
-        - r_j11_lag_frame_zx * x1807;
-    w[1347] = x1826;
-    let x1827 = sl_j11_flap_x * x1811 + sl_j11_flap_y * x1813 + sl_j11_flap_z * x1814
-        - r_j11_lag_frame_xx * x1799 - r_j11_lag_frame_yx * x1804
-        - r_j11_lag_frame_zx * x1808;
-    w[1348] = x1827;
-    let x1828 = sl_j11_flap_x * x1812 + sl_j11_flap_y * x1814 + sl_j11_flap_z * x1815
-        - r_j11_lag_frame_xx * x1800 - r_j11_lag_frame_yx * x1805
-        - r_j11_lag_frame_zx * x1809;
-    w[1349] = x1828;
-    let inv_d_j11_flap = 1.0
-        / ((-((r_j11_lag_frame_xx * x1823 + r_j11_lag_frame_yx * x1824
-            + r_j11_lag_frame_zx * x1825))) + sl_j11_flap_x * x1826
-            + sl_j11_flap_y * x1827 + sl_j11_flap_z * x1828);
-    w[1350] = inv_d_j11_flap;
-    let x1829 = 10.0 * theta_11 * x720 - 5.0 * zeta_11 * beta_11 * k27;
-    let x1830 = theta_11 * theta_11;
-    let u_j11_flap = zeta_11 * x1829 + Q_beta_11
-        - ((-((r_j11_lag_frame_xx * x1817 + r_j11_lag_frame_yx * x1818
-            + r_j11_lag_frame_zx * x1819))) + sl_j11_flap_x * x1820
-            + sl_j11_flap_y * x1821 + sl_j11_flap_z * x1822)
-        - 5.0 * beta_11 * (x757 + k28 * x1830) - beta_11_dot * c_joint;
-    w[1351] = u_j11_flap;
-    let x1831 = x1795 - inv_d_j11_flap * x1823 * x1823;
-    let x1832 = x1796 - x1823 * x1824 * inv_d_j11_flap;
-    let x1833 = x1797 - x1823 * x1825 * inv_d_j11_flap;
-    let x1834 = x1798 - x1823 * x1826 * inv_d_j11_flap;
-    let x1835 = x1799 - x1823 * x1827 * inv_d_j11_flap;
-    let x1836 = x1800 - x1823 * x1828 * inv_d_j11_flap;
-    let x1837 = x1801 - inv_d_j11_flap * x1824 * x1824;
-    let x1838 = x1802 - x1824 * x1825 * inv_d_j11_flap;
-    let x1839 = x1803 - x1824 * x1826 * inv_d_j11_flap;
-    let x1840 = x1804 - x1824 * x1827 * inv_d_j11_flap;
-    let x1841 = x1805 - x1824 * x1828 * inv_d_j11_flap;
-    let x1842 = x1806 - inv_d_j11_flap * x1825 * x1825;
-    let x1843 = x1807 - x1825 * x1826 * inv_d_j11_flap;
-    let x1844 = x1808 - x1825 * x1827 * inv_d_j11_flap;
-    let x1845 = x1809 - x1825 * x1828 * inv_d_j11_flap;
-    let x1846 = x1810 - inv_d_j11_flap * x1826 * x1826;
-    let x1847 = x1811 - x1826 * x1827 * inv_d_j11_flap;
-    let x1848 = x1812 - x1826 * x1828 * inv_d_j11_flap;
-    let x1849 = x1813 - inv_d_j11_flap * x1827 * x1827;
-    let x1850 = x1814 - x1827 * x1828 * inv_d_j11_flap;
-    let x1851 = x1815 - inv_d_j11_flap * x1828 * x1828;
-    let x1852 = inv_d_j11_flap * u_j11_flap;
-    let x1853 = x1823 * x1852 + x1817 + x174 * x1831 + x175 * x1832 + x176 * x1833
-        + x177 * x1834 + x178 * x1835 + x179 * x1836;
-    let x1854 = x1824 * x1852 + x1818 + x174 * x1832 + x175 * x1837 + x176 * x1838
-        + x177 * x1839 + x178 * x1840 + x179 * x1841;
-    let x1855 = x1825 * x1852 + x1819 + x174 * x1833 + x175 * x1838 + x176 * x1842
-        + x177 * x1843 + x178 * x1844 + x179 * x1845;
-    let x1856 = x1826 * x1852 + x1820 + x174 * x1834 + x175 * x1839 + x176 * x1843
-        + x177 * x1846 + x178 * x1847 + x179 * x1848;
-    let x1857 = x1827 * x1852 + x1821 + x174 * x1835 + x175 * x1840 + x176 * x1844
-        + x177 * x1847 + x178 * x1849 + x179 * x1850;
-    let x1858 = x1828 * x1852 + x1822 + x174 * x1836 + x175 * x1841 + x176 * x1845
-        + x177 * x1848 + x178 * x1850 + x179 * x1851;
-    // j11_lag -> j11_lag_frame: articulated inertia and bias force
-    let x1859 = r_seg_10_xz * x1831 + r_seg_10_yz * x1832 + r_seg_10_zz * x1833
-        + sl_j11_lag_x * x1834 + sl_j11_lag_y * x1835 + sl_j11_lag_z * x1836;
-    w[1352] = x1859;
-    let x1860 = r_seg_10_xz * x1832 + r_seg_10_yz * x1837 + r_seg_10_zz * x1838
-        + sl_j11_lag_x * x1839 + sl_j11_lag_y * x1840 + sl_j11_lag_z * x1841;
-    w[1353] = x1860;
-    let x1861 = r_seg_10_xz * x1833 + r_seg_10_yz * x1838 + r_seg_10_zz * x1842
-        + sl_j11_lag_x * x1843 + sl_j11_lag_y * x1844 + sl_j11_lag_z * x1845;
-    w[1354] = x1861;
-    let x1862 = r_seg_10_xz * x1834 + r_seg_10_yz * x1839 + r_seg_10_zz * x1843
-        + sl_j11_lag_x * x1846 + sl_j11_lag_y * x1847 + sl_j11_lag_z * x1848;
-    w[1355] = x1862;
-    let x1863 = r_seg_10_xz * x1835 + r_seg_10_yz * x1840 + r_seg_10_zz * x1844
-        + sl_j11_lag_x * x1847 + sl_j11_lag_y * x1849 + sl_j11_lag_z * x1850;
-    w[1356] = x1863;
-    let x1864 = r_seg_10_xz * x1836 + r_seg_10_yz * x1841 + r_seg_10_zz * x1845
-        + sl_j11_lag_x * x1848 + sl_j11_lag_y * x1850 + sl_j11_lag_z * x1851;
-    w[1357] = x1864;
-    let inv_d_j11_lag = 1.0
-        / (r_seg_10_xz * x1859 + r_seg_10_yz * x1860 + r_seg_10_zz * x1861
-            + sl_j11_lag_x * x1862 + sl_j11_lag_y * x1863 + sl_j11_lag_z * x1864);
-    w[1358] = inv_d_j11_lag;
-    let u_j11_lag = beta_11 * x1829 + Q_zeta_11
-        - (r_seg_10_xz * x1853 + r_seg_10_yz * x1854 + r_seg_10_zz * x1855
-            + sl_j11_lag_x * x1856 + sl_j11_lag_y * x1857 + sl_j11_lag_z * x1858)
-        - 5.0 * zeta_11 * (x793 + k29 * x1830) - zeta_11_dot * c_joint;
-    w[1359] = u_j11_lag;
-    let x1865 = x1831 - inv_d_j11_lag * x1859 * x1859;
-    let x1866 = x1832 - x1859 * x1860 * inv_d_j11_lag;
-    let x1867 = x1833 - x1859 * x1861 * inv_d_j11_lag;
-    let x1868 = x1834 - x1859 * x1862 * inv_d_j11_lag;
-    let x1869 = x1835 - x1859 * x1863 * inv_d_j11_lag;
-    let x1870 = x1836 - x1859 * x1864 * inv_d_j11_lag;
-    let x1871 = x1837 - inv_d_j11_lag * x1860 * x1860;
-    let x1872 = x1838 - x1860 * x1861 * inv_d_j11_lag;
-    let x1873 = x1839 - x1860 * x1862 * inv_d_j11_lag;
-    let x1874 = x1840 - x1860 * x1863 * inv_d_j11_lag;
-    let x1875 = x1841 - x1860 * x1864 * inv_d_j11_lag;
-    let x1876 = x1842 - inv_d_j11_lag * x1861 * x1861;
-    let x1877 = x1843 - x1861 * x1862 * inv_d_j11_lag;
-    let x1878 = x1844 - x1861 * x1863 * inv_d_j11_lag;
-    let x1879 = x1845 - x1861 * x1864 * inv_d_j11_lag;
-    let x1880 = x1846 - inv_d_j11_lag * x1862 * x1862;
-    let x1881 = x1847 - x1862 * x1863 * inv_d_j11_lag;
-    let x1882 = x1848 - x1862 * x1864 * inv_d_j11_lag;
-    let x1883 = x1849 - inv_d_j11_lag * x1863 * x1863;
-    let x1884 = x1850 - x1863 * x1864 * inv_d_j11_lag;
-    let x1885 = x1851 - inv_d_j11_lag * x1864 * x1864;
-    let x1886 = inv_d_j11_lag * u_j11_lag;
-    let x1887 = j_seg_10_xx + x1865;
-    let x1888 = j_seg_10_xy + x1866;
-    let x1889 = j_seg_10_xz + x1867;
-    let x1890 = x1869 - h_seg_10_z;
-    let x1891 = h_seg_10_y + x1870;
-    let x1892 = j_seg_10_yy + x1871;
-    let x1893 = j_seg_10_yz + x1872;
-    let x1894 = h_seg_10_z + x1873;
-    let x1895 = x1875 - h_seg_10_x;
-    let x1896 = j_seg_10_zz + x1876;
-    let x1897 = x1877 - h_seg_10_y;
-    let x1898 = h_seg_10_x + x1878;
-    let x1899 = k6 + x1880;
-    let x1900 = k6 + x1883;
-    let x1901 = k6 + x1885;
-    let x1902 = omega_seg_10_y * x524 - omega_seg_10_z * x523 + v_seg_10_y * x527
-        - v_seg_10_z * x526 + x1859 * x1886 + x1853 + x168 * x1865 + x169 * x1866
-        + x170 * x1867 + x171 * x1868 + x172 * x1869 + x173 * x1870;
-    let x1903 = omega_seg_10_z * x522 - omega_seg_10_x * x524 + v_seg_10_z * x525
-        - v_seg_10_x * x527 + x1860 * x1886 + x1854 + x168 * x1866 + x169 * x1871
-        + x170 * x1872 + x171 * x1873 + x172 * x1874 + x173 * x1875;
-    let x1904 = omega_seg_10_x * x523 - omega_seg_10_y * x522 + v_seg_10_x * x526
-        - v_seg_10_y * x525 + x1861 * x1886 + x1855 + x168 * x1867 + x169 * x1872
-        + x170 * x1876 + x171 * x1877 + x172 * x1878 + x173 * x1879;
-    let x1905 = omega_seg_10_y * x527 - omega_seg_10_z * x526 + x1862 * x1886 + x1856
-        + x168 * x1868 + x169 * x1873 + x170 * x1877 + x171 * x1880 + x172 * x1881
-        + x173 * x1882;
-    let x1906 = omega_seg_10_z * x525 - omega_seg_10_x * x527 + x1863 * x1886 + x1857
-        + x168 * x1869 + x169 * x1874 + x170 * x1878 + x171 * x1881 + x172 * x1883
-        + x173 * x1884;
-    let x1907 = omega_seg_10_x * x526 - omega_seg_10_y * x525 + x1864 * x1886 + x1858
-        + x168 * x1870 + x169 * x1875 + x170 * x1879 + x171 * x1882 + x172 * x1884
-        + x173 * x1885;
-    // j10_pitch -> seg_10: articulated inertia and bias force
-    let x1908 = sl_j10_pitch_x * x1868 + sl_j10_pitch_y * x1890 + sl_j10_pitch_z * x1891
-        - r_j10_flap_frame_xy * x1887 - r_j10_flap_frame_yy * x1888
-        - r_j10_flap_frame_zy * x1889;
-    w[1360] = x1908;
-    let x1909 = sl_j10_pitch_x * x1894 + sl_j10_pitch_y * x1874 + sl_j10_pitch_z * x1895
-        - r_j10_flap_frame_xy * x1888 - r_j10_flap_frame_yy * x1892
-        - r_j10_flap_frame_zy * x1893;
-    w[1361] = x1909;
-    let x1910 = sl_j10_pitch_x * x1897 + sl_j10_pitch_y * x1898 + sl_j10_pitch_z * x1879
-        - r_j10_flap_frame_xy * x1889 - r_j10_flap_frame_yy * x1893
-        - r_j10_flap_frame_zy * x1896;
-    w[1362] = x1910;
-    let x1911 = sl_j10_pitch_x * x1899 + sl_j10_pitch_y * x1881 + sl_j10_pitch_z * x1882
-        - r_j10_flap_frame_xy * x1868 - r_j10_flap_frame_yy * x1894
-        - r_j10_flap_frame_zy * x1897;
-    w[1363] = x1911;
-    let x1912 = sl_j10_pitch_x * x1881 + sl_j10_pitch_y * x1900 + sl_j10_pitch_z * x1884
-        - r_j10_flap_frame_xy * x1890 - r_j10_flap_frame_yy * x1874
-        - r_j10_flap_frame_zy * x1898;
-    w[1364] = x1912;
-    let x1913 = sl_j10_pitch_x * x1882 + sl_j10_pitch_y * x1884 + sl_j10_pitch_z * x1901
-        - r_j10_flap_frame_xy * x1891 - r_j10_flap_frame_yy * x1895
-        - r_j10_flap_frame_zy * x1879;
-    w[1365] = x1913;
-    let inv_d_j10_pitch = 1.0
-        / ((-((r_j10_flap_frame_xy * x1908 + r_j10_flap_frame_yy * x1909
-            + r_j10_flap_frame_zy * x1910))) + sl_j10_pitch_x * x1911
-            + sl_j10_pitch_y * x1912 + sl_j10_pitch_z * x1913);
-    w[1366] = inv_d_j10_pitch;
-    let u_j10_pitch = zeta_10 * (10.0 * beta_10 * x720 - 5.0 * zeta_10 * theta_10 * k29)
-        + Q_theta_10
-        - ((-((r_j10_flap_frame_xy * x1902 + r_j10_flap_frame_yy * x1903
-            + r_j10_flap_frame_zy * x1904))) + sl_j10_pitch_x * x1905
-            + sl_j10_pitch_y * x1906 + sl_j10_pitch_z * x1907)
-        - 5.0 * theta_10 * (x721 + k28 * beta_10 * beta_10) - theta_10_dot * c_joint;
-    w[1367] = u_j10_pitch;
-    let x1914 = x1887 - inv_d_j10_pitch * x1908 * x1908;
-    let x1915 = x1888 - x1908 * x1909 * inv_d_j10_pitch;
-    let x1916 = x1889 - x1908 * x1910 * inv_d_j10_pitch;
-    let x1917 = x1868 - x1908 * x1911 * inv_d_j10_pitch;
-    let x1918 = x1890 - x1908 * x1912 * inv_d_j10_pitch;
-    let x1919 = x1891 - x1908 * x1913 * inv_d_j10_pitch;
-    let x1920 = x1892 - inv_d_j10_pitch * x1909 * x1909;
-    let x1921 = x1893 - x1909 * x1910 * inv_d_j10_pitch;
-    let x1922 = x1894 - x1909 * x1911 * inv_d_j10_pitch;
-    let x1923 = x1874 - x1909 * x1912 * inv_d_j10_pitch;
-    let x1924 = x1895 - x1909 * x1913 * inv_d_j10_pitch;
-    let x1925 = x1896 - inv_d_j10_pitch * x1910 * x1910;
-    let x1926 = x1897 - x1910 * x1911 * inv_d_j10_pitch;
-    let x1927 = x1898 - x1910 * x1912 * inv_d_j10_pitch;
-    let x1928 = x1879 - x1910 * x1913 * inv_d_j10_pitch;
-    let x1929 = x1899 - inv_d_j10_pitch * x1911 * x1911;
-    let x1930 = x1881 - x1911 * x1912 * inv_d_j10_pitch;
-    let x1931 = x1882 - x1911 * x1913 * inv_d_j10_pitch;
-    let x1932 = x1900 - inv_d_j10_pitch * x1912 * x1912;
-    let x1933 = x1884 - x1912 * x1913 * inv_d_j10_pitch;
-    let x1934 = x1901 - inv_d_j10_pitch * x1913 * x1913;
-    let x1935 = inv_d_j10_pitch * u_j10_pitch;
-    let x1936 = x1908 * x1935 + x1902 + x162 * x1914 + x163 * x1915 + x164 * x1916
-        + x165 * x1917 + x166 * x1918 + x167 * x1919;
-    let x1937 = x1909 * x1935 + x1903 + x162 * x1915 + x163 * x1920 + x164 * x1921
-        + x165 * x1922 + x166 * x1923 + x167 * x1924;
-    let x1938 = x1910 * x1935 + x1904 + x162 * x1916 + x163 * x1921 + x164 * x1925
-        + x165 * x1926 + x166 * x1927 + x167 * x1928;
-    let x1939 = x1911 * x1935 + x1905 + x162 * x1917 + x163 * x1922 + x164 * x1926
-        + x165 * x1929 + x166 * x1930 + x167 * x1931;
-    let x1940 = x1912 * x1935 + x1906 + x162 * x1918 + x163 * x1923 + x164 * x1927
-        + x165 * x1930 + x166 * x1932 + x167 * x1933;
-    let x1941 = x1913 * x1935 + x1907 + x162 * x1919 + x163 * x1924 + x164 * x1928
-        + x165 * x1931 + x166 * x1933 + x167 * x1934;
-    // j10_flap -> j10_flap_frame: articulated inertia and bias force
-    let x1942 = sl_j10_flap_x * x1917 + sl_j10_flap_y * x1918 + sl_j10_flap_z * x1919
-        - r_j10_lag_frame_xx * x1914 - r_j10_lag_frame_yx * x1915
-        - r_j10_lag_frame_zx * x1916;
-    w[1368] = x1942;
-    let x1943 = sl_j10_flap_x * x1922 + sl_j10_flap_y * x1923 + sl_j10_flap_z * x1924
-        - r_j10_lag_frame_xx * x1915 - r_j10_lag_frame_yx * x1920
-        - r_j10_lag_frame_zx * x1921;
-    w[1369] = x1943;
-    let x1944 = sl_j10_flap_x * x1926 + sl_j10_flap_y * x1927 + sl_j10_flap_z * x1928
-        - r_j10_lag_frame_xx * x1916 - r_j10_lag_frame_yx * x1921
-        - r_j10_lag_frame_zx * x1925;
-    w[1370] = x1944;
-    let x1945 = sl_j10_flap_x * x1929 + sl_j10_flap_y * x1930 + sl_j10_flap_z * x1931
-        - r_j10_lag_frame_xx * x1917 - r_j10_lag_frame_yx * x1922
-        - r_j10_lag_frame_zx * x1926;
-    w[1371] = x1945;
-    let x1946 = sl_j10_flap_x * x1930 + sl_j10_flap_y * x1932 + sl_j10_flap_z * x1933
-        - r_j10_lag_frame_xx * x1918 - r_j10_lag_frame_yx * x1923
-        - r_j10_lag_frame_zx * x1927;
-    w[1372] = x1946;
-    let x1947 = sl_j10_flap_x * x1931 + sl_j10_flap_y * x1933 + sl_j10_flap_z * x1934
-        - r_j10_lag_frame_xx * x1919 - r_j10_lag_frame_yx * x1924
-        - r_j10_lag_frame_zx * x1928;
-    w[1373] = x1947;
-    let inv_d_j10_flap = 1.0
-        / ((-((r_j10_lag_frame_xx * x1942 + r_j10_lag_frame_yx * x1943
-            + r_j10_lag_frame_zx * x1944))) + sl_j10_flap_x * x1945
-            + sl_j10_flap_y * x1946 + sl_j10_flap_z * x1947);
-    w[1374] = inv_d_j10_flap;
-    let x1948 = 10.0 * theta_10 * x720 - 5.0 * zeta_10 * beta_10 * k27;
-    let x1949 = theta_10 * theta_10;
-    let u_j10_flap = zeta_10 * x1948 + Q_beta_10
-        - ((-((r_j10_lag_frame_xx * x1936 + r_j10_lag_frame_yx * x1937
-            + r_j10_lag_frame_zx * x1938))) + sl_j10_flap_x * x1939
-            + sl_j10_flap_y * x1940 + sl_j10_flap_z * x1941)
-        - 5.0 * beta_10 * (x757 + k28 * x1949) - beta_10_dot * c_joint;
-    w[1375] = u_j10_flap;
-    let x1950 = x1914 - inv_d_j10_flap * x1942 * x1942;
-    let x1951 = x1915 - x1942 * x1943 * inv_d_j10_flap;
-    let x1952 = x1916 - x1942 * x1944 * inv_d_j10_flap;
-    let x1953 = x1917 - x1942 * x1945 * inv_d_j10_flap;
-    let x1954 = x1918 - x1942 * x1946 * inv_d_j10_flap;
-    let x1955 = x1919 - x1942 * x1947 * inv_d_j10_flap;
-    let x1956 = x1920 - inv_d_j10_flap * x1943 * x1943;
-    let x1957 = x1921 - x1943 * x1944 * inv_d_j10_flap;
-    let x1958 = x1922 - x1943 * x1945 * inv_d_j10_flap;
-    let x1959 = x1923 - x1943 * x1946 * inv_d_j10_flap;
-    let x1960 = x1924 - x1943 * x1947 * inv_d_j10_flap;
-    let x1961 = x1925 - inv_d_j10_flap * x1944 * x1944;
-    let x1962 = x1926 - x1944 * x1945 * inv_d_j10_flap;
-    let x1963 = x1927 - x1944 * x1946 * inv_d_j10_flap;
-    let x1964 = x1928 - x1944 * x1947 * inv_d_j10_flap;
-    let x1965 = x1929 - inv_d_j10_flap * x1945 * x1945;
-    let x1966 = x1930 - x1945 * x1946 * inv_d_j10_flap;
-    let x1967 = x1931 - x1945 * x1947 * inv_d_j10_flap;
-    let x1968 = x1932 - inv_d_j10_flap * x1946 * x1946;
-    let x1969 = x1933 - x1946 * x1947 * inv_d_j10_flap;
-    let x1970 = x1934 - inv_d_j10_flap * x1947 * x1947;
-    let x1971 = inv_d_j10_flap * u_j10_flap;
-    let x1972 = x1942 * x1971 + x1936 + x156 * x1950 + x157 * x1951 + x158 * x1952
-        + x159 * x1953 + x160 * x1954 + x161 * x1955;
-    let x1973 = x1943 * x1971 + x1937 + x156 * x1951 + x157 * x1956 + x158 * x1957
-        + x159 * x1958 + x160 * x1959 + x161 * x1960;
-    let x1974 = x1944 * x1971 + x1938 + x156 * x1952 + x157 * x1957 + x158 * x1961
-        + x159 * x1962 + x160 * x1963 + x161 * x1964;
-    let x1975 = x1945 * x1971 + x1939 + x156 * x1953 + x157 * x1958 + x158 * x1962
-        + x159 * x1965 + x160 * x1966 + x161 * x1967;
-    let x1976 = x1946 * x1971 + x1940 + x156 * x1954 + x157 * x1959 + x158 * x1963
-        + x159 * x1966 + x160 * x1968 + x161 * x1969;
-    let x1977 = x1947 * x1971 + x1941 + x156 * x1955 + x157 * x1960 + x158 * x1964
-        + x159 * x1967 + x160 * x1969 + x161 * x1970;
-    // j10_lag -> j10_lag_frame: articulated inertia and bias force
-    let x1978 = r_seg_9_xz * x1950 + r_seg_9_yz * x1951 + r_seg_9_zz * x1952
-        + sl_j10_lag_x * x1953 + sl_j10_lag_y * x1954 + sl_j10_lag_z * x1955;
-    let x1979 = r_seg_9_xz * x1951 + r_seg_9_yz * x1956 + r_seg_9_zz * x1957
-        + sl_j10_lag_x * x1958 + sl_j10_lag_y * x1959 + sl_j10_lag_z * x1960;
-    let x1980 = r_seg_9_xz * x1952 + r_seg_9_yz * x1957 + r_seg_9_zz * x1961
-        + sl_j10_lag_x * x1962 + sl_j10_lag_y * x1963 + sl_j10_lag_z * x1964;
-    let x1981 = r_seg_9_xz * x1953 + r_seg_9_yz * x1958 + r_seg_9_zz * x1962
-        + sl_j10_lag_x * x1965 + sl_j10_lag_y * x1966 + sl_j10_lag_z * x1967;
-    let x1982 = r_seg_9_xz * x1954 + r_seg_9_yz * x1959 + r_seg_9_zz * x1963
-        + sl_j10_lag_x * x1966 + sl_j10_lag_y * x1968 + sl_j10_lag_z * x1969;
-    let x1983 = r_seg_9_xz * x1955 + r_seg_9_yz * x1960 + r_seg_9_zz * x1964
-        + sl_j10_lag_x * x1967 + sl_j10_lag_y * x1969 + sl_j10_lag_z * x1970;
-    let inv_d_j10_lag = 1.0
-        / (r_seg_9_xz * x1978 + r_seg_9_yz * x1979 + r_seg_9_zz * x1980
-            + sl_j10_lag_x * x1981 + sl_j10_lag_y * x1982 + sl_j10_lag_z * x1983);
-    let u_j10_lag = beta_10 * x1948 + Q_zeta_10
-        - (r_seg_9_xz * x1972 + r_seg_9_yz * x1973 + r_seg_9_zz * x1974
-            + sl_j10_lag_x * x1975 + sl_j10_lag_y * x1976 + sl_j10_lag_z * x1977)
-        - 5.0 * zeta_10 * (x793 + k29 * x1949) - zeta_10_dot * c_joint;
-    let x1984 = x1950 - inv_d_j10_lag * x1978 * x1978;
-    let x1985 = x1951 - x1978 * x1979 * inv_d_j10_lag;
-    let x1986 = x1952 - x1978 * x1980 * inv_d_j10_lag;
-    let x1987 = x1953 - x1978 * x1981 * inv_d_j10_lag;
-    let x1988 = x1954 - x1978 * x1982 * inv_d_j10_lag;
-    let x1989 = x1955 - x1978 * x1983 * inv_d_j10_lag;
-    let x1990 = x1956 - inv_d_j10_lag * x1979 * x1979;
-    let x1991 = x1957 - x1979 * x1980 * inv_d_j10_lag;
-    let x1992 = x1958 - x1979 * x1981 * inv_d_j10_lag;
-    let x1993 = x1959 - x1979 * x1982 * inv_d_j10_lag;
-    let x1994 = x1960 - x1979 * x1983 * inv_d_j10_lag;
-    let x1995 = x1961 - inv_d_j10_lag * x1980 * x1980;
-    let x1996 = x1962 - x1980 * x1981 * inv_d_j10_lag;
-    let x1997 = x1963 - x1980 * x1982 * inv_d_j10_lag;
-    let x1998 = x1964 - x1980 * x1983 * inv_d_j10_lag;
-    let x1999 = x1965 - inv_d_j10_lag * x1981 * x1981;
-    let x2000 = x1966 - x1981 * x1982 * inv_d_j10_lag;
-    let x2001 = x1967 - x1981 * x1983 * inv_d_j10_lag;
-    let x2002 = x1968 - inv_d_j10_lag * x1982 * x1982;
-    let x2003 = x1969 - x1982 * x1983 * inv_d_j10_lag;
-    let x2004 = x1970 - inv_d_j10_lag * x1983 * x1983;
-    let x2005 = inv_d_j10_lag * u_j10_lag;
-    let x2006 = j_seg_9_xx + x1984;
-    let x2007 = j_seg_9_xy + x1985;
-    let x2008 = j_seg_9_xz + x1986;
-    let x2009 = x1988 - h_seg_9_z;
-    let x2010 = h_seg_9_y + x1989;
-    let x2011 = j_seg_9_yy + x1990;
-    let x2012 = j_seg_9_yz + x1991;
-    let x2013 = h_seg_9_z + x1992;
-    let x2014 = x1994 - h_seg_9_x;
-    let x2015 = j_seg_9_zz + x1995;
-    let x2016 = x1996 - h_seg_9_y;
-    let x2017 = h_seg_9_x + x1997;
-    let x2018 = k6 + x1999;
-    let x2019 = k6 + x2002;
-    let x2020 = k6 + x2004;
-    let x2021 = omega_seg_9_y * x506 - omega_seg_9_z * x505 + v_seg_9_y * x509
-        - v_seg_9_z * x508 + x1978 * x2005 + x1972 + x150 * x1984 + x151 * x1985
-        + x152 * x1986 + x153 * x1987 + x154 * x1988 + x155 * x1989;
-    let x2022 = omega_seg_9_z * x504 - omega_seg_9_x * x506 + v_seg_9_z * x507
-        - v_seg_9_x * x509 + x1979 * x2005 + x1973 + x150 * x1985 + x151 * x1990
-        + x152 * x1991 + x153 * x1992 + x154 * x1993 + x155 * x1994;
-    let x2023 = omega_seg_9_x * x505 - omega_seg_9_y * x504 + v_seg_9_x * x508
-        - v_seg_9_y * x507 + x1980 * x2005 + x1974 + x150 * x1986 + x151 * x1991
-        + x152 * x1995 + x153 * x1996 + x154 * x1997 + x155 * x1998;
-    let x2024 = omega_seg_9_y * x509 - omega_seg_9_z * x508 + x1981 * x2005 + x1975
-        + x150 * x1987 + x151 * x1992 + x152 * x1996 + x153 * x1999 + x154 * x2000
-        + x155 * x2001;
-    let x2025 = omega_seg_9_z * x507 - omega_seg_9_x * x509 + x1982 * x2005 + x1976
-        + x150 * x1988 + x151 * x1993 + x152 * x1997 + x153 * x2000 + x154 * x2002
-        + x155 * x2003;
-    let x2026 = omega_seg_9_x * x508 - omega_seg_9_y * x507 + x1983 * x2005 + x1977
-        + x150 * x1989 + x151 * x1994 + x152 * x1998 + x153 * x2001 + x154 * x2003
-        + x155 * x2004;
-    // j9_pitch -> seg_9: articulated inertia and bias force
-    let x2027 = sl_j9_pitch_x * x1987 + sl_j9_pitch_y * x2009 + sl_j9_pitch_z * x2010
-        - r_j9_flap_frame_xy * x2006 - r_j9_flap_frame_yy * x2007
-        - r_j9_flap_frame_zy * x2008;
-    let x2028 = sl_j9_pitch_x * x2013 + sl_j9_pitch_y * x1993 + sl_j9_pitch_z * x2014
-        - r_j9_flap_frame_xy * x2007 - r_j9_flap_frame_yy * x2011
-        - r_j9_flap_frame_zy * x2012;
-    let x2029 = sl_j9_pitch_x * x2016 + sl_j9_pitch_y * x2017 + sl_j9_pitch_z * x1998
-        - r_j9_flap_frame_xy * x2008 - r_j9_flap_frame_yy * x2012
-        - r_j9_flap_frame_zy * x2015;
-    let x2030 = sl_j9_pitch_x * x2018 + sl_j9_pitch_y * x2000 + sl_j9_pitch_z * x2001
-        - r_j9_flap_frame_xy * x1987 - r_j9_flap_frame_yy * x2013
-        - r_j9_flap_frame_zy * x2016;
-    let x2031 = sl_j9_pitch_x * x2000 + sl_j9_pitch_y * x2019 + sl_j9_pitch_z * x2003
-        - r_j9_flap_frame_xy * x2009 - r_j9_flap_frame_yy * x1993
-        - r_j9_flap_frame_zy * x2017;
-    let x2032 = sl_j9_pitch_x * x2001 + sl_j9_pitch_y * x2003 + sl_j9_pitch_z * x2020
-        - r_j9_flap_frame_xy * x2010 - r_j9_flap_frame_yy * x2014
-        - r_j9_flap_frame_zy * x1998;
-    let inv_d_j9_pitch = 1.0
-        / ((-((r_j9_flap_frame_xy * x2027 + r_j9_flap_frame_yy * x2028
-            + r_j9_flap_frame_zy * x2029))) + sl_j9_pitch_x * x2030
-            + sl_j9_pitch_y * x2031 + sl_j9_pitch_z * x2032);
-    let u_j9_pitch = zeta_9 * (10.0 * beta_9 * x720 - 5.0 * zeta_9 * theta_9 * k29)
-        + Q_theta_9
-        - ((-((r_j9_flap_frame_xy * x2021 + r_j9_flap_frame_yy * x2022
-            + r_j9_flap_frame_zy * x2023))) + sl_j9_pitch_x * x2024
-            + sl_j9_pitch_y * x2025 + sl_j9_pitch_z * x2026)
-        - 5.0 * theta_9 * (x721 + k28 * beta_9 * beta_9) - theta_9_dot * c_joint;
-    let x2033 = x2006 - inv_d_j9_pitch * x2027 * x2027;
-    let x2034 = x2007 - x2027 * x2028 * inv_d_j9_pitch;
-    let x2035 = x2008 - x2027 * x2029 * inv_d_j9_pitch;
-    let x2036 = x1987 - x2027 * x2030 * inv_d_j9_pitch;
-    let x2037 = x2009 - x2027 * x2031 * inv_d_j9_pitch;
-    let x2038 = x2010 - x2027 * x2032 * inv_d_j9_pitch;
-    let x2039 = x2011 - inv_d_j9_pitch * x2028 * x2028;
-    let x2040 = x2012 - x2028 * x2029 * inv_d_j9_pitch;
-    let x2041 = x2013 - x2028 * x2030 * inv_d_j9_pitch;
-    let x2042 = x1993 - x2028 * x2031 * inv_d_j9_pitch;
-    let x2043 = x2014 - x2028 * x2032 * inv_d_j9_pitch;
-    let x2044 = x2015 - inv_d_j9_pitch * x2029 * x2029;
-    let x2045 = x2016 - x2029 * x2030 * inv_d_j9_pitch;
-    let x2046 = x2017 - x2029 * x2031 * inv_d_j9_pitch;
-    let x2047 = x1998 - x2029 * x2032 * inv_d_j9_pitch;
-    let x2048 = x2018 - inv_d_j9_pitch * x2030 * x2030;
-    let x2049 = x2000 - x2030 * x2031 * inv_d_j9_pitch;
-    let x2050 = x2001 - x2030 * x2032 * inv_d_j9_pitch;
-    let x2051 = x2019 - inv_d_j9_pitch * x2031 * x2031;
-    let x2052 = x2003 - x2031 * x2032 * inv_d_j9_pitch;
-    let x2053 = x2020 - inv_d_j9_pitch * x2032 * x2032;
-    let x2054 = inv_d_j9_pitch * u_j9_pitch;
-    let x2055 = x2027 * x2054 + x2021 + x144 * x2033 + x145 * x2034 + x146 * x2035
-        + x147 * x2036 + x148 * x2037 + x149 * x2038;
-    let x2056 = x2028 * x2054 + x2022 + x144 * x2034 + x145 * x2039 + x146 * x2040
-        + x147 * x2041 + x148 * x2042 + x149 * x2043;
-    let x2057 = x2029 * x2054 + x2023 + x144 * x2035 + x145 * x2040 + x146 * x2044
-        + x147 * x2045 + x148 * x2046 + x149 * x2047;
-    let x2058 = x2030 * x2054 + x2024 + x144 * x2036 + x145 * x2041 + x146 * x2045
-        + x147 * x2048 + x148 * x2049 + x149 * x2050;
-    let x2059 = x2031 * x2054 + x2025 + x144 * x2037 + x145 * x2042 + x146 * x2046
-        + x147 * x2049 + x148 * x2051 + x149 * x2052;
-    let x2060 = x2032 * x2054 + x2026 + x144 * x2038 + x145 * x2043 + x146 * x2047
-        + x147 * x2050 + x148 * x2052 + x149 * x2053;
-    // j9_flap -> j9_flap_frame: articulated inertia and bias force
-    let x2061 = sl_j9_flap_x * x2036 + sl_j9_flap_y * x2037 + sl_j9_flap_z * x2038
-        - r_j9_lag_frame_xx * x2033 - r_j9_lag_frame_yx * x2034
-        - r_j9_lag_frame_zx * x2035;
-    let x2062 = sl_j9_flap_x * x2041 + sl_j9_flap_y * x2042 + sl_j9_flap_z * x2043
-        - r_j9_lag_frame_xx * x2034 - r_j9_lag_frame_yx * x2039
-        - r_j9_lag_frame_zx * x2040;
-    let x2063 = sl_j9_flap_x * x2045 + sl_j9_flap_y * x2046 + sl_j9_flap_z * x2047
-        - r_j9_lag_frame_xx * x2035 - r_j9_lag_frame_yx * x2040
-        - r_j9_lag_frame_zx * x2044;
-    let x2064 = sl_j9_flap_x * x2048 + sl_j9_flap_y * x2049 + sl_j9_flap_z * x2050
-        - r_j9_lag_frame_xx * x2036 - r_j9_lag_frame_yx * x2041
-        - r_j9_lag_frame_zx * x2045;
-    let x2065 = sl_j9_flap_x * x2049 + sl_j9_flap_y * x2051 + sl_j9_flap_z * x2052
-        - r_j9_lag_frame_xx * x2037 - r_j9_lag_frame_yx * x2042
-        - r_j9_lag_frame_zx * x2046;
-    let x2066 = sl_j9_flap_x * x2050 + sl_j9_flap_y * x2052 + sl_j9_flap_z * x2053
-        - r_j9_lag_frame_xx * x2038 - r_j9_lag_frame_yx * x2043
-        - r_j9_lag_frame_zx * x2047;
-    let inv_d_j9_flap = 1.0
-        / ((-((r_j9_lag_frame_xx * x2061 + r_j9_lag_frame_yx * x2062
-            + r_j9_lag_frame_zx * x2063))) + sl_j9_flap_x * x2064 + sl_j9_flap_y * x2065
-            + sl_j9_flap_z * x2066);
-    let x2067 = 10.0 * theta_9 * x720 - 5.0 * zeta_9 * beta_9 * k27;
-    let x2068 = theta_9 * theta_9;
-    let u_j9_flap = zeta_9 * x2067 + Q_beta_9
-        - ((-((r_j9_lag_frame_xx * x2055 + r_j9_lag_frame_yx * x2056
-            + r_j9_lag_frame_zx * x2057))) + sl_j9_flap_x * x2058 + sl_j9_flap_y * x2059
-            + sl_j9_flap_z * x2060) - 5.0 * beta_9 * (x757 + k28 * x2068)
-        - beta_9_dot * c_joint;
-    let x2069 = x2033 - inv_d_j9_flap * x2061 * x2061;
-    let x2070 = x2034 - x2061 * x2062 * inv_d_j9_flap;
-    let x2071 = x2035 - x2061 * x2063 * inv_d_j9_flap;
-    let x2072 = x2036 - x2061 * x2064 * inv_d_j9_flap;
-    let x2073 = x2037 - x2061 * x2065 * inv_d_j9_flap;
-    let x2074 = x2038 - x2061 * x2066 * inv_d_j9_flap;
-    let x2075 = x2039 - inv_d_j9_flap * x2062 * x2062;
-    let x2076 = x2040 - x2062 * x2063 * inv_d_j9_flap;
-    let x2077 = x2041 - x2062 * x2064 * inv_d_j9_flap;
-    let x2078 = x2042 - x2062 * x2065 * inv_d_j9_flap;
-    let x2079 = x2043 - x2062 * x2066 * inv_d_j9_flap;
-    let x2080 = x2044 - inv_d_j9_flap * x2063 * x2063;
-    let x2081 = x2045 - x2063 * x2064 * inv_d_j9_flap;
-    let x2082 = x2046 - x2063 * x2065 * inv_d_j9_flap;
-    let x2083 = x2047 - x2063 * x2066 * inv_d_j9_flap;
-    let x2084 = x2048 - inv_d_j9_flap * x2064 * x2064;
-    let x2085 = x2049 - x2064 * x2065 * inv_d_j9_flap;
-    let x2086 = x2050 - x2064 * x2066 * inv_d_j9_flap;
-    let x2087 = x2051 - inv_d_j9_flap * x2065 * x2065;
-    let x2088 = x2052 - x2065 * x2066 * inv_d_j9_flap;
-    let x2089 = x2053 - inv_d_j9_flap * x2066 * x2066;
-    let x2090 = inv_d_j9_flap * u_j9_flap;
-    let x2091 = x2061 * x2090 + x2055 + x138 * x2069 + x139 * x2070 + x140 * x2071
-        + x141 * x2072 + x142 * x2073 + x143 * x2074;
-    let x2092 = x2062 * x2090 + x2056 + x138 * x2070 + x139 * x2075 + x140 * x2076
-        + x141 * x2077 + x142 * x2078 + x143 * x2079;
-    let x2093 = x2063 * x2090 + x2057 + x138 * x2071 + x139 * x2076 + x140 * x2080
-        + x141 * x2081 + x142 * x2082 + x143 * x2083;
-    let x2094 = x2064 * x2090 + x2058 + x138 * x2072 + x139 * x2077 + x140 * x2081
-        + x141 * x2084 + x142 * x2085 + x143 * x2086;
-    let x2095 = x2065 * x2090 + x2059 + x138 * x2073 + x139 * x2078 + x140 * x2082
-        + x141 * x2085 + x142 * x2087 + x143 * x2088;
-    let x2096 = x2066 * x2090 + x2060 + x138 * x2074 + x139 * x2079 + x140 * x2083
-        + x141 * x2086 + x142 * x2088 + x143 * x2089;
-    // j9_lag -> j9_lag_frame: articulated inertia and bias force
-    let x2097 = r_seg_8_xz * x2069 + r_seg_8_yz * x2070 + r_seg_8_zz * x2071
-        + sl_j9_lag_x * x2072 + sl_j9_lag_y * x2073 + sl_j9_lag_z * x2074;
-    let x2098 = r_seg_8_xz * x2070 + r_seg_8_yz * x2075 + r_seg_8_zz * x2076
-        + sl_j9_lag_x * x2077 + sl_j9_lag_y * x2078 + sl_j9_lag_z * x2079;
-    let x2099 = r_seg_8_xz * x2071 + r_seg_8_yz * x2076 + r_seg_8_zz * x2080
-        + sl_j9_lag_x * x2081 + sl_j9_lag_y * x2082 + sl_j9_lag_z * x2083;
-    let x2100 = r_seg_8_xz * x2072 + r_seg_8_yz * x2077 + r_seg_8_zz * x2081
-        + sl_j9_lag_x * x2084 + sl_j9_lag_y * x2085 + sl_j9_lag_z * x2086;
-    let x2101 = r_seg_8_xz * x2073 + r_seg_8_yz * x2078 + r_seg_8_zz * x2082
-        + sl_j9_lag_x * x2085 + sl_j9_lag_y * x2087 + sl_j9_lag_z * x2088;
-    let x2102 = r_seg_8_xz * x2074 + r_seg_8_yz * x2079 + r_seg_8_zz * x2083
-        + sl_j9_lag_x * x2086 + sl_j9_lag_y * x2088 + sl_j9_lag_z * x2089;
-    let inv_d_j9_lag = 1.0
-        / (r_seg_8_xz * x2097 + r_seg_8_yz * x2098 + r_seg_8_zz * x2099
-            + sl_j9_lag_x * x2100 + sl_j9_lag_y * x2101 + sl_j9_lag_z * x2102);
-    let u_j9_lag = beta_9 * x2067 + Q_zeta_9
-        - (r_seg_8_xz * x2091 + r_seg_8_yz * x2092 + r_seg_8_zz * x2093
-            + sl_j9_lag_x * x2094 + sl_j9_lag_y * x2095 + sl_j9_lag_z * x2096)
-        - 5.0 * zeta_9 * (x793 + k29 * x2068) - zeta_9_dot * c_joint;
-    let x2103 = x2069 - inv_d_j9_lag * x2097 * x2097;
-    let x2104 = x2070 - x2097 * x2098 * inv_d_j9_lag;
-    let x2105 = x2071 - x2097 * x2099 * inv_d_j9_lag;
-    let x2106 = x2072 - x2097 * x2100 * inv_d_j9_lag;
-    let x2107 = x2073 - x2097 * x2101 * inv_d_j9_lag;
-    let x2108 = x2074 - x2097 * x2102 * inv_d_j9_lag;
-    let x2109 = x2075 - inv_d_j9_lag * x2098 * x2098;
-    let x2110 = x2076 - x2098 * x2099 * inv_d_j9_lag;
-    let x2111 = x2077 - x2098 * x2100 * inv_d_j9_lag;
-    let x2112 = x2078 - x2098 * x2101 * inv_d_j9_lag;
-    let x2113 = x2079 - x2098 * x2102 * inv_d_j9_lag;
-    let x2114 = x2080 - inv_d_j9_lag * x2099 * x2099;
-    let x2115 = x2081 - x2099 * x2100 * inv_d_j9_lag;
-    let x2116 = x2082 - x2099 * x2101 * inv_d_j9_lag;
-    let x2117 = x2083 - x2099 * x2102 * inv_d_j9_lag;
-    let x2118 = x2084 - inv_d_j9_lag * x2100 * x2100;
-    let x2119 = x2085 - x2100 * x2101 * inv_d_j9_lag;
-    let x2120 = x2086 - x2100 * x2102 * inv_d_j9_lag;
-    let x2121 = x2087 - inv_d_j9_lag * x2101 * x2101;
-    let x2122 = x2088 - x2101 * x2102 * inv_d_j9_lag;
-    let x2123 = x2089 - inv_d_j9_lag * x2102 * x2102;
-    let x2124 = inv_d_j9_lag * u_j9_lag;
-    let x2125 = j_seg_8_xx + x2103;
-    let x2126 = j_seg_8_xy + x2104;
-    let x2127 = j_seg_8_xz + x2105;
-    let x2128 = x2107 - h_seg_8_z;
-    let x2129 = h_seg_8_y + x2108;
-    let x2130 = j_seg_8_yy + x2109;
-    let x2131 = j_seg_8_yz + x2110;
-    let x2132 = h_seg_8_z + x2111;
-    let x2133 = x2113 - h_seg_8_x;
-    let x2134 = j_seg_8_zz + x2114;
-    let x2135 = x2115 - h_seg_8_y;
-    let x2136 = h_seg_8_x + x2116;
-    let x2137 = k6 + x2118;
-    let x2138 = k6 + x2121;
-    let x2139 = k6 + x2123;
-    let x2140 = omega_seg_8_y * x488 - omega_seg_8_z * x487 + v_seg_8_y * x491
-        - v_seg_8_z * x490 + x2097 * x2124 + x2091 + x132 * x2103 + x133 * x2104
-        + x134 * x2105 + x135 * x2106 + x136 * x2107 + x137 * x2108;
-    let x2141 = omega_seg_8_z * x486 - omega_seg_8_x * x488 + v_seg_8_z * x489
-        - v_seg_8_x * x491 + x2098 * x2124 + x2092 + x132 * x2104 + x133 * x2109
-        + x134 * x2110 + x135 * x2111 + x136 * x2112 + x137 * x2113;
-    let x2142 = omega_seg_8_x * x487 - omega_seg_8_y * x486 + v_seg_8_x * x490
-        - v_seg_8_y * x489 + x2099 * x2124 + x2093 + x132 * x2105 + x133 * x2110
-        + x134 * x2114 + x135 * x2115 + x136 * x2116 + x137 * x2117;
-    let x2143 = omega_seg_8_y * x491 - omega_seg_8_z * x490 + x2100 * x2124 + x2094
-        + x132 * x2106 + x133 * x2111 + x134 * x2115 + x135 * x2118 + x136 * x2119
-        + x137 * x2120;
-    let x2144 = omega_seg_8_z * x489 - omega_seg_8_x * x491 + x2101 * x2124 + x2095
-        + x132 * x2107 + x133 * x2112 + x134 * x2116 + x135 * x2119 + x136 * x2121
-        + x137 * x2122;
-    let x2145 = omega_seg_8_x * x490 - omega_seg_8_y * x489 + x2102 * x2124 + x2096
-        + x132 * x2108 + x133 * x2113 + x134 * x2117 + x135 * x2120 + x136 * x2122
-        + x137 * x2123;
-    // j8_pitch -> seg_8: articulated inertia and bias force
-    let x2146 = sl_j8_pitch_x * x2106 + sl_j8_pitch_y * x2128 + sl_j8_pitch_z * x2129
-        - r_j8_flap_frame_xy * x2125 - r_j8_flap_frame_yy * x2126
-        - r_j8_flap_frame_zy * x2127;
-    let x2147 = sl_j8_pitch_x * x2132 + sl_j8_pitch_y * x2112 + sl_j8_pitch_z * x2133
-        - r_j8_flap_frame_xy * x2126 - r_j8_flap_frame_yy * x2130
-        - r_j8_flap_frame_zy * x2131;
-    let x2148 = sl_j8_pitch_x * x2135 + sl_j8_pitch_y * x2136 + sl_j8_pitch_z * x2117
-        - r_j8_flap_frame_xy * x2127 - r_j8_flap_frame_yy * x2131
-        - r_j8_flap_frame_zy * x2134;
-    let x2149 = sl_j8_pitch_x * x2137 + sl_j8_pitch_y * x2119 + sl_j8_pitch_z * x2120
-        - r_j8_flap_frame_xy * x2106 - r_j8_flap_frame_yy * x2132
-        - r_j8_flap_frame_zy * x2135;
-    let x2150 = sl_j8_pitch_x * x2119 + sl_j8_pitch_y * x2138 + sl_j8_pitch_z * x2122
-        - r_j8_flap_frame_xy * x2128 - r_j8_flap_frame_yy * x2112
-        - r_j8_flap_frame_zy * x2136;
-    let x2151 = sl_j8_pitch_x * x2120 + sl_j8_pitch_y * x2122 + sl_j8_pitch_z * x2139
-        - r_j8_flap_frame_xy * x2129 - r_j8_flap_frame_yy * x2133
-        - r_j8_flap_frame_zy * x2117;
-    let inv_d_j8_pitch = 1.0
-        / ((-((r_j8_flap_frame_xy * x2146 + r_j8_flap_frame_yy * x2147
-            + r_j8_flap_frame_zy * x2148))) + sl_j8_pitch_x * x2149
-            + sl_j8_pitch_y * x2150 + sl_j8_pitch_z * x2151);
-    let u_j8_pitch = zeta_8 * (10.0 * beta_8 * x720 - 5.0 * zeta_8 * theta_8 * k29)
-        + Q_theta_8
-        - ((-((r_j8_flap_frame_xy * x2140 + r_j8_flap_frame_yy * x2141
-            + r_j8_flap_frame_zy * x2142))) + sl_j8_pitch_x * x2143
-            + sl_j8_pitch_y * x2144 + sl_j8_pitch_z * x2145)
-        - 5.0 * theta_8 * (x721 + k28 * beta_8 * beta_8) - theta_8_dot * c_joint;
-    let x2152 = x2125 - inv_d_j8_pitch * x2146 * x2146;
-    let x2153 = x2126 - x2146 * x2147 * inv_d_j8_pitch;
-    let x2154 = x2127 - x2146 * x2148 * inv_d_j8_pitch;
-    let x2155 = x2106 - x2146 * x2149 * inv_d_j8_pitch;
-    let x2156 = x2128 - x2146 * x2150 * inv_d_j8_pitch;
-    let x2157 = x2129 - x2146 * x2151 * inv_d_j8_pitch;
-    let x2158 = x2130 - inv_d_j8_pitch * x2147 * x2147;
-    let x2159 = x2131 - x2147 * x2148 * inv_d_j8_pitch;
-    let x2160 = x2132 - x2147 * x2149 * inv_d_j8_pitch;
-    let x2161 = x2112 - x2147 * x2150 * inv_d_j8_pitch;
-    let x2162 = x2133 - x2147 * x2151 * inv_d_j8_pitch;
-    let x2163 = x2134 - inv_d_j8_pitch * x2148 * x2148;
-    let x2164 = x2135 - x2148 * x2149 * inv_d_j8_pitch;
-    let x2165 = x2136 - x2148 * x2150 * inv_d_j8_pitch;
-    let x2166 = x2117 - x2148 * x2151 * inv_d_j8_pitch;
-    let x2167 = x2137 - inv_d_j8_pitch * x2149 * x2149;
-    let x2168 = x2119 - x2149 * x2150 * inv_d_j8_pitch;
-    let x2169 = x2120 - x2149 * x2151 * inv_d_j8_pitch;
-    let x2170 = x2138 - inv_d_j8_pitch * x2150 * x2150;
-    let x2171 = x2122 - x2150 * x2151 * inv_d_j8_pitch;
-    let x2172 = x2139 - inv_d_j8_pitch * x2151 * x2151;
-    let x2173 = inv_d_j8_pitch * u_j8_pitch;
-    let x2174 = x2146 * x2173 + x2140 + x126 * x2152 + x127 * x2153 + x128 * x2154
-        + x129 * x2155 + x130 * x2156 + x131 * x2157;
-    let x2175 = x2147 * x2173 + x2141 + x126 * x2153 + x127 * x2158 + x128 * x2159
-        + x129 * x2160 + x130 * x2161 + x131 * x2162;
-    let x2176 = x2148 * x2173 + x2142 + x126 * x2154 + x127 * x2159 + x128 * x2163
-        + x129 * x2164 + x130 * x2165 + x131 * x2166;
-    let x2177 = x2149 * x2173 + x2143 + x126 * x2155 + x127 * x2160 + x128 * x2164
-        + x129 * x2167 + x130 * x2168 + x131 * x2169;
-    let x2178 = x2150 * x2173 + x2144 + x126 * x2156 + x127 * x2161 + x128 * x2165
-        + x129 * x2168 + x130 * x2170 + x131 * x2171;
-    let x2179 = x2151 * x2173 + x2145 + x126 * x2157 + x127 * x2162 + x128 * x2166
-        + x129 * x2169 + x130 * x2171 + x131 * x2172;
-    // j8_flap -> j8_flap_frame: articulated inertia and bias force
-    let x2180 = sl_j8_flap_x * x2155 + sl_j8_flap_y * x2156 + sl_j8_flap_z * x2157
-        - r_j8_lag_frame_xx * x2152 - r_j8_lag_frame_yx * x2153
-        - r_j8_lag_frame_zx * x2154;
-    let x2181 = sl_j8_flap_x * x2160 + sl_j8_flap_y * x2161 + sl_j8_flap_z * x2162
-        - r_j8_lag_frame_xx * x2153 - r_j8_lag_frame_yx * x2158
-        - r_j8_lag_frame_zx * x2159;
-    let x2182 = sl_j8_flap_x * x2164 + sl_j8_flap_y * x2165 + sl_j8_flap_z * x2166
-        - r_j8_lag_frame_xx * x2154 - r_j8_lag_frame_yx * x2159
-        - r_j8_lag_frame_zx * x2163;
-    let x2183 = sl_j8_flap_x * x2167 + sl_j8_flap_y * x2168 + sl_j8_flap_z * x2169
-        - r_j8_lag_frame_xx * x2155 - r_j8_lag_frame_yx * x2160
-        - r_j8_lag_frame_zx * x2164;
-    let x2184 = sl_j8_flap_x * x2168 + sl_j8_flap_y * x2170 + sl_j8_flap_z * x2171
-        - r_j8_lag_frame_xx * x2156 - r_j8_lag_frame_yx * x2161
-        - r_j8_lag_frame_zx * x2165;
-    let x2185 = sl_j8_flap_x * x2169 + sl_j8_flap_y * x2171 + sl_j8_flap_z * x2172
-        - r_j8_lag_frame_xx * x2157 - r_j8_lag_frame_yx * x2162
-        - r_j8_lag_frame_zx * x2166;
-    let inv_d_j8_flap = 1.0
-        / ((-((r_j8_lag_frame_xx * x2180 + r_j8_lag_frame_yx * x2181
-            + r_j8_lag_frame_zx * x2182))) + sl_j8_flap_x * x2183 + sl_j8_flap_y * x2184
-            + sl_j8_flap_z * x2185);
-    let x2186 = 10.0 * theta_8 * x720 - 5.0 * zeta_8 * beta_8 * k27;
-    let x2187 = theta_8 * theta_8;
-    let u_j8_flap = zeta_8 * x2186 + Q_beta_8
-        - ((-((r_j8_lag_frame_xx * x2174 + r_j8_lag_frame_yx * x2175
-            + r_j8_lag_frame_zx * x2176))) + sl_j8_flap_x * x2177 + sl_j8_flap_y * x2178
-            + sl_j8_flap_z * x2179) - 5.0 * beta_8 * (x757 + k28 * x2187)
-        - beta_8_dot * c_joint;
-    let x2188 = x2152 - inv_d_j8_flap * x2180 * x2180;
-    let x2189 = x2153 - x2180 * x2181 * inv_d_j8_flap;
-    let x2190 = x2154 - x2180 * x2182 * inv_d_j8_flap;
-    let x2191 = x2155 - x2180 * x2183 * inv_d_j8_flap;
-    let x2192 = x2156 - x2180 * x2184 * inv_d_j8_flap;
-    let x2193 = x2157 - x2180 * x2185 * inv_d_j8_flap;
-    let x2194 = x2158 - inv_d_j8_flap * x2181 * x2181;
-    let x2195 = x2159 - x2181 * x2182 * inv_d_j8_flap;
-    let x2196 = x2160 - x2181 * x2183 * inv_d_j8_flap;
-    let x2197 = x2161 - x2181 * x2184 * inv_d_j8_flap;
-    let x2198 = x2162 - x2181 * x2185 * inv_d_j8_flap;
-    let x2199 = x2163 - inv_d_j8_flap * x2182 * x2182;
-    let x2200 = x2164 - x2182 * x2183 * inv_d_j8_flap;
-    let x2201 = x2165 - x2182 * x2184 * inv_d_j8_flap;
-    let x2202 = x2166 - x2182 * x2185 * inv_d_j8_flap;
-    let x2203 = x2167 - inv_d_j8_flap * x2183 * x2183;
-    let x2204 = x2168 - x2183 * x2184 * inv_d_j8_flap;
-    let x2205 = x2169 - x2183 * x2185 * inv_d_j8_flap;
-    let x2206 = x2170 - inv_d_j8_flap * x2184 * x2184;
-    let x2207 = x2171 - x2184 * x2185 * inv_d_j8_flap;
-    let x2208 = x2172 - inv_d_j8_flap * x2185 * x2185;
-    let x2209 = inv_d_j8_flap * u_j8_flap;
-    let x2210 = x2180 * x2209 + x2174 + x120 * x2188 + x121 * x2189 + x122 * x2190
-        + x123 * x2191 + x124 * x2192 + x125 * x2193;
-    let x2211 = x2181 * x2209 + x2175 + x120 * x2189 + x121 * x2194 + x122 * x2195
-        + x123 * x2196 + x124 * x2197 + x125 * x2198;
-    let x2212 = x2182 * x2209 + x2176 + x120 * x2190 + x121 * x2195 + x122 * x2199
-        + x123 * x2200 + x124 * x2201 + x125 * x2202;
     let x2213 = x2183 * x2209 + x2177 + x120 * x2191 + x121 * x2196 + x122 * x2200
         + x123 * x2203 + x124 * x2204 + x125 * x2205;
     let x2214 = x2184 * x2209 + x2178 + x120 * x2192 + x121 * x2197 + x122 * x2201
@@ -22864,23 +23233,31 @@ fn acceleration_with_part2(
     // j8_lag -> j8_lag_frame: articulated inertia and bias force
     let x2216 = r_seg_7_xz * x2188 + r_seg_7_yz * x2189 + r_seg_7_zz * x2190
         + sl_j8_lag_x * x2191 + sl_j8_lag_y * x2192 + sl_j8_lag_z * x2193;
+    w[1499] = x2216;
     let x2217 = r_seg_7_xz * x2189 + r_seg_7_yz * x2194 + r_seg_7_zz * x2195
         + sl_j8_lag_x * x2196 + sl_j8_lag_y * x2197 + sl_j8_lag_z * x2198;
+    w[1500] = x2217;
     let x2218 = r_seg_7_xz * x2190 + r_seg_7_yz * x2195 + r_seg_7_zz * x2199
         + sl_j8_lag_x * x2200 + sl_j8_lag_y * x2201 + sl_j8_lag_z * x2202;
+    w[1501] = x2218;
     let x2219 = r_seg_7_xz * x2191 + r_seg_7_yz * x2196 + r_seg_7_zz * x2200
         + sl_j8_lag_x * x2203 + sl_j8_lag_y * x2204 + sl_j8_lag_z * x2205;
+    w[1502] = x2219;
     let x2220 = r_seg_7_xz * x2192 + r_seg_7_yz * x2197 + r_seg_7_zz * x2201
         + sl_j8_lag_x * x2204 + sl_j8_lag_y * x2206 + sl_j8_lag_z * x2207;
+    w[1503] = x2220;
     let x2221 = r_seg_7_xz * x2193 + r_seg_7_yz * x2198 + r_seg_7_zz * x2202
         + sl_j8_lag_x * x2205 + sl_j8_lag_y * x2207 + sl_j8_lag_z * x2208;
+    w[1504] = x2221;
     let inv_d_j8_lag = 1.0
         / (r_seg_7_xz * x2216 + r_seg_7_yz * x2217 + r_seg_7_zz * x2218
             + sl_j8_lag_x * x2219 + sl_j8_lag_y * x2220 + sl_j8_lag_z * x2221);
+    w[1505] = inv_d_j8_lag;
     let u_j8_lag = beta_8 * x2186 + Q_zeta_8
         - (r_seg_7_xz * x2210 + r_seg_7_yz * x2211 + r_seg_7_zz * x2212
             + sl_j8_lag_x * x2213 + sl_j8_lag_y * x2214 + sl_j8_lag_z * x2215)
         - 5.0 * zeta_8 * (x793 + k29 * x2187) - zeta_8_dot * c_joint;
+    w[1506] = u_j8_lag;
     let x2222 = x2188 - inv_d_j8_lag * x2216 * x2216;
     let x2223 = x2189 - x2216 * x2217 * inv_d_j8_lag;
     let x2224 = x2190 - x2216 * x2218 * inv_d_j8_lag;
@@ -22940,31 +23317,39 @@ fn acceleration_with_part2(
     let x2265 = sl_j7_pitch_x * x2225 + sl_j7_pitch_y * x2247 + sl_j7_pitch_z * x2248
         - r_j7_flap_frame_xy * x2244 - r_j7_flap_frame_yy * x2245
         - r_j7_flap_frame_zy * x2246;
+    w[1507] = x2265;
     let x2266 = sl_j7_pitch_x * x2251 + sl_j7_pitch_y * x2231 + sl_j7_pitch_z * x2252
         - r_j7_flap_frame_xy * x2245 - r_j7_flap_frame_yy * x2249
         - r_j7_flap_frame_zy * x2250;
+    w[1508] = x2266;
     let x2267 = sl_j7_pitch_x * x2254 + sl_j7_pitch_y * x2255 + sl_j7_pitch_z * x2236
         - r_j7_flap_frame_xy * x2246 - r_j7_flap_frame_yy * x2250
         - r_j7_flap_frame_zy * x2253;
+    w[1509] = x2267;
     let x2268 = sl_j7_pitch_x * x2256 + sl_j7_pitch_y * x2238 + sl_j7_pitch_z * x2239
         - r_j7_flap_frame_xy * x2225 - r_j7_flap_frame_yy * x2251
         - r_j7_flap_frame_zy * x2254;
+    w[1510] = x2268;
     let x2269 = sl_j7_pitch_x * x2238 + sl_j7_pitch_y * x2257 + sl_j7_pitch_z * x2241
         - r_j7_flap_frame_xy * x2247 - r_j7_flap_frame_yy * x2231
         - r_j7_flap_frame_zy * x2255;
+    w[1511] = x2269;
     let x2270 = sl_j7_pitch_x * x2239 + sl_j7_pitch_y * x2241 + sl_j7_pitch_z * x2258
         - r_j7_flap_frame_xy * x2248 - r_j7_flap_frame_yy * x2252
         - r_j7_flap_frame_zy * x2236;
+    w[1512] = x2270;
     let inv_d_j7_pitch = 1.0
         / ((-((r_j7_flap_frame_xy * x2265 + r_j7_flap_frame_yy * x2266
             + r_j7_flap_frame_zy * x2267))) + sl_j7_pitch_x * x2268
             + sl_j7_pitch_y * x2269 + sl_j7_pitch_z * x2270);
+    w[1513] = inv_d_j7_pitch;
     let u_j7_pitch = zeta_7 * (10.0 * beta_7 * x720 - 5.0 * zeta_7 * theta_7 * k29)
         + Q_theta_7
         - ((-((r_j7_flap_frame_xy * x2259 + r_j7_flap_frame_yy * x2260
             + r_j7_flap_frame_zy * x2261))) + sl_j7_pitch_x * x2262
             + sl_j7_pitch_y * x2263 + sl_j7_pitch_z * x2264)
         - 5.0 * theta_7 * (x721 + k28 * beta_7 * beta_7) - theta_7_dot * c_joint;
+    w[1514] = u_j7_pitch;
     let x2271 = x2244 - inv_d_j7_pitch * x2265 * x2265;
     let x2272 = x2245 - x2265 * x2266 * inv_d_j7_pitch;
     let x2273 = x2246 - x2265 * x2267 * inv_d_j7_pitch;
@@ -23003,25 +23388,32 @@ fn acceleration_with_part2(
     let x2299 = sl_j7_flap_x * x2274 + sl_j7_flap_y * x2275 + sl_j7_flap_z * x2276
         - r_j7_lag_frame_xx * x2271 - r_j7_lag_frame_yx * x2272
         - r_j7_lag_frame_zx * x2273;
+    w[1515] = x2299;
     let x2300 = sl_j7_flap_x * x2279 + sl_j7_flap_y * x2280 + sl_j7_flap_z * x2281
         - r_j7_lag_frame_xx * x2272 - r_j7_lag_frame_yx * x2277
         - r_j7_lag_frame_zx * x2278;
+    w[1516] = x2300;
     let x2301 = sl_j7_flap_x * x2283 + sl_j7_flap_y * x2284 + sl_j7_flap_z * x2285
         - r_j7_lag_frame_xx * x2273 - r_j7_lag_frame_yx * x2278
         - r_j7_lag_frame_zx * x2282;
+    w[1517] = x2301;
     let x2302 = sl_j7_flap_x * x2286 + sl_j7_flap_y * x2287 + sl_j7_flap_z * x2288
         - r_j7_lag_frame_xx * x2274 - r_j7_lag_frame_yx * x2279
         - r_j7_lag_frame_zx * x2283;
+    w[1518] = x2302;
     let x2303 = sl_j7_flap_x * x2287 + sl_j7_flap_y * x2289 + sl_j7_flap_z * x2290
         - r_j7_lag_frame_xx * x2275 - r_j7_lag_frame_yx * x2280
         - r_j7_lag_frame_zx * x2284;
+    w[1519] = x2303;
     let x2304 = sl_j7_flap_x * x2288 + sl_j7_flap_y * x2290 + sl_j7_flap_z * x2291
         - r_j7_lag_frame_xx * x2276 - r_j7_lag_frame_yx * x2281
         - r_j7_lag_frame_zx * x2285;
+    w[1520] = x2304;
     let inv_d_j7_flap = 1.0
         / ((-((r_j7_lag_frame_xx * x2299 + r_j7_lag_frame_yx * x2300
             + r_j7_lag_frame_zx * x2301))) + sl_j7_flap_x * x2302 + sl_j7_flap_y * x2303
             + sl_j7_flap_z * x2304);
+    w[1521] = inv_d_j7_flap;
     let x2305 = 10.0 * theta_7 * x720 - 5.0 * zeta_7 * beta_7 * k27;
     let x2306 = theta_7 * theta_7;
     let u_j7_flap = zeta_7 * x2305 + Q_beta_7
@@ -23029,6 +23421,7 @@ fn acceleration_with_part2(
             + r_j7_lag_frame_zx * x2295))) + sl_j7_flap_x * x2296 + sl_j7_flap_y * x2297
             + sl_j7_flap_z * x2298) - 5.0 * beta_7 * (x757 + k28 * x2306)
         - beta_7_dot * c_joint;
+    w[1522] = u_j7_flap;
     let x2307 = x2271 - inv_d_j7_flap * x2299 * x2299;
     let x2308 = x2272 - x2299 * x2300 * inv_d_j7_flap;
     let x2309 = x2273 - x2299 * x2301 * inv_d_j7_flap;
@@ -23066,23 +23459,31 @@ fn acceleration_with_part2(
     // j7_lag -> j7_lag_frame: articulated inertia and bias force
     let x2335 = r_seg_6_xz * x2307 + r_seg_6_yz * x2308 + r_seg_6_zz * x2309
         + sl_j7_lag_x * x2310 + sl_j7_lag_y * x2311 + sl_j7_lag_z * x2312;
+    w[1523] = x2335;
     let x2336 = r_seg_6_xz * x2308 + r_seg_6_yz * x2313 + r_seg_6_zz * x2314
         + sl_j7_lag_x * x2315 + sl_j7_lag_y * x2316 + sl_j7_lag_z * x2317;
+    w[1524] = x2336;
     let x2337 = r_seg_6_xz * x2309 + r_seg_6_yz * x2314 + r_seg_6_zz * x2318
         + sl_j7_lag_x * x2319 + sl_j7_lag_y * x2320 + sl_j7_lag_z * x2321;
+    w[1525] = x2337;
     let x2338 = r_seg_6_xz * x2310 + r_seg_6_yz * x2315 + r_seg_6_zz * x2319
         + sl_j7_lag_x * x2322 + sl_j7_lag_y * x2323 + sl_j7_lag_z * x2324;
+    w[1526] = x2338;
     let x2339 = r_seg_6_xz * x2311 + r_seg_6_yz * x2316 + r_seg_6_zz * x2320
         + sl_j7_lag_x * x2323 + sl_j7_lag_y * x2325 + sl_j7_lag_z * x2326;
+    w[1527] = x2339;
     let x2340 = r_seg_6_xz * x2312 + r_seg_6_yz * x2317 + r_seg_6_zz * x2321
         + sl_j7_lag_x * x2324 + sl_j7_lag_y * x2326 + sl_j7_lag_z * x2327;
+    w[1528] = x2340;
     let inv_d_j7_lag = 1.0
         / (r_seg_6_xz * x2335 + r_seg_6_yz * x2336 + r_seg_6_zz * x2337
             + sl_j7_lag_x * x2338 + sl_j7_lag_y * x2339 + sl_j7_lag_z * x2340);
+    w[1529] = inv_d_j7_lag;
     let u_j7_lag = beta_7 * x2305 + Q_zeta_7
         - (r_seg_6_xz * x2329 + r_seg_6_yz * x2330 + r_seg_6_zz * x2331
             + sl_j7_lag_x * x2332 + sl_j7_lag_y * x2333 + sl_j7_lag_z * x2334)
         - 5.0 * zeta_7 * (x793 + k29 * x2306) - zeta_7_dot * c_joint;
+    w[1530] = u_j7_lag;
     let x2341 = x2307 - inv_d_j7_lag * x2335 * x2335;
     let x2342 = x2308 - x2335 * x2336 * inv_d_j7_lag;
     let x2343 = x2309 - x2335 * x2337 * inv_d_j7_lag;
@@ -23142,31 +23543,39 @@ fn acceleration_with_part2(
     let x2384 = sl_j6_pitch_x * x2344 + sl_j6_pitch_y * x2366 + sl_j6_pitch_z * x2367
         - r_j6_flap_frame_xy * x2363 - r_j6_flap_frame_yy * x2364
         - r_j6_flap_frame_zy * x2365;
+    w[1531] = x2384;
     let x2385 = sl_j6_pitch_x * x2370 + sl_j6_pitch_y * x2350 + sl_j6_pitch_z * x2371
         - r_j6_flap_frame_xy * x2364 - r_j6_flap_frame_yy * x2368
         - r_j6_flap_frame_zy * x2369;
+    w[1532] = x2385;
     let x2386 = sl_j6_pitch_x * x2373 + sl_j6_pitch_y * x2374 + sl_j6_pitch_z * x2355
         - r_j6_flap_frame_xy * x2365 - r_j6_flap_frame_yy * x2369
         - r_j6_flap_frame_zy * x2372;
+    w[1533] = x2386;
     let x2387 = sl_j6_pitch_x * x2375 + sl_j6_pitch_y * x2357 + sl_j6_pitch_z * x2358
         - r_j6_flap_frame_xy * x2344 - r_j6_flap_frame_yy * x2370
         - r_j6_flap_frame_zy * x2373;
+    w[1534] = x2387;
     let x2388 = sl_j6_pitch_x * x2357 + sl_j6_pitch_y * x2376 + sl_j6_pitch_z * x2360
         - r_j6_flap_frame_xy * x2366 - r_j6_flap_frame_yy * x2350
         - r_j6_flap_frame_zy * x2374;
+    w[1535] = x2388;
     let x2389 = sl_j6_pitch_x * x2358 + sl_j6_pitch_y * x2360 + sl_j6_pitch_z * x2377
         - r_j6_flap_frame_xy * x2367 - r_j6_flap_frame_yy * x2371
         - r_j6_flap_frame_zy * x2355;
+    w[1536] = x2389;
     let inv_d_j6_pitch = 1.0
         / ((-((r_j6_flap_frame_xy * x2384 + r_j6_flap_frame_yy * x2385
             + r_j6_flap_frame_zy * x2386))) + sl_j6_pitch_x * x2387
             + sl_j6_pitch_y * x2388 + sl_j6_pitch_z * x2389);
+    w[1537] = inv_d_j6_pitch;
     let u_j6_pitch = zeta_6 * (10.0 * beta_6 * x720 - 5.0 * zeta_6 * theta_6 * k29)
         + Q_theta_6
         - ((-((r_j6_flap_frame_xy * x2378 + r_j6_flap_frame_yy * x2379
             + r_j6_flap_frame_zy * x2380))) + sl_j6_pitch_x * x2381
             + sl_j6_pitch_y * x2382 + sl_j6_pitch_z * x2383)
         - 5.0 * theta_6 * (x721 + k28 * beta_6 * beta_6) - theta_6_dot * c_joint;
+    w[1538] = u_j6_pitch;
     let x2390 = x2363 - inv_d_j6_pitch * x2384 * x2384;
     let x2391 = x2364 - x2384 * x2385 * inv_d_j6_pitch;
     let x2392 = x2365 - x2384 * x2386 * inv_d_j6_pitch;
@@ -23205,25 +23614,32 @@ fn acceleration_with_part2(
     let x2418 = sl_j6_flap_x * x2393 + sl_j6_flap_y * x2394 + sl_j6_flap_z * x2395
         - r_j6_lag_frame_xx * x2390 - r_j6_lag_frame_yx * x2391
         - r_j6_lag_frame_zx * x2392;
+    w[1539] = x2418;
     let x2419 = sl_j6_flap_x * x2398 + sl_j6_flap_y * x2399 + sl_j6_flap_z * x2400
         - r_j6_lag_frame_xx * x2391 - r_j6_lag_frame_yx * x2396
         - r_j6_lag_frame_zx * x2397;
+    w[1540] = x2419;
     let x2420 = sl_j6_flap_x * x2402 + sl_j6_flap_y * x2403 + sl_j6_flap_z * x2404
         - r_j6_lag_frame_xx * x2392 - r_j6_lag_frame_yx * x2397
         - r_j6_lag_frame_zx * x2401;
+    w[1541] = x2420;
     let x2421 = sl_j6_flap_x * x2405 + sl_j6_flap_y * x2406 + sl_j6_flap_z * x2407
         - r_j6_lag_frame_xx * x2393 - r_j6_lag_frame_yx * x2398
         - r_j6_lag_frame_zx * x2402;
+    w[1542] = x2421;
     let x2422 = sl_j6_flap_x * x2406 + sl_j6_flap_y * x2408 + sl_j6_flap_z * x2409
         - r_j6_lag_frame_xx * x2394 - r_j6_lag_frame_yx * x2399
         - r_j6_lag_frame_zx * x2403;
+    w[1543] = x2422;
     let x2423 = sl_j6_flap_x * x2407 + sl_j6_flap_y * x2409 + sl_j6_flap_z * x2410
         - r_j6_lag_frame_xx * x2395 - r_j6_lag_frame_yx * x2400
         - r_j6_lag_frame_zx * x2404;
+    w[1544] = x2423;
     let inv_d_j6_flap = 1.0
         / ((-((r_j6_lag_frame_xx * x2418 + r_j6_lag_frame_yx * x2419
             + r_j6_lag_frame_zx * x2420))) + sl_j6_flap_x * x2421 + sl_j6_flap_y * x2422
             + sl_j6_flap_z * x2423);
+    w[1545] = inv_d_j6_flap;
     let x2424 = 10.0 * theta_6 * x720 - 5.0 * zeta_6 * beta_6 * k27;
     let x2425 = theta_6 * theta_6;
     let u_j6_flap = zeta_6 * x2424 + Q_beta_6
@@ -23231,6 +23647,7 @@ fn acceleration_with_part2(
             + r_j6_lag_frame_zx * x2414))) + sl_j6_flap_x * x2415 + sl_j6_flap_y * x2416
             + sl_j6_flap_z * x2417) - 5.0 * beta_6 * (x757 + k28 * x2425)
         - beta_6_dot * c_joint;
+    w[1546] = u_j6_flap;
     let x2426 = x2390 - inv_d_j6_flap * x2418 * x2418;
     let x2427 = x2391 - x2418 * x2419 * inv_d_j6_flap;
     let x2428 = x2392 - x2418 * x2420 * inv_d_j6_flap;
@@ -23268,23 +23685,31 @@ fn acceleration_with_part2(
     // j6_lag -> j6_lag_frame: articulated inertia and bias force
     let x2454 = r_seg_5_xz * x2426 + r_seg_5_yz * x2427 + r_seg_5_zz * x2428
         + sl_j6_lag_x * x2429 + sl_j6_lag_y * x2430 + sl_j6_lag_z * x2431;
+    w[1547] = x2454;
     let x2455 = r_seg_5_xz * x2427 + r_seg_5_yz * x2432 + r_seg_5_zz * x2433
         + sl_j6_lag_x * x2434 + sl_j6_lag_y * x2435 + sl_j6_lag_z * x2436;
+    w[1548] = x2455;
     let x2456 = r_seg_5_xz * x2428 + r_seg_5_yz * x2433 + r_seg_5_zz * x2437
         + sl_j6_lag_x * x2438 + sl_j6_lag_y * x2439 + sl_j6_lag_z * x2440;
+    w[1549] = x2456;
     let x2457 = r_seg_5_xz * x2429 + r_seg_5_yz * x2434 + r_seg_5_zz * x2438
         + sl_j6_lag_x * x2441 + sl_j6_lag_y * x2442 + sl_j6_lag_z * x2443;
+    w[1550] = x2457;
     let x2458 = r_seg_5_xz * x2430 + r_seg_5_yz * x2435 + r_seg_5_zz * x2439
         + sl_j6_lag_x * x2442 + sl_j6_lag_y * x2444 + sl_j6_lag_z * x2445;
+    w[1551] = x2458;
     let x2459 = r_seg_5_xz * x2431 + r_seg_5_yz * x2436 + r_seg_5_zz * x2440
         + sl_j6_lag_x * x2443 + sl_j6_lag_y * x2445 + sl_j6_lag_z * x2446;
+    w[1552] = x2459;
     let inv_d_j6_lag = 1.0
         / (r_seg_5_xz * x2454 + r_seg_5_yz * x2455 + r_seg_5_zz * x2456
             + sl_j6_lag_x * x2457 + sl_j6_lag_y * x2458 + sl_j6_lag_z * x2459);
+    w[1553] = inv_d_j6_lag;
     let u_j6_lag = beta_6 * x2424 + Q_zeta_6
         - (r_seg_5_xz * x2448 + r_seg_5_yz * x2449 + r_seg_5_zz * x2450
             + sl_j6_lag_x * x2451 + sl_j6_lag_y * x2452 + sl_j6_lag_z * x2453)
         - 5.0 * zeta_6 * (x793 + k29 * x2425) - zeta_6_dot * c_joint;
+    w[1554] = u_j6_lag;
     let x2460 = x2426 - inv_d_j6_lag * x2454 * x2454;
     let x2461 = x2427 - x2454 * x2455 * inv_d_j6_lag;
     let x2462 = x2428 - x2454 * x2456 * inv_d_j6_lag;
@@ -24242,7 +24667,7 @@ fn acceleration_with_part2(
                 * (x2994 - x3004 * x3006 * inv_d_j1_flap
                     - a * (x2997 - x3005 * x3006 * inv_d_j1_flap))
                 + g * (x3011 - a * x3012)));
-    w[1376] = qdd_j1_lag;
+    w[1555] = qdd_j1_lag;
     let x3014 = -(a * qdd_j1_lag);
     // j1_flap -> j1_flap_frame: acceleration
     let qdd_j1_flap = inv_d_j1_flap
@@ -24250,7 +24675,7 @@ fn acceleration_with_part2(
             - (alpha_j1_flap_frame_x * x3002 + alpha_j1_flap_frame_y * x3003
                 + x3004 * qdd_j1_lag + x3005 * x3014 + a_j1_lag_frame_y * x3006
                 + a_j1_flap_frame_z * x3007));
-    w[1377] = qdd_j1_flap;
+    w[1556] = qdd_j1_flap;
     // j1_pitch -> seg_1: acceleration
     let x3015 = x2 + alpha_j1_flap_frame_x + (-(cos_zeta_1 * qdd_j1_flap));
     let x3016 = x3 + alpha_j1_flap_frame_y + (-(sin_zeta_1 * qdd_j1_flap));
@@ -24261,7 +24686,7 @@ fn acceleration_with_part2(
         * (u_j1_pitch
             - (x2975 * x3015 + x2976 * x3016 + x2977 * x3017 + x2978 * x3018
                 + a_seg_1_y * x2979 + x2980 * x3019));
-    w[1378] = qdd_j1_pitch;
+    w[1557] = qdd_j1_pitch;
     // j2_lag -> j2_lag_frame: acceleration
     let x3020 = x6 + x3015 + (-(r_j1_flap_frame_xy * qdd_j1_pitch));
     let x3021 = x7 + x3016 + (-(r_j1_flap_frame_yy * qdd_j1_pitch));
@@ -24272,7 +24697,7 @@ fn acceleration_with_part2(
         * (u_j2_lag
             - (x2929 * x3020 + x2930 * x3021 + x2931 * x3022 + x2932 * x3023
                 + a_j2_lag_frame_y * x2933 + x2934 * x3024));
-    w[1379] = qdd_j2_lag;
+    w[1558] = qdd_j2_lag;
     // j2_flap -> j2_flap_frame: acceleration
     let x3025 = x12 + x3020 + r_seg_1_xz * qdd_j2_lag;
     let x3026 = x13 + x3021 + r_seg_1_yz * qdd_j2_lag;
@@ -24284,7 +24709,7 @@ fn acceleration_with_part2(
         * (u_j2_flap
             - (x2894 * x3025 + x2895 * x3026 + x2896 * x3027 + x2897 * x3028
                 + x2898 * x3029 + x2899 * x3030));
-    w[1380] = qdd_j2_flap;
+    w[1559] = qdd_j2_flap;
     // j2_pitch -> seg_2: acceleration
     let x3031 = x18 + x3025 + (-(r_j2_lag_frame_xx * qdd_j2_flap));
     let x3032 = x19 + x3026 + (-(r_j2_lag_frame_yx * qdd_j2_flap));
@@ -24296,7 +24721,7 @@ fn acceleration_with_part2(
         * (u_j2_pitch
             - (x2860 * x3031 + x2861 * x3032 + x2862 * x3033 + x2863 * x3034
                 + x2864 * x3035 + x2865 * x3036));
-    w[1381] = qdd_j2_pitch;
+    w[1560] = qdd_j2_pitch;
     // j3_lag -> j3_lag_frame: acceleration
     let x3037 = x24 + x3031 + (-(r_j2_flap_frame_xy * qdd_j2_pitch));
     let x3038 = x25 + x3032 + (-(r_j2_flap_frame_yy * qdd_j2_pitch));
@@ -24308,7 +24733,7 @@ fn acceleration_with_part2(
         * (u_j3_lag
             - (x2811 * x3037 + x2812 * x3038 + x2813 * x3039 + x2814 * x3040
                 + x2815 * x3041 + x2816 * x3042));
-    w[1382] = qdd_j3_lag;
+    w[1561] = qdd_j3_lag;
     // j3_flap -> j3_flap_frame: acceleration
     let x3043 = x30 + x3037 + r_seg_2_xz * qdd_j3_lag;
     let x3044 = x31 + x3038 + r_seg_2_yz * qdd_j3_lag;
@@ -24320,7 +24745,7 @@ fn acceleration_with_part2(
         * (u_j3_flap
             - (x2775 * x3043 + x2776 * x3044 + x2777 * x3045 + x2778 * x3046
                 + x2779 * x3047 + x2780 * x3048));
-    w[1383] = qdd_j3_flap;
+    w[1562] = qdd_j3_flap;
     // j3_pitch -> seg_3: acceleration
     let x3049 = x36 + x3043 + (-(r_j3_lag_frame_xx * qdd_j3_flap));
     let x3050 = x37 + x3044 + (-(r_j3_lag_frame_yx * qdd_j3_flap));
@@ -24332,7 +24757,7 @@ fn acceleration_with_part2(
         * (u_j3_pitch
             - (x2741 * x3049 + x2742 * x3050 + x2743 * x3051 + x2744 * x3052
                 + x2745 * x3053 + x2746 * x3054));
-    w[1384] = qdd_j3_pitch;
+    w[1563] = qdd_j3_pitch;
     // j4_lag -> j4_lag_frame: acceleration
     let x3055 = x42 + x3049 + (-(r_j3_flap_frame_xy * qdd_j3_pitch));
     let x3056 = x43 + x3050 + (-(r_j3_flap_frame_yy * qdd_j3_pitch));
@@ -24344,7 +24769,7 @@ fn acceleration_with_part2(
         * (u_j4_lag
             - (x2692 * x3055 + x2693 * x3056 + x2694 * x3057 + x2695 * x3058
                 + x2696 * x3059 + x2697 * x3060));
-    w[1385] = qdd_j4_lag;
+    w[1564] = qdd_j4_lag;
     // j4_flap -> j4_flap_frame: acceleration
     let x3061 = x48 + x3055 + r_seg_3_xz * qdd_j4_lag;
     let x3062 = x49 + x3056 + r_seg_3_yz * qdd_j4_lag;
@@ -24356,7 +24781,7 @@ fn acceleration_with_part2(
         * (u_j4_flap
             - (x2656 * x3061 + x2657 * x3062 + x2658 * x3063 + x2659 * x3064
                 + x2660 * x3065 + x2661 * x3066));
-    w[1386] = qdd_j4_flap;
+    w[1565] = qdd_j4_flap;
     // j4_pitch -> seg_4: acceleration
     let x3067 = x54 + x3061 + (-(r_j4_lag_frame_xx * qdd_j4_flap));
     let x3068 = x55 + x3062 + (-(r_j4_lag_frame_yx * qdd_j4_flap));
@@ -24368,7 +24793,7 @@ fn acceleration_with_part2(
         * (u_j4_pitch
             - (x2622 * x3067 + x2623 * x3068 + x2624 * x3069 + x2625 * x3070
                 + x2626 * x3071 + x2627 * x3072));
-    w[1387] = qdd_j4_pitch;
+    w[1566] = qdd_j4_pitch;
     // j5_lag -> j5_lag_frame: acceleration
     let x3073 = x60 + x3067 + (-(r_j4_flap_frame_xy * qdd_j4_pitch));
     let x3074 = x61 + x3068 + (-(r_j4_flap_frame_yy * qdd_j4_pitch));
@@ -24380,7 +24805,7 @@ fn acceleration_with_part2(
         * (u_j5_lag
             - (x2573 * x3073 + x2574 * x3074 + x2575 * x3075 + x2576 * x3076
                 + x2577 * x3077 + x2578 * x3078));
-    w[1388] = qdd_j5_lag;
+    w[1567] = qdd_j5_lag;
     // j5_flap -> j5_flap_frame: acceleration
     let x3079 = x66 + x3073 + r_seg_4_xz * qdd_j5_lag;
     let x3080 = x67 + x3074 + r_seg_4_yz * qdd_j5_lag;
@@ -24392,7 +24817,7 @@ fn acceleration_with_part2(
         * (u_j5_flap
             - (x2537 * x3079 + x2538 * x3080 + x2539 * x3081 + x2540 * x3082
                 + x2541 * x3083 + x2542 * x3084));
-    w[1389] = qdd_j5_flap;
+    w[1568] = qdd_j5_flap;
     // j5_pitch -> seg_5: acceleration
     let x3085 = x72 + x3079 + (-(r_j5_lag_frame_xx * qdd_j5_flap));
     let x3086 = x73 + x3080 + (-(r_j5_lag_frame_yx * qdd_j5_flap));
@@ -24404,182 +24829,31 @@ fn acceleration_with_part2(
         * (u_j5_pitch
             - (x2503 * x3085 + x2504 * x3086 + x2505 * x3087 + x2506 * x3088
                 + x2507 * x3089 + x2508 * x3090));
-    w[1390] = qdd_j5_pitch;
+    w[1569] = qdd_j5_pitch;
     // j6_lag -> j6_lag_frame: acceleration
     let x3091 = x78 + x3085 + (-(r_j5_flap_frame_xy * qdd_j5_pitch));
+    w[1570] = x3091;
     let x3092 = x79 + x3086 + (-(r_j5_flap_frame_yy * qdd_j5_pitch));
+    w[1571] = x3092;
     let x3093 = x80 + x3087 + (-(r_j5_flap_frame_zy * qdd_j5_pitch));
+    w[1572] = x3093;
     let x3094 = x81 + x3088 + sl_j5_pitch_x * qdd_j5_pitch;
+    w[1573] = x3094;
     let x3095 = x82 + x3089 + sl_j5_pitch_y * qdd_j5_pitch;
+    w[1574] = x3095;
     let x3096 = x83 + x3090 + sl_j5_pitch_z * qdd_j5_pitch;
-    let qdd_j6_lag = inv_d_j6_lag
-        * (u_j6_lag
-            - (x2454 * x3091 + x2455 * x3092 + x2456 * x3093 + x2457 * x3094
-                + x2458 * x3095 + x2459 * x3096));
-    w[1391] = qdd_j6_lag;
-    // j6_flap -> j6_flap_frame: acceleration
-    let x3097 = x84 + x3091 + r_seg_5_xz * qdd_j6_lag;
-    let x3098 = x85 + x3092 + r_seg_5_yz * qdd_j6_lag;
-    let x3099 = x86 + x3093 + r_seg_5_zz * qdd_j6_lag;
-    let x3100 = x87 + x3094 + sl_j6_lag_x * qdd_j6_lag;
-    let x3101 = x88 + x3095 + sl_j6_lag_y * qdd_j6_lag;
-    let x3102 = x89 + x3096 + sl_j6_lag_z * qdd_j6_lag;
-    let qdd_j6_flap = inv_d_j6_flap
-        * (u_j6_flap
-            - (x2418 * x3097 + x2419 * x3098 + x2420 * x3099 + x2421 * x3100
-                + x2422 * x3101 + x2423 * x3102));
-    w[1392] = qdd_j6_flap;
-    // j6_pitch -> seg_6: acceleration
-    let x3103 = x90 + x3097 + (-(r_j6_lag_frame_xx * qdd_j6_flap));
-    let x3104 = x91 + x3098 + (-(r_j6_lag_frame_yx * qdd_j6_flap));
-    let x3105 = x92 + x3099 + (-(r_j6_lag_frame_zx * qdd_j6_flap));
-    let x3106 = x93 + x3100 + sl_j6_flap_x * qdd_j6_flap;
-    let x3107 = x94 + x3101 + sl_j6_flap_y * qdd_j6_flap;
-    let x3108 = x95 + x3102 + sl_j6_flap_z * qdd_j6_flap;
-    let qdd_j6_pitch = inv_d_j6_pitch
-        * (u_j6_pitch
-            - (x2384 * x3103 + x2385 * x3104 + x2386 * x3105 + x2387 * x3106
-                + x2388 * x3107 + x2389 * x3108));
-    w[1393] = qdd_j6_pitch;
-    // j7_lag -> j7_lag_frame: acceleration
-    let x3109 = x96 + x3103 + (-(r_j6_flap_frame_xy * qdd_j6_pitch));
-    let x3110 = x97 + x3104 + (-(r_j6_flap_frame_yy * qdd_j6_pitch));
-    let x3111 = x98 + x3105 + (-(r_j6_flap_frame_zy * qdd_j6_pitch));
-    let x3112 = x99 + x3106 + sl_j6_pitch_x * qdd_j6_pitch;
-    let x3113 = x100 + x3107 + sl_j6_pitch_y * qdd_j6_pitch;
-    let x3114 = x101 + x3108 + sl_j6_pitch_z * qdd_j6_pitch;
-    let qdd_j7_lag = inv_d_j7_lag
-        * (u_j7_lag
-            - (x2335 * x3109 + x2336 * x3110 + x2337 * x3111 + x2338 * x3112
-                + x2339 * x3113 + x2340 * x3114));
-    w[1394] = qdd_j7_lag;
-    // j7_flap -> j7_flap_frame: acceleration
-    let x3115 = x102 + x3109 + r_seg_6_xz * qdd_j7_lag;
-    let x3116 = x103 + x3110 + r_seg_6_yz * qdd_j7_lag;
-    let x3117 = x104 + x3111 + r_seg_6_zz * qdd_j7_lag;
-    let x3118 = x105 + x3112 + sl_j7_lag_x * qdd_j7_lag;
-    let x3119 = x106 + x3113 + sl_j7_lag_y * qdd_j7_lag;
-    let x3120 = x107 + x3114 + sl_j7_lag_z * qdd_j7_lag;
-    let qdd_j7_flap = inv_d_j7_flap
-        * (u_j7_flap
-            - (x2299 * x3115 + x2300 * x3116 + x2301 * x3117 + x2302 * x3118
-                + x2303 * x3119 + x2304 * x3120));
-    w[1395] = qdd_j7_flap;
-    // j7_pitch -> seg_7: acceleration
-    let x3121 = x108 + x3115 + (-(r_j7_lag_frame_xx * qdd_j7_flap));
-    let x3122 = x109 + x3116 + (-(r_j7_lag_frame_yx * qdd_j7_flap));
-    let x3123 = x110 + x3117 + (-(r_j7_lag_frame_zx * qdd_j7_flap));
-    let x3124 = x111 + x3118 + sl_j7_flap_x * qdd_j7_flap;
-    let x3125 = x112 + x3119 + sl_j7_flap_y * qdd_j7_flap;
-    let x3126 = x113 + x3120 + sl_j7_flap_z * qdd_j7_flap;
-    let qdd_j7_pitch = inv_d_j7_pitch
-        * (u_j7_pitch
-            - (x2265 * x3121 + x2266 * x3122 + x2267 * x3123 + x2268 * x3124
-                + x2269 * x3125 + x2270 * x3126));
-    w[1396] = qdd_j7_pitch;
-    // j8_lag -> j8_lag_frame: acceleration
-    let x3127 = x114 + x3121 + (-(r_j7_flap_frame_xy * qdd_j7_pitch));
-    let x3128 = x115 + x3122 + (-(r_j7_flap_frame_yy * qdd_j7_pitch));
-    let x3129 = x116 + x3123 + (-(r_j7_flap_frame_zy * qdd_j7_pitch));
-    let x3130 = x117 + x3124 + sl_j7_pitch_x * qdd_j7_pitch;
-    let x3131 = x118 + x3125 + sl_j7_pitch_y * qdd_j7_pitch;
-    let x3132 = x119 + x3126 + sl_j7_pitch_z * qdd_j7_pitch;
-    let qdd_j8_lag = inv_d_j8_lag
-        * (u_j8_lag
-            - (x2216 * x3127 + x2217 * x3128 + x2218 * x3129 + x2219 * x3130
-                + x2220 * x3131 + x2221 * x3132));
-    w[1397] = qdd_j8_lag;
-    // j8_flap -> j8_flap_frame: acceleration
-    let x3133 = x120 + x3127 + r_seg_7_xz * qdd_j8_lag;
-    let x3134 = x121 + x3128 + r_seg_7_yz * qdd_j8_lag;
-    let x3135 = x122 + x3129 + r_seg_7_zz * qdd_j8_lag;
-    let x3136 = x123 + x3130 + sl_j8_lag_x * qdd_j8_lag;
-    let x3137 = x124 + x3131 + sl_j8_lag_y * qdd_j8_lag;
-    let x3138 = x125 + x3132 + sl_j8_lag_z * qdd_j8_lag;
-    let qdd_j8_flap = inv_d_j8_flap
-        * (u_j8_flap
-            - (x2180 * x3133 + x2181 * x3134 + x2182 * x3135 + x2183 * x3136
-                + x2184 * x3137 + x2185 * x3138));
-    w[1398] = qdd_j8_flap;
-    // j8_pitch -> seg_8: acceleration
-    let x3139 = x126 + x3133 + (-(r_j8_lag_frame_xx * qdd_j8_flap));
-    let x3140 = x127 + x3134 + (-(r_j8_lag_frame_yx * qdd_j8_flap));
-    let x3141 = x128 + x3135 + (-(r_j8_lag_frame_zx * qdd_j8_flap));
-    let x3142 = x129 + x3136 + sl_j8_flap_x * qdd_j8_flap;
-    let x3143 = x130 + x3137 + sl_j8_flap_y * qdd_j8_flap;
-    let x3144 = x131 + x3138 + sl_j8_flap_z * qdd_j8_flap;
-    let qdd_j8_pitch = inv_d_j8_pitch
-        * (u_j8_pitch
-            - (x2146 * x3139 + x2147 * x3140 + x2148 * x3141 + x2149 * x3142
-                + x2150 * x3143 + x2151 * x3144));
-    w[1399] = qdd_j8_pitch;
-    // j9_lag -> j9_lag_frame: acceleration
-    let x3145 = x132 + x3139 + (-(r_j8_flap_frame_xy * qdd_j8_pitch));
-    let x3146 = x133 + x3140 + (-(r_j8_flap_frame_yy * qdd_j8_pitch));
-    let x3147 = x134 + x3141 + (-(r_j8_flap_frame_zy * qdd_j8_pitch));
-    let x3148 = x135 + x3142 + sl_j8_pitch_x * qdd_j8_pitch;
-    let x3149 = x136 + x3143 + sl_j8_pitch_y * qdd_j8_pitch;
-    let x3150 = x137 + x3144 + sl_j8_pitch_z * qdd_j8_pitch;
-    let qdd_j9_lag = inv_d_j9_lag
-        * (u_j9_lag
-            - (x2097 * x3145 + x2098 * x3146 + x2099 * x3147 + x2100 * x3148
-                + x2101 * x3149 + x2102 * x3150));
-    w[1400] = qdd_j9_lag;
-    // j9_flap -> j9_flap_frame: acceleration
-    let x3151 = x138 + x3145 + r_seg_8_xz * qdd_j9_lag;
-    let x3152 = x139 + x3146 + r_seg_8_yz * qdd_j9_lag;
-    let x3153 = x140 + x3147 + r_seg_8_zz * qdd_j9_lag;
-    let x3154 = x141 + x3148 + sl_j9_lag_x * qdd_j9_lag;
-    let x3155 = x142 + x3149 + sl_j9_lag_y * qdd_j9_lag;
-    let x3156 = x143 + x3150 + sl_j9_lag_z * qdd_j9_lag;
-    let qdd_j9_flap = inv_d_j9_flap
-        * (u_j9_flap
-            - (x2061 * x3151 + x2062 * x3152 + x2063 * x3153 + x2064 * x3154
-                + x2065 * x3155 + x2066 * x3156));
-    w[1401] = qdd_j9_flap;
-    // j9_pitch -> seg_9: acceleration
-    let x3157 = x144 + x3151 + (-(r_j9_lag_frame_xx * qdd_j9_flap));
-    let x3158 = x145 + x3152 + (-(r_j9_lag_frame_yx * qdd_j9_flap));
-    let x3159 = x146 + x3153 + (-(r_j9_lag_frame_zx * qdd_j9_flap));
-    let x3160 = x147 + x3154 + sl_j9_flap_x * qdd_j9_flap;
-    let x3161 = x148 + x3155 + sl_j9_flap_y * qdd_j9_flap;
-    let x3162 = x149 + x3156 + sl_j9_flap_z * qdd_j9_flap;
-    let qdd_j9_pitch = inv_d_j9_pitch
-        * (u_j9_pitch
-            - (x2027 * x3157 + x2028 * x3158 + x2029 * x3159 + x2030 * x3160
-                + x2031 * x3161 + x2032 * x3162));
-    w[1402] = qdd_j9_pitch;
-    // j10_lag -> j10_lag_frame: acceleration
-    let x3163 = x150 + x3157 + (-(r_j9_flap_frame_xy * qdd_j9_pitch));
-    let x3164 = x151 + x3158 + (-(r_j9_flap_frame_yy * qdd_j9_pitch));
-    w[1403] = x3164;
-    let x3165 = x152 + x3159 + (-(r_j9_flap_frame_zy * qdd_j9_pitch));
-    w[1404] = x3165;
-    let x3166 = x153 + x3160 + sl_j9_pitch_x * qdd_j9_pitch;
-    w[1405] = x3166;
-    let x3167 = x154 + x3161 + sl_j9_pitch_y * qdd_j9_pitch;
-    w[1406] = x3167;
-    let x3168 = x155 + x3162 + sl_j9_pitch_z * qdd_j9_pitch;
-    w[1407] = x3168;
-    let qdd_j10_lag = inv_d_j10_lag
-        * (u_j10_lag
-            - (x1978 * x3163 + x1979 * x3164 + x1980 * x3165 + x1981 * x3166
-                + x1982 * x3167 + x1983 * x3168));
-    w[1408] = qdd_j10_lag;
-    // j10_flap -> j10_flap_frame: acceleration
-    let x3169 = x156 + x3163 + r_seg_9_xz * qdd_j10_lag;
-    w[1409] = x3169;
+    w[1575] = x3096;
 }
-/// Part 4 of 4 of [`acceleration_with`].
+/// Part 5 of 5 of [`acceleration_with`].
 #[inline(never)]
 #[allow(non_snake_case, unused_variables, clippy::all)]
-fn acceleration_with_part3(
+fn acceleration_with_part4(
     constants_: &Constants,
     _t: f64,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     qext: &SVector<f64, N>,
-    w: &mut [f64; 1410],
+    w: &mut [f64; 1576],
 ) -> SVector<f64, N> {
     let p = &constants_.params;
     let Params { Omega, L, a, g, c_joint, .. } = *p;
@@ -24773,11 +25047,31 @@ fn acceleration_with_part3(
     let Q_zeta_20 = qext[57];
     let Q_beta_20 = qext[58];
     let Q_theta_20 = qext[59];
-    let [r_seg_9_yz, r_seg_9_zz, r_j10_lag_frame_xx, r_j10_lag_frame_yx,
-    r_j10_lag_frame_zx, sl_j10_lag_x, sl_j10_lag_y, sl_j10_lag_z, r_j10_flap_frame_xy,
-    r_j10_flap_frame_yy, r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y,
-    sl_j10_flap_z, x157, x158, x159, x160, x161, r_seg_10_xz, r_seg_10_yz, r_seg_10_zz,
-    sl_j10_pitch_x, sl_j10_pitch_y, sl_j10_pitch_z, x162, x163, x164, x165, x166, x167,
+    let [r_seg_5_xz, r_seg_5_yz, r_seg_5_zz, r_j6_lag_frame_xx, r_j6_lag_frame_yx,
+    r_j6_lag_frame_zx, sl_j6_lag_x, sl_j6_lag_y, sl_j6_lag_z, r_j6_flap_frame_xy,
+    r_j6_flap_frame_yy, r_j6_flap_frame_zy, sl_j6_flap_x, sl_j6_flap_y, sl_j6_flap_z,
+    x84, x85, x86, x87, x88, x89, r_seg_6_xz, r_seg_6_yz, r_seg_6_zz, sl_j6_pitch_x,
+    sl_j6_pitch_y, sl_j6_pitch_z, x90, x91, x92, x93, x94, x95, r_j7_lag_frame_xx,
+    r_j7_lag_frame_yx, r_j7_lag_frame_zx, sl_j7_lag_x, sl_j7_lag_y, sl_j7_lag_z, x96,
+    x97, x98, x99, x100, x101, r_j7_flap_frame_xy, r_j7_flap_frame_yy,
+    r_j7_flap_frame_zy, sl_j7_flap_x, sl_j7_flap_y, sl_j7_flap_z, x102, x103, x104, x105,
+    x106, x107, r_seg_7_xz, r_seg_7_yz, r_seg_7_zz, sl_j7_pitch_x, sl_j7_pitch_y,
+    sl_j7_pitch_z, x108, x109, x110, x111, x112, x113, r_j8_lag_frame_xx,
+    r_j8_lag_frame_yx, r_j8_lag_frame_zx, sl_j8_lag_x, sl_j8_lag_y, sl_j8_lag_z, x114,
+    x115, x116, x117, x118, x119, r_j8_flap_frame_xy, r_j8_flap_frame_yy,
+    r_j8_flap_frame_zy, sl_j8_flap_x, sl_j8_flap_y, sl_j8_flap_z, x120, x121, x122, x123,
+    x124, x125, r_seg_8_xz, r_seg_8_yz, r_seg_8_zz, sl_j8_pitch_x, sl_j8_pitch_y,
+    sl_j8_pitch_z, x126, x127, x128, x129, x130, x131, r_j9_lag_frame_xx,
+    r_j9_lag_frame_yx, r_j9_lag_frame_zx, sl_j9_lag_x, sl_j9_lag_y, sl_j9_lag_z, x132,
+    x133, x134, x135, x136, x137, r_j9_flap_frame_xy, r_j9_flap_frame_yy,
+    r_j9_flap_frame_zy, sl_j9_flap_x, sl_j9_flap_y, sl_j9_flap_z, x138, x139, x140, x141,
+    x142, x143, r_seg_9_xz, r_seg_9_yz, r_seg_9_zz, sl_j9_pitch_x, sl_j9_pitch_y,
+    sl_j9_pitch_z, x144, x145, x146, x147, x148, x149, r_j10_lag_frame_xx,
+    r_j10_lag_frame_yx, r_j10_lag_frame_zx, sl_j10_lag_x, sl_j10_lag_y, sl_j10_lag_z,
+    x150, x151, x152, x153, x154, x155, r_j10_flap_frame_xy, r_j10_flap_frame_yy,
+    r_j10_flap_frame_zy, sl_j10_flap_x, sl_j10_flap_y, sl_j10_flap_z, x156, x157, x158,
+    x159, x160, x161, r_seg_10_xz, r_seg_10_yz, r_seg_10_zz, sl_j10_pitch_x,
+    sl_j10_pitch_y, sl_j10_pitch_z, x162, x163, x164, x165, x166, x167,
     r_j11_lag_frame_xx, r_j11_lag_frame_yx, r_j11_lag_frame_zx, sl_j11_lag_x,
     sl_j11_lag_y, sl_j11_lag_z, x168, x169, x170, x171, x172, x173, r_j11_flap_frame_xy,
     r_j11_flap_frame_yy, r_j11_flap_frame_zy, sl_j11_flap_x, sl_j11_flap_y,
@@ -24852,26 +25146,181 @@ fn acceleration_with_part3(
     u_j11_pitch, x1823, x1824, x1825, x1826, x1827, x1828, inv_d_j11_flap, u_j11_flap,
     x1859, x1860, x1861, x1862, x1863, x1864, inv_d_j11_lag, u_j11_lag, x1908, x1909,
     x1910, x1911, x1912, x1913, inv_d_j10_pitch, u_j10_pitch, x1942, x1943, x1944, x1945,
-    x1946, x1947, inv_d_j10_flap, u_j10_flap, qdd_j1_lag, qdd_j1_flap, qdd_j1_pitch,
-    qdd_j2_lag, qdd_j2_flap, qdd_j2_pitch, qdd_j3_lag, qdd_j3_flap, qdd_j3_pitch,
-    qdd_j4_lag, qdd_j4_flap, qdd_j4_pitch, qdd_j5_lag, qdd_j5_flap, qdd_j5_pitch,
-    qdd_j6_lag, qdd_j6_flap, qdd_j6_pitch, qdd_j7_lag, qdd_j7_flap, qdd_j7_pitch,
-    qdd_j8_lag, qdd_j8_flap, qdd_j8_pitch, qdd_j9_lag, qdd_j9_flap, qdd_j9_pitch, x3164,
-    x3165, x3166, x3167, x3168, qdd_j10_lag, x3169] = [
+    x1946, x1947, inv_d_j10_flap, u_j10_flap, x1978, x1979, x1980, x1981, x1982, x1983,
+    inv_d_j10_lag, u_j10_lag, x2027, x2028, x2029, x2030, x2031, x2032, inv_d_j9_pitch,
+    u_j9_pitch, x2061, x2062, x2063, x2064, x2065, x2066, inv_d_j9_flap, u_j9_flap,
+    x2097, x2098, x2099, x2100, x2101, x2102, inv_d_j9_lag, u_j9_lag, x2146, x2147,
+    x2148, x2149, x2150, x2151, inv_d_j8_pitch, u_j8_pitch, x2180, x2181, x2182, x2183,
+    x2184, x2185, inv_d_j8_flap, u_j8_flap, x2216, x2217, x2218, x2219, x2220, x2221,
+    inv_d_j8_lag, u_j8_lag, x2265, x2266, x2267, x2268, x2269, x2270, inv_d_j7_pitch,
+    u_j7_pitch, x2299, x2300, x2301, x2302, x2303, x2304, inv_d_j7_flap, u_j7_flap,
+    x2335, x2336, x2337, x2338, x2339, x2340, inv_d_j7_lag, u_j7_lag, x2384, x2385,
+    x2386, x2387, x2388, x2389, inv_d_j6_pitch, u_j6_pitch, x2418, x2419, x2420, x2421,
+    x2422, x2423, inv_d_j6_flap, u_j6_flap, x2454, x2455, x2456, x2457, x2458, x2459,
+    inv_d_j6_lag, u_j6_lag, qdd_j1_lag, qdd_j1_flap, qdd_j1_pitch, qdd_j2_lag,
+    qdd_j2_flap, qdd_j2_pitch, qdd_j3_lag, qdd_j3_flap, qdd_j3_pitch, qdd_j4_lag,
+    qdd_j4_flap, qdd_j4_pitch, qdd_j5_lag, qdd_j5_flap, qdd_j5_pitch, x3091, x3092,
+    x3093, x3094, x3095, x3096] = [
+        w[179],
+        w[180],
+        w[181],
+        w[197],
+        w[198],
+        w[199],
+        w[200],
+        w[201],
+        w[202],
+        w[209],
+        w[210],
+        w[211],
+        w[212],
+        w[213],
+        w[214],
+        w[215],
+        w[216],
+        w[217],
+        w[218],
+        w[219],
+        w[220],
+        w[222],
+        w[224],
+        w[226],
+        w[227],
+        w[228],
+        w[229],
+        w[236],
+        w[237],
+        w[238],
+        w[239],
+        w[240],
+        w[241],
+        w[242],
+        w[243],
+        w[244],
+        w[248],
+        w[249],
+        w[250],
+        w[251],
+        w[252],
+        w[253],
+        w[254],
+        w[255],
+        w[256],
+        w[257],
+        w[258],
+        w[259],
+        w[260],
+        w[261],
+        w[262],
+        w[263],
+        w[264],
+        w[265],
+        w[266],
+        w[267],
+        w[268],
+        w[270],
+        w[272],
+        w[274],
+        w[275],
+        w[276],
+        w[277],
+        w[284],
+        w[285],
+        w[286],
+        w[287],
+        w[288],
+        w[289],
+        w[290],
+        w[291],
+        w[292],
+        w[296],
+        w[297],
+        w[298],
+        w[299],
+        w[300],
+        w[301],
+        w[302],
+        w[303],
+        w[304],
+        w[305],
+        w[306],
+        w[307],
+        w[308],
+        w[309],
+        w[310],
+        w[311],
+        w[312],
+        w[313],
+        w[314],
+        w[315],
+        w[316],
+        w[318],
+        w[320],
+        w[322],
+        w[323],
+        w[324],
+        w[325],
+        w[332],
+        w[333],
+        w[334],
+        w[335],
+        w[336],
+        w[337],
+        w[338],
+        w[339],
+        w[340],
+        w[344],
+        w[345],
+        w[346],
+        w[347],
+        w[348],
+        w[349],
+        w[350],
+        w[351],
+        w[352],
+        w[353],
+        w[354],
+        w[355],
+        w[356],
+        w[357],
+        w[358],
+        w[359],
+        w[360],
+        w[361],
+        w[362],
+        w[363],
+        w[364],
+        w[366],
         w[368],
         w[370],
+        w[371],
+        w[372],
+        w[373],
+        w[380],
+        w[381],
+        w[382],
+        w[383],
+        w[384],
+        w[385],
         w[386],
         w[387],
         w[388],
         w[392],
         w[393],
         w[394],
+        w[395],
+        w[396],
+        w[397],
+        w[398],
+        w[399],
+        w[400],
         w[401],
         w[402],
         w[403],
         w[404],
         w[405],
         w[406],
+        w[407],
         w[408],
         w[409],
         w[410],
@@ -25240,47 +25689,6 @@ fn acceleration_with_part3(
         w[911],
         w[912],
         w[913],
-        w[1089],
-        w[1090],
-        w[1091],
-        w[1092],
-        w[1093],
-        w[1094],
-        w[1095],
-        w[1098],
-        w[1099],
-        w[1100],
-        w[1101],
-        w[1102],
-        w[1103],
-        w[1104],
-        w[1105],
-        w[1107],
-        w[1108],
-        w[1109],
-        w[1110],
-        w[1111],
-        w[1112],
-        w[1113],
-        w[1114],
-        w[1116],
-        w[1117],
-        w[1118],
-        w[1119],
-        w[1120],
-        w[1121],
-        w[1122],
-        w[1123],
-        w[1124],
-        w[1125],
-        w[1126],
-        w[1127],
-        w[1128],
-        w[1129],
-        w[1130],
-        w[1131],
-        w[1132],
-        w[1133],
         w[1134],
         w[1135],
         w[1136],
@@ -25288,8 +25696,6 @@ fn acceleration_with_part3(
         w[1138],
         w[1139],
         w[1140],
-        w[1141],
-        w[1142],
         w[1143],
         w[1144],
         w[1145],
@@ -25298,7 +25704,6 @@ fn acceleration_with_part3(
         w[1148],
         w[1149],
         w[1150],
-        w[1151],
         w[1152],
         w[1153],
         w[1154],
@@ -25307,7 +25712,6 @@ fn acceleration_with_part3(
         w[1157],
         w[1158],
         w[1159],
-        w[1160],
         w[1161],
         w[1162],
         w[1163],
@@ -25405,18 +25809,6 @@ fn acceleration_with_part3(
         w[1255],
         w[1256],
         w[1257],
-        w[1258],
-        w[1259],
-        w[1260],
-        w[1261],
-        w[1262],
-        w[1263],
-        w[1264],
-        w[1265],
-        w[1266],
-        w[1267],
-        w[1268],
-        w[1269],
         w[1270],
         w[1271],
         w[1272],
@@ -25425,21 +25817,6 @@ fn acceleration_with_part3(
         w[1275],
         w[1276],
         w[1277],
-        w[1278],
-        w[1279],
-        w[1280],
-        w[1281],
-        w[1282],
-        w[1283],
-        w[1284],
-        w[1285],
-        w[1286],
-        w[1287],
-        w[1288],
-        w[1289],
-        w[1290],
-        w[1291],
-        w[1292],
         w[1293],
         w[1294],
         w[1295],
@@ -25448,6 +25825,17 @@ fn acceleration_with_part3(
         w[1298],
         w[1299],
         w[1300],
+        w[1301],
+        w[1302],
+        w[1303],
+        w[1304],
+        w[1305],
+        w[1306],
+        w[1307],
+        w[1308],
+        w[1309],
+        w[1310],
+        w[1311],
         w[1312],
         w[1313],
         w[1314],
@@ -25456,6 +25844,22 @@ fn acceleration_with_part3(
         w[1317],
         w[1318],
         w[1319],
+        w[1320],
+        w[1321],
+        w[1322],
+        w[1323],
+        w[1324],
+        w[1325],
+        w[1326],
+        w[1327],
+        w[1328],
+        w[1329],
+        w[1330],
+        w[1331],
+        w[1332],
+        w[1333],
+        w[1334],
+        w[1335],
         w[1336],
         w[1337],
         w[1338],
@@ -25530,7 +25934,281 @@ fn acceleration_with_part3(
         w[1407],
         w[1408],
         w[1409],
+        w[1410],
+        w[1411],
+        w[1412],
+        w[1413],
+        w[1414],
+        w[1415],
+        w[1416],
+        w[1417],
+        w[1418],
+        w[1419],
+        w[1420],
+        w[1421],
+        w[1422],
+        w[1423],
+        w[1424],
+        w[1425],
+        w[1426],
+        w[1427],
+        w[1428],
+        w[1429],
+        w[1430],
+        w[1431],
+        w[1432],
+        w[1433],
+        w[1434],
+        w[1435],
+        w[1436],
+        w[1437],
+        w[1438],
+        w[1439],
+        w[1440],
+        w[1441],
+        w[1442],
+        w[1443],
+        w[1444],
+        w[1445],
+        w[1446],
+        w[1447],
+        w[1448],
+        w[1449],
+        w[1450],
+        w[1451],
+        w[1452],
+        w[1453],
+        w[1454],
+        w[1455],
+        w[1456],
+        w[1457],
+        w[1458],
+        w[1459],
+        w[1460],
+        w[1464],
+        w[1465],
+        w[1466],
+        w[1467],
+        w[1468],
+        w[1469],
+        w[1470],
+        w[1473],
+        w[1499],
+        w[1500],
+        w[1501],
+        w[1502],
+        w[1503],
+        w[1504],
+        w[1505],
+        w[1506],
+        w[1507],
+        w[1508],
+        w[1509],
+        w[1510],
+        w[1511],
+        w[1512],
+        w[1513],
+        w[1514],
+        w[1515],
+        w[1516],
+        w[1517],
+        w[1518],
+        w[1519],
+        w[1520],
+        w[1521],
+        w[1522],
+        w[1523],
+        w[1524],
+        w[1525],
+        w[1526],
+        w[1527],
+        w[1528],
+        w[1529],
+        w[1530],
+        w[1531],
+        w[1532],
+        w[1533],
+        w[1534],
+        w[1535],
+        w[1536],
+        w[1537],
+        w[1538],
+        w[1539],
+        w[1540],
+        w[1541],
+        w[1542],
+        w[1543],
+        w[1544],
+        w[1545],
+        w[1546],
+        w[1547],
+        w[1548],
+        w[1549],
+        w[1550],
+        w[1551],
+        w[1552],
+        w[1553],
+        w[1554],
+        w[1555],
+        w[1556],
+        w[1557],
+        w[1558],
+        w[1559],
+        w[1560],
+        w[1561],
+        w[1562],
+        w[1563],
+        w[1564],
+        w[1565],
+        w[1566],
+        w[1567],
+        w[1568],
+        w[1569],
+        w[1570],
+        w[1571],
+        w[1572],
+        w[1573],
+        w[1574],
+        w[1575],
     ];
+    let qdd_j6_lag = inv_d_j6_lag
+        * (u_j6_lag
+            - (x2454 * x3091 + x2455 * x3092 + x2456 * x3093 + x2457 * x3094
+                + x2458 * x3095 + x2459 * x3096));
+    // j6_flap -> j6_flap_frame: acceleration
+    let x3097 = x84 + x3091 + r_seg_5_xz * qdd_j6_lag;
+    let x3098 = x85 + x3092 + r_seg_5_yz * qdd_j6_lag;
+    let x3099 = x86 + x3093 + r_seg_5_zz * qdd_j6_lag;
+    let x3100 = x87 + x3094 + sl_j6_lag_x * qdd_j6_lag;
+    let x3101 = x88 + x3095 + sl_j6_lag_y * qdd_j6_lag;
+    let x3102 = x89 + x3096 + sl_j6_lag_z * qdd_j6_lag;
+    let qdd_j6_flap = inv_d_j6_flap
+        * (u_j6_flap
+            - (x2418 * x3097 + x2419 * x3098 + x2420 * x3099 + x2421 * x3100
+                + x2422 * x3101 + x2423 * x3102));
+    // j6_pitch -> seg_6: acceleration
+    let x3103 = x90 + x3097 + (-(r_j6_lag_frame_xx * qdd_j6_flap));
+    let x3104 = x91 + x3098 + (-(r_j6_lag_frame_yx * qdd_j6_flap));
+    let x3105 = x92 + x3099 + (-(r_j6_lag_frame_zx * qdd_j6_flap));
+    let x3106 = x93 + x3100 + sl_j6_flap_x * qdd_j6_flap;
+    let x3107 = x94 + x3101 + sl_j6_flap_y * qdd_j6_flap;
+    let x3108 = x95 + x3102 + sl_j6_flap_z * qdd_j6_flap;
+    let qdd_j6_pitch = inv_d_j6_pitch
+        * (u_j6_pitch
+            - (x2384 * x3103 + x2385 * x3104 + x2386 * x3105 + x2387 * x3106
+                + x2388 * x3107 + x2389 * x3108));
+    // j7_lag -> j7_lag_frame: acceleration
+    let x3109 = x96 + x3103 + (-(r_j6_flap_frame_xy * qdd_j6_pitch));
+    let x3110 = x97 + x3104 + (-(r_j6_flap_frame_yy * qdd_j6_pitch));
+    let x3111 = x98 + x3105 + (-(r_j6_flap_frame_zy * qdd_j6_pitch));
+    let x3112 = x99 + x3106 + sl_j6_pitch_x * qdd_j6_pitch;
+    let x3113 = x100 + x3107 + sl_j6_pitch_y * qdd_j6_pitch;
+    let x3114 = x101 + x3108 + sl_j6_pitch_z * qdd_j6_pitch;
+    let qdd_j7_lag = inv_d_j7_lag
+        * (u_j7_lag
+            - (x2335 * x3109 + x2336 * x3110 + x2337 * x3111 + x2338 * x3112
+                + x2339 * x3113 + x2340 * x3114));
+    // j7_flap -> j7_flap_frame: acceleration
+    let x3115 = x102 + x3109 + r_seg_6_xz * qdd_j7_lag;
+    let x3116 = x103 + x3110 + r_seg_6_yz * qdd_j7_lag;
+    let x3117 = x104 + x3111 + r_seg_6_zz * qdd_j7_lag;
+    let x3118 = x105 + x3112 + sl_j7_lag_x * qdd_j7_lag;
+    let x3119 = x106 + x3113 + sl_j7_lag_y * qdd_j7_lag;
+    let x3120 = x107 + x3114 + sl_j7_lag_z * qdd_j7_lag;
+    let qdd_j7_flap = inv_d_j7_flap
+        * (u_j7_flap
+            - (x2299 * x3115 + x2300 * x3116 + x2301 * x3117 + x2302 * x3118
+                + x2303 * x3119 + x2304 * x3120));
+    // j7_pitch -> seg_7: acceleration
+    let x3121 = x108 + x3115 + (-(r_j7_lag_frame_xx * qdd_j7_flap));
+    let x3122 = x109 + x3116 + (-(r_j7_lag_frame_yx * qdd_j7_flap));
+    let x3123 = x110 + x3117 + (-(r_j7_lag_frame_zx * qdd_j7_flap));
+    let x3124 = x111 + x3118 + sl_j7_flap_x * qdd_j7_flap;
+    let x3125 = x112 + x3119 + sl_j7_flap_y * qdd_j7_flap;
+    let x3126 = x113 + x3120 + sl_j7_flap_z * qdd_j7_flap;
+    let qdd_j7_pitch = inv_d_j7_pitch
+        * (u_j7_pitch
+            - (x2265 * x3121 + x2266 * x3122 + x2267 * x3123 + x2268 * x3124
+                + x2269 * x3125 + x2270 * x3126));
+    // j8_lag -> j8_lag_frame: acceleration
+    let x3127 = x114 + x3121 + (-(r_j7_flap_frame_xy * qdd_j7_pitch));
+    let x3128 = x115 + x3122 + (-(r_j7_flap_frame_yy * qdd_j7_pitch));
+    let x3129 = x116 + x3123 + (-(r_j7_flap_frame_zy * qdd_j7_pitch));
+    let x3130 = x117 + x3124 + sl_j7_pitch_x * qdd_j7_pitch;
+    let x3131 = x118 + x3125 + sl_j7_pitch_y * qdd_j7_pitch;
+    let x3132 = x119 + x3126 + sl_j7_pitch_z * qdd_j7_pitch;
+    let qdd_j8_lag = inv_d_j8_lag
+        * (u_j8_lag
+            - (x2216 * x3127 + x2217 * x3128 + x2218 * x3129 + x2219 * x3130
+                + x2220 * x3131 + x2221 * x3132));
+    // j8_flap -> j8_flap_frame: acceleration
+    let x3133 = x120 + x3127 + r_seg_7_xz * qdd_j8_lag;
+    let x3134 = x121 + x3128 + r_seg_7_yz * qdd_j8_lag;
+    let x3135 = x122 + x3129 + r_seg_7_zz * qdd_j8_lag;
+    let x3136 = x123 + x3130 + sl_j8_lag_x * qdd_j8_lag;
+    let x3137 = x124 + x3131 + sl_j8_lag_y * qdd_j8_lag;
+    let x3138 = x125 + x3132 + sl_j8_lag_z * qdd_j8_lag;
+    let qdd_j8_flap = inv_d_j8_flap
+        * (u_j8_flap
+            - (x2180 * x3133 + x2181 * x3134 + x2182 * x3135 + x2183 * x3136
+                + x2184 * x3137 + x2185 * x3138));
+    // j8_pitch -> seg_8: acceleration
+    let x3139 = x126 + x3133 + (-(r_j8_lag_frame_xx * qdd_j8_flap));
+    let x3140 = x127 + x3134 + (-(r_j8_lag_frame_yx * qdd_j8_flap));
+    let x3141 = x128 + x3135 + (-(r_j8_lag_frame_zx * qdd_j8_flap));
+    let x3142 = x129 + x3136 + sl_j8_flap_x * qdd_j8_flap;
+    let x3143 = x130 + x3137 + sl_j8_flap_y * qdd_j8_flap;
+    let x3144 = x131 + x3138 + sl_j8_flap_z * qdd_j8_flap;
+    let qdd_j8_pitch = inv_d_j8_pitch
+        * (u_j8_pitch
+            - (x2146 * x3139 + x2147 * x3140 + x2148 * x3141 + x2149 * x3142
+                + x2150 * x3143 + x2151 * x3144));
+    // j9_lag -> j9_lag_frame: acceleration
+    let x3145 = x132 + x3139 + (-(r_j8_flap_frame_xy * qdd_j8_pitch));
+    let x3146 = x133 + x3140 + (-(r_j8_flap_frame_yy * qdd_j8_pitch));
+    let x3147 = x134 + x3141 + (-(r_j8_flap_frame_zy * qdd_j8_pitch));
+    let x3148 = x135 + x3142 + sl_j8_pitch_x * qdd_j8_pitch;
+    let x3149 = x136 + x3143 + sl_j8_pitch_y * qdd_j8_pitch;
+    let x3150 = x137 + x3144 + sl_j8_pitch_z * qdd_j8_pitch;
+    let qdd_j9_lag = inv_d_j9_lag
+        * (u_j9_lag
+            - (x2097 * x3145 + x2098 * x3146 + x2099 * x3147 + x2100 * x3148
+                + x2101 * x3149 + x2102 * x3150));
+    // j9_flap -> j9_flap_frame: acceleration
+    let x3151 = x138 + x3145 + r_seg_8_xz * qdd_j9_lag;
+    let x3152 = x139 + x3146 + r_seg_8_yz * qdd_j9_lag;
+    let x3153 = x140 + x3147 + r_seg_8_zz * qdd_j9_lag;
+    let x3154 = x141 + x3148 + sl_j9_lag_x * qdd_j9_lag;
+    let x3155 = x142 + x3149 + sl_j9_lag_y * qdd_j9_lag;
+    let x3156 = x143 + x3150 + sl_j9_lag_z * qdd_j9_lag;
+    let qdd_j9_flap = inv_d_j9_flap
+        * (u_j9_flap
+            - (x2061 * x3151 + x2062 * x3152 + x2063 * x3153 + x2064 * x3154
+                + x2065 * x3155 + x2066 * x3156));
+    // j9_pitch -> seg_9: acceleration
+    let x3157 = x144 + x3151 + (-(r_j9_lag_frame_xx * qdd_j9_flap));
+    let x3158 = x145 + x3152 + (-(r_j9_lag_frame_yx * qdd_j9_flap));
+    let x3159 = x146 + x3153 + (-(r_j9_lag_frame_zx * qdd_j9_flap));
+    let x3160 = x147 + x3154 + sl_j9_flap_x * qdd_j9_flap;
+    let x3161 = x148 + x3155 + sl_j9_flap_y * qdd_j9_flap;
+    let x3162 = x149 + x3156 + sl_j9_flap_z * qdd_j9_flap;
+    let qdd_j9_pitch = inv_d_j9_pitch
+        * (u_j9_pitch
+            - (x2027 * x3157 + x2028 * x3158 + x2029 * x3159 + x2030 * x3160
+                + x2031 * x3161 + x2032 * x3162));
+    // j10_lag -> j10_lag_frame: acceleration
+    let x3163 = x150 + x3157 + (-(r_j9_flap_frame_xy * qdd_j9_pitch));
+    let x3164 = x151 + x3158 + (-(r_j9_flap_frame_yy * qdd_j9_pitch));
+    let x3165 = x152 + x3159 + (-(r_j9_flap_frame_zy * qdd_j9_pitch));
+    let x3166 = x153 + x3160 + sl_j9_pitch_x * qdd_j9_pitch;
+    let x3167 = x154 + x3161 + sl_j9_pitch_y * qdd_j9_pitch;
+    let x3168 = x155 + x3162 + sl_j9_pitch_z * qdd_j9_pitch;
+    let qdd_j10_lag = inv_d_j10_lag
+        * (u_j10_lag
+            - (x1978 * x3163 + x1979 * x3164 + x1980 * x3165 + x1981 * x3166
+                + x1982 * x3167 + x1983 * x3168));
+    // j10_flap -> j10_flap_frame: acceleration
+    let x3169 = x156 + x3163 + r_seg_9_xz * qdd_j10_lag;
     let x3170 = x157 + x3164 + r_seg_9_yz * qdd_j10_lag;
     let x3171 = x158 + x3165 + r_seg_9_zz * qdd_j10_lag;
     let x3172 = x159 + x3166 + sl_j10_lag_x * qdd_j10_lag;
